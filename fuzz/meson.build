@@ -1,0 +1,1 @@
+# fuzz targets come with the io module

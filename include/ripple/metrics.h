@@ -1,0 +1,88 @@
+/* ripple: rate and distortion of a decoded animation against its original.
+ *
+ * One implementation serves the CLI, the tests and the benchmarks. docs/metrics.md gives
+ * every definition and constant. It streams over frames in two passes, so a long sequence is
+ * never held in memory, let alone both sequences:
+ *
+ * @code
+ * rpl_metrics *m;
+ * rpl_metrics_create(&m, &mesh, 0);
+ * for (f = 0; f < nframes; f++) rpl_metrics_add_reference(m, original[f]);  // pass 1
+ * for (f = 0; f < nframes; f++) rpl_metrics_add_frame(m, original[f], decoded[f]); // pass 2
+ * rpl_metrics_result r;
+ * rpl_metrics_finish(m, &r);
+ * rpl_metrics_destroy(&m);
+ * @endcode
+ *
+ * Pass 1 measures the original alone (bounding box of the whole sequence, the KG
+ * denominator, the mean edge length that scales STED's temporal edges). Pass 2 compares frame
+ * by frame. Memory: O(vertices + edges) plus 4 bytes per vertex-frame for the exact
+ * 95th percentile of the normal error.
+ *
+ * Thread safety: a rpl_metrics object is used from one thread; independent objects may run
+ * in parallel.
+ */
+#ifndef RIPPLE_METRICS_H
+#define RIPPLE_METRICS_H
+
+#include "common.h"
+#include "mesh.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/** Bits per vertex per frame of a stream of `bytes` bytes: 8 * bytes / (nverts * nframes);
+ * 0 when nverts or nframes is 0. */
+RPL_API double rpl_bpvf(uint64_t bytes, uint32_t nverts, uint32_t nframes);
+
+/** The results. Errors are relative (to the bounding-box diagonal of the whole original
+ * sequence) unless the name says _abs; angles are in degrees. */
+typedef struct rpl_metrics_result {
+    uint32_t frames, vertices;
+    double diagonal;        /**< bounding-box diagonal of the original sequence */
+    double rms;             /**< sqrt(mean |p - p'|^2) / diagonal over all vertex-frames */
+    double max_error;       /**< max |p - p'| / diagonal */
+    double max_error_abs;   /**< max |p - p'| */
+    double kg;              /**< Karni-Gotsman error, percent, per-frame centroid form */
+    double normal_mean_deg; /**< area-weighted vertex normal angle: mean, */
+    double normal_rms_deg;  /**< root mean square, */
+    double normal_p95_deg;  /**< and 95th percentile (linear interpolation) */
+    uint64_t normal_count;  /**< vertex-frames in the normal statistics */
+    uint64_t normal_degenerate; /**< of those, decoded normal degenerate (counted as 90 deg) */
+    double sted;            /**< sqrt(sted_s^2 + (0.5 sted_t)^2) */
+    double sted_s;          /**< spatial part */
+    double sted_t;          /**< temporal part (0 for one frame) */
+} rpl_metrics_result;
+
+typedef struct rpl_metrics rpl_metrics;
+
+/** Creates a metrics accumulator for animations with connectivity mesh (only nverts, ntris,
+ * tris are used; they are copied, mesh need not outlive the call).
+ * @param flags 0 (reserved)
+ * @return RPL_OK, RPL_ERR_INVALID_ARG (NULL arguments, an index out of range) or
+ *         RPL_ERR_NOMEM. Allocates O(vertices + edges). */
+RPL_API int rpl_metrics_create(rpl_metrics **out, const rpl_mesh *mesh, unsigned flags);
+
+/** Pass 1: one frame of the original (3*nverts floats), in order. Every reference frame must
+ * come before the first rpl_metrics_add_frame(). Returns RPL_ERR_INVALID_ARG when called
+ * after pass 2 began. No allocation. */
+RPL_API int rpl_metrics_add_reference(rpl_metrics *m, const float *original);
+
+/** Pass 2: frame f of the original and of the decoded animation, f = 0, 1, ... in order.
+ * Returns RPL_ERR_MISMATCH when more frames come than pass 1 had. May grow the array of
+ * normal angles (RPL_ERR_NOMEM). */
+RPL_API int rpl_metrics_add_frame(rpl_metrics *m, const float *original, const float *decoded);
+
+/** Computes the results. Returns RPL_ERR_MISMATCH unless pass 2 saw exactly the frames of
+ * pass 1. The object may be destroyed afterwards. */
+RPL_API int rpl_metrics_finish(rpl_metrics *m, rpl_metrics_result *result);
+
+/** Frees m and sets *m to NULL; NULL and *m == NULL are ignored. */
+RPL_API void rpl_metrics_destroy(rpl_metrics **m);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* RIPPLE_METRICS_H */

@@ -1,0 +1,63 @@
+project('ripple', 'c',
+  version: '0.1.0',
+  license: 'MIT',
+  meson_version: '>=1.0.0',
+  default_options: ['c_std=c11', 'warning_level=3', 'buildtype=debugoptimized',
+                    'b_ndebug=if-release'])
+
+cc = meson.get_compiler('c')
+fs = import('fs')
+
+# The version has one source: include/ripple/version.h.
+foreach part : ['MAJOR', 'MINOR', 'PATCH']
+  v = cc.get_define('RPL_VERSION_' + part, prefix: '#include "include/ripple/version.h"',
+                    include_directories: include_directories('.'))
+  assert(v != '', 'version.h defines RPL_VERSION_' + part)
+endforeach
+
+# Decoded positions must be bit-identical across optimisation levels and compilers: no FMA
+# contraction, never -ffast-math (DESIGN.md, decoder replicability rule 4).
+add_project_arguments(cc.get_supported_arguments([
+    '-ffp-contract=off', '-fno-fast-math', '-fvisibility=hidden',
+    '-Werror=vla', '-Wshadow', '-Wstrict-prototypes', '-Wmissing-prototypes',
+    '-Wno-unused-parameter', '-D_POSIX_C_SOURCE=200809L', '-D_DEFAULT_SOURCE']),
+  language: 'c')
+
+fuzz = get_option('fuzz')
+if fuzz
+  if cc.get_id() != 'clang'
+    error('-Dfuzz=true needs clang (CC=clang meson setup ...)')
+  endif
+  # Instrument the whole project, not only the targets.
+  add_project_arguments('-fsanitize=fuzzer-no-link', language: 'c')
+endif
+
+m_dep = cc.find_library('m', required: false)
+encoder = get_option('encoder')
+zstd_dep = dependency('libzstd', version: '>=1.4.0', required: encoder)
+
+incdir = include_directories('include')
+srcdir = include_directories('src')
+
+subdir('src')
+
+install_subdir('include/ripple', install_dir: get_option('includedir'),
+               exclude_files: encoder ? [] : ['io.h', 'metrics.h', 'ripple.h'])
+
+pkg = import('pkgconfig')
+pkg.generate(ripple_lib, name: 'ripple', filebase: 'ripple',
+             description: 'Deforming-mesh animation compression and editing')
+
+ripple_dep = declare_dependency(link_with: ripple_lib, include_directories: incdir)
+meson.override_dependency('ripple', ripple_dep)
+
+if get_option('cli') and encoder
+  subdir('cli')
+endif
+
+cmocka_dep = dependency('cmocka', required: get_option('tests'))
+tests_on = cmocka_dep.found() and not get_option('tests').disabled()
+if tests_on or fuzz
+  subdir('tests')
+endif
+subdir('fuzz')

@@ -1,0 +1,15 @@
+/* rpl_mesh ownership. */
+#include <stdlib.h>
+#include <string.h>
+
+#include <ripple/mesh.h>
+
+void rpl_mesh_free(rpl_mesh *m)
+{
+    if (!m)
+        return;
+    free(m->tris);
+    free(m->uvs);
+    free(m->tri_uvs);
+    memset(m, 0, sizeof *m);
+}

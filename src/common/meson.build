@@ -1,0 +1,4 @@
+lib_sources += files(
+  'mesh.c',
+  'status.c',
+)

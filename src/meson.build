@@ -1,0 +1,25 @@
+# The library. Each folder lists its own sources; data flows io -> common -> metrics.
+lib_sources = []
+subdir('common')
+if encoder
+  subdir('io')
+  subdir('metrics')
+endif
+
+lib_args = ['-DRPL_BUILDING_LIBRARY']
+lib_deps = [m_dep]
+if encoder
+  lib_deps += zstd_dep
+endif
+
+# Everything in one static archive that the tests and fuzzers link (white-box access to
+# internal functions), and the installed library built from the same objects.
+ripple_static = static_library('ripple_static', lib_sources,
+  include_directories: [incdir, srcdir], c_args: lib_args, dependencies: lib_deps,
+  pic: true)
+
+ripple_lib = library('ripple', objects: ripple_static.extract_all_objects(recursive: false),
+  dependencies: lib_deps, version: meson.project_version(), install: true)
+
+ripple_static_dep = declare_dependency(link_with: ripple_static, dependencies: lib_deps,
+  include_directories: [incdir, srcdir])

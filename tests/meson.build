@@ -1,0 +1,45 @@
+# Test suites: one cmocka program per module, run with the TAP protocol so meson counts every
+# case (CMOCKA_MESSAGE_OUTPUT=TAP). Tests that need ../shared/data skip cleanly without it.
+shared_data = meson.project_source_root() / '..' / 'shared' / 'data'
+test_env = ['CMOCKA_MESSAGE_OUTPUT=TAP', 'RPL_SHARED_DATA=' + shared_data,
+            'RPL_TEST_TMP=' + meson.current_build_dir() / 'tmp']
+
+synth_lib = static_library('synth', 'synth.c', 'support.c', dependencies: ripple_static_dep)
+synth_dep = declare_dependency(link_with: synth_lib, include_directories: include_directories('.'),
+                               dependencies: ripple_static_dep)
+
+# Every public header compiles alone, as C11 and as C++ (dav1d's 'headers' suite): the build
+# itself is the check, so a header that stops being self-contained breaks `meson compile`.
+have_cpp = add_languages('cpp', required: false, native: false)
+header_srcs_c = []
+header_srcs_cpp = []
+foreach h : ['common', 'version', 'mesh', 'io', 'metrics', 'ripple']
+  header_srcs_c += configure_file(output: 'header_' + h + '.c',
+    configuration: {'H': h}, input: 'header_check.c.in')
+  header_srcs_cpp += configure_file(output: 'header_' + h + '.cpp',
+    configuration: {'H': h}, input: 'header_check.c.in')
+endforeach
+static_library('header_check_c', header_srcs_c, include_directories: incdir,
+               c_args: ['-std=c11', '-pedantic-errors'])
+if have_cpp
+  static_library('header_check_cpp', header_srcs_cpp, include_directories: incdir)
+endif
+
+if tests_on
+  suites = [
+    # name, timeout (s)
+    ['test_common', 30],
+    ['test_topology', 60],
+    ['test_io', 120],
+    ['test_metrics', 60],
+    ['test_cli', 120],
+    ['test_shared_data', 600],
+  ]
+  foreach s : suites
+    if fs.is_file(s[0] + '.c')
+      exe = executable(s[0], s[0] + '.c', dependencies: [synth_dep, cmocka_dep, m_dep])
+      test(s[0], exe, protocol: 'tap', env: test_env, timeout: s[1],
+           workdir: meson.current_build_dir(), suite: 'unit')
+    endif
+  endforeach
+endif

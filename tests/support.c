@@ -1,0 +1,129 @@
+/* Test support; see support.h. */
+#include "support.h"
+
+#include <dirent.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+char *test_join(const char *dir, const char *name)
+{
+    size_t n = strlen(dir) + strlen(name) + 2;
+    char *p = malloc(n);
+    if (p)
+        snprintf(p, n, "%s/%s", dir, name);
+    return p;
+}
+
+static void mkdir_p(const char *path)
+{
+    char buf[4096];
+    snprintf(buf, sizeof buf, "%s", path);
+    for (char *s = buf + 1; *s; s++)
+        if (*s == '/') {
+            *s = '\0';
+            mkdir(buf, 0777);
+            *s = '/';
+        }
+    mkdir(buf, 0777);
+}
+
+void test_remove_tree(const char *path)
+{
+    DIR *d = opendir(path);
+    if (d) {
+        struct dirent *e;
+        while ((e = readdir(d))) {
+            if (!strcmp(e->d_name, ".") || !strcmp(e->d_name, ".."))
+                continue;
+            char *p = test_join(path, e->d_name);
+            struct stat st;
+            if (p && lstat(p, &st) == 0 && S_ISDIR(st.st_mode))
+                test_remove_tree(p);
+            else if (p)
+                unlink(p);
+            free(p);
+        }
+        closedir(d);
+        rmdir(path);
+    } else {
+        unlink(path);
+    }
+}
+
+char *test_scratch_dir(const char *name)
+{
+    const char *base = getenv("RPL_TEST_TMP");
+    char fallback[64];
+    if (!base || !*base) {
+        snprintf(fallback, sizeof fallback, "/tmp/ripple-test-%ld", (long)getpid());
+        base = fallback;
+    }
+    char *p = test_join(base, name);
+    if (!p)
+        return NULL;
+    test_remove_tree(p);
+    mkdir_p(p);
+    return p;
+}
+
+int test_write_file(const char *path, const void *data, size_t len)
+{
+    FILE *f = fopen(path, "wb");
+    if (!f)
+        return -1;
+    int ok = fwrite(data, 1, len, f) == len;
+    ok &= fclose(f) == 0;
+    return ok ? 0 : -1;
+}
+
+int test_write_text(const char *path, const char *text)
+{
+    return test_write_file(path, text, strlen(text));
+}
+
+void *test_read_file(const char *path, size_t *len)
+{
+    FILE *f = fopen(path, "rb");
+    if (!f)
+        return NULL;
+    size_t cap = 1 << 16, n = 0;
+    char *buf = malloc(cap + 1);
+    while (buf) {
+        size_t got = fread(buf + n, 1, cap - n, f);
+        n += got;
+        if (n < cap)
+            break;
+        char *nb = realloc(buf, 2 * cap + 1);
+        if (!nb) {
+            free(buf);
+            buf = NULL;
+            break;
+        }
+        buf = nb;
+        cap *= 2;
+    }
+    fclose(f);
+    if (buf) {
+        buf[n] = '\0';
+        if (len)
+            *len = n;
+    }
+    return buf;
+}
+
+const char *test_shared_data(void)
+{
+    const char *p = getenv("RPL_SHARED_DATA");
+    struct stat st;
+    if (p && stat(p, &st) == 0 && S_ISDIR(st.st_mode))
+        return p;
+    return NULL;
+}
+
+int test_diag_has(const rpl_diag *d, const char *needle)
+{
+    return d && strstr(d->message, needle) != NULL;
+}

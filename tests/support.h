@@ -1,0 +1,35 @@
+/* Test support: scratch directories, files, the shared data folder. Include after the
+ * cmocka prerequisites (stdarg.h, stddef.h, stdint.h, setjmp.h) and cmocka.h. */
+#ifndef RPL_TESTS_SUPPORT_H
+#define RPL_TESTS_SUPPORT_H
+
+#include <stddef.h>
+
+#include <ripple/common.h>
+
+/** A fresh, empty scratch directory for this test program and name
+ * ($RPL_TEST_TMP/<name>, or /tmp/ripple-test-<pid>/<name>); the path is malloc'd. */
+char *test_scratch_dir(const char *name);
+
+/** dir + "/" + name, malloc'd. */
+char *test_join(const char *dir, const char *name);
+
+/** Writes len bytes to path (replacing it); returns 0 or -1. */
+int test_write_file(const char *path, const void *data, size_t len);
+
+/** Writes a NUL-terminated string to path; returns 0 or -1. */
+int test_write_text(const char *path, const char *text);
+
+/** Reads a whole file (malloc'd, NUL-terminated beyond len); NULL on failure. */
+void *test_read_file(const char *path, size_t *len);
+
+/** The ../shared/data folder ($RPL_SHARED_DATA) when it exists, else NULL. */
+const char *test_shared_data(void);
+
+/** Nonzero when the diag's message contains needle. */
+int test_diag_has(const rpl_diag *d, const char *needle);
+
+/** Removes a directory tree (best effort). */
+void test_remove_tree(const char *path);
+
+#endif

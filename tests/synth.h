@@ -1,0 +1,23 @@
+/* Synthetic animations for the tests and the README's example: small, deterministic, with
+ * known topology. Each fills a (zeroed first) with malloc'd arrays that rpl_anim_free()
+ * releases, and returns RPL_OK or RPL_ERR_NOMEM / RPL_ERR_INVALID_ARG. */
+#ifndef RPL_TESTS_SYNTH_H
+#define RPL_TESTS_SYNTH_H
+
+#include <ripple/io.h>
+
+/** A waving square grid of nx * ny quads (each split into two triangles) on [0,1]^2:
+ * (nx+1)(ny+1) vertices, one boundary loop, Euler characteristic 1, one component.
+ * A travelling wave moves z; texture coordinates are the (x, y) of the rest grid. */
+int synth_grid(rpl_anim *a, unsigned nx, unsigned ny, unsigned nframes);
+
+/** A closed UV sphere of radius ~1 with nlat >= 2 bands and nlon >= 3 segments:
+ * 2 + (nlat-1)*nlon vertices, 2*nlon*(nlat-1) triangles, no boundary, Euler characteristic 2.
+ * Its radius breathes and bulges over time. */
+int synth_sphere(rpl_anim *a, unsigned nlat, unsigned nlon, unsigned nframes);
+
+/** A grid and a sphere side by side in one mesh (two components, Euler 1 + 2 = 3, one
+ * boundary loop), grid vertices first. */
+int synth_two_components(rpl_anim *a, unsigned n, unsigned nframes);
+
+#endif
