@@ -56,8 +56,15 @@ if get_option('cli') and encoder
 endif
 
 cmocka_dep = dependency('cmocka', required: get_option('tests'))
-tests_on = cmocka_dep.found() and not get_option('tests').disabled()
-if tests_on or fuzz
+tests_on = cmocka_dep.found()
+if encoder
+  # synthetic animations, the example generator, header checks and (with cmocka) the suites
   subdir('tests')
 endif
 subdir('fuzz')
+
+if get_option('cli') and encoder
+  # The README's main job: `meson compile -C build demo`.
+  run_target('demo', command: [find_program('sh'), files('cli/demo.sh'), ripple_exe,
+                               make_example_exe, meson.current_build_dir() / 'example'])
+endif

@@ -8,6 +8,8 @@ synth_lib = static_library('synth', 'synth.c', 'support.c', dependencies: ripple
 synth_dep = declare_dependency(link_with: synth_lib, include_directories: include_directories('.'),
                                dependencies: ripple_static_dep)
 
+make_example_exe = executable('make_example', 'make_example.c', dependencies: synth_dep)
+
 # Every public header compiles alone, as C11 and as C++ (dav1d's 'headers' suite): the build
 # itself is the check, so a header that stops being self-contained breaks `meson compile`.
 have_cpp = add_languages('cpp', required: false, native: false)
@@ -35,11 +37,18 @@ if tests_on
     ['test_cli', 120],
     ['test_shared_data', 600],
   ]
+  if get_option('cli')
+    test_env += 'RPL_RIPPLE=' + ripple_exe.full_path()
+  endif
   foreach s : suites
+    if s[0] == 'test_cli' and not get_option('cli')
+      continue
+    endif
     if fs.is_file(s[0] + '.c')
       exe = executable(s[0], s[0] + '.c', dependencies: [synth_dep, cmocka_dep, m_dep])
       test(s[0], exe, protocol: 'tap', env: test_env, timeout: s[1],
-           workdir: meson.current_build_dir(), suite: 'unit')
+           workdir: meson.current_build_dir(), suite: 'unit',
+           depends: get_option('cli') ? [ripple_exe] : [])
     endif
   endforeach
 endif

@@ -1,0 +1,56 @@
+/* The ripple program: what its subcommands share (exit codes, common options, output). */
+#ifndef RPL_CLI_H
+#define RPL_CLI_H
+
+#include <stdio.h>
+
+#include <ripple/ripple.h>
+
+/** Exit codes, documented in `ripple --help`. */
+enum {
+    EXIT_OK = 0,
+    EXIT_BAD_INPUT = 1, /* malformed, inconsistent or over-limit input */
+    EXIT_USAGE = 2,     /* bad command line */
+    EXIT_IO = 3,        /* a file could not be read or written, out of memory */
+};
+
+/** Options every subcommand that reads or writes animations understands. */
+typedef struct cli_common {
+    const char *mesh;   /* --mesh: connectivity OBJ of PC2 / MDD inputs */
+    const char *output; /* -o */
+    int force;          /* -f, --force */
+    int quiet;          /* -q: only errors on stderr */
+    int verbose;        /* -v: more detail */
+    int json;           /* --json: one object on stdout */
+    rpl_limits limits;  /* --max-vertices, --max-triangles, --max-frames */
+} cli_common;
+
+/** The exit code for a library status. */
+int cli_exit_code(int status);
+
+/** Prints "ripple: <message>" (the diag's message, or the status name) to stderr and
+ * returns the exit code of status. */
+int cli_report(const char *cmd, int status, const rpl_diag *d);
+
+/** Prints "ripple CMD: <formatted message>" to stderr, returns EXIT_USAGE. */
+int cli_usage_error(const char *cmd, const char *fmt, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 2, 3)))
+#endif
+    ;
+
+/** The read options for an input given the common options. */
+rpl_read_opts cli_read_opts(const cli_common *c);
+
+/** Parses a non-negative integer option value that must fit in uint32_t; returns 0 or -1. */
+int cli_parse_u32(const char *s, uint32_t *out);
+
+/** Parses a non-negative integer that must fit in uint64_t; returns 0 or -1. */
+int cli_parse_u64(const char *s, uint64_t *out);
+
+/* Subcommands: argc/argv start at the subcommand name. Each returns an exit code. */
+int cmd_info(int argc, char **argv);
+int cmd_convert(int argc, char **argv);
+int cmd_eval(int argc, char **argv);
+
+#endif

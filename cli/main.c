@@ -1,0 +1,58 @@
+/* ripple: the command-line program. Dispatches to one subcommand per file (cmd_*.c). */
+#include <locale.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "cli.h"
+
+static const char usage[] =
+    "usage: ripple COMMAND [OPTIONS] ...\n"
+    "\n"
+    "Deforming-mesh animations: one triangle connectivity, new vertex positions every frame.\n"
+    "\n"
+    "commands:\n"
+    "  info FILE...                 counts, topology report and extent of animations\n"
+    "  convert IN -o OUT            convert between OBJ (file, folder or %d pattern), PC2, MDD\n"
+    "  eval ORIGINAL DECODED        rate and error of DECODED against ORIGINAL\n"
+    "\n"
+    "Run 'ripple COMMAND --help' for a command's options. Formats are chosen by extension:\n"
+    ".obj (one frame, or a folder / printf pattern such as frame_%04d.obj for a sequence),\n"
+    ".pc2 and .mdd (positions only; connectivity from an OBJ, see --mesh).\n"
+    "\n"
+    "exit codes:\n"
+    "  0  success\n"
+    "  1  bad input: malformed, inconsistent, non-finite or over-limit data\n"
+    "  2  bad usage: unknown command or option, missing or invalid argument\n"
+    "  3  I/O error: a file could not be read or written, an output exists (use --force),\n"
+    "     or memory ran out\n"
+    "\n"
+    "  --version   print the version\n"
+    "  --help      this help\n";
+
+int main(int argc, char **argv)
+{
+    /* Numbers in files and in output always use '.' whatever the user's locale. */
+    setlocale(LC_ALL, "C");
+    if (argc < 2) {
+        fputs(usage, stderr);
+        return EXIT_USAGE;
+    }
+    const char *cmd = argv[1];
+    if (!strcmp(cmd, "--help") || !strcmp(cmd, "-h") || !strcmp(cmd, "help")) {
+        fputs(usage, stdout);
+        return EXIT_OK;
+    }
+    if (!strcmp(cmd, "--version") || !strcmp(cmd, "-V")) {
+        printf("ripple %s\n", rpl_version_string());
+        return EXIT_OK;
+    }
+    if (!strcmp(cmd, "info"))
+        return cmd_info(argc - 1, argv + 1);
+    if (!strcmp(cmd, "convert"))
+        return cmd_convert(argc - 1, argv + 1);
+    if (!strcmp(cmd, "eval"))
+        return cmd_eval(argc - 1, argv + 1);
+    fprintf(stderr, "ripple: unknown command '%s'\n\n", cmd);
+    fputs(usage, stderr);
+    return EXIT_USAGE;
+}

@@ -1,0 +1,110 @@
+/* Shared options, status reporting and number parsing; see cli.h and options.h. */
+#include "options.h"
+
+#include <errno.h>
+#include <stdarg.h>
+#include <stdlib.h>
+#include <string.h>
+
+void cli_common_init(cli_common *c)
+{
+    memset(c, 0, sizeof *c);
+    rpl_limits_default(&c->limits);
+}
+
+int cli_parse_u64(const char *s, uint64_t *out)
+{
+    if (!s || !*s || *s == '-' || *s == '+')
+        return -1;
+    errno = 0;
+    char *end;
+    unsigned long long v = strtoull(s, &end, 10);
+    if (errno || *end)
+        return -1;
+    *out = v;
+    return 0;
+}
+
+int cli_parse_u32(const char *s, uint32_t *out)
+{
+    uint64_t v;
+    if (cli_parse_u64(s, &v) || v > UINT32_MAX)
+        return -1;
+    *out = (uint32_t)v;
+    return 0;
+}
+
+int cli_usage_error(const char *cmd, const char *fmt, ...)
+{
+    va_list ap;
+    fprintf(stderr, "ripple %s: ", cmd);
+    va_start(ap, fmt);
+    vfprintf(stderr, fmt, ap);
+    va_end(ap);
+    fprintf(stderr, "\n(see ripple %s --help)\n", cmd);
+    return EXIT_USAGE;
+}
+
+int cli_common_option(cli_common *c, const char *cmd, int opt, const char *arg)
+{
+    uint32_t *limit = NULL;
+    const char *name = NULL;
+    switch (opt) {
+    case OPT_MESH: c->mesh = arg; return 1;
+    case 'o': c->output = arg; return 1;
+    case 'f': c->force = 1; return 1;
+    case 'q': c->quiet = 1; return 1;
+    case 'v': c->verbose = 1; return 1;
+    case OPT_JSON: c->json = 1; return 1;
+    case OPT_MAX_VERTICES: limit = &c->limits.max_vertices; name = "--max-vertices"; break;
+    case OPT_MAX_TRIANGLES: limit = &c->limits.max_triangles; name = "--max-triangles"; break;
+    case OPT_MAX_FRAMES: limit = &c->limits.max_frames; name = "--max-frames"; break;
+    case '?':
+        /* getopt_long has printed what was wrong */
+        fprintf(stderr, "(see ripple %s --help)\n", cmd);
+        return -1;
+    case ':':
+        fprintf(stderr, "(see ripple %s --help)\n", cmd);
+        return -1;
+    default: return 0;
+    }
+    if (cli_parse_u32(arg, limit) || *limit == 0) {
+        cli_usage_error(cmd, "%s needs a positive integer below 2^32, not '%s'", name, arg);
+        return -1;
+    }
+    return 1;
+}
+
+rpl_read_opts cli_read_opts(const cli_common *c)
+{
+    rpl_read_opts o;
+    memset(&o, 0, sizeof o);
+    o.format = RPL_FORMAT_AUTO;
+    o.mesh_path = c->mesh;
+    o.limits = c->limits;
+    return o;
+}
+
+int cli_exit_code(int status)
+{
+    switch (status) {
+    case RPL_OK:
+    case RPL_END: return EXIT_OK;
+    case RPL_ERR_INVALID_ARG: return EXIT_USAGE;
+    case RPL_ERR_IO:
+    case RPL_ERR_NOMEM:
+    case RPL_ERR_EXISTS: return EXIT_IO;
+    default: return EXIT_BAD_INPUT;
+    }
+}
+
+int cli_report(const char *cmd, int status, const rpl_diag *d)
+{
+    if (d && d->message[0])
+        fprintf(stderr, "ripple %s: %s\n", cmd, d->message);
+    else
+        fprintf(stderr, "ripple %s: %s\n", cmd, rpl_strerror(status));
+    if (status == RPL_ERR_EXISTS)
+        fprintf(stderr, "(pass -f / --force to replace it)\n");
+    return cli_exit_code(status);
+}

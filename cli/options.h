@@ -1,0 +1,56 @@
+/* Command-line options shared by every subcommand (getopt_long tables). */
+#ifndef RPL_CLI_OPTIONS_H
+#define RPL_CLI_OPTIONS_H
+
+#include <getopt.h>
+
+#include "cli.h"
+
+/* Long-only options get codes above the char range. */
+enum {
+    OPT_MESH = 256,
+    OPT_JSON,
+    OPT_MAX_VERTICES,
+    OPT_MAX_TRIANGLES,
+    OPT_MAX_FRAMES,
+    OPT_HELP,
+    OPT_FIRST_LOCAL = 300, /* subcommands number their own long options from here */
+};
+
+/* The common part of every subcommand's getopt_long table. */
+#define CLI_COMMON_LONGOPTS                                                                    \
+    {"mesh", required_argument, NULL, OPT_MESH},                                               \
+    {"output", required_argument, NULL, 'o'},                                                  \
+    {"force", no_argument, NULL, 'f'},                                                         \
+    {"quiet", no_argument, NULL, 'q'},                                                         \
+    {"verbose", no_argument, NULL, 'v'},                                                       \
+    {"json", no_argument, NULL, OPT_JSON},                                                     \
+    {"max-vertices", required_argument, NULL, OPT_MAX_VERTICES},                               \
+    {"max-triangles", required_argument, NULL, OPT_MAX_TRIANGLES},                             \
+    {"max-frames", required_argument, NULL, OPT_MAX_FRAMES},                                   \
+    {"help", no_argument, NULL, 'h'}
+
+#define CLI_COMMON_SHORTOPTS "o:fqvh"
+
+/* The help text of the common options. */
+#define CLI_COMMON_HELP                                                                        \
+    "  --mesh FILE.obj     connectivity of PC2 / MDD inputs (default: the .obj of the same\n"  \
+    "                      base name beside the cache, else the only .obj in its folder)\n"    \
+    "  -o, --output PATH   output file (or printf pattern / folder for OBJ sequences)\n"       \
+    "  -f, --force         replace existing outputs (they are kept otherwise)\n"              \
+    "  -q, --quiet         print only errors\n"                                                \
+    "  -v, --verbose       print more detail\n"                                                \
+    "  --json              print one JSON object on stdout instead of text\n"                   \
+    "  --max-vertices N, --max-triangles N, --max-frames N\n"                                   \
+    "                      limits on counts read from files (defaults 16777216, 33554432,\n"  \
+    "                      1048576)\n"                                                         \
+    "  -h, --help          this help\n"
+
+/** Handles one common option. Returns 1 when opt was a common option, 0 when it is not one
+ * (the subcommand handles it), or -1 after printing a usage error (bad value, '?'). */
+int cli_common_option(cli_common *c, const char *cmd, int opt, const char *arg);
+
+/** Initialises c with defaults. */
+void cli_common_init(cli_common *c);
+
+#endif

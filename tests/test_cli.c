@@ -1,0 +1,232 @@
+/* The ripple program end to end: exit codes, --help / --version, info, convert and eval on
+ * generated animations, and the messages users see for bad input. Runs the built binary
+ * ($RPL_RIPPLE) through the shell, capturing stdout and stderr in scratch files. */
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <cmocka.h>
+
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+
+#include "support.h"
+#include "synth.h"
+
+static char *dir;           /* scratch folder of this suite */
+static char out_text[1 << 16], err_text[1 << 16];
+
+/* Runs `ripple ARGS` (a shell fragment) and returns its exit code; stdout and stderr land in
+ * out_text / err_text. */
+static int run(const char *fmt, ...)
+{
+    char args[4096], cmd[8192];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(args, sizeof args, fmt, ap);
+    va_end(ap);
+    const char *exe = getenv("RPL_RIPPLE");
+    assert_non_null(exe);
+    snprintf(cmd, sizeof cmd, "cd '%s' && '%s' %s >stdout.txt 2>stderr.txt </dev/null", dir,
+             exe, args);
+    int status = system(cmd);
+    assert_true(WIFEXITED(status));
+    char *o = test_join(dir, "stdout.txt"), *e = test_join(dir, "stderr.txt");
+    size_t n = 0;
+    char *t = test_read_file(o, &n);
+    snprintf(out_text, sizeof out_text, "%s", t ? t : "");
+    free(t);
+    t = test_read_file(e, &n);
+    snprintf(err_text, sizeof err_text, "%s", t ? t : "");
+    free(t);
+    free(o);
+    free(e);
+    return WEXITSTATUS(status);
+}
+
+static void save_anim(const rpl_anim *a, const char *name, int with_mesh)
+{
+    char *p = test_join(dir, name);
+    rpl_write_opts wo;
+    memset(&wo, 0, sizeof wo);
+    rpl_diag d;
+    rpl_diag_clear(&d);
+    assert_int_equal(rpl_anim_save(a, p, &wo, &d), RPL_OK);
+    if (with_mesh) {
+        char mesh[4096];
+        snprintf(mesh, sizeof mesh, "%s", p);
+        char *dot = strrchr(mesh, '.');
+        strcpy(dot, ".obj");
+        assert_int_equal(rpl_obj_write_mesh(mesh, &a->mesh, a->frames, 1, &d), RPL_OK);
+    }
+    free(p);
+}
+
+static int setup(void **state)
+{
+    (void)state;
+    dir = test_scratch_dir("cli");
+    rpl_anim a;
+    if (synth_grid(&a, 8, 6, 10))
+        return -1;
+    save_anim(&a, "grid.pc2", 1);
+    /* a lossy copy: every coordinate moved by a known amount */
+    for (size_t i = 0; i < 3 * (size_t)a.mesh.nverts * a.nframes; i += 3)
+        a.frames[i] += 0.001f;
+    save_anim(&a, "shifted.pc2", 0);
+    rpl_anim_free(&a);
+    if (synth_sphere(&a, 5, 7, 4))
+        return -1;
+    save_anim(&a, "sphere.pc2", 1);
+    rpl_anim_free(&a);
+    return 0;
+}
+
+static int teardown(void **state)
+{
+    (void)state;
+    test_remove_tree(dir);
+    free(dir);
+    return 0;
+}
+
+static void test_help_version_usage(void **state)
+{
+    (void)state;
+    assert_int_equal(run("--help"), 0);
+    assert_non_null(strstr(out_text, "exit codes"));
+    assert_non_null(strstr(out_text, "3  I/O error"));
+    assert_int_equal(run("--version"), 0);
+    assert_non_null(strstr(out_text, rpl_version_string()));
+    assert_int_equal(run(""), 2);
+    assert_int_equal(run("frobnicate"), 2);
+    assert_non_null(strstr(err_text, "unknown command 'frobnicate'"));
+    const char *cmds[] = {"info", "convert", "eval"};
+    for (int i = 0; i < 3; i++) {
+        assert_int_equal(run("%s --help", cmds[i]), 0);
+        assert_non_null(strstr(out_text, "usage: ripple"));
+        assert_non_null(strstr(out_text, "--force"));
+        assert_int_equal(run("%s --no-such-option", cmds[i]), 2);
+    }
+    assert_int_equal(run("info"), 2);
+    assert_int_equal(run("info --max-vertices 0 grid.pc2"), 2);
+    assert_int_equal(run("info --max-vertices x grid.pc2"), 2);
+    assert_int_equal(run("convert grid.pc2"), 2);
+    assert_non_null(strstr(err_text, "-o"));
+    assert_int_equal(run("eval grid.pc2"), 2);
+}
+
+static void test_info(void **state)
+{
+    (void)state;
+    assert_int_equal(run("info grid.pc2"), 0);
+    assert_non_null(strstr(out_text, "vertices      63"));
+    assert_non_null(strstr(out_text, "frames        10"));
+    assert_int_equal(run("info --json grid.pc2"), 0);
+    const char *keys[] = {"\"vertices\":63", "\"triangles\":96", "\"frames\":10",
+                          "\"boundary_loops\":1", "\"components\":1", "\"euler\":1",
+                          "\"nonmanifold_edges\":0"};
+    for (size_t i = 0; i < sizeof keys / sizeof *keys; i++)
+        assert_non_null(strstr(out_text, keys[i]));
+    assert_int_equal(run("info --json sphere.pc2 grid.pc2"), 0);
+    assert_non_null(strstr(out_text, "\"files\":["));
+    assert_non_null(strstr(out_text, "\"euler\":2"));
+    /* over a limit: bad input, and the message says which limit */
+    assert_int_equal(run("info --max-vertices 10 grid.pc2"), 1);
+    assert_non_null(strstr(err_text, "grid.pc2"));
+    /* one bad file among good ones: the good ones are still described, the code is 3 */
+    assert_int_equal(run("info grid.pc2 missing.pc2"), 3);
+    assert_non_null(strstr(out_text, "grid.pc2"));
+    assert_non_null(strstr(err_text, "missing.pc2"));
+}
+
+static void test_bad_input_messages(void **state)
+{
+    (void)state;
+    char *p = test_join(dir, "bad.obj");
+    test_write_text(p, "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 7\n");
+    free(p);
+    assert_int_equal(run("info bad.obj"), 1);
+    assert_non_null(strstr(err_text, "bad.obj:4"));
+    p = test_join(dir, "nan.obj");
+    test_write_text(p, "v 0 0 0\nv nan 0 0\nv 0 1 0\nf 1 2 3\n");
+    free(p);
+    assert_int_equal(run("info nan.obj"), 1);
+    assert_non_null(strstr(err_text, "nan.obj:2"));
+    p = test_join(dir, "short.pc2");
+    test_write_text(p, "POINTCACHE2");
+    free(p);
+    assert_int_equal(run("info short.pc2 --mesh grid.obj"), 1);
+    assert_non_null(strstr(err_text, "short.pc2"));
+}
+
+static void test_convert_round_trip(void **state)
+{
+    (void)state;
+    assert_int_equal(run("convert grid.pc2 -o grid.mdd"), 0);
+    assert_int_equal(run("convert grid.mdd -o 'seq_%%03d.obj'"), 0);
+    assert_int_equal(run("convert 'seq_%%03d.obj' -o back.pc2"), 0);
+    /* back.pc2 equals grid.pc2 byte for byte: every format kept every float */
+    char *a = test_join(dir, "grid.pc2"), *b = test_join(dir, "back.pc2");
+    size_t na = 0, nb = 0;
+    char *da = test_read_file(a, &na), *db = test_read_file(b, &nb);
+    assert_non_null(da);
+    assert_non_null(db);
+    assert_int_equal(na, nb);
+    assert_memory_equal(da, db, na);
+    free(da);
+    free(db);
+    free(a);
+    free(b);
+    /* existing output kept without --force (exit 3), replaced with it */
+    assert_int_equal(run("convert grid.pc2 -o back.pc2"), 3);
+    assert_non_null(strstr(err_text, "back.pc2"));
+    assert_non_null(strstr(err_text, "--force"));
+    assert_int_equal(run("convert grid.pc2 -o back.pc2 --force"), 0);
+    assert_int_equal(run("convert missing.pc2 -o x.pc2"), 3);
+}
+
+static void test_eval(void **state)
+{
+    (void)state;
+    /* a sequence against itself: exactly zero for every metric */
+    assert_int_equal(run("eval --json grid.pc2 grid.pc2 --bytes 1000"), 0);
+    const char *zeros[] = {"\"rms\":0,", "\"max_error\":0,", "\"kg\":0,",
+                           "\"normal_mean_deg\":0,", "\"normal_rms_deg\":0,",
+                           "\"normal_p95_deg\":0,", "\"sted\":0,", "\"sted_s\":0,",
+                           "\"sted_t\":0"};
+    for (size_t i = 0; i < sizeof zeros / sizeof *zeros; i++)
+        assert_non_null(strstr(out_text, zeros[i]));
+    assert_non_null(strstr(out_text, "\"frames\":10"));
+    assert_non_null(strstr(out_text, "\"vertices\":63"));
+    /* bpvf = 8 * 1000 / (63 * 10) */
+    char expect[64];
+    snprintf(expect, sizeof expect, "\"bpvf\":%.17g", 8000.0 / 630.0);
+    assert_non_null(strstr(out_text, expect));
+    /* a known shift: max error = 0.001 (as float) / diagonal, not zero */
+    assert_int_equal(run("eval grid.pc2 shifted.pc2 --mesh grid.obj"), 0);
+    assert_non_null(strstr(out_text, "KG error"));
+    assert_int_equal(run("eval --json grid.pc2 shifted.pc2 --mesh grid.obj"), 0);
+    assert_null(strstr(out_text, "\"rms\":0,"));
+    /* different meshes: bad input naming both files */
+    assert_int_equal(run("eval grid.pc2 sphere.pc2"), 1);
+    assert_non_null(strstr(err_text, "sphere.pc2"));
+    assert_non_null(strstr(err_text, "vertices"));
+    assert_int_equal(run("eval grid.pc2 grid.pc2 --bytes 5 --stream grid.pc2"), 2);
+    assert_int_equal(run("eval grid.pc2 grid.pc2 --stream nope.rpl"), 3);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_help_version_usage),
+        cmocka_unit_test(test_info),
+        cmocka_unit_test(test_bad_input_messages),
+        cmocka_unit_test(test_convert_round_trip),
+        cmocka_unit_test(test_eval),
+    };
+    return cmocka_run_group_tests(tests, setup, teardown);
+}
