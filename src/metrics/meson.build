@@ -1,1 +1,6 @@
-lib_sources += files()
+lib_sources += files(
+  'metrics.c',
+  'normals.c',
+  'percentile.c',
+  'sted.c',
+)
