@@ -52,3 +52,12 @@ if tests_on
     endif
   endforeach
 endif
+
+# Symbols are hidden by default: the shared library exports the public API and nothing else.
+nm = find_program('nm', required: false)
+if tests_on and nm.found() and not get_option('b_sanitize').contains('address')
+  test('exports', find_program('sh'),
+       args: [files('check_exports.sh'), ripple_lib.full_path(),
+              meson.project_source_root() / 'include'],
+       depends: ripple_lib, suite: 'unit')
+endif

@@ -17,6 +17,8 @@
 #include "support.h"
 #include "synth.h"
 
+#include <ripple/metrics.h>
+
 /* The number after "key": in a flat JSON text; -1e300 when absent. */
 static double json_number(const char *text, const char *key)
 {

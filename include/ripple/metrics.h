@@ -60,22 +60,26 @@ typedef struct rpl_metrics rpl_metrics;
 /** Creates a metrics accumulator for animations with connectivity mesh (only nverts, ntris,
  * tris are used; they are copied, mesh need not outlive the call).
  * @param flags 0 (reserved)
- * @return RPL_OK, RPL_ERR_INVALID_ARG (NULL arguments, an index out of range) or
- *         RPL_ERR_NOMEM. Allocates O(vertices + edges). */
+ * @return RPL_OK, RPL_ERR_INVALID_ARG (NULL arguments, flags != 0, an index out of range),
+ *         RPL_ERR_LIMIT (a mesh too large for 32-bit edge counts) or RPL_ERR_NOMEM.
+ *         Allocates O(vertices + edges). */
 RPL_API int rpl_metrics_create(rpl_metrics **out, const rpl_mesh *mesh, unsigned flags);
 
 /** Pass 1: one frame of the original (3*nverts floats), in order. Every reference frame must
  * come before the first rpl_metrics_add_frame(). Returns RPL_ERR_INVALID_ARG when called
- * after pass 2 began. No allocation. */
+ * after pass 2 began, RPL_ERR_NONFINITE for a NaN / Inf coordinate, RPL_ERR_LIMIT after
+ * 2^32 - 1 frames. A failed call leaves the object unchanged. No allocation. */
 RPL_API int rpl_metrics_add_reference(rpl_metrics *m, const float *original);
 
 /** Pass 2: frame f of the original and of the decoded animation, f = 0, 1, ... in order.
- * Returns RPL_ERR_MISMATCH when more frames come than pass 1 had. May grow the array of
- * normal angles (RPL_ERR_NOMEM). */
+ * Returns RPL_ERR_MISMATCH when more frames come than pass 1 had, RPL_ERR_NONFINITE for a
+ * NaN / Inf coordinate in either frame. May grow the array of normal angles (RPL_ERR_NOMEM).
+ * A failed call leaves the object unchanged. */
 RPL_API int rpl_metrics_add_frame(rpl_metrics *m, const float *original, const float *decoded);
 
 /** Computes the results. Returns RPL_ERR_MISMATCH unless pass 2 saw exactly the frames of
- * pass 1. The object may be destroyed afterwards. */
+ * pass 1 (same count, and the same original positions: a checksum of each pass is kept).
+ * The object may be destroyed afterwards. */
 RPL_API int rpl_metrics_finish(rpl_metrics *m, rpl_metrics_result *result);
 
 /** Frees m and sets *m to NULL; NULL and *m == NULL are ignored. */
