@@ -444,6 +444,12 @@ static int run(parser *P, const char *text, size_t len)
         }
         p = eol < end ? eol + 1 : end;
     }
+    return RPL_OK;
+}
+
+/* Indices beyond what was defined when they were read must be defined by the end. */
+static int check_forward(parser *P)
+{
     for (int kind = 0; kind < 2; kind++) {
         uint32_t count = kind == K_V ? P->nv : P->nvt;
         if (P->fwd[kind] > (int64_t)count) {
@@ -496,6 +502,8 @@ int rpl_obj_parse(rpl_obj *o, const char *text, size_t len, const char *name, in
     if (P.max_vt > UINT32_MAX)
         P.max_vt = UINT32_MAX;
     int st = run(&P, text, len);
+    if (!st)
+        st = check_forward(&P);
     if (!st && P.statements == 0)
         st = rpl_fail(diag, RPL_ERR_EMPTY, RPL_NOWHERE, "%s: empty file (no OBJ statements)",
                       name);
@@ -557,6 +565,8 @@ int rpl_obj_parse_frame(const rpl_obj *ref, const char *ref_name, const char *te
                       "file of the sequence (%s) has %u faces (%u triangles) (frame %lld)",
                       name, (long long)P.line, P.npolys, P.nt, ref_name, ref->mesh.npolys,
                       ref->mesh.ntris, (long long)frame);
+    if (!st)
+        st = check_forward(&P); /* after the count check: a missing vertex says more */
     parser_free(&P);
     return st;
 }
