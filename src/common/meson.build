@@ -1,4 +1,5 @@
 lib_sources += files(
   'mesh.c',
   'status.c',
+  'topology.c',
 )
