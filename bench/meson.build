@@ -1,9 +1,12 @@
-# Speed benchmarks. `meson test -C BUILD --benchmark` times the topology build on the largest
-# shared mesh when ../shared/data is there; run bench_topology by hand on any OBJ.
-bench_topology = executable('bench_topology', 'bench_topology.c',
-  dependencies: ripple_static_dep)
+# Speed benchmarks (they read files, so they need the encoder-side library).
+# `meson test -C BUILD --benchmark` times the topology build on the largest shared mesh when
+# ../shared/data is there; run bench_topology by hand on any OBJ / PC2 / MDD.
+if encoder
+  bench_topology = executable('bench_topology', 'bench_topology.c',
+    dependencies: ripple_static_dep)
 
-bench_mesh = meson.project_source_root() / '..' / 'shared' / 'data' / 'horse-gallop' / 'mesh.obj'
-if fs.is_file(bench_mesh)
-  benchmark('topology', bench_topology, args: [bench_mesh, '200'])
+  bench_mesh = meson.project_source_root() / '..' / 'shared' / 'data' / 'horse-gallop' / 'mesh.obj'
+  if fs.is_file(bench_mesh)
+    benchmark('topology', bench_topology, args: [bench_mesh, '200'])
+  endif
 endif

@@ -317,43 +317,38 @@ static void build_loops(rpl_topology *t, const uint32_t *bnext, uint8_t *eflags)
     t->nloops = nl;
 }
 
-/* Pass 9: components over triangles sharing a vertex, by BFS; queue and visited are V-sized
- * scratch. */
-static uint32_t build_components(rpl_topology *t, uint32_t *queue, uint32_t *visited)
+/* Pass 9: components over triangles sharing a vertex. Two such triangles are joined through
+ * their edges, so these are the components of the vertex graph of the rings (which holds
+ * the edges of the non-degenerate triangles only): BFS over rings, seeded by the triangles
+ * in increasing id, so a component's id is given when its lowest triangle comes up.
+ * vcomp (component per vertex) and queue are V-sized scratch. */
+static uint32_t build_components(rpl_topology *t, uint32_t *vcomp, uint32_t *queue)
 {
-    const uint32_t *tris = t->tris;
     uint32_t nc = 0;
-    memset(visited, 0, t->nverts * sizeof *visited);
-    memset(t->tri_component, 0xFF, (size_t)t->ntris * sizeof *t->tri_component);
+    memset(vcomp, 0xFF, t->nverts * sizeof *vcomp);
     for (uint32_t s = 0; s < t->ntris; s++) {
-        if (t->tri_edge[3 * (size_t)s] == NONE || t->tri_component[s] != NONE)
+        if (t->tri_edge[3 * (size_t)s] == NONE) {
+            t->tri_component[s] = NONE;
             continue;
-        uint32_t head = 0, tail = 0;
-        t->tri_component[s] = nc;
-        for (int c = 0; c < 3; c++) {
-            uint32_t u = tris[3 * (size_t)s + c];
-            if (!visited[u]) {
-                visited[u] = 1;
-                queue[tail++] = u;
-            }
         }
-        while (head < tail) {
-            uint32_t u = queue[head++];
-            for (uint32_t j = t->vt_start[u]; j < t->vt_start[u + 1]; j++) {
-                uint32_t r = t->vt[j];
-                if (t->tri_component[r] != NONE)
-                    continue;
-                t->tri_component[r] = nc;
-                for (int c = 0; c < 3; c++) {
-                    uint32_t w = tris[3 * (size_t)r + c];
-                    if (!visited[w]) {
-                        visited[w] = 1;
+        uint32_t u0 = t->tris[3 * (size_t)s];
+        if (vcomp[u0] == NONE) {
+            uint32_t head = 0, tail = 0;
+            vcomp[u0] = nc;
+            queue[tail++] = u0;
+            while (head < tail) {
+                uint32_t u = queue[head++];
+                for (uint32_t j = t->ring_start[u]; j < t->ring_start[u + 1]; j++) {
+                    uint32_t w = t->ring[j];
+                    if (vcomp[w] == NONE) {
+                        vcomp[w] = nc;
                         queue[tail++] = w;
                     }
                 }
             }
+            nc++;
         }
-        nc++;
+        t->tri_component[s] = vcomp[u0];
     }
     return nc;
 }
