@@ -68,3 +68,4 @@ if get_option('cli') and encoder
   run_target('demo', command: [find_program('sh'), files('cli/demo.sh'), ripple_exe,
                                make_example_exe, meson.current_build_dir() / 'example'])
 endif
+subdir('bench')

@@ -49,8 +49,9 @@ typedef struct rpl_mesh_report {
                                          positions given (when positions were given) */
     uint32_t duplicate_triangles;   /**< triangles with the same vertex set as an earlier one */
     uint32_t unreferenced_vertices; /**< vertices no triangle uses */
-    uint32_t coincident_vertices;   /**< vertices with exactly the position of a lower-numbered
-                                         vertex (when positions were given) */
+    uint32_t coincident_vertices;   /**< vertices whose position another vertex has exactly
+                                         (a coincident pair counts 2; when positions were
+                                         given) */
 } rpl_mesh_report;
 
 /** Analyses the topology of a triangle list.
@@ -59,9 +60,10 @@ typedef struct rpl_mesh_report {
  * @param positions 3*nverts coordinates of one frame, or NULL to skip the geometric checks
  *                  (zero-area triangles, coincident vertices)
  * @param report    filled on success
- * @return RPL_OK, RPL_ERR_INVALID_ARG, RPL_ERR_RANGE or RPL_ERR_NOMEM.
+ * @return RPL_OK, RPL_ERR_INVALID_ARG, RPL_ERR_RANGE, RPL_ERR_LIMIT (more than 715827882
+ *         triangles, or nverts == UINT32_MAX) or RPL_ERR_NOMEM.
  * Allocates temporary memory (linear in the mesh size) and frees it before returning.
- * Thread-safe. Linear time apart from one sort of the edges. */
+ * Thread-safe. Linear time (no comparison sort). */
 RPL_API int rpl_mesh_analyze(const uint32_t *tris, uint32_t ntris, uint32_t nverts,
                              const float *positions, rpl_mesh_report *report);
 
