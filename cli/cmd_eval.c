@@ -199,13 +199,16 @@ int cmd_eval(int argc, char **argv)
     cli_progress pr;
     progress_begin(&pr, "eval", 2 * (uint64_t)io.nframes, c.quiet);
     uint64_t done = 0;
+    double t0 = cli_now(), t1 = t0;
     /* Pass 1: the original alone. */
     while (st >= 0 && (st = rpl_reader_read_frame(s.orig, s.a, &d)) == RPL_OK) {
         st = rpl_metrics_add_reference(s.m, s.a);
         progress_update(&pr, ++done);
     }
-    if (st == RPL_END)
+    if (st == RPL_END) {
+        t1 = cli_now();
         st = rpl_reader_rewind(s.orig, &d);
+    }
     /* Pass 2: both, frame by frame. */
     for (uint32_t f = 0; st >= 0 && f < io.nframes; f++) {
         st = rpl_reader_read_frame(s.orig, s.a, &d);
@@ -227,6 +230,9 @@ int cmd_eval(int argc, char **argv)
     eval_free(&s);
     if (st < 0)
         return cli_report("eval", st, &d);
+    if (c.verbose)
+        fprintf(stderr, "ripple eval: pass 1 (original) %.3f s, pass 2 (both) %.3f s\n",
+                t1 - t0, cli_now() - t1);
     if (c.json)
         print_json(opath, dpath, &r, have_bytes, bytes);
     else if (!c.quiet)

@@ -52,6 +52,7 @@ static int gather(const char *path, const cli_common *c, info_result *out, rpl_d
         out->hi[k] = -DBL_MAX;
     }
     cli_progress pr;
+    double t0 = cli_now();
     progress_begin(&pr, "info", out->info.nframes, c->quiet);
     uint32_t f = 0;
     while ((st = rpl_reader_read_frame(r, xyz, d)) == RPL_OK) {
@@ -84,6 +85,9 @@ static int gather(const char *path, const cli_common *c, info_result *out, rpl_d
         s += (out->hi[k] - out->lo[k]) * (out->hi[k] - out->lo[k]);
     }
     out->diag = sqrt(s);
+    if (c->verbose)
+        fprintf(stderr, "ripple info: %s: %u frames read and analysed in %.3f s\n", path, f,
+                cli_now() - t0);
     st = RPL_OK;
 done:
     free(xyz);

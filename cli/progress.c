@@ -5,7 +5,7 @@
 #include <time.h>
 #include <unistd.h>
 
-static double now_seconds(void)
+double cli_now(void)
 {
     struct timespec ts;
     clock_gettime(CLOCK_MONOTONIC, &ts);
@@ -16,7 +16,7 @@ void progress_begin(cli_progress *p, const char *label, uint64_t total, int quie
 {
     p->label = label;
     p->total = total;
-    p->start = now_seconds();
+    p->start = cli_now();
     p->last_draw = 0;
     p->enabled = !quiet && isatty(fileno(stderr));
     p->drawn = 0;
@@ -26,7 +26,7 @@ void progress_update(cli_progress *p, uint64_t done)
 {
     if (!p->enabled)
         return;
-    double t = now_seconds();
+    double t = cli_now();
     /* Work that ends within a second never shows a bar; redraw at most 10 times a second. */
     if (t - p->start < 1.0 || (p->last_draw > 0 && t - p->last_draw < 0.1))
         return;

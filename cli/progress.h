@@ -14,6 +14,9 @@ typedef struct cli_progress {
     int drawn;        /* something is on the line and must be cleared */
 } cli_progress;
 
+/** Monotonic time in seconds (for -v timings). */
+double cli_now(void);
+
 void progress_begin(cli_progress *p, const char *label, uint64_t total, int quiet);
 /** Reports done units of total; draws at most 10 times a second, from 1 s on. */
 void progress_update(cli_progress *p, uint64_t done);
