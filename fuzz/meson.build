@@ -1,1 +1,17 @@
-# fuzz targets come with the io module
+# Fuzz targets for the io parsers. With -Dfuzz=true (clang) each is a libFuzzer binary; in
+# other builds with tests, replay_<target> runs the checked-in corpus through the same code
+# as `meson test --suite fuzz-regress`.
+fuzz_targets = ['obj', 'pc2', 'mdd']
+if encoder
+  foreach t : fuzz_targets
+    if fuzz
+      executable('fuzz_' + t, 'fuzz_' + t + '.c', dependencies: [ripple_static_dep, m_dep],
+                 link_args: '-fsanitize=fuzzer')
+    elif tests_on
+      exe = executable('replay_fuzz_' + t, 'fuzz_' + t + '.c', 'replay_main.c',
+                       dependencies: [ripple_static_dep, m_dep])
+      test('fuzz-regress-' + t, exe, args: [meson.current_source_dir() / 'corpus' / t],
+           suite: 'fuzz-regress')
+    endif
+  endforeach
+endif

@@ -504,13 +504,15 @@ int rpl_obj_parse(rpl_obj *o, const char *text, size_t len, const char *name, in
     int st = run(&P, text, len);
     if (!st)
         st = check_forward(&P);
+    rpl_place pl = RPL_NOWHERE;
+    pl.frame = frame;
     if (!st && P.statements == 0)
-        st = rpl_fail(diag, RPL_ERR_EMPTY, RPL_NOWHERE, "%s: empty file (no OBJ statements)",
+        st = rpl_fail(diag, RPL_ERR_EMPTY, pl, "%s: empty file (no OBJ statements)",
                       name);
     if (!st && P.nv == 0)
-        st = rpl_fail(diag, RPL_ERR_EMPTY, RPL_NOWHERE, "%s: no vertices ('v' lines)", name);
+        st = rpl_fail(diag, RPL_ERR_EMPTY, pl, "%s: no vertices ('v' lines)", name);
     if (!st && P.nt == 0)
-        st = rpl_fail(diag, RPL_ERR_EMPTY, RPL_NOWHERE,
+        st = rpl_fail(diag, RPL_ERR_EMPTY, pl,
                       "%s: %u vertices but no faces: the connectivity OBJ needs 'f' lines",
                       name, P.nv);
     if (st) {
@@ -547,12 +549,12 @@ int rpl_obj_parse_frame(const rpl_obj *ref, const char *ref_name, const char *te
     P.all_uv = 0; /* later frames' texture coordinates are not kept */
     P.max_vt = UINT32_MAX;
     int st = run(&P, text, len);
-    if (!st && len == 0)
-        st = rpl_fail(diag, RPL_ERR_EMPTY, RPL_NOWHERE, "%s: empty file (frame %lld)", name,
-                      (long long)frame);
     rpl_place pl = RPL_NOWHERE;
-    pl.line = P.line;
     pl.frame = frame;
+    if (!st && len == 0)
+        st = rpl_fail(diag, RPL_ERR_EMPTY, pl, "%s: empty file (frame %lld)", name,
+                      (long long)frame);
+    pl.line = P.line;
     if (!st && P.nv != ref->mesh.nverts)
         st = rpl_fail(diag, RPL_ERR_MISMATCH, pl,
                       "%s:%lld: %u vertices, but the first file of the sequence (%s) has %u "
