@@ -55,8 +55,10 @@ typedef struct rpl_read_opts {
 typedef struct rpl_anim_info {
     rpl_format format;
     uint32_t nframes;       /**< frames the reader will deliver */
-    double frame_rate;      /**< frames per second, 0 when the format does not say */
-    double start_time;      /**< PC2 start frame / sample rate, MDD first time; 0 if unknown */
+    double frame_rate;      /**< frames per second, 0 when the format does not say (PC2 has
+                                 no rate; MDD: from its frame times) */
+    double start_time;      /**< PC2: its start frame (in frames); MDD: the first frame's
+                                 time; 0 if unknown */
     uint32_t nfiles;        /**< OBJ sequence: files; otherwise 1 */
     uint32_t mdd_rest_frame;/**< MDD: 1 when the file had an extra rest frame (skipped) */
     char mesh_path[1024];   /**< the OBJ the connectivity came from */
@@ -113,8 +115,9 @@ typedef struct rpl_write_opts {
     rpl_format format; /**< RPL_FORMAT_AUTO: from the extension (.obj, .pc2, .mdd) */
     int force;         /**< nonzero: replace existing outputs */
     uint32_t nframes;  /**< frames that will be written (PC2 / MDD headers need it) */
-    double frame_rate; /**< PC2 sample rate / MDD times; 0 writes 1 frame per unit */
-    double start_time; /**< time of the first frame */
+    double frame_rate; /**< MDD: frames per time unit for the frame times (0: 1 per unit);
+                            PC2 always records a sample rate of 1 frame per sample */
+    double start_time; /**< MDD: time of the first frame; PC2: its start frame */
 } rpl_write_opts;
 
 typedef struct rpl_writer rpl_writer;
