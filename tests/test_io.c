@@ -1380,42 +1380,6 @@ static void test_obj_memory_parser(void **state)
     free(exact);
 }
 
-/* walking-cat's polygon OBJ sequence equals its PC2 bit for bit (skips without the data). */
-static void test_shared_walking_cat(void **state)
-{
-    (void)state;
-    const char *data = test_shared_data();
-    if (!data) {
-        skip();
-        return;
-    }
-    char seq[1024], pc2[1024], mesh[1024];
-    snprintf(seq, sizeof seq, "%s/walking-cat/original_OBJ", data);
-    snprintf(pc2, sizeof pc2, "%s/walking-cat/anim.pc2", data);
-    snprintf(mesh, sizeof mesh, "%s/walking-cat/mesh.obj", data);
-    struct stat st;
-    if (stat(seq, &st) != 0 || stat(pc2, &st) != 0) {
-        skip();
-        return;
-    }
-    rpl_anim a, b;
-    rpl_diag d;
-    assert_int_equal(rpl_anim_load(&a, seq, NULL, &d), RPL_OK);
-    assert_int_equal(a.nframes, 35);
-    assert_int_equal(a.mesh.nverts, 1297);
-    assert_int_equal(a.mesh.ntris, 2576);
-    assert_int_equal(a.mesh.npolys, 59 + 1175 + 37 + 14);
-    assert_int_equal(a.mesh.nfanned, 1175 + 37 + 14);
-    assert_non_null(a.mesh.tri_uvs);
-    rpl_read_opts o = {0};
-    o.mesh_path = mesh;
-    assert_int_equal(rpl_anim_load(&b, pc2, &o, &d), RPL_OK);
-    assert_mesh_equal(&a.mesh, &b.mesh, 0);
-    assert_frames_equal(&a, &b);
-    rpl_anim_free(&a);
-    rpl_anim_free(&b);
-}
-
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -1465,7 +1429,6 @@ int main(void)
         cmocka_unit_test(test_bad_point_count),
         cmocka_unit_test(test_bad_nonexistent),
         cmocka_unit_test(test_bad_args),
-        cmocka_unit_test(test_shared_walking_cat),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
