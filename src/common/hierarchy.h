@@ -1,0 +1,98 @@
+/* Internal: the multilevel mesh hierarchy (Kircher & Garland 2005; paper §3.1), the read
+ * side shared by encoder and decoder. The encoder builds it (src/encode/decimate.h); the
+ * decoder rebuilds it from the compact form below, never by decimation.
+ *
+ * Levels M_0 (the input) ... M_n (coarsest); level k has levels[k].nverts vertices, numbered
+ * 0 .. nverts-1 ("level-local" indices). Subset placement: every vertex of every level IS an
+ * original vertex, vid[u] its M_0 index, so a level's geometry at any frame is a subset of that
+ * frame's positions.
+ *
+ * Invariants of a valid hierarchy (rpl_hierarchy_validate() checks them all):
+ * - levels[0].nverts is the input's vertex count and levels[0].vid is the identity.
+ * - Within a level, vid is strictly increasing: level-local order is original-index order, so
+ *   "sweep by vertex index" means the same thing on every level and on both sides.
+ * - For k < n, parent[v] (the paper's r) is the level-(k+1) cluster of level-k vertex v; every
+ *   cluster has at least one member. For k >= 1, rep[u] (the paper's r*) is the level-(k-1)
+ *   vertex that is "really" u: parent_{k-1}[rep_k[u]] == u and vid_{k-1}[rep_k[u]] == vid_k[u].
+ *   A level-(k-1) vertex x is *even* when rep_k[parent_{k-1}[x]] == x (it survives into M_k),
+ *   else *odd* (it was contracted away at this step and gets a detail in wavelet mode).
+ * - The level's triangles are the level-(k-1) triangles whose three vertices fall in three
+ *   distinct clusters, mapped through parent, keeping their winding and their order.
+ *   levels[0].tris are the input triangles (degenerate ones by index dropped).
+ * - Every level is a 2-manifold (where the input is) with the input's Euler characteristic
+ *   and number of boundary loops; vertices the input has as non-manifold, unreferenced
+ *   vertices and locked boundary corners are never odd: they survive to the coarsest level.
+ *
+ * Ownership: a hierarchy owns all its arrays; rpl_hierarchy_free() releases them. A built
+ * hierarchy is immutable and may be shared read-only between threads.
+ */
+#ifndef RPL_COMMON_HIERARCHY_H
+#define RPL_COMMON_HIERARCHY_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include <ripple/common.h>
+
+typedef struct rpl_level {
+    uint32_t nverts;
+    uint32_t ntris;
+    uint32_t *vid;    /**< nverts: M_0 index of each vertex, strictly increasing */
+    uint32_t *tris;   /**< 3*ntris level-local indices */
+    uint32_t *parent; /**< nverts: cluster in level k+1; NULL on the coarsest level */
+    uint32_t *rep;    /**< nverts: the level-(k-1) vertex that is this one; NULL on level 0 */
+} rpl_level;
+
+typedef struct rpl_hierarchy {
+    uint32_t nlevels; /**< n + 1: levels[0] = M_0 ... levels[nlevels-1] = M_n */
+    rpl_level *levels;
+} rpl_hierarchy;
+
+/** Nonzero when level-(k-1) vertex x is even (survives into level k). 1 <= k < nlevels. */
+static inline int rpl_hierarchy_is_even(const rpl_hierarchy *h, uint32_t k, uint32_t x)
+{
+    return h->levels[k].rep[h->levels[k - 1].parent[x]] == x;
+}
+
+/** Frees every array of h and zeroes it; NULL is ignored. */
+void rpl_hierarchy_free(rpl_hierarchy *h);
+
+/** Builds the whole hierarchy from level 0 and, for each step k = 1..nlevels-1, the parent
+ * array of level k-1 and the "is representative" flags of level k-1 (the compact form):
+ * derives vid (clusters ordered by their representative's original index), rep and the
+ * level triangles. Takes ownership of nothing: the inputs are copied.
+ * @param tris0, ntris0, nverts0  the input connectivity (degenerate-by-index triangles are
+ *                                dropped from levels[0].tris)
+ * @param parents  parents[k-1] has levels[k-1].nverts entries, k = 1..nlevels-1; the values
+ *                 are cluster numbers in any order (they are renumbered by representative)
+ * @param is_rep   is_rep[k-1][x] nonzero for the one representative of each cluster
+ * @return RPL_OK; RPL_ERR_FORMAT with diag naming the level and vertex when the arrays do not
+ *         describe a valid clustering (a value out of range, a cluster with no or two
+ *         representatives); RPL_ERR_NOMEM. Topological validity is not checked here (see
+ *         rpl_hierarchy_validate()). */
+int rpl_hierarchy_from_parents(rpl_hierarchy *h, const uint32_t *tris0, uint32_t ntris0,
+                               uint32_t nverts0, uint32_t nlevels, const uint32_t *const *parents,
+                               const uint8_t *const *is_rep, rpl_diag *diag);
+
+/** Checks every invariant above, including that each level is a 2-manifold with the Euler
+ * characteristic and boundary-loop count of level 0 (via rpl_topology). RPL_OK or
+ * RPL_ERR_FORMAT with diag naming the level and what failed. */
+int rpl_hierarchy_validate(const rpl_hierarchy *h, rpl_diag *diag);
+
+/** Compact serialised form (what the codec will put in the bitstream after entropy coding):
+ * u32 nlevels, then for each step k = 1..nlevels-1: u32 nverts of level k, then for each
+ * level-(k-1) vertex its parent as u32 with bit 31 set when it is the representative. Little
+ * endian. *out is malloc'd (caller frees). */
+int rpl_hierarchy_serialize(const rpl_hierarchy *h, uint8_t **out, size_t *size);
+
+/** Rebuilds a hierarchy from rpl_hierarchy_serialize() output and the input connectivity.
+ * Safe on hostile input: every count is checked against size before allocation. RPL_OK,
+ * RPL_ERR_TRUNCATED, RPL_ERR_FORMAT (diag names the byte, level and vertex), RPL_ERR_NOMEM. */
+int rpl_hierarchy_deserialize(rpl_hierarchy *h, const uint8_t *buf, size_t size,
+                              const uint32_t *tris0, uint32_t ntris0, uint32_t nverts0,
+                              rpl_diag *diag);
+
+/** Two hierarchies are identical (every array of every level). */
+int rpl_hierarchy_equal(const rpl_hierarchy *a, const rpl_hierarchy *b);
+
+#endif
