@@ -52,5 +52,6 @@ int cli_parse_u64(const char *s, uint64_t *out);
 int cmd_info(int argc, char **argv);
 int cmd_convert(int argc, char **argv);
 int cmd_eval(int argc, char **argv);
+int cmd_pyramid(int argc, char **argv);
 
 #endif

@@ -14,6 +14,7 @@ static const char usage[] =
     "  info FILE...                 counts, topology report and extent of animations\n"
     "  convert IN -o OUT            convert between OBJ (file, folder or %d pattern), PC2, MDD\n"
     "  eval ORIGINAL DECODED        rate and error of DECODED against ORIGINAL\n"
+    "  pyramid IN                   the multiresolution pyramid: levels, details, round trip\n"
     "\n"
     "Run 'ripple COMMAND --help' for a command's options. Formats are chosen by extension:\n"
     ".obj (one frame, or a folder / printf pattern such as frame_%04d.obj for a sequence),\n"
@@ -52,6 +53,8 @@ int main(int argc, char **argv)
         return cmd_convert(argc - 1, argv + 1);
     if (!strcmp(cmd, "eval"))
         return cmd_eval(argc - 1, argv + 1);
+    if (!strcmp(cmd, "pyramid"))
+        return cmd_pyramid(argc - 1, argv + 1);
     fprintf(stderr, "ripple: unknown command '%s'\n\n", cmd);
     fputs(usage, stderr);
     return EXIT_USAGE;

@@ -1,5 +1,7 @@
+# The program links the library's static archive: subcommands such as `pyramid` use internal
+# modules (hierarchy, pyramid) that the shared library does not export.
 ripple_exe = executable('ripple',
   'main.c', 'options.c', 'progress.c', 'json.c',
-  'cmd_info.c', 'cmd_convert.c', 'cmd_eval.c',
-  include_directories: incdir, link_with: ripple_lib, dependencies: m_dep,
+  'cmd_info.c', 'cmd_convert.c', 'cmd_eval.c', 'cmd_pyramid.c',
+  dependencies: [ripple_static_dep, m_dep],
   install: true)

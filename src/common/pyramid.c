@@ -1,0 +1,259 @@
+/* The mesh pyramid: per-level operators, subdivision σ and synthesis; see pyramid.h. */
+#include "common/pyramid.h"
+
+#include <stdlib.h>
+#include <string.h>
+
+void rpl_pyramid_default_params(rpl_pyramid_params *p)
+{
+    /* Paper §3.1: 15 Gauss-Seidel sweeps of step 1.0 interpolate; 2 Jacobi sweeps of step 0.5
+     * smooth (editing mode). */
+    p->gs_sweeps = 15;
+    p->gs_step = 1.0;
+    p->jacobi_sweeps = 2;
+    p->jacobi_step = 0.5;
+    rpl_relax_default_params(&p->relax);
+}
+
+void rpl_pyramid_free(rpl_pyramid *p)
+{
+    if (!p)
+        return;
+    for (uint32_t k = 0; k < p->nlevels; k++) {
+        if (p->topo)
+            rpl_topology_free(&p->topo[k]);
+        if (k + 1 < p->nlevels) {
+            if (p->relax)
+                rpl_relax_free(&p->relax[k]);
+            if (p->stencil)
+                rpl_frame_stencil_free(&p->stencil[k]);
+        }
+        if (p->odd)
+            free(p->odd[k]);
+    }
+    free(p->topo);
+    free(p->relax);
+    free(p->stencil);
+    free(p->odd);
+    free(p->nodd);
+    memset(p, 0, sizeof *p);
+}
+
+int rpl_pyramid_build(rpl_pyramid *p, const rpl_hierarchy *h, const float *ref,
+                      const rpl_pyramid_params *params)
+{
+    if (!p)
+        return RPL_ERR_INVALID_ARG;
+    memset(p, 0, sizeof *p);
+    if (!h || !ref || h->nlevels < 1 || !h->levels)
+        return RPL_ERR_INVALID_ARG;
+    uint32_t n = h->nlevels;
+    p->h = h;
+    p->nlevels = n;
+    if (params)
+        p->params = *params;
+    else
+        rpl_pyramid_default_params(&p->params);
+    p->max_level_verts = h->levels[0].nverts;
+    p->topo = calloc(n, sizeof *p->topo);
+    p->relax = calloc(n, sizeof *p->relax);
+    p->stencil = calloc(n, sizeof *p->stencil);
+    p->odd = calloc(n, sizeof *p->odd);
+    p->nodd = calloc(n, sizeof *p->nodd);
+    double *pos = malloc(sizeof(double) * 3 * (size_t)(p->max_level_verts ? p->max_level_verts : 1));
+    int st = RPL_OK;
+    if (!p->topo || !p->relax || !p->stencil || !p->odd || !p->nodd || !pos) {
+        st = RPL_ERR_NOMEM;
+        goto fail;
+    }
+    for (uint32_t k = 0; k < n; k++) {
+        const rpl_level *L = &h->levels[k];
+        st = rpl_topology_build(&p->topo[k], L->tris, L->ntris, L->nverts, NULL);
+        if (st < 0)
+            goto fail;
+        if (k + 1 == n)
+            break;
+        /* Level k's operators: weights from the reference frame restricted to the level. */
+        for (uint32_t v = 0; v < L->nverts; v++)
+            for (int c = 0; c < 3; c++)
+                pos[3 * v + c] = ref[3 * (size_t)L->vid[v] + c];
+        st = rpl_relax_build(&p->relax[k], &p->topo[k], pos, &p->params.relax);
+        if (st < 0)
+            goto fail;
+        st = rpl_frame_stencil_build(&p->stencil[k], &p->topo[k]);
+        if (st < 0)
+            goto fail;
+        uint32_t nodd = 0;
+        for (uint32_t v = 0; v < L->nverts; v++)
+            nodd += !rpl_hierarchy_is_even(h, k + 1, v);
+        p->nodd[k] = nodd;
+        p->odd[k] = malloc(sizeof(uint32_t) * (nodd ? nodd : 1));
+        if (!p->odd[k]) {
+            st = RPL_ERR_NOMEM;
+            goto fail;
+        }
+        nodd = 0;
+        for (uint32_t v = 0; v < L->nverts; v++)
+            if (!rpl_hierarchy_is_even(h, k + 1, v))
+                p->odd[k][nodd++] = v;
+    }
+    free(pos);
+    return RPL_OK;
+fail:
+    free(pos);
+    rpl_pyramid_free(p);
+    return st;
+}
+
+/* Details carried by level k (k < n) in mode. */
+static size_t level_details(const rpl_pyramid *p, rpl_pyramid_mode mode, uint32_t k)
+{
+    return mode == RPL_MODE_WAVELET ? p->nodd[k] : p->h->levels[k].nverts;
+}
+
+size_t rpl_pyramid_coef_offset(const rpl_pyramid *p, rpl_pyramid_mode mode, uint32_t k)
+{
+    uint32_t n = p->nlevels - 1;
+    if (k == n)
+        return 0;
+    size_t off = p->h->levels[n].nverts;
+    for (uint32_t j = n; j-- > k + 1;)
+        off += level_details(p, mode, j);
+    return off;
+}
+
+size_t rpl_pyramid_ncoef(const rpl_pyramid *p, rpl_pyramid_mode mode)
+{
+    return rpl_pyramid_coef_offset(p, mode, 0) + level_details(p, mode, 0);
+}
+
+int rpl_pyramid_work_init(rpl_pyramid_work *w, const rpl_pyramid *p)
+{
+    memset(w, 0, sizeof *w);
+    w->nlevels = p->nlevels;
+    w->x = calloc(p->nlevels, sizeof *w->x);
+    size_t m = p->max_level_verts ? p->max_level_verts : 1;
+    w->tmp = malloc(sizeof(double) * 3 * m);
+    w->sigma = malloc(sizeof(double) * 3 * m);
+    w->frames = malloc(sizeof(double) * 9 * m);
+    if (!w->x || !w->tmp || !w->sigma || !w->frames) {
+        rpl_pyramid_work_free(w);
+        return RPL_ERR_NOMEM;
+    }
+    for (uint32_t k = 0; k < p->nlevels; k++) {
+        uint32_t nv = p->h->levels[k].nverts;
+        w->x[k] = malloc(sizeof(double) * 3 * (nv ? nv : 1));
+        if (!w->x[k]) {
+            rpl_pyramid_work_free(w);
+            return RPL_ERR_NOMEM;
+        }
+    }
+    return RPL_OK;
+}
+
+void rpl_pyramid_work_free(rpl_pyramid_work *w)
+{
+    if (!w)
+        return;
+    if (w->x)
+        for (uint32_t k = 0; k < w->nlevels; k++)
+            free(w->x[k]);
+    free(w->x);
+    free(w->tmp);
+    free(w->sigma);
+    free(w->frames);
+    memset(w, 0, sizeof *w);
+}
+
+void rpl_pyramid_subdivide(const rpl_pyramid *p, uint32_t k, rpl_pyramid_mode mode,
+                           const double *coarse, double *fine, double *tmp)
+{
+    const rpl_level *F = &p->h->levels[k - 1];
+    const uint32_t *parent = F->parent;
+    const uint32_t nv = F->nverts;
+    /* 1. Every vertex starts at its cluster's position. */
+    for (uint32_t v = 0; v < nv; v++) {
+        const double *c = coarse + 3 * (size_t)parent[v];
+        fine[3 * v] = c[0];
+        fine[3 * v + 1] = c[1];
+        fine[3 * v + 2] = c[2];
+    }
+    /* 2. Interpolation: Gauss-Seidel over the odd vertices, in increasing index, evens fixed.
+     * Updating in place is what makes it Gauss-Seidel (and the order is part of the format). */
+    const rpl_relax *R = &p->relax[k - 1];
+    const uint32_t *odd = p->odd[k - 1], nodd = p->nodd[k - 1];
+    const double s = p->params.gs_step;
+    for (uint32_t it = 0; it < p->params.gs_sweeps; it++)
+        for (uint32_t i = 0; i < nodd; i++) {
+            uint32_t v = odd[i];
+            double r[3];
+            rpl_relax_apply_row(&R->interp, v, fine, r);
+            double *x = fine + 3 * (size_t)v;
+            if (s == 1.0) {
+                x[0] = r[0];
+                x[1] = r[1];
+                x[2] = r[2];
+            } else {
+                x[0] = (1.0 - s) * x[0] + s * r[0];
+                x[1] = (1.0 - s) * x[1] + s * r[1];
+                x[2] = (1.0 - s) * x[2] + s * r[2];
+            }
+        }
+    if (mode != RPL_MODE_EDITING)
+        return;
+    /* 3. Smoothing: Jacobi over every vertex (all read from the previous sweep's copy, so the
+     * result does not depend on the order: no bias). */
+    const double js = p->params.jacobi_step;
+    for (uint32_t it = 0; it < p->params.jacobi_sweeps; it++) {
+        memcpy(tmp, fine, sizeof(double) * 3 * nv);
+        for (uint32_t v = 0; v < nv; v++) {
+            double r[3];
+            rpl_relax_apply_row(&R->smooth, v, tmp, r);
+            double *x = fine + 3 * (size_t)v;
+            const double *o = tmp + 3 * (size_t)v;
+            x[0] = (1.0 - js) * o[0] + js * r[0];
+            x[1] = (1.0 - js) * o[1] + js * r[1];
+            x[2] = (1.0 - js) * o[2] + js * r[2];
+        }
+    }
+}
+
+/* x += d_n n + d_t t + d_b b for the frame f of x's vertex. */
+static inline void add_local(double *x, const double *f, const double *d)
+{
+    x[0] += d[0] * f[0] + d[1] * f[3] + d[2] * f[6];
+    x[1] += d[0] * f[1] + d[1] * f[4] + d[2] * f[7];
+    x[2] += d[0] * f[2] + d[1] * f[5] + d[2] * f[8];
+}
+
+void rpl_pyramid_synthesize(const rpl_pyramid *p, rpl_pyramid_work *w, rpl_pyramid_mode mode,
+                            const double *coef, double *out)
+{
+    const uint32_t n = p->nlevels - 1;
+    memcpy(w->x[n], coef, sizeof(double) * 3 * p->h->levels[n].nverts);
+    const double *c = coef + 3 * (size_t)p->h->levels[n].nverts;
+    for (uint32_t k = n; k >= 1; k--) {
+        double *fine = w->x[k - 1];
+        rpl_pyramid_subdivide(p, k, mode, w->x[k], fine, w->tmp);
+        /* Frames come from σ(M_k) as a whole, before any detail is added: every frame sees
+         * the same predicted mesh, whatever the order of the vertices. */
+        const rpl_frame_stencil *S = &p->stencil[k - 1];
+        if (mode == RPL_MODE_WAVELET) {
+            const uint32_t *odd = p->odd[k - 1], nodd = p->nodd[k - 1];
+            double *fr = w->frames;
+            for (uint32_t i = 0; i < nodd; i++)
+                rpl_frame_of(S, fine, odd[i], fr + 9 * (size_t)i);
+            for (uint32_t i = 0; i < nodd; i++)
+                add_local(fine + 3 * (size_t)odd[i], fr + 9 * (size_t)i, c + 3 * (size_t)i);
+            c += 3 * (size_t)nodd;
+        } else {
+            const uint32_t nv = p->h->levels[k - 1].nverts;
+            rpl_frames_compute(S, fine, w->frames);
+            for (uint32_t v = 0; v < nv; v++)
+                add_local(fine + 3 * (size_t)v, w->frames + 9 * (size_t)v, c + 3 * (size_t)v);
+            c += 3 * (size_t)nv;
+        }
+    }
+    if (out && out != w->x[0])
+        memcpy(out, w->x[0], sizeof(double) * 3 * p->h->levels[0].nverts);
+}

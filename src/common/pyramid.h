@@ -1,0 +1,115 @@
+/* Internal: the multiresolution mesh pyramid (paper §3.1): subdivision σ(M_k), detail vectors
+ * in local frames, and synthesis (decoder side; analysis is src/encode/analysis.h).
+ *
+ * σ(M_k) takes the positions of level k to positions on the connectivity of level k-1:
+ * 1. every level-(k-1) vertex v starts at the position of its cluster r(v) in M_k (so even
+ *    vertices, r*(r(v)) == v, start exactly at their own position);
+ * 2. interpolation: gs_sweeps Gauss-Seidel sweeps over the odd vertices in increasing index,
+ *    x_v <- (1 - gs_step) x_v + gs_step R_interp(v)(x), evens held fixed;
+ * 3. smoothing (editing mode only): jacobi_sweeps Jacobi sweeps over every vertex,
+ *    x <- (1 - jacobi_step) x + jacobi_step R_smooth(x).
+ * R are the level-(k-1) relaxation rows (common/relax.h), computed once from the reference
+ * frame. The detail of a vertex is its true position minus its σ position, expressed in the
+ * local frame (common/frames.h) computed on σ(M_k).
+ *
+ * Two modes on one code path:
+ * - wavelet (codec): no smoothing; details only for odd vertices: with the coarsest level's
+ *   positions that is exactly one 3-vector per input vertex per frame (critically sampled);
+ * - editing: smoothing on; a detail for every vertex of every level below the coarsest.
+ *
+ * Coefficient layout (3 doubles per entry): the coarsest level's positions (level-local
+ * order, global coordinates), then for k = n, n-1, ..., 1 the details of level k-1: its odd
+ * vertices in increasing index (wavelet) or all its vertices (editing), each (d_n, d_t, d_b).
+ * rpl_pyramid_coef_offset() gives where each level's block starts.
+ *
+ * Determinism: every floating-point operation runs in double in a fixed order (the relaxation
+ * row sums of rpl_relax_apply_row, vertices in increasing index), so the encoder's and the
+ * decoder's σ agree bit for bit on every build (-ffp-contract=off).
+ *
+ * Ownership and threads: a pyramid borrows its hierarchy (which must outlive it) and owns its
+ * per-level topologies, relaxation rows and frame stencils; after rpl_pyramid_build() it is
+ * immutable and may be shared read-only by threads, each with its own rpl_pyramid_work.
+ */
+#ifndef RPL_COMMON_PYRAMID_H
+#define RPL_COMMON_PYRAMID_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "common/frames.h"
+#include "common/hierarchy.h"
+#include "common/relax.h"
+#include "common/topology.h"
+
+typedef enum rpl_pyramid_mode {
+    RPL_MODE_WAVELET = 0,
+    RPL_MODE_EDITING = 1,
+} rpl_pyramid_mode;
+
+typedef struct rpl_pyramid_params {
+    uint32_t gs_sweeps;     /**< interpolation sweeps (default 15) */
+    double gs_step;         /**< (default 1.0) */
+    uint32_t jacobi_sweeps; /**< smoothing sweeps, editing mode (default 2) */
+    double jacobi_step;     /**< (default 0.5) */
+    rpl_relax_params relax;
+} rpl_pyramid_params;
+
+void rpl_pyramid_default_params(rpl_pyramid_params *p);
+
+typedef struct rpl_pyramid {
+    const rpl_hierarchy *h; /**< borrowed */
+    uint32_t nlevels;
+    rpl_pyramid_params params;
+    rpl_topology *topo;         /**< nlevels: each level's topology (over its tris) */
+    rpl_relax *relax;           /**< nlevels - 1: rows of levels 0 .. n-1 (the fine mesh of
+                                     each subdivision step) */
+    rpl_frame_stencil *stencil; /**< nlevels - 1: frame stencils of levels 0 .. n-1 */
+    uint32_t **odd;             /**< nlevels: odd[k-1] lists level (k-1)'s odd vertices,
+                                     increasing, for k = 1..n; odd[n] is NULL */
+    uint32_t *nodd;             /**< nlevels */
+    uint32_t max_level_verts;   /**< levels[0].nverts */
+} rpl_pyramid;
+
+/** Builds the pyramid of hierarchy h (which must stay alive and unchanged) with relaxation
+ * weights computed from ref (3 * levels[0].nverts floats, the reference frame). p is zeroed
+ * first. RPL_OK, RPL_ERR_INVALID_ARG, RPL_ERR_NOMEM (then p holds nothing to free). */
+int rpl_pyramid_build(rpl_pyramid *p, const rpl_hierarchy *h, const float *ref,
+                      const rpl_pyramid_params *params);
+
+/** Frees what p owns and zeroes it; NULL is ignored. */
+void rpl_pyramid_free(rpl_pyramid *p);
+
+/** Number of 3-vector coefficients of one frame in mode. */
+size_t rpl_pyramid_ncoef(const rpl_pyramid *p, rpl_pyramid_mode mode);
+
+/** Index (in 3-vectors) of the first coefficient of level k's block: k = n is the coarsest
+ * positions, k < n the details of level k. */
+size_t rpl_pyramid_coef_offset(const rpl_pyramid *p, rpl_pyramid_mode mode, uint32_t k);
+
+/** Scratch space for analysis and synthesis: one position array per level and one frame
+ * array, allocated once (no allocation per frame). */
+typedef struct rpl_pyramid_work {
+    double **x;      /**< nlevels: level-k positions, 3 * levels[k].nverts */
+    double *tmp;     /**< 3 * max_level_verts: the Jacobi copy */
+    double *sigma;   /**< 3 * max_level_verts: σ(M_k) while analysing (the true positions
+                          stay in x) */
+    double *frames;  /**< 9 * max_level_verts */
+    uint32_t nlevels;
+} rpl_pyramid_work;
+
+int rpl_pyramid_work_init(rpl_pyramid_work *w, const rpl_pyramid *p);
+void rpl_pyramid_work_free(rpl_pyramid_work *w);
+
+/** σ(M_k): from coarse (level-k positions) to fine (level-(k-1) positions), 1 <= k <= n.
+ * tmp: 3 * levels[k-1].nverts doubles (used in editing mode). coarse and fine must not
+ * overlap. */
+void rpl_pyramid_subdivide(const rpl_pyramid *p, uint32_t k, rpl_pyramid_mode mode,
+                           const double *coarse, double *fine, double *tmp);
+
+/** Synthesis: coefficients (rpl_pyramid_ncoef(p, mode) 3-vectors) to the positions of level 0
+ * (3 * levels[0].nverts doubles, input vertex order) in out; w->x[0] holds them too.
+ * No allocation. */
+void rpl_pyramid_synthesize(const rpl_pyramid *p, rpl_pyramid_work *w, rpl_pyramid_mode mode,
+                            const double *coef, double *out);
+
+#endif

@@ -1,0 +1,289 @@
+/* The mesh pyramid: σ, analysis and synthesis in both modes, on synthetic animations and
+ * (when ../shared/data is present) every real sequence. */
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <cmocka.h>
+
+#include <dirent.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "common/pyramid.h"
+#include "encode/analysis.h"
+#include "encode/decimate.h"
+#include "support.h"
+#include "synth.h"
+
+typedef struct fixture {
+    rpl_hierarchy h;
+    rpl_pyramid p;
+    rpl_pyramid_work w;
+} fixture;
+
+static void build(fixture *fx, const rpl_anim *a, uint32_t ref_frame, double ratio)
+{
+    rpl_decimate_params dp;
+    rpl_decimate_default_params(&dp);
+    if (ratio > 0)
+        dp.remove_fraction = ratio;
+    dp.min_vertices = 8;
+    rpl_diag d;
+    rpl_diag_clear(&d);
+    const float *ref = a->frames + 3 * (size_t)a->mesh.nverts * ref_frame;
+    if (rpl_decimate(&fx->h, a->mesh.tris, a->mesh.ntris, a->mesh.nverts, ref, &dp, NULL, &d))
+        fail_msg("decimate: %s", d.message);
+    assert_true(fx->h.nlevels >= 2);
+    assert_int_equal(rpl_pyramid_build(&fx->p, &fx->h, ref, NULL), RPL_OK);
+    assert_int_equal(rpl_pyramid_work_init(&fx->w, &fx->p), RPL_OK);
+}
+
+static void release(fixture *fx)
+{
+    rpl_pyramid_work_free(&fx->w);
+    rpl_pyramid_free(&fx->p);
+    rpl_hierarchy_free(&fx->h);
+}
+
+static double bbox_diagonal(const rpl_anim *a)
+{
+    double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+    for (size_t i = 0; i < 3 * (size_t)a->mesh.nverts * a->nframes; i++) {
+        lo[i % 3] = fmin(lo[i % 3], a->frames[i]);
+        hi[i % 3] = fmax(hi[i % 3], a->frames[i]);
+    }
+    return sqrt((hi[0] - lo[0]) * (hi[0] - lo[0]) + (hi[1] - lo[1]) * (hi[1] - lo[1]) +
+                (hi[2] - lo[2]) * (hi[2] - lo[2]));
+}
+
+/* Largest reconstruction error of analysis then synthesis over every frame, relative to the
+ * bounding-box diagonal. */
+static double round_trip_error(fixture *fx, const rpl_anim *a, rpl_pyramid_mode mode)
+{
+    size_t nc = rpl_pyramid_ncoef(&fx->p, mode);
+    uint32_t nv = a->mesh.nverts;
+    double *coef = malloc(sizeof(double) * 3 * nc), *out = malloc(sizeof(double) * 3 * nv);
+    assert_non_null(coef);
+    assert_non_null(out);
+    double worst = 0;
+    for (uint32_t f = 0; f < a->nframes; f++) {
+        const float *x = a->frames + 3 * (size_t)nv * f;
+        rpl_pyramid_analyze(&fx->p, &fx->w, mode, x, coef);
+        rpl_pyramid_synthesize(&fx->p, &fx->w, mode, coef, out);
+        for (uint32_t i = 0; i < 3 * nv; i++) {
+            double e = fabs(out[i] - x[i]);
+            if (!(e <= worst))
+                worst = e;
+        }
+    }
+    free(coef);
+    free(out);
+    return worst / bbox_diagonal(a);
+}
+
+static void test_coefficient_counts(void **state)
+{
+    (void)state;
+    rpl_anim a;
+    assert_int_equal(synth_sphere(&a, 16, 24, 2), RPL_OK);
+    fixture fx;
+    build(&fx, &a, 0, 0);
+    /* Wavelet mode is critically sampled: one 3-vector per input vertex. */
+    assert_int_equal(rpl_pyramid_ncoef(&fx.p, RPL_MODE_WAVELET), a.mesh.nverts);
+    size_t all = 0;
+    for (uint32_t k = 0; k < fx.h.nlevels; k++)
+        all += fx.h.levels[k].nverts;
+    assert_int_equal(rpl_pyramid_ncoef(&fx.p, RPL_MODE_EDITING), all);
+    /* blocks: coarsest first, then level n-1 down to 0, back to back */
+    uint32_t n = fx.h.nlevels - 1;
+    assert_int_equal(rpl_pyramid_coef_offset(&fx.p, RPL_MODE_WAVELET, n), 0);
+    assert_int_equal(rpl_pyramid_coef_offset(&fx.p, RPL_MODE_WAVELET, n - 1), fx.h.levels[n].nverts);
+    for (uint32_t k = 0; k + 1 < n; k++)
+        assert_int_equal(rpl_pyramid_coef_offset(&fx.p, RPL_MODE_WAVELET, k),
+                         rpl_pyramid_coef_offset(&fx.p, RPL_MODE_WAVELET, k + 1) + fx.p.nodd[k + 1]);
+    release(&fx);
+    rpl_anim_free(&a);
+}
+
+static void test_round_trip_synthetic(void **state)
+{
+    (void)state;
+    for (int which = 0; which < 3; which++) {
+        rpl_anim a;
+        int st = which == 0 ? synth_grid(&a, 24, 20, 6)
+                 : which == 1 ? synth_sphere(&a, 18, 26, 6)
+                              : synth_two_components(&a, 12, 6);
+        assert_int_equal(st, RPL_OK);
+        for (int r = 0; r < 2; r++) {
+            fixture fx;
+            build(&fx, &a, 0, r ? 0.5 : 0.75);
+            double ew = round_trip_error(&fx, &a, RPL_MODE_WAVELET);
+            double ee = round_trip_error(&fx, &a, RPL_MODE_EDITING);
+            print_message("mesh %d ratio %.2f: %u levels, round trip %.2e (wavelet) %.2e (editing)\n",
+                          which, r ? 0.5 : 0.75, fx.h.nlevels, ew, ee);
+            assert_true(ew < 1e-9);
+            assert_true(ee < 1e-9);
+            release(&fx);
+        }
+        rpl_anim_free(&a);
+    }
+}
+
+/* On a planar mesh every prediction stays in the plane (the relaxation rows are affine), so
+ * no detail has a normal component, on any level, in either mode. */
+static void test_planar_details(void **state)
+{
+    (void)state;
+    rpl_anim a;
+    assert_int_equal(synth_grid(&a, 20, 16, 1), RPL_OK);
+    for (uint32_t v = 0; v < a.mesh.nverts; v++)
+        a.frames[3 * v + 2] = 0.0f;
+    fixture fx;
+    build(&fx, &a, 0, 0);
+    for (int m = 0; m < 2; m++) {
+        rpl_pyramid_mode mode = m ? RPL_MODE_EDITING : RPL_MODE_WAVELET;
+        size_t nc = rpl_pyramid_ncoef(&fx.p, mode), first = fx.h.levels[fx.h.nlevels - 1].nverts;
+        double *coef = malloc(sizeof(double) * 3 * nc);
+        assert_non_null(coef);
+        rpl_pyramid_analyze(&fx.p, &fx.w, mode, a.frames, coef);
+        double worst_n = 0, rms_t = 0;
+        for (size_t i = first; i < nc; i++) {
+            worst_n = fmax(worst_n, fabs(coef[3 * i]));
+            rms_t += coef[3 * i + 1] * coef[3 * i + 1] + coef[3 * i + 2] * coef[3 * i + 2];
+        }
+        rms_t = sqrt(rms_t / (double)(nc - first));
+        print_message("planar grid, mode %d: max |normal detail| %.2e, rms tangential %.2e\n", m,
+                      worst_n, rms_t);
+        assert_true(worst_n < 1e-12);
+        free(coef);
+    }
+    release(&fx);
+    rpl_anim_free(&a);
+}
+
+/* Wavelet-mode σ keeps every even vertex exactly where its cluster is; with all details zero,
+ * synthesis puts the coarsest vertices exactly at the coarse positions. */
+static void test_subdivide_keeps_evens(void **state)
+{
+    (void)state;
+    rpl_anim a;
+    assert_int_equal(synth_sphere(&a, 14, 20, 1), RPL_OK);
+    fixture fx;
+    build(&fx, &a, 0, 0);
+    size_t nc = rpl_pyramid_ncoef(&fx.p, RPL_MODE_WAVELET);
+    double *coef = malloc(sizeof(double) * 3 * nc);
+    double *fine = malloc(sizeof(double) * 3 * a.mesh.nverts);
+    double *tmp = malloc(sizeof(double) * 3 * a.mesh.nverts);
+    assert_non_null(coef);
+    assert_non_null(fine);
+    assert_non_null(tmp);
+    /* analysis leaves every level's true positions in w.x */
+    rpl_pyramid_analyze(&fx.p, &fx.w, RPL_MODE_WAVELET, a.frames, coef);
+    for (uint32_t k = 1; k < fx.h.nlevels; k++) {
+        const rpl_level *F = &fx.h.levels[k - 1];
+        rpl_pyramid_subdivide(&fx.p, k, RPL_MODE_WAVELET, fx.w.x[k], fine, tmp);
+        for (uint32_t v = 0; v < F->nverts; v++) {
+            if (rpl_hierarchy_is_even(&fx.h, k, v))
+                assert_memory_equal(fine + 3 * v, fx.w.x[k] + 3 * F->parent[v], 3 * sizeof(double));
+            else
+                assert_true(isfinite(fine[3 * v]) && isfinite(fine[3 * v + 1]) &&
+                            isfinite(fine[3 * v + 2]));
+        }
+    }
+    /* no details: the coarsest vertices keep exactly their positions at level 0 */
+    uint32_t n = fx.h.nlevels - 1, nn = fx.h.levels[n].nverts;
+    for (size_t i = 3 * (size_t)nn; i < 3 * nc; i++)
+        coef[i] = 0;
+    rpl_pyramid_synthesize(&fx.p, &fx.w, RPL_MODE_WAVELET, coef, fine);
+    for (uint32_t u = 0; u < nn; u++)
+        assert_memory_equal(fine + 3 * (size_t)fx.h.levels[n].vid[u], coef + 3 * (size_t)u,
+                            3 * sizeof(double));
+    free(coef);
+    free(fine);
+    free(tmp);
+    release(&fx);
+    rpl_anim_free(&a);
+}
+
+/* Two builds of the same pyramid are identical bit for bit (weights included). */
+static void test_determinism(void **state)
+{
+    (void)state;
+    rpl_anim a;
+    assert_int_equal(synth_two_components(&a, 10, 2), RPL_OK);
+    fixture f1, f2;
+    build(&f1, &a, 1, 0);
+    build(&f2, &a, 1, 0);
+    assert_true(rpl_hierarchy_equal(&f1.h, &f2.h));
+    for (uint32_t k = 0; k + 1 < f1.h.nlevels; k++) {
+        const rpl_relax *r1 = &f1.p.relax[k], *r2 = &f2.p.relax[k];
+        uint32_t nv = f1.h.levels[k].nverts, nz = r1->interp.start[nv];
+        assert_int_equal(nz, r2->interp.start[nv]);
+        assert_memory_equal(r1->interp.nbr, r2->interp.nbr, sizeof(uint32_t) * nz);
+        assert_memory_equal(r1->interp.w, r2->interp.w, sizeof(double) * nz);
+    }
+    size_t nc = rpl_pyramid_ncoef(&f1.p, RPL_MODE_EDITING);
+    double *c1 = malloc(sizeof(double) * 3 * nc), *c2 = malloc(sizeof(double) * 3 * nc);
+    rpl_pyramid_analyze(&f1.p, &f1.w, RPL_MODE_EDITING, a.frames, c1);
+    rpl_pyramid_analyze(&f2.p, &f2.w, RPL_MODE_EDITING, a.frames, c2);
+    assert_memory_equal(c1, c2, sizeof(double) * 3 * nc);
+    free(c1);
+    free(c2);
+    release(&f1);
+    release(&f2);
+    rpl_anim_free(&a);
+}
+
+/* Every real sequence, hierarchy on frame 0: both modes reproduce every frame to 1e-6 of the
+ * diagonal. */
+static void test_round_trip_shared(void **state)
+{
+    (void)state;
+    const char *root = test_shared_data();
+    if (!root)
+        skip();
+    DIR *dir = opendir(root);
+    assert_non_null(dir);
+    struct dirent *e;
+    int seen = 0;
+    while ((e = readdir(dir))) {
+        if (e->d_name[0] == '.')
+            continue;
+        char path[4200];
+        snprintf(path, sizeof path, "%s/%s/anim.pc2", root, e->d_name);
+        rpl_anim a;
+        rpl_diag d;
+        rpl_diag_clear(&d);
+        if (rpl_anim_load(&a, path, NULL, &d))
+            continue;
+        fixture fx;
+        build(&fx, &a, 0, 0);
+        double ew = round_trip_error(&fx, &a, RPL_MODE_WAVELET);
+        double ee = round_trip_error(&fx, &a, RPL_MODE_EDITING);
+        print_message("%s: %u levels, round trip %.2e (wavelet) %.2e (editing)\n", e->d_name,
+                      fx.h.nlevels, ew, ee);
+        if (!(ew < 1e-6 && ee < 1e-6))
+            fail_msg("%s: round trip error %g / %g", e->d_name, ew, ee);
+        release(&fx);
+        rpl_anim_free(&a);
+        seen++;
+    }
+    closedir(dir);
+    assert_true(seen > 0);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_coefficient_counts),
+        cmocka_unit_test(test_round_trip_synthetic),
+        cmocka_unit_test(test_planar_details),
+        cmocka_unit_test(test_subdivide_keeps_evens),
+        cmocka_unit_test(test_determinism),
+        cmocka_unit_test(test_round_trip_shared),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
