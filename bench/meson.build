@@ -10,3 +10,8 @@ if encoder
     benchmark('topology', bench_topology, args: [bench_mesh, '200'])
   endif
 endif
+
+# Pyramid: hierarchy build, operators, analysis and synthesis throughput (bench_pyramid ANIM).
+if encoder
+  bench_pyramid = executable('bench_pyramid', 'bench_pyramid.c', dependencies: ripple_static_dep)
+endif

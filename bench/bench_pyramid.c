@@ -1,0 +1,126 @@
+/* Pyramid speed: hierarchy build, operator build (relaxation weights, frame stencils), and
+ * analysis / synthesis throughput in both modes, single-threaded, on one animation.
+ *
+ * usage: bench_pyramid ANIM [REPEATS=5] [RATIO=0.75]
+ *
+ * Builds the hierarchy on frame 0 REPEATS times (median reported), then analyses and
+ * synthesises every frame REPEATS times per mode and reports the median pass, as vertices per
+ * second (input vertices x frames / time). Synthesis in wavelet mode bounds the decoder's
+ * speed. Output: one "key value" per line, for scripts (bench/run_pyramid.sh). */
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include <ripple/io.h>
+
+#include "common/pyramid.h"
+#include "encode/analysis.h"
+#include "encode/decimate.h"
+
+static double now_s(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + (double)ts.tv_nsec * 1e-9;
+}
+
+static int cmp_double(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+static double median(double *v, int n)
+{
+    qsort(v, (size_t)n, sizeof *v, cmp_double);
+    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+int main(int argc, char **argv)
+{
+    if (argc < 2 || argc > 4) {
+        fprintf(stderr, "usage: %s ANIM [REPEATS=5] [RATIO=0.75]\n", argv[0]);
+        return 2;
+    }
+    int reps = argc > 2 ? atoi(argv[2]) : 5;
+    double ratio = argc > 3 ? atof(argv[3]) : 0.75;
+    if (reps < 1 || reps > 1000 || !(ratio > 0 && ratio < 1)) {
+        fprintf(stderr, "%s: REPEATS in 1..1000, RATIO in (0, 1)\n", argv[0]);
+        return 2;
+    }
+    rpl_anim a;
+    rpl_diag d;
+    rpl_diag_clear(&d);
+    if (rpl_anim_load(&a, argv[1], NULL, &d)) {
+        fprintf(stderr, "%s: %s\n", argv[0], d.message);
+        return 1;
+    }
+    rpl_decimate_params dp;
+    rpl_decimate_default_params(&dp);
+    dp.remove_fraction = ratio;
+    double *t = malloc(sizeof(double) * (size_t)reps);
+    rpl_hierarchy h;
+    for (int i = 0; i < reps; i++) {
+        double t0 = now_s();
+        if (rpl_decimate(&h, a.mesh.tris, a.mesh.ntris, a.mesh.nverts, a.frames, &dp, NULL, &d)) {
+            fprintf(stderr, "%s: %s\n", argv[0], d.message);
+            return 1;
+        }
+        t[i] = now_s() - t0;
+        if (i + 1 < reps)
+            rpl_hierarchy_free(&h);
+    }
+    printf("vertices %u\nframes %u\nlevels %u\n", a.mesh.nverts, a.nframes, h.nlevels);
+    printf("hierarchy_ms %.3f\n", 1e3 * median(t, reps));
+    rpl_pyramid p;
+    for (int i = 0; i < reps; i++) {
+        double t0 = now_s();
+        if (rpl_pyramid_build(&p, &h, a.frames, NULL)) {
+            fprintf(stderr, "%s: pyramid build failed\n", argv[0]);
+            return 1;
+        }
+        t[i] = now_s() - t0;
+        if (i + 1 < reps)
+            rpl_pyramid_free(&p);
+    }
+    printf("operators_ms %.3f\n", 1e3 * median(t, reps));
+    rpl_pyramid_work w;
+    if (rpl_pyramid_work_init(&w, &p))
+        return 1;
+    size_t nc = rpl_pyramid_ncoef(&p, RPL_MODE_EDITING);
+    double *coef = malloc(sizeof(double) * 3 * nc * a.nframes);
+    double *out = malloc(sizeof(double) * 3 * a.mesh.nverts);
+    if (!coef || !out || !t)
+        return 1;
+    double vf = (double)a.mesh.nverts * a.nframes;
+    const char *names[2] = {"wavelet", "editing"};
+    for (int m = 0; m < 2; m++) {
+        rpl_pyramid_mode mode = m ? RPL_MODE_EDITING : RPL_MODE_WAVELET;
+        size_t ncm = rpl_pyramid_ncoef(&p, mode);
+        for (int i = 0; i < reps; i++) {
+            double t0 = now_s();
+            for (uint32_t f = 0; f < a.nframes; f++)
+                rpl_pyramid_analyze(&p, &w, mode, a.frames + 3 * (size_t)a.mesh.nverts * f,
+                                    coef + 3 * ncm * f);
+            t[i] = now_s() - t0;
+        }
+        printf("analysis_%s_mverts_per_s %.3f\n", names[m], vf / median(t, reps) / 1e6);
+        for (int i = 0; i < reps; i++) {
+            double t0 = now_s();
+            for (uint32_t f = 0; f < a.nframes; f++)
+                rpl_pyramid_synthesize(&p, &w, mode, coef + 3 * ncm * f, out);
+            t[i] = now_s() - t0;
+        }
+        printf("synthesis_%s_mverts_per_s %.3f\n", names[m], vf / median(t, reps) / 1e6);
+    }
+    free(coef);
+    free(out);
+    free(t);
+    rpl_pyramid_work_free(&w);
+    rpl_pyramid_free(&p);
+    rpl_hierarchy_free(&h);
+    rpl_anim_free(&a);
+    return 0;
+}
