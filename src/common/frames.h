@@ -1,22 +1,49 @@
 /* Internal: local frames of the vertices of a mesh (paper §3.1; ALGORITHMS.md §5): the normal
  * is the average normal of the vertex's 1-ring triangles (the normalised sum of their
- * unnormalised normals), the first tangent one Loop-subdivision tangent of its 1-ring taken
- * from the canonical first neighbour (rpl_topology ring order), made orthogonal to the normal;
- * the second tangent completes a right-handed orthonormal frame.
+ * unnormalised normals (a - v) x (b - v), i.e. area-weighted; front side = counter-clockwise),
+ * the first tangent one Loop-subdivision tangent of its 1-ring taken from the canonical first
+ * neighbour (rpl_topology ring order), made orthogonal to the normal; the second tangent
+ * completes a right-handed orthonormal frame.
+ *
+ * The Loop tangent t1 = sum_j tw_j (p_j - v) (differences from v: translation invariant in
+ * floating point too):
+ * - interior vertex of valence n, ring p_0 .. p_{n-1} CCW from the lowest-index neighbour:
+ *   tw_j = cos(2 pi j / n);
+ * - manifold boundary vertex with m neighbours (p_0 where the boundary loop leaves v, p_{m-1}
+ *   where it arrives): t_along = p_{m-1} - p_0 (tw = -1, 0, ..., 0, +1). Along the boundary
+ *   rather than across it: it exists for every m, needs no normal, and keeps tangential
+ *   details along the boundary in t. It points against the loop direction, so with the
+ *   front-side normal b = n x t points away from the surface, across the boundary;
+ * - non-manifold vertex (ring sorted by index, no geometric order): the direction to its
+ *   first (lowest-index) neighbour, tw = 1, 0, ..., 0.
+ * The second Loop tangent tw2 only feeds the normal fallback: interior sin(2 pi j / n);
+ * boundary the Loop t_across stencil (pbrt-v3) negated, so that t1 x t2 is the front-side
+ * normal in both cases; non-manifold 0 (no Loop normal).
  *
  * A frame is 9 doubles: n[3], t[3], b[3] with b = n x t. A detail d in local coordinates
  * (d_n, d_t, d_b) is the global vector d_n n + d_t t + d_b b; the local coordinates of a global
- * vector g are (g.n, g.t, g.b).
+ * vector g are (g.n, g.t, g.b). Frames are orthonormal and right-handed (det [n t b] = +1) to
+ * rounding: t is projected off n twice (Gram-Schmidt twice), b = n x t.
  *
- * Fallbacks, with fixed thresholds relative to the ring's squared edge lengths, so both sides
- * take the same branch (ALGORITHMS.md §8): a degenerate normal (zero-area ring) -> the Loop
- * normal t1 x t2, then +z; a degenerate tangent -> the direction to the first ring neighbour
- * projected off n, then the global axis least aligned with n, projected.
+ * Fallbacks, with fixed thresholds relative to the ring's mean squared edge length
+ * l2 = (sum_j |p_j - v|^2) / m, so both sides take the same branch (ALGORITHMS.md §8):
+ * - normal: the triangle sum N if |N| > RPL_FRAME_EPS_NORMAL * l2; else the Loop normal
+ *   t1 x t2 under the same test; else +z;
+ * - tangent: t1 projected off n if its length is > RPL_FRAME_EPS_TANGENT * sqrt(l2); else the
+ *   direction to the first ring neighbour projected off n, same test; else the global axis
+ *   least aligned with n (smallest |n_k|, lowest k on ties), projected off n.
+ * Every test is written so that NaN fails it (NaN positions end in the +z / axis frame).
  * Isolated vertices get the identity frame (n = +z, t = +x, b = +y).
  *
- * The stencil (ring order and Loop tangent coefficients) depends only on connectivity and is
- * built once per level; computing frames for a frame's geometry is then one pass without
- * trigonometry or allocation.
+ * Determinism: the stencil's cos / sin values are computed once per vertex with +, -, *, /
+ * only (an octant reduction on the integer fraction j/n and fixed Taylor polynomials), and
+ * frames use only +, -, *, / and sqrt, so frames are the same bits on every platform and C
+ * library. The result depends only on the set of triangles (not their order or corner
+ * rotation): non-manifold vertices' triangles are summed in (a, b) order.
+ *
+ * The stencil (ring order, Loop tangent coefficients, triangle corner pairs) depends only on
+ * connectivity and is built once per level; computing frames for a frame's geometry is then
+ * one pass without trigonometry or allocation.
  */
 #ifndef RPL_COMMON_FRAMES_H
 #define RPL_COMMON_FRAMES_H
@@ -25,17 +52,36 @@
 
 #include "common/topology.h"
 
+/** Normal fallback threshold: |sum of triangle normals| (twice the ring's vector area) must
+ * exceed RPL_FRAME_EPS_NORMAL * l2. Part of the decoded bits, like every branch threshold. */
+#define RPL_FRAME_EPS_NORMAL 1e-10
+/** Tangent fallback threshold: |projected tangent| must exceed RPL_FRAME_EPS_TANGENT *
+ * sqrt(l2). */
+#define RPL_FRAME_EPS_TANGENT 1e-10
+
+/** Stencil kinds (rpl_frame_stencil.flags). */
+enum {
+    RPL_FRAME_INTERIOR = 0,
+    RPL_FRAME_BOUNDARY = 1,    /**< manifold boundary vertex */
+    RPL_FRAME_NONMANIFOLD = 2,
+    RPL_FRAME_ISOLATED = 3,    /**< empty ring: identity frame */
+};
+
 typedef struct rpl_frame_stencil {
     uint32_t nverts;
     uint32_t *start; /**< nverts + 1: vertex v's ring is ring[start[v] .. start[v+1]) */
-    uint32_t *ring;  /**< neighbours in canonical CCW order (as rpl_topology) */
-    double *tw;      /**< Loop tangent coefficient of each ring entry (t = sum tw_j (p_j - v)) */
+    uint32_t *ring;  /**< neighbours in canonical order (as rpl_topology) */
+    double *tw;      /**< Loop tangent coefficient of each ring entry (t1 = sum tw_j (p_j - v)) */
+    double *tw2;     /**< second Loop tangent (t2, normal fallback only), same layout */
     uint32_t *tri_start; /**< nverts + 1: v's triangles as corner pairs in tri_ab */
-    uint32_t *tri_ab;    /**< for each triangle (v, a, b) around v: a, b (wound as the mesh) */
-    uint8_t *flags;      /**< nverts: boundary / non-manifold / isolated (internal use) */
+    uint32_t *tri_ab;    /**< 2 per triangle (v, a, b) around v: a, b (wound as the mesh);
+                              manifold: in ring order, non-manifold: sorted by (a, b) */
+    uint8_t *flags;      /**< nverts: RPL_FRAME_* kind */
 } rpl_frame_stencil;
 
-/** Builds the stencil of mesh t (zeroed first). RPL_OK or RPL_ERR_NOMEM. */
+/** Builds the stencil of mesh t (zeroed first). RPL_OK, RPL_ERR_INVALID_ARG (s or t NULL) or
+ * RPL_ERR_NOMEM (then s holds nothing). Linear time (plus a sort of the triangles of each
+ * non-manifold vertex); thread-safe. */
 int rpl_frame_stencil_build(rpl_frame_stencil *s, const rpl_topology *t);
 
 /** Frees s and zeroes it; NULL is ignored. */
@@ -45,7 +91,7 @@ void rpl_frame_stencil_free(rpl_frame_stencil *s);
  * allocation; deterministic. */
 void rpl_frames_compute(const rpl_frame_stencil *s, const double *xyz, double *frames);
 
-/** Frame of one vertex (the same computation). */
+/** Frame of one vertex (the same computation, the same bits). */
 void rpl_frame_of(const rpl_frame_stencil *s, const double *xyz, uint32_t v, double frame[9]);
 
 #endif

@@ -1,5 +1,7 @@
 lib_sources += files(
+  'frames.c',
   'mesh.c',
+  'relax.c',
   'status.c',
   'topology.c',
 )

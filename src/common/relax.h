@@ -3,22 +3,42 @@
  * geometry (the reference frame restricted to the level) and then applied to any frame: the
  * synthesis loops that apply them are the decoder's hot path, so they live in flat CSR arrays.
  *
+ * The divided-difference (flap) rule. An interior edge e = (j, k) (exactly two triangles,
+ * j < k) has the flap {j, k, l1, l2}, its triangles' opposite corners l1, l2. With
+ * L = |x_k - x_j|, A1, A2 the two (unsigned) triangle areas and s1, s2 the projections of
+ * x_l1 - x_j, x_l2 - x_j on the edge direction (the hinge map unfolds the flap into a plane),
+ *     D_e g = c_j g_j + c_k g_k + c_l1 g_l1 + c_l2 g_l2,
+ *     c_l1 = L / A1,  c_l2 = L / A2,
+ *     c_j = -((L - s1) / A1 + (L - s2) / A2),  c_k = -(s1 / A1 + s2 / A2),
+ * which annihilates constants and linear functions on the unfolded flap. E2(i) are the
+ * usable flaps containing i (at a manifold vertex: the spokes and the link edges of its
+ * ring), and for j != i
+ *     w_ij = -(sum_{e in E2(i)} c_{e,i} c_{e,j}) / (sum_{e in E2(i)} c_{e,i}^2),
+ * where c_{e,v} sums the coefficients of the flap slots holding v. A flap is unusable when
+ * a triangle has quality below params.min_quality (paper §3.1: bad-aspect triangles are
+ * ignored) or area not above RPL_RELAX_EPS_AREA * L^2; boundary and non-manifold edges have
+ * no flap.
+ *
  * Two rows per vertex, one per subdivision phase:
  * - interp: what the interpolation phase (Gauss-Seidel, evens fixed) uses for odd vertices.
- *   Interior vertices: the divided-difference rule. Manifold boundary vertices: the inverse
- *   edge-length weighted Laplacian restricted to the boundary (their two boundary neighbours,
- *   w_i proportional to 1/|x_i - x_v|), so interpolated vertices stay on the boundary.
+ *   Interior and non-manifold vertices: the smooth row. Manifold boundary vertices: the
+ *   inverse edge-length weighted Laplacian restricted to the boundary (their two boundary
+ *   neighbours, w proportional to 1 / |x_n - x_v|, i.e. w_next = d_prev / (d_next + d_prev)),
+ *   so interpolated vertices stay on the boundary, and on a straight boundary exactly
+ *   reproduce linear data; when both lengths are 0 the weights are 0.5 / 0.5.
  * - smooth: what the smoothing phase (Jacobi, editing mode) uses for every vertex: the
  *   divided-difference rule everywhere (boundary edges have no flap and are skipped).
- * Invariants: every non-empty row sums to 1 (affine: translation invariant; exact on linear
- * data wherever the divided-difference rule applied); a row never contains its own vertex;
- * rows list neighbours in increasing index. Flaps with a triangle of very bad aspect ratio
- * (quality below params.min_quality) are left out (paper §3.1); a vertex left with no usable
- * flap falls back to uniform weights over its 1-ring; a vertex with no neighbours (isolated)
- * has an empty row and never moves. Non-manifold vertices get uniform 1-ring rows.
+ * Invariants: every non-empty row sums to 1 up to rounding (affine: translation invariant;
+ * exact on linear data wherever the divided-difference rule applied, since every D_e
+ * annihilates linear functions); a row never contains its own vertex; rows list each
+ * neighbour once, in increasing index (a weight may be 0); every weight is finite. A vertex
+ * left with no usable flap falls back to uniform weights 1/n over its 1-ring; a vertex with
+ * no neighbours (isolated) has an empty row and never moves. Non-manifold vertices get
+ * uniform 1-ring rows in both phases.
  *
  * Determinism: weights are computed in double in a fixed order with fixed thresholds
- * (ALGORITHMS.md §8): the same geometry gives the same bits on every build.
+ * (ALGORITHMS.md §8), with only +, -, *, / and sqrt (correctly rounded in IEEE 754, so no
+ * dependence on the C library): the same geometry gives the same bits on every build.
  */
 #ifndef RPL_COMMON_RELAX_H
 #define RPL_COMMON_RELAX_H
@@ -32,17 +52,30 @@ typedef enum rpl_relax_rule {
     RPL_RELAX_GSS99 = 0, /**< isotropic second-order divided differences */
 } rpl_relax_rule;
 
+/** Default min_quality: skips only slivers (a flat triangle with apex ~175 deg, base angles
+ * ~2.5 deg, or a needle with a ~1.7 deg angle); docs/pyramid.md explains the choice. */
+#define RPL_RELAX_DEFAULT_MIN_QUALITY 0.05
+
+/** Degenerate-flap guard: a flap of edge length L whose triangle areas A1 or A2 are not above
+ * RPL_RELAX_EPS_AREA * L^2 is skipped whatever min_quality is (its coefficients L / A would be
+ * meaningless or infinite). Fixed, like every threshold that picks a branch: the weights, and
+ * so decoded bits, depend on it (ALGORITHMS.md §8). */
+#define RPL_RELAX_EPS_AREA 1e-12
+
 typedef struct rpl_relax_params {
     rpl_relax_rule rule;
-    double min_quality; /**< triangle quality 4*sqrt(3)*area / (sum of squared edge lengths),
-                             1 for equilateral; flaps with a triangle below it are skipped */
+    double min_quality; /**< triangle quality q = 4*sqrt(3)*area / (sum of squared edge
+                             lengths), 1 for equilateral, 0 for degenerate; flaps with a
+                             triangle of q < min_quality are skipped. 0 keeps every flap
+                             that passes the RPL_RELAX_EPS_AREA guard. */
 } rpl_relax_params;
 
-/** How a vertex's smooth row was made (counted in rpl_relax.stats). */
+/** How a vertex's smooth row was made (rpl_relax.kind). */
 enum {
     RPL_RELAX_ROW_FLAP = 0,    /**< divided differences */
-    RPL_RELAX_ROW_UNIFORM = 1, /**< fallback: no usable flap, or non-manifold vertex */
-    RPL_RELAX_ROW_EMPTY = 2,   /**< isolated vertex */
+    RPL_RELAX_ROW_UNIFORM = 1, /**< fallback: no usable flap (sum of c_{e,i}^2 not > 0, or a
+                                    weight not finite), or a non-manifold vertex */
+    RPL_RELAX_ROW_EMPTY = 2,   /**< isolated vertex (empty ring) */
 };
 
 /** One phase's rows: row v is nbr[start[v] .. start[v+1]) with weights w[...]. */
@@ -56,16 +89,25 @@ typedef struct rpl_relax {
     uint32_t nverts;
     rpl_relax_rows interp;
     rpl_relax_rows smooth;
-    uint8_t *kind;        /**< nverts: RPL_RELAX_ROW_* of the smooth row */
-    uint32_t skipped_flaps; /**< flaps left out for bad aspect ratio */
-    uint32_t uniform_rows;  /**< vertices that fell back to uniform weights */
+    uint8_t *kind;          /**< nverts: RPL_RELAX_ROW_* of the smooth row */
+    uint32_t flaps;         /**< interior edges whose flap was used */
+    uint32_t skipped_flaps; /**< interior edges (two triangles) left out: a triangle below
+                                 min_quality, or the RPL_RELAX_EPS_AREA guard */
+    uint32_t uniform_rows;  /**< vertices whose smooth row is RPL_RELAX_ROW_UNIFORM
+                                 (non-manifold ones included) */
 } rpl_relax;
 
-/** Default parameters (rule GSS99, min_quality documented in docs/pyramid.md). */
+/** Default parameters: rule GSS99, min_quality RPL_RELAX_DEFAULT_MIN_QUALITY. */
 void rpl_relax_default_params(rpl_relax_params *p);
 
-/** Computes the weights of the mesh t with vertex positions xyz (3*nverts doubles).
- * r is zeroed first; RPL_OK, RPL_ERR_INVALID_ARG or RPL_ERR_NOMEM (then r holds nothing). */
+/** Computes the weights of the mesh t with vertex positions xyz (3*nverts doubles); p NULL
+ * means the defaults. r is zeroed first; RPL_OK, RPL_ERR_INVALID_ARG (r, t or xyz NULL, an
+ * unknown rule, min_quality negative or NaN) or RPL_ERR_NOMEM (then r holds nothing).
+ * The result depends only on the set of triangles (not their order, corner rotation or
+ * winding) and the positions: flaps are visited in ring order, each flap's coefficients are
+ * computed once from its edge's lower-index endpoint. Linear time: one pass over triangles,
+ * one over edges, one over vertices (each O(valence log valence) for the edge look-ups);
+ * a few allocations, none per row. Thread-safe. */
 int rpl_relax_build(rpl_relax *r, const rpl_topology *t, const double *xyz,
                     const rpl_relax_params *p);
 

@@ -1,0 +1,353 @@
+/* Local frames: the stencil (connectivity only) and the per-geometry frame computation;
+ * frames.h states the definitions, fallbacks and thresholds. */
+#include "common/frames.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <ripple/common.h>
+
+#define NONE UINT32_MAX
+
+static const double HALF_PI = 1.57079632679489661923132169163975144;
+
+/* sin x and cos x for 0 <= x <= pi/4 by their Taylor polynomials through x^17 / x^18 (the
+ * first left-out terms are below 1e-19, far under half an ulp), Horner in a fixed order. The
+ * coefficients are constant expressions, folded with correct rounding. Only + and *: the
+ * same bits on every IEEE 754 platform, unlike the C library's sin / cos. */
+static double sin_poly(double x)
+{
+    double z = x * x;
+    double p = -1.0 / 355687428096000.0;                 /* -1/17! */
+    p = p * z + 1.0 / 1307674368000.0;                   /* 1/15! */
+    p = p * z - 1.0 / 6227020800.0;                      /* -1/13! */
+    p = p * z + 1.0 / 39916800.0;                        /* 1/11! */
+    p = p * z - 1.0 / 362880.0;                          /* -1/9! */
+    p = p * z + 1.0 / 5040.0;                            /* 1/7! */
+    p = p * z - 1.0 / 120.0;                             /* ... */
+    p = p * z + 1.0 / 6.0;
+    p = p * z;
+    return x - x * p; /* x (1 - z/6 + ...) = x - x (z/6 - ...) */
+}
+
+static double cos_poly(double x)
+{
+    double z = x * x;
+    double p = 1.0 / 6402373705728000.0;                 /* 1/18! */
+    p = p * z - 1.0 / 20922789888000.0;                  /* -1/16! */
+    p = p * z + 1.0 / 87178291200.0;                     /* 1/14! */
+    p = p * z - 1.0 / 479001600.0;                       /* -1/12! */
+    p = p * z + 1.0 / 3628800.0;                         /* 1/10! */
+    p = p * z - 1.0 / 40320.0;                           /* -1/8! */
+    p = p * z + 1.0 / 720.0;
+    p = p * z - 1.0 / 24.0;
+    p = p * z + 0.5;
+    return 1.0 - z * p;
+}
+
+/* cos and sin of 2 pi j / n (0 <= j < n): the quadrant and the octant are found on the
+ * integer fraction, so x = (pi/2) r / n <= pi/4 is the only rounded argument, and the
+ * multiples of a quarter turn come out exact (0, +-1; never -0). */
+static void turn_sincos(uint32_t j, uint32_t n, double *c, double *s)
+{
+    uint64_t a4 = 4 * (uint64_t)j;
+    uint64_t q = a4 / n, r = a4 - q * n; /* angle = q quarter turns + (pi/2) r / n */
+    double cp, sp;
+    if (2 * r <= n) {
+        double x = HALF_PI * (double)r / (double)n;
+        cp = cos_poly(x);
+        sp = sin_poly(x);
+    } else {
+        double x = HALF_PI * (double)(n - r) / (double)n;
+        cp = sin_poly(x);
+        sp = cos_poly(x);
+    }
+    switch (q & 3) {
+    case 0: *c = cp; *s = sp; break;
+    case 1: *c = -sp; *s = cp; break;
+    case 2: *c = -cp; *s = -sp; break;
+    default: *c = sp; *s = -cp; break;
+    }
+    *c += 0.0; /* -0 -> +0 */
+    *s += 0.0;
+}
+
+void rpl_frame_stencil_free(rpl_frame_stencil *s)
+{
+    if (!s)
+        return;
+    free(s->start);
+    free(s->ring);
+    free(s->tw);
+    free(s->tw2);
+    free(s->tri_start);
+    free(s->tri_ab);
+    free(s->flags);
+    memset(s, 0, sizeof *s);
+}
+
+/* Loop tangent coefficients of one vertex with m ring entries (see frames.h). */
+static void loop_coefficients(uint8_t kind, uint32_t m, double *tw, double *tw2)
+{
+    for (uint32_t j = 0; j < m; j++)
+        tw[j] = tw2[j] = 0.0;
+    if (kind == RPL_FRAME_INTERIOR) {
+        for (uint32_t j = 0; j < m; j++)
+            turn_sincos(j, m, &tw[j], &tw2[j]);
+    } else if (kind == RPL_FRAME_BOUNDARY) {
+        tw[0] = -1.0;
+        tw[m - 1] = 1.0;
+        /* tw2 = -t_across (pbrt-v3), as differences p_k - v. */
+        if (m == 2) {
+            tw2[0] = tw2[1] = -1.0;
+        } else if (m == 3) {
+            tw2[1] = -1.0;
+        } else if (m == 4) {
+            tw2[0] = 1.0;
+            tw2[1] = -2.0;
+            tw2[2] = -2.0;
+            tw2[3] = 1.0;
+        } else {
+            /* theta = pi / (m - 1) = 2 pi / (2 (m - 1)) */
+            uint32_t n2 = 2 * (m - 1);
+            double ct, st, ck, sk;
+            turn_sincos(1, n2, &ct, &st);
+            tw2[0] = tw2[m - 1] = st;
+            for (uint32_t k = 1; k + 1 < m; k++) {
+                turn_sincos(k, n2, &ck, &sk);
+                tw2[k] = (2.0 * ct - 2.0) * sk;
+            }
+        }
+    } else if (kind == RPL_FRAME_NONMANIFOLD) {
+        tw[0] = 1.0;
+    }
+}
+
+static int cmp_pair(const void *a, const void *b)
+{
+    const uint32_t *x = a, *y = b;
+    if (x[0] != y[0])
+        return (x[0] > y[0]) - (x[0] < y[0]);
+    return (x[1] > y[1]) - (x[1] < y[1]);
+}
+
+int rpl_frame_stencil_build(rpl_frame_stencil *s, const rpl_topology *t)
+{
+    if (!s)
+        return RPL_ERR_INVALID_ARG;
+    memset(s, 0, sizeof *s);
+    if (!t)
+        return RPL_ERR_INVALID_ARG;
+    const uint32_t V = t->nverts;
+    const size_t R = t->ring_start[V];
+    uint32_t *first = NULL;
+    s->nverts = V;
+    s->start = malloc(sizeof(uint32_t) * ((size_t)V + 1));
+    s->ring = malloc(sizeof(uint32_t) * (R ? R : 1));
+    s->tw = malloc(sizeof(double) * (R ? R : 1));
+    s->tw2 = malloc(sizeof(double) * (R ? R : 1));
+    s->tri_start = malloc(sizeof(uint32_t) * ((size_t)V + 1));
+    s->flags = malloc(V ? V : 1);
+    if (!s->start || !s->ring || !s->tw || !s->tw2 || !s->tri_start || !s->flags)
+        goto nomem;
+
+    /* Kinds and triangle counts: a manifold fan has one triangle per consecutive ring pair
+     * (n interior, m - 1 boundary); a non-manifold vertex lists its vt triangles. */
+    size_t ntri = 0;
+    for (uint32_t v = 0; v < V; v++) {
+        uint32_t m = t->ring_start[v + 1] - t->ring_start[v];
+        uint8_t f = t->vflags[v];
+        uint8_t kind = m == 0                      ? RPL_FRAME_ISOLATED
+                       : (f & RPL_VF_NONMANIFOLD) ? RPL_FRAME_NONMANIFOLD
+                       : (f & RPL_VF_BOUNDARY)    ? RPL_FRAME_BOUNDARY
+                                                   : RPL_FRAME_INTERIOR;
+        s->flags[v] = kind;
+        s->tri_start[v] = (uint32_t)ntri;
+        ntri += kind == RPL_FRAME_INTERIOR      ? m
+                : kind == RPL_FRAME_BOUNDARY    ? m - 1
+                : kind == RPL_FRAME_NONMANIFOLD ? t->vt_start[v + 1] - t->vt_start[v]
+                                                : 0;
+    }
+    s->tri_start[V] = (uint32_t)ntri; /* <= 3 T < 2^32 */
+    s->tri_ab = malloc(sizeof(uint32_t) * 2 * (ntri ? ntri : 1));
+    if (!s->tri_ab)
+        goto nomem;
+
+    /* The Loop coefficients depend only on (kind, ring length): the first vertex of each
+     * interior valence / boundary neighbour count computes them, later ones copy them from
+     * it (first[kind][m] is that vertex's ring offset). */
+    uint32_t maxm = 0;
+    for (uint32_t v = 0; v < V; v++)
+        if (t->ring_start[v + 1] - t->ring_start[v] > maxm)
+            maxm = t->ring_start[v + 1] - t->ring_start[v];
+    first = malloc(sizeof(uint32_t) * 2 * ((size_t)maxm + 1));
+    if (!first)
+        goto nomem;
+    memset(first, 0xFF, sizeof(uint32_t) * 2 * ((size_t)maxm + 1));
+
+    memcpy(s->start, t->ring_start, sizeof(uint32_t) * ((size_t)V + 1));
+    if (R)
+        memcpy(s->ring, t->ring, sizeof(uint32_t) * R);
+    for (uint32_t v = 0; v < V; v++) {
+        uint32_t m, a = s->start[v];
+        const uint32_t *p = rpl_topology_ring(t, v, &m);
+        uint8_t kind = s->flags[v];
+        uint32_t *cached = kind <= RPL_FRAME_BOUNDARY ? &first[kind * ((size_t)maxm + 1) + m] : NULL;
+        if (cached && *cached != NONE) {
+            memcpy(s->tw + a, s->tw + *cached, sizeof(double) * m);
+            memcpy(s->tw2 + a, s->tw2 + *cached, sizeof(double) * m);
+        } else {
+            loop_coefficients(kind, m, s->tw + a, s->tw2 + a);
+            if (cached)
+                *cached = a;
+        }
+        uint32_t *ab = s->tri_ab + 2 * (size_t)s->tri_start[v];
+        uint32_t nt = s->tri_start[v + 1] - s->tri_start[v];
+        if (kind == RPL_FRAME_INTERIOR || kind == RPL_FRAME_BOUNDARY) {
+            /* Ring invariant: (v, p_j, p_{j+1}) is a triangle, as wound. */
+            for (uint32_t j = 0; j < nt; j++) {
+                ab[2 * j] = p[j];
+                ab[2 * j + 1] = p[(j + 1) % m];
+            }
+        } else if (kind == RPL_FRAME_NONMANIFOLD) {
+            for (uint32_t j = 0; j < nt; j++) {
+                const uint32_t *tr = t->tris + 3 * (size_t)t->vt[t->vt_start[v] + j];
+                unsigned c = tr[0] == v ? 0 : tr[1] == v ? 1 : 2;
+                ab[2 * j] = tr[(c + 1) % 3];
+                ab[2 * j + 1] = tr[(c + 2) % 3];
+            }
+            /* Canonical summation order: independent of the triangle list's order. */
+            qsort(ab, nt, 2 * sizeof(uint32_t), cmp_pair);
+        }
+    }
+    free(first);
+    return RPL_OK;
+
+nomem:
+    free(first);
+    rpl_frame_stencil_free(s);
+    return RPL_ERR_NOMEM;
+}
+
+static inline void sub3(const double *a, const double *b, double d[3])
+{
+    d[0] = a[0] - b[0];
+    d[1] = a[1] - b[1];
+    d[2] = a[2] - b[2];
+}
+
+static inline double dot3(const double a[3], const double b[3])
+{
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+}
+
+static inline void cross3(const double a[3], const double b[3], double c[3])
+{
+    c[0] = a[1] * b[2] - a[2] * b[1];
+    c[1] = a[2] * b[0] - a[0] * b[2];
+    c[2] = a[0] * b[1] - a[1] * b[0];
+}
+
+/* d - (d . n) n */
+static inline void project_off(const double d[3], const double n[3], double out[3])
+{
+    double k = dot3(d, n);
+    out[0] = d[0] - k * n[0];
+    out[1] = d[1] - k * n[1];
+    out[2] = d[2] - k * n[2];
+}
+
+static inline void scale_to_unit(double d[3], double len2)
+{
+    double len = sqrt(len2);
+    d[0] /= len;
+    d[1] /= len;
+    d[2] /= len;
+}
+
+static void frame_one(const rpl_frame_stencil *s, const double *xyz, uint32_t v, double f[9])
+{
+    uint32_t a = s->start[v], e = s->start[v + 1];
+    double *n = f, *t = f + 3, *b = f + 6;
+    if (a == e) {
+        static const double ID[9] = {0, 0, 1, 1, 0, 0, 0, 1, 0};
+        memcpy(f, ID, sizeof ID);
+        return;
+    }
+    const double *x = xyz + 3 * (size_t)v;
+    double l2 = 0.0, t1[3] = {0, 0, 0}, t2[3] = {0, 0, 0}, d[3];
+    for (uint32_t i = a; i < e; i++) {
+        sub3(xyz + 3 * (size_t)s->ring[i], x, d);
+        l2 += dot3(d, d);
+        for (int c = 0; c < 3; c++) {
+            t1[c] += s->tw[i] * d[c];
+            t2[c] += s->tw2[i] * d[c];
+        }
+    }
+    l2 /= (double)(e - a);
+
+    /* Normal: the sum of the triangles' (a - v) x (b - v). */
+    double N[3] = {0, 0, 0}, da[3], db[3], c3[3];
+    const uint32_t *ab = s->tri_ab + 2 * (size_t)s->tri_start[v];
+    for (uint32_t i = 0, nt = s->tri_start[v + 1] - s->tri_start[v]; i < nt; i++) {
+        sub3(xyz + 3 * (size_t)ab[2 * i], x, da);
+        sub3(xyz + 3 * (size_t)ab[2 * i + 1], x, db);
+        cross3(da, db, c3);
+        N[0] += c3[0];
+        N[1] += c3[1];
+        N[2] += c3[2];
+    }
+    double en = RPL_FRAME_EPS_NORMAL * l2, nn = dot3(N, N);
+    if (!(nn > en * en)) {
+        cross3(t1, t2, N); /* the Loop normal */
+        nn = dot3(N, N);
+        if (!(nn > en * en)) {
+            N[0] = 0.0;
+            N[1] = 0.0;
+            N[2] = 1.0;
+            nn = 1.0;
+        }
+    }
+    memcpy(n, N, sizeof N);
+    scale_to_unit(n, nn);
+
+    /* Tangent: t1, else the first neighbour, projected off n; else the least aligned axis. */
+    double et = RPL_FRAME_EPS_TANGENT * RPL_FRAME_EPS_TANGENT * l2, tt;
+    project_off(t1, n, t);
+    tt = dot3(t, t);
+    if (!(tt > et)) {
+        sub3(xyz + 3 * (size_t)s->ring[a], x, d);
+        project_off(d, n, t);
+        tt = dot3(t, t);
+        if (!(tt > et)) {
+            int k = 0;
+            if (fabs(n[1]) < fabs(n[k]))
+                k = 1;
+            if (fabs(n[2]) < fabs(n[k]))
+                k = 2;
+            double ax[3] = {0, 0, 0};
+            ax[k] = 1.0;
+            project_off(ax, n, t);
+            tt = dot3(t, t); /* >= 2/3 */
+        }
+    }
+    scale_to_unit(t, tt);
+    /* Gram-Schmidt twice: after one projection of a vector nearly parallel to n, t.n can be
+     * far above rounding; the second brings it to ~1e-16. */
+    project_off(t, n, d);
+    memcpy(t, d, sizeof d);
+    scale_to_unit(t, dot3(t, t));
+    cross3(n, t, b);
+}
+
+void rpl_frame_of(const rpl_frame_stencil *s, const double *xyz, uint32_t v, double frame[9])
+{
+    frame_one(s, xyz, v, frame);
+}
+
+void rpl_frames_compute(const rpl_frame_stencil *s, const double *xyz, double *frames)
+{
+    for (uint32_t v = 0; v < s->nverts; v++)
+        frame_one(s, xyz, v, frames + 9 * (size_t)v);
+}

@@ -1,0 +1,393 @@
+/* The relaxation operator: GSS99 divided-difference weights in CSR rows; relax.h states the
+ * rule, the fallbacks and the invariants.
+ *
+ * Passes (V vertices, T triangles, E edges):
+ *  1. triangles: quality test (triangles visited from their lowest-index corner, so the
+ *     verdict does not depend on corner rotation); each interior edge collects its two
+ *     opposite corners and whether a bad triangle touches it.
+ *  2. edges: the flap coefficients of every usable interior edge, computed once (an edge's
+ *     flap serves its two endpoints and its two opposite corners, so computing it per vertex
+ *     would do the same work four times and could round differently per caller).
+ *  3. vertices: E2(i) walked in ring order (spoke j, then link edge j), the products
+ *     c_{e,i} c_{e,j} accumulated per neighbour through a per-vertex slot map, then the row is
+ *     sorted by neighbour index and normalised.
+ * Rows are written into arrays sized by an upper bound (2 entries per ring entry: an interior
+ * vertex of valence n has at most 2n flap neighbours, a boundary vertex with m neighbours at
+ * most 2m - 1) and trimmed once at the end.
+ */
+#include "common/relax.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <ripple/common.h>
+
+#define NONE UINT32_MAX
+
+/* 4*sqrt(3): q = QUALITY_K * area / (sum of squared edge lengths). */
+static const double QUALITY_K = 6.92820323027550917410978536602348946;
+
+/* The flaps of the interior edges, in flat per-edge arrays (compact: pass 1 writes them in
+ * triangle order, i.e. scattered): edge e = (j, k) = edge_v[2e], edge_v[2e+1], j < k; its
+ * opposite corners l1 <= l2 = opp[2e], opp[2e+1] (ordered so the slot order does not depend
+ * on the triangle order); its coefficients c_j, c_k, c_l1, c_l2 = c[4e .. 4e+3]; usable[e]
+ * nonzero when the flap enters the rows. */
+typedef struct flaps {
+    const uint32_t *edge_v;
+    uint32_t *opp;
+    double *c;
+    uint8_t *usable;
+} flaps;
+
+/* One accumulating row entry. */
+typedef struct row_entry {
+    uint32_t v;
+    double w;
+} row_entry;
+
+void rpl_relax_default_params(rpl_relax_params *p)
+{
+    p->rule = RPL_RELAX_GSS99;
+    p->min_quality = RPL_RELAX_DEFAULT_MIN_QUALITY;
+}
+
+static void rows_free(rpl_relax_rows *rows)
+{
+    free(rows->start);
+    free(rows->nbr);
+    free(rows->w);
+}
+
+void rpl_relax_free(rpl_relax *r)
+{
+    if (!r)
+        return;
+    rows_free(&r->interp);
+    rows_free(&r->smooth);
+    free(r->kind);
+    memset(r, 0, sizeof *r);
+}
+
+static inline void sub3(const double *a, const double *b, double d[3])
+{
+    d[0] = a[0] - b[0];
+    d[1] = a[1] - b[1];
+    d[2] = a[2] - b[2];
+}
+
+static inline double dot3(const double a[3], const double b[3])
+{
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+}
+
+/* Twice the area of the triangle (o, o + a, o + b). */
+static inline double area2(const double a[3], const double b[3])
+{
+    double c0 = a[1] * b[2] - a[2] * b[1];
+    double c1 = a[2] * b[0] - a[0] * b[2];
+    double c2 = a[0] * b[1] - a[1] * b[0];
+    return sqrt(c0 * c0 + c1 * c1 + c2 * c2);
+}
+
+/* Quality test of triangle tr: 4*sqrt(3)*A >= min_q * (sum of squared lengths), written
+ * without a division so a zero-size triangle passes it (the area guard of its flaps rejects
+ * it) and NaN positions fail it. Evaluated from the lowest-index corner. */
+static int tri_quality_ok(const uint32_t *tr, const double *xyz, double min_q)
+{
+    unsigned c = 0;
+    if (tr[1] < tr[c])
+        c = 1;
+    if (tr[2] < tr[c])
+        c = 2;
+    const double *a = xyz + 3 * (size_t)tr[c];
+    const double *b = xyz + 3 * (size_t)tr[(c + 1) % 3];
+    const double *d = xyz + 3 * (size_t)tr[(c + 2) % 3];
+    double ab[3], ad[3], bd[3];
+    sub3(b, a, ab);
+    sub3(d, a, ad);
+    sub3(d, b, bd);
+    double s = dot3(ab, ab) + dot3(ad, ad) + dot3(bd, bd);
+    double q = QUALITY_K * 0.5 * area2(ab, ad);
+    return q >= min_q * s;
+}
+
+/* Coefficients c[0..3] of the flap (j, k, l1, l2); 0 when the area guard rejects it. */
+static int flap_coefficients(double c[4], uint32_t j, uint32_t k, uint32_t l1, uint32_t l2,
+                             const double *xyz)
+{
+    const double *xj = xyz + 3 * (size_t)j;
+    double ek[3], e1[3], e2[3];
+    sub3(xyz + 3 * (size_t)k, xj, ek);
+    sub3(xyz + 3 * (size_t)l1, xj, e1);
+    sub3(xyz + 3 * (size_t)l2, xj, e2);
+    double L2 = dot3(ek, ek);
+    double A1 = 0.5 * area2(ek, e1), A2 = 0.5 * area2(ek, e2);
+    double guard = RPL_RELAX_EPS_AREA * L2;
+    /* Negated so that NaN and L == 0 (then A == 0 too) are rejected. */
+    if (!(A1 > guard) || !(A2 > guard))
+        return 0;
+    double L = sqrt(L2);
+    double s1 = dot3(e1, ek) / L, s2 = dot3(e2, ek) / L;
+    c[0] = -((L - s1) / A1 + (L - s2) / A2);
+    c[1] = -(s1 / A1 + s2 / A2);
+    c[2] = L / A1;
+    c[3] = L / A2;
+    return isfinite(c[0]) && isfinite(c[1]) && isfinite(c[2]) && isfinite(c[3]);
+}
+
+/* Writes a row into rows at *at, sorted by vertex index (keys are distinct: rows are
+ * merged). Small rows (the usual ~12 entries) by rank: each entry goes to the position given
+ * by the number of smaller keys, counted without branches (an insertion sort's
+ * data-dependent branches mispredict on every row); larger ones (a high-valence cone) are
+ * qsorted first. */
+static int cmp_entry(const void *a, const void *b)
+{
+    uint32_t x = ((const row_entry *)a)->v, y = ((const row_entry *)b)->v;
+    return (x > y) - (x < y);
+}
+
+static void emit_sorted(rpl_relax_rows *rows, uint32_t *at, row_entry *e, uint32_t n)
+{
+    uint32_t *nbr = rows->nbr + *at;
+    double *w = rows->w + *at;
+    *at += n;
+    if (n > 32) {
+        qsort(e, n, sizeof *e, cmp_entry);
+        for (uint32_t i = 0; i < n; i++) {
+            nbr[i] = e[i].v;
+            w[i] = e[i].w;
+        }
+        return;
+    }
+    for (uint32_t i = 0; i < n; i++) {
+        uint32_t rank = 0, v = e[i].v;
+        for (uint32_t j = 0; j < n; j++)
+            rank += e[j].v < v;
+        nbr[rank] = v;
+        w[rank] = e[i].w;
+    }
+}
+
+/* Adds w to neighbour v's entry of the row being built (slot[v] is its position, or NONE). */
+static inline void row_add(row_entry *row, uint32_t *n, uint32_t *slot, uint32_t v, double w)
+{
+    uint32_t s = slot[v];
+    if (s == NONE) {
+        s = (*n)++;
+        slot[v] = s;
+        row[s].v = v;
+        row[s].w = 0.0;
+    }
+    row[s].w += w;
+}
+
+/* Accumulates the flap of edge e into vertex i's row: den += c_i^2, row[j] += c_i c_j. */
+static void add_flap(const flaps *fl, uint32_t e, uint32_t i, row_entry *row, uint32_t *n,
+                     uint32_t *slot, double *den)
+{
+    const uint32_t v[4] = {fl->edge_v[2 * (size_t)e], fl->edge_v[2 * (size_t)e + 1],
+                           fl->opp[2 * (size_t)e], fl->opp[2 * (size_t)e + 1]};
+    const double *c = fl->c + 4 * (size_t)e;
+    double ci = 0.0;
+    for (int s = 0; s < 4; s++)
+        if (v[s] == i)
+            ci += c[s];
+    *den += ci * ci;
+    for (int s = 0; s < 4; s++)
+        if (v[s] != i)
+            row_add(row, n, slot, v[s], ci * c[s]);
+}
+
+/* The divided-difference row of manifold vertex i into row (n entries, unsorted); returns 1
+ * when usable (den > 0 and every weight finite). slot is reset before returning. */
+static int flap_row(const rpl_topology *t, const flaps *fl, uint32_t i, row_entry *row,
+                    uint32_t *n, uint32_t *slot)
+{
+    uint32_t m;
+    const uint32_t *p = rpl_topology_ring(t, i, &m);
+    int interior = !(t->vflags[i] & RPL_VF_BOUNDARY);
+    double den = 0.0;
+    *n = 0;
+    for (uint32_t j = 0; j < m; j++) {
+        uint32_t e = rpl_topology_find_edge(t, i, p[j]);
+        if (fl->usable[e])
+            add_flap(fl, e, i, row, n, slot, &den);
+        if (j + 1 < m || interior) {
+            e = rpl_topology_find_edge(t, p[j], p[(j + 1) % m]);
+            if (e != NONE && fl->usable[e])
+                add_flap(fl, e, i, row, n, slot, &den);
+        }
+    }
+    int ok = den > 0.0 && isfinite(den);
+    for (uint32_t s = 0; s < *n; s++) {
+        slot[row[s].v] = NONE;
+        if (ok) {
+            row[s].w = -row[s].w / den;
+            ok = isfinite(row[s].w);
+        }
+    }
+    return ok;
+}
+
+static int rows_alloc(rpl_relax_rows *rows, uint32_t nverts, size_t cap)
+{
+    rows->start = malloc(sizeof(uint32_t) * ((size_t)nverts + 1));
+    rows->nbr = malloc(sizeof(uint32_t) * (cap ? cap : 1));
+    rows->w = malloc(sizeof(double) * (cap ? cap : 1));
+    return rows->start && rows->nbr && rows->w;
+}
+
+/* Trims rows to their final size (a failed shrink keeps the larger block). */
+static void rows_trim(rpl_relax_rows *rows, uint32_t nverts)
+{
+    size_t n = rows->start[nverts] ? rows->start[nverts] : 1;
+    uint32_t *a = realloc(rows->nbr, sizeof(uint32_t) * n);
+    if (a)
+        rows->nbr = a;
+    double *b = realloc(rows->w, sizeof(double) * n);
+    if (b)
+        rows->w = b;
+}
+
+int rpl_relax_build(rpl_relax *r, const rpl_topology *t, const double *xyz,
+                    const rpl_relax_params *p)
+{
+    if (!r)
+        return RPL_ERR_INVALID_ARG;
+    memset(r, 0, sizeof *r);
+    rpl_relax_params def;
+    if (!p) {
+        rpl_relax_default_params(&def);
+        p = &def;
+    }
+    if (!t || !xyz || p->rule != RPL_RELAX_GSS99 || !(p->min_quality >= 0.0))
+        return RPL_ERR_INVALID_ARG;
+
+    const uint32_t V = t->nverts, E = t->nedges;
+    size_t cap = 2 * (size_t)t->ring_start[V];
+    uint32_t maxring = 0;
+    for (uint32_t v = 0; v < V; v++) {
+        uint32_t m = t->ring_start[v + 1] - t->ring_start[v];
+        if (m > maxring)
+            maxring = m;
+    }
+    flaps fl = {t->edge_v, malloc(sizeof(uint32_t) * 2 * (E ? E : 1)),
+                malloc(sizeof(double) * 4 * (E ? E : 1)), calloc(E ? E : 1, 1)};
+    uint32_t *slot = malloc(sizeof *slot * (V ? V : 1));
+    row_entry *row = malloc(sizeof *row * (2 * (size_t)maxring + 1));
+    r->nverts = V;
+    r->kind = malloc(V ? V : 1);
+    int ok = fl.opp && fl.c && fl.usable && slot && row && r->kind &&
+             rows_alloc(&r->smooth, V, cap) && rows_alloc(&r->interp, V, cap);
+    if (!ok) {
+        free(fl.opp);
+        free(fl.c);
+        free(fl.usable);
+        free(slot);
+        free(row);
+        rpl_relax_free(r);
+        return RPL_ERR_NOMEM;
+    }
+
+    /* Pass 1: opposite corners of interior edges; usable[e] = 1 marks a bad triangle. */
+    memset(fl.opp, 0xFF, sizeof(uint32_t) * 2 * (size_t)E);
+    for (uint32_t tri = 0; tri < t->ntris; tri++) {
+        const uint32_t *tr = t->tris + 3 * (size_t)tri;
+        if (t->tri_edge[3 * (size_t)tri] == NONE)
+            continue; /* degenerate by index: in no edge */
+        uint8_t bad = !tri_quality_ok(tr, xyz, p->min_quality);
+        for (unsigned c = 0; c < 3; c++) {
+            uint32_t e = t->tri_edge[3 * (size_t)tri + c];
+            if (t->edge_ntris[e] != 2)
+                continue;
+            fl.usable[e] |= bad;
+            uint32_t *o = fl.opp + 2 * (size_t)e;
+            o[o[0] != NONE] = tr[(c + 2) % 3];
+        }
+    }
+
+    /* Pass 2: flap coefficients, in edge order. */
+    for (uint32_t e = 0; e < E; e++) {
+        if (t->edge_ntris[e] != 2)
+            continue;
+        uint32_t *o = fl.opp + 2 * (size_t)e;
+        if (o[0] > o[1]) {
+            uint32_t x = o[0];
+            o[0] = o[1];
+            o[1] = x;
+        }
+        int good = !fl.usable[e] && flap_coefficients(fl.c + 4 * (size_t)e, t->edge_v[2 * (size_t)e],
+                                                      t->edge_v[2 * (size_t)e + 1], o[0], o[1], xyz);
+        fl.usable[e] = (uint8_t)good;
+        if (good)
+            r->flaps++;
+        else
+            r->skipped_flaps++;
+    }
+
+    /* Pass 3: rows. */
+    for (uint32_t v = 0; v < V; v++)
+        slot[v] = NONE;
+    uint32_t at_s = 0, at_i = 0;
+    for (uint32_t v = 0; v < V; v++) {
+        r->smooth.start[v] = at_s;
+        r->interp.start[v] = at_i;
+        uint32_t m, n = 0;
+        const uint32_t *ring = rpl_topology_ring(t, v, &m);
+        if (m == 0) {
+            r->kind[v] = RPL_RELAX_ROW_EMPTY;
+            continue;
+        }
+        uint8_t kind = RPL_RELAX_ROW_UNIFORM;
+        if (!(t->vflags[v] & RPL_VF_NONMANIFOLD) && flap_row(t, &fl, v, row, &n, slot))
+            kind = RPL_RELAX_ROW_FLAP;
+        if (kind == RPL_RELAX_ROW_UNIFORM) {
+            r->uniform_rows++;
+            double w = 1.0 / m;
+            for (uint32_t j = 0; j < m; j++) {
+                row[j].v = ring[j];
+                row[j].w = w;
+            }
+            n = m;
+        }
+        r->kind[v] = kind;
+        uint32_t first = at_s;
+        emit_sorted(&r->smooth, &at_s, row, n);
+
+        uint32_t next, prev;
+        if (rpl_topology_boundary_neighbours(t, v, &next, &prev)) {
+            /* Inverse edge-length weights: w_next = (1/dn) / (1/dn + 1/dp) = dp / (dn + dp),
+             * finite for any lengths; both 0 (neighbours on top of v) -> 0.5 / 0.5. */
+            double d[3];
+            sub3(xyz + 3 * (size_t)next, xyz + 3 * (size_t)v, d);
+            double dn = sqrt(dot3(d, d));
+            sub3(xyz + 3 * (size_t)prev, xyz + 3 * (size_t)v, d);
+            double dp = sqrt(dot3(d, d));
+            double sum = dn + dp;
+            double wn = 0.5, wp = 0.5;
+            if (sum > 0.0 && isfinite(sum)) {
+                wn = dp / sum;
+                wp = dn / sum;
+            }
+            row_entry b[2] = {{next, wn}, {prev, wp}};
+            emit_sorted(&r->interp, &at_i, b, 2);
+        } else {
+            for (uint32_t i = 0; i < n; i++) {
+                r->interp.nbr[at_i + i] = r->smooth.nbr[first + i];
+                r->interp.w[at_i + i] = r->smooth.w[first + i];
+            }
+            at_i += n;
+        }
+    }
+    r->smooth.start[V] = at_s;
+    r->interp.start[V] = at_i;
+    rows_trim(&r->smooth, V);
+    rows_trim(&r->interp, V);
+    free(fl.opp);
+    free(fl.c);
+    free(fl.usable);
+    free(slot);
+    free(row);
+    return RPL_OK;
+}
