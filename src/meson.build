@@ -4,6 +4,7 @@ subdir('common')
 if encoder
   subdir('io')
   subdir('metrics')
+  subdir('encode')
 endif
 
 lib_args = ['-DRPL_BUILDING_LIBRARY']

@@ -32,6 +32,7 @@ if tests_on
     # name, timeout (s)
     ['test_common', 30],
     ['test_topology', 60],
+    ['test_hierarchy', 120],
     ['test_relax', 60],
     ['test_io', 120],
     ['test_metrics', 60],

@@ -19,9 +19,15 @@
  * - The level's triangles are the level-(k-1) triangles whose three vertices fall in three
  *   distinct clusters, mapped through parent, keeping their winding and their order.
  *   levels[0].tris are the input triangles (degenerate ones by index dropped).
- * - Every level is a 2-manifold (where the input is) with the input's Euler characteristic
- *   and number of boundary loops; vertices the input has as non-manifold, unreferenced
- *   vertices and locked boundary corners are never odd: they survive to the coarsest level.
+ * - Level sizes strictly decrease: levels[k].nverts < levels[k-1].nverts (a step that would
+ *   remove nothing is not a level).
+ * - Every level is a 2-manifold (where the input is) with the input's Euler characteristic,
+ *   number of boundary loops and number of components; vertices the input has as
+ *   non-manifold, unreferenced vertices and locked boundary corners are never odd: they
+ *   survive to the coarsest level. Precisely (what rpl_hierarchy_validate() checks): each
+ *   level's non-manifold vertices are exactly the input's (by original index), so are its
+ *   unreferenced vertices, and its rpl_topology report has level 0's Euler characteristic,
+ *   boundary-loop count and component count.
  *
  * Ownership: a hierarchy owns all its arrays; rpl_hierarchy_free() releases them. A built
  * hierarchy is immutable and may be shared read-only between threads.
@@ -57,6 +63,22 @@ static inline int rpl_hierarchy_is_even(const rpl_hierarchy *h, uint32_t k, uint
 /** Frees every array of h and zeroes it; NULL is ignored. */
 void rpl_hierarchy_free(rpl_hierarchy *h);
 
+/** Starts h (zeroed first) with level 0 only: vid the identity, the input triangles with the
+ * degenerate-by-index ones dropped, no parent yet. RPL_OK, RPL_ERR_INVALID_ARG (h NULL, tris0
+ * NULL with ntris0 > 0), RPL_ERR_RANGE (an index >= nverts0), RPL_ERR_NOMEM (h then holds
+ * nothing). The building block of rpl_hierarchy_from_parents() and of the encoder, so both
+ * derive levels with the same code. */
+int rpl_hierarchy_init(rpl_hierarchy *h, const uint32_t *tris0, uint32_t ntris0,
+                       uint32_t nverts0);
+
+/** Appends one level to h from the parent labels and representative flags of its current
+ * coarsest level c = h->nlevels-1 (both levels[c].nverts entries, copied): the rules of
+ * rpl_hierarchy_from_parents() for one step. Sets levels[c].parent (renumbered) and the new
+ * level's vid, rep and tris. On failure h is unchanged. RPL_OK, RPL_ERR_INVALID_ARG,
+ * RPL_ERR_FORMAT (diag names the level and vertex), RPL_ERR_NOMEM. */
+int rpl_hierarchy_push_level(rpl_hierarchy *h, const uint32_t *parent, const uint8_t *is_rep,
+                             rpl_diag *diag);
+
 /** Builds the whole hierarchy from level 0 and, for each step k = 1..nlevels-1, the parent
  * array of level k-1 and the "is representative" flags of level k-1 (the compact form):
  * derives vid (clusters ordered by their representative's original index), rep and the
@@ -64,7 +86,8 @@ void rpl_hierarchy_free(rpl_hierarchy *h);
  * @param tris0, ntris0, nverts0  the input connectivity (degenerate-by-index triangles are
  *                                dropped from levels[0].tris)
  * @param parents  parents[k-1] has levels[k-1].nverts entries, k = 1..nlevels-1; the values
- *                 are cluster numbers in any order (they are renumbered by representative)
+ *                 are cluster labels < levels[k-1].nverts in any order (they are renumbered
+ *                 by representative); the number of distinct labels is levels[k].nverts
  * @param is_rep   is_rep[k-1][x] nonzero for the one representative of each cluster
  * @return RPL_OK; RPL_ERR_FORMAT with diag naming the level and vertex when the arrays do not
  *         describe a valid clustering (a value out of range, a cluster with no or two
@@ -82,12 +105,22 @@ int rpl_hierarchy_validate(const rpl_hierarchy *h, rpl_diag *diag);
 /** Compact serialised form (what the codec will put in the bitstream after entropy coding):
  * u32 nlevels, then for each step k = 1..nlevels-1: u32 nverts of level k, then for each
  * level-(k-1) vertex its parent as u32 with bit 31 set when it is the representative. Little
- * endian. *out is malloc'd (caller frees). */
+ * endian. Size 4 + sum over steps of (4 + 4 * levels[k-1].nverts) bytes. The parents are the
+ * hierarchy's own (canonical) level-local indices, so a hierarchy has exactly one compact
+ * form. *out is malloc'd (caller frees). RPL_OK, RPL_ERR_INVALID_ARG (NULL arguments, no
+ * level), RPL_ERR_LIMIT (a level k >= 1 with 2^31 or more vertices), RPL_ERR_NOMEM. */
 int rpl_hierarchy_serialize(const rpl_hierarchy *h, uint8_t **out, size_t *size);
 
-/** Rebuilds a hierarchy from rpl_hierarchy_serialize() output and the input connectivity.
- * Safe on hostile input: every count is checked against size before allocation. RPL_OK,
- * RPL_ERR_TRUNCATED, RPL_ERR_FORMAT (diag names the byte, level and vertex), RPL_ERR_NOMEM. */
+/** Rebuilds a hierarchy (zeroed first) from rpl_hierarchy_serialize() output and the input
+ * connectivity. Safe on hostile input: every count is checked against size before
+ * allocation. Accepts exactly the canonical form: nlevels >= 1; level sizes strictly
+ * decreasing (and >= 1); every parent < the declared size of the next level; one
+ * representative per cluster; clusters numbered in the order of their representatives (the
+ * i-th representative in vertex order has parent i); no trailing bytes. The result's
+ * topology is not checked (rpl_hierarchy_validate() does that). RPL_OK, RPL_ERR_TRUNCATED
+ * (the buffer ends early; diag names the byte), RPL_ERR_FORMAT (diag names the byte, level
+ * and vertex), RPL_ERR_INVALID_ARG, RPL_ERR_RANGE (a triangle index >= nverts0),
+ * RPL_ERR_NOMEM. On failure h holds nothing. */
 int rpl_hierarchy_deserialize(rpl_hierarchy *h, const uint8_t *buf, size_t size,
                               const uint32_t *tris0, uint32_t ntris0, uint32_t nverts0,
                               rpl_diag *diag);

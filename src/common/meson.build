@@ -5,3 +5,4 @@ lib_sources += files(
   'status.c',
   'topology.c',
 )
+lib_sources += files('hierarchy.c')

@@ -6,13 +6,28 @@
  * collapses (a vertex v is contracted into a neighbouring cluster whose representative u
  * stays: subset placement) on the current level's mesh, cheapest first. Cost of a cluster C
  * with representative position p:
- *     E(C) = Q_planar(C)(p) + w_vertex * Q_vertex(C)(p) + w_boundary * Q_boundary(C)(p)
+ *     E(C) = Q_planar(C)(p) + w_vertex * abar * Q_vertex(C)(p) + w_boundary * Q_boundary(C)(p)
  * where Q_planar sums the area-weighted face quadrics of the members' original triangles,
  * Q_vertex sums |p - x_m|^2 over the members' original positions (Garland & Zhou 2005, k = 0),
- * Q_boundary the boundary constraint quadrics. A collapse costs E(A ∪ B) - E(A) - E(B).
- * Collapses that break the link condition, flip a triangle, or leave a triangle with a very
- * bad aspect ratio (when another choice exists) are refused. Deterministic: ties break by
- * vertex index.
+ * Q_boundary the boundary constraint quadrics (each boundary edge's perpendicular plane,
+ * weighted by its squared length), abar the mean triangle area of the input (so that
+ * w_vertex is scale-free: every term is in length^4). Members are M_0 vertices: a level-k
+ * cluster's quadric sums those of every input vertex below it. A collapse of v (cluster B)
+ * into u (cluster A) costs
+ *     E(A ∪ B)(x_u) - E(A)(x_u) - E(B)(x_v) = Q_B(x_u) - Q_B(x_v)
+ * (the increase of the level's total error), plus a shape penalty when it creates a
+ * triangle of quality below 0.5: quality_weight * abar * |x_u - x_v|^2 * (0.5 - q) / 0.5.
+ *
+ * Refused: collapses that break the link condition or the boundary rules, lower a valence
+ * below 3 (2 on a boundary) or raise one above max_valence, turn a surviving triangle's
+ * normal too far (min_normal_cos), or create a triangle of quality (4 sqrt(3) area / sum of
+ * squared edges, 1 for equilateral) below min_aspect unless it is no worse than the worst
+ * triangle it replaces. Locked (never removed): the input's non-manifold and unreferenced
+ * vertices, boundary corners, and the neighbours of non-manifold vertices (so a
+ * non-manifold vertex's star never changes). Levels stop at max_levels, when the next one
+ * would have fewer than min_vertices, or when one cannot reach its quota (it is kept if it
+ * removed anything, and is the last). Deterministic: ties break by (cost, v, u).
+ * docs/pyramid.md ("Hierarchy") gives the reasons for every default.
  */
 #ifndef RPL_ENCODE_DECIMATE_H
 #define RPL_ENCODE_DECIMATE_H
@@ -20,31 +35,47 @@
 #include "common/hierarchy.h"
 
 typedef struct rpl_decimate_params {
-    double remove_fraction;  /**< of each level's vertices removed per level (default 0.75) */
+    double remove_fraction;  /**< of each level's vertices removed per level (default 0.75):
+                                  the next level keeps ceil((1 - f) * n) */
     uint32_t min_vertices;   /**< stop before a level would have fewer (default 32) */
     uint32_t max_levels;     /**< at most this many levels including M_0 (default 32) */
-    double vertex_weight;    /**< w_vertex, relative to the planar quadric; defaults and their
-                                  reasons in docs/pyramid.md */
-    double boundary_weight;  /**< w_boundary */
-    double min_aspect;       /**< triangle quality (see docs/pyramid.md) below which a collapse
-                                  is refused when another exists */
-    double corner_angle_deg; /**< boundary vertices whose boundary turns by more than this are
-                                  corners, locked */
+    double vertex_weight;    /**< w_vertex, relative to the planar quadric, in units of the
+                                  mean input triangle area (default 1) */
+    double boundary_weight;  /**< w_boundary (default 100) */
+    double min_aspect;       /**< triangle quality below which a collapse is refused unless
+                                  it improves on what it replaces (default 0.2) */
+    double corner_angle_deg; /**< boundary vertices whose boundary turns by more than this
+                                  (in the reference frame) are corners, locked (default 60) */
+    uint32_t max_valence;    /**< a collapse may not raise a vertex's valence above this
+                                  (default 16) */
+    double min_normal_cos;   /**< flip test: a surviving triangle's new normal must make an
+                                  angle with its old one whose cosine is above this
+                                  (default 0.2, about 78 degrees) */
+    double quality_weight;   /**< weight of the shape penalty (default 1; 0 disables) */
 } rpl_decimate_params;
 
 /** Fills p with the defaults. */
 void rpl_decimate_default_params(rpl_decimate_params *p);
 
-/** Statistics of a build, for `ripple pyramid` and benchmarks. */
+/** Statistics of a build, for `ripple pyramid` and benchmarks. Rejections count candidate
+ * evaluations (a candidate can be evaluated several times). */
 typedef struct rpl_decimate_stats {
-    uint32_t locked_vertices;  /**< non-manifold, unreferenced and corner vertices */
+    uint32_t locked_vertices;  /**< non-manifold, unreferenced and corner vertices of the
+                                    input (neighbours of non-manifold ones not counted) */
     uint64_t collapses;        /**< performed */
-    uint64_t rejected_link, rejected_flip, rejected_aspect; /**< candidate rejections */
+    uint64_t rejected_link, rejected_flip, rejected_aspect; /**< candidate rejections: link
+                                    condition and boundary rules; flip test (including new
+                                    zero-area triangles); aspect ratio */
+    uint64_t rejected_valence; /**< candidate rejections for valence */
 } rpl_decimate_stats;
 
 /** Builds a hierarchy (zeroed first) on the geometry xyz (3*nverts floats: the reference
- * frame) of the connectivity tris. stats may be NULL. RPL_OK, RPL_ERR_INVALID_ARG, RPL_ERR_RANGE,
- * RPL_ERR_NOMEM. The result satisfies every invariant of common/hierarchy.h. */
+ * frame) of the connectivity tris. stats may be NULL. Returns RPL_OK; RPL_ERR_INVALID_ARG
+ * (NULL arguments, a parameter out of range), RPL_ERR_RANGE (a triangle index >= nverts),
+ * RPL_ERR_NONFINITE (a coordinate; diag names the vertex), RPL_ERR_LIMIT (more triangles or
+ * vertices than rpl_topology accepts), RPL_ERR_NOMEM; on failure h holds nothing. The result
+ * satisfies every invariant of common/hierarchy.h. O(n log n) time; allocations per level,
+ * none per collapse except heap growth. Thread-safe (no shared state). */
 int rpl_decimate(rpl_hierarchy *h, const uint32_t *tris, uint32_t ntris, uint32_t nverts,
                  const float *xyz, const rpl_decimate_params *p, rpl_decimate_stats *stats,
                  rpl_diag *diag);

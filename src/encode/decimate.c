@@ -1,0 +1,719 @@
+/* Multilevel hierarchy by greedy half-edge collapses with subset placement; decimate.h and
+ * docs/pyramid.md ("Hierarchy") give the cost, the rules and the reasons for the defaults.
+ *
+ * Outline. Level 0 is the input. For each level k: its topology (rpl_topology, rebuilt per
+ * level) gives valences and non-manifold flags; an editable copy of its triangles
+ * (rpl_wmesh) takes the collapses; a min-heap holds each removable vertex's cheapest valid
+ * collapse. Collapses are applied cheapest first until the level has lost its quota of
+ * vertices or no valid collapse is left; the surviving vertices are the next level, each
+ * one's cluster the vertices merged into it, and common/hierarchy.c derives the next level
+ * from those parents (the same routine the decoder uses).
+ *
+ * Quadrics live per level-k vertex: the sum over the M_0 vertices of its cluster (so over
+ * all levels below) of their planar + boundary + vertex quadrics. A collapse v -> u merges
+ * v's into u's.
+ *
+ * Heap discipline: an entry (cost, v, u, stamp) is a hint. A vertex's stamp is bumped
+ * whenever its entry is recomputed, so older entries are skipped; a popped current entry is
+ * re-evaluated and applied only when the re-evaluation gives the same target at the same
+ * cost (the checks depend on the 2-ring, which the refresh after a collapse, over the
+ * survivor's 1-ring, does not cover). When the heap runs dry a fresh sweep re-evaluates
+ * every vertex, so a level stops only when no valid collapse is left (or after
+ * MAX_SWEEPS sweeps without reaching the quota).
+ *
+ * Determinism: every loop runs in index or list order (lists depend only on the sequence of
+ * operations), the heap order is a strict total order on (cost, v, u), and the arithmetic
+ * is double in a fixed order without FMA. The same mesh and parameters give the same
+ * hierarchy.
+ */
+#include "encode/decimate.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "common/diag.h"
+#include "common/topology.h"
+#include "encode/heap.h"
+#include "encode/quadric.h"
+#include "encode/wmesh.h"
+
+#define NONE UINT32_MAX
+/* Sweeps per level (see run_level) after which a level that keeps progressing only slowly
+ * gives up on its quota: bounds the work on pathological meshes. */
+#define MAX_SWEEPS 4
+/* Triangle quality from which on the shape penalty is zero (an isosceles right triangle
+ * has 0.87, a 1:4 right triangle 0.38). */
+#define QUALITY_GOOD 0.5
+
+void rpl_decimate_default_params(rpl_decimate_params *p)
+{
+    p->remove_fraction = 0.75;
+    p->min_vertices = 32;
+    p->max_levels = 32;
+    p->vertex_weight = 1.0;
+    p->boundary_weight = 100.0;
+    p->min_aspect = 0.2;
+    p->corner_angle_deg = 60.0;
+    p->max_valence = 16;
+    p->min_normal_cos = 0.2;
+    p->quality_weight = 1.0;
+}
+
+/* Per level-k vertex state. */
+enum {
+    VS_ALIVE = 1,    /* not merged into another vertex yet */
+    VS_LOCKED = 2,   /* never removed (may absorb others unless VS_NOTARGET) */
+    VS_NOTARGET = 4, /* never takes part in a collapse: non-manifold */
+};
+
+typedef struct dctx {
+    const rpl_decimate_params *p;
+    rpl_decimate_stats *stats;
+    const double *P;     /* 3*n0 centred input positions (reference frame) */
+    const uint32_t *vid; /* the level's vid */
+    rpl_wmesh w;
+    uint8_t *vs;         /* n: VS_* */
+    uint32_t *into;      /* n: the vertex it was merged into, NONE while alive */
+    rpl_quadric *Q;      /* n: cluster quadrics (the array holds n0 entries) */
+    uint32_t *stamp;     /* n: version of each vertex's heap entry */
+    uint32_t *markv, *cntv, *marku, *cntu; /* n: neighbour sets of v and u, with counts */
+    uint32_t tok;
+    uint32_t *nbr;       /* n: v's neighbours (eval) */
+    uint32_t *ring;      /* n: the survivor's neighbours (refresh) */
+    rpl_cand_heap heap;
+    double area;         /* mean triangle area of the input: the scale of length^2 terms */
+    double qmin;         /* collapse_ok's worst new triangle quality, for the penalty */
+} dctx;
+
+static inline const double *pos(const dctx *D, uint32_t x)
+{
+    return D->P + 3 * (size_t)D->vid[x];
+}
+
+static uint32_t new_token(dctx *D)
+{
+    if (++D->tok == 0) {
+        memset(D->markv, 0, (size_t)D->w.n * sizeof *D->markv);
+        memset(D->marku, 0, (size_t)D->w.n * sizeof *D->marku);
+        D->tok = 1;
+    }
+    return D->tok;
+}
+
+static inline void sub3(const double *a, const double *b, double o[3])
+{
+    o[0] = a[0] - b[0];
+    o[1] = a[1] - b[1];
+    o[2] = a[2] - b[2];
+}
+
+static inline void cross3(const double a[3], const double b[3], double o[3])
+{
+    o[0] = a[1] * b[2] - a[2] * b[1];
+    o[1] = a[2] * b[0] - a[0] * b[2];
+    o[2] = a[0] * b[1] - a[1] * b[0];
+}
+
+static inline double dot3(const double a[3], const double b[3])
+{
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+}
+
+/* Twice the area times 2 sqrt 3 over the sum of squared edge lengths: 4 sqrt(3) area /
+ * sum(e^2), 1 for an equilateral triangle, 0 for a degenerate one. */
+static double quality(const double *p0, const double *p1, const double *p2)
+{
+    double e0[3], e1[3], e2[3], n[3];
+    sub3(p1, p0, e0);
+    sub3(p2, p0, e1);
+    sub3(p2, p1, e2);
+    cross3(e0, e1, n);
+    double s = dot3(e0, e0) + dot3(e1, e1) + dot3(e2, e2);
+    if (!(s > 0.0))
+        return 0.0;
+    return 3.4641016151377544 * sqrt(dot3(n, n)) / s;
+}
+
+/* The worst quality among v's triangles, cached in *q (-1: not computed yet). */
+static double worst_quality(const dctx *D, uint32_t v, double *q)
+{
+    if (*q >= 0.0)
+        return *q;
+    const rpl_wmesh *w = &D->w;
+    const double *pv = pos(D, v);
+    double m = 2.0;
+    for (uint32_t c = w->head[v]; c != NONE; c = w->cnext[c]) {
+        uint32_t a, b;
+        rpl_wmesh_others(w, c, &a, &b);
+        double x = quality(pv, pos(D, a), pos(D, b));
+        if (x < m)
+            m = x;
+    }
+    *q = m;
+    return m;
+}
+
+/* Is the collapse v -> u valid? v's neighbours carry markv == tv with cntv = the number of
+ * v's triangles holding them; nv is v's valence, vb whether v is on a boundary, *qold the
+ * worst quality among v's triangles or -1 when not computed yet (see worst_quality). Counts the reason of a refusal in the stats. */
+static int collapse_ok(dctx *D, uint32_t v, uint32_t u, uint32_t tv, uint32_t nv, int vb,
+                       double *qold)
+{
+    const rpl_wmesh *w = &D->w;
+    rpl_decimate_stats *st = D->stats;
+    uint32_t ce = D->cntv[u]; /* triangles on the edge uv: 1 boundary, 2 interior */
+
+    /* Boundary rules: a boundary vertex moves only along a boundary edge (into a boundary
+     * neighbour); an interior edge between two boundary vertices is refused (it would pinch
+     * the surface): with v interior that cannot happen, with v on a boundary the first rule
+     * already demands a boundary edge. */
+    if (ce > 2 || (vb && ce != 1)) {
+        st->rejected_link++;
+        return 0;
+    }
+    uint32_t opp[2] = {NONE, NONE}, k = 0;
+    for (uint32_t c = w->head[v]; c != NONE; c = w->cnext[c]) {
+        uint32_t a, b;
+        rpl_wmesh_others(w, c, &a, &b);
+        if (k < 2 && (a == u || b == u))
+            opp[k++] = a == u ? b : a;
+    }
+    if (k != ce || (ce == 2 && opp[0] == opp[1])) {
+        st->rejected_link++;
+        return 0;
+    }
+
+    /* Valence: u gets the union of both rings minus u, v and the ce shared opposite
+     * vertices (the link condition below makes those the only shared ones); each opposite
+     * vertex loses one neighbour. Interior vertices keep 3, boundary vertices 2 (below
+     * that they are degenerate: a tetrahedron collapsing into a doubled triangle is caught
+     * here). The cap applies to increases only, so inputs with larger valences (poles of
+     * UV spheres) can still be decimated around them. */
+    uint32_t du = w->deg[u], dnew = du + nv - 2 - ce;
+    int ub = du != w->ntri[u];
+    if (dnew < (ub ? 2u : 3u) || (dnew > D->p->max_valence && dnew > du)) {
+        st->rejected_valence++;
+        return 0;
+    }
+    for (uint32_t j = 0; j < ce; j++) {
+        uint32_t x = opp[j], dx = w->deg[x];
+        if (dx - 1 < (dx != w->ntri[x] ? 2u : 3u)) {
+            st->rejected_valence++;
+            return 0;
+        }
+    }
+
+    /* Link condition (Dey et al. 1999): the common neighbours of u and v are exactly the
+     * vertices opposite the edge. Also refused: an isolated triangle (edge uv on the
+     * boundary and both other edges of its triangle too), which would vanish. */
+    uint32_t tu = new_token(D), common = 0;
+    for (uint32_t c = w->head[u]; c != NONE; c = w->cnext[c]) {
+        uint32_t ab[2];
+        rpl_wmesh_others(w, c, &ab[0], &ab[1]);
+        for (int i = 0; i < 2; i++) {
+            uint32_t x = ab[i];
+            if (D->marku[x] != tu) {
+                D->marku[x] = tu;
+                D->cntu[x] = 0;
+                common += D->markv[x] == tv && x != v;
+            }
+            D->cntu[x]++;
+        }
+    }
+    if (common != ce || (ce == 1 && D->cntv[opp[0]] == 1 && D->cntu[opp[0]] == 1)) {
+        st->rejected_link++;
+        return 0;
+    }
+
+    /* Geometry, at the reference positions: each triangle of v that survives, (v, a, b) ->
+     * (u, a, b), must keep a non-degenerate area and turn its normal by less than
+     * acos(min_normal_cos); and the collapse may not create a triangle of quality below
+     * min_aspect unless it improves on the worst triangle it replaces. */
+    const double *pv = pos(D, v), *pu = pos(D, u);
+    double qmin = 2.0;
+    for (uint32_t c = w->head[v]; c != NONE; c = w->cnext[c]) {
+        uint32_t a, b;
+        rpl_wmesh_others(w, c, &a, &b);
+        if (a == u || b == u)
+            continue;
+        const double *pa = pos(D, a), *pb = pos(D, b);
+        double ea[3], eb[3], n0[3], n1[3];
+        sub3(pa, pv, ea);
+        sub3(pb, pv, eb);
+        cross3(ea, eb, n0);
+        sub3(pa, pu, ea);
+        sub3(pb, pu, eb);
+        cross3(ea, eb, n1);
+        double l0 = dot3(n0, n0), l1 = dot3(n1, n1);
+        if (!(l1 > 0.0) || (l0 > 0.0 && !(dot3(n0, n1) > D->p->min_normal_cos * sqrt(l0 * l1)))) {
+            st->rejected_flip++;
+            return 0;
+        }
+        double q = quality(pu, pa, pb);
+        if (q < qmin)
+            qmin = q;
+    }
+    if (qmin < D->p->min_aspect && qmin < worst_quality(D, v, qold)) {
+        st->rejected_aspect++;
+        return 0;
+    }
+    D->qmin = qmin;
+    return 1;
+}
+
+/* v's cheapest valid collapse into *out (stamp not set); 0 when v has none or may not be
+ * removed. */
+static int eval_vertex(dctx *D, uint32_t v, rpl_cand *out)
+{
+    uint8_t s = D->vs[v];
+    if (!(s & VS_ALIVE) || (s & (VS_LOCKED | VS_NOTARGET)))
+        return 0;
+    const rpl_wmesh *w = &D->w;
+    if (w->head[v] == NONE)
+        return 0;
+    uint32_t tv = new_token(D), nv = 0;
+    const double *pv = pos(D, v);
+    for (uint32_t c = w->head[v]; c != NONE; c = w->cnext[c]) {
+        uint32_t ab[2];
+        rpl_wmesh_others(w, c, &ab[0], &ab[1]);
+        for (int i = 0; i < 2; i++) {
+            uint32_t x = ab[i];
+            if (D->markv[x] != tv) {
+                D->markv[x] = tv;
+                D->cntv[x] = 0;
+                D->nbr[nv++] = x;
+            }
+            D->cntv[x]++;
+        }
+    }
+    /* Every target would get at least nv - 4 + its valence > max_valence neighbours: v
+     * cannot go (a high-valence pole keeps until its ring has been thinned). */
+    if (nv > D->p->max_valence + 4) {
+        D->stats->rejected_valence++;
+        return 0;
+    }
+    int vb = nv != w->ntri[v];
+    double qold = -1.0; /* worst quality of v's triangles, computed when first needed */
+    int found = 0;
+    /* E(A u B)(x_u) - E(A)(x_u) - E(B)(x_v) = Q_B(x_u) - Q_B(x_v) with B = v's cluster */
+    double ev = rpl_quadric_eval(&D->Q[v], pv);
+    rpl_cand best = {0.0, v, NONE, 0};
+    for (uint32_t i = 0; i < nv; i++) {
+        uint32_t u = D->nbr[i];
+        if (D->vs[u] & VS_NOTARGET)
+            continue;
+        rpl_cand c = {rpl_quadric_eval(&D->Q[v], pos(D, u)) - ev, v, u, 0};
+        if (isnan(c.cost) || (found && !rpl_cand_before(&c, &best)))
+            continue;
+        if (!collapse_ok(D, v, u, tv, nv, vb, &qold))
+            continue;
+        /* The shape penalty (never negative, so the pruning above stays valid): up to
+         * quality_weight times the length term of moving v by |x_u - x_v|, growing as the
+         * worst new triangle falls below QUALITY_GOOD. */
+        if (D->qmin < QUALITY_GOOD && D->p->quality_weight > 0.0) {
+            double d[3];
+            sub3(pos(D, u), pv, d);
+            c.cost += D->p->quality_weight * D->area * dot3(d, d) *
+                      ((QUALITY_GOOD - D->qmin) / QUALITY_GOOD);
+            if (found && !rpl_cand_before(&c, &best))
+                continue;
+        }
+        best = c;
+        found = 1;
+    }
+    if (found)
+        *out = best;
+    return found;
+}
+
+/* Recomputes v's heap entry (invalidating older ones). -1 when out of memory. */
+static int refresh(dctx *D, uint32_t v)
+{
+    D->stamp[v]++;
+    rpl_cand c;
+    if (!eval_vertex(D, v, &c))
+        return 0;
+    c.stamp = D->stamp[v];
+    return rpl_cand_heap_push(&D->heap, &c);
+}
+
+/* Applies v -> u and refreshes the entries of u and its new 1-ring. */
+static int perform(dctx *D, uint32_t v, uint32_t u)
+{
+    rpl_wmesh *w = &D->w;
+    rpl_wmesh_collapse(w, v, u);
+    rpl_quadric_add(&D->Q[u], &D->Q[v]);
+    D->into[v] = u;
+    D->vs[v] &= (uint8_t)~VS_ALIVE;
+    D->stamp[v]++;
+    D->stats->collapses++;
+
+    uint32_t t = new_token(D), nr = 0;
+    for (uint32_t c = w->head[u]; c != NONE; c = w->cnext[c]) {
+        uint32_t ab[2];
+        rpl_wmesh_others(w, c, &ab[0], &ab[1]);
+        for (int i = 0; i < 2; i++)
+            if (D->markv[ab[i]] != t) {
+                D->markv[ab[i]] = t;
+                D->ring[nr++] = ab[i];
+            }
+    }
+    if (refresh(D, u))
+        return -1;
+    for (uint32_t i = 0; i < nr; i++)
+        if (refresh(D, D->ring[i]))
+            return -1;
+    return 0;
+}
+
+/* The greedy loop of one level: removes up to target vertices, cheapest valid collapse
+ * first. A sweep (re-)evaluates every vertex and drains the heap; further sweeps run while
+ * the quota is not met and the last sweep made progress (a collapse can make collapses
+ * valid two rings away, which the refresh does not see), at most MAX_SWEEPS. Returns the
+ * number removed, or -1 when out of memory. */
+static int64_t run_level(dctx *D, uint32_t target)
+{
+    uint32_t n = D->w.n, removed = 0;
+    for (int sweep = 0; sweep < MAX_SWEEPS && removed < target; sweep++) {
+        rpl_cand_heap_clear(&D->heap);
+        for (uint32_t v = 0; v < n; v++)
+            if (refresh(D, v))
+                return -1;
+        uint32_t progress = 0;
+        rpl_cand e, c;
+        while (removed < target && rpl_cand_heap_pop(&D->heap, &e) == 0) {
+            if (e.stamp != D->stamp[e.v])
+                continue;
+            D->stamp[e.v]++;
+            if (!eval_vertex(D, e.v, &c))
+                continue;
+            if (c.u != e.u || c.cost != e.cost) {
+                /* stale: the 2-ring changed since the entry was made */
+                c.stamp = D->stamp[e.v];
+                if (rpl_cand_heap_push(&D->heap, &c))
+                    return -1;
+                continue;
+            }
+            if (perform(D, e.v, e.u))
+                return -1;
+            removed++;
+            progress++;
+        }
+        if (!progress)
+            break;
+    }
+    return removed;
+}
+
+/* Boundary corners, non-manifold and unreferenced vertices of the input: VS_* bits per
+ * original vertex. cos_corner: the cosine of corner_angle_deg. */
+static uint32_t input_locks(const rpl_topology *t, const double *P, double cos_corner,
+                            uint8_t *lock)
+{
+    uint32_t nl = 0;
+    for (uint32_t v = 0; v < t->nverts; v++) {
+        uint8_t f = t->vflags[v], l = 0;
+        if (f & RPL_VF_NONMANIFOLD)
+            l = VS_LOCKED | VS_NOTARGET;
+        else if (f & RPL_VF_UNREFERENCED)
+            l = VS_LOCKED;
+        else if (f & RPL_VF_BOUNDARY) {
+            uint32_t next, prev;
+            if (rpl_topology_boundary_neighbours(t, v, &next, &prev)) {
+                double d1[3], d2[3];
+                sub3(P + 3 * (size_t)v, P + 3 * (size_t)prev, d1);
+                sub3(P + 3 * (size_t)next, P + 3 * (size_t)v, d2);
+                double l1 = dot3(d1, d1), l2 = dot3(d2, d2);
+                /* the turn between the arriving and the leaving boundary edge; a zero-length
+                 * edge has no direction, so its end is kept as a corner */
+                if (!(l1 > 0.0 && l2 > 0.0) || dot3(d1, d2) < cos_corner * sqrt(l1 * l2))
+                    l = VS_LOCKED;
+            }
+        }
+        lock[v] = l;
+        nl += l != 0;
+    }
+    return nl;
+}
+
+/* The per-vertex quadrics of the input (centred positions P): area-weighted face quadrics
+ * in full to each corner, boundary constraint quadrics (weight boundary_weight * length^2)
+ * to both ends of each boundary edge, and the vertex quadric with weight vertex_weight *
+ * mean triangle area (so that vertex_weight is scale-free: both terms are length^4). */
+static double input_quadrics(const rpl_topology *t, const uint32_t *tris, uint32_t ntris,
+                           const double *P, const rpl_decimate_params *p, double diag2,
+                           rpl_quadric *Q)
+{
+    memset(Q, 0, (size_t)t->nverts * sizeof *Q);
+    double area = 0.0;
+    uint32_t nt = 0;
+    for (uint32_t s = 0; s < ntris; s++) {
+        const uint32_t *tr = tris + 3 * (size_t)s;
+        rpl_quadric f;
+        memset(&f, 0, sizeof f);
+        double a = rpl_quadric_add_face(&f, P + 3 * (size_t)tr[0], P + 3 * (size_t)tr[1],
+                                        P + 3 * (size_t)tr[2]);
+        area += a;
+        nt++;
+        for (int c = 0; c < 3; c++)
+            rpl_quadric_add(&Q[tr[c]], &f);
+        for (int c = 0; c < 3; c++) {
+            uint32_t e = t->tri_edge[3 * (size_t)s + c];
+            if (t->edge_ntris[e] != 1)
+                continue;
+            const double *p0 = P + 3 * (size_t)tr[c], *p1 = P + 3 * (size_t)tr[(c + 1) % 3],
+                         *p2 = P + 3 * (size_t)tr[(c + 2) % 3];
+            double e1[3], e2[3], fn[3];
+            sub3(p1, p0, e1);
+            sub3(p2, p0, e2);
+            cross3(e1, e2, fn);
+            rpl_quadric b;
+            memset(&b, 0, sizeof b);
+            if (rpl_quadric_add_boundary(&b, p0, p1, fn, p->boundary_weight) == 0) {
+                rpl_quadric_add(&Q[tr[c]], &b);
+                rpl_quadric_add(&Q[tr[(c + 1) % 3]], &b);
+            }
+        }
+    }
+    /* mean triangle area; a mesh of zero-area triangles falls back on the bounding box */
+    double mean = nt && area > 0.0 ? area / nt : (diag2 > 0.0 ? diag2 : 1.0);
+    double wv = p->vertex_weight * mean;
+    if (wv > 0.0)
+        for (uint32_t v = 0; v < t->nverts; v++)
+            rpl_quadric_add_point(&Q[v], P + 3 * (size_t)v, wv);
+    return mean;
+}
+
+/* Removes the coarsest level (k >= 1) of h. */
+static void drop_last_level(rpl_hierarchy *h)
+{
+    rpl_level *c = &h->levels[h->nlevels - 1], *f = &h->levels[h->nlevels - 2];
+    free(c->vid);
+    free(c->tris);
+    free(c->rep);
+    free(c->parent);
+    memset(c, 0, sizeof *c);
+    free(f->parent);
+    f->parent = NULL;
+    h->nlevels--;
+}
+
+static int params_ok(const rpl_decimate_params *p)
+{
+    return p->remove_fraction > 0.0 && p->remove_fraction < 1.0 && p->max_levels >= 1 &&
+           p->vertex_weight >= 0.0 && isfinite(p->vertex_weight) &&
+           p->boundary_weight >= 0.0 && isfinite(p->boundary_weight) &&
+           p->min_aspect >= 0.0 && p->min_aspect <= 1.0 && p->corner_angle_deg >= 0.0 &&
+           p->corner_angle_deg <= 180.0 && p->max_valence >= 3 &&
+           p->min_normal_cos >= -1.0 && p->min_normal_cos < 1.0 &&
+           p->quality_weight >= 0.0 && isfinite(p->quality_weight);
+}
+
+static void dctx_free(dctx *D)
+{
+    rpl_wmesh_free(&D->w);
+    free(D->vs);
+    free(D->into);
+    free(D->Q);
+    free(D->stamp);
+    free(D->markv);
+    free(D->cntv);
+    free(D->marku);
+    free(D->cntu);
+    free(D->nbr);
+    free(D->ring);
+    rpl_cand_heap_free(&D->heap);
+}
+
+int rpl_decimate(rpl_hierarchy *h, const uint32_t *tris, uint32_t ntris, uint32_t nverts,
+                 const float *xyz, const rpl_decimate_params *p, rpl_decimate_stats *stats,
+                 rpl_diag *diag)
+{
+    if (!h)
+        return rpl_fail(diag, RPL_ERR_INVALID_ARG, RPL_NOWHERE, "decimate: no hierarchy");
+    memset(h, 0, sizeof *h);
+    if (!p || (ntris && !tris) || (nverts && !xyz))
+        return rpl_fail(diag, RPL_ERR_INVALID_ARG, RPL_NOWHERE,
+                        "decimate: missing parameters, triangles or positions");
+    if (!params_ok(p))
+        return rpl_fail(diag, RPL_ERR_INVALID_ARG, RPL_NOWHERE,
+                        "decimate: a parameter is out of range (remove_fraction in (0, 1), "
+                        "max_levels >= 1, weights >= 0, min_aspect in [0, 1], "
+                        "corner_angle_deg in [0, 180], max_valence >= 3, min_normal_cos in "
+                        "[-1, 1))");
+    rpl_decimate_stats local;
+    if (!stats)
+        stats = &local;
+    memset(stats, 0, sizeof *stats);
+    for (size_t i = 0; i < 3 * (size_t)ntris; i++)
+        if (tris[i] >= nverts) {
+            rpl_place at = {-1, -1, -1, -1, (int64_t)tris[i]};
+            return rpl_fail(diag, RPL_ERR_RANGE, at,
+                            "decimate: triangle %zu: vertex %u out of range (%u vertices)",
+                            i / 3, tris[i], nverts);
+        }
+    for (size_t i = 0; i < 3 * (size_t)nverts; i++)
+        if (!isfinite(xyz[i])) {
+            rpl_place at = {-1, -1, -1, -1, (int64_t)(i / 3)};
+            return rpl_fail(diag, RPL_ERR_NONFINITE, at,
+                            "decimate: vertex %zu: coordinate is NaN or infinite", i / 3);
+        }
+
+    int st = rpl_hierarchy_init(h, tris, ntris, nverts);
+    if (st)
+        return rpl_fail(diag, st, RPL_NOWHERE, "decimate: %s", rpl_strerror(st));
+    const rpl_level *L0 = &h->levels[0];
+    rpl_topology t0, tk;
+    memset(&tk, 0, sizeof tk);
+    st = rpl_topology_build(&t0, L0->tris, L0->ntris, nverts, NULL);
+    if (st) {
+        rpl_hierarchy_free(h);
+        return rpl_fail(diag, st, RPL_NOWHERE, "decimate: topology: %s", rpl_strerror(st));
+    }
+
+    dctx D;
+    memset(&D, 0, sizeof D);
+    D.p = p;
+    D.stats = stats;
+    size_t n0 = nverts;
+    double *P = malloc((n0 ? n0 : 1) * 3 * sizeof *P);
+    uint8_t *lock = malloc(n0 ? n0 : 1);
+    uint32_t *lab = malloc((n0 ? n0 : 1) * sizeof *lab);
+    D.vs = malloc(n0 ? n0 : 1);
+    D.into = malloc((n0 ? n0 : 1) * sizeof *D.into);
+    D.Q = malloc((n0 ? n0 : 1) * sizeof *D.Q);
+    D.stamp = calloc(n0 ? n0 : 1, sizeof *D.stamp);
+    D.markv = calloc(n0 ? n0 : 1, sizeof *D.markv);
+    D.cntv = calloc(n0 ? n0 : 1, sizeof *D.cntv);
+    D.marku = calloc(n0 ? n0 : 1, sizeof *D.marku);
+    D.cntu = calloc(n0 ? n0 : 1, sizeof *D.cntu);
+    D.nbr = malloc((n0 ? n0 : 1) * sizeof *D.nbr);
+    D.ring = malloc((n0 ? n0 : 1) * sizeof *D.ring);
+    if (!P || !lock || !lab || !D.vs || !D.into || !D.Q || !D.stamp || !D.markv || !D.cntv ||
+        !D.marku || !D.cntu || !D.nbr || !D.ring) {
+        st = RPL_ERR_NOMEM;
+        goto done;
+    }
+
+    /* Centred positions: the quadrics' constant terms then stay small (less cancellation
+     * in Q(p)) on meshes far from the origin. Centre: the bounding-box midpoint. */
+    {
+        double lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};
+        for (size_t v = 0; v < n0; v++)
+            for (int c = 0; c < 3; c++) {
+                double x = xyz[3 * v + c];
+                if (v == 0 || x < lo[c])
+                    lo[c] = x;
+                if (v == 0 || x > hi[c])
+                    hi[c] = x;
+            }
+        double mid[3], diag2 = 0.0;
+        for (int c = 0; c < 3; c++) {
+            mid[c] = 0.5 * (lo[c] + hi[c]);
+            diag2 += (hi[c] - lo[c]) * (hi[c] - lo[c]);
+        }
+        for (size_t v = 0; v < n0; v++)
+            for (int c = 0; c < 3; c++)
+                P[3 * v + c] = (double)xyz[3 * v + c] - mid[c];
+        stats->locked_vertices =
+            input_locks(&t0, P, cos(p->corner_angle_deg * (3.14159265358979323846 / 180.0)),
+                        lock);
+        D.area = input_quadrics(&t0, L0->tris, L0->ntris, P, p, diag2, D.Q);
+    }
+    D.P = P;
+
+    for (uint32_t k = 0; h->nlevels < p->max_levels; k++) {
+        const rpl_level *L = &h->levels[k];
+        uint32_t n = L->nverts;
+        double keepd = ceil((1.0 - p->remove_fraction) * (double)n);
+        uint32_t keep = (uint32_t)keepd;
+        if (keep < p->min_vertices || keep >= n)
+            break;
+        uint32_t target = n - keep;
+        const rpl_topology *t = &t0;
+        if (k > 0) {
+            rpl_topology_free(&tk);
+            st = rpl_topology_build(&tk, L->tris, L->ntris, n, NULL);
+            if (st)
+                goto done;
+            t = &tk;
+            /* Defensive: the collapse rules keep these; a level that broke them would be
+             * dropped rather than passed on (never seen; rpl_hierarchy_validate checks). */
+            if (tk.report.euler != t0.report.euler ||
+                tk.report.boundary_loops != t0.report.boundary_loops ||
+                tk.report.components != t0.report.components ||
+                tk.report.nonmanifold_vertices != t0.report.nonmanifold_vertices) {
+                drop_last_level(h);
+                break;
+            }
+        }
+        D.vid = L->vid;
+        rpl_wmesh_free(&D.w);
+        if (rpl_wmesh_init(&D.w, L->tris, L->ntris, n)) {
+            st = RPL_ERR_NOMEM;
+            goto done;
+        }
+        /* States: the input's locks by original index; this level's non-manifold vertices
+         * take part in nothing, and their neighbours are never removed, so the closed star
+         * of a non-manifold vertex never changes (the link condition only vouches for
+         * manifold neighbourhoods). */
+        for (uint32_t x = 0; x < n; x++) {
+            D.vs[x] = (uint8_t)(VS_ALIVE | lock[L->vid[x]]);
+            D.into[x] = NONE;
+            if (t->vflags[x] & RPL_VF_NONMANIFOLD)
+                D.vs[x] |= VS_LOCKED | VS_NOTARGET;
+        }
+        for (uint32_t x = 0; x < n; x++)
+            if (t->vflags[x] & RPL_VF_NONMANIFOLD) {
+                uint32_t nr;
+                const uint32_t *r = rpl_topology_ring(t, x, &nr);
+                for (uint32_t i = 0; i < nr; i++)
+                    D.vs[r[i]] |= VS_LOCKED;
+            }
+        int64_t removed = run_level(&D, target);
+        if (removed < 0) {
+            st = RPL_ERR_NOMEM;
+            goto done;
+        }
+        if (removed == 0)
+            break;
+        /* Parents: the survivor each vertex was merged into, following chains (a vertex
+         * that absorbed others and was removed later) with path halving; representatives:
+         * the survivors. */
+        for (uint32_t x = 0; x < n; x++) {
+            uint32_t r = x;
+            while (D.into[r] != NONE) {
+                if (D.into[D.into[r]] != NONE)
+                    D.into[r] = D.into[D.into[r]];
+                r = D.into[r];
+            }
+            lab[x] = r;
+            D.vs[x] = (D.vs[x] & VS_ALIVE) ? 1 : 0; /* reused as is_rep */
+        }
+        st = rpl_hierarchy_push_level(h, lab, D.vs, diag);
+        if (st)
+            goto done;
+        /* The next level's quadrics: its vertex j is level-k vertex rep[j] >= j, so the
+         * forward in-place copy never overwrites one still needed. */
+        const rpl_level *N = &h->levels[k + 1];
+        for (uint32_t j = 0; j < N->nverts; j++)
+            D.Q[j] = D.Q[N->rep[j]];
+        if ((uint32_t)removed < target)
+            break; /* no valid collapse left: the next level would fare no better */
+    }
+
+done:
+    rpl_topology_free(&t0);
+    rpl_topology_free(&tk);
+    dctx_free(&D);
+    free(P);
+    free(lock);
+    free(lab);
+    if (st) {
+        rpl_hierarchy_free(h);
+        if (st == RPL_ERR_NOMEM)
+            rpl_fail(diag, st, RPL_NOWHERE, "decimate: out of memory");
+    }
+    return st;
+}
