@@ -381,6 +381,22 @@ static double *frames_checked(const mesh *m, const rpl_topology *t, double *wors
         rpl_frame_of(&s, m->xyz, v, g + 9 * (size_t)v);
     if (m->nv)
         assert_memory_equal(f, g, sizeof(double) * 9 * m->nv);
+    /* the stencil, built again, is the same bits */
+    rpl_frame_stencil s2;
+    assert_int_equal(rpl_frame_stencil_build(&s2, t), RPL_OK);
+    uint32_t V = m->nv, R = s.start[V], NT = s.tri_start[V];
+    assert_memory_equal(s.start, s2.start, sizeof(uint32_t) * (V + 1));
+    assert_memory_equal(s.tri_start, s2.tri_start, sizeof(uint32_t) * (V + 1));
+    if (R) {
+        assert_memory_equal(s.ring, s2.ring, sizeof(uint32_t) * R);
+        assert_memory_equal(s.tw, s2.tw, sizeof(double) * R);
+        assert_memory_equal(s.tw2, s2.tw2, sizeof(double) * R);
+    }
+    if (NT)
+        assert_memory_equal(s.tri_ab, s2.tri_ab, sizeof(uint32_t) * 2 * NT);
+    if (V)
+        assert_memory_equal(s.flags, s2.flags, V);
+    rpl_frame_stencil_free(&s2);
     rpl_frame_stencil_free(&s);
     free(g);
     return f;
