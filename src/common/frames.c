@@ -193,7 +193,9 @@ int rpl_frame_stencil_build(rpl_frame_stencil *s, const rpl_topology *t)
         uint32_t m, a = s->start[v];
         const uint32_t *p = rpl_topology_ring(t, v, &m);
         uint8_t kind = s->flags[v];
-        uint32_t *cached = kind <= RPL_FRAME_BOUNDARY ? &first[kind * ((size_t)maxm + 1) + m] : NULL;
+        uint32_t *cached = NULL;
+        if (kind == RPL_FRAME_INTERIOR || kind == RPL_FRAME_BOUNDARY)
+            cached = &first[kind * ((size_t)maxm + 1) + m];
         if (cached && *cached != NONE) {
             memcpy(s->tw + a, s->tw + *cached, sizeof(double) * m);
             memcpy(s->tw2 + a, s->tw2 + *cached, sizeof(double) * m);

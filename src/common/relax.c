@@ -317,8 +317,9 @@ int rpl_relax_build(rpl_relax *r, const rpl_topology *t, const double *xyz,
             o[0] = o[1];
             o[1] = x;
         }
-        int good = !fl.usable[e] && flap_coefficients(fl.c + 4 * (size_t)e, t->edge_v[2 * (size_t)e],
-                                                      t->edge_v[2 * (size_t)e + 1], o[0], o[1], xyz);
+        const uint32_t *jk = t->edge_v + 2 * (size_t)e;
+        int good = !fl.usable[e] &&
+                   flap_coefficients(fl.c + 4 * (size_t)e, jk[0], jk[1], o[0], o[1], xyz);
         fl.usable[e] = (uint8_t)good;
         if (good)
             r->flaps++;
