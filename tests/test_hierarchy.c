@@ -119,6 +119,63 @@ static uint32_t keep_of(double f, uint32_t n)
     return (uint32_t)ceil((1.0 - f) * (double)n);
 }
 
+/* Unit area-weighted input vertex normals (0 where undefined), as decimate.h defines them. */
+static double *vertex_normals(const tmesh *m)
+{
+    double *vn = calloc(3 * (size_t)(m->nverts ? m->nverts : 1), sizeof *vn);
+    assert_non_null(vn);
+    for (uint32_t s = 0; s < m->ntris; s++) {
+        const uint32_t *t = m->tris + 3 * (size_t)s;
+        if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2])
+            continue;
+        const float *a = m->xyz + 3 * (size_t)t[0], *b = m->xyz + 3 * (size_t)t[1],
+                    *c = m->xyz + 3 * (size_t)t[2];
+        double e1[3], e2[3];
+        for (int i = 0; i < 3; i++) {
+            e1[i] = (double)b[i] - a[i];
+            e2[i] = (double)c[i] - a[i];
+        }
+        double n[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2],
+                       e1[0] * e2[1] - e1[1] * e2[0]};
+        for (int j = 0; j < 3; j++)
+            for (int i = 0; i < 3; i++)
+                vn[3 * (size_t)t[j] + i] += n[i];
+    }
+    for (uint32_t v = 0; v < m->nverts; v++) {
+        double *x = vn + 3 * (size_t)v, l = sqrt(x[0] * x[0] + x[1] * x[1] + x[2] * x[2]);
+        if (l > 0)
+            for (int i = 0; i < 3; i++)
+                x[i] /= l;
+    }
+    return vn;
+}
+
+/* The input triangles with each rotated to start at its smallest corner, sorted: a level
+ * triangle that is an unchanged input triangle is found by binary search. */
+typedef struct tkey {
+    uint32_t a, b, c;
+} tkey;
+
+static tkey tri_key(uint32_t x, uint32_t y, uint32_t z)
+{
+    tkey k = {x, y, z};
+    if (y < x && y < z)
+        k = (tkey){y, z, x};
+    else if (z < x && z < y)
+        k = (tkey){z, x, y};
+    return k;
+}
+
+static int tkey_cmp(const void *p, const void *q)
+{
+    const tkey *a = p, *b = q;
+    if (a->a != b->a)
+        return a->a < b->a ? -1 : 1;
+    if (a->b != b->b)
+        return a->b < b->b ? -1 : 1;
+    return a->c < b->c ? -1 : a->c > b->c;
+}
+
 /* Every check that holds for any hierarchy built by rpl_decimate from (m, p). */
 static void check_hierarchy(const rpl_hierarchy *h, const tmesh *m, const rpl_decimate_params *p)
 {
@@ -151,6 +208,12 @@ static void check_hierarchy(const rpl_hierarchy *h, const tmesh *m, const rpl_de
         if (t0.vflags[v] & (RPL_VF_NONMANIFOLD | RPL_VF_UNREFERENCED))
             assert_true(level_has(last, v));
     double q0 = level_min_quality(l0, m->xyz);
+    double *vn = vertex_normals(m);
+    tkey *keys = malloc(sizeof *keys * (l0->ntris ? l0->ntris : 1));
+    assert_non_null(keys);
+    for (uint32_t s = 0; s < l0->ntris; s++)
+        keys[s] = tri_key(l0->tris[3 * s], l0->tris[3 * s + 1], l0->tris[3 * s + 2]);
+    qsort(keys, l0->ntris, sizeof *keys, tkey_cmp);
     uint32_t *val = malloc(sizeof *val * (m->nverts ? m->nverts : 1)); /* by original id */
     assert_non_null(val);
     for (uint32_t v = 0; v < m->nverts; v++)
@@ -203,9 +266,36 @@ static void check_hierarchy(const rpl_hierarchy *h, const tmesh *m, const rpl_de
         /* The worst triangle never gets worse than min(min_aspect, input's worst). */
         double q = level_min_quality(l, m->xyz);
         assert_true(q >= (q0 < p->min_aspect ? q0 : p->min_aspect) - 1e-12);
+
+        /* No flipped triangles: every triangle that decimation made (not an unchanged
+         * input triangle) faces the side the input faces at its corners. */
+        for (uint32_t s = 0; s < l->ntris; s++) {
+            uint32_t A = l->vid[l->tris[3 * s]], B = l->vid[l->tris[3 * s + 1]],
+                     C = l->vid[l->tris[3 * s + 2]];
+            tkey key = tri_key(A, B, C);
+            if (bsearch(&key, keys, l0->ntris, sizeof *keys, tkey_cmp))
+                continue;
+            const float *a = m->xyz + 3 * (size_t)A, *b = m->xyz + 3 * (size_t)B,
+                        *c = m->xyz + 3 * (size_t)C;
+            double e1[3], e2[3], r[3];
+            for (int i = 0; i < 3; i++) {
+                e1[i] = (double)b[i] - a[i];
+                e2[i] = (double)c[i] - a[i];
+                r[i] = vn[3 * (size_t)A + i] + vn[3 * (size_t)B + i] + vn[3 * (size_t)C + i];
+            }
+            double n[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2],
+                           e1[0] * e2[1] - e1[1] * e2[0]};
+            double dn = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+            double dr = sqrt(r[0] * r[0] + r[1] * r[1] + r[2] * r[2]);
+            if (!(n[0] * r[0] + n[1] * r[1] + n[2] * r[2] > -1e-9 * dn * dr))
+                fail_msg("level %u triangle %u (input vertices %u %u %u) is flipped", k, s, A,
+                         B, C);
+        }
         rpl_topology_free(&t);
     }
     free(val);
+    free(vn);
+    free(keys);
 
     /* The last level: no more levels allowed, or the next would be too small, or this one
      * fell short of its quota, or a next level could remove nothing (not checked here). */
@@ -219,9 +309,13 @@ static void build_checked(rpl_hierarchy *h, const tmesh *m, const rpl_decimate_p
 {
     rpl_diag d;
     rpl_diag_clear(&d);
+    rpl_decimate_stats local;
+    if (!stats)
+        stats = &local;
     int st = rpl_decimate(h, m->tris, m->ntris, m->nverts, m->xyz, p, stats, &d);
     if (st)
         fail_msg("decimate: %s", d.message);
+    assert_int_equal(stats->dropped_levels, 0);
     check_hierarchy(h, m, p);
 
     rpl_hierarchy h2;
@@ -282,7 +376,9 @@ static double max_dist_to_level(const tmesh *m, const rpl_level *l)
     return sqrt(worst);
 }
 
-static void check_grid(double f, int flat)
+/* bare: without the aspect-ratio rule and the shape penalty, so that the flip test alone
+ * keeps the triangles counter-clockwise. */
+static void check_grid(double f, int flat, int bare)
 {
     tmesh m;
     make_grid(&m, 32);
@@ -291,6 +387,10 @@ static void check_grid(double f, int flat)
             m.xyz[3 * v + 2] = 0.0f;
     rpl_decimate_params p;
     params(&p, f);
+    if (bare) {
+        p.min_aspect = 0;
+        p.quality_weight = 0;
+    }
     rpl_hierarchy h;
     rpl_decimate_stats s;
     build_checked(&h, &m, &p, &s);
@@ -325,23 +425,29 @@ static void check_grid(double f, int flat)
 static void test_grid_075(void **state)
 {
     (void)state;
-    check_grid(0.75, 0);
-    check_grid(0.75, 1);
+    check_grid(0.75, 0, 0);
+    check_grid(0.75, 1, 0);
+    check_grid(0.75, 1, 1);
 }
 
 static void test_grid_050(void **state)
 {
     (void)state;
-    check_grid(0.5, 0);
-    check_grid(0.5, 1);
+    check_grid(0.5, 0, 0);
+    check_grid(0.5, 1, 0);
+    check_grid(0.5, 1, 1);
 }
 
-static void check_sphere(double f)
+static void check_sphere(double f, int bare)
 {
     tmesh m;
     make_sphere(&m, 24, 48);
     rpl_decimate_params p;
     params(&p, f);
+    if (bare) {
+        p.min_aspect = 0;
+        p.quality_weight = 0;
+    }
     rpl_hierarchy h;
     build_checked(&h, &m, &p, NULL);
     assert_true(h.nlevels >= 3);
@@ -376,8 +482,9 @@ static void check_sphere(double f)
 static void test_sphere(void **state)
 {
     (void)state;
-    check_sphere(0.75);
-    check_sphere(0.5);
+    check_sphere(0.75, 0);
+    check_sphere(0.5, 0);
+    check_sphere(0.75, 1);
 }
 
 static void test_two_components(void **state)

@@ -71,6 +71,7 @@ typedef struct dctx {
     const rpl_decimate_params *p;
     rpl_decimate_stats *stats;
     const double *P;     /* 3*n0 centred input positions (reference frame) */
+    const double *VN;    /* 3*n0 unit area-weighted input vertex normals (0 if undefined) */
     const uint32_t *vid; /* the level's vid */
     rpl_wmesh w;
     uint8_t *vs;         /* n: VS_* */
@@ -89,6 +90,11 @@ typedef struct dctx {
 static inline const double *pos(const dctx *D, uint32_t x)
 {
     return D->P + 3 * (size_t)D->vid[x];
+}
+
+static inline const double *normal(const dctx *D, uint32_t x)
+{
+    return D->VN + 3 * (size_t)D->vid[x];
 }
 
 static uint32_t new_token(dctx *D)
@@ -227,9 +233,12 @@ static int collapse_ok(dctx *D, uint32_t v, uint32_t u, uint32_t tv, uint32_t nv
     }
 
     /* Geometry, at the reference positions: each triangle of v that survives, (v, a, b) ->
-     * (u, a, b), must keep a non-degenerate area and turn its normal by less than
-     * acos(min_normal_cos); and the collapse may not create a triangle of quality below
-     * min_aspect unless it improves on the worst triangle it replaces. */
+     * (u, a, b), must keep a non-degenerate area, turn its normal by less than
+     * acos(min_normal_cos), and face the way the input surface faces at its corners (a
+     * positive dot product with the sum of their unit input vertex normals: the per-step
+     * limit alone lets a triangle turn over in several steps); and the collapse may not
+     * create a triangle of quality below min_aspect unless it improves on the worst
+     * triangle it replaces. */
     const double *pv = pos(D, v), *pu = pos(D, u);
     double qmin = 2.0;
     for (uint32_t c = w->head[v]; c != NONE; c = w->cnext[c]) {
@@ -246,7 +255,10 @@ static int collapse_ok(dctx *D, uint32_t v, uint32_t u, uint32_t tv, uint32_t nv
         sub3(pb, pu, eb);
         cross3(ea, eb, n1);
         double l0 = dot3(n0, n0), l1 = dot3(n1, n1);
-        if (!(l1 > 0.0) || (l0 > 0.0 && !(dot3(n0, n1) > D->p->min_normal_cos * sqrt(l0 * l1)))) {
+        const double *na = normal(D, a), *nb = normal(D, b), *nu = normal(D, u);
+        double ref[3] = {na[0] + nb[0] + nu[0], na[1] + nb[1] + nu[1], na[2] + nb[2] + nu[2]};
+        if (!(l1 > 0.0) || (l0 > 0.0 && !(dot3(n0, n1) > D->p->min_normal_cos * sqrt(l0 * l1))) ||
+            !(dot3(n1, ref) > 0.0)) {
             st->rejected_flip++;
             return 0;
         }
@@ -441,6 +453,32 @@ static uint32_t input_locks(const rpl_topology *t, const double *P, double cos_c
  * in full to each corner, boundary constraint quadrics (weight boundary_weight * length^2)
  * to both ends of each boundary edge, and the vertex quadric with weight vertex_weight *
  * mean triangle area (so that vertex_weight is scale-free: both terms are length^4). */
+/* Unit area-weighted vertex normals of the input (the normalised sum of the cross products of
+ * a vertex's triangles); a vertex without a defined normal gets 0. */
+static void input_normals(const uint32_t *tris, uint32_t ntris, uint32_t nverts,
+                          const double *P, double *VN)
+{
+    memset(VN, 0, 3 * (size_t)nverts * sizeof *VN);
+    for (uint32_t s = 0; s < ntris; s++) {
+        const uint32_t *tr = tris + 3 * (size_t)s;
+        double e1[3], e2[3], n[3];
+        sub3(P + 3 * (size_t)tr[1], P + 3 * (size_t)tr[0], e1);
+        sub3(P + 3 * (size_t)tr[2], P + 3 * (size_t)tr[0], e2);
+        cross3(e1, e2, n);
+        for (int c = 0; c < 3; c++)
+            for (int i = 0; i < 3; i++)
+                VN[3 * (size_t)tr[c] + i] += n[i];
+    }
+    for (uint32_t v = 0; v < nverts; v++) {
+        double *x = VN + 3 * (size_t)v, l = sqrt(dot3(x, x));
+        if (l > 0.0) {
+            x[0] /= l;
+            x[1] /= l;
+            x[2] /= l;
+        }
+    }
+}
+
 static double input_quadrics(const rpl_topology *t, const uint32_t *tris, uint32_t ntris,
                            const double *P, const rpl_decimate_params *p, double diag2,
                            rpl_quadric *Q)
@@ -578,6 +616,7 @@ int rpl_decimate(rpl_hierarchy *h, const uint32_t *tris, uint32_t ntris, uint32_
     D.stats = stats;
     size_t n0 = nverts;
     double *P = malloc((n0 ? n0 : 1) * 3 * sizeof *P);
+    double *VN = malloc((n0 ? n0 : 1) * 3 * sizeof *VN);
     uint8_t *lock = malloc(n0 ? n0 : 1);
     uint32_t *lab = malloc((n0 ? n0 : 1) * sizeof *lab);
     D.vs = malloc(n0 ? n0 : 1);
@@ -590,7 +629,7 @@ int rpl_decimate(rpl_hierarchy *h, const uint32_t *tris, uint32_t ntris, uint32_
     D.cntu = calloc(n0 ? n0 : 1, sizeof *D.cntu);
     D.nbr = malloc((n0 ? n0 : 1) * sizeof *D.nbr);
     D.ring = malloc((n0 ? n0 : 1) * sizeof *D.ring);
-    if (!P || !lock || !lab || !D.vs || !D.into || !D.Q || !D.stamp || !D.markv || !D.cntv ||
+    if (!P || !VN || !lock || !lab || !D.vs || !D.into || !D.Q || !D.stamp || !D.markv || !D.cntv ||
         !D.marku || !D.cntu || !D.nbr || !D.ring) {
         st = RPL_ERR_NOMEM;
         goto done;
@@ -621,7 +660,9 @@ int rpl_decimate(rpl_hierarchy *h, const uint32_t *tris, uint32_t ntris, uint32_
                         lock);
         D.area = input_quadrics(&t0, L0->tris, L0->ntris, P, p, diag2, D.Q);
     }
+    input_normals(L0->tris, L0->ntris, nverts, P, VN);
     D.P = P;
+    D.VN = VN;
 
     for (uint32_t k = 0; h->nlevels < p->max_levels; k++) {
         const rpl_level *L = &h->levels[k];
@@ -638,13 +679,14 @@ int rpl_decimate(rpl_hierarchy *h, const uint32_t *tris, uint32_t ntris, uint32_
             if (st)
                 goto done;
             t = &tk;
-            /* Defensive: the collapse rules keep these; a level that broke them would be
-             * dropped rather than passed on (never seen; rpl_hierarchy_validate checks). */
+            /* Defensive: the collapse rules keep these; a level that broke them is dropped
+             * rather than passed on, and counted (tests demand 0). */
             if (tk.report.euler != t0.report.euler ||
                 tk.report.boundary_loops != t0.report.boundary_loops ||
                 tk.report.components != t0.report.components ||
                 tk.report.nonmanifold_vertices != t0.report.nonmanifold_vertices) {
                 drop_last_level(h);
+                stats->dropped_levels++;
                 break;
             }
         }
@@ -708,6 +750,7 @@ done:
     rpl_topology_free(&tk);
     dctx_free(&D);
     free(P);
+    free(VN);
     free(lock);
     free(lab);
     if (st) {

@@ -67,6 +67,9 @@ typedef struct rpl_decimate_stats {
                                     condition and boundary rules; flip test (including new
                                     zero-area triangles); aspect ratio */
     uint64_t rejected_valence; /**< candidate rejections for valence */
+    uint32_t dropped_levels;   /**< levels discarded because their topology report differed
+                                    from the input's (the build then ends there): a safety
+                                    net that only a bug can trigger, so always 0 */
 } rpl_decimate_stats;
 
 /** Builds a hierarchy (zeroed first) on the geometry xyz (3*nverts floats: the reference
