@@ -487,6 +487,22 @@ static void test_sphere(void **state)
     check_sphere(0.75, 1);
 }
 
+/* The 42k-vertex UV sphere (valence-280 poles): the build scales, every check holds. */
+static void test_large_sphere(void **state)
+{
+    (void)state;
+    tmesh m;
+    make_sphere(&m, 150, 280);
+    rpl_decimate_params p;
+    params(&p, 0.75);
+    rpl_hierarchy h;
+    build_checked(&h, &m, &p, NULL);
+    assert_int_equal(h.levels[1].nverts, keep_of(0.75, 41722));
+    assert_true(h.nlevels >= 5);
+    rpl_hierarchy_free(&h);
+    tmesh_free(&m);
+}
+
 static void test_two_components(void **state)
 {
     (void)state;
@@ -1160,6 +1176,7 @@ int main(void)
         cmocka_unit_test(test_grid_075),
         cmocka_unit_test(test_grid_050),
         cmocka_unit_test(test_sphere),
+        cmocka_unit_test(test_large_sphere),
         cmocka_unit_test(test_two_components),
         cmocka_unit_test(test_nonmanifold_vertex),
         cmocka_unit_test(test_unreferenced_vertex),

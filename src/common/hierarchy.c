@@ -527,8 +527,8 @@ int rpl_hierarchy_deserialize(rpl_hierarchy *h, const uint8_t *buf, size_t size,
         if (nc >= nf || nc == 0) {
             rpl_place at = {-1, -1, (int64_t)pos, -1, -1};
             st = rpl_fail(diag, RPL_ERR_FORMAT, at,
-                          "hierarchy: byte %zu: level %u has %u vertices; it needs 1 .. %u "
-                          "(fewer than level %u)", pos, k, nc, nf ? nf - 1 : 0, k - 1);
+                          "hierarchy: byte %zu: level %u has %u vertices; a level needs at "
+                          "least 1 and fewer than level %u's %u", pos, k, nc, k - 1, nf);
             break;
         }
         pos += 4;
@@ -593,7 +593,8 @@ int rpl_hierarchy_equal(const rpl_hierarchy *a, const rpl_hierarchy *b)
             return 0;
         if (!x->parent != !y->parent || !x->rep != !y->rep)
             return 0;
-        if (!same_u32(x->vid, y->vid, x->nverts) || !same_u32(x->tris, y->tris, 3 * (size_t)x->ntris))
+        if (!same_u32(x->vid, y->vid, x->nverts) ||
+            !same_u32(x->tris, y->tris, 3 * (size_t)x->ntris))
             return 0;
         if (x->parent && !same_u32(x->parent, y->parent, x->nverts))
             return 0;

@@ -79,8 +79,10 @@ typedef struct dctx {
     rpl_quadric *Q;      /* n: cluster quadrics (the array holds n0 entries) */
     uint32_t *stamp;     /* n: version of each vertex's heap entry */
     uint32_t *markv, *cntv, *marku, *cntu; /* n: neighbour sets of v and u, with counts */
-    uint32_t tok;
+    uint32_t tokv, toku; /* current stamps of markv / marku (separate, so that a wrap of one
+                            never clears the other while it is in use) */
     uint32_t *nbr;       /* n: v's neighbours (eval) */
+    rpl_cand *cands;     /* n: v's candidate collapses, sorted (eval) */
     uint32_t *ring;      /* n: the survivor's neighbours (refresh) */
     rpl_cand_heap heap;
     double area;         /* mean triangle area of the input: the scale of length^2 terms */
@@ -97,14 +99,15 @@ static inline const double *normal(const dctx *D, uint32_t x)
     return D->VN + 3 * (size_t)D->vid[x];
 }
 
-static uint32_t new_token(dctx *D)
+/* A fresh stamp for a marker array: marks equal to it are the current set. On wrap-around
+ * the array is cleared, so no stale mark can equal a new stamp. */
+static uint32_t new_token(uint32_t *tok, uint32_t *mark, uint32_t n)
 {
-    if (++D->tok == 0) {
-        memset(D->markv, 0, (size_t)D->w.n * sizeof *D->markv);
-        memset(D->marku, 0, (size_t)D->w.n * sizeof *D->marku);
-        D->tok = 1;
+    if (++*tok == 0) {
+        memset(mark, 0, (size_t)n * sizeof *mark);
+        *tok = 1;
     }
-    return D->tok;
+    return *tok;
 }
 
 static inline void sub3(const double *a, const double *b, double o[3])
@@ -162,7 +165,8 @@ static double worst_quality(const dctx *D, uint32_t v, double *q)
 
 /* Is the collapse v -> u valid? v's neighbours carry markv == tv with cntv = the number of
  * v's triangles holding them; nv is v's valence, vb whether v is on a boundary, *qold the
- * worst quality among v's triangles or -1 when not computed yet (see worst_quality). Counts the reason of a refusal in the stats. */
+ * worst quality among v's triangles or -1 when not computed yet (see worst_quality).
+ * Counts the reason of a refusal in the stats. Uses marku (markv must stay intact). */
 static int collapse_ok(dctx *D, uint32_t v, uint32_t u, uint32_t tv, uint32_t nv, int vb,
                        double *qold)
 {
@@ -213,7 +217,7 @@ static int collapse_ok(dctx *D, uint32_t v, uint32_t u, uint32_t tv, uint32_t nv
     /* Link condition (Dey et al. 1999): the common neighbours of u and v are exactly the
      * vertices opposite the edge. Also refused: an isolated triangle (edge uv on the
      * boundary and both other edges of its triangle too), which would vanish. */
-    uint32_t tu = new_token(D), common = 0;
+    uint32_t tu = new_token(&D->toku, D->marku, w->n), common = 0;
     for (uint32_t c = w->head[u]; c != NONE; c = w->cnext[c]) {
         uint32_t ab[2];
         rpl_wmesh_others(w, c, &ab[0], &ab[1]);
@@ -284,7 +288,7 @@ static int eval_vertex(dctx *D, uint32_t v, rpl_cand *out)
     const rpl_wmesh *w = &D->w;
     if (w->head[v] == NONE)
         return 0;
-    uint32_t tv = new_token(D), nv = 0;
+    uint32_t tv = new_token(&D->tokv, D->markv, w->n), nv = 0;
     const double *pv = pos(D, v);
     for (uint32_t c = w->head[v]; c != NONE; c = w->cnext[c]) {
         uint32_t ab[2];
@@ -301,38 +305,52 @@ static int eval_vertex(dctx *D, uint32_t v, rpl_cand *out)
     }
     /* Every target would get at least nv - 4 + its valence > max_valence neighbours: v
      * cannot go (a high-valence pole keeps until its ring has been thinned). */
-    if (nv > D->p->max_valence + 4) {
+    if (nv > 4 && nv - 4 > D->p->max_valence) {
         D->stats->rejected_valence++;
         return 0;
     }
     int vb = nv != w->ntri[v];
     double qold = -1.0; /* worst quality of v's triangles, computed when first needed */
-    int found = 0;
-    /* E(A u B)(x_u) - E(A)(x_u) - E(B)(x_v) = Q_B(x_u) - Q_B(x_v) with B = v's cluster */
+    /* Base costs E(A u B)(x_u) - E(A)(x_u) - E(B)(x_v) = Q_B(x_u) - Q_B(x_v) (B = v's
+     * cluster) of every target, sorted by (cost, u) (insertion sort: rings are short), then
+     * validated cheapest first. The shape penalty is never negative, so once a valid
+     * candidate's penalised cost is at most the next base cost, nothing later can win. */
     double ev = rpl_quadric_eval(&D->Q[v], pv);
-    rpl_cand best = {0.0, v, NONE, 0};
+    uint32_t nc = 0;
     for (uint32_t i = 0; i < nv; i++) {
         uint32_t u = D->nbr[i];
         if (D->vs[u] & VS_NOTARGET)
             continue;
         rpl_cand c = {rpl_quadric_eval(&D->Q[v], pos(D, u)) - ev, v, u, 0};
-        if (isnan(c.cost) || (found && !rpl_cand_before(&c, &best)))
+        if (isnan(c.cost))
             continue;
-        if (!collapse_ok(D, v, u, tv, nv, vb, &qold))
+        uint32_t j = nc++;
+        while (j > 0 && rpl_cand_before(&c, &D->cands[j - 1])) {
+            D->cands[j] = D->cands[j - 1];
+            j--;
+        }
+        D->cands[j] = c;
+    }
+    int found = 0;
+    rpl_cand best = {0.0, v, NONE, 0};
+    for (uint32_t i = 0; i < nc; i++) {
+        rpl_cand c = D->cands[i];
+        if (found && !rpl_cand_before(&c, &best))
+            break;
+        if (!collapse_ok(D, v, c.u, tv, nv, vb, &qold))
             continue;
-        /* The shape penalty (never negative, so the pruning above stays valid): up to
-         * quality_weight times the length term of moving v by |x_u - x_v|, growing as the
-         * worst new triangle falls below QUALITY_GOOD. */
+        /* The shape penalty: up to quality_weight times the length term of moving v by
+         * |x_u - x_v|, growing as the worst new triangle falls below QUALITY_GOOD. */
         if (D->qmin < QUALITY_GOOD && D->p->quality_weight > 0.0) {
             double d[3];
-            sub3(pos(D, u), pv, d);
+            sub3(pos(D, c.u), pv, d);
             c.cost += D->p->quality_weight * D->area * dot3(d, d) *
                       ((QUALITY_GOOD - D->qmin) / QUALITY_GOOD);
-            if (found && !rpl_cand_before(&c, &best))
-                continue;
         }
-        best = c;
-        found = 1;
+        if (!found || rpl_cand_before(&c, &best)) {
+            best = c;
+            found = 1;
+        }
     }
     if (found)
         *out = best;
@@ -361,7 +379,7 @@ static int perform(dctx *D, uint32_t v, uint32_t u)
     D->stamp[v]++;
     D->stats->collapses++;
 
-    uint32_t t = new_token(D), nr = 0;
+    uint32_t t = new_token(&D->tokv, D->markv, w->n), nr = 0;
     for (uint32_t c = w->head[u]; c != NONE; c = w->cnext[c]) {
         uint32_t ab[2];
         rpl_wmesh_others(w, c, &ab[0], &ab[1]);
@@ -449,10 +467,6 @@ static uint32_t input_locks(const rpl_topology *t, const double *P, double cos_c
     return nl;
 }
 
-/* The per-vertex quadrics of the input (centred positions P): area-weighted face quadrics
- * in full to each corner, boundary constraint quadrics (weight boundary_weight * length^2)
- * to both ends of each boundary edge, and the vertex quadric with weight vertex_weight *
- * mean triangle area (so that vertex_weight is scale-free: both terms are length^4). */
 /* Unit area-weighted vertex normals of the input (the normalised sum of the cross products of
  * a vertex's triangles); a vertex without a defined normal gets 0. */
 static void input_normals(const uint32_t *tris, uint32_t ntris, uint32_t nverts,
@@ -479,9 +493,14 @@ static void input_normals(const uint32_t *tris, uint32_t ntris, uint32_t nverts,
     }
 }
 
+/* The per-vertex quadrics of the input (centred positions P): area-weighted face quadrics
+ * in full to each corner, boundary constraint quadrics (weight boundary_weight * length^2)
+ * to both ends of each boundary edge, and the vertex quadric with weight vertex_weight *
+ * mean triangle area (so that vertex_weight is scale-free: both terms are length^4).
+ * Returns that mean area. */
 static double input_quadrics(const rpl_topology *t, const uint32_t *tris, uint32_t ntris,
-                           const double *P, const rpl_decimate_params *p, double diag2,
-                           rpl_quadric *Q)
+                             const double *P, const rpl_decimate_params *p, double diag2,
+                             rpl_quadric *Q)
 {
     memset(Q, 0, (size_t)t->nverts * sizeof *Q);
     double area = 0.0;
@@ -560,6 +579,7 @@ static void dctx_free(dctx *D)
     free(D->marku);
     free(D->cntu);
     free(D->nbr);
+    free(D->cands);
     free(D->ring);
     rpl_cand_heap_free(&D->heap);
 }
@@ -628,9 +648,10 @@ int rpl_decimate(rpl_hierarchy *h, const uint32_t *tris, uint32_t ntris, uint32_
     D.marku = calloc(n0 ? n0 : 1, sizeof *D.marku);
     D.cntu = calloc(n0 ? n0 : 1, sizeof *D.cntu);
     D.nbr = malloc((n0 ? n0 : 1) * sizeof *D.nbr);
+    D.cands = malloc((n0 ? n0 : 1) * sizeof *D.cands);
     D.ring = malloc((n0 ? n0 : 1) * sizeof *D.ring);
     if (!P || !VN || !lock || !lab || !D.vs || !D.into || !D.Q || !D.stamp || !D.markv || !D.cntv ||
-        !D.marku || !D.cntu || !D.nbr || !D.ring) {
+        !D.marku || !D.cntu || !D.nbr || !D.cands || !D.ring) {
         st = RPL_ERR_NOMEM;
         goto done;
     }
