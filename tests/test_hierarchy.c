@@ -623,6 +623,67 @@ static void test_unreferenced_vertex(void **state)
     tmesh_free(&m);
 }
 
+static uint32_t lcg(uint64_t *s, uint32_t n)
+{
+    *s = *s * 6364136223846793005ull + 1442695040888963407ull;
+    return (uint32_t)((*s >> 33) % n);
+}
+
+/* Damaged grids: random triangles deleted (holes, pinches at vertices, several components),
+ * either diagonal per quad, jittered and lifted positions, vertices renumbered at random.
+ * Every hierarchy must pass every check. */
+static void test_damaged_grids(void **state)
+{
+    (void)state;
+    uint64_t seed = 987654321;
+    uint32_t multi = 0;
+    for (int trial = 0; trial < 300; trial++) {
+        uint32_t n = 4 + trial % 14, nv = (n + 1) * (n + 1);
+        tmesh m = {nv, 0, malloc(sizeof(uint32_t) * 6 * n * n), malloc(sizeof(float) * 3 * nv)};
+        uint32_t *perm = malloc(sizeof *perm * nv);
+        assert_true(m.tris && m.xyz && perm);
+        for (uint32_t i = 0; i < nv; i++)
+            perm[i] = i;
+        for (uint32_t i = nv; i > 1; i--) {
+            uint32_t j = lcg(&seed, i), t = perm[i - 1];
+            perm[i - 1] = perm[j];
+            perm[j] = t;
+        }
+        uint32_t drop = (uint32_t)(trial % 4);
+        for (uint32_t j = 0; j < n; j++)
+            for (uint32_t i = 0; i < n; i++) {
+                uint32_t a = j * (n + 1) + i, b = a + 1, c = a + n + 1, e = c + 1;
+                uint32_t q1[6] = {a, b, e, a, e, c}, q2[6] = {a, b, c, b, e, c};
+                const uint32_t *q = lcg(&seed, 2) ? q1 : q2;
+                for (int k = 0; k < 2; k++) {
+                    if (drop && lcg(&seed, 10) < drop)
+                        continue;
+                    for (int c3 = 0; c3 < 3; c3++)
+                        m.tris[3 * m.ntris + c3] = perm[q[3 * k + c3]];
+                    m.ntris++;
+                }
+            }
+        float jit = 0.3f * (float)(trial % 3), lift = 0.2f * (float)(trial % 5);
+        for (uint32_t j = 0; j <= n; j++)
+            for (uint32_t i = 0; i <= n; i++) {
+                uint32_t v = perm[j * (n + 1) + i];
+                m.xyz[3 * v] = (float)i + jit * ((float)lcg(&seed, 1000) / 1000.0f - 0.5f);
+                m.xyz[3 * v + 1] = (float)j + jit * ((float)lcg(&seed, 1000) / 1000.0f - 0.5f);
+                m.xyz[3 * v + 2] = lift * ((float)lcg(&seed, 1000) / 1000.0f);
+            }
+        rpl_decimate_params p;
+        params(&p, trial % 2 ? 0.5 : 0.75);
+        p.min_vertices = 1 + (uint32_t)trial % 8;
+        rpl_hierarchy h;
+        build_checked(&h, &m, &p, NULL);
+        multi += h.nlevels > 1;
+        rpl_hierarchy_free(&h);
+        free(perm);
+        tmesh_free(&m);
+    }
+    assert_true(multi > 250);
+}
+
 /* Degenerate triangles (by index) are dropped from level 0 and do not disturb the build. */
 static void test_degenerate_triangles(void **state)
 {
@@ -1180,6 +1241,7 @@ int main(void)
         cmocka_unit_test(test_two_components),
         cmocka_unit_test(test_nonmanifold_vertex),
         cmocka_unit_test(test_unreferenced_vertex),
+        cmocka_unit_test(test_damaged_grids),
         cmocka_unit_test(test_degenerate_triangles),
         cmocka_unit_test(test_stop_rules),
         cmocka_unit_test(test_decimate_errors),
