@@ -34,6 +34,7 @@ if tests_on
     ['test_topology', 60],
     ['test_hierarchy', 120],
     ['test_relax', 60],
+    ['test_pyramid', 300],
     ['test_io', 120],
     ['test_metrics', 60],
     ['test_cli', 120],

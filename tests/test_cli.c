@@ -104,8 +104,8 @@ static void test_help_version_usage(void **state)
     assert_int_equal(run(""), 2);
     assert_int_equal(run("frobnicate"), 2);
     assert_non_null(strstr(err_text, "unknown command 'frobnicate'"));
-    const char *cmds[] = {"info", "convert", "eval"};
-    for (int i = 0; i < 3; i++) {
+    const char *cmds[] = {"info", "convert", "eval", "pyramid"};
+    for (int i = 0; i < 4; i++) {
         assert_int_equal(run("%s --help", cmds[i]), 0);
         assert_non_null(strstr(out_text, "usage: ripple"));
         assert_non_null(strstr(out_text, "--force"));
@@ -219,6 +219,32 @@ static void test_eval(void **state)
     assert_int_equal(run("eval grid.pc2 grid.pc2 --stream nope.rpl"), 3);
 }
 
+static void test_pyramid(void **state)
+{
+    (void)state;
+    assert_int_equal(run("pyramid sphere.pc2"), 0);
+    assert_non_null(strstr(out_text, "reconstruction error"));
+    assert_int_equal(run("pyramid --json --ratio 0.5 --min-vertices 8 sphere.pc2"), 0);
+    assert_non_null(strstr(out_text, "\"levels\":[{\"vertices\":30,"));
+    assert_non_null(strstr(out_text, "\"detail_rms_normal\":"));
+    assert_non_null(strstr(out_text, "\"detail_rms_tangent\":"));
+    assert_non_null(strstr(out_text, "\"euler\":2,"));
+    const char *rec = strstr(out_text, "\"reconstruction_error\":{\"wavelet\":");
+    assert_non_null(rec);
+    double e = strtod(rec + strlen("\"reconstruction_error\":{\"wavelet\":"), NULL);
+    assert_true(e >= 0 && e < 1e-9);
+    /* a level as a mesh people can look at */
+    assert_int_equal(run("pyramid sphere.pc2 --min-vertices 8 --export-level 1 -o level1.obj"), 0);
+    assert_int_equal(run("info --json level1.obj"), 0);
+    assert_non_null(strstr(out_text, "\"euler\":2"));
+    assert_int_equal(run("pyramid sphere.pc2 --min-vertices 8 --export-level 1 -o level1.obj"), 3); /* exists */
+    assert_int_equal(run("pyramid sphere.pc2 --export-level 99 -o l99.obj"), 2);
+    assert_int_equal(run("pyramid sphere.pc2 --export-level 1"), 2);
+    assert_int_equal(run("pyramid sphere.pc2 --ratio 1.5"), 2);
+    assert_int_equal(run("pyramid sphere.pc2 --frame 4"), 2);
+    assert_int_equal(run("pyramid"), 2);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -227,6 +253,7 @@ int main(void)
         cmocka_unit_test(test_bad_input_messages),
         cmocka_unit_test(test_convert_round_trip),
         cmocka_unit_test(test_eval),
+        cmocka_unit_test(test_pyramid),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }

@@ -133,7 +133,10 @@ static void test_round_trip_synthetic(void **state)
 }
 
 /* On a planar mesh every prediction stays in the plane (the relaxation rows are affine), so
- * no detail has a normal component, on any level, in either mode. */
+ * no detail has a normal component, on any level, in either mode. The tangential details are
+ * what 15 Gauss-Seidel sweeps leave of the interpolation's convergence: the rows have linear
+ * precision, so the converged interpolation reproduces a planar mesh exactly and every wavelet
+ * detail vanishes (with enough sweeps). */
 static void test_planar_details(void **state)
 {
     (void)state;
@@ -143,21 +146,33 @@ static void test_planar_details(void **state)
         a.frames[3 * v + 2] = 0.0f;
     fixture fx;
     build(&fx, &a, 0, 0);
-    for (int m = 0; m < 2; m++) {
-        rpl_pyramid_mode mode = m ? RPL_MODE_EDITING : RPL_MODE_WAVELET;
+    for (int m = 0; m < 3; m++) {
+        rpl_pyramid_mode mode = m == 1 ? RPL_MODE_EDITING : RPL_MODE_WAVELET;
+        if (m == 2) {
+            /* converged interpolation */
+            rpl_pyramid_params pp;
+            rpl_pyramid_default_params(&pp);
+            pp.gs_sweeps = 400;
+            rpl_pyramid_work_free(&fx.w);
+            rpl_pyramid_free(&fx.p);
+            assert_int_equal(rpl_pyramid_build(&fx.p, &fx.h, a.frames, &pp), RPL_OK);
+            assert_int_equal(rpl_pyramid_work_init(&fx.w, &fx.p), RPL_OK);
+        }
         size_t nc = rpl_pyramid_ncoef(&fx.p, mode), first = fx.h.levels[fx.h.nlevels - 1].nverts;
         double *coef = malloc(sizeof(double) * 3 * nc);
         assert_non_null(coef);
         rpl_pyramid_analyze(&fx.p, &fx.w, mode, a.frames, coef);
-        double worst_n = 0, rms_t = 0;
+        double worst_n = 0, worst_t = 0;
         for (size_t i = first; i < nc; i++) {
             worst_n = fmax(worst_n, fabs(coef[3 * i]));
-            rms_t += coef[3 * i + 1] * coef[3 * i + 1] + coef[3 * i + 2] * coef[3 * i + 2];
+            worst_t = fmax(worst_t, hypot(coef[3 * i + 1], coef[3 * i + 2]));
         }
-        rms_t = sqrt(rms_t / (double)(nc - first));
-        print_message("planar grid, mode %d: max |normal detail| %.2e, rms tangential %.2e\n", m,
-                      worst_n, rms_t);
+        print_message("planar grid, %s: max |normal detail| %.2e, max |tangential| %.2e\n",
+                      m == 0 ? "wavelet, 15 sweeps" : m == 1 ? "editing" : "wavelet, 400 sweeps",
+                      worst_n, worst_t);
         assert_true(worst_n < 1e-12);
+        if (m == 2)
+            assert_true(worst_t < 1e-9);
         free(coef);
     }
     release(&fx);

@@ -1,8 +1,11 @@
+# Decoder side as well as encoder side: conventions, topology, the hierarchy's read side,
+# relaxation operator, local frames, subdivision and synthesis.
 lib_sources += files(
   'frames.c',
+  'hierarchy.c',
   'mesh.c',
+  'pyramid.c',
   'relax.c',
   'status.c',
   'topology.c',
 )
-lib_sources += files('hierarchy.c')

@@ -1,5 +1,6 @@
-# Encoder-only: building the multilevel hierarchy (docs/pyramid.md, "Hierarchy").
+# Encoder-only: building the multilevel hierarchy (docs/pyramid.md, "Hierarchy"), analysis.
 lib_sources += files(
+  'analysis.c',
   'decimate.c',
   'heap.c',
   'quadric.c',
