@@ -6,3 +6,4 @@ ripple=$1 make_example=$2 out=$3
 "$make_example" "$out"
 "$ripple" info "$out/wave.pc2"
 "$ripple" eval "$out/wave.pc2" "$out/wave-q10.pc2" --mesh "$out/wave.obj"
+"$ripple" pyramid "$out/wave.pc2"
