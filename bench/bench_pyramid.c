@@ -103,7 +103,7 @@ int main(int argc, char **argv)
             double t0 = now_s();
             for (uint32_t f = 0; f < a.nframes; f++)
                 rpl_pyramid_analyze(&p, &w, mode, a.frames + 3 * (size_t)a.mesh.nverts * f,
-                                    coef + 3 * ncm * f);
+                                    coef + 3 * ncm * f, NULL);
             t[i] = now_s() - t0;
         }
         printf("analysis_%s_mverts_per_s %.3f\n", names[m], vf / median(t, reps) / 1e6);

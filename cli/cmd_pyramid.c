@@ -125,7 +125,7 @@ static int run_frames(rpl_reader *r, const rpl_pyramid *p, rpl_pyramid_work *w, 
         for (int m = 0; m < 2; m++) {
             rpl_pyramid_mode mode = m ? RPL_MODE_EDITING : RPL_MODE_WAVELET;
             double t0 = cli_now();
-            rpl_pyramid_analyze(p, w, mode, xyz, coef);
+            rpl_pyramid_analyze(p, w, mode, xyz, coef, NULL);
             double t1 = cli_now();
             rpl_pyramid_synthesize(p, w, mode, coef, out);
             double t2 = cli_now();

@@ -9,6 +9,8 @@ synth_dep = declare_dependency(link_with: synth_lib, include_directories: includ
                                dependencies: ripple_static_dep)
 
 make_example_exe = executable('make_example', 'make_example.c', dependencies: synth_dep)
+# Hash of the pyramid's results: equal across optimisation levels (.ci/run compares builds).
+pyramid_hash_exe = executable('pyramid_hash', 'pyramid_hash.c', dependencies: synth_dep)
 
 # Every public header compiles alone, as C11 and as C++ (dav1d's 'headers' suite): the build
 # itself is the check, so a header that stops being self-contained breaks `meson compile`.

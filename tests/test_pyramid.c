@@ -71,7 +71,7 @@ static double round_trip_error(fixture *fx, const rpl_anim *a, rpl_pyramid_mode 
     double worst = 0;
     for (uint32_t f = 0; f < a->nframes; f++) {
         const float *x = a->frames + 3 * (size_t)nv * f;
-        rpl_pyramid_analyze(&fx->p, &fx->w, mode, x, coef);
+        rpl_pyramid_analyze(&fx->p, &fx->w, mode, x, coef, NULL);
         rpl_pyramid_synthesize(&fx->p, &fx->w, mode, coef, out);
         for (uint32_t i = 0; i < 3 * nv; i++) {
             double e = fabs(out[i] - x[i]);
@@ -161,7 +161,7 @@ static void test_planar_details(void **state)
         size_t nc = rpl_pyramid_ncoef(&fx.p, mode), first = fx.h.levels[fx.h.nlevels - 1].nverts;
         double *coef = malloc(sizeof(double) * 3 * nc);
         assert_non_null(coef);
-        rpl_pyramid_analyze(&fx.p, &fx.w, mode, a.frames, coef);
+        rpl_pyramid_analyze(&fx.p, &fx.w, mode, a.frames, coef, NULL);
         double worst_n = 0, worst_t = 0;
         for (size_t i = first; i < nc; i++) {
             worst_n = fmax(worst_n, fabs(coef[3 * i]));
@@ -196,7 +196,7 @@ static void test_subdivide_keeps_evens(void **state)
     assert_non_null(fine);
     assert_non_null(tmp);
     /* analysis leaves every level's true positions in w.x */
-    rpl_pyramid_analyze(&fx.p, &fx.w, RPL_MODE_WAVELET, a.frames, coef);
+    rpl_pyramid_analyze(&fx.p, &fx.w, RPL_MODE_WAVELET, a.frames, coef, NULL);
     for (uint32_t k = 1; k < fx.h.nlevels; k++) {
         const rpl_level *F = &fx.h.levels[k - 1];
         rpl_pyramid_subdivide(&fx.p, k, RPL_MODE_WAVELET, fx.w.x[k], fine, tmp);
@@ -223,6 +223,50 @@ static void test_subdivide_keeps_evens(void **state)
     rpl_anim_free(&a);
 }
 
+/* Analysis can hand out the frame of every detail (the canonical frames editing keeps): at
+ * the finest level, true position - F d is exactly σ(M_1) up to rounding. */
+static void test_canonical_frames(void **state)
+{
+    (void)state;
+    rpl_anim a;
+    assert_int_equal(synth_sphere(&a, 12, 18, 1), RPL_OK);
+    fixture fx;
+    build(&fx, &a, 0, 0);
+    for (int m = 0; m < 2; m++) {
+        rpl_pyramid_mode mode = m ? RPL_MODE_EDITING : RPL_MODE_WAVELET;
+        size_t nc = rpl_pyramid_ncoef(&fx.p, mode);
+        double *coef = malloc(sizeof(double) * 3 * nc), *fr = malloc(sizeof(double) * 9 * nc);
+        double *sigma = malloc(sizeof(double) * 3 * a.mesh.nverts);
+        double *tmp = malloc(sizeof(double) * 3 * a.mesh.nverts);
+        assert_true(coef && fr && sigma && tmp);
+        rpl_pyramid_analyze(&fx.p, &fx.w, mode, a.frames, coef, fr);
+        rpl_pyramid_subdivide(&fx.p, 1, mode, fx.w.x[1], sigma, tmp);
+        size_t off = rpl_pyramid_coef_offset(&fx.p, mode, 0);
+        uint32_t cnt = m ? a.mesh.nverts : fx.p.nodd[0];
+        for (uint32_t i = 0; i < cnt; i++) {
+            uint32_t v = m ? i : fx.p.odd[0][i];
+            const double *f = fr + 9 * (off + i), *d = coef + 3 * (off + i);
+            for (int c = 0; c < 3; c++) {
+                double g = d[0] * f[c] + d[1] * f[3 + c] + d[2] * f[6 + c];
+                assert_true(fabs(a.frames[3 * v + c] - g - sigma[3 * v + c]) < 1e-12);
+            }
+            /* orthonormal */
+            for (int r = 0; r < 3; r++)
+                for (int q = 0; q < 3; q++) {
+                    double dot = f[3 * r] * f[3 * q] + f[3 * r + 1] * f[3 * q + 1] +
+                                 f[3 * r + 2] * f[3 * q + 2];
+                    assert_true(fabs(dot - (r == q)) < 1e-12);
+                }
+        }
+        free(coef);
+        free(fr);
+        free(sigma);
+        free(tmp);
+    }
+    release(&fx);
+    rpl_anim_free(&a);
+}
+
 /* Two builds of the same pyramid are identical bit for bit (weights included). */
 static void test_determinism(void **state)
 {
@@ -242,8 +286,8 @@ static void test_determinism(void **state)
     }
     size_t nc = rpl_pyramid_ncoef(&f1.p, RPL_MODE_EDITING);
     double *c1 = malloc(sizeof(double) * 3 * nc), *c2 = malloc(sizeof(double) * 3 * nc);
-    rpl_pyramid_analyze(&f1.p, &f1.w, RPL_MODE_EDITING, a.frames, c1);
-    rpl_pyramid_analyze(&f2.p, &f2.w, RPL_MODE_EDITING, a.frames, c2);
+    rpl_pyramid_analyze(&f1.p, &f1.w, RPL_MODE_EDITING, a.frames, c1, NULL);
+    rpl_pyramid_analyze(&f2.p, &f2.w, RPL_MODE_EDITING, a.frames, c2, NULL);
     assert_memory_equal(c1, c2, sizeof(double) * 3 * nc);
     free(c1);
     free(c2);
@@ -297,6 +341,7 @@ int main(void)
         cmocka_unit_test(test_round_trip_synthetic),
         cmocka_unit_test(test_planar_details),
         cmocka_unit_test(test_subdivide_keeps_evens),
+        cmocka_unit_test(test_canonical_frames),
         cmocka_unit_test(test_determinism),
         cmocka_unit_test(test_round_trip_shared),
     };

@@ -13,7 +13,7 @@ static inline void to_local(const double *x, const double *s, const double *f, d
 }
 
 void rpl_pyramid_analyze(const rpl_pyramid *p, rpl_pyramid_work *w, rpl_pyramid_mode mode,
-                         const float *xyz, double *coef)
+                         const float *xyz, double *coef, double *frames)
 {
     const uint32_t n = p->nlevels - 1;
     /* Subset placement: every level's true geometry is a subset of the frame's positions. */
@@ -29,6 +29,7 @@ void rpl_pyramid_analyze(const rpl_pyramid *p, rpl_pyramid_work *w, rpl_pyramid_
     }
     memcpy(coef, w->x[n], sizeof(double) * 3 * p->h->levels[n].nverts);
     double *c = coef + 3 * (size_t)p->h->levels[n].nverts;
+    double *fo = frames ? frames + 9 * (size_t)p->h->levels[n].nverts : NULL;
     for (uint32_t k = n; k >= 1; k--) {
         const rpl_frame_stencil *S = &p->stencil[k - 1];
         const double *truth = w->x[k - 1];
@@ -41,8 +42,12 @@ void rpl_pyramid_analyze(const rpl_pyramid *p, rpl_pyramid_work *w, rpl_pyramid_
                 uint32_t v = odd[i];
                 rpl_frame_of(S, sigma, v, f);
                 to_local(truth + 3 * (size_t)v, sigma + 3 * (size_t)v, f, c + 3 * (size_t)i);
+                if (fo)
+                    memcpy(fo + 9 * (size_t)i, f, sizeof f);
             }
             c += 3 * (size_t)nodd;
+            if (fo)
+                fo += 9 * (size_t)nodd;
         } else {
             const uint32_t nv = p->h->levels[k - 1].nverts;
             rpl_frames_compute(S, sigma, w->frames);
@@ -50,6 +55,10 @@ void rpl_pyramid_analyze(const rpl_pyramid *p, rpl_pyramid_work *w, rpl_pyramid_
                 to_local(truth + 3 * (size_t)v, sigma + 3 * (size_t)v, w->frames + 9 * (size_t)v,
                          c + 3 * (size_t)v);
             c += 3 * (size_t)nv;
+            if (fo) {
+                memcpy(fo, w->frames, sizeof(double) * 9 * nv);
+                fo += 9 * (size_t)nv;
+            }
         }
     }
 }

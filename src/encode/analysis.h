@@ -9,8 +9,10 @@
 /** Analyses one frame: xyz is 3 * levels[0].nverts floats (input vertex order), coef receives
  * rpl_pyramid_ncoef(p, mode) 3-vectors. Each level's σ is computed from that level's true
  * positions, which synthesis reproduces, so synthesize(analyze(x)) == x up to rounding.
- * No allocation; uses w's buffers. */
+ * frames, when not NULL, receives the local frame of every detail (9 doubles per coefficient,
+ * the coarsest block left untouched): on the unedited geometry these are the canonical frames
+ * F^c that editing keeps (paper §3.1, §4.1). No allocation; uses w's buffers. */
 void rpl_pyramid_analyze(const rpl_pyramid *p, rpl_pyramid_work *w, rpl_pyramid_mode mode,
-                         const float *xyz, double *coef);
+                         const float *xyz, double *coef, double *frames);
 
 #endif

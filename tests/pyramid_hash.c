@@ -1,0 +1,82 @@
+/* Prints one 64-bit hash of everything the pyramid computes on fixed synthetic animations:
+ * the hierarchy, the relaxation weights, the analysis coefficients and the synthesised
+ * positions in both modes. Builds at different optimisation levels must print the same hash
+ * (DESIGN.md, decoder replicability rule 4): .ci/run compares -O0, -O2 and -O3 -march=native.
+ * usage: pyramid_hash */
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "common/pyramid.h"
+#include "encode/analysis.h"
+#include "encode/decimate.h"
+#include "synth.h"
+
+static uint64_t fnv(uint64_t h, const void *data, size_t n)
+{
+    const unsigned char *p = data;
+    for (size_t i = 0; i < n; i++) {
+        h ^= p[i];
+        h *= 1099511628211ull;
+    }
+    return h;
+}
+
+static int hash_anim(const rpl_anim *a, uint64_t *h)
+{
+    rpl_decimate_params dp;
+    rpl_decimate_default_params(&dp);
+    dp.min_vertices = 8;
+    rpl_hierarchy hi;
+    rpl_pyramid p;
+    rpl_pyramid_work w;
+    if (rpl_decimate(&hi, a->mesh.tris, a->mesh.ntris, a->mesh.nverts, a->frames, &dp, NULL, NULL))
+        return 1;
+    if (rpl_pyramid_build(&p, &hi, a->frames, NULL) || rpl_pyramid_work_init(&w, &p))
+        return 1;
+    for (uint32_t k = 0; k < hi.nlevels; k++) {
+        *h = fnv(*h, hi.levels[k].vid, sizeof(uint32_t) * hi.levels[k].nverts);
+        if (k + 1 < hi.nlevels) {
+            const rpl_relax_rows *r = &p.relax[k].interp;
+            *h = fnv(*h, r->w, sizeof(double) * r->start[hi.levels[k].nverts]);
+        }
+    }
+    size_t nc = rpl_pyramid_ncoef(&p, RPL_MODE_EDITING);
+    double *coef = malloc(sizeof(double) * 3 * nc), *out = malloc(sizeof(double) * 3 * a->mesh.nverts);
+    if (!coef || !out)
+        return 1;
+    for (int m = 0; m < 2; m++) {
+        rpl_pyramid_mode mode = m ? RPL_MODE_EDITING : RPL_MODE_WAVELET;
+        size_t n = rpl_pyramid_ncoef(&p, mode);
+        for (uint32_t f = 0; f < a->nframes; f++) {
+            rpl_pyramid_analyze(&p, &w, mode, a->frames + 3 * (size_t)a->mesh.nverts * f, coef, NULL);
+            rpl_pyramid_synthesize(&p, &w, mode, coef, out);
+            *h = fnv(*h, coef, sizeof(double) * 3 * n);
+            *h = fnv(*h, out, sizeof(double) * 3 * a->mesh.nverts);
+        }
+    }
+    free(coef);
+    free(out);
+    rpl_pyramid_work_free(&w);
+    rpl_pyramid_free(&p);
+    rpl_hierarchy_free(&hi);
+    return 0;
+}
+
+int main(void)
+{
+    uint64_t h = 14695981039346656037ull;
+    for (int which = 0; which < 3; which++) {
+        rpl_anim a;
+        int st = which == 0 ? synth_grid(&a, 30, 24, 4)
+                 : which == 1 ? synth_sphere(&a, 24, 32, 4)
+                              : synth_two_components(&a, 14, 3);
+        if (st || hash_anim(&a, &h)) {
+            fprintf(stderr, "pyramid_hash: failed\n");
+            return 1;
+        }
+        rpl_anim_free(&a);
+    }
+    printf("%016llx\n", (unsigned long long)h);
+    return 0;
+}
