@@ -1,6 +1,7 @@
 /* Local frames: the stencil (connectivity only) and the per-geometry frame computation;
  * frames.h states the definitions, fallbacks and thresholds. */
 #include "common/frames.h"
+#include "common/vec3.h"
 
 #include <math.h>
 #include <stdlib.h>
@@ -230,25 +231,6 @@ nomem:
     free(first);
     rpl_frame_stencil_free(s);
     return RPL_ERR_NOMEM;
-}
-
-static inline void sub3(const double *a, const double *b, double d[3])
-{
-    d[0] = a[0] - b[0];
-    d[1] = a[1] - b[1];
-    d[2] = a[2] - b[2];
-}
-
-static inline double dot3(const double a[3], const double b[3])
-{
-    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-}
-
-static inline void cross3(const double a[3], const double b[3], double c[3])
-{
-    c[0] = a[1] * b[2] - a[2] * b[1];
-    c[1] = a[2] * b[0] - a[0] * b[2];
-    c[2] = a[0] * b[1] - a[1] * b[0];
 }
 
 /* d - (d . n) n */

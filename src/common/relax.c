@@ -16,6 +16,7 @@
  * most 2m - 1) and trimmed once at the end.
  */
 #include "common/relax.h"
+#include "common/vec3.h"
 
 #include <math.h>
 #include <stdlib.h>
@@ -67,18 +68,6 @@ void rpl_relax_free(rpl_relax *r)
     rows_free(&r->smooth);
     free(r->kind);
     memset(r, 0, sizeof *r);
-}
-
-static inline void sub3(const double *a, const double *b, double d[3])
-{
-    d[0] = a[0] - b[0];
-    d[1] = a[1] - b[1];
-    d[2] = a[2] - b[2];
-}
-
-static inline double dot3(const double a[3], const double b[3])
-{
-    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
 }
 
 /* Twice the area of the triangle (o, o + a, o + b). */

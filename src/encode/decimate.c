@@ -34,6 +34,7 @@
 
 #include "common/diag.h"
 #include "common/topology.h"
+#include "common/vec3.h"
 #include "encode/heap.h"
 #include "encode/quadric.h"
 #include "encode/wmesh.h"
@@ -108,25 +109,6 @@ static uint32_t new_token(uint32_t *tok, uint32_t *mark, uint32_t n)
         *tok = 1;
     }
     return *tok;
-}
-
-static inline void sub3(const double *a, const double *b, double o[3])
-{
-    o[0] = a[0] - b[0];
-    o[1] = a[1] - b[1];
-    o[2] = a[2] - b[2];
-}
-
-static inline void cross3(const double a[3], const double b[3], double o[3])
-{
-    o[0] = a[1] * b[2] - a[2] * b[1];
-    o[1] = a[2] * b[0] - a[0] * b[2];
-    o[2] = a[0] * b[1] - a[1] * b[0];
-}
-
-static inline double dot3(const double a[3], const double b[3])
-{
-    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
 }
 
 /* Twice the area times 2 sqrt 3 over the sum of squared edge lengths: 4 sqrt(3) area /
