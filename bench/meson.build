@@ -15,3 +15,9 @@ endif
 if encoder
   bench_pyramid = executable('bench_pyramid', 'bench_pyramid.c', dependencies: ripple_static_dep)
 endif
+
+# Range coder vs zstd on synthetic coefficient-like symbols (bench_range [N] [REPS]).
+if encoder
+  bench_range = executable('bench_range', 'bench_range.c',
+    dependencies: [ripple_static_dep, zstd_dep, m_dep])
+endif

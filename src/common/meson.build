@@ -5,6 +5,7 @@ lib_sources += files(
   'hierarchy.c',
   'mesh.c',
   'pyramid.c',
+  'rangedec.c',
   'relax.c',
   'status.c',
   'topology.c',

@@ -4,5 +4,6 @@ lib_sources += files(
   'decimate.c',
   'heap.c',
   'quadric.c',
+  'rangeenc.c',
   'wmesh.c',
 )

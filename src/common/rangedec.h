@@ -1,0 +1,103 @@
+/* Internal: the binary range decoder, the mirror of src/encode/rangeenc.h (which describes
+ * the coder); the probability model and the signed-integer binarisation are rcmodel.h.
+ *
+ * State: code = (encoder's chosen value - low) in the current 32-bit window, and range.
+ * Invariant for a valid stream: code < range, range in [2^24, 2^32) between symbols.
+ *
+ * Memory: the decoder reads a caller-owned [buf, buf + size) and never reads outside it; it
+ * does not allocate. The encoder drops up to 4 trailing zero bytes, so past the end the
+ * decoder feeds zeros: the first 4 are legitimate padding, a 5th means the stream is too
+ * short for the symbols asked for and sets the sticky error RPL_ERR_TRUNCATED (dav1d getbits
+ * style: the decoder keeps going on zeros, the caller checks rpl_rc_dec_error() once per
+ * frame). Other errors: an Exp-Golomb escape that would overflow int32 (RPL_ERR_FORMAT),
+ * rpl_rc_dec_bypass() with nbits > 32 (RPL_ERR_INVALID_ARG). The first error is kept.
+ *
+ * Hostile input costs bounded work: every call reads a bounded number of bins (a signed
+ * integer at most 2 + 14 context bins + 61 bypass bins), whatever the bytes say.
+ *
+ * End of stream: rpl_rc_dec_end() checks that the input was consumed exactly: every byte
+ * read, a final state a valid stream reaches (code < range), and the last window equal to
+ * the encoder's flush choice for the final interval with exactly the trimmed bytes padded.
+ * So any appended bytes, zero or not, are caught. A stream truncated by more than one byte
+ * needs more padding than the flush can have trimmed (the flush trims >= 3 of 4 bytes) and
+ * sets RPL_ERR_TRUNCATED (more than 4 bytes short always; 2..4 bytes in practice, unless the
+ * wrong symbols decoded from the zeros happen to need fewer bytes). One byte short can pass
+ * with wrong last symbols: the decoder follows the value the bytes give, and a zero-padded
+ * window is often a valid flush. The container carries each frame's byte length. */
+#ifndef RPL_COMMON_RANGEDEC_H
+#define RPL_COMMON_RANGEDEC_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "common/rcmodel.h"
+
+/** Zero bytes past the end a valid stream may need (the encoder's trimmed flush). */
+#define RPL_RC_DEC_PAD 4
+
+typedef struct rpl_rc_dec {
+    const uint8_t *cur, *end; /**< next byte, end of input (cur <= end) */
+    const uint8_t *start;     /**< the input's first byte */
+    uint32_t range;           /**< interval width, >= 2^24 between symbols */
+    uint32_t code;            /**< offset of the coded value in the interval */
+    uint32_t pad;             /**< zero bytes fed past the end, <= RPL_RC_DEC_PAD */
+    int err;                  /**< 0 or the first RPL_ERR_* (sticky) */
+} rpl_rc_dec;
+
+/** Starts decoding [buf, buf + size) (buf may be NULL when size is 0). Reads the first 4
+ * bytes. Never fails; a short input shows up in the error flag. */
+void rpl_rc_dec_init(rpl_rc_dec *d, const uint8_t *buf, size_t size);
+
+/** Not part of the API: the byte past the end (0; sets the error past the padding). */
+unsigned rpl_rc_dec_pad_byte(rpl_rc_dec *d);
+
+/** The next input byte, or a padding zero past the end. */
+static inline unsigned rpl_rc_dec_byte(rpl_rc_dec *d)
+{
+    return d->cur < d->end ? *d->cur++ : rpl_rc_dec_pad_byte(d);
+}
+
+/** Decodes one bin with context c and adapts c (exactly as the encoder did). */
+static inline unsigned rpl_rc_dec_bit(rpl_rc_dec *d, rpl_rc_prob *c)
+{
+    uint32_t bound = (d->range >> RPL_RC_PROB_BITS) * c->p0;
+    unsigned bin = d->code >= bound;
+    if (bin) {
+        d->code -= bound;
+        d->range -= bound;
+    } else {
+        d->range = bound;
+    }
+    rpl_rc_prob_update(c, bin);
+    while (d->range < (1u << 24)) {
+        d->range <<= 8;
+        d->code = (d->code << 8) | rpl_rc_dec_byte(d);
+    }
+    return bin;
+}
+
+/** Decodes nbits (0..32) equiprobable bins, most significant first. */
+uint32_t rpl_rc_dec_bypass(rpl_rc_dec *d, unsigned nbits);
+
+/** Decodes a signed integer with context set s (adapted). Returns 0 and sets the error on an
+ * escape that overflows int32. */
+int32_t rpl_rc_dec_sint(rpl_rc_dec *d, rpl_rc_sint_ctx *s);
+
+/** 0, or the first error (negative RPL_ERR_*). */
+static inline int rpl_rc_dec_error(const rpl_rc_dec *d)
+{
+    return d->err;
+}
+
+/** Input bytes consumed so far (not counting padding). */
+static inline size_t rpl_rc_dec_consumed(const rpl_rc_dec *d)
+{
+    return (size_t)(d->cur - d->start);
+}
+
+/** After the last symbol: RPL_OK when the stream was exactly consumed and ends in a valid
+ * state; the sticky error if any; RPL_ERR_FORMAT for trailing bytes or an impossible final
+ * state. */
+int rpl_rc_dec_end(const rpl_rc_dec *d);
+
+#endif

@@ -1,0 +1,102 @@
+/* Internal: the adaptive binary probability model of the range coder (rangeenc.h /
+ * rangedec.h), shared by the encoder and the decoder, and the contexts of the signed-integer
+ * binarisation. Everything here is integer arithmetic in a fixed order, so both sides adapt
+ * identically on every build.
+ *
+ * A context holds p0, the probability that the next bin is 0, in units of
+ * 2^-RPL_RC_PROB_BITS, and a count of the bins it has coded (saturating). After each bin the
+ * estimate moves towards the observed value by a fraction 2^-rate (an exponential moving
+ * average, AV1 / CABAC style):
+ *     bin 0: p0 += (2^15 - p0) >> rate        bin 1: p0 -= p0 >> rate
+ * The rate starts small, so a fresh context learns quickly (the count roughly tracks a running
+ * average: rate 3 for the first 4 bins, 4 up to 12, 5 up to 28, 6 up to 60), then stays at
+ * RPL_RC_RATE_MAX = 7, a window of about 128 bins: precise enough that an i.i.d. source costs
+ * within ~0.4% of its entropy at p = 0.1 and ~3% at p = 0.01 (tests/test_range.c measures
+ * both), yet still following slow drifts of the statistics.
+ *
+ * Invariant: 0 < p0 < 2^15 always. A 1 can only lower p0 by p0 >> rate < p0 (p0 >= 1), a 0
+ * can only raise it by (2^15 - p0) >> rate < 2^15 - p0. With the coder's range >= 2^24 this
+ * keeps both sub-intervals non-empty: bound = (range >> 15) * p0 lies in [2^9, range).
+ */
+#ifndef RPL_COMMON_RCMODEL_H
+#define RPL_COMMON_RCMODEL_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#define RPL_RC_PROB_BITS 15
+#define RPL_RC_PROB_ONE (1u << RPL_RC_PROB_BITS)
+#define RPL_RC_RATE_MAX 7
+/** The count saturates here; from then on the rate is RPL_RC_RATE_MAX. */
+#define RPL_RC_COUNT_MAX 60
+
+/** One adaptive binary context (4 bytes). Initialise with rpl_rc_prob_init(). */
+typedef struct rpl_rc_prob {
+    uint16_t p0;    /**< P(bin = 0) * 2^15, in [1, 2^15 - 1] */
+    uint16_t count; /**< bins coded so far, saturating at RPL_RC_COUNT_MAX */
+} rpl_rc_prob;
+
+/** p0 = 1/2, count 0: the state every stream starts from. */
+static inline void rpl_rc_prob_init(rpl_rc_prob *c)
+{
+    c->p0 = (uint16_t)(RPL_RC_PROB_ONE >> 1);
+    c->count = 0;
+}
+
+static inline void rpl_rc_prob_init_array(rpl_rc_prob *c, size_t n)
+{
+    for (size_t i = 0; i < n; i++)
+        rpl_rc_prob_init(&c[i]);
+}
+
+/** Adapts c to a coded bin (0 or 1; any nonzero is 1). Identical on both sides. */
+static inline void rpl_rc_prob_update(rpl_rc_prob *c, unsigned bin)
+{
+    unsigned n = c->count;
+    unsigned rate = 3u + (n >= 4) + (n >= 12) + (n >= 28) + (n >= RPL_RC_COUNT_MAX);
+    unsigned p = c->p0;
+    if (bin)
+        p -= p >> rate;
+    else
+        p += (RPL_RC_PROB_ONE - p) >> rate;
+    c->p0 = (uint16_t)p;
+    c->count = (uint16_t)(n + (n < RPL_RC_COUNT_MAX));
+}
+
+/* ---------------------------------------------------------------------------------------
+ * Signed integers (quantised wavelet coefficients, mostly 0 and +-1), binarised as
+ *     zero flag      bin = (v != 0)                          context zero
+ *     sign           bin = (v < 0), only when v != 0         context sign
+ *     unary prefix   m = |v|; for i = 0 .. min(m - 1, 14) - 1 a 1 with context mag[i],
+ *                    then a 0 with context mag[m - 1] when m - 1 < 14
+ *     escape         when m - 1 >= 14: u = m - 14 >= 1 in Exp-Golomb order 0, bypass:
+ *                    k = floor(log2 u) ones, a zero, then the k low bits of u (msb first)
+ * The codable range is [-(2^31 - 1), 2^31 - 1]: INT32_MIN is refused by the encoder. u <
+ * 2^31 so k <= 30; a decoder that sees 31 prefix ones, or a value above INT32_MAX, sets its
+ * error flag and returns 0 (bounded work on hostile input: at most 61 bypass bins).
+ */
+#define RPL_RC_SINT_UNARY 14
+/** Largest escape prefix a valid stream can hold (u < 2^31). */
+#define RPL_RC_SINT_EG_MAX_K 30
+
+/** The contexts of one signed-integer context set; the caller picks a set per symbol. */
+typedef struct rpl_rc_sint_ctx {
+    rpl_rc_prob zero;                   /**< v != 0 */
+    rpl_rc_prob sign;                   /**< v < 0 (given v != 0) */
+    rpl_rc_prob mag[RPL_RC_SINT_UNARY]; /**< mag[i]: |v| - 1 > i (given |v| - 1 >= i) */
+} rpl_rc_sint_ctx;
+
+static inline void rpl_rc_sint_ctx_init(rpl_rc_sint_ctx *s)
+{
+    rpl_rc_prob_init(&s->zero);
+    rpl_rc_prob_init(&s->sign);
+    rpl_rc_prob_init_array(s->mag, RPL_RC_SINT_UNARY);
+}
+
+static inline void rpl_rc_sint_ctx_init_array(rpl_rc_sint_ctx *s, size_t n)
+{
+    for (size_t i = 0; i < n; i++)
+        rpl_rc_sint_ctx_init(&s[i]);
+}
+
+#endif

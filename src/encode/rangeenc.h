@@ -1,0 +1,90 @@
+/* Internal (encoder only): the binary range encoder. The decoder is src/common/rangedec.h;
+ * the probability model and the signed-integer binarisation are src/common/rcmodel.h.
+ *
+ * The coder (LZMA-style, our own code). State: low, the bottom of the current interval, and
+ * range, its width; low holds 32 bits of the window plus one carry bit (bit 32), range is in
+ * [2^24, 2^32) between symbols. A context-coded bin splits the interval at
+ * bound = (range >> 15) * p0 (a multiply, no division): 0 keeps [low, low + bound), 1 keeps
+ * [low + bound, low + range). A bypass bin halves range. When range drops below 2^24 the top
+ * byte of low is shifted out (renormalisation, at most two bytes per context bin and one per
+ * bypass bin).
+ *
+ * Carry: a shifted-out byte may still be incremented by a later carry out of low. The byte
+ * is therefore held back ("cache"), together with the run of 0xFF bytes that followed it
+ * ("pending"): a carry turns cache into cache + 1 and the 0xFFs into 0x00s, no carry emits
+ * them unchanged. A byte below 0xFF with no carry settles everything held before it. The
+ * stream conceptually starts with a 0x00 byte that no carry can reach (the whole interval is
+ * below 1.0); it is never written.
+ *
+ * Flush: finish picks, in [low, low + range), the value with the most trailing zero bytes
+ * (range >= 2^24 guarantees at least three of the four window bytes are zero), writes the
+ * held bytes and the window, and drops the window's trailing zero bytes: the decoder reads
+ * missing bytes as zeros (up to 4 of them, rangedec.h). An empty stream is 0 bytes.
+ *
+ * Errors stick: an allocation failure or an argument outside the documented range sets the
+ * error, later calls do nothing, and rpl_rc_enc_finish() returns it. */
+#ifndef RPL_ENCODE_RANGEENC_H
+#define RPL_ENCODE_RANGEENC_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "common/rcmodel.h"
+
+typedef struct rpl_rc_enc {
+    uint64_t low;     /**< interval bottom: window (bits 0..31) + carry (bit 32) */
+    uint32_t range;   /**< interval width, >= 2^24 between symbols */
+    uint8_t cache;    /**< the last byte shifted out, held for a carry */
+    uint8_t has_cache; /**< 0 until the first real byte (the virtual 0x00 is never written) */
+    int err;          /**< 0 or the first RPL_ERR_* (sticky) */
+    size_t pending;   /**< 0xFF bytes held after cache */
+    uint8_t *buf;     /**< output, owned by the encoder */
+    size_t size, cap; /**< bytes written, bytes allocated */
+} rpl_rc_enc;
+
+/** Empty encoder with no buffer yet (allocates on the first output byte). */
+void rpl_rc_enc_init(rpl_rc_enc *e);
+
+/** Starts a new stream, keeping the buffer (one stream per frame, no reallocation). Clears
+ * the error. Contexts belong to the caller and are not touched. */
+void rpl_rc_enc_reset(rpl_rc_enc *e);
+
+/** Frees the buffer; e is left as after rpl_rc_enc_init(). */
+void rpl_rc_enc_free(rpl_rc_enc *e);
+
+/** Flushes and hands out the stream: *buf (owned by e, valid until the next reset / free;
+ * NULL when size is 0) and *size. Returns RPL_OK, or the sticky error (RPL_ERR_NOMEM,
+ * RPL_ERR_INVALID_ARG, RPL_ERR_RANGE) with *buf = NULL, *size = 0. No symbol may follow
+ * before rpl_rc_enc_reset(). */
+int rpl_rc_enc_finish(rpl_rc_enc *e, const uint8_t **buf, size_t *size);
+
+/** Not part of the API: moves the top byte of low out (carry handling above). */
+void rpl_rc_enc_shift_low(rpl_rc_enc *e);
+
+/** Codes bin (0 or 1; any nonzero is 1) with context c, then adapts c. */
+static inline void rpl_rc_enc_bit(rpl_rc_enc *e, rpl_rc_prob *c, unsigned bin)
+{
+    uint32_t bound = (e->range >> RPL_RC_PROB_BITS) * c->p0;
+    if (bin) {
+        e->low += bound;
+        e->range -= bound;
+    } else {
+        e->range = bound;
+    }
+    rpl_rc_prob_update(c, bin);
+    /* range >= 2^9 here (rcmodel.h), so at most two iterations. */
+    while (e->range < (1u << 24)) {
+        e->range <<= 8;
+        rpl_rc_enc_shift_low(e);
+    }
+}
+
+/** Codes the nbits (0..32) low bits of value, most significant first, each with
+ * probability 1/2. nbits > 32 sets RPL_ERR_INVALID_ARG. */
+void rpl_rc_enc_bypass(rpl_rc_enc *e, uint32_t value, unsigned nbits);
+
+/** Codes v in [-(2^31 - 1), 2^31 - 1] with the binarisation of rcmodel.h and context set s
+ * (adapted). INT32_MIN sets RPL_ERR_RANGE and codes nothing. */
+void rpl_rc_enc_sint(rpl_rc_enc *e, rpl_rc_sint_ctx *s, int32_t v);
+
+#endif
