@@ -176,7 +176,8 @@ int main(int argc, char **argv)
         size_t sn = 0;
         for (long i = 0; i < n; i++) {
             if (wide) {
-                uint16_t u = (uint16_t)(int16_t)(v[i] < -32768 ? -32768 : v[i] > 32767 ? 32767 : v[i]);
+                int32_t c = v[i] < -32768 ? -32768 : v[i] > 32767 ? 32767 : v[i];
+                uint16_t u = (uint16_t)(int16_t)c;
                 ser[sn++] = (uint8_t)(u & 0xFF);
                 ser[sn++] = (uint8_t)(u >> 8);
             } else {

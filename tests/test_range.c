@@ -1,7 +1,7 @@
 /* The binary range coder (src/encode/rangeenc.c, src/common/rangedec.c, rcmodel.h): round
  * trips of context bins, bypass bins of every width and signed integers (extremes included),
- * interleaved; compression against the entropy; determinism and buffer reuse; the empty
- * stream; every prefix of a stream in an exact-size buffer; trailing bytes; random garbage;
+ * interleaved; compression against the entropy; determinism, buffer reuse and golden bytes;
+ * the empty stream; every prefix of a stream in an exact-size buffer; trailing bytes; random garbage;
  * overflowing escapes; the probability model's invariant. */
 #include <setjmp.h>
 #include <stdarg.h>
@@ -388,6 +388,44 @@ static void test_determinism(void **state)
     free(s.ops);
 }
 
+/* The format is frozen: a fixed script gives these exact bytes (size and FNV-1a 64). A
+ * change here is a bitstream change (the probability model, the binarisation, the flush). */
+static void test_golden(void **state)
+{
+    (void)state;
+    rng r = {7};
+    script s = script_alloc(20000);
+    for (size_t i = 0; i < s.n; i++) {
+        unsigned k = (unsigned)(rng_next(&r) % 4);
+        if (k == 0) {
+            unsigned c = (unsigned)(rng_next(&r) % NCTX);
+            unsigned bin = (rng_next(&r) & 0xFFFF) < 1000u * (c % 8) + 300u;
+            s.ops[i] = (op){OP_BIT, 0, (uint16_t)c, (int32_t)bin};
+        } else if (k == 1) {
+            unsigned w = (unsigned)(i % 33);
+            uint32_t mask = w == 32 ? 0xFFFFFFFFu : (1u << w) - 1u;
+            s.ops[i] = (op){OP_BYPASS, (uint8_t)w, 0, (int32_t)((uint32_t)rng_next(&r) & mask)};
+        } else {
+            /* geometric magnitude from integer coin flips (no libm: the golden bytes must
+             * not depend on the platform's log()), random sign */
+            int32_t m = 0;
+            while (m < 100 && (rng_next(&r) & 0xFFFF) < 49152u)
+                m++;
+            s.ops[i] = (op){OP_SINT, 0, (uint16_t)(i % NSET), (rng_next(&r) & 1) ? -m : m};
+        }
+    }
+    size_t size;
+    uint8_t *b = script_to_bytes(&s, &size);
+    uint64_t h = UINT64_C(0xcbf29ce484222325);
+    for (size_t i = 0; i < size; i++)
+        h = (h ^ b[i]) * UINT64_C(0x100000001b3);
+    printf("# golden: %zu bytes, fnv %016llx\n", size, (unsigned long long)h);
+    assert_int_equal(size, 15085);
+    assert_true(h == UINT64_C(0x31b93732730072df));
+    free(b);
+    free(s.ops);
+}
+
 /* A mixed stream of a few thousand symbols, decoded from every prefix and with bytes
  * appended, each in an exact-size allocation (ASan catches any read outside it). Every
  * prefix except the one a byte short must fail (the error flag or rpl_rc_dec_end); prefixes
@@ -581,6 +619,7 @@ int main(void)
         cmocka_unit_test(test_efficiency_bits),
         cmocka_unit_test(test_efficiency_sint),
         cmocka_unit_test(test_determinism),
+        cmocka_unit_test(test_golden),
         cmocka_unit_test(test_prefixes_and_trailing),
         cmocka_unit_test(test_garbage),
         cmocka_unit_test(test_escape_overflow),
