@@ -11,7 +11,7 @@
  * The rate starts small, so a fresh context learns quickly (the count roughly tracks a running
  * average: rate 3 for the first 4 bins, 4 up to 12, 5 up to 28, 6 up to 60), then stays at
  * RPL_RC_RATE_MAX = 7, a window of about 128 bins: precise enough that an i.i.d. source costs
- * within ~0.4% of its entropy at p = 0.1 and ~3% at p = 0.01 (tests/test_range.c measures
+ * within ~0.6% of its entropy at p = 0.1 and ~3% at p = 0.01 (tests/test_range.c measures
  * both), yet still following slow drifts of the statistics.
  *
  * Invariant: 0 < p0 < 2^15 always. A 1 can only lower p0 by p0 >> rate < p0 (p0 >= 1), a 0
