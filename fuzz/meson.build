@@ -1,9 +1,11 @@
-# Fuzz targets for the io parsers. With -Dfuzz=true (clang) each is a libFuzzer binary; in
-# other builds with tests, replay_<target> runs the checked-in corpus through the same code
-# as `meson test --suite fuzz-regress`.
-fuzz_targets = ['obj', 'pc2', 'mdd']
-if encoder
-  foreach t : fuzz_targets
+# Fuzz targets for the io parsers and the .rpl container. With -Dfuzz=true (clang) each is a
+# libFuzzer binary; in other builds with tests, replay_<target> runs the checked-in corpus
+# through the same code as `meson test --suite fuzz-regress`.
+fuzz_targets = ['obj', 'pc2', 'mdd', 'container']
+# Targets that need only the decoder-side library also build with -Dencoder=false.
+decoder_fuzz_targets = ['container']
+foreach t : fuzz_targets
+  if encoder or decoder_fuzz_targets.contains(t)
     if fuzz
       executable('fuzz_' + t, 'fuzz_' + t + '.c', dependencies: [ripple_static_dep, m_dep],
                  link_args: '-fsanitize=fuzzer')
@@ -13,5 +15,5 @@ if encoder
       test('fuzz-regress-' + t, exe, args: [meson.current_source_dir() / 'corpus' / t],
            suite: 'fuzz-regress')
     endif
-  endforeach
-endif
+  endif
+endforeach

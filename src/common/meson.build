@@ -1,6 +1,8 @@
 # Decoder side as well as encoder side: conventions, topology, the hierarchy's read side,
 # relaxation operator, local frames, subdivision and synthesis.
 lib_sources += files(
+  'container.c',
+  'crc32c.c',
   'frames.c',
   'hierarchy.c',
   'mesh.c',

@@ -1,6 +1,7 @@
 # Encoder-only: building the multilevel hierarchy (docs/pyramid.md, "Hierarchy"), analysis.
 lib_sources += files(
   'analysis.c',
+  'container_write.c',
   'decimate.c',
   'heap.c',
   'quadric.c',

@@ -1,0 +1,208 @@
+/* The .rpl container writer (container_write.h). */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "common/crc32c.h"
+#include "encode/container_write.h"
+
+enum { W_EMPTY, W_HEADER, W_CHUNK, W_ENDED };
+
+void rpl_container_writer_init(rpl_container_writer *w)
+{
+    if (w)
+        memset(w, 0, sizeof *w);
+}
+
+void rpl_container_writer_free(rpl_container_writer *w)
+{
+    if (!w)
+        return;
+    free(w->data);
+    memset(w, 0, sizeof *w);
+}
+
+uint8_t *rpl_container_writer_take(rpl_container_writer *w, size_t *size)
+{
+    if (!w || !size)
+        return NULL;
+    uint8_t *d = NULL;
+    *size = 0;
+    if (w->status == 0 && w->state == W_ENDED) {
+        d = w->data;
+        *size = w->size;
+        w->data = NULL;
+    }
+    rpl_container_writer_free(w);
+    return d;
+}
+
+static int werr(rpl_container_writer *w, int code)
+{
+    w->status = code;
+    return code;
+}
+
+/* Room for n more bytes (doubling: amortised O(1) per byte). */
+static int reserve(rpl_container_writer *w, size_t n)
+{
+    if (n <= w->cap - w->size)
+        return RPL_OK;
+    if (n > SIZE_MAX / 2 - w->size)
+        return werr(w, RPL_ERR_NOMEM);
+    size_t cap = w->cap ? w->cap : 256;
+    while (cap - w->size < n)
+        cap *= 2;
+    uint8_t *d = realloc(w->data, cap);
+    if (!d)
+        return werr(w, RPL_ERR_NOMEM);
+    w->data = d;
+    w->cap = cap;
+    return RPL_OK;
+}
+
+static void put(rpl_container_writer *w, const void *p, size_t n)
+{
+    if (n)
+        memcpy(w->data + w->size, p, n);
+    w->size += n;
+}
+
+static void put_le(rpl_container_writer *w, uint64_t v, int bytes)
+{
+    for (int i = 0; i < bytes; i++)
+        w->data[w->size++] = (uint8_t)(v >> (8 * i));
+}
+
+static void put32_at(uint8_t *p, uint32_t v)
+{
+    for (int i = 0; i < 4; i++)
+        p[i] = (uint8_t)(v >> (8 * i));
+}
+
+static void put_f64(rpl_container_writer *w, double d)
+{
+    uint64_t u;
+    memcpy(&u, &d, sizeof u);
+    put_le(w, u, 8);
+}
+
+int rpl_container_write_header(rpl_container_writer *w, const rpl_stream_header *h)
+{
+    if (!w || !h)
+        return RPL_ERR_INVALID_ARG;
+    if (w->status < 0)
+        return w->status;
+    int ok = w->state == W_EMPTY && !(h->required_features & ~RPL_REQUIRED_FEATURES_KNOWN) &&
+             h->coder_params_size <= RPL_CODER_PARAMS_MAX &&
+             (h->coder_params || !h->coder_params_size) &&
+             (h->rate_num == 0) == (h->rate_den == 0) && isfinite(h->scale) && h->scale > 0;
+    for (int i = 0; i < 3; i++)
+        ok = ok && isfinite(h->offset[i]);
+    if (!ok)
+        return werr(w, RPL_ERR_INVALID_ARG);
+    size_t hs = RPL_HEADER_MIN_SIZE + (size_t)h->coder_params_size;
+    if (reserve(w, hs) < 0)
+        return w->status;
+    static const uint8_t magic[RPL_MAGIC_SIZE] = {0x89, 'R', 'P', 'L', '\r', '\n', 0x1a, '\n'};
+    size_t start = w->size;
+    put(w, magic, sizeof magic);
+    put_le(w, RPL_FORMAT_MAJOR, 1);
+    put_le(w, RPL_FORMAT_MINOR, 1);
+    put_le(w, hs, 2);
+    put_le(w, h->required_features, 4);
+    put_le(w, h->optional_features, 4);
+    put_le(w, h->vertices, 4);
+    put_le(w, h->triangles, 4);
+    put_le(w, h->frames, 4);
+    put_le(w, h->rate_num, 4);
+    put_le(w, h->rate_den, 4);
+    for (int i = 0; i < 3; i++)
+        put_f64(w, h->offset[i]);
+    put_f64(w, h->scale);
+    put_le(w, h->coder_params_size, 2);
+    put(w, h->coder_params, h->coder_params_size);
+    put_le(w, rpl_crc32c(0, w->data + start, hs - 4), 4);
+    w->state = W_HEADER;
+    return RPL_OK;
+}
+
+/* END only through rpl_container_write_end(), so that nothing can follow it. */
+static int begin(rpl_container_writer *w, const char *tag, int end)
+{
+    if (!w)
+        return RPL_ERR_INVALID_ARG;
+    if (w->status < 0)
+        return w->status;
+    if (w->state != W_HEADER || !tag || strlen(tag) != 4 ||
+        !rpl_container_tag_valid((const uint8_t *)tag) || (strcmp(tag, "END ") == 0) != end)
+        return werr(w, RPL_ERR_INVALID_ARG);
+    if (reserve(w, 8) < 0)
+        return w->status;
+    w->chunk_start = w->size;
+    put(w, tag, 4);
+    put_le(w, 0, 4); /* the length, filled in by rpl_container_chunk_end() */
+    w->state = W_CHUNK;
+    return RPL_OK;
+}
+
+int rpl_container_chunk_begin(rpl_container_writer *w, const char *tag)
+{
+    return begin(w, tag, 0);
+}
+
+int rpl_container_chunk_append(rpl_container_writer *w, const void *data, size_t size)
+{
+    if (!w)
+        return RPL_ERR_INVALID_ARG;
+    if (w->status < 0)
+        return w->status;
+    if (w->state != W_CHUNK || (!data && size))
+        return werr(w, RPL_ERR_INVALID_ARG);
+    /* Invariant: the open chunk's payload so far is size - chunk_start - 8 <= UINT32_MAX. */
+    if (size > UINT32_MAX - (w->size - w->chunk_start - 8))
+        return werr(w, RPL_ERR_INVALID_ARG);
+    if (reserve(w, size) < 0)
+        return w->status;
+    put(w, data, size);
+    return RPL_OK;
+}
+
+int rpl_container_chunk_end(rpl_container_writer *w)
+{
+    if (!w)
+        return RPL_ERR_INVALID_ARG;
+    if (w->status < 0)
+        return w->status;
+    if (w->state != W_CHUNK)
+        return werr(w, RPL_ERR_INVALID_ARG);
+    if (reserve(w, 4) < 0)
+        return w->status;
+    uint8_t *c = w->data + w->chunk_start;
+    size_t len = w->size - w->chunk_start - 8;
+    put32_at(c + 4, (uint32_t)len);
+    put_le(w, rpl_crc32c(0, c, len + 8), 4);
+    w->state = W_HEADER;
+    return RPL_OK;
+}
+
+int rpl_container_write_chunk(rpl_container_writer *w, const char *tag, const void *payload,
+                              size_t size)
+{
+    int st = rpl_container_chunk_begin(w, tag);
+    if (st == 0)
+        st = rpl_container_chunk_append(w, payload, size);
+    if (st == 0)
+        st = rpl_container_chunk_end(w);
+    return st;
+}
+
+int rpl_container_write_end(rpl_container_writer *w)
+{
+    int st = begin(w, "END ", 1);
+    if (st == 0)
+        st = rpl_container_chunk_end(w);
+    if (st == 0)
+        w->state = W_ENDED;
+    return st;
+}
