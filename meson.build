@@ -34,7 +34,7 @@ endif
 
 m_dep = cc.find_library('m', required: false)
 encoder = get_option('encoder')
-zstd_dep = dependency('libzstd', version: '>=1.4.0', required: encoder)
+zstd_dep = dependency('libzstd', version: '>=1.4.0')
 
 incdir = include_directories('include')
 srcdir = include_directories('src')

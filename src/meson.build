@@ -8,10 +8,8 @@ if encoder
 endif
 
 lib_args = ['-DRPL_BUILDING_LIBRARY']
-lib_deps = [m_dep]
-if encoder
-  lib_deps += zstd_dep
-endif
+# zstd: decompression on the decoder side (MESH and HIER payloads), compression in encode/.
+lib_deps = [m_dep, zstd_dep]
 
 # Everything in one static archive that the tests and fuzzers link (white-box access to
 # internal functions), and the installed library built from the same objects.

@@ -6,6 +6,8 @@ lib_sources += files(
   'frames.c',
   'hierarchy.c',
   'mesh.c',
+  'payload_hier.c',
+  'payload_mesh.c',
   'pyramid.c',
   'rangedec.c',
   'relax.c',

@@ -4,6 +4,8 @@ lib_sources += files(
   'container_write.c',
   'decimate.c',
   'heap.c',
+  'payload_hier_write.c',
+  'payload_mesh_write.c',
   'quadric.c',
   'rangeenc.c',
   'wmesh.c',

@@ -1,0 +1,251 @@
+/* The HIER chunk payload, decoder side (common/payload_hier.h). */
+#include "common/payload_hier.h"
+
+#include <stdlib.h>
+#include <string.h>
+
+#include <zstd.h>
+
+#include "common/diag.h"
+#include "common/payload_mesh.h"
+
+/* The zstd content read as a byte stream through a fixed buffer. Errors are sticky: after
+ * one, every read fails and st holds the code (the diag is already filled). */
+typedef struct zreader {
+    ZSTD_DStream *ds;
+    ZSTD_inBuffer in;
+    uint8_t buf[16384];
+    size_t pos, len;
+    uint64_t consumed; /* content bytes handed out before buf */
+    int frame_done;
+    int st;
+    rpl_diag *diag;
+} zreader;
+
+static rpl_place at_byte(size_t byte)
+{
+    rpl_place at = RPL_NOWHERE;
+    at.byte = (int64_t)byte;
+    return at;
+}
+
+/* Refills buf; 1 when it holds a byte, 0 at the end of the frame or on error (st). */
+static int zr_fill(zreader *r)
+{
+    if (r->st)
+        return 0;
+    if (r->pos < r->len)
+        return 1;
+    r->consumed += r->len;
+    r->pos = r->len = 0;
+    while (!r->frame_done) {
+        ZSTD_outBuffer out = {r->buf, sizeof r->buf, 0};
+        size_t in0 = r->in.pos;
+        size_t ret = ZSTD_decompressStream(r->ds, &out, &r->in);
+        if (ZSTD_isError(ret)) {
+            r->st = rpl_fail(r->diag, RPL_ERR_FORMAT, at_byte(4 + r->in.pos),
+                             "HIER: byte %zu: bad zstd frame: %s", 4 + r->in.pos,
+                             ZSTD_getErrorName(ret));
+            return 0;
+        }
+        if (ret == 0)
+            r->frame_done = 1;
+        r->len = out.pos;
+        if (r->len)
+            return 1;
+        if (!r->frame_done && r->in.pos == in0) {
+            r->st = rpl_fail(r->diag, RPL_ERR_TRUNCATED, at_byte(4 + r->in.size),
+                             "HIER: byte %zu: truncated: the zstd frame ends early",
+                             4 + r->in.size);
+            return 0;
+        }
+    }
+    return 0;
+}
+
+/* One varint (at most 5 bytes, < 2^32, canonical); what names the field in an error. */
+static int zr_varint(zreader *r, uint32_t *v, uint32_t level, uint32_t vertex, const char *what)
+{
+    uint64_t z = 0;
+    uint64_t start = r->consumed + r->pos;
+    for (unsigned n = 0;; n++) {
+        if (!zr_fill(r)) {
+            if (!r->st) {
+                rpl_place at = at_byte(4 + r->in.pos);
+                at.vertex = vertex;
+                r->st = rpl_fail(r->diag, RPL_ERR_TRUNCATED, at,
+                                 "HIER: level %u vertex %u: %s: the zstd content ends early "
+                                 "(content byte %llu)", level, vertex, what,
+                                 (unsigned long long)start);
+            }
+            return r->st;
+        }
+        uint8_t b = r->buf[r->pos++];
+        z |= (uint64_t)(b & 0x7f) << (7 * n);
+        if (!(b & 0x80)) {
+            if ((b == 0 && n > 0) || z > UINT32_MAX) {
+                rpl_place at = at_byte(4 + r->in.pos);
+                at.vertex = vertex;
+                return r->st = rpl_fail(r->diag, RPL_ERR_FORMAT, at,
+                                        "HIER: level %u vertex %u: %s: bad varint at content "
+                                        "byte %llu", level, vertex, what,
+                                        (unsigned long long)start);
+            }
+            *v = (uint32_t)z;
+            return RPL_OK;
+        }
+        if (n == 4) {
+            rpl_place at = at_byte(4 + r->in.pos);
+            at.vertex = vertex;
+            return r->st = rpl_fail(r->diag, RPL_ERR_FORMAT, at,
+                                    "HIER: level %u vertex %u: %s: varint longer than 5 bytes "
+                                    "at content byte %llu", level, vertex, what,
+                                    (unsigned long long)start);
+        }
+    }
+}
+
+static int zr_byte(zreader *r, uint8_t *b, uint32_t level)
+{
+    if (!zr_fill(r)) {
+        if (!r->st)
+            r->st = rpl_fail(r->diag, RPL_ERR_TRUNCATED, at_byte(4 + r->in.pos),
+                             "HIER: level %u: representative flags: the zstd content ends "
+                             "early", level);
+        return r->st;
+    }
+    *b = r->buf[r->pos++];
+    return RPL_OK;
+}
+
+static uint32_t get_u32(const uint8_t *p)
+{
+    return (uint32_t)p[0] | (uint32_t)p[1] << 8 | (uint32_t)p[2] << 16 | (uint32_t)p[3] << 24;
+}
+
+/* One step: reads the level-(c+1) size, the parents and the flags of level c's vertices
+ * into lab / isrep (level c's size entries), checking what the coding itself implies. */
+static int read_step(zreader *r, uint32_t k, uint32_t nf, uint32_t *lab, uint8_t *isrep)
+{
+    uint32_t nc;
+    RPL_TRY(zr_varint(r, &nc, k, 0, "level size"));
+    if (nc == 0 || nc >= nf) {
+        rpl_place at = at_byte(4 + r->in.pos);
+        return r->st = rpl_fail(r->diag, RPL_ERR_FORMAT, at,
+                                "HIER: level %u has %u vertices; a level needs at least 1 and "
+                                "fewer than level %u's %u", k, nc, k - 1, nf);
+    }
+    int64_t prev = 0;
+    for (uint32_t x = 0; x < nf; x++) {
+        uint32_t z;
+        RPL_TRY(zr_varint(r, &z, k - 1, x, "parent"));
+        int64_t p = prev + rpl_unzigzag(z);
+        if (p < 0 || p >= (int64_t)nc) {
+            rpl_place at = at_byte(4 + r->in.pos);
+            at.vertex = x;
+            return r->st = rpl_fail(r->diag, RPL_ERR_FORMAT, at,
+                                    "HIER: level %u vertex %u: parent %lld out of range (level "
+                                    "%u has %u vertices)", k - 1, x, (long long)p, k, nc);
+        }
+        lab[x] = (uint32_t)p;
+        prev = p;
+    }
+    uint32_t reps = 0, nbits = 0;
+    uint8_t acc = 0;
+    for (uint32_t x = 0; x < nf; x++) {
+        isrep[x] = 0;
+        if (lab[x] != reps)
+            continue;
+        if ((nbits & 7) == 0)
+            RPL_TRY(zr_byte(r, &acc, k));
+        isrep[x] = (acc >> (nbits & 7)) & 1u;
+        nbits++;
+        reps += isrep[x];
+    }
+    if ((nbits & 7) && (acc >> (nbits & 7))) {
+        rpl_place at = at_byte(4 + r->in.pos);
+        return r->st = rpl_fail(r->diag, RPL_ERR_FORMAT, at,
+                                "HIER: level %u: unused representative flag bits set", k);
+    }
+    if (reps != nc) {
+        rpl_place at = at_byte(4 + r->in.pos);
+        return r->st = rpl_fail(r->diag, RPL_ERR_FORMAT, at,
+                                "HIER: level %u: %u clusters but %u representatives", k, nc,
+                                reps);
+    }
+    return RPL_OK;
+}
+
+int rpl_payload_hier_read(rpl_hierarchy *h, const uint8_t *buf, size_t size,
+                          const uint32_t *tris0, uint32_t ntris0, uint32_t nverts0,
+                          rpl_diag *diag)
+{
+    if (!h)
+        return RPL_ERR_INVALID_ARG;
+    memset(h, 0, sizeof *h);
+    if (!buf && size)
+        return RPL_ERR_INVALID_ARG;
+    if (size < 4)
+        return rpl_fail(diag, RPL_ERR_TRUNCATED, at_byte(size),
+                        "HIER: byte %zu: truncated: the level count needs 4 bytes, %zu "
+                        "present", size, size);
+    uint32_t nlevels = get_u32(buf);
+    if (nlevels < 1 || nlevels > RPL_HIER_MAX_LEVELS)
+        return rpl_fail(diag, RPL_ERR_FORMAT, at_byte(0),
+                        "HIER: byte 0: level count %u (1 to %u allowed)", nlevels,
+                        RPL_HIER_MAX_LEVELS);
+    int st = rpl_hierarchy_init(h, tris0, ntris0, nverts0);
+    if (st)
+        return st;
+    zreader *r = malloc(sizeof *r);
+    uint32_t *lab = malloc(sizeof(uint32_t) * (nverts0 ? nverts0 : 1));
+    uint8_t *isrep = malloc(nverts0 ? nverts0 : 1);
+    if (!r || !lab || !isrep) {
+        st = RPL_ERR_NOMEM;
+        goto done;
+    }
+    memset(r, 0, sizeof *r);
+    r->diag = diag;
+    r->in = (ZSTD_inBuffer){buf + 4, size - 4, 0};
+    r->ds = ZSTD_createDStream();
+    if (!r->ds ||
+        ZSTD_isError(ZSTD_DCtx_setParameter(r->ds, ZSTD_d_windowLogMax,
+                                            RPL_HIER_WINDOW_LOG_MAX))) {
+        st = RPL_ERR_NOMEM;
+        goto done;
+    }
+    for (uint32_t k = 1; k < nlevels; k++) {
+        uint32_t nf = h->levels[k - 1].nverts;
+        st = read_step(r, k, nf, lab, isrep);
+        if (st)
+            goto done;
+        st = rpl_hierarchy_push_level(h, lab, isrep, diag);
+        if (st)
+            goto done;
+    }
+    /* The content and the frame must end here, and the payload with them. */
+    if (zr_fill(r)) {
+        st = rpl_fail(diag, RPL_ERR_FORMAT, at_byte(4 + r->in.pos),
+                      "HIER: trailing bytes in the zstd content after level %u", nlevels - 1);
+        goto done;
+    }
+    if (r->st) {
+        st = r->st;
+        goto done;
+    }
+    if (r->in.pos != r->in.size) {
+        st = rpl_fail(diag, RPL_ERR_FORMAT, at_byte(4 + r->in.pos),
+                      "HIER: byte %zu: %zu trailing bytes after the zstd frame", 4 + r->in.pos,
+                      r->in.size - r->in.pos);
+        goto done;
+    }
+done:
+    if (r)
+        ZSTD_freeDStream(r->ds);
+    free(r);
+    free(lab);
+    free(isrep);
+    if (st)
+        rpl_hierarchy_free(h);
+    return st;
+}

@@ -1,0 +1,48 @@
+/* Internal: the payload of the HIER chunk (docs/bitstream.md, "HIER payload"), decoder side:
+ * the first block's multilevel hierarchy (common/hierarchy.h) in an entropy-coded form of
+ * its canonical compact form. The encoder side is src/encode/payload_write.h.
+ *
+ *   u32 nlevels (1 .. RPL_HIER_MAX_LEVELS), then one zstd frame whose content is, for each
+ *   step k = 1 .. nlevels-1 (nf = vertices of level k-1, known to the decoder):
+ *     varint nc                      vertices of level k, 1 <= nc < nf
+ *     nf varints zigzag(parent[x] - parent[x-1])   (parent[-1] = 0), parent[x] < nc
+ *     flag bits, LSB first, ceil(m / 8) bytes, unused high bits 0: one bit per
+ *       *candidate* vertex x, i.e. one with parent[x] == r(x), the number of representatives
+ *       before x; 1 = x is its cluster's representative. Other vertices are not (in the
+ *       canonical numbering the i-th representative in vertex order has parent i), so they
+ *       cost no bit. m = the number of candidates.
+ *   Varints are unsigned LEB128 of at most 5 bytes, value < 2^32. Nothing follows the frame
+ *   or the last step inside it. The frame's window is at most 2^23 bytes. */
+#ifndef RPL_COMMON_PAYLOAD_HIER_H
+#define RPL_COMMON_PAYLOAD_HIER_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include <ripple/common.h>
+
+#include "common/hierarchy.h"
+
+/** Most levels (M_0 included) a HIER payload may carry: bounds the decoding work to
+ * RPL_HIER_MAX_LEVELS passes over the vertices whatever the input. */
+#define RPL_HIER_MAX_LEVELS 64u
+
+/** zstd window log the HIER decoder accepts at most (memory bound of its stream decoder). */
+#define RPL_HIER_WINDOW_LOG_MAX 23
+
+/** Rebuilds a hierarchy (zeroed first) from a HIER payload and the input connectivity (from
+ * the MESH chunk). Safe on hostile input: decompresses as a stream through a fixed buffer
+ * (memory O(nverts0) plus the zstd window, at most 2^RPL_HIER_WINDOW_LOG_MAX bytes), and
+ * builds each level with rpl_hierarchy_push_level(), whose checks apply. Accepts exactly
+ * the canonical form (the one the writer produces). Topology is not checked
+ * (rpl_hierarchy_validate() does that).
+ * @return RPL_OK; RPL_ERR_TRUNCATED (the payload or the frame ends early); RPL_ERR_FORMAT
+ *         (diag names the level and vertex: a bad level count or size, a parent out of
+ *         range, a cluster without a representative, a bad zstd frame, a bad varint,
+ *         trailing bytes); RPL_ERR_RANGE (a triangle index >= nverts0);
+ *         RPL_ERR_INVALID_ARG; RPL_ERR_NOMEM. On failure h holds nothing. */
+int rpl_payload_hier_read(rpl_hierarchy *h, const uint8_t *buf, size_t size,
+                          const uint32_t *tris0, uint32_t ntris0, uint32_t nverts0,
+                          rpl_diag *diag);
+
+#endif
