@@ -401,16 +401,13 @@ static void test_hier_hostile(void **state)
 {
     (void)state;
     /* Quad 0 1 2 3 as two triangles; one step to two clusters {0, 1} (rep 0), {2, 3} (rep 2):
-     * parents 0 0 1 1; candidates x = 0 (rep), 2 (rep; x = 1 has parent 0 != 1 rep so far, so it is
-     * no candidate): flags 0b11. */
+     * parents 0 0 1 1; symbols x = 0: rep at r = 0 -> 0; x = 1: parent 0 = r - 1 -> 2 +
+     * zigzag(-1) = 3; x = 2: rep at r = 1 -> 0; x = 3: 3 again. */
     uint32_t tris[] = {0, 1, 2, 0, 2, 3};
     rpl_mesh m = {.nverts = 4, .ntris = 2, .tris = tris};
     uint8_t head[4] = {2, 0, 0, 0};
-    uint8_t c[16];
-    size_t cn = 0, n;
-    c[cn++] = 2;
-    c[cn++] = 0, c[cn++] = 0, c[cn++] = 2, c[cn++] = 0;
-    c[cn++] = 0x03;
+    const uint8_t c[] = {2, 0, 3, 0, 3};
+    size_t cn = sizeof c, n;
     uint8_t *p = make_payload(head, 4, c, cn, &n);
     rpl_hierarchy h;
     rpl_diag d;
@@ -451,23 +448,22 @@ static void test_hier_hostile(void **state)
         size_t n;
         const char *needle;
     } cases[] = {
-        {{4, 0, 0, 2, 0, 3}, 6, "level 1 has 4 vertices"},
-        {{0, 0, 0, 2, 0, 3}, 6, "level 1 has 0 vertices"},
-        {{2, 0, 0, 4, 0, 3}, 6, "level 0 vertex 2: parent 2 out of range"},
-        {{2, 1, 0, 2, 0, 3}, 6, "level 0 vertex 0: parent -1 out of range"},
-        {{2, 0, 0, 2, 0, 1}, 6, "level 1: 2 clusters but 1 representatives"},
-        {{2, 0, 0, 2, 0, 0x0b}, 6, "unused representative flag bits set"},
-        {{2, 0, 0, 2, 0, 3, 0}, 7, "trailing bytes in the zstd content"},
-        {{2, 0, 0, 2, 0x80, 0}, 6, "level 0 vertex 3: parent: bad varint"},
-        {{2, 0, 0, 2, 0x80, 0x80, 0x80, 0x80, 0x80, 0}, 10, "longer than 5 bytes"},
+        {{4, 0, 3, 0, 3}, 5, "level 1 has 4 vertices"},
+        {{0, 0, 3, 0, 3}, 5, "level 1 has 0 vertices"},
+        {{2, 0, 3, 2, 3}, 5, "level 0 vertex 2: parent 2 out of range"},
+        {{2, 3, 3, 0, 3}, 5, "level 0 vertex 0: parent -1 out of range"},
+        {{2, 0, 3, 1, 1}, 5, "level 1: 2 clusters but 1 representatives"},
+        {{2, 0, 3, 0, 3, 0}, 6, "trailing bytes in the zstd content"},
+        {{2, 0, 3, 0, 0x80, 0}, 6, "level 0 vertex 3: parent: bad varint"},
+        {{2, 0, 3, 0, 0x80, 0x80, 0x80, 0x80, 0x80, 0}, 10, "longer than 5 bytes"},
     };
     for (size_t i = 0; i < sizeof cases / sizeof *cases; i++) {
         p = make_payload(head, 4, cases[i].content, cases[i].n, &n);
         expect_hier_error(p, n, &m, RPL_ERR_FORMAT, cases[i].needle);
         free(p);
     }
-    /* The flags cannot give a cluster two representatives (a representative must have
-     * parent == representatives before it), so only the count check above applies. */
+    /* The symbols cannot give a cluster two representatives (a representative has parent
+     * r, which then moves on), so only the count check above applies. */
     /* No frame at all. */
     expect_hier_error(head, 4, &m, RPL_ERR_TRUNCATED, "zstd frame ends early");
     /* One level: an empty frame. */

@@ -105,26 +105,13 @@ static int zr_varint(zreader *r, uint32_t *v, uint32_t level, uint32_t vertex, c
     }
 }
 
-static int zr_byte(zreader *r, uint8_t *b, uint32_t level)
-{
-    if (!zr_fill(r)) {
-        if (!r->st)
-            r->st = rpl_fail(r->diag, RPL_ERR_TRUNCATED, at_byte(4 + r->in.pos),
-                             "HIER: level %u: representative flags: the zstd content ends "
-                             "early", level);
-        return r->st;
-    }
-    *b = r->buf[r->pos++];
-    return RPL_OK;
-}
-
 static uint32_t get_u32(const uint8_t *p)
 {
     return (uint32_t)p[0] | (uint32_t)p[1] << 8 | (uint32_t)p[2] << 16 | (uint32_t)p[3] << 24;
 }
 
-/* One step: reads the level-(c+1) size, the parents and the flags of level c's vertices
- * into lab / isrep (level c's size entries), checking what the coding itself implies. */
+/* One step: reads the level-k size and the parents and representative flags of level
+ * k-1's vertices into lab / isrep (level c's size entries), checking what the coding itself implies. */
 static int read_step(zreader *r, uint32_t k, uint32_t nf, uint32_t *lab, uint8_t *isrep)
 {
     uint32_t nc;
@@ -135,11 +122,16 @@ static int read_step(zreader *r, uint32_t k, uint32_t nf, uint32_t *lab, uint8_t
                                 "HIER: level %u has %u vertices; a level needs at least 1 and "
                                 "fewer than level %u's %u", k, nc, k - 1, nf);
     }
-    int64_t prev = 0;
+    uint32_t reps = 0; /* r: representatives before x */
     for (uint32_t x = 0; x < nf; x++) {
-        uint32_t z;
-        RPL_TRY(zr_varint(r, &z, k - 1, x, "parent"));
-        int64_t p = prev + rpl_unzigzag(z);
+        uint32_t sym;
+        RPL_TRY(zr_varint(r, &sym, k - 1, x, "parent"));
+        int64_t p = reps;
+        isrep[x] = sym == 0;
+        if (sym >= 2) {
+            int64_t e = rpl_unzigzag(sym - 2);
+            p += e < 0 ? e : e + 1;
+        }
         if (p < 0 || p >= (int64_t)nc) {
             rpl_place at = at_byte(4 + r->in.pos);
             at.vertex = x;
@@ -148,24 +140,7 @@ static int read_step(zreader *r, uint32_t k, uint32_t nf, uint32_t *lab, uint8_t
                                     "%u has %u vertices)", k - 1, x, (long long)p, k, nc);
         }
         lab[x] = (uint32_t)p;
-        prev = p;
-    }
-    uint32_t reps = 0, nbits = 0;
-    uint8_t acc = 0;
-    for (uint32_t x = 0; x < nf; x++) {
-        isrep[x] = 0;
-        if (lab[x] != reps)
-            continue;
-        if ((nbits & 7) == 0)
-            RPL_TRY(zr_byte(r, &acc, k));
-        isrep[x] = (acc >> (nbits & 7)) & 1u;
-        nbits++;
         reps += isrep[x];
-    }
-    if ((nbits & 7) && (acc >> (nbits & 7))) {
-        rpl_place at = at_byte(4 + r->in.pos);
-        return r->st = rpl_fail(r->diag, RPL_ERR_FORMAT, at,
-                                "HIER: level %u: unused representative flag bits set", k);
     }
     if (reps != nc) {
         rpl_place at = at_byte(4 + r->in.pos);

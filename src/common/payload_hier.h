@@ -5,12 +5,14 @@
  *   u32 nlevels (1 .. RPL_HIER_MAX_LEVELS), then one zstd frame whose content is, for each
  *   step k = 1 .. nlevels-1 (nf = vertices of level k-1, known to the decoder):
  *     varint nc                      vertices of level k, 1 <= nc < nf
- *     nf varints zigzag(parent[x] - parent[x-1])   (parent[-1] = 0), parent[x] < nc
- *     flag bits, LSB first, ceil(m / 8) bytes, unused high bits 0: one bit per
- *       *candidate* vertex x, i.e. one with parent[x] == r(x), the number of representatives
- *       before x; 1 = x is its cluster's representative. Other vertices are not (in the
- *       canonical numbering the i-th representative in vertex order has parent i), so they
- *       cost no bit. m = the number of candidates.
+ *     nf varints s, one per level-(k-1) vertex x in order, with r = the number of
+ *       representatives before x (in the canonical numbering the i-th representative in
+ *       vertex order has parent i, so a representative always has parent r):
+ *         s = 0   parent[x] = r and x is its cluster's representative
+ *         s = 1   parent[x] = r, not the representative
+ *         s >= 2  e = unzigzag(s - 2), parent[x] = r + (e < 0 ? e : e + 1) (!= r), not the
+ *                 representative
+ *       each parent < nc, and after the last vertex r == nc.
  *   Varints are unsigned LEB128 of at most 5 bytes, value < 2^32. Nothing follows the frame
  *   or the last step inside it. The frame's window is at most 2^23 bytes. */
 #ifndef RPL_COMMON_PAYLOAD_HIER_H

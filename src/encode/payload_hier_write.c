@@ -30,7 +30,7 @@ int rpl_payload_hier_write(const rpl_hierarchy *h, uint8_t **out, size_t *size)
         return RPL_ERR_LIMIT;
     size_t cap = 1;
     for (uint32_t k = 1; k < h->nlevels; k++)
-        cap += 5 + 5 * (size_t)h->levels[k - 1].nverts + h->levels[k - 1].nverts / 8 + 1;
+        cap += 5 + 5 * (size_t)h->levels[k - 1].nverts;
     uint8_t *raw = malloc(cap);
     if (!raw)
         return RPL_ERR_NOMEM;
@@ -44,32 +44,23 @@ int rpl_payload_hier_write(const rpl_hierarchy *h, uint8_t **out, size_t *size)
             break;
         }
         n += rpl_put_varint(raw + n, c->nverts);
-        uint32_t prev = 0;
-        for (uint32_t x = 0; x < f->nverts; x++) {
-            n += rpl_put_varint(raw + n, rpl_zigzag((int64_t)f->parent[x] - prev));
-            prev = f->parent[x];
-        }
-        uint32_t reps = 0, nbits = 0;
-        uint8_t acc = 0;
+        uint32_t reps = 0;
         for (uint32_t x = 0; x < f->nverts; x++) {
             uint32_t u = f->parent[x];
             int is_rep = u < c->nverts && c->rep[u] == x;
-            if (u != reps) {
-                if (is_rep) { /* not the canonical numbering */
-                    st = RPL_ERR_INVALID_ARG;
-                    break;
-                }
-                continue;
+            uint64_t sym;
+            if (u == reps) {
+                sym = is_rep ? 0 : 1;
+            } else if (is_rep) { /* not the canonical numbering */
+                st = RPL_ERR_INVALID_ARG;
+                break;
+            } else {
+                int64_t d = (int64_t)u - reps;
+                sym = 2 + rpl_zigzag(d < 0 ? d : d - 1);
             }
-            acc |= (uint8_t)(is_rep << (nbits & 7));
-            if ((++nbits & 7) == 0) {
-                raw[n++] = acc;
-                acc = 0;
-            }
+            n += rpl_put_varint(raw + n, sym);
             reps += (uint32_t)is_rep;
         }
-        if (nbits & 7)
-            raw[n++] = acc;
         if (!st && reps != c->nverts)
             st = RPL_ERR_INVALID_ARG;
     }
