@@ -1,6 +1,6 @@
 /* Prints one 64-bit hash of everything the pyramid computes on fixed synthetic animations:
  * the hierarchy, the relaxation weights, the analysis coefficients and the synthesised
- * positions in both modes. Builds at different optimisation levels must print the same hash
+ * positions in both modes, and the codec's quantised coefficients and decoded positions. Builds at different optimisation levels must print the same hash
  * (DESIGN.md, decoder replicability rule 4): .ci/run compares -O0, -O2 and -O3 -march=native.
  * usage: pyramid_hash */
 #include <stdio.h>
@@ -55,6 +55,22 @@ static int hash_anim(const rpl_anim *a, uint64_t *h)
             *h = fnv(*h, out, sizeof(double) * 3 * a->mesh.nverts);
         }
     }
+    /* the codec's closed loop: quantised coefficients and the decoder's reconstruction */
+    double steps[64];
+    for (uint32_t k = 0; k + 1 < hi.nlevels && k < 64; k++)
+        steps[k] = 2e-3 * (double)(k + 1);
+    rpl_quantizer q = {.coarse_step = 1e-3, .step = steps, .tangent_ratio = 2.0};
+    int32_t *qc = malloc(sizeof(int32_t) * 3 * nc);
+    if (!qc || hi.nlevels > 64)
+        return 1;
+    for (uint32_t f = 0; f < a->nframes; f++) {
+        rpl_pyramid_analyze_quantized(&p, &w, &q, 0.2, a->frames + 3 * (size_t)a->mesh.nverts * f,
+                                      qc, NULL);
+        rpl_pyramid_synthesize_quantized(&p, &w, &q, qc, out);
+        *h = fnv(*h, qc, sizeof(int32_t) * 3 * rpl_pyramid_ncoef(&p, RPL_MODE_WAVELET));
+        *h = fnv(*h, out, sizeof(double) * 3 * a->mesh.nverts);
+    }
+    free(qc);
     free(coef);
     free(out);
     rpl_pyramid_work_free(&w);

@@ -267,6 +267,94 @@ static void test_canonical_frames(void **state)
     rpl_anim_free(&a);
 }
 
+/* The codec's closed loop: the encoder's reconstruction is the decoder's bit for bit, and
+ * every vertex's error is only its own quantisation error (no accumulation over levels). */
+static void test_quantized_closed_loop(void **state)
+{
+    (void)state;
+    for (int which = 0; which < 2; which++) {
+        rpl_anim a;
+        assert_int_equal(which ? synth_grid(&a, 30, 22, 5) : synth_sphere(&a, 20, 28, 5), RPL_OK);
+        fixture fx;
+        build(&fx, &a, 0, 0);
+        uint32_t n = fx.h.nlevels - 1, nv = a.mesh.nverts;
+        double steps[64];
+        for (uint32_t k = 0; k < n; k++)
+            steps[k] = 4e-3 * pow(0.6, (double)(n - 1 - k)); /* coarse levels finer */
+        rpl_quantizer q = {.coarse_step = 1e-3, .step = steps, .tangent_ratio = 2.0};
+        assert_int_equal(rpl_quantizer_check(&fx.p, &q), RPL_OK);
+        const double z = 0.2;
+        size_t nc = rpl_pyramid_ncoef(&fx.p, RPL_MODE_WAVELET);
+        int32_t *qc = malloc(sizeof(int32_t) * 3 * nc);
+        double *enc = malloc(sizeof(double) * 3 * nv), *dec = malloc(sizeof(double) * 3 * nv);
+        double *bound = malloc(sizeof(double) * nv);
+        assert_true(qc && enc && dec && bound);
+        for (uint32_t u = 0; u < fx.h.levels[n].nverts; u++)
+            bound[fx.h.levels[n].vid[u]] = sqrt(3.0) / 2 * q.coarse_step;
+        for (uint32_t k = 0; k < n; k++) {
+            double sn = steps[k], st = q.tangent_ratio * steps[k];
+            for (uint32_t i = 0; i < fx.p.nodd[k]; i++)
+                bound[fx.h.levels[k].vid[fx.p.odd[k][i]]] = (0.5 + z) * sqrt(sn * sn + 2 * st * st);
+        }
+        rpl_pyramid_work dw; /* the decoder's own workspace */
+        assert_int_equal(rpl_pyramid_work_init(&dw, &fx.p), RPL_OK);
+        uint64_t zeros = 0;
+        for (uint32_t f = 0; f < a.nframes; f++) {
+            const float *x = a.frames + 3 * (size_t)nv * f;
+            assert_int_equal(rpl_pyramid_analyze_quantized(&fx.p, &fx.w, &q, z, x, qc, enc), 0);
+            rpl_pyramid_synthesize_quantized(&fx.p, &dw, &q, qc, dec);
+            assert_memory_equal(enc, dec, sizeof(double) * 3 * nv);
+            for (uint32_t v = 0; v < nv; v++) {
+                double e = sqrt(pow(dec[3 * v] - x[3 * v], 2) + pow(dec[3 * v + 1] - x[3 * v + 1], 2) +
+                                pow(dec[3 * v + 2] - x[3 * v + 2], 2));
+                if (!(e <= bound[v] * (1 + 1e-9)))
+                    fail_msg("frame %u vertex %u: error %g over its bound %g", f, v, e, bound[v]);
+            }
+            for (size_t i = 3 * (size_t)fx.h.levels[n].nverts; i < 3 * nc; i++)
+                zeros += qc[i] == 0;
+        }
+        print_message("closed loop, mesh %d: %.1f%% of the detail values quantise to 0\n", which,
+                      100.0 * (double)zeros / (double)((3 * nc - 3 * fx.h.levels[n].nverts) * a.nframes));
+        rpl_pyramid_work_free(&dw);
+        free(qc);
+        free(enc);
+        free(dec);
+        free(bound);
+        release(&fx);
+        rpl_anim_free(&a);
+    }
+    /* bad quantisers */
+    rpl_anim a;
+    assert_int_equal(synth_sphere(&a, 10, 12, 1), RPL_OK);
+    fixture fx;
+    build(&fx, &a, 0, 0);
+    double steps[64] = {1, 1, 1, 1, 1, 1, 1, 1};
+    rpl_quantizer bad = {.coarse_step = 0, .step = steps, .tangent_ratio = 1};
+    assert_int_equal(rpl_quantizer_check(&fx.p, &bad), RPL_ERR_INVALID_ARG);
+    bad.coarse_step = NAN;
+    assert_int_equal(rpl_quantizer_check(&fx.p, &bad), RPL_ERR_INVALID_ARG);
+    bad.coarse_step = 1;
+    steps[0] = -1;
+    assert_int_equal(rpl_quantizer_check(&fx.p, &bad), RPL_ERR_INVALID_ARG);
+    steps[0] = 1;
+    bad.step = NULL;
+    assert_int_equal(rpl_quantizer_check(&fx.p, &bad), RPL_ERR_INVALID_ARG);
+    assert_int_equal(rpl_quantizer_check(&fx.p, NULL), RPL_ERR_INVALID_ARG);
+    release(&fx);
+    rpl_anim_free(&a);
+    /* the quantiser itself */
+    assert_int_equal(rpl_quantize(0.49, 1, 0), 0);
+    assert_int_equal(rpl_quantize(0.5, 1, 0), 1);
+    assert_int_equal(rpl_quantize(-0.5, 1, 0), -1);
+    assert_int_equal(rpl_quantize(0.69, 1, 0.2), 0);
+    assert_int_equal(rpl_quantize(0.71, 1, 0.2), 1);
+    assert_int_equal(rpl_quantize(-2.69, 1, 0.2), -2);
+    assert_int_equal(rpl_quantize(-2.71, 1, 0.2), -3);
+    assert_int_equal(rpl_quantize(1e300, 1, 0), RPL_QUANT_MAX);
+    assert_int_equal(rpl_quantize(-1e300, 1, 0), -RPL_QUANT_MAX);
+    assert_int_equal(rpl_quantize(NAN, 1, 0), RPL_QUANT_MAX);
+}
+
 /* Two builds of the same pyramid are identical bit for bit (weights included). */
 static void test_determinism(void **state)
 {
@@ -342,6 +430,7 @@ int main(void)
         cmocka_unit_test(test_planar_details),
         cmocka_unit_test(test_subdivide_keeps_evens),
         cmocka_unit_test(test_canonical_frames),
+        cmocka_unit_test(test_quantized_closed_loop),
         cmocka_unit_test(test_determinism),
         cmocka_unit_test(test_round_trip_shared),
     };

@@ -94,4 +94,23 @@ void rpl_frames_compute(const rpl_frame_stencil *s, const double *xyz, double *f
 /** Frame of one vertex (the same computation, the same bits). */
 void rpl_frame_of(const rpl_frame_stencil *s, const double *xyz, uint32_t v, double frame[9]);
 
+/** x += d_n n + d_t t + d_b b for frame f: adding a local detail. The one place this sum is
+ * written, so the encoder's closed-loop reconstruction and the decoder's agree bit for bit. */
+static inline void rpl_frame_add_local(double *x, const double *f, const double *d)
+{
+    x[0] += d[0] * f[0] + d[1] * f[3] + d[2] * f[6];
+    x[1] += d[0] * f[1] + d[1] * f[4] + d[2] * f[7];
+    x[2] += d[0] * f[2] + d[1] * f[5] + d[2] * f[8];
+}
+
+/** d = ((x - s).n, (x - s).t, (x - s).b): the local detail of x against the prediction s. */
+static inline void rpl_frame_to_local(const double *x, const double *s, const double *f,
+                                      double *d)
+{
+    double g0 = x[0] - s[0], g1 = x[1] - s[1], g2 = x[2] - s[2];
+    d[0] = g0 * f[0] + g1 * f[1] + g2 * f[2];
+    d[1] = g0 * f[3] + g1 * f[4] + g2 * f[5];
+    d[2] = g0 * f[6] + g1 * f[7] + g2 * f[8];
+}
+
 #endif

@@ -1,6 +1,7 @@
 /* The mesh pyramid: per-level operators, subdivision σ and synthesis; see pyramid.h. */
 #include "common/pyramid.h"
 
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -218,14 +219,6 @@ void rpl_pyramid_subdivide(const rpl_pyramid *p, uint32_t k, rpl_pyramid_mode mo
     }
 }
 
-/* x += d_n n + d_t t + d_b b for the frame f of x's vertex. */
-static inline void add_local(double *x, const double *f, const double *d)
-{
-    x[0] += d[0] * f[0] + d[1] * f[3] + d[2] * f[6];
-    x[1] += d[0] * f[1] + d[1] * f[4] + d[2] * f[7];
-    x[2] += d[0] * f[2] + d[1] * f[5] + d[2] * f[8];
-}
-
 void rpl_pyramid_synthesize(const rpl_pyramid *p, rpl_pyramid_work *w, rpl_pyramid_mode mode,
                             const double *coef, double *out)
 {
@@ -244,15 +237,60 @@ void rpl_pyramid_synthesize(const rpl_pyramid *p, rpl_pyramid_work *w, rpl_pyram
             for (uint32_t i = 0; i < nodd; i++)
                 rpl_frame_of(S, fine, odd[i], fr + 9 * (size_t)i);
             for (uint32_t i = 0; i < nodd; i++)
-                add_local(fine + 3 * (size_t)odd[i], fr + 9 * (size_t)i, c + 3 * (size_t)i);
+                rpl_frame_add_local(fine + 3 * (size_t)odd[i], fr + 9 * (size_t)i,
+                                    c + 3 * (size_t)i);
             c += 3 * (size_t)nodd;
         } else {
             const uint32_t nv = p->h->levels[k - 1].nverts;
             rpl_frames_compute(S, fine, w->frames);
             for (uint32_t v = 0; v < nv; v++)
-                add_local(fine + 3 * (size_t)v, w->frames + 9 * (size_t)v, c + 3 * (size_t)v);
+                rpl_frame_add_local(fine + 3 * (size_t)v, w->frames + 9 * (size_t)v,
+                                    c + 3 * (size_t)v);
             c += 3 * (size_t)nv;
         }
+    }
+    if (out && out != w->x[0])
+        memcpy(out, w->x[0], sizeof(double) * 3 * p->h->levels[0].nverts);
+}
+
+int rpl_quantizer_check(const rpl_pyramid *p, const rpl_quantizer *q)
+{
+    /* "!(x > 0 && x < inf)" also rejects NaN */
+    if (!q || !(q->coarse_step > 0 && q->coarse_step < INFINITY) ||
+        !(q->tangent_ratio > 0 && q->tangent_ratio < INFINITY))
+        return RPL_ERR_INVALID_ARG;
+    if (p->nlevels > 1 && !q->step)
+        return RPL_ERR_INVALID_ARG;
+    for (uint32_t k = 0; k + 1 < p->nlevels; k++)
+        if (!(q->step[k] > 0 && q->step[k] < INFINITY) ||
+            !(q->step[k] * q->tangent_ratio < INFINITY))
+            return RPL_ERR_INVALID_ARG;
+    return RPL_OK;
+}
+
+void rpl_pyramid_synthesize_quantized(const rpl_pyramid *p, rpl_pyramid_work *w,
+                                      const rpl_quantizer *q, const int32_t *qc, double *out)
+{
+    const uint32_t n = p->nlevels - 1;
+    const uint32_t nn = p->h->levels[n].nverts;
+    for (size_t i = 0; i < 3 * (size_t)nn; i++)
+        w->x[n][i] = (double)qc[i] * q->coarse_step;
+    const int32_t *c = qc + 3 * (size_t)nn;
+    for (uint32_t k = n; k >= 1; k--) {
+        double *fine = w->x[k - 1];
+        rpl_pyramid_subdivide(p, k, RPL_MODE_WAVELET, w->x[k], fine, w->tmp);
+        const rpl_frame_stencil *S = &p->stencil[k - 1];
+        const uint32_t *odd = p->odd[k - 1], nodd = p->nodd[k - 1];
+        const double sn = q->step[k - 1], st = q->tangent_ratio * q->step[k - 1];
+        double *fr = w->frames;
+        for (uint32_t i = 0; i < nodd; i++)
+            rpl_frame_of(S, fine, odd[i], fr + 9 * (size_t)i);
+        for (uint32_t i = 0; i < nodd; i++) {
+            const int32_t *qi = c + 3 * (size_t)i;
+            double d[3] = {(double)qi[0] * sn, (double)qi[1] * st, (double)qi[2] * st};
+            rpl_frame_add_local(fine + 3 * (size_t)odd[i], fr + 9 * (size_t)i, d);
+        }
+        c += 3 * (size_t)nodd;
     }
     if (out && out != w->x[0])
         memcpy(out, w->x[0], sizeof(double) * 3 * p->h->levels[0].nverts);

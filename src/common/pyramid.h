@@ -112,4 +112,29 @@ void rpl_pyramid_subdivide(const rpl_pyramid *p, uint32_t k, rpl_pyramid_mode mo
 void rpl_pyramid_synthesize(const rpl_pyramid *p, rpl_pyramid_work *w, rpl_pyramid_mode mode,
                             const double *coef, double *out);
 
+/** The uniform quantiser of wavelet-mode coefficients (the codec's). The coarsest level's
+ * positions (global coordinates) use coarse_step on each axis; the details of level k
+ * (0 <= k < n) use step[k] for the normal component and tangent_ratio * step[k] for the two
+ * tangential ones. A quantised value q stands for q * step, computed as (double)q * step on
+ * both sides. Every step must be positive and finite. */
+typedef struct rpl_quantizer {
+    double coarse_step;
+    const double *step;   /**< nlevels - 1 entries */
+    double tangent_ratio;
+} rpl_quantizer;
+
+/** Largest magnitude of a quantised value (the encoder clamps to it; the decoder's inputs
+ * never exceed it). */
+#define RPL_QUANT_MAX ((int32_t)1 << 30)
+
+/** Checks q against p: RPL_OK or RPL_ERR_INVALID_ARG. */
+int rpl_quantizer_check(const rpl_pyramid *p, const rpl_quantizer *q);
+
+/** Synthesis of quantised wavelet-mode coefficients (layout as rpl_pyramid_synthesize, one
+ * int32 triple per entry): the decoder's reconstruction. Bit-identical to the reconstruction
+ * rpl_pyramid_analyze_quantized() computes while encoding (the closed loop), on every build.
+ * No allocation. */
+void rpl_pyramid_synthesize_quantized(const rpl_pyramid *p, rpl_pyramid_work *w,
+                                      const rpl_quantizer *q, const int32_t *qc, double *out);
+
 #endif
