@@ -21,3 +21,8 @@ if encoder
   bench_range = executable('bench_range', 'bench_range.c',
     dependencies: [ripple_static_dep, zstd_dep, m_dep])
 endif
+
+# A first rate estimate of the static-hierarchy codec (proto_rate ANIM [STEP...]).
+if encoder
+  proto_rate = executable('proto_rate', 'proto_rate.c', dependencies: ripple_static_dep)
+endif

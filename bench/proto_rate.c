@@ -1,0 +1,131 @@
+/* A first rate estimate of the static-hierarchy wavelet codec, before the stream format
+ * exists: closed-loop quantisation (rpl_pyramid_analyze_quantized), temporal deltas of the
+ * quantised coefficients, coded with the range coder (one stream per frame), plus the MESH
+ * and HIER payloads. It prints bpvf, KG and normal error for a range of steps, so the codec
+ * issue starts from measured numbers. What it leaves out, and so underestimates: the stream
+ * header and chunk framing (~16 bytes per frame), and that the real decoder must take the
+ * relaxation weights from decoded geometry (here: from the original frame 0).
+ *
+ * usage: proto_rate ANIM [STEP...]   (steps relative to the bounding-box diagonal) */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <ripple/io.h>
+#include <ripple/metrics.h>
+
+#include "common/pyramid.h"
+#include "encode/analysis.h"
+#include "encode/decimate.h"
+#include "encode/payload_write.h"
+#include "encode/rangeenc.h"
+
+enum { NCLASS = 3 };
+
+int main(int argc, char **argv)
+{
+    if (argc < 2) {
+        fprintf(stderr, "usage: %s ANIM [STEP...]\n", argv[0]);
+        return 2;
+    }
+    rpl_anim a;
+    rpl_diag d;
+    rpl_diag_clear(&d);
+    if (rpl_anim_load(&a, argv[1], NULL, &d)) {
+        fprintf(stderr, "%s\n", d.message);
+        return 1;
+    }
+    const uint32_t nv = a.mesh.nverts, nf = a.nframes;
+    double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+    for (size_t i = 0; i < 3 * (size_t)nv * nf; i++) {
+        lo[i % 3] = fmin(lo[i % 3], a.frames[i]);
+        hi[i % 3] = fmax(hi[i % 3], a.frames[i]);
+    }
+    double diag = sqrt((hi[0] - lo[0]) * (hi[0] - lo[0]) + (hi[1] - lo[1]) * (hi[1] - lo[1]) +
+                       (hi[2] - lo[2]) * (hi[2] - lo[2]));
+    rpl_decimate_params dp;
+    rpl_decimate_default_params(&dp);
+    rpl_hierarchy h;
+    if (rpl_decimate(&h, a.mesh.tris, a.mesh.ntris, nv, a.frames, &dp, NULL, &d))
+        return 1;
+    rpl_pyramid p;
+    rpl_pyramid_work w;
+    if (rpl_pyramid_build(&p, &h, a.frames, NULL) || rpl_pyramid_work_init(&w, &p))
+        return 1;
+    uint8_t *mesh_pl = NULL, *hier_pl = NULL;
+    size_t mesh_bytes = 0, hier_bytes = 0;
+    if (rpl_payload_mesh_write(a.mesh.tris, a.mesh.ntris, nv, &mesh_pl, &mesh_bytes) ||
+        rpl_payload_hier_write(&h, &hier_pl, &hier_bytes))
+        return 1;
+    free(mesh_pl);
+    free(hier_pl);
+    const uint32_t n = h.nlevels - 1;
+    size_t nc = rpl_pyramid_ncoef(&p, RPL_MODE_WAVELET);
+    int32_t *qc = malloc(sizeof(int32_t) * 3 * nc), *prev = malloc(sizeof(int32_t) * 3 * nc);
+    uint8_t *cls = malloc(3 * nc); /* per coefficient: class of its previous residual */
+    uint32_t *level_of = malloc(sizeof(uint32_t) * nc);
+    double *rec = malloc(sizeof(double) * 3 * nv);
+    float *recf = malloc(sizeof(float) * 3 * nv);
+    if (!qc || !prev || !cls || !level_of || !rec || !recf)
+        return 1;
+    for (uint32_t k = 0; k <= n; k++) {
+        size_t off = rpl_pyramid_coef_offset(&p, RPL_MODE_WAVELET, k);
+        size_t cnt = k == n ? h.levels[n].nverts : p.nodd[k];
+        for (size_t i = 0; i < cnt; i++)
+            level_of[off + i] = k;
+    }
+    printf("# %s: %u vertices, %u frames, %u levels; MESH %zu bytes, HIER %zu bytes\n", argv[1],
+           nv, nf, h.nlevels, mesh_bytes, hier_bytes);
+    printf("# step/diag  bpvf  (coef bpvf)  kg  normal_mean_deg  normal_p95_deg  rms\n");
+    static const double default_steps[] = {2e-4, 5e-4, 1e-3, 2e-3, 4e-3};
+    int nsteps = argc > 2 ? argc - 2 : 5;
+    for (int si = 0; si < nsteps; si++) {
+        double rel = argc > 2 ? atof(argv[2 + si]) : default_steps[si];
+        double steps[64];
+        for (uint32_t k = 0; k < n; k++)
+            steps[k] = rel * diag * pow(0.8, (double)(n - 1 - k)); /* coarse levels finer */
+        rpl_quantizer q = {.coarse_step = 0.5 * rel * diag, .step = steps, .tangent_ratio = 2.0};
+        /* contexts: (level, normal / tangential, class of the previous residual) */
+        size_t nctx = (size_t)(n + 1) * 2 * NCLASS;
+        rpl_rc_sint_ctx *ctx = malloc(sizeof *ctx * nctx);
+        rpl_rc_sint_ctx_init_array(ctx, nctx);
+        memset(prev, 0, sizeof(int32_t) * 3 * nc);
+        memset(cls, 0, 3 * nc);
+        rpl_rc_enc e;
+        rpl_rc_enc_init(&e);
+        rpl_metrics *m;
+        rpl_metrics_create(&m, &a.mesh, 0);
+        for (uint32_t f = 0; f < nf; f++)
+            rpl_metrics_add_reference(m, a.frames + 3 * (size_t)nv * f);
+        uint64_t bytes = 0;
+        for (uint32_t f = 0; f < nf; f++) {
+            const float *x = a.frames + 3 * (size_t)nv * f;
+            rpl_pyramid_analyze_quantized(&p, &w, &q, 0.2, x, qc, rec);
+            rpl_rc_enc_reset(&e);
+            for (size_t i = 0; i < 3 * nc; i++) {
+                int32_t r = qc[i] - prev[i];
+                size_t c = ((size_t)level_of[i / 3] * 2 + (i % 3 != 0)) * NCLASS + cls[i];
+                rpl_rc_enc_sint(&e, &ctx[c], r);
+                cls[i] = r == 0 ? 0 : (r == 1 || r == -1) ? 1 : 2;
+                prev[i] = qc[i];
+            }
+            const uint8_t *buf;
+            size_t size;
+            rpl_rc_enc_finish(&e, &buf, &size);
+            bytes += size;
+            for (size_t i = 0; i < 3 * (size_t)nv; i++)
+                recf[i] = (float)rec[i];
+            rpl_metrics_add_frame(m, x, recf);
+        }
+        rpl_metrics_result r;
+        rpl_metrics_finish(m, &r);
+        uint64_t total = bytes + mesh_bytes + hier_bytes;
+        printf("%g %.3f (%.3f) %.4f %.3f %.3f %.3e\n", rel, rpl_bpvf(total, nv, nf),
+               rpl_bpvf(bytes, nv, nf), r.kg, r.normal_mean_deg, r.normal_p95_deg, r.rms);
+        rpl_metrics_destroy(&m);
+        rpl_rc_enc_free(&e);
+        free(ctx);
+    }
+    return 0;
+}
