@@ -77,55 +77,92 @@ int main(int argc, char **argv)
     }
     printf("# %s: %u vertices, %u frames, %u levels; MESH %zu bytes, HIER %zu bytes\n", argv[1],
            nv, nf, h.nlevels, mesh_bytes, hier_bytes);
-    printf("# step/diag  bpvf  (coef bpvf)  kg  normal_mean_deg  normal_p95_deg  rms\n");
-    static const double default_steps[] = {2e-4, 5e-4, 1e-3, 2e-3, 4e-3};
-    int nsteps = argc > 2 ? argc - 2 : 5;
+    printf("# variant  step/diag  bpvf  (coef bpvf)  (frame-0 bpv)  kg  normal_mean_deg  normal_p95_deg\n");
+    static const double default_steps[] = {5e-4, 1e-3, 2e-3};
+    int nsteps = argc > 2 ? argc - 2 : 3;
+    /* The decoder-side variant's I-frame pyramid: geometry-free weights. */
+    rpl_pyramid pu;
+    rpl_pyramid_params pp;
+    rpl_pyramid_default_params(&pp);
+    pp.relax.rule = RPL_RELAX_UNIFORM;
+    if (rpl_pyramid_build(&pu, &h, a.frames, &pp))
+        return 1;
     for (int si = 0; si < nsteps; si++) {
         double rel = argc > 2 ? atof(argv[2 + si]) : default_steps[si];
         double steps[64];
         for (uint32_t k = 0; k < n; k++)
             steps[k] = rel * diag * pow(0.8, (double)(n - 1 - k)); /* coarse levels finer */
         rpl_quantizer q = {.coarse_step = 0.5 * rel * diag, .step = steps, .tangent_ratio = 2.0};
-        /* contexts: (level, normal / tangential, class of the previous residual) */
-        size_t nctx = (size_t)(n + 1) * 2 * NCLASS;
-        rpl_rc_sint_ctx *ctx = malloc(sizeof *ctx * nctx);
-        rpl_rc_sint_ctx_init_array(ctx, nctx);
-        memset(prev, 0, sizeof(int32_t) * 3 * nc);
-        memset(cls, 0, 3 * nc);
-        rpl_rc_enc e;
-        rpl_rc_enc_init(&e);
-        rpl_metrics *m;
-        rpl_metrics_create(&m, &a.mesh, 0);
-        for (uint32_t f = 0; f < nf; f++)
-            rpl_metrics_add_reference(m, a.frames + 3 * (size_t)nv * f);
-        uint64_t bytes = 0;
-        for (uint32_t f = 0; f < nf; f++) {
-            const float *x = a.frames + 3 * (size_t)nv * f;
-            rpl_pyramid_analyze_quantized(&p, &w, &q, 0.2, x, qc, rec);
-            rpl_rc_enc_reset(&e);
-            for (size_t i = 0; i < 3 * nc; i++) {
-                int32_t r = qc[i] - prev[i];
-                size_t c = ((size_t)level_of[i / 3] * 2 + (i % 3 != 0)) * NCLASS + cls[i];
-                rpl_rc_enc_sint(&e, &ctx[c], r);
-                cls[i] = r == 0 ? 0 : (r == 1 || r == -1) ? 1 : 2;
-                prev[i] = qc[i];
+        /* the I-frame's finer quantiser (variant 2): its decoded geometry makes the weights */
+        double isteps[64];
+        for (uint32_t k = 0; k < n; k++)
+            isteps[k] = 0.25 * steps[k];
+        rpl_quantizer qi = {.coarse_step = 0.25 * q.coarse_step, .step = isteps,
+                            .tangent_ratio = 2.0};
+        for (int variant = 0; variant < 3; variant++) {
+            /* variant 0 ("oracle"): weights from the original frame 0 for every frame.
+             * variant 1 ("decoder"): frame 0 with geometry-free weights; the other frames
+             * with weights from the *decoded* frame 0, and frame 1 predicted from frame 0
+             * re-analysed (and requantised) in that pyramid: all of it the decoder can do. */
+            rpl_pyramid pd;
+            const rpl_pyramid *pf = &p;
+            size_t nctx = (size_t)(n + 1) * 2 * NCLASS;
+            rpl_rc_sint_ctx *ctx = malloc(sizeof *ctx * nctx);
+            rpl_rc_sint_ctx_init_array(ctx, nctx);
+            memset(prev, 0, sizeof(int32_t) * 3 * nc);
+            memset(cls, 0, 3 * nc);
+            rpl_rc_enc e;
+            rpl_rc_enc_init(&e);
+            rpl_metrics *m;
+            rpl_metrics_create(&m, &a.mesh, 0);
+            for (uint32_t f = 0; f < nf; f++)
+                rpl_metrics_add_reference(m, a.frames + 3 * (size_t)nv * f);
+            uint64_t bytes = 0, bytes0 = 0;
+            for (uint32_t f = 0; f < nf; f++) {
+                const float *x = a.frames + 3 * (size_t)nv * f;
+                const rpl_pyramid *pc = variant && f == 0 ? &pu : pf;
+                const rpl_quantizer *qf = variant == 2 && f == 0 ? &qi : &q;
+                rpl_pyramid_analyze_quantized(pc, &w, qf, 0.2, x, qc, rec);
+                rpl_rc_enc_reset(&e);
+                for (size_t i = 0; i < 3 * nc; i++) {
+                    int32_t r = qc[i] - prev[i];
+                    size_t c = ((size_t)level_of[i / 3] * 2 + (i % 3 != 0)) * NCLASS + cls[i];
+                    rpl_rc_enc_sint(&e, &ctx[c], r);
+                    cls[i] = r == 0 ? 0 : (r == 1 || r == -1) ? 1 : 2;
+                    prev[i] = qc[i];
+                }
+                const uint8_t *buf;
+                size_t size;
+                rpl_rc_enc_finish(&e, &buf, &size);
+                bytes += size;
+                if (f == 0)
+                    bytes0 = size;
+                for (size_t i = 0; i < 3 * (size_t)nv; i++)
+                    recf[i] = (float)rec[i];
+                rpl_metrics_add_frame(m, x, recf);
+                if (variant && f == 0) {
+                    /* the block's pyramid from the decoded I-frame, and the prediction of
+                     * frame 1: the decoded frame 0 analysed in it */
+                    if (rpl_pyramid_build(&pd, &h, recf, NULL))
+                        return 1;
+                    pf = &pd;
+                    rpl_pyramid_analyze_quantized(pf, &w, &q, 0.2, recf, prev, NULL);
+                }
             }
-            const uint8_t *buf;
-            size_t size;
-            rpl_rc_enc_finish(&e, &buf, &size);
-            bytes += size;
-            for (size_t i = 0; i < 3 * (size_t)nv; i++)
-                recf[i] = (float)rec[i];
-            rpl_metrics_add_frame(m, x, recf);
+            rpl_metrics_result r;
+            rpl_metrics_finish(m, &r);
+            uint64_t total = bytes + mesh_bytes + hier_bytes;
+            static const char *const names[3] = {"oracle ", "decoder", "dec+fineI"};
+            printf("%s %g %.3f (%.3f) (%.2f) %.4f %.3f %.3f\n", names[variant],
+                   rel, rpl_bpvf(total, nv, nf), rpl_bpvf(bytes, nv, nf),
+                   8.0 * (double)bytes0 / nv, r.kg, r.normal_mean_deg, r.normal_p95_deg);
+            if (variant)
+                rpl_pyramid_free(&pd);
+            rpl_metrics_destroy(&m);
+            rpl_rc_enc_free(&e);
+            free(ctx);
         }
-        rpl_metrics_result r;
-        rpl_metrics_finish(m, &r);
-        uint64_t total = bytes + mesh_bytes + hier_bytes;
-        printf("%g %.3f (%.3f) %.4f %.3f %.3f %.3e\n", rel, rpl_bpvf(total, nv, nf),
-               rpl_bpvf(bytes, nv, nf), r.kg, r.normal_mean_deg, r.normal_p95_deg, r.rms);
-        rpl_metrics_destroy(&m);
-        rpl_rc_enc_free(&e);
-        free(ctx);
     }
+    rpl_pyramid_free(&pu);
     return 0;
 }

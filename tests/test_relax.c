@@ -763,6 +763,51 @@ static void test_synth_meshes(void **state)
     }
 }
 
+/* The geometry-free rule (for I-frames): uniform 1-ring rows, 0.5 / 0.5 on the boundary,
+ * no positions needed; the divided-difference rule still needs them. */
+static void test_uniform_rule(void **state)
+{
+    (void)state;
+    rpl_anim a;
+    assert_int_equal(synth_grid(&a, 6, 5, 1), RPL_OK);
+    mesh m;
+    mesh_from_anim(&m, &a);
+    rpl_topology t;
+    topo_of(&t, &m);
+    rpl_relax_params p;
+    rpl_relax_default_params(&p);
+    rpl_relax r;
+    assert_int_equal(rpl_relax_build(&r, &t, NULL, &p), RPL_ERR_INVALID_ARG);
+    p.rule = RPL_RELAX_UNIFORM;
+    assert_int_equal(rpl_relax_build(&r, &t, NULL, &p), RPL_OK);
+    assert_int_equal(r.uniform_rows, t.nverts);
+    assert_int_equal(r.flaps, 0);
+    for (uint32_t v = 0; v < t.nverts; v++) {
+        uint32_t m_ring;
+        rpl_topology_ring(&t, v, &m_ring);
+        uint32_t a0 = r.smooth.start[v], b0 = r.smooth.start[v + 1];
+        assert_int_equal(b0 - a0, m_ring);
+        for (uint32_t i = a0; i < b0; i++)
+            assert_true(r.smooth.w[i] == 1.0 / m_ring);
+        uint32_t ai = r.interp.start[v], bi = r.interp.start[v + 1];
+        if (t.vflags[v] & RPL_VF_BOUNDARY) {
+            assert_int_equal(bi - ai, 2);
+            assert_true(r.interp.w[ai] == 0.5 && r.interp.w[ai + 1] == 0.5);
+        } else {
+            assert_int_equal(bi - ai, m_ring);
+        }
+    }
+    /* the same rows whatever the positions */
+    rpl_relax r2;
+    assert_int_equal(rpl_relax_build(&r2, &t, m.xyz, &p), RPL_OK);
+    assert_memory_equal(r.interp.w, r2.interp.w, sizeof(double) * r.interp.start[t.nverts]);
+    rpl_relax_free(&r2);
+    rpl_relax_free(&r);
+    rpl_topology_free(&t);
+    mesh_free(&m);
+    rpl_anim_free(&a);
+}
+
 /* Independence from the triangle order and corner rotation. */
 static void test_relax_permutation(void **state)
 {
@@ -1292,6 +1337,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_linear_precision),
+        cmocka_unit_test(test_uniform_rule),
         cmocka_unit_test(test_regular_grid_row),
         cmocka_unit_test(test_boundary_rows),
         cmocka_unit_test(test_sliver_skipped),

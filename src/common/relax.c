@@ -250,7 +250,9 @@ int rpl_relax_build(rpl_relax *r, const rpl_topology *t, const double *xyz,
         rpl_relax_default_params(&def);
         p = &def;
     }
-    if (!t || !xyz || p->rule != RPL_RELAX_GSS99 || !(p->min_quality >= 0.0))
+    const int uniform = p->rule == RPL_RELAX_UNIFORM;
+    if (!t || (!xyz && !uniform) || (p->rule != RPL_RELAX_GSS99 && !uniform) ||
+        !(p->min_quality >= 0.0))
         return RPL_ERR_INVALID_ARG;
 
     const uint32_t V = t->nverts, E = t->nedges;
@@ -279,9 +281,10 @@ int rpl_relax_build(rpl_relax *r, const rpl_topology *t, const double *xyz,
         return RPL_ERR_NOMEM;
     }
 
-    /* Pass 1: opposite corners of interior edges; usable[e] = 1 marks a bad triangle. */
+    /* Pass 1: opposite corners of interior edges; usable[e] = 1 marks a bad triangle. The
+     * uniform rule uses no flap (and no geometry). */
     memset(fl.opp, 0xFF, sizeof(uint32_t) * 2 * (size_t)E);
-    for (uint32_t tri = 0; tri < t->ntris; tri++) {
+    for (uint32_t tri = 0; tri < (uniform ? 0 : t->ntris); tri++) {
         const uint32_t *tr = t->tris + 3 * (size_t)tri;
         if (t->tri_edge[3 * (size_t)tri] == NONE)
             continue; /* degenerate by index: in no edge */
@@ -297,7 +300,7 @@ int rpl_relax_build(rpl_relax *r, const rpl_topology *t, const double *xyz,
     }
 
     /* Pass 2: flap coefficients, in edge order. */
-    for (uint32_t e = 0; e < E; e++) {
+    for (uint32_t e = 0; e < (uniform ? 0 : E); e++) {
         if (t->edge_ntris[e] != 2)
             continue;
         uint32_t *o = fl.opp + 2 * (size_t)e;
@@ -330,7 +333,8 @@ int rpl_relax_build(rpl_relax *r, const rpl_topology *t, const double *xyz,
             continue;
         }
         uint8_t kind = RPL_RELAX_ROW_UNIFORM;
-        if (!(t->vflags[v] & RPL_VF_NONMANIFOLD) && flap_row(t, &fl, v, row, &n, slot))
+        if (!uniform && !(t->vflags[v] & RPL_VF_NONMANIFOLD) &&
+            flap_row(t, &fl, v, row, &n, slot))
             kind = RPL_RELAX_ROW_FLAP;
         if (kind == RPL_RELAX_ROW_UNIFORM) {
             r->uniform_rows++;
@@ -349,13 +353,15 @@ int rpl_relax_build(rpl_relax *r, const rpl_topology *t, const double *xyz,
         if (rpl_topology_boundary_neighbours(t, v, &next, &prev)) {
             /* Inverse edge-length weights: w_next = (1/dn) / (1/dn + 1/dp) = dp / (dn + dp),
              * finite for any lengths; both 0 (neighbours on top of v) -> 0.5 / 0.5. */
-            double d[3];
-            sub3(xyz + 3 * (size_t)next, xyz + 3 * (size_t)v, d);
-            double dn = sqrt(dot3(d, d));
-            sub3(xyz + 3 * (size_t)prev, xyz + 3 * (size_t)v, d);
-            double dp = sqrt(dot3(d, d));
+            double wn = 0.5, wp = 0.5, dn = 0, dp = 0;
+            if (!uniform) {
+                double d[3];
+                sub3(xyz + 3 * (size_t)next, xyz + 3 * (size_t)v, d);
+                dn = sqrt(dot3(d, d));
+                sub3(xyz + 3 * (size_t)prev, xyz + 3 * (size_t)v, d);
+                dp = sqrt(dot3(d, d));
+            }
             double sum = dn + dp;
-            double wn = 0.5, wp = 0.5;
             if (sum > 0.0 && isfinite(sum)) {
                 wn = dp / sum;
                 wp = dn / sum;

@@ -49,7 +49,10 @@
 
 /** Weight rules. The codec issue adds an anisotropic rule; stream headers will name the rule. */
 typedef enum rpl_relax_rule {
-    RPL_RELAX_GSS99 = 0, /**< isotropic second-order divided differences */
+    RPL_RELAX_GSS99 = 0,   /**< isotropic second-order divided differences */
+    RPL_RELAX_UNIFORM = 1, /**< geometry-free: uniform 1-ring rows everywhere and 0.5 / 0.5
+                                boundary rows (for an I-frame, whose own geometry the
+                                decoder does not have yet); every row counts as uniform */
 } rpl_relax_rule;
 
 /** Default min_quality: skips only slivers (a flat triangle with apex ~175 deg, base angles
@@ -100,9 +103,10 @@ typedef struct rpl_relax {
 /** Default parameters: rule GSS99, min_quality RPL_RELAX_DEFAULT_MIN_QUALITY. */
 void rpl_relax_default_params(rpl_relax_params *p);
 
-/** Computes the weights of the mesh t with vertex positions xyz (3*nverts doubles); p NULL
- * means the defaults. r is zeroed first; RPL_OK, RPL_ERR_INVALID_ARG (r, t or xyz NULL, an
- * unknown rule, min_quality negative or NaN) or RPL_ERR_NOMEM (then r holds nothing).
+/** Computes the weights of the mesh t with vertex positions xyz (3*nverts doubles; may be
+ * NULL for RPL_RELAX_UNIFORM, which ignores it); p NULL means the defaults. r is zeroed
+ * first; RPL_OK, RPL_ERR_INVALID_ARG (r or t NULL, xyz NULL for GSS99, an unknown rule,
+ * min_quality negative or NaN) or RPL_ERR_NOMEM (then r holds nothing).
  * The result depends only on the set of triangles (not their order, corner rotation or
  * winding) and the positions: flaps are visited in ring order, each flap's coefficients are
  * computed once from its edge's lower-index endpoint. Linear time: one pass over triangles,
