@@ -1,0 +1,103 @@
+/* Fuzz target: the HIER chunk payload (src/common/payload_hier.h). The first 2 input bytes
+ * choose the connectivity it is read against, built here: a grid of (2 + (b0 & 15)) x
+ * (2 + (b1 & 15)) vertices, two triangles per cell, plus (b0 >> 4) & 3 unreferenced
+ * vertices after the grid; the rest is the payload. A failure must be a documented code with
+ * a "HIER: ..." message. A success must satisfy every structural invariant of
+ * common/hierarchy.h (the reader builds levels with rpl_hierarchy_push_level and promises
+ * the canonical form; only topology is left to rpl_hierarchy_validate), so validate may only
+ * fail on a topological check; and re-encoding must be deterministic and decode to an equal
+ * hierarchy. Seed corpus (fuzz/corpus/hier_payload/): 2 grid bytes + writer output of
+ * rpl_decimate() hierarchies of a few grids, and a 1-level payload. */
+#include "fuzz.h"
+
+#include "common/hierarchy.h"
+#include "common/payload_hier.h"
+#include "encode/payload_write.h"
+
+/* Triangles of a w x h vertex grid (row-major), two per cell; returns the count. */
+static uint32_t grid(uint32_t *t, uint32_t w, uint32_t h)
+{
+    uint32_t n = 0;
+    for (uint32_t y = 0; y + 1 < h; y++)
+        for (uint32_t x = 0; x + 1 < w; x++) {
+            uint32_t v = y * w + x;
+            uint32_t *p = t + 3 * (size_t)n;
+            p[0] = v, p[1] = v + 1, p[2] = v + w + 1;
+            p[3] = v, p[4] = v + w + 1, p[5] = v + w;
+            n += 2;
+        }
+    return n;
+}
+
+/* The checks of rpl_hierarchy_validate() that come after the structural ones (their
+ * messages): the only ones a hierarchy the reader accepted may fail. */
+static int topological(const char *msg)
+{
+    static const char *const what[] = {"topology failed", "Euler characteristic",
+                                       "boundary loops", "components", "non-manifold and",
+                                       "(input vertex"};
+    for (size_t i = 0; i < sizeof what / sizeof *what; i++)
+        if (strstr(msg, what[i]))
+            return 1;
+    return 0;
+}
+
+static int read_copy(rpl_hierarchy *h, const uint8_t *p, size_t n, const uint32_t *tris,
+                     uint32_t ntris, uint32_t nverts, rpl_diag *d)
+{
+    uint8_t *q = fuzz_copy(p, n);
+    int st = rpl_payload_hier_read(h, q, n, tris, ntris, nverts, d);
+    free(q);
+    return st;
+}
+
+int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
+{
+    if (size < 2)
+        return 0;
+    uint32_t w = 2 + (data[0] & 15), gh = 2 + (data[1] & 15), extra = (data[0] >> 4) & 3;
+    uint32_t nverts = w * gh + extra;
+    uint32_t *tris = malloc(sizeof(uint32_t) * 6 * (w - 1) * (gh - 1));
+    FUZZ_CHECK(tris != NULL);
+    uint32_t ntris = grid(tris, w, gh);
+    data += 2;
+    size -= 2;
+
+    rpl_hierarchy h;
+    rpl_diag d;
+    int st = read_copy(&h, data, size, tris, ntris, nverts, &d);
+    if (st) {
+        FUZZ_CHECK(st == RPL_ERR_TRUNCATED || st == RPL_ERR_FORMAT);
+        fuzz_check_diag(&d, st, "HIER: ");
+        FUZZ_CHECK(h.nlevels == 0 && h.levels == NULL); /* holds nothing */
+        free(tris);
+        return 0;
+    }
+    FUZZ_CHECK(h.nlevels >= 1 && h.nlevels <= RPL_HIER_MAX_LEVELS && h.levels != NULL);
+    FUZZ_CHECK(h.levels[0].nverts == nverts && h.levels[0].ntris == ntris);
+    FUZZ_CHECK(!memcmp(h.levels[0].tris, tris, sizeof(uint32_t) * 3 * ntris));
+    st = rpl_hierarchy_validate(&h, &d);
+    if (st) {
+        if (!topological(d.message))
+            fprintf(stderr, "validate: %s\n", d.message);
+        FUZZ_CHECK(st == RPL_ERR_FORMAT && topological(d.message));
+    }
+
+    uint8_t *out = NULL, *out2 = NULL;
+    size_t n = 0, n2 = 0;
+    FUZZ_CHECK(rpl_payload_hier_write(&h, &out, &n) == RPL_OK);
+    FUZZ_CHECK(rpl_payload_hier_write(&h, &out2, &n2) == RPL_OK);
+    FUZZ_CHECK(n == n2 && !memcmp(out, out2, n)); /* deterministic */
+    rpl_hierarchy h2;
+    st = read_copy(&h2, out, n, tris, ntris, nverts, &d);
+    if (st)
+        fprintf(stderr, "re-read: %s\n", d.message);
+    FUZZ_CHECK(st == RPL_OK);
+    FUZZ_CHECK(rpl_hierarchy_equal(&h, &h2));
+    rpl_hierarchy_free(&h2);
+    rpl_hierarchy_free(&h);
+    free(out);
+    free(out2);
+    free(tris);
+    return 0;
+}
