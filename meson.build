@@ -42,7 +42,7 @@ srcdir = include_directories('src')
 subdir('src')
 
 install_subdir('include/ripple', install_dir: get_option('includedir'),
-               exclude_files: encoder ? [] : ['io.h', 'metrics.h', 'ripple.h'])
+               exclude_files: encoder ? [] : ['io.h', 'metrics.h', 'ripple.h', 'encoder.h'])
 
 pkg = import('pkgconfig')
 pkg.generate(ripple_lib, name: 'ripple', filebase: 'ripple',

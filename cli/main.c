@@ -15,6 +15,8 @@ static const char usage[] =
     "  convert IN -o OUT            convert between OBJ (file, folder or %d pattern), PC2, MDD\n"
     "  eval ORIGINAL DECODED        rate and error of DECODED against ORIGINAL\n"
     "  pyramid IN                   the multiresolution pyramid: levels, details, round trip\n"
+    "  encode IN -o OUT.rpl         compress an animation into a .rpl stream\n"
+    "  decode IN.rpl -o OUT         decompress a .rpl stream (to OBJ, PC2 or MDD)\n"
     "\n"
     "Run 'ripple COMMAND --help' for a command's options. Formats are chosen by extension:\n"
     ".obj (one frame, or a folder / printf pattern such as frame_%04d.obj for a sequence),\n"
@@ -55,6 +57,10 @@ int main(int argc, char **argv)
         return cmd_eval(argc - 1, argv + 1);
     if (!strcmp(cmd, "pyramid"))
         return cmd_pyramid(argc - 1, argv + 1);
+    if (!strcmp(cmd, "encode"))
+        return cmd_encode(argc - 1, argv + 1);
+    if (!strcmp(cmd, "decode"))
+        return cmd_decode(argc - 1, argv + 1);
     fprintf(stderr, "ripple: unknown command '%s'\n\n", cmd);
     fputs(usage, stderr);
     return EXIT_USAGE;

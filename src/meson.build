@@ -1,6 +1,7 @@
 # The library. Each folder lists its own sources; data flows io -> common -> metrics.
 lib_sources = []
 subdir('common')
+subdir('decode')
 if encoder
   subdir('io')
   subdir('metrics')

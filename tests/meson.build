@@ -17,7 +17,7 @@ pyramid_hash_exe = executable('pyramid_hash', 'pyramid_hash.c', dependencies: sy
 have_cpp = add_languages('cpp', required: false, native: false)
 header_srcs_c = []
 header_srcs_cpp = []
-foreach h : ['common', 'version', 'mesh', 'io', 'metrics', 'ripple']
+foreach h : ['common', 'version', 'mesh', 'io', 'metrics', 'decoder', 'encoder', 'ripple']
   header_srcs_c += configure_file(output: 'header_' + h + '.c',
     configuration: {'H': h}, input: 'header_check.c.in')
   header_srcs_cpp += configure_file(output: 'header_' + h + '.cpp',
@@ -43,6 +43,7 @@ if tests_on
     ['test_io', 120],
     ['test_metrics', 60],
     ['test_cli', 120],
+    ['test_codec', 300],
     ['test_shared_data', 600],
   ]
   if get_option('cli')

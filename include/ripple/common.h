@@ -33,6 +33,8 @@ enum rpl_status {
     RPL_OK = 0,
     /** Positive: a streaming reader has no more frames. */
     RPL_END = 1,
+    /** Positive: a streaming decoder needs more input before it can deliver anything. */
+    RPL_NEED_INPUT = 2,
 
     RPL_ERR_INVALID_ARG = -1,  /**< API misuse: NULL where an object is needed, bad option */
     RPL_ERR_NOMEM = -2,        /**< an allocation failed */

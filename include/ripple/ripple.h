@@ -2,7 +2,8 @@
  *
  * The umbrella header: includes every public header this build of the library provides.
  * Start with common.h (status codes, diagnostics, limits, conventions), then mesh.h
- * (connectivity and topology), io.h (animation files) and metrics.h (rate and error).
+ * (connectivity and topology), io.h (animation files), metrics.h (rate and error), encoder.h and decoder.h (the
+ * .rpl codec).
  */
 #ifndef RIPPLE_RIPPLE_H
 #define RIPPLE_RIPPLE_H
@@ -12,5 +13,7 @@
 #include "mesh.h"
 #include "io.h"
 #include "metrics.h"
+#include "decoder.h"
+#include "encoder.h"
 
 #endif /* RIPPLE_RIPPLE_H */

@@ -9,6 +9,7 @@ lib_sources += files(
   'payload_hier.c',
   'payload_mesh.c',
   'pyramid.c',
+  'quant.c',
   'rangedec.c',
   'relax.c',
   'status.c',

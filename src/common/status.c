@@ -21,6 +21,7 @@ const char *rpl_strerror(int code)
     switch (code) {
     case RPL_OK: return "success";
     case RPL_END: return "end of animation";
+    case RPL_NEED_INPUT: return "more input needed";
     case RPL_ERR_INVALID_ARG: return "invalid argument";
     case RPL_ERR_NOMEM: return "out of memory";
     case RPL_ERR_IO: return "input/output error";

@@ -2,6 +2,7 @@
 lib_sources += files(
   'analysis.c',
   'container_write.c',
+  'encoder.c',
   'decimate.c',
   'heap.c',
   'payload_hier_write.c',

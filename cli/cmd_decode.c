@@ -1,0 +1,218 @@
+/* ripple decode: a .rpl stream to an animation, streamed through the decoder
+ * (include/ripple/decoder.h) and written frame by frame. */
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+
+#include "json.h"
+#include "options.h"
+
+static const char decode_help[] =
+    "usage: ripple decode [OPTIONS] IN.rpl -o OUT\n"
+    "\n"
+    "Decodes a .rpl stream frame by frame. OUT as for ripple convert: a .pc2 or .mdd file (its\n"
+    "connectivity is written beside it as the .obj of the same base name), a .obj file for a\n"
+    "one-frame animation, or a printf pattern / existing folder for an OBJ sequence. Outputs\n"
+    "are written to temporary files and renamed when complete; existing outputs are kept\n"
+    "unless --force.\n"
+    "\n"
+    "options:\n" CLI_COMMON_HELP;
+
+/* "dir/name.pc2" -> "dir/name.obj" (malloc'd). */
+static char *sibling_obj(const char *path)
+{
+    size_t n = strlen(path);
+    const char *dot = strrchr(path, '.'), *slash = strrchr(path, '/');
+    if (!dot || (slash && dot < slash))
+        dot = path + n;
+    size_t stem = (size_t)(dot - path);
+    char *p = malloc(stem + 5);
+    if (p) {
+        memcpy(p, path, stem);
+        memcpy(p + stem, ".obj", 5);
+    }
+    return p;
+}
+
+static int has_ext(const char *path, const char *ext)
+{
+    size_t n = strlen(path), e = strlen(ext);
+    if (n < e)
+        return 0;
+    for (size_t i = 0; i < e; i++) {
+        char a = path[n - e + i], b = ext[i];
+        if (a >= 'A' && a <= 'Z')
+            a = (char)(a - 'A' + 'a');
+        if (a != b)
+            return 0;
+    }
+    return 1;
+}
+
+int cmd_decode(int argc, char **argv)
+{
+    static const struct option longopts[] = {CLI_COMMON_LONGOPTS, {NULL, 0, NULL, 0}};
+    cli_common c;
+    cli_common_init(&c);
+    int opt;
+    optind = 1;
+    while ((opt = getopt_long(argc, argv, CLI_COMMON_SHORTOPTS, longopts, NULL)) != -1) {
+        if (opt == 'h') {
+            fputs(decode_help, stdout);
+            return EXIT_OK;
+        }
+        int k = cli_common_option(&c, "decode", opt, optarg);
+        if (k < 0)
+            return EXIT_USAGE;
+        if (k == 0)
+            return cli_usage_error("decode", "unexpected option");
+    }
+    if (optind >= argc)
+        return cli_usage_error("decode", "no input file");
+    if (argc - optind > 1)
+        return cli_usage_error("decode", "one input only (got %d)", argc - optind);
+    if (!c.output)
+        return cli_usage_error("decode", "no output: give -o OUT");
+    const char *in = argv[optind];
+
+    rpl_diag d;
+    rpl_diag_clear(&d);
+    FILE *f = fopen(in, "rb");
+    if (!f) {
+        snprintf(d.message, sizeof d.message, "%s: cannot open", in);
+        d.code = RPL_ERR_IO;
+        return cli_report("decode", RPL_ERR_IO, &d);
+    }
+    rpl_decoder_params dp;
+    rpl_decoder_default_params(&dp);
+    dp.max_vertices = c.limits.max_vertices ? c.limits.max_vertices : dp.max_vertices;
+    dp.max_triangles = c.limits.max_triangles ? c.limits.max_triangles : dp.max_triangles;
+    dp.max_frames = c.limits.max_frames ? c.limits.max_frames : dp.max_frames;
+    rpl_decoder *dec = NULL;
+    int st = rpl_decoder_create(&dec, &dp);
+    if (st < 0) {
+        fclose(f);
+        return cli_report("decode", st, NULL);
+    }
+    static uint8_t buf[1 << 16];
+    rpl_in_buffer ib = {buf, 0, 0};
+    float *xyz = NULL;
+    size_t cap = 0;
+    rpl_writer *w = NULL;
+    rpl_mesh mesh;
+    memset(&mesh, 0, sizeof mesh);
+    rpl_decoder_info info;
+    memset(&info, 0, sizeof info);
+    char *mesh_out = NULL;
+    int mesh_written = 0, stream_error = 0;
+    uint32_t nframes = 0;
+    for (;;) {
+        if (!xyz && rpl_decoder_get_info(dec, &info) == RPL_OK) {
+            cap = sizeof(float) * 3 * (size_t)info.vertices;
+            xyz = malloc(cap);
+            if (!xyz) {
+                st = RPL_ERR_NOMEM;
+                break;
+            }
+            mesh.nverts = info.vertices;
+            mesh.ntris = info.triangles;
+            mesh.tris = (uint32_t *)info.tris; /* borrowed, never freed here */
+            mesh.npolys = info.triangles;
+            rpl_write_opts wo;
+            memset(&wo, 0, sizeof wo);
+            wo.format = RPL_FORMAT_AUTO;
+            wo.force = c.force;
+            wo.nframes = info.frames;
+            wo.frame_rate = info.frame_rate;
+            st = rpl_writer_open(&w, c.output, &mesh, &wo, &d);
+            if (st < 0)
+                break;
+            if (has_ext(c.output, ".pc2") || has_ext(c.output, ".mdd")) {
+                mesh_out = sibling_obj(c.output);
+                if (!mesh_out) {
+                    st = RPL_ERR_NOMEM;
+                    break;
+                }
+            }
+        }
+        st = rpl_decoder_decode_frame(dec, xyz, 3 * sizeof(float), cap);
+        if (st == RPL_OK) {
+            if (nframes == 0 && mesh_out) {
+                st = rpl_obj_write_mesh(mesh_out, &mesh, xyz, c.force, &d);
+                if (st < 0)
+                    break;
+                mesh_written = 1;
+            }
+            st = rpl_writer_write_frame(w, xyz, &d);
+            if (st < 0)
+                break;
+            nframes++;
+            continue;
+        }
+        if (st == RPL_END)
+            break;
+        if (st < 0) {
+            stream_error = 1;
+            break;
+        }
+        if (ib.pos == ib.size) {
+            ib.size = fread(buf, 1, sizeof buf, f);
+            ib.pos = 0;
+            if (ib.size == 0) {
+                st = ferror(f) ? RPL_ERR_IO : rpl_decoder_finish(dec);
+                if (st == RPL_OK)
+                    st = RPL_END;
+                stream_error = st != RPL_ERR_IO;
+                break;
+            }
+        }
+        st = rpl_decoder_push(dec, &ib);
+        if (st < 0) {
+            stream_error = 1;
+            break;
+        }
+    }
+    fclose(f);
+    if (st == RPL_END && !w)
+        st = RPL_ERR_FORMAT; /* cannot happen: END needs MESH, HIER, BLCK */
+    if (st == RPL_END)
+        st = rpl_writer_commit(&w, &d);
+    if (st < 0 && st != RPL_END) {
+        if (stream_error) {
+            rpl_diag_clear(&d);
+            d.code = st;
+            d.byte = rpl_decoder_error_offset(dec);
+            snprintf(d.message, sizeof d.message, "%s: %s (%s)", in,
+                     rpl_decoder_error_message(dec), rpl_strerror(st));
+        }
+        rpl_writer_abort(&w);
+        if (mesh_written)
+            remove(mesh_out);
+        free(mesh_out);
+        free(xyz);
+        rpl_decoder_destroy(&dec);
+        return cli_report("decode", st, &d);
+    }
+    if (c.json) {
+        json_out j;
+        json_begin(&j, stdout);
+        json_string(&j, "input", in);
+        json_string(&j, "output", c.output);
+        if (mesh_out)
+            json_string(&j, "mesh", mesh_out);
+        json_uint(&j, "vertices", info.vertices);
+        json_uint(&j, "triangles", info.triangles);
+        json_uint(&j, "frames", nframes);
+        json_end(&j);
+    } else if (!c.quiet) {
+        fprintf(stderr, "ripple decode: %s -> %s: %u frames of %u vertices", in, c.output,
+                nframes, info.vertices);
+        if (mesh_out)
+            fprintf(stderr, " (connectivity in %s)", mesh_out);
+        fprintf(stderr, "\n");
+    }
+    free(mesh_out);
+    free(xyz);
+    rpl_decoder_destroy(&dec);
+    return EXIT_OK;
+}

@@ -1,0 +1,131 @@
+/* ripple encode: an animation to a .rpl stream (include/ripple/encoder.h). */
+#include <stdlib.h>
+#include <string.h>
+
+#include "io/atomic.h"
+#include "json.h"
+#include "options.h"
+
+static const char encode_help[] =
+    "usage: ripple encode [OPTIONS] IN -o OUT.rpl\n"
+    "\n"
+    "Compresses an animation (OBJ sequence, PC2 or MDD, as ripple convert reads them) into a\n"
+    ".rpl stream. Version 0 holds the whole animation in memory while encoding. The output is\n"
+    "written to a temporary file and renamed when complete; an existing output is kept unless\n"
+    "--force. Prints the size and the rate in bits per vertex per frame (bpvf), split into\n"
+    "connectivity, hierarchy and coefficients.\n"
+    "\n"
+    "options:\n" CLI_COMMON_HELP
+    "  --step S            quantisation step relative to the bounding-box diagonal\n"
+    "                      (default 0.001; smaller is finer and larger)\n";
+
+enum { OPT_STEP = OPT_FIRST_LOCAL };
+
+int cmd_encode(int argc, char **argv)
+{
+    static const struct option longopts[] = {
+        CLI_COMMON_LONGOPTS,
+        {"step", required_argument, NULL, OPT_STEP},
+        {NULL, 0, NULL, 0}};
+    cli_common c;
+    cli_common_init(&c);
+    rpl_encoder_params ep;
+    rpl_encoder_default_params(&ep);
+    int opt;
+    optind = 1;
+    while ((opt = getopt_long(argc, argv, CLI_COMMON_SHORTOPTS, longopts, NULL)) != -1) {
+        if (opt == 'h') {
+            fputs(encode_help, stdout);
+            return EXIT_OK;
+        }
+        if (opt == OPT_STEP) {
+            char *end;
+            double s = strtod(optarg, &end);
+            if (*end || !(s > 0) || !(s <= 1))
+                return cli_usage_error("encode", "--step needs a number in (0, 1], not '%s'",
+                                       optarg);
+            ep.rel_step = s;
+            continue;
+        }
+        int k = cli_common_option(&c, "encode", opt, optarg);
+        if (k < 0)
+            return EXIT_USAGE;
+        if (k == 0)
+            return cli_usage_error("encode", "unexpected option");
+    }
+    if (optind >= argc)
+        return cli_usage_error("encode", "no input file");
+    if (argc - optind > 1)
+        return cli_usage_error("encode", "one input only (got %d)", argc - optind);
+    if (!c.output)
+        return cli_usage_error("encode", "no output: give -o OUT.rpl");
+    const char *in = argv[optind];
+
+    rpl_diag d;
+    rpl_diag_clear(&d);
+    int st = rpl_tmp_check_target(c.output, c.force, &d);
+    if (st < 0)
+        return cli_report("encode", st, &d);
+    rpl_read_opts ro = cli_read_opts(&c);
+    rpl_anim a;
+    st = rpl_anim_load(&a, in, &ro, &d);
+    if (st < 0)
+        return cli_report("encode", st, &d);
+    ep.limits = ro.limits;
+    uint8_t *buf = NULL;
+    size_t size = 0;
+    rpl_encode_stats s;
+    st = rpl_encode_anim(&a, &ep, &buf, &size, &s, &d);
+    if (st < 0) {
+        rpl_anim_free(&a);
+        return cli_report("encode", st, &d);
+    }
+    rpl_tmpfile t;
+    st = rpl_tmp_open(&t, c.output, &d);
+    if (st >= 0) {
+        fwrite(buf, 1, size, t.f);
+        st = rpl_tmp_close(&t, &d);
+    }
+    if (st >= 0)
+        st = rpl_tmp_commit(&t, c.force, &d);
+    rpl_tmp_discard(&t);
+    free(buf);
+    const uint32_t nv = a.mesh.nverts, nf = a.nframes;
+    rpl_anim_free(&a);
+    if (st < 0)
+        return cli_report("encode", st, &d);
+    double bpvf = rpl_bpvf(size, nv, nf);
+    if (c.json) {
+        json_out j;
+        json_begin(&j, stdout);
+        json_string(&j, "input", in);
+        json_string(&j, "output", c.output);
+        json_uint(&j, "vertices", nv);
+        json_uint(&j, "frames", nf);
+        json_double(&j, "rel_step", ep.rel_step);
+        json_uint(&j, "levels", s.levels);
+        json_uint(&j, "bytes", size);
+        json_uint(&j, "header_bytes", s.header_bytes);
+        json_uint(&j, "mesh_bytes", s.mesh_bytes);
+        json_uint(&j, "hierarchy_bytes", s.hierarchy_bytes);
+        json_uint(&j, "coef_bytes", s.coef_bytes);
+        json_uint(&j, "iframe_bytes", s.iframe_bytes);
+        json_double(&j, "bpvf", bpvf);
+        json_double(&j, "bpvf_mesh", rpl_bpvf(s.mesh_bytes, nv, nf));
+        json_double(&j, "bpvf_hierarchy", rpl_bpvf(s.hierarchy_bytes, nv, nf));
+        json_double(&j, "bpvf_coef", rpl_bpvf(s.coef_bytes, nv, nf));
+        json_double(&j, "max_error_bound", s.max_error_bound);
+        json_uint(&j, "clamped", s.clamped);
+        json_end(&j);
+    } else if (!c.quiet) {
+        printf("%s -> %s: %u frames of %u vertices, %u levels, step %g of diagonal %g\n", in,
+               c.output, nf, nv, s.levels, ep.rel_step, s.diagonal);
+        printf("  %zu bytes, %.4f bpvf (mesh %.4f, hierarchy %.4f, coefficients %.4f; "
+               "I-frame %llu bytes)\n",
+               size, bpvf, rpl_bpvf(s.mesh_bytes, nv, nf), rpl_bpvf(s.hierarchy_bytes, nv, nf),
+               rpl_bpvf(s.coef_bytes, nv, nf), (unsigned long long)s.iframe_bytes);
+        printf("  error bound per vertex %g%s\n", s.max_error_bound,
+               s.clamped ? " (exceeded: values were clamped)" : "");
+    }
+    return EXIT_OK;
+}

@@ -1,0 +1,156 @@
+/* ripple: the streaming .rpl decoder (stream format v0, docs/bitstream.md).
+ *
+ * Push-style: the caller owns the input and pushes it in pieces of any size (the result does
+ * not depend on how the stream is split); the decoder writes each frame into a buffer the
+ * caller provides. A complete loop:
+ *
+ * @code
+ *   rpl_decoder_params p;
+ *   rpl_decoder_default_params(&p);
+ *   rpl_decoder *d = NULL;
+ *   if (rpl_decoder_create(&d, &p) < 0) return -1;
+ *   uint8_t buf[65536];
+ *   rpl_in_buffer in = {buf, 0, 0};
+ *   float *xyz = NULL;      // f: a FILE * open on the .rpl stream
+ *   size_t cap = 0;
+ *   int st;
+ *   for (;;) {
+ *       rpl_decoder_info info;                          // allocate once the sizes are known
+ *       if (!xyz && rpl_decoder_get_info(d, &info) == RPL_OK) {
+ *           cap = sizeof(float) * 3 * (size_t)info.vertices;
+ *           xyz = malloc(cap);
+ *           if (!xyz) break;
+ *       }
+ *       st = rpl_decoder_decode_frame(d, xyz, 3 * sizeof(float), cap);
+ *       if (st == RPL_OK) { use(xyz); continue; }        // one frame delivered
+ *       if (st != RPL_NEED_INPUT) break;                // RPL_END or an error
+ *       if (in.pos == in.size) {                        // window used up: read more
+ *           in.size = fread(buf, 1, sizeof buf, f);
+ *           in.pos = 0;
+ *           if (in.size == 0) { st = rpl_decoder_finish(d); if (st == RPL_OK) st = RPL_END; break; }
+ *       }
+ *       st = rpl_decoder_push(d, &in);
+ *       if (st < 0) break;
+ *   }
+ *   // st == RPL_END: every frame was decoded; st < 0: rpl_strerror(st) at byte
+ *   // rpl_decoder_error_offset(d)
+ *   free(xyz);
+ *   rpl_decoder_destroy(&d);
+ * @endcode
+ *
+ * Memory: rpl_decoder_create() allocates the container reader (max_chunk_size bytes plus a
+ * few KB). The stream's structures (connectivity, hierarchy, pyramids, coefficient state:
+ * linear in the vertex count) are allocated once, when the MESH and HIER chunks arrive and
+ * when the first frame of the block (its I-frame) has been decoded, whose geometry gives the
+ * block's relaxation weights. No other frame allocates. Input counts beyond the limits are
+ * RPL_ERR_LIMIT, checked before anything is allocated from them.
+ *
+ * Errors are sticky: after a negative return every later call returns the same code until
+ * the decoder is destroyed. rpl_decoder_error_offset() gives the stream byte at fault.
+ *
+ * Threads: a decoder is used by one thread at a time; different decoders are independent.
+ */
+#ifndef RIPPLE_DECODER_H
+#define RIPPLE_DECODER_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "common.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/** Decoder settings: caps applied to untrusted input. */
+typedef struct rpl_decoder_params {
+    uint32_t max_vertices;   /**< default RPL_DEFAULT_MAX_VERTICES */
+    uint32_t max_triangles;  /**< default RPL_DEFAULT_MAX_TRIANGLES */
+    uint32_t max_frames;     /**< default RPL_DEFAULT_MAX_FRAMES */
+    uint32_t max_chunk_size; /**< largest chunk payload accepted, and the size of the input
+                                  buffer the decoder allocates; default 16 MiB */
+} rpl_decoder_params;
+
+/** Fills p with the defaults. NULL is ignored. Thread-safe. */
+RPL_API void rpl_decoder_default_params(rpl_decoder_params *p);
+
+/** The caller's input window (as zstd's ZSTD_inBuffer): the decoder consumes
+ * src[pos..size) and advances pos. The bytes are only read during rpl_decoder_push(). */
+typedef struct rpl_in_buffer {
+    const void *src;
+    size_t size;
+    size_t pos;
+} rpl_in_buffer;
+
+/** What the stream holds, once its MESH, HIER and BLCK chunks have been read. */
+typedef struct rpl_decoder_info {
+    uint32_t vertices;     /**< per frame */
+    uint32_t triangles;
+    uint32_t frames;       /**< frames the stream announces (and holds, when complete) */
+    uint32_t rate_num, rate_den; /**< frames per second as a fraction; 0/0 = unknown */
+    double frame_rate;     /**< rate_num / rate_den, 0 when unknown */
+    uint32_t levels;       /**< pyramid levels of the hierarchy (M_0 included) */
+    double rel_step;       /**< the encoder's relative quantisation step */
+    const uint32_t *tris;  /**< 3 * triangles vertex indices; owned by the decoder, valid
+                                until rpl_decoder_destroy() */
+} rpl_decoder_info;
+
+typedef struct rpl_decoder rpl_decoder;
+
+/** Creates a decoder (params NULL: defaults) in *out (NULL on failure).
+ * @return RPL_OK, RPL_ERR_INVALID_ARG (out NULL, a zero limit, max_chunk_size below 64),
+ *         RPL_ERR_NOMEM. Allocates (see Memory above). Thread-safe. */
+RPL_API int rpl_decoder_create(rpl_decoder **out, const rpl_decoder_params *params);
+
+/** Frees the decoder and everything it owns and sets *d to NULL; NULL and *d == NULL are
+ * ignored. */
+RPL_API void rpl_decoder_destroy(rpl_decoder **d);
+
+/** Consumes input from in (in->pos advances) until a frame has been decoded and is waiting
+ * for rpl_decoder_decode_frame(), the stream's END has been read, or in is used up. While a
+ * frame is waiting nothing is consumed.
+ * @return RPL_OK: a frame is waiting, or the stream is complete; RPL_NEED_INPUT: in is used
+ *         up, push more; a negative code (sticky): RPL_ERR_FORMAT (malformed: bad CRC,
+ *         chunk order, payload, or bytes after END, whenever they are pushed),
+ *         RPL_ERR_LIMIT, RPL_ERR_UNSUPPORTED (a
+ *         newer format or coder version), RPL_ERR_TRUNCATED (a frame's range-coder data is
+ *         too short), RPL_ERR_NOMEM; RPL_ERR_INVALID_ARG (NULL arguments, pos > size:
+ *         returned, not sticky).
+ * Allocates only as described in Memory above. */
+RPL_API int rpl_decoder_push(rpl_decoder *d, rpl_in_buffer *in);
+
+/** Fills info once the stream's MESH, HIER and BLCK chunks have been read.
+ * @return RPL_OK; RPL_NEED_INPUT (not yet: push more); the sticky error; RPL_ERR_INVALID_ARG.
+ * Does not allocate. */
+RPL_API int rpl_decoder_get_info(const rpl_decoder *d, rpl_decoder_info *info);
+
+/** Hands out the waiting frame: vertex v's x, y, z as three floats at
+ * (char *)dst + v * stride_bytes. The output is written sequentially and never read back.
+ * @param stride_bytes at least 3 * sizeof(float), a multiple of sizeof(float)
+ * @param capacity_bytes bytes available at dst: at least stride_bytes * (vertices - 1) +
+ *                       3 * sizeof(float)
+ * @return RPL_OK (a frame was written, in stream order); RPL_NEED_INPUT (no frame waiting:
+ *         push more); RPL_END (every frame has been delivered and END was read); the sticky
+ *         error; RPL_ERR_INVALID_ARG (dst NULL, a bad stride or a capacity too small: the
+ *         frame stays waiting, not sticky).
+ * Does not allocate. */
+RPL_API int rpl_decoder_decode_frame(rpl_decoder *d, float *dst, size_t stride_bytes,
+                                     size_t capacity_bytes);
+
+/** Says the input has ended: RPL_OK when the stream's END chunk was read, else
+ * RPL_ERR_TRUNCATED (sticky; the error offset is the end of the input). */
+RPL_API int rpl_decoder_finish(rpl_decoder *d);
+
+/** Absolute stream offset of the byte the sticky error is about, or -1 without an error
+ * (or for d NULL). */
+RPL_API int64_t rpl_decoder_error_offset(const rpl_decoder *d);
+
+/** A message describing the sticky error ("byte N: ..."), "" without one; never NULL; valid
+ * until the next call on d. */
+RPL_API const char *rpl_decoder_error_message(const rpl_decoder *d);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* RIPPLE_DECODER_H */

@@ -1,0 +1,414 @@
+/* The v0 codec end to end (include/ripple/encoder.h, include/ripple/decoder.h): round trips
+ * on synthetic animations (bit-exact against the encoder's closed loop, within its error
+ * bound), streaming in arbitrary splits, every prefix and bit flips of a stream (errors, not
+ * crashes), the API's argument checks, and `ripple encode` / `ripple decode`. */
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <cmocka.h>
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/wait.h>
+
+#include <ripple/decoder.h>
+#include <ripple/encoder.h>
+#include <ripple/io.h>
+#include <ripple/metrics.h>
+
+#include "common/container.h"
+#include "support.h"
+#include "synth.h"
+
+typedef struct encoded {
+    rpl_anim a;
+    uint8_t *data;
+    size_t size;
+    float *recon;
+    rpl_encode_stats stats;
+} encoded;
+
+static void encode(encoded *e, int which, double rel)
+{
+    memset(e, 0, sizeof *e);
+    int st = which == 0   ? synth_grid(&e->a, 24, 20, 8)
+             : which == 1 ? synth_sphere(&e->a, 12, 20, 6)
+             : which == 2 ? synth_two_components(&e->a, 14, 5)
+                          : synth_grid(&e->a, 4, 3, 3); /* too small to decimate: 1 level */
+    assert_int_equal(st, RPL_OK);
+    rpl_encoder_params p;
+    rpl_encoder_default_params(&p);
+    p.rel_step = rel;
+    size_t n = 3 * (size_t)e->a.mesh.nverts * e->a.nframes;
+    e->recon = malloc(sizeof(float) * n);
+    assert_non_null(e->recon);
+    p.reconstruction = e->recon;
+    rpl_diag d;
+    rpl_diag_clear(&d);
+    st = rpl_encode_anim(&e->a, &p, &e->data, &e->size, &e->stats, &d);
+    if (st)
+        fprintf(stderr, "# %s\n", d.message);
+    assert_int_equal(st, RPL_OK);
+    assert_non_null(e->data);
+    assert_int_equal(e->stats.total_bytes, e->size);
+}
+
+static void encoded_free(encoded *e)
+{
+    rpl_anim_free(&e->a);
+    free(e->data);
+    free(e->recon);
+}
+
+/* Decodes data fed in pieces: split(i) gives the size of the next piece. Returns the last
+ * status (RPL_END on success) and the frames decoded into out (room for max_frames). */
+static int decode_split(const uint8_t *data, size_t size, uint32_t nv, float *out,
+                        uint32_t max_frames, uint32_t *nframes, size_t (*split)(size_t),
+                        int call_finish)
+{
+    rpl_decoder *d = NULL;
+    assert_int_equal(rpl_decoder_create(&d, NULL), RPL_OK);
+    rpl_in_buffer in = {data, 0, 0};
+    size_t given = 0, piece = 0;
+    uint32_t f = 0;
+    int st;
+    for (;;) {
+        float *dst = out + 3 * (size_t)nv * (f < max_frames ? f : 0);
+        st = rpl_decoder_decode_frame(d, dst, 3 * sizeof(float), sizeof(float) * 3 * nv);
+        if (st == RPL_OK) {
+            assert_true(f < max_frames);
+            f++;
+            continue;
+        }
+        if (st != RPL_NEED_INPUT)
+            break;
+        if (in.pos == in.size) {
+            if (given == size) {
+                st = call_finish ? rpl_decoder_finish(d) : RPL_NEED_INPUT;
+                if (st == RPL_OK)
+                    st = rpl_decoder_decode_frame(d, dst, 12, sizeof(float) * 3 * nv);
+                break;
+            }
+            size_t k = split(piece++);
+            if (k > size - given)
+                k = size - given;
+            in.size = given + k;
+            given += k;
+        }
+        st = rpl_decoder_push(d, &in);
+        if (st < 0)
+            break;
+    }
+    if (st < 0) {
+        assert_true(rpl_decoder_error_offset(d) >= 0);
+        assert_true(strlen(rpl_decoder_error_message(d)) > 0);
+        /* sticky */
+        assert_int_equal(rpl_decoder_decode_frame(d, out, 12, 12), st);
+        rpl_in_buffer none = {data, 0, 0};
+        assert_int_equal(rpl_decoder_push(d, &none), st);
+    }
+    rpl_decoder_destroy(&d);
+    assert_null(d);
+    *nframes = f;
+    return st;
+}
+
+static size_t split_all(size_t i) { (void)i; return SIZE_MAX; }
+static size_t split_one(size_t i) { (void)i; return 1; }
+static uint32_t rng = 12345;
+static size_t split_random(size_t i)
+{
+    (void)i;
+    rng = rng * 1103515245u + 12345u;
+    return (rng >> 16) % 97 + ((rng >> 8) % 4 == 0 ? 300 : 0);
+}
+
+static void test_round_trip(void **state)
+{
+    (void)state;
+    for (int which = 0; which < 4; which++) {
+        for (int si = 0; si < 2; si++) {
+            encoded e;
+            encode(&e, which, si ? 3e-3 : 5e-4);
+            const uint32_t nv = e.a.mesh.nverts, nf = e.a.nframes;
+            float *out = malloc(sizeof(float) * 3 * (size_t)nv * nf);
+            assert_non_null(out);
+            uint32_t got = 0;
+            assert_int_equal(decode_split(e.data, e.size, nv, out, nf, &got, split_all, 1),
+                             RPL_END);
+            assert_int_equal(got, nf);
+            /* the decoder's output is the encoder's closed loop, bit for bit */
+            assert_memory_equal(out, e.recon, sizeof(float) * 3 * (size_t)nv * nf);
+            /* and within the closed loop's bound of the original, every vertex */
+            double worst = 0;
+            for (size_t v = 0; v < (size_t)nv * nf; v++) {
+                double s = 0;
+                for (int c = 0; c < 3; c++) {
+                    double dd = (double)out[3 * v + c] - e.a.frames[3 * v + c];
+                    s += dd * dd;
+                }
+                worst = fmax(worst, sqrt(s));
+            }
+            assert_true(worst <= e.stats.max_error_bound * (1 + 1e-6) + 1e-6 * e.stats.diagonal);
+            /* rate: parts add up; bpvf sane; framing is what the container adds */
+            assert_int_equal(e.stats.header_bytes + e.stats.mesh_bytes +
+                                 e.stats.hierarchy_bytes + e.stats.coef_bytes + 12,
+                             e.size);
+            double bpvf = rpl_bpvf(e.size, nv, nf);
+            assert_true(bpvf > 0.1 && bpvf < (which == 3 ? 200 : 40));
+            assert_int_equal(e.stats.clamped, 0);
+            assert_true(which == 3 || e.stats.levels >= 2);
+            rpl_stream_header h;
+            assert_int_equal(rpl_container_parse(e.data, e.size, NULL, &h, NULL, NULL, NULL), 0);
+            assert_int_equal(h.vertices, nv);
+            assert_int_equal(h.frames, nf);
+            assert_int_equal(h.coder_params_size, 34);
+            /* the decoder's info */
+            rpl_decoder *d = NULL;
+            assert_int_equal(rpl_decoder_create(&d, NULL), RPL_OK);
+            rpl_decoder_info info;
+            assert_int_equal(rpl_decoder_get_info(d, &info), RPL_NEED_INPUT);
+            rpl_in_buffer in = {e.data, e.size, 0};
+            assert_int_equal(rpl_decoder_push(d, &in), RPL_OK); /* stops at frame 0 */
+            assert_true(in.pos < in.size);
+            assert_int_equal(rpl_decoder_get_info(d, &info), RPL_OK);
+            assert_int_equal(info.vertices, nv);
+            assert_int_equal(info.triangles, e.a.mesh.ntris);
+            assert_int_equal(info.frames, nf);
+            assert_int_equal(info.levels, e.stats.levels);
+            assert_memory_equal(info.tris, e.a.mesh.tris, sizeof(uint32_t) * 3 * info.triangles);
+            /* a wider stride; a too small buffer is refused without losing the frame */
+            float *wide = malloc(sizeof(float) * 4 * nv);
+            assert_int_equal(rpl_decoder_decode_frame(d, wide, 16, 16 * (size_t)nv - 5),
+                             RPL_ERR_INVALID_ARG);
+            assert_int_equal(rpl_decoder_decode_frame(d, wide, 13, 16 * (size_t)nv),
+                             RPL_ERR_INVALID_ARG);
+            assert_int_equal(rpl_decoder_decode_frame(d, wide, 16, 16 * (size_t)nv - 4), RPL_OK);
+            for (uint32_t v = 0; v < nv; v++)
+                assert_memory_equal(wide + 4 * (size_t)v, e.recon + 3 * (size_t)v, 12);
+            assert_int_equal(rpl_decoder_decode_frame(d, wide, 16, 16 * (size_t)nv),
+                             RPL_NEED_INPUT);
+            free(wide);
+            rpl_decoder_destroy(&d);
+            free(out);
+            encoded_free(&e);
+        }
+    }
+}
+
+static void test_streaming(void **state)
+{
+    (void)state;
+    encoded e;
+    encode(&e, 2, 1e-3);
+    const uint32_t nv = e.a.mesh.nverts, nf = e.a.nframes;
+    size_t n = 3 * (size_t)nv * nf;
+    float *a = malloc(sizeof(float) * n), *b = malloc(sizeof(float) * n);
+    uint32_t got = 0;
+    assert_int_equal(decode_split(e.data, e.size, nv, a, nf, &got, split_one, 1), RPL_END);
+    assert_int_equal(got, nf);
+    assert_memory_equal(a, e.recon, sizeof(float) * n);
+    for (int r = 0; r < 5; r++) {
+        memset(b, 0, sizeof(float) * n);
+        assert_int_equal(decode_split(e.data, e.size, nv, b, nf, &got, split_random, 1),
+                         RPL_END);
+        assert_int_equal(got, nf);
+        assert_memory_equal(a, b, sizeof(float) * n);
+    }
+    /* in an exact-size copy, so reading past the end would be caught by ASan */
+    uint8_t *copy = malloc(e.size);
+    memcpy(copy, e.data, e.size);
+    assert_int_equal(decode_split(copy, e.size, nv, b, nf, &got, split_random, 1), RPL_END);
+    assert_memory_equal(a, b, sizeof(float) * n);
+    free(copy);
+    free(a);
+    free(b);
+    encoded_free(&e);
+}
+
+static void test_prefixes_and_flips(void **state)
+{
+    (void)state;
+    encoded e;
+    encode(&e, 1, 3e-3);
+    const uint32_t nv = e.a.mesh.nverts, nf = e.a.nframes;
+    float *out = malloc(sizeof(float) * 3 * (size_t)nv * nf);
+    for (size_t len = 0; len < e.size; len++) {
+        uint8_t *p = malloc(len ? len : 1);
+        memcpy(p, e.data, len);
+        uint32_t got = 0;
+        int st = decode_split(p, len, nv, out, nf, &got, split_all, len % 2);
+        if (len % 2)
+            assert_true(st < 0); /* finish says where the stream was cut */
+        else
+            assert_true(st < 0 || st == RPL_NEED_INPUT);
+        assert_true(got <= nf);
+        if (got)
+            assert_memory_equal(out, e.recon, sizeof(float) * 3 * (size_t)nv * got);
+        free(p);
+    }
+    /* one flipped bit anywhere is an error (the header and every chunk carry a CRC) */
+    uint8_t *p = malloc(e.size);
+    for (size_t i = 0; i < e.size; i++) {
+        memcpy(p, e.data, e.size);
+        p[i] ^= (uint8_t)(1u << (i * 5 % 8));
+        uint32_t got = 0;
+        int st = decode_split(p, e.size, nv, out, nf, &got, split_all, 1);
+        if (st >= 0)
+            fprintf(stderr, "# flip of byte %zu (of %zu) bit %zu not detected\n", i, e.size, i * 5 % 8);
+        assert_true(st < 0);
+    }
+    /* trailing bytes */
+    uint8_t *q = malloc(e.size + 1);
+    memcpy(q, e.data, e.size);
+    q[e.size] = 0;
+    uint32_t got = 0;
+    assert_int_equal(decode_split(q, e.size + 1, nv, out, nf, &got, split_all, 1),
+                     RPL_ERR_FORMAT);
+    free(q);
+    free(p);
+    free(out);
+    encoded_free(&e);
+}
+
+static void test_api(void **state)
+{
+    (void)state;
+    assert_string_equal(rpl_strerror(RPL_NEED_INPUT), "more input needed");
+    assert_int_equal(RPL_NEED_INPUT, 2);
+    rpl_decoder *d = NULL;
+    assert_int_equal(rpl_decoder_create(NULL, NULL), RPL_ERR_INVALID_ARG);
+    rpl_decoder_params p;
+    rpl_decoder_default_params(&p);
+    p.max_vertices = 0;
+    assert_int_equal(rpl_decoder_create(&d, &p), RPL_ERR_INVALID_ARG);
+    assert_null(d);
+    rpl_decoder_destroy(NULL);
+    rpl_decoder_destroy(&d);
+    assert_int_equal(rpl_decoder_push(NULL, NULL), RPL_ERR_INVALID_ARG);
+    assert_int_equal(rpl_decoder_decode_frame(NULL, NULL, 12, 12), RPL_ERR_INVALID_ARG);
+    assert_int_equal(rpl_decoder_error_offset(NULL), -1);
+    assert_string_equal(rpl_decoder_error_message(NULL), "");
+    /* limits */
+    encoded e;
+    encode(&e, 0, 1e-3);
+    rpl_decoder_default_params(&p);
+    p.max_vertices = e.a.mesh.nverts - 1;
+    assert_int_equal(rpl_decoder_create(&d, &p), RPL_OK);
+    rpl_in_buffer in = {e.data, e.size, 0};
+    int st = rpl_decoder_push(d, &in);
+    assert_int_equal(st, RPL_ERR_LIMIT);
+    assert_int_equal(rpl_decoder_push(d, &in), RPL_ERR_LIMIT);
+    rpl_in_buffer bad = {e.data, 1, 2};
+    assert_int_equal(rpl_decoder_push(d, &bad), RPL_ERR_INVALID_ARG);
+    rpl_decoder_destroy(&d);
+    /* encoder arguments */
+    uint8_t *out = NULL;
+    size_t size = 0;
+    rpl_encoder_params ep;
+    rpl_encoder_default_params(&ep);
+    ep.rel_step = 0;
+    assert_int_equal(rpl_encode_anim(&e.a, &ep, &out, &size, NULL, NULL), RPL_ERR_INVALID_ARG);
+    ep.rel_step = NAN;
+    assert_int_equal(rpl_encode_anim(&e.a, &ep, &out, &size, NULL, NULL), RPL_ERR_INVALID_ARG);
+    assert_int_equal(rpl_encode_anim(NULL, NULL, &out, &size, NULL, NULL), RPL_ERR_INVALID_ARG);
+    e.a.frames[7] = INFINITY;
+    assert_int_equal(rpl_encode_anim(&e.a, NULL, &out, &size, NULL, NULL), RPL_ERR_NONFINITE);
+    assert_null(out);
+    /* deterministic */
+    e.a.frames[7] = 0.5f;
+    uint8_t *o1 = NULL, *o2 = NULL;
+    size_t s1 = 0, s2 = 0;
+    assert_int_equal(rpl_encode_anim(&e.a, NULL, &o1, &s1, NULL, NULL), RPL_OK);
+    assert_int_equal(rpl_encode_anim(&e.a, NULL, &o2, &s2, NULL, NULL), RPL_OK);
+    assert_int_equal(s1, s2);
+    assert_memory_equal(o1, o2, s1);
+    free(o1);
+    free(o2);
+    encoded_free(&e);
+}
+
+/* `ripple encode` then `ripple decode`: the decoded file holds the closed loop exactly. */
+static void test_cli_round_trip(void **state)
+{
+    (void)state;
+    const char *exe = getenv("RPL_RIPPLE");
+    if (!exe) {
+        skip();
+        return;
+    }
+    char *dir = test_scratch_dir("codec-cli");
+    encoded e;
+    encode(&e, 1, 1e-3);
+    char *pc2 = test_join(dir, "s.pc2"), *obj = test_join(dir, "s.obj");
+    rpl_write_opts wo;
+    memset(&wo, 0, sizeof wo);
+    assert_int_equal(rpl_anim_save(&e.a, pc2, &wo, NULL), RPL_OK);
+    assert_int_equal(rpl_obj_write_mesh(obj, &e.a.mesh, e.a.frames, 1, NULL), RPL_OK);
+    /* what the program reads back from the files (PC2 keeps no frame rate), encoded here */
+    rpl_anim src;
+    assert_int_equal(rpl_anim_load(&src, pc2, NULL, NULL), RPL_OK);
+    encoded_free(&e);
+    memset(&e, 0, sizeof e);
+    e.a = src;
+    size_t nn = 3 * (size_t)src.mesh.nverts * src.nframes;
+    e.recon = malloc(sizeof(float) * nn);
+    rpl_encoder_params ep;
+    rpl_encoder_default_params(&ep);
+    ep.reconstruction = e.recon;
+    assert_int_equal(rpl_encode_anim(&e.a, &ep, &e.data, &e.size, &e.stats, NULL), RPL_OK);
+    char cmd[8192];
+    snprintf(cmd, sizeof cmd,
+             "cd '%s' && '%s' encode s.pc2 -o s.rpl --step 0.001 >enc.txt 2>&1 && "
+             "'%s' decode s.rpl -o d.pc2 >dec.txt 2>&1",
+             dir, exe, exe);
+    int status = system(cmd);
+    assert_true(WIFEXITED(status));
+    assert_int_equal(WEXITSTATUS(status), 0);
+    char *rpl = test_join(dir, "s.rpl"), *dpc2 = test_join(dir, "d.pc2");
+    size_t n = 0;
+    uint8_t *bytes = test_read_file(rpl, &n);
+    assert_non_null(bytes);
+    assert_int_equal(n, e.size);
+    assert_memory_equal(bytes, e.data, n); /* the library's stream, byte for byte */
+    free(bytes);
+    rpl_anim back;
+    rpl_read_opts ro;
+    memset(&ro, 0, sizeof ro);
+    assert_int_equal(rpl_anim_load(&back, dpc2, &ro, NULL), RPL_OK); /* finds d.obj */
+    assert_int_equal(back.nframes, e.a.nframes);
+    assert_memory_equal(back.frames, e.recon, sizeof(float) * 3 * (size_t)e.a.mesh.nverts * e.a.nframes);
+    assert_memory_equal(back.mesh.tris, e.a.mesh.tris, sizeof(uint32_t) * 3 * e.a.mesh.ntris);
+    rpl_anim_free(&back);
+    /* outputs are kept without --force; bad streams are bad input (exit 1) */
+    snprintf(cmd, sizeof cmd, "cd '%s' && '%s' encode s.pc2 -o s.rpl >/dev/null 2>&1", dir, exe);
+    status = system(cmd);
+    assert_int_equal(WEXITSTATUS(status), 3);
+    snprintf(cmd, sizeof cmd, "cd '%s' && head -c 300 s.rpl > cut.rpl && '%s' decode cut.rpl -o c.pc2 >/dev/null 2>&1", dir, exe);
+    status = system(cmd);
+    assert_int_equal(WEXITSTATUS(status), 1);
+    snprintf(cmd, sizeof cmd, "cd '%s' && test ! -e c.pc2 && test ! -e c.obj", dir);
+    assert_int_equal(system(cmd), 0);
+    free(rpl);
+    free(dpc2);
+    free(pc2);
+    free(obj);
+    encoded_free(&e);
+    test_remove_tree(dir);
+    free(dir);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_round_trip),
+        cmocka_unit_test(test_streaming),
+        cmocka_unit_test(test_prefixes_and_flips),
+        cmocka_unit_test(test_api),
+        cmocka_unit_test(test_cli_round_trip),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
