@@ -108,6 +108,29 @@ static void test_coefficient_counts(void **state)
     rpl_anim_free(&a);
 }
 
+/* A mesh too small to decimate gives a one-level pyramid: every vertex is a coarsest
+ * position, and analysis / synthesis is the identity. */
+static void test_one_level(void **state)
+{
+    (void)state;
+    rpl_anim a;
+    assert_int_equal(synth_sphere(&a, 3, 4, 2), RPL_OK);
+    rpl_decimate_params dp;
+    rpl_decimate_default_params(&dp);
+    dp.min_vertices = 1000;
+    fixture fx;
+    assert_int_equal(rpl_decimate(&fx.h, a.mesh.tris, a.mesh.ntris, a.mesh.nverts, a.frames, &dp,
+                                  NULL, NULL), RPL_OK);
+    assert_int_equal(fx.h.nlevels, 1);
+    assert_int_equal(rpl_pyramid_build(&fx.p, &fx.h, a.frames, NULL), RPL_OK);
+    assert_int_equal(rpl_pyramid_work_init(&fx.w, &fx.p), RPL_OK);
+    assert_int_equal(rpl_pyramid_ncoef(&fx.p, RPL_MODE_WAVELET), a.mesh.nverts);
+    assert_int_equal(rpl_pyramid_ncoef(&fx.p, RPL_MODE_EDITING), a.mesh.nverts);
+    assert_true(round_trip_error(&fx, &a, RPL_MODE_WAVELET) == 0.0);
+    release(&fx);
+    rpl_anim_free(&a);
+}
+
 static void test_round_trip_synthetic(void **state)
 {
     (void)state;
@@ -426,6 +449,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_coefficient_counts),
+        cmocka_unit_test(test_one_level),
         cmocka_unit_test(test_round_trip_synthetic),
         cmocka_unit_test(test_planar_details),
         cmocka_unit_test(test_subdivide_keeps_evens),

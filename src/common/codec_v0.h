@@ -52,14 +52,6 @@ static inline void rpl_coder_block_write(const rpl_coder_block *c, uint8_t out[R
     out[33] = c->gs_sweeps;
 }
 
-/** Quantised 3-vectors per frame. rpl_pyramid_ncoef() counts 0 for a one-level pyramid
- * (no decimation happened: the coarsest level is M_0 itself), where every vertex is a
- * coarsest position. */
-static inline size_t rpl_codec_ncoef(const rpl_pyramid *p)
-{
-    return p->nlevels == 1 ? p->h->levels[0].nverts : rpl_pyramid_ncoef(p, RPL_MODE_WAVELET);
-}
-
 /** Context set of coefficient entry i (coefficient i / 3, component i % 3) of level lv
  * whose previous residual had class cls. */
 static inline size_t rpl_codec_ctx_index(uint32_t lv, size_t i, uint8_t cls)

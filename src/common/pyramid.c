@@ -125,7 +125,10 @@ size_t rpl_pyramid_coef_offset(const rpl_pyramid *p, rpl_pyramid_mode mode, uint
 
 size_t rpl_pyramid_ncoef(const rpl_pyramid *p, rpl_pyramid_mode mode)
 {
-    return rpl_pyramid_coef_offset(p, mode, 0) + level_details(p, mode, 0);
+    /* Level 0's block: its details, or, in a one-level pyramid (nothing was decimated), the
+     * coarsest positions, which are then every vertex. */
+    size_t last = p->nlevels == 1 ? p->h->levels[0].nverts : level_details(p, mode, 0);
+    return rpl_pyramid_coef_offset(p, mode, 0) + last;
 }
 
 int rpl_pyramid_work_init(rpl_pyramid_work *w, const rpl_pyramid *p)

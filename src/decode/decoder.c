@@ -201,7 +201,7 @@ static int on_hier(rpl_decoder *d, const rpl_container_chunk *c)
         st = rpl_pyramid_work_init(&d->w, &d->pu);
     if (st < 0)
         return fail(d, st, at, "HIER: the pyramid: %s", rpl_strerror(st));
-    d->nc = rpl_codec_ncoef(&d->pu);
+    d->nc = rpl_pyramid_ncoef(&d->pu, RPL_MODE_WAVELET);
     size_t nctx = (size_t)(d->n + 1) * 2 * RPL_CODEC_NCLASS;
     d->ctx = malloc(sizeof *d->ctx * nctx);
     d->qc = malloc(sizeof(int32_t) * 3 * d->nc);

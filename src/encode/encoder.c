@@ -148,7 +148,7 @@ int rpl_encode_anim(const rpl_anim *a, const rpl_encoder_params *params, uint8_t
         goto done;
 
     const uint32_t n = h.nlevels - 1;
-    const size_t nc = rpl_codec_ncoef(&pu);
+    const size_t nc = rpl_pyramid_ncoef(&pu, RPL_MODE_WAVELET);
     double steps[64], isteps[64];
     for (uint32_t k = 0; k < n; k++) {
         steps[k] = rel * dgn * pow(0.8, (double)(n - 1 - k)); /* coarse levels finer */
