@@ -8,6 +8,7 @@
 #include "json.h"
 #include "options.h"
 #include "progress.h"
+#include "stream_info.h"
 
 static const char info_help[] =
     "usage: ripple info [OPTIONS] FILE...\n"
@@ -18,9 +19,15 @@ static const char info_help[] =
     "and duplicate triangles, unreferenced and coincident vertices) and the bounding box of\n"
     "all frames. Every frame is read and checked.\n"
     "\n"
+    "For a .rpl stream (recognised by its first bytes): format version, counts, blocks and\n"
+    "keyframes, size, bpvf and its split into mesh / hierarchy / coefficients, and the chunks;\n"
+    "every chunk's checksum is verified, nothing is decoded.\n"
+    "\n"
     "options:\n" CLI_COMMON_HELP;
 
 typedef struct info_result {
+    int is_stream; /* a .rpl stream: only `stream` is filled */
+    stream_info stream;
     rpl_anim_info info;
     rpl_mesh_report rep;
     uint32_t npolys, nfanned, nuvs;
@@ -137,6 +144,10 @@ static void print_text(const char *path, const info_result *x)
 
 static void print_json(json_out *j, const char *path, const info_result *x)
 {
+    if (x->is_stream) {
+        stream_info_print_json(j, path, &x->stream);
+        return;
+    }
     const rpl_mesh_report *r = &x->rep;
     json_string(j, "file", path);
     json_string(j, "format", rpl_format_name(x->info.format));
@@ -200,7 +211,10 @@ int cmd_info(int argc, char **argv)
     for (int i = 0; i < nfiles; i++) {
         rpl_diag d;
         rpl_diag_clear(&d);
-        int st = gather(argv[optind + i], &c, &res[i], &d);
+        const char *path = argv[optind + i];
+        res[i].is_stream = stream_info_is_stream(path);
+        int st = res[i].is_stream ? stream_info_gather(path, &c, &res[i].stream, &d)
+                                  : gather(path, &c, &res[i], &d);
         if (st < 0) {
             int e = cli_report("info", st, &d);
             if (worst == EXIT_OK || e > worst)
@@ -208,8 +222,12 @@ int cmd_info(int argc, char **argv)
             continue;
         }
         ok[i] = 1;
-        if (!c.json && !c.quiet)
-            print_text(argv[optind + i], &res[i]);
+        if (!c.json && !c.quiet) {
+            if (res[i].is_stream)
+                stream_info_print_text(path, &res[i].stream);
+            else
+                print_text(path, &res[i]);
+        }
     }
     if (c.json) {
         json_out j;

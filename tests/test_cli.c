@@ -245,6 +245,36 @@ static void test_pyramid(void **state)
     assert_int_equal(run("pyramid"), 2);
 }
 
+/* ripple info on a .rpl stream: counts, blocks, size and rate split; damage is reported with
+ * the byte. */
+static void test_stream_info(void **state)
+{
+    (void)state;
+    assert_int_equal(run("encode sphere.pc2 -o sphere.rpl --force"), 0);
+    assert_int_equal(run("info --json sphere.rpl"), 0);
+    const char *keys[] = {"\"format\":\"rpl\"", "\"vertices\":30", "\"triangles\":56",
+                          "\"frames\":4", "\"bytes\":", "\"bpvf\":", "\"blocks\":1",
+                          "\"keyframes\":1", "\"FRAM\":{\"count\":4,"};
+    for (size_t i = 0; i < sizeof keys / sizeof *keys; i++)
+        if (!strstr(out_text, keys[i]))
+            fail_msg("ripple info --json sphere.rpl lacks %s: %s", keys[i], out_text);
+    assert_int_equal(run("info sphere.rpl"), 0);
+    assert_non_null(strstr(out_text, "rate split"));
+    /* a damaged copy: the checksum names the byte */
+    char *p = test_join(dir, "sphere.rpl");
+    size_t n = 0;
+    unsigned char *b = test_read_file(p, &n);
+    assert_non_null(b);
+    b[n - 20] ^= 0x40;
+    char *q = test_join(dir, "damaged.rpl");
+    assert_int_equal(test_write_file(q, b, n), 0);
+    assert_int_equal(run("info damaged.rpl"), 1);
+    assert_non_null(strstr(err_text, "damaged.rpl: byte "));
+    free(b);
+    free(p);
+    free(q);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -254,6 +284,7 @@ int main(void)
         cmocka_unit_test(test_convert_round_trip),
         cmocka_unit_test(test_eval),
         cmocka_unit_test(test_pyramid),
+        cmocka_unit_test(test_stream_info),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }

@@ -1,0 +1,179 @@
+/* ripple info on a .rpl stream; see stream_info.h. */
+#include "stream_info.h"
+
+#include <errno.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "common/container.h"
+
+static const uint8_t magic[8] = {0x89, 'R', 'P', 'L', '\r', '\n', 0x1A, '\n'};
+
+int stream_info_is_stream(const char *path)
+{
+    FILE *f = fopen(path, "rb");
+    if (!f)
+        return 0;
+    uint8_t b[8];
+    int yes = fread(b, 1, 8, f) == 8 && !memcmp(b, magic, 8);
+    fclose(f);
+    return yes;
+}
+
+static int on_chunk(void *ctx, const rpl_container_chunk *c)
+{
+    stream_info *s = ctx;
+    if (c->id == RPL_TAG_BLCK)
+        s->blocks++;
+    if (c->id == RPL_TAG_FRAM)
+        s->frame_chunks++;
+    uint64_t b = (uint64_t)c->size + 12;
+    for (uint32_t i = 0; i < s->ntags; i++)
+        if (!strcmp(s->tags[i].tag, c->tag)) {
+            s->tags[i].count++;
+            s->tags[i].bytes += b;
+            return 0;
+        }
+    if (s->ntags == STREAM_INFO_MAX_TAGS) {
+        s->other_tags += b;
+        return 0;
+    }
+    memcpy(s->tags[s->ntags].tag, c->tag, 5);
+    s->tags[s->ntags].count = 1;
+    s->tags[s->ntags].bytes = b;
+    s->ntags++;
+    return 0;
+}
+
+int stream_info_gather(const char *path, const cli_common *c, stream_info *s, rpl_diag *d)
+{
+    memset(s, 0, sizeof *s);
+    FILE *f = fopen(path, "rb");
+    if (!f) {
+        d->code = RPL_ERR_IO;
+        snprintf(d->message, sizeof d->message, "%s: cannot open: %s", path, strerror(errno));
+        return RPL_ERR_IO;
+    }
+    /* The whole stream in memory: its size is the file's, not a count from the stream. */
+    size_t cap = 1 << 16, n = 0;
+    uint8_t *buf = malloc(cap);
+    while (buf) {
+        n += fread(buf + n, 1, cap - n, f);
+        if (n < cap)
+            break;
+        uint8_t *nb = realloc(buf, 2 * cap);
+        if (!nb) {
+            free(buf);
+            buf = NULL;
+            break;
+        }
+        buf = nb;
+        cap *= 2;
+    }
+    int read_err = ferror(f);
+    fclose(f);
+    if (!buf || read_err) {
+        free(buf);
+        d->code = buf ? RPL_ERR_IO : RPL_ERR_NOMEM;
+        snprintf(d->message, sizeof d->message, "%s: cannot read the stream", path);
+        return d->code;
+    }
+    rpl_container_limits lim;
+    rpl_container_limits_default(&lim);
+    lim.counts = c->limits;
+    rpl_stream_header h;
+    rpl_diag cd;
+    rpl_diag_clear(&cd);
+    int st = rpl_container_parse(buf, n, &lim, &h, on_chunk, s, &cd);
+    free(buf);
+    if (st < 0) {
+        *d = cd;
+        /* the container's messages name the byte; add the file */
+        snprintf(d->message, sizeof d->message, "%.200s: %.300s", path, cd.message);
+        return st;
+    }
+    s->vertices = h.vertices;
+    s->triangles = h.triangles;
+    s->frames = h.frames;
+    s->rate_num = h.rate_num;
+    s->rate_den = h.rate_den;
+    s->major = h.format_major;
+    s->minor = h.format_minor;
+    s->bytes = n;
+    s->header_bytes = h.header_size;
+    return RPL_OK;
+}
+
+static uint64_t tag_bytes(const stream_info *s, const char *tag)
+{
+    for (uint32_t i = 0; i < s->ntags; i++)
+        if (!strcmp(s->tags[i].tag, tag))
+            return s->tags[i].bytes;
+    return 0;
+}
+
+/* Bytes of every chunk but END (the rest of the stream is the header and END). */
+static uint64_t chunk_bytes(const stream_info *s)
+{
+    uint64_t b = s->other_tags;
+    for (uint32_t i = 0; i < s->ntags; i++)
+        b += s->tags[i].bytes;
+    return b;
+}
+
+void stream_info_print_text(const char *path, const stream_info *s)
+{
+    double vf = (double)s->vertices * s->frames;
+    printf("%s\n", path);
+    printf("  format        ripple stream %u.%u\n", s->major, s->minor);
+    printf("  vertices      %u\n", s->vertices);
+    printf("  triangles     %u\n", s->triangles);
+    printf("  frames        %u", s->frames);
+    if (s->rate_den)
+        printf(" at %g fps", (double)s->rate_num / s->rate_den);
+    printf("\n");
+    printf("  blocks        %u (each starts with a keyframe)\n", s->blocks);
+    printf("  bytes         %llu, %.4g bpvf\n", (unsigned long long)s->bytes,
+           rpl_bpvf(s->bytes, s->vertices, s->frames));
+    printf("  rate split    mesh %.4g, hierarchy %.4g, coefficients %.4g bpvf (header and "
+           "end %.4g)\n",
+           vf > 0 ? 8.0 * tag_bytes(s, "MESH") / vf : 0, vf > 0 ? 8.0 * tag_bytes(s, "HIER") / vf : 0,
+           vf > 0 ? 8.0 * (tag_bytes(s, "BLCK") + tag_bytes(s, "FRAM")) / vf : 0,
+           vf > 0 ? 8.0 * (double)(s->bytes - chunk_bytes(s)) / vf : 0);
+    printf("  chunks       ");
+    for (uint32_t i = 0; i < s->ntags; i++)
+        printf(" %s x%u (%llu B)", s->tags[i].tag, s->tags[i].count,
+               (unsigned long long)s->tags[i].bytes);
+    printf("\n");
+}
+
+void stream_info_print_json(json_out *j, const char *path, const stream_info *s)
+{
+    json_string(j, "file", path);
+    json_string(j, "format", "rpl");
+    json_uint(j, "format_major", s->major);
+    json_uint(j, "format_minor", s->minor);
+    json_uint(j, "vertices", s->vertices);
+    json_uint(j, "triangles", s->triangles);
+    json_uint(j, "frames", s->frames);
+    json_double(j, "frame_rate", s->rate_den ? (double)s->rate_num / s->rate_den : 0.0);
+    json_uint(j, "bytes", s->bytes);
+    json_double(j, "bpvf", rpl_bpvf(s->bytes, s->vertices, s->frames));
+    json_uint(j, "blocks", s->blocks);
+    json_uint(j, "keyframes", s->blocks);
+    json_uint(j, "header_bytes", s->header_bytes);
+    double vf = (double)s->vertices * s->frames;
+    json_double(j, "bpvf_mesh", vf > 0 ? 8.0 * tag_bytes(s, "MESH") / vf : 0);
+    json_double(j, "bpvf_hierarchy", vf > 0 ? 8.0 * tag_bytes(s, "HIER") / vf : 0);
+    json_double(j, "bpvf_coefficients",
+                vf > 0 ? 8.0 * (tag_bytes(s, "BLCK") + tag_bytes(s, "FRAM")) / vf : 0);
+    json_key_object(j, "chunks");
+    for (uint32_t i = 0; i < s->ntags; i++) {
+        json_key_object(j, s->tags[i].tag);
+        json_uint(j, "count", s->tags[i].count);
+        json_uint(j, "bytes", s->tags[i].bytes);
+        json_close_object(j);
+    }
+    json_close_object(j);
+}

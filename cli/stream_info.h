@@ -1,0 +1,37 @@
+/* ripple info on a .rpl stream: counts, chunks, blocks and the rate split, from a walk over
+ * the stream's chunks (every checksum verified; nothing decoded). */
+#ifndef RPL_CLI_STREAM_INFO_H
+#define RPL_CLI_STREAM_INFO_H
+
+#include <stdint.h>
+
+#include "json.h"
+#include "options.h"
+
+enum { STREAM_INFO_MAX_TAGS = 16 };
+
+typedef struct stream_info {
+    uint32_t vertices, triangles, frames;
+    uint32_t rate_num, rate_den;
+    uint8_t major, minor;
+    uint64_t bytes, header_bytes;
+    uint32_t blocks, frame_chunks;
+    uint32_t ntags;
+    struct {
+        char tag[5];
+        uint32_t count;
+        uint64_t bytes; /* payloads + 12 bytes of framing each */
+    } tags[STREAM_INFO_MAX_TAGS];
+    uint64_t other_tags; /* chunks past the table (never expected) */
+} stream_info;
+
+/** Nonzero when path names a ripple stream (its first bytes are the stream magic). */
+int stream_info_is_stream(const char *path);
+
+/** Reads and walks the stream at path. RPL_OK or an error with d filled. */
+int stream_info_gather(const char *path, const cli_common *c, stream_info *s, rpl_diag *d);
+
+void stream_info_print_text(const char *path, const stream_info *s);
+void stream_info_print_json(json_out *j, const char *path, const stream_info *s);
+
+#endif
