@@ -608,6 +608,29 @@ static void test_model_bounds(void **state)
     assert_int_equal(c.count, RPL_RC_COUNT_MAX);
 }
 
+/* A first window no encoder writes (0xFFFFFFFF) is refused at once: it used to decode, with
+ * the code outside its interval, to the same symbols as a different, valid stream (found by
+ * fuzz_range: 13 bytes of 0xFF read as 1600 ones). */
+static void test_impossible_window(void **state)
+{
+    (void)state;
+    uint8_t ff[13];
+    memset(ff, 0xFF, sizeof ff);
+    uint8_t *exact = malloc(sizeof ff);
+    assert_non_null(exact);
+    memcpy(exact, ff, sizeof ff);
+    rpl_rc_dec d;
+    rpl_rc_dec_init(&d, exact, sizeof ff);
+    assert_int_equal(rpl_rc_dec_error(&d), RPL_ERR_FORMAT);
+    rpl_rc_prob c;
+    rpl_rc_prob_init(&c);
+    for (int i = 0; i < 100; i++)
+        (void)rpl_rc_dec_bit(&d, &c);
+    assert_int_equal(rpl_rc_dec_error(&d), RPL_ERR_FORMAT); /* sticky */
+    assert_int_equal(rpl_rc_dec_end(&d), RPL_ERR_FORMAT);
+    free(exact);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -625,6 +648,7 @@ int main(void)
         cmocka_unit_test(test_escape_overflow),
         cmocka_unit_test(test_arg_errors),
         cmocka_unit_test(test_model_bounds),
+        cmocka_unit_test(test_impossible_window),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
