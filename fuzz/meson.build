@@ -1,7 +1,8 @@
 # Fuzz targets for the io parsers and the .rpl container. With -Dfuzz=true (clang) each is a
 # libFuzzer binary; in other builds with tests, replay_<target> runs the checked-in corpus
 # through the same code as `meson test --suite fuzz-regress`.
-fuzz_targets = ['obj', 'pc2', 'mdd', 'container', 'mesh_payload', 'hier_payload', 'range']
+fuzz_targets = ['obj', 'pc2', 'mdd', 'container', 'mesh_payload', 'hier_payload', 'range',
+                'decode', 'decode_stream']
 # Targets that need only the decoder-side library also build with -Dencoder=false.
 decoder_fuzz_targets = ['container']
 foreach t : fuzz_targets
