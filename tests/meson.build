@@ -2,7 +2,8 @@
 # case (CMOCKA_MESSAGE_OUTPUT=TAP). Tests that need ../shared/data skip cleanly without it.
 shared_data = meson.project_source_root() / '..' / 'shared' / 'data'
 test_env = ['CMOCKA_MESSAGE_OUTPUT=TAP', 'RPL_SHARED_DATA=' + shared_data,
-            'RPL_TEST_TMP=' + meson.current_build_dir() / 'tmp']
+            'RPL_TEST_TMP=' + meson.current_build_dir() / 'tmp',
+            'RPL_GOLDEN_DIR=' + meson.current_source_dir() / 'golden']
 
 synth_lib = static_library('synth', 'synth.c', 'support.c', dependencies: ripple_static_dep)
 synth_dep = declare_dependency(link_with: synth_lib, include_directories: include_directories('.'),

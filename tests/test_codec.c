@@ -126,6 +126,40 @@ static size_t split_random(size_t i)
     return (rng >> 16) % 97 + ((rng >> 8) % 4 == 0 ? 300 : 0);
 }
 
+/* Golden stream: format v0 is frozen by tests/golden/sphere-v0.rpl (a 12 x 20 sphere, 6
+ * frames, step 2e-3). The encoder must still write exactly those bytes, and they must decode
+ * to the closed-loop reconstruction. Changing a byte of the format means a version bump and a
+ * new golden file (write it with RPL_WRITE_GOLDEN=1 meson test test_codec). */
+static void test_golden(void **state)
+{
+    (void)state;
+    const char *dir = getenv("RPL_GOLDEN_DIR");
+    assert_non_null(dir);
+    char *path = test_join(dir, "sphere-v0.rpl");
+    encoded e;
+    encode(&e, 1, 2e-3);
+    const char *w = getenv("RPL_WRITE_GOLDEN");
+    if (w && *w == '1')
+        assert_int_equal(test_write_file(path, e.data, e.size), 0);
+    size_t n = 0;
+    uint8_t *golden = test_read_file(path, &n);
+    if (!golden)
+        fail_msg("%s is missing", path);
+    if (n != e.size || memcmp(golden, e.data, n))
+        fail_msg("the encoder no longer writes %s (%zu bytes now, %zu in the file): a format "
+                 "change needs a version bump and a new golden stream", path, e.size, n);
+    uint32_t nv = e.a.mesh.nverts, nf = 0;
+    float *out = malloc(sizeof(float) * 3 * nv * e.a.nframes);
+    assert_non_null(out);
+    assert_int_equal(decode_split(golden, n, nv, out, e.a.nframes, &nf, split_all, 1), RPL_END);
+    assert_int_equal(nf, e.a.nframes);
+    assert_memory_equal(out, e.recon, sizeof(float) * 3 * nv * e.a.nframes);
+    free(out);
+    free(golden);
+    free(path);
+    encoded_free(&e);
+}
+
 static void test_round_trip(void **state)
 {
     (void)state;
@@ -404,6 +438,7 @@ static void test_cli_round_trip(void **state)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_golden),
         cmocka_unit_test(test_round_trip),
         cmocka_unit_test(test_streaming),
         cmocka_unit_test(test_prefixes_and_flips),
