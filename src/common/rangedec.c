@@ -16,10 +16,10 @@ void rpl_rc_dec_init(rpl_rc_dec *d, const uint8_t *buf, size_t size)
      * first 4 bytes. */
     for (int i = 0; i < 4; i++)
         d->code = (d->code << 8) | rpl_rc_dec_byte(d);
-    /* Decisions and byte shifts preserve code < range, so the first window is the only place
-     * it can fail: a window of 0xFFFFFFFF is no encoder's (its values lie below 2^32 - 1). Left
-     * alone, the code would wander outside the interval, lose its top bits in the shifts and
-     * could look valid again later: a second byte stream for the same symbols (fuzz_range). */
+    /* A window of 0xFFFFFFFF is no encoder's (its values lie below 2^32 - 1): left alone, the
+     * code would sit outside the interval, lose its top bits in the shifts and could look
+     * valid again later, decoding a garbage stream as if it were the encoder's (fuzz_range:
+     * 13 bytes of 0xFF read as 1600 ones). */
     if (d->code >= d->range)
         d->err = RPL_ERR_FORMAT;
 }

@@ -18,9 +18,10 @@
  * End of stream: rpl_rc_dec_end() checks that the input was consumed exactly: every byte
  * read, a final state a valid stream reaches (code < range), and the last window equal to
  * the encoder's flush choice for the final interval with exactly the trimmed bytes padded.
- * So any appended bytes, zero or not, are caught. With the first-window check of
- * rpl_rc_dec_init() (a window of 0xFFFFFFFF is RPL_ERR_FORMAT), a stream the decoder accepts
- * is exactly the encoder's stream for the decoded symbols (canonical; fuzz_range checks it). A stream truncated by more than one byte
+ * So any appended bytes, zero or not, are caught. A first window of 0xFFFFFFFF (no encoder's)
+ * is RPL_ERR_FORMAT at once. The decoder does not guarantee that an accepted stream is the
+ * encoder's byte for byte for the decoded symbols (fuzz_range found non-canonical streams
+ * that decode; the frame's container checksum is what detects damage). A stream truncated by more than one byte
  * needs more padding than the flush can have trimmed (the flush trims >= 3 of 4 bytes) and
  * sets RPL_ERR_TRUNCATED (more than 4 bytes short always; 2..4 bytes in practice, unless the
  * wrong symbols decoded from the zeros happen to need fewer bytes). One byte short can pass
