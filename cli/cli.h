@@ -48,6 +48,16 @@ int cli_parse_u32(const char *s, uint32_t *out);
 /** Parses a non-negative integer that must fit in uint64_t; returns 0 or -1. */
 int cli_parse_u64(const char *s, uint64_t *out);
 
+/** "dir/name.pc2" -> "dir/name.obj" (malloc'd; NULL when out of memory): where the
+ * connectivity of a PC2 / MDD output goes, so ripple finds it again. */
+char *cli_sibling_obj(const char *path);
+
+/** Nonzero when path ends with ext (lowercase, with its dot), ignoring ASCII case. */
+int cli_has_ext(const char *path, const char *ext);
+
+/** Nonzero when a and b (b may be NULL or empty) name the same existing file. */
+int cli_same_file(const char *a, const char *b);
+
 /* Subcommands: argc/argv start at the subcommand name. Each returns an exit code. */
 int cmd_info(int argc, char **argv);
 int cmd_convert(int argc, char **argv);

@@ -1,7 +1,6 @@
 /* ripple convert: streams an animation from one format to another, frame by frame. */
 #include <stdlib.h>
 #include <string.h>
-#include <sys/stat.h>
 
 #include "json.h"
 #include "options.h"
@@ -23,45 +22,6 @@ static const char convert_help[] =
     "                      for MDD times)\n";
 
 enum { OPT_NO_MESH = OPT_FIRST_LOCAL, OPT_FPS };
-
-/* "dir/name.pc2" -> "dir/name.obj" (malloc'd). */
-static char *sibling_obj(const char *path)
-{
-    size_t n = strlen(path);
-    const char *dot = strrchr(path, '.'), *slash = strrchr(path, '/');
-    if (!dot || (slash && dot < slash))
-        dot = path + n;
-    size_t stem = (size_t)(dot - path);
-    char *p = malloc(stem + 5);
-    if (p) {
-        memcpy(p, path, stem);
-        memcpy(p + stem, ".obj", 5);
-    }
-    return p;
-}
-
-/* Whether a and b name the same existing file. */
-static int same_file(const char *a, const char *b)
-{
-    struct stat sa, sb;
-    return b && *b && stat(a, &sa) == 0 && stat(b, &sb) == 0 && sa.st_dev == sb.st_dev &&
-           sa.st_ino == sb.st_ino;
-}
-
-static int has_ext(const char *path, const char *ext)
-{
-    size_t n = strlen(path), e = strlen(ext);
-    if (n < e)
-        return 0;
-    for (size_t i = 0; i < e; i++) {
-        char a = path[n - e + i], b = ext[i];
-        if (a >= 'A' && a <= 'Z')
-            a = (char)(a - 'A' + 'a');
-        if (a != b)
-            return 0;
-    }
-    return 1;
-}
 
 int cmd_convert(int argc, char **argv)
 {
@@ -127,7 +87,7 @@ int cmd_convert(int argc, char **argv)
     wo.nframes = info.nframes;
     wo.frame_rate = fps > 0 ? fps : info.frame_rate;
     wo.start_time = info.start_time;
-    int cache_out = has_ext(c.output, ".pc2") || has_ext(c.output, ".mdd");
+    int cache_out = cli_has_ext(c.output, ".pc2") || cli_has_ext(c.output, ".mdd");
     xyz = malloc(sizeof(float) * 3 * (size_t)(m->nverts ? m->nverts : 1));
     if (!xyz) {
         st = RPL_ERR_NOMEM;
@@ -143,12 +103,12 @@ int cmd_convert(int argc, char **argv)
         if (f == 0 && cache_out && !no_mesh) {
             /* The cache holds positions only: its connectivity goes beside it, written
              * before the cache is committed so a failure leaves neither half-done. */
-            mesh_out = sibling_obj(c.output);
+            mesh_out = cli_sibling_obj(c.output);
             if (!mesh_out) {
                 st = RPL_ERR_NOMEM;
                 break;
             }
-            if (same_file(mesh_out, info.mesh_path)) {
+            if (cli_same_file(mesh_out, info.mesh_path)) {
                 /* The input's own connectivity file is already the right one. */
             } else {
                 st = rpl_obj_write_mesh(mesh_out, m, xyz, c.force, &d);

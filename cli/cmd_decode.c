@@ -18,37 +18,6 @@ static const char decode_help[] =
     "\n"
     "options:\n" CLI_COMMON_HELP;
 
-/* "dir/name.pc2" -> "dir/name.obj" (malloc'd). */
-static char *sibling_obj(const char *path)
-{
-    size_t n = strlen(path);
-    const char *dot = strrchr(path, '.'), *slash = strrchr(path, '/');
-    if (!dot || (slash && dot < slash))
-        dot = path + n;
-    size_t stem = (size_t)(dot - path);
-    char *p = malloc(stem + 5);
-    if (p) {
-        memcpy(p, path, stem);
-        memcpy(p + stem, ".obj", 5);
-    }
-    return p;
-}
-
-static int has_ext(const char *path, const char *ext)
-{
-    size_t n = strlen(path), e = strlen(ext);
-    if (n < e)
-        return 0;
-    for (size_t i = 0; i < e; i++) {
-        char a = path[n - e + i], b = ext[i];
-        if (a >= 'A' && a <= 'Z')
-            a = (char)(a - 'A' + 'a');
-        if (a != b)
-            return 0;
-    }
-    return 1;
-}
-
 int cmd_decode(int argc, char **argv)
 {
     static const struct option longopts[] = {CLI_COMMON_LONGOPTS, {NULL, 0, NULL, 0}};
@@ -127,8 +96,8 @@ int cmd_decode(int argc, char **argv)
             st = rpl_writer_open(&w, c.output, &mesh, &wo, &d);
             if (st < 0)
                 break;
-            if (has_ext(c.output, ".pc2") || has_ext(c.output, ".mdd")) {
-                mesh_out = sibling_obj(c.output);
+            if (cli_has_ext(c.output, ".pc2") || cli_has_ext(c.output, ".mdd")) {
+                mesh_out = cli_sibling_obj(c.output);
                 if (!mesh_out) {
                     st = RPL_ERR_NOMEM;
                     break;

@@ -5,6 +5,7 @@
 #include <stdarg.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 
 void cli_common_init(cli_common *c)
 {
@@ -107,4 +108,41 @@ int cli_report(const char *cmd, int status, const rpl_diag *d)
     if (status == RPL_ERR_EXISTS)
         fprintf(stderr, "(pass -f / --force to replace it)\n");
     return cli_exit_code(status);
+}
+
+char *cli_sibling_obj(const char *path)
+{
+    size_t n = strlen(path);
+    const char *dot = strrchr(path, '.'), *slash = strrchr(path, '/');
+    if (!dot || (slash && dot < slash))
+        dot = path + n;
+    size_t stem = (size_t)(dot - path);
+    char *p = malloc(stem + 5);
+    if (p) {
+        memcpy(p, path, stem);
+        memcpy(p + stem, ".obj", 5);
+    }
+    return p;
+}
+
+int cli_has_ext(const char *path, const char *ext)
+{
+    size_t n = strlen(path), e = strlen(ext);
+    if (n < e)
+        return 0;
+    for (size_t i = 0; i < e; i++) {
+        char a = path[n - e + i], b = ext[i];
+        if (a >= 'A' && a <= 'Z')
+            a = (char)(a - 'A' + 'a');
+        if (a != b)
+            return 0;
+    }
+    return 1;
+}
+
+int cli_same_file(const char *a, const char *b)
+{
+    struct stat sa, sb;
+    return b && *b && stat(a, &sa) == 0 && stat(b, &sb) == 0 && sa.st_dev == sb.st_dev &&
+           sa.st_ino == sb.st_ino;
 }
