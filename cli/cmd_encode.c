@@ -17,15 +17,36 @@ static const char encode_help[] =
     "\n"
     "options:\n" CLI_COMMON_HELP
     "  --step S            quantisation step relative to the bounding-box diagonal\n"
-    "                      (default 0.001; smaller is finer and larger)\n";
+    "                      (default 0.001; smaller is finer and larger)\n"
+    "  --keyframe-interval N  start a block (a random-access point, an I-frame) every N\n"
+    "                      frames (default 0: one block)\n"
+    "  --lambda L          rate-distortion trade-off of the quantiser, in squared steps\n"
+    "                      per bit (default 0.15; 0: plain rounding)\n"
+    "  --max-deviation D   the most, in steps, the optimisation may move a coefficient\n"
+    "                      (0.5 to 4, default 1; bounds every vertex's error)\n";
 
-enum { OPT_STEP = OPT_FIRST_LOCAL };
+enum { OPT_STEP = OPT_FIRST_LOCAL, OPT_KEYINT, OPT_LAMBDA, OPT_MAXDEV };
+
+/* A number option in [lo, hi]; 0 or a usage error. */
+static int number_option(const char *name, const char *arg, double lo, double hi, double *out)
+{
+    char *end;
+    double v = strtod(arg, &end);
+    if (end == arg || *end || !(v >= lo) || !(v <= hi))
+        return cli_usage_error("encode", "--%s needs a number in [%g, %g], not '%s'", name, lo,
+                               hi, arg);
+    *out = v;
+    return 0;
+}
 
 int cmd_encode(int argc, char **argv)
 {
     static const struct option longopts[] = {
         CLI_COMMON_LONGOPTS,
         {"step", required_argument, NULL, OPT_STEP},
+        {"keyframe-interval", required_argument, NULL, OPT_KEYINT},
+        {"lambda", required_argument, NULL, OPT_LAMBDA},
+        {"max-deviation", required_argument, NULL, OPT_MAXDEV},
         {NULL, 0, NULL, 0}};
     cli_common c;
     cli_common_init(&c);
@@ -45,6 +66,25 @@ int cmd_encode(int argc, char **argv)
                 return cli_usage_error("encode", "--step needs a number in (0, 1], not '%s'",
                                        optarg);
             ep.rel_step = s;
+            continue;
+        }
+        if (opt == OPT_KEYINT || opt == OPT_LAMBDA || opt == OPT_MAXDEV) {
+            double v = 0;
+            int bad = opt == OPT_KEYINT ? number_option("keyframe-interval", optarg, 0, 1e9, &v)
+                      : opt == OPT_LAMBDA ? number_option("lambda", optarg, 0, 1e5, &v)
+                                          : number_option("max-deviation", optarg, 0.5, 4, &v);
+            if (bad)
+                return bad;
+            if (opt == OPT_KEYINT) {
+                if (v != (double)(uint32_t)v)
+                    return cli_usage_error("encode", "--keyframe-interval needs a whole "
+                                           "number of frames, not '%s'", optarg);
+                ep.keyframe_interval = (uint32_t)v;
+            } else if (opt == OPT_LAMBDA) {
+                ep.rdo_lambda = v;
+            } else {
+                ep.max_deviation = v;
+            }
             continue;
         }
         int k = cli_common_option(&c, "encode", opt, optarg);
@@ -116,14 +156,18 @@ int cmd_encode(int argc, char **argv)
         json_double(&j, "bpvf_coef", rpl_bpvf(s.coef_bytes, nv, nf));
         json_double(&j, "max_error_bound", s.max_error_bound);
         json_uint(&j, "clamped", s.clamped);
+        json_uint(&j, "blocks", s.blocks);
+        json_uint(&j, "iframes_bytes", s.iframes_bytes);
+        json_uint(&j, "intra_bands", s.intra_bands);
+        json_uint(&j, "delta_bands", s.delta_bands);
         json_end(&j);
     } else if (!c.quiet) {
         printf("%s -> %s: %u frames of %u vertices, %u levels, step %g of diagonal %g\n", in,
                c.output, nf, nv, s.levels, ep.rel_step, s.diagonal);
         printf("  %zu bytes, %.4f bpvf (mesh %.4f, hierarchy %.4f, coefficients %.4f; "
-               "I-frame %llu bytes)\n",
+               "%u blocks, I-frames %llu bytes)\n",
                size, bpvf, rpl_bpvf(s.mesh_bytes, nv, nf), rpl_bpvf(s.hierarchy_bytes, nv, nf),
-               rpl_bpvf(s.coef_bytes, nv, nf), (unsigned long long)s.iframe_bytes);
+               rpl_bpvf(s.coef_bytes, nv, nf), s.blocks, (unsigned long long)s.iframes_bytes);
         printf("  error bound per vertex %g%s\n", s.max_error_bound,
                s.clamped ? " (exceeded: values were clamped)" : "");
     }

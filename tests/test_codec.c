@@ -1,4 +1,4 @@
-/* The v0 codec end to end (include/ripple/encoder.h, include/ripple/decoder.h): round trips
+/* The codec end to end (include/ripple/encoder.h, include/ripple/decoder.h): round trips
  * on synthetic animations (bit-exact against the encoder's closed loop, within its error
  * bound), streaming in arbitrary splits, every prefix and bit flips of a stream (errors, not
  * crashes), the API's argument checks, and `ripple encode` / `ripple decode`. */
@@ -19,6 +19,7 @@
 #include <ripple/io.h>
 #include <ripple/metrics.h>
 
+#include "common/codec.h"
 #include "common/container.h"
 #include "support.h"
 #include "synth.h"
@@ -126,7 +127,7 @@ static size_t split_random(size_t i)
     return (rng >> 16) % 97 + ((rng >> 8) % 4 == 0 ? 300 : 0);
 }
 
-/* Golden stream: format v0 is frozen by tests/golden/sphere-v0.rpl (a 12 x 20 sphere, 6
+/* Golden stream: codec v1 is frozen by tests/golden/sphere-v1.rpl (a 12 x 20 sphere, 6
  * frames, step 2e-3). The encoder must still write exactly those bytes, and they must decode
  * to the closed-loop reconstruction. Changing a byte of the format means a version bump and a
  * new golden file (write it with RPL_WRITE_GOLDEN=1 meson test test_codec). */
@@ -135,7 +136,7 @@ static void test_golden(void **state)
     (void)state;
     const char *dir = getenv("RPL_GOLDEN_DIR");
     assert_non_null(dir);
-    char *path = test_join(dir, "sphere-v0.rpl");
+    char *path = test_join(dir, "sphere-v1.rpl");
     encoded e;
     encode(&e, 1, 2e-3);
     const char *w = getenv("RPL_WRITE_GOLDEN");
@@ -199,7 +200,7 @@ static void test_round_trip(void **state)
             assert_int_equal(rpl_container_parse(e.data, e.size, NULL, &h, NULL, NULL, NULL), 0);
             assert_int_equal(h.vertices, nv);
             assert_int_equal(h.frames, nf);
-            assert_int_equal(h.coder_params_size, 34);
+            assert_int_equal(h.coder_params_size, RPL_CODER_BLOCK_SIZE);
             /* the decoder's info */
             rpl_decoder *d = NULL;
             assert_int_equal(rpl_decoder_create(&d, NULL), RPL_OK);

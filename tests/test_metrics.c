@@ -15,7 +15,7 @@
 
 #include <ripple/ripple.h>
 
-#include "metrics/normals.h"
+#include "common/normals.h"
 #include "metrics/percentile.h"
 #include "synth.h"
 

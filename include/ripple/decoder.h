@@ -1,4 +1,4 @@
-/* ripple: the streaming .rpl decoder (stream format v0, docs/bitstream.md).
+/* ripple: the streaming .rpl decoder (codec v1, docs/bitstream.md).
  *
  * Push-style: the caller owns the input and pushes it in pieces of any size (the result does
  * not depend on how the stream is split); the decoder writes each frame into a buffer the
@@ -40,10 +40,16 @@
  *
  * Memory: rpl_decoder_create() allocates the container reader (max_chunk_size bytes plus a
  * few KB). The stream's structures (connectivity, hierarchy, pyramids, coefficient state:
- * linear in the vertex count) are allocated once, when the MESH and HIER chunks arrive and
- * when the first frame of the block (its I-frame) has been decoded, whose geometry gives the
- * block's relaxation weights. No other frame allocates. Input counts beyond the limits are
- * RPL_ERR_LIMIT, checked before anything is allocated from them.
+ * linear in the vertex count, independent of the number of frames) are allocated when the
+ * MESH, HIER and INDX chunks arrive. The first frame of each block (its I-frame) rebuilds
+ * the block pyramid's relaxation weights from its decoded geometry: that frees the previous
+ * block's pyramid and allocates the same amount again. No other frame allocates
+ * (tests/test_decoder_alloc.c counts). Input counts beyond the limits are RPL_ERR_LIMIT,
+ * checked before anything is allocated from them.
+ *
+ * Seeking: the INDX chunk, near the start of the stream, lists the blocks; after
+ * rpl_decoder_get_info() succeeds, rpl_decoder_seek() repositions the decoder on the block
+ * holding a frame and says which byte of the stream to push next.
  *
  * Errors are sticky: after a negative return every later call returns the same code until
  * the decoder is destroyed. rpl_decoder_error_offset() gives the stream byte at fault.
@@ -82,7 +88,7 @@ typedef struct rpl_in_buffer {
     size_t pos;
 } rpl_in_buffer;
 
-/** What the stream holds, once its MESH, HIER and BLCK chunks have been read. */
+/** What the stream holds, once its MESH, HIER and INDX chunks have been read. */
 typedef struct rpl_decoder_info {
     uint32_t vertices;     /**< per frame */
     uint32_t triangles;
@@ -93,6 +99,8 @@ typedef struct rpl_decoder_info {
     double rel_step;       /**< the encoder's relative quantisation step */
     const uint32_t *tris;  /**< 3 * triangles vertex indices; owned by the decoder, valid
                                 until rpl_decoder_destroy() */
+    uint32_t blocks;       /**< blocks = random-access points (keyframes) */
+    uint32_t keyframe_interval; /**< the encoder's block length; 0: one block */
 } rpl_decoder_info;
 
 typedef struct rpl_decoder rpl_decoder;
@@ -119,7 +127,7 @@ RPL_API void rpl_decoder_destroy(rpl_decoder **d);
  * Allocates only as described in Memory above. */
 RPL_API int rpl_decoder_push(rpl_decoder *d, rpl_in_buffer *in);
 
-/** Fills info once the stream's MESH, HIER and BLCK chunks have been read.
+/** Fills info once the stream's MESH, HIER and INDX chunks have been read.
  * @return RPL_OK; RPL_NEED_INPUT (not yet: push more); the sticky error; RPL_ERR_INVALID_ARG.
  * Does not allocate. */
 RPL_API int rpl_decoder_get_info(const rpl_decoder *d, rpl_decoder_info *info);
@@ -136,6 +144,35 @@ RPL_API int rpl_decoder_get_info(const rpl_decoder *d, rpl_decoder_info *info);
  * Does not allocate. */
 RPL_API int rpl_decoder_decode_frame(rpl_decoder *d, float *dst, size_t stride_bytes,
                                      size_t capacity_bytes);
+
+/** Where a decoded frame goes (rpl_decoder_read_frame()). */
+typedef struct rpl_frame_out {
+    float *xyz;             /**< vertex v's x, y, z at (char *)xyz + v * xyz_stride */
+    size_t xyz_stride;      /**< >= 3 * sizeof(float), a multiple of sizeof(float) */
+    size_t xyz_capacity;    /**< bytes at xyz: >= xyz_stride * (vertices - 1) + 12 */
+    float *normals;         /**< NULL: not wanted; else unit area-weighted vertex normals
+                                 of the decoded positions ((0,0,0) where degenerate), laid
+                                 out as xyz */
+    size_t normal_stride;
+    size_t normal_capacity;
+    uint32_t frame;         /**< out: the index of the frame written */
+} rpl_frame_out;
+
+/** rpl_decoder_decode_frame() with optional vertex normals and the frame's index. Same
+ * returns; RPL_ERR_INVALID_ARG also for a bad normals layout. The normals are computed in
+ * double from the float positions, in a fixed order (identical on every build). Does not
+ * allocate. */
+RPL_API int rpl_decoder_read_frame(rpl_decoder *d, rpl_frame_out *out);
+
+/** Seeks to frame `frame`: the decoder drops any waiting frame and partial input and
+ * expects the stream from byte *offset on (the start of the block that holds the frame);
+ * the caller repositions its input there and pushes as before. The frames of the block
+ * before `frame` are decoded but not handed out, so the next frame delivered is `frame`.
+ * Needs the INDX chunk (rpl_decoder_get_info() returns RPL_OK).
+ * @return RPL_OK; RPL_NEED_INPUT (the index has not been read yet); RPL_ERR_RANGE (frame
+ *         >= frames); the sticky error; RPL_ERR_INVALID_ARG (NULL). The non-sticky errors
+ *         leave the decoder as it was. Does not allocate. */
+RPL_API int rpl_decoder_seek(rpl_decoder *d, uint32_t frame, uint64_t *offset);
 
 /** Says the input has ended: RPL_OK when the stream's END chunk was read, else
  * RPL_ERR_TRUNCATED (sticky; the error offset is the end of the input). */

@@ -1,9 +1,12 @@
-/* ripple: the .rpl encoder (stream format v0, docs/bitstream.md).
+/* ripple: the .rpl encoder (codec v1, docs/bitstream.md).
  *
- * Version 0 encodes a whole animation held in memory in one call: one static hierarchy built
- * by decimation, one block, an I-frame coded with geometry-free weights at a finer step, then
- * every other frame as the temporal delta of its closed-loop quantised wavelet coefficients,
- * range coded. A streaming (frame-by-frame) encoder comes later.
+ * Encodes a whole animation held in memory in one call: one static hierarchy built by
+ * decimation, the frames cut into blocks of keyframe_interval frames (random-access points);
+ * each block starts with an I-frame coded with geometry-free weights at a finer step, whose
+ * decoded geometry gives the block's relaxation weights; the other frames code their
+ * closed-loop quantised wavelet coefficients per band either intra or as the delta from the
+ * previous frame, with rate-distortion optimised quantisation and a context-adaptive binary
+ * range coder. A streaming (frame-by-frame) encoder comes later.
  */
 #ifndef RIPPLE_ENCODER_H
 #define RIPPLE_ENCODER_H
@@ -19,6 +22,9 @@ extern "C" {
 
 struct rpl_anim; /* io.h */
 
+#define RPL_ENCODER_DEFAULT_LAMBDA 0.15
+#define RPL_ENCODER_DEFAULT_MAX_DEVIATION 1.0
+
 /** Encoder settings. Fill with rpl_encoder_default_params(), then change what you need. */
 typedef struct rpl_encoder_params {
     /** Quantisation step relative to the bounding-box diagonal of the whole animation (all
@@ -27,6 +33,16 @@ typedef struct rpl_encoder_params {
     double rel_step;
     /** Caps on the input counts (RPL_ERR_LIMIT beyond them). Default rpl_limits_default(). */
     rpl_limits limits;
+    /** Frames per block: every keyframe_interval-th frame starts a block with an I-frame, a
+     * random-access point (rpl_decoder_seek()). 0: one block. Default 0. */
+    uint32_t keyframe_interval;
+    /** Rate-distortion trade-off of the quantiser: a bit is worth rdo_lambda squared steps
+     * (>= 0, finite; 0 = plain rounding). Default RPL_ENCODER_DEFAULT_LAMBDA. */
+    double rdo_lambda;
+    /** The largest deviation, in steps, the rate-distortion optimisation may give a
+     * coefficient (>= 0.5, <= 4; 0.5 = rounding to nearest). It bounds every vertex's error:
+     * see rpl_encode_stats.max_error_bound. Default RPL_ENCODER_DEFAULT_MAX_DEVIATION. */
+    double max_deviation;
     /** Optional, caller-owned: receives nframes * 3 * nverts floats, the positions the
      * decoder will output, bit for bit (the encoder's closed-loop reconstruction). NULL: not
      * wanted. */
@@ -42,12 +58,16 @@ typedef struct rpl_encode_stats {
     uint64_t mesh_bytes;        /**< MESH chunk */
     uint64_t hierarchy_bytes;   /**< HIER chunk */
     uint64_t coef_bytes;        /**< BLCK chunk and every FRAM chunk */
-    uint64_t iframe_bytes;      /**< the first FRAM chunk (the I-frame) */
+    uint64_t iframe_bytes;      /**< the first FRAM chunk (the first I-frame) */
     uint32_t levels;            /**< pyramid levels (M_0 included) */
     uint64_t clamped;           /**< quantised values clamped to +-2^30 (0 for sane steps) */
     double diagonal;            /**< bounding-box diagonal the steps are relative to */
     double max_error_bound;     /**< per-vertex error bound of the closed loop (Euclidean,
                                      in input units), over all frames */
+    uint32_t blocks;            /**< blocks (random-access points) */
+    uint64_t iframes_bytes;     /**< every block's first FRAM chunk */
+    uint64_t intra_bands;       /**< P-frame bands coded intra */
+    uint64_t delta_bands;       /**< P-frame bands coded as deltas */
 } rpl_encode_stats;
 
 /** Fills p with the defaults above. NULL is ignored. Thread-safe. */
@@ -62,8 +82,8 @@ RPL_API void rpl_encoder_default_params(rpl_encoder_params *p);
  * @param size   receives its size in bytes (0 on failure)
  * @param stats  filled on success when not NULL
  * @param diag   filled on failure when not NULL
- * @return RPL_OK, RPL_ERR_INVALID_ARG (NULL arguments, a bad rel_step, an empty
- *         animation), RPL_ERR_LIMIT, RPL_ERR_NONFINITE, RPL_ERR_RANGE (a triangle index >=
+ * @return RPL_OK, RPL_ERR_INVALID_ARG (NULL arguments, a bad rel_step, rdo_lambda or
+ *         max_deviation, an empty animation), RPL_ERR_LIMIT, RPL_ERR_NONFINITE, RPL_ERR_RANGE (a triangle index >=
  *         nverts), RPL_ERR_NOMEM.
  * Deterministic: the same input and parameters give the same bytes on every build.
  * Allocates working memory linear in the mesh size plus the output; frees it before

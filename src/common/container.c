@@ -325,6 +325,17 @@ static int chunk_done(rpl_container_reader *r, uint32_t stored, rpl_container_ev
     return 1;
 }
 
+int rpl_container_reader_seek(rpl_container_reader *r, uint64_t offset)
+{
+    if (!r || r->status < 0 || r->state == ST_HDR_FIXED || r->state == ST_HDR_REST ||
+        offset < r->header_size)
+        return RPL_ERR_INVALID_ARG;
+    r->state = ST_HEAD;
+    r->have = 0;
+    r->pos = offset;
+    return RPL_OK;
+}
+
 int rpl_container_push(rpl_container_reader *r, rpl_container_input *in,
                        rpl_container_event *ev)
 {

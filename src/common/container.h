@@ -159,6 +159,12 @@ void rpl_container_reader_reset(rpl_container_reader *r);
 int rpl_container_push(rpl_container_reader *r, rpl_container_input *in,
                        rpl_container_event *ev);
 
+/** Repositions the reader at absolute stream offset `offset`, where a chunk's tag must
+ * start (a seek index entry): the next byte pushed is taken as that byte. Only after the
+ * header has been read and without a sticky error (after END too): RPL_OK, else
+ * RPL_ERR_INVALID_ARG (nothing changes). Whatever was half-read is dropped. */
+int rpl_container_reader_seek(rpl_container_reader *r, uint64_t offset);
+
 /** The input has ended: 0 when END was read, else RPL_ERR_TRUNCATED (sticky) saying where. */
 int rpl_container_finish(rpl_container_reader *r);
 

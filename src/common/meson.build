@@ -2,10 +2,12 @@
 # relaxation operator, local frames, subdivision and synthesis.
 lib_sources += files(
   'container.c',
+  'coefmodel.c',
   'crc32c.c',
   'frames.c',
   'hierarchy.c',
   'mesh.c',
+  'normals.c',
   'payload_hier.c',
   'payload_mesh.c',
   'pyramid.c',

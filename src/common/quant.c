@@ -64,3 +64,70 @@ uint64_t rpl_pyramid_analyze_quantized(const rpl_pyramid *p, rpl_pyramid_work *w
         memcpy(recon, w->x[0], sizeof(double) * 3 * p->h->levels[0].nverts);
     return clamped;
 }
+
+/* The default band quantiser: plain dead-zone rounding (none on the coarsest positions). */
+static void deadzone_band(double z, uint32_t band, const double *u, size_t count, int32_t *q)
+{
+    const double zz = band == 0 ? 0.0 : z;
+    for (size_t i = 0; i < 3 * count; i++)
+        q[i] = rpl_quantize(u[i], 1.0, zz);
+}
+
+uint64_t rpl_pyramid_analyze_banded(const rpl_pyramid *p, rpl_pyramid_work *w,
+                                    const rpl_quantizer *q, double deadzone, const float *xyz,
+                                    rpl_band_quantizer fn, void *user, int32_t *qc,
+                                    double *recon)
+{
+    const uint32_t n = p->nlevels - 1;
+    const rpl_level *C = &p->h->levels[n];
+    double *u = w->tmp;
+    uint64_t clamped = 0;
+    for (uint32_t v = 0; v < C->nverts; v++)
+        for (int c = 0; c < 3; c++)
+            u[3 * (size_t)v + c] = xyz[3 * (size_t)C->vid[v] + c] / q->coarse_step;
+    if (fn)
+        fn(user, 0, u, C->nverts, qc);
+    else
+        deadzone_band(deadzone, 0, u, C->nverts, qc);
+    for (size_t i = 0; i < 3 * (size_t)C->nverts; i++) {
+        clamped += qc[i] == RPL_QUANT_MAX || qc[i] == -RPL_QUANT_MAX;
+        w->x[n][i] = (double)qc[i] * q->coarse_step;
+    }
+    int32_t *out = qc + 3 * (size_t)C->nverts;
+    for (uint32_t k = n; k >= 1; k--) {
+        const rpl_level *F = &p->h->levels[k - 1];
+        double *fine = w->x[k - 1];
+        rpl_pyramid_subdivide(p, k, RPL_MODE_WAVELET, w->x[k], fine, w->tmp);
+        const rpl_frame_stencil *S = &p->stencil[k - 1];
+        const uint32_t *odd = p->odd[k - 1], nodd = p->nodd[k - 1];
+        const double sn = q->step[k - 1], st = q->tangent_ratio * q->step[k - 1];
+        double *fr = w->frames;
+        for (uint32_t i = 0; i < nodd; i++)
+            rpl_frame_of(S, fine, odd[i], fr + 9 * (size_t)i);
+        /* a detail's local coordinates depend on its own σ position and frame only, so the
+         * whole band is known before any of it is quantised */
+        for (uint32_t i = 0; i < nodd; i++) {
+            const float *t = xyz + 3 * (size_t)F->vid[odd[i]];
+            double truth[3] = {t[0], t[1], t[2]}, d[3];
+            rpl_frame_to_local(truth, fine + 3 * (size_t)odd[i], fr + 9 * (size_t)i, d);
+            u[3 * (size_t)i] = d[0] / sn;
+            u[3 * (size_t)i + 1] = d[1] / st;
+            u[3 * (size_t)i + 2] = d[2] / st;
+        }
+        if (fn)
+            fn(user, n - k + 1, u, nodd, out);
+        else
+            deadzone_band(deadzone, n - k + 1, u, nodd, out);
+        for (uint32_t i = 0; i < nodd; i++) {
+            const int32_t *qi = out + 3 * (size_t)i;
+            for (int c = 0; c < 3; c++)
+                clamped += qi[c] == RPL_QUANT_MAX || qi[c] == -RPL_QUANT_MAX;
+            double dq[3] = {(double)qi[0] * sn, (double)qi[1] * st, (double)qi[2] * st};
+            rpl_frame_add_local(fine + 3 * (size_t)odd[i], fr + 9 * (size_t)i, dq);
+        }
+        out += 3 * (size_t)nodd;
+    }
+    if (recon)
+        memcpy(recon, w->x[0], sizeof(double) * 3 * p->h->levels[0].nverts);
+    return clamped;
+}

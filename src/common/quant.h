@@ -26,4 +26,22 @@ uint64_t rpl_pyramid_analyze_quantized(const rpl_pyramid *p, rpl_pyramid_work *w
                                        const rpl_quantizer *q, double deadzone,
                                        const float *xyz, int32_t *qc, double *recon);
 
+/** A band quantiser (codec v1, common/coefmodel.h bands): turns the count coefficients of
+ * band b, given as 3 * count values in units of their steps (u = value / step, the step of
+ * their level and component), into 3 * count integers in [-RPL_QUANT_MAX, RPL_QUANT_MAX].
+ * Called once per band, coarsest first; the encoder's coder decides and codes there. */
+typedef void (*rpl_band_quantizer)(void *user, uint32_t band, const double *u, size_t count,
+                                   int32_t *q);
+
+/** rpl_pyramid_analyze_quantized() with the quantisation decisions left to fn: the same
+ * closed loop (each level's σ from the reconstructed coarser level), the same arithmetic, so
+ * the decoder's synthesis of qc reproduces recon bit for bit whatever fn decides. fn NULL:
+ * rounding to nearest with dead zone `deadzone` on the details and none on the coarsest
+ * positions (then identical to rpl_pyramid_analyze_quantized()). Uses w->tmp for the band's
+ * values. Returns the number of values at +-RPL_QUANT_MAX. No allocation. */
+uint64_t rpl_pyramid_analyze_banded(const rpl_pyramid *p, rpl_pyramid_work *w,
+                                    const rpl_quantizer *q, double deadzone, const float *xyz,
+                                    rpl_band_quantizer fn, void *user, int32_t *qc,
+                                    double *recon);
+
 #endif

@@ -1,5 +1,5 @@
-/* The streaming v0 decoder (include/ripple/decoder.h): container events in, frames out.
- * Mirrors src/encode/encoder.c symbol for symbol. */
+/* The streaming codec v1 decoder (include/ripple/decoder.h): container events in, frames
+ * out. Mirrors src/encode/encoder.c symbol for symbol. */
 #include <ripple/decoder.h>
 
 #include <math.h>
@@ -8,8 +8,10 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "common/codec_v0.h"
+#include "common/codec.h"
+#include "common/coefmodel.h"
 #include "common/container.h"
+#include "common/normals.h"
 #include "common/payload_hier.h"
 #include "common/payload_mesh.h"
 #include "common/pyramid.h"
@@ -17,7 +19,7 @@
 #include "common/rangedec.h"
 
 /* What the decoder waits for next. */
-enum { ST_HEADER, ST_MESH, ST_HIER, ST_BLCK, ST_FRAMES, ST_ENDED };
+enum { ST_HEADER, ST_MESH, ST_HIER, ST_INDX, ST_BLCK, ST_FRAMES, ST_ENDED };
 
 struct rpl_decoder {
     rpl_decoder_params params;
@@ -37,13 +39,15 @@ struct rpl_decoder {
     size_t nc;           /* 3-vector coefficients per frame */
     double steps[RPL_HIER_MAX_LEVELS], isteps[RPL_HIER_MAX_LEVELS];
     rpl_quantizer q, qi;
-    rpl_rc_sint_ctx *ctx;
-    int32_t *qc, *prev;
-    uint8_t *cls;
-    uint32_t *level_of;
-    double *rec;
+    rpl_coef_model m;
+    int32_t *qc;
+    double *rec;          /* the synthesised doubles; also the normals' scratch */
     float *recf;
-    uint32_t frames_done; /* FRAM chunks decoded */
+    rpl_block_entry *blocks; /* cb.blocks entries of INDX */
+    uint32_t block;       /* the current (or next) block */
+    uint32_t in_block;    /* frames of the current block decoded */
+    uint32_t frames_done; /* frames decoded (index of the next frame) */
+    uint32_t skip;        /* frames still to decode without handing out (after a seek) */
     uint32_t delivered;   /* frames handed out */
     int ready;            /* a decoded frame waits in recf */
 };
@@ -101,11 +105,9 @@ void rpl_decoder_destroy(rpl_decoder **dp)
     rpl_pyramid_free(&d->pu);
     rpl_pyramid_work_free(&d->w);
     rpl_hierarchy_free(&d->h);
-    free(d->ctx);
+    rpl_coef_model_free(&d->m);
+    free(d->blocks);
     free(d->qc);
-    free(d->prev);
-    free(d->cls);
-    free(d->level_of);
     free(d->rec);
     free(d->recf);
     free(d);
@@ -139,24 +141,29 @@ static int on_header(rpl_decoder *d, const rpl_stream_header *h)
         return fail(d, RPL_ERR_FORMAT, RPL_HEADER_FIXED_SIZE, "no coder block");
     if (c[0] != RPL_CODER_VERSION)
         return fail(d, RPL_ERR_UNSUPPORTED, RPL_HEADER_FIXED_SIZE,
-                    "coder version %u (this decoder knows 0)", c[0]);
+                    "coder version %u (this decoder knows %d)", c[0], RPL_CODER_VERSION);
     if (h->coder_params_size != RPL_CODER_BLOCK_SIZE)
         return fail(d, RPL_ERR_FORMAT, RPL_HEADER_FIXED_SIZE - 2,
-                    "coder block of %u bytes (v0 has %d)", h->coder_params_size,
-                    RPL_CODER_BLOCK_SIZE);
+                    "coder block of %u bytes (v%d has %d)", h->coder_params_size,
+                    RPL_CODER_VERSION, RPL_CODER_BLOCK_SIZE);
     rpl_coder_block *b = &d->cb;
-    b->version = c[0];
-    b->rel_step = rpl_get_f64(c + 1);
-    b->iframe_ratio = rpl_get_f64(c + 9);
-    b->tangent_ratio = rpl_get_f64(c + 17);
-    b->deadzone = rpl_get_f64(c + 25);
-    b->gs_sweeps = c[33];
+    rpl_coder_block_read(b, c);
     if (!(b->rel_step > 0 && b->rel_step <= 1) || !(b->iframe_ratio > 0 && b->iframe_ratio <= 1) ||
         !(b->tangent_ratio > 0 && b->tangent_ratio <= 1e6) ||
         !(b->deadzone >= 0 && b->deadzone < 0.5) || b->gs_sweeps > RPL_CODEC_MAX_SWEEPS)
         return fail(d, RPL_ERR_FORMAT, RPL_HEADER_FIXED_SIZE, "coder parameters out of range");
+    if (b->relax_rule > RPL_RELAX_UNIFORM || b->iframe_rule != RPL_RELAX_UNIFORM)
+        return fail(d, RPL_ERR_UNSUPPORTED, RPL_HEADER_FIXED_SIZE + 34,
+                    "relaxation rules %u / %u (this decoder knows 0 and 1 / 1)", b->relax_rule,
+                    b->iframe_rule);
+    if (b->start != 0)
+        return fail(d, RPL_ERR_UNSUPPORTED, RPL_HEADER_FIXED_SIZE + 36,
+                    "subdivision start %u (this decoder knows 0)", b->start);
     if (h->vertices == 0 || h->triangles == 0)
         return fail(d, RPL_ERR_FORMAT, 20, "a stream without vertices or triangles");
+    if (b->blocks == 0 || b->blocks > h->frames)
+        return fail(d, RPL_ERR_FORMAT, RPL_HEADER_FIXED_SIZE + 41,
+                    "%u blocks for %u frames", b->blocks, h->frames);
     d->stage = ST_MESH;
     return RPL_OK;
 }
@@ -190,8 +197,9 @@ static int on_hier(rpl_decoder *d, const rpl_container_chunk *c)
     d->n = d->h.nlevels - 1;
     rpl_pyramid_default_params(&d->pp);
     d->pp.gs_sweeps = d->cb.gs_sweeps;
+    d->pp.relax.rule = (rpl_relax_rule)d->cb.relax_rule;
     rpl_pyramid_params ppu = d->pp;
-    ppu.relax.rule = RPL_RELAX_UNIFORM;
+    ppu.relax.rule = (rpl_relax_rule)d->cb.iframe_rule;
     d->recf = calloc(3 * (size_t)nv, sizeof(float));
     if (!d->recf)
         return fail(d, RPL_ERR_NOMEM, at, "out of memory");
@@ -202,22 +210,49 @@ static int on_hier(rpl_decoder *d, const rpl_container_chunk *c)
     if (st < 0)
         return fail(d, st, at, "HIER: the pyramid: %s", rpl_strerror(st));
     d->nc = rpl_pyramid_ncoef(&d->pu, RPL_MODE_WAVELET);
-    size_t nctx = (size_t)(d->n + 1) * 2 * RPL_CODEC_NCLASS;
-    d->ctx = malloc(sizeof *d->ctx * nctx);
     d->qc = malloc(sizeof(int32_t) * 3 * d->nc);
-    d->prev = calloc(3 * d->nc, sizeof(int32_t));
-    d->cls = calloc(3 * d->nc, 1);
-    d->level_of = malloc(sizeof(uint32_t) * d->nc);
     d->rec = malloc(sizeof(double) * 3 * (size_t)nv);
-    if (!d->ctx || !d->qc || !d->prev || !d->cls || !d->level_of || !d->rec)
+    if (!d->qc || !d->rec || rpl_coef_model_init(&d->m, &d->pu) < 0)
         return fail(d, RPL_ERR_NOMEM, at, "out of memory");
-    rpl_rc_sint_ctx_init_array(d->ctx, nctx);
-    for (uint32_t k = 0; k <= d->n; k++) {
-        size_t off = rpl_pyramid_coef_offset(&d->pu, RPL_MODE_WAVELET, k);
-        size_t cnt = k == d->n ? d->h.levels[d->n].nverts : d->pu.nodd[k];
-        for (size_t i = 0; i < cnt; i++)
-            d->level_of[off + i] = k;
+    d->stage = ST_INDX;
+    return RPL_OK;
+}
+
+static int on_indx(rpl_decoder *d, const rpl_container_chunk *c)
+{
+    int64_t at = (int64_t)c->offset + 8;
+    const uint32_t nb = d->cb.blocks;
+    if (c->size != rpl_indx_size(nb))
+        return fail(d, RPL_ERR_FORMAT, at, "INDX: %u bytes; %u blocks need %zu", c->size, nb,
+                    rpl_indx_size(nb));
+    if (rpl_get_u32(c->payload) != nb)
+        return fail(d, RPL_ERR_FORMAT, at, "INDX: %u blocks; the header says %u",
+                    rpl_get_u32(c->payload), nb);
+    d->blocks = malloc(sizeof *d->blocks * nb);
+    if (!d->blocks)
+        return fail(d, RPL_ERR_NOMEM, at, "out of memory");
+    uint64_t frame = 0, min_offset = c->offset + RPL_CHUNK_OVERHEAD + c->size;
+    for (uint32_t b = 0; b < nb; b++) {
+        const uint8_t *e = c->payload + 4 + RPL_INDX_ENTRY_SIZE * (size_t)b;
+        rpl_block_entry *x = &d->blocks[b];
+        x->first_frame = rpl_get_u32(e);
+        x->frames = rpl_get_u32(e + 4);
+        x->offset = rpl_get_u64(e + 8);
+        int64_t eat = at + 4 + RPL_INDX_ENTRY_SIZE * (int64_t)b;
+        if (x->first_frame != frame || x->frames == 0 || x->frames > d->hdr.frames - frame)
+            return fail(d, RPL_ERR_FORMAT, eat,
+                        "INDX: block %u holds frames %u + %u; expected %llu onwards, within %u",
+                        b, x->first_frame, x->frames, (unsigned long long)frame,
+                        d->hdr.frames);
+        if (x->offset < min_offset || x->offset > (uint64_t)INT64_MAX)
+            return fail(d, RPL_ERR_FORMAT, eat + 8, "INDX: block %u at byte %llu, before %llu",
+                        b, (unsigned long long)x->offset, (unsigned long long)min_offset);
+        frame += x->frames;
+        min_offset = x->offset + 2 * RPL_CHUNK_OVERHEAD; /* its BLCK and one FRAM at least */
     }
+    if (frame != d->hdr.frames)
+        return fail(d, RPL_ERR_FORMAT, at, "INDX: the blocks hold %llu frames, the header says %u",
+                    (unsigned long long)frame, d->hdr.frames);
     d->stage = ST_BLCK;
     return RPL_OK;
 }
@@ -225,12 +260,26 @@ static int on_hier(rpl_decoder *d, const rpl_container_chunk *c)
 static int on_blck(rpl_decoder *d, const rpl_container_chunk *c)
 {
     int64_t at = (int64_t)c->offset + 8;
-    if (c->size != 8 * ((size_t)d->n + 1))
+    if (c->size != rpl_blck_size(d->h.nlevels))
         return fail(d, RPL_ERR_FORMAT, at, "BLCK: %u bytes, %u levels need %zu", c->size,
-                    d->h.nlevels, 8 * ((size_t)d->n + 1));
-    d->q.coarse_step = rpl_get_f64(c->payload);
+                    d->h.nlevels, rpl_blck_size(d->h.nlevels));
+    if (d->block >= d->cb.blocks)
+        return fail(d, RPL_ERR_FORMAT, (int64_t)c->offset, "BLCK: more than the %u blocks of the index",
+                    d->cb.blocks);
+    const rpl_block_entry *x = &d->blocks[d->block];
+    if (rpl_get_u32(c->payload) != d->block || rpl_get_u32(c->payload + 4) != x->first_frame ||
+        rpl_get_u32(c->payload + 8) != x->frames)
+        return fail(d, RPL_ERR_FORMAT, at, "BLCK: block %u, frames %u + %u; the index says %u, %u + %u",
+                    rpl_get_u32(c->payload), rpl_get_u32(c->payload + 4),
+                    rpl_get_u32(c->payload + 8), d->block, x->first_frame, x->frames);
+    if (c->offset != x->offset)
+        return fail(d, RPL_ERR_FORMAT, (int64_t)c->offset,
+                    "BLCK: block %u starts at byte %llu; the index says %llu", d->block,
+                    (unsigned long long)c->offset, (unsigned long long)x->offset);
+    const uint8_t *s = c->payload + RPL_BLCK_HEAD_SIZE;
+    d->q.coarse_step = rpl_get_f64(s);
     for (uint32_t k = 0; k < d->n; k++) {
-        d->steps[k] = rpl_get_f64(c->payload + 8 * (1 + (size_t)k));
+        d->steps[k] = rpl_get_f64(s + 8 * (1 + (size_t)k));
         d->isteps[k] = d->cb.iframe_ratio * d->steps[k];
     }
     d->q.step = d->steps;
@@ -244,6 +293,8 @@ static int on_blck(rpl_decoder *d, const rpl_container_chunk *c)
     for (uint32_t k = 0; k < d->n; k++)
         if (!(d->steps[k] < 1e30))
             return fail(d, RPL_ERR_FORMAT, at, "BLCK: step %u too large", k);
+    rpl_coef_model_reset(&d->m);
+    d->in_block = 0;
     d->stage = ST_FRAMES;
     return RPL_OK;
 }
@@ -252,45 +303,45 @@ static int on_frame(rpl_decoder *d, const rpl_container_chunk *c)
 {
     int64_t at = (int64_t)c->offset + 8;
     const uint32_t f = d->frames_done, nv = d->mesh.nverts;
-    if (f >= d->hdr.frames)
-        return fail(d, RPL_ERR_FORMAT, (int64_t)c->offset, "FRAM: more frames than the %u announced",
-                    d->hdr.frames);
+    const int iframe = d->in_block == 0;
     rpl_rc_dec rd;
     rpl_rc_dec_init(&rd, c->payload, c->size);
-    for (size_t i = 0; i < 3 * d->nc; i++) {
-        int32_t r = rpl_rc_dec_sint(&rd, &d->ctx[rpl_codec_ctx_index(d->level_of[i / 3], i,
-                                                                    d->cls[i])]);
-        int64_t v = (int64_t)d->prev[i] + r;
-        if (v > RPL_QUANT_MAX || v < -RPL_QUANT_MAX)
-            return fail(d, RPL_ERR_FORMAT, at + (int64_t)rpl_rc_dec_consumed(&rd),
-                        "frame %u: coefficient %zu out of range", f, i);
-        d->cls[i] = rpl_codec_class(r);
-        d->qc[i] = (int32_t)v;
-        d->prev[i] = (int32_t)v;
-    }
+    size_t bad = 0;
+    if (rpl_coef_decode_frame(&d->m, &rd, iframe, d->qc, &bad) < 0)
+        return fail(d, RPL_ERR_FORMAT, at + (int64_t)rpl_rc_dec_consumed(&rd),
+                    "frame %u: coefficient %zu out of range", f, bad / 3);
     int st = rpl_rc_dec_end(&rd);
     if (st < 0)
         return fail(d, st, at + (int64_t)rpl_rc_dec_consumed(&rd), "frame %u: bad coefficient data: %s", f,
                     rpl_strerror(st));
-    const rpl_pyramid *pf = f == 0 ? &d->pu : &d->pd;
-    rpl_pyramid_synthesize_quantized(pf, &d->w, f == 0 ? &d->qi : &d->q, d->qc, d->rec);
+    const rpl_pyramid *pf = iframe ? &d->pu : &d->pd;
+    rpl_pyramid_synthesize_quantized(pf, &d->w, iframe ? &d->qi : &d->q, d->qc, d->rec);
     for (size_t i = 0; i < 3 * (size_t)nv; i++) {
         d->recf[i] = (float)d->rec[i];
         if (!isfinite(d->recf[i]))
             return fail(d, RPL_ERR_FORMAT, at, "frame %u: vertex %zu decodes to a non-finite position",
                         f, i / 3);
     }
-    if (f == 0) {
-        /* the block's weights from the decoded I-frame (the one allocation after HIER), and
-         * the prediction of frame 1: frame 0 re-analysed in that pyramid */
+    if (iframe) {
+        /* the block's weights from its decoded I-frame, and the prediction of the next
+         * frame: this one re-analysed in them */
+        rpl_pyramid_free(&d->pd);
         st = rpl_pyramid_build(&d->pd, &d->h, d->recf, &d->pp);
         if (st < 0)
-            return fail(d, st, at, "frame 0: the block's pyramid: %s", rpl_strerror(st));
-        rpl_pyramid_analyze_quantized(&d->pd, &d->w, &d->q, d->cb.deadzone, d->recf, d->prev,
+            return fail(d, st, at, "frame %u: the block's pyramid: %s", f, rpl_strerror(st));
+        rpl_pyramid_analyze_quantized(&d->pd, &d->w, &d->q, d->cb.deadzone, d->recf, d->m.prev,
                                       NULL);
+        memset(d->m.pcls, 0, 3 * d->nc);
     }
     d->frames_done++;
-    d->ready = 1;
+    if (++d->in_block == d->blocks[d->block].frames) {
+        d->block++;
+        d->stage = ST_BLCK;
+    }
+    if (d->skip)
+        d->skip--;
+    else
+        d->ready = 1;
     return RPL_OK;
 }
 
@@ -315,7 +366,7 @@ int rpl_decoder_push(rpl_decoder *d, rpl_in_buffer *in)
         if (ev.kind == RPL_CONTAINER_EV_HEADER) {
             st = on_header(d, ev.header);
         } else if (ev.kind == RPL_CONTAINER_EV_END) {
-            if (d->stage != ST_FRAMES || d->frames_done != d->hdr.frames)
+            if (d->stage != ST_BLCK || d->frames_done != d->hdr.frames)
                 st = fail(d, RPL_ERR_FORMAT, (int64_t)ev.chunk.offset,
                           "END after %u of %u frames", d->frames_done, d->hdr.frames);
             else
@@ -323,18 +374,24 @@ int rpl_decoder_push(rpl_decoder *d, rpl_in_buffer *in)
         } else if (ev.kind == RPL_CONTAINER_EV_CHUNK) {
             const rpl_container_chunk *c = &ev.chunk;
             uint32_t id = c->id;
-            if (!c->known || id == RPL_TAG_META || id == RPL_TAG_INDX)
-                continue; /* optional or not needed for sequential decoding */
+            if (!c->known || id == RPL_TAG_META)
+                continue; /* optional */
             uint32_t want = d->stage == ST_MESH   ? RPL_TAG_MESH
                             : d->stage == ST_HIER ? RPL_TAG_HIER
+                            : d->stage == ST_INDX ? RPL_TAG_INDX
                             : d->stage == ST_BLCK ? RPL_TAG_BLCK
                                                   : RPL_TAG_FRAM;
-            if (id != want)
+            if (id != want && d->stage == ST_BLCK && d->frames_done == d->hdr.frames)
+                st = fail(d, RPL_ERR_FORMAT, (int64_t)c->offset,
+                          "chunk %s after the last frame (END expected)", c->tag);
+            else if (id != want)
                 st = fail(d, RPL_ERR_FORMAT, (int64_t)c->offset, "chunk %s out of order", c->tag);
             else if (id == RPL_TAG_MESH)
                 st = on_mesh(d, c);
             else if (id == RPL_TAG_HIER)
                 st = on_hier(d, c);
+            else if (id == RPL_TAG_INDX)
+                st = on_indx(d, c);
             else if (id == RPL_TAG_BLCK)
                 st = on_blck(d, c);
             else
@@ -352,7 +409,7 @@ int rpl_decoder_get_info(const rpl_decoder *d, rpl_decoder_info *info)
         return RPL_ERR_INVALID_ARG;
     if (d->err)
         return d->err;
-    if (d->stage < ST_FRAMES)
+    if (d->stage < ST_BLCK)
         return RPL_NEED_INPUT;
     memset(info, 0, sizeof *info);
     info->vertices = d->mesh.nverts;
@@ -364,28 +421,86 @@ int rpl_decoder_get_info(const rpl_decoder *d, rpl_decoder_info *info)
     info->levels = d->h.nlevels;
     info->rel_step = d->cb.rel_step;
     info->tris = d->mesh.tris;
+    info->blocks = d->cb.blocks;
+    info->keyframe_interval = d->cb.keyframe_interval;
     return RPL_OK;
 }
 
-int rpl_decoder_decode_frame(rpl_decoder *d, float *dst, size_t stride_bytes,
-                             size_t capacity_bytes)
+/* 1 when `count` records of 3 floats at `stride` bytes fit in `cap` bytes. */
+static int layout_ok(const float *p, size_t stride, size_t cap, uint32_t count)
 {
-    if (!d)
+    return p && stride >= 3 * sizeof(float) && stride % sizeof(float) == 0 &&
+           cap >= 3 * sizeof(float) && (cap - 3 * sizeof(float)) / stride >= (size_t)count - 1;
+}
+
+int rpl_decoder_read_frame(rpl_decoder *d, rpl_frame_out *o)
+{
+    if (!d || !o)
         return RPL_ERR_INVALID_ARG;
     if (d->err)
         return d->err;
     if (!d->ready)
         return d->stage == ST_ENDED ? RPL_END : RPL_NEED_INPUT;
     const uint32_t nv = d->mesh.nverts;
-    if (!dst || stride_bytes < 3 * sizeof(float) || stride_bytes % sizeof(float) ||
-        (capacity_bytes - 3 * sizeof(float)) / stride_bytes < (size_t)nv - 1 ||
-        capacity_bytes < 3 * sizeof(float))
+    if (!layout_ok(o->xyz, o->xyz_stride, o->xyz_capacity, nv) ||
+        (o->normals && !layout_ok(o->normals, o->normal_stride, o->normal_capacity, nv)))
         return RPL_ERR_INVALID_ARG;
-    const size_t step = stride_bytes / sizeof(float);
+    const size_t step = o->xyz_stride / sizeof(float);
     for (uint32_t v = 0; v < nv; v++)
-        memcpy(dst + step * v, d->recf + 3 * (size_t)v, 3 * sizeof(float));
+        memcpy(o->xyz + step * v, d->recf + 3 * (size_t)v, 3 * sizeof(float));
+    if (o->normals) {
+        /* rec (the synthesised doubles) is free until the next frame */
+        rpl_vertex_normals(d->mesh.tris, d->mesh.ntris, nv, d->recf, d->rec);
+        const size_t ns = o->normal_stride / sizeof(float);
+        for (uint32_t v = 0; v < nv; v++) {
+            const double *n = d->rec + 3 * (size_t)v;
+            double l = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+            float *out = o->normals + ns * v;
+            for (int c = 0; c < 3; c++)
+                out[c] = l > 0 ? (float)(n[c] / l) : 0.0f;
+        }
+    }
+    o->frame = d->frames_done - 1;
     d->ready = 0;
     d->delivered++;
+    return RPL_OK;
+}
+
+int rpl_decoder_decode_frame(rpl_decoder *d, float *dst, size_t stride_bytes,
+                             size_t capacity_bytes)
+{
+    rpl_frame_out o = {dst, stride_bytes, capacity_bytes, NULL, 0, 0, 0};
+    return rpl_decoder_read_frame(d, &o);
+}
+
+int rpl_decoder_seek(rpl_decoder *d, uint32_t frame, uint64_t *offset)
+{
+    if (!d || !offset)
+        return RPL_ERR_INVALID_ARG;
+    if (d->err)
+        return d->err;
+    if (d->stage < ST_BLCK)
+        return RPL_NEED_INPUT;
+    if (frame >= d->hdr.frames)
+        return RPL_ERR_RANGE;
+    uint32_t lo = 0, hi = d->cb.blocks - 1; /* the last block whose first frame <= frame */
+    while (lo < hi) {
+        uint32_t mid = lo + (hi - lo + 1) / 2;
+        if (d->blocks[mid].first_frame <= frame)
+            lo = mid;
+        else
+            hi = mid - 1;
+    }
+    const rpl_block_entry *x = &d->blocks[lo];
+    if (rpl_container_reader_seek(&d->cr, x->offset) < 0)
+        return RPL_ERR_INVALID_ARG;
+    d->block = lo;
+    d->in_block = 0;
+    d->frames_done = x->first_frame;
+    d->skip = frame - x->first_frame;
+    d->ready = 0;
+    d->stage = ST_BLCK;
+    *offset = x->offset;
     return RPL_OK;
 }
 

@@ -206,3 +206,25 @@ int rpl_container_write_end(rpl_container_writer *w)
         w->state = W_ENDED;
     return st;
 }
+
+int rpl_container_patch_chunk(rpl_container_writer *w, size_t offset, const void *payload,
+                              size_t size)
+{
+    if (!w)
+        return RPL_ERR_INVALID_ARG;
+    if (w->status < 0)
+        return w->status;
+    /* only complete chunks: not the open one, and within what was written */
+    size_t limit = w->state == W_CHUNK ? w->chunk_start : w->size;
+    if (offset > limit || limit - offset < 12 || (!payload && size))
+        return RPL_ERR_INVALID_ARG;
+    uint8_t *c = w->data + offset;
+    uint32_t len = (uint32_t)c[4] | (uint32_t)c[5] << 8 | (uint32_t)c[6] << 16 |
+                   (uint32_t)c[7] << 24;
+    if (len != size || limit - offset - 12 < size)
+        return RPL_ERR_INVALID_ARG;
+    if (size)
+        memcpy(c + 8, payload, size);
+    put32_at(c + 8 + size, rpl_crc32c(0, c, size + 8));
+    return RPL_OK;
+}

@@ -49,6 +49,13 @@ int rpl_container_chunk_begin(rpl_container_writer *w, const char *tag);
 int rpl_container_chunk_append(rpl_container_writer *w, const void *data, size_t size);
 int rpl_container_chunk_end(rpl_container_writer *w);
 
+/** Overwrites the payload of the complete chunk whose tag starts at byte `offset` of the
+ * stream with `size` new bytes (exactly its length) and recomputes its CRC: for a seek index
+ * written before the chunks it points to. RPL_ERR_INVALID_ARG when no such chunk lies there
+ * (the offset and length are checked against the bytes written, not re-parsed). */
+int rpl_container_patch_chunk(rpl_container_writer *w, size_t offset, const void *payload,
+                              size_t size);
+
 /** Appends the END chunk; nothing can follow. */
 int rpl_container_write_end(rpl_container_writer *w);
 

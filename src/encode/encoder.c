@@ -1,6 +1,6 @@
-/* The v0 encoder (include/ripple/encoder.h): the codec of bench/proto_rate.c, variant
- * "dec+fineI", written as a .rpl stream. Symbol for symbol what the decoder
- * (src/decode/decoder.c) reads back. */
+/* The codec v1 encoder (include/ripple/encoder.h, docs/bitstream.md "Codec v1"). Symbol for
+ * symbol what the decoder (src/decode/decoder.c) reads back: the same pyramids, the same
+ * closed loop (common/quant.h), the same coefficient model (common/coefmodel.h). */
 #include <ripple/encoder.h>
 #include <ripple/io.h>
 
@@ -8,10 +8,11 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "common/codec_v0.h"
+#include "common/codec.h"
 #include "common/diag.h"
 #include "common/pyramid.h"
 #include "common/quant.h"
+#include "encode/coefenc.h"
 #include "encode/container_write.h"
 #include "encode/decimate.h"
 #include "encode/payload_write.h"
@@ -23,6 +24,8 @@ void rpl_encoder_default_params(rpl_encoder_params *p)
         return;
     memset(p, 0, sizeof *p);
     p->rel_step = 1e-3;
+    p->rdo_lambda = RPL_ENCODER_DEFAULT_LAMBDA;
+    p->max_deviation = RPL_ENCODER_DEFAULT_MAX_DEVIATION;
     rpl_limits_default(&p->limits);
 }
 
@@ -36,37 +39,69 @@ static uint64_t gcd64(uint64_t a, uint64_t b)
     return a;
 }
 
-/* The closed-loop error bound of quantiser q (common/quant.h). */
-static double error_bound(const rpl_quantizer *q, uint32_t n, double z)
+/* The closed-loop error bound of quantiser q (common/quant.h) when every coefficient is off
+ * by at most dev steps (encode/coefenc.h). */
+static double error_bound(const rpl_quantizer *q, uint32_t n, double dev)
 {
-    double b = sqrt(3.0) / 2 * q->coarse_step;
+    double b = dev * sqrt(3.0) * q->coarse_step;
     for (uint32_t k = 0; k < n; k++) {
         double s = q->step[k], t = q->tangent_ratio * s;
-        double e = (0.5 + z) * sqrt(s * s + 2 * t * t);
+        double e = dev * sqrt(s * s + 2 * t * t);
         if (e > b)
             b = e;
     }
     return b;
 }
 
-int rpl_encode_anim(const rpl_anim *a, const rpl_encoder_params *params, uint8_t **out,
-                    size_t *size, rpl_encode_stats *stats, rpl_diag *diag)
+/* Everything the encoder allocates, freed in one place. */
+typedef struct encoder_state {
+    rpl_hierarchy h;
+    rpl_pyramid pu, pd;
+    rpl_pyramid_work w;
+    rpl_container_writer cw;
+    rpl_rc_enc e;
+    rpl_coef_encoder ce;
+    uint8_t *mesh_pl, *hier_pl, *blck, *indx;
+    rpl_block_entry *blocks;
+    int32_t *qc;
+    double *rec;
+    float *recf;
+} encoder_state;
+
+static void encoder_state_free(encoder_state *s)
 {
-    if (out)
-        *out = NULL;
-    if (size)
-        *size = 0;
-    rpl_encoder_params defp;
-    if (!params) {
-        rpl_encoder_default_params(&defp);
-        params = &defp;
-    }
-    if (!a || !out || !size)
-        return rpl_fail(diag, RPL_ERR_INVALID_ARG, RPL_NOWHERE, "encode: NULL argument");
+    rpl_container_writer_free(&s->cw);
+    rpl_rc_enc_free(&s->e);
+    rpl_coef_encoder_free(&s->ce);
+    rpl_pyramid_free(&s->pd);
+    rpl_pyramid_free(&s->pu);
+    rpl_pyramid_work_free(&s->w);
+    rpl_hierarchy_free(&s->h);
+    free(s->mesh_pl);
+    free(s->hier_pl);
+    free(s->blck);
+    free(s->indx);
+    free(s->blocks);
+    free(s->qc);
+    free(s->rec);
+    free(s->recf);
+}
+
+/* Checks the parameters and the animation; *dgn receives the bounding-box diagonal. */
+static int check_input(const rpl_anim *a, const rpl_encoder_params *params, double *dgn,
+                       rpl_diag *diag)
+{
     const double rel = params->rel_step;
     if (!(rel > 0) || !(rel <= 1))
         return rpl_fail(diag, RPL_ERR_INVALID_ARG, RPL_NOWHERE,
                         "encode: the relative step must be in (0, 1], not %g", rel);
+    if (!(params->rdo_lambda >= 0) || !(params->rdo_lambda < 1e6))
+        return rpl_fail(diag, RPL_ERR_INVALID_ARG, RPL_NOWHERE,
+                        "encode: rdo_lambda must be finite and >= 0, not %g", params->rdo_lambda);
+    if (!(params->max_deviation >= 0.5) || !(params->max_deviation <= 4))
+        return rpl_fail(diag, RPL_ERR_INVALID_ARG, RPL_NOWHERE,
+                        "encode: max_deviation must be in [0.5, 4], not %g",
+                        params->max_deviation);
     const uint32_t nv = a->mesh.nverts, nt = a->mesh.ntris, nf = a->nframes;
     if (!nv || !nt || !nf || !a->frames || !a->mesh.tris)
         return rpl_fail(diag, RPL_ERR_INVALID_ARG, RPL_NOWHERE,
@@ -103,36 +138,70 @@ int rpl_encode_anim(const rpl_anim *a, const rpl_encoder_params *params, uint8_t
         lo[i % 3] = fmin(lo[i % 3], a->frames[i]);
         hi[i % 3] = fmax(hi[i % 3], a->frames[i]);
     }
-    double dgn = sqrt((hi[0] - lo[0]) * (hi[0] - lo[0]) + (hi[1] - lo[1]) * (hi[1] - lo[1]) +
-                      (hi[2] - lo[2]) * (hi[2] - lo[2]));
-    if (!(dgn > 0) || !isfinite(dgn))
-        dgn = 1.0; /* a single point: any step works */
+    double d = sqrt((hi[0] - lo[0]) * (hi[0] - lo[0]) + (hi[1] - lo[1]) * (hi[1] - lo[1]) +
+                    (hi[2] - lo[2]) * (hi[2] - lo[2]));
+    *dgn = d > 0 && isfinite(d) ? d : 1.0; /* a single point: any step works */
+    return RPL_OK;
+}
 
-    int st = RPL_OK;
-    rpl_hierarchy h;
-    memset(&h, 0, sizeof h);
-    rpl_pyramid pu, pd;
-    memset(&pu, 0, sizeof pu);
-    memset(&pd, 0, sizeof pd);
-    rpl_pyramid_work w;
-    memset(&w, 0, sizeof w);
-    rpl_container_writer cw;
-    rpl_container_writer_init(&cw);
-    rpl_rc_enc e;
-    rpl_rc_enc_init(&e);
-    uint8_t *mesh_pl = NULL, *hier_pl = NULL, *blck = NULL;
+/* Codes frame x with pyramid pf and quantiser q into one FRAM chunk; rec / recf receive the
+ * decoder's reconstruction. */
+static int encode_frame(encoder_state *s, const rpl_pyramid *pf, const rpl_quantizer *q,
+                        double dz, int iframe, const float *x, uint64_t *clamped,
+                        uint64_t *bytes, uint32_t nv)
+{
+    rpl_rc_enc_reset(&s->e);
+    s->ce.rc = &s->e;
+    s->ce.iframe = iframe;
+    *clamped += rpl_pyramid_analyze_banded(pf, &s->w, q, dz, x, rpl_coef_encode_band, &s->ce,
+                                           s->qc, s->rec);
+    const uint8_t *buf;
+    size_t fsize;
+    int st = rpl_rc_enc_finish(&s->e, &buf, &fsize);
+    if (st < 0 || (st = rpl_container_write_chunk(&s->cw, "FRAM", buf, fsize)) < 0)
+        return st;
+    *bytes = fsize + RPL_CHUNK_OVERHEAD;
+    for (size_t i = 0; i < 3 * (size_t)nv; i++)
+        s->recf[i] = (float)s->rec[i];
+    return RPL_OK;
+}
+
+int rpl_encode_anim(const rpl_anim *a, const rpl_encoder_params *params, uint8_t **out,
+                    size_t *size, rpl_encode_stats *stats, rpl_diag *diag)
+{
+    if (out)
+        *out = NULL;
+    if (size)
+        *size = 0;
+    rpl_encoder_params defp;
+    if (!params) {
+        rpl_encoder_default_params(&defp);
+        params = &defp;
+    }
+    if (!a || !out || !size)
+        return rpl_fail(diag, RPL_ERR_INVALID_ARG, RPL_NOWHERE, "encode: NULL argument");
+    double dgn = 1.0;
+    int st = check_input(a, params, &dgn, diag);
+    if (st < 0)
+        return st;
+    const double rel = params->rel_step;
+    const uint32_t nv = a->mesh.nverts, nt = a->mesh.ntris, nf = a->nframes;
+    const uint32_t kint = params->keyframe_interval && params->keyframe_interval < nf
+                              ? params->keyframe_interval
+                              : nf;
+    const uint32_t nblocks = (nf + kint - 1) / kint;
+
+    encoder_state S;
+    memset(&S, 0, sizeof S);
+    encoder_state *s = &S;
+    rpl_container_writer_init(&s->cw);
+    rpl_rc_enc_init(&s->e);
+    uint64_t clamped = 0, iframe_bytes = 0, iframes_bytes = 0;
     size_t mesh_bytes = 0, hier_bytes = 0;
-    int32_t *qc = NULL, *prev = NULL;
-    uint8_t *cls = NULL;
-    uint32_t *level_of = NULL;
-    double *rec = NULL;
-    float *recf = NULL;
-    rpl_rc_sint_ctx *ctx = NULL;
-    uint64_t clamped = 0, iframe_bytes = 0;
 
     rpl_decimate_params dp;
     rpl_decimate_default_params(&dp);
-    st = rpl_decimate(&h, a->mesh.tris, nt, nv, a->frames, &dp, NULL, diag);
+    st = rpl_decimate(&s->h, a->mesh.tris, nt, nv, a->frames, &dp, NULL, diag);
     if (st < 0)
         goto done;
     rpl_pyramid_params pp;
@@ -140,53 +209,50 @@ int rpl_encode_anim(const rpl_anim *a, const rpl_encoder_params *params, uint8_t
     pp.gs_sweeps = 15;
     rpl_pyramid_params ppu = pp;
     ppu.relax.rule = RPL_RELAX_UNIFORM;
-    if ((st = rpl_pyramid_build(&pu, &h, a->frames, &ppu)) < 0 ||
-        (st = rpl_pyramid_work_init(&w, &pu)) < 0)
+    if ((st = rpl_pyramid_build(&s->pu, &s->h, a->frames, &ppu)) < 0 ||
+        (st = rpl_pyramid_work_init(&s->w, &s->pu)) < 0 ||
+        (st = rpl_coef_encoder_init(&s->ce, &s->pu, params->rdo_lambda,
+                                    params->max_deviation)) < 0)
         goto done;
-    if ((st = rpl_payload_mesh_write(a->mesh.tris, nt, nv, &mesh_pl, &mesh_bytes)) < 0 ||
-        (st = rpl_payload_hier_write(&h, &hier_pl, &hier_bytes)) < 0)
+    if ((st = rpl_payload_mesh_write(a->mesh.tris, nt, nv, &s->mesh_pl, &mesh_bytes)) < 0 ||
+        (st = rpl_payload_hier_write(&s->h, &s->hier_pl, &hier_bytes)) < 0)
         goto done;
 
-    const uint32_t n = h.nlevels - 1;
-    const size_t nc = rpl_pyramid_ncoef(&pu, RPL_MODE_WAVELET);
+    const uint32_t n = s->h.nlevels - 1;
+    const size_t nc = rpl_pyramid_ncoef(&s->pu, RPL_MODE_WAVELET);
     double steps[64], isteps[64];
+    const double iratio = 0.25;
     for (uint32_t k = 0; k < n; k++) {
         steps[k] = rel * dgn * pow(0.8, (double)(n - 1 - k)); /* coarse levels finer */
-        isteps[k] = 0.25 * steps[k];
+        isteps[k] = iratio * steps[k];
     }
     rpl_quantizer q = {.coarse_step = 0.5 * rel * dgn, .step = steps, .tangent_ratio = 2.0};
-    rpl_quantizer qi = {.coarse_step = 0.25 * q.coarse_step, .step = isteps,
+    rpl_quantizer qi = {.coarse_step = iratio * q.coarse_step, .step = isteps,
                         .tangent_ratio = 2.0};
     const double dz = 0.2;
-    if (rpl_quantizer_check(&pu, &q) < 0 || rpl_quantizer_check(&pu, &qi) < 0) {
+    if (rpl_quantizer_check(&s->pu, &q) < 0 || rpl_quantizer_check(&s->pu, &qi) < 0) {
         st = rpl_fail(diag, RPL_ERR_INVALID_ARG, RPL_NOWHERE,
                       "encode: step %g of a diagonal %g gives unusable steps", rel, dgn);
         goto done;
     }
-    const size_t nctx = (size_t)(n + 1) * 2 * RPL_CODEC_NCLASS;
-    qc = malloc(sizeof(int32_t) * 3 * nc);
-    prev = calloc(3 * nc, sizeof(int32_t));
-    cls = calloc(3 * nc, 1);
-    level_of = malloc(sizeof(uint32_t) * nc);
-    rec = malloc(sizeof(double) * 3 * nv);
-    recf = malloc(sizeof(float) * 3 * nv);
-    ctx = malloc(sizeof *ctx * nctx);
-    blck = malloc(8 * ((size_t)n + 1));
-    if (!qc || !prev || !cls || !level_of || !rec || !recf || !ctx || !blck) {
+    const size_t blck_size = rpl_blck_size(s->h.nlevels), indx_size = rpl_indx_size(nblocks);
+    s->qc = malloc(sizeof(int32_t) * 3 * nc);
+    s->rec = malloc(sizeof(double) * 3 * nv);
+    s->recf = malloc(sizeof(float) * 3 * nv);
+    s->blck = malloc(blck_size);
+    s->indx = calloc(indx_size, 1);
+    s->blocks = calloc(nblocks, sizeof *s->blocks);
+    if (!s->qc || !s->rec || !s->recf || !s->blck || !s->indx || !s->blocks) {
         st = RPL_ERR_NOMEM;
         goto done;
     }
-    rpl_rc_sint_ctx_init_array(ctx, nctx);
-    for (uint32_t k = 0; k <= n; k++) {
-        size_t off = rpl_pyramid_coef_offset(&pu, RPL_MODE_WAVELET, k);
-        size_t cnt = k == n ? h.levels[n].nverts : pu.nodd[k];
-        for (size_t i = 0; i < cnt; i++)
-            level_of[off + i] = k;
-    }
 
-    /* header, MESH, HIER, BLCK */
-    rpl_coder_block cb = {.version = RPL_CODER_VERSION, .rel_step = rel, .iframe_ratio = 0.25,
-                          .tangent_ratio = 2.0, .deadzone = dz, .gs_sweeps = 15};
+    /* header, MESH, HIER, INDX (filled in once the blocks are written) */
+    rpl_coder_block cb = {.version = RPL_CODER_VERSION, .rel_step = rel, .iframe_ratio = iratio,
+                          .tangent_ratio = 2.0, .deadzone = dz, .gs_sweeps = 15,
+                          .relax_rule = (uint8_t)pp.relax.rule,
+                          .iframe_rule = (uint8_t)ppu.relax.rule, .start = 0,
+                          .keyframe_interval = kint == nf ? 0 : kint, .blocks = nblocks};
     uint8_t cbytes[RPL_CODER_BLOCK_SIZE];
     rpl_coder_block_write(&cb, cbytes);
     rpl_stream_header hd;
@@ -205,53 +271,63 @@ int rpl_encode_anim(const rpl_anim *a, const rpl_encoder_params *params, uint8_t
     hd.scale = 1.0;
     hd.coder_params = cbytes;
     hd.coder_params_size = RPL_CODER_BLOCK_SIZE;
-    rpl_put_f64(blck, q.coarse_step);
-    for (uint32_t k = 0; k < n; k++)
-        rpl_put_f64(blck + 8 * (1 + (size_t)k), steps[k]);
-    if ((st = rpl_container_write_header(&cw, &hd)) < 0)
+    if ((st = rpl_container_write_header(&s->cw, &hd)) < 0)
         goto done;
-    size_t header_bytes = cw.size;
-    if ((st = rpl_container_write_chunk(&cw, "MESH", mesh_pl, mesh_bytes)) < 0 ||
-        (st = rpl_container_write_chunk(&cw, "HIER", hier_pl, hier_bytes)) < 0 ||
-        (st = rpl_container_write_chunk(&cw, "BLCK", blck, 8 * ((size_t)n + 1))) < 0)
+    size_t header_bytes = s->cw.size;
+    if ((st = rpl_container_write_chunk(&s->cw, "MESH", s->mesh_pl, mesh_bytes)) < 0 ||
+        (st = rpl_container_write_chunk(&s->cw, "HIER", s->hier_pl, hier_bytes)) < 0)
+        goto done;
+    const size_t indx_at = s->cw.size;
+    if ((st = rpl_container_write_chunk(&s->cw, "INDX", s->indx, indx_size)) < 0)
         goto done;
 
-    /* the frames: frame 0 with geometry-free weights at the finer step; the block's pyramid
-     * from the decoded frame 0, which (re-analysed in it) predicts frame 1 */
-    const rpl_pyramid *pf = &pu;
-    for (uint32_t f = 0; f < nf; f++) {
-        const float *x = a->frames + 3 * (size_t)nv * f;
-        clamped += rpl_pyramid_analyze_quantized(pf, &w, f == 0 ? &qi : &q, dz, x, qc, rec);
-        rpl_rc_enc_reset(&e);
-        for (size_t i = 0; i < 3 * nc; i++) {
-            int32_t r = qc[i] - prev[i];
-            rpl_rc_enc_sint(&e, &ctx[rpl_codec_ctx_index(level_of[i / 3], i, cls[i])], r);
-            cls[i] = rpl_codec_class(r);
-            prev[i] = qc[i];
-        }
-        const uint8_t *buf;
-        size_t fsize;
-        if ((st = rpl_rc_enc_finish(&e, &buf, &fsize)) < 0)
+    for (uint32_t b = 0; b < nblocks; b++) {
+        const uint32_t f0 = b * kint, cnt = nf - f0 < kint ? nf - f0 : kint;
+        s->blocks[b] = (rpl_block_entry){f0, cnt, s->cw.size};
+        rpl_put_u32(s->blck, b);
+        rpl_put_u32(s->blck + 4, f0);
+        rpl_put_u32(s->blck + 8, cnt);
+        rpl_put_f64(s->blck + 12, q.coarse_step);
+        for (uint32_t k = 0; k < n; k++)
+            rpl_put_f64(s->blck + 20 + 8 * (size_t)k, steps[k]);
+        if ((st = rpl_container_write_chunk(&s->cw, "BLCK", s->blck, blck_size)) < 0)
             goto done;
-        if ((st = rpl_container_write_chunk(&cw, "FRAM", buf, fsize)) < 0)
-            goto done;
-        if (f == 0)
-            iframe_bytes = fsize + RPL_CHUNK_OVERHEAD;
-        for (size_t i = 0; i < 3 * (size_t)nv; i++)
-            recf[i] = (float)rec[i];
-        if (params->reconstruction)
-            memcpy(params->reconstruction + 3 * (size_t)nv * f, recf, sizeof(float) * 3 * nv);
-        if (f == 0) {
-            if ((st = rpl_pyramid_build(&pd, &h, recf, &pp)) < 0)
+        rpl_coef_model_reset(&s->ce.m);
+        for (uint32_t f = f0; f < f0 + cnt; f++) {
+            const float *x = a->frames + 3 * (size_t)nv * f;
+            uint64_t fb = 0;
+            if ((st = encode_frame(s, f == f0 ? &s->pu : &s->pd, f == f0 ? &qi : &q, dz,
+                                   f == f0, x, &clamped, &fb, nv)) < 0)
                 goto done;
-            pf = &pd;
-            rpl_pyramid_analyze_quantized(pf, &w, &q, dz, recf, prev, NULL);
+            if (params->reconstruction)
+                memcpy(params->reconstruction + 3 * (size_t)nv * f, s->recf,
+                       sizeof(float) * 3 * nv);
+            if (f == 0)
+                iframe_bytes = fb;
+            if (f != f0)
+                continue;
+            iframes_bytes += fb;
+            /* the block's weights from its decoded I-frame, which (re-analysed in them)
+             * predicts the next frame */
+            rpl_pyramid_free(&s->pd);
+            if ((st = rpl_pyramid_build(&s->pd, &s->h, s->recf, &pp)) < 0)
+                goto done;
+            rpl_pyramid_analyze_quantized(&s->pd, &s->w, &q, dz, s->recf, s->ce.m.prev, NULL);
+            memset(s->ce.m.pcls, 0, 3 * nc);
         }
     }
-    if ((st = rpl_container_write_end(&cw)) < 0)
+    for (uint32_t b = 0; b < nblocks; b++) {
+        uint8_t *e = s->indx + 4 + RPL_INDX_ENTRY_SIZE * (size_t)b;
+        rpl_put_u32(e, s->blocks[b].first_frame);
+        rpl_put_u32(e + 4, s->blocks[b].frames);
+        rpl_put_u64(e + 8, s->blocks[b].offset);
+    }
+    rpl_put_u32(s->indx, nblocks);
+    if ((st = rpl_container_patch_chunk(&s->cw, indx_at, s->indx, indx_size)) < 0 ||
+        (st = rpl_container_write_end(&s->cw)) < 0)
         goto done;
     size_t total = 0;
-    *out = rpl_container_writer_take(&cw, &total);
+    *out = rpl_container_writer_take(&s->cw, &total);
     if (!*out) {
         st = RPL_ERR_NOMEM;
         goto done;
@@ -266,29 +342,21 @@ int rpl_encode_anim(const rpl_anim *a, const rpl_encoder_params *params, uint8_t
         stats->coef_bytes = total - header_bytes - stats->mesh_bytes - stats->hierarchy_bytes -
                             RPL_CHUNK_OVERHEAD;
         stats->iframe_bytes = iframe_bytes;
-        stats->levels = h.nlevels;
+        stats->levels = s->h.nlevels;
         stats->clamped = clamped;
         stats->diagonal = dgn;
-        stats->max_error_bound = error_bound(&q, n, dz);
+        stats->max_error_bound = error_bound(&q, n, params->max_deviation);
+        double ib = error_bound(&qi, n, params->max_deviation);
+        if (ib > stats->max_error_bound)
+            stats->max_error_bound = ib;
+        stats->blocks = nblocks;
+        stats->iframes_bytes = iframes_bytes;
+        stats->intra_bands = s->ce.bands[RPL_COEF_INTRA];
+        stats->delta_bands = s->ce.bands[RPL_COEF_DELTA];
     }
 done:
     if (st < 0 && diag && diag->code == 0)
         rpl_fail(diag, st, RPL_NOWHERE, "encode: %s", rpl_strerror(st));
-    rpl_container_writer_free(&cw);
-    rpl_rc_enc_free(&e);
-    rpl_pyramid_free(&pd);
-    rpl_pyramid_free(&pu);
-    rpl_pyramid_work_free(&w);
-    rpl_hierarchy_free(&h);
-    free(mesh_pl);
-    free(hier_pl);
-    free(blck);
-    free(qc);
-    free(prev);
-    free(cls);
-    free(level_of);
-    free(rec);
-    free(recf);
-    free(ctx);
+    encoder_state_free(s);
     return st;
 }

@@ -1,6 +1,7 @@
 # Encoder-only: building the multilevel hierarchy (docs/pyramid.md, "Hierarchy"), analysis.
 lib_sources += files(
   'analysis.c',
+  'coefenc.c',
   'container_write.c',
   'encoder.c',
   'decimate.c',

@@ -1,6 +1,5 @@
 lib_sources += files(
   'metrics.c',
-  'normals.c',
   'percentile.c',
   'sted.c',
 )

@@ -14,7 +14,7 @@
 
 #include "common/topology.h"
 #include "metrics/ksum.h"
-#include "metrics/normals.h"
+#include "common/normals.h"
 #include "metrics/percentile.h"
 #include "metrics/sted.h"
 

@@ -1,5 +1,5 @@
 /* Area-weighted vertex normals; see normals.h. */
-#include "metrics/normals.h"
+#include "common/normals.h"
 
 #include <math.h>
 #include <string.h>

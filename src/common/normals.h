@@ -2,8 +2,8 @@
  * error of docs/metrics.md defines them (the peer harness's eval.py Reference.normals).
  * Shared by the metrics and by the codec's error reporting, so both measure the same thing.
  */
-#ifndef RPL_METRICS_NORMALS_H
-#define RPL_METRICS_NORMALS_H
+#ifndef RPL_COMMON_NORMALS_H
+#define RPL_COMMON_NORMALS_H
 
 #include <stdint.h>
 

@@ -1,0 +1,122 @@
+/* Internal: what the encoder and the decoder of codec v1 share (docs/bitstream.md, "Codec
+ * v1"): the coder block of the header, the INDX and BLCK payloads. The coefficient coding
+ * itself is common/coefmodel.h. Every field is little-endian; f64 is IEEE 754 binary64. */
+#ifndef RPL_COMMON_CODEC_H
+#define RPL_COMMON_CODEC_H
+
+#include <stdint.h>
+#include <string.h>
+
+#define RPL_CODER_VERSION 1
+/** u8 version, f64 rel_step, iframe_ratio, tangent_ratio, deadzone, u8 gs_sweeps,
+ * u8 relax_rule, u8 iframe_rule, u8 start, u32 keyframe_interval, u32 blocks */
+#define RPL_CODER_BLOCK_SIZE 45
+/** Largest gs_sweeps a decoder accepts (bounds the work per frame). */
+#define RPL_CODEC_MAX_SWEEPS 64
+
+typedef struct rpl_coder_block {
+    uint8_t version;
+    double rel_step;      /**< informative: the step relative to the bbox diagonal */
+    double iframe_ratio;  /**< an I-frame's steps are iframe_ratio x the block's */
+    double tangent_ratio; /**< tangential steps are tangent_ratio x the normal step */
+    double deadzone;      /**< z of the I-frame's re-analysis (rpl_quantize) */
+    uint8_t gs_sweeps;    /**< interpolation sweeps of σ */
+    uint8_t relax_rule;   /**< rpl_relax_rule of the block pyramids (from the I-frame) */
+    uint8_t iframe_rule;  /**< rpl_relax_rule of the I-frame pyramid (geometry-free) */
+    uint8_t start;        /**< σ's starting point (0: the cluster's position) */
+    uint32_t keyframe_interval; /**< informative: the encoder's block length, 0 = one block */
+    uint32_t blocks;      /**< blocks in the stream, >= 1 */
+} rpl_coder_block;
+
+static inline void rpl_put_u32(uint8_t *p, uint32_t v)
+{
+    for (int i = 0; i < 4; i++)
+        p[i] = (uint8_t)(v >> (8 * i));
+}
+
+static inline uint32_t rpl_get_u32(const uint8_t *p)
+{
+    return (uint32_t)p[0] | (uint32_t)p[1] << 8 | (uint32_t)p[2] << 16 | (uint32_t)p[3] << 24;
+}
+
+static inline void rpl_put_u64(uint8_t *p, uint64_t v)
+{
+    for (int i = 0; i < 8; i++)
+        p[i] = (uint8_t)(v >> (8 * i));
+}
+
+static inline uint64_t rpl_get_u64(const uint8_t *p)
+{
+    uint64_t u = 0;
+    for (int i = 0; i < 8; i++)
+        u |= (uint64_t)p[i] << (8 * i);
+    return u;
+}
+
+static inline void rpl_put_f64(uint8_t *p, double v)
+{
+    uint64_t u;
+    memcpy(&u, &v, 8);
+    rpl_put_u64(p, u);
+}
+
+static inline double rpl_get_f64(const uint8_t *p)
+{
+    uint64_t u = rpl_get_u64(p);
+    double v;
+    memcpy(&v, &u, 8);
+    return v;
+}
+
+static inline void rpl_coder_block_write(const rpl_coder_block *c, uint8_t out[RPL_CODER_BLOCK_SIZE])
+{
+    out[0] = c->version;
+    rpl_put_f64(out + 1, c->rel_step);
+    rpl_put_f64(out + 9, c->iframe_ratio);
+    rpl_put_f64(out + 17, c->tangent_ratio);
+    rpl_put_f64(out + 25, c->deadzone);
+    out[33] = c->gs_sweeps;
+    out[34] = c->relax_rule;
+    out[35] = c->iframe_rule;
+    out[36] = c->start;
+    rpl_put_u32(out + 37, c->keyframe_interval);
+    rpl_put_u32(out + 41, c->blocks);
+}
+
+static inline void rpl_coder_block_read(rpl_coder_block *c, const uint8_t in[RPL_CODER_BLOCK_SIZE])
+{
+    c->version = in[0];
+    c->rel_step = rpl_get_f64(in + 1);
+    c->iframe_ratio = rpl_get_f64(in + 9);
+    c->tangent_ratio = rpl_get_f64(in + 17);
+    c->deadzone = rpl_get_f64(in + 25);
+    c->gs_sweeps = in[33];
+    c->relax_rule = in[34];
+    c->iframe_rule = in[35];
+    c->start = in[36];
+    c->keyframe_interval = rpl_get_u32(in + 37);
+    c->blocks = rpl_get_u32(in + 41);
+}
+
+/** INDX payload: u32 blocks, then per block u32 first_frame, u32 frames, u64 offset (the
+ * absolute stream offset of the block's BLCK chunk). */
+#define RPL_INDX_ENTRY_SIZE 16
+static inline size_t rpl_indx_size(uint32_t blocks)
+{
+    return 4 + (size_t)RPL_INDX_ENTRY_SIZE * blocks;
+}
+
+typedef struct rpl_block_entry {
+    uint32_t first_frame, frames;
+    uint64_t offset;
+} rpl_block_entry;
+
+/** BLCK payload: u32 block index, u32 first_frame, u32 frames, f64 coarse_step, then f64
+ * step[k] for k = 0 .. L - 2. */
+#define RPL_BLCK_HEAD_SIZE 12
+static inline size_t rpl_blck_size(uint32_t nlevels)
+{
+    return RPL_BLCK_HEAD_SIZE + 8 * (size_t)nlevels;
+}
+
+#endif

@@ -1,0 +1,117 @@
+/* The coefficient context model of codec v1 and its frame decoder; see coefmodel.h. */
+#include "common/coefmodel.h"
+
+#include <stdlib.h>
+#include <string.h>
+
+#include <ripple/common.h>
+
+void rpl_coef_model_free(rpl_coef_model *m)
+{
+    if (!m)
+        return;
+    free(m->band_start);
+    free(m->parent);
+    free(m->prev);
+    free(m->pcls);
+    free(m->mag);
+    free(m->ctx);
+    free(m->mode_ctx);
+    free(m->mode);
+    memset(m, 0, sizeof *m);
+}
+
+void rpl_coef_model_reset(rpl_coef_model *m)
+{
+    rpl_rc_sint_ctx_init_array(m->ctx, (size_t)m->nbands * RPL_COEF_SETS_PER_BAND);
+    rpl_rc_prob_init_array(m->mode_ctx, m->nbands);
+    memset(m->prev, 0, sizeof(int32_t) * 3 * m->ncoef);
+    memset(m->pcls, 0, 3 * m->ncoef);
+    memset(m->mag, 0, m->ncoef);
+    memset(m->mode, 0, m->nbands);
+}
+
+int rpl_coef_model_init(rpl_coef_model *m, const rpl_pyramid *p)
+{
+    memset(m, 0, sizeof *m);
+    const rpl_hierarchy *h = p->h;
+    const uint32_t n = h->nlevels - 1;
+    m->nbands = n + 1;
+    m->ncoef = rpl_pyramid_ncoef(p, RPL_MODE_WAVELET);
+    const size_t nc = m->ncoef ? m->ncoef : 1;
+    m->band_start = malloc(sizeof(size_t) * (n + 2));
+    m->parent = malloc(sizeof(uint32_t) * nc);
+    m->prev = malloc(sizeof(int32_t) * 3 * nc);
+    m->pcls = malloc(3 * nc);
+    m->mag = malloc(nc);
+    m->ctx = malloc(sizeof *m->ctx * (size_t)m->nbands * RPL_COEF_SETS_PER_BAND);
+    m->mode_ctx = malloc(sizeof *m->mode_ctx * m->nbands);
+    m->mode = malloc(m->nbands);
+    /* cidx[u]: the coefficient of level-k vertex u's nearest coded ancestor (itself when it
+     * is odd at k or k is the coarsest level); two buffers, level k and k + 1 */
+    uint32_t *ca = malloc(sizeof(uint32_t) * (p->max_level_verts ? p->max_level_verts : 1));
+    uint32_t *cb = malloc(sizeof(uint32_t) * (p->max_level_verts ? p->max_level_verts : 1));
+    if (!m->band_start || !m->parent || !m->prev || !m->pcls || !m->mag || !m->ctx ||
+        !m->mode_ctx || !m->mode || !ca || !cb) {
+        free(ca);
+        free(cb);
+        rpl_coef_model_free(m);
+        return RPL_ERR_NOMEM;
+    }
+    for (uint32_t b = 0; b <= n; b++)
+        m->band_start[b] = rpl_pyramid_coef_offset(p, RPL_MODE_WAVELET, n - b);
+    m->band_start[n + 1] = m->ncoef;
+    for (uint32_t u = 0; u < h->levels[n].nverts; u++) {
+        m->parent[u] = RPL_COEF_NO_PARENT;
+        ca[u] = u;
+    }
+    /* ca holds level k's map; fill the parents of level k - 1's odd vertices, then build
+     * level k - 1's map into cb */
+    for (uint32_t k = n; k >= 1; k--) {
+        const rpl_level *F = &h->levels[k - 1];
+        size_t off = rpl_pyramid_coef_offset(p, RPL_MODE_WAVELET, k - 1);
+        const uint32_t *odd = p->odd[k - 1];
+        for (uint32_t i = 0; i < p->nodd[k - 1]; i++)
+            m->parent[off + i] = ca[F->parent[odd[i]]];
+        uint32_t r = 0;
+        for (uint32_t v = 0; v < F->nverts; v++) {
+            if (rpl_hierarchy_is_even(h, k, v))
+                cb[v] = ca[F->parent[v]];
+            else
+                cb[v] = (uint32_t)(off + r++);
+        }
+        uint32_t *t = ca;
+        ca = cb;
+        cb = t;
+    }
+    free(ca);
+    free(cb);
+    rpl_coef_model_reset(m);
+    return RPL_OK;
+}
+
+int rpl_coef_decode_frame(rpl_coef_model *m, rpl_rc_dec *rd, int iframe, int32_t *qc,
+                          size_t *bad_entry)
+{
+    for (uint32_t b = 0; b < m->nbands; b++) {
+        unsigned mode = iframe ? RPL_COEF_INTRA : rpl_rc_dec_bit(rd, &m->mode_ctx[b]);
+        m->mode[b] = (uint8_t)mode;
+        for (size_t j = m->band_start[b]; j < m->band_start[b + 1]; j++) {
+            int32_t r[3];
+            for (size_t c = 0; c < 3; c++) {
+                size_t i = 3 * j + c;
+                r[c] = rpl_rc_dec_sint(rd, rpl_coef_ctx(m, b, i, mode));
+                int64_t v = (int64_t)r[c] + (mode == RPL_COEF_DELTA ? m->prev[i] : 0);
+                if (v > RPL_QUANT_MAX || v < -RPL_QUANT_MAX) {
+                    *bad_entry = i;
+                    return RPL_ERR_FORMAT;
+                }
+                qc[i] = (int32_t)v;
+                m->prev[i] = (int32_t)v;
+                m->pcls[i] = rpl_coef_class(r[c]);
+            }
+            rpl_coef_set_mag(m, j, r);
+        }
+    }
+    return RPL_OK;
+}

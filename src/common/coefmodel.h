@@ -1,0 +1,95 @@
+/* Internal: the context model of the quantised wavelet coefficients (codec v1,
+ * docs/bitstream.md "FRAM payload"), shared by the encoder (src/encode/coefenc.c) and the
+ * decoder (rpl_coef_decode_frame below).
+ *
+ * A frame's coefficients (rpl_pyramid.h layout, 3 int32 entries per coefficient) fall into
+ * bands, coded in order: band 0 the coarsest level's positions, band b (1 <= b <= n) the
+ * details of level n - b, so every band's parents are coded before it.
+ *
+ * Per band and P-frame one mode bin says how the band is predicted: intra (from 0) or delta
+ * (from the same entry of the previous frame). I-frames (the first frame of a block) are
+ * intra without a mode bin. Each entry's residual r = q - prediction is a signed integer of
+ * rcmodel.h with the context set
+ *     ((((band * 3 + component) * 3 + prev_class) * 3 + parent_class) * 2 + mode)
+ * where prev_class is the class (0, +-1, other) of the entry's residual in the previous frame
+ * of the block (0 in an I-frame), parent_class min(2, |r_n| + |r_t| + |r_b|) of the
+ * coefficient's parent in this frame (0 without one), and mode 0 intra, 1 delta. The parent
+ * of an odd vertex of level k - 1 is its cluster's vertex in level k, or, when that one is
+ * even there, the first odd (or coarsest) vertex up its chain of clusters.
+ *
+ * Contexts live for a block: rpl_coef_model_reset() starts every block from the initial
+ * state, so a block decodes without any earlier one.
+ *
+ * Memory: about 9 bytes per coefficient entry plus 64 bytes per context set (54 sets per
+ * band); allocated once by rpl_coef_model_init(), nothing per frame.
+ */
+#ifndef RPL_COMMON_COEFMODEL_H
+#define RPL_COMMON_COEFMODEL_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "common/pyramid.h"
+#include "common/rangedec.h"
+#include "common/rcmodel.h"
+
+#define RPL_COEF_NO_PARENT UINT32_MAX
+#define RPL_COEF_NCLASS 3
+#define RPL_COEF_SETS_PER_BAND (3 * RPL_COEF_NCLASS * RPL_COEF_NCLASS * 2)
+
+enum { RPL_COEF_INTRA = 0, RPL_COEF_DELTA = 1 };
+
+typedef struct rpl_coef_model {
+    uint32_t nbands;       /**< n + 1 */
+    size_t ncoef;          /**< coefficients (3-vectors) per frame */
+    size_t *band_start;    /**< nbands + 1: first coefficient of each band */
+    uint32_t *parent;      /**< ncoef: parent coefficient or RPL_COEF_NO_PARENT */
+    int32_t *prev;         /**< 3 * ncoef: the previous frame's q (the delta prediction) */
+    uint8_t *pcls;         /**< 3 * ncoef: class of the previous frame's residual */
+    uint8_t *mag;          /**< ncoef: this frame's parent class of each coded coefficient */
+    rpl_rc_sint_ctx *ctx;  /**< nbands * RPL_COEF_SETS_PER_BAND */
+    rpl_rc_prob *mode_ctx; /**< nbands */
+    uint8_t *mode;         /**< nbands: the current frame's mode of each band */
+} rpl_coef_model;
+
+/** Allocates the model of pyramid p's wavelet-mode coefficients (the parent map comes from
+ * p's hierarchy). m is zeroed first. RPL_OK, RPL_ERR_NOMEM (then m holds nothing). */
+int rpl_coef_model_init(rpl_coef_model *m, const rpl_pyramid *p);
+void rpl_coef_model_free(rpl_coef_model *m);
+
+/** Start of a block: every context back to its initial state, prev and pcls to 0. */
+void rpl_coef_model_reset(rpl_coef_model *m);
+
+static inline uint8_t rpl_coef_class(int32_t r)
+{
+    return r == 0 ? 0 : (r == 1 || r == -1) ? 1 : 2;
+}
+
+/** Context set of entry i (coefficient j = i / 3) of band b. */
+static inline rpl_rc_sint_ctx *rpl_coef_ctx(const rpl_coef_model *m, uint32_t b, size_t i,
+                                            unsigned mode)
+{
+    size_t j = i / 3;
+    unsigned par = m->parent[j] == RPL_COEF_NO_PARENT ? 0 : m->mag[m->parent[j]];
+    size_t s = ((((size_t)b * 3 + i % 3) * RPL_COEF_NCLASS + m->pcls[i]) * RPL_COEF_NCLASS + par) *
+                   2 + mode;
+    return &m->ctx[s];
+}
+
+/** After coefficient j's three residuals r[0..2]: its class as a parent. */
+static inline void rpl_coef_set_mag(rpl_coef_model *m, size_t j, const int32_t r[3])
+{
+    int64_t s = (int64_t)(r[0] < 0 ? -(int64_t)r[0] : r[0]) +
+                (r[1] < 0 ? -(int64_t)r[1] : r[1]) + (r[2] < 0 ? -(int64_t)r[2] : r[2]);
+    m->mag[j] = (uint8_t)(s > 2 ? 2 : s);
+}
+
+/** Decodes one frame's quantised coefficients from rd into qc (3 * ncoef int32) and
+ * updates the model (prev = qc). iframe: the block's first frame (no mode bins, intra).
+ * Returns RPL_OK, or RPL_ERR_FORMAT with *bad_entry set when a value leaves
+ * [-RPL_QUANT_MAX, RPL_QUANT_MAX] (the range decoder's own error is checked by the caller
+ * with rpl_rc_dec_end()). No allocation. */
+int rpl_coef_decode_frame(rpl_coef_model *m, rpl_rc_dec *rd, int iframe, int32_t *qc,
+                          size_t *bad_entry);
+
+#endif

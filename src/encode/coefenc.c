@@ -1,0 +1,150 @@
+/* Rate-distortion optimised quantisation and coding of codec v1's coefficients; see
+ * coefenc.h. The decisions only change which integers are coded: the decoder reads them with
+ * rpl_coef_decode_frame() whatever was decided. */
+#include "encode/coefenc.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <ripple/common.h>
+
+int rpl_coef_encoder_init(rpl_coef_encoder *ce, const rpl_pyramid *p, double lambda,
+                          double max_dev)
+{
+    memset(ce, 0, sizeof *ce);
+    int st = rpl_coef_model_init(&ce->m, p);
+    if (st < 0)
+        return st;
+    ce->lambda = lambda;
+    ce->max_dev = max_dev < 0.5 ? 0.5 : max_dev;
+    const size_t n = (RPL_RC_PROB_ONE >> RPL_COEF_COST_SHIFT) + 1;
+    for (size_t i = 0; i < n; i++) {
+        double pr = ((double)(i << RPL_COEF_COST_SHIFT) + 0.5 * (1 << RPL_COEF_COST_SHIFT)) /
+                    RPL_RC_PROB_ONE;
+        if (pr > 1 - 1e-6)
+            pr = 1 - 1e-6;
+        ce->cost[i] = (float)-log2(pr);
+    }
+    return RPL_OK;
+}
+
+void rpl_coef_encoder_free(rpl_coef_encoder *ce)
+{
+    if (ce)
+        rpl_coef_model_free(&ce->m);
+}
+
+/* Bits of bin with context c (model probabilities, not adapted). */
+static inline double bin_cost(const rpl_coef_encoder *ce, const rpl_rc_prob *c, unsigned bin)
+{
+    unsigned p0 = c->p0;
+    unsigned p = bin ? RPL_RC_PROB_ONE - p0 : p0;
+    return ce->cost[p >> RPL_COEF_COST_SHIFT];
+}
+
+/* Bits of the signed integer v with context set s (rcmodel.h binarisation). */
+static double sint_cost(const rpl_coef_encoder *ce, const rpl_rc_sint_ctx *s, int64_t v)
+{
+    double b = bin_cost(ce, &s->zero, v != 0);
+    if (v == 0)
+        return b;
+    b += bin_cost(ce, &s->sign, v < 0);
+    uint64_t m1 = (uint64_t)(v < 0 ? -v : v) - 1;
+    uint64_t n = m1 < RPL_RC_SINT_UNARY ? m1 : RPL_RC_SINT_UNARY;
+    for (uint64_t i = 0; i < n; i++)
+        b += bin_cost(ce, &s->mag[i], 1);
+    if (m1 < RPL_RC_SINT_UNARY)
+        return b + bin_cost(ce, &s->mag[m1], 0);
+    uint64_t u = m1 - (RPL_RC_SINT_UNARY - 1);
+    unsigned k = 0;
+    while ((u >> k) > 1u)
+        k++;
+    return b + 2.0 * k + 1.0;
+}
+
+/* The residual of value d (= u - prediction, in steps) with context set s: RDO choice among
+ * round(d) and its neighbour towards 0; *j receives its cost. lim bounds |p + r|. */
+static int64_t choose(const rpl_coef_encoder *ce, const rpl_rc_sint_ctx *s, double d, int64_t p,
+                      double *j)
+{
+    double a = floor(fabs(d) + 0.5);
+    if (a > (double)RPL_QUANT_MAX * 2)
+        a = (double)RPL_QUANT_MAX * 2;
+    int64_t r0 = (int64_t)a;
+    if (d < 0)
+        r0 = -r0;
+    /* keep p + r within the codable range */
+    if (p + r0 > RPL_QUANT_MAX)
+        r0 = RPL_QUANT_MAX - p;
+    if (p + r0 < -RPL_QUANT_MAX)
+        r0 = -RPL_QUANT_MAX - p;
+    double e0 = d - (double)r0;
+    double best = e0 * e0 + ce->lambda * sint_cost(ce, s, r0);
+    int64_t r = r0;
+    if (r0 != 0 && ce->lambda > 0) {
+        int64_t r1 = r0 > 0 ? r0 - 1 : r0 + 1;
+        double e1 = d - (double)r1;
+        if (fabs(e1) <= ce->max_dev) {
+            double j1 = e1 * e1 + ce->lambda * sint_cost(ce, s, r1);
+            if (j1 < best) {
+                best = j1;
+                r = r1;
+            }
+        }
+    }
+    *j = best;
+    return r;
+}
+
+/* Estimated cost of band b in mode (contexts frozen). */
+static double band_cost(const rpl_coef_encoder *ce, uint32_t b, const double *u, size_t count,
+                        unsigned mode)
+{
+    const rpl_coef_model *m = &ce->m;
+    const size_t j0 = m->band_start[b];
+    double total = 0;
+    for (size_t j = 0; j < count; j++)
+        for (size_t c = 0; c < 3; c++) {
+            size_t i = 3 * (j0 + j) + c;
+            int64_t p = mode == RPL_COEF_DELTA ? m->prev[i] : 0;
+            double cost;
+            choose(ce, rpl_coef_ctx(m, b, i, mode), u[3 * j + c] - (double)p, p, &cost);
+            total += cost;
+        }
+    return total;
+}
+
+void rpl_coef_encode_band(void *user, uint32_t b, const double *u, size_t count, int32_t *q)
+{
+    rpl_coef_encoder *ce = user;
+    rpl_coef_model *m = &ce->m;
+    unsigned mode = RPL_COEF_INTRA;
+    if (!ce->iframe) {
+        double ci = band_cost(ce, b, u, count, RPL_COEF_INTRA) +
+                    ce->lambda * bin_cost(ce, &m->mode_ctx[b], RPL_COEF_INTRA);
+        double cd = band_cost(ce, b, u, count, RPL_COEF_DELTA) +
+                    ce->lambda * bin_cost(ce, &m->mode_ctx[b], RPL_COEF_DELTA);
+        mode = cd <= ci ? RPL_COEF_DELTA : RPL_COEF_INTRA;
+        rpl_rc_enc_bit(ce->rc, &m->mode_ctx[b], mode);
+        ce->bands[mode]++;
+    }
+    m->mode[b] = (uint8_t)mode;
+    const size_t j0 = m->band_start[b];
+    for (size_t j = 0; j < count; j++) {
+        int32_t r[3];
+        for (size_t c = 0; c < 3; c++) {
+            size_t i = 3 * (j0 + j) + c;
+            int64_t p = mode == RPL_COEF_DELTA ? m->prev[i] : 0;
+            rpl_rc_sint_ctx *s = rpl_coef_ctx(m, b, i, mode);
+            double cost;
+            int64_t rr = choose(ce, s, u[3 * j + c] - (double)p, p, &cost);
+            rpl_rc_enc_sint(ce->rc, s, (int32_t)rr);
+            r[c] = (int32_t)rr;
+            q[3 * j + c] = (int32_t)(p + rr);
+            m->prev[i] = q[3 * j + c];
+            m->pcls[i] = rpl_coef_class(r[c]);
+        }
+        rpl_coef_set_mag(m, j0 + j, r);
+    }
+}

@@ -1,0 +1,43 @@
+/* Internal: the encoder's side of the coefficient coding of codec v1 (common/coefmodel.h):
+ * rate-distortion optimised quantisation and the per-band choice between intra and delta
+ * prediction, made while the closed-loop analysis runs (quant.h, rpl_pyramid_analyze_banded
+ * calls rpl_coef_encode_band once per band) and coded at once into the frame's range coder.
+ *
+ * For each entry with prediction p (0 intra, the previous frame's q delta) and value u (in
+ * step units), the residual r is the candidate among round(u - p) and the integer next to it
+ * towards 0 minimising (u - p - r)^2 + lambda * bits(r), bits from the live adaptive contexts
+ * (-log2 of the model probabilities), subject to |u - p - r| <= max_dev, which bounds the
+ * error of every coefficient by max_dev steps. A band's mode is the one whose estimated cost
+ * (the same sum, contexts frozen) is smaller. lambda = 0 and max_dev = 0.5 is plain rounding.
+ */
+#ifndef RPL_ENCODE_COEFENC_H
+#define RPL_ENCODE_COEFENC_H
+
+#include <stdint.h>
+
+#include "common/coefmodel.h"
+#include "encode/rangeenc.h"
+
+#define RPL_COEF_COST_SHIFT 3 /* the cost table has 2^15 >> 3 entries */
+
+typedef struct rpl_coef_encoder {
+    rpl_coef_model m;
+    rpl_rc_enc *rc;      /**< the frame's coder (borrowed) */
+    int iframe;          /**< coding the block's first frame */
+    double lambda;       /**< bits to squared steps */
+    double max_dev;      /**< >= 0.5: the largest |u - q| allowed, in steps */
+    uint64_t bands[2];   /**< bands coded intra / delta in P-frames (statistics) */
+    float cost[(RPL_RC_PROB_ONE >> RPL_COEF_COST_SHIFT) + 1]; /**< -log2(p0 / 2^15) */
+} rpl_coef_encoder;
+
+/** Builds the model of pyramid p (rpl_coef_model_init) and the cost table. */
+int rpl_coef_encoder_init(rpl_coef_encoder *ce, const rpl_pyramid *p, double lambda,
+                          double max_dev);
+void rpl_coef_encoder_free(rpl_coef_encoder *ce);
+
+/** The rpl_band_quantizer of the encoder (user = the rpl_coef_encoder): decides band b's
+ * quantised values q from u and codes them into ce->rc. Bands must come in order 0 .. n for
+ * each frame; set ce->iframe and ce->rc before the frame. */
+void rpl_coef_encode_band(void *user, uint32_t b, const double *u, size_t count, int32_t *q);
+
+#endif
