@@ -6,6 +6,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "common/codec.h"
 #include "common/container.h"
 
 static const uint8_t magic[8] = {0x89, 'R', 'P', 'L', '\r', '\n', 0x1A, '\n'};
@@ -24,10 +25,16 @@ int stream_info_is_stream(const char *path)
 static int on_chunk(void *ctx, const rpl_container_chunk *c)
 {
     stream_info *s = ctx;
-    if (c->id == RPL_TAG_BLCK)
+    if (c->id == RPL_TAG_BLCK) {
         s->blocks++;
-    if (c->id == RPL_TAG_FRAM)
+        s->after_blck = 1;
+    }
+    if (c->id == RPL_TAG_FRAM) {
         s->frame_chunks++;
+        if (s->after_blck)
+            s->iframe_bytes += (uint64_t)c->size + 12;
+        s->after_blck = 0;
+    }
     uint64_t b = (uint64_t)c->size + 12;
     for (uint32_t i = 0; i < s->ntags; i++)
         if (!strcmp(s->tags[i].tag, c->tag)) {
@@ -86,8 +93,8 @@ int stream_info_gather(const char *path, const cli_common *c, stream_info *s, rp
     rpl_diag cd;
     rpl_diag_clear(&cd);
     int st = rpl_container_parse(buf, n, &lim, &h, on_chunk, s, &cd);
-    free(buf);
     if (st < 0) {
+        free(buf);
         *d = cd;
         /* the container's messages name the byte; add the file */
         snprintf(d->message, sizeof d->message, "%.200s: %.300s", path, cd.message);
@@ -102,6 +109,16 @@ int stream_info_gather(const char *path, const cli_common *c, stream_info *s, rp
     s->minor = h.format_minor;
     s->bytes = n;
     s->header_bytes = h.header_size;
+    if (h.coder_params_size >= 1)
+        s->coder_version = h.coder_params[0];
+    if (h.coder_params_size == RPL_CODER_BLOCK_SIZE && h.coder_params[0] == RPL_CODER_VERSION) {
+        rpl_coder_block cb;
+        rpl_coder_block_read(&cb, h.coder_params);
+        s->coder_known = 1;
+        s->keyframe_interval = cb.keyframe_interval;
+        s->rel_step = cb.rel_step;
+    }
+    free(buf); /* h.coder_params pointed into it */
     return RPL_OK;
 }
 
@@ -133,7 +150,14 @@ void stream_info_print_text(const char *path, const stream_info *s)
     if (s->rate_den)
         printf(" at %g fps", (double)s->rate_num / s->rate_den);
     printf("\n");
-    printf("  blocks        %u (each starts with a keyframe)\n", s->blocks);
+    printf("  codec         coder version %u", s->coder_version);
+    if (s->coder_known)
+        printf(", step %g of the diagonal", s->rel_step);
+    printf("\n");
+    printf("  blocks        %u (each starts with a keyframe", s->blocks);
+    if (s->coder_known && s->keyframe_interval)
+        printf(", every %u frames", s->keyframe_interval);
+    printf("; I-frames %llu bytes)\n", (unsigned long long)s->iframe_bytes);
     printf("  bytes         %llu, %.4g bpvf\n", (unsigned long long)s->bytes,
            rpl_bpvf(s->bytes, s->vertices, s->frames));
     printf("  rate split    mesh %.4g, hierarchy %.4g, coefficients %.4g bpvf (header and "
@@ -162,6 +186,9 @@ void stream_info_print_json(json_out *j, const char *path, const stream_info *s)
     json_double(j, "bpvf", rpl_bpvf(s->bytes, s->vertices, s->frames));
     json_uint(j, "blocks", s->blocks);
     json_uint(j, "keyframes", s->blocks);
+    json_uint(j, "keyframe_interval", s->keyframe_interval);
+    json_uint(j, "iframe_bytes", s->iframe_bytes);
+    json_uint(j, "coder_version", s->coder_version);
     json_uint(j, "header_bytes", s->header_bytes);
     double vf = (double)s->vertices * s->frames;
     json_double(j, "bpvf_mesh", vf > 0 ? 8.0 * tag_bytes(s, "MESH") / vf : 0);

@@ -16,6 +16,11 @@ typedef struct stream_info {
     uint8_t major, minor;
     uint64_t bytes, header_bytes;
     uint32_t blocks, frame_chunks;
+    uint64_t iframe_bytes;   /* the first FRAM chunk of every block */
+    int after_blck;          /* the next FRAM is a block's I-frame */
+    int coder_known;         /* the coder block below was read (coder version 1) */
+    uint32_t coder_version, keyframe_interval;
+    double rel_step;
     uint32_t ntags;
     struct {
         char tag[5];

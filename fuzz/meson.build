@@ -2,19 +2,30 @@
 # libFuzzer binary; in other builds with tests, replay_<target> runs the checked-in corpus
 # through the same code as `meson test --suite fuzz-regress`.
 fuzz_targets = ['obj', 'pc2', 'mdd', 'container', 'mesh_payload', 'hier_payload', 'range',
-                'decode', 'decode_stream']
+                'decode', 'decode_stream', 'roundtrip']
 # Targets that need only the decoder-side library also build with -Dencoder=false.
 decoder_fuzz_targets = ['container']
+# roundtrip builds its animations with the tests' synthetic shapes.
+fuzz_extra = {'roundtrip': files('../tests/synth.c')}
+fuzz_inc = include_directories('../tests')
 foreach t : fuzz_targets
   if encoder or decoder_fuzz_targets.contains(t)
+    extra = fuzz_extra.get(t, [])
     if fuzz
-      executable('fuzz_' + t, 'fuzz_' + t + '.c', dependencies: [ripple_static_dep, m_dep],
-                 link_args: '-fsanitize=fuzzer')
+      executable('fuzz_' + t, 'fuzz_' + t + '.c', extra, include_directories: fuzz_inc,
+                 dependencies: [ripple_static_dep, m_dep], link_args: '-fsanitize=fuzzer')
     elif tests_on
-      exe = executable('replay_fuzz_' + t, 'fuzz_' + t + '.c', 'replay_main.c',
-                       dependencies: [ripple_static_dep, m_dep])
+      exe = executable('replay_fuzz_' + t, 'fuzz_' + t + '.c', 'replay_main.c', extra,
+                       include_directories: fuzz_inc, dependencies: [ripple_static_dep, m_dep])
       test('fuzz-regress-' + t, exe, args: [meson.current_source_dir() / 'corpus' / t],
            suite: 'fuzz-regress')
     endif
   endif
 endforeach
+
+# The decoder targets' seed corpus writer (run by hand after a format change; see the file).
+if encoder and tests_on
+  executable('make_decode_corpus', 'make_decode_corpus.c',
+    '../tests/synth.c', include_directories: include_directories('../tests'),
+    dependencies: [ripple_static_dep, m_dep])
+endif

@@ -32,6 +32,9 @@ typedef struct encoded {
     rpl_encode_stats stats;
 } encoded;
 
+/* Block length of the next encode() (0: one block). */
+static uint32_t g_keyint;
+
 static void encode(encoded *e, int which, double rel)
 {
     memset(e, 0, sizeof *e);
@@ -43,6 +46,7 @@ static void encode(encoded *e, int which, double rel)
     rpl_encoder_params p;
     rpl_encoder_default_params(&p);
     p.rel_step = rel;
+    p.keyframe_interval = g_keyint;
     size_t n = 3 * (size_t)e->a.mesh.nverts * e->a.nframes;
     e->recon = malloc(sizeof(float) * n);
     assert_non_null(e->recon);
@@ -309,6 +313,108 @@ static void test_prefixes_and_flips(void **state)
     encoded_free(&e);
 }
 
+/* Pushes data[from..size) into d until a frame is delivered into o or the stream ends. */
+static int next_frame(rpl_decoder *d, rpl_in_buffer *in, rpl_frame_out *o)
+{
+    for (;;) {
+        int st = rpl_decoder_read_frame(d, o);
+        if (st != RPL_NEED_INPUT)
+            return st;
+        if (in->pos == in->size)
+            return rpl_decoder_finish(d) == RPL_OK ? rpl_decoder_read_frame(d, o) : -1;
+        st = rpl_decoder_push(d, in);
+        if (st < 0)
+            return st;
+    }
+}
+
+/* Blocks: every keyframe_interval frames an I-frame; the index lets a decoder start at any
+ * frame, and the frames it delivers from there are the closed loop's, bit for bit. */
+static void test_keyframes_and_seek(void **state)
+{
+    (void)state;
+    for (uint32_t ki = 1; ki <= 9; ki += 2) {
+        g_keyint = ki;
+        encoded e;
+        encode(&e, 0, 1e-3); /* a 24 x 20 grid, 8 frames */
+        g_keyint = 0;
+        const uint32_t nv = e.a.mesh.nverts, nf = e.a.nframes;
+        assert_int_equal(e.stats.blocks, (nf + ki - 1) / ki);
+        float *out = malloc(sizeof(float) * 3 * (size_t)nv * nf);
+        uint32_t got = 0;
+        assert_int_equal(decode_split(e.data, e.size, nv, out, nf, &got, split_random, 1),
+                         RPL_END);
+        assert_int_equal(got, nf);
+        assert_memory_equal(out, e.recon, sizeof(float) * 3 * (size_t)nv * nf);
+        float *xyz = malloc(sizeof(float) * 3 * nv);
+        for (uint32_t target = 0; target < nf; target++) {
+            rpl_decoder *d = NULL;
+            assert_int_equal(rpl_decoder_create(&d, NULL), RPL_OK);
+            uint64_t off = 0;
+            assert_int_equal(rpl_decoder_seek(d, target, &off), RPL_NEED_INPUT);
+            rpl_in_buffer in = {e.data, e.size, 0};
+            rpl_frame_out o = {xyz, 12, 12 * (size_t)nv, NULL, 0, 0, 0};
+            rpl_decoder_info info;
+            while (rpl_decoder_get_info(d, &info) == RPL_NEED_INPUT)
+                assert_true(rpl_decoder_push(d, &in) >= 0);
+            assert_int_equal(info.blocks, e.stats.blocks);
+            assert_int_equal(info.keyframe_interval, ki < nf ? ki : 0);
+            assert_int_equal(rpl_decoder_seek(d, nf, &off), RPL_ERR_RANGE);
+            /* decode a frame or two first, then jump (backwards too) */
+            assert_int_equal(next_frame(d, &in, &o), RPL_OK);
+            assert_int_equal(o.frame, 0);
+            assert_int_equal(rpl_decoder_seek(d, target, &off), RPL_OK);
+            assert_true(off < e.size);
+            in.pos = (size_t)off;
+            for (uint32_t f = target; f < nf; f++) {
+                assert_int_equal(next_frame(d, &in, &o), RPL_OK);
+                assert_int_equal(o.frame, f);
+                assert_memory_equal(xyz, e.recon + 3 * (size_t)nv * f, 12 * (size_t)nv);
+            }
+            assert_int_equal(next_frame(d, &in, &o), RPL_END);
+            rpl_decoder_destroy(&d);
+        }
+        free(xyz);
+        free(out);
+        encoded_free(&e);
+    }
+}
+
+/* Vertex normals out: unit, area-weighted, from the decoded positions. */
+static void test_normals(void **state)
+{
+    (void)state;
+    encoded e;
+    encode(&e, 1, 1e-3);
+    const uint32_t nv = e.a.mesh.nverts;
+    rpl_decoder *d = NULL;
+    assert_int_equal(rpl_decoder_create(&d, NULL), RPL_OK);
+    float *xyz = malloc(sizeof(float) * 3 * nv), *nrm = malloc(sizeof(float) * 4 * nv);
+    rpl_in_buffer in = {e.data, e.size, 0};
+    rpl_frame_out o = {xyz, 12, 12 * (size_t)nv, nrm, 16, 16 * (size_t)nv - 5, 0};
+    rpl_decoder_info info;
+    while (rpl_decoder_get_info(d, &info) == RPL_NEED_INPUT)
+        assert_true(rpl_decoder_push(d, &in) >= 0);
+    while (rpl_decoder_push(d, &in) == RPL_NEED_INPUT) {
+    }
+    assert_int_equal(rpl_decoder_read_frame(d, &o), RPL_ERR_INVALID_ARG); /* too small */
+    o.normal_capacity = 16 * (size_t)nv - 4;
+    assert_int_equal(rpl_decoder_read_frame(d, &o), RPL_OK);
+    assert_memory_equal(xyz, e.recon, 12 * (size_t)nv);
+    /* a closed sphere: every normal is unit and points away from the centre (the synthetic
+     * sphere is centred at the origin) */
+    for (uint32_t v = 0; v < nv; v++) {
+        const float *n = nrm + 4 * (size_t)v, *x = xyz + 3 * (size_t)v;
+        double l = sqrt((double)n[0] * n[0] + (double)n[1] * n[1] + (double)n[2] * n[2]);
+        assert_true(fabs(l - 1) < 1e-5);
+        assert_true((double)n[0] * x[0] + (double)n[1] * x[1] + (double)n[2] * x[2] > 0);
+    }
+    free(xyz);
+    free(nrm);
+    rpl_decoder_destroy(&d);
+    encoded_free(&e);
+}
+
 static void test_api(void **state)
 {
     (void)state;
@@ -443,6 +549,8 @@ int main(void)
         cmocka_unit_test(test_round_trip),
         cmocka_unit_test(test_streaming),
         cmocka_unit_test(test_prefixes_and_flips),
+        cmocka_unit_test(test_keyframes_and_seek),
+        cmocka_unit_test(test_normals),
         cmocka_unit_test(test_api),
         cmocka_unit_test(test_cli_round_trip),
     };

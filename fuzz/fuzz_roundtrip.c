@@ -1,0 +1,127 @@
+/* Fuzz target: encode -> decode round trip (include/ripple/encoder.h, decoder.h). The input
+ * builds a small animation: byte 0 chooses the shape (a grid of 2..9 x 2..9 vertices, a
+ * sphere, or two components), byte 1 the frames (1..8), byte 2 the step (2^-(4 + b % 12)),
+ * byte 3 the keyframe interval (0..7), byte 4 lambda and the maximum deviation; the rest
+ * displaces vertices (one signed byte per coordinate, cycled, scaled to the shape's size), so
+ * the fuzzer explores folded, degenerate and jumping geometry. Always-on invariants: the
+ * encoder succeeds on any finite animation; the stream decodes in one piece and in 1-byte
+ * pieces to exactly the encoder's closed-loop reconstruction; every vertex is within the
+ * encoder's error bound of the input; seeking to any frame gives the same frames. */
+#include "fuzz.h"
+
+#include <math.h>
+
+#include <ripple/decoder.h>
+#include <ripple/encoder.h>
+#include <ripple/io.h>
+
+#include "synth.h"
+
+/* Decodes s in pieces of `piece` bytes from frame `from` on (seeking when from > 0); the
+ * frames land in out[from ..]. Returns the final status. */
+static int decode(const uint8_t *s, size_t n, size_t piece, uint32_t from, uint32_t nv,
+                  float *out)
+{
+    rpl_decoder *d = NULL;
+    FUZZ_CHECK(rpl_decoder_create(&d, NULL) == RPL_OK);
+    rpl_in_buffer in = {s, 0, 0};
+    uint32_t f = from;
+    int seeked = from == 0, st;
+    for (;;) {
+        rpl_frame_out o = {out + 3 * (size_t)nv * f, 12, 12 * (size_t)nv, NULL, 0, 0, 0};
+        st = rpl_decoder_read_frame(d, &o);
+        if (st == RPL_OK) {
+            FUZZ_CHECK(o.frame == f);
+            f++;
+            continue;
+        }
+        if (st != RPL_NEED_INPUT)
+            break;
+        if (!seeked) {
+            rpl_decoder_info info;
+            if (rpl_decoder_get_info(d, &info) == RPL_OK) {
+                uint64_t off = 0;
+                FUZZ_CHECK(rpl_decoder_seek(d, from, &off) == RPL_OK);
+                FUZZ_CHECK(off < n);
+                in.pos = in.size = (size_t)off;
+                seeked = 1;
+                continue;
+            }
+        }
+        if (in.pos == in.size) {
+            if (in.size == n) {
+                st = rpl_decoder_finish(d);
+                if (st == RPL_OK)
+                    st = rpl_decoder_read_frame(d, &(rpl_frame_out){out, 12, 12 * (size_t)nv,
+                                                                    NULL, 0, 0, 0});
+                break;
+            }
+            in.size = n - in.size < piece ? n : in.size + piece;
+        }
+        st = rpl_decoder_push(d, &in);
+        if (st < 0)
+            break;
+    }
+    rpl_decoder_destroy(&d);
+    return st;
+}
+
+int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
+{
+    if (size < 5)
+        return 0;
+    rpl_anim a;
+    unsigned shape = data[0] % 3, nf = 1 + data[1] % 8;
+    int st = shape == 0   ? synth_grid(&a, 2 + (data[0] / 3) % 8, 2 + (data[0] / 24) % 8, nf)
+             : shape == 1 ? synth_sphere(&a, 2 + (data[0] / 3) % 5, 3 + (data[0] / 15) % 5, nf)
+                          : synth_two_components(&a, 2 + (data[0] / 3) % 4, nf);
+    FUZZ_CHECK(st == RPL_OK);
+    const uint32_t nv = a.mesh.nverts;
+    const size_t nc = 3 * (size_t)nv * nf;
+    const uint8_t *rest = data + 5;
+    const size_t nrest = size - 5;
+    for (size_t i = 0; nrest && i < nc; i++)
+        a.frames[i] += (float)((int8_t)rest[i % nrest] / 64.0);
+    rpl_encoder_params p;
+    rpl_encoder_default_params(&p);
+    p.rel_step = ldexp(1.0, -(4 + data[2] % 12));
+    p.keyframe_interval = data[3] % 8;
+    p.rdo_lambda = (data[4] & 15) / 16.0;
+    p.max_deviation = 0.5 + (data[4] >> 4) / 8.0;
+    float *rec = malloc(sizeof(float) * nc), *out = malloc(sizeof(float) * nc);
+    FUZZ_CHECK(rec && out);
+    p.reconstruction = rec;
+    uint8_t *s = NULL;
+    size_t n = 0;
+    rpl_encode_stats es;
+    rpl_diag dg;
+    rpl_diag_clear(&dg);
+    st = rpl_encode_anim(&a, &p, &s, &n, &es, &dg);
+    if (st)
+        fprintf(stderr, "encode: %s\n", dg.message);
+    FUZZ_CHECK(st == RPL_OK);
+    FUZZ_CHECK(decode(s, n, SIZE_MAX, 0, nv, out) == RPL_END);
+    FUZZ_CHECK(!memcmp(out, rec, sizeof(float) * nc));
+    for (size_t v = 0; v < nc / 3; v++) {
+        double e2 = 0;
+        for (int c = 0; c < 3; c++) {
+            double d = (double)rec[3 * v + c] - a.frames[3 * v + c];
+            e2 += d * d;
+        }
+        /* float rounding of the output on top of the closed loop's bound */
+        FUZZ_CHECK(sqrt(e2) <= es.max_error_bound * (1 + 1e-9) + 1e-6 * es.diagonal);
+    }
+    memset(out, 0, sizeof(float) * nc);
+    FUZZ_CHECK(decode(s, n, 1, 0, nv, out) == RPL_END);
+    FUZZ_CHECK(!memcmp(out, rec, sizeof(float) * nc));
+    uint32_t from = data[1] / 8 % nf;
+    memset(out, 0, sizeof(float) * nc);
+    FUZZ_CHECK(decode(s, n, 97, from, nv, out) == RPL_END);
+    FUZZ_CHECK(!memcmp(out + 3 * (size_t)nv * from, rec + 3 * (size_t)nv * from,
+                       sizeof(float) * 3 * nv * (nf - from)));
+    free(s);
+    free(rec);
+    free(out);
+    rpl_anim_free(&a);
+    return 0;
+}
