@@ -26,3 +26,9 @@ endif
 if encoder
   proto_rate = executable('proto_rate', 'proto_rate.c', dependencies: ripple_static_dep)
 endif
+
+# Codec speed (encode / decode vertex-frames per second) and decoder memory
+# (bench_codec ANIM [STEP] [KEYINT] [REPEATS]).
+if encoder
+  bench_codec = executable('bench_codec', 'bench_codec.c', dependencies: ripple_static_dep)
+endif

@@ -1,0 +1,290 @@
+/* Memory discipline of the codec, proved with a counting allocator: this program replaces
+ * malloc, calloc, realloc and free (the executable's definitions win over the C library's for
+ * every caller, zstd included) with wrappers that count calls and live bytes and can make the
+ * N-th allocation fail.
+ * - The decoder allocates nothing while it decodes a P-frame; an I-frame (a block start)
+ *   replaces the block pyramid, and the live heap is the same after every block (no growth
+ *   with the number of frames).
+ * - Failing each allocation in turn, the decoder and the encoder return RPL_ERR_NOMEM (or
+ *   succeed, where an allocation has a fallback: a shrinking realloc keeps its block), never
+ *   crash, and leave no byte allocated behind.
+ * Under AddressSanitizer the interposition is not possible (ASan owns malloc): the cases
+ * skip. */
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <cmocka.h>
+
+#include <malloc.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <ripple/decoder.h>
+#include <ripple/encoder.h>
+#include <ripple/io.h>
+
+#include "synth.h"
+
+#if defined(__SANITIZE_ADDRESS__)
+#define NO_INTERPOSE 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer) || __has_feature(memory_sanitizer)
+#define NO_INTERPOSE 1
+#endif
+#endif
+
+static uint64_t n_alloc;     /* allocations since the counter was last cleared */
+static int64_t live;         /* bytes allocated and not freed */
+static uint64_t fail_at;     /* 0: never; else the fail_at-th allocation (from 1) fails */
+static int counting;
+
+#ifndef NO_INTERPOSE
+extern void *__libc_malloc(size_t);
+extern void *__libc_calloc(size_t, size_t);
+extern void *__libc_realloc(void *, size_t);
+extern void __libc_free(void *);
+
+static int should_fail(void)
+{
+    if (!counting)
+        return 0;
+    n_alloc++;
+    return fail_at && n_alloc == fail_at;
+}
+
+void *malloc(size_t n)
+{
+    if (should_fail())
+        return NULL;
+    void *p = __libc_malloc(n);
+    if (p && counting)
+        live += (int64_t)malloc_usable_size(p);
+    return p;
+}
+
+void *calloc(size_t a, size_t b)
+{
+    if (should_fail())
+        return NULL;
+    void *p = __libc_calloc(a, b);
+    if (p && counting)
+        live += (int64_t)malloc_usable_size(p);
+    return p;
+}
+
+void *realloc(void *q, size_t n)
+{
+    if (should_fail())
+        return NULL;
+    int64_t old = q && counting ? (int64_t)malloc_usable_size(q) : 0;
+    void *p = __libc_realloc(q, n);
+    if (p && counting)
+        live += (int64_t)malloc_usable_size(p) - old;
+    return p;
+}
+
+void free(void *p)
+{
+    if (p && counting)
+        live -= (int64_t)malloc_usable_size(p);
+    __libc_free(p);
+}
+#endif
+
+/* Every allocation made while counting is freed while counting: the tests switch counting on
+ * before the first and off after the last. */
+static void count_start(uint64_t fail)
+{
+    n_alloc = 0;
+    live = 0;
+    fail_at = fail;
+    counting = 1;
+}
+
+static void count_stop(void)
+{
+    counting = 0;
+    fail_at = 0;
+}
+
+typedef struct {
+    rpl_anim a;
+    uint8_t *s;
+    size_t n;
+} fixture;
+
+static void make(fixture *fx, uint32_t keyint)
+{
+    memset(fx, 0, sizeof *fx);
+    assert_int_equal(synth_grid(&fx->a, 20, 16, 12), RPL_OK);
+    rpl_encoder_params p;
+    rpl_encoder_default_params(&p);
+    p.keyframe_interval = keyint;
+    assert_int_equal(rpl_encode_anim(&fx->a, &p, &fx->s, &fx->n, NULL, NULL), RPL_OK);
+}
+
+static void unmake(fixture *fx)
+{
+    free(fx->s);
+    rpl_anim_free(&fx->a);
+}
+
+/* Decodes the whole stream; per frame: allocations made while decoding it (push until it is
+ * ready + read) and the live bytes after it. Returns the final status. */
+static int decode_all(const fixture *fx, float *xyz, uint64_t *allocs, int64_t *after,
+                      uint32_t *nframes)
+{
+    rpl_decoder *d = NULL;
+    int st = rpl_decoder_create(&d, NULL);
+    if (st < 0)
+        return st;
+    rpl_in_buffer in = {fx->s, fx->n, 0};
+    uint32_t f = 0;
+    uint64_t mark = n_alloc;
+    for (;;) {
+        st = rpl_decoder_decode_frame(d, xyz, 12, 12 * (size_t)fx->a.mesh.nverts);
+        if (st == RPL_OK) {
+            if (allocs)
+                allocs[f] = n_alloc - mark;
+            if (after)
+                after[f] = live;
+            mark = n_alloc;
+            f++;
+            continue;
+        }
+        if (st != RPL_NEED_INPUT)
+            break;
+        if (in.pos == in.size) {
+            st = rpl_decoder_finish(d);
+            if (st == RPL_OK)
+                st = rpl_decoder_decode_frame(d, xyz, 12, 12 * (size_t)fx->a.mesh.nverts);
+            break;
+        }
+        st = rpl_decoder_push(d, &in);
+        if (st < 0)
+            break;
+    }
+    rpl_decoder_destroy(&d);
+    *nframes = f;
+    return st;
+}
+
+static void test_no_allocation_per_frame(void **state)
+{
+    (void)state;
+#ifdef NO_INTERPOSE
+    skip();
+#else
+    fixture fx;
+    make(&fx, 4); /* blocks of frames 0-3, 4-7, 8-11 */
+    float *xyz = malloc(12 * (size_t)fx.a.mesh.nverts);
+    uint64_t allocs[12];
+    int64_t after[12];
+    uint32_t nf = 0;
+    count_start(0);
+    int st = decode_all(&fx, xyz, allocs, after, &nf);
+    int64_t left = live;
+    count_stop();
+    assert_int_equal(st, RPL_END);
+    assert_int_equal(nf, 12);
+    for (uint32_t f = 0; f < 12; f++) {
+        if (f % 4)
+            assert_int_equal(allocs[f], 0); /* a P-frame: nothing */
+        else
+            assert_true(allocs[f] > 0);    /* an I-frame: the block's pyramid */
+    }
+    /* the live heap does not grow from block to block (the relaxation rows' storage follows
+     * the usable flaps of each I-frame's geometry, so it may differ by a few bytes) */
+    for (uint32_t f = 4; f < 12; f++)
+        assert_true(llabs(after[f] - after[f % 4]) <= after[f % 4] / 100);
+    /* for docs/results.md: the decoder's heap per vertex (container buffers apart) */
+    printf("# decoder heap after frame 1: %lld bytes, %u vertices\n", (long long)after[1],
+           fx.a.mesh.nverts);
+    assert_int_equal(left, 0); /* destroy freed everything */
+    free(xyz);
+    unmake(&fx);
+#endif
+}
+
+static void test_decoder_allocation_failures(void **state)
+{
+    (void)state;
+#ifdef NO_INTERPOSE
+    skip();
+#else
+    fixture fx;
+    make(&fx, 5);
+    float *xyz = malloc(12 * (size_t)fx.a.mesh.nverts);
+    uint32_t nf = 0;
+    count_start(0);
+    assert_int_equal(decode_all(&fx, xyz, NULL, NULL, &nf), RPL_END);
+    const uint64_t total = n_alloc;
+    count_stop();
+    assert_true(total > 10);
+    for (uint64_t k = 1; k <= total; k++) {
+        count_start(k);
+        int st = decode_all(&fx, xyz, NULL, NULL, &nf);
+        int64_t left = live;
+        count_stop();
+        /* RPL_END: that allocation had a fallback (a shrinking realloc keeps its block) */
+        if (st != RPL_ERR_NOMEM && !(st == RPL_END && nf == 12))
+            fail_msg("allocation %llu of %llu failed: status %d, not RPL_ERR_NOMEM",
+                     (unsigned long long)k, (unsigned long long)total, st);
+        if (left != 0)
+            fail_msg("allocation %llu failed: %lld bytes left allocated", (unsigned long long)k,
+                     (long long)left);
+    }
+    free(xyz);
+    unmake(&fx);
+#endif
+}
+
+static void test_encoder_allocation_failures(void **state)
+{
+    (void)state;
+#ifdef NO_INTERPOSE
+    skip();
+#else
+    rpl_anim a;
+    assert_int_equal(synth_sphere(&a, 6, 8, 4), RPL_OK);
+    rpl_encoder_params p;
+    rpl_encoder_default_params(&p);
+    p.keyframe_interval = 2;
+    uint8_t *s = NULL;
+    size_t n = 0;
+    count_start(0);
+    assert_int_equal(rpl_encode_anim(&a, &p, &s, &n, NULL, NULL), RPL_OK);
+    free(s);
+    const uint64_t total = n_alloc;
+    count_stop();
+    for (uint64_t k = 1; k <= total; k++) {
+        rpl_diag dg;
+        rpl_diag_clear(&dg);
+        count_start(k);
+        int st = rpl_encode_anim(&a, &p, &s, &n, NULL, &dg);
+        free(s);
+        s = NULL;
+        int64_t left = live;
+        count_stop();
+        if (st != RPL_ERR_NOMEM && st != RPL_OK)
+            fail_msg("encoder allocation %llu of %llu failed: status %d (%s)",
+                     (unsigned long long)k, (unsigned long long)total, st, dg.message);
+        if (left != 0)
+            fail_msg("encoder allocation %llu failed: %lld bytes left allocated",
+                     (unsigned long long)k, (long long)left);
+    }
+    rpl_anim_free(&a);
+#endif
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_no_allocation_per_frame),
+        cmocka_unit_test(test_decoder_allocation_failures),
+        cmocka_unit_test(test_encoder_allocation_failures),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
