@@ -23,9 +23,11 @@ static const char encode_help[] =
     "  --lambda L          rate-distortion trade-off of the quantiser, in squared steps\n"
     "                      per bit (default 0.15; 0: plain rounding)\n"
     "  --max-deviation D   the most, in steps, the optimisation may move a coefficient\n"
-    "                      (0.5 to 4, default 1; bounds every vertex's error)\n";
+    "                      (0.5 to 4, default 1; bounds every vertex's error)\n"
+    "  --tangent-ratio T   tangential steps are T times the normal step (default 2)\n"
+    "  --iframe-ratio R    I-frame steps are R times the others (0 < R <= 1, default 0.25)\n";
 
-enum { OPT_STEP = OPT_FIRST_LOCAL, OPT_KEYINT, OPT_LAMBDA, OPT_MAXDEV };
+enum { OPT_STEP = OPT_FIRST_LOCAL, OPT_KEYINT, OPT_LAMBDA, OPT_MAXDEV, OPT_TRATIO, OPT_IRATIO };
 
 /* A number option in [lo, hi]; 0 or a usage error. */
 static int number_option(const char *name, const char *arg, double lo, double hi, double *out)
@@ -47,6 +49,8 @@ int cmd_encode(int argc, char **argv)
         {"keyframe-interval", required_argument, NULL, OPT_KEYINT},
         {"lambda", required_argument, NULL, OPT_LAMBDA},
         {"max-deviation", required_argument, NULL, OPT_MAXDEV},
+        {"tangent-ratio", required_argument, NULL, OPT_TRATIO},
+        {"iframe-ratio", required_argument, NULL, OPT_IRATIO},
         {NULL, 0, NULL, 0}};
     cli_common c;
     cli_common_init(&c);
@@ -66,6 +70,18 @@ int cmd_encode(int argc, char **argv)
                 return cli_usage_error("encode", "--step needs a number in (0, 1], not '%s'",
                                        optarg);
             ep.rel_step = s;
+            continue;
+        }
+        if (opt == OPT_TRATIO || opt == OPT_IRATIO) {
+            double v = 0;
+            int bad = opt == OPT_TRATIO ? number_option("tangent-ratio", optarg, 0.01, 100, &v)
+                                        : number_option("iframe-ratio", optarg, 0.01, 1, &v);
+            if (bad)
+                return bad;
+            if (opt == OPT_TRATIO)
+                ep.tangent_ratio = v;
+            else
+                ep.iframe_ratio = v;
             continue;
         }
         if (opt == OPT_KEYINT || opt == OPT_LAMBDA || opt == OPT_MAXDEV) {
@@ -160,6 +176,7 @@ int cmd_encode(int argc, char **argv)
         json_uint(&j, "iframes_bytes", s.iframes_bytes);
         json_uint(&j, "intra_bands", s.intra_bands);
         json_uint(&j, "delta_bands", s.delta_bands);
+        json_uint(&j, "linear_bands", s.linear_bands);
         json_end(&j);
     } else if (!c.quiet) {
         printf("%s -> %s: %u frames of %u vertices, %u levels, step %g of diagonal %g\n", in,

@@ -24,6 +24,8 @@ struct rpl_anim; /* io.h */
 
 #define RPL_ENCODER_DEFAULT_LAMBDA 0.15
 #define RPL_ENCODER_DEFAULT_MAX_DEVIATION 1.0
+#define RPL_ENCODER_DEFAULT_TANGENT_RATIO 2.0
+#define RPL_ENCODER_DEFAULT_IFRAME_RATIO 0.25
 
 /** Encoder settings. Fill with rpl_encoder_default_params(), then change what you need. */
 typedef struct rpl_encoder_params {
@@ -43,6 +45,13 @@ typedef struct rpl_encoder_params {
      * coefficient (>= 0.5, <= 4; 0.5 = rounding to nearest). It bounds every vertex's error:
      * see rpl_encode_stats.max_error_bound. Default RPL_ENCODER_DEFAULT_MAX_DEVIATION. */
     double max_deviation;
+    /** Tangential steps as a multiple of the normal step of the same level (> 0, <= 100).
+     * Default RPL_ENCODER_DEFAULT_TANGENT_RATIO. */
+    double tangent_ratio;
+    /** An I-frame's steps as a fraction of the block's (> 0, <= 1): I-frames are finer,
+     * since every frame of the block is predicted from them. Default
+     * RPL_ENCODER_DEFAULT_IFRAME_RATIO. */
+    double iframe_ratio;
     /** Optional, caller-owned: receives nframes * 3 * nverts floats, the positions the
      * decoder will output, bit for bit (the encoder's closed-loop reconstruction). NULL: not
      * wanted. */
@@ -67,7 +76,9 @@ typedef struct rpl_encode_stats {
     uint32_t blocks;            /**< blocks (random-access points) */
     uint64_t iframes_bytes;     /**< every block's first FRAM chunk */
     uint64_t intra_bands;       /**< P-frame bands coded intra */
-    uint64_t delta_bands;       /**< P-frame bands coded as deltas */
+    uint64_t delta_bands;       /**< P-frame bands coded as deltas from the previous frame */
+    uint64_t linear_bands;      /**< P-frame bands coded from the linear extrapolation of the
+                                     two previous frames */
 } rpl_encode_stats;
 
 /** Fills p with the defaults above. NULL is ignored. Thread-safe. */

@@ -13,6 +13,7 @@ void rpl_coef_model_free(rpl_coef_model *m)
     free(m->band_start);
     free(m->parent);
     free(m->prev);
+    free(m->prev2);
     free(m->pcls);
     free(m->mag);
     free(m->ctx);
@@ -24,8 +25,9 @@ void rpl_coef_model_free(rpl_coef_model *m)
 void rpl_coef_model_reset(rpl_coef_model *m)
 {
     rpl_rc_sint_ctx_init_array(m->ctx, (size_t)m->nbands * RPL_COEF_SETS_PER_BAND);
-    rpl_rc_prob_init_array(m->mode_ctx, m->nbands);
+    rpl_rc_prob_init_array(m->mode_ctx, 2 * (size_t)m->nbands);
     memset(m->prev, 0, sizeof(int32_t) * 3 * m->ncoef);
+    memset(m->prev2, 0, sizeof(int32_t) * 3 * m->ncoef);
     memset(m->pcls, 0, 3 * m->ncoef);
     memset(m->mag, 0, m->ncoef);
     memset(m->mode, 0, m->nbands);
@@ -42,16 +44,17 @@ int rpl_coef_model_init(rpl_coef_model *m, const rpl_pyramid *p)
     m->band_start = malloc(sizeof(size_t) * (n + 2));
     m->parent = malloc(sizeof(uint32_t) * nc);
     m->prev = malloc(sizeof(int32_t) * 3 * nc);
+    m->prev2 = malloc(sizeof(int32_t) * 3 * nc);
     m->pcls = malloc(3 * nc);
     m->mag = malloc(nc);
     m->ctx = malloc(sizeof *m->ctx * (size_t)m->nbands * RPL_COEF_SETS_PER_BAND);
-    m->mode_ctx = malloc(sizeof *m->mode_ctx * m->nbands);
+    m->mode_ctx = malloc(sizeof *m->mode_ctx * 2 * (size_t)m->nbands);
     m->mode = malloc(m->nbands);
     /* cidx[u]: the coefficient of level-k vertex u's nearest coded ancestor (itself when it
      * is odd at k or k is the coarsest level); two buffers, level k and k + 1 */
     uint32_t *ca = malloc(sizeof(uint32_t) * (p->max_level_verts ? p->max_level_verts : 1));
     uint32_t *cb = malloc(sizeof(uint32_t) * (p->max_level_verts ? p->max_level_verts : 1));
-    if (!m->band_start || !m->parent || !m->prev || !m->pcls || !m->mag || !m->ctx ||
+    if (!m->band_start || !m->parent || !m->prev || !m->prev2 || !m->pcls || !m->mag || !m->ctx ||
         !m->mode_ctx || !m->mode || !ca || !cb) {
         free(ca);
         free(cb);
@@ -90,23 +93,34 @@ int rpl_coef_model_init(rpl_coef_model *m, const rpl_pyramid *p)
     return RPL_OK;
 }
 
+void rpl_coef_model_set_reference(rpl_coef_model *m, const int32_t *q)
+{
+    memcpy(m->prev, q, sizeof(int32_t) * 3 * m->ncoef);
+    memcpy(m->prev2, q, sizeof(int32_t) * 3 * m->ncoef);
+    memset(m->pcls, 0, 3 * m->ncoef);
+}
+
 int rpl_coef_decode_frame(rpl_coef_model *m, rpl_rc_dec *rd, int iframe, int32_t *qc,
                           size_t *bad_entry)
 {
     for (uint32_t b = 0; b < m->nbands; b++) {
-        unsigned mode = iframe ? RPL_COEF_INTRA : rpl_rc_dec_bit(rd, &m->mode_ctx[b]);
+        unsigned mode = RPL_COEF_INTRA;
+        if (!iframe && rpl_rc_dec_bit(rd, &m->mode_ctx[2 * (size_t)b]))
+            mode = rpl_rc_dec_bit(rd, &m->mode_ctx[2 * (size_t)b + 1]) ? RPL_COEF_LINEAR
+                                                                       : RPL_COEF_DELTA;
         m->mode[b] = (uint8_t)mode;
         for (size_t j = m->band_start[b]; j < m->band_start[b + 1]; j++) {
             int32_t r[3];
             for (size_t c = 0; c < 3; c++) {
                 size_t i = 3 * j + c;
                 r[c] = rpl_rc_dec_sint(rd, rpl_coef_ctx(m, b, i, mode));
-                int64_t v = (int64_t)r[c] + (mode == RPL_COEF_DELTA ? m->prev[i] : 0);
+                int64_t v = (int64_t)r[c] + rpl_coef_pred(m, i, mode);
                 if (v > RPL_QUANT_MAX || v < -RPL_QUANT_MAX) {
                     *bad_entry = i;
                     return RPL_ERR_FORMAT;
                 }
                 qc[i] = (int32_t)v;
+                m->prev2[i] = m->prev[i];
                 m->prev[i] = (int32_t)v;
                 m->pcls[i] = rpl_coef_class(r[c]);
             }

@@ -6,16 +6,19 @@
  * bands, coded in order: band 0 the coarsest level's positions, band b (1 <= b <= n) the
  * details of level n - b, so every band's parents are coded before it.
  *
- * Per band and P-frame one mode bin says how the band is predicted: intra (from 0) or delta
- * (from the same entry of the previous frame). I-frames (the first frame of a block) are
- * intra without a mode bin. Each entry's residual r = q - prediction is a signed integer of
- * rcmodel.h with the context set
- *     ((((band * 3 + component) * 3 + prev_class) * 3 + parent_class) * 2 + mode)
+ * Per band and P-frame a mode says how the band is predicted: intra (from 0), delta (from
+ * the same entry of the previous frame, q1) or linear (2 q1 - q2, q2 the frame before,
+ * clamped to +-RPL_QUANT_MAX), coded as a bin (mode != intra) and, when set, a bin (mode ==
+ * linear), with per-band contexts. I-frames (the first frame of a block) are intra without
+ * mode bins. Each entry's residual r = q - prediction is a signed integer of rcmodel.h with
+ * the context set
+ *     ((((band * 3 + component) * 3 + prev_class) * 3 + parent_class) * 3 + mode)
  * where prev_class is the class (0, +-1, other) of the entry's residual in the previous frame
- * of the block (0 in an I-frame), parent_class min(2, |r_n| + |r_t| + |r_b|) of the
- * coefficient's parent in this frame (0 without one), and mode 0 intra, 1 delta. The parent
- * of an odd vertex of level k - 1 is its cluster's vertex in level k, or, when that one is
- * even there, the first odd (or coarsest) vertex up its chain of clusters.
+ * of the block (0 in an I-frame), parent_class min(2, P + N) with P = min(2, |r_n| + |r_t| +
+ * |r_b|) of the coefficient's parent in this frame (0 without one) and N the same of the
+ * previous coefficient of the band (0 for the first). The parent of an odd vertex of level
+ * k - 1 is its cluster's vertex in level k, or, when that one is even there, the first odd
+ * (or coarsest) vertex up its chain of clusters.
  *
  * Contexts live for a block: rpl_coef_model_reset() starts every block from the initial
  * state, so a block decodes without any earlier one.
@@ -35,20 +38,22 @@
 
 #define RPL_COEF_NO_PARENT UINT32_MAX
 #define RPL_COEF_NCLASS 3
-#define RPL_COEF_SETS_PER_BAND (3 * RPL_COEF_NCLASS * RPL_COEF_NCLASS * 2)
+#define RPL_COEF_NMODES 3
+#define RPL_COEF_SETS_PER_BAND (3 * RPL_COEF_NCLASS * RPL_COEF_NCLASS * RPL_COEF_NMODES)
 
-enum { RPL_COEF_INTRA = 0, RPL_COEF_DELTA = 1 };
+enum { RPL_COEF_INTRA = 0, RPL_COEF_DELTA = 1, RPL_COEF_LINEAR = 2 };
 
 typedef struct rpl_coef_model {
     uint32_t nbands;       /**< n + 1 */
     size_t ncoef;          /**< coefficients (3-vectors) per frame */
     size_t *band_start;    /**< nbands + 1: first coefficient of each band */
     uint32_t *parent;      /**< ncoef: parent coefficient or RPL_COEF_NO_PARENT */
-    int32_t *prev;         /**< 3 * ncoef: the previous frame's q (the delta prediction) */
+    int32_t *prev;         /**< 3 * ncoef: the previous frame's q (q1) */
+    int32_t *prev2;        /**< 3 * ncoef: the frame before (q2) */
     uint8_t *pcls;         /**< 3 * ncoef: class of the previous frame's residual */
     uint8_t *mag;          /**< ncoef: this frame's parent class of each coded coefficient */
     rpl_rc_sint_ctx *ctx;  /**< nbands * RPL_COEF_SETS_PER_BAND */
-    rpl_rc_prob *mode_ctx; /**< nbands */
+    rpl_rc_prob *mode_ctx; /**< 2 * nbands: per band, the mode's two bins */
     uint8_t *mode;         /**< nbands: the current frame's mode of each band */
 } rpl_coef_model;
 
@@ -57,8 +62,23 @@ typedef struct rpl_coef_model {
 int rpl_coef_model_init(rpl_coef_model *m, const rpl_pyramid *p);
 void rpl_coef_model_free(rpl_coef_model *m);
 
-/** Start of a block: every context back to its initial state, prev and pcls to 0. */
+/** Start of a block: every context back to its initial state, prev, prev2 and pcls to 0. */
 void rpl_coef_model_reset(rpl_coef_model *m);
+
+/** After a block's I-frame: q (3 * ncoef, the I-frame re-analysed with the block's
+ * quantiser) becomes both q1 and q2, and every prev_class 0. */
+void rpl_coef_model_set_reference(rpl_coef_model *m, const int32_t *q);
+
+/** The prediction of entry i in mode. */
+static inline int64_t rpl_coef_pred(const rpl_coef_model *m, size_t i, unsigned mode)
+{
+    if (mode == 0)
+        return 0;
+    if (mode == 1)
+        return m->prev[i];
+    int64_t p = 2 * (int64_t)m->prev[i] - m->prev2[i];
+    return p > RPL_QUANT_MAX ? RPL_QUANT_MAX : p < -RPL_QUANT_MAX ? -RPL_QUANT_MAX : p;
+}
 
 static inline uint8_t rpl_coef_class(int32_t r)
 {
@@ -71,8 +91,10 @@ static inline rpl_rc_sint_ctx *rpl_coef_ctx(const rpl_coef_model *m, uint32_t b,
 {
     size_t j = i / 3;
     unsigned par = m->parent[j] == RPL_COEF_NO_PARENT ? 0 : m->mag[m->parent[j]];
+    unsigned nb = j > m->band_start[b] ? m->mag[j - 1] : 0;
+    par = par + nb > 2 ? 2 : par + nb;
     size_t s = ((((size_t)b * 3 + i % 3) * RPL_COEF_NCLASS + m->pcls[i]) * RPL_COEF_NCLASS + par) *
-                   2 + mode;
+                   RPL_COEF_NMODES + mode;
     return &m->ctx[s];
 }
 
@@ -85,7 +107,7 @@ static inline void rpl_coef_set_mag(rpl_coef_model *m, size_t j, const int32_t r
 }
 
 /** Decodes one frame's quantised coefficients from rd into qc (3 * ncoef int32) and
- * updates the model (prev = qc). iframe: the block's first frame (no mode bins, intra).
+ * updates the model (q2 = q1, q1 = qc). iframe: the block's first frame (no mode bins, intra).
  * Returns RPL_OK, or RPL_ERR_FORMAT with *bad_entry set when a value leaves
  * [-RPL_QUANT_MAX, RPL_QUANT_MAX] (the range decoder's own error is checked by the caller
  * with rpl_rc_dec_end()). No allocation. */

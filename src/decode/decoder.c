@@ -329,9 +329,9 @@ static int on_frame(rpl_decoder *d, const rpl_container_chunk *c)
         st = rpl_pyramid_build(&d->pd, &d->h, d->recf, &d->pp);
         if (st < 0)
             return fail(d, st, at, "frame %u: the block's pyramid: %s", f, rpl_strerror(st));
-        rpl_pyramid_analyze_quantized(&d->pd, &d->w, &d->q, d->cb.deadzone, d->recf, d->m.prev,
+        rpl_pyramid_analyze_quantized(&d->pd, &d->w, &d->q, d->cb.deadzone, d->recf, d->qc,
                                       NULL);
-        memset(d->m.pcls, 0, 3 * d->nc);
+        rpl_coef_model_set_reference(&d->m, d->qc);
     }
     d->frames_done++;
     if (++d->in_block == d->blocks[d->block].frames) {

@@ -107,7 +107,7 @@ static double band_cost(const rpl_coef_encoder *ce, uint32_t b, const double *u,
     for (size_t j = 0; j < count; j++)
         for (size_t c = 0; c < 3; c++) {
             size_t i = 3 * (j0 + j) + c;
-            int64_t p = mode == RPL_COEF_DELTA ? m->prev[i] : 0;
+            int64_t p = rpl_coef_pred(m, i, mode);
             double cost;
             choose(ce, rpl_coef_ctx(m, b, i, mode), u[3 * j + c] - (double)p, p, &cost);
             total += cost;
@@ -121,12 +121,24 @@ void rpl_coef_encode_band(void *user, uint32_t b, const double *u, size_t count,
     rpl_coef_model *m = &ce->m;
     unsigned mode = RPL_COEF_INTRA;
     if (!ce->iframe) {
-        double ci = band_cost(ce, b, u, count, RPL_COEF_INTRA) +
-                    ce->lambda * bin_cost(ce, &m->mode_ctx[b], RPL_COEF_INTRA);
-        double cd = band_cost(ce, b, u, count, RPL_COEF_DELTA) +
-                    ce->lambda * bin_cost(ce, &m->mode_ctx[b], RPL_COEF_DELTA);
-        mode = cd <= ci ? RPL_COEF_DELTA : RPL_COEF_INTRA;
-        rpl_rc_enc_bit(ce->rc, &m->mode_ctx[b], mode);
+        const rpl_rc_prob *mc = &m->mode_ctx[2 * (size_t)b];
+        double cost[RPL_COEF_NMODES];
+        cost[RPL_COEF_INTRA] = bin_cost(ce, &mc[0], 0);
+        cost[RPL_COEF_DELTA] = bin_cost(ce, &mc[0], 1) + bin_cost(ce, &mc[1], 0);
+        cost[RPL_COEF_LINEAR] = bin_cost(ce, &mc[0], 1) + bin_cost(ce, &mc[1], 1);
+        double best = 0;
+        for (unsigned k = 0; k < RPL_COEF_NMODES; k++) {
+            /* ties prefer delta, then intra */
+            unsigned md = k == 0 ? RPL_COEF_DELTA : k == 1 ? RPL_COEF_INTRA : RPL_COEF_LINEAR;
+            double c = band_cost(ce, b, u, count, md) + ce->lambda * cost[md];
+            if (k == 0 || c < best) {
+                best = c;
+                mode = md;
+            }
+        }
+        rpl_rc_enc_bit(ce->rc, &m->mode_ctx[2 * (size_t)b], mode != RPL_COEF_INTRA);
+        if (mode != RPL_COEF_INTRA)
+            rpl_rc_enc_bit(ce->rc, &m->mode_ctx[2 * (size_t)b + 1], mode == RPL_COEF_LINEAR);
         ce->bands[mode]++;
     }
     m->mode[b] = (uint8_t)mode;
@@ -135,13 +147,14 @@ void rpl_coef_encode_band(void *user, uint32_t b, const double *u, size_t count,
         int32_t r[3];
         for (size_t c = 0; c < 3; c++) {
             size_t i = 3 * (j0 + j) + c;
-            int64_t p = mode == RPL_COEF_DELTA ? m->prev[i] : 0;
+            int64_t p = rpl_coef_pred(m, i, mode);
             rpl_rc_sint_ctx *s = rpl_coef_ctx(m, b, i, mode);
             double cost;
             int64_t rr = choose(ce, s, u[3 * j + c] - (double)p, p, &cost);
             rpl_rc_enc_sint(ce->rc, s, (int32_t)rr);
             r[c] = (int32_t)rr;
             q[3 * j + c] = (int32_t)(p + rr);
+            m->prev2[i] = m->prev[i];
             m->prev[i] = q[3 * j + c];
             m->pcls[i] = rpl_coef_class(r[c]);
         }

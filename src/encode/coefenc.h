@@ -7,8 +7,8 @@
  * step units), the residual r is the candidate among round(u - p) and the integer next to it
  * towards 0 minimising (u - p - r)^2 + lambda * bits(r), bits from the live adaptive contexts
  * (-log2 of the model probabilities), subject to |u - p - r| <= max_dev, which bounds the
- * error of every coefficient by max_dev steps. A band's mode is the one whose estimated cost
- * (the same sum, contexts frozen) is smaller. lambda = 0 and max_dev = 0.5 is plain rounding.
+ * error of every coefficient by max_dev steps. A band's mode (intra, delta, linear) is the
+ * one whose estimated cost (the same sum, contexts frozen) is smallest. lambda = 0 and max_dev = 0.5 is plain rounding.
  */
 #ifndef RPL_ENCODE_COEFENC_H
 #define RPL_ENCODE_COEFENC_H
@@ -26,7 +26,7 @@ typedef struct rpl_coef_encoder {
     int iframe;          /**< coding the block's first frame */
     double lambda;       /**< bits to squared steps */
     double max_dev;      /**< >= 0.5: the largest |u - q| allowed, in steps */
-    uint64_t bands[2];   /**< bands coded intra / delta in P-frames (statistics) */
+    uint64_t bands[RPL_COEF_NMODES]; /**< P-frame bands coded per mode (statistics) */
     float cost[(RPL_RC_PROB_ONE >> RPL_COEF_COST_SHIFT) + 1]; /**< -log2(p0 / 2^15) */
 } rpl_coef_encoder;
 

@@ -26,6 +26,8 @@ void rpl_encoder_default_params(rpl_encoder_params *p)
     p->rel_step = 1e-3;
     p->rdo_lambda = RPL_ENCODER_DEFAULT_LAMBDA;
     p->max_deviation = RPL_ENCODER_DEFAULT_MAX_DEVIATION;
+    p->tangent_ratio = RPL_ENCODER_DEFAULT_TANGENT_RATIO;
+    p->iframe_ratio = RPL_ENCODER_DEFAULT_IFRAME_RATIO;
     rpl_limits_default(&p->limits);
 }
 
@@ -102,6 +104,13 @@ static int check_input(const rpl_anim *a, const rpl_encoder_params *params, doub
         return rpl_fail(diag, RPL_ERR_INVALID_ARG, RPL_NOWHERE,
                         "encode: max_deviation must be in [0.5, 4], not %g",
                         params->max_deviation);
+    if (!(params->tangent_ratio > 0) || !(params->tangent_ratio <= 100))
+        return rpl_fail(diag, RPL_ERR_INVALID_ARG, RPL_NOWHERE,
+                        "encode: tangent_ratio must be in (0, 100], not %g",
+                        params->tangent_ratio);
+    if (!(params->iframe_ratio > 0) || !(params->iframe_ratio <= 1))
+        return rpl_fail(diag, RPL_ERR_INVALID_ARG, RPL_NOWHERE,
+                        "encode: iframe_ratio must be in (0, 1], not %g", params->iframe_ratio);
     const uint32_t nv = a->mesh.nverts, nt = a->mesh.ntris, nf = a->nframes;
     if (!nv || !nt || !nf || !a->frames || !a->mesh.tris)
         return rpl_fail(diag, RPL_ERR_INVALID_ARG, RPL_NOWHERE,
@@ -221,14 +230,14 @@ int rpl_encode_anim(const rpl_anim *a, const rpl_encoder_params *params, uint8_t
     const uint32_t n = s->h.nlevels - 1;
     const size_t nc = rpl_pyramid_ncoef(&s->pu, RPL_MODE_WAVELET);
     double steps[64], isteps[64];
-    const double iratio = 0.25;
+    const double iratio = params->iframe_ratio, tratio = params->tangent_ratio;
     for (uint32_t k = 0; k < n; k++) {
         steps[k] = rel * dgn * pow(0.8, (double)(n - 1 - k)); /* coarse levels finer */
         isteps[k] = iratio * steps[k];
     }
-    rpl_quantizer q = {.coarse_step = 0.5 * rel * dgn, .step = steps, .tangent_ratio = 2.0};
+    rpl_quantizer q = {.coarse_step = 0.5 * rel * dgn, .step = steps, .tangent_ratio = tratio};
     rpl_quantizer qi = {.coarse_step = iratio * q.coarse_step, .step = isteps,
-                        .tangent_ratio = 2.0};
+                        .tangent_ratio = tratio};
     const double dz = 0.2;
     if (rpl_quantizer_check(&s->pu, &q) < 0 || rpl_quantizer_check(&s->pu, &qi) < 0) {
         st = rpl_fail(diag, RPL_ERR_INVALID_ARG, RPL_NOWHERE,
@@ -249,7 +258,7 @@ int rpl_encode_anim(const rpl_anim *a, const rpl_encoder_params *params, uint8_t
 
     /* header, MESH, HIER, INDX (filled in once the blocks are written) */
     rpl_coder_block cb = {.version = RPL_CODER_VERSION, .rel_step = rel, .iframe_ratio = iratio,
-                          .tangent_ratio = 2.0, .deadzone = dz, .gs_sweeps = 15,
+                          .tangent_ratio = tratio, .deadzone = dz, .gs_sweeps = 15,
                           .relax_rule = (uint8_t)pp.relax.rule,
                           .iframe_rule = (uint8_t)ppu.relax.rule, .start = 0,
                           .keyframe_interval = kint == nf ? 0 : kint, .blocks = nblocks};
@@ -312,8 +321,8 @@ int rpl_encode_anim(const rpl_anim *a, const rpl_encoder_params *params, uint8_t
             rpl_pyramid_free(&s->pd);
             if ((st = rpl_pyramid_build(&s->pd, &s->h, s->recf, &pp)) < 0)
                 goto done;
-            rpl_pyramid_analyze_quantized(&s->pd, &s->w, &q, dz, s->recf, s->ce.m.prev, NULL);
-            memset(s->ce.m.pcls, 0, 3 * nc);
+            rpl_pyramid_analyze_quantized(&s->pd, &s->w, &q, dz, s->recf, s->qc, NULL);
+            rpl_coef_model_set_reference(&s->ce.m, s->qc);
         }
     }
     for (uint32_t b = 0; b < nblocks; b++) {
@@ -353,6 +362,7 @@ int rpl_encode_anim(const rpl_anim *a, const rpl_encoder_params *params, uint8_t
         stats->iframes_bytes = iframes_bytes;
         stats->intra_bands = s->ce.bands[RPL_COEF_INTRA];
         stats->delta_bands = s->ce.bands[RPL_COEF_DELTA];
+        stats->linear_bands = s->ce.bands[RPL_COEF_LINEAR];
     }
 done:
     if (st < 0 && diag && diag->code == 0)
