@@ -25,9 +25,12 @@ static const char encode_help[] =
     "  --max-deviation D   the most, in steps, the optimisation may move a coefficient\n"
     "                      (0.5 to 4, default 1; bounds every vertex's error)\n"
     "  --tangent-ratio T   tangential steps are T times the normal step (default 2)\n"
-    "  --iframe-ratio R    I-frame steps are R times the others (0 < R <= 1, default 0.25)\n";
+    "  --iframe-ratio R    I-frame steps are R times the others (0 < R <= 1, default 0.25)\n"
+    "  --level-ratio R     each coarser level's step is R times the finer one's (0 < R <= 4,\n"
+    "                      default 0.8)\n";
 
-enum { OPT_STEP = OPT_FIRST_LOCAL, OPT_KEYINT, OPT_LAMBDA, OPT_MAXDEV, OPT_TRATIO, OPT_IRATIO };
+enum { OPT_STEP = OPT_FIRST_LOCAL, OPT_KEYINT, OPT_LAMBDA, OPT_MAXDEV, OPT_TRATIO, OPT_IRATIO,
+       OPT_LRATIO };
 
 /* A number option in [lo, hi]; 0 or a usage error. */
 static int number_option(const char *name, const char *arg, double lo, double hi, double *out)
@@ -51,6 +54,7 @@ int cmd_encode(int argc, char **argv)
         {"max-deviation", required_argument, NULL, OPT_MAXDEV},
         {"tangent-ratio", required_argument, NULL, OPT_TRATIO},
         {"iframe-ratio", required_argument, NULL, OPT_IRATIO},
+        {"level-ratio", required_argument, NULL, OPT_LRATIO},
         {NULL, 0, NULL, 0}};
     cli_common c;
     cli_common_init(&c);
@@ -72,16 +76,19 @@ int cmd_encode(int argc, char **argv)
             ep.rel_step = s;
             continue;
         }
-        if (opt == OPT_TRATIO || opt == OPT_IRATIO) {
+        if (opt == OPT_TRATIO || opt == OPT_IRATIO || opt == OPT_LRATIO) {
             double v = 0;
             int bad = opt == OPT_TRATIO ? number_option("tangent-ratio", optarg, 0.01, 100, &v)
-                                        : number_option("iframe-ratio", optarg, 0.01, 1, &v);
+                      : opt == OPT_IRATIO ? number_option("iframe-ratio", optarg, 0.01, 1, &v)
+                                          : number_option("level-ratio", optarg, 0.01, 4, &v);
             if (bad)
                 return bad;
             if (opt == OPT_TRATIO)
                 ep.tangent_ratio = v;
-            else
+            else if (opt == OPT_IRATIO)
                 ep.iframe_ratio = v;
+            else
+                ep.level_ratio = v;
             continue;
         }
         if (opt == OPT_KEYINT || opt == OPT_LAMBDA || opt == OPT_MAXDEV) {

@@ -26,12 +26,13 @@ struct rpl_anim; /* io.h */
 #define RPL_ENCODER_DEFAULT_MAX_DEVIATION 1.0
 #define RPL_ENCODER_DEFAULT_TANGENT_RATIO 2.0
 #define RPL_ENCODER_DEFAULT_IFRAME_RATIO 0.25
+#define RPL_ENCODER_DEFAULT_LEVEL_RATIO 0.8
 
 /** Encoder settings. Fill with rpl_encoder_default_params(), then change what you need. */
 typedef struct rpl_encoder_params {
     /** Quantisation step relative to the bounding-box diagonal of the whole animation (all
      * frames); finite, in (0, 1]. Default 1e-3. The finest level's normal step is
-     * rel_step * diagonal, coarser levels 0.8x finer per level. */
+     * rel_step * diagonal, each coarser level's level_ratio times the finer one's. */
     double rel_step;
     /** Caps on the input counts (RPL_ERR_LIMIT beyond them). Default rpl_limits_default(). */
     rpl_limits limits;
@@ -52,6 +53,11 @@ typedef struct rpl_encoder_params {
      * since every frame of the block is predicted from them. Default
      * RPL_ENCODER_DEFAULT_IFRAME_RATIO. */
     double iframe_ratio;
+    /** Each coarser level's step is level_ratio times the next finer one's (> 0, <= 4); the
+     * coarsest positions use half the coarsest detail step. Below 1 coarse levels are finer
+     * (fewer coefficients, each predicting many vertices). Default
+     * RPL_ENCODER_DEFAULT_LEVEL_RATIO (docs/results.md has the measurement). */
+    double level_ratio;
     /** Optional, caller-owned: receives nframes * 3 * nverts floats, the positions the
      * decoder will output, bit for bit (the encoder's closed-loop reconstruction). NULL: not
      * wanted. */

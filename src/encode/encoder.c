@@ -28,6 +28,7 @@ void rpl_encoder_default_params(rpl_encoder_params *p)
     p->max_deviation = RPL_ENCODER_DEFAULT_MAX_DEVIATION;
     p->tangent_ratio = RPL_ENCODER_DEFAULT_TANGENT_RATIO;
     p->iframe_ratio = RPL_ENCODER_DEFAULT_IFRAME_RATIO;
+    p->level_ratio = RPL_ENCODER_DEFAULT_LEVEL_RATIO;
     rpl_limits_default(&p->limits);
 }
 
@@ -108,6 +109,9 @@ static int check_input(const rpl_anim *a, const rpl_encoder_params *params, doub
         return rpl_fail(diag, RPL_ERR_INVALID_ARG, RPL_NOWHERE,
                         "encode: tangent_ratio must be in (0, 100], not %g",
                         params->tangent_ratio);
+    if (!(params->level_ratio > 0) || !(params->level_ratio <= 4))
+        return rpl_fail(diag, RPL_ERR_INVALID_ARG, RPL_NOWHERE,
+                        "encode: level_ratio must be in (0, 4], not %g", params->level_ratio);
     if (!(params->iframe_ratio > 0) || !(params->iframe_ratio <= 1))
         return rpl_fail(diag, RPL_ERR_INVALID_ARG, RPL_NOWHERE,
                         "encode: iframe_ratio must be in (0, 1], not %g", params->iframe_ratio);
@@ -232,10 +236,12 @@ int rpl_encode_anim(const rpl_anim *a, const rpl_encoder_params *params, uint8_t
     double steps[64], isteps[64];
     const double iratio = params->iframe_ratio, tratio = params->tangent_ratio;
     for (uint32_t k = 0; k < n; k++) {
-        steps[k] = rel * dgn * pow(0.8, (double)(n - 1 - k)); /* coarse levels finer */
+        steps[k] = rel * dgn * pow(params->level_ratio, (double)k); /* finest: rel * dgn */
         isteps[k] = iratio * steps[k];
     }
-    rpl_quantizer q = {.coarse_step = 0.5 * rel * dgn, .step = steps, .tangent_ratio = tratio};
+    /* the coarsest positions: half the coarsest detail step (one level: half the step) */
+    const double cstep = 0.5 * (n ? steps[n - 1] : rel * dgn);
+    rpl_quantizer q = {.coarse_step = cstep, .step = steps, .tangent_ratio = tratio};
     rpl_quantizer qi = {.coarse_step = iratio * q.coarse_step, .step = isteps,
                         .tangent_ratio = tratio};
     const double dz = 0.2;
