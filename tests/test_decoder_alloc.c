@@ -93,6 +93,7 @@ void free(void *p)
 }
 #endif
 
+#ifndef NO_INTERPOSE
 /* Every allocation made while counting is freed while counting: the tests switch counting on
  * before the first and off after the last. */
 static void count_start(uint64_t fail)
@@ -170,6 +171,8 @@ static int decode_all(const fixture *fx, float *xyz, uint64_t *allocs, int64_t *
     *nframes = f;
     return st;
 }
+
+#endif
 
 static void test_no_allocation_per_frame(void **state)
 {

@@ -40,6 +40,16 @@ void rpl_pyramid_free(rpl_pyramid *p)
     memset(p, 0, sizeof *p);
 }
 
+void rpl_pyramid_drop_topology(rpl_pyramid *p)
+{
+    if (!p || !p->topo)
+        return;
+    for (uint32_t k = 0; k < p->nlevels; k++)
+        rpl_topology_free(&p->topo[k]);
+    free(p->topo);
+    p->topo = NULL;
+}
+
 int rpl_pyramid_build(rpl_pyramid *p, const rpl_hierarchy *h, const float *ref,
                       const rpl_pyramid_params *params)
 {

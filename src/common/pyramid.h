@@ -79,6 +79,11 @@ int rpl_pyramid_build(rpl_pyramid *p, const rpl_hierarchy *h, const float *ref,
 /** Frees what p owns and zeroes it; NULL is ignored. */
 void rpl_pyramid_free(rpl_pyramid *p);
 
+/** Frees the per-level topologies (p->topo becomes NULL): analysis and synthesis do not use
+ * them (the relaxation rows and the frame stencils hold what they need), only reports do.
+ * For the codec, whose pyramids live as long as a block. */
+void rpl_pyramid_drop_topology(rpl_pyramid *p);
+
 /** Number of 3-vector coefficients of one frame in mode. */
 size_t rpl_pyramid_ncoef(const rpl_pyramid *p, rpl_pyramid_mode mode);
 

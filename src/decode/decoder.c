@@ -33,7 +33,7 @@ struct rpl_decoder {
     rpl_mesh mesh;
     rpl_hierarchy h;
     rpl_pyramid pu, pd; /* I-frame (geometry-free weights), block (decoded I-frame weights) */
-    rpl_pyramid_params pp;
+    rpl_pyramid_params pp, ppu; /* block and I-frame pyramids */
     rpl_pyramid_work w;
     uint32_t n;          /* levels - 1 */
     size_t nc;           /* 3-vector coefficients per frame */
@@ -198,13 +198,14 @@ static int on_hier(rpl_decoder *d, const rpl_container_chunk *c)
     rpl_pyramid_default_params(&d->pp);
     d->pp.gs_sweeps = d->cb.gs_sweeps;
     d->pp.relax.rule = (rpl_relax_rule)d->cb.relax_rule;
-    rpl_pyramid_params ppu = d->pp;
-    ppu.relax.rule = (rpl_relax_rule)d->cb.iframe_rule;
+    d->ppu = d->pp;
+    d->ppu.relax.rule = (rpl_relax_rule)d->cb.iframe_rule;
     d->recf = calloc(3 * (size_t)nv, sizeof(float));
     if (!d->recf)
         return fail(d, RPL_ERR_NOMEM, at, "out of memory");
     /* geometry-free weights: the positions are not read (zeros) */
-    st = rpl_pyramid_build(&d->pu, &d->h, d->recf, &ppu);
+    st = rpl_pyramid_build(&d->pu, &d->h, d->recf, &d->ppu);
+    rpl_pyramid_drop_topology(&d->pu);
     if (st >= 0)
         st = rpl_pyramid_work_init(&d->w, &d->pu);
     if (st < 0)
@@ -287,7 +288,8 @@ static int on_blck(rpl_decoder *d, const rpl_container_chunk *c)
     d->qi.coarse_step = d->cb.iframe_ratio * d->q.coarse_step;
     d->qi.step = d->isteps;
     d->qi.tangent_ratio = d->cb.tangent_ratio;
-    if (rpl_quantizer_check(&d->pu, &d->q) < 0 || rpl_quantizer_check(&d->pu, &d->qi) < 0 ||
+    const rpl_pyramid shape = {.nlevels = d->h.nlevels}; /* all the check reads */
+    if (rpl_quantizer_check(&shape, &d->q) < 0 || rpl_quantizer_check(&shape, &d->qi) < 0 ||
         !(d->q.coarse_step < 1e30))
         return fail(d, RPL_ERR_FORMAT, at, "BLCK: a step is not positive and finite");
     for (uint32_t k = 0; k < d->n; k++)
@@ -314,6 +316,19 @@ static int on_frame(rpl_decoder *d, const rpl_container_chunk *c)
     if (st < 0)
         return fail(d, st, at + (int64_t)rpl_rc_dec_consumed(&rd), "frame %u: bad coefficient data: %s", f,
                     rpl_strerror(st));
+    /* One pyramid at a time (memory): an I-frame frees the previous block's, synthesises in
+     * the geometry-free one (rebuilt unless it is still there from HIER), frees that and
+     * builds the new block's from its output. */
+    if (iframe) {
+        rpl_pyramid_free(&d->pd);
+        if (!d->pu.nlevels) {
+            /* geometry-free: recf (the previous frame, or zeros) is not read */
+            st = rpl_pyramid_build(&d->pu, &d->h, d->recf, &d->ppu);
+            if (st < 0)
+                return fail(d, st, at, "frame %u: the I-frame pyramid: %s", f, rpl_strerror(st));
+            rpl_pyramid_drop_topology(&d->pu);
+        }
+    }
     const rpl_pyramid *pf = iframe ? &d->pu : &d->pd;
     rpl_pyramid_synthesize_quantized(pf, &d->w, iframe ? &d->qi : &d->q, d->qc, d->rec);
     for (size_t i = 0; i < 3 * (size_t)nv; i++) {
@@ -325,10 +340,11 @@ static int on_frame(rpl_decoder *d, const rpl_container_chunk *c)
     if (iframe) {
         /* the block's weights from its decoded I-frame, and the prediction of the next
          * frame: this one re-analysed in them */
-        rpl_pyramid_free(&d->pd);
+        rpl_pyramid_free(&d->pu);
         st = rpl_pyramid_build(&d->pd, &d->h, d->recf, &d->pp);
         if (st < 0)
             return fail(d, st, at, "frame %u: the block's pyramid: %s", f, rpl_strerror(st));
+        rpl_pyramid_drop_topology(&d->pd);
         rpl_pyramid_analyze_quantized(&d->pd, &d->w, &d->q, d->cb.deadzone, d->recf, d->qc,
                                       NULL);
         rpl_coef_model_set_reference(&d->m, d->qc);
