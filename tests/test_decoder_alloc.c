@@ -35,12 +35,12 @@
 #endif
 #endif
 
+#ifndef NO_INTERPOSE
 static uint64_t n_alloc;     /* allocations since the counter was last cleared */
 static int64_t live;         /* bytes allocated and not freed */
 static uint64_t fail_at;     /* 0: never; else the fail_at-th allocation (from 1) fails */
 static int counting;
 
-#ifndef NO_INTERPOSE
 extern void *__libc_malloc(size_t);
 extern void *__libc_calloc(size_t, size_t);
 extern void *__libc_realloc(void *, size_t);
