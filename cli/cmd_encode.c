@@ -17,16 +17,51 @@ static const char encode_help[] =
     "\n"
     "options:\n" CLI_COMMON_HELP
     "  --step S            quantisation step relative to the bounding-box diagonal\n"
-    "                      (default 0.001; smaller is finer and larger)\n";
+    "                      (default 0.001; smaller is finer and larger)\n"
+    "rate control (at most one, not with --step; each searches the step with whole encodes):\n"
+    "  --bpvf R            the whole file within +-5% of R bits per vertex per frame\n"
+    "  --max-error E       every vertex on every frame within E (relative to the\n"
+    "                      bounding-box diagonal) of the original: measured, guaranteed\n"
+    "  --quality Q         1 (coarsest) .. 100 (finest); step = 0.001 * 10^((50 - Q) / 25)\n"
+    "A target the input cannot reach (a rate below what the coarsest step gives, an error\n"
+    "below what the finest step 1e-6 gives) exits with 1 and says what is reachable.\n";
 
-enum { OPT_STEP = OPT_FIRST_LOCAL };
+enum { OPT_STEP = OPT_FIRST_LOCAL, OPT_BPVF, OPT_MAX_ERROR, OPT_QUALITY };
+
+/* The value of a rate-control option: a positive finite number (quality: in [1, 100]).
+ * Returns 0, or -1 after printing the usage error. */
+static int parse_target(const char *name, const char *arg, double *v, const char **seen)
+{
+    char *end;
+    double x = strtod(arg, &end);
+    int bad = *end || end == arg || !(x > 0) || !(x < 1e300);
+    if (!strcmp(name, "--quality"))
+        bad = bad || x < 1 || x > 100;
+    if (bad) {
+        cli_usage_error("encode", "%s needs a %s, not '%s'", name,
+                        strcmp(name, "--quality") ? "positive number" : "number in [1, 100]",
+                        arg);
+        return -1;
+    }
+    if (*seen && strcmp(*seen, name)) {
+        cli_usage_error("encode", "%s and %s cannot be combined", *seen, name);
+        return -1;
+    }
+    *seen = name;
+    *v = x;
+    return 0;
+}
 
 int cmd_encode(int argc, char **argv)
 {
     static const struct option longopts[] = {
         CLI_COMMON_LONGOPTS,
         {"step", required_argument, NULL, OPT_STEP},
+        {"bpvf", required_argument, NULL, OPT_BPVF},
+        {"max-error", required_argument, NULL, OPT_MAX_ERROR},
+        {"quality", required_argument, NULL, OPT_QUALITY},
         {NULL, 0, NULL, 0}};
+    const char *seen = NULL; /* the rate-control option given, or "--step" */
     cli_common c;
     cli_common_init(&c);
     rpl_encoder_params ep;
@@ -45,6 +80,20 @@ int cmd_encode(int argc, char **argv)
                 return cli_usage_error("encode", "--step needs a number in (0, 1], not '%s'",
                                        optarg);
             ep.rel_step = s;
+            if (seen && strcmp(seen, "--step"))
+                return cli_usage_error("encode", "%s and --step cannot be combined", seen);
+            seen = "--step";
+            continue;
+        }
+        if (opt == OPT_BPVF || opt == OPT_MAX_ERROR || opt == OPT_QUALITY) {
+            const char *name = opt == OPT_BPVF        ? "--bpvf"
+                               : opt == OPT_MAX_ERROR ? "--max-error"
+                                                      : "--quality";
+            double *v = opt == OPT_BPVF        ? &ep.target_bpvf
+                        : opt == OPT_MAX_ERROR ? &ep.max_error
+                                               : &ep.quality;
+            if (parse_target(name, optarg, v, &seen) < 0)
+                return EXIT_USAGE;
             continue;
         }
         int k = cli_common_option(&c, "encode", opt, optarg);
@@ -95,6 +144,8 @@ int cmd_encode(int argc, char **argv)
     if (st < 0)
         return cli_report("encode", st, &d);
     double bpvf = rpl_bpvf(size, nv, nf);
+    const double step = s.passes ? s.chosen_rel_step : ep.rel_step;
+    const unsigned passes = s.passes ? s.passes : 1;
     if (c.json) {
         json_out j;
         json_begin(&j, stdout);
@@ -102,7 +153,10 @@ int cmd_encode(int argc, char **argv)
         json_string(&j, "output", c.output);
         json_uint(&j, "vertices", nv);
         json_uint(&j, "frames", nf);
-        json_double(&j, "rel_step", ep.rel_step);
+        json_double(&j, "rel_step", step);
+        json_uint(&j, "passes", passes);
+        if (s.passes && s.measured_max_error >= 0)
+            json_double(&j, "max_error", s.measured_max_error);
         json_uint(&j, "levels", s.levels);
         json_uint(&j, "bytes", size);
         json_uint(&j, "header_bytes", s.header_bytes);
@@ -119,7 +173,12 @@ int cmd_encode(int argc, char **argv)
         json_end(&j);
     } else if (!c.quiet) {
         printf("%s -> %s: %u frames of %u vertices, %u levels, step %g of diagonal %g\n", in,
-               c.output, nf, nv, s.levels, ep.rel_step, s.diagonal);
+               c.output, nf, nv, s.levels, step, s.diagonal);
+        if (s.passes)
+            printf("  rate control: step chosen in %u encode%s%s", passes, passes > 1 ? "s" : "",
+                   s.measured_max_error >= 0 ? "" : "\n");
+        if (s.passes && s.measured_max_error >= 0)
+            printf(", measured max error %.6g of the diagonal\n", s.measured_max_error);
         printf("  %zu bytes, %.4f bpvf (mesh %.4f, hierarchy %.4f, coefficients %.4f; "
                "I-frame %llu bytes)\n",
                size, bpvf, rpl_bpvf(s.mesh_bytes, nv, nf), rpl_bpvf(s.hierarchy_bytes, nv, nf),

@@ -45,6 +45,7 @@ if tests_on
     ['test_metrics', 60],
     ['test_cli', 120],
     ['test_codec', 300],
+    ['test_ratecontrol', 120],
     ['test_shared_data', 600],
   ]
   if get_option('cli')

@@ -44,7 +44,8 @@ enum rpl_status {
     RPL_ERR_LIMIT = -6,        /**< a count exceeds a configured limit (rpl_limits) */
     RPL_ERR_MISMATCH = -7,     /**< inputs disagree: vertex counts, frame counts, connectivity */
     RPL_ERR_NONFINITE = -8,    /**< a coordinate is NaN or infinite */
-    RPL_ERR_RANGE = -9,        /**< an index (vertex, texture coordinate) is out of range */
+    RPL_ERR_RANGE = -9,        /**< an index (vertex, texture coordinate) is out of range,
+                                    or a rate-control target the input cannot reach */
     RPL_ERR_EXISTS = -10,      /**< the output exists and overwriting was not allowed */
     RPL_ERR_UNSUPPORTED = -11, /**< a valid input that uses something ripple does not support */
     RPL_ERR_EMPTY = -12,       /**< an empty file, or a directory / pattern with no frames */

@@ -29,8 +29,34 @@ typedef struct rpl_encoder_params {
     rpl_limits limits;
     /** Optional, caller-owned: receives nframes * 3 * nverts floats, the positions the
      * decoder will output, bit for bit (the encoder's closed-loop reconstruction). NULL: not
-     * wanted. */
+     * wanted. Under rate control it holds the reconstruction of the returned stream. */
     float *reconstruction;
+
+    /* Rate control (src/encode/ratecontrol.c). At most one of the three targets may be
+     * nonzero (else RPL_ERR_INVALID_ARG); when one is set it overrides rel_step, which is
+     * then ignored. 0 = off, the default. The encoder is deterministic in the step, so rate
+     * control searches log(rel_step) over whole encodes: at most RPL_RC_MAX_PASSES (12)
+     * encodes plus one when the best stream was not the last one and the caller asked for
+     * the reconstruction. Memory: up to two streams at a time, plus for max_error a
+     * reconstruction buffer of nframes * 3 * nverts floats when the caller gives none.
+     * A target the input cannot reach is RPL_ERR_RANGE; diag says what is reachable. */
+
+    /** Target rate in bits per vertex per frame, 8 * bytes / (nverts * nframes), of the
+     * whole stream (header, connectivity and hierarchy included). The returned stream is
+     * within +-5% of it. Unreachable (RPL_ERR_RANGE): the coarsest step (1) still gives
+     * more than 1.05 * target, or the finest searched step (1e-6) less than 0.95 * target. */
+    double target_bpvf;
+    /** Bound on every vertex's Euclidean error on every frame, relative to the bounding-box
+     * diagonal of the whole animation (the metrics.h max_error of the decoded stream). The
+     * search measures the closed-loop reconstruction (what the decoder outputs, bit for bit)
+     * and returns the smallest stream it found whose measured maximum error is <= max_error:
+     * guaranteed and verified. Unreachable (RPL_ERR_RANGE): even the step 1e-6 exceeds it. */
+    double max_error;
+    /** Quality on a scale of 1 (coarsest) to 100 (finest), mapped log-linearly onto the step:
+     * rel_step = 1e-3 * 10^((50 - quality) / 25), so 50 is the default step 1e-3, every 25
+     * points are a factor 10 and 100 is 1e-5. One encode; outside [1, 100] is
+     * RPL_ERR_INVALID_ARG. */
+    double quality;
 } rpl_encoder_params;
 
 /** What rpl_encode_anim() produced. Byte counts include the chunks' framing
@@ -48,6 +74,13 @@ typedef struct rpl_encode_stats {
     double diagonal;            /**< bounding-box diagonal the steps are relative to */
     double max_error_bound;     /**< per-vertex error bound of the closed loop (Euclidean,
                                      in input units), over all frames */
+    /* Rate control; all 0 for an encode without a target (whose step is params->rel_step
+     * and which took one pass). */
+    uint32_t passes;            /**< encodes rate control ran (the returned one included) */
+    double chosen_rel_step;     /**< the relative step of the returned stream */
+    double measured_max_error;  /**< measured max vertex error relative to the diagonal of
+                                     the returned stream; -1 when not measured (target_bpvf
+                                     or quality without a reconstruction buffer) */
 } rpl_encode_stats;
 
 /** Fills p with the defaults above. NULL is ignored. Thread-safe. */
@@ -62,9 +95,10 @@ RPL_API void rpl_encoder_default_params(rpl_encoder_params *p);
  * @param size   receives its size in bytes (0 on failure)
  * @param stats  filled on success when not NULL
  * @param diag   filled on failure when not NULL
- * @return RPL_OK, RPL_ERR_INVALID_ARG (NULL arguments, a bad rel_step, an empty
- *         animation), RPL_ERR_LIMIT, RPL_ERR_NONFINITE, RPL_ERR_RANGE (a triangle index >=
- *         nverts), RPL_ERR_NOMEM.
+ * @return RPL_OK, RPL_ERR_INVALID_ARG (NULL arguments, a bad rel_step or target, two
+ *         targets, an empty animation), RPL_ERR_LIMIT, RPL_ERR_NONFINITE, RPL_ERR_RANGE (a
+ *         triangle index >= nverts, or a rate-control target this input cannot reach),
+ *         RPL_ERR_NOMEM.
  * Deterministic: the same input and parameters give the same bytes on every build.
  * Allocates working memory linear in the mesh size plus the output; frees it before
  * returning. Thread-safe (no shared state; a and params are only read). */

@@ -16,6 +16,7 @@
 #include "encode/decimate.h"
 #include "encode/payload_write.h"
 #include "encode/rangeenc.h"
+#include "encode/ratecontrol.h"
 
 void rpl_encoder_default_params(rpl_encoder_params *p)
 {
@@ -56,6 +57,8 @@ int rpl_encode_anim(const rpl_anim *a, const rpl_encoder_params *params, uint8_t
         *out = NULL;
     if (size)
         *size = 0;
+    if (params && rpl_rc_has_target(params)) /* rate control re-enters with the target off */
+        return rpl_encode_rate_controlled(a, params, out, size, stats, diag);
     rpl_encoder_params defp;
     if (!params) {
         rpl_encoder_default_params(&defp);

@@ -9,5 +9,6 @@ lib_sources += files(
   'payload_mesh_write.c',
   'quadric.c',
   'rangeenc.c',
+  'ratecontrol.c',
   'wmesh.c',
 )
