@@ -65,5 +65,6 @@ int cmd_eval(int argc, char **argv);
 int cmd_pyramid(int argc, char **argv);
 int cmd_encode(int argc, char **argv);
 int cmd_decode(int argc, char **argv);
+int cmd_rd(int argc, char **argv);
 
 #endif

@@ -50,6 +50,7 @@ if tests_on
   ]
   if get_option('cli')
     test_env += 'RPL_RIPPLE=' + ripple_exe.full_path()
+    test_env += 'RPL_HAVE_PLOT=' + (have_plot ? '1' : '0')
   endif
   foreach s : suites
     if s[0] == 'test_cli' and not get_option('cli')

@@ -7,6 +7,7 @@
 #include <stdint.h>
 #include <cmocka.h>
 
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -81,6 +82,11 @@ static int setup(void **state)
     if (synth_sphere(&a, 5, 7, 4))
         return -1;
     save_anim(&a, "sphere.pc2", 1);
+    rpl_anim_free(&a);
+    /* large enough for rate control to have a range of rates (362 vertices, 24 frames) */
+    if (synth_sphere(&a, 16, 24, 24))
+        return -1;
+    save_anim(&a, "ball.pc2", 1);
     rpl_anim_free(&a);
     return 0;
 }
@@ -275,6 +281,170 @@ static void test_stream_info(void **state)
     free(q);
 }
 
+/* The number after "key": in out_text (a --json report), or NAN. */
+static double json_number(const char *key)
+{
+    char pat[64];
+    snprintf(pat, sizeof pat, "\"%s\":", key);
+    const char *p = strstr(out_text, pat);
+    return p ? strtod(p + strlen(pat), NULL) : NAN;
+}
+
+static int exists(const char *name)
+{
+    char *p = test_join(dir, name);
+    struct stat st;
+    int r = stat(p, &st) == 0;
+    free(p);
+    return r;
+}
+
+static void test_encode_rate_control(void **state)
+{
+    (void)state;
+    assert_int_equal(run("encode ball.pc2 -o b.rpl --bpvf 3 --json"), 0);
+    assert_true(fabs(json_number("bpvf") / 3 - 1) <= 0.05);
+    assert_true(json_number("passes") >= 1);
+    assert_int_equal(run("encode ball.pc2 -o b.rpl --bpvf 3"), 3); /* exists */
+    assert_int_equal(run("encode ball.pc2 -o b.rpl -f --max-error 0.002 --json"), 0);
+    double measured = json_number("max_error");
+    assert_true(measured > 0 && measured <= 0.002);
+    assert_int_equal(run("decode b.rpl -o b_dec.pc2 -f"), 0);
+    assert_int_equal(run("eval ball.pc2 b_dec.pc2 --mesh ball.obj --json"), 0);
+    assert_true(json_number("max_error") <= 0.002);
+    assert_int_equal(run("encode ball.pc2 -o q.rpl --quality 60 -q"), 0);
+    assert_int_equal(strlen(out_text), 0);
+
+    /* an unreachable target: exit 1, a message, no output */
+    assert_int_equal(run("encode ball.pc2 -o low.rpl --bpvf 0.01"), 1);
+    assert_non_null(strstr(err_text, "unreachable"));
+    assert_false(exists("low.rpl"));
+
+    /* conflicts and bad values: usage errors naming the option */
+    static const struct {
+        const char *args, *needle;
+    } bad[] = {
+        {"--bpvf 2 --step 0.001", "--step"},    {"--step 0.001 --bpvf 2", "--bpvf"},
+        {"--bpvf 2 --quality 50", "--quality"}, {"--max-error 0.01 --bpvf 2", "--bpvf"},
+        {"--quality 0", "--quality"},           {"--quality 101", "--quality"},
+        {"--max-error -1", "--max-error"},      {"--bpvf abc", "--bpvf"},
+        {"--bpvf 0", "--bpvf"},                 {"--max-error nan", "--max-error"},
+    };
+    for (size_t i = 0; i < sizeof bad / sizeof *bad; i++) {
+        assert_int_equal(run("encode ball.pc2 -o c.rpl %s", bad[i].args), 2);
+        assert_non_null(strstr(err_text, bad[i].needle));
+    }
+    assert_false(exists("c.rpl"));
+}
+
+static const char rd_header[] =
+    "mode,target,rel_step,passes,bytes,bpvf,kg,rms,max_error,normal_mean_deg,normal_rms_deg,"
+    "normal_p95_deg,sted,encode_s,decode_s\n";
+
+/* Checks rd's CSV: the header, n rows, bpvf increasing, each near its target (rates) */
+static void check_csv(const char *name, int n, const double *rates)
+{
+    char *p = test_join(dir, name);
+    size_t len = 0;
+    char *t = test_read_file(p, &len);
+    free(p);
+    assert_non_null(t);
+    assert_true(len > strlen(rd_header));
+    assert_memory_equal(t, rd_header, strlen(rd_header));
+    char *line = t + strlen(rd_header);
+    double prev = 0;
+    int rows = 0;
+    while (*line) {
+        char *nl = strchr(line, '\n');
+        assert_non_null(nl);
+        *nl = 0;
+        /* the 6th field is bpvf */
+        char *f = line;
+        for (int k = 0; k < 5; k++) {
+            f = strchr(f, ',');
+            assert_non_null(f);
+            f++;
+        }
+        double bpvf = strtod(f, NULL);
+        assert_true(bpvf > prev);
+        if (rates)
+            assert_true(fabs(bpvf / rates[rows] - 1) <= 0.05);
+        prev = bpvf;
+        rows++;
+        line = nl + 1;
+    }
+    assert_int_equal(rows, n);
+    free(t);
+}
+
+static void test_rd(void **state)
+{
+    (void)state;
+    assert_int_equal(run("rd --help"), 0);
+    assert_non_null(strstr(out_text, "usage: ripple rd"));
+    assert_int_equal(run("--help"), 0);
+    assert_non_null(strstr(out_text, "  rd IN"));
+
+    const double rates[] = {1.5, 3, 6};
+    assert_int_equal(run("rd ball.pc2 --rates 0.01,1.5,3,6 -o rd.csv"), 0);
+    assert_non_null(strstr(err_text, "skipping 0.01 bpvf"));
+    check_csv("rd.csv", 3, rates);
+    assert_int_equal(run("rd ball.pc2 --rates 1.5 -o rd.csv"), 3); /* exists */
+    assert_int_equal(run("rd ball.pc2 --steps 0.02,0.001 -o rd2.csv --json"), 0);
+    assert_non_null(strstr(out_text, "\"points\""));
+    check_csv("rd2.csv", 2, NULL);
+    /* nothing reachable: exit 1 and no CSV */
+    assert_int_equal(run("rd ball.pc2 --rates 0.01,0.02 -o none.csv"), 1);
+    assert_false(exists("none.csv"));
+
+    static const struct {
+        const char *args, *needle;
+    } bad[] = {
+        {"ball.pc2 -o u.csv", "--rates"},
+        {"ball.pc2 --rates 1,x -o u.csv", "--rates"},
+        {"ball.pc2 --rates 1,-2 -o u.csv", "--rates"},
+        {"ball.pc2 --steps 2 -o u.csv", "--steps"},
+        {"ball.pc2 --rates 1 --steps 0.1 -o u.csv", "--steps"},
+        {"ball.pc2 --rates 1", "-o"},
+        {"--rates 1 -o u.csv", "no input"},
+        {"ball.pc2 --rates 1 -o u.csv --plot u.gif", "--plot"},
+        {"ball.pc2 --rates 1 -o u.png --plot u.png", "--plot"},
+    };
+    for (size_t i = 0; i < sizeof bad / sizeof *bad; i++) {
+        assert_int_equal(run("rd %s", bad[i].args), 2);
+        assert_non_null(strstr(err_text, bad[i].needle));
+    }
+    assert_false(exists("u.csv"));
+
+    const char *have = getenv("RPL_HAVE_PLOT");
+    if (!have || strcmp(have, "1")) {
+        assert_int_equal(run("rd ball.pc2 --rates 2 -o p.csv --plot p.png"), 2);
+        assert_non_null(strstr(err_text, "built without cairo"));
+        return;
+    }
+    assert_int_equal(run("rd ball.pc2 --rates 1.5,3 -o p.csv --plot p.png"), 0);
+    char *p = test_join(dir, "p.png");
+    size_t len = 0;
+    unsigned char *png = test_read_file(p, &len);
+    free(p);
+    assert_non_null(png);
+    assert_true(len > 1000);
+    assert_memory_equal(png, "\x89PNG\r\n\x1a\n", 8);
+    free(png);
+    assert_int_equal(run("rd ball.pc2 --steps 0.01,0.002 -o s.csv --plot p.svg"), 0);
+    p = test_join(dir, "p.svg");
+    char *svg = test_read_file(p, &len);
+    free(p);
+    assert_non_null(svg);
+    assert_non_null(strstr(svg, "<svg"));
+    assert_non_null(strstr(svg, "</svg>"));
+    free(svg);
+    /* an existing plot is kept without --force, replaced with it */
+    assert_int_equal(run("rd ball.pc2 --steps 0.01 -o s2.csv --plot p.svg"), 3);
+    assert_false(exists("s2.csv"));
+    assert_int_equal(run("rd ball.pc2 --steps 0.01 -o s2.csv --plot p.svg -f"), 0);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -285,6 +455,8 @@ int main(void)
         cmocka_unit_test(test_eval),
         cmocka_unit_test(test_pyramid),
         cmocka_unit_test(test_stream_info),
+        cmocka_unit_test(test_encode_rate_control),
+        cmocka_unit_test(test_rd),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }
