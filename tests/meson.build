@@ -3,7 +3,8 @@
 shared_data = meson.project_source_root() / '..' / 'shared' / 'data'
 test_env = ['CMOCKA_MESSAGE_OUTPUT=TAP', 'RPL_SHARED_DATA=' + shared_data,
             'RPL_TEST_TMP=' + meson.current_build_dir() / 'tmp',
-            'RPL_GOLDEN_DIR=' + meson.current_source_dir() / 'golden']
+            'RPL_GOLDEN_DIR=' + meson.current_source_dir() / 'golden',
+            'LSAN_OPTIONS=suppressions=' + meson.current_source_dir() / 'lsan.supp']
 
 synth_lib = static_library('synth', 'synth.c', 'support.c', dependencies: ripple_static_dep)
 synth_dep = declare_dependency(link_with: synth_lib, include_directories: include_directories('.'),
