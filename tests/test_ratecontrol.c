@@ -233,7 +233,22 @@ static void unreachable(void **state)
     assert_null(data);
     assert_int_equal(size, 0);
     assert_true(test_diag_has(&d, "unreachable"));
-    assert_true(test_diag_has(&d, "coarsest"));
+    /* known after one encode (the fixed part is too big) or after the coarsest step */
+    assert_true(test_diag_has(&d, "connectivity") || test_diag_has(&d, "coarsest"));
+    /* below what the coarsest step gives, above what connectivity + hierarchy take */
+    rpl_encoder_params p1;
+    rpl_encoder_default_params(&p1);
+    p1.rel_step = 1;
+    assert_int_equal(rpl_encode_anim(&anim, &p1, &data, &size, &s, &d), RPL_OK);
+    free(data);
+    const double coarsest = rpl_bpvf(size, anim.mesh.nverts, anim.nframes),
+                 fixed = rpl_bpvf(size - s.coef_bytes, anim.mesh.nverts, anim.nframes);
+    fprintf(stderr, "# coarsest %g bpvf, fixed %g\n", coarsest, fixed);
+    if (coarsest / 1.06 > fixed * 1.06) {
+        p.target_bpvf = coarsest / 1.06;
+        assert_int_equal(rpl_encode_anim(&anim, &p, &data, &size, &s, &d), RPL_ERR_RANGE);
+        assert_true(test_diag_has(&d, "coarsest"));
+    }
     /* far above what the finest step gives */
     p.target_bpvf = 1000;
     assert_int_equal(rpl_encode_anim(&anim, &p, &data, &size, &s, &d), RPL_ERR_RANGE);

@@ -111,8 +111,13 @@ static double rc_next(int npts, double x0, double g0, double x1, double g1, doub
     return x < xmin ? xmin : x > 0 ? 0 : x;
 }
 
-/* target_bpvf: g = log(bytes / target bytes), decreasing in x. Admissible within 5%; stops
- * early within 1%. */
+/* target_bpvf: admissible within 5% of the target size; stops early within 2% (at coarse
+ * steps the size jitters by a few percent between nearby steps, so finer aims cost passes
+ * for nothing). The search works on the coefficient bytes alone,
+ * g = log(coef bytes / (target - fixed bytes)),
+ * decreasing in x: the header, connectivity and hierarchy do not depend on the step, and
+ * without them the size is much closer to a power law of the step (with them, the curve
+ * flattens at coarse steps and the secant crawls). */
 static int rc_bpvf(rc_search *s, double target, double x)
 {
     const double nvf = (double)s->a->mesh.nverts * s->a->nframes;
@@ -136,9 +141,16 @@ static int rc_bpvf(rc_search *s, double target, double x)
             closest = score;
             closest_step = exp(x);
         }
-        if (score <= 0.01)
+        if (score <= 0.02)
             break;
-        double g = log((double)size / tbytes);
+        const double fixed = (double)(size - st.coef_bytes);
+        if (fixed >= 1.05 * tbytes)
+            return rpl_fail(s->diag, RPL_ERR_RANGE, RPL_NOWHERE,
+                            "encode: target rate %g bpvf is unreachable: the connectivity and "
+                            "hierarchy alone take %.3g bpvf",
+                            target, 8 * fixed / nvf);
+        const double ctarget = fmax(tbytes - fixed, 0.01 * tbytes);
+        double g = log(fmax((double)st.coef_bytes, 1.0) / ctarget);
         tried_coarsest |= x >= 0;
         tried_finest |= x <= xmin;
         if (g > 0) {
