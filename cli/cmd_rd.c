@@ -200,10 +200,10 @@ static int draw_plot(const char *path, const char *in, int force, const rd_point
 static void print_points(const char *in, uint32_t nv, uint32_t nf, const rd_point *p, int n)
 {
     printf("%s: %u frames of %u vertices\n", in, nf, nv);
-    printf("  %-9s %-11s %6s %10s %8s %9s %9s %10s %8s %8s\n", "target", "step", "passes",
-           "bytes", "bpvf", "KG %", "normal", "max err", "enc s", "dec s");
+    printf("  %-9s %-11s %6s %10s %8s %9s %10s %10s %8s %8s\n", "target", "step", "passes",
+           "bytes", "bpvf", "KG %", "normal deg", "max err", "enc s", "dec s");
     for (int i = 0; i < n; i++)
-        printf("  %-9.4g %-11.4g %6u %10llu %8.4f %9.4g %8.3fd %10.3g %8.2f %8.3f\n",
+        printf("  %-9.4g %-11.4g %6u %10llu %8.4f %9.4g %10.3f %10.3g %8.2f %8.3f\n",
                p[i].target, p[i].step, p[i].passes, (unsigned long long)p[i].bytes, p[i].bpvf,
                p[i].m.kg, p[i].m.normal_mean_deg, p[i].m.max_error, p[i].enc_s, p[i].dec_s);
 }

@@ -35,8 +35,7 @@ typedef struct rpl_encoder_params {
     /* Rate control (src/encode/ratecontrol.c). At most one of the three targets may be
      * nonzero (else RPL_ERR_INVALID_ARG); when one is set it overrides rel_step, which is
      * then ignored. 0 = off, the default. The encoder is deterministic in the step, so rate
-     * control searches log(rel_step) over whole encodes: at most RPL_RC_MAX_PASSES (12)
-     * encodes plus one when the best stream was not the last one and the caller asked for
+     * control searches log(rel_step) over whole encodes: at most 12 encodes plus one when the best stream was not the last one and the caller asked for
      * the reconstruction. Memory: up to two streams at a time, plus for max_error a
      * reconstruction buffer of nframes * 3 * nverts floats when the caller gives none.
      * A target the input cannot reach is RPL_ERR_RANGE; diag says what is reachable. */

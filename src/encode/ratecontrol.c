@@ -195,7 +195,8 @@ static int rc_bpvf(rc_search *s, double target, double x)
 }
 
 /* max_error: g = log(err / target), increasing in x. Admissible when err <= target; among
- * those the smallest stream wins. Stops when the boundary is bracketed within 2%. */
+ * those the smallest stream wins. Stops at an admissible error of at least 0.97 * target, or
+ * when the boundary is bracketed within 2% of the step. */
 static int rc_max_error(rc_search *s, double target, double x)
 {
     const double xmin = log(RPL_RC_MIN_STEP);
@@ -219,6 +220,8 @@ static int rc_max_error(rc_search *s, double target, double x)
             xlo = x > xlo ? x : xlo;
             if (x >= 0)
                 break; /* the coarsest step already meets it */
+            if (err >= 0.97 * target)
+                break; /* close: the rest would buy about 1.5% of the size */
         } else {
             xhi = x < xhi ? x : xhi;
             if (x <= xmin)
@@ -226,9 +229,11 @@ static int rc_max_error(rc_search *s, double target, double x)
         }
         if (isfinite(xlo) && isfinite(xhi) && xhi - xlo < log(1.02))
             break;
-        /* aim 1% below the bound, so that the secant tends to land on the admissible
-         * side; err == 0 (a lossless reconstruction): ten times coarser */
-        double g = err > 0 ? log(err / (0.99 * target)) : -log(10.0);
+        /* aim 1.5% below the bound, inside the window [0.97, 1] * target, so that the
+         * secant tends to land there (the maximum error is close to proportional to the
+         * step but jumps by a few percent between nearby steps); err == 0 (a lossless
+         * reconstruction): ten times coarser */
+        double g = err > 0 ? log(err / (0.985 * target)) : -log(10.0);
         xs[0] = xs[1];
         gs[0] = gs[1];
         xs[1] = x;
