@@ -17,7 +17,7 @@ static const char usage[] =
     "  pyramid IN                   the multiresolution pyramid: levels, details, round trip\n"
     "  encode IN -o OUT.rpl         compress an animation into a .rpl stream\n"
     "  decode IN.rpl -o OUT         decompress a .rpl stream (to OBJ, PC2 or MDD)\n"
-    "  rd IN --rates R,... -o F.csv rate-distortion curve: encode, decode, measure, plot\n"
+    "  rd IN --rates R,.. -o RD.csv rate-distortion curve (encode, decode, measure; plot)\n"
     "\n"
     "Run 'ripple COMMAND --help' for a command's options. Formats are chosen by extension:\n"
     ".obj (one frame, or a folder / printf pattern such as frame_%04d.obj for a sequence),\n"
