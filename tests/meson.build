@@ -66,6 +66,14 @@ if tests_on
   endforeach
 endif
 
+# The plot module (cli/plot.c) when cairo was found.
+if tests_on and get_option('cli') and have_plot
+  test('test_plot', executable('test_plot', 'test_plot.c',
+                               dependencies: [synth_dep, cmocka_dep, plot_dep, m_dep]),
+       protocol: 'tap', env: test_env, timeout: 60, workdir: meson.current_build_dir(),
+       suite: 'unit')
+endif
+
 # Symbols are hidden by default: the shared library exports the public API and nothing else.
 nm = find_program('nm', required: false)
 if tests_on and nm.found() and not get_option('b_sanitize').contains('address')
