@@ -18,6 +18,14 @@ static const char encode_help[] =
     "options:\n" CLI_COMMON_HELP
     "  --step S            quantisation step relative to the bounding-box diagonal\n"
     "                      (default 0.001; smaller is finer and larger)\n"
+    "  --keyframe-interval N  start a block (a random-access point, an I-frame) every N\n"
+    "                      frames (default 0: one block)\n"
+    "  --lambda L          rate-distortion trade-off of the quantiser, in squared steps\n"
+    "                      per bit (default 0.15; 0: plain rounding)\n"
+    "  --max-deviation D   the most, in steps, the optimisation may move a coefficient\n"
+    "                      (0.5 to 4, default 1; bounds every vertex's error)\n"
+    "  --tangent-ratio T   tangential steps are T times the normal step (default 2)\n"
+    "  --iframe-ratio R    I-frame steps are R times the others (0 < R <= 1, default 0.25)\n"
     "rate control (at most one, not with --step; each searches the step with whole encodes):\n"
     "  --bpvf R            the whole file within +-5% of R bits per vertex per frame\n"
     "  --max-error E       every vertex on every frame within E (relative to the\n"
@@ -26,7 +34,8 @@ static const char encode_help[] =
     "A target the input cannot reach (a rate below what the coarsest step gives, an error\n"
     "below what the finest step 1e-6 gives) exits with 1 and says what is reachable.\n";
 
-enum { OPT_STEP = OPT_FIRST_LOCAL, OPT_BPVF, OPT_MAX_ERROR, OPT_QUALITY };
+enum { OPT_STEP = OPT_FIRST_LOCAL, OPT_KEYINT, OPT_LAMBDA, OPT_MAXDEV, OPT_TRATIO, OPT_IRATIO,
+       OPT_BPVF, OPT_MAX_ERROR, OPT_QUALITY };
 
 /* The value of a rate-control option: a positive finite number (quality: in [1, 100]).
  * Returns 0, or -1 after printing the usage error. */
@@ -52,11 +61,28 @@ static int parse_target(const char *name, const char *arg, double *v, const char
     return 0;
 }
 
+/* A number option in [lo, hi]; 0 or a usage error. */
+static int number_option(const char *name, const char *arg, double lo, double hi, double *out)
+{
+    char *end;
+    double v = strtod(arg, &end);
+    if (end == arg || *end || !(v >= lo) || !(v <= hi))
+        return cli_usage_error("encode", "--%s needs a number in [%g, %g], not '%s'", name, lo,
+                               hi, arg);
+    *out = v;
+    return 0;
+}
+
 int cmd_encode(int argc, char **argv)
 {
     static const struct option longopts[] = {
         CLI_COMMON_LONGOPTS,
         {"step", required_argument, NULL, OPT_STEP},
+        {"keyframe-interval", required_argument, NULL, OPT_KEYINT},
+        {"lambda", required_argument, NULL, OPT_LAMBDA},
+        {"max-deviation", required_argument, NULL, OPT_MAXDEV},
+        {"tangent-ratio", required_argument, NULL, OPT_TRATIO},
+        {"iframe-ratio", required_argument, NULL, OPT_IRATIO},
         {"bpvf", required_argument, NULL, OPT_BPVF},
         {"max-error", required_argument, NULL, OPT_MAX_ERROR},
         {"quality", required_argument, NULL, OPT_QUALITY},
@@ -94,6 +120,37 @@ int cmd_encode(int argc, char **argv)
                                                : &ep.quality;
             if (parse_target(name, optarg, v, &seen) < 0)
                 return EXIT_USAGE;
+            continue;
+        }
+        if (opt == OPT_TRATIO || opt == OPT_IRATIO) {
+            double v = 0;
+            int bad = opt == OPT_TRATIO ? number_option("tangent-ratio", optarg, 0.01, 100, &v)
+                                        : number_option("iframe-ratio", optarg, 0.01, 1, &v);
+            if (bad)
+                return bad;
+            if (opt == OPT_TRATIO)
+                ep.tangent_ratio = v;
+            else
+                ep.iframe_ratio = v;
+            continue;
+        }
+        if (opt == OPT_KEYINT || opt == OPT_LAMBDA || opt == OPT_MAXDEV) {
+            double v = 0;
+            int bad = opt == OPT_KEYINT ? number_option("keyframe-interval", optarg, 0, 1e9, &v)
+                      : opt == OPT_LAMBDA ? number_option("lambda", optarg, 0, 1e5, &v)
+                                          : number_option("max-deviation", optarg, 0.5, 4, &v);
+            if (bad)
+                return bad;
+            if (opt == OPT_KEYINT) {
+                if (v != (double)(uint32_t)v)
+                    return cli_usage_error("encode", "--keyframe-interval needs a whole "
+                                           "number of frames, not '%s'", optarg);
+                ep.keyframe_interval = (uint32_t)v;
+            } else if (opt == OPT_LAMBDA) {
+                ep.rdo_lambda = v;
+            } else {
+                ep.max_deviation = v;
+            }
             continue;
         }
         int k = cli_common_option(&c, "encode", opt, optarg);
@@ -170,6 +227,11 @@ int cmd_encode(int argc, char **argv)
         json_double(&j, "bpvf_coef", rpl_bpvf(s.coef_bytes, nv, nf));
         json_double(&j, "max_error_bound", s.max_error_bound);
         json_uint(&j, "clamped", s.clamped);
+        json_uint(&j, "blocks", s.blocks);
+        json_uint(&j, "iframes_bytes", s.iframes_bytes);
+        json_uint(&j, "intra_bands", s.intra_bands);
+        json_uint(&j, "delta_bands", s.delta_bands);
+        json_uint(&j, "linear_bands", s.linear_bands);
         json_end(&j);
     } else if (!c.quiet) {
         printf("%s -> %s: %u frames of %u vertices, %u levels, step %g of diagonal %g\n", in,
@@ -180,9 +242,9 @@ int cmd_encode(int argc, char **argv)
         if (s.passes && s.measured_max_error >= 0)
             printf(", measured max error %.6g of the diagonal\n", s.measured_max_error);
         printf("  %zu bytes, %.4f bpvf (mesh %.4f, hierarchy %.4f, coefficients %.4f; "
-               "I-frame %llu bytes)\n",
+               "%u blocks, I-frames %llu bytes)\n",
                size, bpvf, rpl_bpvf(s.mesh_bytes, nv, nf), rpl_bpvf(s.hierarchy_bytes, nv, nf),
-               rpl_bpvf(s.coef_bytes, nv, nf), (unsigned long long)s.iframe_bytes);
+               rpl_bpvf(s.coef_bytes, nv, nf), s.blocks, (unsigned long long)s.iframes_bytes);
         printf("  error bound per vertex %g%s\n", s.max_error_bound,
                s.clamped ? " (exceeded: values were clamped)" : "");
     }

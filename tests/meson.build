@@ -46,6 +46,7 @@ if tests_on
     ['test_metrics', 60],
     ['test_cli', 120],
     ['test_codec', 300],
+    ['test_decoder_alloc', 300],
     ['test_ratecontrol', 120],
     ['test_shared_data', 600],
   ]

@@ -96,7 +96,7 @@ static void bpvf_targets(void **state)
         fprintf(stderr, "# target %g: %g bpvf, step %g, %u passes\n", targets[k], r,
                 s.chosen_rel_step, s.passes);
         assert_true(fabs(r / targets[k] - 1) <= 0.05);
-        assert_true(s.passes >= 1 && s.passes <= RPL_RC_MAX_PASSES);
+        assert_true(s.passes >= 1 && s.passes <= RPL_RATECTL_MAX_PASSES);
         assert_true(s.chosen_rel_step > 0 && s.chosen_rel_step <= 1);
         assert_true(s.measured_max_error < 0); /* no reconstruction asked for */
         assert_int_equal(s.total_bytes, size);

@@ -17,14 +17,14 @@
 
 #include "common/diag.h"
 
-int rpl_rc_has_target(const rpl_encoder_params *p)
+int rpl_ratectl_has_target(const rpl_encoder_params *p)
 {
     /* NaN counts as set, so that it is refused instead of silently ignored */
     return p->target_bpvf != 0 || p->max_error != 0 || p->quality != 0;
 }
 
 /* The search: the caller's parameters with the targets cleared, the best stream so far. */
-typedef struct rc_search {
+typedef struct rate_search {
     const rpl_anim *a;
     rpl_encoder_params p; /* what every encode gets; only rel_step changes */
     rpl_diag *diag;
@@ -34,7 +34,7 @@ typedef struct rc_search {
     double best_step, best_err, best_score;
     rpl_encode_stats best_stats;
     int rec_holds_best; /* p.reconstruction holds the best stream's reconstruction */
-} rc_search;
+} rate_search;
 
 /* Max |p - p'| over every vertex and frame, relative to diagonal dgn (metrics.h max_error). */
 static double max_rel_error(const rpl_anim *a, const float *rec, double dgn)
@@ -53,8 +53,8 @@ static double max_rel_error(const rpl_anim *a, const float *rec, double dgn)
 }
 
 /* One encode at step. On success *size, *err (-1 without a reconstruction buffer) and
- * *stats are set and the stream is in *buf (the caller hands it to rc_offer()). */
-static int rc_encode(rc_search *s, double step, uint8_t **buf, size_t *size, double *err,
+ * *stats are set and the stream is in *buf (the caller hands it to rate_offer()). */
+static int rate_encode(rate_search *s, double step, uint8_t **buf, size_t *size, double *err,
                      rpl_encode_stats *stats)
 {
     s->p.rel_step = step;
@@ -70,7 +70,7 @@ static int rc_encode(rc_search *s, double step, uint8_t **buf, size_t *size, dou
 
 /* Keeps buf if it is admissible and its score (lower is better) beats the best; frees it
  * otherwise. */
-static void rc_offer(rc_search *s, uint8_t *buf, size_t size, double step, double err,
+static void rate_offer(rate_search *s, uint8_t *buf, size_t size, double step, double err,
                      const rpl_encode_stats *stats, int admissible, double score)
 {
     if (!admissible || (s->best && !(score < s->best_score))) {
@@ -90,7 +90,7 @@ static void rc_offer(rc_search *s, uint8_t *buf, size_t size, double step, doubl
 /* The next x from the last two points (x0, g0), (x1, g1): a secant step, its slope kept in
  * [lo_slope, hi_slope] of the expected sign (prior when there is one point only), limited to
  * a factor 50 in the step, inside (xlo, xhi) when both ends are known, else bisection. */
-static double rc_next(int npts, double x0, double g0, double x1, double g1, double prior,
+static double rate_next(int npts, double x0, double g0, double x1, double g1, double prior,
                       double min_abs, double max_abs, double xlo, double xhi)
 {
     double slope = prior;
@@ -107,7 +107,7 @@ static double rc_next(int npts, double x0, double g0, double x1, double g1, doub
     double x = x1 + dx;
     if (isfinite(xlo) && isfinite(xhi) && !(x > xlo && x < xhi))
         x = 0.5 * (xlo + xhi);
-    const double xmin = log(RPL_RC_MIN_STEP);
+    const double xmin = log(RPL_RATECTL_MIN_STEP);
     return x < xmin ? xmin : x > 0 ? 0 : x;
 }
 
@@ -118,25 +118,25 @@ static double rc_next(int npts, double x0, double g0, double x1, double g1, doub
  * decreasing in x: the header, connectivity and hierarchy do not depend on the step, and
  * without them the size is much closer to a power law of the step (with them, the curve
  * flattens at coarse steps and the secant crawls). */
-static int rc_bpvf(rc_search *s, double target, double x)
+static int rate_bpvf(rate_search *s, double target, double x)
 {
     const double nvf = (double)s->a->mesh.nverts * s->a->nframes;
     const double tbytes = target * nvf / 8;
-    const double xmin = log(RPL_RC_MIN_STEP);
+    const double xmin = log(RPL_RATECTL_MIN_STEP);
     double xs[2] = {0, 0}, gs[2] = {0, 0};
     double xlo = -INFINITY, xhi = INFINITY; /* g > 0 at xlo (too big), g < 0 at xhi */
     double closest = INFINITY, closest_step = 0;
     int npts = 0, tried_coarsest = 0, tried_finest = 0, over = 0, under = 0;
-    while (s->passes < RPL_RC_MAX_PASSES) {
+    while (s->passes < RPL_RATECTL_MAX_PASSES) {
         uint8_t *buf = NULL;
         size_t size = 0;
         double err;
         rpl_encode_stats st;
-        int r = rc_encode(s, exp(x), &buf, &size, &err, &st);
+        int r = rate_encode(s, exp(x), &buf, &size, &err, &st);
         if (r < 0)
             return r;
         double rel = (double)size / tbytes - 1, score = fabs(rel);
-        rc_offer(s, buf, size, exp(x), err, &st, score <= 0.05, score);
+        rate_offer(s, buf, size, exp(x), err, &st, score <= 0.05, score);
         if (score < closest) {
             closest = score;
             closest_step = exp(x);
@@ -171,7 +171,7 @@ static int rc_bpvf(rc_search *s, double target, double x)
         xs[1] = x;
         gs[1] = g;
         npts++;
-        double xn = rc_next(npts, xs[0], gs[0], xs[1], gs[1], -0.5, 0.1, 3.0, xlo, xhi);
+        double xn = rate_next(npts, xs[0], gs[0], xs[1], gs[1], -0.5, 0.1, 3.0, xlo, xhi);
         if (xn == x)
             break;
         x = xn;
@@ -187,7 +187,7 @@ static int rc_bpvf(rc_search *s, double target, double x)
         return rpl_fail(s->diag, RPL_ERR_RANGE, RPL_NOWHERE,
                         "encode: target rate %g bpvf is unreachable: even the finest step %g "
                         "gives less",
-                        target, RPL_RC_MIN_STEP);
+                        target, RPL_RATECTL_MIN_STEP);
     return rpl_fail(s->diag, RPL_ERR_RANGE, RPL_NOWHERE,
                     "encode: no step within %u encodes gave %g bpvf within 5%% (closest: "
                     "%+.1f%% at step %g)",
@@ -197,23 +197,23 @@ static int rc_bpvf(rc_search *s, double target, double x)
 /* max_error: g = log(err / target), increasing in x. Admissible when err <= target; among
  * those the smallest stream wins. Stops at an admissible error of at least 0.97 * target, or
  * when the boundary is bracketed within 2% of the step. */
-static int rc_max_error(rc_search *s, double target, double x)
+static int rate_max_error(rate_search *s, double target, double x)
 {
-    const double xmin = log(RPL_RC_MIN_STEP);
+    const double xmin = log(RPL_RATECTL_MIN_STEP);
     double xs[2] = {0, 0}, gs[2] = {0, 0};
     double xlo = -INFINITY, xhi = INFINITY; /* admissible at xlo, not at xhi */
     double finest_err = -1;
     int npts = 0;
-    while (s->passes < RPL_RC_MAX_PASSES) {
+    while (s->passes < RPL_RATECTL_MAX_PASSES) {
         uint8_t *buf = NULL;
         size_t size = 0;
         double err;
         rpl_encode_stats st;
-        int r = rc_encode(s, exp(x), &buf, &size, &err, &st);
+        int r = rate_encode(s, exp(x), &buf, &size, &err, &st);
         if (r < 0)
             return r;
         int ok = err <= target;
-        rc_offer(s, buf, size, exp(x), err, &st, ok, (double)size);
+        rate_offer(s, buf, size, exp(x), err, &st, ok, (double)size);
         if (x <= xmin)
             finest_err = err;
         if (ok) {
@@ -239,7 +239,7 @@ static int rc_max_error(rc_search *s, double target, double x)
         xs[1] = x;
         gs[1] = g;
         npts++;
-        double xn = rc_next(npts, xs[0], gs[0], xs[1], gs[1], 1.0, 0.3, 3.0, xlo, xhi);
+        double xn = rate_next(npts, xs[0], gs[0], xs[1], gs[1], 1.0, 0.3, 3.0, xlo, xhi);
         if (xn == x)
             break;
         x = xn;
@@ -250,7 +250,7 @@ static int rc_max_error(rc_search *s, double target, double x)
         return rpl_fail(s->diag, RPL_ERR_RANGE, RPL_NOWHERE,
                         "encode: maximum error %g is unreachable: even the finest step %g "
                         "gives %g",
-                        target, RPL_RC_MIN_STEP, finest_err);
+                        target, RPL_RATECTL_MIN_STEP, finest_err);
     return rpl_fail(s->diag, RPL_ERR_RANGE, RPL_NOWHERE,
                     "encode: no step within %u encodes met the maximum error %g", s->passes,
                     target);
@@ -275,7 +275,7 @@ int rpl_encode_rate_controlled(const rpl_anim *a, const rpl_encoder_params *para
     if (!a || !out || !size)
         return rpl_fail(diag, RPL_ERR_INVALID_ARG, RPL_NOWHERE, "encode: NULL argument");
 
-    rc_search s;
+    rate_search s;
     memset(&s, 0, sizeof s);
     s.a = a;
     s.p = *params;
@@ -296,8 +296,8 @@ int rpl_encode_rate_controlled(const rpl_anim *a, const rpl_encoder_params *para
     /* start from the caller's step when it is a valid one (a hint), else the default */
     double x = params->rel_step > 0 && params->rel_step <= 1 ? log(params->rel_step)
                                                               : log(1e-3);
-    if (x < log(RPL_RC_MIN_STEP))
-        x = log(RPL_RC_MIN_STEP);
+    if (x < log(RPL_RATECTL_MIN_STEP))
+        x = log(RPL_RATECTL_MIN_STEP);
     int st;
     if (tq != 0) {
         uint8_t *buf = NULL;
@@ -305,13 +305,13 @@ int rpl_encode_rate_controlled(const rpl_anim *a, const rpl_encoder_params *para
         double err;
         rpl_encode_stats es;
         double step = 1e-3 * pow(10.0, (50.0 - tq) / 25.0);
-        st = rc_encode(&s, step, &buf, &n, &err, &es);
+        st = rate_encode(&s, step, &buf, &n, &err, &es);
         if (st >= 0)
-            rc_offer(&s, buf, n, step, err, &es, 1, 0);
+            rate_offer(&s, buf, n, step, err, &es, 1, 0);
     } else if (tb != 0) {
-        st = rc_bpvf(&s, tb, x);
+        st = rate_bpvf(&s, tb, x);
     } else {
-        st = rc_max_error(&s, te, x);
+        st = rate_max_error(&s, te, x);
     }
     /* the caller's reconstruction buffer must describe the returned stream */
     if (st >= 0 && params->reconstruction && !s.rec_holds_best) {
@@ -319,7 +319,7 @@ int rpl_encode_rate_controlled(const rpl_anim *a, const rpl_encoder_params *para
         size_t n = 0;
         double err;
         rpl_encode_stats es;
-        st = rc_encode(&s, s.best_step, &buf, &n, &err, &es);
+        st = rate_encode(&s, s.best_step, &buf, &n, &err, &es);
         if (st >= 0 && (n != s.best_size || memcmp(buf, s.best, n)))
             st = rpl_fail(diag, RPL_ERR_INVALID_ARG, RPL_NOWHERE,
                           "encode: internal error: the encoder is not deterministic at step %g",

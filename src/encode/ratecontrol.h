@@ -9,14 +9,14 @@
 
 /** The finest relative step the search tries: below it the step approaches the float
  * precision of the input (2^-24 relative), and a finer step only codes rounding noise. */
-#define RPL_RC_MIN_STEP 1e-6
+#define RPL_RATECTL_MIN_STEP 1e-6
 
 /** Encodes the search may run for target_bpvf and max_error (a last encode that restores
  * the caller's reconstruction buffer comes on top). */
-#define RPL_RC_MAX_PASSES 12
+#define RPL_RATECTL_MAX_PASSES 12
 
 /** Nonzero when p asks for rate control (any of the three targets is nonzero). */
-int rpl_rc_has_target(const rpl_encoder_params *p);
+int rpl_ratectl_has_target(const rpl_encoder_params *p);
 
 /** rpl_encode_anim() with a target: validates the targets (RPL_ERR_INVALID_ARG: more than one
  * set, negative, NaN, quality outside [1, 100]), chooses rel_step (params->rel_step is
