@@ -1,8 +1,8 @@
 /* Rate control (ratecontrol.h): a search over x = log(rel_step) with whole encodes.
  *
- * Both searched quantities are close to power laws of the step: the size falls roughly as
- * step^-0.4..-0.8 (the fixed part, connectivity and hierarchy, flattens it at coarse steps),
- * and the maximum error grows about linearly with it. So the search works on logarithms:
+ * Both searched quantities are close to power laws of the step: the coefficient bytes fall
+ * roughly as step^-0.4..-0.8 (the connectivity and hierarchy are a fixed part that does not
+ * depend on the step), and the maximum error grows about linearly with it. So the search works on logarithms:
  * secant steps on g(x) = log(measured) - log(target), kept inside the bracket once one is
  * known (bisection when the secant leaves it). Neither quantity is strictly monotone in the
  * step (a coarser step can cost a few bytes more), so every encode is a candidate and the
@@ -55,7 +55,7 @@ static double max_rel_error(const rpl_anim *a, const float *rec, double dgn)
 /* One encode at step. On success *size, *err (-1 without a reconstruction buffer) and
  * *stats are set and the stream is in *buf (the caller hands it to rate_offer()). */
 static int rate_encode(rate_search *s, double step, uint8_t **buf, size_t *size, double *err,
-                     rpl_encode_stats *stats)
+                       rpl_encode_stats *stats)
 {
     s->p.rel_step = step;
     s->passes++;
@@ -71,7 +71,7 @@ static int rate_encode(rate_search *s, double step, uint8_t **buf, size_t *size,
 /* Keeps buf if it is admissible and its score (lower is better) beats the best; frees it
  * otherwise. */
 static void rate_offer(rate_search *s, uint8_t *buf, size_t size, double step, double err,
-                     const rpl_encode_stats *stats, int admissible, double score)
+                       const rpl_encode_stats *stats, int admissible, double score)
 {
     if (!admissible || (s->best && !(score < s->best_score))) {
         free(buf);
@@ -91,7 +91,7 @@ static void rate_offer(rate_search *s, uint8_t *buf, size_t size, double step, d
  * [lo_slope, hi_slope] of the expected sign (prior when there is one point only), limited to
  * a factor 50 in the step, inside (xlo, xhi) when both ends are known, else bisection. */
 static double rate_next(int npts, double x0, double g0, double x1, double g1, double prior,
-                      double min_abs, double max_abs, double xlo, double xhi)
+                        double min_abs, double max_abs, double xlo, double xhi)
 {
     double slope = prior;
     if (npts >= 2 && x1 != x0) {
