@@ -10,7 +10,7 @@ static const char encode_help[] =
     "usage: ripple encode [OPTIONS] IN -o OUT.rpl\n"
     "\n"
     "Compresses an animation (OBJ sequence, PC2 or MDD, as ripple convert reads them) into a\n"
-    ".rpl stream. Version 0 holds the whole animation in memory while encoding. The output is\n"
+    ".rpl stream (codec v1). The whole animation is held in memory while encoding. The output is\n"
     "written to a temporary file and renamed when complete; an existing output is kept unless\n"
     "--force. Prints the size and the rate in bits per vertex per frame (bpvf), split into\n"
     "connectivity, hierarchy and coefficients.\n"
@@ -27,10 +27,41 @@ static const char encode_help[] =
     "  --tangent-ratio T   tangential steps are T times the normal step (default 2)\n"
     "  --iframe-ratio R    I-frame steps are R times the others (0 < R <= 1, default 0.25)\n"
     "  --level-ratio R     each coarser level's step is R times the finer one's (0 < R <= 4,\n"
-    "                      default 0.8)\n";
+    "                      default 0.8)\n"
+    "rate control (at most one, not with --step; each searches the step with whole encodes):\n"
+    "  --bpvf R            the whole file within +-5% of R bits per vertex per frame\n"
+    "  --max-error E       every vertex on every frame within E (relative to the\n"
+    "                      bounding-box diagonal) of the original: measured, guaranteed\n"
+    "  --quality Q         1 (coarsest) .. 100 (finest); step = 0.001 * 10^((50 - Q) / 25)\n"
+    "A target the input cannot reach (a rate below what the coarsest step gives, an error\n"
+    "below what the finest step 1e-6 gives) exits with 1 and says what is reachable.\n";
 
 enum { OPT_STEP = OPT_FIRST_LOCAL, OPT_KEYINT, OPT_LAMBDA, OPT_MAXDEV, OPT_TRATIO, OPT_IRATIO,
-       OPT_LRATIO };
+       OPT_LRATIO, OPT_BPVF, OPT_MAX_ERROR, OPT_QUALITY };
+
+/* The value of a rate-control option: a positive finite number (quality: in [1, 100]).
+ * Returns 0, or -1 after printing the usage error. */
+static int parse_target(const char *name, const char *arg, double *v, const char **seen)
+{
+    char *end;
+    double x = strtod(arg, &end);
+    int bad = *end || end == arg || !(x > 0) || !(x < 1e300);
+    if (!strcmp(name, "--quality"))
+        bad = bad || x < 1 || x > 100;
+    if (bad) {
+        cli_usage_error("encode", "%s needs a %s, not '%s'", name,
+                        strcmp(name, "--quality") ? "positive number" : "number in [1, 100]",
+                        arg);
+        return -1;
+    }
+    if (*seen && strcmp(*seen, name)) {
+        cli_usage_error("encode", "%s and %s cannot be combined", *seen, name);
+        return -1;
+    }
+    *seen = name;
+    *v = x;
+    return 0;
+}
 
 /* A number option in [lo, hi]; 0 or a usage error. */
 static int number_option(const char *name, const char *arg, double lo, double hi, double *out)
@@ -55,7 +86,11 @@ int cmd_encode(int argc, char **argv)
         {"tangent-ratio", required_argument, NULL, OPT_TRATIO},
         {"iframe-ratio", required_argument, NULL, OPT_IRATIO},
         {"level-ratio", required_argument, NULL, OPT_LRATIO},
+        {"bpvf", required_argument, NULL, OPT_BPVF},
+        {"max-error", required_argument, NULL, OPT_MAX_ERROR},
+        {"quality", required_argument, NULL, OPT_QUALITY},
         {NULL, 0, NULL, 0}};
+    const char *seen = NULL; /* the rate-control option given, or "--step" */
     cli_common c;
     cli_common_init(&c);
     rpl_encoder_params ep;
@@ -74,6 +109,20 @@ int cmd_encode(int argc, char **argv)
                 return cli_usage_error("encode", "--step needs a number in (0, 1], not '%s'",
                                        optarg);
             ep.rel_step = s;
+            if (seen && strcmp(seen, "--step"))
+                return cli_usage_error("encode", "%s and --step cannot be combined", seen);
+            seen = "--step";
+            continue;
+        }
+        if (opt == OPT_BPVF || opt == OPT_MAX_ERROR || opt == OPT_QUALITY) {
+            const char *name = opt == OPT_BPVF        ? "--bpvf"
+                               : opt == OPT_MAX_ERROR ? "--max-error"
+                                                      : "--quality";
+            double *v = opt == OPT_BPVF        ? &ep.target_bpvf
+                        : opt == OPT_MAX_ERROR ? &ep.max_error
+                                               : &ep.quality;
+            if (parse_target(name, optarg, v, &seen) < 0)
+                return EXIT_USAGE;
             continue;
         }
         if (opt == OPT_TRATIO || opt == OPT_IRATIO || opt == OPT_LRATIO) {
@@ -158,6 +207,8 @@ int cmd_encode(int argc, char **argv)
     if (st < 0)
         return cli_report("encode", st, &d);
     double bpvf = rpl_bpvf(size, nv, nf);
+    const double step = s.passes ? s.chosen_rel_step : ep.rel_step;
+    const unsigned passes = s.passes ? s.passes : 1;
     if (c.json) {
         json_out j;
         json_begin(&j, stdout);
@@ -165,7 +216,10 @@ int cmd_encode(int argc, char **argv)
         json_string(&j, "output", c.output);
         json_uint(&j, "vertices", nv);
         json_uint(&j, "frames", nf);
-        json_double(&j, "rel_step", ep.rel_step);
+        json_double(&j, "rel_step", step);
+        json_uint(&j, "passes", passes);
+        if (s.passes && s.measured_max_error >= 0)
+            json_double(&j, "max_error", s.measured_max_error);
         json_uint(&j, "levels", s.levels);
         json_uint(&j, "bytes", size);
         json_uint(&j, "header_bytes", s.header_bytes);
@@ -187,7 +241,12 @@ int cmd_encode(int argc, char **argv)
         json_end(&j);
     } else if (!c.quiet) {
         printf("%s -> %s: %u frames of %u vertices, %u levels, step %g of diagonal %g\n", in,
-               c.output, nf, nv, s.levels, ep.rel_step, s.diagonal);
+               c.output, nf, nv, s.levels, step, s.diagonal);
+        if (s.passes)
+            printf("  rate control: step chosen in %u encode%s%s", passes, passes > 1 ? "s" : "",
+                   s.measured_max_error >= 0 ? "" : "\n");
+        if (s.passes && s.measured_max_error >= 0)
+            printf(", measured max error %.6g of the diagonal\n", s.measured_max_error);
         printf("  %zu bytes, %.4f bpvf (mesh %.4f, hierarchy %.4f, coefficients %.4f; "
                "%u blocks, I-frames %llu bytes)\n",
                size, bpvf, rpl_bpvf(s.mesh_bytes, nv, nf), rpl_bpvf(s.hierarchy_bytes, nv, nf),

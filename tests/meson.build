@@ -3,7 +3,8 @@
 shared_data = meson.project_source_root() / '..' / 'shared' / 'data'
 test_env = ['CMOCKA_MESSAGE_OUTPUT=TAP', 'RPL_SHARED_DATA=' + shared_data,
             'RPL_TEST_TMP=' + meson.current_build_dir() / 'tmp',
-            'RPL_GOLDEN_DIR=' + meson.current_source_dir() / 'golden']
+            'RPL_GOLDEN_DIR=' + meson.current_source_dir() / 'golden',
+            'LSAN_OPTIONS=suppressions=' + meson.current_source_dir() / 'lsan.supp']
 
 synth_lib = static_library('synth', 'synth.c', 'support.c', dependencies: ripple_static_dep)
 synth_dep = declare_dependency(link_with: synth_lib, include_directories: include_directories('.'),
@@ -46,10 +47,12 @@ if tests_on
     ['test_cli', 120],
     ['test_codec', 300],
     ['test_decoder_alloc', 300],
+    ['test_ratecontrol', 120],
     ['test_shared_data', 600],
   ]
   if get_option('cli')
     test_env += 'RPL_RIPPLE=' + ripple_exe.full_path()
+    test_env += 'RPL_HAVE_PLOT=' + (have_plot ? '1' : '0')
   endif
   foreach s : suites
     if s[0] == 'test_cli' and not get_option('cli')
@@ -62,6 +65,14 @@ if tests_on
            depends: get_option('cli') ? [ripple_exe] : [])
     endif
   endforeach
+endif
+
+# The plot module (cli/plot.c) when cairo was found.
+if tests_on and get_option('cli') and have_plot
+  test('test_plot', executable('test_plot', 'test_plot.c',
+                               dependencies: [synth_dep, cmocka_dep, plot_dep, m_dep]),
+       protocol: 'tap', env: test_env, timeout: 60, workdir: meson.current_build_dir(),
+       suite: 'unit')
 endif
 
 # Symbols are hidden by default: the shared library exports the public API and nothing else.
