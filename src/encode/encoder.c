@@ -372,6 +372,7 @@ int rpl_encode_anim(const rpl_anim *a, const rpl_encoder_params *params, uint8_t
         stats->intra_bands = s->ce.bands[RPL_COEF_INTRA];
         stats->delta_bands = s->ce.bands[RPL_COEF_DELTA];
         stats->linear_bands = s->ce.bands[RPL_COEF_LINEAR];
+
     }
 done:
     if (st < 0 && diag && diag->code == 0)
