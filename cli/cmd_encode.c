@@ -1,6 +1,9 @@
 /* ripple encode: an animation to a .rpl stream (include/ripple/encoder.h). */
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
+
+#include <ripple/metrics.h>
 
 #include "io/atomic.h"
 #include "json.h"
@@ -187,11 +190,34 @@ int cmd_encode(int argc, char **argv)
     uint8_t *buf = NULL;
     size_t size = 0;
     rpl_encode_stats s;
+    /* the decoder's output (the closed loop), to report the errors the stream will have;
+     * without memory for it the stats line just leaves them out */
+    float *rec = malloc(sizeof(float) * 3 * (size_t)a.mesh.nverts * a.nframes);
+    ep.reconstruction = rec;
+    struct timespec t0, t1;
+    clock_gettime(CLOCK_MONOTONIC, &t0);
     st = rpl_encode_anim(&a, &ep, &buf, &size, &s, &d);
+    clock_gettime(CLOCK_MONOTONIC, &t1);
+    const double secs = (double)(t1.tv_sec - t0.tv_sec) + 1e-9 * (double)(t1.tv_nsec - t0.tv_nsec);
     if (st < 0) {
+        free(rec);
         rpl_anim_free(&a);
         return cli_report("encode", st, &d);
     }
+    rpl_metrics_result mr;
+    int have_metrics = 0;
+    rpl_metrics *mt = NULL;
+    if (rec && rpl_metrics_create(&mt, &a.mesh, 0) == RPL_OK) {
+        const size_t fs = 3 * (size_t)a.mesh.nverts;
+        int ok = 1;
+        for (uint32_t f = 0; ok && f < a.nframes; f++)
+            ok = rpl_metrics_add_reference(mt, a.frames + fs * f) == RPL_OK;
+        for (uint32_t f = 0; ok && f < a.nframes; f++)
+            ok = rpl_metrics_add_frame(mt, a.frames + fs * f, rec + fs * f) == RPL_OK;
+        have_metrics = ok && rpl_metrics_finish(mt, &mr) == RPL_OK;
+        rpl_metrics_destroy(&mt);
+    }
+    free(rec);
     rpl_tmpfile t;
     st = rpl_tmp_open(&t, c.output, &d);
     if (st >= 0) {
@@ -218,7 +244,7 @@ int cmd_encode(int argc, char **argv)
         json_uint(&j, "frames", nf);
         json_double(&j, "rel_step", step);
         json_uint(&j, "passes", passes);
-        if (s.passes && s.measured_max_error >= 0)
+        if (s.passes && s.measured_max_error >= 0 && !have_metrics)
             json_double(&j, "max_error", s.measured_max_error);
         json_uint(&j, "levels", s.levels);
         json_uint(&j, "bytes", size);
@@ -238,6 +264,15 @@ int cmd_encode(int argc, char **argv)
         json_uint(&j, "intra_bands", s.intra_bands);
         json_uint(&j, "delta_bands", s.delta_bands);
         json_uint(&j, "linear_bands", s.linear_bands);
+        json_double(&j, "encode_seconds", secs);
+        json_double(&j, "encode_Mvf_per_s", secs > 0 ? (double)nv * nf / secs * 1e-6 : 0.0);
+        if (have_metrics) {
+            json_double(&j, "kg", mr.kg);
+            json_double(&j, "rms", mr.rms);
+            json_double(&j, "max_error", mr.max_error);
+            json_double(&j, "normal_mean_deg", mr.normal_mean_deg);
+            json_double(&j, "normal_p95_deg", mr.normal_p95_deg);
+        }
         json_end(&j);
     } else if (!c.quiet) {
         printf("%s -> %s: %u frames of %u vertices, %u levels, step %g of diagonal %g\n", in,
@@ -253,6 +288,12 @@ int cmd_encode(int argc, char **argv)
                rpl_bpvf(s.coef_bytes, nv, nf), s.blocks, (unsigned long long)s.iframes_bytes);
         printf("  error bound per vertex %g%s\n", s.max_error_bound,
                s.clamped ? " (exceeded: values were clamped)" : "");
+        if (have_metrics)
+            printf("  decoded: KG %.4f, RMS %.3g, max %.3g of the diagonal, normals %.3f deg mean "
+                   "(p95 %.3f)\n",
+                   mr.kg, mr.rms, mr.max_error, mr.normal_mean_deg, mr.normal_p95_deg);
+        printf("  encoded in %.3f s, %.3f M vertex-frames/s\n", secs,
+               secs > 0 ? (double)nv * nf / secs * 1e-6 : 0.0);
     }
     return EXIT_OK;
 }
