@@ -28,26 +28,24 @@ static int decode(const uint8_t *s, size_t n, size_t piece, uint32_t from, uint3
     uint32_t f = from;
     int seeked = from == 0, st;
     for (;;) {
+        rpl_decoder_info info;
+        if (!seeked && rpl_decoder_get_info(d, &info) == RPL_OK) {
+            /* as soon as the index is known (a frame may already wait: seeking drops it) */
+            uint64_t off = 0;
+            FUZZ_CHECK(rpl_decoder_seek(d, from, &off) == RPL_OK);
+            FUZZ_CHECK(off < n);
+            in.pos = in.size = (size_t)off;
+            seeked = 1;
+        }
         rpl_frame_out o = {out + 3 * (size_t)nv * f, 12, 12 * (size_t)nv, NULL, 0, 0, 0};
         st = rpl_decoder_read_frame(d, &o);
         if (st == RPL_OK) {
-            FUZZ_CHECK(o.frame == f);
+            FUZZ_CHECK(seeked && o.frame == f);
             f++;
             continue;
         }
         if (st != RPL_NEED_INPUT)
             break;
-        if (!seeked) {
-            rpl_decoder_info info;
-            if (rpl_decoder_get_info(d, &info) == RPL_OK) {
-                uint64_t off = 0;
-                FUZZ_CHECK(rpl_decoder_seek(d, from, &off) == RPL_OK);
-                FUZZ_CHECK(off < n);
-                in.pos = in.size = (size_t)off;
-                seeked = 1;
-                continue;
-            }
-        }
         if (in.pos == in.size) {
             if (in.size == n) {
                 st = rpl_decoder_finish(d);
@@ -74,7 +72,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     unsigned shape = data[0] % 3, nf = 1 + data[1] % 8;
     int st = shape == 0   ? synth_grid(&a, 2 + (data[0] / 3) % 8, 2 + (data[0] / 24) % 8, nf)
              : shape == 1 ? synth_sphere(&a, 2 + (data[0] / 3) % 5, 3 + (data[0] / 15) % 5, nf)
-                          : synth_two_components(&a, 2 + (data[0] / 3) % 4, nf);
+                          : synth_two_components(&a, 3 + (data[0] / 3) % 4, nf);
     FUZZ_CHECK(st == RPL_OK);
     const uint32_t nv = a.mesh.nverts;
     const size_t nc = 3 * (size_t)nv * nf;
