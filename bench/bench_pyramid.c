@@ -6,7 +6,10 @@
  * Builds the hierarchy on frame 0 REPEATS times (median reported), then analyses and
  * synthesises every frame REPEATS times per mode and reports the median pass, as vertices per
  * second (input vertices x frames / time). Synthesis in wavelet mode bounds the decoder's
- * speed. Output: one "key value" per line, for scripts (bench/run_pyramid.sh). */
+ * speed; the codec's own path, the closed-loop quantised analysis (encoder) and
+ * rpl_pyramid_synthesize_quantized (decoder), is timed last (codec_*: step 1e-3 of the
+ * bounding-box diagonal). Output: one "key value" per line, for scripts. */
+#include <math.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -16,6 +19,7 @@
 #include <ripple/io.h>
 
 #include "common/pyramid.h"
+#include "common/quant.h"
 #include "encode/analysis.h"
 #include "encode/decimate.h"
 
@@ -114,6 +118,44 @@ int main(int argc, char **argv)
             t[i] = now_s() - t0;
         }
         printf("synthesis_%s_mverts_per_s %.3f\n", names[m], vf / median(t, reps) / 1e6);
+    }
+    /* The codec path: closed-loop quantised analysis, then the decoder's synthesis. */
+    {
+        double lo[3] = {1e300, 1e300, 1e300}, hi[3] = {-1e300, -1e300, -1e300};
+        for (size_t i = 0; i < 3 * (size_t)a.mesh.nverts; i++) {
+            double v = a.frames[i];
+            lo[i % 3] = v < lo[i % 3] ? v : lo[i % 3];
+            hi[i % 3] = v > hi[i % 3] ? v : hi[i % 3];
+        }
+        double dg = 0;
+        for (int c = 0; c < 3; c++)
+            dg += (hi[c] - lo[c]) * (hi[c] - lo[c]);
+        dg = dg > 0 ? sqrt(dg) : 1.0;
+        double steps[64];
+        for (uint32_t k = 0; k + 1 < p.nlevels && k < 64; k++)
+            steps[k] = 1e-3 * dg;
+        rpl_quantizer q = {.coarse_step = 5e-4 * dg, .step = steps, .tangent_ratio = 2.0};
+        size_t ncw = rpl_pyramid_ncoef(&p, RPL_MODE_WAVELET);
+        int32_t *qc = malloc(sizeof(int32_t) * 3 * ncw * a.nframes);
+        if (!qc || p.nlevels > 64)
+            return 1;
+        for (int i = 0; i < reps; i++) {
+            double t0 = now_s();
+            for (uint32_t f = 0; f < a.nframes; f++)
+                rpl_pyramid_analyze_quantized(&p, &w, &q, 0.2,
+                                              a.frames + 3 * (size_t)a.mesh.nverts * f,
+                                              qc + 3 * ncw * f, NULL);
+            t[i] = now_s() - t0;
+        }
+        printf("codec_analysis_mverts_per_s %.3f\n", vf / median(t, reps) / 1e6);
+        for (int i = 0; i < reps; i++) {
+            double t0 = now_s();
+            for (uint32_t f = 0; f < a.nframes; f++)
+                rpl_pyramid_synthesize_quantized(&p, &w, &q, qc + 3 * ncw * f, out);
+            t[i] = now_s() - t0;
+        }
+        printf("codec_synthesis_mverts_per_s %.3f\n", vf / median(t, reps) / 1e6);
+        free(qc);
     }
     free(coef);
     free(out);

@@ -6,7 +6,14 @@
  * header and chunk framing (~16 bytes per frame), and that the real decoder must take the
  * relaxation weights from decoded geometry (here: from the original frame 0).
  *
- * usage: proto_rate ANIM [STEP...]   (steps relative to the bounding-box diagonal) */
+ * usage: proto_rate [OPTIONS] ANIM [STEP...]   (steps relative to the bounding-box diagonal)
+ *   --sweeps N     Gauss-Seidel sweeps of σ (default 15)
+ *   --start S      cluster | even-row | even-mean | propagate (default cluster)
+ *   --rule R       gss99 | bilateral | uniform: the block pyramid's weights (default gss99;
+ *                  the I-frame pyramid of the decoder variants is always uniform)
+ *   --sigma X      feature_sigma of the bilateral rule
+ *   --variant V    oracle | decoder | fine | all (default all)
+ * Every output line starts with the variant and ends with the parameters. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -23,12 +30,58 @@
 
 enum { NCLASS = 3 };
 
+static int usage(const char *argv0)
+{
+    fprintf(stderr,
+            "usage: %s [--sweeps N] [--start cluster|even-row|even-mean|propagate]\n"
+            "       [--rule gss99|bilateral|uniform] [--sigma X] [--variant oracle|decoder|fine|all]\n"
+            "       ANIM [STEP...]\n",
+            argv0);
+    return 2;
+}
+
+static int pick(const char *s, const char *const *names, int n)
+{
+    for (int i = 0; i < n; i++)
+        if (!strcmp(s, names[i]))
+            return i;
+    return -1;
+}
+
 int main(int argc, char **argv)
 {
-    if (argc < 2) {
-        fprintf(stderr, "usage: %s ANIM [STEP...]\n", argv[0]);
-        return 2;
+    static const char *const start_names[] = {"cluster", "even-row", "even-mean", "propagate"};
+    static const char *const rule_names[] = {"gss99", "uniform", "bilateral"};
+    static const char *const variant_names[] = {"oracle", "decoder", "fine", "all"};
+    rpl_pyramid_params pp;
+    rpl_pyramid_default_params(&pp);
+    int only = 3;
+    int ai = 1;
+    for (; ai < argc && !strncmp(argv[ai], "--", 2); ai += 2) {
+        if (ai + 1 >= argc)
+            return usage(argv[0]);
+        const char *o = argv[ai], *v = argv[ai + 1];
+        int x;
+        if (!strcmp(o, "--sweeps") && atoi(v) >= 0 && atoi(v) <= 1000)
+            pp.gs_sweeps = (uint32_t)atoi(v);
+        else if (!strcmp(o, "--start") && (x = pick(v, start_names, 4)) >= 0)
+            pp.start = (rpl_sweep_start)x;
+        else if (!strcmp(o, "--rule") && (x = pick(v, rule_names, 3)) >= 0)
+            pp.relax.rule = (rpl_relax_rule)x;
+        else if (!strcmp(o, "--sigma") && atof(v) > 0)
+            pp.relax.feature_sigma = atof(v);
+        else if (!strcmp(o, "--variant") && (x = pick(v, variant_names, 4)) >= 0)
+            only = x;
+        else
+            return usage(argv[0]);
     }
+    if (ai >= argc)
+        return usage(argv[0]);
+    argv += ai - 1;
+    argc -= ai - 1;
+    char ptag[160];
+    snprintf(ptag, sizeof ptag, "sweeps=%u start=%s rule=%s sigma=%g", pp.gs_sweeps,
+             start_names[pp.start], rule_names[pp.relax.rule], pp.relax.feature_sigma);
     rpl_anim a;
     rpl_diag d;
     rpl_diag_clear(&d);
@@ -51,7 +104,7 @@ int main(int argc, char **argv)
         return 1;
     rpl_pyramid p;
     rpl_pyramid_work w;
-    if (rpl_pyramid_build(&p, &h, a.frames, NULL) || rpl_pyramid_work_init(&w, &p))
+    if (rpl_pyramid_build(&p, &h, a.frames, &pp) || rpl_pyramid_work_init(&w, &p))
         return 1;
     uint8_t *mesh_pl = NULL, *hier_pl = NULL;
     size_t mesh_bytes = 0, hier_bytes = 0;
@@ -82,10 +135,9 @@ int main(int argc, char **argv)
     int nsteps = argc > 2 ? argc - 2 : 3;
     /* The decoder-side variant's I-frame pyramid: geometry-free weights. */
     rpl_pyramid pu;
-    rpl_pyramid_params pp;
-    rpl_pyramid_default_params(&pp);
-    pp.relax.rule = RPL_RELAX_UNIFORM;
-    if (rpl_pyramid_build(&pu, &h, a.frames, &pp))
+    rpl_pyramid_params ppu = pp;
+    ppu.relax.rule = RPL_RELAX_UNIFORM;
+    if (rpl_pyramid_build(&pu, &h, a.frames, &ppu))
         return 1;
     for (int si = 0; si < nsteps; si++) {
         double rel = argc > 2 ? atof(argv[2 + si]) : default_steps[si];
@@ -100,6 +152,8 @@ int main(int argc, char **argv)
         rpl_quantizer qi = {.coarse_step = 0.25 * q.coarse_step, .step = isteps,
                             .tangent_ratio = 2.0};
         for (int variant = 0; variant < 3; variant++) {
+            if (only != 3 && only != variant)
+                continue;
             /* variant 0 ("oracle"): weights from the original frame 0 for every frame.
              * variant 1 ("decoder"): frame 0 with geometry-free weights; the other frames
              * with weights from the *decoded* frame 0, and frame 1 predicted from frame 0
@@ -143,7 +197,7 @@ int main(int argc, char **argv)
                 if (variant && f == 0) {
                     /* the block's pyramid from the decoded I-frame, and the prediction of
                      * frame 1: the decoded frame 0 analysed in it */
-                    if (rpl_pyramid_build(&pd, &h, recf, NULL))
+                    if (rpl_pyramid_build(&pd, &h, recf, &pp))
                         return 1;
                     pf = &pd;
                     rpl_pyramid_analyze_quantized(pf, &w, &q, 0.2, recf, prev, NULL);
@@ -153,9 +207,9 @@ int main(int argc, char **argv)
             rpl_metrics_finish(m, &r);
             uint64_t total = bytes + mesh_bytes + hier_bytes;
             static const char *const names[3] = {"oracle ", "decoder", "dec+fineI"};
-            printf("%s %g %.3f (%.3f) (%.2f) %.4f %.3f %.3f\n", names[variant],
+            printf("%s %g %.4f (%.4f) (%.2f) %.5f %.4f %.4f %s\n", names[variant],
                    rel, rpl_bpvf(total, nv, nf), rpl_bpvf(bytes, nv, nf),
-                   8.0 * (double)bytes0 / nv, r.kg, r.normal_mean_deg, r.normal_p95_deg);
+                   8.0 * (double)bytes0 / nv, r.kg, r.normal_mean_deg, r.normal_p95_deg, ptag);
             if (variant)
                 rpl_pyramid_free(&pd);
             rpl_metrics_destroy(&m);

@@ -250,6 +250,23 @@ static inline void scale_to_unit(double d[3], double len2)
     d[2] /= len;
 }
 
+/* Rings up to this long keep their differences p_j - v on the stack (the fast path). */
+enum { RING_STACK = 32 };
+
+/* t2 = sum_j tw2_j (p_j - v): only the normal fallback needs it, so it is not accumulated
+ * with t1 (the same products in the same order: the same bits as summing them together). */
+static void loop_t2(const rpl_frame_stencil *s, const double *xyz, uint32_t v, double t2[3])
+{
+    const double *x = xyz + 3 * (size_t)v;
+    double d[3];
+    t2[0] = t2[1] = t2[2] = 0.0;
+    for (uint32_t i = s->start[v]; i < s->start[v + 1]; i++) {
+        sub3(xyz + 3 * (size_t)s->ring[i], x, d);
+        for (int c = 0; c < 3; c++)
+            t2[c] += s->tw2[i] * d[c];
+    }
+}
+
 static void frame_one(const rpl_frame_stencil *s, const double *xyz, uint32_t v, double f[9])
 {
     uint32_t a = s->start[v], e = s->start[v + 1];
@@ -260,30 +277,54 @@ static void frame_one(const rpl_frame_stencil *s, const double *xyz, uint32_t v,
         return;
     }
     const double *x = xyz + 3 * (size_t)v;
-    double l2 = 0.0, t1[3] = {0, 0, 0}, t2[3] = {0, 0, 0}, d[3];
-    for (uint32_t i = a; i < e; i++) {
-        sub3(xyz + 3 * (size_t)s->ring[i], x, d);
-        l2 += dot3(d, d);
-        for (int c = 0; c < 3; c++) {
-            t1[c] += s->tw[i] * d[c];
-            t2[c] += s->tw2[i] * d[c];
-        }
-    }
-    l2 /= (double)(e - a);
-
+    const uint32_t m = e - a, nt = s->tri_start[v + 1] - s->tri_start[v];
+    const uint8_t kind = s->flags[v];
+    double l2 = 0.0, t1[3] = {0, 0, 0}, d[3];
     /* Normal: the sum of the triangles' (a - v) x (b - v). */
     double N[3] = {0, 0, 0}, da[3], db[3], c3[3];
-    const uint32_t *ab = s->tri_ab + 2 * (size_t)s->tri_start[v];
-    for (uint32_t i = 0, nt = s->tri_start[v + 1] - s->tri_start[v]; i < nt; i++) {
-        sub3(xyz + 3 * (size_t)ab[2 * i], x, da);
-        sub3(xyz + 3 * (size_t)ab[2 * i + 1], x, db);
-        cross3(da, db, c3);
-        N[0] += c3[0];
-        N[1] += c3[1];
-        N[2] += c3[2];
+    if (m <= RING_STACK && (kind == RPL_FRAME_INTERIOR || kind == RPL_FRAME_BOUNDARY)) {
+        /* A manifold fan's triangles are (v, p_j, p_{j+1 mod m}), j < nt (the stencil's
+         * invariant): their differences are the ring's, computed once. */
+        double dd[3 * RING_STACK];
+        const uint32_t *ring = s->ring + a;
+        const double *tw = s->tw + a;
+        for (uint32_t i = 0; i < m; i++) {
+            double *di = dd + 3 * i;
+            sub3(xyz + 3 * (size_t)ring[i], x, di);
+            l2 += dot3(di, di);
+            t1[0] += tw[i] * di[0];
+            t1[1] += tw[i] * di[1];
+            t1[2] += tw[i] * di[2];
+        }
+        for (uint32_t j = 0; j < nt; j++) {
+            cross3(dd + 3 * j, dd + 3 * (j + 1 < m ? j + 1 : 0), c3);
+            N[0] += c3[0];
+            N[1] += c3[1];
+            N[2] += c3[2];
+        }
+    } else {
+        for (uint32_t i = a; i < e; i++) {
+            sub3(xyz + 3 * (size_t)s->ring[i], x, d);
+            l2 += dot3(d, d);
+            for (int c = 0; c < 3; c++)
+                t1[c] += s->tw[i] * d[c];
+        }
+        const uint32_t *ab = s->tri_ab + 2 * (size_t)s->tri_start[v];
+        for (uint32_t i = 0; i < nt; i++) {
+            sub3(xyz + 3 * (size_t)ab[2 * i], x, da);
+            sub3(xyz + 3 * (size_t)ab[2 * i + 1], x, db);
+            cross3(da, db, c3);
+            N[0] += c3[0];
+            N[1] += c3[1];
+            N[2] += c3[2];
+        }
     }
+    l2 /= (double)m;
+
     double en = RPL_FRAME_EPS_NORMAL * l2, nn = dot3(N, N);
     if (!(nn > en * en)) {
+        double t2[3];
+        loop_t2(s, xyz, v, t2);
         cross3(t1, t2, N); /* the Loop normal */
         nn = dot3(N, N);
         if (!(nn > en * en)) {

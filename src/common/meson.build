@@ -13,5 +13,6 @@ lib_sources += files(
   'rangedec.c',
   'relax.c',
   'status.c',
+  'sweep.c',
   'topology.c',
 )

@@ -13,6 +13,7 @@ void rpl_pyramid_default_params(rpl_pyramid_params *p)
     p->gs_step = 1.0;
     p->jacobi_sweeps = 2;
     p->jacobi_step = 0.5;
+    p->start = RPL_START_CLUSTER;
     rpl_relax_default_params(&p->relax);
 }
 
@@ -28,6 +29,10 @@ void rpl_pyramid_free(rpl_pyramid *p)
                 rpl_relax_free(&p->relax[k]);
             if (p->stencil)
                 rpl_frame_stencil_free(&p->stencil[k]);
+            if (p->sweep)
+                rpl_sweep_plan_free(&p->sweep[k]);
+            if (p->startp)
+                rpl_start_plan_free(&p->startp[k]);
         }
         if (p->odd)
             free(p->odd[k]);
@@ -37,6 +42,8 @@ void rpl_pyramid_free(rpl_pyramid *p)
     free(p->stencil);
     free(p->odd);
     free(p->nodd);
+    free(p->sweep);
+    free(p->startp);
     memset(p, 0, sizeof *p);
 }
 
@@ -61,9 +68,16 @@ int rpl_pyramid_build(rpl_pyramid *p, const rpl_hierarchy *h, const float *ref,
     p->stencil = calloc(n, sizeof *p->stencil);
     p->odd = calloc(n, sizeof *p->odd);
     p->nodd = calloc(n, sizeof *p->nodd);
+    p->sweep = calloc(n, sizeof *p->sweep);
+    p->startp = calloc(n, sizeof *p->startp);
     double *pos = malloc(sizeof(double) * 3 * (size_t)(p->max_level_verts ? p->max_level_verts : 1));
     int st = RPL_OK;
-    if (!p->topo || !p->relax || !p->stencil || !p->odd || !p->nodd || !pos) {
+    if ((unsigned)p->params.start >= RPL_START_COUNT) {
+        st = RPL_ERR_INVALID_ARG;
+        goto fail;
+    }
+    if (!p->topo || !p->relax || !p->stencil || !p->odd || !p->nodd || !p->sweep ||
+        !p->startp || !pos) {
         st = RPL_ERR_NOMEM;
         goto fail;
     }
@@ -97,6 +111,14 @@ int rpl_pyramid_build(rpl_pyramid *p, const rpl_hierarchy *h, const float *ref,
         for (uint32_t v = 0; v < L->nverts; v++)
             if (!rpl_hierarchy_is_even(h, k + 1, v))
                 p->odd[k][nodd++] = v;
+        st = rpl_sweep_plan_build(&p->sweep[k], &p->relax[k].interp, L->nverts, p->odd[k],
+                                  nodd);
+        if (st < 0)
+            goto fail;
+        st = rpl_start_plan_build(&p->startp[k], p->params.start, h, k + 1, &p->topo[k],
+                                  &p->relax[k].interp, p->odd[k], nodd);
+        if (st < 0)
+            goto fail;
     }
     free(pos);
     return RPL_OK;
@@ -182,27 +204,12 @@ void rpl_pyramid_subdivide(const rpl_pyramid *p, uint32_t k, rpl_pyramid_mode mo
         fine[3 * v + 1] = c[1];
         fine[3 * v + 2] = c[2];
     }
-    /* 2. Interpolation: Gauss-Seidel over the odd vertices, in increasing index, evens fixed.
-     * Updating in place is what makes it Gauss-Seidel (and the order is part of the format). */
+    rpl_start_run(&p->startp[k - 1], fine);
+    /* 2. Interpolation: Gauss-Seidel over the odd vertices, in increasing index, evens fixed
+     * (the order is part of the format; the wave schedule reproduces it exactly). */
     const rpl_relax *R = &p->relax[k - 1];
-    const uint32_t *odd = p->odd[k - 1], nodd = p->nodd[k - 1];
-    const double s = p->params.gs_step;
     for (uint32_t it = 0; it < p->params.gs_sweeps; it++)
-        for (uint32_t i = 0; i < nodd; i++) {
-            uint32_t v = odd[i];
-            double r[3];
-            rpl_relax_apply_row(&R->interp, v, fine, r);
-            double *x = fine + 3 * (size_t)v;
-            if (s == 1.0) {
-                x[0] = r[0];
-                x[1] = r[1];
-                x[2] = r[2];
-            } else {
-                x[0] = (1.0 - s) * x[0] + s * r[0];
-                x[1] = (1.0 - s) * x[1] + s * r[1];
-                x[2] = (1.0 - s) * x[2] + s * r[2];
-            }
-        }
+        rpl_sweep_run(&p->sweep[k - 1], p->params.gs_step, fine);
     if (mode != RPL_MODE_EDITING)
         return;
     /* 3. Smoothing: Jacobi over every vertex (all read from the previous sweep's copy, so the

@@ -3,7 +3,10 @@
  *
  * σ(M_k) takes the positions of level k to positions on the connectivity of level k-1:
  * 1. every level-(k-1) vertex v starts at the position of its cluster r(v) in M_k (so even
- *    vertices, r*(r(v)) == v, start exactly at their own position);
+ *    vertices, r*(r(v)) == v, start exactly at their own position); then, unless
+ *    params.start is RPL_START_CLUSTER, odd vertices move to their start row's value
+ *    (common/sweep.h: a renormalised partial interp row over evens, or breadth-first from
+ *    the evens);
  * 2. interpolation: gs_sweeps Gauss-Seidel sweeps over the odd vertices in increasing index,
  *    x_v <- (1 - gs_step) x_v + gs_step R_interp(v)(x), evens held fixed;
  * 3. smoothing (editing mode only): jacobi_sweeps Jacobi sweeps over every vertex,
@@ -22,8 +25,9 @@
  * vertices in increasing index (wavelet) or all its vertices (editing), each (d_n, d_t, d_b).
  * rpl_pyramid_coef_offset() gives where each level's block starts.
  *
- * Determinism: every floating-point operation runs in double in a fixed order (the relaxation
- * row sums of rpl_relax_apply_row, vertices in increasing index), so the encoder's and the
+ * Determinism: every floating-point operation runs in double in a fixed order (each row sum
+ * adds its products in row order; the sweeps give exactly the values of sequential sweeps in
+ * increasing index, run as a wave schedule, common/sweep.h), so the encoder's and the
  * decoder's σ agree bit for bit on every build (-ffp-contract=off).
  *
  * Ownership and threads: a pyramid borrows its hierarchy (which must outlive it) and owns its
@@ -39,6 +43,7 @@
 #include "common/frames.h"
 #include "common/hierarchy.h"
 #include "common/relax.h"
+#include "common/sweep.h"
 #include "common/topology.h"
 
 typedef enum rpl_pyramid_mode {
@@ -51,6 +56,8 @@ typedef struct rpl_pyramid_params {
     double gs_step;         /**< (default 1.0) */
     uint32_t jacobi_sweeps; /**< smoothing sweeps, editing mode (default 2) */
     double jacobi_step;     /**< (default 0.5) */
+    rpl_sweep_start start;  /**< odd vertices' starting point (default RPL_START_CLUSTER,
+                                 the format-v0 behaviour) */
     rpl_relax_params relax;
 } rpl_pyramid_params;
 
@@ -67,12 +74,16 @@ typedef struct rpl_pyramid {
     uint32_t **odd;             /**< nlevels: odd[k-1] lists level (k-1)'s odd vertices,
                                      increasing, for k = 1..n; odd[n] is NULL */
     uint32_t *nodd;             /**< nlevels */
+    rpl_sweep_plan *sweep;      /**< nlevels - 1: the interp sweeps' schedule of levels
+                                     0 .. n-1 */
+    rpl_start_plan *startp;     /**< nlevels - 1: their start rows */
     uint32_t max_level_verts;   /**< levels[0].nverts */
 } rpl_pyramid;
 
 /** Builds the pyramid of hierarchy h (which must stay alive and unchanged) with relaxation
  * weights computed from ref (3 * levels[0].nverts floats, the reference frame). p is zeroed
- * first. RPL_OK, RPL_ERR_INVALID_ARG, RPL_ERR_NOMEM (then p holds nothing to free). */
+ * first. RPL_OK, RPL_ERR_INVALID_ARG (also an unknown params->start or relax rule),
+ * RPL_ERR_NOMEM (then p holds nothing to free). */
 int rpl_pyramid_build(rpl_pyramid *p, const rpl_hierarchy *h, const float *ref,
                       const rpl_pyramid_params *params);
 

@@ -39,6 +39,7 @@ typedef struct flaps {
     uint32_t *opp;
     double *c;
     uint8_t *usable;
+    double *phi; /* RPL_RELAX_BILATERAL: the flap's edge-stopping weight; NULL otherwise */
 } flaps;
 
 /* One accumulating row entry. */
@@ -51,6 +52,7 @@ void rpl_relax_default_params(rpl_relax_params *p)
 {
     p->rule = RPL_RELAX_GSS99;
     p->min_quality = RPL_RELAX_DEFAULT_MIN_QUALITY;
+    p->feature_sigma = RPL_RELAX_DEFAULT_FEATURE_SIGMA;
 }
 
 static void rows_free(rpl_relax_rows *rows)
@@ -101,9 +103,14 @@ static int tri_quality_ok(const uint32_t *tr, const double *xyz, double min_q)
     return q >= min_q * s;
 }
 
-/* Coefficients c[0..3] of the flap (j, k, l1, l2); 0 when the area guard rejects it. */
-static int flap_coefficients(double c[4], uint32_t j, uint32_t k, uint32_t l1, uint32_t l2,
-                             const double *xyz)
+/* Coefficients c[0..3] of the flap (j, k, l1, l2); 0 when the area guard rejects it. With
+ * phi non-NULL also the flap's edge-stopping weight for feature_sigma sigma: the normals
+ * n1 = (x_k - x_j) x (x_l1 - x_j) and n2 = (x_l2 - x_j) x (x_k - x_j) are the two triangles'
+ * normals oriented by the hinge (equal on a flat flap whatever the mesh's winding), |n1| =
+ * 2 A1, |n2| = 2 A2, u = 1 - n1.n2 / (4 A1 A2) clamped to [0, 2], phi = 1 / (1 + (u/sigma)^2)
+ * (Perona & Malik's rational edge-stopping function, which needs no libm). */
+static int flap_coefficients(double c[4], double *phi, double sigma, uint32_t j, uint32_t k,
+                             uint32_t l1, uint32_t l2, const double *xyz)
 {
     const double *xj = xyz + 3 * (size_t)j;
     double ek[3], e1[3], e2[3];
@@ -122,6 +129,15 @@ static int flap_coefficients(double c[4], uint32_t j, uint32_t k, uint32_t l1, u
     c[1] = -(s1 / A1 + s2 / A2);
     c[2] = L / A1;
     c[3] = L / A2;
+    if (phi) {
+        double n1[3], n2[3];
+        cross3(ek, e1, n1);
+        cross3(e2, ek, n2);
+        double u = 1.0 - dot3(n1, n2) / (4.0 * A1 * A2);
+        u = u > 0.0 ? (u < 2.0 ? u : 2.0) : 0.0; /* rounding; NaN -> 0 */
+        double r = u / sigma;
+        *phi = 1.0 / (1.0 + r * r);
+    }
     return isfinite(c[0]) && isfinite(c[1]) && isfinite(c[2]) && isfinite(c[3]);
 }
 
@@ -182,10 +198,12 @@ static void add_flap(const flaps *fl, uint32_t e, uint32_t i, row_entry *row, ui
     for (int s = 0; s < 4; s++)
         if (v[s] == i)
             ci += c[s];
-    *den += ci * ci;
+    /* energy weight: phi_e c_i (the GSS99 rows keep their exact bits without it) */
+    double fi = fl->phi ? fl->phi[e] * ci : ci;
+    *den += fi * ci;
     for (int s = 0; s < 4; s++)
         if (v[s] != i)
-            row_add(row, n, slot, v[s], ci * c[s]);
+            row_add(row, n, slot, v[s], fi * c[s]);
 }
 
 /* The divided-difference row of manifold vertex i into row (n entries, unsorted); returns 1
@@ -251,8 +269,10 @@ int rpl_relax_build(rpl_relax *r, const rpl_topology *t, const double *xyz,
         p = &def;
     }
     const int uniform = p->rule == RPL_RELAX_UNIFORM;
-    if (!t || (!xyz && !uniform) || (p->rule != RPL_RELAX_GSS99 && !uniform) ||
-        !(p->min_quality >= 0.0))
+    const int bilateral = p->rule == RPL_RELAX_BILATERAL;
+    if (!t || (!xyz && !uniform) || (unsigned)p->rule >= RPL_RELAX_RULE_COUNT ||
+        !(p->min_quality >= 0.0) ||
+        (bilateral && !(p->feature_sigma > 0.0 && p->feature_sigma < INFINITY)))
         return RPL_ERR_INVALID_ARG;
 
     const uint32_t V = t->nverts, E = t->nedges;
@@ -264,17 +284,19 @@ int rpl_relax_build(rpl_relax *r, const rpl_topology *t, const double *xyz,
             maxring = m;
     }
     flaps fl = {t->edge_v, malloc(sizeof(uint32_t) * 2 * (E ? E : 1)),
-                malloc(sizeof(double) * 4 * (E ? E : 1)), calloc(E ? E : 1, 1)};
+                malloc(sizeof(double) * 4 * (E ? E : 1)), calloc(E ? E : 1, 1),
+                bilateral ? malloc(sizeof(double) * (E ? E : 1)) : NULL};
     uint32_t *slot = malloc(sizeof *slot * (V ? V : 1));
     row_entry *row = malloc(sizeof *row * (2 * (size_t)maxring + 1));
     r->nverts = V;
     r->kind = malloc(V ? V : 1);
-    int ok = fl.opp && fl.c && fl.usable && slot && row && r->kind &&
+    int ok = fl.opp && fl.c && fl.usable && (fl.phi || !bilateral) && slot && row && r->kind &&
              rows_alloc(&r->smooth, V, cap) && rows_alloc(&r->interp, V, cap);
     if (!ok) {
         free(fl.opp);
         free(fl.c);
         free(fl.usable);
+        free(fl.phi);
         free(slot);
         free(row);
         rpl_relax_free(r);
@@ -311,7 +333,8 @@ int rpl_relax_build(rpl_relax *r, const rpl_topology *t, const double *xyz,
         }
         const uint32_t *jk = t->edge_v + 2 * (size_t)e;
         int good = !fl.usable[e] &&
-                   flap_coefficients(fl.c + 4 * (size_t)e, jk[0], jk[1], o[0], o[1], xyz);
+                   flap_coefficients(fl.c + 4 * (size_t)e, fl.phi ? fl.phi + e : NULL,
+                                     p->feature_sigma, jk[0], jk[1], o[0], o[1], xyz);
         fl.usable[e] = (uint8_t)good;
         if (good)
             r->flaps++;
@@ -383,6 +406,7 @@ int rpl_relax_build(rpl_relax *r, const rpl_topology *t, const double *xyz,
     free(fl.opp);
     free(fl.c);
     free(fl.usable);
+    free(fl.phi);
     free(slot);
     free(row);
     return RPL_OK;

@@ -47,13 +47,26 @@
 
 #include "common/topology.h"
 
-/** Weight rules. The codec issue adds an anisotropic rule; stream headers will name the rule. */
+/** Weight rules; stream headers name the rule. */
 typedef enum rpl_relax_rule {
     RPL_RELAX_GSS99 = 0,   /**< isotropic second-order divided differences */
     RPL_RELAX_UNIFORM = 1, /**< geometry-free: uniform 1-ring rows everywhere and 0.5 / 0.5
                                 boundary rows (for an I-frame, whose own geometry the
                                 decoder does not have yet); every row counts as uniform */
+    RPL_RELAX_BILATERAL = 2, /**< feature-preserving (anisotropic) divided differences: the
+                                  energy sum_e phi_e (D_e g)^2 with an edge-stopping weight per
+                                  flap from its dihedral angle, phi_e = 1 / (1 + (u_e /
+                                  feature_sigma)^2), u_e = 1 - cos(angle between the flap's two
+                                  triangle normals) (0 flat, 1 at a right-angle crease, 2 folded
+                                  flat). Rows w_ij = -(sum phi c_i c_j) / (sum phi c_i^2): they
+                                  still sum to 1 and reproduce linear data (each D_e does), and
+                                  equal the GSS99 rows on a planar mesh. Boundary rows as GSS99. */
+    RPL_RELAX_RULE_COUNT = 3,
 } rpl_relax_rule;
+
+/** Default feature_sigma of RPL_RELAX_BILATERAL: phi = 0.5 at u = 0.25 (a dihedral of about
+ * 41 degrees); docs/pyramid.md has the measurements behind it. */
+#define RPL_RELAX_DEFAULT_FEATURE_SIGMA 0.25
 
 /** Default min_quality: skips only slivers (a flat triangle with apex ~175 deg, base angles
  * ~2.5 deg, or a needle with a ~1.7 deg angle); docs/pyramid.md explains the choice. */
@@ -71,6 +84,8 @@ typedef struct rpl_relax_params {
                              lengths), 1 for equilateral, 0 for degenerate; flaps with a
                              triangle of q < min_quality are skipped. 0 keeps every flap
                              that passes the RPL_RELAX_EPS_AREA guard. */
+    double feature_sigma; /**< RPL_RELAX_BILATERAL's edge-stopping scale (> 0, finite);
+                               ignored by the other rules */
 } rpl_relax_params;
 
 /** How a vertex's smooth row was made (rpl_relax.kind). */
@@ -100,13 +115,15 @@ typedef struct rpl_relax {
                                  (non-manifold ones included) */
 } rpl_relax;
 
-/** Default parameters: rule GSS99, min_quality RPL_RELAX_DEFAULT_MIN_QUALITY. */
+/** Default parameters: rule GSS99, min_quality RPL_RELAX_DEFAULT_MIN_QUALITY, feature_sigma
+ * RPL_RELAX_DEFAULT_FEATURE_SIGMA. */
 void rpl_relax_default_params(rpl_relax_params *p);
 
 /** Computes the weights of the mesh t with vertex positions xyz (3*nverts doubles; may be
  * NULL for RPL_RELAX_UNIFORM, which ignores it); p NULL means the defaults. r is zeroed
- * first; RPL_OK, RPL_ERR_INVALID_ARG (r or t NULL, xyz NULL for GSS99, an unknown rule,
- * min_quality negative or NaN) or RPL_ERR_NOMEM (then r holds nothing).
+ * first; RPL_OK, RPL_ERR_INVALID_ARG (r or t NULL, xyz NULL for a geometric rule, an unknown
+ * rule, min_quality negative or NaN, feature_sigma not positive and finite for BILATERAL) or
+ * RPL_ERR_NOMEM (then r holds nothing).
  * The result depends only on the set of triangles (not their order, corner rotation or
  * winding) and the positions: flaps are visited in ring order, each flap's coefficients are
  * computed once from its edge's lower-index endpoint. Linear time: one pass over triangles,
