@@ -8,11 +8,14 @@
  *
  * usage: proto_rate [OPTIONS] ANIM [STEP...]   (steps relative to the bounding-box diagonal)
  *   --sweeps N     Gauss-Seidel sweeps of σ (default 15)
+ *   --step W       their relaxation step (1 = Gauss-Seidel, > 1 over-relaxation; default 1)
  *   --start S      cluster | even-row | even-mean | propagate (default cluster)
  *   --rule R       gss99 | bilateral | uniform: the block pyramid's weights (default gss99;
  *                  the I-frame pyramid of the decoder variants is always uniform)
  *   --sigma X      feature_sigma of the bilateral rule
  *   --variant V    oracle | decoder | fine | all (default all)
+ *   --first F      drop the first F frames: frame F becomes the reference / I-frame (a block
+ *                  that starts later; e.g. a cloth that is flat at frame 0)
  * Every output line starts with the variant and ends with the parameters. */
 #include <math.h>
 #include <stdio.h>
@@ -33,7 +36,7 @@ enum { NCLASS = 3 };
 static int usage(const char *argv0)
 {
     fprintf(stderr,
-            "usage: %s [--sweeps N] [--start cluster|even-row|even-mean|propagate]\n"
+            "usage: %s [--sweeps N] [--step W] [--start cluster|even-row|even-mean|propagate]\n"
             "       [--rule gss99|bilateral|uniform] [--sigma X] [--variant oracle|decoder|fine|all]\n"
             "       ANIM [STEP...]\n",
             argv0);
@@ -56,6 +59,7 @@ int main(int argc, char **argv)
     rpl_pyramid_params pp;
     rpl_pyramid_default_params(&pp);
     int only = 3;
+    long first = 0;
     int ai = 1;
     for (; ai < argc && !strncmp(argv[ai], "--", 2); ai += 2) {
         if (ai + 1 >= argc)
@@ -64,12 +68,16 @@ int main(int argc, char **argv)
         int x;
         if (!strcmp(o, "--sweeps") && atoi(v) >= 0 && atoi(v) <= 1000)
             pp.gs_sweeps = (uint32_t)atoi(v);
+        else if (!strcmp(o, "--step") && atof(v) > 0 && atof(v) < 2)
+            pp.gs_step = atof(v);
         else if (!strcmp(o, "--start") && (x = pick(v, start_names, 4)) >= 0)
             pp.start = (rpl_sweep_start)x;
         else if (!strcmp(o, "--rule") && (x = pick(v, rule_names, 3)) >= 0)
             pp.relax.rule = (rpl_relax_rule)x;
         else if (!strcmp(o, "--sigma") && atof(v) > 0)
             pp.relax.feature_sigma = atof(v);
+        else if (!strcmp(o, "--first") && atol(v) >= 0)
+            first = atol(v);
         else if (!strcmp(o, "--variant") && (x = pick(v, variant_names, 4)) >= 0)
             only = x;
         else
@@ -80,14 +88,25 @@ int main(int argc, char **argv)
     argv += ai - 1;
     argc -= ai - 1;
     char ptag[160];
-    snprintf(ptag, sizeof ptag, "sweeps=%u start=%s rule=%s sigma=%g", pp.gs_sweeps,
-             start_names[pp.start], rule_names[pp.relax.rule], pp.relax.feature_sigma);
+    snprintf(ptag, sizeof ptag, "sweeps=%u step=%g start=%s rule=%s sigma=%g first=%ld",
+             pp.gs_sweeps, pp.gs_step, start_names[pp.start], rule_names[pp.relax.rule],
+             pp.relax.feature_sigma, first);
     rpl_anim a;
     rpl_diag d;
     rpl_diag_clear(&d);
     if (rpl_anim_load(&a, argv[1], NULL, &d)) {
         fprintf(stderr, "%s\n", d.message);
         return 1;
+    }
+    if (first >= (long)a.nframes) {
+        fprintf(stderr, "%s: --first %ld: only %u frames\n", argv[1], first, a.nframes);
+        return 2;
+    }
+    if (first > 0) {
+        size_t fsz = 3 * (size_t)a.mesh.nverts;
+        memmove(a.frames, a.frames + fsz * (size_t)first,
+                sizeof(float) * fsz * (a.nframes - (size_t)first));
+        a.nframes -= (uint32_t)first;
     }
     const uint32_t nv = a.mesh.nverts, nf = a.nframes;
     double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};

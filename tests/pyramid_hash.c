@@ -1,6 +1,8 @@
 /* Prints one 64-bit hash of everything the pyramid computes on fixed synthetic animations:
  * the hierarchy, the relaxation weights, the analysis coefficients and the synthesised
- * positions in both modes, and the codec's quantised coefficients and decoded positions. Builds at different optimisation levels must print the same hash
+ * positions in both modes, and the codec's quantised coefficients and decoded positions, with
+ * the default parameters and then with the other start modes, relaxation step and the
+ * bilateral rule. Builds at different optimisation levels must print the same hash
  * (DESIGN.md, decoder replicability rule 4): .ci/run compares -O0, -O2 and -O3 -march=native.
  * usage: pyramid_hash */
 #include <stdio.h>
@@ -22,7 +24,7 @@ static uint64_t fnv(uint64_t h, const void *data, size_t n)
     return h;
 }
 
-static int hash_anim(const rpl_anim *a, uint64_t *h)
+static int hash_anim(const rpl_anim *a, const rpl_pyramid_params *pp, uint64_t *h)
 {
     rpl_decimate_params dp;
     rpl_decimate_default_params(&dp);
@@ -32,7 +34,7 @@ static int hash_anim(const rpl_anim *a, uint64_t *h)
     rpl_pyramid_work w;
     if (rpl_decimate(&hi, a->mesh.tris, a->mesh.ntris, a->mesh.nverts, a->frames, &dp, NULL, NULL))
         return 1;
-    if (rpl_pyramid_build(&p, &hi, a->frames, NULL) || rpl_pyramid_work_init(&w, &p))
+    if (rpl_pyramid_build(&p, &hi, a->frames, pp) || rpl_pyramid_work_init(&w, &p))
         return 1;
     for (uint32_t k = 0; k < hi.nlevels; k++) {
         *h = fnv(*h, hi.levels[k].vid, sizeof(uint32_t) * hi.levels[k].nverts);
@@ -82,12 +84,24 @@ static int hash_anim(const rpl_anim *a, uint64_t *h)
 int main(void)
 {
     uint64_t h = 14695981039346656037ull;
-    for (int which = 0; which < 3; which++) {
+    for (int which = 0; which < 3 * (1 + RPL_START_COUNT); which++) {
         rpl_anim a;
-        int st = which == 0 ? synth_grid(&a, 30, 24, 4)
-                 : which == 1 ? synth_sphere(&a, 24, 32, 4)
-                              : synth_two_components(&a, 14, 3);
-        if (st || hash_anim(&a, &h)) {
+        int m = which % 3, variant = which / 3;
+        int st = m == 0 ? synth_grid(&a, 30, 24, 4)
+                 : m == 1 ? synth_sphere(&a, 24, 32, 4)
+                          : synth_two_components(&a, 14, 3);
+        /* variant 0: the defaults; then each start mode with 3 sweeps, one of them
+         * over-relaxed, two with the bilateral rule */
+        rpl_pyramid_params pp;
+        rpl_pyramid_default_params(&pp);
+        if (variant > 0) {
+            pp.start = (rpl_sweep_start)(variant - 1);
+            pp.gs_sweeps = 3;
+            pp.gs_step = variant == 2 ? 1.3 : 1.0;
+            if (variant >= 3)
+                pp.relax.rule = RPL_RELAX_BILATERAL;
+        }
+        if (st || hash_anim(&a, variant ? &pp : NULL, &h)) {
             fprintf(stderr, "pyramid_hash: failed\n");
             return 1;
         }

@@ -246,6 +246,197 @@ static void test_subdivide_keeps_evens(void **state)
     rpl_anim_free(&a);
 }
 
+/* σ's interpolation as the format defines it: every vertex at its cluster, the start rows,
+ * then sequential Gauss-Seidel sweeps over the odd vertices in increasing index with
+ * rpl_relax_apply_row (the pre-schedule code). */
+static void reference_sigma(const rpl_pyramid *p, uint32_t k, const double *coarse, double *fine)
+{
+    const rpl_level *F = &p->h->levels[k - 1];
+    for (uint32_t v = 0; v < F->nverts; v++)
+        memcpy(fine + 3 * v, coarse + 3 * F->parent[v], 3 * sizeof(double));
+    rpl_start_run(&p->startp[k - 1], fine);
+    const double s = p->params.gs_step;
+    for (uint32_t it = 0; it < p->params.gs_sweeps; it++)
+        for (uint32_t i = 0; i < p->nodd[k - 1]; i++) {
+            uint32_t v = p->odd[k - 1][i];
+            double r[3], *x = fine + 3 * (size_t)v;
+            rpl_relax_apply_row(&p->relax[k - 1].interp, v, fine, r);
+            for (int c = 0; c < 3; c++)
+                x[c] = s == 1.0 ? r[c] : (1.0 - s) * x[c] + s * r[c];
+        }
+}
+
+static void build_with(fixture *fx, const rpl_anim *a, const rpl_pyramid_params *pp)
+{
+    rpl_decimate_params dp;
+    rpl_decimate_default_params(&dp);
+    dp.min_vertices = 8;
+    if (rpl_decimate(&fx->h, a->mesh.tris, a->mesh.ntris, a->mesh.nverts, a->frames, &dp, NULL,
+                     NULL))
+        fail_msg("decimate");
+    assert_int_equal(rpl_pyramid_build(&fx->p, &fx->h, a->frames, pp), RPL_OK);
+    assert_int_equal(rpl_pyramid_work_init(&fx->w, &fx->p), RPL_OK);
+}
+
+/* The wave schedule of the sweeps (common/sweep.h) gives exactly the sequential sweeps' bits,
+ * for every start mode, relaxation step and rule, on meshes with boundaries, closed meshes
+ * and two components; a later frame (other geometry than the weights') too. */
+static void test_sweep_schedule_exact(void **state)
+{
+    (void)state;
+    for (int which = 0; which < 3; which++) {
+        rpl_anim a;
+        int st = which == 0 ? synth_grid(&a, 23, 17, 3)
+                 : which == 1 ? synth_sphere(&a, 18, 26, 3)
+                              : synth_two_components(&a, 12, 3);
+        assert_int_equal(st, RPL_OK);
+        for (int mode = 0; mode < RPL_START_COUNT; mode++)
+            for (int variant = 0; variant < 3; variant++) {
+                rpl_pyramid_params pp;
+                rpl_pyramid_default_params(&pp);
+                pp.start = (rpl_sweep_start)mode;
+                pp.gs_sweeps = 7;
+                pp.gs_step = variant == 1 ? 1.4 : 1.0;
+                if (variant == 2)
+                    pp.relax.rule = RPL_RELAX_BILATERAL;
+                fixture fx;
+                build_with(&fx, &a, &pp);
+                uint32_t nv = a.mesh.nverts;
+                double *got = malloc(sizeof(double) * 3 * nv), *want = malloc(sizeof(double) * 3 * nv);
+                double *coef = malloc(sizeof(double) * 3 * rpl_pyramid_ncoef(&fx.p, RPL_MODE_WAVELET));
+                assert_true(got && want && coef);
+                for (uint32_t f = 0; f < a.nframes; f++) {
+                    rpl_pyramid_analyze(&fx.p, &fx.w, RPL_MODE_WAVELET,
+                                        a.frames + 3 * (size_t)nv * f, coef, NULL);
+                    for (uint32_t k = 1; k < fx.h.nlevels; k++) {
+                        size_t n3 = 3 * (size_t)fx.h.levels[k - 1].nverts;
+                        rpl_pyramid_subdivide(&fx.p, k, RPL_MODE_WAVELET, fx.w.x[k], got, fx.w.tmp);
+                        reference_sigma(&fx.p, k, fx.w.x[k], want);
+                        if (memcmp(got, want, sizeof(double) * n3))
+                            fail_msg("mesh %d start %d variant %d frame %u level %u differs", which,
+                                     mode, variant, f, k);
+                    }
+                }
+                free(got);
+                free(want);
+                free(coef);
+                release(&fx);
+            }
+        rpl_anim_free(&a);
+    }
+}
+
+/* The start modes: the default is the cluster start (an empty plan, and the same σ as before
+ * the parameter existed: reference_sigma with no start rows); unknown modes are refused;
+ * each mode is deterministic, leaves evens in place, has start rows summing to 1 over
+ * vertices placed earlier, keeps a planar mesh planar, puts EVEN_MEAN's vertices at the mean
+ * of their even neighbours; and many sweeps converge to the same σ from every start. */
+static void test_start_modes(void **state)
+{
+    (void)state;
+    rpl_anim a;
+    assert_int_equal(synth_grid(&a, 21, 17, 1), RPL_OK);
+    for (uint32_t v = 0; v < a.mesh.nverts; v++)
+        a.frames[3 * v + 2] = 0.0f; /* planar */
+    rpl_pyramid_params pp;
+    rpl_pyramid_default_params(&pp);
+    assert_int_equal(pp.start, RPL_START_CLUSTER);
+    fixture fx;
+    pp.start = RPL_START_COUNT;
+    rpl_decimate_params dp;
+    rpl_decimate_default_params(&dp);
+    dp.min_vertices = 8;
+    assert_int_equal(rpl_decimate(&fx.h, a.mesh.tris, a.mesh.ntris, a.mesh.nverts, a.frames, &dp,
+                                  NULL, NULL), RPL_OK);
+    assert_int_equal(rpl_pyramid_build(&fx.p, &fx.h, a.frames, &pp), RPL_ERR_INVALID_ARG);
+    assert_null(fx.p.topo);
+    rpl_hierarchy_free(&fx.h);
+
+    uint32_t nv = a.mesh.nverts;
+    double *conv[RPL_START_COUNT];
+    for (int mode = 0; mode < RPL_START_COUNT; mode++) {
+        for (int sweeps = 0; sweeps < 2; sweeps++) {
+            rpl_pyramid_default_params(&pp);
+            pp.start = (rpl_sweep_start)mode;
+            pp.gs_sweeps = sweeps ? 400 : 0;
+            fixture f1, f2;
+            build_with(&f1, &a, &pp);
+            build_with(&f2, &a, &pp);
+            double *coef = malloc(sizeof(double) * 3 * rpl_pyramid_ncoef(&f1.p, RPL_MODE_WAVELET));
+            double *s1 = malloc(sizeof(double) * 3 * nv), *s2 = malloc(sizeof(double) * 3 * nv);
+            assert_true(coef && s1 && s2);
+            rpl_pyramid_analyze(&f1.p, &f1.w, RPL_MODE_WAVELET, a.frames, coef, NULL);
+            const uint32_t k = 1;
+            const rpl_level *F = &f1.h.levels[0];
+            rpl_pyramid_subdivide(&f1.p, k, RPL_MODE_WAVELET, f1.w.x[k], s1, f1.w.tmp);
+            rpl_pyramid_subdivide(&f2.p, k, RPL_MODE_WAVELET, f1.w.x[k], s2, f2.w.tmp);
+            assert_memory_equal(s1, s2, sizeof(double) * 3 * F->nverts);
+            const rpl_start_plan *sp = &f1.p.startp[0];
+            if (mode == RPL_START_CLUSTER)
+                assert_int_equal(sp->n, 0);
+            else
+                assert_true(sp->n > f1.p.nodd[0] / 2);
+            uint8_t *placed = calloc(F->nverts, 1);
+            assert_non_null(placed);
+            for (uint32_t v = 0; v < F->nverts; v++) {
+                placed[v] = (uint8_t)rpl_hierarchy_is_even(&f1.h, k, v);
+                if (placed[v])
+                    assert_memory_equal(s1 + 3 * v, f1.w.x[k] + 3 * F->parent[v],
+                                        3 * sizeof(double));
+                assert_true(fabs(s1[3 * v + 2]) < 1e-12);
+            }
+            for (uint32_t i = 0; i < sp->n; i++) {
+                double sum = 0;
+                assert_false(placed[sp->vert[i]]);
+                for (uint32_t j = sp->start[i]; j < sp->start[i + 1]; j++) {
+                    assert_true(placed[sp->nbr[j]]);
+                    sum += sp->w[j];
+                }
+                assert_true(fabs(sum - 1.0) < 1e-12);
+                if (mode == RPL_START_PROPAGATE)
+                    placed[sp->vert[i]] = 1; /* later rows may read it */
+            }
+            if (mode == RPL_START_EVEN_MEAN && !sweeps) {
+                const rpl_topology *t = &f1.p.topo[0];
+                for (uint32_t i = 0; i < f1.p.nodd[0]; i++) {
+                    uint32_t v = f1.p.odd[0][i], m, cnt = 0;
+                    const uint32_t *ring = rpl_topology_ring(t, v, &m);
+                    double mean[3] = {0, 0, 0};
+                    for (uint32_t j = 0; j < m; j++)
+                        if (rpl_hierarchy_is_even(&f1.h, k, ring[j])) {
+                            cnt++;
+                            for (int c = 0; c < 3; c++)
+                                mean[c] += s1[3 * ring[j] + c];
+                        }
+                    for (int c = 0; c < 3; c++) {
+                        double want = cnt ? mean[c] / cnt : f1.w.x[k][3 * F->parent[v] + c];
+                        assert_true(fabs(s1[3 * v + c] - want) < 1e-12);
+                    }
+                }
+            }
+            if (sweeps) {
+                conv[mode] = s1;
+                s1 = NULL;
+            }
+            free(placed);
+            free(coef);
+            free(s1);
+            free(s2);
+            release(&f1);
+            release(&f2);
+        }
+    }
+    /* converged: the start only changes how fast */
+    for (int mode = 1; mode < RPL_START_COUNT; mode++) {
+        for (uint32_t i = 0; i < 3 * nv && i < 3 * 10000; i++)
+            if (!(fabs(conv[mode][i] - conv[0][i]) < 1e-9))
+                fail_msg("start %d: %.17g != %.17g at %u", mode, conv[mode][i], conv[0][i], i);
+        free(conv[mode]);
+    }
+    free(conv[0]);
+    rpl_anim_free(&a);
+}
+
 /* Analysis can hand out the frame of every detail (the canonical frames editing keeps): at
  * the finest level, true position - F d is exactly σ(M_1) up to rounding. */
 static void test_canonical_frames(void **state)
@@ -453,6 +644,8 @@ int main(void)
         cmocka_unit_test(test_round_trip_synthetic),
         cmocka_unit_test(test_planar_details),
         cmocka_unit_test(test_subdivide_keeps_evens),
+        cmocka_unit_test(test_sweep_schedule_exact),
+        cmocka_unit_test(test_start_modes),
         cmocka_unit_test(test_canonical_frames),
         cmocka_unit_test(test_quantized_closed_loop),
         cmocka_unit_test(test_determinism),

@@ -883,6 +883,184 @@ static void test_bad_args(void **state)
     mesh_free(&e);
 }
 
+/* ---------------------------------------------------------------------------------------
+ * The bilateral (feature-preserving) rule. */
+
+static void bilateral_params(rpl_relax_params *p, double sigma)
+{
+    rpl_relax_default_params(p);
+    p->rule = RPL_RELAX_BILATERAL;
+    p->feature_sigma = sigma;
+}
+
+/* Weight of neighbour u in row v of rows (0 when absent). */
+static double row_weight(const rpl_relax_rows *rows, uint32_t v, uint32_t u)
+{
+    for (uint32_t i = rows->start[v]; i < rows->start[v + 1]; i++)
+        if (rows->nbr[i] == u)
+            return rows->w[i];
+    return 0.0;
+}
+
+/* Planar meshes: every flap is flat (phi = 1), so the bilateral rows are the GSS99 rows and
+ * reproduce linear functions; the row invariants hold and a second build is bit-identical. */
+static void test_bilateral_planar(void **state)
+{
+    (void)state;
+    for (int which = 0; which < 4; which++) {
+        mesh m;
+        switch (which) {
+        case 0: make_grid(&m, 8, 6, 0, 0.0, 1); break;
+        case 1: make_grid(&m, 11, 8, 1, 0.25, 4242); break;
+        case 2: make_disk(&m); break;
+        default: make_grid(&m, 9, 7, 0, 0.3, 2024); break;
+        }
+        rpl_topology t;
+        topo_of(&t, &m);
+        rpl_relax_params p;
+        bilateral_params(&p, RPL_RELAX_DEFAULT_FEATURE_SIGMA);
+        rpl_relax r, g, r2;
+        assert_int_equal(rpl_relax_build(&r, &t, m.xyz, &p), RPL_OK);
+        assert_int_equal(rpl_relax_build(&r2, &t, m.xyz, &p), RPL_OK);
+        assert_int_equal(rpl_relax_build(&g, &t, m.xyz, NULL), RPL_OK);
+        check_relax(&r, &t);
+        expect_same_relax(&r, &r2);
+        assert_int_equal(r.flaps, g.flaps);
+        assert_memory_equal(r.smooth.start, g.smooth.start, sizeof(uint32_t) * (t.nverts + 1));
+        for (size_t i = 0; i < r.smooth.start[t.nverts]; i++) {
+            assert_int_equal(r.smooth.nbr[i], g.smooth.nbr[i]);
+            assert_true(fabs(r.smooth.w[i] - g.smooth.w[i]) <= 1e-14);
+        }
+        uint32_t nflap;
+        check_linear_precision(&r, &m, &nflap);
+        assert_true(nflap > 0);
+        rpl_relax_free(&r);
+        rpl_relax_free(&r2);
+        rpl_relax_free(&g);
+        rpl_topology_free(&t);
+        mesh_free(&m);
+    }
+}
+
+/* A grid folded along x = 4 into a V (z = |x - 4|: a 90 degree crease). The rows still sum
+ * to 1; the crease's centre vertex keeps the mesh's point symmetry about it; a vertex beside
+ * the crease leans less on the far side than with GSS99, and more so for a smaller sigma;
+ * a huge sigma gives back GSS99. */
+static void test_bilateral_crease(void **state)
+{
+    (void)state;
+    mesh m;
+    make_grid(&m, 8, 6, 0, 0.0, 1);
+    for (uint32_t v = 0; v < m.nv; v++)
+        m.xyz[3 * v + 2] = fabs(m.xyz[3 * v] - 4.0);
+    rpl_topology t;
+    topo_of(&t, &m);
+    rpl_relax g;
+    assert_int_equal(rpl_relax_build(&g, &t, m.xyz, NULL), RPL_OK);
+    const uint32_t W = 9, centre = 3 * W + 4, beside = 3 * W + 3;
+    double far_prev = -1.0;
+    const double sigmas[] = {1e9, 1.0, 0.25, 0.1};
+    for (int si = 0; si < 4; si++) {
+        rpl_relax_params p;
+        bilateral_params(&p, sigmas[si]);
+        rpl_relax r;
+        assert_int_equal(rpl_relax_build(&r, &t, m.xyz, &p), RPL_OK);
+        check_relax(&r, &t);
+        /* point symmetry about the centre: (4 + a, 3 + b) <-> (4 - a, 3 - b) */
+        for (uint32_t i = r.smooth.start[centre]; i < r.smooth.start[centre + 1]; i++) {
+            uint32_t u = r.smooth.nbr[i], x = u % W, y = u / W;
+            uint32_t mirror = (6 - y) * W + (8 - x);
+            if (fabs(r.smooth.w[i] - row_weight(&r.smooth, centre, mirror)) > 1e-12)
+                fail_msg("sigma %g: w(%u) = %.17g, w(%u) = %.17g", sigmas[si], u,
+                         r.smooth.w[i], mirror, row_weight(&r.smooth, centre, mirror));
+        }
+        /* the weight the vertex beside the crease puts beyond it (x > 4) */
+        double far = 0.0, far_g = 0.0;
+        for (uint32_t i = r.smooth.start[beside]; i < r.smooth.start[beside + 1]; i++)
+            if (r.smooth.nbr[i] % W > 4)
+                far += fabs(r.smooth.w[i]);
+        for (uint32_t i = g.smooth.start[beside]; i < g.smooth.start[beside + 1]; i++)
+            if (g.smooth.nbr[i] % W > 4)
+                far_g += fabs(g.smooth.w[i]);
+        assert_true(far_g > 0.0);
+        if (si == 0) {
+            /* sigma = 1e9: phi = 1 to rounding */
+            assert_true(fabs(far - far_g) < 1e-12);
+        } else {
+            assert_true(far < far_prev);
+            assert_true(far < far_g);
+        }
+        far_prev = far;
+        rpl_relax_free(&r);
+    }
+    rpl_relax_free(&g);
+    rpl_topology_free(&t);
+    mesh_free(&m);
+}
+
+/* Degenerate geometry: coincident rows of vertices, a NaN vertex,
+ * a sharp fold and a whole mesh on one point; invariants hold, weights stay finite. Bad
+ * feature_sigma values are refused. */
+static void test_bilateral_degenerate(void **state)
+{
+    (void)state;
+    rpl_relax_params p;
+    bilateral_params(&p, 0.25);
+    p.min_quality = 0.0;
+    mesh m;
+    make_grid(&m, 5, 5, 1, 0.0, 3);
+    for (uint32_t i = 0; i <= 5; i++) {
+        m.xyz[3 * (2 * 6 + i)] = 2.0;
+        m.xyz[3 * (2 * 6 + i) + 1] = 2.0;
+    }
+    rpl_topology t;
+    topo_of(&t, &m);
+    for (int pass = 0; pass < 2; pass++) {
+        rpl_relax r;
+        assert_int_equal(rpl_relax_build(&r, &t, m.xyz, &p), RPL_OK);
+        check_relax(&r, &t);
+        assert_true(r.skipped_flaps > 0);
+        rpl_relax_free(&r);
+        m.xyz[3 * 20 + 2] = NAN;
+    }
+    rpl_topology_free(&t);
+    mesh_free(&m);
+
+    /* a sharp fold: row 1 of a 4 x 2 grid lifted straight above row 0 (a vertical wall,
+     * then back down at about 27 degrees) */
+    make_grid(&m, 4, 2, 0, 0.0, 1);
+    for (uint32_t i = 0; i <= 4; i++) {
+        double *q = m.xyz + 3 * (2 * 5 + i);
+        q[1] = 0.0;
+        q[2] = 1.0;
+    }
+    topo_of(&t, &m);
+    rpl_relax r;
+    assert_int_equal(rpl_relax_build(&r, &t, m.xyz, &p), RPL_OK);
+    check_relax(&r, &t);
+    rpl_relax_free(&r);
+    /* all on one point: no usable flap, uniform rows */
+    for (uint32_t v = 0; v < m.nv; v++)
+        m.xyz[3 * v] = m.xyz[3 * v + 1] = m.xyz[3 * v + 2] = 1.0;
+    assert_int_equal(rpl_relax_build(&r, &t, m.xyz, &p), RPL_OK);
+    check_relax(&r, &t);
+    assert_int_equal(r.flaps, 0);
+    rpl_relax_free(&r);
+
+    const double bad[] = {0.0, -1.0, NAN, INFINITY};
+    for (int i = 0; i < 4; i++) {
+        p.feature_sigma = bad[i];
+        assert_int_equal(rpl_relax_build(&r, &t, m.xyz, &p), RPL_ERR_INVALID_ARG);
+        assert_null(r.kind);
+    }
+    /* the other rules ignore it */
+    p.rule = RPL_RELAX_GSS99;
+    assert_int_equal(rpl_relax_build(&r, &t, m.xyz, &p), RPL_OK);
+    rpl_relax_free(&r);
+    rpl_topology_free(&t);
+    mesh_free(&m);
+}
+
 /* One Jacobi step x' = R(x) on a unit UV sphere: GSS99 moves the (smooth) surface far less
  * than uniform umbrella weights do. Also reports how far each moves off the sphere (normal)
  * and along it (tangential). */
@@ -1347,6 +1525,9 @@ int main(void)
         cmocka_unit_test(test_synth_meshes),
         cmocka_unit_test(test_relax_permutation),
         cmocka_unit_test(test_bad_args),
+        cmocka_unit_test(test_bilateral_planar),
+        cmocka_unit_test(test_bilateral_crease),
+        cmocka_unit_test(test_bilateral_degenerate),
         cmocka_unit_test(test_sphere_vs_uniform),
         cmocka_unit_test(test_frames_grid),
         cmocka_unit_test(test_loop_tables),

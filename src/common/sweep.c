@@ -99,7 +99,8 @@ int rpl_sweep_plan_build(rpl_sweep_plan *s, const rpl_relax_rows *rows, uint32_t
     s->vert = malloc(sizeof(uint32_t) * LANES * (ngroups ? ngroups : 1));
     s->nbr = malloc(sizeof(uint32_t) * LANES * (nrows ? nrows : 1));
     s->w = malloc(sizeof(double) * LANES * (nrows ? nrows : 1));
-    if (!s->gstart || !s->vert || !s->nbr || !s->w || nrows > UINT32_MAX)
+    if (!s->gstart || !s->vert || !s->nbr || !s->w || nrows > UINT32_MAX ||
+        nverts > UINT32_MAX / 3)
         goto done;
     uint32_t g = 0, r0 = 0;
     for (uint32_t g0 = 0; g0 < nq; g++) {
@@ -118,7 +119,7 @@ int rpl_sweep_plan_build(rpl_sweep_plan *s, const rpl_relax_rows *rows, uint32_t
             for (uint32_t r = 0; r < len; r++) {
                 size_t at = ((size_t)r0 + r) * LANES + l;
                 int real = l < g1 - g0 && a + r < b;
-                s->nbr[at] = a + r < b ? rows->nbr[a + r] : rows->nbr[b - 1];
+                s->nbr[at] = 3 * (a + r < b ? rows->nbr[a + r] : rows->nbr[b - 1]);
                 s->w[at] = real ? rows->w[a + r] : 0.0;
             }
         }
@@ -142,7 +143,7 @@ done:
  * on a store). */
 #define LANE(l, s0, s1, s2)                                                                   \
     do {                                                                                      \
-        const double *p_ = x + 3 * (size_t)nb[l];                                             \
+        const double *p_ = x + nb[l];                                                         \
         const double w_ = w[l];                                                               \
         s0 += w_ * p_[0];                                                                     \
         s1 += w_ * p_[1];                                                                     \

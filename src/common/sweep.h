@@ -59,8 +59,9 @@ typedef enum rpl_sweep_start {
 #define RPL_START_MIN_WEIGHT 0.25
 
 /** One level's Gauss-Seidel schedule. Group g covers entry rows gstart[g] .. gstart[g+1];
- * entry row r holds RPL_SWEEP_LANES entries nbr / w [r * LANES + lane]; vert[g * LANES + lane]
- * is the lane's vertex or RPL_SWEEP_NONE. */
+ * entry row r holds RPL_SWEEP_LANES entries nbr / w [r * LANES + lane] (nbr is the
+ * neighbour's offset in the position array, 3 * its index); vert[g * LANES + lane] is the
+ * lane's vertex or RPL_SWEEP_NONE. */
 typedef struct rpl_sweep_plan {
     uint32_t ngroups;
     uint32_t nwaves;
@@ -81,8 +82,8 @@ typedef struct rpl_start_plan {
 } rpl_start_plan;
 
 /** Builds the sweep schedule of the odd vertices odd[0 .. nodd) (increasing) for rows (one
- * row per level vertex, nverts of them). s is zeroed first. RPL_OK or RPL_ERR_NOMEM (then s
- * holds nothing). Rows that are empty are left out (such a vertex never moves). Linear time
+ * row per level vertex, nverts of them). s is zeroed first. RPL_OK or RPL_ERR_NOMEM (also
+ * when 3 * nverts does not fit 32 bits; then s holds nothing). Rows that are empty are left out (such a vertex never moves). Linear time
  * plus a sort per wave. Thread-safe. */
 int rpl_sweep_plan_build(rpl_sweep_plan *s, const rpl_relax_rows *rows, uint32_t nverts,
                          const uint32_t *odd, uint32_t nodd);
