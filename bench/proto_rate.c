@@ -13,6 +13,7 @@
  *   --rule R       gss99 | bilateral | uniform: the block pyramid's weights (default gss99;
  *                  the I-frame pyramid of the decoder variants is always uniform)
  *   --sigma X      feature_sigma of the bilateral rule
+ *   --even-first B 1: row sums start from their even part, computed once per σ (default 0)
  *   --variant V    oracle | decoder | fine | all (default all)
  *   --first F      drop the first F frames: frame F becomes the reference / I-frame (a block
  *                  that starts later; e.g. a cloth that is flat at frame 0)
@@ -37,7 +38,8 @@ static int usage(const char *argv0)
 {
     fprintf(stderr,
             "usage: %s [--sweeps N] [--step W] [--start cluster|even-row|even-mean|propagate]\n"
-            "       [--rule gss99|bilateral|uniform] [--sigma X] [--variant oracle|decoder|fine|all]\n"
+            "       [--rule gss99|bilateral|uniform] [--sigma X] [--even-first 0|1] [--first F]\n"
+            "       [--variant oracle|decoder|fine|all]\n"
             "       ANIM [STEP...]\n",
             argv0);
     return 2;
@@ -74,6 +76,8 @@ int main(int argc, char **argv)
             pp.start = (rpl_sweep_start)x;
         else if (!strcmp(o, "--rule") && (x = pick(v, rule_names, 3)) >= 0)
             pp.relax.rule = (rpl_relax_rule)x;
+        else if (!strcmp(o, "--even-first") && (!strcmp(v, "0") || !strcmp(v, "1")))
+            pp.even_first = (uint8_t)atoi(v);
         else if (!strcmp(o, "--sigma") && atof(v) > 0)
             pp.relax.feature_sigma = atof(v);
         else if (!strcmp(o, "--first") && atol(v) >= 0)
@@ -88,9 +92,9 @@ int main(int argc, char **argv)
     argv += ai - 1;
     argc -= ai - 1;
     char ptag[160];
-    snprintf(ptag, sizeof ptag, "sweeps=%u step=%g start=%s rule=%s sigma=%g first=%ld",
+    snprintf(ptag, sizeof ptag, "sweeps=%u step=%g start=%s rule=%s sigma=%g even_first=%u first=%ld",
              pp.gs_sweeps, pp.gs_step, start_names[pp.start], rule_names[pp.relax.rule],
-             pp.relax.feature_sigma, first);
+             pp.relax.feature_sigma, pp.even_first, first);
     rpl_anim a;
     rpl_diag d;
     rpl_diag_clear(&d);

@@ -91,7 +91,7 @@ int main(void)
                  : m == 1 ? synth_sphere(&a, 24, 32, 4)
                           : synth_two_components(&a, 14, 3);
         /* variant 0: the defaults; then each start mode with 3 sweeps, one of them
-         * over-relaxed, two with the bilateral rule */
+         * over-relaxed, two with the bilateral rule, one of those even_first */
         rpl_pyramid_params pp;
         rpl_pyramid_default_params(&pp);
         if (variant > 0) {
@@ -100,6 +100,7 @@ int main(void)
             pp.gs_step = variant == 2 ? 1.3 : 1.0;
             if (variant >= 3)
                 pp.relax.rule = RPL_RELAX_BILATERAL;
+            pp.even_first = variant >= 4;
         }
         if (st || hash_anim(&a, variant ? &pp : NULL, &h)) {
             fprintf(stderr, "pyramid_hash: failed\n");

@@ -248,7 +248,26 @@ static void test_subdivide_keeps_evens(void **state)
 
 /* σ's interpolation as the format defines it: every vertex at its cluster, the start rows,
  * then sequential Gauss-Seidel sweeps over the odd vertices in increasing index with
- * rpl_relax_apply_row (the pre-schedule code). */
+ * rpl_relax_apply_row (the pre-schedule code), or with even_first each row's even entries
+ * summed first, then its odd entries, each in row order. */
+static void even_first_row(const rpl_pyramid *p, uint32_t k, uint32_t v, const double *x,
+                           double r[3])
+{
+    const rpl_relax_rows *rows = &p->relax[k - 1].interp;
+    double e[3] = {0, 0, 0};
+    for (int pass = 0; pass < 2; pass++) {
+        double *acc = pass ? r : e;
+        if (pass)
+            memcpy(r, e, sizeof e);
+        for (uint32_t j = rows->start[v]; j < rows->start[v + 1]; j++) {
+            uint32_t u = rows->nbr[j];
+            if (rpl_hierarchy_is_even(p->h, k, u) == !pass)
+                for (int c = 0; c < 3; c++)
+                    acc[c] += rows->w[j] * x[3 * (size_t)u + c];
+        }
+    }
+}
+
 static void reference_sigma(const rpl_pyramid *p, uint32_t k, const double *coarse, double *fine)
 {
     const rpl_level *F = &p->h->levels[k - 1];
@@ -260,7 +279,10 @@ static void reference_sigma(const rpl_pyramid *p, uint32_t k, const double *coar
         for (uint32_t i = 0; i < p->nodd[k - 1]; i++) {
             uint32_t v = p->odd[k - 1][i];
             double r[3], *x = fine + 3 * (size_t)v;
-            rpl_relax_apply_row(&p->relax[k - 1].interp, v, fine, r);
+            if (p->params.even_first)
+                even_first_row(p, k, v, fine, r);
+            else
+                rpl_relax_apply_row(&p->relax[k - 1].interp, v, fine, r);
             for (int c = 0; c < 3; c++)
                 x[c] = s == 1.0 ? r[c] : (1.0 - s) * x[c] + s * r[c];
         }
@@ -279,7 +301,7 @@ static void build_with(fixture *fx, const rpl_anim *a, const rpl_pyramid_params 
 }
 
 /* The wave schedule of the sweeps (common/sweep.h) gives exactly the sequential sweeps' bits,
- * for every start mode, relaxation step and rule, on meshes with boundaries, closed meshes
+ * for every start mode, relaxation step, rule and summation order (even_first), on meshes with boundaries, closed meshes
  * and two components; a later frame (other geometry than the weights') too. */
 static void test_sweep_schedule_exact(void **state)
 {
@@ -291,14 +313,17 @@ static void test_sweep_schedule_exact(void **state)
                               : synth_two_components(&a, 12, 3);
         assert_int_equal(st, RPL_OK);
         for (int mode = 0; mode < RPL_START_COUNT; mode++)
-            for (int variant = 0; variant < 3; variant++) {
+            for (int variant = 0; variant < 5; variant++) {
                 rpl_pyramid_params pp;
                 rpl_pyramid_default_params(&pp);
                 pp.start = (rpl_sweep_start)mode;
                 pp.gs_sweeps = 7;
                 pp.gs_step = variant == 1 ? 1.4 : 1.0;
-                if (variant == 2)
+                if (variant >= 2)
                     pp.relax.rule = RPL_RELAX_BILATERAL;
+                pp.even_first = variant >= 3;
+                if (variant == 4)
+                    pp.gs_step = 0.8;
                 fixture fx;
                 build_with(&fx, &a, &pp);
                 uint32_t nv = a.mesh.nverts;

@@ -14,6 +14,7 @@ void rpl_pyramid_default_params(rpl_pyramid_params *p)
     p->jacobi_sweeps = 2;
     p->jacobi_step = 0.5;
     p->start = RPL_START_CLUSTER;
+    p->even_first = 0;
     rpl_relax_default_params(&p->relax);
 }
 
@@ -111,8 +112,19 @@ int rpl_pyramid_build(rpl_pyramid *p, const rpl_hierarchy *h, const float *ref,
         for (uint32_t v = 0; v < L->nverts; v++)
             if (!rpl_hierarchy_is_even(h, k + 1, v))
                 p->odd[k][nodd++] = v;
+        uint8_t *fixed = NULL;
+        if (p->params.even_first) {
+            fixed = malloc(L->nverts ? L->nverts : 1);
+            if (!fixed) {
+                st = RPL_ERR_NOMEM;
+                goto fail;
+            }
+            for (uint32_t v = 0; v < L->nverts; v++)
+                fixed[v] = (uint8_t)rpl_hierarchy_is_even(h, k + 1, v);
+        }
         st = rpl_sweep_plan_build(&p->sweep[k], &p->relax[k].interp, L->nverts, p->odd[k],
-                                  nodd);
+                                  nodd, fixed);
+        free(fixed);
         if (st < 0)
             goto fail;
         st = rpl_start_plan_build(&p->startp[k], p->params.start, h, k + 1, &p->topo[k],
@@ -208,8 +220,14 @@ void rpl_pyramid_subdivide(const rpl_pyramid *p, uint32_t k, rpl_pyramid_mode mo
     /* 2. Interpolation: Gauss-Seidel over the odd vertices, in increasing index, evens fixed
      * (the order is part of the format; the wave schedule reproduces it exactly). */
     const rpl_relax *R = &p->relax[k - 1];
+    const rpl_sweep_plan *S = &p->sweep[k - 1];
+    const double *base = NULL;
+    if (p->params.even_first && p->params.gs_sweeps > 0) {
+        rpl_sweep_base(S, fine, tmp); /* evens never move during the sweeps */
+        base = tmp;
+    }
     for (uint32_t it = 0; it < p->params.gs_sweeps; it++)
-        rpl_sweep_run(&p->sweep[k - 1], p->params.gs_step, fine);
+        rpl_sweep_run(S, p->params.gs_step, fine, base);
     if (mode != RPL_MODE_EDITING)
         return;
     /* 3. Smoothing: Jacobi over every vertex (all read from the previous sweep's copy, so the

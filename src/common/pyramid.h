@@ -58,6 +58,11 @@ typedef struct rpl_pyramid_params {
     double jacobi_step;     /**< (default 0.5) */
     rpl_sweep_start start;  /**< odd vertices' starting point (default RPL_START_CLUSTER,
                                  the format-v0 behaviour) */
+    uint8_t even_first;     /**< 0 (default, format v0): each interp row sum adds its entries
+                                 in row order; 1: the even entries' sum (constant during the
+                                 sweeps) is computed once per σ and each sweep adds the odd
+                                 entries to it, in row order (other bits; ~25 % less work per
+                                 sweep) */
     rpl_relax_params relax;
 } rpl_pyramid_params;
 
@@ -112,8 +117,8 @@ int rpl_pyramid_work_init(rpl_pyramid_work *w, const rpl_pyramid *p);
 void rpl_pyramid_work_free(rpl_pyramid_work *w);
 
 /** σ(M_k): from coarse (level-k positions) to fine (level-(k-1) positions), 1 <= k <= n.
- * tmp: 3 * levels[k-1].nverts doubles (used in editing mode). coarse and fine must not
- * overlap. */
+ * tmp: 3 * levels[k-1].nverts doubles (scratch: the even parts of the rows with even_first,
+ * the Jacobi copy in editing mode). coarse, fine and tmp must not overlap. */
 void rpl_pyramid_subdivide(const rpl_pyramid *p, uint32_t k, rpl_pyramid_mode mode,
                            const double *coarse, double *fine, double *tmp);
 

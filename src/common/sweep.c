@@ -18,6 +18,10 @@ void rpl_sweep_plan_free(rpl_sweep_plan *s)
     free(s->vert);
     free(s->nbr);
     free(s->w);
+    free(s->bvert);
+    free(s->bstart);
+    free(s->bnbr);
+    free(s->bw);
     memset(s, 0, sizeof *s);
 }
 
@@ -36,8 +40,11 @@ static int cmp_sched(const void *a, const void *b)
     return (x->i > y->i) - (x->i < y->i);
 }
 
+/* Entry j of row v enters the sweep groups (not the even part). */
+#define SWEPT(j) (!fixed || !fixed[rows->nbr[j]])
+
 int rpl_sweep_plan_build(rpl_sweep_plan *s, const rpl_relax_rows *rows, uint32_t nverts,
-                         const uint32_t *odd, uint32_t nodd)
+                         const uint32_t *odd, uint32_t nodd, const uint8_t *fixed)
 {
     memset(s, 0, sizeof *s);
     uint32_t *pos = malloc(sizeof(uint32_t) * (nverts ? nverts : 1));
@@ -66,13 +73,15 @@ int rpl_sweep_plan_build(rpl_sweep_plan *s, const rpl_relax_rows *rows, uint32_t
                 lev = wave[pi] + 1;
         }
         wave[i] = lev;
+        uint32_t len = 0;
         for (uint32_t j = a; j < b; j++) {
             uint32_t pi = pos[rows->nbr[j]];
             if (pi != NONE && pi > i && minw[pi] < lev + 1)
                 minw[pi] = lev + 1;
+            len += SWEPT(j);
         }
         q[nq].wave = lev;
-        q[nq].len = b - a;
+        q[nq].len = len;
         q[nq].i = i;
         nq++;
         if (lev + 1 > s->nwaves)
@@ -95,6 +104,34 @@ int rpl_sweep_plan_build(rpl_sweep_plan *s, const rpl_relax_rows *rows, uint32_t
         g0 = g1;
     }
     s->ngroups = ngroups;
+    if (fixed) {
+        /* the fixed part of every scheduled row, in sweep order */
+        size_t nb = 0;
+        for (uint32_t i = 0; i < nq; i++)
+            for (uint32_t j = rows->start[odd[i]]; j < rows->start[odd[i] + 1]; j++)
+                nb += !SWEPT(j);
+        s->nbase = nq;
+        s->bvert = malloc(sizeof(uint32_t) * (nq ? nq : 1));
+        s->bstart = malloc(sizeof(uint32_t) * ((size_t)nq + 1));
+        s->bnbr = malloc(sizeof(uint32_t) * (nb ? nb : 1));
+        s->bw = malloc(sizeof(double) * (nb ? nb : 1));
+        if (!s->bvert || !s->bstart || !s->bnbr || !s->bw || nb > UINT32_MAX)
+            goto done;
+        uint32_t at = 0, n = 0;
+        for (uint32_t i = 0; i < nodd; i++) {
+            uint32_t v = odd[i];
+            if (wave[i] == NONE)
+                continue;
+            s->bvert[n] = v;
+            s->bstart[n++] = at;
+            for (uint32_t j = rows->start[v]; j < rows->start[v + 1]; j++)
+                if (!SWEPT(j)) {
+                    s->bnbr[at] = 3 * rows->nbr[j];
+                    s->bw[at++] = rows->w[j];
+                }
+        }
+        s->bstart[n] = at;
+    }
     s->gstart = malloc(sizeof(uint32_t) * ((size_t)ngroups + 1));
     s->vert = malloc(sizeof(uint32_t) * LANES * (ngroups ? ngroups : 1));
     s->nbr = malloc(sizeof(uint32_t) * LANES * (nrows ? nrows : 1));
@@ -112,15 +149,24 @@ int rpl_sweep_plan_build(rpl_sweep_plan *s, const rpl_relax_rows *rows, uint32_t
         }
         s->gstart[g] = r0;
         for (uint32_t l = 0; l < LANES; l++) {
-            /* an unused lane repeats lane 0's neighbours with weight 0 */
+            /* an unused lane repeats lane 0's neighbours with weight 0; padding repeats a
+             * neighbour of the lane's row with weight 0 */
             uint32_t v = odd[q[g0 + (l < g1 - g0 ? l : 0)].i];
-            uint32_t a = rows->start[v], b = rows->start[v + 1];
+            uint32_t a = rows->start[v], b = rows->start[v + 1], j = a, pad = rows->nbr[a];
             s->vert[(size_t)g * LANES + l] = l < g1 - g0 ? v : RPL_SWEEP_NONE;
             for (uint32_t r = 0; r < len; r++) {
                 size_t at = ((size_t)r0 + r) * LANES + l;
-                int real = l < g1 - g0 && a + r < b;
-                s->nbr[at] = 3 * (a + r < b ? rows->nbr[a + r] : rows->nbr[b - 1]);
-                s->w[at] = real ? rows->w[a + r] : 0.0;
+                while (j < b && !SWEPT(j))
+                    j++;
+                if (j < b) {
+                    pad = rows->nbr[j];
+                    s->nbr[at] = 3 * rows->nbr[j];
+                    s->w[at] = l < g1 - g0 ? rows->w[j] : 0.0;
+                    j++;
+                } else {
+                    s->nbr[at] = 3 * pad;
+                    s->w[at] = 0.0;
+                }
             }
         }
         r0 += len;
@@ -170,7 +216,35 @@ static inline void put(double *x, uint32_t v, double step, double s0, double s1,
 #error "rpl_sweep_run is written for 4 lanes"
 #endif
 
-void rpl_sweep_run(const rpl_sweep_plan *s, double step, double *x)
+void rpl_sweep_base(const rpl_sweep_plan *s, const double *x, double *base)
+{
+    for (uint32_t i = 0; i < s->nbase; i++) {
+        double s0 = 0, s1 = 0, s2 = 0;
+        for (uint32_t j = s->bstart[i]; j < s->bstart[i + 1]; j++) {
+            const double *p = x + s->bnbr[j];
+            s0 += s->bw[j] * p[0];
+            s1 += s->bw[j] * p[1];
+            s2 += s->bw[j] * p[2];
+        }
+        double *y = base + 3 * (size_t)s->bvert[i];
+        y[0] = s0;
+        y[1] = s1;
+        y[2] = s2;
+    }
+}
+
+/* The initial value of a lane's sums: its fixed part, or 0. */
+#define INIT(l, s0, s1, s2)                                                                   \
+    do {                                                                                      \
+        if (base && vert[l] != RPL_SWEEP_NONE) {                                              \
+            const double *b_ = base + 3 * (size_t)vert[l];                                    \
+            s0 = b_[0];                                                                       \
+            s1 = b_[1];                                                                       \
+            s2 = b_[2];                                                                       \
+        }                                                                                     \
+    } while (0)
+
+void rpl_sweep_run(const rpl_sweep_plan *s, double step, double *x, const double *base)
 {
     const uint32_t *vert = s->vert;
     for (uint32_t g = 0; g < s->ngroups; g++, vert += LANES) {
@@ -180,6 +254,10 @@ void rpl_sweep_run(const rpl_sweep_plan *s, double step, double *x)
         /* 4 independent sums per coordinate: each one's additions in its row's order. */
         double a0 = 0, a1 = 0, a2 = 0, b0 = 0, b1 = 0, b2 = 0;
         double c0 = 0, c1 = 0, c2 = 0, d0 = 0, d1 = 0, d2 = 0;
+        INIT(0, a0, a1, a2);
+        INIT(1, b0, b1, b2);
+        INIT(2, c0, c1, c2);
+        INIT(3, d0, d1, d2);
         for (uint32_t r = r0; r < r1; r++, nb += LANES, w += LANES) {
             LANE(0, a0, a1, a2);
             LANE(1, b0, b1, b2);
@@ -194,6 +272,8 @@ void rpl_sweep_run(const rpl_sweep_plan *s, double step, double *x)
 }
 
 #undef LANE
+#undef INIT
+#undef SWEPT
 
 void rpl_start_plan_free(rpl_start_plan *s)
 {

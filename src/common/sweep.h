@@ -69,6 +69,11 @@ typedef struct rpl_sweep_plan {
     uint32_t *vert;   /**< ngroups * LANES */
     uint32_t *nbr;    /**< gstart[ngroups] * LANES */
     double *w;
+    /* With fixed vertices (rpl_sweep_plan_build's fixed): the fixed part of each scheduled
+     * row, bvert[i]'s entries bnbr / bw [bstart[i] .. bstart[i+1]) (offsets, as nbr). */
+    uint32_t nbase;
+    uint32_t *bvert, *bstart, *bnbr;
+    double *bw;
 } rpl_sweep_plan;
 
 /** One level's start rows, applied in order: vert[i] <- sum_j w[j] x[nbr[j]] over
@@ -82,17 +87,29 @@ typedef struct rpl_start_plan {
 } rpl_start_plan;
 
 /** Builds the sweep schedule of the odd vertices odd[0 .. nodd) (increasing) for rows (one
- * row per level vertex, nverts of them). s is zeroed first. RPL_OK or RPL_ERR_NOMEM (also
+ * row per level vertex, nverts of them). fixed NULL: each row sum adds all its entries in
+ * row order (format v0). fixed non-NULL (nverts flags, set on vertices the sweeps never move:
+ * the evens): a row sum starts from its fixed part, sum_{fixed j} w_j x_j in row order,
+ * computed once per σ by rpl_sweep_base, and adds its other entries in row order (other bits
+ * than fixed NULL; a sweep then reads only the moving entries, about 3/4 of them at 75 %
+ * decimation). s is zeroed first. RPL_OK or RPL_ERR_NOMEM (also
  * when 3 * nverts does not fit 32 bits; then s holds nothing). Rows that are empty are left out (such a vertex never moves). Linear time
  * plus a sort per wave. Thread-safe. */
 int rpl_sweep_plan_build(rpl_sweep_plan *s, const rpl_relax_rows *rows, uint32_t nverts,
-                         const uint32_t *odd, uint32_t nodd);
+                         const uint32_t *odd, uint32_t nodd, const uint8_t *fixed);
 
 void rpl_sweep_plan_free(rpl_sweep_plan *s);
 
+/** The fixed parts of the rows of a plan built with fixed vertices, for positions x, into
+ * base[3 v ..] of each scheduled vertex v (base: 3 doubles per level vertex; other entries
+ * untouched). Call once per σ, after the start, before the sweeps. */
+void rpl_sweep_base(const rpl_sweep_plan *s, const double *x, double *base);
+
 /** One sweep: x_v <- (1 - step) x_v + step R(v)(x) for every scheduled vertex, exactly as the
- * sequential sweep in increasing index would (for finite x). No allocation. */
-void rpl_sweep_run(const rpl_sweep_plan *s, double step, double *x);
+ * sequential sweep in increasing index would (for finite x), each row sum starting from
+ * base[3 v ..] (a plan with fixed vertices; base from rpl_sweep_base) or from 0 (base NULL).
+ * No allocation. */
+void rpl_sweep_run(const rpl_sweep_plan *s, double step, double *x, const double *base);
 
 /** Builds the start rows of level k-1 of h (1 <= k < h->nlevels) in mode, from rows (the level's
  * interp rows) and t (its topology); odd[0 .. nodd) are its odd vertices. RPL_START_CLUSTER
