@@ -1,7 +1,10 @@
 /* Pyramid speed: hierarchy build, operator build (relaxation weights, frame stencils), and
  * analysis / synthesis throughput in both modes, single-threaded, on one animation.
  *
- * usage: bench_pyramid ANIM [REPEATS=5] [RATIO=0.75]
+ * usage: bench_pyramid [--sweeps N] [--step W] [--start S] [--rule R] [--even-first B]
+ *                      ANIM [REPEATS=5] [RATIO=0.75]
+ * (the σ parameters as in proto_rate: start cluster | even-row | even-mean | propagate, rule
+ * gss99 | uniform | bilateral; defaults: format v0)
  *
  * Builds the hierarchy on frame 0 REPEATS times (median reported), then analyses and
  * synthesises every frame REPEATS times per mode and reports the median pass, as vertices per
@@ -42,8 +45,41 @@ static double median(double *v, int n)
     return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
+static int pick(const char *s, const char *const *names, int n)
+{
+    for (int i = 0; i < n; i++)
+        if (!strcmp(s, names[i]))
+            return i;
+    return -1;
+}
+
 int main(int argc, char **argv)
 {
+    static const char *const start_names[] = {"cluster", "even-row", "even-mean", "propagate"};
+    static const char *const rule_names[] = {"gss99", "uniform", "bilateral"};
+    rpl_pyramid_params pp;
+    rpl_pyramid_default_params(&pp);
+    int ai = 1;
+    for (; ai + 1 < argc && !strncmp(argv[ai], "--", 2); ai += 2) {
+        const char *o = argv[ai], *v = argv[ai + 1];
+        int x;
+        if (!strcmp(o, "--sweeps") && atoi(v) >= 0 && atoi(v) <= 1000)
+            pp.gs_sweeps = (uint32_t)atoi(v);
+        else if (!strcmp(o, "--step") && atof(v) > 0 && atof(v) < 2)
+            pp.gs_step = atof(v);
+        else if (!strcmp(o, "--start") && (x = pick(v, start_names, 4)) >= 0)
+            pp.start = (rpl_sweep_start)x;
+        else if (!strcmp(o, "--rule") && (x = pick(v, rule_names, 3)) >= 0)
+            pp.relax.rule = (rpl_relax_rule)x;
+        else if (!strcmp(o, "--even-first") && (!strcmp(v, "0") || !strcmp(v, "1")))
+            pp.even_first = (uint8_t)atoi(v);
+        else {
+            fprintf(stderr, "%s: unknown option or value: %s %s\n", argv[0], o, v);
+            return 2;
+        }
+    }
+    argv += ai - 1;
+    argc -= ai - 1;
     if (argc < 2 || argc > 4) {
         fprintf(stderr, "usage: %s ANIM [REPEATS=5] [RATIO=0.75]\n", argv[0]);
         return 2;
@@ -81,7 +117,7 @@ int main(int argc, char **argv)
     rpl_pyramid p;
     for (int i = 0; i < reps; i++) {
         double t0 = now_s();
-        if (rpl_pyramid_build(&p, &h, a.frames, NULL)) {
+        if (rpl_pyramid_build(&p, &h, a.frames, &pp)) {
             fprintf(stderr, "%s: pyramid build failed\n", argv[0]);
             return 1;
         }
@@ -155,6 +191,8 @@ int main(int argc, char **argv)
             t[i] = now_s() - t0;
         }
         printf("codec_synthesis_mverts_per_s %.3f\n", vf / median(t, reps) / 1e6);
+        double best = t[0]; /* sorted by median() */
+        printf("codec_synthesis_best_mverts_per_s %.3f\n", vf / best / 1e6);
         free(qc);
     }
     free(coef);
