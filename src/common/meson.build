@@ -15,5 +15,6 @@ lib_sources += files(
   'rangedec.c',
   'relax.c',
   'status.c',
+  'sweep.c',
   'topology.c',
 )
