@@ -31,6 +31,11 @@ static const char encode_help[] =
     "  --iframe-ratio R    I-frame steps are R times the others (0 < R <= 1, default 0.25)\n"
     "  --level-ratio R     each coarser level's step is R times the finer one's (0 < R <= 4,\n"
     "                      default 0.8)\n"
+    "  --relax R           relaxation rule: anisotropic (default; feature-preserving) or\n"
+    "                      isotropic\n"
+    "  --sweeps N          Gauss-Seidel sweeps of the subdivision (0..64, default 9)\n"
+    "  --sweep-step W      their relaxation factor (0 < W < 2, default 1.3)\n"
+    "  --sweep-start S     their start: cluster, even-row, even-mean (default), propagate\n"
     "rate control (at most one, not with --step; each searches the step with whole encodes):\n"
     "  --bpvf R            the whole file within +-5% of R bits per vertex per frame\n"
     "  --max-error E       every vertex on every frame within E (relative to the\n"
@@ -40,7 +45,8 @@ static const char encode_help[] =
     "below what the finest step 1e-6 gives) exits with 1 and says what is reachable.\n";
 
 enum { OPT_STEP = OPT_FIRST_LOCAL, OPT_KEYINT, OPT_LAMBDA, OPT_MAXDEV, OPT_TRATIO, OPT_IRATIO,
-       OPT_LRATIO, OPT_BPVF, OPT_MAX_ERROR, OPT_QUALITY };
+       OPT_LRATIO, OPT_BPVF, OPT_MAX_ERROR, OPT_QUALITY, OPT_RELAX, OPT_SWEEPS, OPT_SWSTEP,
+       OPT_SWSTART };
 
 /* The value of a rate-control option: a positive finite number (quality: in [1, 100]).
  * Returns 0, or -1 after printing the usage error. */
@@ -89,6 +95,10 @@ int cmd_encode(int argc, char **argv)
         {"tangent-ratio", required_argument, NULL, OPT_TRATIO},
         {"iframe-ratio", required_argument, NULL, OPT_IRATIO},
         {"level-ratio", required_argument, NULL, OPT_LRATIO},
+        {"relax", required_argument, NULL, OPT_RELAX},
+        {"sweeps", required_argument, NULL, OPT_SWEEPS},
+        {"sweep-step", required_argument, NULL, OPT_SWSTEP},
+        {"sweep-start", required_argument, NULL, OPT_SWSTART},
         {"bpvf", required_argument, NULL, OPT_BPVF},
         {"max-error", required_argument, NULL, OPT_MAX_ERROR},
         {"quality", required_argument, NULL, OPT_QUALITY},
@@ -126,6 +136,44 @@ int cmd_encode(int argc, char **argv)
                                                : &ep.quality;
             if (parse_target(name, optarg, v, &seen) < 0)
                 return EXIT_USAGE;
+            continue;
+        }
+        if (opt == OPT_RELAX) {
+            if (!strcmp(optarg, "anisotropic"))
+                ep.relax_rule = 2;
+            else if (!strcmp(optarg, "isotropic"))
+                ep.relax_rule = 0;
+            else
+                return cli_usage_error("encode", "--relax is anisotropic or isotropic, not '%s'",
+                                       optarg);
+            continue;
+        }
+        if (opt == OPT_SWSTART) {
+            static const char *const names[] = {"cluster", "even-row", "even-mean", "propagate"};
+            int found = -1;
+            for (int i = 0; i < 4; i++)
+                if (!strcmp(optarg, names[i]))
+                    found = i;
+            if (found < 0)
+                return cli_usage_error("encode", "--sweep-start is cluster, even-row, even-mean "
+                                       "or propagate, not '%s'", optarg);
+            ep.sweep_start = (uint8_t)found;
+            continue;
+        }
+        if (opt == OPT_SWEEPS || opt == OPT_SWSTEP) {
+            double v = 0;
+            int bad = opt == OPT_SWEEPS ? number_option("sweeps", optarg, 0, 64, &v)
+                                        : number_option("sweep-step", optarg, 0.01, 1.99, &v);
+            if (bad)
+                return bad;
+            if (opt == OPT_SWEEPS) {
+                if (v != (double)(uint32_t)v)
+                    return cli_usage_error("encode", "--sweeps needs a whole number, not '%s'",
+                                           optarg);
+                ep.gs_sweeps = (uint32_t)v;
+            } else {
+                ep.gs_step = v;
+            }
             continue;
         }
         if (opt == OPT_TRATIO || opt == OPT_IRATIO || opt == OPT_LRATIO) {

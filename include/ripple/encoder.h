@@ -58,6 +58,20 @@ typedef struct rpl_encoder_params {
      * (fewer coefficients, each predicting many vertices). Default
      * RPL_ENCODER_DEFAULT_LEVEL_RATIO (docs/results.md has the measurement). */
     double level_ratio;
+    /** Subdivision σ (docs/pyramid.md), stored in the stream header: the decoder runs
+     * exactly this. relax_rule: 0 isotropic (Guskov-Sweldens-Schröder divided differences),
+     * 2 anisotropic (feature-preserving: flaps across creases of the reference frame weigh
+     * less, scale feature_sigma > 0); default 2. gs_sweeps (<= 64, default 9) sweeps with
+     * relaxation factor gs_step (in (0, 2), default 1.3), starting from sweep_start (0 the
+     * cluster's position, 1 the even part of the row, 2 the mean of the even neighbours,
+     * 3 propagated from the evens; default 2); even_first 1 (default) sums the fixed even
+     * neighbours once per σ. docs/results.md measures the defaults. */
+    uint8_t relax_rule;
+    double feature_sigma;
+    uint32_t gs_sweeps;
+    double gs_step;
+    uint8_t sweep_start;
+    uint8_t even_first;
     /** Optional, caller-owned: receives nframes * 3 * nverts floats, the positions the
      * decoder will output, bit for bit (the encoder's closed-loop reconstruction). NULL: not
      * wanted. Under rate control it holds the reconstruction of the returned stream. */

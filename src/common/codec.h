@@ -9,8 +9,9 @@
 
 #define RPL_CODER_VERSION 1
 /** u8 version, f64 rel_step, iframe_ratio, tangent_ratio, deadzone, u8 gs_sweeps,
- * u8 relax_rule, u8 iframe_rule, u8 start, u32 keyframe_interval, u32 blocks */
-#define RPL_CODER_BLOCK_SIZE 45
+ * u8 relax_rule, u8 iframe_rule, u8 start, u8 even_first, f64 gs_step, f64 feature_sigma,
+ * u32 keyframe_interval, u32 blocks */
+#define RPL_CODER_BLOCK_SIZE 62
 /** Largest gs_sweeps a decoder accepts (bounds the work per frame). */
 #define RPL_CODEC_MAX_SWEEPS 64
 
@@ -23,7 +24,10 @@ typedef struct rpl_coder_block {
     uint8_t gs_sweeps;    /**< interpolation sweeps of σ */
     uint8_t relax_rule;   /**< rpl_relax_rule of the block pyramids (from the I-frame) */
     uint8_t iframe_rule;  /**< rpl_relax_rule of the I-frame pyramid (geometry-free) */
-    uint8_t start;        /**< σ's starting point (0: the cluster's position) */
+    uint8_t start;        /**< σ's starting point (rpl_sweep_start) */
+    uint8_t even_first;   /**< rpl_pyramid_params.even_first */
+    double gs_step;       /**< the sweeps' relaxation factor (1 Gauss-Seidel, > 1 over) */
+    double feature_sigma; /**< RPL_RELAX_BILATERAL's edge-stopping scale */
     uint32_t keyframe_interval; /**< informative: the encoder's block length, 0 = one block */
     uint32_t blocks;      /**< blocks in the stream, >= 1 */
 } rpl_coder_block;
@@ -79,8 +83,11 @@ static inline void rpl_coder_block_write(const rpl_coder_block *c, uint8_t out[R
     out[34] = c->relax_rule;
     out[35] = c->iframe_rule;
     out[36] = c->start;
-    rpl_put_u32(out + 37, c->keyframe_interval);
-    rpl_put_u32(out + 41, c->blocks);
+    out[37] = c->even_first;
+    rpl_put_f64(out + 38, c->gs_step);
+    rpl_put_f64(out + 46, c->feature_sigma);
+    rpl_put_u32(out + 54, c->keyframe_interval);
+    rpl_put_u32(out + 58, c->blocks);
 }
 
 static inline void rpl_coder_block_read(rpl_coder_block *c, const uint8_t in[RPL_CODER_BLOCK_SIZE])
@@ -94,8 +101,11 @@ static inline void rpl_coder_block_read(rpl_coder_block *c, const uint8_t in[RPL
     c->relax_rule = in[34];
     c->iframe_rule = in[35];
     c->start = in[36];
-    c->keyframe_interval = rpl_get_u32(in + 37);
-    c->blocks = rpl_get_u32(in + 41);
+    c->even_first = in[37];
+    c->gs_step = rpl_get_f64(in + 38);
+    c->feature_sigma = rpl_get_f64(in + 46);
+    c->keyframe_interval = rpl_get_u32(in + 54);
+    c->blocks = rpl_get_u32(in + 58);
 }
 
 /** INDX payload: u32 blocks, then per block u32 first_frame, u32 frames, u64 offset (the

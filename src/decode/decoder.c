@@ -152,13 +152,19 @@ static int on_header(rpl_decoder *d, const rpl_stream_header *h)
         !(b->tangent_ratio > 0 && b->tangent_ratio <= 1e6) ||
         !(b->deadzone >= 0 && b->deadzone < 0.5) || b->gs_sweeps > RPL_CODEC_MAX_SWEEPS)
         return fail(d, RPL_ERR_FORMAT, RPL_HEADER_FIXED_SIZE, "coder parameters out of range");
-    if (b->relax_rule > RPL_RELAX_UNIFORM || b->iframe_rule != RPL_RELAX_UNIFORM)
+    if (b->relax_rule > RPL_RELAX_BILATERAL || b->iframe_rule != RPL_RELAX_UNIFORM)
         return fail(d, RPL_ERR_UNSUPPORTED, RPL_HEADER_FIXED_SIZE + 34,
-                    "relaxation rules %u / %u (this decoder knows 0 and 1 / 1)", b->relax_rule,
+                    "relaxation rules %u / %u (this decoder knows 0-2 / 1)", b->relax_rule,
                     b->iframe_rule);
-    if (b->start != 0)
+    if (b->start >= RPL_START_COUNT)
         return fail(d, RPL_ERR_UNSUPPORTED, RPL_HEADER_FIXED_SIZE + 36,
-                    "subdivision start %u (this decoder knows 0)", b->start);
+                    "subdivision start %u (this decoder knows 0-%d)", b->start,
+                    RPL_START_COUNT - 1);
+    if (b->even_first > 1 || !(b->gs_step > 0 && b->gs_step < 2) ||
+        !(b->feature_sigma > 0 && b->feature_sigma < 1e6))
+        return fail(d, RPL_ERR_FORMAT, RPL_HEADER_FIXED_SIZE + 37,
+                    "coder parameters out of range (even_first %u, gs_step %g, feature_sigma %g)",
+                    b->even_first, b->gs_step, b->feature_sigma);
     if (h->vertices == 0 || h->triangles == 0)
         return fail(d, RPL_ERR_FORMAT, 20, "a stream without vertices or triangles");
     if (b->blocks == 0 || b->blocks > h->frames)
@@ -197,7 +203,11 @@ static int on_hier(rpl_decoder *d, const rpl_container_chunk *c)
     d->n = d->h.nlevels - 1;
     rpl_pyramid_default_params(&d->pp);
     d->pp.gs_sweeps = d->cb.gs_sweeps;
+    d->pp.gs_step = d->cb.gs_step;
+    d->pp.start = (rpl_sweep_start)d->cb.start;
+    d->pp.even_first = d->cb.even_first;
     d->pp.relax.rule = (rpl_relax_rule)d->cb.relax_rule;
+    d->pp.relax.feature_sigma = d->cb.feature_sigma;
     d->ppu = d->pp;
     d->ppu.relax.rule = (rpl_relax_rule)d->cb.iframe_rule;
     d->recf = calloc(3 * (size_t)nv, sizeof(float));

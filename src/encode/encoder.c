@@ -30,6 +30,12 @@ void rpl_encoder_default_params(rpl_encoder_params *p)
     p->tangent_ratio = RPL_ENCODER_DEFAULT_TANGENT_RATIO;
     p->iframe_ratio = RPL_ENCODER_DEFAULT_IFRAME_RATIO;
     p->level_ratio = RPL_ENCODER_DEFAULT_LEVEL_RATIO;
+    p->relax_rule = RPL_RELAX_BILATERAL;
+    p->feature_sigma = RPL_RELAX_DEFAULT_FEATURE_SIGMA;
+    p->gs_sweeps = 9;
+    p->gs_step = 1.3;
+    p->sweep_start = RPL_START_EVEN_MEAN;
+    p->even_first = 1;
     rpl_limits_default(&p->limits);
 }
 
@@ -110,6 +116,15 @@ static int check_input(const rpl_anim *a, const rpl_encoder_params *params, doub
         return rpl_fail(diag, RPL_ERR_INVALID_ARG, RPL_NOWHERE,
                         "encode: tangent_ratio must be in (0, 100], not %g",
                         params->tangent_ratio);
+    if ((params->relax_rule != RPL_RELAX_GSS99 && params->relax_rule != RPL_RELAX_BILATERAL) ||
+        !(params->feature_sigma > 0 && params->feature_sigma < 1e6) ||
+        params->gs_sweeps > RPL_CODEC_MAX_SWEEPS || !(params->gs_step > 0 && params->gs_step < 2) ||
+        params->sweep_start >= RPL_START_COUNT || params->even_first > 1)
+        return rpl_fail(diag, RPL_ERR_INVALID_ARG, RPL_NOWHERE,
+                        "encode: bad subdivision parameters (rule %u, feature_sigma %g, %u sweeps, "
+                        "step %g, start %u, even_first %u)",
+                        params->relax_rule, params->feature_sigma, params->gs_sweeps,
+                        params->gs_step, params->sweep_start, params->even_first);
     if (!(params->level_ratio > 0) || !(params->level_ratio <= 4))
         return rpl_fail(diag, RPL_ERR_INVALID_ARG, RPL_NOWHERE,
                         "encode: level_ratio must be in (0, 4], not %g", params->level_ratio);
@@ -222,7 +237,12 @@ int rpl_encode_anim(const rpl_anim *a, const rpl_encoder_params *params, uint8_t
         goto done;
     rpl_pyramid_params pp;
     rpl_pyramid_default_params(&pp);
-    pp.gs_sweeps = 15;
+    pp.gs_sweeps = params->gs_sweeps;
+    pp.gs_step = params->gs_step;
+    pp.start = (rpl_sweep_start)params->sweep_start;
+    pp.even_first = params->even_first;
+    pp.relax.rule = (rpl_relax_rule)params->relax_rule;
+    pp.relax.feature_sigma = params->feature_sigma;
     rpl_pyramid_params ppu = pp;
     ppu.relax.rule = RPL_RELAX_UNIFORM;
     if ((st = rpl_pyramid_build(&s->pu, &s->h, a->frames, &ppu)) < 0 ||
@@ -267,9 +287,12 @@ int rpl_encode_anim(const rpl_anim *a, const rpl_encoder_params *params, uint8_t
 
     /* header, MESH, HIER, INDX (filled in once the blocks are written) */
     rpl_coder_block cb = {.version = RPL_CODER_VERSION, .rel_step = rel, .iframe_ratio = iratio,
-                          .tangent_ratio = tratio, .deadzone = dz, .gs_sweeps = 15,
+                          .tangent_ratio = tratio, .deadzone = dz,
+                          .gs_sweeps = (uint8_t)pp.gs_sweeps,
                           .relax_rule = (uint8_t)pp.relax.rule,
-                          .iframe_rule = (uint8_t)ppu.relax.rule, .start = 0,
+                          .iframe_rule = (uint8_t)ppu.relax.rule, .start = (uint8_t)pp.start,
+                          .even_first = pp.even_first, .gs_step = pp.gs_step,
+                          .feature_sigma = pp.relax.feature_sigma,
                           .keyframe_interval = kint == nf ? 0 : kint, .blocks = nblocks};
     uint8_t cbytes[RPL_CODER_BLOCK_SIZE];
     rpl_coder_block_write(&cb, cbytes);
