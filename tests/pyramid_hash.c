@@ -9,6 +9,9 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include <ripple/decoder.h>
+#include <ripple/encoder.h>
+
 #include "common/pyramid.h"
 #include "encode/analysis.h"
 #include "encode/decimate.h"
@@ -81,6 +84,40 @@ static int hash_anim(const rpl_anim *a, const rpl_pyramid_params *pp, uint64_t *
     return 0;
 }
 
+/* The whole codec with its default parameters (and blocks of 2 frames): the stream's bytes
+ * (the encoder is deterministic across builds too) and every decoded frame. */
+static int hash_codec(const rpl_anim *a, uint32_t keyint, uint64_t *h)
+{
+    rpl_encoder_params ep;
+    rpl_encoder_default_params(&ep);
+    ep.keyframe_interval = keyint;
+    uint8_t *s = NULL;
+    size_t n = 0;
+    if (rpl_encode_anim(a, &ep, &s, &n, NULL, NULL))
+        return 1;
+    *h = fnv(*h, s, n);
+    rpl_decoder *d = NULL;
+    if (rpl_decoder_create(&d, NULL))
+        return 1;
+    float *xyz = malloc(12 * (size_t)a->mesh.nverts);
+    rpl_in_buffer in = {s, n, 0};
+    int st, frames = 0;
+    for (;;) {
+        st = rpl_decoder_decode_frame(d, xyz, 12, 12 * (size_t)a->mesh.nverts);
+        if (st == RPL_OK) {
+            *h = fnv(*h, xyz, 12 * (size_t)a->mesh.nverts);
+            frames++;
+            continue;
+        }
+        if (st != RPL_NEED_INPUT || rpl_decoder_push(d, &in) < 0)
+            break;
+    }
+    rpl_decoder_destroy(&d);
+    free(xyz);
+    free(s);
+    return st != RPL_END || frames != (int)a->nframes;
+}
+
 int main(void)
 {
     uint64_t h = 14695981039346656037ull;
@@ -102,7 +139,8 @@ int main(void)
                 pp.relax.rule = RPL_RELAX_BILATERAL;
             pp.even_first = variant >= 4;
         }
-        if (st || hash_anim(&a, variant ? &pp : NULL, &h)) {
+        if (st || hash_anim(&a, variant ? &pp : NULL, &h) ||
+            (variant == 0 && (hash_codec(&a, 0, &h) || hash_codec(&a, 2, &h)))) {
             fprintf(stderr, "pyramid_hash: failed\n");
             return 1;
         }
