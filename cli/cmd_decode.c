@@ -16,19 +16,48 @@ static const char decode_help[] =
     "are written to temporary files and renamed when complete; existing outputs are kept\n"
     "unless --force.\n"
     "\n"
-    "options:\n" CLI_COMMON_HELP;
+    "options:\n" CLI_COMMON_HELP
+    "  --first F           start at frame F (0-based): the decoder seeks to the block holding\n"
+    "                      it through the stream's index and decodes from there\n"
+    "  --count N           decode N frames (default: to the end)\n";
+
+enum { OPT_FIRST = OPT_FIRST_LOCAL, OPT_COUNT };
+
+/* A frame number option: 0 or a usage error. */
+static int frame_option(const char *name, const char *arg, uint32_t *out)
+{
+    char *end;
+    unsigned long long v = strtoull(arg, &end, 10);
+    if (end == arg || *end || arg[0] == '-' || v > UINT32_MAX)
+        return cli_usage_error("decode", "--%s needs a frame count, not '%s'", name, arg);
+    *out = (uint32_t)v;
+    return 0;
+}
 
 int cmd_decode(int argc, char **argv)
 {
-    static const struct option longopts[] = {CLI_COMMON_LONGOPTS, {NULL, 0, NULL, 0}};
+    static const struct option longopts[] = {CLI_COMMON_LONGOPTS,
+                                             {"first", required_argument, NULL, OPT_FIRST},
+                                             {"count", required_argument, NULL, OPT_COUNT},
+                                             {NULL, 0, NULL, 0}};
     cli_common c;
     cli_common_init(&c);
+    uint32_t first = 0, count = UINT32_MAX;
     int opt;
     optind = 1;
     while ((opt = getopt_long(argc, argv, CLI_COMMON_SHORTOPTS, longopts, NULL)) != -1) {
         if (opt == 'h') {
             fputs(decode_help, stdout);
             return EXIT_OK;
+        }
+        if (opt == OPT_FIRST || opt == OPT_COUNT) {
+            int bad = frame_option(opt == OPT_FIRST ? "first" : "count", optarg,
+                                   opt == OPT_FIRST ? &first : &count);
+            if (bad)
+                return bad;
+            if (opt == OPT_COUNT && count == 0)
+                return cli_usage_error("decode", "--count must be at least 1");
+            continue;
         }
         int k = cli_common_option(&c, "decode", opt, optarg);
         if (k < 0)
@@ -87,11 +116,32 @@ int cmd_decode(int argc, char **argv)
             mesh.ntris = info.triangles;
             mesh.tris = (uint32_t *)info.tris; /* borrowed, never freed here */
             mesh.npolys = info.triangles;
+            if (first >= info.frames) {
+                snprintf(d.message, sizeof d.message, "%s: --first %u, but the stream has %u frames",
+                         in, first, info.frames);
+                d.code = RPL_ERR_RANGE;
+                st = RPL_ERR_RANGE;
+                break;
+            }
+            if (count > info.frames - first)
+                count = info.frames - first;
+            if (first > 0) {
+                uint64_t off = 0;
+                st = rpl_decoder_seek(dec, first, &off);
+                if (st == RPL_OK && fseeko(f, (off_t)off, SEEK_SET) != 0)
+                    st = RPL_ERR_IO;
+                if (st < 0) {
+                    snprintf(d.message, sizeof d.message, "%s: cannot seek to frame %u", in, first);
+                    d.code = st;
+                    break;
+                }
+                ib.pos = ib.size = 0;
+            }
             rpl_write_opts wo;
             memset(&wo, 0, sizeof wo);
             wo.format = RPL_FORMAT_AUTO;
             wo.force = c.force;
-            wo.nframes = info.frames;
+            wo.nframes = count;
             wo.frame_rate = info.frame_rate;
             st = rpl_writer_open(&w, c.output, &mesh, &wo, &d);
             if (st < 0)
@@ -115,7 +165,10 @@ int cmd_decode(int argc, char **argv)
             st = rpl_writer_write_frame(w, xyz, &d);
             if (st < 0)
                 break;
-            nframes++;
+            if (++nframes == count) {
+                st = RPL_END; /* the rest of the stream is not read */
+                break;
+            }
             continue;
         }
         if (st == RPL_END)

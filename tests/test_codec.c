@@ -524,6 +524,30 @@ static void test_cli_round_trip(void **state)
     assert_memory_equal(back.frames, e.recon, sizeof(float) * 3 * (size_t)e.a.mesh.nverts * e.a.nframes);
     assert_memory_equal(back.mesh.tris, e.a.mesh.tris, sizeof(uint32_t) * 3 * e.a.mesh.ntris);
     rpl_anim_free(&back);
+    /* --first / --count: a seek through the index (blocks of 2 frames), the same frames */
+    snprintf(cmd, sizeof cmd,
+             "cd '%s' && '%s' encode s.pc2 -o k.rpl --keyframe-interval 2 >/dev/null 2>&1 && "
+             "'%s' decode k.rpl -o all.pc2 >/dev/null 2>&1 && "
+             "'%s' decode k.rpl -o part.pc2 --first 3 --count 2 >/dev/null 2>&1",
+             dir, exe, exe, exe);
+    assert_int_equal(system(cmd), 0);
+    {
+        char *pa = test_join(dir, "all.pc2"), *pp = test_join(dir, "part.pc2");
+        rpl_anim all, part;
+        assert_int_equal(rpl_anim_load(&all, pa, &ro, NULL), RPL_OK);
+        assert_int_equal(rpl_anim_load(&part, pp, &ro, NULL), RPL_OK);
+        assert_int_equal(part.nframes, 2);
+        const size_t fs = 3 * (size_t)all.mesh.nverts;
+        assert_memory_equal(part.frames, all.frames + 3 * fs, sizeof(float) * 2 * fs);
+        rpl_anim_free(&all);
+        rpl_anim_free(&part);
+        free(pa);
+        free(pp);
+    }
+    snprintf(cmd, sizeof cmd, "cd '%s' && '%s' decode k.rpl -o x.pc2 --first 99 >/dev/null 2>&1",
+             dir, exe);
+    status = system(cmd);
+    assert_int_equal(WEXITSTATUS(status), 1);
     /* outputs are kept without --force; bad streams are bad input (exit 1) */
     snprintf(cmd, sizeof cmd, "cd '%s' && '%s' encode s.pc2 -o s.rpl >/dev/null 2>&1", dir, exe);
     status = system(cmd);
