@@ -32,3 +32,9 @@ endif
 if encoder
   bench_codec = executable('bench_codec', 'bench_codec.c', dependencies: ripple_static_dep)
 endif
+
+# The range coder against zstd on the codec's real residuals (bench_symbols ANIM [STEP]).
+if encoder
+  bench_symbols = executable('bench_symbols', 'bench_symbols.c',
+    dependencies: [ripple_static_dep, zstd_dep, m_dep])
+endif

@@ -101,7 +101,7 @@ void rpl_coef_model_set_reference(rpl_coef_model *m, const int32_t *q)
 }
 
 int rpl_coef_decode_frame(rpl_coef_model *m, rpl_rc_dec *rd, int iframe, int32_t *qc,
-                          size_t *bad_entry)
+                          size_t *bad_entry, int32_t *resid)
 {
     for (uint32_t b = 0; b < m->nbands; b++) {
         unsigned mode = RPL_COEF_INTRA;
@@ -114,6 +114,8 @@ int rpl_coef_decode_frame(rpl_coef_model *m, rpl_rc_dec *rd, int iframe, int32_t
             for (size_t c = 0; c < 3; c++) {
                 size_t i = 3 * j + c;
                 r[c] = rpl_rc_dec_sint(rd, rpl_coef_ctx(m, b, i, mode));
+                if (resid)
+                    resid[i] = r[c];
                 int64_t v = (int64_t)r[c] + rpl_coef_pred(m, i, mode);
                 if (v > RPL_QUANT_MAX || v < -RPL_QUANT_MAX) {
                     *bad_entry = i;

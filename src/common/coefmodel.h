@@ -110,8 +110,9 @@ static inline void rpl_coef_set_mag(rpl_coef_model *m, size_t j, const int32_t r
  * updates the model (q2 = q1, q1 = qc). iframe: the block's first frame (no mode bins, intra).
  * Returns RPL_OK, or RPL_ERR_FORMAT with *bad_entry set when a value leaves
  * [-RPL_QUANT_MAX, RPL_QUANT_MAX] (the range decoder's own error is checked by the caller
- * with rpl_rc_dec_end()). No allocation. */
+ * with rpl_rc_dec_end()). resid (3 * ncoef, may be NULL) receives the coded residuals, for
+ * measurements (bench/bench_symbols.c). No allocation. */
 int rpl_coef_decode_frame(rpl_coef_model *m, rpl_rc_dec *rd, int iframe, int32_t *qc,
-                          size_t *bad_entry);
+                          size_t *bad_entry, int32_t *resid);
 
 #endif

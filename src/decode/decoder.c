@@ -17,6 +17,7 @@
 #include "common/pyramid.h"
 #include "common/quant.h"
 #include "common/rangedec.h"
+#include "decode/decoder_internal.h"
 
 /* What the decoder waits for next. */
 enum { ST_HEADER, ST_MESH, ST_HIER, ST_INDX, ST_BLCK, ST_FRAMES, ST_ENDED };
@@ -50,6 +51,10 @@ struct rpl_decoder {
     uint32_t skip;        /* frames still to decode without handing out (after a seek) */
     uint32_t delivered;   /* frames handed out */
     int ready;            /* a decoded frame waits in recf */
+    /* measurements only (decoder_internal.h): the residuals of every frame */
+    rpl_symbol_sink sink;
+    void *sink_user;
+    int32_t *sink_resid;
 };
 
 void rpl_decoder_default_params(rpl_decoder_params *p)
@@ -109,6 +114,7 @@ void rpl_decoder_destroy(rpl_decoder **dp)
     free(d->blocks);
     free(d->qc);
     free(d->rec);
+    free(d->sink_resid);
     free(d->recf);
     free(d);
     *dp = NULL;
@@ -319,7 +325,7 @@ static int on_frame(rpl_decoder *d, const rpl_container_chunk *c)
     rpl_rc_dec rd;
     rpl_rc_dec_init(&rd, c->payload, c->size);
     size_t bad = 0;
-    if (rpl_coef_decode_frame(&d->m, &rd, iframe, d->qc, &bad) < 0)
+    if (rpl_coef_decode_frame(&d->m, &rd, iframe, d->qc, &bad, d->sink_resid) < 0)
         return fail(d, RPL_ERR_FORMAT, at + (int64_t)rpl_rc_dec_consumed(&rd),
                     "frame %u: coefficient %zu out of range", f, bad / 3);
     int st = rpl_rc_dec_end(&rd);
@@ -359,6 +365,8 @@ static int on_frame(rpl_decoder *d, const rpl_container_chunk *c)
                                       NULL);
         rpl_coef_model_set_reference(&d->m, d->qc);
     }
+    if (d->sink)
+        d->sink(d->sink_user, f, iframe, d->sink_resid, 3 * d->nc, c->size);
     d->frames_done++;
     if (++d->in_block == d->blocks[d->block].frames) {
         d->block++;
@@ -553,4 +561,16 @@ int64_t rpl_decoder_error_offset(const rpl_decoder *d)
 const char *rpl_decoder_error_message(const rpl_decoder *d)
 {
     return d && d->err ? d->err_msg : "";
+}
+
+int rpl_decoder_set_symbol_sink(rpl_decoder *d, rpl_symbol_sink fn, void *user)
+{
+    if (!d || d->stage < ST_INDX || d->sink_resid)
+        return RPL_ERR_INVALID_ARG;
+    d->sink_resid = malloc(sizeof(int32_t) * 3 * (d->nc ? d->nc : 1));
+    if (!d->sink_resid)
+        return RPL_ERR_NOMEM;
+    d->sink = fn;
+    d->sink_user = user;
+    return RPL_OK;
 }
