@@ -170,8 +170,9 @@ int main(int argc, char **argv)
     printf("encode_Mvf_s %.3f\ndecode_Mvf_s %.3f\n", vf / median(te, reps) * 1e-6,
            vf / median(td, reps) * 1e-6);
     printf("decoder_peak_bytes %lld\ndecoder_container_buffers %lld\n"
-           "decoder_bytes_per_vertex %.1f\n",
-           (long long)peak, (long long)fixed, (double)(peak - fixed) / nv);
+           "decoder_bytes_per_vertex %.1f\ndecoder_estimate_bytes %llu\n",
+           (long long)peak, (long long)fixed, (double)(peak - fixed) / nv,
+           (unsigned long long)rpl_decoder_memory_estimate(NULL, nv, a.mesh.ntris));
     free(xyz);
     free(s);
     rpl_anim_free(&a);

@@ -38,6 +38,7 @@
 #ifndef NO_INTERPOSE
 static uint64_t n_alloc;     /* allocations since the counter was last cleared */
 static int64_t live;         /* bytes allocated and not freed */
+static int64_t peak;         /* the most live bytes since count_start() */
 static uint64_t fail_at;     /* 0: never; else the fail_at-th allocation (from 1) fails */
 static int counting;
 
@@ -61,6 +62,8 @@ void *malloc(size_t n)
     void *p = __libc_malloc(n);
     if (p && counting)
         live += (int64_t)malloc_usable_size(p);
+    if (live > peak)
+        peak = live;
     return p;
 }
 
@@ -71,6 +74,8 @@ void *calloc(size_t a, size_t b)
     void *p = __libc_calloc(a, b);
     if (p && counting)
         live += (int64_t)malloc_usable_size(p);
+    if (live > peak)
+        peak = live;
     return p;
 }
 
@@ -82,6 +87,8 @@ void *realloc(void *q, size_t n)
     void *p = __libc_realloc(q, n);
     if (p && counting)
         live += (int64_t)malloc_usable_size(p) - old;
+    if (live > peak)
+        peak = live;
     return p;
 }
 
@@ -100,6 +107,7 @@ static void count_start(uint64_t fail)
 {
     n_alloc = 0;
     live = 0;
+    peak = 0;
     fail_at = fail;
     counting = 1;
 }
@@ -188,7 +196,7 @@ static void test_no_allocation_per_frame(void **state)
     uint32_t nf = 0;
     count_start(0);
     int st = decode_all(&fx, xyz, allocs, after, &nf);
-    int64_t left = live;
+    int64_t left = live, top = peak;
     count_stop();
     assert_int_equal(st, RPL_END);
     assert_int_equal(nf, 12);
@@ -202,6 +210,26 @@ static void test_no_allocation_per_frame(void **state)
      * the usable flaps of each I-frame's geometry, so it may differ by a few bytes) */
     for (uint32_t f = 4; f < 12; f++)
         assert_true(llabs(after[f] - after[f % 4]) <= after[f % 4] / 100);
+    /* the estimate a caller can check before decoding bounds the peak */
+    assert_true((uint64_t)top <= rpl_decoder_memory_estimate(NULL, fx.a.mesh.nverts,
+                                                             fx.a.mesh.ntris));
+    /* and a cap below it refuses the stream at its header, before allocating for it */
+    {
+        rpl_decoder_params dp;
+        rpl_decoder_default_params(&dp);
+        dp.max_memory = rpl_decoder_memory_estimate(&dp, fx.a.mesh.nverts, fx.a.mesh.ntris) - 1;
+        rpl_decoder *d = NULL;
+        assert_int_equal(rpl_decoder_create(&d, &dp), RPL_OK);
+        rpl_in_buffer in = {fx.s, fx.n, 0};
+        assert_int_equal(rpl_decoder_push(d, &in), RPL_ERR_LIMIT);
+        assert_int_equal(rpl_decoder_error_offset(d), 20);
+        rpl_decoder_destroy(&d);
+        dp.max_memory += 1;
+        assert_int_equal(rpl_decoder_create(&d, &dp), RPL_OK);
+        in.pos = 0;
+        assert_int_equal(rpl_decoder_push(d, &in), RPL_OK);
+        rpl_decoder_destroy(&d);
+    }
     /* for docs/results.md: the decoder's heap per vertex (container buffers apart) */
     printf("# decoder heap after frame 1: %lld bytes, %u vertices\n", (long long)after[1],
            fx.a.mesh.nverts);

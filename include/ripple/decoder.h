@@ -75,7 +75,18 @@ typedef struct rpl_decoder_params {
     uint32_t max_frames;     /**< default RPL_DEFAULT_MAX_FRAMES */
     uint32_t max_chunk_size; /**< largest chunk payload accepted, and the size of the input
                                   buffer the decoder allocates; default 16 MiB */
+    uint64_t max_memory;     /**< 0: no cap (default); else a stream whose
+                                  rpl_decoder_memory_estimate() exceeds it is RPL_ERR_LIMIT,
+                                  refused when its header arrives, before anything is
+                                  allocated for it */
 } rpl_decoder_params;
+
+/** An upper bound of the heap a decoder with params p (NULL: defaults) uses for a stream of
+ * `vertices` and `triangles`, container buffers included, whatever the number of frames:
+ * the sizes of its structures per vertex and per triangle, rounded up (tests/
+ * test_decoder_alloc.c checks that the measured peak stays below it). Thread-safe. */
+RPL_API uint64_t rpl_decoder_memory_estimate(const rpl_decoder_params *p, uint32_t vertices,
+                                             uint32_t triangles);
 
 /** Fills p with the defaults. NULL is ignored. Thread-safe. */
 RPL_API void rpl_decoder_default_params(rpl_decoder_params *p);

@@ -65,6 +65,28 @@ void rpl_decoder_default_params(rpl_decoder_params *p)
     p->max_triangles = RPL_DEFAULT_MAX_TRIANGLES;
     p->max_frames = RPL_DEFAULT_MAX_FRAMES;
     p->max_chunk_size = RPL_CONTAINER_DEFAULT_MAX_CHUNK;
+    p->max_memory = 0;
+}
+
+/* Per vertex and per triangle, rounded up from the structures (measured 1.4-1.6 KB per
+ * vertex of the shared sequences at the peak, an I-frame's pyramid rebuild): the mesh and
+ * hierarchy, one pyramid (relaxation rows of both phases, sweep schedule, start rows, frame
+ * stencils), the work arrays, the coefficient model, and the relaxation build's scratch. */
+#define RPL_DECODER_BYTES_PER_VERTEX 3072u
+#define RPL_DECODER_BYTES_PER_TRIANGLE 256u
+#define RPL_DECODER_FIXED_BYTES (1u << 20) /* contexts, the decoder struct, zstd's state */
+
+uint64_t rpl_decoder_memory_estimate(const rpl_decoder_params *p, uint32_t vertices,
+                                     uint32_t triangles)
+{
+    rpl_decoder_params d;
+    if (!p) {
+        rpl_decoder_default_params(&d);
+        p = &d;
+    }
+    return (uint64_t)p->max_chunk_size + RPL_CONTAINER_DEFAULT_MAX_HEADER +
+           RPL_DECODER_FIXED_BYTES + (uint64_t)RPL_DECODER_BYTES_PER_VERTEX * vertices +
+           (uint64_t)RPL_DECODER_BYTES_PER_TRIANGLE * triangles;
 }
 
 int rpl_decoder_create(rpl_decoder **out, const rpl_decoder_params *params)
@@ -173,6 +195,14 @@ static int on_header(rpl_decoder *d, const rpl_stream_header *h)
                     b->even_first, b->gs_step, b->feature_sigma);
     if (h->vertices == 0 || h->triangles == 0)
         return fail(d, RPL_ERR_FORMAT, 20, "a stream without vertices or triangles");
+    if (d->params.max_memory) {
+        uint64_t need = rpl_decoder_memory_estimate(&d->params, h->vertices, h->triangles);
+        if (need > d->params.max_memory)
+            return fail(d, RPL_ERR_LIMIT, 20,
+                        "%u vertices and %u triangles need up to %llu bytes; the limit is %llu",
+                        h->vertices, h->triangles, (unsigned long long)need,
+                        (unsigned long long)d->params.max_memory);
+    }
     if (b->blocks == 0 || b->blocks > h->frames)
         return fail(d, RPL_ERR_FORMAT, RPL_HEADER_FIXED_SIZE + 41,
                     "%u blocks for %u frames", b->blocks, h->frames);
