@@ -8,6 +8,16 @@
 #include "io/atomic.h"
 #include "json.h"
 #include "options.h"
+#include "progress.h"
+
+/* The encoder's progress callback: the bar of cli/progress.h. */
+static void on_progress(void *user, uint32_t done, uint32_t total)
+{
+    cli_progress *p = user;
+    if (p->total != total)
+        p->total = total;
+    progress_update(p, done);
+}
 
 static const char encode_help[] =
     "usage: ripple encode [OPTIONS] IN -o OUT.rpl\n"
@@ -36,6 +46,8 @@ static const char encode_help[] =
     "  --sweeps N          Gauss-Seidel sweeps of the subdivision (0..64, default 9)\n"
     "  --sweep-step W      their relaxation factor (0 < W < 2, default 1.3)\n"
     "  --sweep-start S     their start: cluster, even-row, even-mean (default), propagate\n"
+    "  --meta TEXT         store TEXT (UTF-8, e.g. \"author=me\") in the stream's meta chunk;\n"
+    "                      ripple info shows it\n"
     "rate control (at most one, not with --step; each searches the step with whole encodes):\n"
     "  --bpvf R            the whole file within +-5% of R bits per vertex per frame\n"
     "  --max-error E       every vertex on every frame within E (relative to the\n"
@@ -46,7 +58,7 @@ static const char encode_help[] =
 
 enum { OPT_STEP = OPT_FIRST_LOCAL, OPT_KEYINT, OPT_LAMBDA, OPT_MAXDEV, OPT_TRATIO, OPT_IRATIO,
        OPT_LRATIO, OPT_BPVF, OPT_MAX_ERROR, OPT_QUALITY, OPT_RELAX, OPT_SWEEPS, OPT_SWSTEP,
-       OPT_SWSTART };
+       OPT_SWSTART, OPT_META };
 
 /* The value of a rate-control option: a positive finite number (quality: in [1, 100]).
  * Returns 0, or -1 after printing the usage error. */
@@ -99,6 +111,7 @@ int cmd_encode(int argc, char **argv)
         {"sweeps", required_argument, NULL, OPT_SWEEPS},
         {"sweep-step", required_argument, NULL, OPT_SWSTEP},
         {"sweep-start", required_argument, NULL, OPT_SWSTART},
+        {"meta", required_argument, NULL, OPT_META},
         {"bpvf", required_argument, NULL, OPT_BPVF},
         {"max-error", required_argument, NULL, OPT_MAX_ERROR},
         {"quality", required_argument, NULL, OPT_QUALITY},
@@ -136,6 +149,13 @@ int cmd_encode(int argc, char **argv)
                                                : &ep.quality;
             if (parse_target(name, optarg, v, &seen) < 0)
                 return EXIT_USAGE;
+            continue;
+        }
+        if (opt == OPT_META) {
+            if (strlen(optarg) > RPL_ENCODER_MAX_METADATA)
+                return cli_usage_error("encode", "--meta: at most %d bytes",
+                                       RPL_ENCODER_MAX_METADATA);
+            ep.metadata = optarg;
             continue;
         }
         if (opt == OPT_RELAX) {
@@ -242,10 +262,15 @@ int cmd_encode(int argc, char **argv)
      * without memory for it the stats line just leaves them out */
     float *rec = malloc(sizeof(float) * 3 * (size_t)a.mesh.nverts * a.nframes);
     ep.reconstruction = rec;
+    cli_progress pr;
+    progress_begin(&pr, "encode", a.nframes, c.quiet || c.json);
+    ep.progress = on_progress;
+    ep.progress_user = &pr;
     struct timespec t0, t1;
     clock_gettime(CLOCK_MONOTONIC, &t0);
     st = rpl_encode_anim(&a, &ep, &buf, &size, &s, &d);
     clock_gettime(CLOCK_MONOTONIC, &t1);
+    progress_end(&pr);
     const double secs = (double)(t1.tv_sec - t0.tv_sec) + 1e-9 * (double)(t1.tv_nsec - t0.tv_nsec);
     if (st < 0) {
         free(rec);

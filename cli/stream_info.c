@@ -29,6 +29,12 @@ static int on_chunk(void *ctx, const rpl_container_chunk *c)
         s->blocks++;
         s->after_blck = 1;
     }
+    if (c->id == RPL_TAG_META && !s->meta_bytes && c->size) {
+        size_t k = c->size < sizeof s->meta - 1 ? c->size : sizeof s->meta - 1;
+        memcpy(s->meta, c->payload, k);
+        s->meta[k] = 0;
+        s->meta_bytes = c->size;
+    }
     if (c->id == RPL_TAG_FRAM) {
         s->frame_chunks++;
         if (s->after_blck)
@@ -165,6 +171,16 @@ void stream_info_print_text(const char *path, const stream_info *s)
            vf > 0 ? 8.0 * tag_bytes(s, "MESH") / vf : 0, vf > 0 ? 8.0 * tag_bytes(s, "HIER") / vf : 0,
            vf > 0 ? 8.0 * (tag_bytes(s, "BLCK") + tag_bytes(s, "FRAM")) / vf : 0,
            vf > 0 ? 8.0 * (double)(s->bytes - chunk_bytes(s)) / vf : 0);
+    if (s->meta_bytes) {
+        printf("  metadata      ");
+        for (const char *p = s->meta; *p; p++) { /* lines indented; control characters as spaces */
+            if (*p == '\n')
+                fputs("\n                ", stdout);
+            else
+                putchar((unsigned char)*p < 0x20 ? ' ' : *p);
+        }
+        printf("%s\n", s->meta_bytes >= sizeof s->meta ? " ..." : "");
+    }
     printf("  chunks       ");
     for (uint32_t i = 0; i < s->ntags; i++)
         printf(" %s x%u (%llu B)", s->tags[i].tag, s->tags[i].count,
@@ -189,6 +205,8 @@ void stream_info_print_json(json_out *j, const char *path, const stream_info *s)
     json_uint(j, "keyframe_interval", s->keyframe_interval);
     json_uint(j, "iframe_bytes", s->iframe_bytes);
     json_uint(j, "coder_version", s->coder_version);
+    if (s->meta_bytes)
+        json_string(j, "metadata", s->meta);
     json_uint(j, "header_bytes", s->header_bytes);
     double vf = (double)s->vertices * s->frames;
     json_double(j, "bpvf_mesh", vf > 0 ? 8.0 * tag_bytes(s, "MESH") / vf : 0);

@@ -21,6 +21,8 @@ typedef struct stream_info {
     int coder_known;         /* the coder block below was read (coder version 1) */
     uint32_t coder_version, keyframe_interval;
     double rel_step;
+    char meta[512];          /* the first meta chunk's text (truncated), "" without one */
+    uint32_t meta_bytes;     /* its full length */
     uint32_t ntags;
     struct {
         char tag[5];

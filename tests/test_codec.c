@@ -380,6 +380,56 @@ static void test_keyframes_and_seek(void **state)
     }
 }
 
+/* rpl_container_parse callback: counts meta chunks whose payload is the text in ctx. */
+typedef struct {
+    const char *text;
+    int found;
+} meta_search;
+
+static int find_meta(void *ctx, const rpl_container_chunk *c)
+{
+    meta_search *m = ctx;
+    if (c->id == RPL_TAG_META && c->size == strlen(m->text) &&
+        !memcmp(c->payload, m->text, c->size))
+        m->found++;
+    return 0;
+}
+
+/* Metadata: stored in a meta chunk that decoders skip; the frames are the same. */
+static void test_metadata(void **state)
+{
+    (void)state;
+    rpl_anim a;
+    assert_int_equal(synth_grid(&a, 10, 8, 3), RPL_OK);
+    rpl_encoder_params p;
+    rpl_encoder_default_params(&p);
+    uint8_t *plain = NULL, *with = NULL;
+    size_t np = 0, nw = 0;
+    assert_int_equal(rpl_encode_anim(&a, &p, &plain, &np, NULL, NULL), RPL_OK);
+    p.metadata = "author=test\nsource=grid";
+    rpl_encode_stats st;
+    assert_int_equal(rpl_encode_anim(&a, &p, &with, &nw, &st, NULL), RPL_OK);
+    assert_int_equal(nw, np + 12 + strlen(p.metadata));
+    assert_int_equal(st.meta_bytes, 12 + strlen(p.metadata));
+    meta_search ms = {p.metadata, 0};
+    rpl_stream_header h;
+    assert_int_equal(rpl_container_parse(with, nw, NULL, &h, find_meta, &ms, NULL), 0);
+    assert_int_equal(ms.found, 1);
+    float *x = malloc(12 * (size_t)a.mesh.nverts * 3), *y = malloc(12 * (size_t)a.mesh.nverts * 3);
+    uint32_t g1 = 0, g2 = 0;
+    assert_int_equal(decode_split(plain, np, a.mesh.nverts, x, 3, &g1, split_all, 1), RPL_END);
+    assert_int_equal(decode_split(with, nw, a.mesh.nverts, y, 3, &g2, split_one, 1), RPL_END);
+    assert_int_equal(g1, 3);
+    assert_int_equal(g2, 3);
+    assert_memory_equal(x, y, 12 * (size_t)a.mesh.nverts * 3);
+    p.metadata = NULL;
+    free(x);
+    free(y);
+    free(plain);
+    free(with);
+    rpl_anim_free(&a);
+}
+
 /* Vertex normals out: unit, area-weighted, from the decoded positions. */
 static void test_normals(void **state)
 {
@@ -575,6 +625,7 @@ int main(void)
         cmocka_unit_test(test_prefixes_and_flips),
         cmocka_unit_test(test_keyframes_and_seek),
         cmocka_unit_test(test_normals),
+        cmocka_unit_test(test_metadata),
         cmocka_unit_test(test_api),
         cmocka_unit_test(test_cli_round_trip),
     };

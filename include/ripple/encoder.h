@@ -27,6 +27,7 @@ struct rpl_anim; /* io.h */
 #define RPL_ENCODER_DEFAULT_TANGENT_RATIO 1.5
 #define RPL_ENCODER_DEFAULT_IFRAME_RATIO 0.25
 #define RPL_ENCODER_DEFAULT_LEVEL_RATIO 0.8
+#define RPL_ENCODER_MAX_METADATA 65536
 
 /** Encoder settings. Fill with rpl_encoder_default_params(), then change what you need. */
 typedef struct rpl_encoder_params {
@@ -72,6 +73,14 @@ typedef struct rpl_encoder_params {
     double gs_step;
     uint8_t sweep_start;
     uint8_t even_first;
+    /** Optional: called after each encoded frame with the frames done so far and the total
+     * (rate control: per pass, done restarting at 1), from the encoding thread. NULL: none. */
+    void (*progress)(void *user, uint32_t done, uint32_t total);
+    void *progress_user;
+    /** Optional NUL-terminated UTF-8 text stored in the stream's `meta` chunk (at most
+     * RPL_ENCODER_MAX_METADATA bytes; decoders that do not want it skip it): e.g.
+     * "source=anim.pc2\nauthor=...". NULL: no meta chunk. */
+    const char *metadata;
     /** Optional, caller-owned: receives nframes * 3 * nverts floats, the positions the
      * decoder will output, bit for bit (the encoder's closed-loop reconstruction). NULL: not
      * wanted. Under rate control it holds the reconstruction of the returned stream. */
@@ -104,14 +113,15 @@ typedef struct rpl_encoder_params {
 } rpl_encoder_params;
 
 /** What rpl_encode_anim() produced. Byte counts include the chunks' framing
- * (RPL_CHUNK_OVERHEAD = 12 bytes per chunk); total = header + mesh + hierarchy + coefficients
- * + 12 (the END chunk). */
+ * (RPL_CHUNK_OVERHEAD = 12 bytes per chunk); total = header + mesh + hierarchy + meta +
+ * coefficients + 12 (the END chunk). */
 typedef struct rpl_encode_stats {
     uint64_t total_bytes;
     uint64_t header_bytes;      /**< the stream header */
     uint64_t mesh_bytes;        /**< MESH chunk */
     uint64_t hierarchy_bytes;   /**< HIER chunk */
-    uint64_t coef_bytes;        /**< BLCK chunk and every FRAM chunk */
+    uint64_t coef_bytes;        /**< INDX, every BLCK and every FRAM chunk */
+    uint64_t meta_bytes;        /**< the meta chunk (0 without metadata) */
     uint64_t iframe_bytes;      /**< the first FRAM chunk (the first I-frame) */
     uint32_t levels;            /**< pyramid levels (M_0 included) */
     uint64_t clamped;           /**< quantised values clamped to +-2^30 (0 for sane steps) */

@@ -125,6 +125,10 @@ static int check_input(const rpl_anim *a, const rpl_encoder_params *params, doub
                         "step %g, start %u, even_first %u)",
                         params->relax_rule, params->feature_sigma, params->gs_sweeps,
                         params->gs_step, params->sweep_start, params->even_first);
+    if (params->metadata && strlen(params->metadata) > RPL_ENCODER_MAX_METADATA)
+        return rpl_fail(diag, RPL_ERR_INVALID_ARG, RPL_NOWHERE,
+                        "encode: metadata of %zu bytes (at most %d)", strlen(params->metadata),
+                        RPL_ENCODER_MAX_METADATA);
     if (!(params->level_ratio > 0) || !(params->level_ratio <= 4))
         return rpl_fail(diag, RPL_ERR_INVALID_ARG, RPL_NOWHERE,
                         "encode: level_ratio must be in (0, 4], not %g", params->level_ratio);
@@ -318,6 +322,10 @@ int rpl_encode_anim(const rpl_anim *a, const rpl_encoder_params *params, uint8_t
     if ((st = rpl_container_write_chunk(&s->cw, "MESH", s->mesh_pl, mesh_bytes)) < 0 ||
         (st = rpl_container_write_chunk(&s->cw, "HIER", s->hier_pl, hier_bytes)) < 0)
         goto done;
+    if (params->metadata && *params->metadata &&
+        (st = rpl_container_write_chunk(&s->cw, "meta", params->metadata,
+                                        strlen(params->metadata))) < 0)
+        goto done;
     const size_t indx_at = s->cw.size;
     if ((st = rpl_container_write_chunk(&s->cw, "INDX", s->indx, indx_size)) < 0)
         goto done;
@@ -343,6 +351,8 @@ int rpl_encode_anim(const rpl_anim *a, const rpl_encoder_params *params, uint8_t
             if (params->reconstruction)
                 memcpy(params->reconstruction + 3 * (size_t)nv * f, s->recf,
                        sizeof(float) * 3 * nv);
+            if (params->progress)
+                params->progress(params->progress_user, f + 1, nf);
             if (f == 0)
                 iframe_bytes = fb;
             if (f != f0)
@@ -380,8 +390,11 @@ int rpl_encode_anim(const rpl_anim *a, const rpl_encoder_params *params, uint8_t
         stats->header_bytes = header_bytes;
         stats->mesh_bytes = mesh_bytes + RPL_CHUNK_OVERHEAD;
         stats->hierarchy_bytes = hier_bytes + RPL_CHUNK_OVERHEAD;
+        stats->meta_bytes = params->metadata && *params->metadata
+                                ? strlen(params->metadata) + RPL_CHUNK_OVERHEAD
+                                : 0;
         stats->coef_bytes = total - header_bytes - stats->mesh_bytes - stats->hierarchy_bytes -
-                            RPL_CHUNK_OVERHEAD;
+                            stats->meta_bytes - RPL_CHUNK_OVERHEAD;
         stats->iframe_bytes = iframe_bytes;
         stats->levels = s->h.nlevels;
         stats->clamped = clamped;
