@@ -26,3 +26,49 @@ endif
 if encoder
   proto_rate = executable('proto_rate', 'proto_rate.c', dependencies: ripple_static_dep)
 endif
+
+# ripple against its peers, in one process (bench_peers DATA_DIR -o OUT; `meson compile -C
+# BUILD bench-peers` runs it on ../shared/data). Draco (C++) and meshoptimizer are optional:
+# without one, its peers are skipped.
+if encoder
+  peers_src = files('bench_peers.c', 'peers/common.c', 'peers/front.c', 'peers/heap.c',
+                    'peers/peer_draco.c', 'peers/peer_meshopt.c', 'peers/peer_qdz.c',
+                    'peers/peer_ripple.c')
+  peers_deps = [ripple_static_dep, zstd_dep, m_dep]
+  peers_args = []
+  # Debian 12 ships meshoptimizer without a pkg-config file (a CMake config only): look for
+  # the library and its header directly, so configuring needs no CMake.
+  meshopt_dep = cc.find_library('meshoptimizer', has_headers: ['meshoptimizer.h'], required: false)
+  if meshopt_dep.found()
+    peers_deps += meshopt_dep
+    peers_args += '-DBP_HAVE_MESHOPT'
+  endif
+  draco_dep = dependency('draco', required: false)
+  have_bench_cpp = draco_dep.found() and add_languages('cpp', required: false, native: false)
+  if have_bench_cpp
+    peers_src += files('peers/draco_peer.cc')
+    peers_deps += draco_dep
+    peers_args += '-DBP_HAVE_DRACO'
+  endif
+  # Decoder memory: every malloc / free of the statically linked ripple goes through
+  # peers/heap.c (ld --wrap).
+  heap_wrap = ['-Wl,--wrap=malloc', '-Wl,--wrap=calloc', '-Wl,--wrap=realloc', '-Wl,--wrap=free']
+  peers_link = []
+  if cc.has_multi_link_arguments(heap_wrap) and cc.has_function('malloc_usable_size', prefix: '#include <malloc.h>')
+    peers_link = heap_wrap
+    peers_args += '-DBP_HAVE_HEAP'
+  endif
+  summary({'Draco (libdraco-dev)': have_bench_cpp, 'meshoptimizer (libmeshoptimizer-dev)': meshopt_dep.found(),
+           'decoder heap (ld --wrap)': peers_link.length() > 0}, section: 'bench_peers')
+  bench_peers = executable('bench_peers', peers_src, dependencies: peers_deps,
+    c_args: peers_args, cpp_args: peers_args + ['-std=c++17'], link_args: peers_link,
+    override_options: ['cpp_std=c++17'])
+  # The smoke test: a small synthetic animation through every peer (no ../shared needed).
+  test('bench_peers_synthetic', bench_peers,
+       args: ['--synthetic', '--quick', '--reps', '1', '--zstd-level', '3', '-o',
+              meson.current_build_dir() / 'bench-peers-smoke'],
+       suite: 'bench', timeout: 120)
+  run_target('bench-peers', command: [bench_peers,
+    meson.project_source_root() / '..' / 'shared' / 'data', '-o',
+    meson.project_build_root() / 'bench-out'])
+endif
