@@ -46,7 +46,7 @@ typedef struct row {
     rpl_metrics_result m;
     double enc_cpu, dec_cpu, enc_wall, dec_wall; /* medians, seconds */
     int ok;
-    char verified[200];
+    char verified[256];
 } row;
 
 typedef struct opts {

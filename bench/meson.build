@@ -29,8 +29,9 @@ endif
 
 # ripple against its peers, in one process (bench_peers DATA_DIR -o OUT; `meson compile -C
 # BUILD bench-peers` runs it on ../shared/data). Draco (C++) and meshoptimizer are optional:
-# without one, its peers are skipped.
-if encoder
+# without one, its peers are skipped. Not in libFuzzer builds (clang-instrumented C linked by
+# the C++ linker of the Draco adapter).
+if encoder and not fuzz
   peers_src = files('bench_peers.c', 'peers/common.c', 'peers/front.c', 'peers/heap.c',
                     'peers/peer_draco.c', 'peers/peer_meshopt.c', 'peers/peer_qdz.c',
                     'peers/peer_ripple.c')
