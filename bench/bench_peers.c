@@ -36,6 +36,10 @@
 #include "peers/heap.h"
 #include "peers/peers.h"
 
+#ifdef RPL_HAVE_PLOT
+#include "plot.h" /* cli/plot.h: rpl_plot_rd(), rpl_plot_series (another branch; see emit_plot) */
+#endif
+
 enum { MAX_PEERS = 8, MAX_SEQS = 64, MAX_REPS = 15 };
 
 typedef struct row {
@@ -347,10 +351,12 @@ static int write_csv(const char *dir, const bp_seq *s, const row *rows, size_t n
     return 0;
 }
 
-/* The rate-distortion plot of a sequence: one series per codec (bpvf against KG and normal
- * error). cli/plot.{h,c} (rpl_plot_rd, cairo) lives on another branch; once it is merged,
- * the bench's meson.build links it and defines RPL_HAVE_PLOT, and this draws
- * OUT_DIR/<seq>.png. Without it this is a no-op. */
+/* emit_plot(): the rate-distortion plot of a sequence, OUT_DIR/<seq>.png, one series per
+ * codec (bpvf against KG and against mean normal error). cli/plot.{h,c} (rpl_plot_rd, cairo)
+ * lives on another branch. After merging it, bench/meson.build only has to add cli/plot.c
+ * (or its library), the cairo dependency, the cli include directory and
+ * -DRPL_HAVE_PLOT to bench_peers; the body below is then compiled. Without RPL_HAVE_PLOT
+ * this is a no-op. */
 static int emit_plot(const char *dir, const bp_seq *s, const bp_peer *peers, int npeers,
                      const row *rows, size_t nrows)
 {
