@@ -73,7 +73,7 @@ static void dr_release(bp_peer *p)
 
 int bp_peer_draco(bp_peer *p, int quick, int speed)
 {
-    static const double full[] = {7, 8, 9, 10, 11, 12, 14}, q[] = {8, 10, 12};
+    static const double full[] = {8, 9, 10, 11, 12, 14}, q[] = {8, 10, 12};
     memset(p, 0, sizeof *p);
     dr_state *st = calloc(1, sizeof *st);
     if (!st)
@@ -83,7 +83,7 @@ int bp_peer_draco(bp_peer *p, int quick, int speed)
     p->name = "draco_edgebreaker";
     p->param = "qbits";
     p->family = BP_FAMILY_PEER;
-    p->nset = quick ? 3 : 7;
+    p->nset = quick ? 3 : 6;
     memcpy(p->set, quick ? q : full, sizeof(double) * p->nset);
     p->prepare = dr_prepare;
     p->encode = dr_encode;

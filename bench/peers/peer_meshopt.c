@@ -207,7 +207,7 @@ static void mo_release(bp_peer *p)
 
 int bp_peer_meshopt(bp_peer *p, int quick, int delta, int zstd)
 {
-    static const double full[] = {7, 8, 9, 10, 11, 12, 14, 16}, q[] = {8, 10, 12};
+    static const double full[] = {8, 9, 10, 11, 12, 14, 16}, q[] = {8, 10, 12};
     memset(p, 0, sizeof *p);
     mo_cfg *m = calloc(1, sizeof *m);
     if (!m)
@@ -218,7 +218,7 @@ int bp_peer_meshopt(bp_peer *p, int quick, int delta, int zstd)
     p->name = names[delta != 0][zstd != 0];
     p->param = "bits";
     p->family = zstd ? BP_FAMILY_PEER : BP_FAMILY_OTHER;
-    p->nset = quick ? 3 : 8;
+    p->nset = quick ? 3 : 7;
     memcpy(p->set, quick ? q : full, sizeof(double) * p->nset);
     p->encode = mo_encode;
     p->decode = mo_decode;

@@ -145,12 +145,12 @@ static int qdz_verify(bp_peer *p, const bp_seq *s, double v, const float *frames
 
 int bp_peer_quant_delta_zstd(bp_peer *p, int quick)
 {
-    static const double full[] = {7, 8, 9, 10, 11, 12, 14, 16}, q[] = {8, 10, 12};
+    static const double full[] = {8, 9, 10, 11, 12, 14, 16}, q[] = {8, 10, 12};
     memset(p, 0, sizeof *p);
     p->name = "quant_delta_zstd";
     p->param = "bits";
     p->family = BP_FAMILY_PEER;
-    p->nset = quick ? 3 : 8;
+    p->nset = quick ? 3 : 7;
     memcpy(p->set, quick ? q : full, sizeof(double) * p->nset);
     p->encode = qdz_encode;
     p->decode = qdz_decode;

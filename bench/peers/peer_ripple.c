@@ -116,8 +116,10 @@ static void rp_release(bp_peer *p)
 
 int bp_peer_ripple(bp_peer *p, int quick)
 {
-    static const double full[] = {0.000125, 0.00025, 0.0005, 0.001, 0.002, 0.004, 0.008};
-    static const double q[] = {0.0005, 0.002, 0.008};
+    /* factor 2 apart, down to where the finest KG and normal targets are reached on every
+     * shared sequence (chicken-crossing needs the smallest steps) */
+    static const double full[] = {3.125e-5, 6.25e-5, 1.25e-4, 2.5e-4, 5e-4, 1e-3, 2e-3, 4e-3};
+    static const double q[] = {2.5e-4, 1e-3, 4e-3};
     memset(p, 0, sizeof *p);
     rp_state *st = calloc(1, sizeof *st);
     if (!st)
@@ -126,7 +128,7 @@ int bp_peer_ripple(bp_peer *p, int quick)
     p->name = "ripple";
     p->param = "rel_step";
     p->family = BP_FAMILY_RIPPLE;
-    p->nset = quick ? 3 : 7;
+    p->nset = quick ? 3 : 8;
     memcpy(p->set, quick ? q : full, sizeof(double) * p->nset);
     p->prepare = rp_prepare;
     p->encode = rp_encode;
