@@ -69,6 +69,11 @@ if encoder and not fuzz
        args: ['--synthetic', '--quick', '--reps', '1', '--zstd-level', '3', '-o',
               meson.current_build_dir() / 'bench-peers-smoke'],
        suite: 'bench', timeout: 120)
+  if tests_on
+    test('bench_front', executable('test_bench_front', 'peers/test_front.c', 'peers/front.c',
+                                   dependencies: [cmocka_dep, m_dep]),
+         protocol: 'tap', env: ['CMOCKA_MESSAGE_OUTPUT=TAP'], suite: 'bench')
+  endif
   run_target('bench-peers', command: [bench_peers,
     meson.project_source_root() / '..' / 'shared' / 'data', '-o',
     meson.project_build_root() / 'bench-out'])
