@@ -353,10 +353,10 @@ static int write_csv(const char *dir, const bp_seq *s, const row *rows, size_t n
 
 /* emit_plot(): the rate-distortion plot of a sequence, OUT_DIR/<seq>.png, one series per
  * codec (bpvf against KG and against mean normal error). cli/plot.{h,c} (rpl_plot_rd, cairo)
- * lives on another branch. After merging it, bench/meson.build only has to add cli/plot.c
- * (or its library), the cairo dependency, the cli include directory and
- * -DRPL_HAVE_PLOT to bench_peers; the body below is then compiled. Without RPL_HAVE_PLOT
- * this is a no-op. */
+ * lives on another branch (main, since this was written); its cli/meson.build declares
+ * plot_dep (cairo, -DRPL_HAVE_PLOT) when cairo is found, and bench/meson.build links it when
+ * that variable exists, so the body below is compiled then. Without RPL_HAVE_PLOT this is a
+ * no-op. */
 static int emit_plot(const char *dir, const bp_seq *s, const bp_peer *peers, int npeers,
                      const row *rows, size_t nrows)
 {
@@ -377,7 +377,7 @@ static int emit_plot(const char *dir, const bp_seq *s, const bp_peer *peers, int
     }
     char path[4096], err[256];
     snprintf(path, sizeof path, "%s/%s.png", dir, s->name);
-    if (rpl_plot_rd(path, s->name, ser, ns, err, sizeof err)) {
+    if (rpl_plot_rd(path, s->name, ser, ns, 1 /* force: replace */, err, sizeof err)) {
         fprintf(stderr, "bench_peers: %s: %s\n", path, err);
         return -1;
     }

@@ -59,6 +59,10 @@ if encoder and not fuzz
     peers_link = heap_wrap
     peers_args += '-DBP_HAVE_HEAP'
   endif
+  # Rate-distortion PNGs through cli/plot (cairo) when the CLI declared plot_dep.
+  if is_variable('plot_dep')
+    peers_deps += get_variable('plot_dep')
+  endif
   summary({'Draco (libdraco-dev)': have_bench_cpp, 'meshoptimizer (libmeshoptimizer-dev)': meshopt_dep.found(),
            'decoder heap (ld --wrap)': peers_link.length() > 0}, section: 'bench_peers')
   bench_peers = executable('bench_peers', peers_src, dependencies: peers_deps,
