@@ -46,6 +46,9 @@ static const char encode_help[] =
     "  --sweeps N          Gauss-Seidel sweeps of the subdivision (0..64, default 9)\n"
     "  --sweep-step W      their relaxation factor (0 < W < 2, default 1.3)\n"
     "  --sweep-start S     their start: cluster, even-row, even-mean (default), propagate\n"
+    "  --long-term-lag L   predict bands from the previous cycle of a looping motion, L\n"
+    "                      frames back: auto (default: the encoder looks for a loop), off,\n"
+    "                      or 2..64\n"
     "  --meta TEXT         store TEXT (UTF-8, e.g. \"author=me\") in the stream's meta chunk;\n"
     "                      ripple info shows it\n"
     "rate control (at most one, not with --step; each searches the step with whole encodes):\n"
@@ -58,7 +61,7 @@ static const char encode_help[] =
 
 enum { OPT_STEP = OPT_FIRST_LOCAL, OPT_KEYINT, OPT_LAMBDA, OPT_MAXDEV, OPT_TRATIO, OPT_IRATIO,
        OPT_LRATIO, OPT_BPVF, OPT_MAX_ERROR, OPT_QUALITY, OPT_RELAX, OPT_SWEEPS, OPT_SWSTEP,
-       OPT_SWSTART, OPT_META };
+       OPT_SWSTART, OPT_META, OPT_LAG };
 
 /* The value of a rate-control option: a positive finite number (quality: in [1, 100]).
  * Returns 0, or -1 after printing the usage error. */
@@ -112,6 +115,7 @@ int cmd_encode(int argc, char **argv)
         {"sweep-step", required_argument, NULL, OPT_SWSTEP},
         {"sweep-start", required_argument, NULL, OPT_SWSTART},
         {"meta", required_argument, NULL, OPT_META},
+        {"long-term-lag", required_argument, NULL, OPT_LAG},
         {"bpvf", required_argument, NULL, OPT_BPVF},
         {"max-error", required_argument, NULL, OPT_MAX_ERROR},
         {"quality", required_argument, NULL, OPT_QUALITY},
@@ -149,6 +153,20 @@ int cmd_encode(int argc, char **argv)
                                                : &ep.quality;
             if (parse_target(name, optarg, v, &seen) < 0)
                 return EXIT_USAGE;
+            continue;
+        }
+        if (opt == OPT_LAG) {
+            char *end;
+            long v = strtol(optarg, &end, 10);
+            if (!strcmp(optarg, "auto"))
+                ep.long_term_lag = -1;
+            else if (!strcmp(optarg, "off"))
+                ep.long_term_lag = 0;
+            else if (end != optarg && !*end && v >= 2 && v <= 64)
+                ep.long_term_lag = (int32_t)v;
+            else
+                return cli_usage_error("encode", "--long-term-lag is auto, off or 2..64, not '%s'",
+                                       optarg);
             continue;
         }
         if (opt == OPT_META) {
@@ -337,6 +355,8 @@ int cmd_encode(int argc, char **argv)
         json_uint(&j, "intra_bands", s.intra_bands);
         json_uint(&j, "delta_bands", s.delta_bands);
         json_uint(&j, "linear_bands", s.linear_bands);
+        json_uint(&j, "long_bands", s.long_bands);
+        json_uint(&j, "long_term_lag", s.long_term_lag);
         json_double(&j, "encode_seconds", secs);
         json_double(&j, "encode_Mvf_per_s", secs > 0 ? (double)nv * nf / secs * 1e-6 : 0.0);
         if (have_metrics) {
@@ -356,9 +376,15 @@ int cmd_encode(int argc, char **argv)
         if (s.passes && s.measured_max_error >= 0)
             printf(", measured max error %.6g of the diagonal\n", s.measured_max_error);
         printf("  %zu bytes, %.4f bpvf (mesh %.4f, hierarchy %.4f, coefficients %.4f; "
-               "%u blocks, I-frames %llu bytes)\n",
+               "%u blocks, I-frames %llu bytes%s)\n",
                size, bpvf, rpl_bpvf(s.mesh_bytes, nv, nf), rpl_bpvf(s.hierarchy_bytes, nv, nf),
-               rpl_bpvf(s.coef_bytes, nv, nf), s.blocks, (unsigned long long)s.iframes_bytes);
+               rpl_bpvf(s.coef_bytes, nv, nf), s.blocks, (unsigned long long)s.iframes_bytes,
+               s.long_term_lag ? ", looping motion" : "");
+        if (s.long_term_lag)
+            printf("  long-term prediction: lag %u frames, %llu of %llu bands\n", s.long_term_lag,
+                   (unsigned long long)s.long_bands,
+                   (unsigned long long)(s.intra_bands + s.delta_bands + s.linear_bands +
+                                        s.long_bands));
         printf("  error bound per vertex %g%s\n", s.max_error_bound,
                s.clamped ? " (exceeded: values were clamped)" : "");
         if (have_metrics)

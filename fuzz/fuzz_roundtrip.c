@@ -1,7 +1,8 @@
 /* Fuzz target: encode -> decode round trip (include/ripple/encoder.h, decoder.h). The input
  * builds a small animation: byte 0 chooses the shape (a grid of 2..9 x 2..9 vertices, a
  * sphere, or two components), byte 1 the frames (1..8), byte 2 the step (2^-(4 + b % 12)),
- * byte 3 the keyframe interval (0..7), byte 4 lambda and the maximum deviation; the rest
+ * byte 3 the keyframe interval (0..7) and the long-term lag, byte 4 lambda and the maximum
+ * deviation; the rest
  * displaces vertices (one signed byte per coordinate, cycled, scaled to the shape's size), so
  * the fuzzer explores folded, degenerate and jumping geometry. Always-on invariants: the
  * encoder succeeds on any finite animation; the stream decodes in one piece and in 1-byte
@@ -86,6 +87,8 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     p.keyframe_interval = data[3] % 8;
     p.rdo_lambda = (data[4] & 15) / 16.0;
     p.max_deviation = 0.5 + (data[4] >> 4) / 8.0;
+    /* byte 3's high bits: the long-term lag (auto, off, 2, 3) */
+    p.long_term_lag = (data[3] >> 6) == 0 ? -1 : (data[3] >> 6) == 1 ? 0 : (data[3] >> 6);
     float *rec = malloc(sizeof(float) * nc), *out = malloc(sizeof(float) * nc);
     FUZZ_CHECK(rec && out);
     p.reconstruction = rec;

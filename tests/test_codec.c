@@ -380,6 +380,48 @@ static void test_keyframes_and_seek(void **state)
     }
 }
 
+/* Long-term prediction: a motion that loops (6 frames, 3 cycles, moving on by a translation
+ * per cycle) is found by the encoder, coded with the long mode, and decodes to the closed
+ * loop, also with blocks shorter than two cycles and after a seek. */
+static void test_long_term(void **state)
+{
+    (void)state;
+    rpl_anim base, a;
+    assert_int_equal(synth_grid(&base, 16, 12, 6), RPL_OK);
+    assert_int_equal(synth_grid(&a, 16, 12, 18), RPL_OK);
+    const size_t fs = 3 * (size_t)a.mesh.nverts;
+    for (uint32_t f = 0; f < 18; f++)
+        for (size_t i = 0; i < fs; i++)
+            a.frames[fs * f + i] = base.frames[fs * (f % 6) + i] + (i % 3 == 0 ? 0.5f * (f / 6) : 0);
+    for (int variant = 0; variant < 3; variant++) {
+        rpl_encoder_params p;
+        rpl_encoder_default_params(&p);
+        p.keyframe_interval = variant == 1 ? 9 : 0;
+        p.long_term_lag = variant == 2 ? 0 : -1;
+        float *rec = malloc(sizeof(float) * fs * 18), *out = malloc(sizeof(float) * fs * 18);
+        p.reconstruction = rec;
+        uint8_t *s = NULL;
+        size_t n = 0;
+        rpl_encode_stats st;
+        assert_int_equal(rpl_encode_anim(&a, &p, &s, &n, &st, NULL), RPL_OK);
+        assert_int_equal(st.long_term_lag, variant == 2 ? 0 : 6);
+        if (variant == 2)
+            assert_int_equal(st.long_bands, 0);
+        else
+            assert_true(st.long_bands > 0);
+        uint32_t got = 0;
+        assert_int_equal(decode_split(s, n, a.mesh.nverts, out, 18, &got, split_random, 1),
+                         RPL_END);
+        assert_int_equal(got, 18);
+        assert_memory_equal(out, rec, sizeof(float) * fs * 18);
+        free(s);
+        free(rec);
+        free(out);
+    }
+    rpl_anim_free(&base);
+    rpl_anim_free(&a);
+}
+
 /* rpl_container_parse callback: counts meta chunks whose payload is the text in ctx. */
 typedef struct {
     const char *text;
@@ -626,6 +668,7 @@ int main(void)
         cmocka_unit_test(test_keyframes_and_seek),
         cmocka_unit_test(test_normals),
         cmocka_unit_test(test_metadata),
+        cmocka_unit_test(test_long_term),
         cmocka_unit_test(test_api),
         cmocka_unit_test(test_cli_round_trip),
     };

@@ -217,7 +217,10 @@ static void test_no_allocation_per_frame(void **state)
     {
         rpl_decoder_params dp;
         rpl_decoder_default_params(&dp);
-        dp.max_memory = rpl_decoder_memory_estimate(&dp, fx.a.mesh.nverts, fx.a.mesh.ntris) - 1;
+        /* the header check counts the stream's own long-term history (none here), the
+         * public estimate the longest (64 frames, 12 bytes per vertex each) */
+        dp.max_memory = rpl_decoder_memory_estimate(&dp, fx.a.mesh.nverts, fx.a.mesh.ntris) -
+                        (uint64_t)12 * 64 * fx.a.mesh.nverts - 1;
         rpl_decoder *d = NULL;
         assert_int_equal(rpl_decoder_create(&d, &dp), RPL_OK);
         rpl_in_buffer in = {fx.s, fx.n, 0};

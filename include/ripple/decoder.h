@@ -82,8 +82,10 @@ typedef struct rpl_decoder_params {
 } rpl_decoder_params;
 
 /** An upper bound of the heap a decoder with params p (NULL: defaults) uses for a stream of
- * `vertices` and `triangles`, container buffers included, whatever the number of frames:
- * the sizes of its structures per vertex and per triangle, rounded up (tests/
+ * `vertices` and `triangles`, container buffers included, whatever the number of frames
+ * and whatever long-term prediction lag the stream uses (up to 64 frames of coefficients,
+ * 768 bytes per vertex; the max_memory check at the header uses the stream's own lag): the
+ * sizes of its structures per vertex and per triangle, rounded up (tests/
  * test_decoder_alloc.c checks that the measured peak stays below it). Thread-safe. */
 RPL_API uint64_t rpl_decoder_memory_estimate(const rpl_decoder_params *p, uint32_t vertices,
                                              uint32_t triangles);

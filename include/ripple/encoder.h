@@ -73,6 +73,12 @@ typedef struct rpl_encoder_params {
     double gs_step;
     uint8_t sweep_start;
     uint8_t even_first;
+    /** Long-term prediction for looping motion: a band may be predicted from the same
+     * frame of the previous cycle, long_term_lag frames back. -1 (default): the encoder
+     * looks for a lag (2 .. 64) at which the shape (centroid removed) repeats far better than
+     * from one frame to the next, and uses it if it finds one; 0: off; 2 .. 64: that lag.
+     * The decoder keeps lag frames of coefficients (12 bytes per vertex each). */
+    int32_t long_term_lag;
     /** Optional: called after each encoded frame with the frames done so far and the total
      * (rate control: per pass, done restarting at 1), from the encoding thread. NULL: none. */
     void (*progress)(void *user, uint32_t done, uint32_t total);
@@ -134,6 +140,8 @@ typedef struct rpl_encode_stats {
     uint64_t delta_bands;       /**< P-frame bands coded as deltas from the previous frame */
     uint64_t linear_bands;      /**< P-frame bands coded from the linear extrapolation of the
                                      two previous frames */
+    uint64_t long_bands;        /**< P-frame bands coded from long_term_lag frames back */
+    uint32_t long_term_lag;     /**< the lag used (0: none) */
     /* Rate control; all 0 for an encode without a target (whose step is params->rel_step
      * and which took one pass). */
     uint32_t passes;            /**< encodes rate control ran (the returned one included) */

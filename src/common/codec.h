@@ -10,8 +10,8 @@
 #define RPL_CODER_VERSION 1
 /** u8 version, f64 rel_step, iframe_ratio, tangent_ratio, deadzone, u8 gs_sweeps,
  * u8 relax_rule, u8 iframe_rule, u8 start, u8 even_first, f64 gs_step, f64 feature_sigma,
- * u32 keyframe_interval, u32 blocks */
-#define RPL_CODER_BLOCK_SIZE 62
+ * u32 keyframe_interval, u32 blocks, u16 long_lag */
+#define RPL_CODER_BLOCK_SIZE 64
 /** Largest gs_sweeps a decoder accepts (bounds the work per frame). */
 #define RPL_CODEC_MAX_SWEEPS 64
 
@@ -30,6 +30,7 @@ typedef struct rpl_coder_block {
     double feature_sigma; /**< RPL_RELAX_BILATERAL's edge-stopping scale */
     uint32_t keyframe_interval; /**< informative: the encoder's block length, 0 = one block */
     uint32_t blocks;      /**< blocks in the stream, >= 1 */
+    uint16_t long_lag;    /**< the long-term prediction's lag (common/coefmodel.h), 0: none */
 } rpl_coder_block;
 
 static inline void rpl_put_u32(uint8_t *p, uint32_t v)
@@ -88,6 +89,8 @@ static inline void rpl_coder_block_write(const rpl_coder_block *c, uint8_t out[R
     rpl_put_f64(out + 46, c->feature_sigma);
     rpl_put_u32(out + 54, c->keyframe_interval);
     rpl_put_u32(out + 58, c->blocks);
+    out[62] = (uint8_t)c->long_lag;
+    out[63] = (uint8_t)(c->long_lag >> 8);
 }
 
 static inline void rpl_coder_block_read(rpl_coder_block *c, const uint8_t in[RPL_CODER_BLOCK_SIZE])
@@ -106,6 +109,7 @@ static inline void rpl_coder_block_read(rpl_coder_block *c, const uint8_t in[RPL
     c->feature_sigma = rpl_get_f64(in + 46);
     c->keyframe_interval = rpl_get_u32(in + 54);
     c->blocks = rpl_get_u32(in + 58);
+    c->long_lag = (uint16_t)(in[62] | in[63] << 8);
 }
 
 /** INDX payload: u32 blocks, then per block u32 first_frame, u32 frames, u64 offset (the

@@ -19,23 +19,35 @@ void rpl_coef_model_free(rpl_coef_model *m)
     free(m->ctx);
     free(m->mode_ctx);
     free(m->mode);
+    free(m->ring);
     memset(m, 0, sizeof *m);
 }
 
 void rpl_coef_model_reset(rpl_coef_model *m)
 {
     rpl_rc_sint_ctx_init_array(m->ctx, (size_t)m->nbands * RPL_COEF_SETS_PER_BAND);
-    rpl_rc_prob_init_array(m->mode_ctx, 2 * (size_t)m->nbands);
+    rpl_rc_prob_init_array(m->mode_ctx, 3 * (size_t)m->nbands);
     memset(m->prev, 0, sizeof(int32_t) * 3 * m->ncoef);
     memset(m->prev2, 0, sizeof(int32_t) * 3 * m->ncoef);
     memset(m->pcls, 0, 3 * m->ncoef);
     memset(m->mag, 0, m->ncoef);
     memset(m->mode, 0, m->nbands);
+    m->t = 0; /* the history's slots are written before they are read */
 }
 
-int rpl_coef_model_init(rpl_coef_model *m, const rpl_pyramid *p)
+void rpl_coef_model_end_frame(rpl_coef_model *m, const int32_t *q)
+{
+    if (m->lag)
+        memcpy(m->ring + (size_t)(m->t % m->lag) * 3 * m->ncoef, q,
+               sizeof(int32_t) * 3 * m->ncoef);
+    m->t++;
+}
+
+int rpl_coef_model_init(rpl_coef_model *m, const rpl_pyramid *p, uint32_t lag)
 {
     memset(m, 0, sizeof *m);
+    if (lag == 1 || lag > RPL_COEF_MAX_LAG)
+        return RPL_ERR_INVALID_ARG;
     const rpl_hierarchy *h = p->h;
     const uint32_t n = h->nlevels - 1;
     m->nbands = n + 1;
@@ -48,14 +60,16 @@ int rpl_coef_model_init(rpl_coef_model *m, const rpl_pyramid *p)
     m->pcls = malloc(3 * nc);
     m->mag = malloc(nc);
     m->ctx = malloc(sizeof *m->ctx * (size_t)m->nbands * RPL_COEF_SETS_PER_BAND);
-    m->mode_ctx = malloc(sizeof *m->mode_ctx * 2 * (size_t)m->nbands);
+    m->mode_ctx = malloc(sizeof *m->mode_ctx * 3 * (size_t)m->nbands);
+    m->lag = lag;
+    m->ring = lag ? malloc(sizeof(int32_t) * 3 * nc * lag) : NULL;
     m->mode = malloc(m->nbands);
     /* cidx[u]: the coefficient of level-k vertex u's nearest coded ancestor (itself when it
      * is odd at k or k is the coarsest level); two buffers, level k and k + 1 */
     uint32_t *ca = malloc(sizeof(uint32_t) * (p->max_level_verts ? p->max_level_verts : 1));
     uint32_t *cb = malloc(sizeof(uint32_t) * (p->max_level_verts ? p->max_level_verts : 1));
     if (!m->band_start || !m->parent || !m->prev || !m->prev2 || !m->pcls || !m->mag || !m->ctx ||
-        !m->mode_ctx || !m->mode || !ca || !cb) {
+        !m->mode_ctx || !m->mode || !ca || !cb || (lag && !m->ring)) {
         free(ca);
         free(cb);
         rpl_coef_model_free(m);
@@ -98,6 +112,8 @@ void rpl_coef_model_set_reference(rpl_coef_model *m, const int32_t *q)
     memcpy(m->prev, q, sizeof(int32_t) * 3 * m->ncoef);
     memcpy(m->prev2, q, sizeof(int32_t) * 3 * m->ncoef);
     memset(m->pcls, 0, 3 * m->ncoef);
+    m->t = 0;
+    rpl_coef_model_end_frame(m, q); /* frame 0 of the block */
 }
 
 int rpl_coef_decode_frame(rpl_coef_model *m, rpl_rc_dec *rd, int iframe, int32_t *qc,
@@ -105,9 +121,13 @@ int rpl_coef_decode_frame(rpl_coef_model *m, rpl_rc_dec *rd, int iframe, int32_t
 {
     for (uint32_t b = 0; b < m->nbands; b++) {
         unsigned mode = RPL_COEF_INTRA;
-        if (!iframe && rpl_rc_dec_bit(rd, &m->mode_ctx[2 * (size_t)b]))
-            mode = rpl_rc_dec_bit(rd, &m->mode_ctx[2 * (size_t)b + 1]) ? RPL_COEF_LINEAR
-                                                                       : RPL_COEF_DELTA;
+        rpl_rc_prob *mc = &m->mode_ctx[3 * (size_t)b];
+        if (!iframe && rpl_rc_dec_bit(rd, &mc[0])) {
+            mode = RPL_COEF_DELTA;
+            if (rpl_rc_dec_bit(rd, &mc[1]))
+                mode = rpl_coef_long_ok(m) && rpl_rc_dec_bit(rd, &mc[2]) ? RPL_COEF_LONG
+                                                                        : RPL_COEF_LINEAR;
+        }
         m->mode[b] = (uint8_t)mode;
         for (size_t j = m->band_start[b]; j < m->band_start[b + 1]; j++) {
             int32_t r[3];
@@ -129,5 +149,6 @@ int rpl_coef_decode_frame(rpl_coef_model *m, rpl_rc_dec *rd, int iframe, int32_t
             rpl_coef_set_mag(m, j, r);
         }
     }
+    rpl_coef_model_end_frame(m, qc);
     return RPL_OK;
 }

@@ -7,9 +7,11 @@
  * details of level n - b, so every band's parents are coded before it.
  *
  * Per band and P-frame a mode says how the band is predicted: intra (from 0), delta (from
- * the same entry of the previous frame, q1) or linear (2 q1 - q2, q2 the frame before,
- * clamped to +-RPL_QUANT_MAX), coded as a bin (mode != intra) and, when set, a bin (mode ==
- * linear), with per-band contexts. I-frames (the first frame of a block) are intra without
+ * the same entry of the previous frame, q1), linear (2 q1 - q2, q2 the frame before,
+ * clamped to +-RPL_QUANT_MAX) or long (the same entry lag frames back, for looping motion;
+ * only in streams with a long-term lag, from the block's lag-th frame after its I-frame on),
+ * coded as a bin (mode != intra), then a bin (mode != delta), then, where long is
+ * possible, a bin (mode == long), each with its per-band context. I-frames (the first frame of a block) are intra without
  * mode bins. Each entry's residual r = q - prediction is a signed integer of rcmodel.h with
  * the context set
  *     ((((band * 3 + component) * 3 + prev_class) * 3 + parent_class) * 3 + mode)
@@ -38,10 +40,12 @@
 
 #define RPL_COEF_NO_PARENT UINT32_MAX
 #define RPL_COEF_NCLASS 3
-#define RPL_COEF_NMODES 3
+#define RPL_COEF_NMODES 4
+/** Largest long-term lag (frames); the decoder keeps lag frames of coefficients. */
+#define RPL_COEF_MAX_LAG 64
 #define RPL_COEF_SETS_PER_BAND (3 * RPL_COEF_NCLASS * RPL_COEF_NCLASS * RPL_COEF_NMODES)
 
-enum { RPL_COEF_INTRA = 0, RPL_COEF_DELTA = 1, RPL_COEF_LINEAR = 2 };
+enum { RPL_COEF_INTRA = 0, RPL_COEF_DELTA = 1, RPL_COEF_LINEAR = 2, RPL_COEF_LONG = 3 };
 
 typedef struct rpl_coef_model {
     uint32_t nbands;       /**< n + 1 */
@@ -53,13 +57,19 @@ typedef struct rpl_coef_model {
     uint8_t *pcls;         /**< 3 * ncoef: class of the previous frame's residual */
     uint8_t *mag;          /**< ncoef: this frame's parent class of each coded coefficient */
     rpl_rc_sint_ctx *ctx;  /**< nbands * RPL_COEF_SETS_PER_BAND */
-    rpl_rc_prob *mode_ctx; /**< 2 * nbands: per band, the mode's two bins */
+    rpl_rc_prob *mode_ctx; /**< 3 * nbands: per band, the mode's three bins */
+    uint32_t lag;          /**< long-term lag in frames (0: none) */
+    int32_t *ring;         /**< lag * 3 * ncoef: the q of the last lag frames of the block,
+                                frame t in slot t % lag (t counted from the I-frame, 0) */
+    uint32_t t;            /**< the next frame's index in the block */
     uint8_t *mode;         /**< nbands: the current frame's mode of each band */
 } rpl_coef_model;
 
 /** Allocates the model of pyramid p's wavelet-mode coefficients (the parent map comes from
- * p's hierarchy). m is zeroed first. RPL_OK, RPL_ERR_NOMEM (then m holds nothing). */
-int rpl_coef_model_init(rpl_coef_model *m, const rpl_pyramid *p);
+ * p's hierarchy) with long-term lag `lag` (0 or 2 .. RPL_COEF_MAX_LAG; its history is
+ * 12 * lag bytes per coefficient). m is zeroed first. RPL_OK, RPL_ERR_INVALID_ARG (lag),
+ * RPL_ERR_NOMEM (then m holds nothing). */
+int rpl_coef_model_init(rpl_coef_model *m, const rpl_pyramid *p, uint32_t lag);
 void rpl_coef_model_free(rpl_coef_model *m);
 
 /** Start of a block: every context back to its initial state, prev, prev2 and pcls to 0. */
@@ -69,6 +79,13 @@ void rpl_coef_model_reset(rpl_coef_model *m);
  * quantiser) becomes both q1 and q2, and every prev_class 0. */
 void rpl_coef_model_set_reference(rpl_coef_model *m, const int32_t *q);
 
+/** 1 when the long mode can be coded in the next frame (its lag-th predecessor is in the
+ * block). */
+static inline int rpl_coef_long_ok(const rpl_coef_model *m)
+{
+    return m->lag && m->t >= m->lag;
+}
+
 /** The prediction of entry i in mode. */
 static inline int64_t rpl_coef_pred(const rpl_coef_model *m, size_t i, unsigned mode)
 {
@@ -76,6 +93,8 @@ static inline int64_t rpl_coef_pred(const rpl_coef_model *m, size_t i, unsigned 
         return 0;
     if (mode == 1)
         return m->prev[i];
+    if (mode == 3) /* slot t % lag still holds frame t - lag */
+        return m->ring[(size_t)(m->t % m->lag) * 3 * m->ncoef + i];
     int64_t p = 2 * (int64_t)m->prev[i] - m->prev2[i];
     return p > RPL_QUANT_MAX ? RPL_QUANT_MAX : p < -RPL_QUANT_MAX ? -RPL_QUANT_MAX : p;
 }
@@ -106,8 +125,13 @@ static inline void rpl_coef_set_mag(rpl_coef_model *m, size_t j, const int32_t r
     m->mag[j] = (uint8_t)(s > 2 ? 2 : s);
 }
 
+/** After a frame's coefficients q are final: stores them in the long-term history and
+ * advances the frame index. Called by rpl_coef_decode_frame and, for the encoder, after
+ * each frame; rpl_coef_model_set_reference() stores the I-frame's re-analysis as frame 0. */
+void rpl_coef_model_end_frame(rpl_coef_model *m, const int32_t *q);
+
 /** Decodes one frame's quantised coefficients from rd into qc (3 * ncoef int32) and
- * updates the model (q2 = q1, q1 = qc). iframe: the block's first frame (no mode bins, intra).
+ * updates the model (q2 = q1, q1 = qc, the history). iframe: the block's first frame (no mode bins, intra).
  * Returns RPL_OK, or RPL_ERR_FORMAT with *bad_entry set when a value leaves
  * [-RPL_QUANT_MAX, RPL_QUANT_MAX] (the range decoder's own error is checked by the caller
  * with rpl_rc_dec_end()). resid (3 * ncoef, may be NULL) receives the coded residuals, for

@@ -84,9 +84,11 @@ uint64_t rpl_decoder_memory_estimate(const rpl_decoder_params *p, uint32_t verti
         rpl_decoder_default_params(&d);
         p = &d;
     }
+    /* and the longest long-term history a stream may ask for */
     return (uint64_t)p->max_chunk_size + RPL_CONTAINER_DEFAULT_MAX_HEADER +
            RPL_DECODER_FIXED_BYTES + (uint64_t)RPL_DECODER_BYTES_PER_VERTEX * vertices +
-           (uint64_t)RPL_DECODER_BYTES_PER_TRIANGLE * triangles;
+           (uint64_t)RPL_DECODER_BYTES_PER_TRIANGLE * triangles +
+           (uint64_t)12 * RPL_COEF_MAX_LAG * vertices;
 }
 
 int rpl_decoder_create(rpl_decoder **out, const rpl_decoder_params *params)
@@ -188,6 +190,9 @@ static int on_header(rpl_decoder *d, const rpl_stream_header *h)
         return fail(d, RPL_ERR_UNSUPPORTED, RPL_HEADER_FIXED_SIZE + 36,
                     "subdivision start %u (this decoder knows 0-%d)", b->start,
                     RPL_START_COUNT - 1);
+    if (b->long_lag == 1 || b->long_lag > RPL_COEF_MAX_LAG)
+        return fail(d, RPL_ERR_FORMAT, RPL_HEADER_FIXED_SIZE + 62,
+                    "long-term lag %u (0 or 2..%d)", b->long_lag, RPL_COEF_MAX_LAG);
     if (b->even_first > 1 || !(b->gs_step > 0 && b->gs_step < 2) ||
         !(b->feature_sigma > 0 && b->feature_sigma < 1e6))
         return fail(d, RPL_ERR_FORMAT, RPL_HEADER_FIXED_SIZE + 37,
@@ -196,7 +201,10 @@ static int on_header(rpl_decoder *d, const rpl_stream_header *h)
     if (h->vertices == 0 || h->triangles == 0)
         return fail(d, RPL_ERR_FORMAT, 20, "a stream without vertices or triangles");
     if (d->params.max_memory) {
-        uint64_t need = rpl_decoder_memory_estimate(&d->params, h->vertices, h->triangles);
+        /* the long-term history: 12 bytes per coefficient (one per vertex) and lag frame */
+        uint64_t need = rpl_decoder_memory_estimate(&d->params, h->vertices, h->triangles) -
+                        (uint64_t)12 * RPL_COEF_MAX_LAG * h->vertices +
+                        (uint64_t)12 * b->long_lag * h->vertices;
         if (need > d->params.max_memory)
             return fail(d, RPL_ERR_LIMIT, 20,
                         "%u vertices and %u triangles need up to %llu bytes; the limit is %llu",
@@ -259,7 +267,7 @@ static int on_hier(rpl_decoder *d, const rpl_container_chunk *c)
     d->nc = rpl_pyramid_ncoef(&d->pu, RPL_MODE_WAVELET);
     d->qc = malloc(sizeof(int32_t) * 3 * d->nc);
     d->rec = malloc(sizeof(double) * 3 * (size_t)nv);
-    if (!d->qc || !d->rec || rpl_coef_model_init(&d->m, &d->pu) < 0)
+    if (!d->qc || !d->rec || rpl_coef_model_init(&d->m, &d->pu, d->cb.long_lag) < 0)
         return fail(d, RPL_ERR_NOMEM, at, "out of memory");
     d->stage = ST_INDX;
     return RPL_OK;

@@ -10,10 +10,10 @@
 #include <ripple/common.h>
 
 int rpl_coef_encoder_init(rpl_coef_encoder *ce, const rpl_pyramid *p, double lambda,
-                          double max_dev)
+                          double max_dev, uint32_t lag)
 {
     memset(ce, 0, sizeof *ce);
-    int st = rpl_coef_model_init(&ce->m, p);
+    int st = rpl_coef_model_init(&ce->m, p, lag);
     if (st < 0)
         return st;
     ce->lambda = lambda;
@@ -121,24 +121,32 @@ void rpl_coef_encode_band(void *user, uint32_t b, const double *u, size_t count,
     rpl_coef_model *m = &ce->m;
     unsigned mode = RPL_COEF_INTRA;
     if (!ce->iframe) {
-        const rpl_rc_prob *mc = &m->mode_ctx[2 * (size_t)b];
+        rpl_rc_prob *mc = &m->mode_ctx[3 * (size_t)b];
+        const int lok = rpl_coef_long_ok(m);
         double cost[RPL_COEF_NMODES];
         cost[RPL_COEF_INTRA] = bin_cost(ce, &mc[0], 0);
         cost[RPL_COEF_DELTA] = bin_cost(ce, &mc[0], 1) + bin_cost(ce, &mc[1], 0);
-        cost[RPL_COEF_LINEAR] = bin_cost(ce, &mc[0], 1) + bin_cost(ce, &mc[1], 1);
+        cost[RPL_COEF_LINEAR] = bin_cost(ce, &mc[0], 1) + bin_cost(ce, &mc[1], 1) +
+                                (lok ? bin_cost(ce, &mc[2], 0) : 0.0);
+        cost[RPL_COEF_LONG] = bin_cost(ce, &mc[0], 1) + bin_cost(ce, &mc[1], 1) +
+                              bin_cost(ce, &mc[2], 1);
         double best = 0;
-        for (unsigned k = 0; k < RPL_COEF_NMODES; k++) {
-            /* ties prefer delta, then intra */
-            unsigned md = k == 0 ? RPL_COEF_DELTA : k == 1 ? RPL_COEF_INTRA : RPL_COEF_LINEAR;
+        /* ties prefer delta, then intra, linear, long */
+        static const unsigned order[RPL_COEF_NMODES] = {RPL_COEF_DELTA, RPL_COEF_INTRA,
+                                                        RPL_COEF_LINEAR, RPL_COEF_LONG};
+        for (unsigned k = 0; k < (lok ? 4u : 3u); k++) {
+            unsigned md = order[k];
             double c = band_cost(ce, b, u, count, md) + ce->lambda * cost[md];
             if (k == 0 || c < best) {
                 best = c;
                 mode = md;
             }
         }
-        rpl_rc_enc_bit(ce->rc, &m->mode_ctx[2 * (size_t)b], mode != RPL_COEF_INTRA);
+        rpl_rc_enc_bit(ce->rc, &mc[0], mode != RPL_COEF_INTRA);
         if (mode != RPL_COEF_INTRA)
-            rpl_rc_enc_bit(ce->rc, &m->mode_ctx[2 * (size_t)b + 1], mode == RPL_COEF_LINEAR);
+            rpl_rc_enc_bit(ce->rc, &mc[1], mode != RPL_COEF_DELTA);
+        if ((mode == RPL_COEF_LINEAR || mode == RPL_COEF_LONG) && lok)
+            rpl_rc_enc_bit(ce->rc, &mc[2], mode == RPL_COEF_LONG);
         ce->bands[mode]++;
     }
     m->mode[b] = (uint8_t)mode;

@@ -1,15 +1,15 @@
 /* Internal: the encoder's side of the coefficient coding of codec v1 (common/coefmodel.h):
- * rate-distortion optimised quantisation and the per-band choice between intra and delta
- * prediction, made while the closed-loop analysis runs (quant.h, rpl_pyramid_analyze_banded
+ * rate-distortion optimised quantisation and the per-band choice of the prediction mode, made while the closed-loop analysis runs (quant.h, rpl_pyramid_analyze_banded
  * calls rpl_coef_encode_band once per band) and coded at once into the frame's range coder.
  *
- * For each entry with prediction p (0 intra, the previous frame's q delta) and value u (in
+ * For each entry with prediction p (common/coefmodel.h, rpl_coef_pred) and value u (in
  * step units), the residual r is the candidate among round(u - p) and the integer next to it
  * towards 0 minimising (u - p - r)^2 + lambda * bits(r), bits from the live adaptive contexts
  * (-log2 of the model probabilities), subject to |u - p - r| <= max_dev, which bounds the
- * error of every coefficient by max_dev steps. A band's mode (intra, delta, linear) is the
- * one whose estimated cost (the same sum, contexts frozen) is smallest. lambda = 0 and max_dev = 0.5 is plain rounding.
- */
+ * error of every coefficient by max_dev steps. A band's mode (intra, delta, linear, long) is
+ * the one whose estimated cost (the same sum, contexts frozen) is smallest. The caller ends
+ * each frame with rpl_coef_model_end_frame(). lambda = 0 and max_dev = 0.5 is plain
+ * rounding. */
 #ifndef RPL_ENCODE_COEFENC_H
 #define RPL_ENCODE_COEFENC_H
 
@@ -30,9 +30,10 @@ typedef struct rpl_coef_encoder {
     float cost[(RPL_RC_PROB_ONE >> RPL_COEF_COST_SHIFT) + 1]; /**< -log2(p0 / 2^15) */
 } rpl_coef_encoder;
 
-/** Builds the model of pyramid p (rpl_coef_model_init) and the cost table. */
+/** Builds the model of pyramid p (rpl_coef_model_init, long-term lag `lag`) and the cost
+ * table. */
 int rpl_coef_encoder_init(rpl_coef_encoder *ce, const rpl_pyramid *p, double lambda,
-                          double max_dev);
+                          double max_dev, uint32_t lag);
 void rpl_coef_encoder_free(rpl_coef_encoder *ce);
 
 /** The rpl_band_quantizer of the encoder (user = the rpl_coef_encoder): decides band b's

@@ -36,6 +36,7 @@ void rpl_encoder_default_params(rpl_encoder_params *p)
     p->gs_step = 1.3;
     p->sweep_start = RPL_START_EVEN_MEAN;
     p->even_first = 1;
+    p->long_term_lag = -1;
     rpl_limits_default(&p->limits);
 }
 
@@ -125,6 +126,11 @@ static int check_input(const rpl_anim *a, const rpl_encoder_params *params, doub
                         "step %g, start %u, even_first %u)",
                         params->relax_rule, params->feature_sigma, params->gs_sweeps,
                         params->gs_step, params->sweep_start, params->even_first);
+    if (params->long_term_lag < -1 || params->long_term_lag == 1 ||
+        params->long_term_lag > RPL_COEF_MAX_LAG)
+        return rpl_fail(diag, RPL_ERR_INVALID_ARG, RPL_NOWHERE,
+                        "encode: long_term_lag must be -1, 0 or 2..%d, not %d", RPL_COEF_MAX_LAG,
+                        params->long_term_lag);
     if (params->metadata && strlen(params->metadata) > RPL_ENCODER_MAX_METADATA)
         return rpl_fail(diag, RPL_ERR_INVALID_ARG, RPL_NOWHERE,
                         "encode: metadata of %zu bytes (at most %d)", strlen(params->metadata),
@@ -177,6 +183,60 @@ static int check_input(const rpl_anim *a, const rpl_encoder_params *params, doub
     return RPL_OK;
 }
 
+/* The long-term lag the encoder uses on its own (params->long_term_lag -1): the lag L in
+ * 2 .. 64 (and at most half the frames) minimising the mean distance between frame t and
+ * frame t - L with each frame's centroid removed, if that is below a quarter of the same
+ * distance at lag 1 (the motion loops: the previous cycle predicts far better than the
+ * previous frame); else 0. Sampled on at most 256 vertices, so it costs little. */
+static uint32_t find_loop_lag(const rpl_anim *a)
+{
+    const uint32_t nv = a->mesh.nverts, nf = a->nframes;
+    const uint32_t maxl = nf / 2 < RPL_COEF_MAX_LAG ? nf / 2 : RPL_COEF_MAX_LAG;
+    if (maxl < 2)
+        return 0;
+    const uint32_t stride = nv > 256 ? nv / 256 : 1;
+    double *cen = malloc(sizeof(double) * 3 * nf);
+    if (!cen)
+        return 0;
+    for (uint32_t f = 0; f < nf; f++) {
+        double c[3] = {0, 0, 0};
+        const float *x = a->frames + 3 * (size_t)nv * f;
+        for (uint32_t v = 0; v < nv; v++)
+            for (int k = 0; k < 3; k++)
+                c[k] += x[3 * (size_t)v + k];
+        for (int k = 0; k < 3; k++)
+            cen[3 * f + k] = c[k] / nv;
+    }
+    double d1 = 0, best = 0;
+    uint32_t lag = 0;
+    for (uint32_t L = 1; L <= maxl; L++) {
+        double sum = 0;
+        uint64_t cnt = 0;
+        for (uint32_t f = L; f < nf; f++) {
+            const float *x = a->frames + 3 * (size_t)nv * f, *y = x - 3 * (size_t)nv * L;
+            for (uint32_t v = 0; v < nv; v += stride) {
+                double e = 0;
+                for (int k = 0; k < 3; k++) {
+                    double dd = ((double)x[3 * (size_t)v + k] - cen[3 * f + k]) -
+                                ((double)y[3 * (size_t)v + k] - cen[3 * (f - L) + k]);
+                    e += dd * dd;
+                }
+                sum += sqrt(e);
+                cnt++;
+            }
+        }
+        double m = cnt ? sum / (double)cnt : 0;
+        if (L == 1)
+            d1 = m;
+        else if (lag == 0 || m < best) {
+            best = m;
+            lag = L;
+        }
+    }
+    free(cen);
+    return lag && best < 0.25 * d1 ? lag : 0;
+}
+
 /* Codes frame x with pyramid pf and quantiser q into one FRAM chunk; rec / recf receive the
  * decoder's reconstruction. */
 static int encode_frame(encoder_state *s, const rpl_pyramid *pf, const rpl_quantizer *q,
@@ -188,6 +248,7 @@ static int encode_frame(encoder_state *s, const rpl_pyramid *pf, const rpl_quant
     s->ce.iframe = iframe;
     *clamped += rpl_pyramid_analyze_banded(pf, &s->w, q, dz, x, rpl_coef_encode_band, &s->ce,
                                            s->qc, s->rec);
+    rpl_coef_model_end_frame(&s->ce.m, s->qc);
     const uint8_t *buf;
     size_t fsize;
     int st = rpl_rc_enc_finish(&s->e, &buf, &fsize);
@@ -234,6 +295,8 @@ int rpl_encode_anim(const rpl_anim *a, const rpl_encoder_params *params, uint8_t
     uint64_t clamped = 0, iframe_bytes = 0, iframes_bytes = 0;
     size_t mesh_bytes = 0, hier_bytes = 0;
 
+    const uint32_t lag = params->long_term_lag >= 0 ? (uint32_t)params->long_term_lag
+                                                    : find_loop_lag(a);
     rpl_decimate_params dp;
     rpl_decimate_default_params(&dp);
     st = rpl_decimate(&s->h, a->mesh.tris, nt, nv, a->frames, &dp, NULL, diag);
@@ -252,7 +315,7 @@ int rpl_encode_anim(const rpl_anim *a, const rpl_encoder_params *params, uint8_t
     if ((st = rpl_pyramid_build(&s->pu, &s->h, a->frames, &ppu)) < 0 ||
         (st = rpl_pyramid_work_init(&s->w, &s->pu)) < 0 ||
         (st = rpl_coef_encoder_init(&s->ce, &s->pu, params->rdo_lambda,
-                                    params->max_deviation)) < 0)
+                                    params->max_deviation, lag)) < 0)
         goto done;
     if ((st = rpl_payload_mesh_write(a->mesh.tris, nt, nv, &s->mesh_pl, &mesh_bytes)) < 0 ||
         (st = rpl_payload_hier_write(&s->h, &s->hier_pl, &hier_bytes)) < 0)
@@ -297,7 +360,8 @@ int rpl_encode_anim(const rpl_anim *a, const rpl_encoder_params *params, uint8_t
                           .iframe_rule = (uint8_t)ppu.relax.rule, .start = (uint8_t)pp.start,
                           .even_first = pp.even_first, .gs_step = pp.gs_step,
                           .feature_sigma = pp.relax.feature_sigma,
-                          .keyframe_interval = kint == nf ? 0 : kint, .blocks = nblocks};
+                          .keyframe_interval = kint == nf ? 0 : kint, .blocks = nblocks,
+                          .long_lag = (uint16_t)lag};
     uint8_t cbytes[RPL_CODER_BLOCK_SIZE];
     rpl_coder_block_write(&cb, cbytes);
     rpl_stream_header hd;
@@ -408,6 +472,8 @@ int rpl_encode_anim(const rpl_anim *a, const rpl_encoder_params *params, uint8_t
         stats->intra_bands = s->ce.bands[RPL_COEF_INTRA];
         stats->delta_bands = s->ce.bands[RPL_COEF_DELTA];
         stats->linear_bands = s->ce.bands[RPL_COEF_LINEAR];
+        stats->long_bands = s->ce.bands[RPL_COEF_LONG];
+        stats->long_term_lag = lag;
 
     }
 done:
