@@ -17,6 +17,7 @@ void rpl_coef_model_free(rpl_coef_model *m)
     free(m->pcls);
     free(m->mag);
     free(m->ctx);
+    free(m->zctx);
     free(m->mode_ctx);
     free(m->mode);
     free(m->ring);
@@ -26,6 +27,7 @@ void rpl_coef_model_free(rpl_coef_model *m)
 void rpl_coef_model_reset(rpl_coef_model *m)
 {
     rpl_rc_sint_ctx_init_array(m->ctx, (size_t)m->nbands * RPL_COEF_SETS_PER_BAND);
+    rpl_rc_prob_init_array(m->zctx, (size_t)m->nbands * RPL_COEF_ZSETS_PER_BAND);
     rpl_rc_prob_init_array(m->mode_ctx, 3 * (size_t)m->nbands);
     memset(m->prev, 0, sizeof(int32_t) * 3 * m->ncoef);
     memset(m->prev2, 0, sizeof(int32_t) * 3 * m->ncoef);
@@ -61,6 +63,7 @@ int rpl_coef_model_init(rpl_coef_model *m, const rpl_pyramid *p, uint32_t lag)
     m->mag = malloc(nc);
     m->ctx = malloc(sizeof *m->ctx * (size_t)m->nbands * RPL_COEF_SETS_PER_BAND);
     m->mode_ctx = malloc(sizeof *m->mode_ctx * 3 * (size_t)m->nbands);
+    m->zctx = malloc(sizeof *m->zctx * (size_t)m->nbands * RPL_COEF_ZSETS_PER_BAND);
     m->lag = lag;
     m->ring = lag ? malloc(sizeof(int32_t) * 3 * nc * lag) : NULL;
     m->mode = malloc(m->nbands);
@@ -69,7 +72,7 @@ int rpl_coef_model_init(rpl_coef_model *m, const rpl_pyramid *p, uint32_t lag)
     uint32_t *ca = malloc(sizeof(uint32_t) * (p->max_level_verts ? p->max_level_verts : 1));
     uint32_t *cb = malloc(sizeof(uint32_t) * (p->max_level_verts ? p->max_level_verts : 1));
     if (!m->band_start || !m->parent || !m->prev || !m->prev2 || !m->pcls || !m->mag || !m->ctx ||
-        !m->mode_ctx || !m->mode || !ca || !cb || (lag && !m->ring)) {
+        !m->mode_ctx || !m->zctx || !m->mode || !ca || !cb || (lag && !m->ring)) {
         free(ca);
         free(cb);
         rpl_coef_model_free(m);
@@ -130,10 +133,12 @@ int rpl_coef_decode_frame(rpl_coef_model *m, rpl_rc_dec *rd, int iframe, int32_t
         }
         m->mode[b] = (uint8_t)mode;
         for (size_t j = m->band_start[b]; j < m->band_start[b + 1]; j++) {
-            int32_t r[3];
+            int32_t r[3] = {0, 0, 0};
+            const int zero = rpl_rc_dec_bit(rd, rpl_coef_zctx(m, b, j, mode));
             for (size_t c = 0; c < 3; c++) {
                 size_t i = 3 * j + c;
-                r[c] = rpl_rc_dec_sint(rd, rpl_coef_ctx(m, b, i, mode));
+                if (!zero)
+                    r[c] = rpl_rc_dec_sint(rd, rpl_coef_ctx(m, b, i, mode));
                 if (resid)
                     resid[i] = r[c];
                 int64_t v = (int64_t)r[c] + rpl_coef_pred(m, i, mode);

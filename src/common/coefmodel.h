@@ -12,8 +12,10 @@
  * only in streams with a long-term lag, from the block's lag-th frame after its I-frame on),
  * coded as a bin (mode != intra), then a bin (mode != delta), then, where long is
  * possible, a bin (mode == long), each with its per-band context. I-frames (the first frame of a block) are intra without
- * mode bins. Each entry's residual r = q - prediction is a signed integer of rcmodel.h with
- * the context set
+ * mode bins. Each coefficient starts with a bin "its three residuals are 0" (context:
+ * band, the largest prev_class of its entries, parent_class, mode; rpl_coef_zctx); when it
+ * is 0, each entry's residual r = q - prediction follows as a signed integer of rcmodel.h
+ * with the context set
  *     ((((band * 3 + component) * 3 + prev_class) * 3 + parent_class) * 3 + mode)
  * where prev_class is the class (0, +-1, other) of the entry's residual in the previous frame
  * of the block (0 in an I-frame), parent_class min(2, P + N) with P = min(2, |r_n| + |r_t| +
@@ -44,6 +46,7 @@
 /** Largest long-term lag (frames); the decoder keeps lag frames of coefficients. */
 #define RPL_COEF_MAX_LAG 64
 #define RPL_COEF_SETS_PER_BAND (3 * RPL_COEF_NCLASS * RPL_COEF_NCLASS * RPL_COEF_NMODES)
+#define RPL_COEF_ZSETS_PER_BAND (RPL_COEF_NCLASS * RPL_COEF_NCLASS * RPL_COEF_NMODES)
 
 enum { RPL_COEF_INTRA = 0, RPL_COEF_DELTA = 1, RPL_COEF_LINEAR = 2, RPL_COEF_LONG = 3 };
 
@@ -57,6 +60,8 @@ typedef struct rpl_coef_model {
     uint8_t *pcls;         /**< 3 * ncoef: class of the previous frame's residual */
     uint8_t *mag;          /**< ncoef: this frame's parent class of each coded coefficient */
     rpl_rc_sint_ctx *ctx;  /**< nbands * RPL_COEF_SETS_PER_BAND */
+    rpl_rc_prob *zctx;     /**< nbands * RPL_COEF_ZSETS_PER_BAND: "all three residuals of
+                                the coefficient are 0" */
     rpl_rc_prob *mode_ctx; /**< 3 * nbands: per band, the mode's three bins */
     uint32_t lag;          /**< long-term lag in frames (0: none) */
     int32_t *ring;         /**< lag * 3 * ncoef: the q of the last lag frames of the block,
@@ -115,6 +120,28 @@ static inline rpl_rc_sint_ctx *rpl_coef_ctx(const rpl_coef_model *m, uint32_t b,
     size_t s = ((((size_t)b * 3 + i % 3) * RPL_COEF_NCLASS + m->pcls[i]) * RPL_COEF_NCLASS + par) *
                    RPL_COEF_NMODES + mode;
     return &m->ctx[s];
+}
+
+/** The parent class of coefficient j of band b (its parent's and the band's previous
+ * coefficient's magnitude classes, summed, at most 2). */
+static inline unsigned rpl_coef_parent_class(const rpl_coef_model *m, uint32_t b, size_t j)
+{
+    unsigned par = m->parent[j] == RPL_COEF_NO_PARENT ? 0 : m->mag[m->parent[j]];
+    unsigned nb = j > m->band_start[b] ? m->mag[j - 1] : 0;
+    return par + nb > 2 ? 2 : par + nb;
+}
+
+/** The context of coefficient j's "all zero" bin: band, the largest previous-frame class of
+ * its entries, its parent class, the mode. */
+static inline rpl_rc_prob *rpl_coef_zctx(const rpl_coef_model *m, uint32_t b, size_t j,
+                                         unsigned mode)
+{
+    const uint8_t *pc = m->pcls + 3 * j;
+    unsigned c = pc[0] > pc[1] ? pc[0] : pc[1];
+    c = c > pc[2] ? c : pc[2];
+    size_t s = (((size_t)b * RPL_COEF_NCLASS + c) * RPL_COEF_NCLASS +
+                rpl_coef_parent_class(m, b, j)) * RPL_COEF_NMODES + mode;
+    return &m->zctx[s];
 }
 
 /** After coefficient j's three residuals r[0..2]: its class as a parent. */

@@ -97,6 +97,33 @@ static int64_t choose(const rpl_coef_encoder *ce, const rpl_rc_sint_ctx *s, doub
     return r;
 }
 
+/* Coefficient j (band b, values u[0..2]) in mode: the residuals r and their cost, with the
+ * "all zero" bin: all zero if that is cheaper than the entries' choices (or what they chose
+ * anyway), when every deviation is within max_dev. */
+static double choose_coef(const rpl_coef_encoder *ce, uint32_t b, size_t j, const double *u,
+                          unsigned mode, int32_t r[3])
+{
+    const rpl_coef_model *m = &ce->m;
+    const rpl_rc_prob *z = rpl_coef_zctx(m, b, j, mode);
+    double jnz = ce->lambda * bin_cost(ce, z, 0), jz = ce->lambda * bin_cost(ce, z, 1);
+    int zero_ok = 1, all_zero = 1;
+    for (size_t c = 0; c < 3; c++) {
+        size_t i = 3 * j + c;
+        int64_t p = rpl_coef_pred(m, i, mode);
+        double d = u[c] - (double)p, cost;
+        r[c] = (int32_t)choose(ce, rpl_coef_ctx(m, b, i, mode), d, p, &cost);
+        jnz += cost;
+        jz += d * d;
+        zero_ok &= fabs(d) <= ce->max_dev;
+        all_zero &= r[c] == 0;
+    }
+    if (all_zero || (zero_ok && jz <= jnz)) {
+        r[0] = r[1] = r[2] = 0;
+        return jz;
+    }
+    return jnz;
+}
+
 /* Estimated cost of band b in mode (contexts frozen). */
 static double band_cost(const rpl_coef_encoder *ce, uint32_t b, const double *u, size_t count,
                         unsigned mode)
@@ -104,14 +131,10 @@ static double band_cost(const rpl_coef_encoder *ce, uint32_t b, const double *u,
     const rpl_coef_model *m = &ce->m;
     const size_t j0 = m->band_start[b];
     double total = 0;
-    for (size_t j = 0; j < count; j++)
-        for (size_t c = 0; c < 3; c++) {
-            size_t i = 3 * (j0 + j) + c;
-            int64_t p = rpl_coef_pred(m, i, mode);
-            double cost;
-            choose(ce, rpl_coef_ctx(m, b, i, mode), u[3 * j + c] - (double)p, p, &cost);
-            total += cost;
-        }
+    for (size_t j = 0; j < count; j++) {
+        int32_t r[3];
+        total += choose_coef(ce, b, j0 + j, u + 3 * j, mode, r);
+    }
     return total;
 }
 
@@ -153,15 +176,15 @@ void rpl_coef_encode_band(void *user, uint32_t b, const double *u, size_t count,
     const size_t j0 = m->band_start[b];
     for (size_t j = 0; j < count; j++) {
         int32_t r[3];
+        choose_coef(ce, b, j0 + j, u + 3 * j, mode, r);
+        const int zero = !r[0] && !r[1] && !r[2];
+        rpl_rc_enc_bit(ce->rc, rpl_coef_zctx(m, b, j0 + j, mode), zero);
         for (size_t c = 0; c < 3; c++) {
             size_t i = 3 * (j0 + j) + c;
             int64_t p = rpl_coef_pred(m, i, mode);
-            rpl_rc_sint_ctx *s = rpl_coef_ctx(m, b, i, mode);
-            double cost;
-            int64_t rr = choose(ce, s, u[3 * j + c] - (double)p, p, &cost);
-            rpl_rc_enc_sint(ce->rc, s, (int32_t)rr);
-            r[c] = (int32_t)rr;
-            q[3 * j + c] = (int32_t)(p + rr);
+            if (!zero)
+                rpl_rc_enc_sint(ce->rc, rpl_coef_ctx(m, b, i, mode), r[c]);
+            q[3 * j + c] = (int32_t)(p + r[c]);
             m->prev2[i] = m->prev[i];
             m->prev[i] = q[3 * j + c];
             m->pcls[i] = rpl_coef_class(r[c]);
