@@ -380,6 +380,14 @@ int rpl_start_plan_build(rpl_start_plan *s, rpl_sweep_start mode, const rpl_hier
     s->start[s->n] = at;
     free(placed);
     free(layer);
+    /* nbr / w were sized for every row in full plus a 1-ring mean each: trim them to the
+     * rows kept (a failed shrink keeps the larger block) */
+    uint32_t *nb = realloc(s->nbr, sizeof(uint32_t) * (at ? at : 1));
+    if (nb)
+        s->nbr = nb;
+    double *w = realloc(s->w, sizeof(double) * (at ? at : 1));
+    if (w)
+        s->w = w;
     return RPL_OK;
 }
 
