@@ -368,7 +368,7 @@ static double max_frame_error(const double *frames, uint32_t V)
 static double *frames_checked(const mesh *m, const rpl_topology *t, double *worst)
 {
     rpl_frame_stencil s;
-    assert_int_equal(rpl_frame_stencil_build(&s, t), RPL_OK);
+    assert_int_equal(rpl_frame_stencil_build(&s, t, NULL, 0), RPL_OK);
     double *f = malloc(sizeof(double) * 9 * (m->nv ? m->nv : 1));
     double *g = malloc(sizeof(double) * 9 * (m->nv ? m->nv : 1));
     assert_non_null(f);
@@ -383,7 +383,7 @@ static double *frames_checked(const mesh *m, const rpl_topology *t, double *wors
         assert_memory_equal(f, g, sizeof(double) * 9 * m->nv);
     /* the stencil, built again, is the same bits */
     rpl_frame_stencil s2;
-    assert_int_equal(rpl_frame_stencil_build(&s2, t), RPL_OK);
+    assert_int_equal(rpl_frame_stencil_build(&s2, t, NULL, 0), RPL_OK);
     uint32_t V = m->nv, R = s.start[V], NT = s.tri_start[V];
     assert_memory_equal(s.start, s2.start, sizeof(uint32_t) * (V + 1));
     assert_memory_equal(s.tri_start, s2.tri_start, sizeof(uint32_t) * (V + 1));
@@ -863,8 +863,8 @@ static void test_bad_args(void **state)
     rpl_relax_free(&r);
     rpl_relax_free(NULL);
     rpl_frame_stencil s;
-    assert_int_equal(rpl_frame_stencil_build(&s, NULL), RPL_ERR_INVALID_ARG);
-    assert_int_equal(rpl_frame_stencil_build(NULL, &t), RPL_ERR_INVALID_ARG);
+    assert_int_equal(rpl_frame_stencil_build(&s, NULL, NULL, 0), RPL_ERR_INVALID_ARG);
+    assert_int_equal(rpl_frame_stencil_build(NULL, &t, NULL, 0), RPL_ERR_INVALID_ARG);
     rpl_frame_stencil_free(&s);
     rpl_frame_stencil_free(NULL);
     rpl_topology_free(&t);
@@ -877,7 +877,7 @@ static void test_bad_args(void **state)
     assert_int_equal(rpl_relax_build(&r, &t, e.xyz, NULL), RPL_OK);
     assert_int_equal(r.smooth.start[0], 0);
     rpl_relax_free(&r);
-    assert_int_equal(rpl_frame_stencil_build(&s, &t), RPL_OK);
+    assert_int_equal(rpl_frame_stencil_build(&s, &t, NULL, 0), RPL_OK);
     rpl_frame_stencil_free(&s);
     rpl_topology_free(&t);
     mesh_free(&e);
@@ -1164,7 +1164,7 @@ static void test_frames_grid(void **state)
     /* The second Loop tangent is signed so that t1 x t2 is the front-side normal: check on
      * the stencil of every grid vertex and of half-disk boundary fans with m = 2 .. 9. */
     rpl_frame_stencil s;
-    assert_int_equal(rpl_frame_stencil_build(&s, &t), RPL_OK);
+    assert_int_equal(rpl_frame_stencil_build(&s, &t, NULL, 0), RPL_OK);
     for (uint32_t v = 0; v < m.nv; v++) {
         double t1[3] = {0, 0, 0}, t2[3] = {0, 0, 0};
         for (uint32_t k = s.start[v]; k < s.start[v + 1]; k++)
@@ -1198,7 +1198,7 @@ static void test_frames_grid(void **state)
             d.tris[3 * k + 2] = k + 2;
         }
         topo_of(&t, &d);
-        assert_int_equal(rpl_frame_stencil_build(&s, &t), RPL_OK);
+        assert_int_equal(rpl_frame_stencil_build(&s, &t, NULL, 0), RPL_OK);
         double t1[3] = {0, 0, 0}, t2[3] = {0, 0, 0};
         for (uint32_t k = s.start[0]; k < s.start[1]; k++)
             for (int c = 0; c < 3; c++) {
@@ -1262,7 +1262,7 @@ static void test_loop_tables(void **state)
         rpl_topology t;
         topo_of(&t, &m);
         rpl_frame_stencil s;
-        assert_int_equal(rpl_frame_stencil_build(&s, &t), RPL_OK);
+        assert_int_equal(rpl_frame_stencil_build(&s, &t, NULL, 0), RPL_OK);
         assert_int_equal(s.flags[0], RPL_FRAME_INTERIOR);
         assert_int_equal(s.start[1] - s.start[0], n);
         for (uint32_t j = 0; j < n; j++) {
@@ -1480,7 +1480,7 @@ static void test_timing(void **state)
         double t0 = now();
         assert_int_equal(rpl_relax_build(&r, &t, m.xyz, NULL), RPL_OK);
         double t1 = now();
-        assert_int_equal(rpl_frame_stencil_build(&s, &t), RPL_OK);
+        assert_int_equal(rpl_frame_stencil_build(&s, &t, NULL, 0), RPL_OK);
         double t2 = now();
         rpl_frames_compute(&s, m.xyz, f);
         double t3 = now();

@@ -85,6 +85,7 @@ void rpl_frame_stencil_free(rpl_frame_stencil *s)
     free(s->tri_start);
     free(s->tri_ab);
     free(s->flags);
+    free(s->vert);
     memset(s, 0, sizeof *s);
 }
 
@@ -133,15 +134,26 @@ static int cmp_pair(const void *a, const void *b)
     return (x[1] > y[1]) - (x[1] < y[1]);
 }
 
-int rpl_frame_stencil_build(rpl_frame_stencil *s, const rpl_topology *t)
+int rpl_frame_stencil_build(rpl_frame_stencil *s, const rpl_topology *t, const uint32_t *verts,
+                            uint32_t nsel)
 {
     if (!s)
         return RPL_ERR_INVALID_ARG;
     memset(s, 0, sizeof *s);
     if (!t)
         return RPL_ERR_INVALID_ARG;
-    const uint32_t V = t->nverts;
-    const size_t R = t->ring_start[V];
+    /* entry e is vertex VERT(e) */
+#define VERT(e) (verts ? verts[e] : (e))
+    const uint32_t V = verts ? nsel : t->nverts;
+    size_t R = 0;
+    for (uint32_t e = 0; e < V; e++) {
+        uint32_t v = VERT(e);
+        if (v >= t->nverts)
+            return RPL_ERR_INVALID_ARG;
+        R += t->ring_start[v + 1] - t->ring_start[v];
+    }
+    if (R > UINT32_MAX)
+        return RPL_ERR_NOMEM;
     uint32_t *first = NULL;
     s->nverts = V;
     s->start = malloc(sizeof(uint32_t) * ((size_t)V + 1));
@@ -150,26 +162,39 @@ int rpl_frame_stencil_build(rpl_frame_stencil *s, const rpl_topology *t)
     s->tw2 = malloc(sizeof(double) * (R ? R : 1));
     s->tri_start = malloc(sizeof(uint32_t) * ((size_t)V + 1));
     s->flags = malloc(V ? V : 1);
-    if (!s->start || !s->ring || !s->tw || !s->tw2 || !s->tri_start || !s->flags)
+    if (verts) {
+        s->vert = malloc(sizeof(uint32_t) * (V ? V : 1));
+        if (s->vert)
+            memcpy(s->vert, verts, sizeof(uint32_t) * V);
+    }
+    if (!s->start || !s->ring || !s->tw || !s->tw2 || !s->tri_start || !s->flags ||
+        (verts && !s->vert))
         goto nomem;
 
     /* Kinds and triangle counts: a manifold fan has one triangle per consecutive ring pair
      * (n interior, m - 1 boundary); a non-manifold vertex lists its vt triangles. */
     size_t ntri = 0;
-    for (uint32_t v = 0; v < V; v++) {
+    uint32_t maxm = 0, at = 0;
+    for (uint32_t e = 0; e < V; e++) {
+        uint32_t v = VERT(e);
         uint32_t m = t->ring_start[v + 1] - t->ring_start[v];
         uint8_t f = t->vflags[v];
         uint8_t kind = m == 0                      ? RPL_FRAME_ISOLATED
                        : (f & RPL_VF_NONMANIFOLD) ? RPL_FRAME_NONMANIFOLD
                        : (f & RPL_VF_BOUNDARY)    ? RPL_FRAME_BOUNDARY
                                                    : RPL_FRAME_INTERIOR;
-        s->flags[v] = kind;
-        s->tri_start[v] = (uint32_t)ntri;
+        s->flags[e] = kind;
+        s->tri_start[e] = (uint32_t)ntri;
         ntri += kind == RPL_FRAME_INTERIOR      ? m
                 : kind == RPL_FRAME_BOUNDARY    ? m - 1
                 : kind == RPL_FRAME_NONMANIFOLD ? t->vt_start[v + 1] - t->vt_start[v]
                                                 : 0;
+        s->start[e] = at;
+        at += m;
+        if (m > maxm)
+            maxm = m;
     }
+    s->start[V] = at;
     s->tri_start[V] = (uint32_t)ntri; /* <= 3 T < 2^32 */
     s->tri_ab = malloc(sizeof(uint32_t) * 2 * (ntri ? ntri : 1));
     if (!s->tri_ab)
@@ -178,22 +203,17 @@ int rpl_frame_stencil_build(rpl_frame_stencil *s, const rpl_topology *t)
     /* The Loop coefficients depend only on (kind, ring length): the first vertex of each
      * interior valence / boundary neighbour count computes them, later ones copy them from
      * it (first[kind][m] is that vertex's ring offset). */
-    uint32_t maxm = 0;
-    for (uint32_t v = 0; v < V; v++)
-        if (t->ring_start[v + 1] - t->ring_start[v] > maxm)
-            maxm = t->ring_start[v + 1] - t->ring_start[v];
     first = malloc(sizeof(uint32_t) * 2 * ((size_t)maxm + 1));
     if (!first)
         goto nomem;
     memset(first, 0xFF, sizeof(uint32_t) * 2 * ((size_t)maxm + 1));
 
-    memcpy(s->start, t->ring_start, sizeof(uint32_t) * ((size_t)V + 1));
-    if (R)
-        memcpy(s->ring, t->ring, sizeof(uint32_t) * R);
-    for (uint32_t v = 0; v < V; v++) {
-        uint32_t m, a = s->start[v];
+    for (uint32_t e = 0; e < V; e++) {
+        uint32_t m, a = s->start[e], v = VERT(e);
         const uint32_t *p = rpl_topology_ring(t, v, &m);
-        uint8_t kind = s->flags[v];
+        if (m)
+            memcpy(s->ring + a, p, sizeof(uint32_t) * m);
+        uint8_t kind = s->flags[e];
         uint32_t *cached = NULL;
         if (kind == RPL_FRAME_INTERIOR || kind == RPL_FRAME_BOUNDARY)
             cached = &first[kind * ((size_t)maxm + 1) + m];
@@ -205,8 +225,8 @@ int rpl_frame_stencil_build(rpl_frame_stencil *s, const rpl_topology *t)
             if (cached)
                 *cached = a;
         }
-        uint32_t *ab = s->tri_ab + 2 * (size_t)s->tri_start[v];
-        uint32_t nt = s->tri_start[v + 1] - s->tri_start[v];
+        uint32_t *ab = s->tri_ab + 2 * (size_t)s->tri_start[e];
+        uint32_t nt = s->tri_start[e + 1] - s->tri_start[e];
         if (kind == RPL_FRAME_INTERIOR || kind == RPL_FRAME_BOUNDARY) {
             /* Ring invariant: (v, p_j, p_{j+1}) is a triangle, as wound. */
             for (uint32_t j = 0; j < nt; j++) {
@@ -224,6 +244,7 @@ int rpl_frame_stencil_build(rpl_frame_stencil *s, const rpl_topology *t)
             qsort(ab, nt, 2 * sizeof(uint32_t), cmp_pair);
         }
     }
+#undef VERT
     free(first);
     return RPL_OK;
 
@@ -255,21 +276,22 @@ enum { RING_STACK = 32 };
 
 /* t2 = sum_j tw2_j (p_j - v): only the normal fallback needs it, so it is not accumulated
  * with t1 (the same products in the same order: the same bits as summing them together). */
-static void loop_t2(const rpl_frame_stencil *s, const double *xyz, uint32_t v, double t2[3])
+static void loop_t2(const rpl_frame_stencil *s, const double *xyz, uint32_t e, const double *x,
+                    double t2[3])
 {
-    const double *x = xyz + 3 * (size_t)v;
     double d[3];
     t2[0] = t2[1] = t2[2] = 0.0;
-    for (uint32_t i = s->start[v]; i < s->start[v + 1]; i++) {
+    for (uint32_t i = s->start[e]; i < s->start[e + 1]; i++) {
         sub3(xyz + 3 * (size_t)s->ring[i], x, d);
         for (int c = 0; c < 3; c++)
             t2[c] += s->tw2[i] * d[c];
     }
 }
 
-static void frame_one(const rpl_frame_stencil *s, const double *xyz, uint32_t v, double f[9])
+static void frame_one(const rpl_frame_stencil *s, const double *xyz, uint32_t ei, double f[9])
 {
-    uint32_t a = s->start[v], e = s->start[v + 1];
+    const uint32_t v = s->vert ? s->vert[ei] : ei;
+    uint32_t a = s->start[ei], e = s->start[ei + 1];
     double *n = f, *t = f + 3, *b = f + 6;
     if (a == e) {
         static const double ID[9] = {0, 0, 1, 1, 0, 0, 0, 1, 0};
@@ -277,8 +299,8 @@ static void frame_one(const rpl_frame_stencil *s, const double *xyz, uint32_t v,
         return;
     }
     const double *x = xyz + 3 * (size_t)v;
-    const uint32_t m = e - a, nt = s->tri_start[v + 1] - s->tri_start[v];
-    const uint8_t kind = s->flags[v];
+    const uint32_t m = e - a, nt = s->tri_start[ei + 1] - s->tri_start[ei];
+    const uint8_t kind = s->flags[ei];
     double l2 = 0.0, t1[3] = {0, 0, 0}, d[3];
     /* Normal: the sum of the triangles' (a - v) x (b - v). */
     double N[3] = {0, 0, 0}, da[3], db[3], c3[3];
@@ -309,7 +331,7 @@ static void frame_one(const rpl_frame_stencil *s, const double *xyz, uint32_t v,
             for (int c = 0; c < 3; c++)
                 t1[c] += s->tw[i] * d[c];
         }
-        const uint32_t *ab = s->tri_ab + 2 * (size_t)s->tri_start[v];
+        const uint32_t *ab = s->tri_ab + 2 * (size_t)s->tri_start[ei];
         for (uint32_t i = 0; i < nt; i++) {
             sub3(xyz + 3 * (size_t)ab[2 * i], x, da);
             sub3(xyz + 3 * (size_t)ab[2 * i + 1], x, db);
@@ -324,7 +346,7 @@ static void frame_one(const rpl_frame_stencil *s, const double *xyz, uint32_t v,
     double en = RPL_FRAME_EPS_NORMAL * l2, nn = dot3(N, N);
     if (!(nn > en * en)) {
         double t2[3];
-        loop_t2(s, xyz, v, t2);
+        loop_t2(s, xyz, ei, x, t2);
         cross3(t1, t2, N); /* the Loop normal */
         nn = dot3(N, N);
         if (!(nn > en * en)) {
@@ -366,9 +388,9 @@ static void frame_one(const rpl_frame_stencil *s, const double *xyz, uint32_t v,
     cross3(n, t, b);
 }
 
-void rpl_frame_of(const rpl_frame_stencil *s, const double *xyz, uint32_t v, double frame[9])
+void rpl_frame_of(const rpl_frame_stencil *s, const double *xyz, uint32_t e, double frame[9])
 {
-    frame_one(s, xyz, v, frame);
+    frame_one(s, xyz, e, frame);
 }
 
 void rpl_frames_compute(const rpl_frame_stencil *s, const double *xyz, double *frames)

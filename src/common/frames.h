@@ -67,9 +67,13 @@ enum {
     RPL_FRAME_ISOLATED = 3,    /**< empty ring: identity frame */
 };
 
+/** The stencil of a set of vertices of one mesh: every array below is indexed by entry e,
+ * 0 <= e < nverts, the frame of vertex vert[e] (vert NULL: of vertex e, every vertex of the
+ * mesh). Ring and triangle entries are mesh vertex indices. */
 typedef struct rpl_frame_stencil {
-    uint32_t nverts;
-    uint32_t *start; /**< nverts + 1: vertex v's ring is ring[start[v] .. start[v+1]) */
+    uint32_t nverts; /**< entries */
+    uint32_t *vert;  /**< nverts: each entry's vertex; NULL when entry e is vertex e */
+    uint32_t *start; /**< nverts + 1: entry e's ring is ring[start[e] .. start[e+1]) */
     uint32_t *ring;  /**< neighbours in canonical order (as rpl_topology) */
     double *tw;      /**< Loop tangent coefficient of each ring entry (t1 = sum tw_j (p_j - v)) */
     double *tw2;     /**< second Loop tangent (t2, normal fallback only), same layout */
@@ -79,20 +83,24 @@ typedef struct rpl_frame_stencil {
     uint8_t *flags;      /**< nverts: RPL_FRAME_* kind */
 } rpl_frame_stencil;
 
-/** Builds the stencil of mesh t (zeroed first). RPL_OK, RPL_ERR_INVALID_ARG (s or t NULL) or
+/** Builds the stencil (zeroed first) of the vertices verts[0 .. nsel) of mesh t (copied into
+ * s->vert), or of every vertex of t when verts is NULL (nsel ignored): a vertex's entry is the
+ * same bits either way, so the codec keeps only its odd vertices' (wavelet mode needs no
+ * other frame). RPL_OK, RPL_ERR_INVALID_ARG (s or t NULL, a vertex out of range) or
  * RPL_ERR_NOMEM (then s holds nothing). Linear time (plus a sort of the triangles of each
  * non-manifold vertex); thread-safe. */
-int rpl_frame_stencil_build(rpl_frame_stencil *s, const rpl_topology *t);
+int rpl_frame_stencil_build(rpl_frame_stencil *s, const rpl_topology *t, const uint32_t *verts,
+                            uint32_t nsel);
 
 /** Frees s and zeroes it; NULL is ignored. */
 void rpl_frame_stencil_free(rpl_frame_stencil *s);
 
-/** Frames of every vertex for positions xyz (3*nverts doubles) into frames (9*nverts). No
- * allocation; deterministic. */
+/** Frames of every entry for positions xyz (3 doubles per mesh vertex) into frames
+ * (9 * s->nverts, in entry order). No allocation; deterministic. */
 void rpl_frames_compute(const rpl_frame_stencil *s, const double *xyz, double *frames);
 
-/** Frame of one vertex (the same computation, the same bits). */
-void rpl_frame_of(const rpl_frame_stencil *s, const double *xyz, uint32_t v, double frame[9]);
+/** Frame of entry e (the same computation, the same bits). */
+void rpl_frame_of(const rpl_frame_stencil *s, const double *xyz, uint32_t e, double frame[9]);
 
 /** x += d_n n + d_t t + d_b b for frame f: adding a local detail. The one place this sum is
  * written, so the encoder's closed-loop reconstruction and the decoder's agree bit for bit. */

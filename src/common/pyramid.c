@@ -15,6 +15,7 @@ void rpl_pyramid_default_params(rpl_pyramid_params *p)
     p->jacobi_step = 0.5;
     p->start = RPL_START_CLUSTER;
     p->even_first = 0;
+    p->wavelet_only = 0;
     rpl_relax_default_params(&p->relax);
 }
 
@@ -30,6 +31,8 @@ void rpl_pyramid_free(rpl_pyramid *p)
                 rpl_relax_free(&p->relax[k]);
             if (p->stencil)
                 rpl_frame_stencil_free(&p->stencil[k]);
+            if (p->stencil_all)
+                rpl_frame_stencil_free(&p->stencil_all[k]);
             if (p->sweep)
                 rpl_sweep_plan_free(&p->sweep[k]);
             if (p->startp)
@@ -41,6 +44,7 @@ void rpl_pyramid_free(rpl_pyramid *p)
     free(p->topo);
     free(p->relax);
     free(p->stencil);
+    free(p->stencil_all);
     free(p->odd);
     free(p->nodd);
     free(p->sweep);
@@ -73,46 +77,58 @@ int rpl_pyramid_build(rpl_pyramid *p, const rpl_hierarchy *h, const float *ref,
         p->params = *params;
     else
         rpl_pyramid_default_params(&p->params);
+    const int full = !p->params.wavelet_only; /* also what editing mode and reports need */
+    rpl_relax_params rp = p->params.relax;
+    rp.interp_only = full ? rp.interp_only : 1;
     p->max_level_verts = h->levels[0].nverts;
-    p->topo = calloc(n, sizeof *p->topo);
-    p->relax = calloc(n, sizeof *p->relax);
+    if (full) {
+        p->topo = calloc(n, sizeof *p->topo);
+        p->relax = calloc(n, sizeof *p->relax);
+        p->stencil_all = calloc(n, sizeof *p->stencil_all);
+    }
     p->stencil = calloc(n, sizeof *p->stencil);
     p->odd = calloc(n, sizeof *p->odd);
     p->nodd = calloc(n, sizeof *p->nodd);
     p->sweep = calloc(n, sizeof *p->sweep);
     p->startp = calloc(n, sizeof *p->startp);
     double *pos = malloc(sizeof(double) * 3 * (size_t)(p->max_level_verts ? p->max_level_verts : 1));
+    /* wavelet_only: each level's topology and rows live only while the level is built */
+    rpl_topology tlocal;
+    rpl_relax rlocal;
+    memset(&tlocal, 0, sizeof tlocal);
+    memset(&rlocal, 0, sizeof rlocal);
     int st = RPL_OK;
     if ((unsigned)p->params.start >= RPL_START_COUNT) {
         st = RPL_ERR_INVALID_ARG;
         goto fail;
     }
-    if (!p->topo || !p->relax || !p->stencil || !p->odd || !p->nodd || !p->sweep ||
-        !p->startp || !pos) {
+    if ((full && (!p->topo || !p->relax || !p->stencil_all)) || !p->stencil || !p->odd ||
+        !p->nodd || !p->sweep || !p->startp || !pos) {
         st = RPL_ERR_NOMEM;
         goto fail;
     }
     for (uint32_t k = 0; k < n; k++) {
         const rpl_level *L = &h->levels[k];
-        st = rpl_topology_build(&p->topo[k], L->tris, L->ntris, L->nverts, NULL);
+        rpl_topology *T = full ? &p->topo[k] : &tlocal;
+        st = rpl_topology_build(T, L->tris, L->ntris, L->nverts, NULL);
         if (st < 0)
             goto fail;
         if (k + 1 == n)
             break;
+        rpl_relax *R = full ? &p->relax[k] : &rlocal;
         /* Level k's operators: weights from the reference frame restricted to the level. */
         for (uint32_t v = 0; v < L->nverts; v++)
             for (int c = 0; c < 3; c++)
                 pos[3 * v + c] = ref[3 * (size_t)L->vid[v] + c];
-        st = rpl_relax_build(&p->relax[k], &p->topo[k], pos, &p->params.relax);
-        if (st < 0)
-            goto fail;
-        st = rpl_frame_stencil_build(&p->stencil[k], &p->topo[k]);
+        st = rpl_relax_build(R, T, pos, &rp);
         if (st < 0)
             goto fail;
         uint32_t nodd = 0;
         for (uint32_t v = 0; v < L->nverts; v++)
             nodd += !rpl_hierarchy_is_even(h, k + 1, v);
         p->nodd[k] = nodd;
+        if (nodd > p->max_odd)
+            p->max_odd = nodd;
         p->odd[k] = malloc(sizeof(uint32_t) * (nodd ? nodd : 1));
         if (!p->odd[k]) {
             st = RPL_ERR_NOMEM;
@@ -122,6 +138,11 @@ int rpl_pyramid_build(rpl_pyramid *p, const rpl_hierarchy *h, const float *ref,
         for (uint32_t v = 0; v < L->nverts; v++)
             if (!rpl_hierarchy_is_even(h, k + 1, v))
                 p->odd[k][nodd++] = v;
+        st = rpl_frame_stencil_build(&p->stencil[k], T, p->odd[k], nodd);
+        if (st >= 0 && full)
+            st = rpl_frame_stencil_build(&p->stencil_all[k], T, NULL, 0);
+        if (st < 0)
+            goto fail;
         uint8_t *fixed = NULL;
         if (p->params.even_first) {
             fixed = malloc(L->nverts ? L->nverts : 1);
@@ -132,19 +153,23 @@ int rpl_pyramid_build(rpl_pyramid *p, const rpl_hierarchy *h, const float *ref,
             for (uint32_t v = 0; v < L->nverts; v++)
                 fixed[v] = (uint8_t)rpl_hierarchy_is_even(h, k + 1, v);
         }
-        st = rpl_sweep_plan_build(&p->sweep[k], &p->relax[k].interp, L->nverts, p->odd[k],
-                                  nodd, fixed);
+        st = rpl_sweep_plan_build(&p->sweep[k], &R->interp, L->nverts, p->odd[k], nodd, fixed);
         free(fixed);
         if (st < 0)
             goto fail;
-        st = rpl_start_plan_build(&p->startp[k], p->params.start, h, k + 1, &p->topo[k],
-                                  &p->relax[k].interp, p->odd[k], nodd);
+        st = rpl_start_plan_build(&p->startp[k], p->params.start, h, k + 1, T, &R->interp,
+                                  p->odd[k], nodd);
         if (st < 0)
             goto fail;
+        rpl_relax_free(&rlocal);
+        rpl_topology_free(&tlocal);
     }
+    rpl_topology_free(&tlocal);
     free(pos);
     return RPL_OK;
 fail:
+    rpl_relax_free(&rlocal);
+    rpl_topology_free(&tlocal);
     free(pos);
     rpl_pyramid_free(p);
     return st;
@@ -183,7 +208,9 @@ int rpl_pyramid_work_init(rpl_pyramid_work *w, const rpl_pyramid *p)
     size_t m = p->max_level_verts ? p->max_level_verts : 1;
     w->tmp = malloc(sizeof(double) * 3 * m);
     w->sigma = malloc(sizeof(double) * 3 * m);
-    w->frames = malloc(sizeof(double) * 9 * m);
+    /* wavelet mode needs the frames of one level's odd vertices, editing mode of all */
+    size_t mf = p->params.wavelet_only ? (p->max_odd ? p->max_odd : 1) : m;
+    w->frames = malloc(sizeof(double) * 9 * mf);
     if (!w->x || !w->tmp || !w->sigma || !w->frames) {
         rpl_pyramid_work_free(w);
         return RPL_ERR_NOMEM;
@@ -268,19 +295,19 @@ void rpl_pyramid_synthesize(const rpl_pyramid *p, rpl_pyramid_work *w, rpl_pyram
         rpl_pyramid_subdivide(p, k, mode, w->x[k], fine, w->tmp);
         /* Frames come from σ(M_k) as a whole, before any detail is added: every frame sees
          * the same predicted mesh, whatever the order of the vertices. */
-        const rpl_frame_stencil *S = &p->stencil[k - 1];
         if (mode == RPL_MODE_WAVELET) {
+            const rpl_frame_stencil *S = &p->stencil[k - 1];
             const uint32_t *odd = p->odd[k - 1], nodd = p->nodd[k - 1];
             double *fr = w->frames;
             for (uint32_t i = 0; i < nodd; i++)
-                rpl_frame_of(S, fine, odd[i], fr + 9 * (size_t)i);
+                rpl_frame_of(S, fine, i, fr + 9 * (size_t)i);
             for (uint32_t i = 0; i < nodd; i++)
                 rpl_frame_add_local(fine + 3 * (size_t)odd[i], fr + 9 * (size_t)i,
                                     c + 3 * (size_t)i);
             c += 3 * (size_t)nodd;
         } else {
             const uint32_t nv = p->h->levels[k - 1].nverts;
-            rpl_frames_compute(S, fine, w->frames);
+            rpl_frames_compute(&p->stencil_all[k - 1], fine, w->frames);
             for (uint32_t v = 0; v < nv; v++)
                 rpl_frame_add_local(fine + 3 * (size_t)v, w->frames + 9 * (size_t)v,
                                     c + 3 * (size_t)v);
@@ -322,7 +349,7 @@ void rpl_pyramid_synthesize_quantized(const rpl_pyramid *p, rpl_pyramid_work *w,
         const double sn = q->step[k - 1], st = q->tangent_ratio * q->step[k - 1];
         double *fr = w->frames;
         for (uint32_t i = 0; i < nodd; i++)
-            rpl_frame_of(S, fine, odd[i], fr + 9 * (size_t)i);
+            rpl_frame_of(S, fine, i, fr + 9 * (size_t)i);
         for (uint32_t i = 0; i < nodd; i++) {
             const int32_t *qi = c + 3 * (size_t)i;
             double d[3] = {(double)qi[0] * sn, (double)qi[1] * st, (double)qi[2] * st};

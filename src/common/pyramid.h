@@ -33,6 +33,12 @@
  * Ownership and threads: a pyramid borrows its hierarchy (which must outlive it) and owns its
  * per-level topologies, relaxation rows and frame stencils; after rpl_pyramid_build() it is
  * immutable and may be shared read-only by threads, each with its own rpl_pyramid_work.
+ *
+ * Memory: params.wavelet_only builds what wavelet mode reads and nothing else (the codec's
+ * pyramids, which it rebuilds per block): per level the sweep and start plans, the odd list
+ * and the odd vertices' frame stencils. The topologies and relaxation rows then live only
+ * while their level is built (the plans hold copies of the rows' odd part), the smooth rows
+ * are never made, and the work's frame array holds one level's odd vertices. Same bits.
  */
 #ifndef RPL_COMMON_PYRAMID_H
 #define RPL_COMMON_PYRAMID_H
@@ -63,6 +69,10 @@ typedef struct rpl_pyramid_params {
                                  sweeps) is computed once per σ and each sweep adds the odd
                                  entries to it, in row order (other bits; ~25 % less work per
                                  sweep) */
+    uint8_t wavelet_only;   /**< 0 (default): everything both modes and reports use; 1: only
+                                 what wavelet mode reads (see Memory above; topo, relax and
+                                 stencil_all are NULL, and editing mode must not be used).
+                                 Not a stream parameter: the same bits either way. */
     rpl_relax_params relax;
 } rpl_pyramid_params;
 
@@ -72,10 +82,14 @@ typedef struct rpl_pyramid {
     const rpl_hierarchy *h; /**< borrowed */
     uint32_t nlevels;
     rpl_pyramid_params params;
-    rpl_topology *topo;         /**< nlevels: each level's topology (over its tris) */
+    rpl_topology *topo;         /**< nlevels: each level's topology (over its tris); NULL with
+                                     wavelet_only or after rpl_pyramid_drop_topology() */
     rpl_relax *relax;           /**< nlevels - 1: rows of levels 0 .. n-1 (the fine mesh of
-                                     each subdivision step) */
-    rpl_frame_stencil *stencil; /**< nlevels - 1: frame stencils of levels 0 .. n-1 */
+                                     each subdivision step); NULL with wavelet_only */
+    rpl_frame_stencil *stencil; /**< nlevels - 1: frame stencils of the odd vertices of levels
+                                     0 .. n-1 (wavelet mode): entry i is odd[k][i] */
+    rpl_frame_stencil *stencil_all; /**< nlevels - 1: of every vertex (editing mode); NULL
+                                         with wavelet_only */
     uint32_t **odd;             /**< nlevels: odd[k-1] lists level (k-1)'s odd vertices,
                                      increasing, for k = 1..n; odd[n] is NULL */
     uint32_t *nodd;             /**< nlevels */
@@ -83,6 +97,7 @@ typedef struct rpl_pyramid {
                                      0 .. n-1 */
     rpl_start_plan *startp;     /**< nlevels - 1: their start rows */
     uint32_t max_level_verts;   /**< levels[0].nverts */
+    uint32_t max_odd;           /**< the largest nodd[k] */
 } rpl_pyramid;
 
 /** Builds the pyramid of hierarchy h (which must stay alive and unchanged) with relaxation
@@ -114,7 +129,7 @@ typedef struct rpl_pyramid_work {
     double *tmp;     /**< 3 * max_level_verts: the Jacobi copy */
     double *sigma;   /**< 3 * max_level_verts: σ(M_k) while analysing (the true positions
                           stay in x) */
-    double *frames;  /**< 9 * max_level_verts */
+    double *frames;  /**< 9 * max_level_verts (wavelet_only: 9 * max_odd) */
     uint32_t nlevels;
 } rpl_pyramid_work;
 

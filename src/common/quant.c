@@ -43,7 +43,7 @@ uint64_t rpl_pyramid_analyze_quantized(const rpl_pyramid *p, rpl_pyramid_work *w
         double *fr = w->frames;
         /* every frame from σ(M_k) before any detail is added, as the decoder does */
         for (uint32_t i = 0; i < nodd; i++)
-            rpl_frame_of(S, fine, odd[i], fr + 9 * (size_t)i);
+            rpl_frame_of(S, fine, i, fr + 9 * (size_t)i);
         for (uint32_t i = 0; i < nodd; i++) {
             uint32_t v = odd[i];
             const float *t = xyz + 3 * (size_t)F->vid[v];
@@ -103,7 +103,7 @@ uint64_t rpl_pyramid_analyze_banded(const rpl_pyramid *p, rpl_pyramid_work *w,
         const double sn = q->step[k - 1], st = q->tangent_ratio * q->step[k - 1];
         double *fr = w->frames;
         for (uint32_t i = 0; i < nodd; i++)
-            rpl_frame_of(S, fine, odd[i], fr + 9 * (size_t)i);
+            rpl_frame_of(S, fine, i, fr + 9 * (size_t)i);
         /* a detail's local coordinates depend on its own σ position and frame only, so the
          * whole band is known before any of it is quantised */
         for (uint32_t i = 0; i < nodd; i++) {

@@ -53,6 +53,7 @@ void rpl_relax_default_params(rpl_relax_params *p)
     p->rule = RPL_RELAX_GSS99;
     p->min_quality = RPL_RELAX_DEFAULT_MIN_QUALITY;
     p->feature_sigma = RPL_RELAX_DEFAULT_FEATURE_SIGMA;
+    p->interp_only = 0;
 }
 
 static void rows_free(rpl_relax_rows *rows)
@@ -270,6 +271,7 @@ int rpl_relax_build(rpl_relax *r, const rpl_topology *t, const double *xyz,
     }
     const int uniform = p->rule == RPL_RELAX_UNIFORM;
     const int bilateral = p->rule == RPL_RELAX_BILATERAL;
+    const int both = !p->interp_only; /* also the smooth rows */
     if (!t || (!xyz && !uniform) || (unsigned)p->rule >= RPL_RELAX_RULE_COUNT ||
         !(p->min_quality >= 0.0) ||
         (bilateral && !(p->feature_sigma > 0.0 && p->feature_sigma < INFINITY)))
@@ -291,7 +293,7 @@ int rpl_relax_build(rpl_relax *r, const rpl_topology *t, const double *xyz,
     r->nverts = V;
     r->kind = malloc(V ? V : 1);
     int ok = fl.opp && fl.c && fl.usable && (fl.phi || !bilateral) && slot && row && r->kind &&
-             rows_alloc(&r->smooth, V, cap) && rows_alloc(&r->interp, V, cap);
+             (!both || rows_alloc(&r->smooth, V, cap)) && rows_alloc(&r->interp, V, cap);
     if (!ok) {
         free(fl.opp);
         free(fl.c);
@@ -347,7 +349,8 @@ int rpl_relax_build(rpl_relax *r, const rpl_topology *t, const double *xyz,
         slot[v] = NONE;
     uint32_t at_s = 0, at_i = 0;
     for (uint32_t v = 0; v < V; v++) {
-        r->smooth.start[v] = at_s;
+        if (both)
+            r->smooth.start[v] = at_s;
         r->interp.start[v] = at_i;
         uint32_t m, n = 0;
         const uint32_t *ring = rpl_topology_ring(t, v, &m);
@@ -370,7 +373,8 @@ int rpl_relax_build(rpl_relax *r, const rpl_topology *t, const double *xyz,
         }
         r->kind[v] = kind;
         uint32_t first = at_s;
-        emit_sorted(&r->smooth, &at_s, row, n);
+        if (both)
+            emit_sorted(&r->smooth, &at_s, row, n);
 
         uint32_t next, prev;
         if (rpl_topology_boundary_neighbours(t, v, &next, &prev)) {
@@ -391,6 +395,8 @@ int rpl_relax_build(rpl_relax *r, const rpl_topology *t, const double *xyz,
             }
             row_entry b[2] = {{next, wn}, {prev, wp}};
             emit_sorted(&r->interp, &at_i, b, 2);
+        } else if (!both) {
+            emit_sorted(&r->interp, &at_i, row, n); /* the same entries the copy gives */
         } else {
             for (uint32_t i = 0; i < n; i++) {
                 r->interp.nbr[at_i + i] = r->smooth.nbr[first + i];
@@ -399,9 +405,11 @@ int rpl_relax_build(rpl_relax *r, const rpl_topology *t, const double *xyz,
             at_i += n;
         }
     }
-    r->smooth.start[V] = at_s;
     r->interp.start[V] = at_i;
-    rows_trim(&r->smooth, V);
+    if (both) {
+        r->smooth.start[V] = at_s;
+        rows_trim(&r->smooth, V);
+    }
     rows_trim(&r->interp, V);
     free(fl.opp);
     free(fl.c);

@@ -86,6 +86,10 @@ typedef struct rpl_relax_params {
                              that passes the RPL_RELAX_EPS_AREA guard. */
     double feature_sigma; /**< RPL_RELAX_BILATERAL's edge-stopping scale (> 0, finite);
                                ignored by the other rules */
+    uint8_t interp_only;  /**< 0 (default): both phases' rows; 1: the interp rows only (the
+                               smooth rows stay empty, all NULL; kind and the counts are still
+                               set): for wavelet mode, which never smooths. The interp rows are
+                               the same bits either way. Not a stream parameter. */
 } rpl_relax_params;
 
 /** How a vertex's smooth row was made (rpl_relax.kind). */
@@ -116,7 +120,7 @@ typedef struct rpl_relax {
 } rpl_relax;
 
 /** Default parameters: rule GSS99, min_quality RPL_RELAX_DEFAULT_MIN_QUALITY, feature_sigma
- * RPL_RELAX_DEFAULT_FEATURE_SIGMA. */
+ * RPL_RELAX_DEFAULT_FEATURE_SIGMA, both phases' rows. */
 void rpl_relax_default_params(rpl_relax_params *p);
 
 /** Computes the weights of the mesh t with vertex positions xyz (3*nverts doubles; may be

@@ -208,6 +208,7 @@ static int on_hier(rpl_decoder *d, const rpl_container_chunk *c)
     d->pp.even_first = d->cb.even_first;
     d->pp.relax.rule = (rpl_relax_rule)d->cb.relax_rule;
     d->pp.relax.feature_sigma = d->cb.feature_sigma;
+    d->pp.wavelet_only = 1; /* memory: only what wavelet mode reads (no topology either) */
     d->ppu = d->pp;
     d->ppu.relax.rule = (rpl_relax_rule)d->cb.iframe_rule;
     d->recf = calloc(3 * (size_t)nv, sizeof(float));
@@ -215,7 +216,6 @@ static int on_hier(rpl_decoder *d, const rpl_container_chunk *c)
         return fail(d, RPL_ERR_NOMEM, at, "out of memory");
     /* geometry-free weights: the positions are not read (zeros) */
     st = rpl_pyramid_build(&d->pu, &d->h, d->recf, &d->ppu);
-    rpl_pyramid_drop_topology(&d->pu);
     if (st >= 0)
         st = rpl_pyramid_work_init(&d->w, &d->pu);
     if (st < 0)
@@ -336,8 +336,7 @@ static int on_frame(rpl_decoder *d, const rpl_container_chunk *c)
             st = rpl_pyramid_build(&d->pu, &d->h, d->recf, &d->ppu);
             if (st < 0)
                 return fail(d, st, at, "frame %u: the I-frame pyramid: %s", f, rpl_strerror(st));
-            rpl_pyramid_drop_topology(&d->pu);
-        }
+                }
     }
     const rpl_pyramid *pf = iframe ? &d->pu : &d->pd;
     rpl_pyramid_synthesize_quantized(pf, &d->w, iframe ? &d->qi : &d->q, d->qc, d->rec);
@@ -354,7 +353,6 @@ static int on_frame(rpl_decoder *d, const rpl_container_chunk *c)
         st = rpl_pyramid_build(&d->pd, &d->h, d->recf, &d->pp);
         if (st < 0)
             return fail(d, st, at, "frame %u: the block's pyramid: %s", f, rpl_strerror(st));
-        rpl_pyramid_drop_topology(&d->pd);
         rpl_pyramid_analyze_quantized(&d->pd, &d->w, &d->q, d->cb.deadzone, d->recf, d->qc,
                                       NULL);
         rpl_coef_model_set_reference(&d->m, d->qc);

@@ -23,7 +23,6 @@ void rpl_pyramid_analyze(const rpl_pyramid *p, rpl_pyramid_work *w, rpl_pyramid_
     double *c = coef + 3 * (size_t)p->h->levels[n].nverts;
     double *fo = frames ? frames + 9 * (size_t)p->h->levels[n].nverts : NULL;
     for (uint32_t k = n; k >= 1; k--) {
-        const rpl_frame_stencil *S = &p->stencil[k - 1];
         const double *truth = w->x[k - 1];
         double *sigma = w->sigma;
         rpl_pyramid_subdivide(p, k, mode, w->x[k], sigma, w->tmp);
@@ -32,7 +31,7 @@ void rpl_pyramid_analyze(const rpl_pyramid *p, rpl_pyramid_work *w, rpl_pyramid_
             for (uint32_t i = 0; i < nodd; i++) {
                 double f[9];
                 uint32_t v = odd[i];
-                rpl_frame_of(S, sigma, v, f);
+                rpl_frame_of(&p->stencil[k - 1], sigma, i, f);
                 rpl_frame_to_local(truth + 3 * (size_t)v, sigma + 3 * (size_t)v, f,
                                    c + 3 * (size_t)i);
                 if (fo)
@@ -43,7 +42,7 @@ void rpl_pyramid_analyze(const rpl_pyramid *p, rpl_pyramid_work *w, rpl_pyramid_
                 fo += 9 * (size_t)nodd;
         } else {
             const uint32_t nv = p->h->levels[k - 1].nverts;
-            rpl_frames_compute(S, sigma, w->frames);
+            rpl_frames_compute(&p->stencil_all[k - 1], sigma, w->frames);
             for (uint32_t v = 0; v < nv; v++)
                 rpl_frame_to_local(truth + 3 * (size_t)v, sigma + 3 * (size_t)v,
                                    w->frames + 9 * (size_t)v, c + 3 * (size_t)v);

@@ -243,6 +243,7 @@ int rpl_encode_anim(const rpl_anim *a, const rpl_encoder_params *params, uint8_t
     pp.even_first = params->even_first;
     pp.relax.rule = (rpl_relax_rule)params->relax_rule;
     pp.relax.feature_sigma = params->feature_sigma;
+    pp.wavelet_only = 1; /* memory: the codec never uses editing mode */
     rpl_pyramid_params ppu = pp;
     ppu.relax.rule = RPL_RELAX_UNIFORM;
     if ((st = rpl_pyramid_build(&s->pu, &s->h, a->frames, &ppu)) < 0 ||
