@@ -91,7 +91,7 @@ int rpl_pyramid_build(rpl_pyramid *p, const rpl_hierarchy *h, const float *ref,
     p->nodd = calloc(n, sizeof *p->nodd);
     p->sweep = calloc(n, sizeof *p->sweep);
     p->startp = calloc(n, sizeof *p->startp);
-    double *pos = malloc(sizeof(double) * 3 * (size_t)(p->max_level_verts ? p->max_level_verts : 1));
+    double *pos = NULL; /* the level's reference positions, while its rows are computed */
     /* wavelet_only: each level's topology and rows live only while the level is built */
     rpl_topology tlocal;
     rpl_relax rlocal;
@@ -103,7 +103,7 @@ int rpl_pyramid_build(rpl_pyramid *p, const rpl_hierarchy *h, const float *ref,
         goto fail;
     }
     if ((full && (!p->topo || !p->relax || !p->stencil_all)) || !p->stencil || !p->odd ||
-        !p->nodd || !p->sweep || !p->startp || !pos) {
+        !p->nodd || !p->sweep || !p->startp) {
         st = RPL_ERR_NOMEM;
         goto fail;
     }
@@ -117,10 +117,17 @@ int rpl_pyramid_build(rpl_pyramid *p, const rpl_hierarchy *h, const float *ref,
             break;
         rpl_relax *R = full ? &p->relax[k] : &rlocal;
         /* Level k's operators: weights from the reference frame restricted to the level. */
+        pos = malloc(sizeof(double) * 3 * (size_t)(L->nverts ? L->nverts : 1));
+        if (!pos) {
+            st = RPL_ERR_NOMEM;
+            goto fail;
+        }
         for (uint32_t v = 0; v < L->nverts; v++)
             for (int c = 0; c < 3; c++)
                 pos[3 * v + c] = ref[3 * (size_t)L->vid[v] + c];
         st = rpl_relax_build(R, T, pos, &rp);
+        free(pos);
+        pos = NULL;
         if (st < 0)
             goto fail;
         uint32_t nodd = 0;
@@ -143,6 +150,11 @@ int rpl_pyramid_build(rpl_pyramid *p, const rpl_hierarchy *h, const float *ref,
             st = rpl_frame_stencil_build(&p->stencil_all[k], T, NULL, 0);
         if (st < 0)
             goto fail;
+        st = rpl_start_plan_build(&p->startp[k], p->params.start, h, k + 1, T, &R->interp,
+                                  p->odd[k], nodd);
+        if (st < 0)
+            goto fail;
+        rpl_topology_free(&tlocal); /* the sweep plan reads the rows only (lower peak) */
         uint8_t *fixed = NULL;
         if (p->params.even_first) {
             fixed = malloc(L->nverts ? L->nverts : 1);
@@ -157,15 +169,9 @@ int rpl_pyramid_build(rpl_pyramid *p, const rpl_hierarchy *h, const float *ref,
         free(fixed);
         if (st < 0)
             goto fail;
-        st = rpl_start_plan_build(&p->startp[k], p->params.start, h, k + 1, T, &R->interp,
-                                  p->odd[k], nodd);
-        if (st < 0)
-            goto fail;
         rpl_relax_free(&rlocal);
-        rpl_topology_free(&tlocal);
     }
     rpl_topology_free(&tlocal);
-    free(pos);
     return RPL_OK;
 fail:
     rpl_relax_free(&rlocal);
