@@ -213,11 +213,11 @@ int rpl_pyramid_work_init(rpl_pyramid_work *w, const rpl_pyramid *p)
     w->x = calloc(p->nlevels, sizeof *w->x);
     size_t m = p->max_level_verts ? p->max_level_verts : 1;
     w->tmp = malloc(sizeof(double) * 3 * m);
-    w->sigma = malloc(sizeof(double) * 3 * m);
+    w->sigma = p->params.wavelet_only ? NULL : malloc(sizeof(double) * 3 * m);
     /* wavelet mode needs the frames of one level's odd vertices, editing mode of all */
     size_t mf = p->params.wavelet_only ? (p->max_odd ? p->max_odd : 1) : m;
     w->frames = malloc(sizeof(double) * 9 * mf);
-    if (!w->x || !w->tmp || !w->sigma || !w->frames) {
+    if (!w->x || !w->tmp || (!w->sigma && !p->params.wavelet_only) || !w->frames) {
         rpl_pyramid_work_free(w);
         return RPL_ERR_NOMEM;
     }

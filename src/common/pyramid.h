@@ -127,8 +127,9 @@ size_t rpl_pyramid_coef_offset(const rpl_pyramid *p, rpl_pyramid_mode mode, uint
 typedef struct rpl_pyramid_work {
     double **x;      /**< nlevels: level-k positions, 3 * levels[k].nverts */
     double *tmp;     /**< 3 * max_level_verts: the Jacobi copy */
-    double *sigma;   /**< 3 * max_level_verts: σ(M_k) while analysing (the true positions
-                          stay in x) */
+    double *sigma;   /**< 3 * max_level_verts: σ(M_k) while analysing in editing mode (the
+                          true positions stay in x); NULL with wavelet_only (wavelet analysis
+                          runs σ in x and restores the odd vertices' true positions) */
     double *frames;  /**< 9 * max_level_verts (wavelet_only: 9 * max_odd) */
     uint32_t nlevels;
 } rpl_pyramid_work;
