@@ -389,8 +389,10 @@ static double *frames_checked(const mesh *m, const rpl_topology *t, double *wors
     assert_memory_equal(s.tri_start, s2.tri_start, sizeof(uint32_t) * (V + 1));
     if (R) {
         assert_memory_equal(s.ring, s2.ring, sizeof(uint32_t) * R);
-        assert_memory_equal(s.tw, s2.tw, sizeof(double) * R);
-        assert_memory_equal(s.tw2, s2.tw2, sizeof(double) * R);
+        assert_int_equal(s.ntw, s2.ntw);
+        assert_memory_equal(s.twoff, s2.twoff, sizeof(uint32_t) * V);
+        assert_memory_equal(s.tw, s2.tw, sizeof(double) * s.ntw);
+        assert_memory_equal(s.tw2, s2.tw2, sizeof(double) * s.ntw);
     }
     if (NT)
         assert_memory_equal(s.tri_ab, s2.tri_ab, sizeof(uint32_t) * 2 * NT);
@@ -1170,8 +1172,8 @@ static void test_frames_grid(void **state)
         for (uint32_t k = s.start[v]; k < s.start[v + 1]; k++)
             for (int c = 0; c < 3; c++) {
                 double d = m.xyz[3 * s.ring[k] + c] - m.xyz[3 * v + c];
-                t1[c] += s.tw[k] * d;
-                t2[c] += s.tw2[k] * d;
+                t1[c] += rpl_frame_tw(&s, v)[k - s.start[v]] * d;
+                t2[c] += rpl_frame_tw2(&s, v)[k - s.start[v]] * d;
             }
         assert_true(t1[0] * t2[1] - t1[1] * t2[0] > 0);
     }
@@ -1202,8 +1204,8 @@ static void test_frames_grid(void **state)
         double t1[3] = {0, 0, 0}, t2[3] = {0, 0, 0};
         for (uint32_t k = s.start[0]; k < s.start[1]; k++)
             for (int c = 0; c < 3; c++) {
-                t1[c] += s.tw[k] * d.xyz[3 * s.ring[k] + c];
-                t2[c] += s.tw2[k] * d.xyz[3 * s.ring[k] + c];
+                t1[c] += rpl_frame_tw(&s, 0)[k - s.start[0]] * d.xyz[3 * s.ring[k] + c];
+                t2[c] += rpl_frame_tw2(&s, 0)[k - s.start[0]] * d.xyz[3 * s.ring[k] + c];
             }
         assert_true(t1[0] * t2[1] - t1[1] * t2[0] > 0);
         /* tw2 is -t_across of pbrt-v3 (as written there, with libm) on random points p_k and
@@ -1228,12 +1230,13 @@ static void test_frames_grid(void **state)
             }
             for (uint32_t k = s.start[0]; k < s.start[1]; k++) {
                 assert_int_equal(s.ring[k], k - s.start[0] + 1);
-                got[c] -= s.tw2[k] * q[s.ring[k] - 1][c];
+                got[c] -= rpl_frame_tw2(&s, 0)[k - s.start[0]] * q[s.ring[k] - 1][c];
             }
         }
         expect_vec(got, want[0], want[1], want[2], 1e-14);
         /* t_along = p_{m-1} - p_0 */
-        assert_true(s.tw[s.start[0]] == -1.0 && s.tw[s.start[1] - 1] == 1.0);
+        assert_true(rpl_frame_tw(&s, 0)[0] == -1.0 &&
+                    rpl_frame_tw(&s, 0)[s.start[1] - s.start[0] - 1] == 1.0);
         double *g = frames_checked(&d, &t, &worst);
         expect_vec(g, 0, 0, 1, 1e-15);
         expect_vec(g + 3, nb == 2 ? -h : -1, nb == 2 ? h : 0, 0, 1e-15);
@@ -1266,7 +1269,7 @@ static void test_loop_tables(void **state)
         assert_int_equal(s.flags[0], RPL_FRAME_INTERIOR);
         assert_int_equal(s.start[1] - s.start[0], n);
         for (uint32_t j = 0; j < n; j++) {
-            double c = s.tw[s.start[0] + j], sn = s.tw2[s.start[0] + j];
+            double c = rpl_frame_tw(&s, 0)[j], sn = rpl_frame_tw2(&s, 0)[j];
             assert_int_equal(s.ring[s.start[0] + j], 1 + j);
             /* long double reference: libm's cos(2 * PI * j / n) carries the rounding of its
              * argument (~7e-16 near 2 pi), the stencil's octant reduction does not */

@@ -82,6 +82,7 @@ void rpl_frame_stencil_free(rpl_frame_stencil *s)
     free(s->ring);
     free(s->tw);
     free(s->tw2);
+    free(s->twoff);
     free(s->tri_start);
     free(s->tri_ab);
     free(s->flags);
@@ -158,8 +159,7 @@ int rpl_frame_stencil_build(rpl_frame_stencil *s, const rpl_topology *t, const u
     s->nverts = V;
     s->start = malloc(sizeof(uint32_t) * ((size_t)V + 1));
     s->ring = malloc(sizeof(uint32_t) * (R ? R : 1));
-    s->tw = malloc(sizeof(double) * (R ? R : 1));
-    s->tw2 = malloc(sizeof(double) * (R ? R : 1));
+    s->twoff = malloc(sizeof(uint32_t) * (V ? V : 1));
     s->tri_start = malloc(sizeof(uint32_t) * ((size_t)V + 1));
     s->flags = malloc(V ? V : 1);
     if (verts) {
@@ -167,7 +167,7 @@ int rpl_frame_stencil_build(rpl_frame_stencil *s, const rpl_topology *t, const u
         if (s->vert)
             memcpy(s->vert, verts, sizeof(uint32_t) * V);
     }
-    if (!s->start || !s->ring || !s->tw || !s->tw2 || !s->tri_start || !s->flags ||
+    if (!s->start || !s->ring || !s->twoff || !s->tri_start || !s->flags ||
         (verts && !s->vert))
         goto nomem;
 
@@ -200,13 +200,33 @@ int rpl_frame_stencil_build(rpl_frame_stencil *s, const rpl_topology *t, const u
     if (!s->tri_ab)
         goto nomem;
 
-    /* The Loop coefficients depend only on (kind, ring length): the first vertex of each
-     * interior valence / boundary neighbour count computes them, later ones copy them from
-     * it (first[kind][m] is that vertex's ring offset). */
-    first = malloc(sizeof(uint32_t) * 2 * ((size_t)maxm + 1));
+    /* The Loop coefficients depend only on (kind, ring length): one table row per pair that
+     * occurs (first[kind][m] is its offset), shared by every entry with that pair. */
+    first = malloc(sizeof(uint32_t) * 4 * ((size_t)maxm + 1));
     if (!first)
         goto nomem;
-    memset(first, 0xFF, sizeof(uint32_t) * 2 * ((size_t)maxm + 1));
+    memset(first, 0xFF, sizeof(uint32_t) * 4 * ((size_t)maxm + 1));
+    size_t ntw = 0;
+    for (uint32_t e = 0; e < V; e++) {
+        uint32_t m = s->start[e + 1] - s->start[e];
+        uint32_t *f = &first[s->flags[e] * ((size_t)maxm + 1) + m];
+        if (*f == NONE) {
+            *f = (uint32_t)ntw; /* <= R */
+            ntw += m;
+        }
+        s->twoff[e] = *f;
+    }
+    s->ntw = (uint32_t)ntw;
+    s->tw = malloc(sizeof(double) * (ntw ? ntw : 1));
+    s->tw2 = malloc(sizeof(double) * (ntw ? ntw : 1));
+    if (!s->tw || !s->tw2)
+        goto nomem;
+    for (uint8_t kind = 0; kind < 4; kind++)
+        for (uint32_t m = 0; m <= maxm; m++) {
+            uint32_t o = first[kind * ((size_t)maxm + 1) + m];
+            if (o != NONE)
+                loop_coefficients(kind, m, s->tw + o, s->tw2 + o);
+        }
 
     for (uint32_t e = 0; e < V; e++) {
         uint32_t m, a = s->start[e], v = VERT(e);
@@ -214,17 +234,6 @@ int rpl_frame_stencil_build(rpl_frame_stencil *s, const rpl_topology *t, const u
         if (m)
             memcpy(s->ring + a, p, sizeof(uint32_t) * m);
         uint8_t kind = s->flags[e];
-        uint32_t *cached = NULL;
-        if (kind == RPL_FRAME_INTERIOR || kind == RPL_FRAME_BOUNDARY)
-            cached = &first[kind * ((size_t)maxm + 1) + m];
-        if (cached && *cached != NONE) {
-            memcpy(s->tw + a, s->tw + *cached, sizeof(double) * m);
-            memcpy(s->tw2 + a, s->tw2 + *cached, sizeof(double) * m);
-        } else {
-            loop_coefficients(kind, m, s->tw + a, s->tw2 + a);
-            if (cached)
-                *cached = a;
-        }
         uint32_t *ab = s->tri_ab + 2 * (size_t)s->tri_start[e];
         uint32_t nt = s->tri_start[e + 1] - s->tri_start[e];
         if (kind == RPL_FRAME_INTERIOR || kind == RPL_FRAME_BOUNDARY) {
@@ -280,11 +289,12 @@ static void loop_t2(const rpl_frame_stencil *s, const double *xyz, uint32_t e, c
                     double t2[3])
 {
     double d[3];
+    const double *tw2 = rpl_frame_tw2(s, e) - s->start[e];
     t2[0] = t2[1] = t2[2] = 0.0;
     for (uint32_t i = s->start[e]; i < s->start[e + 1]; i++) {
         sub3(xyz + 3 * (size_t)s->ring[i], x, d);
         for (int c = 0; c < 3; c++)
-            t2[c] += s->tw2[i] * d[c];
+            t2[c] += tw2[i] * d[c];
     }
 }
 
@@ -309,7 +319,7 @@ static void frame_one(const rpl_frame_stencil *s, const double *xyz, uint32_t ei
          * invariant): their differences are the ring's, computed once. */
         double dd[3 * RING_STACK];
         const uint32_t *ring = s->ring + a;
-        const double *tw = s->tw + a;
+        const double *tw = rpl_frame_tw(s, ei);
         for (uint32_t i = 0; i < m; i++) {
             double *di = dd + 3 * i;
             sub3(xyz + 3 * (size_t)ring[i], x, di);
@@ -325,11 +335,12 @@ static void frame_one(const rpl_frame_stencil *s, const double *xyz, uint32_t ei
             N[2] += c3[2];
         }
     } else {
+        const double *tw = rpl_frame_tw(s, ei) - a;
         for (uint32_t i = a; i < e; i++) {
             sub3(xyz + 3 * (size_t)s->ring[i], x, d);
             l2 += dot3(d, d);
             for (int c = 0; c < 3; c++)
-                t1[c] += s->tw[i] * d[c];
+                t1[c] += tw[i] * d[c];
         }
         const uint32_t *ab = s->tri_ab + 2 * (size_t)s->tri_start[ei];
         for (uint32_t i = 0; i < nt; i++) {

@@ -75,13 +75,30 @@ typedef struct rpl_frame_stencil {
     uint32_t *vert;  /**< nverts: each entry's vertex; NULL when entry e is vertex e */
     uint32_t *start; /**< nverts + 1: entry e's ring is ring[start[e] .. start[e+1]) */
     uint32_t *ring;  /**< neighbours in canonical order (as rpl_topology) */
-    double *tw;      /**< Loop tangent coefficient of each ring entry (t1 = sum tw_j (p_j - v)) */
+    uint32_t *twoff; /**< nverts: where entry e's Loop coefficients start in tw / tw2 (one
+                          per ring entry, in ring order; rpl_frame_tw()) */
+    uint32_t ntw;    /**< length of tw and tw2 */
+    double *tw;      /**< Loop tangent coefficients (t1 = sum tw_j (p_j - v)), one row per
+                          (kind, ring length) that occurs: they depend on nothing else, so
+                          the entries share them (memory) */
     double *tw2;     /**< second Loop tangent (t2, normal fallback only), same layout */
     uint32_t *tri_start; /**< nverts + 1: v's triangles as corner pairs in tri_ab */
     uint32_t *tri_ab;    /**< 2 per triangle (v, a, b) around v: a, b (wound as the mesh);
                               manifold: in ring order, non-manifold: sorted by (a, b) */
     uint8_t *flags;      /**< nverts: RPL_FRAME_* kind */
 } rpl_frame_stencil;
+
+/** Entry e's Loop tangent coefficients, one per ring entry: t1 = sum_j tw[j] (ring_j - v). */
+static inline const double *rpl_frame_tw(const rpl_frame_stencil *s, uint32_t e)
+{
+    return s->tw + s->twoff[e];
+}
+
+/** Entry e's second Loop tangent coefficients (same layout). */
+static inline const double *rpl_frame_tw2(const rpl_frame_stencil *s, uint32_t e)
+{
+    return s->tw2 + s->twoff[e];
+}
 
 /** Builds the stencil (zeroed first) of the vertices verts[0 .. nsel) of mesh t (copied into
  * s->vert), or of every vertex of t when verts is NULL (nsel ignored): a vertex's entry is the
