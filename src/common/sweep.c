@@ -334,12 +334,13 @@ int rpl_start_plan_build(rpl_start_plan *s, rpl_sweep_start mode, const rpl_hier
     if ((unsigned)mode >= RPL_START_COUNT)
         return RPL_ERR_INVALID_ARG;
     const uint32_t V = t->nverts;
-    /* each odd vertex gets at most one row: a restricted interp row or a 1-ring mean */
+    /* each odd vertex gets at most one row: a 1-ring mean or (not EVEN_MEAN) a restricted
+     * interp row */
     size_t cap = 0;
     for (uint32_t i = 0; mode != RPL_START_CLUSTER && i < nodd; i++) {
         uint32_t v = odd[i], r = rows->start[v + 1] - rows->start[v],
                  m = t->ring_start[v + 1] - t->ring_start[v];
-        cap += r > m ? r : m;
+        cap += mode == RPL_START_EVEN_MEAN || m > r ? m : r;
     }
     uint8_t *placed = malloc(V ? V : 1), *layer = malloc(V ? V : 1);
     s->vert = malloc(sizeof(uint32_t) * (nodd ? nodd : 1));
@@ -386,8 +387,8 @@ int rpl_start_plan_build(rpl_start_plan *s, rpl_sweep_start mode, const rpl_hier
     s->start[s->n] = at;
     free(placed);
     free(layer);
-    /* nbr / w were sized for the longer of each odd vertex's row and ring: trim them to the
-     * rows kept (a failed shrink keeps the larger block) */
+    /* nbr / w were sized for each odd vertex's longest possible row: trim them to the rows
+     * kept (a failed shrink keeps the larger block) */
     uint32_t *nb = realloc(s->nbr, sizeof(uint32_t) * (at ? at : 1));
     if (nb)
         s->nbr = nb;
