@@ -8,7 +8,9 @@
  * by replacing malloc / calloc / realloc / free in this program (as tests/test_decoder_alloc.c
  * does): the peak of live heap bytes during a decode, and the part that scales with the mesh
  * (the peak minus the container reader's two buffers, which are max_chunk_size +
- * max_header_size whatever the mesh), per vertex. One "key value" per line. */
+ * max_header_size whatever the mesh), per vertex; and the steady state: the most live bytes
+ * between two frames after the first (the I-frame rebuild's transients excluded), minus the
+ * same buffers, per vertex. One "key value" per line. */
 #include <malloc.h>
 #include <stdint.h>
 #include <stdio.h>
@@ -26,7 +28,7 @@ extern void *__libc_realloc(void *, size_t);
 extern void __libc_free(void *);
 
 static int counting;
-static int64_t live, peak;
+static int64_t live, peak, steady;
 
 static void account(int64_t d)
 {
@@ -98,6 +100,8 @@ static long decode(const uint8_t *s, size_t n, float *xyz, uint32_t nv)
         int st = rpl_decoder_decode_frame(d, xyz, 12, 12 * (size_t)nv);
         if (st == RPL_OK) {
             f++;
+            if (f >= 2 && live > steady)
+                steady = live; /* between frames, after the first block's I-frame */
             continue;
         }
         if (st == RPL_END)
@@ -159,7 +163,7 @@ int main(int argc, char **argv)
             return 1;
     }
     counting = 1;
-    live = peak = 0;
+    live = peak = steady = 0;
     decode(s, n, xyz, nv);
     counting = 0;
     rpl_decoder_params dp;
@@ -170,8 +174,9 @@ int main(int argc, char **argv)
     printf("encode_Mvf_s %.3f\ndecode_Mvf_s %.3f\n", vf / median(te, reps) * 1e-6,
            vf / median(td, reps) * 1e-6);
     printf("decoder_peak_bytes %lld\ndecoder_container_buffers %lld\n"
-           "decoder_bytes_per_vertex %.1f\n",
-           (long long)peak, (long long)fixed, (double)(peak - fixed) / nv);
+           "decoder_bytes_per_vertex %.1f\ndecoder_steady_bytes_per_vertex %.1f\n",
+           (long long)peak, (long long)fixed, (double)(peak - fixed) / nv,
+           (double)(steady - fixed) / nv);
     free(xyz);
     free(s);
     rpl_anim_free(&a);
