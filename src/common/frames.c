@@ -185,10 +185,8 @@ int rpl_frame_stencil_build(rpl_frame_stencil *s, const rpl_topology *t, const u
                                                    : RPL_FRAME_INTERIOR;
         s->flags[e] = kind;
         s->tri_start[e] = (uint32_t)ntri;
-        ntri += kind == RPL_FRAME_INTERIOR      ? m
-                : kind == RPL_FRAME_BOUNDARY    ? m - 1
-                : kind == RPL_FRAME_NONMANIFOLD ? t->vt_start[v + 1] - t->vt_start[v]
-                                                : 0;
+        /* manifold fans' triangles are their ring's consecutive pairs: not stored */
+        ntri += kind == RPL_FRAME_NONMANIFOLD ? t->vt_start[v + 1] - t->vt_start[v] : 0;
         s->start[e] = at;
         at += m;
         if (m > maxm)
@@ -236,13 +234,7 @@ int rpl_frame_stencil_build(rpl_frame_stencil *s, const rpl_topology *t, const u
         uint8_t kind = s->flags[e];
         uint32_t *ab = s->tri_ab + 2 * (size_t)s->tri_start[e];
         uint32_t nt = s->tri_start[e + 1] - s->tri_start[e];
-        if (kind == RPL_FRAME_INTERIOR || kind == RPL_FRAME_BOUNDARY) {
-            /* Ring invariant: (v, p_j, p_{j+1}) is a triangle, as wound. */
-            for (uint32_t j = 0; j < nt; j++) {
-                ab[2 * j] = p[j];
-                ab[2 * j + 1] = p[(j + 1) % m];
-            }
-        } else if (kind == RPL_FRAME_NONMANIFOLD) {
+        if (kind == RPL_FRAME_NONMANIFOLD) {
             for (uint32_t j = 0; j < nt; j++) {
                 const uint32_t *tr = t->tris + 3 * (size_t)t->vt[t->vt_start[v] + j];
                 unsigned c = tr[0] == v ? 0 : tr[1] == v ? 1 : 2;
@@ -309,12 +301,16 @@ static void frame_one(const rpl_frame_stencil *s, const double *xyz, uint32_t ei
         return;
     }
     const double *x = xyz + 3 * (size_t)v;
-    const uint32_t m = e - a, nt = s->tri_start[ei + 1] - s->tri_start[ei];
     const uint8_t kind = s->flags[ei];
+    const int fan = kind == RPL_FRAME_INTERIOR || kind == RPL_FRAME_BOUNDARY;
+    /* a manifold fan's triangles are (v, p_j, p_{j+1 mod m}), j < nt (the ring invariant) */
+    const uint32_t m = e - a, nt = kind == RPL_FRAME_INTERIOR   ? m
+                                   : kind == RPL_FRAME_BOUNDARY ? m - 1
+                                   : s->tri_start[ei + 1] - s->tri_start[ei];
     double l2 = 0.0, t1[3] = {0, 0, 0}, d[3];
     /* Normal: the sum of the triangles' (a - v) x (b - v). */
     double N[3] = {0, 0, 0}, da[3], db[3], c3[3];
-    if (m <= RING_STACK && (kind == RPL_FRAME_INTERIOR || kind == RPL_FRAME_BOUNDARY)) {
+    if (m <= RING_STACK && fan) {
         /* A manifold fan's triangles are (v, p_j, p_{j+1 mod m}), j < nt (the stencil's
          * invariant): their differences are the ring's, computed once. */
         double dd[3 * RING_STACK];
@@ -344,8 +340,10 @@ static void frame_one(const rpl_frame_stencil *s, const double *xyz, uint32_t ei
         }
         const uint32_t *ab = s->tri_ab + 2 * (size_t)s->tri_start[ei];
         for (uint32_t i = 0; i < nt; i++) {
-            sub3(xyz + 3 * (size_t)ab[2 * i], x, da);
-            sub3(xyz + 3 * (size_t)ab[2 * i + 1], x, db);
+            uint32_t ta = fan ? s->ring[a + i] : ab[2 * i];
+            uint32_t tb = fan ? s->ring[a + (i + 1 < m ? i + 1 : 0)] : ab[2 * i + 1];
+            sub3(xyz + 3 * (size_t)ta, x, da);
+            sub3(xyz + 3 * (size_t)tb, x, db);
             cross3(da, db, c3);
             N[0] += c3[0];
             N[1] += c3[1];

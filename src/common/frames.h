@@ -82,9 +82,12 @@ typedef struct rpl_frame_stencil {
                           (kind, ring length) that occurs: they depend on nothing else, so
                           the entries share them (memory) */
     double *tw2;     /**< second Loop tangent (t2, normal fallback only), same layout */
-    uint32_t *tri_start; /**< nverts + 1: v's triangles as corner pairs in tri_ab */
-    uint32_t *tri_ab;    /**< 2 per triangle (v, a, b) around v: a, b (wound as the mesh);
-                              manifold: in ring order, non-manifold: sorted by (a, b) */
+    uint32_t *tri_start; /**< nverts + 1: a non-manifold entry's triangles as corner pairs in
+                              tri_ab (manifold entries have none there: their triangles are
+                              (v, ring_j, ring_{j+1 mod m}), j < m interior, j < m - 1
+                              boundary) */
+    uint32_t *tri_ab;    /**< 2 per triangle (v, a, b) around a non-manifold v: a, b (wound
+                              as the mesh), sorted by (a, b) */
     uint8_t *flags;      /**< nverts: RPL_FRAME_* kind */
 } rpl_frame_stencil;
 
