@@ -122,13 +122,33 @@ void rpl_frames_compute(const rpl_frame_stencil *s, const double *xyz, double *f
 /** Frame of entry e (the same computation, the same bits). */
 void rpl_frame_of(const rpl_frame_stencil *s, const double *xyz, uint32_t e, double frame[9]);
 
-/** x += d_n n + d_t t + d_b b for frame f: adding a local detail. The one place this sum is
- * written, so the encoder's closed-loop reconstruction and the decoder's agree bit for bit. */
+/** g = d_n n + d_t t + d_b b for frame f: a local detail as a global vector. The one place
+ * this sum is written, so the encoder's closed-loop reconstruction and the decoder's agree
+ * bit for bit. */
+static inline void rpl_frame_local_to_global(const double *f, const double *d, double *g)
+{
+    g[0] = d[0] * f[0] + d[1] * f[3] + d[2] * f[6];
+    g[1] = d[0] * f[1] + d[1] * f[4] + d[2] * f[7];
+    g[2] = d[0] * f[2] + d[1] * f[5] + d[2] * f[8];
+}
+
+/** x += rpl_frame_local_to_global(f, d): adding a local detail (x + g with g rounded as
+ * above: the same bits whether g is added at once or stored and added later). */
 static inline void rpl_frame_add_local(double *x, const double *f, const double *d)
 {
-    x[0] += d[0] * f[0] + d[1] * f[3] + d[2] * f[6];
-    x[1] += d[0] * f[1] + d[1] * f[4] + d[2] * f[7];
-    x[2] += d[0] * f[2] + d[1] * f[5] + d[2] * f[8];
+    double g[3];
+    rpl_frame_local_to_global(f, d, g);
+    x[0] += g[0];
+    x[1] += g[1];
+    x[2] += g[2];
+}
+
+/** x += g for the 3-vectors x and g (a stored global detail). */
+static inline void rpl_frame_add_global(double *x, const double *g)
+{
+    x[0] += g[0];
+    x[1] += g[1];
+    x[2] += g[2];
 }
 
 /** d = ((x - s).n, (x - s).t, (x - s).b): the local detail of x against the prediction s. */

@@ -214,10 +214,9 @@ int rpl_pyramid_work_init(rpl_pyramid_work *w, const rpl_pyramid *p)
     size_t m = p->max_level_verts ? p->max_level_verts : 1;
     w->tmp = malloc(sizeof(double) * 3 * m);
     w->sigma = p->params.wavelet_only ? NULL : malloc(sizeof(double) * 3 * m);
-    /* wavelet mode needs the frames of one level's odd vertices, editing mode of all */
-    size_t mf = p->params.wavelet_only ? (p->max_odd ? p->max_odd : 1) : m;
-    w->frames = malloc(sizeof(double) * 9 * mf);
-    if (!w->x || !w->tmp || (!w->sigma && !p->params.wavelet_only) || !w->frames) {
+    /* editing mode's frames (wavelet mode keeps one frame at a time) */
+    w->frames = p->params.wavelet_only ? NULL : malloc(sizeof(double) * 9 * m);
+    if (!w->x || !w->tmp || (!p->params.wavelet_only && (!w->sigma || !w->frames))) {
         rpl_pyramid_work_free(w);
         return RPL_ERR_NOMEM;
     }
@@ -302,14 +301,17 @@ void rpl_pyramid_synthesize(const rpl_pyramid *p, rpl_pyramid_work *w, rpl_pyram
         /* Frames come from σ(M_k) as a whole, before any detail is added: every frame sees
          * the same predicted mesh, whatever the order of the vertices. */
         if (mode == RPL_MODE_WAVELET) {
+            /* the global details first (w->tmp is free after σ), added once all are known */
             const rpl_frame_stencil *S = &p->stencil[k - 1];
             const uint32_t *odd = p->odd[k - 1], nodd = p->nodd[k - 1];
-            double *fr = w->frames;
+            double *g = w->tmp;
+            for (uint32_t i = 0; i < nodd; i++) {
+                double f[9];
+                rpl_frame_of(S, fine, i, f);
+                rpl_frame_local_to_global(f, c + 3 * (size_t)i, g + 3 * (size_t)i);
+            }
             for (uint32_t i = 0; i < nodd; i++)
-                rpl_frame_of(S, fine, i, fr + 9 * (size_t)i);
-            for (uint32_t i = 0; i < nodd; i++)
-                rpl_frame_add_local(fine + 3 * (size_t)odd[i], fr + 9 * (size_t)i,
-                                    c + 3 * (size_t)i);
+                rpl_frame_add_global(fine + 3 * (size_t)odd[i], g + 3 * (size_t)i);
             c += 3 * (size_t)nodd;
         } else {
             const uint32_t nv = p->h->levels[k - 1].nverts;
@@ -353,14 +355,15 @@ void rpl_pyramid_synthesize_quantized(const rpl_pyramid *p, rpl_pyramid_work *w,
         const rpl_frame_stencil *S = &p->stencil[k - 1];
         const uint32_t *odd = p->odd[k - 1], nodd = p->nodd[k - 1];
         const double sn = q->step[k - 1], st = q->tangent_ratio * q->step[k - 1];
-        double *fr = w->frames;
-        for (uint32_t i = 0; i < nodd; i++)
-            rpl_frame_of(S, fine, i, fr + 9 * (size_t)i);
+        double *g = w->tmp; /* the global details, added once all are known (as above) */
         for (uint32_t i = 0; i < nodd; i++) {
             const int32_t *qi = c + 3 * (size_t)i;
-            double d[3] = {(double)qi[0] * sn, (double)qi[1] * st, (double)qi[2] * st};
-            rpl_frame_add_local(fine + 3 * (size_t)odd[i], fr + 9 * (size_t)i, d);
+            double f[9], d[3] = {(double)qi[0] * sn, (double)qi[1] * st, (double)qi[2] * st};
+            rpl_frame_of(S, fine, i, f);
+            rpl_frame_local_to_global(f, d, g + 3 * (size_t)i);
         }
+        for (uint32_t i = 0; i < nodd; i++)
+            rpl_frame_add_global(fine + 3 * (size_t)odd[i], g + 3 * (size_t)i);
         c += 3 * (size_t)nodd;
     }
     if (out && out != w->x[0])

@@ -126,11 +126,14 @@ size_t rpl_pyramid_coef_offset(const rpl_pyramid *p, rpl_pyramid_mode mode, uint
  * array, allocated once (no allocation per frame). */
 typedef struct rpl_pyramid_work {
     double **x;      /**< nlevels: level-k positions, 3 * levels[k].nverts */
-    double *tmp;     /**< 3 * max_level_verts: the Jacobi copy */
+    double *tmp;     /**< 3 * max_level_verts: the Jacobi copy, the even parts of the rows
+                          (even_first), a level's global details (wavelet mode) */
     double *sigma;   /**< 3 * max_level_verts: σ(M_k) while analysing in editing mode (the
                           true positions stay in x); NULL with wavelet_only (wavelet analysis
                           runs σ in x and restores the odd vertices' true positions) */
-    double *frames;  /**< 9 * max_level_verts (wavelet_only: 9 * max_odd) */
+    double *frames;  /**< 9 * max_level_verts: editing mode's frames; NULL with wavelet_only
+                          (wavelet mode keeps one frame at a time and the levels' global
+                          details in tmp) */
     uint32_t nlevels;
 } rpl_pyramid_work;
 

@@ -40,15 +40,15 @@ uint64_t rpl_pyramid_analyze_quantized(const rpl_pyramid *p, rpl_pyramid_work *w
         const rpl_frame_stencil *S = &p->stencil[k - 1];
         const uint32_t *odd = p->odd[k - 1], nodd = p->nodd[k - 1];
         const double sn = q->step[k - 1], st = q->tangent_ratio * q->step[k - 1];
-        double *fr = w->frames;
-        /* every frame from σ(M_k) before any detail is added, as the decoder does */
-        for (uint32_t i = 0; i < nodd; i++)
-            rpl_frame_of(S, fine, i, fr + 9 * (size_t)i);
+        /* every frame from σ(M_k) before any detail is added, as the decoder does: the global
+         * details wait in w->tmp (free after σ) */
+        double *g = w->tmp;
         for (uint32_t i = 0; i < nodd; i++) {
             uint32_t v = odd[i];
             const float *t = xyz + 3 * (size_t)F->vid[v];
-            double truth[3] = {t[0], t[1], t[2]}, d[3];
-            rpl_frame_to_local(truth, fine + 3 * (size_t)v, fr + 9 * (size_t)i, d);
+            double truth[3] = {t[0], t[1], t[2]}, d[3], f[9];
+            rpl_frame_of(S, fine, i, f);
+            rpl_frame_to_local(truth, fine + 3 * (size_t)v, f, d);
             int32_t *qi = out + 3 * (size_t)i;
             qi[0] = rpl_quantize(d[0], sn, deadzone);
             qi[1] = rpl_quantize(d[1], st, deadzone);
@@ -56,8 +56,10 @@ uint64_t rpl_pyramid_analyze_quantized(const rpl_pyramid *p, rpl_pyramid_work *w
             for (int c = 0; c < 3; c++)
                 clamped += qi[c] == RPL_QUANT_MAX || qi[c] == -RPL_QUANT_MAX;
             double dq[3] = {(double)qi[0] * sn, (double)qi[1] * st, (double)qi[2] * st};
-            rpl_frame_add_local(fine + 3 * (size_t)v, fr + 9 * (size_t)i, dq);
+            rpl_frame_local_to_global(f, dq, g + 3 * (size_t)i);
         }
+        for (uint32_t i = 0; i < nodd; i++)
+            rpl_frame_add_global(fine + 3 * (size_t)odd[i], g + 3 * (size_t)i);
         out += 3 * (size_t)nodd;
     }
     if (recon)
@@ -101,15 +103,13 @@ uint64_t rpl_pyramid_analyze_banded(const rpl_pyramid *p, rpl_pyramid_work *w,
         const rpl_frame_stencil *S = &p->stencil[k - 1];
         const uint32_t *odd = p->odd[k - 1], nodd = p->nodd[k - 1];
         const double sn = q->step[k - 1], st = q->tangent_ratio * q->step[k - 1];
-        double *fr = w->frames;
-        for (uint32_t i = 0; i < nodd; i++)
-            rpl_frame_of(S, fine, i, fr + 9 * (size_t)i);
         /* a detail's local coordinates depend on its own σ position and frame only, so the
          * whole band is known before any of it is quantised */
         for (uint32_t i = 0; i < nodd; i++) {
             const float *t = xyz + 3 * (size_t)F->vid[odd[i]];
-            double truth[3] = {t[0], t[1], t[2]}, d[3];
-            rpl_frame_to_local(truth, fine + 3 * (size_t)odd[i], fr + 9 * (size_t)i, d);
+            double truth[3] = {t[0], t[1], t[2]}, d[3], f[9];
+            rpl_frame_of(S, fine, i, f);
+            rpl_frame_to_local(truth, fine + 3 * (size_t)odd[i], f, d);
             u[3 * (size_t)i] = d[0] / sn;
             u[3 * (size_t)i + 1] = d[1] / st;
             u[3 * (size_t)i + 2] = d[2] / st;
@@ -118,13 +118,18 @@ uint64_t rpl_pyramid_analyze_banded(const rpl_pyramid *p, rpl_pyramid_work *w,
             fn(user, n - k + 1, u, nodd, out);
         else
             deadzone_band(deadzone, n - k + 1, u, nodd, out);
+        /* u is used up: the global details go there (each frame again from σ, which no
+         * detail has touched yet), then are added (memory: no frame array) */
         for (uint32_t i = 0; i < nodd; i++) {
             const int32_t *qi = out + 3 * (size_t)i;
             for (int c = 0; c < 3; c++)
                 clamped += qi[c] == RPL_QUANT_MAX || qi[c] == -RPL_QUANT_MAX;
-            double dq[3] = {(double)qi[0] * sn, (double)qi[1] * st, (double)qi[2] * st};
-            rpl_frame_add_local(fine + 3 * (size_t)odd[i], fr + 9 * (size_t)i, dq);
+            double f[9], dq[3] = {(double)qi[0] * sn, (double)qi[1] * st, (double)qi[2] * st};
+            rpl_frame_of(S, fine, i, f);
+            rpl_frame_local_to_global(f, dq, u + 3 * (size_t)i);
         }
+        for (uint32_t i = 0; i < nodd; i++)
+            rpl_frame_add_global(fine + 3 * (size_t)odd[i], u + 3 * (size_t)i);
         out += 3 * (size_t)nodd;
     }
     if (recon)
