@@ -1464,6 +1464,70 @@ static uint64_t fnv(uint64_t h, const void *p, size_t n)
     return h;
 }
 
+/* The codec's subsets: rpl_relax_build_some (interp only) and a stencil of some vertices give
+ * exactly the full build's rows and frames of those vertices, and nothing for the others. */
+static void test_subsets(void **state)
+{
+    (void)state;
+    for (int k = 0; k < 2; k++) {
+        mesh m;
+        if (k == 0)
+            make_grid(&m, 9, 7, 0, 0.2, 5);
+        else
+            make_unit_sphere(&m, 12, 24);
+        rpl_topology t;
+        topo_of(&t, &m);
+        rpl_relax full, some;
+        relax_of(&full, &t, &m);
+        uint8_t *want = calloc(m.nv, 1);
+        uint32_t *sel = malloc(sizeof(uint32_t) * m.nv), nsel = 0;
+        assert_non_null(want);
+        assert_non_null(sel);
+        for (uint32_t v = 0; v < m.nv; v++)
+            if (v % 3 != 1) {
+                want[v] = 1;
+                sel[nsel++] = v;
+            }
+        rpl_relax_params p;
+        rpl_relax_default_params(&p);
+        p.interp_only = 1;
+        assert_int_equal(rpl_relax_build_some(&some, &t, m.xyz, &p, want), RPL_OK);
+        assert_null(some.smooth.start);
+        for (uint32_t v = 0; v < m.nv; v++) {
+            const rpl_relax_rows *a = &full.interp, *b = &some.interp;
+            uint32_t la = a->start[v + 1] - a->start[v], lb = b->start[v + 1] - b->start[v];
+            if (!want[v]) {
+                assert_int_equal(lb, 0);
+                continue;
+            }
+            assert_int_equal(la, lb);
+            assert_memory_equal(a->nbr + a->start[v], b->nbr + b->start[v], 4 * (size_t)la);
+            assert_memory_equal(a->w + a->start[v], b->w + b->start[v], 8 * (size_t)la);
+            assert_int_equal(full.kind[v], some.kind[v]);
+        }
+        rpl_frame_stencil sf, ss;
+        assert_int_equal(rpl_frame_stencil_build(&sf, &t, NULL, 0), RPL_OK);
+        assert_int_equal(rpl_frame_stencil_build(&ss, &t, sel, nsel), RPL_OK);
+        assert_int_equal(ss.nverts, nsel);
+        for (uint32_t i = 0; i < nsel; i++) {
+            double fa[9], fb[9];
+            rpl_frame_of(&sf, m.xyz, sel[i], fa);
+            rpl_frame_of(&ss, m.xyz, i, fb);
+            assert_memory_equal(fa, fb, sizeof fa);
+        }
+        uint32_t bad = m.nv;
+        assert_int_equal(rpl_frame_stencil_build(&ss, &t, &bad, 1), RPL_ERR_INVALID_ARG);
+        rpl_frame_stencil_free(&sf);
+        rpl_frame_stencil_free(&ss);
+        free(want);
+        free(sel);
+        rpl_relax_free(&full);
+        rpl_relax_free(&some);
+        rpl_topology_free(&t);
+        mesh_free(&m);
+    }
+}
+
 static void test_timing(void **state)
 {
     (void)state;
@@ -1537,6 +1601,7 @@ int main(void)
         cmocka_unit_test(test_frames_sphere),
         cmocka_unit_test(test_frames_permutation),
         cmocka_unit_test(test_frames_fallbacks),
+        cmocka_unit_test(test_subsets),
         cmocka_unit_test(test_timing),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

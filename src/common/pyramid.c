@@ -116,20 +116,6 @@ int rpl_pyramid_build(rpl_pyramid *p, const rpl_hierarchy *h, const float *ref,
         if (k + 1 == n)
             break;
         rpl_relax *R = full ? &p->relax[k] : &rlocal;
-        /* Level k's operators: weights from the reference frame restricted to the level. */
-        pos = malloc(sizeof(double) * 3 * (size_t)(L->nverts ? L->nverts : 1));
-        if (!pos) {
-            st = RPL_ERR_NOMEM;
-            goto fail;
-        }
-        for (uint32_t v = 0; v < L->nverts; v++)
-            for (int c = 0; c < 3; c++)
-                pos[3 * v + c] = ref[3 * (size_t)L->vid[v] + c];
-        st = rpl_relax_build(R, T, pos, &rp);
-        free(pos);
-        pos = NULL;
-        if (st < 0)
-            goto fail;
         uint32_t nodd = 0;
         for (uint32_t v = 0; v < L->nverts; v++)
             nodd += !rpl_hierarchy_is_even(h, k + 1, v);
@@ -145,6 +131,26 @@ int rpl_pyramid_build(rpl_pyramid *p, const rpl_hierarchy *h, const float *ref,
         for (uint32_t v = 0; v < L->nverts; v++)
             if (!rpl_hierarchy_is_even(h, k + 1, v))
                 p->odd[k][nodd++] = v;
+        /* Level k's operators: weights from the reference frame restricted to the level
+         * (wavelet_only: the odd vertices' rows, all that σ reads). */
+        pos = malloc(sizeof(double) * 3 * (size_t)(L->nverts ? L->nverts : 1));
+        uint8_t *want = full ? NULL : calloc(L->nverts ? L->nverts : 1, 1);
+        if (!pos || (!full && !want)) {
+            free(want);
+            st = RPL_ERR_NOMEM;
+            goto fail;
+        }
+        for (uint32_t i = 0; want && i < nodd; i++)
+            want[p->odd[k][i]] = 1;
+        for (uint32_t v = 0; v < L->nverts; v++)
+            for (int c = 0; c < 3; c++)
+                pos[3 * v + c] = ref[3 * (size_t)L->vid[v] + c];
+        st = rpl_relax_build_some(R, T, pos, &rp, want);
+        free(want);
+        free(pos);
+        pos = NULL;
+        if (st < 0)
+            goto fail;
         st = rpl_frame_stencil_build(&p->stencil[k], T, p->odd[k], nodd);
         if (st >= 0 && full)
             st = rpl_frame_stencil_build(&p->stencil_all[k], T, NULL, 0);

@@ -37,8 +37,9 @@
  * Memory: params.wavelet_only builds what wavelet mode reads and nothing else (the codec's
  * pyramids, which it rebuilds per block): per level the sweep and start plans, the odd list
  * and the odd vertices' frame stencils. The topologies and relaxation rows then live only
- * while their level is built (the plans hold copies of the rows' odd part), the smooth rows
- * are never made, and the work's frame array holds one level's odd vertices. Same bits.
+ * while their level is built (the plans hold copies of the rows' odd part), only the odd
+ * vertices' interp rows are made (rpl_relax_build_some), and the work has neither sigma nor
+ * a frame array (wavelet mode needs neither). Same bits.
  */
 #ifndef RPL_COMMON_PYRAMID_H
 #define RPL_COMMON_PYRAMID_H

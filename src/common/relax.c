@@ -261,6 +261,12 @@ static void rows_trim(rpl_relax_rows *rows, uint32_t nverts)
 int rpl_relax_build(rpl_relax *r, const rpl_topology *t, const double *xyz,
                     const rpl_relax_params *p)
 {
+    return rpl_relax_build_some(r, t, xyz, p, NULL);
+}
+
+int rpl_relax_build_some(rpl_relax *r, const rpl_topology *t, const double *xyz,
+                         const rpl_relax_params *p, const uint8_t *want)
+{
     if (!r)
         return RPL_ERR_INVALID_ARG;
     memset(r, 0, sizeof *r);
@@ -278,12 +284,14 @@ int rpl_relax_build(rpl_relax *r, const rpl_topology *t, const double *xyz,
         return RPL_ERR_INVALID_ARG;
 
     const uint32_t V = t->nverts, E = t->nedges;
-    size_t cap = 2 * (size_t)t->ring_start[V];
+    size_t cap = 0;
     uint32_t maxring = 0;
     for (uint32_t v = 0; v < V; v++) {
         uint32_t m = t->ring_start[v + 1] - t->ring_start[v];
         if (m > maxring)
             maxring = m;
+        if (!want || want[v])
+            cap += 2 * (size_t)m;
     }
     flaps fl = {t->edge_v, malloc(sizeof(uint32_t) * 2 * (E ? E : 1)),
                 malloc(sizeof(double) * 4 * (E ? E : 1)), calloc(E ? E : 1, 1),
@@ -354,7 +362,7 @@ int rpl_relax_build(rpl_relax *r, const rpl_topology *t, const double *xyz,
         r->interp.start[v] = at_i;
         uint32_t m, n = 0;
         const uint32_t *ring = rpl_topology_ring(t, v, &m);
-        if (m == 0) {
+        if (m == 0 || (want && !want[v])) {
             r->kind[v] = RPL_RELAX_ROW_EMPTY;
             continue;
         }

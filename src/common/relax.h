@@ -136,6 +136,14 @@ void rpl_relax_default_params(rpl_relax_params *p);
 int rpl_relax_build(rpl_relax *r, const rpl_topology *t, const double *xyz,
                     const rpl_relax_params *p);
 
+/** rpl_relax_build() with rows only for the vertices v with want[v] nonzero (want: nverts
+ * flags, NULL for every vertex): the others get empty rows and kind RPL_RELAX_ROW_EMPTY and
+ * count in no total but flaps / skipped_flaps. A wanted vertex's rows are the same bits as
+ * rpl_relax_build()'s. Wavelet mode reads only the odd vertices' interp rows: the codec
+ * builds only those (memory and time). */
+int rpl_relax_build_some(rpl_relax *r, const rpl_topology *t, const double *xyz,
+                         const rpl_relax_params *p, const uint8_t *want);
+
 /** Frees r's arrays and zeroes it; NULL is ignored. */
 void rpl_relax_free(rpl_relax *r);
 
