@@ -41,7 +41,6 @@ struct rpl_decoder {
     rpl_quantizer q, qi;
     rpl_coef_model m;
     int32_t *qc;
-    double *rec;          /* the synthesised doubles; also the normals' scratch */
     float *recf;
     rpl_block_entry *blocks; /* cb.blocks entries of INDX */
     uint32_t block;       /* the current (or next) block */
@@ -108,7 +107,6 @@ void rpl_decoder_destroy(rpl_decoder **dp)
     rpl_coef_model_free(&d->m);
     free(d->blocks);
     free(d->qc);
-    free(d->rec);
     free(d->recf);
     free(d);
     *dp = NULL;
@@ -222,8 +220,7 @@ static int on_hier(rpl_decoder *d, const rpl_container_chunk *c)
         return fail(d, st, at, "HIER: the pyramid: %s", rpl_strerror(st));
     d->nc = rpl_pyramid_ncoef(&d->pu, RPL_MODE_WAVELET);
     d->qc = malloc(sizeof(int32_t) * 3 * d->nc);
-    d->rec = malloc(sizeof(double) * 3 * (size_t)nv);
-    if (!d->qc || !d->rec || rpl_coef_model_init(&d->m, &d->pu) < 0)
+    if (!d->qc || rpl_coef_model_init(&d->m, &d->pu) < 0)
         return fail(d, RPL_ERR_NOMEM, at, "out of memory");
     d->stage = ST_INDX;
     return RPL_OK;
@@ -339,9 +336,11 @@ static int on_frame(rpl_decoder *d, const rpl_container_chunk *c)
                 }
     }
     const rpl_pyramid *pf = iframe ? &d->pu : &d->pd;
-    rpl_pyramid_synthesize_quantized(pf, &d->w, iframe ? &d->qi : &d->q, d->qc, d->rec);
+    /* the synthesised doubles stay in the work's level-0 array, w.x[0] (no copy) */
+    rpl_pyramid_synthesize_quantized(pf, &d->w, iframe ? &d->qi : &d->q, d->qc, NULL);
+    const double *rec = d->w.x[0];
     for (size_t i = 0; i < 3 * (size_t)nv; i++) {
-        d->recf[i] = (float)d->rec[i];
+        d->recf[i] = (float)rec[i];
         if (!isfinite(d->recf[i]))
             return fail(d, RPL_ERR_FORMAT, at, "frame %u: vertex %zu decodes to a non-finite position",
                         f, i / 3);
@@ -473,11 +472,13 @@ int rpl_decoder_read_frame(rpl_decoder *d, rpl_frame_out *o)
     for (uint32_t v = 0; v < nv; v++)
         memcpy(o->xyz + step * v, d->recf + 3 * (size_t)v, 3 * sizeof(float));
     if (o->normals) {
-        /* rec (the synthesised doubles) is free until the next frame */
-        rpl_vertex_normals(d->mesh.tris, d->mesh.ntris, nv, d->recf, d->rec);
+        /* the work's level-0 array (3 doubles per vertex) is free until the next frame: the
+         * normals' scratch */
+        double *nrm = d->w.x[0];
+        rpl_vertex_normals(d->mesh.tris, d->mesh.ntris, nv, d->recf, nrm);
         const size_t ns = o->normal_stride / sizeof(float);
         for (uint32_t v = 0; v < nv; v++) {
-            const double *n = d->rec + 3 * (size_t)v;
+            const double *n = nrm + 3 * (size_t)v;
             double l = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
             float *out = o->normals + ns * v;
             for (int c = 0; c < 3; c++)
