@@ -31,6 +31,8 @@ struct rpl_decoder {
     rpl_stream_header hdr;
     rpl_coder_block cb;
     rpl_mesh mesh;
+    const uint32_t *tris; /* the mesh's triangles: mesh.tris, or (memory) level 0's equal array
+                             when HIER made one (mesh.tris is then freed) */
     rpl_hierarchy h;
     rpl_pyramid pu, pd; /* I-frame (geometry-free weights), block (decoded I-frame weights) */
     rpl_pyramid_params pp, ppu; /* block and I-frame pyramids */
@@ -198,6 +200,15 @@ static int on_hier(rpl_decoder *d, const rpl_container_chunk *c)
     if (st < 0)
         return fail(d, st, at + (dg.byte >= 0 ? dg.byte : 0), "HIER: %s", dg.message);
     const uint32_t nv = d->mesh.nverts;
+    d->tris = d->mesh.tris;
+    const rpl_level *L0 = &d->h.levels[0];
+    if (L0->ntris == d->mesh.ntris &&
+        !memcmp(L0->tris, d->mesh.tris, sizeof(uint32_t) * 3 * (size_t)L0->ntris)) {
+        /* no triangle dropped (hierarchy.h: level 0 keeps the input's order): one copy */
+        free(d->mesh.tris);
+        d->mesh.tris = NULL;
+        d->tris = L0->tris;
+    }
     d->n = d->h.nlevels - 1;
     rpl_pyramid_default_params(&d->pp);
     d->pp.gs_sweeps = d->cb.gs_sweeps;
@@ -443,7 +454,7 @@ int rpl_decoder_get_info(const rpl_decoder *d, rpl_decoder_info *info)
     info->frame_rate = d->hdr.rate_den ? (double)d->hdr.rate_num / d->hdr.rate_den : 0.0;
     info->levels = d->h.nlevels;
     info->rel_step = d->cb.rel_step;
-    info->tris = d->mesh.tris;
+    info->tris = d->tris;
     info->blocks = d->cb.blocks;
     info->keyframe_interval = d->cb.keyframe_interval;
     return RPL_OK;
@@ -475,7 +486,7 @@ int rpl_decoder_read_frame(rpl_decoder *d, rpl_frame_out *o)
         /* the work's level-0 array (3 doubles per vertex) is free until the next frame: the
          * normals' scratch */
         double *nrm = d->w.x[0];
-        rpl_vertex_normals(d->mesh.tris, d->mesh.ntris, nv, d->recf, nrm);
+        rpl_vertex_normals(d->tris, d->mesh.ntris, nv, d->recf, nrm);
         const size_t ns = o->normal_stride / sizeof(float);
         for (uint32_t v = 0; v < nv; v++) {
             const double *n = nrm + 3 * (size_t)v;
