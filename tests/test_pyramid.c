@@ -13,6 +13,7 @@
 #include <string.h>
 
 #include "common/pyramid.h"
+#include "common/quant.h"
 #include "encode/analysis.h"
 #include "encode/decimate.h"
 #include "support.h"
@@ -298,6 +299,75 @@ static void build_with(fixture *fx, const rpl_anim *a, const rpl_pyramid_params 
         fail_msg("decimate");
     assert_int_equal(rpl_pyramid_build(&fx->p, &fx->h, a->frames, pp), RPL_OK);
     assert_int_equal(rpl_pyramid_work_init(&fx->w, &fx->p), RPL_OK);
+}
+
+/* wavelet_only keeps only what wavelet mode reads: the same coefficients and positions as a
+ * full pyramid (analysis, synthesis, the closed loop, banded), for every start mode and
+ * summation order; and none of the editing-only data. */
+static void test_wavelet_only_same_bits(void **state)
+{
+    (void)state;
+    for (int which = 0; which < 2; which++) {
+        rpl_anim a;
+        int st = which == 0 ? synth_grid(&a, 19, 13, 3) : synth_two_components(&a, 10, 3);
+        assert_int_equal(st, RPL_OK);
+        for (int mode = 0; mode < RPL_START_COUNT; mode++)
+            for (int ef = 0; ef < 2; ef++) {
+                rpl_pyramid_params pp;
+                rpl_pyramid_default_params(&pp);
+                pp.start = (rpl_sweep_start)mode;
+                pp.even_first = (uint8_t)ef;
+                pp.relax.rule = RPL_RELAX_BILATERAL;
+                fixture f1, f2;
+                build_with(&f1, &a, &pp);
+                pp.wavelet_only = 1;
+                build_with(&f2, &a, &pp);
+                assert_null(f2.p.topo);
+                assert_null(f2.p.relax);
+                assert_null(f2.p.stencil_all);
+                assert_null(f2.w.frames);
+                assert_null(f2.w.sigma);
+                const uint32_t nv = a.mesh.nverts;
+                const size_t nc = rpl_pyramid_ncoef(&f1.p, RPL_MODE_WAVELET);
+                assert_int_equal(nc, rpl_pyramid_ncoef(&f2.p, RPL_MODE_WAVELET));
+                double *c1 = malloc(sizeof(double) * 3 * nc), *c2 = malloc(sizeof(double) * 3 * nc);
+                double *o1 = malloc(sizeof(double) * 3 * nv), *o2 = malloc(sizeof(double) * 3 * nv);
+                int32_t *q1 = malloc(sizeof(int32_t) * 3 * nc), *q2 = malloc(sizeof(int32_t) * 3 * nc);
+                double steps[64];
+                assert_true(c1 && c2 && o1 && o2 && q1 && q2 && f1.h.nlevels <= 64);
+                for (uint32_t k = 0; k + 1 < f1.h.nlevels; k++)
+                    steps[k] = 1e-3 * (double)(k + 1);
+                rpl_quantizer q = {.coarse_step = 1e-3, .step = steps, .tangent_ratio = 1.5};
+                for (uint32_t f = 0; f < a.nframes; f++) {
+                    const float *x = a.frames + 3 * (size_t)nv * f;
+                    rpl_pyramid_analyze(&f1.p, &f1.w, RPL_MODE_WAVELET, x, c1, NULL);
+                    rpl_pyramid_analyze(&f2.p, &f2.w, RPL_MODE_WAVELET, x, c2, NULL);
+                    assert_memory_equal(c1, c2, sizeof(double) * 3 * nc);
+                    rpl_pyramid_synthesize(&f1.p, &f1.w, RPL_MODE_WAVELET, c1, o1);
+                    rpl_pyramid_synthesize(&f2.p, &f2.w, RPL_MODE_WAVELET, c2, o2);
+                    assert_memory_equal(o1, o2, sizeof(double) * 3 * nv);
+                    rpl_pyramid_analyze_quantized(&f1.p, &f1.w, &q, 0.2, x, q1, o1);
+                    rpl_pyramid_analyze_quantized(&f2.p, &f2.w, &q, 0.2, x, q2, o2);
+                    assert_memory_equal(q1, q2, sizeof(int32_t) * 3 * nc);
+                    assert_memory_equal(o1, o2, sizeof(double) * 3 * nv);
+                    rpl_pyramid_analyze_banded(&f1.p, &f1.w, &q, 0.2, x, NULL, NULL, q1, o1);
+                    rpl_pyramid_analyze_banded(&f2.p, &f2.w, &q, 0.2, x, NULL, NULL, q2, o2);
+                    assert_memory_equal(q1, q2, sizeof(int32_t) * 3 * nc);
+                    assert_memory_equal(o1, o2, sizeof(double) * 3 * nv);
+                    rpl_pyramid_synthesize_quantized(&f2.p, &f2.w, &q, q2, o2);
+                    assert_memory_equal(o1, o2, sizeof(double) * 3 * nv);
+                }
+                free(c1);
+                free(c2);
+                free(o1);
+                free(o2);
+                free(q1);
+                free(q2);
+                release(&f1);
+                release(&f2);
+            }
+        rpl_anim_free(&a);
+    }
 }
 
 /* The wave schedule of the sweeps (common/sweep.h) gives exactly the sequential sweeps' bits,
@@ -670,6 +740,7 @@ int main(void)
         cmocka_unit_test(test_planar_details),
         cmocka_unit_test(test_subdivide_keeps_evens),
         cmocka_unit_test(test_sweep_schedule_exact),
+        cmocka_unit_test(test_wavelet_only_same_bits),
         cmocka_unit_test(test_start_modes),
         cmocka_unit_test(test_canonical_frames),
         cmocka_unit_test(test_quantized_closed_loop),
