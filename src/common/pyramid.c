@@ -237,6 +237,14 @@ int rpl_pyramid_work_init(rpl_pyramid_work *w, const rpl_pyramid *p)
     return RPL_OK;
 }
 
+int rpl_pyramid_work_add_frames(rpl_pyramid_work *w, const rpl_pyramid *p)
+{
+    if (w->frames)
+        return RPL_OK;
+    w->frames = malloc(sizeof(double) * 9 * (size_t)(p->max_odd ? p->max_odd : 1));
+    return w->frames ? RPL_OK : RPL_ERR_NOMEM;
+}
+
 void rpl_pyramid_work_free(rpl_pyramid_work *w)
 {
     if (!w)

@@ -134,11 +134,17 @@ typedef struct rpl_pyramid_work {
                           runs σ in x and restores the odd vertices' true positions) */
     double *frames;  /**< 9 * max_level_verts: editing mode's frames; NULL with wavelet_only
                           (wavelet mode keeps one frame at a time and the levels' global
-                          details in tmp) */
+                          details in tmp) unless rpl_pyramid_work_add_frames() */
     uint32_t nlevels;
 } rpl_pyramid_work;
 
 int rpl_pyramid_work_init(rpl_pyramid_work *w, const rpl_pyramid *p);
+
+/** Gives a wavelet_only pyramid's work a frame array of 9 * max_odd doubles (no-op when it
+ * has one), which rpl_pyramid_analyze_banded() then uses to compute each frame once instead
+ * of twice: the encoder's speed for 72 bytes per odd vertex. RPL_OK or RPL_ERR_NOMEM (w
+ * unchanged). */
+int rpl_pyramid_work_add_frames(rpl_pyramid_work *w, const rpl_pyramid *p);
 void rpl_pyramid_work_free(rpl_pyramid_work *w);
 
 /** σ(M_k): from coarse (level-k positions) to fine (level-(k-1) positions), 1 <= k <= n.

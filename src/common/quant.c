@@ -104,10 +104,13 @@ uint64_t rpl_pyramid_analyze_banded(const rpl_pyramid *p, rpl_pyramid_work *w,
         const uint32_t *odd = p->odd[k - 1], nodd = p->nodd[k - 1];
         const double sn = q->step[k - 1], st = q->tangent_ratio * q->step[k - 1];
         /* a detail's local coordinates depend on its own σ position and frame only, so the
-         * whole band is known before any of it is quantised */
+         * whole band is known before any of it is quantised; the frames are kept in
+         * w->frames when there is one (else computed again below) */
+        double *fr = w->frames;
         for (uint32_t i = 0; i < nodd; i++) {
             const float *t = xyz + 3 * (size_t)F->vid[odd[i]];
-            double truth[3] = {t[0], t[1], t[2]}, d[3], f[9];
+            double truth[3] = {t[0], t[1], t[2]}, d[3], fl[9];
+            double *f = fr ? fr + 9 * (size_t)i : fl;
             rpl_frame_of(S, fine, i, f);
             rpl_frame_to_local(truth, fine + 3 * (size_t)odd[i], f, d);
             u[3 * (size_t)i] = d[0] / sn;
@@ -118,14 +121,16 @@ uint64_t rpl_pyramid_analyze_banded(const rpl_pyramid *p, rpl_pyramid_work *w,
             fn(user, n - k + 1, u, nodd, out);
         else
             deadzone_band(deadzone, n - k + 1, u, nodd, out);
-        /* u is used up: the global details go there (each frame again from σ, which no
-         * detail has touched yet), then are added (memory: no frame array) */
+        /* u is used up: the global details go there (without w->frames each frame again
+         * from σ, which no detail has touched yet: the same bits), then are added */
         for (uint32_t i = 0; i < nodd; i++) {
             const int32_t *qi = out + 3 * (size_t)i;
             for (int c = 0; c < 3; c++)
                 clamped += qi[c] == RPL_QUANT_MAX || qi[c] == -RPL_QUANT_MAX;
-            double f[9], dq[3] = {(double)qi[0] * sn, (double)qi[1] * st, (double)qi[2] * st};
-            rpl_frame_of(S, fine, i, f);
+            double fl[9], dq[3] = {(double)qi[0] * sn, (double)qi[1] * st, (double)qi[2] * st};
+            const double *f = fr ? fr + 9 * (size_t)i : fl;
+            if (!fr)
+                rpl_frame_of(S, fine, i, fl);
             rpl_frame_local_to_global(f, dq, u + 3 * (size_t)i);
         }
         for (uint32_t i = 0; i < nodd; i++)

@@ -38,8 +38,9 @@ typedef void (*rpl_band_quantizer)(void *user, uint32_t band, const double *u, s
  * the decoder's synthesis of qc reproduces recon bit for bit whatever fn decides. fn NULL:
  * rounding to nearest with dead zone `deadzone` on the details and none on the coarsest
  * positions (then identical to rpl_pyramid_analyze_quantized()). Uses w->tmp for the band's
- * values, then for its global details (each frame is computed twice, before and after fn:
- * no frame array). Returns the number of values at +-RPL_QUANT_MAX. No allocation. */
+ * values, then for its global details; the frames are kept in w->frames when the work has
+ * them (rpl_pyramid_work_add_frames() for a wavelet_only pyramid), else each is computed
+ * twice, before and after fn (memory against time; the same bits). Returns the number of values at +-RPL_QUANT_MAX. No allocation. */
 uint64_t rpl_pyramid_analyze_banded(const rpl_pyramid *p, rpl_pyramid_work *w,
                                     const rpl_quantizer *q, double deadzone, const float *xyz,
                                     rpl_band_quantizer fn, void *user, int32_t *qc,

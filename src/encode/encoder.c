@@ -248,6 +248,7 @@ int rpl_encode_anim(const rpl_anim *a, const rpl_encoder_params *params, uint8_t
     ppu.relax.rule = RPL_RELAX_UNIFORM;
     if ((st = rpl_pyramid_build(&s->pu, &s->h, a->frames, &ppu)) < 0 ||
         (st = rpl_pyramid_work_init(&s->w, &s->pu)) < 0 ||
+        (st = rpl_pyramid_work_add_frames(&s->w, &s->pu)) < 0 || /* speed: frames once */
         (st = rpl_coef_encoder_init(&s->ce, &s->pu, params->rdo_lambda,
                                     params->max_deviation)) < 0)
         goto done;
