@@ -39,7 +39,8 @@
  * and the odd vertices' frame stencils. The topologies and relaxation rows then live only
  * while their level is built (the plans hold copies of the rows' odd part), only the odd
  * vertices' interp rows are made (rpl_relax_build_some), and the work has neither sigma nor
- * a frame array (wavelet mode needs neither). Same bits.
+ * a frame array (wavelet mode needs neither; rpl_pyramid_work_add_frames() trades 72 bytes
+ * per odd vertex for the encoder's speed). Same bits.
  */
 #ifndef RPL_COMMON_PYRAMID_H
 #define RPL_COMMON_PYRAMID_H
