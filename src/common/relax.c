@@ -5,12 +5,13 @@
  *  1. triangles: quality test (triangles visited from their lowest-index corner, so the
  *     verdict does not depend on corner rotation); each interior edge collects its two
  *     opposite corners and whether a bad triangle touches it.
- *  2. edges: the flap coefficients of every usable interior edge, computed once (an edge's
- *     flap serves its two endpoints and its two opposite corners, so computing it per vertex
- *     would do the same work four times and could round differently per caller).
+ *  2. edges: which interior edges' flaps are usable (the area guard, finite coefficients).
  *  3. vertices: E2(i) walked in ring order (spoke j, then link edge j), the products
  *     c_{e,i} c_{e,j} accumulated per neighbour through a per-vertex slot map, then the row is
- *     sorted by neighbour index and normalised.
+ *     sorted by neighbour index and normalised. A flap's coefficients are computed where they
+ *     are used (up to four vertices use one), always by flap_coefficients() from the edge's
+ *     canonical (j, k, l1, l2): the same bits at every use, without a per-edge table of
+ *     4 + 1 doubles (the codec's pyramid build peak).
  * Rows are written into arrays sized by an upper bound (2 entries per ring entry: an interior
  * vertex of valence n has at most 2n flap neighbours, a boundary vertex with m neighbours at
  * most 2m - 1) and trimmed once at the end.
@@ -32,14 +33,17 @@ static const double QUALITY_K = 6.92820323027550917410978536602348946;
 /* The flaps of the interior edges, in flat per-edge arrays (compact: pass 1 writes them in
  * triangle order, i.e. scattered): edge e = (j, k) = edge_v[2e], edge_v[2e+1], j < k; its
  * opposite corners l1 <= l2 = opp[2e], opp[2e+1] (ordered so the slot order does not depend
- * on the triangle order); its coefficients c_j, c_k, c_l1, c_l2 = c[4e .. 4e+3]; usable[e]
- * nonzero when the flap enters the rows. */
+ * on the triangle order); usable[e] nonzero when the flap enters the rows. The coefficients
+ * c_j, c_k, c_l1, c_l2 (and phi) are not stored (memory: 40 bytes per edge at the codec's
+ * build peak): flap_coefficients() recomputes them from the same arguments in the same
+ * order wherever they are used, which gives the same bits every time. */
 typedef struct flaps {
     const uint32_t *edge_v;
     uint32_t *opp;
-    double *c;
     uint8_t *usable;
-    double *phi; /* RPL_RELAX_BILATERAL: the flap's edge-stopping weight; NULL otherwise */
+    const double *xyz;
+    int bilateral; /* RPL_RELAX_BILATERAL: with the flap's edge-stopping weight phi */
+    double sigma;  /* its feature_sigma */
 } flaps;
 
 /* One accumulating row entry. */
@@ -194,13 +198,16 @@ static void add_flap(const flaps *fl, uint32_t e, uint32_t i, row_entry *row, ui
 {
     const uint32_t v[4] = {fl->edge_v[2 * (size_t)e], fl->edge_v[2 * (size_t)e + 1],
                            fl->opp[2 * (size_t)e], fl->opp[2 * (size_t)e + 1]};
-    const double *c = fl->c + 4 * (size_t)e;
+    double c[4], phi = 1.0;
+    /* usable: pass 2 computed these very values and found them finite */
+    (void)flap_coefficients(c, fl->bilateral ? &phi : NULL, fl->sigma, v[0], v[1], v[2], v[3],
+                            fl->xyz);
     double ci = 0.0;
     for (int s = 0; s < 4; s++)
         if (v[s] == i)
             ci += c[s];
     /* energy weight: phi_e c_i (the GSS99 rows keep their exact bits without it) */
-    double fi = fl->phi ? fl->phi[e] * ci : ci;
+    double fi = fl->bilateral ? phi * ci : ci;
     *den += fi * ci;
     for (int s = 0; s < 4; s++)
         if (v[s] != i)
@@ -293,20 +300,17 @@ int rpl_relax_build_some(rpl_relax *r, const rpl_topology *t, const double *xyz,
         if (!want || want[v])
             cap += 2 * (size_t)m;
     }
-    flaps fl = {t->edge_v, malloc(sizeof(uint32_t) * 2 * (E ? E : 1)),
-                malloc(sizeof(double) * 4 * (E ? E : 1)), calloc(E ? E : 1, 1),
-                bilateral ? malloc(sizeof(double) * (E ? E : 1)) : NULL};
+    flaps fl = {t->edge_v, malloc(sizeof(uint32_t) * 2 * (E ? E : 1)), calloc(E ? E : 1, 1),
+                xyz, bilateral, p->feature_sigma};
     uint32_t *slot = malloc(sizeof *slot * (V ? V : 1));
     row_entry *row = malloc(sizeof *row * (2 * (size_t)maxring + 1));
     r->nverts = V;
     r->kind = malloc(V ? V : 1);
-    int ok = fl.opp && fl.c && fl.usable && (fl.phi || !bilateral) && slot && row && r->kind &&
+    int ok = fl.opp && fl.usable && slot && row && r->kind &&
              (!both || rows_alloc(&r->smooth, V, cap)) && rows_alloc(&r->interp, V, cap);
     if (!ok) {
         free(fl.opp);
-        free(fl.c);
         free(fl.usable);
-        free(fl.phi);
         free(slot);
         free(row);
         rpl_relax_free(r);
@@ -342,9 +346,9 @@ int rpl_relax_build_some(rpl_relax *r, const rpl_topology *t, const double *xyz,
             o[1] = x;
         }
         const uint32_t *jk = t->edge_v + 2 * (size_t)e;
-        int good = !fl.usable[e] &&
-                   flap_coefficients(fl.c + 4 * (size_t)e, fl.phi ? fl.phi + e : NULL,
-                                     p->feature_sigma, jk[0], jk[1], o[0], o[1], xyz);
+        double c[4], phi;
+        int good = !fl.usable[e] && flap_coefficients(c, bilateral ? &phi : NULL, p->feature_sigma,
+                                                      jk[0], jk[1], o[0], o[1], xyz);
         fl.usable[e] = (uint8_t)good;
         if (good)
             r->flaps++;
@@ -420,9 +424,7 @@ int rpl_relax_build_some(rpl_relax *r, const rpl_topology *t, const double *xyz,
     }
     rows_trim(&r->interp, V);
     free(fl.opp);
-    free(fl.c);
     free(fl.usable);
-    free(fl.phi);
     free(slot);
     free(row);
     return RPL_OK;
