@@ -151,13 +151,13 @@ int rpl_pyramid_build(rpl_pyramid *p, const rpl_hierarchy *h, const float *ref,
         pos = NULL;
         if (st < 0)
             goto fail;
+        st = rpl_start_plan_build(&p->startp[k], p->params.start, h, k + 1, T, &R->interp,
+                                  p->odd[k], nodd);
+        if (st < 0)
+            goto fail;
         st = rpl_frame_stencil_build(&p->stencil[k], T, p->odd[k], nodd);
         if (st >= 0 && full)
             st = rpl_frame_stencil_build(&p->stencil_all[k], T, NULL, 0);
-        if (st < 0)
-            goto fail;
-        st = rpl_start_plan_build(&p->startp[k], p->params.start, h, k + 1, T, &R->interp,
-                                  p->odd[k], nodd);
         if (st < 0)
             goto fail;
         rpl_topology_free(&tlocal); /* the sweep plan reads the rows only (lower peak) */

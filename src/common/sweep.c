@@ -288,10 +288,12 @@ void rpl_start_plan_free(rpl_start_plan *s)
 
 /* Appends vertex v's start row: its interp row restricted to the placed vertices,
  * renormalised (when row_first and the kept weights exceed RPL_START_MIN_WEIGHT), else the
- * mean of its placed 1-ring neighbours, else nothing (v keeps its cluster's position). */
+ * mean of its placed 1-ring neighbours, else nothing (v keeps its cluster's position). With
+ * s->nbr NULL only counts (*at entries, s->n rows): the sizing pass. */
 static void start_row(rpl_start_plan *s, uint32_t *at, uint32_t v, int row_first,
                       const uint8_t *placed, const rpl_topology *t, const rpl_relax_rows *rows)
 {
+    const int fill = s->nbr != NULL;
     uint32_t b0 = *at;
     if (row_first) {
         double sum = 0.0;
@@ -301,8 +303,10 @@ static void start_row(rpl_start_plan *s, uint32_t *at, uint32_t v, int row_first
         if (sum > RPL_START_MIN_WEIGHT) {
             for (uint32_t j = rows->start[v]; j < rows->start[v + 1]; j++)
                 if (placed[rows->nbr[j]]) {
-                    s->nbr[*at] = rows->nbr[j];
-                    s->w[*at] = rows->w[j] / sum;
+                    if (fill) {
+                        s->nbr[*at] = rows->nbr[j];
+                        s->w[*at] = rows->w[j] / sum;
+                    }
                     (*at)++;
                 }
         }
@@ -314,51 +318,36 @@ static void start_row(rpl_start_plan *s, uint32_t *at, uint32_t v, int row_first
             cnt += placed[ring[j]] != 0;
         for (uint32_t j = 0; j < m; j++)
             if (placed[ring[j]]) {
-                s->nbr[*at] = ring[j];
-                s->w[*at] = 1.0 / cnt;
+                if (fill) {
+                    s->nbr[*at] = ring[j];
+                    s->w[*at] = 1.0 / cnt;
+                }
                 (*at)++;
             }
     }
     if (*at == b0)
         return;
-    s->vert[s->n] = v;
-    s->start[s->n] = b0;
+    if (fill) {
+        s->vert[s->n] = v;
+        s->start[s->n] = b0;
+    }
     s->n++;
 }
 
-int rpl_start_plan_build(rpl_start_plan *s, rpl_sweep_start mode, const rpl_hierarchy *h,
-                         uint32_t k, const rpl_topology *t, const rpl_relax_rows *rows,
-                         const uint32_t *odd, uint32_t nodd)
+/* Every start row of the level into s (or, with s->nbr NULL, their count); placed starts as
+ * the even flags and ends with every vertex placed; layer is scratch (V flags). */
+static void start_rows(rpl_start_plan *s, uint32_t *at, rpl_sweep_start mode,
+                       const rpl_hierarchy *h, uint32_t k, const rpl_topology *t,
+                       const rpl_relax_rows *rows, const uint32_t *odd, uint32_t nodd,
+                       uint8_t *placed, uint8_t *layer)
 {
-    memset(s, 0, sizeof *s);
-    if ((unsigned)mode >= RPL_START_COUNT)
-        return RPL_ERR_INVALID_ARG;
-    const uint32_t V = t->nverts;
-    /* each odd vertex gets at most one row: a 1-ring mean or (not EVEN_MEAN) a restricted
-     * interp row */
-    size_t cap = 0;
-    for (uint32_t i = 0; mode != RPL_START_CLUSTER && i < nodd; i++) {
-        uint32_t v = odd[i], r = rows->start[v + 1] - rows->start[v],
-                 m = t->ring_start[v + 1] - t->ring_start[v];
-        cap += mode == RPL_START_EVEN_MEAN || m > r ? m : r;
-    }
-    uint8_t *placed = malloc(V ? V : 1), *layer = malloc(V ? V : 1);
-    s->vert = malloc(sizeof(uint32_t) * (nodd ? nodd : 1));
-    s->start = malloc(sizeof(uint32_t) * ((size_t)nodd + 1));
-    s->nbr = malloc(sizeof(uint32_t) * (cap ? cap : 1));
-    s->w = malloc(sizeof(double) * (cap ? cap : 1));
-    if (!placed || !layer || !s->vert || !s->start || !s->nbr || !s->w || cap > UINT32_MAX) {
-        free(placed);
-        free(layer);
-        rpl_start_plan_free(s);
-        return RPL_ERR_NOMEM;
-    }
-    for (uint32_t v = 0; v < V; v++)
+    for (uint32_t v = 0; v < t->nverts; v++)
         placed[v] = (uint8_t)rpl_hierarchy_is_even(h, k, v);
-    uint32_t at = 0;
+    s->n = 0;
+    *at = 0;
     if (mode == RPL_START_EVEN_ROW || mode == RPL_START_EVEN_MEAN) {
         for (uint32_t i = 0; i < nodd; i++)
-            start_row(s, &at, odd[i], mode == RPL_START_EVEN_ROW, placed, t, rows);
+            start_row(s, at, odd[i], mode == RPL_START_EVEN_ROW, placed, t, rows);
     } else if (mode == RPL_START_PROPAGATE) {
         /* Layer by layer: the unplaced odd vertices with a placed 1-ring neighbour, in
          * increasing index, each from the vertices placed before its layer. */
@@ -378,23 +367,46 @@ int rpl_start_plan_build(rpl_start_plan *s, rpl_sweep_start mode, const rpl_hier
                 break;
             for (uint32_t i = 0; i < nodd; i++)
                 if (layer[odd[i]])
-                    start_row(s, &at, odd[i], 1, placed, t, rows);
+                    start_row(s, at, odd[i], 1, placed, t, rows);
             for (uint32_t i = 0; i < nodd; i++)
                 if (layer[odd[i]])
                     placed[odd[i]] = 1;
         }
     }
+}
+
+int rpl_start_plan_build(rpl_start_plan *s, rpl_sweep_start mode, const rpl_hierarchy *h,
+                         uint32_t k, const rpl_topology *t, const rpl_relax_rows *rows,
+                         const uint32_t *odd, uint32_t nodd)
+{
+    memset(s, 0, sizeof *s);
+    if ((unsigned)mode >= RPL_START_COUNT)
+        return RPL_ERR_INVALID_ARG;
+    const uint32_t V = t->nverts;
+    uint8_t *placed = malloc(V ? V : 1), *layer = malloc(V ? V : 1);
+    if (!placed || !layer) {
+        free(placed);
+        free(layer);
+        return RPL_ERR_NOMEM;
+    }
+    /* two passes over the same rows: the count (memory: exact arrays), then the fill */
+    uint32_t at = 0;
+    start_rows(s, &at, mode, h, k, t, rows, odd, nodd, placed, layer);
+    const uint32_t n = s->n, cap = at; /* at <= nodd * max ring or row length < 2^32 */
+    s->vert = malloc(sizeof(uint32_t) * (n ? n : 1));
+    s->start = malloc(sizeof(uint32_t) * ((size_t)n + 1));
+    s->nbr = malloc(sizeof(uint32_t) * (cap ? cap : 1));
+    s->w = malloc(sizeof(double) * (cap ? cap : 1));
+    if (!s->vert || !s->start || !s->nbr || !s->w) {
+        free(placed);
+        free(layer);
+        rpl_start_plan_free(s);
+        return RPL_ERR_NOMEM;
+    }
+    start_rows(s, &at, mode, h, k, t, rows, odd, nodd, placed, layer);
     s->start[s->n] = at;
     free(placed);
     free(layer);
-    /* nbr / w were sized for each odd vertex's longest possible row: trim them to the rows
-     * kept (a failed shrink keeps the larger block) */
-    uint32_t *nb = realloc(s->nbr, sizeof(uint32_t) * (at ? at : 1));
-    if (nb)
-        s->nbr = nb;
-    double *w = realloc(s->w, sizeof(double) * (at ? at : 1));
-    if (w)
-        s->w = w;
     return RPL_OK;
 }
 
