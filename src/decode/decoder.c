@@ -344,7 +344,7 @@ static int on_frame(rpl_decoder *d, const rpl_container_chunk *c)
             st = rpl_pyramid_build(&d->pu, &d->h, d->recf, &d->ppu);
             if (st < 0)
                 return fail(d, st, at, "frame %u: the I-frame pyramid: %s", f, rpl_strerror(st));
-                }
+        }
     }
     const rpl_pyramid *pf = iframe ? &d->pu : &d->pd;
     /* the synthesised doubles stay in the work's level-0 array, w.x[0] (no copy) */
