@@ -114,7 +114,7 @@ void rpl_pyramid_free(rpl_pyramid *p);
 
 /** Frees the per-level topologies (p->topo becomes NULL): analysis and synthesis do not use
  * them (the relaxation rows and the frame stencils hold what they need), only reports do.
- * For the codec, whose pyramids live as long as a block. */
+ * (wavelet_only pyramids, the codec's, never keep them: then a no-op.) */
 void rpl_pyramid_drop_topology(rpl_pyramid *p);
 
 /** Number of 3-vector coefficients of one frame in mode. */
