@@ -368,7 +368,7 @@ static double max_frame_error(const double *frames, uint32_t V)
 static double *frames_checked(const mesh *m, const rpl_topology *t, double *worst)
 {
     rpl_frame_stencil s;
-    assert_int_equal(rpl_frame_stencil_build(&s, t), RPL_OK);
+    assert_int_equal(rpl_frame_stencil_build(&s, t, NULL, 0), RPL_OK);
     double *f = malloc(sizeof(double) * 9 * (m->nv ? m->nv : 1));
     double *g = malloc(sizeof(double) * 9 * (m->nv ? m->nv : 1));
     assert_non_null(f);
@@ -383,14 +383,16 @@ static double *frames_checked(const mesh *m, const rpl_topology *t, double *wors
         assert_memory_equal(f, g, sizeof(double) * 9 * m->nv);
     /* the stencil, built again, is the same bits */
     rpl_frame_stencil s2;
-    assert_int_equal(rpl_frame_stencil_build(&s2, t), RPL_OK);
+    assert_int_equal(rpl_frame_stencil_build(&s2, t, NULL, 0), RPL_OK);
     uint32_t V = m->nv, R = s.start[V], NT = s.tri_start[V];
     assert_memory_equal(s.start, s2.start, sizeof(uint32_t) * (V + 1));
     assert_memory_equal(s.tri_start, s2.tri_start, sizeof(uint32_t) * (V + 1));
     if (R) {
         assert_memory_equal(s.ring, s2.ring, sizeof(uint32_t) * R);
-        assert_memory_equal(s.tw, s2.tw, sizeof(double) * R);
-        assert_memory_equal(s.tw2, s2.tw2, sizeof(double) * R);
+        assert_int_equal(s.ntw, s2.ntw);
+        assert_memory_equal(s.twoff, s2.twoff, sizeof(uint32_t) * V);
+        assert_memory_equal(s.tw, s2.tw, sizeof(double) * s.ntw);
+        assert_memory_equal(s.tw2, s2.tw2, sizeof(double) * s.ntw);
     }
     if (NT)
         assert_memory_equal(s.tri_ab, s2.tri_ab, sizeof(uint32_t) * 2 * NT);
@@ -863,8 +865,8 @@ static void test_bad_args(void **state)
     rpl_relax_free(&r);
     rpl_relax_free(NULL);
     rpl_frame_stencil s;
-    assert_int_equal(rpl_frame_stencil_build(&s, NULL), RPL_ERR_INVALID_ARG);
-    assert_int_equal(rpl_frame_stencil_build(NULL, &t), RPL_ERR_INVALID_ARG);
+    assert_int_equal(rpl_frame_stencil_build(&s, NULL, NULL, 0), RPL_ERR_INVALID_ARG);
+    assert_int_equal(rpl_frame_stencil_build(NULL, &t, NULL, 0), RPL_ERR_INVALID_ARG);
     rpl_frame_stencil_free(&s);
     rpl_frame_stencil_free(NULL);
     rpl_topology_free(&t);
@@ -877,7 +879,7 @@ static void test_bad_args(void **state)
     assert_int_equal(rpl_relax_build(&r, &t, e.xyz, NULL), RPL_OK);
     assert_int_equal(r.smooth.start[0], 0);
     rpl_relax_free(&r);
-    assert_int_equal(rpl_frame_stencil_build(&s, &t), RPL_OK);
+    assert_int_equal(rpl_frame_stencil_build(&s, &t, NULL, 0), RPL_OK);
     rpl_frame_stencil_free(&s);
     rpl_topology_free(&t);
     mesh_free(&e);
@@ -1164,14 +1166,14 @@ static void test_frames_grid(void **state)
     /* The second Loop tangent is signed so that t1 x t2 is the front-side normal: check on
      * the stencil of every grid vertex and of half-disk boundary fans with m = 2 .. 9. */
     rpl_frame_stencil s;
-    assert_int_equal(rpl_frame_stencil_build(&s, &t), RPL_OK);
+    assert_int_equal(rpl_frame_stencil_build(&s, &t, NULL, 0), RPL_OK);
     for (uint32_t v = 0; v < m.nv; v++) {
         double t1[3] = {0, 0, 0}, t2[3] = {0, 0, 0};
         for (uint32_t k = s.start[v]; k < s.start[v + 1]; k++)
             for (int c = 0; c < 3; c++) {
                 double d = m.xyz[3 * s.ring[k] + c] - m.xyz[3 * v + c];
-                t1[c] += s.tw[k] * d;
-                t2[c] += s.tw2[k] * d;
+                t1[c] += rpl_frame_tw(&s, v)[k - s.start[v]] * d;
+                t2[c] += rpl_frame_tw2(&s, v)[k - s.start[v]] * d;
             }
         assert_true(t1[0] * t2[1] - t1[1] * t2[0] > 0);
     }
@@ -1198,12 +1200,12 @@ static void test_frames_grid(void **state)
             d.tris[3 * k + 2] = k + 2;
         }
         topo_of(&t, &d);
-        assert_int_equal(rpl_frame_stencil_build(&s, &t), RPL_OK);
+        assert_int_equal(rpl_frame_stencil_build(&s, &t, NULL, 0), RPL_OK);
         double t1[3] = {0, 0, 0}, t2[3] = {0, 0, 0};
         for (uint32_t k = s.start[0]; k < s.start[1]; k++)
             for (int c = 0; c < 3; c++) {
-                t1[c] += s.tw[k] * d.xyz[3 * s.ring[k] + c];
-                t2[c] += s.tw2[k] * d.xyz[3 * s.ring[k] + c];
+                t1[c] += rpl_frame_tw(&s, 0)[k - s.start[0]] * d.xyz[3 * s.ring[k] + c];
+                t2[c] += rpl_frame_tw2(&s, 0)[k - s.start[0]] * d.xyz[3 * s.ring[k] + c];
             }
         assert_true(t1[0] * t2[1] - t1[1] * t2[0] > 0);
         /* tw2 is -t_across of pbrt-v3 (as written there, with libm) on random points p_k and
@@ -1228,12 +1230,13 @@ static void test_frames_grid(void **state)
             }
             for (uint32_t k = s.start[0]; k < s.start[1]; k++) {
                 assert_int_equal(s.ring[k], k - s.start[0] + 1);
-                got[c] -= s.tw2[k] * q[s.ring[k] - 1][c];
+                got[c] -= rpl_frame_tw2(&s, 0)[k - s.start[0]] * q[s.ring[k] - 1][c];
             }
         }
         expect_vec(got, want[0], want[1], want[2], 1e-14);
         /* t_along = p_{m-1} - p_0 */
-        assert_true(s.tw[s.start[0]] == -1.0 && s.tw[s.start[1] - 1] == 1.0);
+        assert_true(rpl_frame_tw(&s, 0)[0] == -1.0 &&
+                    rpl_frame_tw(&s, 0)[s.start[1] - s.start[0] - 1] == 1.0);
         double *g = frames_checked(&d, &t, &worst);
         expect_vec(g, 0, 0, 1, 1e-15);
         expect_vec(g + 3, nb == 2 ? -h : -1, nb == 2 ? h : 0, 0, 1e-15);
@@ -1262,11 +1265,11 @@ static void test_loop_tables(void **state)
         rpl_topology t;
         topo_of(&t, &m);
         rpl_frame_stencil s;
-        assert_int_equal(rpl_frame_stencil_build(&s, &t), RPL_OK);
+        assert_int_equal(rpl_frame_stencil_build(&s, &t, NULL, 0), RPL_OK);
         assert_int_equal(s.flags[0], RPL_FRAME_INTERIOR);
         assert_int_equal(s.start[1] - s.start[0], n);
         for (uint32_t j = 0; j < n; j++) {
-            double c = s.tw[s.start[0] + j], sn = s.tw2[s.start[0] + j];
+            double c = rpl_frame_tw(&s, 0)[j], sn = rpl_frame_tw2(&s, 0)[j];
             assert_int_equal(s.ring[s.start[0] + j], 1 + j);
             /* long double reference: libm's cos(2 * PI * j / n) carries the rounding of its
              * argument (~7e-16 near 2 pi), the stencil's octant reduction does not */
@@ -1461,6 +1464,70 @@ static uint64_t fnv(uint64_t h, const void *p, size_t n)
     return h;
 }
 
+/* The codec's subsets: rpl_relax_build_some (interp only) and a stencil of some vertices give
+ * exactly the full build's rows and frames of those vertices, and nothing for the others. */
+static void test_subsets(void **state)
+{
+    (void)state;
+    for (int k = 0; k < 2; k++) {
+        mesh m;
+        if (k == 0)
+            make_grid(&m, 9, 7, 0, 0.2, 5);
+        else
+            make_unit_sphere(&m, 12, 24);
+        rpl_topology t;
+        topo_of(&t, &m);
+        rpl_relax full, some;
+        relax_of(&full, &t, &m);
+        uint8_t *want = calloc(m.nv, 1);
+        uint32_t *sel = malloc(sizeof(uint32_t) * m.nv), nsel = 0;
+        assert_non_null(want);
+        assert_non_null(sel);
+        for (uint32_t v = 0; v < m.nv; v++)
+            if (v % 3 != 1) {
+                want[v] = 1;
+                sel[nsel++] = v;
+            }
+        rpl_relax_params p;
+        rpl_relax_default_params(&p);
+        p.interp_only = 1;
+        assert_int_equal(rpl_relax_build_some(&some, &t, m.xyz, &p, want), RPL_OK);
+        assert_null(some.smooth.start);
+        for (uint32_t v = 0; v < m.nv; v++) {
+            const rpl_relax_rows *a = &full.interp, *b = &some.interp;
+            uint32_t la = a->start[v + 1] - a->start[v], lb = b->start[v + 1] - b->start[v];
+            if (!want[v]) {
+                assert_int_equal(lb, 0);
+                continue;
+            }
+            assert_int_equal(la, lb);
+            assert_memory_equal(a->nbr + a->start[v], b->nbr + b->start[v], 4 * (size_t)la);
+            assert_memory_equal(a->w + a->start[v], b->w + b->start[v], 8 * (size_t)la);
+            assert_int_equal(full.kind[v], some.kind[v]);
+        }
+        rpl_frame_stencil sf, ss;
+        assert_int_equal(rpl_frame_stencil_build(&sf, &t, NULL, 0), RPL_OK);
+        assert_int_equal(rpl_frame_stencil_build(&ss, &t, sel, nsel), RPL_OK);
+        assert_int_equal(ss.nverts, nsel);
+        for (uint32_t i = 0; i < nsel; i++) {
+            double fa[9], fb[9];
+            rpl_frame_of(&sf, m.xyz, sel[i], fa);
+            rpl_frame_of(&ss, m.xyz, i, fb);
+            assert_memory_equal(fa, fb, sizeof fa);
+        }
+        uint32_t bad = m.nv;
+        assert_int_equal(rpl_frame_stencil_build(&ss, &t, &bad, 1), RPL_ERR_INVALID_ARG);
+        rpl_frame_stencil_free(&sf);
+        rpl_frame_stencil_free(&ss);
+        free(want);
+        free(sel);
+        rpl_relax_free(&full);
+        rpl_relax_free(&some);
+        rpl_topology_free(&t);
+        mesh_free(&m);
+    }
+}
+
 static void test_timing(void **state)
 {
     (void)state;
@@ -1480,7 +1547,7 @@ static void test_timing(void **state)
         double t0 = now();
         assert_int_equal(rpl_relax_build(&r, &t, m.xyz, NULL), RPL_OK);
         double t1 = now();
-        assert_int_equal(rpl_frame_stencil_build(&s, &t), RPL_OK);
+        assert_int_equal(rpl_frame_stencil_build(&s, &t, NULL, 0), RPL_OK);
         double t2 = now();
         rpl_frames_compute(&s, m.xyz, f);
         double t3 = now();
@@ -1534,6 +1601,7 @@ int main(void)
         cmocka_unit_test(test_frames_sphere),
         cmocka_unit_test(test_frames_permutation),
         cmocka_unit_test(test_frames_fallbacks),
+        cmocka_unit_test(test_subsets),
         cmocka_unit_test(test_timing),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

@@ -67,40 +67,88 @@ enum {
     RPL_FRAME_ISOLATED = 3,    /**< empty ring: identity frame */
 };
 
+/** The stencil of a set of vertices of one mesh: every array below is indexed by entry e,
+ * 0 <= e < nverts, the frame of vertex vert[e] (vert NULL: of vertex e, every vertex of the
+ * mesh). Ring and triangle entries are mesh vertex indices. */
 typedef struct rpl_frame_stencil {
-    uint32_t nverts;
-    uint32_t *start; /**< nverts + 1: vertex v's ring is ring[start[v] .. start[v+1]) */
+    uint32_t nverts; /**< entries */
+    uint32_t *vert;  /**< nverts: each entry's vertex; NULL when entry e is vertex e */
+    uint32_t *start; /**< nverts + 1: entry e's ring is ring[start[e] .. start[e+1]) */
     uint32_t *ring;  /**< neighbours in canonical order (as rpl_topology) */
-    double *tw;      /**< Loop tangent coefficient of each ring entry (t1 = sum tw_j (p_j - v)) */
+    uint32_t *twoff; /**< nverts: where entry e's Loop coefficients start in tw / tw2 (one
+                          per ring entry, in ring order; rpl_frame_tw()) */
+    uint32_t ntw;    /**< length of tw and tw2 */
+    double *tw;      /**< Loop tangent coefficients (t1 = sum tw_j (p_j - v)), one row per
+                          (kind, ring length) that occurs: they depend on nothing else, so
+                          the entries share them (memory) */
     double *tw2;     /**< second Loop tangent (t2, normal fallback only), same layout */
-    uint32_t *tri_start; /**< nverts + 1: v's triangles as corner pairs in tri_ab */
-    uint32_t *tri_ab;    /**< 2 per triangle (v, a, b) around v: a, b (wound as the mesh);
-                              manifold: in ring order, non-manifold: sorted by (a, b) */
+    uint32_t *tri_start; /**< nverts + 1: a non-manifold entry's triangles as corner pairs in
+                              tri_ab (manifold entries have none there: their triangles are
+                              (v, ring_j, ring_{j+1 mod m}), j < m interior, j < m - 1
+                              boundary) */
+    uint32_t *tri_ab;    /**< 2 per triangle (v, a, b) around a non-manifold v: a, b (wound
+                              as the mesh), sorted by (a, b) */
     uint8_t *flags;      /**< nverts: RPL_FRAME_* kind */
 } rpl_frame_stencil;
 
-/** Builds the stencil of mesh t (zeroed first). RPL_OK, RPL_ERR_INVALID_ARG (s or t NULL) or
+/** Entry e's Loop tangent coefficients, one per ring entry: t1 = sum_j tw[j] (ring_j - v). */
+static inline const double *rpl_frame_tw(const rpl_frame_stencil *s, uint32_t e)
+{
+    return s->tw + s->twoff[e];
+}
+
+/** Entry e's second Loop tangent coefficients (same layout). */
+static inline const double *rpl_frame_tw2(const rpl_frame_stencil *s, uint32_t e)
+{
+    return s->tw2 + s->twoff[e];
+}
+
+/** Builds the stencil (zeroed first) of the vertices verts[0 .. nsel) of mesh t (copied into
+ * s->vert), or of every vertex of t when verts is NULL (nsel ignored): a vertex's entry is the
+ * same bits either way, so the codec keeps only its odd vertices' (wavelet mode needs no
+ * other frame). RPL_OK, RPL_ERR_INVALID_ARG (s or t NULL, a vertex out of range) or
  * RPL_ERR_NOMEM (then s holds nothing). Linear time (plus a sort of the triangles of each
  * non-manifold vertex); thread-safe. */
-int rpl_frame_stencil_build(rpl_frame_stencil *s, const rpl_topology *t);
+int rpl_frame_stencil_build(rpl_frame_stencil *s, const rpl_topology *t, const uint32_t *verts,
+                            uint32_t nsel);
 
 /** Frees s and zeroes it; NULL is ignored. */
 void rpl_frame_stencil_free(rpl_frame_stencil *s);
 
-/** Frames of every vertex for positions xyz (3*nverts doubles) into frames (9*nverts). No
- * allocation; deterministic. */
+/** Frames of every entry for positions xyz (3 doubles per mesh vertex) into frames
+ * (9 * s->nverts, in entry order). No allocation; deterministic. */
 void rpl_frames_compute(const rpl_frame_stencil *s, const double *xyz, double *frames);
 
-/** Frame of one vertex (the same computation, the same bits). */
-void rpl_frame_of(const rpl_frame_stencil *s, const double *xyz, uint32_t v, double frame[9]);
+/** Frame of entry e (the same computation, the same bits). */
+void rpl_frame_of(const rpl_frame_stencil *s, const double *xyz, uint32_t e, double frame[9]);
 
-/** x += d_n n + d_t t + d_b b for frame f: adding a local detail. The one place this sum is
- * written, so the encoder's closed-loop reconstruction and the decoder's agree bit for bit. */
+/** g = d_n n + d_t t + d_b b for frame f: a local detail as a global vector. The one place
+ * this sum is written, so the encoder's closed-loop reconstruction and the decoder's agree
+ * bit for bit. */
+static inline void rpl_frame_local_to_global(const double *f, const double *d, double *g)
+{
+    g[0] = d[0] * f[0] + d[1] * f[3] + d[2] * f[6];
+    g[1] = d[0] * f[1] + d[1] * f[4] + d[2] * f[7];
+    g[2] = d[0] * f[2] + d[1] * f[5] + d[2] * f[8];
+}
+
+/** x += rpl_frame_local_to_global(f, d): adding a local detail (x + g with g rounded as
+ * above: the same bits whether g is added at once or stored and added later). */
 static inline void rpl_frame_add_local(double *x, const double *f, const double *d)
 {
-    x[0] += d[0] * f[0] + d[1] * f[3] + d[2] * f[6];
-    x[1] += d[0] * f[1] + d[1] * f[4] + d[2] * f[7];
-    x[2] += d[0] * f[2] + d[1] * f[5] + d[2] * f[8];
+    double g[3];
+    rpl_frame_local_to_global(f, d, g);
+    x[0] += g[0];
+    x[1] += g[1];
+    x[2] += g[2];
+}
+
+/** x += g for the 3-vectors x and g (a stored global detail). */
+static inline void rpl_frame_add_global(double *x, const double *g)
+{
+    x[0] += g[0];
+    x[1] += g[1];
+    x[2] += g[2];
 }
 
 /** d = ((x - s).n, (x - s).t, (x - s).b): the local detail of x against the prediction s. */

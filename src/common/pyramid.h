@@ -33,6 +33,14 @@
  * Ownership and threads: a pyramid borrows its hierarchy (which must outlive it) and owns its
  * per-level topologies, relaxation rows and frame stencils; after rpl_pyramid_build() it is
  * immutable and may be shared read-only by threads, each with its own rpl_pyramid_work.
+ *
+ * Memory: params.wavelet_only builds what wavelet mode reads and nothing else (the codec's
+ * pyramids, which it rebuilds per block): per level the sweep and start plans, the odd list
+ * and the odd vertices' frame stencils. The topologies and relaxation rows then live only
+ * while their level is built (the plans hold copies of the rows' odd part), only the odd
+ * vertices' interp rows are made (rpl_relax_build_some), and the work has neither sigma nor
+ * a frame array (wavelet mode needs neither; rpl_pyramid_work_add_frames() trades 72 bytes
+ * per odd vertex for the encoder's speed). Same bits.
  */
 #ifndef RPL_COMMON_PYRAMID_H
 #define RPL_COMMON_PYRAMID_H
@@ -63,6 +71,10 @@ typedef struct rpl_pyramid_params {
                                  sweeps) is computed once per σ and each sweep adds the odd
                                  entries to it, in row order (other bits; ~25 % less work per
                                  sweep) */
+    uint8_t wavelet_only;   /**< 0 (default): everything both modes and reports use; 1: only
+                                 what wavelet mode reads (see Memory above; topo, relax and
+                                 stencil_all are NULL, and editing mode must not be used).
+                                 Not a stream parameter: the same bits either way. */
     rpl_relax_params relax;
 } rpl_pyramid_params;
 
@@ -72,10 +84,14 @@ typedef struct rpl_pyramid {
     const rpl_hierarchy *h; /**< borrowed */
     uint32_t nlevels;
     rpl_pyramid_params params;
-    rpl_topology *topo;         /**< nlevels: each level's topology (over its tris) */
+    rpl_topology *topo;         /**< nlevels: each level's topology (over its tris); NULL with
+                                     wavelet_only or after rpl_pyramid_drop_topology() */
     rpl_relax *relax;           /**< nlevels - 1: rows of levels 0 .. n-1 (the fine mesh of
-                                     each subdivision step) */
-    rpl_frame_stencil *stencil; /**< nlevels - 1: frame stencils of levels 0 .. n-1 */
+                                     each subdivision step); NULL with wavelet_only */
+    rpl_frame_stencil *stencil; /**< nlevels - 1: frame stencils of the odd vertices of levels
+                                     0 .. n-1 (wavelet mode): entry i is odd[k][i] */
+    rpl_frame_stencil *stencil_all; /**< nlevels - 1: of every vertex (editing mode); NULL
+                                         with wavelet_only */
     uint32_t **odd;             /**< nlevels: odd[k-1] lists level (k-1)'s odd vertices,
                                      increasing, for k = 1..n; odd[n] is NULL */
     uint32_t *nodd;             /**< nlevels */
@@ -83,6 +99,7 @@ typedef struct rpl_pyramid {
                                      0 .. n-1 */
     rpl_start_plan *startp;     /**< nlevels - 1: their start rows */
     uint32_t max_level_verts;   /**< levels[0].nverts */
+    uint32_t max_odd;           /**< the largest nodd[k] */
 } rpl_pyramid;
 
 /** Builds the pyramid of hierarchy h (which must stay alive and unchanged) with relaxation
@@ -97,7 +114,7 @@ void rpl_pyramid_free(rpl_pyramid *p);
 
 /** Frees the per-level topologies (p->topo becomes NULL): analysis and synthesis do not use
  * them (the relaxation rows and the frame stencils hold what they need), only reports do.
- * For the codec, whose pyramids live as long as a block. */
+ * (wavelet_only pyramids, the codec's, never keep them: then a no-op.) */
 void rpl_pyramid_drop_topology(rpl_pyramid *p);
 
 /** Number of 3-vector coefficients of one frame in mode. */
@@ -111,14 +128,24 @@ size_t rpl_pyramid_coef_offset(const rpl_pyramid *p, rpl_pyramid_mode mode, uint
  * array, allocated once (no allocation per frame). */
 typedef struct rpl_pyramid_work {
     double **x;      /**< nlevels: level-k positions, 3 * levels[k].nverts */
-    double *tmp;     /**< 3 * max_level_verts: the Jacobi copy */
-    double *sigma;   /**< 3 * max_level_verts: σ(M_k) while analysing (the true positions
-                          stay in x) */
-    double *frames;  /**< 9 * max_level_verts */
+    double *tmp;     /**< 3 * max_level_verts: the Jacobi copy, the even parts of the rows
+                          (even_first), a level's global details (wavelet mode) */
+    double *sigma;   /**< 3 * max_level_verts: σ(M_k) while analysing in editing mode (the
+                          true positions stay in x); NULL with wavelet_only (wavelet analysis
+                          runs σ in x and restores the odd vertices' true positions) */
+    double *frames;  /**< 9 * max_level_verts: editing mode's frames; NULL with wavelet_only
+                          (wavelet mode keeps one frame at a time and the levels' global
+                          details in tmp) unless rpl_pyramid_work_add_frames() */
     uint32_t nlevels;
 } rpl_pyramid_work;
 
 int rpl_pyramid_work_init(rpl_pyramid_work *w, const rpl_pyramid *p);
+
+/** Gives a wavelet_only pyramid's work a frame array of 9 * max_odd doubles (no-op when it
+ * has one), which rpl_pyramid_analyze_banded() then uses to compute each frame once instead
+ * of twice: the encoder's speed for 72 bytes per odd vertex. RPL_OK or RPL_ERR_NOMEM (w
+ * unchanged). */
+int rpl_pyramid_work_add_frames(rpl_pyramid_work *w, const rpl_pyramid *p);
 void rpl_pyramid_work_free(rpl_pyramid_work *w);
 
 /** σ(M_k): from coarse (level-k positions) to fine (level-(k-1) positions), 1 <= k <= n.

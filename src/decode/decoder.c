@@ -32,6 +32,8 @@ struct rpl_decoder {
     rpl_stream_header hdr;
     rpl_coder_block cb;
     rpl_mesh mesh;
+    const uint32_t *tris; /* the mesh's triangles: mesh.tris, or (memory) level 0's equal array
+                             when HIER made one (mesh.tris is then freed) */
     rpl_hierarchy h;
     rpl_pyramid pu, pd; /* I-frame (geometry-free weights), block (decoded I-frame weights) */
     rpl_pyramid_params pp, ppu; /* block and I-frame pyramids */
@@ -42,7 +44,6 @@ struct rpl_decoder {
     rpl_quantizer q, qi;
     rpl_coef_model m;
     int32_t *qc;
-    double *rec;          /* the synthesised doubles; also the normals' scratch */
     float *recf;
     rpl_block_entry *blocks; /* cb.blocks entries of INDX */
     uint32_t block;       /* the current (or next) block */
@@ -137,7 +138,6 @@ void rpl_decoder_destroy(rpl_decoder **dp)
     rpl_coef_model_free(&d->m);
     free(d->blocks);
     free(d->qc);
-    free(d->rec);
     free(d->sink_resid);
     free(d->recf);
     free(d);
@@ -244,6 +244,15 @@ static int on_hier(rpl_decoder *d, const rpl_container_chunk *c)
     if (st < 0)
         return fail(d, st, at + (dg.byte >= 0 ? dg.byte : 0), "HIER: %s", dg.message);
     const uint32_t nv = d->mesh.nverts;
+    d->tris = d->mesh.tris;
+    const rpl_level *L0 = &d->h.levels[0];
+    if (L0->ntris == d->mesh.ntris &&
+        !memcmp(L0->tris, d->mesh.tris, sizeof(uint32_t) * 3 * (size_t)L0->ntris)) {
+        /* no triangle dropped (hierarchy.h: level 0 keeps the input's order): one copy */
+        free(d->mesh.tris);
+        d->mesh.tris = NULL;
+        d->tris = L0->tris;
+    }
     d->n = d->h.nlevels - 1;
     rpl_pyramid_default_params(&d->pp);
     d->pp.gs_sweeps = d->cb.gs_sweeps;
@@ -252,6 +261,7 @@ static int on_hier(rpl_decoder *d, const rpl_container_chunk *c)
     d->pp.even_first = d->cb.even_first;
     d->pp.relax.rule = (rpl_relax_rule)d->cb.relax_rule;
     d->pp.relax.feature_sigma = d->cb.feature_sigma;
+    d->pp.wavelet_only = 1; /* memory: only what wavelet mode reads (no topology either) */
     d->ppu = d->pp;
     d->ppu.relax.rule = (rpl_relax_rule)d->cb.iframe_rule;
     d->recf = calloc(3 * (size_t)nv, sizeof(float));
@@ -259,15 +269,13 @@ static int on_hier(rpl_decoder *d, const rpl_container_chunk *c)
         return fail(d, RPL_ERR_NOMEM, at, "out of memory");
     /* geometry-free weights: the positions are not read (zeros) */
     st = rpl_pyramid_build(&d->pu, &d->h, d->recf, &d->ppu);
-    rpl_pyramid_drop_topology(&d->pu);
     if (st >= 0)
         st = rpl_pyramid_work_init(&d->w, &d->pu);
     if (st < 0)
         return fail(d, st, at, "HIER: the pyramid: %s", rpl_strerror(st));
     d->nc = rpl_pyramid_ncoef(&d->pu, RPL_MODE_WAVELET);
     d->qc = malloc(sizeof(int32_t) * 3 * d->nc);
-    d->rec = malloc(sizeof(double) * 3 * (size_t)nv);
-    if (!d->qc || !d->rec || rpl_coef_model_init(&d->m, &d->pu, d->cb.long_lag) < 0)
+    if (!d->qc || rpl_coef_model_init(&d->m, &d->pu, d->cb.long_lag) < 0)
         return fail(d, RPL_ERR_NOMEM, at, "out of memory");
     d->stage = ST_INDX;
     return RPL_OK;
@@ -380,13 +388,14 @@ static int on_frame(rpl_decoder *d, const rpl_container_chunk *c)
             st = rpl_pyramid_build(&d->pu, &d->h, d->recf, &d->ppu);
             if (st < 0)
                 return fail(d, st, at, "frame %u: the I-frame pyramid: %s", f, rpl_strerror(st));
-            rpl_pyramid_drop_topology(&d->pu);
         }
     }
     const rpl_pyramid *pf = iframe ? &d->pu : &d->pd;
-    rpl_pyramid_synthesize_quantized(pf, &d->w, iframe ? &d->qi : &d->q, d->qc, d->rec);
+    /* the synthesised doubles stay in the work's level-0 array, w.x[0] (no copy) */
+    rpl_pyramid_synthesize_quantized(pf, &d->w, iframe ? &d->qi : &d->q, d->qc, NULL);
+    const double *rec = d->w.x[0];
     for (size_t i = 0; i < 3 * (size_t)nv; i++) {
-        d->recf[i] = (float)d->rec[i];
+        d->recf[i] = (float)rec[i];
         if (!isfinite(d->recf[i]))
             return fail(d, RPL_ERR_FORMAT, at, "frame %u: vertex %zu decodes to a non-finite position",
                         f, i / 3);
@@ -398,7 +407,6 @@ static int on_frame(rpl_decoder *d, const rpl_container_chunk *c)
         st = rpl_pyramid_build(&d->pd, &d->h, d->recf, &d->pp);
         if (st < 0)
             return fail(d, st, at, "frame %u: the block's pyramid: %s", f, rpl_strerror(st));
-        rpl_pyramid_drop_topology(&d->pd);
         rpl_pyramid_analyze_quantized(&d->pd, &d->w, &d->q, d->cb.deadzone, d->recf, d->qc,
                                       NULL);
         rpl_coef_model_set_reference(&d->m, d->qc);
@@ -492,7 +500,7 @@ int rpl_decoder_get_info(const rpl_decoder *d, rpl_decoder_info *info)
     info->frame_rate = d->hdr.rate_den ? (double)d->hdr.rate_num / d->hdr.rate_den : 0.0;
     info->levels = d->h.nlevels;
     info->rel_step = d->cb.rel_step;
-    info->tris = d->mesh.tris;
+    info->tris = d->tris;
     info->blocks = d->cb.blocks;
     info->keyframe_interval = d->cb.keyframe_interval;
     return RPL_OK;
@@ -521,11 +529,13 @@ int rpl_decoder_read_frame(rpl_decoder *d, rpl_frame_out *o)
     for (uint32_t v = 0; v < nv; v++)
         memcpy(o->xyz + step * v, d->recf + 3 * (size_t)v, 3 * sizeof(float));
     if (o->normals) {
-        /* rec (the synthesised doubles) is free until the next frame */
-        rpl_vertex_normals(d->mesh.tris, d->mesh.ntris, nv, d->recf, d->rec);
+        /* the work's level-0 array (3 doubles per vertex) is free until the next frame: the
+         * normals' scratch */
+        double *nrm = d->w.x[0];
+        rpl_vertex_normals(d->tris, d->mesh.ntris, nv, d->recf, nrm);
         const size_t ns = o->normal_stride / sizeof(float);
         for (uint32_t v = 0; v < nv; v++) {
-            const double *n = d->rec + 3 * (size_t)v;
+            const double *n = nrm + 3 * (size_t)v;
             double l = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
             float *out = o->normals + ns * v;
             for (int c = 0; c < 3; c++)

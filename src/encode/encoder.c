@@ -310,10 +310,12 @@ int rpl_encode_anim(const rpl_anim *a, const rpl_encoder_params *params, uint8_t
     pp.even_first = params->even_first;
     pp.relax.rule = (rpl_relax_rule)params->relax_rule;
     pp.relax.feature_sigma = params->feature_sigma;
+    pp.wavelet_only = 1; /* memory: the codec never uses editing mode */
     rpl_pyramid_params ppu = pp;
     ppu.relax.rule = RPL_RELAX_UNIFORM;
     if ((st = rpl_pyramid_build(&s->pu, &s->h, a->frames, &ppu)) < 0 ||
         (st = rpl_pyramid_work_init(&s->w, &s->pu)) < 0 ||
+        (st = rpl_pyramid_work_add_frames(&s->w, &s->pu)) < 0 || /* speed: frames once */
         (st = rpl_coef_encoder_init(&s->ce, &s->pu, params->rdo_lambda,
                                     params->max_deviation, lag)) < 0)
         goto done;
