@@ -20,51 +20,9 @@ uint64_t rpl_pyramid_analyze_quantized(const rpl_pyramid *p, rpl_pyramid_work *w
                                        const rpl_quantizer *q, double deadzone,
                                        const float *xyz, int32_t *qc, double *recon)
 {
-    const uint32_t n = p->nlevels - 1;
-    const rpl_level *C = &p->h->levels[n];
-    uint64_t clamped = 0;
-    /* The coarsest positions: plain rounding on the global grid. */
-    for (uint32_t u = 0; u < C->nverts; u++)
-        for (int c = 0; c < 3; c++) {
-            double v = xyz[3 * (size_t)C->vid[u] + c];
-            int32_t qv = rpl_quantize(v, q->coarse_step, 0.0);
-            clamped += qv == RPL_QUANT_MAX || qv == -RPL_QUANT_MAX;
-            qc[3 * (size_t)u + c] = qv;
-            w->x[n][3 * (size_t)u + c] = (double)qv * q->coarse_step;
-        }
-    int32_t *out = qc + 3 * (size_t)C->nverts;
-    for (uint32_t k = n; k >= 1; k--) {
-        const rpl_level *F = &p->h->levels[k - 1];
-        double *fine = w->x[k - 1];
-        rpl_pyramid_subdivide(p, k, RPL_MODE_WAVELET, w->x[k], fine, w->tmp);
-        const rpl_frame_stencil *S = &p->stencil[k - 1];
-        const uint32_t *odd = p->odd[k - 1], nodd = p->nodd[k - 1];
-        const double sn = q->step[k - 1], st = q->tangent_ratio * q->step[k - 1];
-        /* every frame from σ(M_k) before any detail is added, as the decoder does: the global
-         * details wait in w->tmp (free after σ) */
-        double *g = w->tmp;
-        for (uint32_t i = 0; i < nodd; i++) {
-            uint32_t v = odd[i];
-            const float *t = xyz + 3 * (size_t)F->vid[v];
-            double truth[3] = {t[0], t[1], t[2]}, d[3], f[9];
-            rpl_frame_of(S, fine, i, f);
-            rpl_frame_to_local(truth, fine + 3 * (size_t)v, f, d);
-            int32_t *qi = out + 3 * (size_t)i;
-            qi[0] = rpl_quantize(d[0], sn, deadzone);
-            qi[1] = rpl_quantize(d[1], st, deadzone);
-            qi[2] = rpl_quantize(d[2], st, deadzone);
-            for (int c = 0; c < 3; c++)
-                clamped += qi[c] == RPL_QUANT_MAX || qi[c] == -RPL_QUANT_MAX;
-            double dq[3] = {(double)qi[0] * sn, (double)qi[1] * st, (double)qi[2] * st};
-            rpl_frame_local_to_global(f, dq, g + 3 * (size_t)i);
-        }
-        for (uint32_t i = 0; i < nodd; i++)
-            rpl_frame_add_global(fine + 3 * (size_t)odd[i], g + 3 * (size_t)i);
-        out += 3 * (size_t)nodd;
-    }
-    if (recon)
-        memcpy(recon, w->x[0], sizeof(double) * 3 * p->h->levels[0].nverts);
-    return clamped;
+    /* the default band quantiser is this function's dead-zone rounding: |v| / s and
+     * |v / s| / 1 are the same double, so the bits are those of the original loop */
+    return rpl_pyramid_analyze_banded(p, w, q, deadzone, xyz, NULL, NULL, qc, recon);
 }
 
 /* The default band quantiser: plain dead-zone rounding (none on the coarsest positions). */
