@@ -253,8 +253,8 @@ static int keep_pattern(const char *name, const void *arg, numbered *e)
 int rpl_seq_scan_pattern(const rpl_pattern *p, const char *path, const rpl_limits *lim,
                          char ***paths, uint32_t *n, rpl_diag *diag)
 {
-    numbered *v;
-    size_t k;
+    numbered *v = NULL;
+    size_t k = 0;
     RPL_TRY(collect(p->dir, path, keep_pattern, p, &v, &k, diag));
     if (k == 0) {
         free(v);
@@ -287,8 +287,8 @@ static int keep_obj(const char *name, const void *arg, numbered *e)
 int rpl_seq_scan_dir(const char *dir, const rpl_limits *lim, char ***paths, uint32_t *n,
                      rpl_diag *diag)
 {
-    numbered *v;
-    size_t k;
+    numbered *v = NULL;
+    size_t k = 0;
     RPL_TRY(collect(dir, dir, keep_obj, NULL, &v, &k, diag));
     if (k == 0) {
         free(v);
