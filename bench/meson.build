@@ -84,7 +84,9 @@ if encoder and not fuzz
   test('bench_peers_synthetic', bench_peers,
        args: ['--synthetic', '--quick', '--reps', '1', '--zstd-level', '3', '-o',
               meson.current_build_dir() / 'bench-peers-smoke'],
-       suite: 'bench', timeout: 120)
+       suite: 'bench', timeout: 120,
+       # the RD plot goes through cairo: fontconfig's process-lifetime caches (tests/lsan.supp)
+       env: ['LSAN_OPTIONS=suppressions=' + meson.project_source_root() / 'tests' / 'lsan.supp'])
   if tests_on
     test('bench_front', executable('test_bench_front', 'peers/test_front.c', 'peers/front.c',
                                    dependencies: [cmocka_dep, m_dep]),

@@ -315,6 +315,11 @@ static void test_encoder_allocation_failures(void **state)
 
 int main(void)
 {
+#ifdef NO_INTERPOSE
+    /* TAP: the whole program skips (a sanitizer owns malloc) */
+    printf("1..0 # SKIP the counting allocator cannot replace a sanitizer's malloc\n");
+    return 0;
+#endif
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_no_allocation_per_frame),
         cmocka_unit_test(test_decoder_allocation_failures),

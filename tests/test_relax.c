@@ -1515,9 +1515,10 @@ static void test_subsets(void **state)
             rpl_frame_of(&ss, m.xyz, i, fb);
             assert_memory_equal(fa, fb, sizeof fa);
         }
-        uint32_t bad = m.nv;
-        assert_int_equal(rpl_frame_stencil_build(&ss, &t, &bad, 1), RPL_ERR_INVALID_ARG);
         rpl_frame_stencil_free(&sf);
+        rpl_frame_stencil_free(&ss);
+        uint32_t bad = m.nv; /* out of range: refused, nothing allocated */
+        assert_int_equal(rpl_frame_stencil_build(&ss, &t, &bad, 1), RPL_ERR_INVALID_ARG);
         rpl_frame_stencil_free(&ss);
         free(want);
         free(sel);
