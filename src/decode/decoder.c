@@ -69,11 +69,12 @@ void rpl_decoder_default_params(rpl_decoder_params *p)
     p->max_memory = 0;
 }
 
-/* Per vertex and per triangle, rounded up from the structures (measured 1.4-1.6 KB per
- * vertex of the shared sequences at the peak, an I-frame's pyramid rebuild): the mesh and
- * hierarchy, one pyramid (relaxation rows of both phases, sweep schedule, start rows, frame
- * stencils), the work arrays, the coefficient model, and the relaxation build's scratch. */
-#define RPL_DECODER_BYTES_PER_VERTEX 3072u
+/* Per vertex and per triangle, rounded up from the structures (measured 450-490 bytes per
+ * vertex of the shared sequences at the peak, an I-frame's pyramid rebuild, without a
+ * long-term history): the mesh and hierarchy, one wavelet-only pyramid (sweep plan, start
+ * rows, frame stencils), the work arrays, the coefficient model, and the relaxation build's
+ * scratch; the triangle term covers meshes of high valence (row lengths follow the edges). */
+#define RPL_DECODER_BYTES_PER_VERTEX 2048u
 #define RPL_DECODER_BYTES_PER_TRIANGLE 256u
 #define RPL_DECODER_FIXED_BYTES (1u << 20) /* contexts, the decoder struct, zstd's state */
 
