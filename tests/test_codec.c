@@ -268,11 +268,23 @@ static void test_streaming(void **state)
     encoded_free(&e);
 }
 
+/* On the golden stream itself (tests/golden/sphere-v1.rpl, which test_golden checks is what
+ * the encoder writes): every prefix fails cleanly, every single-bit flip is detected, and
+ * trailing bytes are reported. */
 static void test_prefixes_and_flips(void **state)
 {
     (void)state;
     encoded e;
-    encode(&e, 1, 3e-3);
+    encode(&e, 1, 2e-3);
+    char *path = test_join(getenv("RPL_GOLDEN_DIR"), "sphere-v1.rpl");
+    size_t gn = 0;
+    uint8_t *golden = test_read_file(path, &gn);
+    free(path);
+    if (!golden)
+        fail_msg("the golden stream is missing");
+    assert_int_equal(gn, e.size);
+    assert_memory_equal(golden, e.data, gn);
+    free(golden);
     const uint32_t nv = e.a.mesh.nverts, nf = e.a.nframes;
     float *out = malloc(sizeof(float) * 3 * (size_t)nv * nf);
     for (size_t len = 0; len < e.size; len++) {
