@@ -5,6 +5,7 @@
 
 #include <ripple/metrics.h>
 
+#include "encode_opts.h"
 #include "io/atomic.h"
 #include "json.h"
 #include "options.h"
@@ -31,24 +32,7 @@ static const char encode_help[] =
     "options:\n" CLI_COMMON_HELP
     "  --step S            quantisation step relative to the bounding-box diagonal\n"
     "                      (default 0.001; smaller is finer and larger)\n"
-    "  --keyframe-interval N  start a block (a random-access point, an I-frame) every N\n"
-    "                      frames (default 0: one block)\n"
-    "  --lambda L          rate-distortion trade-off of the quantiser, in squared steps\n"
-    "                      per bit (default 0.15; 0: plain rounding)\n"
-    "  --max-deviation D   the most, in steps, the optimisation may move a coefficient\n"
-    "                      (0.5 to 4, default 1; bounds every vertex's error)\n"
-    "  --tangent-ratio T   tangential steps are T times the normal step (default 1.5)\n"
-    "  --iframe-ratio R    I-frame steps are R times the others (0 < R <= 1, default 0.25)\n"
-    "  --level-ratio R     each coarser level's step is R times the finer one's (0 < R <= 4,\n"
-    "                      default 0.8)\n"
-    "  --relax R           relaxation rule: anisotropic (default; feature-preserving) or\n"
-    "                      isotropic\n"
-    "  --sweeps N          Gauss-Seidel sweeps of the subdivision (0..64, default 9)\n"
-    "  --sweep-step W      their relaxation factor (0 < W < 2, default 1.3)\n"
-    "  --sweep-start S     their start: cluster, even-row, even-mean (default), propagate\n"
-    "  --long-term-lag L   predict bands from the previous cycle of a looping motion, L\n"
-    "                      frames back: auto (default: the encoder looks for a loop), off,\n"
-    "                      or 2..64\n"
+    CLI_ENCODE_TUNING_HELP
     "  --meta TEXT         store TEXT (UTF-8, e.g. \"author=me\") in the stream's meta chunk;\n"
     "                      ripple info shows it\n"
     "rate control (at most one, not with --step; each searches the step with whole encodes):\n"
@@ -59,9 +43,7 @@ static const char encode_help[] =
     "A target the input cannot reach (a rate below what the coarsest step gives, an error\n"
     "below what the finest step 1e-6 gives) exits with 1 and says what is reachable.\n";
 
-enum { OPT_STEP = OPT_FIRST_LOCAL, OPT_KEYINT, OPT_LAMBDA, OPT_MAXDEV, OPT_TRATIO, OPT_IRATIO,
-       OPT_LRATIO, OPT_BPVF, OPT_MAX_ERROR, OPT_QUALITY, OPT_RELAX, OPT_SWEEPS, OPT_SWSTEP,
-       OPT_SWSTART, OPT_META, OPT_LAG };
+enum { OPT_STEP = OPT_FIRST_LOCAL, OPT_BPVF, OPT_MAX_ERROR, OPT_QUALITY, OPT_META };
 
 /* The value of a rate-control option: a positive finite number (quality: in [1, 100]).
  * Returns 0, or -1 after printing the usage error. */
@@ -87,35 +69,13 @@ static int parse_target(const char *name, const char *arg, double *v, const char
     return 0;
 }
 
-/* A number option in [lo, hi]; 0 or a usage error. */
-static int number_option(const char *name, const char *arg, double lo, double hi, double *out)
-{
-    char *end;
-    double v = strtod(arg, &end);
-    if (end == arg || *end || !(v >= lo) || !(v <= hi))
-        return cli_usage_error("encode", "--%s needs a number in [%g, %g], not '%s'", name, lo,
-                               hi, arg);
-    *out = v;
-    return 0;
-}
-
 int cmd_encode(int argc, char **argv)
 {
     static const struct option longopts[] = {
         CLI_COMMON_LONGOPTS,
         {"step", required_argument, NULL, OPT_STEP},
-        {"keyframe-interval", required_argument, NULL, OPT_KEYINT},
-        {"lambda", required_argument, NULL, OPT_LAMBDA},
-        {"max-deviation", required_argument, NULL, OPT_MAXDEV},
-        {"tangent-ratio", required_argument, NULL, OPT_TRATIO},
-        {"iframe-ratio", required_argument, NULL, OPT_IRATIO},
-        {"level-ratio", required_argument, NULL, OPT_LRATIO},
-        {"relax", required_argument, NULL, OPT_RELAX},
-        {"sweeps", required_argument, NULL, OPT_SWEEPS},
-        {"sweep-step", required_argument, NULL, OPT_SWSTEP},
-        {"sweep-start", required_argument, NULL, OPT_SWSTART},
+        CLI_ENCODE_TUNING_LONGOPTS,
         {"meta", required_argument, NULL, OPT_META},
-        {"long-term-lag", required_argument, NULL, OPT_LAG},
         {"bpvf", required_argument, NULL, OPT_BPVF},
         {"max-error", required_argument, NULL, OPT_MAX_ERROR},
         {"quality", required_argument, NULL, OPT_QUALITY},
@@ -155,20 +115,6 @@ int cmd_encode(int argc, char **argv)
                 return EXIT_USAGE;
             continue;
         }
-        if (opt == OPT_LAG) {
-            char *end;
-            long v = strtol(optarg, &end, 10);
-            if (!strcmp(optarg, "auto"))
-                ep.long_term_lag = -1;
-            else if (!strcmp(optarg, "off"))
-                ep.long_term_lag = 0;
-            else if (end != optarg && !*end && v >= 2 && v <= 64)
-                ep.long_term_lag = (int32_t)v;
-            else
-                return cli_usage_error("encode", "--long-term-lag is auto, off or 2..64, not '%s'",
-                                       optarg);
-            continue;
-        }
         if (opt == OPT_META) {
             if (strlen(optarg) > RPL_ENCODER_MAX_METADATA)
                 return cli_usage_error("encode", "--meta: at most %d bytes",
@@ -176,78 +122,11 @@ int cmd_encode(int argc, char **argv)
             ep.metadata = optarg;
             continue;
         }
-        if (opt == OPT_RELAX) {
-            if (!strcmp(optarg, "anisotropic"))
-                ep.relax_rule = 2;
-            else if (!strcmp(optarg, "isotropic"))
-                ep.relax_rule = 0;
-            else
-                return cli_usage_error("encode", "--relax is anisotropic or isotropic, not '%s'",
-                                       optarg);
+        int t = cli_encode_tuning_option("encode", opt, optarg, &ep);
+        if (t == 1)
             continue;
-        }
-        if (opt == OPT_SWSTART) {
-            static const char *const names[] = {"cluster", "even-row", "even-mean", "propagate"};
-            int found = -1;
-            for (int i = 0; i < 4; i++)
-                if (!strcmp(optarg, names[i]))
-                    found = i;
-            if (found < 0)
-                return cli_usage_error("encode", "--sweep-start is cluster, even-row, even-mean "
-                                       "or propagate, not '%s'", optarg);
-            ep.sweep_start = (uint8_t)found;
-            continue;
-        }
-        if (opt == OPT_SWEEPS || opt == OPT_SWSTEP) {
-            double v = 0;
-            int bad = opt == OPT_SWEEPS ? number_option("sweeps", optarg, 0, 64, &v)
-                                        : number_option("sweep-step", optarg, 0.01, 1.99, &v);
-            if (bad)
-                return bad;
-            if (opt == OPT_SWEEPS) {
-                if (v != (double)(uint32_t)v)
-                    return cli_usage_error("encode", "--sweeps needs a whole number, not '%s'",
-                                           optarg);
-                ep.gs_sweeps = (uint32_t)v;
-            } else {
-                ep.gs_step = v;
-            }
-            continue;
-        }
-        if (opt == OPT_TRATIO || opt == OPT_IRATIO || opt == OPT_LRATIO) {
-            double v = 0;
-            int bad = opt == OPT_TRATIO ? number_option("tangent-ratio", optarg, 0.01, 100, &v)
-                      : opt == OPT_IRATIO ? number_option("iframe-ratio", optarg, 0.01, 1, &v)
-                                          : number_option("level-ratio", optarg, 0.01, 4, &v);
-            if (bad)
-                return bad;
-            if (opt == OPT_TRATIO)
-                ep.tangent_ratio = v;
-            else if (opt == OPT_IRATIO)
-                ep.iframe_ratio = v;
-            else
-                ep.level_ratio = v;
-            continue;
-        }
-        if (opt == OPT_KEYINT || opt == OPT_LAMBDA || opt == OPT_MAXDEV) {
-            double v = 0;
-            int bad = opt == OPT_KEYINT ? number_option("keyframe-interval", optarg, 0, 1e9, &v)
-                      : opt == OPT_LAMBDA ? number_option("lambda", optarg, 0, 1e5, &v)
-                                          : number_option("max-deviation", optarg, 0.5, 4, &v);
-            if (bad)
-                return bad;
-            if (opt == OPT_KEYINT) {
-                if (v != (double)(uint32_t)v)
-                    return cli_usage_error("encode", "--keyframe-interval needs a whole "
-                                           "number of frames, not '%s'", optarg);
-                ep.keyframe_interval = (uint32_t)v;
-            } else if (opt == OPT_LAMBDA) {
-                ep.rdo_lambda = v;
-            } else {
-                ep.max_deviation = v;
-            }
-            continue;
-        }
+        if (t)
+            return t;
         int k = cli_common_option(&c, "encode", opt, optarg);
         if (k < 0)
             return EXIT_USAGE;

@@ -7,6 +7,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "encode_opts.h"
 #include "io/atomic.h"
 #include "json.h"
 #include "options.h"
@@ -33,7 +34,8 @@ static const char rd_help[] =
     "  --rates R,R,...     target rates in bpvf, e.g. 0.25,0.5,1,2,4\n"
     "  --steps S,S,...     relative quantisation steps in (0, 1] instead of rates\n"
     "  --plot FILE         also draw rate against KG error and against mean normal error,\n"
-    "                      PNG or SVG by the extension (.png, .svg; needs cairo)\n";
+    "                      PNG or SVG by the extension (.png, .svg; needs cairo)\n"
+    "encoder settings for every point (as ripple encode):\n" CLI_ENCODE_TUNING_HELP;
 
 enum { OPT_RATES = OPT_FIRST_LOCAL, OPT_STEPS, OPT_PLOT };
 
@@ -252,12 +254,15 @@ int cmd_rd(int argc, char **argv)
         {"rates", required_argument, NULL, OPT_RATES},
         {"steps", required_argument, NULL, OPT_STEPS},
         {"plot", required_argument, NULL, OPT_PLOT},
+        CLI_ENCODE_TUNING_LONGOPTS,
         {NULL, 0, NULL, 0}};
     cli_common c;
     cli_common_init(&c);
     double targets[RD_MAX_POINTS];
     int ntargets = 0, steps = -1, opt;
     const char *plot = NULL;
+    rpl_encoder_params tuned; /* the defaults with the tuning options applied */
+    rpl_encoder_default_params(&tuned);
     optind = 1;
     while ((opt = getopt_long(argc, argv, CLI_COMMON_SHORTOPTS, longopts, NULL)) != -1) {
         if (opt == 'h') {
@@ -286,6 +291,11 @@ int cmd_rd(int argc, char **argv)
             continue;
 #endif
         }
+        int t = cli_encode_tuning_option("rd", opt, optarg, &tuned);
+        if (t == 1)
+            continue;
+        if (t)
+            return t;
         int k = cli_common_option(&c, "rd", opt, optarg);
         if (k < 0)
             return EXIT_USAGE;
@@ -328,8 +338,7 @@ int cmd_rd(int argc, char **argv)
     cli_progress pr;
     progress_begin(&pr, "rd", (uint64_t)ntargets, c.quiet);
     for (int i = 0; i < ntargets; i++) {
-        rpl_encoder_params ep;
-        rpl_encoder_default_params(&ep);
+        rpl_encoder_params ep = tuned;
         ep.limits = ro.limits;
         if (steps)
             ep.rel_step = targets[i];

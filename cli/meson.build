@@ -14,6 +14,6 @@ endif
 ripple_exe = executable('ripple',
   'main.c', 'options.c', 'progress.c', 'json.c',
   'cmd_info.c', 'stream_info.c', 'cmd_convert.c', 'cmd_eval.c', 'cmd_pyramid.c',
-  'cmd_encode.c', 'cmd_decode.c', 'cmd_rd.c',
+  'cmd_encode.c', 'encode_opts.c', 'cmd_decode.c', 'cmd_rd.c',
   dependencies: [ripple_static_dep, m_dep] + cli_plot,
   install: true)

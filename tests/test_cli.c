@@ -393,6 +393,27 @@ static void test_rd(void **state)
     assert_int_equal(run("rd ball.pc2 --steps 0.02,0.001 -o rd2.csv --json"), 0);
     assert_non_null(strstr(out_text, "\"points\""));
     check_csv("rd2.csv", 2, NULL);
+    /* the encoder's tuning options apply to every point: plain rounding (lambda 0) costs
+     * more bytes at the same step than the default rate-distortion optimisation */
+    assert_int_equal(run("rd ball.pc2 --steps 0.002 -o t0.csv --lambda 0 --relax isotropic"), 0);
+    assert_int_equal(run("rd ball.pc2 --steps 0.002 -o t1.csv"), 0);
+    {
+        char *p0 = test_join(dir, "t0.csv"), *p1 = test_join(dir, "t1.csv");
+        FILE *f0 = fopen(p0, "r"), *f1 = fopen(p1, "r");
+        free(p0);
+        free(p1);
+        char l0[512], l1[512];
+        unsigned long b0 = 0, b1 = 0;
+        assert_non_null(f0);
+        assert_non_null(f1);
+        assert_non_null(fgets(l0, sizeof l0, f0)); /* headers */
+        assert_non_null(fgets(l1, sizeof l1, f1));
+        assert_int_equal(fscanf(f0, "step,%*[^,],%*[^,],%*[^,],%lu", &b0), 1);
+        assert_int_equal(fscanf(f1, "step,%*[^,],%*[^,],%*[^,],%lu", &b1), 1);
+        fclose(f0);
+        fclose(f1);
+        assert_true(b0 > b1);
+    }
     /* nothing reachable: exit 1 and no CSV */
     assert_int_equal(run("rd ball.pc2 --rates 0.01,0.02 -o none.csv"), 1);
     assert_false(exists("none.csv"));
@@ -409,6 +430,8 @@ static void test_rd(void **state)
         {"--rates 1 -o u.csv", "no input"},
         {"ball.pc2 --rates 1 -o u.csv --plot u.gif", "--plot"},
         {"ball.pc2 --rates 1 -o u.png --plot u.png", "--plot"},
+        {"ball.pc2 --rates 1 -o u.csv --lambda x", "--lambda"},
+        {"ball.pc2 --rates 1 -o u.csv --sweep-start middle", "--sweep-start"},
     };
     for (size_t i = 0; i < sizeof bad / sizeof *bad; i++) {
         assert_int_equal(run("rd %s", bad[i].args), 2);

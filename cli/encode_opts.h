@@ -1,0 +1,64 @@
+/* The encoder's tuning options, shared by `ripple encode` and `ripple rd`: one table of names,
+ * ranges and the rpl_encoder_params field each sets, so both commands parse and document
+ * them the same way. */
+#ifndef RPL_CLI_ENCODE_OPTS_H
+#define RPL_CLI_ENCODE_OPTS_H
+
+#include <getopt.h>
+
+#include <ripple/encoder.h>
+
+/* Long-option ids of the tuning options (above every subcommand's own, OPT_FIRST_LOCAL..). */
+enum {
+    OPT_TUNE_KEYINT = 400,
+    OPT_TUNE_LAMBDA,
+    OPT_TUNE_MAXDEV,
+    OPT_TUNE_TRATIO,
+    OPT_TUNE_IRATIO,
+    OPT_TUNE_LRATIO,
+    OPT_TUNE_RELAX,
+    OPT_TUNE_SWEEPS,
+    OPT_TUNE_SWSTEP,
+    OPT_TUNE_SWSTART,
+    OPT_TUNE_LAG,
+};
+
+#define CLI_ENCODE_TUNING_LONGOPTS                                                             \
+    {"keyframe-interval", required_argument, NULL, OPT_TUNE_KEYINT},                           \
+        {"lambda", required_argument, NULL, OPT_TUNE_LAMBDA},                                  \
+        {"max-deviation", required_argument, NULL, OPT_TUNE_MAXDEV},                           \
+        {"tangent-ratio", required_argument, NULL, OPT_TUNE_TRATIO},                           \
+        {"iframe-ratio", required_argument, NULL, OPT_TUNE_IRATIO},                            \
+        {"level-ratio", required_argument, NULL, OPT_TUNE_LRATIO},                             \
+        {"relax", required_argument, NULL, OPT_TUNE_RELAX},                                    \
+        {"sweeps", required_argument, NULL, OPT_TUNE_SWEEPS},                                  \
+        {"sweep-step", required_argument, NULL, OPT_TUNE_SWSTEP},                              \
+        {"sweep-start", required_argument, NULL, OPT_TUNE_SWSTART},                            \
+        {"long-term-lag", required_argument, NULL, OPT_TUNE_LAG}
+
+#define CLI_ENCODE_TUNING_HELP                                                                 \
+    "  --keyframe-interval N  start a block (a random-access point, an I-frame) every N\n"     \
+    "                      frames (default 0: one block)\n"                                    \
+    "  --lambda L          rate-distortion trade-off of the quantiser, in squared steps\n"     \
+    "                      per bit (default 0.15; 0: plain rounding)\n"                        \
+    "  --max-deviation D   the most, in steps, the optimisation may move a coefficient\n"      \
+    "                      (0.5 to 4, default 1; bounds every vertex's error)\n"               \
+    "  --tangent-ratio T   tangential steps are T times the normal step (default 1.5)\n"       \
+    "  --iframe-ratio R    I-frame steps are R times the others (0 < R <= 1, default 0.25)\n"  \
+    "  --level-ratio R     each coarser level's step is R times the finer one's (0 < R <= 4,\n" \
+    "                      default 0.8)\n"                                                     \
+    "  --relax R           relaxation rule: anisotropic (default; feature-preserving) or\n"    \
+    "                      isotropic\n"                                                        \
+    "  --sweeps N          Gauss-Seidel sweeps of the subdivision (0..64, default 9)\n"        \
+    "  --sweep-step W      their relaxation factor (0 < W < 2, default 1.3)\n"                 \
+    "  --sweep-start S     their start: cluster, even-row, even-mean (default), propagate\n"   \
+    "  --long-term-lag L   predict bands from the previous cycle of a looping motion, L\n"     \
+    "                      frames back: auto (default: the encoder looks for a loop), off,\n"  \
+    "                      or 2..64\n"
+
+/** Applies tuning option opt (its argument arg) to ep. Returns 1 when opt is a tuning option
+ * and arg is valid, 0 when opt is not a tuning option, EXIT_USAGE after printing a usage
+ * error for command cmd ("--lambda needs a number in [0, 100000], not 'x'"). */
+int cli_encode_tuning_option(const char *cmd, int opt, const char *arg, rpl_encoder_params *ep);
+
+#endif
