@@ -134,11 +134,12 @@ int rpl_coef_decode_frame(rpl_coef_model *m, rpl_rc_dec *rd, int iframe, int32_t
         m->mode[b] = (uint8_t)mode;
         for (size_t j = m->band_start[b]; j < m->band_start[b + 1]; j++) {
             int32_t r[3] = {0, 0, 0};
-            const int zero = rpl_rc_dec_bit(rd, rpl_coef_zctx(m, b, j, mode));
+            const unsigned par = rpl_coef_parent_class(m, b, j);
+            const int zero = rpl_rc_dec_bit(rd, rpl_coef_zctx(m, b, j, par, mode));
             for (size_t c = 0; c < 3; c++) {
                 size_t i = 3 * j + c;
                 if (!zero)
-                    r[c] = rpl_rc_dec_sint(rd, rpl_coef_ctx(m, b, i, mode));
+                    r[c] = rpl_rc_dec_sint(rd, rpl_coef_ctx(m, b, i, par, mode));
                 if (resid)
                     resid[i] = r[c];
                 int64_t v = (int64_t)r[c] + rpl_coef_pred(m, i, mode);

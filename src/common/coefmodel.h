@@ -109,19 +109,6 @@ static inline uint8_t rpl_coef_class(int32_t r)
     return r == 0 ? 0 : (r == 1 || r == -1) ? 1 : 2;
 }
 
-/** Context set of entry i (coefficient j = i / 3) of band b. */
-static inline rpl_rc_sint_ctx *rpl_coef_ctx(const rpl_coef_model *m, uint32_t b, size_t i,
-                                            unsigned mode)
-{
-    size_t j = i / 3;
-    unsigned par = m->parent[j] == RPL_COEF_NO_PARENT ? 0 : m->mag[m->parent[j]];
-    unsigned nb = j > m->band_start[b] ? m->mag[j - 1] : 0;
-    par = par + nb > 2 ? 2 : par + nb;
-    size_t s = ((((size_t)b * 3 + i % 3) * RPL_COEF_NCLASS + m->pcls[i]) * RPL_COEF_NCLASS + par) *
-                   RPL_COEF_NMODES + mode;
-    return &m->ctx[s];
-}
-
 /** The parent class of coefficient j of band b (its parent's and the band's previous
  * coefficient's magnitude classes, summed, at most 2). */
 static inline unsigned rpl_coef_parent_class(const rpl_coef_model *m, uint32_t b, size_t j)
@@ -131,16 +118,26 @@ static inline unsigned rpl_coef_parent_class(const rpl_coef_model *m, uint32_t b
     return par + nb > 2 ? 2 : par + nb;
 }
 
+/** Context set of entry i (coefficient i / 3) of band b, whose coefficient has parent class
+ * par (rpl_coef_parent_class(), the same for its three entries: computed once). */
+static inline rpl_rc_sint_ctx *rpl_coef_ctx(const rpl_coef_model *m, uint32_t b, size_t i,
+                                            unsigned par, unsigned mode)
+{
+    size_t s = ((((size_t)b * 3 + i % 3) * RPL_COEF_NCLASS + m->pcls[i]) * RPL_COEF_NCLASS + par) *
+                   RPL_COEF_NMODES + mode;
+    return &m->ctx[s];
+}
+
 /** The context of coefficient j's "all zero" bin: band, the largest previous-frame class of
- * its entries, its parent class, the mode. */
+ * its entries, its parent class par, the mode. */
 static inline rpl_rc_prob *rpl_coef_zctx(const rpl_coef_model *m, uint32_t b, size_t j,
-                                         unsigned mode)
+                                         unsigned par, unsigned mode)
 {
     const uint8_t *pc = m->pcls + 3 * j;
     unsigned c = pc[0] > pc[1] ? pc[0] : pc[1];
     c = c > pc[2] ? c : pc[2];
-    size_t s = (((size_t)b * RPL_COEF_NCLASS + c) * RPL_COEF_NCLASS +
-                rpl_coef_parent_class(m, b, j)) * RPL_COEF_NMODES + mode;
+    size_t s = (((size_t)b * RPL_COEF_NCLASS + c) * RPL_COEF_NCLASS + par) * RPL_COEF_NMODES +
+               mode;
     return &m->zctx[s];
 }
 

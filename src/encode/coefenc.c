@@ -104,14 +104,15 @@ static double choose_coef(const rpl_coef_encoder *ce, uint32_t b, size_t j, cons
                           unsigned mode, int32_t r[3])
 {
     const rpl_coef_model *m = &ce->m;
-    const rpl_rc_prob *z = rpl_coef_zctx(m, b, j, mode);
+    const unsigned par = rpl_coef_parent_class(m, b, j);
+    const rpl_rc_prob *z = rpl_coef_zctx(m, b, j, par, mode);
     double jnz = ce->lambda * bin_cost(ce, z, 0), jz = ce->lambda * bin_cost(ce, z, 1);
     int zero_ok = 1, all_zero = 1;
     for (size_t c = 0; c < 3; c++) {
         size_t i = 3 * j + c;
         int64_t p = rpl_coef_pred(m, i, mode);
         double d = u[c] - (double)p, cost;
-        r[c] = (int32_t)choose(ce, rpl_coef_ctx(m, b, i, mode), d, p, &cost);
+        r[c] = (int32_t)choose(ce, rpl_coef_ctx(m, b, i, par, mode), d, p, &cost);
         jnz += cost;
         jz += d * d;
         zero_ok &= fabs(d) <= ce->max_dev;
@@ -178,12 +179,13 @@ void rpl_coef_encode_band(void *user, uint32_t b, const double *u, size_t count,
         int32_t r[3];
         choose_coef(ce, b, j0 + j, u + 3 * j, mode, r);
         const int zero = !r[0] && !r[1] && !r[2];
-        rpl_rc_enc_bit(ce->rc, rpl_coef_zctx(m, b, j0 + j, mode), zero);
+        const unsigned par = rpl_coef_parent_class(m, b, j0 + j);
+        rpl_rc_enc_bit(ce->rc, rpl_coef_zctx(m, b, j0 + j, par, mode), zero);
         for (size_t c = 0; c < 3; c++) {
             size_t i = 3 * (j0 + j) + c;
             int64_t p = rpl_coef_pred(m, i, mode);
             if (!zero)
-                rpl_rc_enc_sint(ce->rc, rpl_coef_ctx(m, b, i, mode), r[c]);
+                rpl_rc_enc_sint(ce->rc, rpl_coef_ctx(m, b, i, par, mode), r[c]);
             q[3 * j + c] = (int32_t)(p + r[c]);
             m->prev2[i] = m->prev[i];
             m->prev[i] = q[3 * j + c];
