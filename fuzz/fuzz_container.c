@@ -10,7 +10,7 @@
 #include "fuzz.h"
 
 #include "common/container.h"
-#include "common/crc32c.h"
+#include "fuzz_repair.h"
 
 typedef struct {
     int kind;
@@ -60,35 +60,6 @@ static int same_header(const rpl_stream_header *x, const rpl_stream_header *y)
            x->coder_params_size == y->coder_params_size;
 }
 
-static uint32_t rd32le(const uint8_t *p)
-{
-    return (uint32_t)p[0] | (uint32_t)p[1] << 8 | (uint32_t)p[2] << 16 | (uint32_t)p[3] << 24;
-}
-
-static void wr32le(uint8_t *p, uint32_t v)
-{
-    for (int i = 0; i < 4; i++)
-        p[i] = (uint8_t)(v >> (8 * i));
-}
-
-/* Rewrites the header CRC and the CRC of every complete chunk where the framing puts them. */
-static void repair_crcs(uint8_t *s, size_t n)
-{
-    if (n < 12)
-        return;
-    size_t hs = (size_t)(s[10] | s[11] << 8);
-    if (hs < RPL_HEADER_MIN_SIZE || hs > n)
-        return;
-    wr32le(s + hs - 4, rpl_crc32c(0, s, hs - 4));
-    for (size_t off = hs; n - off >= RPL_CHUNK_OVERHEAD;) {
-        size_t len = rd32le(s + off + 4);
-        if (len > n - off - RPL_CHUNK_OVERHEAD)
-            break;
-        wr32le(s + off + 8 + len, rpl_crc32c(0, s + off, 8 + len));
-        off += RPL_CHUNK_OVERHEAD + len;
-    }
-}
-
 static int oneshot_chunk(void *ctx, const rpl_container_chunk *c)
 {
     fuzz_log *g = ctx;
@@ -108,7 +79,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     uint8_t *s = fuzz_copy(data + 4, n);
     if (splits[0] & 0x80) {
         splits[0] &= 0x7f;
-        repair_crcs(s, n);
+        fuzz_repair_crcs(s, n);
     }
     rpl_container_limits lim = limits();
 

@@ -10,36 +10,7 @@
 #include "fuzz_decode.c"
 
 #include "common/container.h"
-#include "common/crc32c.h"
-
-static uint32_t rd32le(const uint8_t *p)
-{
-    return (uint32_t)p[0] | (uint32_t)p[1] << 8 | (uint32_t)p[2] << 16 | (uint32_t)p[3] << 24;
-}
-
-static void wr32le(uint8_t *p, uint32_t v)
-{
-    for (int i = 0; i < 4; i++)
-        p[i] = (uint8_t)(v >> (8 * i));
-}
-
-/* Rewrites the header CRC and the CRC of every complete chunk where the framing puts them. */
-static void repair_crcs(uint8_t *s, size_t n)
-{
-    if (n < 12)
-        return;
-    size_t hs = (size_t)(s[10] | s[11] << 8);
-    if (hs < RPL_HEADER_MIN_SIZE || hs > n)
-        return;
-    wr32le(s + hs - 4, rpl_crc32c(0, s, hs - 4));
-    for (size_t off = hs; n - off >= RPL_CHUNK_OVERHEAD;) {
-        size_t len = rd32le(s + off + 4);
-        if (len > n - off - RPL_CHUNK_OVERHEAD)
-            break;
-        wr32le(s + off + 8 + len, rpl_crc32c(0, s + off, 8 + len));
-        off += RPL_CHUNK_OVERHEAD + len;
-    }
-}
+#include "fuzz_repair.h"
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 {
@@ -51,7 +22,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     uint8_t *s = fuzz_copy(data + 4, n);
     if (splits[0] & 0x80) {
         splits[0] &= 0x7f;
-        repair_crcs(s, n);
+        fuzz_repair_crcs(s, n);
     }
     dec_result a, b;
     dec_run(s, n, splits, &a);
