@@ -32,6 +32,7 @@
 #include <ripple/io.h>
 #include <ripple/metrics.h>
 
+#include "bench_time.h"
 #include "peers/front.h"
 #include "peers/heap.h"
 #include "peers/peers.h"
@@ -66,18 +67,6 @@ static double now(clockid_t c)
     struct timespec t;
     clock_gettime(c, &t);
     return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
-}
-
-static int cmp_double(const void *a, const void *b)
-{
-    double x = *(const double *)a, y = *(const double *)b;
-    return x < y ? -1 : x > y;
-}
-
-static double median(double *v, int n)
-{
-    qsort(v, (size_t)n, sizeof *v, cmp_double);
-    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
 static void fmt_setting(char *buf, size_t len, const bp_peer *p, double v)

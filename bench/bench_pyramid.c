@@ -21,29 +21,11 @@
 
 #include <ripple/io.h>
 
+#include "bench_time.h"
 #include "common/pyramid.h"
 #include "common/quant.h"
 #include "encode/analysis.h"
 #include "encode/decimate.h"
-
-static double now_s(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + (double)ts.tv_nsec * 1e-9;
-}
-
-static int cmp_double(const void *a, const void *b)
-{
-    double x = *(const double *)a, y = *(const double *)b;
-    return (x > y) - (x < y);
-}
-
-static double median(double *v, int n)
-{
-    qsort(v, (size_t)n, sizeof *v, cmp_double);
-    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
 
 static int pick(const char *s, const char *const *names, int n)
 {

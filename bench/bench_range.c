@@ -20,21 +20,9 @@
 
 #include <ripple/common.h>
 
+#include "bench_time.h"
 #include "common/rangedec.h"
 #include "encode/rangeenc.h"
-
-static double now_s(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + (double)ts.tv_nsec * 1e-9;
-}
-
-static int cmp_double(const void *a, const void *b)
-{
-    double x = *(const double *)a, y = *(const double *)b;
-    return (x > y) - (x < y);
-}
 
 /* splitmix64 */
 static uint64_t next(uint64_t *s)

@@ -14,6 +14,7 @@
 
 #include <ripple/io.h>
 
+#include "bench_time.h"
 #include "common/topology.h"
 
 static double now_ms(void)
@@ -21,12 +22,6 @@ static double now_ms(void)
     struct timespec ts;
     clock_gettime(CLOCK_MONOTONIC, &ts);
     return (double)ts.tv_sec * 1e3 + (double)ts.tv_nsec * 1e-6;
-}
-
-static int cmp_double(const void *a, const void *b)
-{
-    double x = *(const double *)a, y = *(const double *)b;
-    return (x > y) - (x < y);
 }
 
 int main(int argc, char **argv)
