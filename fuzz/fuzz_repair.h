@@ -7,7 +7,7 @@
 #include <stddef.h>
 #include <stdint.h>
 
-#include "common/codec.h" /* rpl_get_u32, rpl_put_u32 */
+#include "common/bytes.h"
 #include "common/container.h"
 #include "common/crc32c.h"
 
@@ -19,12 +19,12 @@ static inline void fuzz_repair_crcs(uint8_t *s, size_t n)
     size_t hs = (size_t)(s[10] | s[11] << 8);
     if (hs < RPL_HEADER_MIN_SIZE || hs > n)
         return;
-    rpl_put_u32(s + hs - 4, rpl_crc32c(0, s, hs - 4));
+    rpl_store_le32(s + hs - 4, rpl_crc32c(0, s, hs - 4));
     for (size_t off = hs; n - off >= RPL_CHUNK_OVERHEAD;) {
-        size_t len = rpl_get_u32(s + off + 4);
+        size_t len = rpl_load_le32(s + off + 4);
         if (len > n - off - RPL_CHUNK_OVERHEAD)
             break;
-        rpl_put_u32(s + off + 8 + len, rpl_crc32c(0, s + off, 8 + len));
+        rpl_store_le32(s + off + 8 + len, rpl_crc32c(0, s + off, 8 + len));
         off += RPL_CHUNK_OVERHEAD + len;
     }
 }

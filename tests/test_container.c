@@ -11,35 +11,25 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "common/bytes.h"
 #include "common/container.h"
 #include "common/crc32c.h"
 #include "encode/container_write.h"
 
 /* ---- helpers ---------------------------------------------------------------------------- */
 
-static uint32_t rd32(const uint8_t *p)
-{
-    return (uint32_t)p[0] | (uint32_t)p[1] << 8 | (uint32_t)p[2] << 16 | (uint32_t)p[3] << 24;
-}
-
-static void wr32(uint8_t *p, uint32_t v)
-{
-    for (int i = 0; i < 4; i++)
-        p[i] = (uint8_t)(v >> (8 * i));
-}
-
 /* After editing header fields: the CRC the header must then carry. */
 static void fix_header_crc(uint8_t *s)
 {
     uint32_t hs = (uint32_t)(s[10] | s[11] << 8);
-    wr32(s + hs - 4, rpl_crc32c(0, s, hs - 4));
+    rpl_store_le32(s + hs - 4, rpl_crc32c(0, s, hs - 4));
 }
 
 /* After editing a chunk's payload at offset off: its CRC. */
 static void fix_chunk_crc(uint8_t *s, size_t off)
 {
-    uint32_t len = rd32(s + off + 4);
-    wr32(s + off + 8 + len, rpl_crc32c(0, s + off, 8 + (size_t)len));
+    uint32_t len = rpl_load_le32(s + off + 4);
+    rpl_store_le32(s + off + 8 + len, rpl_crc32c(0, s + off, 8 + (size_t)len));
 }
 
 static const uint8_t coder[3] = {7, 8, 9};
@@ -355,7 +345,7 @@ static void test_roundtrip(void **state)
     for (int c = 0; c < NCHUNKS; c++) {
         const rec_event *x = &whole.ev[1 + c];
         assert_int_equal(x->kind, RPL_CONTAINER_EV_CHUNK);
-        assert_int_equal(x->id, rd32((const uint8_t *)chunk_tags[c]));
+        assert_int_equal(x->id, rpl_load_le32((const uint8_t *)chunk_tags[c]));
         assert_int_equal(x->size, chunk_sizes[c]);
         assert_int_equal(x->offset, off);
         assert_int_equal(x->known, strcmp(chunk_tags[c], "xtra") != 0); /* unknown optional */
@@ -584,7 +574,7 @@ static void test_header_errors(void **state)
     expect_error(s, n, &lim, RPL_ERR_LIMIT, 28, "byte 28: 3 frames exceed");
 
     memcpy(t, s, n);
-    wr32(t + 36, 0); /* 30000/0 */
+    rpl_store_le32(t + 36, 0); /* 30000/0 */
     fix_header_crc(t);
     expect_error(t, n, NULL, RPL_ERR_FORMAT, 32, "frame rate 30000/0 is invalid");
 
@@ -635,7 +625,7 @@ static void test_chunk_errors(void **state)
              off[4] + 4);
     expect_error(s, off[4] + 8, &lim, RPL_ERR_LIMIT, (int64_t)off[4] + 4, want);
     memcpy(t, s, n);
-    wr32(t + off[0] + 4, 0xfffffff0u); /* a hostile length under the default limit */
+    rpl_store_le32(t + off[0] + 4, 0xfffffff0u); /* a hostile length under the default limit */
     snprintf(want, sizeof want, "byte %zu: chunk 'MESH' of 4294967280 bytes exceeds", off[0] + 4);
     expect_error(t, n, NULL, RPL_ERR_LIMIT, (int64_t)off[0] + 4, want);
 

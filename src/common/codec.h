@@ -5,7 +5,8 @@
 #define RPL_COMMON_CODEC_H
 
 #include <stdint.h>
-#include <string.h>
+
+#include "common/bytes.h"
 
 #define RPL_CODER_VERSION 1
 /** u8 version, f64 rel_step, iframe_ratio, tangent_ratio, deadzone, u8 gs_sweeps,
@@ -33,62 +34,22 @@ typedef struct rpl_coder_block {
     uint16_t long_lag;    /**< the long-term prediction's lag (common/coefmodel.h), 0: none */
 } rpl_coder_block;
 
-static inline void rpl_put_u32(uint8_t *p, uint32_t v)
-{
-    for (int i = 0; i < 4; i++)
-        p[i] = (uint8_t)(v >> (8 * i));
-}
-
-static inline uint32_t rpl_get_u32(const uint8_t *p)
-{
-    return (uint32_t)p[0] | (uint32_t)p[1] << 8 | (uint32_t)p[2] << 16 | (uint32_t)p[3] << 24;
-}
-
-static inline void rpl_put_u64(uint8_t *p, uint64_t v)
-{
-    for (int i = 0; i < 8; i++)
-        p[i] = (uint8_t)(v >> (8 * i));
-}
-
-static inline uint64_t rpl_get_u64(const uint8_t *p)
-{
-    uint64_t u = 0;
-    for (int i = 0; i < 8; i++)
-        u |= (uint64_t)p[i] << (8 * i);
-    return u;
-}
-
-static inline void rpl_put_f64(uint8_t *p, double v)
-{
-    uint64_t u;
-    memcpy(&u, &v, 8);
-    rpl_put_u64(p, u);
-}
-
-static inline double rpl_get_f64(const uint8_t *p)
-{
-    uint64_t u = rpl_get_u64(p);
-    double v;
-    memcpy(&v, &u, 8);
-    return v;
-}
-
 static inline void rpl_coder_block_write(const rpl_coder_block *c, uint8_t out[RPL_CODER_BLOCK_SIZE])
 {
     out[0] = c->version;
-    rpl_put_f64(out + 1, c->rel_step);
-    rpl_put_f64(out + 9, c->iframe_ratio);
-    rpl_put_f64(out + 17, c->tangent_ratio);
-    rpl_put_f64(out + 25, c->deadzone);
+    rpl_store_f64(out + 1, c->rel_step);
+    rpl_store_f64(out + 9, c->iframe_ratio);
+    rpl_store_f64(out + 17, c->tangent_ratio);
+    rpl_store_f64(out + 25, c->deadzone);
     out[33] = c->gs_sweeps;
     out[34] = c->relax_rule;
     out[35] = c->iframe_rule;
     out[36] = c->start;
     out[37] = c->even_first;
-    rpl_put_f64(out + 38, c->gs_step);
-    rpl_put_f64(out + 46, c->feature_sigma);
-    rpl_put_u32(out + 54, c->keyframe_interval);
-    rpl_put_u32(out + 58, c->blocks);
+    rpl_store_f64(out + 38, c->gs_step);
+    rpl_store_f64(out + 46, c->feature_sigma);
+    rpl_store_le32(out + 54, c->keyframe_interval);
+    rpl_store_le32(out + 58, c->blocks);
     out[62] = (uint8_t)c->long_lag;
     out[63] = (uint8_t)(c->long_lag >> 8);
 }
@@ -96,19 +57,19 @@ static inline void rpl_coder_block_write(const rpl_coder_block *c, uint8_t out[R
 static inline void rpl_coder_block_read(rpl_coder_block *c, const uint8_t in[RPL_CODER_BLOCK_SIZE])
 {
     c->version = in[0];
-    c->rel_step = rpl_get_f64(in + 1);
-    c->iframe_ratio = rpl_get_f64(in + 9);
-    c->tangent_ratio = rpl_get_f64(in + 17);
-    c->deadzone = rpl_get_f64(in + 25);
+    c->rel_step = rpl_load_f64(in + 1);
+    c->iframe_ratio = rpl_load_f64(in + 9);
+    c->tangent_ratio = rpl_load_f64(in + 17);
+    c->deadzone = rpl_load_f64(in + 25);
     c->gs_sweeps = in[33];
     c->relax_rule = in[34];
     c->iframe_rule = in[35];
     c->start = in[36];
     c->even_first = in[37];
-    c->gs_step = rpl_get_f64(in + 38);
-    c->feature_sigma = rpl_get_f64(in + 46);
-    c->keyframe_interval = rpl_get_u32(in + 54);
-    c->blocks = rpl_get_u32(in + 58);
+    c->gs_step = rpl_load_f64(in + 38);
+    c->feature_sigma = rpl_load_f64(in + 46);
+    c->keyframe_interval = rpl_load_le32(in + 54);
+    c->blocks = rpl_load_le32(in + 58);
     c->long_lag = (uint16_t)(in[62] | in[63] << 8);
 }
 

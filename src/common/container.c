@@ -13,6 +13,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "common/bytes.h"
 #include "common/container.h"
 #include "common/crc32c.h"
 #include "common/diag.h"
@@ -31,19 +32,6 @@ static const uint8_t rpl_magic[RPL_MAGIC_SIZE] = {0x89, 'R', 'P', 'L', '\r', '\n
 static uint16_t rd16(const uint8_t *p)
 {
     return (uint16_t)(p[0] | p[1] << 8);
-}
-
-static uint32_t rd32(const uint8_t *p)
-{
-    return (uint32_t)p[0] | (uint32_t)p[1] << 8 | (uint32_t)p[2] << 16 | (uint32_t)p[3] << 24;
-}
-
-static double rdf64(const uint8_t *p)
-{
-    uint64_t u = (uint64_t)rd32(p) | (uint64_t)rd32(p + 4) << 32;
-    double d;
-    memcpy(&d, &u, sizeof d);
-    return d;
 }
 
 void rpl_container_limits_default(rpl_container_limits *l)
@@ -174,7 +162,7 @@ const char *rpl_container_error_message(const rpl_container_reader *r)
 static int parse_header(rpl_container_reader *r, const uint8_t *h)
 {
     uint32_t hs = r->header_size;
-    if (rpl_crc32c(0, h, hs - 4) != rd32(h + hs - 4))
+    if (rpl_crc32c(0, h, hs - 4) != rpl_load_le32(h + hs - 4))
         return fail(r, RPL_ERR_FORMAT, hs - 4, "byte %u: header checksum mismatch", hs - 4);
     rpl_stream_header *o = &r->header;
     o->format_major = h[8];
@@ -193,15 +181,15 @@ static int parse_header(rpl_container_reader *r, const uint8_t *h)
         return fail(r, RPL_ERR_FORMAT, 10,
                     "byte 10: header_size %u is too large for format %u.0 (%u expected)", hs,
                     o->format_major, need);
-    o->required_features = rd32(h + 12);
-    o->optional_features = rd32(h + 16);
+    o->required_features = rpl_load_le32(h + 12);
+    o->optional_features = rpl_load_le32(h + 16);
     uint32_t unknown = o->required_features & ~RPL_REQUIRED_FEATURES_KNOWN;
     if (unknown)
         return fail(r, RPL_ERR_UNSUPPORTED, 12,
                     "byte 12: unknown required feature bits 0x%08x", unknown);
-    o->vertices = rd32(h + 20);
-    o->triangles = rd32(h + 24);
-    o->frames = rd32(h + 28);
+    o->vertices = rpl_load_le32(h + 20);
+    o->triangles = rpl_load_le32(h + 24);
+    o->frames = rpl_load_le32(h + 28);
     if (o->vertices > r->lim.counts.max_vertices)
         return fail(r, RPL_ERR_LIMIT, 20, "byte 20: %u vertices exceed the limit of %u",
                     o->vertices, r->lim.counts.max_vertices);
@@ -211,19 +199,19 @@ static int parse_header(rpl_container_reader *r, const uint8_t *h)
     if (o->frames > r->lim.counts.max_frames)
         return fail(r, RPL_ERR_LIMIT, 28, "byte 28: %u frames exceed the limit of %u",
                     o->frames, r->lim.counts.max_frames);
-    o->rate_num = rd32(h + 32);
-    o->rate_den = rd32(h + 36);
+    o->rate_num = rpl_load_le32(h + 32);
+    o->rate_den = rpl_load_le32(h + 36);
     if ((o->rate_num == 0) != (o->rate_den == 0))
         return fail(r, RPL_ERR_FORMAT, 32,
                     "byte 32: frame rate %u/%u is invalid (0/0 means unknown)", o->rate_num,
                     o->rate_den);
     for (int i = 0; i < 3; i++) {
-        o->offset[i] = rdf64(h + 40 + 8 * i);
+        o->offset[i] = rpl_load_f64(h + 40 + 8 * i);
         if (!isfinite(o->offset[i]))
             return fail(r, RPL_ERR_FORMAT, 40u + 8u * (unsigned)i,
                         "byte %u: coordinate offset is not finite", 40u + 8u * (unsigned)i);
     }
-    o->scale = rdf64(h + 64);
+    o->scale = rpl_load_f64(h + 64);
     if (!isfinite(o->scale) || !(o->scale > 0))
         return fail(r, RPL_ERR_FORMAT, 64, "byte 64: coordinate scale %g is not finite and "
                     "positive", o->scale);
@@ -272,7 +260,7 @@ static int take_head(rpl_container_reader *r, uint8_t b)
     r->pos++;
     rpl_container_chunk *c = &r->cur;
     if (i == 4) {
-        c->id = rd32(r->head);
+        c->id = rpl_load_le32(r->head);
         memcpy(c->tag, r->head, 4);
         c->tag[4] = '\0';
         if (!rpl_container_tag_valid(r->head))
@@ -287,7 +275,7 @@ static int take_head(rpl_container_reader *r, uint8_t b)
                         c->tag);
     }
     if (i == 8) {
-        c->size = rd32(r->head + 4);
+        c->size = rpl_load_le32(r->head + 4);
         if (c->id == RPL_TAG_END && c->size != 0)
             return fail(r, RPL_ERR_FORMAT, c->offset + 4,
                         "byte %llu: END chunk has a %u-byte payload (must be empty)",
@@ -393,7 +381,7 @@ int rpl_container_push(rpl_container_reader *r, rpl_container_input *in,
                 r->crc = rpl_crc32c(r->crc, p, c->size);
                 r->pos += (uint64_t)c->size + 4;
                 in->pos += (size_t)c->size + 4;
-                return chunk_done(r, rd32(p + c->size), ev);
+                return chunk_done(r, rpl_load_le32(p + c->size), ev);
             }
             uint32_t want = c->size - r->have;
             size_t n = avail < want ? avail : want;
@@ -417,7 +405,7 @@ int rpl_container_push(rpl_container_reader *r, rpl_container_input *in,
             if (r->have == 4) {
                 if (!r->cur.payload && r->cur.size)
                     return fail(r, RPL_ERR_INVALID_ARG, r->pos, "internal: payload not kept");
-                return chunk_done(r, rd32(r->crcb), ev);
+                return chunk_done(r, rpl_load_le32(r->crcb), ev);
             }
             break;
         case ST_DONE:

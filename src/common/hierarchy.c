@@ -11,6 +11,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "common/bytes.h"
 #include "common/diag.h"
 #include "common/topology.h"
 
@@ -441,11 +442,6 @@ static void put_u32(uint8_t *p, uint32_t v)
     p[3] = (uint8_t)(v >> 24);
 }
 
-static uint32_t get_u32(const uint8_t *p)
-{
-    return (uint32_t)p[0] | (uint32_t)p[1] << 8 | (uint32_t)p[2] << 16 | (uint32_t)p[3] << 24;
-}
-
 int rpl_hierarchy_serialize(const rpl_hierarchy *h, uint8_t **out, size_t *size)
 {
     if (!h || !out || !size || !h->nlevels || !h->levels)
@@ -495,7 +491,7 @@ int rpl_hierarchy_deserialize(rpl_hierarchy *h, const uint8_t *buf, size_t size,
                         "hierarchy: byte %zu: truncated: the level count needs 4 bytes, %zu "
                         "present", size, size);
     }
-    uint32_t nlevels = get_u32(buf);
+    uint32_t nlevels = rpl_load_le32(buf);
     if (nlevels < 1) {
         rpl_place at = {-1, -1, 0, -1, -1};
         return rpl_fail(diag, RPL_ERR_FORMAT, at, "hierarchy: byte 0: level count 0");
@@ -523,7 +519,7 @@ int rpl_hierarchy_deserialize(rpl_hierarchy *h, const uint8_t *buf, size_t size,
                           size, k);
             break;
         }
-        uint32_t nc = get_u32(buf + pos);
+        uint32_t nc = rpl_load_le32(buf + pos);
         if (nc >= nf || nc == 0) {
             rpl_place at = {-1, -1, (int64_t)pos, -1, -1};
             st = rpl_fail(diag, RPL_ERR_FORMAT, at,
@@ -549,7 +545,7 @@ int rpl_hierarchy_deserialize(rpl_hierarchy *h, const uint8_t *buf, size_t size,
             }
         }
         for (uint32_t x = 0; x < nf; x++) {
-            uint32_t w = get_u32(buf + pos + 4 * (size_t)x);
+            uint32_t w = rpl_load_le32(buf + pos + 4 * (size_t)x);
             lab[x] = w & ~REP_BIT;
             isrep[x] = (w & REP_BIT) != 0;
         }

@@ -6,6 +6,7 @@
 
 #include <zstd.h>
 
+#include "common/bytes.h"
 #include "common/diag.h"
 #include "common/payload_mesh.h"
 
@@ -105,11 +106,6 @@ static int zr_varint(zreader *r, uint32_t *v, uint32_t level, uint32_t vertex, c
     }
 }
 
-static uint32_t get_u32(const uint8_t *p)
-{
-    return (uint32_t)p[0] | (uint32_t)p[1] << 8 | (uint32_t)p[2] << 16 | (uint32_t)p[3] << 24;
-}
-
 /* One step: reads the level-k size and the parents and representative flags of level
  * k-1's vertices into lab / isrep (level c's size entries), checking what the coding itself implies. */
 static int read_step(zreader *r, uint32_t k, uint32_t nf, uint32_t *lab, uint8_t *isrep)
@@ -164,7 +160,7 @@ int rpl_payload_hier_read(rpl_hierarchy *h, const uint8_t *buf, size_t size,
         return rpl_fail(diag, RPL_ERR_TRUNCATED, at_byte(size),
                         "HIER: byte %zu: truncated: the level count needs 4 bytes, %zu "
                         "present", size, size);
-    uint32_t nlevels = get_u32(buf);
+    uint32_t nlevels = rpl_load_le32(buf);
     if (nlevels < 1 || nlevels > RPL_HIER_MAX_LEVELS)
         return rpl_fail(diag, RPL_ERR_FORMAT, at_byte(0),
                         "HIER: byte 0: level count %u (1 to %u allowed)", nlevels,

@@ -7,15 +7,11 @@
 #include <zstd.h>
 #include <zstd_errors.h>
 
+#include "common/bytes.h"
 #include "common/diag.h"
 
 /* Payload offset of the zstd frame. */
 #define MESH_HEAD 9u
-
-static uint32_t get_u32(const uint8_t *p)
-{
-    return (uint32_t)p[0] | (uint32_t)p[1] << 8 | (uint32_t)p[2] << 16 | (uint32_t)p[3] << 24;
-}
 
 /* Bytes of the longest canonical varint a corner can need when indices are < nverts:
  * |delta| <= nverts - 1, so zigzag <= 2 * (nverts - 1). At least 1. */
@@ -80,7 +76,7 @@ int rpl_payload_mesh_read(rpl_mesh *m, const uint8_t *buf, size_t size, const rp
         return rpl_fail(diag, RPL_ERR_TRUNCATED, at_byte(size),
                         "MESH: byte %zu: truncated: the head needs %u bytes, %zu present", size,
                         MESH_HEAD, size);
-    uint32_t nverts = get_u32(buf), ntris = get_u32(buf + 4);
+    uint32_t nverts = rpl_load_le32(buf), ntris = rpl_load_le32(buf + 4);
     uint8_t flags = buf[8];
     if (nverts > lim->max_vertices)
         return rpl_fail(diag, RPL_ERR_LIMIT, at_byte(0),

@@ -289,9 +289,9 @@ static int on_indx(rpl_decoder *d, const rpl_container_chunk *c)
     if (c->size != rpl_indx_size(nb))
         return fail(d, RPL_ERR_FORMAT, at, "INDX: %u bytes; %u blocks need %zu", c->size, nb,
                     rpl_indx_size(nb));
-    if (rpl_get_u32(c->payload) != nb)
+    if (rpl_load_le32(c->payload) != nb)
         return fail(d, RPL_ERR_FORMAT, at, "INDX: %u blocks; the header says %u",
-                    rpl_get_u32(c->payload), nb);
+                    rpl_load_le32(c->payload), nb);
     d->blocks = malloc(sizeof *d->blocks * nb);
     if (!d->blocks)
         return fail(d, RPL_ERR_NOMEM, at, "out of memory");
@@ -299,9 +299,9 @@ static int on_indx(rpl_decoder *d, const rpl_container_chunk *c)
     for (uint32_t b = 0; b < nb; b++) {
         const uint8_t *e = c->payload + 4 + RPL_INDX_ENTRY_SIZE * (size_t)b;
         rpl_block_entry *x = &d->blocks[b];
-        x->first_frame = rpl_get_u32(e);
-        x->frames = rpl_get_u32(e + 4);
-        x->offset = rpl_get_u64(e + 8);
+        x->first_frame = rpl_load_le32(e);
+        x->frames = rpl_load_le32(e + 4);
+        x->offset = rpl_load_le64(e + 8);
         int64_t eat = at + 4 + RPL_INDX_ENTRY_SIZE * (int64_t)b;
         if (x->first_frame != frame || x->frames == 0 || x->frames > d->hdr.frames - frame)
             return fail(d, RPL_ERR_FORMAT, eat,
@@ -331,19 +331,19 @@ static int on_blck(rpl_decoder *d, const rpl_container_chunk *c)
         return fail(d, RPL_ERR_FORMAT, (int64_t)c->offset, "BLCK: more than the %u blocks of the index",
                     d->cb.blocks);
     const rpl_block_entry *x = &d->blocks[d->block];
-    if (rpl_get_u32(c->payload) != d->block || rpl_get_u32(c->payload + 4) != x->first_frame ||
-        rpl_get_u32(c->payload + 8) != x->frames)
+    if (rpl_load_le32(c->payload) != d->block || rpl_load_le32(c->payload + 4) != x->first_frame ||
+        rpl_load_le32(c->payload + 8) != x->frames)
         return fail(d, RPL_ERR_FORMAT, at, "BLCK: block %u, frames %u + %u; the index says %u, %u + %u",
-                    rpl_get_u32(c->payload), rpl_get_u32(c->payload + 4),
-                    rpl_get_u32(c->payload + 8), d->block, x->first_frame, x->frames);
+                    rpl_load_le32(c->payload), rpl_load_le32(c->payload + 4),
+                    rpl_load_le32(c->payload + 8), d->block, x->first_frame, x->frames);
     if (c->offset != x->offset)
         return fail(d, RPL_ERR_FORMAT, (int64_t)c->offset,
                     "BLCK: block %u starts at byte %llu; the index says %llu", d->block,
                     (unsigned long long)c->offset, (unsigned long long)x->offset);
     const uint8_t *s = c->payload + RPL_BLCK_HEAD_SIZE;
-    d->q.coarse_step = rpl_get_f64(s);
+    d->q.coarse_step = rpl_load_f64(s);
     for (uint32_t k = 0; k < d->n; k++) {
-        d->steps[k] = rpl_get_f64(s + 8 * (1 + (size_t)k));
+        d->steps[k] = rpl_load_f64(s + 8 * (1 + (size_t)k));
         d->isteps[k] = d->cb.iframe_ratio * d->steps[k];
     }
     d->q.step = d->steps;

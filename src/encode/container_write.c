@@ -3,6 +3,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "common/bytes.h"
 #include "common/crc32c.h"
 #include "encode/container_write.h"
 
@@ -74,11 +75,6 @@ static void put_le(rpl_container_writer *w, uint64_t v, int bytes)
         w->data[w->size++] = (uint8_t)(v >> (8 * i));
 }
 
-static void put32_at(uint8_t *p, uint32_t v)
-{
-    for (int i = 0; i < 4; i++)
-        p[i] = (uint8_t)(v >> (8 * i));
-}
 
 static void put_f64(rpl_container_writer *w, double d)
 {
@@ -180,7 +176,7 @@ int rpl_container_chunk_end(rpl_container_writer *w)
         return w->status;
     uint8_t *c = w->data + w->chunk_start;
     size_t len = w->size - w->chunk_start - 8;
-    put32_at(c + 4, (uint32_t)len);
+    rpl_store_le32(c + 4, (uint32_t)len);
     put_le(w, rpl_crc32c(0, c, len + 8), 4);
     w->state = W_HEADER;
     return RPL_OK;
@@ -225,6 +221,6 @@ int rpl_container_patch_chunk(rpl_container_writer *w, size_t offset, const void
         return RPL_ERR_INVALID_ARG;
     if (size)
         memcpy(c + 8, payload, size);
-    put32_at(c + 8 + size, rpl_crc32c(0, c, size + 8));
+    rpl_store_le32(c + 8 + size, rpl_crc32c(0, c, size + 8));
     return RPL_OK;
 }

@@ -399,12 +399,12 @@ int rpl_encode_anim(const rpl_anim *a, const rpl_encoder_params *params, uint8_t
     for (uint32_t b = 0; b < nblocks; b++) {
         const uint32_t f0 = b * kint, cnt = nf - f0 < kint ? nf - f0 : kint;
         s->blocks[b] = (rpl_block_entry){f0, cnt, s->cw.size};
-        rpl_put_u32(s->blck, b);
-        rpl_put_u32(s->blck + 4, f0);
-        rpl_put_u32(s->blck + 8, cnt);
-        rpl_put_f64(s->blck + 12, q.coarse_step);
+        rpl_store_le32(s->blck, b);
+        rpl_store_le32(s->blck + 4, f0);
+        rpl_store_le32(s->blck + 8, cnt);
+        rpl_store_f64(s->blck + 12, q.coarse_step);
         for (uint32_t k = 0; k < n; k++)
-            rpl_put_f64(s->blck + 20 + 8 * (size_t)k, steps[k]);
+            rpl_store_f64(s->blck + 20 + 8 * (size_t)k, steps[k]);
         if ((st = rpl_container_write_chunk(&s->cw, "BLCK", s->blck, blck_size)) < 0)
             goto done;
         rpl_coef_model_reset(&s->ce.m);
@@ -435,11 +435,11 @@ int rpl_encode_anim(const rpl_anim *a, const rpl_encoder_params *params, uint8_t
     }
     for (uint32_t b = 0; b < nblocks; b++) {
         uint8_t *e = s->indx + 4 + RPL_INDX_ENTRY_SIZE * (size_t)b;
-        rpl_put_u32(e, s->blocks[b].first_frame);
-        rpl_put_u32(e + 4, s->blocks[b].frames);
-        rpl_put_u64(e + 8, s->blocks[b].offset);
+        rpl_store_le32(e, s->blocks[b].first_frame);
+        rpl_store_le32(e + 4, s->blocks[b].frames);
+        rpl_store_le64(e + 8, s->blocks[b].offset);
     }
-    rpl_put_u32(s->indx, nblocks);
+    rpl_store_le32(s->indx, nblocks);
     if ((st = rpl_container_patch_chunk(&s->cw, indx_at, s->indx, indx_size)) < 0 ||
         (st = rpl_container_write_end(&s->cw)) < 0)
         goto done;

@@ -11,6 +11,8 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "common/bytes.h" /* rpl_load_le32 / be32, rpl_store_le32 / be32 */
+
 #include <ripple/io.h>
 
 #define RPL_PC2_HEADER_BYTES 32
@@ -75,29 +77,5 @@ size_t rpl_cache_write_head(rpl_format format, uint32_t npoints, uint32_t nframe
 /** The time an MDD writer stores for frame f: start_time + f / frame_rate (frame_rate 0 means
  * one frame per unit). */
 float rpl_mdd_time(double start_time, double frame_rate, uint32_t f);
-
-/** Byte order helpers: little- and big-endian 32-bit loads and stores. */
-static inline uint32_t rpl_load_le32(const uint8_t *p)
-{
-    return (uint32_t)p[0] | (uint32_t)p[1] << 8 | (uint32_t)p[2] << 16 | (uint32_t)p[3] << 24;
-}
-static inline uint32_t rpl_load_be32(const uint8_t *p)
-{
-    return (uint32_t)p[3] | (uint32_t)p[2] << 8 | (uint32_t)p[1] << 16 | (uint32_t)p[0] << 24;
-}
-static inline void rpl_store_le32(uint8_t *p, uint32_t v)
-{
-    p[0] = (uint8_t)v;
-    p[1] = (uint8_t)(v >> 8);
-    p[2] = (uint8_t)(v >> 16);
-    p[3] = (uint8_t)(v >> 24);
-}
-static inline void rpl_store_be32(uint8_t *p, uint32_t v)
-{
-    p[3] = (uint8_t)v;
-    p[2] = (uint8_t)(v >> 8);
-    p[1] = (uint8_t)(v >> 16);
-    p[0] = (uint8_t)(v >> 24);
-}
 
 #endif
