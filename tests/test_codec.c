@@ -21,6 +21,8 @@
 
 #include "common/codec.h"
 #include "common/container.h"
+#include "encode/decimate.h"
+#include "encode/encoder_internal.h"
 #include "support.h"
 #include "synth.h"
 
@@ -131,7 +133,7 @@ static size_t split_random(size_t i)
     return (rng >> 16) % 97 + ((rng >> 8) % 4 == 0 ? 300 : 0);
 }
 
-/* Golden stream: codec v1 is frozen by tests/golden/sphere-v1.rpl (a 12 x 20 sphere, 6
+/* Golden stream: codec v2 is frozen by tests/golden/sphere-v2.rpl (a 12 x 20 sphere, 6
  * frames, step 2e-3). The encoder must still write exactly those bytes, and they must decode
  * to the closed-loop reconstruction. Changing a byte of the format means a version bump and a
  * new golden file (write it with RPL_WRITE_GOLDEN=1 meson test test_codec). */
@@ -140,7 +142,7 @@ static void test_golden(void **state)
     (void)state;
     const char *dir = getenv("RPL_GOLDEN_DIR");
     assert_non_null(dir);
-    char *path = test_join(dir, "sphere-v1.rpl");
+    char *path = test_join(dir, "sphere-v2.rpl");
     encoded e;
     encode(&e, 1, 2e-3);
     const char *w = getenv("RPL_WRITE_GOLDEN");
@@ -161,6 +163,32 @@ static void test_golden(void **state)
     assert_memory_equal(out, e.recon, sizeof(float) * 3 * nv * e.a.nframes);
     free(out);
     free(golden);
+    free(path);
+    encoded_free(&e);
+}
+
+/* Old streams still decode: tests/golden/sphere-v1.rpl, written by the codec v1 encoder from
+ * the same input, decodes to exactly what v2 reconstructs (a static hierarchy's blocks code
+ * the same frames; only the block heads and the version differ). */
+static void test_golden_v1(void **state)
+{
+    (void)state;
+    char *path = test_join(getenv("RPL_GOLDEN_DIR"), "sphere-v1.rpl");
+    size_t n = 0;
+    uint8_t *v1 = test_read_file(path, &n);
+    if (!v1)
+        fail_msg("%s is missing", path);
+    assert_int_equal(v1[RPL_HEADER_FIXED_SIZE], 1); /* really a v1 stream */
+    encoded e;
+    encode(&e, 1, 2e-3);
+    uint32_t nv = e.a.mesh.nverts, nf = 0;
+    float *out = malloc(sizeof(float) * 3 * nv * e.a.nframes);
+    assert_non_null(out);
+    assert_int_equal(decode_split(v1, n, nv, out, e.a.nframes, &nf, split_one, 1), RPL_END);
+    assert_int_equal(nf, e.a.nframes);
+    assert_memory_equal(out, e.recon, sizeof(float) * 3 * nv * e.a.nframes);
+    free(out);
+    free(v1);
     free(path);
     encoded_free(&e);
 }
@@ -276,7 +304,7 @@ static void test_prefixes_and_flips(void **state)
     (void)state;
     encoded e;
     encode(&e, 1, 2e-3);
-    char *path = test_join(getenv("RPL_GOLDEN_DIR"), "sphere-v1.rpl");
+    char *path = test_join(getenv("RPL_GOLDEN_DIR"), "sphere-v2.rpl");
     size_t gn = 0;
     uint8_t *golden = test_read_file(path, &gn);
     free(path);
@@ -390,6 +418,124 @@ static void test_keyframes_and_seek(void **state)
         free(out);
         encoded_free(&e);
     }
+}
+
+/* Blocks on changing hierarchies (codec v2): a plan with seamless blocks (transitions) and a
+ * random-access block with its own hierarchy, the hierarchies rpl_decimate()'s on deformed
+ * frames (same level sizes, different clusterings). The stream decodes to the closed loop in
+ * one piece and in 1-byte pieces, every frame after a seek, every prefix is refused or
+ * incomplete, and every single flipped bit is caught. Also with every adaptive block starting
+ * with an I-frame (kind own). */
+static void stretch(float *xyz, uint32_t nv, double amount)
+{
+    for (uint32_t v = 0; v < nv; v++) {
+        float *p = xyz + 3 * (size_t)v;
+        double b = amount * 0.15 * sin(7.0 * p[0]) * cos(5.0 * p[1]);
+        p[0] = (float)((1.0 + 2.0 * amount) * p[0] + b);
+        p[2] = (float)(p[2] * (1.0 + b));
+    }
+}
+
+static void test_planned_blocks(void **state)
+{
+    (void)state;
+    rpl_anim a;
+    assert_int_equal(synth_sphere(&a, 20, 28, 12), RPL_OK);
+    const uint32_t nv = a.mesh.nverts, nf = a.nframes;
+    const size_t fs = 3 * (size_t)nv;
+    for (uint32_t f = 0; f < nf; f++) /* a stretching morph */
+        stretch(a.frames + fs * f, nv, f / 11.0);
+    rpl_decimate_params dp;
+    rpl_decimate_default_params(&dp);
+    rpl_hierarchy h0;
+    assert_int_equal(rpl_decimate(&h0, a.mesh.tris, a.mesh.ntris, nv, a.frames, &dp, NULL, NULL),
+                     RPL_OK);
+    for (int variant = 0; variant < 2; variant++) {
+        rpl_block_plan plan = {4, calloc(4, sizeof(rpl_plan_block))};
+        assert_non_null(plan.b);
+        static const uint32_t first[4] = {0, 3, 6, 9};
+        for (uint32_t b = 0; b < 4; b++) {
+            rpl_plan_block *pb = &plan.b[b];
+            pb->first_frame = first[b];
+            pb->frames = b < 3 ? first[b + 1] - first[b] : nf - first[b];
+            pb->kind = b == 0 ? RPL_BLCK_STREAM
+                       : b == 2 || variant ? RPL_BLCK_OWN
+                                           : RPL_BLCK_SEAMLESS;
+            if (b)
+                assert_int_equal(rpl_decimate(&pb->h, a.mesh.tris, a.mesh.ntris, nv,
+                                              a.frames + fs * first[b], &dp, NULL, NULL),
+                                 RPL_OK);
+            for (uint32_t k = 0; b && k < h0.nlevels; k++)
+                assert_int_equal(pb->h.levels[k].nverts, h0.levels[k].nverts);
+        }
+        assert_false(rpl_hierarchy_equal(&plan.b[1].h, &h0));
+        rpl_encoder_params p;
+        rpl_encoder_default_params(&p);
+        p.rel_step = 2e-3;
+        float *rec = malloc(sizeof(float) * fs * nf), *out = malloc(sizeof(float) * fs * nf);
+        p.reconstruction = rec;
+        uint8_t *data = NULL;
+        size_t size = 0;
+        rpl_encode_stats st;
+        assert_int_equal(rpl_encode_planned(&a, &p, &h0, &plan, &data, &size, &st, NULL), RPL_OK);
+        assert_int_equal(st.blocks, 4);
+        assert_int_equal(st.random_access_blocks, variant ? 4 : 2);
+        assert_true(st.transition_bytes > 0);
+        print_message("# planned (%s): %zu bytes, %llu in hierarchies and transitions\n",
+                      variant ? "own" : "seamless", size, (unsigned long long)st.transition_bytes);
+        /* within the error bound */
+        for (size_t i = 0; i < fs * nf; i++)
+            assert_true(fabs((double)rec[i] - a.frames[i]) <= st.max_error_bound * 1.0001 + 1e-6);
+        uint32_t got = 0;
+        assert_int_equal(decode_split(data, size, nv, out, nf, &got, split_all, 1), RPL_END);
+        assert_int_equal(got, nf);
+        assert_memory_equal(out, rec, sizeof(float) * fs * nf);
+        assert_int_equal(decode_split(data, size, nv, out, nf, &got, split_one, 1), RPL_END);
+        assert_memory_equal(out, rec, sizeof(float) * fs * nf);
+        /* seeks: to the last random-access block, then decoding on through the others */
+        float *xyz = malloc(sizeof(float) * fs);
+        for (uint32_t target = 0; target < nf; target++) {
+            rpl_decoder *d = NULL;
+            assert_int_equal(rpl_decoder_create(&d, NULL), RPL_OK);
+            rpl_in_buffer in = {data, size, 0};
+            rpl_frame_out o = {xyz, 12, 12 * (size_t)nv, NULL, 0, 0, 0};
+            assert_int_equal(next_frame(d, &in, &o), RPL_OK);
+            assert_int_equal(next_frame(d, &in, &o), RPL_OK);
+            uint64_t off = 0;
+            assert_int_equal(rpl_decoder_seek(d, target, &off), RPL_OK);
+            in.pos = (size_t)off;
+            for (uint32_t f = target; f < nf; f++) {
+                assert_int_equal(next_frame(d, &in, &o), RPL_OK);
+                assert_int_equal(o.frame, f);
+                assert_memory_equal(xyz, rec + fs * f, sizeof(float) * fs);
+            }
+            assert_int_equal(next_frame(d, &in, &o), RPL_END);
+            rpl_decoder_destroy(&d);
+        }
+        free(xyz);
+        /* prefixes (every 7th) and flips (every 5th byte) */
+        for (size_t len = 0; len < size; len += 7) {
+            uint32_t g = 0;
+            int r = decode_split(data, len, nv, out, nf, &g, split_all, 1);
+            assert_true(r < 0);
+            if (g)
+                assert_memory_equal(out, rec, sizeof(float) * 3 * (size_t)nv * g);
+        }
+        uint8_t *c = malloc(size);
+        for (size_t i = 0; i < size; i += 5) {
+            memcpy(c, data, size);
+            c[i] ^= (uint8_t)(1u << (i % 8));
+            uint32_t g = 0;
+            assert_true(decode_split(c, size, nv, out, nf, &g, split_all, 1) < 0);
+        }
+        free(c);
+        free(data);
+        free(rec);
+        free(out);
+        rpl_block_plan_free(&plan);
+    }
+    rpl_hierarchy_free(&h0);
+    rpl_anim_free(&a);
 }
 
 /* Long-term prediction: a motion that loops (6 frames, 3 cycles, moving on by a translation
@@ -676,8 +822,10 @@ int main(void)
         cmocka_unit_test(test_golden),
         cmocka_unit_test(test_round_trip),
         cmocka_unit_test(test_streaming),
+        cmocka_unit_test(test_golden_v1),
         cmocka_unit_test(test_prefixes_and_flips),
         cmocka_unit_test(test_keyframes_and_seek),
+        cmocka_unit_test(test_planned_blocks),
         cmocka_unit_test(test_normals),
         cmocka_unit_test(test_metadata),
         cmocka_unit_test(test_long_term),

@@ -1,9 +1,13 @@
-/* ripple: the .rpl encoder (codec v1, docs/bitstream.md).
+/* ripple: the .rpl encoder (codec v2, docs/bitstream.md).
  *
- * Encodes a whole animation held in memory in one call: one static hierarchy built by
- * decimation, the frames cut into blocks of keyframe_interval frames (random-access points);
- * each block starts with an I-frame coded with geometry-free weights at a finer step, whose
- * decoded geometry gives the block's relaxation weights; the other frames code their
+ * Encodes a whole animation held in memory in one call: a hierarchy built by decimation on
+ * the first frame, either kept for the whole sequence (static) or adapted to every frame by
+ * swaps and vertex teleportation (adaptive, paper §3.2-§3.5), the frames cut into blocks:
+ * random-access blocks every keyframe_interval frames start with an I-frame coded with
+ * geometry-free weights at a finer step, whose decoded geometry gives the block's relaxation
+ * weights; adaptive blocks in between start where the adapted hierarchy beats the block's,
+ * carry the transition (the coded hierarchy difference) and take their weights from the
+ * last decoded frame (seamless) or start with an I-frame; the other frames code their
  * closed-loop quantised wavelet coefficients per band either intra or as the delta from the
  * previous frame, with rate-distortion optimised quantisation and a context-adaptive binary
  * range coder. A streaming (frame-by-frame) encoder comes later.
@@ -28,6 +32,21 @@ struct rpl_anim; /* io.h */
 #define RPL_ENCODER_DEFAULT_IFRAME_RATIO 0.25
 #define RPL_ENCODER_DEFAULT_LEVEL_RATIO 0.8
 #define RPL_ENCODER_MAX_METADATA 65536
+#define RPL_ENCODER_DEFAULT_BLOCK_THRESHOLD 0.05
+
+/** rpl_encoder_params.hierarchy */
+enum {
+    RPL_HIERARCHY_STATIC = 0,   /**< one hierarchy, built on the first frame */
+    RPL_HIERARCHY_ADAPTIVE = 1, /**< adapted per frame, a new block when it pays */
+};
+
+/** rpl_encoder_params.block_start: how an adaptive block that is not a random-access point
+ * starts */
+enum {
+    RPL_BLOCK_START_SEAMLESS = 0, /**< P-frames on: weights from the last decoded frame, which
+                                       re-analysed in the new hierarchy predicts the next */
+    RPL_BLOCK_START_IFRAME = 1,   /**< an I-frame, as a random-access block (paper §5) */
+};
 
 /** Encoder settings. Fill with rpl_encoder_default_params(), then change what you need. */
 typedef struct rpl_encoder_params {
@@ -83,6 +102,24 @@ typedef struct rpl_encoder_params {
      * (rate control: per pass, done restarting at 1), from the encoding thread. NULL: none. */
     void (*progress)(void *user, uint32_t done, uint32_t total);
     void *progress_user;
+    /** The time-varying hierarchy (RPL_HIERARCHY_*). Default RPL_HIERARCHY_STATIC. */
+    uint8_t hierarchy;
+    /** Adaptive: vertex teleportation on (1, default) or off (0: about twice as fast to
+     * encode; little loss without strong tangential stretch). */
+    uint8_t teleport;
+    /** Adaptive: how blocks that are not random-access points start (RPL_BLOCK_START_*).
+     * Default RPL_BLOCK_START_SEAMLESS. */
+    uint8_t block_start;
+    /** Adaptive: a new block starts on the first frame where the adapted hierarchy's total
+     * quadric error is below (1 - block_threshold) times the current block's (in [0, 1)).
+     * Default RPL_ENCODER_DEFAULT_BLOCK_THRESHOLD. */
+    double block_threshold;
+    /** Adaptive: the shortest block (frames) an adaptation may start (>= 1; default 4);
+     * random-access blocks are not affected. */
+    uint32_t min_block;
+    /** Worker threads (0: the machine's cores, default 1). The output is the same bytes for
+     * any count. */
+    uint32_t threads;
     /** Optional NUL-terminated UTF-8 text stored in the stream's `meta` chunk (at most
      * RPL_ENCODER_MAX_METADATA bytes; decoders that do not want it skip it): e.g.
      * "source=anim.pc2\nauthor=...". NULL: no meta chunk. */
@@ -134,7 +171,12 @@ typedef struct rpl_encode_stats {
     double diagonal;            /**< bounding-box diagonal the steps are relative to */
     double max_error_bound;     /**< per-vertex error bound of the closed loop (Euclidean,
                                      in input units), over all frames */
-    uint32_t blocks;            /**< blocks (random-access points) */
+    uint32_t blocks;            /**< blocks */
+    uint32_t random_access_blocks; /**< of them, random-access points (I-frame, seekable) */
+    uint64_t transition_bytes;  /**< the blocks' hierarchies and transitions (in coef_bytes) */
+    uint64_t swaps;             /**< adaptive: swaps the adaptation applied (all frames) */
+    uint64_t rep_changes;       /**< adaptive: representative changes */
+    uint64_t teleports;         /**< adaptive: vertex teleports */
     uint64_t iframes_bytes;     /**< every block's first FRAM chunk */
     uint64_t intra_bands;       /**< P-frame bands coded intra */
     uint64_t delta_bands;       /**< P-frame bands coded as deltas from the previous frame */

@@ -1,5 +1,5 @@
-/* Internal: what the encoder and the decoder of codec v1 share (docs/bitstream.md, "Codec
- * v1"): the coder block of the header, the INDX and BLCK payloads. The coefficient coding
+/* Internal: what the encoder and the decoder of codec v2 share (docs/bitstream.md, "Codec
+ * v2"): the coder block of the header, the INDX and BLCK payloads. The coefficient coding
  * itself is common/coefmodel.h. Every field is little-endian; f64 is IEEE 754 binary64. */
 #ifndef RPL_COMMON_CODEC_H
 #define RPL_COMMON_CODEC_H
@@ -8,7 +8,10 @@
 
 #include "common/bytes.h"
 
-#define RPL_CODER_VERSION 1
+#define RPL_CODER_VERSION 2
+/** The oldest coder version the decoder still reads: v1 is v2 with every block a random-access
+ * block on the HIER hierarchy, a 12-byte BLCK head and no INDX flags. */
+#define RPL_CODER_VERSION_MIN 1
 /** u8 version, f64 rel_step, iframe_ratio, tangent_ratio, deadzone, u8 gs_sweeps,
  * u8 relax_rule, u8 iframe_rule, u8 start, u8 even_first, f64 gs_step, f64 feature_sigma,
  * u32 keyframe_interval, u32 blocks, u16 long_lag */
@@ -74,8 +77,10 @@ static inline void rpl_coder_block_read(rpl_coder_block *c, const uint8_t in[RPL
 }
 
 /** INDX payload: u32 blocks, then per block u32 first_frame, u32 frames, u64 offset (the
- * absolute stream offset of the block's BLCK chunk). */
+ * absolute stream offset of the block's BLCK chunk). v2: bit 31 of frames set = the block
+ * continues the previous one (RPL_BLCK_SEAMLESS), so it is not a seek point. */
 #define RPL_INDX_ENTRY_SIZE 16
+#define RPL_INDX_CONTINUES 0x80000000u
 static inline size_t rpl_indx_size(uint32_t blocks)
 {
     return 4 + (size_t)RPL_INDX_ENTRY_SIZE * blocks;
@@ -84,14 +89,27 @@ static inline size_t rpl_indx_size(uint32_t blocks)
 typedef struct rpl_block_entry {
     uint32_t first_frame, frames;
     uint64_t offset;
+    uint8_t kind; /**< RPL_BLCK_* (v1: RPL_BLCK_STREAM) */
 } rpl_block_entry;
 
-/** BLCK payload: u32 block index, u32 first_frame, u32 frames, f64 coarse_step, then f64
- * step[k] for k = 0 .. L - 2. */
-#define RPL_BLCK_HEAD_SIZE 12
-static inline size_t rpl_blck_size(uint32_t nlevels)
+/** BLCK payload. v1: u32 block index, u32 first_frame, u32 frames, f64 coarse_step, then f64
+ * step[k] for k = 0 .. L - 2 (12 + 8 L bytes). v2: u32 block index, u32 first_frame, u32
+ * frames, u8 kind, 3 zero bytes, the steps, then by kind nothing (RPL_BLCK_STREAM), the
+ * block's hierarchy as a HIER payload (RPL_BLCK_OWN) or the transition from the previous
+ * block's hierarchy (RPL_BLCK_SEAMLESS, common/transition.h). */
+#define RPL_BLCK_HEAD_SIZE_V1 12
+#define RPL_BLCK_HEAD_SIZE 16
+enum {
+    RPL_BLCK_STREAM = 0,   /**< random access: I-frame, the HIER chunk's hierarchy */
+    RPL_BLCK_OWN = 1,      /**< random access: I-frame, its own hierarchy */
+    RPL_BLCK_SEAMLESS = 2, /**< continues: P-frames only, a transition, weights from the last
+                                decoded frame, contexts carried over */
+    RPL_BLCK_KINDS = 3
+};
+/** The fixed part (head and steps) of a BLCK payload of coder version `version`. */
+static inline size_t rpl_blck_size(uint32_t nlevels, unsigned version)
 {
-    return RPL_BLCK_HEAD_SIZE + 8 * (size_t)nlevels;
+    return (version == 1 ? RPL_BLCK_HEAD_SIZE_V1 : RPL_BLCK_HEAD_SIZE) + 8 * (size_t)nlevels;
 }
 
 #endif

@@ -45,42 +45,20 @@ void rpl_coef_model_end_frame(rpl_coef_model *m, const int32_t *q)
     m->t++;
 }
 
-int rpl_coef_model_init(rpl_coef_model *m, const rpl_pyramid *p, uint32_t lag)
+/* The coefficient parents of pyramid p's hierarchy (m->parent). */
+static int coef_parents(rpl_coef_model *m, const rpl_pyramid *p)
 {
-    memset(m, 0, sizeof *m);
-    if (lag == 1 || lag > RPL_COEF_MAX_LAG)
-        return RPL_ERR_INVALID_ARG;
-    const rpl_hierarchy *h = p->h;
-    const uint32_t n = h->nlevels - 1;
-    m->nbands = n + 1;
-    m->ncoef = rpl_pyramid_ncoef(p, RPL_MODE_WAVELET);
-    const size_t nc = m->ncoef ? m->ncoef : 1;
-    m->band_start = malloc(sizeof(size_t) * (n + 2));
-    m->parent = malloc(sizeof(uint32_t) * nc);
-    m->prev = malloc(sizeof(int32_t) * 3 * nc);
-    m->prev2 = malloc(sizeof(int32_t) * 3 * nc);
-    m->pcls = malloc(3 * nc);
-    m->mag = malloc(nc);
-    m->ctx = malloc(sizeof *m->ctx * (size_t)m->nbands * RPL_COEF_SETS_PER_BAND);
-    m->mode_ctx = malloc(sizeof *m->mode_ctx * 3 * (size_t)m->nbands);
-    m->zctx = malloc(sizeof *m->zctx * (size_t)m->nbands * RPL_COEF_ZSETS_PER_BAND);
-    m->lag = lag;
-    m->ring = lag ? malloc(sizeof(int32_t) * 3 * nc * lag) : NULL;
-    m->mode = malloc(m->nbands);
     /* cidx[u]: the coefficient of level-k vertex u's nearest coded ancestor (itself when it
      * is odd at k or k is the coarsest level); two buffers, level k and k + 1 */
+    const rpl_hierarchy *h = p->h;
+    const uint32_t n = h->nlevels - 1;
     uint32_t *ca = malloc(sizeof(uint32_t) * (p->max_level_verts ? p->max_level_verts : 1));
     uint32_t *cb = malloc(sizeof(uint32_t) * (p->max_level_verts ? p->max_level_verts : 1));
-    if (!m->band_start || !m->parent || !m->prev || !m->prev2 || !m->pcls || !m->mag || !m->ctx ||
-        !m->mode_ctx || !m->zctx || !m->mode || !ca || !cb || (lag && !m->ring)) {
+    if (!ca || !cb) {
         free(ca);
         free(cb);
-        rpl_coef_model_free(m);
         return RPL_ERR_NOMEM;
     }
-    for (uint32_t b = 0; b <= n; b++)
-        m->band_start[b] = rpl_pyramid_coef_offset(p, RPL_MODE_WAVELET, n - b);
-    m->band_start[n + 1] = m->ncoef;
     for (uint32_t u = 0; u < h->levels[n].nverts; u++) {
         m->parent[u] = RPL_COEF_NO_PARENT;
         ca[u] = u;
@@ -106,8 +84,56 @@ int rpl_coef_model_init(rpl_coef_model *m, const rpl_pyramid *p, uint32_t lag)
     }
     free(ca);
     free(cb);
+    return RPL_OK;
+}
+
+int rpl_coef_model_init(rpl_coef_model *m, const rpl_pyramid *p, uint32_t lag)
+{
+    memset(m, 0, sizeof *m);
+    if (lag == 1 || lag > RPL_COEF_MAX_LAG)
+        return RPL_ERR_INVALID_ARG;
+    const rpl_hierarchy *h = p->h;
+    const uint32_t n = h->nlevels - 1;
+    m->nbands = n + 1;
+    m->ncoef = rpl_pyramid_ncoef(p, RPL_MODE_WAVELET);
+    const size_t nc = m->ncoef ? m->ncoef : 1;
+    m->band_start = malloc(sizeof(size_t) * (n + 2));
+    m->parent = malloc(sizeof(uint32_t) * nc);
+    m->prev = malloc(sizeof(int32_t) * 3 * nc);
+    m->prev2 = malloc(sizeof(int32_t) * 3 * nc);
+    m->pcls = malloc(3 * nc);
+    m->mag = malloc(nc);
+    m->ctx = malloc(sizeof *m->ctx * (size_t)m->nbands * RPL_COEF_SETS_PER_BAND);
+    m->mode_ctx = malloc(sizeof *m->mode_ctx * 3 * (size_t)m->nbands);
+    m->zctx = malloc(sizeof *m->zctx * (size_t)m->nbands * RPL_COEF_ZSETS_PER_BAND);
+    m->lag = lag;
+    m->ring = lag ? malloc(sizeof(int32_t) * 3 * nc * lag) : NULL;
+    m->mode = malloc(m->nbands);
+    if (!m->band_start || !m->parent || !m->prev || !m->prev2 || !m->pcls || !m->mag || !m->ctx ||
+        !m->mode_ctx || !m->zctx || !m->mode || (lag && !m->ring)) {
+        rpl_coef_model_free(m);
+        return RPL_ERR_NOMEM;
+    }
+    for (uint32_t b = 0; b <= n; b++)
+        m->band_start[b] = rpl_pyramid_coef_offset(p, RPL_MODE_WAVELET, n - b);
+    m->band_start[n + 1] = m->ncoef;
+    if (coef_parents(m, p) < 0) {
+        rpl_coef_model_free(m);
+        return RPL_ERR_NOMEM;
+    }
     rpl_coef_model_reset(m);
     return RPL_OK;
+}
+
+int rpl_coef_model_rebind(rpl_coef_model *m, const rpl_pyramid *p)
+{
+    if (!m || !p || p->h->nlevels != m->nbands ||
+        rpl_pyramid_ncoef(p, RPL_MODE_WAVELET) != m->ncoef)
+        return RPL_ERR_INVALID_ARG;
+    for (uint32_t b = 0; b < m->nbands; b++)
+        if (m->band_start[b] != rpl_pyramid_coef_offset(p, RPL_MODE_WAVELET, m->nbands - 1 - b))
+            return RPL_ERR_INVALID_ARG;
+    return coef_parents(m, p);
 }
 
 void rpl_coef_model_set_reference(rpl_coef_model *m, const int32_t *q)

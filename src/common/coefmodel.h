@@ -77,11 +77,19 @@ typedef struct rpl_coef_model {
 int rpl_coef_model_init(rpl_coef_model *m, const rpl_pyramid *p, uint32_t lag);
 void rpl_coef_model_free(rpl_coef_model *m);
 
-/** Start of a block: every context back to its initial state, prev, prev2 and pcls to 0. */
+/** A seamless block's new hierarchy (common/transition.h): the coefficient parents from
+ * pyramid p, which must have the model's bands and band sizes (RPL_ERR_INVALID_ARG);
+ * contexts and history untouched. RPL_OK or RPL_ERR_NOMEM (m unchanged: two scratch arrays
+ * of max_level_verts entries are allocated and freed). */
+int rpl_coef_model_rebind(rpl_coef_model *m, const rpl_pyramid *p);
+
+/** Start of a random-access block: every context back to its initial state, prev, prev2
+ * and pcls to 0. */
 void rpl_coef_model_reset(rpl_coef_model *m);
 
-/** After a block's I-frame: q (3 * ncoef, the I-frame re-analysed with the block's
- * quantiser) becomes both q1 and q2, and every prev_class 0. */
+/** After a block's I-frame, or at the start of a seamless block: q (3 * ncoef, the I-frame
+ * or the last decoded frame re-analysed with the block's quantiser) becomes both q1 and q2,
+ * every prev_class 0, and the long-term history restarts from it (frame 0). */
 void rpl_coef_model_set_reference(rpl_coef_model *m, const int32_t *q);
 
 /** 1 when the long mode can be coded in the next frame (its lag-th predecessor is in the

@@ -16,5 +16,6 @@ lib_sources += files(
   'relax.c',
   'status.c',
   'sweep.c',
+  'transition.c',
   'topology.c',
 )

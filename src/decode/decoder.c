@@ -1,5 +1,5 @@
-/* The streaming codec v1 decoder (include/ripple/decoder.h): container events in, frames
- * out. Mirrors src/encode/encoder.c symbol for symbol. */
+/* The streaming codec decoder (include/ripple/decoder.h): container events in, frames out.
+ * Mirrors src/encode/encoder.c symbol for symbol. Reads codec v2 and v1 (docs/bitstream.md). */
 #include <ripple/decoder.h>
 
 #include <math.h>
@@ -17,6 +17,7 @@
 #include "common/pyramid.h"
 #include "common/quant.h"
 #include "common/rangedec.h"
+#include "common/transition.h"
 #include "decode/decoder_internal.h"
 
 /* What the decoder waits for next. */
@@ -34,7 +35,10 @@ struct rpl_decoder {
     rpl_mesh mesh;
     const uint32_t *tris; /* the mesh's triangles: mesh.tris, or (memory) level 0's equal array
                              when HIER made one (mesh.tris is then freed) */
-    rpl_hierarchy h;
+    rpl_hierarchy h;     /* the HIER chunk's hierarchy (kept: level 0 may hold the triangles) */
+    rpl_hierarchy hb;    /* the block's own hierarchy (RPL_BLCK_OWN, RPL_BLCK_SEAMLESS), or empty */
+    const rpl_hierarchy *cur; /* the current block's: &h or &hb */
+    int rebind;          /* the coefficient model's parents are not cur's yet */
     rpl_pyramid pu, pd; /* I-frame (geometry-free weights), block (decoded I-frame weights) */
     rpl_pyramid_params pp, ppu; /* block and I-frame pyramids */
     rpl_pyramid_work w;
@@ -51,6 +55,7 @@ struct rpl_decoder {
     uint32_t frames_done; /* frames decoded (index of the next frame) */
     uint32_t skip;        /* frames still to decode without handing out (after a seek) */
     uint32_t delivered;   /* frames handed out */
+    int have_prev;        /* recf holds frame frames_done - 1 (a seamless block may follow) */
     int ready;            /* a decoded frame waits in recf */
     /* measurements only (decoder_internal.h): the residuals of every frame */
     rpl_symbol_sink sink;
@@ -135,6 +140,7 @@ void rpl_decoder_destroy(rpl_decoder **dp)
     rpl_pyramid_free(&d->pd);
     rpl_pyramid_free(&d->pu);
     rpl_pyramid_work_free(&d->w);
+    rpl_hierarchy_free(&d->hb);
     rpl_hierarchy_free(&d->h);
     rpl_coef_model_free(&d->m);
     free(d->blocks);
@@ -170,13 +176,14 @@ static int on_header(rpl_decoder *d, const rpl_stream_header *h)
     /* the header's coder block starts at byte RPL_HEADER_FIXED_SIZE */
     if (h->coder_params_size < 1)
         return fail(d, RPL_ERR_FORMAT, RPL_HEADER_FIXED_SIZE, "no coder block");
-    if (c[0] != RPL_CODER_VERSION)
+    if (c[0] < RPL_CODER_VERSION_MIN || c[0] > RPL_CODER_VERSION)
         return fail(d, RPL_ERR_UNSUPPORTED, RPL_HEADER_FIXED_SIZE,
-                    "coder version %u (this decoder knows %d)", c[0], RPL_CODER_VERSION);
+                    "coder version %u (this decoder knows %d to %d)", c[0],
+                    RPL_CODER_VERSION_MIN, RPL_CODER_VERSION);
     if (h->coder_params_size != RPL_CODER_BLOCK_SIZE)
         return fail(d, RPL_ERR_FORMAT, RPL_HEADER_FIXED_SIZE - 2,
-                    "coder block of %u bytes (v%d has %d)", h->coder_params_size,
-                    RPL_CODER_VERSION, RPL_CODER_BLOCK_SIZE);
+                    "coder block of %u bytes (v%u has %d)", h->coder_params_size, c[0],
+                    RPL_CODER_BLOCK_SIZE);
     rpl_coder_block *b = &d->cb;
     rpl_coder_block_read(b, c);
     if (!(b->rel_step > 0 && b->rel_step <= 1) || !(b->iframe_ratio > 0 && b->iframe_ratio <= 1) ||
@@ -255,6 +262,7 @@ static int on_hier(rpl_decoder *d, const rpl_container_chunk *c)
         d->tris = L0->tris;
     }
     d->n = d->h.nlevels - 1;
+    d->cur = &d->h;
     rpl_pyramid_default_params(&d->pp);
     d->pp.gs_sweeps = d->cb.gs_sweeps;
     d->pp.gs_step = d->cb.gs_step;
@@ -302,7 +310,14 @@ static int on_indx(rpl_decoder *d, const rpl_container_chunk *c)
         x->first_frame = rpl_load_le32(e);
         x->frames = rpl_load_le32(e + 4);
         x->offset = rpl_load_le64(e + 8);
+        x->kind = RPL_BLCK_STREAM; /* or RPL_BLCK_OWN: BLCK says */
         int64_t eat = at + 4 + RPL_INDX_ENTRY_SIZE * (int64_t)b;
+        if (d->cb.version >= 2 && (x->frames & RPL_INDX_CONTINUES)) {
+            x->frames &= ~RPL_INDX_CONTINUES;
+            x->kind = RPL_BLCK_SEAMLESS;
+            if (b == 0)
+                return fail(d, RPL_ERR_FORMAT, eat + 4, "INDX: block 0 continues nothing");
+        }
         if (x->first_frame != frame || x->frames == 0 || x->frames > d->hdr.frames - frame)
             return fail(d, RPL_ERR_FORMAT, eat,
                         "INDX: block %u holds frames %u + %u; expected %llu onwards, within %u",
@@ -321,12 +336,76 @@ static int on_indx(rpl_decoder *d, const rpl_container_chunk *c)
     return RPL_OK;
 }
 
+/* A seamless block's start: the transition from the current hierarchy, the new pyramid's
+ * weights from the last decoded frame, which re-analysed in it predicts the block's first
+ * frame; the contexts carry over. */
+static int start_seamless(rpl_decoder *d, const uint8_t *tr, size_t size, int64_t at)
+{
+    if (!d->have_prev)
+        return fail(d, RPL_ERR_FORMAT, at, "BLCK: block %u continues a block that was not decoded",
+                    d->block);
+    rpl_hierarchy nh;
+    rpl_diag dg;
+    rpl_diag_clear(&dg);
+    int st = rpl_transition_decode(d->cur, tr, size, &nh, &dg);
+    if (st < 0)
+        return fail(d, st, at + (dg.byte >= 0 ? dg.byte : 0), "BLCK %u: %s", d->block, dg.message);
+    /* the pyramids refer to the old hierarchy: drop them before it */
+    rpl_pyramid_free(&d->pd);
+    rpl_pyramid_free(&d->pu);
+    rpl_hierarchy_free(&d->hb);
+    d->hb = nh;
+    d->cur = &d->hb;
+    st = rpl_pyramid_build(&d->pd, d->cur, d->recf, &d->pp);
+    if (st >= 0)
+        st = rpl_coef_model_rebind(&d->m, &d->pd);
+    if (st < 0)
+        return fail(d, st, at, "BLCK %u: the block's pyramid: %s", d->block, rpl_strerror(st));
+    d->rebind = 0;
+    rpl_pyramid_analyze_quantized(&d->pd, &d->w, &d->q, d->cb.deadzone, d->recf, d->qc, NULL);
+    rpl_coef_model_set_reference(&d->m, d->qc);
+    return RPL_OK;
+}
+
+/* A random-access block with its own hierarchy (a HIER payload): the same level sizes as the
+ * stream's, so the coefficient layout is unchanged. */
+static int start_own(rpl_decoder *d, const uint8_t *pl, size_t size, int64_t at)
+{
+    rpl_hierarchy nh;
+    rpl_diag dg;
+    rpl_diag_clear(&dg);
+    int st = rpl_payload_hier_read(&nh, pl, size, d->tris, d->h.levels[0].ntris == d->mesh.ntris
+                                                              ? d->h.levels[0].ntris
+                                                              : d->mesh.ntris,
+                                   d->mesh.nverts, &dg);
+    if (st < 0)
+        return fail(d, st, at + (dg.byte >= 0 ? dg.byte : 0), "BLCK %u: hierarchy: %s", d->block,
+                    dg.message);
+    int same = nh.nlevels == d->h.nlevels;
+    for (uint32_t k = 0; same && k < nh.nlevels; k++)
+        same = nh.levels[k].nverts == d->h.levels[k].nverts;
+    if (!same) {
+        rpl_hierarchy_free(&nh);
+        return fail(d, RPL_ERR_FORMAT, at, "BLCK %u: a hierarchy with other level sizes than HIER's",
+                    d->block);
+    }
+    rpl_pyramid_free(&d->pd);
+    rpl_pyramid_free(&d->pu);
+    rpl_hierarchy_free(&d->hb);
+    d->hb = nh;
+    d->cur = &d->hb;
+    d->rebind = 1;
+    return RPL_OK;
+}
+
 static int on_blck(rpl_decoder *d, const rpl_container_chunk *c)
 {
     int64_t at = (int64_t)c->offset + 8;
-    if (c->size != rpl_blck_size(d->h.nlevels))
-        return fail(d, RPL_ERR_FORMAT, at, "BLCK: %u bytes, %u levels need %zu", c->size,
-                    d->h.nlevels, rpl_blck_size(d->h.nlevels));
+    const unsigned ver = d->cb.version;
+    const size_t fixed = rpl_blck_size(d->h.nlevels, ver);
+    if (ver == 1 ? c->size != fixed : c->size < fixed)
+        return fail(d, RPL_ERR_FORMAT, at, "BLCK: %u bytes, %u levels need %s%zu", c->size,
+                    d->h.nlevels, ver == 1 ? "" : "at least ", fixed);
     if (d->block >= d->cb.blocks)
         return fail(d, RPL_ERR_FORMAT, (int64_t)c->offset, "BLCK: more than the %u blocks of the index",
                     d->cb.blocks);
@@ -340,7 +419,20 @@ static int on_blck(rpl_decoder *d, const rpl_container_chunk *c)
         return fail(d, RPL_ERR_FORMAT, (int64_t)c->offset,
                     "BLCK: block %u starts at byte %llu; the index says %llu", d->block,
                     (unsigned long long)c->offset, (unsigned long long)x->offset);
-    const uint8_t *s = c->payload + RPL_BLCK_HEAD_SIZE;
+    unsigned kind = RPL_BLCK_STREAM;
+    if (ver >= 2) {
+        kind = c->payload[12];
+        if (kind >= RPL_BLCK_KINDS || c->payload[13] || c->payload[14] || c->payload[15])
+            return fail(d, RPL_ERR_FORMAT, at + 12, "BLCK: block kind %u (0-2, then three zeros)",
+                        kind);
+        if ((kind == RPL_BLCK_SEAMLESS) != (x->kind == RPL_BLCK_SEAMLESS))
+            return fail(d, RPL_ERR_FORMAT, at + 12, "BLCK: block %u of kind %u; the index says it %s",
+                        d->block, kind, x->kind == RPL_BLCK_SEAMLESS ? "continues" : "does not continue");
+        if (kind == RPL_BLCK_STREAM && c->size != fixed)
+            return fail(d, RPL_ERR_FORMAT, at + (int64_t)fixed, "BLCK: %zu bytes after the steps of a block on the HIER hierarchy",
+                        c->size - fixed);
+    }
+    const uint8_t *s = c->payload + (ver == 1 ? RPL_BLCK_HEAD_SIZE_V1 : RPL_BLCK_HEAD_SIZE);
     d->q.coarse_step = rpl_load_f64(s);
     for (uint32_t k = 0; k < d->n; k++) {
         d->steps[k] = rpl_load_f64(s + 8 * (1 + (size_t)k));
@@ -358,7 +450,26 @@ static int on_blck(rpl_decoder *d, const rpl_container_chunk *c)
     for (uint32_t k = 0; k < d->n; k++)
         if (!(d->steps[k] < 1e30))
             return fail(d, RPL_ERR_FORMAT, at, "BLCK: step %u too large", k);
-    rpl_coef_model_reset(&d->m);
+    int st = RPL_OK;
+    const uint8_t *tail = c->payload + fixed;
+    const size_t tsize = c->size - fixed;
+    if (kind == RPL_BLCK_SEAMLESS) {
+        st = start_seamless(d, tail, tsize, at + (int64_t)fixed);
+    } else {
+        if (kind == RPL_BLCK_OWN) {
+            st = start_own(d, tail, tsize, at + (int64_t)fixed);
+        } else if (d->cur != &d->h) { /* back to HIER's hierarchy (after a seek) */
+            rpl_pyramid_free(&d->pd);
+            rpl_pyramid_free(&d->pu);
+            rpl_hierarchy_free(&d->hb);
+            d->cur = &d->h;
+            d->rebind = 1;
+        }
+        rpl_coef_model_reset(&d->m);
+    }
+    if (st < 0)
+        return st;
+    d->blocks[d->block].kind = (uint8_t)kind;
     d->in_block = 0;
     d->stage = ST_FRAMES;
     return RPL_OK;
@@ -368,29 +479,36 @@ static int on_frame(rpl_decoder *d, const rpl_container_chunk *c)
 {
     int64_t at = (int64_t)c->offset + 8;
     const uint32_t f = d->frames_done, nv = d->mesh.nverts;
-    const int iframe = d->in_block == 0;
+    const int iframe = d->in_block == 0 && d->blocks[d->block].kind != RPL_BLCK_SEAMLESS;
+    int st;
+    /* One pyramid at a time (memory): an I-frame frees the previous block's, synthesises in
+     * the geometry-free one (rebuilt unless it is still there from HIER), frees that and
+     * builds the new block's from its output. The geometry-free one comes first: the
+     * coefficient model's parents follow the block's hierarchy. */
+    if (iframe) {
+        rpl_pyramid_free(&d->pd);
+        if (!d->pu.nlevels) {
+            /* geometry-free: recf (the previous frame, or zeros) is not read */
+            st = rpl_pyramid_build(&d->pu, d->cur, d->recf, &d->ppu);
+            if (st < 0)
+                return fail(d, st, at, "frame %u: the I-frame pyramid: %s", f, rpl_strerror(st));
+        }
+        if (d->rebind) {
+            if ((st = rpl_coef_model_rebind(&d->m, &d->pu)) < 0)
+                return fail(d, st, at, "frame %u: %s", f, rpl_strerror(st));
+            d->rebind = 0;
+        }
+    }
     rpl_rc_dec rd;
     rpl_rc_dec_init(&rd, c->payload, c->size);
     size_t bad = 0;
     if (rpl_coef_decode_frame(&d->m, &rd, iframe, d->qc, &bad, d->sink_resid) < 0)
         return fail(d, RPL_ERR_FORMAT, at + (int64_t)rpl_rc_dec_consumed(&rd),
                     "frame %u: coefficient %zu out of range", f, bad / 3);
-    int st = rpl_rc_dec_end(&rd);
+    st = rpl_rc_dec_end(&rd);
     if (st < 0)
         return fail(d, st, at + (int64_t)rpl_rc_dec_consumed(&rd), "frame %u: bad coefficient data: %s", f,
                     rpl_strerror(st));
-    /* One pyramid at a time (memory): an I-frame frees the previous block's, synthesises in
-     * the geometry-free one (rebuilt unless it is still there from HIER), frees that and
-     * builds the new block's from its output. */
-    if (iframe) {
-        rpl_pyramid_free(&d->pd);
-        if (!d->pu.nlevels) {
-            /* geometry-free: recf (the previous frame, or zeros) is not read */
-            st = rpl_pyramid_build(&d->pu, &d->h, d->recf, &d->ppu);
-            if (st < 0)
-                return fail(d, st, at, "frame %u: the I-frame pyramid: %s", f, rpl_strerror(st));
-        }
-    }
     const rpl_pyramid *pf = iframe ? &d->pu : &d->pd;
     /* the synthesised doubles stay in the work's level-0 array, w.x[0] (no copy) */
     rpl_pyramid_synthesize_quantized(pf, &d->w, iframe ? &d->qi : &d->q, d->qc, NULL);
@@ -405,7 +523,7 @@ static int on_frame(rpl_decoder *d, const rpl_container_chunk *c)
         /* the block's weights from its decoded I-frame, and the prediction of the next
          * frame: this one re-analysed in them */
         rpl_pyramid_free(&d->pu);
-        st = rpl_pyramid_build(&d->pd, &d->h, d->recf, &d->pp);
+        st = rpl_pyramid_build(&d->pd, d->cur, d->recf, &d->pp);
         if (st < 0)
             return fail(d, st, at, "frame %u: the block's pyramid: %s", f, rpl_strerror(st));
         rpl_pyramid_analyze_quantized(&d->pd, &d->w, &d->q, d->cb.deadzone, d->recf, d->qc,
@@ -415,6 +533,7 @@ static int on_frame(rpl_decoder *d, const rpl_container_chunk *c)
     if (d->sink)
         d->sink(d->sink_user, f, iframe, d->sink_resid, 3 * d->nc, c->size);
     d->frames_done++;
+    d->have_prev = 1;
     if (++d->in_block == d->blocks[d->block].frames) {
         d->block++;
         d->stage = ST_BLCK;
@@ -574,6 +693,8 @@ int rpl_decoder_seek(rpl_decoder *d, uint32_t frame, uint64_t *offset)
         else
             hi = mid - 1;
     }
+    while (lo > 0 && d->blocks[lo].kind == RPL_BLCK_SEAMLESS) /* back to a seek point */
+        lo--;
     const rpl_block_entry *x = &d->blocks[lo];
     if (rpl_container_reader_seek(&d->cr, x->offset) < 0)
         return RPL_ERR_INVALID_ARG;
@@ -582,6 +703,7 @@ int rpl_decoder_seek(rpl_decoder *d, uint32_t frame, uint64_t *offset)
     d->frames_done = x->first_frame;
     d->skip = frame - x->first_frame;
     d->ready = 0;
+    d->have_prev = 0;
     d->stage = ST_BLCK;
     *offset = x->offset;
     return RPL_OK;

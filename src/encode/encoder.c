@@ -15,6 +15,7 @@
 #include "encode/coefenc.h"
 #include "encode/container_write.h"
 #include "encode/decimate.h"
+#include "encode/encoder_internal.h"
 #include "encode/payload_write.h"
 #include "encode/rangeenc.h"
 #include "encode/ratecontrol.h"
@@ -37,6 +38,12 @@ void rpl_encoder_default_params(rpl_encoder_params *p)
     p->sweep_start = RPL_START_EVEN_MEAN;
     p->even_first = 1;
     p->long_term_lag = -1;
+    p->hierarchy = RPL_HIERARCHY_STATIC;
+    p->teleport = 1;
+    p->block_start = RPL_BLOCK_START_SEAMLESS;
+    p->block_threshold = RPL_ENCODER_DEFAULT_BLOCK_THRESHOLD;
+    p->min_block = 4;
+    p->threads = 1;
     rpl_limits_default(&p->limits);
 }
 
@@ -66,13 +73,14 @@ static double error_bound(const rpl_quantizer *q, uint32_t n, double dev)
 
 /* Everything the encoder allocates, freed in one place. */
 typedef struct encoder_state {
-    rpl_hierarchy h;
+    const rpl_hierarchy *h; /* the stream's (HIER) hierarchy, borrowed */
+    const rpl_hierarchy *hc; /* the current block's */
     rpl_pyramid pu, pd;
     rpl_pyramid_work w;
     rpl_container_writer cw;
     rpl_rc_enc e;
     rpl_coef_encoder ce;
-    uint8_t *mesh_pl, *hier_pl, *blck, *indx;
+    uint8_t *mesh_pl, *hier_pl, *indx;
     rpl_block_entry *blocks;
     int32_t *qc;
     double *rec;
@@ -87,10 +95,8 @@ static void encoder_state_free(encoder_state *s)
     rpl_pyramid_free(&s->pd);
     rpl_pyramid_free(&s->pu);
     rpl_pyramid_work_free(&s->w);
-    rpl_hierarchy_free(&s->h);
     free(s->mesh_pl);
     free(s->hier_pl);
-    free(s->blck);
     free(s->indx);
     free(s->blocks);
     free(s->qc);
@@ -138,6 +144,14 @@ static int check_input(const rpl_anim *a, const rpl_encoder_params *params, doub
     if (!(params->level_ratio > 0) || !(params->level_ratio <= 4))
         return rpl_fail(diag, RPL_ERR_INVALID_ARG, RPL_NOWHERE,
                         "encode: level_ratio must be in (0, 4], not %g", params->level_ratio);
+    if (params->hierarchy > RPL_HIERARCHY_ADAPTIVE || params->teleport > 1 ||
+        params->block_start > RPL_BLOCK_START_IFRAME || !(params->block_threshold >= 0) ||
+        !(params->block_threshold < 1) || params->min_block < 1 || params->threads > 256)
+        return rpl_fail(diag, RPL_ERR_INVALID_ARG, RPL_NOWHERE,
+                        "encode: bad hierarchy options (hierarchy %u, teleport %u, block start "
+                        "%u, block threshold %g, min block %u, threads %u)",
+                        params->hierarchy, params->teleport, params->block_start,
+                        params->block_threshold, params->min_block, params->threads);
     if (!(params->iframe_ratio > 0) || !(params->iframe_ratio <= 1))
         return rpl_fail(diag, RPL_ERR_INVALID_ARG, RPL_NOWHERE,
                         "encode: iframe_ratio must be in (0, 1], not %g", params->iframe_ratio);
@@ -260,6 +274,67 @@ static int encode_frame(encoder_state *s, const rpl_pyramid *pf, const rpl_quant
     return RPL_OK;
 }
 
+/* The BLCK payload of plan block pb (index b) after hierarchy `prev`: head, steps, then the
+ * block's hierarchy (own) or the transition from prev (seamless). *tail_bytes: that part. */
+static int write_blck(encoder_state *s, uint32_t b, const rpl_plan_block *pb,
+                      const rpl_hierarchy *prev, const rpl_quantizer *q, uint32_t n,
+                      uint64_t *tail_bytes)
+{
+    uint8_t *tail = NULL;
+    size_t tsize = 0;
+    int st = RPL_OK;
+    if (pb->kind == RPL_BLCK_OWN)
+        st = rpl_payload_hier_write(&pb->h, &tail, &tsize);
+    else if (pb->kind == RPL_BLCK_SEAMLESS)
+        st = rpl_transition_write(prev, &pb->h, &tail, &tsize);
+    if (st < 0)
+        return st;
+    const size_t fixed = rpl_blck_size(s->h->nlevels, RPL_CODER_VERSION);
+    uint8_t *blck = malloc(fixed + tsize);
+    if (!blck) {
+        free(tail);
+        return RPL_ERR_NOMEM;
+    }
+    memset(blck, 0, RPL_BLCK_HEAD_SIZE);
+    rpl_store_le32(blck, b);
+    rpl_store_le32(blck + 4, pb->first_frame);
+    rpl_store_le32(blck + 8, pb->frames);
+    blck[12] = pb->kind;
+    rpl_store_f64(blck + RPL_BLCK_HEAD_SIZE, q->coarse_step);
+    for (uint32_t k = 0; k < n; k++)
+        rpl_store_f64(blck + RPL_BLCK_HEAD_SIZE + 8 * (1 + (size_t)k), q->step[k]);
+    if (tsize)
+        memcpy(blck + fixed, tail, tsize);
+    free(tail);
+    st = rpl_container_write_chunk(&s->cw, "BLCK", blck, fixed + tsize);
+    free(blck);
+    *tail_bytes = tsize;
+    return st;
+}
+
+/* The plan's shape: every frame once, in order, block 0 on the stream's hierarchy, every
+ * other hierarchy with its level sizes. */
+static int plan_ok(const rpl_block_plan *plan, const rpl_hierarchy *h0, uint32_t nf)
+{
+    if (!plan || !plan->nblocks || !plan->b || plan->b[0].kind != RPL_BLCK_STREAM)
+        return 0;
+    uint64_t f = 0;
+    for (uint32_t b = 0; b < plan->nblocks; b++) {
+        const rpl_plan_block *pb = &plan->b[b];
+        if (pb->first_frame != f || !pb->frames || pb->kind >= RPL_BLCK_KINDS)
+            return 0;
+        f += pb->frames;
+        if (pb->kind == RPL_BLCK_STREAM)
+            continue;
+        if (pb->h.nlevels != h0->nlevels)
+            return 0;
+        for (uint32_t k = 0; k < h0->nlevels; k++)
+            if (pb->h.levels[k].nverts != h0->levels[k].nverts)
+                return 0;
+    }
+    return f == nf;
+}
+
 int rpl_encode_anim(const rpl_anim *a, const rpl_encoder_params *params, uint8_t **out,
                     size_t *size, rpl_encode_stats *stats, rpl_diag *diag)
 {
@@ -280,28 +355,66 @@ int rpl_encode_anim(const rpl_anim *a, const rpl_encoder_params *params, uint8_t
     int st = check_input(a, params, &dgn, diag);
     if (st < 0)
         return st;
-    const double rel = params->rel_step;
     const uint32_t nv = a->mesh.nverts, nt = a->mesh.ntris, nf = a->nframes;
     const uint32_t kint = params->keyframe_interval && params->keyframe_interval < nf
                               ? params->keyframe_interval
                               : nf;
-    const uint32_t nblocks = (nf + kint - 1) / kint;
+    rpl_hierarchy h0;
+    rpl_decimate_params dp;
+    rpl_decimate_default_params(&dp);
+    st = rpl_decimate(&h0, a->mesh.tris, nt, nv, a->frames, &dp, NULL, diag);
+    if (st < 0)
+        return st;
+    rpl_block_plan plan;
+    if (params->hierarchy == RPL_HIERARCHY_ADAPTIVE)
+        st = rpl_block_plan_adaptive(&plan, a, &h0, kint, params, diag);
+    else
+        st = rpl_block_plan_static(&plan, nf, kint);
+    if (st >= 0)
+        st = rpl_encode_planned(a, params, &h0, &plan, out, size, stats, diag);
+    if (st >= 0 && stats)
+        for (uint32_t b = 0; b < plan.nblocks; b++) {
+            stats->swaps += plan.b[b].swaps;
+            stats->rep_changes += plan.b[b].rep_changes;
+            stats->teleports += plan.b[b].teleports;
+        }
+    rpl_block_plan_free(&plan);
+    rpl_hierarchy_free(&h0);
+    return st;
+}
+
+int rpl_encode_planned(const rpl_anim *a, const rpl_encoder_params *params,
+                       const rpl_hierarchy *h0, const rpl_block_plan *plan, uint8_t **out,
+                       size_t *size, rpl_encode_stats *stats, rpl_diag *diag)
+{
+    if (out)
+        *out = NULL;
+    if (size)
+        *size = 0;
+    if (!a || !params || !h0 || !out || !size)
+        return rpl_fail(diag, RPL_ERR_INVALID_ARG, RPL_NOWHERE, "encode: NULL argument");
+    double dgn = 1.0;
+    int st = check_input(a, params, &dgn, diag);
+    if (st < 0)
+        return st;
+    if (!plan_ok(plan, h0, a->nframes))
+        return rpl_fail(diag, RPL_ERR_INVALID_ARG, RPL_NOWHERE, "encode: a bad block plan");
+    const double rel = params->rel_step;
+    const uint32_t nv = a->mesh.nverts, nt = a->mesh.ntris, nf = a->nframes;
+    const uint32_t nblocks = plan->nblocks;
 
     encoder_state S;
     memset(&S, 0, sizeof S);
     encoder_state *s = &S;
+    s->h = s->hc = h0;
     rpl_container_writer_init(&s->cw);
     rpl_rc_enc_init(&s->e);
-    uint64_t clamped = 0, iframe_bytes = 0, iframes_bytes = 0;
+    uint64_t clamped = 0, iframe_bytes = 0, iframes_bytes = 0, transition_bytes = 0;
     size_t mesh_bytes = 0, hier_bytes = 0;
+    uint32_t ra_blocks = 0;
 
     const uint32_t lag = params->long_term_lag >= 0 ? (uint32_t)params->long_term_lag
                                                     : find_loop_lag(a);
-    rpl_decimate_params dp;
-    rpl_decimate_default_params(&dp);
-    st = rpl_decimate(&s->h, a->mesh.tris, nt, nv, a->frames, &dp, NULL, diag);
-    if (st < 0)
-        goto done;
     rpl_pyramid_params pp;
     rpl_pyramid_default_params(&pp);
     pp.gs_sweeps = params->gs_sweeps;
@@ -313,17 +426,17 @@ int rpl_encode_anim(const rpl_anim *a, const rpl_encoder_params *params, uint8_t
     pp.wavelet_only = 1; /* memory: the codec never uses editing mode */
     rpl_pyramid_params ppu = pp;
     ppu.relax.rule = RPL_RELAX_UNIFORM;
-    if ((st = rpl_pyramid_build(&s->pu, &s->h, a->frames, &ppu)) < 0 ||
+    if ((st = rpl_pyramid_build(&s->pu, s->h, a->frames, &ppu)) < 0 ||
         (st = rpl_pyramid_work_init(&s->w, &s->pu)) < 0 ||
         (st = rpl_pyramid_work_add_frames(&s->w, &s->pu)) < 0 || /* speed: frames once */
         (st = rpl_coef_encoder_init(&s->ce, &s->pu, params->rdo_lambda,
                                     params->max_deviation, lag)) < 0)
         goto done;
     if ((st = rpl_payload_mesh_write(a->mesh.tris, nt, nv, &s->mesh_pl, &mesh_bytes)) < 0 ||
-        (st = rpl_payload_hier_write(&s->h, &s->hier_pl, &hier_bytes)) < 0)
+        (st = rpl_payload_hier_write(s->h, &s->hier_pl, &hier_bytes)) < 0)
         goto done;
 
-    const uint32_t n = s->h.nlevels - 1;
+    const uint32_t n = s->h->nlevels - 1;
     const size_t nc = rpl_pyramid_ncoef(&s->pu, RPL_MODE_WAVELET);
     double steps[64], isteps[64];
     const double iratio = params->iframe_ratio, tratio = params->tangent_ratio;
@@ -342,19 +455,21 @@ int rpl_encode_anim(const rpl_anim *a, const rpl_encoder_params *params, uint8_t
                       "encode: step %g of a diagonal %g gives unusable steps", rel, dgn);
         goto done;
     }
-    const size_t blck_size = rpl_blck_size(s->h.nlevels), indx_size = rpl_indx_size(nblocks);
+    const size_t indx_size = rpl_indx_size(nblocks);
     s->qc = malloc(sizeof(int32_t) * 3 * nc);
     s->rec = malloc(sizeof(double) * 3 * nv);
     s->recf = malloc(sizeof(float) * 3 * nv);
-    s->blck = malloc(blck_size);
     s->indx = calloc(indx_size, 1);
     s->blocks = calloc(nblocks, sizeof *s->blocks);
-    if (!s->qc || !s->rec || !s->recf || !s->blck || !s->indx || !s->blocks) {
+    if (!s->qc || !s->rec || !s->recf || !s->indx || !s->blocks) {
         st = RPL_ERR_NOMEM;
         goto done;
     }
 
     /* header, MESH, HIER, INDX (filled in once the blocks are written) */
+    const uint32_t kint = params->keyframe_interval && params->keyframe_interval < nf
+                              ? params->keyframe_interval
+                              : 0;
     rpl_coder_block cb = {.version = RPL_CODER_VERSION, .rel_step = rel, .iframe_ratio = iratio,
                           .tangent_ratio = tratio, .deadzone = dz,
                           .gs_sweeps = (uint8_t)pp.gs_sweeps,
@@ -362,7 +477,7 @@ int rpl_encode_anim(const rpl_anim *a, const rpl_encoder_params *params, uint8_t
                           .iframe_rule = (uint8_t)ppu.relax.rule, .start = (uint8_t)pp.start,
                           .even_first = pp.even_first, .gs_step = pp.gs_step,
                           .feature_sigma = pp.relax.feature_sigma,
-                          .keyframe_interval = kint == nf ? 0 : kint, .blocks = nblocks,
+                          .keyframe_interval = kint, .blocks = nblocks,
                           .long_lag = (uint16_t)lag};
     uint8_t cbytes[RPL_CODER_BLOCK_SIZE];
     rpl_coder_block_write(&cb, cbytes);
@@ -397,22 +512,48 @@ int rpl_encode_anim(const rpl_anim *a, const rpl_encoder_params *params, uint8_t
         goto done;
 
     for (uint32_t b = 0; b < nblocks; b++) {
-        const uint32_t f0 = b * kint, cnt = nf - f0 < kint ? nf - f0 : kint;
-        s->blocks[b] = (rpl_block_entry){f0, cnt, s->cw.size};
-        rpl_store_le32(s->blck, b);
-        rpl_store_le32(s->blck + 4, f0);
-        rpl_store_le32(s->blck + 8, cnt);
-        rpl_store_f64(s->blck + 12, q.coarse_step);
-        for (uint32_t k = 0; k < n; k++)
-            rpl_store_f64(s->blck + 20 + 8 * (size_t)k, steps[k]);
-        if ((st = rpl_container_write_chunk(&s->cw, "BLCK", s->blck, blck_size)) < 0)
+        const rpl_plan_block *pb = &plan->b[b];
+        const uint32_t f0 = pb->first_frame, cnt = pb->frames;
+        const int seamless = pb->kind == RPL_BLCK_SEAMLESS;
+        const rpl_hierarchy *hb = pb->kind == RPL_BLCK_STREAM ? s->h : &pb->h;
+        s->blocks[b] = (rpl_block_entry){f0, cnt, s->cw.size, pb->kind};
+        uint64_t tb = 0;
+        if ((st = write_blck(s, b, pb, s->hc, &q, n, &tb)) < 0)
             goto done;
-        rpl_coef_model_reset(&s->ce.m);
+        transition_bytes += tb;
+        if (hb != s->hc) {
+            /* a new hierarchy: the pyramids and the coefficient parents follow it */
+            rpl_pyramid_free(&s->pd);
+            rpl_pyramid_free(&s->pu);
+            s->hc = hb;
+            if (seamless)
+                st = rpl_pyramid_build(&s->pd, hb, s->recf, &pp);
+            else
+                st = rpl_pyramid_build(&s->pu, hb, a->frames, &ppu);
+            if (st >= 0)
+                st = rpl_coef_model_rebind(&s->ce.m, seamless ? &s->pd : &s->pu);
+            if (st < 0)
+                goto done;
+        } else if (seamless) {
+            /* the same hierarchy, fresh weights */
+            rpl_pyramid_free(&s->pd);
+            if ((st = rpl_pyramid_build(&s->pd, hb, s->recf, &pp)) < 0)
+                goto done;
+        }
+        if (seamless) {
+            /* the last decoded frame, re-analysed in the new pyramid, predicts the next */
+            rpl_pyramid_analyze_quantized(&s->pd, &s->w, &q, dz, s->recf, s->qc, NULL);
+            rpl_coef_model_set_reference(&s->ce.m, s->qc);
+        } else {
+            rpl_coef_model_reset(&s->ce.m);
+            ra_blocks++;
+        }
         for (uint32_t f = f0; f < f0 + cnt; f++) {
             const float *x = a->frames + 3 * (size_t)nv * f;
+            const int iframe = f == f0 && !seamless;
             uint64_t fb = 0;
-            if ((st = encode_frame(s, f == f0 ? &s->pu : &s->pd, f == f0 ? &qi : &q, dz,
-                                   f == f0, x, &clamped, &fb, nv)) < 0)
+            if ((st = encode_frame(s, iframe ? &s->pu : &s->pd, iframe ? &qi : &q, dz, iframe,
+                                   x, &clamped, &fb, nv)) < 0)
                 goto done;
             if (params->reconstruction)
                 memcpy(params->reconstruction + 3 * (size_t)nv * f, s->recf,
@@ -421,13 +562,13 @@ int rpl_encode_anim(const rpl_anim *a, const rpl_encoder_params *params, uint8_t
                 params->progress(params->progress_user, f + 1, nf);
             if (f == 0)
                 iframe_bytes = fb;
-            if (f != f0)
+            if (!iframe)
                 continue;
             iframes_bytes += fb;
             /* the block's weights from its decoded I-frame, which (re-analysed in them)
              * predicts the next frame */
             rpl_pyramid_free(&s->pd);
-            if ((st = rpl_pyramid_build(&s->pd, &s->h, s->recf, &pp)) < 0)
+            if ((st = rpl_pyramid_build(&s->pd, hb, s->recf, &pp)) < 0)
                 goto done;
             rpl_pyramid_analyze_quantized(&s->pd, &s->w, &q, dz, s->recf, s->qc, NULL);
             rpl_coef_model_set_reference(&s->ce.m, s->qc);
@@ -436,7 +577,8 @@ int rpl_encode_anim(const rpl_anim *a, const rpl_encoder_params *params, uint8_t
     for (uint32_t b = 0; b < nblocks; b++) {
         uint8_t *e = s->indx + 4 + RPL_INDX_ENTRY_SIZE * (size_t)b;
         rpl_store_le32(e, s->blocks[b].first_frame);
-        rpl_store_le32(e + 4, s->blocks[b].frames);
+        rpl_store_le32(e + 4, s->blocks[b].frames |
+                                  (s->blocks[b].kind == RPL_BLCK_SEAMLESS ? RPL_INDX_CONTINUES : 0));
         rpl_store_le64(e + 8, s->blocks[b].offset);
     }
     rpl_store_le32(s->indx, nblocks);
@@ -462,7 +604,7 @@ int rpl_encode_anim(const rpl_anim *a, const rpl_encoder_params *params, uint8_t
         stats->coef_bytes = total - header_bytes - stats->mesh_bytes - stats->hierarchy_bytes -
                             stats->meta_bytes - RPL_CHUNK_OVERHEAD;
         stats->iframe_bytes = iframe_bytes;
-        stats->levels = s->h.nlevels;
+        stats->levels = s->h->nlevels;
         stats->clamped = clamped;
         stats->diagonal = dgn;
         stats->max_error_bound = error_bound(&q, n, params->max_deviation);
@@ -470,13 +612,14 @@ int rpl_encode_anim(const rpl_anim *a, const rpl_encoder_params *params, uint8_t
         if (ib > stats->max_error_bound)
             stats->max_error_bound = ib;
         stats->blocks = nblocks;
+        stats->random_access_blocks = ra_blocks;
+        stats->transition_bytes = transition_bytes;
         stats->iframes_bytes = iframes_bytes;
         stats->intra_bands = s->ce.bands[RPL_COEF_INTRA];
         stats->delta_bands = s->ce.bands[RPL_COEF_DELTA];
         stats->linear_bands = s->ce.bands[RPL_COEF_LINEAR];
         stats->long_bands = s->ce.bands[RPL_COEF_LONG];
         stats->long_term_lag = lag;
-
     }
 done:
     if (st < 0 && diag && diag->code == 0)

@@ -1,6 +1,7 @@
 # Encoder-only: building the multilevel hierarchy (docs/pyramid.md, "Hierarchy"), analysis.
 lib_sources += files(
   'analysis.c',
+  'blockplan.c',
   'coefenc.c',
   'container_write.c',
   'encoder.c',
@@ -10,6 +11,7 @@ lib_sources += files(
   'payload_mesh_write.c',
   'quadric.c',
   'rangeenc.c',
+  'transition_write.c',
   'ratecontrol.c',
   'wmesh.c',
 )
