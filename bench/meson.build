@@ -96,3 +96,9 @@ if encoder and not fuzz
     meson.project_source_root() / '..' / 'shared' / 'data', '-o',
     meson.project_build_root() / 'bench-out'])
 endif
+
+# Static against time-varying hierarchies at equal error (bench_blocks ANIM [CONFIG...]).
+if encoder
+  bench_blocks = executable('bench_blocks', 'bench_blocks.c',
+    dependencies: [ripple_static_dep, m_dep])
+endif

@@ -450,7 +450,7 @@ static void test_planned_blocks(void **state)
     rpl_hierarchy h0;
     assert_int_equal(rpl_decimate(&h0, a.mesh.tris, a.mesh.ntris, nv, a.frames, &dp, NULL, NULL),
                      RPL_OK);
-    for (int variant = 0; variant < 2; variant++) {
+    for (int variant = 0; variant < 3; variant++) {
         rpl_block_plan plan = {4, calloc(4, sizeof(rpl_plan_block))};
         assert_non_null(plan.b);
         static const uint32_t first[4] = {0, 3, 6, 9};
@@ -459,8 +459,9 @@ static void test_planned_blocks(void **state)
             pb->first_frame = first[b];
             pb->frames = b < 3 ? first[b + 1] - first[b] : nf - first[b];
             pb->kind = b == 0 ? RPL_BLCK_STREAM
-                       : b == 2 || variant ? RPL_BLCK_OWN
-                                           : RPL_BLCK_SEAMLESS;
+                       : b == 2 || variant == 1 ? RPL_BLCK_OWN
+                                                : RPL_BLCK_SEAMLESS;
+            pb->weights = variant == 2 ? RPL_WEIGHTS_REFERENCE : RPL_WEIGHTS_LAST_FRAME;
             if (b)
                 assert_int_equal(rpl_decimate(&pb->h, a.mesh.tris, a.mesh.ntris, nv,
                                               a.frames + fs * first[b], &dp, NULL, NULL),
@@ -479,10 +480,10 @@ static void test_planned_blocks(void **state)
         rpl_encode_stats st;
         assert_int_equal(rpl_encode_planned(&a, &p, &h0, &plan, &data, &size, &st, NULL), RPL_OK);
         assert_int_equal(st.blocks, 4);
-        assert_int_equal(st.random_access_blocks, variant ? 4 : 2);
+        assert_int_equal(st.random_access_blocks, variant == 1 ? 4 : 2);
         assert_true(st.transition_bytes > 0);
         print_message("# planned (%s): %zu bytes, %llu in hierarchies and transitions\n",
-                      variant ? "own" : "seamless", size, (unsigned long long)st.transition_bytes);
+                      variant == 1 ? "own" : variant ? "seamless, reference weights" : "seamless", size, (unsigned long long)st.transition_bytes);
         /* within the error bound */
         for (size_t i = 0; i < fs * nf; i++)
             assert_true(fabs((double)rec[i] - a.frames[i]) <= st.max_error_bound * 1.0001 + 1e-6);

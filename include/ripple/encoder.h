@@ -43,9 +43,13 @@ enum {
 /** rpl_encoder_params.block_start: how an adaptive block that is not a random-access point
  * starts */
 enum {
-    RPL_BLOCK_START_SEAMLESS = 0, /**< P-frames on: weights from the last decoded frame, which
-                                       re-analysed in the new hierarchy predicts the next */
-    RPL_BLOCK_START_IFRAME = 1,   /**< an I-frame, as a random-access block (paper §5) */
+    RPL_BLOCK_START_SEAMLESS = 0, /**< P-frames on: the last decoded frame, re-analysed in the
+                                       new hierarchy, predicts the next; relaxation weights
+                                       from the decoded I-frame of the last random-access
+                                       block (clean, as the static hierarchy's) */
+    RPL_BLOCK_START_SEAMLESS_LAST = 1, /**< the same with weights from the last decoded frame
+                                       (fresh, but with its quantisation noise) */
+    RPL_BLOCK_START_IFRAME = 2,   /**< an I-frame, as a random-access block (paper §5) */
 };
 
 /** Encoder settings. Fill with rpl_encoder_default_params(), then change what you need. */

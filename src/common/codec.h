@@ -94,7 +94,7 @@ typedef struct rpl_block_entry {
 
 /** BLCK payload. v1: u32 block index, u32 first_frame, u32 frames, f64 coarse_step, then f64
  * step[k] for k = 0 .. L - 2 (12 + 8 L bytes). v2: u32 block index, u32 first_frame, u32
- * frames, u8 kind, 3 zero bytes, the steps, then by kind nothing (RPL_BLCK_STREAM), the
+ * frames, u8 kind, u8 weights (RPL_WEIGHTS_*, seamless blocks; else 0), 2 zero bytes, the steps, then by kind nothing (RPL_BLCK_STREAM), the
  * block's hierarchy as a HIER payload (RPL_BLCK_OWN) or the transition from the previous
  * block's hierarchy (RPL_BLCK_SEAMLESS, common/transition.h). */
 #define RPL_BLCK_HEAD_SIZE_V1 12
@@ -105,6 +105,12 @@ enum {
     RPL_BLCK_SEAMLESS = 2, /**< continues: P-frames only, a transition, weights from the last
                                 decoded frame, contexts carried over */
     RPL_BLCK_KINDS = 3
+};
+/** A seamless block's byte 13: where its relaxation weights come from. */
+enum {
+    RPL_WEIGHTS_LAST_FRAME = 0, /**< the last decoded frame */
+    RPL_WEIGHTS_REFERENCE = 1,  /**< the decoded I-frame of the last random-access block */
+    RPL_WEIGHTS_SOURCES = 2
 };
 /** The fixed part (head and steps) of a BLCK payload of coder version `version`. */
 static inline size_t rpl_blck_size(uint32_t nlevels, unsigned version)

@@ -49,6 +49,7 @@ struct rpl_decoder {
     rpl_coef_model m;
     int32_t *qc;
     float *recf;
+    float *reff;         /* the decoded I-frame of the last random-access block */
     rpl_block_entry *blocks; /* cb.blocks entries of INDX */
     uint32_t block;       /* the current (or next) block */
     uint32_t in_block;    /* frames of the current block decoded */
@@ -147,6 +148,7 @@ void rpl_decoder_destroy(rpl_decoder **dp)
     free(d->qc);
     free(d->sink_resid);
     free(d->recf);
+    free(d->reff);
     free(d);
     *dp = NULL;
 }
@@ -274,7 +276,8 @@ static int on_hier(rpl_decoder *d, const rpl_container_chunk *c)
     d->ppu = d->pp;
     d->ppu.relax.rule = (rpl_relax_rule)d->cb.iframe_rule;
     d->recf = calloc(3 * (size_t)nv, sizeof(float));
-    if (!d->recf)
+    d->reff = calloc(3 * (size_t)nv, sizeof(float));
+    if (!d->recf || !d->reff)
         return fail(d, RPL_ERR_NOMEM, at, "out of memory");
     /* geometry-free weights: the positions are not read (zeros) */
     st = rpl_pyramid_build(&d->pu, &d->h, d->recf, &d->ppu);
@@ -339,7 +342,8 @@ static int on_indx(rpl_decoder *d, const rpl_container_chunk *c)
 /* A seamless block's start: the transition from the current hierarchy, the new pyramid's
  * weights from the last decoded frame, which re-analysed in it predicts the block's first
  * frame; the contexts carry over. */
-static int start_seamless(rpl_decoder *d, const uint8_t *tr, size_t size, int64_t at)
+static int start_seamless(rpl_decoder *d, const uint8_t *tr, size_t size, unsigned weights,
+                          int64_t at)
 {
     if (!d->have_prev)
         return fail(d, RPL_ERR_FORMAT, at, "BLCK: block %u continues a block that was not decoded",
@@ -356,7 +360,8 @@ static int start_seamless(rpl_decoder *d, const uint8_t *tr, size_t size, int64_
     rpl_hierarchy_free(&d->hb);
     d->hb = nh;
     d->cur = &d->hb;
-    st = rpl_pyramid_build(&d->pd, d->cur, d->recf, &d->pp);
+    st = rpl_pyramid_build(&d->pd, d->cur, weights == RPL_WEIGHTS_REFERENCE ? d->reff : d->recf,
+                           &d->pp);
     if (st >= 0)
         st = rpl_coef_model_rebind(&d->m, &d->pd);
     if (st < 0)
@@ -422,9 +427,11 @@ static int on_blck(rpl_decoder *d, const rpl_container_chunk *c)
     unsigned kind = RPL_BLCK_STREAM;
     if (ver >= 2) {
         kind = c->payload[12];
-        if (kind >= RPL_BLCK_KINDS || c->payload[13] || c->payload[14] || c->payload[15])
-            return fail(d, RPL_ERR_FORMAT, at + 12, "BLCK: block kind %u (0-2, then three zeros)",
-                        kind);
+        if (kind >= RPL_BLCK_KINDS || c->payload[14] || c->payload[15] ||
+            c->payload[13] >= (kind == RPL_BLCK_SEAMLESS ? RPL_WEIGHTS_SOURCES : 1))
+            return fail(d, RPL_ERR_FORMAT, at + 12,
+                        "BLCK: block kind %u, weights %u (kinds 0-2, weights 0-1 for kind 2, "
+                        "else 0, then two zeros)", kind, c->payload[13]);
         if ((kind == RPL_BLCK_SEAMLESS) != (x->kind == RPL_BLCK_SEAMLESS))
             return fail(d, RPL_ERR_FORMAT, at + 12, "BLCK: block %u of kind %u; the index says it %s",
                         d->block, kind, x->kind == RPL_BLCK_SEAMLESS ? "continues" : "does not continue");
@@ -454,7 +461,7 @@ static int on_blck(rpl_decoder *d, const rpl_container_chunk *c)
     const uint8_t *tail = c->payload + fixed;
     const size_t tsize = c->size - fixed;
     if (kind == RPL_BLCK_SEAMLESS) {
-        st = start_seamless(d, tail, tsize, at + (int64_t)fixed);
+        st = start_seamless(d, tail, tsize, c->payload[13], at + (int64_t)fixed);
     } else {
         if (kind == RPL_BLCK_OWN) {
             st = start_own(d, tail, tsize, at + (int64_t)fixed);
@@ -523,6 +530,7 @@ static int on_frame(rpl_decoder *d, const rpl_container_chunk *c)
         /* the block's weights from its decoded I-frame, and the prediction of the next
          * frame: this one re-analysed in them */
         rpl_pyramid_free(&d->pu);
+        memcpy(d->reff, d->recf, sizeof(float) * 3 * (size_t)nv);
         st = rpl_pyramid_build(&d->pd, d->cur, d->recf, &d->pp);
         if (st < 0)
             return fail(d, st, at, "frame %u: the block's pyramid: %s", f, rpl_strerror(st));

@@ -19,6 +19,7 @@
 typedef struct rpl_plan_block {
     uint32_t first_frame, frames;
     uint8_t kind;    /**< RPL_BLCK_*; block 0 is RPL_BLCK_STREAM */
+    uint8_t weights; /**< RPL_BLCK_SEAMLESS: RPL_WEIGHTS_* */
     rpl_hierarchy h; /**< RPL_BLCK_OWN, RPL_BLCK_SEAMLESS: the block's hierarchy (owned, same
                           level sizes as the stream's); RPL_BLCK_STREAM: empty (the stream's) */
     uint64_t swaps, rep_changes, teleports; /**< adaptation since the previous block began */

@@ -85,6 +85,7 @@ typedef struct encoder_state {
     int32_t *qc;
     double *rec;
     float *recf;
+    float *reff; /* the decoded I-frame of the last random-access block */
 } encoder_state;
 
 static void encoder_state_free(encoder_state *s)
@@ -102,6 +103,7 @@ static void encoder_state_free(encoder_state *s)
     free(s->qc);
     free(s->rec);
     free(s->recf);
+    free(s->reff);
 }
 
 /* Checks the parameters and the animation; *dgn receives the bounding-box diagonal. */
@@ -146,7 +148,8 @@ static int check_input(const rpl_anim *a, const rpl_encoder_params *params, doub
                         "encode: level_ratio must be in (0, 4], not %g", params->level_ratio);
     if (params->hierarchy > RPL_HIERARCHY_ADAPTIVE || params->teleport > 1 ||
         params->block_start > RPL_BLOCK_START_IFRAME || !(params->block_threshold >= 0) ||
-        !(params->block_threshold < 1) || params->min_block < 1 || params->threads > 256)
+        !(params->block_threshold < 1) || params->min_block < 1 || params->threads > 256 ||
+        params->block_start > RPL_BLOCK_START_IFRAME)
         return rpl_fail(diag, RPL_ERR_INVALID_ARG, RPL_NOWHERE,
                         "encode: bad hierarchy options (hierarchy %u, teleport %u, block start "
                         "%u, block threshold %g, min block %u, threads %u)",
@@ -300,6 +303,7 @@ static int write_blck(encoder_state *s, uint32_t b, const rpl_plan_block *pb,
     rpl_store_le32(blck + 4, pb->first_frame);
     rpl_store_le32(blck + 8, pb->frames);
     blck[12] = pb->kind;
+    blck[13] = pb->kind == RPL_BLCK_SEAMLESS ? pb->weights : 0;
     rpl_store_f64(blck + RPL_BLCK_HEAD_SIZE, q->coarse_step);
     for (uint32_t k = 0; k < n; k++)
         rpl_store_f64(blck + RPL_BLCK_HEAD_SIZE + 8 * (1 + (size_t)k), q->step[k]);
@@ -321,7 +325,8 @@ static int plan_ok(const rpl_block_plan *plan, const rpl_hierarchy *h0, uint32_t
     uint64_t f = 0;
     for (uint32_t b = 0; b < plan->nblocks; b++) {
         const rpl_plan_block *pb = &plan->b[b];
-        if (pb->first_frame != f || !pb->frames || pb->kind >= RPL_BLCK_KINDS)
+        if (pb->first_frame != f || !pb->frames || pb->kind >= RPL_BLCK_KINDS ||
+            pb->weights >= RPL_WEIGHTS_SOURCES)
             return 0;
         f += pb->frames;
         if (pb->kind == RPL_BLCK_STREAM)
@@ -459,9 +464,10 @@ int rpl_encode_planned(const rpl_anim *a, const rpl_encoder_params *params,
     s->qc = malloc(sizeof(int32_t) * 3 * nc);
     s->rec = malloc(sizeof(double) * 3 * nv);
     s->recf = malloc(sizeof(float) * 3 * nv);
+    s->reff = malloc(sizeof(float) * 3 * nv);
     s->indx = calloc(indx_size, 1);
     s->blocks = calloc(nblocks, sizeof *s->blocks);
-    if (!s->qc || !s->rec || !s->recf || !s->indx || !s->blocks) {
+    if (!s->qc || !s->rec || !s->recf || !s->reff || !s->indx || !s->blocks) {
         st = RPL_ERR_NOMEM;
         goto done;
     }
@@ -517,6 +523,7 @@ int rpl_encode_planned(const rpl_anim *a, const rpl_encoder_params *params,
         const int seamless = pb->kind == RPL_BLCK_SEAMLESS;
         const rpl_hierarchy *hb = pb->kind == RPL_BLCK_STREAM ? s->h : &pb->h;
         s->blocks[b] = (rpl_block_entry){f0, cnt, s->cw.size, pb->kind};
+        const float *wref = pb->weights == RPL_WEIGHTS_REFERENCE ? s->reff : s->recf;
         uint64_t tb = 0;
         if ((st = write_blck(s, b, pb, s->hc, &q, n, &tb)) < 0)
             goto done;
@@ -527,7 +534,7 @@ int rpl_encode_planned(const rpl_anim *a, const rpl_encoder_params *params,
             rpl_pyramid_free(&s->pu);
             s->hc = hb;
             if (seamless)
-                st = rpl_pyramid_build(&s->pd, hb, s->recf, &pp);
+                st = rpl_pyramid_build(&s->pd, hb, wref, &pp);
             else
                 st = rpl_pyramid_build(&s->pu, hb, a->frames, &ppu);
             if (st >= 0)
@@ -537,7 +544,7 @@ int rpl_encode_planned(const rpl_anim *a, const rpl_encoder_params *params,
         } else if (seamless) {
             /* the same hierarchy, fresh weights */
             rpl_pyramid_free(&s->pd);
-            if ((st = rpl_pyramid_build(&s->pd, hb, s->recf, &pp)) < 0)
+            if ((st = rpl_pyramid_build(&s->pd, hb, wref, &pp)) < 0)
                 goto done;
         }
         if (seamless) {
@@ -568,6 +575,7 @@ int rpl_encode_planned(const rpl_anim *a, const rpl_encoder_params *params,
             /* the block's weights from its decoded I-frame, which (re-analysed in them)
              * predicts the next frame */
             rpl_pyramid_free(&s->pd);
+            memcpy(s->reff, s->recf, sizeof(float) * 3 * nv);
             if ((st = rpl_pyramid_build(&s->pd, hb, s->recf, &pp)) < 0)
                 goto done;
             rpl_pyramid_analyze_quantized(&s->pd, &s->w, &q, dz, s->recf, s->qc, NULL);

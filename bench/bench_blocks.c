@@ -1,0 +1,231 @@
+/* Static against time-varying hierarchies at equal error: the rate each block strategy needs
+ * for a given mean normal error and KG error, as a ratio to the static hierarchy's.
+ *
+ * usage: bench_blocks ANIM [CONFIG...]
+ *
+ * CONFIG is one of
+ *   static            one hierarchy, one block (the reference)
+ *   adaptive          --hierarchy adaptive with the encoder's defaults
+ *   adaptive-noteleport, adaptive-iframe (adaptive blocks start with an I-frame)
+ *   adaptive-tT       adaptive with block threshold T (e.g. adaptive-t0.02)
+ *   refresh-N         seamless blocks every N frames on the same hierarchy (weights from the
+ *                     last random-access block's I-frame: only the prediction restarts)
+ *   refresh-last-N    the same with weights from the last decoded frame
+ *   redecimate-N      seamless blocks every N frames on a hierarchy decimated anew on the
+ *                     block's first frame (when its level sizes match; else the old one)
+ *   redecimate-last-N the same with weights from the last decoded frame
+ *   redecimate-own-N  the same, every block a random-access block with an I-frame
+ * (default: static adaptive). Each config is encoded at 7 steps (2.5e-4 .. 4e-3); the
+ * decoded result (the closed-loop reconstruction, bit-identical to the decoder's) is
+ * measured with ripple's metrics, and the rate at mean normal error 1 and 3 degrees and at
+ * KG 0.25 and 0.5 is interpolated log-log. Prints one line per (config, step) and one
+ * summary line per config with the four rates and their ratios to the first config's. */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <ripple/encoder.h>
+#include <ripple/io.h>
+#include <ripple/metrics.h>
+
+#include "bench_time.h"
+#include "common/codec.h"
+#include "encode/decimate.h"
+#include "encode/encoder_internal.h"
+
+#define NSTEPS 7
+static const double steps[NSTEPS] = {2.5e-4, 5e-4, 1e-3, 1.5e-3, 2e-3, 3e-3, 4e-3};
+
+typedef struct point {
+    double bpvf, kg, nrm, secs;
+} point;
+
+/* The plan of a refresh / redecimate config. */
+static int make_plan(rpl_block_plan *plan, const rpl_anim *a, const rpl_hierarchy *h0,
+                     uint32_t every, int redecimate, int own, int last)
+{
+    const uint32_t nf = a->nframes, nv = a->mesh.nverts;
+    int st = rpl_block_plan_static(plan, nf, every);
+    if (st < 0)
+        return st;
+    rpl_decimate_params dp;
+    rpl_decimate_default_params(&dp);
+    for (uint32_t b = 1; b < plan->nblocks; b++) {
+        rpl_plan_block *pb = &plan->b[b];
+        pb->kind = own ? RPL_BLCK_OWN : RPL_BLCK_SEAMLESS;
+        pb->weights = last ? RPL_WEIGHTS_LAST_FRAME : RPL_WEIGHTS_REFERENCE;
+        rpl_hierarchy h;
+        int same = 0;
+        if (redecimate &&
+            rpl_decimate(&h, a->mesh.tris, a->mesh.ntris, nv,
+                         a->frames + 3 * (size_t)nv * pb->first_frame, &dp, NULL, NULL) >= 0) {
+            same = h.nlevels == h0->nlevels;
+            for (uint32_t k = 0; same && k < h.nlevels; k++)
+                same = h.levels[k].nverts == h0->levels[k].nverts;
+            if (!same)
+                rpl_hierarchy_free(&h);
+        }
+        if (!same) { /* a copy of the previous block's */
+            const rpl_hierarchy *prev = b > 1 ? &plan->b[b - 1].h : h0;
+            uint8_t *ser;
+            size_t n;
+            if ((st = rpl_hierarchy_serialize(prev, &ser, &n)) < 0)
+                return st;
+            st = rpl_hierarchy_deserialize(&h, ser, n, a->mesh.tris, a->mesh.ntris, nv, NULL);
+            free(ser);
+            if (st < 0)
+                return st;
+        }
+        pb->h = h;
+    }
+    return RPL_OK;
+}
+
+static int run(const rpl_anim *a, const char *config, double rel, point *pt)
+{
+    rpl_encoder_params p;
+    rpl_encoder_default_params(&p);
+    p.rel_step = rel;
+    const uint32_t nv = a->mesh.nverts, nf = a->nframes;
+    float *rec = malloc(sizeof(float) * 3 * (size_t)nv * nf);
+    if (!rec)
+        return RPL_ERR_NOMEM;
+    p.reconstruction = rec;
+    uint8_t *out = NULL;
+    size_t size = 0;
+    rpl_encode_stats st;
+    rpl_diag dg;
+    rpl_diag_clear(&dg);
+    int r;
+    unsigned every = 0;
+    double t0 = now_s();
+    if (!strcmp(config, "static") || !strncmp(config, "adaptive", 8)) {
+        if (!strncmp(config, "adaptive", 8)) {
+            p.hierarchy = RPL_HIERARCHY_ADAPTIVE;
+            if (strstr(config, "noteleport"))
+                p.teleport = 0;
+            if (strstr(config, "iframe"))
+                p.block_start = RPL_BLOCK_START_IFRAME;
+            const char *t = strstr(config, "-t");
+            if (t)
+                p.block_threshold = atof(t + 2);
+        }
+        r = rpl_encode_anim(a, &p, &out, &size, &st, &dg);
+    } else if (sscanf(config, "refresh-%u", &every) == 1 ||
+               sscanf(config, "refresh-last-%u", &every) == 1 ||
+               sscanf(config, "redecimate-own-%u", &every) == 1 ||
+               sscanf(config, "redecimate-last-%u", &every) == 1 ||
+               sscanf(config, "redecimate-%u", &every) == 1) {
+        rpl_hierarchy h0;
+        rpl_decimate_params dp;
+        rpl_decimate_default_params(&dp);
+        rpl_block_plan plan;
+        r = rpl_decimate(&h0, a->mesh.tris, a->mesh.ntris, nv, a->frames, &dp, NULL, &dg);
+        if (r >= 0) {
+            r = make_plan(&plan, a, &h0, every ? every : 1, config[0] == 'r' && config[2] == 'd',
+                          strstr(config, "own") != NULL, strstr(config, "last") != NULL);
+            if (r >= 0)
+                r = rpl_encode_planned(a, &p, &h0, &plan, &out, &size, &st, &dg);
+            rpl_block_plan_free(&plan);
+            rpl_hierarchy_free(&h0);
+        }
+    } else {
+        fprintf(stderr, "bench_blocks: unknown config %s\n", config);
+        free(rec);
+        return RPL_ERR_INVALID_ARG;
+    }
+    pt->secs = now_s() - t0;
+    if (r < 0) {
+        fprintf(stderr, "bench_blocks: %s: %s\n", config, dg.message);
+        free(rec);
+        return r;
+    }
+    rpl_metrics *m = NULL;
+    rpl_metrics_result res;
+    r = rpl_metrics_create(&m, &a->mesh, 0);
+    for (uint32_t f = 0; r >= 0 && f < nf; f++)
+        r = rpl_metrics_add_reference(m, a->frames + 3 * (size_t)nv * f);
+    for (uint32_t f = 0; r >= 0 && f < nf; f++)
+        r = rpl_metrics_add_frame(m, a->frames + 3 * (size_t)nv * f,
+                                  rec + 3 * (size_t)nv * f);
+    if (r >= 0)
+        r = rpl_metrics_finish(m, &res);
+    rpl_metrics_destroy(&m);
+    free(rec);
+    free(out);
+    if (r < 0) {
+        fprintf(stderr, "bench_blocks: metrics: %s\n", rpl_strerror(r));
+        return r;
+    }
+    pt->bpvf = rpl_bpvf(size, nv, nf);
+    pt->kg = res.kg;
+    pt->nrm = res.normal_mean_deg;
+    printf("%-22s step %.2e  bpvf %7.4f  KG %.4f  normal %.3f deg  blocks %u (%u RA)  "
+           "transitions %llu B  swaps %llu  teleports %llu  %.2f s\n",
+           config, rel, pt->bpvf, pt->kg, pt->nrm, st.blocks, st.random_access_blocks,
+           (unsigned long long)st.transition_bytes, (unsigned long long)st.swaps,
+           (unsigned long long)st.teleports, pt->secs);
+    fflush(stdout);
+    return RPL_OK;
+}
+
+/* bpvf at error e (which = 0 KG, 1 normal), log-log between the two bracketing points; NAN
+ * outside the measured range. */
+static double rate_at(const point *pt, int which, double e)
+{
+    for (int i = 0; i + 1 < NSTEPS; i++) {
+        double e0 = which ? pt[i].nrm : pt[i].kg, e1 = which ? pt[i + 1].nrm : pt[i + 1].kg;
+        if ((e0 <= e && e <= e1) || (e1 <= e && e <= e0)) {
+            if (e0 == e1)
+                return pt[i].bpvf;
+            double t = (log(e) - log(e0)) / (log(e1) - log(e0));
+            return exp(log(pt[i].bpvf) + t * (log(pt[i + 1].bpvf) - log(pt[i].bpvf)));
+        }
+    }
+    return NAN;
+}
+
+int main(int argc, char **argv)
+{
+    if (argc < 2) {
+        fprintf(stderr, "usage: bench_blocks ANIM [CONFIG...]\n");
+        return 2;
+    }
+    rpl_anim a;
+    rpl_diag dg;
+    rpl_diag_clear(&dg);
+    if (rpl_anim_load(&a, argv[1], NULL, &dg) < 0) {
+        fprintf(stderr, "bench_blocks: %s\n", dg.message);
+        return 1;
+    }
+    static const char *defaults[] = {"static", "adaptive"};
+    const char **configs = argc > 2 ? (const char **)argv + 2 : defaults;
+    const int nconf = argc > 2 ? argc - 2 : 2;
+    static const double targets[4][2] = {{1, 1.0}, {1, 3.0}, {0, 0.25}, {0, 0.5}};
+    double ref[4] = {NAN, NAN, NAN, NAN};
+    printf("%s: %u vertices, %u frames\n", argv[1], a.mesh.nverts, a.nframes);
+    for (int c = 0; c < nconf; c++) {
+        point pt[NSTEPS];
+        double secs = 0;
+        for (int i = 0; i < NSTEPS; i++) {
+            if (run(&a, configs[c], steps[i], &pt[i]) < 0) {
+                rpl_anim_free(&a);
+                return 3;
+            }
+            secs += pt[i].secs;
+        }
+        printf("summary %-22s", configs[c]);
+        for (int t = 0; t < 4; t++) {
+            double r = rate_at(pt, (int)targets[t][0], targets[t][1]);
+            if (c == 0)
+                ref[t] = r;
+            printf("  %s %.2f%s: %.4f (x%.3f)", targets[t][0] ? "N" : "KG", targets[t][1],
+                   targets[t][0] ? "deg" : "", r, r / ref[t]);
+        }
+        printf("  encode %.0f vf/s\n", NSTEPS * (double)a.mesh.nverts * a.nframes / secs);
+        fflush(stdout);
+    }
+    rpl_anim_free(&a);
+    return 0;
+}
