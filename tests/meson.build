@@ -38,6 +38,7 @@ if tests_on
     ['test_container', 60],
     ['test_topology', 60],
     ['test_hierarchy', 120],
+    ['test_adapt', 300],
     ['test_relax', 60],
     ['test_pyramid', 300],
     ['test_range', 120],

@@ -63,9 +63,9 @@ void rpl_decimate_default_params(rpl_decimate_params *p)
 
 /* Per level-k vertex state. */
 enum {
-    VS_ALIVE = 1,    /* not merged into another vertex yet */
-    VS_LOCKED = 2,   /* never removed (may absorb others unless VS_NOTARGET) */
-    VS_NOTARGET = 4, /* never takes part in a collapse: non-manifold */
+    VS_ALIVE = 1,                    /* not merged into another vertex yet */
+    VS_LOCKED = RPL_LOCK_KEEP,       /* never removed (may absorb others unless VS_NOTARGET) */
+    VS_NOTARGET = RPL_LOCK_NOTARGET, /* never takes part in a collapse: non-manifold */
 };
 
 typedef struct dctx {
@@ -113,7 +113,7 @@ static uint32_t new_token(uint32_t *tok, uint32_t *mark, uint32_t n)
 
 /* Twice the area times 2 sqrt 3 over the sum of squared edge lengths: 4 sqrt(3) area /
  * sum(e^2), 1 for an equilateral triangle, 0 for a degenerate one. */
-static double quality(const double *p0, const double *p1, const double *p2)
+double rpl_decimate_quality(const double *p0, const double *p1, const double *p2)
 {
     double e0[3], e1[3], e2[3], n[3];
     sub3(p1, p0, e0);
@@ -137,7 +137,7 @@ static double worst_quality(const dctx *D, uint32_t v, double *q)
     for (uint32_t c = w->head[v]; c != NONE; c = w->cnext[c]) {
         uint32_t a, b;
         rpl_wmesh_others(w, c, &a, &b);
-        double x = quality(pv, pos(D, a), pos(D, b));
+        double x = rpl_decimate_quality(pv, pos(D, a), pos(D, b));
         if (x < m)
             m = x;
     }
@@ -248,7 +248,7 @@ static int collapse_ok(dctx *D, uint32_t v, uint32_t u, uint32_t tv, uint32_t nv
             st->rejected_flip++;
             return 0;
         }
-        double q = quality(pu, pa, pb);
+        double q = rpl_decimate_quality(pu, pa, pb);
         if (q < qmin)
             qmin = q;
     }
@@ -421,6 +421,16 @@ static int64_t run_level(dctx *D, uint32_t target)
 /* Boundary corners, non-manifold and unreferenced vertices of the input: VS_* bits per
  * original vertex. cos_corner: the cosine of corner_angle_deg. */
 static uint32_t input_locks(const rpl_topology *t, const double *P, double cos_corner,
+                            uint8_t *lock);
+
+uint32_t rpl_decimate_locks(const rpl_topology *t, const double *P, const rpl_decimate_params *p,
+                            uint8_t *lock)
+{
+    return input_locks(t, P, cos(p->corner_angle_deg * (3.14159265358979323846 / 180.0)),
+                       lock);
+}
+
+static uint32_t input_locks(const rpl_topology *t, const double *P, double cos_corner,
                             uint8_t *lock)
 {
     uint32_t nl = 0;
@@ -451,7 +461,7 @@ static uint32_t input_locks(const rpl_topology *t, const double *P, double cos_c
 
 /* Unit area-weighted vertex normals of the input (the normalised sum of the cross products of
  * a vertex's triangles); a vertex without a defined normal gets 0. */
-static void input_normals(const uint32_t *tris, uint32_t ntris, uint32_t nverts,
+void rpl_decimate_normals(const uint32_t *tris, uint32_t ntris, uint32_t nverts,
                           const double *P, double *VN)
 {
     memset(VN, 0, 3 * (size_t)nverts * sizeof *VN);
@@ -480,7 +490,7 @@ static void input_normals(const uint32_t *tris, uint32_t ntris, uint32_t nverts,
  * to both ends of each boundary edge, and the vertex quadric with weight vertex_weight *
  * mean triangle area (so that vertex_weight is scale-free: both terms are length^4).
  * Returns that mean area. */
-static double input_quadrics(const rpl_topology *t, const uint32_t *tris, uint32_t ntris,
+double rpl_decimate_quadrics(const rpl_topology *t, const uint32_t *tris, uint32_t ntris,
                              const double *P, const rpl_decimate_params *p, double diag2,
                              rpl_quadric *Q)
 {
@@ -522,6 +532,31 @@ static double input_quadrics(const rpl_topology *t, const uint32_t *tris, uint32
         for (uint32_t v = 0; v < t->nverts; v++)
             rpl_quadric_add_point(&Q[v], P + 3 * (size_t)v, wv);
     return mean;
+}
+
+/* Centred positions: the quadrics' constant terms then stay small (less cancellation in
+ * Q(p)) on meshes far from the origin. Centre: the bounding-box midpoint. */
+double rpl_decimate_center(const float *xyz, uint32_t nverts, double *P)
+{
+    size_t n0 = nverts;
+    double lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};
+    for (size_t v = 0; v < n0; v++)
+        for (int c = 0; c < 3; c++) {
+            double x = xyz[3 * v + c];
+            if (v == 0 || x < lo[c])
+                lo[c] = x;
+            if (v == 0 || x > hi[c])
+                hi[c] = x;
+        }
+    double mid[3], diag2 = 0.0;
+    for (int c = 0; c < 3; c++) {
+        mid[c] = 0.5 * (lo[c] + hi[c]);
+        diag2 += (hi[c] - lo[c]) * (hi[c] - lo[c]);
+    }
+    for (size_t v = 0; v < n0; v++)
+        for (int c = 0; c < 3; c++)
+            P[3 * v + c] = (double)xyz[3 * v + c] - mid[c];
+    return diag2;
 }
 
 /* Removes the coarsest level (k >= 1) of h. */
@@ -638,32 +673,14 @@ int rpl_decimate(rpl_hierarchy *h, const uint32_t *tris, uint32_t ntris, uint32_
         goto done;
     }
 
-    /* Centred positions: the quadrics' constant terms then stay small (less cancellation
-     * in Q(p)) on meshes far from the origin. Centre: the bounding-box midpoint. */
     {
-        double lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};
-        for (size_t v = 0; v < n0; v++)
-            for (int c = 0; c < 3; c++) {
-                double x = xyz[3 * v + c];
-                if (v == 0 || x < lo[c])
-                    lo[c] = x;
-                if (v == 0 || x > hi[c])
-                    hi[c] = x;
-            }
-        double mid[3], diag2 = 0.0;
-        for (int c = 0; c < 3; c++) {
-            mid[c] = 0.5 * (lo[c] + hi[c]);
-            diag2 += (hi[c] - lo[c]) * (hi[c] - lo[c]);
-        }
-        for (size_t v = 0; v < n0; v++)
-            for (int c = 0; c < 3; c++)
-                P[3 * v + c] = (double)xyz[3 * v + c] - mid[c];
+        double diag2 = rpl_decimate_center(xyz, nverts, P);
         stats->locked_vertices =
             input_locks(&t0, P, cos(p->corner_angle_deg * (3.14159265358979323846 / 180.0)),
                         lock);
-        D.area = input_quadrics(&t0, L0->tris, L0->ntris, P, p, diag2, D.Q);
+        D.area = rpl_decimate_quadrics(&t0, L0->tris, L0->ntris, P, p, diag2, D.Q);
     }
-    input_normals(L0->tris, L0->ntris, nverts, P, VN);
+    rpl_decimate_normals(L0->tris, L0->ntris, nverts, P, VN);
     D.P = P;
     D.VN = VN;
 

@@ -33,6 +33,8 @@
 #define RPL_ENCODE_DECIMATE_H
 
 #include "common/hierarchy.h"
+#include "common/topology.h"
+#include "encode/quadric.h"
 
 typedef struct rpl_decimate_params {
     double remove_fraction;  /**< of each level's vertices removed per level (default 0.75):
@@ -82,5 +84,40 @@ typedef struct rpl_decimate_stats {
 int rpl_decimate(rpl_hierarchy *h, const uint32_t *tris, uint32_t ntris, uint32_t nverts,
                  const float *xyz, const rpl_decimate_params *p, rpl_decimate_stats *stats,
                  rpl_diag *diag);
+
+/* The building blocks rpl_decimate() uses on its reference frame, shared with the hierarchy
+ * adapter (encode/adapt.h) so that it measures and locks exactly as the build did. All are
+ * pure functions of their arguments (thread-safe); arrays are the caller's. */
+
+/** Lock bits of rpl_decimate_locks(). */
+enum {
+    RPL_LOCK_KEEP = 2,     /**< never removed: stays even on every level */
+    RPL_LOCK_NOTARGET = 4, /**< non-manifold: never takes part in a collapse at all */
+};
+
+/** P (3*nverts) = xyz minus its bounding-box midpoint, in double; returns the squared
+ * bounding-box diagonal. */
+double rpl_decimate_center(const float *xyz, uint32_t nverts, double *P);
+
+/** lock[v] (t->nverts entries) = the RPL_LOCK_* bits of input vertex v: non-manifold
+ * (KEEP | NOTARGET), unreferenced and boundary corners at the centred positions P (KEEP), 0
+ * otherwise. Returns the number of locked vertices. */
+uint32_t rpl_decimate_locks(const rpl_topology *t, const double *P, const rpl_decimate_params *p,
+                            uint8_t *lock);
+
+/** Q[v] (t->nverts entries, overwritten) = input vertex v's planar + boundary + vertex
+ * quadric at the centred positions P (t built from tris); diag2 from rpl_decimate_center().
+ * Returns the mean triangle area (the abar of the cost). */
+double rpl_decimate_quadrics(const rpl_topology *t, const uint32_t *tris, uint32_t ntris,
+                             const double *P, const rpl_decimate_params *p, double diag2,
+                             rpl_quadric *Q);
+
+/** Triangle quality 4 sqrt(3) area / (sum of squared edge lengths): 1 for an equilateral
+ * triangle, 0 for a degenerate one. */
+double rpl_decimate_quality(const double *p0, const double *p1, const double *p2);
+
+/** VN (3*nverts) = unit area-weighted vertex normals at P (0 where undefined). */
+void rpl_decimate_normals(const uint32_t *tris, uint32_t ntris, uint32_t nverts,
+                          const double *P, double *VN);
 
 #endif

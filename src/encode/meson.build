@@ -1,5 +1,6 @@
 # Encoder-only: building the multilevel hierarchy (docs/pyramid.md, "Hierarchy"), analysis.
 lib_sources += files(
+  'adapt.c',
   'analysis.c',
   'coefenc.c',
   'container_write.c',
@@ -11,5 +12,6 @@ lib_sources += files(
   'quadric.c',
   'rangeenc.c',
   'ratecontrol.c',
+  'teleport.c',
   'wmesh.c',
 )

@@ -1,0 +1,1172 @@
+/* Hierarchy adaptation by swaps and representative changes (adapt.h; ALGORITHMS.md §4).
+ *
+ * State. The working hierarchy is kept twice: in compact form (par[k], isr[k]: each level-k
+ * vertex's level-(k+1) cluster and whether it is that cluster's representative, canonical
+ * indices) and built (H, from the compact form by rpl_hierarchy_push_level, the decoder's
+ * routine), with each level's topology (tl[k]: rings, flags, vertex-triangle lists).
+ *
+ * A frame. Quadrics of the M_0 vertices from the frame (decimate's), then for each step k =
+ * 0 .. L-2, fine to coarse, one pass on level k's clustering: every border vertex's best
+ * valid swap and every cluster's best valid representative change go into a max-heap on
+ * their gain; popped entries are re-evaluated (gain and validity, since earlier operations
+ * may have changed both) and applied only when unchanged, then their neighbourhood is
+ * re-scored (lazy deletion by stamps, as in decimate.c). After the pass the levels above k
+ * are rebuilt from the compact form (a representative change renames a cluster and so
+ * reorders the coarser levels), their topology is compared with the input's (the safety
+ * net) and the pass is undone if any differs.
+ *
+ * Node identity. During pass k a level-(k+1) vertex is its old index ("node"): a swap moves
+ * a member between nodes, a representative change gives a node another original vertex.
+ * The arrays of the coarser levels stay valid through the pass (indexed by nodes); the
+ * rebuild renumbers nodes by their representatives' original indices (the canonical order)
+ * and permutes the coarser arrays along.
+ *
+ * Swap validity for u: A -> B on level k (the cheap local rules; U is u as its own
+ * cluster, the complex M' between "split u off A" and "merge U into B"):
+ * - u is not locked, not A's representative, not non-manifold, and no cluster in its ring
+ *   holds a non-manifold vertex (so non-manifold stars never change);
+ * - a boundary u sits where the boundary passes from A to B (its two boundary neighbours
+ *   are one in A, one in B): boundaries only slide along themselves;
+ * - no pinch: around u every cluster's neighbours form one contiguous run (which also keeps
+ *   A \ {u} connected: its members next to u are one chain of ring edges), and around each
+ *   neighbour of u the members of A and of B each form one run after the move;
+ * - the link condition (Dey et al. 1999, with a dummy vertex for the boundary) for the
+ *   edges U-A and U-B in M': both the split and the merge keep the topology;
+ * - valences: A, B and the clusters opposite U-B keep at least 3 (2 on a boundary) and
+ *   none rises above max_valence;
+ * - geometry at the frame, for the coarse triangles that change (decimate's rules): none
+ *   degenerate, none facing against the frame's vertex normals at its corners, none turning
+ *   by more than acos(min_normal_cos), and the worst quality at least min_aspect unless it
+ *   does not get worse.
+ * Representative change C: r -> r2: r not locked, r2 on a boundary when C has boundary
+ * members, and the coarse triangles around C pass the same geometric rules.
+ */
+#include "encode/adapt.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "common/diag.h"
+#include "common/topology.h"
+#include "common/vec3.h"
+#include "encode/heap.h"
+#include "encode/quadric.h"
+#include "encode/teleport.h"
+#include "encode/adapt_internal.h"
+
+#define NONE UINT32_MAX
+#define OMEGA (UINT32_MAX - 1) /* the dummy vertex of the link condition */
+
+void rpl_adapt_default_params(rpl_adapt_params *p)
+{
+    p->teleport = 1;
+    p->min_gain = 1e-7;
+    p->max_passes = 2;
+    p->max_sweeps = 4;
+    p->max_teleports = 8;
+}
+
+/* ---------------------------------------------------------------- small helpers */
+
+static inline void quadric_sub(rpl_quadric *q, const rpl_quadric *r)
+{
+    q->a00 -= r->a00;
+    q->a01 -= r->a01;
+    q->a02 -= r->a02;
+    q->a11 -= r->a11;
+    q->a12 -= r->a12;
+    q->a22 -= r->a22;
+    q->b0 -= r->b0;
+    q->b1 -= r->b1;
+    q->b2 -= r->b2;
+    q->c -= r->c;
+}
+
+uint32_t rpl_adapt_token(uint32_t *tok, uint32_t *mark, size_t n)
+{
+    if (++*tok == 0) {
+        memset(mark, 0, n * sizeof *mark);
+        *tok = 1;
+    }
+    return *tok;
+}
+
+static void level_free(rpl_level *l)
+{
+    free(l->vid);
+    free(l->tris);
+    free(l->parent);
+    free(l->rep);
+    memset(l, 0, sizeof *l);
+}
+
+/* Drops the levels above k of h (k < nlevels). */
+static void truncate_to(rpl_hierarchy *h, uint32_t k)
+{
+    while (h->nlevels > k + 1)
+        level_free(&h->levels[--h->nlevels]);
+    free(h->levels[k].parent);
+    h->levels[k].parent = NULL;
+}
+
+/* The frame's centred positions, normals and M_0 quadrics into a->P, a->VN, a->Q0. */
+static int load_frame(rpl_adapter *a, const float *xyz)
+{
+    for (size_t i = 0; i < 3 * (size_t)a->n0; i++)
+        if (!isfinite(xyz[i]))
+            return RPL_ERR_NONFINITE;
+    double diag2 = rpl_decimate_center(xyz, a->n0, a->P);
+    const rpl_level *L0 = &a->H.levels[0];
+    a->area = rpl_decimate_quadrics(&a->t0, L0->tris, L0->ntris, a->P, &a->dp, diag2, a->Q0);
+    rpl_decimate_normals(L0->tris, L0->ntris, a->n0, a->P, a->VN);
+    return RPL_OK;
+}
+
+/* Qw[j] for j = from .. L-1 by summing Qw[j-1] over the clusters (Qw[0] = Q0); vw[j] = the
+ * built vids. */
+static void aggregate(rpl_adapter *a, uint32_t from)
+{
+    if (from == 0) {
+        memcpy(a->Qw, a->Q0, (size_t)a->n0 * sizeof *a->Qw);
+        from = 1;
+    }
+    for (uint32_t j = from; j < a->nlevels; j++) {
+        rpl_quadric *q = a->Qw + a->off[j];
+        const rpl_quadric *f = a->Qw + a->off[j - 1];
+        uint32_t nf = a->H.levels[j - 1].nverts;
+        memset(q, 0, (size_t)a->H.levels[j].nverts * sizeof *q);
+        for (uint32_t x = 0; x < nf; x++)
+            rpl_quadric_add(&q[a->par[j - 1][x]], &f[x]);
+    }
+    for (uint32_t j = 0; j < a->nlevels; j++)
+        memcpy(a->vw + a->off[j], a->H.levels[j].vid, (size_t)a->H.levels[j].nverts * 4);
+}
+
+static double level_error(const rpl_adapter *a, uint32_t j)
+{
+    const rpl_quadric *q = a->Qw + a->off[j];
+    const uint32_t *vid = a->vw + a->off[j];
+    double e = 0.0;
+    for (uint32_t c = 0; c < a->H.levels[j].nverts; c++)
+        e += rpl_quadric_eval(&q[c], a->P + 3 * (size_t)vid[c]);
+    return e;
+}
+
+static double total_error(rpl_adapter *a)
+{
+    aggregate(a, 0);
+    double e = 0.0;
+    for (uint32_t j = 1; j < a->nlevels; j++)
+        e += level_error(a, j);
+    return e;
+}
+
+/* ---------------------------------------------------------------- rebuild and checks */
+
+/* Rebuilds H's levels above k from the compact form, renumbering each level's nodes into
+ * the canonical order (by representative) and permuting the coarser arrays along. */
+static int rebuild_from(rpl_adapter *a, uint32_t k)
+{
+    truncate_to(&a->H, k);
+    for (uint32_t j = k; j + 1 < a->nlevels; j++) {
+        uint32_t n = a->H.levels[j].nverts, nc = a->size[j + 1], cnt = 0;
+        uint32_t *p = a->par[j], *ni = a->scratch;
+        for (uint32_t x = 0; x < n; x++)
+            if (a->isr[j][x]) {
+                if (cnt >= nc)
+                    return RPL_ERR_FORMAT;
+                ni[p[x]] = cnt++;
+            }
+        if (cnt != nc)
+            return RPL_ERR_FORMAT;
+        for (uint32_t x = 0; x < n; x++)
+            p[x] = ni[p[x]];
+        if (j + 2 < a->nlevels) {
+            uint32_t *tp = a->scratch + nc;
+            uint8_t *tr = (uint8_t *)(a->scratch + 2 * (size_t)nc);
+            for (uint32_t c = 0; c < nc; c++) {
+                tp[ni[c]] = a->par[j + 1][c];
+                tr[ni[c]] = a->isr[j + 1][c];
+            }
+            memcpy(a->par[j + 1], tp, (size_t)nc * sizeof *tp);
+            memcpy(a->isr[j + 1], tr, nc);
+        }
+        int st = rpl_hierarchy_push_level(&a->H, p, a->isr[j], NULL);
+        if (st)
+            return st;
+    }
+    return RPL_OK;
+}
+
+/* Rebuilds tl[j] for j > k and checks each against the input: 0 when all match. */
+static int check_levels(rpl_adapter *a, uint32_t k, int *ok)
+{
+    *ok = 1;
+    const rpl_mesh_report *r0 = &a->t0.report;
+    for (uint32_t j = k + 1; j < a->nlevels; j++) {
+        rpl_topology *t = &a->tl[j];
+        rpl_topology_free(t);
+        const rpl_level *L = &a->H.levels[j];
+        int st = rpl_topology_build(t, L->tris, L->ntris, L->nverts, NULL);
+        if (st)
+            return st;
+        const rpl_mesh_report *r = &t->report;
+        if (r->euler != r0->euler || r->boundary_loops != r0->boundary_loops ||
+            r->components != r0->components ||
+            r->nonmanifold_vertices != r0->nonmanifold_vertices ||
+            r->unreferenced_vertices != r0->unreferenced_vertices ||
+            r->nonmanifold_edges != 0 || r->duplicate_triangles != 0) {
+            *ok = 0;
+            continue;
+        }
+        for (uint32_t x = 0; x < L->nverts; x++) {
+            uint8_t m = RPL_VF_NONMANIFOLD | RPL_VF_UNREFERENCED;
+            if ((t->vflags[x] & m) != (a->t0.vflags[L->vid[x]] & m)) {
+                *ok = 0;
+                break;
+            }
+        }
+    }
+    return RPL_OK;
+}
+
+/* ---------------------------------------------------------------- one level's pass */
+
+static inline const double *ppos(const rpl_pass *p, uint32_t x)
+{
+    return p->a->P + 3 * (size_t)p->vid[x];
+}
+
+static inline const double *cpos(const rpl_pass *p, uint32_t c)
+{
+    return ppos(p, p->crep[c]);
+}
+
+static inline int bnd(const rpl_pass *p, uint32_t x)
+{
+    return (p->T->vflags[x] & RPL_VF_BOUNDARY) != 0;
+}
+
+/* Gain of moving u from A to B: the drop of every level's error whose cluster sums change
+ * (level k+1, and each coarser level where the ancestors of A and B differ). */
+double rpl_adapt_gain_swap(const rpl_pass *p, uint32_t u, uint32_t A, uint32_t B)
+{
+    const rpl_adapter *a = p->a;
+    const rpl_quadric *q = &p->Qk[u];
+    double g = rpl_quadric_eval(q, cpos(p, A)) - rpl_quadric_eval(q, cpos(p, B));
+    uint32_t x = A, y = B;
+    for (uint32_t j = p->k + 1; j + 1 < a->nlevels; j++) {
+        x = a->par[j][x];
+        y = a->par[j][y];
+        if (x == y)
+            break;
+        const uint32_t *vw = a->vw + a->off[j + 1];
+        g += rpl_quadric_eval(q, a->P + 3 * (size_t)vw[x]) -
+             rpl_quadric_eval(q, a->P + 3 * (size_t)vw[y]);
+    }
+    return g;
+}
+
+/* Gain of making r2 the representative of C: each level where the node is (through the
+ * representative chain) at C's position. */
+static double gain_rep(const rpl_pass *p, uint32_t C, uint32_t r2)
+{
+    const rpl_adapter *a = p->a;
+    const double *x0 = cpos(p, C), *x1 = ppos(p, r2);
+    uint32_t node = C, j = p->k + 1;
+    double g = 0.0;
+    for (;;) {
+        const rpl_quadric *q = a->Qw + a->off[j] + node;
+        g += rpl_quadric_eval(q, x0) - rpl_quadric_eval(q, x1);
+        if (j + 1 >= a->nlevels || !a->isr[j][node])
+            break;
+        node = a->par[j][node];
+        j++;
+    }
+    return g;
+}
+
+/* The label of level-k vertex y once u has moved to B (B == NONE: no move). */
+static inline uint32_t lab_after(const rpl_pass *p, uint32_t y, uint32_t u, uint32_t B)
+{
+    return (y == u && B != NONE) ? B : p->lab[y];
+}
+
+/* The runs of labels around x (ring order; cyclic unless x is on a boundary), with u
+ * relabelled B: their labels into R (at most the ring length), their number into *m.
+ * Returns 0 when a label in `only` (or any label when only == NULL) has two runs. */
+static int ring_runs(rpl_pass *p, uint32_t x, uint32_t u, uint32_t B, const uint32_t *only,
+                     uint32_t *R, uint32_t *m)
+{
+    uint32_t d;
+    const uint32_t *r = rpl_topology_ring(p->T, x, &d);
+    *m = 0;
+    if (d == 0)
+        return 1;
+    int cyc = !bnd(p, x);
+    uint32_t i0 = 0;
+    if (cyc) {
+        uint32_t last = lab_after(p, r[d - 1], u, B);
+        for (i0 = 0; i0 < d; i0++) {
+            uint32_t l = lab_after(p, r[i0], u, B);
+            if (l != last)
+                break;
+            last = l;
+        }
+        if (i0 == d) { /* one label all around */
+            if (R)
+                R[0] = last;
+            *m = 1;
+            return 1;
+        }
+    }
+    uint32_t t = rpl_adapt_token(&p->a->tok1, p->a->mark1, p->a->n0);
+    uint32_t prev = NONE;
+    for (uint32_t s = 0; s < d; s++) {
+        uint32_t l = lab_after(p, r[(i0 + s) % d], u, B);
+        if (s > 0 && l == prev)
+            continue;
+        prev = l;
+        if (!only || l == only[0] || l == only[1]) {
+            if (p->a->mark1[l] == t)
+                return 0;
+            p->a->mark1[l] = t;
+        }
+        if (R)
+            R[*m] = l;
+        (*m)++;
+    }
+    return 1;
+}
+
+/* Coarse valence of cluster X once u has moved to B (X == A: without u; X == B: with u).
+ * *b: whether X then has a boundary member. */
+static uint32_t degree_after(rpl_pass *p, uint32_t X, uint32_t u, uint32_t A, uint32_t B,
+                             int *b)
+{
+    rpl_adapter *a = p->a;
+    uint32_t t = rpl_adapt_token(&a->tok2, a->mark2, a->n0), deg = 0;
+    *b = 0;
+    for (int pass = 0; pass < 2; pass++) {
+        uint32_t first = pass == 0 ? p->mhead[X] : (X == B && B != NONE ? u : NONE);
+        for (uint32_t x = first; x != NONE; x = pass == 0 ? p->mnext[x] : NONE) {
+            if (x == u && X == A && B != NONE)
+                continue;
+            *b |= bnd(p, x);
+            uint32_t d;
+            const uint32_t *r = rpl_topology_ring(p->T, x, &d);
+            for (uint32_t i = 0; i < d; i++) {
+                uint32_t l = lab_after(p, r[i], u, B);
+                if (l != X && a->mark2[l] != t) {
+                    a->mark2[l] = t;
+                    deg++;
+                }
+            }
+        }
+    }
+    return deg;
+}
+
+/* Link condition for the edge U-X in M' (u its own cluster U). R, m: the runs around u. */
+static int link_ok(rpl_pass *p, uint32_t u, uint32_t X, const uint32_t *R, uint32_t m, int ub,
+                   uint32_t *opp)
+{
+    rpl_adapter *a = p->a;
+    uint32_t i;
+    for (i = 0; i < m && R[i] != X; i++)
+        ;
+    if (i == m)
+        return 0;
+    uint32_t left = (i > 0 || !ub) ? R[(i + m - 1) % m] : OMEGA;
+    uint32_t right = (i + 1 < m || !ub) ? R[(i + 1) % m] : OMEGA;
+    if (left == right)
+        return 0; /* both sides boundary (an isolated triangle) or a fold */
+    opp[0] = left;
+    opp[1] = right;
+    uint32_t tu = rpl_adapt_token(&a->tok2, a->mark2, a->n0);
+    for (uint32_t j = 0; j < m; j++)
+        a->mark2[R[j]] = tu;
+    uint32_t tx = rpl_adapt_token(&a->tok3, a->mark3, a->n0), common = 0;
+    int xb = 0;
+    for (uint32_t x = p->mhead[X]; x != NONE; x = p->mnext[x]) {
+        if (x == u)
+            continue;
+        xb |= bnd(p, x);
+        uint32_t d;
+        const uint32_t *r = rpl_topology_ring(p->T, x, &d);
+        for (uint32_t j = 0; j < d; j++) {
+            uint32_t y = r[j];
+            if (y == u)
+                continue;
+            uint32_t l = p->lab[y];
+            if (l != X && a->mark2[l] == tu && a->mark3[l] != tx) {
+                a->mark3[l] = tx;
+                common++;
+            }
+        }
+    }
+    common += ub && xb;
+    return common == 2;
+}
+
+/* Geometric rules on one coarse triangle: old corners (o0, o1, o2) (NULL when it did not
+ * exist), new corners n0 n1 n2 with their original indices v0 v1 v2 for the normals. */
+static int tri_ok(const rpl_pass *p, const double *const *o, const double *const *nw,
+                  const uint32_t *vv, double *qmin)
+{
+    const rpl_adapter *a = p->a;
+    double e1[3], e2[3], n1[3];
+    sub3(nw[1], nw[0], e1);
+    sub3(nw[2], nw[0], e2);
+    cross3(e1, e2, n1);
+    double l1 = dot3(n1, n1);
+    if (!(l1 > 0.0))
+        return 0;
+    const double *va = a->VN + 3 * (size_t)vv[0], *vb = a->VN + 3 * (size_t)vv[1],
+                 *vc = a->VN + 3 * (size_t)vv[2];
+    double ref[3] = {va[0] + vb[0] + vc[0], va[1] + vb[1] + vc[1], va[2] + vb[2] + vc[2]};
+    if (!(dot3(n1, ref) > 0.0))
+        return 0;
+    if (o) {
+        double n0[3];
+        sub3(o[1], o[0], e1);
+        sub3(o[2], o[0], e2);
+        cross3(e1, e2, n0);
+        double l0 = dot3(n0, n0);
+        if (l0 > 0.0 && !(dot3(n0, n1) > a->dp.min_normal_cos * sqrt(l0 * l1)))
+            return 0;
+    }
+    double q = rpl_decimate_quality(nw[0], nw[1], nw[2]);
+    if (q < *qmin)
+        *qmin = q;
+    return 1;
+}
+
+static double tri_quality_of(const double *const *c)
+{
+    return rpl_decimate_quality(c[0], c[1], c[2]);
+}
+
+/* The coarse triangles of u's fine triangles before and after u: A -> B. */
+static int swap_geometry_ok(const rpl_pass *p, uint32_t u, uint32_t A, uint32_t B)
+{
+    const rpl_topology *T = p->T;
+    double qold = 2.0, qnew = 2.0;
+    for (uint32_t i = T->vt_start[u]; i < T->vt_start[u + 1]; i++) {
+        const uint32_t *tr = p->tris + 3 * (size_t)T->vt[i];
+        uint32_t c = tr[0] == u ? 0 : tr[1] == u ? 1 : 2;
+        uint32_t la = p->lab[tr[(c + 1) % 3]], lb = p->lab[tr[(c + 2) % 3]];
+        if (la == lb)
+            continue;
+        const double *o[3] = {cpos(p, A), cpos(p, la), cpos(p, lb)};
+        int had = la != A && lb != A;
+        if (had) {
+            double q = tri_quality_of(o);
+            if (q < qold)
+                qold = q;
+        }
+        if (la == B || lb == B)
+            continue;
+        const double *nw[3] = {cpos(p, B), cpos(p, la), cpos(p, lb)};
+        uint32_t vv[3] = {p->vid[p->crep[B]], p->vid[p->crep[la]], p->vid[p->crep[lb]]};
+        if (!tri_ok(p, had ? o : NULL, nw, vv, &qnew))
+            return 0;
+    }
+    return !(qnew < p->a->dp.min_aspect && qnew < qold);
+}
+
+/* An oriented triangle rotated to start at its smallest index (so equal triangles compare
+ * equal), into t; 0 when two corners coincide. */
+static int canon_tri(uint32_t a, uint32_t b, uint32_t c, uint32_t *t)
+{
+    if (a == b || b == c || a == c)
+        return 0;
+    if (a < b && a < c)
+        t[0] = a, t[1] = b, t[2] = c;
+    else if (b < a && b < c)
+        t[0] = b, t[1] = c, t[2] = a;
+    else
+        t[0] = c, t[1] = a, t[2] = b;
+    return 1;
+}
+
+static int tri_cmp(const void *x, const void *y)
+{
+    const uint32_t *a = x, *b = y;
+    for (int i = 0; i < 3; i++)
+        if (a[i] != b[i])
+            return a[i] < b[i] ? -1 : 1;
+    return 0;
+}
+
+/* Does moving u from A to B leave level k+2's triangles as they are? Level k+1's triangles
+ * at u change (the local rules vouch for level k+1); mapped one level further they must
+ * give the same triangles, so that the coarser levels' clusterings, valid for the old
+ * level-(k+1) mesh, stay valid (they are adapted by their own passes). Always true when A
+ * and B share their level-(k+2) cluster. */
+static int coarser_unchanged(const rpl_pass *p, uint32_t u, uint32_t A, uint32_t B)
+{
+    const rpl_adapter *a = p->a;
+    if (p->k + 2 >= a->nlevels)
+        return 1;
+    const uint32_t *up = a->par[p->k + 1];
+    if (up[A] == up[B])
+        return 1;
+    const rpl_topology *T = p->T;
+    uint32_t nt = T->vt_start[u + 1] - T->vt_start[u];
+    uint32_t *o = a->scratch, *nw = a->scratch + 3 * (size_t)nt, no = 0, nn = 0;
+    for (uint32_t i = T->vt_start[u]; i < T->vt_start[u + 1]; i++) {
+        const uint32_t *tr = p->tris + 3 * (size_t)T->vt[i];
+        uint32_t c = tr[0] == u ? 0 : tr[1] == u ? 1 : 2;
+        uint32_t la = p->lab[tr[(c + 1) % 3]], lb = p->lab[tr[(c + 2) % 3]];
+        uint32_t t3[3];
+        if (la != lb && la != A && lb != A && canon_tri(up[A], up[la], up[lb], t3))
+            memcpy(o + 3 * no++, t3, sizeof t3);
+        if (la != lb && la != B && lb != B && canon_tri(up[B], up[la], up[lb], t3))
+            memcpy(nw + 3 * nn++, t3, sizeof t3);
+    }
+    if (no != nn)
+        return 0;
+    qsort(o, no, 3 * sizeof *o, tri_cmp);
+    qsort(nw, nn, 3 * sizeof *nw, tri_cmp);
+    return memcmp(o, nw, 3 * (size_t)no * sizeof *o) == 0;
+}
+
+int rpl_adapt_swap_ok(rpl_pass *p, uint32_t u, uint32_t B)
+{
+    rpl_adapter *a = p->a;
+    uint32_t A = p->lab[u];
+    int ub = bnd(p, u);
+    if (ub) {
+        uint32_t nx, pv;
+        if (!rpl_topology_boundary_neighbours(p->T, u, &nx, &pv))
+            return 0;
+        uint32_t ln = p->lab[nx], lp = p->lab[pv];
+        if (!((ln == A && lp == B) || (ln == B && lp == A)))
+            return 0;
+    }
+    if (!coarser_unchanged(p, u, A, B))
+        return 0;
+    uint32_t *R = a->runs, m;
+    if (!ring_runs(p, u, u, NONE, NULL, R, &m))
+        return 0;
+    if (m < (ub ? 2u : 3u))
+        return 0;
+    uint32_t d;
+    const uint32_t *r = rpl_topology_ring(p->T, u, &d);
+    uint32_t only[2] = {A, B};
+    for (uint32_t i = 0; i < d; i++) {
+        uint32_t mm;
+        if (!ring_runs(p, r[i], u, B, only, NULL, &mm))
+            return 0;
+    }
+    uint32_t oa[2], ob[2];
+    if (!link_ok(p, u, A, R, m, ub, oa) || !link_ok(p, u, B, R, m, ub, ob))
+        return 0;
+    /* valences after the move */
+    uint32_t maxv = a->dp.max_valence;
+    uint32_t cl[4] = {A, B, ob[0], ob[1]};
+    for (int i = 0; i < 4; i++) {
+        uint32_t X = cl[i];
+        if (X == OMEGA || (i >= 2 && (X == A)))
+            continue;
+        int xb;
+        uint32_t da = degree_after(p, X, u, A, B, &xb);
+        if (da < (xb ? 2u : 3u))
+            return 0;
+        if (da > maxv) {
+            int xb0;
+            uint32_t db = degree_after(p, X, u, A, NONE, &xb0);
+            if (da > db)
+                return 0;
+        }
+    }
+    return swap_geometry_ok(p, u, A, B);
+}
+
+/* The coarse triangles around C with its representative at r2. */
+static int rep_ok(const rpl_pass *p, uint32_t C, uint32_t r2)
+{
+    const rpl_topology *T = p->T;
+    double qold = 2.0, qnew = 2.0;
+    for (uint32_t m = p->mhead[C]; m != NONE; m = p->mnext[m])
+        for (uint32_t i = T->vt_start[m]; i < T->vt_start[m + 1]; i++) {
+            const uint32_t *tr = p->tris + 3 * (size_t)T->vt[i];
+            uint32_t c = tr[0] == m ? 0 : tr[1] == m ? 1 : 2;
+            uint32_t la = p->lab[tr[(c + 1) % 3]], lb = p->lab[tr[(c + 2) % 3]];
+            if (la == lb || la == C || lb == C)
+                continue;
+            const double *o[3] = {cpos(p, C), cpos(p, la), cpos(p, lb)};
+            double q = tri_quality_of(o);
+            if (q < qold)
+                qold = q;
+            const double *nw[3] = {ppos(p, r2), o[1], o[2]};
+            uint32_t vv[3] = {p->vid[r2], p->vid[p->crep[la]], p->vid[p->crep[lb]]};
+            if (!tri_ok(p, o, nw, vv, &qnew))
+                return 0;
+        }
+    return !(qnew < p->a->dp.min_aspect && qnew < qold);
+}
+
+/* Can u move at all? (not locked, not a representative, not next to a frozen cluster) */
+static int movable(const rpl_pass *p, uint32_t u)
+{
+    uint32_t A = p->lab[u];
+    if (p->crep[A] == u || (p->a->lock[p->vid[u]] & RPL_LOCK_KEEP) ||
+        (p->T->vflags[u] & (RPL_VF_NONMANIFOLD | RPL_VF_UNREFERENCED)) || p->frozen[A])
+        return 0;
+    uint32_t d;
+    const uint32_t *r = rpl_topology_ring(p->T, u, &d);
+    for (uint32_t i = 0; i < d; i++)
+        if (p->frozen[p->lab[r[i]]])
+            return 0;
+    return 1;
+}
+
+/* Insertion into the candidate list, best first: (gain desc, target asc). */
+static void cand_insert(rpl_cand *c, uint32_t *nc, double g, uint32_t target)
+{
+    uint32_t j = (*nc)++;
+    while (j > 0 && (c[j - 1].cost < g || (c[j - 1].cost == g && c[j - 1].u > target))) {
+        c[j] = c[j - 1];
+        j--;
+    }
+    c[j].cost = g;
+    c[j].u = target;
+}
+
+/* u's best valid swap (cost = -gain) into *out; 0 when none beats the threshold. */
+static int eval_swap(rpl_pass *p, uint32_t u, rpl_cand *out)
+{
+    if (!movable(p, u))
+        return 0;
+    rpl_adapter *a = p->a;
+    uint32_t A = p->lab[u], d, nc = 0;
+    const uint32_t *r = rpl_topology_ring(p->T, u, &d);
+    uint32_t t = rpl_adapt_token(&a->tok3, a->mark3, a->n0);
+    for (uint32_t i = 0; i < d; i++) {
+        uint32_t B = p->lab[r[i]];
+        if (B == A || a->mark3[B] == t)
+            continue;
+        a->mark3[B] = t;
+        double g = rpl_adapt_gain_swap(p, u, A, B);
+        if (g > p->thr && !isnan(g))
+            cand_insert(a->cands, &nc, g, B);
+    }
+    for (uint32_t i = 0; i < nc; i++) {
+        rpl_cand c = a->cands[i];
+        if (rpl_adapt_swap_ok(p, u, c.u)) {
+            out->cost = -c.cost;
+            out->v = u;
+            out->u = c.u;
+            return 1;
+        }
+        p->st->rejected++;
+    }
+    return 0;
+}
+
+/* C's best valid representative change into *out (v = n + C). */
+static int eval_rep(rpl_pass *p, uint32_t C, rpl_cand *out)
+{
+    rpl_adapter *a = p->a;
+    uint32_t r = p->crep[C];
+    if (p->frozen[C] || (a->lock[p->vid[r]] & RPL_LOCK_KEEP))
+        return 0;
+    int need_b = p->cbnd[C] > 0;
+    uint32_t nc = 0;
+    for (uint32_t m = p->mhead[C]; m != NONE; m = p->mnext[m]) {
+        if (m == r || (need_b && !bnd(p, m)))
+            continue;
+        double g = gain_rep(p, C, m);
+        if (g > p->thr && !isnan(g))
+            cand_insert(a->cands, &nc, g, m);
+    }
+    for (uint32_t i = 0; i < nc; i++) {
+        rpl_cand c = a->cands[i];
+        if (rep_ok(p, C, c.u)) {
+            out->cost = -c.cost;
+            out->v = p->n + C;
+            out->u = c.u;
+            return 1;
+        }
+        p->st->rejected++;
+    }
+    return 0;
+}
+
+static int push_swap(rpl_pass *p, uint32_t u)
+{
+    rpl_cand c;
+    p->a->stamp[u]++;
+    if (!eval_swap(p, u, &c))
+        return 0;
+    c.stamp = p->a->stamp[u];
+    return rpl_cand_heap_push(&p->a->heap, &c);
+}
+
+static int push_rep(rpl_pass *p, uint32_t C)
+{
+    rpl_cand c;
+    p->a->stamp[p->n + C]++;
+    if (!eval_rep(p, C, &c))
+        return 0;
+    c.stamp = p->a->stamp[p->n + C];
+    return rpl_cand_heap_push(&p->a->heap, &c);
+}
+
+void rpl_adapt_member_remove(rpl_pass *p, uint32_t x)
+{
+    uint32_t c = p->lab[x];
+    if (p->mprev[x] != NONE)
+        p->mnext[p->mprev[x]] = p->mnext[x];
+    else
+        p->mhead[c] = p->mnext[x];
+    if (p->mnext[x] != NONE)
+        p->mprev[p->mnext[x]] = p->mprev[x];
+    p->cbnd[c] -= (uint32_t)bnd(p, x);
+}
+
+void rpl_adapt_member_add(rpl_pass *p, uint32_t x, uint32_t c)
+{
+    p->lab[x] = c;
+    p->mprev[x] = NONE;
+    p->mnext[x] = p->mhead[c];
+    if (p->mhead[c] != NONE)
+        p->mprev[p->mhead[c]] = x;
+    p->mhead[c] = x;
+    p->cbnd[c] += (uint32_t)bnd(p, x);
+}
+
+/* Moves the quadric q from node x to node y on level j and every coarser level where their
+ * ancestors differ. */
+void rpl_adapt_move_quadric(rpl_pass *p, const rpl_quadric *q, uint32_t x, uint32_t y)
+{
+    rpl_adapter *a = p->a;
+    for (uint32_t j = p->k + 1;; j++) {
+        if (x == y)
+            break;
+        quadric_sub(a->Qw + a->off[j] + x, q);
+        rpl_quadric_add(a->Qw + a->off[j] + y, q);
+        if (j + 1 >= a->nlevels)
+            break;
+        x = a->par[j][x];
+        y = a->par[j][y];
+    }
+}
+
+static int apply_swap(rpl_pass *p, uint32_t u, uint32_t B)
+{
+    uint32_t A = p->lab[u];
+    rpl_adapt_move_quadric(p, &p->Qk[u], A, B);
+    rpl_adapt_member_remove(p, u);
+    rpl_adapt_member_add(p, u, B);
+    p->st->swaps++;
+    uint32_t d;
+    const uint32_t *r = rpl_topology_ring(p->T, u, &d);
+    if (push_swap(p, u))
+        return -1;
+    for (uint32_t i = 0; i < d; i++)
+        if (push_swap(p, r[i]))
+            return -1;
+    if (push_rep(p, A) || push_rep(p, B))
+        return -1;
+    return 0;
+}
+
+/* Sets C's representative to r2, with the working vids of the chain above. */
+void rpl_adapt_set_rep(rpl_pass *p, uint32_t C, uint32_t r2)
+{
+    rpl_adapter *a = p->a;
+    p->crep[C] = r2;
+    uint32_t node = C, v = p->vid[r2];
+    for (uint32_t j = p->k + 1;; j++) {
+        a->vw[a->off[j] + node] = v;
+        if (j + 1 >= a->nlevels || !a->isr[j][node])
+            break;
+        node = a->par[j][node];
+    }
+}
+
+static int apply_rep(rpl_pass *p, uint32_t C, uint32_t r2)
+{
+    rpl_adapt_set_rep(p, C, r2);
+    p->st->rep_changes++;
+    for (uint32_t m = p->mhead[C]; m != NONE; m = p->mnext[m]) {
+        if (push_swap(p, m))
+            return -1;
+        uint32_t d;
+        const uint32_t *r = rpl_topology_ring(p->T, m, &d);
+        for (uint32_t i = 0; i < d; i++)
+            if (p->lab[r[i]] != C && push_swap(p, r[i]))
+                return -1;
+    }
+    return push_rep(p, C);
+}
+
+/* Sets up the pass on level k (members, representatives, flags, threshold). */
+static void pass_init(rpl_adapter *a, uint32_t k, rpl_pass *p, rpl_adapt_stats *st)
+{
+    memset(p, 0, sizeof *p);
+    p->a = a;
+    p->k = k;
+    p->st = st;
+    const rpl_level *L = &a->H.levels[k], *N = &a->H.levels[k + 1];
+    p->n = L->nverts;
+    p->nc = N->nverts;
+    p->vid = L->vid;
+    p->tris = L->tris;
+    p->T = k == 0 ? &a->t0 : &a->tl[k];
+    p->lab = a->par[k];
+    p->Qk = a->Qw + a->off[k];
+    p->crep = a->crep;
+    p->mhead = a->mhead;
+    p->mnext = a->mnext;
+    p->mprev = a->mprev;
+    p->cbnd = a->cbnd;
+    p->frozen = a->frozen;
+    for (uint32_t c = 0; c < p->nc; c++) {
+        p->crep[c] = N->rep[c];
+        p->mhead[c] = NONE;
+        p->cbnd[c] = 0;
+        p->frozen[c] = (p->T->vflags[N->rep[c]] & RPL_VF_NONMANIFOLD) != 0;
+    }
+    /* the clusters of a non-manifold vertex's neighbours too: their coarse edges and
+     * triangles stay as the build made them, so the non-manifold vertex's star stays
+     * intact on the coarser levels as well */
+    for (uint32_t c = 0; c < p->nc; c++)
+        if (p->T->vflags[N->rep[c]] & RPL_VF_NONMANIFOLD) {
+            uint32_t d;
+            const uint32_t *r = rpl_topology_ring(p->T, N->rep[c], &d);
+            for (uint32_t i = 0; i < d; i++)
+                p->frozen[p->lab[r[i]]] |= 2;
+        }
+    for (uint32_t x = p->n; x-- > 0;) {
+        uint32_t c = p->lab[x];
+        rpl_adapt_member_add(p, x, c);
+    }
+    p->thr = a->ap.min_gain * level_error(a, k + 1);
+}
+
+/* Writes the pass's representatives back into isr[k]. */
+void rpl_adapt_pass_finish(rpl_pass *p)
+{
+    uint8_t *isr = p->a->isr[p->k];
+    for (uint32_t x = 0; x < p->n; x++)
+        isr[x] = p->crep[p->lab[x]] == x;
+}
+
+/* Sweeps: all candidates into the heap, then pop and apply until the heap runs dry; a new
+ * sweep finds what the earlier moves made possible (candidates refused or below the
+ * threshold when they were last scored), until a sweep applies nothing or the budget is
+ * spent. */
+static int run_pass(rpl_pass *p)
+{
+    rpl_adapter *a = p->a;
+    uint64_t budget = (uint64_t)a->ap.max_passes * p->n, done = 0;
+    uint64_t pops = 0, maxpops = 16 * budget + 1024;
+    for (uint32_t sweep = 0; sweep < a->ap.max_sweeps && done < budget; sweep++) {
+        rpl_cand_heap_clear(&a->heap);
+        for (uint32_t u = 0; u < p->n; u++)
+            if (push_swap(p, u))
+                return -1;
+        for (uint32_t c = 0; c < p->nc; c++)
+            if (push_rep(p, c))
+                return -1;
+        uint64_t before = done;
+        rpl_cand e, c;
+        while (done < budget && pops++ < maxpops && rpl_cand_heap_pop(&a->heap, &e) == 0) {
+            if (e.stamp != a->stamp[e.v])
+                continue;
+            int is_rep = e.v >= p->n;
+            a->stamp[e.v]++;
+            int ok = is_rep ? eval_rep(p, e.v - p->n, &c) : eval_swap(p, e.v, &c);
+            if (!ok)
+                continue;
+            if (c.u != e.u || c.cost != e.cost) {
+                c.stamp = a->stamp[e.v];
+                if (rpl_cand_heap_push(&a->heap, &c))
+                    return -1;
+                continue;
+            }
+            if (is_rep ? apply_rep(p, e.v - p->n, e.u) : apply_swap(p, e.v, e.u))
+                return -1;
+            done++;
+        }
+        if (done == before)
+            break;
+    }
+    return 0;
+}
+
+/* One level: pass, teleports, rebuild, check; undone when the check fails. */
+static int improve_level(rpl_adapter *a, uint32_t k, rpl_adapt_stats *st)
+{
+    for (uint32_t j = k; j + 1 < a->nlevels; j++) {
+        memcpy(a->bpar[j], a->par[j], (size_t)a->size[j] * sizeof **a->par);
+        memcpy(a->bisr[j], a->isr[j], a->size[j]);
+    }
+    aggregate(a, k == 0 ? 0 : k);
+    rpl_pass p;
+    pass_init(a, k, &p, st);
+    if (run_pass(&p))
+        return RPL_ERR_NOMEM;
+    if (a->ap.teleport) {
+        int st2 = rpl_adapt_teleport(&p, a->ap.max_teleports);
+        if (st2)
+            return st2;
+    }
+    rpl_adapt_pass_finish(&p);
+    int st3 = rebuild_from(a, k), ok = 0;
+    if (st3 == RPL_OK)
+        st3 = check_levels(a, k, &ok);
+    if (st3 == RPL_ERR_NOMEM)
+        return st3;
+    if (st3 || !ok) {
+        st->reverted++;
+        for (uint32_t j = k; j + 1 < a->nlevels; j++) {
+            memcpy(a->par[j], a->bpar[j], (size_t)a->size[j] * sizeof **a->par);
+            memcpy(a->isr[j], a->bisr[j], a->size[j]);
+        }
+        int s = rebuild_from(a, k);
+        if (s == RPL_OK)
+            s = check_levels(a, k, &ok);
+        if (s)
+            return s;
+    }
+    return RPL_OK;
+}
+
+/* ---------------------------------------------------------------- API */
+
+void rpl_adapter_free(rpl_adapter *a)
+{
+    if (!a)
+        return;
+    for (uint32_t j = 0; j < a->nlevels; j++) {
+        if (a->par) {
+            free(a->par[j]);
+            free(a->bpar[j]);
+        }
+        if (a->isr) {
+            free(a->isr[j]);
+            free(a->bisr[j]);
+        }
+        if (a->tl)
+            rpl_topology_free(&a->tl[j]);
+    }
+    free(a->par);
+    free(a->bpar);
+    free(a->isr);
+    free(a->bisr);
+    free(a->tl);
+    free(a->size);
+    free(a->off);
+    rpl_topology_free(&a->t0);
+    rpl_hierarchy_free(&a->H);
+    free(a->tris0);
+    free(a->lock);
+    free(a->P);
+    free(a->VN);
+    free(a->Q0);
+    free(a->Qw);
+    free(a->vw);
+    free(a->crep);
+    free(a->mhead);
+    free(a->mnext);
+    free(a->mprev);
+    free(a->cbnd);
+    free(a->frozen);
+    free(a->stamp);
+    free(a->mark1);
+    free(a->mark2);
+    free(a->mark3);
+    free(a->runs);
+    free(a->cands);
+    free(a->scratch);
+    rpl_cand_heap_free(&a->heap);
+    free(a);
+}
+
+static int params_ok(const rpl_adapt_params *p)
+{
+    return p->min_gain >= 0.0 && isfinite(p->min_gain) && p->max_passes >= 1 && p->max_sweeps >= 1;
+}
+
+int rpl_adapter_create(rpl_adapter **out, const rpl_hierarchy *h, const uint32_t *tris,
+                       uint32_t ntris, uint32_t nverts, const float *ref_xyz,
+                       const rpl_decimate_params *dp, const rpl_adapt_params *ap,
+                       rpl_diag *diag)
+{
+    if (out)
+        *out = NULL;
+    rpl_adapt_params defp;
+    if (!ap) {
+        rpl_adapt_default_params(&defp);
+        ap = &defp;
+    }
+    if (!out || !h || !dp || (ntris && !tris) || !nverts || !ref_xyz || !h->nlevels ||
+        h->levels[0].nverts != nverts || !params_ok(ap))
+        return rpl_fail(diag, RPL_ERR_INVALID_ARG, RPL_NOWHERE,
+                        "adapt: missing arguments, parameters out of range (min_gain >= 0, "
+                        "max_passes >= 1) or a hierarchy of another mesh");
+    int st = rpl_hierarchy_validate(h, diag);
+    if (st)
+        return st;
+    for (size_t i = 0; i < 3 * (size_t)nverts; i++)
+        if (!isfinite(ref_xyz[i])) {
+            rpl_place at = {-1, -1, -1, -1, (int64_t)(i / 3)};
+            return rpl_fail(diag, RPL_ERR_NONFINITE, at,
+                            "adapt: reference vertex %zu: coordinate is NaN or infinite", i / 3);
+        }
+    rpl_adapter *a = calloc(1, sizeof *a);
+    if (!a)
+        return rpl_fail(diag, RPL_ERR_NOMEM, RPL_NOWHERE, "adapt: out of memory");
+    a->n0 = nverts;
+    a->ntris0 = ntris;
+    a->dp = *dp;
+    a->ap = *ap;
+    uint32_t L = h->nlevels;
+    a->nlevels = L;
+    size_t n0 = nverts, tot = 0;
+    a->tris0 = malloc((ntris ? 3 * (size_t)ntris : 1) * sizeof *a->tris0);
+    a->par = calloc(L, sizeof *a->par);
+    a->bpar = calloc(L, sizeof *a->bpar);
+    a->isr = calloc(L, sizeof *a->isr);
+    a->bisr = calloc(L, sizeof *a->bisr);
+    a->tl = calloc(L, sizeof *a->tl);
+    a->size = calloc(L, sizeof *a->size);
+    a->off = calloc(L + 1, sizeof *a->off);
+    if (!a->tris0 || !a->par || !a->bpar || !a->isr || !a->bisr || !a->tl || !a->size ||
+        !a->off)
+        goto nomem;
+    if (ntris)
+        memcpy(a->tris0, tris, 3 * (size_t)ntris * sizeof *tris);
+    for (uint32_t j = 0; j < L; j++) {
+        a->size[j] = h->levels[j].nverts;
+        a->off[j] = tot;
+        tot += a->size[j];
+    }
+    a->off[L] = tot;
+    for (uint32_t j = 0; j + 1 < L; j++) {
+        size_t n = a->size[j] ? a->size[j] : 1;
+        a->par[j] = malloc(n * sizeof **a->par);
+        a->bpar[j] = malloc(n * sizeof **a->bpar);
+        a->isr[j] = malloc(n);
+        a->bisr[j] = malloc(n);
+        if (!a->par[j] || !a->bpar[j] || !a->isr[j] || !a->bisr[j])
+            goto nomem;
+        memcpy(a->par[j], h->levels[j].parent, a->size[j] * sizeof **a->par);
+        for (uint32_t x = 0; x < a->size[j]; x++)
+            a->isr[j][x] = (uint8_t)rpl_hierarchy_is_even(h, j + 1, x);
+    }
+    a->lock = malloc(n0);
+    a->P = malloc(3 * n0 * sizeof *a->P);
+    a->VN = malloc(3 * n0 * sizeof *a->VN);
+    a->Q0 = malloc(n0 * sizeof *a->Q0);
+    a->Qw = malloc(tot * sizeof *a->Qw);
+    a->vw = malloc(tot * sizeof *a->vw);
+    a->crep = malloc(n0 * sizeof *a->crep);
+    a->mhead = malloc(n0 * sizeof *a->mhead);
+    a->mnext = malloc(n0 * sizeof *a->mnext);
+    a->mprev = malloc(n0 * sizeof *a->mprev);
+    a->cbnd = malloc(n0 * sizeof *a->cbnd);
+    a->frozen = malloc(n0);
+    a->stamp = calloc(2 * n0, sizeof *a->stamp);
+    a->mark1 = calloc(n0, sizeof *a->mark1);
+    a->mark2 = calloc(n0, sizeof *a->mark2);
+    a->mark3 = calloc(n0, sizeof *a->mark3);
+    a->runs = malloc(n0 * sizeof *a->runs);
+    a->cands = malloc(n0 * sizeof *a->cands);
+    /* rebuild_from's permutations (3 * n0) or coarser_unchanged's triangles (6 per
+     * triangle at a vertex, at most 6 * ntris) */
+    a->scratch = malloc((3 * n0 + 6 * (size_t)ntris) * sizeof *a->scratch);
+    if (!a->lock || !a->P || !a->VN || !a->Q0 || !a->Qw || !a->vw || !a->crep || !a->mhead ||
+        !a->mnext || !a->mprev || !a->cbnd || !a->frozen || !a->stamp || !a->mark1 ||
+        !a->mark2 || !a->mark3 || !a->runs || !a->cands || !a->scratch)
+        goto nomem;
+    st = rpl_hierarchy_init(&a->H, a->tris0, ntris, nverts);
+    if (st)
+        goto fail;
+    st = rpl_topology_build(&a->t0, a->H.levels[0].tris, a->H.levels[0].ntris, nverts, NULL);
+    if (st)
+        goto fail;
+    rpl_decimate_center(ref_xyz, nverts, a->P);
+    rpl_decimate_locks(&a->t0, a->P, dp, a->lock);
+    int ok;
+    st = rebuild_from(a, 0);
+    if (st == RPL_OK)
+        st = check_levels(a, 0, &ok);
+    if (st)
+        goto fail;
+    *out = a;
+    return RPL_OK;
+nomem:
+    st = RPL_ERR_NOMEM;
+fail:
+    rpl_adapter_free(a);
+    return rpl_fail(diag, st, RPL_NOWHERE, "adapt: %s", rpl_strerror(st));
+}
+
+int rpl_adapter_improve(rpl_adapter *a, const float *xyz, rpl_adapt_stats *st)
+{
+    if (!a || !xyz)
+        return RPL_ERR_INVALID_ARG;
+    rpl_adapt_stats local;
+    if (!st) {
+        memset(&local, 0, sizeof local);
+        st = &local;
+    }
+    int s = load_frame(a, xyz);
+    if (s)
+        return s;
+    st->error_before += total_error(a);
+    for (uint32_t k = 0; k + 1 < a->nlevels; k++) {
+        s = improve_level(a, k, st);
+        if (s)
+            return s;
+    }
+    st->error_after += total_error(a);
+    return RPL_OK;
+}
+
+int rpl_adapter_get(const rpl_adapter *a, rpl_hierarchy *out, rpl_diag *diag)
+{
+    if (!a || !out)
+        return rpl_fail(diag, RPL_ERR_INVALID_ARG, RPL_NOWHERE, "adapt: no adapter or output");
+    int st = rpl_hierarchy_from_parents(out, a->tris0, a->ntris0, a->n0, a->nlevels,
+                                        (const uint32_t *const *)a->par,
+                                        (const uint8_t *const *)a->isr, diag);
+    if (st)
+        return st;
+    st = rpl_hierarchy_validate(out, diag);
+    if (st)
+        rpl_hierarchy_free(out);
+    return st;
+}
+
+int rpl_adapter_error(rpl_adapter *a, const rpl_hierarchy *h, const float *xyz, double *err)
+{
+    if (!a || !h || !xyz || !err || !h->nlevels || h->levels[0].nverts != a->n0)
+        return RPL_ERR_INVALID_ARG;
+    int s = load_frame(a, xyz);
+    if (s)
+        return s;
+    /* ping-pong between two n0-sized arrays: the quadrics of level j-1 and of level j */
+    rpl_quadric *qa = a->Q0, *qb = a->Qw;
+    double e = 0.0;
+    for (uint32_t j = 1; j < h->nlevels; j++) {
+        const rpl_level *F = &h->levels[j - 1], *C = &h->levels[j];
+        memset(qb, 0, (size_t)C->nverts * sizeof *qb);
+        for (uint32_t x = 0; x < F->nverts; x++)
+            rpl_quadric_add(&qb[F->parent[x]], &qa[x]);
+        for (uint32_t c = 0; c < C->nverts; c++)
+            e += rpl_quadric_eval(&qb[c], a->P + 3 * (size_t)C->vid[c]);
+        rpl_quadric *t = qa;
+        qa = qb;
+        qb = t;
+    }
+    *err = e;
+    return RPL_OK;
+}

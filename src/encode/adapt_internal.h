@@ -1,0 +1,71 @@
+/* Internal to the adapter (adapt.c, teleport.c): its state and one level's pass. Not for
+ * other modules: use encode/adapt.h. */
+#ifndef RPL_ENCODE_ADAPT_INTERNAL_H
+#define RPL_ENCODE_ADAPT_INTERNAL_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "common/hierarchy.h"
+#include "common/topology.h"
+#include "encode/adapt.h"
+#include "encode/heap.h"
+#include "encode/quadric.h"
+
+struct rpl_adapter {
+    uint32_t n0, ntris0;
+    uint32_t *tris0;          /* 3*ntris0: the input triangles as given */
+    rpl_decimate_params dp;
+    rpl_adapt_params ap;
+    uint8_t *lock;            /* n0: RPL_LOCK_* of each input vertex (reference frame) */
+    rpl_topology t0;          /* level 0 */
+    uint32_t nlevels;
+    uint32_t *size;           /* nlevels: level sizes (constant) */
+    size_t *off;              /* nlevels+1: offsets of each level in Qw, vw */
+    uint32_t **par, **bpar;   /* steps 0..L-2: the compact form and its backup for undo */
+    uint8_t **isr, **bisr;
+    rpl_hierarchy H;          /* built from par / isr */
+    rpl_topology *tl;         /* nlevels: tl[j] the topology of H.levels[j], j >= 1 */
+    /* the current frame */
+    double *P, *VN;           /* 3*n0: centred positions, unit vertex normals */
+    rpl_quadric *Q0;          /* n0: M_0 quadrics */
+    double area;
+    rpl_quadric *Qw;          /* per level and node: cluster quadrics (sum of M_0 below) */
+    uint32_t *vw;             /* per level and node: original index of its position */
+    /* pass scratch */
+    uint32_t *crep, *mhead, *mnext, *mprev, *cbnd;
+    uint8_t *frozen;
+    uint32_t *stamp;          /* 2*n0: heap entry versions (vertices, then clusters) */
+    uint32_t *mark1, *mark2, *mark3, tok1, tok2, tok3;
+    uint32_t *runs;
+    rpl_cand *cands;
+    uint32_t *scratch;        /* 3*n0 + 6*ntris0 */
+    rpl_cand_heap heap;
+};
+
+/* One level's pass: level-k vertices clustered into level-(k+1) nodes. */
+typedef struct rpl_pass {
+    rpl_adapter *a;
+    rpl_adapt_stats *st;
+    uint32_t k, n, nc;
+    const uint32_t *vid, *tris; /* level k */
+    const rpl_topology *T;      /* level k */
+    uint32_t *lab;              /* n: node of each vertex (a->par[k]) */
+    rpl_quadric *Qk;            /* n: quadrics of the level-k vertices */
+    uint32_t *crep;             /* nc: representative (level-k vertex) of each node */
+    uint32_t *mhead, *mnext, *mprev; /* member lists */
+    uint32_t *cbnd;             /* nc: boundary members per node */
+    uint8_t *frozen;            /* nc: holds a non-manifold vertex */
+    double thr;                 /* minimum gain */
+} rpl_pass;
+
+uint32_t rpl_adapt_token(uint32_t *tok, uint32_t *mark, size_t n);
+double rpl_adapt_gain_swap(const rpl_pass *p, uint32_t u, uint32_t A, uint32_t B);
+int rpl_adapt_swap_ok(rpl_pass *p, uint32_t u, uint32_t B);
+void rpl_adapt_member_remove(rpl_pass *p, uint32_t x);
+void rpl_adapt_member_add(rpl_pass *p, uint32_t x, uint32_t c);
+void rpl_adapt_move_quadric(rpl_pass *p, const rpl_quadric *q, uint32_t x, uint32_t y);
+void rpl_adapt_set_rep(rpl_pass *p, uint32_t C, uint32_t r2);
+void rpl_adapt_pass_finish(rpl_pass *p);
+
+#endif
