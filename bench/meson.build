@@ -96,3 +96,9 @@ if encoder and not fuzz
     meson.project_source_root() / '..' / 'shared' / 'data', '-o',
     meson.project_build_root() / 'bench-out'])
 endif
+
+# Hierarchy adaptation: per-frame improve time, operations, error (bench_adapt ANIM [FRAMES]
+# [TELEPORT] [REPEATS]).
+if encoder
+  bench_adapt = executable('bench_adapt', 'bench_adapt.c', dependencies: ripple_static_dep)
+endif
