@@ -3,7 +3,7 @@
  * Euler characteristic, boundary loops, components, non-manifold and unreferenced vertices)
  * and keeps the locked vertices even; the safety net never fires; on a morph with strong
  * tangential stretch the adapted hierarchy's error falls far below the static one's, and
- * teleportation lowers it further; the same inputs give the same hierarchies. The
+ * teleportation lowers it further (both by measured factors, asserted with margin); the same inputs give the same hierarchies. The
  * sequences are synthetic (built here): an open grid sheared along itself, a closed sphere
  * morphing into an elongated bumpy shape, a torus, and a bowtie (two grids sharing a
  * vertex, a non-manifold vertex). */
@@ -25,9 +25,11 @@
 
 #define PI 3.14159265358979323846
 /* Last-frame error of the adapted over the static hierarchy on the morph: measured 0.589
- * (swaps and representative changes; a fresh decimation of the last frame reaches 0.38),
- * asserted with margin. */
+ * with swaps and representative changes alone (a fresh decimation of the last frame
+ * reaches 0.38), asserted with margin; teleportation then halves it (measured 0.297 / 0.589
+ * = 0.50), asserted as below TELEPORT_RATIO times the swaps-only error. */
 #define MORPH_RATIO 0.75
+#define TELEPORT_RATIO 0.75
 
 /* A connectivity with nframes frames, owned. */
 typedef struct seq {
@@ -345,7 +347,7 @@ static void test_morph_error(void **state)
     report("morph, teleport", &st1, es1, ea1);
     assert_true(es0 == es1);
     assert_true(ea0 < MORPH_RATIO * es0);
-    assert_true(ea1 <= ea0);
+    assert_true(ea1 < TELEPORT_RATIO * ea0);
     rpl_hierarchy_free(&g0);
     rpl_hierarchy_free(&g1);
     seq_free(&s);

@@ -296,7 +296,7 @@ static inline uint32_t lab_after(const rpl_pass *p, uint32_t y, uint32_t u, uint
 /* The runs of labels around x (ring order; cyclic unless x is on a boundary), with u
  * relabelled B: their labels into R (at most the ring length), their number into *m.
  * Returns 0 when a label in `only` (or any label when only == NULL) has two runs. */
-static int ring_runs(rpl_pass *p, uint32_t x, uint32_t u, uint32_t B, const uint32_t *only,
+int rpl_adapt_ring_runs(rpl_pass *p, uint32_t x, uint32_t u, uint32_t B, const uint32_t *only,
                      uint32_t *R, uint32_t *m)
 {
     uint32_t d;
@@ -342,7 +342,7 @@ static int ring_runs(rpl_pass *p, uint32_t x, uint32_t u, uint32_t B, const uint
 
 /* Coarse valence of cluster X once u has moved to B (X == A: without u; X == B: with u).
  * *b: whether X then has a boundary member. */
-static uint32_t degree_after(rpl_pass *p, uint32_t X, uint32_t u, uint32_t A, uint32_t B,
+uint32_t rpl_adapt_degree_after(rpl_pass *p, uint32_t X, uint32_t u, uint32_t A, uint32_t B,
                              int *b)
 {
     rpl_adapter *a = p->a;
@@ -369,7 +369,7 @@ static uint32_t degree_after(rpl_pass *p, uint32_t X, uint32_t u, uint32_t A, ui
 }
 
 /* Link condition for the edge U-X in M' (u its own cluster U). R, m: the runs around u. */
-static int link_ok(rpl_pass *p, uint32_t u, uint32_t X, const uint32_t *R, uint32_t m, int ub,
+int rpl_adapt_link_ok(rpl_pass *p, uint32_t u, uint32_t X, const uint32_t *R, uint32_t m, int ub,
                    uint32_t *opp)
 {
     rpl_adapter *a = p->a;
@@ -412,7 +412,7 @@ static int link_ok(rpl_pass *p, uint32_t u, uint32_t X, const uint32_t *R, uint3
 
 /* Geometric rules on one coarse triangle: old corners (o0, o1, o2) (NULL when it did not
  * exist), new corners n0 n1 n2 with their original indices v0 v1 v2 for the normals. */
-static int tri_ok(const rpl_pass *p, const double *const *o, const double *const *nw,
+int rpl_adapt_tri_ok(const rpl_pass *p, const double *const *o, const double *const *nw,
                   const uint32_t *vv, double *qmin)
 {
     const rpl_adapter *a = p->a;
@@ -449,7 +449,7 @@ static double tri_quality_of(const double *const *c)
 }
 
 /* The coarse triangles of u's fine triangles before and after u: A -> B. */
-static int swap_geometry_ok(const rpl_pass *p, uint32_t u, uint32_t A, uint32_t B)
+int rpl_adapt_swap_geometry_ok(const rpl_pass *p, uint32_t u, uint32_t A, uint32_t B)
 {
     const rpl_topology *T = p->T;
     double qold = 2.0, qnew = 2.0;
@@ -470,7 +470,7 @@ static int swap_geometry_ok(const rpl_pass *p, uint32_t u, uint32_t A, uint32_t 
             continue;
         const double *nw[3] = {cpos(p, B), cpos(p, la), cpos(p, lb)};
         uint32_t vv[3] = {p->vid[p->crep[B]], p->vid[p->crep[la]], p->vid[p->crep[lb]]};
-        if (!tri_ok(p, had ? o : NULL, nw, vv, &qnew))
+        if (!rpl_adapt_tri_ok(p, had ? o : NULL, nw, vv, &qnew))
             return 0;
     }
     return !(qnew < p->a->dp.min_aspect && qnew < qold);
@@ -549,7 +549,7 @@ int rpl_adapt_swap_ok(rpl_pass *p, uint32_t u, uint32_t B)
     if (!coarser_unchanged(p, u, A, B))
         return 0;
     uint32_t *R = a->runs, m;
-    if (!ring_runs(p, u, u, NONE, NULL, R, &m))
+    if (!rpl_adapt_ring_runs(p, u, u, NONE, NULL, R, &m))
         return 0;
     if (m < (ub ? 2u : 3u))
         return 0;
@@ -558,11 +558,11 @@ int rpl_adapt_swap_ok(rpl_pass *p, uint32_t u, uint32_t B)
     uint32_t only[2] = {A, B};
     for (uint32_t i = 0; i < d; i++) {
         uint32_t mm;
-        if (!ring_runs(p, r[i], u, B, only, NULL, &mm))
+        if (!rpl_adapt_ring_runs(p, r[i], u, B, only, NULL, &mm))
             return 0;
     }
     uint32_t oa[2], ob[2];
-    if (!link_ok(p, u, A, R, m, ub, oa) || !link_ok(p, u, B, R, m, ub, ob))
+    if (!rpl_adapt_link_ok(p, u, A, R, m, ub, oa) || !rpl_adapt_link_ok(p, u, B, R, m, ub, ob))
         return 0;
     /* valences after the move */
     uint32_t maxv = a->dp.max_valence;
@@ -572,17 +572,17 @@ int rpl_adapt_swap_ok(rpl_pass *p, uint32_t u, uint32_t B)
         if (X == OMEGA || (i >= 2 && (X == A)))
             continue;
         int xb;
-        uint32_t da = degree_after(p, X, u, A, B, &xb);
+        uint32_t da = rpl_adapt_degree_after(p, X, u, A, B, &xb);
         if (da < (xb ? 2u : 3u))
             return 0;
         if (da > maxv) {
             int xb0;
-            uint32_t db = degree_after(p, X, u, A, NONE, &xb0);
+            uint32_t db = rpl_adapt_degree_after(p, X, u, A, NONE, &xb0);
             if (da > db)
                 return 0;
         }
     }
-    return swap_geometry_ok(p, u, A, B);
+    return rpl_adapt_swap_geometry_ok(p, u, A, B);
 }
 
 /* The coarse triangles around C with its representative at r2. */
@@ -603,14 +603,14 @@ static int rep_ok(const rpl_pass *p, uint32_t C, uint32_t r2)
                 qold = q;
             const double *nw[3] = {ppos(p, r2), o[1], o[2]};
             uint32_t vv[3] = {p->vid[r2], p->vid[p->crep[la]], p->vid[p->crep[lb]]};
-            if (!tri_ok(p, o, nw, vv, &qnew))
+            if (!rpl_adapt_tri_ok(p, o, nw, vv, &qnew))
                 return 0;
         }
     return !(qnew < p->a->dp.min_aspect && qnew < qold);
 }
 
 /* Can u move at all? (not locked, not a representative, not next to a frozen cluster) */
-static int movable(const rpl_pass *p, uint32_t u)
+int rpl_adapt_movable(const rpl_pass *p, uint32_t u)
 {
     uint32_t A = p->lab[u];
     if (p->crep[A] == u || (p->a->lock[p->vid[u]] & RPL_LOCK_KEEP) ||
@@ -639,7 +639,7 @@ static void cand_insert(rpl_cand *c, uint32_t *nc, double g, uint32_t target)
 /* u's best valid swap (cost = -gain) into *out; 0 when none beats the threshold. */
 static int eval_swap(rpl_pass *p, uint32_t u, rpl_cand *out)
 {
-    if (!movable(p, u))
+    if (!rpl_adapt_movable(p, u))
         return 0;
     rpl_adapter *a = p->a;
     uint32_t A = p->lab[u], d, nc = 0;
@@ -861,7 +861,7 @@ void rpl_adapt_pass_finish(rpl_pass *p)
  * sweep finds what the earlier moves made possible (candidates refused or below the
  * threshold when they were last scored), until a sweep applies nothing or the budget is
  * spent. */
-static int run_pass(rpl_pass *p)
+int rpl_adapt_run_pass(rpl_pass *p)
 {
     rpl_adapter *a = p->a;
     uint64_t budget = (uint64_t)a->ap.max_passes * p->n, done = 0;
@@ -910,12 +910,16 @@ static int improve_level(rpl_adapter *a, uint32_t k, rpl_adapt_stats *st)
     aggregate(a, k == 0 ? 0 : k);
     rpl_pass p;
     pass_init(a, k, &p, st);
-    if (run_pass(&p))
+    if (rpl_adapt_run_pass(&p))
         return RPL_ERR_NOMEM;
     if (a->ap.teleport) {
+        uint64_t before = st->teleports;
         int st2 = rpl_adapt_teleport(&p, a->ap.max_teleports);
         if (st2)
             return st2;
+        /* the new clusters settle by swaps */
+        if (st->teleports != before && rpl_adapt_run_pass(&p))
+            return RPL_ERR_NOMEM;
     }
     rpl_adapt_pass_finish(&p);
     int st3 = rebuild_from(a, k), ok = 0;
@@ -985,6 +989,7 @@ void rpl_adapter_free(rpl_adapter *a)
     free(a->runs);
     free(a->cands);
     free(a->scratch);
+    free(a->moves);
     rpl_cand_heap_free(&a->heap);
     free(a);
 }
@@ -1082,7 +1087,8 @@ int rpl_adapter_create(rpl_adapter **out, const rpl_hierarchy *h, const uint32_t
     /* rebuild_from's permutations (3 * n0) or coarser_unchanged's triangles (6 per
      * triangle at a vertex, at most 6 * ntris) */
     a->scratch = malloc((3 * n0 + 6 * (size_t)ntris) * sizeof *a->scratch);
-    if (!a->lock || !a->P || !a->VN || !a->Q0 || !a->Qw || !a->vw || !a->crep || !a->mhead ||
+    a->moves = malloc(2 * n0 * sizeof *a->moves);
+    if (!a->moves || !a->lock || !a->P || !a->VN || !a->Q0 || !a->Qw || !a->vw || !a->crep || !a->mhead ||
         !a->mnext || !a->mprev || !a->cbnd || !a->frozen || !a->stamp || !a->mark1 ||
         !a->mark2 || !a->mark3 || !a->runs || !a->cands || !a->scratch)
         goto nomem;

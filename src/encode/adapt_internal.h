@@ -40,6 +40,7 @@ struct rpl_adapter {
     uint32_t *runs;
     rpl_cand *cands;
     uint32_t *scratch;        /* 3*n0 + 6*ntris0 */
+    uint32_t *moves;          /* 2*n0: a teleport's member moves (vertex, from), for undo */
     rpl_cand_heap heap;
 };
 
@@ -67,5 +68,17 @@ void rpl_adapt_member_add(rpl_pass *p, uint32_t x, uint32_t c);
 void rpl_adapt_move_quadric(rpl_pass *p, const rpl_quadric *q, uint32_t x, uint32_t y);
 void rpl_adapt_set_rep(rpl_pass *p, uint32_t C, uint32_t r2);
 void rpl_adapt_pass_finish(rpl_pass *p);
+/* The rules of adapt.c's header comment, shared with teleport.c. */
+int rpl_adapt_movable(const rpl_pass *p, uint32_t u);
+int rpl_adapt_ring_runs(rpl_pass *p, uint32_t x, uint32_t u, uint32_t B, const uint32_t *only,
+                        uint32_t *R, uint32_t *m);
+int rpl_adapt_link_ok(rpl_pass *p, uint32_t u, uint32_t X, const uint32_t *R, uint32_t m,
+                      int ub, uint32_t *opp);
+int rpl_adapt_tri_ok(const rpl_pass *p, const double *const *o, const double *const *nw,
+                     const uint32_t *vv, double *qmin);
+int rpl_adapt_swap_geometry_ok(const rpl_pass *p, uint32_t u, uint32_t A, uint32_t B);
+uint32_t rpl_adapt_degree_after(rpl_pass *p, uint32_t X, uint32_t u, uint32_t A, uint32_t B,
+                                int *b);
+int rpl_adapt_run_pass(rpl_pass *p);
 
 #endif
