@@ -102,3 +102,9 @@ if encoder
   bench_blocks = executable('bench_blocks', 'bench_blocks.c',
     dependencies: [ripple_static_dep, m_dep])
 endif
+
+# Hierarchy adaptation: per-frame improve time, operations, error (bench_adapt ANIM [FRAMES]
+# [TELEPORT] [REPEATS]).
+if encoder
+  bench_adapt = executable('bench_adapt', 'bench_adapt.c', dependencies: ripple_static_dep)
+endif

@@ -1,5 +1,6 @@
 # Encoder-only: building the multilevel hierarchy (docs/pyramid.md, "Hierarchy"), analysis.
 lib_sources += files(
+  'adapt.c',
   'analysis.c',
   'blockplan.c',
   'coefenc.c',
@@ -13,5 +14,6 @@ lib_sources += files(
   'rangeenc.c',
   'transition_write.c',
   'ratecontrol.c',
+  'teleport.c',
   'wmesh.c',
 )
