@@ -230,6 +230,11 @@ int cmd_encode(int argc, char **argv)
         json_double(&j, "max_error_bound", s.max_error_bound);
         json_uint(&j, "clamped", s.clamped);
         json_uint(&j, "blocks", s.blocks);
+        json_uint(&j, "random_access_blocks", s.random_access_blocks);
+        json_uint(&j, "transition_bytes", s.transition_bytes);
+        json_uint(&j, "swaps", s.swaps);
+        json_uint(&j, "rep_changes", s.rep_changes);
+        json_uint(&j, "teleports", s.teleports);
         json_uint(&j, "iframes_bytes", s.iframes_bytes);
         json_uint(&j, "intra_bands", s.intra_bands);
         json_uint(&j, "delta_bands", s.delta_bands);
@@ -259,6 +264,13 @@ int cmd_encode(int argc, char **argv)
                size, bpvf, rpl_bpvf(s.mesh_bytes, nv, nf), rpl_bpvf(s.hierarchy_bytes, nv, nf),
                rpl_bpvf(s.coef_bytes, nv, nf), s.blocks, (unsigned long long)s.iframes_bytes,
                s.long_term_lag ? ", looping motion" : "");
+        if (s.blocks > s.random_access_blocks || s.swaps || s.teleports)
+            printf("  adaptive hierarchy: %u blocks (%u random-access), %llu swaps, %llu "
+                   "representative changes, %llu teleports; hierarchies and transitions %llu "
+                   "bytes\n",
+                   s.blocks, s.random_access_blocks, (unsigned long long)s.swaps,
+                   (unsigned long long)s.rep_changes, (unsigned long long)s.teleports,
+                   (unsigned long long)s.transition_bytes);
         if (s.long_term_lag)
             printf("  long-term prediction: lag %u frames, %llu of %llu bands\n", s.long_term_lag,
                    (unsigned long long)s.long_bands,

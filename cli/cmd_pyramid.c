@@ -7,6 +7,7 @@
 #include <string.h>
 
 #include "common/pyramid.h"
+#include "encode/adapt.h"
 #include "encode/analysis.h"
 #include "encode/decimate.h"
 #include "json.h"
@@ -28,12 +29,18 @@ static const char pyramid_help[] =
     "\n"
     "options:\n" CLI_COMMON_HELP
     "  --frame F           reference frame for the hierarchy and the weights (default 0)\n"
+    "  --hierarchy H       static (default: decimated on frame F) or adaptive (decimated on\n"
+    "                      frame 0, then adapted to every frame up to F by swaps and\n"
+    "                      teleports, as the encoder's --hierarchy adaptive does; reports the\n"
+    "                      quadric error on frame F of both and the operations applied)\n"
+    "  --teleport on|off   with --hierarchy adaptive: vertex teleportation (default on)\n"
     "  --ratio R           fraction of each level's vertices removed per level, in (0, 1)\n"
     "                      (default 0.75)\n"
     "  --min-vertices N    stop before a level would have fewer vertices (default 32)\n"
     "  --export-level K    write level K (0 = input) at the reference frame as an OBJ (-o)\n";
 
-enum { OPT_FRAME = OPT_FIRST_LOCAL, OPT_RATIO, OPT_MIN_VERTICES, OPT_EXPORT_LEVEL };
+enum { OPT_FRAME = OPT_FIRST_LOCAL, OPT_RATIO, OPT_MIN_VERTICES, OPT_EXPORT_LEVEL, OPT_HIER,
+       OPT_TELEPORT };
 
 typedef struct level_stats {
     double worst_aspect;
@@ -168,13 +175,15 @@ int cmd_pyramid(int argc, char **argv)
         {"ratio", required_argument, NULL, OPT_RATIO},
         {"min-vertices", required_argument, NULL, OPT_MIN_VERTICES},
         {"export-level", required_argument, NULL, OPT_EXPORT_LEVEL},
+        {"hierarchy", required_argument, NULL, OPT_HIER},
+        {"teleport", required_argument, NULL, OPT_TELEPORT},
         {NULL, 0, NULL, 0}};
     cli_common c;
     cli_common_init(&c);
     rpl_decimate_params dp;
     rpl_decimate_default_params(&dp);
     uint32_t ref_frame = 0, export_k = 0;
-    int do_export = 0, opt;
+    int do_export = 0, adaptive = 0, teleport = 1, opt;
     optind = 1;
     while ((opt = getopt_long(argc, argv, CLI_COMMON_SHORTOPTS, longopts, NULL)) != -1) {
         char *end;
@@ -194,6 +203,17 @@ int cmd_pyramid(int argc, char **argv)
             if (cli_parse_u32(optarg, &dp.min_vertices) || dp.min_vertices < 1)
                 return cli_usage_error("pyramid", "--min-vertices needs a positive integer, not "
                                        "'%s'", optarg);
+            continue;
+        case OPT_HIER:
+            if (strcmp(optarg, "static") && strcmp(optarg, "adaptive"))
+                return cli_usage_error("pyramid", "--hierarchy is static or adaptive, not '%s'",
+                                       optarg);
+            adaptive = !strcmp(optarg, "adaptive");
+            continue;
+        case OPT_TELEPORT:
+            if (strcmp(optarg, "on") && strcmp(optarg, "off"))
+                return cli_usage_error("pyramid", "--teleport is on or off, not '%s'", optarg);
+            teleport = !strcmp(optarg, "on");
             continue;
         case OPT_EXPORT_LEVEL:
             if (cli_parse_u32(optarg, &export_k))
@@ -247,16 +267,49 @@ int cmd_pyramid(int argc, char **argv)
         st = RPL_ERR_NOMEM;
         goto done;
     }
-    for (uint32_t f = 0; f <= ref_frame && st >= 0; f++)
-        st = rpl_reader_read_frame(r, ref, &d);
-    if (st < 0)
-        goto done;
-    double t0 = cli_now();
+    double t0 = 0, t1 = 0;
     rpl_decimate_stats ds;
-    st = rpl_decimate(&h, m->tris, m->ntris, m->nverts, ref, &dp, &ds, &d);
-    if (st < 0)
-        goto done;
-    double t1 = cli_now();
+    rpl_adapt_stats as;
+    memset(&as, 0, sizeof as);
+    double err_static = 0, err_adapted = 0;
+    if (!adaptive) {
+        for (uint32_t f = 0; f <= ref_frame && st >= 0; f++)
+            st = rpl_reader_read_frame(r, ref, &d);
+        if (st < 0)
+            goto done;
+        t0 = cli_now();
+        st = rpl_decimate(&h, m->tris, m->ntris, m->nverts, ref, &dp, &ds, &d);
+        if (st < 0)
+            goto done;
+        t1 = cli_now();
+    } else {
+        /* the encoder's adaptation: decimate on frame 0, adapt frame by frame up to F */
+        if ((st = rpl_reader_read_frame(r, ref, &d)) < 0)
+            goto done;
+        t0 = cli_now();
+        rpl_hierarchy h0;
+        if ((st = rpl_decimate(&h0, m->tris, m->ntris, m->nverts, ref, &dp, &ds, &d)) < 0)
+            goto done;
+        rpl_adapt_params ap;
+        rpl_adapt_default_params(&ap);
+        ap.teleport = teleport;
+        rpl_adapter *ad = NULL;
+        st = rpl_adapter_create(&ad, &h0, m->tris, m->ntris, m->nverts, ref, &dp, &ap, &d);
+        for (uint32_t f = 1; f <= ref_frame && st >= 0; f++)
+            if ((st = rpl_reader_read_frame(r, ref, &d)) >= 0)
+                st = rpl_adapter_improve(ad, ref, &as);
+        if (st >= 0)
+            st = rpl_adapter_get(ad, &h, &d);
+        if (st >= 0)
+            st = rpl_adapter_error(ad, &h0, ref, &err_static);
+        if (st >= 0)
+            st = rpl_adapter_error(ad, &h, ref, &err_adapted);
+        rpl_adapter_free(ad);
+        rpl_hierarchy_free(&h0);
+        if (st < 0)
+            goto done;
+        t1 = cli_now();
+    }
     st = rpl_pyramid_build(&p, &h, ref, NULL);
     if (st >= 0)
         st = rpl_pyramid_work_init(&w, &p);
@@ -342,10 +395,30 @@ int cmd_pyramid(int argc, char **argv)
         json_double(&j, "synthesis_editing", res.t_syn[1]);
         json_close_object(&j);
         json_uint(&j, "locked_vertices", ds.locked_vertices);
+        json_string(&j, "hierarchy", adaptive ? "adaptive" : "static");
+        if (adaptive) {
+            json_key_object(&j, "adaptation");
+            json_uint(&j, "swaps", as.swaps);
+            json_uint(&j, "rep_changes", as.rep_changes);
+            json_uint(&j, "teleports", as.teleports);
+            json_double(&j, "quadric_error_static", err_static);
+            json_double(&j, "quadric_error_adapted", err_adapted);
+            json_close_object(&j);
+        }
         json_end(&j);
     } else if (!c.quiet) {
-        printf("%s: %u vertices, %u frames, hierarchy on frame %u (ratio %g): %u levels\n", in,
-               m->nverts, res.frames, ref_frame, dp.remove_fraction, h.nlevels);
+        if (adaptive)
+            printf("%s: %u vertices, %u frames, hierarchy decimated on frame 0 (ratio %g) and "
+                   "adapted to frames 1..%u: %u levels\n"
+                   "  adaptation: %llu swaps, %llu representative changes, %llu teleports; "
+                   "quadric error on frame %u: static %.6g, adapted %.6g (x%.3f)\n",
+                   in, m->nverts, res.frames, dp.remove_fraction, ref_frame, h.nlevels,
+                   (unsigned long long)as.swaps, (unsigned long long)as.rep_changes,
+                   (unsigned long long)as.teleports, ref_frame, err_static, err_adapted,
+                   err_static > 0 ? err_adapted / err_static : 1.0);
+        else
+            printf("%s: %u vertices, %u frames, hierarchy on frame %u (ratio %g): %u levels\n",
+                   in, m->nverts, res.frames, ref_frame, dp.remove_fraction, h.nlevels);
         printf("  level  vertices  triangles  euler  loops  worst aspect   wavelet details "
                "(rms n / t)      editing details (rms n / t)\n");
         for (uint32_t k = 0; k < h.nlevels; k++) {

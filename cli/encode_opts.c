@@ -19,6 +19,9 @@ typedef struct {
 
 static const char *const relax_names[] = {"isotropic", "", "anisotropic", NULL};
 static const char *const start_names[] = {"cluster", "even-row", "even-mean", "propagate", NULL};
+static const char *const hier_names[] = {"static", "adaptive", NULL};
+static const char *const onoff_names[] = {"off", "on", NULL};
+static const char *const bstart_names[] = {"seamless", "seamless-last", "iframe", NULL};
 
 static const tune_opt table[] = {
     {OPT_TUNE_KEYINT, "keyframe-interval", T_UINT32, 0, 1e9, NULL},
@@ -32,6 +35,12 @@ static const tune_opt table[] = {
     {OPT_TUNE_SWSTEP, "sweep-step", T_DOUBLE, 0.01, 1.99, NULL},
     {OPT_TUNE_SWSTART, "sweep-start", T_NAME, 0, 0, start_names},
     {OPT_TUNE_LAG, "long-term-lag", T_UINT32, 2, 64, NULL}, /* and "auto", "off" below */
+    {OPT_TUNE_HIER, "hierarchy", T_NAME, 0, 0, hier_names},
+    {OPT_TUNE_TELEPORT, "teleport", T_NAME, 0, 0, onoff_names},
+    {OPT_TUNE_BTHRESH, "block-threshold", T_DOUBLE, 0, 0.999999, NULL},
+    {OPT_TUNE_BSTART, "block-start", T_NAME, 0, 0, bstart_names},
+    {OPT_TUNE_MINBLOCK, "min-block", T_UINT32, 1, 1e9, NULL},
+    {OPT_TUNE_THREADS, "threads", T_UINT32, 0, 256, NULL},
 };
 
 /* Stores a parsed value v (double, whole number or name index) into its field. */
@@ -49,6 +58,12 @@ static void store(rpl_encoder_params *ep, int id, double v)
     case OPT_TUNE_SWSTEP: ep->gs_step = v; break;
     case OPT_TUNE_SWSTART: ep->sweep_start = (uint8_t)v; break;
     case OPT_TUNE_LAG: ep->long_term_lag = (int32_t)v; break;
+    case OPT_TUNE_HIER: ep->hierarchy = (uint8_t)v; break;
+    case OPT_TUNE_TELEPORT: ep->teleport = (uint8_t)v; break;
+    case OPT_TUNE_BTHRESH: ep->block_threshold = v; break;
+    case OPT_TUNE_BSTART: ep->block_start = (uint8_t)v; break;
+    case OPT_TUNE_MINBLOCK: ep->min_block = (uint32_t)v; break;
+    case OPT_TUNE_THREADS: ep->threads = (uint32_t)v; break;
     default: break;
     }
 }

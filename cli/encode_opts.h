@@ -21,6 +21,12 @@ enum {
     OPT_TUNE_SWSTEP,
     OPT_TUNE_SWSTART,
     OPT_TUNE_LAG,
+    OPT_TUNE_HIER,
+    OPT_TUNE_TELEPORT,
+    OPT_TUNE_BTHRESH,
+    OPT_TUNE_BSTART,
+    OPT_TUNE_MINBLOCK,
+    OPT_TUNE_THREADS,
 };
 
 #define CLI_ENCODE_TUNING_LONGOPTS                                                             \
@@ -34,7 +40,13 @@ enum {
         {"sweeps", required_argument, NULL, OPT_TUNE_SWEEPS},                                  \
         {"sweep-step", required_argument, NULL, OPT_TUNE_SWSTEP},                              \
         {"sweep-start", required_argument, NULL, OPT_TUNE_SWSTART},                            \
-        {"long-term-lag", required_argument, NULL, OPT_TUNE_LAG}
+        {"long-term-lag", required_argument, NULL, OPT_TUNE_LAG},                              \
+        {"hierarchy", required_argument, NULL, OPT_TUNE_HIER},                                 \
+        {"teleport", required_argument, NULL, OPT_TUNE_TELEPORT},                              \
+        {"block-threshold", required_argument, NULL, OPT_TUNE_BTHRESH},                        \
+        {"block-start", required_argument, NULL, OPT_TUNE_BSTART},                             \
+        {"min-block", required_argument, NULL, OPT_TUNE_MINBLOCK},                             \
+        {"threads", required_argument, NULL, OPT_TUNE_THREADS}
 
 #define CLI_ENCODE_TUNING_HELP                                                                 \
     "  --keyframe-interval N  start a block (a random-access point, an I-frame) every N\n"     \
@@ -54,7 +66,17 @@ enum {
     "  --sweep-start S     their start: cluster, even-row, even-mean (default), propagate\n"   \
     "  --long-term-lag L   predict bands from the previous cycle of a looping motion, L\n"     \
     "                      frames back: auto (default: the encoder looks for a loop), off,\n"  \
-    "                      or 2..64\n"
+    "                      or 2..64\n"                                                        \
+    "  --hierarchy H       static (default: one hierarchy, built on the first frame) or\n"     \
+    "                      adaptive (adapted to every frame by swaps and teleports; a new\n"   \
+    "                      block where it beats the block's: docs/results.md measures it)\n"   \
+    "  --teleport on|off   adaptive: vertex teleportation (default on)\n"                     \
+    "  --block-threshold T adaptive: a new block when the adapted hierarchy's quadric error\n"  \
+    "                      is below (1 - T) x the block's (0 <= T < 1, default 0.05)\n"       \
+    "  --block-start S     adaptive blocks start seamless (default: weights of the last\n"     \
+    "                      I-frame), seamless-last (weights of the last frame) or iframe\n"    \
+    "  --min-block N       adaptive: the shortest block an adaptation starts (default 4)\n"   \
+    "  --threads N         worker threads, 0 = every core (default 1; same bytes for any N)\n"
 
 /** Applies tuning option opt (its argument arg) to ep. Returns 1 when opt is a tuning option
  * and arg is valid, 0 when opt is not a tuning option, EXIT_USAGE after printing a usage

@@ -26,9 +26,35 @@ static int on_chunk(void *ctx, const rpl_container_chunk *c)
 {
     stream_info *s = ctx;
     if (c->id == RPL_TAG_BLCK) {
+        /* the container checked the CRC, not the codec's rules: read only what is there */
+        unsigned kind = RPL_BLCK_STREAM, weights = 0;
+        size_t head = RPL_BLCK_HEAD_SIZE_V1;
+        if (s->coder_version >= 2 && c->size >= RPL_BLCK_HEAD_SIZE) {
+            kind = c->payload[12];
+            weights = c->payload[13];
+            head = RPL_BLCK_HEAD_SIZE;
+        }
+        s->random_access += kind != RPL_BLCK_SEAMLESS;
+        /* the tail follows the steps: one per level but the finest, and the coarse step */
+        uint32_t idx = s->blocks < STREAM_INFO_MAX_BLOCKS ? s->blocks : STREAM_INFO_MAX_BLOCKS;
+        if (idx < STREAM_INFO_MAX_BLOCKS && c->size >= 12) {
+            stream_block *b = &s->block[idx];
+            b->first_frame = (uint32_t)c->payload[4] | (uint32_t)c->payload[5] << 8 |
+                             (uint32_t)c->payload[6] << 16 | (uint32_t)c->payload[7] << 24;
+            b->frames = (uint32_t)c->payload[8] | (uint32_t)c->payload[9] << 8 |
+                        (uint32_t)c->payload[10] << 16 | (uint32_t)c->payload[11] << 24;
+            b->kind = (uint8_t)kind;
+            b->weights = (uint8_t)weights;
+            size_t fixed = head + 8 * (size_t)s->levels;
+            b->tail_bytes = s->levels && c->size > fixed ? (uint32_t)(c->size - fixed) : 0;
+            s->tail_bytes += b->tail_bytes;
+        }
         s->blocks++;
-        s->after_blck = 1;
+        s->after_blck = kind != RPL_BLCK_SEAMLESS;
     }
+    if (c->id == RPL_TAG_HIER && c->size >= 4)
+        s->levels = (uint32_t)c->payload[0] | (uint32_t)c->payload[1] << 8 |
+                    (uint32_t)c->payload[2] << 16 | (uint32_t)c->payload[3] << 24;
     if (c->id == RPL_TAG_META && !s->meta_bytes && c->size) {
         size_t k = c->size < sizeof s->meta - 1 ? c->size : sizeof s->meta - 1;
         memcpy(s->meta, c->payload, k);
@@ -37,6 +63,8 @@ static int on_chunk(void *ctx, const rpl_container_chunk *c)
     }
     if (c->id == RPL_TAG_FRAM) {
         s->frame_chunks++;
+        if (s->blocks && s->blocks <= STREAM_INFO_MAX_BLOCKS)
+            s->block[s->blocks - 1].frame_bytes += (uint64_t)c->size + 12;
         if (s->after_blck)
             s->iframe_bytes += (uint64_t)c->size + 12;
         s->after_blck = 0;
@@ -98,6 +126,9 @@ int stream_info_gather(const char *path, const cli_common *c, stream_info *s, rp
     rpl_stream_header h;
     rpl_diag cd;
     rpl_diag_clear(&cd);
+    /* the block layout depends on the coder version, which the chunk walk needs first */
+    if (n > RPL_HEADER_FIXED_SIZE)
+        s->coder_version = buf[RPL_HEADER_FIXED_SIZE];
     int st = rpl_container_parse(buf, n, &lim, &h, on_chunk, s, &cd);
     if (st < 0) {
         free(buf);
@@ -117,7 +148,8 @@ int stream_info_gather(const char *path, const cli_common *c, stream_info *s, rp
     s->header_bytes = h.header_size;
     if (h.coder_params_size >= 1)
         s->coder_version = h.coder_params[0];
-    if (h.coder_params_size == RPL_CODER_BLOCK_SIZE && h.coder_params[0] == RPL_CODER_VERSION) {
+    if (h.coder_params_size == RPL_CODER_BLOCK_SIZE && h.coder_params[0] >= RPL_CODER_VERSION_MIN &&
+        h.coder_params[0] <= RPL_CODER_VERSION) {
         rpl_coder_block cb;
         rpl_coder_block_read(&cb, h.coder_params);
         s->coder_known = 1;
@@ -160,10 +192,34 @@ void stream_info_print_text(const char *path, const stream_info *s)
     if (s->coder_known)
         printf(", step %g of the diagonal", s->rel_step);
     printf("\n");
-    printf("  blocks        %u (each starts with a keyframe", s->blocks);
+    printf("  blocks        %u, %u random-access (start with an I-frame", s->blocks,
+           s->random_access);
     if (s->coder_known && s->keyframe_interval)
         printf(", every %u frames", s->keyframe_interval);
-    printf("; I-frames %llu bytes)\n", (unsigned long long)s->iframe_bytes);
+    printf("; I-frames %llu bytes)", (unsigned long long)s->iframe_bytes);
+    if (s->blocks > s->random_access || s->tail_bytes)
+        printf(", %u seamless; hierarchies and transitions %llu bytes",
+               s->blocks - s->random_access, (unsigned long long)s->tail_bytes);
+    printf("\n");
+    if (s->blocks > 1) {
+        static const char *const kinds[] = {"random access", "random access, own hierarchy",
+                                            "seamless"};
+        uint32_t shown = s->blocks < STREAM_INFO_MAX_BLOCKS ? s->blocks : STREAM_INFO_MAX_BLOCKS;
+        for (uint32_t i = 0; i < shown; i++) {
+            const stream_block *b = &s->block[i];
+            printf("    block %-4u frames %u-%u  %s%s", i, b->first_frame,
+                   b->first_frame + b->frames - 1, b->kind < 3 ? kinds[b->kind] : "unknown",
+                   b->kind == RPL_BLCK_SEAMLESS
+                       ? (b->weights ? " (weights of the last I-frame)" : " (weights of the last frame)")
+                       : "");
+            if (b->tail_bytes)
+                printf(", %s %u B", b->kind == RPL_BLCK_SEAMLESS ? "transition" : "hierarchy",
+                       b->tail_bytes);
+            printf(", frames %llu B\n", (unsigned long long)b->frame_bytes);
+        }
+        if (shown < s->blocks)
+            printf("    ... (%u more)\n", s->blocks - shown);
+    }
     printf("  bytes         %llu, %.4g bpvf\n", (unsigned long long)s->bytes,
            rpl_bpvf(s->bytes, s->vertices, s->frames));
     printf("  rate split    mesh %.4g, hierarchy %.4g, coefficients %.4g bpvf (header and "
@@ -201,10 +257,25 @@ void stream_info_print_json(json_out *j, const char *path, const stream_info *s)
     json_uint(j, "bytes", s->bytes);
     json_double(j, "bpvf", rpl_bpvf(s->bytes, s->vertices, s->frames));
     json_uint(j, "blocks", s->blocks);
-    json_uint(j, "keyframes", s->blocks);
+    json_uint(j, "keyframes", s->random_access);
+    json_uint(j, "random_access_blocks", s->random_access);
+    json_uint(j, "transition_bytes", s->tail_bytes);
     json_uint(j, "keyframe_interval", s->keyframe_interval);
     json_uint(j, "iframe_bytes", s->iframe_bytes);
     json_uint(j, "coder_version", s->coder_version);
+    json_key_array(j, "block_list");
+    for (uint32_t i = 0; i < s->blocks && i < STREAM_INFO_MAX_BLOCKS; i++) {
+        static const char *const kinds[] = {"random-access", "random-access-own", "seamless"};
+        const stream_block *b = &s->block[i];
+        json_object_in_array(j);
+        json_uint(j, "first_frame", b->first_frame);
+        json_uint(j, "frames", b->frames);
+        json_string(j, "kind", b->kind < 3 ? kinds[b->kind] : "unknown");
+        json_uint(j, "hierarchy_bytes", b->tail_bytes);
+        json_uint(j, "frame_bytes", b->frame_bytes);
+        json_close_object(j);
+    }
+    json_close_array(j);
     if (s->meta_bytes)
         json_string(j, "metadata", s->meta);
     json_uint(j, "header_bytes", s->header_bytes);

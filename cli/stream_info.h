@@ -8,7 +8,15 @@
 #include "json.h"
 #include "options.h"
 
-enum { STREAM_INFO_MAX_TAGS = 16 };
+enum { STREAM_INFO_MAX_TAGS = 16, STREAM_INFO_MAX_BLOCKS = 256 };
+
+/* One block as its BLCK chunk says (coder version 2; version 1 blocks are random access). */
+typedef struct stream_block {
+    uint32_t first_frame, frames;
+    uint8_t kind, weights;   /* RPL_BLCK_*, RPL_WEIGHTS_* */
+    uint32_t tail_bytes;     /* its own hierarchy or its transition */
+    uint64_t frame_bytes;    /* its FRAM chunks, framing included */
+} stream_block;
 
 typedef struct stream_info {
     uint32_t vertices, triangles, frames;
@@ -16,10 +24,14 @@ typedef struct stream_info {
     uint8_t major, minor;
     uint64_t bytes, header_bytes;
     uint32_t blocks, frame_chunks;
+    uint32_t random_access;  /* blocks that start with an I-frame */
+    uint64_t tail_bytes;     /* every block's hierarchy or transition */
+    stream_block block[STREAM_INFO_MAX_BLOCKS]; /* the first blocks */
     uint64_t iframe_bytes;   /* the first FRAM chunk of every block */
     int after_blck;          /* the next FRAM is a block's I-frame */
-    int coder_known;         /* the coder block below was read (coder version 1) */
+    int coder_known;         /* the coder block below was read (coder version 1 or 2) */
     uint32_t coder_version, keyframe_interval;
+    uint32_t levels;         /* the HIER chunk's level count (the BLCK step count) */
     double rel_step;
     char meta[512];          /* the first meta chunk's text (truncated), "" without one */
     uint32_t meta_bytes;     /* its full length */

@@ -111,6 +111,35 @@ int synth_sphere(rpl_anim *a, unsigned nlat, unsigned nlon, unsigned nframes)
     return RPL_OK;
 }
 
+int synth_morph(rpl_anim *a, unsigned nlat, unsigned nlon, unsigned nframes)
+{
+    int st = synth_sphere(a, nlat, nlon, nframes);
+    if (st)
+        return st;
+    const uint32_t nv = a->mesh.nverts, south = nv - 1;
+    for (unsigned f = 0; f < nframes; f++) {
+        double tt = nframes > 1 ? (double)f / (nframes - 1) : 0.0;
+        float *p = a->frames + (size_t)3 * nv * f;
+        for (uint32_t v = 0; v < nv; v++) {
+            double th = 0, phi = 0;
+            if (v == south)
+                th = PI;
+            else if (v) {
+                th = PI * (1 + (v - 1) / nlon) / nlat;
+                phi = 2 * PI * ((v - 1) % nlon) / nlon;
+            }
+            /* crowd the parameter towards the pole, twist, elongate, add bumps */
+            double th2 = PI * pow(th / PI, 1.0 + 1.5 * tt);
+            double ph2 = phi + 0.6 * tt * sin(th2) * sin(2.0 * phi);
+            double r = 1.0 + 0.25 * tt * sin(5.0 * th2) * cos(3.0 * ph2);
+            p[3 * v] = (float)(r * sin(th2) * cos(ph2));
+            p[3 * v + 1] = (float)(r * sin(th2) * sin(ph2));
+            p[3 * v + 2] = (float)((1.0 + 1.5 * tt) * r * cos(th2));
+        }
+    }
+    return RPL_OK;
+}
+
 int synth_two_components(rpl_anim *a, unsigned n, unsigned nframes)
 {
     if (!a || n < 3 || nframes < 1)

@@ -16,6 +16,11 @@ int synth_grid(rpl_anim *a, unsigned nx, unsigned ny, unsigned nframes);
  * Its radius breathes and bulges over time. */
 int synth_sphere(rpl_anim *a, unsigned nlat, unsigned nlon, unsigned nframes);
 
+/** The UV sphere of synth_sphere() morphing, over the frames, into an elongated, bumpy shape
+ * whose vertices crowd towards the north pole: strong tangential stretch, the case a
+ * hierarchy built on frame 0 fits badly (paper Figure 3). */
+int synth_morph(rpl_anim *a, unsigned nlat, unsigned nlon, unsigned nframes);
+
 /** A grid and a sphere side by side in one mesh (two components, Euler 1 + 2 = 3, one
  * boundary loop), grid vertices first. */
 int synth_two_components(rpl_anim *a, unsigned n, unsigned nframes);

@@ -6,6 +6,7 @@
 
 #include "common/codec.h"
 #include "common/diag.h"
+#include "encode/adapt.h"
 
 int rpl_block_plan_static(rpl_block_plan *plan, uint32_t nframes, uint32_t kint)
 {
@@ -36,14 +37,99 @@ void rpl_block_plan_free(rpl_block_plan *plan)
     memset(plan, 0, sizeof *plan);
 }
 
+/* Appends a block to plan (growing its array geometrically). */
+static rpl_plan_block *plan_push(rpl_block_plan *plan, uint32_t *cap)
+{
+    if (plan->nblocks == *cap) {
+        uint32_t nc = *cap ? 2 * *cap : 16;
+        rpl_plan_block *g = realloc(plan->b, sizeof *g * nc);
+        if (!g)
+            return NULL;
+        plan->b = g;
+        *cap = nc;
+    }
+    rpl_plan_block *pb = &plan->b[plan->nblocks++];
+    memset(pb, 0, sizeof *pb);
+    return pb;
+}
+
 int rpl_block_plan_adaptive(rpl_block_plan *plan, const rpl_anim *a, const rpl_hierarchy *h0,
                             uint32_t kint, const rpl_encoder_params *params, rpl_diag *diag)
 {
-    (void)a;
-    (void)h0;
-    (void)kint;
-    (void)params;
     memset(plan, 0, sizeof *plan);
-    return rpl_fail(diag, RPL_ERR_UNSUPPORTED, RPL_NOWHERE,
-                    "encode: the adaptive hierarchy is not built yet");
+    if (!a || !h0 || !params || !kint || !a->nframes)
+        return RPL_ERR_INVALID_ARG;
+    const uint32_t nv = a->mesh.nverts, nf = a->nframes;
+    rpl_decimate_params dp;
+    rpl_decimate_default_params(&dp);
+    rpl_adapt_params ap;
+    rpl_adapt_default_params(&ap);
+    ap.teleport = params->teleport;
+    rpl_adapter *ad = NULL;
+    int st = rpl_adapter_create(&ad, h0, a->mesh.tris, a->mesh.ntris, nv, a->frames, &dp, &ap,
+                                diag);
+    if (st < 0)
+        return st;
+    uint32_t cap = 0;
+    rpl_plan_block *pb = plan_push(plan, &cap);
+    if (!pb) {
+        rpl_adapter_free(ad);
+        return RPL_ERR_NOMEM;
+    }
+    pb->first_frame = 0;
+    pb->kind = RPL_BLCK_STREAM;
+    const rpl_hierarchy *cur = h0; /* the current block's */
+    uint32_t start = 0;
+    rpl_adapt_stats as;
+    memset(&as, 0, sizeof as);
+    uint64_t swaps0 = 0, reps0 = 0, tele0 = 0;
+    const double keep = 1.0 - params->block_threshold;
+    for (uint32_t f = 1; f < nf && st >= 0; f++) {
+        const float *x = a->frames + 3 * (size_t)nv * f;
+        const double after0 = as.error_after;
+        if ((st = rpl_adapter_improve(ad, x, &as)) < 0)
+            break;
+        const double adapted = as.error_after - after0; /* this frame's, after adapting */
+        const int ra = f % kint == 0;
+        int cut = ra;
+        if (!ra && f - start >= params->min_block) {
+            double e = 0;
+            if ((st = rpl_adapter_error(ad, cur, x, &e)) < 0)
+                break;
+            cut = adapted < keep * e;
+        }
+        if (!cut)
+            continue;
+        plan->b[plan->nblocks - 1].frames = f - start;
+        plan->b[plan->nblocks - 1].swaps = as.swaps - swaps0;
+        plan->b[plan->nblocks - 1].rep_changes = as.rep_changes - reps0;
+        plan->b[plan->nblocks - 1].teleports = as.teleports - tele0;
+        swaps0 = as.swaps;
+        reps0 = as.rep_changes;
+        tele0 = as.teleports;
+        if (!(pb = plan_push(plan, &cap))) {
+            st = RPL_ERR_NOMEM;
+            break;
+        }
+        pb->first_frame = start = f;
+        pb->kind = ra || params->block_start == RPL_BLOCK_START_IFRAME ? RPL_BLCK_OWN
+                                                                       : RPL_BLCK_SEAMLESS;
+        pb->weights = params->block_start == RPL_BLOCK_START_SEAMLESS_LAST
+                          ? RPL_WEIGHTS_LAST_FRAME
+                          : RPL_WEIGHTS_REFERENCE;
+        if ((st = rpl_adapter_get(ad, &pb->h, diag)) < 0)
+            break;
+        cur = &pb->h;
+    }
+    if (st >= 0) {
+        rpl_plan_block *last = &plan->b[plan->nblocks - 1];
+        last->frames = nf - start;
+        last->swaps = as.swaps - swaps0;
+        last->rep_changes = as.rep_changes - reps0;
+        last->teleports = as.teleports - tele0;
+    }
+    rpl_adapter_free(ad);
+    if (st < 0)
+        rpl_block_plan_free(plan);
+    return st;
 }
