@@ -10,7 +10,11 @@ endif
 
 lib_args = ['-DRPL_BUILDING_LIBRARY']
 # zstd: decompression on the decoder side (MESH and HIER payloads), compression in encode/.
+# threads: the encoder plans adaptive blocks on a second thread (encode/encoder.c).
 lib_deps = [m_dep, zstd_dep]
+if encoder
+  lib_deps += dependency('threads')
+endif
 
 # Everything in one static archive that the tests and fuzzers link (white-box access to
 # internal functions), and the installed library built from the same objects.

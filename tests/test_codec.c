@@ -539,6 +539,79 @@ static void test_planned_blocks(void **state)
     rpl_anim_free(&a);
 }
 
+/* The adaptive hierarchy end to end (rpl_encode_anim with RPL_HIERARCHY_ADAPTIVE) on a
+ * synthetic morph: blocks start where the adapted hierarchy wins, the stream decodes to the
+ * closed loop (seamless blocks with either weights source, I-frame blocks, random-access
+ * blocks with their own hierarchy), the bytes are the same with 1 and 2 threads, and every
+ * frame decodes the same after a seek. */
+static void test_adaptive(void **state)
+{
+    (void)state;
+    rpl_anim a;
+    assert_int_equal(synth_morph(&a, 16, 24, 14), RPL_OK);
+    const uint32_t nv = a.mesh.nverts, nf = a.nframes;
+    const size_t fs = 3 * (size_t)nv;
+    float *rec = malloc(sizeof(float) * fs * nf), *out = malloc(sizeof(float) * fs * nf);
+    float *xyz = malloc(sizeof(float) * fs);
+    for (int variant = 0; variant < 4; variant++) {
+        rpl_encoder_params p;
+        rpl_encoder_default_params(&p);
+        p.rel_step = 2e-3;
+        p.hierarchy = RPL_HIERARCHY_ADAPTIVE;
+        p.block_threshold = 0.01;
+        p.min_block = 2;
+        p.block_start = variant == 1   ? RPL_BLOCK_START_SEAMLESS_LAST
+                        : variant == 2 ? RPL_BLOCK_START_IFRAME
+                                       : RPL_BLOCK_START_SEAMLESS;
+        p.keyframe_interval = variant == 3 ? 6 : 0;
+        p.teleport = variant != 1;
+        p.reconstruction = rec;
+        uint8_t *s1 = NULL, *s2 = NULL;
+        size_t n1 = 0, n2 = 0;
+        rpl_encode_stats st;
+        assert_int_equal(rpl_encode_anim(&a, &p, &s1, &n1, &st, NULL), RPL_OK);
+        print_message("# adaptive variant %d: %zu bytes, %u blocks (%u random access), %llu swaps, "
+                      "%llu representative changes, %llu teleports, %llu B of transitions\n",
+                      variant, n1, st.blocks, st.random_access_blocks,
+                      (unsigned long long)st.swaps, (unsigned long long)st.rep_changes,
+                      (unsigned long long)st.teleports, (unsigned long long)st.transition_bytes);
+        assert_true(st.blocks > 1);
+        assert_true(st.swaps > 0);
+        assert_int_equal(st.random_access_blocks,
+                         variant == 2 ? st.blocks : variant == 3 ? (nf + 5) / 6 : 1);
+        p.threads = 2;
+        p.reconstruction = NULL;
+        assert_int_equal(rpl_encode_anim(&a, &p, &s2, &n2, NULL, NULL), RPL_OK);
+        assert_int_equal(n1, n2);
+        assert_memory_equal(s1, s2, n1);
+        uint32_t got = 0;
+        assert_int_equal(decode_split(s1, n1, nv, out, nf, &got, split_random, 1), RPL_END);
+        assert_int_equal(got, nf);
+        assert_memory_equal(out, rec, sizeof(float) * fs * nf);
+        for (uint32_t target = 0; target < nf; target += 3) {
+            rpl_decoder *d = NULL;
+            assert_int_equal(rpl_decoder_create(&d, NULL), RPL_OK);
+            rpl_in_buffer in = {s1, n1, 0};
+            rpl_frame_out o = {xyz, 12, 12 * (size_t)nv, NULL, 0, 0, 0};
+            assert_int_equal(next_frame(d, &in, &o), RPL_OK);
+            uint64_t off = 0;
+            assert_int_equal(rpl_decoder_seek(d, target, &off), RPL_OK);
+            in.pos = (size_t)off;
+            for (uint32_t f = target; f < nf; f++) {
+                assert_int_equal(next_frame(d, &in, &o), RPL_OK);
+                assert_memory_equal(xyz, rec + fs * f, sizeof(float) * fs);
+            }
+            rpl_decoder_destroy(&d);
+        }
+        free(s1);
+        free(s2);
+    }
+    free(xyz);
+    free(rec);
+    free(out);
+    rpl_anim_free(&a);
+}
+
 /* Long-term prediction: a motion that loops (6 frames, 3 cycles, moving on by a translation
  * per cycle) is found by the encoder, coded with the long mode, and decodes to the closed
  * loop, also with blocks shorter than two cycles and after a seek. */
@@ -827,6 +900,7 @@ int main(void)
         cmocka_unit_test(test_prefixes_and_flips),
         cmocka_unit_test(test_keyframes_and_seek),
         cmocka_unit_test(test_planned_blocks),
+        cmocka_unit_test(test_adaptive),
         cmocka_unit_test(test_normals),
         cmocka_unit_test(test_metadata),
         cmocka_unit_test(test_long_term),

@@ -37,28 +37,26 @@ void rpl_block_plan_free(rpl_block_plan *plan)
     memset(plan, 0, sizeof *plan);
 }
 
-/* Appends a block to plan (growing its array geometrically). */
-static rpl_plan_block *plan_push(rpl_block_plan *plan, uint32_t *cap)
+/* Appends a block to plan (room for cap, one per frame: never more blocks than frames). */
+static rpl_plan_block *plan_push(rpl_block_plan *plan, uint32_t cap)
 {
-    if (plan->nblocks == *cap) {
-        uint32_t nc = *cap ? 2 * *cap : 16;
-        rpl_plan_block *g = realloc(plan->b, sizeof *g * nc);
-        if (!g)
-            return NULL;
-        plan->b = g;
-        *cap = nc;
-    }
+    if (plan->nblocks == cap)
+        return NULL;
     rpl_plan_block *pb = &plan->b[plan->nblocks++];
     memset(pb, 0, sizeof *pb);
     return pb;
 }
 
 int rpl_block_plan_adaptive(rpl_block_plan *plan, const rpl_anim *a, const rpl_hierarchy *h0,
-                            uint32_t kint, const rpl_encoder_params *params, rpl_diag *diag)
+                            uint32_t kint, const rpl_encoder_params *params,
+                            rpl_plan_publish publish, void *user, rpl_diag *diag)
 {
     memset(plan, 0, sizeof *plan);
     if (!a || !h0 || !params || !kint || !a->nframes)
         return RPL_ERR_INVALID_ARG;
+    plan->b = calloc(a->nframes, sizeof *plan->b);
+    if (!plan->b)
+        return RPL_ERR_NOMEM;
     const uint32_t nv = a->mesh.nverts, nf = a->nframes;
     rpl_decimate_params dp;
     rpl_decimate_default_params(&dp);
@@ -68,14 +66,12 @@ int rpl_block_plan_adaptive(rpl_block_plan *plan, const rpl_anim *a, const rpl_h
     rpl_adapter *ad = NULL;
     int st = rpl_adapter_create(&ad, h0, a->mesh.tris, a->mesh.ntris, nv, a->frames, &dp, &ap,
                                 diag);
-    if (st < 0)
+    if (st < 0) {
+        rpl_block_plan_free(plan);
         return st;
-    uint32_t cap = 0;
-    rpl_plan_block *pb = plan_push(plan, &cap);
-    if (!pb) {
-        rpl_adapter_free(ad);
-        return RPL_ERR_NOMEM;
     }
+    const uint32_t cap = nf;
+    rpl_plan_block *pb = plan_push(plan, cap);
     pb->first_frame = 0;
     pb->kind = RPL_BLCK_STREAM;
     const rpl_hierarchy *cur = h0; /* the current block's */
@@ -107,10 +103,9 @@ int rpl_block_plan_adaptive(rpl_block_plan *plan, const rpl_anim *a, const rpl_h
         swaps0 = as.swaps;
         reps0 = as.rep_changes;
         tele0 = as.teleports;
-        if (!(pb = plan_push(plan, &cap))) {
-            st = RPL_ERR_NOMEM;
-            break;
-        }
+        if (publish)
+            publish(user, plan->nblocks);
+        pb = plan_push(plan, cap); /* f > first frame of the last block: room is left */
         pb->first_frame = start = f;
         pb->kind = ra || params->block_start == RPL_BLOCK_START_IFRAME ? RPL_BLCK_OWN
                                                                        : RPL_BLCK_SEAMLESS;
@@ -129,7 +124,7 @@ int rpl_block_plan_adaptive(rpl_block_plan *plan, const rpl_anim *a, const rpl_h
         last->teleports = as.teleports - tele0;
     }
     rpl_adapter_free(ad);
-    if (st < 0)
-        rpl_block_plan_free(plan);
-    return st;
+    if (st >= 0 && publish)
+        publish(user, plan->nblocks);
+    return st; /* on failure the caller frees the plan (a coder may still read its blocks) */
 }

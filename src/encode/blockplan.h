@@ -27,8 +27,14 @@ typedef struct rpl_plan_block {
 
 typedef struct rpl_block_plan {
     uint32_t nblocks;
-    rpl_plan_block *b; /**< nblocks, in frame order, covering every frame once */
+    rpl_plan_block *b; /**< nblocks, in frame order, covering every frame once (the adaptive
+                            plan allocates room for one block per frame at once, so the
+                            array never moves while a coder reads the finished blocks) */
 } rpl_block_plan;
+
+/** Called by the adaptive planner each time blocks 0 .. ready-1 are final (their entries are
+ * not written again), and once more at the end with every block. */
+typedef void (*rpl_plan_publish)(void *user, uint32_t ready);
 
 /** Blocks of kint frames (kint >= 1; the last may be shorter), every one RPL_BLCK_STREAM.
  * plan is zeroed first. RPL_OK or RPL_ERR_NOMEM. */
@@ -40,7 +46,8 @@ int rpl_block_plan_static(rpl_block_plan *plan, uint32_t nframes, uint32_t kint)
  * block_threshold, min_block, block_start). plan is zeroed first. RPL_OK, RPL_ERR_NOMEM,
  * or the adapter's errors (diag says). */
 int rpl_block_plan_adaptive(rpl_block_plan *plan, const rpl_anim *a, const rpl_hierarchy *h0,
-                            uint32_t kint, const rpl_encoder_params *params, rpl_diag *diag);
+                            uint32_t kint, const rpl_encoder_params *params,
+                            rpl_plan_publish publish, void *user, rpl_diag *diag);
 
 void rpl_block_plan_free(rpl_block_plan *plan);
 

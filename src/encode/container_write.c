@@ -224,3 +224,46 @@ int rpl_container_patch_chunk(rpl_container_writer *w, size_t offset, const void
     rpl_store_le32(c + 8 + size, rpl_crc32c(0, c, size + 8));
     return RPL_OK;
 }
+
+int rpl_container_insert_chunk(rpl_container_writer *w, size_t offset, const char *tag,
+                               const void *payload, size_t size)
+{
+    if (!w)
+        return RPL_ERR_INVALID_ARG;
+    if (w->status < 0)
+        return w->status;
+    if (w->state != W_HEADER || offset > w->size)
+        return RPL_ERR_INVALID_ARG;
+    const size_t before = w->size;
+    int st = rpl_container_write_chunk(w, tag, payload, size);
+    if (st < 0)
+        return st;
+    const size_t n = w->size - before; /* the new chunk, now at the end */
+    uint8_t *tmp = malloc(n);
+    if (!tmp)
+        return werr(w, RPL_ERR_NOMEM);
+    memcpy(tmp, w->data + before, n);
+    memmove(w->data + offset + n, w->data + offset, before - offset);
+    memcpy(w->data + offset, tmp, n);
+    free(tmp);
+    return RPL_OK;
+}
+
+int rpl_container_patch_header_coder(rpl_container_writer *w, const void *coder, size_t size)
+{
+    if (!w || (!coder && size))
+        return RPL_ERR_INVALID_ARG;
+    if (w->status < 0)
+        return w->status;
+    if (w->state == W_EMPTY || w->size < RPL_HEADER_MIN_SIZE)
+        return RPL_ERR_INVALID_ARG;
+    uint8_t *h = w->data;
+    const size_t hs = (size_t)h[10] | (size_t)h[11] << 8;
+    const size_t cs = (size_t)h[RPL_HEADER_FIXED_SIZE - 2] | (size_t)h[RPL_HEADER_FIXED_SIZE - 1] << 8;
+    if (cs != size || hs != RPL_HEADER_MIN_SIZE + size || w->size < hs)
+        return RPL_ERR_INVALID_ARG;
+    if (size)
+        memcpy(h + RPL_HEADER_FIXED_SIZE, coder, size);
+    rpl_store_le32(h + hs - 4, rpl_crc32c(0, h, hs - 4));
+    return RPL_OK;
+}

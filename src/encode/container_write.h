@@ -56,6 +56,18 @@ int rpl_container_chunk_end(rpl_container_writer *w);
 int rpl_container_patch_chunk(rpl_container_writer *w, size_t offset, const void *payload,
                               size_t size);
 
+/** Writes a whole chunk at byte `offset` (the start of a complete chunk, or the end of what
+ * was written), moving everything from there on back by its size (12 + size bytes): for a
+ * chunk that must come before others but whose size is only known after them (the seek
+ * index of a stream whose blocks are planned while they are coded). Not while a chunk is
+ * open, not after END. RPL_OK, RPL_ERR_INVALID_ARG, RPL_ERR_NOMEM (the sticky error). */
+int rpl_container_insert_chunk(rpl_container_writer *w, size_t offset, const char *tag,
+                               const void *payload, size_t size);
+
+/** Overwrites the header's coder parameters (size bytes, the size the header was written
+ * with) and its CRC: for counts known only at the end. RPL_OK or RPL_ERR_INVALID_ARG. */
+int rpl_container_patch_header_coder(rpl_container_writer *w, const void *coder, size_t size);
+
 /** Appends the END chunk; nothing can follow. */
 int rpl_container_write_end(rpl_container_writer *w);
 

@@ -5,8 +5,10 @@
 #include <ripple/io.h>
 
 #include <math.h>
+#include <pthread.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "common/codec.h"
 #include "common/diag.h"
@@ -340,6 +342,85 @@ static int plan_ok(const rpl_block_plan *plan, const rpl_hierarchy *h0, uint32_t
     return f == nf;
 }
 
+/* The block plan as the coder reads it: complete (static plan, a caller's plan), or filled
+ * by the planner thread while the blocks are coded (adaptive with threads): the coder waits
+ * for each block to be final. The plan's array never moves (blockplan.h), and a published
+ * entry is never written again, so only `ready` and `done` need the lock. */
+typedef struct plan_feed {
+    rpl_block_plan plan;
+    uint32_t ready;  /* blocks final */
+    int done;        /* the planner ended (ready is then every block) */
+    int status;      /* its result */
+    rpl_diag diag;   /* its error */
+    int threaded;
+    pthread_mutex_t mu;
+    pthread_cond_t cv;
+    /* the planner's inputs */
+    const rpl_anim *a;
+    const rpl_hierarchy *h0;
+    uint32_t kint;
+    const rpl_encoder_params *params;
+} plan_feed;
+
+static void feed_publish(void *user, uint32_t ready)
+{
+    plan_feed *f = user;
+    if (!f->threaded) {
+        f->ready = ready;
+        return;
+    }
+    pthread_mutex_lock(&f->mu);
+    f->ready = ready;
+    pthread_cond_broadcast(&f->cv);
+    pthread_mutex_unlock(&f->mu);
+}
+
+static void *planner_main(void *user)
+{
+    plan_feed *f = user;
+    int st = rpl_block_plan_adaptive(&f->plan, f->a, f->h0, f->kint, f->params, feed_publish, f,
+                                     &f->diag);
+    pthread_mutex_lock(&f->mu);
+    f->status = st;
+    f->done = 1;
+    pthread_cond_broadcast(&f->cv);
+    pthread_mutex_unlock(&f->mu);
+    return NULL;
+}
+
+/* Block b of the plan once it is final; NULL past the last block, or when planning failed
+ * (*st then holds its error). */
+static const rpl_plan_block *feed_get(plan_feed *f, uint32_t b, int *st)
+{
+    *st = RPL_OK;
+    if (!f->threaded) {
+        if (b < f->ready)
+            return &f->plan.b[b];
+        *st = f->status;
+        return NULL;
+    }
+    pthread_mutex_lock(&f->mu);
+    while (!f->done && f->ready <= b)
+        pthread_cond_wait(&f->cv, &f->mu);
+    const int ok = b < f->ready && (!f->done || f->status >= 0);
+    *st = f->done && f->status < 0 ? f->status : RPL_OK;
+    pthread_mutex_unlock(&f->mu);
+    return ok ? &f->plan.b[b] : NULL;
+}
+
+static int encode_feed(const rpl_anim *a, const rpl_encoder_params *params,
+                       const rpl_hierarchy *h0, plan_feed *feed, uint8_t **out, size_t *size,
+                       rpl_encode_stats *stats, rpl_diag *diag);
+
+/* The number of threads `threads` asks for (0: the machine's cores). */
+static uint32_t thread_count(uint32_t threads)
+{
+    if (threads)
+        return threads;
+    long n = sysconf(_SC_NPROCESSORS_ONLN);
+    return n > 0 ? (uint32_t)n : 1;
+}
+
 int rpl_encode_anim(const rpl_anim *a, const rpl_encoder_params *params, uint8_t **out,
                     size_t *size, rpl_encode_stats *stats, rpl_diag *diag)
 {
@@ -370,20 +451,57 @@ int rpl_encode_anim(const rpl_anim *a, const rpl_encoder_params *params, uint8_t
     st = rpl_decimate(&h0, a->mesh.tris, nt, nv, a->frames, &dp, NULL, diag);
     if (st < 0)
         return st;
-    rpl_block_plan plan;
-    if (params->hierarchy == RPL_HIERARCHY_ADAPTIVE)
-        st = rpl_block_plan_adaptive(&plan, a, &h0, kint, params, diag);
-    else
-        st = rpl_block_plan_static(&plan, nf, kint);
-    if (st >= 0)
-        st = rpl_encode_planned(a, params, &h0, &plan, out, size, stats, diag);
-    if (st >= 0 && stats)
-        for (uint32_t b = 0; b < plan.nblocks; b++) {
-            stats->swaps += plan.b[b].swaps;
-            stats->rep_changes += plan.b[b].rep_changes;
-            stats->teleports += plan.b[b].teleports;
+    plan_feed feed;
+    memset(&feed, 0, sizeof feed);
+    feed.a = a;
+    feed.h0 = &h0;
+    feed.kint = kint;
+    feed.params = params;
+    pthread_t planner;
+    int started = 0;
+    if (params->hierarchy != RPL_HIERARCHY_ADAPTIVE) {
+        st = rpl_block_plan_static(&feed.plan, nf, kint);
+        feed.ready = feed.plan.nblocks;
+        feed.done = 1;
+        feed.status = st;
+    } else if (thread_count(params->threads) < 2) {
+        st = rpl_block_plan_adaptive(&feed.plan, a, &h0, kint, params, feed_publish, &feed,
+                                     diag);
+        feed.done = 1;
+        feed.status = st;
+    } else {
+        /* the planner runs ahead on a second thread; the bytes are the same */
+        feed.threaded = 1;
+        rpl_diag_clear(&feed.diag);
+        if (pthread_mutex_init(&feed.mu, NULL))
+            st = RPL_ERR_NOMEM;
+        else if (pthread_cond_init(&feed.cv, NULL)) {
+            pthread_mutex_destroy(&feed.mu);
+            st = RPL_ERR_NOMEM;
+        } else if (pthread_create(&planner, NULL, planner_main, &feed)) {
+            pthread_cond_destroy(&feed.cv);
+            pthread_mutex_destroy(&feed.mu);
+            st = RPL_ERR_NOMEM;
+        } else {
+            started = 1;
         }
-    rpl_block_plan_free(&plan);
+    }
+    if (st >= 0)
+        st = encode_feed(a, params, &h0, &feed, out, size, stats, diag);
+    if (started) {
+        pthread_join(planner, NULL);
+        pthread_cond_destroy(&feed.cv);
+        pthread_mutex_destroy(&feed.mu);
+        if (feed.status < 0 && diag && feed.diag.code)
+            *diag = feed.diag;
+    }
+    if (st >= 0 && stats)
+        for (uint32_t b = 0; b < feed.plan.nblocks; b++) {
+            stats->swaps += feed.plan.b[b].swaps;
+            stats->rep_changes += feed.plan.b[b].rep_changes;
+            stats->teleports += feed.plan.b[b].teleports;
+        }
+    rpl_block_plan_free(&feed.plan);
     rpl_hierarchy_free(&h0);
     return st;
 }
@@ -398,15 +516,31 @@ int rpl_encode_planned(const rpl_anim *a, const rpl_encoder_params *params,
         *size = 0;
     if (!a || !params || !h0 || !out || !size)
         return rpl_fail(diag, RPL_ERR_INVALID_ARG, RPL_NOWHERE, "encode: NULL argument");
+    if (!plan_ok(plan, h0, a->nframes))
+        return rpl_fail(diag, RPL_ERR_INVALID_ARG, RPL_NOWHERE, "encode: a bad block plan");
+    plan_feed feed;
+    memset(&feed, 0, sizeof feed);
+    feed.plan = *plan; /* borrowed: not freed here */
+    feed.ready = plan->nblocks;
+    feed.done = 1;
+    return encode_feed(a, params, h0, &feed, out, size, stats, diag);
+}
+
+static int encode_feed(const rpl_anim *a, const rpl_encoder_params *params,
+                       const rpl_hierarchy *h0, plan_feed *feed, uint8_t **out, size_t *size,
+                       rpl_encode_stats *stats, rpl_diag *diag)
+{
+    if (out)
+        *out = NULL;
+    if (size)
+        *size = 0;
     double dgn = 1.0;
     int st = check_input(a, params, &dgn, diag);
     if (st < 0)
         return st;
-    if (!plan_ok(plan, h0, a->nframes))
-        return rpl_fail(diag, RPL_ERR_INVALID_ARG, RPL_NOWHERE, "encode: a bad block plan");
     const double rel = params->rel_step;
     const uint32_t nv = a->mesh.nverts, nt = a->mesh.ntris, nf = a->nframes;
-    const uint32_t nblocks = plan->nblocks;
+    uint32_t nblocks = 0;
 
     encoder_state S;
     memset(&S, 0, sizeof S);
@@ -460,19 +594,19 @@ int rpl_encode_planned(const rpl_anim *a, const rpl_encoder_params *params,
                       "encode: step %g of a diagonal %g gives unusable steps", rel, dgn);
         goto done;
     }
-    const size_t indx_size = rpl_indx_size(nblocks);
     s->qc = malloc(sizeof(int32_t) * 3 * nc);
     s->rec = malloc(sizeof(double) * 3 * nv);
     s->recf = malloc(sizeof(float) * 3 * nv);
     s->reff = malloc(sizeof(float) * 3 * nv);
-    s->indx = calloc(indx_size, 1);
-    s->blocks = calloc(nblocks, sizeof *s->blocks);
-    if (!s->qc || !s->rec || !s->recf || !s->reff || !s->indx || !s->blocks) {
+    s->blocks = calloc(nf, sizeof *s->blocks); /* at most a block per frame */
+    if (!s->qc || !s->rec || !s->recf || !s->reff || !s->blocks) {
         st = RPL_ERR_NOMEM;
         goto done;
     }
 
-    /* header, MESH, HIER, INDX (filled in once the blocks are written) */
+    /* header, MESH, HIER, (meta), then the blocks; INDX goes in before the blocks once their
+     * number and offsets are known (the plan may still be growing while they are coded).
+     * The coder block's block count is written then too. */
     const uint32_t kint = params->keyframe_interval && params->keyframe_interval < nf
                               ? params->keyframe_interval
                               : 0;
@@ -483,7 +617,7 @@ int rpl_encode_planned(const rpl_anim *a, const rpl_encoder_params *params,
                           .iframe_rule = (uint8_t)ppu.relax.rule, .start = (uint8_t)pp.start,
                           .even_first = pp.even_first, .gs_step = pp.gs_step,
                           .feature_sigma = pp.relax.feature_sigma,
-                          .keyframe_interval = kint, .blocks = nblocks,
+                          .keyframe_interval = kint, .blocks = 0,
                           .long_lag = (uint16_t)lag};
     uint8_t cbytes[RPL_CODER_BLOCK_SIZE];
     rpl_coder_block_write(&cb, cbytes);
@@ -514,15 +648,29 @@ int rpl_encode_planned(const rpl_anim *a, const rpl_encoder_params *params,
                                         strlen(params->metadata))) < 0)
         goto done;
     const size_t indx_at = s->cw.size;
-    if ((st = rpl_container_write_chunk(&s->cw, "INDX", s->indx, indx_size)) < 0)
-        goto done;
 
-    for (uint32_t b = 0; b < nblocks; b++) {
-        const rpl_plan_block *pb = &plan->b[b];
+    uint32_t next = 0; /* the first frame of the next block */
+    for (uint32_t b = 0;; b++) {
+        const rpl_plan_block *pb = feed_get(feed, b, &st);
+        if (!pb) {
+            if (st >= 0 && next != nf)
+                st = RPL_ERR_INVALID_ARG;
+            if (st < 0)
+                goto done;
+            break;
+        }
+        if (pb->first_frame != next || !pb->frames || pb->frames > nf - next ||
+            (b == 0 && pb->kind != RPL_BLCK_STREAM) || pb->kind >= RPL_BLCK_KINDS ||
+            pb->weights >= RPL_WEIGHTS_SOURCES) {
+            st = rpl_fail(diag, RPL_ERR_INVALID_ARG, RPL_NOWHERE, "encode: a bad block plan");
+            goto done;
+        }
+        next += pb->frames;
+        nblocks = b + 1;
         const uint32_t f0 = pb->first_frame, cnt = pb->frames;
         const int seamless = pb->kind == RPL_BLCK_SEAMLESS;
         const rpl_hierarchy *hb = pb->kind == RPL_BLCK_STREAM ? s->h : &pb->h;
-        s->blocks[b] = (rpl_block_entry){f0, cnt, s->cw.size, pb->kind};
+        s->blocks[b] = (rpl_block_entry){f0, cnt, s->cw.size - indx_at, pb->kind};
         const float *wref = pb->weights == RPL_WEIGHTS_REFERENCE ? s->reff : s->recf;
         uint64_t tb = 0;
         if ((st = write_blck(s, b, pb, s->hc, &q, n, &tb)) < 0)
@@ -582,15 +730,24 @@ int rpl_encode_planned(const rpl_anim *a, const rpl_encoder_params *params,
             rpl_coef_model_set_reference(&s->ce.m, s->qc);
         }
     }
+    /* the index: block offsets were taken relative to where it goes */
+    const size_t indx_size = rpl_indx_size(nblocks);
+    if (!(s->indx = calloc(indx_size, 1))) {
+        st = RPL_ERR_NOMEM;
+        goto done;
+    }
     for (uint32_t b = 0; b < nblocks; b++) {
         uint8_t *e = s->indx + 4 + RPL_INDX_ENTRY_SIZE * (size_t)b;
         rpl_store_le32(e, s->blocks[b].first_frame);
         rpl_store_le32(e + 4, s->blocks[b].frames |
                                   (s->blocks[b].kind == RPL_BLCK_SEAMLESS ? RPL_INDX_CONTINUES : 0));
-        rpl_store_le64(e + 8, s->blocks[b].offset);
+        rpl_store_le64(e + 8, indx_at + RPL_CHUNK_OVERHEAD + indx_size + s->blocks[b].offset);
     }
     rpl_store_le32(s->indx, nblocks);
-    if ((st = rpl_container_patch_chunk(&s->cw, indx_at, s->indx, indx_size)) < 0 ||
+    cb.blocks = nblocks;
+    rpl_coder_block_write(&cb, cbytes);
+    if ((st = rpl_container_insert_chunk(&s->cw, indx_at, "INDX", s->indx, indx_size)) < 0 ||
+        (st = rpl_container_patch_header_coder(&s->cw, cbytes, RPL_CODER_BLOCK_SIZE)) < 0 ||
         (st = rpl_container_write_end(&s->cw)) < 0)
         goto done;
     size_t total = 0;
