@@ -1,6 +1,7 @@
 /* Fuzz target: encode -> decode round trip (include/ripple/encoder.h, decoder.h). The input
  * builds a small animation: byte 0 chooses the shape (a grid of 2..9 x 2..9 vertices, a
- * sphere, or two components), byte 1 the frames (1..8), byte 2 the step (2^-(4 + b % 12)),
+ * sphere, or two components), byte 1 the frames (1..8; bits 3..6: the adaptive hierarchy on,
+ * its block start, teleportation), byte 2 the step (2^-(4 + b % 12)),
  * byte 3 the keyframe interval (0..7) and the long-term lag, byte 4 lambda and the maximum
  * deviation; the rest
  * displaces vertices (one signed byte per coordinate, cycled, scaled to the shape's size), so
@@ -89,6 +90,14 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     p.max_deviation = 0.5 + (data[4] >> 4) / 8.0;
     /* byte 3's high bits: the long-term lag (auto, off, 2, 3) */
     p.long_term_lag = (data[3] >> 6) == 0 ? -1 : (data[3] >> 6) == 1 ? 0 : (data[3] >> 6);
+    /* byte 1's high bits: the adaptive hierarchy, eager to start blocks */
+    if (data[1] & 8) {
+        p.hierarchy = RPL_HIERARCHY_ADAPTIVE;
+        p.block_start = (uint8_t)((data[1] >> 4) % 3);
+        p.teleport = (data[1] >> 6) & 1;
+        p.block_threshold = 0.001;
+        p.min_block = 1;
+    }
     float *rec = malloc(sizeof(float) * nc), *out = malloc(sizeof(float) * nc);
     FUZZ_CHECK(rec && out);
     p.reconstruction = rec;

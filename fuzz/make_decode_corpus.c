@@ -36,10 +36,15 @@ int main(int argc, char **argv)
         const char *name;
         int kind;
         unsigned a, b, f, keyint;
+        int adaptive; /* 0 static, else 1 + the block start */
     } cases[] = {
-        {"grid2x2_f1", 0, 2, 2, 1, 0},  {"grid4x3_f5", 0, 4, 3, 5, 0},
-        {"grid6x5_f4_k2", 0, 6, 5, 4, 2}, {"sphere4x6_f3", 1, 4, 6, 3, 0},
-        {"two3_f2", 2, 3, 0, 2, 0},     {"grid8x6_f6_k3", 0, 8, 6, 6, 3},
+        {"grid2x2_f1", 0, 2, 2, 1, 0, 0},  {"grid4x3_f5", 0, 4, 3, 5, 0, 0},
+        {"grid6x5_f4_k2", 0, 6, 5, 4, 2, 0}, {"sphere4x6_f3", 1, 4, 6, 3, 0, 0},
+        {"two3_f2", 2, 3, 0, 2, 0, 0},     {"grid8x6_f6_k3", 0, 8, 6, 6, 3, 0},
+        /* the time-varying hierarchy: transitions, own hierarchies, both weight sources */
+        {"morph8x10_f6_seamless", 3, 8, 10, 6, 0, 1},
+        {"morph8x10_f6_last_k4", 3, 8, 10, 6, 4, 2},
+        {"morph8x10_f5_iframe", 3, 8, 10, 5, 0, 3},
     };
     static const uint8_t one[4] = {0, 0, 0, 0}, splits[4] = {7, 0, 13, 64};
     int bad = 0;
@@ -47,6 +52,7 @@ int main(int argc, char **argv)
         rpl_anim a;
         int st = cases[i].kind == 0   ? synth_grid(&a, cases[i].a, cases[i].b, cases[i].f)
                  : cases[i].kind == 1 ? synth_sphere(&a, cases[i].a, cases[i].b, cases[i].f)
+                 : cases[i].kind == 3 ? synth_morph(&a, cases[i].a, cases[i].b, cases[i].f)
                                       : synth_two_components(&a, cases[i].a, cases[i].f);
         if (st)
             return 1;
@@ -54,6 +60,12 @@ int main(int argc, char **argv)
         rpl_encoder_default_params(&p);
         p.rel_step = 2e-3;
         p.keyframe_interval = cases[i].keyint;
+        if (cases[i].adaptive) {
+            p.hierarchy = RPL_HIERARCHY_ADAPTIVE;
+            p.block_start = (uint8_t)(cases[i].adaptive - 1);
+            p.block_threshold = 0.001;
+            p.min_block = 1;
+        }
         uint8_t *d = NULL;
         size_t n = 0;
         rpl_diag dg;
