@@ -59,7 +59,10 @@ static inline double node_error(const rpl_pass *p, uint32_t c)
 static int merge_allowed(const rpl_pass *p, uint32_t X, uint32_t Y)
 {
     const rpl_adapter *a = p->a;
-    if (p->frozen[X] || p->frozen[Y] || (a->lock[p->vid[p->crep[Y]]] & RPL_LOCK_KEEP))
+    /* Y on a boundary never merges: splits seed only interior vertices, so the boundary
+     * would lose clusters for good (a ratchet the cloth sequences showed) */
+    if (p->frozen[X] || p->frozen[Y] || p->cbnd[Y] ||
+        (a->lock[p->vid[p->crep[Y]]] & RPL_LOCK_KEEP))
         return 0;
     if (p->k + 2 < a->nlevels) {
         const uint32_t *up = a->par[p->k + 1];
