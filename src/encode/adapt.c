@@ -725,6 +725,7 @@ void rpl_adapt_member_remove(rpl_pass *p, uint32_t x)
         p->mhead[c] = p->mnext[x];
     if (p->mnext[x] != NONE)
         p->mprev[p->mnext[x]] = p->mprev[x];
+    p->touch[c] = p->epoch;
     p->cbnd[c] -= (uint32_t)bnd(p, x);
 }
 
@@ -737,6 +738,7 @@ void rpl_adapt_member_add(rpl_pass *p, uint32_t x, uint32_t c)
         p->mprev[p->mhead[c]] = x;
     p->mhead[c] = x;
     p->cbnd[c] += (uint32_t)bnd(p, x);
+    p->touch[c] = p->epoch;
 }
 
 /* Moves the quadric q from node x to node y on level j and every coarser level where their
@@ -780,6 +782,7 @@ void rpl_adapt_set_rep(rpl_pass *p, uint32_t C, uint32_t r2)
 {
     rpl_adapter *a = p->a;
     p->crep[C] = r2;
+    p->touch[C] = p->epoch;
     uint32_t node = C, v = p->vid[r2];
     for (uint32_t j = p->k + 1;; j++) {
         a->vw[a->off[j] + node] = v;
@@ -826,6 +829,9 @@ static void pass_init(rpl_adapter *a, uint32_t k, rpl_pass *p, rpl_adapt_stats *
     p->mprev = a->mprev;
     p->cbnd = a->cbnd;
     p->frozen = a->frozen;
+    p->touch = a->touch;
+    p->epoch = 0;
+    p->since = 1;
     for (uint32_t c = 0; c < p->nc; c++) {
         p->crep[c] = N->rep[c];
         p->mhead[c] = NONE;
@@ -857,22 +863,48 @@ void rpl_adapt_pass_finish(rpl_pass *p)
         isr[x] = p->crep[p->lab[x]] == x;
 }
 
-/* Sweeps: all candidates into the heap, then pop and apply until the heap runs dry; a new
+/* Was node c, or a node next to level-k vertex x's ring, changed since epoch `since`? */
+static int touched_near(const rpl_pass *p, uint32_t x, uint32_t since)
+{
+    if (p->touch[p->lab[x]] >= since)
+        return 1;
+    uint32_t d;
+    const uint32_t *r = rpl_topology_ring(p->T, x, &d);
+    for (uint32_t i = 0; i < d; i++)
+        if (p->touch[p->lab[r[i]]] >= since)
+            return 1;
+    return 0;
+}
+
+static int cluster_touched_near(const rpl_pass *p, uint32_t c, uint32_t since)
+{
+    for (uint32_t m = p->mhead[c]; m != NONE; m = p->mnext[m])
+        if (touched_near(p, m, since))
+            return 1;
+    return 0;
+}
+
+/* Sweeps: candidates into the heap, then pop and apply until the heap runs dry; a new
  * sweep finds what the earlier moves made possible (candidates refused or below the
  * threshold when they were last scored), until a sweep applies nothing or the budget is
- * spent. */
-int rpl_adapt_run_pass(rpl_pass *p)
+ * spent. The first sweep scores everything when `full`, else (as every later sweep) only
+ * the vertices and clusters next to a node changed since p->since: validity and gains are
+ * local, so elsewhere nothing changed. */
+int rpl_adapt_run_pass(rpl_pass *p, int full)
 {
     rpl_adapter *a = p->a;
     uint64_t budget = (uint64_t)a->ap.max_passes * p->n, done = 0;
     uint64_t pops = 0, maxpops = 16 * budget + 1024;
     for (uint32_t sweep = 0; sweep < a->ap.max_sweeps && done < budget; sweep++) {
+        int all = full && sweep == 0;
+        uint32_t since = p->since;
+        p->since = ++p->epoch; /* changes of this sweep carry this epoch */
         rpl_cand_heap_clear(&a->heap);
         for (uint32_t u = 0; u < p->n; u++)
-            if (push_swap(p, u))
+            if ((all || touched_near(p, u, since)) && push_swap(p, u))
                 return -1;
         for (uint32_t c = 0; c < p->nc; c++)
-            if (push_rep(p, c))
+            if ((all || cluster_touched_near(p, c, since)) && push_rep(p, c))
                 return -1;
         uint64_t before = done;
         rpl_cand e, c;
@@ -900,7 +932,23 @@ int rpl_adapt_run_pass(rpl_pass *p)
     return 0;
 }
 
-/* One level: pass, teleports, rebuild, check; undone when the check fails. */
+/* Puts back the compact form saved before level k's pass and rebuilds from it. On failure
+ * (out of memory) the compact form is still the saved, valid one and H is marked stale. */
+static int restore_level(rpl_adapter *a, uint32_t k)
+{
+    for (uint32_t j = k; j + 1 < a->nlevels; j++) {
+        memcpy(a->par[j], a->bpar[j], (size_t)a->size[j] * sizeof **a->par);
+        memcpy(a->isr[j], a->bisr[j], a->size[j]);
+    }
+    int ok, s = rebuild_from(a, k);
+    if (s == RPL_OK)
+        s = check_levels(a, k, &ok);
+    a->stale = s != RPL_OK;
+    return s;
+}
+
+/* One level: pass, teleports, rebuild, check; undone when the check fails (the safety net)
+ * or when memory runs out half-way. */
 static int improve_level(rpl_adapter *a, uint32_t k, rpl_adapt_stats *st)
 {
     for (uint32_t j = k; j + 1 < a->nlevels; j++) {
@@ -910,34 +958,30 @@ static int improve_level(rpl_adapter *a, uint32_t k, rpl_adapt_stats *st)
     aggregate(a, k == 0 ? 0 : k);
     rpl_pass p;
     pass_init(a, k, &p, st);
-    if (rpl_adapt_run_pass(&p))
-        return RPL_ERR_NOMEM;
-    if (a->ap.teleport) {
+    int s = rpl_adapt_run_pass(&p, 1) ? RPL_ERR_NOMEM : RPL_OK;
+    if (s == RPL_OK && a->ap.teleport) {
         uint64_t before = st->teleports;
-        int st2 = rpl_adapt_teleport(&p, a->ap.max_teleports);
-        if (st2)
-            return st2;
+        s = rpl_adapt_teleport(&p, a->ap.max_teleports);
         /* the new clusters settle by swaps */
-        if (st->teleports != before && rpl_adapt_run_pass(&p))
-            return RPL_ERR_NOMEM;
+        if (s == RPL_OK && st->teleports != before && rpl_adapt_run_pass(&p, 0))
+            s = RPL_ERR_NOMEM;
+    }
+    if (s) {
+        restore_level(a, k);
+        return s;
     }
     rpl_adapt_pass_finish(&p);
-    int st3 = rebuild_from(a, k), ok = 0;
-    if (st3 == RPL_OK)
-        st3 = check_levels(a, k, &ok);
-    if (st3 == RPL_ERR_NOMEM)
-        return st3;
-    if (st3 || !ok) {
+    int ok = 0;
+    s = rebuild_from(a, k);
+    if (s == RPL_OK)
+        s = check_levels(a, k, &ok);
+    if (s == RPL_ERR_NOMEM) {
+        restore_level(a, k);
+        return s;
+    }
+    if (s || !ok) {
         st->reverted++;
-        for (uint32_t j = k; j + 1 < a->nlevels; j++) {
-            memcpy(a->par[j], a->bpar[j], (size_t)a->size[j] * sizeof **a->par);
-            memcpy(a->isr[j], a->bisr[j], a->size[j]);
-        }
-        int s = rebuild_from(a, k);
-        if (s == RPL_OK)
-            s = check_levels(a, k, &ok);
-        if (s)
-            return s;
+        return restore_level(a, k);
     }
     return RPL_OK;
 }
@@ -990,6 +1034,7 @@ void rpl_adapter_free(rpl_adapter *a)
     free(a->cands);
     free(a->scratch);
     free(a->moves);
+    free(a->touch);
     rpl_cand_heap_free(&a->heap);
     free(a);
 }
@@ -1088,7 +1133,8 @@ int rpl_adapter_create(rpl_adapter **out, const rpl_hierarchy *h, const uint32_t
      * triangle at a vertex, at most 6 * ntris) */
     a->scratch = malloc((3 * n0 + 6 * (size_t)ntris) * sizeof *a->scratch);
     a->moves = malloc(2 * n0 * sizeof *a->moves);
-    if (!a->moves || !a->lock || !a->P || !a->VN || !a->Q0 || !a->Qw || !a->vw || !a->crep || !a->mhead ||
+    a->touch = malloc(n0 * sizeof *a->touch);
+    if (!a->moves || !a->touch || !a->lock || !a->P || !a->VN || !a->Q0 || !a->Qw || !a->vw || !a->crep || !a->mhead ||
         !a->mnext || !a->mprev || !a->cbnd || !a->frozen || !a->stamp || !a->mark1 ||
         !a->mark2 || !a->mark3 || !a->runs || !a->cands || !a->scratch)
         goto nomem;
@@ -1127,6 +1173,15 @@ int rpl_adapter_improve(rpl_adapter *a, const float *xyz, rpl_adapt_stats *st)
     int s = load_frame(a, xyz);
     if (s)
         return s;
+    if (a->stale) { /* an earlier call ran out of memory while rebuilding */
+        int ok;
+        s = rebuild_from(a, 0);
+        if (s == RPL_OK)
+            s = check_levels(a, 0, &ok);
+        if (s)
+            return s;
+        a->stale = 0;
+    }
     st->error_before += total_error(a);
     for (uint32_t k = 0; k + 1 < a->nlevels; k++) {
         s = improve_level(a, k, st);

@@ -25,6 +25,7 @@ struct rpl_adapter {
     uint32_t **par, **bpar;   /* steps 0..L-2: the compact form and its backup for undo */
     uint8_t **isr, **bisr;
     rpl_hierarchy H;          /* built from par / isr */
+    int stale;                /* H (or tl) could not be rebuilt: rebuild before use */
     rpl_topology *tl;         /* nlevels: tl[j] the topology of H.levels[j], j >= 1 */
     /* the current frame */
     double *P, *VN;           /* 3*n0: centred positions, unit vertex normals */
@@ -41,6 +42,7 @@ struct rpl_adapter {
     rpl_cand *cands;
     uint32_t *scratch;        /* 3*n0 + 6*ntris0 */
     uint32_t *moves;          /* 2*n0: a teleport's member moves (vertex, from), for undo */
+    uint32_t *touch;          /* n0: rpl_pass.touch */
     rpl_cand_heap heap;
 };
 
@@ -56,7 +58,9 @@ typedef struct rpl_pass {
     uint32_t *crep;             /* nc: representative (level-k vertex) of each node */
     uint32_t *mhead, *mnext, *mprev; /* member lists */
     uint32_t *cbnd;             /* nc: boundary members per node */
-    uint8_t *frozen;            /* nc: holds a non-manifold vertex */
+    uint8_t *frozen;            /* nc: holds a non-manifold vertex (or is next to one) */
+    uint32_t *touch;            /* nc: epoch of the node's last change */
+    uint32_t epoch, since;      /* current epoch; changes from `since` on are new */
     double thr;                 /* minimum gain */
 } rpl_pass;
 
@@ -79,6 +83,6 @@ int rpl_adapt_tri_ok(const rpl_pass *p, const double *const *o, const double *co
 int rpl_adapt_swap_geometry_ok(const rpl_pass *p, uint32_t u, uint32_t A, uint32_t B);
 uint32_t rpl_adapt_degree_after(rpl_pass *p, uint32_t X, uint32_t u, uint32_t A, uint32_t B,
                                 int *b);
-int rpl_adapt_run_pass(rpl_pass *p);
+int rpl_adapt_run_pass(rpl_pass *p, int full);
 
 #endif

@@ -279,30 +279,42 @@ static int split(rpl_pass *p, uint32_t Z, uint32_t Y, uint32_t *nmoves)
     return 1;
 }
 
-/* The node order of split candidates: error descending, index ascending. */
-static int cand_cmp(const void *x, const void *y)
+/* The SPLIT_TRIES + 2 clusters of largest error (ties: lower index first) into top (with
+ * two spare, since X and Y are skipped); returns how many. */
+static uint32_t split_candidates(const rpl_pass *p, uint32_t *top)
 {
-    const rpl_cand *a = x, *b = y;
-    if (a->cost != b->cost)
-        return a->cost < b->cost ? -1 : 1;
-    return a->v < b->v ? -1 : a->v > b->v;
+    double e[SPLIT_TRIES + 2];
+    uint32_t nt = 0;
+    for (uint32_t c = 0; c < p->nc; c++) {
+        if (p->mhead[c] == NONE)
+            continue;
+        double x = node_error(p, c);
+        if (nt == SPLIT_TRIES + 2 && !(x > e[nt - 1]))
+            continue;
+        uint32_t j = nt < SPLIT_TRIES + 2 ? nt++ : nt - 1;
+        while (j > 0 && x > e[j - 1]) {
+            e[j] = e[j - 1];
+            top[j] = top[j - 1];
+            j--;
+        }
+        e[j] = x;
+        top[j] = c;
+    }
+    return nt;
 }
 
-/* One teleport: 1 applied, 0 none found, -1 out of memory. */
-static int teleport_once(rpl_pass *p)
+/* Pushes every allowed merge Y -> X of the level into the heap, by cost (the level's error
+ * increase), cheapest first. -1 when out of memory. */
+static int merge_candidates(rpl_pass *p)
 {
     rpl_adapter *a = p->a;
-    int top = p->k + 2 >= a->nlevels;
-    uint32_t *up = top ? NULL : a->par[p->k + 1];
     const rpl_quadric *QC = a->Qw + a->off[p->k + 1];
-    /* merge candidates by cost (the level's error increase), cheapest first */
     rpl_cand_heap_clear(&a->heap);
     for (uint32_t Y = 0; Y < p->nc; Y++) {
         if (p->mhead[Y] == NONE)
             continue;
         uint32_t t = rpl_adapt_token(&a->tok3, a->mark3, a->n0);
-        const double *py = ppos(p, p->crep[Y]);
-        double ey = rpl_quadric_eval(&QC[Y], py);
+        double ey = node_error(p, Y);
         for (uint32_t m = p->mhead[Y]; m != NONE; m = p->mnext[m]) {
             uint32_t d;
             const uint32_t *r = rpl_topology_ring(p->T, m, &d);
@@ -319,24 +331,36 @@ static int teleport_once(rpl_pass *p)
             }
         }
     }
-    /* split candidates: the largest errors */
-    rpl_cand *sc = a->cands;
-    for (uint32_t c = 0; c < p->nc; c++) {
-        sc[c].cost = -node_error(p, c);
-        sc[c].v = c;
-        sc[c].u = 0;
-        sc[c].stamp = 0;
-    }
-    qsort(sc, p->nc, sizeof *sc, cand_cmp);
+    return 0;
+}
+
+/* One teleport from the merge heap (entries re-checked when popped, since earlier
+ * teleports change clusters): 1 applied, 0 none found, -1 out of memory. */
+static int teleport_once(rpl_pass *p)
+{
+    rpl_adapter *a = p->a;
+    int top = p->k + 2 >= a->nlevels;
+    uint32_t *up = top ? NULL : a->par[p->k + 1];
+    const rpl_quadric *QC = a->Qw + a->off[p->k + 1];
+    uint32_t sc[SPLIT_TRIES + 2], nsc = split_candidates(p, sc);
     rpl_cand e;
     for (int tries = 0; tries < MERGE_TRIES && rpl_cand_heap_pop(&a->heap, &e) == 0;) {
         uint32_t Y = e.v, X = e.u;
+        if (p->mhead[Y] == NONE || p->mhead[X] == NONE || !merge_allowed(p, X, Y))
+            continue;
+        double cost = rpl_quadric_eval(&QC[Y], ppos(p, p->crep[X])) - node_error(p, Y);
+        if (cost != e.cost) { /* the clusters changed since: re-queue */
+            e.cost = cost;
+            if (!isnan(cost) && rpl_cand_heap_push(&a->heap, &e))
+                return -1;
+            continue;
+        }
         if (!merge_ok(p, X, Y))
             continue;
         tries++;
         uint32_t oldrep = p->crep[Y], oldup = top ? 0 : up[Y];
-        for (int j = 0, sp = 0; j < (int)p->nc && sp < SPLIT_TRIES; j++) {
-            uint32_t Z = sc[j].v;
+        for (uint32_t j = 0, sp = 0; j < nsc && sp < SPLIT_TRIES; j++) {
+            uint32_t Z = sc[j];
             if (Z == X || Z == Y)
                 continue;
             sp++;
@@ -366,6 +390,11 @@ static int teleport_once(rpl_pass *p)
 
 int rpl_adapt_teleport(rpl_pass *p, uint32_t max)
 {
+    if (max == 0)
+        return RPL_OK;
+    p->since = ++p->epoch; /* the settling pass afterwards looks at what changes here */
+    if (merge_candidates(p))
+        return RPL_ERR_NOMEM;
     for (uint32_t i = 0; i < max; i++) {
         int r = teleport_once(p);
         if (r < 0)
