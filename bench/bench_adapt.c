@@ -1,10 +1,14 @@
 /* Hierarchy adaptation speed and effect (src/encode/adapt.h):
- *     bench_adapt ANIM [FRAMES=all] [TELEPORT=1] [REPEATS=3]
+ *     bench_adapt [--min-aspect Q] [--normal-cos C] [--max-valence V] [--min-gain G]
+ *                 ANIM [FRAMES=all] [TELEPORT=1] [REPEATS=3]
  * builds the hierarchy on frame 0 (decimate defaults), then runs rpl_adapter_improve on
  * every frame in order, REPEATS times from scratch. Reports the median per-frame improve
  * time (median over frames of the per-frame median over repeats), microseconds per vertex
  * and frame, swaps / representative changes / teleports per frame, and the total error of
- * the static and the adapted hierarchy on the last frame. */
+ * the static and the adapted hierarchy on the last frame, the worst and the share of poor
+ * (quality < 0.2) coarse triangles on the last frame, and a hash of the final hierarchy's
+ * compact form (to compare builds: it must not depend on compiler or optimisation). The
+ * options change the adapter's triangle rules only (the build keeps the defaults). */
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -16,10 +20,71 @@
 #include "encode/adapt.h"
 #include "encode/decimate.h"
 
+/* FNV-1a over the compact form. */
+static uint64_t hier_hash(const rpl_hierarchy *h)
+{
+    uint8_t *buf;
+    size_t n;
+    if (rpl_hierarchy_serialize(h, &buf, &n))
+        return 0;
+    uint64_t x = 1469598103934665603ull;
+    for (size_t i = 0; i < n; i++)
+        x = (x ^ buf[i]) * 1099511628211ull;
+    free(buf);
+    return x;
+}
+
+/* Worst quality and share below 0.2 of the triangles of levels >= 1 at positions xyz. */
+static void coarse_quality(const rpl_hierarchy *h, const float *xyz, double *worst, double *poor)
+{
+    double w = 2.0;
+    uint64_t np = 0, nt = 0;
+    for (uint32_t k = 1; k < h->nlevels; k++) {
+        const rpl_level *L = &h->levels[k];
+        for (uint32_t t = 0; t < L->ntris; t++) {
+            double p[3][3];
+            for (int c = 0; c < 3; c++)
+                for (int i = 0; i < 3; i++)
+                    p[c][i] = xyz[3 * (size_t)L->vid[L->tris[3 * (size_t)t + c]] + i];
+            double q = rpl_decimate_quality(p[0], p[1], p[2]);
+            if (q < w)
+                w = q;
+            np += q < 0.2;
+            nt++;
+        }
+    }
+    *worst = w;
+    *poor = nt ? (double)np / (double)nt : 0.0;
+}
+
 int main(int argc, char **argv)
 {
+    rpl_decimate_params dp, adp;
+    rpl_decimate_default_params(&dp);
+    adp = dp;
+    rpl_adapt_params ap;
+    rpl_adapt_default_params(&ap);
+    int ai = 1;
+    for (; ai + 1 < argc && !strncmp(argv[ai], "--", 2); ai += 2) {
+        const char *o = argv[ai], *v = argv[ai + 1];
+        if (!strcmp(o, "--min-aspect"))
+            adp.min_aspect = atof(v);
+        else if (!strcmp(o, "--normal-cos"))
+            adp.min_normal_cos = atof(v);
+        else if (!strcmp(o, "--max-valence"))
+            adp.max_valence = (uint32_t)atoi(v);
+        else if (!strcmp(o, "--min-gain"))
+            ap.min_gain = atof(v);
+        else {
+            fprintf(stderr, "%s: unknown option %s\n", argv[0], o);
+            return 2;
+        }
+    }
+    argv += ai - 1;
+    argc -= ai - 1;
     if (argc < 2 || argc > 5) {
-        fprintf(stderr, "usage: %s ANIM [FRAMES=all] [TELEPORT=1] [REPEATS=3]\n", argv[0]);
+        fprintf(stderr, "usage: %s [options] ANIM [FRAMES=all] [TELEPORT=1] [REPEATS=3]\n",
+                argv[0]);
         return 2;
     }
     rpl_anim a;
@@ -35,10 +100,6 @@ int main(int argc, char **argv)
     int tp = argc > 3 ? atoi(argv[3]) : 1, reps = argc > 4 ? atoi(argv[4]) : 3;
     if (reps < 1)
         reps = 1;
-    rpl_decimate_params dp;
-    rpl_decimate_default_params(&dp);
-    rpl_adapt_params ap;
-    rpl_adapt_default_params(&ap);
     ap.teleport = tp;
     rpl_hierarchy h;
     if (rpl_decimate(&h, a.mesh.tris, a.mesh.ntris, n, a.frames, &dp, NULL, &d)) {
@@ -47,10 +108,11 @@ int main(int argc, char **argv)
     }
     double *t = malloc(sizeof(double) * (size_t)nf * (size_t)reps), *tf = malloc(sizeof(double) * nf);
     rpl_adapt_stats st;
-    double es = 0, ea = 0;
+    double es = 0, ea = 0, qws = 0, qps = 0, qwa = 0, qpa = 0;
+    uint64_t hash = 0;
     for (int r = 0; r < reps; r++) {
         rpl_adapter *ad;
-        if (rpl_adapter_create(&ad, &h, a.mesh.tris, a.mesh.ntris, n, a.frames, &dp, &ap, &d)) {
+        if (rpl_adapter_create(&ad, &h, a.mesh.tris, a.mesh.ntris, n, a.frames, &adp, &ap, &d)) {
             fprintf(stderr, "%s: %s\n", argv[0], d.message);
             return 1;
         }
@@ -72,6 +134,9 @@ int main(int argc, char **argv)
         const float *last = a.frames + 3 * (size_t)n * (nf - 1);
         rpl_adapter_error(ad, &h, last, &es);
         rpl_adapter_error(ad, &g, last, &ea);
+        coarse_quality(&h, last, &qws, &qps);
+        coarse_quality(&g, last, &qwa, &qpa);
+        hash = hier_hash(&g);
         rpl_hierarchy_free(&g);
         rpl_adapter_free(ad);
     }
@@ -87,6 +152,9 @@ int main(int argc, char **argv)
     printf("improve error drop (sum over frames): %.6g -> %.6g (%.2f%%)\n", st.error_before,
            st.error_after, st.error_before > 0 ? 100.0 * (1.0 - st.error_after / st.error_before) : 0.0);
     printf("last frame: static %.6g, adapted %.6g, ratio %.4f\n", es, ea, es > 0 ? ea / es : 0.0);
+    printf("last frame coarse triangles: worst quality static %.4f adapted %.4f; below 0.2: "
+           "static %.3f%% adapted %.3f%%\n", qws, qwa, 100.0 * qps, 100.0 * qpa);
+    printf("final hierarchy hash %016llx\n", (unsigned long long)hash);
     free(t);
     free(tf);
     rpl_hierarchy_free(&h);
