@@ -5,7 +5,7 @@
  * every frame in order, REPEATS times from scratch. Reports the median per-frame improve
  * time (median over frames of the per-frame median over repeats), microseconds per vertex
  * and frame, swaps / representative changes / teleports per frame, and the total error of
- * the static and the adapted hierarchy on the last frame, the worst and the share of poor
+ * the static and the adapted hierarchy (mean over frames, and on the last frame), the worst and the share of poor
  * (quality < 0.2) coarse triangles on the last frame, and a hash of the final hierarchy's
  * compact form (to compare builds: it must not depend on compiler or optimisation). The
  * options change the adapter's triangle rules only (the build keeps the defaults). */
@@ -110,6 +110,7 @@ int main(int argc, char **argv)
     rpl_adapt_stats st;
     double es = 0, ea = 0, qws = 0, qps = 0, qwa = 0, qpa = 0;
     uint64_t hash = 0;
+    double sum_static = 0.0;
     for (int r = 0; r < reps; r++) {
         rpl_adapter *ad;
         if (rpl_adapter_create(&ad, &h, a.mesh.tris, a.mesh.ntris, n, a.frames, &adp, &ap, &d)) {
@@ -125,6 +126,11 @@ int main(int argc, char **argv)
                 return 1;
             }
             t[(size_t)f * reps + r] = now_s() - t0;
+            if (r == 0) {
+                double e;
+                rpl_adapter_error(ad, &h, x, &e);
+                sum_static += e;
+            }
         }
         rpl_hierarchy g;
         if (rpl_adapter_get(ad, &g, &d)) {
@@ -151,6 +157,8 @@ int main(int argc, char **argv)
            (double)st.rejected / nf, (unsigned long long)st.reverted);
     printf("improve error drop (sum over frames): %.6g -> %.6g (%.2f%%)\n", st.error_before,
            st.error_after, st.error_before > 0 ? 100.0 * (1.0 - st.error_after / st.error_before) : 0.0);
+    printf("mean over frames: static %.6g, adapted %.6g, ratio %.4f\n", sum_static / nf,
+           st.error_after / nf, sum_static > 0 ? st.error_after / sum_static : 0.0);
     printf("last frame: static %.6g, adapted %.6g, ratio %.4f\n", es, ea, es > 0 ? ea / es : 0.0);
     printf("last frame coarse triangles: worst quality static %.4f adapted %.4f; below 0.2: "
            "static %.3f%% adapted %.3f%%\n", qws, qwa, 100.0 * qps, 100.0 * qpa);

@@ -227,7 +227,12 @@ static void run_seq(const seq *s, int teleport, rpl_hierarchy *out, double *err_
     rpl_hierarchy g;
     memset(&g, 0, sizeof g);
     for (uint32_t f = 0; f < s->nframes; f++) {
+        double eb = st->error_before, ea = st->error_after;
         assert_int_equal(rpl_adapter_improve(a, frame(s, f), st), RPL_OK);
+        /* every operation lowers the error: so does every call */
+        eb = st->error_before - eb;
+        ea = st->error_after - ea;
+        assert_true(ea <= eb * (1.0 + 1e-12));
         rpl_hierarchy_free(&g);
         assert_int_equal(rpl_adapter_get(a, &g, &d), RPL_OK);
         assert_int_equal(rpl_hierarchy_validate(&g, &d), RPL_OK);
@@ -402,6 +407,18 @@ static void test_errors(void **state)
     assert_int_equal(rpl_adapter_improve(NULL, s.xyz, NULL), RPL_ERR_INVALID_ARG);
     double e;
     assert_int_equal(rpl_adapter_error(a, &h, NULL, &e), RPL_ERR_INVALID_ARG);
+    {
+        seq o;
+        make_grid_seq(&o, 9, 1);
+        rpl_hierarchy ho;
+        assert_int_equal(rpl_decimate(&ho, o.tris, o.ntris, o.nverts, o.xyz, &dp, NULL, &d),
+                         RPL_OK);
+        assert_int_equal(rpl_adapter_error(a, &ho, s.xyz, &e), RPL_ERR_INVALID_ARG);
+        rpl_hierarchy_free(&ho);
+        seq_free(&o);
+    }
+    assert_int_equal(rpl_adapter_error(a, &h, s.xyz, &e), RPL_OK);
+    assert_true(e > 0.0);
     rpl_hierarchy g;
     assert_int_equal(rpl_adapter_get(a, &g, &d), RPL_OK);
     assert_true(rpl_hierarchy_equal(&g, &h)); /* nothing improved yet */
