@@ -419,10 +419,20 @@ static void test_errors(void **state)
     }
     assert_int_equal(rpl_adapter_error(a, &h, s.xyz, &e), RPL_OK);
     assert_true(e > 0.0);
+    /* the frame cache: the same error before and after improving on that frame, and on
+     * another frame in between */
+    double e2, e3;
+    assert_int_equal(rpl_adapter_error(a, &h, s.xyz + 3 * (size_t)s.nverts, &e3), RPL_OK);
+    assert_true(e3 != e);
+    assert_int_equal(rpl_adapter_error(a, &h, s.xyz, &e2), RPL_OK);
+    assert_true(e2 == e);
     rpl_hierarchy g;
     assert_int_equal(rpl_adapter_get(a, &g, &d), RPL_OK);
     assert_true(rpl_hierarchy_equal(&g, &h)); /* nothing improved yet */
     rpl_hierarchy_free(&g);
+    assert_int_equal(rpl_adapter_improve(a, s.xyz, NULL), RPL_OK);
+    assert_int_equal(rpl_adapter_error(a, &h, s.xyz, &e2), RPL_OK);
+    assert_true(e2 == e);
     rpl_adapter_free(a);
     rpl_adapter_free(NULL);
     free(bad);

@@ -110,16 +110,23 @@ static void truncate_to(rpl_hierarchy *h, uint32_t k)
     h->levels[k].parent = NULL;
 }
 
-/* The frame's centred positions, normals and M_0 quadrics into a->P, a->VN, a->Q0. */
+/* The frame's centred positions, normals and M_0 quadrics into a->P, a->VN, a->Q0; kept
+ * while the same frame comes again (the blockification calls improve and then error twice
+ * on each frame). */
 static int load_frame(rpl_adapter *a, const float *xyz)
 {
-    for (size_t i = 0; i < 3 * (size_t)a->n0; i++)
+    size_t nf = 3 * (size_t)a->n0;
+    if (a->have_frame && memcmp(a->frame, xyz, nf * sizeof *xyz) == 0)
+        return RPL_OK;
+    for (size_t i = 0; i < nf; i++)
         if (!isfinite(xyz[i]))
             return RPL_ERR_NONFINITE;
     double diag2 = rpl_decimate_center(xyz, a->n0, a->P);
     const rpl_level *L0 = &a->H.levels[0];
     a->area = rpl_decimate_quadrics(&a->t0, L0->tris, L0->ntris, a->P, &a->dp, diag2, a->Q0);
     rpl_decimate_normals(L0->tris, L0->ntris, a->n0, a->P, a->VN);
+    memcpy(a->frame, xyz, nf * sizeof *xyz);
+    a->have_frame = 1;
     return RPL_OK;
 }
 
@@ -1018,6 +1025,8 @@ void rpl_adapter_free(rpl_adapter *a)
     free(a->P);
     free(a->VN);
     free(a->Q0);
+    free(a->Qe);
+    free(a->frame);
     free(a->Qw);
     free(a->vw);
     free(a->crep);
@@ -1115,6 +1124,8 @@ int rpl_adapter_create(rpl_adapter **out, const rpl_hierarchy *h, const uint32_t
     a->P = malloc(3 * n0 * sizeof *a->P);
     a->VN = malloc(3 * n0 * sizeof *a->VN);
     a->Q0 = malloc(n0 * sizeof *a->Q0);
+    a->Qe = malloc(n0 * sizeof *a->Qe);
+    a->frame = malloc(3 * n0 * sizeof *a->frame);
     a->Qw = malloc(tot * sizeof *a->Qw);
     a->vw = malloc(tot * sizeof *a->vw);
     a->crep = malloc(n0 * sizeof *a->crep);
@@ -1134,7 +1145,7 @@ int rpl_adapter_create(rpl_adapter **out, const rpl_hierarchy *h, const uint32_t
     a->scratch = malloc((3 * n0 + 6 * (size_t)ntris) * sizeof *a->scratch);
     a->moves = malloc(2 * n0 * sizeof *a->moves);
     a->touch = malloc(n0 * sizeof *a->touch);
-    if (!a->moves || !a->touch || !a->lock || !a->P || !a->VN || !a->Q0 || !a->Qw || !a->vw || !a->crep || !a->mhead ||
+    if (!a->moves || !a->touch || !a->Qe || !a->frame || !a->lock || !a->P || !a->VN || !a->Q0 || !a->Qw || !a->vw || !a->crep || !a->mhead ||
         !a->mnext || !a->mprev || !a->cbnd || !a->frozen || !a->stamp || !a->mark1 ||
         !a->mark2 || !a->mark3 || !a->runs || !a->cands || !a->scratch)
         goto nomem;
@@ -1214,8 +1225,9 @@ int rpl_adapter_error(rpl_adapter *a, const rpl_hierarchy *h, const float *xyz, 
     int s = load_frame(a, xyz);
     if (s)
         return s;
-    /* ping-pong between two n0-sized arrays: the quadrics of level j-1 and of level j */
-    rpl_quadric *qa = a->Q0, *qb = a->Qw;
+    /* level 0's quadrics stay (the frame cache); ping-pong between two n0-sized arrays */
+    const rpl_quadric *qa = a->Q0;
+    rpl_quadric *qb = a->Qe;
     double e = 0.0;
     for (uint32_t j = 1; j < h->nlevels; j++) {
         const rpl_level *F = &h->levels[j - 1], *C = &h->levels[j];
@@ -1224,9 +1236,8 @@ int rpl_adapter_error(rpl_adapter *a, const rpl_hierarchy *h, const float *xyz, 
             rpl_quadric_add(&qb[F->parent[x]], &qa[x]);
         for (uint32_t c = 0; c < C->nverts; c++)
             e += rpl_quadric_eval(&qb[c], a->P + 3 * (size_t)C->vid[c]);
-        rpl_quadric *t = qa;
         qa = qb;
-        qb = t;
+        qb = qb == a->Qe ? a->Qw : a->Qe;
     }
     *err = e;
     return RPL_OK;

@@ -30,6 +30,9 @@ struct rpl_adapter {
     /* the current frame */
     double *P, *VN;           /* 3*n0: centred positions, unit vertex normals */
     rpl_quadric *Q0;          /* n0: M_0 quadrics */
+    rpl_quadric *Qe;          /* n0: rpl_adapter_error's scratch */
+    float *frame;             /* 3*n0: the frame P, VN, Q0 are of (when have_frame) */
+    int have_frame;
     double area;
     rpl_quadric *Qw;          /* per level and node: cluster quadrics (sum of M_0 below) */
     uint32_t *vw;             /* per level and node: original index of its position */
