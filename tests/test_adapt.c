@@ -191,6 +191,22 @@ static void make_bowtie_seq(seq *s, uint32_t n, uint32_t nf)
     seq_free(&g);
 }
 
+/* The sheared grid with one extra vertex that no triangle uses (it must stay on every
+ * level). */
+static void make_unref_seq(seq *s, uint32_t n, uint32_t nf)
+{
+    seq g;
+    make_grid_seq(&g, n, nf);
+    seq_alloc(s, g.nverts + 1, g.ntris, nf);
+    memcpy(s->tris, g.tris, sizeof(uint32_t) * 3 * g.ntris);
+    for (uint32_t f = 0; f < nf; f++) {
+        memcpy(frame(s, f), frame(&g, f), sizeof(float) * 3 * g.nverts);
+        float *x = frame(s, f) + 3 * (size_t)g.nverts;
+        x[0] = 0.5f, x[1] = 0.5f, x[2] = 2.0f + 0.1f * (float)f;
+    }
+    seq_free(&g);
+}
+
 /* Decimates frame 0, runs the adapter over every frame and checks each result. Returns
  * the final hierarchy in *out (owned by the caller), errors of the static and the adapted
  * hierarchy on the last frame, and the stats. */
@@ -337,6 +353,15 @@ static void test_bowtie_valid(void **state)
     seq_free(&s);
 }
 
+static void test_unreferenced_valid(void **state)
+{
+    (void)state;
+    seq s;
+    make_unref_seq(&s, 20, 6);
+    check_valid(&s, "grid + unreferenced vertex");
+    seq_free(&s);
+}
+
 /* The morph: the adapted hierarchy's last-frame error far below the static one's. */
 static void test_morph_error(void **state)
 {
@@ -397,6 +422,13 @@ static void test_errors(void **state)
     ap.max_passes = 0;
     assert_int_equal(rpl_adapter_create(&a, &h, s.tris, s.ntris, s.nverts, s.xyz, &dp, &ap, &d),
                      RPL_ERR_INVALID_ARG);
+    /* a hierarchy that breaks an invariant (vid of a coarse level no longer increasing) */
+    uint32_t keep = h.levels[1].vid[0];
+    h.levels[1].vid[0] = h.levels[1].vid[1];
+    assert_int_equal(rpl_adapter_create(&a, &h, s.tris, s.ntris, s.nverts, s.xyz, &dp, NULL, &d),
+                     RPL_ERR_FORMAT);
+    assert_null(a);
+    h.levels[1].vid[0] = keep;
     assert_int_equal(rpl_adapter_create(&a, &h, s.tris, s.ntris, s.nverts, s.xyz, &dp, NULL, &d),
                      RPL_OK);
     float *bad = malloc(sizeof(float) * 3 * s.nverts);
@@ -445,6 +477,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_grid_valid),    cmocka_unit_test(test_sphere_valid),
         cmocka_unit_test(test_torus_valid),   cmocka_unit_test(test_bowtie_valid),
+        cmocka_unit_test(test_unreferenced_valid),
         cmocka_unit_test(test_morph_error),   cmocka_unit_test(test_determinism),
         cmocka_unit_test(test_errors),
     };
