@@ -34,27 +34,50 @@ static uint64_t hier_hash(const rpl_hierarchy *h)
     return x;
 }
 
-/* Worst quality and share below 0.2 of the triangles of levels >= 1 at positions xyz. */
-static void coarse_quality(const rpl_hierarchy *h, const float *xyz, double *worst, double *poor)
+/* Worst quality, share below 0.2 and share facing against the input surface (the normal
+ * against the sum of its corners' area-weighted vertex normals) of the triangles of levels
+ * >= 1 at positions xyz. */
+static void coarse_quality(const rpl_hierarchy *h, const float *xyz, double *worst, double *poor,
+                           double *flipped)
 {
+    uint32_t n = h->levels[0].nverts;
+    double *P = malloc(sizeof(double) * 3 * (n ? n : 1)), *VN = malloc(sizeof(double) * 3 * (n ? n : 1));
+    rpl_decimate_center(xyz, n, P);
+    rpl_decimate_normals(h->levels[0].tris, h->levels[0].ntris, n, P, VN);
     double w = 2.0;
-    uint64_t np = 0, nt = 0;
+    uint64_t np = 0, nt = 0, nf = 0;
     for (uint32_t k = 1; k < h->nlevels; k++) {
         const rpl_level *L = &h->levels[k];
         for (uint32_t t = 0; t < L->ntris; t++) {
-            double p[3][3];
-            for (int c = 0; c < 3; c++)
-                for (int i = 0; i < 3; i++)
-                    p[c][i] = xyz[3 * (size_t)L->vid[L->tris[3 * (size_t)t + c]] + i];
+            const double *p[3], *vn[3];
+            for (int c = 0; c < 3; c++) {
+                uint32_t v = L->vid[L->tris[3 * (size_t)t + c]];
+                p[c] = P + 3 * (size_t)v;
+                vn[c] = VN + 3 * (size_t)v;
+            }
             double q = rpl_decimate_quality(p[0], p[1], p[2]);
             if (q < w)
                 w = q;
             np += q < 0.2;
+            double e1[3], e2[3], nn[3], d = 0.0;
+            for (int i = 0; i < 3; i++) {
+                e1[i] = p[1][i] - p[0][i];
+                e2[i] = p[2][i] - p[0][i];
+            }
+            nn[0] = e1[1] * e2[2] - e1[2] * e2[1];
+            nn[1] = e1[2] * e2[0] - e1[0] * e2[2];
+            nn[2] = e1[0] * e2[1] - e1[1] * e2[0];
+            for (int i = 0; i < 3; i++)
+                d += nn[i] * (vn[0][i] + vn[1][i] + vn[2][i]);
+            nf += !(d > 0.0);
             nt++;
         }
     }
+    free(P);
+    free(VN);
     *worst = w;
     *poor = nt ? (double)np / (double)nt : 0.0;
+    *flipped = nt ? (double)nf / (double)nt : 0.0;
 }
 
 int main(int argc, char **argv)
@@ -108,7 +131,7 @@ int main(int argc, char **argv)
     }
     double *t = malloc(sizeof(double) * (size_t)nf * (size_t)reps), *tf = malloc(sizeof(double) * nf);
     rpl_adapt_stats st;
-    double es = 0, ea = 0, qws = 0, qps = 0, qwa = 0, qpa = 0;
+    double es = 0, ea = 0, qws = 0, qps = 0, qwa = 0, qpa = 0, fs = 0, fa = 0;
     uint64_t hash = 0;
     double sum_static = 0.0;
     for (int r = 0; r < reps; r++) {
@@ -140,8 +163,8 @@ int main(int argc, char **argv)
         const float *last = a.frames + 3 * (size_t)n * (nf - 1);
         rpl_adapter_error(ad, &h, last, &es);
         rpl_adapter_error(ad, &g, last, &ea);
-        coarse_quality(&h, last, &qws, &qps);
-        coarse_quality(&g, last, &qwa, &qpa);
+        coarse_quality(&h, last, &qws, &qps, &fs);
+        coarse_quality(&g, last, &qwa, &qpa, &fa);
         hash = hier_hash(&g);
         rpl_hierarchy_free(&g);
         rpl_adapter_free(ad);
@@ -161,7 +184,8 @@ int main(int argc, char **argv)
            st.error_after / nf, sum_static > 0 ? st.error_after / sum_static : 0.0);
     printf("last frame: static %.6g, adapted %.6g, ratio %.4f\n", es, ea, es > 0 ? ea / es : 0.0);
     printf("last frame coarse triangles: worst quality static %.4f adapted %.4f; below 0.2: "
-           "static %.3f%% adapted %.3f%%\n", qws, qwa, 100.0 * qps, 100.0 * qpa);
+           "static %.3f%% adapted %.3f%%; facing backwards: static %.3f%% adapted %.3f%%\n",
+           qws, qwa, 100.0 * qps, 100.0 * qpa, 100.0 * fs, 100.0 * fa);
     printf("final hierarchy hash %016llx\n", (unsigned long long)hash);
     free(t);
     free(tf);

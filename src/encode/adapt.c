@@ -39,7 +39,9 @@
  *   by more than acos(min_normal_cos), and the worst quality at least min_aspect unless it
  *   does not get worse.
  * Representative change C: r -> r2: r not locked, r2 on a boundary when C has boundary
- * members, and the coarse triangles around C pass the same geometric rules.
+ * members, and the coarse triangles around C pass the same geometric rules on level k+1,
+ * and do not flip on every coarser level where C's node is at C's position (the
+ * representative chain).
  */
 #include "encode/adapt.h"
 
@@ -613,7 +615,34 @@ static int rep_ok(const rpl_pass *p, uint32_t C, uint32_t r2)
             if (!rpl_adapt_tri_ok(p, o, nw, vv, &qnew))
                 return 0;
         }
-    return !(qnew < p->a->dp.min_aspect && qnew < qold);
+    if (qnew < p->a->dp.min_aspect && qnew < qold)
+        return 0;
+    /* the coarser levels where C's node is (through the representative chain) at C's
+     * position: their triangles around it move too and must not flip (the quality rule is
+     * not applied there: it cost horse-gallop a third of its error drop for few better
+     * triangles; the flip rule halves the backward-facing coarse triangles). Their
+     * connectivity does not change in this pass, so their built topology (tl) is current,
+     * indexed by node. */
+    const rpl_adapter *a = p->a;
+    const double *x1 = ppos(p, r2);
+    uint32_t node = C;
+    for (uint32_t j = p->k + 1; j + 1 < a->nlevels && a->isr[j][node]; j++) {
+        node = a->par[j][node];
+        const rpl_topology *Tj = &a->tl[j + 1];
+        const uint32_t *tj = a->H.levels[j + 1].tris, *vw = a->vw + a->off[j + 1];
+        for (uint32_t i = Tj->vt_start[node]; i < Tj->vt_start[node + 1]; i++) {
+            const uint32_t *tr = tj + 3 * (size_t)Tj->vt[i];
+            uint32_t c = tr[0] == node ? 0 : tr[1] == node ? 1 : 2;
+            uint32_t b1 = tr[(c + 1) % 3], b2 = tr[(c + 2) % 3];
+            const double *o[3] = {a->P + 3 * (size_t)vw[node], a->P + 3 * (size_t)vw[b1],
+                                  a->P + 3 * (size_t)vw[b2]};
+            const double *nw[3] = {x1, o[1], o[2]};
+            uint32_t vv[3] = {p->vid[r2], vw[b1], vw[b2]};
+            if (!rpl_adapt_tri_ok(p, o, nw, vv, &qnew))
+                return 0;
+        }
+    }
+    return 1;
 }
 
 /* Can u move at all? (not locked, not a representative, not next to a frozen cluster) */
