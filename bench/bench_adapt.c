@@ -178,6 +178,11 @@ int main(int argc, char **argv)
     printf("per frame: swaps %.1f, rep changes %.1f, teleports %.2f, rejected %.1f, reverted %llu\n",
            (double)st.swaps / nf, (double)st.rep_changes / nf, (double)st.teleports / nf,
            (double)st.rejected / nf, (unsigned long long)st.reverted);
+    printf("refusals per frame: boundary %.1f, coarser level %.1f, pinch %.1f, link %.1f, "
+           "valence %.1f, geometry %.1f\n", (double)st.rejected_boundary / nf,
+           (double)st.rejected_coarser / nf, (double)st.rejected_pinch / nf,
+           (double)st.rejected_link / nf, (double)st.rejected_valence / nf,
+           (double)st.rejected_geometry / nf);
     printf("improve error drop (sum over frames): %.6g -> %.6g (%.2f%%)\n", st.error_before,
            st.error_after, st.error_before > 0 ? 100.0 * (1.0 - st.error_after / st.error_before) : 0.0);
     printf("mean over frames: static %.6g, adapted %.6g, ratio %.4f\n", sum_static / nf,

@@ -542,6 +542,13 @@ static int coarser_unchanged(const rpl_pass *p, uint32_t u, uint32_t A, uint32_t
     return memcmp(o, nw, 3 * (size_t)no * sizeof *o) == 0;
 }
 
+/* Counts a refusal by rule; returns 0. */
+static int reject(uint64_t *counter)
+{
+    (*counter)++;
+    return 0;
+}
+
 int rpl_adapt_swap_ok(rpl_pass *p, uint32_t u, uint32_t B)
 {
     rpl_adapter *a = p->a;
@@ -550,29 +557,27 @@ int rpl_adapt_swap_ok(rpl_pass *p, uint32_t u, uint32_t B)
     if (ub) {
         uint32_t nx, pv;
         if (!rpl_topology_boundary_neighbours(p->T, u, &nx, &pv))
-            return 0;
+            return reject(&p->st->rejected_boundary);
         uint32_t ln = p->lab[nx], lp = p->lab[pv];
         if (!((ln == A && lp == B) || (ln == B && lp == A)))
-            return 0;
+            return reject(&p->st->rejected_boundary);
     }
     if (!coarser_unchanged(p, u, A, B))
-        return 0;
+        return reject(&p->st->rejected_coarser);
     uint32_t *R = a->runs, m;
-    if (!rpl_adapt_ring_runs(p, u, u, NONE, NULL, R, &m))
-        return 0;
-    if (m < (ub ? 2u : 3u))
-        return 0;
+    if (!rpl_adapt_ring_runs(p, u, u, NONE, NULL, R, &m) || m < (ub ? 2u : 3u))
+        return reject(&p->st->rejected_pinch);
     uint32_t d;
     const uint32_t *r = rpl_topology_ring(p->T, u, &d);
     uint32_t only[2] = {A, B};
     for (uint32_t i = 0; i < d; i++) {
         uint32_t mm;
         if (!rpl_adapt_ring_runs(p, r[i], u, B, only, NULL, &mm))
-            return 0;
+            return reject(&p->st->rejected_pinch);
     }
     uint32_t oa[2], ob[2];
     if (!rpl_adapt_link_ok(p, u, A, R, m, ub, oa) || !rpl_adapt_link_ok(p, u, B, R, m, ub, ob))
-        return 0;
+        return reject(&p->st->rejected_link);
     /* valences after the move */
     uint32_t maxv = a->dp.max_valence;
     uint32_t cl[4] = {A, B, ob[0], ob[1]};
@@ -583,15 +588,17 @@ int rpl_adapt_swap_ok(rpl_pass *p, uint32_t u, uint32_t B)
         int xb;
         uint32_t da = rpl_adapt_degree_after(p, X, u, A, B, &xb);
         if (da < (xb ? 2u : 3u))
-            return 0;
+            return reject(&p->st->rejected_valence);
         if (da > maxv) {
             int xb0;
             uint32_t db = rpl_adapt_degree_after(p, X, u, A, NONE, &xb0);
             if (da > db)
-                return 0;
+                return reject(&p->st->rejected_valence);
         }
     }
-    return rpl_adapt_swap_geometry_ok(p, u, A, B);
+    if (!rpl_adapt_swap_geometry_ok(p, u, A, B))
+        return reject(&p->st->rejected_geometry);
+    return 1;
 }
 
 /* The coarse triangles around C with its representative at r2. */
@@ -721,7 +728,7 @@ static int eval_rep(rpl_pass *p, uint32_t C, rpl_cand *out)
     }
     for (uint32_t i = 0; i < nc; i++) {
         rpl_cand c = a->cands[i];
-        if (rep_ok(p, C, c.u)) {
+        if (rep_ok(p, C, c.u) || reject(&p->st->rejected_geometry)) {
             out->cost = -c.cost;
             out->v = p->n + C;
             out->u = c.u;

@@ -61,7 +61,14 @@ typedef struct rpl_adapt_stats {
     uint64_t swaps;        /**< applied swaps */
     uint64_t rep_changes;  /**< applied representative changes */
     uint64_t teleports;    /**< applied teleports (merge + split pairs) */
-    uint64_t rejected;     /**< candidates refused by the validity rules when popped */
+    uint64_t rejected;     /**< candidate evaluations refused by the validity rules */
+    uint64_t rejected_boundary, rejected_coarser, rejected_pinch, rejected_link,
+        rejected_valence, rejected_geometry; /**< refusals by rule (adapt.c's header): a
+                                boundary vertex off the A|B transition; level k+2's
+                                triangles would change; a pinch (or too few runs); the link
+                                condition; valence; triangle geometry (swaps and
+                                representative changes). Swap checks made while teleports
+                                grow a new cluster count here too. */
     uint64_t reverted;     /**< level passes undone by the safety net (a bug if nonzero) */
     double error_before;   /**< sum of the total error before each improve call */
     double error_after;    /**< sum of the total error after each improve call */
