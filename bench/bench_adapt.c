@@ -1,5 +1,6 @@
 /* Hierarchy adaptation speed and effect (src/encode/adapt.h):
  *     bench_adapt [--min-aspect Q] [--normal-cos C] [--max-valence V] [--min-gain G]
+ *                 [--neighbour-pinch 0|1]
  *                 ANIM [FRAMES=all] [TELEPORT=1] [REPEATS=3]
  * builds the hierarchy on frame 0 (decimate defaults), then runs rpl_adapter_improve on
  * every frame in order, REPEATS times from scratch. Reports the median per-frame improve
@@ -98,6 +99,8 @@ int main(int argc, char **argv)
             adp.max_valence = (uint32_t)atoi(v);
         else if (!strcmp(o, "--min-gain"))
             ap.min_gain = atof(v);
+        else if (!strcmp(o, "--neighbour-pinch"))
+            ap.neighbour_pinch = atoi(v);
         else {
             fprintf(stderr, "%s: unknown option %s\n", argv[0], o);
             return 2;

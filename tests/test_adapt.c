@@ -24,10 +24,10 @@
 #include "encode/decimate.h"
 
 #define PI 3.14159265358979323846
-/* Last-frame error of the adapted over the static hierarchy on the morph: measured 0.589
+/* Last-frame error of the adapted over the static hierarchy on the morph: measured 0.545
  * with swaps and representative changes alone (a fresh decimation of the last frame
- * reaches 0.38), asserted with margin; teleportation then halves it (measured 0.297 / 0.589
- * = 0.50), asserted as below TELEPORT_RATIO times the swaps-only error. */
+ * reaches 0.38), asserted with margin; teleportation then about halves it (measured
+ * 0.293 / 0.545 = 0.54), asserted as below TELEPORT_RATIO times the swaps-only error. */
 #define MORPH_RATIO 0.75
 #define TELEPORT_RATIO 0.75
 
@@ -210,7 +210,7 @@ static void make_unref_seq(seq *s, uint32_t n, uint32_t nf)
 /* Decimates frame 0, runs the adapter over every frame and checks each result. Returns
  * the final hierarchy in *out (owned by the caller), errors of the static and the adapted
  * hierarchy on the last frame, and the stats. */
-static void run_seq(const seq *s, int teleport, rpl_hierarchy *out, double *err_static,
+static void run_seq(const seq *s, int teleport, int pinch, rpl_hierarchy *out, double *err_static,
                     double *err_adapted, rpl_adapt_stats *st)
 {
     rpl_decimate_params dp;
@@ -224,6 +224,7 @@ static void run_seq(const seq *s, int teleport, rpl_hierarchy *out, double *err_
     rpl_adapt_params ap;
     rpl_adapt_default_params(&ap);
     ap.teleport = teleport;
+    ap.neighbour_pinch = pinch;
     rpl_adapter *a = NULL;
     assert_int_equal(rpl_adapter_create(&a, &h, s->tris, s->ntris, s->nverts, frame(s, 0), &dp,
                                         &ap, &d),
@@ -305,11 +306,12 @@ static void report(const char *name, const rpl_adapt_stats *st, double es, doubl
 
 static void check_valid(seq *s, const char *name)
 {
-    for (int tp = 0; tp < 2; tp++) {
+    /* teleports off, on, and on without the neighbour pinch rule */
+    for (int tp = 0; tp < 3; tp++) {
         rpl_hierarchy g;
         double es, ea;
         rpl_adapt_stats st;
-        run_seq(s, tp, &g, &es, &ea, &st);
+        run_seq(s, tp > 0, tp < 2, &g, &es, &ea, &st);
         report(name, &st, es, ea);
         assert_true(st.swaps > 0);
         assert_true(ea <= es);
@@ -371,9 +373,9 @@ static void test_morph_error(void **state)
     rpl_hierarchy g0, g1;
     double es0, ea0, es1, ea1;
     rpl_adapt_stats st0, st1;
-    run_seq(&s, 0, &g0, &es0, &ea0, &st0);
+    run_seq(&s, 0, 1, &g0, &es0, &ea0, &st0);
     report("morph, no teleport", &st0, es0, ea0);
-    run_seq(&s, 1, &g1, &es1, &ea1, &st1);
+    run_seq(&s, 1, 1, &g1, &es1, &ea1, &st1);
     report("morph, teleport", &st1, es1, ea1);
     assert_true(es0 == es1);
     assert_true(ea0 < MORPH_RATIO * es0);
@@ -392,8 +394,8 @@ static void test_determinism(void **state)
     rpl_hierarchy g0, g1;
     double es, ea;
     rpl_adapt_stats st;
-    run_seq(&s, 1, &g0, &es, &ea, &st);
-    run_seq(&s, 1, &g1, &es, &ea, &st);
+    run_seq(&s, 1, 1, &g0, &es, &ea, &st);
+    run_seq(&s, 1, 1, &g1, &es, &ea, &st);
     assert_true(rpl_hierarchy_equal(&g0, &g1));
     rpl_hierarchy_free(&g0);
     rpl_hierarchy_free(&g1);

@@ -28,8 +28,10 @@
  * - a boundary u sits where the boundary passes from A to B (its two boundary neighbours
  *   are one in A, one in B): boundaries only slide along themselves;
  * - no pinch: around u every cluster's neighbours form one contiguous run (which also keeps
- *   A \ {u} connected: its members next to u are one chain of ring edges), and around each
- *   neighbour of u the members of A and of B each form one run after the move;
+ *   A \ {u} connected: its members next to u are one chain of ring edges), and (unless
+ *   params.neighbour_pinch is off) around no neighbour of u do the members of A or of B
+ *   form more runs after the move than before (no pinch vertex is created). With only A
+ *   and B around u the move changes no coarse triangle, and the rules below are moot;
  * - the link condition (Dey et al. 1999, with a dummy vertex for the boundary) for the
  *   edges U-A and U-B in M': both the split and the merge keep the topology;
  * - valences: A, B and the clusters opposite U-B keep at least 3 (2 on a boundary) and
@@ -67,6 +69,7 @@ void rpl_adapt_default_params(rpl_adapt_params *p)
     p->max_passes = 2;
     p->max_sweeps = 4;
     p->max_teleports = 8;
+    p->neighbour_pinch = 1;
 }
 
 /* ---------------------------------------------------------------- small helpers */
@@ -542,6 +545,25 @@ static int coarser_unchanged(const rpl_pass *p, uint32_t u, uint32_t A, uint32_t
     return memcmp(o, nw, 3 * (size_t)no * sizeof *o) == 0;
 }
 
+/* The number of runs of label X around x (ring order, cyclic unless x is on a boundary),
+ * with u relabelled B (B == NONE: as it is). */
+static uint32_t runs_of(const rpl_pass *p, uint32_t x, uint32_t u, uint32_t B, uint32_t X)
+{
+    uint32_t d;
+    const uint32_t *r = rpl_topology_ring(p->T, x, &d);
+    if (d == 0)
+        return 0;
+    int cyc = !bnd(p, x);
+    uint32_t n = 0, prev = cyc ? lab_after(p, r[d - 1], u, B) : NONE, all = 1;
+    for (uint32_t i = 0; i < d; i++) {
+        uint32_t l = lab_after(p, r[i], u, B);
+        all &= l == X;
+        n += l == X && prev != X;
+        prev = l;
+    }
+    return all ? 1 : n;
+}
+
 /* Counts a refusal by rule; returns 0. */
 static int reject(uint64_t *counter)
 {
@@ -565,16 +587,26 @@ int rpl_adapt_swap_ok(rpl_pass *p, uint32_t u, uint32_t B)
     if (!coarser_unchanged(p, u, A, B))
         return reject(&p->st->rejected_coarser);
     uint32_t *R = a->runs, m;
-    if (!rpl_adapt_ring_runs(p, u, u, NONE, NULL, R, &m) || m < (ub ? 2u : 3u))
+    if (!rpl_adapt_ring_runs(p, u, u, NONE, NULL, R, &m) || m < 2)
         return reject(&p->st->rejected_pinch);
+    /* Only A and B around u: none of u's fine triangles has three clusters, before or after
+     * (each holds two corners of A or of B), so the coarse mesh does not change at all —
+     * only the clusters' shapes, which the pinch rule at the neighbours guards. */
+    int trivial = m == 2;
     uint32_t d;
     const uint32_t *r = rpl_topology_ring(p->T, u, &d);
     uint32_t only[2] = {A, B};
-    for (uint32_t i = 0; i < d; i++) {
+    for (uint32_t i = 0; i < d && a->ap.neighbour_pinch; i++) {
         uint32_t mm;
-        if (!rpl_adapt_ring_runs(p, r[i], u, B, only, NULL, &mm))
-            return reject(&p->st->rejected_pinch);
+        if (!rpl_adapt_ring_runs(p, r[i], u, B, only, NULL, &mm)) {
+            /* allowed when neither A nor B gets more runs there than it had */
+            if (runs_of(p, r[i], u, B, A) > runs_of(p, r[i], u, NONE, A) ||
+                runs_of(p, r[i], u, B, B) > runs_of(p, r[i], u, NONE, B))
+                return reject(&p->st->rejected_pinch);
+        }
     }
+    if (trivial)
+        return 1;
     uint32_t oa[2], ob[2];
     if (!rpl_adapt_link_ok(p, u, A, R, m, ub, oa) || !rpl_adapt_link_ok(p, u, B, R, m, ub, ob))
         return reject(&p->st->rejected_link);

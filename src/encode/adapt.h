@@ -51,6 +51,11 @@ typedef struct rpl_adapt_params {
                                 candidate (default 4); a level stops earlier when a scan
                                 applies nothing */
     uint32_t max_teleports;/**< per level and frame, at most this many teleports (default 8) */
+    int neighbour_pinch;   /**< refuse swaps that create a pinch vertex next to the moving
+                                vertex (default 1, ALGORITHMS.md §4). Off, the swaps keep
+                                the topology all the same (cluster connectivity is guarded
+                                at the moving vertex) and lower the error further, at 3-8
+                                times as many swaps (docs/adapt.md) */
 } rpl_adapt_params;
 
 /** Fills p with the defaults. */
