@@ -39,7 +39,10 @@
  * - geometry at the frame, for the coarse triangles that change (decimate's rules): none
  *   degenerate, none facing against the frame's vertex normals at its corners, none turning
  *   by more than acos(min_normal_cos), and the worst quality at least min_aspect unless it
- *   does not get worse.
+ *   does not get worse;
+ * - level k+2's triangles stay the same (coarser_unchanged): the clusterings of the coarser
+ *   levels are valid for the level-(k+1) mesh they were made on, and they adapt in their
+ *   own passes.
  * Representative change C: r -> r2: r not locked, r2 on a boundary when C has boundary
  * members, and the coarse triangles around C pass the same geometric rules on level k+1,
  * and do not flip on every coarser level where C's node is at C's position (the
