@@ -24,10 +24,10 @@
 #include "encode/decimate.h"
 
 #define PI 3.14159265358979323846
-/* Last-frame error of the adapted over the static hierarchy on the morph: measured 0.589
+/* Last-frame error of the adapted over the static hierarchy on the morph: measured 0.545
  * with swaps and representative changes alone (a fresh decimation of the last frame
- * reaches 0.38), asserted with margin; teleportation then halves it (measured 0.297 / 0.589
- * = 0.50), asserted as below TELEPORT_RATIO times the swaps-only error. */
+ * reaches 0.38), asserted with margin; teleportation then about halves it (measured
+ * 0.293 / 0.545 = 0.54), asserted as below TELEPORT_RATIO times the swaps-only error. */
 #define MORPH_RATIO 0.75
 #define TELEPORT_RATIO 0.75
 
@@ -191,10 +191,26 @@ static void make_bowtie_seq(seq *s, uint32_t n, uint32_t nf)
     seq_free(&g);
 }
 
+/* The sheared grid with one extra vertex that no triangle uses (it must stay on every
+ * level). */
+static void make_unref_seq(seq *s, uint32_t n, uint32_t nf)
+{
+    seq g;
+    make_grid_seq(&g, n, nf);
+    seq_alloc(s, g.nverts + 1, g.ntris, nf);
+    memcpy(s->tris, g.tris, sizeof(uint32_t) * 3 * g.ntris);
+    for (uint32_t f = 0; f < nf; f++) {
+        memcpy(frame(s, f), frame(&g, f), sizeof(float) * 3 * g.nverts);
+        float *x = frame(s, f) + 3 * (size_t)g.nverts;
+        x[0] = 0.5f, x[1] = 0.5f, x[2] = 2.0f + 0.1f * (float)f;
+    }
+    seq_free(&g);
+}
+
 /* Decimates frame 0, runs the adapter over every frame and checks each result. Returns
  * the final hierarchy in *out (owned by the caller), errors of the static and the adapted
  * hierarchy on the last frame, and the stats. */
-static void run_seq(const seq *s, int teleport, rpl_hierarchy *out, double *err_static,
+static void run_seq(const seq *s, int teleport, int pinch, rpl_hierarchy *out, double *err_static,
                     double *err_adapted, rpl_adapt_stats *st)
 {
     rpl_decimate_params dp;
@@ -208,6 +224,7 @@ static void run_seq(const seq *s, int teleport, rpl_hierarchy *out, double *err_
     rpl_adapt_params ap;
     rpl_adapt_default_params(&ap);
     ap.teleport = teleport;
+    ap.neighbour_pinch = pinch;
     rpl_adapter *a = NULL;
     assert_int_equal(rpl_adapter_create(&a, &h, s->tris, s->ntris, s->nverts, frame(s, 0), &dp,
                                         &ap, &d),
@@ -227,7 +244,12 @@ static void run_seq(const seq *s, int teleport, rpl_hierarchy *out, double *err_
     rpl_hierarchy g;
     memset(&g, 0, sizeof g);
     for (uint32_t f = 0; f < s->nframes; f++) {
+        double eb = st->error_before, ea = st->error_after;
         assert_int_equal(rpl_adapter_improve(a, frame(s, f), st), RPL_OK);
+        /* every operation lowers the error: so does every call */
+        eb = st->error_before - eb;
+        ea = st->error_after - ea;
+        assert_true(ea <= eb * (1.0 + 1e-12));
         rpl_hierarchy_free(&g);
         assert_int_equal(rpl_adapter_get(a, &g, &d), RPL_OK);
         assert_int_equal(rpl_hierarchy_validate(&g, &d), RPL_OK);
@@ -284,11 +306,12 @@ static void report(const char *name, const rpl_adapt_stats *st, double es, doubl
 
 static void check_valid(seq *s, const char *name)
 {
-    for (int tp = 0; tp < 2; tp++) {
+    /* teleports off, on, and on without the neighbour pinch rule */
+    for (int tp = 0; tp < 3; tp++) {
         rpl_hierarchy g;
         double es, ea;
         rpl_adapt_stats st;
-        run_seq(s, tp, &g, &es, &ea, &st);
+        run_seq(s, tp > 0, tp < 2, &g, &es, &ea, &st);
         report(name, &st, es, ea);
         assert_true(st.swaps > 0);
         assert_true(ea <= es);
@@ -332,6 +355,15 @@ static void test_bowtie_valid(void **state)
     seq_free(&s);
 }
 
+static void test_unreferenced_valid(void **state)
+{
+    (void)state;
+    seq s;
+    make_unref_seq(&s, 20, 6);
+    check_valid(&s, "grid + unreferenced vertex");
+    seq_free(&s);
+}
+
 /* The morph: the adapted hierarchy's last-frame error far below the static one's. */
 static void test_morph_error(void **state)
 {
@@ -341,9 +373,9 @@ static void test_morph_error(void **state)
     rpl_hierarchy g0, g1;
     double es0, ea0, es1, ea1;
     rpl_adapt_stats st0, st1;
-    run_seq(&s, 0, &g0, &es0, &ea0, &st0);
+    run_seq(&s, 0, 1, &g0, &es0, &ea0, &st0);
     report("morph, no teleport", &st0, es0, ea0);
-    run_seq(&s, 1, &g1, &es1, &ea1, &st1);
+    run_seq(&s, 1, 1, &g1, &es1, &ea1, &st1);
     report("morph, teleport", &st1, es1, ea1);
     assert_true(es0 == es1);
     assert_true(ea0 < MORPH_RATIO * es0);
@@ -362,8 +394,8 @@ static void test_determinism(void **state)
     rpl_hierarchy g0, g1;
     double es, ea;
     rpl_adapt_stats st;
-    run_seq(&s, 1, &g0, &es, &ea, &st);
-    run_seq(&s, 1, &g1, &es, &ea, &st);
+    run_seq(&s, 1, 1, &g0, &es, &ea, &st);
+    run_seq(&s, 1, 1, &g1, &es, &ea, &st);
     assert_true(rpl_hierarchy_equal(&g0, &g1));
     rpl_hierarchy_free(&g0);
     rpl_hierarchy_free(&g1);
@@ -392,6 +424,13 @@ static void test_errors(void **state)
     ap.max_passes = 0;
     assert_int_equal(rpl_adapter_create(&a, &h, s.tris, s.ntris, s.nverts, s.xyz, &dp, &ap, &d),
                      RPL_ERR_INVALID_ARG);
+    /* a hierarchy that breaks an invariant (vid of a coarse level no longer increasing) */
+    uint32_t keep = h.levels[1].vid[0];
+    h.levels[1].vid[0] = h.levels[1].vid[1];
+    assert_int_equal(rpl_adapter_create(&a, &h, s.tris, s.ntris, s.nverts, s.xyz, &dp, NULL, &d),
+                     RPL_ERR_FORMAT);
+    assert_null(a);
+    h.levels[1].vid[0] = keep;
     assert_int_equal(rpl_adapter_create(&a, &h, s.tris, s.ntris, s.nverts, s.xyz, &dp, NULL, &d),
                      RPL_OK);
     float *bad = malloc(sizeof(float) * 3 * s.nverts);
@@ -402,10 +441,32 @@ static void test_errors(void **state)
     assert_int_equal(rpl_adapter_improve(NULL, s.xyz, NULL), RPL_ERR_INVALID_ARG);
     double e;
     assert_int_equal(rpl_adapter_error(a, &h, NULL, &e), RPL_ERR_INVALID_ARG);
+    {
+        seq o;
+        make_grid_seq(&o, 9, 1);
+        rpl_hierarchy ho;
+        assert_int_equal(rpl_decimate(&ho, o.tris, o.ntris, o.nverts, o.xyz, &dp, NULL, &d),
+                         RPL_OK);
+        assert_int_equal(rpl_adapter_error(a, &ho, s.xyz, &e), RPL_ERR_INVALID_ARG);
+        rpl_hierarchy_free(&ho);
+        seq_free(&o);
+    }
+    assert_int_equal(rpl_adapter_error(a, &h, s.xyz, &e), RPL_OK);
+    assert_true(e > 0.0);
+    /* the frame cache: the same error before and after improving on that frame, and on
+     * another frame in between */
+    double e2, e3;
+    assert_int_equal(rpl_adapter_error(a, &h, s.xyz + 3 * (size_t)s.nverts, &e3), RPL_OK);
+    assert_true(e3 != e);
+    assert_int_equal(rpl_adapter_error(a, &h, s.xyz, &e2), RPL_OK);
+    assert_true(e2 == e);
     rpl_hierarchy g;
     assert_int_equal(rpl_adapter_get(a, &g, &d), RPL_OK);
     assert_true(rpl_hierarchy_equal(&g, &h)); /* nothing improved yet */
     rpl_hierarchy_free(&g);
+    assert_int_equal(rpl_adapter_improve(a, s.xyz, NULL), RPL_OK);
+    assert_int_equal(rpl_adapter_error(a, &h, s.xyz, &e2), RPL_OK);
+    assert_true(e2 == e);
     rpl_adapter_free(a);
     rpl_adapter_free(NULL);
     free(bad);
@@ -418,6 +479,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_grid_valid),    cmocka_unit_test(test_sphere_valid),
         cmocka_unit_test(test_torus_valid),   cmocka_unit_test(test_bowtie_valid),
+        cmocka_unit_test(test_unreferenced_valid),
         cmocka_unit_test(test_morph_error),   cmocka_unit_test(test_determinism),
         cmocka_unit_test(test_errors),
     };

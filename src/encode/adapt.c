@@ -28,8 +28,10 @@
  * - a boundary u sits where the boundary passes from A to B (its two boundary neighbours
  *   are one in A, one in B): boundaries only slide along themselves;
  * - no pinch: around u every cluster's neighbours form one contiguous run (which also keeps
- *   A \ {u} connected: its members next to u are one chain of ring edges), and around each
- *   neighbour of u the members of A and of B each form one run after the move;
+ *   A \ {u} connected: its members next to u are one chain of ring edges), and (unless
+ *   params.neighbour_pinch is off) around no neighbour of u do the members of A or of B
+ *   form more runs after the move than before (no pinch vertex is created). With only A
+ *   and B around u the move changes no coarse triangle, and the rules below are moot;
  * - the link condition (Dey et al. 1999, with a dummy vertex for the boundary) for the
  *   edges U-A and U-B in M': both the split and the merge keep the topology;
  * - valences: A, B and the clusters opposite U-B keep at least 3 (2 on a boundary) and
@@ -37,9 +39,14 @@
  * - geometry at the frame, for the coarse triangles that change (decimate's rules): none
  *   degenerate, none facing against the frame's vertex normals at its corners, none turning
  *   by more than acos(min_normal_cos), and the worst quality at least min_aspect unless it
- *   does not get worse.
+ *   does not get worse;
+ * - level k+2's triangles stay the same (coarser_unchanged): the clusterings of the coarser
+ *   levels are valid for the level-(k+1) mesh they were made on, and they adapt in their
+ *   own passes.
  * Representative change C: r -> r2: r not locked, r2 on a boundary when C has boundary
- * members, and the coarse triangles around C pass the same geometric rules.
+ * members, and the coarse triangles around C pass the same geometric rules on level k+1,
+ * and do not flip on every coarser level where C's node is at C's position (the
+ * representative chain).
  */
 #include "encode/adapt.h"
 
@@ -65,6 +72,7 @@ void rpl_adapt_default_params(rpl_adapt_params *p)
     p->max_passes = 2;
     p->max_sweeps = 4;
     p->max_teleports = 8;
+    p->neighbour_pinch = 1;
 }
 
 /* ---------------------------------------------------------------- small helpers */
@@ -110,16 +118,23 @@ static void truncate_to(rpl_hierarchy *h, uint32_t k)
     h->levels[k].parent = NULL;
 }
 
-/* The frame's centred positions, normals and M_0 quadrics into a->P, a->VN, a->Q0. */
+/* The frame's centred positions, normals and M_0 quadrics into a->P, a->VN, a->Q0; kept
+ * while the same frame comes again (the blockification calls improve and then error twice
+ * on each frame). */
 static int load_frame(rpl_adapter *a, const float *xyz)
 {
-    for (size_t i = 0; i < 3 * (size_t)a->n0; i++)
+    size_t nf = 3 * (size_t)a->n0;
+    if (a->have_frame && memcmp(a->frame, xyz, nf * sizeof *xyz) == 0)
+        return RPL_OK;
+    for (size_t i = 0; i < nf; i++)
         if (!isfinite(xyz[i]))
             return RPL_ERR_NONFINITE;
     double diag2 = rpl_decimate_center(xyz, a->n0, a->P);
     const rpl_level *L0 = &a->H.levels[0];
     a->area = rpl_decimate_quadrics(&a->t0, L0->tris, L0->ntris, a->P, &a->dp, diag2, a->Q0);
     rpl_decimate_normals(L0->tris, L0->ntris, a->n0, a->P, a->VN);
+    memcpy(a->frame, xyz, nf * sizeof *xyz);
+    a->have_frame = 1;
     return RPL_OK;
 }
 
@@ -533,6 +548,32 @@ static int coarser_unchanged(const rpl_pass *p, uint32_t u, uint32_t A, uint32_t
     return memcmp(o, nw, 3 * (size_t)no * sizeof *o) == 0;
 }
 
+/* The number of runs of label X around x (ring order, cyclic unless x is on a boundary),
+ * with u relabelled B (B == NONE: as it is). */
+static uint32_t runs_of(const rpl_pass *p, uint32_t x, uint32_t u, uint32_t B, uint32_t X)
+{
+    uint32_t d;
+    const uint32_t *r = rpl_topology_ring(p->T, x, &d);
+    if (d == 0)
+        return 0;
+    int cyc = !bnd(p, x);
+    uint32_t n = 0, prev = cyc ? lab_after(p, r[d - 1], u, B) : NONE, all = 1;
+    for (uint32_t i = 0; i < d; i++) {
+        uint32_t l = lab_after(p, r[i], u, B);
+        all &= l == X;
+        n += l == X && prev != X;
+        prev = l;
+    }
+    return all ? 1 : n;
+}
+
+/* Counts a refusal by rule; returns 0. */
+static int reject(uint64_t *counter)
+{
+    (*counter)++;
+    return 0;
+}
+
 int rpl_adapt_swap_ok(rpl_pass *p, uint32_t u, uint32_t B)
 {
     rpl_adapter *a = p->a;
@@ -541,29 +582,37 @@ int rpl_adapt_swap_ok(rpl_pass *p, uint32_t u, uint32_t B)
     if (ub) {
         uint32_t nx, pv;
         if (!rpl_topology_boundary_neighbours(p->T, u, &nx, &pv))
-            return 0;
+            return reject(&p->st->rejected_boundary);
         uint32_t ln = p->lab[nx], lp = p->lab[pv];
         if (!((ln == A && lp == B) || (ln == B && lp == A)))
-            return 0;
+            return reject(&p->st->rejected_boundary);
     }
     if (!coarser_unchanged(p, u, A, B))
-        return 0;
+        return reject(&p->st->rejected_coarser);
     uint32_t *R = a->runs, m;
-    if (!rpl_adapt_ring_runs(p, u, u, NONE, NULL, R, &m))
-        return 0;
-    if (m < (ub ? 2u : 3u))
-        return 0;
+    if (!rpl_adapt_ring_runs(p, u, u, NONE, NULL, R, &m) || m < 2)
+        return reject(&p->st->rejected_pinch);
+    /* Only A and B around u: none of u's fine triangles has three clusters, before or after
+     * (each holds two corners of A or of B), so the coarse mesh does not change at all —
+     * only the clusters' shapes, which the pinch rule at the neighbours guards. */
+    int trivial = m == 2;
     uint32_t d;
     const uint32_t *r = rpl_topology_ring(p->T, u, &d);
     uint32_t only[2] = {A, B};
-    for (uint32_t i = 0; i < d; i++) {
+    for (uint32_t i = 0; i < d && a->ap.neighbour_pinch; i++) {
         uint32_t mm;
-        if (!rpl_adapt_ring_runs(p, r[i], u, B, only, NULL, &mm))
-            return 0;
+        if (!rpl_adapt_ring_runs(p, r[i], u, B, only, NULL, &mm)) {
+            /* allowed when neither A nor B gets more runs there than it had */
+            if (runs_of(p, r[i], u, B, A) > runs_of(p, r[i], u, NONE, A) ||
+                runs_of(p, r[i], u, B, B) > runs_of(p, r[i], u, NONE, B))
+                return reject(&p->st->rejected_pinch);
+        }
     }
+    if (trivial)
+        return 1;
     uint32_t oa[2], ob[2];
     if (!rpl_adapt_link_ok(p, u, A, R, m, ub, oa) || !rpl_adapt_link_ok(p, u, B, R, m, ub, ob))
-        return 0;
+        return reject(&p->st->rejected_link);
     /* valences after the move */
     uint32_t maxv = a->dp.max_valence;
     uint32_t cl[4] = {A, B, ob[0], ob[1]};
@@ -574,15 +623,17 @@ int rpl_adapt_swap_ok(rpl_pass *p, uint32_t u, uint32_t B)
         int xb;
         uint32_t da = rpl_adapt_degree_after(p, X, u, A, B, &xb);
         if (da < (xb ? 2u : 3u))
-            return 0;
+            return reject(&p->st->rejected_valence);
         if (da > maxv) {
             int xb0;
             uint32_t db = rpl_adapt_degree_after(p, X, u, A, NONE, &xb0);
             if (da > db)
-                return 0;
+                return reject(&p->st->rejected_valence);
         }
     }
-    return rpl_adapt_swap_geometry_ok(p, u, A, B);
+    if (!rpl_adapt_swap_geometry_ok(p, u, A, B))
+        return reject(&p->st->rejected_geometry);
+    return 1;
 }
 
 /* The coarse triangles around C with its representative at r2. */
@@ -606,7 +657,34 @@ static int rep_ok(const rpl_pass *p, uint32_t C, uint32_t r2)
             if (!rpl_adapt_tri_ok(p, o, nw, vv, &qnew))
                 return 0;
         }
-    return !(qnew < p->a->dp.min_aspect && qnew < qold);
+    if (qnew < p->a->dp.min_aspect && qnew < qold)
+        return 0;
+    /* the coarser levels where C's node is (through the representative chain) at C's
+     * position: their triangles around it move too and must not flip (the quality rule is
+     * not applied there: it cost horse-gallop a third of its error drop for few better
+     * triangles; the flip rule halves the backward-facing coarse triangles). Their
+     * connectivity does not change in this pass, so their built topology (tl) is current,
+     * indexed by node. */
+    const rpl_adapter *a = p->a;
+    const double *x1 = ppos(p, r2);
+    uint32_t node = C;
+    for (uint32_t j = p->k + 1; j + 1 < a->nlevels && a->isr[j][node]; j++) {
+        node = a->par[j][node];
+        const rpl_topology *Tj = &a->tl[j + 1];
+        const uint32_t *tj = a->H.levels[j + 1].tris, *vw = a->vw + a->off[j + 1];
+        for (uint32_t i = Tj->vt_start[node]; i < Tj->vt_start[node + 1]; i++) {
+            const uint32_t *tr = tj + 3 * (size_t)Tj->vt[i];
+            uint32_t c = tr[0] == node ? 0 : tr[1] == node ? 1 : 2;
+            uint32_t b1 = tr[(c + 1) % 3], b2 = tr[(c + 2) % 3];
+            const double *o[3] = {a->P + 3 * (size_t)vw[node], a->P + 3 * (size_t)vw[b1],
+                                  a->P + 3 * (size_t)vw[b2]};
+            const double *nw[3] = {x1, o[1], o[2]};
+            uint32_t vv[3] = {p->vid[r2], vw[b1], vw[b2]};
+            if (!rpl_adapt_tri_ok(p, o, nw, vv, &qnew))
+                return 0;
+        }
+    }
+    return 1;
 }
 
 /* Can u move at all? (not locked, not a representative, not next to a frozen cluster) */
@@ -685,7 +763,7 @@ static int eval_rep(rpl_pass *p, uint32_t C, rpl_cand *out)
     }
     for (uint32_t i = 0; i < nc; i++) {
         rpl_cand c = a->cands[i];
-        if (rep_ok(p, C, c.u)) {
+        if (rep_ok(p, C, c.u) || reject(&p->st->rejected_geometry)) {
             out->cost = -c.cost;
             out->v = p->n + C;
             out->u = c.u;
@@ -725,6 +803,7 @@ void rpl_adapt_member_remove(rpl_pass *p, uint32_t x)
         p->mhead[c] = p->mnext[x];
     if (p->mnext[x] != NONE)
         p->mprev[p->mnext[x]] = p->mprev[x];
+    p->touch[c] = p->epoch;
     p->cbnd[c] -= (uint32_t)bnd(p, x);
 }
 
@@ -737,6 +816,7 @@ void rpl_adapt_member_add(rpl_pass *p, uint32_t x, uint32_t c)
         p->mprev[p->mhead[c]] = x;
     p->mhead[c] = x;
     p->cbnd[c] += (uint32_t)bnd(p, x);
+    p->touch[c] = p->epoch;
 }
 
 /* Moves the quadric q from node x to node y on level j and every coarser level where their
@@ -780,6 +860,7 @@ void rpl_adapt_set_rep(rpl_pass *p, uint32_t C, uint32_t r2)
 {
     rpl_adapter *a = p->a;
     p->crep[C] = r2;
+    p->touch[C] = p->epoch;
     uint32_t node = C, v = p->vid[r2];
     for (uint32_t j = p->k + 1;; j++) {
         a->vw[a->off[j] + node] = v;
@@ -826,6 +907,9 @@ static void pass_init(rpl_adapter *a, uint32_t k, rpl_pass *p, rpl_adapt_stats *
     p->mprev = a->mprev;
     p->cbnd = a->cbnd;
     p->frozen = a->frozen;
+    p->touch = a->touch;
+    p->epoch = 0;
+    p->since = 1;
     for (uint32_t c = 0; c < p->nc; c++) {
         p->crep[c] = N->rep[c];
         p->mhead[c] = NONE;
@@ -857,22 +941,48 @@ void rpl_adapt_pass_finish(rpl_pass *p)
         isr[x] = p->crep[p->lab[x]] == x;
 }
 
-/* Sweeps: all candidates into the heap, then pop and apply until the heap runs dry; a new
+/* Was node c, or a node next to level-k vertex x's ring, changed since epoch `since`? */
+static int touched_near(const rpl_pass *p, uint32_t x, uint32_t since)
+{
+    if (p->touch[p->lab[x]] >= since)
+        return 1;
+    uint32_t d;
+    const uint32_t *r = rpl_topology_ring(p->T, x, &d);
+    for (uint32_t i = 0; i < d; i++)
+        if (p->touch[p->lab[r[i]]] >= since)
+            return 1;
+    return 0;
+}
+
+static int cluster_touched_near(const rpl_pass *p, uint32_t c, uint32_t since)
+{
+    for (uint32_t m = p->mhead[c]; m != NONE; m = p->mnext[m])
+        if (touched_near(p, m, since))
+            return 1;
+    return 0;
+}
+
+/* Sweeps: candidates into the heap, then pop and apply until the heap runs dry; a new
  * sweep finds what the earlier moves made possible (candidates refused or below the
  * threshold when they were last scored), until a sweep applies nothing or the budget is
- * spent. */
-int rpl_adapt_run_pass(rpl_pass *p)
+ * spent. The first sweep scores everything when `full`, else (as every later sweep) only
+ * the vertices and clusters next to a node changed since p->since: validity and gains are
+ * local, so elsewhere nothing changed. */
+int rpl_adapt_run_pass(rpl_pass *p, int full)
 {
     rpl_adapter *a = p->a;
     uint64_t budget = (uint64_t)a->ap.max_passes * p->n, done = 0;
     uint64_t pops = 0, maxpops = 16 * budget + 1024;
     for (uint32_t sweep = 0; sweep < a->ap.max_sweeps && done < budget; sweep++) {
+        int all = full && sweep == 0;
+        uint32_t since = p->since;
+        p->since = ++p->epoch; /* changes of this sweep carry this epoch */
         rpl_cand_heap_clear(&a->heap);
         for (uint32_t u = 0; u < p->n; u++)
-            if (push_swap(p, u))
+            if ((all || touched_near(p, u, since)) && push_swap(p, u))
                 return -1;
         for (uint32_t c = 0; c < p->nc; c++)
-            if (push_rep(p, c))
+            if ((all || cluster_touched_near(p, c, since)) && push_rep(p, c))
                 return -1;
         uint64_t before = done;
         rpl_cand e, c;
@@ -900,7 +1010,23 @@ int rpl_adapt_run_pass(rpl_pass *p)
     return 0;
 }
 
-/* One level: pass, teleports, rebuild, check; undone when the check fails. */
+/* Puts back the compact form saved before level k's pass and rebuilds from it. On failure
+ * (out of memory) the compact form is still the saved, valid one and H is marked stale. */
+static int restore_level(rpl_adapter *a, uint32_t k)
+{
+    for (uint32_t j = k; j + 1 < a->nlevels; j++) {
+        memcpy(a->par[j], a->bpar[j], (size_t)a->size[j] * sizeof **a->par);
+        memcpy(a->isr[j], a->bisr[j], a->size[j]);
+    }
+    int ok, s = rebuild_from(a, k);
+    if (s == RPL_OK)
+        s = check_levels(a, k, &ok);
+    a->stale = s != RPL_OK;
+    return s;
+}
+
+/* One level: pass, teleports, rebuild, check; undone when the check fails (the safety net)
+ * or when memory runs out half-way. */
 static int improve_level(rpl_adapter *a, uint32_t k, rpl_adapt_stats *st)
 {
     for (uint32_t j = k; j + 1 < a->nlevels; j++) {
@@ -910,34 +1036,30 @@ static int improve_level(rpl_adapter *a, uint32_t k, rpl_adapt_stats *st)
     aggregate(a, k == 0 ? 0 : k);
     rpl_pass p;
     pass_init(a, k, &p, st);
-    if (rpl_adapt_run_pass(&p))
-        return RPL_ERR_NOMEM;
-    if (a->ap.teleport) {
+    int s = rpl_adapt_run_pass(&p, 1) ? RPL_ERR_NOMEM : RPL_OK;
+    if (s == RPL_OK && a->ap.teleport) {
         uint64_t before = st->teleports;
-        int st2 = rpl_adapt_teleport(&p, a->ap.max_teleports);
-        if (st2)
-            return st2;
+        s = rpl_adapt_teleport(&p, a->ap.max_teleports);
         /* the new clusters settle by swaps */
-        if (st->teleports != before && rpl_adapt_run_pass(&p))
-            return RPL_ERR_NOMEM;
+        if (s == RPL_OK && st->teleports != before && rpl_adapt_run_pass(&p, 0))
+            s = RPL_ERR_NOMEM;
+    }
+    if (s) {
+        restore_level(a, k);
+        return s;
     }
     rpl_adapt_pass_finish(&p);
-    int st3 = rebuild_from(a, k), ok = 0;
-    if (st3 == RPL_OK)
-        st3 = check_levels(a, k, &ok);
-    if (st3 == RPL_ERR_NOMEM)
-        return st3;
-    if (st3 || !ok) {
+    int ok = 0;
+    s = rebuild_from(a, k);
+    if (s == RPL_OK)
+        s = check_levels(a, k, &ok);
+    if (s == RPL_ERR_NOMEM) {
+        restore_level(a, k);
+        return s;
+    }
+    if (s || !ok) {
         st->reverted++;
-        for (uint32_t j = k; j + 1 < a->nlevels; j++) {
-            memcpy(a->par[j], a->bpar[j], (size_t)a->size[j] * sizeof **a->par);
-            memcpy(a->isr[j], a->bisr[j], a->size[j]);
-        }
-        int s = rebuild_from(a, k);
-        if (s == RPL_OK)
-            s = check_levels(a, k, &ok);
-        if (s)
-            return s;
+        return restore_level(a, k);
     }
     return RPL_OK;
 }
@@ -974,6 +1096,8 @@ void rpl_adapter_free(rpl_adapter *a)
     free(a->P);
     free(a->VN);
     free(a->Q0);
+    free(a->Qe);
+    free(a->frame);
     free(a->Qw);
     free(a->vw);
     free(a->crep);
@@ -990,6 +1114,7 @@ void rpl_adapter_free(rpl_adapter *a)
     free(a->cands);
     free(a->scratch);
     free(a->moves);
+    free(a->touch);
     rpl_cand_heap_free(&a->heap);
     free(a);
 }
@@ -1070,6 +1195,8 @@ int rpl_adapter_create(rpl_adapter **out, const rpl_hierarchy *h, const uint32_t
     a->P = malloc(3 * n0 * sizeof *a->P);
     a->VN = malloc(3 * n0 * sizeof *a->VN);
     a->Q0 = malloc(n0 * sizeof *a->Q0);
+    a->Qe = malloc(n0 * sizeof *a->Qe);
+    a->frame = malloc(3 * n0 * sizeof *a->frame);
     a->Qw = malloc(tot * sizeof *a->Qw);
     a->vw = malloc(tot * sizeof *a->vw);
     a->crep = malloc(n0 * sizeof *a->crep);
@@ -1088,7 +1215,8 @@ int rpl_adapter_create(rpl_adapter **out, const rpl_hierarchy *h, const uint32_t
      * triangle at a vertex, at most 6 * ntris) */
     a->scratch = malloc((3 * n0 + 6 * (size_t)ntris) * sizeof *a->scratch);
     a->moves = malloc(2 * n0 * sizeof *a->moves);
-    if (!a->moves || !a->lock || !a->P || !a->VN || !a->Q0 || !a->Qw || !a->vw || !a->crep || !a->mhead ||
+    a->touch = malloc(n0 * sizeof *a->touch);
+    if (!a->moves || !a->touch || !a->Qe || !a->frame || !a->lock || !a->P || !a->VN || !a->Q0 || !a->Qw || !a->vw || !a->crep || !a->mhead ||
         !a->mnext || !a->mprev || !a->cbnd || !a->frozen || !a->stamp || !a->mark1 ||
         !a->mark2 || !a->mark3 || !a->runs || !a->cands || !a->scratch)
         goto nomem;
@@ -1127,6 +1255,15 @@ int rpl_adapter_improve(rpl_adapter *a, const float *xyz, rpl_adapt_stats *st)
     int s = load_frame(a, xyz);
     if (s)
         return s;
+    if (a->stale) { /* an earlier call ran out of memory while rebuilding */
+        int ok;
+        s = rebuild_from(a, 0);
+        if (s == RPL_OK)
+            s = check_levels(a, 0, &ok);
+        if (s)
+            return s;
+        a->stale = 0;
+    }
     st->error_before += total_error(a);
     for (uint32_t k = 0; k + 1 < a->nlevels; k++) {
         s = improve_level(a, k, st);
@@ -1159,8 +1296,9 @@ int rpl_adapter_error(rpl_adapter *a, const rpl_hierarchy *h, const float *xyz, 
     int s = load_frame(a, xyz);
     if (s)
         return s;
-    /* ping-pong between two n0-sized arrays: the quadrics of level j-1 and of level j */
-    rpl_quadric *qa = a->Q0, *qb = a->Qw;
+    /* level 0's quadrics stay (the frame cache); ping-pong between two n0-sized arrays */
+    const rpl_quadric *qa = a->Q0;
+    rpl_quadric *qb = a->Qe;
     double e = 0.0;
     for (uint32_t j = 1; j < h->nlevels; j++) {
         const rpl_level *F = &h->levels[j - 1], *C = &h->levels[j];
@@ -1169,9 +1307,8 @@ int rpl_adapter_error(rpl_adapter *a, const rpl_hierarchy *h, const float *xyz, 
             rpl_quadric_add(&qb[F->parent[x]], &qa[x]);
         for (uint32_t c = 0; c < C->nverts; c++)
             e += rpl_quadric_eval(&qb[c], a->P + 3 * (size_t)C->vid[c]);
-        rpl_quadric *t = qa;
         qa = qb;
-        qb = t;
+        qb = qb == a->Qe ? a->Qw : a->Qe;
     }
     *err = e;
     return RPL_OK;

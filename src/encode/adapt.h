@@ -51,6 +51,11 @@ typedef struct rpl_adapt_params {
                                 candidate (default 4); a level stops earlier when a scan
                                 applies nothing */
     uint32_t max_teleports;/**< per level and frame, at most this many teleports (default 8) */
+    int neighbour_pinch;   /**< refuse swaps that create a pinch vertex next to the moving
+                                vertex (default 1, ALGORITHMS.md §4). Off, the swaps keep
+                                the topology all the same (cluster connectivity is guarded
+                                at the moving vertex) and lower the error further, at 3-8
+                                times as many swaps (docs/adapt.md) */
 } rpl_adapt_params;
 
 /** Fills p with the defaults. */
@@ -61,7 +66,14 @@ typedef struct rpl_adapt_stats {
     uint64_t swaps;        /**< applied swaps */
     uint64_t rep_changes;  /**< applied representative changes */
     uint64_t teleports;    /**< applied teleports (merge + split pairs) */
-    uint64_t rejected;     /**< candidates refused by the validity rules when popped */
+    uint64_t rejected;     /**< candidate evaluations refused by the validity rules */
+    uint64_t rejected_boundary, rejected_coarser, rejected_pinch, rejected_link,
+        rejected_valence, rejected_geometry; /**< refusals by rule (adapt.c's header): a
+                                boundary vertex off the A|B transition; level k+2's
+                                triangles would change; a pinch (or too few runs); the link
+                                condition; valence; triangle geometry (swaps and
+                                representative changes). Swap checks made while teleports
+                                grow a new cluster count here too. */
     uint64_t reverted;     /**< level passes undone by the safety net (a bug if nonzero) */
     double error_before;   /**< sum of the total error before each improve call */
     double error_after;    /**< sum of the total error after each improve call */
@@ -99,7 +111,8 @@ int rpl_adapter_improve(rpl_adapter *a, const float *xyz, rpl_adapt_stats *st);
 int rpl_adapter_get(const rpl_adapter *a, rpl_hierarchy *out, rpl_diag *diag);
 
 /** *err = the total error (see above) of any hierarchy h of this mesh (h->levels[0].nverts
- * == nverts) on the frame xyz. RPL_OK, RPL_ERR_INVALID_ARG, RPL_ERR_NOMEM. Does not change
+ * == nverts) on the frame xyz. The frame's quadrics are kept from the previous call (improve
+ * or error) when xyz holds the same values. RPL_OK, RPL_ERR_INVALID_ARG, RPL_ERR_NOMEM. Does not change
  * the adapter's hierarchy; uses its scratch memory, so not concurrently with other calls on
  * the same adapter. */
 int rpl_adapter_error(rpl_adapter *a, const rpl_hierarchy *h, const float *xyz, double *err);
