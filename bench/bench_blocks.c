@@ -6,7 +6,8 @@
  * CONFIG is one of
  *   static            one hierarchy, one block (the reference)
  *   adaptive          --hierarchy adaptive with the encoder's defaults
- *   adaptive-noteleport, adaptive-iframe (adaptive blocks start with an I-frame)
+ *   adaptive-noteleport, adaptive-iframe (adaptive blocks start with an I-frame),
+ *   adaptive-last (seamless blocks take their weights from the last decoded frame)
  *   adaptive-tT       adaptive with block threshold T (e.g. adaptive-t0.02)
  *   refresh-N         seamless blocks every N frames on the same hierarchy (weights from the
  *                     last random-access block's I-frame: only the prediction restarts)
@@ -107,6 +108,8 @@ static int run(const rpl_anim *a, const char *config, double rel, point *pt)
                 p.teleport = 0;
             if (strstr(config, "iframe"))
                 p.block_start = RPL_BLOCK_START_IFRAME;
+            if (strstr(config, "last"))
+                p.block_start = RPL_BLOCK_START_SEAMLESS_LAST;
             const char *t = strstr(config, "-t");
             if (t)
                 p.block_threshold = atof(t + 2);
