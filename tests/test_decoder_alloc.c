@@ -124,13 +124,22 @@ typedef struct {
     size_t n;
 } fixture;
 
-static void make(fixture *fx, uint32_t keyint)
+/* keyint: blocks of that many frames; adaptive: a morph coded with the adaptive hierarchy
+ * (seamless blocks with transitions, random-access blocks with their own hierarchy) */
+static void make(fixture *fx, uint32_t keyint, int adaptive)
 {
     memset(fx, 0, sizeof *fx);
-    assert_int_equal(synth_grid(&fx->a, 20, 16, 12), RPL_OK);
+    assert_int_equal(adaptive ? synth_morph(&fx->a, 10, 14, 12) : synth_grid(&fx->a, 20, 16, 12),
+                     RPL_OK);
     rpl_encoder_params p;
     rpl_encoder_default_params(&p);
     p.keyframe_interval = keyint;
+    if (adaptive) {
+        p.hierarchy = RPL_HIERARCHY_ADAPTIVE;
+        p.block_threshold = 0.001;
+        p.min_block = 2;
+        p.block_start = adaptive == 2 ? RPL_BLOCK_START_SEAMLESS_LAST : RPL_BLOCK_START_SEAMLESS;
+    }
     assert_int_equal(rpl_encode_anim(&fx->a, &p, &fx->s, &fx->n, NULL, NULL), RPL_OK);
 }
 
@@ -189,7 +198,7 @@ static void test_no_allocation_per_frame(void **state)
     skip();
 #else
     fixture fx;
-    make(&fx, 4); /* blocks of frames 0-3, 4-7, 8-11 */
+    make(&fx, 4, 0); /* blocks of frames 0-3, 4-7, 8-11 */
     float *xyz = malloc(12 * (size_t)fx.a.mesh.nverts);
     uint64_t allocs[12];
     int64_t after[12];
@@ -249,7 +258,7 @@ static void test_decoder_allocation_failures(void **state)
     skip();
 #else
     fixture fx;
-    make(&fx, 5);
+    make(&fx, 5, 0);
     float *xyz = malloc(12 * (size_t)fx.a.mesh.nverts);
     uint32_t nf = 0;
     count_start(0);
@@ -275,17 +284,98 @@ static void test_decoder_allocation_failures(void **state)
 #endif
 }
 
+/* The first frames of the blocks of stream s (from its INDX chunk): flags[f] = 1. */
+static void block_starts(const fixture *fx, uint8_t *flags)
+{
+    const uint8_t *p = fx->s;
+    size_t i = 0;
+    while (i + 12 < fx->n && memcmp(p + i, "INDX", 4))
+        i++;
+    assert_true(i + 12 < fx->n);
+    const uint8_t *pl = p + i + 8;
+    uint32_t nb = (uint32_t)pl[0] | (uint32_t)pl[1] << 8 | (uint32_t)pl[2] << 16 |
+                  (uint32_t)pl[3] << 24;
+    for (uint32_t b = 0; b < nb; b++) {
+        const uint8_t *e = pl + 4 + 16 * (size_t)b;
+        uint32_t f0 = (uint32_t)e[0] | (uint32_t)e[1] << 8 | (uint32_t)e[2] << 16 |
+                      (uint32_t)e[3] << 24;
+        assert_true(f0 < fx->a.nframes);
+        flags[f0] = 1;
+    }
+}
+
+/* The adaptive hierarchy: allocations only where a block starts (its transition or own
+ * hierarchy and its pyramid), none in the frames between; the peak within the estimate;
+ * every single allocation failure gives RPL_ERR_NOMEM without a leak, for both weights
+ * sources. */
+static void test_adaptive_allocations(void **state)
+{
+    (void)state;
+#ifdef NO_INTERPOSE
+    skip();
+#else
+    for (int variant = 1; variant <= 2; variant++) {
+        fixture fx;
+        make(&fx, variant == 2 ? 6 : 0, variant);
+        const uint32_t nf = fx.a.nframes;
+        uint8_t starts[64] = {0};
+        block_starts(&fx, starts);
+        unsigned nblocks = 0;
+        for (uint32_t f = 0; f < nf; f++)
+            nblocks += starts[f];
+        assert_true(nblocks >= 3);
+        float *xyz = malloc(12 * (size_t)fx.a.mesh.nverts);
+        uint64_t allocs[64];
+        uint32_t got = 0;
+        count_start(0);
+        int st = decode_all(&fx, xyz, allocs, NULL, &got);
+        int64_t top = peak;
+        const uint64_t total = n_alloc;
+        count_stop();
+        assert_int_equal(st, RPL_END);
+        assert_int_equal(got, nf);
+        for (uint32_t f = 1; f < nf; f++)
+            if (!starts[f])
+                assert_int_equal(allocs[f], 0);
+        assert_true((uint64_t)top <= rpl_decoder_memory_estimate(NULL, fx.a.mesh.nverts,
+                                                                 fx.a.mesh.ntris));
+        for (uint64_t k = 1; k <= total; k++) {
+            count_start(k);
+            st = decode_all(&fx, xyz, NULL, NULL, &got);
+            int64_t left = live;
+            count_stop();
+            if (st != RPL_ERR_NOMEM && !(st == RPL_END && got == nf))
+                fail_msg("adaptive: allocation %llu of %llu failed: status %d",
+                         (unsigned long long)k, (unsigned long long)total, st);
+            if (left != 0)
+                fail_msg("adaptive: allocation %llu failed: %lld bytes left",
+                         (unsigned long long)k, (long long)left);
+        }
+        print_message("# adaptive %d: %u blocks, %llu decoder allocations, peak %lld bytes\n",
+                      variant, nblocks, (unsigned long long)total, (long long)top);
+        free(xyz);
+        unmake(&fx);
+    }
+#endif
+}
+
 static void test_encoder_allocation_failures(void **state)
 {
     (void)state;
 #ifdef NO_INTERPOSE
     skip();
 #else
+    for (int adaptive = 0; adaptive < 2; adaptive++) {
     rpl_anim a;
-    assert_int_equal(synth_sphere(&a, 6, 8, 4), RPL_OK);
+    assert_int_equal(adaptive ? synth_morph(&a, 6, 8, 5) : synth_sphere(&a, 6, 8, 4), RPL_OK);
     rpl_encoder_params p;
     rpl_encoder_default_params(&p);
-    p.keyframe_interval = 2;
+    p.keyframe_interval = adaptive ? 3 : 2;
+    if (adaptive) { /* single-threaded: the counting allocator is not thread-safe */
+        p.hierarchy = RPL_HIERARCHY_ADAPTIVE;
+        p.block_threshold = 0.001;
+        p.min_block = 1;
+    }
     uint8_t *s = NULL;
     size_t n = 0;
     count_start(0);
@@ -310,6 +400,7 @@ static void test_encoder_allocation_failures(void **state)
                      (unsigned long long)k, (long long)left);
     }
     rpl_anim_free(&a);
+    }
 #endif
 }
 
@@ -323,6 +414,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_no_allocation_per_frame),
         cmocka_unit_test(test_decoder_allocation_failures),
+        cmocka_unit_test(test_adaptive_allocations),
         cmocka_unit_test(test_encoder_allocation_failures),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

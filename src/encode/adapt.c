@@ -1070,15 +1070,16 @@ void rpl_adapter_free(rpl_adapter *a)
 {
     if (!a)
         return;
+    /* a partly created adapter: any of the arrays of arrays may be missing */
     for (uint32_t j = 0; j < a->nlevels; j++) {
-        if (a->par) {
+        if (a->par)
             free(a->par[j]);
+        if (a->bpar)
             free(a->bpar[j]);
-        }
-        if (a->isr) {
+        if (a->isr)
             free(a->isr[j]);
+        if (a->bisr)
             free(a->bisr[j]);
-        }
         if (a->tl)
             rpl_topology_free(&a->tl[j]);
     }
