@@ -6,6 +6,7 @@ if encoder
   subdir('io')
   subdir('metrics')
   subdir('encode')
+  subdir('edit')
 endif
 
 lib_args = ['-DRPL_BUILDING_LIBRARY']

@@ -49,6 +49,7 @@ if tests_on
     ['test_decoder_alloc', 300],
     ['test_ratecontrol', 120],
     ['test_shared_data', 600],
+    ['test_edit', 120],
   ]
   if get_option('cli')
     test_env += 'RPL_RIPPLE=' + ripple_exe.full_path()

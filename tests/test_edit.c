@@ -1,0 +1,415 @@
+/* Editing (src/edit/, docs/editing.md): identity, constraints, band gains, drags, basis
+ * smoothing on synthetic animations, and edit scripts (when built with jansson). */
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <cmocka.h>
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "edit/editor.h"
+#include "encode/decimate.h"
+#include "support.h"
+#include "synth.h"
+#ifdef RPL_HAVE_EDIT_SCRIPT
+#include "edit/script.h"
+#endif
+
+static const double PI = 3.14159265358979323846;
+
+/* A grid on [0,1]^2 with deterministic bumps (amp) that bends over time about the line
+ * x = 0.5: the half x > 0.5 turns about the y axis by up to max_angle on the last frame;
+ * shift moves everything along x by shift per frame. */
+static void bent_grid(rpl_anim *a, unsigned n, unsigned nframes, double amp, double max_angle,
+                      double shift)
+{
+    assert_int_equal(synth_grid(a, n, n, nframes), RPL_OK);
+    const uint32_t nv = a->mesh.nverts;
+    for (unsigned f = 0; f < nframes; f++) {
+        double th = nframes > 1 ? max_angle * f / (nframes - 1) : 0;
+        float *p = a->frames + 3 * (size_t)nv * f;
+        for (unsigned j = 0; j <= n; j++)
+            for (unsigned i = 0; i <= n; i++) {
+                uint32_t v = j * (n + 1) + i;
+                double x = (double)i / n, y = (double)j / n;
+                /* a hash-like, deterministic bump pattern */
+                double z = amp * (sin(37.0 * x + 11.0 * y) * cos(23.0 * y - 7.0 * x));
+                if (x > 0.5) {
+                    double dx = x - 0.5;
+                    double rx = 0.5 + dx * cos(th) - z * sin(th);
+                    double rz = dx * sin(th) + z * cos(th);
+                    x = rx;
+                    z = rz;
+                }
+                p[3 * v] = (float)(x + shift * f);
+                p[3 * v + 1] = (float)y;
+                p[3 * v + 2] = (float)z;
+            }
+    }
+}
+
+typedef struct fx {
+    rpl_anim a;
+    rpl_hierarchy h[2];
+    int nh;
+    rpl_edit_blocks b;
+    rpl_editor ed;
+    double *out;
+} fx;
+
+static void hier(rpl_hierarchy *h, const rpl_anim *a, uint32_t ref, double ratio)
+{
+    rpl_decimate_params dp;
+    rpl_decimate_default_params(&dp);
+    dp.remove_fraction = ratio;
+    dp.min_vertices = 8;
+    rpl_diag d;
+    rpl_diag_clear(&d);
+    if (rpl_decimate(h, a->mesh.tris, a->mesh.ntris, a->mesh.nverts,
+                     a->frames + 3 * (size_t)a->mesh.nverts * ref, &dp, NULL, &d))
+        fail_msg("decimate: %s", d.message);
+    assert_true(h->nlevels >= 3);
+}
+
+/* One hierarchy (from frame 0), a pyramid per frames_per_basis frames; or, with switch_at,
+ * a second hierarchy (another decimation ratio) from that frame on. */
+static void setup_fx(fx *x, uint32_t fpb, uint32_t switch_at)
+{
+    hier(&x->h[0], &x->a, 0, 0.75);
+    x->nh = 1;
+    rpl_edit_block blocks[2] = {{0, &x->h[0]}, {switch_at, &x->h[1]}};
+    if (switch_at) {
+        hier(&x->h[1], &x->a, switch_at, 0.6);
+        x->nh = 2;
+    }
+    assert_int_equal(rpl_edit_blocks_init(&x->b, blocks, (uint32_t)x->nh, fpb, x->a.frames,
+                                          x->a.mesh.nverts, x->a.nframes, 8, NULL),
+                     RPL_OK);
+    assert_int_equal(rpl_editor_init(&x->ed, &x->a.mesh, x->a.frames, x->a.nframes,
+                                     rpl_edit_blocks_provider(&x->b)),
+                     RPL_OK);
+    x->out = malloc(sizeof(double) * 3 * x->a.mesh.nverts * x->a.nframes);
+    assert_non_null(x->out);
+}
+
+static void free_fx(fx *x)
+{
+    rpl_editor_free(&x->ed);
+    rpl_edit_blocks_free(&x->b);
+    for (int i = 0; i < x->nh; i++)
+        rpl_hierarchy_free(&x->h[i]);
+    rpl_anim_free(&x->a);
+    free(x->out);
+}
+
+/* Runs s on every frame into x->out. */
+static void run_all(fx *x, const rpl_edit_set *s, uint32_t window, double *mean_bases)
+{
+    rpl_diag d;
+    rpl_diag_clear(&d);
+    const size_t n3 = 3 * (size_t)x->a.mesh.nverts;
+    double nb = 0;
+    for (uint32_t f = 0; f < x->a.nframes; f++) {
+        uint32_t used = 0;
+        int st = rpl_editor_frame(&x->ed, s, f, window, x->out + n3 * f, &used, &d);
+        if (st)
+            fail_msg("frame %u: %d %s", f, st, d.message);
+        nb += used;
+    }
+    if (mean_bases)
+        *mean_bases = nb / x->a.nframes;
+}
+
+static double bbox_diag(const rpl_anim *a)
+{
+    double lo[3] = {1e300, 1e300, 1e300}, hi[3] = {-1e300, -1e300, -1e300};
+    for (size_t i = 0; i < 3 * (size_t)a->mesh.nverts * a->nframes; i++) {
+        lo[i % 3] = fmin(lo[i % 3], a->frames[i]);
+        hi[i % 3] = fmax(hi[i % 3], a->frames[i]);
+    }
+    return sqrt((hi[0] - lo[0]) * (hi[0] - lo[0]) + (hi[1] - lo[1]) * (hi[1] - lo[1]) +
+                (hi[2] - lo[2]) * (hi[2] - lo[2]));
+}
+
+static double max_err(const fx *x)
+{
+    double e = 0;
+    for (size_t i = 0; i < 3 * (size_t)x->a.mesh.nverts * x->a.nframes; i++) {
+        double d = fabs(x->out[i] - x->a.frames[i]);
+        if (!(d <= e))
+            e = d;
+    }
+    return e;
+}
+
+static void test_identity(void **state)
+{
+    (void)state;
+    fx x;
+    memset(&x, 0, sizeof x);
+    bent_grid(&x.a, 16, 8, 0.02, 1.0, 0.0);
+    setup_fx(&x, 1, 0);
+    rpl_edit_set s;
+    rpl_edit_set_init(&s);
+    const double diag = bbox_diag(&x.a);
+    run_all(&x, &s, 0, NULL);
+    assert_true(max_err(&x) < 1e-6 * diag);
+    double nb;
+    run_all(&x, &s, 2, &nb);
+    assert_true(max_err(&x) < 1e-6 * diag);
+    assert_true(nb > 1.0); /* a pyramid per frame: several bases in each window */
+    /* identity filters that are not empty: gains 1, a zero drag */
+    rpl_edit_band b;
+    memset(&b, 0, sizeof b);
+    double ones[3] = {1, 1, 1};
+    b.nlevels = 3;
+    b.gain_n = ones;
+    b.gain_t = ones;
+    assert_int_equal(rpl_edit_set_add_band(&s, &b), RPL_OK);
+    rpl_edit_group g;
+    const double zero[3] = {0, 0, 0};
+    assert_int_equal(rpl_editor_drag(&x.ed, 0, 40, 2, zero, &g, NULL), RPL_OK);
+    assert_int_equal(rpl_edit_set_add_group(&s, &g), RPL_OK);
+    rpl_edit_group_free(&g);
+    run_all(&x, &s, 1, NULL);
+    assert_true(max_err(&x) < 1e-6 * diag);
+    rpl_edit_set_free(&s);
+    free_fx(&x);
+}
+
+static void test_hard_constraint(void **state)
+{
+    (void)state;
+    fx x;
+    memset(&x, 0, sizeof x);
+    bent_grid(&x.a, 16, 10, 0.02, 1.0, 0.0);
+    setup_fx(&x, 1, 0);
+    rpl_edit_set s;
+    rpl_edit_set_init(&s);
+    const uint32_t v = 3; /* a bottom-edge vertex: pinned 0.2 above its rest place */
+    double kf[4] = {0, 3, 6, 9}, kw[4] = {0, 1, 1, 0};
+    rpl_edit_constraint c;
+    memset(&c, 0, sizeof c);
+    c.vertex = v;
+    c.level = 2;
+    c.weight = 1.0;
+    c.target[0] = 3.0 / 16;
+    c.target[1] = 0.0;
+    c.target[2] = 0.2;
+    c.keys.nkeys = 4;
+    c.keys.frame = kf;
+    c.keys.weight = kw;
+    assert_int_equal(rpl_edit_set_add_constraint(&s, &c), RPL_OK);
+    run_all(&x, &s, 0, NULL);
+    const size_t n3 = 3 * (size_t)x.a.mesh.nverts;
+    for (uint32_t f = 3; f <= 6; f++)
+        for (int k = 0; k < 3; k++)
+            assert_true(x.out[n3 * f + 3 * v + k] == c.target[k]);
+    /* frame 0 (weight 0) is untouched; a neighbour moved with the pin (level 2) */
+    assert_true(fabs(x.out[3 * v + 2] - x.a.frames[3 * v + 2]) < 1e-6);
+    const double *o4 = x.out + n3 * 4;
+    const float *a4 = x.a.frames + n3 * 4;
+    assert_true(o4[3 * 5 + 2] - a4[3 * 5 + 2] > 0.02);
+    /* with basis smoothing too (every pass is exact, so is the average) */
+    run_all(&x, &s, 2, NULL);
+    for (int k = 0; k < 3; k++)
+        assert_true(fabs(x.out[n3 * 4 + 3 * v + k] - c.target[k]) < 1e-12);
+    rpl_edit_set_free(&s);
+    free_fx(&x);
+}
+
+/* Mean magnitude of the uniform discrete Laplacian over interior grid vertices. */
+static double roughness(const double *p, unsigned n)
+{
+    double sum = 0;
+    unsigned cnt = 0;
+    for (unsigned j = 1; j < n; j++)
+        for (unsigned i = 1; i < n; i++) {
+            uint32_t v = j * (n + 1) + i, nb[4] = {v - 1, v + 1, v - n - 1, v + n + 1};
+            double l[3] = {0, 0, 0};
+            for (int q = 0; q < 4; q++)
+                for (int c = 0; c < 3; c++)
+                    l[c] += 0.25 * p[3 * nb[q] + c];
+            for (int c = 0; c < 3; c++)
+                l[c] -= p[3 * v + c];
+            sum += sqrt(l[0] * l[0] + l[1] * l[1] + l[2] * l[2]);
+            cnt++;
+        }
+    return sum / cnt;
+}
+
+static void test_band_gains(void **state)
+{
+    (void)state;
+    fx x;
+    memset(&x, 0, sizeof x);
+    const unsigned n = 24;
+    bent_grid(&x.a, n, 3, 0.0, 0.0, 0.0);
+    /* capture noise: a deterministic high-frequency z pattern */
+    for (size_t i = 0; i < (size_t)x.a.mesh.nverts * x.a.nframes; i++)
+        x.a.frames[3 * i + 2] += (float)(0.01 * (((i * 2654435761u) >> 13) % 1000 / 500.0 - 1));
+    setup_fx(&x, 1, 0);
+    double *orig = malloc(sizeof(double) * 3 * x.a.mesh.nverts);
+    for (size_t i = 0; i < 3 * (size_t)x.a.mesh.nverts; i++)
+        orig[i] = x.a.frames[3 * (size_t)x.a.mesh.nverts + i];
+    const double r0 = roughness(orig, n);
+    rpl_edit_set s;
+    rpl_edit_set_init(&s);
+    double g0[3] = {0, 0, 0}, g2[3] = {2, 2, 2};
+    rpl_edit_band b;
+    memset(&b, 0, sizeof b);
+    b.nlevels = 3;
+    b.gain_n = g0;
+    b.gain_t = g0;
+    assert_int_equal(rpl_edit_set_add_band(&s, &b), RPL_OK);
+    run_all(&x, &s, 0, NULL);
+    const double rs = roughness(x.out + 3 * (size_t)x.a.mesh.nverts, n);
+    print_message("# roughness: input %.4g, zero fine gains %.4g\n", r0, rs);
+    assert_true(rs < r0 / 5);
+    rpl_edit_set_free(&s);
+    b.gain_n = g2;
+    b.gain_t = g2;
+    assert_int_equal(rpl_edit_set_add_band(&s, &b), RPL_OK);
+    run_all(&x, &s, 0, NULL);
+    const double re = roughness(x.out + 3 * (size_t)x.a.mesh.nverts, n);
+    print_message("# roughness: gains 2 %.4g\n", re);
+    assert_true(re > 1.5 * r0);
+    rpl_edit_set_free(&s);
+    free(orig);
+    free_fx(&x);
+}
+
+/* Vertices of frame f moved by more than thr. */
+static uint32_t moved(const fx *x, uint32_t f, double thr)
+{
+    const size_t n3 = 3 * (size_t)x->a.mesh.nverts;
+    uint32_t c = 0;
+    for (uint32_t v = 0; v < x->a.mesh.nverts; v++) {
+        double d2 = 0;
+        for (int k = 0; k < 3; k++) {
+            double d = x->out[n3 * f + 3 * v + k] - x->a.frames[n3 * f + 3 * v + k];
+            d2 += d * d;
+        }
+        c += d2 > thr * thr;
+    }
+    return c;
+}
+
+static void test_drag(void **state)
+{
+    (void)state;
+    fx x;
+    memset(&x, 0, sizeof x);
+    const unsigned n = 20;
+    const uint32_t nf = 6;
+    bent_grid(&x.a, n, nf, 0.0, PI / 2, 0.0);
+    setup_fx(&x, 1, 0);
+    const uint32_t v = 10 * (n + 1) + 15; /* x = 0.75: on the half that bends */
+    const double off[3] = {0, 0, 0.05};
+    uint32_t count[2];
+    double cosn[2];
+    uint32_t top;
+    assert_int_equal(rpl_editor_top_level(&x.ed, 0, &top, NULL), RPL_OK);
+    assert_true(top >= 2);
+    for (int t = 0; t < 2; t++) {
+        const uint32_t level = t ? top : 1;
+        rpl_edit_set s;
+        rpl_edit_set_init(&s);
+        rpl_edit_group g;
+        assert_int_equal(rpl_editor_drag(&x.ed, 0, v, level, off, &g, NULL), RPL_OK);
+        assert_int_equal(rpl_edit_set_add_group(&s, &g), RPL_OK);
+        rpl_edit_group_free(&g);
+        run_all(&x, &s, 0, NULL);
+        count[t] = moved(&x, 0, 0.005);
+        /* on the last frame the half has turned by 90 degrees: the surface normal there is
+         * -x (z turned about y by +90 degrees gives (sin th, 0, cos th)·... ), so the moved
+         * region's mean displacement must turn with it, away from the original +z */
+        const size_t n3 = 3 * (size_t)x.a.mesh.nverts;
+        double dsum[3] = {0, 0, 0};
+        for (uint32_t q = 0; q < x.a.mesh.nverts; q++)
+            for (int k = 0; k < 3; k++)
+                dsum[k] += x.out[n3 * (nf - 1) + 3 * q + k] - x.a.frames[n3 * (nf - 1) + 3 * q + k];
+        double len = sqrt(dsum[0] * dsum[0] + dsum[1] * dsum[1] + dsum[2] * dsum[2]);
+        /* rotation of (0, 0, 1) by th about y, as bent_grid: (-sin th, 0, cos th) */
+        cosn[t] = len > 0 ? -dsum[0] / len : 0;
+        print_message("# drag level %u: %u vertices moved on frame 0; on the bent frame the "
+                      "displacement's cosine with the turned normal is %.3f (with +z %.3f)\n",
+                      level, count[t], cosn[t], len > 0 ? dsum[2] / len : 0);
+        rpl_edit_set_free(&s);
+    }
+    assert_true(count[1] > 2 * count[0]);
+    assert_true(count[0] >= 1);
+    assert_true(cosn[0] > 0.8 && cosn[1] > 0.8);
+    free_fx(&x);
+}
+
+/* max over frames of sum over vertices of |D(f+1) - 2 D(f) + D(f-1)|, D = out - input */
+static double second_diff(const fx *x)
+{
+    const size_t n3 = 3 * (size_t)x->a.mesh.nverts;
+    double worst = 0;
+    for (uint32_t f = 1; f + 1 < x->a.nframes; f++) {
+        double s = 0;
+        for (size_t i = 0; i < n3; i++) {
+            double d0 = x->out[n3 * (f - 1) + i] - x->a.frames[n3 * (f - 1) + i];
+            double d1 = x->out[n3 * f + i] - x->a.frames[n3 * f + i];
+            double d2 = x->out[n3 * (f + 1) + i] - x->a.frames[n3 * (f + 1) + i];
+            s += fabs(d2 - 2 * d1 + d0);
+        }
+        if (s > worst)
+            worst = s;
+    }
+    return worst;
+}
+
+static void test_basis_smoothing(void **state)
+{
+    (void)state;
+    fx x;
+    memset(&x, 0, sizeof x);
+    bent_grid(&x.a, 20, 16, 0.03, 0.3, 0.002);
+    setup_fx(&x, 0, 8); /* hierarchy A on frames 0..7, B from 8 on: one basis per block */
+    rpl_edit_set s;
+    rpl_edit_set_init(&s);
+    double g[3] = {0, 0.5, 2};
+    rpl_edit_band b;
+    memset(&b, 0, sizeof b);
+    b.nlevels = 3;
+    b.gain_n = g;
+    b.gain_t = g;
+    assert_int_equal(rpl_edit_set_add_band(&s, &b), RPL_OK);
+    run_all(&x, &s, 0, NULL);
+    const double j0 = second_diff(&x);
+    double nb;
+    run_all(&x, &s, 3, &nb);
+    const double j3 = second_diff(&x);
+    print_message("# temporal second difference of the edit: %.4g without, %.4g with basis "
+                  "smoothing (window 3, %.3f bases per frame)\n", j0, j3, nb);
+    assert_true(j3 < 0.5 * j0);
+    assert_true(nb > 1.0 && nb < 2.0); /* only frames near the switch use two bases */
+    rpl_edit_set_free(&s);
+    free_fx(&x);
+}
+
+#ifdef RPL_HAVE_EDIT_SCRIPT
+#include "test_edit_script.inc"
+#endif
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_identity),
+        cmocka_unit_test(test_hard_constraint),
+        cmocka_unit_test(test_band_gains),
+        cmocka_unit_test(test_drag),
+        cmocka_unit_test(test_basis_smoothing),
+#ifdef RPL_HAVE_EDIT_SCRIPT
+        SCRIPT_TESTS
+#endif
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
