@@ -60,7 +60,8 @@ if tests_on
       continue
     endif
     if fs.is_file(s[0] + '.c')
-      exe = executable(s[0], s[0] + '.c', dependencies: [synth_dep, cmocka_dep, m_dep])
+      exe = executable(s[0], s[0] + '.c', dependencies: [synth_dep, cmocka_dep, m_dep] +
+                       (s[0] == 'test_edit' ? edit_script_deps : []))
       test(s[0], exe, protocol: 'tap', env: test_env, timeout: s[1],
            workdir: meson.current_build_dir(), suite: 'unit',
            depends: get_option('cli') ? [ripple_exe] : [])

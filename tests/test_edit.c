@@ -396,7 +396,134 @@ static void test_basis_smoothing(void **state)
 }
 
 #ifdef RPL_HAVE_EDIT_SCRIPT
-#include "test_edit_script.inc"
+#include <png.h>
+
+/* A fixture for scripts: a 16 x 16 bent grid, a pyramid per frame, a scratch folder with a
+ * 32 x 32 PNG (a bright square in the middle) and a trajectory file. */
+static fx sx;
+static char *sdir;
+
+static int script_setup(void **state)
+{
+    (void)state;
+    memset(&sx, 0, sizeof sx);
+    bent_grid(&sx.a, 16, 6, 0.0, 0.6, 0.0);
+    setup_fx(&sx, 1, 0);
+    sdir = test_scratch_dir("edit_script");
+    uint8_t pix[32 * 32];
+    for (int y = 0; y < 32; y++)
+        for (int x = 0; x < 32; x++)
+            pix[32 * y + x] = (x >= 8 && x < 24 && y >= 8 && y < 24) ? 255 : 0;
+    png_image pi;
+    memset(&pi, 0, sizeof pi);
+    pi.version = PNG_IMAGE_VERSION;
+    pi.width = 32;
+    pi.height = 32;
+    pi.format = PNG_FORMAT_GRAY;
+    char *png = test_join(sdir, "square.png");
+    int ok = png_image_write_to_file(&pi, png, 0, pix, 0, NULL);
+    free(png);
+    char *traj = test_join(sdir, "path.txt");
+    char text[4096] = "# x y z per frame\n";
+    for (int f = 0; f < 6; f++)
+        snprintf(text + strlen(text), sizeof text - strlen(text), "%g 0 %g\n", 0.1 * f, 0.05 * f);
+    test_write_text(traj, text);
+    free(traj);
+    return ok ? 0 : -1;
+}
+
+static int script_teardown(void **state)
+{
+    (void)state;
+    free_fx(&sx);
+    test_remove_tree(sdir);
+    free(sdir);
+    return 0;
+}
+
+/* Parses text as the script sdir/name; returns the status, the message in d. */
+static int parse(const char *text, rpl_edit_set *s, rpl_diag *d)
+{
+    char *name = test_join(sdir, "edits.json");
+    rpl_diag_clear(d);
+    rpl_edit_set_init(s);
+    int st = rpl_edit_script_parse(text, strlen(text), name, &sx.ed, &sx.a.mesh, s, d);
+    free(name);
+    return st;
+}
+
+static void expect_error(const char *text, int code, const char *needle)
+{
+    rpl_edit_set s;
+    rpl_diag d;
+    int st = parse(text, &s, &d);
+    rpl_edit_set_free(&s);
+    print_message("# %s\n", d.message);
+    assert_int_equal(st, code);
+    if (!test_diag_has(&d, needle))
+        fail_msg("message '%s' lacks '%s'", d.message, needle);
+}
+
+static void test_script_errors(void **state)
+{
+    (void)state;
+    expect_error("{\"edits\": [\n  {\"type\": \"band\", \"gains\": [0, 1,]}\n]}", RPL_ERR_FORMAT,
+                 "edits.json:2:");
+    expect_error("{\"edits\": [{\"type\": \"band\", \"gains\": [1]}, {\"type\": \"twirl\"}]}",
+                 RPL_ERR_FORMAT, "edits[1]: unknown type 'twirl'");
+    expect_error("{\"edits\": [{\"type\": \"drag\", \"vertex\": 3, \"level\": 9, \"offset\": [0,0,1]}]}",
+                 RPL_ERR_FORMAT, "edits[0] (drag): 'level' 9 out of range");
+    expect_error("{\"edits\": [{\"type\": \"constraint\", \"vertex\": 100000, \"target\": [0,0,0]}]}",
+                 RPL_ERR_FORMAT, "edits[0] (constraint): 'vertex' 100000 out of range 0..288");
+    expect_error("{\"edits\": [{\"type\": \"emboss\", \"image\": \"nope.png\", \"depth\": 0.1, "
+                 "\"vertex\": 5, \"radius\": 0.2}]}",
+                 RPL_ERR_IO, "edits[0] (emboss): image '");
+    expect_error("{\"edits\": [{\"type\": \"band\", \"gains\": [1, 1, 1, 1, 1, 1, 1, 1]}]}",
+                 RPL_ERR_FORMAT, "edits[0] (band): 'gains' has 8 gains: level 7 out of range");
+    expect_error("{\"edits\": [{\"type\": \"drag\", \"vertex\": 3, \"level\": 1, \"ofset\": [0,0,1]}]}",
+                 RPL_ERR_FORMAT, "unknown member 'ofset'");
+    expect_error("{\"edits\": [{\"type\": \"band\", \"gains\": [1], \"keys\": [[5, 1], [2, 0]]}]}",
+                 RPL_ERR_FORMAT, "keys[1]: frames must be >= 0 and increasing");
+    expect_error("[1, 2]", RPL_ERR_FORMAT, "must be an object");
+}
+
+static void test_script_edits(void **state)
+{
+    (void)state;
+    const char *text =
+        "{\"semantics\": \"average\", \"edits\": [\n"
+        " {\"type\": \"band\", \"gains\": [1, 1.5], \"normal_gains\": [1], \"keys\": [[0, 1], [5, 0]]},\n"
+        " {\"type\": \"drag\", \"vertex\": 140, \"level\": 1, \"frame\": 0, \"offset\": [0, 0, 0.05]},\n"
+        " {\"type\": \"brush\", \"vertex\": 40, \"radius\": 0.2, \"level\": 1, \"amount\": 0.02},\n"
+        " {\"type\": \"brush\", \"uv\": [0, 0, 0.3, 0.3], \"image\": \"square.png\", \"offset\": [0, 0, 0.01]},\n"
+        " {\"type\": \"emboss\", \"image\": \"square.png\", \"depth\": 0.03, \"vertex\": 144, \"radius\": 0.25},\n"
+        " {\"type\": \"constraint\", \"vertex\": 0, \"level\": 1, \"trajectory\": \"path.txt\"},\n"
+        " {\"type\": \"constraint\", \"vertex\": 16, \"target\": [1, 0, 0.1], \"hard\": false, \"weight\": 0.5}\n"
+        "]}";
+    rpl_edit_set s;
+    rpl_diag d;
+    int st = parse(text, &s, &d);
+    if (st)
+        fail_msg("%d: %s", st, d.message);
+    assert_int_equal(s.nbands, 1);
+    assert_int_equal(s.ncons, 2);
+    assert_true(s.ngroups >= 5); /* drag, 2 brushes, emboss: one group per fitted level */
+    run_all(&sx, &s, 0, NULL);
+    const size_t n3 = 3 * (size_t)sx.a.mesh.nverts;
+    for (uint32_t f = 0; f < sx.a.nframes; f++) { /* the trajectory pin ("%g" points) */
+        assert_true(fabs(sx.out[n3 * f + 0] - 0.1 * f) < 1e-12);
+        assert_true(fabs(sx.out[n3 * f + 2] - 0.05 * f) < 1e-12);
+    }
+    /* the emboss raised the vertex at its centre by about depth */
+    const double dz = sx.out[3 * 144 + 2] - sx.a.frames[3 * 144 + 2];
+    print_message("# emboss centre raised by %.4f (depth 0.03)\n", dz);
+    assert_true(dz > 0.02);
+    rpl_edit_set_free(&s);
+}
+
+#define SCRIPT_TESTS                                                                           \
+    cmocka_unit_test_setup_teardown(test_script_errors, script_setup, script_teardown),       \
+    cmocka_unit_test_setup_teardown(test_script_edits, script_setup, script_teardown),
 #endif
 
 int main(void)

@@ -1,0 +1,703 @@
+/* JSON edit scripts with jansson; see script.h and docs/editing.md. */
+#include "edit/script.h"
+
+#include <errno.h>
+#include <jansson.h>
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <ripple/io.h>
+
+#include "edit/png_image.h"
+#include "edit/region.h"
+
+typedef struct ctx {
+    const char *name;   /* the script, for messages */
+    char dir[1024];     /* its folder ("" for the current one) */
+    rpl_editor *ed;
+    const rpl_mesh *mesh;
+    rpl_edit_set *s;
+    rpl_diag *d;
+    size_t index;       /* current edit */
+    const char *type;   /* its type, NULL before it is known */
+} ctx;
+
+/* "NAME: edits[I] (TYPE): message" into the diag; returns code. */
+static int fail(ctx *c, int code, const char *fmt, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 3, 4)))
+#endif
+    ;
+
+static int fail(ctx *c, int code, const char *fmt, ...)
+{
+    if (!c->d)
+        return code;
+    char msg[400];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(msg, sizeof msg, fmt, ap);
+    va_end(ap);
+    if (c->index == SIZE_MAX)
+        snprintf(c->d->message, sizeof c->d->message, "%s: %s", c->name, msg);
+    else if (c->type)
+        snprintf(c->d->message, sizeof c->d->message, "%s: edits[%zu] (%s): %s", c->name,
+                 c->index, c->type, msg);
+    else
+        snprintf(c->d->message, sizeof c->d->message, "%s: edits[%zu]: %s", c->name, c->index,
+                 msg);
+    c->d->code = code;
+    return code;
+}
+
+/* Every member of o is in allowed (NULL-terminated) or "comment". */
+static int check_members(ctx *c, json_t *o, const char *const *allowed)
+{
+    const char *key;
+    json_t *v;
+    json_object_foreach(o, key, v) {
+        int ok = !strcmp(key, "comment");
+        for (size_t i = 0; allowed[i] && !ok; i++)
+            ok = !strcmp(key, allowed[i]);
+        if (!ok)
+            return fail(c, RPL_ERR_FORMAT, "unknown member '%s'", key);
+    }
+    return RPL_OK;
+}
+
+/* A non-negative integer member < limit; absent: def, or an error when required. */
+static int get_u32(ctx *c, json_t *o, const char *key, int required, uint32_t def,
+                   uint64_t limit, uint32_t *out)
+{
+    json_t *v = json_object_get(o, key);
+    if (!v) {
+        if (required)
+            return fail(c, RPL_ERR_FORMAT, "missing '%s'", key);
+        *out = def;
+        return RPL_OK;
+    }
+    if (!json_is_integer(v) || json_integer_value(v) < 0)
+        return fail(c, RPL_ERR_FORMAT, "'%s' must be a non-negative integer", key);
+    json_int_t x = json_integer_value(v);
+    if ((uint64_t)x >= limit)
+        return fail(c, RPL_ERR_FORMAT, "'%s' %lld out of range 0..%llu", key, (long long)x,
+                    (unsigned long long)(limit - 1));
+    *out = (uint32_t)x;
+    return RPL_OK;
+}
+
+static int num_of(json_t *v, double *out)
+{
+    if (!json_is_number(v))
+        return -1;
+    *out = json_number_value(v);
+    return isfinite(*out) ? 0 : -1;
+}
+
+static int get_num(ctx *c, json_t *o, const char *key, int required, double def, double *out)
+{
+    json_t *v = json_object_get(o, key);
+    if (!v) {
+        if (required)
+            return fail(c, RPL_ERR_FORMAT, "missing '%s'", key);
+        *out = def;
+        return RPL_OK;
+    }
+    if (num_of(v, out))
+        return fail(c, RPL_ERR_FORMAT, "'%s' must be a number", key);
+    return RPL_OK;
+}
+
+/* An array of n numbers. */
+static int get_vec(ctx *c, json_t *o, const char *key, size_t n, double *out)
+{
+    json_t *v = json_object_get(o, key);
+    if (!json_is_array(v) || json_array_size(v) != n)
+        return fail(c, RPL_ERR_FORMAT, "'%s' must be an array of %zu numbers", key, n);
+    for (size_t i = 0; i < n; i++)
+        if (num_of(json_array_get(v, i), out + i))
+            return fail(c, RPL_ERR_FORMAT, "'%s'[%zu] must be a number", key, i);
+    return RPL_OK;
+}
+
+/* A file name member resolved against the script's folder; it must exist. */
+static int get_path(ctx *c, json_t *o, const char *key, char *out, size_t cap)
+{
+    json_t *v = json_object_get(o, key);
+    if (!json_is_string(v) || json_string_length(v) == 0)
+        return fail(c, RPL_ERR_FORMAT, "'%s' must be a file name", key);
+    const char *rel = json_string_value(v);
+    int n = rel[0] == '/' || !c->dir[0] ? snprintf(out, cap, "%s", rel)
+                                        : snprintf(out, cap, "%s/%s", c->dir, rel);
+    if (n < 0 || (size_t)n >= cap)
+        return fail(c, RPL_ERR_FORMAT, "'%s': file name too long", key);
+    FILE *f = fopen(out, "rb");
+    if (!f)
+        return fail(c, RPL_ERR_IO, "%s '%s': %s", key, out, strerror(errno));
+    fclose(f);
+    return RPL_OK;
+}
+
+static int get_keys(ctx *c, json_t *o, rpl_edit_keys *k)
+{
+    memset(k, 0, sizeof *k);
+    json_t *v = json_object_get(o, "keys");
+    if (!v)
+        return RPL_OK;
+    if (!json_is_array(v) || json_array_size(v) == 0)
+        return fail(c, RPL_ERR_FORMAT, "'keys' must be a non-empty array of [frame, weight]");
+    size_t n = json_array_size(v);
+    k->frame = malloc(sizeof(double) * n);
+    k->weight = malloc(sizeof(double) * n);
+    if (!k->frame || !k->weight) {
+        rpl_edit_keys_free(k);
+        return RPL_ERR_NOMEM;
+    }
+    for (size_t i = 0; i < n; i++) {
+        json_t *p = json_array_get(v, i);
+        if (!json_is_array(p) || json_array_size(p) != 2 ||
+            num_of(json_array_get(p, 0), &k->frame[i]) ||
+            num_of(json_array_get(p, 1), &k->weight[i])) {
+            rpl_edit_keys_free(k);
+            return fail(c, RPL_ERR_FORMAT, "keys[%zu] must be [frame, weight]", i);
+        }
+        if (k->frame[i] < 0 || (i > 0 && !(k->frame[i] > k->frame[i - 1]))) {
+            rpl_edit_keys_free(k);
+            return fail(c, RPL_ERR_FORMAT, "keys[%zu]: frames must be >= 0 and increasing", i);
+        }
+    }
+    k->nkeys = (uint32_t)n;
+    return RPL_OK;
+}
+
+/* The frame member (default 0) and the top level of its pyramid. */
+static int get_frame(ctx *c, json_t *o, uint32_t *f, uint32_t *top)
+{
+    int st = get_u32(c, o, "frame", 0, 0, c->ed->nframes, f);
+    if (st < 0)
+        return st;
+    rpl_diag d;
+    rpl_diag_clear(&d);
+    st = rpl_editor_top_level(c->ed, *f, top, &d);
+    if (st < 0)
+        return fail(c, st, "frame %u: %s", *f, d.message);
+    return RPL_OK;
+}
+
+static int gains_of(ctx *c, json_t *o, const char *key, uint32_t top, double **g, uint32_t *n)
+{
+    json_t *v = json_object_get(o, key);
+    *g = NULL;
+    if (!v)
+        return RPL_OK;
+    if (!json_is_array(v) || json_array_size(v) == 0)
+        return fail(c, RPL_ERR_FORMAT, "'%s' must be a non-empty array of numbers", key);
+    size_t m = json_array_size(v);
+    if (m > top)
+        return fail(c, RPL_ERR_FORMAT, "'%s' has %zu gains: level %zu out of range (detail "
+                    "levels 0..%u)", key, m, m - 1, top ? top - 1 : 0);
+    *g = malloc(sizeof(double) * m);
+    if (!*g)
+        return RPL_ERR_NOMEM;
+    for (size_t i = 0; i < m; i++)
+        if (num_of(json_array_get(v, i), *g + i)) {
+            free(*g);
+            *g = NULL;
+            return fail(c, RPL_ERR_FORMAT, "'%s'[%zu] must be a number", key, i);
+        }
+    if (m > *n)
+        *n = (uint32_t)m;
+    return RPL_OK;
+}
+
+static int parse_band(ctx *c, json_t *o)
+{
+    static const char *const allowed[] = {"type", "gains", "normal_gains", "tangent_gains",
+                                          "keys", NULL};
+    int st = check_members(c, o, allowed);
+    if (st < 0)
+        return st;
+    uint32_t top, f0 = 0;
+    rpl_diag d;
+    rpl_diag_clear(&d);
+    st = rpl_editor_top_level(c->ed, f0, &top, &d);
+    if (st < 0)
+        return fail(c, st, "%s", d.message);
+    double *g = NULL, *gn = NULL, *gt = NULL;
+    uint32_t n = 0;
+    rpl_edit_band b;
+    memset(&b, 0, sizeof b);
+    if ((st = gains_of(c, o, "gains", top, &g, &n)) < 0 ||
+        (st = gains_of(c, o, "normal_gains", top, &gn, &n)) < 0 ||
+        (st = gains_of(c, o, "tangent_gains", top, &gt, &n)) < 0)
+        goto done;
+    if (!g && !gn && !gt) {
+        st = fail(c, RPL_ERR_FORMAT, "needs 'gains' (or 'normal_gains' / 'tangent_gains')");
+        goto done;
+    }
+    b.nlevels = n;
+    b.gain_n = malloc(sizeof(double) * n);
+    b.gain_t = malloc(sizeof(double) * n);
+    if (!b.gain_n || !b.gain_t) {
+        st = RPL_ERR_NOMEM;
+        goto done;
+    }
+    const uint32_t ng = g ? (uint32_t)json_array_size(json_object_get(o, "gains")) : 0;
+    const uint32_t nn = gn ? (uint32_t)json_array_size(json_object_get(o, "normal_gains")) : 0;
+    const uint32_t nt = gt ? (uint32_t)json_array_size(json_object_get(o, "tangent_gains")) : 0;
+    for (uint32_t k = 0; k < n; k++) {
+        double base = k < ng ? g[k] : 1.0;
+        b.gain_n[k] = k < nn ? gn[k] : base;
+        b.gain_t[k] = k < nt ? gt[k] : base;
+    }
+    if ((st = get_keys(c, o, &b.keys)) < 0)
+        goto done;
+    st = rpl_edit_set_add_band(c->s, &b);
+done:
+    free(g);
+    free(gn);
+    free(gt);
+    rpl_edit_band_free(&b);
+    return st;
+}
+
+/* Adds g with keys from o (copied) to the set. */
+static int add_group(ctx *c, json_t *o, rpl_edit_group *g)
+{
+    int st = get_keys(c, o, &g->keys);
+    if (st >= 0)
+        st = rpl_edit_set_add_group(c->s, g);
+    rpl_edit_group_free(g);
+    return st;
+}
+
+static int parse_drag(ctx *c, json_t *o)
+{
+    static const char *const allowed[] = {"type", "vertex", "level", "frame", "offset", "keys",
+                                          NULL};
+    int st = check_members(c, o, allowed);
+    uint32_t f, top, v, level;
+    double off[3];
+    if (st < 0 || (st = get_frame(c, o, &f, &top)) < 0 ||
+        (st = get_u32(c, o, "vertex", 1, 0, c->ed->nverts, &v)) < 0 ||
+        (st = get_u32(c, o, "level", 1, 0, (uint64_t)top + 1, &level)) < 0 ||
+        (st = get_vec(c, o, "offset", 3, off)) < 0)
+        return st;
+    rpl_edit_group g;
+    rpl_diag d;
+    rpl_diag_clear(&d);
+    st = rpl_editor_drag(c->ed, f, v, level, off, &g, &d);
+    if (st < 0)
+        return fail(c, st, "%s", d.message);
+    return add_group(c, o, &g);
+}
+
+/* The region of a brush or emboss: "uv" [u0, v0, u1, v1], else "vertex" + "radius". */
+static int get_region(ctx *c, json_t *o, uint32_t f, rpl_edit_region *r)
+{
+    rpl_diag d;
+    rpl_diag_clear(&d);
+    int st;
+    if (json_object_get(o, "uv")) {
+        if (json_object_get(o, "vertex") || json_object_get(o, "radius"))
+            return fail(c, RPL_ERR_FORMAT, "give either 'uv' or 'vertex' and 'radius'");
+        double rect[4];
+        if ((st = get_vec(c, o, "uv", 4, rect)) < 0)
+            return st;
+        st = rpl_edit_region_uv(r, c->ed, c->mesh, f, rect, &d);
+        if (st == RPL_ERR_UNSUPPORTED)
+            return fail(c, RPL_ERR_FORMAT, "'uv': %s", d.message);
+        if (st == RPL_ERR_INVALID_ARG)
+            return fail(c, RPL_ERR_FORMAT, "'uv' must be [u0, v0, u1, v1] with u0 < u1, v0 < v1");
+        return st;
+    }
+    uint32_t v;
+    double radius;
+    if ((st = get_u32(c, o, "vertex", 1, 0, c->ed->nverts, &v)) < 0 ||
+        (st = get_num(c, o, "radius", 1, 0, &radius)) < 0)
+        return st;
+    if (!(radius > 0))
+        return fail(c, RPL_ERR_FORMAT, "'radius' must be positive");
+    st = rpl_edit_region_planar(r, c->ed, f, v, radius, &d);
+    if (st < 0)
+        return fail(c, st, "%s", d.message);
+    return RPL_OK;
+}
+
+static int get_image(ctx *c, json_t *o, rpl_edit_image *im)
+{
+    char path[1100];
+    int st = get_path(c, o, "image", path, sizeof path);
+    if (st < 0)
+        return st;
+    rpl_diag d;
+    rpl_diag_clear(&d);
+    st = rpl_edit_png_load(im, path, &d);
+    if (st < 0)
+        return fail(c, st, "%s", d.message);
+    return RPL_OK;
+}
+
+static int parse_brush(ctx *c, json_t *o)
+{
+    static const char *const allowed[] = {"type", "vertex", "radius", "uv", "level", "frame",
+                                          "amount", "offset", "falloff", "image", "keys", NULL};
+    int st = check_members(c, o, allowed);
+    uint32_t f, top, level;
+    if (st < 0 || (st = get_frame(c, o, &f, &top)) < 0 ||
+        (st = get_u32(c, o, "level", 0, 0, (uint64_t)top + 1, &level)) < 0)
+        return st;
+    const int has_amount = json_object_get(o, "amount") != NULL;
+    if (has_amount == (json_object_get(o, "offset") != NULL))
+        return fail(c, RPL_ERR_FORMAT, "give exactly one of 'amount' (along the normal) and "
+                    "'offset' [x, y, z]");
+    double amount = 0, off[3] = {0, 0, 0};
+    if ((has_amount && (st = get_num(c, o, "amount", 1, 0, &amount)) < 0) ||
+        (!has_amount && (st = get_vec(c, o, "offset", 3, off)) < 0))
+        return st;
+    rpl_edit_falloff fo = RPL_FALLOFF_SMOOTH;
+    json_t *fv = json_object_get(o, "falloff");
+    if (fv) {
+        const char *s = json_string_value(fv);
+        if (s && !strcmp(s, "smooth"))
+            fo = RPL_FALLOFF_SMOOTH;
+        else if (s && !strcmp(s, "linear"))
+            fo = RPL_FALLOFF_LINEAR;
+        else if (s && !strcmp(s, "constant"))
+            fo = RPL_FALLOFF_CONSTANT;
+        else
+            return fail(c, RPL_ERR_FORMAT, "'falloff' must be \"smooth\", \"linear\" or "
+                        "\"constant\"");
+    }
+    rpl_edit_image im;
+    memset(&im, 0, sizeof im);
+    if (json_object_get(o, "image") && (st = get_image(c, o, &im)) < 0)
+        return st;
+    rpl_edit_region r;
+    if ((st = get_region(c, o, f, &r)) < 0) {
+        rpl_edit_image_free(&im);
+        return st;
+    }
+    double *disp = malloc(sizeof(double) * 3 * (r.n ? r.n : 1));
+    if (!disp) {
+        st = RPL_ERR_NOMEM;
+        goto done;
+    }
+    for (uint32_t i = 0; i < r.n; i++) {
+        const double s = r.st[2 * i], t = r.st[2 * i + 1];
+        /* an image gives the magnitudes over its square; a falloff over the disc */
+        const double m = im.pix ? rpl_edit_image_sample(&im, s, t) : rpl_edit_falloff_eval(fo, s, t);
+        for (int k = 0; k < 3; k++)
+            disp[3 * i + k] = has_amount ? m * amount * r.normal[3 * i + k] : m * off[k];
+    }
+    rpl_edit_group g;
+    st = rpl_editor_group_from_global(c->ed, f, level, r.vert, r.n, disp, &g);
+    if (st >= 0)
+        st = add_group(c, o, &g);
+done:
+    free(disp);
+    rpl_edit_region_free(&r);
+    rpl_edit_image_free(&im);
+    return st;
+}
+
+static int parse_emboss(ctx *c, json_t *o)
+{
+    static const char *const allowed[] = {"type", "vertex", "radius", "uv", "level", "frame",
+                                          "depth", "image", "keys", NULL};
+    int st = check_members(c, o, allowed);
+    uint32_t f, top, level;
+    double depth;
+    if (st < 0 || (st = get_frame(c, o, &f, &top)) < 0 ||
+        (st = get_u32(c, o, "level", 0, top, (uint64_t)top + 1, &level)) < 0 ||
+        (st = get_num(c, o, "depth", 1, 0, &depth)) < 0)
+        return st;
+    if (!json_object_get(o, "image"))
+        return fail(c, RPL_ERR_FORMAT, "missing 'image' (a grayscale PNG height image)");
+    rpl_edit_image im;
+    if ((st = get_image(c, o, &im)) < 0)
+        return st;
+    rpl_edit_region r;
+    if ((st = get_region(c, o, f, &r)) < 0) {
+        rpl_edit_image_free(&im);
+        return st;
+    }
+    double *target = malloc(sizeof(double) * 3 * (r.n ? r.n : 1));
+    const uint32_t before = c->s->ngroups;
+    if (!target) {
+        st = RPL_ERR_NOMEM;
+        goto done;
+    }
+    rpl_editor_frames0(c->ed, f, c->ed->F0); /* xg: frame f's positions */
+    for (uint32_t i = 0; i < r.n; i++) {
+        const double h = depth * rpl_edit_image_sample(&im, r.st[2 * i], r.st[2 * i + 1]);
+        for (int k = 0; k < 3; k++)
+            target[3 * i + k] = c->ed->xg[3 * (size_t)r.vert[i] + k] + h * r.normal[3 * i + k];
+    }
+    rpl_diag d;
+    rpl_diag_clear(&d);
+    st = rpl_editor_emboss(c->ed, f, level, r.vert, r.n, target, c->s, &d);
+    if (st < 0) {
+        st = fail(c, st, "%s", d.message);
+        goto done;
+    }
+    /* the emboss's groups share its temporal keys */
+    for (uint32_t i = before; i < c->s->ngroups && st >= 0; i++)
+        st = get_keys(c, o, &c->s->groups[i].keys);
+done:
+    free(target);
+    rpl_edit_region_free(&r);
+    rpl_edit_image_free(&im);
+    return st;
+}
+
+/* A trajectory: a text file of "x y z" lines (.txt, .xyz), else an animation whose vertex
+ * trajectory_vertex is followed. */
+static int load_trajectory(ctx *c, json_t *o, rpl_edit_constraint *k)
+{
+    char path[1100];
+    int st = get_path(c, o, "trajectory", path, sizeof path);
+    if (st < 0)
+        return st;
+    size_t n = strlen(path);
+    const int text = (n > 4 && !strcmp(path + n - 4, ".txt")) ||
+                     (n > 4 && !strcmp(path + n - 4, ".xyz"));
+    if (text) {
+        FILE *f = fopen(path, "r");
+        if (!f)
+            return fail(c, RPL_ERR_IO, "trajectory '%s': %s", path, strerror(errno));
+        char line[512];
+        size_t cap = 0;
+        long lineno = 0;
+        while (fgets(line, sizeof line, f)) {
+            lineno++;
+            char *p = line;
+            while (*p == ' ' || *p == '\t')
+                p++;
+            if (*p == '#' || *p == '\n' || *p == '\r' || !*p)
+                continue;
+            double x[3];
+            char *end = p;
+            for (int i = 0; i < 3; i++) {
+                x[i] = strtod(end, &end);
+                if (!isfinite(x[i])) {
+                    fclose(f);
+                    return fail(c, RPL_ERR_FORMAT, "trajectory %s:%ld: not finite", path, lineno);
+                }
+            }
+            while (*end == ' ' || *end == '\t' || *end == '\r' || *end == '\n')
+                end++;
+            if (*end || end == p) {
+                fclose(f);
+                return fail(c, RPL_ERR_FORMAT, "trajectory %s:%ld: expected 'x y z'", path,
+                            lineno);
+            }
+            if (k->ntraj == cap) {
+                cap = cap ? 2 * cap : 64;
+                double *t = realloc(k->traj, sizeof(double) * 3 * cap);
+                if (!t) {
+                    fclose(f);
+                    return RPL_ERR_NOMEM;
+                }
+                k->traj = t;
+            }
+            memcpy(k->traj + 3 * (size_t)k->ntraj++, x, sizeof x);
+        }
+        fclose(f);
+        if (k->ntraj == 0)
+            return fail(c, RPL_ERR_FORMAT, "trajectory %s: no points", path);
+        return RPL_OK;
+    }
+    rpl_anim a;
+    rpl_diag d;
+    rpl_diag_clear(&d);
+    st = rpl_anim_load(&a, path, NULL, &d);
+    if (st < 0)
+        return fail(c, st, "trajectory: %s", d.message);
+    uint32_t tv;
+    st = get_u32(c, o, "trajectory_vertex", 0, 0, a.mesh.nverts, &tv);
+    if (st >= 0) {
+        k->traj = malloc(sizeof(double) * 3 * a.nframes);
+        if (!k->traj)
+            st = RPL_ERR_NOMEM;
+    }
+    if (st >= 0) {
+        for (uint32_t fr = 0; fr < a.nframes; fr++)
+            for (int i = 0; i < 3; i++)
+                k->traj[3 * (size_t)fr + i] = a.frames[3 * ((size_t)a.mesh.nverts * fr + tv) + i];
+        k->ntraj = a.nframes;
+    }
+    rpl_anim_free(&a);
+    return st;
+}
+
+static int parse_constraint(ctx *c, json_t *o)
+{
+    static const char *const allowed[] = {"type", "vertex", "level", "target", "trajectory",
+                                          "trajectory_vertex", "hard", "weight", "keys", NULL};
+    int st = check_members(c, o, allowed);
+    uint32_t top;
+    rpl_diag d;
+    rpl_diag_clear(&d);
+    if (st < 0)
+        return st;
+    if ((st = rpl_editor_top_level(c->ed, 0, &top, &d)) < 0)
+        return fail(c, st, "%s", d.message);
+    rpl_edit_constraint k;
+    memset(&k, 0, sizeof k);
+    if ((st = get_u32(c, o, "vertex", 1, 0, c->ed->nverts, &k.vertex)) < 0 ||
+        (st = get_u32(c, o, "level", 0, 0, (uint64_t)top + 1, &k.level)) < 0)
+        return st;
+    json_t *hv = json_object_get(o, "hard");
+    if (hv && !json_is_boolean(hv))
+        return fail(c, RPL_ERR_FORMAT, "'hard' must be true or false");
+    const int hard = !hv || json_is_true(hv);
+    if (hard && json_object_get(o, "weight"))
+        return fail(c, RPL_ERR_FORMAT, "'weight' is for soft constraints (\"hard\": false)");
+    if ((st = get_num(c, o, "weight", 0, hard ? 1.0 : 0.5, &k.weight)) < 0)
+        return st;
+    if (!(k.weight >= 0 && k.weight <= 1))
+        return fail(c, RPL_ERR_FORMAT, "'weight' must be in [0, 1]");
+    const int has_target = json_object_get(o, "target") != NULL;
+    if (has_target == (json_object_get(o, "trajectory") != NULL))
+        return fail(c, RPL_ERR_FORMAT, "give exactly one of 'target' [x, y, z] and "
+                    "'trajectory' (a file)");
+    if (!has_target && json_object_get(o, "trajectory_vertex") &&
+        !json_is_integer(json_object_get(o, "trajectory_vertex")))
+        return fail(c, RPL_ERR_FORMAT, "'trajectory_vertex' must be a non-negative integer");
+    if (has_target)
+        st = get_vec(c, o, "target", 3, k.target);
+    else
+        st = load_trajectory(c, o, &k);
+    if (st >= 0)
+        st = get_keys(c, o, &k.keys);
+    if (st >= 0)
+        st = rpl_edit_set_add_constraint(c->s, &k);
+    rpl_edit_constraint_free(&k);
+    return st;
+}
+
+static int parse_root(ctx *c, json_t *root)
+{
+    c->index = SIZE_MAX;
+    if (!json_is_object(root))
+        return fail(c, RPL_ERR_FORMAT, "the script must be an object with an 'edits' array");
+    static const char *const allowed[] = {"edits", "semantics", NULL};
+    int st = check_members(c, root, allowed);
+    if (st < 0)
+        return st;
+    json_t *sem = json_object_get(root, "semantics");
+    if (sem) {
+        const char *s = json_string_value(sem);
+        if (s && !strcmp(s, "average"))
+            c->s->semantics = RPL_EDIT_AVERAGING;
+        else if (s && !strcmp(s, "cumulative"))
+            c->s->semantics = RPL_EDIT_CUMULATIVE;
+        else
+            return fail(c, RPL_ERR_FORMAT, "'semantics' must be \"average\" or \"cumulative\"");
+    }
+    json_t *edits = json_object_get(root, "edits");
+    if (!json_is_array(edits))
+        return fail(c, RPL_ERR_FORMAT, "missing 'edits' array");
+    for (size_t i = 0; i < json_array_size(edits); i++) {
+        c->index = i;
+        c->type = NULL;
+        json_t *e = json_array_get(edits, i);
+        if (!json_is_object(e))
+            return fail(c, RPL_ERR_FORMAT, "an edit must be an object");
+        const char *type = json_string_value(json_object_get(e, "type"));
+        if (!type)
+            return fail(c, RPL_ERR_FORMAT, "missing 'type' (band, drag, brush, emboss, "
+                        "constraint)");
+        c->type = type;
+        if (!strcmp(type, "band"))
+            st = parse_band(c, e);
+        else if (!strcmp(type, "drag"))
+            st = parse_drag(c, e);
+        else if (!strcmp(type, "brush"))
+            st = parse_brush(c, e);
+        else if (!strcmp(type, "emboss"))
+            st = parse_emboss(c, e);
+        else if (!strcmp(type, "constraint"))
+            st = parse_constraint(c, e);
+        else {
+            c->type = NULL;
+            st = fail(c, RPL_ERR_FORMAT, "unknown type '%s' (band, drag, brush, emboss, "
+                      "constraint)", type);
+        }
+        if (st < 0)
+            return st;
+    }
+    return RPL_OK;
+}
+
+static void init_ctx(ctx *c, const char *name, rpl_editor *ed, const rpl_mesh *mesh,
+                     rpl_edit_set *s, rpl_diag *diag)
+{
+    memset(c, 0, sizeof *c);
+    c->name = name ? name : "script";
+    c->ed = ed;
+    c->mesh = mesh;
+    c->s = s;
+    c->d = diag;
+    const char *slash = name ? strrchr(name, '/') : NULL;
+    if (slash) {
+        size_t n = (size_t)(slash - name);
+        if (n == 0)
+            snprintf(c->dir, sizeof c->dir, "/");
+        else if (n < sizeof c->dir)
+            snprintf(c->dir, sizeof c->dir, "%.*s", (int)n, name);
+    }
+}
+
+static int finish(ctx *c, json_t *root, const json_error_t *err)
+{
+    if (!root) {
+        if (c->d) {
+            c->d->line = err->line;
+            c->d->column = err->column;
+            c->d->code = RPL_ERR_FORMAT;
+            snprintf(c->d->message, sizeof c->d->message, "%s:%d:%d: %s", c->name, err->line,
+                     err->column, err->text);
+        }
+        return RPL_ERR_FORMAT;
+    }
+    int st = parse_root(c, root);
+    json_decref(root);
+    return st;
+}
+
+int rpl_edit_script_load(const char *path, rpl_editor *ed, const rpl_mesh *mesh,
+                         rpl_edit_set *s, rpl_diag *diag)
+{
+    if (!path || !ed || !mesh || !s)
+        return RPL_ERR_INVALID_ARG;
+    ctx c;
+    init_ctx(&c, path, ed, mesh, s, diag);
+    FILE *f = fopen(path, "rb");
+    if (!f) {
+        if (diag)
+            snprintf(diag->message, sizeof diag->message, "%s: cannot open script: %s", path,
+                     strerror(errno));
+        return RPL_ERR_IO;
+    }
+    json_error_t err;
+    json_t *root = json_loadf(f, JSON_REJECT_DUPLICATES, &err);
+    fclose(f);
+    return finish(&c, root, &err);
+}
+
+int rpl_edit_script_parse(const char *text, size_t len, const char *name, rpl_editor *ed,
+                          const rpl_mesh *mesh, rpl_edit_set *s, rpl_diag *diag)
+{
+    if (!text || !ed || !mesh || !s)
+        return RPL_ERR_INVALID_ARG;
+    ctx c;
+    init_ctx(&c, name, ed, mesh, s, diag);
+    json_error_t err;
+    json_t *root = json_loadb(text, len, JSON_REJECT_DUPLICATES, &err);
+    return finish(&c, root, &err);
+}
