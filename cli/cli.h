@@ -66,5 +66,6 @@ int cmd_pyramid(int argc, char **argv);
 int cmd_encode(int argc, char **argv);
 int cmd_decode(int argc, char **argv);
 int cmd_rd(int argc, char **argv);
+int cmd_edit(int argc, char **argv); /* only with RPL_HAVE_EDIT_SCRIPT */
 
 #endif

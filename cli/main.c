@@ -18,6 +18,7 @@ static const char usage[] =
     "  encode IN -o OUT.rpl         compress an animation into a .rpl stream\n"
     "  decode IN.rpl -o OUT         decompress a .rpl stream (to OBJ, PC2 or MDD)\n"
     "  rd IN --rates R,.. -o RD.csv rate-distortion curve (encode, decode, measure; plot)\n"
+    "  edit IN -o OUT --script E    edit an animation or stream with a JSON edit script\n"
     "\n"
     "Run 'ripple COMMAND --help' for a command's options. Formats are chosen by extension:\n"
     ".obj (one frame, or a folder / printf pattern such as frame_%04d.obj for a sequence),\n"
@@ -64,6 +65,15 @@ int main(int argc, char **argv)
         return cmd_decode(argc - 1, argv + 1);
     if (!strcmp(cmd, "rd"))
         return cmd_rd(argc - 1, argv + 1);
+    if (!strcmp(cmd, "edit")) {
+#ifdef RPL_HAVE_EDIT_SCRIPT
+        return cmd_edit(argc - 1, argv + 1);
+#else
+        fprintf(stderr, "ripple edit: not built in (needs jansson and libpng: install "
+                        "libjansson-dev and libpng-dev, then meson setup --reconfigure)\n");
+        return EXIT_USAGE;
+#endif
+    }
     fprintf(stderr, "ripple: unknown command '%s'\n\n", cmd);
     fputs(usage, stderr);
     return EXIT_USAGE;

@@ -11,9 +11,11 @@ if have_plot
                                 compile_args: '-DRPL_HAVE_PLOT=1', dependencies: cairo_dep)
   cli_plot = [plot_dep]
 endif
+# `ripple edit` needs the edit-script archive (jansson, libpng; src/edit/meson.build).
+cli_edit = have_edit_script ? files('cmd_edit.c') : []
 ripple_exe = executable('ripple',
   'main.c', 'options.c', 'progress.c', 'json.c',
   'cmd_info.c', 'stream_info.c', 'cmd_convert.c', 'cmd_eval.c', 'cmd_pyramid.c',
-  'cmd_encode.c', 'encode_opts.c', 'cmd_decode.c', 'cmd_rd.c',
-  dependencies: [ripple_static_dep, m_dep] + cli_plot,
+  'cmd_encode.c', 'encode_opts.c', 'cmd_decode.c', 'cmd_rd.c', cli_edit,
+  dependencies: [ripple_static_dep, m_dep] + cli_plot + edit_script_deps,
   install: true)

@@ -85,3 +85,11 @@ if tests_on and nm.found() and not get_option('b_sanitize').contains('address')
               meson.project_source_root() / 'include'],
        depends: ripple_lib, suite: 'unit')
 endif
+
+# ripple edit end to end (only when it is built: jansson and libpng found).
+if tests_on and get_option('cli') and have_edit_script
+  test('test_cli_edit', executable('test_cli_edit', 'test_cli_edit.c',
+                                   dependencies: [synth_dep, cmocka_dep, m_dep]),
+       protocol: 'tap', env: test_env, timeout: 120, workdir: meson.current_build_dir(),
+       suite: 'unit', depends: [ripple_exe])
+endif

@@ -1,0 +1,391 @@
+/* ripple edit: applies a JSON edit script (docs/editing.md) to every frame of an animation
+ * or a .rpl stream, with or without basis smoothing, and writes an animation or a .rpl. */
+#include <errno.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "edit/editor.h"
+#include "edit/script.h"
+#include "encode/decimate.h"
+#include "io/atomic.h"
+#include "json.h"
+#include "options.h"
+#include "progress.h"
+
+static const char edit_help[] =
+    "usage: ripple edit [OPTIONS] IN -o OUT --script EDITS.json\n"
+    "\n"
+    "Edits an animation in its multiresolution pyramid (editing mode): band gains\n"
+    "(smoothing, enhancement), drags, brushes, embossing from PNG height images and\n"
+    "constraints, each weighted per frame by its keys; the script format is in\n"
+    "docs/editing.md. IN is any animation ripple reads or a .rpl stream (decoded first);\n"
+    "OUT an animation (.obj file / folder / pattern, .pc2, .mdd: the connectivity goes beside\n"
+    "a cache as for convert) or a .rpl stream (re-encoded with the default settings). The\n"
+    "hierarchy is built on the reference frame; the pyramid of each frame uses that\n"
+    "frame's geometry (or its segment's first frame, --basis-frames). Outputs are written to\n"
+    "temporary files and renamed when complete.\n"
+    "\n"
+    "options:\n" CLI_COMMON_HELP
+    "  --script FILE       the JSON edit script (required)\n"
+    "  --basis-smoothing W process each frame with the pyramids of the frames within W on\n"
+    "                      each side and average (paper 3.3; default 0: off)\n"
+    "  --basis-frames N    frames sharing one pyramid (default 1; 0: one for the sequence)\n"
+    "  --frame F           reference frame of the hierarchy (default 0)\n"
+    "  --ratio R           fraction of each level's vertices removed per level, in (0, 1)\n"
+    "                      (default 0.75)\n"
+    "  --min-vertices N    coarsest level size bound (default 32)\n";
+
+enum {
+    OPT_SCRIPT = OPT_FIRST_LOCAL,
+    OPT_BASIS_SMOOTHING,
+    OPT_BASIS_FRAMES,
+    OPT_FRAME,
+    OPT_RATIO,
+    OPT_MIN_VERTICES,
+};
+
+/* Decodes a whole .rpl file into a (zeroed first). */
+static int load_rpl(rpl_anim *a, const char *path, const cli_common *c, rpl_diag *d)
+{
+    memset(a, 0, sizeof *a);
+    FILE *f = fopen(path, "rb");
+    if (!f) {
+        snprintf(d->message, sizeof d->message, "%s: cannot open: %s", path, strerror(errno));
+        return RPL_ERR_IO;
+    }
+    rpl_decoder_params dp;
+    rpl_decoder_default_params(&dp);
+    dp.max_vertices = c->limits.max_vertices ? c->limits.max_vertices : dp.max_vertices;
+    dp.max_triangles = c->limits.max_triangles ? c->limits.max_triangles : dp.max_triangles;
+    dp.max_frames = c->limits.max_frames ? c->limits.max_frames : dp.max_frames;
+    rpl_decoder *dec = NULL;
+    int st = rpl_decoder_create(&dec, &dp);
+    if (st < 0) {
+        fclose(f);
+        return st;
+    }
+    static uint8_t buf[1 << 16];
+    rpl_in_buffer ib = {buf, 0, 0};
+    rpl_decoder_info info;
+    uint32_t nf = 0;
+    int stream_error = 0;
+    for (;;) {
+        if (!a->frames && rpl_decoder_get_info(dec, &info) == RPL_OK) {
+            a->mesh.nverts = info.vertices;
+            a->mesh.ntris = info.triangles;
+            a->mesh.npolys = info.triangles;
+            a->mesh.tris = malloc(sizeof(uint32_t) * 3 * (size_t)info.triangles);
+            a->frames = malloc(sizeof(float) * 3 * (size_t)info.vertices * info.frames);
+            a->frame_rate = info.frame_rate;
+            if (!a->mesh.tris || !a->frames) {
+                st = RPL_ERR_NOMEM;
+                break;
+            }
+            memcpy(a->mesh.tris, info.tris, sizeof(uint32_t) * 3 * (size_t)info.triangles);
+        }
+        if (a->frames) {
+            const size_t fs = 3 * (size_t)info.vertices;
+            /* after the last frame only RPL_END (or more input) can come; the last slot is
+             * a valid destination should a malformed stream hand out one more */
+            const uint32_t slot = nf < info.frames ? nf : info.frames - 1;
+            st = info.frames ? rpl_decoder_decode_frame(dec, a->frames + fs * slot,
+                                                        3 * sizeof(float), fs * sizeof(float))
+                             : RPL_ERR_FORMAT;
+            if (st == RPL_OK && nf < info.frames) {
+                nf++;
+                continue;
+            }
+            if (st == RPL_OK)
+                st = RPL_ERR_FORMAT;
+            if (st == RPL_END)
+                break;
+            if (st < 0 && st != RPL_ERR_INVALID_ARG) {
+                stream_error = 1;
+                break;
+            }
+        }
+        if (ib.pos == ib.size) {
+            ib.size = fread(buf, 1, sizeof buf, f);
+            ib.pos = 0;
+            if (ib.size == 0) {
+                st = ferror(f) ? RPL_ERR_IO : rpl_decoder_finish(dec);
+                if (st == RPL_OK)
+                    st = RPL_ERR_TRUNCATED; /* END read but a frame missing: cannot happen */
+                stream_error = st != RPL_ERR_IO;
+                break;
+            }
+        }
+        st = rpl_decoder_push(dec, &ib);
+        if (st < 0) {
+            stream_error = 1;
+            break;
+        }
+    }
+    fclose(f);
+    if (st == RPL_END && a->frames && nf == info.frames) {
+        a->nframes = nf;
+        st = RPL_OK;
+    } else if (st >= 0 || st == RPL_END) {
+        st = RPL_ERR_FORMAT;
+        stream_error = 1;
+    }
+    if (st < 0) {
+        if (stream_error)
+            snprintf(d->message, sizeof d->message, "%s: %s (%s)", path,
+                     rpl_decoder_error_message(dec), rpl_strerror(st));
+        else if (st == RPL_ERR_IO)
+            snprintf(d->message, sizeof d->message, "%s: read error", path);
+        rpl_anim_free(a);
+    }
+    rpl_decoder_destroy(&dec);
+    return st;
+}
+
+/* Writes the edited animation e to out (an animation file, or a .rpl stream). */
+static int save(const rpl_anim *e, const char *out, const cli_common *c, const char *mesh_in,
+                rpl_diag *d)
+{
+    if (cli_has_ext(out, ".rpl")) {
+        uint8_t *buf = NULL;
+        size_t size = 0;
+        int st = rpl_encode_anim(e, NULL, &buf, &size, NULL, d);
+        if (st < 0)
+            return st;
+        rpl_tmpfile t;
+        st = rpl_tmp_open(&t, out, d);
+        if (st >= 0) {
+            fwrite(buf, 1, size, t.f);
+            st = rpl_tmp_close(&t, d);
+        }
+        if (st >= 0)
+            st = rpl_tmp_commit(&t, c->force, d);
+        rpl_tmp_discard(&t);
+        free(buf);
+        return st;
+    }
+    rpl_write_opts wo;
+    memset(&wo, 0, sizeof wo);
+    wo.force = c->force;
+    wo.frame_rate = e->frame_rate;
+    /* A cache's connectivity goes beside it, written first; removed if the cache fails. */
+    char *mesh_out = NULL;
+    int mesh_written = 0;
+    if (cli_has_ext(out, ".pc2") || cli_has_ext(out, ".mdd")) {
+        mesh_out = cli_sibling_obj(out);
+        if (!mesh_out)
+            return RPL_ERR_NOMEM;
+        if (!(mesh_in && cli_same_file(mesh_out, mesh_in))) {
+            int st = rpl_obj_write_mesh(mesh_out, &e->mesh, e->frames, c->force, d);
+            if (st < 0) {
+                free(mesh_out);
+                return st;
+            }
+            mesh_written = 1;
+        }
+    }
+    int st = rpl_anim_save(e, out, &wo, d);
+    if (st < 0 && mesh_written)
+        remove(mesh_out);
+    free(mesh_out);
+    return st;
+}
+
+int cmd_edit(int argc, char **argv)
+{
+    static const struct option longopts[] = {
+        CLI_COMMON_LONGOPTS,
+        {"script", required_argument, NULL, OPT_SCRIPT},
+        {"basis-smoothing", required_argument, NULL, OPT_BASIS_SMOOTHING},
+        {"basis-frames", required_argument, NULL, OPT_BASIS_FRAMES},
+        {"frame", required_argument, NULL, OPT_FRAME},
+        {"ratio", required_argument, NULL, OPT_RATIO},
+        {"min-vertices", required_argument, NULL, OPT_MIN_VERTICES},
+        {NULL, 0, NULL, 0}};
+    cli_common c;
+    cli_common_init(&c);
+    rpl_decimate_params dp;
+    rpl_decimate_default_params(&dp);
+    const char *script = NULL;
+    uint32_t window = 0, fpb = 1, ref_frame = 0;
+    int opt;
+    optind = 1;
+    while ((opt = getopt_long(argc, argv, CLI_COMMON_SHORTOPTS, longopts, NULL)) != -1) {
+        char *end;
+        switch (opt) {
+        case 'h': fputs(edit_help, stdout); return EXIT_OK;
+        case OPT_SCRIPT: script = optarg; continue;
+        case OPT_BASIS_SMOOTHING:
+            if (cli_parse_u32(optarg, &window) || window > 1000)
+                return cli_usage_error("edit", "--basis-smoothing needs a window of 0..1000 "
+                                       "frames, not '%s'", optarg);
+            continue;
+        case OPT_BASIS_FRAMES:
+            if (cli_parse_u32(optarg, &fpb))
+                return cli_usage_error("edit", "--basis-frames needs a frame count, not '%s'",
+                                       optarg);
+            continue;
+        case OPT_FRAME:
+            if (cli_parse_u32(optarg, &ref_frame))
+                return cli_usage_error("edit", "--frame needs a frame number, not '%s'", optarg);
+            continue;
+        case OPT_RATIO:
+            dp.remove_fraction = strtod(optarg, &end);
+            if (*end || !(dp.remove_fraction > 0 && dp.remove_fraction < 1))
+                return cli_usage_error("edit", "--ratio needs a number in (0, 1), not '%s'",
+                                       optarg);
+            continue;
+        case OPT_MIN_VERTICES:
+            if (cli_parse_u32(optarg, &dp.min_vertices) || dp.min_vertices < 1)
+                return cli_usage_error("edit", "--min-vertices needs a positive integer, not "
+                                       "'%s'", optarg);
+            continue;
+        default: break;
+        }
+        int k = cli_common_option(&c, "edit", opt, optarg);
+        if (k < 0)
+            return EXIT_USAGE;
+        if (k == 0)
+            return cli_usage_error("edit", "unexpected option");
+    }
+    if (argc - optind != 1)
+        return cli_usage_error("edit", "needs one input (got %d)", argc - optind);
+    if (!c.output)
+        return cli_usage_error("edit", "no output: give -o OUT");
+    if (!script)
+        return cli_usage_error("edit", "no edit script: give --script EDITS.json");
+    const char *in = argv[optind];
+
+    rpl_diag d;
+    rpl_diag_clear(&d);
+    rpl_anim a, e;
+    memset(&a, 0, sizeof a);
+    memset(&e, 0, sizeof e);
+    rpl_hierarchy h;
+    memset(&h, 0, sizeof h);
+    rpl_edit_blocks b;
+    memset(&b, 0, sizeof b);
+    rpl_editor ed;
+    memset(&ed, 0, sizeof ed);
+    rpl_edit_set s;
+    rpl_edit_set_init(&s);
+    double *out = NULL;
+    char mesh_in[1024] = "";
+    /* An existing output is refused before any work (the writers check again at the end). */
+    int st = cli_has_ext(c.output, ".rpl") || cli_has_ext(c.output, ".pc2") ||
+                     cli_has_ext(c.output, ".mdd")
+                 ? rpl_tmp_check_target(c.output, c.force, &d)
+                 : RPL_OK;
+    if (st < 0)
+        goto done;
+    if (cli_has_ext(in, ".rpl")) {
+        st = load_rpl(&a, in, &c, &d);
+    } else {
+        rpl_read_opts ro = cli_read_opts(&c);
+        rpl_reader *r = NULL;
+        st = rpl_reader_open(&r, in, &ro, &d);
+        if (st >= 0) {
+            rpl_anim_info info;
+            rpl_reader_info(r, &info);
+            snprintf(mesh_in, sizeof mesh_in, "%s", info.mesh_path);
+            rpl_reader_close(&r);
+            st = rpl_anim_load(&a, in, &ro, &d);
+        }
+    }
+    if (st < 0)
+        goto done;
+    if (ref_frame >= a.nframes) {
+        rpl_anim_free(&a);
+        return cli_usage_error("edit", "--frame %u: %s has %u frames", ref_frame, in, a.nframes);
+    }
+    const uint32_t nv = a.mesh.nverts;
+    const size_t n3 = 3 * (size_t)nv;
+    double t0 = cli_now();
+    st = rpl_decimate(&h, a.mesh.tris, a.mesh.ntris, nv, a.frames + n3 * ref_frame, &dp, NULL, &d);
+    if (st < 0)
+        goto done;
+    rpl_edit_block blk = {0, &h};
+    st = rpl_edit_blocks_init(&b, &blk, 1, fpb, a.frames, nv, a.nframes, 2 * window + 2, NULL);
+    if (st >= 0)
+        st = rpl_editor_init(&ed, &a.mesh, a.frames, a.nframes, rpl_edit_blocks_provider(&b));
+    if (st < 0)
+        goto done;
+    st = rpl_edit_script_load(script, &ed, &a.mesh, &s, &d);
+    if (st < 0)
+        goto done;
+    double t1 = cli_now();
+    /* the output: the input's connectivity (borrowed), edited frames */
+    e.mesh = a.mesh;
+    e.nframes = a.nframes;
+    e.frame_rate = a.frame_rate;
+    e.frames = malloc(sizeof(float) * n3 * a.nframes);
+    out = malloc(sizeof(double) * n3);
+    if (!e.frames || !out) {
+        st = RPL_ERR_NOMEM;
+        goto done;
+    }
+    cli_progress pr;
+    progress_begin(&pr, "edit", a.nframes, c.quiet || c.json);
+    uint64_t bases = 0;
+    for (uint32_t f = 0; f < a.nframes && st >= 0; f++) {
+        uint32_t used = 0;
+        st = rpl_editor_frame(&ed, &s, f, window, out, &used, &d);
+        if (st < 0)
+            break;
+        bases += used;
+        float *dst = e.frames + n3 * f;
+        for (size_t i = 0; i < n3; i++) {
+            dst[i] = (float)out[i];
+            if (!isfinite(dst[i])) {
+                snprintf(d.message, sizeof d.message, "%s: the edits take frame %u, vertex %zu "
+                         "out of the float range", script, f, i / 3);
+                st = RPL_ERR_NONFINITE;
+                break;
+            }
+        }
+        progress_update(&pr, f + 1);
+    }
+    progress_end(&pr);
+    if (st < 0)
+        goto done;
+    double t2 = cli_now();
+    st = save(&e, c.output, &c, mesh_in[0] ? mesh_in : NULL, &d);
+    if (st < 0)
+        goto done;
+    const double mean_bases = (double)bases / a.nframes;
+    if (c.json) {
+        json_out j;
+        json_begin(&j, stdout);
+        json_string(&j, "input", in);
+        json_string(&j, "output", c.output);
+        json_string(&j, "script", script);
+        json_uint(&j, "vertices", nv);
+        json_uint(&j, "frames", a.nframes);
+        json_uint(&j, "levels", h.nlevels);
+        json_uint(&j, "bands", s.nbands);
+        json_uint(&j, "replicator_groups", s.ngroups);
+        json_uint(&j, "constraints", s.ncons);
+        json_uint(&j, "basis_smoothing", window);
+        json_double(&j, "mean_bases_per_frame", mean_bases);
+        json_double(&j, "pyramids_built", (double)b.builds);
+        json_double(&j, "setup_seconds", t1 - t0);
+        json_double(&j, "ms_per_frame", 1e3 * (t2 - t1) / a.nframes);
+        json_end(&j);
+    } else if (!c.quiet) {
+        fprintf(stderr, "ripple edit: %s -> %s: %u frames of %u vertices, %u levels; %u band, "
+                "%u replicator, %u constraint edits; basis smoothing %u (%.2f bases per frame); "
+                "%.2f ms per frame\n", in, c.output, a.nframes, nv, h.nlevels, s.nbands,
+                s.ngroups, s.ncons, window, mean_bases, 1e3 * (t2 - t1) / a.nframes);
+    }
+done:
+    free(out);
+    free(e.frames);
+    rpl_edit_set_free(&s);
+    rpl_editor_free(&ed);
+    rpl_edit_blocks_free(&b);
+    rpl_hierarchy_free(&h);
+    rpl_anim_free(&a);
+    if (st < 0)
+        return cli_report("edit", st, &d);
+    return EXIT_OK;
+}

@@ -1,0 +1,169 @@
+/* ripple edit end to end: scripts applied to generated animations, .rpl in and out, and the
+ * messages and exit codes of bad scripts and options. Runs the built binary ($RPL_RIPPLE). */
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <cmocka.h>
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+
+#include "support.h"
+#include "synth.h"
+
+static char *dir;
+static char out_text[1 << 16], err_text[1 << 16];
+
+/* Runs `ripple ARGS` in the scratch folder; stdout and stderr land in out_text / err_text. */
+static int run(const char *fmt, ...)
+{
+    char args[4096], cmd[8192];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(args, sizeof args, fmt, ap);
+    va_end(ap);
+    const char *exe = getenv("RPL_RIPPLE");
+    assert_non_null(exe);
+    snprintf(cmd, sizeof cmd, "cd '%s' && '%s' %s >stdout.txt 2>stderr.txt </dev/null", dir,
+             exe, args);
+    int status = system(cmd);
+    assert_true(WIFEXITED(status));
+    char *o = test_join(dir, "stdout.txt"), *e = test_join(dir, "stderr.txt");
+    size_t n = 0;
+    char *t = test_read_file(o, &n);
+    snprintf(out_text, sizeof out_text, "%s", t ? t : "");
+    free(t);
+    t = test_read_file(e, &n);
+    snprintf(err_text, sizeof err_text, "%s", t ? t : "");
+    free(t);
+    free(o);
+    free(e);
+    if (WEXITSTATUS(status))
+        print_message("# ripple %s: exit %d: %s", args, WEXITSTATUS(status), err_text);
+    return WEXITSTATUS(status);
+}
+
+static void write_script(const char *name, const char *text)
+{
+    char *p = test_join(dir, name);
+    assert_int_equal(test_write_text(p, text), 0);
+    free(p);
+}
+
+static int exists(const char *name)
+{
+    char *p = test_join(dir, name);
+    struct stat sb;
+    int r = stat(p, &sb) == 0;
+    free(p);
+    return r;
+}
+
+static int setup(void **state)
+{
+    (void)state;
+    dir = test_scratch_dir("cli_edit");
+    rpl_anim a;
+    if (synth_grid(&a, 16, 12, 8))
+        return -1;
+    char *p = test_join(dir, "grid.pc2"), *m = test_join(dir, "grid.obj");
+    rpl_write_opts wo;
+    memset(&wo, 0, sizeof wo);
+    rpl_diag d;
+    rpl_diag_clear(&d);
+    int st = rpl_anim_save(&a, p, &wo, &d);
+    if (st == RPL_OK)
+        st = rpl_obj_write_mesh(m, &a.mesh, a.frames, 1, &d);
+    free(p);
+    free(m);
+    rpl_anim_free(&a);
+    write_script("identity.json", "{\"edits\": [{\"type\": \"band\", \"gains\": [1]}]}");
+    write_script("smooth.json", "{\"edits\": [{\"type\": \"band\", \"gains\": [0],"
+                                " \"keys\": [[0, 0], [7, 1]]}]}");
+    write_script("pin.json", "{\"edits\": [{\"type\": \"constraint\", \"vertex\": 0, \"level\": 1,"
+                             " \"target\": [0, 0, 0.25]}]}");
+    write_script("bad_json.json", "{\"edits\": [\n  {\"type\": \"band\" \"gains\": [1]}\n]}");
+    write_script("bad_type.json", "{\"edits\": [{\"type\": \"warp\"}]}");
+    write_script("bad_level.json", "{\"edits\": [{\"type\": \"drag\", \"vertex\": 1, "
+                                   "\"level\": 40, \"offset\": [0, 0, 1]}]}");
+    write_script("bad_vertex.json", "{\"edits\": [{\"type\": \"drag\", \"vertex\": 5000, "
+                                    "\"level\": 1, \"offset\": [0, 0, 1]}]}");
+    write_script("no_image.json", "{\"edits\": [{\"type\": \"emboss\", \"image\": \"hi.png\", "
+                                  "\"depth\": 0.01, \"vertex\": 3, \"radius\": 0.3}]}");
+    return st == RPL_OK ? 0 : -1;
+}
+
+static int teardown(void **state)
+{
+    (void)state;
+    test_remove_tree(dir);
+    free(dir);
+    return 0;
+}
+
+static void test_edit_runs(void **state)
+{
+    (void)state;
+    assert_int_equal(run("edit --help"), 0);
+    assert_non_null(strstr(out_text, "--basis-smoothing"));
+    assert_int_equal(run("edit grid.pc2 -o id.pc2 --script identity.json"), 0);
+    assert_true(exists("id.pc2") && exists("id.obj"));
+    assert_int_equal(run("eval grid.pc2 id.pc2 --json"), 0);
+    /* identity: errors at float rounding */
+    const char *m = strstr(out_text, "\"max_error\":");
+    assert_non_null(m);
+    assert_true(strtod(m + strlen("\"max_error\":"), NULL) < 1e-6);
+    assert_int_equal(run("edit grid.pc2 -o sm.pc2 --script smooth.json --basis-smoothing 2 "
+                         "--json"), 0);
+    assert_non_null(strstr(out_text, "\"mean_bases_per_frame\":"));
+    /* OBJ sequences: a printf pattern */
+    assert_int_equal(run("edit grid.pc2 -o 'pin_%%02d.obj' --script pin.json"), 0);
+    assert_true(exists("pin_07.obj"));
+    /* .rpl out, .rpl in */
+    assert_int_equal(run("edit grid.pc2 -o sm.rpl --script smooth.json --basis-frames 0"), 0);
+    assert_int_equal(run("edit sm.rpl -o back.pc2 --script identity.json"), 0);
+    assert_int_equal(run("info back.pc2"), 0);
+    assert_non_null(strstr(out_text, "frames        8"));
+}
+
+static void test_edit_errors(void **state)
+{
+    (void)state;
+    assert_int_equal(run("edit grid.pc2 -o x.pc2"), 2);
+    assert_non_null(strstr(err_text, "--script"));
+    assert_int_equal(run("edit grid.pc2 --script identity.json"), 2);
+    assert_int_equal(run("edit grid.pc2 -o x.pc2 --script identity.json --basis-smoothing x"), 2);
+    assert_int_equal(run("edit grid.pc2 -o x.pc2 --script bad_json.json"), 1);
+    assert_non_null(strstr(err_text, "bad_json.json:2:"));
+    assert_int_equal(run("edit grid.pc2 -o x.pc2 --script bad_type.json"), 1);
+    assert_non_null(strstr(err_text, "edits[0]: unknown type 'warp'"));
+    assert_int_equal(run("edit grid.pc2 -o x.pc2 --script bad_level.json"), 1);
+    assert_non_null(strstr(err_text, "edits[0] (drag): 'level' 40 out of range"));
+    assert_int_equal(run("edit grid.pc2 -o x.pc2 --script bad_vertex.json"), 1);
+    assert_non_null(strstr(err_text, "edits[0] (drag): 'vertex' 5000 out of range 0..220"));
+    assert_int_equal(run("edit grid.pc2 -o x.pc2 --script no_image.json"), 3);
+    assert_non_null(strstr(err_text, "edits[0] (emboss): image '"));
+    assert_int_equal(run("edit grid.pc2 -o x.pc2 --script missing.json"), 3);
+    assert_non_null(strstr(err_text, "missing.json"));
+    assert_false(exists("x.pc2"));
+    assert_false(exists("x.obj"));
+    /* an existing output is kept */
+    assert_int_equal(run("edit grid.pc2 -o keep.pc2 --script identity.json"), 0);
+    assert_int_equal(run("edit grid.pc2 -o keep.pc2 --script smooth.json"), 3);
+    assert_non_null(strstr(err_text, "--force"));
+    assert_int_equal(run("edit grid.pc2 -o keep.pc2 --script smooth.json -f"), 0);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_edit_runs),
+        cmocka_unit_test(test_edit_errors),
+    };
+    return cmocka_run_group_tests(tests, setup, teardown);
+}
