@@ -96,3 +96,9 @@ if encoder and not fuzz
     meson.project_source_root() / '..' / 'shared' / 'data', '-o',
     meson.project_build_root() / 'bench-out'])
 endif
+
+# Editing: one frame's edit set applied (target < 16 ms at 10k vertices), per-frame pyramids,
+# basis smoothing (bench_edit [ANIM] [REPS]; no ANIM: a 10201-vertex grid).
+if encoder
+  bench_edit = executable('bench_edit', 'bench_edit.c', dependencies: synth_dep)
+endif
