@@ -295,8 +295,9 @@ int cmd_edit(int argc, char **argv)
     if (st < 0)
         goto done;
     if (ref_frame >= a.nframes) {
+        const uint32_t nf = a.nframes;
         rpl_anim_free(&a);
-        return cli_usage_error("edit", "--frame %u: %s has %u frames", ref_frame, in, a.nframes);
+        return cli_usage_error("edit", "--frame %u: %s has %u frames", ref_frame, in, nf);
     }
     const uint32_t nv = a.mesh.nverts;
     const size_t n3 = 3 * (size_t)nv;

@@ -43,8 +43,13 @@ static int run(const char *fmt, ...)
     free(t);
     free(o);
     free(e);
-    if (WEXITSTATUS(status))
-        print_message("# ripple %s: exit %d: %s", args, WEXITSTATUS(status), err_text);
+    if (WEXITSTATUS(status)) { /* the messages in the log, each line a TAP comment */
+        static char copy[sizeof err_text];
+        memcpy(copy, err_text, sizeof copy);
+        print_message("# ripple %s: exit %d\n", args, WEXITSTATUS(status));
+        for (char *line = strtok(copy, "\n"); line; line = strtok(NULL, "\n"))
+            print_message("#   %s\n", line);
+    }
     return WEXITSTATUS(status);
 }
 

@@ -347,6 +347,42 @@ static void test_drag(void **state)
     free_fx(&x);
 }
 
+/* Two equal drags of one vertex on one frame: under averaging semantics the effect of one,
+ * under cumulative semantics the effect of one drag of twice the offset (exactly: e + e and
+ * (e + e) / 2 are exact in floating point). */
+static void test_semantics(void **state)
+{
+    (void)state;
+    fx x;
+    memset(&x, 0, sizeof x);
+    bent_grid(&x.a, 16, 4, 0.0, 0.8, 0.0);
+    setup_fx(&x, 1, 0);
+    const size_t n = 3 * (size_t)x.a.mesh.nverts * x.a.nframes;
+    double *ref = malloc(sizeof(double) * n);
+    for (int cumulative = 0; cumulative < 2; cumulative++) {
+        for (int pass = 0; pass < 2; pass++) { /* pass 0: the single drag, 1: the pair */
+            const double off[3] = {0, 0, pass == 0 && cumulative ? 0.1 : 0.05};
+            rpl_edit_set s;
+            rpl_edit_set_init(&s);
+            s.semantics = cumulative ? RPL_EDIT_CUMULATIVE : RPL_EDIT_AVERAGING;
+            for (int i = 0; i < pass + 1; i++) {
+                rpl_edit_group g;
+                assert_int_equal(rpl_editor_drag(&x.ed, 0, 100, 1, off, &g, NULL), RPL_OK);
+                assert_int_equal(rpl_edit_set_add_group(&s, &g), RPL_OK);
+                rpl_edit_group_free(&g);
+            }
+            run_all(&x, &s, 0, NULL);
+            if (pass == 0)
+                memcpy(ref, x.out, sizeof(double) * n);
+            else
+                assert_memory_equal(ref, x.out, sizeof(double) * n);
+            rpl_edit_set_free(&s);
+        }
+    }
+    free(ref);
+    free_fx(&x);
+}
+
 /* max over frames of sum over vertices of |D(f+1) - 2 D(f) + D(f-1)|, D = out - input */
 static double second_diff(const fx *x)
 {
@@ -534,6 +570,7 @@ int main(void)
         cmocka_unit_test(test_band_gains),
         cmocka_unit_test(test_drag),
         cmocka_unit_test(test_basis_smoothing),
+        cmocka_unit_test(test_semantics),
 #ifdef RPL_HAVE_EDIT_SCRIPT
         SCRIPT_TESTS
 #endif

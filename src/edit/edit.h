@@ -19,8 +19,9 @@
  *   coarse surface during synthesis.
  *   Semantics (§4.1): RPL_EDIT_CUMULATIVE adds every group's effect; RPL_EDIT_AVERAGING
  *   (default) pools the groups authored on the same frame at the same level into one set:
- *   where several carry a replicator for the same vertex, that vertex's replicator is their
- *   (weighted) mean, so nearby edits that meet at one coarse vertex average instead of add.
+ *   where several carry a replicator for the same vertex, that vertex's replicator is
+ *   (sum of t_i e_i) / (number of those groups with t_i != 0), so nearby edits that meet at
+ *   one coarse vertex average instead of add (a group of weight 0 on a frame is absent).
  * - constraints (§4.3): finest vertex v, coarsest affected level k, target p (fixed or per
  *   frame), hard or soft with weight w. After each level j <= k is synthesised, u = r^j(v)
  *   is moved to (1 - w t) x_u + w t (p + x^g_u - x^g_v) where x^g are frame g's unedited

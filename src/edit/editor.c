@@ -198,12 +198,12 @@ static void apply_groups(rpl_editor *ed, const rpl_edit_set *s, const rpl_pyrami
                 continue;
             const rpl_edit_group *G = &s->groups[j];
             const double t = rpl_edit_keys_eval(&G->keys, f);
+            if (t == 0.0)
+                continue; /* absent on this frame: neither adds nor counts in the mean */
             for (uint32_t r = 0; r < G->nrep; r++) {
                 const uint32_t v = G->vert[r];
                 if (ed->cnt[v]++ == 0)
                     ed->touched[ntouched++] = v;
-                if (t == 0.0)
-                    continue; /* still counts: a faded edit pulls the pool's mean down */
                 double d[3] = {t * G->e[3 * r], t * G->e[3 * r + 1], t * G->e[3 * r + 2]}, g[3];
                 rpl_frame_local_to_global(ed->F0 + 9 * (size_t)v, d, g);
                 rpl_frame_add_global(ed->acc + 3 * (size_t)v, g);
@@ -215,7 +215,7 @@ static void apply_groups(rpl_editor *ed, const rpl_edit_set *s, const rpl_pyrami
             const uint32_t v = ed->touched[q], u = ed->anc[k][v];
             const double inv = 1.0 / (double)ed->cnt[v];
             double *a = ed->uacc + 3 * (size_t)u;
-            if (a[0] == 0.0 && a[1] == 0.0 && a[2] == 0.0 && ed->ccnt[u] == 0) {
+            if (ed->ccnt[u] == 0) {
                 ed->ccnt[u] = 1; /* marks u as listed (ccnt is free outside synthesis) */
                 ed->utouched[nut++] = u;
             }

@@ -312,6 +312,11 @@ static int get_region(ctx *c, json_t *o, uint32_t f, rpl_edit_region *r)
             return fail(c, RPL_ERR_FORMAT, "'uv': %s", d.message);
         if (st == RPL_ERR_INVALID_ARG)
             return fail(c, RPL_ERR_FORMAT, "'uv' must be [u0, v0, u1, v1] with u0 < u1, v0 < v1");
+        if (st >= 0 && r->n == 0) {
+            rpl_edit_region_free(r);
+            return fail(c, RPL_ERR_FORMAT, "'uv': no vertex has texture coordinates in "
+                        "[%g, %g] x [%g, %g]", rect[0], rect[2], rect[1], rect[3]);
+        }
         return st;
     }
     uint32_t v;
