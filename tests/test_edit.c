@@ -16,6 +16,7 @@
 #include "support.h"
 #include "synth.h"
 #ifdef RPL_HAVE_EDIT_SCRIPT
+#include "edit/png_image.h"
 #include "edit/script.h"
 #endif
 
@@ -557,9 +558,52 @@ static void test_script_edits(void **state)
     rpl_edit_set_free(&s);
 }
 
+/* 8- and 16-bit grayscale PNGs read as value / 255 and value / 65535; a broken file is a
+ * format error naming it. */
+static void test_png(void **state)
+{
+    (void)state;
+    char *p8 = test_join(sdir, "g8.png"), *p16 = test_join(sdir, "g16.png"),
+         *bad = test_join(sdir, "bad.png");
+    const uint8_t v8[3] = {0, 51, 255};
+    const uint16_t v16[3] = {0, 4096, 65535};
+    png_image pi;
+    memset(&pi, 0, sizeof pi);
+    pi.version = PNG_IMAGE_VERSION;
+    pi.width = 3;
+    pi.height = 1;
+    pi.format = PNG_FORMAT_GRAY;
+    assert_true(png_image_write_to_file(&pi, p8, 0, v8, 0, NULL));
+    memset(&pi, 0, sizeof pi);
+    pi.version = PNG_IMAGE_VERSION;
+    pi.width = 3;
+    pi.height = 1;
+    pi.format = PNG_FORMAT_LINEAR_Y;
+    assert_true(png_image_write_to_file(&pi, p16, 0, v16, 0, NULL));
+    rpl_edit_image im;
+    rpl_diag d;
+    rpl_diag_clear(&d);
+    assert_int_equal(rpl_edit_png_load(&im, p8, &d), RPL_OK);
+    assert_int_equal(im.width, 3);
+    assert_true(fabs(im.pix[1] - 0.2) < 1e-6 && im.pix[2] == 1.0f && im.pix[0] == 0.0f);
+    rpl_edit_image_free(&im);
+    assert_int_equal(rpl_edit_png_load(&im, p16, &d), RPL_OK);
+    assert_true(fabs(im.pix[1] - 4096.0 / 65535.0) < 1e-6 && im.pix[2] == 1.0f);
+    /* bilinear sampling: the middle of the row is the middle pixel */
+    assert_true(fabs(rpl_edit_image_sample(&im, 0.0, 0.0) - 4096.0 / 65535.0) < 1e-6);
+    rpl_edit_image_free(&im);
+    test_write_text(bad, "not a png at all");
+    assert_int_equal(rpl_edit_png_load(&im, bad, &d), RPL_ERR_FORMAT);
+    assert_true(test_diag_has(&d, "bad.png"));
+    free(p8);
+    free(p16);
+    free(bad);
+}
+
 #define SCRIPT_TESTS                                                                           \
     cmocka_unit_test_setup_teardown(test_script_errors, script_setup, script_teardown),       \
-    cmocka_unit_test_setup_teardown(test_script_edits, script_setup, script_teardown),
+    cmocka_unit_test_setup_teardown(test_script_edits, script_setup, script_teardown),        \
+    cmocka_unit_test_setup_teardown(test_png, script_setup, script_teardown),
 #endif
 
 int main(void)
