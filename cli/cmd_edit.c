@@ -5,6 +5,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "common/container.h"
+#include "common/payload_hier.h"
 #include "edit/editor.h"
 #include "edit/script.h"
 #include "encode/decimate.h"
@@ -19,22 +21,23 @@ static const char edit_help[] =
     "Edits an animation in its multiresolution pyramid (editing mode): band gains\n"
     "(smoothing, enhancement), drags, brushes, embossing from PNG height images and\n"
     "constraints, each weighted per frame by its keys; the script format is in\n"
-    "docs/editing.md. IN is any animation ripple reads or a .rpl stream (decoded first);\n"
-    "OUT an animation (.obj file / folder / pattern, .pc2, .mdd: the connectivity goes beside\n"
-    "a cache as for convert) or a .rpl stream (re-encoded with the default settings). The\n"
-    "hierarchy is built on the reference frame; the pyramid of each frame uses that\n"
-    "frame's geometry (or its segment's first frame, --basis-frames). Outputs are written to\n"
-    "temporary files and renamed when complete.\n"
+    "docs/editing.md. IN is any animation ripple reads, or a .rpl stream (decoded, and its\n"
+    "own hierarchy used). OUT is an animation (.obj file / folder / pattern, .pc2, .mdd: the\n"
+    "connectivity goes beside a cache as for convert) or a .rpl stream (re-encoded with the\n"
+    "default settings). An animation's hierarchy is built on the reference frame (--frame,\n"
+    "--ratio, --min-vertices); the pyramid of each frame uses that frame's geometry (or its\n"
+    "segment's first frame, --basis-frames). Outputs are written to temporary files and\n"
+    "renamed when complete.\n"
     "\n"
     "options:\n" CLI_COMMON_HELP
     "  --script FILE       the JSON edit script (required)\n"
     "  --basis-smoothing W process each frame with the pyramids of the frames within W on\n"
     "                      each side and average (paper 3.3; default 0: off)\n"
     "  --basis-frames N    frames sharing one pyramid (default 1; 0: one for the sequence)\n"
-    "  --frame F           reference frame of the hierarchy (default 0)\n"
+    "  --frame F           reference frame of the hierarchy (default 0; not for .rpl input)\n"
     "  --ratio R           fraction of each level's vertices removed per level, in (0, 1)\n"
-    "                      (default 0.75)\n"
-    "  --min-vertices N    coarsest level size bound (default 32)\n";
+    "                      (default 0.75; not for .rpl input)\n"
+    "  --min-vertices N    coarsest level size bound (default 32; not for .rpl input)\n";
 
 enum {
     OPT_SCRIPT = OPT_FIRST_LOCAL,
@@ -139,6 +142,75 @@ static int load_rpl(rpl_anim *a, const char *path, const cli_common *c, rpl_diag
         rpl_anim_free(a);
     }
     rpl_decoder_destroy(&dec);
+    return st;
+}
+
+typedef struct hier_ctx {
+    const rpl_anim *a;
+    rpl_hierarchy *h;
+    int found;
+    rpl_diag *d;
+} hier_ctx;
+
+static int on_chunk(void *ctx, const rpl_container_chunk *c)
+{
+    hier_ctx *x = ctx;
+    if (c->id != RPL_TAG_HIER || x->found)
+        return RPL_OK;
+    x->found = 1;
+    return rpl_payload_hier_read(x->h, c->payload, c->size, x->a->mesh.tris, x->a->mesh.ntris,
+                                 x->a->mesh.nverts, x->d);
+}
+
+/* The hierarchy a .rpl stream was coded with (its HIER chunk; the stream decoded already, so
+ * it is valid), on the decoded connectivity of a. */
+static int stream_hierarchy(rpl_hierarchy *h, const char *path, const rpl_anim *a, rpl_diag *d)
+{
+    memset(h, 0, sizeof *h);
+    FILE *f = fopen(path, "rb");
+    if (!f) {
+        snprintf(d->message, sizeof d->message, "%s: cannot open: %s", path, strerror(errno));
+        return RPL_ERR_IO;
+    }
+    uint8_t *buf = NULL;
+    size_t size = 0, cap = 0;
+    int st = RPL_OK;
+    for (;;) {
+        if (size == cap) {
+            cap = cap ? 2 * cap : 1 << 16;
+            uint8_t *nb = realloc(buf, cap);
+            if (!nb) {
+                st = RPL_ERR_NOMEM;
+                break;
+            }
+            buf = nb;
+        }
+        size_t n = fread(buf + size, 1, cap - size, f);
+        size += n;
+        if (n == 0) {
+            if (ferror(f))
+                st = RPL_ERR_IO;
+            break;
+        }
+    }
+    fclose(f);
+    if (st >= 0) {
+        rpl_container_limits lim;
+        rpl_container_limits_default(&lim);
+        rpl_stream_header hdr;
+        rpl_diag cd;
+        rpl_diag_clear(&cd);
+        hier_ctx x = {a, h, 0, &cd};
+        st = rpl_container_parse(buf, size, &lim, &hdr, on_chunk, &x, &cd);
+        if (st >= 0 && !x.found)
+            st = RPL_ERR_FORMAT;
+        if (st < 0)
+            snprintf(d->message, sizeof d->message, "%.200s: its hierarchy: %.280s", path,
+                     cd.message[0] ? cd.message : rpl_strerror(st));
+    }
+    free(buf);
+    if (st < 0)
+        rpl_hierarchy_free(h);
     return st;
 }
 
@@ -302,7 +374,11 @@ int cmd_edit(int argc, char **argv)
     const uint32_t nv = a.mesh.nverts;
     const size_t n3 = 3 * (size_t)nv;
     double t0 = cli_now();
-    st = rpl_decimate(&h, a.mesh.tris, a.mesh.ntris, nv, a.frames + n3 * ref_frame, &dp, NULL, &d);
+    /* a stream's own hierarchy; an animation's is built on the reference frame */
+    st = cli_has_ext(in, ".rpl")
+             ? stream_hierarchy(&h, in, &a, &d)
+             : rpl_decimate(&h, a.mesh.tris, a.mesh.ntris, nv, a.frames + n3 * ref_frame, &dp,
+                            NULL, &d);
     if (st < 0)
         goto done;
     rpl_edit_block blk = {0, &h};
