@@ -6,6 +6,7 @@
 #include <stdint.h>
 #include <cmocka.h>
 
+#include <dirent.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -432,6 +433,71 @@ static void test_basis_smoothing(void **state)
     free_fx(&x);
 }
 
+/* Every real sequence (../shared/data; skipped without it), first 8 frames: identity with
+ * and without basis smoothing reproduces them to 1e-6 of the diagonal; a hard constraint on
+ * the middle vertex at the top level is exact. */
+static void test_real_sequences(void **state)
+{
+    (void)state;
+    const char *root = test_shared_data();
+    if (!root)
+        skip();
+    DIR *dir = opendir(root);
+    assert_non_null(dir);
+    struct dirent *e;
+    int seen = 0;
+    while ((e = readdir(dir))) {
+        if (e->d_name[0] == '.')
+            continue;
+        char path[4200];
+        snprintf(path, sizeof path, "%s/%s/anim.pc2", root, e->d_name);
+        FILE *probe = fopen(path, "rb");
+        if (!probe)
+            continue;
+        fclose(probe);
+        fx x;
+        memset(&x, 0, sizeof x);
+        rpl_diag d;
+        rpl_diag_clear(&d);
+        if (rpl_anim_load(&x.a, path, NULL, &d))
+            fail_msg("%s: %s", path, d.message);
+        if (x.a.nframes > 8)
+            x.a.nframes = 8; /* the first frames are enough (the arrays stay as loaded) */
+        setup_fx(&x, 1, 0);
+        const double diag = bbox_diag(&x.a);
+        rpl_edit_set s;
+        rpl_edit_set_init(&s);
+        run_all(&x, &s, 0, NULL);
+        const double e0 = max_err(&x) / diag;
+        run_all(&x, &s, 2, NULL);
+        const double e2 = max_err(&x) / diag;
+        uint32_t top;
+        assert_int_equal(rpl_editor_top_level(&x.ed, 0, &top, NULL), RPL_OK);
+        rpl_edit_constraint c;
+        memset(&c, 0, sizeof c);
+        c.vertex = x.a.mesh.nverts / 2;
+        c.level = top;
+        c.weight = 1;
+        for (int k = 0; k < 3; k++)
+            c.target[k] = x.a.frames[3 * (size_t)c.vertex + k] + 0.01 * diag;
+        assert_int_equal(rpl_edit_set_add_constraint(&s, &c), RPL_OK);
+        run_all(&x, &s, 0, NULL);
+        const size_t n3 = 3 * (size_t)x.a.mesh.nverts;
+        for (uint32_t f = 0; f < x.a.nframes; f++)
+            for (int k = 0; k < 3; k++)
+                assert_true(x.out[n3 * f + 3 * c.vertex + k] == c.target[k]);
+        print_message("# %s: %u vertices, %u levels: identity error %.2e (basis smoothing "
+                      "W=2: %.2e) of the diagonal; hard constraint exact\n",
+                      e->d_name, x.a.mesh.nverts, x.h[0].nlevels, e0, e2);
+        assert_true(e0 < 1e-6 && e2 < 1e-6);
+        rpl_edit_set_free(&s);
+        free_fx(&x);
+        seen++;
+    }
+    closedir(dir);
+    assert_true(seen > 0);
+}
+
 #ifdef RPL_HAVE_EDIT_SCRIPT
 #include <png.h>
 
@@ -615,6 +681,7 @@ int main(void)
         cmocka_unit_test(test_drag),
         cmocka_unit_test(test_basis_smoothing),
         cmocka_unit_test(test_semantics),
+        cmocka_unit_test(test_real_sequences),
 #ifdef RPL_HAVE_EDIT_SCRIPT
         SCRIPT_TESTS
 #endif
