@@ -101,4 +101,5 @@ endif
 # basis smoothing (bench_edit [ANIM] [REPS]; no ANIM: a 10201-vertex grid).
 if encoder
   bench_edit = executable('bench_edit', 'bench_edit.c', dependencies: synth_dep)
+  benchmark('edit', bench_edit, args: ['-', '30'])
 endif
