@@ -16,6 +16,13 @@ if encoder
   bench_pyramid = executable('bench_pyramid', 'bench_pyramid.c', dependencies: ripple_static_dep)
 endif
 
+# Editing: one frame's edit set applied (target < 16 ms at 10k vertices), per-frame pyramids,
+# basis smoothing (bench_edit [ANIM] [REPS]; no ANIM: a 10201-vertex grid).
+if encoder
+  bench_edit = executable('bench_edit', 'bench_edit.c', dependencies: synth_dep)
+  benchmark('edit', bench_edit, args: ['-', '30'])
+endif
+
 # Range coder vs zstd on synthetic coefficient-like symbols (bench_range [N] [REPS]).
 if encoder
   bench_range = executable('bench_range', 'bench_range.c',
@@ -95,11 +102,4 @@ if encoder and not fuzz
   run_target('bench-peers', command: [bench_peers,
     meson.project_source_root() / '..' / 'shared' / 'data', '-o',
     meson.project_build_root() / 'bench-out'])
-endif
-
-# Editing: one frame's edit set applied (target < 16 ms at 10k vertices), per-frame pyramids,
-# basis smoothing (bench_edit [ANIM] [REPS]; no ANIM: a 10201-vertex grid).
-if encoder
-  bench_edit = executable('bench_edit', 'bench_edit.c', dependencies: synth_dep)
-  benchmark('edit', bench_edit, args: ['-', '30'])
 endif
