@@ -23,6 +23,21 @@ foreach t : fuzz_targets
   endif
 endforeach
 
+# Edit scripts (hostile JSON), when `ripple edit` is built (jansson and libpng found).
+if encoder and have_edit_script
+  if fuzz
+    executable('fuzz_edit_script', 'fuzz_edit_script.c', '../tests/synth.c',
+               include_directories: fuzz_inc, link_args: '-fsanitize=fuzzer',
+               dependencies: [ripple_static_dep, m_dep] + edit_script_deps)
+  elif tests_on
+    test('fuzz-regress-edit_script',
+         executable('replay_fuzz_edit_script', 'fuzz_edit_script.c', 'replay_main.c',
+                    '../tests/synth.c', include_directories: fuzz_inc,
+                    dependencies: [ripple_static_dep, m_dep] + edit_script_deps),
+         args: [meson.current_source_dir() / 'corpus' / 'edit_script'], suite: 'fuzz-regress')
+  endif
+endif
+
 # The decoder targets' seed corpus writer (run by hand after a format change; see the file).
 if encoder and tests_on
   executable('make_decode_corpus', 'make_decode_corpus.c',

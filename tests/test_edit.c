@@ -588,6 +588,10 @@ static void test_script_errors(void **state)
     expect_error("{\"edits\": [{\"type\": \"band\", \"gains\": [1], \"keys\": [[5, 1], [2, 0]]}]}",
                  RPL_ERR_FORMAT, "keys[1]: frames must be >= 0 and increasing");
     expect_error("[1, 2]", RPL_ERR_FORMAT, "must be an object");
+    expect_error("{\"edits\": [{\"type\": \"constraint\", \"vertex\": 1, \"trajectory\": \".\"}]}",
+                 RPL_ERR_IO, "edits[0] (constraint): trajectory '");
+    expect_error("{\"edits\": [{\"type\": \"constraint\", \"vertex\": 1, \"trajectory\": \".\"}]}",
+                 RPL_ERR_IO, "not a regular file");
 }
 
 static void test_script_edits(void **state)

@@ -8,6 +8,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 
 #include <ripple/io.h>
 
@@ -134,10 +135,13 @@ static int get_path(ctx *c, json_t *o, const char *key, char *out, size_t cap)
                                         : snprintf(out, cap, "%s/%s", c->dir, rel);
     if (n < 0 || (size_t)n >= cap)
         return fail(c, RPL_ERR_FORMAT, "'%s': file name too long", key);
-    FILE *f = fopen(out, "rb");
-    if (!f)
+    /* a regular file: a folder or a pattern would be read as an OBJ sequence, a FIFO could
+     * block */
+    struct stat sb;
+    if (stat(out, &sb) != 0)
         return fail(c, RPL_ERR_IO, "%s '%s': %s", key, out, strerror(errno));
-    fclose(f);
+    if (!S_ISREG(sb.st_mode))
+        return fail(c, RPL_ERR_IO, "%s '%s': not a regular file", key, out);
     return RPL_OK;
 }
 
