@@ -51,6 +51,7 @@ if tests_on
     ['test_decoder_alloc', 300],
     ['test_ratecontrol', 120],
     ['test_shared_data', 600],
+    ['test_edit', 120],
   ]
   if get_option('cli')
     test_env += 'RPL_RIPPLE=' + ripple_exe.full_path()
@@ -61,7 +62,8 @@ if tests_on
       continue
     endif
     if fs.is_file(s[0] + '.c')
-      exe = executable(s[0], s[0] + '.c', dependencies: [synth_dep, cmocka_dep, m_dep])
+      exe = executable(s[0], s[0] + '.c', dependencies: [synth_dep, cmocka_dep, m_dep] +
+                       (s[0] == 'test_edit' ? edit_script_deps : []))
       test(s[0], exe, protocol: 'tap', env: test_env, timeout: s[1],
            workdir: meson.current_build_dir(), suite: 'unit',
            depends: get_option('cli') ? [ripple_exe] : [])
@@ -84,4 +86,12 @@ if tests_on and nm.found() and not get_option('b_sanitize').contains('address')
        args: [files('check_exports.sh'), ripple_lib.full_path(),
               meson.project_source_root() / 'include'],
        depends: ripple_lib, suite: 'unit')
+endif
+
+# ripple edit end to end (only when it is built: jansson and libpng found).
+if tests_on and get_option('cli') and have_edit_script
+  test('test_cli_edit', executable('test_cli_edit', 'test_cli_edit.c',
+                                   dependencies: [synth_dep, cmocka_dep, m_dep]),
+       protocol: 'tap', env: test_env, timeout: 120, workdir: meson.current_build_dir(),
+       suite: 'unit', depends: [ripple_exe])
 endif
