@@ -6,7 +6,8 @@
  * every frame in order, REPEATS times from scratch. Reports the median per-frame improve
  * time (median over frames of the per-frame median over repeats), microseconds per vertex
  * and frame, swaps / representative changes / teleports per frame, and the total error of
- * the static and the adapted hierarchy (mean over frames, and on the last frame), the worst and the share of poor
+ * the static and the adapted hierarchy (mean over frames, and on the last frame), the
+ * worst and the share of poor
  * (quality < 0.2) coarse triangles on the last frame, and a hash of the final hierarchy's
  * compact form (to compare builds: it must not depend on compiler or optimisation). The
  * options change the adapter's triangle rules only (the build keeps the defaults). */
@@ -42,7 +43,8 @@ static void coarse_quality(const rpl_hierarchy *h, const float *xyz, double *wor
                            double *flipped)
 {
     uint32_t n = h->levels[0].nverts;
-    double *P = malloc(sizeof(double) * 3 * (n ? n : 1)), *VN = malloc(sizeof(double) * 3 * (n ? n : 1));
+    size_t n3 = 3 * (size_t)(n ? n : 1);
+    double *P = malloc(sizeof(double) * n3), *VN = malloc(sizeof(double) * n3);
     rpl_decimate_center(xyz, n, P);
     rpl_decimate_normals(h->levels[0].tris, h->levels[0].ntris, n, P, VN);
     double w = 2.0;
@@ -132,7 +134,8 @@ int main(int argc, char **argv)
         fprintf(stderr, "%s: %s\n", argv[0], d.message);
         return 1;
     }
-    double *t = malloc(sizeof(double) * (size_t)nf * (size_t)reps), *tf = malloc(sizeof(double) * nf);
+    double *t = malloc(sizeof(double) * (size_t)nf * (size_t)reps);
+    double *tf = malloc(sizeof(double) * nf);
     rpl_adapt_stats st;
     double es = 0, ea = 0, qws = 0, qps = 0, qwa = 0, qpa = 0, fs = 0, fa = 0;
     uint64_t hash = 0;
@@ -178,7 +181,8 @@ int main(int argc, char **argv)
     printf("%s: %u vertices, %u levels, %u frames, teleport %d\n", argv[1], n, h.nlevels, nf, tp);
     printf("improve per frame: median %.3f ms (%.3f us per vertex-frame)\n", med * 1e3,
            med * 1e6 / n);
-    printf("per frame: swaps %.1f, rep changes %.1f, teleports %.2f, rejected %.1f, reverted %llu\n",
+    printf("per frame: swaps %.1f, rep changes %.1f, teleports %.2f, rejected %.1f, "
+           "reverted %llu\n",
            (double)st.swaps / nf, (double)st.rep_changes / nf, (double)st.teleports / nf,
            (double)st.rejected / nf, (unsigned long long)st.reverted);
     printf("refusals per frame: boundary %.1f, coarser level %.1f, pinch %.1f, link %.1f, "
@@ -187,7 +191,8 @@ int main(int argc, char **argv)
            (double)st.rejected_link / nf, (double)st.rejected_valence / nf,
            (double)st.rejected_geometry / nf);
     printf("improve error drop (sum over frames): %.6g -> %.6g (%.2f%%)\n", st.error_before,
-           st.error_after, st.error_before > 0 ? 100.0 * (1.0 - st.error_after / st.error_before) : 0.0);
+           st.error_after,
+           st.error_before > 0 ? 100.0 * (1.0 - st.error_after / st.error_before) : 0.0);
     printf("mean over frames: static %.6g, adapted %.6g, ratio %.4f\n", sum_static / nf,
            st.error_after / nf, sum_static > 0 ? st.error_after / sum_static : 0.0);
     printf("last frame: static %.6g, adapted %.6g, ratio %.4f\n", es, ea, es > 0 ? ea / es : 0.0);

@@ -3,7 +3,8 @@
  * Euler characteristic, boundary loops, components, non-manifold and unreferenced vertices)
  * and keeps the locked vertices even; the safety net never fires; on a morph with strong
  * tangential stretch the adapted hierarchy's error falls far below the static one's, and
- * teleportation lowers it further (both by measured factors, asserted with margin); the same inputs give the same hierarchies. The
+ * teleportation lowers it further (both by measured factors, asserted with margin); the
+ * same inputs give the same hierarchies. The
  * sequences are synthetic (built here): an open grid sheared along itself, a closed sphere
  * morphing into an elongated bumpy shape, a torus, and a bowtie (two grids sharing a
  * vertex, a non-manifold vertex). */
@@ -93,7 +94,8 @@ static void make_grid_seq(seq *s, uint32_t n, uint32_t nf)
                 double u = (double)i / n, v = (double)j / n;
                 double uu = u + 0.35 * t * sin(PI * u) * sin(PI * v);
                 double vv = v + 0.2 * t * sin(2 * PI * u) * sin(PI * v);
-                double z = 0.3 * t * exp(-20.0 * ((uu - 0.7) * (uu - 0.7) + (vv - 0.5) * (vv - 0.5)));
+                double r2 = (uu - 0.7) * (uu - 0.7) + (vv - 0.5) * (vv - 0.5);
+                double z = 0.3 * t * exp(-20.0 * r2);
                 float *p = x + 3 * (size_t)(j * (n + 1) + i);
                 p[0] = (float)uu, p[1] = (float)vv, p[2] = (float)z;
             }
@@ -282,9 +284,11 @@ static void run_seq(const seq *s, int teleport, int pinch, rpl_hierarchy *out, d
     {
         rpl_hierarchy fr;
         double ef;
-        assert_int_equal(rpl_decimate(&fr, s->tris, s->ntris, s->nverts, last, &dp, NULL, &d), RPL_OK);
+        assert_int_equal(rpl_decimate(&fr, s->tris, s->ntris, s->nverts, last, &dp, NULL, &d),
+                         RPL_OK);
         assert_int_equal(rpl_adapter_error(a, &fr, last, &ef), RPL_OK);
-        printf("# fresh decimation of the last frame: %.6g (levels %u vs %u)\n", ef, fr.nlevels, h.nlevels);
+        printf("# fresh decimation of the last frame: %.6g (levels %u vs %u)\n", ef,
+               fr.nlevels, h.nlevels);
         rpl_hierarchy_free(&fr);
     }
     *out = g;

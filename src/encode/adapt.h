@@ -112,7 +112,8 @@ int rpl_adapter_get(const rpl_adapter *a, rpl_hierarchy *out, rpl_diag *diag);
 
 /** *err = the total error (see above) of any hierarchy h of this mesh (h->levels[0].nverts
  * == nverts) on the frame xyz. The frame's quadrics are kept from the previous call (improve
- * or error) when xyz holds the same values. RPL_OK, RPL_ERR_INVALID_ARG, RPL_ERR_NOMEM. Does not change
+ * or error) when xyz holds the same values. RPL_OK, RPL_ERR_INVALID_ARG, RPL_ERR_NONFINITE,
+ * RPL_ERR_NOMEM. Does not change
  * the adapter's hierarchy; uses its scratch memory, so not concurrently with other calls on
  * the same adapter. */
 int rpl_adapter_error(rpl_adapter *a, const rpl_hierarchy *h, const float *xyz, double *err);

@@ -67,15 +67,46 @@ typedef struct rpl_pass {
     double thr;                 /* minimum gain */
 } rpl_pass;
 
+/* Position (centred, double) of level-k vertex x; of node c's representative. */
+static inline const double *rpl_adapt_pos(const rpl_pass *p, uint32_t x)
+{
+    return p->a->P + 3 * (size_t)p->vid[x];
+}
+
+static inline const double *rpl_adapt_cpos(const rpl_pass *p, uint32_t c)
+{
+    return rpl_adapt_pos(p, p->crep[c]);
+}
+
+/* Is level-k vertex x on a boundary? */
+static inline int rpl_adapt_bnd(const rpl_pass *p, uint32_t x)
+{
+    return (p->T->vflags[x] & RPL_VF_BOUNDARY) != 0;
+}
+
+/* The node of level-k vertex y once u has moved to B (B == UINT32_MAX: no move). */
+static inline uint32_t rpl_adapt_lab_after(const rpl_pass *p, uint32_t y, uint32_t u, uint32_t B)
+{
+    return (y == u && B != UINT32_MAX) ? B : p->lab[y];
+}
+
+/* Counts a refusal by rule; returns 0. */
+static inline int rpl_adapt_reject(uint64_t *counter)
+{
+    (*counter)++;
+    return 0;
+}
+
 uint32_t rpl_adapt_token(uint32_t *tok, uint32_t *mark, size_t n);
 double rpl_adapt_gain_swap(const rpl_pass *p, uint32_t u, uint32_t A, uint32_t B);
 int rpl_adapt_swap_ok(rpl_pass *p, uint32_t u, uint32_t B);
+int rpl_adapt_rep_ok(const rpl_pass *p, uint32_t C, uint32_t r2);
 void rpl_adapt_member_remove(rpl_pass *p, uint32_t x);
 void rpl_adapt_member_add(rpl_pass *p, uint32_t x, uint32_t c);
 void rpl_adapt_move_quadric(rpl_pass *p, const rpl_quadric *q, uint32_t x, uint32_t y);
 void rpl_adapt_set_rep(rpl_pass *p, uint32_t C, uint32_t r2);
 void rpl_adapt_pass_finish(rpl_pass *p);
-/* The rules of adapt.c's header comment, shared with teleport.c. */
+/* The rules of adapt_valid.c, shared by adapt.c and teleport.c. */
 int rpl_adapt_movable(const rpl_pass *p, uint32_t u);
 int rpl_adapt_ring_runs(rpl_pass *p, uint32_t x, uint32_t u, uint32_t B, const uint32_t *only,
                         uint32_t *R, uint32_t *m);

@@ -1,6 +1,7 @@
 # Encoder-only: building the multilevel hierarchy (docs/pyramid.md, "Hierarchy"), analysis.
 lib_sources += files(
   'adapt.c',
+  'adapt_valid.c',
   'analysis.c',
   'coefenc.c',
   'container_write.c',

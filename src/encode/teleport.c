@@ -40,19 +40,9 @@
 /* Seeds tried per split (worst served first). */
 #define SEED_TRIES 4
 
-static inline const double *ppos(const rpl_pass *p, uint32_t x)
-{
-    return p->a->P + 3 * (size_t)p->vid[x];
-}
-
-static inline int bnd(const rpl_pass *p, uint32_t x)
-{
-    return (p->T->vflags[x] & RPL_VF_BOUNDARY) != 0;
-}
-
 static inline double node_error(const rpl_pass *p, uint32_t c)
 {
-    return rpl_quadric_eval(p->a->Qw + p->a->off[p->k + 1] + c, ppos(p, p->crep[c]));
+    return rpl_quadric_eval(p->a->Qw + p->a->off[p->k + 1] + c, rpl_adapt_pos(p, p->crep[c]));
 }
 
 /* May Y merge into X at all (scope and locks)? */
@@ -79,7 +69,7 @@ static uint32_t mark_nbrs(const rpl_pass *p, uint32_t X, uint32_t *mark, uint32_
     uint32_t cnt = 0;
     *b = 0;
     for (uint32_t m = p->mhead[X]; m != NONE; m = p->mnext[m]) {
-        *b |= bnd(p, m);
+        *b |= rpl_adapt_bnd(p, m);
         uint32_t d;
         const uint32_t *r = rpl_topology_ring(p->T, m, &d);
         for (uint32_t i = 0; i < d; i++) {
@@ -123,7 +113,7 @@ static int merge_ok(rpl_pass *p, uint32_t X, uint32_t Y)
     uint32_t tx = rpl_adapt_token(&a->tok3, a->mark3, a->n0), nx = 0, common = 0;
     xb = 0;
     for (uint32_t m = p->mhead[X]; m != NONE; m = p->mnext[m]) {
-        xb |= bnd(p, m);
+        xb |= rpl_adapt_bnd(p, m);
         uint32_t d;
         const uint32_t *r = rpl_topology_ring(p->T, m, &d);
         for (uint32_t i = 0; i < d; i++) {
@@ -148,7 +138,7 @@ static int merge_ok(rpl_pass *p, uint32_t X, uint32_t Y)
     }
     /* geometry: Y's coarse triangles that survive, with X's representative in Y's corner */
     double qold = 2.0, qnew = 2.0;
-    const double *px = ppos(p, p->crep[X]), *py = ppos(p, p->crep[Y]);
+    const double *px = rpl_adapt_pos(p, p->crep[X]), *py = rpl_adapt_pos(p, p->crep[Y]);
     for (uint32_t m = p->mhead[Y]; m != NONE; m = p->mnext[m])
         for (uint32_t i = T->vt_start[m]; i < T->vt_start[m + 1]; i++) {
             const uint32_t *tr = p->tris + 3 * (size_t)T->vt[i];
@@ -156,7 +146,7 @@ static int merge_ok(rpl_pass *p, uint32_t X, uint32_t Y)
             uint32_t la = p->lab[tr[(c + 1) % 3]], lb = p->lab[tr[(c + 2) % 3]];
             if (la == lb || la == Y || lb == Y)
                 continue;
-            const double *o[3] = {py, ppos(p, p->crep[la]), ppos(p, p->crep[lb])};
+            const double *o[3] = {py, rpl_adapt_pos(p, p->crep[la]), rpl_adapt_pos(p, p->crep[lb])};
             double q = rpl_decimate_quality(o[0], o[1], o[2]);
             if (q < qold)
                 qold = q;
@@ -198,7 +188,7 @@ static void undo_moves(rpl_pass *p, uint32_t *nmoves, uint32_t down_to)
 static int seed_ok(rpl_pass *p, uint32_t s, uint32_t Z, uint32_t Y)
 {
     rpl_adapter *a = p->a;
-    if (bnd(p, s) || !rpl_adapt_movable(p, s))
+    if (rpl_adapt_bnd(p, s) || !rpl_adapt_movable(p, s))
         return 0;
     uint32_t *R = a->runs, m;
     if (!rpl_adapt_ring_runs(p, s, s, NONE, NULL, R, &m) || m < 3)
@@ -226,7 +216,7 @@ static int seed_ok(rpl_pass *p, uint32_t s, uint32_t Z, uint32_t Y)
  * set to Z's). Returns 1 when a seed was placed. */
 static int split(rpl_pass *p, uint32_t Z, uint32_t Y, uint32_t *nmoves)
 {
-    const double *pz = ppos(p, p->crep[Z]);
+    const double *pz = rpl_adapt_pos(p, p->crep[Z]);
     /* seeds: members worst served by Z's representative first (ties: lower index) */
     uint32_t tried = 0, last = NONE;
     double lastq = INFINITY;
@@ -325,7 +315,7 @@ static int merge_candidates(rpl_pass *p)
                 a->mark3[X] = t;
                 if (!merge_allowed(p, X, Y))
                     continue;
-                rpl_cand c = {rpl_quadric_eval(&QC[Y], ppos(p, p->crep[X])) - ey, Y, X, 0};
+                rpl_cand c = {rpl_quadric_eval(&QC[Y], rpl_adapt_pos(p, p->crep[X])) - ey, Y, X, 0};
                 if (!isnan(c.cost) && rpl_cand_heap_push(&a->heap, &c))
                     return -1;
             }
@@ -348,7 +338,7 @@ static int teleport_once(rpl_pass *p)
         uint32_t Y = e.v, X = e.u;
         if (p->mhead[Y] == NONE || p->mhead[X] == NONE || !merge_allowed(p, X, Y))
             continue;
-        double cost = rpl_quadric_eval(&QC[Y], ppos(p, p->crep[X])) - node_error(p, Y);
+        double cost = rpl_quadric_eval(&QC[Y], rpl_adapt_pos(p, p->crep[X])) - node_error(p, Y);
         if (cost != e.cost) { /* the clusters changed since: re-queue */
             e.cost = cost;
             if (!isnan(cost) && rpl_cand_heap_push(&a->heap, &e))
