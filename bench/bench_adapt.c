@@ -1,6 +1,6 @@
 /* Hierarchy adaptation speed and effect (src/encode/adapt.h):
  *     bench_adapt [--min-aspect Q] [--normal-cos C] [--max-valence V] [--min-gain G]
- *                 [--neighbour-pinch 0|1]
+ *                 [--neighbour-pinch 0|1] [--split-pinched 0|1]
  *                 ANIM [FRAMES=all] [TELEPORT=1] [REPEATS=3]
  * builds the hierarchy on frame 0 (decimate defaults), then runs rpl_adapter_improve on
  * every frame in order, REPEATS times from scratch. Reports the median per-frame improve
@@ -20,6 +20,7 @@
 
 #include "bench_time.h"
 #include "encode/adapt.h"
+#include "common/topology.h"
 #include "encode/decimate.h"
 
 /* FNV-1a over the compact form. */
@@ -83,6 +84,43 @@ static void coarse_quality(const rpl_hierarchy *h, const float *xyz, double *wor
     *flipped = nt ? (double)nf / (double)nt : 0.0;
 }
 
+/* Clusters (over all steps) with a pinch vertex: a level-k vertex around which the cluster's
+ * members form two or more runs (ALGORITHMS.md §4), i.e. the paper's split candidates. */
+static uint64_t pinched_clusters(const rpl_hierarchy *h)
+{
+    uint64_t n = 0;
+    for (uint32_t k = 0; k + 1 < h->nlevels; k++) {
+        const rpl_level *L = &h->levels[k];
+        rpl_topology t;
+        if (rpl_topology_build(&t, L->tris, L->ntris, L->nverts, NULL))
+            return 0;
+        uint8_t *pin = calloc(h->levels[k + 1].nverts ? h->levels[k + 1].nverts : 1, 1);
+        for (uint32_t w = 0; w < L->nverts; w++) {
+            uint32_t d;
+            const uint32_t *r = rpl_topology_ring(&t, w, &d);
+            if (d < 2 || (t.vflags[w] & RPL_VF_NONMANIFOLD))
+                continue;
+            int cyc = !(t.vflags[w] & RPL_VF_BOUNDARY);
+            /* a label starting two runs: count run starts per label with a small scan */
+            for (uint32_t i = 0; i < d; i++) {
+                uint32_t l = L->parent[r[i]];
+                int start = i == 0 ? (cyc ? L->parent[r[d - 1]] != l : 1)
+                                   : L->parent[r[i - 1]] != l;
+                if (!start)
+                    continue;
+                for (uint32_t j = i + 1; j < d; j++)
+                    if (L->parent[r[j]] == l && L->parent[r[j - 1]] != l)
+                        pin[l] = 1;
+            }
+        }
+        for (uint32_t c = 0; c < h->levels[k + 1].nverts; c++)
+            n += pin[c];
+        free(pin);
+        rpl_topology_free(&t);
+    }
+    return n;
+}
+
 int main(int argc, char **argv)
 {
     rpl_decimate_params dp, adp;
@@ -103,6 +141,8 @@ int main(int argc, char **argv)
             ap.min_gain = atof(v);
         else if (!strcmp(o, "--neighbour-pinch"))
             ap.neighbour_pinch = atoi(v);
+        else if (!strcmp(o, "--split-pinched"))
+            ap.split_pinched = atoi(v);
         else {
             fprintf(stderr, "%s: unknown option %s\n", argv[0], o);
             return 2;
@@ -138,7 +178,7 @@ int main(int argc, char **argv)
     double *tf = malloc(sizeof(double) * nf);
     rpl_adapt_stats st;
     double es = 0, ea = 0, qws = 0, qps = 0, qwa = 0, qpa = 0, fs = 0, fa = 0;
-    uint64_t hash = 0;
+    uint64_t hash = 0, pin_static = pinched_clusters(&h), pin_adapted = 0;
     double sum_static = 0.0;
     for (int r = 0; r < reps; r++) {
         rpl_adapter *ad;
@@ -172,6 +212,7 @@ int main(int argc, char **argv)
         coarse_quality(&h, last, &qws, &qps, &fs);
         coarse_quality(&g, last, &qwa, &qpa, &fa);
         hash = hier_hash(&g);
+        pin_adapted = pinched_clusters(&g);
         rpl_hierarchy_free(&g);
         rpl_adapter_free(ad);
     }
@@ -199,6 +240,8 @@ int main(int argc, char **argv)
     printf("last frame coarse triangles: worst quality static %.4f adapted %.4f; below 0.2: "
            "static %.3f%% adapted %.3f%%; facing backwards: static %.3f%% adapted %.3f%%\n",
            qws, qwa, 100.0 * qps, 100.0 * qpa, 100.0 * fs, 100.0 * fa);
+    printf("clusters with a pinch vertex: static %llu, adapted %llu\n",
+           (unsigned long long)pin_static, (unsigned long long)pin_adapted);
     printf("final hierarchy hash %016llx\n", (unsigned long long)hash);
     free(t);
     free(tf);

@@ -47,6 +47,7 @@ void rpl_adapt_default_params(rpl_adapt_params *p)
     p->max_sweeps = 4;
     p->max_teleports = 8;
     p->neighbour_pinch = 1;
+    p->split_pinched = 0;
 }
 
 /* ---------------------------------------------------------------- small helpers */
@@ -675,6 +676,7 @@ void rpl_adapter_free(rpl_adapter *a)
     free(a->scratch);
     free(a->moves);
     free(a->touch);
+    free(a->pinned);
     rpl_cand_heap_free(&a->heap);
     free(a);
 }
@@ -776,7 +778,8 @@ int rpl_adapter_create(rpl_adapter **out, const rpl_hierarchy *h, const uint32_t
     a->scratch = malloc((3 * n0 + 6 * (size_t)ntris) * sizeof *a->scratch);
     a->moves = malloc(2 * n0 * sizeof *a->moves);
     a->touch = malloc(n0 * sizeof *a->touch);
-    if (!a->moves || !a->touch || !a->Qe || !a->frame || !a->lock || !a->P || !a->VN ||
+    a->pinned = malloc(n0);
+    if (!a->moves || !a->touch || !a->pinned || !a->Qe || !a->frame || !a->lock || !a->P || !a->VN ||
         !a->Q0 || !a->Qw || !a->vw || !a->crep || !a->mhead ||
         !a->mnext || !a->mprev || !a->cbnd || !a->frozen || !a->stamp || !a->mark1 ||
         !a->mark2 || !a->mark3 || !a->runs || !a->cands || !a->scratch)

@@ -51,6 +51,9 @@ typedef struct rpl_adapt_params {
                                 candidate (default 4); a level stops earlier when a scan
                                 applies nothing */
     uint32_t max_teleports;/**< per level and frame, at most this many teleports (default 8) */
+    int split_pinched;     /**< teleport splits only clusters with a pinch vertex (the paper's
+                                rule) instead of any cluster, largest error first (default 0,
+                                docs/adapt.md compares them) */
     int neighbour_pinch;   /**< refuse swaps that create a pinch vertex next to the moving
                                 vertex (default 1, ALGORITHMS.md §4). Off, the swaps keep
                                 the topology all the same (cluster connectivity is guarded

@@ -46,6 +46,7 @@ struct rpl_adapter {
     uint32_t *scratch;        /* 3*n0 + 6*ntris0 */
     uint32_t *moves;          /* 2*n0: a teleport's member moves (vertex, from), for undo */
     uint32_t *touch;          /* n0: rpl_pass.touch */
+    uint8_t *pinned;          /* n0: teleport's split candidates */
     rpl_cand_heap heap;
 };
 

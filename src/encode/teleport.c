@@ -9,9 +9,13 @@
  * triangles that change at level k+1 all have two corners in one level-(k+2) cluster), the
  * level-(k+2) cluster sums do not change, and only level k+1's error moves.
  *
- * Split candidates. The paper examines only clusters with pinch vertices (Kircher &
- * Garland 2005); the swap rules here never let a pinch form, so that set is empty and the
- * candidates are the clusters of largest error instead (ALGORITHMS.md §4's variant).
+ * Split candidates (params.split_pinched). The paper examines only clusters with pinch
+ * vertices (Kircher & Garland 2005: a vertex around which the cluster's members form two
+ * or more runs); the decimated hierarchies have many (elastic-cow: 424 clusters), and
+ * with the neighbour pinch rule the swaps create none (129 are left after adapting). With
+ * split_pinched those are the candidates, largest error first; otherwise every cluster is,
+ * largest error first (ALGORITHMS.md §4's variant), which lowered the error more in the
+ * measurements (docs/adapt.md).
  * The split seeds the new cluster with a border vertex s of Z (the member worst served by
  * Z's representative among those whose removal is a valid vertex split: one run per
  * cluster around s, at least three, the link condition for s-Z), which becomes its
@@ -269,14 +273,41 @@ static int split(rpl_pass *p, uint32_t Z, uint32_t Y, uint32_t *nmoves)
     return 1;
 }
 
+/* pin[c] = 1 for the nodes with a pinch vertex: a level-k vertex around which the node's
+ * members form two or more runs (cyclic around interior vertices). */
+static void mark_pinched(const rpl_pass *p, uint8_t *pin)
+{
+    memset(pin, 0, p->nc);
+    for (uint32_t w = 0; w < p->n; w++) {
+        uint32_t d;
+        const uint32_t *r = rpl_topology_ring(p->T, w, &d);
+        if (d < 3 || (p->T->vflags[w] & RPL_VF_NONMANIFOLD))
+            continue;
+        int cyc = !rpl_adapt_bnd(p, w);
+        for (uint32_t i = 0; i < d; i++) {
+            uint32_t l = p->lab[r[i]];
+            int start = i == 0 ? (!cyc || p->lab[r[d - 1]] != l) : p->lab[r[i - 1]] != l;
+            if (!start || pin[l])
+                continue;
+            /* a second run start of l further on */
+            for (uint32_t j = i + 1; j < d; j++)
+                if (p->lab[r[j]] == l && p->lab[r[j - 1]] != l) {
+                    pin[l] = 1;
+                    break;
+                }
+        }
+    }
+}
+
 /* The SPLIT_TRIES + 2 clusters of largest error (ties: lower index first) into top (with
- * two spare, since X and Y are skipped); returns how many. */
-static uint32_t split_candidates(const rpl_pass *p, uint32_t *top)
+ * two spare, since X and Y are skipped), among the pinched ones when pin is not NULL;
+ * returns how many. */
+static uint32_t split_candidates(const rpl_pass *p, const uint8_t *pin, uint32_t *top)
 {
     double e[SPLIT_TRIES + 2];
     uint32_t nt = 0;
     for (uint32_t c = 0; c < p->nc; c++) {
-        if (p->mhead[c] == NONE)
+        if (p->mhead[c] == NONE || (pin && !pin[c]))
             continue;
         double x = node_error(p, c);
         if (nt == SPLIT_TRIES + 2 && !(x > e[nt - 1]))
@@ -332,7 +363,14 @@ static int teleport_once(rpl_pass *p)
     int top = p->k + 2 >= a->nlevels;
     uint32_t *up = top ? NULL : a->par[p->k + 1];
     const rpl_quadric *QC = a->Qw + a->off[p->k + 1];
-    uint32_t sc[SPLIT_TRIES + 2], nsc = split_candidates(p, sc);
+    uint8_t *pin = NULL;
+    if (a->ap.split_pinched) {
+        pin = a->pinned;
+        mark_pinched(p, pin);
+    }
+    uint32_t sc[SPLIT_TRIES + 2], nsc = split_candidates(p, pin, sc);
+    if (nsc == 0)
+        return 0;
     rpl_cand e;
     for (int tries = 0; tries < MERGE_TRIES && rpl_cand_heap_pop(&a->heap, &e) == 0;) {
         uint32_t Y = e.v, X = e.u;
