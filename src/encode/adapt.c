@@ -779,8 +779,8 @@ int rpl_adapter_create(rpl_adapter **out, const rpl_hierarchy *h, const uint32_t
     a->moves = malloc(2 * n0 * sizeof *a->moves);
     a->touch = malloc(n0 * sizeof *a->touch);
     a->pinned = malloc(n0);
-    if (!a->moves || !a->touch || !a->pinned || !a->Qe || !a->frame || !a->lock || !a->P || !a->VN ||
-        !a->Q0 || !a->Qw || !a->vw || !a->crep || !a->mhead ||
+    if (!a->moves || !a->touch || !a->pinned || !a->Qe || !a->frame || !a->lock || !a->P ||
+        !a->VN || !a->Q0 || !a->Qw || !a->vw || !a->crep || !a->mhead ||
         !a->mnext || !a->mprev || !a->cbnd || !a->frozen || !a->stamp || !a->mark1 ||
         !a->mark2 || !a->mark3 || !a->runs || !a->cands || !a->scratch)
         goto nomem;
