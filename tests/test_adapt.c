@@ -211,9 +211,11 @@ static void make_unref_seq(seq *s, uint32_t n, uint32_t nf)
 
 /* Decimates frame 0, runs the adapter over every frame and checks each result. Returns
  * the final hierarchy in *out (owned by the caller), errors of the static and the adapted
- * hierarchy on the last frame, and the stats. */
-static void run_seq(const seq *s, int teleport, int pinch, rpl_hierarchy *out, double *err_static,
-                    double *err_adapted, rpl_adapt_stats *st)
+ * hierarchy on the last frame, and the stats. teleport, pinch, split_pinched: the
+ * rpl_adapt_params switches teleport, neighbour_pinch, split_pinched. */
+static void run_seq(const seq *s, int teleport, int pinch, int split_pinched,
+                    rpl_hierarchy *out, double *err_static, double *err_adapted,
+                    rpl_adapt_stats *st)
 {
     rpl_decimate_params dp;
     rpl_decimate_default_params(&dp);
@@ -227,6 +229,7 @@ static void run_seq(const seq *s, int teleport, int pinch, rpl_hierarchy *out, d
     rpl_adapt_default_params(&ap);
     ap.teleport = teleport;
     ap.neighbour_pinch = pinch;
+    ap.split_pinched = split_pinched;
     rpl_adapter *a = NULL;
     assert_int_equal(rpl_adapter_create(&a, &h, s->tris, s->ntris, s->nverts, frame(s, 0), &dp,
                                         &ap, &d),
@@ -310,12 +313,13 @@ static void report(const char *name, const rpl_adapt_stats *st, double es, doubl
 
 static void check_valid(seq *s, const char *name)
 {
-    /* teleports off, on, and on without the neighbour pinch rule */
-    for (int tp = 0; tp < 3; tp++) {
+    /* teleports off, on, on without the neighbour pinch rule, on splitting pinched
+     * clusters only */
+    for (int tp = 0; tp < 4; tp++) {
         rpl_hierarchy g;
         double es, ea;
         rpl_adapt_stats st;
-        run_seq(s, tp > 0, tp < 2, &g, &es, &ea, &st);
+        run_seq(s, tp > 0, tp != 2, tp == 3, &g, &es, &ea, &st);
         report(name, &st, es, ea);
         assert_true(st.swaps > 0);
         assert_true(ea <= es);
@@ -377,9 +381,9 @@ static void test_morph_error(void **state)
     rpl_hierarchy g0, g1;
     double es0, ea0, es1, ea1;
     rpl_adapt_stats st0, st1;
-    run_seq(&s, 0, 1, &g0, &es0, &ea0, &st0);
+    run_seq(&s, 0, 1, 0, &g0, &es0, &ea0, &st0);
     report("morph, no teleport", &st0, es0, ea0);
-    run_seq(&s, 1, 1, &g1, &es1, &ea1, &st1);
+    run_seq(&s, 1, 1, 0, &g1, &es1, &ea1, &st1);
     report("morph, teleport", &st1, es1, ea1);
     assert_true(es0 == es1);
     assert_true(ea0 < MORPH_RATIO * es0);
@@ -398,8 +402,8 @@ static void test_determinism(void **state)
     rpl_hierarchy g0, g1;
     double es, ea;
     rpl_adapt_stats st;
-    run_seq(&s, 1, 1, &g0, &es, &ea, &st);
-    run_seq(&s, 1, 1, &g1, &es, &ea, &st);
+    run_seq(&s, 1, 1, 0, &g0, &es, &ea, &st);
+    run_seq(&s, 1, 1, 0, &g1, &es, &ea, &st);
     assert_true(rpl_hierarchy_equal(&g0, &g1));
     rpl_hierarchy_free(&g0);
     rpl_hierarchy_free(&g1);
