@@ -71,7 +71,7 @@ typedef struct rpl_adapt_stats {
     uint64_t teleports;    /**< applied teleports (merge + split pairs) */
     uint64_t rejected;     /**< candidate evaluations refused by the validity rules */
     uint64_t rejected_boundary, rejected_coarser, rejected_pinch, rejected_link,
-        rejected_valence, rejected_geometry; /**< refusals by rule (adapt.c's header): a
+        rejected_valence, rejected_geometry; /**< refusals by rule (adapt_valid.c): a
                                 boundary vertex off the A|B transition; level k+2's
                                 triangles would change; a pinch (or too few runs); the link
                                 condition; valence; triangle geometry (swaps and
