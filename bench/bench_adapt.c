@@ -1,12 +1,13 @@
 /* Hierarchy adaptation speed and effect (src/encode/adapt.h):
  *     bench_adapt [--min-aspect Q] [--normal-cos C] [--max-valence V] [--min-gain G]
- *                 [--neighbour-pinch 0|1]
+ *                 [--neighbour-pinch 0|1] [--split-pinched 0|1]
  *                 ANIM [FRAMES=all] [TELEPORT=1] [REPEATS=3]
  * builds the hierarchy on frame 0 (decimate defaults), then runs rpl_adapter_improve on
  * every frame in order, REPEATS times from scratch. Reports the median per-frame improve
  * time (median over frames of the per-frame median over repeats), microseconds per vertex
  * and frame, swaps / representative changes / teleports per frame, and the total error of
- * the static and the adapted hierarchy (mean over frames, and on the last frame), the worst and the share of poor
+ * the static and the adapted hierarchy (mean over frames, and on the last frame), the
+ * worst and the share of poor
  * (quality < 0.2) coarse triangles on the last frame, and a hash of the final hierarchy's
  * compact form (to compare builds: it must not depend on compiler or optimisation). The
  * options change the adapter's triangle rules only (the build keeps the defaults). */
@@ -19,6 +20,7 @@
 
 #include "bench_time.h"
 #include "encode/adapt.h"
+#include "common/topology.h"
 #include "encode/decimate.h"
 
 /* FNV-1a over the compact form. */
@@ -42,7 +44,8 @@ static void coarse_quality(const rpl_hierarchy *h, const float *xyz, double *wor
                            double *flipped)
 {
     uint32_t n = h->levels[0].nverts;
-    double *P = malloc(sizeof(double) * 3 * (n ? n : 1)), *VN = malloc(sizeof(double) * 3 * (n ? n : 1));
+    size_t n3 = 3 * (size_t)(n ? n : 1);
+    double *P = malloc(sizeof(double) * n3), *VN = malloc(sizeof(double) * n3);
     rpl_decimate_center(xyz, n, P);
     rpl_decimate_normals(h->levels[0].tris, h->levels[0].ntris, n, P, VN);
     double w = 2.0;
@@ -81,6 +84,43 @@ static void coarse_quality(const rpl_hierarchy *h, const float *xyz, double *wor
     *flipped = nt ? (double)nf / (double)nt : 0.0;
 }
 
+/* Clusters (over all steps) with a pinch vertex: a level-k vertex around which the cluster's
+ * members form two or more runs (ALGORITHMS.md §4), i.e. the paper's split candidates. */
+static uint64_t pinched_clusters(const rpl_hierarchy *h)
+{
+    uint64_t n = 0;
+    for (uint32_t k = 0; k + 1 < h->nlevels; k++) {
+        const rpl_level *L = &h->levels[k];
+        rpl_topology t;
+        if (rpl_topology_build(&t, L->tris, L->ntris, L->nverts, NULL))
+            return 0;
+        uint8_t *pin = calloc(h->levels[k + 1].nverts ? h->levels[k + 1].nverts : 1, 1);
+        for (uint32_t w = 0; w < L->nverts; w++) {
+            uint32_t d;
+            const uint32_t *r = rpl_topology_ring(&t, w, &d);
+            if (d < 2 || (t.vflags[w] & RPL_VF_NONMANIFOLD))
+                continue;
+            int cyc = !(t.vflags[w] & RPL_VF_BOUNDARY);
+            /* a label starting two runs: count run starts per label with a small scan */
+            for (uint32_t i = 0; i < d; i++) {
+                uint32_t l = L->parent[r[i]];
+                int start = i == 0 ? (cyc ? L->parent[r[d - 1]] != l : 1)
+                                   : L->parent[r[i - 1]] != l;
+                if (!start)
+                    continue;
+                for (uint32_t j = i + 1; j < d; j++)
+                    if (L->parent[r[j]] == l && L->parent[r[j - 1]] != l)
+                        pin[l] = 1;
+            }
+        }
+        for (uint32_t c = 0; c < h->levels[k + 1].nverts; c++)
+            n += pin[c];
+        free(pin);
+        rpl_topology_free(&t);
+    }
+    return n;
+}
+
 int main(int argc, char **argv)
 {
     rpl_decimate_params dp, adp;
@@ -101,6 +141,8 @@ int main(int argc, char **argv)
             ap.min_gain = atof(v);
         else if (!strcmp(o, "--neighbour-pinch"))
             ap.neighbour_pinch = atoi(v);
+        else if (!strcmp(o, "--split-pinched"))
+            ap.split_pinched = atoi(v);
         else {
             fprintf(stderr, "%s: unknown option %s\n", argv[0], o);
             return 2;
@@ -132,10 +174,11 @@ int main(int argc, char **argv)
         fprintf(stderr, "%s: %s\n", argv[0], d.message);
         return 1;
     }
-    double *t = malloc(sizeof(double) * (size_t)nf * (size_t)reps), *tf = malloc(sizeof(double) * nf);
+    double *t = malloc(sizeof(double) * (size_t)nf * (size_t)reps);
+    double *tf = malloc(sizeof(double) * nf);
     rpl_adapt_stats st;
     double es = 0, ea = 0, qws = 0, qps = 0, qwa = 0, qpa = 0, fs = 0, fa = 0;
-    uint64_t hash = 0;
+    uint64_t hash = 0, pin_static = pinched_clusters(&h), pin_adapted = 0;
     double sum_static = 0.0;
     for (int r = 0; r < reps; r++) {
         rpl_adapter *ad;
@@ -169,6 +212,7 @@ int main(int argc, char **argv)
         coarse_quality(&h, last, &qws, &qps, &fs);
         coarse_quality(&g, last, &qwa, &qpa, &fa);
         hash = hier_hash(&g);
+        pin_adapted = pinched_clusters(&g);
         rpl_hierarchy_free(&g);
         rpl_adapter_free(ad);
     }
@@ -178,7 +222,8 @@ int main(int argc, char **argv)
     printf("%s: %u vertices, %u levels, %u frames, teleport %d\n", argv[1], n, h.nlevels, nf, tp);
     printf("improve per frame: median %.3f ms (%.3f us per vertex-frame)\n", med * 1e3,
            med * 1e6 / n);
-    printf("per frame: swaps %.1f, rep changes %.1f, teleports %.2f, rejected %.1f, reverted %llu\n",
+    printf("per frame: swaps %.1f, rep changes %.1f, teleports %.2f, rejected %.1f, "
+           "reverted %llu\n",
            (double)st.swaps / nf, (double)st.rep_changes / nf, (double)st.teleports / nf,
            (double)st.rejected / nf, (unsigned long long)st.reverted);
     printf("refusals per frame: boundary %.1f, coarser level %.1f, pinch %.1f, link %.1f, "
@@ -187,13 +232,16 @@ int main(int argc, char **argv)
            (double)st.rejected_link / nf, (double)st.rejected_valence / nf,
            (double)st.rejected_geometry / nf);
     printf("improve error drop (sum over frames): %.6g -> %.6g (%.2f%%)\n", st.error_before,
-           st.error_after, st.error_before > 0 ? 100.0 * (1.0 - st.error_after / st.error_before) : 0.0);
+           st.error_after,
+           st.error_before > 0 ? 100.0 * (1.0 - st.error_after / st.error_before) : 0.0);
     printf("mean over frames: static %.6g, adapted %.6g, ratio %.4f\n", sum_static / nf,
            st.error_after / nf, sum_static > 0 ? st.error_after / sum_static : 0.0);
     printf("last frame: static %.6g, adapted %.6g, ratio %.4f\n", es, ea, es > 0 ? ea / es : 0.0);
     printf("last frame coarse triangles: worst quality static %.4f adapted %.4f; below 0.2: "
            "static %.3f%% adapted %.3f%%; facing backwards: static %.3f%% adapted %.3f%%\n",
            qws, qwa, 100.0 * qps, 100.0 * qpa, 100.0 * fs, 100.0 * fa);
+    printf("clusters with a pinch vertex: static %llu, adapted %llu\n",
+           (unsigned long long)pin_static, (unsigned long long)pin_adapted);
     printf("final hierarchy hash %016llx\n", (unsigned long long)hash);
     free(t);
     free(tf);

@@ -51,6 +51,9 @@ typedef struct rpl_adapt_params {
                                 candidate (default 4); a level stops earlier when a scan
                                 applies nothing */
     uint32_t max_teleports;/**< per level and frame, at most this many teleports (default 8) */
+    int split_pinched;     /**< teleport splits only clusters with a pinch vertex (the paper's
+                                rule) instead of any cluster, largest error first (default 0,
+                                docs/adapt.md compares them) */
     int neighbour_pinch;   /**< refuse swaps that create a pinch vertex next to the moving
                                 vertex (default 1, ALGORITHMS.md §4). Off, the swaps keep
                                 the topology all the same (cluster connectivity is guarded
@@ -68,7 +71,7 @@ typedef struct rpl_adapt_stats {
     uint64_t teleports;    /**< applied teleports (merge + split pairs) */
     uint64_t rejected;     /**< candidate evaluations refused by the validity rules */
     uint64_t rejected_boundary, rejected_coarser, rejected_pinch, rejected_link,
-        rejected_valence, rejected_geometry; /**< refusals by rule (adapt.c's header): a
+        rejected_valence, rejected_geometry; /**< refusals by rule (adapt_valid.c): a
                                 boundary vertex off the A|B transition; level k+2's
                                 triangles would change; a pinch (or too few runs); the link
                                 condition; valence; triangle geometry (swaps and
@@ -112,7 +115,8 @@ int rpl_adapter_get(const rpl_adapter *a, rpl_hierarchy *out, rpl_diag *diag);
 
 /** *err = the total error (see above) of any hierarchy h of this mesh (h->levels[0].nverts
  * == nverts) on the frame xyz. The frame's quadrics are kept from the previous call (improve
- * or error) when xyz holds the same values. RPL_OK, RPL_ERR_INVALID_ARG, RPL_ERR_NOMEM. Does not change
+ * or error) when xyz holds the same values. RPL_OK, RPL_ERR_INVALID_ARG, RPL_ERR_NONFINITE,
+ * RPL_ERR_NOMEM. Does not change
  * the adapter's hierarchy; uses its scratch memory, so not concurrently with other calls on
  * the same adapter. */
 int rpl_adapter_error(rpl_adapter *a, const rpl_hierarchy *h, const float *xyz, double *err);

@@ -9,9 +9,13 @@
  * triangles that change at level k+1 all have two corners in one level-(k+2) cluster), the
  * level-(k+2) cluster sums do not change, and only level k+1's error moves.
  *
- * Split candidates. The paper examines only clusters with pinch vertices (Kircher &
- * Garland 2005); the swap rules here never let a pinch form, so that set is empty and the
- * candidates are the clusters of largest error instead (ALGORITHMS.md §4's variant).
+ * Split candidates (params.split_pinched). The paper examines only clusters with pinch
+ * vertices (Kircher & Garland 2005: a vertex around which the cluster's members form two
+ * or more runs); the decimated hierarchies have many (elastic-cow: 424 clusters), and
+ * with the neighbour pinch rule the swaps create none (129 are left after adapting). With
+ * split_pinched those are the candidates, largest error first; otherwise every cluster is,
+ * largest error first (ALGORITHMS.md §4's variant), which lowered the error more in the
+ * measurements (docs/adapt.md).
  * The split seeds the new cluster with a border vertex s of Z (the member worst served by
  * Z's representative among those whose removal is a valid vertex split: one run per
  * cluster around s, at least three, the link condition for s-Z), which becomes its
@@ -40,19 +44,9 @@
 /* Seeds tried per split (worst served first). */
 #define SEED_TRIES 4
 
-static inline const double *ppos(const rpl_pass *p, uint32_t x)
-{
-    return p->a->P + 3 * (size_t)p->vid[x];
-}
-
-static inline int bnd(const rpl_pass *p, uint32_t x)
-{
-    return (p->T->vflags[x] & RPL_VF_BOUNDARY) != 0;
-}
-
 static inline double node_error(const rpl_pass *p, uint32_t c)
 {
-    return rpl_quadric_eval(p->a->Qw + p->a->off[p->k + 1] + c, ppos(p, p->crep[c]));
+    return rpl_quadric_eval(p->a->Qw + p->a->off[p->k + 1] + c, rpl_adapt_pos(p, p->crep[c]));
 }
 
 /* May Y merge into X at all (scope and locks)? */
@@ -79,7 +73,7 @@ static uint32_t mark_nbrs(const rpl_pass *p, uint32_t X, uint32_t *mark, uint32_
     uint32_t cnt = 0;
     *b = 0;
     for (uint32_t m = p->mhead[X]; m != NONE; m = p->mnext[m]) {
-        *b |= bnd(p, m);
+        *b |= rpl_adapt_bnd(p, m);
         uint32_t d;
         const uint32_t *r = rpl_topology_ring(p->T, m, &d);
         for (uint32_t i = 0; i < d; i++) {
@@ -123,7 +117,7 @@ static int merge_ok(rpl_pass *p, uint32_t X, uint32_t Y)
     uint32_t tx = rpl_adapt_token(&a->tok3, a->mark3, a->n0), nx = 0, common = 0;
     xb = 0;
     for (uint32_t m = p->mhead[X]; m != NONE; m = p->mnext[m]) {
-        xb |= bnd(p, m);
+        xb |= rpl_adapt_bnd(p, m);
         uint32_t d;
         const uint32_t *r = rpl_topology_ring(p->T, m, &d);
         for (uint32_t i = 0; i < d; i++) {
@@ -148,7 +142,7 @@ static int merge_ok(rpl_pass *p, uint32_t X, uint32_t Y)
     }
     /* geometry: Y's coarse triangles that survive, with X's representative in Y's corner */
     double qold = 2.0, qnew = 2.0;
-    const double *px = ppos(p, p->crep[X]), *py = ppos(p, p->crep[Y]);
+    const double *px = rpl_adapt_pos(p, p->crep[X]), *py = rpl_adapt_pos(p, p->crep[Y]);
     for (uint32_t m = p->mhead[Y]; m != NONE; m = p->mnext[m])
         for (uint32_t i = T->vt_start[m]; i < T->vt_start[m + 1]; i++) {
             const uint32_t *tr = p->tris + 3 * (size_t)T->vt[i];
@@ -156,7 +150,7 @@ static int merge_ok(rpl_pass *p, uint32_t X, uint32_t Y)
             uint32_t la = p->lab[tr[(c + 1) % 3]], lb = p->lab[tr[(c + 2) % 3]];
             if (la == lb || la == Y || lb == Y)
                 continue;
-            const double *o[3] = {py, ppos(p, p->crep[la]), ppos(p, p->crep[lb])};
+            const double *o[3] = {py, rpl_adapt_pos(p, p->crep[la]), rpl_adapt_pos(p, p->crep[lb])};
             double q = rpl_decimate_quality(o[0], o[1], o[2]);
             if (q < qold)
                 qold = q;
@@ -198,7 +192,7 @@ static void undo_moves(rpl_pass *p, uint32_t *nmoves, uint32_t down_to)
 static int seed_ok(rpl_pass *p, uint32_t s, uint32_t Z, uint32_t Y)
 {
     rpl_adapter *a = p->a;
-    if (bnd(p, s) || !rpl_adapt_movable(p, s))
+    if (rpl_adapt_bnd(p, s) || !rpl_adapt_movable(p, s))
         return 0;
     uint32_t *R = a->runs, m;
     if (!rpl_adapt_ring_runs(p, s, s, NONE, NULL, R, &m) || m < 3)
@@ -226,7 +220,7 @@ static int seed_ok(rpl_pass *p, uint32_t s, uint32_t Z, uint32_t Y)
  * set to Z's). Returns 1 when a seed was placed. */
 static int split(rpl_pass *p, uint32_t Z, uint32_t Y, uint32_t *nmoves)
 {
-    const double *pz = ppos(p, p->crep[Z]);
+    const double *pz = rpl_adapt_pos(p, p->crep[Z]);
     /* seeds: members worst served by Z's representative first (ties: lower index) */
     uint32_t tried = 0, last = NONE;
     double lastq = INFINITY;
@@ -279,14 +273,41 @@ static int split(rpl_pass *p, uint32_t Z, uint32_t Y, uint32_t *nmoves)
     return 1;
 }
 
+/* pin[c] = 1 for the nodes with a pinch vertex: a level-k vertex around which the node's
+ * members form two or more runs (cyclic around interior vertices). */
+static void mark_pinched(const rpl_pass *p, uint8_t *pin)
+{
+    memset(pin, 0, p->nc);
+    for (uint32_t w = 0; w < p->n; w++) {
+        uint32_t d;
+        const uint32_t *r = rpl_topology_ring(p->T, w, &d);
+        if (d < 3 || (p->T->vflags[w] & RPL_VF_NONMANIFOLD))
+            continue;
+        int cyc = !rpl_adapt_bnd(p, w);
+        for (uint32_t i = 0; i < d; i++) {
+            uint32_t l = p->lab[r[i]];
+            int start = i == 0 ? (!cyc || p->lab[r[d - 1]] != l) : p->lab[r[i - 1]] != l;
+            if (!start || pin[l])
+                continue;
+            /* a second run start of l further on */
+            for (uint32_t j = i + 1; j < d; j++)
+                if (p->lab[r[j]] == l && p->lab[r[j - 1]] != l) {
+                    pin[l] = 1;
+                    break;
+                }
+        }
+    }
+}
+
 /* The SPLIT_TRIES + 2 clusters of largest error (ties: lower index first) into top (with
- * two spare, since X and Y are skipped); returns how many. */
-static uint32_t split_candidates(const rpl_pass *p, uint32_t *top)
+ * two spare, since X and Y are skipped), among the pinched ones when pin is not NULL;
+ * returns how many. */
+static uint32_t split_candidates(const rpl_pass *p, const uint8_t *pin, uint32_t *top)
 {
     double e[SPLIT_TRIES + 2];
     uint32_t nt = 0;
     for (uint32_t c = 0; c < p->nc; c++) {
-        if (p->mhead[c] == NONE)
+        if (p->mhead[c] == NONE || (pin && !pin[c]))
             continue;
         double x = node_error(p, c);
         if (nt == SPLIT_TRIES + 2 && !(x > e[nt - 1]))
@@ -325,7 +346,7 @@ static int merge_candidates(rpl_pass *p)
                 a->mark3[X] = t;
                 if (!merge_allowed(p, X, Y))
                     continue;
-                rpl_cand c = {rpl_quadric_eval(&QC[Y], ppos(p, p->crep[X])) - ey, Y, X, 0};
+                rpl_cand c = {rpl_quadric_eval(&QC[Y], rpl_adapt_pos(p, p->crep[X])) - ey, Y, X, 0};
                 if (!isnan(c.cost) && rpl_cand_heap_push(&a->heap, &c))
                     return -1;
             }
@@ -342,13 +363,20 @@ static int teleport_once(rpl_pass *p)
     int top = p->k + 2 >= a->nlevels;
     uint32_t *up = top ? NULL : a->par[p->k + 1];
     const rpl_quadric *QC = a->Qw + a->off[p->k + 1];
-    uint32_t sc[SPLIT_TRIES + 2], nsc = split_candidates(p, sc);
+    uint8_t *pin = NULL;
+    if (a->ap.split_pinched) {
+        pin = a->pinned;
+        mark_pinched(p, pin);
+    }
+    uint32_t sc[SPLIT_TRIES + 2], nsc = split_candidates(p, pin, sc);
+    if (nsc == 0)
+        return 0;
     rpl_cand e;
     for (int tries = 0; tries < MERGE_TRIES && rpl_cand_heap_pop(&a->heap, &e) == 0;) {
         uint32_t Y = e.v, X = e.u;
         if (p->mhead[Y] == NONE || p->mhead[X] == NONE || !merge_allowed(p, X, Y))
             continue;
-        double cost = rpl_quadric_eval(&QC[Y], ppos(p, p->crep[X])) - node_error(p, Y);
+        double cost = rpl_quadric_eval(&QC[Y], rpl_adapt_pos(p, p->crep[X])) - node_error(p, Y);
         if (cost != e.cost) { /* the clusters changed since: re-queue */
             e.cost = cost;
             if (!isnan(cost) && rpl_cand_heap_push(&a->heap, &e))
