@@ -8,7 +8,7 @@
  *   adaptive          --hierarchy adaptive with the encoder's defaults
  *   adaptive-noteleport, adaptive-iframe (adaptive blocks start with an I-frame),
  *   adaptive-last (seamless blocks take their weights from the last decoded frame)
- *   adaptive-tT       adaptive with block threshold T (e.g. adaptive-t0.02)
+ *   adaptive-tT       adaptive with block threshold T (e.g. adaptive-t0.02); -mN: min block N
  *   refresh-N         seamless blocks every N frames on the same hierarchy (weights from the
  *                     last random-access block's I-frame: only the prediction restarts)
  *   refresh-last-N    the same with weights from the last decoded frame
@@ -113,6 +113,9 @@ static int run(const rpl_anim *a, const char *config, double rel, point *pt)
             const char *t = strstr(config, "-t");
             if (t)
                 p.block_threshold = atof(t + 2);
+            const char *mb = strstr(config, "-m");
+            if (mb)
+                p.min_block = (uint32_t)atoi(mb + 2);
         }
         r = rpl_encode_anim(a, &p, &out, &size, &st, &dg);
     } else if (sscanf(config, "refresh-%u", &every) == 1 ||
