@@ -88,6 +88,11 @@ static int setup(void **state)
         return -1;
     save_anim(&a, "ball.pc2", 1);
     rpl_anim_free(&a);
+    /* the time-varying hierarchy's case: a sphere morphing into a stretched bumpy shape */
+    if (synth_morph(&a, 12, 16, 12))
+        return -1;
+    save_anim(&a, "morph.pc2", 1);
+    rpl_anim_free(&a);
     return 0;
 }
 
@@ -282,6 +287,67 @@ static void test_stream_info(void **state)
 }
 
 /* The number after "key": in out_text (a --json report), or NAN. */
+static double json_number(const char *key);
+static int exists(const char *name);
+
+/* The adaptive hierarchy from the command line: encode with it (stats line and JSON), the
+ * block list in ripple info, decode back to the same frames the encoder reports, the same
+ * bytes with two threads, ripple pyramid --hierarchy adaptive, and bad option values. */
+static void test_adaptive_cli(void **state)
+{
+    (void)state;
+    assert_int_equal(run("encode morph.pc2 -o am.rpl --hierarchy adaptive --block-threshold "
+                         "0.001 --min-block 2 --force"), 0);
+    assert_non_null(strstr(out_text, "adaptive hierarchy:"));
+    assert_int_equal(run("encode morph.pc2 -o am2.rpl --hierarchy adaptive --block-threshold "
+                         "0.001 --min-block 2 --threads 2 --json --force"), 0);
+    assert_true(json_number("blocks") > 1);
+    assert_true(json_number("swaps") > 0);
+    assert_true(json_number("transition_bytes") > 0);
+    char *p1 = test_join(dir, "am.rpl"), *p2 = test_join(dir, "am2.rpl");
+    size_t n1 = 0, n2 = 0;
+    unsigned char *b1 = test_read_file(p1, &n1), *b2 = test_read_file(p2, &n2);
+    assert_non_null(b1);
+    assert_non_null(b2);
+    assert_int_equal(n1, n2);
+    assert_memory_equal(b1, b2, n1); /* the thread count does not change the bytes */
+    free(b1);
+    free(b2);
+    free(p1);
+    free(p2);
+    assert_int_equal(run("info am.rpl"), 0);
+    assert_non_null(strstr(out_text, "seamless"));
+    assert_non_null(strstr(out_text, "block 1 "));
+    assert_non_null(strstr(out_text, "transition"));
+    assert_int_equal(run("info --json am.rpl"), 0);
+    assert_non_null(strstr(out_text, "\"block_list\":[{\"first_frame\":0,"));
+    assert_non_null(strstr(out_text, "\"kind\":\"seamless\""));
+    assert_int_equal(run("decode am.rpl -o am_dec.pc2 --force"), 0);
+    assert_int_equal(run("eval morph.pc2 am_dec.pc2 --json"), 0);
+    assert_true(json_number("max_error") < 0.01);
+    /* the same with I-frame blocks and keyframes */
+    assert_int_equal(run("encode morph.pc2 -o ai.rpl --hierarchy adaptive --block-start iframe "
+                         "--block-threshold 0.001 --min-block 2 --keyframe-interval 5 "
+                         "--teleport off --force"), 0);
+    assert_int_equal(run("decode ai.rpl -o ai_dec.pc2 --first 6 --count 3 --force"), 0);
+    /* the adapted hierarchy of a frame */
+    assert_int_equal(run("pyramid morph.pc2 --hierarchy adaptive --frame 11"), 0);
+    assert_non_null(strstr(out_text, "adapted to frames 1..11"));
+    assert_non_null(strstr(out_text, "quadric error on frame 11"));
+    assert_int_equal(run("pyramid morph.pc2 --hierarchy adaptive --frame 11 --json"), 0);
+    assert_true(json_number("quadric_error_adapted") < json_number("quadric_error_static"));
+    /* usage errors name the option */
+    assert_int_equal(run("encode morph.pc2 -o x.rpl --hierarchy dynamic"), 2);
+    assert_non_null(strstr(err_text, "--hierarchy"));
+    assert_int_equal(run("encode morph.pc2 -o x.rpl --block-threshold 1.5"), 2);
+    assert_non_null(strstr(err_text, "--block-threshold"));
+    assert_int_equal(run("encode morph.pc2 -o x.rpl --teleport maybe"), 2);
+    assert_int_equal(run("encode morph.pc2 -o x.rpl --min-block 0"), 2);
+    assert_int_equal(run("encode morph.pc2 -o x.rpl --block-start later"), 2);
+    assert_int_equal(run("pyramid morph.pc2 --hierarchy dynamic"), 2);
+    assert_false(exists("x.rpl"));
+}
+
 static double json_number(const char *key)
 {
     char pat[64];
@@ -478,6 +544,7 @@ int main(void)
         cmocka_unit_test(test_eval),
         cmocka_unit_test(test_pyramid),
         cmocka_unit_test(test_stream_info),
+        cmocka_unit_test(test_adaptive_cli),
         cmocka_unit_test(test_encode_rate_control),
         cmocka_unit_test(test_rd),
     };
