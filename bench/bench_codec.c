@@ -1,6 +1,6 @@
 /* Codec speed and decoder memory, in-process, single thread, on one animation.
  *
- * usage: bench_codec ANIM [STEP=0.001] [KEYINT=0] [REPEATS=5]
+ * usage: bench_codec ANIM [STEP=0.001] [KEYINT=0] [REPEATS=5] [HIERARCHY=static|adaptive]
  *
  * Encodes ANIM REPEATS times (rpl_encode_anim), then decodes the stream REPEATS times from
  * memory in one push per chunk-sized window (rpl_decoder_push / rpl_decoder_decode_frame
@@ -101,8 +101,9 @@ static long decode(const uint8_t *s, size_t n, float *xyz, uint32_t nv)
 
 int main(int argc, char **argv)
 {
-    if (argc < 2 || argc > 5) {
-        fprintf(stderr, "usage: %s ANIM [STEP=0.001] [KEYINT=0] [REPEATS=5]\n", argv[0]);
+    if (argc < 2 || argc > 6) {
+        fprintf(stderr, "usage: %s ANIM [STEP=0.001] [KEYINT=0] [REPEATS=5] "
+                        "[HIERARCHY=static|adaptive]\n", argv[0]);
         return 2;
     }
     double step = argc > 2 ? atof(argv[2]) : 1e-3;
@@ -125,6 +126,8 @@ int main(int argc, char **argv)
     rpl_encoder_default_params(&p);
     p.rel_step = step;
     p.keyframe_interval = (uint32_t)keyint;
+    if (argc > 5 && !strcmp(argv[5], "adaptive"))
+        p.hierarchy = RPL_HIERARCHY_ADAPTIVE;
     double te[100], td[100];
     uint8_t *s = NULL;
     size_t n = 0;
@@ -152,8 +155,9 @@ int main(int argc, char **argv)
     rpl_decoder_params dp;
     rpl_decoder_default_params(&dp);
     const int64_t fixed = (int64_t)dp.max_chunk_size + 4096;
-    printf("anim %s\nvertices %u\nframes %u\nstep %g\nkeyframe_interval %ld\nbytes %zu\n"
-           "bpvf %.4f\n", argv[1], nv, nf, step, keyint, n, 8.0 * (double)n / vf);
+    printf("anim %s\nhierarchy %s\nvertices %u\nframes %u\nstep %g\nkeyframe_interval %ld\n"
+           "bytes %zu\nbpvf %.4f\n", argv[1], p.hierarchy ? "adaptive" : "static", nv, nf, step,
+           keyint, n, 8.0 * (double)n / vf);
     printf("encode_Mvf_s %.3f\ndecode_Mvf_s %.3f\n", vf / median(te, reps) * 1e-6,
            vf / median(td, reps) * 1e-6);
     printf("decoder_peak_bytes %lld\ndecoder_container_buffers %lld\n"
