@@ -21,6 +21,7 @@
 
 #include "common/codec.h"
 #include "common/container.h"
+#include "common/crc32c.h"
 #include "encode/decimate.h"
 #include "encode/encoder_internal.h"
 #include "support.h"
@@ -191,6 +192,83 @@ static void test_golden_v1(void **state)
     free(v1);
     free(path);
     encoded_free(&e);
+}
+
+/* The time-varying hierarchy's format is frozen by tests/golden/morph-v2-adaptive.rpl (an
+ * 12 x 16 morph, 12 frames, adaptive: seamless blocks with transitions and both weight
+ * sources, a random-access block with its own hierarchy): it must decode to frames whose
+ * CRC-32C is the one below. Unlike sphere-v2.rpl the encoder need not write it again (the
+ * adapter's choices are not part of the format); it is written with RPL_WRITE_GOLDEN=1, which
+ * prints the new CRC. */
+#define MORPH_GOLDEN_CRC 0x6c1587d8u
+static void test_golden_adaptive(void **state)
+{
+    (void)state;
+    char *path = test_join(getenv("RPL_GOLDEN_DIR"), "morph-v2-adaptive.rpl");
+    rpl_anim a;
+    assert_int_equal(synth_morph(&a, 12, 16, 12), RPL_OK);
+    const uint32_t nv = a.mesh.nverts, nf = a.nframes;
+    float *out = malloc(sizeof(float) * 3 * (size_t)nv * nf);
+    assert_non_null(out);
+    const char *w = getenv("RPL_WRITE_GOLDEN");
+    if (w && *w == '1') {
+        rpl_encoder_params p;
+        rpl_encoder_default_params(&p);
+        p.rel_step = 2e-3;
+        p.hierarchy = RPL_HIERARCHY_ADAPTIVE;
+        p.block_threshold = 0.001;
+        p.min_block = 2;
+        p.keyframe_interval = 8;
+        p.reconstruction = out;
+        /* the adaptive plan, with the seamless blocks' weight sources alternating */
+        rpl_hierarchy h0;
+        rpl_decimate_params dp;
+        rpl_decimate_default_params(&dp);
+        assert_int_equal(rpl_decimate(&h0, a.mesh.tris, a.mesh.ntris, nv, a.frames, &dp, NULL,
+                                      NULL), RPL_OK);
+        rpl_block_plan plan;
+        assert_int_equal(rpl_block_plan_adaptive(&plan, &a, &h0, 8, &p, NULL, NULL, NULL), RPL_OK);
+        int kinds = 0;
+        for (uint32_t b = 0; b < plan.nblocks; b++) {
+            if (plan.b[b].kind == RPL_BLCK_SEAMLESS)
+                plan.b[b].weights = (uint8_t)(b % 2);
+            kinds |= 1 << plan.b[b].kind;
+        }
+        assert_int_equal(kinds, 7); /* all three kinds */
+        uint8_t *data = NULL;
+        size_t n = 0;
+        rpl_encode_stats st;
+        assert_int_equal(rpl_encode_planned(&a, &p, &h0, &plan, &data, &n, &st, NULL), RPL_OK);
+        rpl_block_plan_free(&plan);
+        rpl_hierarchy_free(&h0);
+        assert_int_equal(test_write_file(path, data, n), 0);
+        fprintf(stderr, "# morph-v2-adaptive.rpl: frames CRC 0x%08x\n",
+                rpl_crc32c(0, out, sizeof(float) * 3 * (size_t)nv * nf));
+        free(data);
+    }
+    size_t n = 0;
+    uint8_t *golden = test_read_file(path, &n);
+    if (!golden)
+        fail_msg("%s is missing", path);
+    uint32_t got = 0;
+    assert_int_equal(decode_split(golden, n, nv, out, nf, &got, split_random, 1), RPL_END);
+    assert_int_equal(got, nf);
+    uint32_t crc = rpl_crc32c(0, out, sizeof(float) * 3 * (size_t)nv * nf);
+    if (!(w && *w == '1') && crc != MORPH_GOLDEN_CRC)
+        fail_msg("%s decodes to frames with CRC 0x%08x, not 0x%08x: the decoder changed",
+                 path, crc, MORPH_GOLDEN_CRC);
+    /* it really holds what it freezes: seamless blocks and an own hierarchy */
+    int seamless = 0, own = 0;
+    for (size_t i = 0; i + 24 < n; i++)
+        if (!memcmp(golden + i, "BLCK", 4)) {
+            seamless |= golden[i + 8 + 12] == RPL_BLCK_SEAMLESS;
+            own |= golden[i + 8 + 12] == RPL_BLCK_OWN;
+        }
+    assert_true(seamless && own);
+    free(golden);
+    free(out);
+    free(path);
+    rpl_anim_free(&a);
 }
 
 static void test_round_trip(void **state)
@@ -897,6 +975,7 @@ int main(void)
         cmocka_unit_test(test_round_trip),
         cmocka_unit_test(test_streaming),
         cmocka_unit_test(test_golden_v1),
+        cmocka_unit_test(test_golden_adaptive),
         cmocka_unit_test(test_prefixes_and_flips),
         cmocka_unit_test(test_keyframes_and_seek),
         cmocka_unit_test(test_planned_blocks),
