@@ -84,13 +84,20 @@ static int hash_anim(const rpl_anim *a, const rpl_pyramid_params *pp, uint64_t *
     return 0;
 }
 
-/* The whole codec with its default parameters (and blocks of 2 frames): the stream's bytes
- * (the encoder is deterministic across builds too) and every decoded frame. */
-static int hash_codec(const rpl_anim *a, uint32_t keyint, uint64_t *h)
+/* The whole codec with its default parameters (and blocks of 2 frames; and the adaptive
+ * hierarchy): the stream's bytes (the encoder, the adapter included, is deterministic across
+ * builds too) and every decoded frame. */
+static int hash_codec(const rpl_anim *a, uint32_t keyint, int adaptive, uint64_t *h)
 {
     rpl_encoder_params ep;
     rpl_encoder_default_params(&ep);
     ep.keyframe_interval = keyint;
+    if (adaptive) {
+        ep.hierarchy = RPL_HIERARCHY_ADAPTIVE;
+        ep.block_threshold = 0.001;
+        ep.min_block = 2;
+        ep.block_start = (uint8_t)(adaptive - 1);
+    }
     uint8_t *s = NULL;
     size_t n = 0;
     if (rpl_encode_anim(a, &ep, &s, &n, NULL, NULL))
@@ -140,12 +147,19 @@ int main(void)
             pp.even_first = variant >= 4;
         }
         if (st || hash_anim(&a, variant ? &pp : NULL, &h) ||
-            (variant == 0 && (hash_codec(&a, 0, &h) || hash_codec(&a, 2, &h)))) {
+            (variant == 0 && (hash_codec(&a, 0, 0, &h) || hash_codec(&a, 2, 0, &h)))) {
             fprintf(stderr, "pyramid_hash: failed\n");
             return 1;
         }
         rpl_anim_free(&a);
     }
+    /* the time-varying hierarchy on a morph: both seamless weight sources, with keyframes */
+    rpl_anim a;
+    if (synth_morph(&a, 16, 24, 10) || hash_codec(&a, 0, 1, &h) || hash_codec(&a, 6, 2, &h)) {
+        fprintf(stderr, "pyramid_hash: adaptive failed\n");
+        return 1;
+    }
+    rpl_anim_free(&a);
     printf("%016llx\n", (unsigned long long)h);
     return 0;
 }
