@@ -20,21 +20,53 @@ static void on_progress(void *user, uint32_t done, uint32_t total)
     progress_update(p, done);
 }
 
+/* The blocks of the last pass (rate control reports every pass; index 0 starts one). */
+typedef struct block_list {
+    rpl_block_report *b;
+    uint32_t n, cap;
+    int failed; /* out of memory: the list is left out */
+} block_list;
+
+static void on_block(void *user, const rpl_block_report *r)
+{
+    block_list *l = user;
+    if (r->index == 0)
+        l->n = 0;
+    if (l->failed)
+        return;
+    if (l->n == l->cap) {
+        uint32_t nc = l->cap ? 2 * l->cap : 64;
+        rpl_block_report *g = realloc(l->b, sizeof *g * nc);
+        if (!g) {
+            l->failed = 1;
+            return;
+        }
+        l->b = g;
+        l->cap = nc;
+    }
+    l->b[l->n++] = *r;
+}
+
 static const char encode_help[] =
     "usage: ripple encode [OPTIONS] IN -o OUT.rpl\n"
     "\n"
     "Compresses an animation (OBJ sequence, PC2 or MDD, as ripple convert reads them) into a\n"
-    ".rpl stream (codec v1). The whole animation is held in memory while encoding. The output is\n"
+    ".rpl stream (codec v2). The whole animation is held in memory while encoding. The output is\n"
     "written to a temporary file and renamed when complete; an existing output is kept unless\n"
     "--force. Prints the size and the rate in bits per vertex per frame (bpvf), split into\n"
     "connectivity, hierarchy and coefficients.\n"
     "\n"
     "options:\n" CLI_COMMON_HELP
     "  --step S            quantisation step relative to the bounding-box diagonal\n"
-    "                      (default 0.001; smaller is finer and larger)\n"
-    CLI_ENCODE_TUNING_HELP
+    "                      (default 0.001; smaller is finer and larger)\n";
+/* printed between the two halves (one literal would pass C's 4095-character minimum) */
+static const char encode_help_tuning[] = CLI_ENCODE_TUNING_HELP;
+static const char encode_help_rest[] =
     "  --meta TEXT         store TEXT (UTF-8, e.g. \"author=me\") in the stream's meta chunk;\n"
     "                      ripple info shows it\n"
+    "  --blocks            list the blocks: frames, kind, the adaptation's swaps,\n"
+    "                      representative changes and teleports, transition and block bytes\n"
+    "                      (--json always has them)\n"
     "rate control (at most one, not with --step; each searches the step with whole encodes):\n"
     "  --bpvf R            the whole file within +-5% of R bits per vertex per frame\n"
     "  --max-error E       every vertex on every frame within E (relative to the\n"
@@ -43,7 +75,7 @@ static const char encode_help[] =
     "A target the input cannot reach (a rate below what the coarsest step gives, an error\n"
     "below what the finest step 1e-6 gives) exits with 1 and says what is reachable.\n";
 
-enum { OPT_STEP = OPT_FIRST_LOCAL, OPT_BPVF, OPT_MAX_ERROR, OPT_QUALITY, OPT_META };
+enum { OPT_STEP = OPT_FIRST_LOCAL, OPT_BPVF, OPT_MAX_ERROR, OPT_QUALITY, OPT_META, OPT_BLOCKS };
 
 /* The value of a rate-control option: a positive finite number (quality: in [1, 100]).
  * Returns 0, or -1 after printing the usage error. */
@@ -76,6 +108,7 @@ int cmd_encode(int argc, char **argv)
         {"step", required_argument, NULL, OPT_STEP},
         CLI_ENCODE_TUNING_LONGOPTS,
         {"meta", required_argument, NULL, OPT_META},
+        {"blocks", no_argument, NULL, OPT_BLOCKS},
         {"bpvf", required_argument, NULL, OPT_BPVF},
         {"max-error", required_argument, NULL, OPT_MAX_ERROR},
         {"quality", required_argument, NULL, OPT_QUALITY},
@@ -85,11 +118,13 @@ int cmd_encode(int argc, char **argv)
     cli_common_init(&c);
     rpl_encoder_params ep;
     rpl_encoder_default_params(&ep);
-    int opt;
+    int opt, list_blocks = 0;
     optind = 1;
     while ((opt = getopt_long(argc, argv, CLI_COMMON_SHORTOPTS, longopts, NULL)) != -1) {
         if (opt == 'h') {
             fputs(encode_help, stdout);
+            fputs(encode_help_tuning, stdout);
+            fputs(encode_help_rest, stdout);
             return EXIT_OK;
         }
         if (opt == OPT_STEP) {
@@ -113,6 +148,10 @@ int cmd_encode(int argc, char **argv)
                                                : &ep.quality;
             if (parse_target(name, optarg, v, &seen) < 0)
                 return EXIT_USAGE;
+            continue;
+        }
+        if (opt == OPT_BLOCKS) {
+            list_blocks = 1;
             continue;
         }
         if (opt == OPT_META) {
@@ -163,6 +202,9 @@ int cmd_encode(int argc, char **argv)
     progress_begin(&pr, "encode", a.nframes, c.quiet || c.json);
     ep.progress = on_progress;
     ep.progress_user = &pr;
+    block_list bl = {NULL, 0, 0, 0};
+    ep.block_report = on_block;
+    ep.block_report_user = &bl;
     struct timespec t0, t1;
     clock_gettime(CLOCK_MONOTONIC, &t0);
     st = rpl_encode_anim(&a, &ep, &buf, &size, &s, &d);
@@ -171,6 +213,7 @@ int cmd_encode(int argc, char **argv)
     const double secs = (double)(t1.tv_sec - t0.tv_sec) + 1e-9 * (double)(t1.tv_nsec - t0.tv_nsec);
     if (st < 0) {
         free(rec);
+        free(bl.b);
         rpl_anim_free(&a);
         return cli_report("encode", st, &d);
     }
@@ -200,8 +243,10 @@ int cmd_encode(int argc, char **argv)
     free(buf);
     const uint32_t nv = a.mesh.nverts, nf = a.nframes;
     rpl_anim_free(&a);
-    if (st < 0)
+    if (st < 0) {
+        free(bl.b);
         return cli_report("encode", st, &d);
+    }
     double bpvf = rpl_bpvf(size, nv, nf);
     const double step = s.passes ? s.chosen_rel_step : ep.rel_step;
     const unsigned passes = s.passes ? s.passes : 1;
@@ -250,6 +295,24 @@ int cmd_encode(int argc, char **argv)
             json_double(&j, "normal_mean_deg", mr.normal_mean_deg);
             json_double(&j, "normal_p95_deg", mr.normal_p95_deg);
         }
+        if (!bl.failed) {
+            json_key_array(&j, "block_list");
+            for (uint32_t i = 0; i < bl.n; i++) {
+                const rpl_block_report *r = &bl.b[i];
+                json_object_in_array(&j);
+                json_uint(&j, "first_frame", r->first_frame);
+                json_uint(&j, "frames", r->frames);
+                json_bool(&j, "random_access", r->random_access);
+                json_bool(&j, "own_hierarchy", r->own_hierarchy);
+                json_uint(&j, "swaps", r->swaps);
+                json_uint(&j, "rep_changes", r->rep_changes);
+                json_uint(&j, "teleports", r->teleports);
+                json_uint(&j, "hierarchy_bytes", r->hierarchy_bytes);
+                json_uint(&j, "bytes", r->bytes);
+                json_close_object(&j);
+            }
+            json_close_array(&j);
+        }
         json_end(&j);
     } else if (!c.quiet) {
         printf("%s -> %s: %u frames of %u vertices, %u levels, step %g of diagonal %g\n", in,
@@ -284,6 +347,21 @@ int cmd_encode(int argc, char **argv)
                    mr.kg, mr.rms, mr.max_error, mr.normal_mean_deg, mr.normal_p95_deg);
         printf("  encoded in %.3f s, %.3f M vertex-frames/s\n", secs,
                secs > 0 ? (double)nv * nf / secs * 1e-6 : 0.0);
+        if (list_blocks && !bl.failed) {
+            printf("  block  frames       kind                   swaps  rep.chg  teleports  "
+                   "hierarchy B  bytes\n");
+            for (uint32_t i = 0; i < bl.n; i++) {
+                const rpl_block_report *r = &bl.b[i];
+                printf("  %5u  %5u-%-5u  %-21s  %6llu  %7llu  %9llu  %11llu  %llu\n", r->index,
+                       r->first_frame, r->first_frame + r->frames - 1,
+                       r->random_access ? (r->own_hierarchy ? "random access, own" : "random access")
+                                        : "seamless",
+                       (unsigned long long)r->swaps, (unsigned long long)r->rep_changes,
+                       (unsigned long long)r->teleports, (unsigned long long)r->hierarchy_bytes,
+                       (unsigned long long)r->bytes);
+            }
+        }
     }
+    free(bl.b);
     return EXIT_OK;
 }

@@ -304,6 +304,12 @@ static void test_adaptive_cli(void **state)
     assert_true(json_number("blocks") > 1);
     assert_true(json_number("swaps") > 0);
     assert_true(json_number("transition_bytes") > 0);
+    assert_non_null(strstr(out_text, "\"block_list\":[{\"first_frame\":0,"));
+    assert_non_null(strstr(out_text, "\"random_access\":false"));
+    assert_int_equal(run("encode morph.pc2 -o am3.rpl --hierarchy adaptive --block-threshold "
+                         "0.001 --min-block 2 --blocks --force"), 0);
+    assert_non_null(strstr(out_text, "teleports  hierarchy B"));
+    assert_non_null(strstr(out_text, "seamless"));
     char *p1 = test_join(dir, "am.rpl"), *p2 = test_join(dir, "am2.rpl");
     size_t n1 = 0, n2 = 0;
     unsigned char *b1 = test_read_file(p1, &n1), *b2 = test_read_file(p2, &n2);

@@ -529,7 +529,7 @@ static void test_planned_blocks(void **state)
     assert_int_equal(rpl_decimate(&h0, a.mesh.tris, a.mesh.ntris, nv, a.frames, &dp, NULL, NULL),
                      RPL_OK);
     for (int variant = 0; variant < 3; variant++) {
-        rpl_block_plan plan = {4, calloc(4, sizeof(rpl_plan_block))};
+        rpl_block_plan plan = {.nblocks = 4, .b = calloc(4, sizeof(rpl_plan_block))};
         assert_non_null(plan.b);
         static const uint32_t first[4] = {0, 3, 6, 9};
         for (uint32_t b = 0; b < 4; b++) {

@@ -52,6 +52,17 @@ enum {
     RPL_BLOCK_START_IFRAME = 2,   /**< an I-frame, as a random-access block (paper §5) */
 };
 
+/** One block of the stream, as rpl_encoder_params.block_report tells it. */
+typedef struct rpl_block_report {
+    uint32_t index, first_frame, frames;
+    uint8_t random_access;     /**< starts with an I-frame: a seek point */
+    uint8_t own_hierarchy;     /**< its hierarchy is not the stream's first (HIER) one */
+    uint64_t swaps, rep_changes, teleports; /**< the adaptation's operations from the start
+                                     of the previous block to this one's (0 when static) */
+    uint64_t hierarchy_bytes;  /**< its own hierarchy or its transition (in its BLCK chunk) */
+    uint64_t bytes;            /**< its BLCK and FRAM chunks, framing included */
+} rpl_block_report;
+
 /** Encoder settings. Fill with rpl_encoder_default_params(), then change what you need. */
 typedef struct rpl_encoder_params {
     /** Quantisation step relative to the bounding-box diagonal of the whole animation (all
@@ -106,6 +117,11 @@ typedef struct rpl_encoder_params {
      * (rate control: per pass, done restarting at 1), from the encoding thread. NULL: none. */
     void (*progress)(void *user, uint32_t done, uint32_t total);
     void *progress_user;
+    /** Optional: called once per block after it is coded, in order, from the encoding thread
+     * (under rate control for every pass: index 0 starts a pass). r is valid during the
+     * call. NULL: none. */
+    void (*block_report)(void *user, const rpl_block_report *r);
+    void *block_report_user;
     /** The time-varying hierarchy (RPL_HIERARCHY_*). Default RPL_HIERARCHY_STATIC. */
     uint8_t hierarchy;
     /** Adaptive: vertex teleportation on (1, default) or off (0: about twice as fast to

@@ -97,15 +97,15 @@ int rpl_block_plan_adaptive(rpl_block_plan *plan, const rpl_anim *a, const rpl_h
         if (!cut)
             continue;
         plan->b[plan->nblocks - 1].frames = f - start;
-        plan->b[plan->nblocks - 1].swaps = as.swaps - swaps0;
-        plan->b[plan->nblocks - 1].rep_changes = as.rep_changes - reps0;
-        plan->b[plan->nblocks - 1].teleports = as.teleports - tele0;
-        swaps0 = as.swaps;
-        reps0 = as.rep_changes;
-        tele0 = as.teleports;
         if (publish)
             publish(user, plan->nblocks);
         pb = plan_push(plan, cap); /* f > first frame of the last block: room is left */
+        pb->swaps = as.swaps - swaps0;
+        pb->rep_changes = as.rep_changes - reps0;
+        pb->teleports = as.teleports - tele0;
+        swaps0 = as.swaps;
+        reps0 = as.rep_changes;
+        tele0 = as.teleports;
         pb->first_frame = start = f;
         pb->kind = ra || params->block_start == RPL_BLOCK_START_IFRAME ? RPL_BLCK_OWN
                                                                        : RPL_BLCK_SEAMLESS;
@@ -117,12 +117,11 @@ int rpl_block_plan_adaptive(rpl_block_plan *plan, const rpl_anim *a, const rpl_h
         cur = &pb->h;
     }
     if (st >= 0) {
-        rpl_plan_block *last = &plan->b[plan->nblocks - 1];
-        last->frames = nf - start;
-        last->swaps = as.swaps - swaps0;
-        last->rep_changes = as.rep_changes - reps0;
-        last->teleports = as.teleports - tele0;
+        plan->b[plan->nblocks - 1].frames = nf - start;
     }
+    plan->swaps = as.swaps;
+    plan->rep_changes = as.rep_changes;
+    plan->teleports = as.teleports;
     rpl_adapter_free(ad);
     if (st >= 0 && publish)
         publish(user, plan->nblocks);

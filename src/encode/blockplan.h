@@ -22,10 +22,14 @@ typedef struct rpl_plan_block {
     uint8_t weights; /**< RPL_BLCK_SEAMLESS: RPL_WEIGHTS_* */
     rpl_hierarchy h; /**< RPL_BLCK_OWN, RPL_BLCK_SEAMLESS: the block's hierarchy (owned, same
                           level sizes as the stream's); RPL_BLCK_STREAM: empty (the stream's) */
-    uint64_t swaps, rep_changes, teleports; /**< adaptation since the previous block began */
+    uint64_t swaps, rep_changes, teleports; /**< the adaptation's operations from the start
+                          of the previous block to this one's: what its transition or own
+                          hierarchy carries (0 for block 0) */
 } rpl_plan_block;
 
 typedef struct rpl_block_plan {
+    uint64_t swaps, rep_changes, teleports; /**< every operation the adaptation applied,
+                          those after the last block's start included */
     uint32_t nblocks;
     rpl_plan_block *b; /**< nblocks, in frame order, covering every frame once (the adaptive
                             plan allocates room for one block per frame at once, so the

@@ -495,12 +495,11 @@ int rpl_encode_anim(const rpl_anim *a, const rpl_encoder_params *params, uint8_t
         if (feed.status < 0 && diag && feed.diag.code)
             *diag = feed.diag;
     }
-    if (st >= 0 && stats)
-        for (uint32_t b = 0; b < feed.plan.nblocks; b++) {
-            stats->swaps += feed.plan.b[b].swaps;
-            stats->rep_changes += feed.plan.b[b].rep_changes;
-            stats->teleports += feed.plan.b[b].teleports;
-        }
+    if (st >= 0 && stats) {
+        stats->swaps = feed.plan.swaps;
+        stats->rep_changes = feed.plan.rep_changes;
+        stats->teleports = feed.plan.teleports;
+    }
     rpl_block_plan_free(&feed.plan);
     rpl_hierarchy_free(&h0);
     return st;
@@ -728,6 +727,14 @@ static int encode_feed(const rpl_anim *a, const rpl_encoder_params *params,
                 goto done;
             rpl_pyramid_analyze_quantized(&s->pd, &s->w, &q, dz, s->recf, s->qc, NULL);
             rpl_coef_model_set_reference(&s->ce.m, s->qc);
+        }
+        if (params->block_report) {
+            rpl_block_report r = {
+                .index = b, .first_frame = f0, .frames = cnt,
+                .random_access = !seamless, .own_hierarchy = pb->kind != RPL_BLCK_STREAM,
+                .swaps = pb->swaps, .rep_changes = pb->rep_changes, .teleports = pb->teleports,
+                .hierarchy_bytes = tb, .bytes = s->cw.size - indx_at - s->blocks[b].offset};
+            params->block_report(params->block_report_user, &r);
         }
     }
     /* the index: block offsets were taken relative to where it goes */
