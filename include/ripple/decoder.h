@@ -1,4 +1,4 @@
-/* ripple: the streaming .rpl decoder (codec v1, docs/bitstream.md).
+/* ripple: the streaming .rpl decoder (codec v2 and v1, docs/bitstream.md).
  *
  * Push-style: the caller owns the input and pushes it in pieces of any size (the result does
  * not depend on how the stream is split); the decoder writes each frame into a buffer the

@@ -1,4 +1,4 @@
-/* The coefficient context model of codec v1 and its frame decoder; see coefmodel.h. */
+/* The coefficient context model of codec v2 and its frame decoder; see coefmodel.h. */
 #include "common/coefmodel.h"
 
 #include <stdlib.h>

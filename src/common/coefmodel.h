@@ -1,4 +1,4 @@
-/* Internal: the context model of the quantised wavelet coefficients (codec v1,
+/* Internal: the context model of the quantised wavelet coefficients (codec v2,
  * docs/bitstream.md "FRAM payload"), shared by the encoder (src/encode/coefenc.c) and the
  * decoder (rpl_coef_decode_frame below).
  *

@@ -26,7 +26,7 @@ uint64_t rpl_pyramid_analyze_quantized(const rpl_pyramid *p, rpl_pyramid_work *w
                                        const rpl_quantizer *q, double deadzone,
                                        const float *xyz, int32_t *qc, double *recon);
 
-/** A band quantiser (codec v1, common/coefmodel.h bands): turns the count coefficients of
+/** A band quantiser (codec v2, common/coefmodel.h bands): turns the count coefficients of
  * band b, given as 3 * count values in units of their steps (u = value / step, the step of
  * their level and component), into 3 * count integers in [-RPL_QUANT_MAX, RPL_QUANT_MAX].
  * Called once per band, coarsest first; the encoder's coder decides and codes there. */

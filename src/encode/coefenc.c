@@ -1,4 +1,4 @@
-/* Rate-distortion optimised quantisation and coding of codec v1's coefficients; see
+/* Rate-distortion optimised quantisation and coding of codec v2's coefficients; see
  * coefenc.h. The decisions only change which integers are coded: the decoder reads them with
  * rpl_coef_decode_frame() whatever was decided. */
 #include "encode/coefenc.h"

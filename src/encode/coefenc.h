@@ -1,4 +1,4 @@
-/* Internal: the encoder's side of the coefficient coding of codec v1 (common/coefmodel.h):
+/* Internal: the encoder's side of the coefficient coding of codec v2 (common/coefmodel.h):
  * rate-distortion optimised quantisation and the per-band choice of the prediction mode, made while the closed-loop analysis runs (quant.h, rpl_pyramid_analyze_banded
  * calls rpl_coef_encode_band once per band) and coded at once into the frame's range coder.
  *

@@ -1,4 +1,4 @@
-/* The codec v1 encoder (include/ripple/encoder.h, docs/bitstream.md "Codec v1"). Symbol for
+/* The codec v2 encoder (include/ripple/encoder.h, docs/bitstream.md "Codec v2"). Symbol for
  * symbol what the decoder (src/decode/decoder.c) reads back: the same pyramids, the same
  * closed loop (common/quant.h), the same coefficient model (common/coefmodel.h). */
 #include <ripple/encoder.h>
