@@ -134,6 +134,19 @@ static size_t split_random(size_t i)
     return (rng >> 16) % 97 + ((rng >> 8) % 4 == 0 ? 300 : 0);
 }
 
+/* Stream data (n bytes, fed in pieces of split) decodes to exactly e's reconstruction. */
+static void decodes_to_recon(const encoded *e, const uint8_t *data, size_t n,
+                             size_t (*split)(size_t))
+{
+    uint32_t nv = e->a.mesh.nverts, nf = 0;
+    float *out = malloc(sizeof(float) * 3 * nv * e->a.nframes);
+    assert_non_null(out);
+    assert_int_equal(decode_split(data, n, nv, out, e->a.nframes, &nf, split, 1), RPL_END);
+    assert_int_equal(nf, e->a.nframes);
+    assert_memory_equal(out, e->recon, sizeof(float) * 3 * nv * e->a.nframes);
+    free(out);
+}
+
 /* Golden stream: codec v2 is frozen by tests/golden/sphere-v2.rpl (a 12 x 20 sphere, 6
  * frames, step 2e-3). The encoder must still write exactly those bytes, and they must decode
  * to the closed-loop reconstruction. Changing a byte of the format means a version bump and a
@@ -156,13 +169,7 @@ static void test_golden(void **state)
     if (n != e.size || memcmp(golden, e.data, n))
         fail_msg("the encoder no longer writes %s (%zu bytes now, %zu in the file): a format "
                  "change needs a version bump and a new golden stream", path, e.size, n);
-    uint32_t nv = e.a.mesh.nverts, nf = 0;
-    float *out = malloc(sizeof(float) * 3 * nv * e.a.nframes);
-    assert_non_null(out);
-    assert_int_equal(decode_split(golden, n, nv, out, e.a.nframes, &nf, split_all, 1), RPL_END);
-    assert_int_equal(nf, e.a.nframes);
-    assert_memory_equal(out, e.recon, sizeof(float) * 3 * nv * e.a.nframes);
-    free(out);
+    decodes_to_recon(&e, golden, n, split_all);
     free(golden);
     free(path);
     encoded_free(&e);
@@ -182,13 +189,7 @@ static void test_golden_v1(void **state)
     assert_int_equal(v1[RPL_HEADER_FIXED_SIZE], 1); /* really a v1 stream */
     encoded e;
     encode(&e, 1, 2e-3);
-    uint32_t nv = e.a.mesh.nverts, nf = 0;
-    float *out = malloc(sizeof(float) * 3 * nv * e.a.nframes);
-    assert_non_null(out);
-    assert_int_equal(decode_split(v1, n, nv, out, e.a.nframes, &nf, split_one, 1), RPL_END);
-    assert_int_equal(nf, e.a.nframes);
-    assert_memory_equal(out, e.recon, sizeof(float) * 3 * nv * e.a.nframes);
-    free(out);
+    decodes_to_recon(&e, v1, n, split_one);
     free(v1);
     free(path);
     encoded_free(&e);

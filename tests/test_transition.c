@@ -116,6 +116,22 @@ static void test_grid(void **state)
     check_pair(1);
 }
 
+/* Decodes a damaged payload: an error, or a hierarchy that passes rpl_hierarchy_validate(). */
+static void decode_hostile(const rpl_hierarchy *from, const uint8_t *buf, size_t n,
+                           unsigned *accepted, unsigned *refused)
+{
+    rpl_hierarchy h;
+    int st = rpl_transition_decode(from, buf, n, &h, NULL);
+    if (st == RPL_OK) {
+        assert_int_equal(rpl_hierarchy_validate(&h, NULL), RPL_OK);
+        rpl_hierarchy_free(&h);
+        ++*accepted;
+    } else {
+        assert_true(st == RPL_ERR_FORMAT || st == RPL_ERR_TRUNCATED);
+        ++*refused;
+    }
+}
+
 /* Every truncation and a flip of every byte (three patterns): an error, or a hierarchy that
  * passes rpl_hierarchy_validate(). */
 static void test_hostile(void **state)
@@ -129,33 +145,14 @@ static void test_hostile(void **state)
     uint8_t *c = malloc(n);
     assert_non_null(c);
     unsigned accepted = 0, refused = 0;
-    for (size_t len = 0; len < n; len++) {
-        rpl_hierarchy h;
-        int st = rpl_transition_decode(&P.h0, buf, len, &h, NULL);
-        if (st == RPL_OK) {
-            assert_int_equal(rpl_hierarchy_validate(&h, NULL), RPL_OK);
-            rpl_hierarchy_free(&h);
-            accepted++;
-        } else {
-            assert_true(st == RPL_ERR_FORMAT || st == RPL_ERR_TRUNCATED);
-            refused++;
-        }
-    }
+    for (size_t len = 0; len < n; len++)
+        decode_hostile(&P.h0, buf, len, &accepted, &refused);
     static const uint8_t pat[3] = {0x01, 0x80, 0xff};
     for (size_t i = 0; i < n; i++)
         for (int p = 0; p < 3; p++) {
             memcpy(c, buf, n);
             c[i] ^= pat[p];
-            rpl_hierarchy h;
-            int st = rpl_transition_decode(&P.h0, c, n, &h, NULL);
-            if (st == RPL_OK) {
-                assert_int_equal(rpl_hierarchy_validate(&h, NULL), RPL_OK);
-                rpl_hierarchy_free(&h);
-                accepted++;
-            } else {
-                assert_true(st == RPL_ERR_FORMAT || st == RPL_ERR_TRUNCATED);
-                refused++;
-            }
+            decode_hostile(&P.h0, c, n, &accepted, &refused);
         }
     print_message("# hostile: %u refused, %u accepted (valid)\n", refused, accepted);
     assert_true(refused > 0);
