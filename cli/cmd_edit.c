@@ -5,11 +5,12 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "common/container.h"
-#include "common/payload_hier.h"
+#include "decode/decoder_internal.h"
 #include "edit/editor.h"
 #include "edit/script.h"
+#include "encode/blockplan.h"
 #include "encode/decimate.h"
+#include "encode_opts.h"
 #include "io/atomic.h"
 #include "json.h"
 #include "options.h"
@@ -21,13 +22,15 @@ static const char edit_help[] =
     "Edits an animation in its multiresolution pyramid (editing mode): band gains\n"
     "(smoothing, enhancement), drags, brushes, embossing from PNG height images and\n"
     "constraints, each weighted per frame by its keys; the script format is in\n"
-    "docs/editing.md. IN is any animation ripple reads, or a .rpl stream (decoded, and its\n"
-    "own hierarchy used). OUT is an animation (.obj file / folder / pattern, .pc2, .mdd: the\n"
-    "connectivity goes beside a cache as for convert) or a .rpl stream (re-encoded with the\n"
-    "default settings). An animation's hierarchy is built on the reference frame (--frame,\n"
-    "--ratio, --min-vertices); the pyramid of each frame uses that frame's geometry (or its\n"
-    "segment's first frame, --basis-frames). Outputs are written to temporary files and\n"
-    "renamed when complete.\n"
+    "docs/editing.md. IN is any animation ripple reads, or a .rpl stream (decoded, and the\n"
+    "hierarchy of each of its blocks used for its frames). OUT is an animation (.obj file /\n"
+    "folder / pattern, .pc2, .mdd: the connectivity goes beside a cache as for convert) or a\n"
+    ".rpl stream (re-encoded with the default settings). An animation's hierarchy is built\n"
+    "on the reference frame (--frame, --ratio, --min-vertices), and with --hierarchy adaptive\n"
+    "adapted to every frame, a new block (hierarchy) where the adapted one wins, as the\n"
+    "encoder does; the pyramid of each frame uses its block's hierarchy and that frame's\n"
+    "geometry (or its segment's first frame, --basis-frames). Outputs are written to\n"
+    "temporary files and renamed when complete.\n"
     "\n"
     "options:\n" CLI_COMMON_HELP
     "  --script FILE       the JSON edit script (required)\n"
@@ -37,7 +40,88 @@ static const char edit_help[] =
     "  --frame F           reference frame of the hierarchy (default 0; not for .rpl input)\n"
     "  --ratio R           fraction of each level's vertices removed per level, in (0, 1)\n"
     "                      (default 0.75; not for .rpl input)\n"
-    "  --min-vertices N    coarsest level size bound (default 32; not for .rpl input)\n";
+    "  --min-vertices N    coarsest level size bound (default 32; not for .rpl input)\n"
+    "  --hierarchy H       static (default: one hierarchy) or adaptive (the time-varying\n"
+    "                      hierarchy of `ripple encode --hierarchy adaptive`, without\n"
+    "                      random-access blocks; needs --frame 0; not for .rpl input)\n"
+    "  --teleport on|off   adaptive: vertex teleportation (default on)\n"
+    "  --block-threshold T adaptive: a new block when the adapted hierarchy's quadric error\n"
+    "                      is below (1 - T) x the block's (0 <= T < 1, default 0.05)\n"
+    "  --min-block N       adaptive: the shortest block an adaptation starts (default 4)\n";
+
+/* The hierarchies of the edit, one per block (owned), and where each block starts. */
+typedef struct hier_list {
+    uint32_t n, cap;
+    uint32_t *first;
+    rpl_hierarchy *h;
+} hier_list;
+
+static void hier_list_free(hier_list *l)
+{
+    for (uint32_t i = 0; i < l->n; i++)
+        rpl_hierarchy_free(&l->h[i]);
+    free(l->first);
+    free(l->h);
+    memset(l, 0, sizeof *l);
+}
+
+/* Room for one more block; NULL when out of memory. */
+static rpl_hierarchy *hier_list_push(hier_list *l, uint32_t first)
+{
+    if (l->n == l->cap) {
+        const uint32_t cap = l->cap ? 2 * l->cap : 4;
+        uint32_t *nf = realloc(l->first, sizeof *nf * cap);
+        if (!nf)
+            return NULL;
+        l->first = nf;
+        rpl_hierarchy *nh = realloc(l->h, sizeof *nh * cap);
+        if (!nh)
+            return NULL;
+        l->h = nh;
+        l->cap = cap;
+    }
+    l->first[l->n] = first;
+    memset(&l->h[l->n], 0, sizeof l->h[l->n]);
+    return &l->h[l->n++];
+}
+
+/* Appends a copy of h (on the connectivity of mesh) as the block starting at frame first. */
+static int hier_list_copy(hier_list *l, uint32_t first, const rpl_hierarchy *h,
+                          const rpl_mesh *mesh, rpl_diag *d)
+{
+    uint8_t *buf = NULL;
+    size_t size = 0;
+    int st = rpl_hierarchy_serialize(h, &buf, &size);
+    if (st < 0)
+        return st;
+    rpl_hierarchy *dst = hier_list_push(l, first);
+    if (!dst) {
+        free(buf);
+        return RPL_ERR_NOMEM;
+    }
+    st = rpl_hierarchy_deserialize(dst, buf, size, mesh->tris, mesh->ntris, mesh->nverts, d);
+    free(buf);
+    if (st < 0)
+        l->n--; /* dst holds nothing on failure */
+    return st;
+}
+
+/* The hierarchy of the frame just decoded: a new block of l when it differs from the last
+ * one's (blocks on the same hierarchy, e.g. static random-access blocks, merge). *last is
+ * the first frame of the decoder block last seen (UINT32_MAX before any). */
+static int collect_hierarchy(hier_list *l, uint32_t *last, const rpl_decoder *dec,
+                             const rpl_mesh *mesh, rpl_diag *d)
+{
+    const rpl_hierarchy *h = NULL;
+    uint32_t first = 0;
+    int st = rpl_decoder_frame_hierarchy(dec, &h, &first);
+    if (st < 0 || first == *last)
+        return st;
+    *last = first;
+    if (l->n > 0 && rpl_hierarchy_equal(h, &l->h[l->n - 1]))
+        return RPL_OK;
+    return hier_list_copy(l, first, h, mesh, d);
+}
 
 enum {
     OPT_SCRIPT = OPT_FIRST_LOCAL,
@@ -48,9 +132,13 @@ enum {
     OPT_MIN_VERTICES,
 };
 
-/* Decodes a whole .rpl file into a (zeroed first). */
-static int load_rpl(rpl_anim *a, const char *path, const cli_common *c, rpl_diag *d)
+/* Decodes a whole .rpl file into a (zeroed first), and the hierarchy of each of its blocks
+ * into hl (empty first; consecutive blocks on one hierarchy are one entry). */
+static int load_rpl(rpl_anim *a, hier_list *hl, const char *path, const cli_common *c,
+                    rpl_diag *d)
 {
+    uint32_t last_block = UINT32_MAX;
+    int hier_error = 0;
     memset(a, 0, sizeof *a);
     FILE *f = fopen(path, "rb");
     if (!f) {
@@ -97,6 +185,11 @@ static int load_rpl(rpl_anim *a, const char *path, const cli_common *c, rpl_diag
                              : RPL_ERR_FORMAT;
             if (st == RPL_OK && nf < info.frames) {
                 nf++;
+                st = collect_hierarchy(hl, &last_block, dec, &a->mesh, d);
+                if (st < 0) {
+                    hier_error = 1;
+                    break;
+                }
                 continue;
             }
             if (st == RPL_OK)
@@ -134,7 +227,10 @@ static int load_rpl(rpl_anim *a, const char *path, const cli_common *c, rpl_diag
         stream_error = 1;
     }
     if (st < 0) {
-        if (stream_error)
+        if (hier_error)
+            ; /* d says (a copy failed: out of memory, or a decoder hierarchy that is not
+                 canonical, which would be a bug) */
+        else if (stream_error)
             snprintf(d->message, sizeof d->message, "%s: %s (%s)", path,
                      rpl_decoder_error_message(dec), rpl_strerror(st));
         else if (st == RPL_ERR_IO)
@@ -145,72 +241,24 @@ static int load_rpl(rpl_anim *a, const char *path, const cli_common *c, rpl_diag
     return st;
 }
 
-typedef struct hier_ctx {
-    const rpl_anim *a;
-    rpl_hierarchy *h;
-    int found;
-    rpl_diag *d;
-} hier_ctx;
-
-static int on_chunk(void *ctx, const rpl_container_chunk *c)
+/* The time-varying hierarchy of animation a from hl's only entry (frame 0's): the encoder's
+ * block plan (encode/blockplan.h) with ep's adaptive options and no random-access blocks
+ * (kint = the frame count); each later block's hierarchy is appended to hl (moved). */
+static int adaptive_blocks(hier_list *hl, const rpl_anim *a, const rpl_encoder_params *ep,
+                           rpl_diag *d)
 {
-    hier_ctx *x = ctx;
-    if (c->id != RPL_TAG_HIER || x->found)
-        return RPL_OK;
-    x->found = 1;
-    return rpl_payload_hier_read(x->h, c->payload, c->size, x->a->mesh.tris, x->a->mesh.ntris,
-                                 x->a->mesh.nverts, x->d);
-}
-
-/* The hierarchy a .rpl stream was coded with (its HIER chunk; the stream decoded already, so
- * it is valid), on the decoded connectivity of a. */
-static int stream_hierarchy(rpl_hierarchy *h, const char *path, const rpl_anim *a, rpl_diag *d)
-{
-    memset(h, 0, sizeof *h);
-    FILE *f = fopen(path, "rb");
-    if (!f) {
-        snprintf(d->message, sizeof d->message, "%s: cannot open: %s", path, strerror(errno));
-        return RPL_ERR_IO;
-    }
-    uint8_t *buf = NULL;
-    size_t size = 0, cap = 0;
-    int st = RPL_OK;
-    for (;;) {
-        if (size == cap) {
-            cap = cap ? 2 * cap : 1 << 16;
-            uint8_t *nb = realloc(buf, cap);
-            if (!nb) {
-                st = RPL_ERR_NOMEM;
-                break;
-            }
-            buf = nb;
-        }
-        size_t n = fread(buf + size, 1, cap - size, f);
-        size += n;
-        if (n == 0) {
-            if (ferror(f))
-                st = RPL_ERR_IO;
+    rpl_block_plan plan;
+    int st = rpl_block_plan_adaptive(&plan, a, &hl->h[0], a->nframes, ep, NULL, NULL, d);
+    for (uint32_t i = 1; st >= 0 && i < plan.nblocks; i++) {
+        rpl_hierarchy *h = hier_list_push(hl, plan.b[i].first_frame);
+        if (!h) {
+            st = RPL_ERR_NOMEM;
             break;
         }
+        *h = plan.b[i].h;
+        memset(&plan.b[i].h, 0, sizeof plan.b[i].h);
     }
-    fclose(f);
-    if (st >= 0) {
-        rpl_container_limits lim;
-        rpl_container_limits_default(&lim);
-        rpl_stream_header hdr;
-        rpl_diag cd;
-        rpl_diag_clear(&cd);
-        hier_ctx x = {a, h, 0, &cd};
-        st = rpl_container_parse(buf, size, &lim, &hdr, on_chunk, &x, &cd);
-        if (st >= 0 && !x.found)
-            st = RPL_ERR_FORMAT;
-        if (st < 0)
-            snprintf(d->message, sizeof d->message, "%.200s: its hierarchy: %.280s", path,
-                     cd.message[0] ? cd.message : rpl_strerror(st));
-    }
-    free(buf);
-    if (st < 0)
-        rpl_hierarchy_free(h);
+    rpl_block_plan_free(&plan);
     return st;
 }
 
@@ -273,11 +321,17 @@ int cmd_edit(int argc, char **argv)
         {"frame", required_argument, NULL, OPT_FRAME},
         {"ratio", required_argument, NULL, OPT_RATIO},
         {"min-vertices", required_argument, NULL, OPT_MIN_VERTICES},
+        {"hierarchy", required_argument, NULL, OPT_TUNE_HIER},
+        {"teleport", required_argument, NULL, OPT_TUNE_TELEPORT},
+        {"block-threshold", required_argument, NULL, OPT_TUNE_BTHRESH},
+        {"min-block", required_argument, NULL, OPT_TUNE_MINBLOCK},
         {NULL, 0, NULL, 0}};
     cli_common c;
     cli_common_init(&c);
     rpl_decimate_params dp;
     rpl_decimate_default_params(&dp);
+    rpl_encoder_params ep; /* the adaptive hierarchy's options, as `ripple encode` reads them */
+    rpl_encoder_default_params(&ep);
     const char *script = NULL;
     uint32_t window = 0, fpb = 1, ref_frame = 0;
     int opt;
@@ -300,6 +354,13 @@ int cmd_edit(int argc, char **argv)
         case OPT_FRAME:
             if (cli_parse_u32(optarg, &ref_frame))
                 return cli_usage_error("edit", "--frame needs a frame number, not '%s'", optarg);
+            continue;
+        case OPT_TUNE_HIER:
+        case OPT_TUNE_TELEPORT:
+        case OPT_TUNE_BTHRESH:
+        case OPT_TUNE_MINBLOCK:
+            if (cli_encode_tuning_option("edit", opt, optarg, &ep) != 1)
+                return EXIT_USAGE;
             continue;
         case OPT_RATIO:
             dp.remove_fraction = strtod(optarg, &end);
@@ -327,14 +388,23 @@ int cmd_edit(int argc, char **argv)
     if (!script)
         return cli_usage_error("edit", "no edit script: give --script EDITS.json");
     const char *in = argv[optind];
+    const int adaptive = ep.hierarchy == RPL_HIERARCHY_ADAPTIVE;
+    if (adaptive && cli_has_ext(in, ".rpl"))
+        return cli_usage_error("edit", "--hierarchy adaptive is for animation inputs: a .rpl "
+                               "stream's own block hierarchies are used");
+    /* the adapter locks vertices from frame 0, the frame the hierarchy must be built on */
+    if (adaptive && ref_frame != 0)
+        return cli_usage_error("edit", "--hierarchy adaptive builds the hierarchy on frame 0, "
+                               "not --frame %u", ref_frame);
 
     rpl_diag d;
     rpl_diag_clear(&d);
     rpl_anim a, e;
     memset(&a, 0, sizeof a);
     memset(&e, 0, sizeof e);
-    rpl_hierarchy h;
-    memset(&h, 0, sizeof h);
+    hier_list hl;
+    memset(&hl, 0, sizeof hl);
+    rpl_edit_block *blk = NULL;
     rpl_edit_blocks b;
     memset(&b, 0, sizeof b);
     rpl_editor ed;
@@ -351,7 +421,7 @@ int cmd_edit(int argc, char **argv)
     if (st < 0)
         goto done;
     if (cli_has_ext(in, ".rpl")) {
-        st = load_rpl(&a, in, &c, &d);
+        st = load_rpl(&a, &hl, in, &c, &d);
     } else {
         rpl_read_opts ro = cli_read_opts(&c);
         rpl_reader *r = NULL;
@@ -374,15 +444,33 @@ int cmd_edit(int argc, char **argv)
     const uint32_t nv = a.mesh.nverts;
     const size_t n3 = 3 * (size_t)nv;
     double t0 = cli_now();
-    /* a stream's own hierarchy; an animation's is built on the reference frame */
-    st = cli_has_ext(in, ".rpl")
-             ? stream_hierarchy(&h, in, &a, &d)
-             : rpl_decimate(&h, a.mesh.tris, a.mesh.ntris, nv, a.frames + n3 * ref_frame, &dp,
-                            NULL, &d);
+    /* a stream's block hierarchies were collected while decoding; an animation's is built on
+     * the reference frame, and adapted when asked (blocks where the adapted one wins) */
+    if (!cli_has_ext(in, ".rpl")) {
+        rpl_hierarchy *h0 = hier_list_push(&hl, 0);
+        st = h0 ? rpl_decimate(h0, a.mesh.tris, a.mesh.ntris, nv, a.frames + n3 * ref_frame,
+                               &dp, NULL, &d)
+                : RPL_ERR_NOMEM;
+        if (st < 0 && h0)
+            hl.n--;
+        if (st >= 0 && adaptive)
+            st = adaptive_blocks(&hl, &a, &ep, &d);
+    } else if (hl.n == 0) {
+        st = RPL_ERR_FORMAT; /* a decoded stream has frames, each on a hierarchy */
+    }
     if (st < 0)
         goto done;
-    rpl_edit_block blk = {0, &h};
-    st = rpl_edit_blocks_init(&b, &blk, 1, fpb, a.frames, nv, a.nframes, 2 * window + 2, NULL);
+    blk = malloc(sizeof *blk * hl.n);
+    if (!blk) {
+        st = RPL_ERR_NOMEM;
+        goto done;
+    }
+    for (uint32_t i = 0; i < hl.n; i++) {
+        blk[i].first = hl.first[i];
+        blk[i].h = &hl.h[i];
+    }
+    st = rpl_edit_blocks_init(&b, blk, hl.n, fpb, a.frames, nv, a.nframes, 2 * window + 2,
+                              NULL);
     if (st >= 0)
         st = rpl_editor_init(&ed, &a.mesh, a.frames, a.nframes, rpl_edit_blocks_provider(&b));
     if (st < 0)
@@ -438,7 +526,9 @@ int cmd_edit(int argc, char **argv)
         json_string(&j, "script", script);
         json_uint(&j, "vertices", nv);
         json_uint(&j, "frames", a.nframes);
-        json_uint(&j, "levels", h.nlevels);
+        json_uint(&j, "levels", hl.h[0].nlevels);
+        json_string(&j, "hierarchy", adaptive ? "adaptive" : "static");
+        json_uint(&j, "blocks", hl.n);
         json_uint(&j, "bands", s.nbands);
         json_uint(&j, "replicator_groups", s.ngroups);
         json_uint(&j, "constraints", s.ncons);
@@ -449,10 +539,11 @@ int cmd_edit(int argc, char **argv)
         json_double(&j, "ms_per_frame", 1e3 * (t2 - t1) / a.nframes);
         json_end(&j);
     } else if (!c.quiet) {
-        fprintf(stderr, "ripple edit: %s -> %s: %u frames of %u vertices, %u levels; %u band, "
-                "%u replicator, %u constraint edits; basis smoothing %u (%.2f bases per frame); "
-                "%.2f ms per frame\n", in, c.output, a.nframes, nv, h.nlevels, s.nbands,
-                s.ngroups, s.ncons, window, mean_bases, 1e3 * (t2 - t1) / a.nframes);
+        fprintf(stderr, "ripple edit: %s -> %s: %u frames of %u vertices, %u levels, %u "
+                "hierarch%s; %u band, %u replicator, %u constraint edits; basis smoothing %u "
+                "(%.2f bases per frame); %.2f ms per frame\n", in, c.output, a.nframes, nv,
+                hl.h[0].nlevels, hl.n, hl.n == 1 ? "y" : "ies", s.nbands, s.ngroups, s.ncons,
+                window, mean_bases, 1e3 * (t2 - t1) / a.nframes);
     }
 done:
     free(out);
@@ -460,7 +551,8 @@ done:
     rpl_edit_set_free(&s);
     rpl_editor_free(&ed);
     rpl_edit_blocks_free(&b);
-    rpl_hierarchy_free(&h);
+    free(blk);
+    hier_list_free(&hl);
     rpl_anim_free(&a);
     if (st < 0)
         return cli_report("edit", st, &d);

@@ -611,6 +611,27 @@ int rpl_decoder_push(rpl_decoder *d, rpl_in_buffer *in)
     return RPL_OK;
 }
 
+int rpl_decoder_frame_hierarchy(const rpl_decoder *d, const rpl_hierarchy **h,
+                                uint32_t *first_frame)
+{
+    if (!d || !h)
+        return RPL_ERR_INVALID_ARG;
+    if (d->err)
+        return d->err;
+    if (d->frames_done == 0 || !d->cur || !d->blocks)
+        return RPL_ERR_INVALID_ARG;
+    /* push stops at each decoded frame (ready), so no BLCK chunk has been read since the
+     * last one: cur is still its block's. d->block moved on if that frame ended its block. */
+    const uint32_t f = d->frames_done - 1;
+    uint32_t b = d->block < d->cb.blocks ? d->block : d->cb.blocks - 1;
+    while (b > 0 && d->blocks[b].first_frame > f)
+        b--;
+    *h = d->cur;
+    if (first_frame)
+        *first_frame = d->blocks[b].first_frame;
+    return RPL_OK;
+}
+
 int rpl_decoder_get_info(const rpl_decoder *d, rpl_decoder_info *info)
 {
     if (!d || !info)

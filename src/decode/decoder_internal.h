@@ -1,5 +1,7 @@
-/* Internal (not installed): a measurement hook of the decoder for bench/bench_symbols.c,
- * which compares the range coder with zstd on the codec's real symbols. */
+/* Internal (not installed): read-only hooks into the decoder: the symbols of every frame
+ * (bench/bench_symbols.c compares the range coder with zstd on them) and the hierarchy each
+ * frame was coded on (`ripple edit` of a .rpl edits with every block's hierarchy). Neither
+ * changes what the decoder decodes. */
 #ifndef RPL_DECODE_DECODER_INTERNAL_H
 #define RPL_DECODE_DECODER_INTERNAL_H
 
@@ -7,6 +9,8 @@
 #include <stdint.h>
 
 #include <ripple/decoder.h>
+
+#include "common/hierarchy.h"
 
 /** Called after each decoded frame with its n coded residuals (common/coefmodel.h) and the
  * size of its range-coder payload. */
@@ -16,5 +20,18 @@ typedef void (*rpl_symbol_sink)(void *user, uint32_t frame, int iframe, const in
 /** Installs fn once the HIER chunk has been read (stage INDX or later); allocates the
  * residual buffer. RPL_OK, RPL_ERR_INVALID_ARG (too early, twice), RPL_ERR_NOMEM. */
 int rpl_decoder_set_symbol_sink(rpl_decoder *d, rpl_symbol_sink fn, void *user);
+
+/** The hierarchy the last decoded frame (handed out or skipped after a seek) was coded on:
+ * the HIER chunk's, or its block's own (RPL_BLCK_OWN, RPL_BLCK_SEAMLESS), in *h, and the
+ * first frame of that frame's block in *first_frame (may be NULL). *h is the decoder's (not
+ * a copy): valid until the next rpl_decoder_push(), rpl_decoder_seek() or destroy, since a
+ * BLCK chunk read by a push may replace it; copy it (rpl_hierarchy_serialize()) to keep it.
+ * Consecutive blocks on the HIER hierarchy give the same pointer; two own blocks may give
+ * the same pointer to different hierarchies (compare first_frame, or the contents).
+ * After a seek, ask only once a frame has been decoded again (before, the answer is the
+ * block that was current before the seek). Thread safety: as the decoder's.
+ * RPL_OK; RPL_ERR_INVALID_ARG (NULL d or h, or no frame decoded yet); the sticky error. */
+int rpl_decoder_frame_hierarchy(const rpl_decoder *d, const rpl_hierarchy **h,
+                                uint32_t *first_frame);
 
 #endif
