@@ -164,11 +164,69 @@ static void test_edit_errors(void **state)
     assert_int_equal(run("edit grid.pc2 -o keep.pc2 --script smooth.json -f"), 0);
 }
 
+/* The "blocks" number of the last --json report. */
+static unsigned long json_blocks(void)
+{
+    const char *m = strstr(out_text, "\"blocks\":");
+    assert_non_null(m);
+    return strtoul(m + strlen("\"blocks\":"), NULL, 10);
+}
+
+/* The time-varying hierarchy: an animation edited with --hierarchy adaptive, and a stream
+ * encoded with it, whose every block hierarchy the edit of the .rpl uses. */
+static void test_edit_adaptive(void **state)
+{
+    (void)state;
+    rpl_anim a;
+    assert_int_equal(synth_morph(&a, 12, 24, 16), RPL_OK);
+    char *p = test_join(dir, "morph.pc2"), *m = test_join(dir, "morph.obj");
+    rpl_write_opts wo;
+    memset(&wo, 0, sizeof wo);
+    rpl_diag d;
+    rpl_diag_clear(&d);
+    assert_int_equal(rpl_anim_save(&a, p, &wo, &d), RPL_OK);
+    assert_int_equal(rpl_obj_write_mesh(m, &a.mesh, a.frames, 1, &d), RPL_OK);
+    free(p);
+    free(m);
+    rpl_anim_free(&a);
+    assert_int_equal(run("edit morph.pc2 -o ad.pc2 --script smooth.json --hierarchy adaptive "
+                         "--block-threshold 0.001 --min-block 2 --basis-smoothing 2 --json"),
+                     0);
+    assert_true(json_blocks() > 1);
+    assert_non_null(strstr(out_text, "\"hierarchy\":\"adaptive\""));
+    assert_int_equal(run("edit morph.pc2 -o ad_id.pc2 --script identity.json --hierarchy "
+                         "adaptive --teleport off --block-threshold 0.001 --min-block 2"), 0);
+    assert_int_equal(run("eval morph.pc2 ad_id.pc2 --json"), 0);
+    const char *e = strstr(out_text, "\"max_error\":");
+    assert_non_null(e);
+    assert_true(strtod(e + strlen("\"max_error\":"), NULL) < 1e-6);
+    assert_int_equal(run("encode morph.pc2 -o ad.rpl --hierarchy adaptive --block-threshold "
+                         "0.001 --min-block 2"), 0);
+    assert_int_equal(run("edit ad.rpl -o ad_rpl.pc2 --script smooth.json --json"), 0);
+    assert_true(json_blocks() > 1);
+    /* a static stream: one hierarchy however many random-access blocks */
+    assert_int_equal(run("encode morph.pc2 -o st.rpl --keyframe-interval 4"), 0);
+    assert_int_equal(run("edit st.rpl -o st_rpl.pc2 --script smooth.json --json"), 0);
+    assert_int_equal(json_blocks(), 1);
+    /* usage errors */
+    assert_int_equal(run("edit ad.rpl -o x.pc2 --script smooth.json --hierarchy adaptive"), 2);
+    assert_non_null(strstr(err_text, "--hierarchy adaptive"));
+    assert_int_equal(run("edit morph.pc2 -o x.pc2 --script smooth.json --hierarchy adaptive "
+                         "--frame 3"), 2);
+    assert_non_null(strstr(err_text, "--frame 3"));
+    assert_int_equal(run("edit morph.pc2 -o x.pc2 --script smooth.json --hierarchy wobbly"), 2);
+    assert_non_null(strstr(err_text, "wobbly"));
+    assert_int_equal(run("edit morph.pc2 -o x.pc2 --script smooth.json --block-threshold 1"),
+                     2);
+    assert_false(exists("x.pc2"));
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_edit_runs),
         cmocka_unit_test(test_edit_errors),
+        cmocka_unit_test(test_edit_adaptive),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }

@@ -13,6 +13,7 @@
 #include <string.h>
 
 #include "edit/editor.h"
+#include "encode/blockplan.h"
 #include "encode/decimate.h"
 #include "support.h"
 #include "synth.h"
@@ -58,6 +59,7 @@ typedef struct fx {
     rpl_anim a;
     rpl_hierarchy h[2];
     int nh;
+    rpl_block_plan plan; /**< setup_adaptive: the time-varying hierarchy's blocks */
     rpl_edit_blocks b;
     rpl_editor ed;
     double *out;
@@ -98,8 +100,42 @@ static void setup_fx(fx *x, uint32_t fpb, uint32_t switch_at)
     assert_non_null(x->out);
 }
 
+/* The time-varying hierarchy (paper §3.2, §3.4) as `ripple edit --hierarchy adaptive` builds
+ * it: h[0] from frame 0 adapted over the frames, a block wherever the adapted hierarchy beats
+ * the block's by threshold (blocks of at least min_block frames, no random-access blocks). */
+static void setup_adaptive(fx *x, uint32_t fpb, double threshold, uint32_t min_block)
+{
+    hier(&x->h[0], &x->a, 0, 0.75);
+    x->nh = 1;
+    rpl_encoder_params ep;
+    rpl_encoder_default_params(&ep);
+    ep.hierarchy = RPL_HIERARCHY_ADAPTIVE;
+    ep.block_threshold = threshold;
+    ep.min_block = min_block;
+    rpl_diag d;
+    rpl_diag_clear(&d);
+    if (rpl_block_plan_adaptive(&x->plan, &x->a, &x->h[0], x->a.nframes, &ep, NULL, NULL, &d))
+        fail_msg("block plan: %s", d.message);
+    rpl_edit_block *blocks = malloc(sizeof *blocks * x->plan.nblocks);
+    assert_non_null(blocks);
+    for (uint32_t i = 0; i < x->plan.nblocks; i++) {
+        blocks[i].first = x->plan.b[i].first_frame;
+        blocks[i].h = i ? &x->plan.b[i].h : &x->h[0]; /* block 0: the stream's (h[0]) */
+    }
+    assert_int_equal(rpl_edit_blocks_init(&x->b, blocks, x->plan.nblocks, fpb, x->a.frames,
+                                          x->a.mesh.nverts, x->a.nframes, 8, NULL),
+                     RPL_OK);
+    free(blocks);
+    assert_int_equal(rpl_editor_init(&x->ed, &x->a.mesh, x->a.frames, x->a.nframes,
+                                     rpl_edit_blocks_provider(&x->b)),
+                     RPL_OK);
+    x->out = malloc(sizeof(double) * 3 * x->a.mesh.nverts * x->a.nframes);
+    assert_non_null(x->out);
+}
+
 static void free_fx(fx *x)
 {
+    rpl_block_plan_free(&x->plan);
     rpl_editor_free(&x->ed);
     rpl_edit_blocks_free(&x->b);
     for (int i = 0; i < x->nh; i++)
@@ -433,6 +469,73 @@ static void test_basis_smoothing(void **state)
     free_fx(&x);
 }
 
+/* The adapted hierarchy of a morph (a sphere stretching into a bumpy, elongated shape)
+ * changes every few frames; with one basis per block, a low-pass edit jumps where the
+ * hierarchy does, and basis smoothing over the blocks in the window spreads the jump. */
+static void test_adaptive_basis_smoothing(void **state)
+{
+    (void)state;
+    fx x;
+    memset(&x, 0, sizeof x);
+    assert_int_equal(synth_morph(&x.a, 12, 24, 24), RPL_OK);
+    setup_adaptive(&x, 0, 0.001, 2);
+    print_message("# adaptive hierarchy of the morph: %u blocks over %u frames\n",
+                  x.plan.nblocks, x.a.nframes);
+    assert_true(x.plan.nblocks > 2);
+    rpl_edit_set s;
+    rpl_edit_set_init(&s);
+    double g[3] = {0, 0.5, 2};
+    rpl_edit_band b;
+    memset(&b, 0, sizeof b);
+    b.nlevels = 3;
+    b.gain_n = g;
+    b.gain_t = g;
+    assert_int_equal(rpl_edit_set_add_band(&s, &b), RPL_OK);
+    run_all(&x, &s, 0, NULL);
+    const double j0 = second_diff(&x);
+    double nb;
+    run_all(&x, &s, 3, &nb);
+    const double j3 = second_diff(&x);
+    print_message("# temporal second difference of the edit: %.4g without, %.4g with basis "
+                  "smoothing (window 3, %.3f bases per frame)\n", j0, j3, nb);
+    assert_true(j3 < 0.5 * j0);
+    assert_true(nb > 1.0);
+    rpl_edit_set_free(&s);
+    free_fx(&x);
+}
+
+/* Identity filters on the time-varying hierarchy reproduce the input, with one pyramid per
+ * frame or per block, with and without basis smoothing (every pass is exact). */
+static void test_adaptive_identity(void **state)
+{
+    (void)state;
+    for (uint32_t fpb = 0; fpb < 2; fpb++) {
+        fx x;
+        memset(&x, 0, sizeof x);
+        assert_int_equal(synth_morph(&x.a, 12, 24, 16), RPL_OK);
+        setup_adaptive(&x, fpb, 0.001, 2);
+        assert_true(x.plan.nblocks > 1);
+        rpl_edit_set s;
+        rpl_edit_set_init(&s);
+        rpl_edit_band b;
+        memset(&b, 0, sizeof b);
+        double ones[3] = {1, 1, 1};
+        b.nlevels = 3;
+        b.gain_n = ones;
+        b.gain_t = ones;
+        assert_int_equal(rpl_edit_set_add_band(&s, &b), RPL_OK);
+        const double diag = bbox_diag(&x.a);
+        run_all(&x, &s, 0, NULL);
+        assert_true(max_err(&x) < 1e-6 * diag);
+        double nb;
+        run_all(&x, &s, 3, &nb);
+        assert_true(max_err(&x) < 1e-6 * diag);
+        assert_true(nb > 1.0);
+        rpl_edit_set_free(&s);
+        free_fx(&x);
+    }
+}
+
 /* Every real sequence (../shared/data; skipped without it), first 8 frames: identity with
  * and without basis smoothing reproduces them to 1e-6 of the diagonal; a hard constraint on
  * the middle vertex at the top level is exact. */
@@ -684,6 +787,8 @@ int main(void)
         cmocka_unit_test(test_band_gains),
         cmocka_unit_test(test_drag),
         cmocka_unit_test(test_basis_smoothing),
+        cmocka_unit_test(test_adaptive_basis_smoothing),
+        cmocka_unit_test(test_adaptive_identity),
         cmocka_unit_test(test_semantics),
         cmocka_unit_test(test_real_sequences),
 #ifdef RPL_HAVE_EDIT_SCRIPT
