@@ -8,8 +8,8 @@
  * smoothing uses only once per window.
  *
  * rpl_edit_blocks is the provider of this module: a sequence cut into blocks, each with its
- * hierarchy (one for the whole sequence today; per block when time-varying hierarchies
- * arrive), further cut every frames_per_basis frames; the basis of frame f is its block's
+ * hierarchy (one for a static hierarchy; the time-varying hierarchy's blocks, or a stream's,
+ * in `ripple edit`), further cut every frames_per_basis frames; the basis of frame f is its block's
  * hierarchy with the geometry of the first frame of f's segment as reference. Pyramids are
  * built on demand and kept in a small least-recently-used cache.
  *
