@@ -5,7 +5,8 @@
  * error offset lies in the input, the message is not empty); the info never exceeds the
  * limits and its triangles index real vertices; decoded coordinates are finite; no more frames
  * than the stream announces, and exactly that many when it ends with RPL_END; bytes pushed
- * after END are RPL_ERR_FORMAT.
+ * after END are RPL_ERR_FORMAT; after each frame the hierarchy hook (decode/decoder_internal.h)
+ * names a hierarchy of the mesh and a block start <= the frame.
  * Seed corpus (fuzz/corpus/decode/): small valid streams (grid, sphere, two components, a
  * one-level grid, one frame) and truncations of them.
  * fuzz_decode_stream.c includes this file (with FUZZ_DECODE_NO_MAIN) for dec_run(). */
@@ -14,6 +15,8 @@
 #include <math.h>
 
 #include <ripple/decoder.h>
+
+#include "decode/decoder_internal.h"
 
 #define FUZZ_MAX_VERTICES 2048u
 #define FUZZ_MAX_TRIANGLES 4096u
@@ -87,6 +90,11 @@ static void dec_run(const uint8_t *s, size_t n, const uint8_t *splits, dec_resul
                 for (size_t i = 0; i < 3 * (size_t)r->nv; i++)
                     FUZZ_CHECK(isfinite(frame[i]));
                 memcpy(r->out + 3 * (size_t)r->nv * r->frames, frame, cap);
+                const rpl_hierarchy *fh = NULL;
+                uint32_t first = UINT32_MAX;
+                FUZZ_CHECK(rpl_decoder_frame_hierarchy(d, &fh, &first) == RPL_OK);
+                FUZZ_CHECK(fh && fh->nlevels >= 1 && fh->levels[0].nverts == r->nv);
+                FUZZ_CHECK(first <= r->frames);
                 r->frames++;
                 continue;
             }

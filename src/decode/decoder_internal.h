@@ -21,7 +21,8 @@ typedef void (*rpl_symbol_sink)(void *user, uint32_t frame, int iframe, const in
  * residual buffer. RPL_OK, RPL_ERR_INVALID_ARG (too early, twice), RPL_ERR_NOMEM. */
 int rpl_decoder_set_symbol_sink(rpl_decoder *d, rpl_symbol_sink fn, void *user);
 
-/** The hierarchy the last decoded frame (handed out or skipped after a seek) was coded on:
+/** The hierarchy the last frame the decoder decoded (the one waiting to be read after a push
+ * returned, else the last one read or skipped after a seek) was coded on:
  * the HIER chunk's, or its block's own (RPL_BLCK_OWN, RPL_BLCK_SEAMLESS), in *h, and the
  * first frame of that frame's block in *first_frame (may be NULL). *h is the decoder's (not
  * a copy): valid until the next rpl_decoder_push(), rpl_decoder_seek() or destroy, since a
