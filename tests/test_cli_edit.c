@@ -193,6 +193,7 @@ static void test_edit_adaptive(void **state)
                          "--block-threshold 0.001 --min-block 2 --basis-smoothing 2 --json"),
                      0);
     assert_true(json_blocks() > 1);
+    const unsigned long planned = json_blocks();
     assert_non_null(strstr(out_text, "\"hierarchy\":\"adaptive\""));
     assert_int_equal(run("edit morph.pc2 -o ad_id.pc2 --script identity.json --hierarchy "
                          "adaptive --teleport off --block-threshold 0.001 --min-block 2"), 0);
@@ -203,6 +204,12 @@ static void test_edit_adaptive(void **state)
     assert_int_equal(run("encode morph.pc2 -o ad.rpl --hierarchy adaptive --block-threshold "
                          "0.001 --min-block 2"), 0);
     assert_int_equal(run("edit ad.rpl -o ad_rpl.pc2 --script smooth.json --json"), 0);
+    /* the stream's blocks are the same plan's (same hierarchy from frame 0, same options) */
+    assert_int_equal(json_blocks(), planned);
+    /* random-access blocks with their own hierarchies, seamless ones between */
+    assert_int_equal(run("encode morph.pc2 -o ad_k.rpl --hierarchy adaptive --block-threshold "
+                         "0.001 --min-block 2 --keyframe-interval 6"), 0);
+    assert_int_equal(run("edit ad_k.rpl -o ad_k.pc2 --script smooth.json --json"), 0);
     assert_true(json_blocks() > 1);
     /* a static stream: one hierarchy however many random-access blocks */
     assert_int_equal(run("encode morph.pc2 -o st.rpl --keyframe-interval 4"), 0);
