@@ -332,6 +332,7 @@ int cmd_edit(int argc, char **argv)
     rpl_decimate_default_params(&dp);
     rpl_encoder_params ep; /* the adaptive hierarchy's options, as `ripple encode` reads them */
     rpl_encoder_default_params(&ep);
+    const char *adapt_opt = NULL; /* an adaptive-only option given (checked after parsing) */
     const char *script = NULL;
     uint32_t window = 0, fpb = 1, ref_frame = 0;
     int opt;
@@ -361,6 +362,10 @@ int cmd_edit(int argc, char **argv)
         case OPT_TUNE_MINBLOCK:
             if (cli_encode_tuning_option("edit", opt, optarg, &ep) != 1)
                 return EXIT_USAGE;
+            if (opt != OPT_TUNE_HIER)
+                adapt_opt = opt == OPT_TUNE_TELEPORT ? "--teleport"
+                            : opt == OPT_TUNE_BTHRESH ? "--block-threshold"
+                                                      : "--min-block";
             continue;
         case OPT_RATIO:
             dp.remove_fraction = strtod(optarg, &end);
@@ -389,6 +394,8 @@ int cmd_edit(int argc, char **argv)
         return cli_usage_error("edit", "no edit script: give --script EDITS.json");
     const char *in = argv[optind];
     const int adaptive = ep.hierarchy == RPL_HIERARCHY_ADAPTIVE;
+    if (adapt_opt && !adaptive)
+        return cli_usage_error("edit", "%s is for --hierarchy adaptive", adapt_opt);
     if (adaptive && cli_has_ext(in, ".rpl"))
         return cli_usage_error("edit", "--hierarchy adaptive is for animation inputs: a .rpl "
                                "stream's own block hierarchies are used");

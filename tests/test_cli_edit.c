@@ -225,6 +225,8 @@ static void test_edit_adaptive(void **state)
     assert_non_null(strstr(err_text, "wobbly"));
     assert_int_equal(run("edit morph.pc2 -o x.pc2 --script smooth.json --block-threshold 1"),
                      2);
+    assert_int_equal(run("edit morph.pc2 -o x.pc2 --script smooth.json --teleport off"), 2);
+    assert_non_null(strstr(err_text, "--teleport is for --hierarchy adaptive"));
     assert_false(exists("x.pc2"));
 }
 
