@@ -6,8 +6,9 @@
  * random-access blocks every keyframe_interval frames start with an I-frame coded with
  * geometry-free weights at a finer step, whose decoded geometry gives the block's relaxation
  * weights; adaptive blocks in between start where the adapted hierarchy beats the block's,
- * carry the transition (the coded hierarchy difference) and take their weights from the
- * last decoded frame (seamless) or start with an I-frame; the other frames code their
+ * carry the transition (the coded hierarchy difference) and either continue seamlessly
+ * (P-frames, the last decoded frame re-analysed in the new hierarchy as the prediction) or
+ * start with an I-frame; the other frames code their
  * closed-loop quantised wavelet coefficients per band either intra or as the delta from the
  * previous frame, with rate-distortion optimised quantisation and a context-adaptive binary
  * range coder. A streaming (frame-by-frame) encoder comes later.
@@ -124,8 +125,8 @@ typedef struct rpl_encoder_params {
     void *block_report_user;
     /** The time-varying hierarchy (RPL_HIERARCHY_*). Default RPL_HIERARCHY_STATIC. */
     uint8_t hierarchy;
-    /** Adaptive: vertex teleportation on (1, default) or off (0: about twice as fast to
-     * encode; little loss without strong tangential stretch). */
+    /** Adaptive: vertex teleportation on (1, default) or off (0: faster to encode;
+     * docs/results.md measures both). */
     uint8_t teleport;
     /** Adaptive: how blocks that are not random-access points start (RPL_BLOCK_START_*).
      * Default RPL_BLOCK_START_SEAMLESS. */
@@ -137,8 +138,10 @@ typedef struct rpl_encoder_params {
     /** Adaptive: the shortest block (frames) an adaptation may start (>= 1; default 4);
      * random-access blocks are not affected. */
     uint32_t min_block;
-    /** Worker threads (0: the machine's cores, default 1). The output is the same bytes for
-     * any count. */
+    /** Worker threads (0: the machine's cores, default 1). With 2 or more, the adaptive
+     * hierarchy is planned on a second thread while the calling thread codes (at most 2 are
+     * used; the static hierarchy uses 1). The output is the same bytes for any count; the
+     * callbacks are always called from the calling thread. */
     uint32_t threads;
     /** Optional NUL-terminated UTF-8 text stored in the stream's `meta` chunk (at most
      * RPL_ENCODER_MAX_METADATA bytes; decoders that do not want it skip it): e.g.
@@ -229,9 +232,13 @@ RPL_API void rpl_encoder_default_params(rpl_encoder_params *p);
  *         max_deviation or rate-control target, two targets, an empty animation),
  *         RPL_ERR_LIMIT, RPL_ERR_NONFINITE, RPL_ERR_RANGE (a triangle index >= nverts, or a
  *         rate-control target this input cannot reach), RPL_ERR_NOMEM.
- * Deterministic: the same input and parameters give the same bytes on every build.
- * Allocates working memory linear in the mesh size plus the output; frees it before
- * returning. Thread-safe (no shared state; a and params are only read). */
+ *         Bad hierarchy options (hierarchy, teleport, block_start, block_threshold,
+ *         min_block, threads) are RPL_ERR_INVALID_ARG.
+ * Deterministic: the same input and parameters give the same bytes on every build and for
+ * any thread count. Allocates working memory linear in the mesh size plus the output (the
+ * adaptive hierarchy: plus one hierarchy per block until the call returns); frees it before
+ * returning. Thread-safe (no shared state; a and params are only read); with threads >= 2
+ * and the adaptive hierarchy it starts one thread and joins it before returning. */
 RPL_API int rpl_encode_anim(const struct rpl_anim *a, const rpl_encoder_params *params,
                             uint8_t **out, size_t *size, rpl_encode_stats *stats,
                             rpl_diag *diag);
