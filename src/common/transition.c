@@ -39,6 +39,12 @@ static uint32_t code_uint(const rpl_tr_coder *io, rpl_rc_prob ctx[33], uint32_t 
     return r < NONE ? (uint32_t)r : NONE;
 }
 
+static int cmp_u32(const void *a, const void *b)
+{
+    uint32_t x = *(const uint32_t *)a, y = *(const uint32_t *)b;
+    return (x > y) - (x < y);
+}
+
 static unsigned bit_length(uint32_t v)
 {
     unsigned n = 0;
@@ -240,23 +246,21 @@ static int code_level(const rpl_hierarchy *from, const rpl_hierarchy *to,
                 s->lab[x] = pr;
                 continue;
             }
-            /* candidates: distinct neighbour clusters other than pr, increasing (insertion
-             * sort in place in cnt: valences are small) */
+            /* candidates: distinct neighbour clusters other than pr, increasing (sorted
+             * with qsort: a hostile mesh may give one vertex any valence) */
             uint32_t *cand = s->cnt, ncand = 0;
             for (uint32_t e = s->off[x]; e < s->off[x + 1]; e++) {
                 uint32_t y = s->adj[e];
                 uint32_t c = s->isrep[y] ? y : y < x ? s->lab[y] : s->pred[y];
-                if (c == NONE || c == pr)
-                    continue;
-                uint32_t i = ncand;
-                while (i > 0 && cand[i - 1] > c)
-                    i--;
-                if (i > 0 && cand[i - 1] == c)
-                    continue;
-                memmove(cand + i + 1, cand + i, sizeof(uint32_t) * (ncand - i));
-                cand[i] = c;
-                ncand++;
+                if (c != NONE && c != pr)
+                    cand[ncand++] = c;
             }
+            qsort(cand, ncand, sizeof *cand, cmp_u32);
+            uint32_t nd = 0;
+            for (uint32_t i = 0; i < ncand; i++)
+                if (!nd || cand[nd - 1] != cand[i])
+                    cand[nd++] = cand[i];
+            ncand = nd;
             uint32_t chosen = NONE;
             for (uint32_t i = 0; i < ncand; i++) {
                 rpl_rc_prob *c = &cx->cand[lc][i < CAND_CTX ? i : CAND_CTX - 1];
@@ -321,7 +325,7 @@ int rpl_transition_code(const rpl_hierarchy *from, const rpl_hierarchy *to,
     s.isrep = malloc(nv0 ? nv0 : 1);
     s.off = malloc(sizeof(uint32_t) * ((size_t)nv0 + 1));
     s.adj = malloc(sizeof(uint32_t) * (6 * (size_t)l0->ntris + 1));
-    /* cnt doubles as the candidate list: at most the largest valence (<= 2 * ntris) */
+    /* cnt doubles as the candidate list: at most the largest row (2 per triangle corner) */
     s.cnt = malloc(sizeof(uint32_t) * ((nv0 > 2 * (size_t)l0->ntris ? nv0 : 2 * (size_t)l0->ntris) + 1));
     if (!cx || !s.newpos || !s.oldpos || !s.cand_c || !s.lab || !s.pred || !s.reps ||
         !s.isrep || !s.off || !s.adj || !s.cnt)
