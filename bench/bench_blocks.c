@@ -9,6 +9,10 @@
  *   adaptive-noteleport, adaptive-iframe (adaptive blocks start with an I-frame),
  *   adaptive-last (seamless blocks take their weights from the last decoded frame)
  *   adaptive-tT       adaptive with block threshold T (e.g. adaptive-t0.02); -mN: min block N
+ *                     adapter options (the plan is then built with rpl_block_plan_adaptive_ap
+ *                     and coded with rpl_encode_planned, the same bytes as the encoder's):
+ *                     -gX min_gain X, -LK adapt only the steps k >= K (first_level), -np
+ *                     neighbour_pinch off
  *   refresh-N         seamless blocks every N frames on the same hierarchy (weights from the
  *                     last random-access block's I-frame: only the prediction restarts)
  *   refresh-last-N    the same with weights from the last decoded frame
@@ -20,7 +24,9 @@
  * decoded result (the closed-loop reconstruction, bit-identical to the decoder's) is
  * measured with ripple's metrics, and the rate at mean normal error 1 and 3 degrees and at
  * KG 0.25 and 0.5 is interpolated log-log. Prints one line per (config, step) and one
- * summary line per config with the four rates and their ratios to the first config's. */
+ * summary line per config with the four rates and their ratios to the first config's, and
+ * a "coef-only" line: the same with the transition bytes left out (what the blocks would
+ * cost if transitions were free: whether the hierarchies lower the coefficient rate). */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -32,6 +38,8 @@
 
 #include "bench_time.h"
 #include "common/codec.h"
+#include "encode/adapt.h"
+#include "encode/blockplan.h"
 #include "encode/decimate.h"
 #include "encode/encoder_internal.h"
 
@@ -40,6 +48,7 @@ static const double steps[NSTEPS] = {2.5e-4, 5e-4, 1e-3, 1.5e-3, 2e-3, 3e-3, 4e-
 
 typedef struct point {
     double bpvf, kg, nrm, secs;
+    double coef_bpvf; /* bpvf without the transition bytes */
 } point;
 
 /* The plan of a refresh / redecimate config. */
@@ -117,7 +126,42 @@ static int run(const rpl_anim *a, const char *config, double rel, point *pt)
             if (mb)
                 p.min_block = (uint32_t)atoi(mb + 2);
         }
-        r = rpl_encode_anim(a, &p, &out, &size, &st, &dg);
+        rpl_adapt_params ap;
+        rpl_adapt_default_params(&ap);
+        ap.teleport = p.teleport;
+        const char *g = strstr(config, "-g"), *lk = strstr(config, "-L");
+        const int np = strstr(config, "-np") != NULL;
+        if (g)
+            ap.min_gain = atof(g + 2);
+        if (lk)
+            ap.first_level = (uint32_t)atoi(lk + 2);
+        if (np)
+            ap.neighbour_pinch = 0;
+        if (p.hierarchy == RPL_HIERARCHY_ADAPTIVE && (g || lk || np)) {
+            rpl_hierarchy h0;
+            rpl_decimate_params dp;
+            rpl_decimate_default_params(&dp);
+            rpl_block_plan plan;
+            memset(&plan, 0, sizeof plan);
+            r = rpl_decimate(&h0, a->mesh.tris, a->mesh.ntris, nv, a->frames, &dp, NULL, &dg);
+            if (r >= 0) {
+                r = rpl_block_plan_adaptive_ap(&plan, a, &h0, nf, &p, &ap, NULL, NULL, &dg);
+                if (r >= 0)
+                    r = rpl_encode_planned(a, &p, &h0, &plan, &out, &size, &st, &dg);
+                if (r >= 0) {
+                    st.swaps = st.teleports = st.rep_changes = 0;
+                    for (uint32_t b = 0; b < plan.nblocks; b++) {
+                        st.swaps += plan.b[b].swaps;
+                        st.rep_changes += plan.b[b].rep_changes;
+                        st.teleports += plan.b[b].teleports;
+                    }
+                }
+                rpl_block_plan_free(&plan);
+                rpl_hierarchy_free(&h0);
+            }
+        } else {
+            r = rpl_encode_anim(a, &p, &out, &size, &st, &dg);
+        }
     } else if (sscanf(config, "refresh-%u", &every) == 1 ||
                sscanf(config, "refresh-last-%u", &every) == 1 ||
                sscanf(config, "redecimate-own-%u", &every) == 1 ||
@@ -165,6 +209,7 @@ static int run(const rpl_anim *a, const char *config, double rel, point *pt)
         return r;
     }
     pt->bpvf = rpl_bpvf(size, nv, nf);
+    pt->coef_bpvf = rpl_bpvf(size - (size_t)st.transition_bytes, nv, nf);
     pt->kg = res.kg;
     pt->nrm = res.normal_mean_deg;
     printf("%-22s step %.2e  bpvf %7.4f  KG %.4f  normal %.3f deg  blocks %u (%u RA)  "
@@ -178,15 +223,17 @@ static int run(const rpl_anim *a, const char *config, double rel, point *pt)
 
 /* bpvf at error e (which = 0 KG, 1 normal), log-log between the two bracketing points; NAN
  * outside the measured range. */
-static double rate_at(const point *pt, int which, double e)
+static double rate_at(const point *pt, int which, double e, int coef)
 {
     for (int i = 0; i + 1 < NSTEPS; i++) {
+        const double r0 = coef ? pt[i].coef_bpvf : pt[i].bpvf;
+        const double r1 = coef ? pt[i + 1].coef_bpvf : pt[i + 1].bpvf;
         double e0 = which ? pt[i].nrm : pt[i].kg, e1 = which ? pt[i + 1].nrm : pt[i + 1].kg;
         if ((e0 <= e && e <= e1) || (e1 <= e && e <= e0)) {
             if (e0 == e1)
-                return pt[i].bpvf;
+                return r0;
             double t = (log(e) - log(e0)) / (log(e1) - log(e0));
-            return exp(log(pt[i].bpvf) + t * (log(pt[i + 1].bpvf) - log(pt[i].bpvf)));
+            return exp(log(r0) + t * (log(r1) - log(r0)));
         }
     }
     return NAN;
@@ -223,13 +270,20 @@ int main(int argc, char **argv)
         }
         printf("summary %-22s", configs[c]);
         for (int t = 0; t < 4; t++) {
-            double r = rate_at(pt, (int)targets[t][0], targets[t][1]);
+            double r = rate_at(pt, (int)targets[t][0], targets[t][1], 0);
             if (c == 0)
                 ref[t] = r;
             printf("  %s %.2f%s: %.4f (x%.3f)", targets[t][0] ? "N" : "KG", targets[t][1],
                    targets[t][0] ? "deg" : "", r, r / ref[t]);
         }
         printf("  encode %.0f vf/s\n", NSTEPS * (double)a.mesh.nverts * a.nframes / secs);
+        printf("coef-only %-20s", configs[c]);
+        for (int t = 0; t < 4; t++) {
+            double r = rate_at(pt, (int)targets[t][0], targets[t][1], 1);
+            printf("  %s %.2f%s: %.4f (x%.3f)", targets[t][0] ? "N" : "KG", targets[t][1],
+                   targets[t][0] ? "deg" : "", r, r / ref[t]);
+        }
+        printf("\n");
         fflush(stdout);
     }
     rpl_anim_free(&a);

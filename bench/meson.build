@@ -108,6 +108,9 @@ endif
 if encoder
   bench_blocks = executable('bench_blocks', 'bench_blocks.c',
     dependencies: [ripple_static_dep, m_dep])
+  # What the coefficient rate depends on: quadric error against rate proxies, static against
+  # adapted hierarchy (bench_fit ANIM [EVERY [REL_STEP]]).
+  bench_fit = executable('bench_fit', 'bench_fit.c', dependencies: [ripple_static_dep, m_dep])
 endif
 
 # Hierarchy adaptation: per-frame improve time, operations, error (bench_adapt ANIM [FRAMES]

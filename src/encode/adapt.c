@@ -48,6 +48,7 @@ void rpl_adapt_default_params(rpl_adapt_params *p)
     p->max_teleports = 8;
     p->neighbour_pinch = 1;
     p->split_pinched = 0;
+    p->first_level = 0;
 }
 
 /* ---------------------------------------------------------------- small helpers */
@@ -830,7 +831,7 @@ int rpl_adapter_improve(rpl_adapter *a, const float *xyz, rpl_adapt_stats *st)
         a->stale = 0;
     }
     st->error_before += total_error(a);
-    for (uint32_t k = 0; k + 1 < a->nlevels; k++) {
+    for (uint32_t k = a->ap.first_level; k + 1 < a->nlevels; k++) {
         s = improve_level(a, k, st);
         if (s)
             return s;

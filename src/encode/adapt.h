@@ -59,6 +59,11 @@ typedef struct rpl_adapt_params {
                                 the topology all the same (cluster connectivity is guarded
                                 at the moving vertex) and lower the error further, at 3-8
                                 times as many swaps (docs/adapt.md) */
+    uint32_t first_level;  /**< adapt only the steps k >= first_level (level k -> k+1
+                                clusters; default 0: all). Level 0 -> 1 holds most of the
+                                changes and so most of a transition's bytes; larger values
+                                leave the finer clusterings as built (docs/adapt.md,
+                                "Adaptive hierarchy in the codec") */
 } rpl_adapt_params;
 
 /** Fills p with the defaults. */

@@ -51,6 +51,14 @@ int rpl_block_plan_adaptive(rpl_block_plan *plan, const rpl_anim *a, const rpl_h
                             uint32_t kint, const rpl_encoder_params *params,
                             rpl_plan_publish publish, void *user, rpl_diag *diag)
 {
+    return rpl_block_plan_adaptive_ap(plan, a, h0, kint, params, NULL, publish, user, diag);
+}
+
+int rpl_block_plan_adaptive_ap(rpl_block_plan *plan, const rpl_anim *a, const rpl_hierarchy *h0,
+                               uint32_t kint, const rpl_encoder_params *params,
+                               const rpl_adapt_params *app, rpl_plan_publish publish,
+                               void *user, rpl_diag *diag)
+{
     memset(plan, 0, sizeof *plan);
     if (!a || !h0 || !params || !kint || !a->nframes)
         return RPL_ERR_INVALID_ARG;
@@ -63,6 +71,8 @@ int rpl_block_plan_adaptive(rpl_block_plan *plan, const rpl_anim *a, const rpl_h
     rpl_adapt_params ap;
     rpl_adapt_default_params(&ap);
     ap.teleport = params->teleport;
+    if (app)
+        ap = *app;
     rpl_adapter *ad = NULL;
     int st = rpl_adapter_create(&ad, h0, a->mesh.tris, a->mesh.ntris, nv, a->frames, &dp, &ap,
                                 diag);

@@ -15,6 +15,7 @@
 #include <ripple/io.h>
 
 #include "common/hierarchy.h"
+#include "encode/adapt.h"
 
 typedef struct rpl_plan_block {
     uint32_t first_frame, frames;
@@ -48,6 +49,14 @@ int rpl_block_plan_static(rpl_block_plan *plan, uint32_t nframes, uint32_t kint)
 int rpl_block_plan_adaptive(rpl_block_plan *plan, const rpl_anim *a, const rpl_hierarchy *h0,
                             uint32_t kint, const rpl_encoder_params *params,
                             rpl_plan_publish publish, void *user, rpl_diag *diag);
+
+/** rpl_block_plan_adaptive with the adapter's parameters ap (NULL: the defaults with
+ * params->teleport, which is what rpl_block_plan_adaptive runs; ap->teleport is used as
+ * given). For measurements (bench/bench_blocks): the stream format does not depend on them. */
+int rpl_block_plan_adaptive_ap(rpl_block_plan *plan, const rpl_anim *a, const rpl_hierarchy *h0,
+                               uint32_t kint, const rpl_encoder_params *params,
+                               const rpl_adapt_params *ap, rpl_plan_publish publish,
+                               void *user, rpl_diag *diag);
 
 void rpl_block_plan_free(rpl_block_plan *plan);
 
