@@ -11,7 +11,8 @@
  *   adaptive-tT       adaptive with block threshold T (e.g. adaptive-t0.02); -mN: min block N
  *                     adapter options (the plan is then built with rpl_block_plan_adaptive_ap
  *                     and coded with rpl_encode_planned, the same bytes as the encoder's):
- *                     -gX min_gain X, -LK adapt only the steps k >= K (first_level), -np
+ *                     -gX min_gain X, -LK adapt only the steps k >= K (first_level; the
+ *                     encoder's default adapt_first_level is 1, -L0 adapts every level), -np
  *                     neighbour_pinch off
  *   refresh-N         seamless blocks every N frames on the same hierarchy (weights from the
  *                     last random-access block's I-frame: only the prediction restarts)
@@ -129,6 +130,7 @@ static int run(const rpl_anim *a, const char *config, double rel, point *pt)
         rpl_adapt_params ap;
         rpl_adapt_default_params(&ap);
         ap.teleport = p.teleport;
+        ap.first_level = p.adapt_first_level; /* the encoder's */
         const char *g = strstr(config, "-g"), *lk = strstr(config, "-L");
         const int np = strstr(config, "-np") != NULL;
         if (g)

@@ -2,7 +2,7 @@
  * adapter run over the frames as blockification runs it), frame by frame, on the quantities
  * the codec codes.
  *
- * usage: bench_fit ANIM [EVERY [REL_STEP]]
+ * usage: bench_fit ANIM [EVERY [REL_STEP [FIRST_LEVEL]]]
  *
  * On every EVERY-th frame f >= 1 (default 10) both hierarchies get a pyramid with the codec's
  * default σ parameters and relaxation weights from frame 0 (as a block's weights come from the
@@ -18,6 +18,7 @@
  *   delta  the same proxy of c_f - c_{f-1}, the residual a P-frame band codes as a delta
  *          (most bands, see bench_blocks' band counts);
  *   |dn|, |dt|  mean magnitude (in steps) of the normal / tangential detail components.
+ * FIRST_LEVEL (default 0): the adapter's first_level (adapt only the steps k >= it).
  * The proxies ignore the range coder's contexts; they rank hierarchies, not predict bytes. */
 #include <math.h>
 #include <stdio.h>
@@ -72,11 +73,14 @@ static proxy measure(const rpl_pyramid *p, const double *cf, const double *cp,
 int main(int argc, char **argv)
 {
     if (argc < 2) {
-        fprintf(stderr, "usage: bench_fit ANIM [EVERY [REL_STEP]]\n");
+        fprintf(stderr, "usage: bench_fit ANIM [EVERY [REL_STEP [FIRST_LEVEL]]]\n");
         return 2;
     }
     const uint32_t every = argc > 2 ? (uint32_t)atoi(argv[2]) : 10;
     const double rel = argc > 3 ? atof(argv[3]) : 1e-3;
+    rpl_adapt_params ap;
+    rpl_adapt_default_params(&ap);
+    ap.first_level = argc > 4 ? (uint32_t)atoi(argv[4]) : 0;
     if (!every || !(rel > 0)) {
         fprintf(stderr, "bench_fit: bad EVERY or REL_STEP\n");
         return 2;
@@ -118,7 +122,7 @@ int main(int argc, char **argv)
     rpl_pyramid p0;
     rpl_pyramid_work w0;
     if (rpl_decimate(&h0, a.mesh.tris, a.mesh.ntris, nv, a.frames, &dp, NULL, &dg) < 0 ||
-        rpl_adapter_create(&ad, &h0, a.mesh.tris, a.mesh.ntris, nv, a.frames, &dp, NULL, &dg) <
+        rpl_adapter_create(&ad, &h0, a.mesh.tris, a.mesh.ntris, nv, a.frames, &dp, &ap, &dg) <
             0 ||
         rpl_pyramid_build(&p0, &h0, a.frames, &pp) < 0 || rpl_pyramid_work_init(&w0, &p0) < 0) {
         fprintf(stderr, "bench_fit: setup failed: %s\n", dg.message);

@@ -72,10 +72,10 @@ enum {
     "                      block where it beats the block's: docs/results.md measures it)\n"   \
     "  --teleport on|off   adaptive: vertex teleportation (default on)\n"                     \
     "  --block-threshold T adaptive: a new block when the adapted hierarchy's quadric error\n"  \
-    "                      is below (1 - T) x the block's (0 <= T < 1, default 0.05)\n"       \
+    "                      is below (1 - T) x the block's (0 <= T < 1, default 0.2)\n"        \
     "  --block-start S     adaptive blocks start seamless (default: weights of the last\n"     \
     "                      I-frame), seamless-last (weights of the last frame) or iframe\n"    \
-    "  --min-block N       adaptive: the shortest block an adaptation starts (default 4)\n"   \
+    "  --min-block N       adaptive: the shortest block an adaptation starts (default 20)\n"  \
     "  --threads N         worker threads, 0 = every core (default 1; same bytes for any N)\n"
 
 /** Applies tuning option opt (its argument arg) to ep. Returns 1 when opt is a tuning option

@@ -560,6 +560,7 @@ static void test_adaptive(void **state)
         p.hierarchy = RPL_HIERARCHY_ADAPTIVE;
         p.block_threshold = 0.01;
         p.min_block = 2;
+        p.adapt_first_level = 0; /* a small hierarchy: adapt every level */
         p.block_start = variant == 1   ? RPL_BLOCK_START_SEAMLESS_LAST
                         : variant == 2 ? RPL_BLOCK_START_IFRAME
                                        : RPL_BLOCK_START_SEAMLESS;
@@ -779,6 +780,13 @@ static void test_api(void **state)
     assert_int_equal(rpl_encode_anim(&e.a, &ep, &out, &size, NULL, NULL), RPL_ERR_INVALID_ARG);
     ep.rel_step = NAN;
     assert_int_equal(rpl_encode_anim(&e.a, &ep, &out, &size, NULL, NULL), RPL_ERR_INVALID_ARG);
+    rpl_encoder_default_params(&ep);
+    assert_int_equal(ep.adapt_first_level, 1);
+    ep.adapt_first_level = 65;
+    rpl_diag dg;
+    rpl_diag_clear(&dg);
+    assert_int_equal(rpl_encode_anim(&e.a, &ep, &out, &size, NULL, &dg), RPL_ERR_INVALID_ARG);
+    assert_non_null(strstr(dg.message, "adapt first level 65"));
     assert_int_equal(rpl_encode_anim(NULL, NULL, &out, &size, NULL, NULL), RPL_ERR_INVALID_ARG);
     e.a.frames[7] = INFINITY;
     assert_int_equal(rpl_encode_anim(&e.a, NULL, &out, &size, NULL, NULL), RPL_ERR_NONFINITE);

@@ -138,6 +138,7 @@ static void make(fixture *fx, uint32_t keyint, int adaptive)
         p.hierarchy = RPL_HIERARCHY_ADAPTIVE;
         p.block_threshold = 0.001;
         p.min_block = 2;
+        p.adapt_first_level = 0; /* a small hierarchy: adapt every level */
         p.block_start = adaptive == 2 ? RPL_BLOCK_START_SEAMLESS_LAST : RPL_BLOCK_START_SEAMLESS;
     }
     assert_int_equal(rpl_encode_anim(&fx->a, &p, &fx->s, &fx->n, NULL, NULL), RPL_OK);
@@ -375,6 +376,7 @@ static void test_encoder_allocation_failures(void **state)
         p.hierarchy = RPL_HIERARCHY_ADAPTIVE;
         p.block_threshold = 0.001;
         p.min_block = 1;
+        p.adapt_first_level = 0;
     }
     uint8_t *s = NULL;
     size_t n = 0;

@@ -32,7 +32,7 @@ struct rpl_anim; /* io.h */
 #define RPL_ENCODER_DEFAULT_IFRAME_RATIO 0.25
 #define RPL_ENCODER_DEFAULT_LEVEL_RATIO 0.8
 #define RPL_ENCODER_MAX_METADATA 65536
-#define RPL_ENCODER_DEFAULT_BLOCK_THRESHOLD 0.05
+#define RPL_ENCODER_DEFAULT_BLOCK_THRESHOLD 0.2
 
 /** rpl_encoder_params.hierarchy */
 enum {
@@ -118,9 +118,15 @@ typedef struct rpl_encoder_params {
      * quadric error is below (1 - block_threshold) times the current block's (in [0, 1)).
      * Default RPL_ENCODER_DEFAULT_BLOCK_THRESHOLD. */
     double block_threshold;
-    /** Adaptive: the shortest block (frames) an adaptation may start (>= 1; default 4);
-     * random-access blocks are not affected. */
+    /** Adaptive: the shortest block (frames) an adaptation may start (>= 1; default 20);
+     * random-access blocks are not affected. A looping motion (long-term prediction on) gets
+     * no adaptive blocks: a block start discards the long-term history (docs/adapt.md,
+     * "Adaptive hierarchy in the codec", measures this and the defaults). */
     uint32_t min_block;
+    /** Adaptive: only the clusterings of level k -> k+1 for k >= adapt_first_level adapt
+     * (<= 64; default 1: the finest clustering stays as built, since its changes cost most
+     * of the transition bytes and gain the least; 0 adapts every level). */
+    uint32_t adapt_first_level;
     /** Worker threads (0: the machine's cores, default 1). The output is the same bytes for
      * any count. */
     uint32_t threads;

@@ -7,6 +7,7 @@
 #include "common/codec.h"
 #include "common/diag.h"
 #include "encode/adapt.h"
+#include "encode/encoder_internal.h"
 
 int rpl_block_plan_static(rpl_block_plan *plan, uint32_t nframes, uint32_t kint)
 {
@@ -71,6 +72,10 @@ int rpl_block_plan_adaptive_ap(rpl_block_plan *plan, const rpl_anim *a, const rp
     rpl_adapt_params ap;
     rpl_adapt_default_params(&ap);
     ap.teleport = params->teleport;
+    /* By default the finest clustering (level 0 -> 1) stays as built: its changes are most
+     * of a transition's bytes and raise the tangential details σ leaves (docs/adapt.md,
+     * "Adaptive hierarchy in the codec": cloth-flag x1.03-1.07 with it, x0.95-1.00 without). */
+    ap.first_level = params->adapt_first_level;
     if (app)
         ap = *app;
     rpl_adapter *ad = NULL;
@@ -90,6 +95,13 @@ int rpl_block_plan_adaptive_ap(rpl_block_plan *plan, const rpl_anim *a, const rp
     memset(&as, 0, sizeof as);
     uint64_t swaps0 = 0, reps0 = 0, tele0 = 0;
     const double keep = 1.0 - params->block_threshold;
+    /* A looping motion (long-term prediction on): a block start discards the long-term
+     * prediction's history, which a transition cannot carry, so the plan cuts only at the
+     * random-access points (horse-gallop, lag 24 of 48 frames: one adaptive cut cost x1.2-1.37
+     * with transitions of 0.004 bpvf; docs/adapt.md). The adapter still runs: random-access
+     * blocks take its hierarchy. */
+    const uint32_t lag = params->long_term_lag >= 0 ? (uint32_t)params->long_term_lag
+                                                    : rpl_encode_loop_lag(a);
     for (uint32_t f = 1; f < nf && st >= 0; f++) {
         const float *x = a->frames + 3 * (size_t)nv * f;
         const double after0 = as.error_after;
@@ -98,7 +110,7 @@ int rpl_block_plan_adaptive_ap(rpl_block_plan *plan, const rpl_anim *a, const rp
         const double adapted = as.error_after - after0; /* this frame's, after adapting */
         const int ra = f % kint == 0;
         int cut = ra;
-        if (!ra && f - start >= params->min_block) {
+        if (!ra && !lag && f - start >= params->min_block) {
             double e = 0;
             if ((st = rpl_adapter_error(ad, cur, x, &e)) < 0)
                 break;

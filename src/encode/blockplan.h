@@ -51,8 +51,9 @@ int rpl_block_plan_adaptive(rpl_block_plan *plan, const rpl_anim *a, const rpl_h
                             rpl_plan_publish publish, void *user, rpl_diag *diag);
 
 /** rpl_block_plan_adaptive with the adapter's parameters ap (NULL: the defaults with
- * params->teleport, which is what rpl_block_plan_adaptive runs; ap->teleport is used as
- * given). For measurements (bench/bench_blocks): the stream format does not depend on them. */
+ * params->teleport and params->adapt_first_level, which is what rpl_block_plan_adaptive
+ * runs; a given ap is used as it is). For measurements
+ * (bench/bench_blocks): the stream format does not depend on them. */
 int rpl_block_plan_adaptive_ap(rpl_block_plan *plan, const rpl_anim *a, const rpl_hierarchy *h0,
                                uint32_t kint, const rpl_encoder_params *params,
                                const rpl_adapt_params *ap, rpl_plan_publish publish,

@@ -44,7 +44,8 @@ void rpl_encoder_default_params(rpl_encoder_params *p)
     p->teleport = 1;
     p->block_start = RPL_BLOCK_START_SEAMLESS;
     p->block_threshold = RPL_ENCODER_DEFAULT_BLOCK_THRESHOLD;
-    p->min_block = 4;
+    p->min_block = 20;
+    p->adapt_first_level = 1;
     p->threads = 1;
     rpl_limits_default(&p->limits);
 }
@@ -151,12 +152,14 @@ static int check_input(const rpl_anim *a, const rpl_encoder_params *params, doub
     if (params->hierarchy > RPL_HIERARCHY_ADAPTIVE || params->teleport > 1 ||
         params->block_start > RPL_BLOCK_START_IFRAME || !(params->block_threshold >= 0) ||
         !(params->block_threshold < 1) || params->min_block < 1 || params->threads > 256 ||
+        params->adapt_first_level > 64 ||
         params->block_start > RPL_BLOCK_START_IFRAME)
         return rpl_fail(diag, RPL_ERR_INVALID_ARG, RPL_NOWHERE,
                         "encode: bad hierarchy options (hierarchy %u, teleport %u, block start "
-                        "%u, block threshold %g, min block %u, threads %u)",
+                        "%u, block threshold %g, min block %u, adapt first level %u, threads %u)",
                         params->hierarchy, params->teleport, params->block_start,
-                        params->block_threshold, params->min_block, params->threads);
+                        params->block_threshold, params->min_block, params->adapt_first_level,
+                        params->threads);
     if (!(params->iframe_ratio > 0) || !(params->iframe_ratio <= 1))
         return rpl_fail(diag, RPL_ERR_INVALID_ARG, RPL_NOWHERE,
                         "encode: iframe_ratio must be in (0, 1], not %g", params->iframe_ratio);
@@ -207,7 +210,7 @@ static int check_input(const rpl_anim *a, const rpl_encoder_params *params, doub
  * frame t - L with each frame's centroid removed, if that is below a quarter of the same
  * distance at lag 1 (the motion loops: the previous cycle predicts far better than the
  * previous frame); else 0. Sampled on at most 256 vertices, so it costs little. */
-static uint32_t find_loop_lag(const rpl_anim *a)
+uint32_t rpl_encode_loop_lag(const rpl_anim *a)
 {
     const uint32_t nv = a->mesh.nverts, nf = a->nframes;
     const uint32_t maxl = nf / 2 < RPL_COEF_MAX_LAG ? nf / 2 : RPL_COEF_MAX_LAG;
@@ -553,7 +556,7 @@ static int encode_feed(const rpl_anim *a, const rpl_encoder_params *params,
     uint32_t ra_blocks = 0;
 
     const uint32_t lag = params->long_term_lag >= 0 ? (uint32_t)params->long_term_lag
-                                                    : find_loop_lag(a);
+                                                    : rpl_encode_loop_lag(a);
     rpl_pyramid_params pp;
     rpl_pyramid_default_params(&pp);
     pp.gs_sweeps = params->gs_sweeps;

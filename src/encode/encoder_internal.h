@@ -13,4 +13,10 @@ int rpl_encode_planned(const struct rpl_anim *a, const rpl_encoder_params *param
                        const rpl_hierarchy *h0, const rpl_block_plan *plan, uint8_t **out,
                        size_t *size, rpl_encode_stats *stats, rpl_diag *diag);
 
+/** The long-term lag rpl_encode_anim() uses when params->long_term_lag is -1 (encoder.c): the
+ * period of a looping motion (2 .. 64), or 0 when the motion does not loop (or the 24 bytes
+ * per frame it allocates are not there). Deterministic; thread-safe. The adaptive plan reads it: a block cut discards the
+ * long-term prediction's history (blockplan.c). */
+uint32_t rpl_encode_loop_lag(const struct rpl_anim *a);
+
 #endif
