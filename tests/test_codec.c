@@ -626,11 +626,17 @@ static void test_long_term(void **state)
     for (uint32_t f = 0; f < 18; f++)
         for (size_t i = 0; i < fs; i++)
             a.frames[fs * f + i] = base.frames[fs * (f % 6) + i] + (i % 3 == 0 ? 0.5f * (f / 6) : 0);
-    for (int variant = 0; variant < 3; variant++) {
+    for (int variant = 0; variant < 4; variant++) {
         rpl_encoder_params p;
         rpl_encoder_default_params(&p);
         p.keyframe_interval = variant == 1 ? 9 : 0;
         p.long_term_lag = variant == 2 ? 0 : -1;
+        if (variant == 3) { /* adaptive on a loop: no adaptive block (it would drop the lag) */
+            p.hierarchy = RPL_HIERARCHY_ADAPTIVE;
+            p.block_threshold = 0.001;
+            p.min_block = 1;
+            p.adapt_first_level = 0;
+        }
         float *rec = malloc(sizeof(float) * fs * 18), *out = malloc(sizeof(float) * fs * 18);
         p.reconstruction = rec;
         uint8_t *s = NULL;
@@ -638,6 +644,7 @@ static void test_long_term(void **state)
         rpl_encode_stats st;
         assert_int_equal(rpl_encode_anim(&a, &p, &s, &n, &st, NULL), RPL_OK);
         assert_int_equal(st.long_term_lag, variant == 2 ? 0 : 6);
+        assert_int_equal(st.blocks, st.random_access_blocks);
         if (variant == 2)
             assert_int_equal(st.long_bands, 0);
         else
