@@ -24,7 +24,8 @@
  * (default: static adaptive). Each config is encoded at 7 steps (2.5e-4 .. 4e-3); the
  * decoded result (the closed-loop reconstruction, bit-identical to the decoder's) is
  * measured with ripple's metrics, and the rate at mean normal error 1 and 3 degrees and at
- * KG 0.25 and 0.5 is interpolated log-log. Prints one line per (config, step) and one
+ * KG 0.25 and 0.5 is interpolated log-log. Prints one line per (config, step) (with the
+ * P-frame bands coded intra / delta / linear / long-term) and one
  * summary line per config with the four rates and their ratios to the first config's, and
  * a "coef-only" line: the same with the transition bytes left out (what the blocks would
  * cost if transitions were free: whether the hierarchies lower the coefficient rate). */
@@ -215,10 +216,13 @@ static int run(const rpl_anim *a, const char *config, double rel, point *pt)
     pt->kg = res.kg;
     pt->nrm = res.normal_mean_deg;
     printf("%-22s step %.2e  bpvf %7.4f  KG %.4f  normal %.3f deg  blocks %u (%u RA)  "
-           "transitions %llu B  swaps %llu  teleports %llu  %.2f s\n",
+           "transitions %llu B  swaps %llu  teleports %llu  bands i/d/l/L %llu/%llu/%llu/%llu  "
+           "%.2f s\n",
            config, rel, pt->bpvf, pt->kg, pt->nrm, st.blocks, st.random_access_blocks,
            (unsigned long long)st.transition_bytes, (unsigned long long)st.swaps,
-           (unsigned long long)st.teleports, pt->secs);
+           (unsigned long long)st.teleports, (unsigned long long)st.intra_bands,
+           (unsigned long long)st.delta_bands, (unsigned long long)st.linear_bands,
+           (unsigned long long)st.long_bands, pt->secs);
     fflush(stdout);
     return RPL_OK;
 }
