@@ -46,8 +46,10 @@ static const char edit_help[] =
     "                      random-access blocks; needs --frame 0; not for .rpl input)\n"
     "  --teleport on|off   adaptive: vertex teleportation (default on)\n"
     "  --block-threshold T adaptive: a new block when the adapted hierarchy's quadric error\n"
-    "                      is below (1 - T) x the block's (0 <= T < 1, default 0.05)\n"
-    "  --min-block N       adaptive: the shortest block an adaptation starts (default 4)\n";
+    "                      is below (1 - T) x the block's (0 <= T < 1, default 0.2)\n"
+    "  --min-block N       adaptive: the shortest block an adaptation starts (default 20)\n"
+    "  --adapt-first-level K  adaptive: adapt the clusterings of levels K and coarser\n"
+    "                      (default 1: the finest stays as built; 0: every level)\n";
 
 /* The hierarchies of the edit, one per block (owned), and where each block starts. */
 typedef struct hier_list {
@@ -325,6 +327,7 @@ int cmd_edit(int argc, char **argv)
         {"teleport", required_argument, NULL, OPT_TUNE_TELEPORT},
         {"block-threshold", required_argument, NULL, OPT_TUNE_BTHRESH},
         {"min-block", required_argument, NULL, OPT_TUNE_MINBLOCK},
+        {"adapt-first-level", required_argument, NULL, OPT_TUNE_ADAPT_FIRST},
         {NULL, 0, NULL, 0}};
     cli_common c;
     cli_common_init(&c);
@@ -360,12 +363,14 @@ int cmd_edit(int argc, char **argv)
         case OPT_TUNE_TELEPORT:
         case OPT_TUNE_BTHRESH:
         case OPT_TUNE_MINBLOCK:
+        case OPT_TUNE_ADAPT_FIRST:
             if (cli_encode_tuning_option("edit", opt, optarg, &ep) != 1)
                 return EXIT_USAGE;
             if (opt != OPT_TUNE_HIER)
-                adapt_opt = opt == OPT_TUNE_TELEPORT ? "--teleport"
-                            : opt == OPT_TUNE_BTHRESH ? "--block-threshold"
-                                                      : "--min-block";
+                adapt_opt = opt == OPT_TUNE_TELEPORT   ? "--teleport"
+                            : opt == OPT_TUNE_BTHRESH  ? "--block-threshold"
+                            : opt == OPT_TUNE_MINBLOCK ? "--min-block"
+                                                       : "--adapt-first-level";
             continue;
         case OPT_RATIO:
             dp.remove_fraction = strtod(optarg, &end);

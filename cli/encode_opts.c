@@ -41,6 +41,7 @@ static const tune_opt table[] = {
     {OPT_TUNE_BSTART, "block-start", T_NAME, 0, 0, bstart_names},
     {OPT_TUNE_MINBLOCK, "min-block", T_UINT32, 1, 1e9, NULL},
     {OPT_TUNE_THREADS, "threads", T_UINT32, 0, 256, NULL},
+    {OPT_TUNE_ADAPT_FIRST, "adapt-first-level", T_UINT32, 0, 64, NULL},
 };
 
 /* Stores a parsed value v (double, whole number or name index) into its field. */
@@ -64,6 +65,7 @@ static void store(rpl_encoder_params *ep, int id, double v)
     case OPT_TUNE_BSTART: ep->block_start = (uint8_t)v; break;
     case OPT_TUNE_MINBLOCK: ep->min_block = (uint32_t)v; break;
     case OPT_TUNE_THREADS: ep->threads = (uint32_t)v; break;
+    case OPT_TUNE_ADAPT_FIRST: ep->adapt_first_level = (uint32_t)v; break;
     default: break;
     }
 }

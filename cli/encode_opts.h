@@ -27,6 +27,7 @@ enum {
     OPT_TUNE_BSTART,
     OPT_TUNE_MINBLOCK,
     OPT_TUNE_THREADS,
+    OPT_TUNE_ADAPT_FIRST,
 };
 
 #define CLI_ENCODE_TUNING_LONGOPTS                                                             \
@@ -46,7 +47,8 @@ enum {
         {"block-threshold", required_argument, NULL, OPT_TUNE_BTHRESH},                        \
         {"block-start", required_argument, NULL, OPT_TUNE_BSTART},                             \
         {"min-block", required_argument, NULL, OPT_TUNE_MINBLOCK},                             \
-        {"threads", required_argument, NULL, OPT_TUNE_THREADS}
+        {"threads", required_argument, NULL, OPT_TUNE_THREADS},                                \
+        {"adapt-first-level", required_argument, NULL, OPT_TUNE_ADAPT_FIRST}
 
 #define CLI_ENCODE_TUNING_HELP                                                                 \
     "  --keyframe-interval N  start a block (a random-access point, an I-frame) every N\n"     \
@@ -72,10 +74,12 @@ enum {
     "                      block where it beats the block's: docs/results.md measures it)\n"   \
     "  --teleport on|off   adaptive: vertex teleportation (default on)\n"                     \
     "  --block-threshold T adaptive: a new block when the adapted hierarchy's quadric error\n"  \
-    "                      is below (1 - T) x the block's (0 <= T < 1, default 0.05)\n"       \
+    "                      is below (1 - T) x the block's (0 <= T < 1, default 0.2)\n"        \
     "  --block-start S     adaptive blocks start seamless (default: weights of the last\n"     \
     "                      I-frame), seamless-last (weights of the last frame) or iframe\n"    \
-    "  --min-block N       adaptive: the shortest block an adaptation starts (default 4)\n"   \
+    "  --min-block N       adaptive: the shortest block an adaptation starts (default 20)\n"  \
+    "  --adapt-first-level K  adaptive: adapt the clusterings of levels K and coarser\n"     \
+    "                      (default 1: the finest stays as built; 0: every level)\n"         \
     "  --threads N         worker threads, 0 = every core (default 1; same bytes for any N)\n"
 
 /** Applies tuning option opt (its argument arg) to ep. Returns 1 when opt is a tuning option

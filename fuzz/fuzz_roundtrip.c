@@ -1,7 +1,7 @@
 /* Fuzz target: encode -> decode round trip (include/ripple/encoder.h, decoder.h). The input
  * builds a small animation: byte 0 chooses the shape (a grid of 2..9 x 2..9 vertices, a
- * sphere, or two components), byte 1 the frames (1..8; bits 3..6: the adaptive hierarchy on,
- * its block start, teleportation), byte 2 the step (2^-(4 + b % 12)),
+ * sphere, or two components), byte 1 the frames (1..8; bits 3..7: the adaptive hierarchy on,
+ * its block start, teleportation, the first adapted level), byte 2 the step (2^-(4 + b % 12)),
  * byte 3 the keyframe interval (0..7) and the long-term lag, byte 4 lambda and the maximum
  * deviation; the rest
  * displaces vertices (one signed byte per coordinate, cycled, scaled to the shape's size), so
@@ -97,6 +97,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         p.teleport = (data[1] >> 6) & 1;
         p.block_threshold = 0.001;
         p.min_block = 1;
+        p.adapt_first_level = (data[1] >> 7) & 1;
     }
     float *rec = malloc(sizeof(float) * nc), *out = malloc(sizeof(float) * nc);
     FUZZ_CHECK(rec && out);

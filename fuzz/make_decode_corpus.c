@@ -65,6 +65,7 @@ int main(int argc, char **argv)
             p.block_start = (uint8_t)(cases[i].adaptive - 1);
             p.block_threshold = 0.001;
             p.min_block = 1;
+            p.adapt_first_level = 0;
         }
         uint8_t *d = NULL;
         size_t n = 0;

@@ -97,6 +97,7 @@ static int hash_codec(const rpl_anim *a, uint32_t keyint, int adaptive, uint64_t
         ep.block_threshold = 0.001;
         ep.min_block = 2;
         ep.block_start = (uint8_t)(adaptive - 1);
+        ep.adapt_first_level = 0; /* a small hierarchy: adapt every level */
     }
     uint8_t *s = NULL;
     size_t n = 0;

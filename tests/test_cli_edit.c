@@ -190,25 +190,25 @@ static void test_edit_adaptive(void **state)
     free(m);
     rpl_anim_free(&a);
     assert_int_equal(run("edit morph.pc2 -o ad.pc2 --script smooth.json --hierarchy adaptive "
-                         "--block-threshold 0.001 --min-block 2 --basis-smoothing 2 --json"),
+                         "--block-threshold 0.001 --min-block 2 --adapt-first-level 0 --basis-smoothing 2 --json"),
                      0);
     assert_true(json_blocks() > 1);
     const unsigned long planned = json_blocks();
     assert_non_null(strstr(out_text, "\"hierarchy\":\"adaptive\""));
     assert_int_equal(run("edit morph.pc2 -o ad_id.pc2 --script identity.json --hierarchy "
-                         "adaptive --teleport off --block-threshold 0.001 --min-block 2"), 0);
+                         "adaptive --teleport off --block-threshold 0.001 --min-block 2 --adapt-first-level 0"), 0);
     assert_int_equal(run("eval morph.pc2 ad_id.pc2 --json"), 0);
     const char *e = strstr(out_text, "\"max_error\":");
     assert_non_null(e);
     assert_true(strtod(e + strlen("\"max_error\":"), NULL) < 1e-6);
     assert_int_equal(run("encode morph.pc2 -o ad.rpl --hierarchy adaptive --block-threshold "
-                         "0.001 --min-block 2"), 0);
+                         "0.001 --min-block 2 --adapt-first-level 0"), 0);
     assert_int_equal(run("edit ad.rpl -o ad_rpl.pc2 --script smooth.json --json"), 0);
     /* the stream's blocks are the same plan's (same hierarchy from frame 0, same options) */
     assert_int_equal(json_blocks(), planned);
     /* random-access blocks with their own hierarchies, seamless ones between */
     assert_int_equal(run("encode morph.pc2 -o ad_k.rpl --hierarchy adaptive --block-threshold "
-                         "0.001 --min-block 2 --keyframe-interval 6"), 0);
+                         "0.001 --min-block 2 --adapt-first-level 0 --keyframe-interval 6"), 0);
     assert_int_equal(run("edit ad_k.rpl -o ad_k.pc2 --script smooth.json --json"), 0);
     assert_true(json_blocks() > 1);
     /* a static stream: one hierarchy however many random-access blocks */

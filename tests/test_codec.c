@@ -220,6 +220,7 @@ static void test_golden_adaptive(void **state)
         p.block_threshold = 0.001;
         p.min_block = 2;
         p.keyframe_interval = 8;
+        p.adapt_first_level = 0;
         p.reconstruction = out;
         /* the adaptive plan, with the seamless blocks' weight sources alternating */
         rpl_hierarchy h0;
@@ -639,6 +640,7 @@ static void test_adaptive(void **state)
         p.hierarchy = RPL_HIERARCHY_ADAPTIVE;
         p.block_threshold = 0.01;
         p.min_block = 2;
+        p.adapt_first_level = 0; /* a small hierarchy: adapt every level */
         p.block_start = variant == 1   ? RPL_BLOCK_START_SEAMLESS_LAST
                         : variant == 2 ? RPL_BLOCK_START_IFRAME
                                        : RPL_BLOCK_START_SEAMLESS;
@@ -704,11 +706,17 @@ static void test_long_term(void **state)
     for (uint32_t f = 0; f < 18; f++)
         for (size_t i = 0; i < fs; i++)
             a.frames[fs * f + i] = base.frames[fs * (f % 6) + i] + (i % 3 == 0 ? 0.5f * (f / 6) : 0);
-    for (int variant = 0; variant < 3; variant++) {
+    for (int variant = 0; variant < 4; variant++) {
         rpl_encoder_params p;
         rpl_encoder_default_params(&p);
         p.keyframe_interval = variant == 1 ? 9 : 0;
         p.long_term_lag = variant == 2 ? 0 : -1;
+        if (variant == 3) { /* adaptive on a loop: no adaptive block (it would drop the lag) */
+            p.hierarchy = RPL_HIERARCHY_ADAPTIVE;
+            p.block_threshold = 0.001;
+            p.min_block = 1;
+            p.adapt_first_level = 0;
+        }
         float *rec = malloc(sizeof(float) * fs * 18), *out = malloc(sizeof(float) * fs * 18);
         p.reconstruction = rec;
         uint8_t *s = NULL;
@@ -716,6 +724,7 @@ static void test_long_term(void **state)
         rpl_encode_stats st;
         assert_int_equal(rpl_encode_anim(&a, &p, &s, &n, &st, NULL), RPL_OK);
         assert_int_equal(st.long_term_lag, variant == 2 ? 0 : 6);
+        assert_int_equal(st.blocks, st.random_access_blocks);
         if (variant == 2)
             assert_int_equal(st.long_bands, 0);
         else
@@ -858,6 +867,13 @@ static void test_api(void **state)
     assert_int_equal(rpl_encode_anim(&e.a, &ep, &out, &size, NULL, NULL), RPL_ERR_INVALID_ARG);
     ep.rel_step = NAN;
     assert_int_equal(rpl_encode_anim(&e.a, &ep, &out, &size, NULL, NULL), RPL_ERR_INVALID_ARG);
+    rpl_encoder_default_params(&ep);
+    assert_int_equal(ep.adapt_first_level, 1);
+    ep.adapt_first_level = 65;
+    rpl_diag dg;
+    rpl_diag_clear(&dg);
+    assert_int_equal(rpl_encode_anim(&e.a, &ep, &out, &size, NULL, &dg), RPL_ERR_INVALID_ARG);
+    assert_non_null(strstr(dg.message, "adapt first level 65"));
     assert_int_equal(rpl_encode_anim(NULL, NULL, &out, &size, NULL, NULL), RPL_ERR_INVALID_ARG);
     e.a.frames[7] = INFINITY;
     assert_int_equal(rpl_encode_anim(&e.a, NULL, &out, &size, NULL, NULL), RPL_ERR_NONFINITE);
