@@ -1,4 +1,10 @@
 /* Test support; see support.h. */
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <cmocka.h>
+
 #include "support.h"
 
 #include <dirent.h>
@@ -6,6 +12,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 char *test_join(const char *dir, const char *name)
@@ -126,4 +133,40 @@ const char *test_shared_data(void)
 int test_diag_has(const rpl_diag *d, const char *needle)
 {
     return d && strstr(d->message, needle) != NULL;
+}
+
+/* Reads dir/name into buf (empty when the file is missing), cut to fit. */
+static void slurp(const char *dir, const char *name, char *buf, size_t size)
+{
+    char *p = test_join(dir, name);
+    size_t n = 0;
+    char *t = p ? test_read_file(p, &n) : NULL;
+    snprintf(buf, size, "%s", t ? t : "");
+    free(t);
+    free(p);
+}
+
+int test_run_ripple(const char *dir, test_output *o, int log_failure, const char *fmt, ...)
+{
+    char args[4096], cmd[8192];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(args, sizeof args, fmt, ap);
+    va_end(ap);
+    const char *exe = getenv("RPL_RIPPLE");
+    assert_non_null(exe);
+    snprintf(cmd, sizeof cmd, "cd '%s' && '%s' %s >stdout.txt 2>stderr.txt </dev/null", dir,
+             exe, args);
+    int status = system(cmd);
+    assert_true(WIFEXITED(status));
+    slurp(dir, "stdout.txt", o->out, sizeof o->out);
+    slurp(dir, "stderr.txt", o->err, sizeof o->err);
+    if (log_failure && WEXITSTATUS(status)) { /* the messages in the log, one TAP comment a line */
+        static char copy[sizeof o->err];
+        memcpy(copy, o->err, sizeof copy);
+        print_message("# ripple %s: exit %d\n", args, WEXITSTATUS(status));
+        for (char *line = strtok(copy, "\n"); line; line = strtok(NULL, "\n"))
+            print_message("#   %s\n", line);
+    }
+    return WEXITSTATUS(status);
 }

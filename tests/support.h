@@ -32,4 +32,17 @@ int test_diag_has(const rpl_diag *d, const char *needle);
 /** Removes a directory tree (best effort). */
 void test_remove_tree(const char *path);
 
+/** What one run of the built ripple binary printed (each NUL-terminated, cut to fit). */
+typedef struct test_output {
+    char out[1 << 16], err[1 << 16];
+} test_output;
+
+/** Runs `$RPL_RIPPLE ARGS` (ARGS: a shell fragment formatted from fmt) in folder dir with
+ * stdin from /dev/null, fills *o with its stdout and stderr (through the scratch files
+ * dir/stdout.txt, dir/stderr.txt) and returns its exit code. Fails the current cmocka test
+ * when $RPL_RIPPLE is unset or the program did not exit normally. With log_failure set, a
+ * nonzero exit also prints the arguments, the code and each stderr line as TAP comments. */
+int test_run_ripple(const char *dir, test_output *o, int log_failure, const char *fmt, ...)
+    __attribute__((format(printf, 4, 5)));
+
 #endif

@@ -12,41 +12,15 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
-#include <sys/wait.h>
 
 #include "support.h"
 #include "synth.h"
 
 static char *dir;           /* scratch folder of this suite */
-static char out_text[1 << 16], err_text[1 << 16];
+static test_output io;
 
-/* Runs `ripple ARGS` (a shell fragment) and returns its exit code; stdout and stderr land in
- * out_text / err_text. */
-static int run(const char *fmt, ...)
-{
-    char args[4096], cmd[8192];
-    va_list ap;
-    va_start(ap, fmt);
-    vsnprintf(args, sizeof args, fmt, ap);
-    va_end(ap);
-    const char *exe = getenv("RPL_RIPPLE");
-    assert_non_null(exe);
-    snprintf(cmd, sizeof cmd, "cd '%s' && '%s' %s >stdout.txt 2>stderr.txt </dev/null", dir,
-             exe, args);
-    int status = system(cmd);
-    assert_true(WIFEXITED(status));
-    char *o = test_join(dir, "stdout.txt"), *e = test_join(dir, "stderr.txt");
-    size_t n = 0;
-    char *t = test_read_file(o, &n);
-    snprintf(out_text, sizeof out_text, "%s", t ? t : "");
-    free(t);
-    t = test_read_file(e, &n);
-    snprintf(err_text, sizeof err_text, "%s", t ? t : "");
-    free(t);
-    free(o);
-    free(e);
-    return WEXITSTATUS(status);
-}
+/* Runs `ripple ARGS` in the scratch folder; stdout and stderr land in io.out / io.err. */
+#define run(...) test_run_ripple(dir, &io, 0, __VA_ARGS__)
 
 static void save_anim(const rpl_anim *a, const char *name, int with_mesh)
 {
@@ -108,25 +82,25 @@ static void test_help_version_usage(void **state)
 {
     (void)state;
     assert_int_equal(run("--help"), 0);
-    assert_non_null(strstr(out_text, "exit codes"));
-    assert_non_null(strstr(out_text, "3  I/O error"));
+    assert_non_null(strstr(io.out, "exit codes"));
+    assert_non_null(strstr(io.out, "3  I/O error"));
     assert_int_equal(run("--version"), 0);
-    assert_non_null(strstr(out_text, rpl_version_string()));
-    assert_int_equal(run(""), 2);
+    assert_non_null(strstr(io.out, rpl_version_string()));
+    assert_int_equal(run("%s", ""), 2);
     assert_int_equal(run("frobnicate"), 2);
-    assert_non_null(strstr(err_text, "unknown command 'frobnicate'"));
+    assert_non_null(strstr(io.err, "unknown command 'frobnicate'"));
     const char *cmds[] = {"info", "convert", "eval", "pyramid"};
     for (int i = 0; i < 4; i++) {
         assert_int_equal(run("%s --help", cmds[i]), 0);
-        assert_non_null(strstr(out_text, "usage: ripple"));
-        assert_non_null(strstr(out_text, "--force"));
+        assert_non_null(strstr(io.out, "usage: ripple"));
+        assert_non_null(strstr(io.out, "--force"));
         assert_int_equal(run("%s --no-such-option", cmds[i]), 2);
     }
     assert_int_equal(run("info"), 2);
     assert_int_equal(run("info --max-vertices 0 grid.pc2"), 2);
     assert_int_equal(run("info --max-vertices x grid.pc2"), 2);
     assert_int_equal(run("convert grid.pc2"), 2);
-    assert_non_null(strstr(err_text, "-o"));
+    assert_non_null(strstr(io.err, "-o"));
     assert_int_equal(run("eval grid.pc2"), 2);
 }
 
@@ -134,24 +108,24 @@ static void test_info(void **state)
 {
     (void)state;
     assert_int_equal(run("info grid.pc2"), 0);
-    assert_non_null(strstr(out_text, "vertices      63"));
-    assert_non_null(strstr(out_text, "frames        10"));
+    assert_non_null(strstr(io.out, "vertices      63"));
+    assert_non_null(strstr(io.out, "frames        10"));
     assert_int_equal(run("info --json grid.pc2"), 0);
     const char *keys[] = {"\"vertices\":63", "\"triangles\":96", "\"frames\":10",
                           "\"boundary_loops\":1", "\"components\":1", "\"euler\":1",
                           "\"nonmanifold_edges\":0"};
     for (size_t i = 0; i < sizeof keys / sizeof *keys; i++)
-        assert_non_null(strstr(out_text, keys[i]));
+        assert_non_null(strstr(io.out, keys[i]));
     assert_int_equal(run("info --json sphere.pc2 grid.pc2"), 0);
-    assert_non_null(strstr(out_text, "\"files\":["));
-    assert_non_null(strstr(out_text, "\"euler\":2"));
+    assert_non_null(strstr(io.out, "\"files\":["));
+    assert_non_null(strstr(io.out, "\"euler\":2"));
     /* over a limit: bad input, and the message says which limit */
     assert_int_equal(run("info --max-vertices 10 grid.pc2"), 1);
-    assert_non_null(strstr(err_text, "grid.pc2"));
+    assert_non_null(strstr(io.err, "grid.pc2"));
     /* one bad file among good ones: the good ones are still described, the code is 3 */
     assert_int_equal(run("info grid.pc2 missing.pc2"), 3);
-    assert_non_null(strstr(out_text, "grid.pc2"));
-    assert_non_null(strstr(err_text, "missing.pc2"));
+    assert_non_null(strstr(io.out, "grid.pc2"));
+    assert_non_null(strstr(io.err, "missing.pc2"));
 }
 
 static void test_bad_input_messages(void **state)
@@ -161,17 +135,17 @@ static void test_bad_input_messages(void **state)
     test_write_text(p, "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 7\n");
     free(p);
     assert_int_equal(run("info bad.obj"), 1);
-    assert_non_null(strstr(err_text, "bad.obj:4"));
+    assert_non_null(strstr(io.err, "bad.obj:4"));
     p = test_join(dir, "nan.obj");
     test_write_text(p, "v 0 0 0\nv nan 0 0\nv 0 1 0\nf 1 2 3\n");
     free(p);
     assert_int_equal(run("info nan.obj"), 1);
-    assert_non_null(strstr(err_text, "nan.obj:2"));
+    assert_non_null(strstr(io.err, "nan.obj:2"));
     p = test_join(dir, "short.pc2");
     test_write_text(p, "POINTCACHE2");
     free(p);
     assert_int_equal(run("info short.pc2 --mesh grid.obj"), 1);
-    assert_non_null(strstr(err_text, "short.pc2"));
+    assert_non_null(strstr(io.err, "short.pc2"));
 }
 
 static void test_convert_round_trip(void **state)
@@ -194,8 +168,8 @@ static void test_convert_round_trip(void **state)
     free(b);
     /* existing output kept without --force (exit 3), replaced with it */
     assert_int_equal(run("convert grid.pc2 -o back.pc2"), 3);
-    assert_non_null(strstr(err_text, "back.pc2"));
-    assert_non_null(strstr(err_text, "--force"));
+    assert_non_null(strstr(io.err, "back.pc2"));
+    assert_non_null(strstr(io.err, "--force"));
     assert_int_equal(run("convert grid.pc2 -o back.pc2 --force"), 0);
     assert_int_equal(run("convert missing.pc2 -o x.pc2"), 3);
 }
@@ -210,22 +184,22 @@ static void test_eval(void **state)
                            "\"normal_p95_deg\":0,", "\"sted\":0,", "\"sted_s\":0,",
                            "\"sted_t\":0"};
     for (size_t i = 0; i < sizeof zeros / sizeof *zeros; i++)
-        assert_non_null(strstr(out_text, zeros[i]));
-    assert_non_null(strstr(out_text, "\"frames\":10"));
-    assert_non_null(strstr(out_text, "\"vertices\":63"));
+        assert_non_null(strstr(io.out, zeros[i]));
+    assert_non_null(strstr(io.out, "\"frames\":10"));
+    assert_non_null(strstr(io.out, "\"vertices\":63"));
     /* bpvf = 8 * 1000 / (63 * 10) */
     char expect[64];
     snprintf(expect, sizeof expect, "\"bpvf\":%.17g", 8000.0 / 630.0);
-    assert_non_null(strstr(out_text, expect));
+    assert_non_null(strstr(io.out, expect));
     /* a known shift: max error = 0.001 (as float) / diagonal, not zero */
     assert_int_equal(run("eval grid.pc2 shifted.pc2 --mesh grid.obj"), 0);
-    assert_non_null(strstr(out_text, "KG error"));
+    assert_non_null(strstr(io.out, "KG error"));
     assert_int_equal(run("eval --json grid.pc2 shifted.pc2 --mesh grid.obj"), 0);
-    assert_null(strstr(out_text, "\"rms\":0,"));
+    assert_null(strstr(io.out, "\"rms\":0,"));
     /* different meshes: bad input naming both files */
     assert_int_equal(run("eval grid.pc2 sphere.pc2"), 1);
-    assert_non_null(strstr(err_text, "sphere.pc2"));
-    assert_non_null(strstr(err_text, "vertices"));
+    assert_non_null(strstr(io.err, "sphere.pc2"));
+    assert_non_null(strstr(io.err, "vertices"));
     assert_int_equal(run("eval grid.pc2 grid.pc2 --bytes 5 --stream grid.pc2"), 2);
     assert_int_equal(run("eval grid.pc2 grid.pc2 --stream nope.rpl"), 3);
 }
@@ -234,20 +208,20 @@ static void test_pyramid(void **state)
 {
     (void)state;
     assert_int_equal(run("pyramid sphere.pc2"), 0);
-    assert_non_null(strstr(out_text, "reconstruction error"));
+    assert_non_null(strstr(io.out, "reconstruction error"));
     assert_int_equal(run("pyramid --json --ratio 0.5 --min-vertices 8 sphere.pc2"), 0);
-    assert_non_null(strstr(out_text, "\"levels\":[{\"vertices\":30,"));
-    assert_non_null(strstr(out_text, "\"detail_rms_normal\":"));
-    assert_non_null(strstr(out_text, "\"detail_rms_tangent\":"));
-    assert_non_null(strstr(out_text, "\"euler\":2,"));
-    const char *rec = strstr(out_text, "\"reconstruction_error\":{\"wavelet\":");
+    assert_non_null(strstr(io.out, "\"levels\":[{\"vertices\":30,"));
+    assert_non_null(strstr(io.out, "\"detail_rms_normal\":"));
+    assert_non_null(strstr(io.out, "\"detail_rms_tangent\":"));
+    assert_non_null(strstr(io.out, "\"euler\":2,"));
+    const char *rec = strstr(io.out, "\"reconstruction_error\":{\"wavelet\":");
     assert_non_null(rec);
     double e = strtod(rec + strlen("\"reconstruction_error\":{\"wavelet\":"), NULL);
     assert_true(e >= 0 && e < 1e-9);
     /* a level as a mesh people can look at */
     assert_int_equal(run("pyramid sphere.pc2 --min-vertices 8 --export-level 1 -o level1.obj"), 0);
     assert_int_equal(run("info --json level1.obj"), 0);
-    assert_non_null(strstr(out_text, "\"euler\":2"));
+    assert_non_null(strstr(io.out, "\"euler\":2"));
     assert_int_equal(run("pyramid sphere.pc2 --min-vertices 8 --export-level 1 -o level1.obj"), 3); /* exists */
     assert_int_equal(run("pyramid sphere.pc2 --export-level 99 -o l99.obj"), 2);
     assert_int_equal(run("pyramid sphere.pc2 --export-level 1"), 2);
@@ -267,10 +241,10 @@ static void test_stream_info(void **state)
                           "\"frames\":4", "\"bytes\":", "\"bpvf\":", "\"blocks\":1",
                           "\"keyframes\":1", "\"FRAM\":{\"count\":4,"};
     for (size_t i = 0; i < sizeof keys / sizeof *keys; i++)
-        if (!strstr(out_text, keys[i]))
-            fail_msg("ripple info --json sphere.rpl lacks %s: %s", keys[i], out_text);
+        if (!strstr(io.out, keys[i]))
+            fail_msg("ripple info --json sphere.rpl lacks %s: %s", keys[i], io.out);
     assert_int_equal(run("info sphere.rpl"), 0);
-    assert_non_null(strstr(out_text, "rate split"));
+    assert_non_null(strstr(io.out, "rate split"));
     /* a damaged copy: the checksum names the byte */
     char *p = test_join(dir, "sphere.rpl");
     size_t n = 0;
@@ -280,13 +254,13 @@ static void test_stream_info(void **state)
     char *q = test_join(dir, "damaged.rpl");
     assert_int_equal(test_write_file(q, b, n), 0);
     assert_int_equal(run("info damaged.rpl"), 1);
-    assert_non_null(strstr(err_text, "damaged.rpl: byte "));
+    assert_non_null(strstr(io.err, "damaged.rpl: byte "));
     free(b);
     free(p);
     free(q);
 }
 
-/* The number after "key": in out_text (a --json report), or NAN. */
+/* The number after "key": in io.out (a --json report), or NAN. */
 static double json_number(const char *key);
 static int exists(const char *name);
 
@@ -298,18 +272,18 @@ static void test_adaptive_cli(void **state)
     (void)state;
     assert_int_equal(run("encode morph.pc2 -o am.rpl --hierarchy adaptive --block-threshold "
                          "0.001 --min-block 2 --force"), 0);
-    assert_non_null(strstr(out_text, "adaptive hierarchy:"));
+    assert_non_null(strstr(io.out, "adaptive hierarchy:"));
     assert_int_equal(run("encode morph.pc2 -o am2.rpl --hierarchy adaptive --block-threshold "
                          "0.001 --min-block 2 --threads 2 --json --force"), 0);
     assert_true(json_number("blocks") > 1);
     assert_true(json_number("swaps") > 0);
     assert_true(json_number("transition_bytes") > 0);
-    assert_non_null(strstr(out_text, "\"block_list\":[{\"first_frame\":0,"));
-    assert_non_null(strstr(out_text, "\"random_access\":false"));
+    assert_non_null(strstr(io.out, "\"block_list\":[{\"first_frame\":0,"));
+    assert_non_null(strstr(io.out, "\"random_access\":false"));
     assert_int_equal(run("encode morph.pc2 -o am3.rpl --hierarchy adaptive --block-threshold "
                          "0.001 --min-block 2 --blocks --force"), 0);
-    assert_non_null(strstr(out_text, "teleports  hierarchy B"));
-    assert_non_null(strstr(out_text, "seamless"));
+    assert_non_null(strstr(io.out, "teleports  hierarchy B"));
+    assert_non_null(strstr(io.out, "seamless"));
     char *p1 = test_join(dir, "am.rpl"), *p2 = test_join(dir, "am2.rpl");
     size_t n1 = 0, n2 = 0;
     unsigned char *b1 = test_read_file(p1, &n1), *b2 = test_read_file(p2, &n2);
@@ -322,12 +296,12 @@ static void test_adaptive_cli(void **state)
     free(p1);
     free(p2);
     assert_int_equal(run("info am.rpl"), 0);
-    assert_non_null(strstr(out_text, "seamless"));
-    assert_non_null(strstr(out_text, "block 1 "));
-    assert_non_null(strstr(out_text, "transition"));
+    assert_non_null(strstr(io.out, "seamless"));
+    assert_non_null(strstr(io.out, "block 1 "));
+    assert_non_null(strstr(io.out, "transition"));
     assert_int_equal(run("info --json am.rpl"), 0);
-    assert_non_null(strstr(out_text, "\"block_list\":[{\"first_frame\":0,"));
-    assert_non_null(strstr(out_text, "\"kind\":\"seamless\""));
+    assert_non_null(strstr(io.out, "\"block_list\":[{\"first_frame\":0,"));
+    assert_non_null(strstr(io.out, "\"kind\":\"seamless\""));
     assert_int_equal(run("decode am.rpl -o am_dec.pc2 --force"), 0);
     assert_int_equal(run("eval morph.pc2 am_dec.pc2 --json"), 0);
     assert_true(json_number("max_error") < 0.01);
@@ -338,15 +312,15 @@ static void test_adaptive_cli(void **state)
     assert_int_equal(run("decode ai.rpl -o ai_dec.pc2 --first 6 --count 3 --force"), 0);
     /* the adapted hierarchy of a frame */
     assert_int_equal(run("pyramid morph.pc2 --hierarchy adaptive --frame 11"), 0);
-    assert_non_null(strstr(out_text, "adapted to frames 1..11"));
-    assert_non_null(strstr(out_text, "quadric error on frame 11"));
+    assert_non_null(strstr(io.out, "adapted to frames 1..11"));
+    assert_non_null(strstr(io.out, "quadric error on frame 11"));
     assert_int_equal(run("pyramid morph.pc2 --hierarchy adaptive --frame 11 --json"), 0);
     assert_true(json_number("quadric_error_adapted") < json_number("quadric_error_static"));
     /* usage errors name the option */
     assert_int_equal(run("encode morph.pc2 -o x.rpl --hierarchy dynamic"), 2);
-    assert_non_null(strstr(err_text, "--hierarchy"));
+    assert_non_null(strstr(io.err, "--hierarchy"));
     assert_int_equal(run("encode morph.pc2 -o x.rpl --block-threshold 1.5"), 2);
-    assert_non_null(strstr(err_text, "--block-threshold"));
+    assert_non_null(strstr(io.err, "--block-threshold"));
     assert_int_equal(run("encode morph.pc2 -o x.rpl --teleport maybe"), 2);
     assert_int_equal(run("encode morph.pc2 -o x.rpl --min-block 0"), 2);
     assert_int_equal(run("encode morph.pc2 -o x.rpl --block-start later"), 2);
@@ -358,7 +332,7 @@ static double json_number(const char *key)
 {
     char pat[64];
     snprintf(pat, sizeof pat, "\"%s\":", key);
-    const char *p = strstr(out_text, pat);
+    const char *p = strstr(io.out, pat);
     return p ? strtod(p + strlen(pat), NULL) : NAN;
 }
 
@@ -385,11 +359,11 @@ static void test_encode_rate_control(void **state)
     assert_int_equal(run("eval ball.pc2 b_dec.pc2 --mesh ball.obj --json"), 0);
     assert_true(json_number("max_error") <= 0.002);
     assert_int_equal(run("encode ball.pc2 -o q.rpl --quality 60 -q"), 0);
-    assert_int_equal(strlen(out_text), 0);
+    assert_int_equal(strlen(io.out), 0);
 
     /* an unreachable target: exit 1, a message, no output */
     assert_int_equal(run("encode ball.pc2 -o low.rpl --bpvf 0.01"), 1);
-    assert_non_null(strstr(err_text, "unreachable"));
+    assert_non_null(strstr(io.err, "unreachable"));
     assert_false(exists("low.rpl"));
 
     /* conflicts and bad values: usage errors naming the option */
@@ -404,7 +378,7 @@ static void test_encode_rate_control(void **state)
     };
     for (size_t i = 0; i < sizeof bad / sizeof *bad; i++) {
         assert_int_equal(run("encode ball.pc2 -o c.rpl %s", bad[i].args), 2);
-        assert_non_null(strstr(err_text, bad[i].needle));
+        assert_non_null(strstr(io.err, bad[i].needle));
     }
     assert_false(exists("c.rpl"));
 }
@@ -453,17 +427,17 @@ static void test_rd(void **state)
 {
     (void)state;
     assert_int_equal(run("rd --help"), 0);
-    assert_non_null(strstr(out_text, "usage: ripple rd"));
+    assert_non_null(strstr(io.out, "usage: ripple rd"));
     assert_int_equal(run("--help"), 0);
-    assert_non_null(strstr(out_text, "  rd IN"));
+    assert_non_null(strstr(io.out, "  rd IN"));
 
     const double rates[] = {1.5, 3, 6};
     assert_int_equal(run("rd ball.pc2 --rates 0.01,1.5,3,6 -o rd.csv"), 0);
-    assert_non_null(strstr(err_text, "skipping 0.01 bpvf"));
+    assert_non_null(strstr(io.err, "skipping 0.01 bpvf"));
     check_csv("rd.csv", 3, rates);
     assert_int_equal(run("rd ball.pc2 --rates 1.5 -o rd.csv"), 3); /* exists */
     assert_int_equal(run("rd ball.pc2 --steps 0.02,0.001 -o rd2.csv --json"), 0);
-    assert_non_null(strstr(out_text, "\"points\""));
+    assert_non_null(strstr(io.out, "\"points\""));
     check_csv("rd2.csv", 2, NULL);
     /* the encoder's tuning options apply to every point: plain rounding (lambda 0) costs
      * more bytes at the same step than the default rate-distortion optimisation */
@@ -507,14 +481,14 @@ static void test_rd(void **state)
     };
     for (size_t i = 0; i < sizeof bad / sizeof *bad; i++) {
         assert_int_equal(run("rd %s", bad[i].args), 2);
-        assert_non_null(strstr(err_text, bad[i].needle));
+        assert_non_null(strstr(io.err, bad[i].needle));
     }
     assert_false(exists("u.csv"));
 
     const char *have = getenv("RPL_HAVE_PLOT");
     if (!have || strcmp(have, "1")) {
         assert_int_equal(run("rd ball.pc2 --rates 2 -o p.csv --plot p.png"), 2);
-        assert_non_null(strstr(err_text, "built without cairo"));
+        assert_non_null(strstr(io.err, "built without cairo"));
         return;
     }
     assert_int_equal(run("rd ball.pc2 --rates 1.5,3 -o p.csv --plot p.png"), 0);

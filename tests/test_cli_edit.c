@@ -11,47 +11,15 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
-#include <sys/wait.h>
 
 #include "support.h"
 #include "synth.h"
 
 static char *dir;
-static char out_text[1 << 16], err_text[1 << 16];
+static test_output io;
 
-/* Runs `ripple ARGS` in the scratch folder; stdout and stderr land in out_text / err_text. */
-static int run(const char *fmt, ...)
-{
-    char args[4096], cmd[8192];
-    va_list ap;
-    va_start(ap, fmt);
-    vsnprintf(args, sizeof args, fmt, ap);
-    va_end(ap);
-    const char *exe = getenv("RPL_RIPPLE");
-    assert_non_null(exe);
-    snprintf(cmd, sizeof cmd, "cd '%s' && '%s' %s >stdout.txt 2>stderr.txt </dev/null", dir,
-             exe, args);
-    int status = system(cmd);
-    assert_true(WIFEXITED(status));
-    char *o = test_join(dir, "stdout.txt"), *e = test_join(dir, "stderr.txt");
-    size_t n = 0;
-    char *t = test_read_file(o, &n);
-    snprintf(out_text, sizeof out_text, "%s", t ? t : "");
-    free(t);
-    t = test_read_file(e, &n);
-    snprintf(err_text, sizeof err_text, "%s", t ? t : "");
-    free(t);
-    free(o);
-    free(e);
-    if (WEXITSTATUS(status)) { /* the messages in the log, each line a TAP comment */
-        static char copy[sizeof err_text];
-        memcpy(copy, err_text, sizeof copy);
-        print_message("# ripple %s: exit %d\n", args, WEXITSTATUS(status));
-        for (char *line = strtok(copy, "\n"); line; line = strtok(NULL, "\n"))
-            print_message("#   %s\n", line);
-    }
-    return WEXITSTATUS(status);
-}
+/* Runs `ripple ARGS` in the scratch folder; stdout and stderr land in io.out / io.err. */
+#define run(...) test_run_ripple(dir, &io, 1, __VA_ARGS__)
 
 static void write_script(const char *name, const char *text)
 {
@@ -115,17 +83,17 @@ static void test_edit_runs(void **state)
 {
     (void)state;
     assert_int_equal(run("edit --help"), 0);
-    assert_non_null(strstr(out_text, "--basis-smoothing"));
+    assert_non_null(strstr(io.out, "--basis-smoothing"));
     assert_int_equal(run("edit grid.pc2 -o id.pc2 --script identity.json"), 0);
     assert_true(exists("id.pc2") && exists("id.obj"));
     assert_int_equal(run("eval grid.pc2 id.pc2 --json"), 0);
     /* identity: errors at float rounding */
-    const char *m = strstr(out_text, "\"max_error\":");
+    const char *m = strstr(io.out, "\"max_error\":");
     assert_non_null(m);
     assert_true(strtod(m + strlen("\"max_error\":"), NULL) < 1e-6);
     assert_int_equal(run("edit grid.pc2 -o sm.pc2 --script smooth.json --basis-smoothing 2 "
                          "--json"), 0);
-    assert_non_null(strstr(out_text, "\"mean_bases_per_frame\":"));
+    assert_non_null(strstr(io.out, "\"mean_bases_per_frame\":"));
     /* OBJ sequences: a printf pattern */
     assert_int_equal(run("edit grid.pc2 -o 'pin_%%02d.obj' --script pin.json"), 0);
     assert_true(exists("pin_07.obj"));
@@ -133,41 +101,41 @@ static void test_edit_runs(void **state)
     assert_int_equal(run("edit grid.pc2 -o sm.rpl --script smooth.json --basis-frames 0"), 0);
     assert_int_equal(run("edit sm.rpl -o back.pc2 --script identity.json"), 0);
     assert_int_equal(run("info back.pc2"), 0);
-    assert_non_null(strstr(out_text, "frames        8"));
+    assert_non_null(strstr(io.out, "frames        8"));
 }
 
 static void test_edit_errors(void **state)
 {
     (void)state;
     assert_int_equal(run("edit grid.pc2 -o x.pc2"), 2);
-    assert_non_null(strstr(err_text, "--script"));
+    assert_non_null(strstr(io.err, "--script"));
     assert_int_equal(run("edit grid.pc2 --script identity.json"), 2);
     assert_int_equal(run("edit grid.pc2 -o x.pc2 --script identity.json --basis-smoothing x"), 2);
     assert_int_equal(run("edit grid.pc2 -o x.pc2 --script bad_json.json"), 1);
-    assert_non_null(strstr(err_text, "bad_json.json:2:"));
+    assert_non_null(strstr(io.err, "bad_json.json:2:"));
     assert_int_equal(run("edit grid.pc2 -o x.pc2 --script bad_type.json"), 1);
-    assert_non_null(strstr(err_text, "edits[0]: unknown type 'warp'"));
+    assert_non_null(strstr(io.err, "edits[0]: unknown type 'warp'"));
     assert_int_equal(run("edit grid.pc2 -o x.pc2 --script bad_level.json"), 1);
-    assert_non_null(strstr(err_text, "edits[0] (drag): 'level' 40 out of range"));
+    assert_non_null(strstr(io.err, "edits[0] (drag): 'level' 40 out of range"));
     assert_int_equal(run("edit grid.pc2 -o x.pc2 --script bad_vertex.json"), 1);
-    assert_non_null(strstr(err_text, "edits[0] (drag): 'vertex' 5000 out of range 0..220"));
+    assert_non_null(strstr(io.err, "edits[0] (drag): 'vertex' 5000 out of range 0..220"));
     assert_int_equal(run("edit grid.pc2 -o x.pc2 --script no_image.json"), 3);
-    assert_non_null(strstr(err_text, "edits[0] (emboss): image '"));
+    assert_non_null(strstr(io.err, "edits[0] (emboss): image '"));
     assert_int_equal(run("edit grid.pc2 -o x.pc2 --script missing.json"), 3);
-    assert_non_null(strstr(err_text, "missing.json"));
+    assert_non_null(strstr(io.err, "missing.json"));
     assert_false(exists("x.pc2"));
     assert_false(exists("x.obj"));
     /* an existing output is kept */
     assert_int_equal(run("edit grid.pc2 -o keep.pc2 --script identity.json"), 0);
     assert_int_equal(run("edit grid.pc2 -o keep.pc2 --script smooth.json"), 3);
-    assert_non_null(strstr(err_text, "--force"));
+    assert_non_null(strstr(io.err, "--force"));
     assert_int_equal(run("edit grid.pc2 -o keep.pc2 --script smooth.json -f"), 0);
 }
 
 /* The "blocks" number of the last --json report. */
 static unsigned long json_blocks(void)
 {
-    const char *m = strstr(out_text, "\"blocks\":");
+    const char *m = strstr(io.out, "\"blocks\":");
     assert_non_null(m);
     return strtoul(m + strlen("\"blocks\":"), NULL, 10);
 }
@@ -194,11 +162,11 @@ static void test_edit_adaptive(void **state)
                      0);
     assert_true(json_blocks() > 1);
     const unsigned long planned = json_blocks();
-    assert_non_null(strstr(out_text, "\"hierarchy\":\"adaptive\""));
+    assert_non_null(strstr(io.out, "\"hierarchy\":\"adaptive\""));
     assert_int_equal(run("edit morph.pc2 -o ad_id.pc2 --script identity.json --hierarchy "
                          "adaptive --teleport off --block-threshold 0.001 --min-block 2"), 0);
     assert_int_equal(run("eval morph.pc2 ad_id.pc2 --json"), 0);
-    const char *e = strstr(out_text, "\"max_error\":");
+    const char *e = strstr(io.out, "\"max_error\":");
     assert_non_null(e);
     assert_true(strtod(e + strlen("\"max_error\":"), NULL) < 1e-6);
     assert_int_equal(run("encode morph.pc2 -o ad.rpl --hierarchy adaptive --block-threshold "
@@ -217,16 +185,16 @@ static void test_edit_adaptive(void **state)
     assert_int_equal(json_blocks(), 1);
     /* usage errors */
     assert_int_equal(run("edit ad.rpl -o x.pc2 --script smooth.json --hierarchy adaptive"), 2);
-    assert_non_null(strstr(err_text, "--hierarchy adaptive"));
+    assert_non_null(strstr(io.err, "--hierarchy adaptive"));
     assert_int_equal(run("edit morph.pc2 -o x.pc2 --script smooth.json --hierarchy adaptive "
                          "--frame 3"), 2);
-    assert_non_null(strstr(err_text, "--frame 3"));
+    assert_non_null(strstr(io.err, "--frame 3"));
     assert_int_equal(run("edit morph.pc2 -o x.pc2 --script smooth.json --hierarchy wobbly"), 2);
-    assert_non_null(strstr(err_text, "wobbly"));
+    assert_non_null(strstr(io.err, "wobbly"));
     assert_int_equal(run("edit morph.pc2 -o x.pc2 --script smooth.json --block-threshold 1"),
                      2);
     assert_int_equal(run("edit morph.pc2 -o x.pc2 --script smooth.json --teleport off"), 2);
-    assert_non_null(strstr(err_text, "--teleport is for --hierarchy adaptive"));
+    assert_non_null(strstr(io.err, "--teleport is for --hierarchy adaptive"));
     assert_false(exists("x.pc2"));
 }
 
