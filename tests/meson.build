@@ -57,6 +57,9 @@ if tests_on
     test_env += 'RPL_RIPPLE=' + ripple_exe.full_path()
     test_env += 'RPL_HAVE_PLOT=' + (have_plot ? '1' : '0')
   endif
+  # cmocka's skipped cases as meson counts skips (tap_skip.sh says why).
+  tap_skip = find_program('bash')
+  tap_skip_sh = files('tap_skip.sh')
   foreach s : suites
     if s[0] == 'test_cli' and not get_option('cli')
       continue
@@ -64,9 +67,9 @@ if tests_on
     if fs.is_file(s[0] + '.c')
       exe = executable(s[0], s[0] + '.c', dependencies: [synth_dep, cmocka_dep, m_dep] +
                        (s[0] == 'test_edit' ? edit_script_deps : []))
-      test(s[0], exe, protocol: 'tap', env: test_env, timeout: s[1],
-           workdir: meson.current_build_dir(), suite: 'unit',
-           depends: get_option('cli') ? [ripple_exe] : [])
+      test(s[0], tap_skip, args: [tap_skip_sh, exe.full_path()], protocol: 'tap',
+           env: test_env, timeout: s[1], workdir: meson.current_build_dir(), suite: 'unit',
+           depends: [exe] + (get_option('cli') ? [ripple_exe] : []))
     endif
   endforeach
 endif
