@@ -4,6 +4,7 @@
 #include <string.h>
 #include <sys/stat.h>
 
+#include "feed.h"
 #include "json.h"
 #include "options.h"
 
@@ -177,22 +178,12 @@ int cmd_decode(int argc, char **argv)
             stream_error = 1;
             break;
         }
-        if (ib.pos == ib.size) {
-            ib.size = fread(buf, 1, sizeof buf, f);
-            ib.pos = 0;
-            if (ib.size == 0) {
-                st = ferror(f) ? RPL_ERR_IO : rpl_decoder_finish(dec);
-                if (st == RPL_OK)
-                    st = RPL_END;
-                stream_error = st != RPL_ERR_IO;
-                break;
-            }
-        }
-        st = rpl_decoder_push(dec, &ib);
-        if (st < 0) {
-            stream_error = 1;
+        st = cli_feed(dec, f, buf, sizeof buf, &ib, &stream_error);
+        if (st == RPL_END)
+            stream_error = 1; /* as before the helper; TODO: a failed commit then reports
+                                 the decoder's (empty) message instead of the writer's */
+        if (st != RPL_OK)
             break;
-        }
     }
     fclose(f);
     if (st == RPL_END && !w)

@@ -11,6 +11,7 @@
 #include "encode/blockplan.h"
 #include "encode/decimate.h"
 #include "encode_opts.h"
+#include "feed.h"
 #include "io/atomic.h"
 #include "json.h"
 #include "options.h"
@@ -201,22 +202,13 @@ static int load_rpl(rpl_anim *a, hier_list *hl, const char *path, const cli_comm
                 break;
             }
         }
-        if (ib.pos == ib.size) {
-            ib.size = fread(buf, 1, sizeof buf, f);
-            ib.pos = 0;
-            if (ib.size == 0) {
-                st = ferror(f) ? RPL_ERR_IO : rpl_decoder_finish(dec);
-                if (st == RPL_OK)
-                    st = RPL_ERR_TRUNCATED; /* END read but a frame missing: cannot happen */
-                stream_error = st != RPL_ERR_IO;
-                break;
-            }
-        }
-        st = rpl_decoder_push(dec, &ib);
-        if (st < 0) {
+        st = cli_feed(dec, f, buf, sizeof buf, &ib, &stream_error);
+        if (st == RPL_END) { /* END read but a frame missing: cannot happen */
+            st = RPL_ERR_TRUNCATED;
             stream_error = 1;
-            break;
         }
+        if (st != RPL_OK)
+            break;
     }
     fclose(f);
     if (st == RPL_END && a->frames && nf == info.frames) {
