@@ -312,17 +312,24 @@ static void synthesize(rpl_editor *ed, const rpl_edit_set *s, const rpl_pyramid 
     memcpy(out, w->x[0], sizeof(double) * 3 * ed->nverts);
 }
 
+int rpl_edit_check_index(rpl_diag *diag, const char *what, uint32_t index, uint32_t count)
+{
+    if (index < count)
+        return RPL_OK;
+    if (diag)
+        snprintf(diag->message, sizeof diag->message, "%s %u out of range 0..%u", what, index,
+                 count - 1);
+    return RPL_ERR_RANGE;
+}
+
 int rpl_editor_apply(rpl_editor *ed, const rpl_edit_set *s, uint32_t f, const rpl_pyramid *p,
                      uint64_t id, double *out, rpl_diag *diag)
 {
     if (!ed || !s || !p || !out)
         return RPL_ERR_INVALID_ARG;
-    if (f >= ed->nframes) {
-        if (diag)
-            snprintf(diag->message, sizeof diag->message, "frame %u out of range 0..%u", f,
-                     ed->nframes - 1);
-        return RPL_ERR_RANGE;
-    }
+    int st = rpl_edit_check_index(diag, "frame", f, ed->nframes);
+    if (st < 0)
+        return st;
     for (uint32_t i = 0; i < s->ncons; i++)
         if (s->cons[i].vertex >= ed->nverts)
             return RPL_ERR_RANGE;
@@ -330,7 +337,7 @@ int rpl_editor_apply(rpl_editor *ed, const rpl_edit_set *s, uint32_t f, const rp
         for (uint32_t r = 0; r < s->groups[i].nrep; r++)
             if (s->groups[i].vert[r] >= ed->nverts)
                 return RPL_ERR_RANGE;
-    int st = prepare(ed, p, id);
+    st = prepare(ed, p, id);
     if (st < 0)
         return st;
     const float *xyz = ed->frames + 3 * (size_t)ed->nverts * f;
@@ -350,12 +357,9 @@ int rpl_editor_frame(rpl_editor *ed, const rpl_edit_set *s, uint32_t f, uint32_t
 {
     if (!ed || !s || !out)
         return RPL_ERR_INVALID_ARG;
-    if (f >= ed->nframes) {
-        if (diag)
-            snprintf(diag->message, sizeof diag->message, "frame %u out of range 0..%u", f,
-                     ed->nframes - 1);
-        return RPL_ERR_RANGE;
-    }
+    int st = rpl_edit_check_index(diag, "frame", f, ed->nframes);
+    if (st < 0)
+        return st;
     const uint32_t lo = f > window ? f - window : 0;
     const uint32_t hi = ed->nframes - 1 - f > window ? f + window : ed->nframes - 1;
     const size_t n3 = 3 * (size_t)ed->nverts;
@@ -363,7 +367,7 @@ int rpl_editor_frame(rpl_editor *ed, const rpl_edit_set *s, uint32_t f, uint32_t
     if (window == 0 || !ed->prov.id) {
         const rpl_pyramid *p;
         uint64_t id;
-        int st = ed->prov.get(ed->prov.ctx, f, &p, &id, diag);
+        st = ed->prov.get(ed->prov.ctx, f, &p, &id, diag);
         if (st >= 0)
             st = rpl_editor_apply(ed, s, f, p, id, out, diag);
         if (nbases)
@@ -386,7 +390,7 @@ int rpl_editor_frame(rpl_editor *ed, const rpl_edit_set *s, uint32_t f, uint32_t
             count += ed->prov.id(ed->prov.ctx, q) == id;
         const rpl_pyramid *p;
         uint64_t gid;
-        int st = ed->prov.get(ed->prov.ctx, j, &p, &gid, diag);
+        st = ed->prov.get(ed->prov.ctx, j, &p, &gid, diag);
         if (st >= 0)
             st = rpl_editor_apply(ed, s, f, p, gid, ed->sum, diag);
         if (st < 0)
@@ -405,14 +409,11 @@ int rpl_editor_frame(rpl_editor *ed, const rpl_edit_set *s, uint32_t f, uint32_t
 
 static int frame_pyramid(rpl_editor *ed, uint32_t f, const rpl_pyramid **p, rpl_diag *diag)
 {
-    if (f >= ed->nframes) {
-        if (diag)
-            snprintf(diag->message, sizeof diag->message, "frame %u out of range 0..%u", f,
-                     ed->nframes - 1);
-        return RPL_ERR_RANGE;
-    }
+    int st = rpl_edit_check_index(diag, "frame", f, ed->nframes);
+    if (st < 0)
+        return st;
     uint64_t id;
-    int st = ed->prov.get(ed->prov.ctx, f, p, &id, diag);
+    st = ed->prov.get(ed->prov.ctx, f, p, &id, diag);
     if (st >= 0)
         st = prepare(ed, *p, id);
     return st;
@@ -459,15 +460,11 @@ int rpl_editor_drag(rpl_editor *ed, uint32_t f, uint32_t vertex, uint32_t level,
     int st = frame_pyramid(ed, f, &p, diag);
     if (st < 0)
         return st;
-    if (vertex >= ed->nverts || level >= p->nlevels) {
-        if (diag)
-            snprintf(diag->message, sizeof diag->message,
-                     vertex >= ed->nverts ? "vertex %u out of range 0..%u"
-                                          : "level %u out of range 0..%u",
-                     vertex >= ed->nverts ? vertex : level,
-                     vertex >= ed->nverts ? ed->nverts - 1 : p->nlevels - 1);
-        return RPL_ERR_RANGE;
-    }
+    st = rpl_edit_check_index(diag, "vertex", vertex, ed->nverts);
+    if (st >= 0)
+        st = rpl_edit_check_index(diag, "level", level, p->nlevels);
+    if (st < 0)
+        return st;
     /* V: every finest vertex that u = r^level(vertex) represents; e' = e on the unedited
      * frame (the paper's F^c_u F_u^{-1} is the identity there). */
     const uint32_t u = ed->anc[level][vertex];
@@ -499,12 +496,9 @@ int rpl_editor_emboss(rpl_editor *ed, uint32_t f, uint32_t level, const uint32_t
     int st = frame_pyramid(ed, f, &p, diag);
     if (st < 0)
         return st;
-    if (level >= p->nlevels) {
-        if (diag)
-            snprintf(diag->message, sizeof diag->message, "level %u out of range 0..%u", level,
-                     p->nlevels - 1);
-        return RPL_ERR_RANGE;
-    }
+    st = rpl_edit_check_index(diag, "level", level, p->nlevels);
+    if (st < 0)
+        return st;
     for (uint32_t i = 0; i < n; i++)
         if (vert[i] >= ed->nverts || (i > 0 && vert[i] <= vert[i - 1]))
             return RPL_ERR_RANGE;

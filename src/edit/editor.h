@@ -59,6 +59,10 @@ int rpl_editor_init(rpl_editor *ed, const rpl_mesh *mesh, const float *frames, u
 /** Frees what ed owns; zeroes it. NULL is ignored. */
 void rpl_editor_free(rpl_editor *ed);
 
+/** RPL_OK when index < count; else RPL_ERR_RANGE, with diag (may be NULL) saying
+ * "<what> <index> out of range 0..<count - 1>". Does not allocate; thread-safe. */
+int rpl_edit_check_index(rpl_diag *diag, const char *what, uint32_t index, uint32_t count);
+
 /** Processes the geometry of frame f with pyramid p (id: its basis id, to reuse derived
  * tables): out receives 3 * nverts doubles. */
 int rpl_editor_apply(rpl_editor *ed, const rpl_edit_set *s, uint32_t f, const rpl_pyramid *p,

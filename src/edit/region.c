@@ -58,15 +58,11 @@ int rpl_edit_region_planar(rpl_edit_region *r, rpl_editor *ed, uint32_t f, uint3
     memset(r, 0, sizeof *r);
     if (!(radius > 0 && radius < INFINITY))
         return RPL_ERR_INVALID_ARG;
-    if (centre >= ed->nverts || f >= ed->nframes) {
-        if (diag)
-            snprintf(diag->message, sizeof diag->message,
-                     centre >= ed->nverts ? "vertex %u out of range 0..%u"
-                                          : "frame %u out of range 0..%u",
-                     centre >= ed->nverts ? centre : f,
-                     centre >= ed->nverts ? ed->nverts - 1 : ed->nframes - 1);
-        return RPL_ERR_RANGE;
-    }
+    int st = rpl_edit_check_index(diag, "vertex", centre, ed->nverts);
+    if (st >= 0)
+        st = rpl_edit_check_index(diag, "frame", f, ed->nframes);
+    if (st < 0)
+        return st;
     if (region_alloc(r, ed->nverts))
         return RPL_ERR_NOMEM;
     rpl_editor_frames0(ed, f, ed->F0); /* also fills ed->xg with frame f */
