@@ -145,6 +145,17 @@ static void free_fx(fx *x)
 }
 
 /* Runs s on every frame into x->out. */
+/* Adds to s a band filter on levels 0..2 with the same normal and tangential gains. */
+static void add_band3(rpl_edit_set *s, double gains[3])
+{
+    rpl_edit_band b;
+    memset(&b, 0, sizeof b);
+    b.nlevels = 3;
+    b.gain_n = gains;
+    b.gain_t = gains;
+    assert_int_equal(rpl_edit_set_add_band(s, &b), RPL_OK);
+}
+
 static void run_all(fx *x, const rpl_edit_set *s, uint32_t window, double *mean_bases)
 {
     rpl_diag d;
@@ -201,13 +212,8 @@ static void test_identity(void **state)
     assert_true(max_err(&x) < 1e-6 * diag);
     assert_true(nb > 1.0); /* a pyramid per frame: several bases in each window */
     /* identity filters that are not empty: gains 1, a zero drag */
-    rpl_edit_band b;
-    memset(&b, 0, sizeof b);
     double ones[3] = {1, 1, 1};
-    b.nlevels = 3;
-    b.gain_n = ones;
-    b.gain_t = ones;
-    assert_int_equal(rpl_edit_set_add_band(&s, &b), RPL_OK);
+    add_band3(&s, ones);
     rpl_edit_group g;
     const double zero[3] = {0, 0, 0};
     assert_int_equal(rpl_editor_drag(&x.ed, 0, 40, 2, zero, &g, NULL), RPL_OK);
@@ -298,20 +304,13 @@ static void test_band_gains(void **state)
     rpl_edit_set s;
     rpl_edit_set_init(&s);
     double g0[3] = {0, 0, 0}, g2[3] = {2, 2, 2};
-    rpl_edit_band b;
-    memset(&b, 0, sizeof b);
-    b.nlevels = 3;
-    b.gain_n = g0;
-    b.gain_t = g0;
-    assert_int_equal(rpl_edit_set_add_band(&s, &b), RPL_OK);
+    add_band3(&s, g0);
     run_all(&x, &s, 0, NULL);
     const double rs = roughness(x.out + 3 * (size_t)x.a.mesh.nverts, n);
     print_message("# roughness: input %.4g, zero fine gains %.4g\n", r0, rs);
     assert_true(rs < r0 / 5);
     rpl_edit_set_free(&s);
-    b.gain_n = g2;
-    b.gain_t = g2;
-    assert_int_equal(rpl_edit_set_add_band(&s, &b), RPL_OK);
+    add_band3(&s, g2);
     run_all(&x, &s, 0, NULL);
     const double re = roughness(x.out + 3 * (size_t)x.a.mesh.nverts, n);
     print_message("# roughness: gains 2 %.4g\n", re);
@@ -440,6 +439,24 @@ static double second_diff(const fx *x)
     return worst;
 }
 
+/* A low-pass edit (levels 0..2 gains 0, 0.5, 2) of x without and with basis smoothing
+ * (window 3): the latter's temporal second difference is under half the former's. Returns
+ * the mean number of bases per frame with smoothing. */
+static double check_smoothing(fx *x, rpl_edit_set *s)
+{
+    double g[3] = {0, 0.5, 2};
+    add_band3(s, g);
+    run_all(x, s, 0, NULL);
+    const double j0 = second_diff(x);
+    double nb;
+    run_all(x, s, 3, &nb);
+    const double j3 = second_diff(x);
+    print_message("# temporal second difference of the edit: %.4g without, %.4g with basis "
+                  "smoothing (window 3, %.3f bases per frame)\n", j0, j3, nb);
+    assert_true(j3 < 0.5 * j0);
+    return nb;
+}
+
 static void test_basis_smoothing(void **state)
 {
     (void)state;
@@ -449,21 +466,7 @@ static void test_basis_smoothing(void **state)
     setup_fx(&x, 0, 8); /* hierarchy A on frames 0..7, B from 8 on: one basis per block */
     rpl_edit_set s;
     rpl_edit_set_init(&s);
-    double g[3] = {0, 0.5, 2};
-    rpl_edit_band b;
-    memset(&b, 0, sizeof b);
-    b.nlevels = 3;
-    b.gain_n = g;
-    b.gain_t = g;
-    assert_int_equal(rpl_edit_set_add_band(&s, &b), RPL_OK);
-    run_all(&x, &s, 0, NULL);
-    const double j0 = second_diff(&x);
-    double nb;
-    run_all(&x, &s, 3, &nb);
-    const double j3 = second_diff(&x);
-    print_message("# temporal second difference of the edit: %.4g without, %.4g with basis "
-                  "smoothing (window 3, %.3f bases per frame)\n", j0, j3, nb);
-    assert_true(j3 < 0.5 * j0);
+    const double nb = check_smoothing(&x, &s);
     assert_true(nb > 1.0 && nb < 2.0); /* only frames near the switch use two bases */
     rpl_edit_set_free(&s);
     free_fx(&x);
@@ -484,21 +487,7 @@ static void test_adaptive_basis_smoothing(void **state)
     assert_true(x.plan.nblocks > 2);
     rpl_edit_set s;
     rpl_edit_set_init(&s);
-    double g[3] = {0, 0.5, 2};
-    rpl_edit_band b;
-    memset(&b, 0, sizeof b);
-    b.nlevels = 3;
-    b.gain_n = g;
-    b.gain_t = g;
-    assert_int_equal(rpl_edit_set_add_band(&s, &b), RPL_OK);
-    run_all(&x, &s, 0, NULL);
-    const double j0 = second_diff(&x);
-    double nb;
-    run_all(&x, &s, 3, &nb);
-    const double j3 = second_diff(&x);
-    print_message("# temporal second difference of the edit: %.4g without, %.4g with basis "
-                  "smoothing (window 3, %.3f bases per frame)\n", j0, j3, nb);
-    assert_true(j3 < 0.5 * j0);
+    const double nb = check_smoothing(&x, &s);
     assert_true(nb > 1.0);
     rpl_edit_set_free(&s);
     free_fx(&x);
@@ -517,13 +506,8 @@ static void test_adaptive_identity(void **state)
         assert_true(x.plan.nblocks > 1);
         rpl_edit_set s;
         rpl_edit_set_init(&s);
-        rpl_edit_band b;
-        memset(&b, 0, sizeof b);
         double ones[3] = {1, 1, 1};
-        b.nlevels = 3;
-        b.gain_n = ones;
-        b.gain_t = ones;
-        assert_int_equal(rpl_edit_set_add_band(&s, &b), RPL_OK);
+        add_band3(&s, ones);
         const double diag = bbox_diag(&x.a);
         run_all(&x, &s, 0, NULL);
         assert_true(max_err(&x) < 1e-6 * diag);
