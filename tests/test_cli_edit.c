@@ -21,6 +21,13 @@ static test_output io;
 /* Runs `ripple ARGS` in the scratch folder; stdout and stderr land in io.out / io.err. */
 #define run(...) test_run_ripple(dir, &io, 1, __VA_ARGS__)
 
+/* Runs `ripple ARGS`, which must exit with code and say needle on stderr. */
+static void run_fails(const char *args, int code, const char *needle)
+{
+    assert_int_equal(run("%s", args), code);
+    assert_non_null(strstr(io.err, needle));
+}
+
 static void write_script(const char *name, const char *text)
 {
     char *p = test_join(dir, name);
@@ -107,28 +114,24 @@ static void test_edit_runs(void **state)
 static void test_edit_errors(void **state)
 {
     (void)state;
-    assert_int_equal(run("edit grid.pc2 -o x.pc2"), 2);
-    assert_non_null(strstr(io.err, "--script"));
+    run_fails("edit grid.pc2 -o x.pc2", 2, "--script");
     assert_int_equal(run("edit grid.pc2 --script identity.json"), 2);
     assert_int_equal(run("edit grid.pc2 -o x.pc2 --script identity.json --basis-smoothing x"), 2);
-    assert_int_equal(run("edit grid.pc2 -o x.pc2 --script bad_json.json"), 1);
-    assert_non_null(strstr(io.err, "bad_json.json:2:"));
-    assert_int_equal(run("edit grid.pc2 -o x.pc2 --script bad_type.json"), 1);
-    assert_non_null(strstr(io.err, "edits[0]: unknown type 'warp'"));
-    assert_int_equal(run("edit grid.pc2 -o x.pc2 --script bad_level.json"), 1);
-    assert_non_null(strstr(io.err, "edits[0] (drag): 'level' 40 out of range"));
-    assert_int_equal(run("edit grid.pc2 -o x.pc2 --script bad_vertex.json"), 1);
-    assert_non_null(strstr(io.err, "edits[0] (drag): 'vertex' 5000 out of range 0..220"));
-    assert_int_equal(run("edit grid.pc2 -o x.pc2 --script no_image.json"), 3);
-    assert_non_null(strstr(io.err, "edits[0] (emboss): image '"));
-    assert_int_equal(run("edit grid.pc2 -o x.pc2 --script missing.json"), 3);
-    assert_non_null(strstr(io.err, "missing.json"));
+    run_fails("edit grid.pc2 -o x.pc2 --script bad_json.json", 1, "bad_json.json:2:");
+    run_fails("edit grid.pc2 -o x.pc2 --script bad_type.json", 1,
+              "edits[0]: unknown type 'warp'");
+    run_fails("edit grid.pc2 -o x.pc2 --script bad_level.json", 1,
+              "edits[0] (drag): 'level' 40 out of range");
+    run_fails("edit grid.pc2 -o x.pc2 --script bad_vertex.json", 1,
+              "edits[0] (drag): 'vertex' 5000 out of range 0..220");
+    run_fails("edit grid.pc2 -o x.pc2 --script no_image.json", 3,
+              "edits[0] (emboss): image '");
+    run_fails("edit grid.pc2 -o x.pc2 --script missing.json", 3, "missing.json");
     assert_false(exists("x.pc2"));
     assert_false(exists("x.obj"));
     /* an existing output is kept */
     assert_int_equal(run("edit grid.pc2 -o keep.pc2 --script identity.json"), 0);
-    assert_int_equal(run("edit grid.pc2 -o keep.pc2 --script smooth.json"), 3);
-    assert_non_null(strstr(io.err, "--force"));
+    run_fails("edit grid.pc2 -o keep.pc2 --script smooth.json", 3, "--force");
     assert_int_equal(run("edit grid.pc2 -o keep.pc2 --script smooth.json -f"), 0);
 }
 
@@ -184,17 +187,15 @@ static void test_edit_adaptive(void **state)
     assert_int_equal(run("edit st.rpl -o st_rpl.pc2 --script smooth.json --json"), 0);
     assert_int_equal(json_blocks(), 1);
     /* usage errors */
-    assert_int_equal(run("edit ad.rpl -o x.pc2 --script smooth.json --hierarchy adaptive"), 2);
-    assert_non_null(strstr(io.err, "--hierarchy adaptive"));
-    assert_int_equal(run("edit morph.pc2 -o x.pc2 --script smooth.json --hierarchy adaptive "
-                         "--frame 3"), 2);
-    assert_non_null(strstr(io.err, "--frame 3"));
-    assert_int_equal(run("edit morph.pc2 -o x.pc2 --script smooth.json --hierarchy wobbly"), 2);
-    assert_non_null(strstr(io.err, "wobbly"));
+    run_fails("edit ad.rpl -o x.pc2 --script smooth.json --hierarchy adaptive", 2,
+              "--hierarchy adaptive");
+    run_fails("edit morph.pc2 -o x.pc2 --script smooth.json --hierarchy adaptive --frame 3", 2,
+              "--frame 3");
+    run_fails("edit morph.pc2 -o x.pc2 --script smooth.json --hierarchy wobbly", 2, "wobbly");
     assert_int_equal(run("edit morph.pc2 -o x.pc2 --script smooth.json --block-threshold 1"),
                      2);
-    assert_int_equal(run("edit morph.pc2 -o x.pc2 --script smooth.json --teleport off"), 2);
-    assert_non_null(strstr(io.err, "--teleport is for --hierarchy adaptive"));
+    run_fails("edit morph.pc2 -o x.pc2 --script smooth.json --teleport off", 2,
+              "--teleport is for --hierarchy adaptive");
     assert_false(exists("x.pc2"));
 }
 
