@@ -86,6 +86,16 @@ static int teardown(void **state)
     return 0;
 }
 
+/* The number after the first "key": of the last --json report (which must have one). */
+static double json_number(const char *key)
+{
+    char quoted[64];
+    snprintf(quoted, sizeof quoted, "\"%s\":", key);
+    const char *m = strstr(io.out, quoted);
+    assert_non_null(m);
+    return strtod(m + strlen(quoted), NULL);
+}
+
 static void test_edit_runs(void **state)
 {
     (void)state;
@@ -95,9 +105,7 @@ static void test_edit_runs(void **state)
     assert_true(exists("id.pc2") && exists("id.obj"));
     assert_int_equal(run("eval grid.pc2 id.pc2 --json"), 0);
     /* identity: errors at float rounding */
-    const char *m = strstr(io.out, "\"max_error\":");
-    assert_non_null(m);
-    assert_true(strtod(m + strlen("\"max_error\":"), NULL) < 1e-6);
+    assert_true(json_number("max_error") < 1e-6);
     assert_int_equal(run("edit grid.pc2 -o sm.pc2 --script smooth.json --basis-smoothing 2 "
                          "--json"), 0);
     assert_non_null(strstr(io.out, "\"mean_bases_per_frame\":"));
@@ -138,9 +146,7 @@ static void test_edit_errors(void **state)
 /* The "blocks" number of the last --json report. */
 static unsigned long json_blocks(void)
 {
-    const char *m = strstr(io.out, "\"blocks\":");
-    assert_non_null(m);
-    return strtoul(m + strlen("\"blocks\":"), NULL, 10);
+    return (unsigned long)json_number("blocks");
 }
 
 /* The time-varying hierarchy: an animation edited with --hierarchy adaptive, and a stream
@@ -169,9 +175,7 @@ static void test_edit_adaptive(void **state)
     assert_int_equal(run("edit morph.pc2 -o ad_id.pc2 --script identity.json --hierarchy "
                          "adaptive --teleport off --block-threshold 0.001 --min-block 2"), 0);
     assert_int_equal(run("eval morph.pc2 ad_id.pc2 --json"), 0);
-    const char *e = strstr(io.out, "\"max_error\":");
-    assert_non_null(e);
-    assert_true(strtod(e + strlen("\"max_error\":"), NULL) < 1e-6);
+    assert_true(json_number("max_error") < 1e-6);
     assert_int_equal(run("encode morph.pc2 -o ad.rpl --hierarchy adaptive --block-threshold "
                          "0.001 --min-block 2"), 0);
     assert_int_equal(run("edit ad.rpl -o ad_rpl.pc2 --script smooth.json --json"), 0);
