@@ -24,6 +24,7 @@ typedef struct ctx {
     rpl_diag *d;
     size_t index;       /* current edit */
     const char *type;   /* its type, NULL before it is known */
+    rpl_diag sub;       /* what a called editor / loader function said (see sub()) */
 } ctx;
 
 /* "NAME: edits[I] (TYPE): message" into the diag; returns code. */
@@ -52,6 +53,19 @@ static int fail(ctx *c, int code, const char *fmt, ...)
                  msg);
     c->d->code = code;
     return code;
+}
+
+/* c->sub, cleared: the diag to hand one called function, whose message fail() then wraps. */
+static rpl_diag *sub(ctx *c)
+{
+    rpl_diag_clear(&c->sub);
+    return &c->sub;
+}
+
+/* fail() with the message of the function just called with sub(c). */
+static int failed(ctx *c, int code)
+{
+    return fail(c, code, "%s", c->sub.message);
 }
 
 /* Every member of o is in allowed (NULL-terminated) or "comment". */
@@ -183,11 +197,9 @@ static int get_frame(ctx *c, json_t *o, uint32_t *f, uint32_t *top)
     int st = get_u32(c, o, "frame", 0, 0, c->ed->nframes, f);
     if (st < 0)
         return st;
-    rpl_diag d;
-    rpl_diag_clear(&d);
-    st = rpl_editor_top_level(c->ed, *f, top, &d);
+    st = rpl_editor_top_level(c->ed, *f, top, sub(c));
     if (st < 0)
-        return fail(c, st, "frame %u: %s", *f, d.message);
+        return fail(c, st, "frame %u: %s", *f, c->sub.message);
     return RPL_OK;
 }
 
@@ -225,11 +237,9 @@ static int parse_band(ctx *c, json_t *o)
     if (st < 0)
         return st;
     uint32_t top, f0 = 0;
-    rpl_diag d;
-    rpl_diag_clear(&d);
-    st = rpl_editor_top_level(c->ed, f0, &top, &d);
+    st = rpl_editor_top_level(c->ed, f0, &top, sub(c));
     if (st < 0)
-        return fail(c, st, "%s", d.message);
+        return failed(c, st);
     double *g = NULL, *gn = NULL, *gt = NULL;
     uint32_t n = 0;
     rpl_edit_band b;
@@ -291,19 +301,15 @@ static int parse_drag(ctx *c, json_t *o)
         (st = get_vec(c, o, "offset", 3, off)) < 0)
         return st;
     rpl_edit_group g;
-    rpl_diag d;
-    rpl_diag_clear(&d);
-    st = rpl_editor_drag(c->ed, f, v, level, off, &g, &d);
+    st = rpl_editor_drag(c->ed, f, v, level, off, &g, sub(c));
     if (st < 0)
-        return fail(c, st, "%s", d.message);
+        return failed(c, st);
     return add_group(c, o, &g);
 }
 
 /* The region of a brush or emboss: "uv" [u0, v0, u1, v1], else "vertex" + "radius". */
 static int get_region(ctx *c, json_t *o, uint32_t f, rpl_edit_region *r)
 {
-    rpl_diag d;
-    rpl_diag_clear(&d);
     int st;
     if (json_object_get(o, "uv")) {
         if (json_object_get(o, "vertex") || json_object_get(o, "radius"))
@@ -311,9 +317,9 @@ static int get_region(ctx *c, json_t *o, uint32_t f, rpl_edit_region *r)
         double rect[4];
         if ((st = get_vec(c, o, "uv", 4, rect)) < 0)
             return st;
-        st = rpl_edit_region_uv(r, c->ed, c->mesh, f, rect, &d);
+        st = rpl_edit_region_uv(r, c->ed, c->mesh, f, rect, sub(c));
         if (st == RPL_ERR_UNSUPPORTED)
-            return fail(c, RPL_ERR_FORMAT, "'uv': %s", d.message);
+            return fail(c, RPL_ERR_FORMAT, "'uv': %s", c->sub.message);
         if (st == RPL_ERR_INVALID_ARG)
             return fail(c, RPL_ERR_FORMAT, "'uv' must be [u0, v0, u1, v1] with u0 < u1, v0 < v1");
         if (st >= 0 && r->n == 0) {
@@ -330,9 +336,9 @@ static int get_region(ctx *c, json_t *o, uint32_t f, rpl_edit_region *r)
         return st;
     if (!(radius > 0))
         return fail(c, RPL_ERR_FORMAT, "'radius' must be positive");
-    st = rpl_edit_region_planar(r, c->ed, f, v, radius, &d);
+    st = rpl_edit_region_planar(r, c->ed, f, v, radius, sub(c));
     if (st < 0)
-        return fail(c, st, "%s", d.message);
+        return failed(c, st);
     return RPL_OK;
 }
 
@@ -342,11 +348,9 @@ static int get_image(ctx *c, json_t *o, rpl_edit_image *im)
     int st = get_path(c, o, "image", path, sizeof path);
     if (st < 0)
         return st;
-    rpl_diag d;
-    rpl_diag_clear(&d);
-    st = rpl_edit_png_load(im, path, &d);
+    st = rpl_edit_png_load(im, path, sub(c));
     if (st < 0)
-        return fail(c, st, "%s", d.message);
+        return failed(c, st);
     return RPL_OK;
 }
 
@@ -446,11 +450,9 @@ static int parse_emboss(ctx *c, json_t *o)
         for (int k = 0; k < 3; k++)
             target[3 * i + k] = c->ed->xg[3 * (size_t)r.vert[i] + k] + h * r.normal[3 * i + k];
     }
-    rpl_diag d;
-    rpl_diag_clear(&d);
-    st = rpl_editor_emboss(c->ed, f, level, r.vert, r.n, target, c->s, &d);
+    st = rpl_editor_emboss(c->ed, f, level, r.vert, r.n, target, c->s, sub(c));
     if (st < 0) {
-        st = fail(c, st, "%s", d.message);
+        st = failed(c, st);
         goto done;
     }
     /* the emboss's groups share its temporal keys */
@@ -521,11 +523,9 @@ static int load_trajectory(ctx *c, json_t *o, rpl_edit_constraint *k)
         return RPL_OK;
     }
     rpl_anim a;
-    rpl_diag d;
-    rpl_diag_clear(&d);
-    st = rpl_anim_load(&a, path, NULL, &d);
+    st = rpl_anim_load(&a, path, NULL, sub(c));
     if (st < 0)
-        return fail(c, st, "trajectory: %s", d.message);
+        return fail(c, st, "trajectory: %s", c->sub.message);
     uint32_t tv;
     st = get_u32(c, o, "trajectory_vertex", 0, 0, a.mesh.nverts, &tv);
     if (st >= 0) {
@@ -549,12 +549,10 @@ static int parse_constraint(ctx *c, json_t *o)
                                           "trajectory_vertex", "hard", "weight", "keys", NULL};
     int st = check_members(c, o, allowed);
     uint32_t top;
-    rpl_diag d;
-    rpl_diag_clear(&d);
     if (st < 0)
         return st;
-    if ((st = rpl_editor_top_level(c->ed, 0, &top, &d)) < 0)
-        return fail(c, st, "%s", d.message);
+    if ((st = rpl_editor_top_level(c->ed, 0, &top, sub(c))) < 0)
+        return failed(c, st);
     rpl_edit_constraint k;
     memset(&k, 0, sizeof k);
     if ((st = get_u32(c, o, "vertex", 1, 0, c->ed->nverts, &k.vertex)) < 0 ||
