@@ -170,3 +170,46 @@ int test_run_ripple(const char *dir, test_output *o, int log_failure, const char
     }
     return WEXITSTATUS(status);
 }
+
+test_seq *test_list_sequences(int *n)
+{
+    *n = 0;
+    const char *root = test_shared_data();
+    DIR *d = root ? opendir(root) : NULL;
+    if (!d)
+        return NULL;
+    test_seq *out = NULL;
+    int cap = 0;
+    struct dirent *e;
+    while ((e = readdir(d))) {
+        if (e->d_name[0] == '.')
+            continue;
+        test_seq s;
+        snprintf(s.name, sizeof s.name, "%s", e->d_name);
+        snprintf(s.dir, sizeof s.dir, "%s/%s", root, e->d_name);
+        snprintf(s.pc2, sizeof s.pc2, "%s/anim.pc2", s.dir);
+        struct stat st;
+        if (stat(s.pc2, &st) != 0)
+            continue;
+        if (*n == cap) {
+            cap = cap ? 2 * cap : 16;
+            test_seq *grown = realloc(out, sizeof *out * (size_t)cap);
+            if (!grown)
+                break;
+            out = grown;
+        }
+        out[(*n)++] = s;
+    }
+    closedir(d);
+    for (int i = 1; i < *n; i++)
+        for (int j = i; j > 0 && strcmp(out[j - 1].name, out[j].name) > 0; j--) {
+            test_seq t = out[j];
+            out[j] = out[j - 1];
+            out[j - 1] = t;
+        }
+    if (!*n) {
+        free(out);
+        out = NULL;
+    }
+    return out;
+}

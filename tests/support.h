@@ -26,6 +26,17 @@ void *test_read_file(const char *path, size_t *len);
 /** The ../shared/data folder ($RPL_SHARED_DATA) when it exists, else NULL. */
 const char *test_shared_data(void);
 
+/** One sequence of the shared data folder: <root>/<name>/anim.pc2 exists. */
+typedef struct test_seq {
+    char name[256];
+    char dir[4096];  /* <root>/<name> */
+    char pc2[4200];  /* <dir>/anim.pc2 */
+} test_seq;
+
+/** The sequences of test_shared_data(), sorted by name (a stable order, so that logs compare
+ * across runs): a malloc'd array of *n, NULL with *n = 0 without the folder or any sequence. */
+test_seq *test_list_sequences(int *n);
+
 /** Nonzero when the diag's message contains needle. */
 int test_diag_has(const rpl_diag *d, const char *needle);
 

@@ -6,7 +6,6 @@
 #include <stdint.h>
 #include <cmocka.h>
 
-#include <dirent.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -526,22 +525,13 @@ static void test_adaptive_identity(void **state)
 static void test_real_sequences(void **state)
 {
     (void)state;
-    const char *root = test_shared_data();
-    if (!root)
+    if (!test_shared_data())
         skip();
-    DIR *dir = opendir(root);
-    assert_non_null(dir);
-    struct dirent *e;
+    int nseq;
+    test_seq *seq = test_list_sequences(&nseq);
     int seen = 0;
-    while ((e = readdir(dir))) {
-        if (e->d_name[0] == '.')
-            continue;
-        char path[4200];
-        snprintf(path, sizeof path, "%s/%s/anim.pc2", root, e->d_name);
-        FILE *probe = fopen(path, "rb");
-        if (!probe)
-            continue;
-        fclose(probe);
+    for (int i = 0; i < nseq; i++) {
+        const char *path = seq[i].pc2;
         fx x;
         memset(&x, 0, sizeof x);
         rpl_diag d;
@@ -575,13 +565,13 @@ static void test_real_sequences(void **state)
                 assert_true(x.out[n3 * f + 3 * c.vertex + k] == c.target[k]);
         print_message("# %s: %u vertices, %u levels: identity error %.2e (basis smoothing "
                       "W=2: %.2e) of the diagonal; hard constraint exact\n",
-                      e->d_name, x.a.mesh.nverts, x.h[0].nlevels, e0, e2);
+                      seq[i].name, x.a.mesh.nverts, x.h[0].nlevels, e0, e2);
         assert_true(e0 < 1e-6 && e2 < 1e-6);
         rpl_edit_set_free(&s);
         free_fx(&x);
         seen++;
     }
-    closedir(dir);
+    free(seq);
     assert_true(seen > 0);
 }
 

@@ -6,7 +6,6 @@
 #include <stdint.h>
 #include <cmocka.h>
 
-#include <dirent.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -698,36 +697,31 @@ static void test_determinism(void **state)
 static void test_round_trip_shared(void **state)
 {
     (void)state;
-    const char *root = test_shared_data();
-    if (!root)
+    if (!test_shared_data())
         skip();
-    DIR *dir = opendir(root);
-    assert_non_null(dir);
-    struct dirent *e;
+    int nseq;
+    test_seq *seq = test_list_sequences(&nseq);
     int seen = 0;
-    while ((e = readdir(dir))) {
-        if (e->d_name[0] == '.')
-            continue;
-        char path[4200];
-        snprintf(path, sizeof path, "%s/%s/anim.pc2", root, e->d_name);
+    for (int i = 0; i < nseq; i++) {
+        const char *name = seq[i].name;
         rpl_anim a;
         rpl_diag d;
         rpl_diag_clear(&d);
-        if (rpl_anim_load(&a, path, NULL, &d))
+        if (rpl_anim_load(&a, seq[i].pc2, NULL, &d))
             continue;
         fixture fx;
         build(&fx, &a, 0, 0);
         double ew = round_trip_error(&fx, &a, RPL_MODE_WAVELET);
         double ee = round_trip_error(&fx, &a, RPL_MODE_EDITING);
-        print_message("%s: %u levels, round trip %.2e (wavelet) %.2e (editing)\n", e->d_name,
+        print_message("%s: %u levels, round trip %.2e (wavelet) %.2e (editing)\n", name,
                       fx.h.nlevels, ew, ee);
         if (!(ew < 1e-6 && ee < 1e-6))
-            fail_msg("%s: round trip error %g / %g", e->d_name, ew, ee);
+            fail_msg("%s: round trip error %g / %g", name, ew, ee);
         release(&fx);
         rpl_anim_free(&a);
         seen++;
     }
-    closedir(dir);
+    free(seq);
     assert_true(seen > 0);
 }
 

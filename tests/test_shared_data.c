@@ -8,7 +8,6 @@
 #include <stdint.h>
 #include <cmocka.h>
 
-#include <dirent.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -37,58 +36,16 @@ static double json_number(const char *text, const char *key)
     return strtod(p, NULL);
 }
 
-typedef struct seq {
-    char name[256];
-    char dir[4096];
-} seq;
-
-static int list_sequences(seq *out, int max)
-{
-    const char *root = test_shared_data();
-    if (!root)
-        return 0;
-    DIR *d = opendir(root);
-    if (!d)
-        return 0;
-    int n = 0;
-    struct dirent *e;
-    while ((e = readdir(d)) && n < max) {
-        if (e->d_name[0] == '.')
-            continue;
-        seq s;
-        snprintf(s.name, sizeof s.name, "%s", e->d_name);
-        snprintf(s.dir, sizeof s.dir, "%s/%s", root, e->d_name);
-        char pc2[4200];
-        snprintf(pc2, sizeof pc2, "%s/anim.pc2", s.dir);
-        struct stat st;
-        if (stat(pc2, &st) == 0)
-            out[n++] = s;
-    }
-    closedir(d);
-    /* a stable order, so logs compare across runs */
-    for (int i = 1; i < n; i++)
-        for (int j = i; j > 0 && strcmp(out[j - 1].name, out[j].name) > 0; j--) {
-            seq t = out[j];
-            out[j] = out[j - 1];
-            out[j - 1] = t;
-        }
-    return n;
-}
-
-#define MAX_SEQ 64
-
 /* Runs fn on every sequence (with the path of its anim.pc2); skips the test without data. */
-static void for_each_sequence(void (*fn)(const seq *s, const char *pc2))
+static void for_each_sequence(void (*fn)(const test_seq *s, const char *pc2))
 {
-    seq s[MAX_SEQ];
-    int n = list_sequences(s, MAX_SEQ);
+    int n;
+    test_seq *s = test_list_sequences(&n);
     if (!n)
         skip();
-    for (int i = 0; i < n; i++) {
-        char path[4200];
-        snprintf(path, sizeof path, "%s/anim.pc2", s[i].dir);
-        fn(&s[i], path);
-    }
+    for (int i = 0; i < n; i++)
+        fn(&s[i], s[i].pc2);
+    free(s);
 }
 
 static void load(rpl_anim *a, const char *path)
@@ -110,7 +67,7 @@ static void assert_same_anim(const rpl_anim *a, const rpl_anim *b)
                         3 * sizeof(float) * (size_t)a->mesh.nverts * a->nframes);
 }
 
-static void counts_match_report(const seq *s, const char *path)
+static void counts_match_report(const test_seq *s, const char *path)
 {
     char rpath[4200];
     snprintf(rpath, sizeof rpath, "%s/report.json", s->dir);
@@ -174,7 +131,7 @@ static void test_counts_match_reports(void **state)
 
 static char *convert_dir;
 
-static void convert_round_trip(const seq *s, const char *path)
+static void convert_round_trip(const test_seq *s, const char *path)
 {
     rpl_anim a, b;
     load(&a, path);
@@ -203,7 +160,7 @@ static void test_convert_round_trip(void **state)
     free(convert_dir);
 }
 
-static void eval_self_is_zero(const seq *s, const char *path)
+static void eval_self_is_zero(const test_seq *s, const char *path)
 {
     rpl_reader *r = NULL;
     rpl_diag d;
