@@ -48,6 +48,12 @@ int cli_parse_u32(const char *s, uint32_t *out);
 /** Parses a non-negative integer that must fit in uint64_t; returns 0 or -1. */
 int cli_parse_u64(const char *s, uint64_t *out);
 
+/** The decimation options of `ripple pyramid` and `ripple edit`: --ratio (a fraction of the
+ * vertices removed per level, in (0, 1)) and --min-vertices (a positive count). Return 0, or
+ * EXIT_USAGE after the message naming CMD, the option and arg; *out is set only on 0. */
+int cli_parse_ratio(const char *cmd, const char *arg, double *out);
+int cli_parse_min_vertices(const char *cmd, const char *arg, uint32_t *out);
+
 /** "dir/name.pc2" -> "dir/name.obj" (malloc'd; NULL when out of memory): where the
  * connectivity of a PC2 / MDD output goes, so ripple finds it again. */
 char *cli_sibling_obj(const char *path);

@@ -330,7 +330,6 @@ int cmd_edit(int argc, char **argv)
     int opt;
     optind = 1;
     while ((opt = getopt_long(argc, argv, CLI_COMMON_SHORTOPTS, longopts, NULL)) != -1) {
-        char *end;
         switch (opt) {
         case 'h': fputs(edit_help, stdout); return EXIT_OK;
         case OPT_SCRIPT: script = optarg; continue;
@@ -360,15 +359,12 @@ int cmd_edit(int argc, char **argv)
                                                       : "--min-block";
             continue;
         case OPT_RATIO:
-            dp.remove_fraction = strtod(optarg, &end);
-            if (*end || !(dp.remove_fraction > 0 && dp.remove_fraction < 1))
-                return cli_usage_error("edit", "--ratio needs a number in (0, 1), not '%s'",
-                                       optarg);
+            if (cli_parse_ratio("edit", optarg, &dp.remove_fraction))
+                return EXIT_USAGE;
             continue;
         case OPT_MIN_VERTICES:
-            if (cli_parse_u32(optarg, &dp.min_vertices) || dp.min_vertices < 1)
-                return cli_usage_error("edit", "--min-vertices needs a positive integer, not "
-                                       "'%s'", optarg);
+            if (cli_parse_min_vertices("edit", optarg, &dp.min_vertices))
+                return EXIT_USAGE;
             continue;
         default: break;
         }

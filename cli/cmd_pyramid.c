@@ -186,7 +186,6 @@ int cmd_pyramid(int argc, char **argv)
     int do_export = 0, adaptive = 0, teleport = 1, opt;
     optind = 1;
     while ((opt = getopt_long(argc, argv, CLI_COMMON_SHORTOPTS, longopts, NULL)) != -1) {
-        char *end;
         switch (opt) {
         case 'h': fputs(pyramid_help, stdout); return EXIT_OK;
         case OPT_FRAME:
@@ -194,15 +193,12 @@ int cmd_pyramid(int argc, char **argv)
                 return cli_usage_error("pyramid", "--frame needs a frame number, not '%s'", optarg);
             continue;
         case OPT_RATIO:
-            dp.remove_fraction = strtod(optarg, &end);
-            if (*end || !(dp.remove_fraction > 0 && dp.remove_fraction < 1))
-                return cli_usage_error("pyramid", "--ratio needs a number in (0, 1), not '%s'",
-                                       optarg);
+            if (cli_parse_ratio("pyramid", optarg, &dp.remove_fraction))
+                return EXIT_USAGE;
             continue;
         case OPT_MIN_VERTICES:
-            if (cli_parse_u32(optarg, &dp.min_vertices) || dp.min_vertices < 1)
-                return cli_usage_error("pyramid", "--min-vertices needs a positive integer, not "
-                                       "'%s'", optarg);
+            if (cli_parse_min_vertices("pyramid", optarg, &dp.min_vertices))
+                return EXIT_USAGE;
             continue;
         case OPT_HIER:
             if (strcmp(optarg, "static") && strcmp(optarg, "adaptive"))

@@ -35,6 +35,25 @@ int cli_parse_u32(const char *s, uint32_t *out)
     return 0;
 }
 
+int cli_parse_ratio(const char *cmd, const char *arg, double *out)
+{
+    char *end;
+    const double v = strtod(arg, &end);
+    if (*end || !(v > 0 && v < 1))
+        return cli_usage_error(cmd, "--ratio needs a number in (0, 1), not '%s'", arg);
+    *out = v;
+    return 0;
+}
+
+int cli_parse_min_vertices(const char *cmd, const char *arg, uint32_t *out)
+{
+    uint32_t v;
+    if (cli_parse_u32(arg, &v) || v < 1)
+        return cli_usage_error(cmd, "--min-vertices needs a positive integer, not '%s'", arg);
+    *out = v;
+    return 0;
+}
+
 int cli_usage_error(const char *cmd, const char *fmt, ...)
 {
     va_list ap;
