@@ -284,6 +284,7 @@ static void test_decoder_allocation_failures(void **state)
 #endif
 }
 
+#ifndef NO_INTERPOSE /* the fixture's; its one user is interposing too */
 /* The first frames of the blocks of stream s (from its INDX chunk): flags[f] = 1. */
 static void block_starts(const fixture *fx, uint8_t *flags)
 {
@@ -303,6 +304,7 @@ static void block_starts(const fixture *fx, uint8_t *flags)
         flags[f0] = 1;
     }
 }
+#endif
 
 /* The adaptive hierarchy: allocations only where a block starts (its transition or own
  * hierarchy and its pyramid), none in the frames between; the peak within the estimate;
