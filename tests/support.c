@@ -135,6 +135,24 @@ int test_diag_has(const rpl_diag *d, const char *needle)
     return d && strstr(d->message, needle) != NULL;
 }
 
+int test_exists(const char *dir, const char *name)
+{
+    char *p = test_join(dir, name);
+    struct stat st;
+    int r = p && stat(p, &st) == 0;
+    free(p);
+    return r;
+}
+
+double test_json_number(const char *json, const char *key)
+{
+    char quoted[64];
+    snprintf(quoted, sizeof quoted, "\"%s\":", key);
+    const char *m = strstr(json, quoted);
+    assert_non_null(m);
+    return strtod(m + strlen(quoted), NULL);
+}
+
 /* Reads dir/name into buf (empty when the file is missing), cut to fit. */
 static void slurp(const char *dir, const char *name, char *buf, size_t size)
 {

@@ -43,6 +43,13 @@ int test_diag_has(const rpl_diag *d, const char *needle);
 /** Removes a directory tree (best effort). */
 void test_remove_tree(const char *path);
 
+/** Nonzero when dir/name exists. */
+int test_exists(const char *dir, const char *name);
+
+/** The number after the first "key": in json (a --json report); fails the current cmocka test
+ * when there is none. */
+double test_json_number(const char *json, const char *key);
+
 /** What one run of the built ripple binary printed (each NUL-terminated, cut to fit). */
 typedef struct test_output {
     char out[1 << 16], err[1 << 16];

@@ -19,8 +19,11 @@
 static char *dir;           /* scratch folder of this suite */
 static test_output io;
 
-/* Runs `ripple ARGS` in the scratch folder; stdout and stderr land in io.out / io.err. */
+/* Runs `ripple ARGS` in the scratch folder (stdout and stderr land in io.out / io.err); a
+ * number of the last --json report; whether a file of the scratch folder exists. */
 #define run(...) test_run_ripple(dir, &io, 0, __VA_ARGS__)
+#define json_number(key) test_json_number(io.out, key)
+#define exists(name) test_exists(dir, name)
 
 static void save_anim(const rpl_anim *a, const char *name, int with_mesh)
 {
@@ -261,8 +264,6 @@ static void test_stream_info(void **state)
 }
 
 /* The number after "key": in io.out (a --json report), or NAN. */
-static double json_number(const char *key);
-static int exists(const char *name);
 
 /* The adaptive hierarchy from the command line: encode with it (stats line and JSON), the
  * block list in ripple info, decode back to the same frames the encoder reports, the same
@@ -326,23 +327,6 @@ static void test_adaptive_cli(void **state)
     assert_int_equal(run("encode morph.pc2 -o x.rpl --block-start later"), 2);
     assert_int_equal(run("pyramid morph.pc2 --hierarchy dynamic"), 2);
     assert_false(exists("x.rpl"));
-}
-
-static double json_number(const char *key)
-{
-    char pat[64];
-    snprintf(pat, sizeof pat, "\"%s\":", key);
-    const char *p = strstr(io.out, pat);
-    return p ? strtod(p + strlen(pat), NULL) : NAN;
-}
-
-static int exists(const char *name)
-{
-    char *p = test_join(dir, name);
-    struct stat st;
-    int r = stat(p, &st) == 0;
-    free(p);
-    return r;
 }
 
 static void test_encode_rate_control(void **state)

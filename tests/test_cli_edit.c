@@ -18,8 +18,11 @@
 static char *dir;
 static test_output io;
 
-/* Runs `ripple ARGS` in the scratch folder; stdout and stderr land in io.out / io.err. */
+/* Runs `ripple ARGS` in the scratch folder (stdout and stderr land in io.out / io.err); a
+ * number of the last --json report; whether a file of the scratch folder exists. */
 #define run(...) test_run_ripple(dir, &io, 1, __VA_ARGS__)
+#define json_number(key) test_json_number(io.out, key)
+#define exists(name) test_exists(dir, name)
 
 /* Runs `ripple ARGS`, which must exit with code and say needle on stderr. */
 static void run_fails(const char *args, int code, const char *needle)
@@ -33,15 +36,6 @@ static void write_script(const char *name, const char *text)
     char *p = test_join(dir, name);
     assert_int_equal(test_write_text(p, text), 0);
     free(p);
-}
-
-static int exists(const char *name)
-{
-    char *p = test_join(dir, name);
-    struct stat sb;
-    int r = stat(p, &sb) == 0;
-    free(p);
-    return r;
 }
 
 static int setup(void **state)
@@ -84,16 +78,6 @@ static int teardown(void **state)
     test_remove_tree(dir);
     free(dir);
     return 0;
-}
-
-/* The number after the first "key": of the last --json report (which must have one). */
-static double json_number(const char *key)
-{
-    char quoted[64];
-    snprintf(quoted, sizeof quoted, "\"%s\":", key);
-    const char *m = strstr(io.out, quoted);
-    assert_non_null(m);
-    return strtod(m + strlen(quoted), NULL);
 }
 
 static void test_edit_runs(void **state)
