@@ -144,6 +144,21 @@ int test_exists(const char *dir, const char *name)
     return r;
 }
 
+void test_assert_same_files(const char *dir, const char *a, const char *b)
+{
+    char *pa = test_join(dir, a), *pb = test_join(dir, b);
+    size_t na = 0, nb = 0;
+    char *da = test_read_file(pa, &na), *db = test_read_file(pb, &nb);
+    assert_non_null(da);
+    assert_non_null(db);
+    assert_int_equal(na, nb);
+    assert_memory_equal(da, db, na);
+    free(da);
+    free(db);
+    free(pa);
+    free(pb);
+}
+
 double test_json_number(const char *json, const char *key)
 {
     char quoted[64];

@@ -46,6 +46,9 @@ void test_remove_tree(const char *path);
 /** Nonzero when dir/name exists. */
 int test_exists(const char *dir, const char *name);
 
+/** Fails the current cmocka test unless dir/a and dir/b both exist with the same bytes. */
+void test_assert_same_files(const char *dir, const char *a, const char *b);
+
 /** The number after the first "key": in json (a --json report); fails the current cmocka test
  * when there is none. */
 double test_json_number(const char *json, const char *key);

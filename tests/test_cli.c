@@ -158,17 +158,7 @@ static void test_convert_round_trip(void **state)
     assert_int_equal(run("convert grid.mdd -o 'seq_%%03d.obj'"), 0);
     assert_int_equal(run("convert 'seq_%%03d.obj' -o back.pc2"), 0);
     /* back.pc2 equals grid.pc2 byte for byte: every format kept every float */
-    char *a = test_join(dir, "grid.pc2"), *b = test_join(dir, "back.pc2");
-    size_t na = 0, nb = 0;
-    char *da = test_read_file(a, &na), *db = test_read_file(b, &nb);
-    assert_non_null(da);
-    assert_non_null(db);
-    assert_int_equal(na, nb);
-    assert_memory_equal(da, db, na);
-    free(da);
-    free(db);
-    free(a);
-    free(b);
+    test_assert_same_files(dir, "grid.pc2", "back.pc2");
     /* existing output kept without --force (exit 3), replaced with it */
     assert_int_equal(run("convert grid.pc2 -o back.pc2"), 3);
     assert_non_null(strstr(io.err, "back.pc2"));
@@ -263,7 +253,6 @@ static void test_stream_info(void **state)
     free(q);
 }
 
-/* The number after "key": in io.out (a --json report), or NAN. */
 
 /* The adaptive hierarchy from the command line: encode with it (stats line and JSON), the
  * block list in ripple info, decode back to the same frames the encoder reports, the same
@@ -285,17 +274,8 @@ static void test_adaptive_cli(void **state)
                          "0.001 --min-block 2 --blocks --force"), 0);
     assert_non_null(strstr(io.out, "teleports  hierarchy B"));
     assert_non_null(strstr(io.out, "seamless"));
-    char *p1 = test_join(dir, "am.rpl"), *p2 = test_join(dir, "am2.rpl");
-    size_t n1 = 0, n2 = 0;
-    unsigned char *b1 = test_read_file(p1, &n1), *b2 = test_read_file(p2, &n2);
-    assert_non_null(b1);
-    assert_non_null(b2);
-    assert_int_equal(n1, n2);
-    assert_memory_equal(b1, b2, n1); /* the thread count does not change the bytes */
-    free(b1);
-    free(b2);
-    free(p1);
-    free(p2);
+    /* the thread count does not change the bytes */
+    test_assert_same_files(dir, "am.rpl", "am2.rpl");
     assert_int_equal(run("info am.rpl"), 0);
     assert_non_null(strstr(io.out, "seamless"));
     assert_non_null(strstr(io.out, "block 1 "));
