@@ -11,6 +11,7 @@
 #include "encode/blockplan.h"
 #include "encode/decimate.h"
 #include "encode_opts.h"
+#include "feed.h"
 #include "io/atomic.h"
 #include "json.h"
 #include "options.h"
@@ -203,22 +204,13 @@ static int load_rpl(rpl_anim *a, hier_list *hl, const char *path, const cli_comm
                 break;
             }
         }
-        if (ib.pos == ib.size) {
-            ib.size = fread(buf, 1, sizeof buf, f);
-            ib.pos = 0;
-            if (ib.size == 0) {
-                st = ferror(f) ? RPL_ERR_IO : rpl_decoder_finish(dec);
-                if (st == RPL_OK)
-                    st = RPL_ERR_TRUNCATED; /* END read but a frame missing: cannot happen */
-                stream_error = st != RPL_ERR_IO;
-                break;
-            }
-        }
-        st = rpl_decoder_push(dec, &ib);
-        if (st < 0) {
+        st = cli_feed(dec, f, buf, sizeof buf, &ib, &stream_error);
+        if (st == RPL_END) { /* END read but a frame missing: cannot happen */
+            st = RPL_ERR_TRUNCATED;
             stream_error = 1;
-            break;
         }
+        if (st != RPL_OK)
+            break;
     }
     fclose(f);
     if (st == RPL_END && a->frames && nf == info.frames) {
@@ -341,7 +333,6 @@ int cmd_edit(int argc, char **argv)
     int opt;
     optind = 1;
     while ((opt = getopt_long(argc, argv, CLI_COMMON_SHORTOPTS, longopts, NULL)) != -1) {
-        char *end;
         switch (opt) {
         case 'h': fputs(edit_help, stdout); return EXIT_OK;
         case OPT_SCRIPT: script = optarg; continue;
@@ -373,15 +364,12 @@ int cmd_edit(int argc, char **argv)
                                                        : "--adapt-first-level";
             continue;
         case OPT_RATIO:
-            dp.remove_fraction = strtod(optarg, &end);
-            if (*end || !(dp.remove_fraction > 0 && dp.remove_fraction < 1))
-                return cli_usage_error("edit", "--ratio needs a number in (0, 1), not '%s'",
-                                       optarg);
+            if (cli_parse_ratio("edit", optarg, &dp.remove_fraction))
+                return EXIT_USAGE;
             continue;
         case OPT_MIN_VERTICES:
-            if (cli_parse_u32(optarg, &dp.min_vertices) || dp.min_vertices < 1)
-                return cli_usage_error("edit", "--min-vertices needs a positive integer, not "
-                                       "'%s'", optarg);
+            if (cli_parse_min_vertices("edit", optarg, &dp.min_vertices))
+                return EXIT_USAGE;
             continue;
         default: break;
         }

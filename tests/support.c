@@ -1,4 +1,10 @@
 /* Test support; see support.h. */
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <cmocka.h>
+
 #include "support.h"
 
 #include <dirent.h>
@@ -6,6 +12,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 char *test_join(const char *dir, const char *name)
@@ -126,4 +133,116 @@ const char *test_shared_data(void)
 int test_diag_has(const rpl_diag *d, const char *needle)
 {
     return d && strstr(d->message, needle) != NULL;
+}
+
+int test_exists(const char *dir, const char *name)
+{
+    char *p = test_join(dir, name);
+    struct stat st;
+    int r = p && stat(p, &st) == 0;
+    free(p);
+    return r;
+}
+
+void test_assert_same_files(const char *dir, const char *a, const char *b)
+{
+    char *pa = test_join(dir, a), *pb = test_join(dir, b);
+    size_t na = 0, nb = 0;
+    char *da = test_read_file(pa, &na), *db = test_read_file(pb, &nb);
+    assert_non_null(da);
+    assert_non_null(db);
+    assert_int_equal(na, nb);
+    assert_memory_equal(da, db, na);
+    free(da);
+    free(db);
+    free(pa);
+    free(pb);
+}
+
+double test_json_number(const char *json, const char *key)
+{
+    char quoted[64];
+    snprintf(quoted, sizeof quoted, "\"%s\":", key);
+    const char *m = strstr(json, quoted);
+    assert_non_null(m);
+    return strtod(m + strlen(quoted), NULL);
+}
+
+/* Reads dir/name into buf (empty when the file is missing), cut to fit. */
+static void slurp(const char *dir, const char *name, char *buf, size_t size)
+{
+    char *p = test_join(dir, name);
+    size_t n = 0;
+    char *t = p ? test_read_file(p, &n) : NULL;
+    snprintf(buf, size, "%s", t ? t : "");
+    free(t);
+    free(p);
+}
+
+int test_run_ripple(const char *dir, test_output *o, int log_failure, const char *fmt, ...)
+{
+    char args[4096], cmd[8192];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(args, sizeof args, fmt, ap);
+    va_end(ap);
+    const char *exe = getenv("RPL_RIPPLE");
+    assert_non_null(exe);
+    snprintf(cmd, sizeof cmd, "cd '%s' && '%s' %s >stdout.txt 2>stderr.txt </dev/null", dir,
+             exe, args);
+    int status = system(cmd);
+    assert_true(WIFEXITED(status));
+    slurp(dir, "stdout.txt", o->out, sizeof o->out);
+    slurp(dir, "stderr.txt", o->err, sizeof o->err);
+    if (log_failure && WEXITSTATUS(status)) { /* the messages in the log, one TAP comment a line */
+        static char copy[sizeof o->err];
+        memcpy(copy, o->err, sizeof copy);
+        print_message("# ripple %s: exit %d\n", args, WEXITSTATUS(status));
+        for (char *line = strtok(copy, "\n"); line; line = strtok(NULL, "\n"))
+            print_message("#   %s\n", line);
+    }
+    return WEXITSTATUS(status);
+}
+
+test_seq *test_list_sequences(int *n)
+{
+    *n = 0;
+    const char *root = test_shared_data();
+    DIR *d = root ? opendir(root) : NULL;
+    if (!d)
+        return NULL;
+    test_seq *out = NULL;
+    int cap = 0;
+    struct dirent *e;
+    while ((e = readdir(d))) {
+        if (e->d_name[0] == '.')
+            continue;
+        test_seq s;
+        snprintf(s.name, sizeof s.name, "%s", e->d_name);
+        snprintf(s.dir, sizeof s.dir, "%s/%s", root, e->d_name);
+        snprintf(s.pc2, sizeof s.pc2, "%s/anim.pc2", s.dir);
+        struct stat st;
+        if (stat(s.pc2, &st) != 0)
+            continue;
+        if (*n == cap) {
+            cap = cap ? 2 * cap : 16;
+            test_seq *grown = realloc(out, sizeof *out * (size_t)cap);
+            if (!grown)
+                break;
+            out = grown;
+        }
+        out[(*n)++] = s;
+    }
+    closedir(d);
+    for (int i = 1; i < *n; i++)
+        for (int j = i; j > 0 && strcmp(out[j - 1].name, out[j].name) > 0; j--) {
+            test_seq t = out[j];
+            out[j] = out[j - 1];
+            out[j - 1] = t;
+        }
+    if (!*n) {
+        free(out);
+        out = NULL;
+    }
+    return out;
 }

@@ -26,10 +26,44 @@ void *test_read_file(const char *path, size_t *len);
 /** The ../shared/data folder ($RPL_SHARED_DATA) when it exists, else NULL. */
 const char *test_shared_data(void);
 
+/** One sequence of the shared data folder: <root>/<name>/anim.pc2 exists. */
+typedef struct test_seq {
+    char name[256];
+    char dir[4096];  /* <root>/<name> */
+    char pc2[4200];  /* <dir>/anim.pc2 */
+} test_seq;
+
+/** The sequences of test_shared_data(), sorted by name (a stable order, so that logs compare
+ * across runs): a malloc'd array of *n, NULL with *n = 0 without the folder or any sequence. */
+test_seq *test_list_sequences(int *n);
+
 /** Nonzero when the diag's message contains needle. */
 int test_diag_has(const rpl_diag *d, const char *needle);
 
 /** Removes a directory tree (best effort). */
 void test_remove_tree(const char *path);
+
+/** Nonzero when dir/name exists. */
+int test_exists(const char *dir, const char *name);
+
+/** Fails the current cmocka test unless dir/a and dir/b both exist with the same bytes. */
+void test_assert_same_files(const char *dir, const char *a, const char *b);
+
+/** The number after the first "key": in json (a --json report); fails the current cmocka test
+ * when there is none. */
+double test_json_number(const char *json, const char *key);
+
+/** What one run of the built ripple binary printed (each NUL-terminated, cut to fit). */
+typedef struct test_output {
+    char out[1 << 16], err[1 << 16];
+} test_output;
+
+/** Runs `$RPL_RIPPLE ARGS` (ARGS: a shell fragment formatted from fmt) in folder dir with
+ * stdin from /dev/null, fills *o with its stdout and stderr (through the scratch files
+ * dir/stdout.txt, dir/stderr.txt) and returns its exit code. Fails the current cmocka test
+ * when $RPL_RIPPLE is unset or the program did not exit normally. With log_failure set, a
+ * nonzero exit also prints the arguments, the code and each stderr line as TAP comments. */
+int test_run_ripple(const char *dir, test_output *o, int log_failure, const char *fmt, ...)
+    __attribute__((format(printf, 4, 5)));
 
 #endif
