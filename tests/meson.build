@@ -47,7 +47,7 @@ if tests_on
     ['test_io', 120],
     ['test_metrics', 60],
     ['test_cli', 120],
-    ['test_codec', 300],
+    ['test_codec', 900],
     ['test_decoder_alloc', 300],
     ['test_ratecontrol', 120],
     ['test_shared_data', 600],

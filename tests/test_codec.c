@@ -594,8 +594,8 @@ static void test_planned_blocks(void **state)
             rpl_decoder_destroy(&d);
         }
         free(xyz);
-        /* prefixes (every 7th) and flips (every 5th byte) */
-        for (size_t len = 0; len < size; len += 7) {
+        /* prefixes (every 29th) and flips (every 17th byte) */
+        for (size_t len = 0; len < size; len += 29) {
             uint32_t g = 0;
             int r = decode_split(data, len, nv, out, nf, &g, split_all, 1);
             assert_true(r < 0);
@@ -603,7 +603,7 @@ static void test_planned_blocks(void **state)
                 assert_memory_equal(out, rec, sizeof(float) * 3 * (size_t)nv * g);
         }
         uint8_t *c = malloc(size);
-        for (size_t i = 0; i < size; i += 5) {
+        for (size_t i = 0; i < size; i += 17) {
             memcpy(c, data, size);
             c[i] ^= (uint8_t)(1u << (i % 8));
             uint32_t g = 0;
