@@ -88,22 +88,13 @@ static rpl_hierarchy *hier_list_push(hier_list *l, uint32_t first)
     return &l->h[l->n++];
 }
 
-/* Appends a copy of h (on the connectivity of mesh) as the block starting at frame first. */
-static int hier_list_copy(hier_list *l, uint32_t first, const rpl_hierarchy *h,
-                          const rpl_mesh *mesh, rpl_diag *d)
+/* Appends a copy of h as the block starting at frame first. RPL_OK or RPL_ERR_NOMEM. */
+static int hier_list_copy(hier_list *l, uint32_t first, const rpl_hierarchy *h)
 {
-    uint8_t *buf = NULL;
-    size_t size = 0;
-    int st = rpl_hierarchy_serialize(h, &buf, &size);
-    if (st < 0)
-        return st;
     rpl_hierarchy *dst = hier_list_push(l, first);
-    if (!dst) {
-        free(buf);
+    if (!dst)
         return RPL_ERR_NOMEM;
-    }
-    st = rpl_hierarchy_deserialize(dst, buf, size, mesh->tris, mesh->ntris, mesh->nverts, d);
-    free(buf);
+    int st = rpl_hierarchy_copy(dst, h);
     if (st < 0)
         l->n--; /* dst holds nothing on failure */
     return st;
@@ -112,8 +103,7 @@ static int hier_list_copy(hier_list *l, uint32_t first, const rpl_hierarchy *h,
 /* The hierarchy of the frame just decoded: a new block of l when it differs from the last
  * one's (blocks on the same hierarchy, e.g. static random-access blocks, merge). *last is
  * the first frame of the decoder block last seen (UINT32_MAX before any). */
-static int collect_hierarchy(hier_list *l, uint32_t *last, const rpl_decoder *dec,
-                             const rpl_mesh *mesh, rpl_diag *d)
+static int collect_hierarchy(hier_list *l, uint32_t *last, const rpl_decoder *dec)
 {
     const rpl_hierarchy *h = NULL;
     uint32_t first = 0;
@@ -123,7 +113,7 @@ static int collect_hierarchy(hier_list *l, uint32_t *last, const rpl_decoder *de
     *last = first;
     if (l->n > 0 && rpl_hierarchy_equal(h, &l->h[l->n - 1]))
         return RPL_OK;
-    return hier_list_copy(l, first, h, mesh, d);
+    return hier_list_copy(l, first, h);
 }
 
 enum {
@@ -188,7 +178,7 @@ static int load_rpl(rpl_anim *a, hier_list *hl, const char *path, const cli_comm
                              : RPL_ERR_FORMAT;
             if (st == RPL_OK && nf < info.frames) {
                 nf++;
-                st = collect_hierarchy(hl, &last_block, dec, &a->mesh, d);
+                st = collect_hierarchy(hl, &last_block, dec);
                 if (st < 0) {
                     hier_error = 1;
                     break;

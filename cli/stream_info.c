@@ -39,10 +39,8 @@ static int on_chunk(void *ctx, const rpl_container_chunk *c)
         uint32_t idx = s->blocks < STREAM_INFO_MAX_BLOCKS ? s->blocks : STREAM_INFO_MAX_BLOCKS;
         if (idx < STREAM_INFO_MAX_BLOCKS && c->size >= 12) {
             stream_block *b = &s->block[idx];
-            b->first_frame = (uint32_t)c->payload[4] | (uint32_t)c->payload[5] << 8 |
-                             (uint32_t)c->payload[6] << 16 | (uint32_t)c->payload[7] << 24;
-            b->frames = (uint32_t)c->payload[8] | (uint32_t)c->payload[9] << 8 |
-                        (uint32_t)c->payload[10] << 16 | (uint32_t)c->payload[11] << 24;
+            b->first_frame = rpl_load_le32(c->payload + 4);
+            b->frames = rpl_load_le32(c->payload + 8);
             b->kind = (uint8_t)kind;
             b->weights = (uint8_t)weights;
             size_t fixed = head + 8 * (size_t)s->levels;
@@ -53,8 +51,7 @@ static int on_chunk(void *ctx, const rpl_container_chunk *c)
         s->after_blck = kind != RPL_BLCK_SEAMLESS;
     }
     if (c->id == RPL_TAG_HIER && c->size >= 4)
-        s->levels = (uint32_t)c->payload[0] | (uint32_t)c->payload[1] << 8 |
-                    (uint32_t)c->payload[2] << 16 | (uint32_t)c->payload[3] << 24;
+        s->levels = rpl_load_le32(c->payload);
     if (c->id == RPL_TAG_META && !s->meta_bytes && c->size) {
         size_t k = c->size < sizeof s->meta - 1 ? c->size : sizeof s->meta - 1;
         memcpy(s->meta, c->payload, k);

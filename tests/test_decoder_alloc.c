@@ -25,6 +25,7 @@
 #include <ripple/encoder.h>
 #include <ripple/io.h>
 
+#include "common/codec.h"
 #include "synth.h"
 
 #if defined(__SANITIZE_ADDRESS__)
@@ -295,12 +296,9 @@ static void block_starts(const fixture *fx, uint8_t *flags)
         i++;
     assert_true(i + 12 < fx->n);
     const uint8_t *pl = p + i + 8;
-    uint32_t nb = (uint32_t)pl[0] | (uint32_t)pl[1] << 8 | (uint32_t)pl[2] << 16 |
-                  (uint32_t)pl[3] << 24;
+    uint32_t nb = rpl_load_le32(pl);
     for (uint32_t b = 0; b < nb; b++) {
-        const uint8_t *e = pl + 4 + 16 * (size_t)b;
-        uint32_t f0 = (uint32_t)e[0] | (uint32_t)e[1] << 8 | (uint32_t)e[2] << 16 |
-                      (uint32_t)e[3] << 24;
+        uint32_t f0 = rpl_load_le32(pl + 4 + RPL_INDX_ENTRY_SIZE * (size_t)b);
         assert_true(f0 < fx->a.nframes);
         flags[f0] = 1;
     }

@@ -599,3 +599,44 @@ int rpl_hierarchy_equal(const rpl_hierarchy *a, const rpl_hierarchy *b)
     }
     return 1;
 }
+
+/* A copy of n entries of src, or NULL for a NULL src (*ok cleared when allocation fails). */
+static uint32_t *dup_u32(const uint32_t *src, size_t n, int *ok)
+{
+    if (!src)
+        return NULL;
+    uint32_t *d = alloc_u32(n);
+    if (!d) {
+        *ok = 0;
+        return NULL;
+    }
+    memcpy(d, src, n * sizeof *d);
+    return d;
+}
+
+int rpl_hierarchy_copy(rpl_hierarchy *dst, const rpl_hierarchy *src)
+{
+    if (!dst || !src)
+        return RPL_ERR_INVALID_ARG;
+    memset(dst, 0, sizeof *dst);
+    dst->levels = calloc(src->nlevels ? src->nlevels : 1, sizeof *dst->levels);
+    if (!dst->levels)
+        return RPL_ERR_NOMEM;
+    dst->nlevels = src->nlevels;
+    int ok = 1;
+    for (uint32_t k = 0; k < src->nlevels && ok; k++) {
+        const rpl_level *s = &src->levels[k];
+        rpl_level *d = &dst->levels[k];
+        d->nverts = s->nverts;
+        d->ntris = s->ntris;
+        d->vid = dup_u32(s->vid, s->nverts, &ok);
+        d->tris = dup_u32(s->tris, 3 * (size_t)s->ntris, &ok);
+        d->parent = dup_u32(s->parent, s->nverts, &ok);
+        d->rep = dup_u32(s->rep, s->nverts, &ok);
+    }
+    if (!ok) {
+        rpl_hierarchy_free(dst);
+        return RPL_ERR_NOMEM;
+    }
+    return RPL_OK;
+}

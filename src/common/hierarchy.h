@@ -125,6 +125,10 @@ int rpl_hierarchy_deserialize(rpl_hierarchy *h, const uint8_t *buf, size_t size,
                               const uint32_t *tris0, uint32_t ntris0, uint32_t nverts0,
                               rpl_diag *diag);
 
+/** *dst (zeroed first) becomes a copy of src, array for array (rpl_hierarchy_equal() holds).
+ * RPL_OK, RPL_ERR_INVALID_ARG (NULL), RPL_ERR_NOMEM (dst then holds nothing). */
+int rpl_hierarchy_copy(rpl_hierarchy *dst, const rpl_hierarchy *src);
+
 /** Two hierarchies are identical (every array of every level). */
 int rpl_hierarchy_equal(const rpl_hierarchy *a, const rpl_hierarchy *b);
 

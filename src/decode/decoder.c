@@ -339,6 +339,18 @@ static int on_indx(rpl_decoder *d, const rpl_container_chunk *c)
     return RPL_OK;
 }
 
+/* The block's hierarchy becomes nh (taken), or HIER's when nh is NULL. The pyramids refer to
+ * the old one: they go first. */
+static void set_hierarchy(rpl_decoder *d, rpl_hierarchy *nh)
+{
+    rpl_pyramid_free(&d->pd);
+    rpl_pyramid_free(&d->pu);
+    rpl_hierarchy_free(&d->hb);
+    if (nh)
+        d->hb = *nh;
+    d->cur = nh ? &d->hb : &d->h;
+}
+
 /* A seamless block's start: the transition from the current hierarchy, the new pyramid's
  * weights from the last decoded frame, which re-analysed in it predicts the block's first
  * frame; the contexts carry over. */
@@ -354,12 +366,7 @@ static int start_seamless(rpl_decoder *d, const uint8_t *tr, size_t size, unsign
     int st = rpl_transition_decode(d->cur, tr, size, &nh, &dg);
     if (st < 0)
         return fail(d, st, at + (dg.byte >= 0 ? dg.byte : 0), "BLCK %u: %s", d->block, dg.message);
-    /* the pyramids refer to the old hierarchy: drop them before it */
-    rpl_pyramid_free(&d->pd);
-    rpl_pyramid_free(&d->pu);
-    rpl_hierarchy_free(&d->hb);
-    d->hb = nh;
-    d->cur = &d->hb;
+    set_hierarchy(d, &nh);
     st = rpl_pyramid_build(&d->pd, d->cur, weights == RPL_WEIGHTS_REFERENCE ? d->reff : d->recf,
                            &d->pp);
     if (st >= 0)
@@ -379,10 +386,7 @@ static int start_own(rpl_decoder *d, const uint8_t *pl, size_t size, int64_t at)
     rpl_hierarchy nh;
     rpl_diag dg;
     rpl_diag_clear(&dg);
-    int st = rpl_payload_hier_read(&nh, pl, size, d->tris, d->h.levels[0].ntris == d->mesh.ntris
-                                                              ? d->h.levels[0].ntris
-                                                              : d->mesh.ntris,
-                                   d->mesh.nverts, &dg);
+    int st = rpl_payload_hier_read(&nh, pl, size, d->tris, d->mesh.ntris, d->mesh.nverts, &dg);
     if (st < 0)
         return fail(d, st, at + (dg.byte >= 0 ? dg.byte : 0), "BLCK %u: hierarchy: %s", d->block,
                     dg.message);
@@ -394,11 +398,7 @@ static int start_own(rpl_decoder *d, const uint8_t *pl, size_t size, int64_t at)
         return fail(d, RPL_ERR_FORMAT, at, "BLCK %u: a hierarchy with other level sizes than HIER's",
                     d->block);
     }
-    rpl_pyramid_free(&d->pd);
-    rpl_pyramid_free(&d->pu);
-    rpl_hierarchy_free(&d->hb);
-    d->hb = nh;
-    d->cur = &d->hb;
+    set_hierarchy(d, &nh);
     d->rebind = 1;
     return RPL_OK;
 }
@@ -466,10 +466,7 @@ static int on_blck(rpl_decoder *d, const rpl_container_chunk *c)
         if (kind == RPL_BLCK_OWN) {
             st = start_own(d, tail, tsize, at + (int64_t)fixed);
         } else if (d->cur != &d->h) { /* back to HIER's hierarchy (after a seek) */
-            rpl_pyramid_free(&d->pd);
-            rpl_pyramid_free(&d->pu);
-            rpl_hierarchy_free(&d->hb);
-            d->cur = &d->h;
+            set_hierarchy(d, NULL);
             d->rebind = 1;
         }
         rpl_coef_model_reset(&d->m);

@@ -321,26 +321,36 @@ static int write_blck(encoder_state *s, uint32_t b, const rpl_plan_block *pb,
     return st;
 }
 
-/* The plan's shape: every frame once, in order, block 0 on the stream's hierarchy, every
- * other hierarchy with its level sizes. */
+/* Block b of a plan, when the blocks before it end at frame `next` of nf: it starts there,
+ * holds frames within the animation, block 0 is on the stream's hierarchy h0, and its own
+ * hierarchy has h0's level sizes. */
+static int block_ok(const rpl_plan_block *pb, uint32_t b, uint32_t next, uint32_t nf,
+                    const rpl_hierarchy *h0)
+{
+    if (pb->first_frame != next || !pb->frames || pb->frames > nf - next ||
+        (b == 0 && pb->kind != RPL_BLCK_STREAM) || pb->kind >= RPL_BLCK_KINDS ||
+        pb->weights >= RPL_WEIGHTS_SOURCES)
+        return 0;
+    if (pb->kind == RPL_BLCK_STREAM)
+        return 1;
+    if (pb->h.nlevels != h0->nlevels)
+        return 0;
+    for (uint32_t k = 0; k < h0->nlevels; k++)
+        if (pb->h.levels[k].nverts != h0->levels[k].nverts)
+            return 0;
+    return 1;
+}
+
+/* A caller's whole plan: every block as block_ok() says, every frame once. */
 static int plan_ok(const rpl_block_plan *plan, const rpl_hierarchy *h0, uint32_t nf)
 {
-    if (!plan || !plan->nblocks || !plan->b || plan->b[0].kind != RPL_BLCK_STREAM)
+    if (!plan || !plan->nblocks || !plan->b)
         return 0;
-    uint64_t f = 0;
+    uint32_t f = 0;
     for (uint32_t b = 0; b < plan->nblocks; b++) {
-        const rpl_plan_block *pb = &plan->b[b];
-        if (pb->first_frame != f || !pb->frames || pb->kind >= RPL_BLCK_KINDS ||
-            pb->weights >= RPL_WEIGHTS_SOURCES)
+        if (!block_ok(&plan->b[b], b, f, nf, h0))
             return 0;
-        f += pb->frames;
-        if (pb->kind == RPL_BLCK_STREAM)
-            continue;
-        if (pb->h.nlevels != h0->nlevels)
-            return 0;
-        for (uint32_t k = 0; k < h0->nlevels; k++)
-            if (pb->h.levels[k].nverts != h0->levels[k].nverts)
-                return 0;
+        f += plan->b[b].frames;
     }
     return f == nf;
 }
@@ -411,7 +421,7 @@ static const rpl_plan_block *feed_get(plan_feed *f, uint32_t b, int *st)
     return ok ? &f->plan.b[b] : NULL;
 }
 
-static int encode_feed(const rpl_anim *a, const rpl_encoder_params *params,
+static int encode_feed(const rpl_anim *a, const rpl_encoder_params *params, double dgn,
                        const rpl_hierarchy *h0, plan_feed *feed, uint8_t **out, size_t *size,
                        rpl_encode_stats *stats, rpl_diag *diag);
 
@@ -490,7 +500,7 @@ int rpl_encode_anim(const rpl_anim *a, const rpl_encoder_params *params, uint8_t
         }
     }
     if (st >= 0)
-        st = encode_feed(a, params, &h0, &feed, out, size, stats, diag);
+        st = encode_feed(a, params, dgn, &h0, &feed, out, size, stats, diag);
     if (started) {
         pthread_join(planner, NULL);
         pthread_cond_destroy(&feed.cv);
@@ -518,6 +528,10 @@ int rpl_encode_planned(const rpl_anim *a, const rpl_encoder_params *params,
         *size = 0;
     if (!a || !params || !h0 || !out || !size)
         return rpl_fail(diag, RPL_ERR_INVALID_ARG, RPL_NOWHERE, "encode: NULL argument");
+    double dgn = 1.0;
+    int st = check_input(a, params, &dgn, diag);
+    if (st < 0)
+        return st;
     if (!plan_ok(plan, h0, a->nframes))
         return rpl_fail(diag, RPL_ERR_INVALID_ARG, RPL_NOWHERE, "encode: a bad block plan");
     plan_feed feed;
@@ -525,10 +539,11 @@ int rpl_encode_planned(const rpl_anim *a, const rpl_encoder_params *params,
     feed.plan = *plan; /* borrowed: not freed here */
     feed.ready = plan->nblocks;
     feed.done = 1;
-    return encode_feed(a, params, h0, &feed, out, size, stats, diag);
+    return encode_feed(a, params, dgn, h0, &feed, out, size, stats, diag);
 }
 
-static int encode_feed(const rpl_anim *a, const rpl_encoder_params *params,
+/* The encode proper, on a checked animation (check_input() gave its diagonal dgn). */
+static int encode_feed(const rpl_anim *a, const rpl_encoder_params *params, double dgn,
                        const rpl_hierarchy *h0, plan_feed *feed, uint8_t **out, size_t *size,
                        rpl_encode_stats *stats, rpl_diag *diag)
 {
@@ -536,10 +551,7 @@ static int encode_feed(const rpl_anim *a, const rpl_encoder_params *params,
         *out = NULL;
     if (size)
         *size = 0;
-    double dgn = 1.0;
-    int st = check_input(a, params, &dgn, diag);
-    if (st < 0)
-        return st;
+    int st = RPL_OK;
     const double rel = params->rel_step;
     const uint32_t nv = a->mesh.nverts, nt = a->mesh.ntris, nf = a->nframes;
     uint32_t nblocks = 0;
@@ -661,9 +673,7 @@ static int encode_feed(const rpl_anim *a, const rpl_encoder_params *params,
                 goto done;
             break;
         }
-        if (pb->first_frame != next || !pb->frames || pb->frames > nf - next ||
-            (b == 0 && pb->kind != RPL_BLCK_STREAM) || pb->kind >= RPL_BLCK_KINDS ||
-            pb->weights >= RPL_WEIGHTS_SOURCES) {
+        if (!block_ok(pb, b, next, nf, h0)) {
             st = rpl_fail(diag, RPL_ERR_INVALID_ARG, RPL_NOWHERE, "encode: a bad block plan");
             goto done;
         }
