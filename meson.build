@@ -34,7 +34,11 @@ endif
 
 m_dep = cc.find_library('m', required: false)
 encoder = get_option('encoder')
-zstd_dep = dependency('libzstd', version: '>=1.4.0')
+if host_machine.system() == 'emscripten'
+  subdir('web/zstd') # the decoder in WebAssembly (web/emscripten.cross): zstd from sources
+else
+  zstd_dep = dependency('libzstd', version: '>=1.4.0')
+endif
 
 incdir = include_directories('include')
 srcdir = include_directories('src')
@@ -69,3 +73,5 @@ if get_option('cli') and encoder
                                make_example_exe, meson.current_build_dir() / 'example'])
 endif
 subdir('bench')
+# The decoder in WebAssembly, its JavaScript module, the player page and their tests.
+subdir('web')
