@@ -7,6 +7,8 @@
  * the floats x, y, z of every vertex in order, h1 FNV-1a (h1 = (h1 ^ w) * 16777619) and h2
  * (h2 = (h2 ^ w) * 0x5bd1e995, h2 ^= h2 >> 15), printed as 16 hex digits h1 h2.
  *
+ * A bad stream prints {"error": {"code", "offset", "message"}} (the decoder's).
+ *
  * usage: frame_hash STREAM.rpl [--time N]
  * Exit codes: 0 ok, 1 bad stream, 2 usage, 3 I/O. */
 #include <stdint.h>
@@ -50,6 +52,25 @@ static unsigned char *read_file(const char *path, size_t *size)
     }
     fclose(f);
     return buf;
+}
+
+/* A bad stream: the error as JSON on stdout (the web tests compare it with the JavaScript
+ * exception's code, offset and message) and as a line on stderr. */
+static void print_error(const char *path, int st, const rpl_decoder *d)
+{
+    const char *msg = rpl_decoder_error_message(d);
+    printf("{\"error\": {\"code\": %d, \"offset\": %lld, \"message\": \"", st,
+           (long long)rpl_decoder_error_offset(d));
+    for (const char *c = msg; *c; c++) {
+        if (*c == '"' || *c == '\\')
+            printf("\\%c", *c);
+        else if ((unsigned char)*c < 0x20)
+            printf("\\u%04x", *c);
+        else
+            putchar(*c);
+    }
+    printf("\"}}\n");
+    fprintf(stderr, "frame_hash: %s: %s (%s)\n", path, msg, rpl_strerror(st));
 }
 
 /* Decodes buf (pushed in 64 KiB pieces, as a page's chunks arrive) and, with hashes, stores
@@ -113,8 +134,7 @@ static int decode(const unsigned char *buf, size_t size, hash2 *pos_hash, hash2 
             break;
     }
     if (st < 0)
-        fprintf(stderr, "frame_hash: %s: %s (%s)\n", path, rpl_decoder_error_message(d),
-                rpl_strerror(st));
+        print_error(path, st, d);
     rpl_decoder_destroy(&d);
     return st;
 }
@@ -159,8 +179,12 @@ int main(int argc, char **argv)
     if (st >= 0)
         st = rpl_decoder_get_info(d, &info);
     if (st != RPL_OK) {
-        fprintf(stderr, "frame_hash: %s: %s\n", argv[1],
-                st < 0 ? rpl_decoder_error_message(d) : "no frames");
+        if (st == RPL_NEED_INPUT) /* cut before the index: what finishing the input says */
+            st = rpl_decoder_finish(d);
+        if (st < 0)
+            print_error(argv[1], st, d);
+        else
+            fprintf(stderr, "frame_hash: %s: no frames\n", argv[1]);
         rpl_decoder_destroy(&d);
         free(buf);
         return st == RPL_ERR_NOMEM ? 3 : 1;

@@ -1,0 +1,46 @@
+// Test streams, made at test time with the native build (nothing derived from real data is
+// committed): the README's example animation encoded with a block every 30 frames (4 blocks,
+// so seeking crosses blocks), the native decoder's hash of every frame, and a truncated and a
+// corrupt copy with the native decoder's error for each.
+import { execFileSync } from 'node:child_process';
+import { mkdirSync, readFileSync, writeFileSync } from 'node:fs';
+import { join } from 'node:path';
+
+export function env(name) {
+  const v = process.env[name];
+  if (!v)
+    throw new Error(`${name} is not set (the web tests run from meson: meson test -C build)`);
+  return v;
+}
+
+function nativeHashes(path) {
+  try {
+    return JSON.parse(execFileSync(env('RPL_FRAME_HASH'), [path], { encoding: 'utf8' }));
+  } catch (e) {
+    if (e.status === 1 && e.stdout)
+      return JSON.parse(e.stdout); // {"error": ...}
+    throw e;
+  }
+}
+
+// dir: a fresh folder of the test's own. Returns the streams' paths, bytes and native results.
+export function makeStreams(dir) {
+  mkdirSync(dir, { recursive: true });
+  execFileSync(env('RPL_MAKE_EXAMPLE'), [dir]);
+  const wave = join(dir, 'wave.rpl');
+  execFileSync(env('RPL_RIPPLE'), ['encode', join(dir, 'wave.pc2'), '-o', wave,
+                                   '--keyframe-interval', '30', '--force'], { stdio: 'ignore' });
+  const bytes = new Uint8Array(readFileSync(wave));
+  const truncatedBytes = bytes.slice(0, Math.floor(bytes.length * 0.6));
+  const corruptBytes = bytes.slice();
+  corruptBytes[Math.floor(bytes.length * 0.5)] ^= 0x55; // in a frame: its chunk's CRC fails
+  const truncated = join(dir, 'truncated.rpl'), corrupt = join(dir, 'corrupt.rpl');
+  writeFileSync(truncated, truncatedBytes);
+  writeFileSync(corrupt, corruptBytes);
+  return {
+    dir,
+    wave: { path: wave, bytes, native: nativeHashes(wave) },
+    truncated: { path: truncated, bytes: truncatedBytes, native: nativeHashes(truncated) },
+    corrupt: { path: corrupt, bytes: corruptBytes, native: nativeHashes(corrupt) },
+  };
+}
