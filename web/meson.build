@@ -16,3 +16,49 @@ endif
 
 # The native side of the web tests: a hash of every frame the native decoder produces.
 frame_hash_exe = executable('frame_hash', 'frame_hash.c', dependencies: ripple_static_dep)
+
+# The WebAssembly build and the package (web/build.sh), when emscripten and the npm packages
+# (`npm ci --ignore-scripts` in web/: zstd's sources) are there at configure time; what is
+# missing is passed to the tests, which then skip saying so.
+web_missing = []
+emcc = find_program('emcc', required: false)
+if not emcc.found()
+  web_missing += 'emscripten (apt-get install emscripten)'
+endif
+if not fs.is_file('node_modules/zstd-napi/deps/zstd/lib/zstd.h')
+  web_missing += 'web/node_modules (cd web && npm ci --ignore-scripts)'
+endif
+node = find_program('node', 'nodejs', required: false)
+if not node.found()
+  web_missing += 'node (apt-get install nodejs)'
+endif
+chromium = find_program('chromium', 'chromium-browser', required: false)
+web_deps = []
+if web_missing.length() == 0
+  # always stale: the cross build's own ninja decides what to rebuild
+  web_deps += custom_target('web', output: 'ripple.wasm', build_by_default: true,
+    build_always_stale: true,
+    command: [find_program('bash'), files('build.sh'), meson.project_source_root(),
+              meson.current_build_dir(), get_option('werror') ? 'true' : 'false'])
+endif
+
+# The tests (suite web): the module in node, the player page in Chromium. They need the
+# native encoder and the example generator for their streams, so not in the decoder-only
+# build; not under the sanitizers either (the WebAssembly module is the same there).
+if encoder and get_option('cli') and get_option('b_sanitize') == 'none'
+  web_env = ['RPL_WEB_MISSING=' + '; '.join(web_missing),
+             'RPL_NODE=' + (node.found() ? node.full_path() : ''),
+             'RPL_CHROMIUM=' + (chromium.found() ? chromium.full_path() : ''),
+             'RPL_WEB_SOURCE=' + meson.current_source_dir(),
+             'RPL_WEB_PACKAGE=' + meson.current_build_dir() / 'package',
+             'RPL_WEB_TMP=' + meson.current_build_dir() / 'test-out',
+             'RPL_RIPPLE=' + ripple_exe.full_path(),
+             'RPL_MAKE_EXAMPLE=' + make_example_exe.full_path(),
+             'RPL_FRAME_HASH=' + frame_hash_exe.full_path()]
+  foreach t : [['web-node', 'node', 'node.test.js', 120],
+               ['web-browser', 'browser', 'browser.test.js', 240]]
+    test(t[0], find_program('bash'), args: [files('test/run.sh'), t[1], files('test' / t[2])],
+         env: web_env, protocol: 'tap', timeout: t[3], suite: 'web',
+         depends: web_deps + [ripple_exe, make_example_exe, frame_hash_exe])
+  endforeach
+endif
