@@ -33,8 +33,12 @@ if not node.found()
   web_missing += 'node (apt-get install nodejs)'
 endif
 chromium = find_program('chromium', 'chromium-browser', required: false)
+# Built and tested where the tests can make their streams (the native encoder and the
+# example generator): not in the decoder-only build, nor under the sanitizers (the
+# WebAssembly module is the same there).
+web_here = encoder and get_option('cli') and get_option('b_sanitize') == 'none'
 web_deps = []
-if web_missing.length() == 0
+if web_here and web_missing.length() == 0
   # always stale: the cross build's own ninja decides what to rebuild
   web_deps += custom_target('web', output: 'ripple.wasm', build_by_default: true,
     build_always_stale: true,
@@ -42,10 +46,8 @@ if web_missing.length() == 0
               meson.current_build_dir(), get_option('werror') ? 'true' : 'false'])
 endif
 
-# The tests (suite web): the module in node, the player page in Chromium. They need the
-# native encoder and the example generator for their streams, so not in the decoder-only
-# build; not under the sanitizers either (the WebAssembly module is the same there).
-if encoder and get_option('cli') and get_option('b_sanitize') == 'none'
+# The tests (suite web): the module in node, the player page in Chromium.
+if web_here
   web_env = ['RPL_WEB_MISSING=' + '; '.join(web_missing),
              'RPL_NODE=' + (node.found() ? node.full_path() : ''),
              'RPL_CHROMIUM=' + (chromium.found() ? chromium.full_path() : ''),
@@ -61,4 +63,12 @@ if encoder and get_option('cli') and get_option('b_sanitize') == 'none'
          env: web_env, protocol: 'tap', timeout: t[3], suite: 'web',
          depends: web_deps + [ripple_exe, make_example_exe, frame_hash_exe])
   endforeach
+endif
+
+# Sizes and decode speed, native against node against Chromium (docs/results.md, "Web"):
+# `meson compile -C build bench-web` (needs ../shared/data; encodes into build/web/bench/).
+if web_deps.length() > 0 and chromium.found() and encoder and get_option('cli')
+  run_target('bench-web', command: [node, files('bench/bench.js'), meson.project_build_root()],
+             depends: web_deps + [ripple_exe, frame_hash_exe],
+             env: ['RPL_CHROMIUM=' + chromium.full_path()])
 endif
