@@ -58,7 +58,8 @@ if web_here
              'RPL_MAKE_EXAMPLE=' + make_example_exe.full_path(),
              'RPL_FRAME_HASH=' + frame_hash_exe.full_path()]
   foreach t : [['web-node', 'node', 'node.test.js', 120],
-               ['web-browser', 'browser', 'browser.test.js', 240]]
+               ['web-browser', 'browser', 'browser.test.js', 240],
+               ['web-types', 'types', 'types.test.js', 120]]
     test(t[0], find_program('bash'), args: [files('test/run.sh'), t[1], files('test' / t[2])],
          env: web_env, protocol: 'tap', timeout: t[3], suite: 'web',
          depends: web_deps + [ripple_exe, make_example_exe, frame_hash_exe])

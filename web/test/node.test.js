@@ -69,6 +69,9 @@ test('stream info matches the native decoder', async () => {
   assert.ok(info.blocks >= 4, `a multi-block stream (${info.blocks} blocks)`);
   assert.equal(info.indices.length, 3 * n.triangles);
   assert.ok(info.indices.every((i) => i < n.vertices));
+  // the hashes tell frames apart (an animation: no two frames alike)
+  assert.equal(new Set(n.positions).size, n.frames);
+  assert.equal(new Set(n.normals).size, n.frames);
 });
 
 test('every frame bit-exact, from a ReadableStream fed in 97-byte chunks', async () => {

@@ -2,7 +2,7 @@
 # Runs one web test file with node's test runner (TAP), or skips it saying why when a tool it
 # needs is missing: meson counts "1..0 # SKIP" as a skip. With RPL_REQUIRE_WEB=1 (.ci/run)
 # a missing tool is a failure instead.
-#   run.sh node|browser TEST_FILE
+#   run.sh node|browser|types TEST_FILE
 # env (web/meson.build): RPL_WEB_MISSING (what configure did not find), RPL_NODE,
 # RPL_CHROMIUM, RPL_WEB_PACKAGE, RPL_WEB_SOURCE.
 set -uo pipefail
@@ -13,12 +13,15 @@ if [ -z "${RPL_NODE:-}" ] || ! "$RPL_NODE" -e 'process.exit(+process.versions.no
   add "node >= 18 (apt-get install nodejs)"
 fi
 [ -n "$missing" ] || [ -f "$RPL_WEB_PACKAGE/ripple.wasm" ] || add "the WebAssembly build ($RPL_WEB_PACKAGE/ripple.wasm: meson compile -C BUILD)"
-if [ "$kind" = browser ]; then
-  [ -x "${RPL_CHROMIUM:-}" ] || add "chromium (apt-get install chromium)"
-  for m in puppeteer-core three; do
-    [ -f "$RPL_WEB_SOURCE/node_modules/$m/package.json" ] || add "$m (cd web && npm ci --ignore-scripts)"
-  done
-fi
+case $kind in
+  browser) [ -x "${RPL_CHROMIUM:-}" ] || add "chromium (apt-get install chromium)"
+           modules="puppeteer-core three" ;;
+  types) modules=typescript ;;
+  *) modules= ;;
+esac
+for m in $modules; do
+  [ -f "$RPL_WEB_SOURCE/node_modules/$m/package.json" ] || add "$m (cd web && npm ci --ignore-scripts)"
+done
 if [ -n "$missing" ]; then
   if [ "${RPL_REQUIRE_WEB:-0}" = 1 ]; then
     echo "Bail out! RPL_REQUIRE_WEB=1 and the web tests cannot run: missing $missing"
