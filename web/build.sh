@@ -3,7 +3,8 @@
 # package beside it (web/README.md). Run by the native build's `web` target.
 #   build.sh SOURCE_ROOT OUT_DIR WERROR(true|false)
 # OUT_DIR/wasm: the cross build; OUT_DIR/ripple.wasm; OUT_DIR/package: ripple.js,
-# ripple.d.ts, ripple.wasm, package.json, README.md (npm install OUT_DIR/package).
+# ripple.d.ts, ripple.wasm, package.json, README.md, LICENSE.zstd (npm install
+# OUT_DIR/package).
 set -euo pipefail
 src=$1 out=$2 werror=$3
 mkdir -p "$out"
@@ -22,6 +23,8 @@ mkdir -p "$pkg"
 cp "$out/wasm/web/ripple.wasm" "$out/ripple.wasm"
 cp "$out/wasm/web/ripple.wasm" "$src/web/ripple.js" "$src/web/ripple.d.ts" "$src/web/README.md" \
    "$pkg/"
+# ripple.wasm contains zstd's decompressor: its licence goes with it
+cp "$src/web/node_modules/zstd-napi/deps/zstd/LICENSE" "$pkg/LICENSE.zstd"
 # the manifest without the repository's development dependencies (they build and test it)
 node -e '
 const fs = require("fs");

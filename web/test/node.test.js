@@ -3,7 +3,8 @@
 // errors as RippleError with the C code, byte offset and message, and no leak across many
 // decoders. Run by meson (web/meson.build) with the package built into the build dir.
 import assert from 'node:assert/strict';
-import { readFileSync } from 'node:fs';
+import { execFileSync } from 'node:child_process';
+import { mkdirSync, readFileSync, rmSync, writeFileSync } from 'node:fs';
 import { join } from 'node:path';
 import { test } from 'node:test';
 import { pathToFileURL } from 'node:url';
@@ -56,6 +57,23 @@ async function decodeAll(source, options = {}) {
 test('the package and the library have the version of package.json', () => {
   const manifest = JSON.parse(readFileSync(join(pkg, 'package.json'), 'utf8'));
   assert.equal(ripple.version, manifest.version);
+});
+
+test('npm packs and installs the package, and it loads by its name', () => {
+  const dir = join(env('RPL_WEB_TMP'), 'npm');
+  rmSync(dir, { recursive: true, force: true });
+  mkdirSync(join(dir, 'app'), { recursive: true });
+  const npm = (args, cwd) => execFileSync('npm', [...args, '--offline', '--no-audit', '--no-fund'],
+                                          { cwd, encoding: 'utf8' });
+  const [packed] = JSON.parse(npm(['pack', pkg, '--json', '--pack-destination', dir], dir));
+  assert.deepEqual(packed.files.map((f) => f.path).sort(),
+                   ['LICENSE.zstd', 'README.md', 'package.json', 'ripple.d.ts', 'ripple.js', 'ripple.wasm']);
+  writeFileSync(join(dir, 'app', 'package.json'), '{"name": "app", "private": true, "type": "module"}');
+  npm(['install', join(dir, packed.filename)], join(dir, 'app'));
+  const out = execFileSync(process.execPath, ['--input-type=module', '-e',
+    "const { loadRipple } = await import('ripple-decoder'); console.log((await loadRipple()).version);"],
+    { cwd: join(dir, 'app'), encoding: 'utf8' });
+  assert.equal(out.trim(), ripple.version);
 });
 
 test('stream info matches the native decoder', async () => {

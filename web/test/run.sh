@@ -13,6 +13,7 @@ if [ -z "${RPL_NODE:-}" ] || ! "$RPL_NODE" -e 'process.exit(+process.versions.no
   add "node >= 18 (apt-get install nodejs)"
 fi
 [ -n "$missing" ] || [ -f "$RPL_WEB_PACKAGE/ripple.wasm" ] || add "the WebAssembly build ($RPL_WEB_PACKAGE/ripple.wasm: meson compile -C BUILD)"
+[ "$kind" != node ] || command -v npm >/dev/null || add "npm (apt-get install npm)"
 case $kind in
   browser) [ -x "${RPL_CHROMIUM:-}" ] || add "chromium (apt-get install chromium)"
            modules="puppeteer-core three" ;;
