@@ -14,6 +14,14 @@ if host_machine.system() == 'emscripten'
   subdir_done()
 endif
 
+# The native build: the WebAssembly module, the package and their tests, where the tests can
+# make their streams (the native encoder and the example generator): not in the
+# decoder-only build, nor under the sanitizers or in the fuzzing build (the WebAssembly
+# module is the same there).
+if not (encoder and get_option('cli') and get_option('b_sanitize') == 'none' and not fuzz)
+  subdir_done()
+endif
+
 # The native side of the web tests: a hash of every frame the native decoder produces.
 frame_hash_exe = executable('frame_hash', 'frame_hash.c', dependencies: ripple_static_dep)
 
@@ -33,12 +41,8 @@ if not node.found()
   web_missing += 'node (apt-get install nodejs)'
 endif
 chromium = find_program('chromium', 'chromium-browser', required: false)
-# Built and tested where the tests can make their streams (the native encoder and the
-# example generator): not in the decoder-only build, nor under the sanitizers (the
-# WebAssembly module is the same there).
-web_here = encoder and get_option('cli') and get_option('b_sanitize') == 'none'
 web_deps = []
-if web_here and web_missing.length() == 0
+if web_missing.length() == 0
   # always stale: the cross build's own ninja decides what to rebuild
   web_deps += custom_target('web', output: 'ripple.wasm', build_by_default: true,
     build_always_stale: true,
@@ -46,29 +50,27 @@ if web_here and web_missing.length() == 0
               meson.current_build_dir(), get_option('werror') ? 'true' : 'false'])
 endif
 
-# The tests (suite web): the module in node, the player page in Chromium.
-if web_here
-  web_env = ['RPL_WEB_MISSING=' + '; '.join(web_missing),
-             'RPL_NODE=' + (node.found() ? node.full_path() : ''),
-             'RPL_CHROMIUM=' + (chromium.found() ? chromium.full_path() : ''),
-             'RPL_WEB_SOURCE=' + meson.current_source_dir(),
-             'RPL_WEB_PACKAGE=' + meson.current_build_dir() / 'package',
-             'RPL_WEB_TMP=' + meson.current_build_dir() / 'test-out',
-             'RPL_RIPPLE=' + ripple_exe.full_path(),
-             'RPL_MAKE_EXAMPLE=' + make_example_exe.full_path(),
-             'RPL_FRAME_HASH=' + frame_hash_exe.full_path()]
-  foreach t : [['web-node', 'node', 'node.test.js', 120],
-               ['web-browser', 'browser', 'browser.test.js', 240],
-               ['web-types', 'types', 'types.test.js', 120]]
-    test(t[0], find_program('bash'), args: [files('test/run.sh'), t[1], files('test' / t[2])],
-         env: web_env, protocol: 'tap', timeout: t[3], suite: 'web',
-         depends: web_deps + [ripple_exe, make_example_exe, frame_hash_exe])
-  endforeach
-endif
+# The tests (suite web): the module in node, the player page in Chromium, the types.
+web_env = ['RPL_WEB_MISSING=' + '; '.join(web_missing),
+           'RPL_NODE=' + (node.found() ? node.full_path() : ''),
+           'RPL_CHROMIUM=' + (chromium.found() ? chromium.full_path() : ''),
+           'RPL_WEB_SOURCE=' + meson.current_source_dir(),
+           'RPL_WEB_PACKAGE=' + meson.current_build_dir() / 'package',
+           'RPL_WEB_TMP=' + meson.current_build_dir() / 'test-out',
+           'RPL_RIPPLE=' + ripple_exe.full_path(),
+           'RPL_MAKE_EXAMPLE=' + make_example_exe.full_path(),
+           'RPL_FRAME_HASH=' + frame_hash_exe.full_path()]
+foreach t : [['web-node', 'node', 'node.test.js', 120],
+             ['web-browser', 'browser', 'browser.test.js', 240],
+             ['web-types', 'types', 'types.test.js', 120]]
+  test(t[0], find_program('bash'), args: [files('test/run.sh'), t[1], files('test' / t[2])],
+       env: web_env, protocol: 'tap', timeout: t[3], suite: 'web',
+       depends: web_deps + [ripple_exe, make_example_exe, frame_hash_exe])
+endforeach
 
 # Sizes and decode speed, native against node against Chromium (docs/results.md, "Web"):
 # `meson compile -C build bench-web` (needs ../shared/data; encodes into build/web/bench/).
-if web_deps.length() > 0 and chromium.found() and encoder and get_option('cli')
+if web_deps.length() > 0 and chromium.found()
   run_target('bench-web', command: [node, files('bench/bench.js'), meson.project_build_root()],
              depends: web_deps + [ripple_exe, frame_hash_exe],
              env: ['RPL_CHROMIUM=' + chromium.full_path()])
