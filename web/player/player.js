@@ -93,9 +93,12 @@ class Session {
     let f;
     try {
       f = this.playback.frameAt(target);
-    } catch (e) {
+    } catch (e) { // the decoder's errors are sticky: this stream is over
       this.failed = true;
+      this.playing = false;
       this.abort.abort();
+      this.updatePlayButton();
+      $('play').disabled = $('timeline').disabled = true;
       showError(e);
       return;
     }

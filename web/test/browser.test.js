@@ -197,6 +197,9 @@ for (const [kind, codeName] of [['truncated', 'RPL_ERR_TRUNCATED'], ['corrupt', 
     assert.ok(text.includes(`at byte ${n.offset}`), text);
     assert.ok(text.includes(n.message), text);
     assert.ok(await shown() > 0, 'the frames before the damage were shown');
+    assert.deepEqual(await page.evaluate(() => [document.getElementById('play').disabled,
+                                                document.getElementById('timeline').disabled]),
+                     [true, true], 'nothing more to play');
     assert.deepEqual(pageErrors, [], 'no uncaught exception');
     // the page still works: another stream plays
     await page.evaluate(() => window.ripplePlayer.openUrl('/streams/wave.rpl'));
