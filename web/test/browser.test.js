@@ -67,11 +67,21 @@ async function screenshot(name) {
 // seconds on a loaded machine, and the playback would run on meanwhile).
 const clickPlay = () => page.$eval('#play', (el) => el.click());
 
+// Pauses once frame `frame` is shown (or the playback has ended first, on a slow machine):
+// the state is then 'paused' or 'ended', and the frame shown stays.
 async function pauseAt(frame) {
-  await waitFor((f) => Number(document.body.dataset.frame) >= f, frame);
-  await clickPlay();
-  assert.equal(await state(), 'paused');
+  await waitFor((f) => Number(document.body.dataset.frame) >= f || document.body.dataset.state === 'ended', frame);
+  await page.$eval('#play', (el) => {
+    if (document.body.dataset.state === 'playing')
+      el.click();
+  });
+  assert.match(await state(), /^(paused|ended)$/);
   return shown();
+}
+
+async function resume() {
+  if (await state() === 'paused')
+    await clickPlay();
 }
 
 // Share of the pixels that are not the background (the mesh), and of those that differ.
@@ -134,10 +144,10 @@ test('playback advances, and every frame the page decodes is bit-exact', async (
   await open('src=/streams/wave.rpl&loop=0');
   const atA = await pauseAt(15); // paused for the screenshots: they show the frame they say
   const a = await screenshot('playing-early');
-  await clickPlay();
+  await resume();
   const atB = await pauseAt(atA + 20);
   const b = await screenshot('playing-later');
-  await clickPlay();
+  await resume();
   assert.ok(atB > atA, `frame ${atA} then ${atB}`);
   const ca = covered(a), cb = covered(b), d = differ(a, b);
   assert.ok(ca > 0.05 && ca < 0.95 && cb > 0.05 && cb < 0.95,
@@ -166,6 +176,7 @@ test('playback advances, and every frame the page decodes is bit-exact', async (
 test('scrubbing seeks: the frame shown is the frame asked for, decoded bit-exact', async () => {
   await open('src=/streams/wave.rpl&loop=0');
   await pauseAt(2);
+  assert.equal(await state(), 'paused');
   for (const target of [77, 12, 13, 119, 30, 0, 95]) {
     await page.evaluate(() => { window.__frames.hashes = {}; window.__frames.order = []; });
     await page.$eval('#timeline', (el, t) => {
