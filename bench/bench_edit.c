@@ -7,7 +7,7 @@
 #include <string.h>
 
 #include "bench_time.h"
-#include "edit/editor.h"
+#include "edit/engine.h"
 #include "edit/region.h"
 #include "encode/decimate.h"
 #include "synth.h"
@@ -35,16 +35,16 @@ int main(int argc, char **argv)
         return 1;
     }
     rpl_edit_block blk = {0, &h};
-    rpl_edit_blocks b, bf;
-    rpl_editor ed, edf;
+    rpl_edit_pyramids b, bf;
+    rpl_edit_engine ed, edf;
     /* one pyramid for the sequence (interactive editing), and one per frame */
-    if (rpl_edit_blocks_init(&b, &blk, 1, 0, a.frames, nv, a.nframes, 2, NULL) ||
-        rpl_edit_blocks_init(&bf, &blk, 1, 1, a.frames, nv, a.nframes, 8, NULL) ||
-        rpl_editor_init(&ed, &a.mesh, a.frames, a.nframes, rpl_edit_blocks_provider(&b)) ||
-        rpl_editor_init(&edf, &a.mesh, a.frames, a.nframes, rpl_edit_blocks_provider(&bf)))
+    if (rpl_edit_pyramids_init(&b, &blk, 1, 0, a.frames, nv, a.nframes, 2, NULL) ||
+        rpl_edit_pyramids_init(&bf, &blk, 1, 1, a.frames, nv, a.nframes, 8, NULL) ||
+        rpl_edit_engine_init(&ed, &a.mesh, a.frames, a.nframes, rpl_edit_pyramids_provider(&b)) ||
+        rpl_edit_engine_init(&edf, &a.mesh, a.frames, a.nframes, rpl_edit_pyramids_provider(&bf)))
         return 1;
     uint32_t top;
-    rpl_editor_top_level(&ed, 0, &top, &d);
+    rpl_edit_engine_top_level(&ed, 0, &top, &d);
     /* the edit set: band gains on every detail level, two drags, a brush, two constraints */
     rpl_edit_set s;
     rpl_edit_set_init(&s);
@@ -56,7 +56,7 @@ int main(int argc, char **argv)
     const double off[3] = {0, 0, 0.05};
     rpl_edit_group g;
     for (int i = 0; i < 2; i++) {
-        if (rpl_editor_drag(&ed, 0, nv / 3 + 97 * (uint32_t)i, i ? top : top / 2, off, &g, &d))
+        if (rpl_edit_engine_drag(&ed, 0, nv / 3 + 97 * (uint32_t)i, i ? top : top / 2, off, &g, &d))
             return 1;
         rpl_edit_set_add_group(&s, &g);
         rpl_edit_group_free(&g);
@@ -69,7 +69,7 @@ int main(int argc, char **argv)
         for (int c = 0; c < 3; c++)
             disp[3 * i + c] = 0.02 * rpl_edit_falloff_eval(RPL_FALLOFF_SMOOTH, r.st[2 * i],
                                                            r.st[2 * i + 1]) * r.normal[3 * i + c];
-    rpl_editor_group_from_global(&ed, 0, 1, r.vert, r.n, disp, &g);
+    rpl_edit_engine_group_from_global(&ed, 0, 1, r.vert, r.n, disp, &g);
     rpl_edit_set_add_group(&s, &g);
     rpl_edit_group_free(&g);
     for (int i = 0; i < 2; i++) {
@@ -86,11 +86,11 @@ int main(int argc, char **argv)
     const rpl_pyramid *p;
     uint64_t id;
     b.params.wavelet_only = 0;
-    rpl_edit_blocks_provider(&b).get(&b, f, &p, &id, &d);
-    rpl_editor_apply(&ed, &s, f, p, id, out, &d); /* warm-up: sizes the work once */
+    rpl_edit_pyramids_provider(&b).get(&b, f, &p, &id, &d);
+    rpl_edit_engine_apply(&ed, &s, f, p, id, out, &d); /* warm-up: sizes the work once */
     for (int i = 0; i < reps; i++) {
         double t0 = now_s();
-        rpl_editor_apply(&ed, &s, f, p, id, out, &d);
+        rpl_edit_engine_apply(&ed, &s, f, p, id, out, &d);
         t[i] = now_s() - t0;
     }
     const double apply_ms = 1e3 * median(t, reps);
@@ -98,22 +98,22 @@ int main(int argc, char **argv)
     for (int i = 0; i < reps; i++) {
         uint32_t ff = (uint32_t)i % a.nframes, used;
         double t0 = now_s();
-        rpl_editor_frame(&edf, &s, ff, 0, out, &used, &d);
+        rpl_edit_engine_frame(&edf, &s, ff, 0, out, &used, &d);
         t[i] = now_s() - t0;
     }
     const double build_ms = 1e3 * median(t, reps);
     /* basis smoothing over 2 frames on each side, pyramids cached as in ripple edit */
-    rpl_edit_blocks_free(&bf);
-    rpl_editor_free(&edf);
-    rpl_edit_blocks_init(&bf, &blk, 1, 1, a.frames, nv, a.nframes, 6, NULL);
-    rpl_editor_init(&edf, &a.mesh, a.frames, a.nframes, rpl_edit_blocks_provider(&bf));
+    rpl_edit_pyramids_free(&bf);
+    rpl_edit_engine_free(&edf);
+    rpl_edit_pyramids_init(&bf, &blk, 1, 1, a.frames, nv, a.nframes, 6, NULL);
+    rpl_edit_engine_init(&edf, &a.mesh, a.frames, a.nframes, rpl_edit_pyramids_provider(&bf));
     const int nsm = (int)a.nframes;
     double *ts = malloc(sizeof(double) * a.nframes);
     double bases = 0;
     for (int i = 0; i < nsm; i++) {
         uint32_t used;
         double t0 = now_s();
-        rpl_editor_frame(&edf, &s, (uint32_t)i, 2, out, &used, &d);
+        rpl_edit_engine_frame(&edf, &s, (uint32_t)i, 2, out, &used, &d);
         ts[i] = now_s() - t0;
         bases += used;
     }
@@ -131,10 +131,10 @@ int main(int argc, char **argv)
     free(disp);
     rpl_edit_region_free(&r);
     rpl_edit_set_free(&s);
-    rpl_editor_free(&ed);
-    rpl_editor_free(&edf);
-    rpl_edit_blocks_free(&b);
-    rpl_edit_blocks_free(&bf);
+    rpl_edit_engine_free(&ed);
+    rpl_edit_engine_free(&edf);
+    rpl_edit_pyramids_free(&b);
+    rpl_edit_pyramids_free(&bf);
     rpl_hierarchy_free(&h);
     rpl_anim_free(&a);
     return 0;

@@ -6,7 +6,7 @@
 #include <string.h>
 
 #include "decode/decoder_internal.h"
-#include "edit/editor.h"
+#include "edit/engine.h"
 #include "edit/script.h"
 #include "encode/blockplan.h"
 #include "encode/decimate.h"
@@ -395,9 +395,9 @@ int cmd_edit(int argc, char **argv)
     hier_list hl;
     memset(&hl, 0, sizeof hl);
     rpl_edit_block *blk = NULL;
-    rpl_edit_blocks b;
+    rpl_edit_pyramids b;
     memset(&b, 0, sizeof b);
-    rpl_editor ed;
+    rpl_edit_engine ed;
     memset(&ed, 0, sizeof ed);
     rpl_edit_set s;
     rpl_edit_set_init(&s);
@@ -459,10 +459,10 @@ int cmd_edit(int argc, char **argv)
         blk[i].first = hl.first[i];
         blk[i].h = &hl.h[i];
     }
-    st = rpl_edit_blocks_init(&b, blk, hl.n, fpb, a.frames, nv, a.nframes, 2 * window + 2,
+    st = rpl_edit_pyramids_init(&b, blk, hl.n, fpb, a.frames, nv, a.nframes, 2 * window + 2,
                               NULL);
     if (st >= 0)
-        st = rpl_editor_init(&ed, &a.mesh, a.frames, a.nframes, rpl_edit_blocks_provider(&b));
+        st = rpl_edit_engine_init(&ed, &a.mesh, a.frames, a.nframes, rpl_edit_pyramids_provider(&b));
     if (st < 0)
         goto done;
     st = rpl_edit_script_load(script, &ed, &a.mesh, &s, &d);
@@ -484,7 +484,7 @@ int cmd_edit(int argc, char **argv)
     uint64_t bases = 0;
     for (uint32_t f = 0; f < a.nframes && st >= 0; f++) {
         uint32_t used = 0;
-        st = rpl_editor_frame(&ed, &s, f, window, out, &used, &d);
+        st = rpl_edit_engine_frame(&ed, &s, f, window, out, &used, &d);
         if (st < 0)
             break;
         bases += used;
@@ -539,8 +539,8 @@ done:
     free(out);
     free(e.frames);
     rpl_edit_set_free(&s);
-    rpl_editor_free(&ed);
-    rpl_edit_blocks_free(&b);
+    rpl_edit_engine_free(&ed);
+    rpl_edit_pyramids_free(&b);
     free(blk);
     hier_list_free(&hl);
     rpl_anim_free(&a);

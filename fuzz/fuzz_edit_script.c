@@ -2,7 +2,7 @@
  * script either parses, and its edit set is then applied to one frame (with basis
  * smoothing), or fails with a status whose message starts with the script's name (out of
  * memory aside). File names in scripts resolve against the current folder. */
-#include "edit/editor.h"
+#include "edit/engine.h"
 #include "edit/script.h"
 #include "encode/decimate.h"
 #include "fuzz.h"
@@ -10,8 +10,8 @@
 
 static rpl_anim anim;
 static rpl_hierarchy hier;
-static rpl_edit_blocks blocks;
-static rpl_editor editor;
+static rpl_edit_pyramids blocks;
+static rpl_edit_engine editor;
 static double *out;
 
 static void setup_once(void)
@@ -27,10 +27,10 @@ static void setup_once(void)
     FUZZ_CHECK(rpl_decimate(&hier, anim.mesh.tris, anim.mesh.ntris, anim.mesh.nverts,
                             anim.frames, &dp, NULL, NULL) == RPL_OK);
     rpl_edit_block b = {0, &hier};
-    FUZZ_CHECK(rpl_edit_blocks_init(&blocks, &b, 1, 1, anim.frames, anim.mesh.nverts,
+    FUZZ_CHECK(rpl_edit_pyramids_init(&blocks, &b, 1, 1, anim.frames, anim.mesh.nverts,
                                     anim.nframes, 4, NULL) == RPL_OK);
-    FUZZ_CHECK(rpl_editor_init(&editor, &anim.mesh, anim.frames, anim.nframes,
-                               rpl_edit_blocks_provider(&blocks)) == RPL_OK);
+    FUZZ_CHECK(rpl_edit_engine_init(&editor, &anim.mesh, anim.frames, anim.nframes,
+                               rpl_edit_pyramids_provider(&blocks)) == RPL_OK);
     out = malloc(sizeof(double) * 3 * anim.mesh.nverts);
     FUZZ_CHECK(out != NULL);
 }
@@ -47,7 +47,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     if (st == RPL_OK) {
         rpl_diag_clear(&d);
         uint32_t used = 0;
-        FUZZ_CHECK(rpl_editor_frame(&editor, &s, 1, 1, out, &used, &d) == RPL_OK);
+        FUZZ_CHECK(rpl_edit_engine_frame(&editor, &s, 1, 1, out, &used, &d) == RPL_OK);
         FUZZ_CHECK(used >= 1 && used <= 3);
     } else if (st != RPL_ERR_NOMEM) {
         fuzz_check_diag(&d, st, "fuzz.json");

@@ -11,7 +11,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "edit/editor.h"
+#include "edit/engine.h"
 #include "encode/blockplan.h"
 #include "encode/decimate.h"
 #include "support.h"
@@ -59,8 +59,8 @@ typedef struct fx {
     rpl_hierarchy h[2];
     int nh;
     rpl_block_plan plan; /**< setup_adaptive: the time-varying hierarchy's blocks */
-    rpl_edit_blocks b;
-    rpl_editor ed;
+    rpl_edit_pyramids b;
+    rpl_edit_engine ed;
     double *out;
 } fx;
 
@@ -89,11 +89,11 @@ static void setup_fx(fx *x, uint32_t fpb, uint32_t switch_at)
         hier(&x->h[1], &x->a, switch_at, 0.6);
         x->nh = 2;
     }
-    assert_int_equal(rpl_edit_blocks_init(&x->b, blocks, (uint32_t)x->nh, fpb, x->a.frames,
+    assert_int_equal(rpl_edit_pyramids_init(&x->b, blocks, (uint32_t)x->nh, fpb, x->a.frames,
                                           x->a.mesh.nverts, x->a.nframes, 8, NULL),
                      RPL_OK);
-    assert_int_equal(rpl_editor_init(&x->ed, &x->a.mesh, x->a.frames, x->a.nframes,
-                                     rpl_edit_blocks_provider(&x->b)),
+    assert_int_equal(rpl_edit_engine_init(&x->ed, &x->a.mesh, x->a.frames, x->a.nframes,
+                                     rpl_edit_pyramids_provider(&x->b)),
                      RPL_OK);
     x->out = malloc(sizeof(double) * 3 * x->a.mesh.nverts * x->a.nframes);
     assert_non_null(x->out);
@@ -121,12 +121,12 @@ static void setup_adaptive(fx *x, uint32_t fpb, double threshold, uint32_t min_b
         blocks[i].first = x->plan.b[i].first_frame;
         blocks[i].h = i ? &x->plan.b[i].h : &x->h[0]; /* block 0: the stream's (h[0]) */
     }
-    assert_int_equal(rpl_edit_blocks_init(&x->b, blocks, x->plan.nblocks, fpb, x->a.frames,
+    assert_int_equal(rpl_edit_pyramids_init(&x->b, blocks, x->plan.nblocks, fpb, x->a.frames,
                                           x->a.mesh.nverts, x->a.nframes, 8, NULL),
                      RPL_OK);
     free(blocks);
-    assert_int_equal(rpl_editor_init(&x->ed, &x->a.mesh, x->a.frames, x->a.nframes,
-                                     rpl_edit_blocks_provider(&x->b)),
+    assert_int_equal(rpl_edit_engine_init(&x->ed, &x->a.mesh, x->a.frames, x->a.nframes,
+                                     rpl_edit_pyramids_provider(&x->b)),
                      RPL_OK);
     x->out = malloc(sizeof(double) * 3 * x->a.mesh.nverts * x->a.nframes);
     assert_non_null(x->out);
@@ -135,8 +135,8 @@ static void setup_adaptive(fx *x, uint32_t fpb, double threshold, uint32_t min_b
 static void free_fx(fx *x)
 {
     rpl_block_plan_free(&x->plan);
-    rpl_editor_free(&x->ed);
-    rpl_edit_blocks_free(&x->b);
+    rpl_edit_engine_free(&x->ed);
+    rpl_edit_pyramids_free(&x->b);
     for (int i = 0; i < x->nh; i++)
         rpl_hierarchy_free(&x->h[i]);
     rpl_anim_free(&x->a);
@@ -163,7 +163,7 @@ static void run_all(fx *x, const rpl_edit_set *s, uint32_t window, double *mean_
     double nb = 0;
     for (uint32_t f = 0; f < x->a.nframes; f++) {
         uint32_t used = 0;
-        int st = rpl_editor_frame(&x->ed, s, f, window, x->out + n3 * f, &used, &d);
+        int st = rpl_edit_engine_frame(&x->ed, s, f, window, x->out + n3 * f, &used, &d);
         if (st)
             fail_msg("frame %u: %d %s", f, st, d.message);
         nb += used;
@@ -215,7 +215,7 @@ static void test_identity(void **state)
     add_band3(&s, ones);
     rpl_edit_group g;
     const double zero[3] = {0, 0, 0};
-    assert_int_equal(rpl_editor_drag(&x.ed, 0, 40, 2, zero, &g, NULL), RPL_OK);
+    assert_int_equal(rpl_edit_engine_drag(&x.ed, 0, 40, 2, zero, &g, NULL), RPL_OK);
     assert_int_equal(rpl_edit_set_add_group(&s, &g), RPL_OK);
     rpl_edit_group_free(&g);
     run_all(&x, &s, 1, NULL);
@@ -349,14 +349,14 @@ static void test_drag(void **state)
     uint32_t count[2];
     double cosn[2];
     uint32_t top;
-    assert_int_equal(rpl_editor_top_level(&x.ed, 0, &top, NULL), RPL_OK);
+    assert_int_equal(rpl_edit_engine_top_level(&x.ed, 0, &top, NULL), RPL_OK);
     assert_true(top >= 2);
     for (int t = 0; t < 2; t++) {
         const uint32_t level = t ? top : 1;
         rpl_edit_set s;
         rpl_edit_set_init(&s);
         rpl_edit_group g;
-        assert_int_equal(rpl_editor_drag(&x.ed, 0, v, level, off, &g, NULL), RPL_OK);
+        assert_int_equal(rpl_edit_engine_drag(&x.ed, 0, v, level, off, &g, NULL), RPL_OK);
         assert_int_equal(rpl_edit_set_add_group(&s, &g), RPL_OK);
         rpl_edit_group_free(&g);
         run_all(&x, &s, 0, NULL);
@@ -403,7 +403,7 @@ static void test_semantics(void **state)
             s.semantics = cumulative ? RPL_EDIT_CUMULATIVE : RPL_EDIT_AVERAGING;
             for (int i = 0; i < pass + 1; i++) {
                 rpl_edit_group g;
-                assert_int_equal(rpl_editor_drag(&x.ed, 0, 100, 1, off, &g, NULL), RPL_OK);
+                assert_int_equal(rpl_edit_engine_drag(&x.ed, 0, 100, 1, off, &g, NULL), RPL_OK);
                 assert_int_equal(rpl_edit_set_add_group(&s, &g), RPL_OK);
                 rpl_edit_group_free(&g);
             }
@@ -549,7 +549,7 @@ static void test_real_sequences(void **state)
         run_all(&x, &s, 2, NULL);
         const double e2 = max_err(&x) / diag;
         uint32_t top;
-        assert_int_equal(rpl_editor_top_level(&x.ed, 0, &top, NULL), RPL_OK);
+        assert_int_equal(rpl_edit_engine_top_level(&x.ed, 0, &top, NULL), RPL_OK);
         rpl_edit_constraint c;
         memset(&c, 0, sizeof c);
         c.vertex = x.a.mesh.nverts / 2;

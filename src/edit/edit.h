@@ -30,7 +30,7 @@
  *   vertex average their weights and (weighted) targets.
  *
  * Ownership: an edit set owns everything in it (rpl_edit_set_free()). It is immutable while
- * applied and may be shared by threads that each have their own rpl_editor.
+ * applied and may be shared by threads that each have their own rpl_edit_engine.
  */
 #ifndef RPL_EDIT_EDIT_H
 #define RPL_EDIT_EDIT_H

@@ -5,7 +5,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-int rpl_edit_blocks_init(rpl_edit_blocks *b, const rpl_edit_block *blocks, uint32_t nblocks,
+int rpl_edit_pyramids_init(rpl_edit_pyramids *b, const rpl_edit_block *blocks, uint32_t nblocks,
                          uint32_t frames_per_basis, const float *frames, uint32_t nverts,
                          uint32_t nframes, uint32_t cache_size, const rpl_pyramid_params *params)
 {
@@ -24,7 +24,7 @@ int rpl_edit_blocks_init(rpl_edit_blocks *b, const rpl_edit_block *blocks, uint3
     b->blocks = malloc(sizeof *b->blocks * nblocks);
     b->cache = calloc(cache_size, sizeof *b->cache);
     if (!b->blocks || !b->cache) {
-        rpl_edit_blocks_free(b);
+        rpl_edit_pyramids_free(b);
         return RPL_ERR_NOMEM;
     }
     memcpy(b->blocks, blocks, sizeof *b->blocks * nblocks);
@@ -42,7 +42,7 @@ int rpl_edit_blocks_init(rpl_edit_blocks *b, const rpl_edit_block *blocks, uint3
     return RPL_OK;
 }
 
-void rpl_edit_blocks_free(rpl_edit_blocks *b)
+void rpl_edit_pyramids_free(rpl_edit_pyramids *b)
 {
     if (!b)
         return;
@@ -54,7 +54,7 @@ void rpl_edit_blocks_free(rpl_edit_blocks *b)
     memset(b, 0, sizeof *b);
 }
 
-static uint32_t block_of(const rpl_edit_blocks *b, uint32_t f)
+static uint32_t block_of(const rpl_edit_pyramids *b, uint32_t f)
 {
     uint32_t i = 0;
     while (i + 1 < b->nblocks && b->blocks[i + 1].first <= f)
@@ -62,7 +62,7 @@ static uint32_t block_of(const rpl_edit_blocks *b, uint32_t f)
     return i;
 }
 
-uint64_t rpl_edit_blocks_id(const rpl_edit_blocks *b, uint32_t f)
+uint64_t rpl_edit_pyramids_id(const rpl_edit_pyramids *b, uint32_t f)
 {
     if (f >= b->nframes)
         f = b->nframes - 1;
@@ -74,14 +74,14 @@ uint64_t rpl_edit_blocks_id(const rpl_edit_blocks *b, uint32_t f)
 static int blocks_get(void *ctx, uint32_t frame, const rpl_pyramid **p, uint64_t *id,
                       rpl_diag *diag)
 {
-    rpl_edit_blocks *b = ctx;
+    rpl_edit_pyramids *b = ctx;
     if (frame >= b->nframes) {
         if (diag)
             snprintf(diag->message, sizeof diag->message,
                      "no pyramid for frame %u: the sequence has %u frames", frame, b->nframes);
         return RPL_ERR_RANGE;
     }
-    const uint64_t want = rpl_edit_blocks_id(b, frame);
+    const uint64_t want = rpl_edit_pyramids_id(b, frame);
     rpl_edit_cached *slot = NULL;
     for (uint32_t i = 0; i < b->ncache; i++)
         if (b->cache[i].valid && b->cache[i].id == want) {
@@ -123,10 +123,10 @@ static int blocks_get(void *ctx, uint32_t frame, const rpl_pyramid **p, uint64_t
 
 static uint64_t blocks_id(void *ctx, uint32_t frame)
 {
-    return rpl_edit_blocks_id(ctx, frame);
+    return rpl_edit_pyramids_id(ctx, frame);
 }
 
-rpl_edit_provider rpl_edit_blocks_provider(rpl_edit_blocks *b)
+rpl_edit_provider rpl_edit_pyramids_provider(rpl_edit_pyramids *b)
 {
     rpl_edit_provider pr = {blocks_get, blocks_id, b};
     return pr;

@@ -3,11 +3,11 @@
  * Editing processes a frame with "that frame's pyramid" (paper §3), and basis smoothing
  * (§3.3) with the pyramids of the frames around it. A pyramid is a hierarchy plus relaxation
  * weights and frame stencils computed from a reference frame's geometry, so a sequence has
- * as many pyramids as it has (hierarchy, reference frame) pairs. The editor asks a provider
+ * as many pyramids as it has (hierarchy, reference frame) pairs. The edit engine asks a provider
  * for the pyramid of frame f and a basis id; equal ids mean the same pyramid, which basis
  * smoothing uses only once per window.
  *
- * rpl_edit_blocks is the provider of this module: a sequence cut into blocks, each with its
+ * rpl_edit_pyramids is the provider of this module: a sequence cut into blocks, each with its
  * hierarchy (one for a static hierarchy; the time-varying hierarchy's blocks, or a stream's,
  * in `ripple edit`), further cut every frames_per_basis frames; the basis of frame f is its block's
  * hierarchy with the geometry of the first frame of f's segment as reference. Pyramids are
@@ -26,7 +26,7 @@
 
 #include "common/pyramid.h"
 
-/** The interface the editor uses. get returns RPL_OK with *p and *id set, or an error (diag
+/** The interface the edit engine uses. get returns RPL_OK with *p and *id set, or an error (diag
  * filled); id (may be NULL: then no basis smoothing) gives a frame's basis id without
  * building anything, for frames < the sequence's length. */
 typedef struct rpl_edit_provider {
@@ -48,7 +48,7 @@ typedef struct rpl_edit_cached {
     rpl_pyramid p;
 } rpl_edit_cached;
 
-typedef struct rpl_edit_blocks {
+typedef struct rpl_edit_pyramids {
     uint32_t nblocks;
     rpl_edit_block *blocks;      /**< owned copy, first strictly increasing, blocks[0].first 0 */
     uint32_t frames_per_basis;   /**< >= 1; UINT32_MAX: one basis per block */
@@ -59,7 +59,7 @@ typedef struct rpl_edit_blocks {
     rpl_edit_cached *cache;
     uint64_t clock;
     uint64_t builds;             /**< pyramids built so far (reports, tests) */
-} rpl_edit_blocks;
+} rpl_edit_pyramids;
 
 /** Sets up b (zeroed first). blocks: nblocks entries, copied; blocks[0].first must be 0 and
  * firsts strictly increasing and < nframes; every hierarchy's level 0 has nverts vertices.
@@ -67,17 +67,17 @@ typedef struct rpl_edit_blocks {
  * smoothing over a window of w frames on each side wants 2w + 2). params NULL: defaults
  * (never wavelet_only: editing needs the full pyramid). RPL_OK, RPL_ERR_INVALID_ARG,
  * RPL_ERR_NOMEM. */
-int rpl_edit_blocks_init(rpl_edit_blocks *b, const rpl_edit_block *blocks, uint32_t nblocks,
+int rpl_edit_pyramids_init(rpl_edit_pyramids *b, const rpl_edit_block *blocks, uint32_t nblocks,
                          uint32_t frames_per_basis, const float *frames, uint32_t nverts,
                          uint32_t nframes, uint32_t cache_size, const rpl_pyramid_params *params);
 
 /** Frees the cached pyramids and b's arrays; zeroes b. NULL is ignored. */
-void rpl_edit_blocks_free(rpl_edit_blocks *b);
+void rpl_edit_pyramids_free(rpl_edit_pyramids *b);
 
 /** The provider interface of b (b must outlive its use). */
-rpl_edit_provider rpl_edit_blocks_provider(rpl_edit_blocks *b);
+rpl_edit_provider rpl_edit_pyramids_provider(rpl_edit_pyramids *b);
 
 /** The basis id of frame f without building anything (the start frame of its segment). */
-uint64_t rpl_edit_blocks_id(const rpl_edit_blocks *b, uint32_t f);
+uint64_t rpl_edit_pyramids_id(const rpl_edit_pyramids *b, uint32_t f);
 
 #endif

@@ -52,7 +52,7 @@ static int region_alloc(rpl_edit_region *r, uint32_t cap)
     return RPL_OK;
 }
 
-int rpl_edit_region_planar(rpl_edit_region *r, rpl_editor *ed, uint32_t f, uint32_t centre,
+int rpl_edit_region_planar(rpl_edit_region *r, rpl_edit_engine *ed, uint32_t f, uint32_t centre,
                            double radius, rpl_diag *diag)
 {
     memset(r, 0, sizeof *r);
@@ -65,7 +65,7 @@ int rpl_edit_region_planar(rpl_edit_region *r, rpl_editor *ed, uint32_t f, uint3
         return st;
     if (region_alloc(r, ed->nverts))
         return RPL_ERR_NOMEM;
-    rpl_editor_frames0(ed, f, ed->F0); /* also fills ed->xg with frame f */
+    rpl_edit_engine_frames0(ed, f, ed->F0); /* also fills ed->xg with frame f */
     const double *xc = ed->xg + 3 * (size_t)centre, *Fc = ed->F0 + 9 * (size_t)centre;
     for (uint32_t v = 0; v < ed->nverts; v++) {
         const double *x = ed->xg + 3 * (size_t)v;
@@ -81,7 +81,7 @@ int rpl_edit_region_planar(rpl_edit_region *r, rpl_editor *ed, uint32_t f, uint3
     return RPL_OK;
 }
 
-int rpl_edit_region_uv(rpl_edit_region *r, rpl_editor *ed, const rpl_mesh *mesh, uint32_t f,
+int rpl_edit_region_uv(rpl_edit_region *r, rpl_edit_engine *ed, const rpl_mesh *mesh, uint32_t f,
                        const double rect[4], rpl_diag *diag)
 {
     memset(r, 0, sizeof *r);
@@ -107,7 +107,7 @@ int rpl_edit_region_uv(rpl_edit_region *r, rpl_editor *ed, const rpl_mesh *mesh,
     for (size_t c = 0; c < 3 * (size_t)mesh->ntris; c++)
         if (uvof[mesh->tris[c]] == UINT32_MAX && mesh->tri_uvs[c] < mesh->nuvs)
             uvof[mesh->tris[c]] = mesh->tri_uvs[c];
-    rpl_editor_frames0(ed, f, ed->F0);
+    rpl_edit_engine_frames0(ed, f, ed->F0);
     for (uint32_t v = 0; v < ed->nverts; v++) {
         if (uvof[v] == UINT32_MAX)
             continue;

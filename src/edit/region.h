@@ -4,7 +4,7 @@
  * A region is a set of finest vertices, each with coordinates (s, t) in [-1, 1]^2:
  * - planar: the vertices within Euclidean distance radius of a centre vertex c on a frame,
  *   projected onto c's tangent plane: s = (x - x_c).t_c / radius, t = (x - x_c).b_c / radius
- *   with F0_c = (n_c, t_c, b_c) the finest frame of c (edit/editor.h). Euclidean, not
+ *   with F0_c = (n_c, t_c, b_c) the finest frame of c (edit/engine.h). Euclidean, not
  *   geodesic: keep the radius below the distance to other folds of the surface;
  * - texture: the vertices whose texture coordinates (the first corner using the vertex)
  *   fall in the rectangle [u0, u1] x [v0, v1], mapped linearly onto [-1, 1]^2.
@@ -20,7 +20,7 @@
 
 #include <ripple/mesh.h>
 
-#include "edit/editor.h"
+#include "edit/engine.h"
 
 /** A grayscale image, values in [0, 1] (8-bit / 255, 16-bit / 65535), row 0 at the top. */
 typedef struct rpl_edit_image {
@@ -44,12 +44,12 @@ void rpl_edit_region_free(rpl_edit_region *r);
 
 /** Planar region of frame f (r zeroed first). RPL_OK, RPL_ERR_RANGE (centre or frame; diag
  * names it), RPL_ERR_INVALID_ARG (radius not positive and finite), RPL_ERR_NOMEM. */
-int rpl_edit_region_planar(rpl_edit_region *r, rpl_editor *ed, uint32_t f, uint32_t centre,
+int rpl_edit_region_planar(rpl_edit_region *r, rpl_edit_engine *ed, uint32_t f, uint32_t centre,
                            double radius, rpl_diag *diag);
 
 /** Texture region (r zeroed first); normals from frame f. RPL_ERR_UNSUPPORTED when the mesh
  * has no texture coordinates, RPL_ERR_INVALID_ARG (an empty rectangle), RPL_ERR_NOMEM. */
-int rpl_edit_region_uv(rpl_edit_region *r, rpl_editor *ed, const rpl_mesh *mesh, uint32_t f,
+int rpl_edit_region_uv(rpl_edit_region *r, rpl_edit_engine *ed, const rpl_mesh *mesh, uint32_t f,
                        const double rect[4], rpl_diag *diag);
 
 typedef enum rpl_edit_falloff {

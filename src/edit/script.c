@@ -18,7 +18,7 @@
 typedef struct ctx {
     const char *name;   /* the script, for messages */
     char dir[1024];     /* its folder ("" for the current one) */
-    rpl_editor *ed;
+    rpl_edit_engine *ed;
     const rpl_mesh *mesh;
     rpl_edit_set *s;
     rpl_diag *d;
@@ -197,7 +197,7 @@ static int get_frame(ctx *c, json_t *o, uint32_t *f, uint32_t *top)
     int st = get_u32(c, o, "frame", 0, 0, c->ed->nframes, f);
     if (st < 0)
         return st;
-    st = rpl_editor_top_level(c->ed, *f, top, sub(c));
+    st = rpl_edit_engine_top_level(c->ed, *f, top, sub(c));
     if (st < 0)
         return fail(c, st, "frame %u: %s", *f, c->sub.message);
     return RPL_OK;
@@ -237,7 +237,7 @@ static int parse_band(ctx *c, json_t *o)
     if (st < 0)
         return st;
     uint32_t top, f0 = 0;
-    st = rpl_editor_top_level(c->ed, f0, &top, sub(c));
+    st = rpl_edit_engine_top_level(c->ed, f0, &top, sub(c));
     if (st < 0)
         return failed(c, st);
     double *g = NULL, *gn = NULL, *gt = NULL;
@@ -301,7 +301,7 @@ static int parse_drag(ctx *c, json_t *o)
         (st = get_vec(c, o, "offset", 3, off)) < 0)
         return st;
     rpl_edit_group g;
-    st = rpl_editor_drag(c->ed, f, v, level, off, &g, sub(c));
+    st = rpl_edit_engine_drag(c->ed, f, v, level, off, &g, sub(c));
     if (st < 0)
         return failed(c, st);
     return add_group(c, o, &g);
@@ -407,7 +407,7 @@ static int parse_brush(ctx *c, json_t *o)
             disp[3 * i + k] = has_amount ? m * amount * r.normal[3 * i + k] : m * off[k];
     }
     rpl_edit_group g;
-    st = rpl_editor_group_from_global(c->ed, f, level, r.vert, r.n, disp, &g);
+    st = rpl_edit_engine_group_from_global(c->ed, f, level, r.vert, r.n, disp, &g);
     if (st >= 0)
         st = add_group(c, o, &g);
 done:
@@ -444,13 +444,13 @@ static int parse_emboss(ctx *c, json_t *o)
         st = RPL_ERR_NOMEM;
         goto done;
     }
-    rpl_editor_frames0(c->ed, f, c->ed->F0); /* xg: frame f's positions */
+    rpl_edit_engine_frames0(c->ed, f, c->ed->F0); /* xg: frame f's positions */
     for (uint32_t i = 0; i < r.n; i++) {
         const double h = depth * rpl_edit_image_sample(&im, r.st[2 * i], r.st[2 * i + 1]);
         for (int k = 0; k < 3; k++)
             target[3 * i + k] = c->ed->xg[3 * (size_t)r.vert[i] + k] + h * r.normal[3 * i + k];
     }
-    st = rpl_editor_emboss(c->ed, f, level, r.vert, r.n, target, c->s, sub(c));
+    st = rpl_edit_engine_emboss(c->ed, f, level, r.vert, r.n, target, c->s, sub(c));
     if (st < 0) {
         st = failed(c, st);
         goto done;
@@ -551,7 +551,7 @@ static int parse_constraint(ctx *c, json_t *o)
     uint32_t top;
     if (st < 0)
         return st;
-    if ((st = rpl_editor_top_level(c->ed, 0, &top, sub(c))) < 0)
+    if ((st = rpl_edit_engine_top_level(c->ed, 0, &top, sub(c))) < 0)
         return failed(c, st);
     rpl_edit_constraint k;
     memset(&k, 0, sizeof k);
@@ -641,7 +641,7 @@ static int parse_root(ctx *c, json_t *root)
     return RPL_OK;
 }
 
-static void init_ctx(ctx *c, const char *name, rpl_editor *ed, const rpl_mesh *mesh,
+static void init_ctx(ctx *c, const char *name, rpl_edit_engine *ed, const rpl_mesh *mesh,
                      rpl_edit_set *s, rpl_diag *diag)
 {
     memset(c, 0, sizeof *c);
@@ -677,7 +677,7 @@ static int finish(ctx *c, json_t *root, const json_error_t *err)
     return st;
 }
 
-int rpl_edit_script_load(const char *path, rpl_editor *ed, const rpl_mesh *mesh,
+int rpl_edit_script_load(const char *path, rpl_edit_engine *ed, const rpl_mesh *mesh,
                          rpl_edit_set *s, rpl_diag *diag)
 {
     if (!path || !ed || !mesh || !s)
@@ -697,7 +697,7 @@ int rpl_edit_script_load(const char *path, rpl_editor *ed, const rpl_mesh *mesh,
     return finish(&c, root, &err);
 }
 
-int rpl_edit_script_parse(const char *text, size_t len, const char *name, rpl_editor *ed,
+int rpl_edit_script_parse(const char *text, size_t len, const char *name, rpl_edit_engine *ed,
                           const rpl_mesh *mesh, rpl_edit_set *s, rpl_diag *diag)
 {
     if (!text || !ed || !mesh || !s)

@@ -24,16 +24,16 @@
 #include <ripple/mesh.h>
 
 #include "edit/edit.h"
-#include "edit/editor.h"
+#include "edit/engine.h"
 
 /** Parses the script file at path and appends its edits to s, authoring replicator edits on
  * ed (mesh: ed's connectivity, for texture-coordinate regions). */
-int rpl_edit_script_load(const char *path, rpl_editor *ed, const rpl_mesh *mesh,
+int rpl_edit_script_load(const char *path, rpl_edit_engine *ed, const rpl_mesh *mesh,
                          rpl_edit_set *s, rpl_diag *diag);
 
 /** The same on a script in memory (text, len bytes); name is used in messages and its
  * folder resolves relative file names (NULL: "script", the current folder). */
-int rpl_edit_script_parse(const char *text, size_t len, const char *name, rpl_editor *ed,
+int rpl_edit_script_parse(const char *text, size_t len, const char *name, rpl_edit_engine *ed,
                           const rpl_mesh *mesh, rpl_edit_set *s, rpl_diag *diag);
 
 #endif

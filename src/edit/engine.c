@@ -1,6 +1,6 @@
 /* The editor: filtering the details of one frame, synthesis with constraints, basis
  * smoothing and the authoring of replicator edits; see editor.h and edit.h. */
-#include "edit/editor.h"
+#include "edit/engine.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -9,7 +9,7 @@
 
 #include "encode/analysis.h"
 
-static void free_tables(rpl_editor *ed)
+static void free_tables(rpl_edit_engine *ed)
 {
     for (uint32_t k = 0; k < ed->nanc; k++) {
         if (ed->anc)
@@ -24,7 +24,7 @@ static void free_tables(rpl_editor *ed)
     ed->nanc = 0;
 }
 
-void rpl_editor_free(rpl_editor *ed)
+void rpl_edit_engine_free(rpl_edit_engine *ed)
 {
     if (!ed)
         return;
@@ -50,7 +50,7 @@ void rpl_editor_free(rpl_editor *ed)
     memset(ed, 0, sizeof *ed);
 }
 
-int rpl_editor_init(rpl_editor *ed, const rpl_mesh *mesh, const float *frames, uint32_t nframes,
+int rpl_edit_engine_init(rpl_edit_engine *ed, const rpl_mesh *mesh, const float *frames, uint32_t nframes,
                     rpl_edit_provider prov)
 {
     if (!ed)
@@ -66,7 +66,7 @@ int rpl_editor_init(rpl_editor *ed, const rpl_mesh *mesh, const float *frames, u
     if (st >= 0)
         st = rpl_frame_stencil_build(&ed->st0, &ed->topo0, NULL, 0);
     if (st < 0) {
-        rpl_editor_free(ed);
+        rpl_edit_engine_free(ed);
         return st;
     }
     const size_t nv = mesh->nverts;
@@ -84,14 +84,14 @@ int rpl_editor_init(rpl_editor *ed, const rpl_mesh *mesh, const float *frames, u
     ed->ctouched = malloc(sizeof(uint32_t) * nv);
     if (!ed->F0 || !ed->xg || !ed->acc || !ed->uacc || !ed->sum || !ed->cw || !ed->ct ||
         !ed->cnt || !ed->touched || !ed->utouched || !ed->ccnt || !ed->ctouched) {
-        rpl_editor_free(ed);
+        rpl_edit_engine_free(ed);
         return RPL_ERR_NOMEM;
     }
     return RPL_OK;
 }
 
 /* Sizes the work, coefficient buffers and hierarchy tables for p (once per basis). */
-static int prepare(rpl_editor *ed, const rpl_pyramid *p, uint64_t id)
+static int prepare(rpl_edit_engine *ed, const rpl_pyramid *p, uint64_t id)
 {
     if (ed->have_work && ed->wp == p && ed->wid == id)
         return RPL_OK;
@@ -138,7 +138,7 @@ static int prepare(rpl_editor *ed, const rpl_pyramid *p, uint64_t id)
     return RPL_OK;
 }
 
-void rpl_editor_frames0(rpl_editor *ed, uint32_t f, double *frames)
+void rpl_edit_engine_frames0(rpl_edit_engine *ed, uint32_t f, double *frames)
 {
     const float *x = ed->frames + 3 * (size_t)ed->nverts * f;
     for (size_t i = 0; i < 3 * (size_t)ed->nverts; i++)
@@ -147,7 +147,7 @@ void rpl_editor_frames0(rpl_editor *ed, uint32_t f, double *frames)
 }
 
 /* Band gains: the product over band edits of 1 + t (gain - 1), per level and component. */
-static void apply_bands(rpl_editor *ed, const rpl_edit_set *s, const rpl_pyramid *p, uint32_t f)
+static void apply_bands(rpl_edit_engine *ed, const rpl_edit_set *s, const rpl_pyramid *p, uint32_t f)
 {
     const uint32_t n = p->nlevels - 1;
     for (uint32_t k = 0; k < n; k++) {
@@ -182,7 +182,7 @@ static int same_pool(const rpl_edit_set *s, uint32_t i, uint32_t j)
 
 /* Replicators: pooled per finest vertex, averaged over each level-k vertex's descendants,
  * added to its detail in its canonical frame (F0 holds frame f's finest frames). */
-static void apply_groups(rpl_editor *ed, const rpl_edit_set *s, const rpl_pyramid *p, uint32_t f)
+static void apply_groups(rpl_edit_engine *ed, const rpl_edit_set *s, const rpl_pyramid *p, uint32_t f)
 {
     const uint32_t n = p->nlevels - 1;
     for (uint32_t i = 0; i < s->ngroups; i++) {
@@ -248,7 +248,7 @@ static void apply_groups(rpl_editor *ed, const rpl_edit_set *s, const rpl_pyrami
 }
 
 /* Constraints on level j's positions x (frame f, unedited positions xg). */
-static void apply_constraints(rpl_editor *ed, const rpl_edit_set *s, const rpl_pyramid *p,
+static void apply_constraints(rpl_edit_engine *ed, const rpl_edit_set *s, const rpl_pyramid *p,
                               uint32_t f, uint32_t j, double *x)
 {
     const uint32_t n = p->nlevels - 1;
@@ -288,7 +288,7 @@ static void apply_constraints(rpl_editor *ed, const rpl_edit_set *s, const rpl_p
 }
 
 /* Editing-mode synthesis (as rpl_pyramid_synthesize) with the constraints after each level. */
-static void synthesize(rpl_editor *ed, const rpl_edit_set *s, const rpl_pyramid *p, uint32_t f,
+static void synthesize(rpl_edit_engine *ed, const rpl_edit_set *s, const rpl_pyramid *p, uint32_t f,
                        double *out)
 {
     rpl_pyramid_work *w = &ed->w;
@@ -322,7 +322,7 @@ int rpl_edit_check_index(rpl_diag *diag, const char *what, uint32_t index, uint3
     return RPL_ERR_RANGE;
 }
 
-int rpl_editor_apply(rpl_editor *ed, const rpl_edit_set *s, uint32_t f, const rpl_pyramid *p,
+int rpl_edit_engine_apply(rpl_edit_engine *ed, const rpl_edit_set *s, uint32_t f, const rpl_pyramid *p,
                      uint64_t id, double *out, rpl_diag *diag)
 {
     if (!ed || !s || !p || !out)
@@ -345,14 +345,14 @@ int rpl_editor_apply(rpl_editor *ed, const rpl_edit_set *s, uint32_t f, const rp
     if (s->nbands)
         apply_bands(ed, s, p, f);
     if (s->ngroups || s->ncons) /* F0 and xg (the unedited positions) of frame f */
-        rpl_editor_frames0(ed, f, ed->F0);
+        rpl_edit_engine_frames0(ed, f, ed->F0);
     if (s->ngroups)
         apply_groups(ed, s, p, f);
     synthesize(ed, s, p, f, out);
     return RPL_OK;
 }
 
-int rpl_editor_frame(rpl_editor *ed, const rpl_edit_set *s, uint32_t f, uint32_t window,
+int rpl_edit_engine_frame(rpl_edit_engine *ed, const rpl_edit_set *s, uint32_t f, uint32_t window,
                      double *out, uint32_t *nbases, rpl_diag *diag)
 {
     if (!ed || !s || !out)
@@ -369,7 +369,7 @@ int rpl_editor_frame(rpl_editor *ed, const rpl_edit_set *s, uint32_t f, uint32_t
         uint64_t id;
         st = ed->prov.get(ed->prov.ctx, f, &p, &id, diag);
         if (st >= 0)
-            st = rpl_editor_apply(ed, s, f, p, id, out, diag);
+            st = rpl_edit_engine_apply(ed, s, f, p, id, out, diag);
         if (nbases)
             *nbases = 1;
         return st;
@@ -392,7 +392,7 @@ int rpl_editor_frame(rpl_editor *ed, const rpl_edit_set *s, uint32_t f, uint32_t
         uint64_t gid;
         st = ed->prov.get(ed->prov.ctx, j, &p, &gid, diag);
         if (st >= 0)
-            st = rpl_editor_apply(ed, s, f, p, gid, ed->sum, diag);
+            st = rpl_edit_engine_apply(ed, s, f, p, gid, ed->sum, diag);
         if (st < 0)
             return st;
         for (size_t i = 0; i < n3; i++)
@@ -407,7 +407,7 @@ int rpl_editor_frame(rpl_editor *ed, const rpl_edit_set *s, uint32_t f, uint32_t
     return RPL_OK;
 }
 
-static int frame_pyramid(rpl_editor *ed, uint32_t f, const rpl_pyramid **p, rpl_diag *diag)
+static int frame_pyramid(rpl_edit_engine *ed, uint32_t f, const rpl_pyramid **p, rpl_diag *diag)
 {
     int st = rpl_edit_check_index(diag, "frame", f, ed->nframes);
     if (st < 0)
@@ -419,7 +419,7 @@ static int frame_pyramid(rpl_editor *ed, uint32_t f, const rpl_pyramid **p, rpl_
     return st;
 }
 
-int rpl_editor_top_level(rpl_editor *ed, uint32_t f, uint32_t *top, rpl_diag *diag)
+int rpl_edit_engine_top_level(rpl_edit_engine *ed, uint32_t f, uint32_t *top, rpl_diag *diag)
 {
     const rpl_pyramid *p;
     int st = frame_pyramid(ed, f, &p, diag);
@@ -428,7 +428,7 @@ int rpl_editor_top_level(rpl_editor *ed, uint32_t f, uint32_t *top, rpl_diag *di
     return st;
 }
 
-int rpl_editor_group_from_global(rpl_editor *ed, uint32_t f, uint32_t level, const uint32_t *vert,
+int rpl_edit_engine_group_from_global(rpl_edit_engine *ed, uint32_t f, uint32_t level, const uint32_t *vert,
                                  uint32_t n, const double *disp, rpl_edit_group *g)
 {
     memset(g, 0, sizeof *g);
@@ -440,7 +440,7 @@ int rpl_editor_group_from_global(rpl_editor *ed, uint32_t f, uint32_t level, con
         rpl_edit_group_free(g);
         return RPL_ERR_NOMEM;
     }
-    rpl_editor_frames0(ed, f, ed->F0);
+    rpl_edit_engine_frames0(ed, f, ed->F0);
     const double zero[3] = {0, 0, 0};
     for (uint32_t i = 0; i < n; i++) {
         g->vert[i] = vert[i];
@@ -452,7 +452,7 @@ int rpl_editor_group_from_global(rpl_editor *ed, uint32_t f, uint32_t level, con
     return RPL_OK;
 }
 
-int rpl_editor_drag(rpl_editor *ed, uint32_t f, uint32_t vertex, uint32_t level,
+int rpl_edit_engine_drag(rpl_edit_engine *ed, uint32_t f, uint32_t vertex, uint32_t level,
                     const double offset[3], rpl_edit_group *g, rpl_diag *diag)
 {
     memset(g, 0, sizeof *g);
@@ -483,13 +483,13 @@ int rpl_editor_drag(rpl_editor *ed, uint32_t f, uint32_t vertex, uint32_t level,
         return RPL_ERR_NOMEM;
     }
     memcpy(vs, ed->touched, sizeof(uint32_t) * nv);
-    st = rpl_editor_group_from_global(ed, f, level, vs, nv, disp, g);
+    st = rpl_edit_engine_group_from_global(ed, f, level, vs, nv, disp, g);
     free(vs);
     free(disp);
     return st;
 }
 
-int rpl_editor_emboss(rpl_editor *ed, uint32_t f, uint32_t level, const uint32_t *vert,
+int rpl_edit_engine_emboss(rpl_edit_engine *ed, uint32_t f, uint32_t level, const uint32_t *vert,
                       uint32_t n, const double *target, rpl_edit_set *s, rpl_diag *diag)
 {
     const rpl_pyramid *p;
@@ -515,7 +515,7 @@ int rpl_editor_emboss(rpl_editor *ed, uint32_t f, uint32_t level, const uint32_t
         uint64_t id;
         st = ed->prov.get(ed->prov.ctx, f, &p, &id, diag);
         if (st >= 0)
-            st = rpl_editor_apply(ed, &fit, f, p, id, x, diag);
+            st = rpl_edit_engine_apply(ed, &fit, f, p, id, x, diag);
         if (st < 0)
             goto done;
         for (uint32_t i = 0; i < n; i++)
@@ -523,7 +523,7 @@ int rpl_editor_emboss(rpl_editor *ed, uint32_t f, uint32_t level, const uint32_t
                 res[3 * (size_t)i + c] =
                     target[3 * (size_t)i + c] - x[3 * (size_t)vert[i] + c];
         rpl_edit_group g;
-        st = rpl_editor_group_from_global(ed, f, k, vert, n, res, &g);
+        st = rpl_edit_engine_group_from_global(ed, f, k, vert, n, res, &g);
         if (st >= 0) {
             st = rpl_edit_set_add_group(&fit, &g);
             rpl_edit_group_free(&g);
