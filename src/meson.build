@@ -1,5 +1,8 @@
 # The library. Each folder lists its own sources; data flows io -> common -> metrics.
 lib_sources = []
+lib_extra_deps = [] # dependencies a folder adds (edit/: jansson and libpng when found)
+have_edit_script = false
+edit_script_deps = []
 subdir('common')
 subdir('decode')
 if encoder
@@ -12,7 +15,7 @@ endif
 lib_args = ['-DRPL_BUILDING_LIBRARY']
 # zstd: decompression on the decoder side (MESH and HIER payloads), compression in encode/.
 # threads: the encoder plans adaptive blocks on a second thread (encode/encoder.c).
-lib_deps = [m_dep, zstd_dep]
+lib_deps = [m_dep, zstd_dep] + lib_extra_deps
 if encoder
   lib_deps += dependency('threads')
 endif

@@ -17,7 +17,8 @@
 #include "support.h"
 #include "synth.h"
 #ifdef RPL_HAVE_EDIT_SCRIPT
-#include "edit/png_image.h"
+#include <ripple/edit.h>
+#include "edit/region.h"
 #include "edit/script.h"
 #endif
 
@@ -730,17 +731,17 @@ static void test_png(void **state)
     rpl_edit_image im;
     rpl_diag d;
     rpl_diag_clear(&d);
-    assert_int_equal(rpl_edit_png_load(&im, p8, &d), RPL_OK);
+    assert_int_equal(rpl_edit_image_load_png(&im, p8, &d), RPL_OK);
     assert_int_equal(im.width, 3);
     assert_true(fabs(im.pix[1] - 0.2) < 1e-6 && im.pix[2] == 1.0f && im.pix[0] == 0.0f);
     rpl_edit_image_free(&im);
-    assert_int_equal(rpl_edit_png_load(&im, p16, &d), RPL_OK);
+    assert_int_equal(rpl_edit_image_load_png(&im, p16, &d), RPL_OK);
     assert_true(fabs(im.pix[1] - 4096.0 / 65535.0) < 1e-6 && im.pix[2] == 1.0f);
     /* bilinear sampling: the middle of the row is the middle pixel */
     assert_true(fabs(rpl_edit_image_sample(&im, 0.0, 0.0) - 4096.0 / 65535.0) < 1e-6);
     rpl_edit_image_free(&im);
     test_write_text(bad, "not a png at all");
-    assert_int_equal(rpl_edit_png_load(&im, bad, &d), RPL_ERR_FORMAT);
+    assert_int_equal(rpl_edit_image_load_png(&im, bad, &d), RPL_ERR_FORMAT);
     assert_true(test_diag_has(&d, "bad.png"));
     free(p8);
     free(p16);

@@ -1,4 +1,5 @@
-/* Internal (editing): an edit set and its application to one frame (paper §4).
+/* Internal (editing): an edit set and its application to one frame (paper §4). The public
+ * API (ripple/edit.h) holds it as the opaque rpl_edit_set and the semantics enum.
  *
  * Edits are filters on the detail vectors of the editing-mode pyramid (common/pyramid.h):
  * applying an edit set to frame g with pyramid P analyses g's geometry with P (a detail for
@@ -37,14 +38,9 @@
 
 #include <stdint.h>
 
-#include <ripple/common.h>
+#include <ripple/edit.h>
 
 #include "edit/keys.h"
-
-typedef enum rpl_edit_semantics {
-    RPL_EDIT_AVERAGING = 0,
-    RPL_EDIT_CUMULATIVE = 1,
-} rpl_edit_semantics;
 
 typedef struct rpl_edit_band {
     uint32_t nlevels;  /**< gains given for levels 0 .. nlevels-1; later levels keep 1 */
@@ -72,13 +68,13 @@ typedef struct rpl_edit_constraint {
     rpl_edit_keys keys;
 } rpl_edit_constraint;
 
-typedef struct rpl_edit_set {
+struct rpl_edit_set {
     rpl_edit_semantics semantics;
     uint32_t nbands, ngroups, ncons;
     rpl_edit_band *bands;
     rpl_edit_group *groups;
     rpl_edit_constraint *cons;
-} rpl_edit_set;
+};
 
 /** Empty set, averaging semantics. */
 void rpl_edit_set_init(rpl_edit_set *s);

@@ -1,10 +1,13 @@
 /* Temporal scaling functions; see keys.h. */
 #include "edit/keys.h"
 
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include <ripple/common.h>
+
+#include "common/diag.h"
 
 double rpl_edit_keys_eval(const rpl_edit_keys *k, uint32_t f)
 {
@@ -46,5 +49,35 @@ int rpl_edit_keys_copy(rpl_edit_keys *dst, const rpl_edit_keys *src)
     memcpy(dst->frame, src->frame, sizeof(double) * src->nkeys);
     memcpy(dst->weight, src->weight, sizeof(double) * src->nkeys);
     dst->nkeys = src->nkeys;
+    return RPL_OK;
+}
+
+int rpl_edit_keys_from_pairs(rpl_edit_keys *k, const double *pairs, uint32_t n, rpl_diag *diag)
+{
+    memset(k, 0, sizeof *k);
+    if (n == 0)
+        return RPL_OK;
+    if (!pairs)
+        return rpl_fail(diag, RPL_ERR_INVALID_ARG, RPL_NOWHERE, "keys: NULL with %u keys", n);
+    for (uint32_t i = 0; i < n; i++) {
+        const double f = pairs[2 * (size_t)i], w = pairs[2 * (size_t)i + 1];
+        if (!isfinite(f) || !isfinite(w))
+            return rpl_fail(diag, RPL_ERR_INVALID_ARG, RPL_NOWHERE,
+                            "keys[%u] must be [frame, weight]", i);
+        if (f < 0 || (i > 0 && !(f > pairs[2 * (size_t)i - 2])))
+            return rpl_fail(diag, RPL_ERR_INVALID_ARG, RPL_NOWHERE,
+                            "keys[%u]: frames must be >= 0 and increasing", i);
+    }
+    k->frame = malloc(sizeof(double) * n);
+    k->weight = malloc(sizeof(double) * n);
+    if (!k->frame || !k->weight) {
+        rpl_edit_keys_free(k);
+        return RPL_ERR_NOMEM;
+    }
+    for (uint32_t i = 0; i < n; i++) {
+        k->frame[i] = pairs[2 * (size_t)i];
+        k->weight[i] = pairs[2 * (size_t)i + 1];
+    }
+    k->nkeys = n;
     return RPL_OK;
 }

@@ -6,6 +6,8 @@
 
 #include <stdint.h>
 
+#include <ripple/common.h>
+
 /** Keys sorted by strictly increasing frame. Owns its arrays (rpl_edit_keys_free()). */
 typedef struct rpl_edit_keys {
     uint32_t nkeys;  /**< 0: the weight is 1 on every frame */
@@ -22,5 +24,10 @@ void rpl_edit_keys_free(rpl_edit_keys *k);
 
 /** Deep copy (dst zeroed first): RPL_OK or RPL_ERR_NOMEM (dst then empty). */
 int rpl_edit_keys_copy(rpl_edit_keys *dst, const rpl_edit_keys *src);
+
+/** Keys from n (frame, weight) pairs (k zeroed first): RPL_OK, RPL_ERR_INVALID_ARG (a value
+ * not finite, frames negative or not strictly increasing: diag says "keys[i]: ..."),
+ * RPL_ERR_NOMEM (k then empty). */
+int rpl_edit_keys_from_pairs(rpl_edit_keys *k, const double *pairs, uint32_t n, rpl_diag *diag);
 
 #endif

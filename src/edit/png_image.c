@@ -1,5 +1,5 @@
-/* PNG images through libpng's simplified API; see png_image.h. */
-#include "edit/png_image.h"
+/* PNG images through libpng's simplified API; see rpl_edit_image_load_png() in ripple/edit.h. */
+#include <ripple/edit.h>
 
 #include <errno.h>
 #include <png.h>
@@ -7,7 +7,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-int rpl_edit_png_load(rpl_edit_image *im, const char *path, rpl_diag *diag)
+int rpl_edit_image_load_png(rpl_edit_image *im, const char *path, rpl_diag *diag)
 {
     memset(im, 0, sizeof *im);
     FILE *f = fopen(path, "rb");

@@ -8,7 +8,8 @@
  *   geodesic: keep the radius below the distance to other folds of the surface;
  * - texture: the vertices whose texture coordinates (the first corner using the vertex)
  *   fall in the rectangle [u0, u1] x [v0, v1], mapped linearly onto [-1, 1]^2.
- * An image covers [-1, 1]^2: s = -1 is its left column, t = +1 its top row.
+ * An image (rpl_edit_image, ripple/edit.h) covers [-1, 1]^2: s = -1 is its left column,
+ * t = +1 its top row.
  *
  * Ownership: every function fills caller-owned output or a struct it documents; nothing is
  * kept. Thread-safe (given distinct outputs).
@@ -18,17 +19,10 @@
 
 #include <stdint.h>
 
+#include <ripple/edit.h>
 #include <ripple/mesh.h>
 
 #include "edit/engine.h"
-
-/** A grayscale image, values in [0, 1] (8-bit / 255, 16-bit / 65535), row 0 at the top. */
-typedef struct rpl_edit_image {
-    uint32_t width, height;
-    float *pix; /**< width * height, owned (rpl_edit_image_free()) */
-} rpl_edit_image;
-
-void rpl_edit_image_free(rpl_edit_image *im);
 
 /** Bilinear sample at (s, t) in [-1, 1]^2 (clamped). */
 double rpl_edit_image_sample(const rpl_edit_image *im, double s, double t);
@@ -52,13 +46,8 @@ int rpl_edit_region_planar(rpl_edit_region *r, rpl_edit_engine *ed, uint32_t f, 
 int rpl_edit_region_uv(rpl_edit_region *r, rpl_edit_engine *ed, const rpl_mesh *mesh, uint32_t f,
                        const double rect[4], rpl_diag *diag);
 
-typedef enum rpl_edit_falloff {
-    RPL_FALLOFF_SMOOTH = 0,   /**< (1 - rho^2)^2, rho = |(s, t)| (0 outside the disc) */
-    RPL_FALLOFF_LINEAR = 1,   /**< 1 - rho */
-    RPL_FALLOFF_CONSTANT = 2, /**< 1 inside the disc */
-} rpl_edit_falloff;
-
-/** The falloff's magnitude at (s, t). */
+/** The falloff's magnitude at (s, t) (rpl_edit_falloff, ripple/edit.h: rho = |(s, t)|, 0
+ * outside the disc). */
 double rpl_edit_falloff_eval(rpl_edit_falloff f, double s, double t);
 
 #endif

@@ -12,8 +12,8 @@
 
 #include <ripple/io.h>
 
-#include "edit/png_image.h"
-#include "edit/region.h"
+#include "edit/author.h"
+#include "edit/editor.h"
 
 typedef struct ctx {
     const char *name;   /* the script, for messages */
@@ -66,6 +66,13 @@ static rpl_diag *sub(ctx *c)
 static int failed(ctx *c, int code)
 {
     return fail(c, code, "%s", c->sub.message);
+}
+
+/* An authoring function's failure (edit/author.h), after the member checks: what remains is
+ * a semantic error of the script (RPL_ERR_FORMAT), except running out of memory. */
+static int author_failed(ctx *c, int code)
+{
+    return failed(c, code == RPL_ERR_NOMEM || code == RPL_ERR_IO ? code : RPL_ERR_FORMAT);
 }
 
 /* Every member of o is in allowed (NULL-terminated) or "comment". */
@@ -159,35 +166,43 @@ static int get_path(ctx *c, json_t *o, const char *key, char *out, size_t cap)
     return RPL_OK;
 }
 
-static int get_keys(ctx *c, json_t *o, rpl_edit_keys *k)
+/* The edit's keys as (frame, weight) pairs in k->pairs (malloc'd, NULL without keys). */
+typedef struct keys_in {
+    double *pairs;
+    uint32_t n;
+} keys_in;
+
+static int get_keys(ctx *c, json_t *o, keys_in *k)
 {
     memset(k, 0, sizeof *k);
     json_t *v = json_object_get(o, "keys");
     if (!v)
         return RPL_OK;
-    if (!json_is_array(v) || json_array_size(v) == 0)
+    if (!json_is_array(v) || json_array_size(v) == 0 || json_array_size(v) > UINT32_MAX)
         return fail(c, RPL_ERR_FORMAT, "'keys' must be a non-empty array of [frame, weight]");
     size_t n = json_array_size(v);
-    k->frame = malloc(sizeof(double) * n);
-    k->weight = malloc(sizeof(double) * n);
-    if (!k->frame || !k->weight) {
-        rpl_edit_keys_free(k);
+    k->pairs = malloc(sizeof(double) * 2 * n);
+    if (!k->pairs)
         return RPL_ERR_NOMEM;
-    }
     for (size_t i = 0; i < n; i++) {
         json_t *p = json_array_get(v, i);
         if (!json_is_array(p) || json_array_size(p) != 2 ||
-            num_of(json_array_get(p, 0), &k->frame[i]) ||
-            num_of(json_array_get(p, 1), &k->weight[i])) {
-            rpl_edit_keys_free(k);
+            num_of(json_array_get(p, 0), &k->pairs[2 * i]) ||
+            num_of(json_array_get(p, 1), &k->pairs[2 * i + 1])) {
+            free(k->pairs);
+            k->pairs = NULL;
             return fail(c, RPL_ERR_FORMAT, "keys[%zu] must be [frame, weight]", i);
         }
-        if (k->frame[i] < 0 || (i > 0 && !(k->frame[i] > k->frame[i - 1]))) {
-            rpl_edit_keys_free(k);
-            return fail(c, RPL_ERR_FORMAT, "keys[%zu]: frames must be >= 0 and increasing", i);
-        }
     }
-    k->nkeys = (uint32_t)n;
+    k->n = (uint32_t)n;
+    rpl_edit_keys check; /* frames >= 0, increasing: the authoring functions' own rule */
+    int st = rpl_edit_keys_from_pairs(&check, k->pairs, k->n, sub(c));
+    rpl_edit_keys_free(&check);
+    if (st < 0) {
+        free(k->pairs);
+        memset(k, 0, sizeof *k);
+        return author_failed(c, st);
+    }
     return RPL_OK;
 }
 
@@ -240,10 +255,9 @@ static int parse_band(ctx *c, json_t *o)
     st = rpl_edit_engine_top_level(c->ed, f0, &top, sub(c));
     if (st < 0)
         return failed(c, st);
-    double *g = NULL, *gn = NULL, *gt = NULL;
+    double *g = NULL, *gn = NULL, *gt = NULL, *bn = NULL, *bt = NULL;
     uint32_t n = 0;
-    rpl_edit_band b;
-    memset(&b, 0, sizeof b);
+    keys_in keys = {NULL, 0};
     if ((st = gains_of(c, o, "gains", top, &g, &n)) < 0 ||
         (st = gains_of(c, o, "normal_gains", top, &gn, &n)) < 0 ||
         (st = gains_of(c, o, "tangent_gains", top, &gt, &n)) < 0)
@@ -252,10 +266,9 @@ static int parse_band(ctx *c, json_t *o)
         st = fail(c, RPL_ERR_FORMAT, "needs 'gains' (or 'normal_gains' / 'tangent_gains')");
         goto done;
     }
-    b.nlevels = n;
-    b.gain_n = malloc(sizeof(double) * n);
-    b.gain_t = malloc(sizeof(double) * n);
-    if (!b.gain_n || !b.gain_t) {
+    bn = malloc(sizeof(double) * n);
+    bt = malloc(sizeof(double) * n);
+    if (!bn || !bt) {
         st = RPL_ERR_NOMEM;
         goto done;
     }
@@ -264,27 +277,21 @@ static int parse_band(ctx *c, json_t *o)
     const uint32_t nt = gt ? (uint32_t)json_array_size(json_object_get(o, "tangent_gains")) : 0;
     for (uint32_t k = 0; k < n; k++) {
         double base = k < ng ? g[k] : 1.0;
-        b.gain_n[k] = k < nn ? gn[k] : base;
-        b.gain_t[k] = k < nt ? gt[k] : base;
+        bn[k] = k < nn ? gn[k] : base;
+        bt[k] = k < nt ? gt[k] : base;
     }
-    if ((st = get_keys(c, o, &b.keys)) < 0)
+    if ((st = get_keys(c, o, &keys)) < 0)
         goto done;
-    st = rpl_edit_set_add_band(c->s, &b);
+    const rpl_band_edit b = {n, bn, bt, keys.pairs, keys.n};
+    if ((st = rpl_edit_author_band(c->ed, c->s, &b, sub(c))) < 0)
+        st = author_failed(c, st);
 done:
     free(g);
     free(gn);
     free(gt);
-    rpl_edit_band_free(&b);
-    return st;
-}
-
-/* Adds g with keys from o (copied) to the set. */
-static int add_group(ctx *c, json_t *o, rpl_edit_group *g)
-{
-    int st = get_keys(c, o, &g->keys);
-    if (st >= 0)
-        st = rpl_edit_set_add_group(c->s, g);
-    rpl_edit_group_free(g);
+    free(bn);
+    free(bt);
+    free(keys.pairs);
     return st;
 }
 
@@ -293,52 +300,39 @@ static int parse_drag(ctx *c, json_t *o)
     static const char *const allowed[] = {"type", "vertex", "level", "frame", "offset", "keys",
                                           NULL};
     int st = check_members(c, o, allowed);
-    uint32_t f, top, v, level;
-    double off[3];
-    if (st < 0 || (st = get_frame(c, o, &f, &top)) < 0 ||
-        (st = get_u32(c, o, "vertex", 1, 0, c->ed->nverts, &v)) < 0 ||
-        (st = get_u32(c, o, "level", 1, 0, (uint64_t)top + 1, &level)) < 0 ||
-        (st = get_vec(c, o, "offset", 3, off)) < 0)
+    uint32_t top;
+    rpl_drag_edit x;
+    memset(&x, 0, sizeof x);
+    keys_in keys;
+    if (st < 0 || (st = get_frame(c, o, &x.frame, &top)) < 0 ||
+        (st = get_u32(c, o, "vertex", 1, 0, c->ed->nverts, &x.vertex)) < 0 ||
+        (st = get_u32(c, o, "level", 1, 0, (uint64_t)top + 1, &x.level)) < 0 ||
+        (st = get_vec(c, o, "offset", 3, x.offset)) < 0 || (st = get_keys(c, o, &keys)) < 0)
         return st;
-    rpl_edit_group g;
-    st = rpl_edit_engine_drag(c->ed, f, v, level, off, &g, sub(c));
-    if (st < 0)
-        return failed(c, st);
-    return add_group(c, o, &g);
+    x.keys = keys.pairs;
+    x.nkeys = keys.n;
+    if ((st = rpl_edit_author_drag(c->ed, c->s, &x, sub(c))) < 0)
+        st = author_failed(c, st);
+    free(keys.pairs);
+    return st;
 }
 
-/* The region of a brush or emboss: "uv" [u0, v0, u1, v1], else "vertex" + "radius". */
-static int get_region(ctx *c, json_t *o, uint32_t f, rpl_edit_region *r)
+/* The area of a brush or emboss: "uv" [u0, v0, u1, v1], else "vertex" + "radius". */
+static int get_area(ctx *c, json_t *o, rpl_edit_area *a)
 {
+    memset(a, 0, sizeof *a);
     int st;
     if (json_object_get(o, "uv")) {
         if (json_object_get(o, "vertex") || json_object_get(o, "radius"))
             return fail(c, RPL_ERR_FORMAT, "give either 'uv' or 'vertex' and 'radius'");
-        double rect[4];
-        if ((st = get_vec(c, o, "uv", 4, rect)) < 0)
-            return st;
-        st = rpl_edit_region_uv(r, c->ed, c->mesh, f, rect, sub(c));
-        if (st == RPL_ERR_UNSUPPORTED)
-            return fail(c, RPL_ERR_FORMAT, "'uv': %s", c->sub.message);
-        if (st == RPL_ERR_INVALID_ARG)
-            return fail(c, RPL_ERR_FORMAT, "'uv' must be [u0, v0, u1, v1] with u0 < u1, v0 < v1");
-        if (st >= 0 && r->n == 0) {
-            rpl_edit_region_free(r);
-            return fail(c, RPL_ERR_FORMAT, "'uv': no vertex has texture coordinates in "
-                        "[%g, %g] x [%g, %g]", rect[0], rect[2], rect[1], rect[3]);
-        }
-        return st;
+        a->use_uv = 1;
+        return get_vec(c, o, "uv", 4, a->uv);
     }
-    uint32_t v;
-    double radius;
-    if ((st = get_u32(c, o, "vertex", 1, 0, c->ed->nverts, &v)) < 0 ||
-        (st = get_num(c, o, "radius", 1, 0, &radius)) < 0)
+    if ((st = get_u32(c, o, "vertex", 1, 0, c->ed->nverts, &a->vertex)) < 0 ||
+        (st = get_num(c, o, "radius", 1, 0, &a->radius)) < 0)
         return st;
-    if (!(radius > 0))
+    if (!(a->radius > 0))
         return fail(c, RPL_ERR_FORMAT, "'radius' must be positive");
-    st = rpl_edit_region_planar(r, c->ed, f, v, radius, sub(c));
-    if (st < 0)
-        return failed(c, st);
     return RPL_OK;
 }
 
@@ -348,7 +342,7 @@ static int get_image(ctx *c, json_t *o, rpl_edit_image *im)
     int st = get_path(c, o, "image", path, sizeof path);
     if (st < 0)
         return st;
-    st = rpl_edit_png_load(im, path, sub(c));
+    st = rpl_edit_image_load_png(im, path, sub(c));
     if (st < 0)
         return failed(c, st);
     return RPL_OK;
@@ -359,28 +353,29 @@ static int parse_brush(ctx *c, json_t *o)
     static const char *const allowed[] = {"type", "vertex", "radius", "uv", "level", "frame",
                                           "amount", "offset", "falloff", "image", "keys", NULL};
     int st = check_members(c, o, allowed);
-    uint32_t f, top, level;
-    if (st < 0 || (st = get_frame(c, o, &f, &top)) < 0 ||
-        (st = get_u32(c, o, "level", 0, 0, (uint64_t)top + 1, &level)) < 0)
+    uint32_t top;
+    rpl_brush_edit x;
+    memset(&x, 0, sizeof x);
+    if (st < 0 || (st = get_frame(c, o, &x.frame, &top)) < 0 ||
+        (st = get_u32(c, o, "level", 0, 0, (uint64_t)top + 1, &x.level)) < 0)
         return st;
-    const int has_amount = json_object_get(o, "amount") != NULL;
-    if (has_amount == (json_object_get(o, "offset") != NULL))
+    x.along_normal = json_object_get(o, "amount") != NULL;
+    if (x.along_normal == (json_object_get(o, "offset") != NULL))
         return fail(c, RPL_ERR_FORMAT, "give exactly one of 'amount' (along the normal) and "
                     "'offset' [x, y, z]");
-    double amount = 0, off[3] = {0, 0, 0};
-    if ((has_amount && (st = get_num(c, o, "amount", 1, 0, &amount)) < 0) ||
-        (!has_amount && (st = get_vec(c, o, "offset", 3, off)) < 0))
+    if ((x.along_normal && (st = get_num(c, o, "amount", 1, 0, &x.amount)) < 0) ||
+        (!x.along_normal && (st = get_vec(c, o, "offset", 3, x.offset)) < 0))
         return st;
-    rpl_edit_falloff fo = RPL_FALLOFF_SMOOTH;
+    x.falloff = RPL_FALLOFF_SMOOTH;
     json_t *fv = json_object_get(o, "falloff");
     if (fv) {
         const char *s = json_string_value(fv);
         if (s && !strcmp(s, "smooth"))
-            fo = RPL_FALLOFF_SMOOTH;
+            x.falloff = RPL_FALLOFF_SMOOTH;
         else if (s && !strcmp(s, "linear"))
-            fo = RPL_FALLOFF_LINEAR;
+            x.falloff = RPL_FALLOFF_LINEAR;
         else if (s && !strcmp(s, "constant"))
-            fo = RPL_FALLOFF_CONSTANT;
+            x.falloff = RPL_FALLOFF_CONSTANT;
         else
             return fail(c, RPL_ERR_FORMAT, "'falloff' must be \"smooth\", \"linear\" or "
                         "\"constant\"");
@@ -389,30 +384,15 @@ static int parse_brush(ctx *c, json_t *o)
     memset(&im, 0, sizeof im);
     if (json_object_get(o, "image") && (st = get_image(c, o, &im)) < 0)
         return st;
-    rpl_edit_region r;
-    if ((st = get_region(c, o, f, &r)) < 0) {
-        rpl_edit_image_free(&im);
-        return st;
+    keys_in keys = {NULL, 0};
+    if ((st = get_area(c, o, &x.area)) >= 0 && (st = get_keys(c, o, &keys)) >= 0) {
+        x.image = im.pix ? &im : NULL;
+        x.keys = keys.pairs;
+        x.nkeys = keys.n;
+        if ((st = rpl_edit_author_brush(c->ed, c->mesh, c->s, &x, sub(c))) < 0)
+            st = author_failed(c, st);
     }
-    double *disp = malloc(sizeof(double) * 3 * (r.n ? r.n : 1));
-    if (!disp) {
-        st = RPL_ERR_NOMEM;
-        goto done;
-    }
-    for (uint32_t i = 0; i < r.n; i++) {
-        const double s = r.st[2 * i], t = r.st[2 * i + 1];
-        /* an image gives the magnitudes over its square; a falloff over the disc */
-        const double m = im.pix ? rpl_edit_image_sample(&im, s, t) : rpl_edit_falloff_eval(fo, s, t);
-        for (int k = 0; k < 3; k++)
-            disp[3 * i + k] = has_amount ? m * amount * r.normal[3 * i + k] : m * off[k];
-    }
-    rpl_edit_group g;
-    st = rpl_edit_engine_group_from_global(c->ed, f, level, r.vert, r.n, disp, &g);
-    if (st >= 0)
-        st = add_group(c, o, &g);
-done:
-    free(disp);
-    rpl_edit_region_free(&r);
+    free(keys.pairs);
     rpl_edit_image_free(&im);
     return st;
 }
@@ -422,45 +402,27 @@ static int parse_emboss(ctx *c, json_t *o)
     static const char *const allowed[] = {"type", "vertex", "radius", "uv", "level", "frame",
                                           "depth", "image", "keys", NULL};
     int st = check_members(c, o, allowed);
-    uint32_t f, top, level;
-    double depth;
-    if (st < 0 || (st = get_frame(c, o, &f, &top)) < 0 ||
-        (st = get_u32(c, o, "level", 0, top, (uint64_t)top + 1, &level)) < 0 ||
-        (st = get_num(c, o, "depth", 1, 0, &depth)) < 0)
+    uint32_t top;
+    rpl_emboss_edit x;
+    memset(&x, 0, sizeof x);
+    if (st < 0 || (st = get_frame(c, o, &x.frame, &top)) < 0 ||
+        (st = get_u32(c, o, "level", 0, top, (uint64_t)top + 1, &x.level)) < 0 ||
+        (st = get_num(c, o, "depth", 1, 0, &x.depth)) < 0)
         return st;
     if (!json_object_get(o, "image"))
         return fail(c, RPL_ERR_FORMAT, "missing 'image' (a grayscale PNG height image)");
     rpl_edit_image im;
     if ((st = get_image(c, o, &im)) < 0)
         return st;
-    rpl_edit_region r;
-    if ((st = get_region(c, o, f, &r)) < 0) {
-        rpl_edit_image_free(&im);
-        return st;
+    keys_in keys = {NULL, 0};
+    if ((st = get_area(c, o, &x.area)) >= 0 && (st = get_keys(c, o, &keys)) >= 0) {
+        x.image = &im;
+        x.keys = keys.pairs;
+        x.nkeys = keys.n;
+        if ((st = rpl_edit_author_emboss(c->ed, c->mesh, c->s, &x, sub(c))) < 0)
+            st = author_failed(c, st);
     }
-    double *target = malloc(sizeof(double) * 3 * (r.n ? r.n : 1));
-    const uint32_t before = c->s->ngroups;
-    if (!target) {
-        st = RPL_ERR_NOMEM;
-        goto done;
-    }
-    rpl_edit_engine_frames0(c->ed, f, c->ed->F0); /* xg: frame f's positions */
-    for (uint32_t i = 0; i < r.n; i++) {
-        const double h = depth * rpl_edit_image_sample(&im, r.st[2 * i], r.st[2 * i + 1]);
-        for (int k = 0; k < 3; k++)
-            target[3 * i + k] = c->ed->xg[3 * (size_t)r.vert[i] + k] + h * r.normal[3 * i + k];
-    }
-    st = rpl_edit_engine_emboss(c->ed, f, level, r.vert, r.n, target, c->s, sub(c));
-    if (st < 0) {
-        st = failed(c, st);
-        goto done;
-    }
-    /* the emboss's groups share its temporal keys */
-    for (uint32_t i = before; i < c->s->ngroups && st >= 0; i++)
-        st = get_keys(c, o, &c->s->groups[i].keys);
-done:
-    free(target);
-    rpl_edit_region_free(&r);
+    free(keys.pairs);
     rpl_edit_image_free(&im);
     return st;
 }
@@ -553,7 +515,7 @@ static int parse_constraint(ctx *c, json_t *o)
         return st;
     if ((st = rpl_edit_engine_top_level(c->ed, 0, &top, sub(c))) < 0)
         return failed(c, st);
-    rpl_edit_constraint k;
+    rpl_edit_constraint k; /* the target and trajectory as load_trajectory() fills them */
     memset(&k, 0, sizeof k);
     if ((st = get_u32(c, o, "vertex", 1, 0, c->ed->nverts, &k.vertex)) < 0 ||
         (st = get_u32(c, o, "level", 0, 0, (uint64_t)top + 1, &k.level)) < 0)
@@ -579,10 +541,16 @@ static int parse_constraint(ctx *c, json_t *o)
         st = get_vec(c, o, "target", 3, k.target);
     else
         st = load_trajectory(c, o, &k);
+    keys_in keys = {NULL, 0};
     if (st >= 0)
-        st = get_keys(c, o, &k.keys);
-    if (st >= 0)
-        st = rpl_edit_set_add_constraint(c->s, &k);
+        st = get_keys(c, o, &keys);
+    if (st >= 0) {
+        const rpl_constraint_edit x = {k.vertex, k.level, k.weight, {k.target[0], k.target[1],
+                                       k.target[2]}, k.traj, k.ntraj, keys.pairs, keys.n};
+        if ((st = rpl_edit_author_constraint(c->ed, c->s, &x, sub(c))) < 0)
+            st = author_failed(c, st);
+    }
+    free(keys.pairs);
     rpl_edit_constraint_free(&k);
     return st;
 }
@@ -707,4 +675,21 @@ int rpl_edit_script_parse(const char *text, size_t len, const char *name, rpl_ed
     json_error_t err;
     json_t *root = json_loadb(text, len, JSON_REJECT_DUPLICATES, &err);
     return finish(&c, root, &err);
+}
+
+int rpl_edit_set_parse(rpl_edit_set *s, rpl_editor *ed, const char *text, size_t len,
+                       const char *name, rpl_diag *diag)
+{
+    rpl_diag_clear(diag);
+    if (!ed)
+        return RPL_ERR_INVALID_ARG;
+    return rpl_edit_script_parse(text, len, name, &ed->eng, ed->mesh, s, diag);
+}
+
+int rpl_edit_set_load(rpl_edit_set *s, rpl_editor *ed, const char *path, rpl_diag *diag)
+{
+    rpl_diag_clear(diag);
+    if (!ed)
+        return RPL_ERR_INVALID_ARG;
+    return rpl_edit_script_load(path, &ed->eng, ed->mesh, s, diag);
 }
