@@ -42,7 +42,8 @@ srcdir = include_directories('src')
 subdir('src')
 
 install_subdir('include/ripple', install_dir: get_option('includedir'),
-               exclude_files: encoder ? [] : ['io.h', 'metrics.h', 'ripple.h', 'encoder.h'])
+               exclude_files: encoder ? [] : ['io.h', 'metrics.h', 'ripple.h', 'encoder.h',
+                                                 'edit.h'])
 
 pkg = import('pkgconfig')
 pkg.generate(ripple_lib, name: 'ripple', filebase: 'ripple',

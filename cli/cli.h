@@ -72,6 +72,11 @@ int cmd_pyramid(int argc, char **argv);
 int cmd_encode(int argc, char **argv);
 int cmd_decode(int argc, char **argv);
 int cmd_rd(int argc, char **argv);
-int cmd_edit(int argc, char **argv); /* only with RPL_HAVE_EDIT_SCRIPT */
+int cmd_edit(int argc, char **argv); /* the ripple-edit program (RPL_HAVE_EDIT_SCRIPT) */
+
+/** Replaces the process with program (found beside this executable, else on PATH) run
+ * with argv (NULL-terminated; argv[0] is passed on as it is). Returns only when that
+ * fails: prints why, naming cmd, and returns EXIT_IO. */
+int cli_run_program(const char *cmd, const char *program, char **argv);
 
 #endif

@@ -1,18 +1,16 @@
 /* ripple edit: applies a JSON edit script (docs/editing.md) to every frame of an animation
- * or a .rpl stream, with or without basis smoothing, and writes an animation or a .rpl. */
+ * or a .rpl stream, with or without basis smoothing, and writes an animation or a .rpl.
+ * Built as its own program (ripple-edit, which `ripple edit` runs) on the public API only:
+ * ripple/edit.h and the shared library, as any user of the library would. */
 #include <errno.h>
-#include <math.h>
+#include <locale.h>
 #include <stdlib.h>
 #include <string.h>
 
-#include "decode/decoder_internal.h"
-#include "edit/engine.h"
-#include "edit/script.h"
-#include "encode/blockplan.h"
-#include "encode/decimate.h"
+#include <ripple/edit.h>
+
 #include "encode_opts.h"
 #include "feed.h"
-#include "io/atomic.h"
 #include "json.h"
 #include "options.h"
 #include "progress.h"
@@ -52,70 +50,6 @@ static const char edit_help[] =
     "  --adapt-first-level K  adaptive: adapt the clusterings of levels K and coarser\n"
     "                      (default 1: the finest stays as built; 0: every level)\n";
 
-/* The hierarchies of the edit, one per block (owned), and where each block starts. */
-typedef struct hier_list {
-    uint32_t n, cap;
-    uint32_t *first;
-    rpl_hierarchy *h;
-} hier_list;
-
-static void hier_list_free(hier_list *l)
-{
-    for (uint32_t i = 0; i < l->n; i++)
-        rpl_hierarchy_free(&l->h[i]);
-    free(l->first);
-    free(l->h);
-    memset(l, 0, sizeof *l);
-}
-
-/* Room for one more block; NULL when out of memory. */
-static rpl_hierarchy *hier_list_push(hier_list *l, uint32_t first)
-{
-    if (l->n == l->cap) {
-        const uint32_t cap = l->cap ? 2 * l->cap : 4;
-        uint32_t *nf = realloc(l->first, sizeof *nf * cap);
-        if (!nf)
-            return NULL;
-        l->first = nf;
-        rpl_hierarchy *nh = realloc(l->h, sizeof *nh * cap);
-        if (!nh)
-            return NULL;
-        l->h = nh;
-        l->cap = cap;
-    }
-    l->first[l->n] = first;
-    memset(&l->h[l->n], 0, sizeof l->h[l->n]);
-    return &l->h[l->n++];
-}
-
-/* Appends a copy of h as the block starting at frame first. RPL_OK or RPL_ERR_NOMEM. */
-static int hier_list_copy(hier_list *l, uint32_t first, const rpl_hierarchy *h)
-{
-    rpl_hierarchy *dst = hier_list_push(l, first);
-    if (!dst)
-        return RPL_ERR_NOMEM;
-    int st = rpl_hierarchy_copy(dst, h);
-    if (st < 0)
-        l->n--; /* dst holds nothing on failure */
-    return st;
-}
-
-/* The hierarchy of the frame just decoded: a new block of l when it differs from the last
- * one's (blocks on the same hierarchy, e.g. static random-access blocks, merge). *last is
- * the first frame of the decoder block last seen (UINT32_MAX before any). */
-static int collect_hierarchy(hier_list *l, uint32_t *last, const rpl_decoder *dec)
-{
-    const rpl_hierarchy *h = NULL;
-    uint32_t first = 0;
-    int st = rpl_decoder_frame_hierarchy(dec, &h, &first);
-    if (st < 0 || first == *last)
-        return st;
-    *last = first;
-    if (l->n > 0 && rpl_hierarchy_equal(h, &l->h[l->n - 1]))
-        return RPL_OK;
-    return hier_list_copy(l, first, h);
-}
-
 enum {
     OPT_SCRIPT = OPT_FIRST_LOCAL,
     OPT_BASIS_SMOOTHING,
@@ -127,10 +61,9 @@ enum {
 
 /* Decodes a whole .rpl file into a (zeroed first), and the hierarchy of each of its blocks
  * into hl (empty first; consecutive blocks on one hierarchy are one entry). */
-static int load_rpl(rpl_anim *a, hier_list *hl, const char *path, const cli_common *c,
+static int load_rpl(rpl_anim *a, rpl_edit_blocks *hl, const char *path, const cli_common *c,
                     rpl_diag *d)
 {
-    uint32_t last_block = UINT32_MAX;
     int hier_error = 0;
     memset(a, 0, sizeof *a);
     FILE *f = fopen(path, "rb");
@@ -178,7 +111,7 @@ static int load_rpl(rpl_anim *a, hier_list *hl, const char *path, const cli_comm
                              : RPL_ERR_FORMAT;
             if (st == RPL_OK && nf < info.frames) {
                 nf++;
-                st = collect_hierarchy(hl, &last_block, dec);
+                st = rpl_edit_blocks_add_decoded(hl, dec, d);
                 if (st < 0) {
                     hier_error = 1;
                     break;
@@ -212,8 +145,7 @@ static int load_rpl(rpl_anim *a, hier_list *hl, const char *path, const cli_comm
     }
     if (st < 0) {
         if (hier_error)
-            ; /* d says (a copy failed: out of memory, or a decoder hierarchy that is not
-                 canonical, which would be a bug) */
+            ; /* d says (a copy failed: out of memory) */
         else if (stream_error)
             snprintf(d->message, sizeof d->message, "%s: %s (%s)", path,
                      rpl_decoder_error_message(dec), rpl_strerror(st));
@@ -225,27 +157,6 @@ static int load_rpl(rpl_anim *a, hier_list *hl, const char *path, const cli_comm
     return st;
 }
 
-/* The time-varying hierarchy of animation a from hl's only entry (frame 0's): the encoder's
- * block plan (encode/blockplan.h) with ep's adaptive options and no random-access blocks
- * (kint = the frame count); each later block's hierarchy is appended to hl (moved). */
-static int adaptive_blocks(hier_list *hl, const rpl_anim *a, const rpl_encoder_params *ep,
-                           rpl_diag *d)
-{
-    rpl_block_plan plan;
-    int st = rpl_block_plan_adaptive(&plan, a, &hl->h[0], a->nframes, ep, NULL, NULL, d);
-    for (uint32_t i = 1; st >= 0 && i < plan.nblocks; i++) {
-        rpl_hierarchy *h = hier_list_push(hl, plan.b[i].first_frame);
-        if (!h) {
-            st = RPL_ERR_NOMEM;
-            break;
-        }
-        *h = plan.b[i].h;
-        memset(&plan.b[i].h, 0, sizeof plan.b[i].h);
-    }
-    rpl_block_plan_free(&plan);
-    return st;
-}
-
 /* Writes the edited animation e to out (an animation file, or a .rpl stream). */
 static int save(const rpl_anim *e, const char *out, const cli_common *c, const char *mesh_in,
                 rpl_diag *d)
@@ -254,17 +165,8 @@ static int save(const rpl_anim *e, const char *out, const cli_common *c, const c
         uint8_t *buf = NULL;
         size_t size = 0;
         int st = rpl_encode_anim(e, NULL, &buf, &size, NULL, d);
-        if (st < 0)
-            return st;
-        rpl_tmpfile t;
-        st = rpl_tmp_open(&t, out, d);
-        if (st >= 0) {
-            fwrite(buf, 1, size, t.f);
-            st = rpl_tmp_close(&t, d);
-        }
         if (st >= 0)
-            st = rpl_tmp_commit(&t, c->force, d);
-        rpl_tmp_discard(&t);
+            st = rpl_write_file(out, buf, size, c->force, d);
         free(buf);
         return st;
     }
@@ -295,6 +197,13 @@ static int save(const rpl_anim *e, const char *out, const cli_common *c, const c
     return st;
 }
 
+/* The progress bar of the per-frame edit (rpl_editor_edit_all's callback). */
+static void edit_progress(void *user, uint32_t done, uint32_t total)
+{
+    (void)total;
+    progress_update(user, done);
+}
+
 int cmd_edit(int argc, char **argv)
 {
     static const struct option longopts[] = {
@@ -313,10 +222,12 @@ int cmd_edit(int argc, char **argv)
         {NULL, 0, NULL, 0}};
     cli_common c;
     cli_common_init(&c);
-    rpl_decimate_params dp;
-    rpl_decimate_default_params(&dp);
-    rpl_encoder_params ep; /* the adaptive hierarchy's options, as `ripple encode` reads them */
-    rpl_encoder_default_params(&ep);
+    /* the hierarchy: decimation options, and the adaptive hierarchy's as `ripple encode`
+     * reads them */
+    rpl_edit_hierarchy_params hp;
+    rpl_edit_hierarchy_default_params(&hp);
+    rpl_editor_params edp;
+    rpl_editor_default_params(&edp);
     const char *adapt_opt = NULL; /* an adaptive-only option given (checked after parsing) */
     const char *script = NULL;
     uint32_t window = 0, fpb = 1, ref_frame = 0;
@@ -345,7 +256,7 @@ int cmd_edit(int argc, char **argv)
         case OPT_TUNE_BTHRESH:
         case OPT_TUNE_MINBLOCK:
         case OPT_TUNE_ADAPT_FIRST:
-            if (cli_encode_tuning_option("edit", opt, optarg, &ep) != 1)
+            if (cli_encode_tuning_option("edit", opt, optarg, &hp.adapt) != 1)
                 return EXIT_USAGE;
             if (opt != OPT_TUNE_HIER)
                 adapt_opt = opt == OPT_TUNE_TELEPORT   ? "--teleport"
@@ -354,11 +265,11 @@ int cmd_edit(int argc, char **argv)
                                                        : "--adapt-first-level";
             continue;
         case OPT_RATIO:
-            if (cli_parse_ratio("edit", optarg, &dp.remove_fraction))
+            if (cli_parse_ratio("edit", optarg, &hp.remove_fraction))
                 return EXIT_USAGE;
             continue;
         case OPT_MIN_VERTICES:
-            if (cli_parse_min_vertices("edit", optarg, &dp.min_vertices))
+            if (cli_parse_min_vertices("edit", optarg, &hp.min_vertices))
                 return EXIT_USAGE;
             continue;
         default: break;
@@ -376,7 +287,7 @@ int cmd_edit(int argc, char **argv)
     if (!script)
         return cli_usage_error("edit", "no edit script: give --script EDITS.json");
     const char *in = argv[optind];
-    const int adaptive = ep.hierarchy == RPL_HIERARCHY_ADAPTIVE;
+    const int adaptive = hp.adapt.hierarchy == RPL_HIERARCHY_ADAPTIVE;
     if (adapt_opt && !adaptive)
         return cli_usage_error("edit", "%s is for --hierarchy adaptive", adapt_opt);
     if (adaptive && cli_has_ext(in, ".rpl"))
@@ -386,32 +297,30 @@ int cmd_edit(int argc, char **argv)
     if (adaptive && ref_frame != 0)
         return cli_usage_error("edit", "--hierarchy adaptive builds the hierarchy on frame 0, "
                                "not --frame %u", ref_frame);
+    hp.reference_frame = ref_frame;
+    edp.basis_smoothing = window;
+    edp.basis_frames = fpb;
 
     rpl_diag d;
     rpl_diag_clear(&d);
     rpl_anim a, e;
     memset(&a, 0, sizeof a);
     memset(&e, 0, sizeof e);
-    hier_list hl;
-    memset(&hl, 0, sizeof hl);
-    rpl_edit_block *blk = NULL;
-    rpl_edit_pyramids b;
-    memset(&b, 0, sizeof b);
-    rpl_edit_engine ed;
-    memset(&ed, 0, sizeof ed);
-    rpl_edit_set s;
-    rpl_edit_set_init(&s);
-    double *out = NULL;
+    rpl_edit_blocks *hl = NULL;
+    rpl_editor *ed = NULL;
+    rpl_edit_set *s = NULL;
     char mesh_in[1024] = "";
     /* An existing output is refused before any work (the writers check again at the end). */
     int st = cli_has_ext(c.output, ".rpl") || cli_has_ext(c.output, ".pc2") ||
                      cli_has_ext(c.output, ".mdd")
-                 ? rpl_tmp_check_target(c.output, c.force, &d)
+                 ? rpl_output_check(c.output, c.force, &d)
                  : RPL_OK;
     if (st < 0)
         goto done;
     if (cli_has_ext(in, ".rpl")) {
-        st = load_rpl(&a, &hl, in, &c, &d);
+        st = rpl_edit_blocks_create(&hl);
+        if (st >= 0)
+            st = load_rpl(&a, hl, in, &c, &d);
     } else {
         rpl_read_opts ro = cli_read_opts(&c);
         rpl_reader *r = NULL;
@@ -429,6 +338,7 @@ int cmd_edit(int argc, char **argv)
     if (ref_frame >= a.nframes) {
         const uint32_t nf = a.nframes;
         rpl_anim_free(&a);
+        rpl_edit_blocks_destroy(&hl);
         return cli_usage_error("edit", "--frame %u: %s has %u frames", ref_frame, in, nf);
     }
     const uint32_t nv = a.mesh.nverts;
@@ -436,36 +346,16 @@ int cmd_edit(int argc, char **argv)
     double t0 = cli_now();
     /* a stream's block hierarchies were collected while decoding; an animation's is built on
      * the reference frame, and adapted when asked (blocks where the adapted one wins) */
-    if (!cli_has_ext(in, ".rpl")) {
-        rpl_hierarchy *h0 = hier_list_push(&hl, 0);
-        st = h0 ? rpl_decimate(h0, a.mesh.tris, a.mesh.ntris, nv, a.frames + n3 * ref_frame,
-                               &dp, NULL, &d)
-                : RPL_ERR_NOMEM;
-        if (st < 0 && h0)
-            hl.n--;
-        if (st >= 0 && adaptive)
-            st = adaptive_blocks(&hl, &a, &ep, &d);
-    } else if (hl.n == 0) {
+    if (!hl)
+        st = rpl_edit_blocks_build(&hl, &a.mesh, a.frames, a.nframes, &hp, &d);
+    else if (rpl_edit_blocks_count(hl) == 0)
         st = RPL_ERR_FORMAT; /* a decoded stream has frames, each on a hierarchy */
-    }
-    if (st < 0)
-        goto done;
-    blk = malloc(sizeof *blk * hl.n);
-    if (!blk) {
-        st = RPL_ERR_NOMEM;
-        goto done;
-    }
-    for (uint32_t i = 0; i < hl.n; i++) {
-        blk[i].first = hl.first[i];
-        blk[i].h = &hl.h[i];
-    }
-    st = rpl_edit_pyramids_init(&b, blk, hl.n, fpb, a.frames, nv, a.nframes, 2 * window + 2,
-                              NULL);
     if (st >= 0)
-        st = rpl_edit_engine_init(&ed, &a.mesh, a.frames, a.nframes, rpl_edit_pyramids_provider(&b));
-    if (st < 0)
-        goto done;
-    st = rpl_edit_script_load(script, &ed, &a.mesh, &s, &d);
+        st = rpl_editor_create(&ed, &a.mesh, a.frames, a.nframes, hl, &edp, &d);
+    if (st >= 0)
+        st = rpl_edit_set_create(&s);
+    if (st >= 0)
+        st = rpl_edit_set_load(s, ed, script, &d);
     if (st < 0)
         goto done;
     double t1 = cli_now();
@@ -474,40 +364,32 @@ int cmd_edit(int argc, char **argv)
     e.nframes = a.nframes;
     e.frame_rate = a.frame_rate;
     e.frames = malloc(sizeof(float) * n3 * a.nframes);
-    out = malloc(sizeof(double) * n3);
-    if (!e.frames || !out) {
+    if (!e.frames) {
         st = RPL_ERR_NOMEM;
         goto done;
     }
     cli_progress pr;
     progress_begin(&pr, "edit", a.nframes, c.quiet || c.json);
-    uint64_t bases = 0;
-    for (uint32_t f = 0; f < a.nframes && st >= 0; f++) {
-        uint32_t used = 0;
-        st = rpl_edit_engine_frame(&ed, &s, f, window, out, &used, &d);
-        if (st < 0)
-            break;
-        bases += used;
-        float *dst = e.frames + n3 * f;
-        for (size_t i = 0; i < n3; i++) {
-            dst[i] = (float)out[i];
-            if (!isfinite(dst[i])) {
-                snprintf(d.message, sizeof d.message, "%s: the edits take frame %u, vertex %zu "
-                         "out of the float range", script, f, i / 3);
-                st = RPL_ERR_NONFINITE;
-                break;
-            }
-        }
-        progress_update(&pr, f + 1);
-    }
+    st = rpl_editor_edit_all(ed, s, e.frames, edit_progress, &pr, &d);
     progress_end(&pr);
+    if (st == RPL_ERR_NONFINITE) { /* "the edits take frame F, vertex V out of ..." */
+        char msg[sizeof d.message];
+        snprintf(msg, sizeof msg, "%s", d.message);
+        snprintf(d.message, sizeof d.message, "%.200s: %.300s", script, msg);
+    }
     if (st < 0)
         goto done;
     double t2 = cli_now();
     st = save(&e, c.output, &c, mesh_in[0] ? mesh_in : NULL, &d);
     if (st < 0)
         goto done;
-    const double mean_bases = (double)bases / a.nframes;
+    rpl_editor_stats es;
+    rpl_editor_get_stats(ed, &es);
+    const double mean_bases = (double)es.bases_used / a.nframes;
+    uint32_t levels = 0, nb = 0, ng = 0, nc = 0;
+    rpl_edit_blocks_get(hl, 0, NULL, &levels);
+    rpl_edit_set_counts(s, &nb, &ng, &nc);
+    const uint32_t nblocks = rpl_edit_blocks_count(hl);
     if (c.json) {
         json_out j;
         json_begin(&j, stdout);
@@ -516,15 +398,15 @@ int cmd_edit(int argc, char **argv)
         json_string(&j, "script", script);
         json_uint(&j, "vertices", nv);
         json_uint(&j, "frames", a.nframes);
-        json_uint(&j, "levels", hl.h[0].nlevels);
+        json_uint(&j, "levels", levels);
         json_string(&j, "hierarchy", adaptive ? "adaptive" : "static");
-        json_uint(&j, "blocks", hl.n);
-        json_uint(&j, "bands", s.nbands);
-        json_uint(&j, "replicator_groups", s.ngroups);
-        json_uint(&j, "constraints", s.ncons);
+        json_uint(&j, "blocks", nblocks);
+        json_uint(&j, "bands", nb);
+        json_uint(&j, "replicator_groups", ng);
+        json_uint(&j, "constraints", nc);
         json_uint(&j, "basis_smoothing", window);
         json_double(&j, "mean_bases_per_frame", mean_bases);
-        json_double(&j, "pyramids_built", (double)b.builds);
+        json_double(&j, "pyramids_built", (double)es.pyramids_built);
         json_double(&j, "setup_seconds", t1 - t0);
         json_double(&j, "ms_per_frame", 1e3 * (t2 - t1) / a.nframes);
         json_end(&j);
@@ -532,19 +414,24 @@ int cmd_edit(int argc, char **argv)
         fprintf(stderr, "ripple edit: %s -> %s: %u frames of %u vertices, %u levels, %u "
                 "hierarch%s; %u band, %u replicator, %u constraint edits; basis smoothing %u "
                 "(%.2f bases per frame); %.2f ms per frame\n", in, c.output, a.nframes, nv,
-                hl.h[0].nlevels, hl.n, hl.n == 1 ? "y" : "ies", s.nbands, s.ngroups, s.ncons,
-                window, mean_bases, 1e3 * (t2 - t1) / a.nframes);
+                levels, nblocks, nblocks == 1 ? "y" : "ies", nb, ng, nc, window, mean_bases,
+                1e3 * (t2 - t1) / a.nframes);
     }
 done:
-    free(out);
     free(e.frames);
-    rpl_edit_set_free(&s);
-    rpl_edit_engine_free(&ed);
-    rpl_edit_pyramids_free(&b);
-    free(blk);
-    hier_list_free(&hl);
+    rpl_edit_set_destroy(&s);
+    rpl_editor_destroy(&ed);
+    rpl_edit_blocks_destroy(&hl);
     rpl_anim_free(&a);
     if (st < 0)
         return cli_report("edit", st, &d);
     return EXIT_OK;
+}
+
+/* The program: `ripple edit ARGS` runs `ripple-edit ARGS` (cli/subprogram.c). */
+int main(int argc, char **argv)
+{
+    /* Numbers in files and in output always use '.' whatever the user's locale. */
+    setlocale(LC_ALL, "C");
+    return cmd_edit(argc, argv);
 }

@@ -67,7 +67,7 @@ int main(int argc, char **argv)
         return cmd_rd(argc - 1, argv + 1);
     if (!strcmp(cmd, "edit")) {
 #ifdef RPL_HAVE_EDIT_SCRIPT
-        return cmd_edit(argc - 1, argv + 1);
+        return cli_run_program("edit", "ripple-edit", argv + 1);
 #else
         fprintf(stderr, "ripple edit: not built in (needs jansson and libpng: install "
                         "libjansson-dev and libpng-dev, then meson setup --reconfigure)\n");

@@ -11,11 +11,17 @@ if have_plot
                                 compile_args: '-DRPL_HAVE_PLOT=1', dependencies: cairo_dep)
   cli_plot = [plot_dep]
 endif
-# `ripple edit` needs the edit-script archive (jansson, libpng; src/edit/meson.build).
-cli_edit = have_edit_script ? files('cmd_edit.c') : []
 ripple_exe = executable('ripple',
-  'main.c', 'options.c', 'progress.c', 'json.c',
+  'main.c', 'options.c', 'progress.c', 'json.c', 'subprogram.c',
   'cmd_info.c', 'stream_info.c', 'cmd_convert.c', 'cmd_eval.c', 'cmd_pyramid.c',
-  'cmd_encode.c', 'encode_opts.c', 'cmd_decode.c', 'feed.c', 'cmd_rd.c', cli_edit,
+  'cmd_encode.c', 'encode_opts.c', 'cmd_decode.c', 'feed.c', 'cmd_rd.c',
   dependencies: [ripple_static_dep, m_dep] + cli_plot + edit_script_deps,
   install: true)
+# `ripple edit` is the program ripple-edit (run by ripple, cli/subprogram.c), built as any
+# user of the library would build it: the public headers alone (include/, no src/) and the
+# shared library. It needs the library's edit scripts (jansson, libpng).
+if have_edit_script
+  ripple_edit_exe = executable('ripple-edit',
+    'cmd_edit.c', 'options.c', 'progress.c', 'json.c', 'encode_opts.c', 'feed.c',
+    dependencies: [ripple_dep, m_dep] + edit_script_deps, install: true)
+endif

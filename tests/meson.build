@@ -19,7 +19,8 @@ pyramid_hash_exe = executable('pyramid_hash', 'pyramid_hash.c', dependencies: sy
 have_cpp = add_languages('cpp', required: false, native: false)
 header_srcs_c = []
 header_srcs_cpp = []
-foreach h : ['common', 'version', 'mesh', 'io', 'metrics', 'decoder', 'encoder', 'ripple']
+foreach h : ['common', 'version', 'mesh', 'io', 'metrics', 'decoder', 'encoder', 'edit',
+           'ripple']
   header_srcs_c += configure_file(output: 'header_' + h + '.c',
     configuration: {'H': h}, input: 'header_check.c.in')
   header_srcs_cpp += configure_file(output: 'header_' + h + '.cpp',
@@ -53,6 +54,9 @@ if tests_on
     ['test_shared_data', 600],
     ['test_edit', 120],
   ]
+  if have_edit_script # the public editing API with its scripts
+    suites += [['test_edit_api', 60]]
+  endif
   if get_option('cli')
     test_env += 'RPL_RIPPLE=' + ripple_exe.full_path()
     test_env += 'RPL_HAVE_PLOT=' + (have_plot ? '1' : '0')
@@ -66,7 +70,7 @@ if tests_on
     endif
     if fs.is_file(s[0] + '.c')
       exe = executable(s[0], s[0] + '.c', dependencies: [synth_dep, cmocka_dep, m_dep] +
-                       (s[0] == 'test_edit' ? edit_script_deps : []))
+                       (s[0].startswith('test_edit') ? edit_script_deps : []))
       test(s[0], tap_skip, args: [tap_skip_sh, exe.full_path()], protocol: 'tap',
            env: test_env, timeout: s[1], workdir: meson.current_build_dir(), suite: 'unit',
            depends: [exe] + (get_option('cli') ? [ripple_exe] : []))
@@ -89,6 +93,13 @@ if tests_on and nm.found() and not get_option('b_sanitize').contains('address')
        args: [files('check_exports.sh'), ripple_lib.full_path(),
               meson.project_source_root() / 'include'],
        depends: ripple_lib, suite: 'unit')
+  # ripple-edit uses the library as any program would: every rpl_ function it calls comes
+  # from the shared library, none is linked into it.
+  if get_option('cli') and have_edit_script
+    test('edit_links_shared', find_program('sh'),
+         args: [files('check_uses_shared.sh'), ripple_edit_exe.full_path(), ripple_lib.full_path()],
+         depends: [ripple_edit_exe, ripple_lib], suite: 'unit')
+  endif
 endif
 
 # ripple edit end to end (only when it is built: jansson and libpng found).
@@ -96,5 +107,5 @@ if tests_on and get_option('cli') and have_edit_script
   test('test_cli_edit', executable('test_cli_edit', 'test_cli_edit.c',
                                    dependencies: [synth_dep, cmocka_dep, m_dep]),
        protocol: 'tap', env: test_env, timeout: 120, workdir: meson.current_build_dir(),
-       suite: 'unit', depends: [ripple_exe])
+       suite: 'unit', depends: [ripple_exe, ripple_edit_exe])
 endif

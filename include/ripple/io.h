@@ -155,6 +155,20 @@ RPL_API int rpl_obj_write_mesh(const char *path, const rpl_mesh *mesh, const flo
 RPL_API int rpl_anim_save(const rpl_anim *a, const char *path, const rpl_write_opts *opts,
                           rpl_diag *diag);
 
+/** Whether a file could be written at path, checked before any work (nothing is created):
+ * RPL_OK; RPL_ERR_EXISTS (naming the file) when it exists and !force; RPL_ERR_IO when its
+ * folder does not exist or path is a folder; RPL_ERR_INVALID_ARG (NULL). Thread-safe. */
+RPL_API int rpl_output_check(const char *path, int force, rpl_diag *diag);
+
+/** Writes size bytes of data to the file path atomically, as the writers do: a temporary
+ * file in path's folder, flushed and fsync'd, then moved into place (an existing file is
+ * replaced only when force; without force a file created meanwhile is not replaced either).
+ * On failure nothing of the output is left. RPL_OK, RPL_ERR_EXISTS, RPL_ERR_IO (naming the
+ * file: cannot create, write or rename), RPL_ERR_NOMEM, RPL_ERR_INVALID_ARG. Allocates only
+ * the temporary name. Thread-safe for distinct paths. */
+RPL_API int rpl_write_file(const char *path, const void *data, size_t size, int force,
+                           rpl_diag *diag);
+
 #ifdef __cplusplus
 }
 #endif

@@ -7,6 +7,7 @@ lib_sources += files(
   'format.c',
   'mdd.c',
   'number.c',
+  'output.c',
   'obj.c',
   'pc2.c',
   'reader.c',
