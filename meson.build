@@ -41,16 +41,23 @@ srcdir = include_directories('src')
 
 subdir('src')
 
-install_subdir('include/ripple', install_dir: get_option('includedir'),
-               exclude_files: encoder ? [] : ['io.h', 'metrics.h', 'ripple.h', 'encoder.h',
-                                                 'edit.h'])
-
-pkg = import('pkgconfig')
-pkg.generate(ripple_lib, name: 'ripple', filebase: 'ripple',
-             description: 'Deforming-mesh animation compression and editing')
+# As a subproject (the Python package, python/) nothing is installed: the extension links
+# the static archive (ripple_static_public_dep) and a wheel holds only the package.
+subproject_build = meson.is_subproject()
+if not subproject_build
+  install_subdir('include/ripple', install_dir: get_option('includedir'),
+                 exclude_files: encoder ? [] : ['io.h', 'metrics.h', 'ripple.h', 'encoder.h',
+                                                   'edit.h'])
+  pkg = import('pkgconfig')
+  pkg.generate(ripple_lib, name: 'ripple', filebase: 'ripple',
+               description: 'Deforming-mesh animation compression and editing')
+endif
 
 ripple_dep = declare_dependency(link_with: ripple_lib, include_directories: incdir)
 meson.override_dependency('ripple', ripple_dep)
+# The same library as the static archive, seen through the public headers only.
+ripple_static_public_dep = declare_dependency(link_with: ripple_static,
+                                              dependencies: lib_deps, include_directories: incdir)
 
 if get_option('cli') and encoder
   subdir('cli')
@@ -58,15 +65,19 @@ endif
 
 cmocka_dep = dependency('cmocka', required: get_option('tests'))
 tests_on = cmocka_dep.found()
-if encoder
+if encoder and not subproject_build
   # synthetic animations, the example generator, header checks and (with cmocka) the suites
   subdir('tests')
 endif
-subdir('fuzz')
+if not subproject_build
+  subdir('fuzz')
+endif
 
 if get_option('cli') and encoder
   # The README's main job: `meson compile -C build demo`.
   run_target('demo', command: [find_program('sh'), files('cli/demo.sh'), ripple_exe,
                                make_example_exe, meson.current_build_dir() / 'example'])
 endif
-subdir('bench')
+if not subproject_build
+  subdir('bench')
+endif

@@ -27,7 +27,7 @@ ripple_static = static_library('ripple_static', lib_sources,
   pic: true)
 
 ripple_lib = library('ripple', objects: ripple_static.extract_all_objects(recursive: false),
-  dependencies: lib_deps, version: meson.project_version(), install: true)
+  dependencies: lib_deps, version: meson.project_version(), install: not meson.is_subproject())
 
 ripple_static_dep = declare_dependency(link_with: ripple_static, dependencies: lib_deps,
   include_directories: [incdir, srcdir])

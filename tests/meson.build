@@ -102,6 +102,20 @@ if tests_on and nm.found() and not get_option('b_sanitize').contains('address')
   endif
 endif
 
+# The Python package (python/): built with pip into a venv in the build folder, its pytest
+# suite run against this build's ripple program (ripple.metrics must equal ripple eval
+# --json). Not in sanitizer builds: the package builds its own copy of the library.
+pymod = import('python')
+test_py = pymod.find_installation(required: false)
+if (tests_on and get_option('cli') and have_edit_script and test_py.found() and
+    get_option('b_sanitize') == 'none')
+  test('python', find_program('sh'),
+       args: [files('../python/run_tests.sh'), test_py.full_path(),
+              meson.project_source_root(), meson.current_build_dir() / 'python'],
+       env: test_env, timeout: 900, suite: 'python', is_parallel: false,
+       depends: [ripple_exe, ripple_edit_exe])
+endif
+
 # ripple edit end to end (only when it is built: jansson and libpng found).
 if tests_on and get_option('cli') and have_edit_script
   test('test_cli_edit', executable('test_cli_edit', 'test_cli_edit.c',

@@ -1,0 +1,49 @@
+"""The extension does not leak: encode, decode, stream and edit in a loop, the process's
+resident memory and Python's traced allocations stay flat."""
+
+import gc
+import os
+import tracemalloc
+
+import ripple
+from conftest import grid
+
+
+def rss_kib() -> int:
+    with open("/proc/self/statm") as f:
+        return int(f.read().split()[1]) * os.sysconf("SC_PAGE_SIZE") // 1024
+
+
+def cycle(a, data):
+    ripple.decode(data)
+    ripple.encode(a.positions, a.triangles)
+    d = ripple.Decoder()
+    d.feed(data)
+    for _ in d:
+        pass
+    ripple.metrics(a, a)
+    ripple.edit(a, {"edits": [{"type": "band", "gains": [0.5]}]}, basis_frames=0)
+    try:
+        ripple.decode(data[:-20])
+    except ripple.TruncatedError:
+        pass
+
+
+def test_flat_memory():
+    a = grid(n=40, frames=6)  # 1681 vertices: one leaked frame array is 120 KiB
+    data = ripple.encode(a.positions, a.triangles)
+    for _ in range(3):  # warm up: allocator pools, caches
+        cycle(a, data)
+    gc.collect()
+    tracemalloc.start()
+    before_rss = rss_kib()
+    snap0 = tracemalloc.take_snapshot()
+    for _ in range(15):
+        cycle(a, data)
+    gc.collect()
+    grown = sum(s.size_diff for s in tracemalloc.take_snapshot().compare_to(snap0, "filename"))
+    tracemalloc.stop()
+    rss_growth = rss_kib() - before_rss
+    # one frame array (or animation) leaked per cycle would be 15 x 120 KiB: 1.8 MiB
+    assert grown < 256 * 1024, f"Python allocations grew by {grown} bytes"
+    assert rss_growth < 1024, f"RSS grew by {rss_growth} KiB"
