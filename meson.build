@@ -34,7 +34,11 @@ endif
 
 m_dep = cc.find_library('m', required: false)
 encoder = get_option('encoder')
-zstd_dep = dependency('libzstd', version: '>=1.4.0')
+if host_machine.system() == 'emscripten'
+  subdir('web/zstd') # the decoder in WebAssembly (web/emscripten.cross): zstd from sources
+else
+  zstd_dep = dependency('libzstd', version: '>=1.4.0')
+endif
 
 incdir = include_directories('include')
 srcdir = include_directories('src')
@@ -80,4 +84,8 @@ if get_option('cli') and encoder
 endif
 if not subproject_build
   subdir('bench')
+endif
+if not subproject_build
+  # The decoder in WebAssembly, its JavaScript module, the player page and their tests.
+  subdir('web')
 endif
