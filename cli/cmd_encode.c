@@ -339,8 +339,7 @@ int cmd_encode(int argc, char **argv)
                    (unsigned long long)s.long_bands,
                    (unsigned long long)(s.intra_bands + s.delta_bands + s.linear_bands +
                                         s.long_bands));
-        printf("  error bound per vertex %g%s\n", s.max_error_bound,
-               s.clamped ? " (exceeded: values were clamped)" : "");
+        printf("  error bound per vertex %g\n", s.max_error_bound);
         if (have_metrics)
             printf("  decoded: KG %.4f, RMS %.3g, max %.3g of the diagonal, normals %.3f deg mean "
                    "(p95 %.3f)\n",

@@ -50,6 +50,7 @@ if tests_on
     ['test_codec', 900],
     ['test_decoder_alloc', 300],
     ['test_ratecontrol', 120],
+    ['test_encode_range', 60],
     ['test_shared_data', 600],
     ['test_edit', 120],
   ]

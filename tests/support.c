@@ -7,6 +7,8 @@
 
 #include "support.h"
 
+#include <ripple/decoder.h>
+
 #include <dirent.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -245,4 +247,46 @@ test_seq *test_list_sequences(int *n)
         out = NULL;
     }
     return out;
+}
+
+int test_decode_all(const void *data, size_t size, const struct rpl_decoder_params *p,
+                    uint32_t nverts, float *out, uint32_t max_frames, uint32_t *nframes,
+                    char *msg, size_t msg_size)
+{
+    rpl_decoder *d = NULL;
+    int st = rpl_decoder_create(&d, p);
+    if (st < 0)
+        return st;
+    rpl_in_buffer in = {data, size, 0};
+    const size_t fs = 3 * (size_t)nverts;
+    uint32_t f = 0;
+    for (;;) {
+        st = rpl_decoder_decode_frame(d, out + fs * (f < max_frames ? f : 0), 3 * sizeof(float),
+                                      sizeof(float) * fs);
+        if (st == RPL_OK) {
+            if (f >= max_frames)
+                fail_msg("test_decode_all: more than %u frames", max_frames);
+            f++;
+            continue;
+        }
+        if (st != RPL_NEED_INPUT)
+            break; /* RPL_END or an error */
+        if (in.pos == in.size) {
+            st = rpl_decoder_finish(d); /* TRUNCATED: it still wants input */
+            break;
+        }
+        st = rpl_decoder_push(d, &in);
+        if (st < 0)
+            break;
+    }
+    /* END read: bytes after it are an error once pushed; then the input ends */
+    if (st == RPL_END && in.pos < in.size)
+        st = rpl_decoder_push(d, &in);
+    if (st >= 0)
+        st = rpl_decoder_finish(d);
+    if (st < 0 && msg)
+        snprintf(msg, msg_size, "%s", rpl_decoder_error_message(d));
+    *nframes = f;
+    rpl_decoder_destroy(&d);
+    return st;
 }

@@ -7,6 +7,8 @@
 
 #include <ripple/common.h>
 
+struct rpl_decoder_params;
+
 /** A fresh, empty scratch directory for this test program and name
  * ($RPL_TEST_TMP/<name>, or /tmp/ripple-test-<pid>/<name>); the path is malloc'd. */
 char *test_scratch_dir(const char *name);
@@ -52,6 +54,16 @@ void test_assert_same_files(const char *dir, const char *a, const char *b);
 /** The number after the first "key": in json (a --json report); fails the current cmocka test
  * when there is none. */
 double test_json_number(const char *json, const char *key);
+
+/** Decodes the whole stream data[0..size) with the streaming decoder (params p, NULL:
+ * defaults), pushed in one piece: up to max_frames frames of nverts vertices into out, the
+ * frame count in *nframes. Returns RPL_OK when every frame and the END chunk were read and
+ * rpl_decoder_finish() agreed, else the decoder's error (its message in *msg, msg_size
+ * bytes, when msg is not NULL). Fails the current cmocka test on more frames than
+ * max_frames. */
+int test_decode_all(const void *data, size_t size, const struct rpl_decoder_params *p,
+                    uint32_t nverts, float *out, uint32_t max_frames, uint32_t *nframes,
+                    char *msg, size_t msg_size);
 
 /** What one run of the built ripple binary printed (each NUL-terminated, cut to fit). */
 typedef struct test_output {

@@ -68,7 +68,14 @@ typedef struct rpl_block_report {
 typedef struct rpl_encoder_params {
     /** Quantisation step relative to the bounding-box diagonal of the whole animation (all
      * frames); finite, in (0, 1]. Default 1e-3. The finest level's normal step is
-     * rel_step * diagonal, each coarser level's level_ratio times the finer one's. */
+     * rel_step * diagonal, each coarser level's level_ratio times the finer one's, each at
+     * most 2^99 (the format's steps are below 10^30: an extent of 10^27 and more gets finer
+     * steps than asked). The coarsest positions, coded from the origin, get a step of at
+     * least 2^-29 of the largest |coordinate| M (a fraction of the float spacing at M: it
+     * matters only far from the origin), and the I-frame ratio is raised when M is near
+     * FLT_MAX. An animation the format cannot code within the error the step asks for
+     * (coordinates of very different magnitudes, a step too fine for its details) is
+     * refused: RPL_ERR_RANGE, naming the frame. */
     double rel_step;
     /** Caps on the input counts (RPL_ERR_LIMIT beyond them). Default rpl_limits_default(). */
     rpl_limits limits;
@@ -196,7 +203,8 @@ typedef struct rpl_encode_stats {
     uint64_t meta_bytes;        /**< the meta chunk (0 without metadata) */
     uint64_t iframe_bytes;      /**< the first FRAM chunk (the first I-frame) */
     uint32_t levels;            /**< pyramid levels (M_0 included) */
-    uint64_t clamped;           /**< quantised values clamped to +-2^30 (0 for sane steps) */
+    uint64_t clamped;           /**< always 0: a value the quantiser would clamp to +-2^30
+                                     makes the encode fail (RPL_ERR_RANGE) */
     double diagonal;            /**< bounding-box diagonal the steps are relative to */
     double max_error_bound;     /**< per-vertex error bound of the closed loop (Euclidean,
                                      in input units), over all frames */
@@ -236,8 +244,11 @@ RPL_API void rpl_encoder_default_params(rpl_encoder_params *p);
  * @param diag   filled on failure when not NULL
  * @return RPL_OK, RPL_ERR_INVALID_ARG (NULL arguments, a bad rel_step, rdo_lambda,
  *         max_deviation or rate-control target, two targets, an empty animation),
- *         RPL_ERR_LIMIT, RPL_ERR_NONFINITE, RPL_ERR_RANGE (a triangle index >= nverts, or a
- *         rate-control target this input cannot reach), RPL_ERR_NOMEM.
+ *         RPL_ERR_LIMIT, RPL_ERR_NONFINITE, RPL_ERR_RANGE (a triangle index >= nverts, a
+ *         rate-control target this input cannot reach, or coordinates the format cannot
+ *         code within the error the step asks for: see rel_step), RPL_ERR_NOMEM.
+ *         A stream it returns always decodes (rpl_decoder accepts it) to the closed loop's
+ *         reconstruction, within stats->max_error_bound of the input.
  *         Bad hierarchy options (hierarchy, teleport, block_start, block_threshold,
  *         min_block, threads) are RPL_ERR_INVALID_ARG.
  * Deterministic: the same input and parameters give the same bytes on every build and for

@@ -4,6 +4,7 @@
 #include <ripple/encoder.h>
 #include <ripple/io.h>
 
+#include <float.h>
 #include <math.h>
 #include <pthread.h>
 #include <stdlib.h>
@@ -21,6 +22,7 @@
 #include "encode/payload_write.h"
 #include "encode/rangeenc.h"
 #include "encode/ratecontrol.h"
+#include "encode/steps.h"
 
 void rpl_encoder_default_params(rpl_encoder_params *p)
 {
@@ -109,8 +111,14 @@ static void encoder_state_free(encoder_state *s)
     free(s->reff);
 }
 
-/* Checks the parameters and the animation; *dgn receives the bounding-box diagonal. */
-static int check_input(const rpl_anim *a, const rpl_encoder_params *params, double *dgn,
+/* What the steps depend on (check_input() measures it). */
+typedef struct extent {
+    double diagonal; /* of the bounding box of every frame; 1 when it is 0 (one point) */
+    double max_abs;  /* the largest |coordinate| */
+} extent;
+
+/* Checks the parameters and the animation; *ext receives its extent. */
+static int check_input(const rpl_anim *a, const rpl_encoder_params *params, extent *ext,
                        rpl_diag *diag)
 {
     const double rel = params->rel_step;
@@ -199,9 +207,13 @@ static int check_input(const rpl_anim *a, const rpl_encoder_params *params, doub
         lo[i % 3] = fmin(lo[i % 3], a->frames[i]);
         hi[i % 3] = fmax(hi[i % 3], a->frames[i]);
     }
+    /* in double: the extent of float coordinates is finite (at most 2 FLT_MAX per axis) */
     double d = sqrt((hi[0] - lo[0]) * (hi[0] - lo[0]) + (hi[1] - lo[1]) * (hi[1] - lo[1]) +
                     (hi[2] - lo[2]) * (hi[2] - lo[2]));
-    *dgn = d > 0 && isfinite(d) ? d : 1.0; /* a single point: any step works */
+    ext->diagonal = d > 0 && isfinite(d) ? d : 1.0; /* a single point: any step works */
+    ext->max_abs = 0;
+    for (int k = 0; k < 3; k++)
+        ext->max_abs = fmax(ext->max_abs, fmax(fabs(lo[k]), fabs(hi[k])));
     return RPL_OK;
 }
 
@@ -259,17 +271,45 @@ uint32_t rpl_encode_loop_lag(const rpl_anim *a)
     return lag && best < 0.25 * d1 ? lag : 0;
 }
 
-/* Codes frame x with pyramid pf and quantiser q into one FRAM chunk; rec / recf receive the
- * decoder's reconstruction. */
+/* The spacing of floats at magnitude m: their resolution there. */
+static double float_spacing(double m)
+{
+    return m >= FLT_MIN ? ldexp(1.0, ilogb(m) - (FLT_MANT_DIG - 1)) : ldexp(1.0, FLT_MIN_EXP - FLT_MANT_DIG);
+}
+
+/* What encode_frame() refuses beyond (see there). */
+typedef struct frame_check {
+    double rel;     /* the caller's relative step (for messages) */
+    double bound;   /* > 0: check every vertex against it */
+    double max_abs; /* the largest |coordinate| (for messages) */
+} frame_check;
+
+/* Codes frame f (x) with pyramid pf and quantiser q into one FRAM chunk; rec / recf receive
+ * the decoder's reconstruction. Refuses (RPL_ERR_RANGE) what would not decode to within the
+ * error asked: a value the quantiser clamps (a step too fine for the coefficients, which
+ * rpl_encode_steps() rules out for the coarsest positions but not for the details), a
+ * reconstruction beyond the float range (the decoder refuses the stream then), and when
+ * chk->bound > 0 (rpl_encode_steps() raised the coarse step beyond what the asked steps
+ * allow) a vertex decoded farther than that bound once each coordinate's error is reduced
+ * by the float spacing there. */
 static int encode_frame(encoder_state *s, const rpl_pyramid *pf, const rpl_quantizer *q,
-                        double dz, int iframe, const float *x, uint64_t *clamped,
-                        uint64_t *bytes, uint32_t nv)
+                        double dz, int iframe, const float *x, uint32_t f,
+                        const frame_check *chk, uint64_t *bytes, uint32_t nv, rpl_diag *diag)
 {
     rpl_rc_enc_reset(&s->e);
     s->ce.rc = &s->e;
     s->ce.iframe = iframe;
-    *clamped += rpl_pyramid_analyze_banded(pf, &s->w, q, dz, x, rpl_coef_encode_band, &s->ce,
-                                           s->qc, s->rec);
+    const uint64_t clamped = rpl_pyramid_analyze_banded(pf, &s->w, q, dz, x,
+                                                        rpl_coef_encode_band, &s->ce, s->qc,
+                                                        s->rec);
+    rpl_place at = RPL_NOWHERE;
+    at.frame = f;
+    if (clamped)
+        return rpl_fail(diag, RPL_ERR_RANGE, at,
+                        "encode: frame %u: %llu quantised values are beyond the coder's range "
+                        "(2^30 steps): the step %g of the diagonal is too fine for this "
+                        "animation; use a coarser step",
+                        f, (unsigned long long)clamped, chk->rel);
     rpl_coef_model_end_frame(&s->ce.m, s->qc);
     const uint8_t *buf;
     size_t fsize;
@@ -277,8 +317,37 @@ static int encode_frame(encoder_state *s, const rpl_pyramid *pf, const rpl_quant
     if (st < 0 || (st = rpl_container_write_chunk(&s->cw, "FRAM", buf, fsize)) < 0)
         return st;
     *bytes = fsize + RPL_CHUNK_OVERHEAD;
-    for (size_t i = 0; i < 3 * (size_t)nv; i++)
+    for (size_t i = 0; i < 3 * (size_t)nv; i++) {
         s->recf[i] = (float)s->rec[i];
+        if (!isfinite(s->recf[i])) {
+            at.vertex = (int64_t)(i / 3);
+            return rpl_fail(diag, RPL_ERR_RANGE, at,
+                            "encode: frame %u, vertex %zu: the decoded position is beyond the "
+                            "float range (coordinates too close to FLT_MAX for this step)",
+                            f, i / 3);
+        }
+    }
+    for (uint32_t v = 0; chk->bound > 0 && v < nv; v++) {
+        /* each coordinate's error beyond the float spacing there (what any float output
+         * may be off by), then Euclidean */
+        double e2 = 0, d2 = 0;
+        for (int k = 0; k < 3; k++) {
+            const double a = x[3 * (size_t)v + k], b = s->recf[3 * (size_t)v + k];
+            const double e = fmax(fabs(a - b) - float_spacing(fmax(fabs(a), fabs(b))), 0);
+            e2 += e * e;
+            d2 += (a - b) * (a - b);
+        }
+        if (sqrt(e2) > chk->bound) {
+            at.vertex = v;
+            return rpl_fail(diag, RPL_ERR_RANGE, at,
+                            "encode: frame %u, vertex %u would decode %g away, more than the "
+                            "%g the step %g allows: coordinates up to %g need a coarsest step "
+                            "of %g (positions are coded in at most 2^%d steps from the "
+                            "origin); use a coarser step, or move the animation near the origin",
+                            f, v, sqrt(d2), chk->bound, chk->rel, chk->max_abs, q->coarse_step,
+                            RPL_ENCODE_COARSE_BITS);
+        }
+    }
     return RPL_OK;
 }
 
@@ -421,7 +490,7 @@ static const rpl_plan_block *feed_get(plan_feed *f, uint32_t b, int *st)
     return ok ? &f->plan.b[b] : NULL;
 }
 
-static int encode_feed(const rpl_anim *a, const rpl_encoder_params *params, double dgn,
+static int encode_feed(const rpl_anim *a, const rpl_encoder_params *params, const extent *ext,
                        const rpl_hierarchy *h0, plan_feed *feed, uint8_t **out, size_t *size,
                        rpl_encode_stats *stats, rpl_diag *diag);
 
@@ -450,8 +519,8 @@ int rpl_encode_anim(const rpl_anim *a, const rpl_encoder_params *params, uint8_t
     }
     if (!a || !out || !size)
         return rpl_fail(diag, RPL_ERR_INVALID_ARG, RPL_NOWHERE, "encode: NULL argument");
-    double dgn = 1.0;
-    int st = check_input(a, params, &dgn, diag);
+    extent ext;
+    int st = check_input(a, params, &ext, diag);
     if (st < 0)
         return st;
     const uint32_t nv = a->mesh.nverts, nt = a->mesh.ntris, nf = a->nframes;
@@ -500,7 +569,7 @@ int rpl_encode_anim(const rpl_anim *a, const rpl_encoder_params *params, uint8_t
         }
     }
     if (st >= 0)
-        st = encode_feed(a, params, dgn, &h0, &feed, out, size, stats, diag);
+        st = encode_feed(a, params, &ext, &h0, &feed, out, size, stats, diag);
     if (started) {
         pthread_join(planner, NULL);
         pthread_cond_destroy(&feed.cv);
@@ -528,8 +597,8 @@ int rpl_encode_planned(const rpl_anim *a, const rpl_encoder_params *params,
         *size = 0;
     if (!a || !params || !h0 || !out || !size)
         return rpl_fail(diag, RPL_ERR_INVALID_ARG, RPL_NOWHERE, "encode: NULL argument");
-    double dgn = 1.0;
-    int st = check_input(a, params, &dgn, diag);
+    extent ext;
+    int st = check_input(a, params, &ext, diag);
     if (st < 0)
         return st;
     if (!plan_ok(plan, h0, a->nframes))
@@ -539,11 +608,11 @@ int rpl_encode_planned(const rpl_anim *a, const rpl_encoder_params *params,
     feed.plan = *plan; /* borrowed: not freed here */
     feed.ready = plan->nblocks;
     feed.done = 1;
-    return encode_feed(a, params, dgn, h0, &feed, out, size, stats, diag);
+    return encode_feed(a, params, &ext, h0, &feed, out, size, stats, diag);
 }
 
-/* The encode proper, on a checked animation (check_input() gave its diagonal dgn). */
-static int encode_feed(const rpl_anim *a, const rpl_encoder_params *params, double dgn,
+/* The encode proper, on a checked animation (check_input() gave its extent). */
+static int encode_feed(const rpl_anim *a, const rpl_encoder_params *params, const extent *ext,
                        const rpl_hierarchy *h0, plan_feed *feed, uint8_t **out, size_t *size,
                        rpl_encode_stats *stats, rpl_diag *diag)
 {
@@ -562,7 +631,7 @@ static int encode_feed(const rpl_anim *a, const rpl_encoder_params *params, doub
     s->h = s->hc = h0;
     rpl_container_writer_init(&s->cw);
     rpl_rc_enc_init(&s->e);
-    uint64_t clamped = 0, iframe_bytes = 0, iframes_bytes = 0, transition_bytes = 0;
+    uint64_t iframe_bytes = 0, iframes_bytes = 0, transition_bytes = 0;
     size_t mesh_bytes = 0, hier_bytes = 0;
     uint32_t ra_blocks = 0;
 
@@ -591,18 +660,28 @@ static int encode_feed(const rpl_anim *a, const rpl_encoder_params *params, doub
 
     const uint32_t n = s->h->nlevels - 1;
     const size_t nc = rpl_pyramid_ncoef(&s->pu, RPL_MODE_WAVELET);
-    double steps[64], isteps[64];
-    const double iratio = params->iframe_ratio, tratio = params->tangent_ratio;
-    for (uint32_t k = 0; k < n; k++) {
-        steps[k] = rel * dgn * pow(params->level_ratio, (double)k); /* finest: rel * dgn */
+    const double dgn = ext->diagonal, tratio = params->tangent_ratio;
+    rpl_step_plan sp;
+    rpl_encode_steps(n, rel, dgn, params->level_ratio, params->iframe_ratio, ext->max_abs, &sp);
+    double *steps = sp.step, isteps[RPL_ENCODE_MAX_STEPS];
+    const double iratio = sp.iframe_ratio;
+    for (uint32_t k = 0; k < n; k++)
         isteps[k] = iratio * steps[k];
-    }
-    /* the coarsest positions: half the coarsest detail step (one level: half the step) */
-    const double cstep = 0.5 * (n ? steps[n - 1] : rel * dgn);
-    rpl_quantizer q = {.coarse_step = cstep, .step = steps, .tangent_ratio = tratio};
+    rpl_quantizer q = {.coarse_step = sp.coarse_step, .step = steps, .tangent_ratio = tratio};
     rpl_quantizer qi = {.coarse_step = iratio * q.coarse_step, .step = isteps,
                         .tangent_ratio = tratio};
     const double dz = 0.2;
+    /* the bound the asked steps give; checked on every frame when the coarse step is above */
+    const rpl_quantizer qa = {.coarse_step = sp.asked_coarse, .step = sp.asked,
+                              .tangent_ratio = tratio};
+    const double asked = error_bound(&qa, n, params->max_deviation);
+    const frame_check chk = {
+        .rel = rel,
+        .bound = sp.floored && (error_bound(&q, n, params->max_deviation) > asked ||
+                                error_bound(&qi, n, params->max_deviation) > asked)
+                     ? asked
+                     : 0,
+        .max_abs = ext->max_abs};
     if (rpl_quantizer_check(&s->pu, &q) < 0 || rpl_quantizer_check(&s->pu, &qi) < 0) {
         st = rpl_fail(diag, RPL_ERR_INVALID_ARG, RPL_NOWHERE,
                       "encode: step %g of a diagonal %g gives unusable steps", rel, dgn);
@@ -720,7 +799,7 @@ static int encode_feed(const rpl_anim *a, const rpl_encoder_params *params, doub
             const int iframe = f == f0 && !seamless;
             uint64_t fb = 0;
             if ((st = encode_frame(s, iframe ? &s->pu : &s->pd, iframe ? &qi : &q, dz, iframe,
-                                   x, &clamped, &fb, nv)) < 0)
+                                   x, f, &chk, &fb, nv, diag)) < 0)
                 goto done;
             if (params->reconstruction)
                 memcpy(params->reconstruction + 3 * (size_t)nv * f, s->recf,
@@ -790,7 +869,7 @@ static int encode_feed(const rpl_anim *a, const rpl_encoder_params *params, doub
                             stats->meta_bytes - RPL_CHUNK_OVERHEAD;
         stats->iframe_bytes = iframe_bytes;
         stats->levels = s->h->nlevels;
-        stats->clamped = clamped;
+        stats->clamped = 0; /* encode_frame() refuses clamping */
         stats->diagonal = dgn;
         stats->max_error_bound = error_bound(&q, n, params->max_deviation);
         double ib = error_bound(&qi, n, params->max_deviation);

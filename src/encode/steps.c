@@ -1,0 +1,45 @@
+/* The encoder's quantiser steps; see steps.h. */
+#include "encode/steps.h"
+
+#include <math.h>
+#include <string.h>
+
+void rpl_encode_steps(uint32_t n, double rel, double diagonal, double level_ratio,
+                      double iframe_ratio, double max_abs, rpl_step_plan *out)
+{
+    memset(out, 0, sizeof *out);
+    if (n > RPL_ENCODE_MAX_STEPS - 1)
+        n = RPL_ENCODE_MAX_STEPS - 1;
+    for (uint32_t k = 0; k < n; k++) {
+        double s = rel * diagonal * pow(level_ratio, (double)k); /* finest: rel * diagonal */
+        out->asked[k] = s;
+        if (!(s <= RPL_ENCODE_STEP_MAX)) {
+            s = RPL_ENCODE_STEP_MAX;
+            out->capped = 1;
+        }
+        out->step[k] = s;
+    }
+    double top = n ? out->step[n - 1] : rel * diagonal;
+    out->asked_coarse = 0.5 * (n ? out->asked[n - 1] : rel * diagonal);
+    if (!(top <= RPL_ENCODE_STEP_MAX)) {
+        top = RPL_ENCODE_STEP_MAX;
+        out->capped = 1;
+    }
+    /* the coarsest positions: half the coarsest detail step (one level: half the step) */
+    double cs = 0.5 * top, ir = iframe_ratio;
+    /* the I-frame's coarse step ir * cs must be at least max_abs / 2^29 (exact: a power of
+     * two times max_abs) */
+    const double need = ldexp(max_abs, -RPL_ENCODE_COARSE_BITS);
+    if (ir * cs < need) {
+        out->floored = 1;
+        cs = need / ir;
+        if (!(cs <= RPL_ENCODE_STEP_MAX)) {
+            cs = RPL_ENCODE_STEP_MAX;
+            ir = need / RPL_ENCODE_STEP_MAX; /* < 1: max_abs < 2^128 */
+            if (ir > 1)
+                ir = 1;
+        }
+    }
+    out->coarse_step = cs;
+    out->iframe_ratio = ir;
+}
