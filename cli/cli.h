@@ -23,6 +23,7 @@ typedef struct cli_common {
     int verbose;        /* -v: more detail */
     int json;           /* --json: one object on stdout */
     rpl_limits limits;  /* --max-vertices, --max-triangles, --max-frames */
+    uint64_t max_memory; /* --max-memory: the decoder's cap; 0: the library's default */
 } cli_common;
 
 /** The exit code for a library status. */
@@ -47,6 +48,14 @@ int cli_parse_u32(const char *s, uint32_t *out);
 
 /** Parses a non-negative integer that must fit in uint64_t; returns 0 or -1. */
 int cli_parse_u64(const char *s, uint64_t *out);
+
+/** Parses a positive size in bytes: a number (decimals allowed) with an optional K, M, G or T
+ * suffix (powers of 1024, either case, optionally followed by "B" or "iB"), at least 1 and
+ * below 2^64 bytes; returns 0 or -1. */
+int cli_parse_bytes(const char *s, uint64_t *out);
+
+/** Writes n bytes as "1.5 GiB" (or "123 bytes") into buf. */
+void cli_format_bytes(char *buf, size_t size, uint64_t n);
 
 /** The decimation options of `ripple pyramid` and `ripple edit`: --ratio (a fraction of the
  * vertices removed per level, in (0, 1)) and --min-vertices (a positive count). Return 0, or

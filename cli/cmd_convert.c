@@ -32,7 +32,7 @@ int cmd_convert(int argc, char **argv)
         {NULL, 0, NULL, 0}};
     cli_common c;
     cli_common_init(&c);
-    int opt, no_mesh = 0, mesh_written = 0;
+    int opt, no_mesh = 0;
     double fps = 0;
     optind = 1;
     while ((opt = getopt_long(argc, argv, CLI_COMMON_SHORTOPTS, longopts, NULL)) != -1) {
@@ -87,7 +87,16 @@ int cmd_convert(int argc, char **argv)
     wo.nframes = info.nframes;
     wo.frame_rate = fps > 0 ? fps : info.frame_rate;
     wo.start_time = info.start_time;
-    int cache_out = cli_has_ext(c.output, ".pc2") || cli_has_ext(c.output, ".mdd");
+    /* A cache holds positions only: its connectivity goes beside it, committed with it (so
+     * that a failure leaves neither), unless that file is the input's own connectivity. */
+    if ((cli_has_ext(c.output, ".pc2") || cli_has_ext(c.output, ".mdd")) && !no_mesh) {
+        if (!(mesh_out = cli_sibling_obj(c.output))) {
+            st = RPL_ERR_NOMEM;
+            goto fail;
+        }
+        if (!cli_same_file(mesh_out, info.mesh_path))
+            wo.mesh_path = mesh_out;
+    }
     xyz = malloc(sizeof(float) * 3 * (size_t)(m->nverts ? m->nverts : 1));
     if (!xyz) {
         st = RPL_ERR_NOMEM;
@@ -100,23 +109,6 @@ int cmd_convert(int argc, char **argv)
     progress_begin(&pr, "convert", info.nframes, c.quiet);
     uint32_t f = 0;
     while ((st = rpl_reader_read_frame(r, xyz, &d)) == RPL_OK) {
-        if (f == 0 && cache_out && !no_mesh) {
-            /* The cache holds positions only: its connectivity goes beside it, written
-             * before the cache is committed so a failure leaves neither half-done. */
-            mesh_out = cli_sibling_obj(c.output);
-            if (!mesh_out) {
-                st = RPL_ERR_NOMEM;
-                break;
-            }
-            if (cli_same_file(mesh_out, info.mesh_path)) {
-                /* The input's own connectivity file is already the right one. */
-            } else {
-                st = rpl_obj_write_mesh(mesh_out, m, xyz, c.force, &d);
-                if (st < 0)
-                    break;
-                mesh_written = 1;
-            }
-        }
         st = rpl_writer_write_frame(w, xyz, &d);
         if (st < 0)
             break;
@@ -152,9 +144,6 @@ int cmd_convert(int argc, char **argv)
     return EXIT_OK;
 fail:
     rpl_writer_abort(&w);
-    /* A connectivity file written for this conversion goes too: no half-written output. */
-    if (mesh_written)
-        remove(mesh_out);
     free(xyz);
     free(mesh_out);
     rpl_reader_close(&r);

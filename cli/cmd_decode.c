@@ -2,11 +2,10 @@
  * (include/ripple/decoder.h) and written frame by frame. */
 #include <stdlib.h>
 #include <string.h>
-#include <sys/stat.h>
 
-#include "feed.h"
 #include "json.h"
 #include "options.h"
+#include "stream_read.h"
 
 static const char decode_help[] =
     "usage: ripple decode [OPTIONS] IN.rpl -o OUT\n"
@@ -17,7 +16,13 @@ static const char decode_help[] =
     "are written to temporary files and renamed when complete; existing outputs are kept\n"
     "unless --force.\n"
     "\n"
-    "options:\n" CLI_COMMON_HELP
+    "A damaged stream is never accepted: the exit code is 1 and no output is left when any\n"
+    "byte of the stream is wrong, missing or extra. A whole decode reads every byte through\n"
+    "the decoder (every frame, the END chunk, nothing after it). With --first / --count only\n"
+    "the blocks holding those frames are decoded, and the rest of the stream is checked chunk\n"
+    "by chunk (every checksum, the framing, END last and nothing after it) but not decoded.\n"
+    "\n"
+    "options:\n" CLI_COMMON_HELP CLI_DECODE_HELP
     "  --first F           start at frame F (0-based): the decoder seeks to the block holding\n"
     "                      it through the stream's index and decodes from there\n"
     "  --count N           decode N frames (default: to the end)\n";
@@ -35,9 +40,56 @@ static int frame_option(const char *name, const char *arg, uint32_t *out)
     return 0;
 }
 
+/* What the decode callbacks share: the writer opens once the stream's sizes are known. */
+typedef struct decode_out {
+    const cli_common *c;
+    rpl_writer *w;
+    rpl_mesh mesh;    /* the stream's connectivity (a copy: the writer needs it until its
+                         commit, after the decoder is gone) */
+    char *mesh_out;   /* the .obj written beside a .pc2 / .mdd output, or NULL */
+    rpl_decoder_info info;
+    uint32_t frames;  /* written */
+} decode_out;
+
+static int on_info(void *user, const rpl_decoder_info *info, uint32_t first, uint32_t count,
+                   rpl_diag *d)
+{
+    (void)first;
+    decode_out *o = user;
+    o->info = *info;
+    o->mesh.nverts = info->vertices;
+    o->mesh.ntris = info->triangles;
+    o->mesh.npolys = info->triangles;
+    const size_t tb = sizeof(uint32_t) * 3 * (size_t)info->triangles;
+    if (!(o->mesh.tris = malloc(tb ? tb : 1))) {
+        snprintf(d->message, sizeof d->message, "%s: out of memory", o->c->output);
+        return d->code = RPL_ERR_NOMEM;
+    }
+    memcpy(o->mesh.tris, info->tris, tb);
+    rpl_write_opts wo;
+    memset(&wo, 0, sizeof wo);
+    wo.format = RPL_FORMAT_AUTO;
+    wo.force = o->c->force;
+    wo.nframes = count;
+    wo.frame_rate = info->frame_rate;
+    wo.mesh_path = o->mesh_out;
+    return rpl_writer_open(&o->w, o->c->output, &o->mesh, &wo, d);
+}
+
+static int on_frame(void *user, const rpl_decoder *dec, uint32_t index, const float *xyz,
+                    rpl_diag *d)
+{
+    (void)dec;
+    (void)index;
+    decode_out *o = user;
+    int st = rpl_writer_write_frame(o->w, xyz, d);
+    o->frames += st >= 0;
+    return st;
+}
+
 int cmd_decode(int argc, char **argv)
 {
-    static const struct option longopts[] = {CLI_COMMON_LONGOPTS,
+    static const struct option longopts[] = {CLI_COMMON_LONGOPTS, CLI_DECODE_LONGOPTS,
                                              {"first", required_argument, NULL, OPT_FIRST},
                                              {"count", required_argument, NULL, OPT_COUNT},
                                              {NULL, 0, NULL, 0}};
@@ -49,6 +101,7 @@ int cmd_decode(int argc, char **argv)
     while ((opt = getopt_long(argc, argv, CLI_COMMON_SHORTOPTS, longopts, NULL)) != -1) {
         if (opt == 'h') {
             fputs(decode_help, stdout);
+            cli_print_memory_default(stdout);
             return EXIT_OK;
         }
         if (opt == OPT_FIRST || opt == OPT_COUNT) {
@@ -74,136 +127,24 @@ int cmd_decode(int argc, char **argv)
         return cli_usage_error("decode", "no output: give -o OUT");
     const char *in = argv[optind];
 
+    decode_out o;
+    memset(&o, 0, sizeof o);
+    o.c = &c;
+    if ((cli_has_ext(c.output, ".pc2") || cli_has_ext(c.output, ".mdd")) &&
+        !(o.mesh_out = cli_sibling_obj(c.output)))
+        return cli_report("decode", RPL_ERR_NOMEM, NULL);
     rpl_diag d;
     rpl_diag_clear(&d);
-    FILE *f = fopen(in, "rb");
-    if (!f) {
-        snprintf(d.message, sizeof d.message, "%s: cannot open", in);
-        d.code = RPL_ERR_IO;
-        return cli_report("decode", RPL_ERR_IO, &d);
-    }
     rpl_decoder_params dp;
-    rpl_decoder_default_params(&dp);
-    dp.max_vertices = c.limits.max_vertices ? c.limits.max_vertices : dp.max_vertices;
-    dp.max_triangles = c.limits.max_triangles ? c.limits.max_triangles : dp.max_triangles;
-    dp.max_frames = c.limits.max_frames ? c.limits.max_frames : dp.max_frames;
-    rpl_decoder *dec = NULL;
-    int st = rpl_decoder_create(&dec, &dp);
+    cli_decoder_params(&c, &dp);
+    const cli_decode_cb cb = {on_info, on_frame, &o};
+    int st = cli_stream_decode(in, &dp, first, count, &cb, &d);
+    if (st >= 0)
+        st = rpl_writer_commit(&o.w, &d); /* the writer checks the frame count again */
+    rpl_writer_abort(&o.w);
+    free(o.mesh.tris);
     if (st < 0) {
-        fclose(f);
-        return cli_report("decode", st, NULL);
-    }
-    static uint8_t buf[1 << 16];
-    rpl_in_buffer ib = {buf, 0, 0};
-    float *xyz = NULL;
-    size_t cap = 0;
-    rpl_writer *w = NULL;
-    rpl_mesh mesh;
-    memset(&mesh, 0, sizeof mesh);
-    rpl_decoder_info info;
-    memset(&info, 0, sizeof info);
-    char *mesh_out = NULL;
-    int mesh_written = 0, stream_error = 0;
-    uint32_t nframes = 0;
-    for (;;) {
-        if (!xyz && rpl_decoder_get_info(dec, &info) == RPL_OK) {
-            cap = sizeof(float) * 3 * (size_t)info.vertices;
-            xyz = malloc(cap);
-            if (!xyz) {
-                st = RPL_ERR_NOMEM;
-                break;
-            }
-            mesh.nverts = info.vertices;
-            mesh.ntris = info.triangles;
-            mesh.tris = (uint32_t *)info.tris; /* borrowed, never freed here */
-            mesh.npolys = info.triangles;
-            if (first >= info.frames) {
-                snprintf(d.message, sizeof d.message, "%s: --first %u, but the stream has %u frames",
-                         in, first, info.frames);
-                d.code = RPL_ERR_RANGE;
-                st = RPL_ERR_RANGE;
-                break;
-            }
-            if (count > info.frames - first)
-                count = info.frames - first;
-            if (first > 0) {
-                uint64_t off = 0;
-                st = rpl_decoder_seek(dec, first, &off);
-                if (st == RPL_OK && fseeko(f, (off_t)off, SEEK_SET) != 0)
-                    st = RPL_ERR_IO;
-                if (st < 0) {
-                    snprintf(d.message, sizeof d.message, "%s: cannot seek to frame %u", in, first);
-                    d.code = st;
-                    break;
-                }
-                ib.pos = ib.size = 0;
-            }
-            rpl_write_opts wo;
-            memset(&wo, 0, sizeof wo);
-            wo.format = RPL_FORMAT_AUTO;
-            wo.force = c.force;
-            wo.nframes = count;
-            wo.frame_rate = info.frame_rate;
-            st = rpl_writer_open(&w, c.output, &mesh, &wo, &d);
-            if (st < 0)
-                break;
-            if (cli_has_ext(c.output, ".pc2") || cli_has_ext(c.output, ".mdd")) {
-                mesh_out = cli_sibling_obj(c.output);
-                if (!mesh_out) {
-                    st = RPL_ERR_NOMEM;
-                    break;
-                }
-            }
-        }
-        st = rpl_decoder_decode_frame(dec, xyz, 3 * sizeof(float), cap);
-        if (st == RPL_OK) {
-            if (nframes == 0 && mesh_out) {
-                st = rpl_obj_write_mesh(mesh_out, &mesh, xyz, c.force, &d);
-                if (st < 0)
-                    break;
-                mesh_written = 1;
-            }
-            st = rpl_writer_write_frame(w, xyz, &d);
-            if (st < 0)
-                break;
-            if (++nframes == count) {
-                st = RPL_END; /* the rest of the stream is not read */
-                break;
-            }
-            continue;
-        }
-        if (st == RPL_END)
-            break;
-        if (st < 0) {
-            stream_error = 1;
-            break;
-        }
-        st = cli_feed(dec, f, buf, sizeof buf, &ib, &stream_error);
-        if (st == RPL_END)
-            stream_error = 1; /* as before the helper; TODO: a failed commit then reports
-                                 the decoder's (empty) message instead of the writer's */
-        if (st != RPL_OK)
-            break;
-    }
-    fclose(f);
-    if (st == RPL_END && !w)
-        st = RPL_ERR_FORMAT; /* cannot happen: END needs MESH, HIER, BLCK */
-    if (st == RPL_END)
-        st = rpl_writer_commit(&w, &d);
-    if (st < 0 && st != RPL_END) {
-        if (stream_error) {
-            rpl_diag_clear(&d);
-            d.code = st;
-            d.byte = rpl_decoder_error_offset(dec);
-            snprintf(d.message, sizeof d.message, "%s: %s (%s)", in,
-                     rpl_decoder_error_message(dec), rpl_strerror(st));
-        }
-        rpl_writer_abort(&w);
-        if (mesh_written)
-            remove(mesh_out);
-        free(mesh_out);
-        free(xyz);
-        rpl_decoder_destroy(&dec);
+        free(o.mesh_out);
         return cli_report("decode", st, &d);
     }
     if (c.json) {
@@ -211,21 +152,19 @@ int cmd_decode(int argc, char **argv)
         json_begin(&j, stdout);
         json_string(&j, "input", in);
         json_string(&j, "output", c.output);
-        if (mesh_out)
-            json_string(&j, "mesh", mesh_out);
-        json_uint(&j, "vertices", info.vertices);
-        json_uint(&j, "triangles", info.triangles);
-        json_uint(&j, "frames", nframes);
+        if (o.mesh_out)
+            json_string(&j, "mesh", o.mesh_out);
+        json_uint(&j, "vertices", o.info.vertices);
+        json_uint(&j, "triangles", o.info.triangles);
+        json_uint(&j, "frames", o.frames);
         json_end(&j);
     } else if (!c.quiet) {
         fprintf(stderr, "ripple decode: %s -> %s: %u frames of %u vertices", in, c.output,
-                nframes, info.vertices);
-        if (mesh_out)
-            fprintf(stderr, " (connectivity in %s)", mesh_out);
+                o.frames, o.info.vertices);
+        if (o.mesh_out)
+            fprintf(stderr, " (connectivity in %s)", o.mesh_out);
         fprintf(stderr, "\n");
     }
-    free(mesh_out);
-    free(xyz);
-    rpl_decoder_destroy(&dec);
+    free(o.mesh_out);
     return EXIT_OK;
 }

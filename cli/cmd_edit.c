@@ -11,11 +11,11 @@
 #include "encode/blockplan.h"
 #include "encode/decimate.h"
 #include "encode_opts.h"
-#include "feed.h"
 #include "io/atomic.h"
 #include "json.h"
 #include "options.h"
 #include "progress.h"
+#include "stream_read.h"
 
 static const char edit_help[] =
     "usage: ripple edit [OPTIONS] IN -o OUT --script EDITS.json\n"
@@ -33,7 +33,8 @@ static const char edit_help[] =
     "geometry (or its segment's first frame, --basis-frames). Outputs are written to\n"
     "temporary files and renamed when complete.\n"
     "\n"
-    "options:\n" CLI_COMMON_HELP
+    "options:\n" CLI_COMMON_HELP CLI_DECODE_HELP
+    "                      (a .rpl input: its frames, all held decoded, count too)\n"
     "  --script FILE       the JSON edit script (required)\n"
     "  --basis-smoothing W process each frame with the pyramids of the frames within W on\n"
     "                      each side and average (paper 3.3; default 0: off)\n"
@@ -125,103 +126,75 @@ enum {
     OPT_MIN_VERTICES,
 };
 
+/* What the .rpl callbacks fill: the whole animation, and its block hierarchies. */
+typedef struct rpl_load {
+    rpl_anim *a;
+    hier_list *hl;
+    uint64_t max_memory; /* the decoder's cap, which also bounds the decoded frames */
+    const char *path;
+    uint32_t last_block; /* rpl_decoder_frame_hierarchy()'s first frame last seen */
+} rpl_load;
+
+static int load_info(void *user, const rpl_decoder_info *info, uint32_t first, uint32_t count,
+                     rpl_diag *d)
+{
+    (void)first;
+    rpl_load *l = user;
+    rpl_anim *a = l->a;
+    /* every frame is held: the stream's counts size that, and a few KB of stream may
+     * announce any, so the same cap as the decoder's applies */
+    const uint64_t bytes = 12 * (uint64_t)info->vertices * count;
+    if (l->max_memory && bytes > l->max_memory) {
+        char need[32], cap[32];
+        cli_format_bytes(need, sizeof need, bytes);
+        cli_format_bytes(cap, sizeof cap, l->max_memory);
+        snprintf(d->message, sizeof d->message, "%s: %u frames of %u vertices need %s "
+                 "decoded, more than the memory cap of %s (--max-memory)", l->path, count,
+                 info->vertices, need, cap);
+        return d->code = RPL_ERR_LIMIT;
+    }
+    a->mesh.nverts = info->vertices;
+    a->mesh.ntris = info->triangles;
+    a->mesh.npolys = info->triangles;
+    a->mesh.tris = malloc(sizeof(uint32_t) * 3 * (size_t)info->triangles);
+    a->frames = bytes <= SIZE_MAX ? malloc((size_t)bytes) : NULL;
+    a->frame_rate = info->frame_rate;
+    if (!a->mesh.tris || !a->frames) {
+        snprintf(d->message, sizeof d->message, "%s: out of memory for %u frames of %u "
+                 "vertices", l->path, count, info->vertices);
+        return d->code = RPL_ERR_NOMEM;
+    }
+    memcpy(a->mesh.tris, info->tris, sizeof(uint32_t) * 3 * (size_t)info->triangles);
+    return RPL_OK;
+}
+
+static int load_frame(void *user, const rpl_decoder *dec, uint32_t index, const float *xyz,
+                      rpl_diag *d)
+{
+    rpl_load *l = user;
+    const size_t fs = 3 * (size_t)l->a->mesh.nverts;
+    memcpy(l->a->frames + fs * index, xyz, sizeof(float) * fs);
+    l->a->nframes = index + 1;
+    int st = collect_hierarchy(l->hl, &l->last_block, dec);
+    if (st < 0) /* out of memory, or a decoder hierarchy that is not canonical (a bug) */
+        snprintf(d->message, sizeof d->message, "%s: frame %u: the block's hierarchy: %s",
+                 l->path, index, rpl_strerror(st));
+    return st < 0 ? (d->code = st) : RPL_OK;
+}
+
 /* Decodes a whole .rpl file into a (zeroed first), and the hierarchy of each of its blocks
  * into hl (empty first; consecutive blocks on one hierarchy are one entry). */
 static int load_rpl(rpl_anim *a, hier_list *hl, const char *path, const cli_common *c,
                     rpl_diag *d)
 {
-    uint32_t last_block = UINT32_MAX;
-    int hier_error = 0;
     memset(a, 0, sizeof *a);
-    FILE *f = fopen(path, "rb");
-    if (!f) {
-        snprintf(d->message, sizeof d->message, "%s: cannot open: %s", path, strerror(errno));
-        return RPL_ERR_IO;
-    }
     rpl_decoder_params dp;
-    rpl_decoder_default_params(&dp);
-    dp.max_vertices = c->limits.max_vertices ? c->limits.max_vertices : dp.max_vertices;
-    dp.max_triangles = c->limits.max_triangles ? c->limits.max_triangles : dp.max_triangles;
-    dp.max_frames = c->limits.max_frames ? c->limits.max_frames : dp.max_frames;
-    rpl_decoder *dec = NULL;
-    int st = rpl_decoder_create(&dec, &dp);
-    if (st < 0) {
-        fclose(f);
-        return st;
-    }
-    static uint8_t buf[1 << 16];
-    rpl_in_buffer ib = {buf, 0, 0};
-    rpl_decoder_info info;
-    uint32_t nf = 0;
-    int stream_error = 0;
-    for (;;) {
-        if (!a->frames && rpl_decoder_get_info(dec, &info) == RPL_OK) {
-            a->mesh.nverts = info.vertices;
-            a->mesh.ntris = info.triangles;
-            a->mesh.npolys = info.triangles;
-            a->mesh.tris = malloc(sizeof(uint32_t) * 3 * (size_t)info.triangles);
-            a->frames = malloc(sizeof(float) * 3 * (size_t)info.vertices * info.frames);
-            a->frame_rate = info.frame_rate;
-            if (!a->mesh.tris || !a->frames) {
-                st = RPL_ERR_NOMEM;
-                break;
-            }
-            memcpy(a->mesh.tris, info.tris, sizeof(uint32_t) * 3 * (size_t)info.triangles);
-        }
-        if (a->frames) {
-            const size_t fs = 3 * (size_t)info.vertices;
-            /* after the last frame only RPL_END (or more input) can come; the last slot is
-             * a valid destination should a malformed stream hand out one more */
-            const uint32_t slot = nf < info.frames ? nf : info.frames - 1;
-            st = info.frames ? rpl_decoder_decode_frame(dec, a->frames + fs * slot,
-                                                        3 * sizeof(float), fs * sizeof(float))
-                             : RPL_ERR_FORMAT;
-            if (st == RPL_OK && nf < info.frames) {
-                nf++;
-                st = collect_hierarchy(hl, &last_block, dec);
-                if (st < 0) {
-                    hier_error = 1;
-                    break;
-                }
-                continue;
-            }
-            if (st == RPL_OK)
-                st = RPL_ERR_FORMAT;
-            if (st == RPL_END)
-                break;
-            if (st < 0 && st != RPL_ERR_INVALID_ARG) {
-                stream_error = 1;
-                break;
-            }
-        }
-        st = cli_feed(dec, f, buf, sizeof buf, &ib, &stream_error);
-        if (st == RPL_END) { /* END read but a frame missing: cannot happen */
-            st = RPL_ERR_TRUNCATED;
-            stream_error = 1;
-        }
-        if (st != RPL_OK)
-            break;
-    }
-    fclose(f);
-    if (st == RPL_END && a->frames && nf == info.frames) {
-        a->nframes = nf;
-        st = RPL_OK;
-    } else if (st >= 0 || st == RPL_END) {
-        st = RPL_ERR_FORMAT;
-        stream_error = 1;
-    }
-    if (st < 0) {
-        if (hier_error)
-            ; /* d says (a copy failed: out of memory, or a decoder hierarchy that is not
-                 canonical, which would be a bug) */
-        else if (stream_error)
-            snprintf(d->message, sizeof d->message, "%s: %s (%s)", path,
-                     rpl_decoder_error_message(dec), rpl_strerror(st));
-        else if (st == RPL_ERR_IO)
-            snprintf(d->message, sizeof d->message, "%s: read error", path);
+    cli_decoder_params(c, &dp);
+    rpl_load l = {a, hl, dp.max_memory, path, UINT32_MAX};
+    const cli_decode_cb cb = {load_info, load_frame, &l};
+    int st = cli_stream_decode(path, &dp, 0, UINT32_MAX, &cb, d);
+    if (st < 0)
         rpl_anim_free(a);
-    }
-    rpl_decoder_destroy(&dec);
     return st;
 }
 
@@ -272,25 +245,16 @@ static int save(const rpl_anim *e, const char *out, const cli_common *c, const c
     memset(&wo, 0, sizeof wo);
     wo.force = c->force;
     wo.frame_rate = e->frame_rate;
-    /* A cache's connectivity goes beside it, written first; removed if the cache fails. */
+    /* a cache's connectivity goes beside it (committed with it), unless that is where the
+     * input's came from: then it is already the right one */
     char *mesh_out = NULL;
-    int mesh_written = 0;
     if (cli_has_ext(out, ".pc2") || cli_has_ext(out, ".mdd")) {
-        mesh_out = cli_sibling_obj(out);
-        if (!mesh_out)
+        if (!(mesh_out = cli_sibling_obj(out)))
             return RPL_ERR_NOMEM;
-        if (!(mesh_in && cli_same_file(mesh_out, mesh_in))) {
-            int st = rpl_obj_write_mesh(mesh_out, &e->mesh, e->frames, c->force, d);
-            if (st < 0) {
-                free(mesh_out);
-                return st;
-            }
-            mesh_written = 1;
-        }
+        if (!(mesh_in && cli_same_file(mesh_out, mesh_in)))
+            wo.mesh_path = mesh_out;
     }
     int st = rpl_anim_save(e, out, &wo, d);
-    if (st < 0 && mesh_written)
-        remove(mesh_out);
     free(mesh_out);
     return st;
 }
@@ -299,6 +263,7 @@ int cmd_edit(int argc, char **argv)
 {
     static const struct option longopts[] = {
         CLI_COMMON_LONGOPTS,
+        CLI_DECODE_LONGOPTS,
         {"script", required_argument, NULL, OPT_SCRIPT},
         {"basis-smoothing", required_argument, NULL, OPT_BASIS_SMOOTHING},
         {"basis-frames", required_argument, NULL, OPT_BASIS_FRAMES},
@@ -324,7 +289,10 @@ int cmd_edit(int argc, char **argv)
     optind = 1;
     while ((opt = getopt_long(argc, argv, CLI_COMMON_SHORTOPTS, longopts, NULL)) != -1) {
         switch (opt) {
-        case 'h': fputs(edit_help, stdout); return EXIT_OK;
+        case 'h':
+            fputs(edit_help, stdout);
+            cli_print_memory_default(stdout);
+            return EXIT_OK;
         case OPT_SCRIPT: script = optarg; continue;
         case OPT_BASIS_SMOOTHING:
             if (cli_parse_u32(optarg, &window) || window > 1000)

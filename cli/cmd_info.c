@@ -20,10 +20,12 @@ static const char info_help[] =
     "all frames. Every frame is read and checked.\n"
     "\n"
     "For a .rpl stream (recognised by its first bytes): format version, counts, blocks and\n"
-    "keyframes, size, bpvf and its split into mesh / hierarchy / coefficients, and the chunks;\n"
-    "every chunk's checksum is verified, nothing is decoded.\n"
+    "keyframes, size, bpvf and its split into mesh / hierarchy / coefficients, the memory its\n"
+    "decoder needs, and the chunks. Every chunk's checksum is verified and every frame is\n"
+    "decoded: a stream the decoder does not finish cleanly (damaged, cut, with bytes after\n"
+    "its end, or over a limit) is bad input (exit 1).\n"
     "\n"
-    "options:\n" CLI_COMMON_HELP;
+    "options:\n" CLI_COMMON_HELP CLI_DECODE_HELP;
 
 typedef struct info_result {
     int is_stream; /* a .rpl stream: only `stream` is filled */
@@ -180,7 +182,8 @@ static void print_json(json_out *j, const char *path, const info_result *x)
 
 int cmd_info(int argc, char **argv)
 {
-    static const struct option longopts[] = {CLI_COMMON_LONGOPTS, {NULL, 0, NULL, 0}};
+    static const struct option longopts[] = {CLI_COMMON_LONGOPTS, CLI_DECODE_LONGOPTS,
+                                             {NULL, 0, NULL, 0}};
     cli_common c;
     cli_common_init(&c);
     int opt;
@@ -188,6 +191,7 @@ int cmd_info(int argc, char **argv)
     while ((opt = getopt_long(argc, argv, CLI_COMMON_SHORTOPTS, longopts, NULL)) != -1) {
         if (opt == 'h') {
             fputs(info_help, stdout);
+            cli_print_memory_default(stdout);
             return EXIT_OK;
         }
         int k = cli_common_option(&c, "info", opt, optarg);

@@ -30,7 +30,10 @@ static const char rd_help[] =
     "skipped; the exit code is 1 only when no point could be made. Outputs are written whole\n"
     "or not at all.\n"
     "\n"
-    "options:\n" CLI_COMMON_HELP
+    "options:\n" CLI_COMMON_HELP CLI_DECODE_HELP;
+
+/* The rest of the help (one string would exceed what C compilers must support). */
+static const char rd_help_tail[] =
     "  --rates R,R,...     target rates in bpvf, e.g. 0.25,0.5,1,2,4\n"
     "  --steps S,S,...     relative quantisation steps in (0, 1] instead of rates\n"
     "  --plot FILE         also draw rate against KG error and against mean normal error,\n"
@@ -77,8 +80,8 @@ static int parse_list(const char *opt, const char *arg, int steps, double *v)
 /* Decodes stream (size bytes) frame by frame and measures it against a; *dec_s is the time
  * spent in the decoder alone. */
 static int decode_and_measure(const rpl_anim *a, const uint8_t *stream, size_t size,
-                              float *frame, rpl_metrics_result *res, double *dec_s,
-                              rpl_diag *d)
+                              const rpl_decoder_params *dp, float *frame,
+                              rpl_metrics_result *res, double *dec_s, rpl_diag *d)
 {
     const uint32_t nv = a->mesh.nverts;
     const size_t fs = 3 * (size_t)nv;
@@ -88,7 +91,7 @@ static int decode_and_measure(const rpl_anim *a, const uint8_t *stream, size_t s
     for (uint32_t f = 0; st >= 0 && f < a->nframes; f++)
         st = rpl_metrics_add_reference(m, a->frames + f * fs);
     if (st >= 0)
-        st = rpl_decoder_create(&dec, NULL);
+        st = rpl_decoder_create(&dec, dp);
     rpl_in_buffer in = {stream, size, 0};
     uint32_t f = 0;
     int finished = 0;
@@ -251,6 +254,7 @@ int cmd_rd(int argc, char **argv)
 {
     static const struct option longopts[] = {
         CLI_COMMON_LONGOPTS,
+        CLI_DECODE_LONGOPTS,
         {"rates", required_argument, NULL, OPT_RATES},
         {"steps", required_argument, NULL, OPT_STEPS},
         {"plot", required_argument, NULL, OPT_PLOT},
@@ -267,6 +271,8 @@ int cmd_rd(int argc, char **argv)
     while ((opt = getopt_long(argc, argv, CLI_COMMON_SHORTOPTS, longopts, NULL)) != -1) {
         if (opt == 'h') {
             fputs(rd_help, stdout);
+            cli_print_memory_default(stdout);
+            fputs(rd_help_tail, stdout);
             return EXIT_OK;
         }
         if (opt == OPT_RATES || opt == OPT_STEPS) {
@@ -315,6 +321,8 @@ int cmd_rd(int argc, char **argv)
     const char *in = argv[optind];
 
     rpl_diag d;
+    rpl_decoder_params dp; /* every point is decoded as a user of the stream would */
+    cli_decoder_params(&c, &dp);
     rpl_diag_clear(&d);
     int st = rpl_tmp_check_target(c.output, c.force, &d);
     if (st >= 0 && plot)
@@ -368,7 +376,7 @@ int cmd_rd(int argc, char **argv)
         p->bytes = size;
         p->bpvf = rpl_bpvf(size, nv, nf);
         p->enc_s = enc_s;
-        st = decode_and_measure(&a, buf, size, frame, &p->m, &p->dec_s, &d);
+        st = decode_and_measure(&a, buf, size, &dp, frame, &p->m, &p->dec_s, &d);
         free(buf);
         if (st < 0)
             break;

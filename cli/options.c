@@ -2,6 +2,7 @@
 #include "options.h"
 
 #include <errno.h>
+#include <math.h>
 #include <stdarg.h>
 #include <stdlib.h>
 #include <string.h>
@@ -24,6 +25,66 @@ int cli_parse_u64(const char *s, uint64_t *out)
         return -1;
     *out = v;
     return 0;
+}
+
+int cli_parse_bytes(const char *s, uint64_t *out)
+{
+    if (!s || !*s || *s == '-' || *s == '+')
+        return -1;
+    char *end;
+    errno = 0;
+    double v = strtod(s, &end);
+    if (errno || end == s)
+        return -1;
+    static const char units[] = "KMGT";
+    const char *u = *end ? strchr(units, *end >= 'a' ? *end - 'a' + 'A' : *end) : NULL;
+    if (*end && !u)
+        return -1;
+    if (u) {
+        v = ldexp(v, 10 * (int)(u - units + 1));
+        end++;
+        if (!strcmp(end, "iB") || !strcmp(end, "B"))
+            end += strlen(end);
+    }
+    if (*end || !(v >= 1) || !(v < 0x1p64))
+        return -1;
+    *out = (uint64_t)v;
+    return 0;
+}
+
+void cli_format_bytes(char *buf, size_t size, uint64_t n)
+{
+    static const char *const units[] = {"KiB", "MiB", "GiB", "TiB", "PiB", "EiB"};
+    if (n < 1024) {
+        snprintf(buf, size, "%llu bytes", (unsigned long long)n);
+        return;
+    }
+    double v = (double)n;
+    int k = -1;
+    while (v >= 1024 && k < 5) {
+        v /= 1024;
+        k++;
+    }
+    snprintf(buf, size, "%.4g %s", v, units[k]);
+}
+
+void cli_print_memory_default(FILE *f)
+{
+    rpl_decoder_params p;
+    rpl_decoder_default_params(&p);
+    char b[32];
+    cli_format_bytes(b, sizeof b, p.max_memory);
+    fprintf(f, "  (--max-memory default: %s)\n", p.max_memory ? b : "none");
+}
+
+void cli_decoder_params(const cli_common *c, rpl_decoder_params *dp)
+{
+    rpl_decoder_default_params(dp);
+    dp->max_vertices = c->limits.max_vertices ? c->limits.max_vertices : dp->max_vertices;
+    dp->max_triangles = c->limits.max_triangles ? c->limits.max_triangles : dp->max_triangles;
+    dp->max_frames = c->limits.max_frames ? c->limits.max_frames : dp->max_frames;
+    if (c->max_memory)
+        dp->max_memory = c->max_memory;
 }
 
 int cli_parse_u32(const char *s, uint32_t *out)
@@ -76,6 +137,13 @@ int cli_common_option(cli_common *c, const char *cmd, int opt, const char *arg)
     case 'q': c->quiet = 1; return 1;
     case 'v': c->verbose = 1; return 1;
     case OPT_JSON: c->json = 1; return 1;
+    case OPT_MAX_MEMORY:
+        if (cli_parse_bytes(arg, &c->max_memory)) {
+            cli_usage_error(cmd, "--max-memory needs a size in bytes such as 512M or 2G, not "
+                            "'%s'", arg);
+            return -1;
+        }
+        return 1;
     case OPT_MAX_VERTICES: limit = &c->limits.max_vertices; name = "--max-vertices"; break;
     case OPT_MAX_TRIANGLES: limit = &c->limits.max_triangles; name = "--max-triangles"; break;
     case OPT_MAX_FRAMES: limit = &c->limits.max_frames; name = "--max-frames"; break;

@@ -14,6 +14,7 @@ enum {
     OPT_MAX_TRIANGLES,
     OPT_MAX_FRAMES,
     OPT_HELP,
+    OPT_MAX_MEMORY,
     OPT_FIRST_LOCAL = 300, /* subcommands number their own long options from here */
 };
 
@@ -45,6 +46,20 @@ enum {
     "                      limits on counts read from files (defaults 16777216, 33554432,\n"  \
     "                      1048576)\n"                                                         \
     "  -h, --help          this help\n"
+
+/* The options of the subcommands that decode streams (decode, info, edit, rd). */
+#define CLI_DECODE_LONGOPTS {"max-memory", required_argument, NULL, OPT_MAX_MEMORY}
+
+#define CLI_DECODE_HELP                                                                        \
+    "  --max-memory SIZE   refuse a stream whose decoder would need more memory than SIZE\n"   \
+    "                      bytes (a K, M, G or T suffix: powers of 1024), checked before\n"    \
+    "                      anything is allocated for it; default: the library's cap\n"
+
+/** Prints the library's default memory cap as a help line ("  (--max-memory default: ...)"). */
+void cli_print_memory_default(FILE *f);
+
+/** The decoder parameters of c: the library's defaults with c's count limits and memory cap. */
+void cli_decoder_params(const cli_common *c, rpl_decoder_params *dp);
 
 /** Handles one common option. Returns 1 when opt was a common option, 0 when it is not one
  * (the subcommand handles it), or -1 after printing a usage error (bad value, '?'). */

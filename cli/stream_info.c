@@ -8,6 +8,7 @@
 
 #include "common/codec.h"
 #include "common/container.h"
+#include "stream_read.h"
 
 static const uint8_t magic[8] = {0x89, 'R', 'P', 'L', '\r', '\n', 0x1A, '\n'};
 
@@ -84,77 +85,52 @@ static int on_chunk(void *ctx, const rpl_container_chunk *c)
     return 0;
 }
 
-int stream_info_gather(const char *path, const cli_common *c, stream_info *s, rpl_diag *d)
+static int on_header(void *ctx, const rpl_stream_header *h)
 {
-    memset(s, 0, sizeof *s);
-    FILE *f = fopen(path, "rb");
-    if (!f) {
-        d->code = RPL_ERR_IO;
-        snprintf(d->message, sizeof d->message, "%s: cannot open: %s", path, strerror(errno));
-        return RPL_ERR_IO;
-    }
-    /* The whole stream in memory: its size is the file's, not a count from the stream. */
-    size_t cap = 1 << 16, n = 0;
-    uint8_t *buf = malloc(cap);
-    while (buf) {
-        n += fread(buf + n, 1, cap - n, f);
-        if (n < cap)
-            break;
-        uint8_t *nb = realloc(buf, 2 * cap);
-        if (!nb) {
-            free(buf);
-            buf = NULL;
-            break;
-        }
-        buf = nb;
-        cap *= 2;
-    }
-    int read_err = ferror(f);
-    fclose(f);
-    if (!buf || read_err) {
-        free(buf);
-        d->code = buf ? RPL_ERR_IO : RPL_ERR_NOMEM;
-        snprintf(d->message, sizeof d->message, "%s: cannot read the stream", path);
-        return d->code;
-    }
-    rpl_container_limits lim;
-    rpl_container_limits_default(&lim);
-    lim.counts = c->limits;
-    rpl_stream_header h;
-    rpl_diag cd;
-    rpl_diag_clear(&cd);
+    stream_info *s = ctx;
+    s->vertices = h->vertices;
+    s->triangles = h->triangles;
+    s->frames = h->frames;
+    s->rate_num = h->rate_num;
+    s->rate_den = h->rate_den;
+    s->major = h->format_major;
+    s->minor = h->format_minor;
+    s->header_bytes = h->header_size;
     /* the block layout depends on the coder version, which the chunk walk needs first */
-    if (n > RPL_HEADER_FIXED_SIZE)
-        s->coder_version = buf[RPL_HEADER_FIXED_SIZE];
-    int st = rpl_container_parse(buf, n, &lim, &h, on_chunk, s, &cd);
-    if (st < 0) {
-        free(buf);
-        *d = cd;
-        /* the container's messages name the byte; add the file */
-        snprintf(d->message, sizeof d->message, "%.200s: %.300s", path, cd.message);
-        return st;
-    }
-    s->vertices = h.vertices;
-    s->triangles = h.triangles;
-    s->frames = h.frames;
-    s->rate_num = h.rate_num;
-    s->rate_den = h.rate_den;
-    s->major = h.format_major;
-    s->minor = h.format_minor;
-    s->bytes = n;
-    s->header_bytes = h.header_size;
-    if (h.coder_params_size >= 1)
-        s->coder_version = h.coder_params[0];
-    if (h.coder_params_size == RPL_CODER_BLOCK_SIZE && h.coder_params[0] >= RPL_CODER_VERSION_MIN &&
-        h.coder_params[0] <= RPL_CODER_VERSION) {
+    if (h->coder_params_size >= 1)
+        s->coder_version = h->coder_params[0];
+    if (h->coder_params_size == RPL_CODER_BLOCK_SIZE && h->coder_params[0] >= RPL_CODER_VERSION_MIN &&
+        h->coder_params[0] <= RPL_CODER_VERSION) {
         rpl_coder_block cb;
-        rpl_coder_block_read(&cb, h.coder_params);
+        rpl_coder_block_read(&cb, h->coder_params);
         s->coder_known = 1;
         s->keyframe_interval = cb.keyframe_interval;
         s->rel_step = cb.rel_step;
     }
-    free(buf); /* h.coder_params pointed into it */
-    return RPL_OK;
+    return 0;
+}
+
+int stream_info_gather(const char *path, const cli_common *c, stream_info *s, rpl_diag *d)
+{
+    memset(s, 0, sizeof *s);
+    rpl_decoder_params dp;
+    cli_decoder_params(c, &dp);
+    /* the chunks, for the counts and the rate split ... */
+    rpl_container_limits lim;
+    rpl_container_limits_default(&lim);
+    lim.counts.max_vertices = dp.max_vertices;
+    lim.counts.max_triangles = dp.max_triangles;
+    lim.counts.max_frames = dp.max_frames;
+    lim.max_chunk_size = dp.max_chunk_size;
+    const cli_walk_cb wcb = {on_header, on_chunk, s};
+    int st = cli_stream_walk(path, &lim, &wcb, &s->bytes, d);
+    if (st < 0)
+        return st;
+    /* ... then every frame through the decoder: a stream it does not finish cleanly is bad
+     * input here too */
+    s->decoder_memory = rpl_decoder_memory_estimate(&dp, s->vertices, s->triangles);
+    s->max_memory = dp.max_memory;
+    return cli_stream_decode(path, &dp, 0, UINT32_MAX, NULL, d);
 }
 
 static uint64_t tag_bytes(const stream_info *s, const char *tag)
@@ -219,6 +195,11 @@ void stream_info_print_text(const char *path, const stream_info *s)
     }
     printf("  bytes         %llu, %.4g bpvf\n", (unsigned long long)s->bytes,
            rpl_bpvf(s->bytes, s->vertices, s->frames));
+    char mem[32], cap[32];
+    cli_format_bytes(mem, sizeof mem, s->decoder_memory);
+    cli_format_bytes(cap, sizeof cap, s->max_memory);
+    printf("  decoder       every frame decoded and checked; needs at most %s (cap %s)\n", mem,
+           s->max_memory ? cap : "none");
     printf("  rate split    mesh %.4g, hierarchy %.4g, coefficients %.4g bpvf (header and "
            "end %.4g)\n",
            vf > 0 ? 8.0 * tag_bytes(s, "MESH") / vf : 0, vf > 0 ? 8.0 * tag_bytes(s, "HIER") / vf : 0,
@@ -276,6 +257,8 @@ void stream_info_print_json(json_out *j, const char *path, const stream_info *s)
     if (s->meta_bytes)
         json_string(j, "metadata", s->meta);
     json_uint(j, "header_bytes", s->header_bytes);
+    json_uint(j, "decoder_memory", s->decoder_memory);
+    json_uint(j, "max_memory", s->max_memory);
     double vf = (double)s->vertices * s->frames;
     json_double(j, "bpvf_mesh", vf > 0 ? 8.0 * tag_bytes(s, "MESH") / vf : 0);
     json_double(j, "bpvf_hierarchy", vf > 0 ? 8.0 * tag_bytes(s, "HIER") / vf : 0);

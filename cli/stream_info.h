@@ -1,5 +1,5 @@
 /* ripple info on a .rpl stream: counts, chunks, blocks and the rate split, from a walk over
- * the stream's chunks (every checksum verified; nothing decoded). */
+ * the stream's chunks, and a decode of every frame that verifies the stream. */
 #ifndef RPL_CLI_STREAM_INFO_H
 #define RPL_CLI_STREAM_INFO_H
 
@@ -42,12 +42,16 @@ typedef struct stream_info {
         uint64_t bytes; /* payloads + 12 bytes of framing each */
     } tags[STREAM_INFO_MAX_TAGS];
     uint64_t other_tags; /* chunks past the table (never expected) */
+    uint64_t decoder_memory; /* rpl_decoder_memory_estimate() with the command's params */
+    uint64_t max_memory;     /* their cap (0: none) */
 } stream_info;
 
 /** Nonzero when path names a ripple stream (its first bytes are the stream magic). */
 int stream_info_is_stream(const char *path);
 
-/** Reads and walks the stream at path. RPL_OK or an error with d filled. */
+/** Walks the chunks of the stream at path (its counts, blocks, chunk sizes into s), then
+ * decodes every frame with the decoder parameters of c: RPL_OK only when the library
+ * finishes the stream cleanly, else the error with d filled (naming path and the byte). */
 int stream_info_gather(const char *path, const cli_common *c, stream_info *s, rpl_diag *d);
 
 void stream_info_print_text(const char *path, const stream_info *s);

@@ -118,6 +118,10 @@ typedef struct rpl_write_opts {
     double frame_rate; /**< MDD: frames per time unit for the frame times (0: 1 per unit);
                             PC2 always records a sample rate of 1 frame per sample */
     double start_time; /**< MDD: time of the first frame; PC2: its start frame */
+    const char *mesh_path; /**< PC2 / MDD: also write the connectivity there, as an OBJ
+                                with the first frame's positions (what
+                                rpl_obj_write_mesh() writes), committed and aborted together
+                                with the cache; NULL: none. Ignored for OBJ outputs. */
 } rpl_write_opts;
 
 typedef struct rpl_writer rpl_writer;
@@ -130,8 +134,8 @@ typedef struct rpl_writer rpl_writer;
  * @param mesh connectivity; the writer keeps a pointer to it, so it must stay valid until
  *             rpl_writer_commit() or rpl_writer_abort()
  * Everything is written to temporary files in the target directory; only rpl_writer_commit()
- * renames them into place. An existing output is an error (RPL_ERR_EXISTS) unless
- * opts->force. */
+ * renames them into place. An existing output (opts->mesh_path included) is an error
+ * (RPL_ERR_EXISTS) unless opts->force. */
 RPL_API int rpl_writer_open(rpl_writer **out, const char *path, const rpl_mesh *mesh,
                             const rpl_write_opts *opts, rpl_diag *diag);
 
@@ -139,8 +143,8 @@ RPL_API int rpl_writer_open(rpl_writer **out, const char *path, const rpl_mesh *
 RPL_API int rpl_writer_write_frame(rpl_writer *w, const float *xyz, rpl_diag *diag);
 
 /** Checks that opts->nframes frames were written, flushes, and renames the temporary files
- * into place. Frees the writer and sets *w to NULL whatever the outcome; on failure nothing
- * of the output is left behind. */
+ * into place (the connectivity of opts->mesh_path first). Frees the writer and sets *w to
+ * NULL whatever the outcome; on failure nothing of the output is left behind. */
 RPL_API int rpl_writer_commit(rpl_writer **w, rpl_diag *diag);
 
 /** Removes the temporary files, frees the writer, sets *w to NULL. NULL is ignored. */

@@ -3,9 +3,9 @@
  * format carries and what the quantiser counts, so that no input gives a stream its decoder
  * refuses or a value the coder cannot represent:
  *
- * - every step is at most RPL_ENCODE_STEP_MAX = 2^99, below the decoder's 10^30
- *   (RPL_CODEC_STEP_LIMIT): an extent of 10^27 and more (10^34 at the default step) gets
- *   steps finer than asked, which only lowers the error;
+ * - every step is at most RPL_ENCODE_STEP_MAX = 2^99, below the 10^30 the decoder accepts
+ *   (src/decode/decoder.c, on_blck): an extent of 10^27 and more (10^34 at the default
+ *   step) gets steps finer than asked, which only lowers the error;
  * - the coarsest positions, coded in global coordinates, are at most 2^29 steps of the
  *   I-frame: its coarse step is at least 2^-29 of the largest coordinate magnitude M. That
  *   raises the coarse step only when the asked one is below M / 2^29, 1/32 to 1/64 of a

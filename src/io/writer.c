@@ -25,6 +25,8 @@ struct rpl_writer {
 
     rpl_tmpfile cache; /* PC2 / MDD */
     uint8_t *buf;      /* one encoded frame */
+    char *mesh_path;   /* PC2 / MDD: the connectivity OBJ beside the cache, or NULL */
+    rpl_tmpfile mesh_tmp; /* its temporary file, written with the first frame */
 
     rpl_pattern pat;   /* OBJ: frame names, unless single */
     int single;        /* OBJ: one frame to a plain file name */
@@ -157,6 +159,8 @@ static char *frame_name(const rpl_writer *w, uint32_t f)
 static void writer_free(rpl_writer *w)
 {
     rpl_tmp_discard(&w->cache);
+    rpl_tmp_discard(&w->mesh_tmp);
+    free(w->mesh_path);
     if (w->tmps)
         for (uint32_t f = 0; f < w->o.nframes; f++)
             rpl_tmp_discard(&w->tmps[f]);
@@ -214,6 +218,12 @@ static int open_cache(rpl_writer *w, rpl_diag *diag)
                         "%s: %lu vertices x %lu frames do not fit the int32 counts of %s", path,
                         (unsigned long)nv, (unsigned long)nf, rpl_format_name(w->format));
     RPL_TRY(rpl_tmp_check_target(path, w->o.force, diag));
+    if (w->o.mesh_path) {
+        RPL_TRY(check_mesh(w->mesh, w->o.mesh_path, 1, diag));
+        RPL_TRY(rpl_tmp_check_target(w->o.mesh_path, w->o.force, diag));
+        if (!(w->mesh_path = rpl_strdup(w->o.mesh_path)))
+            return rpl_fail(diag, RPL_ERR_NOMEM, RPL_NOWHERE, "%s: out of memory", path);
+    }
     w->buf = malloc(12 * (size_t)nv);
     if (!w->buf)
         return rpl_fail(diag, RPL_ERR_NOMEM, RPL_NOWHERE, "%s: out of memory", path);
@@ -300,7 +310,10 @@ int rpl_writer_write_frame(rpl_writer *w, const float *xyz, rpl_diag *diag)
                   : rpl_fail(&w->err_diag, RPL_ERR_NOMEM, RPL_NOWHERE, "%s: out of memory",
                              w->path);
         free(name);
-    } else if (!st) {
+    } else if (!st && w->written == 0 && w->mesh_path) {
+        st = write_obj_tmp(&w->mesh_tmp, w->mesh_path, w->mesh, xyz, &w->err_diag);
+    }
+    if (!st && w->format != RPL_FORMAT_OBJ) {
         size_t nb = 12 * (size_t)w->mesh->nverts;
         rpl_cache_encode_frame(w->format, xyz, w->mesh->nverts, w->buf);
         if (fwrite(w->buf, 1, nb, w->cache.f) != nb)
@@ -333,8 +346,16 @@ int rpl_writer_commit(rpl_writer **wp, rpl_diag *diag)
                       w->path, (unsigned long)w->written, (unsigned long)w->o.nframes);
     } else if (w->format != RPL_FORMAT_OBJ) {
         st = rpl_tmp_close(&w->cache, diag);
+        /* the connectivity first, so that a cache in place always has its mesh beside it */
+        int mesh_moved = 0;
+        if (!st && w->mesh_path) {
+            st = rpl_tmp_commit(&w->mesh_tmp, w->o.force, diag);
+            mesh_moved = !st;
+        }
         if (!st)
             st = rpl_tmp_commit(&w->cache, w->o.force, diag);
+        if (st && mesh_moved)
+            remove(w->mesh_path); /* no half output (with force, what it replaced is gone) */
         if (!st)
             rpl_sync_dir_of(w->path);
     } else {

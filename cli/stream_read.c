@@ -1,0 +1,281 @@
+/* Reading .rpl streams for the CLI; see stream_read.h. */
+#include "stream_read.h"
+
+#include <errno.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+
+enum { READ_CHUNK = 1 << 16 };
+
+static int io_fail(rpl_diag *d, const char *path, const char *what, int err)
+{
+    rpl_diag_clear(d);
+    d->code = RPL_ERR_IO;
+    snprintf(d->message, sizeof d->message, "%s: %s%s%s", path, what, err ? ": " : "",
+             err ? strerror(err) : "");
+    return RPL_ERR_IO;
+}
+
+int cli_stream_open(const char *path, FILE **out, rpl_diag *d)
+{
+    *out = NULL;
+    FILE *f = fopen(path, "rb");
+    if (!f)
+        return io_fail(d, path, "cannot open", errno);
+    struct stat st;
+    if (fstat(fileno(f), &st) != 0) {
+        int e = errno;
+        fclose(f);
+        return io_fail(d, path, "cannot stat", e);
+    }
+    if (S_ISDIR(st.st_mode)) {
+        fclose(f);
+        return io_fail(d, path, "is a directory, not a .rpl stream", 0);
+    }
+    *out = f;
+    return RPL_OK;
+}
+
+/* The decoder's sticky error as the message: "path: byte N: what (status)". */
+static int stream_fail(rpl_diag *d, const char *path, const rpl_decoder *dec, int st)
+{
+    rpl_diag_clear(d);
+    d->code = st;
+    d->byte = rpl_decoder_error_offset(dec);
+    snprintf(d->message, sizeof d->message, "%s: %s (%s)", path, rpl_decoder_error_message(dec),
+             rpl_strerror(st));
+    return st;
+}
+
+static int format_fail(rpl_diag *d, const char *path, const char *what)
+{
+    rpl_diag_clear(d);
+    d->code = RPL_ERR_FORMAT;
+    snprintf(d->message, sizeof d->message, "%s: %s", path, what);
+    return RPL_ERR_FORMAT;
+}
+
+/* One step of feeding dec from f: refills *ib from f (buf, READ_CHUNK bytes) when it is used
+ * up, then pushes it. RPL_OK: the decoder took input; RPL_END: f ended and
+ * rpl_decoder_finish() found the stream complete; RPL_ERR_IO: a read error; another negative
+ * code: the decoder's sticky error. */
+static int feed(rpl_decoder *dec, FILE *f, uint8_t *buf, rpl_in_buffer *ib)
+{
+    if (ib->pos == ib->size) {
+        ib->size = fread(buf, 1, READ_CHUNK, f);
+        ib->pos = 0;
+        if (ib->size == 0) {
+            if (ferror(f))
+                return RPL_ERR_IO;
+            int st = rpl_decoder_finish(dec);
+            return st == RPL_OK ? RPL_END : st;
+        }
+    }
+    int st = rpl_decoder_push(dec, ib);
+    return st < 0 ? st : RPL_OK; /* RPL_OK or RPL_NEED_INPUT: decode again */
+}
+
+typedef struct decode_run {
+    const char *path;
+    FILE *f;
+    rpl_decoder *dec;
+    uint8_t *buf;
+    float *xyz;
+    size_t cap;
+    rpl_in_buffer ib;
+    rpl_decoder_info info;
+    uint32_t first, count; /* the frames to deliver, once info is known */
+    int whole;             /* every frame: the decoder reads the file to its end */
+} decode_run;
+
+/* Once the stream's sizes are known: the frame buffer, the range, the seek. */
+static int start(decode_run *r, const cli_decode_cb *cb, rpl_diag *d)
+{
+    const rpl_decoder_info *in = &r->info;
+    if (in->frames == 0 || in->vertices == 0)
+        return format_fail(d, r->path, "the stream announces no frames or no vertices");
+    if (r->first >= in->frames) {
+        rpl_diag_clear(d);
+        d->code = RPL_ERR_RANGE;
+        snprintf(d->message, sizeof d->message, "%s: --first %u, but the stream has %u frames",
+                 r->path, r->first, in->frames);
+        return RPL_ERR_RANGE;
+    }
+    if (r->count > in->frames - r->first)
+        r->count = in->frames - r->first;
+    r->whole = r->first == 0 && r->count == in->frames;
+    r->cap = sizeof(float) * 3 * (size_t)in->vertices;
+    r->xyz = malloc(r->cap);
+    if (!r->xyz) {
+        rpl_diag_clear(d);
+        d->code = RPL_ERR_NOMEM;
+        snprintf(d->message, sizeof d->message, "%s: out of memory for a frame of %u vertices",
+                 r->path, in->vertices);
+        return RPL_ERR_NOMEM;
+    }
+    int st = cb && cb->info ? cb->info(cb->user, in, r->first, r->count, d) : RPL_OK;
+    if (st < 0 || r->first == 0)
+        return st;
+    uint64_t off = 0;
+    st = rpl_decoder_seek(r->dec, r->first, &off);
+    if (st < 0)
+        return stream_fail(d, r->path, r->dec, st);
+    if (fseeko(r->f, (off_t)off, SEEK_SET) != 0) {
+        char what[80];
+        snprintf(what, sizeof what, "cannot seek to byte %llu (frame %u)",
+                 (unsigned long long)off, r->first);
+        return io_fail(d, r->path, what, errno);
+    }
+    r->ib.pos = r->ib.size = 0;
+    return RPL_OK;
+}
+
+/* The decode loop: frames first .. first + count - 1 to cb; for a whole decode, then the rest
+ * of the file through the decoder. */
+static int run(decode_run *r, const cli_decode_cb *cb, rpl_diag *d)
+{
+    uint32_t delivered = 0;
+    int ended = 0, eofs = 0;
+    for (;;) {
+        if (!r->xyz && rpl_decoder_get_info(r->dec, &r->info) == RPL_OK) {
+            int st = start(r, cb, d);
+            if (st < 0)
+                return st;
+        }
+        if (r->xyz && !ended) {
+            int st = rpl_decoder_decode_frame(r->dec, r->xyz, 3 * sizeof(float), r->cap);
+            if (st == RPL_OK) {
+                if (delivered == r->count)
+                    return format_fail(d, r->path, "more frames than the stream announces");
+                if (cb && cb->frame && (st = cb->frame(cb->user, r->dec, r->first + delivered,
+                                                       r->xyz, d)) < 0)
+                    return st;
+                if (++delivered == r->count && !r->whole)
+                    return RPL_OK; /* the rest is walked, not decoded */
+                eofs = 0;
+                continue;
+            }
+            if (st == RPL_END) {
+                if (delivered != r->count)
+                    return format_fail(d, r->path, "the stream ended before its last frame");
+                ended = 1; /* what follows must be the end of the file */
+            } else if (st < 0) {
+                return stream_fail(d, r->path, r->dec, st);
+            }
+        }
+        int st = feed(r->dec, r->f, r->buf, &r->ib);
+        if (st == RPL_ERR_IO)
+            return io_fail(d, r->path, "read error", errno);
+        if (st < 0)
+            return stream_fail(d, r->path, r->dec, st);
+        if (st == RPL_END) {
+            if (ended)
+                return RPL_OK;
+            /* END was read: the frames before it come out first (at most one more pass) */
+            if (++eofs > 1)
+                return format_fail(d, r->path, "the stream ended before its frames");
+        }
+    }
+}
+
+int cli_stream_decode(const char *path, const rpl_decoder_params *dp, uint32_t first,
+                      uint32_t count, const cli_decode_cb *cb, rpl_diag *d)
+{
+    decode_run r;
+    memset(&r, 0, sizeof r);
+    r.path = path;
+    r.first = first;
+    r.count = count;
+    int st = cli_stream_open(path, &r.f, d);
+    if (st < 0)
+        return st;
+    r.buf = malloc(READ_CHUNK);
+    st = r.buf ? rpl_decoder_create(&r.dec, dp) : RPL_ERR_NOMEM;
+    if (st < 0) {
+        rpl_diag_clear(d);
+        d->code = st;
+        snprintf(d->message, sizeof d->message, "%s: cannot create the decoder: %s", path,
+                 rpl_strerror(st));
+    } else {
+        r.ib.src = r.buf;
+        st = run(&r, cb, d);
+    }
+    const int partial = st >= 0 && !r.whole;
+    fclose(r.f);
+    free(r.buf);
+    free(r.xyz);
+    rpl_decoder_destroy(&r.dec);
+    if (partial) {
+        rpl_container_limits lim;
+        rpl_container_limits_default(&lim);
+        rpl_decoder_params p;
+        rpl_decoder_default_params(&p);
+        if (!dp)
+            dp = &p;
+        lim.counts.max_vertices = dp->max_vertices;
+        lim.counts.max_triangles = dp->max_triangles;
+        lim.counts.max_frames = dp->max_frames;
+        lim.max_chunk_size = dp->max_chunk_size;
+        st = cli_stream_walk(path, &lim, NULL, NULL, d);
+    }
+    return st;
+}
+
+int cli_stream_walk(const char *path, const rpl_container_limits *lim, const cli_walk_cb *cb,
+                    uint64_t *bytes, rpl_diag *d)
+{
+    FILE *f = NULL;
+    int st = cli_stream_open(path, &f, d);
+    if (st < 0)
+        return st;
+    rpl_container_reader cr;
+    uint8_t *buf = malloc(READ_CHUNK);
+    st = buf ? rpl_container_reader_init(&cr, lim) : RPL_ERR_NOMEM;
+    if (st < 0) {
+        free(buf);
+        fclose(f);
+        rpl_diag_clear(d);
+        d->code = st;
+        snprintf(d->message, sizeof d->message, "%s: %s", path, rpl_strerror(st));
+        return st;
+    }
+    uint64_t total = 0;
+    for (;;) {
+        rpl_container_input in = {buf, fread(buf, 1, READ_CHUNK, f), 0};
+        total += in.size;
+        if (in.size == 0) {
+            if (ferror(f))
+                st = io_fail(d, path, "read error", errno);
+            else
+                st = rpl_container_finish(&cr);
+            break;
+        }
+        rpl_container_event ev;
+        while ((st = rpl_container_push(&cr, &in, &ev)) == 1) {
+            if (ev.kind == RPL_CONTAINER_EV_HEADER && cb && cb->header)
+                st = cb->header(cb->user, ev.header);
+            else if (ev.kind == RPL_CONTAINER_EV_CHUNK && cb && cb->chunk)
+                st = cb->chunk(cb->user, &ev.chunk);
+            else
+                st = 1;
+            if (st < 0)
+                break;
+        }
+        if (st < 0)
+            break;
+    }
+    if (st < 0 && st != RPL_ERR_IO && rpl_container_error_message(&cr)[0]) {
+        rpl_diag_clear(d);
+        d->code = st;
+        d->byte = rpl_container_error_offset(&cr);
+        snprintf(d->message, sizeof d->message, "%s: %s (%s)", path,
+                 rpl_container_error_message(&cr), rpl_strerror(st));
+    }
+    rpl_container_reader_free(&cr);
+    free(buf);
+    fclose(f);
+    if (st >= 0 && bytes)
+        *bytes = total;
+    return st < 0 ? st : RPL_OK;
+}
