@@ -29,8 +29,8 @@ typedef struct cli_common {
 /** The exit code for a library status. */
 int cli_exit_code(int status);
 
-/** Prints "ripple: <message>" (the diag's message, or the status name) to stderr and
- * returns the exit code of status. */
+/** Prints "ripple CMD: <message>" (the diag's message without a leading "CMD: ", or the
+ * status name) to stderr and returns the exit code of status. */
 int cli_report(const char *cmd, int status, const rpl_diag *d);
 
 /** Prints "ripple CMD: <formatted message>" to stderr, returns EXIT_USAGE. */
@@ -66,6 +66,11 @@ int cli_parse_min_vertices(const char *cmd, const char *arg, uint32_t *out);
 /** "dir/name.pc2" -> "dir/name.obj" (malloc'd; NULL when out of memory): where the
  * connectivity of a PC2 / MDD output goes, so ripple finds it again. */
 char *cli_sibling_obj(const char *path);
+
+/** Nonzero when an animation output at path is a PC2 / MDD cache (as the writer resolves
+ * it: an existing directory or a pattern is an OBJ sequence whatever its extension), whose
+ * connectivity goes beside it. */
+int cli_cache_output(const char *path);
 
 /** Nonzero when path ends with ext (lowercase, with its dot), ignoring ASCII case. */
 int cli_has_ext(const char *path, const char *ext);

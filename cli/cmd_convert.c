@@ -2,6 +2,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "inputs.h"
 #include "json.h"
 #include "options.h"
 #include "progress.h"
@@ -89,7 +90,7 @@ int cmd_convert(int argc, char **argv)
     wo.start_time = info.start_time;
     /* A cache holds positions only: its connectivity goes beside it, committed with it (so
      * that a failure leaves neither), unless that file is the input's own connectivity. */
-    if ((cli_has_ext(c.output, ".pc2") || cli_has_ext(c.output, ".mdd")) && !no_mesh) {
+    if (cli_cache_output(c.output) && !no_mesh) {
         if (!(mesh_out = cli_sibling_obj(c.output))) {
             st = RPL_ERR_NOMEM;
             goto fail;
@@ -97,6 +98,14 @@ int cmd_convert(int argc, char **argv)
         if (!cli_same_file(mesh_out, info.mesh_path))
             wo.mesh_path = mesh_out;
     }
+    cli_inputs ins;
+    memset(&ins, 0, sizeof ins);
+    st = cli_inputs_add_reader(&ins, r);
+    if (st >= 0)
+        st = cli_inputs_check_anim(&ins, c.output, &wo, &d);
+    cli_inputs_free(&ins);
+    if (st < 0)
+        goto fail;
     xyz = malloc(sizeof(float) * 3 * (size_t)(m->nverts ? m->nverts : 1));
     if (!xyz) {
         st = RPL_ERR_NOMEM;

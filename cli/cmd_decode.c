@@ -3,6 +3,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "inputs.h"
 #include "json.h"
 #include "options.h"
 #include "stream_read.h"
@@ -43,6 +44,7 @@ static int frame_option(const char *name, const char *arg, uint32_t *out)
 /* What the decode callbacks share: the writer opens once the stream's sizes are known. */
 typedef struct decode_out {
     const cli_common *c;
+    cli_inputs *inputs; /* the stream: no output may be it */
     rpl_writer *w;
     rpl_mesh mesh;    /* the stream's connectivity (a copy: the writer needs it until its
                          commit, after the decoder is gone) */
@@ -73,7 +75,8 @@ static int on_info(void *user, const rpl_decoder_info *info, uint32_t first, uin
     wo.nframes = count;
     wo.frame_rate = info->frame_rate;
     wo.mesh_path = o->mesh_out;
-    return rpl_writer_open(&o->w, o->c->output, &o->mesh, &wo, d);
+    int st = cli_inputs_check_anim(o->inputs, o->c->output, &wo, d);
+    return st < 0 ? st : rpl_writer_open(&o->w, o->c->output, &o->mesh, &wo, d);
 }
 
 static int on_frame(void *user, const rpl_decoder *dec, uint32_t index, const float *xyz,
@@ -127,22 +130,27 @@ int cmd_decode(int argc, char **argv)
         return cli_usage_error("decode", "no output: give -o OUT");
     const char *in = argv[optind];
 
+    cli_inputs ins;
+    memset(&ins, 0, sizeof ins);
     decode_out o;
     memset(&o, 0, sizeof o);
     o.c = &c;
-    if ((cli_has_ext(c.output, ".pc2") || cli_has_ext(c.output, ".mdd")) &&
-        !(o.mesh_out = cli_sibling_obj(c.output)))
-        return cli_report("decode", RPL_ERR_NOMEM, NULL);
+    o.inputs = &ins;
     rpl_diag d;
     rpl_diag_clear(&d);
+    int st = cli_inputs_add(&ins, in);
+    if (st >= 0 && cli_cache_output(c.output) && !(o.mesh_out = cli_sibling_obj(c.output)))
+        st = RPL_ERR_NOMEM;
     rpl_decoder_params dp;
     cli_decoder_params(&c, &dp);
     const cli_decode_cb cb = {on_info, on_frame, &o};
-    int st = cli_stream_decode(in, &dp, first, count, &cb, &d);
+    if (st >= 0)
+        st = cli_stream_decode(in, &dp, first, count, &cb, &d);
     if (st >= 0)
         st = rpl_writer_commit(&o.w, &d); /* the writer checks the frame count again */
     rpl_writer_abort(&o.w);
     free(o.mesh.tris);
+    cli_inputs_free(&ins);
     if (st < 0) {
         free(o.mesh_out);
         return cli_report("decode", st, &d);

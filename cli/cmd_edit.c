@@ -11,7 +11,9 @@
 #include "encode/blockplan.h"
 #include "encode/decimate.h"
 #include "encode_opts.h"
+#include "inputs.h"
 #include "io/atomic.h"
+#include "io/reader.h"
 #include "json.h"
 #include "options.h"
 #include "progress.h"
@@ -219,43 +221,39 @@ static int adaptive_blocks(hier_list *hl, const rpl_anim *a, const rpl_encoder_p
     return st;
 }
 
-/* Writes the edited animation e to out (an animation file, or a .rpl stream). */
-static int save(const rpl_anim *e, const char *out, const cli_common *c, const char *mesh_in,
-                rpl_diag *d)
+/* The options of an animation output at out for a's frames: its connectivity beside a cache
+ * (committed with it), unless that is where the input's came from (mesh_in, may be NULL):
+ * then it is already the right one. *mesh_out: the sibling's name (malloc'd) or NULL. */
+static int out_opts(const char *out, const cli_common *c, const char *mesh_in,
+                    const rpl_anim *a, rpl_write_opts *wo, char **mesh_out)
 {
-    if (cli_has_ext(out, ".rpl")) {
-        uint8_t *buf = NULL;
-        size_t size = 0;
-        int st = rpl_encode_anim(e, NULL, &buf, &size, NULL, d);
-        if (st < 0)
-            return st;
-        rpl_tmpfile t;
-        st = rpl_tmp_open(&t, out, d);
-        if (st >= 0) {
-            fwrite(buf, 1, size, t.f);
-            st = rpl_tmp_close(&t, d);
-        }
-        if (st >= 0)
-            st = rpl_tmp_commit(&t, c->force, d);
-        rpl_tmp_discard(&t);
-        free(buf);
-        return st;
-    }
-    rpl_write_opts wo;
-    memset(&wo, 0, sizeof wo);
-    wo.force = c->force;
-    wo.frame_rate = e->frame_rate;
-    /* a cache's connectivity goes beside it (committed with it), unless that is where the
-     * input's came from: then it is already the right one */
-    char *mesh_out = NULL;
-    if (cli_has_ext(out, ".pc2") || cli_has_ext(out, ".mdd")) {
-        if (!(mesh_out = cli_sibling_obj(out)))
-            return RPL_ERR_NOMEM;
-        if (!(mesh_in && cli_same_file(mesh_out, mesh_in)))
-            wo.mesh_path = mesh_out;
-    }
-    int st = rpl_anim_save(e, out, &wo, d);
-    free(mesh_out);
+    memset(wo, 0, sizeof *wo);
+    wo->force = c->force;
+    wo->frame_rate = a->frame_rate;
+    wo->nframes = a->nframes;
+    *mesh_out = NULL;
+    if (!cli_cache_output(out))
+        return RPL_OK;
+    if (!(*mesh_out = cli_sibling_obj(out)))
+        return RPL_ERR_NOMEM;
+    if (!(mesh_in && cli_same_file(*mesh_out, mesh_in)))
+        wo->mesh_path = *mesh_out;
+    return RPL_OK;
+}
+
+/* Writes the edited animation e to out: an animation with options wo, or (wo NULL) a .rpl
+ * stream. */
+static int save(const rpl_anim *e, const char *out, const cli_common *c,
+                const rpl_write_opts *wo, rpl_diag *d)
+{
+    if (wo)
+        return rpl_anim_save(e, out, wo, d);
+    uint8_t *buf = NULL;
+    size_t size = 0;
+    int st = rpl_encode_anim(e, NULL, &buf, &size, NULL, d);
+    if (st >= 0)
+        st = rpl_tmp_write_file(out, buf, size, c->force, d);
+    free(buf);
     return st;
 }
 
@@ -371,6 +369,12 @@ int cmd_edit(int argc, char **argv)
     rpl_edit_set_init(&s);
     double *out = NULL;
     char mesh_in[1024] = "";
+    cli_inputs ins;
+    memset(&ins, 0, sizeof ins);
+    const int to_rpl = cli_has_ext(c.output, ".rpl");
+    rpl_write_opts wo;
+    memset(&wo, 0, sizeof wo);
+    char *mesh_out = NULL;
     /* An existing output is refused before any work (the writers check again at the end). */
     int st = cli_has_ext(c.output, ".rpl") || cli_has_ext(c.output, ".pc2") ||
                      cli_has_ext(c.output, ".mdd")
@@ -378,9 +382,13 @@ int cmd_edit(int argc, char **argv)
                  : RPL_OK;
     if (st < 0)
         goto done;
-    if (cli_has_ext(in, ".rpl")) {
-        st = load_rpl(&a, &hl, in, &c, &d);
-    } else {
+    /* the inputs: the script, the stream or every file of the animation */
+    st = cli_inputs_add(&ins, script);
+    if (st >= 0 && cli_has_ext(in, ".rpl")) {
+        st = cli_inputs_add(&ins, in);
+        if (st >= 0)
+            st = load_rpl(&a, &hl, in, &c, &d);
+    } else if (st >= 0) {
         rpl_read_opts ro = cli_read_opts(&c);
         rpl_reader *r = NULL;
         st = rpl_reader_open(&r, in, &ro, &d);
@@ -388,15 +396,26 @@ int cmd_edit(int argc, char **argv)
             rpl_anim_info info;
             rpl_reader_info(r, &info);
             snprintf(mesh_in, sizeof mesh_in, "%s", info.mesh_path);
+            st = cli_inputs_add_reader(&ins, r);
+            if (st >= 0)
+                st = rpl_anim_read(&a, r, &d);
             rpl_reader_close(&r);
-            st = rpl_anim_load(&a, in, &ro, &d);
         }
     }
+    /* no output may replace an input (checked now that the frame count is known) */
+    if (st >= 0 && !to_rpl)
+        st = out_opts(c.output, &c, mesh_in[0] ? mesh_in : NULL, &a, &wo, &mesh_out);
+    if (st >= 0)
+        st = to_rpl ? cli_inputs_check(&ins, c.output, &d)
+                    : cli_inputs_check_anim(&ins, c.output, &wo, &d);
     if (st < 0)
         goto done;
     if (ref_frame >= a.nframes) {
         const uint32_t nf = a.nframes;
         rpl_anim_free(&a);
+        hier_list_free(&hl);
+        cli_inputs_free(&ins);
+        free(mesh_out);
         return cli_usage_error("edit", "--frame %u: %s has %u frames", ref_frame, in, nf);
     }
     const uint32_t nv = a.mesh.nverts;
@@ -472,7 +491,7 @@ int cmd_edit(int argc, char **argv)
     if (st < 0)
         goto done;
     double t2 = cli_now();
-    st = save(&e, c.output, &c, mesh_in[0] ? mesh_in : NULL, &d);
+    st = save(&e, c.output, &c, to_rpl ? NULL : &wo, &d);
     if (st < 0)
         goto done;
     const double mean_bases = (double)bases / a.nframes;
@@ -504,6 +523,8 @@ int cmd_edit(int argc, char **argv)
                 window, mean_bases, 1e3 * (t2 - t1) / a.nframes);
     }
 done:
+    free(mesh_out);
+    cli_inputs_free(&ins);
     free(out);
     free(e.frames);
     rpl_edit_set_free(&s);

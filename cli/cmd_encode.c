@@ -6,6 +6,7 @@
 #include <ripple/metrics.h>
 
 #include "encode_opts.h"
+#include "inputs.h"
 #include "io/atomic.h"
 #include "json.h"
 #include "options.h"
@@ -187,7 +188,8 @@ int cmd_encode(int argc, char **argv)
         return cli_report("encode", st, &d);
     rpl_read_opts ro = cli_read_opts(&c);
     rpl_anim a;
-    st = rpl_anim_load(&a, in, &ro, &d);
+    const char *outs[] = {c.output};
+    st = cli_load_checked(&a, in, &ro, outs, 1, &d);
     if (st < 0)
         return cli_report("encode", st, &d);
     ep.limits = ro.limits;
@@ -231,15 +233,7 @@ int cmd_encode(int argc, char **argv)
         rpl_metrics_destroy(&mt);
     }
     free(rec);
-    rpl_tmpfile t;
-    st = rpl_tmp_open(&t, c.output, &d);
-    if (st >= 0) {
-        fwrite(buf, 1, size, t.f);
-        st = rpl_tmp_close(&t, &d);
-    }
-    if (st >= 0)
-        st = rpl_tmp_commit(&t, c.force, &d);
-    rpl_tmp_discard(&t);
+    st = rpl_tmp_write_file(c.output, buf, size, c.force, &d);
     free(buf);
     const uint32_t nv = a.mesh.nverts, nf = a.nframes;
     rpl_anim_free(&a);

@@ -10,6 +10,7 @@
 #include "encode/adapt.h"
 #include "encode/analysis.h"
 #include "encode/decimate.h"
+#include "inputs.h"
 #include "json.h"
 #include "options.h"
 #include "progress.h"
@@ -247,7 +248,8 @@ int cmd_pyramid(int argc, char **argv)
     level_stats *ls = NULL;
     run_result res;
     memset(&res, 0, sizeof res);
-    int st = rpl_reader_open(&r, in, &ro, &d);
+    const char *outs[] = {c.output}; /* --export-level's */
+    int st = cli_open_checked(&r, in, &ro, outs, 1, &d);
     if (st < 0)
         return cli_report("pyramid", st, &d);
     const rpl_mesh *m = rpl_reader_mesh(r);

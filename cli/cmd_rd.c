@@ -8,6 +8,7 @@
 #include <string.h>
 
 #include "encode_opts.h"
+#include "inputs.h"
 #include "io/atomic.h"
 #include "json.h"
 #include "options.h"
@@ -331,7 +332,8 @@ int cmd_rd(int argc, char **argv)
         return cli_report("rd", st, &d);
     rpl_read_opts ro = cli_read_opts(&c);
     rpl_anim a;
-    st = rpl_anim_load(&a, in, &ro, &d);
+    const char *outs[] = {c.output, plot};
+    st = cli_load_checked(&a, in, &ro, outs, 2, &d);
     if (st < 0)
         return cli_report("rd", st, &d);
     const uint32_t nv = a.mesh.nverts, nf = a.nframes;

@@ -16,6 +16,6 @@ cli_edit = have_edit_script ? files('cmd_edit.c') : []
 ripple_exe = executable('ripple',
   'main.c', 'options.c', 'progress.c', 'json.c',
   'cmd_info.c', 'stream_info.c', 'cmd_convert.c', 'cmd_eval.c', 'cmd_pyramid.c',
-  'cmd_encode.c', 'encode_opts.c', 'cmd_decode.c', 'stream_read.c', 'cmd_rd.c', cli_edit,
+  'cmd_encode.c', 'encode_opts.c', 'cmd_decode.c', 'stream_read.c', 'inputs.c', 'cmd_rd.c', cli_edit,
   dependencies: [ripple_static_dep, m_dep] + cli_plot + edit_script_deps,
   install: true)

@@ -1,6 +1,8 @@
 /* Shared options, status reporting and number parsing; see cli.h and options.h. */
 #include "options.h"
 
+#include "io/format.h"
+
 #include <errno.h>
 #include <math.h>
 #include <stdarg.h>
@@ -188,10 +190,17 @@ int cli_exit_code(int status)
 
 int cli_report(const char *cmd, int status, const rpl_diag *d)
 {
-    if (d && d->message[0])
-        fprintf(stderr, "ripple %s: %s\n", cmd, d->message);
-    else
+    if (d && d->message[0]) {
+        /* the library's messages may start with the function's name ("encode: ..."): when
+         * that is the command's, it is said once */
+        const char *m = d->message;
+        const size_t n = strlen(cmd);
+        if (!strncmp(m, cmd, n) && m[n] == ':' && m[n + 1] == ' ')
+            m += n + 2;
+        fprintf(stderr, "ripple %s: %s\n", cmd, m);
+    } else {
         fprintf(stderr, "ripple %s: %s\n", cmd, rpl_strerror(status));
+    }
     if (status == RPL_ERR_EXISTS)
         fprintf(stderr, "(pass -f / --force to replace it)\n");
     return cli_exit_code(status);
@@ -210,6 +219,13 @@ char *cli_sibling_obj(const char *path)
         memcpy(p + stem, ".obj", 5);
     }
     return p;
+}
+
+int cli_cache_output(const char *path)
+{
+    rpl_format f;
+    return rpl_format_resolve(path, 1, &f, NULL) == RPL_OK &&
+           (f == RPL_FORMAT_PC2 || f == RPL_FORMAT_MDD);
 }
 
 int cli_has_ext(const char *path, const char *ext)

@@ -22,8 +22,17 @@ int rpl_anim_load(rpl_anim *a, const char *path, const rpl_read_opts *opts, rpl_
     memset(a, 0, sizeof *a);
     rpl_reader *r;
     RPL_TRY(rpl_reader_open(&r, path, opts, diag));
+    int st = rpl_anim_read(a, r, diag);
+    rpl_reader_close(&r);
+    return st;
+}
+
+int rpl_anim_read(rpl_anim *a, rpl_reader *r, rpl_diag *diag)
+{
+    memset(a, 0, sizeof *a);
     rpl_anim_info info;
     rpl_reader_info(r, &info);
+    const char *path = rpl_reader_path(r);
     size_t per = 3 * (size_t)rpl_reader_mesh(r)->nverts, cap = 0, bytes;
     float *frames = NULL;
     uint32_t n = 0;
@@ -60,7 +69,6 @@ int rpl_anim_load(rpl_anim *a, const char *path, const rpl_read_opts *opts, rpl_
     } else {
         free(frames);
     }
-    rpl_reader_close(&r);
     return st;
 }
 

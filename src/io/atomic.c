@@ -179,6 +179,23 @@ void rpl_tmp_discard(rpl_tmpfile *t)
     memset(t, 0, sizeof *t);
 }
 
+int rpl_tmp_write_file(const char *final, const void *buf, size_t size, int force,
+                       rpl_diag *diag)
+{
+    rpl_tmpfile t;
+    int st = rpl_tmp_open(&t, final, diag);
+    if (st >= 0) {
+        fwrite(buf, 1, size, t.f); /* an error sticks in the FILE: rpl_tmp_close() says it */
+        st = rpl_tmp_close(&t, diag);
+    }
+    if (st >= 0)
+        st = rpl_tmp_commit(&t, force, diag);
+    rpl_tmp_discard(&t);
+    if (st >= 0)
+        rpl_sync_dir_of(final);
+    return st;
+}
+
 void rpl_sync_dir_of(const char *path)
 {
     char *dir = rpl_path_dirname(path);

@@ -33,6 +33,12 @@ int rpl_tmp_commit(rpl_tmpfile *t, int force, rpl_diag *diag);
 /** Closes and removes the temporary file if any and frees t's strings; zeroes t. */
 void rpl_tmp_discard(rpl_tmpfile *t);
 
+/** Writes size bytes of buf to final as one atomic output: a temporary file, flushed and
+ * moved into place (replacing final only when force), the directory synced. Nothing is left
+ * behind on failure. */
+int rpl_tmp_write_file(const char *final, const void *buf, size_t size, int force,
+                       rpl_diag *diag);
+
 /** Flushes the directory holding path to disk so that renames into it survive a crash
  * (best effort, errors ignored). */
 void rpl_sync_dir_of(const char *path);

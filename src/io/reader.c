@@ -364,6 +364,23 @@ void rpl_reader_close(rpl_reader **rp)
     *rp = NULL;
 }
 
+const char *rpl_reader_path(const rpl_reader *r)
+{
+    return r->path;
+}
+
+int rpl_reader_files(const rpl_reader *r, int (*fn)(void *user, const char *path), void *user)
+{
+    int st = RPL_OK;
+    if (r->format != RPL_FORMAT_OBJ)
+        st = fn(user, r->path);
+    if (st >= 0 && r->format != RPL_FORMAT_OBJ)
+        st = fn(user, r->info.mesh_path); /* the cache's connectivity */
+    for (uint32_t i = 0; st >= 0 && i < r->nfiles; i++)
+        st = fn(user, r->files[i]);
+    return st < 0 ? st : RPL_OK;
+}
+
 void rpl_reader_take_mesh(rpl_reader *r, rpl_mesh *m)
 {
     *m = r->obj.mesh;

@@ -13,6 +13,7 @@
 #include "io/format.h"
 #include "io/number.h"
 #include "io/seq.h"
+#include "io/writer.h"
 
 struct rpl_writer {
     rpl_format format;
@@ -171,30 +172,63 @@ static void writer_free(rpl_writer *w)
     free(w);
 }
 
+/* How an OBJ output at path names its nframes frames: *pat (a printf pattern, or an existing
+ * directory's frame_%04d.obj) or, for one frame, the plain file path (*single = 1). */
+static int obj_names(const char *path, uint32_t nframes, rpl_pattern *pat, int *single,
+                     rpl_diag *diag)
+{
+    *single = 0;
+    if (rpl_path_kind(path) == RPL_PATH_DIR) {
+        pat->dir = rpl_strdup(path);
+        pat->prefix = rpl_strdup("frame_");
+        pat->suffix = rpl_strdup(".obj");
+        pat->zero_pad = 1;
+        pat->width = 4;
+        if (!pat->dir || !pat->prefix || !pat->suffix)
+            return rpl_fail(diag, RPL_ERR_NOMEM, RPL_NOWHERE, "%s: out of memory", path);
+        return RPL_OK;
+    }
+    int isp = rpl_pattern_parse(pat, path, diag);
+    if (isp < 0)
+        return isp;
+    if (!isp) {
+        if (nframes != 1)
+            return rpl_fail(diag, RPL_ERR_INVALID_ARG, RPL_NOWHERE,
+                            "%s: %lu frames as OBJ need a pattern with a frame number "
+                            "(such as frame_%%04d.obj) or an existing directory",
+                            path, (unsigned long)nframes);
+        *single = 1;
+    }
+    return RPL_OK;
+}
+
+int rpl_writer_targets(const char *path, const rpl_write_opts *opts,
+                       int (*fn)(void *user, const char *path), void *user, rpl_diag *diag)
+{
+    rpl_format fmt = opts->format;
+    if (fmt == RPL_FORMAT_AUTO)
+        RPL_TRY(rpl_format_resolve(path, 1, &fmt, diag));
+    if (fmt != RPL_FORMAT_OBJ) {
+        int st = fn(user, path);
+        return st >= 0 && opts->mesh_path ? fn(user, opts->mesh_path) : st;
+    }
+    rpl_pattern pat;
+    memset(&pat, 0, sizeof pat);
+    int single, st = obj_names(path, opts->nframes, &pat, &single, diag);
+    for (uint32_t f = 0; st >= 0 && f < opts->nframes; f++) {
+        char *name = single ? rpl_strdup(path) : rpl_pattern_format(&pat, f);
+        st = name ? fn(user, name)
+                  : rpl_fail(diag, RPL_ERR_NOMEM, RPL_NOWHERE, "%s: out of memory", path);
+        free(name);
+    }
+    rpl_pattern_free(&pat);
+    return st;
+}
+
 static int open_obj(rpl_writer *w, rpl_diag *diag)
 {
     const char *path = w->path;
-    if (rpl_path_kind(path) == RPL_PATH_DIR) {
-        w->pat.dir = rpl_strdup(path);
-        w->pat.prefix = rpl_strdup("frame_");
-        w->pat.suffix = rpl_strdup(".obj");
-        w->pat.zero_pad = 1;
-        w->pat.width = 4;
-        if (!w->pat.dir || !w->pat.prefix || !w->pat.suffix)
-            return rpl_fail(diag, RPL_ERR_NOMEM, RPL_NOWHERE, "%s: out of memory", path);
-    } else {
-        int isp = rpl_pattern_parse(&w->pat, path, diag);
-        if (isp < 0)
-            return isp;
-        if (!isp) {
-            if (w->o.nframes != 1)
-                return rpl_fail(diag, RPL_ERR_INVALID_ARG, RPL_NOWHERE,
-                                "%s: %lu frames as OBJ need a pattern with a frame number "
-                                "(such as frame_%%04d.obj) or an existing directory",
-                                path, (unsigned long)w->o.nframes);
-            w->single = 1;
-        }
-    }
+    RPL_TRY(obj_names(path, w->o.nframes, &w->pat, &w->single, diag));
     for (uint32_t f = 0; f < w->o.nframes; f++) {
         char *name = frame_name(w, f);
         if (!name)
