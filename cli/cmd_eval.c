@@ -1,5 +1,6 @@
 /* ripple eval: rate and error of a decoded animation against its original. Streams: the
  * original is read twice (pass 1 measures it alone), the decoded animation once. */
+#include <errno.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
@@ -167,8 +168,13 @@ int cmd_eval(int argc, char **argv)
     rpl_diag_clear(&d);
     if (stream) {
         struct stat st;
-        if (stat(stream, &st) != 0 || !S_ISREG(st.st_mode)) {
-            snprintf(d.message, sizeof d.message, "%s: cannot read the stream's size", stream);
+        const char *why = stat(stream, &st) != 0 ? strerror(errno)
+                          : S_ISDIR(st.st_mode)  ? "it is a directory"
+                          : !S_ISREG(st.st_mode) ? "not a regular file"
+                                                 : NULL;
+        if (why) {
+            snprintf(d.message, sizeof d.message, "%s: cannot read the stream's size: %s",
+                     stream, why);
             return cli_report("eval", RPL_ERR_IO, &d);
         }
         bytes = (uint64_t)st.st_size;

@@ -4,6 +4,7 @@
 #include <string.h>
 
 #include "cli.h"
+#include "io/atomic.h"
 
 static const char usage[] =
     "usage: ripple COMMAND [OPTIONS] ...\n"
@@ -38,6 +39,8 @@ int main(int argc, char **argv)
 {
     /* Numbers in files and in output always use '.' whatever the user's locale. */
     setlocale(LC_ALL, "C");
+    /* Interrupted (Ctrl-C, kill), no temporary file or half-committed output stays. */
+    rpl_tmp_remove_on_signals();
     if (argc < 2) {
         fputs(usage, stderr);
         return EXIT_USAGE;

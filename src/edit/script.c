@@ -691,6 +691,14 @@ int rpl_edit_script_load(const char *path, rpl_editor *ed, const rpl_mesh *mesh,
                      strerror(errno));
         return RPL_ERR_IO;
     }
+    struct stat st;
+    if (fstat(fileno(f), &st) == 0 && S_ISDIR(st.st_mode)) {
+        fclose(f);
+        if (diag)
+            snprintf(diag->message, sizeof diag->message,
+                     "%s: is a directory, not an edit script", path);
+        return RPL_ERR_IO;
+    }
     json_error_t err;
     json_t *root = json_loadf(f, JSON_REJECT_DUPLICATES, &err);
     fclose(f);

@@ -3,6 +3,8 @@
 
 #include <errno.h>
 #include <fcntl.h>
+#include <signal.h>
+#include <stdatomic.h>
 #include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
@@ -12,6 +14,87 @@
 
 #include "common/diag.h"
 #include "io/file.h"
+
+/* The list of files to remove on a fatal signal: a singly linked list pushed at its head,
+ * read by the handler without a lock. An entry is never freed, only marked free and reused
+ * (a handler on another thread may be walking it), so the list holds as many entries as
+ * files were ever listed at once. state: FREE, BUSY (being claimed or filled: the handler
+ * skips it), LIVE (path is the file to remove). */
+enum { ENTRY_FREE = 0, ENTRY_BUSY = 1, ENTRY_LIVE = 2 };
+
+typedef struct tmp_entry {
+    struct tmp_entry *_Atomic next;
+    atomic_int state;
+    size_t cap; /* bytes of path */
+    char path[];
+} tmp_entry;
+
+static tmp_entry *_Atomic tmp_list;
+
+void *rpl_tmp_remember(const char *path)
+{
+    const size_t n = strlen(path) + 1;
+    for (tmp_entry *e = atomic_load(&tmp_list); e; e = atomic_load(&e->next)) {
+        int expect = ENTRY_FREE;
+        if (e->cap >= n && atomic_compare_exchange_strong(&e->state, &expect, ENTRY_BUSY)) {
+            memcpy(e->path, path, n);
+            atomic_store(&e->state, ENTRY_LIVE);
+            return e;
+        }
+    }
+    const size_t cap = n < 128 ? 128 : n;
+    tmp_entry *e = malloc(sizeof *e + cap);
+    if (!e)
+        return NULL;
+    e->cap = cap;
+    memcpy(e->path, path, n);
+    atomic_init(&e->state, ENTRY_LIVE);
+    tmp_entry *head = atomic_load(&tmp_list);
+    do
+        atomic_store(&e->next, head); /* e is not reachable yet */
+    while (!atomic_compare_exchange_weak(&tmp_list, &head, e));
+    return e;
+}
+
+void rpl_tmp_forget(void *entry)
+{
+    if (entry)
+        atomic_store(&((tmp_entry *)entry)->state, ENTRY_FREE);
+}
+
+static void remove_listed(int sig)
+{
+    const int saved = errno;
+    for (tmp_entry *e = atomic_load(&tmp_list); e; e = atomic_load(&e->next))
+        if (atomic_load(&e->state) == ENTRY_LIVE)
+            unlink(e->path);
+    /* SA_RESETHAND restored the default action: raised again, the signal does what it
+     * would have done without us (the exit status says so) */
+    raise(sig);
+    errno = saved;
+}
+
+int rpl_tmp_remove_on_signals(void)
+{
+#if ATOMIC_POINTER_LOCK_FREE == 2 && ATOMIC_INT_LOCK_FREE == 2
+    static const int sigs[] = {SIGHUP, SIGINT, SIGQUIT, SIGTERM};
+    for (size_t i = 0; i < sizeof sigs / sizeof *sigs; i++) {
+        struct sigaction old, sa;
+        if (sigaction(sigs[i], NULL, &old) != 0 || old.sa_handler == SIG_IGN)
+            continue;
+        memset(&sa, 0, sizeof sa);
+        sa.sa_handler = remove_listed;
+        sa.sa_flags = SA_RESETHAND;
+        sigemptyset(&sa.sa_mask);
+        for (size_t k = 0; k < sizeof sigs / sizeof *sigs; k++)
+            sigaddset(&sa.sa_mask, sigs[k]); /* one handler at a time */
+        sigaction(sigs[i], &sa, NULL);
+    }
+    return RPL_OK;
+#else
+    return RPL_ERR_UNSUPPORTED;
+#endif
+}
 
 int rpl_tmp_check_target(const char *final, int force, rpl_diag *diag)
 {
@@ -100,6 +183,9 @@ int rpl_tmp_open(rpl_tmpfile *t, const char *final, rpl_diag *diag)
                         "%s: cannot create a temporary file beside it: %s", final,
                         strerror(err));
     }
+    /* listed once it exists and is ours (before, a name taken by someone else could be
+     * listed); a signal in the few instructions between leaves it behind */
+    t->reg = rpl_tmp_remember(t->tmp);
     t->f = fdopen(fd, "wb");
     if (!t->f) {
         err = errno;
@@ -138,6 +224,8 @@ int rpl_tmp_commit(rpl_tmpfile *t, int force, rpl_diag *diag)
     if (!force) {
         if (link(t->tmp, t->final) == 0) {
             unlink(t->tmp);
+            rpl_tmp_forget(t->reg);
+            t->reg = NULL;
             free(t->tmp);
             t->tmp = NULL;
             return RPL_OK;
@@ -161,6 +249,8 @@ int rpl_tmp_commit(rpl_tmpfile *t, int force, rpl_diag *diag)
     if (rename(t->tmp, t->final) != 0)
         return rpl_fail(diag, RPL_ERR_IO, RPL_NOWHERE, "%s: cannot rename %s into place: %s",
                         t->final, t->tmp, strerror(errno));
+    rpl_tmp_forget(t->reg); /* after the move: a signal in between unlinks a missing name */
+    t->reg = NULL;
     free(t->tmp);
     t->tmp = NULL;
     return RPL_OK;
@@ -174,6 +264,7 @@ void rpl_tmp_discard(rpl_tmpfile *t)
         fclose(t->f);
     if (t->tmp)
         unlink(t->tmp);
+    rpl_tmp_forget(t->reg);
     free(t->tmp);
     free(t->final);
     memset(t, 0, sizeof *t);

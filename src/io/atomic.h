@@ -14,6 +14,7 @@ typedef struct rpl_tmpfile {
     char *final; /**< the target path */
     char *tmp;   /**< the temporary file, NULL when there is none */
     FILE *f;     /**< open for writing between rpl_tmp_open() and rpl_tmp_close() */
+    void *reg;   /**< tmp's entry among the files removed on a fatal signal, or NULL */
 } rpl_tmpfile;
 
 /** RPL_ERR_EXISTS (naming the file) when final exists and !force; RPL_ERR_IO when its
@@ -38,6 +39,29 @@ void rpl_tmp_discard(rpl_tmpfile *t);
  * behind on failure. */
 int rpl_tmp_write_file(const char *final, const void *buf, size_t size, int force,
                        rpl_diag *diag);
+
+/* Fatal signals. A temporary file that a signal leaves behind is never renamed into place,
+ * but it litters the target's directory; so every temporary file, from rpl_tmp_open() until
+ * it is committed or discarded, is listed, and rpl_tmp_remove_on_signals() installs a
+ * handler that removes the listed files and then dies of the signal as it would have. Other
+ * files can be listed too: the frames of an OBJ sequence while its commit moves them into
+ * place one by one, so that a signal in between leaves no half sequence. */
+
+/** Installs the handler for SIGHUP, SIGINT, SIGQUIT and SIGTERM (a signal the process
+ * ignores stays ignored): on one of them every listed file is removed (unlink(), nothing
+ * else: async-signal-safe), then the signal is raised again with its default action. For
+ * programs (the CLI calls it once at start), not for a library inside someone else's: it
+ * changes process-wide dispositions. Returns RPL_OK, or RPL_ERR_UNSUPPORTED where pointers
+ * are not lock-free atomics (the list is then still kept, and nothing is installed). */
+int rpl_tmp_remove_on_signals(void);
+
+/** Lists path among the files removed on a fatal signal; returns the entry for
+ * rpl_tmp_forget(), or NULL when out of memory (the file is then just not listed).
+ * Thread-safe and lock-free; entries are reused, never freed. */
+void *rpl_tmp_remember(const char *path);
+
+/** Takes an entry off the list (NULL is ignored). */
+void rpl_tmp_forget(void *entry);
 
 /** Flushes the directory holding path to disk so that renames into it survive a crash
  * (best effort, errors ignored). */

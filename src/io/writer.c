@@ -382,20 +382,29 @@ int rpl_writer_commit(rpl_writer **wp, rpl_diag *diag)
         st = rpl_tmp_close(&w->cache, diag);
         /* the connectivity first, so that a cache in place always has its mesh beside it */
         int mesh_moved = 0;
+        void *listed = NULL; /* the mesh in place, removed on a signal until the cache is */
         if (!st && w->mesh_path) {
             st = rpl_tmp_commit(&w->mesh_tmp, w->o.force, diag);
             mesh_moved = !st;
+            if (mesh_moved)
+                listed = rpl_tmp_remember(w->mesh_path);
         }
         if (!st)
             st = rpl_tmp_commit(&w->cache, w->o.force, diag);
         if (st && mesh_moved)
             remove(w->mesh_path); /* no half output (with force, what it replaced is gone) */
+        rpl_tmp_forget(listed);
         if (!st)
             rpl_sync_dir_of(w->path);
     } else {
+        /* each frame in place is listed for removal on a signal until the last one is */
+        void **listed = calloc(w->o.nframes, sizeof *listed);
         uint32_t f = 0;
-        for (; f < w->o.nframes && !st; f++)
+        for (; f < w->o.nframes && !st; f++) {
             st = rpl_tmp_commit(&w->tmps[f], w->o.force, diag);
+            if (!st && listed)
+                listed[f] = rpl_tmp_remember(w->tmps[f].final);
+        }
         if (st) {
             /* Undo the frames already moved into place: no half sequence is left behind.
              * (With force the files they replaced are gone; that is what force allows.) */
@@ -404,6 +413,9 @@ int rpl_writer_commit(rpl_writer **wp, rpl_diag *diag)
         } else {
             rpl_sync_dir_of(w->tmps[0].final);
         }
+        for (uint32_t g = 0; listed && g < w->o.nframes; g++)
+            rpl_tmp_forget(listed[g]);
+        free(listed);
     }
     writer_free(w);
     return st;
