@@ -49,9 +49,9 @@ int cli_parse_u32(const char *s, uint32_t *out);
 /** Parses a non-negative integer that must fit in uint64_t; returns 0 or -1. */
 int cli_parse_u64(const char *s, uint64_t *out);
 
-/** Parses a positive size in bytes: a number (decimals allowed) with an optional K, M, G or T
- * suffix (powers of 1024, either case, optionally followed by "B" or "iB"), at least 1 and
- * below 2^64 bytes; returns 0 or -1. */
+/** Parses a positive size in bytes: a number with an optional K, M, G or T suffix (powers of
+ * 1024, either case, optionally followed by "B" or "iB"; "1.5G" is fine, "1.5" is not: a
+ * whole number of bytes), at least 1 and below 2^64; returns 0 or -1. */
 int cli_parse_bytes(const char *s, uint64_t *out);
 
 /** Writes n bytes as "1.5 GiB" (or "123 bytes") into buf. */

@@ -132,7 +132,7 @@ enum {
 typedef struct rpl_load {
     rpl_anim *a;
     hier_list *hl;
-    uint64_t max_memory; /* the decoder's cap, which also bounds the decoded frames */
+    const rpl_decoder_params *dp; /* max_memory bounds the decoder and the frames */
     const char *path;
     uint32_t last_block; /* rpl_decoder_frame_hierarchy()'s first frame last seen */
 } rpl_load;
@@ -144,15 +144,17 @@ static int load_info(void *user, const rpl_decoder_info *info, uint32_t first, u
     rpl_load *l = user;
     rpl_anim *a = l->a;
     /* every frame is held: the stream's counts size that, and a few KB of stream may
-     * announce any, so the same cap as the decoder's applies */
+     * announce any, so the decoder's cap bounds the decoder and the frames together */
     const uint64_t bytes = 12 * (uint64_t)info->vertices * count;
-    if (l->max_memory && bytes > l->max_memory) {
-        char need[32], cap[32];
+    const uint64_t dec = rpl_decoder_memory_estimate(l->dp, info->vertices, info->triangles);
+    if (l->dp->max_memory && (bytes > l->dp->max_memory || dec > l->dp->max_memory - bytes)) {
+        char need[32], dneed[32], cap[32];
         cli_format_bytes(need, sizeof need, bytes);
-        cli_format_bytes(cap, sizeof cap, l->max_memory);
+        cli_format_bytes(dneed, sizeof dneed, dec);
+        cli_format_bytes(cap, sizeof cap, l->dp->max_memory);
         snprintf(d->message, sizeof d->message, "%s: %u frames of %u vertices need %s "
-                 "decoded, more than the memory cap of %s (--max-memory)", l->path, count,
-                 info->vertices, need, cap);
+                 "decoded and the decoder up to %s: more than the memory cap of %s "
+                 "(--max-memory)", l->path, count, info->vertices, need, dneed, cap);
         return d->code = RPL_ERR_LIMIT;
     }
     a->mesh.nverts = info->vertices;
@@ -192,7 +194,7 @@ static int load_rpl(rpl_anim *a, hier_list *hl, const char *path, const cli_comm
     memset(a, 0, sizeof *a);
     rpl_decoder_params dp;
     cli_decoder_params(c, &dp);
-    rpl_load l = {a, hl, dp.max_memory, path, UINT32_MAX};
+    rpl_load l = {a, hl, &dp, path, UINT32_MAX};
     const cli_decode_cb cb = {load_info, load_frame, &l};
     int st = cli_stream_decode(path, &dp, 0, UINT32_MAX, &cb, d);
     if (st < 0)

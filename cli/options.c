@@ -48,8 +48,8 @@ int cli_parse_bytes(const char *s, uint64_t *out)
         if (!strcmp(end, "iB") || !strcmp(end, "B"))
             end += strlen(end);
     }
-    if (*end || !(v >= 1) || !(v < 0x1p64))
-        return -1;
+    if (*end || !(v >= 1) || !(v < 0x1p64) || v != floor(v))
+        return -1; /* a whole number of bytes */
     *out = (uint64_t)v;
     return 0;
 }

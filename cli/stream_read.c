@@ -2,9 +2,12 @@
 #include "stream_read.h"
 
 #include <errno.h>
+#include <fcntl.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
+#include <unistd.h>
 
 enum { READ_CHUNK = 1 << 16 };
 
@@ -17,24 +20,35 @@ static int io_fail(rpl_diag *d, const char *path, const char *what, int err)
     return RPL_ERR_IO;
 }
 
-int cli_stream_open(const char *path, FILE **out, rpl_diag *d)
+int cli_stream_open(const char *path, int *out, rpl_diag *d)
 {
-    *out = NULL;
-    FILE *f = fopen(path, "rb");
-    if (!f)
+    *out = -1;
+    int fd = open(path, O_RDONLY | O_CLOEXEC);
+    if (fd < 0)
         return io_fail(d, path, "cannot open", errno);
     struct stat st;
-    if (fstat(fileno(f), &st) != 0) {
+    if (fstat(fd, &st) != 0) {
         int e = errno;
-        fclose(f);
+        close(fd);
         return io_fail(d, path, "cannot stat", e);
     }
     if (S_ISDIR(st.st_mode)) {
-        fclose(f);
+        close(fd);
         return io_fail(d, path, "is a directory, not a .rpl stream", 0);
     }
-    *out = f;
+    *out = fd;
     return RPL_OK;
+}
+
+/* Up to cap bytes from fd: what is there (a pipe delivers what its writer wrote so far), 0 at
+ * the end, -1 on an error (errno says). */
+static ssize_t read_some(int fd, uint8_t *buf, size_t cap)
+{
+    for (;;) {
+        ssize_t n = read(fd, buf, cap);
+        if (n >= 0 || errno != EINTR)
+            return n;
+    }
 }
 
 /* The decoder's sticky error as the message: "path: byte N: what (status)". */
@@ -56,18 +70,19 @@ static int format_fail(rpl_diag *d, const char *path, const char *what)
     return RPL_ERR_FORMAT;
 }
 
-/* One step of feeding dec from f: refills *ib from f (buf, READ_CHUNK bytes) when it is used
- * up, then pushes it. RPL_OK: the decoder took input; RPL_END: f ended and
- * rpl_decoder_finish() found the stream complete; RPL_ERR_IO: a read error; another negative
- * code: the decoder's sticky error. */
-static int feed(rpl_decoder *dec, FILE *f, uint8_t *buf, rpl_in_buffer *ib)
+/* One step of feeding dec from fd: refills *ib from fd (buf, READ_CHUNK bytes) when it is
+ * used up, then pushes it. RPL_OK: the decoder took input; RPL_END: fd ended and
+ * rpl_decoder_finish() found the stream complete; RPL_ERR_IO: a read error (errno); another
+ * negative code: the decoder's sticky error. */
+static int feed(rpl_decoder *dec, int fd, uint8_t *buf, rpl_in_buffer *ib)
 {
     if (ib->pos == ib->size) {
-        ib->size = fread(buf, 1, READ_CHUNK, f);
+        ssize_t n = read_some(fd, buf, READ_CHUNK);
+        if (n < 0)
+            return RPL_ERR_IO;
+        ib->size = (size_t)n;
         ib->pos = 0;
-        if (ib->size == 0) {
-            if (ferror(f))
-                return RPL_ERR_IO;
+        if (n == 0) {
             int st = rpl_decoder_finish(dec);
             return st == RPL_OK ? RPL_END : st;
         }
@@ -78,7 +93,7 @@ static int feed(rpl_decoder *dec, FILE *f, uint8_t *buf, rpl_in_buffer *ib)
 
 typedef struct decode_run {
     const char *path;
-    FILE *f;
+    int fd;
     rpl_decoder *dec;
     uint8_t *buf;
     float *xyz;
@@ -121,7 +136,7 @@ static int start(decode_run *r, const cli_decode_cb *cb, rpl_diag *d)
     st = rpl_decoder_seek(r->dec, r->first, &off);
     if (st < 0)
         return stream_fail(d, r->path, r->dec, st);
-    if (fseeko(r->f, (off_t)off, SEEK_SET) != 0) {
+    if (lseek(r->fd, (off_t)off, SEEK_SET) < 0) {
         char what[80];
         snprintf(what, sizeof what, "cannot seek to byte %llu (frame %u)",
                  (unsigned long long)off, r->first);
@@ -164,7 +179,7 @@ static int run(decode_run *r, const cli_decode_cb *cb, rpl_diag *d)
                 return stream_fail(d, r->path, r->dec, st);
             }
         }
-        int st = feed(r->dec, r->f, r->buf, &r->ib);
+        int st = feed(r->dec, r->fd, r->buf, &r->ib);
         if (st == RPL_ERR_IO)
             return io_fail(d, r->path, "read error", errno);
         if (st < 0)
@@ -187,7 +202,7 @@ int cli_stream_decode(const char *path, const rpl_decoder_params *dp, uint32_t f
     r.path = path;
     r.first = first;
     r.count = count;
-    int st = cli_stream_open(path, &r.f, d);
+    int st = cli_stream_open(path, &r.fd, d);
     if (st < 0)
         return st;
     r.buf = malloc(READ_CHUNK);
@@ -202,7 +217,7 @@ int cli_stream_decode(const char *path, const rpl_decoder_params *dp, uint32_t f
         st = run(&r, cb, d);
     }
     const int partial = st >= 0 && !r.whole;
-    fclose(r.f);
+    close(r.fd);
     free(r.buf);
     free(r.xyz);
     rpl_decoder_destroy(&r.dec);
@@ -225,8 +240,8 @@ int cli_stream_decode(const char *path, const rpl_decoder_params *dp, uint32_t f
 int cli_stream_walk(const char *path, const rpl_container_limits *lim, const cli_walk_cb *cb,
                     uint64_t *bytes, rpl_diag *d)
 {
-    FILE *f = NULL;
-    int st = cli_stream_open(path, &f, d);
+    int fd = -1;
+    int st = cli_stream_open(path, &fd, d);
     if (st < 0)
         return st;
     rpl_container_reader cr;
@@ -234,7 +249,7 @@ int cli_stream_walk(const char *path, const rpl_container_limits *lim, const cli
     st = buf ? rpl_container_reader_init(&cr, lim) : RPL_ERR_NOMEM;
     if (st < 0) {
         free(buf);
-        fclose(f);
+        close(fd);
         rpl_diag_clear(d);
         d->code = st;
         snprintf(d->message, sizeof d->message, "%s: %s", path, rpl_strerror(st));
@@ -242,15 +257,16 @@ int cli_stream_walk(const char *path, const rpl_container_limits *lim, const cli
     }
     uint64_t total = 0;
     for (;;) {
-        rpl_container_input in = {buf, fread(buf, 1, READ_CHUNK, f), 0};
-        total += in.size;
-        if (in.size == 0) {
-            if (ferror(f))
+        const ssize_t got = read_some(fd, buf, READ_CHUNK);
+        if (got <= 0) {
+            if (got < 0)
                 st = io_fail(d, path, "read error", errno);
             else
                 st = rpl_container_finish(&cr);
             break;
         }
+        rpl_container_input in = {buf, (size_t)got, 0};
+        total += in.size;
         rpl_container_event ev;
         while ((st = rpl_container_push(&cr, &in, &ev)) == 1) {
             if (ev.kind == RPL_CONTAINER_EV_HEADER && cb && cb->header)
@@ -274,7 +290,7 @@ int cli_stream_walk(const char *path, const rpl_container_limits *lim, const cli
     }
     rpl_container_reader_free(&cr);
     free(buf);
-    fclose(f);
+    close(fd);
     if (st >= 0 && bytes)
         *bytes = total;
     return st < 0 ? st : RPL_OK;

@@ -15,7 +15,6 @@
 
 #include <stddef.h>
 #include <stdint.h>
-#include <stdio.h>
 
 #include <ripple/decoder.h>
 
@@ -64,8 +63,9 @@ typedef struct cli_walk_cb {
 int cli_stream_walk(const char *path, const rpl_container_limits *lim, const cli_walk_cb *cb,
                     uint64_t *bytes, rpl_diag *d);
 
-/** Opens path for reading a stream: RPL_ERR_IO with d naming the file ("cannot open: ...",
- * "is a directory, not a stream") on failure. Any other kind of file (a pipe) is fine. */
-int cli_stream_open(const char *path, FILE **f, rpl_diag *d);
+/** Opens path for reading a stream (a file descriptor in *fd: a pipe's reads return what
+ * has arrived, so frames are decoded as they come): RPL_ERR_IO with d naming the file
+ * ("cannot open: ...", "is a directory, not a .rpl stream") on failure. */
+int cli_stream_open(const char *path, int *fd, rpl_diag *d);
 
 #endif

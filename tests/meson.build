@@ -4,6 +4,8 @@ shared_data = meson.project_source_root() / '..' / 'shared' / 'data'
 test_env = ['CMOCKA_MESSAGE_OUTPUT=TAP', 'RPL_SHARED_DATA=' + shared_data,
             'RPL_TEST_TMP=' + meson.current_build_dir() / 'tmp',
             'RPL_GOLDEN_DIR=' + meson.current_source_dir() / 'golden',
+            'RPL_SHARED_REPRO=' + meson.project_source_root() / '..' / 'shared' / 'repro',
+            'RPL_FUZZ_CORPUS=' + meson.project_source_root() / 'fuzz' / 'corpus',
             'LSAN_OPTIONS=suppressions=' + meson.current_source_dir() / 'lsan.supp']
 
 synth_lib = static_library('synth', 'synth.c', 'support.c', dependencies: ripple_static_dep)
@@ -47,6 +49,7 @@ if tests_on
     ['test_io', 120],
     ['test_metrics', 60],
     ['test_cli', 120],
+    ['test_cli_robust', 300],
     ['test_codec', 900],
     ['test_decoder_alloc', 300],
     ['test_ratecontrol', 120],
@@ -62,7 +65,7 @@ if tests_on
   tap_skip = find_program('bash')
   tap_skip_sh = files('tap_skip.sh')
   foreach s : suites
-    if s[0] == 'test_cli' and not get_option('cli')
+    if (s[0] == 'test_cli' or s[0] == 'test_cli_robust') and not get_option('cli')
       continue
     endif
     if fs.is_file(s[0] + '.c')

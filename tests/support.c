@@ -258,19 +258,28 @@ int test_decode_all(const void *data, size_t size, const struct rpl_decoder_para
     if (st < 0)
         return st;
     rpl_in_buffer in = {data, size, 0};
-    const size_t fs = 3 * (size_t)nverts;
+    float *scratch = NULL; /* out NULL: each frame here, once the size is known */
+    size_t fs = 3 * (size_t)nverts;
     uint32_t f = 0;
     for (;;) {
-        st = rpl_decoder_decode_frame(d, out + fs * (f < max_frames ? f : 0), 3 * sizeof(float),
-                                      sizeof(float) * fs);
-        if (st == RPL_OK) {
-            if (f >= max_frames)
-                fail_msg("test_decode_all: more than %u frames", max_frames);
-            f++;
-            continue;
+        rpl_decoder_info info;
+        if (!out && !scratch && rpl_decoder_get_info(d, &info) == RPL_OK) {
+            fs = 3 * (size_t)info.vertices;
+            scratch = malloc(sizeof(float) * (fs ? fs : 1));
+            assert_non_null(scratch);
         }
-        if (st != RPL_NEED_INPUT)
-            break; /* RPL_END or an error */
+        if (out || scratch) {
+            float *dst = out ? out + fs * (f < max_frames ? f : 0) : scratch;
+            st = rpl_decoder_decode_frame(d, dst, 3 * sizeof(float), sizeof(float) * fs);
+            if (st == RPL_OK) {
+                if (out && f >= max_frames)
+                    fail_msg("test_decode_all: more than %u frames", max_frames);
+                f++;
+                continue;
+            }
+            if (st != RPL_NEED_INPUT)
+                break; /* RPL_END or an error */
+        }
         if (in.pos == in.size) {
             st = rpl_decoder_finish(d); /* TRUNCATED: it still wants input */
             break;
@@ -286,7 +295,9 @@ int test_decode_all(const void *data, size_t size, const struct rpl_decoder_para
         st = rpl_decoder_finish(d);
     if (st < 0 && msg)
         snprintf(msg, msg_size, "%s", rpl_decoder_error_message(d));
-    *nframes = f;
+    if (nframes)
+        *nframes = f;
+    free(scratch);
     rpl_decoder_destroy(&d);
     return st;
 }

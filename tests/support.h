@@ -56,11 +56,12 @@ void test_assert_same_files(const char *dir, const char *a, const char *b);
 double test_json_number(const char *json, const char *key);
 
 /** Decodes the whole stream data[0..size) with the streaming decoder (params p, NULL:
- * defaults), pushed in one piece: up to max_frames frames of nverts vertices into out, the
- * frame count in *nframes. Returns RPL_OK when every frame and the END chunk were read and
- * rpl_decoder_finish() agreed, else the decoder's error (its message in *msg, msg_size
- * bytes, when msg is not NULL). Fails the current cmocka test on more frames than
- * max_frames. */
+ * defaults), pushed in one piece: up to max_frames frames of nverts vertices into out (out
+ * NULL: every frame decoded and dropped, nverts and max_frames unused), the frame count in
+ * *nframes (may be NULL). Returns RPL_OK when every frame, the END chunk and nothing after it
+ * were read and rpl_decoder_finish() agreed, else the decoder's error (its message in msg,
+ * msg_size bytes, when msg is not NULL): the verdict ripple's commands must follow. Fails the
+ * current cmocka test on more frames than max_frames. */
 int test_decode_all(const void *data, size_t size, const struct rpl_decoder_params *p,
                     uint32_t nverts, float *out, uint32_t max_frames, uint32_t *nframes,
                     char *msg, size_t msg_size);
