@@ -39,7 +39,7 @@ static int have_edit; /* ripple edit is built (jansson, libpng) */
 static uint8_t *good;   /* grid.rpl: 4 random-access blocks of 3 frames */
 static size_t good_size;
 
-#define run(...) test_run_ripple(dir, &io, 1, __VA_ARGS__)
+#define run(...) test_run_ripple(dir, &io, 0, __VA_ARGS__)
 #define exists(name) test_exists(dir, name)
 
 static void put(const char *name, const void *data, size_t n)
