@@ -113,19 +113,6 @@ static uint32_t le32(const uint8_t *p)
     return (uint32_t)p[0] | (uint32_t)p[1] << 8 | (uint32_t)p[2] << 16 | (uint32_t)p[3] << 24;
 }
 
-/* Removes prefix.pc2 and prefix.obj (the outputs of a decode that succeeded). */
-static void remove_outputs(const char *prefix)
-{
-    static const char *const ext[] = {"pc2", "obj"};
-    for (int i = 0; i < 2; i++) {
-        char name[256];
-        snprintf(name, sizeof name, "%s%s", prefix, ext[i]);
-        char *p = test_join(dir, name);
-        unlink(p);
-        free(p);
-    }
-}
-
 /* Offset of the first chunk with tag t of the good stream. */
 static size_t find_chunk(const char *t)
 {
@@ -213,7 +200,8 @@ static void test_damaged_streams(void **state)
 }
 
 /* Every stream of the decode fuzz corpus: ripple decode and info succeed exactly when the
- * library finishes the stream cleanly, and leave no output otherwise. */
+ * library finishes the stream cleanly, and leave no output otherwise. One shell runs them all
+ * (a script of the corpus's files), printing "decode-exit info-exit left-output" per file. */
 static void test_decode_corpus(void **state)
 {
     (void)state;
@@ -225,10 +213,16 @@ static void test_decode_corpus(void **state)
         skip();
         return;
     }
-    struct dirent *e;
+    char *script = test_join(dir, "corpus.sh");
+    FILE *sh = fopen(script, "w");
+    assert_non_null(sh);
+    enum { MAX_FILES = 4096 };
+    static char names[MAX_FILES][256];
+    static int verdict[MAX_FILES];
     int files = 0, accepted = 0;
-    while ((e = readdir(d))) {
-        if (e->d_name[0] == '.')
+    struct dirent *e;
+    while ((e = readdir(d)) && files < MAX_FILES) {
+        if (e->d_name[0] == '.' || strchr(e->d_name, '\''))
             continue;
         char *p = test_join(path, e->d_name);
         size_t n = 0;
@@ -236,27 +230,42 @@ static void test_decode_corpus(void **state)
         free(p);
         if (!b)
             continue;
-        const int ok = test_decode_all(b, n, NULL, 0, NULL, 0, NULL, NULL, 0) >= 0;
-        put("c.rpl", b, n);
+        verdict[files] = test_decode_all(b, n, NULL, 0, NULL, 0, NULL, NULL, 0) >= 0;
         free(b);
-        int rc = run("decode c.rpl -o out.pc2 -f -q");
-        if (rc != (ok ? 0 : 1))
-            fail_msg("%s: the library says %s, ripple decode exits %d: %s", e->d_name,
-                     ok ? "fine" : "bad", rc, io.err);
-        if (!ok)
-            assert_no_output(NULL, "out.");
-        remove_outputs("out.");
-        rc = run("info c.rpl");
-        if (rc != (ok ? 0 : 1))
-            fail_msg("%s: the library says %s, ripple info exits %d: %s", e->d_name,
-                     ok ? "fine" : "bad", rc, io.err);
-        files++;
-        accepted += ok;
+        snprintf(names[files], sizeof names[files], "%s", e->d_name);
+        fprintf(sh, "'%s' decode '%s/%s' -o out.pc2 -q 2>/dev/null; a=$?; "
+                    "'%s' info '%s/%s' >/dev/null 2>&1; b=$?; "
+                    "l=0; for f in out.pc2 out.obj .out.*; do test -e \"$f\" && l=1; done; "
+                    "rm -f out.pc2 out.obj; echo $a $b $l\n",
+                getenv("RPL_RIPPLE"), path, e->d_name, getenv("RPL_RIPPLE"), path, e->d_name);
+        accepted += verdict[files++];
     }
     closedir(d);
+    fclose(sh);
+    assert_true(files > 0);
+    char cmd[4200];
+    snprintf(cmd, sizeof cmd, "cd '%s' && sh corpus.sh >corpus.txt", dir);
+    assert_int_equal(system(cmd), 0);
+    char *out = test_join(dir, "corpus.txt");
+    size_t len = 0;
+    char *text = test_read_file(out, &len);
+    free(out);
+    assert_non_null(text);
+    const char *line = text;
+    for (int i = 0; i < files; i++) {
+        int a = -1, b = -1, left = -1, used = 0;
+        if (sscanf(line, "%d %d %d\n%n", &a, &b, &left, &used) != 3)
+            fail_msg("corpus.sh printed too little: %s", text);
+        line += used;
+        const int want = verdict[i] ? 0 : 1;
+        if (a != want || b != want || left != verdict[i])
+            fail_msg("%s: the library says %s; ripple decode exits %d, info %d, output %s",
+                     names[i], verdict[i] ? "fine" : "bad", a, b, left ? "left" : "none");
+    }
     print_message("# decode corpus: %d streams, %d accepted by the library and the CLI\n",
                   files, accepted);
-    assert_true(files > 0);
+    free(text);
+    free(script);
 }
 
 static const char *repro(const char *name, char *buf, size_t size)
