@@ -117,11 +117,7 @@ int stream_info_gather(const char *path, const cli_common *c, stream_info *s, rp
     cli_decoder_params(c, &dp);
     /* the chunks, for the counts and the rate split ... */
     rpl_container_limits lim;
-    rpl_container_limits_default(&lim);
-    lim.counts.max_vertices = dp.max_vertices;
-    lim.counts.max_triangles = dp.max_triangles;
-    lim.counts.max_frames = dp.max_frames;
-    lim.max_chunk_size = dp.max_chunk_size;
+    cli_stream_limits(&dp, &lim);
     const cli_walk_cb wcb = {on_header, on_chunk, s};
     int st = cli_stream_walk(path, &lim, &wcb, &s->bytes, d);
     if (st < 0)

@@ -223,18 +223,23 @@ int cli_stream_decode(const char *path, const rpl_decoder_params *dp, uint32_t f
     rpl_decoder_destroy(&r.dec);
     if (partial) {
         rpl_container_limits lim;
-        rpl_container_limits_default(&lim);
-        rpl_decoder_params p;
-        rpl_decoder_default_params(&p);
-        if (!dp)
-            dp = &p;
-        lim.counts.max_vertices = dp->max_vertices;
-        lim.counts.max_triangles = dp->max_triangles;
-        lim.counts.max_frames = dp->max_frames;
-        lim.max_chunk_size = dp->max_chunk_size;
+        cli_stream_limits(dp, &lim);
         st = cli_stream_walk(path, &lim, NULL, NULL, d);
     }
     return st;
+}
+
+void cli_stream_limits(const rpl_decoder_params *dp, rpl_container_limits *lim)
+{
+    rpl_decoder_params p;
+    rpl_decoder_default_params(&p);
+    if (!dp)
+        dp = &p;
+    rpl_container_limits_default(lim);
+    lim->counts.max_vertices = dp->max_vertices;
+    lim->counts.max_triangles = dp->max_triangles;
+    lim->counts.max_frames = dp->max_frames;
+    lim->max_chunk_size = dp->max_chunk_size;
 }
 
 int cli_stream_walk(const char *path, const rpl_container_limits *lim, const cli_walk_cb *cb,

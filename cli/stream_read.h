@@ -54,6 +54,10 @@ typedef struct cli_walk_cb {
     void *user;
 } cli_walk_cb;
 
+/** The container limits of a decoder with params dp (NULL: defaults): its counts and its
+ * largest chunk, for a walk that accepts what the decoder would. */
+void cli_stream_limits(const rpl_decoder_params *dp, rpl_container_limits *lim);
+
 /** Walks every chunk of the stream in the file at path with the container reader (limits
  * lim; NULL: defaults): the header's and each chunk's checksum, the framing, END as the last
  * bytes. *bytes (may be NULL) receives the stream's size.

@@ -404,23 +404,29 @@ static void test_readers_bounded(void **state)
 #else
     const char *cap = "ulimit -v 262144 && ";
 #endif
-    for (size_t i = 0; i < sizeof pc2 / sizeof *pc2; i++) {
-        int rc = run("info %s --mesh grid.obj", pc2[i].name);
+    static const struct {
+        const char *args, *needle;
+    } files[] = {
+        {"h12.pc2 --mesh grid.obj", "header"},
+        {"hmax.pc2 --mesh grid.obj", "max_vertices"},
+        {"hneg.pc2 --mesh grid.obj", "positive"},
+        {"hlim.pc2 --mesh grid.obj", "the file ends here"},
+        {"hlim.mdd --mesh grid.obj", "time table"},
+        {"huge_index.obj", "huge_index.obj:4"},
+        {"forward.obj", "out of range"},
+    };
+    for (size_t i = 0; i < sizeof files / sizeof *files; i++) {
+        int rc = run("info %s", files[i].args);
         char cmd[256];
-        snprintf(cmd, sizeof cmd, "cd '%s' && %s'%s' info %s --mesh grid.obj >/dev/null 2>&1", dir,
-                 cap, getenv("RPL_RIPPLE"), pc2[i].name);
+        snprintf(cmd, sizeof cmd, "cd '%s' && %s'%s' info %s >/dev/null 2>&1", dir, cap,
+                 getenv("RPL_RIPPLE"), files[i].args);
         int status = system(cmd);
-        if (rc != 1 || !strstr(io.err, pc2[i].needle) || !WIFEXITED(status) ||
+        if (rc != 1 || !strstr(io.err, files[i].needle) || !WIFEXITED(status) ||
             WEXITSTATUS(status) != 1)
-            fail_msg("%s: exit %d (%d capped): %s", pc2[i].name, rc, WEXITSTATUS(status), io.err);
-        assert_int_equal(run("encode %s --mesh grid.obj -o never.rpl", pc2[i].name), 1);
+            fail_msg("info %s: exit %d (%d capped): %s", files[i].args, rc,
+                     WEXITSTATUS(status), io.err);
+        assert_int_equal(run("encode %s -o never.rpl", files[i].args), 1);
     }
-    assert_int_equal(run("info hlim.mdd --mesh grid.obj"), 1);
-    assert_non_null(strstr(io.err, "hlim.mdd"));
-    assert_int_equal(run("info huge_index.obj"), 1);
-    assert_non_null(strstr(io.err, "huge_index.obj:4"));
-    assert_int_equal(run("info forward.obj"), 1);
-    assert_non_null(strstr(io.err, "out of range"));
     assert_false(exists("never.rpl"));
 }
 
