@@ -76,7 +76,8 @@ void cli_print_memory_default(FILE *f)
     rpl_decoder_default_params(&p);
     char b[32];
     cli_format_bytes(b, sizeof b, p.max_memory);
-    fprintf(f, "  (--max-memory default: %s)\n", p.max_memory ? b : "none");
+    fprintf(f, "(the library's memory cap, the default of --max-memory: %s)\n",
+            p.max_memory ? b : "none");
 }
 
 void cli_decoder_params(const cli_common *c, rpl_decoder_params *dp)

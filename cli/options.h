@@ -55,7 +55,7 @@ enum {
     "                      bytes (a K, M, G or T suffix: powers of 1024), checked before\n"    \
     "                      anything is allocated for it; default: the library's cap\n"
 
-/** Prints the library's default memory cap as a help line ("  (--max-memory default: ...)"). */
+/** Prints the library's default memory cap (rpl_decoder_default_params()) as a help line. */
 void cli_print_memory_default(FILE *f);
 
 /** The decoder parameters of c: the library's defaults with c's count limits and memory cap. */

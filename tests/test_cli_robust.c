@@ -33,6 +33,19 @@
 #include "support.h"
 #include "synth.h"
 
+/* Built with AddressSanitizer (gcc says __SANITIZE_ADDRESS__, clang __has_feature): the
+ * ripple binary is too, and cannot run under an address-space cap. */
+#if defined(__SANITIZE_ADDRESS__)
+#define RPL_TEST_ASAN 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define RPL_TEST_ASAN 1
+#endif
+#endif
+#ifndef RPL_TEST_ASAN
+#define RPL_TEST_ASAN 0
+#endif
+
 static char *dir;
 static test_output io;
 static int have_edit; /* ripple edit is built (jansson, libpng) */
@@ -339,7 +352,7 @@ static void test_max_memory(void **state)
     assert_false(exists("m.pc2"));
     assert_int_equal(run("decode --help"), 0);
     assert_non_null(strstr(io.out, "--max-memory SIZE"));
-    assert_non_null(strstr(io.out, "--max-memory default:"));
+    assert_non_null(strstr(io.out, "the default of --max-memory:"));
     /* a cap below what this stream's decoder needs: refused, nothing written */
     assert_int_equal(run("decode grid.rpl -o m.pc2 --max-memory 64K"), 1);
     assert_non_null(strstr(io.err, "grid.rpl"));
@@ -399,7 +412,7 @@ static void test_readers_bounded(void **state)
     p = test_join(dir, "forward.obj");
     test_write_text(p, "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 16777216\n");
     free(p);
-#if defined(__SANITIZE_ADDRESS__)
+#if RPL_TEST_ASAN
     const char *cap = ""; /* the sanitizer's shadow memory needs a huge address space */
 #else
     const char *cap = "ulimit -v 262144 && ";
