@@ -110,6 +110,21 @@ static int start(decode_run *r, const cli_decode_cb *cb, rpl_diag *d)
     const rpl_decoder_info *in = &r->info;
     if (in->frames == 0 || in->vertices == 0)
         return format_fail(d, r->path, "the stream announces no frames or no vertices");
+    /* every frame is a chunk of at least 12 bytes: a file too small for the frames it
+     * announces is refused before the callbacks size anything by that count (an OBJ
+     * sequence's frame files, edit's frames) */
+    struct stat fs;
+    if (fstat(r->fd, &fs) == 0 && S_ISREG(fs.st_mode) &&
+        (uint64_t)in->frames * RPL_CHUNK_OVERHEAD > (uint64_t)fs.st_size) {
+        rpl_diag_clear(d);
+        d->code = RPL_ERR_TRUNCATED;
+        d->byte = (int64_t)fs.st_size;
+        snprintf(d->message, sizeof d->message, "%s: byte %lld: the stream announces %u frames, "
+                 "but its %lld bytes hold at most %lld (a frame is a chunk of 12 bytes or more)",
+                 r->path, (long long)fs.st_size, in->frames, (long long)fs.st_size,
+                 (long long)fs.st_size / RPL_CHUNK_OVERHEAD);
+        return RPL_ERR_TRUNCATED;
+    }
     if (r->first >= in->frames) {
         rpl_diag_clear(d);
         d->code = RPL_ERR_RANGE;

@@ -212,6 +212,46 @@ static void test_damaged_streams(void **state)
     free(s);
 }
 
+/* A valid-looking stream announcing 2^20 frames in a few KB (header, index and last block
+ * agreeing, checksums fixed): refused once its sizes are known, before an OBJ-sequence output
+ * names (and checks) a file per announced frame or edit sizes its frames by the count. */
+static void test_frame_count_bound(void **state)
+{
+    (void)state;
+    uint8_t *s = malloc(good_size);
+    assert_non_null(s);
+    memcpy(s, good, good_size);
+    const uint32_t frames = 1u << 20, extra = frames - 12;
+    const size_t hs = (size_t)s[10] | (size_t)s[11] << 8;
+    memcpy(s + 28, &frames, 4); /* little-endian host assumed, as the writers' tests do */
+    const uint32_t hcrc = rpl_crc32c(0, s, hs - 4);
+    memcpy(s + hs - 4, &hcrc, 4);
+    const size_t indx = find_chunk("INDX");
+    const uint32_t nblocks = le32(s + indx + 8);
+    uint8_t *last = s + indx + 12 + 16 * (size_t)(nblocks - 1) + 4;
+    const uint32_t lf = le32(last) + extra;
+    memcpy(last, &lf, 4);
+    fix_crc(s, indx);
+    size_t pos = hs, blck = 0;
+    while (pos + 12 <= good_size) { /* the last BLCK */
+        if (!memcmp(s + pos, "BLCK", 4))
+            blck = pos;
+        pos += 12 + le32(s + pos + 4);
+    }
+    const uint32_t bf = le32(s + blck + 16) + extra;
+    memcpy(s + blck + 16, &bf, 4);
+    fix_crc(s, blck);
+    put("many.rpl", s, good_size);
+    free(s);
+    assert_int_equal(run("decode many.rpl -o 'mf_%%07d.obj'"), 1);
+    assert_non_null(strstr(io.err, "announces 1048576 frames"));
+    assert_no_output(NULL, "mf_");
+    if (have_edit) {
+        assert_int_equal(run("edit many.rpl -o mf.pc2 --script id.json"), 1);
+        assert_non_null(strstr(io.err, "announces 1048576 frames"));
+    }
+}
+
 /* Every stream of the decode fuzz corpus: ripple decode and info succeed exactly when the
  * library finishes the stream cleanly, and leave no output otherwise. One shell runs them all
  * (a script of the corpus's files), printing "decode-exit info-exit left-output" per file. */
@@ -714,6 +754,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_damaged_streams),
+        cmocka_unit_test(test_frame_count_bound),
         cmocka_unit_test(test_decode_corpus),
         cmocka_unit_test(test_shared_repro),
         cmocka_unit_test(test_max_memory),
