@@ -4,6 +4,8 @@ shared_data = meson.project_source_root() / '..' / 'shared' / 'data'
 test_env = ['CMOCKA_MESSAGE_OUTPUT=TAP', 'RPL_SHARED_DATA=' + shared_data,
             'RPL_TEST_TMP=' + meson.current_build_dir() / 'tmp',
             'RPL_GOLDEN_DIR=' + meson.current_source_dir() / 'golden',
+            'RPL_SHARED_REPRO=' + meson.project_source_root() / '..' / 'shared' / 'repro',
+            'RPL_FUZZ_CORPUS=' + meson.project_source_root() / 'fuzz' / 'corpus',
             'LSAN_OPTIONS=suppressions=' + meson.current_source_dir() / 'lsan.supp']
 
 synth_lib = static_library('synth', 'synth.c', 'support.c', dependencies: ripple_static_dep)
@@ -48,16 +50,21 @@ if tests_on
     ['test_io', 120],
     ['test_metrics', 60],
     ['test_cli', 120],
+    ['test_cli_robust', 300],
     ['test_codec', 900],
     ['test_decoder_alloc', 300],
     ['test_ratecontrol', 120],
+    ['test_encode_range', 60],
     ['test_shared_data', 600],
     ['test_edit', 120],
   ]
   if have_edit_script # the public editing API with its scripts
     suites += [['test_edit_api', 60]]
   endif
+  # the programs the suites run: ripple, and ripple-edit that `ripple edit` runs
+  cli_exes = []
   if get_option('cli')
+    cli_exes = [ripple_exe] + (have_edit_script ? [ripple_edit_exe] : [])
     test_env += 'RPL_RIPPLE=' + ripple_exe.full_path()
     test_env += 'RPL_HAVE_PLOT=' + (have_plot ? '1' : '0')
   endif
@@ -65,7 +72,7 @@ if tests_on
   tap_skip = find_program('bash')
   tap_skip_sh = files('tap_skip.sh')
   foreach s : suites
-    if s[0] == 'test_cli' and not get_option('cli')
+    if (s[0] == 'test_cli' or s[0] == 'test_cli_robust') and not get_option('cli')
       continue
     endif
     if fs.is_file(s[0] + '.c')
@@ -73,7 +80,7 @@ if tests_on
                        (s[0].startswith('test_edit') ? edit_script_deps : []))
       test(s[0], tap_skip, args: [tap_skip_sh, exe.full_path()], protocol: 'tap',
            env: test_env, timeout: s[1], workdir: meson.current_build_dir(), suite: 'unit',
-           depends: [exe] + (get_option('cli') ? [ripple_exe] : []))
+           depends: [exe] + cli_exes)
     endif
   endforeach
 endif

@@ -116,6 +116,13 @@ typedef struct rpl_decoder_info {
     uint32_t keyframe_interval; /**< the encoder's block length; 0: one block */
 } rpl_decoder_info;
 
+/** The fewest bytes a frame takes in a stream: each frame is a chunk of its own, and a
+ * chunk's framing alone (tag, length, checksum) is 12 bytes (docs/bitstream.md). A stream of
+ * n bytes therefore holds at most n / RPL_FRAME_MIN_BYTES frames: a reader that knows the
+ * stream's size can refuse a frame count no such stream holds (rpl_decoder_info.frames)
+ * before it sizes anything by that count. */
+#define RPL_FRAME_MIN_BYTES 12
+
 typedef struct rpl_decoder rpl_decoder;
 
 /** Creates a decoder (params NULL: defaults) in *out (NULL on failure).

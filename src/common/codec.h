@@ -99,6 +99,10 @@ typedef struct rpl_block_entry {
  * block's hierarchy (RPL_BLCK_SEAMLESS, common/transition.h). */
 #define RPL_BLCK_HEAD_SIZE_V1 12
 #define RPL_BLCK_HEAD_SIZE 16
+/** Every step of a BLCK (coarse_step and step[k]) is positive, finite and below this: the
+ * decoder refuses a larger one (decode/decoder.c), and the encoder's steps stay below it
+ * (encode/steps.h: at most the largest power of two below it, 2^99). */
+#define RPL_STEP_LIMIT 1e30
 enum {
     RPL_BLCK_STREAM = 0,   /**< random access: I-frame, the HIER chunk's hierarchy */
     RPL_BLCK_OWN = 1,      /**< random access: I-frame, its own hierarchy */

@@ -20,6 +20,8 @@
 #include "common/transition.h"
 #include "decode/decoder_internal.h"
 
+_Static_assert(RPL_FRAME_MIN_BYTES == RPL_CHUNK_OVERHEAD, "a frame is one chunk (FRAM)");
+
 /* What the decoder waits for next. */
 enum { ST_HEADER, ST_MESH, ST_HIER, ST_INDX, ST_BLCK, ST_FRAMES, ST_ENDED };
 
@@ -452,10 +454,10 @@ static int on_blck(rpl_decoder *d, const rpl_container_chunk *c)
     d->qi.tangent_ratio = d->cb.tangent_ratio;
     const rpl_pyramid shape = {.nlevels = d->h.nlevels}; /* all the check reads */
     if (rpl_quantizer_check(&shape, &d->q) < 0 || rpl_quantizer_check(&shape, &d->qi) < 0 ||
-        !(d->q.coarse_step < 1e30))
+        !(d->q.coarse_step < RPL_STEP_LIMIT))
         return fail(d, RPL_ERR_FORMAT, at, "BLCK: a step is not positive and finite");
     for (uint32_t k = 0; k < d->n; k++)
-        if (!(d->steps[k] < 1e30))
+        if (!(d->steps[k] < RPL_STEP_LIMIT))
             return fail(d, RPL_ERR_FORMAT, at, "BLCK: step %u too large", k);
     int st = RPL_OK;
     const uint8_t *tail = c->payload + fixed;

@@ -14,6 +14,7 @@ typedef struct rpl_tmpfile {
     char *final; /**< the target path */
     char *tmp;   /**< the temporary file, NULL when there is none */
     FILE *f;     /**< open for writing between rpl_tmp_open() and rpl_tmp_close() */
+    void *reg;   /**< tmp's entry among the files removed on a fatal signal, or NULL */
 } rpl_tmpfile;
 
 /** RPL_ERR_EXISTS (naming the file) when final exists and !force; RPL_ERR_IO when its
@@ -32,6 +33,23 @@ int rpl_tmp_commit(rpl_tmpfile *t, int force, rpl_diag *diag);
 
 /** Closes and removes the temporary file if any and frees t's strings; zeroes t. */
 void rpl_tmp_discard(rpl_tmpfile *t);
+
+/* Fatal signals. A temporary file that a signal leaves behind is never renamed into place,
+ * but it litters the target's directory; so every temporary file, from rpl_tmp_open() until
+ * it is committed or discarded, is listed, and rpl_output_cleanup_on_signals() (public,
+ * ripple/io.h; defined in atomic.c beside the list) installs a handler that removes the
+ * listed files and then dies of the signal as it would have. Other files can be listed too:
+ * the frames of an OBJ sequence while its commit moves them into place one by one, so that
+ * a signal in between leaves no half sequence. The list is kept whether or not the handler
+ * is installed. */
+
+/** Lists path among the files removed on a fatal signal; returns the entry for
+ * rpl_tmp_forget(), or NULL when out of memory (the file is then just not listed).
+ * Thread-safe and lock-free; entries are reused, never freed. */
+void *rpl_tmp_remember(const char *path);
+
+/** Takes an entry off the list (NULL is ignored). */
+void rpl_tmp_forget(void *entry);
 
 /** Flushes the directory holding path to disk so that renames into it survive a crash
  * (best effort, errors ignored). */
