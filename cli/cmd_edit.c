@@ -61,18 +61,18 @@ enum {
 };
 
 /* What the .rpl callbacks fill: the whole animation, and its block hierarchies. */
-typedef struct rpl_load {
+typedef struct stream_load {
     rpl_anim *a;
     rpl_edit_blocks *hl;
     const rpl_decoder_params *dp; /* max_memory bounds the decoder and the frames */
     const char *path;
-} rpl_load;
+} stream_load;
 
 static int load_info(void *user, const rpl_decoder_info *info, uint32_t first, uint32_t count,
                      rpl_diag *d)
 {
     (void)first;
-    rpl_load *l = user;
+    stream_load *l = user;
     rpl_anim *a = l->a;
     /* every frame is held: the stream's counts size that, and a few KB of stream may
      * announce any, so the decoder's cap bounds the decoder and the frames together */
@@ -106,7 +106,7 @@ static int load_info(void *user, const rpl_decoder_info *info, uint32_t first, u
 static int load_frame(void *user, const rpl_decoder *dec, uint32_t index, const float *xyz,
                       rpl_diag *d)
 {
-    rpl_load *l = user;
+    stream_load *l = user;
     const size_t fs = 3 * (size_t)l->a->mesh.nverts;
     memcpy(l->a->frames + fs * index, xyz, sizeof(float) * fs);
     l->a->nframes = index + 1;
@@ -131,7 +131,7 @@ static int load_rpl(rpl_anim *a, rpl_edit_blocks *hl, const char *path, const cl
     memset(a, 0, sizeof *a);
     rpl_decoder_params dp;
     cli_decoder_params(c, &dp);
-    rpl_load l = {a, hl, &dp, path};
+    stream_load l = {a, hl, &dp, path};
     const cli_decode_cb cb = {load_info, load_frame, &l};
     int st = cli_stream_decode(path, &dp, 0, UINT32_MAX, NULL, &cb, d);
     if (st < 0)
