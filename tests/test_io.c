@@ -900,6 +900,115 @@ static void test_format_names(void **state)
     free(dir);
 }
 
+/* What rpl_reader_files() and rpl_writer_targets() list, joined by ' ' (the names' last path
+ * component), stopping with -7 at the stop-th name when stop > 0. */
+typedef struct name_list {
+    char text[4096];
+    int calls, stop;
+} name_list;
+
+static int add_name(void *user, const char *file)
+{
+    name_list *l = user;
+    const char *slash = strrchr(file, '/');
+    size_t k = strlen(l->text);
+    snprintf(l->text + k, sizeof l->text - k, "%s%s", k ? " " : "", slash ? slash + 1 : file);
+    return ++l->calls == l->stop ? -7 : RPL_OK;
+}
+
+/* The public helpers a program uses to keep its outputs off its inputs: the format a path
+ * names, the files a reader reads and a writer would create (in order, nothing created), and
+ * the rest of an open reader's animation. */
+static void test_reader_writer_files(void **state)
+{
+    (void)state;
+    char *dir = test_scratch_dir("io_files");
+    rpl_diag d;
+    rpl_format f = RPL_FORMAT_AUTO;
+    char *pat = path_in(dir, "f_%03d.obj"), *pc2 = path_in(dir, "c.pc2"),
+         *obj = path_in(dir, "c.obj"), *txt = path_in(dir, "c.txt");
+    assert_int_equal(rpl_format_resolve(dir, 0, &f, &d), RPL_OK);
+    assert_int_equal(f, RPL_FORMAT_OBJ);
+    assert_int_equal(rpl_format_resolve(pat, 1, &f, &d), RPL_OK);
+    assert_int_equal(f, RPL_FORMAT_OBJ);
+    assert_int_equal(rpl_format_resolve(pc2, 1, &f, &d), RPL_OK);
+    assert_int_equal(f, RPL_FORMAT_PC2);
+    assert_int_equal(rpl_format_resolve(pc2, 0, &f, &d), RPL_ERR_IO); /* not there yet */
+    assert_non_null(strstr(d.message, "c.pc2"));
+    assert_int_equal(rpl_format_resolve(txt, 1, &f, &d), RPL_ERR_INVALID_ARG);
+    assert_non_null(strstr(d.message, "c.txt"));
+    assert_int_equal(rpl_format_resolve(NULL, 1, &f, &d), RPL_ERR_INVALID_ARG);
+    assert_int_equal(rpl_format_resolve(pc2, 1, NULL, &d), RPL_ERR_INVALID_ARG);
+
+    /* a writer's files, before any exists */
+    rpl_write_opts wo;
+    memset(&wo, 0, sizeof wo);
+    wo.nframes = 3;
+    name_list l = {"", 0, 0};
+    assert_int_equal(rpl_writer_targets(pat, &wo, add_name, &l, &d), RPL_OK);
+    assert_string_equal(l.text, "f_000.obj f_001.obj f_002.obj");
+    l = (name_list){"", 0, 0};
+    assert_int_equal(rpl_writer_targets(dir, &wo, add_name, &l, &d), RPL_OK);
+    assert_string_equal(l.text, "frame_0000.obj frame_0001.obj frame_0002.obj");
+    wo.mesh_path = obj;
+    l = (name_list){"", 0, 0};
+    assert_int_equal(rpl_writer_targets(pc2, &wo, add_name, &l, &d), RPL_OK);
+    assert_string_equal(l.text, "c.pc2 c.obj");
+    l = (name_list){"", 0, 2}; /* the callback's error stops the walk */
+    assert_int_equal(rpl_writer_targets(pat, &wo, add_name, &l, &d), -7);
+    assert_int_equal(l.calls, 2);
+    assert_int_equal(rpl_writer_targets(obj, &wo, add_name, &l, &d), RPL_ERR_INVALID_ARG);
+    assert_non_null(strstr(d.message, "pattern"));
+    wo.format = (rpl_format)9;
+    assert_int_equal(rpl_writer_targets(pc2, &wo, add_name, &l, &d), RPL_ERR_INVALID_ARG);
+    wo.format = RPL_FORMAT_AUTO;
+    assert_int_equal(rpl_writer_targets(NULL, &wo, add_name, &l, &d), RPL_ERR_INVALID_ARG);
+    assert_int_equal(rpl_writer_targets(pc2, NULL, add_name, &l, &d), RPL_ERR_INVALID_ARG);
+    assert_int_equal(rpl_writer_targets(pc2, &wo, NULL, &l, &d), RPL_ERR_INVALID_ARG);
+    char names[4096];
+    list_dir(dir, names, sizeof names);
+    assert_string_equal(names, ""); /* nothing created */
+
+    /* a reader's files, and the rest of its frames */
+    rpl_anim a, b;
+    assert_int_equal(synth_sphere(&a, 5, 7, 3), RPL_OK);
+    assert_int_equal(rpl_anim_save(&a, pat, NULL, &d), RPL_OK);
+    assert_int_equal(rpl_anim_save(&a, pc2, &wo, &d), RPL_OK);
+    rpl_reader *r = NULL;
+    assert_int_equal(rpl_reader_open(&r, pat, NULL, &d), RPL_OK);
+    l = (name_list){"", 0, 0};
+    assert_int_equal(rpl_reader_files(r, add_name, &l), RPL_OK);
+    assert_string_equal(l.text, "f_000.obj f_001.obj f_002.obj");
+    assert_int_equal(rpl_reader_files(r, NULL, &l), RPL_ERR_INVALID_ARG);
+    assert_int_equal(rpl_reader_files(NULL, add_name, &l), RPL_ERR_INVALID_ARG);
+    rpl_reader_close(&r);
+    assert_int_equal(rpl_reader_open(&r, pc2, NULL, &d), RPL_OK);
+    l = (name_list){"", 0, 0};
+    assert_int_equal(rpl_reader_files(r, add_name, &l), RPL_OK);
+    assert_string_equal(l.text, "c.pc2 c.obj");
+    float *first = malloc(sizeof(float) * 3 * a.mesh.nverts);
+    assert_non_null(first);
+    assert_int_equal(rpl_reader_read_frame(r, first, &d), RPL_OK);
+    assert_int_equal(rpl_anim_read(&b, r, &d), RPL_OK); /* the frames not read yet */
+    assert_int_equal(b.nframes, 2);
+    assert_int_equal(b.mesh.nverts, a.mesh.nverts);
+    assert_memory_equal(b.frames, a.frames + 3 * (size_t)a.mesh.nverts,
+                        sizeof(float) * 6 * a.mesh.nverts);
+    assert_memory_equal(first, a.frames, sizeof(float) * 3 * a.mesh.nverts);
+    assert_int_equal(rpl_anim_read(NULL, r, &d), RPL_ERR_INVALID_ARG);
+    assert_int_equal(rpl_anim_read(&b, NULL, &d), RPL_ERR_INVALID_ARG);
+    rpl_anim_free(&b);
+    rpl_reader_close(&r);
+    free(first);
+    rpl_anim_free(&a);
+    free(pat);
+    free(pc2);
+    free(obj);
+    free(txt);
+    test_remove_tree(dir);
+    free(dir);
+}
+
 /* ---- bad input: each case checks the code and the place in the message ------------------ */
 
 static void bad_obj(const char *text, int code, const char *n1, const char *n2, const char *n3)
@@ -1386,6 +1495,7 @@ int main(void)
         cmocka_unit_test(test_roundtrip_obj_single),
         cmocka_unit_test(test_roundtrip_obj_pattern),
         cmocka_unit_test(test_roundtrip_obj_dir),
+        cmocka_unit_test(test_reader_writer_files),
         cmocka_unit_test(test_roundtrip_pc2),
         cmocka_unit_test(test_roundtrip_mdd),
         cmocka_unit_test(test_pc2_start_time),
