@@ -420,6 +420,63 @@ static void test_sweep_schedule_exact(void **state)
     }
 }
 
+/* A sweep plan over rows that are empty for some odd vertices (a vertex with no neighbour on
+ * its level: no row, it never moves), before and between the others: the counting pass and
+ * the fill pass must agree on the scheduled vertices (an empty row before the others made
+ * the fixed parts' count short: a heap overflow reachable from a corrupted HIER chunk, issue
+ * 15). The plan gives the sequential sweep's bits, with and without fixed vertices. */
+static void test_sweep_plan_empty_rows(void **state)
+{
+    (void)state;
+    /* 9 vertices; evens 0, 3, 6; odd 1, 2, 4, 5, 7, 8; rows of 1, 5 and 8 empty */
+    const uint32_t odd[] = {1, 2, 4, 5, 7, 8}, nodd = 6, nv = 9;
+    uint32_t start[10] = {0, 0, 0, 3, 3, 7, 7, 7, 10, 10};
+    const uint32_t nbr[] = {0, 3, 4, 2, 3, 5, 6, 0, 5, 6};
+    const double w[] = {0.25, 0.5, 0.25, 0.125, 0.375, 0.25, 0.25, 0.5, 0.25, 0.25};
+    rpl_relax_rows rows = {start, (uint32_t *)nbr, (double *)w};
+    uint8_t fixed[9] = {1, 0, 0, 1, 0, 0, 1, 0, 0};
+    for (int with_fixed = 0; with_fixed < 2; with_fixed++)
+        for (int step = 0; step < 2; step++) {
+            const double gs = step ? 1.3 : 1.0;
+            rpl_sweep_plan s;
+            assert_int_equal(rpl_sweep_plan_build(&s, &rows, nv, odd, nodd,
+                                                  with_fixed ? fixed : NULL), RPL_OK);
+            /* the three non-empty rows are scheduled, each once */
+            uint32_t seen = 0;
+            for (uint32_t i = 0; i < 4 * s.ngroups; i++)
+                if (s.vert[i] != RPL_SWEEP_NONE)
+                    seen |= 1u << s.vert[i];
+            assert_int_equal(seen, (1u << 2) | (1u << 4) | (1u << 7));
+            if (with_fixed) {
+                assert_int_equal(s.nbase, 3);
+                assert_int_equal(s.bstart[3], 6); /* the fixed entries: 0, 3 | 3, 6 | 0, 6 */
+            }
+            double x[27], y[27], base[27];
+            for (int i = 0; i < 27; i++)
+                x[i] = y[i] = base[i] = 0.1 * i - 0.7 * (i % 4);
+            if (with_fixed)
+                rpl_sweep_base(&s, x, base);
+            for (int it = 0; it < 3; it++) {
+                rpl_sweep_run(&s, gs, x, with_fixed ? base : NULL);
+                for (uint32_t i = 0; i < nodd; i++) {
+                    uint32_t v = odd[i];
+                    if (start[v] == start[v + 1])
+                        continue; /* never moves */
+                    double r[3] = {0, 0, 0};
+                    for (int pass = with_fixed ? 0 : 1; pass < 2; pass++)
+                        for (uint32_t j = start[v]; j < start[v + 1]; j++)
+                            if (!with_fixed || fixed[nbr[j]] == !pass)
+                                for (int c = 0; c < 3; c++)
+                                    r[c] += w[j] * y[3 * nbr[j] + c];
+                    for (int c = 0; c < 3; c++)
+                        y[3 * v + c] = gs == 1.0 ? r[c] : (1.0 - gs) * y[3 * v + c] + gs * r[c];
+                }
+            }
+            assert_memory_equal(x, y, sizeof x);
+            rpl_sweep_plan_free(&s);
+        }
+}
+
 /* The start modes: the default is the cluster start (an empty plan, and the same σ as before
  * the parameter existed: reference_sigma with no start rows); unknown modes are refused;
  * each mode is deterministic, leaves evens in place, has start rows summing to 1 over
@@ -734,6 +791,7 @@ int main(void)
         cmocka_unit_test(test_planar_details),
         cmocka_unit_test(test_subdivide_keeps_evens),
         cmocka_unit_test(test_sweep_schedule_exact),
+        cmocka_unit_test(test_sweep_plan_empty_rows),
         cmocka_unit_test(test_wavelet_only_same_bits),
         cmocka_unit_test(test_start_modes),
         cmocka_unit_test(test_canonical_frames),

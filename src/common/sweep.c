@@ -25,9 +25,10 @@ void rpl_sweep_plan_free(rpl_sweep_plan *s)
     memset(s, 0, sizeof *s);
 }
 
-/* A scheduled vertex: its wave, row length and position in the sweep order. */
+/* A scheduled vertex: its wave, the lengths of its row's swept and fixed parts, and its
+ * position in the sweep order. */
 typedef struct sched {
-    uint32_t wave, len, i;
+    uint32_t wave, len, blen, i;
 } sched;
 
 static int cmp_sched(const void *a, const void *b)
@@ -43,10 +44,27 @@ static int cmp_sched(const void *a, const void *b)
 /* Entry j of row v enters the sweep groups (not the even part). */
 #define SWEPT(j) (!fixed || !fixed[rows->nbr[j]])
 
+/* The group starting at q[g0] (sorted): up to LANES consecutive vertices of one wave. Returns
+ * its end g1 and, in *len, its entry rows (its longest swept row). Both passes over the
+ * groups (the count and the fill) call this, so they cannot disagree. */
+static uint32_t group_end(const sched *q, uint32_t nq, uint32_t g0, uint32_t *len)
+{
+    uint32_t g1 = g0 + 1, n = q[g0].len;
+    while (g1 < nq && g1 - g0 < LANES && q[g1].wave == q[g0].wave) {
+        if (q[g1].len > n)
+            n = q[g1].len;
+        g1++;
+    }
+    *len = n;
+    return g1;
+}
+
 int rpl_sweep_plan_build(rpl_sweep_plan *s, const rpl_relax_rows *rows, uint32_t nverts,
                          const uint32_t *odd, uint32_t nodd, const uint8_t *fixed)
 {
     memset(s, 0, sizeof *s);
+    if (nverts > UINT32_MAX / 3) /* entries hold 3 * the neighbour's index */
+        return RPL_ERR_NOMEM;
     uint32_t *pos = malloc(sizeof(uint32_t) * (nverts ? nverts : 1));
     uint32_t *wave = malloc(sizeof(uint32_t) * (nodd ? nodd : 1));
     uint32_t *minw = calloc(nodd ? nodd : 1, sizeof(uint32_t));
@@ -58,7 +76,10 @@ int rpl_sweep_plan_build(rpl_sweep_plan *s, const rpl_relax_rows *rows, uint32_t
         pos[v] = NONE;
     for (uint32_t i = 0; i < nodd; i++)
         pos[odd[i]] = i;
-    /* Waves: above every earlier conflicting vertex (a row containing the other, either way). */
+    /* The schedule: q[0 .. nq) are the vertices with a non-empty row, in sweep order (an
+     * empty row never moves its vertex), each with its wave: above every earlier
+     * conflicting vertex (a row containing the other, either way). Everything below is
+     * counted and filled from q alone. */
     uint32_t nq = 0;
     for (uint32_t i = 0; i < nodd; i++) {
         uint32_t a = rows->start[odd[i]], b = rows->start[odd[i] + 1];
@@ -82,75 +103,64 @@ int rpl_sweep_plan_build(rpl_sweep_plan *s, const rpl_relax_rows *rows, uint32_t
         }
         q[nq].wave = lev;
         q[nq].len = len;
+        q[nq].blen = (b - a) - len;
         q[nq].i = i;
         nq++;
         if (lev + 1 > s->nwaves)
             s->nwaves = lev + 1;
     }
-    qsort(q, nq, sizeof *q, cmp_sched);
-    /* Groups: up to LANES consecutive vertices of one wave; a group is as long as its
-     * longest row (the first pass counts, the second fills). */
-    uint32_t ngroups = 0;
-    size_t nrows = 0;
-    for (uint32_t g0 = 0; g0 < nq;) {
-        uint32_t g1 = g0 + 1, len = q[g0].len;
-        while (g1 < nq && g1 - g0 < LANES && q[g1].wave == q[g0].wave) {
-            if (q[g1].len > len)
-                len = q[g1].len;
-            g1++;
-        }
-        ngroups++;
-        nrows += len;
-        g0 = g1;
-    }
-    s->ngroups = ngroups;
     if (fixed) {
-        /* the fixed part of every scheduled row, in sweep order */
+        /* the fixed part of every scheduled row, in sweep order (q is not sorted yet) */
         size_t nb = 0;
-        for (uint32_t i = 0; i < nq; i++)
-            for (uint32_t j = rows->start[odd[i]]; j < rows->start[odd[i] + 1]; j++)
-                nb += !SWEPT(j);
+        for (uint32_t n = 0; n < nq; n++)
+            nb += q[n].blen;
+        if (nb > UINT32_MAX)
+            goto done;
         s->nbase = nq;
         s->bvert = malloc(sizeof(uint32_t) * (nq ? nq : 1));
         s->bstart = malloc(sizeof(uint32_t) * ((size_t)nq + 1));
         s->bnbr = malloc(sizeof(uint32_t) * (nb ? nb : 1));
         s->bw = malloc(sizeof(double) * (nb ? nb : 1));
-        if (!s->bvert || !s->bstart || !s->bnbr || !s->bw || nb > UINT32_MAX)
+        if (!s->bvert || !s->bstart || !s->bnbr || !s->bw)
             goto done;
-        uint32_t at = 0, n = 0;
-        for (uint32_t i = 0; i < nodd; i++) {
-            uint32_t v = odd[i];
-            if (wave[i] == NONE)
-                continue;
+        uint32_t at = 0;
+        for (uint32_t n = 0; n < nq; n++) {
+            uint32_t v = odd[q[n].i];
             s->bvert[n] = v;
-            s->bstart[n++] = at;
+            s->bstart[n] = at;
             for (uint32_t j = rows->start[v]; j < rows->start[v + 1]; j++)
                 if (!SWEPT(j)) {
                     s->bnbr[at] = 3 * rows->nbr[j];
                     s->bw[at++] = rows->w[j];
                 }
         }
-        s->bstart[n] = at;
+        s->bstart[nq] = at;
     }
+    qsort(q, nq, sizeof *q, cmp_sched);
+    /* Groups: a group is as long as its longest row (the first pass counts, the second
+     * fills). */
+    uint32_t ngroups = 0;
+    size_t nrows = 0;
+    for (uint32_t g0 = 0, len; g0 < nq; ngroups++) {
+        g0 = group_end(q, nq, g0, &len);
+        nrows += len;
+    }
+    if (nrows > UINT32_MAX)
+        goto done;
+    s->ngroups = ngroups;
     s->gstart = malloc(sizeof(uint32_t) * ((size_t)ngroups + 1));
     s->vert = malloc(sizeof(uint32_t) * LANES * (ngroups ? ngroups : 1));
     s->nbr = malloc(sizeof(uint32_t) * LANES * (nrows ? nrows : 1));
     s->w = malloc(sizeof(double) * LANES * (nrows ? nrows : 1));
-    if (!s->gstart || !s->vert || !s->nbr || !s->w || nrows > UINT32_MAX ||
-        nverts > UINT32_MAX / 3)
+    if (!s->gstart || !s->vert || !s->nbr || !s->w)
         goto done;
     uint32_t g = 0, r0 = 0;
     for (uint32_t g0 = 0; g0 < nq; g++) {
-        uint32_t g1 = g0 + 1, len = q[g0].len;
-        while (g1 < nq && g1 - g0 < LANES && q[g1].wave == q[g0].wave) {
-            if (q[g1].len > len)
-                len = q[g1].len;
-            g1++;
-        }
+        uint32_t len, g1 = group_end(q, nq, g0, &len);
         s->gstart[g] = r0;
         for (uint32_t l = 0; l < LANES; l++) {
             /* an unused lane repeats lane 0's neighbours with weight 0; padding repeats a
-             * neighbour of the lane's row with weight 0 */
+             * neighbour of the lane's row (scheduled rows are not empty) with weight 0 */
             uint32_t v = odd[q[g0 + (l < g1 - g0 ? l : 0)].i];
             uint32_t a = rows->start[v], b = rows->start[v + 1], j = a, pad = rows->nbr[a];
             s->vert[(size_t)g * LANES + l] = l < g1 - g0 ? v : RPL_SWEEP_NONE;

@@ -92,9 +92,10 @@ typedef struct rpl_start_plan {
  * the evens): a row sum starts from its fixed part, sum_{fixed j} w_j x_j in row order,
  * computed once per σ by rpl_sweep_base, and adds its other entries in row order (other bits
  * than fixed NULL; a sweep then reads only the moving entries, about 3/4 of them at 75 %
- * decimation). s is zeroed first. RPL_OK or RPL_ERR_NOMEM (also
- * when 3 * nverts does not fit 32 bits; then s holds nothing). Rows that are empty are left out (such a vertex never moves). Linear time
- * plus a sort per wave. Thread-safe. */
+ * decimation). s is zeroed first. Any rows are accepted: a vertex whose row is empty is left
+ * out (it never moves), wherever it is in odd. RPL_OK or RPL_ERR_NOMEM (also when 3 * nverts
+ * or the plan's entry count does not fit 32 bits; then s holds nothing). Linear time plus a
+ * sort of the scheduled vertices. Thread-safe. */
 int rpl_sweep_plan_build(rpl_sweep_plan *s, const rpl_relax_rows *rows, uint32_t nverts,
                          const uint32_t *odd, uint32_t nodd, const uint8_t *fixed);
 
