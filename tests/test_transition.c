@@ -1,7 +1,9 @@
 /* Hierarchy transitions (common/transition.h, encode/transition_write.c): coding the
  * difference between two hierarchies of one mesh and decoding it back exactly, on a closed
  * sphere and an open grid; the identity transition's size; hostile payloads (every
- * truncation, byte flips) give an error or a valid hierarchy, never a crash. The target
+ * truncation, byte flips) give an error or a structurally valid hierarchy, never a crash,
+ * whose topology the decoder's checked pyramid build and rpl_hierarchy_validate() judge
+ * alike. The target
  * hierarchies are rpl_decimate()'s on a strongly deformed frame, which share the level sizes
  * and differ almost everywhere (many removed and added representatives, escapes). */
 #include <setjmp.h>
@@ -17,6 +19,7 @@
 #include <ripple/io.h>
 
 #include "common/hierarchy.h"
+#include "common/pyramid.h"
 #include "common/transition.h"
 #include "encode/decimate.h"
 #include "encode/payload_write.h"
@@ -116,16 +119,42 @@ static void test_grid(void **state)
     check_pair(1);
 }
 
-/* Decodes a damaged payload: an error, or a hierarchy that passes rpl_hierarchy_validate(). */
+/* Decodes a damaged payload: an error, or a structurally valid hierarchy with from's level
+ * sizes, whose topology rpl_hierarchy_validate() and the decoder's check
+ * (rpl_pyramid_build_checked()) judge alike: valid (accepted), or RPL_ERR_FORMAT with the
+ * same message (invalid). */
 static void decode_hostile(const rpl_hierarchy *from, const uint8_t *buf, size_t n,
-                           unsigned *accepted, unsigned *refused)
+                           unsigned *accepted, unsigned *invalid, unsigned *refused)
 {
     rpl_hierarchy h;
     int st = rpl_transition_decode(from, buf, n, &h, NULL);
     if (st == RPL_OK) {
-        assert_int_equal(rpl_hierarchy_validate(&h, NULL), RPL_OK);
+        assert_int_equal(rpl_hierarchy_check_structure(&h, NULL), RPL_OK);
+        assert_int_equal(h.nlevels, from->nlevels);
+        for (uint32_t k = 0; k < h.nlevels; k++)
+            assert_int_equal(h.levels[k].nverts, from->levels[k].nverts);
+        rpl_diag dv, dp;
+        rpl_diag_clear(&dv);
+        rpl_diag_clear(&dp);
+        int sv = rpl_hierarchy_validate(&h, &dv);
+        rpl_pyramid_params pp;
+        rpl_pyramid_default_params(&pp);
+        pp.wavelet_only = 1;
+        float *ref = calloc(3 * (size_t)h.levels[0].nverts, sizeof(float));
+        assert_non_null(ref);
+        rpl_pyramid p;
+        int sp = rpl_pyramid_build_checked(&p, &h, ref, &pp, &dp);
+        assert_int_equal(sv, sp);
+        assert_string_equal(dv.message, dp.message);
+        if (sv == RPL_OK) {
+            ++*accepted;
+            rpl_pyramid_free(&p);
+        } else {
+            assert_int_equal(sv, RPL_ERR_FORMAT);
+            ++*invalid;
+        }
+        free(ref);
         rpl_hierarchy_free(&h);
-        ++*accepted;
     } else {
         assert_true(st == RPL_ERR_FORMAT || st == RPL_ERR_TRUNCATED);
         ++*refused;
@@ -144,17 +173,18 @@ static void test_hostile(void **state)
     assert_int_equal(rpl_transition_write(&P.h0, &P.h1, &buf, &n), RPL_OK);
     uint8_t *c = malloc(n);
     assert_non_null(c);
-    unsigned accepted = 0, refused = 0;
+    unsigned accepted = 0, invalid = 0, refused = 0;
     for (size_t len = 0; len < n; len++)
-        decode_hostile(&P.h0, buf, len, &accepted, &refused);
+        decode_hostile(&P.h0, buf, len, &accepted, &invalid, &refused);
     static const uint8_t pat[3] = {0x01, 0x80, 0xff};
     for (size_t i = 0; i < n; i++)
         for (int p = 0; p < 3; p++) {
             memcpy(c, buf, n);
             c[i] ^= pat[p];
-            decode_hostile(&P.h0, c, n, &accepted, &refused);
+            decode_hostile(&P.h0, c, n, &accepted, &invalid, &refused);
         }
-    print_message("# hostile: %u refused, %u accepted (valid)\n", refused, accepted);
+    print_message("# hostile: %u refused, %u decoded to an invalid topology, %u accepted "
+                  "(valid)\n", refused, invalid, accepted);
     assert_true(refused > 0);
     free(c);
     free(buf);

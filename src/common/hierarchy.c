@@ -7,6 +7,7 @@
  */
 #include "common/hierarchy.h"
 
+#include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -301,6 +302,21 @@ int rpl_hierarchy_from_parents(rpl_hierarchy *h, const uint32_t *tris0, uint32_t
 
 #define VFAIL(...) rpl_fail(diag, RPL_ERR_FORMAT, RPL_NOWHERE, __VA_ARGS__)
 
+/* A failure that names a vertex of level k (diag->vertex). */
+static int vfail_at(rpl_diag *diag, uint32_t vertex, const char *fmt, ...) RPL_PRINTF(3, 4);
+
+static int vfail_at(rpl_diag *diag, uint32_t vertex, const char *fmt, ...)
+{
+    char msg[400];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(msg, sizeof msg, fmt, ap);
+    va_end(ap);
+    rpl_place at = RPL_NOWHERE;
+    at.vertex = vertex;
+    return rpl_fail(diag, RPL_ERR_FORMAT, at, "%s", msg);
+}
+
 /* The structural invariants of one level (k >= 1 also against level k-1). */
 static int validate_arrays(const rpl_hierarchy *h, uint32_t k, rpl_diag *diag)
 {
@@ -316,11 +332,11 @@ static int validate_arrays(const rpl_hierarchy *h, uint32_t k, rpl_diag *diag)
         return VFAIL("hierarchy: level %u %s a rep array", k, k > 0 ? "lacks" : "has");
     for (uint32_t u = 0; u < l->nverts; u++) {
         if (k == 0 ? l->vid[u] != u : l->vid[u] >= n0)
-            return VFAIL("hierarchy: level %u vertex %u: vid %u is not %s", k, u, l->vid[u],
-                         k == 0 ? "the identity" : "an input vertex");
+            return vfail_at(diag, u, "hierarchy: level %u vertex %u: vid %u is not %s", k, u,
+                            l->vid[u], k == 0 ? "the identity" : "an input vertex");
         if (u && l->vid[u] <= l->vid[u - 1])
-            return VFAIL("hierarchy: level %u vertex %u: vid %u does not increase", k, u,
-                         l->vid[u]);
+            return vfail_at(diag, u, "hierarchy: level %u vertex %u: vid %u does not increase",
+                            k, u, l->vid[u]);
     }
     for (uint32_t s = 0; s < l->ntris; s++) {
         const uint32_t *t = l->tris + 3 * (size_t)s;
@@ -337,13 +353,13 @@ static int validate_arrays(const rpl_hierarchy *h, uint32_t k, rpl_diag *diag)
                      l->nverts, k - 1, f->nverts);
     for (uint32_t x = 0; x < f->nverts; x++)
         if (f->parent[x] >= l->nverts)
-            return VFAIL("hierarchy: level %u vertex %u: parent %u out of range", k - 1, x,
-                         f->parent[x]);
+            return vfail_at(diag, x, "hierarchy: level %u vertex %u: parent %u out of range",
+                            k - 1, x, f->parent[x]);
     for (uint32_t u = 0; u < l->nverts; u++) {
         uint32_t r = l->rep[u];
         if (r >= f->nverts || f->parent[r] != u || f->vid[r] != l->vid[u])
-            return VFAIL("hierarchy: level %u vertex %u: rep %u is not a member with its "
-                         "original index", k, u, r);
+            return vfail_at(diag, u, "hierarchy: level %u vertex %u: rep %u is not a member "
+                            "with its original index", k, u, r);
     }
     /* Triangles: exactly the derived ones, in order. */
     uint32_t j = 0;
@@ -364,71 +380,115 @@ static int validate_arrays(const rpl_hierarchy *h, uint32_t k, rpl_diag *diag)
     return RPL_OK;
 }
 
-int rpl_hierarchy_validate(const rpl_hierarchy *h, rpl_diag *diag)
+int rpl_hierarchy_check_structure(const rpl_hierarchy *h, rpl_diag *diag)
 {
     if (!h || !h->nlevels || !h->levels)
         return VFAIL("hierarchy: no levels");
     for (uint32_t k = 0; k < h->nlevels; k++)
         RPL_TRY(validate_arrays(h, k, diag));
+    return RPL_OK;
+}
 
-    /* Topology: level 0's report and its special vertices (by original index) are the
-     * reference every level must match. */
-    const rpl_level *l0 = &h->levels[0];
-    rpl_topology t0;
-    int st = rpl_topology_build(&t0, l0->tris, l0->ntris, l0->nverts, NULL);
-    if (st)
-        return st == RPL_ERR_NOMEM ? st : VFAIL("hierarchy: level 0 topology failed (%d)", st);
-    uint8_t *special = malloc(l0->nverts ? l0->nverts : 1);
-    if (!special) {
-        rpl_topology_free(&t0);
+#define SPECIAL (RPL_VF_NONMANIFOLD | RPL_VF_UNREFERENCED)
+
+int rpl_hierarchy_ref_init(rpl_hierarchy_ref *r, const rpl_hierarchy *h, const rpl_topology *t0)
+{
+    memset(r, 0, sizeof *r);
+    const uint32_t n = h->levels[0].nverts;
+    r->special = malloc(n ? n : 1);
+    if (!r->special)
         return RPL_ERR_NOMEM;
-    }
-    for (uint32_t v = 0; v < l0->nverts; v++)
-        special[v] = t0.vflags[v] & (RPL_VF_NONMANIFOLD | RPL_VF_UNREFERENCED);
-    const rpl_mesh_report r0 = t0.report;
-    rpl_topology_free(&t0);
+    for (uint32_t v = 0; v < n; v++)
+        r->special[v] = t0->vflags[v] & SPECIAL;
+    r->report = t0->report;
+    return RPL_OK;
+}
 
-    for (uint32_t k = 1; k < h->nlevels && !st; k++) {
+void rpl_hierarchy_ref_free(rpl_hierarchy_ref *r)
+{
+    if (!r)
+        return;
+    free(r->special);
+    memset(r, 0, sizeof *r);
+}
+
+/* What flag f (a level vertex's) says that the input's g does not. */
+static const char *special_mismatch(uint8_t f, uint8_t g)
+{
+    if ((f ^ g) & RPL_VF_NONMANIFOLD)
+        return f & RPL_VF_NONMANIFOLD ? "non-manifold, its input is not"
+                                      : "manifold, its input is not";
+    return f & RPL_VF_UNREFERENCED ? "unreferenced, its input is not"
+                                   : "referenced, its input is not";
+}
+
+int rpl_hierarchy_check_level(const rpl_hierarchy *h, uint32_t k, const rpl_topology *t,
+                              const rpl_hierarchy_ref *r, rpl_diag *diag)
+{
+    const rpl_level *l = &h->levels[k];
+    /* Checks that name a vertex come first. Level k's vertices are special exactly where
+     * their inputs are; and no special vertex is odd at step k + 1. By induction over the
+     * levels every special input vertex then survives to every level, so the special sets,
+     * and with them the report's non-manifold and unreferenced counts, are level 0's. */
+    if (k > 0)
+        for (uint32_t u = 0; u < l->nverts; u++) {
+            uint8_t f = t->vflags[u] & SPECIAL, g = r->special[l->vid[u]];
+            if (f != g)
+                return vfail_at(diag, u, "hierarchy: level %u vertex %u (input vertex %u) is %s",
+                                k, u, l->vid[u], special_mismatch(f, g));
+        }
+    if (k + 1 < h->nlevels)
+        for (uint32_t x = 0; x < l->nverts; x++) {
+            uint8_t g = r->special[l->vid[x]];
+            if (g && !rpl_hierarchy_is_even(h, k + 1, x))
+                return vfail_at(diag, x, "hierarchy: level %u vertex %u (input vertex %u) is "
+                                "odd, but it is %s in the input, so it must survive to the "
+                                "coarsest level", k, x, l->vid[x],
+                                g & RPL_VF_NONMANIFOLD ? "non-manifold" : "unreferenced");
+        }
+    if (k == 0)
+        return RPL_OK;
+    const rpl_mesh_report *p = &t->report, *p0 = &r->report;
+    if (p->euler != p0->euler)
+        return VFAIL("hierarchy: level %u has Euler characteristic %lld, level 0 %lld", k,
+                     (long long)p->euler, (long long)p0->euler);
+    if (p->boundary_loops != p0->boundary_loops)
+        return VFAIL("hierarchy: level %u has %u boundary loops, level 0 %u", k,
+                     p->boundary_loops, p0->boundary_loops);
+    if (p->components != p0->components)
+        return VFAIL("hierarchy: level %u has %u components, level 0 %u", k, p->components,
+                     p0->components);
+    return RPL_OK;
+}
+
+/* A topology build's failure on level k: out of memory passes; anything else is the
+ * hierarchy's (its arrays passed the structural checks, so it cannot be). */
+static int topology_failed(int st, uint32_t k, rpl_diag *diag)
+{
+    return st == RPL_ERR_NOMEM ? st : VFAIL("hierarchy: level %u topology failed (%d)", k, st);
+}
+
+int rpl_hierarchy_validate(const rpl_hierarchy *h, rpl_diag *diag)
+{
+    RPL_TRY(rpl_hierarchy_check_structure(h, diag));
+    rpl_hierarchy_ref ref;
+    memset(&ref, 0, sizeof ref);
+    int st = RPL_OK;
+    for (uint32_t k = 0; k < h->nlevels && !st; k++) {
         const rpl_level *l = &h->levels[k];
         rpl_topology t;
         st = rpl_topology_build(&t, l->tris, l->ntris, l->nverts, NULL);
         if (st) {
-            if (st != RPL_ERR_NOMEM)
-                st = VFAIL("hierarchy: level %u topology failed (%d)", k, st);
+            st = topology_failed(st, k, diag);
             break;
         }
-        const rpl_mesh_report *r = &t.report;
-        if (r->euler != r0.euler)
-            st = VFAIL("hierarchy: level %u has Euler characteristic %lld, level 0 %lld", k,
-                       (long long)r->euler, (long long)r0.euler);
-        else if (r->boundary_loops != r0.boundary_loops)
-            st = VFAIL("hierarchy: level %u has %u boundary loops, level 0 %u", k,
-                       r->boundary_loops, r0.boundary_loops);
-        else if (r->components != r0.components)
-            st = VFAIL("hierarchy: level %u has %u components, level 0 %u", k, r->components,
-                       r0.components);
-        else if (r->nonmanifold_vertices != r0.nonmanifold_vertices ||
-                 r->unreferenced_vertices != r0.unreferenced_vertices)
-            st = VFAIL("hierarchy: level %u has %u non-manifold and %u unreferenced vertices, "
-                       "level 0 %u and %u", k, r->nonmanifold_vertices,
-                       r->unreferenced_vertices, r0.nonmanifold_vertices,
-                       r0.unreferenced_vertices);
-        /* equal counts and every level vertex special exactly where its original is: since a
-         * level's vertices are a subset, the special sets are equal */
-        for (uint32_t u = 0; u < l->nverts && !st; u++) {
-            uint8_t f = t.vflags[u] & (RPL_VF_NONMANIFOLD | RPL_VF_UNREFERENCED);
-            if (f != special[l->vid[u]])
-                st = VFAIL("hierarchy: level %u vertex %u (input vertex %u) is %s", k, u,
-                           l->vid[u],
-                           (f ^ special[l->vid[u]]) & RPL_VF_NONMANIFOLD
-                               ? (f & RPL_VF_NONMANIFOLD ? "non-manifold, its input is not"
-                                                         : "manifold, its input is not")
-                               : (f & RPL_VF_UNREFERENCED ? "unreferenced, its input is not"
-                                                          : "referenced, its input is not"));
-        }
+        if (k == 0)
+            st = rpl_hierarchy_ref_init(&ref, h, &t);
+        if (!st)
+            st = rpl_hierarchy_check_level(h, k, &t, &ref, diag);
         rpl_topology_free(&t);
     }
-    free(special);
+    rpl_hierarchy_ref_free(&ref);
     return st;
 }
 

@@ -40,6 +40,8 @@
 
 #include <ripple/common.h>
 
+#include "common/topology.h"
+
 typedef struct rpl_level {
     uint32_t nverts;
     uint32_t ntris;
@@ -98,9 +100,41 @@ int rpl_hierarchy_from_parents(rpl_hierarchy *h, const uint32_t *tris0, uint32_t
                                const uint8_t *const *is_rep, rpl_diag *diag);
 
 /** Checks every invariant above, including that each level is a 2-manifold with the Euler
- * characteristic and boundary-loop count of level 0 (via rpl_topology). RPL_OK or
- * RPL_ERR_FORMAT with diag naming the level and what failed. */
+ * characteristic and boundary-loop count of level 0 (via rpl_topology): the structure
+ * (rpl_hierarchy_check_structure()), then each level's topology (rpl_hierarchy_check_level()).
+ * RPL_OK, RPL_ERR_NOMEM, or RPL_ERR_FORMAT with diag naming the level and what failed, and
+ * the vertex (also in diag->vertex) where one is at fault. Time and memory O(V + T) per
+ * level: one topology build each (rpl_pyramid_build_checked() does the same checks on the
+ * topologies it builds anyway, at no extra cost). */
 int rpl_hierarchy_validate(const rpl_hierarchy *h, rpl_diag *diag);
+
+/** The structural invariants only (level sizes, vid, parent, rep, each level's triangles
+ * being the derived ones): every hierarchy built by rpl_hierarchy_push_level() has them.
+ * O(V + T) per level, no allocation. RPL_OK or RPL_ERR_FORMAT (diag as above). */
+int rpl_hierarchy_check_structure(const rpl_hierarchy *h, rpl_diag *diag);
+
+/** What the levels of a valid hierarchy are checked against: level 0's topology report and
+ * which input vertices are special (non-manifold or unreferenced). */
+typedef struct rpl_hierarchy_ref {
+    rpl_mesh_report report;
+    uint8_t *special; /**< levels[0].nverts: the RPL_VF_NONMANIFOLD | RPL_VF_UNREFERENCED
+                           flags of each input vertex */
+} rpl_hierarchy_ref;
+
+/** Fills r (zeroed first) from t0, the topology of h's level 0. RPL_OK or RPL_ERR_NOMEM (r
+ * then holds nothing). */
+int rpl_hierarchy_ref_init(rpl_hierarchy_ref *r, const rpl_hierarchy *h, const rpl_topology *t0);
+void rpl_hierarchy_ref_free(rpl_hierarchy_ref *r);
+
+/** The topological invariants of level k of a structurally valid hierarchy h, whose
+ * topology (rpl_topology_build() of the level's triangles) is t: for k >= 1 each vertex is
+ * non-manifold / unreferenced exactly where its input vertex is, and the level has level
+ * 0's Euler characteristic, boundary loops and components; for k < nlevels - 1 no
+ * non-manifold or unreferenced vertex of level k is odd (at step k + 1). Checking every
+ * level in turn checks all of them (the special vertices' counts follow). O(nverts of the
+ * level), no allocation. RPL_OK or RPL_ERR_FORMAT (diag as above). */
+int rpl_hierarchy_check_level(const rpl_hierarchy *h, uint32_t k, const rpl_topology *t,
+                              const rpl_hierarchy_ref *r, rpl_diag *diag);
 
 /** Compact serialised form (what the codec will put in the bitstream after entropy coding):
  * u32 nlevels, then for each step k = 1..nlevels-1: u32 nverts of level k, then for each

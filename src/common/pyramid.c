@@ -5,6 +5,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "common/diag.h"
+
 void rpl_pyramid_default_params(rpl_pyramid_params *p)
 {
     /* Paper §3.1: 15 Gauss-Seidel sweeps of step 1.0 interpolate; 2 Jacobi sweeps of step 0.5
@@ -62,14 +64,20 @@ void rpl_pyramid_drop_topology(rpl_pyramid *p)
     p->topo = NULL;
 }
 
-int rpl_pyramid_build(rpl_pyramid *p, const rpl_hierarchy *h, const float *ref,
-                      const rpl_pyramid_params *params)
+/* The build; with check set, h is validated as it goes (rpl_pyramid_build_checked()). */
+static int build(rpl_pyramid *p, const rpl_hierarchy *h, const float *ref,
+                 const rpl_pyramid_params *params, int check, rpl_diag *diag)
 {
     if (!p)
         return RPL_ERR_INVALID_ARG;
     memset(p, 0, sizeof *p);
     if (!h || !ref || h->nlevels < 1 || !h->levels)
         return RPL_ERR_INVALID_ARG;
+    /* structure first: everything below indexes through parent, rep and the triangles */
+    if (check)
+        RPL_TRY(rpl_hierarchy_check_structure(h, diag));
+    rpl_hierarchy_ref href; /* level 0's topology, which each level is checked against */
+    memset(&href, 0, sizeof href);
     uint32_t n = h->nlevels;
     p->h = h;
     p->nlevels = n;
@@ -112,6 +120,12 @@ int rpl_pyramid_build(rpl_pyramid *p, const rpl_hierarchy *h, const float *ref,
         rpl_topology *T = full ? &p->topo[k] : &tlocal;
         st = rpl_topology_build(T, L->tris, L->ntris, L->nverts, NULL);
         if (st < 0)
+            goto fail;
+        /* a level is checked before anything is built on it (its operators, the odd set
+         * of the step above it) */
+        if (check && k == 0 && (st = rpl_hierarchy_ref_init(&href, h, T)) < 0)
+            goto fail;
+        if (check && (st = rpl_hierarchy_check_level(h, k, T, &href, diag)) < 0)
             goto fail;
         if (k + 1 == n)
             break;
@@ -178,13 +192,27 @@ int rpl_pyramid_build(rpl_pyramid *p, const rpl_hierarchy *h, const float *ref,
         rpl_relax_free(&rlocal);
     }
     rpl_topology_free(&tlocal);
+    rpl_hierarchy_ref_free(&href);
     return RPL_OK;
 fail:
     rpl_relax_free(&rlocal);
     rpl_topology_free(&tlocal);
+    rpl_hierarchy_ref_free(&href);
     free(pos);
     rpl_pyramid_free(p);
     return st;
+}
+
+int rpl_pyramid_build(rpl_pyramid *p, const rpl_hierarchy *h, const float *ref,
+                      const rpl_pyramid_params *params)
+{
+    return build(p, h, ref, params, 0, NULL);
+}
+
+int rpl_pyramid_build_checked(rpl_pyramid *p, const rpl_hierarchy *h, const float *ref,
+                              const rpl_pyramid_params *params, rpl_diag *diag)
+{
+    return build(p, h, ref, params, 1, diag);
 }
 
 /* Details carried by level k (k < n) in mode. */

@@ -109,6 +109,17 @@ typedef struct rpl_pyramid {
 int rpl_pyramid_build(rpl_pyramid *p, const rpl_hierarchy *h, const float *ref,
                       const rpl_pyramid_params *params);
 
+/** rpl_pyramid_build() on a hierarchy from a stream (HIER, a block's own, a transition's),
+ * which must be checked before anything is built on it: h's structure first
+ * (rpl_hierarchy_check_structure()), then each level's topology, as the build makes it
+ * anyway, before that level is used (rpl_hierarchy_check_level()); so every invariant of
+ * common/hierarchy.h is checked at the cost of a few passes over the vertices. The same
+ * pyramid as rpl_pyramid_build() when h is valid. RPL_ERR_FORMAT (diag names the level and,
+ * where one is at fault, the vertex), or rpl_pyramid_build()'s codes; on failure p holds
+ * nothing. */
+int rpl_pyramid_build_checked(rpl_pyramid *p, const rpl_hierarchy *h, const float *ref,
+                              const rpl_pyramid_params *params, rpl_diag *diag);
+
 /** Frees what p owns and zeroes it; NULL is ignored. */
 void rpl_pyramid_free(rpl_pyramid *p);
 

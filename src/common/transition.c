@@ -349,8 +349,6 @@ int rpl_transition_code(const rpl_hierarchy *from, const rpl_hierarchy *to,
                       "transition: the coded hierarchy differs from the target");
         goto done;
     }
-    if (!to && (st = rpl_hierarchy_validate(out, diag)) < 0)
-        goto done;
     st = RPL_OK;
 done:
     if (st < 0)

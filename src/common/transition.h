@@ -23,10 +23,14 @@
  *      and the cluster's rank among all representatives in bypass bits.
  * uint: Elias-gamma of v + 1 with adaptive prefix bins, bypass suffix (at most 32 + 31 bins).
  *
- * The decoder checks every index against the sizes it knows, builds each level with
- * rpl_hierarchy_push_level() (whose checks apply) and validates the result's topology
- * (rpl_hierarchy_validate()), so a hostile transition gives RPL_ERR_FORMAT, never an invalid
- * hierarchy. Work and memory O(vertices + triangles) per level, whatever the input.
+ * The decoder checks every index against the sizes it knows and builds each level with
+ * rpl_hierarchy_push_level() (whose checks apply), so a hostile transition gives
+ * RPL_ERR_FORMAT or a structurally valid hierarchy with from's level sizes. Its topology
+ * (each level a 2-manifold with the input's topology) is the caller's to check before use:
+ * the codec's decoder does it in the first pyramid it builds on it
+ * (rpl_pyramid_build_checked(), which costs no topology build of its own), anyone else with
+ * rpl_hierarchy_validate(). Work and memory O(vertices + triangles) per level, whatever the
+ * input.
  */
 #ifndef RPL_COMMON_TRANSITION_H
 #define RPL_COMMON_TRANSITION_H
@@ -53,7 +57,8 @@ typedef struct rpl_tr_coder {
  * hierarchy into *out (zeroed first; the caller frees it with rpl_hierarchy_free()). When
  * encoding, *out equals *to (checked: RPL_ERR_INVALID_ARG otherwise) and `to` must have from's
  * level count and sizes (RPL_ERR_INVALID_ARG). RPL_OK; RPL_ERR_FORMAT (decoding: an index
- * out of range, an invalid clustering or topology; diag names the level and vertex);
+ * out of range, an invalid clustering (the result's topology is not checked, see above);
+ * diag names the level and vertex);
  * RPL_ERR_NOMEM. On failure *out holds nothing. The caller checks the coder's own errors
  * (a truncated range-coder stream) afterwards. Thread-safe on distinct arguments. */
 int rpl_transition_code(const rpl_hierarchy *from, const rpl_hierarchy *to,

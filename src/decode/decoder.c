@@ -170,14 +170,60 @@ static int fail(rpl_decoder *d, int code, int64_t offset, const char *fmt, ...)
     return code;
 }
 
+/* The text of a reader's message (a payload reader's, the hierarchy checks', the
+ * container's) for the decoder's own "byte N: WHAT: ", which names the stream byte: without
+ * the reader's "MESH: ", "HIER: " or "hierarchy: " (WHAT says it) and without its own
+ * "byte N: " (a payload offset, or the same stream byte), so the byte is said once. */
+static const char *reader_text(const char *m)
+{
+    static const char *const who[] = {"MESH: ", "HIER: ", "hierarchy: "};
+    for (size_t i = 0; i < sizeof who / sizeof *who; i++) {
+        size_t n = strlen(who[i]);
+        if (!strncmp(m, who[i], n)) {
+            m += n;
+            break;
+        }
+    }
+    if (!strncmp(m, "byte ", 5)) {
+        const char *p = m + 5;
+        while (*p >= '0' && *p <= '9')
+            p++;
+        if (p > m + 5 && p[0] == ':' && p[1] == ' ')
+            m = p + 2;
+    }
+    return m;
+}
+
+/* A reader's failure: the stream byte is base (where its input starts) plus the byte its
+ * diag names, if any. */
+static int fail_reader(rpl_decoder *d, int st, int64_t base, const rpl_diag *dg,
+                       const char *what)
+{
+    return fail(d, st, base + (dg->byte >= 0 ? dg->byte : 0), "%s: %s", what,
+                reader_text(dg->message));
+}
+
+/* A coder-block field that fails its check: the error at the field's own byte. */
+#define CODER_CHECK(ok, code, field_off, ...)                                                   \
+    do {                                                                                      \
+        if (!(ok))                                                                            \
+            return fail(d, code, RPL_HEADER_FIXED_SIZE + (field_off), __VA_ARGS__);           \
+    } while (0)
+
 static int on_header(rpl_decoder *d, const rpl_stream_header *h)
 {
     d->hdr = *h;
     d->hdr.coder_params = NULL;
     const uint8_t *c = h->coder_params;
-    /* the header's coder block starts at byte RPL_HEADER_FIXED_SIZE */
+    if (h->vertices == 0)
+        return fail(d, RPL_ERR_FORMAT, 20, "a stream without vertices");
+    if (h->triangles == 0)
+        return fail(d, RPL_ERR_FORMAT, 24, "a stream without triangles");
+    /* the header's coder block starts at byte RPL_HEADER_FIXED_SIZE, its size 2 bytes before;
+     * its fields are checked in block order (docs/bitstream.md "Codec v2"), each error at
+     * the field's byte */
     if (h->coder_params_size < 1)
-        return fail(d, RPL_ERR_FORMAT, RPL_HEADER_FIXED_SIZE, "no coder block");
+        return fail(d, RPL_ERR_FORMAT, RPL_HEADER_FIXED_SIZE - 2, "no coder block");
     if (c[0] < RPL_CODER_VERSION_MIN || c[0] > RPL_CODER_VERSION)
         return fail(d, RPL_ERR_UNSUPPORTED, RPL_HEADER_FIXED_SIZE,
                     "coder version %u (this decoder knows %d to %d)", c[0],
@@ -188,28 +234,32 @@ static int on_header(rpl_decoder *d, const rpl_stream_header *h)
                     RPL_CODER_BLOCK_SIZE);
     rpl_coder_block *b = &d->cb;
     rpl_coder_block_read(b, c);
-    if (!(b->rel_step > 0 && b->rel_step <= 1) || !(b->iframe_ratio > 0 && b->iframe_ratio <= 1) ||
-        !(b->tangent_ratio > 0 && b->tangent_ratio <= 1e6) ||
-        !(b->deadzone >= 0 && b->deadzone < 0.5) || b->gs_sweeps > RPL_CODEC_MAX_SWEEPS)
-        return fail(d, RPL_ERR_FORMAT, RPL_HEADER_FIXED_SIZE, "coder parameters out of range");
-    if (b->relax_rule > RPL_RELAX_BILATERAL || b->iframe_rule != RPL_RELAX_UNIFORM)
-        return fail(d, RPL_ERR_UNSUPPORTED, RPL_HEADER_FIXED_SIZE + 34,
-                    "relaxation rules %u / %u (this decoder knows 0-2 / 1)", b->relax_rule,
-                    b->iframe_rule);
-    if (b->start >= RPL_START_COUNT)
-        return fail(d, RPL_ERR_UNSUPPORTED, RPL_HEADER_FIXED_SIZE + 36,
-                    "subdivision start %u (this decoder knows 0-%d)", b->start,
-                    RPL_START_COUNT - 1);
-    if (b->long_lag == 1 || b->long_lag > RPL_COEF_MAX_LAG)
-        return fail(d, RPL_ERR_FORMAT, RPL_HEADER_FIXED_SIZE + 62,
-                    "long-term lag %u (0 or 2..%d)", b->long_lag, RPL_COEF_MAX_LAG);
-    if (b->even_first > 1 || !(b->gs_step > 0 && b->gs_step < 2) ||
-        !(b->feature_sigma > 0 && b->feature_sigma < 1e6))
-        return fail(d, RPL_ERR_FORMAT, RPL_HEADER_FIXED_SIZE + 37,
-                    "coder parameters out of range (even_first %u, gs_step %g, feature_sigma %g)",
-                    b->even_first, b->gs_step, b->feature_sigma);
-    if (h->vertices == 0 || h->triangles == 0)
-        return fail(d, RPL_ERR_FORMAT, 20, "a stream without vertices or triangles");
+    const int F = RPL_ERR_FORMAT, U = RPL_ERR_UNSUPPORTED;
+    CODER_CHECK(b->rel_step > 0 && b->rel_step <= 1, F, 1, "rel_step %g (0 < rel_step <= 1)",
+                b->rel_step);
+    CODER_CHECK(b->iframe_ratio > 0 && b->iframe_ratio <= 1, F, 9,
+                "iframe_ratio %g (0 < iframe_ratio <= 1)", b->iframe_ratio);
+    CODER_CHECK(b->tangent_ratio > 0 && b->tangent_ratio <= 1e6, F, 17,
+                "tangent_ratio %g (0 < tangent_ratio <= 1e6)", b->tangent_ratio);
+    CODER_CHECK(b->deadzone >= 0 && b->deadzone < 0.5, F, 25, "deadzone %g (0 <= deadzone < 0.5)",
+                b->deadzone);
+    CODER_CHECK(b->gs_sweeps <= RPL_CODEC_MAX_SWEEPS, F, 33, "%u sweeps (at most %d)",
+                b->gs_sweeps, RPL_CODEC_MAX_SWEEPS);
+    CODER_CHECK(b->relax_rule <= RPL_RELAX_BILATERAL, U, 34,
+                "relaxation rule %u (this decoder knows 0-2)", b->relax_rule);
+    CODER_CHECK(b->iframe_rule == RPL_RELAX_UNIFORM, U, 35,
+                "I-frame relaxation rule %u (this decoder knows 1)", b->iframe_rule);
+    CODER_CHECK(b->start < RPL_START_COUNT, U, 36, "subdivision start %u (this decoder knows 0-%d)",
+                b->start, RPL_START_COUNT - 1);
+    CODER_CHECK(b->even_first <= 1, F, 37, "even_first %u (0 or 1)", b->even_first);
+    CODER_CHECK(b->gs_step > 0 && b->gs_step < 2, F, 38, "gs_step %g (0 < gs_step < 2)",
+                b->gs_step);
+    CODER_CHECK(b->feature_sigma > 0 && b->feature_sigma < 1e6, F, 46,
+                "feature_sigma %g (0 < feature_sigma < 1e6)", b->feature_sigma);
+    CODER_CHECK(b->blocks >= 1 && b->blocks <= h->frames, F, 58, "%u blocks for %u frames",
+                b->blocks, h->frames);
+    CODER_CHECK(b->long_lag != 1 && b->long_lag <= RPL_COEF_MAX_LAG, F, 62,
+                "long-term lag %u (0 or 2..%d)", b->long_lag, RPL_COEF_MAX_LAG);
     if (d->params.max_memory) {
         /* the long-term history: 12 bytes per coefficient (one per vertex) and lag frame */
         uint64_t need = rpl_decoder_memory_estimate(&d->params, h->vertices, h->triangles) -
@@ -221,25 +271,30 @@ static int on_header(rpl_decoder *d, const rpl_stream_header *h)
                         h->vertices, h->triangles, (unsigned long long)need,
                         (unsigned long long)d->params.max_memory);
     }
-    if (b->blocks == 0 || b->blocks > h->frames)
-        return fail(d, RPL_ERR_FORMAT, RPL_HEADER_FIXED_SIZE + 41,
-                    "%u blocks for %u frames", b->blocks, h->frames);
     d->stage = ST_MESH;
     return RPL_OK;
 }
 
+#undef CODER_CHECK
+
 static int on_mesh(rpl_decoder *d, const rpl_container_chunk *c)
 {
-    rpl_limits lim = {d->params.max_vertices, d->params.max_triangles, d->params.max_frames};
+    int64_t at = (int64_t)c->offset + 8;
+    /* The payload's counts must be the header's, which the limits and the memory check
+     * have seen: compared before the reader allocates anything from them. */
+    if (c->size >= 8) {
+        uint32_t nv = rpl_load_le32(c->payload), nt = rpl_load_le32(c->payload + 4);
+        if (nv != d->hdr.vertices || nt != d->hdr.triangles)
+            return fail(d, RPL_ERR_FORMAT, at + (nv != d->hdr.vertices ? 0 : 4),
+                        "MESH: %u vertices, %u triangles; the header says %u, %u", nv, nt,
+                        d->hdr.vertices, d->hdr.triangles);
+    }
+    rpl_limits lim = {d->hdr.vertices, d->hdr.triangles, d->params.max_frames};
     rpl_diag dg;
     rpl_diag_clear(&dg);
     int st = rpl_payload_mesh_read(&d->mesh, c->payload, c->size, &lim, &dg);
-    int64_t at = (int64_t)c->offset + 8;
     if (st < 0)
-        return fail(d, st, at + (dg.byte >= 0 ? dg.byte : 0), "MESH: %s", dg.message);
-    if (d->mesh.nverts != d->hdr.vertices || d->mesh.ntris != d->hdr.triangles)
-        return fail(d, RPL_ERR_FORMAT, at, "MESH: %u vertices, %u triangles; the header says %u, %u",
-                    d->mesh.nverts, d->mesh.ntris, d->hdr.vertices, d->hdr.triangles);
+        return fail_reader(d, st, at, &dg, "MESH");
     d->stage = ST_HIER;
     return RPL_OK;
 }
@@ -252,7 +307,7 @@ static int on_hier(rpl_decoder *d, const rpl_container_chunk *c)
     int st = rpl_payload_hier_read(&d->h, c->payload, c->size, d->mesh.tris, d->mesh.ntris,
                                    d->mesh.nverts, &dg);
     if (st < 0)
-        return fail(d, st, at + (dg.byte >= 0 ? dg.byte : 0), "HIER: %s", dg.message);
+        return fail_reader(d, st, at, &dg, "HIER");
     const uint32_t nv = d->mesh.nverts;
     d->tris = d->mesh.tris;
     const rpl_level *L0 = &d->h.levels[0];
@@ -279,8 +334,11 @@ static int on_hier(rpl_decoder *d, const rpl_container_chunk *c)
     d->reff = calloc(3 * (size_t)nv, sizeof(float));
     if (!d->recf || !d->reff)
         return fail(d, RPL_ERR_NOMEM, at, "out of memory");
-    /* geometry-free weights: the positions are not read (zeros) */
-    st = rpl_pyramid_build(&d->pu, &d->h, d->recf, &d->ppu);
+    /* geometry-free weights: the positions are not read (zeros); the hierarchy is
+     * validated as the pyramid is built on it, before it is used */
+    st = rpl_pyramid_build_checked(&d->pu, &d->h, d->recf, &d->ppu, &dg);
+    if (st == RPL_ERR_FORMAT)
+        return fail_reader(d, st, at, &dg, "HIER");
     if (st >= 0)
         st = rpl_pyramid_work_init(&d->w, &d->pu);
     if (st < 0)
@@ -360,15 +418,28 @@ static int start_seamless(rpl_decoder *d, const uint8_t *tr, size_t size, unsign
     if (!d->have_prev)
         return fail(d, RPL_ERR_FORMAT, at, "BLCK: block %u continues a block that was not decoded",
                     d->block);
+    /* memory: the old block's pyramids go before the transition is decoded (it reads the
+     * old hierarchy only) */
+    rpl_pyramid_free(&d->pd);
+    rpl_pyramid_free(&d->pu);
     rpl_hierarchy nh;
     rpl_diag dg;
     rpl_diag_clear(&dg);
+    char what[48];
+    snprintf(what, sizeof what, "BLCK %u", d->block);
     int st = rpl_transition_decode(d->cur, tr, size, &nh, &dg);
     if (st < 0)
-        return fail(d, st, at + (dg.byte >= 0 ? dg.byte : 0), "BLCK %u: %s", d->block, dg.message);
+        return fail_reader(d, st, at, &dg, what);
     set_hierarchy(d, &nh);
-    st = rpl_pyramid_build(&d->pd, d->cur, weights == RPL_WEIGHTS_REFERENCE ? d->reff : d->recf,
-                           &d->pp);
+    /* the new hierarchy's topology is checked as its pyramid is built, before it is used */
+    rpl_diag_clear(&dg);
+    st = rpl_pyramid_build_checked(&d->pd, d->cur,
+                                   weights == RPL_WEIGHTS_REFERENCE ? d->reff : d->recf, &d->pp,
+                                   &dg);
+    if (st == RPL_ERR_FORMAT) {
+        snprintf(what, sizeof what, "BLCK %u: transition", d->block);
+        return fail_reader(d, st, at, &dg, what);
+    }
     if (st >= 0)
         st = rpl_coef_model_rebind(&d->m, &d->pd);
     if (st < 0)
@@ -383,13 +454,15 @@ static int start_seamless(rpl_decoder *d, const uint8_t *tr, size_t size, unsign
  * stream's, so the coefficient layout is unchanged. */
 static int start_own(rpl_decoder *d, const uint8_t *pl, size_t size, int64_t at)
 {
+    set_hierarchy(d, NULL); /* memory: the old block's pyramids and hierarchy go first */
     rpl_hierarchy nh;
     rpl_diag dg;
     rpl_diag_clear(&dg);
+    char what[48];
+    snprintf(what, sizeof what, "BLCK %u: hierarchy", d->block);
     int st = rpl_payload_hier_read(&nh, pl, size, d->tris, d->mesh.ntris, d->mesh.nverts, &dg);
     if (st < 0)
-        return fail(d, st, at + (dg.byte >= 0 ? dg.byte : 0), "BLCK %u: hierarchy: %s", d->block,
-                    dg.message);
+        return fail_reader(d, st, at, &dg, what);
     int same = nh.nlevels == d->h.nlevels;
     for (uint32_t k = 0; same && k < nh.nlevels; k++)
         same = nh.levels[k].nverts == d->h.levels[k].nverts;
@@ -399,6 +472,14 @@ static int start_own(rpl_decoder *d, const uint8_t *pl, size_t size, int64_t at)
                     d->block);
     }
     set_hierarchy(d, &nh);
+    /* the I-frame's geometry-free pyramid now (not at the I-frame): its build checks the
+     * hierarchy's topology before anything uses it */
+    rpl_diag_clear(&dg);
+    st = rpl_pyramid_build_checked(&d->pu, d->cur, d->recf, &d->ppu, &dg);
+    if (st == RPL_ERR_FORMAT)
+        return fail_reader(d, st, at, &dg, what);
+    if (st < 0)
+        return fail(d, st, at, "BLCK %u: the I-frame pyramid: %s", d->block, rpl_strerror(st));
     d->rebind = 1;
     return RPL_OK;
 }
@@ -564,7 +645,7 @@ int rpl_decoder_push(rpl_decoder *d, rpl_in_buffer *in)
         in->pos = ci.pos;
         if (k < 0)
             return fail(d, k, rpl_container_error_offset(&d->cr), "%s",
-                        rpl_container_error_message(&d->cr));
+                        reader_text(rpl_container_error_message(&d->cr)));
         if (k == 0)
             return RPL_NEED_INPUT;
         int st = RPL_OK;
