@@ -477,6 +477,93 @@ static void test_sweep_plan_empty_rows(void **state)
         }
 }
 
+/* RPL_START_PROPAGATE on a hierarchy whose odd vertices form long chains (a 2 x N strip in
+ * four clusters, each a run of one row with its representative at an end: layers up to
+ * N / 2 deep): the plan lists the vertices in the order the format defines, layer by layer
+ * (the unplaced odd vertices with a placed 1-ring neighbour, in increasing index) - computed
+ * here by the rescans the plan's breadth-first search replaced, which took quadratic time on
+ * such a hierarchy (issue 15: a hostile HIER chunk could stall the decoder). */
+static void test_propagate_long_chains(void **state)
+{
+    (void)state;
+    const uint32_t N = 301, V = 2 * N, h = N / 2; /* top row 0 .. N-1, bottom row N .. 2N-1 */
+    uint32_t *tris = malloc(sizeof(uint32_t) * 6 * (N - 1)), *lab = malloc(sizeof(uint32_t) * V);
+    uint8_t *rep = malloc(V);
+    assert_true(tris && lab && rep);
+    for (uint32_t i = 0; i + 1 < N; i++) {
+        uint32_t *t = tris + 6 * (size_t)i;
+        t[0] = i, t[1] = N + i, t[2] = i + 1;
+        t[3] = i + 1, t[4] = N + i, t[5] = N + i + 1;
+    }
+    for (uint32_t v = 0; v < V; v++) {
+        uint32_t i = v % N, row = v / N;
+        lab[v] = 2 * row + (i > h);
+        rep[v] = i == 0 || i == N - 1; /* each run's representative at its outer end */
+    }
+    const uint32_t *const cl[1] = {lab};
+    const uint8_t *const cr[1] = {rep};
+    rpl_hierarchy hi;
+    assert_int_equal(rpl_hierarchy_from_parents(&hi, tris, 2 * (N - 1), V, 2, cl, cr, NULL),
+                     RPL_OK);
+    rpl_topology t;
+    assert_int_equal(rpl_topology_build(&t, hi.levels[0].tris, hi.levels[0].ntris, V, NULL),
+                     RPL_OK);
+    rpl_relax r;
+    rpl_relax_params rp;
+    rpl_relax_default_params(&rp);
+    rp.rule = RPL_RELAX_UNIFORM;
+    rp.interp_only = 1;
+    assert_int_equal(rpl_relax_build(&r, &t, NULL, &rp), RPL_OK);
+    uint32_t *odd = malloc(sizeof(uint32_t) * V), nodd = 0;
+    for (uint32_t v = 0; v < V; v++)
+        if (!rpl_hierarchy_is_even(&hi, 1, v))
+            odd[nodd++] = v;
+    rpl_start_plan sp;
+    assert_int_equal(rpl_start_plan_build(&sp, RPL_START_PROPAGATE, &hi, 1, &t, &r.interp, odd,
+                                          nodd), RPL_OK);
+    /* the reference order, by rescans */
+    uint8_t *placed = malloc(V), *layer = malloc(V);
+    assert_true(placed && layer);
+    for (uint32_t v = 0; v < V; v++)
+        placed[v] = (uint8_t)rpl_hierarchy_is_even(&hi, 1, v);
+    uint32_t at = 0, nlayers = 0;
+    for (;; nlayers++) {
+        uint32_t nl = 0;
+        for (uint32_t i = 0; i < nodd; i++) {
+            uint32_t v = odd[i], m;
+            const uint32_t *ring = rpl_topology_ring(&t, v, &m);
+            layer[v] = 0;
+            for (uint32_t j = 0; j < m && !placed[v] && !layer[v]; j++)
+                layer[v] = placed[ring[j]];
+            nl += layer[v];
+        }
+        if (!nl)
+            break;
+        for (uint32_t i = 0; i < nodd; i++)
+            if (layer[odd[i]]) {
+                assert_true(at < sp.n);
+                assert_int_equal(sp.vert[at], odd[i]);
+                at++;
+            }
+        for (uint32_t i = 0; i < nodd; i++)
+            if (layer[odd[i]])
+                placed[odd[i]] = 1;
+    }
+    assert_int_equal(at, sp.n);
+    assert_int_equal(sp.n, nodd); /* every odd vertex is reached */
+    assert_true(nlayers >= h - 1);
+    free(placed);
+    free(layer);
+    rpl_start_plan_free(&sp);
+    free(odd);
+    rpl_relax_free(&r);
+    rpl_topology_free(&t);
+    rpl_hierarchy_free(&hi);
+    free(tris);
+    free(lab);
+    free(rep);
+}
+
 /* The start modes: the default is the cluster start (an empty plan, and the same σ as before
  * the parameter existed: reference_sigma with no start rows); unknown modes are refused;
  * each mode is deterministic, leaves evens in place, has start rows summing to 1 over
@@ -792,6 +879,7 @@ int main(void)
         cmocka_unit_test(test_subdivide_keeps_evens),
         cmocka_unit_test(test_sweep_schedule_exact),
         cmocka_unit_test(test_sweep_plan_empty_rows),
+        cmocka_unit_test(test_propagate_long_chains),
         cmocka_unit_test(test_wavelet_only_same_bits),
         cmocka_unit_test(test_start_modes),
         cmocka_unit_test(test_canonical_frames),

@@ -344,12 +344,85 @@ static void start_row(rpl_start_plan *s, uint32_t *at, uint32_t v, int row_first
     s->n++;
 }
 
+/* RPL_START_PROPAGATE's layers: the odd vertices in order of their 1-ring distance to the
+ * evens, then of index: order[lstart[L - 1] .. lstart[L]) is layer L (L >= 1; vertices that
+ * no path of odd vertices connects to an even are in none). One breadth-first search, so
+ * linear time whatever the hierarchy (the layer-by-layer rescans this replaces took
+ * quadratic time on long chains of odd vertices). */
+typedef struct layers {
+    uint32_t n;       /* layers */
+    uint32_t *order;  /* nodd */
+    uint32_t *lstart; /* n + 1 */
+} layers;
+
+static void layers_free(layers *y)
+{
+    free(y->order);
+    free(y->lstart);
+}
+
+static int layers_build(layers *y, const rpl_hierarchy *h, uint32_t k, const rpl_topology *t,
+                        const uint32_t *odd, uint32_t nodd)
+{
+    const uint32_t V = t->nverts;
+    memset(y, 0, sizeof *y);
+    uint32_t *dist = malloc(sizeof(uint32_t) * (V ? V : 1));
+    uint32_t *queue = malloc(sizeof(uint32_t) * (V ? V : 1));
+    y->order = malloc(sizeof(uint32_t) * (nodd ? nodd : 1));
+    y->lstart = calloc((size_t)nodd + 2, sizeof(uint32_t));
+    if (!dist || !queue || !y->order || !y->lstart) {
+        free(dist);
+        free(queue);
+        layers_free(y);
+        return RPL_ERR_NOMEM;
+    }
+    uint32_t head = 0, tail = 0;
+    for (uint32_t v = 0; v < V; v++) {
+        dist[v] = rpl_hierarchy_is_even(h, k, v) ? 0 : NONE;
+        if (!dist[v])
+            queue[tail++] = v;
+    }
+    while (head < tail) {
+        uint32_t u = queue[head++], m;
+        const uint32_t *ring = rpl_topology_ring(t, u, &m);
+        for (uint32_t j = 0; j < m; j++)
+            if (dist[ring[j]] == NONE) {
+                dist[ring[j]] = dist[u] + 1;
+                queue[tail++] = ring[j];
+            }
+    }
+    /* counting sort of the reached odd vertices by layer, stable (increasing index) */
+    for (uint32_t i = 0; i < nodd; i++) {
+        uint32_t L = dist[odd[i]];
+        if (L != NONE) {
+            y->lstart[L]++; /* L <= nodd: each layer holds an odd vertex */
+            if (L > y->n)
+                y->n = L;
+        }
+    }
+    /* lstart[L] becomes layer L's start, the cursor of the fill, which leaves it at the
+     * layer's end: the start of layer L + 1, as the layout wants (lstart[0] stays 0) */
+    for (uint32_t L = 1, sum = 0; L <= y->n; L++) {
+        uint32_t c = y->lstart[L];
+        y->lstart[L] = sum;
+        sum += c;
+    }
+    for (uint32_t i = 0; i < nodd; i++) {
+        uint32_t L = dist[odd[i]];
+        if (L != NONE)
+            y->order[y->lstart[L]++] = odd[i];
+    }
+    free(dist);
+    free(queue);
+    return RPL_OK;
+}
+
 /* Every start row of the level into s (or, with s->nbr NULL, their count); placed starts as
- * the even flags and ends with every vertex placed; layer is scratch (V flags). */
+ * the even flags and ends with every vertex placed that the mode places. */
 static void start_rows(rpl_start_plan *s, uint32_t *at, rpl_sweep_start mode,
                        const rpl_hierarchy *h, uint32_t k, const rpl_topology *t,
                        const rpl_relax_rows *rows, const uint32_t *odd, uint32_t nodd,
-                       uint8_t *placed, uint8_t *layer)
+                       const layers *y, uint8_t *placed)
 {
     for (uint32_t v = 0; v < t->nverts; v++)
         placed[v] = (uint8_t)rpl_hierarchy_is_even(h, k, v);
@@ -359,28 +432,13 @@ static void start_rows(rpl_start_plan *s, uint32_t *at, rpl_sweep_start mode,
         for (uint32_t i = 0; i < nodd; i++)
             start_row(s, at, odd[i], mode == RPL_START_EVEN_ROW, placed, t, rows);
     } else if (mode == RPL_START_PROPAGATE) {
-        /* Layer by layer: the unplaced odd vertices with a placed 1-ring neighbour, in
-         * increasing index, each from the vertices placed before its layer. */
-        for (;;) {
-            uint32_t nl = 0;
-            for (uint32_t i = 0; i < nodd; i++) {
-                uint32_t v = odd[i], m;
-                layer[v] = 0;
-                if (placed[v])
-                    continue;
-                const uint32_t *ring = rpl_topology_ring(t, v, &m);
-                for (uint32_t j = 0; j < m && !layer[v]; j++)
-                    layer[v] = placed[ring[j]];
-                nl += layer[v];
-            }
-            if (nl == 0)
-                break;
-            for (uint32_t i = 0; i < nodd; i++)
-                if (layer[odd[i]])
-                    start_row(s, at, odd[i], 1, placed, t, rows);
-            for (uint32_t i = 0; i < nodd; i++)
-                if (layer[odd[i]])
-                    placed[odd[i]] = 1;
+        /* layer by layer, in increasing index, each from the vertices placed before its
+         * layer */
+        for (uint32_t L = 0; L < y->n; L++) {
+            for (uint32_t i = y->lstart[L]; i < y->lstart[L + 1]; i++)
+                start_row(s, at, y->order[i], 1, placed, t, rows);
+            for (uint32_t i = y->lstart[L]; i < y->lstart[L + 1]; i++)
+                placed[y->order[i]] = 1;
         }
     }
 }
@@ -393,30 +451,33 @@ int rpl_start_plan_build(rpl_start_plan *s, rpl_sweep_start mode, const rpl_hier
     if ((unsigned)mode >= RPL_START_COUNT)
         return RPL_ERR_INVALID_ARG;
     const uint32_t V = t->nverts;
-    uint8_t *placed = malloc(V ? V : 1), *layer = malloc(V ? V : 1);
-    if (!placed || !layer) {
-        free(placed);
-        free(layer);
+    layers y;
+    memset(&y, 0, sizeof y);
+    if (mode == RPL_START_PROPAGATE && layers_build(&y, h, k, t, odd, nodd) < 0)
+        return RPL_ERR_NOMEM;
+    uint8_t *placed = malloc(V ? V : 1);
+    if (!placed) {
+        layers_free(&y);
         return RPL_ERR_NOMEM;
     }
     /* two passes over the same rows: the count (memory: exact arrays), then the fill */
     uint32_t at = 0;
-    start_rows(s, &at, mode, h, k, t, rows, odd, nodd, placed, layer);
-    const uint32_t n = s->n, cap = at; /* at <= nodd * max ring or row length < 2^32 */
+    start_rows(s, &at, mode, h, k, t, rows, odd, nodd, &y, placed);
+    const uint32_t n = s->n, cap = at; /* at <= the rows' and rings' entries < 2^32 */
     s->vert = malloc(sizeof(uint32_t) * (n ? n : 1));
     s->start = malloc(sizeof(uint32_t) * ((size_t)n + 1));
     s->nbr = malloc(sizeof(uint32_t) * (cap ? cap : 1));
     s->w = malloc(sizeof(double) * (cap ? cap : 1));
     if (!s->vert || !s->start || !s->nbr || !s->w) {
         free(placed);
-        free(layer);
+        layers_free(&y);
         rpl_start_plan_free(s);
         return RPL_ERR_NOMEM;
     }
-    start_rows(s, &at, mode, h, k, t, rows, odd, nodd, placed, layer);
+    start_rows(s, &at, mode, h, k, t, rows, odd, nodd, &y, placed);
     s->start[s->n] = at;
     free(placed);
-    free(layer);
+    layers_free(&y);
     return RPL_OK;
 }
 
