@@ -25,7 +25,15 @@
 #include <ripple/encoder.h>
 #include <ripple/io.h>
 
+#include "common/bytes.h"
 #include "common/codec.h"
+#include "common/crc32c.h"
+#include "decode/decoder_internal.h"
+#include "decode/memory.h"
+#include "encode/blockplan.h"
+#include "encode/decimate.h"
+#include "encode/encoder_internal.h"
+#include "support.h"
 #include "synth.h"
 
 #if defined(__SANITIZE_ADDRESS__)
@@ -151,20 +159,30 @@ static void unmake(fixture *fx)
     rpl_anim_free(&fx->a);
 }
 
-/* Decodes the whole stream; per frame: allocations made while decoding it (push until it is
- * ready + read) and the live bytes after it. Returns the final status. */
-static int decode_all(const fixture *fx, float *xyz, uint64_t *allocs, int64_t *after,
-                      uint32_t *nframes)
+/* What decode_bytes() reports besides the status. */
+typedef struct decoded {
+    uint32_t frames;
+    uint64_t need;   /* rpl_decoder_memory_need() at the end */
+    int64_t offset;  /* rpl_decoder_error_offset() */
+    char msg[600];
+} decoded;
+
+/* Decodes s[0..n) (nv vertices a frame) with params p (NULL: defaults); per frame:
+ * allocations made while decoding it (push until it is ready + read) and the live bytes
+ * after it. Returns the final status. */
+static int decode_bytes(const uint8_t *s, size_t n, uint32_t nv, const rpl_decoder_params *p,
+                        float *xyz, uint64_t *allocs, int64_t *after, decoded *out)
 {
     rpl_decoder *d = NULL;
-    int st = rpl_decoder_create(&d, NULL);
+    memset(out, 0, sizeof *out);
+    int st = rpl_decoder_create(&d, p);
     if (st < 0)
         return st;
-    rpl_in_buffer in = {fx->s, fx->n, 0};
+    rpl_in_buffer in = {s, n, 0};
     uint32_t f = 0;
     uint64_t mark = n_alloc;
     for (;;) {
-        st = rpl_decoder_decode_frame(d, xyz, 12, 12 * (size_t)fx->a.mesh.nverts);
+        st = rpl_decoder_decode_frame(d, xyz, 12, 12 * (size_t)nv);
         if (st == RPL_OK) {
             if (allocs)
                 allocs[f] = n_alloc - mark;
@@ -179,16 +197,65 @@ static int decode_all(const fixture *fx, float *xyz, uint64_t *allocs, int64_t *
         if (in.pos == in.size) {
             st = rpl_decoder_finish(d);
             if (st == RPL_OK)
-                st = rpl_decoder_decode_frame(d, xyz, 12, 12 * (size_t)fx->a.mesh.nverts);
+                st = rpl_decoder_decode_frame(d, xyz, 12, 12 * (size_t)nv);
             break;
         }
         st = rpl_decoder_push(d, &in);
         if (st < 0)
             break;
     }
+    out->frames = f;
+    out->need = rpl_decoder_memory_need(d);
+    out->offset = rpl_decoder_error_offset(d);
+    snprintf(out->msg, sizeof out->msg, "%s", rpl_decoder_error_message(d));
     rpl_decoder_destroy(&d);
-    *nframes = f;
     return st;
+}
+
+static int decode_all(const fixture *fx, float *xyz, uint64_t *allocs, int64_t *after,
+                      uint32_t *nframes)
+{
+    decoded o;
+    int st = decode_bytes(fx->s, fx->n, fx->a.mesh.nverts, NULL, xyz, allocs, after, &o);
+    *nframes = o.frames;
+    return st;
+}
+
+/* The memory bound on stream s[0..n): decoded with the counting allocator, the peak is
+ * within the decoder's own bound (rpl_decoder_memory_need()); with max_memory at that bound
+ * it decodes, one byte below it is refused (RPL_ERR_LIMIT). Returns the peak, *need the
+ * bound. */
+static int64_t check_bound(const uint8_t *s, size_t n, uint32_t nv, uint32_t nframes,
+                           float *xyz, uint64_t *need, const char *what)
+{
+    decoded o;
+    count_start(0);
+    int st = decode_bytes(s, n, nv, NULL, xyz, NULL, NULL, &o);
+    const int64_t first = peak, left = live;
+    int64_t top;
+    count_stop();
+    if (st != RPL_END || o.frames != nframes)
+        fail_msg("%s: status %d after %u frames: %s", what, st, o.frames, o.msg);
+    assert_int_equal(left, 0);
+    if ((uint64_t)first > o.need)
+        fail_msg("%s: peak %lld above the bound %llu", what, (long long)first,
+                 (unsigned long long)o.need);
+    rpl_decoder_params dp;
+    rpl_decoder_default_params(&dp);
+    dp.max_memory = o.need;
+    decoded c;
+    assert_int_equal(decode_bytes(s, n, nv, &dp, xyz, NULL, NULL, &c), RPL_END);
+    dp.max_memory = o.need - 1;
+    count_start(0);
+    st = decode_bytes(s, n, nv, &dp, xyz, NULL, NULL, &c);
+    top = peak;
+    count_stop();
+    if (st != RPL_ERR_LIMIT)
+        fail_msg("%s: max_memory one below the bound: status %d, not RPL_ERR_LIMIT", what, st);
+    assert_true((uint64_t)top <= dp.max_memory);
+    assert_non_null(strstr(c.msg, "the limit (max_memory) is"));
+    *need = o.need;
+    return first;
 }
 
 #endif
@@ -221,27 +288,30 @@ static void test_no_allocation_per_frame(void **state)
      * the usable flaps of each I-frame's geometry, so it may differ by a few bytes) */
     for (uint32_t f = 4; f < 12; f++)
         assert_true(llabs(after[f] - after[f % 4]) <= after[f % 4] / 100);
-    /* the estimate a caller can check before decoding bounds the peak */
-    assert_true((uint64_t)top <= rpl_decoder_memory_estimate(NULL, fx.a.mesh.nverts,
-                                                             fx.a.mesh.ntris));
-    /* and a cap below it refuses the stream at its header, before allocating for it */
+    /* the estimate a caller can check before decoding bounds the peak, and so does the
+     * decoder's own bound of this stream, which max_memory is checked against */
+    uint64_t need = 0;
+    (void)check_bound(fx.s, fx.n, fx.a.mesh.nverts, 12, xyz, &need, "grid");
+    assert_true((uint64_t)top <= need);
+    assert_true(need <= rpl_decoder_memory_estimate(NULL, fx.a.mesh.nverts, fx.a.mesh.ntris));
+    /* a cap that leaves nothing for the stream refuses it at its header (byte 20), before
+     * anything is allocated for it */
     {
         rpl_decoder_params dp;
         rpl_decoder_default_params(&dp);
-        /* the header check counts the stream's own long-term history (none here), the
-         * public estimate the longest (64 frames, 12 bytes per vertex each) */
-        dp.max_memory = rpl_decoder_memory_estimate(&dp, fx.a.mesh.nverts, fx.a.mesh.ntris) -
-                        (uint64_t)12 * 64 * fx.a.mesh.nverts - 1;
+        rpl_mem_stream ms = {0, 0, 0, 0, dp.max_chunk_size};
+        dp.max_memory = rpl_mem_decoder(&ms) - 1;
         rpl_decoder *d = NULL;
+        assert_int_equal(rpl_decoder_create(&d, &dp), RPL_ERR_INVALID_ARG);
+        dp.max_memory += 2;
+        count_start(0);
         assert_int_equal(rpl_decoder_create(&d, &dp), RPL_OK);
+        const int64_t created = live;
         rpl_in_buffer in = {fx.s, fx.n, 0};
         assert_int_equal(rpl_decoder_push(d, &in), RPL_ERR_LIMIT);
+        assert_int_equal(live, created);
+        count_stop();
         assert_int_equal(rpl_decoder_error_offset(d), 20);
-        rpl_decoder_destroy(&d);
-        dp.max_memory += 1;
-        assert_int_equal(rpl_decoder_create(&d, &dp), RPL_OK);
-        in.pos = 0;
-        assert_int_equal(rpl_decoder_push(d, &in), RPL_OK);
         rpl_decoder_destroy(&d);
     }
     /* for docs/results.md: the decoder's heap per vertex (container buffers apart) */
@@ -360,6 +430,143 @@ static void test_adaptive_allocations(void **state)
 #endif
 }
 
+#ifndef NO_INTERPOSE
+/* Encodes a (its first `frames` frames) with p, or with hierarchy h0 and plan when plan is
+ * not NULL, and checks the memory bound on the stream. */
+static void bound_of(const rpl_anim *a0, uint32_t frames, const rpl_encoder_params *p,
+                     const rpl_hierarchy *h0, const rpl_block_plan *plan, const char *what)
+{
+    rpl_anim a = *a0;
+    if (frames && frames < a.nframes)
+        a.nframes = frames;
+    uint8_t *s = NULL;
+    size_t n = 0;
+    rpl_diag dg;
+    rpl_diag_clear(&dg);
+    int st = plan ? rpl_encode_planned(&a, p, h0, plan, &s, &n, NULL, &dg)
+                  : rpl_encode_anim(&a, p, &s, &n, NULL, &dg);
+    if (st)
+        fail_msg("%s: encode: %s", what, dg.message);
+    float *xyz = malloc(12 * (size_t)a.mesh.nverts);
+    assert_non_null(xyz);
+    uint64_t need = 0;
+    int64_t top = check_bound(s, n, a.mesh.nverts, a.nframes, xyz, &need, what);
+    const uint64_t est = rpl_decoder_memory_estimate(NULL, a.mesh.nverts, a.mesh.ntris);
+    print_message("# memory %s: %u vertices, peak %lld, bound %llu (%.2fx), estimate %llu "
+                  "(%.2fx)\n", what, a.mesh.nverts, (long long)top, (unsigned long long)need,
+                  (double)need / (double)top, (unsigned long long)est, (double)est / (double)top);
+    /* the estimate assumes hierarchies that halve (the encoder's quarter), so not for the
+     * many-level hierarchy */
+    if (!plan)
+        assert_true(need <= est);
+    free(xyz);
+    free(s);
+}
+#endif
+
+/* The memory bound on real and unusual streams: each shared sequence (its first 16 frames,
+ * with the static and the adaptive hierarchy: blocks of their own and transitions), and a
+ * hierarchy of many small levels (each keeps 90 % of the vertices, down to 8) with blocks of
+ * their own and seamless ones: the measured peak is within the decoder's bound
+ * (rpl_decoder_memory_need()), and within rpl_decoder_memory_estimate() where the levels
+ * halve; max_memory at the bound decodes, one byte below it refuses. A header announcing
+ * 16.7 M vertices (the issue's 2.5 KB bomb, repaired from a small stream) is refused at byte
+ * 20 with the default cap, nothing allocated for it. */
+static void test_memory_bound(void **state)
+{
+    (void)state;
+#ifdef NO_INTERPOSE
+    skip();
+#else
+    rpl_encoder_params p;
+    rpl_encoder_default_params(&p);
+    /* many levels */
+    rpl_anim a;
+    assert_int_equal(synth_sphere(&a, 14, 20, 8), RPL_OK);
+    rpl_decimate_params dp;
+    rpl_decimate_default_params(&dp);
+    dp.remove_fraction = 0.1;
+    dp.min_vertices = 8;
+    dp.max_levels = 64;
+    rpl_hierarchy h0;
+    assert_int_equal(rpl_decimate(&h0, a.mesh.tris, a.mesh.ntris, a.mesh.nverts, a.frames, &dp,
+                                  NULL, NULL), RPL_OK);
+    assert_true(h0.nlevels >= 20);
+    rpl_block_plan plan = {.nblocks = 4, .b = calloc(4, sizeof(rpl_plan_block))};
+    assert_non_null(plan.b);
+    for (uint32_t b = 0; b < 4; b++) {
+        rpl_plan_block *pb = &plan.b[b];
+        pb->first_frame = 2 * b;
+        pb->frames = 2;
+        pb->kind = b == 0 ? RPL_BLCK_STREAM : b == 2 ? RPL_BLCK_OWN : RPL_BLCK_SEAMLESS;
+        if (!b)
+            continue;
+        const float *f = a.frames + 3 * (size_t)a.mesh.nverts * pb->first_frame;
+        assert_int_equal(rpl_decimate(&pb->h, a.mesh.tris, a.mesh.ntris, a.mesh.nverts, f, &dp,
+                                      NULL, NULL), RPL_OK);
+        int same = pb->h.nlevels == h0.nlevels;
+        for (uint32_t k = 0; same && k < h0.nlevels; k++)
+            same = pb->h.levels[k].nverts == h0.levels[k].nverts;
+        if (!same) { /* a block hierarchy has HIER's level sizes */
+            rpl_hierarchy_free(&pb->h);
+            assert_int_equal(rpl_hierarchy_copy(&pb->h, &h0), RPL_OK);
+        }
+    }
+    bound_of(&a, 0, &p, &h0, &plan, "64-level");
+    for (uint32_t b = 0; b < 4; b++)
+        rpl_hierarchy_free(&plan.b[b].h);
+    free(plan.b);
+    rpl_hierarchy_free(&h0);
+    rpl_anim_free(&a);
+
+    /* the bomb's header on a small stream (its CRC repaired): refused at the header */
+    fixture fx;
+    make(&fx, 0, 0);
+    uint8_t *bomb = malloc(fx.n);
+    assert_non_null(bomb);
+    memcpy(bomb, fx.s, fx.n);
+    const uint32_t hs = (uint32_t)(bomb[10] | bomb[11] << 8);
+    rpl_store_le32(bomb + 20, 1u << 24);
+    rpl_store_le32(bomb + 24, 1u << 25);
+    rpl_store_le32(bomb + hs - 4, rpl_crc32c(0, bomb, hs - 4));
+    rpl_decoder *d = NULL;
+    count_start(0);
+    assert_int_equal(rpl_decoder_create(&d, NULL), RPL_OK);
+    const int64_t created = live;
+    rpl_in_buffer in = {bomb, fx.n, 0};
+    assert_int_equal(rpl_decoder_push(d, &in), RPL_ERR_LIMIT);
+    assert_int_equal(live, created);
+    count_stop();
+    assert_int_equal(rpl_decoder_error_offset(d), 20);
+    rpl_decoder_destroy(&d);
+    free(bomb);
+    unmake(&fx);
+
+    /* the shared sequences */
+    int ns = 0;
+    test_seq *seqs = test_list_sequences(&ns);
+    for (int i = 0; i < ns; i++) {
+        rpl_diag dg;
+        rpl_diag_clear(&dg);
+        if (rpl_anim_load(&a, seqs[i].pc2, NULL, &dg))
+            fail_msg("%s", dg.message);
+        char what[300];
+        snprintf(what, sizeof what, "%s static", seqs[i].name);
+        bound_of(&a, 16, &p, NULL, NULL, what);
+        rpl_encoder_params q = p;
+        q.hierarchy = RPL_HIERARCHY_ADAPTIVE;
+        q.keyframe_interval = 8;
+        q.block_threshold = 0.001;
+        q.min_block = 2;
+        q.adapt_first_level = 0;
+        snprintf(what, sizeof what, "%s adaptive", seqs[i].name);
+        bound_of(&a, 16, &q, NULL, NULL, what);
+        rpl_anim_free(&a);
+    }
+    free(seqs);
+#endif
+}
+
 static void test_encoder_allocation_failures(void **state)
 {
     (void)state;
@@ -417,6 +624,7 @@ int main(void)
         cmocka_unit_test(test_no_allocation_per_frame),
         cmocka_unit_test(test_decoder_allocation_failures),
         cmocka_unit_test(test_adaptive_allocations),
+        cmocka_unit_test(test_memory_bound),
         cmocka_unit_test(test_encoder_allocation_failures),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

@@ -43,9 +43,19 @@
  * linear in the vertex count, independent of the number of frames) are allocated when the
  * MESH, HIER and INDX chunks arrive. The first frame of each block (its I-frame) rebuilds
  * the block pyramid's relaxation weights from its decoded geometry: that frees the previous
- * block's pyramid and allocates the same amount again. No other frame allocates
+ * block's pyramid and allocates the same amount again; a block with its own hierarchy or
+ * a transition also allocates that hierarchy. No other frame allocates
  * (tests/test_decoder_alloc.c counts). Input counts beyond the limits are RPL_ERR_LIMIT,
- * checked before anything is allocated from them.
+ * checked before anything is allocated from them; so is a stream that would make the
+ * decoder allocate more than max_memory (RPL_DEFAULT_MAX_MEMORY, 1 GiB, by default): the
+ * decoder bounds the heap each of its phases needs from the counts that size it and checks
+ * the bound before the phase allocates: at the header (the least any hierarchy of its
+ * counts needs: a stream of 2.5 KB announcing 16.7 M vertices is refused there, its peak
+ * the input buffer), as each level of a hierarchy is read, once HIER's hierarchy is known,
+ * and at each block that brings its own hierarchy or a transition. The bound takes worst
+ * cases where the decoder cannot know better (2 to 3 times the measured peak of the shared
+ * sequences and of large grids: docs/results.md), so a stream whose real peak is below
+ * max_memory may still be refused; the error message gives the bound.
  *
  * Seeking: the INDX chunk, near the start of the stream, lists the blocks; after
  * rpl_decoder_get_info() succeeds, rpl_decoder_seek() repositions the decoder on the block
@@ -68,6 +78,13 @@
 extern "C" {
 #endif
 
+/** The default max_memory: 1 GiB. Why: a default must let the meshes engines play decode
+ * (a 470,000-vertex grid has a 242 MB peak and a bound of 647 MB, within it: about 800,000
+ * vertices fit) and must not let a few KB of unchecked input make a process allocate GBs
+ * (a 2.5 KB stream can announce 16.7 M vertices, 7.9 GB by the bound). Larger meshes need
+ * max_memory raised (or 0) on purpose. */
+#define RPL_DEFAULT_MAX_MEMORY ((uint64_t)1 << 30)
+
 /** Decoder settings: caps applied to untrusted input. */
 typedef struct rpl_decoder_params {
     uint32_t max_vertices;   /**< default RPL_DEFAULT_MAX_VERTICES */
@@ -75,18 +92,24 @@ typedef struct rpl_decoder_params {
     uint32_t max_frames;     /**< default RPL_DEFAULT_MAX_FRAMES */
     uint32_t max_chunk_size; /**< largest chunk payload accepted, and the size of the input
                                   buffer the decoder allocates; default 16 MiB */
-    uint64_t max_memory;     /**< 0: no cap (default); else a stream whose
-                                  rpl_decoder_memory_estimate() exceeds it is RPL_ERR_LIMIT,
-                                  refused when its header arrives, before anything is
-                                  allocated for it */
+    uint64_t max_memory;     /**< the most heap the decoder may allocate (its own struct
+                                  and input buffer included), default
+                                  RPL_DEFAULT_MAX_MEMORY; 0: no cap. A stream that would
+                                  need more (see Memory above) is RPL_ERR_LIMIT, refused
+                                  before the phase that would allocate it; a value below
+                                  what the decoder needs before any stream (about
+                                  max_chunk_size + 20 KB) is RPL_ERR_INVALID_ARG at
+                                  rpl_decoder_create() */
 } rpl_decoder_params;
 
 /** An upper bound of the heap a decoder with params p (NULL: defaults) uses for a stream of
  * `vertices` and `triangles`, container buffers included, whatever the number of frames
- * and whatever long-term prediction lag the stream uses (up to 64 frames of coefficients,
- * 768 bytes per vertex; the max_memory check at the header uses the stream's own lag): the
- * sizes of its structures per vertex and per triangle, rounded up (tests/
- * test_decoder_alloc.c checks that the measured peak stays below it). Thread-safe. */
+ * and blocks and whatever long-term prediction lag the stream uses (up to 64 frames of
+ * coefficients, 768 bytes per vertex), for hierarchies whose levels have at most half the
+ * vertices and triangles of the level below (ripple's encoder keeps a quarter): with
+ * max_memory at least this, such a stream is never refused for memory. Streams with other
+ * hierarchies are bounded as they arrive (Memory above). tests/test_decoder_alloc.c checks
+ * it against the measured peak. Thread-safe. */
 RPL_API uint64_t rpl_decoder_memory_estimate(const rpl_decoder_params *p, uint32_t vertices,
                                              uint32_t triangles);
 
@@ -119,8 +142,8 @@ typedef struct rpl_decoder_info {
 typedef struct rpl_decoder rpl_decoder;
 
 /** Creates a decoder (params NULL: defaults) in *out (NULL on failure).
- * @return RPL_OK, RPL_ERR_INVALID_ARG (out NULL, a zero limit, max_chunk_size below 64),
- *         RPL_ERR_NOMEM. Allocates (see Memory above). Thread-safe. */
+ * @return RPL_OK, RPL_ERR_INVALID_ARG (out NULL, a zero limit, max_chunk_size below 64,
+ *         max_memory below what the decoder itself needs), RPL_ERR_NOMEM. Allocates (see Memory above). Thread-safe. */
 RPL_API int rpl_decoder_create(rpl_decoder **out, const rpl_decoder_params *params);
 
 /** Frees the decoder and everything it owns and sets *d to NULL; NULL and *d == NULL are

@@ -23,6 +23,8 @@ typedef struct zreader {
     rpl_diag *diag;
 } zreader;
 
+_Static_assert(sizeof(zreader) <= RPL_HIER_READER_BYTES, "memory model: RPL_HIER_READER_BYTES");
+
 static rpl_place at_byte(size_t byte)
 {
     rpl_place at = RPL_NOWHERE;
@@ -106,12 +108,15 @@ static int zr_varint(zreader *r, uint32_t *v, uint32_t level, uint32_t vertex, c
     }
 }
 
-/* One step: reads the level-k size and the parents and representative flags of level
- * k-1's vertices into lab / isrep (level c's size entries), checking what the coding itself implies. */
-static int read_step(zreader *r, uint32_t k, uint32_t nf, uint32_t *lab, uint8_t *isrep)
+/* One step: reads the level-k size (into *ncp) and the parents and representative flags of
+ * level k-1's vertices into lab / isrep (level c's size entries), checking what the coding
+ * itself implies. */
+static int read_step(zreader *r, uint32_t k, uint32_t nf, uint32_t *lab, uint8_t *isrep,
+                     uint32_t *ncp)
 {
     uint32_t nc;
     RPL_TRY(zr_varint(r, &nc, k, 0, "level size"));
+    *ncp = nc;
     if (nc == 0 || nc >= nf) {
         rpl_place at = at_byte(4 + r->in.pos);
         return r->st = rpl_fail(r->diag, RPL_ERR_FORMAT, at,
@@ -151,6 +156,13 @@ int rpl_payload_hier_read(rpl_hierarchy *h, const uint8_t *buf, size_t size,
                           const uint32_t *tris0, uint32_t ntris0, uint32_t nverts0,
                           rpl_diag *diag)
 {
+    return rpl_payload_hier_read_checked(h, buf, size, tris0, ntris0, nverts0, NULL, NULL, diag);
+}
+
+int rpl_payload_hier_read_checked(rpl_hierarchy *h, const uint8_t *buf, size_t size,
+                                  const uint32_t *tris0, uint32_t ntris0, uint32_t nverts0,
+                                  rpl_hier_level_check check, void *user, rpl_diag *diag)
+{
     if (!h)
         return RPL_ERR_INVALID_ARG;
     memset(h, 0, sizeof *h);
@@ -187,9 +199,16 @@ int rpl_payload_hier_read(rpl_hierarchy *h, const uint8_t *buf, size_t size,
     }
     for (uint32_t k = 1; k < nlevels; k++) {
         uint32_t nf = h->levels[k - 1].nverts;
-        st = read_step(r, k, nf, lab, isrep);
+        uint32_t nc;
+        st = read_step(r, k, nf, lab, isrep, &nc);
         if (st)
             goto done;
+        /* the level's size is known, nothing is allocated for it yet */
+        if (check && (st = check(user, k, nc, h->levels[k - 1].ntris, diag)) < 0) {
+            if (diag && diag->byte < 0)
+                diag->byte = 4 + (int64_t)r->in.pos;
+            goto done;
+        }
         st = rpl_hierarchy_push_level(h, lab, isrep, diag);
         if (st)
             goto done;

@@ -32,6 +32,10 @@
 /** zstd window log the HIER decoder accepts at most (memory bound of its stream decoder). */
 #define RPL_HIER_WINDOW_LOG_MAX 23
 
+/** The reader's own state (its decompression buffer included; payload_hier.c checks it):
+ * for the decoder's memory model (src/decode/memory.c). */
+#define RPL_HIER_READER_BYTES 17408u
+
 /** Rebuilds a hierarchy (zeroed first) from a HIER payload and the input connectivity (from
  * the MESH chunk). Safe on hostile input: decompresses as a stream through a fixed buffer
  * (memory O(nverts0) plus the zstd window, at most 2^RPL_HIER_WINDOW_LOG_MAX bytes), and
@@ -46,5 +50,19 @@
 int rpl_payload_hier_read(rpl_hierarchy *h, const uint8_t *buf, size_t size,
                           const uint32_t *tris0, uint32_t ntris0, uint32_t nverts0,
                           rpl_diag *diag);
+
+/** The caller's say on each level of a hierarchy being read, once its size is known and
+ * before anything is allocated for it: level k (>= 1) has nverts vertices and will have at
+ * most ntris_bound triangles (level k - 1's count). RPL_OK to go on; a negative code stops
+ * the read and is its result, with diag filled by the callback (the reader sets diag->byte
+ * to where it is in the payload when the callback left it -1). */
+typedef int (*rpl_hier_level_check)(void *user, uint32_t k, uint32_t nverts,
+                                    uint32_t ntris_bound, rpl_diag *diag);
+
+/** rpl_payload_hier_read() with check (may be NULL) called for each level (the decoder's
+ * level-size and memory checks). */
+int rpl_payload_hier_read_checked(rpl_hierarchy *h, const uint8_t *buf, size_t size,
+                                  const uint32_t *tris0, uint32_t ntris0, uint32_t nverts0,
+                                  rpl_hier_level_check check, void *user, rpl_diag *diag);
 
 #endif

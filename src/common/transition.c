@@ -18,6 +18,8 @@ typedef struct tr_ctx {
     rpl_rc_prob cand[LEVEL_CTX][CAND_CTX];
 } tr_ctx;
 
+_Static_assert(sizeof(tr_ctx) <= RPL_TRANSITION_CTX_BYTES, "memory model: RPL_TRANSITION_CTX_BYTES");
+
 /* Elias-gamma of v + 1: the bit length n (1..32) in unary with adaptive bins, then the n - 1
  * low bits in bypass. Decoding returns NONE on a prefix no encoder writes. */
 static uint32_t code_uint(const rpl_tr_coder *io, rpl_rc_prob ctx[33], uint32_t v)

@@ -43,6 +43,10 @@
 #include "common/hierarchy.h"
 #include "common/rcmodel.h"
 
+/** The walker's contexts, at most (transition.c checks it): for the decoder's memory model
+ * (src/decode/memory.c). */
+#define RPL_TRANSITION_CTX_BYTES 1024u
+
 /** The symbol side of the walker: the range encoder or the range decoder. */
 typedef struct rpl_tr_coder {
     /** Encoding: codes bin with context c and returns it. Decoding: returns the decoded bin

@@ -11,6 +11,7 @@
 #include "common/codec.h"
 #include "common/coefmodel.h"
 #include "common/container.h"
+#include "common/diag.h"
 #include "common/normals.h"
 #include "common/payload_hier.h"
 #include "common/payload_mesh.h"
@@ -19,6 +20,7 @@
 #include "common/rangedec.h"
 #include "common/transition.h"
 #include "decode/decoder_internal.h"
+#include "decode/memory.h"
 
 /* What the decoder waits for next. */
 enum { ST_HEADER, ST_MESH, ST_HIER, ST_INDX, ST_BLCK, ST_FRAMES, ST_ENDED };
@@ -58,11 +60,17 @@ struct rpl_decoder {
     uint32_t delivered;   /* frames handed out */
     int have_prev;        /* recf holds frame frames_done - 1 (a seamless block may follow) */
     int ready;            /* a decoded frame waits in recf */
+    /* memory (decode/memory.h): HIER's level sizes, the largest need checked so far */
+    rpl_mem_levels mem_h;
+    uint64_t mem_need;
     /* measurements only (decoder_internal.h): the residuals of every frame */
     rpl_symbol_sink sink;
     void *sink_user;
     int32_t *sink_resid;
 };
+
+_Static_assert(sizeof(struct rpl_decoder) <= RPL_MEM_DECODER_STRUCT,
+               "memory model: RPL_MEM_DECODER_STRUCT");
 
 void rpl_decoder_default_params(rpl_decoder_params *p)
 {
@@ -72,17 +80,15 @@ void rpl_decoder_default_params(rpl_decoder_params *p)
     p->max_triangles = RPL_DEFAULT_MAX_TRIANGLES;
     p->max_frames = RPL_DEFAULT_MAX_FRAMES;
     p->max_chunk_size = RPL_CONTAINER_DEFAULT_MAX_CHUNK;
-    p->max_memory = 0;
+    p->max_memory = RPL_DEFAULT_MAX_MEMORY;
 }
 
-/* Per vertex and per triangle, rounded up from the structures (measured 450-490 bytes per
- * vertex of the shared sequences at the peak, an I-frame's pyramid rebuild, without a
- * long-term history): the mesh and hierarchy, one wavelet-only pyramid (sweep plan, start
- * rows, frame stencils), the work arrays, the coefficient model, and the relaxation build's
- * scratch; the triangle term covers meshes of high valence (row lengths follow the edges). */
-#define RPL_DECODER_BYTES_PER_VERTEX 2048u
-#define RPL_DECODER_BYTES_PER_TRIANGLE 256u
-#define RPL_DECODER_FIXED_BYTES (1u << 20) /* contexts, the decoder struct, zstd's state */
+/* The most blocks a stream can have under p: one per frame, and an INDX entry each. */
+static uint32_t max_blocks(const rpl_decoder_params *p)
+{
+    uint32_t by_index = p->max_chunk_size >= 4 ? (p->max_chunk_size - 4) / RPL_INDX_ENTRY_SIZE : 0;
+    return p->max_frames < by_index ? p->max_frames : by_index;
+}
 
 uint64_t rpl_decoder_memory_estimate(const rpl_decoder_params *p, uint32_t vertices,
                                      uint32_t triangles)
@@ -92,11 +98,10 @@ uint64_t rpl_decoder_memory_estimate(const rpl_decoder_params *p, uint32_t verti
         rpl_decoder_default_params(&d);
         p = &d;
     }
-    /* and the longest long-term history a stream may ask for */
-    return (uint64_t)p->max_chunk_size + RPL_CONTAINER_DEFAULT_MAX_HEADER +
-           RPL_DECODER_FIXED_BYTES + (uint64_t)RPL_DECODER_BYTES_PER_VERTEX * vertices +
-           (uint64_t)RPL_DECODER_BYTES_PER_TRIANGLE * triangles +
-           (uint64_t)12 * RPL_COEF_MAX_LAG * vertices;
+    rpl_mem_stream s = {vertices, triangles, max_blocks(p), RPL_COEF_MAX_LAG, p->max_chunk_size};
+    rpl_mem_levels h;
+    rpl_mem_levels_halving(&h, vertices, triangles);
+    return rpl_mem_peak(&s, &h, &h);
 }
 
 int rpl_decoder_create(rpl_decoder **out, const rpl_decoder_params *params)
@@ -111,6 +116,9 @@ int rpl_decoder_create(rpl_decoder **out, const rpl_decoder_params *params)
         rpl_decoder_default_params(&p);
     if (!p.max_vertices || !p.max_triangles || !p.max_frames || p.max_chunk_size < 64)
         return RPL_ERR_INVALID_ARG;
+    rpl_mem_stream ms = {0, 0, 0, 0, p.max_chunk_size};
+    if (p.max_memory && p.max_memory < rpl_mem_decoder(&ms))
+        return RPL_ERR_INVALID_ARG; /* not even the decoder and its input buffer fit */
     rpl_decoder *d = calloc(1, sizeof *d);
     if (!d)
         return RPL_ERR_NOMEM;
@@ -203,6 +211,76 @@ static int fail_reader(rpl_decoder *d, int st, int64_t base, const rpl_diag *dg,
                 reader_text(dg->message));
 }
 
+/* ---- memory (decode/memory.h): each check before what it is about is allocated ------- */
+
+static rpl_mem_stream mem_stream(const rpl_decoder *d)
+{
+    rpl_mem_stream s = {d->hdr.vertices, d->hdr.triangles, d->cb.blocks, d->cb.long_lag,
+                        d->params.max_chunk_size};
+    return s;
+}
+
+/* 1 when need exceeds max_memory (0: no cap); records the largest need seen. */
+static int mem_over(rpl_decoder *d, uint64_t need)
+{
+    if (need > d->mem_need)
+        d->mem_need = need;
+    return d->params.max_memory && need > d->params.max_memory;
+}
+
+#define MEM_FMT "decoding needs up to %llu bytes; the limit (max_memory) is %llu"
+#define MEM_ARGS(need, d) (unsigned long long)(need), (unsigned long long)(d)->params.max_memory
+
+static int fail_memory(rpl_decoder *d, int64_t at, const char *what, uint64_t need)
+{
+    return fail(d, RPL_ERR_LIMIT, at, "%s: " MEM_FMT, what, MEM_ARGS(need, d));
+}
+
+/* rpl_payload_hier_read_checked()'s callback: a block's own hierarchy must have HIER's level
+ * sizes; every level is checked against max_memory before it is built. */
+typedef struct level_check {
+    rpl_decoder *d;
+    int own;
+    rpl_mem_levels r; /* the levels read so far, then the one being read */
+} level_check;
+
+static int check_level(void *user, uint32_t k, uint32_t nverts, uint32_t ntris_bound,
+                       rpl_diag *dg)
+{
+    level_check *c = user;
+    rpl_decoder *d = c->d;
+    if (c->own && (k >= d->mem_h.nlevels || nverts != d->mem_h.nverts[k]))
+        return rpl_fail(dg, RPL_ERR_FORMAT, RPL_NOWHERE,
+                        "level %u has %u vertices, HIER's %u (a block's hierarchy has HIER's "
+                        "level sizes)", k, nverts, k < d->mem_h.nlevels ? d->mem_h.nverts[k] : 0);
+    c->r.ntris[k - 1] = ntris_bound; /* level k - 1's own count */
+    c->r.nverts[k] = nverts;
+    c->r.ntris[k] = ntris_bound;
+    c->r.nlevels = k + 1;
+    rpl_mem_stream ms = mem_stream(d);
+    uint64_t need = rpl_mem_reading(&ms, &c->r, c->own, &d->mem_h);
+    if (mem_over(d, need))
+        return rpl_fail(dg, RPL_ERR_LIMIT, RPL_NOWHERE, "level %u of %u vertices: " MEM_FMT, k,
+                        nverts, MEM_ARGS(need, d));
+    return RPL_OK;
+}
+
+/* Reads a HIER payload (HIER's, or a block's own: own) with the level checks. */
+static int read_hierarchy(rpl_decoder *d, rpl_hierarchy *h, const uint8_t *pl, size_t size,
+                          int own, rpl_diag *dg)
+{
+    level_check c;
+    memset(&c, 0, sizeof c);
+    c.d = d;
+    c.own = own;
+    c.r.nlevels = 1;
+    c.r.nverts[0] = d->hdr.vertices;
+    c.r.ntris[0] = d->hdr.triangles;
+    const uint32_t *tris = own ? d->tris : d->mesh.tris;
+    return rpl_payload_hier_read_checked(h, pl, size, tris, d->mesh.ntris, d->mesh.nverts,
+                                         check_level, &c, dg);
+}
+
 /* A coder-block field that fails its check: the error at the field's own byte. */
 #define CODER_CHECK(ok, code, field_off, ...)                                                   \
     do {                                                                                      \
@@ -260,17 +338,14 @@ static int on_header(rpl_decoder *d, const rpl_stream_header *h)
                 b->blocks, h->frames);
     CODER_CHECK(b->long_lag != 1 && b->long_lag <= RPL_COEF_MAX_LAG, F, 62,
                 "long-term lag %u (0 or 2..%d)", b->long_lag, RPL_COEF_MAX_LAG);
-    if (d->params.max_memory) {
-        /* the long-term history: 12 bytes per coefficient (one per vertex) and lag frame */
-        uint64_t need = rpl_decoder_memory_estimate(&d->params, h->vertices, h->triangles) -
-                        (uint64_t)12 * RPL_COEF_MAX_LAG * h->vertices +
-                        (uint64_t)12 * b->long_lag * h->vertices;
-        if (need > d->params.max_memory)
-            return fail(d, RPL_ERR_LIMIT, 20,
-                        "%u vertices and %u triangles need up to %llu bytes; the limit is %llu",
-                        h->vertices, h->triangles, (unsigned long long)need,
-                        (unsigned long long)d->params.max_memory);
-    }
+    /* Memory, before anything is allocated for the stream: the least any hierarchy of these
+     * counts needs (its level 0 alone), with the stream's blocks and lag. */
+    rpl_mem_stream ms = mem_stream(d);
+    rpl_mem_levels l0 = {.nlevels = 1, .nverts = {h->vertices}, .ntris = {h->triangles}};
+    uint64_t need = rpl_mem_peak(&ms, &l0, NULL);
+    if (mem_over(d, need))
+        return fail(d, RPL_ERR_LIMIT, 20, "%u vertices and %u triangles: " MEM_FMT, h->vertices,
+                    h->triangles, MEM_ARGS(need, d));
     d->stage = ST_MESH;
     return RPL_OK;
 }
@@ -304,10 +379,15 @@ static int on_hier(rpl_decoder *d, const rpl_container_chunk *c)
     rpl_diag dg;
     rpl_diag_clear(&dg);
     int64_t at = (int64_t)c->offset + 8;
-    int st = rpl_payload_hier_read(&d->h, c->payload, c->size, d->mesh.tris, d->mesh.ntris,
-                                   d->mesh.nverts, &dg);
+    int st = read_hierarchy(d, &d->h, c->payload, c->size, 0, &dg);
     if (st < 0)
         return fail_reader(d, st, at, &dg, "HIER");
+    /* the whole decode on this hierarchy (blocks with their own are checked at their BLCK) */
+    rpl_mem_levels_of(&d->mem_h, &d->h);
+    rpl_mem_stream ms = mem_stream(d);
+    uint64_t need = rpl_mem_peak(&ms, &d->mem_h, NULL);
+    if (mem_over(d, need))
+        return fail_memory(d, at, "HIER", need);
     const uint32_t nv = d->mesh.nverts;
     d->tris = d->mesh.tris;
     const rpl_level *L0 = &d->h.levels[0];
@@ -427,9 +507,22 @@ static int start_seamless(rpl_decoder *d, const uint8_t *tr, size_t size, unsign
     rpl_diag_clear(&dg);
     char what[48];
     snprintf(what, sizeof what, "BLCK %u", d->block);
+    rpl_mem_stream ms = mem_stream(d);
+    rpl_mem_levels from, to, got;
+    rpl_mem_levels_of(&from, d->cur);
+    rpl_mem_levels_tris_bound(&to, &d->mem_h, d->mem_h.ntris[0]);
+    uint64_t need = rpl_mem_transition(&ms, &d->mem_h, d->cur == &d->h ? NULL : &from, &to);
+    if (mem_over(d, need))
+        return fail_memory(d, at, what, need);
     int st = rpl_transition_decode(d->cur, tr, size, &nh, &dg);
     if (st < 0)
         return fail_reader(d, st, at, &dg, what);
+    rpl_mem_levels_of(&got, &nh);
+    need = rpl_mem_peak(&ms, &d->mem_h, &got);
+    if (mem_over(d, need)) {
+        rpl_hierarchy_free(&nh);
+        return fail_memory(d, at, what, need);
+    }
     set_hierarchy(d, &nh);
     /* the new hierarchy's topology is checked as its pyramid is built, before it is used */
     rpl_diag_clear(&dg);
@@ -460,16 +553,21 @@ static int start_own(rpl_decoder *d, const uint8_t *pl, size_t size, int64_t at)
     rpl_diag_clear(&dg);
     char what[48];
     snprintf(what, sizeof what, "BLCK %u: hierarchy", d->block);
-    int st = rpl_payload_hier_read(&nh, pl, size, d->tris, d->mesh.ntris, d->mesh.nverts, &dg);
+    int st = read_hierarchy(d, &nh, pl, size, 1, &dg);
     if (st < 0)
         return fail_reader(d, st, at, &dg, what);
-    int same = nh.nlevels == d->h.nlevels;
-    for (uint32_t k = 0; same && k < nh.nlevels; k++)
-        same = nh.levels[k].nverts == d->h.levels[k].nverts;
-    if (!same) {
+    if (nh.nlevels != d->h.nlevels) { /* the level check saw every level's size */
         rpl_hierarchy_free(&nh);
-        return fail(d, RPL_ERR_FORMAT, at, "BLCK %u: a hierarchy with other level sizes than HIER's",
-                    d->block);
+        return fail(d, RPL_ERR_FORMAT, at, "%s: %u levels, HIER's %u", what, nh.nlevels,
+                    d->h.nlevels);
+    }
+    rpl_mem_stream ms = mem_stream(d);
+    rpl_mem_levels got;
+    rpl_mem_levels_of(&got, &nh);
+    uint64_t need = rpl_mem_peak(&ms, &d->mem_h, &got);
+    if (mem_over(d, need)) {
+        rpl_hierarchy_free(&nh);
+        return fail_memory(d, at, what, need);
     }
     set_hierarchy(d, &nh);
     /* the I-frame's geometry-free pyramid now (not at the I-frame): its build checks the
@@ -851,4 +949,9 @@ int rpl_decoder_set_symbol_sink(rpl_decoder *d, rpl_symbol_sink fn, void *user)
     d->sink = fn;
     d->sink_user = user;
     return RPL_OK;
+}
+
+uint64_t rpl_decoder_memory_need(const rpl_decoder *d)
+{
+    return d ? d->mem_need : 0;
 }

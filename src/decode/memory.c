@@ -1,0 +1,349 @@
+/* The decoder's memory model (memory.h). Each function below mirrors one structure's
+ * allocations, in the order its code makes them; a change to what a structure allocates
+ * changes its function here (tests/test_decoder_alloc.c fails when the model falls below a
+ * measured peak). Sizes are uint64_t: no product overflows for counts below 2^32. */
+#include "decode/memory.h"
+
+#include "common/codec.h"
+#include "common/coefmodel.h"
+#include "common/container.h"
+#include "common/frames.h"
+#include "common/hierarchy.h"
+#include "common/payload_mesh.h"
+#include "common/rcmodel.h"
+#include "common/sweep.h"
+#include "common/transition.h"
+
+#define A RPL_MEM_ALLOC
+
+/* zstd's contexts (libzstd 1.5.4: ZSTD_estimateDCtxSize() 95992 bytes, and
+ * ZSTD_estimateDStreamSize(2^23) 8877880 with the HIER window), with room to spare. */
+#define ZSTD_DCTX (256u << 10)
+#define ZSTD_DSTREAM ((1u << RPL_HIER_WINDOW_LOG_MAX) + (1u << 20))
+/* Structures whose type is private to their file (each file checks its own bound). */
+#define DECODER_STRUCT RPL_MEM_DECODER_STRUCT
+#define HIER_READER RPL_HIER_READER_BYTES
+#define TRANSITION_CTX RPL_TRANSITION_CTX_BYTES
+
+static uint64_t max64(uint64_t a, uint64_t b)
+{
+    return a > b ? a : b;
+}
+
+static uint64_t min64(uint64_t a, uint64_t b)
+{
+    return a < b ? a : b;
+}
+
+/* Level k's counts and the worst cases of what the decoder learns only by building it:
+ * E edges (each triangle has 3), R ring entries of its odd vertices (the levels' bound),
+ * Rw relaxation row entries of its odd vertices (at most 2 per ring entry: a flap row's
+ * neighbours are the ring and the link's opposite corners; a boundary row has 2, a uniform
+ * one the ring), maxring the longest ring of any vertex (a neighbour per other vertex, 2
+ * per triangle). */
+typedef struct counts {
+    uint64_t nv, nt, nodd, E, R, Rw, maxring;
+} counts;
+
+static counts level_counts(const rpl_mem_levels *h, uint32_t k)
+{
+    counts c;
+    c.nv = h->nverts[k];
+    c.nt = h->ntris[k];
+    c.nodd = k + 1 < h->nlevels ? c.nv - h->nverts[k + 1] : 0;
+    c.E = 3 * c.nt;
+    c.R = h->rodd[k];
+    c.Rw = 2 * c.R;
+    c.maxring = min64(c.nv, 2 * c.nt);
+    return c;
+}
+
+/* rpl_topology_build() while it runs (its scratch included). */
+static uint64_t topology(const counts *c)
+{
+    const uint64_t nv = c->nv, nt = c->nt, E = c->E;
+    return A(20 * nv) + 3 * A(4 * (nv + 1)) + A(12 * nt) + A(4 * nt) + A(nv) + A(12 * nt) +
+           A(8 * E) + A(4 * E) + A(8 * E) + A(4 * E) + A(E) + A(4 * (E + 1)) + A(4 * E);
+}
+
+/* The relaxation rows of the odd vertices (rpl_relax_build_some, interp rows only): built,
+ * and at their build's peak. */
+static uint64_t relax_rows(const counts *c)
+{
+    const uint64_t cap = 2 * c->R;
+    return A(c->nv) + A(4 * (c->nv + 1)) + A(4 * cap) + A(8 * cap);
+}
+
+static uint64_t relax_peak(const counts *c)
+{
+    return A(8 * c->E) + A(c->E) + A(4 * c->nv) + A(16 * (2 * c->maxring + 1)) + relax_rows(c);
+}
+
+/* rpl_start_plan_build(): the plan (an entry per row or ring entry), and its scratch (the
+ * placed flags; the propagate mode's breadth-first search). */
+static uint64_t start_plan(const counts *c)
+{
+    const uint64_t cap = 2 * c->R;
+    return A(4 * c->nodd) + A(4 * (c->nodd + 1)) + A(4 * cap) + A(8 * cap);
+}
+
+static uint64_t start_scratch(const counts *c)
+{
+    return A(c->nv) + 2 * A(4 * c->nv) + A(4 * c->nodd) + A(4 * (c->nodd + 2));
+}
+
+/* rpl_frame_stencil_build() of the odd vertices, and its coefficient-row table. */
+static uint64_t stencil(const counts *c)
+{
+    const uint64_t n = c->nodd;
+    return A(4 * (n + 1)) + A(4 * c->R) + A(4 * n) + A(4 * (n + 1)) + A(n) + A(4 * n) +
+           A(8 * 3 * c->nt) + 2 * A(8 * c->R);
+}
+
+static uint64_t stencil_scratch(const counts *c)
+{
+    return A(16 * (c->maxring + 1));
+}
+
+/* rpl_sweep_plan_build(): the plan (the fixed parts, 12 bytes an entry, and the groups, 4
+ * lanes of 12 bytes per entry row, at most one row per swept entry), and its scratch. */
+static uint64_t sweep_plan(const counts *c)
+{
+    const uint64_t n = c->nodd;
+    return A(4 * n) + A(4 * (n + 1)) + A(4 * (n + 1)) + A(16 * n) + A(16 * c->Rw) +
+           A(32 * c->Rw) + 64;
+}
+
+static uint64_t sweep_scratch(const counts *c)
+{
+    return A(4 * c->nv) + 2 * A(4 * c->nodd) + A(16 * c->nodd);
+}
+
+/* rpl_pyramid_build() (wavelet_only, as the decoder builds them): the per-level arrays. */
+static uint64_t pyramid_top(uint32_t L)
+{
+    return A(L * sizeof(rpl_frame_stencil)) + A(8 * (uint64_t)L) + A(4 * (uint64_t)L) +
+           A(L * sizeof(rpl_sweep_plan)) + A(L * sizeof(rpl_start_plan));
+}
+
+static uint64_t pyramid_level(const counts *c)
+{
+    return A(4 * c->nodd) + start_plan(c) + stencil(c) + sweep_plan(c);
+}
+
+static uint64_t pyramid_steady(const rpl_mem_levels *h)
+{
+    uint64_t b = pyramid_top(h->nlevels);
+    for (uint32_t k = 0; k + 1 < h->nlevels; k++) {
+        counts c = level_counts(h, k);
+        b += pyramid_level(&c);
+    }
+    return b;
+}
+
+/* The build's peak: the levels built so far, and level k's topology with its operators'
+ * phases (rows from the reference positions; start rows; stencils; the topology freed,
+ * the sweep plan), as pyramid.c runs them. The hierarchy check's reference included. */
+static uint64_t pyramid_peak(const rpl_mem_levels *h)
+{
+    uint64_t done = pyramid_top(h->nlevels) + A(h->nverts[0]), peak = 0;
+    for (uint32_t k = 0; k < h->nlevels; k++) {
+        counts c = level_counts(h, k);
+        if (k + 1 == h->nlevels) {
+            peak = max64(peak, done + topology(&c));
+            break;
+        }
+        const uint64_t rows = relax_rows(&c), sp = start_plan(&c), st = stencil(&c);
+        uint64_t r = A(24 * c.nv) + A(c.nv) + relax_peak(&c);
+        uint64_t s = rows + sp + start_scratch(&c);
+        uint64_t f = rows + sp + st + stencil_scratch(&c);
+        uint64_t w = rows + sp + st + A(c.nv) + sweep_scratch(&c) + sweep_plan(&c);
+        peak = max64(peak, done + A(4 * c.nodd) + max64(topology(&c) + max64(r, max64(s, f)), w));
+        done += pyramid_level(&c);
+    }
+    return max64(peak, done);
+}
+
+/* A hierarchy's arrays (rpl_hierarchy; the level table grows by realloc: old and new). */
+static uint64_t hierarchy(const rpl_mem_levels *h)
+{
+    uint64_t b = 2 * A((uint64_t)h->nlevels * sizeof(rpl_level));
+    for (uint32_t k = 0; k < h->nlevels; k++) {
+        const uint64_t nv = h->nverts[k];
+        b += A(4 * nv) + A(12 * (uint64_t)h->ntris[k]);
+        b += k + 1 < h->nlevels ? A(4 * nv) : 0;
+        b += k > 0 ? A(4 * nv) : 0;
+    }
+    return b;
+}
+
+/* rpl_payload_hier_read()'s scratch: its reader, the labels and flags of a level, the
+ * level derivation's label map, the zstd stream with its window. */
+static uint64_t hier_read_scratch(uint64_t V)
+{
+    return A(HIER_READER) + A(4 * V) + A(V) + A(4 * V) + ZSTD_DSTREAM;
+}
+
+/* rpl_transition_decode()'s scratch (rpl_transition_code: V-sized maps, the adjacency of
+ * 6 entries per triangle, the candidates) and the level derivation's label map. */
+static uint64_t transition_scratch(uint64_t V, uint64_t T0)
+{
+    return A(TRANSITION_CTX) + 6 * A(4 * V) + A(V) + A(4 * (V + 1)) + A(4 * (6 * T0 + 1)) +
+           A(4 * (max64(V, 2 * T0) + 1)) + A(4 * V);
+}
+
+/* rpl_coef_model_init(), and the parent map's scratch (init and rebind). */
+static uint64_t coef_model(uint64_t V, uint32_t L, uint32_t lag)
+{
+    return A(8 * ((uint64_t)L + 1)) + A(4 * V) + 2 * A(12 * V) + A(3 * V) + A(V) +
+           A((uint64_t)L * RPL_COEF_SETS_PER_BAND * sizeof(rpl_rc_sint_ctx)) +
+           A(3 * (uint64_t)L * sizeof(rpl_rc_prob)) +
+           A((uint64_t)L * RPL_COEF_ZSETS_PER_BAND * sizeof(rpl_rc_prob)) +
+           (lag ? A(12 * V * lag) : 0) + A(L);
+}
+
+static uint64_t coef_scratch(uint64_t V)
+{
+    return 2 * A(4 * V);
+}
+
+/* rpl_pyramid_work_init() (wavelet_only: no sigma, no frames). */
+static uint64_t work(const rpl_mem_levels *h)
+{
+    uint64_t b = A(8 * (uint64_t)h->nlevels) + A(24 * (uint64_t)h->nverts[0]);
+    for (uint32_t k = 0; k < h->nlevels; k++)
+        b += A(24 * (uint64_t)h->nverts[k]);
+    return b;
+}
+
+uint64_t rpl_mem_decoder(const rpl_mem_stream *s)
+{
+    return A(DECODER_STRUCT) + A(RPL_CONTAINER_DEFAULT_MAX_HEADER) + A(s->max_chunk_size);
+}
+
+/* Alive from the INDX chunk to the end: the decoder, the index, MESH's triangles (kept when
+ * the hierarchy's level 0 dropped some). */
+static uint64_t base(const rpl_mem_stream *s)
+{
+    return rpl_mem_decoder(s) + A((uint64_t)s->blocks * sizeof(rpl_block_entry)) +
+           A(12 * (uint64_t)s->triangles);
+}
+
+/* rpl_payload_mesh_read(): the zstd content (at most 1 + 3 varints of 5 bytes a triangle),
+ * the triangles, the zstd context. */
+static uint64_t mesh_read(const rpl_mem_stream *s)
+{
+    return A(16 * (uint64_t)s->triangles) + A(12 * (uint64_t)s->triangles) + ZSTD_DCTX;
+}
+
+/* Between blocks, pyramids apart: HIER's hierarchy, the frames (the last decoded one and the
+ * last I-frame), the work, the coefficients and their model. */
+static uint64_t steady(const rpl_mem_stream *s, const rpl_mem_levels *h)
+{
+    const uint64_t V = s->vertices;
+    return base(s) + hierarchy(h) + 2 * A(12 * V) + work(h) + A(12 * V) +
+           coef_model(V, h->nlevels, s->lag);
+}
+
+/* A pyramid's build on hierarchy p, and the coefficient model's rebinding to it. */
+static uint64_t pyramid_phase(const rpl_mem_stream *s, const rpl_mem_levels *p)
+{
+    return max64(pyramid_peak(p), pyramid_steady(p) + coef_scratch(s->vertices));
+}
+
+/* The triangle counts the decoder can bound while it reads a hierarchy: level k's by level
+ * k - 1's (a derived triangle is a triangle of the level below), the read so far exact; or,
+ * before anything of it is known, every level's by level 0's, T0. */
+static void tris_by_previous(rpl_mem_levels *b, const rpl_mem_levels *h)
+{
+    *b = *h;
+    for (uint32_t k = 1; k < h->nlevels; k++)
+        b->ntris[k] = h->ntris[k - 1];
+}
+
+void rpl_mem_levels_tris_bound(rpl_mem_levels *b, const rpl_mem_levels *h, uint32_t T0)
+{
+    *b = *h;
+    for (uint32_t k = 0; k < h->nlevels; k++)
+        b->ntris[k] = T0;
+}
+
+uint64_t rpl_mem_peak(const rpl_mem_stream *s, const rpl_mem_levels *h, const rpl_mem_levels *blk)
+{
+    const uint64_t V = s->vertices;
+    rpl_mem_levels b;
+    /* MESH; HIER read; HIER's pyramid before the work and the model exist, then after */
+    uint64_t peak = rpl_mem_decoder(s) + mesh_read(s);
+    tris_by_previous(&b, h);
+    peak = max64(peak, base(s) + hierarchy(&b) + hier_read_scratch(V));
+    peak = max64(peak, base(s) + hierarchy(h) + 2 * A(12 * V) + pyramid_peak(h));
+    peak = max64(peak, steady(s, h) + pyramid_phase(s, h));
+    if (blk) {
+        /* a block hierarchy being read (own) or decoded (a transition from the current
+         * one), as the decoder checks them (rpl_mem_reading, rpl_mem_transition), then its
+         * pyramid; the previous block's pyramids are freed first */
+        const uint64_t st = steady(s, h);
+        rpl_mem_levels_tris_bound(&b, blk, h->ntris[0]);
+        peak = max64(peak, st + hierarchy(&b) + hier_read_scratch(V));
+        peak = max64(peak, rpl_mem_transition(s, h, blk, &b));
+        peak = max64(peak, st + hierarchy(blk) + pyramid_phase(s, blk));
+    }
+    return peak;
+}
+
+uint64_t rpl_mem_transition(const rpl_mem_stream *s, const rpl_mem_levels *h,
+                            const rpl_mem_levels *from, const rpl_mem_levels *to)
+{
+    return steady(s, h) + (from ? hierarchy(from) : 0) + hierarchy(to) +
+           transition_scratch(s->vertices, h->ntris[0]);
+}
+
+uint64_t rpl_mem_reading(const rpl_mem_stream *s, const rpl_mem_levels *r, int own,
+                         const rpl_mem_levels *h)
+{
+    const uint64_t V = s->vertices;
+    if (own)
+        return steady(s, h) + hierarchy(r) + hier_read_scratch(V);
+    uint64_t reading = base(s) + hierarchy(r) + hier_read_scratch(V);
+    if (r->nlevels < 2)
+        return reading;
+    /* the levels before the one being read are exact: the peak of a decode with them alone
+     * is a lower bound of the final one */
+    rpl_mem_levels done = *r;
+    done.nlevels--;
+    return max64(reading, rpl_mem_peak(s, &done, NULL));
+}
+
+void rpl_mem_levels_halving(rpl_mem_levels *l, uint32_t vertices, uint32_t triangles)
+{
+    uint32_t nv = vertices, nt = triangles, k = 0;
+    for (;;) {
+        l->nverts[k] = nv;
+        l->ntris[k] = nt;
+        k++;
+        if (k == RPL_HIER_MAX_LEVELS || nv <= 1)
+            break;
+        nv = nv / 2 + nv % 2;
+        nt = nt / 2 + nt % 2;
+    }
+    l->nlevels = k;
+    for (uint32_t j = 0; j < k; j++)
+        l->rodd[j] = 3 * (uint64_t)l->ntris[j] + (j + 1 < k ? l->nverts[j] - l->nverts[j + 1] : 0);
+}
+
+void rpl_mem_levels_of(rpl_mem_levels *l, const rpl_hierarchy *h)
+{
+    l->nlevels = h->nlevels;
+    for (uint32_t k = 0; k < h->nlevels; k++) {
+        const rpl_level *L = &h->levels[k];
+        l->nverts[k] = L->nverts;
+        l->ntris[k] = L->ntris;
+        uint64_t r = 0;
+        if (k + 1 < h->nlevels) {
+            r = L->nverts - h->levels[k + 1].nverts;
+            for (size_t i = 0; i < 3 * (size_t)L->ntris; i++)
+                r += !rpl_hierarchy_is_even(h, k + 1, L->tris[i]);
+        }
+        l->rodd[k] = r;
+    }
+}

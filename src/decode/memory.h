@@ -1,0 +1,95 @@
+/* Internal: the decoder's memory model, the one place that knows how many bytes each
+ * structure the decoder allocates takes (include/ripple/decoder.h: max_memory,
+ * rpl_decoder_memory_estimate()).
+ *
+ * Every structure's size is bounded from the counts that size it (vertices and triangles
+ * of each hierarchy level, the odd vertices, the stream's lag and blocks), each allocation
+ * rounded up as glibc's malloc rounds it (RPL_MEM_ALLOC). Counts the decoder cannot know
+ * before it builds something (a level's edges and ring entries, a relaxation row's length)
+ * take their worst case from the triangles: E <= 3 T, ring entries <= 2 E, row entries <=
+ * 2 ring entries. The decoder's peak is then the largest of its phases (reading MESH,
+ * reading a hierarchy, building a pyramid, starting a block), each the structures alive
+ * then. So the bound holds for any stream, hostile ones included; it is loose where the
+ * worst cases are (tests/test_decoder_alloc.c measures it against the real peak).
+ *
+ * The decoder checks max_memory against this model before each phase that allocates from
+ * new counts: at the header (a lower bound: the smallest hierarchy the header allows), for
+ * each level of a hierarchy as it is read, once HIER's hierarchy is known, and at each block
+ * that brings its own hierarchy or a transition. Pure functions of their arguments:
+ * thread-safe, no allocation. */
+#ifndef RPL_DECODE_MEMORY_H
+#define RPL_DECODE_MEMORY_H
+
+#include <stdint.h>
+
+#include "common/hierarchy.h"
+#include "common/payload_hier.h"
+
+/** Bytes malloc may really take for a request of n (glibc: n + 8 rounded up to 16 below its
+ * mmap threshold, page-rounded above it), an upper bound. */
+#define RPL_MEM_ALLOC(n) ((uint64_t)(n) + (uint64_t)(n) / 32 + 32)
+
+/** What one hierarchy's size is to the model: its levels' vertex and triangle counts, and
+ * a bound of the ring entries of each level's odd vertices (what the relaxation rows, start
+ * rows, stencils and sweep plans are sized by). For a valid hierarchy, which the decoder's
+ * checked pyramid build ensures level by level before it builds a level's operators, every
+ * odd vertex is manifold and referenced, so its ring has at most one entry more than it has
+ * triangles (rpl_mem_levels_of() sums that). */
+typedef struct rpl_mem_levels {
+    uint32_t nlevels; /**< 1 .. RPL_HIER_MAX_LEVELS */
+    uint32_t nverts[RPL_HIER_MAX_LEVELS];
+    uint32_t ntris[RPL_HIER_MAX_LEVELS]; /**< exact, or a bound */
+    uint64_t rodd[RPL_HIER_MAX_LEVELS];  /**< ring entries of the odd vertices, a bound (0 in
+                                              a lower bound) */
+} rpl_mem_levels;
+
+/** l becomes h's sizes: its counts, and for each level the triangles' corners at odd
+ * vertices plus the odd vertices (the ring entries of the odd vertices of a valid level,
+ * at most). O(triangles), no allocation; h structurally valid (as every hierarchy built by
+ * rpl_hierarchy_push_level() is). */
+void rpl_mem_levels_of(rpl_mem_levels *l, const rpl_hierarchy *h);
+
+/** What the stream and the decoder's settings fix. */
+typedef struct rpl_mem_stream {
+    uint32_t vertices, triangles; /**< the header's */
+    uint32_t blocks;              /**< the coder block's */
+    uint32_t lag;                 /**< the long-term lag (0 .. RPL_COEF_MAX_LAG) */
+    uint32_t max_chunk_size;      /**< rpl_decoder_params: the container's input buffer */
+} rpl_mem_stream;
+
+/** The decoder's struct (decoder.c checks it fits). */
+#define RPL_MEM_DECODER_STRUCT 16384u
+
+/** The decoder itself with its container reader, before any stream. */
+uint64_t rpl_mem_decoder(const rpl_mem_stream *s);
+
+/** The peak of a decode whose HIER hierarchy has the sizes h, up to the end of the stream
+ * for blocks on that hierarchy. With blk non-NULL, blocks with their own hierarchy or a
+ * transition included, each such hierarchy having blk's sizes (the level sizes are h's;
+ * the triangles exact, or a bound). h with one level and the header's counts gives a lower
+ * bound of any stream's peak: what the header check uses. */
+uint64_t rpl_mem_peak(const rpl_mem_stream *s, const rpl_mem_levels *h, const rpl_mem_levels *blk);
+
+/** The peak while a seamless block's transition is decoded from hierarchy `from` (NULL:
+ * HIER's, h) into one of sizes `to` (its triangles a bound: rpl_mem_levels_tris_bound()). */
+uint64_t rpl_mem_transition(const rpl_mem_stream *s, const rpl_mem_levels *h,
+                            const rpl_mem_levels *from, const rpl_mem_levels *to);
+
+/** b becomes h with every level's triangle count T0 (a level's triangles are among level
+ * 0's): the bound of a hierarchy with h's level sizes not read yet. */
+void rpl_mem_levels_tris_bound(rpl_mem_levels *b, const rpl_mem_levels *h, uint32_t T0);
+
+/** The peak while a hierarchy is read level by level: r holds the levels read so far and
+ * the next one, whose triangle count is bounded by its predecessor's; the rest as
+ * rpl_mem_peak() with h = r (a lower bound of what follows). own: a block's own hierarchy
+ * being read (HIER's hierarchy h alive too); else HIER's. */
+uint64_t rpl_mem_reading(const rpl_mem_stream *s, const rpl_mem_levels *r, int own,
+                         const rpl_mem_levels *h);
+
+/** The sizes of the hierarchy rpl_decoder_memory_estimate() assumes for a stream of V
+ * vertices and T triangles: each level at most half its predecessor's vertices and
+ * triangles (ripple's encoder removes 3/4), down to one vertex or RPL_HIER_MAX_LEVELS; the
+ * odd vertices' ring entries at most every corner of the level plus one per odd vertex. */
+void rpl_mem_levels_halving(rpl_mem_levels *l, uint32_t vertices, uint32_t triangles);
+
+#endif
