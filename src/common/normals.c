@@ -9,7 +9,8 @@ void rpl_vertex_normals(const uint32_t *tris, uint32_t ntris, uint32_t nverts,
 {
     memset(vn, 0, sizeof(double) * 3 * (size_t)nverts);
     for (uint32_t t = 0; t < ntris; t++) {
-        const uint32_t i0 = tris[3 * t], i1 = tris[3 * t + 1], i2 = tris[3 * t + 2];
+        const uint32_t *tr = tris + 3 * (size_t)t;
+        const uint32_t i0 = tr[0], i1 = tr[1], i2 = tr[2];
         const float *p0 = pos + 3 * (size_t)i0, *p1 = pos + 3 * (size_t)i1,
                     *p2 = pos + 3 * (size_t)i2;
         /* float differences are exact or nearly so in double */

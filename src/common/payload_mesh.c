@@ -127,6 +127,9 @@ int rpl_payload_mesh_read(rpl_mesh *m, const uint8_t *buf, size_t size, const rp
                         "(%llu to %llu bytes)", MESH_HEAD, csize, ntris, (unsigned long long)lo,
                         (unsigned long long)hi);
 
+    if (ncorners > SIZE_MAX / sizeof(uint32_t)) /* a 32-bit size_t */
+        return rpl_fail(diag, RPL_ERR_LIMIT, at_byte(4),
+                        "MESH: byte 4: %u triangles do not fit this platform's memory", ntris);
     uint8_t *raw = malloc(csize ? (size_t)csize : 1);
     uint32_t *tris = malloc(ncorners ? (size_t)ncorners * sizeof *tris : 1);
     ZSTD_DCtx *dctx = ZSTD_createDCtx();

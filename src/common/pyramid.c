@@ -158,7 +158,7 @@ static int build(rpl_pyramid *p, const rpl_hierarchy *h, const float *ref,
             want[p->odd[k][i]] = 1;
         for (uint32_t v = 0; v < L->nverts; v++)
             for (int c = 0; c < 3; c++)
-                pos[3 * v + c] = ref[3 * (size_t)L->vid[v] + c];
+                pos[3 * (size_t)v + c] = ref[3 * (size_t)L->vid[v] + c];
         st = rpl_relax_build_some(R, T, pos, &rp, want);
         free(want);
         free(pos);
@@ -296,9 +296,10 @@ void rpl_pyramid_subdivide(const rpl_pyramid *p, uint32_t k, rpl_pyramid_mode mo
     /* 1. Every vertex starts at its cluster's position. */
     for (uint32_t v = 0; v < nv; v++) {
         const double *c = coarse + 3 * (size_t)parent[v];
-        fine[3 * v] = c[0];
-        fine[3 * v + 1] = c[1];
-        fine[3 * v + 2] = c[2];
+        double *x = fine + 3 * (size_t)v;
+        x[0] = c[0];
+        x[1] = c[1];
+        x[2] = c[2];
     }
     rpl_start_run(&p->startp[k - 1], fine);
     /* 2. Interpolation: Gauss-Seidel over the odd vertices, in increasing index, evens fixed

@@ -300,6 +300,8 @@ int rpl_relax_build_some(rpl_relax *r, const rpl_topology *t, const double *xyz,
         if (!want || want[v])
             cap += 2 * (size_t)m;
     }
+    if (cap > UINT32_MAX) /* row offsets are uint32 */
+        return RPL_ERR_NOMEM;
     flaps fl = {t->edge_v, malloc(sizeof(uint32_t) * 2 * (E ? E : 1)), calloc(E ? E : 1, 1),
                 xyz, bilateral, p->feature_sigma};
     uint32_t *slot = malloc(sizeof *slot * (V ? V : 1));

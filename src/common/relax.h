@@ -127,7 +127,8 @@ void rpl_relax_default_params(rpl_relax_params *p);
  * NULL for RPL_RELAX_UNIFORM, which ignores it); p NULL means the defaults. r is zeroed
  * first; RPL_OK, RPL_ERR_INVALID_ARG (r or t NULL, xyz NULL for a geometric rule, an unknown
  * rule, min_quality negative or NaN, feature_sigma not positive and finite for BILATERAL) or
- * RPL_ERR_NOMEM (then r holds nothing).
+ * RPL_ERR_NOMEM (also when the rows' entries, 2 per ring entry, do not fit the uint32
+ * offsets; then r holds nothing).
  * The result depends only on the set of triangles (not their order, corner rotation or
  * winding) and the positions: flaps are visited in ring order, each flap's coefficients are
  * computed once from its edge's lower-index endpoint. Linear time: one pass over triangles,
@@ -155,9 +156,10 @@ static inline void rpl_relax_apply_row(const rpl_relax_rows *rows, uint32_t v, c
 {
     uint32_t a = rows->start[v], b = rows->start[v + 1];
     if (a == b) {
-        out[0] = x[3 * v];
-        out[1] = x[3 * v + 1];
-        out[2] = x[3 * v + 2];
+        const double *p = x + 3 * (size_t)v;
+        out[0] = p[0];
+        out[1] = p[1];
+        out[2] = p[2];
         return;
     }
     double s0 = 0, s1 = 0, s2 = 0;

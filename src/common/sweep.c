@@ -463,7 +463,9 @@ int rpl_start_plan_build(rpl_start_plan *s, rpl_sweep_start mode, const rpl_hier
     /* two passes over the same rows: the count (memory: exact arrays), then the fill */
     uint32_t at = 0;
     start_rows(s, &at, mode, h, k, t, rows, odd, nodd, &y, placed);
-    const uint32_t n = s->n, cap = at; /* at <= the rows' and rings' entries < 2^32 */
+    /* at <= a row's or a ring's entries per vertex: at most rows's 2 per ring entry, whose
+     * count rpl_relax_build_some() keeps below 2^32 */
+    const uint32_t n = s->n, cap = at;
     s->vert = malloc(sizeof(uint32_t) * (n ? n : 1));
     s->start = malloc(sizeof(uint32_t) * ((size_t)n + 1));
     s->nbr = malloc(sizeof(uint32_t) * (cap ? cap : 1));
