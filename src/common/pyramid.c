@@ -304,7 +304,6 @@ void rpl_pyramid_subdivide(const rpl_pyramid *p, uint32_t k, rpl_pyramid_mode mo
     rpl_start_run(&p->startp[k - 1], fine);
     /* 2. Interpolation: Gauss-Seidel over the odd vertices, in increasing index, evens fixed
      * (the order is part of the format; the wave schedule reproduces it exactly). */
-    const rpl_relax *R = &p->relax[k - 1];
     const rpl_sweep_plan *S = &p->sweep[k - 1];
     const double *base = NULL;
     if (p->params.even_first && p->params.gs_sweeps > 0) {
@@ -316,7 +315,9 @@ void rpl_pyramid_subdivide(const rpl_pyramid *p, uint32_t k, rpl_pyramid_mode mo
     if (mode != RPL_MODE_EDITING)
         return;
     /* 3. Smoothing: Jacobi over every vertex (all read from the previous sweep's copy, so the
-     * result does not depend on the order: no bias). */
+     * result does not depend on the order: no bias). Only here are the rows read: a
+     * wavelet_only pyramid has none (relax NULL). */
+    const rpl_relax *R = &p->relax[k - 1];
     const double js = p->params.jacobi_step;
     for (uint32_t it = 0; it < p->params.jacobi_sweeps; it++) {
         memcpy(tmp, fine, sizeof(double) * 3 * nv);

@@ -435,9 +435,9 @@ static int on_indx(rpl_decoder *d, const rpl_container_chunk *c)
 {
     int64_t at = (int64_t)c->offset + 8;
     const uint32_t nb = d->cb.blocks;
-    if (c->size != rpl_indx_size(nb))
-        return fail(d, RPL_ERR_FORMAT, at, "INDX: %u bytes; %u blocks need %zu", c->size, nb,
-                    rpl_indx_size(nb));
+    if (c->size != rpl_indx_size(nb)) /* at the chunk's length field */
+        return fail(d, RPL_ERR_FORMAT, (int64_t)c->offset + 4, "INDX: %u bytes; %u blocks need %zu",
+                    c->size, nb, rpl_indx_size(nb));
     if (rpl_load_le32(c->payload) != nb)
         return fail(d, RPL_ERR_FORMAT, at, "INDX: %u blocks; the header says %u",
                     rpl_load_le32(c->payload), nb);
@@ -459,19 +459,22 @@ static int on_indx(rpl_decoder *d, const rpl_container_chunk *c)
             if (b == 0)
                 return fail(d, RPL_ERR_FORMAT, eat + 4, "INDX: block 0 continues nothing");
         }
-        if (x->first_frame != frame || x->frames == 0 || x->frames > d->hdr.frames - frame)
-            return fail(d, RPL_ERR_FORMAT, eat,
-                        "INDX: block %u holds frames %u + %u; expected %llu onwards, within %u",
-                        b, x->first_frame, x->frames, (unsigned long long)frame,
-                        d->hdr.frames);
+        if (x->first_frame != frame)
+            return fail(d, RPL_ERR_FORMAT, eat, "INDX: block %u starts at frame %u; expected %llu",
+                        b, x->first_frame, (unsigned long long)frame);
+        if (x->frames == 0 || x->frames > d->hdr.frames - frame)
+            return fail(d, RPL_ERR_FORMAT, eat + 4,
+                        "INDX: block %u holds %u frames; 1 to %llu are left", b, x->frames,
+                        (unsigned long long)(d->hdr.frames - frame));
         if (x->offset < min_offset || x->offset > (uint64_t)INT64_MAX)
             return fail(d, RPL_ERR_FORMAT, eat + 8, "INDX: block %u at byte %llu, before %llu",
                         b, (unsigned long long)x->offset, (unsigned long long)min_offset);
         frame += x->frames;
         min_offset = x->offset + 2 * RPL_CHUNK_OVERHEAD; /* its BLCK and one FRAM at least */
     }
-    if (frame != d->hdr.frames)
-        return fail(d, RPL_ERR_FORMAT, at, "INDX: the blocks hold %llu frames, the header says %u",
+    if (frame != d->hdr.frames) /* at the last block's frame count */
+        return fail(d, RPL_ERR_FORMAT, at + 4 + RPL_INDX_ENTRY_SIZE * (int64_t)(nb - 1) + 4,
+                    "INDX: the blocks hold %llu frames, the header says %u",
                     (unsigned long long)frame, d->hdr.frames);
     d->stage = ST_BLCK;
     return RPL_OK;
@@ -587,18 +590,20 @@ static int on_blck(rpl_decoder *d, const rpl_container_chunk *c)
     int64_t at = (int64_t)c->offset + 8;
     const unsigned ver = d->cb.version;
     const size_t fixed = rpl_blck_size(d->h.nlevels, ver);
-    if (ver == 1 ? c->size != fixed : c->size < fixed)
-        return fail(d, RPL_ERR_FORMAT, at, "BLCK: %u bytes, %u levels need %s%zu", c->size,
-                    d->h.nlevels, ver == 1 ? "" : "at least ", fixed);
+    if (ver == 1 ? c->size != fixed : c->size < fixed) /* at the chunk's length field */
+        return fail(d, RPL_ERR_FORMAT, (int64_t)c->offset + 4, "BLCK: %u bytes, %u levels need %s%zu",
+                    c->size, d->h.nlevels, ver == 1 ? "" : "at least ", fixed);
     if (d->block >= d->cb.blocks)
         return fail(d, RPL_ERR_FORMAT, (int64_t)c->offset, "BLCK: more than the %u blocks of the index",
                     d->cb.blocks);
     const rpl_block_entry *x = &d->blocks[d->block];
-    if (rpl_load_le32(c->payload) != d->block || rpl_load_le32(c->payload + 4) != x->first_frame ||
-        rpl_load_le32(c->payload + 8) != x->frames)
-        return fail(d, RPL_ERR_FORMAT, at, "BLCK: block %u, frames %u + %u; the index says %u, %u + %u",
-                    rpl_load_le32(c->payload), rpl_load_le32(c->payload + 4),
-                    rpl_load_le32(c->payload + 8), d->block, x->first_frame, x->frames);
+    /* block index, first frame, frame count: each the index's, each at its byte */
+    const uint32_t want[3] = {d->block, x->first_frame, x->frames};
+    static const char *const field[3] = {"block index", "first frame", "frame count"};
+    for (int i = 0; i < 3; i++)
+        if (rpl_load_le32(c->payload + 4 * i) != want[i])
+            return fail(d, RPL_ERR_FORMAT, at + 4 * i, "BLCK: %s %u; the index says %u",
+                        field[i], rpl_load_le32(c->payload + 4 * i), want[i]);
     if (c->offset != x->offset)
         return fail(d, RPL_ERR_FORMAT, (int64_t)c->offset,
                     "BLCK: block %u starts at byte %llu; the index says %llu", d->block,
@@ -606,11 +611,16 @@ static int on_blck(rpl_decoder *d, const rpl_container_chunk *c)
     unsigned kind = RPL_BLCK_STREAM;
     if (ver >= 2) {
         kind = c->payload[12];
-        if (kind >= RPL_BLCK_KINDS || c->payload[14] || c->payload[15] ||
-            c->payload[13] >= (kind == RPL_BLCK_SEAMLESS ? RPL_WEIGHTS_SOURCES : 1))
-            return fail(d, RPL_ERR_FORMAT, at + 12,
-                        "BLCK: block kind %u, weights %u (kinds 0-2, weights 0-1 for kind 2, "
-                        "else 0, then two zeros)", kind, c->payload[13]);
+        if (kind >= RPL_BLCK_KINDS)
+            return fail(d, RPL_ERR_FORMAT, at + 12, "BLCK: block kind %u (0-2)", kind);
+        if (c->payload[13] >= (kind == RPL_BLCK_SEAMLESS ? RPL_WEIGHTS_SOURCES : 1))
+            return fail(d, RPL_ERR_FORMAT, at + 13,
+                        "BLCK: weights %u for a block of kind %u (0-1 for kind 2, else 0)",
+                        c->payload[13], kind);
+        for (int i = 14; i < 16; i++)
+            if (c->payload[i])
+                return fail(d, RPL_ERR_FORMAT, at + i, "BLCK: reserved byte %d is %u, not 0", i,
+                            c->payload[i]);
         if ((kind == RPL_BLCK_SEAMLESS) != (x->kind == RPL_BLCK_SEAMLESS))
             return fail(d, RPL_ERR_FORMAT, at + 12, "BLCK: block %u of kind %u; the index says it %s",
                         d->block, kind, x->kind == RPL_BLCK_SEAMLESS ? "continues" : "does not continue");
@@ -618,7 +628,21 @@ static int on_blck(rpl_decoder *d, const rpl_container_chunk *c)
             return fail(d, RPL_ERR_FORMAT, at + (int64_t)fixed, "BLCK: %zu bytes after the steps of a block on the HIER hierarchy",
                         c->size - fixed);
     }
-    const uint8_t *s = c->payload + (ver == 1 ? RPL_BLCK_HEAD_SIZE_V1 : RPL_BLCK_HEAD_SIZE);
+    /* The steps, each positive, finite and below 1e30 (the I-frame's too: iframe_ratio
+     * times it), at its byte: coarse_step, then step[k]. */
+    const size_t head = ver == 1 ? RPL_BLCK_HEAD_SIZE_V1 : RPL_BLCK_HEAD_SIZE;
+    const uint8_t *s = c->payload + head;
+    for (uint32_t k = 0; k <= d->n; k++) {
+        double v = rpl_load_f64(s + 8 * (size_t)k);
+        if (v > 0 && v < 1e30 && d->cb.iframe_ratio * v > 0)
+            continue;
+        const int64_t vat = at + (int64_t)(head + 8 * (size_t)k);
+        if (k == 0)
+            return fail(d, RPL_ERR_FORMAT, vat,
+                        "BLCK: coarse step %g is not positive, finite and below 1e30", v);
+        return fail(d, RPL_ERR_FORMAT, vat,
+                    "BLCK: step %u %g is not positive, finite and below 1e30", k - 1, v);
+    }
     d->q.coarse_step = rpl_load_f64(s);
     for (uint32_t k = 0; k < d->n; k++) {
         d->steps[k] = rpl_load_f64(s + 8 * (1 + (size_t)k));
@@ -630,12 +654,8 @@ static int on_blck(rpl_decoder *d, const rpl_container_chunk *c)
     d->qi.step = d->isteps;
     d->qi.tangent_ratio = d->cb.tangent_ratio;
     const rpl_pyramid shape = {.nlevels = d->h.nlevels}; /* all the check reads */
-    if (rpl_quantizer_check(&shape, &d->q) < 0 || rpl_quantizer_check(&shape, &d->qi) < 0 ||
-        !(d->q.coarse_step < 1e30))
-        return fail(d, RPL_ERR_FORMAT, at, "BLCK: a step is not positive and finite");
-    for (uint32_t k = 0; k < d->n; k++)
-        if (!(d->steps[k] < 1e30))
-            return fail(d, RPL_ERR_FORMAT, at, "BLCK: step %u too large", k);
+    if (rpl_quantizer_check(&shape, &d->q) < 0 || rpl_quantizer_check(&shape, &d->qi) < 0)
+        return fail(d, RPL_ERR_FORMAT, at + (int64_t)head, "BLCK: the steps do not make a quantiser");
     int st = RPL_OK;
     const uint8_t *tail = c->payload + fixed;
     const size_t tsize = c->size - fixed;
