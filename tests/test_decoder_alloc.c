@@ -464,14 +464,60 @@ static void bound_of(const rpl_anim *a0, uint32_t frames, const rpl_encoder_para
 }
 #endif
 
+/* The issue's bomb, synthetic: fx's stream with its MESH chunk replaced by one of 2^24
+ * vertices and 2^25 degenerate triangles (all (0, 0, 0): 4 zero bytes each), whose zstd frame
+ * is 1024 RLE blocks of 128 KiB of zeros (4 KB for 128 MiB of content); header_too: the
+ * header announces those counts too. malloc'd, *n bytes. */
+static uint8_t *bomb_stream(const fixture *fx, int header_too, size_t *n)
+{
+    const uint32_t V = 1u << 24, T = 1u << 25, blocks = 1024;
+    const uint32_t hs = (uint32_t)(fx->s[10] | fx->s[11] << 8);
+    const uint32_t mlen = rpl_load_le32(fx->s + hs + 4); /* the MESH chunk is first */
+    const size_t rest = fx->n - (hs + 12 + (size_t)mlen);
+    const uint32_t plen = 9 + 4 + 1 + 8 + 4 * blocks;
+    *n = hs + 12 + (size_t)plen + rest;
+    uint8_t *b = malloc(*n);
+    assert_non_null(b);
+    memcpy(b, fx->s, hs);
+    if (header_too) {
+        rpl_store_le32(b + 20, V);
+        rpl_store_le32(b + 24, T);
+        rpl_store_le32(b + hs - 4, rpl_crc32c(0, b, hs - 4));
+    }
+    uint8_t *c = b + hs;
+    memcpy(c, "MESH", 4);
+    rpl_store_le32(c + 4, plen);
+    uint8_t *p = c + 8;
+    rpl_store_le32(p, V);
+    rpl_store_le32(p + 4, T);
+    p[8] = 0;
+    p += 9;
+    static const uint8_t magic[4] = {0x28, 0xb5, 0x2f, 0xfd};
+    memcpy(p, magic, 4);
+    p[4] = 0xe0; /* an 8-byte content size, single segment */
+    rpl_store_le64(p + 5, 4 * (uint64_t)T);
+    p += 13;
+    for (uint32_t k = 0; k < blocks; k++, p += 4) {
+        uint32_t h = (uint32_t)(k + 1 == blocks) | 1u << 1 | (128u << 10) << 3; /* RLE */
+        p[0] = (uint8_t)h;
+        p[1] = (uint8_t)(h >> 8);
+        p[2] = (uint8_t)(h >> 16);
+        p[3] = 0;
+    }
+    rpl_store_le32(p, rpl_crc32c(0, c, 8 + (size_t)plen));
+    memcpy(p + 4, fx->s + hs + 12 + mlen, rest);
+    return b;
+}
+
 /* The memory bound on real and unusual streams: each shared sequence (its first 16 frames,
  * with the static and the adaptive hierarchy: blocks of their own and transitions), and a
  * hierarchy of many small levels (each keeps 90 % of the vertices, down to 8) with blocks of
  * their own and seamless ones: the measured peak is within the decoder's bound
  * (rpl_decoder_memory_need()), and within rpl_decoder_memory_estimate() where the levels
- * halve; max_memory at the bound decodes, one byte below it refuses. A header announcing
- * 16.7 M vertices (the issue's 2.5 KB bomb, repaired from a small stream) is refused at byte
- * 20 with the default cap, nothing allocated for it. */
+ * halve; max_memory at the bound decodes, one byte below it refuses. The issue's bomb
+ * (synthetic: a 4 KB MESH of 16.7 M vertices and 33.5 M degenerate triangles) is refused at
+ * byte 20 with the default cap, and its MESH behind a small header at MESH's counts, with
+ * nothing allocated for the stream. */
 static void test_memory_bound(void **state)
 {
     (void)state;
@@ -519,27 +565,28 @@ static void test_memory_bound(void **state)
     rpl_hierarchy_free(&h0);
     rpl_anim_free(&a);
 
-    /* the bomb's header on a small stream (its CRC repaired): refused at the header */
+    /* the bomb: refused at its header; its MESH behind a small header, at MESH's counts;
+     * in both, nothing is allocated for the stream */
     fixture fx;
     make(&fx, 0, 0);
-    uint8_t *bomb = malloc(fx.n);
-    assert_non_null(bomb);
-    memcpy(bomb, fx.s, fx.n);
-    const uint32_t hs = (uint32_t)(bomb[10] | bomb[11] << 8);
-    rpl_store_le32(bomb + 20, 1u << 24);
-    rpl_store_le32(bomb + 24, 1u << 25);
-    rpl_store_le32(bomb + hs - 4, rpl_crc32c(0, bomb, hs - 4));
-    rpl_decoder *d = NULL;
-    count_start(0);
-    assert_int_equal(rpl_decoder_create(&d, NULL), RPL_OK);
-    const int64_t created = live;
-    rpl_in_buffer in = {bomb, fx.n, 0};
-    assert_int_equal(rpl_decoder_push(d, &in), RPL_ERR_LIMIT);
-    assert_int_equal(live, created);
-    count_stop();
-    assert_int_equal(rpl_decoder_error_offset(d), 20);
-    rpl_decoder_destroy(&d);
-    free(bomb);
+    for (int header_too = 1; header_too >= 0; header_too--) {
+        size_t n = 0;
+        uint8_t *bomb = bomb_stream(&fx, header_too, &n);
+        rpl_decoder *d = NULL;
+        count_start(0);
+        assert_int_equal(rpl_decoder_create(&d, NULL), RPL_OK);
+        const int64_t created = live;
+        rpl_in_buffer in = {bomb, n, 0};
+        assert_int_equal(rpl_decoder_push(d, &in), header_too ? RPL_ERR_LIMIT : RPL_ERR_FORMAT);
+        assert_int_equal(live, created);
+        count_stop();
+        const uint32_t hs = (uint32_t)(bomb[10] | bomb[11] << 8);
+        assert_int_equal(rpl_decoder_error_offset(d), header_too ? 20 : hs + 8);
+        print_message("# bomb (%s): %s\n", header_too ? "its header" : "its MESH behind a small header",
+                      rpl_decoder_error_message(d));
+        rpl_decoder_destroy(&d);
+        free(bomb);
+    }
     unmake(&fx);
 
     /* the shared sequences */
