@@ -155,11 +155,13 @@ RPL_API void rpl_decoder_destroy(rpl_decoder **d);
  * frame is waiting nothing is consumed.
  * @return RPL_OK: a frame is waiting, or the stream is complete; RPL_NEED_INPUT: in is used
  *         up, push more; a negative code (sticky): RPL_ERR_FORMAT (malformed: bad CRC,
- *         chunk order, payload, or bytes after END, whenever they are pushed),
- *         RPL_ERR_LIMIT, RPL_ERR_UNSUPPORTED (a
- *         newer format or coder version), RPL_ERR_TRUNCATED (a frame's range-coder data is
- *         too short), RPL_ERR_NOMEM; RPL_ERR_INVALID_ARG (NULL arguments, pos > size:
- *         returned, not sticky).
+ *         chunk order, a payload, an invalid hierarchy, or bytes after END, whenever
+ *         they are pushed), RPL_ERR_LIMIT (a count over the limits, or a stream that would
+ *         need more than max_memory), RPL_ERR_UNSUPPORTED (a newer format or coder
+ *         version), RPL_ERR_TRUNCATED (a frame's range-coder data is too short),
+ *         RPL_ERR_NOMEM; RPL_ERR_INVALID_ARG (NULL arguments, pos > size: returned, not
+ *         sticky). docs/bitstream.md ("What the decoder checks") lists every check, its
+ *         code and the byte it names.
  * Allocates only as described in Memory above. */
 RPL_API int rpl_decoder_push(rpl_decoder *d, rpl_in_buffer *in);
 
