@@ -292,6 +292,32 @@ static void test_block_offsets(void **state)
     corrupt_u32(&g, indx + 4 + 16, f1 + 1, F, -1, "INDX: block 1 starts at frame");
     corrupt_u32(&g, indx + 4 + 16 + 8, (uint32_t)chunk_at(&g, "BLCK", 0), F, -1,
                 "INDX: block 1 at byte");
+    /* every byte of the first seamless block's transition flipped: an error at a byte in
+     * it (or a valid hierarchy), the byte said once */
+    for (uint32_t b = 1; b < nb; b++) {
+        const size_t blck = payload(&g, "BLCK", (int)b);
+        if (g.s[blck + 12] != 2)
+            continue;
+        const uint32_t len = rpl_load_le32(g.s + blck - 4);
+        const uint32_t L = rpl_load_le32(g.s + payload(&g, "HIER", 0));
+        const size_t tail = blck + 16 + 8 * (size_t)L;
+        unsigned refused = 0;
+        for (size_t at = tail; at < blck + len; at++) {
+            stream c = copy(&g);
+            c.s[at] ^= 0x24;
+            repair(&c, at);
+            int64_t off;
+            char msg[600];
+            int st = decode(&c, &off, msg);
+            if (st < 0 && off >= (int64_t)tail && off <= (int64_t)(blck + len)) {
+                says_byte_once(msg, off);
+                refused += strstr(msg, "transition") != NULL;
+            }
+            free(c.s);
+        }
+        assert_true(refused > 0);
+        break;
+    }
     /* a seamless block whose weights byte is out of range; a random-access one with weights */
     for (uint32_t b = 1; b < nb; b++) {
         const size_t blck = payload(&g, "BLCK", (int)b);

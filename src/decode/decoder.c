@@ -180,11 +180,11 @@ static int fail(rpl_decoder *d, int code, int64_t offset, const char *fmt, ...)
 
 /* The text of a reader's message (a payload reader's, the hierarchy checks', the
  * container's) for the decoder's own "byte N: WHAT: ", which names the stream byte: without
- * the reader's "MESH: ", "HIER: " or "hierarchy: " (WHAT says it) and without its own
+ * the reader's "MESH: ", "HIER: ", "hierarchy: " or "transition: " (WHAT says it) and its own
  * "byte N: " (a payload offset, or the same stream byte), so the byte is said once. */
 static const char *reader_text(const char *m)
 {
-    static const char *const who[] = {"MESH: ", "HIER: ", "hierarchy: "};
+    static const char *const who[] = {"MESH: ", "HIER: ", "hierarchy: ", "transition: "};
     for (size_t i = 0; i < sizeof who / sizeof *who; i++) {
         size_t n = strlen(who[i]);
         if (!strncmp(m, who[i], n)) {
@@ -509,7 +509,7 @@ static int start_seamless(rpl_decoder *d, const uint8_t *tr, size_t size, unsign
     rpl_diag dg;
     rpl_diag_clear(&dg);
     char what[48];
-    snprintf(what, sizeof what, "BLCK %u", d->block);
+    snprintf(what, sizeof what, "BLCK %u: transition", d->block);
     rpl_mem_stream ms = mem_stream(d);
     rpl_mem_levels from, to, got;
     rpl_mem_levels_of(&from, d->cur);
@@ -532,10 +532,8 @@ static int start_seamless(rpl_decoder *d, const uint8_t *tr, size_t size, unsign
     st = rpl_pyramid_build_checked(&d->pd, d->cur,
                                    weights == RPL_WEIGHTS_REFERENCE ? d->reff : d->recf, &d->pp,
                                    &dg);
-    if (st == RPL_ERR_FORMAT) {
-        snprintf(what, sizeof what, "BLCK %u: transition", d->block);
+    if (st == RPL_ERR_FORMAT)
         return fail_reader(d, st, at, &dg, what);
-    }
     if (st >= 0)
         st = rpl_coef_model_rebind(&d->m, &d->pd);
     if (st < 0)
