@@ -464,6 +464,7 @@ static void bound_of(const rpl_anim *a0, uint32_t frames, const rpl_encoder_para
 }
 #endif
 
+#ifndef NO_INTERPOSE /* the fixture's */
 /* The issue's bomb, synthetic: fx's stream with its MESH chunk replaced by one of 2^24
  * vertices and 2^25 degenerate triangles (all (0, 0, 0): 4 zero bytes each), whose zstd frame
  * is 1024 RLE blocks of 128 KiB of zeros (4 KB for 128 MiB of content); header_too: the
@@ -508,6 +509,7 @@ static uint8_t *bomb_stream(const fixture *fx, int header_too, size_t *n)
     memcpy(p + 4, fx->s + hs + 12 + mlen, rest);
     return b;
 }
+#endif
 
 /* The memory bound on real and unusual streams: each shared sequence (its first 16 frames,
  * with the static and the adaptive hierarchy: blocks of their own and transitions), and a
