@@ -495,7 +495,8 @@ static int decoder_params(rpl_decoder_params *dp, unsigned long mv, unsigned lon
     dp->max_vertices = l.max_vertices;
     dp->max_triangles = l.max_triangles;
     dp->max_frames = l.max_frames;
-    dp->max_memory = mem;
+    if (mem) /* 0: the default cap, as for the counts */
+        dp->max_memory = mem;
     return 0;
 }
 
