@@ -189,7 +189,11 @@ test('not a stream, a memory cap, bad options and a closed decoder are RippleErr
   assert.throws(() => junk.readFrame(), (e) => e.code === -4 && e.offset === 0 && /byte 0/.test(e.message));
   junk.close();
 
-  const capped = ripple.createDecoder({ maxMemory: 1 << 16 });
+  // a cap below what the decoder itself needs is refused at once; one the stream exceeds,
+  // when its header arrives
+  assert.throws(() => ripple.createDecoder({ maxMemory: 1 << 16 }),
+                (e) => e instanceof RippleError && e.codeName === 'RPL_ERR_INVALID_ARG');
+  const capped = ripple.createDecoder({ maxChunkSize: 1 << 16, maxMemory: 1 << 20 });
   capped.push(wave.bytes);
   assert.throws(() => capped.readFrame(), (e) => e.codeName === 'RPL_ERR_LIMIT' && e.offset >= 0);
   capped.close();
