@@ -72,10 +72,11 @@ void cli_print_memory_default(FILE *f)
 {
     rpl_decoder_params p;
     rpl_decoder_default_params(&p);
-    char b[32];
+    char b[32], least[32];
     cli_format_bytes(b, sizeof b, p.max_memory);
-    fprintf(f, "(the library's memory cap, the default of --max-memory: %s)\n",
-            p.max_memory ? b : "none");
+    cli_format_bytes(least, sizeof least, rpl_decoder_memory_floor(&p));
+    fprintf(f, "(the library's memory cap, the default of --max-memory: %s; the least it may "
+            "be: %s)\n", p.max_memory ? b : "none", least);
 }
 
 void cli_decoder_params(const cli_common *c, rpl_decoder_params *dp)
@@ -138,13 +139,25 @@ int cli_common_option(cli_common *c, const char *cmd, int opt, const char *arg)
     case 'q': c->quiet = 1; return 1;
     case 'v': c->verbose = 1; return 1;
     case OPT_JSON: c->json = 1; return 1;
-    case OPT_MAX_MEMORY:
+    case OPT_MAX_MEMORY: {
         if (cli_parse_bytes(arg, &c->max_memory)) {
             cli_usage_error(cmd, "--max-memory needs a size in bytes such as 512M or 2G, not "
                             "'%s'", arg);
             return -1;
         }
+        /* below what a decoder needs before any stream, no decoder can be made */
+        rpl_decoder_params p;
+        rpl_decoder_default_params(&p);
+        const uint64_t need = rpl_decoder_memory_floor(&p);
+        if (c->max_memory < need) {
+            char least[32];
+            cli_format_bytes(least, sizeof least, need);
+            cli_usage_error(cmd, "--max-memory '%s' is below the %s a decoder needs before any "
+                            "stream (its input buffer and its own state)", arg, least);
+            return -1;
+        }
         return 1;
+    }
     case OPT_MAX_VERTICES: limit = &c->limits.max_vertices; name = "--max-vertices"; break;
     case OPT_MAX_TRIANGLES: limit = &c->limits.max_triangles; name = "--max-triangles"; break;
     case OPT_MAX_FRAMES: limit = &c->limits.max_frames; name = "--max-frames"; break;

@@ -53,6 +53,7 @@ if tests_on
     ['test_cli_robust', 300],
     ['test_codec', 900],
     ['test_decoder_alloc', 300],
+    ['test_decoder_errors', 300],
     ['test_ratecontrol', 120],
     ['test_encode_range', 60],
     ['test_shared_data', 600],

@@ -379,8 +379,9 @@ static void test_shared_repro(void **state)
     }
 }
 
-/* --max-memory: parsed with suffixes, passed to the decoder, shown by info, and bounding
- * edit's decoded frames with the decoder. */
+/* --max-memory: parsed with suffixes, at least what a decoder needs before any stream
+ * (rpl_decoder_memory_floor()), passed to the decoder, shown by info, and bounding edit's
+ * decoded frames with the decoder. */
 static void test_max_memory(void **state)
 {
     (void)state;
@@ -393,11 +394,24 @@ static void test_max_memory(void **state)
     assert_int_equal(run("decode --help"), 0);
     assert_non_null(strstr(io.out, "--max-memory SIZE"));
     assert_non_null(strstr(io.out, "the default of --max-memory:"));
-    /* a cap below what this stream's decoder needs: refused, nothing written */
-    assert_int_equal(run("decode grid.rpl -o m.pc2 --max-memory 64K"), 1);
+    assert_non_null(strstr(io.out, "the least it may be:"));
+    /* a cap below what any decoder needs before a stream: a usage error, for every command */
+    assert_int_equal(run("decode grid.rpl -o m.pc2 --max-memory 64K"), 2);
+    assert_non_null(strstr(io.err, "--max-memory '64K' is below"));
+    assert_int_equal(run("info grid.rpl --max-memory 64k"), 2);
+    if (have_edit)
+        assert_int_equal(run("edit grid.rpl -o m.pc2 --script id.json --max-memory 64K"), 2);
+    assert_int_equal(run("rd grid.pc2 --steps 0.01 -o m.csv --max-memory 64K"), 2);
+    /* the least cap a decoder accepts, below what this stream's decoder needs: the stream
+     * is refused (at its header), nothing written */
+    char floor_cap[32];
+    snprintf(floor_cap, sizeof floor_cap, "%llu",
+             (unsigned long long)rpl_decoder_memory_floor(NULL));
+    assert_int_equal(run("decode grid.rpl -o m.pc2 --max-memory %s", floor_cap), 1);
     assert_non_null(strstr(io.err, "grid.rpl"));
+    assert_non_null(strstr(io.err, "max_memory"));
     assert_no_output(NULL, "m.");
-    assert_int_equal(run("info grid.rpl --max-memory 64k"), 1);
+    assert_int_equal(run("info grid.rpl --max-memory %s", floor_cap), 1);
     assert_int_equal(run("decode grid.rpl -o m.pc2 --max-memory 1GiB"), 0);
     assert_int_equal(run("info --json grid.rpl --max-memory 2G"), 0);
     assert_true(test_json_number(io.out, "max_memory") == 2147483648.0);
@@ -414,7 +428,7 @@ static void test_max_memory(void **state)
         snprintf(cap, sizeof cap, "%.0f", need + 63 * 12 * 12);
         assert_int_equal(run("edit grid.rpl -o m3.pc2 --script id.json --max-memory %s", cap), 0);
     }
-    assert_int_equal(run("rd grid.pc2 --steps 0.01 -o m.csv --max-memory 64K"), 1);
+    assert_int_equal(run("rd grid.pc2 --steps 0.01 -o m.csv --max-memory %s", floor_cap), 1);
     assert_false(exists("m.csv"));
 }
 
