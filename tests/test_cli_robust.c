@@ -683,8 +683,8 @@ static void test_outputs_are_not_inputs(void **state)
     free(sym);
 }
 
-/* Whether sub/ holds a temporary file (".*.tmp*"). */
-static int has_temporary(const char *sub)
+/* Whether sub/ holds a temporary file (".*.tmp*"); its name into name (cap bytes) if so. */
+static int find_temporary(const char *sub, char *name, size_t cap)
 {
     char *p = test_join(dir, sub);
     DIR *d = opendir(p);
@@ -693,10 +693,19 @@ static int has_temporary(const char *sub)
         return 0;
     struct dirent *e;
     int found = 0;
-    while ((e = readdir(d)))
-        found |= e->d_name[0] == '.' && strstr(e->d_name, ".tmp") != NULL;
+    while (!found && (e = readdir(d)))
+        if (e->d_name[0] == '.' && strstr(e->d_name, ".tmp") != NULL) {
+            snprintf(name, cap, "%s", e->d_name);
+            found = 1;
+        }
     closedir(d);
     return found;
+}
+
+static int has_temporary(const char *sub)
+{
+    char name[256];
+    return find_temporary(sub, name, sizeof name);
 }
 
 /* Starts `ripple CMD pipe.rpl -o OUT -q [ARG1 ARG2]` in the scratch folder on a new FIFO
@@ -768,7 +777,9 @@ static void interrupted(int sig, const char *sub, const char *out)
     }
     assert_true(seen);
     stop_on_pipe(pid, w, sig);
-    assert_false(has_temporary(sub));
+    char left[256];
+    if (find_temporary(sub, left, sizeof left))
+        fail_msg("%s/%s is left behind by signal %d", sub, left, sig);
 }
 
 static void test_signals(void **state)

@@ -212,9 +212,11 @@ RPL_API int rpl_write_file(const char *path, const void *data, size_t size, int 
 
 /** For programs: makes a fatal signal (SIGHUP, SIGINT, SIGQUIT, SIGTERM) remove the
  * temporary files of every output being written (rpl_writer_*, rpl_obj_write_mesh(),
- * rpl_write_file()) and the frames of an OBJ sequence whose commit is under way, then end
- * the process as the signal would have (its default action, raised again). A signal the
- * process ignores stays ignored; a handler the process installs later replaces this one.
+ * rpl_write_file()), then end the process as the signal would have (its default action,
+ * raised again). An output whose commit is under way is finished first (the library holds
+ * these signals while it moves files into place), so a signal leaves every output whole or
+ * absent. A signal the process ignores stays ignored; a handler the process installs later
+ * replaces this one.
  * Call it once at start, before any thread is created: it changes process-wide signal
  * dispositions, so a library inside someone else's program must leave it to the program.
  * The handler only calls unlink() (async-signal-safe) on a lock-free list.

@@ -33,7 +33,9 @@ typedef struct tmp_entry {
 
 static tmp_entry *_Atomic tmp_list;
 
-void *rpl_tmp_remember(const char *path)
+/* Lists path; returns its entry for forget(), or NULL when out of memory (the file is then
+ * just not listed). Thread-safe and lock-free; entries are reused, never freed. */
+static void *remember(const char *path)
 {
     const size_t n = strlen(path) + 1;
     for (tmp_entry *e = atomic_load(&tmp_list); e; e = atomic_load(&e->next)) {
@@ -58,7 +60,8 @@ void *rpl_tmp_remember(const char *path)
     return e;
 }
 
-void rpl_tmp_forget(void *entry)
+/* Takes an entry off the list (NULL is ignored). */
+static void forget(void *entry)
 {
     if (entry)
         atomic_store(&((tmp_entry *)entry)->state, ENTRY_FREE);
@@ -76,21 +79,38 @@ static void remove_listed(int sig)
     errno = saved;
 }
 
+/* The signals the handler takes, and the steps below hold. */
+static const int fatal_sigs[] = {SIGHUP, SIGINT, SIGQUIT, SIGTERM};
+enum { NFATAL = sizeof fatal_sigs / sizeof *fatal_sigs };
+
+void rpl_tmp_signals_hold(sigset_t *saved)
+{
+    sigset_t s;
+    sigemptyset(&s);
+    for (int i = 0; i < NFATAL; i++)
+        sigaddset(&s, fatal_sigs[i]);
+    pthread_sigmask(SIG_BLOCK, &s, saved);
+}
+
+void rpl_tmp_signals_release(const sigset_t *saved)
+{
+    pthread_sigmask(SIG_SETMASK, saved, NULL);
+}
+
 int rpl_output_cleanup_on_signals(void)
 {
 #if ATOMIC_POINTER_LOCK_FREE == 2 && ATOMIC_INT_LOCK_FREE == 2
-    static const int sigs[] = {SIGHUP, SIGINT, SIGQUIT, SIGTERM};
-    for (size_t i = 0; i < sizeof sigs / sizeof *sigs; i++) {
+    for (int i = 0; i < NFATAL; i++) {
         struct sigaction old, sa;
-        if (sigaction(sigs[i], NULL, &old) != 0 || old.sa_handler == SIG_IGN)
+        if (sigaction(fatal_sigs[i], NULL, &old) != 0 || old.sa_handler == SIG_IGN)
             continue;
         memset(&sa, 0, sizeof sa);
         sa.sa_handler = remove_listed;
         sa.sa_flags = SA_RESETHAND;
         sigemptyset(&sa.sa_mask);
-        for (size_t k = 0; k < sizeof sigs / sizeof *sigs; k++)
-            sigaddset(&sa.sa_mask, sigs[k]); /* one handler at a time */
-        sigaction(sigs[i], &sa, NULL);
+        for (int k = 0; k < NFATAL; k++)
+            sigaddset(&sa.sa_mask, fatal_sigs[k]); /* one handler at a time */
+        sigaction(fatal_sigs[i], &sa, NULL);
     }
     return RPL_OK;
 #else
@@ -154,6 +174,9 @@ int rpl_tmp_open(rpl_tmpfile *t, const char *final, rpl_diag *diag)
                     ((uint64_t)getpid() << 16) ^ (uint64_t)(uintptr_t)t;
     static const char alphabet[] = "abcdefghijklmnopqrstuvwxyz0123456789";
     int fd = -1, err = 0;
+    /* created and listed with the fatal signals held: no signal finds it unlisted */
+    sigset_t saved;
+    rpl_tmp_signals_hold(&saved);
     /* O_EXCL with our own random suffix rather than mkstemp(): the file is created with mode
      * 0666 minus the umask, as fopen() would make the final file, not mkstemp's 0600. */
     for (int attempt = 0; attempt < 100 && fd < 0; attempt++) {
@@ -177,6 +200,9 @@ int rpl_tmp_open(rpl_tmpfile *t, const char *final, rpl_diag *diag)
     }
     free(dir);
     free(name);
+    if (fd >= 0)
+        t->reg = remember(t->tmp); /* once it exists and is ours: never someone else's */
+    rpl_tmp_signals_release(&saved);
     if (fd < 0) {
         free(t->tmp);
         t->tmp = NULL; /* not ours: nothing to remove */
@@ -185,9 +211,6 @@ int rpl_tmp_open(rpl_tmpfile *t, const char *final, rpl_diag *diag)
                         "%s: cannot create a temporary file beside it: %s", final,
                         strerror(err));
     }
-    /* listed once it exists and is ours (before, a name taken by someone else could be
-     * listed); a signal in the few instructions between leaves it behind */
-    t->reg = rpl_tmp_remember(t->tmp);
     t->f = fdopen(fd, "wb");
     if (!t->f) {
         err = errno;
@@ -221,12 +244,13 @@ int rpl_tmp_close(rpl_tmpfile *t, rpl_diag *diag)
     return RPL_OK;
 }
 
-int rpl_tmp_commit(rpl_tmpfile *t, int force, rpl_diag *diag)
+/* The move itself; the caller holds the signals. */
+static int commit(rpl_tmpfile *t, int force, rpl_diag *diag)
 {
     if (!force) {
         if (link(t->tmp, t->final) == 0) {
             unlink(t->tmp);
-            rpl_tmp_forget(t->reg);
+            forget(t->reg);
             t->reg = NULL;
             free(t->tmp);
             t->tmp = NULL;
@@ -251,11 +275,21 @@ int rpl_tmp_commit(rpl_tmpfile *t, int force, rpl_diag *diag)
     if (rename(t->tmp, t->final) != 0)
         return rpl_fail(diag, RPL_ERR_IO, RPL_NOWHERE, "%s: cannot rename %s into place: %s",
                         t->final, t->tmp, strerror(errno));
-    rpl_tmp_forget(t->reg); /* after the move: a signal in between unlinks a missing name */
+    forget(t->reg);
     t->reg = NULL;
     free(t->tmp);
     t->tmp = NULL;
     return RPL_OK;
+}
+
+int rpl_tmp_commit(rpl_tmpfile *t, int force, rpl_diag *diag)
+{
+    /* moved and unlisted with the fatal signals held: no signal removes a file in place */
+    sigset_t saved;
+    rpl_tmp_signals_hold(&saved);
+    int st = commit(t, force, diag);
+    rpl_tmp_signals_release(&saved);
+    return st;
 }
 
 void rpl_tmp_discard(rpl_tmpfile *t)
@@ -266,7 +300,7 @@ void rpl_tmp_discard(rpl_tmpfile *t)
         fclose(t->f);
     if (t->tmp)
         unlink(t->tmp);
-    rpl_tmp_forget(t->reg);
+    forget(t->reg);
     free(t->tmp);
     free(t->final);
     memset(t, 0, sizeof *t);

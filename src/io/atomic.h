@@ -6,6 +6,7 @@
 #ifndef RPL_IO_ATOMIC_H
 #define RPL_IO_ATOMIC_H
 
+#include <signal.h>
 #include <stdio.h>
 
 #include <ripple/common.h>
@@ -38,18 +39,22 @@ void rpl_tmp_discard(rpl_tmpfile *t);
  * but it litters the target's directory; so every temporary file, from rpl_tmp_open() until
  * it is committed or discarded, is listed, and rpl_output_cleanup_on_signals() (public,
  * ripple/io.h; defined in atomic.c beside the list) installs a handler that removes the
- * listed files and then dies of the signal as it would have. Other files can be listed too:
- * the frames of an OBJ sequence while its commit moves them into place one by one, so that
- * a signal in between leaves no half sequence. The list is kept whether or not the handler
- * is installed. */
+ * listed files and then dies of the signal as it would have. The list is kept whether or
+ * not the handler is installed.
+ *
+ * The steps that create or move a file and list or unlist it run with the fatal signals
+ * held (blocked in the calling thread; one that arrives waits), so the handler never sees
+ * a file that exists but is not listed, or one moved into place but still listed. A writer
+ * holds them across its whole commit too (every frame of an OBJ sequence, or a cache with
+ * its connectivity), so that a signal finds either all of the output in place or none. */
 
-/** Lists path among the files removed on a fatal signal; returns the entry for
- * rpl_tmp_forget(), or NULL when out of memory (the file is then just not listed).
- * Thread-safe and lock-free; entries are reused, never freed. */
-void *rpl_tmp_remember(const char *path);
+/** Blocks SIGHUP, SIGINT, SIGQUIT and SIGTERM in the calling thread; *saved receives the
+ * mask to give back to rpl_tmp_signals_release(). Nests. */
+void rpl_tmp_signals_hold(sigset_t *saved);
 
-/** Takes an entry off the list (NULL is ignored). */
-void rpl_tmp_forget(void *entry);
+/** Restores the mask of the matching rpl_tmp_signals_hold(): a signal held meanwhile is
+ * delivered now. */
+void rpl_tmp_signals_release(const sigset_t *saved);
 
 /** Flushes the directory holding path to disk so that renames into it survive a crash
  * (best effort, errors ignored). */

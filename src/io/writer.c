@@ -385,42 +385,39 @@ int rpl_writer_commit(rpl_writer **wp, rpl_diag *diag)
                       w->path, (unsigned long)w->written, (unsigned long)w->o.nframes);
     } else if (w->format != RPL_FORMAT_OBJ) {
         st = rpl_tmp_close(&w->cache, diag);
-        /* the connectivity first, so that a cache in place always has its mesh beside it */
+        /* the connectivity first, so that a cache in place always has its mesh beside it;
+         * with the fatal signals held, a signal finds both in place or neither (atomic.h) */
+        sigset_t saved;
+        rpl_tmp_signals_hold(&saved);
         int mesh_moved = 0;
-        void *listed = NULL; /* the mesh in place, removed on a signal until the cache is */
         if (!st && w->mesh_path) {
             st = rpl_tmp_commit(&w->mesh_tmp, w->o.force, diag);
             mesh_moved = !st;
-            if (mesh_moved)
-                listed = rpl_tmp_remember(w->mesh_path);
         }
         if (!st)
             st = rpl_tmp_commit(&w->cache, w->o.force, diag);
         if (st && mesh_moved)
             remove(w->mesh_path); /* no half output (with force, what it replaced is gone) */
-        rpl_tmp_forget(listed);
+        rpl_tmp_signals_release(&saved);
         if (!st)
             rpl_sync_dir_of(w->path);
     } else {
-        /* each frame in place is listed for removal on a signal until the last one is */
-        void **listed = calloc(w->o.nframes, sizeof *listed);
+        /* every frame moved into place with the fatal signals held: a signal finds the whole
+         * sequence in place or none of it (atomic.h) */
+        sigset_t saved;
+        rpl_tmp_signals_hold(&saved);
         uint32_t f = 0;
-        for (; f < w->o.nframes && !st; f++) {
+        for (; f < w->o.nframes && !st; f++)
             st = rpl_tmp_commit(&w->tmps[f], w->o.force, diag);
-            if (!st && listed)
-                listed[f] = rpl_tmp_remember(w->tmps[f].final);
-        }
         if (st) {
             /* Undo the frames already moved into place: no half sequence is left behind.
              * (With force the files they replaced are gone; that is what force allows.) */
             for (uint32_t g = 0; g + 1 < f; g++)
                 remove(w->tmps[g].final);
-        } else {
-            rpl_sync_dir_of(w->tmps[0].final);
         }
-        for (uint32_t g = 0; listed && g < w->o.nframes; g++)
-            rpl_tmp_forget(listed[g]);
-        free(listed);
+        rpl_tmp_signals_release(&saved);
+        if (!st)
+            rpl_sync_dir_of(w->tmps[0].final);
     }
     writer_free(w);
     return st;
