@@ -633,6 +633,7 @@ static void test_adaptive(void **state)
     const size_t fs = 3 * (size_t)nv;
     float *rec = malloc(sizeof(float) * fs * nf), *out = malloc(sizeof(float) * fs * nf);
     float *xyz = malloc(sizeof(float) * fs);
+    uint64_t *hashes = malloc(sizeof(uint64_t) * 2 * nf);
     for (int variant = 0; variant < 4; variant++) {
         rpl_encoder_params p;
         rpl_encoder_default_params(&p);
@@ -647,6 +648,7 @@ static void test_adaptive(void **state)
         p.keyframe_interval = variant == 3 ? 6 : 0;
         p.teleport = variant != 1;
         p.reconstruction = rec;
+        p.state_hashes = hashes;
         uint8_t *s1 = NULL, *s2 = NULL;
         size_t n1 = 0, n2 = 0;
         rpl_encode_stats st;
@@ -662,6 +664,7 @@ static void test_adaptive(void **state)
                          variant == 2 ? st.blocks : variant == 3 ? (nf + 5) / 6 : 1);
         p.threads = 2;
         p.reconstruction = NULL;
+        p.state_hashes = NULL;
         assert_int_equal(rpl_encode_anim(&a, &p, &s2, &n2, NULL, NULL), RPL_OK);
         assert_int_equal(n1, n2);
         assert_memory_equal(s1, s2, n1);
@@ -681,6 +684,14 @@ static void test_adaptive(void **state)
             for (uint32_t f = target; f < nf; f++) {
                 assert_int_equal(next_frame(d, &in, &o), RPL_OK);
                 assert_memory_equal(xyz, rec + fs * f, sizeof(float) * fs);
+                /* the decoder's state hash is the encoder's, frame by frame (the coefficient
+                 * hash follows the seek, as the positions do) */
+                uint64_t ch = 0, fh = 0;
+                assert_int_equal(rpl_decoder_state_hash(d, &ch, &fh), RPL_OK);
+                assert_true(ch == hashes[2 * f]);
+                assert_true(fh == hashes[2 * f + 1]);
+                assert_true(f == 0 || hashes[2 * f] != hashes[2 * f - 2] ||
+                            hashes[2 * f + 1] != hashes[2 * f - 1]);
             }
             rpl_decoder_destroy(&d);
         }
@@ -688,6 +699,7 @@ static void test_adaptive(void **state)
         free(s2);
     }
     free(xyz);
+    free(hashes);
     free(rec);
     free(out);
     rpl_anim_free(&a);

@@ -187,6 +187,17 @@ RPL_API int rpl_decoder_read_frame(rpl_decoder *d, rpl_frame_out *out);
  *         leave the decoder as it was. Does not allocate. */
 RPL_API int rpl_decoder_seek(rpl_decoder *d, uint32_t frame, uint64_t *offset);
 
+/** The state hash of the last frame decoded (the one waiting, or the last one handed out or
+ * skipped after a seek), as opus's final range: *coef_hash over its quantised coefficients
+ * and *frame_hash over its reconstructed positions (the bits of the floats
+ * rpl_decoder_read_frame() hands out). The encoder reports the same two values for every
+ * frame (rpl_encoder_params.state_hashes), so comparing them finds where a decoder drifts
+ * from the encoder. Either pointer may be NULL.
+ * @return RPL_OK; RPL_NEED_INPUT (no frame decoded yet); the sticky error;
+ *         RPL_ERR_INVALID_ARG (d NULL). Does not allocate. */
+RPL_API int rpl_decoder_state_hash(const rpl_decoder *d, uint64_t *coef_hash,
+                                   uint64_t *frame_hash);
+
 /** Says the input has ended: RPL_OK when the stream's END chunk was read, else
  * RPL_ERR_TRUNCATED (sticky; the error offset is the end of the input). */
 RPL_API int rpl_decoder_finish(rpl_decoder *d);

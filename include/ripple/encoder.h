@@ -157,6 +157,11 @@ typedef struct rpl_encoder_params {
      * decoder will output, bit for bit (the encoder's closed-loop reconstruction). NULL: not
      * wanted. Under rate control it holds the reconstruction of the returned stream. */
     float *reconstruction;
+    /** Optional, caller-owned: receives 2 * nframes values, per frame the decoder's state
+     * hash (rpl_decoder_state_hash(): its coefficients' hash, then its reconstruction's),
+     * so that a caller can compare the two sides frame by frame. NULL: not wanted. Under
+     * rate control it holds the hashes of the returned stream. */
+    uint64_t *state_hashes;
 
     /* Rate control (src/encode/ratecontrol.c). At most one of the three targets may be
      * nonzero (else RPL_ERR_INVALID_ARG); when one is set it overrides rel_step, which is

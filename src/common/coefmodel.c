@@ -162,25 +162,17 @@ int rpl_coef_decode_frame(rpl_coef_model *m, rpl_rc_dec *rd, int iframe, int32_t
             int32_t r[3] = {0, 0, 0};
             const unsigned par = rpl_coef_parent_class(m, b, j);
             const int zero = rpl_rc_dec_bit(rd, rpl_coef_zctx(m, b, j, par, mode));
-            for (size_t c = 0; c < 3; c++) {
-                size_t i = 3 * j + c;
-                if (!zero)
-                    r[c] = rpl_rc_dec_sint(rd, rpl_coef_ctx(m, b, i, par, mode));
-                if (resid)
-                    resid[i] = r[c];
-                int64_t v = (int64_t)r[c] + rpl_coef_pred(m, i, mode);
-                if (v > RPL_QUANT_MAX || v < -RPL_QUANT_MAX) {
-                    *bad_entry = i;
-                    return RPL_ERR_FORMAT;
-                }
-                qc[i] = (int32_t)v;
-                m->prev2[i] = m->prev[i];
-                m->prev[i] = (int32_t)v;
-                m->pcls[i] = rpl_coef_class(r[c]);
+            if (!zero)
+                for (size_t c = 0; c < 3; c++)
+                    r[c] = rpl_rc_dec_sint(rd, rpl_coef_ctx(m, b, 3 * j + c, par, mode));
+            if (resid)
+                memcpy(resid + 3 * j, r, sizeof r);
+            const int bad = rpl_coef_apply(m, j, mode, r, qc + 3 * j);
+            if (bad) {
+                *bad_entry = 3 * j + (size_t)(bad - 1);
+                return RPL_ERR_FORMAT;
             }
-            rpl_coef_set_mag(m, j, r);
         }
     }
-    rpl_coef_model_end_frame(m, qc);
     return RPL_OK;
 }

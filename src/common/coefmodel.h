@@ -157,13 +157,41 @@ static inline void rpl_coef_set_mag(rpl_coef_model *m, size_t j, const int32_t r
     m->mag[j] = (uint8_t)(s > 2 ? 2 : s);
 }
 
+/** Coefficient j (entries 3 j .. 3 j + 2) of band b coded in mode with residuals r: its
+ * values prediction + r into q[0..2], then the model's state after it (q2 = q1, q1 = q, each
+ * entry's residual class, the coefficient's parent class). The one place the encoder
+ * (src/encode/coefenc.c) and the decoder update the model per coefficient. Returns 0, or
+ * 1 + c for the first entry c whose value would leave [-RPL_QUANT_MAX, RPL_QUANT_MAX]
+ * (possible only in a corrupt stream; nothing is updated then). */
+static inline int rpl_coef_apply(rpl_coef_model *m, size_t j, unsigned mode, const int32_t r[3],
+                                 int32_t q[3])
+{
+    int64_t v[3];
+    for (int c = 0; c < 3; c++) {
+        v[c] = (int64_t)r[c] + rpl_coef_pred(m, 3 * j + (size_t)c, mode);
+        if (v[c] > RPL_QUANT_MAX || v[c] < -RPL_QUANT_MAX)
+            return 1 + c;
+    }
+    for (int c = 0; c < 3; c++) {
+        const size_t i = 3 * j + (size_t)c;
+        q[c] = (int32_t)v[c];
+        m->prev2[i] = m->prev[i];
+        m->prev[i] = q[c];
+        m->pcls[i] = rpl_coef_class(r[c]);
+    }
+    rpl_coef_set_mag(m, j, r);
+    return 0;
+}
+
 /** After a frame's coefficients q are final: stores them in the long-term history and
- * advances the frame index. Called by rpl_coef_decode_frame and, for the encoder, after
- * each frame; rpl_coef_model_set_reference() stores the I-frame's re-analysis as frame 0. */
+ * advances the frame index. Called for the encoder and the decoder alike by
+ * rpl_codec_end_frame() (common/codec_state.h); rpl_coef_model_set_reference() stores the
+ * I-frame's re-analysis as frame 0. */
 void rpl_coef_model_end_frame(rpl_coef_model *m, const int32_t *q);
 
 /** Decodes one frame's quantised coefficients from rd into qc (3 * ncoef int32) and
- * updates the model (q2 = q1, q1 = qc, the history). iframe: the block's first frame (no mode bins, intra).
+ * updates the model (q2 = q1, q1 = qc; the long-term history is rpl_coef_model_end_frame(),
+ * called once the frame ends). iframe: the block's first frame (no mode bins, intra).
  * Returns RPL_OK, or RPL_ERR_FORMAT with *bad_entry set when a value leaves
  * [-RPL_QUANT_MAX, RPL_QUANT_MAX] (the range decoder's own error is checked by the caller
  * with rpl_rc_dec_end()). resid (3 * ncoef, may be NULL) receives the coded residuals, for

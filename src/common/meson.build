@@ -2,6 +2,7 @@
 # relaxation operator, local frames, subdivision and synthesis.
 lib_sources += files(
   'container.c',
+  'codec_state.c',
   'coefmodel.c',
   'crc32c.c',
   'frames.c',

@@ -9,6 +9,7 @@
 #include <string.h>
 
 #include "common/codec.h"
+#include "common/codec_state.h"
 #include "common/coefmodel.h"
 #include "common/container.h"
 #include "common/normals.h"
@@ -36,28 +37,18 @@ struct rpl_decoder {
     const uint32_t *tris; /* the mesh's triangles: mesh.tris, or (memory) level 0's equal array
                              when HIER made one (mesh.tris is then freed) */
     rpl_hierarchy h;     /* the HIER chunk's hierarchy (kept: level 0 may hold the triangles) */
-    rpl_hierarchy hb;    /* the block's own hierarchy (RPL_BLCK_OWN, RPL_BLCK_SEAMLESS), or empty */
-    const rpl_hierarchy *cur; /* the current block's: &h or &hb */
-    int rebind;          /* the coefficient model's parents are not cur's yet */
-    rpl_pyramid pu, pd; /* I-frame (geometry-free weights), block (decoded I-frame weights) */
-    rpl_pyramid_params pp, ppu; /* block and I-frame pyramids */
-    rpl_pyramid_work w;
+    rpl_codec c;         /* the block and frame state machine the encoder runs too: the
+                            current block's hierarchy, pyramids, model, reconstruction */
     uint32_t n;          /* levels - 1 */
     size_t nc;           /* 3-vector coefficients per frame */
-    double steps[RPL_HIER_MAX_LEVELS], isteps[RPL_HIER_MAX_LEVELS];
-    rpl_quantizer q, qi;
-    rpl_coef_model m;
-    int32_t *qc;
-    float *recf;
-    float *reff;         /* the decoded I-frame of the last random-access block */
     rpl_block_entry *blocks; /* cb.blocks entries of INDX */
     uint32_t block;       /* the current (or next) block */
     uint32_t in_block;    /* frames of the current block decoded */
     uint32_t frames_done; /* frames decoded (index of the next frame) */
     uint32_t skip;        /* frames still to decode without handing out (after a seek) */
     uint32_t delivered;   /* frames handed out */
-    int have_prev;        /* recf holds frame frames_done - 1 (a seamless block may follow) */
-    int ready;            /* a decoded frame waits in recf */
+    int ready;            /* a decoded frame waits in c.recf */
+    int decoded_any;      /* a frame was decoded (the state hashes are set) */
     /* measurements only (decoder_internal.h): the residuals of every frame */
     rpl_symbol_sink sink;
     void *sink_user;
@@ -138,17 +129,10 @@ void rpl_decoder_destroy(rpl_decoder **dp)
     rpl_decoder *d = *dp;
     rpl_container_reader_free(&d->cr);
     rpl_mesh_free(&d->mesh);
-    rpl_pyramid_free(&d->pd);
-    rpl_pyramid_free(&d->pu);
-    rpl_pyramid_work_free(&d->w);
-    rpl_hierarchy_free(&d->hb);
+    rpl_codec_free(&d->c); /* before h: it may refer to it */
     rpl_hierarchy_free(&d->h);
-    rpl_coef_model_free(&d->m);
     free(d->blocks);
-    free(d->qc);
     free(d->sink_resid);
-    free(d->recf);
-    free(d->reff);
     free(d);
     *dp = NULL;
 }
@@ -264,31 +248,12 @@ static int on_hier(rpl_decoder *d, const rpl_container_chunk *c)
         d->tris = L0->tris;
     }
     d->n = d->h.nlevels - 1;
-    d->cur = &d->h;
-    rpl_pyramid_default_params(&d->pp);
-    d->pp.gs_sweeps = d->cb.gs_sweeps;
-    d->pp.gs_step = d->cb.gs_step;
-    d->pp.start = (rpl_sweep_start)d->cb.start;
-    d->pp.even_first = d->cb.even_first;
-    d->pp.relax.rule = (rpl_relax_rule)d->cb.relax_rule;
-    d->pp.relax.feature_sigma = d->cb.feature_sigma;
-    d->pp.wavelet_only = 1; /* memory: only what wavelet mode reads (no topology either) */
-    d->ppu = d->pp;
-    d->ppu.relax.rule = (rpl_relax_rule)d->cb.iframe_rule;
-    d->recf = calloc(3 * (size_t)nv, sizeof(float));
-    d->reff = calloc(3 * (size_t)nv, sizeof(float));
-    if (!d->recf || !d->reff)
-        return fail(d, RPL_ERR_NOMEM, at, "out of memory");
-    /* geometry-free weights: the positions are not read (zeros) */
-    st = rpl_pyramid_build(&d->pu, &d->h, d->recf, &d->ppu);
-    if (st >= 0)
-        st = rpl_pyramid_work_init(&d->w, &d->pu);
-    if (st < 0)
+    rpl_codec_config cfg;
+    rpl_codec_config_from_block(&cfg, &d->cb);
+    if ((st = rpl_codec_init(&d->c, &cfg, &d->h)) < 0)
         return fail(d, st, at, "HIER: the pyramid: %s", rpl_strerror(st));
-    d->nc = rpl_pyramid_ncoef(&d->pu, RPL_MODE_WAVELET);
-    d->qc = malloc(sizeof(int32_t) * 3 * d->nc);
-    if (!d->qc || rpl_coef_model_init(&d->m, &d->pu, d->cb.long_lag) < 0)
-        return fail(d, RPL_ERR_NOMEM, at, "out of memory");
+    d->nc = d->c.nc;
+    (void)nv;
     d->stage = ST_INDX;
     return RPL_OK;
 }
@@ -339,67 +304,31 @@ static int on_indx(rpl_decoder *d, const rpl_container_chunk *c)
     return RPL_OK;
 }
 
-/* The block's hierarchy becomes nh (taken), or HIER's when nh is NULL. The pyramids refer to
- * the old one: they go first. */
-static void set_hierarchy(rpl_decoder *d, rpl_hierarchy *nh)
+/* The hierarchy a block starts on, into *nh (empty for HIER's): a seamless block's
+ * transition from the current hierarchy, or a random-access block's own (a HIER payload with
+ * HIER's level sizes, so the coefficient layout is unchanged). */
+static int block_hierarchy(rpl_decoder *d, unsigned kind, const uint8_t *pl, size_t size,
+                           int64_t at, rpl_hierarchy *nh)
 {
-    rpl_pyramid_free(&d->pd);
-    rpl_pyramid_free(&d->pu);
-    rpl_hierarchy_free(&d->hb);
-    if (nh)
-        d->hb = *nh;
-    d->cur = nh ? &d->hb : &d->h;
-}
-
-/* A seamless block's start: the transition from the current hierarchy, the new pyramid's
- * weights from the last decoded frame, which re-analysed in it predicts the block's first
- * frame; the contexts carry over. */
-static int start_seamless(rpl_decoder *d, const uint8_t *tr, size_t size, unsigned weights,
-                          int64_t at)
-{
-    if (!d->have_prev)
-        return fail(d, RPL_ERR_FORMAT, at, "BLCK: block %u continues a block that was not decoded",
-                    d->block);
-    rpl_hierarchy nh;
+    memset(nh, 0, sizeof *nh);
+    if (kind == RPL_BLCK_STREAM)
+        return RPL_OK;
     rpl_diag dg;
     rpl_diag_clear(&dg);
-    int st = rpl_transition_decode(d->cur, tr, size, &nh, &dg);
+    int st = kind == RPL_BLCK_SEAMLESS
+                 ? rpl_transition_decode(d->c.cur, pl, size, nh, &dg)
+                 : rpl_payload_hier_read(nh, pl, size, d->tris, d->mesh.ntris, d->mesh.nverts, &dg);
     if (st < 0)
-        return fail(d, st, at + (dg.byte >= 0 ? dg.byte : 0), "BLCK %u: %s", d->block, dg.message);
-    set_hierarchy(d, &nh);
-    st = rpl_pyramid_build(&d->pd, d->cur, weights == RPL_WEIGHTS_REFERENCE ? d->reff : d->recf,
-                           &d->pp);
-    if (st >= 0)
-        st = rpl_coef_model_rebind(&d->m, &d->pd);
-    if (st < 0)
-        return fail(d, st, at, "BLCK %u: the block's pyramid: %s", d->block, rpl_strerror(st));
-    d->rebind = 0;
-    rpl_pyramid_analyze_quantized(&d->pd, &d->w, &d->q, d->cb.deadzone, d->recf, d->qc, NULL);
-    rpl_coef_model_set_reference(&d->m, d->qc);
-    return RPL_OK;
-}
-
-/* A random-access block with its own hierarchy (a HIER payload): the same level sizes as the
- * stream's, so the coefficient layout is unchanged. */
-static int start_own(rpl_decoder *d, const uint8_t *pl, size_t size, int64_t at)
-{
-    rpl_hierarchy nh;
-    rpl_diag dg;
-    rpl_diag_clear(&dg);
-    int st = rpl_payload_hier_read(&nh, pl, size, d->tris, d->mesh.ntris, d->mesh.nverts, &dg);
-    if (st < 0)
-        return fail(d, st, at + (dg.byte >= 0 ? dg.byte : 0), "BLCK %u: hierarchy: %s", d->block,
-                    dg.message);
-    int same = nh.nlevels == d->h.nlevels;
-    for (uint32_t k = 0; same && k < nh.nlevels; k++)
-        same = nh.levels[k].nverts == d->h.levels[k].nverts;
+        return fail(d, st, at + (dg.byte >= 0 ? dg.byte : 0), "BLCK %u: %s%s", d->block,
+                    kind == RPL_BLCK_SEAMLESS ? "" : "hierarchy: ", dg.message);
+    int same = nh->nlevels == d->h.nlevels;
+    for (uint32_t k = 0; same && k < nh->nlevels; k++)
+        same = nh->levels[k].nverts == d->h.levels[k].nverts;
     if (!same) {
-        rpl_hierarchy_free(&nh);
+        rpl_hierarchy_free(nh);
         return fail(d, RPL_ERR_FORMAT, at, "BLCK %u: a hierarchy with other level sizes than HIER's",
                     d->block);
     }
-    set_hierarchy(d, &nh);
-    d->rebind = 1;
     return RPL_OK;
 }
 
@@ -440,39 +369,35 @@ static int on_blck(rpl_decoder *d, const rpl_container_chunk *c)
                         c->size - fixed);
     }
     const uint8_t *s = c->payload + (ver == 1 ? RPL_BLCK_HEAD_SIZE_V1 : RPL_BLCK_HEAD_SIZE);
-    d->q.coarse_step = rpl_load_f64(s);
-    for (uint32_t k = 0; k < d->n; k++) {
-        d->steps[k] = rpl_load_f64(s + 8 * (1 + (size_t)k));
-        d->isteps[k] = d->cb.iframe_ratio * d->steps[k];
-    }
-    d->q.step = d->steps;
-    d->q.tangent_ratio = d->cb.tangent_ratio;
-    d->qi.coarse_step = d->cb.iframe_ratio * d->q.coarse_step;
-    d->qi.step = d->isteps;
-    d->qi.tangent_ratio = d->cb.tangent_ratio;
+    double coarse = rpl_load_f64(s), steps[RPL_HIER_MAX_LEVELS];
+    for (uint32_t k = 0; k < d->n; k++)
+        steps[k] = rpl_load_f64(s + 8 * (1 + (size_t)k));
+    /* the block's and the I-frame's quantisers must be usable */
+    double isteps[RPL_HIER_MAX_LEVELS];
+    for (uint32_t k = 0; k < d->n; k++)
+        isteps[k] = d->cb.iframe_ratio * steps[k];
+    const rpl_quantizer q = {.coarse_step = coarse, .step = steps,
+                             .tangent_ratio = d->cb.tangent_ratio};
+    const rpl_quantizer qi = {.coarse_step = d->cb.iframe_ratio * coarse, .step = isteps,
+                              .tangent_ratio = d->cb.tangent_ratio};
     const rpl_pyramid shape = {.nlevels = d->h.nlevels}; /* all the check reads */
-    if (rpl_quantizer_check(&shape, &d->q) < 0 || rpl_quantizer_check(&shape, &d->qi) < 0 ||
-        !(d->q.coarse_step < 1e30))
+    if (rpl_quantizer_check(&shape, &q) < 0 || rpl_quantizer_check(&shape, &qi) < 0 ||
+        !(coarse < 1e30))
         return fail(d, RPL_ERR_FORMAT, at, "BLCK: a step is not positive and finite");
     for (uint32_t k = 0; k < d->n; k++)
-        if (!(d->steps[k] < 1e30))
+        if (!(steps[k] < 1e30))
             return fail(d, RPL_ERR_FORMAT, at, "BLCK: step %u too large", k);
-    int st = RPL_OK;
-    const uint8_t *tail = c->payload + fixed;
-    const size_t tsize = c->size - fixed;
-    if (kind == RPL_BLCK_SEAMLESS) {
-        st = start_seamless(d, tail, tsize, c->payload[13], at + (int64_t)fixed);
-    } else {
-        if (kind == RPL_BLCK_OWN) {
-            st = start_own(d, tail, tsize, at + (int64_t)fixed);
-        } else if (d->cur != &d->h) { /* back to HIER's hierarchy (after a seek) */
-            set_hierarchy(d, NULL);
-            d->rebind = 1;
-        }
-        rpl_coef_model_reset(&d->m);
-    }
+    rpl_hierarchy nh;
+    int st = block_hierarchy(d, kind, c->payload + fixed, c->size - fixed, at + (int64_t)fixed, &nh);
     if (st < 0)
         return st;
+    const char *what;
+    st = rpl_codec_begin_block(&d->c, kind, ver >= 2 ? c->payload[13] : 0, NULL,
+                               kind == RPL_BLCK_STREAM ? NULL : &nh, coarse, steps, &what);
+    if (st < 0)
+        return fail(d, st, st == RPL_ERR_FORMAT ? at + (int64_t)fixed : at, "BLCK %u: %s%s%s",
+                    d->block, what, st == RPL_ERR_FORMAT ? "" : ": ",
+                    st == RPL_ERR_FORMAT ? "" : rpl_strerror(st));
     d->blocks[d->block].kind = (uint8_t)kind;
     d->in_block = 0;
     d->stage = ST_FRAMES;
@@ -482,63 +407,32 @@ static int on_blck(rpl_decoder *d, const rpl_container_chunk *c)
 static int on_frame(rpl_decoder *d, const rpl_container_chunk *c)
 {
     int64_t at = (int64_t)c->offset + 8;
-    const uint32_t f = d->frames_done, nv = d->mesh.nverts;
-    const int iframe = d->in_block == 0 && d->blocks[d->block].kind != RPL_BLCK_SEAMLESS;
-    int st;
-    /* One pyramid at a time (memory): an I-frame frees the previous block's, synthesises in
-     * the geometry-free one (rebuilt unless it is still there from HIER), frees that and
-     * builds the new block's from its output. The geometry-free one comes first: the
-     * coefficient model's parents follow the block's hierarchy. */
-    if (iframe) {
-        rpl_pyramid_free(&d->pd);
-        if (!d->pu.nlevels) {
-            /* geometry-free: recf (the previous frame, or zeros) is not read */
-            st = rpl_pyramid_build(&d->pu, d->cur, d->recf, &d->ppu);
-            if (st < 0)
-                return fail(d, st, at, "frame %u: the I-frame pyramid: %s", f, rpl_strerror(st));
-        }
-        if (d->rebind) {
-            if ((st = rpl_coef_model_rebind(&d->m, &d->pu)) < 0)
-                return fail(d, st, at, "frame %u: %s", f, rpl_strerror(st));
-            d->rebind = 0;
-        }
-    }
+    const uint32_t f = d->frames_done;
+    const rpl_pyramid *pf;
+    const rpl_quantizer *qf;
+    const int iframe = rpl_codec_frame(&d->c, &pf, &qf);
     rpl_rc_dec rd;
     rpl_rc_dec_init(&rd, c->payload, c->size);
     size_t bad = 0;
-    if (rpl_coef_decode_frame(&d->m, &rd, iframe, d->qc, &bad, d->sink_resid) < 0)
+    if (rpl_coef_decode_frame(&d->c.m, &rd, iframe, d->c.qc, &bad, d->sink_resid) < 0)
         return fail(d, RPL_ERR_FORMAT, at + (int64_t)rpl_rc_dec_consumed(&rd),
                     "frame %u: coefficient %zu out of range", f, bad / 3);
-    st = rpl_rc_dec_end(&rd);
+    int st = rpl_rc_dec_end(&rd);
     if (st < 0)
         return fail(d, st, at + (int64_t)rpl_rc_dec_consumed(&rd), "frame %u: bad coefficient data: %s", f,
                     rpl_strerror(st));
-    const rpl_pyramid *pf = iframe ? &d->pu : &d->pd;
     /* the synthesised doubles stay in the work's level-0 array, w.x[0] (no copy) */
-    rpl_pyramid_synthesize_quantized(pf, &d->w, iframe ? &d->qi : &d->q, d->qc, NULL);
-    const double *rec = d->w.x[0];
-    for (size_t i = 0; i < 3 * (size_t)nv; i++) {
-        d->recf[i] = (float)rec[i];
-        if (!isfinite(d->recf[i]))
-            return fail(d, RPL_ERR_FORMAT, at, "frame %u: vertex %zu decodes to a non-finite position",
-                        f, i / 3);
-    }
-    if (iframe) {
-        /* the block's weights from its decoded I-frame, and the prediction of the next
-         * frame: this one re-analysed in them */
-        rpl_pyramid_free(&d->pu);
-        memcpy(d->reff, d->recf, sizeof(float) * 3 * (size_t)nv);
-        st = rpl_pyramid_build(&d->pd, d->cur, d->recf, &d->pp);
-        if (st < 0)
-            return fail(d, st, at, "frame %u: the block's pyramid: %s", f, rpl_strerror(st));
-        rpl_pyramid_analyze_quantized(&d->pd, &d->w, &d->q, d->cb.deadzone, d->recf, d->qc,
-                                      NULL);
-        rpl_coef_model_set_reference(&d->m, d->qc);
-    }
+    rpl_pyramid_synthesize_quantized(pf, &d->c.w, qf, d->c.qc, NULL);
+    const char *what;
+    st = rpl_codec_end_frame(&d->c, d->c.w.x[0], &bad, &what);
+    if (st == RPL_ERR_FORMAT)
+        return fail(d, st, at, "frame %u: vertex %zu decodes to a non-finite position", f, bad);
+    if (st < 0)
+        return fail(d, st, at, "frame %u: %s: %s", f, what, rpl_strerror(st));
     if (d->sink)
         d->sink(d->sink_user, f, iframe, d->sink_resid, 3 * d->nc, c->size);
+    d->decoded_any = 1;
     d->frames_done++;
-    d->have_prev = 1;
     if (++d->in_block == d->blocks[d->block].frames) {
         d->block++;
         d->stage = ST_BLCK;
@@ -615,7 +509,7 @@ int rpl_decoder_frame_hierarchy(const rpl_decoder *d, const rpl_hierarchy **h,
         return RPL_ERR_INVALID_ARG;
     if (d->err)
         return d->err;
-    if (d->frames_done == 0 || !d->cur || !d->blocks)
+    if (d->frames_done == 0 || !d->c.cur || !d->blocks)
         return RPL_ERR_INVALID_ARG;
     /* push stops at each decoded frame (ready), so no BLCK chunk has been read since the
      * last one: cur is still its block's. d->block moved on if that frame ended its block. */
@@ -623,7 +517,7 @@ int rpl_decoder_frame_hierarchy(const rpl_decoder *d, const rpl_hierarchy **h,
     uint32_t b = d->block < d->cb.blocks ? d->block : d->cb.blocks - 1;
     while (b > 0 && d->blocks[b].first_frame > f)
         b--;
-    *h = d->cur;
+    *h = d->c.cur;
     if (first_frame)
         *first_frame = d->blocks[b].first_frame;
     return RPL_OK;
@@ -673,12 +567,12 @@ int rpl_decoder_read_frame(rpl_decoder *d, rpl_frame_out *o)
         return RPL_ERR_INVALID_ARG;
     const size_t step = o->xyz_stride / sizeof(float);
     for (uint32_t v = 0; v < nv; v++)
-        memcpy(o->xyz + step * v, d->recf + 3 * (size_t)v, 3 * sizeof(float));
+        memcpy(o->xyz + step * v, d->c.recf + 3 * (size_t)v, 3 * sizeof(float));
     if (o->normals) {
         /* the work's level-0 array (3 doubles per vertex) is free until the next frame: the
          * normals' scratch */
-        double *nrm = d->w.x[0];
-        rpl_vertex_normals(d->tris, d->mesh.ntris, nv, d->recf, nrm);
+        double *nrm = d->c.w.x[0];
+        rpl_vertex_normals(d->tris, d->mesh.ntris, nv, d->c.recf, nrm);
         const size_t ns = o->normal_stride / sizeof(float);
         for (uint32_t v = 0; v < nv; v++) {
             const double *n = nrm + 3 * (size_t)v;
@@ -729,9 +623,24 @@ int rpl_decoder_seek(rpl_decoder *d, uint32_t frame, uint64_t *offset)
     d->frames_done = x->first_frame;
     d->skip = frame - x->first_frame;
     d->ready = 0;
-    d->have_prev = 0;
+    rpl_codec_forget_previous(&d->c);
     d->stage = ST_BLCK;
     *offset = x->offset;
+    return RPL_OK;
+}
+
+int rpl_decoder_state_hash(const rpl_decoder *d, uint64_t *coef_hash, uint64_t *frame_hash)
+{
+    if (!d)
+        return RPL_ERR_INVALID_ARG;
+    if (d->err)
+        return d->err;
+    if (!d->decoded_any)
+        return RPL_NEED_INPUT;
+    if (coef_hash)
+        *coef_hash = d->c.coef_hash;
+    if (frame_hash)
+        *frame_hash = d->c.frame_hash;
     return RPL_OK;
 }
 

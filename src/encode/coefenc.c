@@ -9,13 +9,11 @@
 
 #include <ripple/common.h>
 
-int rpl_coef_encoder_init(rpl_coef_encoder *ce, const rpl_pyramid *p, double lambda,
-                          double max_dev, uint32_t lag)
+void rpl_coef_encoder_init(rpl_coef_encoder *ce, rpl_coef_model *m, double lambda,
+                           double max_dev)
 {
     memset(ce, 0, sizeof *ce);
-    int st = rpl_coef_model_init(&ce->m, p, lag);
-    if (st < 0)
-        return st;
+    ce->m = m;
     ce->lambda = lambda;
     ce->max_dev = max_dev < 0.5 ? 0.5 : max_dev;
     const size_t n = (RPL_RC_PROB_ONE >> RPL_COEF_COST_SHIFT) + 1;
@@ -26,13 +24,6 @@ int rpl_coef_encoder_init(rpl_coef_encoder *ce, const rpl_pyramid *p, double lam
             pr = 1 - 1e-6;
         ce->cost[i] = (float)-log2(pr);
     }
-    return RPL_OK;
-}
-
-void rpl_coef_encoder_free(rpl_coef_encoder *ce)
-{
-    if (ce)
-        rpl_coef_model_free(&ce->m);
 }
 
 /* Bits of bin with context c (model probabilities, not adapted). */
@@ -103,7 +94,7 @@ static int64_t choose(const rpl_coef_encoder *ce, const rpl_rc_sint_ctx *s, doub
 static double choose_coef(const rpl_coef_encoder *ce, uint32_t b, size_t j, const double *u,
                           unsigned mode, int32_t r[3])
 {
-    const rpl_coef_model *m = &ce->m;
+    const rpl_coef_model *m = ce->m;
     const unsigned par = rpl_coef_parent_class(m, b, j);
     const rpl_rc_prob *z = rpl_coef_zctx(m, b, j, par, mode);
     double jnz = ce->lambda * bin_cost(ce, z, 0), jz = ce->lambda * bin_cost(ce, z, 1);
@@ -129,7 +120,7 @@ static double choose_coef(const rpl_coef_encoder *ce, uint32_t b, size_t j, cons
 static double band_cost(const rpl_coef_encoder *ce, uint32_t b, const double *u, size_t count,
                         unsigned mode)
 {
-    const rpl_coef_model *m = &ce->m;
+    const rpl_coef_model *m = ce->m;
     const size_t j0 = m->band_start[b];
     double total = 0;
     for (size_t j = 0; j < count; j++) {
@@ -142,7 +133,7 @@ static double band_cost(const rpl_coef_encoder *ce, uint32_t b, const double *u,
 void rpl_coef_encode_band(void *user, uint32_t b, const double *u, size_t count, int32_t *q)
 {
     rpl_coef_encoder *ce = user;
-    rpl_coef_model *m = &ce->m;
+    rpl_coef_model *m = ce->m;
     unsigned mode = RPL_COEF_INTRA;
     if (!ce->iframe) {
         rpl_rc_prob *mc = &m->mode_ctx[3 * (size_t)b];
@@ -181,16 +172,10 @@ void rpl_coef_encode_band(void *user, uint32_t b, const double *u, size_t count,
         const int zero = !r[0] && !r[1] && !r[2];
         const unsigned par = rpl_coef_parent_class(m, b, j0 + j);
         rpl_rc_enc_bit(ce->rc, rpl_coef_zctx(m, b, j0 + j, par, mode), zero);
-        for (size_t c = 0; c < 3; c++) {
-            size_t i = 3 * (j0 + j) + c;
-            int64_t p = rpl_coef_pred(m, i, mode);
-            if (!zero)
-                rpl_rc_enc_sint(ce->rc, rpl_coef_ctx(m, b, i, par, mode), r[c]);
-            q[3 * j + c] = (int32_t)(p + r[c]);
-            m->prev2[i] = m->prev[i];
-            m->prev[i] = q[3 * j + c];
-            m->pcls[i] = rpl_coef_class(r[c]);
-        }
-        rpl_coef_set_mag(m, j0 + j, r);
+        if (!zero)
+            for (size_t c = 0; c < 3; c++)
+                rpl_rc_enc_sint(ce->rc, rpl_coef_ctx(m, b, 3 * (j0 + j) + c, par, mode), r[c]);
+        /* choose() kept every value within range */
+        (void)rpl_coef_apply(m, j0 + j, mode, r, q + 3 * j);
     }
 }

@@ -7,8 +7,8 @@
  * towards 0 minimising (u - p - r)^2 + lambda * bits(r), bits from the live adaptive contexts
  * (-log2 of the model probabilities), subject to |u - p - r| <= max_dev, which bounds the
  * error of every coefficient by max_dev steps. A band's mode (intra, delta, linear, long) is
- * the one whose estimated cost (the same sum, contexts frozen) is smallest. The caller ends
- * each frame with rpl_coef_model_end_frame(). lambda = 0 and max_dev = 0.5 is plain
+ * the one whose estimated cost (the same sum, contexts frozen) is smallest. The codec state
+ * ends each frame (rpl_codec_end_frame()). lambda = 0 and max_dev = 0.5 is plain
  * rounding. */
 #ifndef RPL_ENCODE_COEFENC_H
 #define RPL_ENCODE_COEFENC_H
@@ -21,7 +21,7 @@
 #define RPL_COEF_COST_SHIFT 3 /* the cost table has 2^15 >> 3 entries */
 
 typedef struct rpl_coef_encoder {
-    rpl_coef_model m;
+    rpl_coef_model *m;   /**< the codec state's model (borrowed, common/codec_state.h) */
     rpl_rc_enc *rc;      /**< the frame's coder (borrowed) */
     int iframe;          /**< coding the block's first frame */
     double lambda;       /**< bits to squared steps */
@@ -30,11 +30,10 @@ typedef struct rpl_coef_encoder {
     float cost[(RPL_RC_PROB_ONE >> RPL_COEF_COST_SHIFT) + 1]; /**< -log2(p0 / 2^15) */
 } rpl_coef_encoder;
 
-/** Builds the model of pyramid p (rpl_coef_model_init, long-term lag `lag`) and the cost
- * table. */
-int rpl_coef_encoder_init(rpl_coef_encoder *ce, const rpl_pyramid *p, double lambda,
-                          double max_dev, uint32_t lag);
-void rpl_coef_encoder_free(rpl_coef_encoder *ce);
+/** Starts ce (zeroed first) on model m (borrowed: the codec state's) and builds the cost
+ * table. Allocates nothing. */
+void rpl_coef_encoder_init(rpl_coef_encoder *ce, rpl_coef_model *m, double lambda,
+                           double max_dev);
 
 /** The rpl_band_quantizer of the encoder (user = the rpl_coef_encoder): decides band b's
  * quantised values q from u and codes them into ce->rc. Bands must come in order 0 .. n for

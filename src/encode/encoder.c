@@ -11,6 +11,7 @@
 #include <unistd.h>
 
 #include "common/codec.h"
+#include "common/codec_state.h"
 #include "common/diag.h"
 #include "common/pyramid.h"
 #include "common/quant.h"
@@ -77,36 +78,23 @@ static double error_bound(const rpl_quantizer *q, uint32_t n, double dev)
 /* Everything the encoder allocates, freed in one place. */
 typedef struct encoder_state {
     const rpl_hierarchy *h; /* the stream's (HIER) hierarchy, borrowed */
-    const rpl_hierarchy *hc; /* the current block's */
-    rpl_pyramid pu, pd;
-    rpl_pyramid_work w;
+    rpl_codec c;           /* the block and frame state machine the decoder runs too */
     rpl_container_writer cw;
     rpl_rc_enc e;
     rpl_coef_encoder ce;
     uint8_t *mesh_pl, *hier_pl, *indx;
     rpl_block_entry *blocks;
-    int32_t *qc;
-    double *rec;
-    float *recf;
-    float *reff; /* the decoded I-frame of the last random-access block */
 } encoder_state;
 
 static void encoder_state_free(encoder_state *s)
 {
     rpl_container_writer_free(&s->cw);
     rpl_rc_enc_free(&s->e);
-    rpl_coef_encoder_free(&s->ce);
-    rpl_pyramid_free(&s->pd);
-    rpl_pyramid_free(&s->pu);
-    rpl_pyramid_work_free(&s->w);
+    rpl_codec_free(&s->c);
     free(s->mesh_pl);
     free(s->hier_pl);
     free(s->indx);
     free(s->blocks);
-    free(s->qc);
-    free(s->rec);
-    free(s->recf);
-    free(s->reff);
 }
 
 /* Checks the parameters and the animation; *dgn receives the bounding-box diagonal. */
@@ -259,26 +247,38 @@ uint32_t rpl_encode_loop_lag(const rpl_anim *a)
     return lag && best < 0.25 * d1 ? lag : 0;
 }
 
-/* Codes frame x with pyramid pf and quantiser q into one FRAM chunk; rec / recf receive the
- * decoder's reconstruction. */
-static int encode_frame(encoder_state *s, const rpl_pyramid *pf, const rpl_quantizer *q,
-                        double dz, int iframe, const float *x, uint64_t *clamped,
-                        uint64_t *bytes, uint32_t nv)
+/* Codes frame x into one FRAM chunk with the pyramid and quantiser the codec state picks;
+ * the state then holds the decoder's reconstruction (s->c.recf). */
+static int encode_frame(encoder_state *s, double dz, const float *x, uint64_t *clamped,
+                        uint64_t *bytes, int *was_iframe, rpl_diag *diag, uint32_t f)
 {
+    const rpl_pyramid *pf;
+    const rpl_quantizer *q;
+    const int iframe = rpl_codec_frame(&s->c, &pf, &q);
     rpl_rc_enc_reset(&s->e);
     s->ce.rc = &s->e;
     s->ce.iframe = iframe;
-    *clamped += rpl_pyramid_analyze_banded(pf, &s->w, q, dz, x, rpl_coef_encode_band, &s->ce,
-                                           s->qc, s->rec);
-    rpl_coef_model_end_frame(&s->ce.m, s->qc);
+    *was_iframe = iframe;
+    *clamped += rpl_pyramid_analyze_banded(pf, &s->c.w, q, dz, x, rpl_coef_encode_band, &s->ce,
+                                           s->c.qc, NULL);
     const uint8_t *buf;
     size_t fsize;
     int st = rpl_rc_enc_finish(&s->e, &buf, &fsize);
     if (st < 0 || (st = rpl_container_write_chunk(&s->cw, "FRAM", buf, fsize)) < 0)
         return st;
     *bytes = fsize + RPL_CHUNK_OVERHEAD;
-    for (size_t i = 0; i < 3 * (size_t)nv; i++)
-        s->recf[i] = (float)s->rec[i];
+    size_t bad = 0;
+    const char *what;
+    /* the reconstruction stays in the work's level-0 array */
+    if ((st = rpl_codec_end_frame(&s->c, s->c.w.x[0], &bad, &what)) < 0) {
+        rpl_place at = RPL_NOWHERE;
+        at.frame = f;
+        at.vertex = st == RPL_ERR_FORMAT ? (int64_t)bad : -1;
+        return rpl_fail(diag, st == RPL_ERR_FORMAT ? RPL_ERR_RANGE : st, at,
+                        "encode: frame %u: %s%s%s", f, what,
+                        st == RPL_ERR_FORMAT ? " (the coordinates are too large for the format)" : "",
+                        st == RPL_ERR_FORMAT ? "" : "");
+    }
     return RPL_OK;
 }
 
@@ -559,7 +559,7 @@ static int encode_feed(const rpl_anim *a, const rpl_encoder_params *params, doub
     encoder_state S;
     memset(&S, 0, sizeof S);
     encoder_state *s = &S;
-    s->h = s->hc = h0;
+    s->h = h0;
     rpl_container_writer_init(&s->cw);
     rpl_rc_enc_init(&s->e);
     uint64_t clamped = 0, iframe_bytes = 0, iframes_bytes = 0, transition_bytes = 0;
@@ -568,31 +568,34 @@ static int encode_feed(const rpl_anim *a, const rpl_encoder_params *params, doub
 
     const uint32_t lag = params->long_term_lag >= 0 ? (uint32_t)params->long_term_lag
                                                     : rpl_encode_loop_lag(a);
-    rpl_pyramid_params pp;
-    rpl_pyramid_default_params(&pp);
-    pp.gs_sweeps = params->gs_sweeps;
-    pp.gs_step = params->gs_step;
-    pp.start = (rpl_sweep_start)params->sweep_start;
-    pp.even_first = params->even_first;
-    pp.relax.rule = (rpl_relax_rule)params->relax_rule;
-    pp.relax.feature_sigma = params->feature_sigma;
-    pp.wavelet_only = 1; /* memory: the codec never uses editing mode */
-    rpl_pyramid_params ppu = pp;
-    ppu.relax.rule = RPL_RELAX_UNIFORM;
-    if ((st = rpl_pyramid_build(&s->pu, s->h, a->frames, &ppu)) < 0 ||
-        (st = rpl_pyramid_work_init(&s->w, &s->pu)) < 0 ||
-        (st = rpl_pyramid_work_add_frames(&s->w, &s->pu)) < 0 || /* speed: frames once */
-        (st = rpl_coef_encoder_init(&s->ce, &s->pu, params->rdo_lambda,
-                                    params->max_deviation, lag)) < 0)
+    const double iratio = params->iframe_ratio, tratio = params->tangent_ratio;
+    const double dz = 0.2;
+    const uint32_t kint = params->keyframe_interval && params->keyframe_interval < nf
+                              ? params->keyframe_interval
+                              : 0;
+    /* the coder block first: the codec state the decoder will run is configured from it */
+    rpl_coder_block cb = {.version = RPL_CODER_VERSION, .rel_step = rel, .iframe_ratio = iratio,
+                          .tangent_ratio = tratio, .deadzone = dz,
+                          .gs_sweeps = (uint8_t)params->gs_sweeps,
+                          .relax_rule = (uint8_t)params->relax_rule,
+                          .iframe_rule = (uint8_t)RPL_RELAX_UNIFORM,
+                          .start = (uint8_t)params->sweep_start,
+                          .even_first = params->even_first, .gs_step = params->gs_step,
+                          .feature_sigma = params->feature_sigma,
+                          .keyframe_interval = kint, .blocks = 0,
+                          .long_lag = (uint16_t)lag};
+    rpl_codec_config cfg;
+    rpl_codec_config_from_block(&cfg, &cb);
+    cfg.keep_frames = 1; /* speed: each local frame computed once per analysis */
+    if ((st = rpl_codec_init(&s->c, &cfg, s->h)) < 0)
         goto done;
+    rpl_coef_encoder_init(&s->ce, &s->c.m, params->rdo_lambda, params->max_deviation);
     if ((st = rpl_payload_mesh_write(a->mesh.tris, nt, nv, &s->mesh_pl, &mesh_bytes)) < 0 ||
         (st = rpl_payload_hier_write(s->h, &s->hier_pl, &hier_bytes)) < 0)
         goto done;
 
     const uint32_t n = s->h->nlevels - 1;
-    const size_t nc = rpl_pyramid_ncoef(&s->pu, RPL_MODE_WAVELET);
-    double steps[64], isteps[64];
-    const double iratio = params->iframe_ratio, tratio = params->tangent_ratio;
+    double steps[RPL_HIER_MAX_LEVELS], isteps[RPL_HIER_MAX_LEVELS];
     for (uint32_t k = 0; k < n; k++) {
         steps[k] = rel * dgn * pow(params->level_ratio, (double)k); /* finest: rel * dgn */
         isteps[k] = iratio * steps[k];
@@ -602,18 +605,13 @@ static int encode_feed(const rpl_anim *a, const rpl_encoder_params *params, doub
     rpl_quantizer q = {.coarse_step = cstep, .step = steps, .tangent_ratio = tratio};
     rpl_quantizer qi = {.coarse_step = iratio * q.coarse_step, .step = isteps,
                         .tangent_ratio = tratio};
-    const double dz = 0.2;
-    if (rpl_quantizer_check(&s->pu, &q) < 0 || rpl_quantizer_check(&s->pu, &qi) < 0) {
+    if (rpl_quantizer_check(&s->c.pu, &q) < 0 || rpl_quantizer_check(&s->c.pu, &qi) < 0) {
         st = rpl_fail(diag, RPL_ERR_INVALID_ARG, RPL_NOWHERE,
                       "encode: step %g of a diagonal %g gives unusable steps", rel, dgn);
         goto done;
     }
-    s->qc = malloc(sizeof(int32_t) * 3 * nc);
-    s->rec = malloc(sizeof(double) * 3 * nv);
-    s->recf = malloc(sizeof(float) * 3 * nv);
-    s->reff = malloc(sizeof(float) * 3 * nv);
     s->blocks = calloc(nf, sizeof *s->blocks); /* at most a block per frame */
-    if (!s->qc || !s->rec || !s->recf || !s->reff || !s->blocks) {
+    if (!s->blocks) {
         st = RPL_ERR_NOMEM;
         goto done;
     }
@@ -621,18 +619,6 @@ static int encode_feed(const rpl_anim *a, const rpl_encoder_params *params, doub
     /* header, MESH, HIER, (meta), then the blocks; INDX goes in before the blocks once their
      * number and offsets are known (the plan may still be growing while they are coded).
      * The coder block's block count is written then too. */
-    const uint32_t kint = params->keyframe_interval && params->keyframe_interval < nf
-                              ? params->keyframe_interval
-                              : 0;
-    rpl_coder_block cb = {.version = RPL_CODER_VERSION, .rel_step = rel, .iframe_ratio = iratio,
-                          .tangent_ratio = tratio, .deadzone = dz,
-                          .gs_sweeps = (uint8_t)pp.gs_sweeps,
-                          .relax_rule = (uint8_t)pp.relax.rule,
-                          .iframe_rule = (uint8_t)ppu.relax.rule, .start = (uint8_t)pp.start,
-                          .even_first = pp.even_first, .gs_step = pp.gs_step,
-                          .feature_sigma = pp.relax.feature_sigma,
-                          .keyframe_interval = kint, .blocks = 0,
-                          .long_lag = (uint16_t)lag};
     uint8_t cbytes[RPL_CODER_BLOCK_SIZE];
     rpl_coder_block_write(&cb, cbytes);
     rpl_stream_header hd;
@@ -664,6 +650,7 @@ static int encode_feed(const rpl_anim *a, const rpl_encoder_params *params, doub
     const size_t indx_at = s->cw.size;
 
     uint32_t next = 0; /* the first frame of the next block */
+    const rpl_hierarchy *prev_h = s->h; /* the hierarchy of the block before */
     for (uint32_t b = 0;; b++) {
         const rpl_plan_block *pb = feed_get(feed, b, &st);
         if (!pb) {
@@ -681,65 +668,40 @@ static int encode_feed(const rpl_anim *a, const rpl_encoder_params *params, doub
         nblocks = b + 1;
         const uint32_t f0 = pb->first_frame, cnt = pb->frames;
         const int seamless = pb->kind == RPL_BLCK_SEAMLESS;
-        const rpl_hierarchy *hb = pb->kind == RPL_BLCK_STREAM ? s->h : &pb->h;
         s->blocks[b] = (rpl_block_entry){f0, cnt, s->cw.size - indx_at, pb->kind};
-        const float *wref = pb->weights == RPL_WEIGHTS_REFERENCE ? s->reff : s->recf;
         uint64_t tb = 0;
-        if ((st = write_blck(s, b, pb, s->hc, &q, n, &tb)) < 0)
+        if ((st = write_blck(s, b, pb, prev_h, &q, n, &tb)) < 0)
             goto done;
         transition_bytes += tb;
-        if (hb != s->hc) {
-            /* a new hierarchy: the pyramids and the coefficient parents follow it */
-            rpl_pyramid_free(&s->pd);
-            rpl_pyramid_free(&s->pu);
-            s->hc = hb;
-            if (seamless)
-                st = rpl_pyramid_build(&s->pd, hb, wref, &pp);
-            else
-                st = rpl_pyramid_build(&s->pu, hb, a->frames, &ppu);
-            if (st >= 0)
-                st = rpl_coef_model_rebind(&s->ce.m, seamless ? &s->pd : &s->pu);
-            if (st < 0)
-                goto done;
-        } else if (seamless) {
-            /* the same hierarchy, fresh weights */
-            rpl_pyramid_free(&s->pd);
-            if ((st = rpl_pyramid_build(&s->pd, hb, wref, &pp)) < 0)
-                goto done;
+        const char *what;
+        st = rpl_codec_begin_block(&s->c, pb->kind, pb->weights,
+                                   pb->kind == RPL_BLCK_STREAM ? NULL : &pb->h, NULL, q.coarse_step,
+                                   steps, &what);
+        if (st < 0) {
+            rpl_fail(diag, st, RPL_NOWHERE, "encode: block %u: %s: %s", b, what, rpl_strerror(st));
+            goto done;
         }
-        if (seamless) {
-            /* the last decoded frame, re-analysed in the new pyramid, predicts the next */
-            rpl_pyramid_analyze_quantized(&s->pd, &s->w, &q, dz, s->recf, s->qc, NULL);
-            rpl_coef_model_set_reference(&s->ce.m, s->qc);
-        } else {
-            rpl_coef_model_reset(&s->ce.m);
-            ra_blocks++;
-        }
+        prev_h = s->c.cur;
+        ra_blocks += !seamless;
         for (uint32_t f = f0; f < f0 + cnt; f++) {
             const float *x = a->frames + 3 * (size_t)nv * f;
-            const int iframe = f == f0 && !seamless;
             uint64_t fb = 0;
-            if ((st = encode_frame(s, iframe ? &s->pu : &s->pd, iframe ? &qi : &q, dz, iframe,
-                                   x, &clamped, &fb, nv)) < 0)
+            int iframe = 0;
+            if ((st = encode_frame(s, dz, x, &clamped, &fb, &iframe, diag, f)) < 0)
                 goto done;
             if (params->reconstruction)
-                memcpy(params->reconstruction + 3 * (size_t)nv * f, s->recf,
+                memcpy(params->reconstruction + 3 * (size_t)nv * f, s->c.recf,
                        sizeof(float) * 3 * nv);
+            if (params->state_hashes) {
+                params->state_hashes[2 * (size_t)f] = s->c.coef_hash;
+                params->state_hashes[2 * (size_t)f + 1] = s->c.frame_hash;
+            }
             if (params->progress)
                 params->progress(params->progress_user, f + 1, nf);
             if (f == 0)
                 iframe_bytes = fb;
-            if (!iframe)
-                continue;
-            iframes_bytes += fb;
-            /* the block's weights from its decoded I-frame, which (re-analysed in them)
-             * predicts the next frame */
-            rpl_pyramid_free(&s->pd);
-            memcpy(s->reff, s->recf, sizeof(float) * 3 * nv);
-            if ((st = rpl_pyramid_build(&s->pd, hb, s->recf, &pp)) < 0)
-                goto done;
-            rpl_pyramid_analyze_quantized(&s->pd, &s->w, &q, dz, s->recf, s->qc, NULL);
-            rpl_coef_model_set_reference(&s->ce.m, s->qc);
+            if (iframe)
+                iframes_bytes += fb;
         }
         if (params->block_report) {
             rpl_block_report r = {

@@ -33,7 +33,7 @@ typedef struct rate_search {
     size_t best_size;
     double best_step, best_err, best_score;
     rpl_encode_stats best_stats;
-    int rec_holds_best; /* p.reconstruction holds the best stream's reconstruction */
+    int rec_holds_best; /* p.reconstruction and p.state_hashes describe the best stream */
 } rate_search;
 
 /* Max |p - p'| over every vertex and frame, relative to diagonal dgn (metrics.h max_error). */
@@ -313,8 +313,8 @@ int rpl_encode_rate_controlled(const rpl_anim *a, const rpl_encoder_params *para
     } else {
         st = rate_max_error(&s, te, x);
     }
-    /* the caller's reconstruction buffer must describe the returned stream */
-    if (st >= 0 && params->reconstruction && !s.rec_holds_best) {
+    /* the caller's reconstruction and hash buffers must describe the returned stream */
+    if (st >= 0 && (params->reconstruction || params->state_hashes) && !s.rec_holds_best) {
         uint8_t *buf = NULL;
         size_t n = 0;
         double err;

@@ -1,0 +1,264 @@
+/* The block and frame state machine of codec v2, shared by the encoder and the decoder; see
+ * codec_state.h. */
+#include "common/codec_state.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "common/quant.h"
+
+void rpl_codec_config_from_block(rpl_codec_config *cfg, const rpl_coder_block *cb)
+{
+    memset(cfg, 0, sizeof *cfg);
+    rpl_pyramid_default_params(&cfg->pp);
+    cfg->pp.gs_sweeps = cb->gs_sweeps;
+    cfg->pp.gs_step = cb->gs_step;
+    cfg->pp.start = (rpl_sweep_start)cb->start;
+    cfg->pp.even_first = cb->even_first;
+    cfg->pp.relax.rule = (rpl_relax_rule)cb->relax_rule;
+    cfg->pp.relax.feature_sigma = cb->feature_sigma;
+    cfg->pp.wavelet_only = 1; /* memory: only what wavelet mode reads */
+    cfg->ppu = cfg->pp;
+    cfg->ppu.relax.rule = (rpl_relax_rule)cb->iframe_rule;
+    cfg->deadzone = cb->deadzone;
+    cfg->iframe_ratio = cb->iframe_ratio;
+    cfg->tangent_ratio = cb->tangent_ratio;
+    cfg->long_lag = cb->long_lag;
+}
+
+void rpl_codec_free(rpl_codec *c)
+{
+    if (!c)
+        return;
+    rpl_pyramid_free(&c->pd);
+    rpl_pyramid_free(&c->pu);
+    rpl_pyramid_work_free(&c->w);
+    rpl_coef_model_free(&c->m);
+    rpl_hierarchy_free(&c->own);
+    free(c->qc);
+    free(c->recf);
+    free(c->reff);
+    memset(c, 0, sizeof *c);
+}
+
+int rpl_codec_init(rpl_codec *c, const rpl_codec_config *cfg, const rpl_hierarchy *hs)
+{
+    memset(c, 0, sizeof *c);
+    if (!cfg || !hs || hs->nlevels < 1 || hs->nlevels > RPL_HIER_MAX_LEVELS)
+        return RPL_ERR_INVALID_ARG;
+    c->pp = cfg->pp;
+    c->ppu = cfg->ppu;
+    c->deadzone = cfg->deadzone;
+    c->iframe_ratio = cfg->iframe_ratio;
+    c->tangent_ratio = cfg->tangent_ratio;
+    c->hs = c->cur = hs;
+    c->nverts = hs->levels[0].nverts;
+    c->n = hs->nlevels - 1;
+    c->kind = RPL_BLCK_STREAM;
+    const size_t nv = c->nverts ? c->nverts : 1;
+    c->recf = calloc(3 * nv, sizeof(float));
+    c->reff = calloc(3 * nv, sizeof(float));
+    int st = RPL_ERR_NOMEM;
+    if (!c->recf || !c->reff)
+        goto fail;
+    /* geometry-free weights: the positions (zeros) are not read */
+    if ((st = rpl_pyramid_build(&c->pu, hs, c->recf, &c->ppu)) < 0 ||
+        (st = rpl_pyramid_work_init(&c->w, &c->pu)) < 0 ||
+        (cfg->keep_frames && (st = rpl_pyramid_work_add_frames(&c->w, &c->pu)) < 0) ||
+        (st = rpl_coef_model_init(&c->m, &c->pu, cfg->long_lag)) < 0)
+        goto fail;
+    c->nc = rpl_pyramid_ncoef(&c->pu, RPL_MODE_WAVELET);
+    if (!(c->qc = malloc(sizeof(int32_t) * 3 * (c->nc ? c->nc : 1)))) {
+        st = RPL_ERR_NOMEM;
+        goto fail;
+    }
+    return RPL_OK;
+fail:
+    rpl_codec_free(c);
+    return st;
+}
+
+/* The block's hierarchy becomes borrowed or taken, or HIER's when both are NULL; the
+ * pyramids refer to the old one, so they go first. */
+static void switch_hierarchy(rpl_codec *c, const rpl_hierarchy *borrowed, rpl_hierarchy *taken)
+{
+    rpl_pyramid_free(&c->pd);
+    rpl_pyramid_free(&c->pu);
+    /* c->own may still be the current one: released only once nothing refers to it */
+    rpl_hierarchy old = c->own;
+    memset(&c->own, 0, sizeof c->own);
+    if (taken) {
+        c->own = *taken;
+        memset(taken, 0, sizeof *taken);
+        c->cur = &c->own;
+    } else {
+        c->cur = borrowed ? borrowed : c->hs;
+    }
+    rpl_hierarchy_free(&old);
+}
+
+/* The I-frame's or the seamless start's reference: recf re-analysed in pd with the block's
+ * quantiser predicts the next frame. */
+static void set_reference(rpl_codec *c)
+{
+    rpl_pyramid_analyze_quantized(&c->pd, &c->w, &c->q, c->deadzone, c->recf, c->qc, NULL);
+    rpl_coef_model_set_reference(&c->m, c->qc);
+}
+
+int rpl_codec_begin_block(rpl_codec *c, unsigned kind, unsigned weights,
+                          const rpl_hierarchy *borrowed, rpl_hierarchy *taken, double coarse,
+                          const double *steps, const char **what)
+{
+    const rpl_hierarchy *nh = taken ? taken : borrowed;
+    static const char *none = "";
+    const char *dummy;
+    if (!what)
+        what = &dummy;
+    *what = none;
+    if (c->in_frame || kind >= RPL_BLCK_KINDS || (borrowed && taken) ||
+        (kind == RPL_BLCK_SEAMLESS && !nh) ||
+        (kind == RPL_BLCK_STREAM && nh) || (c->n && !steps)) {
+        rpl_hierarchy_free(taken); /* taken is consumed whatever happens */
+        return RPL_ERR_INVALID_ARG;
+    }
+    c->q.coarse_step = coarse;
+    c->qi.coarse_step = c->iframe_ratio * coarse;
+    for (uint32_t k = 0; k < c->n; k++) {
+        c->steps[k] = steps[k];
+        c->isteps[k] = c->iframe_ratio * steps[k];
+    }
+    c->q.step = c->steps;
+    c->qi.step = c->isteps;
+    c->q.tangent_ratio = c->qi.tangent_ratio = c->tangent_ratio;
+    c->kind = kind;
+    c->in_block = 0;
+    int st;
+    if (kind == RPL_BLCK_SEAMLESS) {
+        if (!c->have_prev) {
+            rpl_hierarchy_free(taken);
+            *what = "it continues a block that was not decoded";
+            return RPL_ERR_FORMAT;
+        }
+        /* the transition's hierarchy, weights from the last frame (or the last I-frame),
+         * and the last frame re-analysed in them predicts the next one; contexts carry over */
+        switch_hierarchy(c, borrowed, taken);
+        st = rpl_pyramid_build(&c->pd, c->cur, weights == RPL_WEIGHTS_REFERENCE ? c->reff : c->recf,
+                               &c->pp);
+        if (st >= 0)
+            st = rpl_coef_model_rebind(&c->m, &c->pd);
+        if (st < 0) {
+            *what = "the block's pyramid";
+            return st;
+        }
+        set_reference(c);
+        return RPL_OK;
+    }
+    const rpl_hierarchy *target = nh ? nh : c->hs;
+    if (target != c->cur || !c->pu.nlevels) {
+        /* a new hierarchy: its geometry-free pyramid, and the coefficient parents follow it */
+        switch_hierarchy(c, borrowed, taken);
+        st = rpl_pyramid_build(&c->pu, c->cur, c->recf, &c->ppu); /* recf is not read */
+        if (st >= 0)
+            st = rpl_coef_model_rebind(&c->m, &c->pu);
+        if (st < 0) {
+            *what = "the I-frame pyramid";
+            return st;
+        }
+    }
+    rpl_coef_model_reset(&c->m);
+    return RPL_OK;
+}
+
+int rpl_codec_frame(rpl_codec *c, const rpl_pyramid **p, const rpl_quantizer **q)
+{
+    const int iframe = c->in_block == 0 && c->kind != RPL_BLCK_SEAMLESS;
+    *p = iframe ? &c->pu : &c->pd;
+    *q = iframe ? &c->qi : &c->q;
+    c->in_frame = 1 + iframe;
+    return iframe;
+}
+
+int rpl_codec_needs_reconstruction(const rpl_codec *c, int iframe, int last_of_block,
+                                   int next_seamless)
+{
+    return iframe || (last_of_block && next_seamless);
+}
+
+int rpl_codec_end_frame(rpl_codec *c, const double *rec, size_t *bad_vertex, const char **what)
+{
+    static const char *none = "";
+    const char *dummy;
+    if (!what)
+        what = &dummy;
+    *what = none;
+    const int iframe = c->in_frame == 2;
+    if (!c->in_frame || (iframe && !rec))
+        return RPL_ERR_INVALID_ARG;
+    c->in_frame = 0;
+    c->coef_hash = rpl_state_hash_i32(RPL_STATE_HASH_SEED, c->qc, 3 * c->nc);
+    rpl_coef_model_end_frame(&c->m, c->qc);
+    c->in_block++;
+    c->frame_hash = 0;
+    c->have_prev = 0;
+    if (!rec)
+        return RPL_OK;
+    const size_t n3 = 3 * (size_t)c->nverts;
+    for (size_t i = 0; i < n3; i++) {
+        c->recf[i] = (float)rec[i];
+        if (!isfinite(c->recf[i])) {
+            if (bad_vertex)
+                *bad_vertex = i / 3;
+            *what = "a reconstructed position is not finite";
+            return RPL_ERR_FORMAT;
+        }
+    }
+    c->frame_hash = rpl_state_hash_f32(RPL_STATE_HASH_SEED, c->recf, n3);
+    c->have_prev = 1;
+    if (iframe) {
+        /* the block's weights from its decoded I-frame, and the prediction of the next
+         * frame: this one re-analysed in them */
+        memcpy(c->reff, c->recf, sizeof(float) * n3);
+        rpl_pyramid_free(&c->pd);
+        int st = rpl_pyramid_build(&c->pd, c->cur, c->recf, &c->pp);
+        if (st < 0) {
+            *what = "the block's pyramid";
+            return st;
+        }
+        set_reference(c);
+    }
+    return RPL_OK;
+}
+
+void rpl_codec_forget_previous(rpl_codec *c)
+{
+    c->have_prev = 0;
+    c->in_frame = 0;
+}
+
+/* A 64-bit multiply-xorshift mix of each 32-bit word into the state (exact integer
+ * arithmetic: the same on every platform). */
+static inline uint64_t mix(uint64_t h, uint32_t v)
+{
+    h ^= v;
+    h *= 0xff51afd7ed558ccdull;
+    h ^= h >> 32;
+    return h;
+}
+
+uint64_t rpl_state_hash_i32(uint64_t h, const int32_t *v, size_t n)
+{
+    for (size_t i = 0; i < n; i++)
+        h = mix(h, (uint32_t)v[i]);
+    return mix(h, (uint32_t)n);
+}
+
+uint64_t rpl_state_hash_f32(uint64_t h, const float *v, size_t n)
+{
+    for (size_t i = 0; i < n; i++) {
+        uint32_t b;
+        memcpy(&b, &v[i], sizeof b);
+        h = mix(h, b);
+    }
+    return mix(h, (uint32_t)n);
+}

@@ -1,0 +1,150 @@
+/* Internal: the block and frame state machine of codec v2 (docs/bitstream.md "Codec v2"),
+ * the one code path the encoder (src/encode/encoder.c) and the decoder (src/decode/decoder.c)
+ * both run, so that they reconstruct the same frames by construction rather than by two
+ * copies kept in step by tests.
+ *
+ * What it holds: the current block's hierarchy, its two pyramids (pu: geometry-free weights,
+ * for I-frames; pd: the block's weights from decoded geometry, for every other frame), the
+ * pyramid work, the coefficient model, the block's quantisers, the last reconstruction
+ * (recf) and the last random-access block's decoded I-frame (reff). What it does:
+ *
+ *   rpl_codec_begin_block()   a BLCK: the quantisers from its steps; a random-access block
+ *                             resets the coefficient model (and, on a new hierarchy,
+ *                             rebuilds pu and rebinds the model); a seamless block takes its
+ *                             transition's hierarchy, builds pd from the last frame (or
+ *                             reff) and re-analyses the last frame in it, which predicts the
+ *                             next one;
+ *   rpl_codec_frame()         the pyramid and quantiser of the next frame (pu / I-frame
+ *                             steps for a random-access block's first frame, else pd);
+ *   rpl_codec_end_frame()     the frame's coefficients (qc) are final and, when it was
+ *                             synthesised, its reconstruction: recf, the long-term history,
+ *                             the state hash; after an I-frame, pd from its decoded geometry
+ *                             and its re-analysis in pd as the reference of the next frame.
+ *
+ * Between rpl_codec_frame() and rpl_codec_end_frame() the caller fills c->qc with the frame's
+ * quantised coefficients and computes the reconstruction in c->w: the encoder by the
+ * closed-loop analysis of the true frame (common/quant.h) with its coefficient coder, the
+ * decoder by decoding the coefficients (common/coefmodel.h) and synthesising them
+ * (common/pyramid.h). Both use the same pyramid, quantiser and model, chosen here.
+ *
+ * The state hash (as opus's final range): after every frame, a 64-bit hash of the frame's
+ * quantised coefficients (c->coef_hash) and, when the frame was synthesised to level 0, of
+ * its reconstructed float positions (c->frame_hash); the encoder and the decoder compute the
+ * same values, so a test (or a user) comparing them finds drift at the frame where it starts.
+ *
+ * Memory: both pyramids live for as long as the hierarchy does (a random-access block on the
+ * same hierarchy rebuilds only pd); allocation happens in rpl_codec_init(), at block starts
+ * and after I-frames (pd), never for a P-frame.
+ *
+ * Threads: a state is used by one thread at a time.
+ */
+#ifndef RPL_COMMON_CODEC_STATE_H
+#define RPL_COMMON_CODEC_STATE_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "common/codec.h"
+#include "common/coefmodel.h"
+#include "common/hierarchy.h"
+#include "common/payload_hier.h"
+#include "common/pyramid.h"
+
+typedef struct rpl_codec {
+    /* the stream's constants (the coder block) */
+    rpl_pyramid_params pp, ppu; /**< pd's and pu's pyramid parameters */
+    double deadzone;            /**< of the re-analyses (I-frame, seamless start) */
+    double iframe_ratio, tangent_ratio;
+    uint32_t nverts;            /**< level-0 vertices */
+    uint32_t n;                 /**< levels - 1 */
+    size_t nc;                  /**< 3-vector coefficients per frame */
+    /* hierarchies */
+    const rpl_hierarchy *hs;    /**< the stream's (HIER), borrowed */
+    rpl_hierarchy own;          /**< the current block's when the state owns it, else empty */
+    const rpl_hierarchy *cur;   /**< the current block's: hs, &own or a caller's */
+    /* pyramids, work, model */
+    rpl_pyramid pu, pd;
+    rpl_pyramid_work w;
+    rpl_coef_model m;
+    /* the current block */
+    double steps[RPL_HIER_MAX_LEVELS], isteps[RPL_HIER_MAX_LEVELS];
+    rpl_quantizer q, qi;
+    unsigned kind;              /**< RPL_BLCK_* */
+    uint32_t in_block;          /**< frames of the block done */
+    int in_frame;               /**< rpl_codec_frame() was called, end_frame not yet */
+    /* frames */
+    int32_t *qc;                /**< 3 * nc: the current frame's quantised coefficients */
+    float *recf;                /**< 3 * nverts: the last reconstruction */
+    float *reff;                /**< 3 * nverts: the last random-access block's I-frame */
+    int have_prev;              /**< recf holds the last frame (a seamless block may follow) */
+    uint64_t coef_hash;         /**< the last frame's state hash: its coefficients */
+    uint64_t frame_hash;        /**< its reconstruction (0 when it was not synthesised) */
+} rpl_codec;
+
+/** The stream's constants, from the coder block: pyramid parameters of pd (the block's
+ * relaxation rule) and pu (the I-frame rule), the re-analysis dead zone, the I-frame and
+ * tangent ratios, the long-term lag. */
+typedef struct rpl_codec_config {
+    rpl_pyramid_params pp, ppu;
+    double deadzone, iframe_ratio, tangent_ratio;
+    uint32_t long_lag;
+    int keep_frames; /**< the encoder: local frames kept in the work (speed, 72 bytes per odd
+                          vertex; rpl_pyramid_work_add_frames()) */
+} rpl_codec_config;
+
+/** The config of coder block cb (wavelet-only pyramids). */
+void rpl_codec_config_from_block(rpl_codec_config *cfg, const rpl_coder_block *cb);
+
+/** Starts c (zeroed first) on the stream's hierarchy hs (borrowed: it must outlive c):
+ * pu, the work, the coefficient model, the frame arrays. RPL_OK, RPL_ERR_INVALID_ARG,
+ * RPL_ERR_NOMEM (then c holds nothing). */
+int rpl_codec_init(rpl_codec *c, const rpl_codec_config *cfg, const rpl_hierarchy *hs);
+
+/** Frees everything c owns and zeroes it; NULL is ignored. */
+void rpl_codec_free(rpl_codec *c);
+
+/** Begins a block of kind RPL_BLCK_* with the steps of its BLCK chunk (coarse: the coarsest
+ * positions' step; steps[k], k < n, level k's detail step), on the hierarchy given by one of
+ * borrowed / taken (both NULL: HIER's, RPL_BLCK_STREAM): the block's own (RPL_BLCK_OWN) or
+ * its transition's result (RPL_BLCK_SEAMLESS), with HIER's level sizes. borrowed must outlive
+ * the block (the encoder's plan); c takes taken's arrays (*taken is left empty; the
+ * decoder's; consumed even when the call fails). weights (seamless only): RPL_WEIGHTS_LAST_FRAME or RPL_WEIGHTS_REFERENCE.
+ * @return RPL_OK; RPL_ERR_FORMAT (a seamless block without a previous frame: *what says
+ *         so); RPL_ERR_INVALID_ARG (a call inside a frame, bad kind, nh missing for a
+ *         seamless block); RPL_ERR_NOMEM or a pyramid error (*what names the step).
+ *         On failure the state must not be used again (free it). */
+int rpl_codec_begin_block(rpl_codec *c, unsigned kind, unsigned weights,
+                          const rpl_hierarchy *borrowed, rpl_hierarchy *taken, double coarse,
+                          const double *steps, const char **what);
+
+/** The next frame's pyramid and quantiser; returns 1 for the block's I-frame (the first
+ * frame of a random-access block: intra coefficients, geometry-free weights), else 0. */
+int rpl_codec_frame(rpl_codec *c, const rpl_pyramid **p, const rpl_quantizer **q);
+
+/** Ends the frame begun by rpl_codec_frame(): c->qc holds its coefficients; rec, when the
+ * frame was synthesised (always for an I-frame and for the last frame before a seamless
+ * block: rpl_codec_needs_reconstruction()), its level-0 reconstruction (3 * nverts doubles;
+ * may be c->w.x[0]). Updates the long-term history, recf, the hashes, and after an I-frame
+ * pd and the next frame's reference.
+ * @return RPL_OK; RPL_ERR_FORMAT when a reconstructed position is not finite as a float
+ *         (*bad_vertex names it); RPL_ERR_INVALID_ARG (no frame begun, rec NULL for an
+ *         I-frame); RPL_ERR_NOMEM or a pyramid error (*what names the step). */
+int rpl_codec_end_frame(rpl_codec *c, const double *rec, size_t *bad_vertex, const char **what);
+
+/** 1 when the frame begun now must be synthesised to level 0 for the state to continue: an
+ * I-frame (its geometry gives the block's weights) or, when next_seamless, the block's last
+ * frame (the seamless block after it starts from it). */
+int rpl_codec_needs_reconstruction(const rpl_codec *c, int iframe, int last_of_block,
+                                   int next_seamless);
+
+/** After a seek: the last reconstruction no longer precedes the next frame (a seamless block
+ * cannot start from it). */
+void rpl_codec_forget_previous(rpl_codec *c);
+
+/** 64-bit hashes of the state hash: of n int32 values and of n floats (their bits), chained
+ * from h (start with RPL_STATE_HASH_SEED). Deterministic on every platform. */
+#define RPL_STATE_HASH_SEED 0x9e3779b97f4a7c15ull
+uint64_t rpl_state_hash_i32(uint64_t h, const int32_t *v, size_t n);
+uint64_t rpl_state_hash_f32(uint64_t h, const float *v, size_t n);
+
+#endif
