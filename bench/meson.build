@@ -87,6 +87,17 @@ if encoder and not fuzz
   bench_peers = executable('bench_peers', peers_src, dependencies: peers_deps,
     c_args: peers_args, cpp_args: peers_args + ['-std=c++17'], link_args: peers_link,
     override_options: ['cpp_std=c++17'])
+  # The decoder as an engine component: throughput beside meshopt and Draco, frame times,
+  # seeking, heap against the estimate, level of detail (bench_decoder DATA_DIR [-o OUT.md];
+  # `meson compile -C BUILD bench-decoder` runs it on ../shared/data).
+  bench_decoder = executable('bench_decoder', 'bench_decoder.c', 'peers/common.c',
+    'peers/heap.c', 'peers/peer_draco.c', 'peers/peer_meshopt.c',
+    have_bench_cpp ? files('peers/draco_peer.cc') : [],
+    dependencies: peers_deps, c_args: peers_args, cpp_args: peers_args + ['-std=c++17'],
+    link_args: peers_link, override_options: ['cpp_std=c++17'])
+  run_target('bench-decoder', command: [bench_decoder,
+    meson.project_source_root() / '..' / 'shared' / 'data', '-o',
+    meson.project_build_root() / 'bench-decoder.md'])
   # The smoke test: a small synthetic animation through every peer (no ../shared needed).
   test('bench_peers_synthetic', bench_peers,
        args: ['--synthetic', '--quick', '--reps', '1', '--zstd-level', '3', '-o',

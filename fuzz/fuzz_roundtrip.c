@@ -39,7 +39,8 @@ static int decode(const uint8_t *s, size_t n, size_t piece, uint32_t from, uint3
             in.pos = in.size = (size_t)off;
             seeked = 1;
         }
-        rpl_frame_out o = {out + 3 * (size_t)nv * f, 12, 12 * (size_t)nv, NULL, 0, 0, 0};
+        rpl_frame_out o = {.xyz = out + 3 * (size_t)nv * f, .xyz_stride = 12,
+                           .xyz_capacity = 12 * (size_t)nv};
         st = rpl_decoder_read_frame(d, &o);
         if (st == RPL_OK) {
             FUZZ_CHECK(seeked && o.frame == f);
@@ -52,8 +53,9 @@ static int decode(const uint8_t *s, size_t n, size_t piece, uint32_t from, uint3
             if (in.size == n) {
                 st = rpl_decoder_finish(d);
                 if (st == RPL_OK)
-                    st = rpl_decoder_read_frame(d, &(rpl_frame_out){out, 12, 12 * (size_t)nv,
-                                                                    NULL, 0, 0, 0});
+                    st = rpl_decoder_read_frame(
+                        d, &(rpl_frame_out){.xyz = out, .xyz_stride = 12,
+                                            .xyz_capacity = 12 * (size_t)nv});
                 break;
             }
             in.size = n - in.size < piece ? n : in.size + piece;

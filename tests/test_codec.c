@@ -473,7 +473,7 @@ static void test_keyframes_and_seek(void **state)
             uint64_t off = 0;
             assert_int_equal(rpl_decoder_seek(d, target, &off), RPL_NEED_INPUT);
             rpl_in_buffer in = {e.data, e.size, 0};
-            rpl_frame_out o = {xyz, 12, 12 * (size_t)nv, NULL, 0, 0, 0};
+            rpl_frame_out o = {.xyz = xyz, .xyz_stride = 12, .xyz_capacity = 12 * (size_t)nv};
             rpl_decoder_info info;
             while (rpl_decoder_get_info(d, &info) == RPL_NEED_INPUT)
                 assert_true(rpl_decoder_push(d, &in) >= 0);
@@ -579,7 +579,7 @@ static void test_planned_blocks(void **state)
             rpl_decoder *d = NULL;
             assert_int_equal(rpl_decoder_create(&d, NULL), RPL_OK);
             rpl_in_buffer in = {data, size, 0};
-            rpl_frame_out o = {xyz, 12, 12 * (size_t)nv, NULL, 0, 0, 0};
+            rpl_frame_out o = {.xyz = xyz, .xyz_stride = 12, .xyz_capacity = 12 * (size_t)nv};
             assert_int_equal(next_frame(d, &in, &o), RPL_OK);
             assert_int_equal(next_frame(d, &in, &o), RPL_OK);
             uint64_t off = 0;
@@ -676,7 +676,7 @@ static void test_adaptive(void **state)
             rpl_decoder *d = NULL;
             assert_int_equal(rpl_decoder_create(&d, NULL), RPL_OK);
             rpl_in_buffer in = {s1, n1, 0};
-            rpl_frame_out o = {xyz, 12, 12 * (size_t)nv, NULL, 0, 0, 0};
+            rpl_frame_out o = {.xyz = xyz, .xyz_stride = 12, .xyz_capacity = 12 * (size_t)nv};
             assert_int_equal(next_frame(d, &in, &o), RPL_OK);
             uint64_t off = 0;
             assert_int_equal(rpl_decoder_seek(d, target, &off), RPL_OK);
@@ -703,6 +703,116 @@ static void test_adaptive(void **state)
     free(rec);
     free(out);
     rpl_anim_free(&a);
+}
+
+/* Checks one level-of-detail frame o of frame f against the full reconstruction rec (every
+ * frame, 3 * nv floats each): level li's vertices, in its order, hold exactly the full
+ * decode's positions of the same input vertices, and its triangles index them. */
+static void check_level_frame(const rpl_level_info *li, const rpl_frame_out *o, const float *xyz,
+                              const float *rec, uint32_t nv, uint32_t f)
+{
+    assert_int_equal(o->frame, f);
+    assert_int_equal(o->level, li->level);
+    assert_int_equal(o->vertices, li->vertices);
+    for (uint32_t i = 0; i < li->vertices; i++) {
+        const uint32_t v = li->vids ? li->vids[i] : i;
+        assert_true(v < nv);
+        if (li->vids && i > 0)
+            assert_true(li->vids[i - 1] < v);
+        assert_memory_equal(xyz + 3 * (size_t)i, rec + 3 * ((size_t)nv * f + v), 12);
+    }
+    for (size_t t = 0; t < 3 * (size_t)li->triangles; t++)
+        assert_true(li->tris[t] < li->vertices);
+}
+
+/* Level of detail: decoding at pyramid level k gives level k's vertices (input ids) and
+ * triangles, with exactly the full decode's positions of those vertices; the level can change
+ * on any frame (the temporal state stays exact), also after a seek, on a static hierarchy with
+ * keyframes and on a time-varying one (whose level meshes change with the blocks). */
+static void test_level_of_detail(void **state)
+{
+    (void)state;
+    for (int variant = 0; variant < 2; variant++) {
+        rpl_anim a;
+        assert_int_equal(variant == 0 ? synth_sphere(&a, 24, 40, 9) : synth_morph(&a, 16, 24, 14),
+                         RPL_OK);
+        const uint32_t nv = a.mesh.nverts, nf = a.nframes;
+        rpl_encoder_params p;
+        rpl_encoder_default_params(&p);
+        p.rel_step = 2e-3;
+        if (variant == 0) {
+            p.keyframe_interval = 4;
+        } else {
+            p.hierarchy = RPL_HIERARCHY_ADAPTIVE;
+            p.block_threshold = 0.01;
+            p.min_block = 2;
+            p.adapt_first_level = 0;
+        }
+        float *rec = malloc(sizeof(float) * 3 * (size_t)nv * nf), *xyz = malloc(12 * (size_t)nv);
+        float *nrm = malloc(12 * (size_t)nv);
+        p.reconstruction = rec;
+        uint8_t *s = NULL;
+        size_t n = 0;
+        rpl_encode_stats es;
+        assert_int_equal(rpl_encode_anim(&a, &p, &s, &n, &es, NULL), RPL_OK);
+        print_message("# level of detail, variant %d: %u levels, %u blocks\n", variant, es.levels,
+                      es.blocks);
+        assert_true(es.levels >= (variant == 0 ? 3u : 2u));
+        /* every level throughout, then a level changing on every frame, then after seeks */
+        for (uint32_t pass = 0; pass <= es.levels + 1; pass++) {
+            rpl_decoder_params dp;
+            rpl_decoder_default_params(&dp);
+            dp.level = pass < es.levels ? pass : 0;
+            rpl_decoder *d = NULL;
+            assert_int_equal(rpl_decoder_create(&d, &dp), RPL_OK);
+            rpl_in_buffer in = {s, n, 0};
+            uint32_t gen = 0, gens = 0, f0 = 0;
+            if (pass == es.levels + 1) { /* a seek into the stream's second half */
+                rpl_frame_out o0 = {.xyz = xyz, .xyz_stride = 12, .xyz_capacity = 12 * (size_t)nv};
+                assert_int_equal(next_frame(d, &in, &o0), RPL_OK);
+                uint64_t off = 0;
+                f0 = nf / 2 + 1;
+                assert_int_equal(rpl_decoder_seek(d, f0, &off), RPL_OK);
+                in.pos = (size_t)off;
+            }
+            for (uint32_t f = f0; f < nf; f++) {
+                const uint32_t lev = pass < es.levels ? pass : (f * 7 + pass) % (es.levels + 1);
+                if (pass >= es.levels)
+                    assert_int_equal(rpl_decoder_set_level(d, lev), RPL_OK);
+                rpl_frame_out o = {.xyz = xyz, .xyz_stride = 12, .xyz_capacity = 12 * (size_t)nv,
+                                   .normals = nrm, .normal_stride = 12,
+                                   .normal_capacity = 12 * (size_t)nv};
+                assert_int_equal(next_frame(d, &in, &o), RPL_OK);
+                /* beyond the coarsest: the coarsest */
+                const uint32_t want = lev < es.levels ? lev : es.levels - 1;
+                rpl_level_info li;
+                assert_int_equal(rpl_decoder_get_level(d, want, &li), RPL_OK);
+                if (getenv("LODDBG")) print_message("# pass %u frame %u level %u\n", pass, f, want);
+                check_level_frame(&li, &o, xyz, rec, nv, f);
+                for (uint32_t i = 0; i < li.vertices; i++) { /* unit normals (or zero) */
+                    const float *q = nrm + 3 * (size_t)i;
+                    double l = (double)q[0] * q[0] + (double)q[1] * q[1] + (double)q[2] * q[2];
+                    assert_true(l == 0 || fabs(l - 1) < 1e-5);
+                }
+                if (f == f0 || li.generation != gen)
+                    gens++;
+                gen = li.generation;
+            }
+            rpl_level_info bad;
+            assert_int_equal(rpl_decoder_get_level(d, es.levels, &bad), RPL_ERR_RANGE);
+            /* a static hierarchy keeps one level mesh; the adaptive one changes with blocks */
+            if (variant == 0)
+                assert_int_equal(gens, 1);
+            else if (pass < es.levels)
+                assert_true(gens > 1);
+            rpl_decoder_destroy(&d);
+        }
+        free(s);
+        free(rec);
+        free(xyz);
+        free(nrm);
+        rpl_anim_free(&a);
+    }
 }
 
 /* Long-term prediction: a motion that loops (6 frames, 3 cycles, moving on by a translation
@@ -815,7 +925,9 @@ static void test_normals(void **state)
     assert_int_equal(rpl_decoder_create(&d, NULL), RPL_OK);
     float *xyz = malloc(sizeof(float) * 3 * nv), *nrm = malloc(sizeof(float) * 4 * nv);
     rpl_in_buffer in = {e.data, e.size, 0};
-    rpl_frame_out o = {xyz, 12, 12 * (size_t)nv, nrm, 16, 16 * (size_t)nv - 5, 0};
+    rpl_frame_out o = {.xyz = xyz, .xyz_stride = 12, .xyz_capacity = 12 * (size_t)nv,
+                       .normals = nrm, .normal_stride = 16,
+                       .normal_capacity = 16 * (size_t)nv - 5};
     rpl_decoder_info info;
     while (rpl_decoder_get_info(d, &info) == RPL_NEED_INPUT)
         assert_true(rpl_decoder_push(d, &in) >= 0);
@@ -1009,6 +1121,7 @@ int main(void)
         cmocka_unit_test(test_keyframes_and_seek),
         cmocka_unit_test(test_planned_blocks),
         cmocka_unit_test(test_adaptive),
+        cmocka_unit_test(test_level_of_detail),
         cmocka_unit_test(test_normals),
         cmocka_unit_test(test_metadata),
         cmocka_unit_test(test_long_term),

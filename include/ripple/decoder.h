@@ -79,6 +79,11 @@ typedef struct rpl_decoder_params {
                                   rpl_decoder_memory_estimate() exceeds it is RPL_ERR_LIMIT,
                                   refused when its header arrives, before anything is
                                   allocated for it */
+    uint32_t level;          /**< the pyramid level frames are decoded at (level of detail):
+                                  0 (default) the input mesh; k > 0 level k's vertices and
+                                  triangles (rpl_decoder_get_level()); a level beyond the
+                                  stream's coarsest gives its coarsest.
+                                  rpl_decoder_set_level() changes it on any frame */
 } rpl_decoder_params;
 
 /** An upper bound of the heap a decoder with params p (NULL: defaults) uses for a stream of
@@ -145,7 +150,8 @@ RPL_API int rpl_decoder_push(rpl_decoder *d, rpl_in_buffer *in);
  * Does not allocate. */
 RPL_API int rpl_decoder_get_info(const rpl_decoder *d, rpl_decoder_info *info);
 
-/** Hands out the waiting frame: vertex v's x, y, z as three floats at
+/** Hands out the waiting frame (at level 0, or at the decoder's level: see
+ * rpl_decoder_read_frame()): vertex v's x, y, z as three floats at
  * (char *)dst + v * stride_bytes. The output is written sequentially and never read back.
  * @param stride_bytes at least 3 * sizeof(float), a multiple of sizeof(float)
  * @param capacity_bytes bytes available at dst: at least stride_bytes * (vertices - 1) +
@@ -169,13 +175,51 @@ typedef struct rpl_frame_out {
     size_t normal_stride;
     size_t normal_capacity;
     uint32_t frame;         /**< out: the index of the frame written */
+    uint32_t level;         /**< out: the pyramid level it was decoded at */
+    uint32_t vertices;      /**< out: the vertices written (the level's vertex count) */
 } rpl_frame_out;
 
-/** rpl_decoder_decode_frame() with optional vertex normals and the frame's index. Same
- * returns; RPL_ERR_INVALID_ARG also for a bad normals layout. The normals are computed in
- * double from the float positions, in a fixed order (identical on every build). Does not
- * allocate. */
+/** rpl_decoder_decode_frame() with optional vertex normals, the frame's index and level.
+ * A frame decoded at level k > 0 (rpl_decoder_set_level()) holds level k's vertices in its
+ * own order (rpl_level_info.vids gives their input ids), and its normals are those of
+ * level k's triangles; the capacities are checked against that vertex count. Same returns;
+ * RPL_ERR_INVALID_ARG also for a bad normals layout. The normals are computed in double from
+ * the float positions, in a fixed order (identical on every build). Does not allocate. */
 RPL_API int rpl_decoder_read_frame(rpl_decoder *d, rpl_frame_out *out);
+
+/** A pyramid level's mesh: the vertices of level k are a subset of the input's (subset
+ * placement), so a level-k frame is those vertices' positions, bit for bit the positions the
+ * full decode gives them. */
+typedef struct rpl_level_info {
+    uint32_t level;
+    uint32_t vertices;       /**< the level's vertex count */
+    const uint32_t *vids;    /**< vertices entries: the input vertex id of each, increasing;
+                                  NULL at level 0 (the identity) */
+    uint32_t triangles;
+    const uint32_t *tris;    /**< 3 * triangles indices into the level's vertices (level 0:
+                                  the input's triangles, rpl_decoder_info.tris) */
+    uint32_t generation;     /**< changes whenever a block changes the hierarchy (streams
+                                  with a time-varying hierarchy): the level's vertices and
+                                  triangles are then new, and an engine rebuilds its buffers */
+} rpl_level_info;
+
+/** The mesh of level `level` for the frame waiting (or, before any frame, the stream's
+ * first block): vids and tris point into the decoder, valid until the next
+ * rpl_decoder_push(), rpl_decoder_seek(), rpl_decoder_reset() or destroy (a BLCK chunk may
+ * change the hierarchy: compare generation).
+ * @return RPL_OK; RPL_NEED_INPUT (the stream's HIER and INDX chunks not read yet);
+ *         RPL_ERR_RANGE (level >= info.levels); the sticky error; RPL_ERR_INVALID_ARG.
+ * Does not allocate. */
+RPL_API int rpl_decoder_get_level(const rpl_decoder *d, uint32_t level, rpl_level_info *li);
+
+/** Sets the level of detail of the frames decoded from now on (those a later push decodes;
+ * a frame already waiting keeps its level): 0 the input mesh, k level k (a level beyond the
+ * stream's coarsest gives its coarsest). Cheap and possible on any frame: the decoder keeps
+ * its temporal state exact whatever the level (it decodes every coefficient) and skips the
+ * synthesis below the level, except where the state needs the full frame (a block's
+ * I-frame, the frame before a seamless block), so the cost falls with the level.
+ * @return RPL_OK; the sticky error; RPL_ERR_INVALID_ARG (d NULL). */
+RPL_API int rpl_decoder_set_level(rpl_decoder *d, uint32_t level);
 
 /** Seeks to frame `frame`: the decoder drops any waiting frame and partial input and
  * expects the stream from byte *offset on (the start of the block that holds the frame);

@@ -96,6 +96,7 @@ static void switch_hierarchy(rpl_codec *c, const rpl_hierarchy *borrowed, rpl_hi
         c->cur = borrowed ? borrowed : c->hs;
     }
     rpl_hierarchy_free(&old);
+    c->generation++;
 }
 
 /* The I-frame's or the seamless start's reference: recf re-analysed in pd with the block's

@@ -62,6 +62,7 @@ typedef struct rpl_codec {
     const rpl_hierarchy *hs;    /**< the stream's (HIER), borrowed */
     rpl_hierarchy own;          /**< the current block's when the state owns it, else empty */
     const rpl_hierarchy *cur;   /**< the current block's: hs, &own or a caller's */
+    uint32_t generation;        /**< incremented whenever cur changes */
     /* pyramids, work, model */
     rpl_pyramid pu, pd;
     rpl_pyramid_work w;

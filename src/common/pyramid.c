@@ -358,12 +358,20 @@ int rpl_quantizer_check(const rpl_pyramid *p, const rpl_quantizer *q)
 void rpl_pyramid_synthesize_quantized(const rpl_pyramid *p, rpl_pyramid_work *w,
                                       const rpl_quantizer *q, const int32_t *qc, double *out)
 {
+    rpl_pyramid_synthesize_level(p, w, q, qc, 0);
+    if (out && out != w->x[0])
+        memcpy(out, w->x[0], sizeof(double) * 3 * p->h->levels[0].nverts);
+}
+
+void rpl_pyramid_synthesize_level(const rpl_pyramid *p, rpl_pyramid_work *w,
+                                  const rpl_quantizer *q, const int32_t *qc, uint32_t level)
+{
     const uint32_t n = p->nlevels - 1;
     const uint32_t nn = p->h->levels[n].nverts;
     for (size_t i = 0; i < 3 * (size_t)nn; i++)
         w->x[n][i] = (double)qc[i] * q->coarse_step;
     const int32_t *c = qc + 3 * (size_t)nn;
-    for (uint32_t k = n; k >= 1; k--) {
+    for (uint32_t k = n; k > level; k--) {
         double *fine = w->x[k - 1];
         rpl_pyramid_subdivide(p, k, RPL_MODE_WAVELET, w->x[k], fine, w->tmp);
         const rpl_frame_stencil *S = &p->stencil[k - 1];
@@ -380,6 +388,4 @@ void rpl_pyramid_synthesize_quantized(const rpl_pyramid *p, rpl_pyramid_work *w,
             rpl_frame_add_global(fine + 3 * (size_t)odd[i], g + 3 * (size_t)i);
         c += 3 * (size_t)nodd;
     }
-    if (out && out != w->x[0])
-        memcpy(out, w->x[0], sizeof(double) * 3 * p->h->levels[0].nverts);
 }

@@ -185,4 +185,14 @@ int rpl_quantizer_check(const rpl_pyramid *p, const rpl_quantizer *q);
 void rpl_pyramid_synthesize_quantized(const rpl_pyramid *p, rpl_pyramid_work *w,
                                       const rpl_quantizer *q, const int32_t *qc, double *out);
 
+/** rpl_pyramid_synthesize_quantized() down to level `level` only (0 <= level < nlevels): the
+ * positions of level `level`'s vertices end in w->x[level] (level-local order), the finer
+ * levels are not computed. Level of detail: in wavelet mode a vertex of level k keeps its
+ * level-k position at every finer level (it is even there: σ starts it at its own cluster's
+ * position, the sweeps move only odd vertices and only odd vertices get details), so these
+ * are bit for bit the full synthesis' positions of the same vertices, at a cost that falls
+ * with the level. No allocation. */
+void rpl_pyramid_synthesize_level(const rpl_pyramid *p, rpl_pyramid_work *w,
+                                  const rpl_quantizer *q, const int32_t *qc, uint32_t level);
+
 #endif

@@ -49,6 +49,9 @@ struct rpl_decoder {
     uint32_t delivered;   /* frames handed out */
     int ready;            /* a decoded frame waits in c.recf */
     int decoded_any;      /* a frame was decoded (the state hashes are set) */
+    uint32_t level;       /* the level of detail of the frames decoded from now on */
+    uint32_t frame_level; /* the waiting frame's (0: in c.recf; else in lodf) */
+    float *lodf;          /* 3 * levels[1].nverts: the waiting frame at a level > 0 */
     /* measurements only (decoder_internal.h): the residuals of every frame */
     rpl_symbol_sink sink;
     void *sink_user;
@@ -64,6 +67,7 @@ void rpl_decoder_default_params(rpl_decoder_params *p)
     p->max_frames = RPL_DEFAULT_MAX_FRAMES;
     p->max_chunk_size = RPL_CONTAINER_DEFAULT_MAX_CHUNK;
     p->max_memory = 0;
+    p->level = 0;
 }
 
 /* Per vertex and per triangle, rounded up from the structures (measured 450-490 bytes per
@@ -107,6 +111,7 @@ int rpl_decoder_create(rpl_decoder **out, const rpl_decoder_params *params)
         return RPL_ERR_NOMEM;
     d->params = p;
     d->err_offset = -1;
+    d->level = p.level;
     rpl_container_limits lim;
     rpl_container_limits_default(&lim);
     lim.counts.max_vertices = p.max_vertices;
@@ -133,6 +138,7 @@ void rpl_decoder_destroy(rpl_decoder **dp)
     rpl_hierarchy_free(&d->h);
     free(d->blocks);
     free(d->sink_resid);
+    free(d->lodf);
     free(d);
     *dp = NULL;
 }
@@ -254,6 +260,11 @@ static int on_hier(rpl_decoder *d, const rpl_container_chunk *c)
         return fail(d, st, at, "HIER: the pyramid: %s", rpl_strerror(st));
     d->nc = d->c.nc;
     (void)nv;
+    /* a frame at a coarser level: level 1 is the largest (own and seamless hierarchies keep
+     * HIER's level sizes) */
+    if (d->h.nlevels > 1 &&
+        !(d->lodf = malloc(sizeof(float) * 3 * (size_t)d->h.levels[1].nverts)))
+        return fail(d, RPL_ERR_NOMEM, at, "out of memory");
     d->stage = ST_INDX;
     return RPL_OK;
 }
@@ -421,14 +432,44 @@ static int on_frame(rpl_decoder *d, const rpl_container_chunk *c)
     if (st < 0)
         return fail(d, st, at + (int64_t)rpl_rc_dec_consumed(&rd), "frame %u: bad coefficient data: %s", f,
                     rpl_strerror(st));
-    /* the synthesised doubles stay in the work's level-0 array, w.x[0] (no copy) */
-    rpl_pyramid_synthesize_quantized(pf, &d->c.w, qf, d->c.qc, NULL);
+    /* What to synthesise: down to the frame's level when it is handed out, to level 0 when
+     * the state needs the whole frame (an I-frame's geometry gives the block's weights; a
+     * seamless block starts from the frame before it), nothing for a frame skipped after a
+     * seek (the coefficients above carry the temporal state). The synthesised doubles stay
+     * in the work's arrays (no copy). */
+    const rpl_block_entry *be = &d->blocks[d->block];
+    const int last = d->in_block + 1 == be->frames;
+    const int next_seamless =
+        d->block + 1 < d->cb.blocks && d->blocks[d->block + 1].kind == RPL_BLCK_SEAMLESS;
+    const int full = rpl_codec_needs_reconstruction(&d->c, iframe, last, next_seamless);
+    const int deliver = d->skip == 0;
+    const uint32_t lev = d->level < d->h.nlevels ? d->level : d->h.nlevels - 1;
+    if (full || (deliver && lev == 0))
+        rpl_pyramid_synthesize_level(pf, &d->c.w, qf, d->c.qc, 0);
+    else if (deliver)
+        rpl_pyramid_synthesize_level(pf, &d->c.w, qf, d->c.qc, lev);
+    if (deliver && lev > 0) {
+        /* level lev's positions: the same doubles the full synthesis ends with for these
+         * vertices (they are even below lev), so the same floats; taken before the end of
+         * the frame (an I-frame's re-analysis reuses the work) */
+        const rpl_level *L = &d->c.cur->levels[lev];
+        const double *x = d->c.w.x[lev];
+        for (size_t i = 0; i < 3 * (size_t)L->nverts; i++) {
+            d->lodf[i] = (float)x[i];
+            if (!isfinite(d->lodf[i]))
+                return fail(d, RPL_ERR_FORMAT, at,
+                            "frame %u: vertex %u decodes to a non-finite position", f,
+                            L->vid[i / 3]);
+        }
+    }
     const char *what;
-    st = rpl_codec_end_frame(&d->c, d->c.w.x[0], &bad, &what);
+    st = rpl_codec_end_frame(&d->c, full || (deliver && lev == 0) ? d->c.w.x[0] : NULL, &bad,
+                             &what);
     if (st == RPL_ERR_FORMAT)
         return fail(d, st, at, "frame %u: vertex %zu decodes to a non-finite position", f, bad);
     if (st < 0)
         return fail(d, st, at, "frame %u: %s: %s", f, what, rpl_strerror(st));
+    d->frame_level = deliver ? lev : 0;
     if (d->sink)
         d->sink(d->sink_user, f, iframe, d->sink_resid, 3 * d->nc, c->size);
     d->decoded_any = 1;
@@ -561,18 +602,24 @@ int rpl_decoder_read_frame(rpl_decoder *d, rpl_frame_out *o)
         return d->err;
     if (!d->ready)
         return d->stage == ST_ENDED ? RPL_END : RPL_NEED_INPUT;
-    const uint32_t nv = d->mesh.nverts;
+    const uint32_t lev = d->frame_level;
+    const rpl_level *L = &d->c.cur->levels[lev];
+    const uint32_t nv = lev ? L->nverts : d->mesh.nverts;
+    const float *pos = lev ? d->lodf : d->c.recf;
     if (!layout_ok(o->xyz, o->xyz_stride, o->xyz_capacity, nv) ||
         (o->normals && !layout_ok(o->normals, o->normal_stride, o->normal_capacity, nv)))
         return RPL_ERR_INVALID_ARG;
     const size_t step = o->xyz_stride / sizeof(float);
     for (uint32_t v = 0; v < nv; v++)
-        memcpy(o->xyz + step * v, d->c.recf + 3 * (size_t)v, 3 * sizeof(float));
+        memcpy(o->xyz + step * v, pos + 3 * (size_t)v, 3 * sizeof(float));
     if (o->normals) {
         /* the work's level-0 array (3 doubles per vertex) is free until the next frame: the
          * normals' scratch */
         double *nrm = d->c.w.x[0];
-        rpl_vertex_normals(d->tris, d->mesh.ntris, nv, d->c.recf, nrm);
+        if (lev)
+            rpl_vertex_normals(L->tris, L->ntris, nv, pos, nrm);
+        else
+            rpl_vertex_normals(d->tris, d->mesh.ntris, nv, pos, nrm);
         const size_t ns = o->normal_stride / sizeof(float);
         for (uint32_t v = 0; v < nv; v++) {
             const double *n = nrm + 3 * (size_t)v;
@@ -583,6 +630,8 @@ int rpl_decoder_read_frame(rpl_decoder *d, rpl_frame_out *o)
         }
     }
     o->frame = d->frames_done - 1;
+    o->level = lev;
+    o->vertices = nv;
     d->ready = 0;
     d->delivered++;
     return RPL_OK;
@@ -591,7 +640,7 @@ int rpl_decoder_read_frame(rpl_decoder *d, rpl_frame_out *o)
 int rpl_decoder_decode_frame(rpl_decoder *d, float *dst, size_t stride_bytes,
                              size_t capacity_bytes)
 {
-    rpl_frame_out o = {dst, stride_bytes, capacity_bytes, NULL, 0, 0, 0};
+    rpl_frame_out o = {.xyz = dst, .xyz_stride = stride_bytes, .xyz_capacity = capacity_bytes};
     return rpl_decoder_read_frame(d, &o);
 }
 
@@ -626,6 +675,37 @@ int rpl_decoder_seek(rpl_decoder *d, uint32_t frame, uint64_t *offset)
     rpl_codec_forget_previous(&d->c);
     d->stage = ST_BLCK;
     *offset = x->offset;
+    return RPL_OK;
+}
+
+int rpl_decoder_get_level(const rpl_decoder *d, uint32_t level, rpl_level_info *li)
+{
+    if (!d || !li)
+        return RPL_ERR_INVALID_ARG;
+    if (d->err)
+        return d->err;
+    if (d->stage < ST_BLCK)
+        return RPL_NEED_INPUT;
+    if (level >= d->h.nlevels)
+        return RPL_ERR_RANGE;
+    const rpl_level *L = &d->c.cur->levels[level];
+    memset(li, 0, sizeof *li);
+    li->level = level;
+    li->vertices = L->nverts;
+    li->vids = level ? L->vid : NULL;
+    li->triangles = level ? L->ntris : d->mesh.ntris;
+    li->tris = level ? L->tris : d->tris;
+    li->generation = d->c.generation;
+    return RPL_OK;
+}
+
+int rpl_decoder_set_level(rpl_decoder *d, uint32_t level)
+{
+    if (!d)
+        return RPL_ERR_INVALID_ARG;
+    if (d->err)
+        return d->err;
+    d->level = level;
     return RPL_OK;
 }
 

@@ -1,0 +1,448 @@
+/* bench_decoder: the decoder as an engine component, on every sequence of a data folder.
+ *
+ * usage: bench_decoder DATA_DIR [--seq NAME]... [--bpvf R] [--reps N] [--keyint K]
+ *                      [--seek F] [--no-peers] [-o OUT.md]
+ *        bench_decoder --decode STREAM.rpl [--level K] [--normals]
+ *
+ * Per sequence (DATA_DIR/NAME/anim.pc2 + mesh.obj), ripple encodes at the default settings
+ * with rate control at --bpvf R (default 2) — one stream with a single block (the default)
+ * and one with a random-access block every --keyint K frames (default 30) — and a consumer
+ * like an engine's decodes them from memory, pushing 4 KiB pieces and reading each frame into
+ * its own buffer:
+ * - throughput: vertex-frames per second of a whole decode, positions only and positions +
+ *   normals (median of --reps runs, default 5, wall time), beside meshoptimizer (vertex codec
+ *   on 12-bit frame deltas + zstd) and Draco (edgebreaker, 11 bits) decoding the same
+ *   sequence in the same run;
+ * - hitches: the time of every frame (from handing out one frame to handing out the next,
+ *   input pushes included) of the keyframe stream: median, 99th percentile, maximum, and the
+ *   first frame (header, MESH, HIER and the first I-frame), as ratios to the median;
+ * - seeking: create a decoder, read the stream's head, seek to frame --seek F (default 150,
+ *   or the last frame when shorter) and decode it, on both streams (median of --reps);
+ * - memory: the decoder's peak heap (every malloc of the statically linked library,
+ *   peers/heap.h) against rpl_decoder_memory_estimate();
+ * - level of detail: milliseconds per frame of a whole decode at each pyramid level.
+ * --decode runs one decode of a stream file (for callgrind: bench/callgrind_decode.sh
+ * divides its instruction count by the vertex-frames).
+ *
+ * Exit codes: 0 ok, 1 bad input or a failed decode, 2 usage. */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <ripple/decoder.h>
+#include <ripple/encoder.h>
+#include <ripple/io.h>
+
+#include "bench_time.h"
+#include "peers/heap.h"
+#include "peers/peers.h"
+
+enum { MAX_SEQS = 64, MAX_REPS = 25, PIECE = 4096 };
+
+typedef struct opts {
+    const char *data, *out, *decode;
+    const char *seqs[MAX_SEQS];
+    int nseqs, reps, peers, normals;
+    double bpvf;
+    uint32_t keyint, seek, level;
+} opts;
+
+/* A decode from memory in PIECE-byte pushes into the caller's buffers. frame_s (may be NULL)
+ * receives the time of every frame. Returns the frames decoded, or -1 (message printed). */
+static long decode_stream(const uint8_t *s, size_t n, const rpl_decoder_params *dp, float *xyz,
+                          float *nrm, size_t cap, double *frame_s)
+{
+    rpl_decoder *d = NULL;
+    if (rpl_decoder_create(&d, dp) < 0)
+        return -1;
+    rpl_in_buffer in = {s, 0, 0};
+    long f = 0;
+    double t = now_s();
+    for (;;) {
+        rpl_frame_out o = {.xyz = xyz, .xyz_stride = 12, .xyz_capacity = cap,
+                           .normals = nrm, .normal_stride = 12, .normal_capacity = cap};
+        int st = rpl_decoder_read_frame(d, &o);
+        if (st == RPL_OK) {
+            if (frame_s) {
+                double t1 = now_s();
+                frame_s[f] = t1 - t;
+                t = t1;
+            }
+            f++;
+            continue;
+        }
+        if (st == RPL_END)
+            break;
+        if (st == RPL_NEED_INPUT && in.pos == in.size && in.size < n) {
+            in.size = n - in.size < PIECE ? n : in.size + PIECE;
+            st = RPL_OK;
+        } else if (st == RPL_NEED_INPUT && in.pos == in.size) {
+            st = rpl_decoder_finish(d);
+            if (st == RPL_OK)
+                continue;
+        }
+        if (st < 0 || (st = rpl_decoder_push(d, &in)) < 0) {
+            fprintf(stderr, "bench_decoder: decode: %s\n", rpl_decoder_error_message(d));
+            f = -1;
+            break;
+        }
+    }
+    rpl_decoder_destroy(&d);
+    return f;
+}
+
+/* Seconds to reach frame `target` of stream s from a new decoder: the head, the seek, then
+ * the pushes until that frame is handed out; -1 on failure. */
+static double seek_time(const uint8_t *s, size_t n, uint32_t target, float *xyz, size_t cap)
+{
+    double t0 = now_s();
+    rpl_decoder *d = NULL;
+    if (rpl_decoder_create(&d, NULL) < 0)
+        return -1;
+    rpl_in_buffer in = {s, 0, 0};
+    rpl_decoder_info info;
+    int seeked = 0, st;
+    double t = -1;
+    for (;;) {
+        if (!seeked && rpl_decoder_get_info(d, &info) == RPL_OK) {
+            uint64_t off = 0;
+            if (rpl_decoder_seek(d, target, &off) < 0)
+                break;
+            in.pos = in.size = (size_t)off;
+            seeked = 1;
+        }
+        if (seeked) {
+            rpl_frame_out o = {.xyz = xyz, .xyz_stride = 12, .xyz_capacity = cap};
+            st = rpl_decoder_read_frame(d, &o);
+            if (st == RPL_OK) {
+                if (o.frame == target)
+                    t = now_s() - t0;
+                break;
+            }
+            if (st != RPL_NEED_INPUT)
+                break;
+        }
+        if (in.pos == in.size) {
+            if (in.size == n)
+                break;
+            in.size = n - in.size < PIECE ? n : in.size + PIECE;
+        }
+        if (rpl_decoder_push(d, &in) < 0)
+            break;
+    }
+    rpl_decoder_destroy(&d);
+    return t;
+}
+
+static double percentile(double *v, long n, double p)
+{
+    qsort(v, (size_t)n, sizeof *v, cmp_double);
+    long i = (long)ceil(p * (double)n) - 1;
+    return v[i < 0 ? 0 : i >= n ? n - 1 : i];
+}
+
+/* Median decode throughput of a peer at setting v on sequence q (Mvf/s), or 0. */
+static double peer_speed(bp_peer *p, const bp_seq *q, double v, int reps, float *frames)
+{
+    char msg[512];
+    uint8_t *buf = NULL;
+    size_t size = 0, conn = 0;
+    double r = 0, td[MAX_REPS];
+    if ((p->prepare && p->prepare(p, q, msg, sizeof msg)) ||
+        p->encode(p, q, v, &buf, &size, &conn, msg, sizeof msg))
+        goto done;
+    for (int i = 0; i < reps; i++) {
+        double t0 = now_s();
+        if (p->decode(p, q, v, buf, size, frames, msg, sizeof msg))
+            goto done;
+        td[i] = now_s() - t0;
+    }
+    if (p->verify(p, q, v, frames, msg, sizeof msg))
+        goto done;
+    r = (double)q->nv * q->nf / median(td, reps) * 1e-6;
+done:
+    if (r == 0)
+        fprintf(stderr, "bench_decoder: %s: %s\n", p->name, msg);
+    free(buf);
+    if (p->release)
+        p->release(p);
+    return r;
+}
+
+static int encode_at(const rpl_anim *a, double bpvf, uint32_t keyint, uint8_t **s, size_t *n)
+{
+    rpl_encoder_params p;
+    rpl_encoder_default_params(&p);
+    p.target_bpvf = bpvf;
+    p.keyframe_interval = keyint;
+    rpl_diag dg;
+    rpl_diag_clear(&dg);
+    int st = rpl_encode_anim(a, &p, s, n, NULL, &dg);
+    if (st < 0)
+        fprintf(stderr, "bench_decoder: encode: %s\n", dg.message);
+    return st;
+}
+
+static int run_sequence(const opts *op, const char *name, FILE *out)
+{
+    char path[4096], mesh[4096];
+    snprintf(path, sizeof path, "%s/%s/anim.pc2", op->data, name);
+    snprintf(mesh, sizeof mesh, "%s/%s/mesh.obj", op->data, name);
+    rpl_anim a;
+    rpl_diag dg;
+    rpl_diag_clear(&dg);
+    rpl_read_opts ro;
+    memset(&ro, 0, sizeof ro);
+    ro.mesh_path = mesh;
+    rpl_limits_default(&ro.limits);
+    if (rpl_anim_load(&a, path, &ro, &dg)) {
+        fprintf(stderr, "bench_decoder: %s\n", dg.message);
+        return 1;
+    }
+    const uint32_t nv = a.mesh.nverts, nf = a.nframes;
+    const double vf = (double)nv * nf;
+    const size_t cap = 12 * (size_t)nv;
+    uint8_t *s1 = NULL, *sk = NULL;
+    size_t n1 = 0, nk = 0;
+    int rc = 1;
+    float *xyz = malloc(cap), *nrm = malloc(cap), *frames = malloc(cap * nf);
+    double *ft = malloc(sizeof(double) * nf), td[MAX_REPS], tn[MAX_REPS];
+    if (!xyz || !nrm || !frames || !ft || encode_at(&a, op->bpvf, 0, &s1, &n1) < 0 ||
+        encode_at(&a, op->bpvf, op->keyint, &sk, &nk) < 0)
+        goto done;
+    rpl_decoder_params dp;
+    rpl_decoder_default_params(&dp);
+    /* throughput */
+    for (int r = 0; r < op->reps; r++) {
+        double t0 = now_s();
+        if (decode_stream(s1, n1, &dp, xyz, NULL, cap, NULL) != (long)nf)
+            goto done;
+        td[r] = now_s() - t0;
+        t0 = now_s();
+        if (decode_stream(s1, n1, &dp, xyz, nrm, cap, NULL) != (long)nf)
+            goto done;
+        tn[r] = now_s() - t0;
+    }
+    const double mvf = vf / median(td, op->reps) * 1e-6, mvfn = vf / median(tn, op->reps) * 1e-6;
+    /* the peers on the same sequence */
+    double mo = 0, dr = 0;
+    if (op->peers) {
+        bp_seq q = {.name = name, .anim = &a, .nv = nv, .nf = nf, .ntris = a.mesh.ntris,
+                    .tris = a.mesh.tris, .pos = a.frames, .zstd_level = 19};
+        for (int c = 0; c < 3; c++) {
+            q.lo[c] = INFINITY;
+            q.hi[c] = -INFINITY;
+        }
+        for (size_t i = 0; i < 3 * (size_t)nv * nf; i++) {
+            q.lo[i % 3] = fmin(q.lo[i % 3], a.frames[i]);
+            q.hi[i % 3] = fmax(q.hi[i % 3], a.frames[i]);
+        }
+        bp_peer p;
+        if (bp_peer_meshopt(&p, 1, 1, 1) == 0)
+            mo = peer_speed(&p, &q, 12, op->reps, frames);
+        if (bp_peer_draco(&p, 1, 5) == 0)
+            dr = peer_speed(&p, &q, 11, op->reps, frames);
+    }
+    /* hitches: the frame times of the keyframe stream, median of reps per frame */
+    double *acc = calloc((size_t)nf * op->reps, sizeof(double));
+    if (!acc)
+        goto done;
+    for (int r = 0; r < op->reps; r++) {
+        if (decode_stream(sk, nk, &dp, xyz, nrm, cap, ft) != (long)nf) {
+            free(acc);
+            goto done;
+        }
+        for (uint32_t f = 0; f < nf; f++)
+            acc[(size_t)f * op->reps + r] = ft[f];
+    }
+    for (uint32_t f = 0; f < nf; f++)
+        ft[f] = median(acc + (size_t)f * op->reps, op->reps);
+    free(acc);
+    const double first = ft[0];
+    double *rest = ft + 1;
+    const long nr = (long)nf - 1;
+    double p50 = nr > 0 ? percentile(rest, nr, 0.5) : first;
+    double p99 = nr > 0 ? percentile(rest, nr, 0.99) : first;
+    double mx = nr > 0 ? rest[nr - 1] : first; /* sorted by percentile() */
+    /* seeking */
+    const uint32_t target = op->seek < nf ? op->seek : nf - 1;
+    double ts1[MAX_REPS], tsk[MAX_REPS];
+    for (int r = 0; r < op->reps; r++) {
+        ts1[r] = seek_time(s1, n1, target, xyz, cap);
+        tsk[r] = seek_time(sk, nk, target, xyz, cap);
+        if (ts1[r] < 0 || tsk[r] < 0) {
+            fprintf(stderr, "bench_decoder: %s: the seek to frame %u failed\n", name, target);
+            goto done;
+        }
+    }
+    /* memory */
+    size_t heap = 0;
+    if (bp_heap_available()) {
+        bp_heap_start();
+        long f = decode_stream(s1, n1, &dp, xyz, nrm, cap, NULL);
+        heap = bp_heap_stop();
+        if (f != (long)nf)
+            goto done;
+    }
+    const uint64_t est = rpl_decoder_memory_estimate(NULL, nv, a.mesh.ntris);
+    /* level of detail */
+    rpl_decoder_info info;
+    {
+        rpl_decoder *d = NULL;
+        rpl_in_buffer in = {s1, n1, 0};
+        if (rpl_decoder_create(&d, NULL) < 0)
+            goto done;
+        while (rpl_decoder_get_info(d, &info) == RPL_NEED_INPUT && rpl_decoder_push(d, &in) >= 0)
+            ;
+        rpl_decoder_destroy(&d);
+    }
+    char lod[512] = "";
+    size_t at = 0;
+    for (uint32_t k = 0; k < info.levels && at < sizeof lod - 32; k++) {
+        rpl_decoder_params lp = dp;
+        lp.level = k;
+        double tl[MAX_REPS];
+        for (int r = 0; r < op->reps; r++) {
+            double t0 = now_s();
+            if (decode_stream(s1, n1, &lp, xyz, nrm, cap, NULL) != (long)nf)
+                goto done;
+            tl[r] = now_s() - t0;
+        }
+        at += (size_t)snprintf(lod + at, sizeof lod - at, "%s%.3f", k ? " / " : "",
+                               median(tl, op->reps) / nf * 1e3);
+    }
+    fprintf(out,
+            "| %s | %.2f | %.2f | %.2f | %.1f | %.1f | %.3f / %.3f / %.3f (%.1fx / %.1fx) | "
+            "%.2f (%.1fx) | %.1f / %.1f | %.1f / %.1f MiB (%.2fx) | %s |\n",
+            name, 8.0 * (double)n1 / vf, mvf, mvfn, mo, dr, p50 * 1e3, p99 * 1e3, mx * 1e3,
+            p99 / p50, mx / p50, first * 1e3, first / p50, median(ts1, op->reps) * 1e3,
+            median(tsk, op->reps) * 1e3, heap / 1048576.0, est / 1048576.0,
+            heap ? (double)est / heap : 0.0, lod);
+    fflush(out);
+    rc = 0;
+done:
+    free(s1);
+    free(sk);
+    free(xyz);
+    free(nrm);
+    free(frames);
+    free(ft);
+    rpl_anim_free(&a);
+    return rc;
+}
+
+/* --decode: one decode of a stream file (for callgrind). */
+static int decode_file(const opts *op)
+{
+    FILE *f = fopen(op->decode, "rb");
+    if (!f) {
+        perror(op->decode);
+        return 1;
+    }
+    fseek(f, 0, SEEK_END);
+    long n = ftell(f);
+    fseek(f, 0, SEEK_SET);
+    uint8_t *s = malloc(n > 0 ? (size_t)n : 1);
+    if (!s || n <= 0 || fread(s, 1, (size_t)n, f) != (size_t)n) {
+        fclose(f);
+        free(s);
+        fprintf(stderr, "bench_decoder: cannot read %s\n", op->decode);
+        return 1;
+    }
+    fclose(f);
+    rpl_decoder_params dp;
+    rpl_decoder_default_params(&dp);
+    dp.level = op->level;
+    /* the vertex count first, for the buffers */
+    rpl_decoder *d = NULL;
+    rpl_in_buffer in = {s, (size_t)n, 0};
+    rpl_decoder_info info;
+    int st = rpl_decoder_create(&d, NULL);
+    while (st >= 0 && (st = rpl_decoder_get_info(d, &info)) == RPL_NEED_INPUT)
+        st = rpl_decoder_push(d, &in);
+    rpl_decoder_destroy(&d);
+    if (st < 0) {
+        fprintf(stderr, "bench_decoder: %s: not a stream\n", op->decode);
+        free(s);
+        return 1;
+    }
+    const size_t cap = 12 * (size_t)info.vertices;
+    float *xyz = malloc(cap), *nrm = malloc(cap);
+    long fr = xyz && nrm ? decode_stream(s, (size_t)n, &dp, xyz, op->normals ? nrm : NULL, cap,
+                                         NULL)
+                         : -1;
+    printf("frames %ld\nvertices %u\nvertex_frames %.0f\n", fr, info.vertices,
+           (double)fr * info.vertices);
+    free(xyz);
+    free(nrm);
+    free(s);
+    return fr == (long)info.frames ? 0 : 1;
+}
+
+static int usage(void)
+{
+    fprintf(stderr, "usage: bench_decoder DATA_DIR [--seq NAME]... [--bpvf R] [--reps N] "
+                    "[--keyint K] [--seek F] [--no-peers] [-o OUT.md]\n"
+                    "       bench_decoder --decode STREAM.rpl [--level K] [--normals]\n");
+    return 2;
+}
+
+int main(int argc, char **argv)
+{
+    opts op = {.reps = 5, .peers = 1, .bpvf = 2, .keyint = 30, .seek = 150};
+    for (int i = 1; i < argc; i++) {
+        const char *a = argv[i];
+        const char *v = i + 1 < argc ? argv[i + 1] : NULL;
+        if (!strcmp(a, "--seq") && v && op.nseqs < MAX_SEQS)
+            op.seqs[op.nseqs++] = argv[++i];
+        else if (!strcmp(a, "--bpvf") && v)
+            op.bpvf = atof(argv[++i]);
+        else if (!strcmp(a, "--reps") && v)
+            op.reps = atoi(argv[++i]);
+        else if (!strcmp(a, "--keyint") && v)
+            op.keyint = (uint32_t)atoi(argv[++i]);
+        else if (!strcmp(a, "--seek") && v)
+            op.seek = (uint32_t)atoi(argv[++i]);
+        else if (!strcmp(a, "--level") && v)
+            op.level = (uint32_t)atoi(argv[++i]);
+        else if (!strcmp(a, "--decode") && v)
+            op.decode = argv[++i];
+        else if (!strcmp(a, "--normals"))
+            op.normals = 1;
+        else if (!strcmp(a, "--no-peers"))
+            op.peers = 0;
+        else if (!strcmp(a, "-o") && v)
+            op.out = argv[++i];
+        else if (a[0] != '-' && !op.data)
+            op.data = a;
+        else
+            return usage();
+    }
+    if (op.decode)
+        return decode_file(&op);
+    if (!op.data || op.reps < 1 || op.reps > MAX_REPS || !(op.bpvf > 0))
+        return usage();
+    static const char *all[] = {"chicken-crossing", "cloth-drape", "cloth-flag", "dance",
+                                "elastic-cow", "horse-gallop", "walking-cat"};
+    if (!op.nseqs)
+        for (size_t i = 0; i < sizeof all / sizeof *all; i++)
+            op.seqs[op.nseqs++] = all[i];
+    FILE *out = op.out ? fopen(op.out, "w") : stdout;
+    if (!out) {
+        perror(op.out);
+        return 2;
+    }
+    fprintf(out,
+            "| sequence | bpvf | ripple Mvf/s | + normals | meshopt Mvf/s | Draco Mvf/s | frame ms "
+            "p50 / p99 / max, keyint %u (p99, max / p50) | first frame ms (/ p50) | seek to %u "
+            "ms: one block / keyint %u | heap peak / estimate | ms per frame at level 0 / 1 / "
+            "... |\n|---|---|---|---|---|---|---|---|---|---|---|\n",
+            op.keyint, op.seek, op.keyint);
+    int rc = 0;
+    for (int i = 0; i < op.nseqs; i++)
+        rc |= run_sequence(&op, op.seqs[i], out);
+    if (op.out)
+        fclose(out);
+    return rc;
+}
