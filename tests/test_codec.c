@@ -705,6 +705,58 @@ static void test_adaptive(void **state)
     rpl_anim_free(&a);
 }
 
+/* rpl_decoder_reset(): one decoder takes a stream, then another of other sizes, then a
+ * corrupt one (a sticky error) and, reset again, the first one once more; every decode
+ * equals a fresh decoder's. */
+static void test_reset(void **state)
+{
+    (void)state;
+    encoded e[2];
+    encode(&e[0], 0, 1e-3);
+    encode(&e[1], 1, 2e-3);
+    rpl_decoder *d = NULL;
+    assert_int_equal(rpl_decoder_create(&d, NULL), RPL_OK);
+    const uint32_t nvmax = e[0].a.mesh.nverts > e[1].a.mesh.nverts ? e[0].a.mesh.nverts
+                                                                   : e[1].a.mesh.nverts;
+    float *xyz = malloc(12 * (size_t)nvmax);
+    uint8_t *bad = malloc(e[1].size);
+    memcpy(bad, e[1].data, e[1].size);
+    bad[e[1].size / 2] ^= 0x10; /* a CRC fails */
+    const int order[] = {0, 1, 2, 0};
+    for (int r = 0; r < 4; r++) {
+        const encoded *x = &e[order[r] == 2 ? 1 : order[r]];
+        rpl_in_buffer in = {order[r] == 2 ? bad : x->data, x->size, 0};
+        const uint32_t nv = x->a.mesh.nverts;
+        uint32_t f = 0;
+        int st;
+        for (;;) {
+            rpl_frame_out o = {.xyz = xyz, .xyz_stride = 12, .xyz_capacity = 12 * (size_t)nv};
+            st = next_frame(d, &in, &o);
+            if (st != RPL_OK)
+                break;
+            assert_memory_equal(xyz, x->recon + 3 * (size_t)nv * f, 12 * (size_t)nv);
+            f++;
+        }
+        if (order[r] == 2) {
+            assert_true(st < 0);
+            assert_true(rpl_decoder_error_offset(d) >= 0);
+        } else {
+            assert_int_equal(st, RPL_END);
+            assert_int_equal(f, x->a.nframes);
+        }
+        assert_int_equal(rpl_decoder_reset(d), RPL_OK);
+        assert_int_equal(rpl_decoder_error_offset(d), -1);
+        rpl_decoder_info info;
+        assert_int_equal(rpl_decoder_get_info(d, &info), RPL_NEED_INPUT);
+    }
+    assert_int_equal(rpl_decoder_reset(NULL), RPL_ERR_INVALID_ARG);
+    rpl_decoder_destroy(&d);
+    free(bad);
+    free(xyz);
+    encoded_free(&e[0]);
+    encoded_free(&e[1]);
+}
+
 /* Checks one level-of-detail frame o of frame f against the full reconstruction rec (every
  * frame, 3 * nv floats each): level li's vertices, in its order, hold exactly the full
  * decode's positions of the same input vertices, and its triangles index them. */
@@ -1122,6 +1174,7 @@ int main(void)
         cmocka_unit_test(test_planned_blocks),
         cmocka_unit_test(test_adaptive),
         cmocka_unit_test(test_level_of_detail),
+        cmocka_unit_test(test_reset),
         cmocka_unit_test(test_normals),
         cmocka_unit_test(test_metadata),
         cmocka_unit_test(test_long_term),

@@ -52,7 +52,7 @@
  * holding a frame and says which byte of the stream to push next.
  *
  * Errors are sticky: after a negative return every later call returns the same code until
- * the decoder is destroyed. rpl_decoder_error_offset() gives the stream byte at fault.
+ * rpl_decoder_reset() or the decoder is destroyed. rpl_decoder_error_offset() gives the stream byte at fault.
  *
  * Threads: a decoder is used by one thread at a time; different decoders are independent.
  */
@@ -241,6 +241,13 @@ RPL_API int rpl_decoder_seek(rpl_decoder *d, uint32_t frame, uint64_t *offset);
  *         RPL_ERR_INVALID_ARG (d NULL). Does not allocate. */
 RPL_API int rpl_decoder_state_hash(const rpl_decoder *d, uint64_t *coef_hash,
                                    uint64_t *frame_hash);
+
+/** Returns the decoder to its state after rpl_decoder_create() (as dav1d_flush): it forgets
+ * the stream, a waiting frame and the sticky error, and expects a new stream (or the same
+ * one again) from its first byte. Keeps the params, the level of detail set last and the
+ * container reader's buffers; frees the stream's structures. Does not allocate.
+ * @return RPL_OK; RPL_ERR_INVALID_ARG (d NULL). */
+RPL_API int rpl_decoder_reset(rpl_decoder *d);
 
 /** Says the input has ended: RPL_OK when the stream's END chunk was read, else
  * RPL_ERR_TRUNCATED (sticky; the error offset is the end of the input). */

@@ -127,20 +127,44 @@ int rpl_decoder_create(rpl_decoder **out, const rpl_decoder_params *params)
     return RPL_OK;
 }
 
-void rpl_decoder_destroy(rpl_decoder **dp)
+/* Frees what the stream made the decoder allocate (everything but the container reader). */
+static void free_stream(rpl_decoder *d)
 {
-    if (!dp || !*dp)
-        return;
-    rpl_decoder *d = *dp;
-    rpl_container_reader_free(&d->cr);
     rpl_mesh_free(&d->mesh);
     rpl_codec_free(&d->c); /* before h: it may refer to it */
     rpl_hierarchy_free(&d->h);
     free(d->blocks);
     free(d->sink_resid);
     free(d->lodf);
+}
+
+void rpl_decoder_destroy(rpl_decoder **dp)
+{
+    if (!dp || !*dp)
+        return;
+    rpl_decoder *d = *dp;
+    rpl_container_reader_free(&d->cr);
+    free_stream(d);
     free(d);
     *dp = NULL;
+}
+
+int rpl_decoder_reset(rpl_decoder *d)
+{
+    if (!d)
+        return RPL_ERR_INVALID_ARG;
+    free_stream(d);
+    rpl_container_reader_reset(&d->cr);
+    /* everything after the reader back to its state after create */
+    const rpl_decoder_params p = d->params;
+    rpl_container_reader cr = d->cr;
+    const uint32_t level = d->level;
+    memset(d, 0, sizeof *d);
+    d->params = p;
+    d->cr = cr;
+    d->level = level;
+    d->err_offset = -1;
+    return RPL_OK;
 }
 
 #if defined(__GNUC__)
