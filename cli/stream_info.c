@@ -145,7 +145,8 @@ int stream_info_gather(const char *path, const cli_common *c, stream_info *s, rp
     s->header_bytes = h.header_size;
     if (h.coder_params_size >= 1)
         s->coder_version = h.coder_params[0];
-    if (h.coder_params_size == RPL_CODER_BLOCK_SIZE && h.coder_params[0] >= RPL_CODER_VERSION_MIN &&
+    if (h.coder_params_size >= 1 && h.coder_params[0] >= RPL_CODER_VERSION_MIN &&
+        h.coder_params_size == rpl_coder_block_size(h.coder_params[0]) &&
         h.coder_params[0] <= RPL_CODER_VERSION) {
         rpl_coder_block cb;
         rpl_coder_block_read(&cb, h.coder_params);

@@ -147,18 +147,23 @@ static void decodes_to_recon(const encoded *e, const uint8_t *data, size_t n,
     free(out);
 }
 
-/* Golden stream: codec v2 is frozen by tests/golden/sphere-v2.rpl (a 12 x 20 sphere, 6
- * frames, step 2e-3). The encoder must still write exactly those bytes, and they must decode
- * to the closed-loop reconstruction. Changing a byte of the format means a version bump and a
- * new golden file (write it with RPL_WRITE_GOLDEN=1 meson test test_codec). */
+/* Golden stream: codec v3 is frozen by tests/golden/sphere-v3.rpl (a 12 x 20 sphere, 6
+ * frames, step 2e-3, a random-access block every 2 frames: the later blocks' I-frames in the
+ * first I-frame's weights). The encoder must still write exactly those bytes, and they must
+ * decode to the closed-loop reconstruction. Changing a byte of the format means a version
+ * bump and a new golden file (write it with RPL_WRITE_GOLDEN=1 meson test test_codec). */
+#define GOLDEN_KEYINT 2
 static void test_golden(void **state)
 {
     (void)state;
     const char *dir = getenv("RPL_GOLDEN_DIR");
     assert_non_null(dir);
-    char *path = test_join(dir, "sphere-v2.rpl");
+    char *path = test_join(dir, "sphere-v3.rpl");
     encoded e;
+    g_keyint = GOLDEN_KEYINT;
     encode(&e, 1, 2e-3);
+    g_keyint = 0;
+    assert_int_equal(e.stats.blocks, 3);
     const char *w = getenv("RPL_WRITE_GOLDEN");
     if (w && *w == '1')
         assert_int_equal(test_write_file(path, e.data, e.size), 0);
@@ -169,50 +174,57 @@ static void test_golden(void **state)
     if (n != e.size || memcmp(golden, e.data, n))
         fail_msg("the encoder no longer writes %s (%zu bytes now, %zu in the file): a format "
                  "change needs a version bump and a new golden stream", path, e.size, n);
+    assert_int_equal(golden[RPL_HEADER_FIXED_SIZE], RPL_CODER_VERSION);
     decodes_to_recon(&e, golden, n, split_all);
     free(golden);
     free(path);
     encoded_free(&e);
 }
 
-/* Old streams still decode: tests/golden/sphere-v1.rpl, written by the codec v1 encoder from
- * the same input, decodes to exactly what v2 reconstructs (a static hierarchy's blocks code
- * the same frames; only the block heads and the version differ). */
-static void test_golden_v1(void **state)
+/* Old streams still decode: tests/golden/sphere-v1.rpl and sphere-v2.rpl, written by the
+ * codec v1 and v2 encoders from the same input in one block, decode to exactly what v3
+ * reconstructs (one block on a static hierarchy codes the same frames; only the block heads,
+ * the coder block and the version differ). */
+static void test_golden_old(void **state)
 {
     (void)state;
-    char *path = test_join(getenv("RPL_GOLDEN_DIR"), "sphere-v1.rpl");
-    size_t n = 0;
-    uint8_t *v1 = test_read_file(path, &n);
-    if (!v1)
-        fail_msg("%s is missing", path);
-    assert_int_equal(v1[RPL_HEADER_FIXED_SIZE], 1); /* really a v1 stream */
-    encoded e;
-    encode(&e, 1, 2e-3);
-    decodes_to_recon(&e, v1, n, split_one);
-    free(v1);
-    free(path);
-    encoded_free(&e);
+    for (unsigned v = 1; v <= 2; v++) {
+        char name[32];
+        snprintf(name, sizeof name, "sphere-v%u.rpl", v);
+        char *path = test_join(getenv("RPL_GOLDEN_DIR"), name);
+        size_t n = 0;
+        uint8_t *old = test_read_file(path, &n);
+        if (!old)
+            fail_msg("%s is missing", path);
+        assert_int_equal(old[RPL_HEADER_FIXED_SIZE], v); /* really that version */
+        encoded e;
+        encode(&e, 1, 2e-3);
+        decodes_to_recon(&e, old, n, v == 1 ? split_one : split_random);
+        free(old);
+        free(path);
+        encoded_free(&e);
+    }
 }
 
-/* The time-varying hierarchy's format is frozen by tests/golden/morph-v2-adaptive.rpl (an
- * 12 x 16 morph, 12 frames, adaptive: seamless blocks with transitions and both weight
- * sources, a random-access block with its own hierarchy): it must decode to frames whose
- * CRC-32C is the one below. Unlike sphere-v2.rpl the encoder need not write it again (the
- * adapter's choices are not part of the format); it is written with RPL_WRITE_GOLDEN=1, which
- * prints the new CRC. */
-#define MORPH_GOLDEN_CRC 0x6c1587d8u
-static void test_golden_adaptive(void **state)
+/* The time-varying hierarchy's format is frozen by tests/golden/morph-v3-adaptive.rpl (a
+ * 12 x 16 morph, 12 frames, adaptive, a random-access block every 8 frames: seamless blocks
+ * with transitions and both weight sources, a random-access block with its own hierarchy in
+ * the first I-frame's weights): it must decode to frames whose CRC-32C is the one below.
+ * Unlike sphere-v3.rpl the encoder need not write it again (the adapter's choices are not
+ * part of the format); it is written with RPL_WRITE_GOLDEN=1, which prints the new CRC.
+ * morph-v2-adaptive.rpl, the same input through the codec v2 encoder, must keep decoding to
+ * its own CRC. */
+#define MORPH_V2_CRC 0x6c1587d8u
+#define MORPH_V3_CRC 0x4178690cu
+static void check_morph_golden(const char *name, uint32_t want, int write)
 {
-    (void)state;
-    char *path = test_join(getenv("RPL_GOLDEN_DIR"), "morph-v2-adaptive.rpl");
+    char *path = test_join(getenv("RPL_GOLDEN_DIR"), name);
     rpl_anim a;
     assert_int_equal(synth_morph(&a, 12, 16, 12), RPL_OK);
     const uint32_t nv = a.mesh.nverts, nf = a.nframes;
     float *out = malloc(sizeof(float) * 3 * (size_t)nv * nf);
     assert_non_null(out);
-    const char *w = getenv("RPL_WRITE_GOLDEN");
-    if (w && *w == '1') {
+    if (write) {
         rpl_encoder_params p;
         rpl_encoder_default_params(&p);
         p.rel_step = 2e-3;
@@ -244,7 +256,7 @@ static void test_golden_adaptive(void **state)
         rpl_block_plan_free(&plan);
         rpl_hierarchy_free(&h0);
         assert_int_equal(test_write_file(path, data, n), 0);
-        fprintf(stderr, "# morph-v2-adaptive.rpl: frames CRC 0x%08x\n",
+        fprintf(stderr, "# %s: frames CRC 0x%08x\n", name,
                 rpl_crc32c(0, out, sizeof(float) * 3 * (size_t)nv * nf));
         free(data);
     }
@@ -256,9 +268,9 @@ static void test_golden_adaptive(void **state)
     assert_int_equal(decode_split(golden, n, nv, out, nf, &got, split_random, 1), RPL_END);
     assert_int_equal(got, nf);
     uint32_t crc = rpl_crc32c(0, out, sizeof(float) * 3 * (size_t)nv * nf);
-    if (!(w && *w == '1') && crc != MORPH_GOLDEN_CRC)
+    if (!write && crc != want)
         fail_msg("%s decodes to frames with CRC 0x%08x, not 0x%08x: the decoder changed",
-                 path, crc, MORPH_GOLDEN_CRC);
+                 path, crc, want);
     /* it really holds what it freezes: seamless blocks and an own hierarchy */
     int seamless = 0, own = 0;
     for (size_t i = 0; i + 24 < n; i++)
@@ -271,6 +283,14 @@ static void test_golden_adaptive(void **state)
     free(out);
     free(path);
     rpl_anim_free(&a);
+}
+
+static void test_golden_adaptive(void **state)
+{
+    (void)state;
+    const char *w = getenv("RPL_WRITE_GOLDEN");
+    check_morph_golden("morph-v2-adaptive.rpl", MORPH_V2_CRC, 0);
+    check_morph_golden("morph-v3-adaptive.rpl", MORPH_V3_CRC, w && *w == '1');
 }
 
 static void test_round_trip(void **state)
@@ -383,8 +403,10 @@ static void test_prefixes_and_flips(void **state)
 {
     (void)state;
     encoded e;
+    g_keyint = GOLDEN_KEYINT;
     encode(&e, 1, 2e-3);
-    char *path = test_join(getenv("RPL_GOLDEN_DIR"), "sphere-v2.rpl");
+    g_keyint = 0;
+    char *path = test_join(getenv("RPL_GOLDEN_DIR"), "sphere-v3.rpl");
     size_t gn = 0;
     uint8_t *golden = test_read_file(path, &gn);
     free(path);
@@ -1167,7 +1189,7 @@ int main(void)
         cmocka_unit_test(test_golden),
         cmocka_unit_test(test_round_trip),
         cmocka_unit_test(test_streaming),
-        cmocka_unit_test(test_golden_v1),
+        cmocka_unit_test(test_golden_old),
         cmocka_unit_test(test_golden_adaptive),
         cmocka_unit_test(test_prefixes_and_flips),
         cmocka_unit_test(test_keyframes_and_seek),

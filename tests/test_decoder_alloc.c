@@ -2,9 +2,10 @@
  * malloc, calloc, realloc and free (the executable's definitions win over the C library's for
  * every caller, zstd included) with wrappers that count calls and live bytes and can make the
  * N-th allocation fail.
- * - The decoder allocates nothing while it decodes a P-frame; an I-frame (a block start)
- *   replaces the block pyramid, and the live heap is the same after every block (no growth
- *   with the number of frames).
+ * - The decoder allocates nothing while it decodes a P-frame, nor at a block start on the
+ *   stream's hierarchy (codec v3: the later blocks decode in the first I-frame's weights);
+ *   only the stream's head and first I-frame allocate, and the live heap is the same after
+ *   every frame from then on.
  * - Failing each allocation in turn, the decoder and the encoder return RPL_ERR_NOMEM (or
  *   succeed, where an allocation has a fallback: a shrinking realloc keeps its block), never
  *   crash, and leave no byte allocated behind.
@@ -212,15 +213,15 @@ static void test_no_allocation_per_frame(void **state)
     assert_int_equal(st, RPL_END);
     assert_int_equal(nf, 12);
     for (uint32_t f = 0; f < 12; f++) {
-        if (f % 4)
-            assert_int_equal(allocs[f], 0); /* a P-frame: nothing */
+        if (f)
+            assert_int_equal(allocs[f], 0); /* a P-frame or a block start: nothing */
         else
-            assert_true(allocs[f] > 0);    /* an I-frame: the block's pyramid */
+            assert_true(allocs[f] > 0);    /* the first I-frame: the stream's structures */
     }
-    /* the live heap does not grow from block to block (the relaxation rows' storage follows
-     * the usable flaps of each I-frame's geometry, so it may differ by a few bytes) */
-    for (uint32_t f = 4; f < 12; f++)
-        assert_true(llabs(after[f] - after[f % 4]) <= after[f % 4] / 100);
+    /* the live heap does not move from block to block (codec v3: the later blocks decode in
+     * the first I-frame's weights, so a block start builds nothing) */
+    for (uint32_t f = 2; f < 12; f++)
+        assert_true(after[f] == after[1]);
     /* the estimate a caller can check before decoding bounds the peak */
     assert_true((uint64_t)top <= rpl_decoder_memory_estimate(NULL, fx.a.mesh.nverts,
                                                              fx.a.mesh.ntris));

@@ -31,6 +31,7 @@ struct rpl_anim; /* io.h */
 #define RPL_ENCODER_DEFAULT_MAX_DEVIATION 1.0
 #define RPL_ENCODER_DEFAULT_TANGENT_RATIO 1.5
 #define RPL_ENCODER_DEFAULT_IFRAME_RATIO 0.25
+#define RPL_ENCODER_DEFAULT_BLOCK_IFRAME_RATIO 1.0
 #define RPL_ENCODER_DEFAULT_LEVEL_RATIO 0.8
 #define RPL_ENCODER_MAX_METADATA 65536
 #define RPL_ENCODER_DEFAULT_BLOCK_THRESHOLD 0.2
@@ -85,10 +86,15 @@ typedef struct rpl_encoder_params {
     /** Tangential steps as a multiple of the normal step of the same level (> 0, <= 100).
      * Default RPL_ENCODER_DEFAULT_TANGENT_RATIO. */
     double tangent_ratio;
-    /** An I-frame's steps as a fraction of the block's (> 0, <= 1): I-frames are finer,
-     * since every frame of the block is predicted from them. Default
-     * RPL_ENCODER_DEFAULT_IFRAME_RATIO. */
+    /** The stream's first I-frame's steps as a fraction of the block's (> 0, <= 1): it is
+     * finer, since its decoded geometry gives the relaxation weights of every random-access
+     * block. Default RPL_ENCODER_DEFAULT_IFRAME_RATIO. */
     double iframe_ratio;
+    /** The I-frames of the later random-access blocks (--keyframe-interval): their steps as a
+     * multiple of the block's (> 0, <= 16). They are intra-coded in the first I-frame's
+     * weights, so they need not be finer. Default RPL_ENCODER_DEFAULT_BLOCK_IFRAME_RATIO
+     * (docs/results.md has the measurement). */
+    double block_iframe_ratio;
     /** Each coarser level's step is level_ratio times the next finer one's (> 0, <= 4); the
      * coarsest positions use half the coarsest detail step. Below 1 coarse levels are finer
      * (fewer coefficients, each predicting many vertices). Default

@@ -8,14 +8,22 @@
 
 #include "common/bytes.h"
 
-#define RPL_CODER_VERSION 2
+#define RPL_CODER_VERSION 3
 /** The oldest coder version the decoder still reads: v1 is v2 with every block a random-access
- * block on the HIER hierarchy, a 12-byte BLCK head and no INDX flags. */
+ * block on the HIER hierarchy, a 12-byte BLCK head and no INDX flags; v2 is v3 with every
+ * random-access block's weights from its own I-frame (docs/bitstream.md, "Codec v3"). */
 #define RPL_CODER_VERSION_MIN 1
-/** u8 version, f64 rel_step, iframe_ratio, tangent_ratio, deadzone, u8 gs_sweeps,
+/** v1, v2: u8 version, f64 rel_step, iframe_ratio, tangent_ratio, deadzone, u8 gs_sweeps,
  * u8 relax_rule, u8 iframe_rule, u8 start, u8 even_first, f64 gs_step, f64 feature_sigma,
- * u32 keyframe_interval, u32 blocks, u16 long_lag */
-#define RPL_CODER_BLOCK_SIZE 64
+ * u32 keyframe_interval, u32 blocks, u16 long_lag (64 bytes); v3 adds f64
+ * block_iframe_ratio (72 bytes). */
+#define RPL_CODER_BLOCK_SIZE_V2 64
+#define RPL_CODER_BLOCK_SIZE 72
+/** The coder block's size in coder version `version`. */
+static inline unsigned rpl_coder_block_size(unsigned version)
+{
+    return version >= 3 ? RPL_CODER_BLOCK_SIZE : RPL_CODER_BLOCK_SIZE_V2;
+}
 /** Largest gs_sweeps a decoder accepts (bounds the work per frame). */
 #define RPL_CODEC_MAX_SWEEPS 64
 
@@ -35,9 +43,15 @@ typedef struct rpl_coder_block {
     uint32_t keyframe_interval; /**< informative: the encoder's block length, 0 = one block */
     uint32_t blocks;      /**< blocks in the stream, >= 1 */
     uint16_t long_lag;    /**< the long-term prediction's lag (common/coefmodel.h), 0: none */
+    /** v3: the I-frames of the random-access blocks after the first are intra-coded in the
+     * weights of the stream's first I-frame with block_iframe_ratio x the block's steps (v1,
+     * v2: every random-access block's I-frame is coded with geometry-free weights at
+     * iframe_ratio, and its decoded geometry gives the block's weights) */
+    double block_iframe_ratio;
 } rpl_coder_block;
 
-static inline void rpl_coder_block_write(const rpl_coder_block *c, uint8_t out[RPL_CODER_BLOCK_SIZE])
+/** Writes c (rpl_coder_block_size(c->version) bytes). */
+static inline void rpl_coder_block_write(const rpl_coder_block *c, uint8_t *out)
 {
     out[0] = c->version;
     rpl_store_f64(out + 1, c->rel_step);
@@ -55,9 +69,12 @@ static inline void rpl_coder_block_write(const rpl_coder_block *c, uint8_t out[R
     rpl_store_le32(out + 58, c->blocks);
     out[62] = (uint8_t)c->long_lag;
     out[63] = (uint8_t)(c->long_lag >> 8);
+    if (c->version >= 3)
+        rpl_store_f64(out + 64, c->block_iframe_ratio);
 }
 
-static inline void rpl_coder_block_read(rpl_coder_block *c, const uint8_t in[RPL_CODER_BLOCK_SIZE])
+/** Reads a coder block of rpl_coder_block_size(in[0]) bytes (the caller checked the size). */
+static inline void rpl_coder_block_read(rpl_coder_block *c, const uint8_t *in)
 {
     c->version = in[0];
     c->rel_step = rpl_load_f64(in + 1);
@@ -74,6 +91,7 @@ static inline void rpl_coder_block_read(rpl_coder_block *c, const uint8_t in[RPL
     c->keyframe_interval = rpl_load_le32(in + 54);
     c->blocks = rpl_load_le32(in + 58);
     c->long_lag = (uint16_t)(in[62] | in[63] << 8);
+    c->block_iframe_ratio = c->version >= 3 ? rpl_load_f64(in + 64) : c->iframe_ratio;
 }
 
 /** INDX payload: u32 blocks, then per block u32 first_frame, u32 frames, u64 offset (the

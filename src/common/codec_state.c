@@ -25,6 +25,8 @@ void rpl_codec_config_from_block(rpl_codec_config *cfg, const rpl_coder_block *c
     cfg->iframe_ratio = cb->iframe_ratio;
     cfg->tangent_ratio = cb->tangent_ratio;
     cfg->long_lag = cb->long_lag;
+    cfg->version = cb->version;
+    cfg->block_iframe_ratio = cb->block_iframe_ratio;
 }
 
 void rpl_codec_free(rpl_codec *c)
@@ -52,6 +54,8 @@ int rpl_codec_init(rpl_codec *c, const rpl_codec_config *cfg, const rpl_hierarch
     c->deadzone = cfg->deadzone;
     c->iframe_ratio = cfg->iframe_ratio;
     c->tangent_ratio = cfg->tangent_ratio;
+    c->version = cfg->version;
+    c->block_iframe_ratio = cfg->block_iframe_ratio;
     c->hs = c->cur = hs;
     c->nverts = hs->levels[0].nverts;
     c->n = hs->nlevels - 1;
@@ -99,6 +103,11 @@ static void switch_hierarchy(rpl_codec *c, const rpl_hierarchy *borrowed, rpl_hi
     c->generation++;
 }
 
+int rpl_codec_fixed_weights(const rpl_codec *c)
+{
+    return c->version >= 3 && c->have_ref && !c->first_block;
+}
+
 /* The I-frame's or the seamless start's reference: recf re-analysed in pd with the block's
  * quantiser predicts the next frame. */
 static void set_reference(rpl_codec *c)
@@ -109,7 +118,7 @@ static void set_reference(rpl_codec *c)
 
 int rpl_codec_begin_block(rpl_codec *c, unsigned kind, unsigned weights,
                           const rpl_hierarchy *borrowed, rpl_hierarchy *taken, double coarse,
-                          const double *steps, const char **what)
+                          const double *steps, int first_block, const char **what)
 {
     const rpl_hierarchy *nh = taken ? taken : borrowed;
     static const char *none = "";
@@ -125,13 +134,17 @@ int rpl_codec_begin_block(rpl_codec *c, unsigned kind, unsigned weights,
     }
     c->q.coarse_step = coarse;
     c->qi.coarse_step = c->iframe_ratio * coarse;
+    c->qb.coarse_step = c->block_iframe_ratio * coarse;
     for (uint32_t k = 0; k < c->n; k++) {
         c->steps[k] = steps[k];
         c->isteps[k] = c->iframe_ratio * steps[k];
+        c->bsteps[k] = c->block_iframe_ratio * steps[k];
     }
     c->q.step = c->steps;
     c->qi.step = c->isteps;
-    c->q.tangent_ratio = c->qi.tangent_ratio = c->tangent_ratio;
+    c->qb.step = c->bsteps;
+    c->q.tangent_ratio = c->qi.tangent_ratio = c->qb.tangent_ratio = c->tangent_ratio;
+    c->first_block = first_block;
     c->kind = kind;
     c->in_block = 0;
     int st;
@@ -156,7 +169,20 @@ int rpl_codec_begin_block(rpl_codec *c, unsigned kind, unsigned weights,
         return RPL_OK;
     }
     const rpl_hierarchy *target = nh ? nh : c->hs;
-    if (target != c->cur || !c->pu.nlevels) {
+    if (rpl_codec_fixed_weights(c)) {
+        /* v3, a later random-access block: the weights of the stream's first I-frame on the
+         * block's hierarchy; on HIER's (or the same own one) nothing to build */
+        if (target != c->cur || !c->pd.nlevels) {
+            switch_hierarchy(c, borrowed, taken);
+            st = rpl_pyramid_build(&c->pd, c->cur, c->reff, &c->pp);
+            if (st >= 0)
+                st = rpl_coef_model_rebind(&c->m, &c->pd);
+            if (st < 0) {
+                *what = "the block's pyramid";
+                return st;
+            }
+        }
+    } else if (target != c->cur || !c->pu.nlevels) {
         /* a new hierarchy: its geometry-free pyramid, and the coefficient parents follow it */
         switch_hierarchy(c, borrowed, taken);
         st = rpl_pyramid_build(&c->pu, c->cur, c->recf, &c->ppu); /* recf is not read */
@@ -177,13 +203,19 @@ int rpl_codec_frame(rpl_codec *c, const rpl_pyramid **p, const rpl_quantizer **q
     *p = iframe ? &c->pu : &c->pd;
     *q = iframe ? &c->qi : &c->q;
     c->in_frame = 1 + iframe;
+    if (iframe && rpl_codec_fixed_weights(c)) {
+        *p = &c->pd; /* intra, in the first I-frame's weights */
+        *q = &c->qb;
+        c->in_frame = 3;
+    }
     return iframe;
 }
 
 int rpl_codec_needs_reconstruction(const rpl_codec *c, int iframe, int last_of_block,
                                    int next_seamless)
 {
-    return iframe || (last_of_block && next_seamless);
+    /* an I-frame coded in pu gives the block's weights; one coded in pd (v3) gives nothing */
+    return (iframe && c->in_frame != 3) || (last_of_block && next_seamless);
 }
 
 int rpl_codec_end_frame(rpl_codec *c, const double *rec, size_t *bad_vertex, const char **what)
@@ -227,6 +259,12 @@ int rpl_codec_end_frame(rpl_codec *c, const double *rec, size_t *bad_vertex, con
             return st;
         }
         set_reference(c);
+        if (c->version >= 3 && c->first_block) {
+            /* v3: these are every later random-access block's weights, and pu is used
+             * again only if the stream's first block is decoded again (a seek back) */
+            c->have_ref = 1;
+            rpl_pyramid_free(&c->pu);
+        }
     }
     return RPL_OK;
 }

@@ -10,16 +10,27 @@
  *
  *   rpl_codec_begin_block()   a BLCK: the quantisers from its steps; a random-access block
  *                             resets the coefficient model (and, on a new hierarchy,
- *                             rebuilds pu and rebinds the model); a seamless block takes its
- *                             transition's hierarchy, builds pd from the last frame (or
- *                             reff) and re-analyses the last frame in it, which predicts the
- *                             next one;
- *   rpl_codec_frame()         the pyramid and quantiser of the next frame (pu / I-frame
- *                             steps for a random-access block's first frame, else pd);
+ *                             rebuilds its pyramid and rebinds the model); a seamless block
+ *                             takes its transition's hierarchy, builds pd from the last frame
+ *                             (or reff) and re-analyses the last frame in it, which predicts
+ *                             the next one;
+ *   rpl_codec_frame()         the pyramid and quantiser of the next frame: for the stream's
+ *                             first I-frame (and in v1 / v2 every random-access block's) pu at
+ *                             the I-frame steps; in v3 the later random-access blocks' I-frames
+ *                             intra-coded in pd (the first I-frame's weights: reff) at the
+ *                             block I-frame steps; pd for every other frame;
  *   rpl_codec_end_frame()     the frame's coefficients (qc) are final and, when it was
  *                             synthesised, its reconstruction: recf, the long-term history,
- *                             the state hash; after an I-frame, pd from its decoded geometry
- *                             and its re-analysis in pd as the reference of the next frame.
+ *                             the state hash; after an I-frame coded in pu, pd from its decoded
+ *                             geometry and its re-analysis in pd as the reference of the next
+ *                             frame (an I-frame coded in pd is its own reference).
+ *
+ * Why v3 takes every random-access block's weights from the stream's first I-frame: a block
+ * start then builds nothing on the stream's hierarchy (no pyramid, no re-analysis: no hitch,
+ * no allocation), and the block's I-frame needs no finer quantiser (its geometry gives no
+ * weights): at --keyframe-interval 30, 6-30 % fewer bits at equal error on the shared
+ * sequences (docs/results.md). The price: a block decodes only once the stream's first frame
+ * has been (rpl_decoder_seek() takes care of it).
  *
  * Between rpl_codec_frame() and rpl_codec_end_frame() the caller fills c->qc with the frame's
  * quantised coefficients and computes the reconstruction in c->w: the encoder by the
@@ -68,8 +79,11 @@ typedef struct rpl_codec {
     rpl_pyramid_work w;
     rpl_coef_model m;
     /* the current block */
-    double steps[RPL_HIER_MAX_LEVELS], isteps[RPL_HIER_MAX_LEVELS];
-    rpl_quantizer q, qi;
+    double steps[RPL_HIER_MAX_LEVELS], isteps[RPL_HIER_MAX_LEVELS], bsteps[RPL_HIER_MAX_LEVELS];
+    rpl_quantizer q, qi, qb;    /**< P-frames, I-frames in pu, v3 block I-frames in pd */
+    unsigned version;           /**< the coder version */
+    double block_iframe_ratio;  /**< v3 */
+    int first_block;            /**< the current block is the stream's first */
     unsigned kind;              /**< RPL_BLCK_* */
     uint32_t in_block;          /**< frames of the block done */
     int in_frame;               /**< rpl_codec_frame() was called, end_frame not yet */
@@ -78,6 +92,7 @@ typedef struct rpl_codec {
     float *recf;                /**< 3 * nverts: the last reconstruction */
     float *reff;                /**< 3 * nverts: the last random-access block's I-frame */
     int have_prev;              /**< recf holds the last frame (a seamless block may follow) */
+    int have_ref;               /**< v3: reff holds the stream's first I-frame */
     uint64_t coef_hash;         /**< the last frame's state hash: its coefficients */
     uint64_t frame_hash;        /**< its reconstruction (0 when it was not synthesised) */
 } rpl_codec;
@@ -87,8 +102,9 @@ typedef struct rpl_codec {
  * tangent ratios, the long-term lag. */
 typedef struct rpl_codec_config {
     rpl_pyramid_params pp, ppu;
-    double deadzone, iframe_ratio, tangent_ratio;
+    double deadzone, iframe_ratio, tangent_ratio, block_iframe_ratio;
     uint32_t long_lag;
+    unsigned version;
     int keep_frames; /**< the encoder: local frames kept in the work (speed, 72 bytes per odd
                           vertex; rpl_pyramid_work_add_frames()) */
 } rpl_codec_config;
@@ -104,7 +120,8 @@ int rpl_codec_init(rpl_codec *c, const rpl_codec_config *cfg, const rpl_hierarch
 /** Frees everything c owns and zeroes it; NULL is ignored. */
 void rpl_codec_free(rpl_codec *c);
 
-/** Begins a block of kind RPL_BLCK_* with the steps of its BLCK chunk (coarse: the coarsest
+/** Begins a block (first_block: the stream's first) of kind RPL_BLCK_* with the steps of its
+ * BLCK chunk (coarse: the coarsest
  * positions' step; steps[k], k < n, level k's detail step), on the hierarchy given by one of
  * borrowed / taken (both NULL: HIER's, RPL_BLCK_STREAM): the block's own (RPL_BLCK_OWN) or
  * its transition's result (RPL_BLCK_SEAMLESS), with HIER's level sizes. borrowed must outlive
@@ -116,7 +133,7 @@ void rpl_codec_free(rpl_codec *c);
  *         On failure the state must not be used again (free it). */
 int rpl_codec_begin_block(rpl_codec *c, unsigned kind, unsigned weights,
                           const rpl_hierarchy *borrowed, rpl_hierarchy *taken, double coarse,
-                          const double *steps, const char **what);
+                          const double *steps, int first_block, const char **what);
 
 /** The next frame's pyramid and quantiser; returns 1 for the block's I-frame (the first
  * frame of a random-access block: intra coefficients, geometry-free weights), else 0. */
@@ -137,6 +154,10 @@ int rpl_codec_end_frame(rpl_codec *c, const double *rec, size_t *bad_vertex, con
  * frame (the seamless block after it starts from it). */
 int rpl_codec_needs_reconstruction(const rpl_codec *c, int iframe, int last_of_block,
                                    int next_seamless);
+
+/** 1 when the current block is a v3 random-access block after the stream's first, with the
+ * first I-frame's geometry at hand: its I-frame is coded in pd (those weights). */
+int rpl_codec_fixed_weights(const rpl_codec *c);
 
 /** After a seek: the last reconstruction no longer precedes the next frame (a seamless block
  * cannot start from it). */

@@ -196,12 +196,15 @@ static int on_header(rpl_decoder *d, const rpl_stream_header *h)
         return fail(d, RPL_ERR_UNSUPPORTED, RPL_HEADER_FIXED_SIZE,
                     "coder version %u (this decoder knows %d to %d)", c[0],
                     RPL_CODER_VERSION_MIN, RPL_CODER_VERSION);
-    if (h->coder_params_size != RPL_CODER_BLOCK_SIZE)
+    if (h->coder_params_size != rpl_coder_block_size(c[0]))
         return fail(d, RPL_ERR_FORMAT, RPL_HEADER_FIXED_SIZE - 2,
-                    "coder block of %u bytes (v%u has %d)", h->coder_params_size, c[0],
-                    RPL_CODER_BLOCK_SIZE);
+                    "coder block of %u bytes (v%u has %u)", h->coder_params_size, c[0],
+                    rpl_coder_block_size(c[0]));
     rpl_coder_block *b = &d->cb;
     rpl_coder_block_read(b, c);
+    if (!(b->block_iframe_ratio > 0 && b->block_iframe_ratio <= 16))
+        return fail(d, RPL_ERR_FORMAT, RPL_HEADER_FIXED_SIZE + 64,
+                    "block I-frame ratio %g (0 < r <= 16)", b->block_iframe_ratio);
     if (!(b->rel_step > 0 && b->rel_step <= 1) || !(b->iframe_ratio > 0 && b->iframe_ratio <= 1) ||
         !(b->tangent_ratio > 0 && b->tangent_ratio <= 1e6) ||
         !(b->deadzone >= 0 && b->deadzone < 0.5) || b->gs_sweeps > RPL_CODEC_MAX_SWEEPS)
@@ -428,7 +431,8 @@ static int on_blck(rpl_decoder *d, const rpl_container_chunk *c)
         return st;
     const char *what;
     st = rpl_codec_begin_block(&d->c, kind, ver >= 2 ? c->payload[13] : 0, NULL,
-                               kind == RPL_BLCK_STREAM ? NULL : &nh, coarse, steps, &what);
+                               kind == RPL_BLCK_STREAM ? NULL : &nh, coarse, steps,
+                               d->block == 0, &what);
     if (st < 0)
         return fail(d, st, st == RPL_ERR_FORMAT ? at + (int64_t)fixed : at, "BLCK %u: %s%s%s",
                     d->block, what, st == RPL_ERR_FORMAT ? "" : ": ",
@@ -688,6 +692,9 @@ int rpl_decoder_seek(rpl_decoder *d, uint32_t frame, uint64_t *offset)
     }
     while (lo > 0 && d->blocks[lo].kind == RPL_BLCK_SEAMLESS) /* back to a seek point */
         lo--;
+    if (d->cb.version >= 3 && !d->c.have_ref)
+        lo = 0; /* v3: the blocks take their weights from the first frame, not decoded yet:
+                   decode from the start (the frames before `frame` are not synthesised) */
     const rpl_block_entry *x = &d->blocks[lo];
     if (rpl_container_reader_seek(&d->cr, x->offset) < 0)
         return RPL_ERR_INVALID_ARG;

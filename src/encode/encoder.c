@@ -33,6 +33,7 @@ void rpl_encoder_default_params(rpl_encoder_params *p)
     p->max_deviation = RPL_ENCODER_DEFAULT_MAX_DEVIATION;
     p->tangent_ratio = RPL_ENCODER_DEFAULT_TANGENT_RATIO;
     p->iframe_ratio = RPL_ENCODER_DEFAULT_IFRAME_RATIO;
+    p->block_iframe_ratio = RPL_ENCODER_DEFAULT_BLOCK_IFRAME_RATIO;
     p->level_ratio = RPL_ENCODER_DEFAULT_LEVEL_RATIO;
     p->relax_rule = RPL_RELAX_BILATERAL;
     p->feature_sigma = RPL_RELAX_DEFAULT_FEATURE_SIGMA;
@@ -151,6 +152,10 @@ static int check_input(const rpl_anim *a, const rpl_encoder_params *params, doub
     if (!(params->iframe_ratio > 0) || !(params->iframe_ratio <= 1))
         return rpl_fail(diag, RPL_ERR_INVALID_ARG, RPL_NOWHERE,
                         "encode: iframe_ratio must be in (0, 1], not %g", params->iframe_ratio);
+    if (!(params->block_iframe_ratio > 0) || !(params->block_iframe_ratio <= 16))
+        return rpl_fail(diag, RPL_ERR_INVALID_ARG, RPL_NOWHERE,
+                        "encode: block_iframe_ratio must be in (0, 16], not %g",
+                        params->block_iframe_ratio);
     const uint32_t nv = a->mesh.nverts, nt = a->mesh.ntris, nf = a->nframes;
     if (!nv || !nt || !nf || !a->frames || !a->mesh.tris)
         return rpl_fail(diag, RPL_ERR_INVALID_ARG, RPL_NOWHERE,
@@ -583,7 +588,8 @@ static int encode_feed(const rpl_anim *a, const rpl_encoder_params *params, doub
                           .even_first = params->even_first, .gs_step = params->gs_step,
                           .feature_sigma = params->feature_sigma,
                           .keyframe_interval = kint, .blocks = 0,
-                          .long_lag = (uint16_t)lag};
+                          .long_lag = (uint16_t)lag,
+                          .block_iframe_ratio = params->block_iframe_ratio};
     rpl_codec_config cfg;
     rpl_codec_config_from_block(&cfg, &cb);
     cfg.keep_frames = 1; /* speed: each local frame computed once per analysis */
@@ -619,7 +625,7 @@ static int encode_feed(const rpl_anim *a, const rpl_encoder_params *params, doub
     /* header, MESH, HIER, (meta), then the blocks; INDX goes in before the blocks once their
      * number and offsets are known (the plan may still be growing while they are coded).
      * The coder block's block count is written then too. */
-    uint8_t cbytes[RPL_CODER_BLOCK_SIZE];
+    uint8_t cbytes[RPL_CODER_BLOCK_SIZE]; /* v3's */
     rpl_coder_block_write(&cb, cbytes);
     rpl_stream_header hd;
     memset(&hd, 0, sizeof hd);
@@ -676,7 +682,7 @@ static int encode_feed(const rpl_anim *a, const rpl_encoder_params *params, doub
         const char *what;
         st = rpl_codec_begin_block(&s->c, pb->kind, pb->weights,
                                    pb->kind == RPL_BLCK_STREAM ? NULL : &pb->h, NULL, q.coarse_step,
-                                   steps, &what);
+                                   steps, b == 0, &what);
         if (st < 0) {
             rpl_fail(diag, st, RPL_NOWHERE, "encode: block %u: %s: %s", b, what, rpl_strerror(st));
             goto done;
