@@ -224,7 +224,10 @@ RPL_API int rpl_decoder_set_level(rpl_decoder *d, uint32_t level);
 /** Seeks to frame `frame`: the decoder drops any waiting frame and partial input and
  * expects the stream from byte *offset on (the start of the block that holds the frame);
  * the caller repositions its input there and pushes as before. The frames of the block
- * before `frame` are decoded but not handed out, so the next frame delivered is `frame`.
+ * before `frame` are decoded but not handed out (nor synthesised: their coefficients carry
+ * the state), so the next frame delivered is `frame`. A codec v3 stream's blocks take their
+ * weights from the stream's first frame: until that frame has been decoded, a seek starts at
+ * the first block; afterwards it starts at the frame's block.
  * Needs the INDX chunk (rpl_decoder_get_info() returns RPL_OK).
  * @return RPL_OK; RPL_NEED_INPUT (the index has not been read yet); RPL_ERR_RANGE (frame
  *         >= frames); the sticky error; RPL_ERR_INVALID_ARG (NULL). The non-sticky errors
