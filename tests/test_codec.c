@@ -515,6 +515,22 @@ static void test_keyframes_and_seek(void **state)
             }
             assert_int_equal(next_frame(d, &in, &o), RPL_END);
             rpl_decoder_destroy(&d);
+            /* a seek before any frame was decoded (codec v3: the first frame gives the
+             * blocks' weights, so the decoder starts at the first block and passes over the
+             * chunks before the target's block) */
+            assert_int_equal(rpl_decoder_create(&d, NULL), RPL_OK);
+            in.pos = 0;
+            while (rpl_decoder_get_info(d, &info) == RPL_NEED_INPUT)
+                assert_true(rpl_decoder_push(d, &in) >= 0);
+            assert_int_equal(rpl_decoder_seek(d, target, &off), RPL_OK);
+            in.pos = (size_t)off;
+            for (uint32_t f = target; f < nf; f++) {
+                assert_int_equal(next_frame(d, &in, &o), RPL_OK);
+                assert_int_equal(o.frame, f);
+                assert_memory_equal(xyz, e.recon + 3 * (size_t)nv * f, 12 * (size_t)nv);
+            }
+            assert_int_equal(next_frame(d, &in, &o), RPL_END);
+            rpl_decoder_destroy(&d);
         }
         free(xyz);
         free(out);
@@ -714,6 +730,20 @@ static void test_adaptive(void **state)
                 assert_true(fh == hashes[2 * f + 1]);
                 assert_true(f == 0 || hashes[2 * f] != hashes[2 * f - 2] ||
                             hashes[2 * f + 1] != hashes[2 * f - 1]);
+            }
+            rpl_decoder_destroy(&d);
+            /* the same seek before any frame was decoded (passing over blocks of every kind) */
+            assert_int_equal(rpl_decoder_create(&d, NULL), RPL_OK);
+            in.pos = 0;
+            rpl_decoder_info info;
+            while (rpl_decoder_get_info(d, &info) == RPL_NEED_INPUT)
+                assert_true(rpl_decoder_push(d, &in) >= 0);
+            assert_int_equal(rpl_decoder_seek(d, target, &off), RPL_OK);
+            in.pos = (size_t)off;
+            for (uint32_t f = target; f < nf; f++) {
+                assert_int_equal(next_frame(d, &in, &o), RPL_OK);
+                assert_int_equal(o.frame, f);
+                assert_memory_equal(xyz, rec + fs * f, sizeof(float) * fs);
             }
             rpl_decoder_destroy(&d);
         }

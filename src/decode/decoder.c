@@ -46,6 +46,8 @@ struct rpl_decoder {
     uint32_t in_block;    /* frames of the current block decoded */
     uint32_t frames_done; /* frames decoded (index of the next frame) */
     uint32_t skip;        /* frames still to decode without handing out (after a seek) */
+    uint32_t seek_block;  /* v3, a seek before the first frame was decoded: the block it goes
+                             to; the frames before it, but the first, are not decoded */
     uint32_t delivered;   /* frames handed out */
     int ready;            /* a decoded frame waits in c.recf */
     int decoded_any;      /* a frame was decoded (the state hashes are set) */
@@ -370,6 +372,27 @@ static int block_hierarchy(rpl_decoder *d, unsigned kind, const uint8_t *pl, siz
     return RPL_OK;
 }
 
+/* The frames and blocks a decoder that is seeking need not decode: v3, after a seek made
+ * before the first frame was decoded, everything between that frame (the reference) and the
+ * block the seek goes to. Their chunks are still read (checksums, order). */
+static int passing_over(const rpl_decoder *d)
+{
+    return d->seek_block > d->block && d->c.have_ref;
+}
+
+/* A frame passed over: counted, not decoded. */
+static int pass_frame(rpl_decoder *d)
+{
+    d->frames_done++;
+    if (++d->in_block == d->blocks[d->block].frames) {
+        d->block++;
+        d->stage = ST_BLCK;
+    }
+    if (d->skip)
+        d->skip--;
+    return RPL_OK;
+}
+
 static int on_blck(rpl_decoder *d, const rpl_container_chunk *c)
 {
     int64_t at = (int64_t)c->offset + 8;
@@ -406,6 +429,14 @@ static int on_blck(rpl_decoder *d, const rpl_container_chunk *c)
             return fail(d, RPL_ERR_FORMAT, at + (int64_t)fixed, "BLCK: %zu bytes after the steps of a block on the HIER hierarchy",
                         c->size - fixed);
     }
+    if (passing_over(d)) { /* a block before the one a seek goes to */
+        d->blocks[d->block].kind = (uint8_t)kind;
+        d->in_block = 0;
+        d->stage = ST_FRAMES;
+        return RPL_OK;
+    }
+    if (d->block == d->seek_block)
+        d->seek_block = 0;
     const uint8_t *s = c->payload + (ver == 1 ? RPL_BLCK_HEAD_SIZE_V1 : RPL_BLCK_HEAD_SIZE);
     double coarse = rpl_load_f64(s), steps[RPL_HIER_MAX_LEVELS];
     for (uint32_t k = 0; k < d->n; k++)
@@ -445,6 +476,8 @@ static int on_blck(rpl_decoder *d, const rpl_container_chunk *c)
 
 static int on_frame(rpl_decoder *d, const rpl_container_chunk *c)
 {
+    if (passing_over(d))
+        return pass_frame(d);
     int64_t at = (int64_t)c->offset + 8;
     const uint32_t f = d->frames_done;
     const rpl_pyramid *pf;
@@ -692,9 +725,13 @@ int rpl_decoder_seek(rpl_decoder *d, uint32_t frame, uint64_t *offset)
     }
     while (lo > 0 && d->blocks[lo].kind == RPL_BLCK_SEAMLESS) /* back to a seek point */
         lo--;
-    if (d->cb.version >= 3 && !d->c.have_ref)
-        lo = 0; /* v3: the blocks take their weights from the first frame, not decoded yet:
-                   decode from the start (the frames before `frame` are not synthesised) */
+    d->seek_block = 0;
+    if (d->cb.version >= 3 && !d->c.have_ref && lo > 0) {
+        /* v3: the blocks take their weights from the first frame, not decoded yet: start at
+         * the first block, decode that frame, pass over the chunks up to block lo */
+        d->seek_block = lo;
+        lo = 0;
+    }
     const rpl_block_entry *x = &d->blocks[lo];
     if (rpl_container_reader_seek(&d->cr, x->offset) < 0)
         return RPL_ERR_INVALID_ARG;
