@@ -82,6 +82,7 @@ typedef struct rpl_codec {
     double steps[RPL_HIER_MAX_LEVELS], isteps[RPL_HIER_MAX_LEVELS], bsteps[RPL_HIER_MAX_LEVELS];
     rpl_quantizer q, qi, qb;    /**< P-frames, I-frames in pu, v3 block I-frames in pd */
     unsigned version;           /**< the coder version */
+    int check;                  /**< hierarchies validated before use (rpl_codec_config) */
     double block_iframe_ratio;  /**< v3 */
     int first_block;            /**< the current block is the stream's first */
     unsigned kind;              /**< RPL_BLCK_* */
@@ -107,15 +108,19 @@ typedef struct rpl_codec_config {
     unsigned version;
     int keep_frames; /**< the encoder: local frames kept in the work (speed, 72 bytes per odd
                           vertex; rpl_pyramid_work_add_frames()) */
+    int check;       /**< validate every hierarchy before a pyramid is built on it (a
+                          stream's: set by rpl_codec_config_from_block()) */
 } rpl_codec_config;
 
 /** The config of coder block cb (wavelet-only pyramids). */
 void rpl_codec_config_from_block(rpl_codec_config *cfg, const rpl_coder_block *cb);
 
 /** Starts c (zeroed first) on the stream's hierarchy hs (borrowed: it must outlive c):
- * pu, the work, the coefficient model, the frame arrays. RPL_OK, RPL_ERR_INVALID_ARG,
- * RPL_ERR_NOMEM (then c holds nothing). */
-int rpl_codec_init(rpl_codec *c, const rpl_codec_config *cfg, const rpl_hierarchy *hs);
+ * pu (hs validated first with the config's check), the work, the coefficient model, the
+ * frame arrays. RPL_OK, RPL_ERR_FORMAT (hs fails validation: dg says where),
+ * RPL_ERR_INVALID_ARG, RPL_ERR_NOMEM (then c holds nothing; dg says what). */
+int rpl_codec_init(rpl_codec *c, const rpl_codec_config *cfg, const rpl_hierarchy *hs,
+                   rpl_diag *dg);
 
 /** Frees everything c owns and zeroes it; NULL is ignored. */
 void rpl_codec_free(rpl_codec *c);
@@ -127,13 +132,15 @@ void rpl_codec_free(rpl_codec *c);
  * its transition's result (RPL_BLCK_SEAMLESS), with HIER's level sizes. borrowed must outlive
  * the block (the encoder's plan); c takes taken's arrays (*taken is left empty; the
  * decoder's; consumed even when the call fails). weights (seamless only): RPL_WEIGHTS_LAST_FRAME or RPL_WEIGHTS_REFERENCE.
- * @return RPL_OK; RPL_ERR_FORMAT (a seamless block without a previous frame: *what says
- *         so); RPL_ERR_INVALID_ARG (a call inside a frame, bad kind, nh missing for a
- *         seamless block); RPL_ERR_NOMEM or a pyramid error (*what names the step).
- *         On failure the state must not be used again (free it). */
+ * With the config's check, the hierarchy is validated before a pyramid is built on it.
+ * @return RPL_OK; RPL_ERR_FORMAT (a seamless block without a previous frame, or a hierarchy
+ *         that fails validation: dg says which level and vertex); RPL_ERR_INVALID_ARG (a call
+ *         inside a frame, bad kind, nh missing for a seamless block); RPL_ERR_NOMEM or a
+ *         pyramid error (dg names the step). On failure the state must not be used again
+ *         (free it). */
 int rpl_codec_begin_block(rpl_codec *c, unsigned kind, unsigned weights,
                           const rpl_hierarchy *borrowed, rpl_hierarchy *taken, double coarse,
-                          const double *steps, int first_block, const char **what);
+                          const double *steps, int first_block, rpl_diag *dg);
 
 /** The next frame's pyramid and quantiser; returns 1 for the block's I-frame (the first
  * frame of a random-access block: intra coefficients, geometry-free weights), else 0. */
@@ -146,8 +153,13 @@ int rpl_codec_frame(rpl_codec *c, const rpl_pyramid **p, const rpl_quantizer **q
  * pd and the next frame's reference.
  * @return RPL_OK; RPL_ERR_FORMAT when a reconstructed position is not finite as a float
  *         (*bad_vertex names it); RPL_ERR_INVALID_ARG (no frame begun, rec NULL for an
- *         I-frame); RPL_ERR_NOMEM or a pyramid error (*what names the step). */
-int rpl_codec_end_frame(rpl_codec *c, const double *rec, size_t *bad_vertex, const char **what);
+ *         I-frame); RPL_ERR_NOMEM or a pyramid error (dg names the step). */
+int rpl_codec_end_frame(rpl_codec *c, const double *rec, size_t *bad_vertex, rpl_diag *dg);
+
+/** Frees both pyramids (memory, before a block's hierarchy is read: a BLCK's transition
+ * reads only the current hierarchy); drop_own: the current block's own hierarchy too (back
+ * to HIER's). The next rpl_codec_begin_block() builds what the block needs. */
+void rpl_codec_release(rpl_codec *c, int drop_own);
 
 /** 1 when the frame begun now must be synthesised to level 0 for the state to continue: an
  * I-frame (its geometry gives the block's weights) or, when next_seamless, the block's last

@@ -5,6 +5,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "common/diag.h"
+
 void rpl_pyramid_default_params(rpl_pyramid_params *p)
 {
     /* Paper §3.1: 15 Gauss-Seidel sweeps of step 1.0 interpolate; 2 Jacobi sweeps of step 0.5
@@ -62,14 +64,20 @@ void rpl_pyramid_drop_topology(rpl_pyramid *p)
     p->topo = NULL;
 }
 
-int rpl_pyramid_build(rpl_pyramid *p, const rpl_hierarchy *h, const float *ref,
-                      const rpl_pyramid_params *params)
+/* The build; with check set, h is validated as it goes (rpl_pyramid_build_checked()). */
+static int build(rpl_pyramid *p, const rpl_hierarchy *h, const float *ref,
+                 const rpl_pyramid_params *params, int check, rpl_diag *diag)
 {
     if (!p)
         return RPL_ERR_INVALID_ARG;
     memset(p, 0, sizeof *p);
     if (!h || !ref || h->nlevels < 1 || !h->levels)
         return RPL_ERR_INVALID_ARG;
+    /* structure first: everything below indexes through parent, rep and the triangles */
+    if (check)
+        RPL_TRY(rpl_hierarchy_check_structure(h, diag));
+    rpl_hierarchy_ref href; /* level 0's topology, which each level is checked against */
+    memset(&href, 0, sizeof href);
     uint32_t n = h->nlevels;
     p->h = h;
     p->nlevels = n;
@@ -113,6 +121,12 @@ int rpl_pyramid_build(rpl_pyramid *p, const rpl_hierarchy *h, const float *ref,
         st = rpl_topology_build(T, L->tris, L->ntris, L->nverts, NULL);
         if (st < 0)
             goto fail;
+        /* a level is checked before anything is built on it (its operators, the odd set
+         * of the step above it) */
+        if (check && k == 0 && (st = rpl_hierarchy_ref_init(&href, h, T)) < 0)
+            goto fail;
+        if (check && (st = rpl_hierarchy_check_level(h, k, T, &href, diag)) < 0)
+            goto fail;
         if (k + 1 == n)
             break;
         rpl_relax *R = full ? &p->relax[k] : &rlocal;
@@ -144,7 +158,7 @@ int rpl_pyramid_build(rpl_pyramid *p, const rpl_hierarchy *h, const float *ref,
             want[p->odd[k][i]] = 1;
         for (uint32_t v = 0; v < L->nverts; v++)
             for (int c = 0; c < 3; c++)
-                pos[3 * v + c] = ref[3 * (size_t)L->vid[v] + c];
+                pos[3 * (size_t)v + c] = ref[3 * (size_t)L->vid[v] + c];
         st = rpl_relax_build_some(R, T, pos, &rp, want);
         free(want);
         free(pos);
@@ -178,13 +192,27 @@ int rpl_pyramid_build(rpl_pyramid *p, const rpl_hierarchy *h, const float *ref,
         rpl_relax_free(&rlocal);
     }
     rpl_topology_free(&tlocal);
+    rpl_hierarchy_ref_free(&href);
     return RPL_OK;
 fail:
     rpl_relax_free(&rlocal);
     rpl_topology_free(&tlocal);
+    rpl_hierarchy_ref_free(&href);
     free(pos);
     rpl_pyramid_free(p);
     return st;
+}
+
+int rpl_pyramid_build(rpl_pyramid *p, const rpl_hierarchy *h, const float *ref,
+                      const rpl_pyramid_params *params)
+{
+    return build(p, h, ref, params, 0, NULL);
+}
+
+int rpl_pyramid_build_checked(rpl_pyramid *p, const rpl_hierarchy *h, const float *ref,
+                              const rpl_pyramid_params *params, rpl_diag *diag)
+{
+    return build(p, h, ref, params, 1, diag);
 }
 
 /* Details carried by level k (k < n) in mode. */
@@ -268,14 +296,14 @@ void rpl_pyramid_subdivide(const rpl_pyramid *p, uint32_t k, rpl_pyramid_mode mo
     /* 1. Every vertex starts at its cluster's position. */
     for (uint32_t v = 0; v < nv; v++) {
         const double *c = coarse + 3 * (size_t)parent[v];
-        fine[3 * v] = c[0];
-        fine[3 * v + 1] = c[1];
-        fine[3 * v + 2] = c[2];
+        double *x = fine + 3 * (size_t)v;
+        x[0] = c[0];
+        x[1] = c[1];
+        x[2] = c[2];
     }
     rpl_start_run(&p->startp[k - 1], fine);
     /* 2. Interpolation: Gauss-Seidel over the odd vertices, in increasing index, evens fixed
      * (the order is part of the format; the wave schedule reproduces it exactly). */
-    const rpl_relax *R = &p->relax[k - 1];
     const rpl_sweep_plan *S = &p->sweep[k - 1];
     const double *base = NULL;
     if (p->params.even_first && p->params.gs_sweeps > 0) {
@@ -287,7 +315,9 @@ void rpl_pyramid_subdivide(const rpl_pyramid *p, uint32_t k, rpl_pyramid_mode mo
     if (mode != RPL_MODE_EDITING)
         return;
     /* 3. Smoothing: Jacobi over every vertex (all read from the previous sweep's copy, so the
-     * result does not depend on the order: no bias). */
+     * result does not depend on the order: no bias). Only here are the rows read: a
+     * wavelet_only pyramid has none (relax NULL). */
+    const rpl_relax *R = &p->relax[k - 1];
     const double js = p->params.jacobi_step;
     for (uint32_t it = 0; it < p->params.jacobi_sweeps; it++) {
         memcpy(tmp, fine, sizeof(double) * 3 * nv);

@@ -273,16 +273,19 @@ static int encode_frame(encoder_state *s, double dz, const float *x, uint64_t *c
         return st;
     *bytes = fsize + RPL_CHUNK_OVERHEAD;
     size_t bad = 0;
-    const char *what;
+    rpl_diag fd;
+    rpl_diag_clear(&fd);
     /* the reconstruction stays in the work's level-0 array */
-    if ((st = rpl_codec_end_frame(&s->c, s->c.w.x[0], &bad, &what)) < 0) {
+    if ((st = rpl_codec_end_frame(&s->c, s->c.w.x[0], &bad, &fd)) < 0) {
         rpl_place at = RPL_NOWHERE;
         at.frame = f;
-        at.vertex = st == RPL_ERR_FORMAT ? (int64_t)bad : -1;
-        return rpl_fail(diag, st == RPL_ERR_FORMAT ? RPL_ERR_RANGE : st, at,
-                        "encode: frame %u: %s%s%s", f, what,
-                        st == RPL_ERR_FORMAT ? " (the coordinates are too large for the format)" : "",
-                        st == RPL_ERR_FORMAT ? "" : "");
+        if (st != RPL_ERR_FORMAT)
+            return rpl_fail(diag, st, at, "encode: frame %u: %s", f, fd.message);
+        /* the decoder would refuse the stream: so does the encoder */
+        at.vertex = (int64_t)bad;
+        return rpl_fail(diag, RPL_ERR_RANGE, at,
+                        "encode: frame %u, vertex %zu: the reconstruction is not finite as a "
+                        "float (coordinates too large)", f, bad);
     }
     return RPL_OK;
 }
@@ -593,7 +596,8 @@ static int encode_feed(const rpl_anim *a, const rpl_encoder_params *params, doub
     rpl_codec_config cfg;
     rpl_codec_config_from_block(&cfg, &cb);
     cfg.keep_frames = 1; /* speed: each local frame computed once per analysis */
-    if ((st = rpl_codec_init(&s->c, &cfg, s->h)) < 0)
+    cfg.check = 0;       /* the encoder's hierarchies are valid by construction */
+    if ((st = rpl_codec_init(&s->c, &cfg, s->h, diag)) < 0)
         goto done;
     rpl_coef_encoder_init(&s->ce, &s->c.m, params->rdo_lambda, params->max_deviation);
     if ((st = rpl_payload_mesh_write(a->mesh.tris, nt, nv, &s->mesh_pl, &mesh_bytes)) < 0 ||
@@ -679,12 +683,13 @@ static int encode_feed(const rpl_anim *a, const rpl_encoder_params *params, doub
         if ((st = write_blck(s, b, pb, prev_h, &q, n, &tb)) < 0)
             goto done;
         transition_bytes += tb;
-        const char *what;
+        rpl_diag bd;
+        rpl_diag_clear(&bd);
         st = rpl_codec_begin_block(&s->c, pb->kind, pb->weights,
                                    pb->kind == RPL_BLCK_STREAM ? NULL : &pb->h, NULL, q.coarse_step,
-                                   steps, b == 0, &what);
+                                   steps, b == 0, &bd);
         if (st < 0) {
-            rpl_fail(diag, st, RPL_NOWHERE, "encode: block %u: %s: %s", b, what, rpl_strerror(st));
+            rpl_fail(diag, st, RPL_NOWHERE, "encode: block %u: %s", b, bd.message);
             goto done;
         }
         prev_h = s->c.cur;
