@@ -237,12 +237,14 @@ static uint64_t mesh_read(const rpl_mem_stream *s)
 }
 
 /* Between blocks, pyramids apart: HIER's hierarchy, the frames (the last decoded one and the
- * last I-frame), the work, the coefficients and their model. */
+ * reference frame), the work, the coefficients and their model, and the level-of-detail
+ * frame (level 1's vertices). */
 static uint64_t steady(const rpl_mem_stream *s, const rpl_mem_levels *h)
 {
     const uint64_t V = s->vertices;
     return base(s) + hierarchy(h) + 2 * A(12 * V) + work(h) + A(12 * V) +
-           coef_model(V, h->nlevels, s->lag);
+           coef_model(V, h->nlevels, s->lag) +
+           (h->nlevels > 1 ? A(12 * (uint64_t)h->nverts[1]) : 0);
 }
 
 /* A pyramid's build on hierarchy p, and the coefficient model's rebinding to it. */
