@@ -147,18 +147,23 @@ static void decodes_to_recon(const encoded *e, const uint8_t *data, size_t n,
     free(out);
 }
 
-/* Golden stream: codec v2 is frozen by tests/golden/sphere-v2.rpl (a 12 x 20 sphere, 6
- * frames, step 2e-3). The encoder must still write exactly those bytes, and they must decode
- * to the closed-loop reconstruction. Changing a byte of the format means a version bump and a
- * new golden file (write it with RPL_WRITE_GOLDEN=1 meson test test_codec). */
+/* Golden stream: codec v3 is frozen by tests/golden/sphere-v3.rpl (a 12 x 20 sphere, 6
+ * frames, step 2e-3, a random-access block every 2 frames: the later blocks' I-frames in the
+ * first I-frame's weights). The encoder must still write exactly those bytes, and they must
+ * decode to the closed-loop reconstruction. Changing a byte of the format means a version
+ * bump and a new golden file (write it with RPL_WRITE_GOLDEN=1 meson test test_codec). */
+#define GOLDEN_KEYINT 2
 static void test_golden(void **state)
 {
     (void)state;
     const char *dir = getenv("RPL_GOLDEN_DIR");
     assert_non_null(dir);
-    char *path = test_join(dir, "sphere-v2.rpl");
+    char *path = test_join(dir, "sphere-v3.rpl");
     encoded e;
+    g_keyint = GOLDEN_KEYINT;
     encode(&e, 1, 2e-3);
+    g_keyint = 0;
+    assert_int_equal(e.stats.blocks, 3);
     const char *w = getenv("RPL_WRITE_GOLDEN");
     if (w && *w == '1')
         assert_int_equal(test_write_file(path, e.data, e.size), 0);
@@ -169,50 +174,57 @@ static void test_golden(void **state)
     if (n != e.size || memcmp(golden, e.data, n))
         fail_msg("the encoder no longer writes %s (%zu bytes now, %zu in the file): a format "
                  "change needs a version bump and a new golden stream", path, e.size, n);
+    assert_int_equal(golden[RPL_HEADER_FIXED_SIZE], RPL_CODER_VERSION);
     decodes_to_recon(&e, golden, n, split_all);
     free(golden);
     free(path);
     encoded_free(&e);
 }
 
-/* Old streams still decode: tests/golden/sphere-v1.rpl, written by the codec v1 encoder from
- * the same input, decodes to exactly what v2 reconstructs (a static hierarchy's blocks code
- * the same frames; only the block heads and the version differ). */
-static void test_golden_v1(void **state)
+/* Old streams still decode: tests/golden/sphere-v1.rpl and sphere-v2.rpl, written by the
+ * codec v1 and v2 encoders from the same input in one block, decode to exactly what v3
+ * reconstructs (one block on a static hierarchy codes the same frames; only the block heads,
+ * the coder block and the version differ). */
+static void test_golden_old(void **state)
 {
     (void)state;
-    char *path = test_join(getenv("RPL_GOLDEN_DIR"), "sphere-v1.rpl");
-    size_t n = 0;
-    uint8_t *v1 = test_read_file(path, &n);
-    if (!v1)
-        fail_msg("%s is missing", path);
-    assert_int_equal(v1[RPL_HEADER_FIXED_SIZE], 1); /* really a v1 stream */
-    encoded e;
-    encode(&e, 1, 2e-3);
-    decodes_to_recon(&e, v1, n, split_one);
-    free(v1);
-    free(path);
-    encoded_free(&e);
+    for (unsigned v = 1; v <= 2; v++) {
+        char name[32];
+        snprintf(name, sizeof name, "sphere-v%u.rpl", v);
+        char *path = test_join(getenv("RPL_GOLDEN_DIR"), name);
+        size_t n = 0;
+        uint8_t *old = test_read_file(path, &n);
+        if (!old)
+            fail_msg("%s is missing", path);
+        assert_int_equal(old[RPL_HEADER_FIXED_SIZE], v); /* really that version */
+        encoded e;
+        encode(&e, 1, 2e-3);
+        decodes_to_recon(&e, old, n, v == 1 ? split_one : split_random);
+        free(old);
+        free(path);
+        encoded_free(&e);
+    }
 }
 
-/* The time-varying hierarchy's format is frozen by tests/golden/morph-v2-adaptive.rpl (an
- * 12 x 16 morph, 12 frames, adaptive: seamless blocks with transitions and both weight
- * sources, a random-access block with its own hierarchy): it must decode to frames whose
- * CRC-32C is the one below. Unlike sphere-v2.rpl the encoder need not write it again (the
- * adapter's choices are not part of the format); it is written with RPL_WRITE_GOLDEN=1, which
- * prints the new CRC. */
-#define MORPH_GOLDEN_CRC 0x6c1587d8u
-static void test_golden_adaptive(void **state)
+/* The time-varying hierarchy's format is frozen by tests/golden/morph-v3-adaptive.rpl (a
+ * 12 x 16 morph, 12 frames, adaptive, a random-access block every 8 frames: seamless blocks
+ * with transitions and both weight sources, a random-access block with its own hierarchy in
+ * the first I-frame's weights): it must decode to frames whose CRC-32C is the one below.
+ * Unlike sphere-v3.rpl the encoder need not write it again (the adapter's choices are not
+ * part of the format); it is written with RPL_WRITE_GOLDEN=1, which prints the new CRC.
+ * morph-v2-adaptive.rpl, the same input through the codec v2 encoder, must keep decoding to
+ * its own CRC. */
+#define MORPH_V2_CRC 0x6c1587d8u
+#define MORPH_V3_CRC 0x4178690cu
+static void check_morph_golden(const char *name, uint32_t want, int write)
 {
-    (void)state;
-    char *path = test_join(getenv("RPL_GOLDEN_DIR"), "morph-v2-adaptive.rpl");
+    char *path = test_join(getenv("RPL_GOLDEN_DIR"), name);
     rpl_anim a;
     assert_int_equal(synth_morph(&a, 12, 16, 12), RPL_OK);
     const uint32_t nv = a.mesh.nverts, nf = a.nframes;
     float *out = malloc(sizeof(float) * 3 * (size_t)nv * nf);
     assert_non_null(out);
-    const char *w = getenv("RPL_WRITE_GOLDEN");
-    if (w && *w == '1') {
+    if (write) {
         rpl_encoder_params p;
         rpl_encoder_default_params(&p);
         p.rel_step = 2e-3;
@@ -244,7 +256,7 @@ static void test_golden_adaptive(void **state)
         rpl_block_plan_free(&plan);
         rpl_hierarchy_free(&h0);
         assert_int_equal(test_write_file(path, data, n), 0);
-        fprintf(stderr, "# morph-v2-adaptive.rpl: frames CRC 0x%08x\n",
+        fprintf(stderr, "# %s: frames CRC 0x%08x\n", name,
                 rpl_crc32c(0, out, sizeof(float) * 3 * (size_t)nv * nf));
         free(data);
     }
@@ -256,9 +268,9 @@ static void test_golden_adaptive(void **state)
     assert_int_equal(decode_split(golden, n, nv, out, nf, &got, split_random, 1), RPL_END);
     assert_int_equal(got, nf);
     uint32_t crc = rpl_crc32c(0, out, sizeof(float) * 3 * (size_t)nv * nf);
-    if (!(w && *w == '1') && crc != MORPH_GOLDEN_CRC)
+    if (!write && crc != want)
         fail_msg("%s decodes to frames with CRC 0x%08x, not 0x%08x: the decoder changed",
-                 path, crc, MORPH_GOLDEN_CRC);
+                 path, crc, want);
     /* it really holds what it freezes: seamless blocks and an own hierarchy */
     int seamless = 0, own = 0;
     for (size_t i = 0; i + 24 < n; i++)
@@ -271,6 +283,14 @@ static void test_golden_adaptive(void **state)
     free(out);
     free(path);
     rpl_anim_free(&a);
+}
+
+static void test_golden_adaptive(void **state)
+{
+    (void)state;
+    const char *w = getenv("RPL_WRITE_GOLDEN");
+    check_morph_golden("morph-v2-adaptive.rpl", MORPH_V2_CRC, 0);
+    check_morph_golden("morph-v3-adaptive.rpl", MORPH_V3_CRC, w && *w == '1');
 }
 
 static void test_round_trip(void **state)
@@ -383,8 +403,10 @@ static void test_prefixes_and_flips(void **state)
 {
     (void)state;
     encoded e;
+    g_keyint = GOLDEN_KEYINT;
     encode(&e, 1, 2e-3);
-    char *path = test_join(getenv("RPL_GOLDEN_DIR"), "sphere-v2.rpl");
+    g_keyint = 0;
+    char *path = test_join(getenv("RPL_GOLDEN_DIR"), "sphere-v3.rpl");
     size_t gn = 0;
     uint8_t *golden = test_read_file(path, &gn);
     free(path);
@@ -473,7 +495,7 @@ static void test_keyframes_and_seek(void **state)
             uint64_t off = 0;
             assert_int_equal(rpl_decoder_seek(d, target, &off), RPL_NEED_INPUT);
             rpl_in_buffer in = {e.data, e.size, 0};
-            rpl_frame_out o = {xyz, 12, 12 * (size_t)nv, NULL, 0, 0, 0};
+            rpl_frame_out o = {.xyz = xyz, .xyz_stride = 12, .xyz_capacity = 12 * (size_t)nv};
             rpl_decoder_info info;
             while (rpl_decoder_get_info(d, &info) == RPL_NEED_INPUT)
                 assert_true(rpl_decoder_push(d, &in) >= 0);
@@ -485,6 +507,22 @@ static void test_keyframes_and_seek(void **state)
             assert_int_equal(o.frame, 0);
             assert_int_equal(rpl_decoder_seek(d, target, &off), RPL_OK);
             assert_true(off < e.size);
+            in.pos = (size_t)off;
+            for (uint32_t f = target; f < nf; f++) {
+                assert_int_equal(next_frame(d, &in, &o), RPL_OK);
+                assert_int_equal(o.frame, f);
+                assert_memory_equal(xyz, e.recon + 3 * (size_t)nv * f, 12 * (size_t)nv);
+            }
+            assert_int_equal(next_frame(d, &in, &o), RPL_END);
+            rpl_decoder_destroy(&d);
+            /* a seek before any frame was decoded (codec v3: the first frame gives the
+             * blocks' weights, so the decoder starts at the first block and passes over the
+             * chunks before the target's block) */
+            assert_int_equal(rpl_decoder_create(&d, NULL), RPL_OK);
+            in.pos = 0;
+            while (rpl_decoder_get_info(d, &info) == RPL_NEED_INPUT)
+                assert_true(rpl_decoder_push(d, &in) >= 0);
+            assert_int_equal(rpl_decoder_seek(d, target, &off), RPL_OK);
             in.pos = (size_t)off;
             for (uint32_t f = target; f < nf; f++) {
                 assert_int_equal(next_frame(d, &in, &o), RPL_OK);
@@ -579,7 +617,7 @@ static void test_planned_blocks(void **state)
             rpl_decoder *d = NULL;
             assert_int_equal(rpl_decoder_create(&d, NULL), RPL_OK);
             rpl_in_buffer in = {data, size, 0};
-            rpl_frame_out o = {xyz, 12, 12 * (size_t)nv, NULL, 0, 0, 0};
+            rpl_frame_out o = {.xyz = xyz, .xyz_stride = 12, .xyz_capacity = 12 * (size_t)nv};
             assert_int_equal(next_frame(d, &in, &o), RPL_OK);
             assert_int_equal(next_frame(d, &in, &o), RPL_OK);
             uint64_t off = 0;
@@ -633,6 +671,7 @@ static void test_adaptive(void **state)
     const size_t fs = 3 * (size_t)nv;
     float *rec = malloc(sizeof(float) * fs * nf), *out = malloc(sizeof(float) * fs * nf);
     float *xyz = malloc(sizeof(float) * fs);
+    uint64_t *hashes = malloc(sizeof(uint64_t) * 2 * nf);
     for (int variant = 0; variant < 4; variant++) {
         rpl_encoder_params p;
         rpl_encoder_default_params(&p);
@@ -647,6 +686,7 @@ static void test_adaptive(void **state)
         p.keyframe_interval = variant == 3 ? 6 : 0;
         p.teleport = variant != 1;
         p.reconstruction = rec;
+        p.state_hashes = hashes;
         uint8_t *s1 = NULL, *s2 = NULL;
         size_t n1 = 0, n2 = 0;
         rpl_encode_stats st;
@@ -662,6 +702,7 @@ static void test_adaptive(void **state)
                          variant == 2 ? st.blocks : variant == 3 ? (nf + 5) / 6 : 1);
         p.threads = 2;
         p.reconstruction = NULL;
+        p.state_hashes = NULL;
         assert_int_equal(rpl_encode_anim(&a, &p, &s2, &n2, NULL, NULL), RPL_OK);
         assert_int_equal(n1, n2);
         assert_memory_equal(s1, s2, n1);
@@ -673,13 +714,35 @@ static void test_adaptive(void **state)
             rpl_decoder *d = NULL;
             assert_int_equal(rpl_decoder_create(&d, NULL), RPL_OK);
             rpl_in_buffer in = {s1, n1, 0};
-            rpl_frame_out o = {xyz, 12, 12 * (size_t)nv, NULL, 0, 0, 0};
+            rpl_frame_out o = {.xyz = xyz, .xyz_stride = 12, .xyz_capacity = 12 * (size_t)nv};
             assert_int_equal(next_frame(d, &in, &o), RPL_OK);
             uint64_t off = 0;
             assert_int_equal(rpl_decoder_seek(d, target, &off), RPL_OK);
             in.pos = (size_t)off;
             for (uint32_t f = target; f < nf; f++) {
                 assert_int_equal(next_frame(d, &in, &o), RPL_OK);
+                assert_memory_equal(xyz, rec + fs * f, sizeof(float) * fs);
+                /* the decoder's state hash is the encoder's, frame by frame (the coefficient
+                 * hash follows the seek, as the positions do) */
+                uint64_t ch = 0, fh = 0;
+                assert_int_equal(rpl_decoder_state_hash(d, &ch, &fh), RPL_OK);
+                assert_true(ch == hashes[2 * f]);
+                assert_true(fh == hashes[2 * f + 1]);
+                assert_true(f == 0 || hashes[2 * f] != hashes[2 * f - 2] ||
+                            hashes[2 * f + 1] != hashes[2 * f - 1]);
+            }
+            rpl_decoder_destroy(&d);
+            /* the same seek before any frame was decoded (passing over blocks of every kind) */
+            assert_int_equal(rpl_decoder_create(&d, NULL), RPL_OK);
+            in.pos = 0;
+            rpl_decoder_info info;
+            while (rpl_decoder_get_info(d, &info) == RPL_NEED_INPUT)
+                assert_true(rpl_decoder_push(d, &in) >= 0);
+            assert_int_equal(rpl_decoder_seek(d, target, &off), RPL_OK);
+            in.pos = (size_t)off;
+            for (uint32_t f = target; f < nf; f++) {
+                assert_int_equal(next_frame(d, &in, &o), RPL_OK);
+                assert_int_equal(o.frame, f);
                 assert_memory_equal(xyz, rec + fs * f, sizeof(float) * fs);
             }
             rpl_decoder_destroy(&d);
@@ -688,9 +751,172 @@ static void test_adaptive(void **state)
         free(s2);
     }
     free(xyz);
+    free(hashes);
     free(rec);
     free(out);
     rpl_anim_free(&a);
+}
+
+/* rpl_decoder_reset(): one decoder takes a stream, then another of other sizes, then a
+ * corrupt one (a sticky error) and, reset again, the first one once more; every decode
+ * equals a fresh decoder's. */
+static void test_reset(void **state)
+{
+    (void)state;
+    encoded e[2];
+    encode(&e[0], 0, 1e-3);
+    encode(&e[1], 1, 2e-3);
+    rpl_decoder *d = NULL;
+    assert_int_equal(rpl_decoder_create(&d, NULL), RPL_OK);
+    const uint32_t nvmax = e[0].a.mesh.nverts > e[1].a.mesh.nverts ? e[0].a.mesh.nverts
+                                                                   : e[1].a.mesh.nverts;
+    float *xyz = malloc(12 * (size_t)nvmax);
+    uint8_t *bad = malloc(e[1].size);
+    memcpy(bad, e[1].data, e[1].size);
+    bad[e[1].size / 2] ^= 0x10; /* a CRC fails */
+    const int order[] = {0, 1, 2, 0};
+    for (int r = 0; r < 4; r++) {
+        const encoded *x = &e[order[r] == 2 ? 1 : order[r]];
+        rpl_in_buffer in = {order[r] == 2 ? bad : x->data, x->size, 0};
+        const uint32_t nv = x->a.mesh.nverts;
+        uint32_t f = 0;
+        int st;
+        for (;;) {
+            rpl_frame_out o = {.xyz = xyz, .xyz_stride = 12, .xyz_capacity = 12 * (size_t)nv};
+            st = next_frame(d, &in, &o);
+            if (st != RPL_OK)
+                break;
+            assert_memory_equal(xyz, x->recon + 3 * (size_t)nv * f, 12 * (size_t)nv);
+            f++;
+        }
+        if (order[r] == 2) {
+            assert_true(st < 0);
+            assert_true(rpl_decoder_error_offset(d) >= 0);
+        } else {
+            assert_int_equal(st, RPL_END);
+            assert_int_equal(f, x->a.nframes);
+        }
+        assert_int_equal(rpl_decoder_reset(d), RPL_OK);
+        assert_int_equal(rpl_decoder_error_offset(d), -1);
+        rpl_decoder_info info;
+        assert_int_equal(rpl_decoder_get_info(d, &info), RPL_NEED_INPUT);
+    }
+    assert_int_equal(rpl_decoder_reset(NULL), RPL_ERR_INVALID_ARG);
+    rpl_decoder_destroy(&d);
+    free(bad);
+    free(xyz);
+    encoded_free(&e[0]);
+    encoded_free(&e[1]);
+}
+
+/* Checks one level-of-detail frame o of frame f against the full reconstruction rec (every
+ * frame, 3 * nv floats each): level li's vertices, in its order, hold exactly the full
+ * decode's positions of the same input vertices, and its triangles index them. */
+static void check_level_frame(const rpl_level_info *li, const rpl_frame_out *o, const float *xyz,
+                              const float *rec, uint32_t nv, uint32_t f)
+{
+    assert_int_equal(o->frame, f);
+    assert_int_equal(o->level, li->level);
+    assert_int_equal(o->vertices, li->vertices);
+    for (uint32_t i = 0; i < li->vertices; i++) {
+        const uint32_t v = li->vids ? li->vids[i] : i;
+        assert_true(v < nv);
+        if (li->vids && i > 0)
+            assert_true(li->vids[i - 1] < v);
+        assert_memory_equal(xyz + 3 * (size_t)i, rec + 3 * ((size_t)nv * f + v), 12);
+    }
+    for (size_t t = 0; t < 3 * (size_t)li->triangles; t++)
+        assert_true(li->tris[t] < li->vertices);
+}
+
+/* Level of detail: decoding at pyramid level k gives level k's vertices (input ids) and
+ * triangles, with exactly the full decode's positions of those vertices; the level can change
+ * on any frame (the temporal state stays exact), also after a seek, on a static hierarchy with
+ * keyframes and on a time-varying one (whose level meshes change with the blocks). */
+static void test_level_of_detail(void **state)
+{
+    (void)state;
+    for (int variant = 0; variant < 2; variant++) {
+        rpl_anim a;
+        assert_int_equal(variant == 0 ? synth_sphere(&a, 24, 40, 9) : synth_morph(&a, 16, 24, 14),
+                         RPL_OK);
+        const uint32_t nv = a.mesh.nverts, nf = a.nframes;
+        rpl_encoder_params p;
+        rpl_encoder_default_params(&p);
+        p.rel_step = 2e-3;
+        if (variant == 0) {
+            p.keyframe_interval = 4;
+        } else {
+            p.hierarchy = RPL_HIERARCHY_ADAPTIVE;
+            p.block_threshold = 0.01;
+            p.min_block = 2;
+            p.adapt_first_level = 0;
+        }
+        float *rec = malloc(sizeof(float) * 3 * (size_t)nv * nf), *xyz = malloc(12 * (size_t)nv);
+        float *nrm = malloc(12 * (size_t)nv);
+        p.reconstruction = rec;
+        uint8_t *s = NULL;
+        size_t n = 0;
+        rpl_encode_stats es;
+        assert_int_equal(rpl_encode_anim(&a, &p, &s, &n, &es, NULL), RPL_OK);
+        print_message("# level of detail, variant %d: %u levels, %u blocks\n", variant, es.levels,
+                      es.blocks);
+        assert_true(es.levels >= (variant == 0 ? 3u : 2u));
+        /* every level throughout, then a level changing on every frame, then after seeks */
+        for (uint32_t pass = 0; pass <= es.levels + 1; pass++) {
+            rpl_decoder_params dp;
+            rpl_decoder_default_params(&dp);
+            dp.level = pass < es.levels ? pass : 0;
+            rpl_decoder *d = NULL;
+            assert_int_equal(rpl_decoder_create(&d, &dp), RPL_OK);
+            rpl_in_buffer in = {s, n, 0};
+            uint32_t gen = 0, gens = 0, f0 = 0;
+            if (pass == es.levels + 1) { /* a seek into the stream's second half */
+                rpl_frame_out o0 = {.xyz = xyz, .xyz_stride = 12, .xyz_capacity = 12 * (size_t)nv};
+                assert_int_equal(next_frame(d, &in, &o0), RPL_OK);
+                uint64_t off = 0;
+                f0 = nf / 2 + 1;
+                assert_int_equal(rpl_decoder_seek(d, f0, &off), RPL_OK);
+                in.pos = (size_t)off;
+            }
+            for (uint32_t f = f0; f < nf; f++) {
+                const uint32_t lev = pass < es.levels ? pass : (f * 7 + pass) % (es.levels + 1);
+                if (pass >= es.levels)
+                    assert_int_equal(rpl_decoder_set_level(d, lev), RPL_OK);
+                rpl_frame_out o = {.xyz = xyz, .xyz_stride = 12, .xyz_capacity = 12 * (size_t)nv,
+                                   .normals = nrm, .normal_stride = 12,
+                                   .normal_capacity = 12 * (size_t)nv};
+                assert_int_equal(next_frame(d, &in, &o), RPL_OK);
+                /* beyond the coarsest: the coarsest */
+                const uint32_t want = lev < es.levels ? lev : es.levels - 1;
+                rpl_level_info li;
+                assert_int_equal(rpl_decoder_get_level(d, want, &li), RPL_OK);
+                if (getenv("LODDBG")) print_message("# pass %u frame %u level %u\n", pass, f, want);
+                check_level_frame(&li, &o, xyz, rec, nv, f);
+                for (uint32_t i = 0; i < li.vertices; i++) { /* unit normals (or zero) */
+                    const float *q = nrm + 3 * (size_t)i;
+                    double l = (double)q[0] * q[0] + (double)q[1] * q[1] + (double)q[2] * q[2];
+                    assert_true(l == 0 || fabs(l - 1) < 1e-5);
+                }
+                if (f == f0 || li.generation != gen)
+                    gens++;
+                gen = li.generation;
+            }
+            rpl_level_info bad;
+            assert_int_equal(rpl_decoder_get_level(d, es.levels, &bad), RPL_ERR_RANGE);
+            /* a static hierarchy keeps one level mesh; the adaptive one changes with blocks */
+            if (variant == 0)
+                assert_int_equal(gens, 1);
+            else if (pass < es.levels)
+                assert_true(gens > 1);
+            rpl_decoder_destroy(&d);
+        }
+        free(s);
+        free(rec);
+        free(xyz);
+        free(nrm);
+        rpl_anim_free(&a);
+    }
 }
 
 /* Long-term prediction: a motion that loops (6 frames, 3 cycles, moving on by a translation
@@ -803,7 +1029,9 @@ static void test_normals(void **state)
     assert_int_equal(rpl_decoder_create(&d, NULL), RPL_OK);
     float *xyz = malloc(sizeof(float) * 3 * nv), *nrm = malloc(sizeof(float) * 4 * nv);
     rpl_in_buffer in = {e.data, e.size, 0};
-    rpl_frame_out o = {xyz, 12, 12 * (size_t)nv, nrm, 16, 16 * (size_t)nv - 5, 0};
+    rpl_frame_out o = {.xyz = xyz, .xyz_stride = 12, .xyz_capacity = 12 * (size_t)nv,
+                       .normals = nrm, .normal_stride = 16,
+                       .normal_capacity = 16 * (size_t)nv - 5};
     rpl_decoder_info info;
     while (rpl_decoder_get_info(d, &info) == RPL_NEED_INPUT)
         assert_true(rpl_decoder_push(d, &in) >= 0);
@@ -991,12 +1219,14 @@ int main(void)
         cmocka_unit_test(test_golden),
         cmocka_unit_test(test_round_trip),
         cmocka_unit_test(test_streaming),
-        cmocka_unit_test(test_golden_v1),
+        cmocka_unit_test(test_golden_old),
         cmocka_unit_test(test_golden_adaptive),
         cmocka_unit_test(test_prefixes_and_flips),
         cmocka_unit_test(test_keyframes_and_seek),
         cmocka_unit_test(test_planned_blocks),
         cmocka_unit_test(test_adaptive),
+        cmocka_unit_test(test_level_of_detail),
+        cmocka_unit_test(test_reset),
         cmocka_unit_test(test_normals),
         cmocka_unit_test(test_metadata),
         cmocka_unit_test(test_long_term),

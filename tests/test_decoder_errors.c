@@ -417,7 +417,8 @@ static void test_hierarchy_sources(void **state)
 static void test_mesh_flips(void **state)
 {
     (void)state;
-    static const char *const names[] = {"sphere-v1.rpl", "sphere-v2.rpl", "morph-v2-adaptive.rpl"};
+    static const char *const names[] = {"sphere-v1.rpl", "sphere-v2.rpl", "sphere-v3.rpl",
+                                        "morph-v2-adaptive.rpl", "morph-v3-adaptive.rpl"};
     for (size_t i = 0; i < sizeof names / sizeof *names; i++) {
         stream g = golden(names[i]);
         const size_t mesh = payload(&g, "MESH", 0);
