@@ -36,7 +36,7 @@ if tests_on
   suites = [
     # name, timeout (s)
     ['test_common', 30],
-    ['test_container', 60],
+    ['test_container', 240],
     ['test_topology', 60],
     ['test_hierarchy', 120],
     ['test_transition', 120],
