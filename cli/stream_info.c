@@ -100,7 +100,8 @@ static int on_header(void *ctx, const rpl_stream_header *h)
     /* the block layout depends on the coder version, which the chunk walk needs first */
     if (h->coder_params_size >= 1)
         s->coder_version = h->coder_params[0];
-    if (h->coder_params_size == RPL_CODER_BLOCK_SIZE && h->coder_params[0] >= RPL_CODER_VERSION_MIN &&
+    if (h->coder_params_size >= 1 && h->coder_params[0] >= RPL_CODER_VERSION_MIN &&
+        h->coder_params_size == rpl_coder_block_size(h->coder_params[0]) &&
         h->coder_params[0] <= RPL_CODER_VERSION) {
         rpl_coder_block cb;
         rpl_coder_block_read(&cb, h->coder_params);

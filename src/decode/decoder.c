@@ -9,6 +9,7 @@
 #include <string.h>
 
 #include "common/codec.h"
+#include "common/codec_state.h"
 #include "common/coefmodel.h"
 #include "common/container.h"
 #include "common/diag.h"
@@ -45,28 +46,23 @@ struct rpl_decoder {
     const uint32_t *tris; /* the mesh's triangles: mesh.tris, or (memory) level 0's equal array
                              when HIER made one (mesh.tris is then freed) */
     rpl_hierarchy h;     /* the HIER chunk's hierarchy (kept: level 0 may hold the triangles) */
-    rpl_hierarchy hb;    /* the block's own hierarchy (RPL_BLCK_OWN, RPL_BLCK_SEAMLESS), or empty */
-    const rpl_hierarchy *cur; /* the current block's: &h or &hb */
-    int rebind;          /* the coefficient model's parents are not cur's yet */
-    rpl_pyramid pu, pd; /* I-frame (geometry-free weights), block (decoded I-frame weights) */
-    rpl_pyramid_params pp, ppu; /* block and I-frame pyramids */
-    rpl_pyramid_work w;
+    rpl_codec c;         /* the block and frame state machine the encoder runs too: the
+                            current block's hierarchy, pyramids, model, reconstruction */
     uint32_t n;          /* levels - 1 */
     size_t nc;           /* 3-vector coefficients per frame */
-    double steps[RPL_HIER_MAX_LEVELS], isteps[RPL_HIER_MAX_LEVELS];
-    rpl_quantizer q, qi;
-    rpl_coef_model m;
-    int32_t *qc;
-    float *recf;
-    float *reff;         /* the decoded I-frame of the last random-access block */
     rpl_block_entry *blocks; /* cb.blocks entries of INDX */
     uint32_t block;       /* the current (or next) block */
     uint32_t in_block;    /* frames of the current block decoded */
     uint32_t frames_done; /* frames decoded (index of the next frame) */
     uint32_t skip;        /* frames still to decode without handing out (after a seek) */
+    uint32_t seek_block;  /* v3, a seek before the first frame was decoded: the block it goes
+                             to; the frames before it, but the first, are not decoded */
     uint32_t delivered;   /* frames handed out */
-    int have_prev;        /* recf holds frame frames_done - 1 (a seamless block may follow) */
-    int ready;            /* a decoded frame waits in recf */
+    int ready;            /* a decoded frame waits in c.recf (or lodf) */
+    int decoded_any;      /* a frame was decoded (the state hashes are set) */
+    uint32_t level;       /* the level of detail of the frames decoded from now on */
+    uint32_t frame_level; /* the waiting frame's (0: in c.recf; else in lodf) */
+    float *lodf;          /* 3 * levels[1].nverts: the waiting frame at a level > 0 */
     /* memory (decode/memory.h): HIER's level sizes, the largest need checked so far */
     rpl_mem_levels mem_h;
     uint64_t mem_need;
@@ -88,6 +84,7 @@ void rpl_decoder_default_params(rpl_decoder_params *p)
     p->max_frames = RPL_DEFAULT_MAX_FRAMES;
     p->max_chunk_size = RPL_CONTAINER_DEFAULT_MAX_CHUNK;
     p->max_memory = RPL_DEFAULT_MAX_MEMORY;
+    p->level = 0;
 }
 
 /* The most blocks a stream can have under p: one per frame, and an INDX entry each. */
@@ -141,6 +138,7 @@ int rpl_decoder_create(rpl_decoder **out, const rpl_decoder_params *params)
         return RPL_ERR_NOMEM;
     d->params = p;
     d->err_offset = -1;
+    d->level = p.level;
     rpl_container_limits lim;
     rpl_container_limits_default(&lim);
     lim.counts.max_vertices = p.max_vertices;
@@ -156,27 +154,46 @@ int rpl_decoder_create(rpl_decoder **out, const rpl_decoder_params *params)
     return RPL_OK;
 }
 
+/* Frees what the stream made the decoder allocate (everything but the container reader). */
+static void free_stream(rpl_decoder *d)
+{
+    rpl_mesh_free(&d->mesh);
+    rpl_codec_free(&d->c); /* before h: it may refer to it */
+    rpl_hierarchy_free(&d->h);
+    free(d->blocks);
+    free(d->sink_resid);
+    free(d->lodf);
+}
+
 void rpl_decoder_destroy(rpl_decoder **dp)
 {
     if (!dp || !*dp)
         return;
     rpl_decoder *d = *dp;
     rpl_container_reader_free(&d->cr);
-    rpl_mesh_free(&d->mesh);
-    rpl_pyramid_free(&d->pd);
-    rpl_pyramid_free(&d->pu);
-    rpl_pyramid_work_free(&d->w);
-    rpl_hierarchy_free(&d->hb);
-    rpl_hierarchy_free(&d->h);
-    rpl_coef_model_free(&d->m);
-    free(d->blocks);
-    free(d->qc);
-    free(d->sink_resid);
-    free(d->recf);
-    free(d->reff);
+    free_stream(d);
     free(d);
     *dp = NULL;
 }
+
+int rpl_decoder_reset(rpl_decoder *d)
+{
+    if (!d)
+        return RPL_ERR_INVALID_ARG;
+    free_stream(d);
+    rpl_container_reader_reset(&d->cr);
+    /* everything after the reader back to its state after create */
+    const rpl_decoder_params p = d->params;
+    rpl_container_reader cr = d->cr;
+    const uint32_t level = d->level;
+    memset(d, 0, sizeof *d);
+    d->params = p;
+    d->cr = cr;
+    d->level = level;
+    d->err_offset = -1;
+    return RPL_OK;
+}
+
 
 #if defined(__GNUC__)
 __attribute__((format(printf, 4, 5)))
@@ -323,10 +340,10 @@ static int on_header(rpl_decoder *d, const rpl_stream_header *h)
         return fail(d, RPL_ERR_UNSUPPORTED, RPL_HEADER_FIXED_SIZE,
                     "coder version %u (this decoder knows %d to %d)", c[0],
                     RPL_CODER_VERSION_MIN, RPL_CODER_VERSION);
-    if (h->coder_params_size != RPL_CODER_BLOCK_SIZE)
+    if (h->coder_params_size != rpl_coder_block_size(c[0]))
         return fail(d, RPL_ERR_FORMAT, RPL_HEADER_FIXED_SIZE - 2,
-                    "coder block of %u bytes (v%u has %d)", h->coder_params_size, c[0],
-                    RPL_CODER_BLOCK_SIZE);
+                    "coder block of %u bytes (v%u has %u)", h->coder_params_size, c[0],
+                    rpl_coder_block_size(c[0]));
     rpl_coder_block *b = &d->cb;
     rpl_coder_block_read(b, c);
     const int F = RPL_ERR_FORMAT, U = RPL_ERR_UNSUPPORTED;
@@ -355,6 +372,8 @@ static int on_header(rpl_decoder *d, const rpl_stream_header *h)
                 b->blocks, h->frames);
     CODER_CHECK(b->long_lag != 1 && b->long_lag <= RPL_COEF_MAX_LAG, F, 62,
                 "long-term lag %u (0 or 2..%d)", b->long_lag, RPL_COEF_MAX_LAG);
+    CODER_CHECK(b->block_iframe_ratio > 0 && b->block_iframe_ratio <= 16, F, 64,
+                "block_iframe_ratio %g (0 < block_iframe_ratio <= 16)", b->block_iframe_ratio);
     /* Memory, before anything is allocated for the stream: the least any hierarchy of these
      * counts needs (its level 0 alone), with the stream's blocks and lag. */
     rpl_mem_stream ms = mem_stream(d);
@@ -416,33 +435,20 @@ static int on_hier(rpl_decoder *d, const rpl_container_chunk *c)
         d->tris = L0->tris;
     }
     d->n = d->h.nlevels - 1;
-    d->cur = &d->h;
-    rpl_pyramid_default_params(&d->pp);
-    d->pp.gs_sweeps = d->cb.gs_sweeps;
-    d->pp.gs_step = d->cb.gs_step;
-    d->pp.start = (rpl_sweep_start)d->cb.start;
-    d->pp.even_first = d->cb.even_first;
-    d->pp.relax.rule = (rpl_relax_rule)d->cb.relax_rule;
-    d->pp.relax.feature_sigma = d->cb.feature_sigma;
-    d->pp.wavelet_only = 1; /* memory: only what wavelet mode reads (no topology either) */
-    d->ppu = d->pp;
-    d->ppu.relax.rule = (rpl_relax_rule)d->cb.iframe_rule;
-    d->recf = calloc(3 * (size_t)nv, sizeof(float));
-    d->reff = calloc(3 * (size_t)nv, sizeof(float));
-    if (!d->recf || !d->reff)
-        return fail(d, RPL_ERR_NOMEM, at, "out of memory");
-    /* geometry-free weights: the positions are not read (zeros); the hierarchy is
-     * validated as the pyramid is built on it, before it is used */
-    st = rpl_pyramid_build_checked(&d->pu, &d->h, d->recf, &d->ppu, &dg);
-    if (st == RPL_ERR_FORMAT)
-        return fail_reader(d, st, at, &dg, "HIER");
-    if (st >= 0)
-        st = rpl_pyramid_work_init(&d->w, &d->pu);
-    if (st < 0)
-        return fail(d, st, at, "HIER: the pyramid: %s", rpl_strerror(st));
-    d->nc = rpl_pyramid_ncoef(&d->pu, RPL_MODE_WAVELET);
-    d->qc = malloc(sizeof(int32_t) * 3 * d->nc);
-    if (!d->qc || rpl_coef_model_init(&d->m, &d->pu, d->cb.long_lag) < 0)
+    (void)nv;
+    /* the state machine: the geometry-free pyramid (the hierarchy validated as it is built,
+     * before anything uses it), the work, the coefficient model */
+    rpl_codec_config cfg;
+    rpl_codec_config_from_block(&cfg, &d->cb);
+    rpl_diag_clear(&dg);
+    if ((st = rpl_codec_init(&d->c, &cfg, &d->h, &dg)) < 0)
+        return st == RPL_ERR_FORMAT ? fail_reader(d, st, at, &dg, "HIER")
+                                    : fail(d, st, at, "HIER: %s", dg.message);
+    d->nc = d->c.nc;
+    /* a frame at a coarser level: level 1 is the largest (own and seamless hierarchies keep
+     * HIER's level sizes) */
+    if (d->h.nlevels > 1 &&
+        !(d->lodf = malloc(sizeof(float) * 3 * (size_t)d->h.levels[1].nverts)))
         return fail(d, RPL_ERR_NOMEM, at, "out of memory");
     d->stage = ST_INDX;
     return RPL_OK;
@@ -497,106 +503,74 @@ static int on_indx(rpl_decoder *d, const rpl_container_chunk *c)
     return RPL_OK;
 }
 
-/* The block's hierarchy becomes nh (taken), or HIER's when nh is NULL. The pyramids refer to
- * the old one: they go first. */
-static void set_hierarchy(rpl_decoder *d, rpl_hierarchy *nh)
+/* The hierarchy a block starts on, into *nh (empty for HIER's): a seamless block's
+ * transition from the current hierarchy, or a random-access block's own (a HIER payload with
+ * HIER's level sizes, so the coefficient layout is unchanged). Memory: the current block's
+ * pyramids go first (a transition reads only the current hierarchy; an own hierarchy
+ * replaces the current one), and each need is checked against max_memory before what it is
+ * about is allocated. The new hierarchy's topology is checked when the block's pyramid is
+ * built on it (rpl_codec_begin_block()), before anything uses it. */
+static int block_hierarchy(rpl_decoder *d, unsigned kind, const uint8_t *pl, size_t size,
+                           int64_t at, rpl_hierarchy *nh)
 {
-    rpl_pyramid_free(&d->pd);
-    rpl_pyramid_free(&d->pu);
-    rpl_hierarchy_free(&d->hb);
-    if (nh)
-        d->hb = *nh;
-    d->cur = nh ? &d->hb : &d->h;
-}
-
-/* A seamless block's start: the transition from the current hierarchy, the new pyramid's
- * weights from the last decoded frame, which re-analysed in it predicts the block's first
- * frame; the contexts carry over. */
-static int start_seamless(rpl_decoder *d, const uint8_t *tr, size_t size, unsigned weights,
-                          int64_t at)
-{
-    if (!d->have_prev)
-        return fail(d, RPL_ERR_FORMAT, at, "BLCK: block %u continues a block that was not decoded",
-                    d->block);
-    /* memory: the old block's pyramids go before the transition is decoded (it reads the
-     * old hierarchy only) */
-    rpl_pyramid_free(&d->pd);
-    rpl_pyramid_free(&d->pu);
-    rpl_hierarchy nh;
+    memset(nh, 0, sizeof *nh);
+    if (kind == RPL_BLCK_STREAM)
+        return RPL_OK;
     rpl_diag dg;
     rpl_diag_clear(&dg);
     char what[48];
-    snprintf(what, sizeof what, "BLCK %u: transition", d->block);
     rpl_mem_stream ms = mem_stream(d);
-    rpl_mem_levels from, to, got;
-    rpl_mem_levels_of(&from, d->cur);
-    rpl_mem_levels_tris_bound(&to, &d->mem_h, d->mem_h.ntris[0]);
-    uint64_t need = rpl_mem_transition(&ms, &d->mem_h, d->cur == &d->h ? NULL : &from, &to);
-    if (mem_over(d, need))
-        return fail_memory(d, at, what, need);
-    int st = rpl_transition_decode(d->cur, tr, size, &nh, &dg);
+    rpl_mem_levels got;
+    int st;
+    if (kind == RPL_BLCK_SEAMLESS) {
+        snprintf(what, sizeof what, "BLCK %u: transition", d->block);
+        rpl_codec_release(&d->c, 0);
+        rpl_mem_levels from, to;
+        rpl_mem_levels_of(&from, d->c.cur);
+        rpl_mem_levels_tris_bound(&to, &d->mem_h, d->mem_h.ntris[0]);
+        uint64_t need = rpl_mem_transition(&ms, &d->mem_h, d->c.cur == &d->h ? NULL : &from, &to);
+        if (mem_over(d, need))
+            return fail_memory(d, at, what, need);
+        st = rpl_transition_decode(d->c.cur, pl, size, nh, &dg);
+    } else {
+        snprintf(what, sizeof what, "BLCK %u: hierarchy", d->block);
+        rpl_codec_release(&d->c, 1); /* the old block's hierarchy goes too */
+        st = read_hierarchy(d, nh, pl, size, 1, &dg);
+        if (st >= 0 && nh->nlevels != d->h.nlevels) { /* the level check saw every size */
+            rpl_hierarchy_free(nh);
+            return fail(d, RPL_ERR_FORMAT, at, "%s: %u levels, HIER's %u", what, nh->nlevels,
+                        d->h.nlevels);
+        }
+    }
     if (st < 0)
         return fail_reader(d, st, at, &dg, what);
-    rpl_mem_levels_of(&got, &nh);
-    need = rpl_mem_peak(&ms, &d->mem_h, &got);
+    rpl_mem_levels_of(&got, nh);
+    uint64_t need = rpl_mem_peak(&ms, &d->mem_h, &got);
     if (mem_over(d, need)) {
-        rpl_hierarchy_free(&nh);
+        rpl_hierarchy_free(nh);
         return fail_memory(d, at, what, need);
     }
-    set_hierarchy(d, &nh);
-    /* the new hierarchy's topology is checked as its pyramid is built, before it is used */
-    rpl_diag_clear(&dg);
-    st = rpl_pyramid_build_checked(&d->pd, d->cur,
-                                   weights == RPL_WEIGHTS_REFERENCE ? d->reff : d->recf, &d->pp,
-                                   &dg);
-    if (st == RPL_ERR_FORMAT)
-        return fail_reader(d, st, at, &dg, what);
-    if (st >= 0)
-        st = rpl_coef_model_rebind(&d->m, &d->pd);
-    if (st < 0)
-        return fail(d, st, at, "BLCK %u: the block's pyramid: %s", d->block, rpl_strerror(st));
-    d->rebind = 0;
-    rpl_pyramid_analyze_quantized(&d->pd, &d->w, &d->q, d->cb.deadzone, d->recf, d->qc, NULL);
-    rpl_coef_model_set_reference(&d->m, d->qc);
     return RPL_OK;
 }
 
-/* A random-access block with its own hierarchy (a HIER payload): the same level sizes as the
- * stream's, so the coefficient layout is unchanged. */
-static int start_own(rpl_decoder *d, const uint8_t *pl, size_t size, int64_t at)
+/* The frames and blocks a decoder that is seeking need not decode: v3, after a seek made
+ * before the first frame was decoded, everything between that frame (the reference) and the
+ * block the seek goes to. Their chunks are still read (checksums, order). */
+static int passing_over(const rpl_decoder *d)
 {
-    set_hierarchy(d, NULL); /* memory: the old block's pyramids and hierarchy go first */
-    rpl_hierarchy nh;
-    rpl_diag dg;
-    rpl_diag_clear(&dg);
-    char what[48];
-    snprintf(what, sizeof what, "BLCK %u: hierarchy", d->block);
-    int st = read_hierarchy(d, &nh, pl, size, 1, &dg);
-    if (st < 0)
-        return fail_reader(d, st, at, &dg, what);
-    if (nh.nlevels != d->h.nlevels) { /* the level check saw every level's size */
-        rpl_hierarchy_free(&nh);
-        return fail(d, RPL_ERR_FORMAT, at, "%s: %u levels, HIER's %u", what, nh.nlevels,
-                    d->h.nlevels);
+    return d->seek_block > d->block && d->c.have_ref;
+}
+
+/* A frame passed over: counted, not decoded. */
+static int pass_frame(rpl_decoder *d)
+{
+    d->frames_done++;
+    if (++d->in_block == d->blocks[d->block].frames) {
+        d->block++;
+        d->stage = ST_BLCK;
     }
-    rpl_mem_stream ms = mem_stream(d);
-    rpl_mem_levels got;
-    rpl_mem_levels_of(&got, &nh);
-    uint64_t need = rpl_mem_peak(&ms, &d->mem_h, &got);
-    if (mem_over(d, need)) {
-        rpl_hierarchy_free(&nh);
-        return fail_memory(d, at, what, need);
-    }
-    set_hierarchy(d, &nh);
-    /* the I-frame's geometry-free pyramid now (not at the I-frame): its build checks the
-     * hierarchy's topology before anything uses it */
-    rpl_diag_clear(&dg);
-    st = rpl_pyramid_build_checked(&d->pu, d->cur, d->recf, &d->ppu, &dg);
-    if (st == RPL_ERR_FORMAT)
-        return fail_reader(d, st, at, &dg, what);
-    if (st < 0)
-        return fail(d, st, at, "BLCK %u: the I-frame pyramid: %s", d->block, rpl_strerror(st));
-    d->rebind = 1;
+    if (d->skip)
+        d->skip--;
     return RPL_OK;
 }
 
@@ -658,35 +632,43 @@ static int on_blck(rpl_decoder *d, const rpl_container_chunk *c)
         return fail(d, RPL_ERR_FORMAT, vat, "BLCK: step %u %g is not positive, finite and "
                     "below " STEP_LIMIT_TEXT, k - 1, v);
     }
-    d->q.coarse_step = rpl_load_f64(s);
-    for (uint32_t k = 0; k < d->n; k++) {
-        d->steps[k] = rpl_load_f64(s + 8 * (1 + (size_t)k));
-        d->isteps[k] = d->cb.iframe_ratio * d->steps[k];
-    }
-    d->q.step = d->steps;
-    d->q.tangent_ratio = d->cb.tangent_ratio;
-    d->qi.coarse_step = d->cb.iframe_ratio * d->q.coarse_step;
-    d->qi.step = d->isteps;
-    d->qi.tangent_ratio = d->cb.tangent_ratio;
-    const rpl_pyramid shape = {.nlevels = d->h.nlevels}; /* all the check reads */
-    if (rpl_quantizer_check(&shape, &d->q) < 0 || rpl_quantizer_check(&shape, &d->qi) < 0)
-        return fail(d, RPL_ERR_FORMAT, at + (int64_t)head, "BLCK: the steps do not make a quantiser");
-    int st = RPL_OK;
     const uint8_t *tail = c->payload + fixed;
-    const size_t tsize = c->size - fixed;
-    if (kind == RPL_BLCK_SEAMLESS) {
-        st = start_seamless(d, tail, tsize, c->payload[13], at + (int64_t)fixed);
-    } else {
-        if (kind == RPL_BLCK_OWN) {
-            st = start_own(d, tail, tsize, at + (int64_t)fixed);
-        } else if (d->cur != &d->h) { /* back to HIER's hierarchy (after a seek) */
-            set_hierarchy(d, NULL);
-            d->rebind = 1;
-        }
-        rpl_coef_model_reset(&d->m);
+    if (passing_over(d)) { /* a block before the one a seek goes to */
+        d->blocks[d->block].kind = (uint8_t)kind;
+        d->in_block = 0;
+        d->stage = ST_FRAMES;
+        return RPL_OK;
     }
+    if (d->block == d->seek_block)
+        d->seek_block = 0;
+    double coarse = rpl_load_f64(s), steps[RPL_HIER_MAX_LEVELS], isteps[RPL_HIER_MAX_LEVELS];
+    for (uint32_t k = 0; k < d->n; k++) {
+        steps[k] = rpl_load_f64(s + 8 * (1 + (size_t)k));
+        isteps[k] = d->cb.iframe_ratio * steps[k];
+    }
+    /* the block's and the I-frame's quantisers must be usable */
+    const rpl_quantizer q = {.coarse_step = coarse, .step = steps,
+                             .tangent_ratio = d->cb.tangent_ratio};
+    const rpl_quantizer qi = {.coarse_step = d->cb.iframe_ratio * coarse, .step = isteps,
+                              .tangent_ratio = d->cb.tangent_ratio};
+    const rpl_pyramid shape = {.nlevels = d->h.nlevels}; /* all the check reads */
+    if (rpl_quantizer_check(&shape, &q) < 0 || rpl_quantizer_check(&shape, &qi) < 0)
+        return fail(d, RPL_ERR_FORMAT, at + (int64_t)head, "BLCK: the steps do not make a quantiser");
+    rpl_hierarchy nh;
+    int st = block_hierarchy(d, kind, tail, c->size - fixed, at + (int64_t)fixed, &nh);
     if (st < 0)
         return st;
+    rpl_diag dg;
+    rpl_diag_clear(&dg);
+    st = rpl_codec_begin_block(&d->c, kind, ver >= 2 ? c->payload[13] : 0, NULL,
+                               kind == RPL_BLCK_STREAM ? NULL : &nh, coarse, steps,
+                               d->block == 0, &dg);
+    if (st < 0) { /* a hierarchy that fails validation, or memory */
+        char what[48];
+        snprintf(what, sizeof what, "BLCK %u%s", d->block,
+                 kind == RPL_BLCK_OWN ? ": hierarchy" : kind == RPL_BLCK_SEAMLESS ? ": transition" : "");
+        return fail_reader(d, st, at + (int64_t)fixed, &dg, what);
+    }
     d->blocks[d->block].kind = (uint8_t)kind;
     d->in_block = 0;
     d->stage = ST_FRAMES;
@@ -695,64 +677,64 @@ static int on_blck(rpl_decoder *d, const rpl_container_chunk *c)
 
 static int on_frame(rpl_decoder *d, const rpl_container_chunk *c)
 {
+    if (passing_over(d))
+        return pass_frame(d);
     int64_t at = (int64_t)c->offset + 8;
-    const uint32_t f = d->frames_done, nv = d->mesh.nverts;
-    const int iframe = d->in_block == 0 && d->blocks[d->block].kind != RPL_BLCK_SEAMLESS;
-    int st;
-    /* One pyramid at a time (memory): an I-frame frees the previous block's, synthesises in
-     * the geometry-free one (rebuilt unless it is still there from HIER), frees that and
-     * builds the new block's from its output. The geometry-free one comes first: the
-     * coefficient model's parents follow the block's hierarchy. */
-    if (iframe) {
-        rpl_pyramid_free(&d->pd);
-        if (!d->pu.nlevels) {
-            /* geometry-free: recf (the previous frame, or zeros) is not read */
-            st = rpl_pyramid_build(&d->pu, d->cur, d->recf, &d->ppu);
-            if (st < 0)
-                return fail(d, st, at, "frame %u: the I-frame pyramid: %s", f, rpl_strerror(st));
-        }
-        if (d->rebind) {
-            if ((st = rpl_coef_model_rebind(&d->m, &d->pu)) < 0)
-                return fail(d, st, at, "frame %u: %s", f, rpl_strerror(st));
-            d->rebind = 0;
-        }
-    }
+    const uint32_t f = d->frames_done;
+    const rpl_pyramid *pf;
+    const rpl_quantizer *qf;
+    const int iframe = rpl_codec_frame(&d->c, &pf, &qf);
     rpl_rc_dec rd;
     rpl_rc_dec_init(&rd, c->payload, c->size);
     size_t bad = 0;
-    if (rpl_coef_decode_frame(&d->m, &rd, iframe, d->qc, &bad, d->sink_resid) < 0)
+    if (rpl_coef_decode_frame(&d->c.m, &rd, iframe, d->c.qc, &bad, d->sink_resid) < 0)
         return fail(d, RPL_ERR_FORMAT, at + (int64_t)rpl_rc_dec_consumed(&rd),
                     "frame %u: coefficient %zu out of range", f, bad / 3);
-    st = rpl_rc_dec_end(&rd);
+    int st = rpl_rc_dec_end(&rd);
     if (st < 0)
         return fail(d, st, at + (int64_t)rpl_rc_dec_consumed(&rd), "frame %u: bad coefficient data: %s", f,
                     rpl_strerror(st));
-    const rpl_pyramid *pf = iframe ? &d->pu : &d->pd;
-    /* the synthesised doubles stay in the work's level-0 array, w.x[0] (no copy) */
-    rpl_pyramid_synthesize_quantized(pf, &d->w, iframe ? &d->qi : &d->q, d->qc, NULL);
-    const double *rec = d->w.x[0];
-    for (size_t i = 0; i < 3 * (size_t)nv; i++) {
-        d->recf[i] = (float)rec[i];
-        if (!isfinite(d->recf[i]))
-            return fail(d, RPL_ERR_FORMAT, at, "frame %u: vertex %zu decodes to a non-finite position",
-                        f, i / 3);
+    /* What to synthesise: down to the frame's level when it is handed out, to level 0 when
+     * the state needs the whole frame (an I-frame's geometry gives the block's weights; a
+     * seamless block starts from the frame before it), nothing for a frame skipped after a
+     * seek (the coefficients above carry the temporal state). The synthesised doubles stay
+     * in the work's arrays (no copy). */
+    const rpl_block_entry *be = &d->blocks[d->block];
+    const int last = d->in_block + 1 == be->frames;
+    const int next_seamless =
+        d->block + 1 < d->cb.blocks && d->blocks[d->block + 1].kind == RPL_BLCK_SEAMLESS;
+    const int full = rpl_codec_needs_reconstruction(&d->c, iframe, last, next_seamless);
+    const int deliver = d->skip == 0;
+    const uint32_t lev = d->level < d->h.nlevels ? d->level : d->h.nlevels - 1;
+    if (full || (deliver && lev == 0))
+        rpl_pyramid_synthesize_level(pf, &d->c.w, qf, d->c.qc, 0);
+    else if (deliver)
+        rpl_pyramid_synthesize_level(pf, &d->c.w, qf, d->c.qc, lev);
+    if (deliver && lev > 0) {
+        /* level lev's positions: the same doubles the full synthesis ends with for these
+         * vertices (they are even below lev), so the same floats; taken before the end of
+         * the frame (an I-frame's re-analysis reuses the work) */
+        const rpl_level *L = &d->c.cur->levels[lev];
+        const double *x = d->c.w.x[lev];
+        for (size_t i = 0; i < 3 * (size_t)L->nverts; i++) {
+            d->lodf[i] = (float)x[i];
+            if (!isfinite(d->lodf[i]))
+                return fail(d, RPL_ERR_FORMAT, at,
+                            "frame %u: vertex %u decodes to a non-finite position", f,
+                            L->vid[i / 3]);
+        }
     }
-    if (iframe) {
-        /* the block's weights from its decoded I-frame, and the prediction of the next
-         * frame: this one re-analysed in them */
-        rpl_pyramid_free(&d->pu);
-        memcpy(d->reff, d->recf, sizeof(float) * 3 * (size_t)nv);
-        st = rpl_pyramid_build(&d->pd, d->cur, d->recf, &d->pp);
-        if (st < 0)
-            return fail(d, st, at, "frame %u: the block's pyramid: %s", f, rpl_strerror(st));
-        rpl_pyramid_analyze_quantized(&d->pd, &d->w, &d->q, d->cb.deadzone, d->recf, d->qc,
-                                      NULL);
-        rpl_coef_model_set_reference(&d->m, d->qc);
-    }
+    rpl_diag dg;
+    rpl_diag_clear(&dg);
+    st = rpl_codec_end_frame(&d->c, full || (deliver && lev == 0) ? d->c.w.x[0] : NULL, &bad,
+                             &dg);
+    if (st < 0)
+        return fail(d, st, at, "frame %u: %s", f, dg.message);
+    d->frame_level = deliver ? lev : 0;
     if (d->sink)
         d->sink(d->sink_user, f, iframe, d->sink_resid, 3 * d->nc, c->size);
+    d->decoded_any = 1;
     d->frames_done++;
-    d->have_prev = 1;
     if (++d->in_block == d->blocks[d->block].frames) {
         d->block++;
         d->stage = ST_BLCK;
@@ -829,7 +811,7 @@ int rpl_decoder_frame_hierarchy(const rpl_decoder *d, const rpl_hierarchy **h,
         return RPL_ERR_INVALID_ARG;
     if (d->err)
         return d->err;
-    if (d->frames_done == 0 || !d->cur || !d->blocks)
+    if (d->frames_done == 0 || !d->c.cur || !d->blocks)
         return RPL_ERR_INVALID_ARG;
     /* push stops at each decoded frame (ready), so no BLCK chunk has been read since the
      * last one: cur is still its block's. d->block moved on if that frame ended its block. */
@@ -837,7 +819,7 @@ int rpl_decoder_frame_hierarchy(const rpl_decoder *d, const rpl_hierarchy **h,
     uint32_t b = d->block < d->cb.blocks ? d->block : d->cb.blocks - 1;
     while (b > 0 && d->blocks[b].first_frame > f)
         b--;
-    *h = d->cur;
+    *h = d->c.cur;
     if (first_frame)
         *first_frame = d->blocks[b].first_frame;
     return RPL_OK;
@@ -881,18 +863,24 @@ int rpl_decoder_read_frame(rpl_decoder *d, rpl_frame_out *o)
         return d->err;
     if (!d->ready)
         return d->stage == ST_ENDED ? RPL_END : RPL_NEED_INPUT;
-    const uint32_t nv = d->mesh.nverts;
+    const uint32_t lev = d->frame_level;
+    const rpl_level *L = &d->c.cur->levels[lev];
+    const uint32_t nv = lev ? L->nverts : d->mesh.nverts;
+    const float *pos = lev ? d->lodf : d->c.recf;
     if (!layout_ok(o->xyz, o->xyz_stride, o->xyz_capacity, nv) ||
         (o->normals && !layout_ok(o->normals, o->normal_stride, o->normal_capacity, nv)))
         return RPL_ERR_INVALID_ARG;
     const size_t step = o->xyz_stride / sizeof(float);
     for (uint32_t v = 0; v < nv; v++)
-        memcpy(o->xyz + step * v, d->recf + 3 * (size_t)v, 3 * sizeof(float));
+        memcpy(o->xyz + step * v, pos + 3 * (size_t)v, 3 * sizeof(float));
     if (o->normals) {
         /* the work's level-0 array (3 doubles per vertex) is free until the next frame: the
          * normals' scratch */
-        double *nrm = d->w.x[0];
-        rpl_vertex_normals(d->tris, d->mesh.ntris, nv, d->recf, nrm);
+        double *nrm = d->c.w.x[0];
+        if (lev)
+            rpl_vertex_normals(L->tris, L->ntris, nv, pos, nrm);
+        else
+            rpl_vertex_normals(d->tris, d->mesh.ntris, nv, pos, nrm);
         const size_t ns = o->normal_stride / sizeof(float);
         for (uint32_t v = 0; v < nv; v++) {
             const double *n = nrm + 3 * (size_t)v;
@@ -903,6 +891,8 @@ int rpl_decoder_read_frame(rpl_decoder *d, rpl_frame_out *o)
         }
     }
     o->frame = d->frames_done - 1;
+    o->level = lev;
+    o->vertices = nv;
     d->ready = 0;
     d->delivered++;
     return RPL_OK;
@@ -911,7 +901,7 @@ int rpl_decoder_read_frame(rpl_decoder *d, rpl_frame_out *o)
 int rpl_decoder_decode_frame(rpl_decoder *d, float *dst, size_t stride_bytes,
                              size_t capacity_bytes)
 {
-    rpl_frame_out o = {dst, stride_bytes, capacity_bytes, NULL, 0, 0, 0};
+    rpl_frame_out o = {.xyz = dst, .xyz_stride = stride_bytes, .xyz_capacity = capacity_bytes};
     return rpl_decoder_read_frame(d, &o);
 }
 
@@ -935,6 +925,13 @@ int rpl_decoder_seek(rpl_decoder *d, uint32_t frame, uint64_t *offset)
     }
     while (lo > 0 && d->blocks[lo].kind == RPL_BLCK_SEAMLESS) /* back to a seek point */
         lo--;
+    d->seek_block = 0;
+    if (d->cb.version >= 3 && !d->c.have_ref && lo > 0) {
+        /* v3: the blocks take their weights from the first frame, not decoded yet: start at
+         * the first block, decode that frame, pass over the chunks up to block lo */
+        d->seek_block = lo;
+        lo = 0;
+    }
     const rpl_block_entry *x = &d->blocks[lo];
     if (rpl_container_reader_seek(&d->cr, x->offset) < 0)
         return RPL_ERR_INVALID_ARG;
@@ -943,9 +940,55 @@ int rpl_decoder_seek(rpl_decoder *d, uint32_t frame, uint64_t *offset)
     d->frames_done = x->first_frame;
     d->skip = frame - x->first_frame;
     d->ready = 0;
-    d->have_prev = 0;
+    rpl_codec_forget_previous(&d->c);
     d->stage = ST_BLCK;
     *offset = x->offset;
+    return RPL_OK;
+}
+
+int rpl_decoder_get_level(const rpl_decoder *d, uint32_t level, rpl_level_info *li)
+{
+    if (!d || !li)
+        return RPL_ERR_INVALID_ARG;
+    if (d->err)
+        return d->err;
+    if (d->stage < ST_BLCK)
+        return RPL_NEED_INPUT;
+    if (level >= d->h.nlevels)
+        return RPL_ERR_RANGE;
+    const rpl_level *L = &d->c.cur->levels[level];
+    memset(li, 0, sizeof *li);
+    li->level = level;
+    li->vertices = L->nverts;
+    li->vids = level ? L->vid : NULL;
+    li->triangles = level ? L->ntris : d->mesh.ntris;
+    li->tris = level ? L->tris : d->tris;
+    li->generation = d->c.generation;
+    return RPL_OK;
+}
+
+int rpl_decoder_set_level(rpl_decoder *d, uint32_t level)
+{
+    if (!d)
+        return RPL_ERR_INVALID_ARG;
+    if (d->err)
+        return d->err;
+    d->level = level;
+    return RPL_OK;
+}
+
+int rpl_decoder_state_hash(const rpl_decoder *d, uint64_t *coef_hash, uint64_t *frame_hash)
+{
+    if (!d)
+        return RPL_ERR_INVALID_ARG;
+    if (d->err)
+        return d->err;
+    if (!d->decoded_any)
+        return RPL_NEED_INPUT;
+    if (coef_hash)
+        *coef_hash = d->c.coef_hash;
+    if (frame_hash)
+        *frame_hash = d->c.frame_hash;
     return RPL_OK;
 }
 

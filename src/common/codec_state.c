@@ -1,0 +1,315 @@
+/* The block and frame state machine of codec v2, shared by the encoder and the decoder; see
+ * codec_state.h. */
+#include "common/codec_state.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "common/diag.h"
+#include "common/quant.h"
+
+void rpl_codec_config_from_block(rpl_codec_config *cfg, const rpl_coder_block *cb)
+{
+    memset(cfg, 0, sizeof *cfg);
+    rpl_pyramid_default_params(&cfg->pp);
+    cfg->pp.gs_sweeps = cb->gs_sweeps;
+    cfg->pp.gs_step = cb->gs_step;
+    cfg->pp.start = (rpl_sweep_start)cb->start;
+    cfg->pp.even_first = cb->even_first;
+    cfg->pp.relax.rule = (rpl_relax_rule)cb->relax_rule;
+    cfg->pp.relax.feature_sigma = cb->feature_sigma;
+    cfg->pp.wavelet_only = 1; /* memory: only what wavelet mode reads */
+    cfg->ppu = cfg->pp;
+    cfg->ppu.relax.rule = (rpl_relax_rule)cb->iframe_rule;
+    cfg->deadzone = cb->deadzone;
+    cfg->iframe_ratio = cb->iframe_ratio;
+    cfg->tangent_ratio = cb->tangent_ratio;
+    cfg->long_lag = cb->long_lag;
+    cfg->version = cb->version;
+    cfg->block_iframe_ratio = cb->block_iframe_ratio;
+    cfg->check = 1; /* a stream's hierarchies: validated before anything is built on them */
+}
+
+void rpl_codec_free(rpl_codec *c)
+{
+    if (!c)
+        return;
+    rpl_pyramid_free(&c->pd);
+    rpl_pyramid_free(&c->pu);
+    rpl_pyramid_work_free(&c->w);
+    rpl_coef_model_free(&c->m);
+    rpl_hierarchy_free(&c->own);
+    free(c->qc);
+    free(c->recf);
+    free(c->reff);
+    memset(c, 0, sizeof *c);
+}
+
+static int build(rpl_codec *c, rpl_pyramid *p, const float *ref, const rpl_pyramid_params *pp,
+                 const char *what, rpl_diag *dg);
+
+int rpl_codec_init(rpl_codec *c, const rpl_codec_config *cfg, const rpl_hierarchy *hs,
+                   rpl_diag *dg)
+{
+    memset(c, 0, sizeof *c);
+    if (!cfg || !hs || hs->nlevels < 1 || hs->nlevels > RPL_HIER_MAX_LEVELS)
+        return rpl_fail(dg, RPL_ERR_INVALID_ARG, RPL_NOWHERE, "no hierarchy");
+    c->pp = cfg->pp;
+    c->ppu = cfg->ppu;
+    c->deadzone = cfg->deadzone;
+    c->iframe_ratio = cfg->iframe_ratio;
+    c->tangent_ratio = cfg->tangent_ratio;
+    c->version = cfg->version;
+    c->block_iframe_ratio = cfg->block_iframe_ratio;
+    c->check = cfg->check;
+    c->hs = c->cur = hs;
+    c->nverts = hs->levels[0].nverts;
+    c->n = hs->nlevels - 1;
+    c->kind = RPL_BLCK_STREAM;
+    const size_t nv = c->nverts ? c->nverts : 1;
+    c->recf = calloc(3 * nv, sizeof(float));
+    c->reff = calloc(3 * nv, sizeof(float));
+    int st = RPL_ERR_NOMEM;
+    if (!c->recf || !c->reff) {
+        rpl_fail(dg, st, RPL_NOWHERE, "out of memory");
+        goto fail;
+    }
+    /* geometry-free weights: the positions (zeros) are not read; the hierarchy is validated
+     * as the pyramid is built on it, before it is used */
+    if ((st = build(c, &c->pu, c->recf, &c->ppu, "the pyramid", dg)) < 0)
+        goto fail;
+    if ((st = rpl_pyramid_work_init(&c->w, &c->pu)) < 0 ||
+        (cfg->keep_frames && (st = rpl_pyramid_work_add_frames(&c->w, &c->pu)) < 0) ||
+        (st = rpl_coef_model_init(&c->m, &c->pu, cfg->long_lag)) < 0) {
+        rpl_fail(dg, st, RPL_NOWHERE, "the pyramid's work and model: %s", rpl_strerror(st));
+        goto fail;
+    }
+    c->nc = rpl_pyramid_ncoef(&c->pu, RPL_MODE_WAVELET);
+    if (!(c->qc = malloc(sizeof(int32_t) * 3 * (c->nc ? c->nc : 1)))) {
+        st = rpl_fail(dg, RPL_ERR_NOMEM, RPL_NOWHERE, "out of memory");
+        goto fail;
+    }
+    return RPL_OK;
+fail:
+    rpl_codec_free(c);
+    return st;
+}
+
+/* Builds pyramid p of the current hierarchy with weights from ref: with c->check, the
+ * hierarchy's every level is validated first (rpl_pyramid_build_checked()), so a stream's
+ * hierarchy is never used unchecked. Failures fill dg ("what: ..."). */
+static int build(rpl_codec *c, rpl_pyramid *p, const float *ref, const rpl_pyramid_params *pp,
+                 const char *what, rpl_diag *dg)
+{
+    int st = c->check ? rpl_pyramid_build_checked(p, c->cur, ref, pp, dg)
+                      : rpl_pyramid_build(p, c->cur, ref, pp);
+    if (st < 0 && !(st == RPL_ERR_FORMAT && c->check))
+        rpl_fail(dg, st, RPL_NOWHERE, "%s: %s", what, rpl_strerror(st));
+    return st;
+}
+
+/* The block's hierarchy becomes borrowed or taken, or HIER's when both are NULL; the
+ * pyramids refer to the old one, so they go first. */
+static void switch_hierarchy(rpl_codec *c, const rpl_hierarchy *borrowed, rpl_hierarchy *taken)
+{
+    rpl_pyramid_free(&c->pd);
+    rpl_pyramid_free(&c->pu);
+    /* c->own may still be the current one: released only once nothing refers to it */
+    rpl_hierarchy old = c->own;
+    memset(&c->own, 0, sizeof c->own);
+    if (taken) {
+        c->own = *taken;
+        memset(taken, 0, sizeof *taken);
+        c->cur = &c->own;
+    } else {
+        c->cur = borrowed ? borrowed : c->hs;
+    }
+    rpl_hierarchy_free(&old);
+    c->generation++;
+}
+
+int rpl_codec_fixed_weights(const rpl_codec *c)
+{
+    return c->version >= 3 && c->have_ref && !c->first_block;
+}
+
+/* The I-frame's or the seamless start's reference: recf re-analysed in pd with the block's
+ * quantiser predicts the next frame. */
+static void set_reference(rpl_codec *c)
+{
+    rpl_pyramid_analyze_quantized(&c->pd, &c->w, &c->q, c->deadzone, c->recf, c->qc, NULL);
+    rpl_coef_model_set_reference(&c->m, c->qc);
+}
+
+int rpl_codec_begin_block(rpl_codec *c, unsigned kind, unsigned weights,
+                          const rpl_hierarchy *borrowed, rpl_hierarchy *taken, double coarse,
+                          const double *steps, int first_block, rpl_diag *dg)
+{
+    const rpl_hierarchy *nh = taken ? taken : borrowed;
+    if (c->in_frame || kind >= RPL_BLCK_KINDS || (borrowed && taken) ||
+        (kind == RPL_BLCK_SEAMLESS && !nh) ||
+        (kind == RPL_BLCK_STREAM && nh) || (c->n && !steps)) {
+        rpl_hierarchy_free(taken); /* taken is consumed whatever happens */
+        return rpl_fail(dg, RPL_ERR_INVALID_ARG, RPL_NOWHERE, "a block begun wrongly");
+    }
+    c->q.coarse_step = coarse;
+    c->qi.coarse_step = c->iframe_ratio * coarse;
+    c->qb.coarse_step = c->block_iframe_ratio * coarse;
+    for (uint32_t k = 0; k < c->n; k++) {
+        c->steps[k] = steps[k];
+        c->isteps[k] = c->iframe_ratio * steps[k];
+        c->bsteps[k] = c->block_iframe_ratio * steps[k];
+    }
+    c->q.step = c->steps;
+    c->qi.step = c->isteps;
+    c->qb.step = c->bsteps;
+    c->q.tangent_ratio = c->qi.tangent_ratio = c->qb.tangent_ratio = c->tangent_ratio;
+    c->first_block = first_block;
+    c->kind = kind;
+    c->in_block = 0;
+    int st;
+    if (kind == RPL_BLCK_SEAMLESS) {
+        if (!c->have_prev) {
+            rpl_hierarchy_free(taken);
+            return rpl_fail(dg, RPL_ERR_FORMAT, RPL_NOWHERE,
+                            "it continues a block that was not decoded");
+        }
+        /* the transition's hierarchy, weights from the last frame (or the reference frame),
+         * and the last frame re-analysed in them predicts the next one; contexts carry over */
+        switch_hierarchy(c, borrowed, taken);
+        st = build(c, &c->pd, weights == RPL_WEIGHTS_REFERENCE ? c->reff : c->recf, &c->pp,
+                   "the block's pyramid", dg);
+        if (st >= 0 && (st = rpl_coef_model_rebind(&c->m, &c->pd)) < 0)
+            rpl_fail(dg, st, RPL_NOWHERE, "the coefficient model: %s", rpl_strerror(st));
+        if (st < 0)
+            return st;
+        set_reference(c);
+        return RPL_OK;
+    }
+    const rpl_hierarchy *target = nh ? nh : c->hs;
+    const int moved = target != c->cur;
+    if (moved)
+        switch_hierarchy(c, borrowed, taken); /* the coefficient parents follow it (below) */
+    if (rpl_codec_fixed_weights(c)) {
+        /* v3, a later random-access block: the reference frame's weights on the block's
+         * hierarchy; on HIER's (or the same own one) there is nothing to build */
+        if (!c->pd.nlevels) {
+            if ((st = build(c, &c->pd, c->reff, &c->pp, "the block's pyramid", dg)) < 0)
+                return st;
+        }
+    } else if (!c->pu.nlevels) {
+        /* the geometry-free pyramid of the I-frame (recf is not read) */
+        if ((st = build(c, &c->pu, c->recf, &c->ppu, "the I-frame pyramid", dg)) < 0)
+            return st;
+    }
+    if (moved && (st = rpl_coef_model_rebind(&c->m, c->pd.nlevels ? &c->pd : &c->pu)) < 0)
+        return rpl_fail(dg, st, RPL_NOWHERE, "the coefficient model: %s", rpl_strerror(st));
+    rpl_coef_model_reset(&c->m);
+    return RPL_OK;
+}
+
+void rpl_codec_release(rpl_codec *c, int drop_own)
+{
+    rpl_pyramid_free(&c->pd);
+    rpl_pyramid_free(&c->pu);
+    if (drop_own && c->cur != c->hs)
+        switch_hierarchy(c, NULL, NULL);
+}
+
+int rpl_codec_frame(rpl_codec *c, const rpl_pyramid **p, const rpl_quantizer **q)
+{
+    const int iframe = c->in_block == 0 && c->kind != RPL_BLCK_SEAMLESS;
+    *p = iframe ? &c->pu : &c->pd;
+    *q = iframe ? &c->qi : &c->q;
+    c->in_frame = 1 + iframe;
+    if (iframe && rpl_codec_fixed_weights(c)) {
+        *p = &c->pd; /* intra, in the first I-frame's weights */
+        *q = &c->qb;
+        c->in_frame = 3;
+    }
+    return iframe;
+}
+
+int rpl_codec_needs_reconstruction(const rpl_codec *c, int iframe, int last_of_block,
+                                   int next_seamless)
+{
+    /* an I-frame coded in pu gives the block's weights; one coded in pd (v3) gives nothing */
+    return (iframe && c->in_frame != 3) || (last_of_block && next_seamless);
+}
+
+int rpl_codec_end_frame(rpl_codec *c, const double *rec, size_t *bad_vertex, rpl_diag *dg)
+{
+    const int iframe = c->in_frame == 2;
+    if (!c->in_frame || (iframe && !rec))
+        return rpl_fail(dg, RPL_ERR_INVALID_ARG, RPL_NOWHERE, "a frame ended wrongly");
+    c->in_frame = 0;
+    c->coef_hash = rpl_state_hash_i32(RPL_STATE_HASH_SEED, c->qc, 3 * c->nc);
+    rpl_coef_model_end_frame(&c->m, c->qc);
+    c->in_block++;
+    c->frame_hash = 0;
+    c->have_prev = 0;
+    if (!rec)
+        return RPL_OK;
+    const size_t n3 = 3 * (size_t)c->nverts;
+    for (size_t i = 0; i < n3; i++) {
+        c->recf[i] = (float)rec[i];
+        if (!isfinite(c->recf[i])) {
+            if (bad_vertex)
+                *bad_vertex = i / 3;
+            return rpl_fail(dg, RPL_ERR_FORMAT, RPL_NOWHERE,
+                            "vertex %zu decodes to a non-finite position", i / 3);
+        }
+    }
+    c->frame_hash = rpl_state_hash_f32(RPL_STATE_HASH_SEED, c->recf, n3);
+    c->have_prev = 1;
+    if (iframe) {
+        /* the block's weights from its decoded I-frame, and the prediction of the next
+         * frame: this one re-analysed in them. One pyramid at a time (memory): the
+         * geometry-free one goes first (a later random-access block builds it again; in v3
+         * only a seek back to the first block does) */
+        memcpy(c->reff, c->recf, sizeof(float) * n3);
+        rpl_pyramid_free(&c->pd);
+        rpl_pyramid_free(&c->pu);
+        int st = build(c, &c->pd, c->recf, &c->pp, "the block's pyramid", dg);
+        if (st < 0)
+            return st;
+        set_reference(c);
+        if (c->version >= 3 && c->first_block)
+            c->have_ref = 1; /* v3: every later random-access block's weights */
+    }
+    return RPL_OK;
+}
+
+void rpl_codec_forget_previous(rpl_codec *c)
+{
+    c->have_prev = 0;
+    c->in_frame = 0;
+}
+
+/* A 64-bit multiply-xorshift mix of each 32-bit word into the state (exact integer
+ * arithmetic: the same on every platform). */
+static inline uint64_t mix(uint64_t h, uint32_t v)
+{
+    h ^= v;
+    h *= 0xff51afd7ed558ccdull;
+    h ^= h >> 32;
+    return h;
+}
+
+uint64_t rpl_state_hash_i32(uint64_t h, const int32_t *v, size_t n)
+{
+    for (size_t i = 0; i < n; i++)
+        h = mix(h, (uint32_t)v[i]);
+    return mix(h, (uint32_t)n);
+}
+
+uint64_t rpl_state_hash_f32(uint64_t h, const float *v, size_t n)
+{
+    for (size_t i = 0; i < n; i++) {
+        uint32_t b;
+        memcpy(&b, &v[i], sizeof b);
+        h = mix(h, b);
+    }
+    return mix(h, (uint32_t)n);
+}
