@@ -145,9 +145,117 @@ void rpl_coef_model_set_reference(rpl_coef_model *m, const int32_t *q)
     rpl_coef_model_end_frame(m, q); /* frame 0 of the block */
 }
 
+/* One band of a frame in prediction mode MODE (a constant in each instance: the prediction
+ * is then branch-free). q receives the frame's values; it is the model's q2 array, which
+ * entry i reads (LINEAR) before it writes q[i]. A coefficient whose "all zero" bin is set
+ * takes its prediction, which is always in range (q1, q2 and the long-term history hold
+ * decoded values; LINEAR clamps), so only coded residuals are range-checked. */
+#if defined(__GNUC__)
+#define ALWAYS_INLINE inline __attribute__((always_inline))
+#else
+#define ALWAYS_INLINE inline
+#endif
+
+static ALWAYS_INLINE int decode_band(rpl_coef_model *m, rpl_rc_dec *rd, uint32_t b, int32_t *q,
+                                     const unsigned MODE, size_t *bad_entry, int32_t *resid)
+{
+    const int32_t *q1 = m->prev, *q2 = q;
+    const int32_t *lt = MODE == RPL_COEF_LONG ? m->ring + (size_t)(m->t % m->lag) * 3 * m->ncoef
+                                              : NULL;
+    const size_t j0 = m->band_start[b], j1 = m->band_start[b + 1];
+    rpl_rc_sint_ctx *ctx = m->ctx + (size_t)b * RPL_COEF_SETS_PER_BAND;
+    rpl_rc_prob *zctx = m->zctx + (size_t)b * RPL_COEF_ZSETS_PER_BAND;
+    uint8_t *pcls = m->pcls;
+    unsigned left = 0; /* the band's previous coefficient's magnitude class */
+    for (size_t j = j0; j < j1; j++) {
+        /* rpl_coef_parent_class(), rpl_coef_zctx(), rpl_coef_ctx() */
+        const unsigned up = m->parent[j] == RPL_COEF_NO_PARENT ? 0 : m->mag[m->parent[j]];
+        const unsigned par = up + left > 2 ? 2 : up + left;
+        const uint8_t *pc = pcls + 3 * j;
+        unsigned zc = pc[0] > pc[1] ? pc[0] : pc[1];
+        zc = zc > pc[2] ? zc : pc[2];
+        const unsigned pm = par * RPL_COEF_NMODES + MODE;
+        int32_t pred[3];
+        for (size_t c = 0; c < 3; c++) {
+            const size_t i = 3 * j + c;
+            if (MODE == RPL_COEF_INTRA) {
+                pred[c] = 0;
+            } else if (MODE == RPL_COEF_DELTA) {
+                pred[c] = q1[i];
+            } else if (MODE == RPL_COEF_LONG) {
+                pred[c] = lt[i];
+            } else {
+                int64_t p = 2 * (int64_t)q1[i] - q2[i];
+                pred[c] = (int32_t)(p > RPL_QUANT_MAX ? RPL_QUANT_MAX : p < -RPL_QUANT_MAX ? -RPL_QUANT_MAX : p);
+            }
+        }
+        if (rpl_rc_dec_bit(rd, &zctx[zc * RPL_COEF_NCLASS * RPL_COEF_NMODES + pm])) {
+            /* all three residuals 0 */
+            for (size_t c = 0; c < 3; c++) {
+                q[3 * j + c] = pred[c];
+                pcls[3 * j + c] = 0;
+                if (resid)
+                    resid[3 * j + c] = 0;
+            }
+            m->mag[j] = 0;
+            left = 0;
+            continue;
+        }
+        int64_t sum = 0;
+        for (size_t c = 0; c < 3; c++) {
+            const size_t i = 3 * j + c;
+            const int32_t r = rpl_rc_dec_sint(
+                rd, &ctx[((c * RPL_COEF_NCLASS + pcls[i]) * RPL_COEF_NCLASS) * RPL_COEF_NMODES + pm]);
+            if (resid)
+                resid[i] = r;
+            const int64_t v = (int64_t)r + pred[c];
+            if (v > RPL_QUANT_MAX || v < -RPL_QUANT_MAX) {
+                *bad_entry = i;
+                return RPL_ERR_FORMAT;
+            }
+            q[i] = (int32_t)v;
+            pcls[i] = rpl_coef_class(r);
+            sum += r < 0 ? -(int64_t)r : r;
+        }
+        m->mag[j] = (uint8_t)(sum > 2 ? 2 : sum); /* rpl_coef_set_mag() */
+        left = m->mag[j];
+    }
+    return RPL_OK;
+}
+
+/* One instance per mode. */
+static int band_intra(rpl_coef_model *m, rpl_rc_dec *rd, uint32_t b, int32_t *q, size_t *bad,
+                      int32_t *resid)
+{
+    return decode_band(m, rd, b, q, RPL_COEF_INTRA, bad, resid);
+}
+
+static int band_delta(rpl_coef_model *m, rpl_rc_dec *rd, uint32_t b, int32_t *q, size_t *bad,
+                      int32_t *resid)
+{
+    return decode_band(m, rd, b, q, RPL_COEF_DELTA, bad, resid);
+}
+
+static int band_linear(rpl_coef_model *m, rpl_rc_dec *rd, uint32_t b, int32_t *q, size_t *bad,
+                       int32_t *resid)
+{
+    return decode_band(m, rd, b, q, RPL_COEF_LINEAR, bad, resid);
+}
+
+static int band_long(rpl_coef_model *m, rpl_rc_dec *rd, uint32_t b, int32_t *q, size_t *bad,
+                     int32_t *resid)
+{
+    return decode_band(m, rd, b, q, RPL_COEF_LONG, bad, resid);
+}
+
 int rpl_coef_decode_frame(rpl_coef_model *m, rpl_rc_dec *rd, int iframe, int32_t *qc,
                           size_t *bad_entry, int32_t *resid)
 {
+    static int (*const band[RPL_COEF_NMODES])(rpl_coef_model *, rpl_rc_dec *, uint32_t,
+                                              int32_t *, size_t *, int32_t *) = {
+        band_intra, band_delta, band_linear, band_long};
+    /* the frame is decoded over q2, which then becomes q1 (and q1 becomes q2): no copies */
+    int32_t *q = m->prev2;
     for (uint32_t b = 0; b < m->nbands; b++) {
         unsigned mode = RPL_COEF_INTRA;
         rpl_rc_prob *mc = &m->mode_ctx[3 * (size_t)b];
@@ -158,29 +266,14 @@ int rpl_coef_decode_frame(rpl_coef_model *m, rpl_rc_dec *rd, int iframe, int32_t
                                                                         : RPL_COEF_LINEAR;
         }
         m->mode[b] = (uint8_t)mode;
-        for (size_t j = m->band_start[b]; j < m->band_start[b + 1]; j++) {
-            int32_t r[3] = {0, 0, 0};
-            const unsigned par = rpl_coef_parent_class(m, b, j);
-            const int zero = rpl_rc_dec_bit(rd, rpl_coef_zctx(m, b, j, par, mode));
-            for (size_t c = 0; c < 3; c++) {
-                size_t i = 3 * j + c;
-                if (!zero)
-                    r[c] = rpl_rc_dec_sint(rd, rpl_coef_ctx(m, b, i, par, mode));
-                if (resid)
-                    resid[i] = r[c];
-                int64_t v = (int64_t)r[c] + rpl_coef_pred(m, i, mode);
-                if (v > RPL_QUANT_MAX || v < -RPL_QUANT_MAX) {
-                    *bad_entry = i;
-                    return RPL_ERR_FORMAT;
-                }
-                qc[i] = (int32_t)v;
-                m->prev2[i] = m->prev[i];
-                m->prev[i] = (int32_t)v;
-                m->pcls[i] = rpl_coef_class(r[c]);
-            }
-            rpl_coef_set_mag(m, j, r);
-        }
+        int st = band[mode](m, rd, b, q, bad_entry, resid);
+        if (st < 0)
+            return st;
     }
-    rpl_coef_model_end_frame(m, qc);
+    m->prev2 = m->prev;
+    m->prev = q;
+    if (qc != q)
+        memcpy(qc, q, sizeof(int32_t) * 3 * m->ncoef);
+    rpl_coef_model_end_frame(m, q);
     return RPL_OK;
 }

@@ -87,6 +87,7 @@ void rpl_frame_stencil_free(rpl_frame_stencil *s)
     free(s->tri_ab);
     free(s->flags);
     free(s->vert);
+    free(s->order);
     memset(s, 0, sizeof *s);
 }
 
@@ -127,6 +128,47 @@ static void loop_coefficients(uint8_t kind, uint32_t m, double *tw, double *tw2)
     }
 }
 
+/* The batches of the vector kernels (frames.h): a counting sort of the fan entries with
+ * short rings by (kind, ring length), four at a time; the rest, in entry order, after them.
+ * Connectivity only, so it is built with the stencil. */
+static int build_batches(rpl_frame_stencil *s)
+{
+    enum { NCLASS = 2 * (RPL_FRAME_BATCH_RING + 1) };
+    uint32_t count[NCLASS] = {0}, at[NCLASS], fill[NCLASS];
+    const uint32_t V = s->nverts;
+    s->order = malloc(sizeof(uint32_t) * (V ? V : 1));
+    if (!s->order)
+        return RPL_ERR_NOMEM;
+#define CLASS(e) (s->flags[e] * (RPL_FRAME_BATCH_RING + 1) + (s->start[(e) + 1] - s->start[e]))
+#define BATCHED(e)                                                                            \
+    ((s->flags[e] == RPL_FRAME_INTERIOR || s->flags[e] == RPL_FRAME_BOUNDARY) &&             \
+     s->start[(e) + 1] - s->start[e] <= RPL_FRAME_BATCH_RING)
+    for (uint32_t e = 0; e < V; e++)
+        if (BATCHED(e))
+            count[CLASS(e)]++;
+    uint32_t nb = 0;
+    for (int c = 0; c < NCLASS; c++) {
+        at[c] = 4 * nb;
+        fill[c] = 0;
+        nb += count[c] / 4;
+    }
+    s->nbatch = nb;
+    uint32_t rest = 4 * nb;
+    for (uint32_t e = 0; e < V; e++) {
+        if (BATCHED(e)) {
+            uint32_t c = CLASS(e);
+            if (fill[c] < count[c] / 4 * 4) {
+                s->order[at[c] + fill[c]++] = e;
+                continue;
+            }
+        }
+        s->order[rest++] = e;
+    }
+#undef CLASS
+#undef BATCHED
+    return RPL_OK;
+}
+
 static int cmp_pair(const void *a, const void *b)
 {
     const uint32_t *x = a, *y = b;
@@ -146,6 +188,7 @@ int rpl_frame_stencil_build(rpl_frame_stencil *s, const rpl_topology *t, const u
     /* entry e is vertex VERT(e) */
 #define VERT(e) (verts ? verts[e] : (e))
     const uint32_t V = verts ? nsel : t->nverts;
+    s->stride = 3;
     size_t R = 0;
     for (uint32_t e = 0; e < V; e++) {
         uint32_t v = VERT(e);
@@ -247,6 +290,9 @@ int rpl_frame_stencil_build(rpl_frame_stencil *s, const rpl_topology *t, const u
     }
 #undef VERT
     free(first);
+    first = NULL;
+    if (build_batches(s) < 0)
+        goto nomem;
     return RPL_OK;
 
 nomem:
@@ -284,13 +330,16 @@ static void loop_t2(const rpl_frame_stencil *s, const double *xyz, uint32_t e, c
     const double *tw2 = rpl_frame_tw2(s, e) - s->start[e];
     t2[0] = t2[1] = t2[2] = 0.0;
     for (uint32_t i = s->start[e]; i < s->start[e + 1]; i++) {
-        sub3(xyz + 3 * (size_t)s->ring[i], x, d);
+        sub3(xyz + (size_t)s->stride * s->ring[i], x, d);
         for (int c = 0; c < 3; c++)
             t2[c] += tw2[i] * d[c];
     }
 }
 
-static void frame_one(const rpl_frame_stencil *s, const double *xyz, uint32_t ei, double f[9])
+/* The frame of entry ei for positions of `stride` doubles per vertex (a constant in each
+ * caller below, so the address arithmetic is specialised). */
+static inline void frame_one_s(const rpl_frame_stencil *s, const double *xyz, uint32_t ei,
+                               double f[9], const size_t stride)
 {
     const uint32_t v = s->vert ? s->vert[ei] : ei;
     uint32_t a = s->start[ei], e = s->start[ei + 1];
@@ -300,7 +349,7 @@ static void frame_one(const rpl_frame_stencil *s, const double *xyz, uint32_t ei
         memcpy(f, ID, sizeof ID);
         return;
     }
-    const double *x = xyz + 3 * (size_t)v;
+    const double *x = xyz + stride * v;
     const uint8_t kind = s->flags[ei];
     const int fan = kind == RPL_FRAME_INTERIOR || kind == RPL_FRAME_BOUNDARY;
     /* a manifold fan's triangles are (v, p_j, p_{j+1 mod m}), j < nt (the ring invariant) */
@@ -318,7 +367,7 @@ static void frame_one(const rpl_frame_stencil *s, const double *xyz, uint32_t ei
         const double *tw = rpl_frame_tw(s, ei);
         for (uint32_t i = 0; i < m; i++) {
             double *di = dd + 3 * i;
-            sub3(xyz + 3 * (size_t)ring[i], x, di);
+            sub3(xyz + stride * ring[i], x, di);
             l2 += dot3(di, di);
             t1[0] += tw[i] * di[0];
             t1[1] += tw[i] * di[1];
@@ -333,7 +382,7 @@ static void frame_one(const rpl_frame_stencil *s, const double *xyz, uint32_t ei
     } else {
         const double *tw = rpl_frame_tw(s, ei) - a;
         for (uint32_t i = a; i < e; i++) {
-            sub3(xyz + 3 * (size_t)s->ring[i], x, d);
+            sub3(xyz + stride * s->ring[i], x, d);
             l2 += dot3(d, d);
             for (int c = 0; c < 3; c++)
                 t1[c] += tw[i] * d[c];
@@ -342,8 +391,8 @@ static void frame_one(const rpl_frame_stencil *s, const double *xyz, uint32_t ei
         for (uint32_t i = 0; i < nt; i++) {
             uint32_t ta = fan ? s->ring[a + i] : ab[2 * i];
             uint32_t tb = fan ? s->ring[a + (i + 1 < m ? i + 1 : 0)] : ab[2 * i + 1];
-            sub3(xyz + 3 * (size_t)ta, x, da);
-            sub3(xyz + 3 * (size_t)tb, x, db);
+            sub3(xyz + stride * ta, x, da);
+            sub3(xyz + stride * tb, x, db);
             cross3(da, db, c3);
             N[0] += c3[0];
             N[1] += c3[1];
@@ -373,7 +422,7 @@ static void frame_one(const rpl_frame_stencil *s, const double *xyz, uint32_t ei
     project_off(t1, n, t);
     tt = dot3(t, t);
     if (!(tt > et)) {
-        sub3(xyz + 3 * (size_t)s->ring[a], x, d);
+        sub3(xyz + stride * s->ring[a], x, d);
         project_off(d, n, t);
         tt = dot3(t, t);
         if (!(tt > et)) {
@@ -397,6 +446,14 @@ static void frame_one(const rpl_frame_stencil *s, const double *xyz, uint32_t ei
     cross3(n, t, b);
 }
 
+static void frame_one(const rpl_frame_stencil *s, const double *xyz, uint32_t e, double f[9])
+{
+    if (s->stride == 4)
+        frame_one_s(s, xyz, e, f, 4);
+    else
+        frame_one_s(s, xyz, e, f, 3);
+}
+
 void rpl_frame_of(const rpl_frame_stencil *s, const double *xyz, uint32_t e, double frame[9])
 {
     frame_one(s, xyz, e, frame);
@@ -406,4 +463,19 @@ void rpl_frames_compute(const rpl_frame_stencil *s, const double *xyz, double *f
 {
     for (uint32_t v = 0; v < s->nverts; v++)
         frame_one(s, xyz, v, frames + 9 * (size_t)v);
+}
+
+void rpl_frames_details(const rpl_frame_stencil *s, const double *xyz, const int32_t *q,
+                        double sn, double st, double *g)
+{
+    const size_t stride = s->stride;
+    for (uint32_t e = 0; e < s->nverts; e++) {
+        const int32_t *qe = q + 3 * (size_t)e;
+        double f[9], d[3] = {(double)qe[0] * sn, (double)qe[1] * st, (double)qe[2] * st};
+        double *ge = g + stride * e;
+        frame_one(s, xyz, e, f);
+        rpl_frame_local_to_global(f, d, ge);
+        if (stride == 4)
+            ge[3] = 0.0;
+    }
 }

@@ -72,6 +72,8 @@ enum {
  * mesh). Ring and triangle entries are mesh vertex indices. */
 typedef struct rpl_frame_stencil {
     uint32_t nverts; /**< entries */
+    uint32_t stride; /**< doubles per vertex of the position arrays frames are computed on: 3
+                          as built; the caller may set 4 (the pyramid's padded layout) */
     uint32_t *vert;  /**< nverts: each entry's vertex; NULL when entry e is vertex e */
     uint32_t *start; /**< nverts + 1: entry e's ring is ring[start[e] .. start[e+1]) */
     uint32_t *ring;  /**< neighbours in canonical order (as rpl_topology) */
@@ -89,7 +91,17 @@ typedef struct rpl_frame_stencil {
     uint32_t *tri_ab;    /**< 2 per triangle (v, a, b) around a non-manifold v: a, b (wound
                               as the mesh), sorted by (a, b) */
     uint8_t *flags;      /**< nverts: RPL_FRAME_* kind */
+    /* Batches for the vector kernels (common/kernels.h): order[4 g .. 4 g + 4) for g <
+     * nbatch are four entries of one fan kind (interior or boundary) and one ring length <=
+     * RPL_FRAME_BATCH_RING, whose frames are computed side by side with the scalar
+     * operations of one entry in each lane; order[4 nbatch .. nverts) are the other entries.
+     * Every entry appears once. */
+    uint32_t nbatch;
+    uint32_t *order;     /**< nverts */
 } rpl_frame_stencil;
+
+/** Longest ring a batched entry has (longer rings are computed one at a time). */
+#define RPL_FRAME_BATCH_RING 16
 
 /** Entry e's Loop tangent coefficients, one per ring entry: t1 = sum_j tw[j] (ring_j - v). */
 static inline const double *rpl_frame_tw(const rpl_frame_stencil *s, uint32_t e)
@@ -115,12 +127,20 @@ int rpl_frame_stencil_build(rpl_frame_stencil *s, const rpl_topology *t, const u
 /** Frees s and zeroes it; NULL is ignored. */
 void rpl_frame_stencil_free(rpl_frame_stencil *s);
 
-/** Frames of every entry for positions xyz (3 doubles per mesh vertex) into frames
- * (9 * s->nverts, in entry order). No allocation; deterministic. */
+/** Frames of every entry for positions xyz (s->stride doubles per mesh vertex) into frames
+ * (9 * s->nverts, in entry order). No allocation; deterministic. The C reference (the
+ * vector kernels of common/kernels.h give the same bits). */
 void rpl_frames_compute(const rpl_frame_stencil *s, const double *xyz, double *frames);
 
 /** Frame of entry e (the same computation, the same bits). */
 void rpl_frame_of(const rpl_frame_stencil *s, const double *xyz, uint32_t e, double frame[9]);
+
+/** The dequantised global details of every entry: g[stride e ..] =
+ * rpl_frame_local_to_global(frame of e, (q[3e] * sn, q[3e+1] * st, q[3e+2] * st)) with
+ * stride = s->stride (with stride 4, g[4e + 3] = 0). The decoder's synthesis of a level; no
+ * allocation. The C reference. */
+void rpl_frames_details(const rpl_frame_stencil *s, const double *xyz, const int32_t *q,
+                        double sn, double st, double *g);
 
 /** g = d_n n + d_t t + d_b b for frame f: a local detail as a global vector. The one place
  * this sum is written, so the encoder's closed-loop reconstruction and the decoder's agree

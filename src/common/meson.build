@@ -6,6 +6,8 @@ lib_sources += files(
   'crc32c.c',
   'frames.c',
   'hierarchy.c',
+  'kernels.c',
+  'kernels_vec.c',
   'mesh.c',
   'normals.c',
   'payload_hier.c',

@@ -16,6 +16,7 @@ void rpl_pyramid_default_params(rpl_pyramid_params *p)
     p->start = RPL_START_CLUSTER;
     p->even_first = 0;
     p->wavelet_only = 0;
+    p->kernels_off = 0;
     rpl_relax_default_params(&p->relax);
 }
 
@@ -81,6 +82,8 @@ int rpl_pyramid_build(rpl_pyramid *p, const rpl_hierarchy *h, const float *ref,
     rpl_relax_params rp = p->params.relax;
     rp.interp_only = full ? rp.interp_only : 1;
     p->max_level_verts = h->levels[0].nverts;
+    p->stride = full ? 3 : 4;
+    rpl_kernels_init(&p->kern, p->stride, RPL_CPU_ALL & ~p->params.kernels_off);
     if (full) {
         p->topo = calloc(n, sizeof *p->topo);
         p->relax = calloc(n, sizeof *p->relax);
@@ -160,6 +163,8 @@ int rpl_pyramid_build(rpl_pyramid *p, const rpl_hierarchy *h, const float *ref,
             st = rpl_frame_stencil_build(&p->stencil_all[k], T, NULL, 0);
         if (st < 0)
             goto fail;
+        p->stencil[k].stride = p->stride;
+        p->startp[k].stride = p->stride;
         rpl_topology_free(&tlocal); /* the sweep plan reads the rows only (lower peak) */
         uint8_t *fixed = NULL;
         if (p->params.even_first) {
@@ -173,6 +178,8 @@ int rpl_pyramid_build(rpl_pyramid *p, const rpl_hierarchy *h, const float *ref,
         }
         st = rpl_sweep_plan_build(&p->sweep[k], &R->interp, L->nverts, p->odd[k], nodd, fixed);
         free(fixed);
+        if (st >= 0)
+            st = rpl_sweep_plan_set_stride(&p->sweep[k], p->stride);
         if (st < 0)
             goto fail;
         rpl_relax_free(&rlocal);
@@ -218,21 +225,26 @@ int rpl_pyramid_work_init(rpl_pyramid_work *w, const rpl_pyramid *p)
     w->nlevels = p->nlevels;
     w->x = calloc(p->nlevels, sizeof *w->x);
     size_t m = p->max_level_verts ? p->max_level_verts : 1;
-    w->tmp = malloc(sizeof(double) * 3 * m);
+    /* one block for tmp and the level arrays, each stride * (nverts or 1) doubles: with
+     * stride 4 a multiple of 32 bytes, so from a 32-byte aligned start no vertex straddles
+     * two cache lines; zeroed (the fourth doubles are 0) */
+    size_t total = p->stride * m;
+    for (uint32_t k = 0; k < p->nlevels; k++)
+        total += p->stride * (size_t)(p->h->levels[k].nverts ? p->h->levels[k].nverts : 1);
+    w->mem = calloc(total * sizeof(double) + 32, 1);
     w->sigma = p->params.wavelet_only ? NULL : malloc(sizeof(double) * 3 * m);
     /* editing mode's frames (wavelet mode keeps one frame at a time) */
     w->frames = p->params.wavelet_only ? NULL : malloc(sizeof(double) * 9 * m);
-    if (!w->x || !w->tmp || (!p->params.wavelet_only && (!w->sigma || !w->frames))) {
+    if (!w->x || !w->mem || (!p->params.wavelet_only && (!w->sigma || !w->frames))) {
         rpl_pyramid_work_free(w);
         return RPL_ERR_NOMEM;
     }
+    double *at = (double *)((char *)w->mem + (32 - (uintptr_t)w->mem % 32) % 32);
+    w->tmp = at;
+    at += p->stride * m;
     for (uint32_t k = 0; k < p->nlevels; k++) {
-        uint32_t nv = p->h->levels[k].nverts;
-        w->x[k] = malloc(sizeof(double) * 3 * (nv ? nv : 1));
-        if (!w->x[k]) {
-            rpl_pyramid_work_free(w);
-            return RPL_ERR_NOMEM;
-        }
+        w->x[k] = at;
+        at += p->stride * (size_t)(p->h->levels[k].nverts ? p->h->levels[k].nverts : 1);
     }
     return RPL_OK;
 }
@@ -249,11 +261,8 @@ void rpl_pyramid_work_free(rpl_pyramid_work *w)
 {
     if (!w)
         return;
-    if (w->x)
-        for (uint32_t k = 0; k < w->nlevels; k++)
-            free(w->x[k]);
     free(w->x);
-    free(w->tmp);
+    free(w->mem);
     free(w->sigma);
     free(w->frames);
     memset(w, 0, sizeof *w);
@@ -263,29 +272,23 @@ void rpl_pyramid_subdivide(const rpl_pyramid *p, uint32_t k, rpl_pyramid_mode mo
                            const double *coarse, double *fine, double *tmp)
 {
     const rpl_level *F = &p->h->levels[k - 1];
-    const uint32_t *parent = F->parent;
     const uint32_t nv = F->nverts;
     /* 1. Every vertex starts at its cluster's position. */
-    for (uint32_t v = 0; v < nv; v++) {
-        const double *c = coarse + 3 * (size_t)parent[v];
-        fine[3 * v] = c[0];
-        fine[3 * v + 1] = c[1];
-        fine[3 * v + 2] = c[2];
-    }
-    rpl_start_run(&p->startp[k - 1], fine);
+    p->kern.cluster(fine, coarse, F->parent, nv);
+    p->kern.start_run(&p->startp[k - 1], fine);
     /* 2. Interpolation: Gauss-Seidel over the odd vertices, in increasing index, evens fixed
      * (the order is part of the format; the wave schedule reproduces it exactly). */
-    const rpl_relax *R = &p->relax[k - 1];
     const rpl_sweep_plan *S = &p->sweep[k - 1];
     const double *base = NULL;
     if (p->params.even_first && p->params.gs_sweeps > 0) {
-        rpl_sweep_base(S, fine, tmp); /* evens never move during the sweeps */
+        p->kern.sweep_base(S, fine, tmp); /* evens never move during the sweeps */
         base = tmp;
     }
     for (uint32_t it = 0; it < p->params.gs_sweeps; it++)
-        rpl_sweep_run(S, p->params.gs_step, fine, base);
+        p->kern.sweep_run(S, p->params.gs_step, fine, base);
     if (mode != RPL_MODE_EDITING)
         return;
+    const rpl_relax *R = &p->relax[k - 1]; /* (a full pyramid: stride 3) */
     /* 3. Smoothing: Jacobi over every vertex (all read from the previous sweep's copy, so the
      * result does not depend on the order: no bias). */
     const double js = p->params.jacobi_step;
@@ -303,11 +306,37 @@ void rpl_pyramid_subdivide(const rpl_pyramid *p, uint32_t k, rpl_pyramid_mode mo
     }
 }
 
+/* Level arrays in and out of the pyramid's layout: x (stride per vertex) from / to n
+ * 3-vectors. */
+static void level_in(const rpl_pyramid *p, double *x, const double *v3, uint32_t n)
+{
+    if (p->stride == 3) {
+        memcpy(x, v3, sizeof(double) * 3 * (size_t)n);
+        return;
+    }
+    for (uint32_t v = 0; v < n; v++)
+        for (int c = 0; c < 3; c++)
+            x[4 * (size_t)v + c] = v3[3 * (size_t)v + c];
+}
+
+static void level_out(const rpl_pyramid *p, double *v3, const double *x, uint32_t n)
+{
+    if (p->stride == 3) {
+        if (v3 != x)
+            memcpy(v3, x, sizeof(double) * 3 * (size_t)n);
+        return;
+    }
+    for (uint32_t v = 0; v < n; v++)
+        for (int c = 0; c < 3; c++)
+            v3[3 * (size_t)v + c] = x[4 * (size_t)v + c];
+}
+
 void rpl_pyramid_synthesize(const rpl_pyramid *p, rpl_pyramid_work *w, rpl_pyramid_mode mode,
                             const double *coef, double *out)
 {
     const uint32_t n = p->nlevels - 1;
-    memcpy(w->x[n], coef, sizeof(double) * 3 * p->h->levels[n].nverts);
+    const size_t stride = p->stride;
+    level_in(p, w->x[n], coef, p->h->levels[n].nverts);
     const double *c = coef + 3 * (size_t)p->h->levels[n].nverts;
     for (uint32_t k = n; k >= 1; k--) {
         double *fine = w->x[k - 1];
@@ -320,14 +349,16 @@ void rpl_pyramid_synthesize(const rpl_pyramid *p, rpl_pyramid_work *w, rpl_pyram
             const uint32_t *odd = p->odd[k - 1], nodd = p->nodd[k - 1];
             double *g = w->tmp;
             for (uint32_t i = 0; i < nodd; i++) {
-                double f[9];
+                double f[9], *gi = g + stride * i;
                 rpl_frame_of(S, fine, i, f);
-                rpl_frame_local_to_global(f, c + 3 * (size_t)i, g + 3 * (size_t)i);
+                rpl_frame_local_to_global(f, c + 3 * (size_t)i, gi);
+                if (stride == 4)
+                    gi[3] = 0.0;
             }
-            for (uint32_t i = 0; i < nodd; i++)
-                rpl_frame_add_global(fine + 3 * (size_t)odd[i], g + 3 * (size_t)i);
+            p->kern.add_details(fine, odd, nodd, g);
             c += 3 * (size_t)nodd;
         } else {
+            /* editing mode: a full pyramid (stride 3) */
             const uint32_t nv = p->h->levels[k - 1].nverts;
             rpl_frames_compute(&p->stencil_all[k - 1], fine, w->frames);
             for (uint32_t v = 0; v < nv; v++)
@@ -336,8 +367,8 @@ void rpl_pyramid_synthesize(const rpl_pyramid *p, rpl_pyramid_work *w, rpl_pyram
             c += 3 * (size_t)nv;
         }
     }
-    if (out && out != w->x[0])
-        memcpy(out, w->x[0], sizeof(double) * 3 * p->h->levels[0].nverts);
+    if (out)
+        level_out(p, out, w->x[0], p->h->levels[0].nverts);
 }
 
 int rpl_quantizer_check(const rpl_pyramid *p, const rpl_quantizer *q)
@@ -355,31 +386,42 @@ int rpl_quantizer_check(const rpl_pyramid *p, const rpl_quantizer *q)
     return RPL_OK;
 }
 
-void rpl_pyramid_synthesize_quantized(const rpl_pyramid *p, rpl_pyramid_work *w,
-                                      const rpl_quantizer *q, const int32_t *qc, double *out)
+/* The decoder's reconstruction of qc into w->x[0] (the pyramid's layout). */
+static void synthesize_quantized(const rpl_pyramid *p, rpl_pyramid_work *w,
+                                 const rpl_quantizer *q, const int32_t *qc)
 {
     const uint32_t n = p->nlevels - 1;
     const uint32_t nn = p->h->levels[n].nverts;
-    for (size_t i = 0; i < 3 * (size_t)nn; i++)
-        w->x[n][i] = (double)qc[i] * q->coarse_step;
+    const size_t stride = p->stride;
+    for (uint32_t v = 0; v < nn; v++)
+        for (int c = 0; c < 3; c++)
+            w->x[n][stride * v + (size_t)c] = (double)qc[3 * (size_t)v + (size_t)c] * q->coarse_step;
     const int32_t *c = qc + 3 * (size_t)nn;
     for (uint32_t k = n; k >= 1; k--) {
         double *fine = w->x[k - 1];
         rpl_pyramid_subdivide(p, k, RPL_MODE_WAVELET, w->x[k], fine, w->tmp);
-        const rpl_frame_stencil *S = &p->stencil[k - 1];
-        const uint32_t *odd = p->odd[k - 1], nodd = p->nodd[k - 1];
+        const uint32_t nodd = p->nodd[k - 1];
         const double sn = q->step[k - 1], st = q->tangent_ratio * q->step[k - 1];
-        double *g = w->tmp; /* the global details, added once all are known (as above) */
-        for (uint32_t i = 0; i < nodd; i++) {
-            const int32_t *qi = c + 3 * (size_t)i;
-            double f[9], d[3] = {(double)qi[0] * sn, (double)qi[1] * st, (double)qi[2] * st};
-            rpl_frame_of(S, fine, i, f);
-            rpl_frame_local_to_global(f, d, g + 3 * (size_t)i);
-        }
-        for (uint32_t i = 0; i < nodd; i++)
-            rpl_frame_add_global(fine + 3 * (size_t)odd[i], g + 3 * (size_t)i);
+        /* the global details (w->tmp is free after σ), added once all are known: every
+         * frame comes from σ(M_k) as a whole */
+        p->kern.frames_details(&p->stencil[k - 1], fine, c, sn, st, w->tmp);
+        p->kern.add_details(fine, p->odd[k - 1], nodd, w->tmp);
         c += 3 * (size_t)nodd;
     }
-    if (out && out != w->x[0])
-        memcpy(out, w->x[0], sizeof(double) * 3 * p->h->levels[0].nverts);
+}
+
+void rpl_pyramid_synthesize_quantized(const rpl_pyramid *p, rpl_pyramid_work *w,
+                                      const rpl_quantizer *q, const int32_t *qc, double *out)
+{
+    synthesize_quantized(p, w, q, qc);
+    if (out)
+        level_out(p, out, w->x[0], p->h->levels[0].nverts);
+}
+
+uint32_t rpl_pyramid_synthesize_quantized_float(const rpl_pyramid *p, rpl_pyramid_work *w,
+                                                const rpl_quantizer *q, const int32_t *qc,
+                                                float *out)
+{
+    synthesize_quantized(p, w, q, qc);
+    return p->kern.to_float(w->x[0], p->h->levels[0].nverts, out);
 }

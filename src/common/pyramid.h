@@ -41,6 +41,12 @@
  * vertices' interp rows are made (rpl_relax_build_some), and the work has neither sigma nor
  * a frame array (wavelet mode needs neither; rpl_pyramid_work_add_frames() trades 72 bytes
  * per odd vertex for the encoder's speed). Same bits.
+ *
+ * Layout: the work's level arrays (w->x, and σ's coarse / fine arguments) hold p->stride
+ * doubles per vertex: 3 (x, y, z) in full pyramids, 4 (x, y, z, 0) in wavelet_only ones, the
+ * padded layout the vector kernels read in one load (common/kernels.h; the fourth double is
+ * 0 and stays 0). Coefficients and every out / recon argument keep 3 per vertex. Same bits
+ * in both layouts and with every kernel set (p->kern).
  */
 #ifndef RPL_COMMON_PYRAMID_H
 #define RPL_COMMON_PYRAMID_H
@@ -50,6 +56,7 @@
 
 #include "common/frames.h"
 #include "common/hierarchy.h"
+#include "common/kernels.h"
 #include "common/relax.h"
 #include "common/sweep.h"
 #include "common/topology.h"
@@ -73,8 +80,12 @@ typedef struct rpl_pyramid_params {
                                  sweep) */
     uint8_t wavelet_only;   /**< 0 (default): everything both modes and reports use; 1: only
                                  what wavelet mode reads (see Memory above; topo, relax and
-                                 stencil_all are NULL, and editing mode must not be used).
-                                 Not a stream parameter: the same bits either way. */
+                                 stencil_all are NULL, and editing mode must not be used) and
+                                 the padded layout (see Layout). Not a stream parameter: the
+                                 same bits either way. */
+    uint32_t kernels_off;   /**< kernel sets (RPL_CPU_*, common/kernels.h) not to use: 0
+                                 (default) the best this CPU has, RPL_CPU_ALL the C reference
+                                 only. The same bits either way (tests compare them). */
     rpl_relax_params relax;
 } rpl_pyramid_params;
 
@@ -100,6 +111,8 @@ typedef struct rpl_pyramid {
     rpl_start_plan *startp;     /**< nlevels - 1: their start rows */
     uint32_t max_level_verts;   /**< levels[0].nverts */
     uint32_t max_odd;           /**< the largest nodd[k] */
+    uint32_t stride;            /**< doubles per vertex of the work's level arrays (Layout) */
+    rpl_kernels kern;           /**< σ's and the frames' kernels, for stride */
 } rpl_pyramid;
 
 /** Builds the pyramid of hierarchy h (which must stay alive and unchanged) with relaxation
@@ -127,15 +140,17 @@ size_t rpl_pyramid_coef_offset(const rpl_pyramid *p, rpl_pyramid_mode mode, uint
 /** Scratch space for analysis and synthesis: one position array per level and one frame
  * array, allocated once (no allocation per frame). */
 typedef struct rpl_pyramid_work {
-    double **x;      /**< nlevels: level-k positions, 3 * levels[k].nverts */
-    double *tmp;     /**< 3 * max_level_verts: the Jacobi copy, the even parts of the rows
-                          (even_first), a level's global details (wavelet mode) */
+    double **x;      /**< nlevels: level-k positions, stride * levels[k].nverts (32-byte
+                          aligned with stride 4) */
+    double *tmp;     /**< stride * max_level_verts: the Jacobi copy, the even parts of the
+                          rows (even_first), a level's global details (wavelet mode) */
     double *sigma;   /**< 3 * max_level_verts: σ(M_k) while analysing in editing mode (the
                           true positions stay in x); NULL with wavelet_only (wavelet analysis
                           runs σ in x and restores the odd vertices' true positions) */
     double *frames;  /**< 9 * max_level_verts: editing mode's frames; NULL with wavelet_only
                           (wavelet mode keeps one frame at a time and the levels' global
                           details in tmp) unless rpl_pyramid_work_add_frames() */
+    void *mem;       /**< the one allocation tmp and x point into */
     uint32_t nlevels;
 } rpl_pyramid_work;
 
@@ -148,15 +163,17 @@ int rpl_pyramid_work_init(rpl_pyramid_work *w, const rpl_pyramid *p);
 int rpl_pyramid_work_add_frames(rpl_pyramid_work *w, const rpl_pyramid *p);
 void rpl_pyramid_work_free(rpl_pyramid_work *w);
 
-/** σ(M_k): from coarse (level-k positions) to fine (level-(k-1) positions), 1 <= k <= n.
- * tmp: 3 * levels[k-1].nverts doubles (scratch: the even parts of the rows with even_first,
- * the Jacobi copy in editing mode). coarse, fine and tmp must not overlap. */
+/** σ(M_k): from coarse (level-k positions) to fine (level-(k-1) positions), 1 <= k <= n, in
+ * the pyramid's layout (p->stride doubles per vertex; with stride 4 the fourth of each coarse
+ * vertex must be 0). tmp: p->stride * levels[k-1].nverts doubles (scratch: the even parts of
+ * the rows with even_first, the Jacobi copy in editing mode). coarse, fine and tmp must not
+ * overlap. */
 void rpl_pyramid_subdivide(const rpl_pyramid *p, uint32_t k, rpl_pyramid_mode mode,
                            const double *coarse, double *fine, double *tmp);
 
 /** Synthesis: coefficients (rpl_pyramid_ncoef(p, mode) 3-vectors) to the positions of level 0
- * (3 * levels[0].nverts doubles, input vertex order) in out; w->x[0] holds them too.
- * No allocation. */
+ * (3 * levels[0].nverts doubles, input vertex order) in out (may be NULL); w->x[0] holds them
+ * too, in the pyramid's layout. No allocation. */
 void rpl_pyramid_synthesize(const rpl_pyramid *p, rpl_pyramid_work *w, rpl_pyramid_mode mode,
                             const double *coef, double *out);
 
@@ -179,10 +196,18 @@ typedef struct rpl_quantizer {
 int rpl_quantizer_check(const rpl_pyramid *p, const rpl_quantizer *q);
 
 /** Synthesis of quantised wavelet-mode coefficients (layout as rpl_pyramid_synthesize, one
- * int32 triple per entry): the decoder's reconstruction. Bit-identical to the reconstruction
- * rpl_pyramid_analyze_quantized() computes while encoding (the closed loop), on every build.
- * No allocation. */
+ * int32 triple per entry): the decoder's reconstruction, into out (3 * levels[0].nverts
+ * doubles, may be NULL) and w->x[0] (the pyramid's layout). Bit-identical to the
+ * reconstruction rpl_pyramid_analyze_quantized() computes while encoding (the closed loop),
+ * on every build. No allocation. */
 void rpl_pyramid_synthesize_quantized(const rpl_pyramid *p, rpl_pyramid_work *w,
                                       const rpl_quantizer *q, const int32_t *qc, double *out);
+
+/** rpl_pyramid_synthesize_quantized() with the positions rounded to float (3 per vertex,
+ * input order) into out, the decoder's output. Returns levels[0].nverts when every float is
+ * finite, else the first vertex (input numbering) with a non-finite one. No allocation. */
+uint32_t rpl_pyramid_synthesize_quantized_float(const rpl_pyramid *p, rpl_pyramid_work *w,
+                                                const rpl_quantizer *q, const int32_t *qc,
+                                                float *out);
 
 #endif

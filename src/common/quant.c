@@ -40,6 +40,7 @@ uint64_t rpl_pyramid_analyze_banded(const rpl_pyramid *p, rpl_pyramid_work *w,
 {
     const uint32_t n = p->nlevels - 1;
     const rpl_level *C = &p->h->levels[n];
+    const size_t stride = p->stride; /* of the work's level arrays (pyramid.h, Layout) */
     double *u = w->tmp;
     uint64_t clamped = 0;
     for (uint32_t v = 0; v < C->nverts; v++)
@@ -51,7 +52,7 @@ uint64_t rpl_pyramid_analyze_banded(const rpl_pyramid *p, rpl_pyramid_work *w,
         deadzone_band(deadzone, 0, u, C->nverts, qc);
     for (size_t i = 0; i < 3 * (size_t)C->nverts; i++) {
         clamped += qc[i] == RPL_QUANT_MAX || qc[i] == -RPL_QUANT_MAX;
-        w->x[n][i] = (double)qc[i] * q->coarse_step;
+        w->x[n][stride * (i / 3) + i % 3] = (double)qc[i] * q->coarse_step;
     }
     int32_t *out = qc + 3 * (size_t)C->nverts;
     for (uint32_t k = n; k >= 1; k--) {
@@ -65,12 +66,15 @@ uint64_t rpl_pyramid_analyze_banded(const rpl_pyramid *p, rpl_pyramid_work *w,
          * whole band is known before any of it is quantised; the frames are kept in
          * w->frames when there is one (else computed again below) */
         double *fr = w->frames;
+        if (fr)
+            p->kern.frames_compute(S, fine, fr);
         for (uint32_t i = 0; i < nodd; i++) {
             const float *t = xyz + 3 * (size_t)F->vid[odd[i]];
             double truth[3] = {t[0], t[1], t[2]}, d[3], fl[9];
             double *f = fr ? fr + 9 * (size_t)i : fl;
-            rpl_frame_of(S, fine, i, f);
-            rpl_frame_to_local(truth, fine + 3 * (size_t)odd[i], f, d);
+            if (!fr)
+                rpl_frame_of(S, fine, i, f);
+            rpl_frame_to_local(truth, fine + stride * odd[i], f, d);
             u[3 * (size_t)i] = d[0] / sn;
             u[3 * (size_t)i + 1] = d[1] / st;
             u[3 * (size_t)i + 2] = d[2] / st;
@@ -89,13 +93,18 @@ uint64_t rpl_pyramid_analyze_banded(const rpl_pyramid *p, rpl_pyramid_work *w,
             const double *f = fr ? fr + 9 * (size_t)i : fl;
             if (!fr)
                 rpl_frame_of(S, fine, i, fl);
-            rpl_frame_local_to_global(f, dq, u + 3 * (size_t)i);
+            double *g = u + stride * i; /* (u[3 j ..], j <= i, already read) */
+            rpl_frame_local_to_global(f, dq, g);
+            if (stride == 4)
+                g[3] = 0.0;
         }
-        for (uint32_t i = 0; i < nodd; i++)
-            rpl_frame_add_global(fine + 3 * (size_t)odd[i], u + 3 * (size_t)i);
+        p->kern.add_details(fine, odd, nodd, u);
         out += 3 * (size_t)nodd;
     }
-    if (recon)
-        memcpy(recon, w->x[0], sizeof(double) * 3 * p->h->levels[0].nverts);
+    if (recon) {
+        const double *x = w->x[0];
+        for (size_t i = 0; i < 3 * (size_t)p->h->levels[0].nverts; i++)
+            recon[i] = x[stride * (i / 3) + i % 3];
+    }
     return clamped;
 }

@@ -54,34 +54,25 @@ uint32_t rpl_rc_dec_bypass(rpl_rc_dec *d, unsigned nbits)
     return v;
 }
 
-int32_t rpl_rc_dec_sint(rpl_rc_dec *d, rpl_rc_sint_ctx *s)
+int32_t rpl_rc_dec_sint_escape(rpl_rc_dec *d, unsigned neg)
 {
-    if (!rpl_rc_dec_bit(d, &s->zero))
-        return 0;
-    unsigned neg = rpl_rc_dec_bit(d, &s->sign);
-    uint32_t m1 = 0; /* |v| - 1 */
-    while (m1 < RPL_RC_SINT_UNARY && rpl_rc_dec_bit(d, &s->mag[m1]))
-        m1++;
-    if (m1 == RPL_RC_SINT_UNARY) {
-        /* Escape: k ones (k <= 30 in a valid stream), a 0, k bits; u = 2^k + bits. */
-        unsigned k = 0;
-        while (rpl_rc_dec_bypass(d, 1)) {
-            if (++k > RPL_RC_SINT_EG_MAX_K) {
-                if (!d->err)
-                    d->err = RPL_ERR_FORMAT;
-                return 0;
-            }
-        }
-        uint64_t u = (UINT64_C(1) << k) | rpl_rc_dec_bypass(d, k);
-        uint64_t m = u + (RPL_RC_SINT_UNARY - 1) + 1; /* |v| = u + 14 */
-        if (m > INT32_MAX) {
+    /* Escape: k ones (k <= 30 in a valid stream), a 0, k bits; u = 2^k + bits. */
+    unsigned k = 0;
+    while (rpl_rc_dec_bypass(d, 1)) {
+        if (++k > RPL_RC_SINT_EG_MAX_K) {
             if (!d->err)
                 d->err = RPL_ERR_FORMAT;
             return 0;
         }
-        m1 = (uint32_t)m - 1u;
     }
-    int32_t mag = (int32_t)(m1 + 1u);
+    uint64_t u = (UINT64_C(1) << k) | rpl_rc_dec_bypass(d, k);
+    uint64_t m = u + (RPL_RC_SINT_UNARY - 1) + 1; /* |v| = u + 14 */
+    if (m > INT32_MAX) {
+        if (!d->err)
+            d->err = RPL_ERR_FORMAT;
+        return 0;
+    }
+    const int32_t mag = (int32_t)m;
     return neg ? -mag : mag;
 }
 

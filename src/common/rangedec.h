@@ -60,17 +60,15 @@ static inline unsigned rpl_rc_dec_byte(rpl_rc_dec *d)
     return d->cur < d->end ? *d->cur++ : rpl_rc_dec_pad_byte(d);
 }
 
-/** Decodes one bin with context c and adapts c (exactly as the encoder did). */
+/** Decodes one bin with context c and adapts c (exactly as the encoder did). The interval
+ * update selects between both outcomes without a branch on the bin. */
 static inline unsigned rpl_rc_dec_bit(rpl_rc_dec *d, rpl_rc_prob *c)
 {
-    uint32_t bound = (d->range >> RPL_RC_PROB_BITS) * c->p0;
-    unsigned bin = d->code >= bound;
-    if (bin) {
-        d->code -= bound;
-        d->range -= bound;
-    } else {
-        d->range = bound;
-    }
+    const uint32_t bound = (d->range >> RPL_RC_PROB_BITS) * c->p0;
+    const unsigned bin = d->code >= bound;
+    const uint32_t code1 = d->code - bound, range1 = d->range - bound;
+    d->code = bin ? code1 : d->code;
+    d->range = bin ? range1 : bound;
     rpl_rc_prob_update(c, bin);
     while (d->range < (1u << 24)) {
         d->range <<= 8;
@@ -82,9 +80,25 @@ static inline unsigned rpl_rc_dec_bit(rpl_rc_dec *d, rpl_rc_prob *c)
 /** Decodes nbits (0..32) equiprobable bins, most significant first. */
 uint32_t rpl_rc_dec_bypass(rpl_rc_dec *d, unsigned nbits);
 
+/** Not part of the API: rpl_rc_dec_sint()'s Exp-Golomb escape, after the 14 unary ones. */
+int32_t rpl_rc_dec_sint_escape(rpl_rc_dec *d, unsigned neg);
+
 /** Decodes a signed integer with context set s (adapted). Returns 0 and sets the error on an
- * escape that overflows int32. */
-int32_t rpl_rc_dec_sint(rpl_rc_dec *d, rpl_rc_sint_ctx *s);
+ * escape that overflows int32. Inline: the zero flag, sign and unary prefix (the escape is a
+ * call). */
+static inline int32_t rpl_rc_dec_sint(rpl_rc_dec *d, rpl_rc_sint_ctx *s)
+{
+    if (!rpl_rc_dec_bit(d, &s->zero))
+        return 0;
+    const unsigned neg = rpl_rc_dec_bit(d, &s->sign);
+    uint32_t m1 = 0; /* |v| - 1 */
+    while (m1 < RPL_RC_SINT_UNARY && rpl_rc_dec_bit(d, &s->mag[m1]))
+        m1++;
+    if (m1 == RPL_RC_SINT_UNARY)
+        return rpl_rc_dec_sint_escape(d, neg);
+    const int32_t mag = (int32_t)(m1 + 1u);
+    return neg ? -mag : mag;
+}
 
 /** 0, or the first error (negative RPL_ERR_*). */
 static inline int rpl_rc_dec_error(const rpl_rc_dec *d)

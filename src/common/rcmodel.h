@@ -49,17 +49,24 @@ static inline void rpl_rc_prob_init_array(rpl_rc_prob *c, size_t n)
         rpl_rc_prob_init(&c[i]);
 }
 
-/** Adapts c to a coded bin (0 or 1; any nonzero is 1). Identical on both sides. */
+/** The adaptation rate after n bins: 3 + (n >= 4) + (n >= 12) + (n >= 28) + (n >= 60), as a
+ * table (the decoder's hot loop). */
+static inline unsigned rpl_rc_rate(unsigned n)
+{
+    static const uint8_t rate[RPL_RC_COUNT_MAX + 1] = {
+        3, 3, 3, 3, 4, 4, 4, 4, 4, 4, 4, 4, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 6, 6, 6,
+        6, 6, 6, 6, 6, 6, 6, 6, 6, 6, 6, 6, 6, 6, 6, 6, 6, 6, 6, 6, 6, 6, 6, 6, 6, 6, 6, 6, 6, 7};
+    return rate[n];
+}
+
+/** Adapts c to a coded bin (0 or 1; any nonzero is 1). Identical on both sides. Both
+ * outcomes are computed and one is selected (no branch on the bin: a data-dependent branch
+ * mispredicts on every unlikely bin). */
 static inline void rpl_rc_prob_update(rpl_rc_prob *c, unsigned bin)
 {
-    unsigned n = c->count;
-    unsigned rate = 3u + (n >= 4) + (n >= 12) + (n >= 28) + (n >= RPL_RC_COUNT_MAX);
-    unsigned p = c->p0;
-    if (bin)
-        p -= p >> rate;
-    else
-        p += (RPL_RC_PROB_ONE - p) >> rate;
-    c->p0 = (uint16_t)p;
+    const unsigned n = c->count, rate = rpl_rc_rate(n), p = c->p0;
+    const unsigned one = p - (p >> rate), zero = p + ((RPL_RC_PROB_ONE - p) >> rate);
+    c->p0 = (uint16_t)(bin ? one : zero);
     c->count = (uint16_t)(n + (n < RPL_RC_COUNT_MAX));
 }
 

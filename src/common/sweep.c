@@ -47,6 +47,7 @@ int rpl_sweep_plan_build(rpl_sweep_plan *s, const rpl_relax_rows *rows, uint32_t
                          const uint32_t *odd, uint32_t nodd, const uint8_t *fixed)
 {
     memset(s, 0, sizeof *s);
+    s->stride = 3;
     uint32_t *pos = malloc(sizeof(uint32_t) * (nverts ? nverts : 1));
     uint32_t *wave = malloc(sizeof(uint32_t) * (nodd ? nodd : 1));
     uint32_t *minw = calloc(nodd ? nodd : 1, sizeof(uint32_t));
@@ -184,6 +185,25 @@ done:
     return st;
 }
 
+int rpl_sweep_plan_set_stride(rpl_sweep_plan *s, uint32_t stride)
+{
+    if (stride != 3 && stride != 4)
+        return RPL_ERR_INVALID_ARG;
+    const size_t n = (size_t)s->gstart[s->ngroups] * LANES, nb = s->nbase ? s->bstart[s->nbase] : 0;
+    for (size_t i = 0; i < n; i++)
+        if (s->nbr[i] / s->stride > UINT32_MAX / stride)
+            return RPL_ERR_NOMEM;
+    for (size_t i = 0; i < nb; i++)
+        if (s->bnbr[i] / s->stride > UINT32_MAX / stride)
+            return RPL_ERR_NOMEM;
+    for (size_t i = 0; i < n; i++)
+        s->nbr[i] = s->nbr[i] / s->stride * stride;
+    for (size_t i = 0; i < nb; i++)
+        s->bnbr[i] = s->bnbr[i] / s->stride * stride;
+    s->stride = stride;
+    return RPL_OK;
+}
+
 /* One lane's products of entry row r (spelt out: the compiler keeps the 12 sums in registers;
  * with arrays indexed by a lane loop gcc keeps them in memory, and every addition then waits
  * on a store). */
@@ -196,11 +216,14 @@ done:
         s2 += w_ * p_[2];                                                                     \
     } while (0)
 
-static inline void put(double *x, uint32_t v, double step, double s0, double s1, double s2)
+/* The C reference reads and writes the first three doubles of a vertex only (with stride 4
+ * the fourth stays what it was: 0 in the pyramid's arrays, as the vector kernels keep it). */
+static inline void put(double *x, size_t stride, uint32_t v, double step, double s0, double s1,
+                       double s2)
 {
     if (v == RPL_SWEEP_NONE)
         return;
-    double *y = x + 3 * (size_t)v;
+    double *y = x + stride * v;
     if (step == 1.0) {
         y[0] = s0;
         y[1] = s1;
@@ -226,7 +249,7 @@ void rpl_sweep_base(const rpl_sweep_plan *s, const double *x, double *base)
             s1 += s->bw[j] * p[1];
             s2 += s->bw[j] * p[2];
         }
-        double *y = base + 3 * (size_t)s->bvert[i];
+        double *y = base + (size_t)s->stride * s->bvert[i];
         y[0] = s0;
         y[1] = s1;
         y[2] = s2;
@@ -237,7 +260,7 @@ void rpl_sweep_base(const rpl_sweep_plan *s, const double *x, double *base)
 #define INIT(l, s0, s1, s2)                                                                   \
     do {                                                                                      \
         if (base && vert[l] != RPL_SWEEP_NONE) {                                              \
-            const double *b_ = base + 3 * (size_t)vert[l];                                    \
+            const double *b_ = base + stride * vert[l];                                       \
             s0 = b_[0];                                                                       \
             s1 = b_[1];                                                                       \
             s2 = b_[2];                                                                       \
@@ -246,6 +269,7 @@ void rpl_sweep_base(const rpl_sweep_plan *s, const double *x, double *base)
 
 void rpl_sweep_run(const rpl_sweep_plan *s, double step, double *x, const double *base)
 {
+    const size_t stride = s->stride;
     const uint32_t *vert = s->vert;
     for (uint32_t g = 0; g < s->ngroups; g++, vert += LANES) {
         const uint32_t r0 = s->gstart[g], r1 = s->gstart[g + 1];
@@ -264,10 +288,10 @@ void rpl_sweep_run(const rpl_sweep_plan *s, double step, double *x, const double
             LANE(2, c0, c1, c2);
             LANE(3, d0, d1, d2);
         }
-        put(x, vert[0], step, a0, a1, a2);
-        put(x, vert[1], step, b0, b1, b2);
-        put(x, vert[2], step, c0, c1, c2);
-        put(x, vert[3], step, d0, d1, d2);
+        put(x, stride, vert[0], step, a0, a1, a2);
+        put(x, stride, vert[1], step, b0, b1, b2);
+        put(x, stride, vert[2], step, c0, c1, c2);
+        put(x, stride, vert[3], step, d0, d1, d2);
     }
 }
 
@@ -380,6 +404,7 @@ int rpl_start_plan_build(rpl_start_plan *s, rpl_sweep_start mode, const rpl_hier
                          const uint32_t *odd, uint32_t nodd)
 {
     memset(s, 0, sizeof *s);
+    s->stride = 3;
     if ((unsigned)mode >= RPL_START_COUNT)
         return RPL_ERR_INVALID_ARG;
     const uint32_t V = t->nverts;
@@ -412,15 +437,16 @@ int rpl_start_plan_build(rpl_start_plan *s, rpl_sweep_start mode, const rpl_hier
 
 void rpl_start_run(const rpl_start_plan *s, double *x)
 {
+    const size_t stride = s->stride;
     for (uint32_t i = 0; i < s->n; i++) {
         double s0 = 0, s1 = 0, s2 = 0;
         for (uint32_t j = s->start[i]; j < s->start[i + 1]; j++) {
-            const double *p = x + 3 * (size_t)s->nbr[j];
+            const double *p = x + stride * s->nbr[j];
             s0 += s->w[j] * p[0];
             s1 += s->w[j] * p[1];
             s2 += s->w[j] * p[2];
         }
-        double *y = x + 3 * (size_t)s->vert[i];
+        double *y = x + stride * s->vert[i];
         y[0] = s0;
         y[1] = s1;
         y[2] = s2;

@@ -60,11 +60,13 @@ typedef enum rpl_sweep_start {
 
 /** One level's Gauss-Seidel schedule. Group g covers entry rows gstart[g] .. gstart[g+1];
  * entry row r holds RPL_SWEEP_LANES entries nbr / w [r * LANES + lane] (nbr is the
- * neighbour's offset in the position array, 3 * its index); vert[g * LANES + lane] is the
- * lane's vertex or RPL_SWEEP_NONE. */
+ * neighbour's offset in the position array, stride * its index); vert[g * LANES + lane] is
+ * the lane's vertex or RPL_SWEEP_NONE. */
 typedef struct rpl_sweep_plan {
     uint32_t ngroups;
     uint32_t nwaves;
+    uint32_t stride;  /**< doubles per vertex of the position arrays it runs on: 3 as built,
+                           4 after rpl_sweep_plan_set_stride(s, 4) (the padded layout) */
     uint32_t *gstart; /**< ngroups + 1 */
     uint32_t *vert;   /**< ngroups * LANES */
     uint32_t *nbr;    /**< gstart[ngroups] * LANES */
@@ -80,6 +82,8 @@ typedef struct rpl_sweep_plan {
  * j in start[i] .. start[i+1] (rows may read vertices moved earlier in the list). */
 typedef struct rpl_start_plan {
     uint32_t n;
+    uint32_t stride; /**< doubles per vertex of the position arrays it runs on (3 as built; the
+                          caller may set 4: nbr and vert are vertex indices) */
     uint32_t *vert;  /**< n */
     uint32_t *start; /**< n + 1 */
     uint32_t *nbr;
@@ -100,15 +104,22 @@ int rpl_sweep_plan_build(rpl_sweep_plan *s, const rpl_relax_rows *rows, uint32_t
 
 void rpl_sweep_plan_free(rpl_sweep_plan *s);
 
+/** Re-addresses a built plan for position arrays of stride (3 or 4) doubles per vertex: the
+ * same schedule, the same bits. RPL_OK, RPL_ERR_INVALID_ARG (another stride) or
+ * RPL_ERR_NOMEM (an offset would not fit 32 bits; s is then unchanged). */
+int rpl_sweep_plan_set_stride(rpl_sweep_plan *s, uint32_t stride);
+
 /** The fixed parts of the rows of a plan built with fixed vertices, for positions x, into
- * base[3 v ..] of each scheduled vertex v (base: 3 doubles per level vertex; other entries
- * untouched). Call once per σ, after the start, before the sweeps. */
+ * base[stride v ..] of each scheduled vertex v (base: stride doubles per level vertex; other
+ * entries untouched). Call once per σ, after the start, before the sweeps. The C reference
+ * (common/kernels.h has the vector versions, the same bits). */
 void rpl_sweep_base(const rpl_sweep_plan *s, const double *x, double *base);
 
 /** One sweep: x_v <- (1 - step) x_v + step R(v)(x) for every scheduled vertex, exactly as the
  * sequential sweep in increasing index would (for finite x), each row sum starting from
- * base[3 v ..] (a plan with fixed vertices; base from rpl_sweep_base) or from 0 (base NULL).
- * No allocation. */
+ * base[stride v ..] (a plan with fixed vertices; base from rpl_sweep_base) or from 0 (base
+ * NULL). x and base have s->stride doubles per vertex; with stride 4 the fourth double of
+ * each vertex is summed like the others (0 stays 0). No allocation. The C reference. */
 void rpl_sweep_run(const rpl_sweep_plan *s, double step, double *x, const double *base);
 
 /** Builds the start rows of level k-1 of h (1 <= k < h->nlevels) in mode, from rows (the level's
@@ -121,7 +132,8 @@ int rpl_start_plan_build(rpl_start_plan *s, rpl_sweep_start mode, const rpl_hier
 
 void rpl_start_plan_free(rpl_start_plan *s);
 
-/** Applies the start rows to x (after the cluster initialisation). No allocation. */
+/** Applies the start rows to x (s->stride doubles per vertex; after the cluster
+ * initialisation). No allocation. The C reference. */
 void rpl_start_run(const rpl_start_plan *s, double *x);
 
 #endif

@@ -514,15 +514,11 @@ static int on_frame(rpl_decoder *d, const rpl_container_chunk *c)
         return fail(d, st, at + (int64_t)rpl_rc_dec_consumed(&rd), "frame %u: bad coefficient data: %s", f,
                     rpl_strerror(st));
     const rpl_pyramid *pf = iframe ? &d->pu : &d->pd;
-    /* the synthesised doubles stay in the work's level-0 array, w.x[0] (no copy) */
-    rpl_pyramid_synthesize_quantized(pf, &d->w, iframe ? &d->qi : &d->q, d->qc, NULL);
-    const double *rec = d->w.x[0];
-    for (size_t i = 0; i < 3 * (size_t)nv; i++) {
-        d->recf[i] = (float)rec[i];
-        if (!isfinite(d->recf[i]))
-            return fail(d, RPL_ERR_FORMAT, at, "frame %u: vertex %zu decodes to a non-finite position",
-                        f, i / 3);
-    }
+    uint32_t bad_v = rpl_pyramid_synthesize_quantized_float(pf, &d->w, iframe ? &d->qi : &d->q,
+                                                            d->qc, d->recf);
+    if (bad_v < nv)
+        return fail(d, RPL_ERR_FORMAT, at, "frame %u: vertex %u decodes to a non-finite position",
+                    f, bad_v);
     if (iframe) {
         /* the block's weights from its decoded I-frame, and the prediction of the next
          * frame: this one re-analysed in them */
@@ -675,8 +671,8 @@ int rpl_decoder_read_frame(rpl_decoder *d, rpl_frame_out *o)
     for (uint32_t v = 0; v < nv; v++)
         memcpy(o->xyz + step * v, d->recf + 3 * (size_t)v, 3 * sizeof(float));
     if (o->normals) {
-        /* the work's level-0 array (3 doubles per vertex) is free until the next frame: the
-         * normals' scratch */
+        /* the work's level-0 array (at least 3 doubles per vertex) is free until the next
+         * frame: the normals' scratch */
         double *nrm = d->w.x[0];
         rpl_vertex_normals(d->tris, d->mesh.ntris, nv, d->recf, nrm);
         const size_t ns = o->normal_stride / sizeof(float);

@@ -8,18 +8,20 @@ void rpl_pyramid_analyze(const rpl_pyramid *p, rpl_pyramid_work *w, rpl_pyramid_
                          const float *xyz, double *coef, double *frames)
 {
     const uint32_t n = p->nlevels - 1;
+    const size_t stride = p->stride; /* of the work's level arrays (pyramid.h, Layout) */
     /* Subset placement: every level's true geometry is a subset of the frame's positions. */
     for (uint32_t k = 0; k <= n; k++) {
         const rpl_level *L = &p->h->levels[k];
         double *x = w->x[k];
         for (uint32_t v = 0; v < L->nverts; v++) {
             const float *q = xyz + 3 * (size_t)L->vid[v];
-            x[3 * v] = q[0];
-            x[3 * v + 1] = q[1];
-            x[3 * v + 2] = q[2];
+            x[stride * v] = q[0];
+            x[stride * v + 1] = q[1];
+            x[stride * v + 2] = q[2];
         }
     }
-    memcpy(coef, w->x[n], sizeof(double) * 3 * p->h->levels[n].nverts);
+    for (uint32_t v = 0; v < p->h->levels[n].nverts; v++)
+        memcpy(coef + 3 * (size_t)v, w->x[n] + stride * v, sizeof(double) * 3);
     double *c = coef + 3 * (size_t)p->h->levels[n].nverts;
     double *fo = frames ? frames + 9 * (size_t)p->h->levels[n].nverts : NULL;
     for (uint32_t k = n; k >= 1; k--) {
@@ -36,13 +38,13 @@ void rpl_pyramid_analyze(const rpl_pyramid *p, rpl_pyramid_work *w, rpl_pyramid_
                 const float *t = xyz + 3 * (size_t)F->vid[v];
                 const double truth[3] = {t[0], t[1], t[2]};
                 rpl_frame_of(&p->stencil[k - 1], fine, i, f);
-                rpl_frame_to_local(truth, fine + 3 * (size_t)v, f, c + 3 * (size_t)i);
+                rpl_frame_to_local(truth, fine + stride * v, f, c + 3 * (size_t)i);
                 if (fo)
                     memcpy(fo + 9 * (size_t)i, f, sizeof f);
             }
             for (uint32_t i = 0; i < nodd; i++) {
                 const float *t = xyz + 3 * (size_t)F->vid[odd[i]];
-                double *x = fine + 3 * (size_t)odd[i];
+                double *x = fine + stride * odd[i];
                 x[0] = t[0];
                 x[1] = t[1];
                 x[2] = t[2];
@@ -51,6 +53,7 @@ void rpl_pyramid_analyze(const rpl_pyramid *p, rpl_pyramid_work *w, rpl_pyramid_
             if (fo)
                 fo += 9 * (size_t)nodd;
         } else {
+            /* editing mode: a full pyramid (stride 3) */
             const double *truth = w->x[k - 1];
             double *sigma = w->sigma;
             rpl_pyramid_subdivide(p, k, mode, w->x[k], sigma, w->tmp);

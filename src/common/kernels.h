@@ -1,0 +1,84 @@
+/* Internal: the hot loops of σ (common/sweep.h) and of the local frames (common/frames.h)
+ * behind one table of function pointers, as dav1d's DSP tables: the C reference of every
+ * kernel, and versions on vectors of 4 doubles (GCC / clang vector extensions,
+ * kernels_vec.c) built twice, for the baseline instruction set and, on x86, for AVX2, picked
+ * at run time from the CPU.
+ *
+ * Same bits: every version computes, for every result, the same IEEE 754 operations (+, -,
+ * *, /, sqrt, double -> float) on the same operands in the same order as the C reference;
+ * a vector lane is one scalar computation, never a reassociated sum. The project builds with
+ * -ffp-contract=off, so no multiply-add is fused in any of them. tests/test_kernels.c runs
+ * every version available on the machine against the C reference on random data and
+ * compares the bits (checkasm style); tests/pyramid_hash compares whole pyramids.
+ *
+ * Layout: the vector versions need the padded position layout, 4 doubles per vertex (x, y,
+ * z, 0: one 32-byte load per vertex), which wavelet_only pyramids use (pyramid.h); with
+ * stride 3 every kernel is the C reference. The fourth double of every vertex is 0 and stays
+ * 0 (the C reference never writes it; the vector versions add products w * 0).
+ *
+ * Threads: the table is filled once per pyramid and read only; every kernel is reentrant and
+ * allocates nothing. */
+#ifndef RPL_COMMON_KERNELS_H
+#define RPL_COMMON_KERNELS_H
+
+#include <stdint.h>
+
+#include "common/frames.h"
+#include "common/sweep.h"
+
+/* Which vector sets this build has: GCC or clang (vector extensions, target attributes),
+ * unless RPL_NO_VECTOR_KERNELS (meson -Dvector_kernels=false) keeps the C reference only. */
+#if (defined(__GNUC__) || defined(__clang__)) && !defined(RPL_NO_VECTOR_KERNELS)
+#define RPL_KERNELS_VEC 1
+#else
+#define RPL_KERNELS_VEC 0
+#endif
+#if RPL_KERNELS_VEC && defined(__x86_64__)
+#define RPL_KERNELS_AVX2 1
+#else
+#define RPL_KERNELS_AVX2 0
+#endif
+
+/** Kernel sets (rpl_cpu_flags()). */
+enum {
+    RPL_CPU_VEC = 1 << 0,  /**< vector extensions at the build's baseline instruction set */
+    RPL_CPU_AVX2 = 1 << 1, /**< x86 AVX2 (and the OS saves its registers) */
+    RPL_CPU_ALL = RPL_CPU_VEC | RPL_CPU_AVX2,
+};
+
+/** The kernel sets this build and this CPU support. Thread-safe (no state of its own). */
+unsigned rpl_cpu_flags(void);
+
+typedef struct rpl_kernels {
+    /** rpl_sweep_run() */
+    void (*sweep_run)(const rpl_sweep_plan *s, double step, double *x, const double *base);
+    /** rpl_sweep_base() */
+    void (*sweep_base)(const rpl_sweep_plan *s, const double *x, double *base);
+    /** rpl_start_run() */
+    void (*start_run)(const rpl_start_plan *s, double *x);
+    /** σ's first step: fine vertex v = coarse vertex parent[v], for v < n (stride doubles
+     * each, the table's) */
+    void (*cluster)(double *fine, const double *coarse, const uint32_t *parent, uint32_t n);
+    /** rpl_frames_compute() */
+    void (*frames_compute)(const rpl_frame_stencil *s, const double *xyz, double *frames);
+    /** rpl_frames_details() */
+    void (*frames_details)(const rpl_frame_stencil *s, const double *xyz, const int32_t *q,
+                           double sn, double st, double *g);
+    /** x[odd[i]] += g[i] for i < n, 3-vectors (stride doubles each, the table's) */
+    void (*add_details)(double *x, const uint32_t *odd, uint32_t n, const double *g);
+    /** out[3 v + c] = (float)x[stride v + c] for v < n; returns the first v whose three
+     * floats are not all finite, or n */
+    uint32_t (*to_float)(const double *x, uint32_t n, float *out);
+} rpl_kernels;
+
+/** Fills k for position arrays of stride (3 or 4) doubles per vertex: each kernel the best
+ * version among the sets flags allows (flags & rpl_cpu_flags(); 0: the C reference
+ * everywhere). */
+void rpl_kernels_init(rpl_kernels *k, uint32_t stride, unsigned flags);
+
+/* Not for callers: kernels_vec.c's sets, installed over the C reference by
+ * rpl_kernels_init() (stride 4 only). */
+void rpl_kernels_set_vec(rpl_kernels *k);
+void rpl_kernels_set_avx2(rpl_kernels *k);
+
+#endif

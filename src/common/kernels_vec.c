@@ -1,0 +1,117 @@
+/* The vector kernel sets of kernels.h: kernels_vec.inc instantiated for the build's baseline
+ * instruction set and, on x86-64, for AVX2 (function target attributes: the rest of the
+ * library keeps the baseline, and rpl_kernels_init() installs the AVX2 set only on a CPU
+ * that has it). */
+#include "common/kernels.h"
+
+#if RPL_KERNELS_VEC
+
+#include <math.h>
+#include <string.h>
+
+#if RPL_KERNELS_AVX2
+#include <immintrin.h>
+#endif
+
+/* The 32-byte vectors of these static functions never cross this file, so the ABI notes
+ * GCC and clang give for them without AVX do not apply. */
+#pragma GCC diagnostic ignored "-Wpsabi"
+
+/* the kernels' bodies, instantiated with constant arguments */
+#define KINLINE inline __attribute__((always_inline))
+
+typedef double v4d __attribute__((vector_size(32)));
+typedef int64_t v4l __attribute__((vector_size(32)));
+typedef float v4f __attribute__((vector_size(16)));
+typedef int32_t v4s __attribute__((vector_size(16)));
+
+/* Lane by lane: the generic instance's square root and transposes. */
+static inline v4d sqrt_lanes(v4d v)
+{
+    v4d r = {sqrt(v[0]), sqrt(v[1]), sqrt(v[2]), sqrt(v[3])};
+    return r;
+}
+
+#define GATHER_LANES(p0, p1, p2, p3, X, Y, Z)                                                 \
+    do {                                                                                      \
+        const double *q0_ = (p0), *q1_ = (p1), *q2_ = (p2), *q3_ = (p3);                      \
+        X = (v4d){q0_[0], q1_[0], q2_[0], q3_[0]};                                            \
+        Y = (v4d){q0_[1], q1_[1], q2_[1], q3_[1]};                                            \
+        Z = (v4d){q0_[2], q1_[2], q2_[2], q3_[2]};                                            \
+    } while (0)
+
+#define SCATTER_LANES(p0, p1, p2, p3, X, Y, Z)                                                \
+    do {                                                                                      \
+        double *q_[4] = {(p0), (p1), (p2), (p3)};                                             \
+        for (int l_ = 0; l_ < 4; l_++) {                                                      \
+            q_[l_][0] = (X)[l_];                                                              \
+            q_[l_][1] = (Y)[l_];                                                              \
+            q_[l_][2] = (Z)[l_];                                                              \
+            q_[l_][3] = 0.0;                                                                  \
+        }                                                                                     \
+    } while (0)
+
+#define KFN(f) f##_vec
+#define KTARGET
+#define KSQRT(v) sqrt_lanes(v)
+#define KGATHER GATHER_LANES
+#define KSCATTER SCATTER_LANES
+#include "common/kernels_vec.inc"
+#undef KFN
+#undef KTARGET
+#undef KSQRT
+#undef KGATHER
+#undef KSCATTER
+
+void rpl_kernels_set_vec(rpl_kernels *k)
+{
+    set_vec(k);
+}
+
+#if RPL_KERNELS_AVX2
+/* AVX2: 4x4 transposes of (x, y, z, 0) rows with in-lane unpacks and 128-bit permutes. */
+#define GATHER_AVX2(p0, p1, p2, p3, X, Y, Z)                                                  \
+    do {                                                                                      \
+        __m256d r0_ = _mm256_loadu_pd(p0), r1_ = _mm256_loadu_pd(p1);                         \
+        __m256d r2_ = _mm256_loadu_pd(p2), r3_ = _mm256_loadu_pd(p3);                         \
+        __m256d t0_ = _mm256_unpacklo_pd(r0_, r1_), t1_ = _mm256_unpackhi_pd(r0_, r1_);       \
+        __m256d t2_ = _mm256_unpacklo_pd(r2_, r3_), t3_ = _mm256_unpackhi_pd(r2_, r3_);       \
+        X = (v4d)_mm256_permute2f128_pd(t0_, t2_, 0x20);                                      \
+        Y = (v4d)_mm256_permute2f128_pd(t1_, t3_, 0x20);                                      \
+        Z = (v4d)_mm256_permute2f128_pd(t0_, t2_, 0x31);                                      \
+    } while (0)
+
+#define SCATTER_AVX2(p0, p1, p2, p3, X, Y, Z)                                                 \
+    do {                                                                                      \
+        const __m256d x_ = (__m256d)(X), y_ = (__m256d)(Y), z_ = (__m256d)(Z);               \
+        const __m256d o_ = _mm256_setzero_pd();                                               \
+        __m256d t0_ = _mm256_unpacklo_pd(x_, y_), t1_ = _mm256_unpackhi_pd(x_, y_);           \
+        __m256d t2_ = _mm256_unpacklo_pd(z_, o_), t3_ = _mm256_unpackhi_pd(z_, o_);           \
+        _mm256_storeu_pd(p0, _mm256_permute2f128_pd(t0_, t2_, 0x20));                         \
+        _mm256_storeu_pd(p1, _mm256_permute2f128_pd(t1_, t3_, 0x20));                         \
+        _mm256_storeu_pd(p2, _mm256_permute2f128_pd(t0_, t2_, 0x31));                         \
+        _mm256_storeu_pd(p3, _mm256_permute2f128_pd(t1_, t3_, 0x31));                         \
+    } while (0)
+
+#define KFN(f) f##_avx2
+#define KTARGET __attribute__((target("avx2")))
+#define KSQRT(v) ((v4d)_mm256_sqrt_pd((__m256d)(v)))
+#define KGATHER GATHER_AVX2
+#define KSCATTER SCATTER_AVX2
+#include "common/kernels_vec.inc"
+#undef KFN
+#undef KTARGET
+#undef KSQRT
+#undef KGATHER
+#undef KSCATTER
+
+void rpl_kernels_set_avx2(rpl_kernels *k)
+{
+    set_avx2(k);
+}
+#endif
+
+#endif
+
+/* (a translation unit must declare something, with or without the kernels) */
+typedef int rpl_kernels_vec_unit;

@@ -1,0 +1,328 @@
+/* The vector kernels of kernels.h, written once for v4d (4 doubles) and included by
+ * kernels_vec.c once per instruction set, with
+ *   KFN(name)  the instance's name for `name`,
+ *   KTARGET    its function attribute (empty, or target("avx2")),
+ *   KSQRT(v)   the lane-wise square root of v,
+ *   KGATHER(p0, p1, p2, p3, X, Y, Z)  X, Y, Z = the first three doubles of p0 .. p3, by lane,
+ *   KSCATTER(p0, p1, p2, p3, X, Y, Z) the reverse (writing 4 doubles: x, y, z, 0),
+ * and KINLINE (always inline: bodies instantiated with constant arguments).
+ * Every lane computes what the C reference computes for one result, operation by operation
+ * (kernels.h); the comments name the reference each kernel follows. */
+
+static inline KTARGET v4d KFN(ld)(const double *p)
+{
+    v4d v;
+    memcpy(&v, p, sizeof v);
+    return v;
+}
+
+static inline KTARGET void KFN(st)(double *p, v4d v)
+{
+    memcpy(p, &v, sizeof v);
+}
+
+static inline KTARGET v4d KFN(splat)(double a)
+{
+    v4d v = {a, a, a, a};
+    return v;
+}
+
+/* sweep.c: rpl_sweep_run(). A lane's row sum is one v4d (x, y, z, 0): each coordinate's
+ * products added in row order, starting from the fixed part or +0. Without branches on the
+ * lanes: an unused lane (RPL_SWEEP_NONE; lane 0 never is) reads and writes lane 0's vertex,
+ * every lane's old position is read before any is written, and lane 0 is written last, so
+ * its own value is the one that stays (the unused lane's sum, of weight-0 entries, is
+ * dropped as in the reference). RELAX (step != 1) is a constant in each instance. */
+static KINLINE KTARGET void KFN(sweep_groups)(const rpl_sweep_plan *s, double step, double *x,
+                                             const double *base, const int RELAX)
+{
+    const uint32_t *vert = s->vert, *nb = s->nbr;
+    const double *w = s->w;
+    const v4d om = KFN(splat)(1.0 - step), sp = KFN(splat)(step), zero = KFN(splat)(0.0);
+    for (uint32_t g = 0; g < s->ngroups; g++, vert += 4) {
+        const uint32_t nr = s->gstart[g + 1] - s->gstart[g];
+        const size_t v0 = vert[0];
+        const size_t v1 = vert[1] != RPL_SWEEP_NONE ? vert[1] : v0;
+        const size_t v2 = vert[2] != RPL_SWEEP_NONE ? vert[2] : v0;
+        const size_t v3 = vert[3] != RPL_SWEEP_NONE ? vert[3] : v0;
+        v4d a = zero, b = zero, c = zero, d = zero;
+        if (base) {
+            a = KFN(ld)(base + 4 * v0);
+            b = KFN(ld)(base + 4 * v1);
+            c = KFN(ld)(base + 4 * v2);
+            d = KFN(ld)(base + 4 * v3);
+        }
+        /* two entry rows per iteration: each sum still takes its products in row order */
+        uint32_t r = 0;
+        for (; r + 2 <= nr; r += 2, nb += 8, w += 8) {
+            a += KFN(splat)(w[0]) * KFN(ld)(x + nb[0]);
+            b += KFN(splat)(w[1]) * KFN(ld)(x + nb[1]);
+            c += KFN(splat)(w[2]) * KFN(ld)(x + nb[2]);
+            d += KFN(splat)(w[3]) * KFN(ld)(x + nb[3]);
+            a += KFN(splat)(w[4]) * KFN(ld)(x + nb[4]);
+            b += KFN(splat)(w[5]) * KFN(ld)(x + nb[5]);
+            c += KFN(splat)(w[6]) * KFN(ld)(x + nb[6]);
+            d += KFN(splat)(w[7]) * KFN(ld)(x + nb[7]);
+        }
+        if (r < nr) {
+            a += KFN(splat)(w[0]) * KFN(ld)(x + nb[0]);
+            b += KFN(splat)(w[1]) * KFN(ld)(x + nb[1]);
+            c += KFN(splat)(w[2]) * KFN(ld)(x + nb[2]);
+            d += KFN(splat)(w[3]) * KFN(ld)(x + nb[3]);
+            nb += 4;
+            w += 4;
+        }
+        double *y0 = x + 4 * v0, *y1 = x + 4 * v1, *y2 = x + 4 * v2, *y3 = x + 4 * v3;
+        if (RELAX) { /* (1 - step) y + step s, as put() */
+            a = om * KFN(ld)(y0) + sp * a;
+            b = om * KFN(ld)(y1) + sp * b;
+            c = om * KFN(ld)(y2) + sp * c;
+            d = om * KFN(ld)(y3) + sp * d;
+        }
+        KFN(st)(y3, d);
+        KFN(st)(y2, c);
+        KFN(st)(y1, b);
+        KFN(st)(y0, a);
+    }
+}
+
+static KTARGET void KFN(sweep_run)(const rpl_sweep_plan *s, double step, double *x,
+                                   const double *base)
+{
+    if (step != 1.0)
+        KFN(sweep_groups)(s, step, x, base, 1);
+    else
+        KFN(sweep_groups)(s, step, x, base, 0);
+}
+
+/* sweep.c: rpl_sweep_base(). */
+static KTARGET void KFN(sweep_base)(const rpl_sweep_plan *s, const double *x, double *base)
+{
+    for (uint32_t i = 0; i < s->nbase; i++) {
+        v4d acc = KFN(splat)(0.0);
+        for (uint32_t j = s->bstart[i]; j < s->bstart[i + 1]; j++)
+            acc += KFN(splat)(s->bw[j]) * KFN(ld)(x + s->bnbr[j]);
+        KFN(st)(base + 4 * (size_t)s->bvert[i], acc);
+    }
+}
+
+/* sweep.c: rpl_start_run(). */
+static KTARGET void KFN(start_run)(const rpl_start_plan *s, double *x)
+{
+    for (uint32_t i = 0; i < s->n; i++) {
+        v4d acc = KFN(splat)(0.0);
+        for (uint32_t j = s->start[i]; j < s->start[i + 1]; j++)
+            acc += KFN(splat)(s->w[j]) * KFN(ld)(x + 4 * (size_t)s->nbr[j]);
+        KFN(st)(x + 4 * (size_t)s->vert[i], acc);
+    }
+}
+
+/* kernels.c: cluster_s(). */
+static KTARGET void KFN(cluster)(double *fine, const double *coarse, const uint32_t *parent,
+                                 uint32_t n)
+{
+    for (uint32_t v = 0; v < n; v++)
+        KFN(st)(fine + 4 * (size_t)v, KFN(ld)(coarse + 4 * (size_t)parent[v]));
+}
+
+/* kernels.c: add_details_s() (rpl_frame_add_global). */
+static KTARGET void KFN(add_details)(double *x, const uint32_t *odd, uint32_t n, const double *g)
+{
+    for (uint32_t i = 0; i < n; i++) {
+        double *y = x + 4 * (size_t)odd[i];
+        KFN(st)(y, KFN(ld)(y) + KFN(ld)(g + 4 * (size_t)i));
+    }
+}
+
+/* kernels.c: to_float_s(). A float f is finite exactly when f - f is 0 (inf - inf and NaN
+ * give NaN); the lanes' results are and-ed over all vertices and the first bad vertex, if
+ * any, is found again one by one. */
+static KTARGET uint32_t KFN(to_float)(const double *x, uint32_t n, float *out)
+{
+    v4s ok = {-1, -1, -1, -1};
+    for (uint32_t v = 0; v < n; v++) {
+        v4f f = __builtin_convertvector(KFN(ld)(x + 4 * (size_t)v), v4f);
+        ok &= (f - f) == 0.0f;
+        /* 16 bytes but for the last vertex: the fourth float is the next vertex's first,
+         * written over in the next iteration */
+        if (v + 1 < n)
+            memcpy(out + 3 * (size_t)v, &f, sizeof f);
+        else
+            memcpy(out + 3 * (size_t)v, &f, 3 * sizeof(float));
+    }
+    if (ok[0] && ok[1] && ok[2])
+        return n;
+    for (uint32_t v = 0; v < n; v++) {
+        const float *o = out + 3 * (size_t)v;
+        if (!(isfinite(o[0]) && isfinite(o[1]) && isfinite(o[2])))
+            return v;
+    }
+    return n;
+}
+
+/* frames.c: frame_one_s() for four entries e[0 .. 4) of one fan kind and ring length m
+ * <= RPL_FRAME_BATCH_RING (a batch of the stencil), side by side: n, t, b by component
+ * (f[0 .. 3) = n, f[3 .. 6) = t, f[6 .. 9) = b). Returns a mask of the lanes whose frame took
+ * a fallback branch in the reference (bit l: lane l's values here are not its frame; the
+ * caller computes that one with the reference). */
+static KINLINE KTARGET unsigned KFN(frame4)(const rpl_frame_stencil *s, const double *xyz,
+                                           const uint32_t e[4], v4d f[9])
+{
+    const uint32_t a0 = s->start[e[0]], a1 = s->start[e[1]], a2 = s->start[e[2]],
+                   a3 = s->start[e[3]];
+    const uint32_t m = s->start[e[0] + 1] - a0;
+    const int interior = s->flags[e[0]] == RPL_FRAME_INTERIOR;
+    const double *tw = rpl_frame_tw(s, e[0]); /* one table row per (kind, m): every lane's */
+    const uint32_t *ring = s->ring;
+#define VX(l) (xyz + 4 * (size_t)(s->vert ? s->vert[e[l]] : e[l]))
+    v4d X, Y, Z;
+    KGATHER(VX(0), VX(1), VX(2), VX(3), X, Y, Z);
+#undef VX
+#define RX(l, a, i) (xyz + 4 * (size_t)ring[(a) + (i)])
+    /* ring differences d_i = p_i - v; l2 and t1 summed in ring order; the fan's triangle
+     * normals cross(d_j, d_{j+1}) summed in j order as each d_{j+1} arrives (independent
+     * sums: interleaving them changes no value) */
+    v4d l2 = KFN(splat)(0.0), t1x = l2, t1y = l2, t1z = l2, nx = l2, ny = l2, nz = l2;
+    v4d fx, fy, fz, px, py, pz;
+    KGATHER(RX(0, a0, 0), RX(1, a1, 0), RX(2, a2, 0), RX(3, a3, 0), fx, fy, fz);
+    fx -= X;
+    fy -= Y;
+    fz -= Z;
+    l2 += (fx * fx + fy * fy) + fz * fz;
+    t1x += tw[0] * fx;
+    t1y += tw[0] * fy;
+    t1z += tw[0] * fz;
+    px = fx;
+    py = fy;
+    pz = fz;
+    for (uint32_t i = 1; i < m; i++) {
+        v4d dx, dy, dz;
+        KGATHER(RX(0, a0, i), RX(1, a1, i), RX(2, a2, i), RX(3, a3, i), dx, dy, dz);
+        dx -= X;
+        dy -= Y;
+        dz -= Z;
+        l2 += (dx * dx + dy * dy) + dz * dz;
+        t1x += tw[i] * dx;
+        t1y += tw[i] * dy;
+        t1z += tw[i] * dz;
+        nx += py * dz - pz * dy;
+        ny += pz * dx - px * dz;
+        nz += px * dy - py * dx;
+        px = dx;
+        py = dy;
+        pz = dz;
+    }
+#undef RX
+    if (interior) { /* the closing triangle (v, p_{m-1}, p_0) */
+        nx += py * fz - pz * fy;
+        ny += pz * fx - px * fz;
+        nz += px * fy - py * fx;
+    }
+    l2 = l2 / KFN(splat)((double)m);
+    /* normal: the triangle sum, unless the reference falls back */
+    const v4d en = RPL_FRAME_EPS_NORMAL * l2, nn = (nx * nx + ny * ny) + nz * nz;
+    v4l ok = nn > en * en;
+    v4d len = KSQRT(nn);
+    nx = nx / len;
+    ny = ny / len;
+    nz = nz / len;
+    /* tangent: t1 projected off n, unless the reference falls back; then Gram-Schmidt again */
+    const v4d et = RPL_FRAME_EPS_TANGENT * RPL_FRAME_EPS_TANGENT * l2;
+    v4d k = (t1x * nx + t1y * ny) + t1z * nz;
+    v4d tx = t1x - k * nx, ty = t1y - k * ny, tz = t1z - k * nz;
+    const v4d tt = (tx * tx + ty * ty) + tz * tz;
+    ok &= tt > et;
+    len = KSQRT(tt);
+    tx = tx / len;
+    ty = ty / len;
+    tz = tz / len;
+    k = (tx * nx + ty * ny) + tz * nz;
+    tx = tx - k * nx;
+    ty = ty - k * ny;
+    tz = tz - k * nz;
+    len = KSQRT((tx * tx + ty * ty) + tz * tz);
+    tx = tx / len;
+    ty = ty / len;
+    tz = tz / len;
+    f[0] = nx;
+    f[1] = ny;
+    f[2] = nz;
+    f[3] = tx;
+    f[4] = ty;
+    f[5] = tz;
+    f[6] = ny * tz - nz * ty; /* b = n x t */
+    f[7] = nz * tx - nx * tz;
+    f[8] = nx * ty - ny * tx;
+    return (ok[0] ? 0u : 1u) | (ok[1] ? 0u : 2u) | (ok[2] ? 0u : 4u) | (ok[3] ? 0u : 8u);
+}
+
+/* frames.c: rpl_frames_compute(). */
+static KTARGET void KFN(frames_compute)(const rpl_frame_stencil *s, const double *xyz,
+                                        double *frames)
+{
+    for (uint32_t g = 0; g < s->nbatch; g++) {
+        const uint32_t *e = s->order + 4 * (size_t)g;
+        v4d f[9];
+        unsigned bad = KFN(frame4)(s, xyz, e, f);
+        for (int l = 0; l < 4; l++) {
+            double *o = frames + 9 * (size_t)e[l];
+            if (bad & (1u << l)) {
+                rpl_frame_of(s, xyz, e[l], o);
+                continue;
+            }
+            for (int c = 0; c < 9; c++)
+                o[c] = f[c][l];
+        }
+    }
+    for (uint32_t i = 4 * s->nbatch; i < s->nverts; i++)
+        rpl_frame_of(s, xyz, s->order[i], frames + 9 * (size_t)s->order[i]);
+}
+
+/* frames.c: rpl_frames_details() (rpl_frame_local_to_global of the dequantised detail). */
+static KTARGET void KFN(frames_details)(const rpl_frame_stencil *s, const double *xyz,
+                                        const int32_t *q, double sn, double st, double *g)
+{
+    for (uint32_t b = 0; b < s->nbatch; b++) {
+        const uint32_t *e = s->order + 4 * (size_t)b;
+        v4d f[9];
+        unsigned bad = KFN(frame4)(s, xyz, e, f);
+        const int32_t *q0 = q + 3 * (size_t)e[0], *q1 = q + 3 * (size_t)e[1],
+                      *q2 = q + 3 * (size_t)e[2], *q3 = q + 3 * (size_t)e[3];
+        const v4d dn = (v4d){(double)q0[0], (double)q1[0], (double)q2[0], (double)q3[0]} * sn;
+        const v4d dt = (v4d){(double)q0[1], (double)q1[1], (double)q2[1], (double)q3[1]} * st;
+        const v4d db = (v4d){(double)q0[2], (double)q1[2], (double)q2[2], (double)q3[2]} * st;
+        const v4d gx = (dn * f[0] + dt * f[3]) + db * f[6];
+        const v4d gy = (dn * f[1] + dt * f[4]) + db * f[7];
+        const v4d gz = (dn * f[2] + dt * f[5]) + db * f[8];
+        KSCATTER(g + 4 * (size_t)e[0], g + 4 * (size_t)e[1], g + 4 * (size_t)e[2],
+                 g + 4 * (size_t)e[3], gx, gy, gz);
+        for (int l = 0; bad && l < 4; l++)
+            if (bad & (1u << l)) {
+                const int32_t *ql = q + 3 * (size_t)e[l];
+                double fr[9], d[3] = {(double)ql[0] * sn, (double)ql[1] * st, (double)ql[2] * st};
+                rpl_frame_of(s, xyz, e[l], fr);
+                rpl_frame_local_to_global(fr, d, g + 4 * (size_t)e[l]);
+            }
+    }
+    for (uint32_t i = 4 * s->nbatch; i < s->nverts; i++) {
+        const uint32_t e = s->order[i];
+        const int32_t *qe = q + 3 * (size_t)e;
+        double fr[9], d[3] = {(double)qe[0] * sn, (double)qe[1] * st, (double)qe[2] * st};
+        double *ge = g + 4 * (size_t)e;
+        rpl_frame_of(s, xyz, e, fr);
+        rpl_frame_local_to_global(fr, d, ge);
+        ge[3] = 0.0;
+    }
+}
+
+static void KFN(set)(rpl_kernels *k)
+{
+    k->sweep_run = KFN(sweep_run);
+    k->sweep_base = KFN(sweep_base);
+    k->start_run = KFN(start_run);
+    k->cluster = KFN(cluster);
+    k->add_details = KFN(add_details);
+    k->to_float = KFN(to_float);
+    k->frames_compute = KFN(frames_compute);
+    k->frames_details = KFN(frames_details);
+}
