@@ -23,6 +23,12 @@ add_project_arguments(cc.get_supported_arguments([
     '-Wno-unused-parameter', '-D_POSIX_C_SOURCE=200809L', '-D_DEFAULT_SOURCE']),
   language: 'c')
 
+# The synthesis kernels' vector versions (src/common/kernels.h): on by default, chosen at run
+# time; off, the C reference alone (the same decoded bits).
+if not get_option('vector_kernels')
+  add_project_arguments('-DRPL_NO_VECTOR_KERNELS', language: 'c')
+endif
+
 fuzz = get_option('fuzz')
 if fuzz
   if cc.get_id() != 'clang'

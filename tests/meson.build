@@ -42,6 +42,7 @@ if tests_on
     ['test_adapt', 300],
     ['test_relax', 60],
     ['test_pyramid', 300],
+    ['test_kernels', 120],
     ['test_range', 120],
     ['test_payload', 60],
     ['test_io', 120],

@@ -12,7 +12,9 @@
 #include <ripple/decoder.h>
 #include <ripple/encoder.h>
 
+#include "common/kernels.h"
 #include "common/pyramid.h"
+#include "common/quant.h"
 #include "encode/analysis.h"
 #include "encode/decimate.h"
 #include "synth.h"
@@ -25,6 +27,50 @@ static uint64_t fnv(uint64_t h, const void *data, size_t n)
         h *= 1099511628211ull;
     }
     return h;
+}
+
+/* The codec's pyramids (wavelet_only: the padded layout) with each kernel set, the C
+ * reference only, the vector extensions only, and the best this CPU has (common/kernels.h),
+ * give the full pyramid's quantised coefficients qc and reconstruction rec of frame f, bit
+ * for bit. Checked here, not hashed (the hash stays comparable with builds that have one
+ * kernel set only). 0 when they agree. */
+static int same_kernels(const rpl_hierarchy *hi, const rpl_anim *a, const rpl_pyramid_params *pp,
+                        const rpl_quantizer *q, uint32_t f, const int32_t *qc, const double *rec)
+{
+    const unsigned off[3] = {RPL_CPU_ALL, RPL_CPU_ALL & ~(unsigned)RPL_CPU_VEC, 0};
+    const uint32_t nv = a->mesh.nverts;
+    const float *x = a->frames + 3 * (size_t)nv * f;
+    int bad = 0;
+    for (int i = 0; i < 3 && !bad; i++) {
+        rpl_pyramid_params wp;
+        if (pp)
+            wp = *pp;
+        else
+            rpl_pyramid_default_params(&wp);
+        wp.wavelet_only = 1;
+        wp.kernels_off = off[i];
+        rpl_pyramid p;
+        rpl_pyramid_work w;
+        if (rpl_pyramid_build(&p, hi, a->frames, &wp) || rpl_pyramid_work_init(&w, &p))
+            return 1;
+        size_t nc = rpl_pyramid_ncoef(&p, RPL_MODE_WAVELET);
+        int32_t *q2 = malloc(sizeof(int32_t) * 3 * nc);
+        double *r2 = malloc(sizeof(double) * 3 * nv), *r3 = malloc(sizeof(double) * 3 * nv);
+        if (!q2 || !r2 || !r3)
+            return 1;
+        rpl_pyramid_analyze_quantized(&p, &w, q, 0.2, x, q2, r2);
+        rpl_pyramid_synthesize_quantized(&p, &w, q, q2, r3);
+        bad = memcmp(q2, qc, sizeof(int32_t) * 3 * nc) || memcmp(r2, rec, sizeof(double) * 3 * nv) ||
+              memcmp(r3, rec, sizeof(double) * 3 * nv);
+        if (bad)
+            fprintf(stderr, "pyramid_hash: kernels (all but %#x) differ from the reference\n", off[i]);
+        free(q2);
+        free(r2);
+        free(r3);
+        rpl_pyramid_work_free(&w);
+        rpl_pyramid_free(&p);
+    }
+    return bad;
 }
 
 static int hash_anim(const rpl_anim *a, const rpl_pyramid_params *pp, uint64_t *h)
@@ -74,6 +120,8 @@ static int hash_anim(const rpl_anim *a, const rpl_pyramid_params *pp, uint64_t *
         rpl_pyramid_synthesize_quantized(&p, &w, &q, qc, out);
         *h = fnv(*h, qc, sizeof(int32_t) * 3 * rpl_pyramid_ncoef(&p, RPL_MODE_WAVELET));
         *h = fnv(*h, out, sizeof(double) * 3 * a->mesh.nverts);
+        if (same_kernels(&hi, a, pp, &q, f, qc, out))
+            return 1;
     }
     free(qc);
     free(coef);

@@ -1,0 +1,578 @@
+/* The kernel table (src/common/kernels.h), checkasm style: every kernel set this machine runs
+ * (the C reference, the vector extensions at the baseline instruction set, AVX2) on the same
+ * random inputs, compared bit for bit: the sweeps (with and without fixed parts, every
+ * relaxation step kind), the start rows, the cluster copy, the detail add, the float
+ * conversion with non-finite values, the frames and dequantised details of random vertex
+ * subsets of several meshes with degenerate geometry that takes every fallback, and whole
+ * wavelet_only pyramids (analysis and synthesis, the codec's closed loop). The stride-4 C
+ * reference is also compared with the stride-3 one, and the fourth double of every vertex
+ * must stay 0. */
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <cmocka.h>
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "common/frames.h"
+#include "common/kernels.h"
+#include "common/pyramid.h"
+#include "common/quant.h"
+#include "common/sweep.h"
+#include "common/topology.h"
+#include "encode/decimate.h"
+#include "synth.h"
+
+/* The kernel sets to compare with the C reference: each one alone, then all (what the
+ * library picks), restricted to what this CPU runs. */
+static unsigned sets[4];
+static unsigned nsets;
+
+static void find_sets(void)
+{
+    nsets = 0;
+    const unsigned have = rpl_cpu_flags();
+    const unsigned want[] = {RPL_CPU_VEC, RPL_CPU_VEC | RPL_CPU_AVX2};
+    for (unsigned i = 0; i < sizeof want / sizeof want[0]; i++)
+        if ((want[i] & have) == want[i])
+            sets[nsets++] = want[i];
+}
+
+static uint64_t rng_state;
+
+static uint64_t rnd(void)
+{
+    /* xorshift64*: deterministic across platforms */
+    rng_state ^= rng_state >> 12;
+    rng_state ^= rng_state << 25;
+    rng_state ^= rng_state >> 27;
+    return rng_state * 2685821657736338717ull;
+}
+
+static uint32_t rnd_below(uint32_t n)
+{
+    return (uint32_t)(rnd() % n);
+}
+
+/* A double in [-1, 1) times a power of two in [2^-e, 2^e]: varied exponents and signs. */
+static double rnd_double(int e)
+{
+    double u = (double)(rnd() >> 11) / 9007199254740992.0 * 2.0 - 1.0;
+    return ldexp(u, (int)rnd_below(2 * (uint32_t)e + 1) - e);
+}
+
+/* Positions in both layouts: 3 and 4 doubles per vertex (the fourth 0). */
+static void fill_positions(double *x3, double *x4, uint32_t n, int e)
+{
+    for (uint32_t v = 0; v < n; v++) {
+        for (int c = 0; c < 3; c++)
+            x3[3 * (size_t)v + c] = x4[4 * (size_t)v + c] = rnd_double(e);
+        x4[4 * (size_t)v + 3] = 0.0;
+    }
+}
+
+/* x4 (stride 4) holds exactly x3 (stride 3), and every fourth double is 0. */
+static void assert_same_layout(const double *x3, const double *x4, uint32_t n, const char *what)
+{
+    for (uint32_t v = 0; v < n; v++) {
+        if (memcmp(x3 + 3 * (size_t)v, x4 + 4 * (size_t)v, 3 * sizeof(double)))
+            fail_msg("%s: vertex %u differs (%.17g %.17g %.17g against %.17g %.17g %.17g)", what, v,
+                     x3[3 * v], x3[3 * v + 1], x3[3 * v + 2], x4[4 * v], x4[4 * v + 1], x4[4 * v + 2]);
+        if (x4[4 * (size_t)v + 3] != 0.0)
+            fail_msg("%s: vertex %u's fourth double is %g", what, v, x4[4 * v + 3]);
+    }
+}
+
+static void test_cpu_flags(void **state)
+{
+    (void)state;
+    find_sets();
+    unsigned f = rpl_cpu_flags();
+    assert_int_equal(f & ~(unsigned)RPL_CPU_ALL, 0);
+    printf("# kernel sets on this machine:%s%s\n", f & RPL_CPU_VEC ? " vec" : "",
+           f & RPL_CPU_AVX2 ? " avx2" : "");
+    /* a set the CPU has is installed: the table differs from the reference */
+    rpl_kernels c, k;
+    rpl_kernels_init(&c, 4, 0);
+    for (unsigned i = 0; i < nsets; i++) {
+        rpl_kernels_init(&k, 4, sets[i]);
+        assert_true(k.sweep_run != c.sweep_run && k.frames_details != c.frames_details);
+    }
+    /* stride 3 has only the reference */
+    rpl_kernels_init(&k, 3, RPL_CPU_ALL);
+    assert_ptr_equal(k.sweep_run, rpl_sweep_run);
+    assert_ptr_equal(k.frames_details, rpl_frames_details);
+}
+
+/* Random relaxation rows over nv vertices: each row 1..16 distinct other vertices in
+ * increasing order, weights of varied sign and size. */
+static void random_rows(rpl_relax_rows *r, uint32_t nv)
+{
+    r->start = malloc(sizeof(uint32_t) * (nv + 1));
+    r->nbr = malloc(sizeof(uint32_t) * 17 * nv);
+    r->w = malloc(sizeof(double) * 17 * nv);
+    assert_true(r->start && r->nbr && r->w);
+    uint32_t at = 0;
+    uint8_t *in = calloc(nv, 1);
+    assert_non_null(in);
+    for (uint32_t v = 0; v < nv; v++) {
+        r->start[v] = at;
+        uint32_t len = 1 + rnd_below(16);
+        in[(v + 1 + rnd_below(nv - 1)) % nv] = 1;
+        for (uint32_t k = 1; k < len; k++) {
+            uint32_t u = rnd_below(nv);
+            if (u != v)
+                in[u] = 1;
+        }
+        for (uint32_t u = 0; u < nv; u++)
+            if (in[u]) {
+                r->nbr[at] = u;
+                r->w[at++] = rnd_double(3);
+                in[u] = 0;
+            }
+    }
+    r->start[nv] = at;
+    free(in);
+}
+
+static void free_rows(rpl_relax_rows *r)
+{
+    free(r->start);
+    free(r->nbr);
+    free(r->w);
+}
+
+static void test_sweep_kernels(void **state)
+{
+    (void)state;
+    find_sets();
+    rng_state = 0x9E3779B97F4A7C15ull;
+    for (int trial = 0; trial < 24; trial++) {
+        const uint32_t nv = 5 + rnd_below(300);
+        rpl_relax_rows rows;
+        random_rows(&rows, nv);
+        uint32_t *odd = malloc(sizeof(uint32_t) * nv), nodd = 0;
+        uint8_t *fixed = malloc(nv);
+        assert_true(odd && fixed);
+        for (uint32_t v = 0; v < nv; v++) {
+            fixed[v] = rnd_below(4) == 0;
+            if (!fixed[v])
+                odd[nodd++] = v;
+        }
+        const int with_fixed = trial % 2;
+        rpl_sweep_plan p3, p4;
+        assert_int_equal(rpl_sweep_plan_build(&p3, &rows, nv, odd, nodd, with_fixed ? fixed : NULL), RPL_OK);
+        assert_int_equal(rpl_sweep_plan_build(&p4, &rows, nv, odd, nodd, with_fixed ? fixed : NULL), RPL_OK);
+        assert_int_equal(rpl_sweep_plan_set_stride(&p4, 4), RPL_OK);
+        assert_int_equal(rpl_sweep_plan_set_stride(&p4, 5), RPL_ERR_INVALID_ARG);
+        const double step = trial % 3 == 0 ? 1.0 : trial % 3 == 1 ? 1.3 : 0.7;
+        double *x3 = malloc(sizeof(double) * 3 * nv), *b3 = malloc(sizeof(double) * 3 * nv);
+        double *x4 = malloc(sizeof(double) * 4 * nv), *b4 = malloc(sizeof(double) * 4 * nv);
+        double *y4 = malloc(sizeof(double) * 4 * nv), *c4 = malloc(sizeof(double) * 4 * nv);
+        assert_true(x3 && b3 && x4 && b4 && y4 && c4);
+        fill_positions(x3, x4, nv, 4);
+        memset(b4, 0, sizeof(double) * 4 * nv);
+        /* the reference at stride 3 and 4 */
+        rpl_kernels ref;
+        rpl_kernels_init(&ref, 4, 0);
+        if (with_fixed) {
+            rpl_sweep_base(&p3, x3, b3);
+            ref.sweep_base(&p4, x4, b4);
+        }
+        memcpy(y4, x4, sizeof(double) * 4 * nv);
+        for (int it = 0; it < 3; it++) {
+            rpl_sweep_run(&p3, step, x3, with_fixed ? b3 : NULL);
+            ref.sweep_run(&p4, step, x4, with_fixed ? b4 : NULL);
+        }
+        assert_same_layout(x3, x4, nv, "sweep, C stride 4");
+        for (unsigned s = 0; s < nsets; s++) {
+            rpl_kernels k;
+            rpl_kernels_init(&k, 4, sets[s]);
+            memcpy(c4, y4, sizeof(double) * 4 * nv);
+            double *kb = b4 + 0; /* the base, recomputed by the set */
+            double *kb2 = malloc(sizeof(double) * 4 * nv);
+            assert_non_null(kb2);
+            memset(kb2, 0, sizeof(double) * 4 * nv);
+            if (with_fixed) {
+                k.sweep_base(&p4, c4, kb2);
+                for (uint32_t v = 0; v < nv; v++)
+                    if (memcmp(kb + 4 * (size_t)v, kb2 + 4 * (size_t)v, 3 * sizeof(double)))
+                        fail_msg("set %u: sweep base of vertex %u differs", sets[s], v);
+            }
+            for (int it = 0; it < 3; it++)
+                k.sweep_run(&p4, step, c4, with_fixed ? kb2 : NULL);
+            assert_same_layout(x3, c4, nv, "sweep, vector set");
+            free(kb2);
+        }
+        rpl_sweep_plan_free(&p3);
+        rpl_sweep_plan_free(&p4);
+        free(x3);
+        free(b3);
+        free(x4);
+        free(b4);
+        free(y4);
+        free(c4);
+        free(odd);
+        free(fixed);
+        free_rows(&rows);
+    }
+}
+
+static void test_start_kernels(void **state)
+{
+    (void)state;
+    find_sets();
+    rng_state = 12345;
+    for (int trial = 0; trial < 16; trial++) {
+        const uint32_t nv = 3 + rnd_below(200);
+        rpl_relax_rows rows;
+        random_rows(&rows, nv);
+        /* a start plan of a random selection of the rows, in a random order: rows read
+         * vertices moved before them */
+        rpl_start_plan s;
+        memset(&s, 0, sizeof s);
+        s.stride = 3;
+        s.vert = malloc(sizeof(uint32_t) * nv);
+        s.start = malloc(sizeof(uint32_t) * (nv + 1));
+        s.nbr = malloc(sizeof(uint32_t) * 16 * nv); /* rows repeat */
+        s.w = malloc(sizeof(double) * 16 * nv);
+        assert_true(s.vert && s.start && s.nbr && s.w);
+        uint32_t at = 0;
+        for (uint32_t i = 0; i < nv; i++) {
+            uint32_t v = rnd_below(nv);
+            if (rows.start[v] == rows.start[v + 1] || rnd_below(3) == 0)
+                continue;
+            s.vert[s.n] = v;
+            s.start[s.n++] = at;
+            for (uint32_t j = rows.start[v]; j < rows.start[v + 1]; j++) {
+                s.nbr[at] = rows.nbr[j];
+                s.w[at++] = rows.w[j];
+            }
+        }
+        s.start[s.n] = at;
+        double *x3 = malloc(sizeof(double) * 3 * nv), *x4 = malloc(sizeof(double) * 4 * nv);
+        double *y4 = malloc(sizeof(double) * 4 * nv);
+        assert_true(x3 && x4 && y4);
+        fill_positions(x3, x4, nv, 2);
+        memcpy(y4, x4, sizeof(double) * 4 * nv);
+        rpl_start_run(&s, x3);
+        s.stride = 4;
+        rpl_kernels k;
+        rpl_kernels_init(&k, 4, 0);
+        k.start_run(&s, x4);
+        assert_same_layout(x3, x4, nv, "start rows, C stride 4");
+        for (unsigned i = 0; i < nsets; i++) {
+            rpl_kernels_init(&k, 4, sets[i]);
+            memcpy(x4, y4, sizeof(double) * 4 * nv);
+            k.start_run(&s, x4);
+            assert_same_layout(x3, x4, nv, "start rows, vector set");
+        }
+        rpl_start_plan_free(&s);
+        free(x3);
+        free(x4);
+        free(y4);
+        free_rows(&rows);
+    }
+}
+
+/* The cluster copy, the detail add and the float conversion (non-finite values included:
+ * the first bad vertex is the reference's). */
+static void test_small_kernels(void **state)
+{
+    (void)state;
+    find_sets();
+    rng_state = 777;
+    for (int trial = 0; trial < 20; trial++) {
+        const uint32_t nc = 1 + rnd_below(50), nf = 1 + rnd_below(200);
+        double *c3 = malloc(sizeof(double) * 3 * nc), *c4 = malloc(sizeof(double) * 4 * nc);
+        double *f3 = malloc(sizeof(double) * 3 * nf), *f4 = malloc(sizeof(double) * 4 * nf);
+        double *g3 = malloc(sizeof(double) * 3 * nf), *g4 = malloc(sizeof(double) * 4 * nf);
+        double *h4 = malloc(sizeof(double) * 4 * nf);
+        float *o3 = malloc(sizeof(float) * 3 * nf), *o4 = malloc(sizeof(float) * 3 * nf);
+        uint32_t *parent = malloc(sizeof(uint32_t) * nf), *odd = malloc(sizeof(uint32_t) * nf);
+        assert_true(c3 && c4 && f3 && f4 && g3 && g4 && h4 && o3 && o4 && parent && odd);
+        fill_positions(c3, c4, nc, 130); /* large: some overflow float */
+        fill_positions(g3, g4, nf, 130);
+        uint32_t nodd = 0;
+        for (uint32_t v = 0; v < nf; v++) {
+            parent[v] = rnd_below(nc);
+            if (rnd_below(2))
+                odd[nodd++] = v;
+        }
+        if (trial % 4 == 1) /* a NaN, an infinity */
+            c3[3 * rnd_below(nc) + rnd_below(3)] = NAN;
+        if (trial % 4 == 2)
+            c3[3 * rnd_below(nc) + rnd_below(3)] = -INFINITY;
+        for (uint32_t v = 0; v < nc; v++)
+            for (int c = 0; c < 3; c++)
+                c4[4 * (size_t)v + c] = c3[3 * (size_t)v + c];
+        const int small = trial % 2 == 0; /* within float range: the conversions are exact */
+        if (small)
+            for (uint32_t v = 0; v < nc; v++)
+                for (int c = 0; c < 3; c++)
+                    if (isfinite(c3[3 * (size_t)v + c])) {
+                        c3[3 * (size_t)v + c] = ldexp(c3[3 * (size_t)v + c], -100);
+                        c4[4 * (size_t)v + c] = c3[3 * (size_t)v + c];
+                    }
+        rpl_kernels r3, k;
+        rpl_kernels_init(&r3, 3, 0);
+        memset(f4, 0xFF, sizeof(double) * 4 * nf); /* the copy writes all four */
+        r3.cluster(f3, c3, parent, nf);
+        r3.add_details(f3, odd, nodd, g3);
+        uint32_t bad3 = r3.to_float(f3, nf, o3);
+        for (int pass = -1; pass < (int)nsets; pass++) {
+            rpl_kernels_init(&k, 4, pass < 0 ? 0 : sets[pass]);
+            memcpy(h4, f4, sizeof(double) * 4 * nf);
+            k.cluster(h4, c4, parent, nf);
+            k.add_details(h4, odd, nodd, g4);
+            assert_same_layout(f3, h4, nf, pass < 0 ? "cluster + details, C stride 4" : "cluster + details, vector set");
+            memset(o4, 0, sizeof(float) * 3 * nf);
+            assert_int_equal(k.to_float(h4, nf, o4), bad3);
+            assert_memory_equal(o3, o4, sizeof(float) * 3 * nf);
+        }
+        free(c3);
+        free(c4);
+        free(f3);
+        free(f4);
+        free(g3);
+        free(g4);
+        free(h4);
+        free(o3);
+        free(o4);
+        free(parent);
+        free(odd);
+    }
+}
+
+/* Frames and dequantised details of random vertex subsets: the batches (one kind and ring
+ * length, four at a time) and the rest against the reference, on meshes whose geometry is
+ * randomly perturbed, partly collapsed (normal fallbacks), flattened onto a line (tangent
+ * fallbacks) or non-finite. */
+static void check_frames(const rpl_topology *t, const double *x3, const double *x4, uint32_t *sel,
+                         uint32_t nsel)
+{
+    rpl_frame_stencil s3, s4;
+    assert_int_equal(rpl_frame_stencil_build(&s3, t, sel, nsel), RPL_OK);
+    assert_int_equal(rpl_frame_stencil_build(&s4, t, sel, nsel), RPL_OK);
+    s4.stride = 4;
+    nsel = s3.nverts; /* (every vertex when sel is NULL) */
+    /* every entry once in the batch order; batches of one kind and ring length */
+    uint8_t *seen = calloc(nsel ? nsel : 1, 1);
+    assert_non_null(seen);
+    for (uint32_t i = 0; i < nsel; i++) {
+        assert_true(s4.order[i] < nsel && !seen[s4.order[i]]);
+        seen[s4.order[i]] = 1;
+    }
+    for (uint32_t b = 0; b < s4.nbatch; b++) {
+        const uint32_t *e = s4.order + 4 * b;
+        for (int l = 0; l < 4; l++) {
+            assert_int_equal(s4.flags[e[l]], s4.flags[e[0]]);
+            assert_true(s4.flags[e[0]] == RPL_FRAME_INTERIOR || s4.flags[e[0]] == RPL_FRAME_BOUNDARY);
+            assert_int_equal(s4.start[e[l] + 1] - s4.start[e[l]], s4.start[e[0] + 1] - s4.start[e[0]]);
+        }
+    }
+    free(seen);
+    const size_t n = nsel ? nsel : 1;
+    double *f3 = malloc(sizeof(double) * 9 * n), *f4 = malloc(sizeof(double) * 9 * n);
+    double *g3 = malloc(sizeof(double) * 3 * n), *g4 = malloc(sizeof(double) * 4 * n);
+    int32_t *q = malloc(sizeof(int32_t) * 3 * n);
+    assert_true(f3 && f4 && g3 && g4 && q);
+    for (uint32_t i = 0; i < 3 * nsel; i++)
+        q[i] = (int32_t)rnd_below(2001) - 1000;
+    const double sn = 1e-3 * (1.0 + rnd_double(0)), st = 1.5 * sn;
+    rpl_frames_compute(&s3, x3, f3);
+    rpl_frames_details(&s3, x3, q, sn, st, g3);
+    for (int pass = -1; pass < (int)nsets; pass++) {
+        rpl_kernels k;
+        rpl_kernels_init(&k, 4, pass < 0 ? 0 : sets[pass]);
+        memset(f4, 0, sizeof(double) * 9 * n);
+        k.frames_compute(&s4, x4, f4);
+        if (memcmp(f3, f4, sizeof(double) * 9 * nsel)) {
+            for (uint32_t i = 0; i < 9 * nsel; i++)
+                if (memcmp(f3 + i, f4 + i, sizeof(double)))
+                    fail_msg("pass %d: frame of entry %u (kind %u) differs at %u: %.17g against %.17g", pass,
+                             i / 9, s3.flags[i / 9], i % 9, f3[i], f4[i]);
+        }
+        memset(g4, 0xFF, sizeof(double) * 4 * n);
+        k.frames_details(&s4, x4, q, sn, st, g4);
+        for (uint32_t i = 0; i < nsel; i++)
+            if (memcmp(g3 + 3 * (size_t)i, g4 + 4 * (size_t)i, 3 * sizeof(double)) ||
+                g4[4 * (size_t)i + 3] != 0.0)
+                fail_msg("pass %d: detail of entry %u differs", pass, i);
+    }
+    free(f3);
+    free(f4);
+    free(g3);
+    free(g4);
+    free(q);
+    rpl_frame_stencil_free(&s3);
+    rpl_frame_stencil_free(&s4);
+}
+
+static void test_frame_kernels(void **state)
+{
+    (void)state;
+    find_sets();
+    rng_state = 4242;
+    for (int which = 0; which < 4; which++) {
+        rpl_anim a;
+        int st = which == 0   ? synth_grid(&a, 13, 11, 1)
+                 : which == 1 ? synth_sphere(&a, 12, 17, 1)
+                 : which == 2 ? synth_two_components(&a, 9, 1)
+                              : synth_morph(&a, 9, 14, 1);
+        assert_int_equal(st, RPL_OK);
+        const uint32_t nv = a.mesh.nverts;
+        rpl_topology t;
+        assert_int_equal(rpl_topology_build(&t, a.mesh.tris, a.mesh.ntris, nv, NULL), RPL_OK);
+        double *x3 = malloc(sizeof(double) * 3 * nv), *x4 = malloc(sizeof(double) * 4 * nv);
+        uint32_t *sel = malloc(sizeof(uint32_t) * nv);
+        assert_true(x3 && x4 && sel);
+        for (int trial = 0; trial < 11; trial++) {
+            for (uint32_t v = 0; v < nv; v++)
+                for (int c = 0; c < 3; c++)
+                    x3[3 * (size_t)v + c] = a.frames[3 * (size_t)v + c] + 0.01 * rnd_double(0);
+            if (trial >= 2) /* some vertices on their first neighbour (degenerate fans) */
+                for (uint32_t v = 0; v < nv; v++)
+                    if (rnd_below(6) == 0) {
+                        uint32_t m;
+                        const uint32_t *ring = rpl_topology_ring(&t, v, &m);
+                        if (m)
+                            memcpy(x3 + 3 * (size_t)v, x3 + 3 * (size_t)ring[0], 3 * sizeof(double));
+                    }
+            if (trial == 3 || trial == 10) /* boundary fans whose end neighbours (nearly) meet:
+                                               no Loop tangent, or one near the threshold */
+                for (uint32_t v = 0; v < nv; v++) {
+                    uint32_t m;
+                    const uint32_t *ring = rpl_topology_ring(&t, v, &m);
+                    if (m > 2 && (t.vflags[v] & RPL_VF_BOUNDARY) && !(t.vflags[v] & RPL_VF_NONMANIFOLD))
+                        for (int c = 0; c < 3; c++)
+                            x3[3 * (size_t)ring[m - 1] + c] = x3[3 * (size_t)ring[0] + c] +
+                                                               (trial == 10 ? 1e-11 * rnd_double(2) : 0.0);
+                }
+            if (trial == 4) /* all on a line: no normal, then no tangent */
+                for (uint32_t v = 0; v < nv; v++)
+                    x3[3 * (size_t)v + 1] = x3[3 * (size_t)v + 2] = 0.0;
+            if (trial == 5) /* one point: every fallback */
+                for (uint32_t v = 0; v < 3 * nv; v++)
+                    x3[v] = 0.25;
+            if (trial == 6)
+                x3[3 * rnd_below(nv)] = NAN;
+            if (trial == 8 || trial == 9) /* nearly on a line: normals near the threshold */
+                for (uint32_t v = 0; v < nv; v++)
+                    for (int c = 1; c < 3; c++)
+                        x3[3 * (size_t)v + c] *= trial == 8 ? 1e-6 : 1e-10 * (1.0 + rnd_double(0));
+            for (uint32_t v = 0; v < nv; v++) {
+                memcpy(x4 + 4 * (size_t)v, x3 + 3 * (size_t)v, 3 * sizeof(double));
+                x4[4 * (size_t)v + 3] = 0.0;
+            }
+            uint32_t nsel = 0;
+            for (uint32_t v = 0; v < nv; v++)
+                if (trial == 7 || trial >= 8 || rnd_below(4) != 0)
+                    sel[nsel++] = v;
+            check_frames(&t, x3, x4, sel, nsel);
+        }
+        check_frames(&t, x3, x4, NULL, 0); /* every vertex (verts NULL) */
+        free(x3);
+        free(x4);
+        free(sel);
+        rpl_topology_free(&t);
+        rpl_anim_free(&a);
+    }
+}
+
+/* Whole wavelet_only pyramids: the closed-loop analysis (with and without the frame array)
+ * and the decoder's synthesis give the same integers and bits with every kernel set; a full
+ * pyramid (stride 3, the reference) agrees too. */
+static void test_pyramid_kernels(void **state)
+{
+    (void)state;
+    find_sets();
+    for (int which = 0; which < 2; which++) {
+        rpl_anim a;
+        assert_int_equal(which ? synth_morph(&a, 10, 16, 4) : synth_grid(&a, 21, 15, 4), RPL_OK);
+        rpl_decimate_params dp;
+        rpl_decimate_default_params(&dp);
+        dp.min_vertices = 8;
+        rpl_hierarchy h;
+        assert_int_equal(rpl_decimate(&h, a.mesh.tris, a.mesh.ntris, a.mesh.nverts, a.frames, &dp,
+                                      NULL, NULL), RPL_OK);
+        const uint32_t nv = a.mesh.nverts;
+        rpl_pyramid_params pp;
+        rpl_pyramid_default_params(&pp);
+        pp.gs_sweeps = 9;
+        pp.gs_step = 1.3;
+        pp.start = RPL_START_EVEN_MEAN;
+        pp.even_first = 1;
+        pp.relax.rule = RPL_RELAX_BILATERAL;
+        double steps[64];
+        assert_true(h.nlevels <= 64);
+        for (uint32_t k = 0; k + 1 < h.nlevels; k++)
+            steps[k] = 2e-3 * (double)(k + 1);
+        rpl_quantizer q = {.coarse_step = 1e-3, .step = steps, .tangent_ratio = 1.5};
+        rpl_pyramid pf;
+        rpl_pyramid_work wf;
+        assert_int_equal(rpl_pyramid_build(&pf, &h, a.frames, &pp), RPL_OK); /* full: stride 3 */
+        assert_int_equal(rpl_pyramid_work_init(&wf, &pf), RPL_OK);
+        assert_int_equal(pf.stride, 3);
+        const size_t nc = rpl_pyramid_ncoef(&pf, RPL_MODE_WAVELET);
+        int32_t *q0 = malloc(sizeof(int32_t) * 3 * nc), *q1 = malloc(sizeof(int32_t) * 3 * nc);
+        double *r0 = malloc(sizeof(double) * 3 * nv), *r1 = malloc(sizeof(double) * 3 * nv);
+        float *o0 = malloc(sizeof(float) * 3 * nv), *o1 = malloc(sizeof(float) * 3 * nv);
+        assert_true(q0 && q1 && r0 && r1 && o0 && o1);
+        pp.wavelet_only = 1;
+        for (int pass = -1; pass < (int)nsets; pass++) {
+            pp.kernels_off = RPL_CPU_ALL & ~(pass < 0 ? 0u : sets[pass]);
+            rpl_pyramid p;
+            rpl_pyramid_work w;
+            assert_int_equal(rpl_pyramid_build(&p, &h, a.frames, &pp), RPL_OK);
+            assert_int_equal(rpl_pyramid_work_init(&w, &p), RPL_OK);
+            assert_int_equal(p.stride, 4);
+            for (int frames = 0; frames < 2; frames++) {
+                if (frames)
+                    assert_int_equal(rpl_pyramid_work_add_frames(&w, &p), RPL_OK);
+                for (uint32_t f = 0; f < a.nframes; f++) {
+                    const float *x = a.frames + 3 * (size_t)nv * f;
+                    rpl_pyramid_analyze_quantized(&pf, &wf, &q, 0.2, x, q0, r0);
+                    rpl_pyramid_analyze_quantized(&p, &w, &q, 0.2, x, q1, r1);
+                    assert_memory_equal(q0, q1, sizeof(int32_t) * 3 * nc);
+                    assert_memory_equal(r0, r1, sizeof(double) * 3 * nv);
+                    rpl_pyramid_synthesize_quantized(&p, &w, &q, q1, r1);
+                    assert_memory_equal(r0, r1, sizeof(double) * 3 * nv);
+                    assert_int_equal(rpl_pyramid_synthesize_quantized_float(&p, &w, &q, q1, o1), nv);
+                    for (uint32_t i = 0; i < 3 * nv; i++)
+                        o0[i] = (float)r0[i];
+                    assert_memory_equal(o0, o1, sizeof(float) * 3 * nv);
+                }
+            }
+            rpl_pyramid_work_free(&w);
+            rpl_pyramid_free(&p);
+        }
+        free(q0);
+        free(q1);
+        free(r0);
+        free(r1);
+        free(o0);
+        free(o1);
+        rpl_pyramid_work_free(&wf);
+        rpl_pyramid_free(&pf);
+        rpl_hierarchy_free(&h);
+        rpl_anim_free(&a);
+    }
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_cpu_flags),
+        cmocka_unit_test(test_sweep_kernels),
+        cmocka_unit_test(test_start_kernels),
+        cmocka_unit_test(test_small_kernels),
+        cmocka_unit_test(test_frame_kernels),
+        cmocka_unit_test(test_pyramid_kernels),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
