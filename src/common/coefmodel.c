@@ -156,97 +156,115 @@ void rpl_coef_model_set_reference(rpl_coef_model *m, const int32_t *q)
 #define ALWAYS_INLINE inline
 #endif
 
-static ALWAYS_INLINE int decode_band(rpl_coef_model *m, rpl_rc_dec *rd, uint32_t b, int32_t *q,
-                                     const unsigned MODE, size_t *bad_entry, int32_t *resid)
+/* rpl_rc_dec_sint() on a local copy d of the caller's decoder rd: the rare escape runs on rd
+ * (d written back, then reloaded), so d's address never leaves decode_band and its fields
+ * stay in registers. */
+static ALWAYS_INLINE int32_t dec_sint(rpl_rc_dec *d, rpl_rc_dec *rd, rpl_rc_sint_ctx *s)
 {
-    const int32_t *q1 = m->prev, *q2 = q;
-    const int32_t *lt = MODE == RPL_COEF_LONG ? m->ring + (size_t)(m->t % m->lag) * 3 * m->ncoef
-                                              : NULL;
+    if (!rpl_rc_dec_bit(d, &s->zero))
+        return 0;
+    const unsigned neg = rpl_rc_dec_bit(d, &s->sign);
+    uint32_t m1 = 0; /* |v| - 1 */
+    while (m1 < RPL_RC_SINT_UNARY && rpl_rc_dec_bit(d, &s->mag[m1]))
+        m1++;
+    if (m1 == RPL_RC_SINT_UNARY) {
+        *rd = *d;
+        const int32_t v = rpl_rc_dec_sint_escape(rd, neg);
+        *d = *rd;
+        return v;
+    }
+    const int32_t mag = (int32_t)(m1 + 1u);
+    return neg ? -mag : mag;
+}
+
+/* The prediction of entry i in MODE (rpl_coef_pred() with the mode a constant). */
+static ALWAYS_INLINE int32_t predict(const int32_t *q1, const int32_t *q2, const int32_t *lt,
+                                     size_t i, const unsigned MODE)
+{
+    if (MODE == RPL_COEF_INTRA)
+        return 0;
+    if (MODE == RPL_COEF_DELTA)
+        return q1[i];
+    if (MODE == RPL_COEF_LONG)
+        return lt[i];
+    int64_t p = 2 * (int64_t)q1[i] - q2[i];
+    return (int32_t)(p > RPL_QUANT_MAX ? RPL_QUANT_MAX : p < -RPL_QUANT_MAX ? -RPL_QUANT_MAX : p);
+}
+
+static ALWAYS_INLINE int decode_band(rpl_coef_model *m, rpl_rc_dec *rd, uint32_t b, int32_t *q,
+                                     const unsigned MODE, size_t *bad_entry, int32_t *resid,
+                                     const int RESID)
+{
+    /* everything the loop reads in locals (the uint8_t stores below may alias any memory, so
+     * fields read through m or rd would be reloaded after each) */
+    rpl_rc_dec d = *rd; /* (written back before returning) */
+    const int32_t *const q1 = m->prev, *const q2 = q;
+    const int32_t *const lt =
+        MODE == RPL_COEF_LONG ? m->ring + (size_t)(m->t % m->lag) * 3 * m->ncoef : NULL;
+    const uint32_t *const parent = m->parent;
+    uint8_t *const mag = m->mag, *const pcls = m->pcls;
+    rpl_rc_prob *const zctx = m->zctx + (size_t)b * RPL_COEF_ZSETS_PER_BAND + MODE;
     const size_t j0 = m->band_start[b], j1 = m->band_start[b + 1];
-    rpl_rc_sint_ctx *ctx = m->ctx + (size_t)b * RPL_COEF_SETS_PER_BAND;
-    rpl_rc_prob *zctx = m->zctx + (size_t)b * RPL_COEF_ZSETS_PER_BAND;
-    uint8_t *pcls = m->pcls;
     unsigned left = 0; /* the band's previous coefficient's magnitude class */
     for (size_t j = j0; j < j1; j++) {
         /* rpl_coef_parent_class(), rpl_coef_zctx(), rpl_coef_ctx() */
-        const unsigned up = m->parent[j] == RPL_COEF_NO_PARENT ? 0 : m->mag[m->parent[j]];
+        const uint32_t pj = parent[j];
+        const unsigned up = pj == RPL_COEF_NO_PARENT ? 0 : mag[pj];
         const unsigned par = up + left > 2 ? 2 : up + left;
-        const uint8_t *pc = pcls + 3 * j;
-        unsigned zc = pc[0] > pc[1] ? pc[0] : pc[1];
-        zc = zc > pc[2] ? zc : pc[2];
-        const unsigned pm = par * RPL_COEF_NMODES + MODE;
-        int32_t pred[3];
-        for (size_t c = 0; c < 3; c++) {
-            const size_t i = 3 * j + c;
-            if (MODE == RPL_COEF_INTRA) {
-                pred[c] = 0;
-            } else if (MODE == RPL_COEF_DELTA) {
-                pred[c] = q1[i];
-            } else if (MODE == RPL_COEF_LONG) {
-                pred[c] = lt[i];
-            } else {
-                int64_t p = 2 * (int64_t)q1[i] - q2[i];
-                pred[c] = (int32_t)(p > RPL_QUANT_MAX ? RPL_QUANT_MAX : p < -RPL_QUANT_MAX ? -RPL_QUANT_MAX : p);
-            }
-        }
-        if (rpl_rc_dec_bit(rd, &zctx[zc * RPL_COEF_NCLASS * RPL_COEF_NMODES + pm])) {
-            /* all three residuals 0 */
-            for (size_t c = 0; c < 3; c++) {
-                q[3 * j + c] = pred[c];
-                pcls[3 * j + c] = 0;
-                if (resid)
-                    resid[3 * j + c] = 0;
-            }
-            m->mag[j] = 0;
+        uint8_t *const pc = pcls + 3 * j;
+        const unsigned c01 = pc[0] > pc[1] ? pc[0] : pc[1], zc = c01 > pc[2] ? c01 : pc[2];
+        int32_t *const qj = q + 3 * j;
+        if (rpl_rc_dec_bit(&d, &zctx[(zc * RPL_COEF_NCLASS + par) * RPL_COEF_NMODES])) {
+            /* all three residuals 0: the prediction */
+            qj[0] = predict(q1, q2, lt, 3 * j, MODE);
+            qj[1] = predict(q1, q2, lt, 3 * j + 1, MODE);
+            qj[2] = predict(q1, q2, lt, 3 * j + 2, MODE);
+            pc[0] = pc[1] = pc[2] = 0;
+            if (RESID)
+                resid[3 * j] = resid[3 * j + 1] = resid[3 * j + 2] = 0;
+            mag[j] = 0;
             left = 0;
             continue;
         }
+        rpl_rc_sint_ctx *const ctx =
+            m->ctx + (size_t)b * RPL_COEF_SETS_PER_BAND + par * RPL_COEF_NMODES + MODE;
         int64_t sum = 0;
         for (size_t c = 0; c < 3; c++) {
             const size_t i = 3 * j + c;
-            const int32_t r = rpl_rc_dec_sint(
-                rd, &ctx[((c * RPL_COEF_NCLASS + pcls[i]) * RPL_COEF_NCLASS) * RPL_COEF_NMODES + pm]);
-            if (resid)
+            const int32_t r =
+                dec_sint(&d, rd, &ctx[(c * RPL_COEF_NCLASS + pc[c]) * RPL_COEF_NCLASS * RPL_COEF_NMODES]);
+            if (RESID)
                 resid[i] = r;
-            const int64_t v = (int64_t)r + pred[c];
+            const int64_t v = (int64_t)r + predict(q1, q2, lt, i, MODE);
             if (v > RPL_QUANT_MAX || v < -RPL_QUANT_MAX) {
                 *bad_entry = i;
+                *rd = d;
                 return RPL_ERR_FORMAT;
             }
-            q[i] = (int32_t)v;
-            pcls[i] = rpl_coef_class(r);
+            qj[c] = (int32_t)v;
+            pc[c] = rpl_coef_class(r);
             sum += r < 0 ? -(int64_t)r : r;
         }
-        m->mag[j] = (uint8_t)(sum > 2 ? 2 : sum); /* rpl_coef_set_mag() */
-        left = m->mag[j];
+        mag[j] = (uint8_t)(sum > 2 ? 2 : sum); /* rpl_coef_set_mag() */
+        left = mag[j];
     }
+    *rd = d;
     return RPL_OK;
 }
 
-/* One instance per mode. */
-static int band_intra(rpl_coef_model *m, rpl_rc_dec *rd, uint32_t b, int32_t *q, size_t *bad,
-                      int32_t *resid)
-{
-    return decode_band(m, rd, b, q, RPL_COEF_INTRA, bad, resid);
-}
-
-static int band_delta(rpl_coef_model *m, rpl_rc_dec *rd, uint32_t b, int32_t *q, size_t *bad,
-                      int32_t *resid)
-{
-    return decode_band(m, rd, b, q, RPL_COEF_DELTA, bad, resid);
-}
-
-static int band_linear(rpl_coef_model *m, rpl_rc_dec *rd, uint32_t b, int32_t *q, size_t *bad,
-                       int32_t *resid)
-{
-    return decode_band(m, rd, b, q, RPL_COEF_LINEAR, bad, resid);
-}
-
-static int band_long(rpl_coef_model *m, rpl_rc_dec *rd, uint32_t b, int32_t *q, size_t *bad,
-                     int32_t *resid)
-{
-    return decode_band(m, rd, b, q, RPL_COEF_LONG, bad, resid);
-}
+/* One instance per mode, and per mode with the residuals for measurements. */
+#define BAND(name, MODE)                                                                      \
+    static int name(rpl_coef_model *m, rpl_rc_dec *rd, uint32_t b, int32_t *q, size_t *bad,   \
+                    int32_t *resid)                                                           \
+    {                                                                                         \
+        return resid ? decode_band(m, rd, b, q, MODE, bad, resid, 1)                          \
+                     : decode_band(m, rd, b, q, MODE, bad, NULL, 0);                          \
+    }
+BAND(band_intra, RPL_COEF_INTRA)
+BAND(band_delta, RPL_COEF_DELTA)
+BAND(band_linear, RPL_COEF_LINEAR)
+BAND(band_long, RPL_COEF_LONG)
+#undef BAND
 
 int rpl_coef_decode_frame(rpl_coef_model *m, rpl_rc_dec *rd, int iframe, int32_t *qc,
                           size_t *bad_entry, int32_t *resid)

@@ -24,15 +24,6 @@ void rpl_rc_dec_init(rpl_rc_dec *d, const uint8_t *buf, size_t size)
         d->err = RPL_ERR_FORMAT;
 }
 
-unsigned rpl_rc_dec_pad_byte(rpl_rc_dec *d)
-{
-    if (d->pad < RPL_RC_DEC_PAD)
-        d->pad++;
-    else if (!d->err)
-        d->err = RPL_ERR_TRUNCATED;
-    return 0;
-}
-
 uint32_t rpl_rc_dec_bypass(rpl_rc_dec *d, unsigned nbits)
 {
     if (nbits > 32) {

@@ -33,6 +33,8 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include <ripple/common.h>
+
 #include "common/rcmodel.h"
 
 /** Zero bytes past the end a valid stream may need (the encoder's trimmed flush). */
@@ -51,13 +53,18 @@ typedef struct rpl_rc_dec {
  * bytes. Never fails; a short input shows up in the error flag. */
 void rpl_rc_dec_init(rpl_rc_dec *d, const uint8_t *buf, size_t size);
 
-/** Not part of the API: the byte past the end (0; sets the error past the padding). */
-unsigned rpl_rc_dec_pad_byte(rpl_rc_dec *d);
-
-/** The next input byte, or a padding zero past the end. */
+/** The next input byte, or a padding zero past the end (the error is set past the padding).
+ * Inline, no call: a decoder state copied into a caller's local variable can stay in
+ * registers. */
 static inline unsigned rpl_rc_dec_byte(rpl_rc_dec *d)
 {
-    return d->cur < d->end ? *d->cur++ : rpl_rc_dec_pad_byte(d);
+    if (d->cur < d->end)
+        return *d->cur++;
+    if (d->pad < RPL_RC_DEC_PAD)
+        d->pad++;
+    else if (!d->err)
+        d->err = RPL_ERR_TRUNCATED;
+    return 0;
 }
 
 /** Decodes one bin with context c and adapts c (exactly as the encoder did). The interval
