@@ -290,7 +290,7 @@ int rpl_coef_decode_frame(rpl_coef_model *m, rpl_rc_dec *rd, int iframe, int32_t
     }
     m->prev2 = m->prev;
     m->prev = q;
-    if (qc != q)
+    if (qc && qc != q)
         memcpy(qc, q, sizeof(int32_t) * 3 * m->ncoef);
     rpl_coef_model_end_frame(m, q);
     return RPL_OK;

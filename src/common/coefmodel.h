@@ -162,8 +162,9 @@ static inline void rpl_coef_set_mag(rpl_coef_model *m, size_t j, const int32_t r
  * each frame; rpl_coef_model_set_reference() stores the I-frame's re-analysis as frame 0. */
 void rpl_coef_model_end_frame(rpl_coef_model *m, const int32_t *q);
 
-/** Decodes one frame's quantised coefficients from rd into qc (3 * ncoef int32) and
- * updates the model (q2 = q1, q1 = qc, the history). iframe: the block's first frame (no mode bins, intra).
+/** Decodes one frame's quantised coefficients from rd into qc (3 * ncoef int32; NULL: only
+ * into the model, m->prev, valid until the model changes) and updates the model (q2 = q1,
+ * q1 = the frame, the history). iframe: the block's first frame (no mode bins, intra).
  * Returns RPL_OK, or RPL_ERR_FORMAT with *bad_entry set when a value leaves
  * [-RPL_QUANT_MAX, RPL_QUANT_MAX] (the range decoder's own error is checked by the caller
  * with rpl_rc_dec_end()). resid (3 * ncoef, may be NULL) receives the coded residuals, for

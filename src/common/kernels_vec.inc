@@ -29,28 +29,28 @@ static inline KTARGET v4d KFN(splat)(double a)
 
 /* sweep.c: rpl_sweep_run(). A lane's row sum is one v4d (x, y, z, 0): each coordinate's
  * products added in row order, starting from the fixed part or +0. Without branches on the
- * lanes: an unused lane (RPL_SWEEP_NONE; lane 0 never is) reads and writes lane 0's vertex,
+ * lanes: an unused lane (RPL_SWEEP_NONE; lane 0 never is) reads and writes lane 0's vertex
+ * (s->voff),
  * every lane's old position is read before any is written, and lane 0 is written last, so
  * its own value is the one that stays (the unused lane's sum, of weight-0 entries, is
  * dropped as in the reference). RELAX (step != 1) is a constant in each instance. */
 static KINLINE KTARGET void KFN(sweep_groups)(const rpl_sweep_plan *s, double step, double *x,
                                              const double *base, const int RELAX)
 {
-    const uint32_t *vert = s->vert, *nb = s->nbr;
+    const uint32_t *vo = s->voff, *nb = s->nbr;
     const double *w = s->w;
     const v4d om = KFN(splat)(1.0 - step), sp = KFN(splat)(step), zero = KFN(splat)(0.0);
-    for (uint32_t g = 0; g < s->ngroups; g++, vert += 4) {
-        const uint32_t nr = s->gstart[g + 1] - s->gstart[g];
-        const size_t v0 = vert[0];
-        const size_t v1 = vert[1] != RPL_SWEEP_NONE ? vert[1] : v0;
-        const size_t v2 = vert[2] != RPL_SWEEP_NONE ? vert[2] : v0;
-        const size_t v3 = vert[3] != RPL_SWEEP_NONE ? vert[3] : v0;
+    uint32_t r0 = s->gstart[0];
+    for (uint32_t g = 0; g < s->ngroups; g++, vo += 4) {
+        const uint32_t r1 = s->gstart[g + 1], nr = r1 - r0;
+        r0 = r1;
+        const size_t v0 = vo[0], v1 = vo[1], v2 = vo[2], v3 = vo[3]; /* (unused: lane 0's) */
         v4d a = zero, b = zero, c = zero, d = zero;
         if (base) {
-            a = KFN(ld)(base + 4 * v0);
-            b = KFN(ld)(base + 4 * v1);
-            c = KFN(ld)(base + 4 * v2);
-            d = KFN(ld)(base + 4 * v3);
+            a = KFN(ld)(base + v0);
+            b = KFN(ld)(base + v1);
+            c = KFN(ld)(base + v2);
+            d = KFN(ld)(base + v3);
         }
         /* two entry rows per iteration: each sum still takes its products in row order */
         uint32_t r = 0;
@@ -72,7 +72,7 @@ static KINLINE KTARGET void KFN(sweep_groups)(const rpl_sweep_plan *s, double st
             nb += 4;
             w += 4;
         }
-        double *y0 = x + 4 * v0, *y1 = x + 4 * v1, *y2 = x + 4 * v2, *y3 = x + 4 * v3;
+        double *y0 = x + v0, *y1 = x + v1, *y2 = x + v2, *y3 = x + v3;
         if (RELAX) { /* (1 - step) y + step s, as put() */
             a = om * KFN(ld)(y0) + sp * a;
             b = om * KFN(ld)(y1) + sp * b;

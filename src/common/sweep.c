@@ -22,6 +22,7 @@ void rpl_sweep_plan_free(rpl_sweep_plan *s)
     free(s->bstart);
     free(s->bnbr);
     free(s->bw);
+    free(s->voff);
     memset(s, 0, sizeof *s);
 }
 
@@ -196,6 +197,22 @@ int rpl_sweep_plan_set_stride(rpl_sweep_plan *s, uint32_t stride)
     for (size_t i = 0; i < nb; i++)
         if (s->bnbr[i] / s->stride > UINT32_MAX / stride)
             return RPL_ERR_NOMEM;
+    uint32_t *voff = NULL;
+    if (stride == 4) {
+        voff = malloc(sizeof(uint32_t) * LANES * (s->ngroups ? s->ngroups : 1));
+        if (!voff)
+            return RPL_ERR_NOMEM;
+        for (size_t i = 0; i < (size_t)LANES * s->ngroups; i++) {
+            uint32_t v = s->vert[i] != RPL_SWEEP_NONE ? s->vert[i] : s->vert[i - i % LANES];
+            if (v > UINT32_MAX / 4) {
+                free(voff);
+                return RPL_ERR_NOMEM;
+            }
+            voff[i] = 4 * v;
+        }
+    }
+    free(s->voff);
+    s->voff = voff;
     for (size_t i = 0; i < n; i++)
         s->nbr[i] = s->nbr[i] / s->stride * stride;
     for (size_t i = 0; i < nb; i++)

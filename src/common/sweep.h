@@ -76,6 +76,10 @@ typedef struct rpl_sweep_plan {
     uint32_t nbase;
     uint32_t *bvert, *bstart, *bnbr;
     double *bw;
+    /* With stride 4 (rpl_sweep_plan_set_stride): each group's lane vertices as offsets
+     * (4 * index), an unused lane's being lane 0's: what the vector kernels read (no branch
+     * per lane). NULL with stride 3. */
+    uint32_t *voff; /**< ngroups * LANES */
 } rpl_sweep_plan;
 
 /** One level's start rows, applied in order: vert[i] <- sum_j w[j] x[nbr[j]] over
@@ -105,8 +109,9 @@ int rpl_sweep_plan_build(rpl_sweep_plan *s, const rpl_relax_rows *rows, uint32_t
 void rpl_sweep_plan_free(rpl_sweep_plan *s);
 
 /** Re-addresses a built plan for position arrays of stride (3 or 4) doubles per vertex: the
- * same schedule, the same bits. RPL_OK, RPL_ERR_INVALID_ARG (another stride) or
- * RPL_ERR_NOMEM (an offset would not fit 32 bits; s is then unchanged). */
+ * same schedule, the same bits; stride 4 also makes voff. RPL_OK, RPL_ERR_INVALID_ARG
+ * (another stride) or RPL_ERR_NOMEM (no memory for voff, or an offset would not fit 32 bits;
+ * s is then unchanged). */
 int rpl_sweep_plan_set_stride(rpl_sweep_plan *s, uint32_t stride);
 
 /** The fixed parts of the rows of a plan built with fixed vertices, for positions x, into

@@ -506,7 +506,8 @@ static int on_frame(rpl_decoder *d, const rpl_container_chunk *c)
     rpl_rc_dec rd;
     rpl_rc_dec_init(&rd, c->payload, c->size);
     size_t bad = 0;
-    if (rpl_coef_decode_frame(&d->m, &rd, iframe, d->qc, &bad, d->sink_resid) < 0)
+    /* the frame's coefficients stay in the model (m.prev): no copy */
+    if (rpl_coef_decode_frame(&d->m, &rd, iframe, NULL, &bad, d->sink_resid) < 0)
         return fail(d, RPL_ERR_FORMAT, at + (int64_t)rpl_rc_dec_consumed(&rd),
                     "frame %u: coefficient %zu out of range", f, bad / 3);
     st = rpl_rc_dec_end(&rd);
@@ -515,7 +516,7 @@ static int on_frame(rpl_decoder *d, const rpl_container_chunk *c)
                     rpl_strerror(st));
     const rpl_pyramid *pf = iframe ? &d->pu : &d->pd;
     uint32_t bad_v = rpl_pyramid_synthesize_quantized_float(pf, &d->w, iframe ? &d->qi : &d->q,
-                                                            d->qc, d->recf);
+                                                            d->m.prev, d->recf);
     if (bad_v < nv)
         return fail(d, RPL_ERR_FORMAT, at, "frame %u: vertex %u decodes to a non-finite position",
                     f, bad_v);
@@ -668,8 +669,11 @@ int rpl_decoder_read_frame(rpl_decoder *d, rpl_frame_out *o)
         (o->normals && !layout_ok(o->normals, o->normal_stride, o->normal_capacity, nv)))
         return RPL_ERR_INVALID_ARG;
     const size_t step = o->xyz_stride / sizeof(float);
-    for (uint32_t v = 0; v < nv; v++)
-        memcpy(o->xyz + step * v, d->recf + 3 * (size_t)v, 3 * sizeof(float));
+    if (step == 3)
+        memcpy(o->xyz, d->recf, sizeof(float) * 3 * (size_t)nv);
+    else
+        for (uint32_t v = 0; v < nv; v++)
+            memcpy(o->xyz + step * v, d->recf + 3 * (size_t)v, 3 * sizeof(float));
     if (o->normals) {
         /* the work's level-0 array (at least 3 doubles per vertex) is free until the next
          * frame: the normals' scratch */
