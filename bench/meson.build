@@ -11,6 +11,11 @@ if encoder
   endif
 endif
 
+# Decoder throughput on .rpl streams as an engine pushes them (bench_decode [--reps N]
+# [--push BYTES] [--normals] [--json] STREAM.rpl...; the decoder alone: also in decoder-only
+# builds). bench/decode_instructions.py runs it under callgrind.
+bench_decode = executable('bench_decode', 'bench_decode.c', dependencies: [ripple_static_dep, m_dep])
+
 # Pyramid: hierarchy build, operators, analysis and synthesis throughput (bench_pyramid ANIM).
 if encoder
   bench_pyramid = executable('bench_pyramid', 'bench_pyramid.c', dependencies: ripple_static_dep)
