@@ -100,7 +100,10 @@ static void test_cpu_flags(void **state)
     rpl_kernels_init(&c, 4, 0);
     for (unsigned i = 0; i < nsets; i++) {
         rpl_kernels_init(&k, 4, sets[i]);
-        assert_true(k.sweep_run != c.sweep_run && k.frames_details != c.frames_details);
+        assert_true(k.frames_details != c.frames_details && k.to_float != c.to_float);
+        /* σ's kernels only with AVX2 (the baseline vector set keeps the C sweeps) */
+        if (sets[i] & RPL_CPU_AVX2)
+            assert_true(k.sweep_run != c.sweep_run && k.start_run != c.start_run);
     }
     /* stride 3 has only the reference */
     rpl_kernels_init(&k, 3, RPL_CPU_ALL);

@@ -1,8 +1,9 @@
 /* Internal: the hot loops of σ (common/sweep.h) and of the local frames (common/frames.h)
  * behind one table of function pointers, as dav1d's DSP tables: the C reference of every
  * kernel, and versions on vectors of 4 doubles (GCC / clang vector extensions,
- * kernels_vec.c) built twice, for the baseline instruction set and, on x86, for AVX2, picked
- * at run time from the CPU.
+ * kernels_vec.c) built twice, for the baseline instruction set (the frames and the small
+ * kernels; σ's sweeps lose there, measured, and keep the C reference) and, on x86, for AVX2
+ * (every kernel), picked at run time from the CPU.
  *
  * Same bits: every version computes, for every result, the same IEEE 754 operations (+, -,
  * *, /, sqrt, double -> float) on the same operands in the same order as the C reference;
@@ -41,8 +42,9 @@
 
 /** Kernel sets (rpl_cpu_flags()). */
 enum {
-    RPL_CPU_VEC = 1 << 0,  /**< vector extensions at the build's baseline instruction set */
-    RPL_CPU_AVX2 = 1 << 1, /**< x86 AVX2 (and the OS saves its registers) */
+    RPL_CPU_VEC = 1 << 0,  /**< vector extensions at the build's baseline instruction set:
+                                the frames, detail add and float conversion */
+    RPL_CPU_AVX2 = 1 << 1, /**< x86 AVX2 (and the OS saves its registers): every kernel */
     RPL_CPU_ALL = RPL_CPU_VEC | RPL_CPU_AVX2,
 };
 

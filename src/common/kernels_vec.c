@@ -51,13 +51,19 @@ static inline v4d sqrt_lanes(v4d v)
         }                                                                                     \
     } while (0)
 
+/* The baseline instance: frames and the small kernels, not σ. At the baseline instruction
+ * set a v4d is two halves (SSE2 on x86-64): the frames, four entries side by side, gain
+ * (dance: 95 -> 62 ns per vertex-frame), v4d sweeps lose to the scalar C loop (14.4 -> 16.2 ns
+ * per vertex-frame and sweep), so σ keeps the C reference there. */
 #define KFN(f) f##_vec
+#define KSIGMA 0
 #define KTARGET
 #define KSQRT(v) sqrt_lanes(v)
 #define KGATHER GATHER_LANES
 #define KSCATTER SCATTER_LANES
 #include "common/kernels_vec.inc"
 #undef KFN
+#undef KSIGMA
 #undef KTARGET
 #undef KSQRT
 #undef KGATHER
@@ -94,12 +100,14 @@ void rpl_kernels_set_vec(rpl_kernels *k)
     } while (0)
 
 #define KFN(f) f##_avx2
+#define KSIGMA 1
 #define KTARGET __attribute__((target("avx2")))
 #define KSQRT(v) ((v4d)_mm256_sqrt_pd((__m256d)(v)))
 #define KGATHER GATHER_AVX2
 #define KSCATTER SCATTER_AVX2
 #include "common/kernels_vec.inc"
 #undef KFN
+#undef KSIGMA
 #undef KTARGET
 #undef KSQRT
 #undef KGATHER

@@ -5,6 +5,7 @@
  *   KSQRT(v)   the lane-wise square root of v,
  *   KGATHER(p0, p1, p2, p3, X, Y, Z)  X, Y, Z = the first three doubles of p0 .. p3, by lane,
  *   KSCATTER(p0, p1, p2, p3, X, Y, Z) the reverse (writing 4 doubles: x, y, z, 0),
+ *   KSIGMA     1 to include σ's kernels (the sweeps, start rows, sweep base, cluster copy),
  * and KINLINE (always inline: bodies instantiated with constant arguments).
  * Every lane computes what the C reference computes for one result, operation by operation
  * (kernels.h); the comments name the reference each kernel follows. */
@@ -27,6 +28,7 @@ static inline KTARGET v4d KFN(splat)(double a)
     return v;
 }
 
+#if KSIGMA
 /* sweep.c: rpl_sweep_run(). A lane's row sum is one v4d (x, y, z, 0): each coordinate's
  * products added in row order, starting from the fixed part or +0. Without branches on the
  * lanes: an unused lane (RPL_SWEEP_NONE; lane 0 never is) reads and writes lane 0's vertex
@@ -124,6 +126,8 @@ static KTARGET void KFN(cluster)(double *fine, const double *coarse, const uint3
     for (uint32_t v = 0; v < n; v++)
         KFN(st)(fine + 4 * (size_t)v, KFN(ld)(coarse + 4 * (size_t)parent[v]));
 }
+
+#endif
 
 /* kernels.c: add_details_s() (rpl_frame_add_global). */
 static KTARGET void KFN(add_details)(double *x, const uint32_t *odd, uint32_t n, const double *g)
@@ -317,10 +321,12 @@ static KTARGET void KFN(frames_details)(const rpl_frame_stencil *s, const double
 
 static void KFN(set)(rpl_kernels *k)
 {
+#if KSIGMA
     k->sweep_run = KFN(sweep_run);
     k->sweep_base = KFN(sweep_base);
     k->start_run = KFN(start_run);
     k->cluster = KFN(cluster);
+#endif
     k->add_details = KFN(add_details);
     k->to_float = KFN(to_float);
     k->frames_compute = KFN(frames_compute);
