@@ -44,6 +44,8 @@ typedef struct flaps {
     const double *xyz;
     int bilateral; /* RPL_RELAX_BILATERAL: with the flap's edge-stopping weight phi */
     double sigma;  /* its feature_sigma */
+    double *coef;  /* 5 per edge: a usable flap's c[0..3] and phi (1 without the bilateral
+                      rule), computed once in pass 2 and read by every row the flap enters */
 } flaps;
 
 /* One accumulating row entry. */
@@ -198,10 +200,8 @@ static void add_flap(const flaps *fl, uint32_t e, uint32_t i, row_entry *row, ui
 {
     const uint32_t v[4] = {fl->edge_v[2 * (size_t)e], fl->edge_v[2 * (size_t)e + 1],
                            fl->opp[2 * (size_t)e], fl->opp[2 * (size_t)e + 1]};
-    double c[4], phi = 1.0;
-    /* usable: pass 2 computed these very values and found them finite */
-    (void)flap_coefficients(c, fl->bilateral ? &phi : NULL, fl->sigma, v[0], v[1], v[2], v[3],
-                            fl->xyz);
+    /* usable: pass 2 computed these values and found them finite */
+    const double *c = fl->coef + 5 * (size_t)e, phi = c[4];
     double ci = 0.0;
     for (int s = 0; s < 4; s++)
         if (v[s] == i)
@@ -301,16 +301,18 @@ int rpl_relax_build_some(rpl_relax *r, const rpl_topology *t, const double *xyz,
             cap += 2 * (size_t)m;
     }
     flaps fl = {t->edge_v, malloc(sizeof(uint32_t) * 2 * (E ? E : 1)), calloc(E ? E : 1, 1),
-                xyz, bilateral, p->feature_sigma};
+                xyz, bilateral, p->feature_sigma,
+                uniform ? NULL : malloc(sizeof(double) * 5 * (E ? E : 1))};
     uint32_t *slot = malloc(sizeof *slot * (V ? V : 1));
     row_entry *row = malloc(sizeof *row * (2 * (size_t)maxring + 1));
     r->nverts = V;
     r->kind = malloc(V ? V : 1);
-    int ok = fl.opp && fl.usable && slot && row && r->kind &&
+    int ok = fl.opp && fl.usable && (uniform || fl.coef) && slot && row && r->kind &&
              (!both || rows_alloc(&r->smooth, V, cap)) && rows_alloc(&r->interp, V, cap);
     if (!ok) {
         free(fl.opp);
         free(fl.usable);
+        free(fl.coef);
         free(slot);
         free(row);
         rpl_relax_free(r);
@@ -346,8 +348,9 @@ int rpl_relax_build_some(rpl_relax *r, const rpl_topology *t, const double *xyz,
             o[1] = x;
         }
         const uint32_t *jk = t->edge_v + 2 * (size_t)e;
-        double c[4], phi;
-        int good = !fl.usable[e] && flap_coefficients(c, bilateral ? &phi : NULL, p->feature_sigma,
+        double *c = fl.coef + 5 * (size_t)e;
+        c[4] = 1.0;
+        int good = !fl.usable[e] && flap_coefficients(c, bilateral ? &c[4] : NULL, p->feature_sigma,
                                                       jk[0], jk[1], o[0], o[1], xyz);
         fl.usable[e] = (uint8_t)good;
         if (good)
@@ -425,6 +428,7 @@ int rpl_relax_build_some(rpl_relax *r, const rpl_topology *t, const double *xyz,
     rows_trim(&r->interp, V);
     free(fl.opp);
     free(fl.usable);
+    free(fl.coef);
     free(slot);
     free(row);
     return RPL_OK;
