@@ -361,7 +361,8 @@ static void check_frames(const rpl_topology *t, const double *x3, const double *
     rpl_frame_stencil s3, s4;
     assert_int_equal(rpl_frame_stencil_build(&s3, t, sel, nsel), RPL_OK);
     assert_int_equal(rpl_frame_stencil_build(&s4, t, sel, nsel), RPL_OK);
-    s4.stride = 4;
+    assert_int_equal(rpl_frame_stencil_set_stride(&s4, 5), RPL_ERR_INVALID_ARG);
+    assert_int_equal(rpl_frame_stencil_set_stride(&s4, 4), RPL_OK);
     nsel = s3.nverts; /* (every vertex when sel is NULL) */
     /* every entry once in the batch order; batches of one kind and ring length */
     uint8_t *seen = calloc(nsel ? nsel : 1, 1);

@@ -88,7 +88,45 @@ void rpl_frame_stencil_free(rpl_frame_stencil *s)
     free(s->flags);
     free(s->vert);
     free(s->order);
+    free(s->boff);
     memset(s, 0, sizeof *s);
+}
+
+int rpl_frame_stencil_set_stride(rpl_frame_stencil *s, uint32_t stride)
+{
+    if (stride != 3 && stride != 4)
+        return RPL_ERR_INVALID_ARG;
+    uint32_t *boff = NULL;
+    if (stride == 4) {
+        size_t n = 0;
+        for (uint32_t b = 0; b < s->nbatch; b++) {
+            const uint32_t e = s->order[4 * (size_t)b];
+            n += 4 * (size_t)(s->start[e + 1] - s->start[e] + 1);
+        }
+        boff = malloc(sizeof(uint32_t) * (n ? n : 1));
+        if (!boff)
+            return RPL_ERR_NOMEM;
+        size_t at = 0;
+        for (uint32_t b = 0; b < s->nbatch; b++) {
+            const uint32_t *e = s->order + 4 * (size_t)b;
+            const uint32_t m = s->start[e[0] + 1] - s->start[e[0]];
+            for (uint32_t i = 0; i <= m; i++)
+                for (int l = 0; l < 4; l++) {
+                    /* i == 0: the entry's vertex; then its ring */
+                    uint32_t v = i == 0 ? (s->vert ? s->vert[e[l]] : e[l])
+                                        : s->ring[s->start[e[l]] + i - 1];
+                    if (v > UINT32_MAX / 4) {
+                        free(boff);
+                        return RPL_ERR_NOMEM;
+                    }
+                    boff[at++] = 4 * v;
+                }
+        }
+    }
+    free(s->boff);
+    s->boff = boff;
+    s->stride = stride;
+    return RPL_OK;
 }
 
 /* Loop tangent coefficients of one vertex with m ring entries (see frames.h). */

@@ -73,7 +73,8 @@ enum {
 typedef struct rpl_frame_stencil {
     uint32_t nverts; /**< entries */
     uint32_t stride; /**< doubles per vertex of the position arrays frames are computed on: 3
-                          as built; the caller may set 4 (the pyramid's padded layout) */
+                          as built, 4 after rpl_frame_stencil_set_stride(s, 4) (the pyramid's
+                          padded layout) */
     uint32_t *vert;  /**< nverts: each entry's vertex; NULL when entry e is vertex e */
     uint32_t *start; /**< nverts + 1: entry e's ring is ring[start[e] .. start[e+1]) */
     uint32_t *ring;  /**< neighbours in canonical order (as rpl_topology) */
@@ -98,6 +99,10 @@ typedef struct rpl_frame_stencil {
      * Every entry appears once. */
     uint32_t nbatch;
     uint32_t *order;     /**< nverts */
+    /* With stride 4: the batches' vertices as offsets (4 * index) in the order the vector
+     * kernels read them, batch after batch: the four entries' own vertices, then for each
+     * ring position i the four entries' ring_i. NULL with stride 3. */
+    uint32_t *boff;
 } rpl_frame_stencil;
 
 /** Longest ring a batched entry has (longer rings are computed one at a time). */
@@ -126,6 +131,11 @@ int rpl_frame_stencil_build(rpl_frame_stencil *s, const rpl_topology *t, const u
 
 /** Frees s and zeroes it; NULL is ignored. */
 void rpl_frame_stencil_free(rpl_frame_stencil *s);
+
+/** Sets the stride (3 or 4) of the position arrays s's frames are computed on (stride 4 also
+ * makes boff). RPL_OK, RPL_ERR_INVALID_ARG (another stride) or RPL_ERR_NOMEM (s unchanged;
+ * also when an offset would not fit 32 bits). */
+int rpl_frame_stencil_set_stride(rpl_frame_stencil *s, uint32_t stride);
 
 /** Frames of every entry for positions xyz (s->stride doubles per mesh vertex) into frames
  * (9 * s->nverts, in entry order). No allocation; deterministic. The C reference (the

@@ -55,8 +55,14 @@ static inline v4d sqrt_lanes(v4d v)
  * set a v4d is two halves (SSE2 on x86-64): the frames, four entries side by side, gain
  * (dance: 95 -> 62 ns per vertex-frame), v4d sweeps lose to the scalar C loop (14.4 -> 16.2 ns
  * per vertex-frame and sweep), so σ keeps the C reference there. */
+static inline unsigned mask_lanes(v4l ok)
+{
+    return (ok[0] ? 1u : 0u) | (ok[1] ? 2u : 0u) | (ok[2] ? 4u : 0u) | (ok[3] ? 8u : 0u);
+}
+
 #define KFN(f) f##_vec
 #define KSIGMA 0
+#define KMASK(ok) mask_lanes(ok)
 #define KTARGET
 #define KSQRT(v) sqrt_lanes(v)
 #define KGATHER GATHER_LANES
@@ -64,6 +70,7 @@ static inline v4d sqrt_lanes(v4d v)
 #include "common/kernels_vec.inc"
 #undef KFN
 #undef KSIGMA
+#undef KMASK
 #undef KTARGET
 #undef KSQRT
 #undef KGATHER
@@ -101,6 +108,7 @@ void rpl_kernels_set_vec(rpl_kernels *k)
 
 #define KFN(f) f##_avx2
 #define KSIGMA 1
+#define KMASK(ok) ((unsigned)_mm256_movemask_pd((__m256d)(ok)))
 #define KTARGET __attribute__((target("avx2")))
 #define KSQRT(v) ((v4d)_mm256_sqrt_pd((__m256d)(v)))
 #define KGATHER GATHER_AVX2
@@ -108,6 +116,7 @@ void rpl_kernels_set_vec(rpl_kernels *k)
 #include "common/kernels_vec.inc"
 #undef KFN
 #undef KSIGMA
+#undef KMASK
 #undef KTARGET
 #undef KSQRT
 #undef KGATHER

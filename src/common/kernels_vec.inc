@@ -5,6 +5,7 @@
  *   KSQRT(v)   the lane-wise square root of v,
  *   KGATHER(p0, p1, p2, p3, X, Y, Z)  X, Y, Z = the first three doubles of p0 .. p3, by lane,
  *   KSCATTER(p0, p1, p2, p3, X, Y, Z) the reverse (writing 4 doubles: x, y, z, 0),
+ *   KMASK(ok)  bit l set when lane l of the comparison mask ok is true,
  *   KSIGMA     1 to include σ's kernels (the sweeps, start rows, sweep base, cluster copy),
  * and KINLINE (always inline: bodies instantiated with constant arguments).
  * Every lane computes what the C reference computes for one result, operation by operation
@@ -166,29 +167,27 @@ static KTARGET uint32_t KFN(to_float)(const double *x, uint32_t n, float *out)
 
 /* frames.c: frame_one_s() for four entries e[0 .. 4) of one fan kind and ring length m
  * <= RPL_FRAME_BATCH_RING (a batch of the stencil), side by side: n, t, b by component
- * (f[0 .. 3) = n, f[3 .. 6) = t, f[6 .. 9) = b). Returns a mask of the lanes whose frame took
- * a fallback branch in the reference (bit l: lane l's values here are not its frame; the
- * caller computes that one with the reference). */
+ * (f[0 .. 3) = n, f[3 .. 6) = t, f[6 .. 9) = b). *off walks the batch's offsets (s->boff)
+ * and is left at the next batch's. Returns a mask of the lanes whose frame took a fallback
+ * branch in the reference (bit l: lane l's values here are not its frame; the caller
+ * computes that one with the reference). */
 static KINLINE KTARGET unsigned KFN(frame4)(const rpl_frame_stencil *s, const double *xyz,
-                                           const uint32_t e[4], v4d f[9])
+                                            const uint32_t e[4], const uint32_t **off, v4d f[9])
 {
-    const uint32_t a0 = s->start[e[0]], a1 = s->start[e[1]], a2 = s->start[e[2]],
-                   a3 = s->start[e[3]];
-    const uint32_t m = s->start[e[0] + 1] - a0;
+    const uint32_t m = s->start[e[0] + 1] - s->start[e[0]];
     const int interior = s->flags[e[0]] == RPL_FRAME_INTERIOR;
     const double *tw = rpl_frame_tw(s, e[0]); /* one table row per (kind, m): every lane's */
-    const uint32_t *ring = s->ring;
-#define VX(l) (xyz + 4 * (size_t)(s->vert ? s->vert[e[l]] : e[l]))
+    const uint32_t *o = *off;
+#define AT(i) xyz + o[4 * (i)], xyz + o[4 * (i) + 1], xyz + o[4 * (i) + 2], xyz + o[4 * (i) + 3]
+#define GATHER_(...) KGATHER(__VA_ARGS__) /* (expands AT first) */
     v4d X, Y, Z;
-    KGATHER(VX(0), VX(1), VX(2), VX(3), X, Y, Z);
-#undef VX
-#define RX(l, a, i) (xyz + 4 * (size_t)ring[(a) + (i)])
+    GATHER_(AT(0), X, Y, Z);
     /* ring differences d_i = p_i - v; l2 and t1 summed in ring order; the fan's triangle
      * normals cross(d_j, d_{j+1}) summed in j order as each d_{j+1} arrives (independent
      * sums: interleaving them changes no value) */
     v4d l2 = KFN(splat)(0.0), t1x = l2, t1y = l2, t1z = l2, nx = l2, ny = l2, nz = l2;
     v4d fx, fy, fz, px, py, pz;
-    KGATHER(RX(0, a0, 0), RX(1, a1, 0), RX(2, a2, 0), RX(3, a3, 0), fx, fy, fz);
+    GATHER_(AT(1), fx, fy, fz);
     fx -= X;
     fy -= Y;
     fz -= Z;
@@ -201,7 +200,7 @@ static KINLINE KTARGET unsigned KFN(frame4)(const rpl_frame_stencil *s, const do
     pz = fz;
     for (uint32_t i = 1; i < m; i++) {
         v4d dx, dy, dz;
-        KGATHER(RX(0, a0, i), RX(1, a1, i), RX(2, a2, i), RX(3, a3, i), dx, dy, dz);
+        GATHER_(AT(i + 1), dx, dy, dz);
         dx -= X;
         dy -= Y;
         dz -= Z;
@@ -216,7 +215,9 @@ static KINLINE KTARGET unsigned KFN(frame4)(const rpl_frame_stencil *s, const do
         py = dy;
         pz = dz;
     }
-#undef RX
+#undef AT
+#undef GATHER_
+    *off = o + 4 * (size_t)(m + 1);
     if (interior) { /* the closing triangle (v, p_{m-1}, p_0) */
         nx += py * fz - pz * fy;
         ny += pz * fx - px * fz;
@@ -257,17 +258,18 @@ static KINLINE KTARGET unsigned KFN(frame4)(const rpl_frame_stencil *s, const do
     f[6] = ny * tz - nz * ty; /* b = n x t */
     f[7] = nz * tx - nx * tz;
     f[8] = nx * ty - ny * tx;
-    return (ok[0] ? 0u : 1u) | (ok[1] ? 0u : 2u) | (ok[2] ? 0u : 4u) | (ok[3] ? 0u : 8u);
+    return ~KMASK(ok) & 15u;
 }
 
 /* frames.c: rpl_frames_compute(). */
 static KTARGET void KFN(frames_compute)(const rpl_frame_stencil *s, const double *xyz,
                                         double *frames)
 {
+    const uint32_t *off = s->boff;
     for (uint32_t g = 0; g < s->nbatch; g++) {
         const uint32_t *e = s->order + 4 * (size_t)g;
         v4d f[9];
-        unsigned bad = KFN(frame4)(s, xyz, e, f);
+        unsigned bad = KFN(frame4)(s, xyz, e, &off, f);
         for (int l = 0; l < 4; l++) {
             double *o = frames + 9 * (size_t)e[l];
             if (bad & (1u << l)) {
@@ -286,10 +288,11 @@ static KTARGET void KFN(frames_compute)(const rpl_frame_stencil *s, const double
 static KTARGET void KFN(frames_details)(const rpl_frame_stencil *s, const double *xyz,
                                         const int32_t *q, double sn, double st, double *g)
 {
+    const uint32_t *off = s->boff;
     for (uint32_t b = 0; b < s->nbatch; b++) {
         const uint32_t *e = s->order + 4 * (size_t)b;
         v4d f[9];
-        unsigned bad = KFN(frame4)(s, xyz, e, f);
+        unsigned bad = KFN(frame4)(s, xyz, e, &off, f);
         const int32_t *q0 = q + 3 * (size_t)e[0], *q1 = q + 3 * (size_t)e[1],
                       *q2 = q + 3 * (size_t)e[2], *q3 = q + 3 * (size_t)e[3];
         const v4d dn = (v4d){(double)q0[0], (double)q1[0], (double)q2[0], (double)q3[0]} * sn;

@@ -161,9 +161,10 @@ int rpl_pyramid_build(rpl_pyramid *p, const rpl_hierarchy *h, const float *ref,
         st = rpl_frame_stencil_build(&p->stencil[k], T, p->odd[k], nodd);
         if (st >= 0 && full)
             st = rpl_frame_stencil_build(&p->stencil_all[k], T, NULL, 0);
+        if (st >= 0)
+            st = rpl_frame_stencil_set_stride(&p->stencil[k], p->stride);
         if (st < 0)
             goto fail;
-        p->stencil[k].stride = p->stride;
         p->startp[k].stride = p->stride;
         rpl_topology_free(&tlocal); /* the sweep plan reads the rows only (lower peak) */
         uint8_t *fixed = NULL;
