@@ -3,8 +3,9 @@
  * random inputs, compared bit for bit: the sweeps (with and without fixed parts, every
  * relaxation step kind), the start rows, the cluster copy, the detail add, the float
  * conversion with non-finite values, the frames and dequantised details of random vertex
- * subsets of several meshes with degenerate geometry that takes every fallback, and whole
- * wavelet_only pyramids (analysis and synthesis, the codec's closed loop). The stride-4 C
+ * subsets of several meshes with degenerate geometry that takes every fallback, whole
+ * wavelet_only pyramids (analysis and synthesis, the codec's closed loop) and the decoder's
+ * unit normals. The stride-4 C
  * reference is also compared with the stride-3 one, and the fourth double of every vertex
  * must stay 0. */
 #include <setjmp.h>
@@ -20,6 +21,7 @@
 
 #include "common/frames.h"
 #include "common/kernels.h"
+#include "common/normals.h"
 #include "common/pyramid.h"
 #include "common/quant.h"
 #include "common/sweep.h"
@@ -568,6 +570,74 @@ static void test_pyramid_kernels(void **state)
     }
 }
 
+/* The decoder's unit normals: the AVX2 version (when the CPU has it) against the C reference,
+ * on synthetic meshes and random triangle soups with repeated corners, unused vertices,
+ * coincident points and large coordinates; output strides 3 and 4. */
+static void test_normal_kernels(void **state)
+{
+    (void)state;
+    find_sets();
+    rng_state = 99;
+    for (int trial = 0; trial < 12; trial++) {
+        rpl_anim a;
+        memset(&a, 0, sizeof a);
+        uint32_t nv, nt;
+        uint32_t *tris;
+        float *pos;
+        if (trial < 4) {
+            assert_int_equal(trial % 2 ? synth_sphere(&a, 9, 13, 1) : synth_grid(&a, 11, 7, 1), RPL_OK);
+            nv = a.mesh.nverts;
+            nt = a.mesh.ntris;
+            tris = a.mesh.tris;
+            pos = a.frames;
+        } else {
+            nv = 1 + rnd_below(300);
+            nt = rnd_below(600);
+            tris = malloc(sizeof(uint32_t) * 3 * (nt + 1));
+            pos = malloc(sizeof(float) * 3 * nv);
+            assert_true(tris && pos);
+            for (uint32_t i = 0; i < 3 * nt; i++)
+                tris[i] = rnd_below(nv < 250 ? nv : 250); /* some vertices unused */
+            for (uint32_t i = 0; i < 3 * nv; i++)
+                pos[i] = (float)rnd_double(trial % 3 ? 3 : 60);
+            if (trial % 4 == 0 && nv > 2) /* coincident points */
+                memcpy(pos + 3, pos, 3 * sizeof(float));
+        }
+        double *scratch = malloc(sizeof(double) * 4 * nv);
+        float *o1 = malloc(sizeof(float) * 4 * nv), *o2 = malloc(sizeof(float) * 4 * nv);
+        assert_true(scratch && o1 && o2);
+        for (size_t stride = 3; stride <= 4; stride++) {
+            memset(o1, 0, sizeof(float) * 4 * nv);
+            memset(o2, 0, sizeof(float) * 4 * nv);
+            rpl_vertex_normals_unit_c(tris, nt, nv, pos, scratch, o1, stride);
+            rpl_vertex_normals_unit(tris, nt, nv, pos, scratch, o2, stride);
+            assert_memory_equal(o1, o2, sizeof(float) * 4 * nv);
+#if RPL_KERNELS_AVX2
+            if (rpl_cpu_flags() & RPL_CPU_AVX2) {
+                /* the double sums too (the float rounding hides most differences): the AVX2
+                 * version leaves them in scratch, 4 per vertex */
+                double *sums = malloc(sizeof(double) * 3 * nv);
+                assert_non_null(sums);
+                rpl_vertex_normals(tris, nt, nv, pos, sums);
+                rpl_vertex_normals_unit_avx2(tris, nt, nv, pos, scratch, o2, stride);
+                for (uint32_t v = 0; v < nv; v++)
+                    assert_memory_equal(sums + 3 * (size_t)v, scratch + 4 * (size_t)v, 3 * sizeof(double));
+                free(sums);
+            }
+#endif
+        }
+        free(scratch);
+        free(o1);
+        free(o2);
+        if (trial < 4) {
+            rpl_anim_free(&a);
+        } else {
+            free(tris);
+            free(pos);
+        }
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -577,6 +647,7 @@ int main(void)
         cmocka_unit_test(test_small_kernels),
         cmocka_unit_test(test_frame_kernels),
         cmocka_unit_test(test_pyramid_kernels),
+        cmocka_unit_test(test_normal_kernels),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

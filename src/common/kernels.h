@@ -22,6 +22,7 @@
 #ifndef RPL_COMMON_KERNELS_H
 #define RPL_COMMON_KERNELS_H
 
+#include <stddef.h>
 #include <stdint.h>
 
 #include "common/frames.h"
@@ -79,8 +80,11 @@ typedef struct rpl_kernels {
 void rpl_kernels_init(rpl_kernels *k, uint32_t stride, unsigned flags);
 
 /* Not for callers: kernels_vec.c's sets, installed over the C reference by
- * rpl_kernels_init() (stride 4 only). */
+ * rpl_kernels_init() (stride 4 only), and the AVX2 rpl_vertex_normals_unit() (normals.h
+ * picks it; it leaves rpl_vertex_normals()'s sums in scratch, 4 doubles per vertex). */
 void rpl_kernels_set_vec(rpl_kernels *k);
 void rpl_kernels_set_avx2(rpl_kernels *k);
+void rpl_vertex_normals_unit_avx2(const uint32_t *tris, uint32_t ntris, uint32_t nverts,
+                                  const float *pos, double *scratch, float *out, size_t stride);
 
 #endif

@@ -126,6 +126,57 @@ void rpl_kernels_set_avx2(rpl_kernels *k)
 {
     set_avx2(k);
 }
+
+/* The first three floats of p as (x, y, z, 0) in double: 8 + 4 bytes (never past p + 3). */
+static inline __attribute__((target("avx2"))) __m256d load3f(const float *p)
+{
+    __m128 v = _mm_castpd_ps(_mm_load_sd((const double *)(const void *)p));
+    v = _mm_insert_ps(v, _mm_load_ss(p + 2), 0x20);
+    return _mm256_cvtps_pd(v);
+}
+
+/* normals.c: rpl_vertex_normals_unit_c(). Per triangle the reference's normal
+ * (u1 v2 - u2 v1, u2 v0 - u0 v2, u0 v1 - u1 v0), u = p1 - p0, v = p2 - p0 in double, as one
+ * vector from lane rotations (its fourth lane 0), added to its corners' sums in the same
+ * order; then each sum's length sqrt((x x + y y) + z z) and the quotient, rounded to float. */
+__attribute__((target("avx2"))) void rpl_vertex_normals_unit_avx2(
+    const uint32_t *tris, uint32_t ntris, uint32_t nverts, const float *pos, double *scratch,
+    float *out, size_t stride)
+{
+    double *vn = scratch; /* 4 per vertex */
+    const __m256d zero = _mm256_setzero_pd();
+    for (uint32_t v = 0; v < nverts; v++)
+        _mm256_storeu_pd(vn + 4 * (size_t)v, zero);
+    for (uint32_t t = 0; t < ntris; t++) {
+        const uint32_t *tr = tris + 3 * (size_t)t;
+        const __m256d p0 = load3f(pos + 3 * (size_t)tr[0]), p1 = load3f(pos + 3 * (size_t)tr[1]),
+                      p2 = load3f(pos + 3 * (size_t)tr[2]);
+        const __m256d u = _mm256_sub_pd(p1, p0), w = _mm256_sub_pd(p2, p0);
+        /* (y, z, x, 0) and (z, x, y, 0) */
+        const __m256d u_yzx = _mm256_permute4x64_pd(u, 0xC9), u_zxy = _mm256_permute4x64_pd(u, 0xD2);
+        const __m256d w_yzx = _mm256_permute4x64_pd(w, 0xC9), w_zxy = _mm256_permute4x64_pd(w, 0xD2);
+        const __m256d n = _mm256_sub_pd(_mm256_mul_pd(u_yzx, w_zxy), _mm256_mul_pd(u_zxy, w_yzx));
+        for (int c = 0; c < 3; c++) {
+            double *a = vn + 4 * (size_t)tr[c];
+            _mm256_storeu_pd(a, _mm256_add_pd(_mm256_loadu_pd(a), n));
+        }
+    }
+    for (uint32_t v = 0; v < nverts; v++) {
+        const __m256d n = _mm256_loadu_pd(vn + 4 * (size_t)v);
+        const __m256d sq = _mm256_mul_pd(n, n);
+        const __m128d lo = _mm256_castpd256_pd128(sq), hi = _mm256_extractf128_pd(sq, 1);
+        const __m128d s = _mm_add_sd(_mm_add_sd(lo, _mm_unpackhi_pd(lo, lo)), hi);
+        const double l = _mm_cvtsd_f64(_mm_sqrt_sd(s, s));
+        float *o = out + stride * v;
+        if (l > 0) {
+            const __m128 f = _mm256_cvtpd_ps(_mm256_div_pd(n, _mm256_set1_pd(l)));
+            _mm_store_sd((double *)(void *)o, _mm_castps_pd(f));
+            _mm_store_ss(o + 2, _mm_movehl_ps(f, f));
+        } else {
+            o[0] = o[1] = o[2] = 0.0f;
+        }
+    }
+}
 #endif
 
 #endif

@@ -1,6 +1,8 @@
 /* Area-weighted vertex normals; see normals.h. */
 #include "common/normals.h"
 
+#include "common/kernels.h"
+
 #include <math.h>
 #include <string.h>
 
@@ -26,6 +28,31 @@ void rpl_vertex_normals(const uint32_t *tris, uint32_t ntris, uint32_t nverts,
             vn[3 * (size_t)i2 + c] += n[c];
         }
     }
+}
+
+void rpl_vertex_normals_unit_c(const uint32_t *tris, uint32_t ntris, uint32_t nverts,
+                               const float *pos, double *scratch, float *out, size_t stride)
+{
+    rpl_vertex_normals(tris, ntris, nverts, pos, scratch);
+    for (uint32_t v = 0; v < nverts; v++) {
+        const double *n = scratch + 3 * (size_t)v;
+        double l = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+        float *o = out + stride * v;
+        for (int c = 0; c < 3; c++)
+            o[c] = l > 0 ? (float)(n[c] / l) : 0.0f;
+    }
+}
+
+void rpl_vertex_normals_unit(const uint32_t *tris, uint32_t ntris, uint32_t nverts,
+                             const float *pos, double *scratch, float *out, size_t stride)
+{
+#if RPL_KERNELS_AVX2
+    if (rpl_cpu_flags() & RPL_CPU_AVX2) {
+        rpl_vertex_normals_unit_avx2(tris, ntris, nverts, pos, scratch, out, stride);
+        return;
+    }
+#endif
+    rpl_vertex_normals_unit_c(tris, ntris, nverts, pos, scratch, out, stride);
 }
 
 double rpl_normal_threshold(double diag)

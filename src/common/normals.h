@@ -5,6 +5,7 @@
 #ifndef RPL_COMMON_NORMALS_H
 #define RPL_COMMON_NORMALS_H
 
+#include <stddef.h>
 #include <stdint.h>
 
 /** Fills vn (3*nverts doubles) with the area-weighted vertex normals of pos (3*nverts
@@ -14,6 +15,18 @@
  * Indices must be < nverts. Deterministic: the same positions give bit-identical normals. */
 void rpl_vertex_normals(const uint32_t *tris, uint32_t ntris, uint32_t nverts,
                         const float *pos, double *vn);
+
+/** The decoder's output normals: the normals of rpl_vertex_normals() scaled to unit length,
+ * out[stride v + c] = l > 0 ? (float)(n[c] / l) : 0 with l = sqrt(n0 n0 + n1 n1 + n2 n2) (a
+ * vertex no triangle uses gets 0, 0, 0). scratch: 4 * nverts doubles. The same bits from the
+ * C reference and the AVX2 version (picked from the CPU, common/kernels.h; tests/test_kernels
+ * compares them). No allocation. */
+void rpl_vertex_normals_unit(const uint32_t *tris, uint32_t ntris, uint32_t nverts,
+                             const float *pos, double *scratch, float *out, size_t stride);
+
+/** The C reference of rpl_vertex_normals_unit() (the tests' comparison). */
+void rpl_vertex_normals_unit_c(const uint32_t *tris, uint32_t ntris, uint32_t nverts,
+                               const float *pos, double *scratch, float *out, size_t stride);
 
 /** The length at or below which a vertex normal is degenerate: 1e-12 * max(diag, 1e-30)^2,
  * diag being the bounding-box diagonal of the original sequence (eval.py's threshold; the

@@ -675,18 +675,10 @@ int rpl_decoder_read_frame(rpl_decoder *d, rpl_frame_out *o)
         for (uint32_t v = 0; v < nv; v++)
             memcpy(o->xyz + step * v, d->recf + 3 * (size_t)v, 3 * sizeof(float));
     if (o->normals) {
-        /* the work's level-0 array (at least 3 doubles per vertex) is free until the next
-         * frame: the normals' scratch */
-        double *nrm = d->w.x[0];
-        rpl_vertex_normals(d->tris, d->mesh.ntris, nv, d->recf, nrm);
-        const size_t ns = o->normal_stride / sizeof(float);
-        for (uint32_t v = 0; v < nv; v++) {
-            const double *n = nrm + 3 * (size_t)v;
-            double l = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
-            float *out = o->normals + ns * v;
-            for (int c = 0; c < 3; c++)
-                out[c] = l > 0 ? (float)(n[c] / l) : 0.0f;
-        }
+        /* the work's level-0 array (4 doubles per vertex: the codec's pyramids are
+         * wavelet_only) is free until the next frame: the normals' scratch */
+        rpl_vertex_normals_unit(d->tris, d->mesh.ntris, nv, d->recf, d->w.x[0], o->normals,
+                                o->normal_stride / sizeof(float));
     }
     o->frame = d->frames_done - 1;
     d->ready = 0;
