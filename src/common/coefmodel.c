@@ -156,27 +156,6 @@ void rpl_coef_model_set_reference(rpl_coef_model *m, const int32_t *q)
 #define ALWAYS_INLINE inline
 #endif
 
-/* rpl_rc_dec_sint() on a local copy d of the caller's decoder rd: the rare escape runs on rd
- * (d written back, then reloaded), so d's address never leaves decode_band and its fields
- * stay in registers. */
-static ALWAYS_INLINE int32_t dec_sint(rpl_rc_dec *d, rpl_rc_dec *rd, rpl_rc_sint_ctx *s)
-{
-    if (!rpl_rc_dec_bit(d, &s->zero))
-        return 0;
-    const unsigned neg = rpl_rc_dec_bit(d, &s->sign);
-    uint32_t m1 = 0; /* |v| - 1 */
-    while (m1 < RPL_RC_SINT_UNARY && rpl_rc_dec_bit(d, &s->mag[m1]))
-        m1++;
-    if (m1 == RPL_RC_SINT_UNARY) {
-        *rd = *d;
-        const int32_t v = rpl_rc_dec_sint_escape(rd, neg);
-        *d = *rd;
-        return v;
-    }
-    const int32_t mag = (int32_t)(m1 + 1u);
-    return neg ? -mag : mag;
-}
-
 /* The prediction of entry i in MODE (rpl_coef_pred() with the mode a constant). */
 static ALWAYS_INLINE int32_t predict(const int32_t *q1, const int32_t *q2, const int32_t *lt,
                                      size_t i, const unsigned MODE)
@@ -231,8 +210,8 @@ static ALWAYS_INLINE int decode_band(rpl_coef_model *m, rpl_rc_dec *rd, uint32_t
         int64_t sum = 0;
         for (size_t c = 0; c < 3; c++) {
             const size_t i = 3 * j + c;
-            const int32_t r =
-                dec_sint(&d, rd, &ctx[(c * RPL_COEF_NCLASS + pc[c]) * RPL_COEF_NCLASS * RPL_COEF_NMODES]);
+            const int32_t r = rpl_rc_dec_sint(
+                &d, &ctx[(c * RPL_COEF_NCLASS + pc[c]) * RPL_COEF_NCLASS * RPL_COEF_NMODES]);
             if (RESID)
                 resid[i] = r;
             const int64_t v = (int64_t)r + predict(q1, q2, lt, i, MODE);
