@@ -130,7 +130,9 @@ void rpl_kernels_set_avx2(rpl_kernels *k)
 /* The first three floats of p as (x, y, z, 0) in double: 8 + 4 bytes (never past p + 3). */
 static inline __attribute__((target("avx2"))) __m256d load3f(const float *p)
 {
-    __m128 v = _mm_castpd_ps(_mm_load_sd((const double *)(const void *)p));
+    double xy; /* (memcpy: p is only float-aligned) */
+    memcpy(&xy, p, sizeof xy);
+    __m128 v = _mm_castpd_ps(_mm_set_sd(xy));
     v = _mm_insert_ps(v, _mm_load_ss(p + 2), 0x20);
     return _mm256_cvtps_pd(v);
 }
@@ -170,7 +172,8 @@ __attribute__((target("avx2"))) void rpl_vertex_normals_unit_avx2(
         float *o = out + stride * v;
         if (l > 0) {
             const __m128 f = _mm256_cvtpd_ps(_mm256_div_pd(n, _mm256_set1_pd(l)));
-            _mm_store_sd((double *)(void *)o, _mm_castps_pd(f));
+            const double xy = _mm_cvtsd_f64(_mm_castps_pd(f));
+            memcpy(o, &xy, sizeof xy);
             _mm_store_ss(o + 2, _mm_movehl_ps(f, f));
         } else {
             o[0] = o[1] = o[2] = 0.0f;
