@@ -26,7 +26,7 @@ typedef float v4f __attribute__((vector_size(16)));
 typedef int32_t v4s __attribute__((vector_size(16)));
 
 /* Lane by lane: the generic instance's square root and transposes. */
-static inline v4d sqrt_lanes(v4d v)
+static KINLINE v4d sqrt_lanes(v4d v)
 {
     v4d r = {sqrt(v[0]), sqrt(v[1]), sqrt(v[2]), sqrt(v[3])};
     return r;
@@ -55,7 +55,7 @@ static inline v4d sqrt_lanes(v4d v)
  * set a v4d is two halves (SSE2 on x86-64): the frames, four entries side by side, gain
  * (dance: 95 -> 62 ns per vertex-frame), v4d sweeps lose to the scalar C loop (14.4 -> 16.2 ns
  * per vertex-frame and sweep), so σ keeps the C reference there. */
-static inline unsigned mask_lanes(v4l ok)
+static KINLINE unsigned mask_lanes(v4l ok)
 {
     return (ok[0] ? 1u : 0u) | (ok[1] ? 2u : 0u) | (ok[2] ? 4u : 0u) | (ok[3] ? 8u : 0u);
 }
@@ -128,7 +128,7 @@ void rpl_kernels_set_avx2(rpl_kernels *k)
 }
 
 /* The first three floats of p as (x, y, z, 0) in double: 8 + 4 bytes (never past p + 3). */
-static inline __attribute__((target("avx2"))) __m256d load3f(const float *p)
+static KINLINE __attribute__((target("avx2"))) __m256d load3f(const float *p)
 {
     double xy; /* (memcpy: p is only float-aligned) */
     memcpy(&xy, p, sizeof xy);

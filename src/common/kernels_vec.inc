@@ -7,23 +7,24 @@
  *   KSCATTER(p0, p1, p2, p3, X, Y, Z) the reverse (writing 4 doubles: x, y, z, 0),
  *   KMASK(ok)  bit l set when lane l of the comparison mask ok is true,
  *   KSIGMA     1 to include σ's kernels (the sweeps, start rows, sweep base, cluster copy),
- * and KINLINE (always inline: bodies instantiated with constant arguments).
+ * and KINLINE (always inline: bodies instantiated with constant arguments, and no call per
+ * vector operation in -O0 builds).
  * Every lane computes what the C reference computes for one result, operation by operation
  * (kernels.h); the comments name the reference each kernel follows. */
 
-static inline KTARGET v4d KFN(ld)(const double *p)
+static KINLINE KTARGET v4d KFN(ld)(const double *p)
 {
     v4d v;
     memcpy(&v, p, sizeof v);
     return v;
 }
 
-static inline KTARGET void KFN(st)(double *p, v4d v)
+static KINLINE KTARGET void KFN(st)(double *p, v4d v)
 {
     memcpy(p, &v, sizeof v);
 }
 
-static inline KTARGET v4d KFN(splat)(double a)
+static KINLINE KTARGET v4d KFN(splat)(double a)
 {
     v4d v = {a, a, a, a};
     return v;
