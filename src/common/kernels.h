@@ -15,7 +15,8 @@
  * Layout: the vector versions need the padded position layout, 4 doubles per vertex (x, y,
  * z, 0: one 32-byte load per vertex), which wavelet_only pyramids use (pyramid.h); with
  * stride 3 every kernel is the C reference. The fourth double of every vertex is 0 and stays
- * 0 (the C reference never writes it; the vector versions add products w * 0).
+ * 0 (the C reference only copies it; the vector versions add products w * 0, which are +-0,
+ * to sums that start at +0).
  *
  * Threads: the table is filled once per pyramid and read only; every kernel is reentrant and
  * allocates nothing. */
