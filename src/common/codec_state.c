@@ -228,6 +228,7 @@ int rpl_codec_frame(rpl_codec *c, const rpl_pyramid **p, const rpl_quantizer **q
         *q = &c->qb;
         c->in_frame = 3;
     }
+    c->fp = *p;
     return iframe;
 }
 
@@ -244,23 +245,25 @@ int rpl_codec_end_frame(rpl_codec *c, const double *rec, size_t *bad_vertex, rpl
     if (!c->in_frame || (iframe && !rec))
         return rpl_fail(dg, RPL_ERR_INVALID_ARG, RPL_NOWHERE, "a frame ended wrongly");
     c->in_frame = 0;
-    c->coef_hash = rpl_state_hash_i32(RPL_STATE_HASH_SEED, c->qc, 3 * c->nc);
-    rpl_coef_model_end_frame(&c->m, c->qc);
+    /* the frame's coefficients are in the model's frame array (both sides put them there):
+     * hashed, then q1 for the next frame and in the long-term history */
+    c->coef_hash = rpl_state_hash_i32(RPL_STATE_HASH_SEED, rpl_coef_model_frame(&c->m),
+                                      3 * c->nc);
+    rpl_coef_model_commit_frame(&c->m);
     c->in_block++;
     c->frame_hash = 0;
     c->have_prev = 0;
     if (!rec)
         return RPL_OK;
-    const size_t n3 = 3 * (size_t)c->nverts;
-    for (size_t i = 0; i < n3; i++) {
-        c->recf[i] = (float)rec[i];
-        if (!isfinite(c->recf[i])) {
-            if (bad_vertex)
-                *bad_vertex = i / 3;
-            return rpl_fail(dg, RPL_ERR_FORMAT, RPL_NOWHERE,
-                            "vertex %zu decodes to a non-finite position", i / 3);
-        }
+    /* the positions rounded to float from the frame pyramid's layout */
+    const uint32_t bad = c->fp->kern.to_float(rec, c->nverts, c->recf);
+    if (bad < c->nverts) {
+        if (bad_vertex)
+            *bad_vertex = bad;
+        return rpl_fail(dg, RPL_ERR_FORMAT, RPL_NOWHERE,
+                        "vertex %u decodes to a non-finite position", bad);
     }
+    const size_t n3 = 3 * (size_t)c->nverts;
     c->frame_hash = rpl_state_hash_f32(RPL_STATE_HASH_SEED, c->recf, n3);
     c->have_prev = 1;
     if (iframe) {

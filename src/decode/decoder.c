@@ -670,7 +670,8 @@ static int on_frame(rpl_decoder *d, const rpl_container_chunk *c)
     rpl_rc_dec rd;
     rpl_rc_dec_init(&rd, c->payload, c->size);
     size_t bad = 0;
-    if (rpl_coef_decode_frame(&d->c.m, &rd, iframe, d->c.qc, &bad, d->sink_resid) < 0)
+    /* the frame's coefficients stay in the model's frame array: no copy */
+    if (rpl_coef_decode_frame(&d->c.m, &rd, iframe, NULL, &bad, d->sink_resid) < 0)
         return fail(d, RPL_ERR_FORMAT, at + (int64_t)rpl_rc_dec_consumed(&rd),
                     "frame %u: coefficient %zu out of range", f, bad / 3);
     int st = rpl_rc_dec_end(&rd);
@@ -689,23 +690,21 @@ static int on_frame(rpl_decoder *d, const rpl_container_chunk *c)
     const int full = rpl_codec_needs_reconstruction(&d->c, iframe, last, next_seamless);
     const int deliver = d->skip == 0;
     const uint32_t lev = d->level < d->h.nlevels ? d->level : d->h.nlevels - 1;
+    const int32_t *q = rpl_coef_model_frame(&d->c.m);
     if (full || (deliver && lev == 0))
-        rpl_pyramid_synthesize_level(pf, &d->c.w, qf, d->c.qc, 0);
+        rpl_pyramid_synthesize_level(pf, &d->c.w, qf, q, 0);
     else if (deliver)
-        rpl_pyramid_synthesize_level(pf, &d->c.w, qf, d->c.qc, lev);
+        rpl_pyramid_synthesize_level(pf, &d->c.w, qf, q, lev);
     if (deliver && lev > 0) {
         /* level lev's positions: the same doubles the full synthesis ends with for these
          * vertices (they are even below lev), so the same floats; taken before the end of
          * the frame (an I-frame's re-analysis reuses the work) */
         const rpl_level *L = &d->c.cur->levels[lev];
-        const double *x = d->c.w.x[lev];
-        for (size_t i = 0; i < 3 * (size_t)L->nverts; i++) {
-            d->lodf[i] = (float)x[i];
-            if (!isfinite(d->lodf[i]))
-                return fail(d, RPL_ERR_FORMAT, at,
-                            "frame %u: vertex %u decodes to a non-finite position", f,
-                            L->vid[i / 3]);
-        }
+        const uint32_t bad_v = rpl_pyramid_level_float(pf, &d->c.w, lev, d->lodf);
+        if (bad_v < L->nverts)
+            return fail(d, RPL_ERR_FORMAT, at,
+                        "frame %u: vertex %u decodes to a non-finite position", f,
+                        L->vid[bad_v]);
     }
     rpl_diag dg;
     rpl_diag_clear(&dg);
@@ -854,24 +853,16 @@ int rpl_decoder_read_frame(rpl_decoder *d, rpl_frame_out *o)
         (o->normals && !layout_ok(o->normals, o->normal_stride, o->normal_capacity, nv)))
         return RPL_ERR_INVALID_ARG;
     const size_t step = o->xyz_stride / sizeof(float);
-    for (uint32_t v = 0; v < nv; v++)
-        memcpy(o->xyz + step * v, pos + 3 * (size_t)v, 3 * sizeof(float));
+    if (step == 3)
+        memcpy(o->xyz, pos, sizeof(float) * 3 * (size_t)nv);
+    else
+        for (uint32_t v = 0; v < nv; v++)
+            memcpy(o->xyz + step * v, pos + 3 * (size_t)v, 3 * sizeof(float));
     if (o->normals) {
-        /* the work's level-0 array (3 doubles per vertex) is free until the next frame: the
-         * normals' scratch */
-        double *nrm = d->c.w.x[0];
-        if (lev)
-            rpl_vertex_normals(L->tris, L->ntris, nv, pos, nrm);
-        else
-            rpl_vertex_normals(d->tris, d->mesh.ntris, nv, pos, nrm);
-        const size_t ns = o->normal_stride / sizeof(float);
-        for (uint32_t v = 0; v < nv; v++) {
-            const double *n = nrm + 3 * (size_t)v;
-            double l = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
-            float *out = o->normals + ns * v;
-            for (int c = 0; c < 3; c++)
-                out[c] = l > 0 ? (float)(n[c] / l) : 0.0f;
-        }
+        /* the work's level-0 array (4 doubles per vertex: the codec's pyramids are
+         * wavelet_only) is free until the next frame: the normals' scratch */
+        rpl_vertex_normals_unit(lev ? L->tris : d->tris, lev ? L->ntris : d->mesh.ntris, nv, pos,
+                                d->c.w.x[0], o->normals, o->normal_stride / sizeof(float));
     }
     o->frame = d->frames_done - 1;
     o->level = lev;
