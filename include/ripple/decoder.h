@@ -114,6 +114,20 @@ typedef struct rpl_decoder_info {
                                 until rpl_decoder_destroy() */
     uint32_t blocks;       /**< blocks = random-access points (keyframes) */
     uint32_t keyframe_interval; /**< the encoder's block length; 0: one block */
+    /* The arrays below are owned by the decoder, valid until rpl_decoder_destroy(). */
+    uint32_t nuvs;         /**< texture coordinates (0: the stream has none) */
+    const float *uvs;      /**< 2 * nuvs (u, v) pairs, exactly the input's, or NULL */
+    const uint32_t *tri_uvs; /**< 3 * triangles indices into uvs, parallel to tris, or NULL */
+    uint8_t renumbered;    /**< 1: the vertex order (of frames and tris) is the encoder's */
+    uint8_t triangles_reordered; /**< 1: the triangle order and corner rotation are the
+                                      encoder's (the winding is the input's) */
+    const uint32_t *vertex_ids; /**< renumbered streams that carry it: the input id of each
+                                     output vertex (vertices entries); else NULL */
+    uint32_t faces;        /**< the input's faces before triangulation (= triangles when
+                                the stream does not say) */
+    uint32_t fanned;       /**< of those, polygons fan-triangulated into several triangles */
+    const uint8_t *poly_start; /**< triangles entries, 1 where an input face starts (its
+                                    other triangles follow it as a fan), or NULL */
 } rpl_decoder_info;
 
 typedef struct rpl_decoder rpl_decoder;

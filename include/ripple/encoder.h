@@ -53,6 +53,21 @@ enum {
     RPL_BLOCK_START_IFRAME = 2,   /**< an I-frame, as a random-access block (paper §5) */
 };
 
+/** rpl_encoder_params.mesh_order: how much of the input's order the stream may change. The
+ * encoder writes the smallest MESH payload (docs/results.md, "Side information") among the
+ * forms that keep at least this much. */
+enum {
+    RPL_MESH_ORDER_KEEP = 0,     /**< vertex order, triangle order and corner rotation are the
+                                      input's (default) */
+    RPL_MESH_ORDER_VERTICES = 1, /**< the vertex order is the input's; triangle order and
+                                      corner rotation may be the encoder's (winding kept) */
+    RPL_MESH_ORDER_RENUMBER = 2, /**< the vertex order may be the encoder's too: the decoder
+                                      hands out frames in the stream's order and the input
+                                      id of every vertex (rpl_decoder_info.vertex_ids) */
+    RPL_MESH_ORDER_RENUMBER_NOMAP = 3, /**< the same without the input ids (smallest: for
+                                      engines that need nothing but the stream) */
+};
+
 /** One block of the stream, as rpl_encoder_params.block_report tells it. */
 typedef struct rpl_block_report {
     uint32_t index, first_frame, frames;
@@ -149,6 +164,10 @@ typedef struct rpl_encoder_params {
      * used; the static hierarchy uses 1). The output is the same bytes for any count; the
      * callbacks are always called from the calling thread. */
     uint32_t threads;
+    /** What of the input's order the stream keeps (RPL_MESH_ORDER_*). Default
+     * RPL_MESH_ORDER_KEEP. With the vertices renumbered every per-vertex output of the
+     * encoder (reconstruction) is still in the input's order. */
+    uint8_t mesh_order;
     /** Optional NUL-terminated UTF-8 text stored in the stream's `meta` chunk (at most
      * RPL_ENCODER_MAX_METADATA bytes; decoders that do not want it skip it): e.g.
      * "source=anim.pc2\nauthor=...". NULL: no meta chunk. */

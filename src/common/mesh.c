@@ -11,5 +11,6 @@ void rpl_mesh_free(rpl_mesh *m)
     free(m->tris);
     free(m->uvs);
     free(m->tri_uvs);
+    free(m->poly_start);
     memset(m, 0, sizeof *m);
 }

@@ -9,6 +9,8 @@
 
 #include "common/bytes.h"
 #include "common/diag.h"
+#include "common/meshcode.h"
+#include "common/rangedec.h"
 
 /* Payload offset of the zstd frame. */
 #define MESH_HEAD 9u
@@ -59,12 +61,82 @@ static rpl_place at_byte(size_t byte)
     return at;
 }
 
-int rpl_payload_mesh_read(rpl_mesh *m, const uint8_t *buf, size_t size, const rpl_limits *lim,
-                          rpl_diag *diag)
+void rpl_stream_mesh_free(rpl_stream_mesh *m)
 {
     if (!m)
-        return RPL_ERR_INVALID_ARG;
+        return;
+    rpl_mesh_free(&m->mesh);
+    free(m->vertex_ids);
     memset(m, 0, sizeof *m);
+}
+
+int rpl_mesh_head_parse(rpl_mesh_head *hd, const uint8_t *buf, size_t size, rpl_diag *diag)
+{
+    memset(hd, 0, sizeof *hd);
+    if (size < MESH_HEAD)
+        return rpl_fail(diag, RPL_ERR_TRUNCATED, at_byte(size),
+                        "MESH: byte %zu: truncated: the head needs %u bytes, %zu present", size,
+                        MESH_HEAD, size);
+    hd->nverts = rpl_load_le32(buf);
+    hd->ntris = rpl_load_le32(buf + 4);
+    hd->flags = buf[8];
+    hd->size = MESH_HEAD;
+    if (!rpl_mesh_flags_valid(hd->flags))
+        return rpl_fail(diag, RPL_ERR_FORMAT, at_byte(8),
+                        "MESH: byte 8: flags 0x%02x are not a valid combination",
+                        (unsigned)hd->flags);
+    size_t need = MESH_HEAD + (hd->flags & RPL_MESH_FLAG_UVS ? 4 : 0) +
+                  (hd->flags & RPL_MESH_FLAG_POLYGONS ? 8 : 0);
+    if (size < need)
+        return rpl_fail(diag, RPL_ERR_TRUNCATED, at_byte(size),
+                        "MESH: byte %zu: truncated: the head needs %zu bytes, %zu present", size,
+                        need, size);
+    const uint8_t *p = buf + MESH_HEAD;
+    if (hd->flags & RPL_MESH_FLAG_UVS) {
+        hd->nuvs = rpl_load_le32(p);
+        p += 4;
+    }
+    if (hd->flags & RPL_MESH_FLAG_POLYGONS) {
+        hd->npolys = rpl_load_le32(p);
+        hd->nfanned = rpl_load_le32(p + 4);
+        if (hd->npolys > hd->ntris || hd->nfanned > hd->npolys ||
+            (hd->ntris && !hd->npolys) || hd->ntris - hd->npolys < hd->nfanned)
+            return rpl_fail(diag, RPL_ERR_FORMAT, at_byte((size_t)(p - buf)),
+                            "MESH: byte %zu: %u faces, %u fanned cannot make %u triangles",
+                            (size_t)(p - buf), hd->npolys, hd->nfanned, hd->ntris);
+    }
+    hd->size = need;
+    return RPL_OK;
+}
+
+/* The coded form, after the head. */
+static int read_coded(rpl_stream_mesh *m, const rpl_mesh_head *hd, const uint8_t *buf,
+                      size_t size, rpl_diag *diag)
+{
+    rpl_rc_dec rd;
+    rpl_rc_dec_init(&rd, buf + hd->size, size - hd->size);
+    rpl_rc_io io = rpl_rc_io_decoder(&rd);
+    int st = rpl_meshcode(&io, hd, NULL, m, diag);
+    if (st == RPL_ERR_NOMEM)
+        return st;
+    /* a stream that ran out explains a bad symbol better than the symbol itself */
+    int rst = rpl_rc_dec_error(&rd) ? rpl_rc_dec_error(&rd) : st < 0 ? st : rpl_rc_dec_end(&rd);
+    if (rst < 0 && (st >= 0 || rpl_rc_dec_error(&rd))) {
+        rpl_stream_mesh_free(m);
+        size_t at = hd->size + rpl_rc_dec_consumed(&rd);
+        return rpl_fail(diag, rst, at_byte(at), "MESH: byte %zu: the coded connectivity %s", at,
+                        rst == RPL_ERR_TRUNCATED ? "ends early"
+                                                 : "does not end where its payload does");
+    }
+    return st;
+}
+
+int rpl_payload_mesh_read(rpl_stream_mesh *sm, const uint8_t *buf, size_t size,
+                          const rpl_limits *lim, rpl_diag *diag)
+{
+    if (!sm)
+        return RPL_ERR_INVALID_ARG;
+    memset(sm, 0, sizeof *sm);
     if (!buf && size)
         return RPL_ERR_INVALID_ARG;
     rpl_limits defl;
@@ -72,12 +144,9 @@ int rpl_payload_mesh_read(rpl_mesh *m, const uint8_t *buf, size_t size, const rp
         rpl_limits_default(&defl);
         lim = &defl;
     }
-    if (size < MESH_HEAD)
-        return rpl_fail(diag, RPL_ERR_TRUNCATED, at_byte(size),
-                        "MESH: byte %zu: truncated: the head needs %u bytes, %zu present", size,
-                        MESH_HEAD, size);
-    uint32_t nverts = rpl_load_le32(buf), ntris = rpl_load_le32(buf + 4);
-    uint8_t flags = buf[8];
+    rpl_mesh_head hd;
+    RPL_TRY(rpl_mesh_head_parse(&hd, buf, size, diag));
+    const uint32_t nverts = hd.nverts, ntris = hd.ntris;
     if (nverts > lim->max_vertices)
         return rpl_fail(diag, RPL_ERR_LIMIT, at_byte(0),
                         "MESH: byte 0: %u vertices, over the limit of %u", nverts,
@@ -86,15 +155,20 @@ int rpl_payload_mesh_read(rpl_mesh *m, const uint8_t *buf, size_t size, const rp
         return rpl_fail(diag, RPL_ERR_LIMIT, at_byte(4),
                         "MESH: byte 4: %u triangles, over the limit of %u", ntris,
                         lim->max_triangles);
-    if (flags & RPL_MESH_FLAG_UVS)
-        return rpl_fail(diag, RPL_ERR_UNSUPPORTED, at_byte(8),
-                        "MESH: byte 8: texture coordinates are not supported yet");
-    if (flags)
-        return rpl_fail(diag, RPL_ERR_FORMAT, at_byte(8),
-                        "MESH: byte 8: reserved flag bits 0x%02x set", (unsigned)flags);
+    if (hd.nuvs > lim->max_vertices)
+        return rpl_fail(diag, RPL_ERR_LIMIT, at_byte(MESH_HEAD),
+                        "MESH: byte %u: %u texture coordinates, over the limit of %u",
+                        MESH_HEAD, hd.nuvs, lim->max_vertices);
     if (ntris && !nverts)
         return rpl_fail(diag, RPL_ERR_FORMAT, at_byte(0),
                         "MESH: byte 0: %u triangles but no vertex", ntris);
+    if ((hd.flags & RPL_MESH_FLAG_UVS) && ntris && !hd.nuvs)
+        return rpl_fail(diag, RPL_ERR_FORMAT, at_byte(MESH_HEAD),
+                        "MESH: byte %u: texture coordinates for %u triangles, but none given",
+                        MESH_HEAD, ntris);
+    if (hd.flags)
+        return read_coded(sm, &hd, buf, size, diag);
+    rpl_mesh *m = &sm->mesh;
 
     /* The frame: exactly the rest of the payload, with its content size, which must lie
      * between 2 and 1 + 3 * corner_bytes() bytes per triangle. Checked before any
@@ -220,6 +294,7 @@ int rpl_payload_mesh_read(rpl_mesh *m, const uint8_t *buf, size_t size, const rp
     }
     m->nverts = nverts;
     m->ntris = ntris;
+    m->npolys = ntris;
     m->tris = tris;
     tris = NULL;
 done:

@@ -18,27 +18,6 @@ typedef struct tr_ctx {
     rpl_rc_prob cand[LEVEL_CTX][CAND_CTX];
 } tr_ctx;
 
-/* Elias-gamma of v + 1: the bit length n (1..32) in unary with adaptive bins, then the n - 1
- * low bits in bypass. Decoding returns NONE on a prefix no encoder writes. */
-static uint32_t code_uint(const rpl_tr_coder *io, rpl_rc_prob ctx[33], uint32_t v)
-{
-    uint64_t w = (uint64_t)v + 1;
-    unsigned n = 0;
-    while (n < 32 && (w >> (n + 1)))
-        n++; /* n = floor(log2 w), 0..32 */
-    unsigned got = 0;
-    for (;;) {
-        unsigned more = io->bit(io->self, &ctx[got < 32 ? got : 32], got < n);
-        if (!more)
-            break;
-        if (++got > 31)
-            return NONE; /* w < 2^32 has at most 31 extra bits */
-    }
-    uint64_t low = got ? io->bypass(io->self, (uint32_t)(w & ((1ull << got) - 1)), got) : 0;
-    uint64_t r = ((1ull << got) | low) - 1;
-    return r < NONE ? (uint32_t)r : NONE;
-}
-
 static int cmp_u32(const void *a, const void *b)
 {
     uint32_t x = *(const uint32_t *)a, y = *(const uint32_t *)b;
@@ -180,7 +159,7 @@ static int code_level(const rpl_hierarchy *from, const rpl_hierarchy *to,
         if (to)
             for (uint32_t i = 0; i < nc; i++)
                 m += target_label(to, k, s->cand_c[i]) != s->cand_c[i];
-        m = code_uint(io, cx->nremove, m);
+        m = rpl_rc_io_uint(io, cx->nremove, m);
         if (m == NONE || m > nc)
             return fail_at(diag, k, -1, "more removals than representatives");
         int64_t prev = -1;
@@ -189,7 +168,7 @@ static int code_level(const rpl_hierarchy *from, const rpl_hierarchy *to,
             if (to)
                 while (target_label(to, k, s->cand_c[p]) == s->cand_c[p])
                     p++;
-            uint32_t gap = code_uint(io, cx->gap_remove, p - (uint32_t)(prev + 1));
+            uint32_t gap = rpl_rc_io_uint(io, cx->gap_remove, p - (uint32_t)(prev + 1));
             if (gap == NONE || (uint64_t)prev + 1 + gap >= nc)
                 return fail_at(diag, k, -1, "a removal past the representatives");
             prev += 1 + (int64_t)gap;
@@ -208,7 +187,7 @@ static int code_level(const rpl_hierarchy *from, const rpl_hierarchy *to,
             if (to)
                 while (p < nfree && target_label(to, k, s->cand_c[p]) != s->cand_c[p])
                     p++;
-            uint32_t gap = code_uint(io, cx->gap_add, p - (uint32_t)(prev + 1));
+            uint32_t gap = rpl_rc_io_uint(io, cx->gap_add, p - (uint32_t)(prev + 1));
             if (gap == NONE || (uint64_t)prev + 1 + gap >= nfree)
                 return fail_at(diag, k, -1, "an added representative past the vertices");
             prev += 1 + (int64_t)gap;
@@ -360,18 +339,6 @@ done:
     return st;
 }
 
-static unsigned dec_bit(void *self, rpl_rc_prob *c, unsigned bin)
-{
-    (void)bin;
-    return rpl_rc_dec_bit(self, c);
-}
-
-static uint32_t dec_bypass(void *self, uint32_t value, unsigned nbits)
-{
-    (void)value;
-    return rpl_rc_dec_bypass(self, nbits);
-}
-
 int rpl_transition_decode(const rpl_hierarchy *from, const uint8_t *buf, size_t size,
                           rpl_hierarchy *out, rpl_diag *diag)
 {
@@ -379,7 +346,7 @@ int rpl_transition_decode(const rpl_hierarchy *from, const uint8_t *buf, size_t 
         return RPL_ERR_INVALID_ARG;
     rpl_rc_dec rd;
     rpl_rc_dec_init(&rd, buf, size);
-    rpl_tr_coder io = {dec_bit, dec_bypass, &rd};
+    rpl_tr_coder io = rpl_rc_io_decoder(&rd);
     int st = rpl_transition_code(from, NULL, &io, out, diag);
     if (st == RPL_ERR_NOMEM)
         return st;

@@ -37,17 +37,10 @@
 #include <ripple/common.h>
 
 #include "common/hierarchy.h"
-#include "common/rcmodel.h"
+#include "common/rcio.h"
 
-/** The symbol side of the walker: the range encoder or the range decoder. */
-typedef struct rpl_tr_coder {
-    /** Encoding: codes bin with context c and returns it. Decoding: returns the decoded bin
-     * (the argument is ignored). */
-    unsigned (*bit)(void *self, rpl_rc_prob *c, unsigned bin);
-    /** The same for nbits (1..32) equiprobable bits, most significant first. */
-    uint32_t (*bypass)(void *self, uint32_t value, unsigned nbits);
-    void *self;
-} rpl_tr_coder;
+/** The symbol side of the walker: the range encoder or the range decoder (common/rcio.h). */
+typedef rpl_rc_io rpl_tr_coder;
 
 /** Codes (to != NULL) or decodes (to == NULL) the transition from `from`, building the new
  * hierarchy into *out (zeroed first; the caller frees it with rpl_hierarchy_free()). When

@@ -32,7 +32,9 @@ struct rpl_decoder {
     char err_msg[600];
     rpl_stream_header hdr;
     rpl_coder_block cb;
-    rpl_mesh mesh;
+    rpl_mesh mesh;       /* the MESH chunk's, in the stream's order */
+    uint32_t *vertex_ids; /* renumbered streams that carry them: input id of each vertex */
+    uint8_t mesh_flags;  /* the MESH payload's flags */
     const uint32_t *tris; /* the mesh's triangles: mesh.tris, or (memory) level 0's equal array
                              when HIER made one (mesh.tris is then freed) */
     rpl_hierarchy h;     /* the HIER chunk's hierarchy (kept: level 0 may hold the triangles) */
@@ -138,6 +140,7 @@ void rpl_decoder_destroy(rpl_decoder **dp)
     rpl_decoder *d = *dp;
     rpl_container_reader_free(&d->cr);
     rpl_mesh_free(&d->mesh);
+    free(d->vertex_ids);
     rpl_pyramid_free(&d->pd);
     rpl_pyramid_free(&d->pu);
     rpl_pyramid_work_free(&d->w);
@@ -233,10 +236,14 @@ static int on_mesh(rpl_decoder *d, const rpl_container_chunk *c)
     rpl_limits lim = {d->params.max_vertices, d->params.max_triangles, d->params.max_frames};
     rpl_diag dg;
     rpl_diag_clear(&dg);
-    int st = rpl_payload_mesh_read(&d->mesh, c->payload, c->size, &lim, &dg);
+    rpl_stream_mesh sm;
+    int st = rpl_payload_mesh_read(&sm, c->payload, c->size, &lim, &dg);
     int64_t at = (int64_t)c->offset + 8;
     if (st < 0)
         return fail(d, st, at + (dg.byte >= 0 ? dg.byte : 0), "MESH: %s", dg.message);
+    d->mesh = sm.mesh;
+    d->vertex_ids = sm.vertex_ids;
+    d->mesh_flags = sm.flags;
     if (d->mesh.nverts != d->hdr.vertices || d->mesh.ntris != d->hdr.triangles)
         return fail(d, RPL_ERR_FORMAT, at, "MESH: %u vertices, %u triangles; the header says %u, %u",
                     d->mesh.nverts, d->mesh.ntris, d->hdr.vertices, d->hdr.triangles);
@@ -649,6 +656,15 @@ int rpl_decoder_get_info(const rpl_decoder *d, rpl_decoder_info *info)
     info->tris = d->tris;
     info->blocks = d->cb.blocks;
     info->keyframe_interval = d->cb.keyframe_interval;
+    info->nuvs = d->mesh.tri_uvs ? d->mesh.nuvs : 0;
+    info->uvs = d->mesh.tri_uvs ? d->mesh.uvs : NULL;
+    info->tri_uvs = d->mesh.tri_uvs;
+    info->renumbered = (d->mesh_flags & RPL_MESH_FLAG_RENUMBERED) != 0;
+    info->triangles_reordered = d->mesh_flags && !(d->mesh_flags & RPL_MESH_FLAG_ORDER);
+    info->vertex_ids = d->vertex_ids;
+    info->faces = d->mesh.npolys;
+    info->fanned = d->mesh.nfanned;
+    info->poly_start = d->mesh.poly_start;
     return RPL_OK;
 }
 

@@ -21,6 +21,7 @@
 #include "encode/payload_write.h"
 #include "encode/rangeenc.h"
 #include "encode/ratecontrol.h"
+#include "encode/stream_anim.h"
 
 void rpl_encoder_default_params(rpl_encoder_params *p)
 {
@@ -422,8 +423,13 @@ static const rpl_plan_block *feed_get(plan_feed *f, uint32_t b, int *st)
 }
 
 static int encode_feed(const rpl_anim *a, const rpl_encoder_params *params, double dgn,
-                       const rpl_hierarchy *h0, plan_feed *feed, uint8_t **out, size_t *size,
-                       rpl_encode_stats *stats, rpl_diag *diag);
+                       const rpl_hierarchy *h0, plan_feed *feed, const uint8_t *mesh_pl,
+                       size_t mesh_n, uint8_t **out, size_t *size, rpl_encode_stats *stats,
+                       rpl_diag *diag);
+
+static int encode_stream(const rpl_anim *a, const rpl_encoder_params *params, double dgn,
+                         const uint8_t *mesh_pl, size_t mesh_n, uint8_t **out, size_t *size,
+                         rpl_encode_stats *stats, rpl_diag *diag);
 
 /* The number of threads `threads` asks for (0: the machine's cores). */
 static uint32_t thread_count(uint32_t threads)
@@ -454,6 +460,38 @@ int rpl_encode_anim(const rpl_anim *a, const rpl_encoder_params *params, uint8_t
     int st = check_input(a, params, &dgn, diag);
     if (st < 0)
         return st;
+    if (params->mesh_order > RPL_MESH_ORDER_RENUMBER_NOMAP)
+        return rpl_fail(diag, RPL_ERR_INVALID_ARG, RPL_NOWHERE, "encode: mesh order %u",
+                        params->mesh_order);
+    /* everything after MESH is coded on what the decoder gets from it */
+    rpl_stream_anim sa;
+    if ((st = rpl_stream_anim_build(&sa, a, params->mesh_order)) < 0)
+        return rpl_fail(diag, st, RPL_NOWHERE, "encode: the MESH payload: %s",
+                        rpl_strerror(st));
+    rpl_encoder_params ps = *params;
+    float *recon = NULL; /* renumbered: the reconstruction in the stream's order */
+    if (params->reconstruction && sa.vertex_ids) {
+        recon = malloc(sizeof(float) * 3 * (size_t)a->mesh.nverts * a->nframes);
+        if (!recon) {
+            rpl_stream_anim_free(&sa);
+            return RPL_ERR_NOMEM;
+        }
+        ps.reconstruction = recon;
+    }
+    st = encode_stream(&sa.anim, &ps, dgn, sa.payload, sa.size, out, size, stats, diag);
+    if (st >= 0 && recon)
+        rpl_stream_anim_to_input(&sa, recon, params->reconstruction, a->nframes);
+    free(recon);
+    rpl_stream_anim_free(&sa);
+    return st;
+}
+
+/* rpl_encode_anim() on the animation in the stream's order (its MESH payload mesh_pl). */
+static int encode_stream(const rpl_anim *a, const rpl_encoder_params *params, double dgn,
+                         const uint8_t *mesh_pl, size_t mesh_n, uint8_t **out, size_t *size,
+                         rpl_encode_stats *stats, rpl_diag *diag)
+{
+    int st = RPL_OK;
     const uint32_t nv = a->mesh.nverts, nt = a->mesh.ntris, nf = a->nframes;
     const uint32_t kint = params->keyframe_interval && params->keyframe_interval < nf
                               ? params->keyframe_interval
@@ -500,7 +538,7 @@ int rpl_encode_anim(const rpl_anim *a, const rpl_encoder_params *params, uint8_t
         }
     }
     if (st >= 0)
-        st = encode_feed(a, params, dgn, &h0, &feed, out, size, stats, diag);
+        st = encode_feed(a, params, dgn, &h0, &feed, mesh_pl, mesh_n, out, size, stats, diag);
     if (started) {
         pthread_join(planner, NULL);
         pthread_cond_destroy(&feed.cv);
@@ -539,13 +577,15 @@ int rpl_encode_planned(const rpl_anim *a, const rpl_encoder_params *params,
     feed.plan = *plan; /* borrowed: not freed here */
     feed.ready = plan->nblocks;
     feed.done = 1;
-    return encode_feed(a, params, dgn, h0, &feed, out, size, stats, diag);
+    return encode_feed(a, params, dgn, h0, &feed, NULL, 0, out, size, stats, diag);
 }
 
-/* The encode proper, on a checked animation (check_input() gave its diagonal dgn). */
+/* The encode proper, on a checked animation (check_input() gave its diagonal dgn) in the
+ * stream's order, whose MESH payload is mesh_pl (borrowed; NULL: a's connectivity, kept). */
 static int encode_feed(const rpl_anim *a, const rpl_encoder_params *params, double dgn,
-                       const rpl_hierarchy *h0, plan_feed *feed, uint8_t **out, size_t *size,
-                       rpl_encode_stats *stats, rpl_diag *diag)
+                       const rpl_hierarchy *h0, plan_feed *feed, const uint8_t *mesh_pl,
+                       size_t mesh_n, uint8_t **out, size_t *size, rpl_encode_stats *stats,
+                       rpl_diag *diag)
 {
     if (out)
         *out = NULL;
@@ -585,8 +625,14 @@ static int encode_feed(const rpl_anim *a, const rpl_encoder_params *params, doub
         (st = rpl_coef_encoder_init(&s->ce, &s->pu, params->rdo_lambda,
                                     params->max_deviation, lag)) < 0)
         goto done;
-    if ((st = rpl_payload_mesh_write(a->mesh.tris, nt, nv, &s->mesh_pl, &mesh_bytes)) < 0 ||
-        (st = rpl_payload_hier_write(s->h, &s->hier_pl, &hier_bytes)) < 0)
+    if (!mesh_pl) {
+        if ((st = rpl_payload_mesh_write(&a->mesh, RPL_MESH_ORDER_KEEP, &s->mesh_pl, &mesh_n,
+                                         NULL)) < 0)
+            goto done;
+        mesh_pl = s->mesh_pl;
+    }
+    mesh_bytes = mesh_n;
+    if ((st = rpl_payload_hier_write(s->h, &s->hier_pl, &hier_bytes)) < 0)
         goto done;
 
     const uint32_t n = s->h->nlevels - 1;
@@ -654,7 +700,7 @@ static int encode_feed(const rpl_anim *a, const rpl_encoder_params *params, doub
     if ((st = rpl_container_write_header(&s->cw, &hd)) < 0)
         goto done;
     size_t header_bytes = s->cw.size;
-    if ((st = rpl_container_write_chunk(&s->cw, "MESH", s->mesh_pl, mesh_bytes)) < 0 ||
+    if ((st = rpl_container_write_chunk(&s->cw, "MESH", mesh_pl, mesh_bytes)) < 0 ||
         (st = rpl_container_write_chunk(&s->cw, "HIER", s->hier_pl, hier_bytes)) < 0)
         goto done;
     if (params->metadata && *params->metadata &&

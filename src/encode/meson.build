@@ -15,6 +15,7 @@ lib_sources += files(
   'rangeenc.c',
   'transition_write.c',
   'ratecontrol.c',
+  'stream_anim.c',
   'teleport.c',
   'wmesh.c',
 )

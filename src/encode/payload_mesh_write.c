@@ -6,7 +6,11 @@
 
 #include <zstd.h>
 
+#include <ripple/encoder.h>
+
+#include "common/meshcode.h"
 #include "common/payload_mesh.h"
+#include "encode/rangeenc.h"
 
 #define PAYLOAD_ZSTD_LEVEL 19
 
@@ -26,17 +30,10 @@ static void put_u32(uint8_t *p, uint32_t v)
     p[3] = (uint8_t)(v >> 24);
 }
 
-int rpl_payload_mesh_write(const uint32_t *tris, uint32_t ntris, uint32_t nverts,
-                           uint8_t **out, size_t *size)
+/* The first form (flags 0): edge references and deltas, zstd. */
+static int write_v1(const uint32_t *tris, uint32_t ntris, uint32_t nverts, uint8_t **out,
+                    size_t *size)
 {
-    if (!out || !size || (!tris && ntris))
-        return RPL_ERR_INVALID_ARG;
-    *out = NULL;
-    *size = 0;
-    size_t ncorners = 3 * (size_t)ntris;
-    for (size_t i = 0; i < ncorners; i++)
-        if (tris[i] >= nverts)
-            return RPL_ERR_RANGE;
     /* At most 1 + 3 * 5 bytes per triangle: zigzag of |delta| < 2^32 has at most 33 bits. */
     uint8_t *raw = malloc(ntris ? 16 * (size_t)ntris : 1);
     if (!raw)
@@ -110,4 +107,185 @@ done:
     free(buf);
     free(raw);
     return st;
+}
+
+/* The head of the coded form with flags f for m. */
+static void coded_head(const rpl_mesh *m, uint8_t f, rpl_mesh_head *hd)
+{
+    memset(hd, 0, sizeof *hd);
+    hd->nverts = m->nverts;
+    hd->ntris = m->ntris;
+    hd->flags = f;
+    hd->nuvs = m->nuvs;
+    if (m->poly_start) { /* the counts the marks make (the first triangle always starts) */
+        hd->npolys = m->ntris ? 1 : 0;
+        for (uint32_t i = 1; i < m->ntris; i++)
+            if (m->poly_start[i])
+                hd->npolys++;
+            else if (m->poly_start[i - 1] || i == 1)
+                hd->nfanned++;
+    } else {
+        hd->npolys = m->npolys;
+        hd->nfanned = m->nfanned;
+    }
+    hd->size = 9 + (f & RPL_MESH_FLAG_UVS ? 4 : 0) + (f & RPL_MESH_FLAG_POLYGONS ? 8 : 0);
+}
+
+/* The coded form with flags f: *out (malloc'd) and, in *sm, what the decoder will get (with
+ * the input id of every vertex when they are renumbered). */
+static int write_coded(const rpl_mesh *m, uint8_t f, uint8_t **out, size_t *size,
+                       rpl_stream_mesh *sm)
+{
+    rpl_mesh_head hd;
+    coded_head(m, f, &hd);
+    rpl_rc_enc e;
+    rpl_rc_enc_init(&e);
+    rpl_rc_io io = rpl_rc_io_encoder(&e);
+    int st = rpl_meshcode(&io, &hd, m, sm, NULL);
+    const uint8_t *rc = NULL;
+    size_t n = 0;
+    if (st >= 0)
+        st = rpl_rc_enc_finish(&e, &rc, &n);
+    uint8_t *buf = st >= 0 ? malloc(hd.size + n) : NULL;
+    if (st >= 0 && !buf)
+        st = RPL_ERR_NOMEM;
+    if (st < 0) {
+        rpl_rc_enc_free(&e);
+        rpl_stream_mesh_free(sm);
+        return st;
+    }
+    put_u32(buf, hd.nverts);
+    put_u32(buf + 4, hd.ntris);
+    buf[8] = f;
+    size_t p = 9;
+    if (f & RPL_MESH_FLAG_UVS) {
+        put_u32(buf + p, hd.nuvs);
+        p += 4;
+    }
+    if (f & RPL_MESH_FLAG_POLYGONS) {
+        put_u32(buf + p, hd.npolys);
+        put_u32(buf + p + 4, hd.nfanned);
+    }
+    memcpy(buf + hd.size, rc, n);
+    rpl_rc_enc_free(&e);
+    *out = buf;
+    *size = hd.size + n;
+    return RPL_OK;
+}
+
+/* 1 when the two stream meshes are the same connectivity, texture coordinates and faces. */
+static int same_stream(const rpl_stream_mesh *a, const rpl_stream_mesh *b)
+{
+    const rpl_mesh *x = &a->mesh, *y = &b->mesh;
+    const size_t nc = 3 * (size_t)x->ntris;
+    if (x->nverts != y->nverts || x->ntris != y->ntris || x->nuvs != y->nuvs ||
+        x->npolys != y->npolys || x->nfanned != y->nfanned || !x->tri_uvs != !y->tri_uvs ||
+        !x->poly_start != !y->poly_start || !a->vertex_ids != !b->vertex_ids)
+        return 0;
+    if (nc && memcmp(x->tris, y->tris, sizeof(uint32_t) * nc))
+        return 0;
+    if (x->tri_uvs && (memcmp(x->tri_uvs, y->tri_uvs, sizeof(uint32_t) * nc) ||
+                       (x->nuvs && memcmp(x->uvs, y->uvs, sizeof(float) * 2 * x->nuvs))))
+        return 0;
+    if (x->poly_start && x->ntris && memcmp(x->poly_start, y->poly_start, x->ntris))
+        return 0;
+    return !a->vertex_ids || !memcmp(a->vertex_ids, b->vertex_ids, sizeof(uint32_t) * x->nverts);
+}
+
+int rpl_payload_mesh_write(const rpl_mesh *m, unsigned order, uint8_t **out, size_t *size,
+                           rpl_stream_mesh *sm)
+{
+    if (!m || !out || !size || (!m->tris && m->ntris) || order > RPL_MESH_ORDER_RENUMBER_NOMAP)
+        return RPL_ERR_INVALID_ARG;
+    *out = NULL;
+    *size = 0;
+    if (sm)
+        memset(sm, 0, sizeof *sm);
+    for (size_t i = 0; i < 3 * (size_t)m->ntris; i++)
+        if (m->tris[i] >= m->nverts)
+            return RPL_ERR_RANGE;
+    uint8_t extra = 0;
+    if (m->tri_uvs && (m->uvs || !m->nuvs)) {
+        for (size_t i = 0; i < 3 * (size_t)m->ntris; i++)
+            if (m->tri_uvs[i] >= m->nuvs)
+                return RPL_ERR_RANGE;
+        extra |= RPL_MESH_FLAG_UVS;
+    }
+    rpl_mesh_head probe;
+    coded_head(m, 0, &probe);
+    if (probe.nfanned && probe.npolys <= m->ntris && probe.nfanned <= probe.npolys &&
+        m->ntris - probe.npolys >= probe.nfanned)
+        extra |= RPL_MESH_FLAG_POLYGONS;
+    /* the forms the order allows, keeping more of the input's order first: the smallest wins
+     * (ties: the earlier) */
+    const uint8_t C = RPL_MESH_FLAG_CODED, O = RPL_MESH_FLAG_ORDER, L = RPL_MESH_FLAG_LABELS,
+                  N = RPL_MESH_FLAG_RENUMBERED;
+    const uint8_t forms[4] = {C | O | L, C | L, C | N | L, C | N};
+    uint8_t *best = NULL;
+    size_t best_n = 0;
+    rpl_stream_mesh best_sm;
+    memset(&best_sm, 0, sizeof best_sm);
+    int st = RPL_OK;
+    if (!extra) {
+        if ((st = write_v1(m->tris, m->ntris, m->nverts, &best, &best_n)) < 0)
+            return st;
+    }
+    for (unsigned k = 0; k <= order; k++) {
+        uint8_t *buf = NULL;
+        size_t n = 0;
+        rpl_stream_mesh got;
+        uint8_t f = (uint8_t)(forms[k] | extra);
+        if ((f & O) && !m->poly_start)
+            f &= (uint8_t)~RPL_MESH_FLAG_POLYGONS; /* with the order kept, only marks say it */
+        if ((st = write_coded(m, f, &buf, &n, &got)) < 0)
+            break;
+        if (!best || n < best_n) {
+            free(best);
+            rpl_stream_mesh_free(&best_sm);
+            best = buf;
+            best_n = n;
+            best_sm = got;
+        } else {
+            free(buf);
+            rpl_stream_mesh_free(&got);
+        }
+    }
+    /* the decoder's view of the winner: the same mesh, or a walker has a bug */
+    rpl_stream_mesh back;
+    memset(&back, 0, sizeof back);
+    if (st >= 0)
+        st = rpl_payload_mesh_read(&back, best, best_n, NULL, NULL);
+    if (st >= 0 && best[8] == 0) { /* v1: the input itself */
+        best_sm.mesh.nverts = m->nverts;
+        best_sm.mesh.ntris = m->ntris;
+        best_sm.mesh.npolys = m->ntris;
+        best_sm.mesh.tris = malloc(sizeof(uint32_t) * (3 * (size_t)m->ntris + 1));
+        if (!best_sm.mesh.tris)
+            st = RPL_ERR_NOMEM;
+        else if (m->ntris)
+            memcpy(best_sm.mesh.tris, m->tris, sizeof(uint32_t) * 3 * (size_t)m->ntris);
+    }
+    if (st >= 0) {
+        rpl_stream_mesh cmp = best_sm;
+        if (!(best[8] & N) || !(best[8] & L))
+            cmp.vertex_ids = NULL; /* the decoder has none; the encoder keeps its own */
+        if (!same_stream(&cmp, &back))
+            st = RPL_ERR_INVALID_ARG;
+        if (st >= 0 && (best[8] & O) &&
+            memcmp(best_sm.mesh.tris, m->tris, sizeof(uint32_t) * 3 * (size_t)m->ntris))
+            st = RPL_ERR_INVALID_ARG; /* the input's order was to be kept exactly */
+    }
+    rpl_stream_mesh_free(&back);
+    if (st < 0) {
+        free(best);
+        rpl_stream_mesh_free(&best_sm);
+        return st;
+    }
+    *out = best;
+    *size = best_n;
+    if (sm)
+        *sm = best_sm;
+    else
+        rpl_stream_mesh_free(&best_sm);
+    return RPL_OK;
 }

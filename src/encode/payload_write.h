@@ -11,13 +11,23 @@
 #include <ripple/common.h>
 
 #include "common/hierarchy.h"
+#include "common/payload_mesh.h"
 
-/** Writes the MESH payload of the connectivity tris (3*ntris indices < nverts, kept in
- * order and winding) into *out (malloc'd, caller frees), *size bytes. RPL_OK,
- * RPL_ERR_INVALID_ARG (NULL arguments), RPL_ERR_RANGE (an index >= nverts),
- * RPL_ERR_NOMEM, RPL_ERR_LIMIT (zstd failed: no other cause is known). */
-int rpl_payload_mesh_write(const uint32_t *tris, uint32_t ntris, uint32_t nverts,
-                           uint8_t **out, size_t *size);
+/** Writes the MESH payload of m into *out (malloc'd, caller frees), *size bytes: the
+ * connectivity, and the texture coordinates (m->tri_uvs set) and polygon marks
+ * (m->poly_start, or the counts m->npolys / m->nfanned) when m has them. `order`
+ * (RPL_MESH_ORDER_*, encoder.h) says what the payload may change: the writer tries every
+ * form that keeps at least that much of the input's order (the first form too, when m has
+ * neither texture coordinates nor polygons) and keeps the smallest, the one keeping more on
+ * a tie. It then decodes its own output and checks that it is what it coded.
+ * @param sm NULL, or receives what the decoder will get (free with rpl_stream_mesh_free()),
+ *           with vertex_ids (the input id of every stream vertex) set whenever the stream's
+ *           vertex order is not the input's, even when the payload does not carry them.
+ * @return RPL_OK, RPL_ERR_INVALID_ARG (NULL arguments, a bad order; a self-check that
+ *         failed), RPL_ERR_RANGE (an index >= nverts or >= nuvs), RPL_ERR_NOMEM,
+ *         RPL_ERR_LIMIT (zstd failed: no other cause is known). */
+int rpl_payload_mesh_write(const rpl_mesh *m, unsigned order, uint8_t **out, size_t *size,
+                           rpl_stream_mesh *sm);
 
 /** Writes the HIER payload of h (a valid hierarchy: canonical numbering, as built by
  * rpl_decimate() or read back) into *out (malloc'd, caller frees). RPL_OK,

@@ -144,3 +144,21 @@ int rpl_rc_enc_finish(rpl_rc_enc *e, const uint8_t **buf, size_t *size)
     *size = e->size;
     return RPL_OK;
 }
+
+static unsigned enc_bit(void *self, rpl_rc_prob *c, unsigned bin)
+{
+    rpl_rc_enc_bit(self, c, bin);
+    return bin != 0;
+}
+
+static uint32_t enc_bypass(void *self, uint32_t value, unsigned nbits)
+{
+    rpl_rc_enc_bypass(self, value, nbits);
+    return nbits < 32 ? value & ((1u << nbits) - 1) : value;
+}
+
+rpl_rc_io rpl_rc_io_encoder(rpl_rc_enc *e)
+{
+    rpl_rc_io io = {enc_bit, enc_bypass, e, 1};
+    return io;
+}

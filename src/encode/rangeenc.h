@@ -29,6 +29,7 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "common/rcio.h"
 #include "common/rcmodel.h"
 
 typedef struct rpl_rc_enc {
@@ -82,6 +83,9 @@ static inline void rpl_rc_enc_bit(rpl_rc_enc *e, rpl_rc_prob *c, unsigned bin)
 /** Codes the nbits (0..32) low bits of value, most significant first, each with
  * probability 1/2. nbits > 32 sets RPL_ERR_INVALID_ARG. */
 void rpl_rc_enc_bypass(rpl_rc_enc *e, uint32_t value, unsigned nbits);
+
+/** The encoding side of common/rcio.h over e (e must outlive the returned value). */
+rpl_rc_io rpl_rc_io_encoder(rpl_rc_enc *e);
 
 /** Codes v in [-(2^31 - 1), 2^31 - 1] with the binarisation of rcmodel.h and context set s
  * (adapted). INT32_MIN sets RPL_ERR_RANGE and codes nothing. */

@@ -7,18 +7,6 @@
 #include "encode/payload_write.h"
 #include "encode/rangeenc.h"
 
-static unsigned enc_bit(void *self, rpl_rc_prob *c, unsigned bin)
-{
-    rpl_rc_enc_bit(self, c, bin);
-    return bin != 0;
-}
-
-static uint32_t enc_bypass(void *self, uint32_t value, unsigned nbits)
-{
-    rpl_rc_enc_bypass(self, value, nbits);
-    return nbits < 32 ? value & ((1u << nbits) - 1) : value;
-}
-
 int rpl_transition_write(const rpl_hierarchy *from, const rpl_hierarchy *to, uint8_t **out,
                          size_t *size)
 {
@@ -28,7 +16,7 @@ int rpl_transition_write(const rpl_hierarchy *from, const rpl_hierarchy *to, uin
     *size = 0;
     rpl_rc_enc e;
     rpl_rc_enc_init(&e);
-    rpl_tr_coder io = {enc_bit, enc_bypass, &e};
+    rpl_tr_coder io = rpl_rc_io_encoder(&e);
     rpl_hierarchy built;
     int st = rpl_transition_code(from, to, &io, &built, NULL);
     if (st < 0) {
