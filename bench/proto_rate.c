@@ -23,6 +23,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include <ripple/encoder.h>
 #include <ripple/io.h>
 #include <ripple/metrics.h>
 
@@ -131,7 +132,7 @@ int main(int argc, char **argv)
         return 1;
     uint8_t *mesh_pl = NULL, *hier_pl = NULL;
     size_t mesh_bytes = 0, hier_bytes = 0;
-    if (rpl_payload_mesh_write(a.mesh.tris, a.mesh.ntris, nv, &mesh_pl, &mesh_bytes) ||
+    if (rpl_payload_mesh_write(&a.mesh, RPL_MESH_ORDER_KEEP, &mesh_pl, &mesh_bytes, NULL) ||
         rpl_payload_hier_write(&h, &hier_pl, &hier_bytes))
         return 1;
     free(mesh_pl);

@@ -1,10 +1,14 @@
-/* Fuzz target: the MESH chunk payload (src/common/payload_mesh.h) on raw bytes, with tight
- * limits. A failure must be a documented code with a "MESH: ..." message; a success must
- * hold only indices < the vertex count and no texture coordinates, and re-encoding it
- * (src/encode/payload_write.h) must be deterministic and decode to the same triangles.
- * Seed corpus (fuzz/corpus/mesh_payload/): writer output for a few small meshes (one
- * triangle, a grid, a fan, no triangles, repeated and degenerate triangles). */
+/* Fuzz target: the MESH chunk payload (src/common/payload_mesh.h, both forms: the zstd one
+ * and the range-coded one of common/meshcode.h) on raw bytes, with tight limits. A failure
+ * must be a documented code with a "MESH: ..." message and leave nothing allocated; a
+ * success must hold only indices in range (vertices, texture coordinates, the input ids of a
+ * renumbered stream as a permutation) and polygon counts that fit, and re-encoding it in the
+ * order it came in (src/encode/payload_write.h) must be deterministic and decode to the same
+ * mesh. Seed corpus (fuzz/corpus/mesh_payload/): writer output for a few small meshes in
+ * every order, with and without texture coordinates and polygons (make_corpus.py). */
 #include "fuzz.h"
+
+#include <ripple/encoder.h>
 
 #include "common/payload_mesh.h"
 #include "encode/payload_write.h"
@@ -17,7 +21,7 @@ static rpl_limits limits(void)
     return l;
 }
 
-static int read_copy(rpl_mesh *m, const uint8_t *p, size_t n, rpl_diag *d)
+static int read_copy(rpl_stream_mesh *m, const uint8_t *p, size_t n, rpl_diag *d)
 {
     uint8_t *q = fuzz_copy(p, n);
     rpl_limits lim = limits();
@@ -26,39 +30,63 @@ static int read_copy(rpl_mesh *m, const uint8_t *p, size_t n, rpl_diag *d)
     return st;
 }
 
+static int same_mesh(const rpl_mesh *a, const rpl_mesh *b)
+{
+    const size_t nc = 3 * (size_t)a->ntris;
+    if (a->nverts != b->nverts || a->ntris != b->ntris || !a->tri_uvs != !b->tri_uvs ||
+        (nc && memcmp(a->tris, b->tris, 4 * nc)))
+        return 0;
+    if (a->tri_uvs && (a->nuvs != b->nuvs || (nc && memcmp(a->tri_uvs, b->tri_uvs, 4 * nc)) ||
+                       (a->nuvs && memcmp(a->uvs, b->uvs, 8 * (size_t)a->nuvs))))
+        return 0;
+    return 1;
+}
+
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 {
-    rpl_mesh m;
+    rpl_stream_mesh sm;
     rpl_diag d;
-    int st = read_copy(&m, data, size, &d);
+    int st = read_copy(&sm, data, size, &d);
+    rpl_mesh *m = &sm.mesh;
     if (st) {
-        FUZZ_CHECK(st == RPL_ERR_TRUNCATED || st == RPL_ERR_LIMIT || st == RPL_ERR_FORMAT ||
-                   st == RPL_ERR_UNSUPPORTED);
+        FUZZ_CHECK(st == RPL_ERR_TRUNCATED || st == RPL_ERR_LIMIT || st == RPL_ERR_FORMAT);
         fuzz_check_diag(&d, st, "MESH: ");
-        FUZZ_CHECK(m.tris == NULL && m.ntris == 0 && m.nverts == 0); /* holds nothing */
+        FUZZ_CHECK(m->tris == NULL && m->ntris == 0 && m->nverts == 0 && !sm.vertex_ids &&
+                   !m->uvs && !m->tri_uvs && !m->poly_start); /* holds nothing */
         return 0;
     }
     rpl_limits lim = limits();
-    FUZZ_CHECK(m.nverts <= lim.max_vertices && m.ntris <= lim.max_triangles);
-    FUZZ_CHECK(m.ntris == 0 || m.tris != NULL);
-    FUZZ_CHECK(m.uvs == NULL && m.tri_uvs == NULL && m.nuvs == 0);
-    for (size_t i = 0; i < 3 * (size_t)m.ntris; i++)
-        FUZZ_CHECK(m.tris[i] < m.nverts);
+    FUZZ_CHECK(m->nverts <= lim.max_vertices && m->ntris <= lim.max_triangles);
+    FUZZ_CHECK(m->ntris == 0 || m->tris != NULL);
+    for (size_t i = 0; i < 3 * (size_t)m->ntris; i++) {
+        FUZZ_CHECK(m->tris[i] < m->nverts);
+        FUZZ_CHECK(!m->tri_uvs || m->tri_uvs[i] < m->nuvs);
+    }
+    FUZZ_CHECK(m->npolys <= m->ntris && m->nfanned <= m->npolys);
+    if (sm.vertex_ids) {
+        uint8_t *seen = calloc(m->nverts + 1, 1);
+        FUZZ_CHECK(seen != NULL);
+        for (uint32_t v = 0; v < m->nverts; v++) {
+            FUZZ_CHECK(sm.vertex_ids[v] < m->nverts && !seen[sm.vertex_ids[v]]);
+            seen[sm.vertex_ids[v]] = 1;
+        }
+        free(seen);
+    }
 
+    /* the decoded mesh, re-encoded as it stands */
     uint8_t *w = NULL, *w2 = NULL;
     size_t wn = 0, wn2 = 0;
-    FUZZ_CHECK(rpl_payload_mesh_write(m.tris, m.ntris, m.nverts, &w, &wn) == RPL_OK);
-    FUZZ_CHECK(rpl_payload_mesh_write(m.tris, m.ntris, m.nverts, &w2, &wn2) == RPL_OK);
+    FUZZ_CHECK(rpl_payload_mesh_write(m, RPL_MESH_ORDER_KEEP, &w, &wn, NULL) == RPL_OK);
+    FUZZ_CHECK(rpl_payload_mesh_write(m, RPL_MESH_ORDER_KEEP, &w2, &wn2, NULL) == RPL_OK);
     FUZZ_CHECK(wn == wn2 && !memcmp(w, w2, wn)); /* deterministic */
-    rpl_mesh m2;
+    rpl_stream_mesh m2;
     st = read_copy(&m2, w, wn, &d);
     if (st)
         fprintf(stderr, "re-read: %s\n", d.message);
     FUZZ_CHECK(st == RPL_OK);
-    FUZZ_CHECK(m2.nverts == m.nverts && m2.ntris == m.ntris);
-    FUZZ_CHECK(m.ntris == 0 || !memcmp(m.tris, m2.tris, sizeof(uint32_t) * 3 * m.ntris));
-    rpl_mesh_free(&m2);
-    rpl_mesh_free(&m);
+    FUZZ_CHECK(same_mesh(m, &m2.mesh));
+    rpl_stream_mesh_free(&m2);
+    rpl_stream_mesh_free(&sm);
     free(w);
     free(w2);
     return 0;

@@ -44,6 +44,7 @@ if tests_on
     ['test_pyramid', 300],
     ['test_range', 120],
     ['test_payload', 60],
+    ['test_meshcode', 120],
     ['test_io', 120],
     ['test_metrics', 60],
     ['test_cli', 120],

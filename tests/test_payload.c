@@ -16,6 +16,7 @@
 
 #include <zstd.h>
 
+#include <ripple/encoder.h>
 #include <ripple/io.h>
 
 #include "common/hierarchy.h"
@@ -35,13 +36,25 @@ static uint8_t *dup_exact(const uint8_t *p, size_t n)
     return q;
 }
 
+/* The stream mesh's connectivity into *m (the caller frees it with rpl_mesh_free()). */
 static int mesh_read_copy(rpl_mesh *m, const uint8_t *p, size_t n, const rpl_limits *lim,
                           rpl_diag *d)
 {
     uint8_t *q = dup_exact(p, n);
-    int st = rpl_payload_mesh_read(m, q, n, lim, d);
+    rpl_stream_mesh sm;
+    int st = rpl_payload_mesh_read(&sm, q, n, lim, d);
     free(q);
+    *m = sm.mesh;
+    free(sm.vertex_ids);
     return st;
+}
+
+/* The connectivity alone, kept as it is. */
+static int write_tris(const uint32_t *tris, uint32_t ntris, uint32_t nverts, uint8_t **out,
+                      size_t *size)
+{
+    rpl_mesh m = {.nverts = nverts, .ntris = ntris, .npolys = ntris, .tris = (uint32_t *)tris};
+    return rpl_payload_mesh_write(&m, RPL_MESH_ORDER_KEEP, out, size, NULL);
 }
 
 static int hier_read_copy(rpl_hierarchy *h, const uint8_t *p, size_t n, const rpl_mesh *m,
@@ -72,8 +85,7 @@ static void fixture_build(fixture *f, uint32_t min_vertices)
     assert_int_equal(rpl_decimate(&f->h, f->a.mesh.tris, f->a.mesh.ntris, f->a.mesh.nverts,
                                   f->a.frames, &p, NULL, &d),
                      RPL_OK);
-    assert_int_equal(rpl_payload_mesh_write(f->a.mesh.tris, f->a.mesh.ntris, f->a.mesh.nverts,
-                                            &f->mp, &f->mn),
+    assert_int_equal(write_tris(f->a.mesh.tris, f->a.mesh.ntris, f->a.mesh.nverts, &f->mp, &f->mn),
                      RPL_OK);
     assert_int_equal(rpl_payload_hier_write(&f->h, &f->hp, &f->hn), RPL_OK);
 }
@@ -109,7 +121,7 @@ static void check_round_trip(const fixture *f)
 
     uint8_t *p2;
     size_t n2;
-    assert_int_equal(rpl_payload_mesh_write(m.tris, m.ntris, m.nverts, &p2, &n2), RPL_OK);
+    assert_int_equal(write_tris(m.tris, m.ntris, m.nverts, &p2, &n2), RPL_OK);
     assert_int_equal(n2, f->mn);
     assert_memory_equal(p2, f->mp, n2);
     free(p2);
@@ -182,7 +194,7 @@ static void test_bit_flips(void **state)
         for (size_t i = 0; i < 8 * f.mn; i++) {
             uint8_t *q = dup_exact(f.mp, f.mn);
             q[i / 8] ^= (uint8_t)(1u << (i % 8));
-            int st = rpl_payload_mesh_read(&m, q, f.mn, NULL, &d);
+            int st = mesh_read_copy(&m, q, f.mn, NULL, &d);
             free(q);
             if (st) {
                 assert_true(st < 0);
@@ -332,11 +344,11 @@ static void test_mesh_hostile(void **state)
     memcpy(p, big, 9);
     expect_mesh_error(p, n, NULL, RPL_ERR_FORMAT, "cannot hold 5 triangles");
     memcpy(p, head, 9);
-    /* Flags. */
+    /* Flags: texture coordinates belong to the coded form only; reserved bits. */
     p[8] = RPL_MESH_FLAG_UVS;
-    expect_mesh_error(p, n, NULL, RPL_ERR_UNSUPPORTED, "texture coordinates");
+    expect_mesh_error(p, n, NULL, RPL_ERR_FORMAT, "flags 0x01 are not a valid combination");
     p[8] = 0x80;
-    expect_mesh_error(p, n, NULL, RPL_ERR_FORMAT, "reserved flag bits 0x80");
+    expect_mesh_error(p, n, NULL, RPL_ERR_FORMAT, "flags 0x80 are not a valid combination");
     p[8] = 0;
     /* Trailing bytes after the frame. */
     uint8_t *t = malloc(n + 1);
@@ -375,13 +387,13 @@ static void test_mesh_hostile(void **state)
     /* Empty mesh round trip; writer errors. */
     uint8_t *e;
     size_t en;
-    assert_int_equal(rpl_payload_mesh_write(NULL, 0, 0, &e, &en), RPL_OK);
+    assert_int_equal(write_tris(NULL, 0, 0, &e, &en), RPL_OK);
     assert_int_equal(mesh_read_copy(&m, e, en, NULL, &d), RPL_OK);
     assert_int_equal(m.ntris, 0);
     rpl_mesh_free(&m);
     free(e);
-    assert_int_equal(rpl_payload_mesh_write(want, 2, 3, &e, &en), RPL_ERR_RANGE);
-    assert_int_equal(rpl_payload_mesh_write(want, 2, 4, NULL, &en), RPL_ERR_INVALID_ARG);
+    assert_int_equal(write_tris(want, 2, 3, &e, &en), RPL_ERR_RANGE);
+    assert_int_equal(write_tris(want, 2, 4, NULL, &en), RPL_ERR_INVALID_ARG);
     assert_int_equal(rpl_payload_mesh_read(NULL, e, 0, NULL, &d), RPL_ERR_INVALID_ARG);
 }
 

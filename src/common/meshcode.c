@@ -12,9 +12,9 @@
 #define NONE UINT32_MAX
 #define FAN_CTX 9       /* triangles around a vertex: 0 .. 7 and more */
 #define SYM_CTX 4       /* the previous gate symbol: C, L, R, S */
-#define LABEL_RECENT 16 /* labelled vertices whose neighbours are label candidates */
-#define LABEL_CANDS 32  /* at most this many label candidates ... */
-#define LABEL_SCAN 512  /* ... from at most this many neighbour entries */
+#define LABEL_RECENT 32 /* labelled vertices whose neighbours are label candidates */
+#define LABEL_CANDS 64  /* at most this many label candidates ... */
+#define LABEL_SCAN 1024  /* ... from at most this many neighbour entries */
 #define ORDER_RECENT 32 /* recent first corners of the order section */
 #define ORDER_CANDS 16  /* first-corner candidates */
 #define ORDER_OPTS 16   /* triangles of a vertex offered before an escape */
@@ -71,6 +71,12 @@ static int bad(mc_state *s, const char *fmt, uint64_t a, uint64_t b)
     char msg[160];
     snprintf(msg, sizeof msg, fmt, (unsigned long long)a, (unsigned long long)b);
     return rpl_fail(s->diag, RPL_ERR_FORMAT, RPL_NOWHERE, "MESH: %s", msg);
+}
+
+/* The coder's sticky error: a stream that ran out stops the walk (the caller reports it). */
+static int io_failed(const mc_state *s)
+{
+    return s->io->error(s->io->self) != 0;
 }
 
 static uint32_t clampu(uint32_t v, uint32_t hi)
@@ -238,6 +244,8 @@ static int code_traversal(mc_state *s)
     s->ntrav = T - ndeg;
     unsigned prev_sym = 0, prev_border = 0;
     while (t->nt < s->ntrav) {
+        if (io_failed(s))
+            return RPL_ERR_TRUNCATED;
         uint32_t g = rpl_mtrav_gate(t);
         if (g == NONE) {
             RPL_TRY(code_fresh(s, 0));
@@ -289,8 +297,10 @@ static int code_traversal(mc_state *s)
         rpl_mtrav_add(t, q, p, w);
         prev_sym = sym;
     }
-    for (uint32_t i = 0; i < ndeg; i++)
+    for (uint32_t i = 0; i < ndeg && !io_failed(s); i++)
         RPL_TRY(code_fresh(s, 1));
+    if (io_failed(s))
+        return RPL_ERR_TRUNCATED;
     if (s->src) { /* unreferenced input vertices follow, in input order */
         uint32_t n = t->nv;
         for (uint32_t v = 0; v < s->hd->nverts; v++)
@@ -361,7 +371,7 @@ static int code_labels(mc_state *s)
     memset(s->label, 0xff, sizeof(uint32_t) * (V ? V : 1));
     /* the unreferenced vertices' labels, increasing */
     int64_t prev = -1;
-    for (uint32_t x = R; x < V; x++) {
+    for (uint32_t x = R; x < V && !io_failed(s); x++) {
         uint32_t lab = s->src ? s->oid[x] : 0;
         uint32_t gap = rpl_rc_io_uint(io, cx->unref_gap, (uint32_t)(lab - prev - 1));
         if (gap == NONE || prev + 1 + (int64_t)gap >= (int64_t)V) {
@@ -377,7 +387,7 @@ static int code_labels(mc_state *s)
      * neighbours of the vertices labelled last, most recent first. */
     uint32_t hist[LABEL_RECENT], nh = 0, hpos = 0, cand[LABEL_CANDS], j = 0;
     unsigned last_hit = 1;
-    for (uint32_t lab = 0; lab < V; lab++) {
+    for (uint32_t lab = 0; lab < V && !io_failed(s); lab++) {
         if (taken[lab])
             continue;
         uint32_t nc = 0, scanned = 0;
@@ -423,7 +433,7 @@ static int code_labels(mc_state *s)
             nh++;
         j++;
     }
-    st = RPL_OK;
+    st = io_failed(s) ? RPL_ERR_TRUNCATED : RPL_OK;
 done:
     free(taken);
     free(stamp);
@@ -505,6 +515,10 @@ static int code_order(mc_state *s, const uint32_t *lt)
     uint32_t recent[ORDER_RECENT], nrec = 0, minl = 0, maxseen = 0;
     const uint32_t *P = NULL;
     for (uint32_t i = 0; i < T; i++) {
+        if (io_failed(s)) {
+            st = RPL_ERR_TRUNCATED;
+            goto done;
+        }
         const uint32_t want = s->src ? t2i[i] : 0; /* the corner that starts triangle i */
         uint32_t v0 = s->src ? lt[want] : 0;
         /* candidates for the first corner */
@@ -675,7 +689,7 @@ static int code_uvs(mc_state *s)
         goto done;
     }
     int64_t prev[2] = {0, 0};
-    for (size_t i = 0; i < n; i++) {
+    for (size_t i = 0; i < n && !io_failed(s); i++) {
         const int c = (int)(i & 1);
         int64_t v = 0;
         if (s->src)
@@ -696,7 +710,7 @@ static int code_uvs(mc_state *s)
     }
     /* every corner, in traversal order */
     uint32_t last_fresh = NONE;
-    for (size_t c = 0; c < 3 * (size_t)T; c++) {
+    for (size_t c = 0; c < 3 * (size_t)T && !io_failed(s); c++) {
         uint32_t *list = mru + UV_MRU * (size_t)s->t.tris[c];
         uint32_t want = 0;
         if (s->src) {
@@ -743,6 +757,10 @@ static int code_uvs(mc_state *s)
         memmove(list + 1, list, sizeof *list * k);
         list[0] = uv;
     }
+    if (io_failed(s)) {
+        st = RPL_ERR_TRUNCATED;
+        goto done;
+    }
     s->uvs = uvs;
     s->tuv = tuv;
     uvs = NULL;
@@ -769,7 +787,7 @@ static int code_polygons(mc_state *s, uint8_t *start)
     int prev_start = 1, counted = 0; /* counted: the current face is already in `fanned` */
     if (T)
         start[0] = 1;
-    for (uint32_t i = 1; i < T; i++) {
+    for (uint32_t i = 1; i < T && !io_failed(s); i++) {
         const uint32_t *a = tr + 3 * (size_t)(i - 1), *b = a + 3;
         const unsigned fan = b[0] == a[0] && b[1] == a[2];
         unsigned st = io->bit(io->self, &s->cx->poly[fan][prev_start],
@@ -784,6 +802,8 @@ static int code_polygons(mc_state *s, uint8_t *start)
         }
         prev_start = (int)st;
     }
+    if (io_failed(s))
+        return RPL_ERR_TRUNCATED;
     if (faces != s->hd->npolys || fanned != s->hd->nfanned)
         return bad(s, "polygons: the marks make %llu faces, %llu fanned; the head says otherwise",
                    faces, fanned);

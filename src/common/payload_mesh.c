@@ -85,13 +85,19 @@ int rpl_mesh_head_parse(rpl_mesh_head *hd, const uint8_t *buf, size_t size, rpl_
         return rpl_fail(diag, RPL_ERR_FORMAT, at_byte(8),
                         "MESH: byte 8: flags 0x%02x are not a valid combination",
                         (unsigned)hd->flags);
-    size_t need = MESH_HEAD + (hd->flags & RPL_MESH_FLAG_UVS ? 4 : 0) +
-                  (hd->flags & RPL_MESH_FLAG_POLYGONS ? 8 : 0);
+    size_t need = MESH_HEAD;
+    if (hd->flags) /* the coded form: its stream's length, the optional counts */
+        need += 4 + (hd->flags & RPL_MESH_FLAG_UVS ? 4 : 0) +
+                (hd->flags & RPL_MESH_FLAG_POLYGONS ? 8 : 0);
     if (size < need)
         return rpl_fail(diag, RPL_ERR_TRUNCATED, at_byte(size),
                         "MESH: byte %zu: truncated: the head needs %zu bytes, %zu present", size,
                         need, size);
     const uint8_t *p = buf + MESH_HEAD;
+    if (hd->flags) {
+        hd->coded_size = rpl_load_le32(p);
+        p += 4;
+    }
     if (hd->flags & RPL_MESH_FLAG_UVS) {
         hd->nuvs = rpl_load_le32(p);
         p += 4;
@@ -113,6 +119,17 @@ int rpl_mesh_head_parse(rpl_mesh_head *hd, const uint8_t *buf, size_t size, rpl_
 static int read_coded(rpl_stream_mesh *m, const rpl_mesh_head *hd, const uint8_t *buf,
                       size_t size, rpl_diag *diag)
 {
+    if (size - hd->size != hd->coded_size)
+        return rpl_fail(diag, size - hd->size < hd->coded_size ? RPL_ERR_TRUNCATED : RPL_ERR_FORMAT,
+                        at_byte(size), "MESH: byte %zu: the coded connectivity has %zu bytes, "
+                        "the head says %u", size, size - hd->size, hd->coded_size);
+    /* Every triangle and every texture coordinate costs at least two adaptive bins, and a
+     * bin at least 0.0056 bits (rcmodel.h: p <= 32641 / 32768), so a valid stream has more
+     * than (ntris + nuvs) / 1500 bytes: checked before the counts are allocated. */
+    if ((uint64_t)hd->coded_size + 4 < ((uint64_t)hd->ntris + hd->nuvs) / 4096)
+        return rpl_fail(diag, RPL_ERR_FORMAT, at_byte(MESH_HEAD),
+                        "MESH: byte %u: %u coded bytes cannot hold %u triangles and %u texture "
+                        "coordinates", MESH_HEAD, hd->coded_size, hd->ntris, hd->nuvs);
     rpl_rc_dec rd;
     rpl_rc_dec_init(&rd, buf + hd->size, size - hd->size);
     rpl_rc_io io = rpl_rc_io_decoder(&rd);
@@ -156,16 +173,16 @@ int rpl_payload_mesh_read(rpl_stream_mesh *sm, const uint8_t *buf, size_t size,
                         "MESH: byte 4: %u triangles, over the limit of %u", ntris,
                         lim->max_triangles);
     if (hd.nuvs > lim->max_vertices)
-        return rpl_fail(diag, RPL_ERR_LIMIT, at_byte(MESH_HEAD),
+        return rpl_fail(diag, RPL_ERR_LIMIT, at_byte(MESH_HEAD + 4),
                         "MESH: byte %u: %u texture coordinates, over the limit of %u",
-                        MESH_HEAD, hd.nuvs, lim->max_vertices);
+                        MESH_HEAD + 4, hd.nuvs, lim->max_vertices);
     if (ntris && !nverts)
         return rpl_fail(diag, RPL_ERR_FORMAT, at_byte(0),
                         "MESH: byte 0: %u triangles but no vertex", ntris);
     if ((hd.flags & RPL_MESH_FLAG_UVS) && ntris && !hd.nuvs)
-        return rpl_fail(diag, RPL_ERR_FORMAT, at_byte(MESH_HEAD),
+        return rpl_fail(diag, RPL_ERR_FORMAT, at_byte(MESH_HEAD + 4),
                         "MESH: byte %u: texture coordinates for %u triangles, but none given",
-                        MESH_HEAD, ntris);
+                        MESH_HEAD + 4, ntris);
     if (hd.flags)
         return read_coded(sm, &hd, buf, size, diag);
     rpl_mesh *m = &sm->mesh;

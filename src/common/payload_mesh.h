@@ -15,9 +15,10 @@
  *   bytes, an index delta at most ceil(bits(2 * (vertices - 1)) / 7) bytes (1 when that is
  *   0). Every index < vertices. Nothing follows the last triangle. Triangle order, corner
  *   order and winding are the user's, kept exactly.
- * - flags with RPL_MESH_FLAG_CODED: the coded form (v2): u32 nuvs when UVS, u32 polygons and
- *   u32 fanned when POLYGONS, then one range-coder stream to the end of the payload, consumed
- *   exactly (common/meshcode.h has its sections). What the flags say about the order:
+ * - flags with RPL_MESH_FLAG_CODED: the coded form (v2): u32 n, the bytes of the coded
+ *   stream; u32 nuvs when UVS; u32 polygons and u32 fanned when POLYGONS; then the n bytes of
+ *   one range-coder stream, the end of the payload, consumed exactly (common/meshcode.h has
+ *   its sections). What the flags say about the order:
  *     ORDER | LABELS           vertex order, triangle order and corner rotation the input's;
  *     LABELS                   vertex order the input's, triangles (and rotations) the
  *                              encoder's, winding kept;
@@ -47,9 +48,10 @@
 typedef struct rpl_mesh_head {
     uint32_t nverts, ntris;
     uint8_t flags;
+    uint32_t coded_size;      /**< coded form: bytes of the range-coder stream */
     uint32_t nuvs;            /**< UVS: texture coordinates */
     uint32_t npolys, nfanned; /**< POLYGONS: faces of the input, and how many were fanned */
-    size_t size;              /**< bytes of the head (9 .. 21) */
+    size_t size;              /**< bytes of the head (9, or 13 .. 25) */
 } rpl_mesh_head;
 
 /** 1 when flags (a coded form's) is a valid combination. */

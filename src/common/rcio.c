@@ -13,9 +13,14 @@ static uint32_t dec_bypass(void *self, uint32_t value, unsigned nbits)
     return rpl_rc_dec_bypass(self, nbits);
 }
 
+static int dec_error(void *self)
+{
+    return rpl_rc_dec_error(self);
+}
+
 rpl_rc_io rpl_rc_io_decoder(rpl_rc_dec *d)
 {
-    rpl_rc_io io = {dec_bit, dec_bypass, d, 0};
+    rpl_rc_io io = {dec_bit, dec_bypass, dec_error, d, 0};
     return io;
 }
 

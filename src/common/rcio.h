@@ -24,6 +24,9 @@ typedef struct rpl_rc_io {
     unsigned (*bit)(void *self, rpl_rc_prob *c, unsigned bin);
     /** The same for nbits (0..32) equiprobable bits, most significant first. */
     uint32_t (*bypass)(void *self, uint32_t value, unsigned nbits);
+    /** 0, or the coder's sticky error (decoding: the stream ran out or is invalid), so a
+     * walker can stop early instead of decoding zeros to the end of its counts. */
+    int (*error)(void *self);
     void *self;
     int encoding; /**< 1 when the values passed in are the truth (the encoder) */
 } rpl_rc_io;

@@ -128,7 +128,7 @@ static void coded_head(const rpl_mesh *m, uint8_t f, rpl_mesh_head *hd)
         hd->npolys = m->npolys;
         hd->nfanned = m->nfanned;
     }
-    hd->size = 9 + (f & RPL_MESH_FLAG_UVS ? 4 : 0) + (f & RPL_MESH_FLAG_POLYGONS ? 8 : 0);
+    hd->size = 13 + (f & RPL_MESH_FLAG_UVS ? 4 : 0) + (f & RPL_MESH_FLAG_POLYGONS ? 8 : 0);
 }
 
 /* The coded form with flags f: *out (malloc'd) and, in *sm, what the decoder will get (with
@@ -142,10 +142,14 @@ static int write_coded(const rpl_mesh *m, uint8_t f, uint8_t **out, size_t *size
     rpl_rc_enc_init(&e);
     rpl_rc_io io = rpl_rc_io_encoder(&e);
     int st = rpl_meshcode(&io, &hd, m, sm, NULL);
+    if (st < 0 && e.err)
+        st = e.err; /* the coder's own failure (out of memory) explains it */
     const uint8_t *rc = NULL;
     size_t n = 0;
     if (st >= 0)
         st = rpl_rc_enc_finish(&e, &rc, &n);
+    if (st >= 0 && n > UINT32_MAX)
+        st = RPL_ERR_LIMIT;
     uint8_t *buf = st >= 0 ? malloc(hd.size + n) : NULL;
     if (st >= 0 && !buf)
         st = RPL_ERR_NOMEM;
@@ -157,7 +161,8 @@ static int write_coded(const rpl_mesh *m, uint8_t f, uint8_t **out, size_t *size
     put_u32(buf, hd.nverts);
     put_u32(buf + 4, hd.ntris);
     buf[8] = f;
-    size_t p = 9;
+    put_u32(buf + 9, (uint32_t)n);
+    size_t p = 13;
     if (f & RPL_MESH_FLAG_UVS) {
         put_u32(buf + p, hd.nuvs);
         p += 4;

@@ -157,8 +157,13 @@ static uint32_t enc_bypass(void *self, uint32_t value, unsigned nbits)
     return nbits < 32 ? value & ((1u << nbits) - 1) : value;
 }
 
+static int enc_error(void *self)
+{
+    return ((rpl_rc_enc *)self)->err;
+}
+
 rpl_rc_io rpl_rc_io_encoder(rpl_rc_enc *e)
 {
-    rpl_rc_io io = {enc_bit, enc_bypass, e, 1};
+    rpl_rc_io io = {enc_bit, enc_bypass, enc_error, e, 1};
     return io;
 }
