@@ -147,32 +147,173 @@ static void decodes_to_recon(const encoded *e, const uint8_t *data, size_t n,
     free(out);
 }
 
-/* Golden stream: codec v2 is frozen by tests/golden/sphere-v2.rpl (a 12 x 20 sphere, 6
- * frames, step 2e-3). The encoder must still write exactly those bytes, and they must decode
- * to the closed-loop reconstruction. Changing a byte of the format means a version bump and a
- * new golden file (write it with RPL_WRITE_GOLDEN=1 meson test test_codec). */
-static void test_golden(void **state)
+/* Golden streams: codec v2 with the coded HIER payload is frozen by
+ * tests/golden/sphere-v2-coded.rpl (a 12 x 20 sphere, 6 frames, step 2e-3). The encoder
+ * must still write exactly those bytes, and they must decode to the closed-loop
+ * reconstruction. Changing a byte of the format means a version bump and a new golden file
+ * (write it with RPL_WRITE_GOLDEN=1 meson test test_codec). */
+static void check_golden(const char *name, const encoded *e)
 {
-    (void)state;
     const char *dir = getenv("RPL_GOLDEN_DIR");
     assert_non_null(dir);
-    char *path = test_join(dir, "sphere-v2.rpl");
-    encoded e;
-    encode(&e, 1, 2e-3);
+    char *path = test_join(dir, name);
     const char *w = getenv("RPL_WRITE_GOLDEN");
     if (w && *w == '1')
-        assert_int_equal(test_write_file(path, e.data, e.size), 0);
+        assert_int_equal(test_write_file(path, e->data, e->size), 0);
     size_t n = 0;
     uint8_t *golden = test_read_file(path, &n);
     if (!golden)
         fail_msg("%s is missing", path);
-    if (n != e.size || memcmp(golden, e.data, n))
+    if (n != e->size || memcmp(golden, e->data, n))
         fail_msg("the encoder no longer writes %s (%zu bytes now, %zu in the file): a format "
-                 "change needs a version bump and a new golden stream", path, e.size, n);
-    decodes_to_recon(&e, golden, n, split_all);
+                 "change needs a version bump and a new golden stream", path, e->size, n);
+    decodes_to_recon(e, golden, n, split_all);
     free(golden);
     free(path);
+}
+
+static void test_golden(void **state)
+{
+    (void)state;
+    encoded e;
+    encode(&e, 1, 2e-3);
+    check_golden("sphere-v2-coded.rpl", &e);
     encoded_free(&e);
+}
+
+/* Streams of the first HIER form still decode: tests/golden/sphere-v2.rpl, written before
+ * the coded form from the same input, decodes to exactly what the encoder reconstructs now
+ * (the frames are coded the same way). */
+static void test_golden_v2(void **state)
+{
+    (void)state;
+    char *path = test_join(getenv("RPL_GOLDEN_DIR"), "sphere-v2.rpl");
+    size_t n = 0;
+    uint8_t *v2 = test_read_file(path, &n);
+    if (!v2)
+        fail_msg("%s is missing", path);
+    encoded e;
+    encode(&e, 1, 2e-3);
+    decodes_to_recon(&e, v2, n, split_random);
+    free(v2);
+    free(path);
+    encoded_free(&e);
+}
+
+/* A polygon mesh with texture coordinates whose vertex ids and face order were shuffled: an
+ * 8 x 6 grid of quads (each fanned into two triangles), decimal texture coordinates with a
+ * seam, 4 frames. */
+static void uv_grid(rpl_anim *a)
+{
+    rpl_anim g;
+    assert_int_equal(synth_grid(&g, 8, 6, 4), RPL_OK);
+    *a = g;
+    const uint32_t nv = g.mesh.nverts, nt = g.mesh.ntris;
+    uint32_t *perm = malloc(sizeof(uint32_t) * nv), *tris = malloc(12 * (size_t)nt);
+    float *frames = malloc(sizeof(float) * 3 * (size_t)nv * g.nframes);
+    assert_true(perm && tris && frames);
+    uint32_t r = 7;
+    for (uint32_t v = 0; v < nv; v++)
+        perm[v] = v;
+    for (uint32_t v = nv; v > 1; v--) {
+        r = r * 1103515245u + 12345u;
+        uint32_t j = (r >> 8) % v, t = perm[v - 1];
+        perm[v - 1] = perm[j];
+        perm[j] = t;
+    }
+    const uint32_t nq = nt / 2;
+    for (uint32_t q = 0; q < nq; q++) { /* quads in a scrambled order, ids permuted */
+        uint32_t src = (q * 17) % nq;
+        for (uint32_t c = 0; c < 6; c++)
+            tris[6 * q + c] = perm[g.mesh.tris[6 * src + c]];
+    }
+    for (uint32_t f = 0; f < g.nframes; f++)
+        for (uint32_t v = 0; v < nv; v++)
+            memcpy(frames + 3 * ((size_t)nv * f + perm[v]), g.frames + 3 * ((size_t)nv * f + v),
+                   12);
+    free(g.mesh.tris);
+    free(g.frames);
+    a->mesh.tris = tris;
+    a->frames = frames;
+    /* texture coordinates: the rest grid in thousandths, the right column a second time (a
+     * seam), indexed per corner through the same permutation */
+    const uint32_t nuv = nv + 7;
+    float *uv = realloc(a->mesh.uvs, sizeof(float) * 2 * nuv);
+    assert_non_null(uv);
+    for (uint32_t i = 0; i < nuv; i++) {
+        uv[2 * i] = (float)((i % 9) * 125 / 1e3);
+        uv[2 * i + 1] = (float)((i / 9) * 167 / 1e3);
+    }
+    a->mesh.uvs = uv;
+    a->mesh.nuvs = nuv;
+    for (size_t c = 0; c < 3 * (size_t)nt; c++) {
+        uint32_t v = a->mesh.tris[c];
+        a->mesh.tri_uvs[c] = (v % 9 == 8 && c % 6 < 3) ? nv + v / 9 : v;
+    }
+    a->mesh.poly_start = malloc(nt);
+    assert_non_null(a->mesh.poly_start);
+    for (uint32_t t = 0; t < nt; t++)
+        a->mesh.poly_start[t] = t % 2 == 0;
+    a->mesh.npolys = nq;
+    a->mesh.nfanned = nq;
+    free(perm);
+}
+
+/* The MESH forms with texture coordinates and polygons, kept and renumbered, are frozen by
+ * tests/golden/grid-uv-keep.rpl and grid-uv-renumbered.rpl: the encoder writes them byte for
+ * byte; they decode to its reconstruction (in the stream's order) and the decoder reports
+ * the input's texture coordinates, faces and, renumbered, the input id of every vertex. */
+static void test_golden_mesh(void **state)
+{
+    (void)state;
+    for (int renum = 0; renum < 2; renum++) {
+        encoded e;
+        memset(&e, 0, sizeof e);
+        uv_grid(&e.a);
+        rpl_encoder_params p;
+        rpl_encoder_default_params(&p);
+        p.rel_step = 2e-3;
+        p.mesh_order = renum ? RPL_MESH_ORDER_RENUMBER : RPL_MESH_ORDER_KEEP;
+        const uint32_t nv = e.a.mesh.nverts, nt = e.a.mesh.ntris, nf = e.a.nframes;
+        float *recon_in = malloc(sizeof(float) * 3 * (size_t)nv * nf);
+        p.reconstruction = recon_in;
+        assert_int_equal(rpl_encode_anim(&e.a, &p, &e.data, &e.size, &e.stats, NULL), RPL_OK);
+        /* the decoder's view */
+        rpl_decoder *d = NULL;
+        assert_int_equal(rpl_decoder_create(&d, NULL), RPL_OK);
+        rpl_in_buffer in = {e.data, e.size, 0};
+        rpl_decoder_info info;
+        while (rpl_decoder_get_info(d, &info) == RPL_NEED_INPUT)
+            assert_true(rpl_decoder_push(d, &in) >= 0);
+        assert_int_equal(info.renumbered, renum);
+        assert_int_equal(info.nuvs, e.a.mesh.nuvs);
+        assert_memory_equal(info.uvs, e.a.mesh.uvs, sizeof(float) * 2 * e.a.mesh.nuvs);
+        assert_int_equal(info.faces, nt / 2);
+        assert_int_equal(info.fanned, nt / 2);
+        const uint32_t *ids = info.vertex_ids;
+        assert_true(renum ? ids != NULL : ids == NULL);
+        if (!renum) {
+            assert_memory_equal(info.tris, e.a.mesh.tris, 12 * (size_t)nt);
+            assert_memory_equal(info.tri_uvs, e.a.mesh.tri_uvs, 12 * (size_t)nt);
+            assert_memory_equal(info.poly_start, e.a.mesh.poly_start, nt);
+        }
+        /* renumbered: the same triangles and corner uvs through the ids (the order may
+         * differ); every stream corner's vertex and uv belong together as in the input */
+        for (size_t c = 0; renum && c < 3 * (size_t)nt; c++) {
+            uint32_t v = ids[info.tris[c]], uv = info.tri_uvs[c];
+            assert_true(uv == v || (v % 9 == 8 && uv == nv + v / 9));
+        }
+        /* the reconstruction in the stream's order */
+        e.recon = malloc(sizeof(float) * 3 * (size_t)nv * nf);
+        for (uint32_t f = 0; f < nf; f++)
+            for (uint32_t v = 0; v < nv; v++)
+                memcpy(e.recon + 3 * ((size_t)nv * f + v),
+                       recon_in + 3 * ((size_t)nv * f + (ids ? ids[v] : v)), 12);
+        rpl_decoder_destroy(&d);
+        check_golden(renum ? "grid-uv-renumbered.rpl" : "grid-uv-keep.rpl", &e);
+        free(recon_in);
+        encoded_free(&e);
+    }
 }
 
 /* Old streams still decode: tests/golden/sphere-v1.rpl, written by the codec v1 encoder from
@@ -376,7 +517,7 @@ static void test_streaming(void **state)
     encoded_free(&e);
 }
 
-/* On the golden stream itself (tests/golden/sphere-v1.rpl, which test_golden checks is what
+/* On the golden stream itself (tests/golden/sphere-v2-coded.rpl, which test_golden checks is what
  * the encoder writes): every prefix fails cleanly, every single-bit flip is detected, and
  * trailing bytes are reported. */
 static void test_prefixes_and_flips(void **state)
@@ -384,7 +525,7 @@ static void test_prefixes_and_flips(void **state)
     (void)state;
     encoded e;
     encode(&e, 1, 2e-3);
-    char *path = test_join(getenv("RPL_GOLDEN_DIR"), "sphere-v2.rpl");
+    char *path = test_join(getenv("RPL_GOLDEN_DIR"), "sphere-v2-coded.rpl");
     size_t gn = 0;
     uint8_t *golden = test_read_file(path, &gn);
     free(path);
@@ -989,6 +1130,8 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_golden),
+        cmocka_unit_test(test_golden_v2),
+        cmocka_unit_test(test_golden_mesh),
         cmocka_unit_test(test_round_trip),
         cmocka_unit_test(test_streaming),
         cmocka_unit_test(test_golden_v1),

@@ -55,7 +55,8 @@ enum {
 
 /** rpl_encoder_params.mesh_order: how much of the input's order the stream may change. The
  * encoder writes the smallest MESH payload (docs/results.md, "Side information") among the
- * forms that keep at least this much. */
+ * forms that keep at least this much, on a tie the one asked for (so RENUMBER renumbers
+ * unless keeping the order is strictly smaller, as on regular grids). */
 enum {
     RPL_MESH_ORDER_KEEP = 0,     /**< vertex order, triangle order and corner rotation are the
                                       input's (default) */

@@ -14,6 +14,7 @@ lib_sources += files(
   'quant.c',
   'rangedec.c',
   'rcio.c',
+  'hiercode.c',
   'meshcode.c',
   'meshtrav.c',
   'relax.c',

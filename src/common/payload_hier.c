@@ -8,7 +8,9 @@
 
 #include "common/bytes.h"
 #include "common/diag.h"
+#include "common/hiercode.h"
 #include "common/payload_mesh.h"
+#include "common/rangedec.h"
 
 /* The zstd content read as a byte stream through a fixed buffer. Errors are sticky: after
  * one, every read fails and st holds the code (the diag is already filled). */
@@ -147,6 +149,43 @@ static int read_step(zreader *r, uint32_t k, uint32_t nf, uint32_t *lab, uint8_t
     return RPL_OK;
 }
 
+/* The coded form: u32 stream length, then the range-coder stream (common/hiercode.h) to the
+ * end of the payload, consumed exactly. h holds level 0. */
+static int read_coded(rpl_hierarchy *h, uint32_t nlevels, const uint8_t *buf, size_t size,
+                      rpl_diag *diag)
+{
+    int st;
+    if (size < 8) {
+        st = rpl_fail(diag, RPL_ERR_TRUNCATED, at_byte(size),
+                      "HIER: byte %zu: truncated: the coded form's head needs 8 bytes", size);
+        goto fail;
+    }
+    const uint32_t n = rpl_load_le32(buf + 4);
+    if (size - 8 != n) {
+        st = rpl_fail(diag, size - 8 < n ? RPL_ERR_TRUNCATED : RPL_ERR_FORMAT, at_byte(size),
+                      "HIER: byte %zu: the coded levels have %zu bytes, the head says %u", size,
+                      size - 8, n);
+        goto fail;
+    }
+    rpl_rc_dec rd;
+    rpl_rc_dec_init(&rd, buf + 8, n);
+    rpl_rc_io io = rpl_rc_io_decoder(&rd);
+    st = rpl_hiercode(&io, NULL, nlevels, h, diag);
+    if (st == RPL_ERR_NOMEM)
+        goto fail;
+    int rst = rpl_rc_dec_error(&rd) ? rpl_rc_dec_error(&rd) : st < 0 ? st : rpl_rc_dec_end(&rd);
+    if (rst < 0 && (st >= 0 || rpl_rc_dec_error(&rd))) {
+        size_t at = 8 + rpl_rc_dec_consumed(&rd);
+        st = rpl_fail(diag, rst, at_byte(at), "HIER: byte %zu: the coded levels %s", at,
+                      rst == RPL_ERR_TRUNCATED ? "end early" : "do not end where the payload does");
+    }
+    if (st >= 0)
+        return st;
+fail:
+    rpl_hierarchy_free(h);
+    return st;
+}
+
 int rpl_payload_hier_read(rpl_hierarchy *h, const uint8_t *buf, size_t size,
                           const uint32_t *tris0, uint32_t ntris0, uint32_t nverts0,
                           rpl_diag *diag)
@@ -160,14 +199,17 @@ int rpl_payload_hier_read(rpl_hierarchy *h, const uint8_t *buf, size_t size,
         return rpl_fail(diag, RPL_ERR_TRUNCATED, at_byte(size),
                         "HIER: byte %zu: truncated: the level count needs 4 bytes, %zu "
                         "present", size, size);
-    uint32_t nlevels = rpl_load_le32(buf);
-    if (nlevels < 1 || nlevels > RPL_HIER_MAX_LEVELS)
+    const uint32_t word = rpl_load_le32(buf), method = word >> 8;
+    const uint32_t nlevels = method == RPL_HIER_CODED ? word & 0xff : word;
+    if (method > RPL_HIER_CODED || nlevels < 1 || nlevels > RPL_HIER_MAX_LEVELS)
         return rpl_fail(diag, RPL_ERR_FORMAT, at_byte(0),
-                        "HIER: byte 0: level count %u (1 to %u allowed)", nlevels,
+                        "HIER: byte 0: level count %u (1 to %u allowed)", word,
                         RPL_HIER_MAX_LEVELS);
     int st = rpl_hierarchy_init(h, tris0, ntris0, nverts0);
     if (st)
         return st;
+    if (method == RPL_HIER_CODED)
+        return read_coded(h, nlevels, buf, size, diag);
     zreader *r = malloc(sizeof *r);
     uint32_t *lab = malloc(sizeof(uint32_t) * (nverts0 ? nverts0 : 1));
     uint8_t *isrep = malloc(nverts0 ? nverts0 : 1);

@@ -14,7 +14,10 @@
  *                 representative
  *       each parent < nc, and after the last vertex r == nc.
  *   Varints are unsigned LEB128 of at most 5 bytes, value < 2^32. Nothing follows the frame
- *   or the last step inside it. The frame's window is at most 2^23 bytes. */
+ *   or the last step inside it. The frame's window is at most 2^23 bytes.
+ *
+ * The coded form: u32 nlevels | RPL_HIER_CODED << 8, u32 n, then n bytes of one range-coder
+ * stream holding the steps (common/hiercode.h), the end of the payload. */
 #ifndef RPL_COMMON_PAYLOAD_HIER_H
 #define RPL_COMMON_PAYLOAD_HIER_H
 
@@ -24,6 +27,9 @@
 #include <ripple/common.h>
 
 #include "common/hierarchy.h"
+
+/** The first u32 of the coded form: nlevels | RPL_HIER_CODED << 8. */
+#define RPL_HIER_CODED 1u
 
 /** Most levels (M_0 included) a HIER payload may carry: bounds the decoding work to
  * RPL_HIER_MAX_LEVELS passes over the vertices whatever the input. */

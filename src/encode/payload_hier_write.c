@@ -6,8 +6,10 @@
 
 #include <zstd.h>
 
+#include "common/hiercode.h"
 #include "common/payload_hier.h"
 #include "common/payload_mesh.h"
+#include "encode/rangeenc.h"
 
 /* Level 19 keeps windowLog <= 23 = RPL_HIER_WINDOW_LOG_MAX (zstd's parameter table). */
 #define PAYLOAD_ZSTD_LEVEL 19
@@ -20,7 +22,8 @@ static void put_u32(uint8_t *p, uint32_t v)
     p[3] = (uint8_t)(v >> 24);
 }
 
-int rpl_payload_hier_write(const rpl_hierarchy *h, uint8_t **out, size_t *size)
+/* The first form: varints, zstd. */
+static int write_zstd(const rpl_hierarchy *h, uint8_t **out, size_t *size)
 {
     if (!out || !size || !h || h->nlevels < 1 || !h->levels)
         return RPL_ERR_INVALID_ARG;
@@ -88,4 +91,73 @@ done:
     free(buf);
     free(raw);
     return st;
+}
+
+/* The coded form (common/hiercode.h), checked by decoding it. */
+static int write_coded(const rpl_hierarchy *h, uint8_t **out, size_t *size)
+{
+    const rpl_level *l0 = &h->levels[0];
+    rpl_hierarchy built;
+    int st = rpl_hierarchy_init(&built, l0->tris, l0->ntris, l0->nverts);
+    if (st < 0)
+        return st;
+    rpl_rc_enc e;
+    rpl_rc_enc_init(&e);
+    rpl_rc_io io = rpl_rc_io_encoder(&e);
+    st = rpl_hiercode(&io, h, h->nlevels, &built, NULL);
+    if (st < 0 && e.err)
+        st = e.err;
+    if (st >= 0 && !rpl_hierarchy_equal(&built, h))
+        st = RPL_ERR_INVALID_ARG; /* not the canonical numbering */
+    rpl_hierarchy_free(&built);
+    const uint8_t *rc = NULL;
+    size_t n = 0;
+    if (st >= 0)
+        st = rpl_rc_enc_finish(&e, &rc, &n);
+    uint8_t *buf = st >= 0 ? malloc(8 + n) : NULL;
+    if (st >= 0 && !buf)
+        st = RPL_ERR_NOMEM;
+    if (st >= 0) {
+        put_u32(buf, h->nlevels | RPL_HIER_CODED << 8);
+        put_u32(buf + 4, (uint32_t)n);
+        memcpy(buf + 8, rc, n);
+        rpl_hierarchy back;
+        st = rpl_payload_hier_read(&back, buf, 8 + n, l0->tris, l0->ntris, l0->nverts, NULL);
+        if (st >= 0) {
+            if (!rpl_hierarchy_equal(&back, h))
+                st = RPL_ERR_INVALID_ARG;
+            rpl_hierarchy_free(&back);
+        }
+    }
+    rpl_rc_enc_free(&e);
+    if (st < 0) {
+        free(buf);
+        return st;
+    }
+    *out = buf;
+    *size = 8 + n;
+    return RPL_OK;
+}
+
+int rpl_payload_hier_write(const rpl_hierarchy *h, uint8_t **out, size_t *size)
+{
+    uint8_t *a = NULL, *b = NULL;
+    size_t na = 0, nb = 0;
+    int st = write_zstd(h, &a, &na);
+    if (st < 0)
+        return st;
+    if (h->nlevels > 1 && (st = write_coded(h, &b, &nb)) < 0) {
+        free(a);
+        return st;
+    }
+    if (b && nb < na) { /* the smaller form; the first one on a tie */
+        free(a);
+        a = b;
+        na = nb;
+    } else {
+        free(b);
+    }
+    *out = a;
+    *size = na;
+    return RPL_OK;
 }

@@ -221,8 +221,8 @@ int rpl_payload_mesh_write(const rpl_mesh *m, unsigned order, uint8_t **out, siz
     if (probe.nfanned && probe.npolys <= m->ntris && probe.nfanned <= probe.npolys &&
         m->ntris - probe.npolys >= probe.nfanned)
         extra |= RPL_MESH_FLAG_POLYGONS;
-    /* the forms the order allows, keeping more of the input's order first: the smallest wins
-     * (ties: the earlier) */
+    /* the forms the order allows, keeping more of the input's order first: the smallest wins,
+     * on a tie the later one (the order asked for) */
     const uint8_t C = RPL_MESH_FLAG_CODED, O = RPL_MESH_FLAG_ORDER, L = RPL_MESH_FLAG_LABELS,
                   N = RPL_MESH_FLAG_RENUMBERED;
     const uint8_t forms[4] = {C | O | L, C | L, C | N | L, C | N};
@@ -244,7 +244,7 @@ int rpl_payload_mesh_write(const rpl_mesh *m, unsigned order, uint8_t **out, siz
             f &= (uint8_t)~RPL_MESH_FLAG_POLYGONS; /* with the order kept, only marks say it */
         if ((st = write_coded(m, f, &buf, &n, &got)) < 0)
             break;
-        if (!best || n < best_n) {
+        if (!best || n <= best_n) {
             free(best);
             rpl_stream_mesh_free(&best_sm);
             best = buf;

@@ -18,8 +18,10 @@
  * (m->poly_start, or the counts m->npolys / m->nfanned) when m has them. `order`
  * (RPL_MESH_ORDER_*, encoder.h) says what the payload may change: the writer tries every
  * form that keeps at least that much of the input's order (the first form too, when m has
- * neither texture coordinates nor polygons) and keeps the smallest, the one keeping more on
- * a tie. It then decodes its own output and checks that it is what it coded.
+ * neither texture coordinates nor polygons) and keeps the smallest, on a tie the one that
+ * changes the most (the order asked for: a renumbered form with the input ids costs what the
+ * form keeping the vertex order does). It then decodes its own output and checks that it is
+ * what it coded.
  * @param sm NULL, or receives what the decoder will get (free with rpl_stream_mesh_free()),
  *           with vertex_ids (the input id of every stream vertex) set whenever the stream's
  *           vertex order is not the input's, even when the payload does not carry them.
