@@ -20,9 +20,13 @@ static const char decode_help[] =
     "options:\n" CLI_COMMON_HELP
     "  --first F           start at frame F (0-based): the decoder seeks to the block holding\n"
     "                      it through the stream's index and decodes from there\n"
-    "  --count N           decode N frames (default: to the end)\n";
+    "  --count N           decode N frames (default: to the end)\n"
+    "  --stream-order      a renumbered stream (encode --renumber): write its vertices in\n"
+    "                      the stream's order instead of the input's\n"
+    "Texture coordinates and polygons travel when the input had them: an OBJ output gets its\n"
+    "vt lines and faces back; MDD output gets the frame rate.\n";
 
-enum { OPT_FIRST = OPT_FIRST_LOCAL, OPT_COUNT };
+enum { OPT_FIRST = OPT_FIRST_LOCAL, OPT_COUNT, OPT_STREAM_ORDER };
 
 /* A frame number option: 0 or a usage error. */
 static int frame_option(const char *name, const char *arg, uint32_t *out)
@@ -40,16 +44,22 @@ int cmd_decode(int argc, char **argv)
     static const struct option longopts[] = {CLI_COMMON_LONGOPTS,
                                              {"first", required_argument, NULL, OPT_FIRST},
                                              {"count", required_argument, NULL, OPT_COUNT},
+                                             {"stream-order", no_argument, NULL,
+                                              OPT_STREAM_ORDER},
                                              {NULL, 0, NULL, 0}};
     cli_common c;
     cli_common_init(&c);
     uint32_t first = 0, count = UINT32_MAX;
-    int opt;
+    int opt, stream_order = 0;
     optind = 1;
     while ((opt = getopt_long(argc, argv, CLI_COMMON_SHORTOPTS, longopts, NULL)) != -1) {
         if (opt == 'h') {
             fputs(decode_help, stdout);
             return EXIT_OK;
+        }
+        if (opt == OPT_STREAM_ORDER) {
+            stream_order = 1;
+            continue;
         }
         if (opt == OPT_FIRST || opt == OPT_COUNT) {
             int bad = frame_option(opt == OPT_FIRST ? "first" : "count", optarg,
@@ -95,7 +105,8 @@ int cmd_decode(int argc, char **argv)
     }
     static uint8_t buf[1 << 16];
     rpl_in_buffer ib = {buf, 0, 0};
-    float *xyz = NULL;
+    float *xyz = NULL, *remapped = NULL; /* remapped: xyz in the input's vertex order */
+    uint32_t *tris_in = NULL;            /* the triangles in the input's vertex ids */
     size_t cap = 0;
     rpl_writer *w = NULL;
     rpl_mesh mesh;
@@ -113,10 +124,32 @@ int cmd_decode(int argc, char **argv)
                 st = RPL_ERR_NOMEM;
                 break;
             }
+            /* borrowed from the decoder, never freed here */
             mesh.nverts = info.vertices;
             mesh.ntris = info.triangles;
-            mesh.tris = (uint32_t *)info.tris; /* borrowed, never freed here */
-            mesh.npolys = info.triangles;
+            mesh.tris = (uint32_t *)info.tris;
+            mesh.npolys = info.faces;
+            mesh.nfanned = info.fanned;
+            mesh.poly_start = (uint8_t *)info.poly_start;
+            mesh.nuvs = info.nuvs;
+            mesh.uvs = (float *)info.uvs;
+            mesh.tri_uvs = (uint32_t *)info.tri_uvs;
+            mesh.uv_decimals = info.uv_decimals;
+            if (info.vertex_ids && !stream_order) { /* back to the input's vertex order */
+                remapped = malloc(cap);
+                tris_in = malloc(sizeof(uint32_t) * 3 * (size_t)info.triangles + 1);
+                if (!remapped || !tris_in) {
+                    st = RPL_ERR_NOMEM;
+                    break;
+                }
+                for (size_t k = 0; k < 3 * (size_t)info.triangles; k++)
+                    tris_in[k] = info.vertex_ids[info.tris[k]];
+                mesh.tris = tris_in;
+            } else if (info.renumbered && !c.quiet && !c.json) {
+                fprintf(stderr, "ripple decode: %s: the stream's vertex order is the encoder's "
+                        "and the stream does not say the input's (encode --mesh-order "
+                        "renumber-nomap): written in the stream's order\n", in);
+            }
             if (first >= info.frames) {
                 snprintf(d.message, sizeof d.message, "%s: --first %u, but the stream has %u frames",
                          in, first, info.frames);
@@ -157,13 +190,20 @@ int cmd_decode(int argc, char **argv)
         }
         st = rpl_decoder_decode_frame(dec, xyz, 3 * sizeof(float), cap);
         if (st == RPL_OK) {
+            const float *out = xyz;
+            if (remapped) {
+                for (uint32_t v = 0; v < info.vertices; v++)
+                    memcpy(remapped + 3 * (size_t)info.vertex_ids[v], xyz + 3 * (size_t)v,
+                           3 * sizeof(float));
+                out = remapped;
+            }
             if (nframes == 0 && mesh_out) {
-                st = rpl_obj_write_mesh(mesh_out, &mesh, xyz, c.force, &d);
+                st = rpl_obj_write_mesh(mesh_out, &mesh, out, c.force, &d);
                 if (st < 0)
                     break;
                 mesh_written = 1;
             }
-            st = rpl_writer_write_frame(w, xyz, &d);
+            st = rpl_writer_write_frame(w, out, &d);
             if (st < 0)
                 break;
             if (++nframes == count) {
@@ -203,6 +243,8 @@ int cmd_decode(int argc, char **argv)
             remove(mesh_out);
         free(mesh_out);
         free(xyz);
+        free(remapped);
+        free(tris_in);
         rpl_decoder_destroy(&dec);
         return cli_report("decode", st, &d);
     }
@@ -216,6 +258,10 @@ int cmd_decode(int argc, char **argv)
         json_uint(&j, "vertices", info.vertices);
         json_uint(&j, "triangles", info.triangles);
         json_uint(&j, "frames", nframes);
+        json_uint(&j, "faces", info.faces);
+        json_uint(&j, "uvs", info.nuvs);
+        json_bool(&j, "renumbered", info.renumbered);
+        json_bool(&j, "input_order", !info.renumbered || (info.vertex_ids && !stream_order));
         json_end(&j);
     } else if (!c.quiet) {
         fprintf(stderr, "ripple decode: %s -> %s: %u frames of %u vertices", in, c.output,
@@ -226,6 +272,8 @@ int cmd_decode(int argc, char **argv)
     }
     free(mesh_out);
     free(xyz);
+    free(remapped);
+    free(tris_in);
     rpl_decoder_destroy(&dec);
     return EXIT_OK;
 }

@@ -62,6 +62,9 @@ static const char encode_help[] =
 /* printed between the two halves (one literal would pass C's 4095-character minimum) */
 static const char encode_help_tuning[] = CLI_ENCODE_TUNING_HELP;
 static const char encode_help_rest[] =
+    "  --renumber          --mesh-order renumber\n"
+    "  --fps R             the frame rate to record (default: the input's, from MDD frame\n"
+    "                      times; PC2 and OBJ sequences have none)\n"
     "  --meta TEXT         store TEXT (UTF-8, e.g. \"author=me\") in the stream's meta chunk;\n"
     "                      ripple info shows it\n"
     "  --blocks            list the blocks: frames, kind, the adaptation's swaps,\n"
@@ -75,7 +78,16 @@ static const char encode_help_rest[] =
     "A target the input cannot reach (a rate below what the coarsest step gives, an error\n"
     "below what the finest step 1e-6 gives) exits with 1 and says what is reachable.\n";
 
-enum { OPT_STEP = OPT_FIRST_LOCAL, OPT_BPVF, OPT_MAX_ERROR, OPT_QUALITY, OPT_META, OPT_BLOCKS };
+enum {
+    OPT_STEP = OPT_FIRST_LOCAL,
+    OPT_BPVF,
+    OPT_MAX_ERROR,
+    OPT_QUALITY,
+    OPT_META,
+    OPT_BLOCKS,
+    OPT_RENUMBER,
+    OPT_FPS
+};
 
 /* The value of a rate-control option: a positive finite number (quality: in [1, 100]).
  * Returns 0, or -1 after printing the usage error. */
@@ -109,6 +121,8 @@ int cmd_encode(int argc, char **argv)
         CLI_ENCODE_TUNING_LONGOPTS,
         {"meta", required_argument, NULL, OPT_META},
         {"blocks", no_argument, NULL, OPT_BLOCKS},
+        {"renumber", no_argument, NULL, OPT_RENUMBER},
+        {"fps", required_argument, NULL, OPT_FPS},
         {"bpvf", required_argument, NULL, OPT_BPVF},
         {"max-error", required_argument, NULL, OPT_MAX_ERROR},
         {"quality", required_argument, NULL, OPT_QUALITY},
@@ -119,6 +133,7 @@ int cmd_encode(int argc, char **argv)
     rpl_encoder_params ep;
     rpl_encoder_default_params(&ep);
     int opt, list_blocks = 0;
+    double fps = 0;
     optind = 1;
     while ((opt = getopt_long(argc, argv, CLI_COMMON_SHORTOPTS, longopts, NULL)) != -1) {
         if (opt == 'h') {
@@ -152,6 +167,18 @@ int cmd_encode(int argc, char **argv)
         }
         if (opt == OPT_BLOCKS) {
             list_blocks = 1;
+            continue;
+        }
+        if (opt == OPT_RENUMBER) {
+            ep.mesh_order = RPL_MESH_ORDER_RENUMBER;
+            continue;
+        }
+        if (opt == OPT_FPS) {
+            char *end;
+            fps = strtod(optarg, &end);
+            if (*end || end == optarg || !(fps > 0) || !(fps <= 1e6))
+                return cli_usage_error("encode", "--fps needs a number in (0, 1000000], not '%s'",
+                                       optarg);
             continue;
         }
         if (opt == OPT_META) {
@@ -191,6 +218,8 @@ int cmd_encode(int argc, char **argv)
     if (st < 0)
         return cli_report("encode", st, &d);
     ep.limits = ro.limits;
+    if (fps > 0)
+        a.frame_rate = fps;
     uint8_t *buf = NULL;
     size_t size = 0;
     rpl_encode_stats s;

@@ -22,6 +22,7 @@ static const char *const start_names[] = {"cluster", "even-row", "even-mean", "p
 static const char *const hier_names[] = {"static", "adaptive", NULL};
 static const char *const onoff_names[] = {"off", "on", NULL};
 static const char *const bstart_names[] = {"seamless", "seamless-last", "iframe", NULL};
+static const char *const order_names[] = {"keep", "vertices", "renumber", "renumber-nomap", NULL};
 
 static const tune_opt table[] = {
     {OPT_TUNE_KEYINT, "keyframe-interval", T_UINT32, 0, 1e9, NULL},
@@ -42,6 +43,7 @@ static const tune_opt table[] = {
     {OPT_TUNE_MINBLOCK, "min-block", T_UINT32, 1, 1e9, NULL},
     {OPT_TUNE_THREADS, "threads", T_UINT32, 0, 256, NULL},
     {OPT_TUNE_ADAPT_FIRST, "adapt-first-level", T_UINT32, 0, 64, NULL},
+    {OPT_TUNE_MESH_ORDER, "mesh-order", T_NAME, 0, 0, order_names},
 };
 
 /* Stores a parsed value v (double, whole number or name index) into its field. */
@@ -66,6 +68,7 @@ static void store(rpl_encoder_params *ep, int id, double v)
     case OPT_TUNE_MINBLOCK: ep->min_block = (uint32_t)v; break;
     case OPT_TUNE_THREADS: ep->threads = (uint32_t)v; break;
     case OPT_TUNE_ADAPT_FIRST: ep->adapt_first_level = (uint32_t)v; break;
+    case OPT_TUNE_MESH_ORDER: ep->mesh_order = (uint8_t)v; break;
     default: break;
     }
 }

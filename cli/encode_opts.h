@@ -28,6 +28,7 @@ enum {
     OPT_TUNE_MINBLOCK,
     OPT_TUNE_THREADS,
     OPT_TUNE_ADAPT_FIRST,
+    OPT_TUNE_MESH_ORDER,
 };
 
 #define CLI_ENCODE_TUNING_LONGOPTS                                                             \
@@ -48,7 +49,8 @@ enum {
         {"block-start", required_argument, NULL, OPT_TUNE_BSTART},                             \
         {"min-block", required_argument, NULL, OPT_TUNE_MINBLOCK},                             \
         {"threads", required_argument, NULL, OPT_TUNE_THREADS},                                \
-        {"adapt-first-level", required_argument, NULL, OPT_TUNE_ADAPT_FIRST}
+        {"adapt-first-level", required_argument, NULL, OPT_TUNE_ADAPT_FIRST},                  \
+        {"mesh-order", required_argument, NULL, OPT_TUNE_MESH_ORDER}
 
 #define CLI_ENCODE_TUNING_HELP                                                                 \
     "  --keyframe-interval N  start a block (a random-access point, an I-frame) every N\n"     \
@@ -80,7 +82,12 @@ enum {
     "  --min-block N       adaptive: the shortest block an adaptation starts (default 20)\n"  \
     "  --adapt-first-level K  adaptive: adapt the clusterings of levels K and coarser\n"     \
     "                      (default 1: the finest stays as built; 0: every level)\n"         \
-    "  --threads N         worker threads, 0 = every core (default 1; same bytes for any N)\n"
+    "  --threads N         worker threads, 0 = every core (default 1; same bytes for any N)\n" \
+    "  --mesh-order O      what the stream may reorder: keep (default: vertices, triangles\n" \
+    "                      and corners as given), vertices (keep the vertex order only),\n"  \
+    "                      renumber (the vertices too; the input ids travel, ripple decode\n" \
+    "                      writes the input's order) or renumber-nomap (smallest: no input\n" \
+    "                      ids); the smallest connectivity among the allowed forms is kept\n"
 
 /** Applies tuning option opt (its argument arg) to ep. Returns 1 when opt is a tuning option
  * and arg is valid, 0 when opt is not a tuning option, EXIT_USAGE after printing a usage

@@ -8,6 +8,8 @@
 
 #include "common/codec.h"
 #include "common/container.h"
+#include "common/payload_hier.h"
+#include "common/payload_mesh.h"
 
 static const uint8_t magic[8] = {0x89, 'R', 'P', 'L', '\r', '\n', 0x1A, '\n'};
 
@@ -50,8 +52,21 @@ static int on_chunk(void *ctx, const rpl_container_chunk *c)
         s->blocks++;
         s->after_blck = kind != RPL_BLCK_SEAMLESS;
     }
-    if (c->id == RPL_TAG_HIER && c->size >= 4)
-        s->levels = rpl_load_le32(c->payload);
+    if (c->id == RPL_TAG_HIER && c->size >= 4) {
+        uint32_t w = rpl_load_le32(c->payload);
+        s->hier_coded = w >> 8 == RPL_HIER_CODED;
+        s->levels = s->hier_coded ? w & 0xff : w;
+    }
+    if (c->id == RPL_TAG_MESH && !s->mesh_known) {
+        rpl_mesh_head hd;
+        if (rpl_mesh_head_parse(&hd, c->payload, c->size, NULL) == RPL_OK) {
+            s->mesh_known = 1;
+            s->mesh_flags = hd.flags;
+            s->nuvs = hd.nuvs;
+            s->faces = hd.flags & RPL_MESH_FLAG_POLYGONS ? hd.npolys : 0;
+            s->fanned = hd.nfanned;
+        }
+    }
     if (c->id == RPL_TAG_META && !s->meta_bytes && c->size) {
         size_t k = c->size < sizeof s->meta - 1 ? c->size : sizeof s->meta - 1;
         memcpy(s->meta, c->payload, k);
@@ -180,7 +195,22 @@ void stream_info_print_text(const char *path, const stream_info *s)
     printf("%s\n", path);
     printf("  format        ripple stream %u.%u\n", s->major, s->minor);
     printf("  vertices      %u\n", s->vertices);
-    printf("  triangles     %u\n", s->triangles);
+    printf("  triangles     %u", s->triangles);
+    if (s->faces)
+        printf(" (%u faces; %u polygons of more than 3 sides fan-triangulated)", s->faces,
+               s->fanned);
+    printf("\n");
+    if (s->nuvs)
+        printf("  uvs           %u texture coordinates\n", s->nuvs);
+    if (s->mesh_known) {
+        const uint8_t f = s->mesh_flags;
+        printf("  mesh order    %s; %s\n",
+               !(f & RPL_MESH_FLAG_RENUMBERED) ? "vertices as in the input"
+               : (f & RPL_MESH_FLAG_LABELS)    ? "vertices renumbered (input ids carried)"
+                                               : "vertices renumbered (input ids not carried)",
+               !f || (f & RPL_MESH_FLAG_ORDER) ? "triangles and corners as in the input"
+                                               : "triangles and corners reordered");
+    }
     printf("  frames        %u", s->frames);
     if (s->rate_den)
         printf(" at %g fps", (double)s->rate_num / s->rate_den);
@@ -249,6 +279,13 @@ void stream_info_print_json(json_out *j, const char *path, const stream_info *s)
     json_uint(j, "format_minor", s->minor);
     json_uint(j, "vertices", s->vertices);
     json_uint(j, "triangles", s->triangles);
+    json_uint(j, "faces", s->faces ? s->faces : s->triangles);
+    json_uint(j, "fan_triangulated", s->fanned);
+    json_uint(j, "uvs", s->nuvs);
+    json_bool(j, "renumbered", (s->mesh_flags & RPL_MESH_FLAG_RENUMBERED) != 0);
+    json_bool(j, "vertex_ids", (s->mesh_flags & RPL_MESH_FLAG_RENUMBERED) &&
+                                   (s->mesh_flags & RPL_MESH_FLAG_LABELS));
+    json_bool(j, "triangles_reordered", s->mesh_flags && !(s->mesh_flags & RPL_MESH_FLAG_ORDER));
     json_uint(j, "frames", s->frames);
     json_double(j, "frame_rate", s->rate_den ? (double)s->rate_num / s->rate_den : 0.0);
     json_uint(j, "bytes", s->bytes);

@@ -32,6 +32,10 @@ typedef struct stream_info {
     int coder_known;         /* the coder block below was read (coder version 1 or 2) */
     uint32_t coder_version, keyframe_interval;
     uint32_t levels;         /* the HIER chunk's level count (the BLCK step count) */
+    int hier_coded;          /* the HIER payload's coded form */
+    int mesh_known;          /* the MESH head below was read */
+    uint8_t mesh_flags;      /* its flags (RPL_MESH_FLAG_*) */
+    uint32_t faces, fanned, nuvs; /* faces (0: not stated), fanned polygons, texture coords */
     double rel_step;
     char meta[512];          /* the first meta chunk's text (truncated), "" without one */
     uint32_t meta_bytes;     /* its full length */

@@ -58,10 +58,10 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     FUZZ_CHECK(m->nverts > 0 && m->nverts <= lim.max_vertices);
     FUZZ_CHECK(m->ntris > 0 && m->ntris <= lim.max_triangles);
     FUZZ_CHECK(m->npolys > 0 && m->npolys <= m->ntris && m->nfanned <= m->npolys);
-    FUZZ_CHECK(o.poly_start[0] == 1);
+    FUZZ_CHECK(o.mesh.poly_start[0] == 1);
     uint32_t starts = 0;
     for (uint32_t t = 0; t < m->ntris; t++) {
-        starts += o.poly_start[t];
+        starts += o.mesh.poly_start[t];
         for (int c = 0; c < 3; c++)
             FUZZ_CHECK(m->tris[3 * (size_t)t + c] < m->nverts);
     }

@@ -1371,7 +1371,7 @@ static void test_obj_memory_parser(void **state)
     assert_int_equal(o.mesh.ntris, 2);
     assert_int_equal(o.mesh.nuvs, 1);
     const uint8_t starts[] = {1, 0};
-    assert_memory_equal(o.poly_start, starts, 2);
+    assert_memory_equal(o.mesh.poly_start, starts, 2);
     float xyz[12];
     assert_int_equal(rpl_obj_parse_frame(&o, "mem", exact, n, "mem2", 1, xyz, &d), RPL_OK);
     assert_memory_equal(xyz, o.xyz, sizeof xyz);

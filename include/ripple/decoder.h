@@ -117,6 +117,8 @@ typedef struct rpl_decoder_info {
     /* The arrays below are owned by the decoder, valid until rpl_decoder_destroy(). */
     uint32_t nuvs;         /**< texture coordinates (0: the stream has none) */
     const float *uvs;      /**< 2 * nuvs (u, v) pairs, exactly the input's, or NULL */
+    uint8_t uv_decimals;   /**< > 0: they are decimals with this many digits after the
+                                point (print them so to get the input's text back) */
     const uint32_t *tri_uvs; /**< 3 * triangles indices into uvs, parallel to tris, or NULL */
     uint8_t renumbered;    /**< 1: the vertex order (of frames and tris) is the encoder's */
     uint8_t triangles_reordered; /**< 1: the triangle order and corner rotation are the

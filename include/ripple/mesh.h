@@ -26,6 +26,9 @@ typedef struct rpl_mesh {
     uint32_t npolys;   /**< faces in the source (before triangulation) */
     uint32_t nfanned;  /**< of those, polygons of more than 3 sides that were split into
                             a fan of triangles around their first corner */
+    uint8_t uv_decimals; /**< > 0: every texture coordinate is a decimal with this many
+                              digits after the point (its source wrote them so; writers print
+                              them that way); 0: not known */
     uint8_t *poly_start; /**< ntris flags, 1 where a face of the source starts (its other
                               triangles follow it: the fan (c0, c1, c2), (c0, c2, c3), ...),
                               or NULL when unknown (then every triangle is a face) */

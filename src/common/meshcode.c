@@ -63,6 +63,7 @@ typedef struct mc_state {
     uint32_t *ocorner;   /* 3 * ntris: the traversal corner of every stream corner (ORDER) */
     uint32_t *otris;     /* 3 * ntris: stream triangles (ORDER) */
     float *uvs;          /* 2 * nuvs (UVS) */
+    unsigned uv_mode;    /* their value mode: decimal digits 0 .. 9, or UV_RAW */
     uint32_t *tuv;       /* 3 * ntris: texture coordinate of every traversal corner (UVS) */
 } mc_state;
 
@@ -688,6 +689,7 @@ static int code_uvs(mc_state *s)
         st = bad(s, "texture coordinates: value mode %llu%.0llu", D, 0);
         goto done;
     }
+    s->uv_mode = D;
     int64_t prev[2] = {0, 0};
     for (size_t i = 0; i < n && !io_failed(s); i++) {
         const int c = (int)(i & 1);
@@ -946,6 +948,7 @@ int rpl_meshcode(const rpl_rc_io *io, const rpl_mesh_head *hd, const rpl_mesh *s
     }
     if (f & RPL_MESH_FLAG_UVS) {
         m->nuvs = hd->nuvs;
+        m->uv_decimals = s->uv_mode <= 9 ? (uint8_t)s->uv_mode : 0;
         m->uvs = s->uvs;
         s->uvs = NULL;
         if (s->ocorner) /* per stream corner */

@@ -659,6 +659,7 @@ int rpl_decoder_get_info(const rpl_decoder *d, rpl_decoder_info *info)
     info->nuvs = d->mesh.tri_uvs ? d->mesh.nuvs : 0;
     info->uvs = d->mesh.tri_uvs ? d->mesh.uvs : NULL;
     info->tri_uvs = d->mesh.tri_uvs;
+    info->uv_decimals = d->mesh.uv_decimals;
     info->renumbered = (d->mesh_flags & RPL_MESH_FLAG_RENUMBERED) != 0;
     info->triangles_reordered = d->mesh_flags && !(d->mesh_flags & RPL_MESH_FLAG_ORDER);
     info->vertex_ids = d->vertex_ids;

@@ -12,6 +12,7 @@
 
 #include "common/codec.h"
 #include "common/diag.h"
+#include "common/fraction.h"
 #include "common/pyramid.h"
 #include "common/quant.h"
 #include "encode/coefenc.h"
@@ -49,16 +50,6 @@ void rpl_encoder_default_params(rpl_encoder_params *p)
     p->adapt_first_level = 1;
     p->threads = 1;
     rpl_limits_default(&p->limits);
-}
-
-static uint64_t gcd64(uint64_t a, uint64_t b)
-{
-    while (b) {
-        uint64_t t = a % b;
-        a = b;
-        b = t;
-    }
-    return a;
 }
 
 /* The closed-loop error bound of quantiser q (common/quant.h) when every coefficient is off
@@ -686,14 +677,10 @@ static int encode_feed(const rpl_anim *a, const rpl_encoder_params *params, doub
     hd.vertices = nv;
     hd.triangles = nt;
     hd.frames = nf;
-    if (a->frame_rate > 0 && a->frame_rate < 1e6) {
-        uint64_t num = (uint64_t)llround(a->frame_rate * 1000.0), den = 1000;
-        uint64_t g = gcd64(num, den);
-        if (num > 0 && g) {
-            hd.rate_num = (uint32_t)(num / g);
-            hd.rate_den = (uint32_t)(den / g);
-        }
-    }
+    /* the rate as the simplest fraction within 1e-9 of it (30000/1001 stays 30000/1001) */
+    if (a->frame_rate > 0 && a->frame_rate <= 1e6 &&
+        !rpl_fraction(a->frame_rate, 1e-9, 1000000, &hd.rate_num, &hd.rate_den))
+        hd.rate_num = hd.rate_den = 0;
     hd.scale = 1.0;
     hd.coder_params = cbytes;
     hd.coder_params_size = RPL_CODER_BLOCK_SIZE;

@@ -121,8 +121,18 @@ void rpl_mdd_parse_times(rpl_cache *c, const uint8_t *times)
     double rate = (double)(c->nframes - 1) / ((double)prev - (double)t0);
     if (!isfinite(rate) || rate <= 0)
         return;
-    double snapped = round(rate * 1000.0) / 1000.0;
-    c->frame_rate = fabs(snapped - rate) <= 1e-4 * rate ? snapped : rate;
+    /* float32 times give the rate to about 1e-7 (a relative step of their last time): the
+     * rate the exporter meant is an integer, an NTSC rate (n / 1001) or a short decimal when
+     * one lies that close (29.97 and 30000/1001 are 1e-6 apart) */
+    static const double dens[] = {1, 1001, 10, 100, 1000};
+    c->frame_rate = rate;
+    for (size_t i = 0; i < sizeof dens / sizeof *dens; i++) {
+        double n = round(rate * dens[i]);
+        if (n > 0 && fabs(n / dens[i] - rate) <= 2e-7 * rate) {
+            c->frame_rate = n / dens[i];
+            break;
+        }
+    }
 }
 
 float rpl_mdd_time(double start_time, double frame_rate, uint32_t f)

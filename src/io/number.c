@@ -164,10 +164,12 @@ int rpl_parse_float(const char *s, size_t n, float *out)
     return RPL_NUM_OK;
 }
 
-int rpl_format_float(char *out, size_t cap, float f)
+/* "%.<digits><conv>" of f with the locale's decimal point replaced by '.'; the length. */
+static int format_conv(char *out, size_t cap, float f, int digits, int fixed)
 {
     char tmp[64];
-    int n = snprintf(tmp, sizeof tmp, "%.9g", (double)f);
+    int n = fixed ? snprintf(tmp, sizeof tmp, "%.*f", digits, (double)f)
+                  : snprintf(tmp, sizeof tmp, "%.*g", digits, (double)f);
     if (n < 0 || (size_t)n >= sizeof tmp)
         n = 0;
     /* %g prints only sign, digits, the locale's decimal point and an exponent: any other
@@ -186,4 +188,32 @@ int rpl_format_float(char *out, size_t cap, float f)
     }
     out[k] = '\0';
     return (int)k;
+}
+
+static int reads_back(const char *s, int n, float f)
+{
+    float back;
+    return rpl_parse_float(s, (size_t)n, &back) == RPL_NUM_OK && !memcmp(&back, &f, 4);
+}
+
+int rpl_format_float(char *out, size_t cap, float f)
+{
+    /* the shortest of 6 .. 9 significant digits that reads back as f: text written with 6
+     * to 8 digits (most sources) comes back as it was */
+    for (int digits = 6; digits < 9; digits++) {
+        int n = format_conv(out, cap, f, digits, 0);
+        if (reads_back(out, n, f))
+            return n;
+    }
+    return format_conv(out, cap, f, 9, 0);
+}
+
+int rpl_format_fixed(char *out, size_t cap, float f, unsigned decimals)
+{
+    if (decimals >= 1 && decimals <= 9 && fabsf(f) < 1e9f) {
+        int n = format_conv(out, cap, f, (int)decimals, 1);
+        if (reads_back(out, n, f))
+            return n;
+    }
+    return rpl_format_float(out, cap, f);
 }

@@ -22,8 +22,15 @@ enum {
 int rpl_parse_float(const char *s, size_t n, float *out);
 
 /** Formats f so that rpl_parse_float() (and strtof() in the "C" locale) gives f back bit for
- * bit: "%.9g", with whatever decimal point the locale printed replaced by '.'. Returns the
- * length written into out (at least 32 bytes). f must be finite. */
+ * bit: the shortest of "%.6g" .. "%.9g" that does, with whatever decimal point the locale
+ * printed replaced by '.'. Returns the length written into out (at least 32 bytes). f must
+ * be finite. */
 int rpl_format_float(char *out, size_t cap, float f);
+
+/** Formats f with exactly `decimals` (1 .. 9) digits after the point ("%.*f" with '.'
+ * whatever the locale), for values known to be such decimals; when that would not read back
+ * as f (a value that is not one, or too large), the rpl_format_float() form instead. Returns
+ * the length written into out (at least 48 bytes). f must be finite. */
+int rpl_format_fixed(char *out, size_t cap, float f, unsigned decimals);
 
 #endif

@@ -325,7 +325,7 @@ static int emit(parser *P, const corner *a, const corner *b, const corner *c, in
                         "faces, %u triangles)",
                         P->npolys + 1, P->ref_name, m->npolys, m->ntris);
         const uint32_t *r = m->tris + 3 * (size_t)t;
-        if (r[0] != a->v || r[1] != b->v || r[2] != c->v || P->ref->poly_start[t] != starts)
+        if (r[0] != a->v || r[1] != b->v || r[2] != c->v || P->ref->mesh.poly_start[t] != starts)
             return perr(P, RPL_ERR_MISMATCH, P->line, kw, -1,
                         "face %u differs from face %u of the first file of the sequence (%s)",
                         P->npolys + 1, P->npolys + 1, P->ref_name);
@@ -534,7 +534,7 @@ int rpl_obj_parse(rpl_obj *o, const char *text, size_t len, const char *name, in
         free(P.tuv);
     }
     o->xyz = P.v;
-    o->poly_start = P.pstart;
+    m->poly_start = P.pstart;
     return RPL_OK;
 }
 
@@ -579,6 +579,5 @@ void rpl_obj_free(rpl_obj *o)
         return;
     rpl_mesh_free(&o->mesh);
     free(o->xyz);
-    free(o->poly_start);
     memset(o, 0, sizeof *o);
 }

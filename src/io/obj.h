@@ -14,10 +14,10 @@
 
 /** One parsed OBJ file. */
 typedef struct rpl_obj {
-    rpl_mesh mesh;       /**< triangles (faces fanned), and uvs when every corner had a vt */
+    rpl_mesh mesh;       /**< triangles (faces fanned), uvs when every corner had a vt, and
+                              poly_start (1 where a triangle begins a new face), which with
+                              tris pins down the exact face list for sequence checks */
     float *xyz;          /**< 3 * mesh.nverts positions, in file order */
-    uint8_t *poly_start; /**< mesh.ntris flags: 1 where a triangle begins a new face, which
-                              with tris pins down the exact face list for sequence checks */
 } rpl_obj;
 
 /** Parses text[0..len) into o (zeroed first). name is used in messages; frame >= 0 is added

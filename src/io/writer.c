@@ -92,7 +92,21 @@ static char *put_u32(char *p, uint32_t v)
     return p;
 }
 
-/* The whole OBJ text: v lines, vt lines when the mesh has per-corner uvs, f lines (1-based). */
+/* Triangle t continues the fan of triangle t - 1: same first corner, its second corner the
+ * previous one's third (and the same for the texture coordinates when uv). */
+static int fan_continues(const rpl_mesh *m, uint32_t t, int uv)
+{
+    const uint32_t *a = m->tris + 3 * (size_t)(t - 1), *b = a + 3;
+    if (b[0] != a[0] || b[1] != a[2])
+        return 0;
+    if (!uv)
+        return 1;
+    const uint32_t *x = m->tri_uvs + 3 * (size_t)(t - 1), *y = x + 3;
+    return y[0] == x[0] && y[1] == x[2];
+}
+
+/* The whole OBJ text: v lines, vt lines when the mesh has per-corner uvs, f lines (1-based;
+ * polygons where the mesh's poly_start says a face spans several triangles). */
 static void write_obj_body(FILE *f, const rpl_mesh *m, const float *xyz)
 {
     char line[256];
@@ -116,24 +130,34 @@ static void write_obj_body(FILE *f, const rpl_mesh *m, const float *xyz)
         *p++ = 't';
         for (int c = 0; c < 2; c++) {
             *p++ = ' ';
-            p += rpl_format_float(p, 40, m->uvs[2 * (size_t)t + c]);
+            p += m->uv_decimals ? rpl_format_fixed(p, 40, m->uvs[2 * (size_t)t + c],
+                                                   m->uv_decimals)
+                                : rpl_format_float(p, 40, m->uvs[2 * (size_t)t + c]);
         }
         *p++ = '\n';
         fwrite(line, 1, (size_t)(p - line), f);
     }
-    for (uint32_t t = 0; t < m->ntris; t++) {
-        char *p = line;
-        *p++ = 'f';
-        for (int c = 0; c < 3; c++) {
+    /* faces: a triangle and the triangles after it that continue its fan, when the mesh
+     * says where its faces start (poly_start), as one polygon */
+    for (uint32_t t = 0; t < m->ntris;) {
+        uint32_t end = t + 1;
+        while (m->poly_start && end < m->ntris && !m->poly_start[end] &&
+               fan_continues(m, end, uv))
+            end++;
+        fputc('f', f);
+        for (uint32_t k = 0; k < 2 + (end - t); k++) { /* corners c0, c1, c2 of t, then c2s */
+            size_t c = k < 3 ? 3 * (size_t)t + k : 3 * (size_t)(t + k - 2) + 2;
+            char *p = line;
             *p++ = ' ';
-            p = put_u32(p, m->tris[3 * (size_t)t + c] + 1);
+            p = put_u32(p, m->tris[c] + 1);
             if (uv) {
                 *p++ = '/';
-                p = put_u32(p, m->tri_uvs[3 * (size_t)t + c] + 1);
+                p = put_u32(p, m->tri_uvs[c] + 1);
             }
+            fwrite(line, 1, (size_t)(p - line), f);
         }
-        *p++ = '\n';
-        fwrite(line, 1, (size_t)(p - line), f);
+        fputc('\n', f);
+        t = end;
     }
 }
 
