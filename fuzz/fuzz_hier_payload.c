@@ -7,7 +7,8 @@
  * the canonical form; only topology is left to rpl_hierarchy_validate), so validate may only
  * fail on a topological check; and re-encoding must be deterministic and decode to an equal
  * hierarchy. Seed corpus (fuzz/corpus/hier_payload/): 2 grid bytes + writer output of
- * rpl_decimate() hierarchies of a few grids, and a 1-level payload. */
+ * rpl_decimate() hierarchies of a few grids (both forms: coded_* by make_payload_corpus.c),
+ * and a 1-level payload. */
 #include "fuzz.h"
 
 #include "common/hierarchy.h"

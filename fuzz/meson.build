@@ -43,4 +43,7 @@ if encoder and tests_on
   executable('make_decode_corpus', 'make_decode_corpus.c',
     '../tests/synth.c', include_directories: include_directories('../tests'),
     dependencies: [ripple_static_dep, m_dep])
+  executable('make_payload_corpus', 'make_payload_corpus.c',
+    '../tests/synth.c', include_directories: include_directories('../tests'),
+    dependencies: [ripple_static_dep, m_dep])
 endif
