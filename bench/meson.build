@@ -99,6 +99,15 @@ if encoder and not fuzz
                                    dependencies: [cmocka_dep, m_dep]),
          protocol: 'tap', env: ['CMOCKA_MESSAGE_OUTPUT=TAP'], suite: 'bench')
   endif
+  # Side information: MESH and HIER against meshopt's index codec and Draco's edgebreaker
+  # (bench_mesh DATA_DIR; docs/results.md, "Side information").
+  mesh_src = files('bench_mesh.c')
+  if have_bench_cpp
+    mesh_src += files('peers/draco_peer.cc')
+  endif
+  bench_mesh = executable('bench_mesh', mesh_src, dependencies: peers_deps,
+    c_args: peers_args, cpp_args: peers_args + ['-std=c++17'],
+    override_options: ['cpp_std=c++17'])
   run_target('bench-peers', command: [bench_peers,
     meson.project_source_root() / '..' / 'shared' / 'data', '-o',
     meson.project_build_root() / 'bench-out'])

@@ -356,6 +356,47 @@ static int build_adjacency(const mc_state *s, uint32_t nv, uint32_t **off_out, u
     return RPL_OK;
 }
 
+/* The label candidates, generated in order: the unlabelled neighbours (CSR order) of the
+ * LABEL_RECENT vertices labelled last, most recent first, each once, at most LABEL_CANDS of
+ * them from at most LABEL_SCAN neighbour entries. */
+typedef struct label_gen {
+    const uint32_t *hist;   /* ring of the last labelled vertices */
+    uint32_t nh, hpos;      /* filled entries, next write position */
+    const uint32_t *off, *adj, *label;
+    uint32_t *stamp;        /* per vertex: the round it was listed in */
+    uint32_t round, k, e, end, n, scanned;
+} label_gen;
+
+static void label_gen_start(label_gen *g)
+{
+    g->round++;
+    g->k = 0;
+    g->e = g->end = 0;
+    g->n = g->scanned = 0;
+}
+
+static uint32_t label_gen_next(label_gen *g)
+{
+    while (g->n < LABEL_CANDS && g->scanned < LABEL_SCAN) {
+        if (g->e == g->end) {
+            if (g->k == g->nh)
+                return NONE;
+            const uint32_t u = g->hist[(g->hpos + LABEL_RECENT - 1 - g->k++) % LABEL_RECENT];
+            g->e = g->off[u];
+            g->end = g->off[u + 1];
+            continue;
+        }
+        const uint32_t y = g->adj[g->e++];
+        g->scanned++;
+        if (g->label[y] == NONE && g->stamp[y] != g->round) {
+            g->stamp[y] = g->round;
+            g->n++;
+            return y;
+        }
+    }
+    return NONE;
+}
+
 static int code_labels(mc_state *s)
 {
     const rpl_rc_io *io = s->io;
@@ -368,8 +409,9 @@ static int code_labels(mc_state *s)
     int st = RPL_ERR_NOMEM;
     if (!s->label || !taken || !stamp || build_adjacency(s, R, &off, &adj) < 0)
         goto done;
-    memset(stamp, 0xff, sizeof(uint32_t) * (R ? R : 1));
+    memset(stamp, 0, sizeof(uint32_t) * (R ? R : 1)); /* rounds start at 1 */
     memset(s->label, 0xff, sizeof(uint32_t) * (V ? V : 1));
+    uint32_t hist_buf[LABEL_RECENT];
     /* the unreferenced vertices' labels, increasing */
     int64_t prev = -1;
     for (uint32_t x = R; x < V && !io_failed(s); x++) {
@@ -385,54 +427,52 @@ static int code_labels(mc_state *s)
         prev = lab;
     }
     /* every other label, increasing: which vertex has it. Candidates: the unlabelled
-     * neighbours of the vertices labelled last, most recent first. */
-    uint32_t hist[LABEL_RECENT], nh = 0, hpos = 0, cand[LABEL_CANDS], j = 0;
+     * neighbours of the vertices labelled last, most recent first (generated only as far as
+     * needed: the encoder stops at its vertex, the decoder at the decoded index) */
+    label_gen g = {.hist = hist_buf, .off = off, .adj = adj, .label = s->label,
+                   .stamp = stamp};
     unsigned last_hit = 1;
     for (uint32_t lab = 0; lab < V && !io_failed(s); lab++) {
         if (taken[lab])
             continue;
-        uint32_t nc = 0, scanned = 0;
-        for (uint32_t k = 0; k < nh && nc < LABEL_CANDS && scanned < LABEL_SCAN; k++) {
-            const uint32_t u = hist[(hpos + LABEL_RECENT - 1 - k) % LABEL_RECENT];
-            for (uint32_t e = off[u];
-                 e < off[u + 1] && nc < LABEL_CANDS && scanned < LABEL_SCAN; e++, scanned++) {
-                const uint32_t y = adj[e];
-                if (s->label[y] == NONE && stamp[y] != j) {
-                    stamp[y] = j;
-                    cand[nc++] = y;
-                }
+        label_gen_start(&g);
+        const uint32_t first = label_gen_next(&g);
+        uint32_t x = s->src ? s->tid[lab] : 0, idx = 0, c = first;
+        if (s->src)
+            while (c != NONE && c != x) {
+                c = label_gen_next(&g);
+                idx++;
             }
-        }
-        uint32_t x = s->src ? s->tid[lab] : 0, idx = NONE;
-        for (uint32_t i = 0; s->src && i < nc; i++)
-            if (cand[i] == x)
-                idx = i;
-        const unsigned hit = nc && io->bit(io->self, &cx->lab_hit[last_hit], idx != NONE);
+        const unsigned hit =
+            first != NONE && io->bit(io->self, &cx->lab_hit[last_hit], s->src && c == x);
         if (hit) {
             idx = rpl_rc_io_uint(io, cx->lab_idx[last_hit], idx);
-            if (idx >= nc) {
+            if (!s->src) {
+                c = first;
+                for (uint32_t i = 0; i < idx && c != NONE; i++)
+                    c = label_gen_next(&g);
+            }
+            if (idx == NONE || c == NONE) {
                 st = bad(s, "labels: label %llu: candidate %llu out of range", lab, idx);
                 goto done;
             }
-            x = cand[idx];
+            x = c;
         } else {
-            const int64_t ref = nh ? hist[(hpos + LABEL_RECENT - 1) % LABEL_RECENT] : 0;
+            const int64_t ref = g.nh ? hist_buf[(g.hpos + LABEL_RECENT - 1) % LABEL_RECENT] : 0;
             const int64_t d = rpl_rc_io_sint(io, &cx->lab_esc, (int64_t)x - ref);
             if (d == INT64_MIN || ref + d < 0 || ref + d >= (int64_t)R ||
                 s->label[ref + d] != NONE) {
-                st = bad(s, "labels: label %llu: no such unlabelled vertex (%lld)", lab,
-                         (uint64_t)(ref + d));
+                st = bad(s, "labels: label %llu: no such unlabelled vertex%.0llu", lab, 0);
                 goto done;
             }
             x = (uint32_t)(ref + d);
         }
         last_hit = hit;
         s->label[x] = lab;
-        hist[hpos] = x;
-        hpos = (hpos + 1) % LABEL_RECENT;
-        if (nh < LABEL_RECENT)
-            nh++;
-        j++;
+        hist_buf[g.hpos] = x;
+        g.hpos = (g.hpos + 1) % LABEL_RECENT;
+        if (g.nh < LABEL_RECENT)
+            g.nh++;
     }
     st = io_failed(s) ? RPL_ERR_TRUNCATED : RPL_OK;
 done:
@@ -448,6 +488,7 @@ done:
 typedef struct order_lists {
     uint32_t *head, *next, *prev; /* per vertex: its corners not placed yet */
     uint32_t *count;
+    uint32_t *stamp; /* per vertex: 1 + the triangle it was last a candidate for */
 } order_lists;
 
 static void order_remove(order_lists *o, const uint32_t *lt, uint32_t c)
@@ -491,12 +532,13 @@ static int code_order(mc_state *s, const uint32_t *lt)
     order_lists o;
     o.head = malloc(sizeof(uint32_t) * (V ? V : 1));
     o.count = calloc(V ? V : 1, sizeof(uint32_t));
+    o.stamp = calloc(V ? V : 1, sizeof(uint32_t));
     o.next = malloc(sizeof(uint32_t) * (nc ? nc : 1));
     o.prev = malloc(sizeof(uint32_t) * (nc ? nc : 1));
     uint32_t *t2i = malloc(sizeof(uint32_t) * (T ? T : 1)); /* encoding: input triangle -> corner */
     uint8_t *placed = calloc(T ? T : 1, 1);
     int st = RPL_ERR_NOMEM;
-    if (!o.head || !o.count || !o.next || !o.prev || !t2i || !placed)
+    if (!o.head || !o.count || !o.stamp || !o.next || !o.prev || !t2i || !placed)
         goto done;
     memset(o.head, 0xff, sizeof(uint32_t) * (V ? V : 1));
     for (size_t c = nc; c-- > 0;) { /* lists in increasing corner order */
@@ -539,13 +581,11 @@ static int code_order(mc_state *s, const uint32_t *lt)
         for (uint32_t k = 0; k < nrec; k++)
             pool[np++] = recent[k];
         for (uint32_t k = 0; k < np && n < ORDER_CANDS; k++) {
-            uint32_t v = pool[k], dup = 0;
-            if (v >= V || !o.count[v])
+            uint32_t v = pool[k];
+            if (v >= V || !o.count[v] || o.stamp[v] == i + 1)
                 continue;
-            for (uint32_t m = 0; m < n; m++)
-                dup |= cand[m] == v;
-            if (!dup)
-                cand[n++] = v;
+            o.stamp[v] = i + 1; /* listed for triangle i */
+            cand[n++] = v;
         }
         uint32_t idx = NONE;
         for (uint32_t k = 0; s->src && k < n; k++)
@@ -623,6 +663,7 @@ static int code_order(mc_state *s, const uint32_t *lt)
 done:
     free(o.head);
     free(o.count);
+    free(o.stamp);
     free(o.next);
     free(o.prev);
     free(t2i);

@@ -139,6 +139,19 @@ static int write_coded(const rpl_hierarchy *h, uint8_t **out, size_t *size)
     return RPL_OK;
 }
 
+int rpl_payload_hier_write_form(const rpl_hierarchy *h, int coded, uint8_t **out, size_t *size)
+{
+    if (!coded)
+        return write_zstd(h, out, size);
+    if (!out || !size || !h || h->nlevels < 2 || !h->levels)
+        return RPL_ERR_INVALID_ARG;
+    *out = NULL;
+    *size = 0;
+    if (h->nlevels > RPL_HIER_MAX_LEVELS)
+        return RPL_ERR_LIMIT;
+    return write_coded(h, out, size);
+}
+
 int rpl_payload_hier_write(const rpl_hierarchy *h, uint8_t **out, size_t *size)
 {
     uint8_t *a = NULL, *b = NULL;

@@ -8,6 +8,7 @@
 
 #include <ripple/encoder.h>
 
+#include "common/diag.h"
 #include "common/meshcode.h"
 #include "common/payload_mesh.h"
 #include "encode/rangeenc.h"
@@ -197,52 +198,139 @@ static int same_stream(const rpl_stream_mesh *a, const rpl_stream_mesh *b)
     return !a->vertex_ids || !memcmp(a->vertex_ids, b->vertex_ids, sizeof(uint32_t) * x->nverts);
 }
 
-int rpl_payload_mesh_write(const rpl_mesh *m, unsigned order, uint8_t **out, size_t *size,
-                           rpl_stream_mesh *sm)
+/* Checks m; *extra receives the flags its texture coordinates and polygons add to a coded
+ * form. */
+static int mesh_extra(const rpl_mesh *m, uint8_t *extra)
 {
-    if (!m || !out || !size || (!m->tris && m->ntris) || order > RPL_MESH_ORDER_RENUMBER_NOMAP)
+    if (!m || (!m->tris && m->ntris))
         return RPL_ERR_INVALID_ARG;
-    *out = NULL;
-    *size = 0;
-    if (sm)
-        memset(sm, 0, sizeof *sm);
     for (size_t i = 0; i < 3 * (size_t)m->ntris; i++)
         if (m->tris[i] >= m->nverts)
             return RPL_ERR_RANGE;
-    uint8_t extra = 0;
+    *extra = 0;
     if (m->tri_uvs && (m->uvs || !m->nuvs)) {
         for (size_t i = 0; i < 3 * (size_t)m->ntris; i++)
             if (m->tri_uvs[i] >= m->nuvs)
                 return RPL_ERR_RANGE;
-        extra |= RPL_MESH_FLAG_UVS;
+        *extra |= RPL_MESH_FLAG_UVS;
     }
     rpl_mesh_head probe;
     coded_head(m, 0, &probe);
     if (probe.nfanned && probe.npolys <= m->ntris && probe.nfanned <= probe.npolys &&
         m->ntris - probe.npolys >= probe.nfanned)
-        extra |= RPL_MESH_FLAG_POLYGONS;
-    /* the forms the order allows, keeping more of the input's order first: the smallest wins,
-     * on a tie the later one (the order asked for) */
+        *extra |= RPL_MESH_FLAG_POLYGONS;
+    return RPL_OK;
+}
+
+/* One form: 0 the first one, else the coded one with the order bits of form and extra. The
+ * stream mesh when sm is not NULL. */
+static int write_form(const rpl_mesh *m, uint8_t form, uint8_t extra, uint8_t **out,
+                      size_t *size, rpl_stream_mesh *sm)
+{
+    if (!form) {
+        if (sm) {
+            memset(sm, 0, sizeof *sm);
+            sm->mesh.nverts = m->nverts;
+            sm->mesh.ntris = m->ntris;
+            sm->mesh.npolys = m->ntris;
+            sm->mesh.tris = malloc(sizeof(uint32_t) * (3 * (size_t)m->ntris + 1));
+            if (!sm->mesh.tris)
+                return RPL_ERR_NOMEM;
+            if (m->ntris)
+                memcpy(sm->mesh.tris, m->tris, sizeof(uint32_t) * 3 * (size_t)m->ntris);
+        }
+        int st = write_v1(m->tris, m->ntris, m->nverts, out, size);
+        if (st < 0 && sm)
+            rpl_stream_mesh_free(sm);
+        return st;
+    }
+    uint8_t f = (uint8_t)(form | extra);
+    if ((f & RPL_MESH_FLAG_ORDER) && !m->poly_start)
+        f &= (uint8_t)~RPL_MESH_FLAG_POLYGONS; /* with the order kept, only marks say it */
+    rpl_stream_mesh got;
+    int st = write_coded(m, f, out, size, &got);
+    if (st >= 0 && sm)
+        *sm = got;
+    else if (st >= 0)
+        rpl_stream_mesh_free(&got);
+    return st;
+}
+
+/* The decoder's view of payload p: the stream mesh the encoder coded (sm), or a walker has
+ * a bug; and the input's order exactly where the form keeps it. */
+static int verify(const rpl_mesh *m, const uint8_t *p, size_t n, const rpl_stream_mesh *sm)
+{
+    rpl_stream_mesh back;
+    int st = rpl_payload_mesh_read(&back, p, n, NULL, NULL);
+    if (st < 0)
+        return st;
+    rpl_stream_mesh cmp = *sm;
+    if (!(p[8] & RPL_MESH_FLAG_RENUMBERED) || !(p[8] & RPL_MESH_FLAG_LABELS))
+        cmp.vertex_ids = NULL; /* the decoder has none; the encoder keeps its own */
+    if (!same_stream(&cmp, &back))
+        st = RPL_ERR_INVALID_ARG;
+    if (st >= 0 && (!p[8] || (p[8] & RPL_MESH_FLAG_ORDER)) && m->ntris &&
+        memcmp(sm->mesh.tris, m->tris, sizeof(uint32_t) * 3 * (size_t)m->ntris))
+        st = RPL_ERR_INVALID_ARG; /* the input's order was to be kept exactly */
+    rpl_stream_mesh_free(&back);
+    return st;
+}
+
+int rpl_payload_mesh_write_form(const rpl_mesh *m, uint8_t form, uint8_t **out, size_t *size,
+                                rpl_stream_mesh *sm)
+{
+    if (!out || !size || (form && !rpl_mesh_flags_valid(form)) ||
+        (form & (RPL_MESH_FLAG_UVS | RPL_MESH_FLAG_POLYGONS)))
+        return RPL_ERR_INVALID_ARG;
+    *out = NULL;
+    *size = 0;
+    uint8_t extra;
+    RPL_TRY(mesh_extra(m, &extra));
+    if (!form && extra)
+        return RPL_ERR_INVALID_ARG; /* the first form has neither */
+    rpl_stream_mesh got;
+    int st = write_form(m, form, extra, out, size, &got);
+    if (st < 0)
+        return st;
+    if ((st = verify(m, *out, *size, &got)) < 0) {
+        free(*out);
+        *out = NULL;
+        *size = 0;
+    }
+    if (st >= 0 && sm)
+        *sm = got;
+    else
+        rpl_stream_mesh_free(&got);
+    return st;
+}
+
+int rpl_payload_mesh_write(const rpl_mesh *m, unsigned order, uint8_t **out, size_t *size,
+                           rpl_stream_mesh *sm)
+{
+    if (!out || !size || order > RPL_MESH_ORDER_RENUMBER_NOMAP)
+        return RPL_ERR_INVALID_ARG;
+    *out = NULL;
+    *size = 0;
+    if (sm)
+        memset(sm, 0, sizeof *sm);
+    uint8_t extra;
+    RPL_TRY(mesh_extra(m, &extra));
+    /* the forms the order allows, keeping more of the input's order first (the first form
+     * when it can carry everything): the smallest wins, on a tie the later one (the order
+     * asked for) */
     const uint8_t C = RPL_MESH_FLAG_CODED, O = RPL_MESH_FLAG_ORDER, L = RPL_MESH_FLAG_LABELS,
                   N = RPL_MESH_FLAG_RENUMBERED;
-    const uint8_t forms[4] = {C | O | L, C | L, C | N | L, C | N};
+    const uint8_t forms[5] = {0, C | O | L, C | L, C | N | L, C | N};
     uint8_t *best = NULL;
     size_t best_n = 0;
     rpl_stream_mesh best_sm;
     memset(&best_sm, 0, sizeof best_sm);
     int st = RPL_OK;
-    if (!extra) {
-        if ((st = write_v1(m->tris, m->ntris, m->nverts, &best, &best_n)) < 0)
-            return st;
-    }
-    for (unsigned k = 0; k <= order; k++) {
+    for (unsigned k = extra ? 1 : 0; k <= order + 1; k++) {
         uint8_t *buf = NULL;
         size_t n = 0;
         rpl_stream_mesh got;
-        uint8_t f = (uint8_t)(forms[k] | extra);
-        if ((f & O) && !m->poly_start)
-            f &= (uint8_t)~RPL_MESH_FLAG_POLYGONS; /* with the order kept, only marks say it */
-        if ((st = write_coded(m, f, &buf, &n, &got)) < 0)
+        if ((st = write_form(m, forms[k], extra, &buf, &n, &got)) < 0)
             break;
         if (!best || n <= best_n) {
             free(best);
@@ -255,32 +343,8 @@ int rpl_payload_mesh_write(const rpl_mesh *m, unsigned order, uint8_t **out, siz
             rpl_stream_mesh_free(&got);
         }
     }
-    /* the decoder's view of the winner: the same mesh, or a walker has a bug */
-    rpl_stream_mesh back;
-    memset(&back, 0, sizeof back);
     if (st >= 0)
-        st = rpl_payload_mesh_read(&back, best, best_n, NULL, NULL);
-    if (st >= 0 && best[8] == 0) { /* v1: the input itself */
-        best_sm.mesh.nverts = m->nverts;
-        best_sm.mesh.ntris = m->ntris;
-        best_sm.mesh.npolys = m->ntris;
-        best_sm.mesh.tris = malloc(sizeof(uint32_t) * (3 * (size_t)m->ntris + 1));
-        if (!best_sm.mesh.tris)
-            st = RPL_ERR_NOMEM;
-        else if (m->ntris)
-            memcpy(best_sm.mesh.tris, m->tris, sizeof(uint32_t) * 3 * (size_t)m->ntris);
-    }
-    if (st >= 0) {
-        rpl_stream_mesh cmp = best_sm;
-        if (!(best[8] & N) || !(best[8] & L))
-            cmp.vertex_ids = NULL; /* the decoder has none; the encoder keeps its own */
-        if (!same_stream(&cmp, &back))
-            st = RPL_ERR_INVALID_ARG;
-        if (st >= 0 && (best[8] & O) &&
-            memcmp(best_sm.mesh.tris, m->tris, sizeof(uint32_t) * 3 * (size_t)m->ntris))
-            st = RPL_ERR_INVALID_ARG; /* the input's order was to be kept exactly */
-    }
-    rpl_stream_mesh_free(&back);
+        st = verify(m, best, best_n, &best_sm);
     if (st < 0) {
         free(best);
         rpl_stream_mesh_free(&best_sm);

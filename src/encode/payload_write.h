@@ -31,11 +31,23 @@
 int rpl_payload_mesh_write(const rpl_mesh *m, unsigned order, uint8_t **out, size_t *size,
                            rpl_stream_mesh *sm);
 
+/** rpl_payload_mesh_write() of one form: `form` is 0 (the first form: m must have neither
+ * texture coordinates nor polygons) or RPL_MESH_FLAG_CODED with a valid combination of the
+ * order flags (ORDER, LABELS, RENUMBERED; texture coordinates and polygons are added from
+ * m). For measurements and tests; the same checks and errors. */
+int rpl_payload_mesh_write_form(const rpl_mesh *m, uint8_t form, uint8_t **out, size_t *size,
+                                rpl_stream_mesh *sm);
+
 /** Writes the HIER payload of h (a valid hierarchy: canonical numbering, as built by
- * rpl_decimate() or read back) into *out (malloc'd, caller frees). RPL_OK,
+ * rpl_decimate() or read back) into *out (malloc'd, caller frees): the smaller of its two
+ * forms (the coded one checked by decoding it; the first one on a tie). RPL_OK,
  * RPL_ERR_INVALID_ARG (NULL arguments, no level, a hierarchy whose numbering is not
  * canonical), RPL_ERR_LIMIT (more than RPL_HIER_MAX_LEVELS levels), RPL_ERR_NOMEM. */
 int rpl_payload_hier_write(const rpl_hierarchy *h, uint8_t **out, size_t *size);
+
+/** rpl_payload_hier_write() of one form: the first (zstd, coded 0) or the coded one (coded
+ * 1; h needs 2 levels or more). For measurements and tests; the same errors. */
+int rpl_payload_hier_write_form(const rpl_hierarchy *h, int coded, uint8_t **out, size_t *size);
 
 /** Codes the transition from hierarchy `from` to `to` (same levels and level sizes; the
  * formats' rules in common/transition.h) into *out (malloc'd, caller frees), *size bytes, a
