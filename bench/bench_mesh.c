@@ -42,9 +42,16 @@ typedef struct form_result {
     int ok;
 } form_result;
 
-/* One MESH form: bytes and median times (the writer's self-check decode included in its
- * encode time, as the encoder pays it). */
-static form_result mesh_form(const rpl_mesh *m, uint8_t form)
+/* One payload form: write it and read it back reps times; bytes and median times. */
+typedef struct form_job {
+    int (*write)(const struct form_job *j, uint8_t **p, size_t *n);
+    int (*read)(const struct form_job *j, const uint8_t *p, size_t n);
+    const rpl_mesh *m;
+    const rpl_hierarchy *h;
+    uint8_t form; /* MESH: the form's flags; HIER: 1 for the coded form */
+} form_job;
+
+static form_result time_form(const form_job *j)
 {
     form_result r = {0, 0, 0, 0};
     double te[64], td[64];
@@ -52,13 +59,11 @@ static form_result mesh_form(const rpl_mesh *m, uint8_t form)
         uint8_t *p = NULL;
         size_t n = 0;
         double t0 = now_s();
-        if (rpl_payload_mesh_write_form(m, form, &p, &n, NULL) < 0)
+        if (j->write(j, &p, &n) < 0)
             return r;
         double t1 = now_s();
-        rpl_stream_mesh sm;
-        int st = rpl_payload_mesh_read(&sm, p, n, NULL, NULL);
+        int st = j->read(j, p, n);
         double t2 = now_s();
-        rpl_stream_mesh_free(&sm);
         free(p);
         if (st < 0)
             return r;
@@ -72,32 +77,44 @@ static form_result mesh_form(const rpl_mesh *m, uint8_t form)
     return r;
 }
 
+/* MESH (the writer's self-check decode is in its encode time, as the encoder pays it) */
+static int mesh_write(const form_job *j, uint8_t **p, size_t *n)
+{
+    return rpl_payload_mesh_write_form(j->m, j->form, p, n, NULL);
+}
+
+static int mesh_read(const form_job *j, const uint8_t *p, size_t n)
+{
+    (void)j;
+    rpl_stream_mesh sm;
+    int st = rpl_payload_mesh_read(&sm, p, n, NULL, NULL);
+    rpl_stream_mesh_free(&sm);
+    return st;
+}
+
+static int hier_write(const form_job *j, uint8_t **p, size_t *n)
+{
+    return rpl_payload_hier_write_form(j->h, j->form, p, n);
+}
+
+static int hier_read(const form_job *j, const uint8_t *p, size_t n)
+{
+    rpl_hierarchy back;
+    int st = rpl_payload_hier_read(&back, p, n, j->m->tris, j->m->ntris, j->m->nverts, NULL);
+    rpl_hierarchy_free(&back);
+    return st;
+}
+
+static form_result mesh_form(const rpl_mesh *m, uint8_t form)
+{
+    form_job j = {mesh_write, mesh_read, m, NULL, form};
+    return time_form(&j);
+}
+
 static form_result hier_form(const rpl_hierarchy *h, const rpl_mesh *m, int coded)
 {
-    form_result r = {0, 0, 0, 0};
-    double te[64], td[64];
-    for (int k = 0; k < reps; k++) {
-        uint8_t *p = NULL;
-        size_t n = 0;
-        double t0 = now_s();
-        if (rpl_payload_hier_write_form(h, coded, &p, &n) < 0)
-            return r;
-        double t1 = now_s();
-        rpl_hierarchy back;
-        int st = rpl_payload_hier_read(&back, p, n, m->tris, m->ntris, m->nverts, NULL);
-        double t2 = now_s();
-        rpl_hierarchy_free(&back);
-        free(p);
-        if (st < 0)
-            return r;
-        te[k] = 1e3 * (t1 - t0);
-        td[k] = 1e3 * (t2 - t1);
-        r.bytes = n;
-    }
-    r.enc_ms = median(te, reps);
-    r.dec_ms = median(td, reps);
-    r.ok = 1;
-    return r;
+    form_job j = {hier_write, hier_read, m, h, (uint8_t)coded};
+    return time_form(&j);
 }
 
 typedef struct row {

@@ -181,21 +181,31 @@ static void test_walking_cat(void **state)
     }
 }
 
+/* dir/<base>.pc2 and its connectivity dir/<base>.obj. */
+static void save_pc2(const rpl_anim *a, const char *base)
+{
+    char name[256];
+    snprintf(name, sizeof name, "%s.pc2", base);
+    char *pc2 = test_join(dir, name);
+    snprintf(name, sizeof name, "%s.obj", base);
+    char *obj = test_join(dir, name);
+    rpl_write_opts wo;
+    memset(&wo, 0, sizeof wo);
+    wo.force = 1;
+    assert_int_equal(rpl_anim_save(a, pc2, &wo, NULL), RPL_OK);
+    assert_int_equal(rpl_obj_write_mesh(obj, &a->mesh, a->frames, 1, NULL), RPL_OK);
+    free(pc2);
+    free(obj);
+}
+
 /* Frame times of an MDD in -> stream -> MDD out, for the common rates; --fps. */
 static void test_frame_rate(void **state)
 {
     (void)state;
     rpl_anim a;
     assert_int_equal(synth_sphere(&a, 5, 7, 6), RPL_OK);
-    char *pc2 = test_join(dir, "ball.pc2"), *obj = test_join(dir, "ball.obj");
-    rpl_write_opts wo;
-    memset(&wo, 0, sizeof wo);
-    wo.force = 1;
-    assert_int_equal(rpl_anim_save(&a, pc2, &wo, NULL), RPL_OK);
-    assert_int_equal(rpl_obj_write_mesh(obj, &a.mesh, a.frames, 1, NULL), RPL_OK);
+    save_pc2(&a, "ball");
     rpl_anim_free(&a);
-    free(pc2);
-    free(obj);
     const char *rates[] = {"25", "29.97", "29.970029970029970", "23.976023976023978", "60"};
     for (size_t i = 0; i < sizeof rates / sizeof *rates; i++) {
         assert_int_equal(run("convert ball.pc2 -o ball.mdd --fps %s --force -q", rates[i]), 0);
@@ -234,12 +244,7 @@ static void test_renumber(void **state)
     (void)state;
     rpl_anim a;
     assert_int_equal(synth_sphere(&a, 9, 13, 5), RPL_OK);
-    char *pc2 = test_join(dir, "s.pc2"), *obj = test_join(dir, "s.obj");
-    rpl_write_opts wo;
-    memset(&wo, 0, sizeof wo);
-    wo.force = 1;
-    assert_int_equal(rpl_anim_save(&a, pc2, &wo, NULL), RPL_OK);
-    assert_int_equal(rpl_obj_write_mesh(obj, &a.mesh, a.frames, 1, NULL), RPL_OK);
+    save_pc2(&a, "s");
     const char *modes[] = {"--renumber", "--mesh-order vertices", "--mesh-order renumber"};
     for (int m = 0; m < 3; m++) {
         assert_int_equal(run("encode s.pc2 -o r.rpl --force --json %s", modes[m]), 0);
@@ -292,8 +297,6 @@ static void test_renumber(void **state)
     assert_int_equal(test_run_ripple(dir, &io, 0, "encode s.pc2 -o x.rpl --mesh-order all"), 2);
     assert_non_null(strstr(io.err, "--mesh-order is one of"));
     rpl_anim_free(&a);
-    free(pc2);
-    free(obj);
 }
 
 static int setup(void **state)
