@@ -18,6 +18,8 @@ typedef struct hc_ctx {
     rpl_rc_prob cand[LEVEL_CTX][CAND_CTX];
 } hc_ctx;
 
+_Static_assert(sizeof(hc_ctx) <= RPL_HIERCODE_CTX_BYTES, "memory model: RPL_HIERCODE_CTX_BYTES");
+
 typedef struct hc_scratch {
     uint32_t *off, *adj; /* CSR adjacency of the level */
     uint32_t *lab;       /* cluster of each vertex (NONE: not known yet) */
@@ -115,7 +117,8 @@ static int code_cluster(const rpl_rc_io *io, const rpl_level *sf, uint32_t k, ui
 }
 
 static int code_step(const rpl_rc_io *io, const rpl_hierarchy *src, rpl_hierarchy *h,
-                     uint32_t k, hc_ctx *cx, hc_scratch *s, rpl_diag *diag)
+                     uint32_t k, hc_ctx *cx, hc_scratch *s, rpl_hier_level_check check,
+                     void *user, rpl_diag *diag)
 {
     const rpl_level *f = &h->levels[k - 1];
     const uint32_t nf = f->nverts, lc = k - 1 < LEVEL_CTX ? k - 1 : LEVEL_CTX - 1;
@@ -125,6 +128,8 @@ static int code_step(const rpl_rc_io *io, const rpl_hierarchy *src, rpl_hierarch
     if (nc >= nf)
         return bad(diag, k, -1, "a level size below 1", nc);
     nc = nf - 1 - nc;
+    if (check) /* the level's size is known, nothing is allocated for it yet */
+        RPL_TRY(check(user, k, nc, f->ntris, diag));
     RPL_TRY(adjacency(f, s));
     /* representatives */
     uint32_t reps = 0;
@@ -174,7 +179,7 @@ static int code_step(const rpl_rc_io *io, const rpl_hierarchy *src, rpl_hierarch
 }
 
 int rpl_hiercode(const rpl_rc_io *io, const rpl_hierarchy *src, uint32_t nlevels,
-                 rpl_hierarchy *h, rpl_diag *diag)
+                 rpl_hierarchy *h, rpl_hier_level_check check, void *user, rpl_diag *diag)
 {
     if (!io || !h || h->nlevels != 1 || (io->encoding && (!src || src->nlevels != nlevels)))
         return RPL_ERR_INVALID_ARG;
@@ -205,7 +210,7 @@ int rpl_hiercode(const rpl_rc_io *io, const rpl_hierarchy *src, uint32_t nlevels
                 break;
             }
         }
-        st = code_step(io, src, h, k, cx, &s, diag);
+        st = code_step(io, src, h, k, cx, &s, check, user, diag);
     }
 done:
     scratch_free(&s);

@@ -23,17 +23,23 @@
 #include <ripple/common.h>
 
 #include "common/hierarchy.h"
+#include "common/payload_hier.h"
 #include "common/rcio.h"
+
+/** The walker's contexts, at most (hiercode.c checks it): for the decoder's memory model. */
+#define RPL_HIERCODE_CTX_BYTES 2048u
 
 /** Codes (io->encoding: src, a valid hierarchy in canonical numbering with nlevels levels)
  * or decodes (src NULL) the steps 1 .. nlevels - 1 onto h, which holds level 0 only
- * (rpl_hierarchy_init()); h then has the nlevels levels (when encoding, src's).
+ * (rpl_hierarchy_init()); h then has the nlevels levels (when encoding, src's). check (may
+ * be NULL) is called for each level once its size is decoded, before anything is allocated
+ * for it (payload_hier.h); a negative return stops the walk with that code.
  * @return RPL_OK; RPL_ERR_FORMAT (decoding: a size, a representative count or a cluster
  *         out of range; diag names the level and vertex); RPL_ERR_TRUNCATED (the stream
  *         ran out; the caller reports the coder's error); RPL_ERR_INVALID_ARG (encoding: src
  *         is not canonical or has another level 0); RPL_ERR_NOMEM. On failure h keeps the
  *         levels built so far (the caller frees it). */
 int rpl_hiercode(const rpl_rc_io *io, const rpl_hierarchy *src, uint32_t nlevels,
-                 rpl_hierarchy *h, rpl_diag *diag);
+                 rpl_hierarchy *h, rpl_hier_level_check check, void *user, rpl_diag *diag);
 
 #endif

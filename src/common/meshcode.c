@@ -42,6 +42,8 @@ typedef struct mc_ctx {
     rpl_rc_prob poly[2][2];
 } mc_ctx;
 
+_Static_assert(sizeof(mc_ctx) <= RPL_MESHCODE_CTX_BYTES, "memory model: RPL_MESHCODE_CTX_BYTES");
+
 typedef struct mc_state {
     const rpl_rc_io *io;
     const rpl_mesh_head *hd;

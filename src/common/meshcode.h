@@ -46,6 +46,10 @@
 #include "common/payload_mesh.h"
 #include "common/rcio.h"
 
+/** The walker's contexts, at most (meshcode.c checks it): for the decoder's memory model
+ * (src/decode/memory.c). */
+#define RPL_MESHCODE_CTX_BYTES 8192u
+
 /** Codes (io->encoding: src is the input) or decodes (src NULL) the coded part of a MESH
  * payload whose head is hd (flags with RPL_MESH_FLAG_CODED and a valid combination, counts
  * within the caller's limits). Fills *out (zeroed first; free with rpl_stream_mesh_free()):

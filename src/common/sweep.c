@@ -25,9 +25,10 @@ void rpl_sweep_plan_free(rpl_sweep_plan *s)
     memset(s, 0, sizeof *s);
 }
 
-/* A scheduled vertex: its wave, row length and position in the sweep order. */
+/* A scheduled vertex: its wave, the lengths of its row's swept and fixed parts, and its
+ * position in the sweep order. */
 typedef struct sched {
-    uint32_t wave, len, i;
+    uint32_t wave, len, blen, i;
 } sched;
 
 static int cmp_sched(const void *a, const void *b)
@@ -43,10 +44,27 @@ static int cmp_sched(const void *a, const void *b)
 /* Entry j of row v enters the sweep groups (not the even part). */
 #define SWEPT(j) (!fixed || !fixed[rows->nbr[j]])
 
+/* The group starting at q[g0] (sorted): up to LANES consecutive vertices of one wave. Returns
+ * its end g1 and, in *len, its entry rows (its longest swept row). Both passes over the
+ * groups (the count and the fill) call this, so they cannot disagree. */
+static uint32_t group_end(const sched *q, uint32_t nq, uint32_t g0, uint32_t *len)
+{
+    uint32_t g1 = g0 + 1, n = q[g0].len;
+    while (g1 < nq && g1 - g0 < LANES && q[g1].wave == q[g0].wave) {
+        if (q[g1].len > n)
+            n = q[g1].len;
+        g1++;
+    }
+    *len = n;
+    return g1;
+}
+
 int rpl_sweep_plan_build(rpl_sweep_plan *s, const rpl_relax_rows *rows, uint32_t nverts,
                          const uint32_t *odd, uint32_t nodd, const uint8_t *fixed)
 {
     memset(s, 0, sizeof *s);
+    if (nverts > UINT32_MAX / 3) /* entries hold 3 * the neighbour's index */
+        return RPL_ERR_NOMEM;
     uint32_t *pos = malloc(sizeof(uint32_t) * (nverts ? nverts : 1));
     uint32_t *wave = malloc(sizeof(uint32_t) * (nodd ? nodd : 1));
     uint32_t *minw = calloc(nodd ? nodd : 1, sizeof(uint32_t));
@@ -58,7 +76,10 @@ int rpl_sweep_plan_build(rpl_sweep_plan *s, const rpl_relax_rows *rows, uint32_t
         pos[v] = NONE;
     for (uint32_t i = 0; i < nodd; i++)
         pos[odd[i]] = i;
-    /* Waves: above every earlier conflicting vertex (a row containing the other, either way). */
+    /* The schedule: q[0 .. nq) are the vertices with a non-empty row, in sweep order (an
+     * empty row never moves its vertex), each with its wave: above every earlier
+     * conflicting vertex (a row containing the other, either way). Everything below is
+     * counted and filled from q alone. */
     uint32_t nq = 0;
     for (uint32_t i = 0; i < nodd; i++) {
         uint32_t a = rows->start[odd[i]], b = rows->start[odd[i] + 1];
@@ -82,75 +103,64 @@ int rpl_sweep_plan_build(rpl_sweep_plan *s, const rpl_relax_rows *rows, uint32_t
         }
         q[nq].wave = lev;
         q[nq].len = len;
+        q[nq].blen = (b - a) - len;
         q[nq].i = i;
         nq++;
         if (lev + 1 > s->nwaves)
             s->nwaves = lev + 1;
     }
-    qsort(q, nq, sizeof *q, cmp_sched);
-    /* Groups: up to LANES consecutive vertices of one wave; a group is as long as its
-     * longest row (the first pass counts, the second fills). */
-    uint32_t ngroups = 0;
-    size_t nrows = 0;
-    for (uint32_t g0 = 0; g0 < nq;) {
-        uint32_t g1 = g0 + 1, len = q[g0].len;
-        while (g1 < nq && g1 - g0 < LANES && q[g1].wave == q[g0].wave) {
-            if (q[g1].len > len)
-                len = q[g1].len;
-            g1++;
-        }
-        ngroups++;
-        nrows += len;
-        g0 = g1;
-    }
-    s->ngroups = ngroups;
     if (fixed) {
-        /* the fixed part of every scheduled row, in sweep order */
+        /* the fixed part of every scheduled row, in sweep order (q is not sorted yet) */
         size_t nb = 0;
-        for (uint32_t i = 0; i < nq; i++)
-            for (uint32_t j = rows->start[odd[i]]; j < rows->start[odd[i] + 1]; j++)
-                nb += !SWEPT(j);
+        for (uint32_t n = 0; n < nq; n++)
+            nb += q[n].blen;
+        if (nb > UINT32_MAX)
+            goto done;
         s->nbase = nq;
         s->bvert = malloc(sizeof(uint32_t) * (nq ? nq : 1));
         s->bstart = malloc(sizeof(uint32_t) * ((size_t)nq + 1));
         s->bnbr = malloc(sizeof(uint32_t) * (nb ? nb : 1));
         s->bw = malloc(sizeof(double) * (nb ? nb : 1));
-        if (!s->bvert || !s->bstart || !s->bnbr || !s->bw || nb > UINT32_MAX)
+        if (!s->bvert || !s->bstart || !s->bnbr || !s->bw)
             goto done;
-        uint32_t at = 0, n = 0;
-        for (uint32_t i = 0; i < nodd; i++) {
-            uint32_t v = odd[i];
-            if (wave[i] == NONE)
-                continue;
+        uint32_t at = 0;
+        for (uint32_t n = 0; n < nq; n++) {
+            uint32_t v = odd[q[n].i];
             s->bvert[n] = v;
-            s->bstart[n++] = at;
+            s->bstart[n] = at;
             for (uint32_t j = rows->start[v]; j < rows->start[v + 1]; j++)
                 if (!SWEPT(j)) {
                     s->bnbr[at] = 3 * rows->nbr[j];
                     s->bw[at++] = rows->w[j];
                 }
         }
-        s->bstart[n] = at;
+        s->bstart[nq] = at;
     }
+    qsort(q, nq, sizeof *q, cmp_sched);
+    /* Groups: a group is as long as its longest row (the first pass counts, the second
+     * fills). */
+    uint32_t ngroups = 0;
+    size_t nrows = 0;
+    for (uint32_t g0 = 0, len; g0 < nq; ngroups++) {
+        g0 = group_end(q, nq, g0, &len);
+        nrows += len;
+    }
+    if (nrows > UINT32_MAX)
+        goto done;
+    s->ngroups = ngroups;
     s->gstart = malloc(sizeof(uint32_t) * ((size_t)ngroups + 1));
     s->vert = malloc(sizeof(uint32_t) * LANES * (ngroups ? ngroups : 1));
     s->nbr = malloc(sizeof(uint32_t) * LANES * (nrows ? nrows : 1));
     s->w = malloc(sizeof(double) * LANES * (nrows ? nrows : 1));
-    if (!s->gstart || !s->vert || !s->nbr || !s->w || nrows > UINT32_MAX ||
-        nverts > UINT32_MAX / 3)
+    if (!s->gstart || !s->vert || !s->nbr || !s->w)
         goto done;
     uint32_t g = 0, r0 = 0;
     for (uint32_t g0 = 0; g0 < nq; g++) {
-        uint32_t g1 = g0 + 1, len = q[g0].len;
-        while (g1 < nq && g1 - g0 < LANES && q[g1].wave == q[g0].wave) {
-            if (q[g1].len > len)
-                len = q[g1].len;
-            g1++;
-        }
+        uint32_t len, g1 = group_end(q, nq, g0, &len);
         s->gstart[g] = r0;
         for (uint32_t l = 0; l < LANES; l++) {
             /* an unused lane repeats lane 0's neighbours with weight 0; padding repeats a
-             * neighbour of the lane's row with weight 0 */
+             * neighbour of the lane's row (scheduled rows are not empty) with weight 0 */
             uint32_t v = odd[q[g0 + (l < g1 - g0 ? l : 0)].i];
             uint32_t a = rows->start[v], b = rows->start[v + 1], j = a, pad = rows->nbr[a];
             s->vert[(size_t)g * LANES + l] = l < g1 - g0 ? v : RPL_SWEEP_NONE;
@@ -334,12 +344,85 @@ static void start_row(rpl_start_plan *s, uint32_t *at, uint32_t v, int row_first
     s->n++;
 }
 
+/* RPL_START_PROPAGATE's layers: the odd vertices in order of their 1-ring distance to the
+ * evens, then of index: order[lstart[L - 1] .. lstart[L]) is layer L (L >= 1; vertices that
+ * no path of odd vertices connects to an even are in none). One breadth-first search, so
+ * linear time whatever the hierarchy (the layer-by-layer rescans this replaces took
+ * quadratic time on long chains of odd vertices). */
+typedef struct layers {
+    uint32_t n;       /* layers */
+    uint32_t *order;  /* nodd */
+    uint32_t *lstart; /* n + 1 */
+} layers;
+
+static void layers_free(layers *y)
+{
+    free(y->order);
+    free(y->lstart);
+}
+
+static int layers_build(layers *y, const rpl_hierarchy *h, uint32_t k, const rpl_topology *t,
+                        const uint32_t *odd, uint32_t nodd)
+{
+    const uint32_t V = t->nverts;
+    memset(y, 0, sizeof *y);
+    uint32_t *dist = malloc(sizeof(uint32_t) * (V ? V : 1));
+    uint32_t *queue = malloc(sizeof(uint32_t) * (V ? V : 1));
+    y->order = malloc(sizeof(uint32_t) * (nodd ? nodd : 1));
+    y->lstart = calloc((size_t)nodd + 2, sizeof(uint32_t));
+    if (!dist || !queue || !y->order || !y->lstart) {
+        free(dist);
+        free(queue);
+        layers_free(y);
+        return RPL_ERR_NOMEM;
+    }
+    uint32_t head = 0, tail = 0;
+    for (uint32_t v = 0; v < V; v++) {
+        dist[v] = rpl_hierarchy_is_even(h, k, v) ? 0 : NONE;
+        if (!dist[v])
+            queue[tail++] = v;
+    }
+    while (head < tail) {
+        uint32_t u = queue[head++], m;
+        const uint32_t *ring = rpl_topology_ring(t, u, &m);
+        for (uint32_t j = 0; j < m; j++)
+            if (dist[ring[j]] == NONE) {
+                dist[ring[j]] = dist[u] + 1;
+                queue[tail++] = ring[j];
+            }
+    }
+    /* counting sort of the reached odd vertices by layer, stable (increasing index) */
+    for (uint32_t i = 0; i < nodd; i++) {
+        uint32_t L = dist[odd[i]];
+        if (L != NONE) {
+            y->lstart[L]++; /* L <= nodd: each layer holds an odd vertex */
+            if (L > y->n)
+                y->n = L;
+        }
+    }
+    /* lstart[L] becomes layer L's start, the cursor of the fill, which leaves it at the
+     * layer's end: the start of layer L + 1, as the layout wants (lstart[0] stays 0) */
+    for (uint32_t L = 1, sum = 0; L <= y->n; L++) {
+        uint32_t c = y->lstart[L];
+        y->lstart[L] = sum;
+        sum += c;
+    }
+    for (uint32_t i = 0; i < nodd; i++) {
+        uint32_t L = dist[odd[i]];
+        if (L != NONE)
+            y->order[y->lstart[L]++] = odd[i];
+    }
+    free(dist);
+    free(queue);
+    return RPL_OK;
+}
+
 /* Every start row of the level into s (or, with s->nbr NULL, their count); placed starts as
- * the even flags and ends with every vertex placed; layer is scratch (V flags). */
+ * the even flags and ends with every vertex placed that the mode places. */
 static void start_rows(rpl_start_plan *s, uint32_t *at, rpl_sweep_start mode,
                        const rpl_hierarchy *h, uint32_t k, const rpl_topology *t,
                        const rpl_relax_rows *rows, const uint32_t *odd, uint32_t nodd,
-                       uint8_t *placed, uint8_t *layer)
+                       const layers *y, uint8_t *placed)
 {
     for (uint32_t v = 0; v < t->nverts; v++)
         placed[v] = (uint8_t)rpl_hierarchy_is_even(h, k, v);
@@ -349,28 +432,13 @@ static void start_rows(rpl_start_plan *s, uint32_t *at, rpl_sweep_start mode,
         for (uint32_t i = 0; i < nodd; i++)
             start_row(s, at, odd[i], mode == RPL_START_EVEN_ROW, placed, t, rows);
     } else if (mode == RPL_START_PROPAGATE) {
-        /* Layer by layer: the unplaced odd vertices with a placed 1-ring neighbour, in
-         * increasing index, each from the vertices placed before its layer. */
-        for (;;) {
-            uint32_t nl = 0;
-            for (uint32_t i = 0; i < nodd; i++) {
-                uint32_t v = odd[i], m;
-                layer[v] = 0;
-                if (placed[v])
-                    continue;
-                const uint32_t *ring = rpl_topology_ring(t, v, &m);
-                for (uint32_t j = 0; j < m && !layer[v]; j++)
-                    layer[v] = placed[ring[j]];
-                nl += layer[v];
-            }
-            if (nl == 0)
-                break;
-            for (uint32_t i = 0; i < nodd; i++)
-                if (layer[odd[i]])
-                    start_row(s, at, odd[i], 1, placed, t, rows);
-            for (uint32_t i = 0; i < nodd; i++)
-                if (layer[odd[i]])
-                    placed[odd[i]] = 1;
+        /* layer by layer, in increasing index, each from the vertices placed before its
+         * layer */
+        for (uint32_t L = 0; L < y->n; L++) {
+            for (uint32_t i = y->lstart[L]; i < y->lstart[L + 1]; i++)
+                start_row(s, at, y->order[i], 1, placed, t, rows);
+            for (uint32_t i = y->lstart[L]; i < y->lstart[L + 1]; i++)
+                placed[y->order[i]] = 1;
         }
     }
 }
@@ -383,30 +451,35 @@ int rpl_start_plan_build(rpl_start_plan *s, rpl_sweep_start mode, const rpl_hier
     if ((unsigned)mode >= RPL_START_COUNT)
         return RPL_ERR_INVALID_ARG;
     const uint32_t V = t->nverts;
-    uint8_t *placed = malloc(V ? V : 1), *layer = malloc(V ? V : 1);
-    if (!placed || !layer) {
-        free(placed);
-        free(layer);
+    layers y;
+    memset(&y, 0, sizeof y);
+    if (mode == RPL_START_PROPAGATE && layers_build(&y, h, k, t, odd, nodd) < 0)
+        return RPL_ERR_NOMEM;
+    uint8_t *placed = malloc(V ? V : 1);
+    if (!placed) {
+        layers_free(&y);
         return RPL_ERR_NOMEM;
     }
     /* two passes over the same rows: the count (memory: exact arrays), then the fill */
     uint32_t at = 0;
-    start_rows(s, &at, mode, h, k, t, rows, odd, nodd, placed, layer);
-    const uint32_t n = s->n, cap = at; /* at <= nodd * max ring or row length < 2^32 */
+    start_rows(s, &at, mode, h, k, t, rows, odd, nodd, &y, placed);
+    /* at <= a row's or a ring's entries per vertex: at most rows's 2 per ring entry, whose
+     * count rpl_relax_build_some() keeps below 2^32 */
+    const uint32_t n = s->n, cap = at;
     s->vert = malloc(sizeof(uint32_t) * (n ? n : 1));
     s->start = malloc(sizeof(uint32_t) * ((size_t)n + 1));
     s->nbr = malloc(sizeof(uint32_t) * (cap ? cap : 1));
     s->w = malloc(sizeof(double) * (cap ? cap : 1));
     if (!s->vert || !s->start || !s->nbr || !s->w) {
         free(placed);
-        free(layer);
+        layers_free(&y);
         rpl_start_plan_free(s);
         return RPL_ERR_NOMEM;
     }
-    start_rows(s, &at, mode, h, k, t, rows, odd, nodd, placed, layer);
+    start_rows(s, &at, mode, h, k, t, rows, odd, nodd, &y, placed);
     s->start[s->n] = at;
     free(placed);
-    free(layer);
+    layers_free(&y);
     return RPL_OK;
 }
 

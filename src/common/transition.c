@@ -18,6 +18,8 @@ typedef struct tr_ctx {
     rpl_rc_prob cand[LEVEL_CTX][CAND_CTX];
 } tr_ctx;
 
+_Static_assert(sizeof(tr_ctx) <= RPL_TRANSITION_CTX_BYTES, "memory model: RPL_TRANSITION_CTX_BYTES");
+
 static int cmp_u32(const void *a, const void *b)
 {
     uint32_t x = *(const uint32_t *)a, y = *(const uint32_t *)b;
@@ -328,8 +330,6 @@ int rpl_transition_code(const rpl_hierarchy *from, const rpl_hierarchy *to,
                       "transition: the coded hierarchy differs from the target");
         goto done;
     }
-    if (!to && (st = rpl_hierarchy_validate(out, diag)) < 0)
-        goto done;
     st = RPL_OK;
 done:
     if (st < 0)

@@ -11,6 +11,7 @@
 #include "common/codec.h"
 #include "common/coefmodel.h"
 #include "common/container.h"
+#include "common/diag.h"
 #include "common/normals.h"
 #include "common/payload_hier.h"
 #include "common/payload_mesh.h"
@@ -19,6 +20,7 @@
 #include "common/rangedec.h"
 #include "common/transition.h"
 #include "decode/decoder_internal.h"
+#include "decode/memory.h"
 
 /* What the decoder waits for next. */
 enum { ST_HEADER, ST_MESH, ST_HIER, ST_INDX, ST_BLCK, ST_FRAMES, ST_ENDED };
@@ -35,6 +37,7 @@ struct rpl_decoder {
     rpl_mesh mesh;       /* the MESH chunk's, in the stream's order */
     uint32_t *vertex_ids; /* renumbered streams that carry them: input id of each vertex */
     uint8_t mesh_flags;  /* the MESH payload's flags */
+    uint32_t mem_uvs;    /* its texture coordinates, for the memory model (0 before MESH) */
     const uint32_t *tris; /* the mesh's triangles: mesh.tris, or (memory) level 0's equal array
                              when HIER made one (mesh.tris is then freed) */
     rpl_hierarchy h;     /* the HIER chunk's hierarchy (kept: level 0 may hold the triangles) */
@@ -60,11 +63,17 @@ struct rpl_decoder {
     uint32_t delivered;   /* frames handed out */
     int have_prev;        /* recf holds frame frames_done - 1 (a seamless block may follow) */
     int ready;            /* a decoded frame waits in recf */
+    /* memory (decode/memory.h): HIER's level sizes, the largest need checked so far */
+    rpl_mem_levels mem_h;
+    uint64_t mem_need;
     /* measurements only (decoder_internal.h): the residuals of every frame */
     rpl_symbol_sink sink;
     void *sink_user;
     int32_t *sink_resid;
 };
+
+_Static_assert(sizeof(struct rpl_decoder) <= RPL_MEM_DECODER_STRUCT,
+               "memory model: RPL_MEM_DECODER_STRUCT");
 
 void rpl_decoder_default_params(rpl_decoder_params *p)
 {
@@ -74,17 +83,15 @@ void rpl_decoder_default_params(rpl_decoder_params *p)
     p->max_triangles = RPL_DEFAULT_MAX_TRIANGLES;
     p->max_frames = RPL_DEFAULT_MAX_FRAMES;
     p->max_chunk_size = RPL_CONTAINER_DEFAULT_MAX_CHUNK;
-    p->max_memory = 0;
+    p->max_memory = RPL_DEFAULT_MAX_MEMORY;
 }
 
-/* Per vertex and per triangle, rounded up from the structures (measured 450-490 bytes per
- * vertex of the shared sequences at the peak, an I-frame's pyramid rebuild, without a
- * long-term history): the mesh and hierarchy, one wavelet-only pyramid (sweep plan, start
- * rows, frame stencils), the work arrays, the coefficient model, and the relaxation build's
- * scratch; the triangle term covers meshes of high valence (row lengths follow the edges). */
-#define RPL_DECODER_BYTES_PER_VERTEX 2048u
-#define RPL_DECODER_BYTES_PER_TRIANGLE 256u
-#define RPL_DECODER_FIXED_BYTES (1u << 20) /* contexts, the decoder struct, zstd's state */
+/* The most blocks a stream can have under p: one per frame, and an INDX entry each. */
+static uint32_t max_blocks(const rpl_decoder_params *p)
+{
+    uint32_t by_index = p->max_chunk_size >= 4 ? (p->max_chunk_size - 4) / RPL_INDX_ENTRY_SIZE : 0;
+    return p->max_frames < by_index ? p->max_frames : by_index;
+}
 
 uint64_t rpl_decoder_memory_estimate(const rpl_decoder_params *p, uint32_t vertices,
                                      uint32_t triangles)
@@ -94,11 +101,10 @@ uint64_t rpl_decoder_memory_estimate(const rpl_decoder_params *p, uint32_t verti
         rpl_decoder_default_params(&d);
         p = &d;
     }
-    /* and the longest long-term history a stream may ask for */
-    return (uint64_t)p->max_chunk_size + RPL_CONTAINER_DEFAULT_MAX_HEADER +
-           RPL_DECODER_FIXED_BYTES + (uint64_t)RPL_DECODER_BYTES_PER_VERTEX * vertices +
-           (uint64_t)RPL_DECODER_BYTES_PER_TRIANGLE * triangles +
-           (uint64_t)12 * RPL_COEF_MAX_LAG * vertices;
+    rpl_mem_stream s = {vertices, triangles, max_blocks(p), RPL_COEF_MAX_LAG, p->max_chunk_size, 0};
+    rpl_mem_levels h;
+    rpl_mem_levels_halving(&h, vertices, triangles);
+    return rpl_mem_peak(&s, &h, &h);
 }
 
 int rpl_decoder_create(rpl_decoder **out, const rpl_decoder_params *params)
@@ -113,6 +119,9 @@ int rpl_decoder_create(rpl_decoder **out, const rpl_decoder_params *params)
         rpl_decoder_default_params(&p);
     if (!p.max_vertices || !p.max_triangles || !p.max_frames || p.max_chunk_size < 64)
         return RPL_ERR_INVALID_ARG;
+    rpl_mem_stream ms = {0, 0, 0, 0, p.max_chunk_size, 0};
+    if (p.max_memory && p.max_memory < rpl_mem_decoder(&ms))
+        return RPL_ERR_INVALID_ARG; /* not even the decoder and its input buffer fit */
     rpl_decoder *d = calloc(1, sizeof *d);
     if (!d)
         return RPL_ERR_NOMEM;
@@ -173,14 +182,130 @@ static int fail(rpl_decoder *d, int code, int64_t offset, const char *fmt, ...)
     return code;
 }
 
+/* The text of a reader's message (a payload reader's, the hierarchy checks', the
+ * container's) for the decoder's own "byte N: WHAT: ", which names the stream byte: without
+ * the reader's "MESH: ", "HIER: ", "hierarchy: " or "transition: " (WHAT says it) and its own
+ * "byte N: " (a payload offset, or the same stream byte), so the byte is said once. */
+static const char *reader_text(const char *m)
+{
+    static const char *const who[] = {"MESH: ", "HIER: ", "hierarchy: ", "transition: "};
+    for (size_t i = 0; i < sizeof who / sizeof *who; i++) {
+        size_t n = strlen(who[i]);
+        if (!strncmp(m, who[i], n)) {
+            m += n;
+            break;
+        }
+    }
+    if (!strncmp(m, "byte ", 5)) {
+        const char *p = m + 5;
+        while (*p >= '0' && *p <= '9')
+            p++;
+        if (p > m + 5 && p[0] == ':' && p[1] == ' ')
+            m = p + 2;
+    }
+    return m;
+}
+
+/* A reader's failure: the stream byte is base (where its input starts) plus the byte its
+ * diag names, if any. */
+static int fail_reader(rpl_decoder *d, int st, int64_t base, const rpl_diag *dg,
+                       const char *what)
+{
+    return fail(d, st, base + (dg->byte >= 0 ? dg->byte : 0), "%s: %s", what,
+                reader_text(dg->message));
+}
+
+/* ---- memory (decode/memory.h): each check before what it is about is allocated ------- */
+
+static rpl_mem_stream mem_stream(const rpl_decoder *d)
+{
+    rpl_mem_stream s = {d->hdr.vertices, d->hdr.triangles, d->cb.blocks, d->cb.long_lag,
+                        d->params.max_chunk_size, d->mem_uvs};
+    return s;
+}
+
+/* 1 when need exceeds max_memory (0: no cap); records the largest need seen. */
+static int mem_over(rpl_decoder *d, uint64_t need)
+{
+    if (need > d->mem_need)
+        d->mem_need = need;
+    return d->params.max_memory && need > d->params.max_memory;
+}
+
+#define MEM_FMT "decoding needs up to %llu bytes; the limit (max_memory) is %llu"
+#define MEM_ARGS(need, d) (unsigned long long)(need), (unsigned long long)(d)->params.max_memory
+
+static int fail_memory(rpl_decoder *d, int64_t at, const char *what, uint64_t need)
+{
+    return fail(d, RPL_ERR_LIMIT, at, "%s: " MEM_FMT, what, MEM_ARGS(need, d));
+}
+
+/* rpl_payload_hier_read_checked()'s callback: a block's own hierarchy must have HIER's level
+ * sizes; every level is checked against max_memory before it is built. */
+typedef struct level_check {
+    rpl_decoder *d;
+    int own;
+    rpl_mem_levels r; /* the levels read so far, then the one being read */
+} level_check;
+
+static int check_level(void *user, uint32_t k, uint32_t nverts, uint32_t ntris_bound,
+                       rpl_diag *dg)
+{
+    level_check *c = user;
+    rpl_decoder *d = c->d;
+    if (c->own && (k >= d->mem_h.nlevels || nverts != d->mem_h.nverts[k]))
+        return rpl_fail(dg, RPL_ERR_FORMAT, RPL_NOWHERE,
+                        "level %u has %u vertices, HIER's %u (a block's hierarchy has HIER's "
+                        "level sizes)", k, nverts, k < d->mem_h.nlevels ? d->mem_h.nverts[k] : 0);
+    c->r.ntris[k - 1] = ntris_bound; /* level k - 1's own count */
+    c->r.nverts[k] = nverts;
+    c->r.ntris[k] = ntris_bound;
+    c->r.nlevels = k + 1;
+    rpl_mem_stream ms = mem_stream(d);
+    uint64_t need = rpl_mem_reading(&ms, &c->r, c->own, &d->mem_h);
+    if (mem_over(d, need))
+        return rpl_fail(dg, RPL_ERR_LIMIT, RPL_NOWHERE, "level %u of %u vertices: " MEM_FMT, k,
+                        nverts, MEM_ARGS(need, d));
+    return RPL_OK;
+}
+
+/* Reads a HIER payload (HIER's, or a block's own: own) with the level checks. */
+static int read_hierarchy(rpl_decoder *d, rpl_hierarchy *h, const uint8_t *pl, size_t size,
+                          int own, rpl_diag *dg)
+{
+    level_check c;
+    memset(&c, 0, sizeof c);
+    c.d = d;
+    c.own = own;
+    c.r.nlevels = 1;
+    c.r.nverts[0] = d->hdr.vertices;
+    c.r.ntris[0] = d->hdr.triangles;
+    const uint32_t *tris = own ? d->tris : d->mesh.tris;
+    return rpl_payload_hier_read_checked(h, pl, size, tris, d->mesh.ntris, d->mesh.nverts,
+                                         check_level, &c, dg);
+}
+
+/* A coder-block field that fails its check: the error at the field's own byte. */
+#define CODER_CHECK(ok, code, field_off, ...)                                                   \
+    do {                                                                                      \
+        if (!(ok))                                                                            \
+            return fail(d, code, RPL_HEADER_FIXED_SIZE + (field_off), __VA_ARGS__);           \
+    } while (0)
+
 static int on_header(rpl_decoder *d, const rpl_stream_header *h)
 {
     d->hdr = *h;
     d->hdr.coder_params = NULL;
     const uint8_t *c = h->coder_params;
-    /* the header's coder block starts at byte RPL_HEADER_FIXED_SIZE */
+    if (h->vertices == 0)
+        return fail(d, RPL_ERR_FORMAT, 20, "a stream without vertices");
+    if (h->triangles == 0)
+        return fail(d, RPL_ERR_FORMAT, 24, "a stream without triangles");
+    /* the header's coder block starts at byte RPL_HEADER_FIXED_SIZE, its size 2 bytes before;
+     * its fields are checked in block order (docs/bitstream.md "Codec v2"), each error at
+     * the field's byte */
     if (h->coder_params_size < 1)
-        return fail(d, RPL_ERR_FORMAT, RPL_HEADER_FIXED_SIZE, "no coder block");
+        return fail(d, RPL_ERR_FORMAT, RPL_HEADER_FIXED_SIZE - 2, "no coder block");
     if (c[0] < RPL_CODER_VERSION_MIN || c[0] > RPL_CODER_VERSION)
         return fail(d, RPL_ERR_UNSUPPORTED, RPL_HEADER_FIXED_SIZE,
                     "coder version %u (this decoder knows %d to %d)", c[0],
@@ -191,62 +316,80 @@ static int on_header(rpl_decoder *d, const rpl_stream_header *h)
                     RPL_CODER_BLOCK_SIZE);
     rpl_coder_block *b = &d->cb;
     rpl_coder_block_read(b, c);
-    if (!(b->rel_step > 0 && b->rel_step <= 1) || !(b->iframe_ratio > 0 && b->iframe_ratio <= 1) ||
-        !(b->tangent_ratio > 0 && b->tangent_ratio <= 1e6) ||
-        !(b->deadzone >= 0 && b->deadzone < 0.5) || b->gs_sweeps > RPL_CODEC_MAX_SWEEPS)
-        return fail(d, RPL_ERR_FORMAT, RPL_HEADER_FIXED_SIZE, "coder parameters out of range");
-    if (b->relax_rule > RPL_RELAX_BILATERAL || b->iframe_rule != RPL_RELAX_UNIFORM)
-        return fail(d, RPL_ERR_UNSUPPORTED, RPL_HEADER_FIXED_SIZE + 34,
-                    "relaxation rules %u / %u (this decoder knows 0-2 / 1)", b->relax_rule,
-                    b->iframe_rule);
-    if (b->start >= RPL_START_COUNT)
-        return fail(d, RPL_ERR_UNSUPPORTED, RPL_HEADER_FIXED_SIZE + 36,
-                    "subdivision start %u (this decoder knows 0-%d)", b->start,
-                    RPL_START_COUNT - 1);
-    if (b->long_lag == 1 || b->long_lag > RPL_COEF_MAX_LAG)
-        return fail(d, RPL_ERR_FORMAT, RPL_HEADER_FIXED_SIZE + 62,
-                    "long-term lag %u (0 or 2..%d)", b->long_lag, RPL_COEF_MAX_LAG);
-    if (b->even_first > 1 || !(b->gs_step > 0 && b->gs_step < 2) ||
-        !(b->feature_sigma > 0 && b->feature_sigma < 1e6))
-        return fail(d, RPL_ERR_FORMAT, RPL_HEADER_FIXED_SIZE + 37,
-                    "coder parameters out of range (even_first %u, gs_step %g, feature_sigma %g)",
-                    b->even_first, b->gs_step, b->feature_sigma);
-    if (h->vertices == 0 || h->triangles == 0)
-        return fail(d, RPL_ERR_FORMAT, 20, "a stream without vertices or triangles");
-    if (d->params.max_memory) {
-        /* the long-term history: 12 bytes per coefficient (one per vertex) and lag frame */
-        uint64_t need = rpl_decoder_memory_estimate(&d->params, h->vertices, h->triangles) -
-                        (uint64_t)12 * RPL_COEF_MAX_LAG * h->vertices +
-                        (uint64_t)12 * b->long_lag * h->vertices;
-        if (need > d->params.max_memory)
-            return fail(d, RPL_ERR_LIMIT, 20,
-                        "%u vertices and %u triangles need up to %llu bytes; the limit is %llu",
-                        h->vertices, h->triangles, (unsigned long long)need,
-                        (unsigned long long)d->params.max_memory);
-    }
-    if (b->blocks == 0 || b->blocks > h->frames)
-        return fail(d, RPL_ERR_FORMAT, RPL_HEADER_FIXED_SIZE + 41,
-                    "%u blocks for %u frames", b->blocks, h->frames);
+    const int F = RPL_ERR_FORMAT, U = RPL_ERR_UNSUPPORTED;
+    CODER_CHECK(b->rel_step > 0 && b->rel_step <= 1, F, 1, "rel_step %g (0 < rel_step <= 1)",
+                b->rel_step);
+    CODER_CHECK(b->iframe_ratio > 0 && b->iframe_ratio <= 1, F, 9,
+                "iframe_ratio %g (0 < iframe_ratio <= 1)", b->iframe_ratio);
+    CODER_CHECK(b->tangent_ratio > 0 && b->tangent_ratio <= 1e6, F, 17,
+                "tangent_ratio %g (0 < tangent_ratio <= 1e6)", b->tangent_ratio);
+    CODER_CHECK(b->deadzone >= 0 && b->deadzone < 0.5, F, 25, "deadzone %g (0 <= deadzone < 0.5)",
+                b->deadzone);
+    CODER_CHECK(b->gs_sweeps <= RPL_CODEC_MAX_SWEEPS, F, 33, "%u sweeps (at most %d)",
+                b->gs_sweeps, RPL_CODEC_MAX_SWEEPS);
+    CODER_CHECK(b->relax_rule <= RPL_RELAX_BILATERAL, U, 34,
+                "relaxation rule %u (this decoder knows 0-2)", b->relax_rule);
+    CODER_CHECK(b->iframe_rule == RPL_RELAX_UNIFORM, U, 35,
+                "I-frame relaxation rule %u (this decoder knows 1)", b->iframe_rule);
+    CODER_CHECK(b->start < RPL_START_COUNT, U, 36, "subdivision start %u (this decoder knows 0-%d)",
+                b->start, RPL_START_COUNT - 1);
+    CODER_CHECK(b->even_first <= 1, F, 37, "even_first %u (0 or 1)", b->even_first);
+    CODER_CHECK(b->gs_step > 0 && b->gs_step < 2, F, 38, "gs_step %g (0 < gs_step < 2)",
+                b->gs_step);
+    CODER_CHECK(b->feature_sigma > 0 && b->feature_sigma < 1e6, F, 46,
+                "feature_sigma %g (0 < feature_sigma < 1e6)", b->feature_sigma);
+    CODER_CHECK(b->blocks >= 1 && b->blocks <= h->frames, F, 58, "%u blocks for %u frames",
+                b->blocks, h->frames);
+    CODER_CHECK(b->long_lag != 1 && b->long_lag <= RPL_COEF_MAX_LAG, F, 62,
+                "long-term lag %u (0 or 2..%d)", b->long_lag, RPL_COEF_MAX_LAG);
+    /* Memory, before anything is allocated for the stream: the least any hierarchy of these
+     * counts needs (its level 0 alone), with the stream's blocks and lag. */
+    rpl_mem_stream ms = mem_stream(d);
+    rpl_mem_levels l0 = {.nlevels = 1, .nverts = {h->vertices}, .ntris = {h->triangles}};
+    uint64_t need = rpl_mem_peak(&ms, &l0, NULL);
+    if (mem_over(d, need))
+        return fail(d, RPL_ERR_LIMIT, 20, "%u vertices and %u triangles: " MEM_FMT, h->vertices,
+                    h->triangles, MEM_ARGS(need, d));
     d->stage = ST_MESH;
     return RPL_OK;
 }
 
+#undef CODER_CHECK
+
 static int on_mesh(rpl_decoder *d, const rpl_container_chunk *c)
 {
-    rpl_limits lim = {d->params.max_vertices, d->params.max_triangles, d->params.max_frames};
+    int64_t at = (int64_t)c->offset + 8;
+    /* The payload's counts must be the header's, which the limits and the memory check
+     * have seen: compared before the reader allocates anything from them. */
+    if (c->size >= 8) {
+        uint32_t nv = rpl_load_le32(c->payload), nt = rpl_load_le32(c->payload + 4);
+        if (nv != d->hdr.vertices || nt != d->hdr.triangles)
+            return fail(d, RPL_ERR_FORMAT, at + (nv != d->hdr.vertices ? 0 : 4),
+                        "MESH: %u vertices, %u triangles; the header says %u, %u", nv, nt,
+                        d->hdr.vertices, d->hdr.triangles);
+    }
+    rpl_limits lim = {d->hdr.vertices, d->hdr.triangles, d->params.max_frames};
     rpl_diag dg;
     rpl_diag_clear(&dg);
+    /* texture coordinates: their count is in the payload's head; the memory they take is
+     * checked before the reader allocates anything */
+    rpl_mesh_head hd;
+    if (rpl_mesh_head_parse(&hd, c->payload, c->size, NULL) == RPL_OK && hd.nuvs) {
+        d->mem_uvs = hd.nuvs;
+        rpl_mem_stream ms = mem_stream(d);
+        rpl_mem_levels l0 = {.nlevels = 1, .nverts = {d->hdr.vertices},
+                             .ntris = {d->hdr.triangles}};
+        uint64_t need = rpl_mem_peak(&ms, &l0, NULL);
+        if (mem_over(d, need))
+            return fail_memory(d, at + 13, "MESH: texture coordinates", need);
+    }
     rpl_stream_mesh sm;
     int st = rpl_payload_mesh_read(&sm, c->payload, c->size, &lim, &dg);
-    int64_t at = (int64_t)c->offset + 8;
     if (st < 0)
-        return fail(d, st, at + (dg.byte >= 0 ? dg.byte : 0), "MESH: %s", dg.message);
+        return fail_reader(d, st, at, &dg, "MESH");
     d->mesh = sm.mesh;
     d->vertex_ids = sm.vertex_ids;
     d->mesh_flags = sm.flags;
-    if (d->mesh.nverts != d->hdr.vertices || d->mesh.ntris != d->hdr.triangles)
-        return fail(d, RPL_ERR_FORMAT, at, "MESH: %u vertices, %u triangles; the header says %u, %u",
-                    d->mesh.nverts, d->mesh.ntris, d->hdr.vertices, d->hdr.triangles);
     d->stage = ST_HIER;
     return RPL_OK;
 }
@@ -256,10 +399,15 @@ static int on_hier(rpl_decoder *d, const rpl_container_chunk *c)
     rpl_diag dg;
     rpl_diag_clear(&dg);
     int64_t at = (int64_t)c->offset + 8;
-    int st = rpl_payload_hier_read(&d->h, c->payload, c->size, d->mesh.tris, d->mesh.ntris,
-                                   d->mesh.nverts, &dg);
+    int st = read_hierarchy(d, &d->h, c->payload, c->size, 0, &dg);
     if (st < 0)
-        return fail(d, st, at + (dg.byte >= 0 ? dg.byte : 0), "HIER: %s", dg.message);
+        return fail_reader(d, st, at, &dg, "HIER");
+    /* the whole decode on this hierarchy (blocks with their own are checked at their BLCK) */
+    rpl_mem_levels_of(&d->mem_h, &d->h);
+    rpl_mem_stream ms = mem_stream(d);
+    uint64_t need = rpl_mem_peak(&ms, &d->mem_h, NULL);
+    if (mem_over(d, need))
+        return fail_memory(d, at, "HIER", need);
     const uint32_t nv = d->mesh.nverts;
     d->tris = d->mesh.tris;
     const rpl_level *L0 = &d->h.levels[0];
@@ -286,8 +434,11 @@ static int on_hier(rpl_decoder *d, const rpl_container_chunk *c)
     d->reff = calloc(3 * (size_t)nv, sizeof(float));
     if (!d->recf || !d->reff)
         return fail(d, RPL_ERR_NOMEM, at, "out of memory");
-    /* geometry-free weights: the positions are not read (zeros) */
-    st = rpl_pyramid_build(&d->pu, &d->h, d->recf, &d->ppu);
+    /* geometry-free weights: the positions are not read (zeros); the hierarchy is
+     * validated as the pyramid is built on it, before it is used */
+    st = rpl_pyramid_build_checked(&d->pu, &d->h, d->recf, &d->ppu, &dg);
+    if (st == RPL_ERR_FORMAT)
+        return fail_reader(d, st, at, &dg, "HIER");
     if (st >= 0)
         st = rpl_pyramid_work_init(&d->w, &d->pu);
     if (st < 0)
@@ -304,9 +455,9 @@ static int on_indx(rpl_decoder *d, const rpl_container_chunk *c)
 {
     int64_t at = (int64_t)c->offset + 8;
     const uint32_t nb = d->cb.blocks;
-    if (c->size != rpl_indx_size(nb))
-        return fail(d, RPL_ERR_FORMAT, at, "INDX: %u bytes; %u blocks need %zu", c->size, nb,
-                    rpl_indx_size(nb));
+    if (c->size != rpl_indx_size(nb)) /* at the chunk's length field */
+        return fail(d, RPL_ERR_FORMAT, (int64_t)c->offset + 4, "INDX: %u bytes; %u blocks need %zu",
+                    c->size, nb, rpl_indx_size(nb));
     if (rpl_load_le32(c->payload) != nb)
         return fail(d, RPL_ERR_FORMAT, at, "INDX: %u blocks; the header says %u",
                     rpl_load_le32(c->payload), nb);
@@ -328,19 +479,22 @@ static int on_indx(rpl_decoder *d, const rpl_container_chunk *c)
             if (b == 0)
                 return fail(d, RPL_ERR_FORMAT, eat + 4, "INDX: block 0 continues nothing");
         }
-        if (x->first_frame != frame || x->frames == 0 || x->frames > d->hdr.frames - frame)
-            return fail(d, RPL_ERR_FORMAT, eat,
-                        "INDX: block %u holds frames %u + %u; expected %llu onwards, within %u",
-                        b, x->first_frame, x->frames, (unsigned long long)frame,
-                        d->hdr.frames);
+        if (x->first_frame != frame)
+            return fail(d, RPL_ERR_FORMAT, eat, "INDX: block %u starts at frame %u; expected %llu",
+                        b, x->first_frame, (unsigned long long)frame);
+        if (x->frames == 0 || x->frames > d->hdr.frames - frame)
+            return fail(d, RPL_ERR_FORMAT, eat + 4,
+                        "INDX: block %u holds %u frames; 1 to %llu are left", b, x->frames,
+                        (unsigned long long)(d->hdr.frames - frame));
         if (x->offset < min_offset || x->offset > (uint64_t)INT64_MAX)
             return fail(d, RPL_ERR_FORMAT, eat + 8, "INDX: block %u at byte %llu, before %llu",
                         b, (unsigned long long)x->offset, (unsigned long long)min_offset);
         frame += x->frames;
         min_offset = x->offset + 2 * RPL_CHUNK_OVERHEAD; /* its BLCK and one FRAM at least */
     }
-    if (frame != d->hdr.frames)
-        return fail(d, RPL_ERR_FORMAT, at, "INDX: the blocks hold %llu frames, the header says %u",
+    if (frame != d->hdr.frames) /* at the last block's frame count */
+        return fail(d, RPL_ERR_FORMAT, at + 4 + RPL_INDX_ENTRY_SIZE * (int64_t)(nb - 1) + 4,
+                    "INDX: the blocks hold %llu frames, the header says %u",
                     (unsigned long long)frame, d->hdr.frames);
     d->stage = ST_BLCK;
     return RPL_OK;
@@ -367,15 +521,39 @@ static int start_seamless(rpl_decoder *d, const uint8_t *tr, size_t size, unsign
     if (!d->have_prev)
         return fail(d, RPL_ERR_FORMAT, at, "BLCK: block %u continues a block that was not decoded",
                     d->block);
+    /* memory: the old block's pyramids go before the transition is decoded (it reads the
+     * old hierarchy only) */
+    rpl_pyramid_free(&d->pd);
+    rpl_pyramid_free(&d->pu);
     rpl_hierarchy nh;
     rpl_diag dg;
     rpl_diag_clear(&dg);
+    char what[48];
+    snprintf(what, sizeof what, "BLCK %u: transition", d->block);
+    rpl_mem_stream ms = mem_stream(d);
+    rpl_mem_levels from, to, got;
+    rpl_mem_levels_of(&from, d->cur);
+    rpl_mem_levels_tris_bound(&to, &d->mem_h, d->mem_h.ntris[0]);
+    uint64_t need = rpl_mem_transition(&ms, &d->mem_h, d->cur == &d->h ? NULL : &from, &to);
+    if (mem_over(d, need))
+        return fail_memory(d, at, what, need);
     int st = rpl_transition_decode(d->cur, tr, size, &nh, &dg);
     if (st < 0)
-        return fail(d, st, at + (dg.byte >= 0 ? dg.byte : 0), "BLCK %u: %s", d->block, dg.message);
+        return fail_reader(d, st, at, &dg, what);
+    rpl_mem_levels_of(&got, &nh);
+    need = rpl_mem_peak(&ms, &d->mem_h, &got);
+    if (mem_over(d, need)) {
+        rpl_hierarchy_free(&nh);
+        return fail_memory(d, at, what, need);
+    }
     set_hierarchy(d, &nh);
-    st = rpl_pyramid_build(&d->pd, d->cur, weights == RPL_WEIGHTS_REFERENCE ? d->reff : d->recf,
-                           &d->pp);
+    /* the new hierarchy's topology is checked as its pyramid is built, before it is used */
+    rpl_diag_clear(&dg);
+    st = rpl_pyramid_build_checked(&d->pd, d->cur,
+                                   weights == RPL_WEIGHTS_REFERENCE ? d->reff : d->recf, &d->pp,
+                                   &dg);
+    if (st == RPL_ERR_FORMAT)
+        return fail_reader(d, st, at, &dg, what);
     if (st >= 0)
         st = rpl_coef_model_rebind(&d->m, &d->pd);
     if (st < 0)
@@ -390,22 +568,37 @@ static int start_seamless(rpl_decoder *d, const uint8_t *tr, size_t size, unsign
  * stream's, so the coefficient layout is unchanged. */
 static int start_own(rpl_decoder *d, const uint8_t *pl, size_t size, int64_t at)
 {
+    set_hierarchy(d, NULL); /* memory: the old block's pyramids and hierarchy go first */
     rpl_hierarchy nh;
     rpl_diag dg;
     rpl_diag_clear(&dg);
-    int st = rpl_payload_hier_read(&nh, pl, size, d->tris, d->mesh.ntris, d->mesh.nverts, &dg);
+    char what[48];
+    snprintf(what, sizeof what, "BLCK %u: hierarchy", d->block);
+    int st = read_hierarchy(d, &nh, pl, size, 1, &dg);
     if (st < 0)
-        return fail(d, st, at + (dg.byte >= 0 ? dg.byte : 0), "BLCK %u: hierarchy: %s", d->block,
-                    dg.message);
-    int same = nh.nlevels == d->h.nlevels;
-    for (uint32_t k = 0; same && k < nh.nlevels; k++)
-        same = nh.levels[k].nverts == d->h.levels[k].nverts;
-    if (!same) {
+        return fail_reader(d, st, at, &dg, what);
+    if (nh.nlevels != d->h.nlevels) { /* the level check saw every level's size */
         rpl_hierarchy_free(&nh);
-        return fail(d, RPL_ERR_FORMAT, at, "BLCK %u: a hierarchy with other level sizes than HIER's",
-                    d->block);
+        return fail(d, RPL_ERR_FORMAT, at, "%s: %u levels, HIER's %u", what, nh.nlevels,
+                    d->h.nlevels);
+    }
+    rpl_mem_stream ms = mem_stream(d);
+    rpl_mem_levels got;
+    rpl_mem_levels_of(&got, &nh);
+    uint64_t need = rpl_mem_peak(&ms, &d->mem_h, &got);
+    if (mem_over(d, need)) {
+        rpl_hierarchy_free(&nh);
+        return fail_memory(d, at, what, need);
     }
     set_hierarchy(d, &nh);
+    /* the I-frame's geometry-free pyramid now (not at the I-frame): its build checks the
+     * hierarchy's topology before anything uses it */
+    rpl_diag_clear(&dg);
+    st = rpl_pyramid_build_checked(&d->pu, d->cur, d->recf, &d->ppu, &dg);
+    if (st == RPL_ERR_FORMAT)
+        return fail_reader(d, st, at, &dg, what);
+    if (st < 0)
+        return fail(d, st, at, "BLCK %u: the I-frame pyramid: %s", d->block, rpl_strerror(st));
     d->rebind = 1;
     return RPL_OK;
 }
@@ -415,18 +608,20 @@ static int on_blck(rpl_decoder *d, const rpl_container_chunk *c)
     int64_t at = (int64_t)c->offset + 8;
     const unsigned ver = d->cb.version;
     const size_t fixed = rpl_blck_size(d->h.nlevels, ver);
-    if (ver == 1 ? c->size != fixed : c->size < fixed)
-        return fail(d, RPL_ERR_FORMAT, at, "BLCK: %u bytes, %u levels need %s%zu", c->size,
-                    d->h.nlevels, ver == 1 ? "" : "at least ", fixed);
+    if (ver == 1 ? c->size != fixed : c->size < fixed) /* at the chunk's length field */
+        return fail(d, RPL_ERR_FORMAT, (int64_t)c->offset + 4, "BLCK: %u bytes, %u levels need %s%zu",
+                    c->size, d->h.nlevels, ver == 1 ? "" : "at least ", fixed);
     if (d->block >= d->cb.blocks)
         return fail(d, RPL_ERR_FORMAT, (int64_t)c->offset, "BLCK: more than the %u blocks of the index",
                     d->cb.blocks);
     const rpl_block_entry *x = &d->blocks[d->block];
-    if (rpl_load_le32(c->payload) != d->block || rpl_load_le32(c->payload + 4) != x->first_frame ||
-        rpl_load_le32(c->payload + 8) != x->frames)
-        return fail(d, RPL_ERR_FORMAT, at, "BLCK: block %u, frames %u + %u; the index says %u, %u + %u",
-                    rpl_load_le32(c->payload), rpl_load_le32(c->payload + 4),
-                    rpl_load_le32(c->payload + 8), d->block, x->first_frame, x->frames);
+    /* block index, first frame, frame count: each the index's, each at its byte */
+    const uint32_t want[3] = {d->block, x->first_frame, x->frames};
+    static const char *const field[3] = {"block index", "first frame", "frame count"};
+    for (int i = 0; i < 3; i++)
+        if (rpl_load_le32(c->payload + 4 * i) != want[i])
+            return fail(d, RPL_ERR_FORMAT, at + 4 * i, "BLCK: %s %u; the index says %u",
+                        field[i], rpl_load_le32(c->payload + 4 * i), want[i]);
     if (c->offset != x->offset)
         return fail(d, RPL_ERR_FORMAT, (int64_t)c->offset,
                     "BLCK: block %u starts at byte %llu; the index says %llu", d->block,
@@ -434,11 +629,16 @@ static int on_blck(rpl_decoder *d, const rpl_container_chunk *c)
     unsigned kind = RPL_BLCK_STREAM;
     if (ver >= 2) {
         kind = c->payload[12];
-        if (kind >= RPL_BLCK_KINDS || c->payload[14] || c->payload[15] ||
-            c->payload[13] >= (kind == RPL_BLCK_SEAMLESS ? RPL_WEIGHTS_SOURCES : 1))
-            return fail(d, RPL_ERR_FORMAT, at + 12,
-                        "BLCK: block kind %u, weights %u (kinds 0-2, weights 0-1 for kind 2, "
-                        "else 0, then two zeros)", kind, c->payload[13]);
+        if (kind >= RPL_BLCK_KINDS)
+            return fail(d, RPL_ERR_FORMAT, at + 12, "BLCK: block kind %u (0-2)", kind);
+        if (c->payload[13] >= (kind == RPL_BLCK_SEAMLESS ? RPL_WEIGHTS_SOURCES : 1))
+            return fail(d, RPL_ERR_FORMAT, at + 13,
+                        "BLCK: weights %u for a block of kind %u (0-1 for kind 2, else 0)",
+                        c->payload[13], kind);
+        for (int i = 14; i < 16; i++)
+            if (c->payload[i])
+                return fail(d, RPL_ERR_FORMAT, at + i, "BLCK: reserved byte %d is %u, not 0", i,
+                            c->payload[i]);
         if ((kind == RPL_BLCK_SEAMLESS) != (x->kind == RPL_BLCK_SEAMLESS))
             return fail(d, RPL_ERR_FORMAT, at + 12, "BLCK: block %u of kind %u; the index says it %s",
                         d->block, kind, x->kind == RPL_BLCK_SEAMLESS ? "continues" : "does not continue");
@@ -446,7 +646,21 @@ static int on_blck(rpl_decoder *d, const rpl_container_chunk *c)
             return fail(d, RPL_ERR_FORMAT, at + (int64_t)fixed, "BLCK: %zu bytes after the steps of a block on the HIER hierarchy",
                         c->size - fixed);
     }
-    const uint8_t *s = c->payload + (ver == 1 ? RPL_BLCK_HEAD_SIZE_V1 : RPL_BLCK_HEAD_SIZE);
+    /* The steps, each positive, finite and below 1e30 (the I-frame's too: iframe_ratio
+     * times it), at its byte: coarse_step, then step[k]. */
+    const size_t head = ver == 1 ? RPL_BLCK_HEAD_SIZE_V1 : RPL_BLCK_HEAD_SIZE;
+    const uint8_t *s = c->payload + head;
+    for (uint32_t k = 0; k <= d->n; k++) {
+        double v = rpl_load_f64(s + 8 * (size_t)k);
+        if (v > 0 && v < 1e30 && d->cb.iframe_ratio * v > 0)
+            continue;
+        const int64_t vat = at + (int64_t)(head + 8 * (size_t)k);
+        if (k == 0)
+            return fail(d, RPL_ERR_FORMAT, vat,
+                        "BLCK: coarse step %g is not positive, finite and below 1e30", v);
+        return fail(d, RPL_ERR_FORMAT, vat,
+                    "BLCK: step %u %g is not positive, finite and below 1e30", k - 1, v);
+    }
     d->q.coarse_step = rpl_load_f64(s);
     for (uint32_t k = 0; k < d->n; k++) {
         d->steps[k] = rpl_load_f64(s + 8 * (1 + (size_t)k));
@@ -458,12 +672,8 @@ static int on_blck(rpl_decoder *d, const rpl_container_chunk *c)
     d->qi.step = d->isteps;
     d->qi.tangent_ratio = d->cb.tangent_ratio;
     const rpl_pyramid shape = {.nlevels = d->h.nlevels}; /* all the check reads */
-    if (rpl_quantizer_check(&shape, &d->q) < 0 || rpl_quantizer_check(&shape, &d->qi) < 0 ||
-        !(d->q.coarse_step < 1e30))
-        return fail(d, RPL_ERR_FORMAT, at, "BLCK: a step is not positive and finite");
-    for (uint32_t k = 0; k < d->n; k++)
-        if (!(d->steps[k] < 1e30))
-            return fail(d, RPL_ERR_FORMAT, at, "BLCK: step %u too large", k);
+    if (rpl_quantizer_check(&shape, &d->q) < 0 || rpl_quantizer_check(&shape, &d->qi) < 0)
+        return fail(d, RPL_ERR_FORMAT, at + (int64_t)head, "BLCK: the steps do not make a quantiser");
     int st = RPL_OK;
     const uint8_t *tail = c->payload + fixed;
     const size_t tsize = c->size - fixed;
@@ -571,7 +781,7 @@ int rpl_decoder_push(rpl_decoder *d, rpl_in_buffer *in)
         in->pos = ci.pos;
         if (k < 0)
             return fail(d, k, rpl_container_error_offset(&d->cr), "%s",
-                        rpl_container_error_message(&d->cr));
+                        reader_text(rpl_container_error_message(&d->cr)));
         if (k == 0)
             return RPL_NEED_INPUT;
         int st = RPL_OK;
@@ -787,4 +997,9 @@ int rpl_decoder_set_symbol_sink(rpl_decoder *d, rpl_symbol_sink fn, void *user)
     d->sink = fn;
     d->sink_user = user;
     return RPL_OK;
+}
+
+uint64_t rpl_decoder_memory_need(const rpl_decoder *d)
+{
+    return d ? d->mem_need : 0;
 }

@@ -104,7 +104,7 @@ static int write_coded(const rpl_hierarchy *h, uint8_t **out, size_t *size)
     rpl_rc_enc e;
     rpl_rc_enc_init(&e);
     rpl_rc_io io = rpl_rc_io_encoder(&e);
-    st = rpl_hiercode(&io, h, h->nlevels, &built, NULL);
+    st = rpl_hiercode(&io, h, h->nlevels, &built, NULL, NULL, NULL);
     if (st < 0 && e.err)
         st = e.err;
     if (st >= 0 && !rpl_hierarchy_equal(&built, h))
