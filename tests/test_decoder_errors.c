@@ -222,8 +222,9 @@ static void test_field_offsets(void **state)
     const size_t mesh = payload(&g, "MESH", 0);
     corrupt_u32(&g, mesh, 223, F, -1, "MESH: 223 vertices, 440 triangles; the header says 222");
     corrupt_u32(&g, mesh + 4, 441, F, -1, "MESH: 222 vertices, 441 triangles");
-    corrupt_u8(&g, mesh + 8, 2, F, "MESH: reserved flag bits");
-    corrupt_u8(&g, mesh + 8, 1, U, "MESH: texture coordinates");
+    corrupt_u8(&g, mesh + 8, 2, F, "MESH: flags 0x02 are not a valid combination");
+    corrupt_u8(&g, mesh + 8, 1, F, "MESH: flags 0x01 are not a valid combination");
+    corrupt_u8(&g, mesh + 8, 0x40, F, "MESH: flags 0x40 are not a valid combination");
     /* HIER */
     const size_t hier = payload(&g, "HIER", 0);
     corrupt_u32(&g, hier, 0, F, -1, "HIER: level count 0");

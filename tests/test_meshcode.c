@@ -65,6 +65,8 @@ static void add_uvs(rpl_mesh *m, int decimal)
 {
     const uint32_t nv = m->nverts, nt = m->ntris;
     uint32_t per = 3, nuvs = per * (nv ? nv : 1) + 5;
+    if (nuvs > 3 * nt) /* a stream carries at most 3 a triangle */
+        nuvs = 3 * nt;
     m->nuvs = nuvs;
     m->uvs = malloc(sizeof(float) * 2 * nuvs);
     m->tri_uvs = malloc(sizeof(uint32_t) * (3 * (size_t)nt + 1));
@@ -83,7 +85,8 @@ static void add_uvs(rpl_mesh *m, int decimal)
     }
     for (size_t c = 0; c < 3 * (size_t)nt; c++) {
         uint32_t v = m->tris[c];
-        m->tri_uvs[c] = rnd(8) == 0 ? rnd(nuvs) : per * v + (rnd(4) == 0 ? rnd(per) : 0);
+        uint32_t own = per * v + (rnd(4) == 0 ? rnd(per) : 0);
+        m->tri_uvs[c] = rnd(8) == 0 || own >= nuvs ? rnd(nuvs) : own;
     }
 }
 

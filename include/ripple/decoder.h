@@ -108,8 +108,10 @@ typedef struct rpl_decoder_params {
  * coefficients, 768 bytes per vertex), for hierarchies whose levels have at most half the
  * vertices and triangles of the level below (ripple's encoder keeps a quarter): with
  * max_memory at least this, such a stream is never refused for memory. Streams with other
- * hierarchies are bounded as they arrive (Memory above). tests/test_decoder_alloc.c checks
- * it against the measured peak. Thread-safe. */
+ * hierarchies are bounded as they arrive (Memory above), and so are texture coordinates
+ * (the MESH chunk says how many: up to 3 per triangle, about 18 bytes each while they are
+ * read and 8 each after, which this bound does not count). tests/test_decoder_alloc.c
+ * checks it against the measured peak. Thread-safe. */
 RPL_API uint64_t rpl_decoder_memory_estimate(const rpl_decoder_params *p, uint32_t vertices,
                                              uint32_t triangles);
 

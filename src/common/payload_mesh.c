@@ -172,10 +172,11 @@ int rpl_payload_mesh_read(rpl_stream_mesh *sm, const uint8_t *buf, size_t size,
         return rpl_fail(diag, RPL_ERR_LIMIT, at_byte(4),
                         "MESH: byte 4: %u triangles, over the limit of %u", ntris,
                         lim->max_triangles);
-    if (hd.nuvs > lim->max_vertices)
+    if (hd.nuvs > 3 * (uint64_t)lim->max_triangles) /* as the OBJ reader's vt lines */
         return rpl_fail(diag, RPL_ERR_LIMIT, at_byte(MESH_HEAD + 4),
-                        "MESH: byte %u: %u texture coordinates, over the limit of %u",
-                        MESH_HEAD + 4, hd.nuvs, lim->max_vertices);
+                        "MESH: byte %u: %u texture coordinates, over the limit of %llu (3 per "
+                        "triangle)", MESH_HEAD + 4, hd.nuvs,
+                        3 * (unsigned long long)lim->max_triangles);
     if (ntris && !nverts)
         return rpl_fail(diag, RPL_ERR_FORMAT, at_byte(0),
                         "MESH: byte 0: %u triangles but no vertex", ntris);

@@ -112,8 +112,8 @@ static inline size_t rpl_put_varint(uint8_t *p, uint64_t v)
 }
 
 /** Decodes a MESH payload (either form) into m (zeroed first). Safe on hostile input: the
- * counts are checked against lim (NULL: the defaults; texture coordinates against
- * max_vertices) before anything is allocated; v1's zstd content size is capped by the most
+ * counts are checked against lim (NULL: the defaults; texture coordinates against 3 *
+ * max_triangles, as the OBJ reader's) before anything is allocated; v1's zstd content size is capped by the most
  * the triangles can take and decompression writes into a buffer of exactly that size; the
  * coded form's work and memory are linear in the counts (common/meshcode.h). Does not check
  * topology (degenerate or duplicate triangles are the user's and kept).

@@ -208,7 +208,9 @@ static int mesh_extra(const rpl_mesh *m, uint8_t *extra)
         if (m->tris[i] >= m->nverts)
             return RPL_ERR_RANGE;
     *extra = 0;
-    if (m->tri_uvs && (m->uvs || !m->nuvs)) {
+    if (m->tri_uvs && m->ntris && (m->uvs || !m->nuvs)) {
+        if (m->nuvs > 3 * (uint64_t)m->ntris)
+            return RPL_ERR_LIMIT; /* a stream carries at most 3 a triangle (payload_mesh.h) */
         for (size_t i = 0; i < 3 * (size_t)m->ntris; i++)
             if (m->tri_uvs[i] >= m->nuvs)
                 return RPL_ERR_RANGE;

@@ -27,7 +27,7 @@
  *           vertex order is not the input's, even when the payload does not carry them.
  * @return RPL_OK, RPL_ERR_INVALID_ARG (NULL arguments, a bad order; a self-check that
  *         failed), RPL_ERR_RANGE (an index >= nverts or >= nuvs), RPL_ERR_NOMEM,
- *         RPL_ERR_LIMIT (zstd failed: no other cause is known). */
+ *         RPL_ERR_LIMIT (more than 3 texture coordinates a triangle; zstd failed). */
 int rpl_payload_mesh_write(const rpl_mesh *m, unsigned order, uint8_t **out, size_t *size,
                            rpl_stream_mesh *sm);
 
