@@ -19,9 +19,11 @@ static const char info_help[] =
     "and duplicate triangles, unreferenced and coincident vertices) and the bounding box of\n"
     "all frames. Every frame is read and checked.\n"
     "\n"
-    "For a .rpl stream (recognised by its first bytes): format version, counts, blocks and\n"
-    "keyframes, size, bpvf and its split into mesh / hierarchy / coefficients, and the chunks;\n"
-    "every chunk's checksum is verified, nothing is decoded.\n"
+    "For a .rpl stream (recognised by its first bytes): format version, counts (with the\n"
+    "input's faces and how many were fan-triangulated, texture coordinates, and whether the\n"
+    "vertex and triangle order are the input's), frame rate, blocks and keyframes, size, bpvf\n"
+    "and its split into mesh / hierarchy / coefficients, and the chunks; every chunk's\n"
+    "checksum is verified, nothing is decoded.\n"
     "\n"
     "options:\n" CLI_COMMON_HELP;
 

@@ -740,8 +740,9 @@ static int code_uvs(mc_state *s)
         if (s->src)
             v = D == UV_RAW ? float_order(s->src->uvs[i])
                             : (int64_t)nearbyint((double)s->src->uvs[i] * pow10_table[D]);
-        int64_t d = rpl_rc_io_sint(io, &cx->uv_val[c], v - prev[c]);
-        v = prev[c] + d;
+        const int64_t d = rpl_rc_io_sint(io, &cx->uv_val[c], v - prev[c]);
+        if (d != INT64_MIN) /* |prev| < 2^31 and |d| < 2^32: no overflow */
+            v = prev[c] + d;
         if (d == INT64_MIN || v < -(int64_t)2147483648 || v > 2147483647) {
             st = bad(s, "texture coordinate %llu: value out of range%.0llu", i / 2, 0);
             goto done;

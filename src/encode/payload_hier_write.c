@@ -120,7 +120,8 @@ static int write_coded(const rpl_hierarchy *h, uint8_t **out, size_t *size)
     if (st >= 0) {
         put_u32(buf, h->nlevels | RPL_HIER_CODED << 8);
         put_u32(buf + 4, (uint32_t)n);
-        memcpy(buf + 8, rc, n);
+        if (n)
+            memcpy(buf + 8, rc, n);
         rpl_hierarchy back;
         st = rpl_payload_hier_read(&back, buf, 8 + n, l0->tris, l0->ntris, l0->nverts, NULL);
         if (st >= 0) {

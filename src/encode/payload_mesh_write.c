@@ -172,7 +172,8 @@ static int write_coded(const rpl_mesh *m, uint8_t f, uint8_t **out, size_t *size
         put_u32(buf + p, hd.npolys);
         put_u32(buf + p + 4, hd.nfanned);
     }
-    memcpy(buf + hd.size, rc, n);
+    if (n) /* an empty stream has no buffer */
+        memcpy(buf + hd.size, rc, n);
     rpl_rc_enc_free(&e);
     *out = buf;
     *size = hd.size + n;
