@@ -22,8 +22,9 @@
  * Hostile input costs bounded work: a twin lookup examines at most RPL_MT_PROBE chain
  * entries (a valid encoder's twin is always found within them: both sides apply the same
  * bound), a candidate lookup at most 2 list entries, a border walk at most RPL_MT_WALK steps.
- * Memory: 97 bytes per triangle of capacity and 9 per vertex, allocated at init; adding a
- * triangle never allocates. */
+ * Memory: at most 123 bytes per triangle of capacity (the triangles, 7 lists of a corner
+ * each, the open flags, a hash table of at most 2 buckets a corner) and 9 per vertex,
+ * allocated at init; adding a triangle never allocates. */
 #ifndef RPL_COMMON_MESHTRAV_H
 #define RPL_COMMON_MESHTRAV_H
 
