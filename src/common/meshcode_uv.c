@@ -109,9 +109,7 @@ int mc_code_uvs(mc_state *s)
             pos = 1 + rpl_rc_io_index(io, cx->uv_oidx, UV_MRU, nl - 1, pos - 1);
             uv = list[pos];
         } else if (io->bit(io->self, &cx->uv_fresh, s->src && !used[want])) {
-            int64_t ref = (int64_t)last_fresh + 1; /* NONE + 1 wraps to 0 */
-            if (last_fresh == NONE)
-                ref = 0;
+            const int64_t ref = last_fresh == NONE ? 0 : (int64_t)last_fresh + 1;
             int64_t d = rpl_rc_io_sint(io, &cx->uv_fresh_d, (int64_t)want - ref);
             if (d == INT64_MIN || ref + d < 0 || ref + d >= U || used[ref + d]) {
                 st = bad(s, "texture coordinates: corner %llu: no unused index %llu", c,
