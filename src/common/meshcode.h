@@ -48,7 +48,7 @@
 
 /** The walker's contexts, at most (meshcode.c checks it): for the decoder's memory model
  * (src/decode/memory.c). */
-#define RPL_MESHCODE_CTX_BYTES 8192u
+#define RPL_MESHCODE_CTX_BYTES 32768u
 
 /** Codes (io->encoding: src is the input) or decodes (src NULL) the coded part of a MESH
  * payload whose head is hd (flags with RPL_MESH_FLAG_CODED and a valid combination, counts

@@ -171,7 +171,12 @@ int mc_code_traversal(mc_state *s)
         const uint32_t p = t->tris[g], q = t->tris[rpl_mt_next(g)];
         const uint32_t sc = s->src ? src_across(s, s->oid[q], s->oid[p]) : NONE;
         const uint32_t fp = clampu(t->fan[p], FAN_CTX - 1), fq = clampu(t->fan[q], FAN_CTX - 1);
-        if (io->bit(io->self, &cx->border[prev_border][clampu(fq, 3)], s->src && sc == NONE)) {
+        /* the vertices that would close p's and q's fans: whether they exist says much about
+         * the border bin too (a gate with neither is often a border of the mesh) */
+        const uint32_t L = rpl_mtrav_left(t, p, q);
+        uint32_t R = rpl_mtrav_right(t, p, q);
+        const unsigned lr = (L != NONE) + 2 * (R != NONE);
+        if (io->bit(io->self, &cx->border[prev_border][clampu(fq, 3)][lr], s->src && sc == NONE)) {
             rpl_mtrav_close(t, g); /* nothing across: a border of the mesh */
             prev_border = 1;
             continue;
@@ -182,12 +187,10 @@ int mc_code_traversal(mc_state *s)
             win = s->src->tris[sc - sc % 3 + (sc % 3 + 2) % 3];
             w = s->tid[win];
         }
-        const uint32_t L = rpl_mtrav_left(t, p, q);
-        uint32_t R = rpl_mtrav_right(t, p, q);
         if (R == L)
             R = NONE;
         unsigned sym = w == NONE ? 0 : w == L ? 1 : w == R ? 2 : 3;
-        rpl_rc_prob *c = cx->sym[prev_sym][fp][fq];
+        rpl_rc_prob *c = cx->sym[prev_sym][fp][fq][(L != NONE) + 2 * (R != NONE)];
         if (!io->bit(io->self, &c[0], sym != 0))
             sym = 0;
         else if (L != NONE && io->bit(io->self, &c[1], sym == 1))

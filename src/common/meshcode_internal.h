@@ -26,8 +26,8 @@
 
 typedef struct mc_ctx {
     rpl_rc_prob ndeg[RPL_RC_UINT_CTX];
-    rpl_rc_prob border[2][4];
-    rpl_rc_prob sym[SYM_CTX][FAN_CTX][FAN_CTX][3]; /* exists, is L, is R */
+    rpl_rc_prob border[2][4][4];
+    rpl_rc_prob sym[SYM_CTX][FAN_CTX][FAN_CTX][4][3]; /* exists, is L, is R */
     rpl_rc_prob split_found, split_dir, split_dist[RPL_RC_UINT_CTX];
     rpl_rc_prob fresh_new[2][3];
     /* labels */
