@@ -237,6 +237,14 @@ static void test_frame_rate(void **state)
     assert_int_equal(test_run_ripple(dir, &io, 0, "encode ball.pc2 -o x.rpl --fps abc"), 2);
 }
 
+/* dir/name into *a. */
+static void load(rpl_anim *a, const char *name)
+{
+    char *path = test_join(dir, name);
+    assert_int_equal(rpl_anim_load(a, path, NULL, NULL), RPL_OK);
+    free(path);
+}
+
 /* Renumbered streams decode to the input's order: the same faces (as sets of corners, each
  * kept in its winding) and positions within the encoder's bound of the input's. */
 static void test_renumber(void **state)
@@ -255,9 +263,7 @@ static void test_renumber(void **state)
                                               : "vertices renumbered (input ids carried)"));
         assert_int_equal(run("decode r.rpl -o r.pc2 --force -q"), 0);
         rpl_anim b;
-        char *rp = test_join(dir, "r.pc2");
-        assert_int_equal(rpl_anim_load(&b, rp, NULL, NULL), RPL_OK);
-        free(rp);
+        load(&b, "r.pc2");
         assert_int_equal(b.mesh.nverts, a.mesh.nverts);
         double worst = 0;
         for (size_t i = 0; i < 3 * (size_t)a.mesh.nverts * a.nframes; i += 3) {
@@ -285,9 +291,7 @@ static void test_renumber(void **state)
     /* --stream-order: the stream's vertex order, still the same mesh through its faces */
     assert_int_equal(run("decode r.rpl -o q.pc2 --force -q --stream-order"), 0);
     rpl_anim c;
-    char *qp = test_join(dir, "q.pc2");
-    assert_int_equal(rpl_anim_load(&c, qp, NULL, NULL), RPL_OK);
-    free(qp);
+    load(&c, "q.pc2");
     assert_int_equal(c.mesh.ntris, a.mesh.ntris);
     int differs = 0;
     for (uint32_t k = 0; k < 3 * a.mesh.ntris; k++)
