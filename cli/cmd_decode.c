@@ -27,9 +27,13 @@ static const char decode_help[] =
     "options:\n" CLI_COMMON_HELP CLI_DECODE_HELP
     "  --first F           start at frame F (0-based): the decoder seeks to the block holding\n"
     "                      it through the stream's index and decodes from there\n"
-    "  --count N           decode N frames (default: to the end)\n";
+    "  --count N           decode N frames (default: to the end)\n"
+    "  --stream-order      a renumbered stream (encode --renumber): write its vertices in\n"
+    "                      the stream's order instead of the input's\n"
+    "Texture coordinates and polygons travel when the input had them: an OBJ output gets its\n"
+    "vt lines and faces back; MDD output gets the frame rate.\n";
 
-enum { OPT_FIRST = OPT_FIRST_LOCAL, OPT_COUNT };
+enum { OPT_FIRST = OPT_FIRST_LOCAL, OPT_COUNT, OPT_STREAM_ORDER };
 
 /* A frame number option: 0 or a usage error. */
 static int frame_option(const char *name, const char *arg, uint32_t *out)
@@ -46,13 +50,57 @@ static int frame_option(const char *name, const char *arg, uint32_t *out)
 typedef struct decode_out {
     const cli_common *c;
     cli_inputs *inputs; /* the stream: no output may be it */
+    const char *in;     /* its path, for messages */
+    int stream_order;   /* --stream-order: a renumbered stream's vertices as the stream has them */
     rpl_writer *w;
-    rpl_mesh mesh;    /* the stream's connectivity (a copy: the writer needs it until its
-                         commit, after the decoder is gone) */
-    char *mesh_out;   /* the .obj written beside a .pc2 / .mdd output, or NULL */
-    rpl_decoder_info info;
-    uint32_t frames;  /* written */
+    rpl_mesh mesh;      /* the stream's connectivity, texture coordinates and faces, in the
+                           output's vertex order (a copy: the writer needs it until its
+                           commit, after the decoder is gone) */
+    const uint32_t *ids; /* the input id of each stream vertex when frames are mapped back to
+                            the input's order (the decoder's; only during the decode), or NULL */
+    float *remapped;    /* a frame in the input's order (with ids) */
+    int input_order;    /* the output's vertices are in the input's order */
+    char *mesh_out;     /* the .obj written beside a .pc2 / .mdd output, or NULL */
+    rpl_decoder_info info; /* its counts (the arrays are the decoder's: not used after it) */
+    uint32_t frames;    /* written */
 } decode_out;
+
+/* A copy of bytes from src (NULL when src is; *fail set when the allocation fails). */
+static void *copy_of(const void *src, size_t bytes, int *fail)
+{
+    if (!src)
+        return NULL;
+    void *p = malloc(bytes ? bytes : 1);
+    if (p)
+        memcpy(p, src, bytes);
+    *fail |= !p;
+    return p;
+}
+
+/* o->mesh becomes the stream's mesh (info's arrays copied); with o->ids, its triangles name
+ * the input's vertex ids. */
+static int copy_mesh(decode_out *o, const rpl_decoder_info *info)
+{
+    rpl_mesh *m = &o->mesh;
+    const size_t nc = 3 * (size_t)info->triangles;
+    m->nverts = info->vertices;
+    m->ntris = info->triangles;
+    m->npolys = info->faces;
+    m->nfanned = info->fanned;
+    m->nuvs = info->nuvs;
+    m->uv_decimals = info->uv_decimals;
+    int fail = 0;
+    m->tris = copy_of(info->tris, sizeof(uint32_t) * nc, &fail);
+    m->uvs = copy_of(info->uvs, sizeof(float) * 2 * (size_t)info->nuvs, &fail);
+    m->tri_uvs = copy_of(info->tri_uvs, sizeof(uint32_t) * nc, &fail);
+    m->poly_start = copy_of(info->poly_start, info->triangles, &fail);
+    if (fail || !m->tris)
+        return RPL_ERR_NOMEM;
+    if (o->ids)
+        for (size_t k = 0; k < nc; k++)
+            m->tris[k] = o->ids[m->tris[k]];
+    return RPL_OK;
+}
 
 static int on_info(void *user, const rpl_decoder_info *info, uint32_t first, uint32_t count,
                    rpl_diag *d)
@@ -60,15 +108,19 @@ static int on_info(void *user, const rpl_decoder_info *info, uint32_t first, uin
     (void)first;
     decode_out *o = user;
     o->info = *info;
-    o->mesh.nverts = info->vertices;
-    o->mesh.ntris = info->triangles;
-    o->mesh.npolys = info->triangles;
-    const size_t tb = sizeof(uint32_t) * 3 * (size_t)info->triangles;
-    if (!(o->mesh.tris = malloc(tb ? tb : 1))) {
+    if (info->vertex_ids && !o->stream_order) { /* back to the input's vertex order */
+        o->ids = info->vertex_ids;
+        o->remapped = malloc(sizeof(float) * 3 * (size_t)info->vertices + 1);
+    } else if (info->renumbered && !info->vertex_ids && !o->c->quiet && !o->c->json) {
+        fprintf(stderr, "ripple decode: %s: the stream's vertex order is the encoder's and the "
+                "stream does not say the input's (encode --mesh-order renumber-nomap): "
+                "written in the stream's order\n", o->in);
+    }
+    o->input_order = !info->renumbered || o->ids;
+    if ((o->ids && !o->remapped) || copy_mesh(o, info) < 0) {
         snprintf(d->message, sizeof d->message, "%s: out of memory", o->c->output);
         return d->code = RPL_ERR_NOMEM;
     }
-    memcpy(o->mesh.tris, info->tris, tb);
     rpl_write_opts wo;
     memset(&wo, 0, sizeof wo);
     wo.format = RPL_FORMAT_AUTO;
@@ -86,6 +138,11 @@ static int on_frame(void *user, const rpl_decoder *dec, uint32_t index, const fl
     (void)dec;
     (void)index;
     decode_out *o = user;
+    if (o->ids) {
+        for (uint32_t v = 0; v < o->info.vertices; v++)
+            memcpy(o->remapped + 3 * (size_t)o->ids[v], xyz + 3 * (size_t)v, 3 * sizeof(float));
+        xyz = o->remapped;
+    }
     int st = rpl_writer_write_frame(o->w, xyz, d);
     o->frames += st >= 0;
     return st;
@@ -96,17 +153,23 @@ int cmd_decode(int argc, char **argv)
     static const struct option longopts[] = {CLI_COMMON_LONGOPTS, CLI_DECODE_LONGOPTS,
                                              {"first", required_argument, NULL, OPT_FIRST},
                                              {"count", required_argument, NULL, OPT_COUNT},
+                                             {"stream-order", no_argument, NULL,
+                                              OPT_STREAM_ORDER},
                                              {NULL, 0, NULL, 0}};
     cli_common c;
     cli_common_init(&c);
     uint32_t first = 0, count = UINT32_MAX;
-    int opt;
+    int opt, stream_order = 0;
     optind = 1;
     while ((opt = getopt_long(argc, argv, CLI_COMMON_SHORTOPTS, longopts, NULL)) != -1) {
         if (opt == 'h') {
             fputs(decode_help, stdout);
             cli_print_memory_default(stdout);
             return EXIT_OK;
+        }
+        if (opt == OPT_STREAM_ORDER) {
+            stream_order = 1;
+            continue;
         }
         if (opt == OPT_FIRST || opt == OPT_COUNT) {
             int bad = frame_option(opt == OPT_FIRST ? "first" : "count", optarg,
@@ -137,6 +200,8 @@ int cmd_decode(int argc, char **argv)
     memset(&o, 0, sizeof o);
     o.c = &c;
     o.inputs = &ins;
+    o.in = in;
+    o.stream_order = stream_order;
     rpl_diag d;
     rpl_diag_clear(&d);
     int st = cli_inputs_add(&ins, in);
@@ -150,7 +215,8 @@ int cmd_decode(int argc, char **argv)
     if (st >= 0)
         st = rpl_writer_commit(&o.w, &d); /* the writer checks the frame count again */
     rpl_writer_abort(&o.w);
-    free(o.mesh.tris);
+    rpl_mesh_free(&o.mesh);
+    free(o.remapped);
     cli_inputs_free(&ins);
     if (st < 0) {
         free(o.mesh_out);
@@ -166,6 +232,10 @@ int cmd_decode(int argc, char **argv)
         json_uint(&j, "vertices", o.info.vertices);
         json_uint(&j, "triangles", o.info.triangles);
         json_uint(&j, "frames", o.frames);
+        json_uint(&j, "faces", o.info.faces);
+        json_uint(&j, "uvs", o.info.nuvs);
+        json_bool(&j, "renumbered", o.info.renumbered);
+        json_bool(&j, "input_order", o.input_order);
         json_end(&j);
     } else if (!c.quiet) {
         fprintf(stderr, "ripple decode: %s -> %s: %u frames of %u vertices", in, c.output,

@@ -19,11 +19,13 @@ static const char info_help[] =
     "and duplicate triangles, unreferenced and coincident vertices) and the bounding box of\n"
     "all frames. Every frame is read and checked.\n"
     "\n"
-    "For a .rpl stream (recognised by its first bytes): format version, counts, blocks and\n"
-    "keyframes, size, bpvf and its split into mesh / hierarchy / coefficients, the memory its\n"
-    "decoder needs, and the chunks. Every chunk's checksum is verified and every frame is\n"
-    "decoded: a stream the decoder does not finish cleanly (damaged, cut, with bytes after\n"
-    "its end, or over a limit) is bad input (exit 1).\n"
+    "For a .rpl stream (recognised by its first bytes): format version, counts (with the\n"
+    "input's faces and how many were fan-triangulated, texture coordinates, and whether the\n"
+    "vertex and triangle order are the input's), frame rate, blocks and keyframes, size, bpvf\n"
+    "and its split into mesh / hierarchy / coefficients, the memory its decoder needs, and\n"
+    "the chunks. Every chunk's checksum is verified and every frame is decoded: a stream the\n"
+    "decoder does not finish cleanly (damaged, cut, with bytes after its end, or over a\n"
+    "limit) is bad input (exit 1).\n"
     "\n"
     "options:\n" CLI_COMMON_HELP CLI_DECODE_HELP;
 

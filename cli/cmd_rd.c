@@ -33,13 +33,15 @@ static const char rd_help[] =
     "\n"
     "options:\n" CLI_COMMON_HELP CLI_DECODE_HELP;
 
-/* The rest of the help (one string would exceed what C compilers must support). */
+/* The rest of the help, after the memory cap's default; in pieces, as one literal would
+ * pass C's 4095-character minimum. */
 static const char rd_help_tail[] =
     "  --rates R,R,...     target rates in bpvf, e.g. 0.25,0.5,1,2,4\n"
     "  --steps S,S,...     relative quantisation steps in (0, 1] instead of rates\n"
     "  --plot FILE         also draw rate against KG error and against mean normal error,\n"
     "                      PNG or SVG by the extension (.png, .svg; needs cairo)\n"
-    "encoder settings for every point (as ripple encode):\n" CLI_ENCODE_TUNING_HELP;
+    "encoder settings for every point (as ripple encode):\n";
+static const char rd_help_tuning[] = CLI_ENCODE_TUNING_HELP;
 
 enum { OPT_RATES = OPT_FIRST_LOCAL, OPT_STEPS, OPT_PLOT };
 
@@ -274,6 +276,7 @@ int cmd_rd(int argc, char **argv)
             fputs(rd_help, stdout);
             cli_print_memory_default(stdout);
             fputs(rd_help_tail, stdout);
+            fputs(rd_help_tuning, stdout);
             return EXIT_OK;
         }
         if (opt == OPT_RATES || opt == OPT_STEPS) {

@@ -42,7 +42,10 @@ struct rpl_decoder {
     char err_msg[600];
     rpl_stream_header hdr;
     rpl_coder_block cb;
-    rpl_mesh mesh;
+    rpl_mesh mesh;       /* the MESH chunk's, in the stream's order */
+    uint32_t *vertex_ids; /* renumbered streams that carry them: input id of each vertex */
+    uint8_t mesh_flags;  /* the MESH payload's flags */
+    uint32_t mem_uvs;    /* its texture coordinates, for the memory model (0 before MESH) */
     const uint32_t *tris; /* the mesh's triangles: mesh.tris, or (memory) level 0's equal array
                              when HIER made one (mesh.tris is then freed) */
     rpl_hierarchy h;     /* the HIER chunk's hierarchy (kept: level 0 may hold the triangles) */
@@ -102,7 +105,7 @@ uint64_t rpl_decoder_memory_estimate(const rpl_decoder_params *p, uint32_t verti
         rpl_decoder_default_params(&d);
         p = &d;
     }
-    rpl_mem_stream s = {vertices, triangles, max_blocks(p), RPL_COEF_MAX_LAG, p->max_chunk_size};
+    rpl_mem_stream s = {vertices, triangles, max_blocks(p), RPL_COEF_MAX_LAG, p->max_chunk_size, 0};
     rpl_mem_levels h;
     rpl_mem_levels_halving(&h, vertices, triangles);
     return rpl_mem_peak(&s, &h, &h);
@@ -115,7 +118,7 @@ uint64_t rpl_decoder_memory_floor(const rpl_decoder_params *p)
         rpl_decoder_default_params(&d);
         p = &d;
     }
-    const rpl_mem_stream ms = {0, 0, 0, 0, p->max_chunk_size};
+    const rpl_mem_stream ms = {0, 0, 0, 0, p->max_chunk_size, 0};
     return rpl_mem_decoder(&ms);
 }
 
@@ -158,6 +161,7 @@ int rpl_decoder_create(rpl_decoder **out, const rpl_decoder_params *params)
 static void free_stream(rpl_decoder *d)
 {
     rpl_mesh_free(&d->mesh);
+    free(d->vertex_ids);
     rpl_codec_free(&d->c); /* before h: it may refer to it */
     rpl_hierarchy_free(&d->h);
     free(d->blocks);
@@ -250,7 +254,7 @@ static int fail_reader(rpl_decoder *d, int st, int64_t base, const rpl_diag *dg,
 static rpl_mem_stream mem_stream(const rpl_decoder *d)
 {
     rpl_mem_stream s = {d->hdr.vertices, d->hdr.triangles, d->cb.blocks, d->cb.long_lag,
-                        d->params.max_chunk_size};
+                        d->params.max_chunk_size, d->mem_uvs};
     return s;
 }
 
@@ -403,9 +407,25 @@ static int on_mesh(rpl_decoder *d, const rpl_container_chunk *c)
     rpl_limits lim = {d->hdr.vertices, d->hdr.triangles, d->params.max_frames};
     rpl_diag dg;
     rpl_diag_clear(&dg);
-    int st = rpl_payload_mesh_read(&d->mesh, c->payload, c->size, &lim, &dg);
+    /* texture coordinates: their count is in the payload's head; the memory they take is
+     * checked before the reader allocates anything */
+    rpl_mesh_head hd;
+    if (rpl_mesh_head_parse(&hd, c->payload, c->size, NULL) == RPL_OK && hd.nuvs) {
+        d->mem_uvs = hd.nuvs;
+        rpl_mem_stream ms = mem_stream(d);
+        rpl_mem_levels l0 = {.nlevels = 1, .nverts = {d->hdr.vertices},
+                             .ntris = {d->hdr.triangles}};
+        uint64_t need = rpl_mem_peak(&ms, &l0, NULL);
+        if (mem_over(d, need))
+            return fail_memory(d, at + 13, "MESH: texture coordinates", need);
+    }
+    rpl_stream_mesh sm;
+    int st = rpl_payload_mesh_read(&sm, c->payload, c->size, &lim, &dg);
     if (st < 0)
         return fail_reader(d, st, at, &dg, "MESH");
+    d->mesh = sm.mesh;
+    d->vertex_ids = sm.vertex_ids;
+    d->mesh_flags = sm.flags;
     d->stage = ST_HIER;
     return RPL_OK;
 }
@@ -844,6 +864,16 @@ int rpl_decoder_get_info(const rpl_decoder *d, rpl_decoder_info *info)
     info->tris = d->tris;
     info->blocks = d->cb.blocks;
     info->keyframe_interval = d->cb.keyframe_interval;
+    info->nuvs = d->mesh.tri_uvs ? d->mesh.nuvs : 0;
+    info->uvs = d->mesh.tri_uvs ? d->mesh.uvs : NULL;
+    info->tri_uvs = d->mesh.tri_uvs;
+    info->uv_decimals = d->mesh.uv_decimals;
+    info->renumbered = (d->mesh_flags & RPL_MESH_FLAG_RENUMBERED) != 0;
+    info->triangles_reordered = d->mesh_flags && !(d->mesh_flags & RPL_MESH_FLAG_ORDER);
+    info->vertex_ids = d->vertex_ids;
+    info->faces = d->mesh.npolys;
+    info->fanned = d->mesh.nfanned;
+    info->poly_start = d->mesh.poly_start;
     return RPL_OK;
 }
 

@@ -16,6 +16,7 @@ lib_sources += files(
   'transition_write.c',
   'ratecontrol.c',
   'steps.c',
+  'stream_anim.c',
   'teleport.c',
   'wmesh.c',
 )

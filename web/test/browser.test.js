@@ -246,8 +246,11 @@ test('playback starts before a throttled server has sent the last byte', async (
   assert.ok(lastByte, 'the server sent the whole stream');
   assert.ok(first.at < lastByte - 200,
             `first frame ${lastByte - first.at} ms before the last byte`);
-  assert.ok(first.received < streams.wave.bytes.length / 2,
-            `first frame after ${first.received} of ${streams.wave.bytes.length} bytes`);
+  // the head (connectivity, texture coordinates, hierarchy) comes first; the first frame
+  // must show before half of the frames have arrived
+  const head = streams.wave.head;
+  assert.ok(first.received < head + (streams.wave.bytes.length - head) / 2,
+            `first frame after ${first.received} of ${streams.wave.bytes.length} bytes (head ${head})`);
   assert.equal(first.total, streams.wave.bytes.length);
   assert.deepEqual(order, [...Array(native.frames).keys()]);
   assert.deepEqual(pageErrors, []);
