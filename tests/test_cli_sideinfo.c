@@ -288,8 +288,10 @@ static void test_renumber(void **state)
         }
         rpl_anim_free(&b);
     }
-    /* --stream-order: the stream's vertex order, still the same mesh through its faces */
-    assert_int_equal(run("decode r.rpl -o q.pc2 --force -q --stream-order"), 0);
+    /* --stream-order: the stream's vertex order, still the same mesh through its faces; the
+     * stream carries the input ids, so no word of their absence */
+    assert_int_equal(run("decode r.rpl -o q.pc2 --force --stream-order"), 0);
+    assert_null(strstr(io.err, "does not say the input's"));
     rpl_anim c;
     load(&c, "q.pc2");
     assert_int_equal(c.mesh.ntris, a.mesh.ntris);
