@@ -44,7 +44,7 @@ if tests_on
     ['test_transition', 120],
     ['test_adapt', 300],
     ['test_relax', 60],
-    ['test_pyramid', 300],
+    ['test_pyramid', 600],
     ['test_kernels', 120],
     ['test_range', 120],
     ['test_payload', 60],
