@@ -61,6 +61,10 @@ export interface DecoderOptions {
   maxFrames?: number;
   /** Largest chunk accepted, and the input buffer the decoder allocates (default 16 MiB). */
   maxChunkSize?: number;
+  /** The level of detail frames are decoded at (default 0: the full mesh; k: the pyramid's
+   * level k, `info.levelVertices[k]` vertices; a level beyond the stream's coarsest gives the
+   * coarsest). `Decoder.setLevel()` changes it on any frame. */
+  level?: number;
 }
 
 /** What the stream holds, known once its header chunks (MESH, HIER, INDX) were pushed. */
@@ -73,9 +77,12 @@ export interface StreamInfo {
   readonly frameRate: number;
   readonly rateNum: number;
   readonly rateDen: number;
-  /** Pyramid levels of the hierarchy (the full mesh included). Decoding a coarser level
-   * (level of detail) is not in the decoder yet: frames are always the full mesh. */
+  /** Pyramid levels of the hierarchy (the full mesh included): the levels of detail a
+   * decoder can decode at (`level` option, `Decoder.setLevel()`), 0 to levels - 1. */
   readonly levels: number;
+  /** The vertex count of each level (levels entries; [0] = vertices), the same in every
+   * block. */
+  readonly levelVertices: readonly number[];
   /** The encoder's quantisation step relative to the bounding-box diagonal. */
   readonly relStep: number;
   /** Random-access points (seek targets are decoded from the start of their block). */
@@ -86,6 +93,29 @@ export interface StreamInfo {
   readonly indices: Uint32Array;
 }
 
+/** The mesh of a pyramid level: a frame decoded at level k > 0 holds only the level's
+ * vertices (a subset of the full mesh's, in this order), and its triangles join them. A
+ * level-k frame's positions are bit for bit those the full decode gives these vertices. Its
+ * arrays are copies (yours to keep, never written again); a decoder hands out the same
+ * object until the frames' level changes or, above level 0, a block changes the level's
+ * hierarchy (streams with a time-varying hierarchy): compare frame.mesh with the last one
+ * to know when to rebuild an index buffer. */
+export interface LevelMesh {
+  readonly level: number;
+  /** The hierarchy's generation when the mesh was taken (it changes when a block brings a
+   * new hierarchy; level 0's mesh stays the input's whatever it is). */
+  readonly generation: number;
+  readonly vertices: number;
+  readonly triangles: number;
+  /** The full-mesh vertex index of each of the level's vertices, increasing (positions of
+   * vertex vertexIds[i] of a full frame = positions of vertex i of this level's frame), or
+   * null at level 0 (the identity). */
+  readonly vertexIds: Uint32Array | null;
+  /** 3 * triangles indices into the level's vertices, counter-clockwise (level 0: the same
+   * array as info.indices). */
+  readonly indices: Uint32Array;
+}
+
 /** A decoded frame. Its arrays are views of the decoder's buffers in the WebAssembly heap,
  * written in place (no copy per frame): valid until the next call on the decoder. Copy
  * them (positions.slice(), or attribute.array.set(positions)) to keep them. The Frame
@@ -93,7 +123,13 @@ export interface StreamInfo {
 export interface Frame {
   /** The frame's index in the stream. */
   index: number;
-  /** stride floats per vertex, x y z first. */
+  /** The level of detail it was decoded at (0: the full mesh). */
+  readonly level: number;
+  /** Its vertex count: the level's (info.levelVertices[level]). */
+  readonly vertices: number;
+  /** The level's vertex ids and triangles. */
+  readonly mesh: LevelMesh;
+  /** stride floats per vertex (`vertices` of them), x y z first. */
   readonly positions: Float32Array;
   /** The normals: their own array (normals: true), the position array itself
    * (normals: 'interleaved': at normalOffset), or null. */
@@ -118,6 +154,14 @@ export class Decoder {
   readonly done: boolean;
   /** The stream's description, or null until its header chunks were pushed. */
   readonly info: StreamInfo | null;
+  /** The level of detail asked for last (the option, or setLevel()); frame.level says the
+   * level a frame has. */
+  readonly level: number;
+  /** Sets the level of detail of the frames read from now on (those not decoded yet): 0 the
+   * full mesh, k the pyramid's level k, beyond the coarsest the coarsest. Possible on any
+   * frame; the decoder keeps its temporal state exact whatever the level, and a coarser
+   * level decodes faster. Throws RPL_ERR_INVALID_ARG unless an integer in [0, 2^32). */
+  setLevel(level: number): void;
   /** Appends stream bytes: any split works. They are copied into the WebAssembly heap. */
   push(bytes: Uint8Array | ArrayBuffer | ArrayBufferView): void;
   /** The input has ended (a stream cut short then throws RPL_ERR_TRUNCATED). */

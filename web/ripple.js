@@ -6,7 +6,8 @@
 // decoder: nothing is copied per frame, and a frame's arrays are valid until the next call
 // on its decoder. The WebAssembly memory can grow while a decoder reads the stream's header
 // chunks or an I-frame; views are re-made after each call, so always read frame.positions
-// from the frame just returned.
+// from the frame just returned. A level's mesh (frame.mesh: vertex ids and triangles) is
+// copied out of the heap once, when the frames' level or the level's hierarchy changes.
 
 const PINNED_CODES = { // include/ripple/common.h: pinned forever
   0: 'RPL_OK', 1: 'RPL_END', 2: 'RPL_NEED_INPUT', [-1]: 'RPL_ERR_INVALID_ARG',
@@ -112,11 +113,14 @@ export class Ripple {
   }
 }
 
-function limit(options, name) {
-  const v = options[name] ?? 0;
+function uint32(v, name) {
   if (!Number.isInteger(v) || v < 0 || v > 0xffffffff)
     throw new RippleError(ERR_INVALID_ARG, `${name}: ${v} is not an integer in [0, 2^32)`);
   return v;
+}
+
+function limit(options, name) {
+  return uint32(options[name] ?? 0, name);
 }
 
 function layout(options) {
@@ -143,7 +147,8 @@ export class Decoder {
     if (typeof maxMemory !== 'number' || !(maxMemory >= 0))
       throw new RippleError(ERR_INVALID_ARG, `maxMemory: ${maxMemory}: a byte count >= 0`);
     const args = [limit(options, 'maxVertices'), limit(options, 'maxTriangles'),
-                  limit(options, 'maxFrames'), limit(options, 'maxChunkSize')];
+                  limit(options, 'maxFrames'), limit(options, 'maxChunkSize'),
+                  limit(options, 'level')];
     this._ripple = ripple;
     this._x = ripple._x;
     const status = this._x.rplw_alloc(4);
@@ -157,8 +162,10 @@ export class Decoder {
     this._w = w;
     this.stride = stride;
     this.normalOffset = normalOffset;
+    this._level = args[4];
     this._info = null;
     this._frame = null;
+    this._mesh = null;
     this._buffer = null;
     this._ended = false;
     this.done = false;
@@ -176,8 +183,11 @@ export class Decoder {
                blocks, keyframeInterval] = v;
         const tris = this._x.rplw_triangles(this._w);
         const indices = new Uint32Array(this._ripple._memory.buffer, tris, 3 * triangles).slice();
+        const levelVertices = Object.freeze(Array.from({ length: levels },
+                                                       (_, k) => this._x.rplw_level_vertices(this._w, k)));
         this._info = Object.freeze({ vertices, triangles, frames, frameRate, rateNum, rateDen,
-                                     levels, relStep, blocks, keyframeInterval, indices });
+                                     levels, levelVertices, relStep, blocks, keyframeInterval,
+                                     indices });
       }
     }
     return this._info;
@@ -229,6 +239,25 @@ export class Decoder {
       return null;
     }
     throw this._error(st);
+  }
+
+  /** The level of detail asked for last (the frames' own: frame.level). */
+  get level() {
+    return this._level;
+  }
+
+  /**
+   * Sets the level of detail of the frames read from now on: 0 the full mesh, k the
+   * pyramid's level k (a level beyond the stream's coarsest gives the coarsest). Possible on
+   * any frame, before the stream too.
+   */
+  setLevel(level) {
+    this._check();
+    uint32(level, 'level');
+    const st = this._x.rplw_set_level(this._w, level);
+    if (st < 0)
+      throw this._error(st);
+    this._level = level;
   }
 
   /**
@@ -297,22 +326,50 @@ export class Decoder {
   }
 
   _fill() {
-    const info = this.info;
+    const x = this._x, w = this._w;
     const buffer = this._ripple._memory.buffer;
     if (this._buffer !== buffer) { // first frame, or the memory grew: new views
-      const n = this.stride * info.vertices;
-      const positions = new Float32Array(buffer, this._x.rplw_positions(this._w), n);
-      let normals = null;
-      if (this.normalOffset === 0)
-        normals = new Float32Array(buffer, this._x.rplw_normals(this._w), n);
-      else if (this.normalOffset > 0)
-        normals = positions;
-      this._frame = { index: 0, positions, normals, stride: this.stride,
-                      normalOffset: Math.max(this.normalOffset, 0) };
+      const n = this.stride * this.info.vertices;
+      this._positions = new Float32Array(buffer, x.rplw_positions(w), n);
+      this._normals = this.normalOffset === 0 ? new Float32Array(buffer, x.rplw_normals(w), n)
+        : this.normalOffset > 0 ? this._positions : null;
+      this._numbers = new Uint32Array(buffer, x.rplw_frame(w), 5);
       this._buffer = buffer;
+      this._frame = null;
     }
-    this._frame.index = this._x.rplw_frame_index(this._w);
-    return this._frame;
+    const [index, level, vertices, generation, triangles] = this._numbers;
+    let f = this._frame;
+    if (!f) {
+      f = this._frame = { index, level, vertices: -1, positions: null, normals: null, mesh: null,
+                          stride: this.stride, normalOffset: Math.max(this.normalOffset, 0) };
+    }
+    if (f.vertices !== vertices) { // the level's vertices: the buffers' first ones
+      const n = this.stride * vertices;
+      f.vertices = vertices;
+      f.positions = this._positions.subarray(0, n);
+      f.normals = this._normals === this._positions ? f.positions : this._normals?.subarray(0, n) ?? null;
+    }
+    f.index = index;
+    f.level = level;
+    f.mesh = this._levelMesh(level, generation, vertices, triangles);
+    return f;
+  }
+
+  // The frame's level mesh: the one kept unless the level, or above level 0 the level's
+  // hierarchy (generation), changed; else copied out of the decoder (its arrays are valid
+  // only until the next push).
+  _levelMesh(level, generation, vertices, triangles) {
+    const m = this._mesh;
+    if (m && m.level === level && (level === 0 || m.generation === generation))
+      return m;
+    const buffer = this._ripple._memory.buffer;
+    const copy = (p, n) => new Uint32Array(buffer, p, n).slice();
+    this._mesh = Object.freeze({
+      level, generation, vertices, triangles,
+      vertexIds: level ? copy(this._x.rplw_frame_vertex_ids(this._w), vertices) : null,
+      indices: level ? copy(this._x.rplw_frame_triangles(this._w), 3 * triangles) : this.info.indices,
+    });
+    return this._mesh;
   }
 }
 

@@ -1,8 +1,9 @@
 /* The WebAssembly module's exports (ripple_wasm.h documents each). Per decoder this layer
  * holds what JavaScript cannot keep in the WASM heap on its own: the input window the page's
  * chunks are copied into, the frame buffers the decoder writes (the JavaScript views alias
- * them: no copy per frame) and the stream information as plain numbers, so that ripple.js
- * never depends on a C struct layout. Parameters always start from
+ * them: no copy per frame), the stream information and the last frame's numbers (index,
+ * level, vertices, its level's mesh) as plain numbers, so that ripple.js never depends on a
+ * C struct layout. Parameters always start from
  * rpl_decoder_default_params(): a field added to rpl_decoder_params keeps its default. */
 #include <emscripten.h>
 #include <malloc.h>
@@ -22,6 +23,9 @@ enum {
     INFO_COUNT
 };
 
+/* The last frame's numbers (rplw_frame()), in this order. */
+enum { FRAME_INDEX, FRAME_LEVEL, FRAME_VERTICES, FRAME_GENERATION, FRAME_TRIANGLES, FRAME_COUNT };
+
 typedef struct rplw_decoder {
     rpl_decoder *d;
     /* the input window: bytes [in.pos, in.size) of buf are pushed next */
@@ -33,6 +37,9 @@ typedef struct rplw_decoder {
     uint32_t stride;
     int32_t normal_offset; /* < 0: none; 0: a buffer of their own; >= 3: interleaved */
     rpl_frame_out out;   /* xyz NULL until the stream's sizes are known */
+    rpl_level_info level; /* the last frame's level mesh: its arrays are the decoder's, valid
+                             until the next push (the next rplw_next() or rplw_seek()) */
+    uint32_t frame_numbers[FRAME_COUNT];
     rpl_decoder_info info;
     double info_numbers[1 + INFO_COUNT];
     double seek_offset;
@@ -41,7 +48,7 @@ typedef struct rplw_decoder {
 EMSCRIPTEN_KEEPALIVE
 rplw_decoder *rplw_create(uint32_t stride, int32_t normal_offset, double max_memory,
                           uint32_t max_vertices, uint32_t max_triangles, uint32_t max_frames,
-                          uint32_t max_chunk_size, int *status)
+                          uint32_t max_chunk_size, uint32_t level, int *status)
 {
     if (stride < 3 || (normal_offset > 0 && (normal_offset < 3 ||
                                              (uint32_t)normal_offset + 3 > stride)) ||
@@ -61,6 +68,7 @@ rplw_decoder *rplw_create(uint32_t stride, int32_t normal_offset, double max_mem
         p.max_frames = max_frames;
     if (max_chunk_size)
         p.max_chunk_size = max_chunk_size;
+    p.level = level;
     rplw_decoder *w = calloc(1, sizeof *w);
     if (!w) {
         *status = RPL_ERR_NOMEM;
@@ -148,6 +156,24 @@ static int alloc_frames(rplw_decoder *w)
     return RPL_OK;
 }
 
+/* Hands out the waiting frame and takes its level's mesh (before any further push). */
+static int read_frame(rplw_decoder *w)
+{
+    int st = rpl_decoder_read_frame(w->d, &w->out);
+    if (st != RPL_OK)
+        return st;
+    st = rpl_decoder_get_level(w->d, w->out.level, &w->level);
+    if (st < 0) /* not reached: the frame was just decoded at that level */
+        return st;
+    uint32_t *n = w->frame_numbers;
+    n[FRAME_INDEX] = w->out.frame;
+    n[FRAME_LEVEL] = w->out.level;
+    n[FRAME_VERTICES] = w->out.vertices;
+    n[FRAME_GENERATION] = w->level.generation;
+    n[FRAME_TRIANGLES] = w->level.triangles;
+    return RPL_OK;
+}
+
 EMSCRIPTEN_KEEPALIVE
 int rplw_next(rplw_decoder *w)
 {
@@ -161,7 +187,7 @@ int rplw_next(rplw_decoder *w)
                 return st;
         }
         if (w->out.xyz) {
-            st = rpl_decoder_read_frame(w->d, &w->out);
+            st = read_frame(w);
             if (st != RPL_NEED_INPUT)
                 return st;
         }
@@ -173,7 +199,7 @@ int rplw_next(rplw_decoder *w)
                 return st;
             if (!w->out.xyz)
                 return RPL_ERR_TRUNCATED; /* not reached: a complete stream has an index */
-            return rpl_decoder_read_frame(w->d, &w->out);
+            return read_frame(w);
         }
         st = rpl_decoder_push(w->d, &w->in);
         if (st < 0)
@@ -221,9 +247,34 @@ float *rplw_normals(rplw_decoder *w)
 }
 
 EMSCRIPTEN_KEEPALIVE
-uint32_t rplw_frame_index(rplw_decoder *w)
+const uint32_t *rplw_frame(rplw_decoder *w)
 {
-    return w->out.frame;
+    return w->frame_numbers;
+}
+
+EMSCRIPTEN_KEEPALIVE
+const uint32_t *rplw_frame_vertex_ids(rplw_decoder *w)
+{
+    return w->level.vids;
+}
+
+EMSCRIPTEN_KEEPALIVE
+const uint32_t *rplw_frame_triangles(rplw_decoder *w)
+{
+    return w->level.tris;
+}
+
+EMSCRIPTEN_KEEPALIVE
+double rplw_level_vertices(rplw_decoder *w, uint32_t level)
+{
+    rpl_level_info li;
+    return rpl_decoder_get_level(w->d, level, &li) == RPL_OK ? li.vertices : -1;
+}
+
+EMSCRIPTEN_KEEPALIVE
+int rplw_set_level(rplw_decoder *w, uint32_t level)
+{
+    return rpl_decoder_set_level(w->d, level);
 }
 
 EMSCRIPTEN_KEEPALIVE

@@ -18,10 +18,11 @@ typedef struct rplw_decoder rplw_decoder;
  * no normals, 0: normals in a separate buffer of the same stride, k >= 3: normals at float
  * k of each vertex of the position buffer (k + 3 <= stride). A zero limit keeps the default
  * of rpl_decoder_default_params(); max_memory is in bytes (a double: JavaScript's number).
+ * level: the level of detail frames are decoded at (rpl_decoder_params.level).
  * Returns NULL on a bad layout or limit, or out of memory; *status says which. */
 rplw_decoder *rplw_create(uint32_t stride, int32_t normal_offset, double max_memory,
                           uint32_t max_vertices, uint32_t max_triangles, uint32_t max_frames,
-                          uint32_t max_chunk_size, int *status);
+                          uint32_t max_chunk_size, uint32_t level, int *status);
 
 /* Frees w and everything it owns; NULL is ignored. */
 void rplw_destroy(rplw_decoder *w);
@@ -39,7 +40,7 @@ void rplw_commit(rplw_decoder *w, size_t n);
 void rplw_end(rplw_decoder *w);
 
 /* Decodes the next frame into the frame buffers, pushing buffered input as needed.
- * @return RPL_OK (a frame: rplw_frame_index(), rplw_positions()); RPL_NEED_INPUT (the
+ * @return RPL_OK (a frame: rplw_frame(), rplw_positions()); RPL_NEED_INPUT (the
  *         window is used up: rplw_input() more, or rplw_end()); RPL_END (every frame was
  *         delivered); a negative code (the decoder's sticky error, or RPL_ERR_NOMEM). */
 int rplw_next(rplw_decoder *w);
@@ -51,12 +52,31 @@ const double *rplw_info(rplw_decoder *w);
 /* The 3 * triangles vertex indices (owned by the decoder), once rplw_info() is not NULL. */
 const uint32_t *rplw_triangles(rplw_decoder *w);
 
-/* The frame buffers (stable from the first rplw_info() on) and the last frame's index. */
+/* The frame buffers (stable from the first rplw_info() on, sized for the full mesh: a frame
+ * at a coarser level fills their first rplw_frame()[2] vertices). */
 float *rplw_positions(rplw_decoder *w);
 
 float *rplw_normals(rplw_decoder *w);
 
-uint32_t rplw_frame_index(rplw_decoder *w);
+/* The last frame's [index, level, vertices, generation, triangles] (rpl_frame_out,
+ * rpl_level_info: the level it was decoded at, its vertex count, the level's hierarchy
+ * generation and triangle count), at an address stable for w's life. */
+const uint32_t *rplw_frame(rplw_decoder *w);
+
+/* The last frame's level mesh (rpl_decoder_get_level()): the stream vertex id of each of its
+ * vertices (NULL at level 0: the identity) and 3 * triangles indices into them. Owned by the
+ * decoder, valid until the next rplw_next() or rplw_seek(). */
+const uint32_t *rplw_frame_vertex_ids(rplw_decoder *w);
+
+const uint32_t *rplw_frame_triangles(rplw_decoder *w);
+
+/* The vertex count of level `level` (the same in every block), or -1 before the stream's
+ * index, for a level >= levels or after an error. */
+double rplw_level_vertices(rplw_decoder *w, uint32_t level);
+
+/* rpl_decoder_set_level(): the level of the frames rplw_next() decodes from now on (a level
+ * beyond the coarsest gives the coarsest). RPL_OK or the sticky error. */
+int rplw_set_level(rplw_decoder *w, uint32_t level);
 
 /* rpl_decoder_seek(): drops the buffered input; the caller pushes the stream from
  * rplw_seek_offset() on. Same returns. */

@@ -48,7 +48,7 @@ from ._errors import (EmptyError, Error, ExistsError, FileError, FormatError,
                       OutOfMemoryError, RangeError, TruncatedError, UnsupportedError)
 
 __all__ = [
-    "Animation", "Decoder", "load", "save", "encode", "encode_with_stats", "decode",
+    "Animation", "Decoder", "LevelMesh", "load", "save", "encode", "encode_with_stats", "decode",
     "metrics", "edit", "bpvf", "version",
     "Error", "InvalidArgumentError", "OutOfMemoryError", "FileError", "FormatError",
     "TruncatedError", "LimitError", "MismatchError", "NonFiniteError", "RangeError",
@@ -321,11 +321,54 @@ def encode(positions: ArrayLike, triangles: ArrayLike, *, bpvf: Optional[float] 
                              quality=quality, frame_rate=frame_rate, **options)[0]
 
 
-def decode(data: Union[bytes, bytearray, memoryview], *, max_vertices: int = 0,
+@dataclass(frozen=True)
+class LevelMesh:
+    """The mesh of a pyramid level (level of detail): frames decoded at level ``k > 0`` hold
+    only its vertices, a subset of the full mesh's, in this order.
+
+    Attributes:
+        level: the level (0: the full mesh).
+        vertex_ids: ``uint32 [n]``, increasing: the index of each of the level's vertices in
+            a full (level 0) frame of the same stream. A level-k frame is bit for bit
+            ``full_frame[vertex_ids]``: the decoder synthesises less, and the temporal state
+            is exact whatever level each frame is decoded at. Level 0: ``arange(vertices)``.
+        triangles: ``uint32 [t, 3]`` indices into the level's vertices (level 0: the
+            stream's triangles).
+        generation: changes whenever a block changes the hierarchy (streams encoded with
+            ``hierarchy="adaptive"``): the level's vertices and triangles are then new.
+        first_frame: the first frame (of those read) that has this mesh.
+    """
+
+    level: int
+    vertex_ids: np.ndarray
+    triangles: np.ndarray
+    generation: int
+    first_frame: int
+
+
+def _level_mesh(t: Tuple[int, int, int, Optional[np.ndarray], np.ndarray],
+                vertices: int) -> LevelMesh:
+    """A LevelMesh from _core's (level, generation, first_frame, ids or None, triangles)."""
+    level, generation, first_frame, vids, tris = t
+    if vids is None:  # level 0: the identity
+        vids = np.arange(vertices, dtype=np.uint32)
+    return LevelMesh(level, vids, tris, generation, first_frame)
+
+
+def decode(data: Union[bytes, bytearray, memoryview], *, level: int = 0, max_vertices: int = 0,
            max_triangles: int = 0, max_frames: int = 0, max_memory: int = 0) -> Animation:
     """Decodes a whole ``.rpl`` stream into an :class:`Animation` (positions written by the
     decoder straight into the numpy array; ``info`` holds the stream's header: vertices,
-    triangles, frames, frame rate, levels, relative step, blocks, keyframe interval).
+    triangles, frames, frame rate, levels, relative step, blocks, keyframe interval, and the
+    ``level`` decoded).
+
+    ``level`` (level of detail): 0 the full mesh; ``k > 0`` the pyramid's level k (a level
+    beyond the stream's coarsest, ``info["levels"] - 1``, gives the coarsest): positions
+    ``[frames, n, 3]`` of the level's n vertices, ``triangles`` the level's, and
+    ``info["meshes"]`` the :class:`LevelMesh` list: one, unless the stream's hierarchy changes
+    with its blocks, then one from each frame whose block changes the level's mesh (its
+    ``first_frame``; ``triangles`` is the first's). Frame f's positions are bit for bit the
+    full decode's at ``meshes[i].vertex_ids`` for the mesh in force at f.
 
     The stream format carries no texture coordinates today, so ``uvs`` is ``None``.
     Limits (0: defaults) cap what a hostile stream may ask for; ``max_memory`` bounds the
@@ -334,21 +377,27 @@ def decode(data: Union[bytes, bytearray, memoryview], *, max_vertices: int = 0,
     Example::
 
         anim = ripple.decode(open("anim.rpl", "rb").read())
+        coarse = ripple.decode(open("anim.rpl", "rb").read(), level=2)
+        ids = coarse.info["meshes"][0].vertex_ids     # one hierarchy for the whole stream
+        assert (coarse.positions == anim.positions[:, ids]).all()
     """
-    pos, tris, rate, info = _core.decode(data, max_vertices=max_vertices,
-                                         max_triangles=max_triangles, max_frames=max_frames,
-                                         max_memory=max_memory)
+    _check_level(level)
+    pos, tris, rate, info, meshes = _core.decode(data, max_vertices=max_vertices,
+                                                 max_triangles=max_triangles,
+                                                 max_frames=max_frames, max_memory=max_memory,
+                                                 level=level)
+    if info["level"] > 0:
+        info["meshes"] = [_level_mesh(m, info["vertices"]) for m in meshes]
+        tris = info["meshes"][0].triangles
     return Animation(pos, tris, rate, info=info)
 
 
 class Decoder:
     """The streaming decoder: feed bytes in pieces of any size, take frames as they come,
-    seek through the stream's index.
+    seek through the stream's index, choose the level of detail on any frame.
 
     Memory stays bounded by the stream's mesh (the library allocates nothing per P-frame);
-    only the input not consumed yet is held. Level of detail (coarser levels of the
-    pyramid) is not in the C decoder yet: when it is, :meth:`read_frame` will take a
-    ``level`` keyword.
+    only the input not consumed yet is held.
 
     Example (a file read in 4 KiB pieces, every frame's centroid)::
 
@@ -365,13 +414,29 @@ class Decoder:
     itself, unless the input not consumed yet already covers it) and the next frame read is
     120. Only input not consumed yet is held, so memory stays bounded however long the
     stream.
+
+    Level of detail: ``Decoder(level=2)`` or ``dec.set_level(2)`` on any frame: the frames
+    read from then on hold the pyramid's level 2 (a level beyond the coarsest gives the
+    coarsest), fewer vertices at less synthesis. :attr:`mesh` is the frame's
+    :class:`LevelMesh` (its vertex ids into a full frame and its triangles)::
+
+        dec = ripple.Decoder(level=1)
+        dec.feed(data)
+        for xyz in dec:
+            m = dec.mesh                      # the same object until the mesh changes
+            draw(xyz, m.triangles)            # xyz: float32 [len(m.vertex_ids), 3]
+            if dec.last_frame == 10:
+                dec.set_level(0)              # frame 11 on: the full mesh
     """
 
-    def __init__(self, *, max_vertices: int = 0, max_triangles: int = 0, max_frames: int = 0,
-                 max_memory: int = 0) -> None:
+    def __init__(self, *, level: int = 0, max_vertices: int = 0, max_triangles: int = 0,
+                 max_frames: int = 0, max_memory: int = 0) -> None:
+        _check_level(level)
         self._d = _core.Decoder(max_vertices=max_vertices, max_triangles=max_triangles,
-                                max_frames=max_frames, max_memory=max_memory)
+                                max_frames=max_frames, max_memory=max_memory, level=level)
         self._ended = False
+        self._mesh_of: Any = None  # the _core tuple self._mesh was made from
+        self._mesh: Optional[LevelMesh] = None
 
     def feed(self, data: Union[bytes, bytearray, memoryview]) -> None:
         """Appends input (copied: the caller may reuse its buffer)."""
@@ -384,7 +449,8 @@ class Decoder:
 
     @property
     def triangles(self) -> Optional[np.ndarray]:
-        """The connectivity ``uint32 [T, 3]`` once known (a copy), else None."""
+        """The full mesh's connectivity ``uint32 [T, 3]`` once known (a copy), else None
+        (a level's own: :attr:`mesh`)."""
         return self._d.triangles()
 
     @property
@@ -402,12 +468,39 @@ class Decoder:
         """True once every frame has been read and the stream's END chunk seen."""
         return self._ended
 
+    @property
+    def level(self) -> int:
+        """The level of detail asked for last (the frames' own: ``mesh.level``)."""
+        return int(self._d.level)
+
+    def set_level(self, level: int) -> None:
+        """Sets the level of detail of the frames read from now on (0: the full mesh; a
+        level beyond the stream's coarsest gives the coarsest). Possible on any frame."""
+        _check_level(level)
+        self._d.set_level(level)
+
+    @property
+    def mesh(self) -> Optional[LevelMesh]:
+        """The :class:`LevelMesh` of the frame read last (None before any, and after a
+        seek): the same object while the frames' level and mesh stay, a new one when the
+        level changes or a block changes the level's mesh (compare with ``is``)."""
+        t = self._d.mesh()  # _core makes a new tuple only when the mesh changes
+        if t is None:
+            return None
+        if t is not self._mesh_of:
+            self._mesh = _level_mesh(t, self._d.info()["vertices"])
+            self._mesh_of = t
+        return self._mesh
+
     def read_frame(self, *, out: Optional[np.ndarray] = None,
                    normals: Optional[np.ndarray] = None) -> Optional[np.ndarray]:
-        """The next frame as ``float32 [V, 3]`` (written into ``out`` when given, without
-        allocating), or None when more input is needed or the stream has ended (see
-        :attr:`ended`). ``normals``: a ``float32 [V, 3]`` array that receives the unit
-        area-weighted vertex normals of the decoded positions.
+        """The next frame as ``float32 [n, 3]``, n the vertices of its level (the full mesh's
+        at level 0; :attr:`mesh`), or None when more input is needed or the stream has ended
+        (see :attr:`ended`). ``out``: a ``float32 [m, 3]`` array with m at least n (the full
+        mesh's vertex count always fits): the frame is written into it without allocating and
+        returned as ``out`` itself when m == n, else as the view ``out[:n]``. ``normals``: an
+        array of the same kind that receives the unit area-weighted vertex normals of the
+        decoded positions (of the level's triangles).
         """
         r = self._d.read_frame(out, normals)
         if r is Ellipsis:
@@ -432,6 +525,11 @@ class Decoder:
         """Says the input has ended: raises :class:`TruncatedError` (naming the byte) unless
         the stream was complete."""
         self._d.finish()
+
+
+def _check_level(level: int) -> None:
+    if isinstance(level, bool) or not isinstance(level, int) or not 0 <= level < 1 << 32:
+        raise InvalidArgumentError(f"level: {level!r} is not an integer in [0, 2^32)")
 
 
 class Metrics(TypedDict, total=False):

@@ -407,13 +407,45 @@ static PyObject *triangles_of(const rpl_decoder_info *i)
     return t;
 }
 
+/* A level's mesh as (level, generation, first_frame, vertex ids uint32 [n] or None at level
+ * 0, triangles uint32 [T, 3]): copies of the decoder's arrays, which are valid only until
+ * its next push. A new reference, NULL with an exception raised. */
+static PyObject *level_mesh_tuple(const rpl_level_info *li, uint32_t first_frame)
+{
+    PyObject *vids = Py_None;
+    Py_INCREF(vids);
+    if (li->vids) {
+        Py_DECREF(vids);
+        npy_intp vd[1] = {li->vertices};
+        if (!(vids = PyArray_EMPTY(1, vd, NPY_UINT32, 0)))
+            return NULL;
+        memcpy(PyArray_DATA((PyArrayObject *)vids), li->vids, sizeof(uint32_t) * li->vertices);
+    }
+    npy_intp td[2] = {li->triangles, 3};
+    PyObject *t = PyArray_EMPTY(2, td, NPY_UINT32, 0);
+    if (!t) {
+        Py_DECREF(vids);
+        return NULL;
+    }
+    memcpy(PyArray_DATA((PyArrayObject *)t), li->tris, sizeof(uint32_t) * 3 * (size_t)li->triangles);
+    return Py_BuildValue("IIINN", li->level, li->generation, first_frame, vids, t);
+}
+
+/* The level frames are decoded at: the one asked for, or the stream's coarsest. */
+static uint32_t level_of(const rpl_decoder_params *dp, const rpl_decoder_info *info)
+{
+    return dp->level < info->levels ? dp->level : info->levels - 1;
+}
+
 /* Decodes the whole stream data into *frames and *tris (new references, allocated once the
  * header is known), *info (its tris pointer is the decoder's: not valid after return); with
- * blocks, the hierarchy of every block into it. Called without the GIL (taken to allocate).
- * Returns the status (d filled; a stream error names its byte). */
+ * blocks, the hierarchy of every block into it. At a level of detail (dp->level > 0) the
+ * frames hold the level's vertices and meshes (a list) receives a level_mesh_tuple() for the
+ * first frame and for each frame whose block changes the level's mesh. Called without the
+ * GIL (taken to allocate). Returns the status (d filled; a stream error names its byte). */
 static int decode_all(const uint8_t *data, size_t size, const rpl_decoder_params *dp,
                       rpl_edit_blocks *blocks, PyArrayObject **frames, PyObject **tris,
-                      rpl_decoder_info *info, rpl_diag *d)
+                      PyObject *meshes, rpl_decoder_info *info, rpl_diag *d)
 {
     *frames = NULL;
     *tris = NULL;
@@ -423,12 +455,19 @@ static int decode_all(const uint8_t *data, size_t size, const rpl_decoder_params
         return st;
     rpl_in_buffer in = {data, size, 0};
     float *dst = NULL;
-    uint32_t n = 0;
+    uint32_t n = 0, nv = 0, generation = 0;
     int stream_error = 0;
     for (;;) {
         if (!dst && rpl_decoder_get_info(dec, info) == RPL_OK) {
+            rpl_level_info li;
+            st = rpl_decoder_get_level(dec, level_of(dp, info), &li);
+            if (st < 0) { /* not reached: the index is read, the level is in range */
+                stream_error = 1;
+                break;
+            }
+            nv = li.vertices;
             PyGILState_STATE g = PyGILState_Ensure();
-            *frames = new_frames(info->frames, info->vertices);
+            *frames = new_frames(info->frames, nv);
             *tris = *frames ? triangles_of(info) : NULL;
             if (!*tris)
                 PyErr_Clear(); /* reported as RPL_ERR_NOMEM */
@@ -440,16 +479,33 @@ static int decode_all(const uint8_t *data, size_t size, const rpl_decoder_params
             dst = PyArray_DATA(*frames);
         }
         if (dst) {
-            const size_t fs = 3 * (size_t)info->vertices;
+            const size_t fs = 3 * (size_t)nv;
             /* after the last frame only RPL_END (or more input) can come; the last slot is a
              * valid destination should a malformed stream hand out one more */
             const uint32_t slot = n < info->frames ? n : info->frames - 1;
-            st = info->frames ? rpl_decoder_decode_frame(dec, dst + fs * slot, 12, fs * 4)
-                              : RPL_ERR_FORMAT;
+            rpl_frame_out o = {.xyz = dst + fs * slot, .xyz_stride = 12,
+                               .xyz_capacity = fs * 4};
+            st = info->frames ? rpl_decoder_read_frame(dec, &o) : RPL_ERR_FORMAT;
             if (st == RPL_OK && n < info->frames) {
                 n++;
                 if (blocks && (st = rpl_edit_blocks_add_decoded(blocks, dec, d)) < 0)
                     break;
+                rpl_level_info li;
+                if (meshes && o.level > 0 && rpl_decoder_get_level(dec, o.level, &li) == RPL_OK &&
+                    (n == 1 || li.generation != generation)) {
+                    generation = li.generation;
+                    PyGILState_STATE g = PyGILState_Ensure();
+                    PyObject *m = level_mesh_tuple(&li, o.frame);
+                    int bad = !m || PyList_Append(meshes, m) < 0;
+                    Py_XDECREF(m);
+                    if (bad)
+                        PyErr_Clear(); /* reported as RPL_ERR_NOMEM */
+                    PyGILState_Release(g);
+                    if (bad) {
+                        st = RPL_ERR_NOMEM;
+                        break;
+                    }
+                }
                 continue;
             }
             if (st == RPL_OK) {
@@ -488,9 +544,10 @@ static int decode_all(const uint8_t *data, size_t size, const rpl_decoder_params
 }
 
 static int decoder_params(rpl_decoder_params *dp, unsigned long mv, unsigned long mt,
-                          unsigned long mf, unsigned long long mem)
+                          unsigned long mf, unsigned long long mem, unsigned int level)
 {
     rpl_decoder_default_params(dp);
+    dp->level = level;
     rpl_limits l = limits_of(mv, mt, mf);
     dp->max_vertices = l.max_vertices;
     dp->max_triangles = l.max_triangles;
@@ -503,36 +560,48 @@ static int decoder_params(rpl_decoder_params *dp, unsigned long mv, unsigned lon
 static PyObject *py_decode(PyObject *self, PyObject *args, PyObject *kw)
 {
     static char *names[] = {"data", "max_vertices", "max_triangles", "max_frames",
-                            "max_memory", NULL};
+                            "max_memory", "level", NULL};
     Py_buffer buf;
     unsigned long mv = 0, mt = 0, mf = 0;
     unsigned long long mem = 0;
-    if (!PyArg_ParseTupleAndKeywords(args, kw, "y*|kkkK", names, &buf, &mv, &mt, &mf, &mem))
+    unsigned int level = 0;
+    if (!PyArg_ParseTupleAndKeywords(args, kw, "y*|kkkKI", names, &buf, &mv, &mt, &mf, &mem,
+                                     &level))
         return NULL;
     rpl_decoder_params dp;
-    decoder_params(&dp, mv, mt, mf, mem);
+    decoder_params(&dp, mv, mt, mf, mem, level);
     PyArrayObject *frames = NULL;
-    PyObject *tris = NULL;
+    PyObject *tris = NULL, *meshes = PyList_New(0);
+    if (!meshes) {
+        PyBuffer_Release(&buf);
+        return NULL;
+    }
     rpl_decoder_info info;
     rpl_diag d;
     rpl_diag_clear(&d);
     int st;
     Py_BEGIN_ALLOW_THREADS
-    st = decode_all(buf.buf, (size_t)buf.len, &dp, NULL, &frames, &tris, &info, &d);
+    st = decode_all(buf.buf, (size_t)buf.len, &dp, NULL, &frames, &tris, meshes, &info, &d);
     Py_END_ALLOW_THREADS
     PyBuffer_Release(&buf);
     if (st < 0) {
         Py_XDECREF(frames);
         Py_XDECREF(tris);
+        Py_DECREF(meshes);
         return raise_status(st, &d);
     }
     PyObject *inf = info_dict(&info);
-    if (!inf) {
+    PyObject *lev = inf ? PyLong_FromUnsignedLong(level_of(&dp, &info)) : NULL;
+    if (!lev || PyDict_SetItemString(inf, "level", lev) < 0) {
+        Py_XDECREF(lev);
+        Py_XDECREF(inf);
         Py_DECREF(tris);
         Py_DECREF(frames);
+        Py_DECREF(meshes);
         return NULL;
     }
-    return Py_BuildValue("NNdN", (PyObject *)frames, tris, info.frame_rate, inf);
+    Py_DECREF(lev);
+    return Py_BuildValue("NNdNN", (PyObject *)frames, tris, info.frame_rate, inf, meshes);
 }
 
 /* The streaming decoder: ripple.Decoder keeps one and feeds it. */
@@ -545,24 +614,32 @@ typedef struct {
     rpl_decoder_info info;
     int have_info;
     long long last_frame;     /* index of the frame read last, -1 before */
+    uint32_t level;           /* the level of detail set last */
+    /* the mesh of the frame read last (a level_mesh_tuple(), or NULL before any frame): made
+     * again only when the frame's level or (above level 0) the level's generation changes */
+    PyObject *mesh;
+    uint32_t mesh_level, mesh_generation;
 } DecoderObject;
 
 static void decoder_dealloc(DecoderObject *o)
 {
     rpl_decoder_destroy(&o->dec);
+    Py_CLEAR(o->mesh);
     free(o->pending);
     Py_TYPE(o)->tp_free((PyObject *)o);
 }
 
 static int decoder_init(DecoderObject *o, PyObject *args, PyObject *kw)
 {
-    static char *names[] = {"max_vertices", "max_triangles", "max_frames", "max_memory", NULL};
+    static char *names[] = {"max_vertices", "max_triangles", "max_frames", "max_memory",
+                            "level", NULL};
     unsigned long mv = 0, mt = 0, mf = 0;
     unsigned long long mem = 0;
-    if (!PyArg_ParseTupleAndKeywords(args, kw, "|kkkK", names, &mv, &mt, &mf, &mem))
+    unsigned int level = 0;
+    if (!PyArg_ParseTupleAndKeywords(args, kw, "|kkkKI", names, &mv, &mt, &mf, &mem, &level))
         return -1;
     rpl_decoder_params dp;
-    decoder_params(&dp, mv, mt, mf, mem);
+    decoder_params(&dp, mv, mt, mf, mem, level);
     rpl_decoder_destroy(&o->dec);
     int st = rpl_decoder_create(&o->dec, &dp);
     if (st < 0) {
@@ -573,6 +650,8 @@ static int decoder_init(DecoderObject *o, PyObject *args, PyObject *kw)
     o->offset = 0;
     o->have_info = 0;
     o->last_frame = -1;
+    o->level = level;
+    Py_CLEAR(o->mesh);
     return 0;
 }
 
@@ -647,9 +726,43 @@ static PyObject *decoder_triangles(DecoderObject *o, PyObject *unused)
     return triangles_of(&o->info);
 }
 
-/* read_frame(out=None, normals=None): the next frame into out (a new array without), or
- * None when more input is needed; StopIteration-like end: returns Ellipsis at the end (the
- * wrapper turns it into its own end marker). */
+/* The frame just read was decoded at fo->level: keeps its mesh (the decoder's arrays are
+ * valid until its next push, so this runs before any). -1 with an exception raised. */
+static int decoder_keep_mesh(DecoderObject *o, const rpl_frame_out *fo)
+{
+    rpl_level_info li;
+    int st = rpl_decoder_get_level(o->dec, fo->level, &li);
+    if (st < 0) { /* not reached: a frame was just read at that level */
+        decoder_error(o, st);
+        return -1;
+    }
+    if (o->mesh && li.level == o->mesh_level &&
+        (li.level == 0 || li.generation == o->mesh_generation))
+        return 0; /* level 0's mesh is the input's whatever the blocks do */
+    PyObject *m = level_mesh_tuple(&li, fo->frame);
+    if (!m)
+        return -1;
+    Py_XDECREF(o->mesh);
+    o->mesh = m;
+    o->mesh_level = li.level;
+    o->mesh_generation = li.generation;
+    return 0;
+}
+
+/* out / normals as the frame's array: itself when it has the frame's rows, else a view of
+ * its first rows. */
+static PyObject *first_rows(PyArrayObject *a, uint32_t rows)
+{
+    if (PyArray_DIM(a, 0) == (npy_intp)rows) {
+        Py_INCREF(a);
+        return (PyObject *)a;
+    }
+    return PySequence_GetSlice((PyObject *)a, 0, rows);
+}
+
+/* read_frame(out=None, normals=None): the next frame (its level's vertices) into out (a new
+ * array without), or None when more input is needed; StopIteration-like end: returns
+ * Ellipsis at the end (the wrapper turns it into its own end marker). */
 static PyObject *decoder_read(DecoderObject *o, PyObject *args, PyObject *kw)
 {
     static char *names[] = {"out", "normals", NULL};
@@ -664,50 +777,70 @@ static PyObject *decoder_read(DecoderObject *o, PyObject *args, PyObject *kw)
             if (!o->have_info)
                 Py_RETURN_NONE; /* the header needs more input */
         }
+        /* the frame's vertex count is known once it is read: without out, a buffer for the
+         * full mesh, cut down to the level's after */
         PyArrayObject *dst = NULL, *ndst = NULL;
+        float *own = NULL;
+        size_t cap = 12 * (size_t)o->info.vertices;
         if (out != Py_None) {
-            dst = need_array(out, "out", NPY_FLOAT32, 2, 3);
-            if (!dst)
+            if (!(dst = need_array(out, "out", NPY_FLOAT32, 2, 3)))
                 return NULL;
-        } else {
-            npy_intp dims[2] = {o->info.vertices, 3};
-            dst = (PyArrayObject *)PyArray_EMPTY(2, dims, NPY_FLOAT32, 0);
-            if (!dst)
-                return NULL;
+            cap = 12 * (size_t)PyArray_DIM(dst, 0);
+        } else if (!(own = malloc(cap ? cap : 12))) {
+            return PyErr_NoMemory();
         }
         if (nout != Py_None && !(ndst = need_array(nout, "normals", NPY_FLOAT32, 2, 3))) {
-            Py_DECREF(dst);
+            Py_XDECREF(dst);
+            free(own);
             return NULL;
         }
-        if (PyArray_DIM(dst, 0) != o->info.vertices ||
-            (ndst && PyArray_DIM(ndst, 0) != o->info.vertices) ||
-            !PyArray_ISWRITEABLE(dst) || (ndst && !PyArray_ISWRITEABLE(ndst))) {
-            Py_DECREF(dst);
+        if ((dst && !PyArray_ISWRITEABLE(dst)) || (ndst && !PyArray_ISWRITEABLE(ndst))) {
+            Py_XDECREF(dst);
             Py_XDECREF(ndst);
-            return raise_message(RPL_ERR_INVALID_ARG, "out / normals: writable float32 arrays of "
-                                 "shape (%u, 3) needed", o->info.vertices);
+            free(own);
+            return raise_message(RPL_ERR_INVALID_ARG, "out / normals: writable arrays needed");
         }
         rpl_frame_out fo;
         memset(&fo, 0, sizeof fo);
-        fo.xyz = PyArray_DATA(dst);
+        fo.xyz = dst ? PyArray_DATA(dst) : own;
         fo.xyz_stride = 12;
-        fo.xyz_capacity = 12 * (size_t)o->info.vertices;
+        fo.xyz_capacity = cap;
         if (ndst) {
             fo.normals = PyArray_DATA(ndst);
             fo.normal_stride = 12;
-            fo.normal_capacity = fo.xyz_capacity;
+            fo.normal_capacity = 12 * (size_t)PyArray_DIM(ndst, 0);
         }
         int st = rpl_decoder_read_frame(o->dec, &fo);
-        Py_XDECREF(ndst);
         if (st == RPL_OK) {
             o->last_frame = fo.frame;
-            return (PyObject *)dst;
+            PyObject *r = NULL;
+            if (decoder_keep_mesh(o, &fo) == 0) {
+                if (dst) {
+                    r = first_rows(dst, fo.vertices);
+                } else {
+                    npy_intp dims[2] = {fo.vertices, 3};
+                    float *fit = fo.vertices > 0 && fo.vertices < o->info.vertices
+                                     ? realloc(own, 12 * (size_t)fo.vertices) : NULL;
+                    r = own_array(fit ? fit : own, 2, dims, NPY_FLOAT32); /* frees on failure */
+                    own = NULL;
+                }
+            }
+            free(own);
+            Py_XDECREF(dst);
+            Py_XDECREF(ndst);
+            return r;
         }
-        Py_DECREF(dst);
+        Py_XDECREF(dst);
+        Py_XDECREF(ndst);
+        free(own);
         if (st == RPL_END) {
             Py_INCREF(Py_Ellipsis);
             return Py_Ellipsis;
         }
+        if (st == RPL_ERR_INVALID_ARG) /* not sticky: the frame stays waiting */
+            return raise_message(st, "out / normals: float32 arrays of shape (n, 3) with n at "
+                                 "least the frame's vertices (the full mesh's %u always fit)",
+                                 o->info.vertices);
         if (st < 0)
             return decoder_error(o, st);
         /* RPL_NEED_INPUT: push what is pending, else ask for more */
@@ -717,6 +850,29 @@ static PyObject *decoder_read(DecoderObject *o, PyObject *args, PyObject *kw)
         if (st < 0)
             return decoder_error(o, st);
     }
+}
+
+/* set_level(level): the level of detail of the frames read from now on. */
+static PyObject *decoder_set_level(DecoderObject *o, PyObject *arg)
+{
+    unsigned long level = PyLong_AsUnsignedLong(arg);
+    if (level == (unsigned long)-1 && PyErr_Occurred())
+        return NULL;
+    if (level > UINT32_MAX)
+        return raise_message(RPL_ERR_INVALID_ARG, "level %lu out of range", level);
+    int st = rpl_decoder_set_level(o->dec, (uint32_t)level);
+    if (st < 0)
+        return decoder_error(o, st);
+    o->level = (uint32_t)level;
+    Py_RETURN_NONE;
+}
+
+static PyObject *decoder_mesh(DecoderObject *o, PyObject *unused)
+{
+    if (!o->mesh)
+        Py_RETURN_NONE;
+    Py_INCREF(o->mesh);
+    return o->mesh;
 }
 
 static PyObject *decoder_seek(DecoderObject *o, PyObject *arg)
@@ -744,6 +900,7 @@ static PyObject *decoder_seek(DecoderObject *o, PyObject *arg)
         o->offset = offset;
     }
     o->last_frame = -1;
+    Py_CLEAR(o->mesh);
     return PyLong_FromUnsignedLongLong(offset);
 }
 
@@ -765,6 +922,11 @@ static PyObject *decoder_last_frame(DecoderObject *o, void *unused)
     return PyLong_FromLongLong(o->last_frame);
 }
 
+static PyObject *decoder_level(DecoderObject *o, void *unused)
+{
+    return PyLong_FromUnsignedLong(o->level);
+}
+
 static PyMethodDef decoder_methods[] = {
     {"feed", (PyCFunction)decoder_feed, METH_O, "feed(data): append input bytes"},
     {"info", (PyCFunction)decoder_info, METH_NOARGS, "info() -> dict | None"},
@@ -773,6 +935,10 @@ static PyMethodDef decoder_methods[] = {
      "read_frame(out=None, normals=None) -> array | None | Ellipsis"},
     {"seek", (PyCFunction)decoder_seek, METH_O, "seek(frame) -> byte offset to feed from"},
     {"finish", (PyCFunction)decoder_finish, METH_NOARGS, "finish(): the input has ended"},
+    {"set_level", (PyCFunction)decoder_set_level, METH_O,
+     "set_level(level): the level of detail of the frames read from now on"},
+    {"mesh", (PyCFunction)decoder_mesh, METH_NOARGS,
+     "mesh() -> (level, generation, first_frame, vertex_ids | None, triangles) | None"},
     {NULL, NULL, 0, NULL},
 };
 
@@ -781,6 +947,7 @@ static PyGetSetDef decoder_getset[] = {
      NULL},
     {"last_frame", (getter)decoder_last_frame, NULL, "index of the frame read last (-1: none)",
      NULL},
+    {"level", (getter)decoder_level, NULL, "the level of detail set last", NULL},
     {NULL, NULL, NULL, NULL, NULL},
 };
 
@@ -1024,7 +1191,7 @@ static PyObject *py_edit_stream(PyObject *self, PyObject *args)
     PyObject *tris = NULL;
     if (st >= 0) {
         Py_BEGIN_ALLOW_THREADS
-        st = decode_all(buf.buf, (size_t)buf.len, &dp, blocks, &frames, &tris, &info, &d);
+        st = decode_all(buf.buf, (size_t)buf.len, &dp, blocks, &frames, &tris, NULL, &info, &d);
         Py_END_ALLOW_THREADS
     }
     PyBuffer_Release(&buf);
