@@ -1,6 +1,7 @@
 """The extension does not leak: encode, decode, stream and edit in a loop, the process's
 resident memory and Python's traced allocations stay flat."""
 
+import ctypes
 import gc
 import os
 import tracemalloc
@@ -12,6 +13,19 @@ from conftest import grid
 def rss_kib() -> int:
     with open("/proc/self/statm") as f:
         return int(f.read().split()[1]) * os.sysconf("SC_PAGE_SIZE") // 1024
+
+
+def pin_mmap_threshold():
+    """glibc moves its mmap threshold up to the largest block freed so far, so which tests
+    ran before decides whether a decoder's 16 MiB input buffer is mmapped (given back on
+    free) or carved from the heap (kept resident, and written all over under meson's
+    MALLOC_PERTURB_): a one-off RSS step that is no leak. A fixed threshold (128 KiB, the
+    default) keeps large blocks mmapped whatever ran before."""
+    try:
+        libc = ctypes.CDLL(None)
+        libc.mallopt(-3, 128 * 1024)  # M_MMAP_THRESHOLD
+    except (OSError, AttributeError):  # not glibc: nothing to pin
+        pass
 
 
 def cycle(a, data):
@@ -32,6 +46,7 @@ def cycle(a, data):
 def test_flat_memory():
     a = grid(n=40, frames=6)  # 1681 vertices: one leaked frame array is 120 KiB
     data = ripple.encode(a.positions, a.triangles)
+    pin_mmap_threshold()
     for _ in range(3):  # warm up: allocator pools, caches
         cycle(a, data)
     gc.collect()

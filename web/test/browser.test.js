@@ -24,7 +24,7 @@ const THROTTLE = { bytes: 1024, ms: 40 }; // the 28 KB test stream in about 1.2 
 let server, browser, page, pageErrors;
 
 // In the page before its scripts: the hash of every frame the player decodes, by index.
-const hashSource = readFileSync(new URL('./hash.js', import.meta.url), 'utf8').replace(/^export /m, '');
+const hashSource = readFileSync(new URL('./hash.js', import.meta.url), 'utf8').replace(/^export /gm, '');
 function collectHashes(hashXyzSource) {
   // eslint-disable-next-line no-new-func
   const hashXyz = new Function(`${hashXyzSource}; return hashXyz;`)();

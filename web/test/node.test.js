@@ -1,7 +1,7 @@
 // The JavaScript module in node: frames bit for bit equal to the native decoder's (every
-// frame, after seeks, in every layout), streaming from a ReadableStream in small chunks,
-// errors as RippleError with the C code, byte offset and message, and no leak across many
-// decoders. Run by meson (web/meson.build) with the package built into the build dir.
+// frame, after seeks, in every layout, at every level of detail and switching level on any
+// frame), streaming from a ReadableStream in small chunks, errors as RippleError with the C
+// code, byte offset and message, and no leak across many decoders. Run by meson (web/meson.build) with the package built into the build dir.
 import assert from 'node:assert/strict';
 import { execFileSync } from 'node:child_process';
 import { mkdirSync, readFileSync, rmSync, writeFileSync } from 'node:fs';
@@ -9,14 +9,14 @@ import { join } from 'node:path';
 import { test } from 'node:test';
 import { pathToFileURL } from 'node:url';
 
-import { hashXyz } from './hash.js';
+import { hashMesh, hashXyz } from './hash.js';
 import { env, makeStreams } from './streams.js';
 
 const pkg = env('RPL_WEB_PACKAGE');
 const { loadRipple, RippleError } = await import(pathToFileURL(join(pkg, 'ripple.js')));
 const ripple = await loadRipple();
 const streams = makeStreams(join(env('RPL_WEB_TMP'), 'node'));
-const { wave } = streams;
+const { wave, adaptive } = streams;
 
 function* pieces(bytes, size) {
   for (let at = 0; at < bytes.length; at += size)
@@ -37,18 +37,24 @@ function readable(bytes, size) {
   });
 }
 
-// Every frame of `bytes` decoded with `options`, as hashes of positions and normals.
+// Every frame of `bytes` decoded with `options`, as hashes of positions, normals and level
+// meshes, with each frame's level, vertex count and mesh object.
 async function decodeAll(source, options = {}) {
   const d = ripple.createDecoder(options);
-  const pos = [], nrm = [], index = [];
+  const pos = [], nrm = [], index = [], level = [], vertices = [], mesh = [], meshes = [];
   try {
     for await (const f of d.frames(source)) {
       index.push(f.index);
-      pos.push(hashXyz(f.positions, d.info.vertices, f.stride, 0));
+      pos.push(hashXyz(f.positions, f.vertices, f.stride, 0));
       if (f.normals)
-        nrm.push(hashXyz(f.normals, d.info.vertices, f.stride, f.normalOffset));
+        nrm.push(hashXyz(f.normals, f.vertices, f.stride, f.normalOffset));
+      level.push(f.level);
+      vertices.push(f.vertices);
+      assert.equal(f.positions.length, f.stride * f.vertices);
+      mesh.push(hashMesh(f.mesh));
+      meshes.push(f.mesh);
     }
-    return { pos, nrm, index, info: d.info };
+    return { pos, nrm, index, level, vertices, mesh, meshes, info: d.info };
   } finally {
     d.close();
   }
@@ -148,6 +154,145 @@ test('seek: the next frame is the one asked for, bit-exact, across blocks', () =
   }
 });
 
+test('every level of detail decodes bit-exact, with the native level mesh', async () => {
+  const levels = wave.native.levels;
+  assert.ok(levels >= 3, `${levels} levels`);
+  for (let k = 0; k <= levels; k++) { // the last: beyond the coarsest, the coarsest
+    const n = wave.levels[k];
+    const want = Math.min(k, levels - 1);
+    assert.equal(n.level, want);
+    const r = await decodeAll(readable(wave.bytes, 4000), { normals: true, level: k });
+    assert.deepEqual(r.index, [...Array(n.frames).keys()]);
+    assert.deepEqual(r.pos, n.positions, `positions at level ${k}`);
+    assert.deepEqual(r.nrm, n.normals, `normals at level ${k}`);
+    assert.deepEqual(r.mesh, n.meshes, `level meshes at level ${k}`);
+    assert.ok(r.level.every((l) => l === want) && r.vertices.every((v) => v === n.level_vertices));
+    assert.equal(r.info.levelVertices[want], n.level_vertices);
+    // a static hierarchy: one mesh object for the whole stream
+    assert.ok(r.meshes.every((m) => m === r.meshes[0]));
+    const m = r.meshes[0];
+    assert.ok(Object.isFrozen(m) && m.level === want && m.vertices === n.level_vertices);
+    if (want === 0) {
+      assert.equal(m.vertexIds, null);
+      assert.equal(m.indices, r.info.indices);
+      assert.deepEqual(r.pos, wave.native.positions);
+    } else {
+      assert.ok(m.vertexIds.every((v, i) => v < wave.native.vertices && (i === 0 || m.vertexIds[i - 1] < v)));
+      assert.equal(m.indices.length, 3 * m.triangles);
+      assert.ok(m.indices.every((i) => i < m.vertices));
+    }
+  }
+  const counts = wave.levels.slice(0, levels).map((n) => n.level_vertices);
+  assert.deepEqual(counts, [...counts].sort((a, b) => b - a));
+  assert.ok(counts[0] > counts[levels - 1]);
+});
+
+test('a level frame is the full frame at the level\'s vertex ids, bit for bit', () => {
+  const full = [], lod = [];
+  for (const [level, into] of [[0, full], [2, lod]]) {
+    const d = ripple.createDecoder({ level });
+    d.push(wave.bytes);
+    d.end();
+    for (let f; (f = d.readFrame());)
+      into.push({ positions: f.positions.slice(), mesh: f.mesh });
+    d.close();
+  }
+  assert.equal(lod.length, full.length);
+  for (let i = 0; i < lod.length; i += 17) {
+    const { positions, mesh } = lod[i];
+    const picked = new Float32Array(3 * mesh.vertices);
+    mesh.vertexIds.forEach((v, j) => picked.set(full[i].positions.subarray(3 * v, 3 * v + 3), 3 * j));
+    assert.deepEqual(new Uint32Array(positions.buffer), new Uint32Array(picked.buffer), `frame ${i}`);
+  }
+});
+
+test('setLevel switches the level on any frame, also after a seek, bit-exact', () => {
+  const levels = wave.native.levels;
+  const schedule = [levels - 1, 0, 2, 1, 1, levels + 5, 0, 0, 1]; // up, down, beyond, the same
+  const d = ripple.createDecoder({ normals: 'interleaved', level: schedule[0] });
+  assert.equal(d.level, schedule[0]);
+  const check = (f, asked) => {
+    const n = wave.levels[Math.min(asked, levels)];
+    assert.equal(f.level, Math.min(asked, levels - 1));
+    assert.equal(f.vertices, n.level_vertices);
+    assert.equal(hashXyz(f.positions, f.vertices, 6, 0), n.positions[f.index], `frame ${f.index} at ${asked}`);
+    assert.equal(hashXyz(f.normals, f.vertices, 6, 3), n.normals[f.index]);
+    assert.equal(hashMesh(f.mesh), n.meshes[f.index]);
+  };
+  try {
+    let at = 0, count = 0, last = null;
+    for (;;) {
+      const f = d.readFrame();
+      if (!f) {
+        if (d.done)
+          break;
+        if (at >= wave.bytes.length)
+          d.end();
+        else
+          d.push(wave.bytes.subarray(at, at + 700));
+        at += 700;
+        continue;
+      }
+      const asked = schedule[count % schedule.length];
+      check(f, asked);
+      if (last && last.level === f.level)
+        assert.equal(f.mesh, last, 'the mesh object stays while the level does');
+      last = f.mesh;
+      count++;
+      d.setLevel(schedule[count % schedule.length]);
+    }
+    assert.equal(count, wave.native.frames);
+    // a seek at a level: the frame asked for at that level; the level changes after it too
+    for (const [target, level] of [[45, 1], [3, 2], [100, 0]]) {
+      d.setLevel(level);
+      let off = d.seek(target);
+      const f = (() => {
+        for (;;) {
+          const g = d.readFrame();
+          if (g)
+            return g;
+          d.push(wave.bytes.subarray(off, off + 4000));
+          off += 4000;
+        }
+      })();
+      assert.equal(f.index, target);
+      check(f, level);
+    }
+  } finally {
+    d.close();
+  }
+  for (const bad of [-1, 1.5, 2 ** 32, '1', null]) {
+    assert.throws(() => ripple.createDecoder({ level: bad }),
+                  (e) => e instanceof RippleError && e.codeName === 'RPL_ERR_INVALID_ARG', String(bad));
+    const ok = ripple.createDecoder();
+    assert.throws(() => ok.setLevel(bad), (e) => e.codeName === 'RPL_ERR_INVALID_ARG', String(bad));
+    ok.close();
+  }
+  assert.throws(() => d.setLevel(1), (e) => e.code === -1 && /closed/.test(e.message));
+});
+
+test('a time-varying hierarchy: the level mesh is taken again when a block changes it', async () => {
+  for (const level of [1, 2]) {
+    const n = adaptive.levels[level];
+    assert.ok(n.blocks > 4, `${n.blocks} blocks`);
+    const changes = n.meshes.flatMap((h, i) => (i > 0 && h !== n.meshes[i - 1] ? [i] : []));
+    assert.ok(changes.length >= 2, `level ${level}'s mesh changes at frames ${changes}`);
+    const r = await decodeAll(readable(adaptive.bytes, 1500), { normals: true, level });
+    assert.deepEqual(r.pos, n.positions);
+    assert.deepEqual(r.nrm, n.normals);
+    assert.deepEqual(r.mesh, n.meshes);
+    // a new object exactly where the mesh changes, and the earlier ones kept their contents
+    const fresh = r.meshes.flatMap((m, i) => (i > 0 && m !== r.meshes[i - 1] ? [i] : []));
+    assert.deepEqual(fresh, changes);
+    assert.deepEqual(r.meshes.map(hashMesh), n.meshes, 'the copies are never written again');
+    assert.ok(new Set(r.meshes.map((m) => m.generation)).size > changes.length / 2);
+  }
+  // level 0's mesh is the input's whatever the blocks do
+  const r0 = await decodeAll([adaptive.bytes], { level: 0 });
+  assert.deepEqual(r0.pos, adaptive.levels[0].positions);
+  assert.ok(r0.meshes.every((m) => m === r0.meshes[0]));
+});
+
 test('a truncated stream throws RPL_ERR_TRUNCATED with the native offset and message', async () => {
   const n = streams.truncated.native.error;
   const d = ripple.createDecoder();
@@ -217,7 +362,7 @@ test('1000 decoders created, used and closed leave the WebAssembly heap at its b
   ripple.createDecoder().close();
   const baseline = ripple.heapUsed();
   for (let i = 0; i < 1000; i++) {
-    const d = ripple.createDecoder({ normals: i % 2 === 0 });
+    const d = ripple.createDecoder({ normals: i % 2 === 0, level: i % 3 });
     // a prefix of the stream: every 10th decoder reads the header chunks (the stream's
     // structures: ~13 ms each), the others stop inside them
     d.push(wave.bytes.subarray(0, i % 10 === 0 ? wave.head : 64 + (i * 37) % Math.min(2048, wave.head - 64)));

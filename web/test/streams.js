@@ -1,7 +1,9 @@
 // Test streams, made at test time with the native build (nothing derived from real data is
 // committed): the README's example animation encoded with a block every 30 frames (4 blocks,
 // so seeking crosses blocks), the native decoder's hash of every frame, and a truncated and a
-// corrupt copy with the native decoder's error for each.
+// corrupt copy with the native decoder's error for each; for the level of detail, the native
+// hashes at every level, and the same animation with an adaptive hierarchy (whose level
+// meshes change between blocks).
 import { execFileSync } from 'node:child_process';
 import { mkdirSync, readFileSync, writeFileSync } from 'node:fs';
 import { join } from 'node:path';
@@ -13,14 +15,20 @@ export function env(name) {
   return v;
 }
 
-function nativeHashes(path) {
+function nativeHashes(path, level = 0) {
   try {
-    return JSON.parse(execFileSync(env('RPL_FRAME_HASH'), [path], { encoding: 'utf8' }));
+    return JSON.parse(execFileSync(env('RPL_FRAME_HASH'), [path, '--level', String(level)],
+                                   { encoding: 'utf8' }));
   } catch (e) {
     if (e.status === 1 && e.stdout)
       return JSON.parse(e.stdout); // {"error": ...}
     throw e;
   }
+}
+
+// The native hashes at levels 0 to `levels` (the last beyond the coarsest).
+function atLevels(path, levels) {
+  return Array.from({ length: levels + 1 }, (_, k) => nativeHashes(path, k));
 }
 
 // The offset of the first BLCK chunk of a .rpl stream (docs/bitstream.md: the header's size
@@ -54,9 +62,17 @@ export function makeStreams(dir) {
   const truncated = join(dir, 'truncated.rpl'), corrupt = join(dir, 'corrupt.rpl');
   writeFileSync(truncated, truncatedBytes);
   writeFileSync(corrupt, corruptBytes);
+  const adaptive = join(dir, 'adaptive.rpl');
+  execFileSync(env('RPL_RIPPLE'), ['encode', join(dir, 'wave.pc2'), '-o', adaptive,
+                                   '--keyframe-interval', '30', '--hierarchy', 'adaptive',
+                                   '--block-threshold', '0.01', '--min-block', '2',
+                                   '--adapt-first-level', '0', '--force'], { stdio: 'ignore' });
+  const native = nativeHashes(wave);
   return {
     dir,
-    wave: { path: wave, bytes, head, native: nativeHashes(wave) },
+    wave: { path: wave, bytes, head, native, levels: atLevels(wave, native.levels) },
+    adaptive: { path: adaptive, bytes: new Uint8Array(readFileSync(adaptive)),
+                levels: atLevels(adaptive, native.levels) },
     truncated: { path: truncated, bytes: truncatedBytes, native: nativeHashes(truncated) },
     corrupt: { path: corrupt, bytes: corruptBytes, native: nativeHashes(corrupt) },
   };
