@@ -261,9 +261,10 @@ test('setLevel switches the level on any frame, also after a seek, bit-exact', (
   } finally {
     d.close();
   }
-  for (const bad of [-1, 1.5, 2 ** 32, '1', null]) {
-    assert.throws(() => ripple.createDecoder({ level: bad }),
-                  (e) => e instanceof RippleError && e.codeName === 'RPL_ERR_INVALID_ARG', String(bad));
+  for (const bad of [-1, 1.5, 2 ** 32, '1', null]) { // (level: null is the default, as for the caps)
+    if (bad !== null)
+      assert.throws(() => ripple.createDecoder({ level: bad }),
+                    (e) => e instanceof RippleError && e.codeName === 'RPL_ERR_INVALID_ARG', String(bad));
     const ok = ripple.createDecoder();
     assert.throws(() => ok.setLevel(bad), (e) => e.codeName === 'RPL_ERR_INVALID_ARG', String(bad));
     ok.close();
