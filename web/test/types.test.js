@@ -33,13 +33,19 @@ test('the declarations type a realistic use of the package', () => {
   check(join(here, 'usage.ts'));
 });
 
+// wrong options, a stream's info and a level 0 mesh's vertex ids used without their null
+// check, a level that is not a number
 test('a wrong use does not compile', () => {
   const bad = join(dir, 'bad.ts');
   writeFileSync(bad, `import { loadRipple } from 'ripple-decoder';
 const r = await loadRipple();
 const d = r.createDecoder({ normals: 'sideways' });
 const n: number = d.info.vertices;
+d.setLevel('2');
+const f = d.readFrame();
+const id: number = f!.mesh.vertexIds[0];
 export {};
 `);
-  assert.throws(() => check(bad), (e) => /TS2322|TS2820/.test(e.stdout) && /TS18047/.test(e.stdout));
+  assert.throws(() => check(bad), (e) => /TS2322|TS2820/.test(e.stdout) && /TS18047/.test(e.stdout) &&
+                                         /TS2345/.test(e.stdout) && /bad.ts\(7,\d+\): error TS2531/.test(e.stdout));
 });
