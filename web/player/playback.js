@@ -80,6 +80,12 @@ export class Playback {
     return this.decoder.info;
   }
 
+  /** The level of detail of the frames decoded from now on (frameAt() of the frame shown
+   * decodes it again at that level). */
+  setLevel(level) {
+    this.decoder.setLevel(level);
+  }
+
   /** Frame `target` (decoding the frames before it, or seeking), or null while its bytes
    * have not arrived. Throws a RippleError on a bad stream, or the network's error. */
   frameAt(target) {

@@ -1,12 +1,15 @@
 // The player page: loads a .rpl by URL (?src=URL, or the form) or from a dropped / chosen
 // file, starts playing as soon as the first frame has arrived, plays at the stream's frame
 // rate (30 when it has none) with play / pause and a timeline that seeks, and shows the
-// stream's size, rate, counts, the frame and the decode time per frame.
+// stream's size, rate, counts, the frame and the decode time per frame. The level picker
+// chooses the level of detail on any frame: playing, the next frame comes at the new level;
+// paused, the frame shown is decoded again at it.
 //
 // For tests and embedding it reports on window: a 'ripple-frame' event per decoded frame
-// (detail: { index, positions, normals, vertices }; views valid during the event),
-// 'ripple-error' (detail: the error), and body's data-state (idle, loading, buffering,
-// playing, paused, ended, error) and data-frame (the frame shown).
+// (detail: { index, level, positions, normals, vertices, mesh }; views valid during the
+// event), 'ripple-error' (detail: the error), and body's data-state (idle, loading,
+// buffering, playing, paused, ended, error), data-frame and data-level (the frame shown and
+// its level).
 import { loadRipple, RippleError } from 'ripple-decoder';
 
 import { ByteStore, Playback, receive } from './playback.js';
@@ -47,7 +50,7 @@ class Session {
     this.name = name;
     this.abort = new AbortController();
     this.store = new ByteStore(total);
-    this.playback = new Playback(ripple, this.store, { onFrame: (f, info) => this.decoded(f, info) });
+    this.playback = new Playback(ripple, this.store, { onFrame: (f) => this.decoded(f) });
     this.shown = -1;     // frame on screen
     this.playhead = 0;   // in frames: advances with time while playing
     this.playing = true;
@@ -57,9 +60,10 @@ class Session {
     receive(this.store, stream, this.abort.signal);
   }
 
-  decoded(f, info) {
+  decoded(f) {
     window.dispatchEvent(new CustomEvent('ripple-frame', { detail: {
-      index: f.index, positions: f.positions, normals: f.normals, vertices: info.vertices,
+      index: f.index, level: f.level, positions: f.positions, normals: f.normals,
+      vertices: f.vertices, mesh: f.mesh,
     } }));
   }
 
@@ -98,7 +102,7 @@ class Session {
       this.playing = false;
       this.abort.abort();
       this.updatePlayButton();
-      $('play').disabled = $('timeline').disabled = true;
+      $('play').disabled = $('timeline').disabled = $('level').disabled = true;
       showError(e);
       return;
     }
@@ -118,6 +122,9 @@ class Session {
       view.update(f);
     this.shown = f.index;
     document.body.dataset.frame = String(f.index);
+    document.body.dataset.level = String(f.level);
+    $('s-vertices').textContent = f.vertices.toLocaleString('en');
+    $('s-triangles').textContent = f.mesh.triangles.toLocaleString('en');
     $('timeline').value = String(f.index);
     $('frame-label').textContent = `${f.index + 1} / ${info.frames}`;
     if (document.body.dataset.state !== 'ended')
@@ -125,12 +132,15 @@ class Session {
   }
 
   start(info, first) {
-    view.setMesh(info, first);
+    view.setMesh(first);
     $('timeline').max = String(info.frames - 1);
     $('timeline').disabled = false;
     $('play').disabled = false;
-    $('s-vertices').textContent = info.vertices.toLocaleString('en');
-    $('s-triangles').textContent = info.triangles.toLocaleString('en');
+    const picker = $('level');
+    picker.replaceChildren(...info.levelVertices.map((n, k) => new Option(
+      `${k ? `level ${k}` : 'full mesh'} (${n.toLocaleString('en')} vertices)`, String(k))));
+    picker.value = String(first.level);
+    picker.disabled = info.levels < 2;
     $('s-fps').textContent = info.frameRate ? `${+info.frameRate.toFixed(3)} fps`
                                             : '30 fps (the stream gives none)';
     $('s-blocks').textContent = `${info.blocks}` +
@@ -177,6 +187,16 @@ class Session {
       setState('playing');
   }
 
+  // The level of detail: the frames decoded from now on have it; paused, the frame shown is
+  // decoded again at it (a seek to itself).
+  setLevel(level) {
+    if (this.failed)
+      return;
+    this.playback.setLevel(level);
+    if (!this.playing && this.shown >= 0)
+      this.show(this.shown);
+  }
+
   updatePlayButton() {
     $('play').innerHTML = this.playing ? '&#10074;&#10074;' : '&#9654;';
     $('play').setAttribute('aria-label', this.playing ? 'pause' : 'play');
@@ -193,7 +213,8 @@ async function open(make) {
   session = null;
   view.clear();
   $('error').hidden = true;
-  $('timeline').disabled = $('play').disabled = true;
+  $('timeline').disabled = $('play').disabled = $('level').disabled = true;
+  $('level').replaceChildren(new Option('full mesh', '0')); // a new stream starts at the full mesh
   for (const id of ['s-size', 's-bpvf', 's-vertices', 's-triangles', 's-frame', 's-fps',
                     's-decode', 's-blocks'])
     $(id).textContent = '-';
@@ -250,6 +271,7 @@ $('play').addEventListener('click', () => {
     session.playing ? session.pause() : session.play();
 });
 $('timeline').addEventListener('input', () => session?.seek(Number($('timeline').value)));
+$('level').addEventListener('change', () => session?.setLevel(Number($('level').value)));
 document.addEventListener('keydown', (e) => {
   if (e.key === ' ' && e.target === document.body && session) {
     e.preventDefault();
@@ -269,7 +291,7 @@ function frame(now) {
 }
 requestAnimationFrame(frame);
 
-window.ripplePlayer = { get session() { return session; }, openUrl, openFile };
+window.ripplePlayer = { get session() { return session; }, view, openUrl, openFile };
 setState('idle');
 if (params.get('src'))
   openUrl(params.get('src'));

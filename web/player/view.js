@@ -1,5 +1,6 @@
 // The three.js scene: one mesh whose positions and normals are replaced by each frame shown,
-// lit, with orbit controls; the camera frames the first frame's bounding box.
+// lit, with orbit controls; the camera frames the first frame's bounding box. A frame with
+// another level mesh (level of detail) gets new buffers; the camera stays.
 import * as THREE from 'three';
 import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
 
@@ -35,19 +36,16 @@ export class View {
     this.dirty = true;
   }
 
-  /** A new mesh for the stream (indices from info), placed from its first frame. */
-  setMesh(info, frame) {
+  /** A new mesh for the stream, placed from its first frame. */
+  setMesh(frame) {
     this.clear();
-    const g = new THREE.BufferGeometry();
-    g.setIndex(new THREE.BufferAttribute(info.indices, 1));
-    g.setAttribute('position', new THREE.BufferAttribute(new Float32Array(3 * info.vertices), 3));
-    g.setAttribute('normal', new THREE.BufferAttribute(new Float32Array(3 * info.vertices), 3));
     const material = new THREE.MeshStandardMaterial({ color: 0xd9a066, roughness: 0.6,
                                                       metalness: 0.05, side: THREE.DoubleSide });
-    this.mesh = new THREE.Mesh(g, material);
+    this.mesh = new THREE.Mesh(this.geometry(frame.mesh), material);
     this.mesh.frustumCulled = false; // the animation moves beyond the first frame's bounds
     this.scene.add(this.mesh);
     this.update(frame);
+    const g = this.mesh.geometry;
     g.computeBoundingSphere();
     const { center, radius } = g.boundingSphere;
     const r = radius > 0 ? radius : 1;
@@ -60,9 +58,23 @@ export class View {
     this.controls.update();
   }
 
+  // Buffers for a level mesh (frame.mesh: its indices are a copy, kept as the index buffer).
+  geometry(levelMesh) {
+    const g = new THREE.BufferGeometry();
+    g.setIndex(new THREE.BufferAttribute(levelMesh.indices, 1));
+    g.setAttribute('position', new THREE.BufferAttribute(new Float32Array(3 * levelMesh.vertices), 3));
+    g.setAttribute('normal', new THREE.BufferAttribute(new Float32Array(3 * levelMesh.vertices), 3));
+    g.userData.levelMesh = levelMesh;
+    return g;
+  }
+
   /** Shows a decoded frame (copied into the mesh's buffers: the frame's views are valid only
-   * until the decoder's next call). */
+   * until the decoder's next call); a frame of another level mesh first gets its buffers. */
   update(frame) {
+    if (this.mesh.geometry.userData.levelMesh !== frame.mesh) {
+      this.mesh.geometry.dispose();
+      this.mesh.geometry = this.geometry(frame.mesh);
+    }
     const g = this.mesh.geometry;
     g.attributes.position.array.set(frame.positions);
     g.attributes.position.needsUpdate = true;

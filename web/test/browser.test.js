@@ -1,9 +1,10 @@
 // The player page in headless Chromium (Debian's, driven by puppeteer-core), served from
 // 127.0.0.1: every frame it decodes equals the native decoder's bit for bit, playback
 // advances (two screenshots differ, the mesh covers a plausible part of the canvas),
-// scrubbing shows the frame asked for, a truncated or corrupt stream shows a clear error and
-// nothing crashes, a dropped file plays, and playback starts before a throttled server has
-// sent the last byte. Screenshots go to build/web/test-out/browser/ (artefacts of the run).
+// scrubbing shows the frame asked for, the level picker switches the level of detail (paused
+// and playing, bit-exact at every level), a truncated or corrupt stream shows a clear error
+// and nothing crashes, a dropped file plays, and playback starts before a throttled server
+// has sent the last byte. Screenshots go to build/web/test-out/browser/ (artefacts of the run).
 import assert from 'node:assert/strict';
 import { readFileSync, writeFileSync } from 'node:fs';
 import { join } from 'node:path';
@@ -23,16 +24,18 @@ const THROTTLE = { bytes: 1024, ms: 40 }; // the 28 KB test stream in about 1.2 
 
 let server, browser, page, pageErrors;
 
-// In the page before its scripts: the hash of every frame the player decodes, by index.
+// In the page before its scripts: the hashes of every frame the player decodes, by index
+// ([positions, normals, level, level mesh]).
 const hashSource = readFileSync(new URL('./hash.js', import.meta.url), 'utf8').replace(/^export /gm, '');
 function collectHashes(hashXyzSource) {
   // eslint-disable-next-line no-new-func
   const hashXyz = new Function(`${hashXyzSource}; return hashXyz;`)();
   window.__frames = { hashes: {}, order: [], first: null };
   window.addEventListener('ripple-frame', (e) => {
-    const { index, positions, normals, vertices } = e.detail;
+    const { index, level, positions, normals, vertices, mesh } = e.detail;
     const f = window.__frames;
-    f.hashes[index] = [hashXyz(positions, vertices), hashXyz(normals, vertices)];
+    f.hashes[index] = [hashXyz(positions, vertices), hashXyz(normals, vertices), level,
+                       hashXyz(null, 0, 0, 0, mesh)];
     f.order.push(index);
     if (!f.first) {
       const s = window.ripplePlayer.session;
@@ -186,14 +189,70 @@ test('scrubbing seeks: the frame shown is the frame asked for, decoded bit-exact
     await waitFor((t) => document.body.dataset.frame === String(t), target);
     const frames = await page.evaluate(() => window.__frames);
     assert.equal(frames.order.at(-1), target);
-    assert.deepEqual(frames.hashes[target], [native.positions[target], native.normals[target]],
-                     `frame ${target}`);
+    assert.deepEqual(frames.hashes[target], [native.positions[target], native.normals[target], 0,
+                                             native.meshes[target]], `frame ${target}`);
     assert.equal(await page.$eval('#frame-label', (el) => el.textContent), `${target + 1} / ${native.frames}`);
   }
   await screenshot('scrub-95');
   assert.equal(await state(), 'paused');
   await clickPlay(); // plays on from frame 95
   await waitFor(() => Number(document.body.dataset.frame) >= 100);
+  assert.deepEqual(pageErrors, []);
+});
+
+test('the level picker switches the level of detail on any frame, bit-exact', async () => {
+  const levels = native.levels, atLevel = streams.wave.levels;
+  await open('src=/streams/wave.rpl&loop=0');
+  const at = await pauseAt(10);
+  const picker = await page.$eval('#level', (el) => ({
+    disabled: el.disabled, value: el.value, options: [...el.options].map((o) => [o.value, o.textContent]) }));
+  assert.equal(picker.disabled, false);
+  assert.equal(picker.value, '0');
+  assert.deepEqual(picker.options, atLevel.slice(0, levels).map((n, k) =>
+    [String(k), `${k ? `level ${k}` : 'full mesh'} (${n.level_vertices.toLocaleString('en')} vertices)`]));
+  const full = await screenshot('level-0');
+  // paused: the frame shown is decoded again at the level picked
+  for (const level of [2, 1, levels - 1, 0]) {
+    await page.evaluate(() => { window.__frames.hashes = {}; window.__frames.order = []; });
+    await page.select('#level', String(level));
+    await waitFor((l) => document.body.dataset.level === String(l), level);
+    const frames = await page.evaluate(() => window.__frames);
+    const n = atLevel[level];
+    assert.deepEqual(frames.order, [at], 'the frame shown, decoded once more');
+    assert.deepEqual(frames.hashes[at], [n.positions[at], n.normals[at], level, n.meshes[at]], `level ${level}`);
+    assert.equal(await shown(), at);
+    assert.equal(await state(), 'paused');
+    assert.equal(await page.$eval('#s-vertices', (el) => el.textContent), n.level_vertices.toLocaleString('en'));
+    // what three.js draws: the level's vertices and triangles
+    const drawn = await page.evaluate(() => {
+      const g = window.ripplePlayer.view.mesh.geometry;
+      return [g.attributes.position.count, g.attributes.normal.count, g.index.count];
+    });
+    const triangles = Number((await page.$eval('#s-triangles', (el) => el.textContent)).replace(/,/g, ''));
+    assert.deepEqual(drawn, [n.level_vertices, n.level_vertices, 3 * triangles]);
+    if (level === levels - 1) { // the smooth test wave changes little, but visibly
+      const coarse = await screenshot(`level-${level}`);
+      const c = covered(coarse), d = differ(full, coarse);
+      assert.ok(c > 0.05, `the coarsest level covers ${(100 * c).toFixed(1)}% of the canvas`);
+      assert.ok(d > 0.0005, `it looks different from the full mesh: ${(100 * d).toFixed(2)}% of the pixels`);
+    }
+  }
+  // playing: the frames after the switch come at the new level
+  await page.evaluate(() => { window.__frames.hashes = {}; window.__frames.order = []; });
+  await clickPlay();
+  await waitFor((f) => Number(document.body.dataset.frame) >= f, at + 5);
+  await page.select('#level', '1');
+  await waitFor(() => document.body.dataset.state === 'ended', undefined, 30000);
+  const frames = await page.evaluate(() => window.__frames);
+  const lv = frames.order.map((i) => frames.hashes[i][2]);
+  const switched = lv.indexOf(1);
+  assert.ok(switched > 0 && lv.slice(0, switched).every((l) => l === 0) && lv.slice(switched).every((l) => l === 1),
+            `levels ${lv}`);
+  for (const i of frames.order) {
+    const n = atLevel[frames.hashes[i][2]];
+    assert.deepEqual(frames.hashes[i], [n.positions[i], n.normals[i], frames.hashes[i][2], n.meshes[i]], `frame ${i}`);
+  }
+  assert.equal(frames.order.at(-1), native.frames - 1);
   assert.deepEqual(pageErrors, []);
 });
 
