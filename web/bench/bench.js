@@ -1,7 +1,9 @@
 // Sizes of the web package and decode speed, native against node against Chromium, on the
-// same streams (docs/results.md, "Web"). The streams are encoded at default settings into
-// BUILD/web/bench/ from ../shared/data (never committed).
-//   node web/bench/bench.js BUILD_DIR [--runs N] SEQUENCE...   (or: meson compile -C BUILD bench-web)
+// same streams (docs/results.md, "Web"), at the full mesh or at a level of detail. The
+// streams are encoded at default settings into BUILD/web/bench/ from ../shared/data (never
+// committed).
+//   node web/bench/bench.js BUILD_DIR [--runs N] [--level K] SEQUENCE...
+//   (or: meson compile -C BUILD bench-web)
 import { execFileSync } from 'node:child_process';
 import { existsSync, mkdirSync, readFileSync } from 'node:fs';
 import { join, resolve } from 'node:path';
@@ -16,15 +18,20 @@ import { decodeSpeed } from './decode_speed.js';
 const here = fileURLToPath(new URL('.', import.meta.url));
 const args = process.argv.slice(2);
 const build = resolve(args.shift() ?? '');
-let runs = 5;
-if (args[0] === '--runs') {
-  args.shift();
-  runs = Number(args.shift());
+let runs = 5, level = 0;
+while (args[0] === '--runs' || args[0] === '--level') {
+  const v = Number(args[1]);
+  if (args[0] === '--runs')
+    runs = v;
+  else
+    level = v;
+  args.splice(0, 2);
 }
 const data = resolve(here, '..', '..', '..', 'shared', 'data');
 const sequences = args.length ? args : ['horse-gallop', 'cloth-flag', 'dance'];
-if (!existsSync(join(build, 'web', 'package', 'ripple.wasm')) || !(runs >= 1)) {
-  console.error('usage: node web/bench/bench.js BUILD_DIR [--runs N] SEQUENCE... (after meson compile -C BUILD_DIR)');
+if (!existsSync(join(build, 'web', 'package', 'ripple.wasm')) || !(runs >= 1) ||
+    !(Number.isInteger(level) && level >= 0)) {
+  console.error('usage: node web/bench/bench.js BUILD_DIR [--runs N] [--level K] SEQUENCE... (after meson compile -C BUILD_DIR)');
   process.exit(2);
 }
 const pkg = join(build, 'web', 'package');
@@ -52,6 +59,8 @@ await page.goto(`${server.url}/bench/index.html`);
 await page.waitForFunction(() => typeof window.bench === 'function');
 
 const M = (r) => (r.vertex_frames_per_s / 1e6).toFixed(2);
+if (level)
+  console.log(`\nAt level of detail ${level}: M vf/s counts the full mesh's vertices.`);
 console.log(`\n| sequence | vertices x frames | stream bytes | native M vf/s | node M vf/s | Chromium M vf/s | node / native | Chromium / native |`);
 console.log('|---|---|---|---|---|---|---|---|');
 try {
@@ -61,10 +70,11 @@ try {
       execFileSync(join(build, 'cli', 'ripple'), ['encode', join(data, seq, 'anim.pc2'), '--mesh',
                    join(data, seq, 'mesh.obj'), '-o', rpl], { stdio: 'ignore' });
     const bytes = new Uint8Array(readFileSync(rpl));
-    const native = JSON.parse(execFileSync(join(build, 'web', 'frame_hash'), [rpl, '--time', String(runs)],
+    const native = JSON.parse(execFileSync(join(build, 'web', 'frame_hash'),
+                                           [rpl, '--time', String(runs), '--level', String(level)],
                                            { encoding: 'utf8' }));
-    const node = decodeSpeed(ripple, bytes, runs);
-    const chromium = await page.evaluate((u, n) => window.bench(u, n), `/streams/${seq}.rpl`, runs);
+    const node = decodeSpeed(ripple, bytes, runs, level);
+    const chromium = await page.evaluate((u, n, k) => window.bench(u, n, k), `/streams/${seq}.rpl`, runs, level);
     console.log(`| ${seq} | ${native.vertices} x ${native.frames} | ${bytes.length} | ${M(native)} | ${M(node)} | ` +
                 `${M(chromium)} | ${(node.vertex_frames_per_s / native.vertex_frames_per_s).toFixed(2)} | ` +
                 `${(chromium.vertex_frames_per_s / native.vertex_frames_per_s).toFixed(2)} |`);
