@@ -337,17 +337,19 @@ export class Decoder {
       this._buffer = buffer;
       this._frame = null;
     }
-    const [index, level, vertices, generation, triangles] = this._numbers;
+    const n = this._numbers; // ripple_wasm.h, rplw_frame()
+    const index = n[0], level = n[1], vertices = n[2], generation = n[3], triangles = n[4];
     let f = this._frame;
     if (!f) {
       f = this._frame = { index, level, vertices: -1, positions: null, normals: null, mesh: null,
                           stride: this.stride, normalOffset: Math.max(this.normalOffset, 0) };
     }
     if (f.vertices !== vertices) { // the level's vertices: the buffers' first ones
-      const n = this.stride * vertices;
+      const floats = this.stride * vertices;
       f.vertices = vertices;
-      f.positions = this._positions.subarray(0, n);
-      f.normals = this._normals === this._positions ? f.positions : this._normals?.subarray(0, n) ?? null;
+      f.positions = this._positions.subarray(0, floats);
+      f.normals = this._normals === this._positions ? f.positions
+        : this._normals?.subarray(0, floats) ?? null;
     }
     f.index = index;
     f.level = level;
