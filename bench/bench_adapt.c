@@ -92,7 +92,7 @@ static uint64_t pinched_clusters(const rpl_hierarchy *h)
     for (uint32_t k = 0; k + 1 < h->nlevels; k++) {
         const rpl_level *L = &h->levels[k];
         rpl_topology t;
-        if (rpl_topology_build(&t, L->tris, L->ntris, L->nverts, NULL))
+        if (rpl_topology_build(&t, NULL, L->tris, L->ntris, L->nverts, NULL))
             return 0;
         uint8_t *pin = calloc(h->levels[k + 1].nverts ? h->levels[k + 1].nverts : 1, 1);
         for (uint32_t w = 0; w < L->nverts; w++) {

@@ -80,7 +80,7 @@ static int make_plan(rpl_block_plan *plan, const rpl_anim *a, const rpl_hierarch
         }
         if (!same) { /* a copy of the previous block's */
             const rpl_hierarchy *prev = b > 1 ? &plan->b[b - 1].h : h0;
-            if ((st = rpl_hierarchy_copy(&h, prev)) < 0)
+            if ((st = rpl_hierarchy_copy(&h, NULL, prev)) < 0)
                 return st;
         }
         pb->h = h;

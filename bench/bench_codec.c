@@ -165,7 +165,7 @@ int main(int argc, char **argv)
            "decoder_estimate_bytes %llu\n",
            (long long)peak, (long long)fixed, (double)(peak - fixed) / nv,
            (double)(steady - fixed) / nv,
-           (unsigned long long)rpl_decoder_memory_estimate(NULL, nv, a.mesh.ntris));
+           (unsigned long long)rpl_decoder_memory_estimate(NULL, s, n));
     free(xyz);
     free(s);
     rpl_anim_free(&a);

@@ -285,7 +285,7 @@ static int run_sequence(const opts *op, const char *name, FILE *out)
         if (f != (long)nf)
             goto done;
     }
-    const uint64_t est = rpl_decoder_memory_estimate(NULL, nv, a.mesh.ntris);
+    const uint64_t est = rpl_decoder_memory_estimate(NULL, s1, n1);
     /* level of detail */
     rpl_decoder_info info;
     {

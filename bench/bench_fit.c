@@ -124,7 +124,7 @@ int main(int argc, char **argv)
     if (rpl_decimate(&h0, a.mesh.tris, a.mesh.ntris, nv, a.frames, &dp, NULL, &dg) < 0 ||
         rpl_adapter_create(&ad, &h0, a.mesh.tris, a.mesh.ntris, nv, a.frames, &dp, &ap, &dg) <
             0 ||
-        rpl_pyramid_build(&p0, &h0, a.frames, &pp) < 0 || rpl_pyramid_work_init(&w0, &p0) < 0) {
+        rpl_pyramid_build(&p0, NULL, &h0, a.frames, &pp) < 0 || rpl_pyramid_work_init(&w0, NULL, &p0) < 0) {
         fprintf(stderr, "bench_fit: setup failed: %s\n", dg.message);
         return 3;
     }
@@ -156,8 +156,8 @@ int main(int argc, char **argv)
         rpl_pyramid_work wa;
         double e0 = 0, ea = 0;
         if (rpl_adapter_get(ad, &ha, &dg) < 0 || rpl_adapter_error(ad, &h0, x, &e0) < 0 ||
-            rpl_adapter_error(ad, &ha, x, &ea) < 0 || rpl_pyramid_build(&pa, &ha, a.frames, &pp) < 0 ||
-            rpl_pyramid_work_init(&wa, &pa) < 0)
+            rpl_adapter_error(ad, &ha, x, &ea) < 0 || rpl_pyramid_build(&pa, NULL, &ha, a.frames, &pp) < 0 ||
+            rpl_pyramid_work_init(&wa, NULL, &pa) < 0)
             return 3;
         rpl_pyramid_analyze(&p0, &w0, RPL_MODE_WAVELET, x, c0f, NULL);
         rpl_pyramid_analyze(&p0, &w0, RPL_MODE_WAVELET, xp, c0p, NULL);

@@ -99,7 +99,7 @@ int main(int argc, char **argv)
     rpl_pyramid p;
     for (int i = 0; i < reps; i++) {
         double t0 = now_s();
-        if (rpl_pyramid_build(&p, &h, a.frames, &pp)) {
+        if (rpl_pyramid_build(&p, NULL, &h, a.frames, &pp)) {
             fprintf(stderr, "%s: pyramid build failed\n", argv[0]);
             return 1;
         }
@@ -109,7 +109,7 @@ int main(int argc, char **argv)
     }
     printf("operators_ms %.3f\n", 1e3 * median(t, reps));
     rpl_pyramid_work w;
-    if (rpl_pyramid_work_init(&w, &p))
+    if (rpl_pyramid_work_init(&w, NULL, &p))
         return 1;
     size_t nc = rpl_pyramid_ncoef(&p, RPL_MODE_EDITING);
     double *coef = malloc(sizeof(double) * 3 * nc * a.nframes);

@@ -56,7 +56,7 @@ int main(int argc, char **argv)
     rpl_topology t;
     for (long i = 0; i < n && st == RPL_OK; i++) {
         double t0 = now_ms();
-        st = rpl_topology_build(&t, m->tris, m->ntris, m->nverts, pos);
+        st = rpl_topology_build(&t, NULL, m->tris, m->ntris, m->nverts, pos);
         ms[i] = now_ms() - t0;
         if (st == RPL_OK && i + 1 < n)
             rpl_topology_free(&t);

@@ -127,7 +127,7 @@ int main(int argc, char **argv)
         return 1;
     rpl_pyramid p;
     rpl_pyramid_work w;
-    if (rpl_pyramid_build(&p, &h, a.frames, &pp) || rpl_pyramid_work_init(&w, &p))
+    if (rpl_pyramid_build(&p, NULL, &h, a.frames, &pp) || rpl_pyramid_work_init(&w, NULL, &p))
         return 1;
     uint8_t *mesh_pl = NULL, *hier_pl = NULL;
     size_t mesh_bytes = 0, hier_bytes = 0;
@@ -160,7 +160,7 @@ int main(int argc, char **argv)
     rpl_pyramid pu;
     rpl_pyramid_params ppu = pp;
     ppu.relax.rule = RPL_RELAX_UNIFORM;
-    if (rpl_pyramid_build(&pu, &h, a.frames, &ppu))
+    if (rpl_pyramid_build(&pu, NULL, &h, a.frames, &ppu))
         return 1;
     for (int si = 0; si < nsteps; si++) {
         double rel = argc > 2 ? atof(argv[2 + si]) : default_steps[si];
@@ -220,7 +220,7 @@ int main(int argc, char **argv)
                 if (variant && f == 0) {
                     /* the block's pyramid from the decoded I-frame, and the prediction of
                      * frame 1: the decoded frame 0 analysed in it */
-                    if (rpl_pyramid_build(&pd, &h, recf, &pp))
+                    if (rpl_pyramid_build(&pd, NULL, &h, recf, &pp))
                         return 1;
                     pf = &pd;
                     rpl_pyramid_analyze_quantized(pf, &w, &q, 0.2, recf, prev, NULL);

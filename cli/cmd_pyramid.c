@@ -306,9 +306,9 @@ int cmd_pyramid(int argc, char **argv)
             goto done;
         t1 = cli_now();
     }
-    st = rpl_pyramid_build(&p, &h, ref, NULL);
+    st = rpl_pyramid_build(&p, NULL, &h, ref, NULL);
     if (st >= 0)
-        st = rpl_pyramid_work_init(&w, &p);
+        st = rpl_pyramid_work_init(&w, NULL, &p);
     if (st < 0)
         goto done;
     res.t_hier = t1 - t0;

@@ -90,7 +90,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     FUZZ_CHECK(ev_a && ev_b);
     fuzz_log a = {s, n, ev_a, 0, cap}, b = {s, n, ev_b, 0, cap};
     rpl_container_reader r;
-    FUZZ_CHECK(rpl_container_reader_init(&r, &lim) == 0);
+    FUZZ_CHECK(rpl_container_reader_init(&r, NULL, &lim) == 0);
     rpl_stream_header ha;
     memset(&ha, 0, sizeof ha);
     int have_header = 0, ended = 0, st = 0;

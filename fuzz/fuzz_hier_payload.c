@@ -46,7 +46,7 @@ static int read_copy(rpl_hierarchy *h, const uint8_t *p, size_t n, const uint32_
                      uint32_t ntris, uint32_t nverts, rpl_diag *d)
 {
     uint8_t *q = fuzz_copy(p, n);
-    int st = rpl_payload_hier_read(h, q, n, tris, ntris, nverts, d);
+    int st = rpl_payload_hier_read(h, NULL, q, n, tris, ntris, nverts, d);
     free(q);
     return st;
 }

@@ -21,7 +21,7 @@ static int read_copy(rpl_mesh *m, const uint8_t *p, size_t n, rpl_diag *d)
 {
     uint8_t *q = fuzz_copy(p, n);
     rpl_limits lim = limits();
-    int st = rpl_payload_mesh_read(m, q, n, &lim, d);
+    int st = rpl_payload_mesh_read(m, NULL, q, n, &lim, d);
     free(q);
     return st;
 }

@@ -51,6 +51,7 @@ if tests_on
     ['test_cli', 120],
     ['test_codec', 900],
     ['test_decoder_alloc', 300],
+    ['test_allocator', 300],
     ['test_decoder_errors', 300],
     ['test_ratecontrol', 120],
     ['test_shared_data', 600],

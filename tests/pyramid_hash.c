@@ -51,7 +51,7 @@ static int same_kernels(const rpl_hierarchy *hi, const rpl_anim *a, const rpl_py
         wp.kernels_off = off[i];
         rpl_pyramid p;
         rpl_pyramid_work w;
-        if (rpl_pyramid_build(&p, hi, a->frames, &wp) || rpl_pyramid_work_init(&w, &p))
+        if (rpl_pyramid_build(&p, NULL, hi, a->frames, &wp) || rpl_pyramid_work_init(&w, NULL, &p))
             return 1;
         size_t nc = rpl_pyramid_ncoef(&p, RPL_MODE_WAVELET);
         int32_t *q2 = malloc(sizeof(int32_t) * 3 * nc);
@@ -83,7 +83,7 @@ static int hash_anim(const rpl_anim *a, const rpl_pyramid_params *pp, uint64_t *
     rpl_pyramid_work w;
     if (rpl_decimate(&hi, a->mesh.tris, a->mesh.ntris, a->mesh.nverts, a->frames, &dp, NULL, NULL))
         return 1;
-    if (rpl_pyramid_build(&p, &hi, a->frames, pp) || rpl_pyramid_work_init(&w, &p))
+    if (rpl_pyramid_build(&p, NULL, &hi, a->frames, pp) || rpl_pyramid_work_init(&w, NULL, &p))
         return 1;
     for (uint32_t k = 0; k < hi.nlevels; k++) {
         *h = fnv(*h, hi.levels[k].vid, sizeof(uint32_t) * hi.levels[k].nverts);

@@ -236,7 +236,7 @@ static void run_seq(const seq *s, int teleport, int pinch, int split_pinched,
                      RPL_OK);
     /* the locked vertices of the build: still even on every level at every frame */
     rpl_topology t0;
-    assert_int_equal(rpl_topology_build(&t0, h.levels[0].tris, h.levels[0].ntris, s->nverts,
+    assert_int_equal(rpl_topology_build(&t0, NULL, h.levels[0].tris, h.levels[0].ntris, s->nverts,
                                         NULL),
                      RPL_OK);
     double *P = malloc(sizeof(double) * 3 * s->nverts);
@@ -262,7 +262,7 @@ static void run_seq(const seq *s, int teleport, int pinch, int split_pinched,
         for (uint32_t k = 0; k < g.nlevels; k++) {
             assert_int_equal(g.levels[k].nverts, h.levels[k].nverts);
             rpl_topology t;
-            assert_int_equal(rpl_topology_build(&t, g.levels[k].tris, g.levels[k].ntris,
+            assert_int_equal(rpl_topology_build(&t, NULL, g.levels[k].tris, g.levels[k].ntris,
                                                 g.levels[k].nverts, NULL),
                              RPL_OK);
             assert_int_equal(t.report.euler, t0.report.euler);

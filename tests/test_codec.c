@@ -147,18 +147,21 @@ static void decodes_to_recon(const encoded *e, const uint8_t *data, size_t n,
     free(out);
 }
 
-/* Golden stream: codec v3 is frozen by tests/golden/sphere-v3.rpl (a 12 x 20 sphere, 6
- * frames, step 2e-3, a random-access block every 2 frames: the later blocks' I-frames in the
- * first I-frame's weights). The encoder must still write exactly those bytes, and they must
- * decode to the closed-loop reconstruction. Changing a byte of the format means a version
- * bump and a new golden file (write it with RPL_WRITE_GOLDEN=1 meson test test_codec). */
+/* Golden stream: codec v3 in container format 1.1 is frozen by
+ * tests/golden/sphere-v3-format-1.1.rpl (a 12 x 20 sphere, 6 frames, step 2e-3, a
+ * random-access block every 2 frames: the later blocks' I-frames in the first I-frame's
+ * weights). The encoder must still write exactly those bytes, and they must decode to the
+ * closed-loop reconstruction. Changing a byte of the format means a version bump and a new
+ * golden file (write it with RPL_WRITE_GOLDEN=1 meson test test_codec). sphere-v3.rpl, the
+ * same stream in format 1.0 (before the header said its largest chunk), must keep decoding
+ * (test_golden_old). */
 #define GOLDEN_KEYINT 2
 static void test_golden(void **state)
 {
     (void)state;
     const char *dir = getenv("RPL_GOLDEN_DIR");
     assert_non_null(dir);
-    char *path = test_join(dir, "sphere-v3.rpl");
+    char *path = test_join(dir, "sphere-v3-format-1.1.rpl");
     encoded e;
     g_keyint = GOLDEN_KEYINT;
     encode(&e, 1, 2e-3);
@@ -184,11 +187,13 @@ static void test_golden(void **state)
 /* Old streams still decode: tests/golden/sphere-v1.rpl and sphere-v2.rpl, written by the
  * codec v1 and v2 encoders from the same input in one block, decode to exactly what v3
  * reconstructs (one block on a static hierarchy codes the same frames; only the block heads,
- * the coder block and the version differ). */
+ * the coder block and the version differ); sphere-v3.rpl, the golden stream in container
+ * format 1.0 (no largest chunk in its header: the decoder's input buffer is then
+ * max_chunk_size), to the golden stream's frames. */
 static void test_golden_old(void **state)
 {
     (void)state;
-    for (unsigned v = 1; v <= 2; v++) {
+    for (unsigned v = 1; v <= 3; v++) {
         char name[32];
         snprintf(name, sizeof name, "sphere-v%u.rpl", v);
         char *path = test_join(getenv("RPL_GOLDEN_DIR"), name);
@@ -197,8 +202,11 @@ static void test_golden_old(void **state)
         if (!old)
             fail_msg("%s is missing", path);
         assert_int_equal(old[RPL_HEADER_FIXED_SIZE], v); /* really that version */
+        assert_int_equal(old[9], 0);                     /* format 1.0 */
         encoded e;
+        g_keyint = v == 3 ? GOLDEN_KEYINT : 0;
         encode(&e, 1, 2e-3);
+        g_keyint = 0;
         decodes_to_recon(&e, old, n, v == 1 ? split_one : split_random);
         free(old);
         free(path);
@@ -396,9 +404,9 @@ static void test_streaming(void **state)
     encoded_free(&e);
 }
 
-/* On the golden stream itself (tests/golden/sphere-v1.rpl, which test_golden checks is what
- * the encoder writes): every prefix fails cleanly, every single-bit flip is detected, and
- * trailing bytes are reported. */
+/* On the golden stream itself (tests/golden/sphere-v3-format-1.1.rpl, which test_golden
+ * checks is what the encoder writes): every prefix fails cleanly, every single-bit flip is
+ * detected, and trailing bytes are reported. */
 static void test_prefixes_and_flips(void **state)
 {
     (void)state;
@@ -406,7 +414,7 @@ static void test_prefixes_and_flips(void **state)
     g_keyint = GOLDEN_KEYINT;
     encode(&e, 1, 2e-3);
     g_keyint = 0;
-    char *path = test_join(getenv("RPL_GOLDEN_DIR"), "sphere-v3.rpl");
+    char *path = test_join(getenv("RPL_GOLDEN_DIR"), "sphere-v3-format-1.1.rpl");
     size_t gn = 0;
     uint8_t *golden = test_read_file(path, &gn);
     free(path);

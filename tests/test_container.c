@@ -25,6 +25,19 @@ static void fix_header_crc(uint8_t *s)
     rpl_store_le32(s + hs - 4, rpl_crc32c(0, s, hs - 4));
 }
 
+/* t becomes the format-1.0 form of the format-1.1 stream s[0..n) (the header without its
+ * largest_chunk); returns its size, n - 4. */
+static size_t to_format_1_0(uint8_t *t, const uint8_t *s, size_t n)
+{
+    const size_t hs = (size_t)(s[10] | s[11] << 8);
+    memcpy(t, s, hs - 8);
+    memcpy(t + hs - 8, s + hs - 4, n - (hs - 4));
+    t[9] = 0;
+    t[10] = (uint8_t)(hs - 4);
+    fix_header_crc(t);
+    return n - 4;
+}
+
 /* After editing a chunk's payload at offset off: its CRC. */
 static void fix_chunk_crc(uint8_t *s, size_t off)
 {
@@ -143,7 +156,7 @@ static void feed(const uint8_t *s, size_t n, size_t split, unsigned seed,
 {
     memset(out, 0, sizeof *out);
     rpl_container_reader r;
-    assert_int_equal(rpl_container_reader_init(&r, lim), 0);
+    assert_int_equal(rpl_container_reader_init(&r, NULL, lim), 0);
     srand(seed);
     size_t at = 0;
     int st = 0;
@@ -327,8 +340,9 @@ static void test_roundtrip(void **state)
     rpl_stream_header e = sample_header(), *h = &whole.ev[0].h;
     assert_int_equal(whole.ev[0].kind, RPL_CONTAINER_EV_HEADER);
     assert_int_equal(h->format_major, 1);
-    assert_int_equal(h->format_minor, 0);
-    assert_int_equal(h->header_size, RPL_HEADER_MIN_SIZE + sizeof coder);
+    assert_int_equal(h->format_minor, 1);
+    assert_int_equal(h->header_size, RPL_HEADER_MIN_SIZE + sizeof coder + RPL_HEADER_EXT_1_1);
+    assert_int_equal(h->largest_chunk, 300); /* the FRAM built in pieces */
     assert_int_equal(h->required_features, 0);
     assert_int_equal(h->optional_features, e.optional_features);
     assert_int_equal(h->vertices, e.vertices);
@@ -374,8 +388,32 @@ static void test_roundtrip(void **state)
 /* ---- golden bytes ----------------------------------------------------------------------- */
 
 /* Hand-checked (fields annotated; CRCs from an independent Python CRC-32C): the format is
- * frozen by these bytes. Changing them is a format change: bump the version. */
+ * frozen by these bytes. Changing them is a format change: bump the version. golden10 is
+ * format 1.0 (written before 1.1 added largest_chunk), which readers keep reading. */
 static const uint8_t golden[] = {
+    0x89, 'R', 'P', 'L', 0x0d, 0x0a, 0x1a, 0x0a, /* magic */
+    0x01, 0x01,                                  /* format 1.1 */
+    0x54, 0x00,                                  /* header_size 84 */
+    0x00, 0x00, 0x00, 0x00,                      /* required_features */
+    0x02, 0x00, 0x00, 0x00,                      /* optional_features */
+    0x03, 0x00, 0x00, 0x00,                      /* vertices 3 */
+    0x01, 0x00, 0x00, 0x00,                      /* triangles 1 */
+    0x02, 0x00, 0x00, 0x00,                      /* frames 2 */
+    0x18, 0x00, 0x00, 0x00, 0x01, 0x00, 0x00, 0x00, /* rate 24/1 */
+    0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0xf0, 0x3f, /* offset x 1.0 */
+    0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0xc0, /* offset y -2.0 */
+    0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, /* offset z 0.0 */
+    0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0xe0, 0x3f, /* scale 0.5 */
+    0x02, 0x00, 0xaa, 0xbb,                         /* coder block: 2 bytes */
+    0x03, 0x00, 0x00, 0x00,                         /* largest_chunk 3 (MESH's) */
+    0x19, 0xe3, 0x25, 0x10,                         /* header CRC-32C */
+    'M', 'E', 'S', 'H', 0x03, 0x00, 0x00, 0x00, 0x01, 0x02, 0x03, /* MESH, 3 bytes */
+    0x59, 0x63, 0x17, 0xad,                                       /* its CRC-32C */
+    'E', 'N', 'D', ' ', 0x00, 0x00, 0x00, 0x00,                   /* END */
+    0x51, 0x39, 0x2c, 0x18,                                       /* its CRC-32C */
+};
+
+static const uint8_t golden10[] = {
     0x89, 'R', 'P', 'L', 0x0d, 0x0a, 0x1a, 0x0a, /* magic */
     0x01, 0x00,                                  /* format 1.0 */
     0x50, 0x00,                                  /* header_size 80 */
@@ -425,18 +463,30 @@ static void test_golden(void **state)
     assert_memory_equal(s, golden, n);
     free(s);
 
-    rpl_stream_header g;
-    record rec;
-    memset(&rec, 0, sizeof rec);
-    assert_int_equal(rpl_container_parse(golden, sizeof golden, NULL, &g, oneshot_cb, &rec, NULL),
-                     0);
-    assert_int_equal(g.header_size, 80);
-    assert_int_equal(g.vertices, 3);
-    assert_true(g.offset[1] == -2.0 && g.scale == 0.5);
-    assert_ptr_equal(g.coder_params, golden + 74);
-    assert_int_equal(rec.n, 1);
-    assert_int_equal(rec.ev[0].id, RPL_TAG_MESH);
-    assert_int_equal(rec.ev[0].offset, 80);
+    for (int v = 0; v < 2; v++) {
+        const uint8_t *g0 = v ? golden10 : golden;
+        const size_t gn = v ? sizeof golden10 : sizeof golden, hs = v ? 80 : 84;
+        rpl_stream_header g;
+        record rec;
+        memset(&rec, 0, sizeof rec);
+        assert_int_equal(rpl_container_parse(g0, gn, NULL, &g, oneshot_cb, &rec, NULL), 0);
+        assert_int_equal(g.format_minor, v ? 0 : 1);
+        assert_int_equal(g.header_size, hs);
+        assert_int_equal(g.largest_chunk, v ? RPL_LARGEST_CHUNK_UNKNOWN : 3);
+        assert_int_equal(g.vertices, 3);
+        assert_true(g.offset[1] == -2.0 && g.scale == 0.5);
+        assert_ptr_equal(g.coder_params, g0 + 74);
+        assert_int_equal(rec.n, 1);
+        assert_int_equal(rec.ev[0].id, RPL_TAG_MESH);
+        assert_int_equal(rec.ev[0].offset, hs);
+        /* the header alone: the estimate's parse */
+        rpl_stream_header g2;
+        assert_int_equal(rpl_container_parse_header(g0, hs - 1, NULL, &g2, NULL), RPL_NEED_INPUT);
+        assert_int_equal(rpl_container_parse_header(g0, hs, NULL, &g2, NULL), RPL_OK);
+        assert_int_equal(g2.largest_chunk, g.largest_chunk);
+        assert_int_equal(rpl_container_parse_header((const uint8_t *)"GIF89a", 6, NULL, &g2, NULL),
+                         RPL_ERR_FORMAT);
+    }
 }
 
 /* ---- every prefix, every bit flip ------------------------------------------------------- */
@@ -466,7 +516,8 @@ static void test_prefixes(void **state)
     record r;
     oneshot(s, 5, NULL, &r);
     assert_string_equal(r.message, "truncated: the stream ends inside the header at byte 5");
-    size_t hier = RPL_HEADER_MIN_SIZE + sizeof coder + RPL_CHUNK_OVERHEAD + chunk_sizes[0];
+    size_t hier = RPL_HEADER_MIN_SIZE + sizeof coder + RPL_HEADER_EXT_1_1 + RPL_CHUNK_OVERHEAD +
+                  chunk_sizes[0];
     oneshot(s, hier + 6, NULL, &r);
     assert_int_equal(r.offset, (int64_t)hier + 6);
     char want[128];
@@ -507,7 +558,8 @@ static void test_header_errors(void **state)
     uint8_t *s = sample_stream(&n);
     uint8_t *t = malloc(n + 8);
     assert_non_null(t);
-    const size_t hs = RPL_HEADER_MIN_SIZE + sizeof coder;
+    const size_t hs = RPL_HEADER_MIN_SIZE + sizeof coder + RPL_HEADER_EXT_1_1;
+    record r;
 
     expect_error((const uint8_t *)"GIF89a", 6, NULL, RPL_ERR_FORMAT, 0,
                  "byte 0: not a ripple stream");
@@ -528,7 +580,6 @@ static void test_header_errors(void **state)
     memcpy(t, s, n);
     t[16] = 0xff; /* optional bits are ignored */
     fix_header_crc(t);
-    record r;
     oneshot(t, n, NULL, &r);
     assert_int_equal(r.status, 0);
 
@@ -536,26 +587,49 @@ static void test_header_errors(void **state)
     t[10] = RPL_HEADER_MIN_SIZE - 1;
     expect_error(t, n, NULL, RPL_ERR_FORMAT, 10, "byte 10: header_size 77 is too small");
 
-    /* 4 extra bytes in a 1.0 header (CRC valid): too large for 1.0 ... */
+    /* format 1.0, without largest_chunk: read, the largest chunk unknown */
+    size_t n10 = to_format_1_0(t, s, n);
+    oneshot(t, n10, NULL, &r);
+    assert_int_equal(r.status, 0);
+    assert_int_equal(r.ev[0].h.format_minor, 0);
+    assert_int_equal(r.ev[0].h.largest_chunk, RPL_LARGEST_CHUNK_UNKNOWN);
+    assert_int_equal(r.ev[1].offset, hs - 4);
+    /* ... 1.1 or 1.2 without it, and 1.0 with 4 more bytes (CRCs valid): damage */
+    t[9] = 1;
+    fix_header_crc(t);
+    expect_error(t, n10, NULL, RPL_ERR_FORMAT, 72, "byte 72: coder-parameter block of 3 bytes "
+                 "does not fit in the 81-byte header with the fields of format 1.1");
+    t[9] = 2;
+    fix_header_crc(t);
+    expect_error(t, n10, NULL, RPL_ERR_FORMAT, 72, "byte 72: coder-parameter block of 3 bytes");
+    memcpy(t, s, n);
+    t[9] = 0;
+    fix_header_crc(t);
+    expect_error(t, n, NULL, RPL_ERR_FORMAT, 10,
+                 "byte 10: header_size 85 is too large for format 1.0 (81 expected)");
+    /* a later minor's appended field, which this reader skips */
     memcpy(t, s, hs - 4);
     memset(t + hs - 4, 0, 4);
     memcpy(t + hs + 4, s + hs, n - hs);
+    t[9] = 2;
     t[10] = (uint8_t)(hs + 4);
-    fix_header_crc(t);
-    expect_error(t, n + 4, NULL, RPL_ERR_FORMAT, 10, "byte 10: header_size 85 is too large");
-    /* ... but a later minor's appended field, which this reader skips. */
-    t[9] = 1;
     fix_header_crc(t);
     oneshot(t, n + 4, NULL, &r);
     assert_int_equal(r.status, 0);
-    assert_int_equal(r.ev[0].h.format_minor, 1);
+    assert_int_equal(r.ev[0].h.format_minor, 2);
     assert_int_equal(r.ev[0].h.header_size, hs + 4);
+    assert_int_equal(r.ev[0].h.largest_chunk, 300);
     assert_int_equal(r.ev[1].offset, hs + 4);
 
     rpl_container_limits lim;
     rpl_container_limits_default(&lim);
-    lim.max_header_size = 80;
-    expect_error(s, n, &lim, RPL_ERR_LIMIT, 10, "byte 10: header_size 81 exceeds the limit of 80");
+    lim.max_header_size = 84;
+    expect_error(s, n, &lim, RPL_ERR_LIMIT, 10, "byte 10: header_size 85 exceeds the limit of 84");
+    /* a stream whose largest chunk the reader would refuse: at the header */
+    rpl_container_limits_default(&lim);
+    lim.max_chunk_size = 299;
+    expect_error(s, n, &lim, RPL_ERR_LIMIT, (int64_t)hs - 8,
+                 "byte 77: the stream's largest chunk of 300 bytes exceeds the limit of 299");
 
     memcpy(t, s, n);
     t[20] ^= 1;
@@ -566,7 +640,7 @@ static void test_header_errors(void **state)
     fix_header_crc(t);
     expect_error(t, n, NULL, RPL_ERR_FORMAT, 72, "byte 72: coder-parameter block of 4 bytes");
 
-    rpl_container_limits_default(&lim);
+    lim.max_chunk_size = RPL_CONTAINER_DEFAULT_MAX_CHUNK;
     lim.counts.max_vertices = 999;
     expect_error(s, n, &lim, RPL_ERR_LIMIT, 20, "byte 20: 1000 vertices exceed the limit of 999");
     lim.counts.max_vertices = 1000;
@@ -599,7 +673,7 @@ static void test_chunk_errors(void **state)
     uint8_t *s = sample_stream(&n);
     uint8_t *t = malloc(n + 16);
     assert_non_null(t);
-    const size_t hs = RPL_HEADER_MIN_SIZE + sizeof coder;
+    const size_t hs = RPL_HEADER_MIN_SIZE + sizeof coder + RPL_HEADER_EXT_1_1;
     size_t off[NCHUNKS + 1];
     off[0] = hs;
     for (int c = 0; c < NCHUNKS; c++)
@@ -617,13 +691,22 @@ static void test_chunk_errors(void **state)
     snprintf(want, sizeof want, "byte %zu: chunk 'HIER' checksum mismatch", off[1]);
     expect_error(t, n, NULL, RPL_ERR_FORMAT, (int64_t)off[1], want);
 
-    /* Over the limit: refused at its length field, before any byte of it is taken. */
+    /* Over the limit (a 1.0 stream, whose header does not say): refused at its length field,
+     * before any byte of it is taken. */
     rpl_container_limits lim;
     rpl_container_limits_default(&lim);
     lim.max_chunk_size = 299;
+    size_t n10 = to_format_1_0(t, s, n);
     snprintf(want, sizeof want, "byte %zu: chunk 'FRAM' of 300 bytes exceeds the limit of 299",
-             off[4] + 4);
-    expect_error(s, off[4] + 8, &lim, RPL_ERR_LIMIT, (int64_t)off[4] + 4, want);
+             off[4] - 4 + 4);
+    expect_error(t, n10, &lim, RPL_ERR_LIMIT, (int64_t)off[4] - 4 + 4, want);
+    /* Larger than the header says: refused at its length field too. */
+    memcpy(t, s, n);
+    rpl_store_le32(t + hs - 8, 299);
+    fix_header_crc(t);
+    snprintf(want, sizeof want, "byte %zu: chunk 'FRAM' of 300 bytes is larger than the header's "
+             "largest chunk (299 bytes)", off[4] + 4);
+    expect_error(t, n, NULL, RPL_ERR_FORMAT, (int64_t)off[4] + 4, want);
     memcpy(t, s, n);
     rpl_store_le32(t + off[0] + 4, 0xfffffff0u); /* a hostile length under the default limit */
     snprintf(want, sizeof want, "byte %zu: chunk 'MESH' of 4294967280 bytes exceeds", off[0] + 4);
@@ -679,10 +762,10 @@ static void test_api(void **state)
     rpl_container_limits lim;
     rpl_container_limits_default(&lim);
     lim.max_header_size = 77;
-    assert_int_equal(rpl_container_reader_init(&r, &lim), RPL_ERR_INVALID_ARG);
+    assert_int_equal(rpl_container_reader_init(&r, NULL, &lim), RPL_ERR_INVALID_ARG);
     rpl_container_reader_free(&r);
     rpl_container_reader_free(NULL);
-    assert_int_equal(rpl_container_reader_init(&r, NULL), 0);
+    assert_int_equal(rpl_container_reader_init(&r, NULL, NULL), 0);
     rpl_container_event ev;
     rpl_container_input in = {NULL, 0, 0};
     assert_int_equal(rpl_container_push(&r, &in, &ev), 0); /* empty input: need more */
@@ -690,7 +773,7 @@ static void test_api(void **state)
     assert_int_equal(rpl_container_push(&r, &in, &ev), RPL_ERR_INVALID_ARG);
     assert_int_equal(rpl_container_error_offset(&r), -1); /* misuse is not sticky */
     assert_string_equal(rpl_container_error_message(&r), "");
-    /* reset: a new stream after an error, the buffers kept. */
+    /* reset: a new stream after an error (the buffers of the stream freed). */
     in = (rpl_container_input){(const uint8_t *)"x", 1, 0};
     assert_int_equal(rpl_container_push(&r, &in, &ev), RPL_ERR_FORMAT);
     rpl_container_reader_reset(&r);

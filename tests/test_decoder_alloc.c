@@ -1,16 +1,19 @@
-/* Memory discipline of the codec, proved with a counting allocator: this program replaces
- * malloc, calloc, realloc and free (the executable's definitions win over the C library's for
- * every caller, zstd included) with wrappers that count calls and live bytes and can make the
- * N-th allocation fail.
- * - The decoder allocates nothing while it decodes a P-frame, nor at a block start on the
- *   stream's hierarchy (codec v3: the later blocks decode in the first I-frame's weights);
- *   only the stream's head and first I-frame allocate, and the live heap is the same after
- *   every frame from then on.
- * - Failing each allocation in turn, the decoder and the encoder return RPL_ERR_NOMEM (or
- *   succeed, where an allocation has a fallback: a shrinking realloc keeps its block), never
- *   crash, and leave no byte allocated behind.
- * Under AddressSanitizer the interposition is not possible (ASan owns malloc): the cases
- * skip. */
+/* What the decoder's memory looks like to the C library, proved with a counting malloc:
+ * this program replaces malloc, calloc, realloc, aligned_alloc and free (the executable's
+ * definitions win over the C library's for every caller, zstd included) with wrappers that
+ * count calls and live bytes and can make the N-th allocation fail.
+ * - Nothing goes around the decoder's allocator (rpl_decoder_params.allocator): with a
+ *   caller's allocator the C library sees exactly the allocations that allocator makes, and
+ *   with the default one exactly as many as the decoder counts (tests/test_allocator.c tests
+ *   the hook itself, under the sanitizers too).
+ * - The memory bound: on the shared sequences, a hierarchy of many small levels and the
+ *   issue's bomb, the peak (what the allocator was asked for) is within the decoder's own
+ *   bound and within rpl_decoder_memory_estimate(); max_memory at the bound decodes, one
+ *   byte below is refused.
+ * - Failing each allocation of the encoder in turn gives RPL_ERR_NOMEM (or success, where an
+ *   allocation has a fallback), never a crash or a leak.
+ * Under AddressSanitizer the interposition is not possible (ASan owns malloc): the program
+ * skips. */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -55,6 +58,7 @@ static int counting;
 extern void *__libc_malloc(size_t);
 extern void *__libc_calloc(size_t, size_t);
 extern void *__libc_realloc(void *, size_t);
+extern void *__libc_memalign(size_t, size_t);
 extern void __libc_free(void *);
 
 static int should_fail(void)
@@ -97,6 +101,18 @@ void *realloc(void *q, size_t n)
     void *p = __libc_realloc(q, n);
     if (p && counting)
         live += (int64_t)malloc_usable_size(p) - old;
+    if (live > peak)
+        peak = live;
+    return p;
+}
+
+void *aligned_alloc(size_t align, size_t n)
+{
+    if (should_fail())
+        return NULL;
+    void *p = __libc_memalign(align, n);
+    if (p && counting)
+        live += (int64_t)malloc_usable_size(p);
     if (live > peak)
         peak = live;
     return p;
@@ -163,16 +179,15 @@ static void unmake(fixture *fx)
 /* What decode_bytes() reports besides the status. */
 typedef struct decoded {
     uint32_t frames;
-    uint64_t need;   /* rpl_decoder_memory_need() at the end */
-    int64_t offset;  /* rpl_decoder_error_offset() */
+    rpl_decoder_memory m; /* rpl_decoder_get_memory() at the end */
+    int64_t offset;       /* rpl_decoder_error_offset() */
     char msg[600];
 } decoded;
 
-/* Decodes s[0..n) (nv vertices a frame) with params p (NULL: defaults); per frame:
- * allocations made while decoding it (push until it is ready + read) and the live bytes
- * after it. Returns the final status. */
+/* Decodes s[0..n) (nv vertices a frame) with params p (NULL: defaults). Returns the final
+ * status. */
 static int decode_bytes(const uint8_t *s, size_t n, uint32_t nv, const rpl_decoder_params *p,
-                        float *xyz, uint64_t *allocs, int64_t *after, decoded *out)
+                        float *xyz, decoded *out)
 {
     rpl_decoder *d = NULL;
     memset(out, 0, sizeof *out);
@@ -180,17 +195,10 @@ static int decode_bytes(const uint8_t *s, size_t n, uint32_t nv, const rpl_decod
     if (st < 0)
         return st;
     rpl_in_buffer in = {s, n, 0};
-    uint32_t f = 0;
-    uint64_t mark = n_alloc;
     for (;;) {
         st = rpl_decoder_decode_frame(d, xyz, 12, 12 * (size_t)nv);
         if (st == RPL_OK) {
-            if (allocs)
-                allocs[f] = n_alloc - mark;
-            if (after)
-                after[f] = live;
-            mark = n_alloc;
-            f++;
+            out->frames++;
             continue;
         }
         if (st != RPL_NEED_INPUT)
@@ -205,226 +213,104 @@ static int decode_bytes(const uint8_t *s, size_t n, uint32_t nv, const rpl_decod
         if (st < 0)
             break;
     }
-    out->frames = f;
-    out->need = rpl_decoder_memory_need(d);
+    assert_int_equal(rpl_decoder_get_memory(d, &out->m), RPL_OK);
     out->offset = rpl_decoder_error_offset(d);
     snprintf(out->msg, sizeof out->msg, "%s", rpl_decoder_error_message(d));
     rpl_decoder_destroy(&d);
     return st;
 }
 
-static int decode_all(const fixture *fx, float *xyz, uint64_t *allocs, int64_t *after,
-                      uint32_t *nframes)
-{
-    decoded o;
-    int st = decode_bytes(fx->s, fx->n, fx->a.mesh.nverts, NULL, xyz, allocs, after, &o);
-    *nframes = o.frames;
-    return st;
-}
-
-/* The memory bound on stream s[0..n): decoded with the counting allocator, the peak is
- * within the decoder's own bound (rpl_decoder_memory_need()); with max_memory at that bound
+/* The memory bound on stream s[0..n): the peak (what the allocator was asked for at most) is
+ * within the decoder's own bound (rpl_decoder_get_memory()); with max_memory at that bound
  * it decodes, one byte below it is refused (RPL_ERR_LIMIT). Returns the peak, *need the
- * bound. */
-static int64_t check_bound(const uint8_t *s, size_t n, uint32_t nv, uint32_t nframes,
-                           float *xyz, uint64_t *need, const char *what)
+ * bound; *usable the peak the C library saw (malloc_usable_size: its rounding included). */
+static uint64_t check_bound(const uint8_t *s, size_t n, uint32_t nv, uint32_t nframes,
+                            float *xyz, uint64_t *need, int64_t *usable, const char *what)
 {
     decoded o;
     count_start(0);
-    int st = decode_bytes(s, n, nv, NULL, xyz, NULL, NULL, &o);
-    const int64_t first = peak, left = live;
-    int64_t top;
+    int st = decode_bytes(s, n, nv, NULL, xyz, &o);
+    *usable = peak;
+    const int64_t left = live;
     count_stop();
     if (st != RPL_END || o.frames != nframes)
         fail_msg("%s: status %d after %u frames: %s", what, st, o.frames, o.msg);
     assert_int_equal(left, 0);
-    if ((uint64_t)first > o.need)
-        fail_msg("%s: peak %lld above the bound %llu", what, (long long)first,
-                 (unsigned long long)o.need);
+    if (o.m.peak > o.m.bound)
+        fail_msg("%s: peak %llu above the bound %llu", what, (unsigned long long)o.m.peak,
+                 (unsigned long long)o.m.bound);
     rpl_decoder_params dp;
     rpl_decoder_default_params(&dp);
-    dp.max_memory = o.need;
+    dp.max_memory = o.m.bound;
     decoded c;
-    assert_int_equal(decode_bytes(s, n, nv, &dp, xyz, NULL, NULL, &c), RPL_END);
-    dp.max_memory = o.need - 1;
-    count_start(0);
-    st = decode_bytes(s, n, nv, &dp, xyz, NULL, NULL, &c);
-    top = peak;
-    count_stop();
+    assert_int_equal(decode_bytes(s, n, nv, &dp, xyz, &c), RPL_END);
+    dp.max_memory = o.m.bound - 1;
+    st = decode_bytes(s, n, nv, &dp, xyz, &c);
     if (st != RPL_ERR_LIMIT)
         fail_msg("%s: max_memory one below the bound: status %d, not RPL_ERR_LIMIT", what, st);
-    assert_true((uint64_t)top <= dp.max_memory);
+    assert_true(c.m.peak <= dp.max_memory);
     assert_non_null(strstr(c.msg, "the limit (max_memory) is"));
-    *need = o.need;
-    return first;
+    *need = o.m.bound;
+    return o.m.peak;
 }
 
+/* A caller's allocator on the C library's malloc: what the decoder asks of it is all the C
+ * library sees. */
+typedef struct hook {
+    uint64_t allocs;
+} hook;
+
+static void *hook_alloc(void *user, size_t size, size_t align)
+{
+    ((hook *)user)->allocs++;
+    return align <= 16 ? malloc(size) : aligned_alloc(align, (size + align - 1) / align * align);
+}
+
+static void hook_free(void *user, void *p, size_t size)
+{
+    (void)user;
+    (void)size;
+    free(p);
+}
 #endif
 
-static void test_no_allocation_per_frame(void **state)
+/* Nothing goes around the decoder's allocator: decoding a static stream with keyframes and
+ * an adaptive one (MESH and HIER through zstd, transitions, own hierarchies), the C library
+ * sees exactly the allocations a caller's allocator is asked for, and with the default
+ * allocator exactly as many as the decoder counts; every byte comes back. */
+static void test_nothing_bypasses(void **state)
 {
     (void)state;
 #ifdef NO_INTERPOSE
     skip();
 #else
-    fixture fx;
-    make(&fx, 4, 0); /* blocks of frames 0-3, 4-7, 8-11 */
-    float *xyz = malloc(12 * (size_t)fx.a.mesh.nverts);
-    uint64_t allocs[12];
-    int64_t after[12];
-    uint32_t nf = 0;
-    count_start(0);
-    int st = decode_all(&fx, xyz, allocs, after, &nf);
-    int64_t left = live, top = peak;
-    count_stop();
-    assert_int_equal(st, RPL_END);
-    assert_int_equal(nf, 12);
-    for (uint32_t f = 0; f < 12; f++) {
-        if (f)
-            assert_int_equal(allocs[f], 0); /* a P-frame or a block start: nothing */
-        else
-            assert_true(allocs[f] > 0);    /* the first I-frame: the stream's structures */
-    }
-    /* the live heap does not move from block to block (codec v3: the later blocks decode in
-     * the first I-frame's weights, so a block start builds nothing) */
-    for (uint32_t f = 2; f < 12; f++)
-        assert_true(after[f] == after[1]);
-    /* the estimate a caller can check before decoding bounds the peak, and so does the
-     * decoder's own bound of this stream, which max_memory is checked against */
-    uint64_t need = 0;
-    (void)check_bound(fx.s, fx.n, fx.a.mesh.nverts, 12, xyz, &need, "grid");
-    assert_true((uint64_t)top <= need);
-    assert_true(need <= rpl_decoder_memory_estimate(NULL, fx.a.mesh.nverts, fx.a.mesh.ntris));
-    /* a cap that leaves nothing for the stream refuses it at its header (byte 20), before
-     * anything is allocated for it */
-    {
-        rpl_decoder_params dp;
-        rpl_decoder_default_params(&dp);
-        rpl_mem_stream ms = {0, 0, 0, 0, dp.max_chunk_size};
-        dp.max_memory = rpl_mem_decoder(&ms) - 1;
-        rpl_decoder *d = NULL;
-        assert_int_equal(rpl_decoder_create(&d, &dp), RPL_ERR_INVALID_ARG);
-        dp.max_memory += 2;
-        count_start(0);
-        assert_int_equal(rpl_decoder_create(&d, &dp), RPL_OK);
-        const int64_t created = live;
-        rpl_in_buffer in = {fx.s, fx.n, 0};
-        assert_int_equal(rpl_decoder_push(d, &in), RPL_ERR_LIMIT);
-        assert_int_equal(live, created);
-        count_stop();
-        assert_int_equal(rpl_decoder_error_offset(d), 20);
-        rpl_decoder_destroy(&d);
-    }
-    /* for docs/results.md: the decoder's heap per vertex (container buffers apart) */
-    printf("# decoder heap after frame 1: %lld bytes, %u vertices\n", (long long)after[1],
-           fx.a.mesh.nverts);
-    assert_int_equal(left, 0); /* destroy freed everything */
-    free(xyz);
-    unmake(&fx);
-#endif
-}
-
-static void test_decoder_allocation_failures(void **state)
-{
-    (void)state;
-#ifdef NO_INTERPOSE
-    skip();
-#else
-    fixture fx;
-    make(&fx, 5, 0);
-    float *xyz = malloc(12 * (size_t)fx.a.mesh.nverts);
-    uint32_t nf = 0;
-    count_start(0);
-    assert_int_equal(decode_all(&fx, xyz, NULL, NULL, &nf), RPL_END);
-    const uint64_t total = n_alloc;
-    count_stop();
-    assert_true(total > 10);
-    for (uint64_t k = 1; k <= total; k++) {
-        count_start(k);
-        int st = decode_all(&fx, xyz, NULL, NULL, &nf);
-        int64_t left = live;
-        count_stop();
-        /* RPL_END: that allocation had a fallback (a shrinking realloc keeps its block) */
-        if (st != RPL_ERR_NOMEM && !(st == RPL_END && nf == 12))
-            fail_msg("allocation %llu of %llu failed: status %d, not RPL_ERR_NOMEM",
-                     (unsigned long long)k, (unsigned long long)total, st);
-        if (left != 0)
-            fail_msg("allocation %llu failed: %lld bytes left allocated", (unsigned long long)k,
-                     (long long)left);
-    }
-    free(xyz);
-    unmake(&fx);
-#endif
-}
-
-#ifndef NO_INTERPOSE /* the fixture's; its one user is interposing too */
-/* The first frames of the blocks of stream s (from its INDX chunk): flags[f] = 1. */
-static void block_starts(const fixture *fx, uint8_t *flags)
-{
-    const uint8_t *p = fx->s;
-    size_t i = 0;
-    while (i + 12 < fx->n && memcmp(p + i, "INDX", 4))
-        i++;
-    assert_true(i + 12 < fx->n);
-    const uint8_t *pl = p + i + 8;
-    uint32_t nb = rpl_load_le32(pl);
-    for (uint32_t b = 0; b < nb; b++) {
-        uint32_t f0 = rpl_load_le32(pl + 4 + RPL_INDX_ENTRY_SIZE * (size_t)b);
-        assert_true(f0 < fx->a.nframes);
-        flags[f0] = 1;
-    }
-}
-#endif
-
-/* The adaptive hierarchy: allocations only where a block starts (its transition or own
- * hierarchy and its pyramid), none in the frames between; the peak within the estimate;
- * every single allocation failure gives RPL_ERR_NOMEM without a leak, for both weights
- * sources. */
-static void test_adaptive_allocations(void **state)
-{
-    (void)state;
-#ifdef NO_INTERPOSE
-    skip();
-#else
-    for (int variant = 1; variant <= 2; variant++) {
+    for (int variant = 0; variant <= 2; variant++) {
         fixture fx;
-        make(&fx, variant == 2 ? 6 : 0, variant);
-        const uint32_t nf = fx.a.nframes;
-        uint8_t starts[64] = {0};
-        block_starts(&fx, starts);
-        unsigned nblocks = 0;
-        for (uint32_t f = 0; f < nf; f++)
-            nblocks += starts[f];
-        assert_true(nblocks >= 3);
+        make(&fx, variant ? 6 : 4, variant);
         float *xyz = malloc(12 * (size_t)fx.a.mesh.nverts);
-        uint64_t allocs[64];
-        uint32_t got = 0;
-        count_start(0);
-        int st = decode_all(&fx, xyz, allocs, NULL, &got);
-        int64_t top = peak;
-        const uint64_t total = n_alloc;
-        count_stop();
-        assert_int_equal(st, RPL_END);
-        assert_int_equal(got, nf);
-        for (uint32_t f = 1; f < nf; f++)
-            if (!starts[f])
-                assert_int_equal(allocs[f], 0);
-        assert_true((uint64_t)top <= rpl_decoder_memory_estimate(NULL, fx.a.mesh.nverts,
-                                                                 fx.a.mesh.ntris));
-        for (uint64_t k = 1; k <= total; k++) {
-            count_start(k);
-            st = decode_all(&fx, xyz, NULL, NULL, &got);
-            int64_t left = live;
+        assert_non_null(xyz);
+        for (int own = 0; own < 2; own++) {
+            hook h = {0};
+            rpl_decoder_params p;
+            rpl_decoder_default_params(&p);
+            if (own)
+                p.allocator = (rpl_allocator){hook_alloc, hook_free, &h};
+            decoded o;
+            count_start(0);
+            int st = decode_bytes(fx.s, fx.n, fx.a.mesh.nverts, &p, xyz, &o);
+            const uint64_t seen = n_alloc;
+            const int64_t left = live;
             count_stop();
-            if (st != RPL_ERR_NOMEM && !(st == RPL_END && got == nf))
-                fail_msg("adaptive: allocation %llu of %llu failed: status %d",
-                         (unsigned long long)k, (unsigned long long)total, st);
-            if (left != 0)
-                fail_msg("adaptive: allocation %llu failed: %lld bytes left",
-                         (unsigned long long)k, (long long)left);
+            assert_int_equal(st, RPL_END);
+            assert_int_equal(o.frames, fx.a.nframes);
+            assert_int_equal(left, 0);
+            assert_int_equal(seen, o.m.allocations);
+            if (own)
+                assert_int_equal(seen, h.allocs);
+            if (!own)
+                print_message("# variant %d: %llu allocations, peak %llu bytes\n", variant,
+                              (unsigned long long)seen, (unsigned long long)o.m.peak);
         }
-        print_message("# adaptive %d: %u blocks, %llu decoder allocations, peak %lld bytes\n",
-                      variant, nblocks, (unsigned long long)total, (long long)top);
         free(xyz);
         unmake(&fx);
     }
@@ -451,11 +337,13 @@ static void bound_of(const rpl_anim *a0, uint32_t frames, const rpl_encoder_para
     float *xyz = malloc(12 * (size_t)a.mesh.nverts);
     assert_non_null(xyz);
     uint64_t need = 0;
-    int64_t top = check_bound(s, n, a.mesh.nverts, a.nframes, xyz, &need, what);
-    const uint64_t est = rpl_decoder_memory_estimate(NULL, a.mesh.nverts, a.mesh.ntris);
-    print_message("# memory %s: %u vertices, peak %lld, bound %llu (%.2fx), estimate %llu "
-                  "(%.2fx)\n", what, a.mesh.nverts, (long long)top, (unsigned long long)need,
-                  (double)need / (double)top, (unsigned long long)est, (double)est / (double)top);
+    int64_t usable = 0;
+    const uint64_t top = check_bound(s, n, a.mesh.nverts, a.nframes, xyz, &need, &usable, what);
+    const uint64_t est = rpl_decoder_memory_estimate(NULL, s, n);
+    print_message("# memory %s: %u vertices, peak %llu (malloc's %lld), bound %llu (%.2fx), "
+                  "estimate %llu (%.2fx)\n", what, a.mesh.nverts, (unsigned long long)top,
+                  (long long)usable, (unsigned long long)need, (double)need / (double)top,
+                  (unsigned long long)est, (double)est / (double)top);
     /* the estimate assumes hierarchies that halve (the encoder's quarter), so not for the
      * many-level hierarchy */
     if (!plan)
@@ -468,8 +356,9 @@ static void bound_of(const rpl_anim *a0, uint32_t frames, const rpl_encoder_para
 #ifndef NO_INTERPOSE /* the fixture's */
 /* The issue's bomb, synthetic: fx's stream with its MESH chunk replaced by one of 2^24
  * vertices and 2^25 degenerate triangles (all (0, 0, 0): 4 zero bytes each), whose zstd frame
- * is 1024 RLE blocks of 128 KiB of zeros (4 KB for 128 MiB of content); header_too: the
- * header announces those counts too. malloc'd, *n bytes. */
+ * is 1024 RLE blocks of 128 KiB of zeros (4 KB for 128 MiB of content), the header's largest
+ * chunk raised to it; header_too: the header announces those counts too. malloc'd, *n
+ * bytes. */
 static uint8_t *bomb_stream(const fixture *fx, int header_too, size_t *n)
 {
     const uint32_t V = 1u << 24, T = 1u << 25, blocks = 1024;
@@ -484,8 +373,10 @@ static uint8_t *bomb_stream(const fixture *fx, int header_too, size_t *n)
     if (header_too) {
         rpl_store_le32(b + 20, V);
         rpl_store_le32(b + 24, T);
-        rpl_store_le32(b + hs - 4, rpl_crc32c(0, b, hs - 4));
     }
+    if (rpl_load_le32(b + hs - 8) < plen)
+        rpl_store_le32(b + hs - 8, plen);
+    rpl_store_le32(b + hs - 4, rpl_crc32c(0, b, hs - 4));
     uint8_t *c = b + hs;
     memcpy(c, "MESH", 4);
     rpl_store_le32(c + 4, plen);
@@ -516,7 +407,7 @@ static uint8_t *bomb_stream(const fixture *fx, int header_too, size_t *n)
  * with the static and the adaptive hierarchy: blocks of their own and transitions), and a
  * hierarchy of many small levels (each keeps 90 % of the vertices, down to 8) with blocks of
  * their own and seamless ones: the measured peak is within the decoder's bound
- * (rpl_decoder_memory_need()), and within rpl_decoder_memory_estimate() where the levels
+ * (rpl_decoder_get_memory()), and within rpl_decoder_memory_estimate() where the levels
  * halve; max_memory at the bound decodes, one byte below it refuses. The issue's bomb
  * (synthetic: a 4 KB MESH of 16.7 M vertices and 33.5 M degenerate triangles) is refused at
  * byte 20 with the default cap, and its MESH behind a small header at MESH's counts, with
@@ -558,7 +449,7 @@ static void test_memory_bound(void **state)
             same = pb->h.levels[k].nverts == h0.levels[k].nverts;
         if (!same) { /* a block hierarchy has HIER's level sizes */
             rpl_hierarchy_free(&pb->h);
-            assert_int_equal(rpl_hierarchy_copy(&pb->h, &h0), RPL_OK);
+            assert_int_equal(rpl_hierarchy_copy(&pb->h, NULL, &h0), RPL_OK);
         }
     }
     bound_of(&a, 0, &p, &h0, &plan, "64-level");
@@ -569,27 +460,39 @@ static void test_memory_bound(void **state)
     rpl_anim_free(&a);
 
     /* the bomb: refused at its header; its MESH behind a small header, at MESH's counts;
-     * in both, nothing is allocated for the stream */
+     * in both, nothing is allocated for the stream but the container's buffers (the
+     * header's bytes; from the first chunk on, the input buffer its header announces) */
     fixture fx;
     make(&fx, 0, 0);
     for (int header_too = 1; header_too >= 0; header_too--) {
         size_t n = 0;
         uint8_t *bomb = bomb_stream(&fx, header_too, &n);
+        const uint32_t hs = (uint32_t)(bomb[10] | bomb[11] << 8);
         rpl_decoder *d = NULL;
+        rpl_decoder_memory m0, m1;
         count_start(0);
         assert_int_equal(rpl_decoder_create(&d, NULL), RPL_OK);
-        const int64_t created = live;
+        assert_int_equal(rpl_decoder_get_memory(d, &m0), RPL_OK);
         rpl_in_buffer in = {bomb, n, 0};
         assert_int_equal(rpl_decoder_push(d, &in), header_too ? RPL_ERR_LIMIT : RPL_ERR_FORMAT);
-        assert_int_equal(live, created);
-        count_stop();
-        const uint32_t hs = (uint32_t)(bomb[10] | bomb[11] << 8);
+        assert_int_equal(rpl_decoder_get_memory(d, &m1), RPL_OK);
+        assert_int_equal(m1.live - m0.live,
+                         rpl_mem_block(hs) +
+                             (header_too ? 0 : rpl_mem_block(rpl_load_le32(bomb + hs - 8))));
+        assert_true(m1.peak < 32768);
         assert_int_equal(rpl_decoder_error_offset(d), header_too ? 20 : hs + 8);
         print_message("# bomb (%s): %s\n", header_too ? "its header" : "its MESH behind a small header",
                       rpl_decoder_error_message(d));
         rpl_decoder_destroy(&d);
+        assert_int_equal(live, 0);
+        count_stop();
         free(bomb);
     }
+    unmake(&fx);
+
+    /* a grid with keyframes and an adaptive stream */
+    make(&fx, 4, 0);
+    bound_of(&fx.a, 0, &p, NULL, NULL, "grid");
     unmake(&fx);
 
     /* the shared sequences */
@@ -671,9 +574,7 @@ int main(void)
     return 0;
 #endif
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_no_allocation_per_frame),
-        cmocka_unit_test(test_decoder_allocation_failures),
-        cmocka_unit_test(test_adaptive_allocations),
+        cmocka_unit_test(test_nothing_bypasses),
         cmocka_unit_test(test_memory_bound),
         cmocka_unit_test(test_encoder_allocation_failures),
     };

@@ -358,7 +358,7 @@ static void pinched(const rpl_anim *a, rpl_hierarchy *h0, rpl_hierarchy *bad)
     lab[x] = lab[n - 1];
     const uint32_t *const cl[1] = {lab};
     const uint8_t *const cr[1] = {rep};
-    assert_int_equal(rpl_hierarchy_from_parents(bad, a->mesh.tris, a->mesh.ntris, n, 2, cl, cr,
+    assert_int_equal(rpl_hierarchy_from_parents(bad, NULL, a->mesh.tris, a->mesh.ntris, n, 2, cl, cr,
                                                 NULL), RPL_OK);
     assert_int_equal(bad->levels[1].nverts, L1->nverts);
     assert_int_equal(rpl_hierarchy_validate(bad, NULL), RPL_ERR_FORMAT);
@@ -383,7 +383,7 @@ static void test_hierarchy_sources(void **state)
         assert_non_null(plan.b);
         plan.b[0] = (rpl_plan_block){.first_frame = 0, .frames = 2, .kind = 0};
         plan.b[1] = (rpl_plan_block){.first_frame = 2, .frames = 2, .kind = (uint8_t)kind};
-        assert_int_equal(rpl_hierarchy_copy(&plan.b[1].h, &bad), RPL_OK);
+        assert_int_equal(rpl_hierarchy_copy(&plan.b[1].h, NULL, &bad), RPL_OK);
         rpl_encoder_params p;
         rpl_encoder_default_params(&p);
         stream s = {NULL, 0};

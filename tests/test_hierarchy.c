@@ -202,7 +202,7 @@ static void check_hierarchy(const rpl_hierarchy *h, const tmesh *m, const rpl_de
 
     /* Explicit topology per level, against level 0; input specials present everywhere. */
     rpl_topology t0;
-    assert_int_equal(rpl_topology_build(&t0, l0->tris, l0->ntris, l0->nverts, NULL), RPL_OK);
+    assert_int_equal(rpl_topology_build(&t0, NULL, l0->tris, l0->ntris, l0->nverts, NULL), RPL_OK);
     const rpl_level *last = &h->levels[h->nlevels - 1];
     for (uint32_t v = 0; v < m->nverts; v++)
         if (t0.vflags[v] & (RPL_VF_NONMANIFOLD | RPL_VF_UNREFERENCED))
@@ -222,7 +222,7 @@ static void check_hierarchy(const rpl_hierarchy *h, const tmesh *m, const rpl_de
     for (uint32_t k = 1; k < h->nlevels; k++) {
         const rpl_level *l = &h->levels[k], *f = &h->levels[k - 1];
         rpl_topology t;
-        assert_int_equal(rpl_topology_build(&t, l->tris, l->ntris, l->nverts, NULL), RPL_OK);
+        assert_int_equal(rpl_topology_build(&t, NULL, l->tris, l->ntris, l->nverts, NULL), RPL_OK);
         assert_int_equal(t.report.euler, t0.report.euler);
         assert_int_equal(t.report.boundary_loops, t0.report.boundary_loops);
         assert_int_equal(t.report.components, t0.report.components);
@@ -327,7 +327,7 @@ static void build_checked(rpl_hierarchy *h, const tmesh *m, const rpl_decimate_p
     uint8_t *buf, *buf2;
     size_t size, size2;
     assert_int_equal(rpl_hierarchy_serialize(h, &buf, &size), RPL_OK);
-    st = rpl_hierarchy_deserialize(&h2, buf, size, m->tris, m->ntris, m->nverts, &d);
+    st = rpl_hierarchy_deserialize(&h2, NULL, buf, size, m->tris, m->ntris, m->nverts, &d);
     if (st)
         fail_msg("deserialize: %s", d.message);
     assert_true(rpl_hierarchy_equal(h, &h2));
@@ -561,7 +561,7 @@ static void test_nonmanifold_vertex(void **state)
     uint32_t pinch;
     make_bowtie(&m, 16, &pinch);
     rpl_topology t;
-    assert_int_equal(rpl_topology_build(&t, m.tris, m.ntris, m.nverts, NULL), RPL_OK);
+    assert_int_equal(rpl_topology_build(&t, NULL, m.tris, m.ntris, m.nverts, NULL), RPL_OK);
     assert_int_equal(t.report.nonmanifold_vertices, 1);
     assert_true(t.vflags[pinch] & RPL_VF_NONMANIFOLD);
     assert_int_equal(t.report.boundary_loops, 2);
@@ -865,7 +865,7 @@ static void expect_deser(const tmesh *m, const uint8_t *buf, size_t size, int co
     rpl_hierarchy h;
     rpl_diag d;
     rpl_diag_clear(&d);
-    int st = rpl_hierarchy_deserialize(&h, copy, size, m->tris, m->ntris, m->nverts, &d);
+    int st = rpl_hierarchy_deserialize(&h, NULL, copy, size, m->tris, m->ntris, m->nverts, &d);
     free(copy);
     if (st != code)
         fail_msg("size %zu: expected %d, got %d (%s)", size, code, st, d.message);
@@ -997,7 +997,7 @@ static void test_deserialize_bad(void **state)
         uint8_t *copy = malloc(len ? len : 1);
         assert_non_null(copy);
         memcpy(copy, b, len);
-        int st = rpl_hierarchy_deserialize(&g, copy, len, m.tris, m.ntris, m.nverts, &d);
+        int st = rpl_hierarchy_deserialize(&g, NULL, copy, len, m.tris, m.ntris, m.nverts, &d);
         free(copy);
         assert_true(st == RPL_ERR_FORMAT || st == RPL_ERR_TRUNCATED);
         assert_int_equal(g.nlevels, 0);
@@ -1007,7 +1007,7 @@ static void test_deserialize_bad(void **state)
         b[bit / 8] ^= (uint8_t)(1u << (bit % 8));
         rpl_hierarchy g;
         rpl_diag d;
-        int st = rpl_hierarchy_deserialize(&g, b, size, m.tris, m.ntris, m.nverts, &d);
+        int st = rpl_hierarchy_deserialize(&g, NULL, b, size, m.tris, m.ntris, m.nverts, &d);
         if (st == RPL_OK) {
             /* a flip that kept the form canonical gives another clustering: structurally
              * sound, perhaps not topologically */
@@ -1053,7 +1053,7 @@ static void test_from_parents(void **state)
     rpl_diag d;
     const uint32_t *const cl[2] = {lab[0], lab[1]};
     const uint8_t *const cr[2] = {rep[0], rep[1]};
-    assert_int_equal(rpl_hierarchy_from_parents(&g, m.tris, m.ntris, m.nverts, nl, cl, cr, &d),
+    assert_int_equal(rpl_hierarchy_from_parents(&g, NULL, m.tris, m.ntris, m.nverts, nl, cl, cr, &d),
                      RPL_OK);
     assert_true(rpl_hierarchy_equal(&h, &g));
     rpl_hierarchy_free(&g);
@@ -1061,7 +1061,7 @@ static void test_from_parents(void **state)
     /* a label out of range */
     uint32_t save = lab[0][7];
     lab[0][7] = 81;
-    assert_int_equal(rpl_hierarchy_from_parents(&g, m.tris, m.ntris, m.nverts, nl, cl, cr, &d),
+    assert_int_equal(rpl_hierarchy_from_parents(&g, NULL, m.tris, m.ntris, m.nverts, nl, cl, cr, &d),
                      RPL_ERR_FORMAT);
     assert_true(test_diag_has(&d, "level 0 vertex 7"));
     assert_int_equal(d.vertex, 7);
@@ -1072,13 +1072,13 @@ static void test_from_parents(void **state)
     while (rep[0][odd])
         odd++;
     rep[0][odd] = 1;
-    assert_int_equal(rpl_hierarchy_from_parents(&g, m.tris, m.ntris, m.nverts, nl, cl, cr, &d),
+    assert_int_equal(rpl_hierarchy_from_parents(&g, NULL, m.tris, m.ntris, m.nverts, nl, cl, cr, &d),
                      RPL_ERR_FORMAT);
     assert_true(test_diag_has(&d, "second representative"));
     rep[0][odd] = 0;
     uint32_t r = h.levels[1].rep[0];
     rep[0][r] = 0;
-    assert_int_equal(rpl_hierarchy_from_parents(&g, m.tris, m.ntris, m.nverts, nl, cl, cr, &d),
+    assert_int_equal(rpl_hierarchy_from_parents(&g, NULL, m.tris, m.ntris, m.nverts, nl, cl, cr, &d),
                      RPL_ERR_FORMAT);
     assert_true(test_diag_has(&d, "no representative"));
     rep[0][r] = 1;
@@ -1096,7 +1096,7 @@ static void copy_hierarchy(const rpl_hierarchy *h, const tmesh *m, rpl_hierarchy
     uint8_t *buf;
     size_t size;
     assert_int_equal(rpl_hierarchy_serialize(h, &buf, &size), RPL_OK);
-    assert_int_equal(rpl_hierarchy_deserialize(g, buf, size, m->tris, m->ntris, m->nverts, NULL),
+    assert_int_equal(rpl_hierarchy_deserialize(g, NULL, buf, size, m->tris, m->ntris, m->nverts, NULL),
                      RPL_OK);
     free(buf);
 }
@@ -1155,7 +1155,7 @@ static void test_validate(void **state)
     }
     const uint32_t *const cl[1] = {lab};
     const uint8_t *const cr[1] = {rep};
-    assert_int_equal(rpl_hierarchy_from_parents(&g, m.tris, m.ntris, n, 2, cl, cr, NULL), RPL_OK);
+    assert_int_equal(rpl_hierarchy_from_parents(&g, NULL, m.tris, m.ntris, n, 2, cl, cr, NULL), RPL_OK);
     expect_invalid(&g, "level 1");
     free(lab);
     free(rep);

@@ -170,8 +170,8 @@ static void test_sweep_kernels(void **state)
         }
         const int with_fixed = trial % 2;
         rpl_sweep_plan p3, p4;
-        assert_int_equal(rpl_sweep_plan_build(&p3, &rows, nv, odd, nodd, with_fixed ? fixed : NULL), RPL_OK);
-        assert_int_equal(rpl_sweep_plan_build(&p4, &rows, nv, odd, nodd, with_fixed ? fixed : NULL), RPL_OK);
+        assert_int_equal(rpl_sweep_plan_build(&p3, NULL, &rows, nv, odd, nodd, with_fixed ? fixed : NULL), RPL_OK);
+        assert_int_equal(rpl_sweep_plan_build(&p4, NULL, &rows, nv, odd, nodd, with_fixed ? fixed : NULL), RPL_OK);
         assert_int_equal(rpl_sweep_plan_set_stride(&p4, 4), RPL_OK);
         assert_int_equal(rpl_sweep_plan_set_stride(&p4, 5), RPL_ERR_INVALID_ARG);
         const double step = trial % 3 == 0 ? 1.0 : trial % 3 == 1 ? 1.3 : 0.7;
@@ -361,8 +361,8 @@ static void check_frames(const rpl_topology *t, const double *x3, const double *
                          uint32_t nsel)
 {
     rpl_frame_stencil s3, s4;
-    assert_int_equal(rpl_frame_stencil_build(&s3, t, sel, nsel), RPL_OK);
-    assert_int_equal(rpl_frame_stencil_build(&s4, t, sel, nsel), RPL_OK);
+    assert_int_equal(rpl_frame_stencil_build(&s3, NULL, t, sel, nsel), RPL_OK);
+    assert_int_equal(rpl_frame_stencil_build(&s4, NULL, t, sel, nsel), RPL_OK);
     assert_int_equal(rpl_frame_stencil_set_stride(&s4, 5), RPL_ERR_INVALID_ARG);
     assert_int_equal(rpl_frame_stencil_set_stride(&s4, 4), RPL_OK);
     nsel = s3.nverts; /* (every vertex when sel is NULL) */
@@ -433,7 +433,7 @@ static void test_frame_kernels(void **state)
         assert_int_equal(st, RPL_OK);
         const uint32_t nv = a.mesh.nverts;
         rpl_topology t;
-        assert_int_equal(rpl_topology_build(&t, a.mesh.tris, a.mesh.ntris, nv, NULL), RPL_OK);
+        assert_int_equal(rpl_topology_build(&t, NULL, a.mesh.tris, a.mesh.ntris, nv, NULL), RPL_OK);
         double *x3 = malloc(sizeof(double) * 3 * nv), *x4 = malloc(sizeof(double) * 4 * nv);
         uint32_t *sel = malloc(sizeof(uint32_t) * nv);
         assert_true(x3 && x4 && sel);
@@ -521,8 +521,8 @@ static void test_pyramid_kernels(void **state)
         rpl_quantizer q = {.coarse_step = 1e-3, .step = steps, .tangent_ratio = 1.5};
         rpl_pyramid pf;
         rpl_pyramid_work wf;
-        assert_int_equal(rpl_pyramid_build(&pf, &h, a.frames, &pp), RPL_OK); /* full: stride 3 */
-        assert_int_equal(rpl_pyramid_work_init(&wf, &pf), RPL_OK);
+        assert_int_equal(rpl_pyramid_build(&pf, NULL, &h, a.frames, &pp), RPL_OK); /* full: stride 3 */
+        assert_int_equal(rpl_pyramid_work_init(&wf, NULL, &pf), RPL_OK);
         assert_int_equal(pf.stride, 3);
         const size_t nc = rpl_pyramid_ncoef(&pf, RPL_MODE_WAVELET);
         int32_t *q0 = malloc(sizeof(int32_t) * 3 * nc), *q1 = malloc(sizeof(int32_t) * 3 * nc);
@@ -534,8 +534,8 @@ static void test_pyramid_kernels(void **state)
             pp.kernels_off = RPL_CPU_ALL & ~(pass < 0 ? 0u : sets[pass]);
             rpl_pyramid p;
             rpl_pyramid_work w;
-            assert_int_equal(rpl_pyramid_build(&p, &h, a.frames, &pp), RPL_OK);
-            assert_int_equal(rpl_pyramid_work_init(&w, &p), RPL_OK);
+            assert_int_equal(rpl_pyramid_build(&p, NULL, &h, a.frames, &pp), RPL_OK);
+            assert_int_equal(rpl_pyramid_work_init(&w, NULL, &p), RPL_OK);
             assert_int_equal(p.stride, 4);
             for (int frames = 0; frames < 2; frames++) {
                 if (frames)

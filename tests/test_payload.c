@@ -39,7 +39,7 @@ static int mesh_read_copy(rpl_mesh *m, const uint8_t *p, size_t n, const rpl_lim
                           rpl_diag *d)
 {
     uint8_t *q = dup_exact(p, n);
-    int st = rpl_payload_mesh_read(m, q, n, lim, d);
+    int st = rpl_payload_mesh_read(m, NULL, q, n, lim, d);
     free(q);
     return st;
 }
@@ -48,7 +48,7 @@ static int hier_read_copy(rpl_hierarchy *h, const uint8_t *p, size_t n, const rp
                           rpl_diag *d)
 {
     uint8_t *q = dup_exact(p, n);
-    int st = rpl_payload_hier_read(h, q, n, m->tris, m->ntris, m->nverts, d);
+    int st = rpl_payload_hier_read(h, NULL, q, n, m->tris, m->ntris, m->nverts, d);
     free(q);
     return st;
 }
@@ -182,7 +182,7 @@ static void test_bit_flips(void **state)
         for (size_t i = 0; i < 8 * f.mn; i++) {
             uint8_t *q = dup_exact(f.mp, f.mn);
             q[i / 8] ^= (uint8_t)(1u << (i % 8));
-            int st = rpl_payload_mesh_read(&m, q, f.mn, NULL, &d);
+            int st = rpl_payload_mesh_read(&m, NULL, q, f.mn, NULL, &d);
             free(q);
             if (st) {
                 assert_true(st < 0);
@@ -200,7 +200,7 @@ static void test_bit_flips(void **state)
             uint8_t *q = dup_exact(f.hp, f.hn);
             q[i / 8] ^= (uint8_t)(1u << (i % 8));
             rpl_hierarchy h;
-            int st = rpl_payload_hier_read(&h, q, f.hn, good.tris, good.ntris, good.nverts, &d);
+            int st = rpl_payload_hier_read(&h, NULL, q, f.hn, good.tris, good.ntris, good.nverts, &d);
             free(q);
             if (st) {
                 assert_true(st < 0);
@@ -382,7 +382,7 @@ static void test_mesh_hostile(void **state)
     free(e);
     assert_int_equal(rpl_payload_mesh_write(want, 2, 3, &e, &en), RPL_ERR_RANGE);
     assert_int_equal(rpl_payload_mesh_write(want, 2, 4, NULL, &en), RPL_ERR_INVALID_ARG);
-    assert_int_equal(rpl_payload_mesh_read(NULL, e, 0, NULL, &d), RPL_ERR_INVALID_ARG);
+    assert_int_equal(rpl_payload_mesh_read(NULL, NULL, e, 0, NULL, &d), RPL_ERR_INVALID_ARG);
 }
 
 static void expect_hier_error(const uint8_t *p, size_t n, const rpl_mesh *m, int code,

@@ -37,8 +37,8 @@ static void build(fixture *fx, const rpl_anim *a, uint32_t ref_frame, double rat
     if (rpl_decimate(&fx->h, a->mesh.tris, a->mesh.ntris, a->mesh.nverts, ref, &dp, NULL, &d))
         fail_msg("decimate: %s", d.message);
     assert_true(fx->h.nlevels >= 2);
-    assert_int_equal(rpl_pyramid_build(&fx->p, &fx->h, ref, NULL), RPL_OK);
-    assert_int_equal(rpl_pyramid_work_init(&fx->w, &fx->p), RPL_OK);
+    assert_int_equal(rpl_pyramid_build(&fx->p, NULL, &fx->h, ref, NULL), RPL_OK);
+    assert_int_equal(rpl_pyramid_work_init(&fx->w, NULL, &fx->p), RPL_OK);
 }
 
 static void release(fixture *fx)
@@ -122,8 +122,8 @@ static void test_one_level(void **state)
     assert_int_equal(rpl_decimate(&fx.h, a.mesh.tris, a.mesh.ntris, a.mesh.nverts, a.frames, &dp,
                                   NULL, NULL), RPL_OK);
     assert_int_equal(fx.h.nlevels, 1);
-    assert_int_equal(rpl_pyramid_build(&fx.p, &fx.h, a.frames, NULL), RPL_OK);
-    assert_int_equal(rpl_pyramid_work_init(&fx.w, &fx.p), RPL_OK);
+    assert_int_equal(rpl_pyramid_build(&fx.p, NULL, &fx.h, a.frames, NULL), RPL_OK);
+    assert_int_equal(rpl_pyramid_work_init(&fx.w, NULL, &fx.p), RPL_OK);
     assert_int_equal(rpl_pyramid_ncoef(&fx.p, RPL_MODE_WAVELET), a.mesh.nverts);
     assert_int_equal(rpl_pyramid_ncoef(&fx.p, RPL_MODE_EDITING), a.mesh.nverts);
     assert_true(round_trip_error(&fx, &a, RPL_MODE_WAVELET) == 0.0);
@@ -178,8 +178,8 @@ static void test_planar_details(void **state)
             pp.gs_sweeps = 400;
             rpl_pyramid_work_free(&fx.w);
             rpl_pyramid_free(&fx.p);
-            assert_int_equal(rpl_pyramid_build(&fx.p, &fx.h, a.frames, &pp), RPL_OK);
-            assert_int_equal(rpl_pyramid_work_init(&fx.w, &fx.p), RPL_OK);
+            assert_int_equal(rpl_pyramid_build(&fx.p, NULL, &fx.h, a.frames, &pp), RPL_OK);
+            assert_int_equal(rpl_pyramid_work_init(&fx.w, NULL, &fx.p), RPL_OK);
         }
         size_t nc = rpl_pyramid_ncoef(&fx.p, mode), first = fx.h.levels[fx.h.nlevels - 1].nverts;
         double *coef = malloc(sizeof(double) * 3 * nc);
@@ -296,8 +296,8 @@ static void build_with(fixture *fx, const rpl_anim *a, const rpl_pyramid_params 
     if (rpl_decimate(&fx->h, a->mesh.tris, a->mesh.ntris, a->mesh.nverts, a->frames, &dp, NULL,
                      NULL))
         fail_msg("decimate");
-    assert_int_equal(rpl_pyramid_build(&fx->p, &fx->h, a->frames, pp), RPL_OK);
-    assert_int_equal(rpl_pyramid_work_init(&fx->w, &fx->p), RPL_OK);
+    assert_int_equal(rpl_pyramid_build(&fx->p, NULL, &fx->h, a->frames, pp), RPL_OK);
+    assert_int_equal(rpl_pyramid_work_init(&fx->w, NULL, &fx->p), RPL_OK);
 }
 
 /* wavelet_only keeps only what wavelet mode reads: the same coefficients and positions as a
@@ -439,7 +439,7 @@ static void test_sweep_plan_empty_rows(void **state)
         for (int step = 0; step < 2; step++) {
             const double gs = step ? 1.3 : 1.0;
             rpl_sweep_plan s;
-            assert_int_equal(rpl_sweep_plan_build(&s, &rows, nv, odd, nodd,
+            assert_int_equal(rpl_sweep_plan_build(&s, NULL, &rows, nv, odd, nodd,
                                                   with_fixed ? fixed : NULL), RPL_OK);
             /* the three non-empty rows are scheduled, each once */
             uint32_t seen = 0;
@@ -503,23 +503,23 @@ static void test_propagate_long_chains(void **state)
     const uint32_t *const cl[1] = {lab};
     const uint8_t *const cr[1] = {rep};
     rpl_hierarchy hi;
-    assert_int_equal(rpl_hierarchy_from_parents(&hi, tris, 2 * (N - 1), V, 2, cl, cr, NULL),
+    assert_int_equal(rpl_hierarchy_from_parents(&hi, NULL, tris, 2 * (N - 1), V, 2, cl, cr, NULL),
                      RPL_OK);
     rpl_topology t;
-    assert_int_equal(rpl_topology_build(&t, hi.levels[0].tris, hi.levels[0].ntris, V, NULL),
+    assert_int_equal(rpl_topology_build(&t, NULL, hi.levels[0].tris, hi.levels[0].ntris, V, NULL),
                      RPL_OK);
     rpl_relax r;
     rpl_relax_params rp;
     rpl_relax_default_params(&rp);
     rp.rule = RPL_RELAX_UNIFORM;
     rp.interp_only = 1;
-    assert_int_equal(rpl_relax_build(&r, &t, NULL, &rp), RPL_OK);
+    assert_int_equal(rpl_relax_build(&r, NULL, &t, NULL, &rp), RPL_OK);
     uint32_t *odd = malloc(sizeof(uint32_t) * V), nodd = 0;
     for (uint32_t v = 0; v < V; v++)
         if (!rpl_hierarchy_is_even(&hi, 1, v))
             odd[nodd++] = v;
     rpl_start_plan sp;
-    assert_int_equal(rpl_start_plan_build(&sp, RPL_START_PROPAGATE, &hi, 1, &t, &r.interp, odd,
+    assert_int_equal(rpl_start_plan_build(&sp, NULL, RPL_START_PROPAGATE, &hi, 1, &t, &r.interp, odd,
                                           nodd), RPL_OK);
     /* the reference order, by rescans */
     uint8_t *placed = malloc(V), *layer = malloc(V);
@@ -586,7 +586,7 @@ static void test_start_modes(void **state)
     dp.min_vertices = 8;
     assert_int_equal(rpl_decimate(&fx.h, a.mesh.tris, a.mesh.ntris, a.mesh.nverts, a.frames, &dp,
                                   NULL, NULL), RPL_OK);
-    assert_int_equal(rpl_pyramid_build(&fx.p, &fx.h, a.frames, &pp), RPL_ERR_INVALID_ARG);
+    assert_int_equal(rpl_pyramid_build(&fx.p, NULL, &fx.h, a.frames, &pp), RPL_ERR_INVALID_ARG);
     assert_null(fx.p.topo);
     rpl_hierarchy_free(&fx.h);
 
@@ -749,7 +749,7 @@ static void test_quantized_closed_loop(void **state)
                 bound[fx.h.levels[k].vid[fx.p.odd[k][i]]] = (0.5 + z) * sqrt(sn * sn + 2 * st * st);
         }
         rpl_pyramid_work dw; /* the decoder's own workspace */
-        assert_int_equal(rpl_pyramid_work_init(&dw, &fx.p), RPL_OK);
+        assert_int_equal(rpl_pyramid_work_init(&dw, NULL, &fx.p), RPL_OK);
         uint64_t zeros = 0;
         for (uint32_t f = 0; f < a.nframes; f++) {
             const float *x = a.frames + 3 * (size_t)nv * f;

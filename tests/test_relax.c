@@ -173,12 +173,12 @@ static void make_unit_sphere(mesh *m, unsigned nlat, unsigned nlon)
 
 static void topo_of(rpl_topology *t, const mesh *m)
 {
-    assert_int_equal(rpl_topology_build(t, m->tris, m->nt, m->nv, NULL), RPL_OK);
+    assert_int_equal(rpl_topology_build(t, NULL, m->tris, m->nt, m->nv, NULL), RPL_OK);
 }
 
 static void relax_of(rpl_relax *r, const rpl_topology *t, const mesh *m)
 {
-    assert_int_equal(rpl_relax_build(r, t, m->xyz, NULL), RPL_OK);
+    assert_int_equal(rpl_relax_build(r, NULL, t, m->xyz, NULL), RPL_OK);
 }
 
 /* A copy of m with the triangle list shuffled and each triangle's corners rotated. */
@@ -293,10 +293,10 @@ static void check_relax(const rpl_relax *r, const rpl_topology *t)
 /* Builds, checks the invariants, builds again (bit-identical), frees. */
 static void relax_checked(rpl_relax *r, const rpl_topology *t, const double *xyz)
 {
-    assert_int_equal(rpl_relax_build(r, t, xyz, NULL), RPL_OK);
+    assert_int_equal(rpl_relax_build(r, NULL, t, xyz, NULL), RPL_OK);
     check_relax(r, t);
     rpl_relax r2;
-    assert_int_equal(rpl_relax_build(&r2, t, xyz, NULL), RPL_OK);
+    assert_int_equal(rpl_relax_build(&r2, NULL, t, xyz, NULL), RPL_OK);
     uint32_t V = t->nverts;
     assert_memory_equal(r->smooth.start, r2.smooth.start, sizeof(uint32_t) * (V + 1));
     assert_memory_equal(r->interp.start, r2.interp.start, sizeof(uint32_t) * (V + 1));
@@ -368,7 +368,7 @@ static double max_frame_error(const double *frames, uint32_t V)
 static double *frames_checked(const mesh *m, const rpl_topology *t, double *worst)
 {
     rpl_frame_stencil s;
-    assert_int_equal(rpl_frame_stencil_build(&s, t, NULL, 0), RPL_OK);
+    assert_int_equal(rpl_frame_stencil_build(&s, NULL, t, NULL, 0), RPL_OK);
     double *f = malloc(sizeof(double) * 9 * (m->nv ? m->nv : 1));
     double *g = malloc(sizeof(double) * 9 * (m->nv ? m->nv : 1));
     assert_non_null(f);
@@ -383,7 +383,7 @@ static double *frames_checked(const mesh *m, const rpl_topology *t, double *wors
         assert_memory_equal(f, g, sizeof(double) * 9 * m->nv);
     /* the stencil, built again, is the same bits */
     rpl_frame_stencil s2;
-    assert_int_equal(rpl_frame_stencil_build(&s2, t, NULL, 0), RPL_OK);
+    assert_int_equal(rpl_frame_stencil_build(&s2, NULL, t, NULL, 0), RPL_OK);
     uint32_t V = m->nv, R = s.start[V], NT = s.tri_start[V];
     assert_memory_equal(s.start, s2.start, sizeof(uint32_t) * (V + 1));
     assert_memory_equal(s.tri_start, s2.tri_start, sizeof(uint32_t) * (V + 1));
@@ -600,7 +600,7 @@ static void test_sliver_skipped(void **state)
     assert_true(p.min_quality == RPL_RELAX_DEFAULT_MIN_QUALITY);
     p.min_quality = 0.0;
     rpl_relax r0;
-    assert_int_equal(rpl_relax_build(&r0, &t, m.xyz, &p), RPL_OK);
+    assert_int_equal(rpl_relax_build(&r0, NULL, &t, m.xyz, &p), RPL_OK);
     assert_int_equal(r0.skipped_flaps, 0);
     rpl_relax_free(&r0);
     rpl_relax_free(&r);
@@ -667,7 +667,7 @@ static void test_degenerate_geometry(void **state)
     topo_of(&t, &m);
     for (int pass = 0; pass < 2; pass++) {
         rpl_relax r;
-        assert_int_equal(rpl_relax_build(&r, &t, m.xyz, &p), RPL_OK);
+        assert_int_equal(rpl_relax_build(&r, NULL, &t, m.xyz, &p), RPL_OK);
         check_relax(&r, &t);
         assert_true(r.skipped_flaps > 0);
         rpl_relax_free(&r);
@@ -779,9 +779,9 @@ static void test_uniform_rule(void **state)
     rpl_relax_params p;
     rpl_relax_default_params(&p);
     rpl_relax r;
-    assert_int_equal(rpl_relax_build(&r, &t, NULL, &p), RPL_ERR_INVALID_ARG);
+    assert_int_equal(rpl_relax_build(&r, NULL, &t, NULL, &p), RPL_ERR_INVALID_ARG);
     p.rule = RPL_RELAX_UNIFORM;
-    assert_int_equal(rpl_relax_build(&r, &t, NULL, &p), RPL_OK);
+    assert_int_equal(rpl_relax_build(&r, NULL, &t, NULL, &p), RPL_OK);
     assert_int_equal(r.uniform_rows, t.nverts);
     assert_int_equal(r.flaps, 0);
     for (uint32_t v = 0; v < t.nverts; v++) {
@@ -801,7 +801,7 @@ static void test_uniform_rule(void **state)
     }
     /* the same rows whatever the positions */
     rpl_relax r2;
-    assert_int_equal(rpl_relax_build(&r2, &t, m.xyz, &p), RPL_OK);
+    assert_int_equal(rpl_relax_build(&r2, NULL, &t, m.xyz, &p), RPL_OK);
     assert_memory_equal(r.interp.w, r2.interp.w, sizeof(double) * r.interp.start[t.nverts]);
     rpl_relax_free(&r2);
     rpl_relax_free(&r);
@@ -851,22 +851,22 @@ static void test_bad_args(void **state)
     rpl_relax r;
     rpl_relax_params p;
     rpl_relax_default_params(&p);
-    assert_int_equal(rpl_relax_build(NULL, &t, m.xyz, &p), RPL_ERR_INVALID_ARG);
-    assert_int_equal(rpl_relax_build(&r, NULL, m.xyz, &p), RPL_ERR_INVALID_ARG);
+    assert_int_equal(rpl_relax_build(NULL, NULL, &t, m.xyz, &p), RPL_ERR_INVALID_ARG);
+    assert_int_equal(rpl_relax_build(&r, NULL, NULL, m.xyz, &p), RPL_ERR_INVALID_ARG);
     assert_null(r.kind);
-    assert_int_equal(rpl_relax_build(&r, &t, NULL, &p), RPL_ERR_INVALID_ARG);
+    assert_int_equal(rpl_relax_build(&r, NULL, &t, NULL, &p), RPL_ERR_INVALID_ARG);
     p.min_quality = -1;
-    assert_int_equal(rpl_relax_build(&r, &t, m.xyz, &p), RPL_ERR_INVALID_ARG);
+    assert_int_equal(rpl_relax_build(&r, NULL, &t, m.xyz, &p), RPL_ERR_INVALID_ARG);
     p.min_quality = NAN;
-    assert_int_equal(rpl_relax_build(&r, &t, m.xyz, &p), RPL_ERR_INVALID_ARG);
+    assert_int_equal(rpl_relax_build(&r, NULL, &t, m.xyz, &p), RPL_ERR_INVALID_ARG);
     p.min_quality = 0.05;
     p.rule = (rpl_relax_rule)7;
-    assert_int_equal(rpl_relax_build(&r, &t, m.xyz, &p), RPL_ERR_INVALID_ARG);
+    assert_int_equal(rpl_relax_build(&r, NULL, &t, m.xyz, &p), RPL_ERR_INVALID_ARG);
     rpl_relax_free(&r);
     rpl_relax_free(NULL);
     rpl_frame_stencil s;
-    assert_int_equal(rpl_frame_stencil_build(&s, NULL, NULL, 0), RPL_ERR_INVALID_ARG);
-    assert_int_equal(rpl_frame_stencil_build(NULL, &t, NULL, 0), RPL_ERR_INVALID_ARG);
+    assert_int_equal(rpl_frame_stencil_build(&s, NULL, NULL, NULL, 0), RPL_ERR_INVALID_ARG);
+    assert_int_equal(rpl_frame_stencil_build(NULL, NULL, &t, NULL, 0), RPL_ERR_INVALID_ARG);
     rpl_frame_stencil_free(&s);
     rpl_frame_stencil_free(NULL);
     rpl_topology_free(&t);
@@ -876,10 +876,10 @@ static void test_bad_args(void **state)
     mesh e;
     mesh_alloc(&e, 0, 0);
     topo_of(&t, &e);
-    assert_int_equal(rpl_relax_build(&r, &t, e.xyz, NULL), RPL_OK);
+    assert_int_equal(rpl_relax_build(&r, NULL, &t, e.xyz, NULL), RPL_OK);
     assert_int_equal(r.smooth.start[0], 0);
     rpl_relax_free(&r);
-    assert_int_equal(rpl_frame_stencil_build(&s, &t, NULL, 0), RPL_OK);
+    assert_int_equal(rpl_frame_stencil_build(&s, NULL, &t, NULL, 0), RPL_OK);
     rpl_frame_stencil_free(&s);
     rpl_topology_free(&t);
     mesh_free(&e);
@@ -922,9 +922,9 @@ static void test_bilateral_planar(void **state)
         rpl_relax_params p;
         bilateral_params(&p, RPL_RELAX_DEFAULT_FEATURE_SIGMA);
         rpl_relax r, g, r2;
-        assert_int_equal(rpl_relax_build(&r, &t, m.xyz, &p), RPL_OK);
-        assert_int_equal(rpl_relax_build(&r2, &t, m.xyz, &p), RPL_OK);
-        assert_int_equal(rpl_relax_build(&g, &t, m.xyz, NULL), RPL_OK);
+        assert_int_equal(rpl_relax_build(&r, NULL, &t, m.xyz, &p), RPL_OK);
+        assert_int_equal(rpl_relax_build(&r2, NULL, &t, m.xyz, &p), RPL_OK);
+        assert_int_equal(rpl_relax_build(&g, NULL, &t, m.xyz, NULL), RPL_OK);
         check_relax(&r, &t);
         expect_same_relax(&r, &r2);
         assert_int_equal(r.flaps, g.flaps);
@@ -958,7 +958,7 @@ static void test_bilateral_crease(void **state)
     rpl_topology t;
     topo_of(&t, &m);
     rpl_relax g;
-    assert_int_equal(rpl_relax_build(&g, &t, m.xyz, NULL), RPL_OK);
+    assert_int_equal(rpl_relax_build(&g, NULL, &t, m.xyz, NULL), RPL_OK);
     const uint32_t W = 9, centre = 3 * W + 4, beside = 3 * W + 3;
     double far_prev = -1.0;
     const double sigmas[] = {1e9, 1.0, 0.25, 0.1};
@@ -966,7 +966,7 @@ static void test_bilateral_crease(void **state)
         rpl_relax_params p;
         bilateral_params(&p, sigmas[si]);
         rpl_relax r;
-        assert_int_equal(rpl_relax_build(&r, &t, m.xyz, &p), RPL_OK);
+        assert_int_equal(rpl_relax_build(&r, NULL, &t, m.xyz, &p), RPL_OK);
         check_relax(&r, &t);
         /* point symmetry about the centre: (4 + a, 3 + b) <-> (4 - a, 3 - b) */
         for (uint32_t i = r.smooth.start[centre]; i < r.smooth.start[centre + 1]; i++) {
@@ -1019,7 +1019,7 @@ static void test_bilateral_degenerate(void **state)
     topo_of(&t, &m);
     for (int pass = 0; pass < 2; pass++) {
         rpl_relax r;
-        assert_int_equal(rpl_relax_build(&r, &t, m.xyz, &p), RPL_OK);
+        assert_int_equal(rpl_relax_build(&r, NULL, &t, m.xyz, &p), RPL_OK);
         check_relax(&r, &t);
         assert_true(r.skipped_flaps > 0);
         rpl_relax_free(&r);
@@ -1038,13 +1038,13 @@ static void test_bilateral_degenerate(void **state)
     }
     topo_of(&t, &m);
     rpl_relax r;
-    assert_int_equal(rpl_relax_build(&r, &t, m.xyz, &p), RPL_OK);
+    assert_int_equal(rpl_relax_build(&r, NULL, &t, m.xyz, &p), RPL_OK);
     check_relax(&r, &t);
     rpl_relax_free(&r);
     /* all on one point: no usable flap, uniform rows */
     for (uint32_t v = 0; v < m.nv; v++)
         m.xyz[3 * v] = m.xyz[3 * v + 1] = m.xyz[3 * v + 2] = 1.0;
-    assert_int_equal(rpl_relax_build(&r, &t, m.xyz, &p), RPL_OK);
+    assert_int_equal(rpl_relax_build(&r, NULL, &t, m.xyz, &p), RPL_OK);
     check_relax(&r, &t);
     assert_int_equal(r.flaps, 0);
     rpl_relax_free(&r);
@@ -1052,12 +1052,12 @@ static void test_bilateral_degenerate(void **state)
     const double bad[] = {0.0, -1.0, NAN, INFINITY};
     for (int i = 0; i < 4; i++) {
         p.feature_sigma = bad[i];
-        assert_int_equal(rpl_relax_build(&r, &t, m.xyz, &p), RPL_ERR_INVALID_ARG);
+        assert_int_equal(rpl_relax_build(&r, NULL, &t, m.xyz, &p), RPL_ERR_INVALID_ARG);
         assert_null(r.kind);
     }
     /* the other rules ignore it */
     p.rule = RPL_RELAX_GSS99;
-    assert_int_equal(rpl_relax_build(&r, &t, m.xyz, &p), RPL_OK);
+    assert_int_equal(rpl_relax_build(&r, NULL, &t, m.xyz, &p), RPL_OK);
     rpl_relax_free(&r);
     rpl_topology_free(&t);
     mesh_free(&m);
@@ -1166,7 +1166,7 @@ static void test_frames_grid(void **state)
     /* The second Loop tangent is signed so that t1 x t2 is the front-side normal: check on
      * the stencil of every grid vertex and of half-disk boundary fans with m = 2 .. 9. */
     rpl_frame_stencil s;
-    assert_int_equal(rpl_frame_stencil_build(&s, &t, NULL, 0), RPL_OK);
+    assert_int_equal(rpl_frame_stencil_build(&s, NULL, &t, NULL, 0), RPL_OK);
     for (uint32_t v = 0; v < m.nv; v++) {
         double t1[3] = {0, 0, 0}, t2[3] = {0, 0, 0};
         for (uint32_t k = s.start[v]; k < s.start[v + 1]; k++)
@@ -1200,7 +1200,7 @@ static void test_frames_grid(void **state)
             d.tris[3 * k + 2] = k + 2;
         }
         topo_of(&t, &d);
-        assert_int_equal(rpl_frame_stencil_build(&s, &t, NULL, 0), RPL_OK);
+        assert_int_equal(rpl_frame_stencil_build(&s, NULL, &t, NULL, 0), RPL_OK);
         double t1[3] = {0, 0, 0}, t2[3] = {0, 0, 0};
         for (uint32_t k = s.start[0]; k < s.start[1]; k++)
             for (int c = 0; c < 3; c++) {
@@ -1265,7 +1265,7 @@ static void test_loop_tables(void **state)
         rpl_topology t;
         topo_of(&t, &m);
         rpl_frame_stencil s;
-        assert_int_equal(rpl_frame_stencil_build(&s, &t, NULL, 0), RPL_OK);
+        assert_int_equal(rpl_frame_stencil_build(&s, NULL, &t, NULL, 0), RPL_OK);
         assert_int_equal(s.flags[0], RPL_FRAME_INTERIOR);
         assert_int_equal(s.start[1] - s.start[0], n);
         for (uint32_t j = 0; j < n; j++) {
@@ -1491,7 +1491,7 @@ static void test_subsets(void **state)
         rpl_relax_params p;
         rpl_relax_default_params(&p);
         p.interp_only = 1;
-        assert_int_equal(rpl_relax_build_some(&some, &t, m.xyz, &p, want), RPL_OK);
+        assert_int_equal(rpl_relax_build_some(&some, NULL, &t, m.xyz, &p, want), RPL_OK);
         assert_null(some.smooth.start);
         for (uint32_t v = 0; v < m.nv; v++) {
             const rpl_relax_rows *a = &full.interp, *b = &some.interp;
@@ -1506,8 +1506,8 @@ static void test_subsets(void **state)
             assert_int_equal(full.kind[v], some.kind[v]);
         }
         rpl_frame_stencil sf, ss;
-        assert_int_equal(rpl_frame_stencil_build(&sf, &t, NULL, 0), RPL_OK);
-        assert_int_equal(rpl_frame_stencil_build(&ss, &t, sel, nsel), RPL_OK);
+        assert_int_equal(rpl_frame_stencil_build(&sf, NULL, &t, NULL, 0), RPL_OK);
+        assert_int_equal(rpl_frame_stencil_build(&ss, NULL, &t, sel, nsel), RPL_OK);
         assert_int_equal(ss.nverts, nsel);
         for (uint32_t i = 0; i < nsel; i++) {
             double fa[9], fb[9];
@@ -1518,7 +1518,7 @@ static void test_subsets(void **state)
         rpl_frame_stencil_free(&sf);
         rpl_frame_stencil_free(&ss);
         uint32_t bad = m.nv; /* out of range: refused, nothing allocated */
-        assert_int_equal(rpl_frame_stencil_build(&ss, &t, &bad, 1), RPL_ERR_INVALID_ARG);
+        assert_int_equal(rpl_frame_stencil_build(&ss, NULL, &t, &bad, 1), RPL_ERR_INVALID_ARG);
         rpl_frame_stencil_free(&ss);
         free(want);
         free(sel);
@@ -1546,9 +1546,9 @@ static void test_timing(void **state)
     rpl_frame_stencil s;
     for (int rep = 0; rep < 5; rep++) {
         double t0 = now();
-        assert_int_equal(rpl_relax_build(&r, &t, m.xyz, NULL), RPL_OK);
+        assert_int_equal(rpl_relax_build(&r, NULL, &t, m.xyz, NULL), RPL_OK);
         double t1 = now();
-        assert_int_equal(rpl_frame_stencil_build(&s, &t, NULL, 0), RPL_OK);
+        assert_int_equal(rpl_frame_stencil_build(&s, NULL, &t, NULL, 0), RPL_OK);
         double t2 = now();
         rpl_frames_compute(&s, m.xyz, f);
         double t3 = now();

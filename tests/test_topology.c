@@ -199,7 +199,7 @@ static void check_invariants(const rpl_topology *t, int closed_loops)
 static void build_ok(rpl_topology *t, const uint32_t *tris, uint32_t ntris, uint32_t nverts,
                      const float *pos, int closed_loops)
 {
-    assert_int_equal(rpl_topology_build(t, tris, ntris, nverts, pos), RPL_OK);
+    assert_int_equal(rpl_topology_build(t, NULL, tris, ntris, nverts, pos), RPL_OK);
     check_invariants(t, closed_loops);
 }
 
@@ -610,16 +610,16 @@ static void test_bad_input(void **state)
     const uint32_t tris[] = {0, 1, 2, 0, 2, 3};
     rpl_topology t;
     memset(&t, 0x5A, sizeof t);
-    assert_int_equal(rpl_topology_build(&t, tris, 2, 3, NULL), RPL_ERR_RANGE);
+    assert_int_equal(rpl_topology_build(&t, NULL, tris, 2, 3, NULL), RPL_ERR_RANGE);
     assert_null(t.edge_v);
     assert_null(t.vt);
     assert_null(t.ring);
     assert_int_equal(t.nedges, 0);
     rpl_topology_free(&t);
-    assert_int_equal(rpl_topology_build(&t, tris, 2, 0, NULL), RPL_ERR_RANGE);
-    assert_int_equal(rpl_topology_build(NULL, tris, 2, 4, NULL), RPL_ERR_INVALID_ARG);
-    assert_int_equal(rpl_topology_build(&t, NULL, 2, 4, NULL), RPL_ERR_INVALID_ARG);
-    assert_int_equal(rpl_topology_build(&t, tris, RPL_TOPOLOGY_MAX_TRIANGLES + 1u, 4, NULL),
+    assert_int_equal(rpl_topology_build(&t, NULL, tris, 2, 0, NULL), RPL_ERR_RANGE);
+    assert_int_equal(rpl_topology_build(NULL, NULL, tris, 2, 4, NULL), RPL_ERR_INVALID_ARG);
+    assert_int_equal(rpl_topology_build(&t, NULL, NULL, 2, 4, NULL), RPL_ERR_INVALID_ARG);
+    assert_int_equal(rpl_topology_build(&t, NULL, tris, RPL_TOPOLOGY_MAX_TRIANGLES + 1u, 4, NULL),
                      RPL_ERR_LIMIT);
     rpl_mesh_report r;
     assert_int_equal(rpl_mesh_analyze(tris, 2, 3, NULL, &r), RPL_ERR_RANGE);

@@ -83,7 +83,7 @@ static void round_trip(const rpl_hierarchy *from, const rpl_hierarchy *to, size_
     rpl_hierarchy back;
     rpl_diag dg;
     rpl_diag_clear(&dg);
-    assert_int_equal(rpl_transition_decode(from, buf, n, &back, &dg), RPL_OK);
+    assert_int_equal(rpl_transition_decode(from, buf, n, &back, NULL, &dg), RPL_OK);
     assert_true(rpl_hierarchy_equal(&back, to));
     rpl_hierarchy_free(&back);
     free(buf);
@@ -127,7 +127,7 @@ static void decode_hostile(const rpl_hierarchy *from, const uint8_t *buf, size_t
                            unsigned *accepted, unsigned *invalid, unsigned *refused)
 {
     rpl_hierarchy h;
-    int st = rpl_transition_decode(from, buf, n, &h, NULL);
+    int st = rpl_transition_decode(from, buf, n, &h, NULL, NULL);
     if (st == RPL_OK) {
         assert_int_equal(rpl_hierarchy_check_structure(&h, NULL), RPL_OK);
         assert_int_equal(h.nlevels, from->nlevels);
@@ -143,7 +143,7 @@ static void decode_hostile(const rpl_hierarchy *from, const uint8_t *buf, size_t
         float *ref = calloc(3 * (size_t)h.levels[0].nverts, sizeof(float));
         assert_non_null(ref);
         rpl_pyramid p;
-        int sp = rpl_pyramid_build_checked(&p, &h, ref, &pp, &dp);
+        int sp = rpl_pyramid_build_checked(&p, NULL, &h, ref, &pp, &dp);
         assert_int_equal(sv, sp);
         assert_string_equal(dv.message, dp.message);
         if (sv == RPL_OK) {

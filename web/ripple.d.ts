@@ -59,7 +59,8 @@ export interface DecoderOptions {
   maxVertices?: number;
   maxTriangles?: number;
   maxFrames?: number;
-  /** Largest chunk accepted, and the input buffer the decoder allocates (default 16 MiB). */
+  /** Largest chunk accepted (default 16 MiB), and the input buffer of a format-1.0 stream,
+   * whose header does not announce its largest chunk. */
   maxChunkSize?: number;
 }
 

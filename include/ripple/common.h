@@ -92,6 +92,26 @@ typedef struct rpl_limits {
 /** Fills l with the defaults above. */
 RPL_API void rpl_limits_default(rpl_limits *l);
 
+/** A caller's heap (as zstd's ZSTD_customMem or libjxl's JxlMemoryManager): an object made
+ * with one (rpl_decoder_params.allocator) takes every byte it allocates from it, its own
+ * struct included, and gives every byte back to it by the time it is destroyed.
+ * - alloc(user, size, align): a block of size bytes (size > 0) aligned to align, a power of
+ *   two from 16 to 64 (ripple asks for 16, and 64 for the arrays its vector kernels read);
+ *   NULL when it cannot: the call that needed it then fails with RPL_ERR_NOMEM, cleanly (what
+ *   it had allocated is freed, the object stays usable as that call documents).
+ * - free(user, p, size): gives back a block alloc returned (never NULL), with the size it was
+ *   asked for (for allocators that want it: a pool, an arena with size classes).
+ * - Calls come from whichever thread is using the object at that moment, one at a time per
+ *   object; an allocator shared by objects that several threads use must be thread-safe.
+ * - Both functions NULL (a zeroed struct): the C library's heap (malloc, aligned_alloc,
+ *   free). One NULL and not the other is RPL_ERR_INVALID_ARG.
+ * The functions and user must stay valid until the object is destroyed. */
+typedef struct rpl_allocator {
+    void *(*alloc)(void *user, size_t size, size_t align);
+    void (*free)(void *user, void *p, size_t size);
+    void *user;
+} rpl_allocator;
+
 #ifdef __cplusplus
 }
 #endif

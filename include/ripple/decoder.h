@@ -38,24 +38,33 @@
  *   rpl_decoder_destroy(&d);
  * @endcode
  *
- * Memory: rpl_decoder_create() allocates the container reader (max_chunk_size bytes plus a
- * few KB). The stream's structures (connectivity, hierarchy, pyramids, coefficient state:
- * linear in the vertex count, independent of the number of frames) are allocated when the
- * MESH, HIER and INDX chunks arrive. The first frame of each block (its I-frame) rebuilds
- * the block pyramid's relaxation weights from its decoded geometry: that frees the previous
- * block's pyramid and allocates the same amount again; a block with its own hierarchy or
- * a transition also allocates that hierarchy. No other frame allocates
- * (tests/test_decoder_alloc.c counts). Input counts beyond the limits are RPL_ERR_LIMIT,
- * checked before anything is allocated from them; so is a stream that would make the
- * decoder allocate more than max_memory (RPL_DEFAULT_MAX_MEMORY, 1 GiB, by default): the
- * decoder bounds the heap each of its phases needs from the counts that size it and checks
- * the bound before the phase allocates: at the header (the least any hierarchy of its
- * counts needs: a stream of 2.5 KB announcing 16.7 M vertices is refused there, its peak
- * the input buffer), as each level of a hierarchy is read, once HIER's hierarchy is known,
- * and at each block that brings its own hierarchy or a transition. The bound takes worst
- * cases where the decoder cannot know better (2 to 3 times the measured peak of the shared
- * sequences and of large grids: docs/results.md), so a stream whose real peak is below
- * max_memory may still be refused; the error message gives the bound.
+ * Memory: every byte the decoder allocates comes from the params' allocator (rpl_allocator,
+ * common.h; default the C heap) and goes back to it by rpl_decoder_destroy(); the decoder
+ * counts what it holds (rpl_decoder_get_memory()). rpl_decoder_create() allocates the
+ * decoder's struct (about 10 KB) and nothing else. The header allocates the container's
+ * two buffers, once: the header's own bytes, and the input buffer a chunk that arrives
+ * split across pushes is assembled in, of the stream's largest chunk (a format-1.1 header
+ * announces it; 1.0 streams get max_chunk_size). The stream's structures (connectivity,
+ * hierarchy, pyramids, coefficient state: linear in the vertex count, independent of the
+ * number of frames) are allocated when the MESH, HIER and INDX chunks arrive, and the
+ * block's weights when the stream's first I-frame has been decoded. After that nothing is
+ * allocated but by blocks that change the hierarchy (a transition, or a block's own
+ * hierarchy: it and its pyramid): no P-frame allocates, nor does a block start on the
+ * stream's hierarchy in codec v3 (v1 / v2 streams rebuild the block's weights from each
+ * block's I-frame: that frees the previous block's pyramid and allocates it again;
+ * tests/test_decoder_alloc.c counts).
+ *
+ * max_memory (RPL_DEFAULT_MAX_MEMORY, 1 GiB, by default) caps what the decoder holds, two
+ * ways. Exactly: an allocation that would take the count past it is refused
+ * (RPL_ERR_LIMIT). And early: the decoder bounds the heap each of its phases needs from the
+ * counts that size it and checks the bound before the phase allocates: at the header (the
+ * least any hierarchy of its counts needs: a stream of 2.5 KB announcing 16.7 M vertices is
+ * refused there, before anything is allocated for it), as each level of a hierarchy is
+ * read, once HIER's hierarchy is known, and at each block that brings its own hierarchy or
+ * a transition. The bound takes worst cases where the decoder cannot know better, so a
+ * stream whose real peak is below max_memory may still be refused by it; the error message
+ * gives the bound. rpl_decoder_memory_estimate() gives the bound for a stream from its
+ * header, before any decoder exists.
  *
  * Seeking: the INDX chunk, near the start of the stream, lists the blocks; after
  * rpl_decoder_get_info() succeeds, rpl_decoder_seek() repositions the decoder on the block
@@ -85,38 +94,45 @@ extern "C" {
  * max_memory raised (or 0) on purpose. */
 #define RPL_DEFAULT_MAX_MEMORY ((uint64_t)1 << 30)
 
-/** Decoder settings: caps applied to untrusted input. */
+/** Decoder settings: caps applied to untrusted input, and where memory comes from. */
 typedef struct rpl_decoder_params {
     uint32_t max_vertices;   /**< default RPL_DEFAULT_MAX_VERTICES */
     uint32_t max_triangles;  /**< default RPL_DEFAULT_MAX_TRIANGLES */
     uint32_t max_frames;     /**< default RPL_DEFAULT_MAX_FRAMES */
-    uint32_t max_chunk_size; /**< largest chunk payload accepted, and the size of the input
-                                  buffer the decoder allocates; default 16 MiB */
-    uint64_t max_memory;     /**< the most heap the decoder may allocate (its own struct
-                                  and input buffer included), default
-                                  RPL_DEFAULT_MAX_MEMORY; 0: no cap. A stream that would
-                                  need more (see Memory above) is RPL_ERR_LIMIT, refused
-                                  before the phase that would allocate it; a value below
-                                  what the decoder needs before any stream (about
-                                  max_chunk_size + 20 KB) is RPL_ERR_INVALID_ARG at
-                                  rpl_decoder_create() */
+    uint32_t max_chunk_size; /**< largest chunk payload accepted (default 16 MiB), and the
+                                  input buffer of a format-1.0 stream, which does not say
+                                  its largest chunk (Memory above) */
+    uint64_t max_memory;     /**< the most the decoder may hold from its allocator at once
+                                  (its own struct included; every block counts the size
+                                  asked of the allocator), default RPL_DEFAULT_MAX_MEMORY;
+                                  0: no cap. A stream that would need more (see Memory
+                                  above) is RPL_ERR_LIMIT; a value below the decoder's
+                                  struct is RPL_ERR_INVALID_ARG at rpl_decoder_create() */
     uint32_t level;          /**< the pyramid level frames are decoded at (level of detail):
                                   0 (default) the input mesh; k > 0 level k's vertices and
                                   triangles (rpl_decoder_get_level()); a level beyond the
                                   stream's coarsest gives its coarsest.
                                   rpl_decoder_set_level() changes it on any frame */
+    rpl_allocator allocator; /**< every allocation of the decoder (common.h); zeroed (the
+                                  default): the C heap. Must stay valid until
+                                  rpl_decoder_destroy() */
 } rpl_decoder_params;
 
-/** An upper bound of the heap a decoder with params p (NULL: defaults) uses for a stream of
- * `vertices` and `triangles`, container buffers included, whatever the number of frames
- * and blocks and whatever long-term prediction lag the stream uses (up to 64 frames of
- * coefficients, 768 bytes per vertex), for hierarchies whose levels have at most half the
- * vertices and triangles of the level below (ripple's encoder keeps a quarter): with
- * max_memory at least this, such a stream is never refused for memory. Streams with other
- * hierarchies are bounded as they arrive (Memory above). tests/test_decoder_alloc.c checks
- * it against the measured peak. Thread-safe. */
-RPL_API uint64_t rpl_decoder_memory_estimate(const rpl_decoder_params *p, uint32_t vertices,
-                                             uint32_t triangles);
+/** An upper bound of what a decoder with params p (NULL: defaults) will hold at once to decode
+ * the stream whose first `size` bytes are at `head` (its header at least, about 150 bytes;
+ * more is fine, only the header is read): the decoder's struct, the container's buffers and
+ * the stream's structures, whatever the frames, for a hierarchy whose levels have at most
+ * half the vertices and the triangles of the level below (ripple's encoder removes about
+ * three quarters of each level's vertices) — static or adaptive (blocks with their own
+ * hierarchy or a transition). With max_memory at least this, such a stream is never refused
+ * for memory (other hierarchies are bounded as they arrive: Memory above); a caller can
+ * also reserve it before it creates the decoder. docs/results.md compares it with the
+ * measured peak (tests/test_decoder_alloc.c checks it bounds it).
+ * @return the bound in bytes; 0 when head does not start with a complete header of a
+ *         stream p's decoder would read (bad magic or checksum, an unsupported version,
+ *         counts over p's limits). Does not allocate. Thread-safe. */
+RPL_API uint64_t rpl_decoder_memory_estimate(const rpl_decoder_params *p, const void *head,
+                                             size_t size);
 
 /** Fills p with the defaults. NULL is ignored. Thread-safe. */
 RPL_API void rpl_decoder_default_params(rpl_decoder_params *p);
@@ -148,7 +164,8 @@ typedef struct rpl_decoder rpl_decoder;
 
 /** Creates a decoder (params NULL: defaults) in *out (NULL on failure).
  * @return RPL_OK, RPL_ERR_INVALID_ARG (out NULL, a zero limit, max_chunk_size below 64,
- *         max_memory below what the decoder itself needs), RPL_ERR_NOMEM. Allocates (see Memory above). Thread-safe. */
+ *         max_memory below the decoder's struct, an allocator with one function NULL),
+ *         RPL_ERR_NOMEM. Allocates its struct only (Memory above). Thread-safe. */
 RPL_API int rpl_decoder_create(rpl_decoder **out, const rpl_decoder_params *params);
 
 /** Frees the decoder and everything it owns and sets *d to NULL; NULL and *d == NULL are
@@ -270,10 +287,27 @@ RPL_API int rpl_decoder_seek(rpl_decoder *d, uint32_t frame, uint64_t *offset);
 RPL_API int rpl_decoder_state_hash(const rpl_decoder *d, uint64_t *coef_hash,
                                    uint64_t *frame_hash);
 
+/** What a decoder holds from its allocator (Memory above). */
+typedef struct rpl_decoder_memory {
+    uint64_t live;        /**< bytes held now (every block at the size asked of the allocator) */
+    uint64_t peak;        /**< the most held at once since rpl_decoder_create() or the last
+                               rpl_decoder_reset() */
+    uint64_t bound;       /**< the largest bound the decoder has checked against max_memory
+                               for this stream so far (0 before the header): at least peak,
+                               and once the stream has been decoded an upper bound of its
+                               whole decode */
+    uint64_t allocations; /**< allocations made since rpl_decoder_create() */
+} rpl_decoder_memory;
+
+/** Fills m. RPL_OK; RPL_ERR_INVALID_ARG (NULL). Works after an error too. Does not
+ * allocate. */
+RPL_API int rpl_decoder_get_memory(const rpl_decoder *d, rpl_decoder_memory *m);
+
 /** Returns the decoder to its state after rpl_decoder_create() (as dav1d_flush): it forgets
  * the stream, a waiting frame and the sticky error, and expects a new stream (or the same
- * one again) from its first byte. Keeps the params, the level of detail set last and the
- * container reader's buffers; frees the stream's structures. Does not allocate.
+ * one again) from its first byte. Keeps the params and the level of detail set last; frees
+ * everything the stream made it allocate, the container's buffers included (the next
+ * stream's header sizes them). Does not allocate.
  * @return RPL_OK; RPL_ERR_INVALID_ARG (d NULL). */
 RPL_API int rpl_decoder_reset(rpl_decoder *d);
 

@@ -40,9 +40,9 @@ void rpl_codec_free(rpl_codec *c)
     rpl_pyramid_work_free(&c->w);
     rpl_coef_model_free(&c->m);
     rpl_hierarchy_free(&c->own);
-    free(c->qc);
-    free(c->recf);
-    free(c->reff);
+    rpl_free(c->mem, c->qc);
+    rpl_free(c->mem, c->recf);
+    rpl_free(c->mem, c->reff);
     memset(c, 0, sizeof *c);
 }
 
@@ -55,6 +55,7 @@ int rpl_codec_init(rpl_codec *c, const rpl_codec_config *cfg, const rpl_hierarch
     memset(c, 0, sizeof *c);
     if (!cfg || !hs || hs->nlevels < 1 || hs->nlevels > RPL_HIER_MAX_LEVELS)
         return rpl_fail(dg, RPL_ERR_INVALID_ARG, RPL_NOWHERE, "no hierarchy");
+    c->mem = cfg->mem;
     c->pp = cfg->pp;
     c->ppu = cfg->ppu;
     c->deadzone = cfg->deadzone;
@@ -68,8 +69,8 @@ int rpl_codec_init(rpl_codec *c, const rpl_codec_config *cfg, const rpl_hierarch
     c->n = hs->nlevels - 1;
     c->kind = RPL_BLCK_STREAM;
     const size_t nv = c->nverts ? c->nverts : 1;
-    c->recf = calloc(3 * nv, sizeof(float));
-    c->reff = calloc(3 * nv, sizeof(float));
+    c->recf = rpl_calloc(c->mem, 3 * nv, sizeof(float));
+    c->reff = rpl_calloc(c->mem, 3 * nv, sizeof(float));
     int st = RPL_ERR_NOMEM;
     if (!c->recf || !c->reff) {
         rpl_fail(dg, st, RPL_NOWHERE, "out of memory");
@@ -79,14 +80,14 @@ int rpl_codec_init(rpl_codec *c, const rpl_codec_config *cfg, const rpl_hierarch
      * as the pyramid is built on it, before it is used */
     if ((st = build(c, &c->pu, c->recf, &c->ppu, "the pyramid", dg)) < 0)
         goto fail;
-    if ((st = rpl_pyramid_work_init(&c->w, &c->pu)) < 0 ||
+    if ((st = rpl_pyramid_work_init(&c->w, c->mem, &c->pu)) < 0 ||
         (cfg->keep_frames && (st = rpl_pyramid_work_add_frames(&c->w, &c->pu)) < 0) ||
-        (st = rpl_coef_model_init(&c->m, &c->pu, cfg->long_lag)) < 0) {
+        (st = rpl_coef_model_init(&c->m, c->mem, &c->pu, cfg->long_lag)) < 0) {
         rpl_fail(dg, st, RPL_NOWHERE, "the pyramid's work and model: %s", rpl_strerror(st));
         goto fail;
     }
     c->nc = rpl_pyramid_ncoef(&c->pu, RPL_MODE_WAVELET);
-    if (!(c->qc = malloc(sizeof(int32_t) * 3 * (c->nc ? c->nc : 1)))) {
+    if (!(c->qc = rpl_alloc(c->mem, sizeof(int32_t) * 3 * (c->nc ? c->nc : 1)))) {
         st = rpl_fail(dg, RPL_ERR_NOMEM, RPL_NOWHERE, "out of memory");
         goto fail;
     }
@@ -102,8 +103,8 @@ fail:
 static int build(rpl_codec *c, rpl_pyramid *p, const float *ref, const rpl_pyramid_params *pp,
                  const char *what, rpl_diag *dg)
 {
-    int st = c->check ? rpl_pyramid_build_checked(p, c->cur, ref, pp, dg)
-                      : rpl_pyramid_build(p, c->cur, ref, pp);
+    int st = c->check ? rpl_pyramid_build_checked(p, c->mem, c->cur, ref, pp, dg)
+                      : rpl_pyramid_build(p, c->mem, c->cur, ref, pp);
     if (st < 0 && !(st == RPL_ERR_FORMAT && c->check))
         rpl_fail(dg, st, RPL_NOWHERE, "%s: %s", what, rpl_strerror(st));
     return st;

@@ -63,6 +63,7 @@
 #include "common/pyramid.h"
 
 typedef struct rpl_codec {
+    rpl_mem *mem;               /**< what everything below is allocated from (common/mem.h) */
     /* the stream's constants (the coder block) */
     rpl_pyramid_params pp, ppu; /**< pd's and pu's pyramid parameters */
     double deadzone;            /**< of the re-analyses (I-frame, seamless start) */
@@ -113,6 +114,8 @@ typedef struct rpl_codec_config {
                           vertex; rpl_pyramid_work_add_frames()) */
     int check;       /**< validate every hierarchy before a pyramid is built on it (a
                           stream's: set by rpl_codec_config_from_block()) */
+    rpl_mem *mem;    /**< the allocation context (NULL, rpl_codec_config_from_block()'s: the
+                          C heap) */
 } rpl_codec_config;
 
 /** The config of coder block cb (wavelet-only pyramids). */
@@ -120,7 +123,7 @@ void rpl_codec_config_from_block(rpl_codec_config *cfg, const rpl_coder_block *c
 
 /** Starts c (zeroed first) on the stream's hierarchy hs (borrowed: it must outlive c):
  * pu (hs validated first with the config's check), the work, the coefficient model, the
- * frame arrays. RPL_OK, RPL_ERR_FORMAT (hs fails validation: dg says where),
+ * frame arrays, all from cfg->mem, as everything the state allocates later. RPL_OK, RPL_ERR_FORMAT (hs fails validation: dg says where),
  * RPL_ERR_INVALID_ARG, RPL_ERR_NOMEM (then c holds nothing; dg says what). */
 int rpl_codec_init(rpl_codec *c, const rpl_codec_config *cfg, const rpl_hierarchy *hs,
                    rpl_diag *dg);

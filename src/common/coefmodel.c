@@ -10,17 +10,17 @@ void rpl_coef_model_free(rpl_coef_model *m)
 {
     if (!m)
         return;
-    free(m->band_start);
-    free(m->parent);
-    free(m->prev);
-    free(m->prev2);
-    free(m->pcls);
-    free(m->mag);
-    free(m->ctx);
-    free(m->zctx);
-    free(m->mode_ctx);
-    free(m->mode);
-    free(m->ring);
+    rpl_free(m->mem, m->band_start);
+    rpl_free(m->mem, m->parent);
+    rpl_free(m->mem, m->prev);
+    rpl_free(m->mem, m->prev2);
+    rpl_free(m->mem, m->pcls);
+    rpl_free(m->mem, m->mag);
+    rpl_free(m->mem, m->ctx);
+    rpl_free(m->mem, m->zctx);
+    rpl_free(m->mem, m->mode_ctx);
+    rpl_free(m->mem, m->mode);
+    rpl_free(m->mem, m->ring);
     memset(m, 0, sizeof *m);
 }
 
@@ -60,11 +60,11 @@ static int coef_parents(rpl_coef_model *m, const rpl_pyramid *p)
      * is odd at k or k is the coarsest level); two buffers, level k and k + 1 */
     const rpl_hierarchy *h = p->h;
     const uint32_t n = h->nlevels - 1;
-    uint32_t *ca = malloc(sizeof(uint32_t) * (p->max_level_verts ? p->max_level_verts : 1));
-    uint32_t *cb = malloc(sizeof(uint32_t) * (p->max_level_verts ? p->max_level_verts : 1));
+    uint32_t *ca = rpl_alloc(m->mem, sizeof(uint32_t) * (p->max_level_verts ? p->max_level_verts : 1));
+    uint32_t *cb = rpl_alloc(m->mem, sizeof(uint32_t) * (p->max_level_verts ? p->max_level_verts : 1));
     if (!ca || !cb) {
-        free(ca);
-        free(cb);
+        rpl_free(m->mem, ca);
+        rpl_free(m->mem, cb);
         return RPL_ERR_NOMEM;
     }
     for (uint32_t u = 0; u < h->levels[n].nverts; u++) {
@@ -90,14 +90,15 @@ static int coef_parents(rpl_coef_model *m, const rpl_pyramid *p)
         ca = cb;
         cb = t;
     }
-    free(ca);
-    free(cb);
+    rpl_free(m->mem, ca);
+    rpl_free(m->mem, cb);
     return RPL_OK;
 }
 
-int rpl_coef_model_init(rpl_coef_model *m, const rpl_pyramid *p, uint32_t lag)
+int rpl_coef_model_init(rpl_coef_model *m, rpl_mem *mem, const rpl_pyramid *p, uint32_t lag)
 {
     memset(m, 0, sizeof *m);
+    m->mem = mem;
     if (lag == 1 || lag > RPL_COEF_MAX_LAG)
         return RPL_ERR_INVALID_ARG;
     const rpl_hierarchy *h = p->h;
@@ -105,18 +106,18 @@ int rpl_coef_model_init(rpl_coef_model *m, const rpl_pyramid *p, uint32_t lag)
     m->nbands = n + 1;
     m->ncoef = rpl_pyramid_ncoef(p, RPL_MODE_WAVELET);
     const size_t nc = m->ncoef ? m->ncoef : 1;
-    m->band_start = malloc(sizeof(size_t) * (n + 2));
-    m->parent = malloc(sizeof(uint32_t) * nc);
-    m->prev = malloc(sizeof(int32_t) * 3 * nc);
-    m->prev2 = malloc(sizeof(int32_t) * 3 * nc);
-    m->pcls = malloc(3 * nc);
-    m->mag = malloc(nc);
-    m->ctx = malloc(sizeof *m->ctx * (size_t)m->nbands * RPL_COEF_SETS_PER_BAND);
-    m->mode_ctx = malloc(sizeof *m->mode_ctx * 3 * (size_t)m->nbands);
-    m->zctx = malloc(sizeof *m->zctx * (size_t)m->nbands * RPL_COEF_ZSETS_PER_BAND);
+    m->band_start = rpl_alloc(mem, sizeof(size_t) * (n + 2));
+    m->parent = rpl_alloc(mem, sizeof(uint32_t) * nc);
+    m->prev = rpl_alloc(mem, sizeof(int32_t) * 3 * nc);
+    m->prev2 = rpl_alloc(mem, sizeof(int32_t) * 3 * nc);
+    m->pcls = rpl_alloc(mem, 3 * nc);
+    m->mag = rpl_alloc(mem, nc);
+    m->ctx = rpl_alloc(mem, sizeof *m->ctx * (size_t)m->nbands * RPL_COEF_SETS_PER_BAND);
+    m->mode_ctx = rpl_alloc(mem, sizeof *m->mode_ctx * 3 * (size_t)m->nbands);
+    m->zctx = rpl_alloc(mem, sizeof *m->zctx * (size_t)m->nbands * RPL_COEF_ZSETS_PER_BAND);
     m->lag = lag;
-    m->ring = lag ? malloc(sizeof(int32_t) * 3 * nc * lag) : NULL;
-    m->mode = malloc(m->nbands);
+    m->ring = lag ? rpl_alloc(mem, sizeof(int32_t) * 3 * nc * lag) : NULL;
+    m->mode = rpl_alloc(mem, m->nbands);
     if (!m->band_start || !m->parent || !m->prev || !m->prev2 || !m->pcls || !m->mag || !m->ctx ||
         !m->mode_ctx || !m->zctx || !m->mode || (lag && !m->ring)) {
         rpl_coef_model_free(m);

@@ -51,6 +51,7 @@
 enum { RPL_COEF_INTRA = 0, RPL_COEF_DELTA = 1, RPL_COEF_LINEAR = 2, RPL_COEF_LONG = 3 };
 
 typedef struct rpl_coef_model {
+    rpl_mem *mem;          /**< the arrays' allocation context (common/mem.h) */
     uint32_t nbands;       /**< n + 1 */
     size_t ncoef;          /**< coefficients (3-vectors) per frame */
     size_t *band_start;    /**< nbands + 1: first coefficient of each band */
@@ -72,9 +73,9 @@ typedef struct rpl_coef_model {
 
 /** Allocates the model of pyramid p's wavelet-mode coefficients (the parent map comes from
  * p's hierarchy) with long-term lag `lag` (0 or 2 .. RPL_COEF_MAX_LAG; its history is
- * 12 * lag bytes per coefficient). m is zeroed first. RPL_OK, RPL_ERR_INVALID_ARG (lag),
- * RPL_ERR_NOMEM (then m holds nothing). */
-int rpl_coef_model_init(rpl_coef_model *m, const rpl_pyramid *p, uint32_t lag);
+ * 12 * lag bytes per coefficient), its arrays from mem. m is zeroed first. RPL_OK,
+ * RPL_ERR_INVALID_ARG (lag), RPL_ERR_NOMEM (then m holds nothing). */
+int rpl_coef_model_init(rpl_coef_model *m, rpl_mem *mem, const rpl_pyramid *p, uint32_t lag);
 void rpl_coef_model_free(rpl_coef_model *m);
 
 /** A seamless block's new hierarchy (common/transition.h): the coefficient parents from

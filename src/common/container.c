@@ -94,10 +94,21 @@ static int limits_ok(const rpl_container_limits *l)
     return l->max_header_size >= RPL_HEADER_MIN_SIZE && l->max_header_size <= UINT16_MAX;
 }
 
+/* The buffers of the current stream. */
+static void free_buffers(rpl_container_reader *r)
+{
+    rpl_free(r->mem, r->hdrbuf);
+    rpl_free(r->mem, r->chunkbuf);
+    r->hdrbuf = r->chunkbuf = NULL;
+    r->chunkbuf_size = 0;
+    r->chunkbuf_ready = 0;
+}
+
 void rpl_container_reader_reset(rpl_container_reader *r)
 {
     if (!r)
         return;
+    free_buffers(r);
     r->state = ST_HDR_FIXED;
     r->status = 0;
     r->pos = 0;
@@ -121,29 +132,21 @@ static void reader_setup(rpl_container_reader *r, const rpl_container_limits *li
     rpl_container_reader_reset(r);
 }
 
-int rpl_container_reader_init(rpl_container_reader *r, const rpl_container_limits *lim)
+int rpl_container_reader_init(rpl_container_reader *r, rpl_mem *mem,
+                              const rpl_container_limits *lim)
 {
     if (!r)
         return RPL_ERR_INVALID_ARG;
     reader_setup(r, lim);
-    if (!limits_ok(&r->lim))
-        return RPL_ERR_INVALID_ARG;
-    r->hdrbuf = malloc(r->lim.max_header_size);
-    r->chunkbuf = malloc(r->lim.max_chunk_size ? r->lim.max_chunk_size : 1);
-    if (!r->hdrbuf || !r->chunkbuf) {
-        rpl_container_reader_free(r);
-        return RPL_ERR_NOMEM;
-    }
-    return RPL_OK;
+    r->mem = mem;
+    r->buffered = 1;
+    return limits_ok(&r->lim) ? RPL_OK : RPL_ERR_INVALID_ARG;
 }
 
 void rpl_container_reader_free(rpl_container_reader *r)
 {
-    if (!r)
-        return;
-    free(r->hdrbuf);
-    free(r->chunkbuf);
-    r->hdrbuf = r->chunkbuf = NULL;
+    if (r)
+        free_buffers(r);
 }
 
 int64_t rpl_container_error_offset(const rpl_container_reader *r)
@@ -169,18 +172,21 @@ static int parse_header(rpl_container_reader *r, const uint8_t *h)
     o->format_minor = h[9];
     o->header_size = (uint16_t)hs;
     o->coder_params_size = rd16(h + 72);
-    uint32_t need = RPL_HEADER_MIN_SIZE + (uint32_t)o->coder_params_size;
+    /* After the coder block: nothing in 1.0, largest_chunk in 1.1; later minors may append
+     * more before the CRC, which this reader skips. The coder block and the fields this
+     * reader knows must fit (else the coder size is wrong); up to 1.1 exactly (else
+     * header_size is). */
+    const uint32_t ext = o->format_minor >= 1 ? RPL_HEADER_EXT_1_1 : 0;
+    const uint32_t need = RPL_HEADER_MIN_SIZE + (uint32_t)o->coder_params_size + ext;
     if (need > hs)
         return fail(r, RPL_ERR_FORMAT, 72,
                     "byte 72: coder-parameter block of %u bytes does not fit in the %u-byte "
-                    "header",
-                    o->coder_params_size, hs);
-    /* Format x.0 has no fields after the coder block: a longer header is damage. Later
-     * minors may append fields before the CRC; this reader skips them. */
-    if (o->format_minor == 0 && need != hs)
+                    "header%s",
+                    o->coder_params_size, hs, ext ? " with the fields of format 1.1" : "");
+    if (o->format_minor <= 1 && need != hs)
         return fail(r, RPL_ERR_FORMAT, 10,
-                    "byte 10: header_size %u is too large for format %u.0 (%u expected)", hs,
-                    o->format_major, need);
+                    "byte 10: header_size %u is too large for format %u.%u (%u expected)", hs,
+                    o->format_major, o->format_minor, need);
     o->required_features = rpl_load_le32(h + 12);
     o->optional_features = rpl_load_le32(h + 16);
     uint32_t unknown = o->required_features & ~RPL_REQUIRED_FEATURES_KNOWN;
@@ -216,6 +222,33 @@ static int parse_header(rpl_container_reader *r, const uint8_t *h)
         return fail(r, RPL_ERR_FORMAT, 64, "byte 64: coordinate scale %g is not finite and "
                     "positive", o->scale);
     o->coder_params = o->coder_params_size ? h + RPL_HEADER_FIXED_SIZE : NULL;
+    o->largest_chunk = RPL_LARGEST_CHUNK_UNKNOWN;
+    if (ext) {
+        const uint32_t at = RPL_HEADER_FIXED_SIZE + o->coder_params_size; /* after the block */
+        o->largest_chunk = rpl_load_le32(h + at);
+        if (o->largest_chunk > r->lim.max_chunk_size)
+            return fail(r, RPL_ERR_LIMIT, at,
+                        "byte %u: the stream's largest chunk of %u bytes exceeds the limit of "
+                        "%u", at, o->largest_chunk, r->lim.max_chunk_size);
+    }
+    return RPL_OK;
+}
+
+/* The buffer a payload split across pushes is assembled in: the stream's largest chunk
+ * (capped by the limit), allocated once, as the first chunk's head arrives (after the
+ * header event: the caller has seen the header, and may have refused the stream). */
+static int alloc_chunkbuf(rpl_container_reader *r)
+{
+    const uint32_t n = r->header.largest_chunk < r->lim.max_chunk_size ? r->header.largest_chunk
+                                                                         : r->lim.max_chunk_size;
+    r->chunkbuf_ready = 1;
+    if (!n)
+        return RPL_OK; /* no chunk has a payload */
+    r->chunkbuf = rpl_alloc(r->mem, n);
+    if (!r->chunkbuf)
+        return fail(r, RPL_ERR_NOMEM, r->pos, "byte %llu: out of memory for the %u-byte chunk "
+                    "buffer", (unsigned long long)r->pos, n);
+    r->chunkbuf_size = n;
     return RPL_OK;
 }
 
@@ -242,8 +275,13 @@ static int take_fixed(rpl_container_reader *r, uint8_t b)
                         hs, r->lim.max_header_size);
         r->header_size = hs;
         r->have = 0;
-        if (r->hdrbuf)
+        if (r->buffered) {
+            r->hdrbuf = rpl_alloc(r->mem, hs);
+            if (!r->hdrbuf)
+                return fail(r, RPL_ERR_NOMEM, 10, "byte 10: out of memory for the %u-byte header",
+                            hs);
             memcpy(r->hdrbuf, r->fixed, sizeof r->fixed);
+        }
         r->state = ST_HDR_REST;
     }
     return RPL_OK;
@@ -285,6 +323,11 @@ static int take_head(rpl_container_reader *r, uint8_t b)
                         "byte %llu: chunk '%s' of %u bytes exceeds the limit of %u",
                         (unsigned long long)c->offset + 4, c->tag, c->size,
                         r->lim.max_chunk_size);
+        if (c->size > r->header.largest_chunk)
+            return fail(r, RPL_ERR_FORMAT, c->offset + 4,
+                        "byte %llu: chunk '%s' of %u bytes is larger than the header's largest "
+                        "chunk (%u bytes)", (unsigned long long)c->offset + 4, c->tag, c->size,
+                        r->header.largest_chunk);
         r->crc = rpl_crc32c(0, r->head, 8);
         r->have = 0;
         r->state = ST_PAYLOAD;
@@ -349,7 +392,7 @@ int rpl_container_push(rpl_container_reader *r, rpl_container_input *in,
             if (r->hdrbuf) {
                 memcpy(r->hdrbuf + 12 + r->have, p, n);
                 h = r->hdrbuf;
-            } else if (r->have == 0 && n == want && in->pos >= 12) {
+            } else if (!r->buffered && r->have == 0 && n == want && in->pos >= 12) {
                 /* One-shot: the whole header is in this buffer, starting 12 bytes back. */
                 h = p - 12;
             }
@@ -370,6 +413,8 @@ int rpl_container_push(rpl_container_reader *r, rpl_container_input *in,
             return 1;
         }
         case ST_HEAD:
+            if (r->buffered && !r->chunkbuf_ready && (st = alloc_chunkbuf(r)) < 0)
+                return st;
             st = take_head(r, *p);
             in->pos++;
             break;
@@ -474,6 +519,28 @@ int rpl_container_parse(const uint8_t *data, size_t size, const rpl_container_li
     if (st == 0)
         st = rpl_container_finish(&r);
     if (st < 0 && diag)
+        *diag = r.diag;
+    return st;
+}
+
+int rpl_container_parse_header(const uint8_t *data, size_t size, const rpl_container_limits *lim,
+                               rpl_stream_header *hdr, rpl_diag *diag)
+{
+    rpl_diag_clear(diag);
+    if ((!data && size) || !hdr || (lim && !limits_ok(lim)))
+        return RPL_ERR_INVALID_ARG;
+    rpl_container_reader r;
+    reader_setup(&r, lim);
+    rpl_container_input in = {data, size, 0};
+    rpl_container_event ev;
+    int st = rpl_container_push(&r, &in, &ev);
+    if (st > 0) { /* the first event is the header's */
+        *hdr = *ev.header;
+        return RPL_OK;
+    }
+    if (st == 0)
+        return RPL_NEED_INPUT;
+    if (diag)
         *diag = r.diag;
     return st;
 }

@@ -1,6 +1,7 @@
 /* Internal: the .rpl container, decoder side (docs/bitstream.md, "Container"): the stream
  * header and the chunk sequence, parsed by a push-style incremental reader that never reads
- * past the bytes it is given and never allocates after rpl_container_reader_init().
+ * past the bytes it is given and allocates only what the stream's header says it needs,
+ * when the header arrives.
  *
  * Stream = header, then chunks, the last one END. Every multi-byte field is little-endian.
  *
@@ -12,6 +13,7 @@
  *            u32 rate_num, rate_den (0/0 = unknown)             32, 36
  *            f64 offset[3], f64 scale                           40, 64
  *            u16 coder_size, coder bytes[coder_size]            72, 74
+ *            u32 largest_chunk (format 1.1)                     74 + coder_size
  *            (fields of later minors, skipped by this reader)
  *            u32 CRC-32C of the header_size - 4 bytes before it header_size - 4
  *   chunk    tag[4], u32 length, payload[length], u32 CRC-32C of tag + length + payload
@@ -28,8 +30,10 @@
 
 #include <ripple/common.h>
 
+#include "common/mem.h"
+
 #define RPL_FORMAT_MAJOR 1
-#define RPL_FORMAT_MINOR 0
+#define RPL_FORMAT_MINOR 1
 
 #define RPL_MAGIC_SIZE 8
 /** Bytes of the fixed header fields before the coder block's bytes (magic .. coder_size). */
@@ -40,6 +44,10 @@
 #define RPL_CODER_PARAMS_MAX (UINT16_MAX - RPL_HEADER_MIN_SIZE)
 /** Bytes a chunk adds around its payload: tag, length, CRC. */
 #define RPL_CHUNK_OVERHEAD 12
+/** Bytes format 1.1 appends to the header after the coder block: u32 largest_chunk. */
+#define RPL_HEADER_EXT_1_1 4
+/** largest_chunk of a stream that does not announce it (format 1.0). */
+#define RPL_LARGEST_CHUNK_UNKNOWN UINT32_MAX
 
 /** required_features bits this reader implements (none yet): any other bit set is
  * RPL_ERR_UNSUPPORTED. optional_features bits are reported and otherwise ignored. */
@@ -73,6 +81,10 @@ typedef struct rpl_stream_header {
      * only during rpl_container_write_header(). NULL when coder_params_size is 0 is fine. */
     const uint8_t *coder_params;
     uint16_t coder_params_size;
+    /** The largest chunk payload of the stream, END's included (format 1.1: a header field,
+     * which a reader checks every chunk against); RPL_LARGEST_CHUNK_UNKNOWN for format 1.0.
+     * Writer: ignored (the writer computes it). */
+    uint32_t largest_chunk;
 } rpl_stream_header;
 
 /** Caps applied before anything is allocated from stream data. */
@@ -119,12 +131,19 @@ typedef struct rpl_container_input {
     size_t pos;
 } rpl_container_input;
 
-/** The incremental reader. Caller-owned storage; fields are private. Memory: the struct
- * (about 1 KB) + max_header_size + max_chunk_size bytes, allocated by init, never again. */
+/** The incremental reader. Caller-owned storage; fields are private. Memory: two buffers
+ * from mem, allocated once per stream (until a reset): the header's header_size bytes
+ * (kept: the coder block points into it) at its byte 12, and, as the first chunk's head
+ * arrives (after the header event), the chunk buffer of min(largest_chunk, max_chunk_size)
+ * bytes (1.0 streams: max_chunk_size). Nothing per chunk. */
 typedef struct rpl_container_reader {
     rpl_container_limits lim;
-    uint8_t *hdrbuf;   /**< the header bytes (max_header_size), NULL for one-shot parsing */
-    uint8_t *chunkbuf; /**< a payload split across calls (max_chunk_size), NULL one-shot */
+    rpl_mem *mem;
+    int buffered;      /**< 0: one-shot parsing (every unit contiguous in the one input) */
+    uint8_t *hdrbuf;   /**< the header bytes, NULL before byte 12 and one-shot */
+    uint8_t *chunkbuf; /**< a payload split across calls (chunkbuf_size), NULL one-shot */
+    uint32_t chunkbuf_size;
+    int chunkbuf_ready; /**< chunkbuf allocated (or not needed) for this stream */
     int state;
     int status;        /**< 0, or the sticky error */
     uint64_t pos;      /**< absolute offset of the next byte to consume */
@@ -140,21 +159,22 @@ typedef struct rpl_container_reader {
     rpl_diag diag;
 } rpl_container_reader;
 
-/** Allocates the reader's buffers (lim NULL = defaults). RPL_ERR_INVALID_ARG (max_header_size
- * outside [78, 65535]), RPL_ERR_NOMEM. On failure r holds nothing to free, but
- * rpl_container_reader_free() is still safe. */
-int rpl_container_reader_init(rpl_container_reader *r, const rpl_container_limits *lim);
+/** Starts a reader (lim NULL = defaults) whose buffers will come from mem (NULL: the C heap);
+ * allocates nothing. RPL_ERR_INVALID_ARG (max_header_size outside [78, 65535]). */
+int rpl_container_reader_init(rpl_container_reader *r, rpl_mem *mem,
+                              const rpl_container_limits *lim);
 
 /** Frees the buffers; r may be NULL or already freed. */
 void rpl_container_reader_free(rpl_container_reader *r);
 
-/** Forgets the stream (and a sticky error), keeps the buffers: ready for a new stream. */
+/** Forgets the stream (and a sticky error) and frees its buffers: ready for a new stream. */
 void rpl_container_reader_reset(rpl_container_reader *r);
 
 /** Consumes bytes of in (in->pos advances) until an event happens or the input is used up.
  * @return 1 with *ev filled: an event (the bytes after it are still in in); 0: in is used up
  *         and no event is complete (push more); < 0: an error, sticky (every later call
- *         returns it); bytes after END are an error (RPL_ERR_FORMAT) as soon as one arrives.
+ *         returns it); bytes after END are an error (RPL_ERR_FORMAT) as soon as one arrives;
+ *         RPL_ERR_NOMEM (sticky) when a buffer cannot be allocated.
  *         RPL_ERR_INVALID_ARG for NULL arguments or pos > size is returned, not stuck. */
 int rpl_container_push(rpl_container_reader *r, rpl_container_input *in,
                        rpl_container_event *ev);
@@ -186,6 +206,13 @@ typedef int (*rpl_container_chunk_fn)(void *ctx, const rpl_container_chunk *c);
 int rpl_container_parse(const uint8_t *data, size_t size, const rpl_container_limits *lim,
                         rpl_stream_header *hdr, rpl_container_chunk_fn fn, void *ctx,
                         rpl_diag *diag);
+
+/** One-shot, the header only: parses the header at the start of data[0..size) (what
+ * follows it is not read) into *hdr (its coder_params pointing into data), without
+ * allocating, with the checks, codes and offsets of the reader. RPL_OK; RPL_NEED_INPUT when
+ * data ends inside the header; a negative code (diag, may be NULL, says what). */
+int rpl_container_parse_header(const uint8_t *data, size_t size, const rpl_container_limits *lim,
+                               rpl_stream_header *hdr, rpl_diag *diag);
 
 /** 1 when the 4 bytes form a valid tag: an ASCII letter, then letters, digits or spaces. */
 int rpl_container_tag_valid(const uint8_t tag[4]);

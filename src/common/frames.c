@@ -78,17 +78,18 @@ void rpl_frame_stencil_free(rpl_frame_stencil *s)
 {
     if (!s)
         return;
-    free(s->start);
-    free(s->ring);
-    free(s->tw);
-    free(s->tw2);
-    free(s->twoff);
-    free(s->tri_start);
-    free(s->tri_ab);
-    free(s->flags);
-    free(s->vert);
-    free(s->order);
-    free(s->boff);
+    rpl_mem *m = s->mem;
+    rpl_free(m, s->start);
+    rpl_free(m, s->ring);
+    rpl_free(m, s->tw);
+    rpl_free(m, s->tw2);
+    rpl_free(m, s->twoff);
+    rpl_free(m, s->tri_start);
+    rpl_free(m, s->tri_ab);
+    rpl_free(m, s->flags);
+    rpl_free(m, s->vert);
+    rpl_free(m, s->order);
+    rpl_free(m, s->boff);
     memset(s, 0, sizeof *s);
 }
 
@@ -103,7 +104,7 @@ int rpl_frame_stencil_set_stride(rpl_frame_stencil *s, uint32_t stride)
             const uint32_t e = s->order[4 * (size_t)b];
             n += 4 * (size_t)(s->start[e + 1] - s->start[e] + 1);
         }
-        boff = malloc(sizeof(uint32_t) * (n ? n : 1));
+        boff = rpl_alloc(s->mem, sizeof(uint32_t) * (n ? n : 1));
         if (!boff)
             return RPL_ERR_NOMEM;
         size_t at = 0;
@@ -116,14 +117,14 @@ int rpl_frame_stencil_set_stride(rpl_frame_stencil *s, uint32_t stride)
                     uint32_t v = i == 0 ? (s->vert ? s->vert[e[l]] : e[l])
                                         : s->ring[s->start[e[l]] + i - 1];
                     if (v > UINT32_MAX / 4) {
-                        free(boff);
+                        rpl_free(s->mem, boff);
                         return RPL_ERR_NOMEM;
                     }
                     boff[at++] = 4 * v;
                 }
         }
     }
-    free(s->boff);
+    rpl_free(s->mem, s->boff);
     s->boff = boff;
     s->stride = stride;
     return RPL_OK;
@@ -174,7 +175,7 @@ static int build_batches(rpl_frame_stencil *s)
     enum { NCLASS = 2 * (RPL_FRAME_BATCH_RING + 1) };
     uint32_t count[NCLASS] = {0}, at[NCLASS], fill[NCLASS];
     const uint32_t V = s->nverts;
-    s->order = malloc(sizeof(uint32_t) * (V ? V : 1));
+    s->order = rpl_alloc(s->mem, sizeof(uint32_t) * (V ? V : 1));
     if (!s->order)
         return RPL_ERR_NOMEM;
 #define CLASS(e) (s->flags[e] * (RPL_FRAME_BATCH_RING + 1) + (s->start[(e) + 1] - s->start[e]))
@@ -215,12 +216,13 @@ static int cmp_pair(const void *a, const void *b)
     return (x[1] > y[1]) - (x[1] < y[1]);
 }
 
-int rpl_frame_stencil_build(rpl_frame_stencil *s, const rpl_topology *t, const uint32_t *verts,
-                            uint32_t nsel)
+int rpl_frame_stencil_build(rpl_frame_stencil *s, rpl_mem *mem, const rpl_topology *t,
+                            const uint32_t *verts, uint32_t nsel)
 {
     if (!s)
         return RPL_ERR_INVALID_ARG;
     memset(s, 0, sizeof *s);
+    s->mem = mem;
     if (!t)
         return RPL_ERR_INVALID_ARG;
     /* entry e is vertex VERT(e) */
@@ -238,13 +240,13 @@ int rpl_frame_stencil_build(rpl_frame_stencil *s, const rpl_topology *t, const u
         return RPL_ERR_NOMEM;
     uint32_t *first = NULL;
     s->nverts = V;
-    s->start = malloc(sizeof(uint32_t) * ((size_t)V + 1));
-    s->ring = malloc(sizeof(uint32_t) * (R ? R : 1));
-    s->twoff = malloc(sizeof(uint32_t) * (V ? V : 1));
-    s->tri_start = malloc(sizeof(uint32_t) * ((size_t)V + 1));
-    s->flags = malloc(V ? V : 1);
+    s->start = rpl_alloc(mem, sizeof(uint32_t) * ((size_t)V + 1));
+    s->ring = rpl_alloc(mem, sizeof(uint32_t) * (R ? R : 1));
+    s->twoff = rpl_alloc(mem, sizeof(uint32_t) * (V ? V : 1));
+    s->tri_start = rpl_alloc(mem, sizeof(uint32_t) * ((size_t)V + 1));
+    s->flags = rpl_alloc(mem, V ? V : 1);
     if (verts) {
-        s->vert = malloc(sizeof(uint32_t) * (V ? V : 1));
+        s->vert = rpl_alloc(mem, sizeof(uint32_t) * (V ? V : 1));
         if (s->vert)
             memcpy(s->vert, verts, sizeof(uint32_t) * V);
     }
@@ -275,13 +277,13 @@ int rpl_frame_stencil_build(rpl_frame_stencil *s, const rpl_topology *t, const u
     }
     s->start[V] = at;
     s->tri_start[V] = (uint32_t)ntri; /* <= 3 T < 2^32 */
-    s->tri_ab = malloc(sizeof(uint32_t) * 2 * (ntri ? ntri : 1));
+    s->tri_ab = rpl_alloc(mem, sizeof(uint32_t) * 2 * (ntri ? ntri : 1));
     if (!s->tri_ab)
         goto nomem;
 
     /* The Loop coefficients depend only on (kind, ring length): one table row per pair that
      * occurs (first[kind][m] is its offset), shared by every entry with that pair. */
-    first = malloc(sizeof(uint32_t) * 4 * ((size_t)maxm + 1));
+    first = rpl_alloc(mem, sizeof(uint32_t) * 4 * ((size_t)maxm + 1));
     if (!first)
         goto nomem;
     memset(first, 0xFF, sizeof(uint32_t) * 4 * ((size_t)maxm + 1));
@@ -296,8 +298,8 @@ int rpl_frame_stencil_build(rpl_frame_stencil *s, const rpl_topology *t, const u
         s->twoff[e] = *f;
     }
     s->ntw = (uint32_t)ntw;
-    s->tw = malloc(sizeof(double) * (ntw ? ntw : 1));
-    s->tw2 = malloc(sizeof(double) * (ntw ? ntw : 1));
+    s->tw = rpl_alloc(mem, sizeof(double) * (ntw ? ntw : 1));
+    s->tw2 = rpl_alloc(mem, sizeof(double) * (ntw ? ntw : 1));
     if (!s->tw || !s->tw2)
         goto nomem;
     for (uint8_t kind = 0; kind < 4; kind++)
@@ -327,14 +329,14 @@ int rpl_frame_stencil_build(rpl_frame_stencil *s, const rpl_topology *t, const u
         }
     }
 #undef VERT
-    free(first);
+    rpl_free(mem, first);
     first = NULL;
     if (build_batches(s) < 0)
         goto nomem;
     return RPL_OK;
 
 nomem:
-    free(first);
+    rpl_free(mem, first);
     rpl_frame_stencil_free(s);
     return RPL_ERR_NOMEM;
 }

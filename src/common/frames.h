@@ -71,6 +71,7 @@ enum {
  * 0 <= e < nverts, the frame of vertex vert[e] (vert NULL: of vertex e, every vertex of the
  * mesh). Ring and triangle entries are mesh vertex indices. */
 typedef struct rpl_frame_stencil {
+    rpl_mem *mem;    /**< the arrays' allocation context (common/mem.h) */
     uint32_t nverts; /**< entries */
     uint32_t stride; /**< doubles per vertex of the position arrays frames are computed on: 3
                           as built, 4 after rpl_frame_stencil_set_stride(s, 4) (the pyramid's
@@ -126,8 +127,8 @@ static inline const double *rpl_frame_tw2(const rpl_frame_stencil *s, uint32_t e
  * other frame). RPL_OK, RPL_ERR_INVALID_ARG (s or t NULL, a vertex out of range) or
  * RPL_ERR_NOMEM (then s holds nothing). Linear time (plus a sort of the triangles of each
  * non-manifold vertex); thread-safe. */
-int rpl_frame_stencil_build(rpl_frame_stencil *s, const rpl_topology *t, const uint32_t *verts,
-                            uint32_t nsel);
+int rpl_frame_stencil_build(rpl_frame_stencil *s, rpl_mem *mem, const rpl_topology *t,
+                            const uint32_t *verts, uint32_t nsel);
 
 /** Frees s and zeroes it; NULL is ignored. */
 void rpl_frame_stencil_free(rpl_frame_stencil *s);

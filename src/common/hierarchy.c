@@ -19,17 +19,17 @@
 #define NONE UINT32_MAX
 #define REP_BIT 0x80000000u
 
-static uint32_t *alloc_u32(size_t n)
+static uint32_t *alloc_u32(rpl_mem *m, size_t n)
 {
-    return malloc((n ? n : 1) * sizeof(uint32_t));
+    return rpl_alloc(m, (n ? n : 1) * sizeof(uint32_t));
 }
 
-static void level_free(rpl_level *l)
+static void level_free(rpl_mem *m, rpl_level *l)
 {
-    free(l->vid);
-    free(l->tris);
-    free(l->parent);
-    free(l->rep);
+    rpl_free(m, l->vid);
+    rpl_free(m, l->tris);
+    rpl_free(m, l->parent);
+    rpl_free(m, l->rep);
     memset(l, 0, sizeof *l);
 }
 
@@ -38,8 +38,8 @@ void rpl_hierarchy_free(rpl_hierarchy *h)
     if (!h)
         return;
     for (uint32_t k = 0; h->levels && k < h->nlevels; k++)
-        level_free(&h->levels[k]);
-    free(h->levels);
+        level_free(h->mem, &h->levels[k]);
+    rpl_free(h->mem, h->levels);
     memset(h, 0, sizeof *h);
 }
 
@@ -48,12 +48,13 @@ static int tri_degenerate(const uint32_t *t)
     return t[0] == t[1] || t[1] == t[2] || t[0] == t[2];
 }
 
-int rpl_hierarchy_init(rpl_hierarchy *h, const uint32_t *tris0, uint32_t ntris0,
+int rpl_hierarchy_init(rpl_hierarchy *h, rpl_mem *mem, const uint32_t *tris0, uint32_t ntris0,
                        uint32_t nverts0)
 {
     if (!h)
         return RPL_ERR_INVALID_ARG;
     memset(h, 0, sizeof *h);
+    h->mem = mem;
     if (ntris0 && !tris0)
         return RPL_ERR_INVALID_ARG;
     uint32_t nt = 0;
@@ -63,15 +64,15 @@ int rpl_hierarchy_init(rpl_hierarchy *h, const uint32_t *tris0, uint32_t ntris0,
             return RPL_ERR_RANGE;
         nt += !tri_degenerate(t);
     }
-    h->levels = calloc(1, sizeof *h->levels);
+    h->levels = rpl_calloc(mem, 1, sizeof *h->levels);
     if (!h->levels)
         return RPL_ERR_NOMEM;
     h->nlevels = 1;
     rpl_level *l = &h->levels[0];
     l->nverts = nverts0;
     l->ntris = nt;
-    l->vid = alloc_u32(nverts0);
-    l->tris = alloc_u32(3 * (size_t)nt);
+    l->vid = alloc_u32(mem, nverts0);
+    l->tris = alloc_u32(mem, 3 * (size_t)nt);
     if (!l->vid || !l->tris) {
         rpl_hierarchy_free(h);
         return RPL_ERR_NOMEM;
@@ -111,15 +112,15 @@ static const char *byte_prefix(char buf[32], int64_t byte)
 }
 
 /* Derives the coarse level c (index k) from the fine level f (index k-1) and the labels
- * lab[x] / flags isrep[x] of f's vertices. On success fills *parent_out (the renumbered
- * parent array of f, malloc'd) and c; on failure leaves both untouched. Labels must be
+ * lab[x] / flags isrep[x] of f's vertices, its arrays from m. On success fills *parent_out
+ * (the renumbered parent array of f) and c; on failure leaves both untouched. Labels must be
  * < f->nverts (or < ctx->nexpect and canonical when ctx->nexpect != NONE). */
-static int derive_level(const rpl_level *f, uint32_t k, const uint32_t *lab, const uint8_t *isrep,
-                        const derive_ctx *ctx, uint32_t **parent_out, rpl_level *c,
-                        rpl_diag *diag)
+static int derive_level(rpl_mem *m, const rpl_level *f, uint32_t k, const uint32_t *lab,
+                        const uint8_t *isrep, const derive_ctx *ctx, uint32_t **parent_out,
+                        rpl_level *c, rpl_diag *diag)
 {
     uint32_t nf = f->nverts, range = ctx->nexpect != NONE ? ctx->nexpect : nf;
-    uint32_t *repof = alloc_u32(range), *parent = alloc_u32(nf);
+    uint32_t *repof = alloc_u32(m, range), *parent = alloc_u32(m, nf);
     int st = RPL_OK;
     if (!repof || !parent) {
         st = RPL_ERR_NOMEM;
@@ -186,7 +187,7 @@ static int derive_level(const rpl_level *f, uint32_t k, const uint32_t *lab, con
     uint32_t *newid = repof; /* reuse: labels map to new ids in representative order */
     {
         uint32_t i = 0;
-        uint32_t *order = alloc_u32(nc);
+        uint32_t *order = alloc_u32(m, nc);
         if (!order) {
             st = RPL_ERR_NOMEM;
             goto fail;
@@ -197,7 +198,7 @@ static int derive_level(const rpl_level *f, uint32_t k, const uint32_t *lab, con
         for (uint32_t j = 0; j < nc; j++)
             newid[lab[order[j]]] = j;
         c->nverts = nc;
-        c->vid = alloc_u32(nc);
+        c->vid = alloc_u32(m, nc);
         c->rep = order;
         if (!c->vid) {
             st = RPL_ERR_NOMEM;
@@ -216,7 +217,7 @@ static int derive_level(const rpl_level *f, uint32_t k, const uint32_t *lab, con
         nt += a != b && b != d && a != d;
     }
     c->ntris = nt;
-    c->tris = alloc_u32(3 * (size_t)nt);
+    c->tris = alloc_u32(m, 3 * (size_t)nt);
     c->parent = NULL;
     if (!c->tris) {
         st = RPL_ERR_NOMEM;
@@ -233,15 +234,15 @@ static int derive_level(const rpl_level *f, uint32_t k, const uint32_t *lab, con
             o += 3;
         }
     }
-    free(repof);
+    rpl_free(m, repof);
     *parent_out = parent;
     return RPL_OK;
 
 fail_c:
-    level_free(c);
+    level_free(m, c);
 fail:
-    free(repof);
-    free(parent);
+    rpl_free(m, repof);
+    rpl_free(m, parent);
     return st;
 }
 
@@ -249,15 +250,15 @@ fail:
 static int push_level_ctx(rpl_hierarchy *h, const uint32_t *lab, const uint8_t *isrep,
                           const derive_ctx *ctx, rpl_diag *diag)
 {
-    rpl_level *grown = realloc(h->levels, ((size_t)h->nlevels + 1) * sizeof *grown);
+    rpl_level *grown = rpl_realloc(h->mem, h->levels, ((size_t)h->nlevels + 1) * sizeof *grown);
     if (!grown)
         return RPL_ERR_NOMEM;
     h->levels = grown;
     rpl_level c;
     memset(&c, 0, sizeof c);
     uint32_t *parent = NULL;
-    int st = derive_level(&h->levels[h->nlevels - 1], h->nlevels, lab, isrep, ctx, &parent, &c,
-                          diag);
+    int st = derive_level(h->mem, &h->levels[h->nlevels - 1], h->nlevels, lab, isrep, ctx,
+                          &parent, &c, diag);
     if (st)
         return st;
     h->levels[h->nlevels - 1].parent = parent;
@@ -276,7 +277,7 @@ int rpl_hierarchy_push_level(rpl_hierarchy *h, const uint32_t *parent, const uin
     return push_level_ctx(h, parent, is_rep, &ctx, diag);
 }
 
-int rpl_hierarchy_from_parents(rpl_hierarchy *h, const uint32_t *tris0, uint32_t ntris0,
+int rpl_hierarchy_from_parents(rpl_hierarchy *h, rpl_mem *mem, const uint32_t *tris0, uint32_t ntris0,
                                uint32_t nverts0, uint32_t nlevels, const uint32_t *const *parents,
                                const uint8_t *const *is_rep, rpl_diag *diag)
 {
@@ -285,7 +286,7 @@ int rpl_hierarchy_from_parents(rpl_hierarchy *h, const uint32_t *tris0, uint32_t
     memset(h, 0, sizeof *h);
     if (nlevels < 1 || (nlevels > 1 && (!parents || !is_rep)))
         return RPL_ERR_INVALID_ARG;
-    int st = rpl_hierarchy_init(h, tris0, ntris0, nverts0);
+    int st = rpl_hierarchy_init(h, mem, tris0, ntris0, nverts0);
     if (st)
         return st;
     for (uint32_t k = 1; k < nlevels; k++) {
@@ -391,11 +392,13 @@ int rpl_hierarchy_check_structure(const rpl_hierarchy *h, rpl_diag *diag)
 
 #define SPECIAL (RPL_VF_NONMANIFOLD | RPL_VF_UNREFERENCED)
 
-int rpl_hierarchy_ref_init(rpl_hierarchy_ref *r, const rpl_hierarchy *h, const rpl_topology *t0)
+int rpl_hierarchy_ref_init(rpl_hierarchy_ref *r, rpl_mem *mem, const rpl_hierarchy *h,
+                           const rpl_topology *t0)
 {
     memset(r, 0, sizeof *r);
+    r->mem = mem;
     const uint32_t n = h->levels[0].nverts;
-    r->special = malloc(n ? n : 1);
+    r->special = rpl_alloc(mem, n ? n : 1);
     if (!r->special)
         return RPL_ERR_NOMEM;
     for (uint32_t v = 0; v < n; v++)
@@ -408,7 +411,7 @@ void rpl_hierarchy_ref_free(rpl_hierarchy_ref *r)
 {
     if (!r)
         return;
-    free(r->special);
+    rpl_free(r->mem, r->special);
     memset(r, 0, sizeof *r);
 }
 
@@ -477,13 +480,13 @@ int rpl_hierarchy_validate(const rpl_hierarchy *h, rpl_diag *diag)
     for (uint32_t k = 0; k < h->nlevels && !st; k++) {
         const rpl_level *l = &h->levels[k];
         rpl_topology t;
-        st = rpl_topology_build(&t, l->tris, l->ntris, l->nverts, NULL);
+        st = rpl_topology_build(&t, h->mem, l->tris, l->ntris, l->nverts, NULL);
         if (st) {
             st = topology_failed(st, k, diag);
             break;
         }
         if (k == 0)
-            st = rpl_hierarchy_ref_init(&ref, h, &t);
+            st = rpl_hierarchy_ref_init(&ref, h->mem, h, &t);
         if (!st)
             st = rpl_hierarchy_check_level(h, k, &t, &ref, diag);
         rpl_topology_free(&t);
@@ -536,7 +539,7 @@ int rpl_hierarchy_serialize(const rpl_hierarchy *h, uint8_t **out, size_t *size)
     return RPL_OK;
 }
 
-int rpl_hierarchy_deserialize(rpl_hierarchy *h, const uint8_t *buf, size_t size,
+int rpl_hierarchy_deserialize(rpl_hierarchy *h, rpl_mem *mem, const uint8_t *buf, size_t size,
                               const uint32_t *tris0, uint32_t ntris0, uint32_t nverts0,
                               rpl_diag *diag)
 {
@@ -564,7 +567,7 @@ int rpl_hierarchy_deserialize(rpl_hierarchy *h, const uint8_t *buf, size_t size,
                         "hierarchy: byte %zu: truncated: %u levels announced, the %zu bytes "
                         "cannot hold them", size, nlevels, size);
     }
-    int st = rpl_hierarchy_init(h, tris0, ntris0, nverts0);
+    int st = rpl_hierarchy_init(h, mem, tris0, ntris0, nverts0);
     if (st)
         return st;
     uint32_t *lab = NULL;
@@ -597,8 +600,8 @@ int rpl_hierarchy_deserialize(rpl_hierarchy *h, const uint8_t *buf, size_t size,
         }
         /* Level sizes decrease, so the first step's arrays are the largest: allocate once. */
         if (!lab) {
-            lab = alloc_u32(nf);
-            isrep = malloc(nf ? nf : 1);
+            lab = alloc_u32(mem, nf);
+            isrep = rpl_alloc(mem, nf ? nf : 1);
             if (!lab || !isrep) {
                 st = RPL_ERR_NOMEM;
                 break;
@@ -621,8 +624,8 @@ int rpl_hierarchy_deserialize(rpl_hierarchy *h, const uint8_t *buf, size_t size,
                       "hierarchy: byte %zu: %zu trailing bytes after the last level", pos,
                       size - pos);
     }
-    free(lab);
-    free(isrep);
+    rpl_free(mem, lab);
+    rpl_free(mem, isrep);
     if (st)
         rpl_hierarchy_free(h);
     return st;
@@ -661,11 +664,11 @@ int rpl_hierarchy_equal(const rpl_hierarchy *a, const rpl_hierarchy *b)
 }
 
 /* A copy of n entries of src, or NULL for a NULL src (*ok cleared when allocation fails). */
-static uint32_t *dup_u32(const uint32_t *src, size_t n, int *ok)
+static uint32_t *dup_u32(rpl_mem *m, const uint32_t *src, size_t n, int *ok)
 {
     if (!src)
         return NULL;
-    uint32_t *d = alloc_u32(n);
+    uint32_t *d = alloc_u32(m, n);
     if (!d) {
         *ok = 0;
         return NULL;
@@ -674,12 +677,13 @@ static uint32_t *dup_u32(const uint32_t *src, size_t n, int *ok)
     return d;
 }
 
-int rpl_hierarchy_copy(rpl_hierarchy *dst, const rpl_hierarchy *src)
+int rpl_hierarchy_copy(rpl_hierarchy *dst, rpl_mem *mem, const rpl_hierarchy *src)
 {
     if (!dst || !src)
         return RPL_ERR_INVALID_ARG;
     memset(dst, 0, sizeof *dst);
-    dst->levels = calloc(src->nlevels ? src->nlevels : 1, sizeof *dst->levels);
+    dst->mem = mem;
+    dst->levels = rpl_calloc(mem, src->nlevels ? src->nlevels : 1, sizeof *dst->levels);
     if (!dst->levels)
         return RPL_ERR_NOMEM;
     dst->nlevels = src->nlevels;
@@ -689,10 +693,10 @@ int rpl_hierarchy_copy(rpl_hierarchy *dst, const rpl_hierarchy *src)
         rpl_level *d = &dst->levels[k];
         d->nverts = s->nverts;
         d->ntris = s->ntris;
-        d->vid = dup_u32(s->vid, s->nverts, &ok);
-        d->tris = dup_u32(s->tris, 3 * (size_t)s->ntris, &ok);
-        d->parent = dup_u32(s->parent, s->nverts, &ok);
-        d->rep = dup_u32(s->rep, s->nverts, &ok);
+        d->vid = dup_u32(mem, s->vid, s->nverts, &ok);
+        d->tris = dup_u32(mem, s->tris, 3 * (size_t)s->ntris, &ok);
+        d->parent = dup_u32(mem, s->parent, s->nverts, &ok);
+        d->rep = dup_u32(mem, s->rep, s->nverts, &ok);
     }
     if (!ok) {
         rpl_hierarchy_free(dst);

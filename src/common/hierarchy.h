@@ -40,6 +40,7 @@
 
 #include <ripple/common.h>
 
+#include "common/mem.h"
 #include "common/topology.h"
 
 typedef struct rpl_level {
@@ -54,6 +55,8 @@ typedef struct rpl_level {
 typedef struct rpl_hierarchy {
     uint32_t nlevels; /**< n + 1: levels[0] = M_0 ... levels[nlevels-1] = M_n */
     rpl_level *levels;
+    rpl_mem *mem;     /**< the arrays' allocation context (common/mem.h; NULL: the C heap),
+                           set by whatever starts the hierarchy and kept when it moves */
 } rpl_hierarchy;
 
 /** Nonzero when level-(k-1) vertex x is even (survives into level k). 1 <= k < nlevels. */
@@ -65,12 +68,13 @@ static inline int rpl_hierarchy_is_even(const rpl_hierarchy *h, uint32_t k, uint
 /** Frees every array of h and zeroes it; NULL is ignored. */
 void rpl_hierarchy_free(rpl_hierarchy *h);
 
-/** Starts h (zeroed first) with level 0 only: vid the identity, the input triangles with the
+/** Starts h (zeroed first; its arrays from mem, NULL: the C heap, as every level pushed
+ * later) with level 0 only: vid the identity, the input triangles with the
  * degenerate-by-index ones dropped, no parent yet. RPL_OK, RPL_ERR_INVALID_ARG (h NULL, tris0
  * NULL with ntris0 > 0), RPL_ERR_RANGE (an index >= nverts0), RPL_ERR_NOMEM (h then holds
  * nothing). The building block of rpl_hierarchy_from_parents() and of the encoder, so both
  * derive levels with the same code. */
-int rpl_hierarchy_init(rpl_hierarchy *h, const uint32_t *tris0, uint32_t ntris0,
+int rpl_hierarchy_init(rpl_hierarchy *h, rpl_mem *mem, const uint32_t *tris0, uint32_t ntris0,
                        uint32_t nverts0);
 
 /** Appends one level to h from the parent labels and representative flags of its current
@@ -84,7 +88,7 @@ int rpl_hierarchy_push_level(rpl_hierarchy *h, const uint32_t *parent, const uin
 /** Builds the whole hierarchy from level 0 and, for each step k = 1..nlevels-1, the parent
  * array of level k-1 and the "is representative" flags of level k-1 (the compact form):
  * derives vid (clusters ordered by their representative's original index), rep and the
- * level triangles. Takes ownership of nothing: the inputs are copied.
+ * level triangles (its arrays from mem). Takes ownership of nothing: the inputs are copied.
  * @param tris0, ntris0, nverts0  the input connectivity (degenerate-by-index triangles are
  *                                dropped from levels[0].tris)
  * @param parents  parents[k-1] has levels[k-1].nverts entries, k = 1..nlevels-1; the values
@@ -95,7 +99,7 @@ int rpl_hierarchy_push_level(rpl_hierarchy *h, const uint32_t *parent, const uin
  *         describe a valid clustering (a value out of range, a cluster with no or two
  *         representatives); RPL_ERR_NOMEM. Topological validity is not checked here (see
  *         rpl_hierarchy_validate()). */
-int rpl_hierarchy_from_parents(rpl_hierarchy *h, const uint32_t *tris0, uint32_t ntris0,
+int rpl_hierarchy_from_parents(rpl_hierarchy *h, rpl_mem *mem, const uint32_t *tris0, uint32_t ntris0,
                                uint32_t nverts0, uint32_t nlevels, const uint32_t *const *parents,
                                const uint8_t *const *is_rep, rpl_diag *diag);
 
@@ -116,14 +120,16 @@ int rpl_hierarchy_check_structure(const rpl_hierarchy *h, rpl_diag *diag);
 /** What the levels of a valid hierarchy are checked against: level 0's topology report and
  * which input vertices are special (non-manifold or unreferenced). */
 typedef struct rpl_hierarchy_ref {
+    rpl_mem *mem;
     rpl_mesh_report report;
     uint8_t *special; /**< levels[0].nverts: the RPL_VF_NONMANIFOLD | RPL_VF_UNREFERENCED
                            flags of each input vertex */
 } rpl_hierarchy_ref;
 
-/** Fills r (zeroed first) from t0, the topology of h's level 0. RPL_OK or RPL_ERR_NOMEM (r
- * then holds nothing). */
-int rpl_hierarchy_ref_init(rpl_hierarchy_ref *r, const rpl_hierarchy *h, const rpl_topology *t0);
+/** Fills r (zeroed first; its array from mem) from t0, the topology of h's level 0. RPL_OK or
+ * RPL_ERR_NOMEM (r then holds nothing). */
+int rpl_hierarchy_ref_init(rpl_hierarchy_ref *r, rpl_mem *mem, const rpl_hierarchy *h,
+                           const rpl_topology *t0);
 void rpl_hierarchy_ref_free(rpl_hierarchy_ref *r);
 
 /** The topological invariants of level k of a structurally valid hierarchy h, whose
@@ -145,7 +151,7 @@ int rpl_hierarchy_check_level(const rpl_hierarchy *h, uint32_t k, const rpl_topo
  * level), RPL_ERR_LIMIT (a level k >= 1 with 2^31 or more vertices), RPL_ERR_NOMEM. */
 int rpl_hierarchy_serialize(const rpl_hierarchy *h, uint8_t **out, size_t *size);
 
-/** Rebuilds a hierarchy (zeroed first) from rpl_hierarchy_serialize() output and the input
+/** Rebuilds a hierarchy (zeroed first; its arrays from mem) from rpl_hierarchy_serialize() output and the input
  * connectivity. Safe on hostile input: every count is checked against size before
  * allocation. Accepts exactly the canonical form: nlevels >= 1; level sizes strictly
  * decreasing (and >= 1); every parent < the declared size of the next level; one
@@ -155,13 +161,14 @@ int rpl_hierarchy_serialize(const rpl_hierarchy *h, uint8_t **out, size_t *size)
  * (the buffer ends early; diag names the byte), RPL_ERR_FORMAT (diag names the byte, level
  * and vertex), RPL_ERR_INVALID_ARG, RPL_ERR_RANGE (a triangle index >= nverts0),
  * RPL_ERR_NOMEM. On failure h holds nothing. */
-int rpl_hierarchy_deserialize(rpl_hierarchy *h, const uint8_t *buf, size_t size,
+int rpl_hierarchy_deserialize(rpl_hierarchy *h, rpl_mem *mem, const uint8_t *buf, size_t size,
                               const uint32_t *tris0, uint32_t ntris0, uint32_t nverts0,
                               rpl_diag *diag);
 
-/** *dst (zeroed first) becomes a copy of src, array for array (rpl_hierarchy_equal() holds).
- * RPL_OK, RPL_ERR_INVALID_ARG (NULL), RPL_ERR_NOMEM (dst then holds nothing). */
-int rpl_hierarchy_copy(rpl_hierarchy *dst, const rpl_hierarchy *src);
+/** *dst (zeroed first; its arrays from mem) becomes a copy of src, array for array
+ * (rpl_hierarchy_equal() holds). RPL_OK, RPL_ERR_INVALID_ARG (NULL), RPL_ERR_NOMEM (dst then
+ * holds nothing). */
+int rpl_hierarchy_copy(rpl_hierarchy *dst, rpl_mem *mem, const rpl_hierarchy *src);
 
 /** Two hierarchies are identical (every array of every level). */
 int rpl_hierarchy_equal(const rpl_hierarchy *a, const rpl_hierarchy *b);

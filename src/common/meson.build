@@ -9,6 +9,7 @@ lib_sources += files(
   'hierarchy.c',
   'kernels.c',
   'kernels_vec.c',
+  'mem.c',
   'mesh.c',
   'normals.c',
   'payload_hier.c',

@@ -4,6 +4,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#define ZSTD_STATIC_LINKING_ONLY /* ZSTD_createDStream_advanced: zstd's memory from mem */
 #include <zstd.h>
 
 #include "common/bytes.h"
@@ -152,16 +153,18 @@ static int read_step(zreader *r, uint32_t k, uint32_t nf, uint32_t *lab, uint8_t
     return RPL_OK;
 }
 
-int rpl_payload_hier_read(rpl_hierarchy *h, const uint8_t *buf, size_t size,
+int rpl_payload_hier_read(rpl_hierarchy *h, rpl_mem *mem, const uint8_t *buf, size_t size,
                           const uint32_t *tris0, uint32_t ntris0, uint32_t nverts0,
                           rpl_diag *diag)
 {
-    return rpl_payload_hier_read_checked(h, buf, size, tris0, ntris0, nverts0, NULL, NULL, diag);
+    return rpl_payload_hier_read_checked(h, mem, buf, size, tris0, ntris0, nverts0, NULL, NULL,
+                                         diag);
 }
 
-int rpl_payload_hier_read_checked(rpl_hierarchy *h, const uint8_t *buf, size_t size,
-                                  const uint32_t *tris0, uint32_t ntris0, uint32_t nverts0,
-                                  rpl_hier_level_check check, void *user, rpl_diag *diag)
+int rpl_payload_hier_read_checked(rpl_hierarchy *h, rpl_mem *mem, const uint8_t *buf,
+                                  size_t size, const uint32_t *tris0, uint32_t ntris0,
+                                  uint32_t nverts0, rpl_hier_level_check check, void *user,
+                                  rpl_diag *diag)
 {
     if (!h)
         return RPL_ERR_INVALID_ARG;
@@ -177,12 +180,12 @@ int rpl_payload_hier_read_checked(rpl_hierarchy *h, const uint8_t *buf, size_t s
         return rpl_fail(diag, RPL_ERR_FORMAT, at_byte(0),
                         "HIER: byte 0: level count %u (1 to %u allowed)", nlevels,
                         RPL_HIER_MAX_LEVELS);
-    int st = rpl_hierarchy_init(h, tris0, ntris0, nverts0);
+    int st = rpl_hierarchy_init(h, mem, tris0, ntris0, nverts0);
     if (st)
         return st;
-    zreader *r = malloc(sizeof *r);
-    uint32_t *lab = malloc(sizeof(uint32_t) * (nverts0 ? nverts0 : 1));
-    uint8_t *isrep = malloc(nverts0 ? nverts0 : 1);
+    zreader *r = rpl_calloc(mem, 1, sizeof *r); /* zeroed: r->ds is freed on every path */
+    uint32_t *lab = rpl_alloc(mem, sizeof(uint32_t) * (nverts0 ? nverts0 : 1));
+    uint8_t *isrep = rpl_alloc(mem, nverts0 ? nverts0 : 1);
     if (!r || !lab || !isrep) {
         st = RPL_ERR_NOMEM;
         goto done;
@@ -190,7 +193,8 @@ int rpl_payload_hier_read_checked(rpl_hierarchy *h, const uint8_t *buf, size_t s
     memset(r, 0, sizeof *r);
     r->diag = diag;
     r->in = (ZSTD_inBuffer){buf + 4, size - 4, 0};
-    r->ds = ZSTD_createDStream();
+    r->ds = ZSTD_createDStream_advanced(
+        (ZSTD_customMem){rpl_mem_zstd_alloc, rpl_mem_zstd_free, mem});
     if (!r->ds ||
         ZSTD_isError(ZSTD_DCtx_setParameter(r->ds, ZSTD_d_windowLogMax,
                                             RPL_HIER_WINDOW_LOG_MAX))) {
@@ -232,9 +236,9 @@ int rpl_payload_hier_read_checked(rpl_hierarchy *h, const uint8_t *buf, size_t s
 done:
     if (r)
         ZSTD_freeDStream(r->ds);
-    free(r);
-    free(lab);
-    free(isrep);
+    rpl_free(mem, r);
+    rpl_free(mem, lab);
+    rpl_free(mem, isrep);
     if (st)
         rpl_hierarchy_free(h);
     return st;

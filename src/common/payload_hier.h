@@ -36,8 +36,9 @@
  * for the decoder's memory model (src/decode/memory.c). */
 #define RPL_HIER_READER_BYTES 17408u
 
-/** Rebuilds a hierarchy (zeroed first) from a HIER payload and the input connectivity (from
- * the MESH chunk). Safe on hostile input: decompresses as a stream through a fixed buffer
+/** Rebuilds a hierarchy (zeroed first; its arrays, the reader's scratch and zstd's context
+ * from mem, NULL: the C heap) from a HIER payload and the input connectivity (from the MESH
+ * chunk). Safe on hostile input: decompresses as a stream through a fixed buffer
  * (memory O(nverts0) plus the zstd window, at most 2^RPL_HIER_WINDOW_LOG_MAX bytes), and
  * builds each level with rpl_hierarchy_push_level(), whose checks apply. Accepts exactly
  * the canonical form (the one the writer produces). Topology is not checked
@@ -47,7 +48,7 @@
  *         range, a cluster without a representative, a bad zstd frame, a bad varint,
  *         trailing bytes); RPL_ERR_RANGE (a triangle index >= nverts0);
  *         RPL_ERR_INVALID_ARG; RPL_ERR_NOMEM. On failure h holds nothing. */
-int rpl_payload_hier_read(rpl_hierarchy *h, const uint8_t *buf, size_t size,
+int rpl_payload_hier_read(rpl_hierarchy *h, rpl_mem *mem, const uint8_t *buf, size_t size,
                           const uint32_t *tris0, uint32_t ntris0, uint32_t nverts0,
                           rpl_diag *diag);
 
@@ -61,8 +62,9 @@ typedef int (*rpl_hier_level_check)(void *user, uint32_t k, uint32_t nverts,
 
 /** rpl_payload_hier_read() with check (may be NULL) called for each level (the decoder's
  * level-size and memory checks). */
-int rpl_payload_hier_read_checked(rpl_hierarchy *h, const uint8_t *buf, size_t size,
-                                  const uint32_t *tris0, uint32_t ntris0, uint32_t nverts0,
-                                  rpl_hier_level_check check, void *user, rpl_diag *diag);
+int rpl_payload_hier_read_checked(rpl_hierarchy *h, rpl_mem *mem, const uint8_t *buf,
+                                  size_t size, const uint32_t *tris0, uint32_t ntris0,
+                                  uint32_t nverts0, rpl_hier_level_check check, void *user,
+                                  rpl_diag *diag);
 
 #endif

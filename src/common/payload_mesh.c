@@ -4,6 +4,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#define ZSTD_STATIC_LINKING_ONLY /* ZSTD_createDCtx_advanced: zstd's memory from mem */
 #include <zstd.h>
 #include <zstd_errors.h>
 
@@ -59,8 +60,18 @@ static rpl_place at_byte(size_t byte)
     return at;
 }
 
-int rpl_payload_mesh_read(rpl_mesh *m, const uint8_t *buf, size_t size, const rpl_limits *lim,
-                          rpl_diag *diag)
+void rpl_payload_mesh_free(rpl_mesh *m, rpl_mem *mem)
+{
+    if (!m)
+        return;
+    rpl_free(mem, m->tris);
+    rpl_free(mem, m->uvs);
+    rpl_free(mem, m->tri_uvs);
+    memset(m, 0, sizeof *m);
+}
+
+int rpl_payload_mesh_read(rpl_mesh *m, rpl_mem *mem, const uint8_t *buf, size_t size,
+                          const rpl_limits *lim, rpl_diag *diag)
 {
     if (!m)
         return RPL_ERR_INVALID_ARG;
@@ -130,9 +141,10 @@ int rpl_payload_mesh_read(rpl_mesh *m, const uint8_t *buf, size_t size, const rp
     if (ncorners > SIZE_MAX / sizeof(uint32_t)) /* a 32-bit size_t */
         return rpl_fail(diag, RPL_ERR_LIMIT, at_byte(4),
                         "MESH: byte 4: %u triangles do not fit this platform's memory", ntris);
-    uint8_t *raw = malloc(csize ? (size_t)csize : 1);
-    uint32_t *tris = malloc(ncorners ? (size_t)ncorners * sizeof *tris : 1);
-    ZSTD_DCtx *dctx = ZSTD_createDCtx();
+    uint8_t *raw = rpl_alloc(mem, csize ? (size_t)csize : 1);
+    uint32_t *tris = rpl_alloc(mem, ncorners ? (size_t)ncorners * sizeof *tris : 1);
+    ZSTD_DCtx *dctx =
+        ZSTD_createDCtx_advanced((ZSTD_customMem){rpl_mem_zstd_alloc, rpl_mem_zstd_free, mem});
     int st = RPL_OK;
     if (!raw || !tris || !dctx) {
         st = RPL_ERR_NOMEM;
@@ -227,7 +239,7 @@ int rpl_payload_mesh_read(rpl_mesh *m, const uint8_t *buf, size_t size, const rp
     tris = NULL;
 done:
     ZSTD_freeDCtx(dctx);
-    free(raw);
-    free(tris);
+    rpl_free(mem, raw);
+    rpl_free(mem, tris);
     return st;
 }

@@ -25,6 +25,8 @@
 #include <ripple/common.h>
 #include <ripple/mesh.h>
 
+#include "common/mem.h"
+
 /** MESH flag bit 0: texture coordinates follow (reserved for later; rejected today). */
 #define RPL_MESH_FLAG_UVS 0x01u
 
@@ -56,9 +58,10 @@ static inline size_t rpl_put_varint(uint8_t *p, uint64_t v)
     return n;
 }
 
-/** Decodes a MESH payload into m (zeroed first): nverts, ntris and a malloc'd tris; no
- * texture coordinates (uvs, tri_uvs NULL). Safe on hostile input: the counts are checked
- * against lim (NULL: the defaults) and against the zstd frame's content size, itself capped
+/** Decodes a MESH payload into m (zeroed first): nverts, ntris and tris, allocated from mem
+ * (NULL: the C heap, then rpl_mesh_free() releases it; else rpl_payload_mesh_free()) as is
+ * the scratch, zstd's context included; no texture coordinates (uvs, tri_uvs NULL). Safe on
+ * hostile input: the counts are checked against lim (NULL: the defaults) and against the zstd frame's content size, itself capped
  * by the most the triangles can take, before anything is allocated; decompression writes
  * into a buffer of exactly that size. Does not check topology (degenerate or duplicate
  * triangles are the user's and kept).
@@ -68,7 +71,10 @@ static inline size_t rpl_put_varint(uint8_t *p, uint64_t v)
  *         a bad varint, an index >= vertices (diag names the triangle and corner), bytes
  *         after the frame or after the last index); RPL_ERR_INVALID_ARG; RPL_ERR_NOMEM. On failure m holds
  *         nothing. diag->byte is the payload offset of the field that failed when known. */
-int rpl_payload_mesh_read(rpl_mesh *m, const uint8_t *buf, size_t size, const rpl_limits *lim,
-                          rpl_diag *diag);
+int rpl_payload_mesh_read(rpl_mesh *m, rpl_mem *mem, const uint8_t *buf, size_t size,
+                          const rpl_limits *lim, rpl_diag *diag);
+
+/** Releases the arrays of a mesh rpl_payload_mesh_read() made with mem, and zeroes it. */
+void rpl_payload_mesh_free(rpl_mesh *m, rpl_mem *mem);
 
 #endif

@@ -42,16 +42,16 @@ void rpl_pyramid_free(rpl_pyramid *p)
                 rpl_start_plan_free(&p->startp[k]);
         }
         if (p->odd)
-            free(p->odd[k]);
+            rpl_free(p->mem, p->odd[k]);
     }
-    free(p->topo);
-    free(p->relax);
-    free(p->stencil);
-    free(p->stencil_all);
-    free(p->odd);
-    free(p->nodd);
-    free(p->sweep);
-    free(p->startp);
+    rpl_free(p->mem, p->topo);
+    rpl_free(p->mem, p->relax);
+    rpl_free(p->mem, p->stencil);
+    rpl_free(p->mem, p->stencil_all);
+    rpl_free(p->mem, p->odd);
+    rpl_free(p->mem, p->nodd);
+    rpl_free(p->mem, p->sweep);
+    rpl_free(p->mem, p->startp);
     memset(p, 0, sizeof *p);
 }
 
@@ -61,17 +61,18 @@ void rpl_pyramid_drop_topology(rpl_pyramid *p)
         return;
     for (uint32_t k = 0; k < p->nlevels; k++)
         rpl_topology_free(&p->topo[k]);
-    free(p->topo);
+    rpl_free(p->mem, p->topo);
     p->topo = NULL;
 }
 
 /* The build; with check set, h is validated as it goes (rpl_pyramid_build_checked()). */
-static int build(rpl_pyramid *p, const rpl_hierarchy *h, const float *ref,
+static int build(rpl_pyramid *p, rpl_mem *mem, const rpl_hierarchy *h, const float *ref,
                  const rpl_pyramid_params *params, int check, rpl_diag *diag)
 {
     if (!p)
         return RPL_ERR_INVALID_ARG;
     memset(p, 0, sizeof *p);
+    p->mem = mem;
     if (!h || !ref || h->nlevels < 1 || !h->levels)
         return RPL_ERR_INVALID_ARG;
     /* structure first: everything below indexes through parent, rep and the triangles */
@@ -93,15 +94,15 @@ static int build(rpl_pyramid *p, const rpl_hierarchy *h, const float *ref,
     p->stride = full ? 3 : 4;
     rpl_kernels_init(&p->kern, p->stride, RPL_CPU_ALL & ~p->params.kernels_off);
     if (full) {
-        p->topo = calloc(n, sizeof *p->topo);
-        p->relax = calloc(n, sizeof *p->relax);
-        p->stencil_all = calloc(n, sizeof *p->stencil_all);
+        p->topo = rpl_calloc(mem, n, sizeof *p->topo);
+        p->relax = rpl_calloc(mem, n, sizeof *p->relax);
+        p->stencil_all = rpl_calloc(mem, n, sizeof *p->stencil_all);
     }
-    p->stencil = calloc(n, sizeof *p->stencil);
-    p->odd = calloc(n, sizeof *p->odd);
-    p->nodd = calloc(n, sizeof *p->nodd);
-    p->sweep = calloc(n, sizeof *p->sweep);
-    p->startp = calloc(n, sizeof *p->startp);
+    p->stencil = rpl_calloc(mem, n, sizeof *p->stencil);
+    p->odd = rpl_calloc(mem, n, sizeof *p->odd);
+    p->nodd = rpl_calloc(mem, n, sizeof *p->nodd);
+    p->sweep = rpl_calloc(mem, n, sizeof *p->sweep);
+    p->startp = rpl_calloc(mem, n, sizeof *p->startp);
     double *pos = NULL; /* the level's reference positions, while its rows are computed */
     /* wavelet_only: each level's topology and rows live only while the level is built */
     rpl_topology tlocal;
@@ -121,12 +122,12 @@ static int build(rpl_pyramid *p, const rpl_hierarchy *h, const float *ref,
     for (uint32_t k = 0; k < n; k++) {
         const rpl_level *L = &h->levels[k];
         rpl_topology *T = full ? &p->topo[k] : &tlocal;
-        st = rpl_topology_build(T, L->tris, L->ntris, L->nverts, NULL);
+        st = rpl_topology_build(T, mem, L->tris, L->ntris, L->nverts, NULL);
         if (st < 0)
             goto fail;
         /* a level is checked before anything is built on it (its operators, the odd set
          * of the step above it) */
-        if (check && k == 0 && (st = rpl_hierarchy_ref_init(&href, h, T)) < 0)
+        if (check && k == 0 && (st = rpl_hierarchy_ref_init(&href, mem, h, T)) < 0)
             goto fail;
         if (check && (st = rpl_hierarchy_check_level(h, k, T, &href, diag)) < 0)
             goto fail;
@@ -139,7 +140,7 @@ static int build(rpl_pyramid *p, const rpl_hierarchy *h, const float *ref,
         p->nodd[k] = nodd;
         if (nodd > p->max_odd)
             p->max_odd = nodd;
-        p->odd[k] = malloc(sizeof(uint32_t) * (nodd ? nodd : 1));
+        p->odd[k] = rpl_alloc(mem, sizeof(uint32_t) * (nodd ? nodd : 1));
         if (!p->odd[k]) {
             st = RPL_ERR_NOMEM;
             goto fail;
@@ -150,10 +151,10 @@ static int build(rpl_pyramid *p, const rpl_hierarchy *h, const float *ref,
                 p->odd[k][nodd++] = v;
         /* Level k's operators: weights from the reference frame restricted to the level
          * (wavelet_only: the odd vertices' rows, all that σ reads). */
-        pos = malloc(sizeof(double) * 3 * (size_t)(L->nverts ? L->nverts : 1));
-        uint8_t *want = full ? NULL : calloc(L->nverts ? L->nverts : 1, 1);
+        pos = rpl_alloc(mem, sizeof(double) * 3 * (size_t)(L->nverts ? L->nverts : 1));
+        uint8_t *want = full ? NULL : rpl_calloc(mem, L->nverts ? L->nverts : 1, 1);
         if (!pos || (!full && !want)) {
-            free(want);
+            rpl_free(mem, want);
             st = RPL_ERR_NOMEM;
             goto fail;
         }
@@ -162,19 +163,19 @@ static int build(rpl_pyramid *p, const rpl_hierarchy *h, const float *ref,
         for (uint32_t v = 0; v < L->nverts; v++)
             for (int c = 0; c < 3; c++)
                 pos[3 * (size_t)v + c] = ref[3 * (size_t)L->vid[v] + c];
-        st = rpl_relax_build_some(R, T, pos, &rp, want);
-        free(want);
-        free(pos);
+        st = rpl_relax_build_some(R, mem, T, pos, &rp, want);
+        rpl_free(mem, want);
+        rpl_free(mem, pos);
         pos = NULL;
         if (st < 0)
             goto fail;
-        st = rpl_start_plan_build(&p->startp[k], p->params.start, h, k + 1, T, &R->interp,
+        st = rpl_start_plan_build(&p->startp[k], mem, p->params.start, h, k + 1, T, &R->interp,
                                   p->odd[k], nodd);
         if (st < 0)
             goto fail;
-        st = rpl_frame_stencil_build(&p->stencil[k], T, p->odd[k], nodd);
+        st = rpl_frame_stencil_build(&p->stencil[k], mem, T, p->odd[k], nodd);
         if (st >= 0 && full)
-            st = rpl_frame_stencil_build(&p->stencil_all[k], T, NULL, 0);
+            st = rpl_frame_stencil_build(&p->stencil_all[k], mem, T, NULL, 0);
         if (st >= 0)
             st = rpl_frame_stencil_set_stride(&p->stencil[k], p->stride);
         if (st < 0)
@@ -183,7 +184,7 @@ static int build(rpl_pyramid *p, const rpl_hierarchy *h, const float *ref,
         rpl_topology_free(&tlocal); /* the sweep plan reads the rows only (lower peak) */
         uint8_t *fixed = NULL;
         if (p->params.even_first) {
-            fixed = malloc(L->nverts ? L->nverts : 1);
+            fixed = rpl_alloc(mem, L->nverts ? L->nverts : 1);
             if (!fixed) {
                 st = RPL_ERR_NOMEM;
                 goto fail;
@@ -191,8 +192,9 @@ static int build(rpl_pyramid *p, const rpl_hierarchy *h, const float *ref,
             for (uint32_t v = 0; v < L->nverts; v++)
                 fixed[v] = (uint8_t)rpl_hierarchy_is_even(h, k + 1, v);
         }
-        st = rpl_sweep_plan_build(&p->sweep[k], &R->interp, L->nverts, p->odd[k], nodd, fixed);
-        free(fixed);
+        st = rpl_sweep_plan_build(&p->sweep[k], mem, &R->interp, L->nverts, p->odd[k], nodd,
+                                  fixed);
+        rpl_free(mem, fixed);
         if (st >= 0)
             st = rpl_sweep_plan_set_stride(&p->sweep[k], p->stride);
         if (st < 0)
@@ -206,21 +208,22 @@ fail:
     rpl_relax_free(&rlocal);
     rpl_topology_free(&tlocal);
     rpl_hierarchy_ref_free(&href);
-    free(pos);
+    rpl_free(mem, pos);
     rpl_pyramid_free(p);
     return st;
 }
 
-int rpl_pyramid_build(rpl_pyramid *p, const rpl_hierarchy *h, const float *ref,
+int rpl_pyramid_build(rpl_pyramid *p, rpl_mem *mem, const rpl_hierarchy *h, const float *ref,
                       const rpl_pyramid_params *params)
 {
-    return build(p, h, ref, params, 0, NULL);
+    return build(p, mem, h, ref, params, 0, NULL);
 }
 
-int rpl_pyramid_build_checked(rpl_pyramid *p, const rpl_hierarchy *h, const float *ref,
-                              const rpl_pyramid_params *params, rpl_diag *diag)
+int rpl_pyramid_build_checked(rpl_pyramid *p, rpl_mem *mem, const rpl_hierarchy *h,
+                              const float *ref, const rpl_pyramid_params *params,
+                              rpl_diag *diag)
 {
-    return build(p, h, ref, params, 1, diag);
+    return build(p, mem, h, ref, params, 1, diag);
 }
 
 /* Details carried by level k (k < n) in mode. */
@@ -248,27 +251,28 @@ size_t rpl_pyramid_ncoef(const rpl_pyramid *p, rpl_pyramid_mode mode)
     return rpl_pyramid_coef_offset(p, mode, 0) + last;
 }
 
-int rpl_pyramid_work_init(rpl_pyramid_work *w, const rpl_pyramid *p)
+int rpl_pyramid_work_init(rpl_pyramid_work *w, rpl_mem *mem, const rpl_pyramid *p)
 {
     memset(w, 0, sizeof *w);
+    w->mem = mem;
     w->nlevels = p->nlevels;
-    w->x = calloc(p->nlevels, sizeof *w->x);
+    w->x = rpl_calloc(mem, p->nlevels, sizeof *w->x);
     size_t m = p->max_level_verts ? p->max_level_verts : 1;
     /* one block for tmp and the level arrays, each stride * (nverts or 1) doubles: with
-     * stride 4 a multiple of 32 bytes, so from a 32-byte aligned start no vertex straddles
-     * two cache lines; zeroed (the fourth doubles are 0) */
+     * stride 4 a multiple of 32 bytes, so from an aligned start no vertex straddles two
+     * cache lines; zeroed (the fourth doubles are 0) */
     size_t total = p->stride * m;
     for (uint32_t k = 0; k < p->nlevels; k++)
         total += p->stride * (size_t)(p->h->levels[k].nverts ? p->h->levels[k].nverts : 1);
-    w->mem = calloc(total * sizeof(double) + 32, 1);
-    w->sigma = p->params.wavelet_only ? NULL : malloc(sizeof(double) * 3 * m);
+    w->block = rpl_calloc_aligned(mem, total * sizeof(double), RPL_MEM_VECTOR_ALIGN);
+    w->sigma = p->params.wavelet_only ? NULL : rpl_alloc(mem, sizeof(double) * 3 * m);
     /* editing mode's frames (wavelet mode keeps one frame at a time) */
-    w->frames = p->params.wavelet_only ? NULL : malloc(sizeof(double) * 9 * m);
-    if (!w->x || !w->mem || (!p->params.wavelet_only && (!w->sigma || !w->frames))) {
+    w->frames = p->params.wavelet_only ? NULL : rpl_alloc(mem, sizeof(double) * 9 * m);
+    if (!w->x || !w->block || (!p->params.wavelet_only && (!w->sigma || !w->frames))) {
         rpl_pyramid_work_free(w);
         return RPL_ERR_NOMEM;
     }
-    double *at = (double *)((char *)w->mem + (32 - (uintptr_t)w->mem % 32) % 32);
+    double *at = w->block;
     w->tmp = at;
     at += p->stride * m;
     for (uint32_t k = 0; k < p->nlevels; k++) {
@@ -282,7 +286,7 @@ int rpl_pyramid_work_add_frames(rpl_pyramid_work *w, const rpl_pyramid *p)
 {
     if (w->frames)
         return RPL_OK;
-    w->frames = malloc(sizeof(double) * 9 * (size_t)(p->max_odd ? p->max_odd : 1));
+    w->frames = rpl_alloc(w->mem, sizeof(double) * 9 * (size_t)(p->max_odd ? p->max_odd : 1));
     return w->frames ? RPL_OK : RPL_ERR_NOMEM;
 }
 
@@ -290,10 +294,10 @@ void rpl_pyramid_work_free(rpl_pyramid_work *w)
 {
     if (!w)
         return;
-    free(w->x);
-    free(w->mem);
-    free(w->sigma);
-    free(w->frames);
+    rpl_free(w->mem, w->x);
+    rpl_free(w->mem, w->block);
+    rpl_free(w->mem, w->sigma);
+    rpl_free(w->mem, w->frames);
     memset(w, 0, sizeof *w);
 }
 

@@ -92,6 +92,7 @@ typedef struct rpl_pyramid_params {
 void rpl_pyramid_default_params(rpl_pyramid_params *p);
 
 typedef struct rpl_pyramid {
+    rpl_mem *mem;           /**< the allocation context of everything it owns (common/mem.h) */
     const rpl_hierarchy *h; /**< borrowed */
     uint32_t nlevels;
     rpl_pyramid_params params;
@@ -116,10 +117,11 @@ typedef struct rpl_pyramid {
 } rpl_pyramid;
 
 /** Builds the pyramid of hierarchy h (which must stay alive and unchanged) with relaxation
- * weights computed from ref (3 * levels[0].nverts floats, the reference frame). p is zeroed
- * first. RPL_OK, RPL_ERR_INVALID_ARG (also an unknown params->start or relax rule),
- * RPL_ERR_NOMEM (then p holds nothing to free). */
-int rpl_pyramid_build(rpl_pyramid *p, const rpl_hierarchy *h, const float *ref,
+ * weights computed from ref (3 * levels[0].nverts floats, the reference frame), everything
+ * from mem (NULL: the C heap), scratch included. p is zeroed first. RPL_OK,
+ * RPL_ERR_INVALID_ARG (also an unknown params->start or relax rule), RPL_ERR_NOMEM (then p
+ * holds nothing to free). */
+int rpl_pyramid_build(rpl_pyramid *p, rpl_mem *mem, const rpl_hierarchy *h, const float *ref,
                       const rpl_pyramid_params *params);
 
 /** rpl_pyramid_build() on a hierarchy from a stream (HIER, a block's own, a transition's),
@@ -130,8 +132,9 @@ int rpl_pyramid_build(rpl_pyramid *p, const rpl_hierarchy *h, const float *ref,
  * pyramid as rpl_pyramid_build() when h is valid. RPL_ERR_FORMAT (diag names the level and,
  * where one is at fault, the vertex), or rpl_pyramid_build()'s codes; on failure p holds
  * nothing. */
-int rpl_pyramid_build_checked(rpl_pyramid *p, const rpl_hierarchy *h, const float *ref,
-                              const rpl_pyramid_params *params, rpl_diag *diag);
+int rpl_pyramid_build_checked(rpl_pyramid *p, rpl_mem *mem, const rpl_hierarchy *h,
+                              const float *ref, const rpl_pyramid_params *params,
+                              rpl_diag *diag);
 
 /** Frees what p owns and zeroes it; NULL is ignored. */
 void rpl_pyramid_free(rpl_pyramid *p);
@@ -151,8 +154,9 @@ size_t rpl_pyramid_coef_offset(const rpl_pyramid *p, rpl_pyramid_mode mode, uint
 /** Scratch space for analysis and synthesis: one position array per level and one frame
  * array, allocated once (no allocation per frame). */
 typedef struct rpl_pyramid_work {
-    double **x;      /**< nlevels: level-k positions, stride * levels[k].nverts (32-byte
-                          aligned with stride 4) */
+    rpl_mem *mem;    /**< the arrays' allocation context */
+    double **x;      /**< nlevels: level-k positions, stride * levels[k].nverts (64-byte
+                          aligned) */
     double *tmp;     /**< stride * max_level_verts: the Jacobi copy, the even parts of the
                           rows (even_first), a level's global details (wavelet mode) */
     double *sigma;   /**< 3 * max_level_verts: σ(M_k) while analysing in editing mode (the
@@ -161,11 +165,13 @@ typedef struct rpl_pyramid_work {
     double *frames;  /**< 9 * max_level_verts: editing mode's frames; NULL with wavelet_only
                           (wavelet mode keeps one frame at a time and the levels' global
                           details in tmp) unless rpl_pyramid_work_add_frames() */
-    void *mem;       /**< the one allocation tmp and x point into */
+    double *block;   /**< the one allocation tmp and x point into (RPL_MEM_VECTOR_ALIGN) */
     uint32_t nlevels;
 } rpl_pyramid_work;
 
-int rpl_pyramid_work_init(rpl_pyramid_work *w, const rpl_pyramid *p);
+/** The work of pyramid p (w zeroed first), from mem. RPL_OK or RPL_ERR_NOMEM (w then holds
+ * nothing). */
+int rpl_pyramid_work_init(rpl_pyramid_work *w, rpl_mem *mem, const rpl_pyramid *p);
 
 /** Gives a wavelet_only pyramid's work a frame array of 9 * max_odd doubles (no-op when it
  * has one), which rpl_pyramid_analyze_banded() then uses to compute each frame once instead

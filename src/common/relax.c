@@ -62,20 +62,20 @@ void rpl_relax_default_params(rpl_relax_params *p)
     p->interp_only = 0;
 }
 
-static void rows_free(rpl_relax_rows *rows)
+static void rows_free(rpl_mem *m, rpl_relax_rows *rows)
 {
-    free(rows->start);
-    free(rows->nbr);
-    free(rows->w);
+    rpl_free(m, rows->start);
+    rpl_free(m, rows->nbr);
+    rpl_free(m, rows->w);
 }
 
 void rpl_relax_free(rpl_relax *r)
 {
     if (!r)
         return;
-    rows_free(&r->interp);
-    rows_free(&r->smooth);
-    free(r->kind);
+    rows_free(r->mem, &r->interp);
+    rows_free(r->mem, &r->smooth);
+    rpl_free(r->mem, r->kind);
     memset(r, 0, sizeof *r);
 }
 
@@ -245,38 +245,39 @@ static int flap_row(const rpl_topology *t, const flaps *fl, uint32_t i, row_entr
     return ok;
 }
 
-static int rows_alloc(rpl_relax_rows *rows, uint32_t nverts, size_t cap)
+static int rows_alloc(rpl_mem *m, rpl_relax_rows *rows, uint32_t nverts, size_t cap)
 {
-    rows->start = malloc(sizeof(uint32_t) * ((size_t)nverts + 1));
-    rows->nbr = malloc(sizeof(uint32_t) * (cap ? cap : 1));
-    rows->w = malloc(sizeof(double) * (cap ? cap : 1));
+    rows->start = rpl_alloc(m, sizeof(uint32_t) * ((size_t)nverts + 1));
+    rows->nbr = rpl_alloc(m, sizeof(uint32_t) * (cap ? cap : 1));
+    rows->w = rpl_alloc(m, sizeof(double) * (cap ? cap : 1));
     return rows->start && rows->nbr && rows->w;
 }
 
 /* Trims rows to their final size (a failed shrink keeps the larger block). */
-static void rows_trim(rpl_relax_rows *rows, uint32_t nverts)
+static void rows_trim(rpl_mem *m, rpl_relax_rows *rows, uint32_t nverts)
 {
     size_t n = rows->start[nverts] ? rows->start[nverts] : 1;
-    uint32_t *a = realloc(rows->nbr, sizeof(uint32_t) * n);
+    uint32_t *a = rpl_realloc(m, rows->nbr, sizeof(uint32_t) * n);
     if (a)
         rows->nbr = a;
-    double *b = realloc(rows->w, sizeof(double) * n);
+    double *b = rpl_realloc(m, rows->w, sizeof(double) * n);
     if (b)
         rows->w = b;
 }
 
-int rpl_relax_build(rpl_relax *r, const rpl_topology *t, const double *xyz,
+int rpl_relax_build(rpl_relax *r, rpl_mem *mem, const rpl_topology *t, const double *xyz,
                     const rpl_relax_params *p)
 {
-    return rpl_relax_build_some(r, t, xyz, p, NULL);
+    return rpl_relax_build_some(r, mem, t, xyz, p, NULL);
 }
 
-int rpl_relax_build_some(rpl_relax *r, const rpl_topology *t, const double *xyz,
+int rpl_relax_build_some(rpl_relax *r, rpl_mem *mem, const rpl_topology *t, const double *xyz,
                          const rpl_relax_params *p, const uint8_t *want)
 {
     if (!r)
         return RPL_ERR_INVALID_ARG;
     memset(r, 0, sizeof *r);
+    r->mem = mem;
     rpl_relax_params def;
     if (!p) {
         rpl_relax_default_params(&def);
@@ -302,21 +303,21 @@ int rpl_relax_build_some(rpl_relax *r, const rpl_topology *t, const double *xyz,
     }
     if (cap > UINT32_MAX) /* row offsets are uint32 */
         return RPL_ERR_NOMEM;
-    flaps fl = {t->edge_v, malloc(sizeof(uint32_t) * 2 * (E ? E : 1)), calloc(E ? E : 1, 1),
-                xyz, bilateral, p->feature_sigma,
-                uniform ? NULL : malloc(sizeof(double) * 5 * (E ? E : 1))};
-    uint32_t *slot = malloc(sizeof *slot * (V ? V : 1));
-    row_entry *row = malloc(sizeof *row * (2 * (size_t)maxring + 1));
+    flaps fl = {t->edge_v, rpl_alloc(mem, sizeof(uint32_t) * 2 * (E ? E : 1)),
+                rpl_calloc(mem, E ? E : 1, 1), xyz, bilateral, p->feature_sigma,
+                uniform ? NULL : rpl_alloc(mem, sizeof(double) * 5 * (E ? E : 1))};
+    uint32_t *slot = rpl_alloc(mem, sizeof *slot * (V ? V : 1));
+    row_entry *row = rpl_alloc(mem, sizeof *row * (2 * (size_t)maxring + 1));
     r->nverts = V;
-    r->kind = malloc(V ? V : 1);
+    r->kind = rpl_alloc(mem, V ? V : 1);
     int ok = fl.opp && fl.usable && (uniform || fl.coef) && slot && row && r->kind &&
-             (!both || rows_alloc(&r->smooth, V, cap)) && rows_alloc(&r->interp, V, cap);
+             (!both || rows_alloc(mem, &r->smooth, V, cap)) && rows_alloc(mem, &r->interp, V, cap);
     if (!ok) {
-        free(fl.opp);
-        free(fl.usable);
-        free(fl.coef);
-        free(slot);
-        free(row);
+        rpl_free(mem, fl.opp);
+        rpl_free(mem, fl.usable);
+        rpl_free(mem, fl.coef);
+        rpl_free(mem, slot);
+        rpl_free(mem, row);
         rpl_relax_free(r);
         return RPL_ERR_NOMEM;
     }
@@ -423,15 +424,16 @@ int rpl_relax_build_some(rpl_relax *r, const rpl_topology *t, const double *xyz,
         }
     }
     r->interp.start[V] = at_i;
+    /* the scratch first: the trims below may move the rows (a context's realloc) */
+    rpl_free(mem, fl.opp);
+    rpl_free(mem, fl.usable);
+    rpl_free(mem, fl.coef);
+    rpl_free(mem, slot);
+    rpl_free(mem, row);
     if (both) {
         r->smooth.start[V] = at_s;
-        rows_trim(&r->smooth, V);
+        rows_trim(mem, &r->smooth, V);
     }
-    rows_trim(&r->interp, V);
-    free(fl.opp);
-    free(fl.usable);
-    free(fl.coef);
-    free(slot);
-    free(row);
+    rows_trim(mem, &r->interp, V);
     return RPL_OK;
 }

@@ -108,6 +108,7 @@ typedef struct rpl_relax_rows {
 } rpl_relax_rows;
 
 typedef struct rpl_relax {
+    rpl_mem *mem;           /**< the arrays' allocation context (common/mem.h) */
     uint32_t nverts;
     rpl_relax_rows interp;
     rpl_relax_rows smooth;
@@ -134,7 +135,7 @@ void rpl_relax_default_params(rpl_relax_params *p);
  * computed once from its edge's lower-index endpoint. Linear time: one pass over triangles,
  * one over edges, one over vertices (each O(valence log valence) for the edge look-ups);
  * a few allocations, none per row. Thread-safe. */
-int rpl_relax_build(rpl_relax *r, const rpl_topology *t, const double *xyz,
+int rpl_relax_build(rpl_relax *r, rpl_mem *mem, const rpl_topology *t, const double *xyz,
                     const rpl_relax_params *p);
 
 /** rpl_relax_build() with rows only for the vertices v with want[v] nonzero (want: nverts
@@ -142,7 +143,7 @@ int rpl_relax_build(rpl_relax *r, const rpl_topology *t, const double *xyz,
  * count in no total but flaps / skipped_flaps. A wanted vertex's rows are the same bits as
  * rpl_relax_build()'s. Wavelet mode reads only the odd vertices' interp rows: the codec
  * builds only those (memory and time). */
-int rpl_relax_build_some(rpl_relax *r, const rpl_topology *t, const double *xyz,
+int rpl_relax_build_some(rpl_relax *r, rpl_mem *mem, const rpl_topology *t, const double *xyz,
                          const rpl_relax_params *p, const uint8_t *want);
 
 /** Frees r's arrays and zeroes it; NULL is ignored. */

@@ -14,15 +14,16 @@ void rpl_sweep_plan_free(rpl_sweep_plan *s)
 {
     if (!s)
         return;
-    free(s->gstart);
-    free(s->vert);
-    free(s->nbr);
-    free(s->w);
-    free(s->bvert);
-    free(s->bstart);
-    free(s->bnbr);
-    free(s->bw);
-    free(s->voff);
+    rpl_mem *m = s->mem;
+    rpl_free(m, s->gstart);
+    rpl_free(m, s->vert);
+    rpl_free(m, s->nbr);
+    rpl_free(m, s->w);
+    rpl_free(m, s->bvert);
+    rpl_free(m, s->bstart);
+    rpl_free(m, s->bnbr);
+    rpl_free(m, s->bw);
+    rpl_free(m, s->voff);
     memset(s, 0, sizeof *s);
 }
 
@@ -60,17 +61,19 @@ static uint32_t group_end(const sched *q, uint32_t nq, uint32_t g0, uint32_t *le
     return g1;
 }
 
-int rpl_sweep_plan_build(rpl_sweep_plan *s, const rpl_relax_rows *rows, uint32_t nverts,
-                         const uint32_t *odd, uint32_t nodd, const uint8_t *fixed)
+int rpl_sweep_plan_build(rpl_sweep_plan *s, rpl_mem *mem, const rpl_relax_rows *rows,
+                         uint32_t nverts, const uint32_t *odd, uint32_t nodd,
+                         const uint8_t *fixed)
 {
     memset(s, 0, sizeof *s);
+    s->mem = mem;
     if (nverts > UINT32_MAX / 4) /* entries hold the stride (3 or 4) * the neighbour's index */
         return RPL_ERR_NOMEM;
     s->stride = 3;
-    uint32_t *pos = malloc(sizeof(uint32_t) * (nverts ? nverts : 1));
-    uint32_t *wave = malloc(sizeof(uint32_t) * (nodd ? nodd : 1));
-    uint32_t *minw = calloc(nodd ? nodd : 1, sizeof(uint32_t));
-    sched *q = malloc(sizeof *q * (nodd ? nodd : 1));
+    uint32_t *pos = rpl_alloc(mem, sizeof(uint32_t) * (nverts ? nverts : 1));
+    uint32_t *wave = rpl_alloc(mem, sizeof(uint32_t) * (nodd ? nodd : 1));
+    uint32_t *minw = rpl_calloc(mem, nodd ? nodd : 1, sizeof(uint32_t));
+    sched *q = rpl_alloc(mem, sizeof *q * (nodd ? nodd : 1));
     int st = RPL_ERR_NOMEM;
     if (!pos || !wave || !minw || !q)
         goto done;
@@ -119,10 +122,10 @@ int rpl_sweep_plan_build(rpl_sweep_plan *s, const rpl_relax_rows *rows, uint32_t
         if (nb > UINT32_MAX)
             goto done;
         s->nbase = nq;
-        s->bvert = malloc(sizeof(uint32_t) * (nq ? nq : 1));
-        s->bstart = malloc(sizeof(uint32_t) * ((size_t)nq + 1));
-        s->bnbr = malloc(sizeof(uint32_t) * (nb ? nb : 1));
-        s->bw = malloc(sizeof(double) * (nb ? nb : 1));
+        s->bvert = rpl_alloc(mem, sizeof(uint32_t) * (nq ? nq : 1));
+        s->bstart = rpl_alloc(mem, sizeof(uint32_t) * ((size_t)nq + 1));
+        s->bnbr = rpl_alloc(mem, sizeof(uint32_t) * (nb ? nb : 1));
+        s->bw = rpl_alloc(mem, sizeof(double) * (nb ? nb : 1));
         if (!s->bvert || !s->bstart || !s->bnbr || !s->bw)
             goto done;
         uint32_t at = 0;
@@ -150,10 +153,10 @@ int rpl_sweep_plan_build(rpl_sweep_plan *s, const rpl_relax_rows *rows, uint32_t
     if (nrows > UINT32_MAX)
         goto done;
     s->ngroups = ngroups;
-    s->gstart = malloc(sizeof(uint32_t) * ((size_t)ngroups + 1));
-    s->vert = malloc(sizeof(uint32_t) * LANES * (ngroups ? ngroups : 1));
-    s->nbr = malloc(sizeof(uint32_t) * LANES * (nrows ? nrows : 1));
-    s->w = malloc(sizeof(double) * LANES * (nrows ? nrows : 1));
+    s->gstart = rpl_alloc(mem, sizeof(uint32_t) * ((size_t)ngroups + 1));
+    s->vert = rpl_alloc(mem, sizeof(uint32_t) * LANES * (ngroups ? ngroups : 1));
+    s->nbr = rpl_alloc(mem, sizeof(uint32_t) * LANES * (nrows ? nrows : 1));
+    s->w = rpl_alloc(mem, sizeof(double) * LANES * (nrows ? nrows : 1));
     if (!s->gstart || !s->vert || !s->nbr || !s->w)
         goto done;
     uint32_t g = 0, r0 = 0;
@@ -187,10 +190,10 @@ int rpl_sweep_plan_build(rpl_sweep_plan *s, const rpl_relax_rows *rows, uint32_t
     s->gstart[ngroups] = r0;
     st = RPL_OK;
 done:
-    free(pos);
-    free(wave);
-    free(minw);
-    free(q);
+    rpl_free(mem, pos);
+    rpl_free(mem, wave);
+    rpl_free(mem, minw);
+    rpl_free(mem, q);
     if (st < 0)
         rpl_sweep_plan_free(s);
     return st;
@@ -209,19 +212,19 @@ int rpl_sweep_plan_set_stride(rpl_sweep_plan *s, uint32_t stride)
             return RPL_ERR_NOMEM;
     uint32_t *voff = NULL;
     if (stride == 4) {
-        voff = malloc(sizeof(uint32_t) * LANES * (s->ngroups ? s->ngroups : 1));
+        voff = rpl_alloc(s->mem, sizeof(uint32_t) * LANES * (s->ngroups ? s->ngroups : 1));
         if (!voff)
             return RPL_ERR_NOMEM;
         for (size_t i = 0; i < (size_t)LANES * s->ngroups; i++) {
             uint32_t v = s->vert[i] != RPL_SWEEP_NONE ? s->vert[i] : s->vert[i - i % LANES];
             if (v > UINT32_MAX / 4) {
-                free(voff);
+                rpl_free(s->mem, voff);
                 return RPL_ERR_NOMEM;
             }
             voff[i] = 4 * v;
         }
     }
-    free(s->voff);
+    rpl_free(s->mem, s->voff);
     s->voff = voff;
     for (size_t i = 0; i < n; i++)
         s->nbr[i] = s->nbr[i] / s->stride * stride;
@@ -330,10 +333,10 @@ void rpl_start_plan_free(rpl_start_plan *s)
 {
     if (!s)
         return;
-    free(s->vert);
-    free(s->start);
-    free(s->nbr);
-    free(s->w);
+    rpl_free(s->mem, s->vert);
+    rpl_free(s->mem, s->start);
+    rpl_free(s->mem, s->nbr);
+    rpl_free(s->mem, s->w);
     memset(s, 0, sizeof *s);
 }
 
@@ -391,6 +394,7 @@ static void start_row(rpl_start_plan *s, uint32_t *at, uint32_t v, int row_first
  * linear time whatever the hierarchy (the layer-by-layer rescans this replaces took
  * quadratic time on long chains of odd vertices). */
 typedef struct layers {
+    rpl_mem *mem;
     uint32_t n;       /* layers */
     uint32_t *order;  /* nodd */
     uint32_t *lstart; /* n + 1 */
@@ -398,22 +402,23 @@ typedef struct layers {
 
 static void layers_free(layers *y)
 {
-    free(y->order);
-    free(y->lstart);
+    rpl_free(y->mem, y->order);
+    rpl_free(y->mem, y->lstart);
 }
 
-static int layers_build(layers *y, const rpl_hierarchy *h, uint32_t k, const rpl_topology *t,
-                        const uint32_t *odd, uint32_t nodd)
+static int layers_build(layers *y, rpl_mem *mem, const rpl_hierarchy *h, uint32_t k,
+                        const rpl_topology *t, const uint32_t *odd, uint32_t nodd)
 {
     const uint32_t V = t->nverts;
     memset(y, 0, sizeof *y);
-    uint32_t *dist = malloc(sizeof(uint32_t) * (V ? V : 1));
-    uint32_t *queue = malloc(sizeof(uint32_t) * (V ? V : 1));
-    y->order = malloc(sizeof(uint32_t) * (nodd ? nodd : 1));
-    y->lstart = calloc((size_t)nodd + 2, sizeof(uint32_t));
+    y->mem = mem;
+    uint32_t *dist = rpl_alloc(mem, sizeof(uint32_t) * (V ? V : 1));
+    uint32_t *queue = rpl_alloc(mem, sizeof(uint32_t) * (V ? V : 1));
+    y->order = rpl_alloc(mem, sizeof(uint32_t) * (nodd ? nodd : 1));
+    y->lstart = rpl_calloc(mem, (size_t)nodd + 2, sizeof(uint32_t));
     if (!dist || !queue || !y->order || !y->lstart) {
-        free(dist);
-        free(queue);
+        rpl_free(mem, dist);
+        rpl_free(mem, queue);
         layers_free(y);
         return RPL_ERR_NOMEM;
     }
@@ -453,8 +458,8 @@ static int layers_build(layers *y, const rpl_hierarchy *h, uint32_t k, const rpl
         if (L != NONE)
             y->order[y->lstart[L]++] = odd[i];
     }
-    free(dist);
-    free(queue);
+    rpl_free(mem, dist);
+    rpl_free(mem, queue);
     return RPL_OK;
 }
 
@@ -484,20 +489,21 @@ static void start_rows(rpl_start_plan *s, uint32_t *at, rpl_sweep_start mode,
     }
 }
 
-int rpl_start_plan_build(rpl_start_plan *s, rpl_sweep_start mode, const rpl_hierarchy *h,
-                         uint32_t k, const rpl_topology *t, const rpl_relax_rows *rows,
-                         const uint32_t *odd, uint32_t nodd)
+int rpl_start_plan_build(rpl_start_plan *s, rpl_mem *mem, rpl_sweep_start mode,
+                         const rpl_hierarchy *h, uint32_t k, const rpl_topology *t,
+                         const rpl_relax_rows *rows, const uint32_t *odd, uint32_t nodd)
 {
     memset(s, 0, sizeof *s);
+    s->mem = mem;
     s->stride = 3;
     if ((unsigned)mode >= RPL_START_COUNT)
         return RPL_ERR_INVALID_ARG;
     const uint32_t V = t->nverts;
     layers y;
     memset(&y, 0, sizeof y);
-    if (mode == RPL_START_PROPAGATE && layers_build(&y, h, k, t, odd, nodd) < 0)
+    if (mode == RPL_START_PROPAGATE && layers_build(&y, mem, h, k, t, odd, nodd) < 0)
         return RPL_ERR_NOMEM;
-    uint8_t *placed = malloc(V ? V : 1);
+    uint8_t *placed = rpl_alloc(mem, V ? V : 1);
     if (!placed) {
         layers_free(&y);
         return RPL_ERR_NOMEM;
@@ -508,19 +514,19 @@ int rpl_start_plan_build(rpl_start_plan *s, rpl_sweep_start mode, const rpl_hier
     /* at <= a row's or a ring's entries per vertex: at most rows's 2 per ring entry, whose
      * count rpl_relax_build_some() keeps below 2^32 */
     const uint32_t n = s->n, cap = at;
-    s->vert = malloc(sizeof(uint32_t) * (n ? n : 1));
-    s->start = malloc(sizeof(uint32_t) * ((size_t)n + 1));
-    s->nbr = malloc(sizeof(uint32_t) * (cap ? cap : 1));
-    s->w = malloc(sizeof(double) * (cap ? cap : 1));
+    s->vert = rpl_alloc(mem, sizeof(uint32_t) * (n ? n : 1));
+    s->start = rpl_alloc(mem, sizeof(uint32_t) * ((size_t)n + 1));
+    s->nbr = rpl_alloc(mem, sizeof(uint32_t) * (cap ? cap : 1));
+    s->w = rpl_alloc(mem, sizeof(double) * (cap ? cap : 1));
     if (!s->vert || !s->start || !s->nbr || !s->w) {
-        free(placed);
+        rpl_free(mem, placed);
         layers_free(&y);
         rpl_start_plan_free(s);
         return RPL_ERR_NOMEM;
     }
     start_rows(s, &at, mode, h, k, t, rows, odd, nodd, &y, placed);
     s->start[s->n] = at;
-    free(placed);
+    rpl_free(mem, placed);
     layers_free(&y);
     return RPL_OK;
 }

@@ -63,6 +63,7 @@ typedef enum rpl_sweep_start {
  * neighbour's offset in the position array, stride * its index); vert[g * LANES + lane] is
  * the lane's vertex or RPL_SWEEP_NONE. */
 typedef struct rpl_sweep_plan {
+    rpl_mem *mem;     /**< the arrays' allocation context (common/mem.h) */
     uint32_t ngroups;
     uint32_t nwaves;
     uint32_t stride;  /**< doubles per vertex of the position arrays it runs on: 3 as built,
@@ -85,6 +86,7 @@ typedef struct rpl_sweep_plan {
 /** One level's start rows, applied in order: vert[i] <- sum_j w[j] x[nbr[j]] over
  * j in start[i] .. start[i+1] (rows may read vertices moved earlier in the list). */
 typedef struct rpl_start_plan {
+    rpl_mem *mem;    /**< the arrays' allocation context */
     uint32_t n;
     uint32_t stride; /**< doubles per vertex of the position arrays it runs on (3 as built; the
                           caller may set 4: nbr and vert are vertex indices) */
@@ -104,8 +106,9 @@ typedef struct rpl_start_plan {
  * out (it never moves), wherever it is in odd. RPL_OK or RPL_ERR_NOMEM (also when 3 * nverts
  * or the plan's entry count does not fit 32 bits; then s holds nothing). Linear time plus a
  * sort of the scheduled vertices. Thread-safe. */
-int rpl_sweep_plan_build(rpl_sweep_plan *s, const rpl_relax_rows *rows, uint32_t nverts,
-                         const uint32_t *odd, uint32_t nodd, const uint8_t *fixed);
+int rpl_sweep_plan_build(rpl_sweep_plan *s, rpl_mem *mem, const rpl_relax_rows *rows,
+                         uint32_t nverts, const uint32_t *odd, uint32_t nodd,
+                         const uint8_t *fixed);
 
 void rpl_sweep_plan_free(rpl_sweep_plan *s);
 
@@ -132,9 +135,9 @@ void rpl_sweep_run(const rpl_sweep_plan *s, double step, double *x, const double
  * interp rows) and t (its topology); odd[0 .. nodd) are its odd vertices. RPL_START_CLUSTER
  * gives an empty plan. RPL_OK, RPL_ERR_INVALID_ARG (unknown mode) or RPL_ERR_NOMEM (then s
  * holds nothing). Thread-safe. */
-int rpl_start_plan_build(rpl_start_plan *s, rpl_sweep_start mode, const rpl_hierarchy *h,
-                         uint32_t k, const rpl_topology *t, const rpl_relax_rows *rows,
-                         const uint32_t *odd, uint32_t nodd);
+int rpl_start_plan_build(rpl_start_plan *s, rpl_mem *mem, rpl_sweep_start mode,
+                         const rpl_hierarchy *h, uint32_t k, const rpl_topology *t,
+                         const rpl_relax_rows *rows, const uint32_t *odd, uint32_t nodd);
 
 void rpl_start_plan_free(rpl_start_plan *s);
 

@@ -37,15 +37,15 @@
 static const uint8_t NEXT[3] = {1, 2, 0};
 static const uint8_t PREV[3] = {2, 0, 1};
 
-/* malloc of n uint32 (at least one, so that an empty array is not mistaken for failure). */
-static uint32_t *alloc_u32(size_t n)
+/* n uint32 from m (at least one, so that an empty array is not mistaken for failure). */
+static uint32_t *alloc_u32(rpl_mem *m, size_t n)
 {
-    return malloc((n ? n : 1) * sizeof(uint32_t));
+    return rpl_alloc(m, (n ? n : 1) * sizeof(uint32_t));
 }
 
-static uint32_t *calloc_u32(size_t n)
+static uint32_t *calloc_u32(rpl_mem *m, size_t n)
 {
-    return calloc(n ? n : 1, sizeof(uint32_t));
+    return rpl_calloc(m, n ? n : 1, sizeof(uint32_t));
 }
 
 /* Corner of triangle tr holding v; tr has three distinct corners and contains v.
@@ -59,18 +59,19 @@ void rpl_topology_free(rpl_topology *t)
 {
     if (!t)
         return;
-    free(t->edge_v);
-    free(t->edge_ntris);
-    free(t->edge_start);
-    free(t->tri_edge);
-    free(t->vt_start);
-    free(t->vt);
-    free(t->ring_start);
-    free(t->ring);
-    free(t->vflags);
-    free(t->loop_start);
-    free(t->loop_verts);
-    free(t->tri_component);
+    rpl_mem *m = t->mem;
+    rpl_free(m, t->edge_v);
+    rpl_free(m, t->edge_ntris);
+    rpl_free(m, t->edge_start);
+    rpl_free(m, t->tri_edge);
+    rpl_free(m, t->vt_start);
+    rpl_free(m, t->vt);
+    rpl_free(m, t->ring_start);
+    rpl_free(m, t->ring);
+    rpl_free(m, t->vflags);
+    rpl_free(m, t->loop_start);
+    rpl_free(m, t->loop_verts);
+    rpl_free(m, t->tri_component);
     memset(t, 0, sizeof *t);
 }
 
@@ -416,12 +417,13 @@ static uint32_t count_zero_area(const rpl_topology *t, const float *pos)
     return n;
 }
 
-int rpl_topology_build(rpl_topology *t, const uint32_t *tris, uint32_t ntris, uint32_t nverts,
-                       const float *positions)
+int rpl_topology_build(rpl_topology *t, rpl_mem *mem, const uint32_t *tris, uint32_t ntris,
+                       uint32_t nverts, const float *positions)
 {
     if (!t)
         return RPL_ERR_INVALID_ARG;
     memset(t, 0, sizeof *t);
+    t->mem = mem;
     if (ntris && !tris)
         return RPL_ERR_INVALID_ARG;
     if (ntris > RPL_TOPOLOGY_MAX_TRIANGLES || nverts > RPL_TOPOLOGY_MAX_VERTICES)
@@ -441,15 +443,15 @@ int rpl_topology_build(rpl_topology *t, const uint32_t *tris, uint32_t ntris, ui
     /* Scratch: FAN_WORDS (5) words per vertex (pass 6 needs them all), reused by every
      * pass; also large enough for the coincidence hash table (a power of two >= 2V is
      * < 4V). */
-    uint32_t *scratch = alloc_u32(FAN_WORDS * V);
+    uint32_t *scratch = alloc_u32(t->mem, FAN_WORDS * V);
     uint32_t *etmp = NULL;
     uint8_t *eflags = NULL;
-    t->vt_start = calloc_u32(V + 1);
-    t->edge_start = calloc_u32(V + 1);
-    t->ring_start = calloc_u32(V + 1);
-    t->tri_edge = alloc_u32(3 * T);
-    t->tri_component = alloc_u32(T);
-    t->vflags = calloc(V ? V : 1, 1);
+    t->vt_start = calloc_u32(t->mem, V + 1);
+    t->edge_start = calloc_u32(t->mem, V + 1);
+    t->ring_start = calloc_u32(t->mem, V + 1);
+    t->tri_edge = alloc_u32(t->mem, 3 * T);
+    t->tri_component = alloc_u32(t->mem, T);
+    t->vflags = rpl_calloc(t->mem, V ? V : 1, 1);
     if (!scratch || !t->vt_start || !t->edge_start || !t->ring_start || !t->tri_edge ||
         !t->tri_component || !t->vflags)
         goto nomem;
@@ -469,7 +471,7 @@ int rpl_topology_build(rpl_topology *t, const uint32_t *tris, uint32_t ntris, ui
         t->vt_start[tr[2] + 1]++;
     }
     prefix_sum(t->vt_start, nverts);
-    t->vt = alloc_u32(t->vt_start[V]);
+    t->vt = alloc_u32(t->mem, t->vt_start[V]);
     if (!t->vt)
         goto nomem;
     for (size_t s = 0; s < T; s++) {
@@ -513,11 +515,11 @@ int rpl_topology_build(rpl_topology *t, const uint32_t *tris, uint32_t ntris, ui
         }
     prefix_sum(t->edge_start, nverts);
     t->nedges = (uint32_t)E; /* E <= 3T < 2^32 */
-    t->edge_v = alloc_u32(2 * E);
-    t->edge_ntris = alloc_u32(E);
-    t->ring = alloc_u32(2 * E);
-    etmp = alloc_u32(E);
-    eflags = calloc(E ? E : 1, 1);
+    t->edge_v = alloc_u32(t->mem, 2 * E);
+    t->edge_ntris = alloc_u32(t->mem, E);
+    t->ring = alloc_u32(t->mem, 2 * E);
+    etmp = alloc_u32(t->mem, E);
+    eflags = rpl_calloc(t->mem, E ? E : 1, 1);
     if (!t->edge_v || !t->edge_ntris || !t->ring || !etmp || !eflags)
         goto nomem;
 
@@ -639,8 +641,8 @@ int rpl_topology_build(rpl_topology *t, const uint32_t *tris, uint32_t ntris, ui
     }
 
     /* Pass 8: boundary loops. */
-    t->loop_start = alloc_u32((size_t)nb + 1);
-    t->loop_verts = alloc_u32(nb);
+    t->loop_start = alloc_u32(t->mem, (size_t)nb + 1);
+    t->loop_verts = alloc_u32(t->mem, nb);
     if (!t->loop_start || !t->loop_verts)
         goto nomem;
     build_loops(t, etmp, eflags);
@@ -659,15 +661,15 @@ int rpl_topology_build(rpl_topology *t, const uint32_t *tris, uint32_t ntris, ui
         rep->coincident_vertices = flag_coincident(t, positions, scratch, nslots);
     }
 
-    free(scratch);
-    free(etmp);
-    free(eflags);
+    rpl_free(t->mem, scratch);
+    rpl_free(t->mem, etmp);
+    rpl_free(t->mem, eflags);
     return RPL_OK;
 
 nomem:
-    free(scratch);
-    free(etmp);
-    free(eflags);
+    rpl_free(t->mem, scratch);
+    rpl_free(t->mem, etmp);
+    rpl_free(t->mem, eflags);
     rpl_topology_free(t);
     return RPL_ERR_NOMEM;
 }
@@ -678,7 +680,7 @@ int rpl_mesh_analyze(const uint32_t *tris, uint32_t ntris, uint32_t nverts,
     if (!report)
         return RPL_ERR_INVALID_ARG;
     rpl_topology t;
-    int st = rpl_topology_build(&t, tris, ntris, nverts, positions);
+    int st = rpl_topology_build(&t, NULL, tris, ntris, nverts, positions);
     if (st)
         return st;
     *report = t.report;

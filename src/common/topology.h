@@ -71,6 +71,8 @@
 
 #include <ripple/mesh.h>
 
+#include "common/mem.h"
+
 /** Per-vertex flags. */
 enum {
     RPL_VF_BOUNDARY = 1,     /**< on a boundary edge */
@@ -86,6 +88,7 @@ enum {
 #define RPL_TOPOLOGY_MAX_VERTICES 0xFFFFFFFEu
 
 typedef struct rpl_topology {
+    rpl_mem *mem;          /**< the arrays' allocation context (common/mem.h) */
     uint32_t nverts, ntris;
     const uint32_t *tris;  /**< borrowed: 3*ntris, must outlive the topology */
 
@@ -112,15 +115,16 @@ typedef struct rpl_topology {
     rpl_mesh_report report;
 } rpl_topology;
 
-/** Builds t (zeroed first) from a triangle list; positions (3*nverts) may be NULL and only
+/** Builds t (zeroed first) from a triangle list, its arrays from mem (NULL: the C heap),
+ * kept for rpl_topology_free(); positions (3*nverts) may be NULL and only
  * feed the geometric counts of the report (zero-area triangles, coincident vertices) and
  * RPL_VF_COINCIDENT. ntris == 0 is valid (every vertex unreferenced).
  * Returns RPL_OK, RPL_ERR_RANGE (an index >= nverts), RPL_ERR_INVALID_ARG (t NULL, or tris
  * NULL with ntris > 0), RPL_ERR_LIMIT (above RPL_TOPOLOGY_MAX_*) or RPL_ERR_NOMEM; on
  * failure t is zeroed and holds nothing to free. Linear time and memory; a few allocations.
  * Thread-safe (no shared state). */
-int rpl_topology_build(rpl_topology *t, const uint32_t *tris, uint32_t ntris, uint32_t nverts,
-                       const float *positions);
+int rpl_topology_build(rpl_topology *t, rpl_mem *mem, const uint32_t *tris, uint32_t ntris,
+                       uint32_t nverts, const float *positions);
 
 /** Frees everything t owns and zeroes it; NULL is ignored. */
 void rpl_topology_free(rpl_topology *t);

@@ -59,6 +59,7 @@ static unsigned bit_length(uint32_t v)
 
 /* Per-level scratch, sized once for level 0 (the largest). */
 typedef struct tr_scratch {
+    rpl_mem *mem;
     uint32_t *newpos;  /* nv0: vid -> new level-k index, NONE elsewhere */
     uint32_t *oldpos;  /* nv0: vid -> old level-k index, NONE elsewhere */
     uint32_t *cand_c;  /* n: C, then the non-kept list */
@@ -73,16 +74,16 @@ typedef struct tr_scratch {
 
 static void scratch_free(tr_scratch *s)
 {
-    free(s->newpos);
-    free(s->oldpos);
-    free(s->cand_c);
-    free(s->lab);
-    free(s->pred);
-    free(s->reps);
-    free(s->isrep);
-    free(s->off);
-    free(s->adj);
-    free(s->cnt);
+    rpl_free(s->mem, s->newpos);
+    rpl_free(s->mem, s->oldpos);
+    rpl_free(s->mem, s->cand_c);
+    rpl_free(s->mem, s->lab);
+    rpl_free(s->mem, s->pred);
+    rpl_free(s->mem, s->reps);
+    rpl_free(s->mem, s->isrep);
+    rpl_free(s->mem, s->off);
+    rpl_free(s->mem, s->adj);
+    rpl_free(s->mem, s->cnt);
 }
 
 /* CSR neighbour lists of level l (duplicates allowed: an edge shared by two triangles lists
@@ -300,7 +301,8 @@ static int code_level(const rpl_hierarchy *from, const rpl_hierarchy *to,
 }
 
 int rpl_transition_code(const rpl_hierarchy *from, const rpl_hierarchy *to,
-                        const rpl_tr_coder *io, rpl_hierarchy *out, rpl_diag *diag)
+                        const rpl_tr_coder *io, rpl_hierarchy *out, rpl_mem *mem,
+                        rpl_diag *diag)
 {
     if (!from || !io || !out || !from->nlevels)
         return RPL_ERR_INVALID_ARG;
@@ -316,19 +318,21 @@ int rpl_transition_code(const rpl_hierarchy *from, const rpl_hierarchy *to,
     const uint32_t nv0 = l0->nverts;
     tr_scratch s;
     memset(&s, 0, sizeof s);
-    tr_ctx *cx = malloc(sizeof *cx);
+    s.mem = mem;
+    tr_ctx *cx = rpl_alloc(mem, sizeof *cx);
     int st = RPL_ERR_NOMEM;
-    s.newpos = malloc(sizeof(uint32_t) * (nv0 ? nv0 : 1));
-    s.oldpos = malloc(sizeof(uint32_t) * (nv0 ? nv0 : 1));
-    s.cand_c = malloc(sizeof(uint32_t) * (nv0 ? nv0 : 1));
-    s.lab = malloc(sizeof(uint32_t) * (nv0 ? nv0 : 1));
-    s.pred = malloc(sizeof(uint32_t) * (nv0 ? nv0 : 1));
-    s.reps = malloc(sizeof(uint32_t) * (nv0 ? nv0 : 1));
-    s.isrep = malloc(nv0 ? nv0 : 1);
-    s.off = malloc(sizeof(uint32_t) * ((size_t)nv0 + 1));
-    s.adj = malloc(sizeof(uint32_t) * (6 * (size_t)l0->ntris + 1));
+    s.newpos = rpl_alloc(mem, sizeof(uint32_t) * (nv0 ? nv0 : 1));
+    s.oldpos = rpl_alloc(mem, sizeof(uint32_t) * (nv0 ? nv0 : 1));
+    s.cand_c = rpl_alloc(mem, sizeof(uint32_t) * (nv0 ? nv0 : 1));
+    s.lab = rpl_alloc(mem, sizeof(uint32_t) * (nv0 ? nv0 : 1));
+    s.pred = rpl_alloc(mem, sizeof(uint32_t) * (nv0 ? nv0 : 1));
+    s.reps = rpl_alloc(mem, sizeof(uint32_t) * (nv0 ? nv0 : 1));
+    s.isrep = rpl_alloc(mem, nv0 ? nv0 : 1);
+    s.off = rpl_alloc(mem, sizeof(uint32_t) * ((size_t)nv0 + 1));
+    s.adj = rpl_alloc(mem, sizeof(uint32_t) * (6 * (size_t)l0->ntris + 1));
     /* cnt doubles as the candidate list: at most the largest row (2 per triangle corner) */
-    s.cnt = malloc(sizeof(uint32_t) * ((nv0 > 2 * (size_t)l0->ntris ? nv0 : 2 * (size_t)l0->ntris) + 1));
+    const size_t ncnt = nv0 > 2 * (size_t)l0->ntris ? nv0 : 2 * (size_t)l0->ntris;
+    s.cnt = rpl_alloc(mem, sizeof(uint32_t) * (ncnt + 1));
     if (!cx || !s.newpos || !s.oldpos || !s.cand_c || !s.lab || !s.pred || !s.reps ||
         !s.isrep || !s.off || !s.adj || !s.cnt)
         goto done;
@@ -336,7 +340,7 @@ int rpl_transition_code(const rpl_hierarchy *from, const rpl_hierarchy *to,
         s.newpos[v] = s.oldpos[v] = NONE;
     memset(cx, 0, sizeof *cx);
     rpl_rc_prob_init_array(&cx->unchanged[0], sizeof *cx / sizeof(rpl_rc_prob));
-    if ((st = rpl_hierarchy_init(out, l0->tris, l0->ntris, nv0)) < 0)
+    if ((st = rpl_hierarchy_init(out, mem, l0->tris, l0->ntris, nv0)) < 0)
         goto done;
     for (uint32_t k = 0; k + 1 < from->nlevels; k++)
         if ((st = code_level(from, to, io, cx, &s, out, k, diag)) < 0)
@@ -356,7 +360,7 @@ done:
     if (st < 0)
         rpl_hierarchy_free(out);
     scratch_free(&s);
-    free(cx);
+    rpl_free(mem, cx);
     return st;
 }
 
@@ -373,14 +377,14 @@ static uint32_t dec_bypass(void *self, uint32_t value, unsigned nbits)
 }
 
 int rpl_transition_decode(const rpl_hierarchy *from, const uint8_t *buf, size_t size,
-                          rpl_hierarchy *out, rpl_diag *diag)
+                          rpl_hierarchy *out, rpl_mem *mem, rpl_diag *diag)
 {
     if (!from || !out || (!buf && size))
         return RPL_ERR_INVALID_ARG;
     rpl_rc_dec rd;
     rpl_rc_dec_init(&rd, buf, size);
     rpl_tr_coder io = {dec_bit, dec_bypass, &rd};
-    int st = rpl_transition_code(from, NULL, &io, out, diag);
+    int st = rpl_transition_code(from, NULL, &io, out, mem, diag);
     if (st == RPL_ERR_NOMEM)
         return st;
     /* a stream that ran out explains a bad symbol better than the symbol itself */

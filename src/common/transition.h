@@ -58,7 +58,8 @@ typedef struct rpl_tr_coder {
 } rpl_tr_coder;
 
 /** Codes (to != NULL) or decodes (to == NULL) the transition from `from`, building the new
- * hierarchy into *out (zeroed first; the caller frees it with rpl_hierarchy_free()). When
+ * hierarchy into *out (zeroed first, its arrays and the scratch from mem; the caller frees
+ * it with rpl_hierarchy_free()). When
  * encoding, *out equals *to (checked: RPL_ERR_INVALID_ARG otherwise) and `to` must have from's
  * level count and sizes (RPL_ERR_INVALID_ARG). RPL_OK; RPL_ERR_FORMAT (decoding: an index
  * out of range, an invalid clustering (the result's topology is not checked, see above);
@@ -66,12 +67,13 @@ typedef struct rpl_tr_coder {
  * RPL_ERR_NOMEM. On failure *out holds nothing. The caller checks the coder's own errors
  * (a truncated range-coder stream) afterwards. Thread-safe on distinct arguments. */
 int rpl_transition_code(const rpl_hierarchy *from, const rpl_hierarchy *to,
-                        const rpl_tr_coder *io, rpl_hierarchy *out, rpl_diag *diag);
+                        const rpl_tr_coder *io, rpl_hierarchy *out, rpl_mem *mem,
+                        rpl_diag *diag);
 
 /** Decodes a transition payload (a range-coder stream of exactly size bytes) from `from`
  * into *out. As rpl_transition_code(), plus RPL_ERR_TRUNCATED / RPL_ERR_FORMAT for a stream
  * that is short, long or not a range-coder stream (diag names the byte). */
 int rpl_transition_decode(const rpl_hierarchy *from, const uint8_t *buf, size_t size,
-                          rpl_hierarchy *out, rpl_diag *diag);
+                          rpl_hierarchy *out, rpl_mem *mem, rpl_diag *diag);
 
 #endif

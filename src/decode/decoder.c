@@ -13,6 +13,7 @@
 #include "common/coefmodel.h"
 #include "common/container.h"
 #include "common/diag.h"
+#include "common/mem.h"
 #include "common/normals.h"
 #include "common/payload_hier.h"
 #include "common/payload_mesh.h"
@@ -27,6 +28,8 @@
 enum { ST_HEADER, ST_MESH, ST_HIER, ST_INDX, ST_BLCK, ST_FRAMES, ST_ENDED };
 
 struct rpl_decoder {
+    rpl_mem mem;         /* every allocation below, the struct's own included: the params'
+                            allocator, counted, capped by max_memory */
     rpl_decoder_params params;
     rpl_container_reader cr;
     int stage;
@@ -72,33 +75,13 @@ void rpl_decoder_default_params(rpl_decoder_params *p)
 {
     if (!p)
         return;
+    memset(p, 0, sizeof *p);
     p->max_vertices = RPL_DEFAULT_MAX_VERTICES;
     p->max_triangles = RPL_DEFAULT_MAX_TRIANGLES;
     p->max_frames = RPL_DEFAULT_MAX_FRAMES;
     p->max_chunk_size = RPL_CONTAINER_DEFAULT_MAX_CHUNK;
     p->max_memory = RPL_DEFAULT_MAX_MEMORY;
     p->level = 0;
-}
-
-/* The most blocks a stream can have under p: one per frame, and an INDX entry each. */
-static uint32_t max_blocks(const rpl_decoder_params *p)
-{
-    uint32_t by_index = p->max_chunk_size >= 4 ? (p->max_chunk_size - 4) / RPL_INDX_ENTRY_SIZE : 0;
-    return p->max_frames < by_index ? p->max_frames : by_index;
-}
-
-uint64_t rpl_decoder_memory_estimate(const rpl_decoder_params *p, uint32_t vertices,
-                                     uint32_t triangles)
-{
-    rpl_decoder_params d;
-    if (!p) {
-        rpl_decoder_default_params(&d);
-        p = &d;
-    }
-    rpl_mem_stream s = {vertices, triangles, max_blocks(p), RPL_COEF_MAX_LAG, p->max_chunk_size};
-    rpl_mem_levels h;
-    rpl_mem_levels_halving(&h, vertices, triangles);
-    return rpl_mem_peak(&s, &h, &h);
 }
 
 int rpl_decoder_create(rpl_decoder **out, const rpl_decoder_params *params)
@@ -113,12 +96,15 @@ int rpl_decoder_create(rpl_decoder **out, const rpl_decoder_params *params)
         rpl_decoder_default_params(&p);
     if (!p.max_vertices || !p.max_triangles || !p.max_frames || p.max_chunk_size < 64)
         return RPL_ERR_INVALID_ARG;
-    rpl_mem_stream ms = {0, 0, 0, 0, p.max_chunk_size};
-    if (p.max_memory && p.max_memory < rpl_mem_decoder(&ms))
-        return RPL_ERR_INVALID_ARG; /* not even the decoder and its input buffer fit */
-    rpl_decoder *d = calloc(1, sizeof *d);
+    if (p.max_memory && p.max_memory < rpl_mem_decoder(NULL))
+        return RPL_ERR_INVALID_ARG; /* not even the decoder's struct fits */
+    rpl_mem mem;
+    if (rpl_mem_init(&mem, &p.allocator, p.max_memory) < 0)
+        return RPL_ERR_INVALID_ARG;
+    rpl_decoder *d = rpl_calloc(&mem, 1, sizeof *d);
     if (!d)
         return RPL_ERR_NOMEM;
+    d->mem = mem; /* the struct's own block counted: from here on every block is d->mem's */
     d->params = p;
     d->err_offset = -1;
     d->level = p.level;
@@ -128,9 +114,9 @@ int rpl_decoder_create(rpl_decoder **out, const rpl_decoder_params *params)
     lim.counts.max_triangles = p.max_triangles;
     lim.counts.max_frames = p.max_frames;
     lim.max_chunk_size = p.max_chunk_size;
-    int st = rpl_container_reader_init(&d->cr, &lim);
+    int st = rpl_container_reader_init(&d->cr, &d->mem, &lim); /* allocates nothing */
     if (st < 0) {
-        free(d);
+        rpl_free(&mem, d);
         return st;
     }
     *out = d;
@@ -140,12 +126,12 @@ int rpl_decoder_create(rpl_decoder **out, const rpl_decoder_params *params)
 /* Frees what the stream made the decoder allocate (everything but the container reader). */
 static void free_stream(rpl_decoder *d)
 {
-    rpl_mesh_free(&d->mesh);
+    rpl_payload_mesh_free(&d->mesh, &d->mem);
     rpl_codec_free(&d->c); /* before h: it may refer to it */
     rpl_hierarchy_free(&d->h);
-    free(d->blocks);
-    free(d->sink_resid);
-    free(d->lodf);
+    rpl_free(&d->mem, d->blocks);
+    rpl_free(&d->mem, d->sink_resid);
+    rpl_free(&d->mem, d->lodf);
 }
 
 void rpl_decoder_destroy(rpl_decoder **dp)
@@ -155,7 +141,8 @@ void rpl_decoder_destroy(rpl_decoder **dp)
     rpl_decoder *d = *dp;
     rpl_container_reader_free(&d->cr);
     free_stream(d);
-    free(d);
+    rpl_mem mem = d->mem; /* the struct's own block goes last, out of a copy */
+    rpl_free(&mem, d);
     *dp = NULL;
 }
 
@@ -164,19 +151,23 @@ int rpl_decoder_reset(rpl_decoder *d)
     if (!d)
         return RPL_ERR_INVALID_ARG;
     free_stream(d);
-    rpl_container_reader_reset(&d->cr);
-    /* everything after the reader back to its state after create */
+    rpl_container_reader_reset(&d->cr); /* its buffers too: the next stream sizes them */
+    /* everything after the reader back to its state after create; the allocation context
+     * keeps counting (its peak restarts) */
     const rpl_decoder_params p = d->params;
     rpl_container_reader cr = d->cr;
+    rpl_mem mem = d->mem;
     const uint32_t level = d->level;
     memset(d, 0, sizeof *d);
+    d->mem = mem;
+    d->mem.peak = d->mem.live;
+    d->mem.refused = 0;
     d->params = p;
     d->cr = cr;
     d->level = level;
     d->err_offset = -1;
     return RPL_OK;
 }
-
 
 #if defined(__GNUC__)
 __attribute__((format(printf, 4, 5)))
@@ -188,6 +179,16 @@ static int fail(rpl_decoder *d, int code, int64_t offset, const char *fmt, ...)
     int k = snprintf(d->err_msg, sizeof d->err_msg, "byte %lld: ", (long long)offset);
     if (k < 0)
         k = 0;
+    if (code == RPL_ERR_NOMEM && d->mem.refused) {
+        /* not the allocator: the cap refused an allocation (a bound below the real need
+         * would do that; the model's checks before each phase normally come first) */
+        d->err = code = RPL_ERR_LIMIT;
+        snprintf(d->err_msg + k, sizeof d->err_msg - (size_t)k,
+                 "an allocation of %llu bytes would take the decoder's heap past the limit "
+                 "(max_memory) of %llu bytes", (unsigned long long)d->mem.refused,
+                 (unsigned long long)d->params.max_memory);
+        return code;
+    }
     va_list ap;
     va_start(ap, fmt);
     vsnprintf(d->err_msg + k, sizeof d->err_msg - (size_t)k, fmt, ap);
@@ -233,7 +234,7 @@ static int fail_reader(rpl_decoder *d, int st, int64_t base, const rpl_diag *dg,
 static rpl_mem_stream mem_stream(const rpl_decoder *d)
 {
     rpl_mem_stream s = {d->hdr.vertices, d->hdr.triangles, d->cb.blocks, d->cb.long_lag,
-                        d->params.max_chunk_size};
+                        d->cr.header_size, d->cr.chunkbuf_size};
     return s;
 }
 
@@ -294,8 +295,8 @@ static int read_hierarchy(rpl_decoder *d, rpl_hierarchy *h, const uint8_t *pl, s
     c.r.nverts[0] = d->hdr.vertices;
     c.r.ntris[0] = d->hdr.triangles;
     const uint32_t *tris = own ? d->tris : d->mesh.tris;
-    return rpl_payload_hier_read_checked(h, pl, size, tris, d->mesh.ntris, d->mesh.nverts,
-                                         check_level, &c, dg);
+    return rpl_payload_hier_read_checked(h, &d->mem, pl, size, tris, d->mesh.ntris,
+                                         d->mesh.nverts, check_level, &c, dg);
 }
 
 /* A coder-block field that fails its check: the error at the field's own byte. */
@@ -386,7 +387,7 @@ static int on_mesh(rpl_decoder *d, const rpl_container_chunk *c)
     rpl_limits lim = {d->hdr.vertices, d->hdr.triangles, d->params.max_frames};
     rpl_diag dg;
     rpl_diag_clear(&dg);
-    int st = rpl_payload_mesh_read(&d->mesh, c->payload, c->size, &lim, &dg);
+    int st = rpl_payload_mesh_read(&d->mesh, &d->mem, c->payload, c->size, &lim, &dg);
     if (st < 0)
         return fail_reader(d, st, at, &dg, "MESH");
     d->stage = ST_HIER;
@@ -413,7 +414,7 @@ static int on_hier(rpl_decoder *d, const rpl_container_chunk *c)
     if (L0->ntris == d->mesh.ntris &&
         !memcmp(L0->tris, d->mesh.tris, sizeof(uint32_t) * 3 * (size_t)L0->ntris)) {
         /* no triangle dropped (hierarchy.h: level 0 keeps the input's order): one copy */
-        free(d->mesh.tris);
+        rpl_free(&d->mem, d->mesh.tris);
         d->mesh.tris = NULL;
         d->tris = L0->tris;
     }
@@ -423,6 +424,7 @@ static int on_hier(rpl_decoder *d, const rpl_container_chunk *c)
      * before anything uses it), the work, the coefficient model */
     rpl_codec_config cfg;
     rpl_codec_config_from_block(&cfg, &d->cb);
+    cfg.mem = &d->mem;
     rpl_diag_clear(&dg);
     if ((st = rpl_codec_init(&d->c, &cfg, &d->h, &dg)) < 0)
         return st == RPL_ERR_FORMAT ? fail_reader(d, st, at, &dg, "HIER")
@@ -431,7 +433,7 @@ static int on_hier(rpl_decoder *d, const rpl_container_chunk *c)
     /* a frame at a coarser level: level 1 is the largest (own and seamless hierarchies keep
      * HIER's level sizes) */
     if (d->h.nlevels > 1 &&
-        !(d->lodf = malloc(sizeof(float) * 3 * (size_t)d->h.levels[1].nverts)))
+        !(d->lodf = rpl_alloc(&d->mem, sizeof(float) * 3 * (size_t)d->h.levels[1].nverts)))
         return fail(d, RPL_ERR_NOMEM, at, "out of memory");
     d->stage = ST_INDX;
     return RPL_OK;
@@ -447,7 +449,7 @@ static int on_indx(rpl_decoder *d, const rpl_container_chunk *c)
     if (rpl_load_le32(c->payload) != nb)
         return fail(d, RPL_ERR_FORMAT, at, "INDX: %u blocks; the header says %u",
                     rpl_load_le32(c->payload), nb);
-    d->blocks = malloc(sizeof *d->blocks * nb);
+    d->blocks = rpl_alloc(&d->mem, sizeof *d->blocks * nb);
     if (!d->blocks)
         return fail(d, RPL_ERR_NOMEM, at, "out of memory");
     uint64_t frame = 0, min_offset = c->offset + RPL_CHUNK_OVERHEAD + c->size;
@@ -514,7 +516,7 @@ static int block_hierarchy(rpl_decoder *d, unsigned kind, const uint8_t *pl, siz
         uint64_t need = rpl_mem_transition(&ms, &d->mem_h, d->c.cur == &d->h ? NULL : &from, &to);
         if (mem_over(d, need))
             return fail_memory(d, at, what, need);
-        st = rpl_transition_decode(d->c.cur, pl, size, nh, &dg);
+        st = rpl_transition_decode(d->c.cur, pl, size, nh, &d->mem, &dg);
     } else {
         snprintf(what, sizeof what, "BLCK %u: hierarchy", d->block);
         rpl_codec_release(&d->c, 1); /* the old block's hierarchy goes too */
@@ -995,7 +997,7 @@ int rpl_decoder_set_symbol_sink(rpl_decoder *d, rpl_symbol_sink fn, void *user)
 {
     if (!d || d->stage < ST_INDX || d->sink_resid)
         return RPL_ERR_INVALID_ARG;
-    d->sink_resid = malloc(sizeof(int32_t) * 3 * (d->nc ? d->nc : 1));
+    d->sink_resid = rpl_alloc(&d->mem, sizeof(int32_t) * 3 * (d->nc ? d->nc : 1));
     if (!d->sink_resid)
         return RPL_ERR_NOMEM;
     d->sink = fn;
@@ -1003,7 +1005,48 @@ int rpl_decoder_set_symbol_sink(rpl_decoder *d, rpl_symbol_sink fn, void *user)
     return RPL_OK;
 }
 
-uint64_t rpl_decoder_memory_need(const rpl_decoder *d)
+int rpl_decoder_get_memory(const rpl_decoder *d, rpl_decoder_memory *m)
 {
-    return d ? d->mem_need : 0;
+    if (!d || !m)
+        return RPL_ERR_INVALID_ARG;
+    memset(m, 0, sizeof *m);
+    m->live = d->mem.live;
+    m->peak = d->mem.peak;
+    m->bound = d->mem_need;
+    m->allocations = d->mem.count;
+    return RPL_OK;
+}
+
+uint64_t rpl_decoder_memory_estimate(const rpl_decoder_params *p, const void *head, size_t size)
+{
+    rpl_decoder_params dp;
+    if (!p) {
+        rpl_decoder_default_params(&dp);
+        p = &dp;
+    }
+    rpl_container_limits lim;
+    rpl_container_limits_default(&lim);
+    lim.counts.max_vertices = p->max_vertices;
+    lim.counts.max_triangles = p->max_triangles;
+    lim.counts.max_frames = p->max_frames;
+    lim.max_chunk_size = p->max_chunk_size;
+    rpl_stream_header h;
+    if (rpl_container_parse_header(head, size, &lim, &h, NULL) != RPL_OK)
+        return 0;
+    /* the coder block's counts that size the decoder (on_header() checks them all) */
+    const uint8_t *c = h.coder_params;
+    rpl_coder_block cb;
+    if (h.coder_params_size < 1 || c[0] < RPL_CODER_VERSION_MIN || c[0] > RPL_CODER_VERSION ||
+        h.coder_params_size != rpl_coder_block_size(c[0]))
+        return 0;
+    rpl_coder_block_read(&cb, c);
+    if (!h.vertices || !h.triangles || cb.blocks < 1 || cb.blocks > h.frames ||
+        cb.long_lag == 1 || cb.long_lag > RPL_COEF_MAX_LAG)
+        return 0;
+    rpl_mem_stream ms = {h.vertices, h.triangles, cb.blocks, cb.long_lag, h.header_size,
+                         h.largest_chunk < p->max_chunk_size ? h.largest_chunk
+                                                             : p->max_chunk_size};
+    rpl_mem_levels l;
+    rpl_mem_levels_halving(&l, h.vertices, h.triangles);
+    return rpl_mem_peak(&ms, &l, &l);
 }

@@ -35,9 +35,4 @@ int rpl_decoder_set_symbol_sink(rpl_decoder *d, rpl_symbol_sink fn, void *user);
 int rpl_decoder_frame_hierarchy(const rpl_decoder *d, const rpl_hierarchy **h,
                                 uint32_t *first_frame);
 
-/** The largest memory need (decode/memory.h) the decoder has checked against max_memory so
- * far: once the stream has been decoded, an upper bound of its peak heap (the symbol sink's
- * buffer apart). 0 for d NULL. */
-uint64_t rpl_decoder_memory_need(const rpl_decoder *d);
-
 #endif

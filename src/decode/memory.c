@@ -218,7 +218,8 @@ static uint64_t work(const rpl_mem_levels *h)
 
 uint64_t rpl_mem_decoder(const rpl_mem_stream *s)
 {
-    return A(DECODER_STRUCT) + A(RPL_CONTAINER_DEFAULT_MAX_HEADER) + A(s->max_chunk_size);
+    return A(DECODER_STRUCT) +
+           (s ? A(s->header_size) + (s->chunk_buffer ? A(s->chunk_buffer) : 0) : 0);
 }
 
 /* Alive from the INDX chunk to the end: the decoder, the index, MESH's triangles (kept when

@@ -23,11 +23,12 @@
 #include <stdint.h>
 
 #include "common/hierarchy.h"
+#include "common/mem.h"
 #include "common/payload_hier.h"
 
-/** Bytes malloc may really take for a request of n (glibc: n + 8 rounded up to 16 below its
- * mmap threshold, page-rounded above it), an upper bound. */
-#define RPL_MEM_ALLOC(n) ((uint64_t)(n) + (uint64_t)(n) / 32 + 32)
+/** What an n-byte block costs the decoder's allocation context: n and its header, exactly
+ * what the allocator is asked for and max_memory counts (common/mem.h). */
+#define RPL_MEM_ALLOC(n) rpl_mem_block(n)
 
 /** What one hierarchy's size is to the model: its levels' vertex and triangle counts, and
  * a bound of the ring entries of each level's odd vertices (what the relaxation rows, start
@@ -54,13 +55,16 @@ typedef struct rpl_mem_stream {
     uint32_t vertices, triangles; /**< the header's */
     uint32_t blocks;              /**< the coder block's */
     uint32_t lag;                 /**< the long-term lag (0 .. RPL_COEF_MAX_LAG) */
-    uint32_t max_chunk_size;      /**< rpl_decoder_params: the container's input buffer */
+    uint32_t header_size;         /**< the container's header buffer */
+    uint32_t chunk_buffer;        /**< the container's input buffer: the stream's largest
+                                       chunk, at most max_chunk_size */
 } rpl_mem_stream;
 
 /** The decoder's struct (decoder.c checks it fits). */
 #define RPL_MEM_DECODER_STRUCT 16384u
 
-/** The decoder itself with its container reader, before any stream. */
+/** The decoder itself with its container reader's buffers for stream s (NULL: before any
+ * stream, the decoder's struct alone). */
 uint64_t rpl_mem_decoder(const rpl_mem_stream *s);
 
 /** The peak of a decode whose HIER hierarchy has the sizes h, up to the end of the stream

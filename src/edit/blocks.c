@@ -107,7 +107,7 @@ int rpl_edit_blocks_add_decoded(rpl_edit_blocks *b, const rpl_decoder *d, rpl_di
     rpl_hierarchy *dst = push(b, first);
     if (!dst)
         return rpl_fail(diag, RPL_ERR_NOMEM, RPL_NOWHERE, "out of memory");
-    st = rpl_hierarchy_copy(dst, h);
+    st = rpl_hierarchy_copy(dst, NULL, h);
     if (st < 0) {
         b->n--; /* dst holds nothing on failure */
         return rpl_fail(diag, st, RPL_NOWHERE, "copying the hierarchy of the block at frame %u: %s",

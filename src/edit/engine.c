@@ -62,9 +62,9 @@ int rpl_edit_engine_init(rpl_edit_engine *ed, const rpl_mesh *mesh, const float 
     ed->nframes = nframes;
     ed->frames = frames;
     ed->prov = prov;
-    int st = rpl_topology_build(&ed->topo0, mesh->tris, mesh->ntris, mesh->nverts, NULL);
+    int st = rpl_topology_build(&ed->topo0, NULL, mesh->tris, mesh->ntris, mesh->nverts, NULL);
     if (st >= 0)
-        st = rpl_frame_stencil_build(&ed->st0, &ed->topo0, NULL, 0);
+        st = rpl_frame_stencil_build(&ed->st0, NULL, &ed->topo0, NULL, 0);
     if (st < 0) {
         rpl_edit_engine_free(ed);
         return st;
@@ -102,7 +102,7 @@ static int prepare(rpl_edit_engine *ed, const rpl_pyramid *p, uint64_t id)
         rpl_pyramid_work_free(&ed->w);
     ed->have_work = 0;
     free_tables(ed);
-    int st = rpl_pyramid_work_init(&ed->w, p);
+    int st = rpl_pyramid_work_init(&ed->w, NULL, p);
     if (st < 0)
         return st;
     ed->have_work = 1;

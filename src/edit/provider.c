@@ -102,7 +102,7 @@ static int blocks_get(void *ctx, uint32_t frame, const rpl_pyramid **p, uint64_t
             rpl_pyramid_free(&slot->p);
         slot->valid = 0;
         const rpl_hierarchy *h = b->blocks[block_of(b, (uint32_t)want)].h;
-        int st = rpl_pyramid_build(&slot->p, h, b->frames + 3 * (size_t)b->nverts * want,
+        int st = rpl_pyramid_build(&slot->p, NULL, h, b->frames + 3 * (size_t)b->nverts * want,
                                    &b->params);
         if (st < 0) {
             if (diag)

@@ -199,7 +199,7 @@ static int check_levels(rpl_adapter *a, uint32_t k, int *ok)
         rpl_topology *t = &a->tl[j];
         rpl_topology_free(t);
         const rpl_level *L = &a->H.levels[j];
-        int st = rpl_topology_build(t, L->tris, L->ntris, L->nverts, NULL);
+        int st = rpl_topology_build(t, NULL, L->tris, L->ntris, L->nverts, NULL);
         if (st)
             return st;
         const rpl_mesh_report *r = &t->report;
@@ -786,10 +786,10 @@ int rpl_adapter_create(rpl_adapter **out, const rpl_hierarchy *h, const uint32_t
         !a->mnext || !a->mprev || !a->cbnd || !a->frozen || !a->stamp || !a->mark1 ||
         !a->mark2 || !a->mark3 || !a->runs || !a->cands || !a->scratch)
         goto nomem;
-    st = rpl_hierarchy_init(&a->H, a->tris0, ntris, nverts);
+    st = rpl_hierarchy_init(&a->H, NULL, a->tris0, ntris, nverts);
     if (st)
         goto fail;
-    st = rpl_topology_build(&a->t0, a->H.levels[0].tris, a->H.levels[0].ntris, nverts, NULL);
+    st = rpl_topology_build(&a->t0, NULL, a->H.levels[0].tris, a->H.levels[0].ntris, nverts, NULL);
     if (st)
         goto fail;
     rpl_decimate_center(ref_xyz, nverts, a->P);
@@ -844,7 +844,7 @@ int rpl_adapter_get(const rpl_adapter *a, rpl_hierarchy *out, rpl_diag *diag)
 {
     if (!a || !out)
         return rpl_fail(diag, RPL_ERR_INVALID_ARG, RPL_NOWHERE, "adapt: no adapter or output");
-    int st = rpl_hierarchy_from_parents(out, a->tris0, a->ntris0, a->n0, a->nlevels,
+    int st = rpl_hierarchy_from_parents(out, NULL, a->tris0, a->ntris0, a->n0, a->nlevels,
                                         (const uint32_t *const *)a->par,
                                         (const uint8_t *const *)a->isr, diag);
     if (st)

@@ -97,7 +97,7 @@ int rpl_container_write_header(rpl_container_writer *w, const rpl_stream_header 
         ok = ok && isfinite(h->offset[i]);
     if (!ok)
         return werr(w, RPL_ERR_INVALID_ARG);
-    size_t hs = RPL_HEADER_MIN_SIZE + (size_t)h->coder_params_size;
+    size_t hs = RPL_HEADER_MIN_SIZE + (size_t)h->coder_params_size + RPL_HEADER_EXT_1_1;
     if (reserve(w, hs) < 0)
         return w->status;
     static const uint8_t magic[RPL_MAGIC_SIZE] = {0x89, 'R', 'P', 'L', '\r', '\n', 0x1a, '\n'};
@@ -118,6 +118,7 @@ int rpl_container_write_header(rpl_container_writer *w, const rpl_stream_header 
     put_f64(w, h->scale);
     put_le(w, h->coder_params_size, 2);
     put(w, h->coder_params, h->coder_params_size);
+    put_le(w, 0, 4); /* largest_chunk: rpl_container_write_end() writes it */
     put_le(w, rpl_crc32c(0, w->data + start, hs - 4), 4);
     w->state = W_HEADER;
     return RPL_OK;
@@ -178,6 +179,8 @@ int rpl_container_chunk_end(rpl_container_writer *w)
     size_t len = w->size - w->chunk_start - 8;
     rpl_store_le32(c + 4, (uint32_t)len);
     put_le(w, rpl_crc32c(0, c, len + 8), 4);
+    if (len > w->largest)
+        w->largest = (uint32_t)len;
     w->state = W_HEADER;
     return RPL_OK;
 }
@@ -193,14 +196,27 @@ int rpl_container_write_chunk(rpl_container_writer *w, const char *tag, const vo
     return st;
 }
 
+/* The header's header_size (the header was written whole). */
+static size_t header_size(const rpl_container_writer *w)
+{
+    return (size_t)w->data[10] | (size_t)w->data[11] << 8;
+}
+
 int rpl_container_write_end(rpl_container_writer *w)
 {
     int st = begin(w, "END ", 1);
     if (st == 0)
         st = rpl_container_chunk_end(w);
-    if (st == 0)
-        w->state = W_ENDED;
-    return st;
+    if (st < 0)
+        return st;
+    /* every chunk is written: the largest goes into the header (format 1.1), which a
+     * reader sizes its input buffer by */
+    uint8_t *h = w->data;
+    const size_t hs = header_size(w);
+    rpl_store_le32(h + hs - 8, w->largest);
+    rpl_store_le32(h + hs - 4, rpl_crc32c(0, h, hs - 4));
+    w->state = W_ENDED;
+    return RPL_OK;
 }
 
 int rpl_container_patch_chunk(rpl_container_writer *w, size_t offset, const void *payload,
@@ -258,9 +274,9 @@ int rpl_container_patch_header_coder(rpl_container_writer *w, const void *coder,
     if (w->state == W_EMPTY || w->size < RPL_HEADER_MIN_SIZE)
         return RPL_ERR_INVALID_ARG;
     uint8_t *h = w->data;
-    const size_t hs = (size_t)h[10] | (size_t)h[11] << 8;
+    const size_t hs = header_size(w);
     const size_t cs = (size_t)h[RPL_HEADER_FIXED_SIZE - 2] | (size_t)h[RPL_HEADER_FIXED_SIZE - 1] << 8;
-    if (cs != size || hs != RPL_HEADER_MIN_SIZE + size || w->size < hs)
+    if (cs != size || hs != RPL_HEADER_MIN_SIZE + size + RPL_HEADER_EXT_1_1 || w->size < hs)
         return RPL_ERR_INVALID_ARG;
     if (size)
         memcpy(h + RPL_HEADER_FIXED_SIZE, coder, size);

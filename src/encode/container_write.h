@@ -18,6 +18,7 @@ typedef struct rpl_container_writer {
     int state;          /**< private: nothing yet, header written, in a chunk, ended */
     int status;         /**< 0 or the sticky error of an earlier call */
     size_t chunk_start; /**< private: offset of the open chunk's tag */
+    uint32_t largest;   /**< private: the largest payload written, for the header */
 } rpl_container_writer;
 
 /** An empty writer (no allocation yet). */
@@ -31,7 +32,8 @@ void rpl_container_writer_free(rpl_container_writer *w);
 uint8_t *rpl_container_writer_take(rpl_container_writer *w, size_t *size);
 
 /** Writes the header, first: format RPL_FORMAT_MAJOR.RPL_FORMAT_MINOR whatever h's
- * format_* and header_size say (they are computed). RPL_ERR_INVALID_ARG: a second header,
+ * format_*, header_size and largest_chunk say (they are computed: the largest chunk is
+ * written into the header by rpl_container_write_end()). RPL_ERR_INVALID_ARG: a second header,
  * unknown required feature bits, a coder block over RPL_CODER_PARAMS_MAX or NULL with a
  * size, a frame rate with one side 0, a non-finite offset, a scale that is not finite and
  * > 0. RPL_ERR_NOMEM. Errors are sticky. */
@@ -68,7 +70,8 @@ int rpl_container_insert_chunk(rpl_container_writer *w, size_t offset, const cha
  * with) and its CRC: for counts known only at the end. RPL_OK or RPL_ERR_INVALID_ARG. */
 int rpl_container_patch_header_coder(rpl_container_writer *w, const void *coder, size_t size);
 
-/** Appends the END chunk; nothing can follow. */
+/** Appends the END chunk, then writes the largest chunk payload of the stream into the
+ * header (and its CRC again); nothing can follow. */
 int rpl_container_write_end(rpl_container_writer *w);
 
 #endif

@@ -635,13 +635,13 @@ int rpl_decimate(rpl_hierarchy *h, const uint32_t *tris, uint32_t ntris, uint32_
                             "decimate: vertex %zu: coordinate is NaN or infinite", i / 3);
         }
 
-    int st = rpl_hierarchy_init(h, tris, ntris, nverts);
+    int st = rpl_hierarchy_init(h, NULL, tris, ntris, nverts);
     if (st)
         return rpl_fail(diag, st, RPL_NOWHERE, "decimate: %s", rpl_strerror(st));
     const rpl_level *L0 = &h->levels[0];
     rpl_topology t0, tk;
     memset(&tk, 0, sizeof tk);
-    st = rpl_topology_build(&t0, L0->tris, L0->ntris, nverts, NULL);
+    st = rpl_topology_build(&t0, NULL, L0->tris, L0->ntris, nverts, NULL);
     if (st) {
         rpl_hierarchy_free(h);
         return rpl_fail(diag, st, RPL_NOWHERE, "decimate: topology: %s", rpl_strerror(st));
@@ -695,7 +695,7 @@ int rpl_decimate(rpl_hierarchy *h, const uint32_t *tris, uint32_t ntris, uint32_
         const rpl_topology *t = &t0;
         if (k > 0) {
             rpl_topology_free(&tk);
-            st = rpl_topology_build(&tk, L->tris, L->ntris, n, NULL);
+            st = rpl_topology_build(&tk, NULL, L->tris, L->ntris, n, NULL);
             if (st)
                 goto done;
             t = &tk;

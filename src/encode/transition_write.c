@@ -30,7 +30,7 @@ int rpl_transition_write(const rpl_hierarchy *from, const rpl_hierarchy *to, uin
     rpl_rc_enc_init(&e);
     rpl_tr_coder io = {enc_bit, enc_bypass, &e};
     rpl_hierarchy built;
-    int st = rpl_transition_code(from, to, &io, &built, NULL);
+    int st = rpl_transition_code(from, to, &io, &built, NULL, NULL);
     if (st < 0) {
         rpl_rc_enc_free(&e);
         return st;
@@ -52,7 +52,7 @@ int rpl_transition_write(const rpl_hierarchy *from, const rpl_hierarchy *to, uin
     rpl_rc_enc_free(&e);
     /* the decoder's view: the same hierarchy, or the walker has a bug */
     rpl_hierarchy back;
-    st = rpl_transition_decode(from, *out, n, &back, NULL);
+    st = rpl_transition_decode(from, *out, n, &back, NULL, NULL);
     if (st >= 0) {
         st = rpl_hierarchy_equal(&back, to) ? RPL_OK : RPL_ERR_INVALID_ARG;
         rpl_hierarchy_free(&back);

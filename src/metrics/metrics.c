@@ -123,7 +123,7 @@ int rpl_metrics_create(rpl_metrics **out, const rpl_mesh *mesh, unsigned flags)
     }
     if (nt)
         memcpy(m->tris, mesh->tris, sizeof(uint32_t) * 3 * (size_t)nt);
-    int st = rpl_topology_build(&m->topo, m->tris, nt, nv, NULL);
+    int st = rpl_topology_build(&m->topo, NULL, m->tris, nt, nv, NULL);
     if (st == RPL_OK)
         st = rpl_vertex_edges_build(&m->ve, &m->topo);
     if (st != RPL_OK) {

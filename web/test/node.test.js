@@ -191,7 +191,7 @@ test('not a stream, a memory cap, bad options and a closed decoder are RippleErr
 
   // a cap below what the decoder itself needs is refused at once; one the stream exceeds,
   // when its header arrives
-  assert.throws(() => ripple.createDecoder({ maxMemory: 1 << 16 }),
+  assert.throws(() => ripple.createDecoder({ maxMemory: 1 << 10 }),
                 (e) => e instanceof RippleError && e.codeName === 'RPL_ERR_INVALID_ARG');
   const capped = ripple.createDecoder({ maxChunkSize: 1 << 16, maxMemory: 1 << 20 });
   capped.push(wave.bytes);
@@ -232,7 +232,9 @@ test('1000 decoders created, used and closed leave the WebAssembly heap at its b
       d.push(streams.corrupt.bytes.subarray(4096));
       assert.throws(() => { while (d.readFrame()); }, RippleError);
     }
-    assert.ok(ripple.heapUsed() > baseline + (1 << 20), 'an open decoder holds its buffers');
+    // the input buffer is the stream's largest chunk, allocated at its header: an open
+    // decoder holds its struct, and its stream's buffers once the header has arrived
+    assert.ok(ripple.heapUsed() > baseline, 'an open decoder holds its memory');
     d.close();
     assert.equal(ripple.heapUsed(), baseline, `after decoder ${i}`);
   }
