@@ -46,9 +46,11 @@ if tests_on
     ['test_kernels', 120],
     ['test_range', 120],
     ['test_payload', 60],
+    ['test_meshcode', 120],
     ['test_io', 120],
     ['test_metrics', 60],
     ['test_cli', 120],
+    ['test_cli_sideinfo', 120],
     ['test_codec', 900],
     ['test_decoder_alloc', 300],
     ['test_allocator', 300],
@@ -68,7 +70,7 @@ if tests_on
   tap_skip = find_program('bash')
   tap_skip_sh = files('tap_skip.sh')
   foreach s : suites
-    if s[0] == 'test_cli' and not get_option('cli')
+    if (s[0] == 'test_cli' or s[0] == 'test_cli_sideinfo') and not get_option('cli')
       continue
     endif
     if fs.is_file(s[0] + '.c')

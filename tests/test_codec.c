@@ -147,56 +147,194 @@ static void decodes_to_recon(const encoded *e, const uint8_t *data, size_t n,
     free(out);
 }
 
-/* Golden stream: codec v3 in container format 1.1 is frozen by
- * tests/golden/sphere-v3-format-1.1.rpl (a 12 x 20 sphere, 6 frames, step 2e-3, a
- * random-access block every 2 frames: the later blocks' I-frames in the first I-frame's
- * weights). The encoder must still write exactly those bytes, and they must decode to the
- * closed-loop reconstruction. Changing a byte of the format means a version bump and a new
- * golden file (write it with RPL_WRITE_GOLDEN=1 meson test test_codec). sphere-v3.rpl, the
- * same stream in format 1.0 (before the header said its largest chunk), must keep decoding
- * (test_golden_old). */
+/* Golden streams: the encoder must still write exactly a golden stream's bytes, and they
+ * must decode to the closed-loop reconstruction. Changing a byte of the format means a
+ * version bump and new golden files (write them with RPL_WRITE_GOLDEN=1 meson test
+ * test_codec). */
+static void check_golden(const char *name, const encoded *e)
+{
+    const char *dir = getenv("RPL_GOLDEN_DIR");
+    assert_non_null(dir);
+    char *path = test_join(dir, name);
+    const char *w = getenv("RPL_WRITE_GOLDEN");
+    if (w && *w == '1')
+        assert_int_equal(test_write_file(path, e->data, e->size), 0);
+    size_t n = 0;
+    uint8_t *golden = test_read_file(path, &n);
+    if (!golden)
+        fail_msg("%s is missing", path);
+    if (n != e->size || memcmp(golden, e->data, n))
+        fail_msg("the encoder no longer writes %s (%zu bytes now, %zu in the file): a format "
+                 "change needs a version bump and a new golden stream", path, e->size, n);
+    decodes_to_recon(e, golden, n, split_all);
+    free(golden);
+    free(path);
+}
+
+/* Codec v3 in container format 1.1 is frozen by tests/golden/sphere-v3-format-1.1.rpl (a
+ * 12 x 20 sphere, 6 frames, step 2e-3, a random-access block every 2 frames: the later
+ * blocks' I-frames in the first I-frame's weights; the coded MESH and HIER payloads).
+ * sphere-v3.rpl, the same stream in format 1.0 (before the header said its largest chunk),
+ * must keep decoding (test_golden_old). */
 #define GOLDEN_KEYINT 2
 static void test_golden(void **state)
 {
     (void)state;
-    const char *dir = getenv("RPL_GOLDEN_DIR");
-    assert_non_null(dir);
-    char *path = test_join(dir, "sphere-v3-format-1.1.rpl");
     encoded e;
     g_keyint = GOLDEN_KEYINT;
     encode(&e, 1, 2e-3);
     g_keyint = 0;
     assert_int_equal(e.stats.blocks, 3);
-    const char *w = getenv("RPL_WRITE_GOLDEN");
-    if (w && *w == '1')
-        assert_int_equal(test_write_file(path, e.data, e.size), 0);
-    size_t n = 0;
-    uint8_t *golden = test_read_file(path, &n);
-    if (!golden)
-        fail_msg("%s is missing", path);
-    if (n != e.size || memcmp(golden, e.data, n))
-        fail_msg("the encoder no longer writes %s (%zu bytes now, %zu in the file): a format "
-                 "change needs a version bump and a new golden stream", path, e.size, n);
-    assert_int_equal(golden[RPL_HEADER_FIXED_SIZE], RPL_CODER_VERSION);
-    decodes_to_recon(&e, golden, n, split_all);
-    free(golden);
-    free(path);
+    assert_int_equal(e.data[RPL_HEADER_FIXED_SIZE], RPL_CODER_VERSION);
+    assert_int_equal(e.data[9], 1); /* format 1.1 */
+    check_golden("sphere-v3-format-1.1.rpl", &e);
     encoded_free(&e);
 }
 
-/* Old streams still decode: tests/golden/sphere-v1.rpl and sphere-v2.rpl, written by the
- * codec v1 and v2 encoders from the same input in one block, decode to exactly what v3
- * reconstructs (one block on a static hierarchy codes the same frames; only the block heads,
- * the coder block and the version differ); sphere-v3.rpl, the golden stream in container
- * format 1.0 (no largest chunk in its header: the decoder's input buffer is then
- * max_chunk_size), to the golden stream's frames. */
+/* A polygon mesh with texture coordinates whose vertex ids and face order were shuffled: an
+ * 8 x 6 grid of quads (each fanned into two triangles), decimal texture coordinates with a
+ * seam, 4 frames. */
+static void uv_grid(rpl_anim *a)
+{
+    rpl_anim g;
+    assert_int_equal(synth_grid(&g, 8, 6, 4), RPL_OK);
+    *a = g;
+    const uint32_t nv = g.mesh.nverts, nt = g.mesh.ntris;
+    uint32_t *perm = malloc(sizeof(uint32_t) * nv), *tris = malloc(12 * (size_t)nt);
+    float *frames = malloc(sizeof(float) * 3 * (size_t)nv * g.nframes);
+    assert_true(perm && tris && frames);
+    uint32_t r = 7;
+    for (uint32_t v = 0; v < nv; v++)
+        perm[v] = v;
+    for (uint32_t v = nv; v > 1; v--) {
+        r = r * 1103515245u + 12345u;
+        uint32_t j = (r >> 8) % v, t = perm[v - 1];
+        perm[v - 1] = perm[j];
+        perm[j] = t;
+    }
+    const uint32_t nq = nt / 2;
+    for (uint32_t q = 0; q < nq; q++) { /* quads in a scrambled order, ids permuted */
+        uint32_t src = (q * 17) % nq;
+        for (uint32_t c = 0; c < 6; c++)
+            tris[6 * q + c] = perm[g.mesh.tris[6 * src + c]];
+    }
+    for (uint32_t f = 0; f < g.nframes; f++)
+        for (uint32_t v = 0; v < nv; v++)
+            memcpy(frames + 3 * ((size_t)nv * f + perm[v]), g.frames + 3 * ((size_t)nv * f + v),
+                   12);
+    free(g.mesh.tris);
+    free(g.frames);
+    a->mesh.tris = tris;
+    a->frames = frames;
+    /* texture coordinates: the rest grid in thousandths, the right column a second time (a
+     * seam), indexed per corner through the same permutation */
+    const uint32_t nuv = nv + 7;
+    float *uv = realloc(a->mesh.uvs, sizeof(float) * 2 * nuv);
+    assert_non_null(uv);
+    for (uint32_t i = 0; i < nuv; i++) {
+        uv[2 * i] = (float)((i % 9) * 125 / 1e3);
+        uv[2 * i + 1] = (float)((i / 9) * 167 / 1e3);
+    }
+    a->mesh.uvs = uv;
+    a->mesh.nuvs = nuv;
+    for (size_t c = 0; c < 3 * (size_t)nt; c++) {
+        uint32_t v = a->mesh.tris[c];
+        a->mesh.tri_uvs[c] = (v % 9 == 8 && c % 6 < 3) ? nv + v / 9 : v;
+    }
+    a->mesh.poly_start = malloc(nt);
+    assert_non_null(a->mesh.poly_start);
+    for (uint32_t t = 0; t < nt; t++)
+        a->mesh.poly_start[t] = t % 2 == 0;
+    a->mesh.npolys = nq;
+    a->mesh.nfanned = nq;
+    free(perm);
+}
+
+/* The MESH forms with texture coordinates and polygons, kept and renumbered, are frozen by
+ * tests/golden/grid-uv-keep-format-1.1.rpl and grid-uv-renumbered-format-1.1.rpl: the
+ * encoder writes them byte for byte (grid-uv-keep.rpl and grid-uv-renumbered.rpl, the same
+ * streams in format 1.0, still decode); they decode to its reconstruction (in the stream's order) and the decoder reports
+ * the input's texture coordinates, faces and, renumbered, the input id of every vertex. */
+static void test_golden_mesh(void **state)
+{
+    (void)state;
+    for (int renum = 0; renum < 2; renum++) {
+        encoded e;
+        memset(&e, 0, sizeof e);
+        uv_grid(&e.a);
+        rpl_encoder_params p;
+        rpl_encoder_default_params(&p);
+        p.rel_step = 2e-3;
+        p.mesh_order = renum ? RPL_MESH_ORDER_RENUMBER : RPL_MESH_ORDER_KEEP;
+        const uint32_t nv = e.a.mesh.nverts, nt = e.a.mesh.ntris, nf = e.a.nframes;
+        float *recon_in = malloc(sizeof(float) * 3 * (size_t)nv * nf);
+        p.reconstruction = recon_in;
+        assert_int_equal(rpl_encode_anim(&e.a, &p, &e.data, &e.size, &e.stats, NULL), RPL_OK);
+        /* the decoder's view */
+        rpl_decoder *d = NULL;
+        assert_int_equal(rpl_decoder_create(&d, NULL), RPL_OK);
+        rpl_in_buffer in = {e.data, e.size, 0};
+        rpl_decoder_info info;
+        while (rpl_decoder_get_info(d, &info) == RPL_NEED_INPUT)
+            assert_true(rpl_decoder_push(d, &in) >= 0);
+        assert_int_equal(info.renumbered, renum);
+        assert_int_equal(info.nuvs, e.a.mesh.nuvs);
+        assert_memory_equal(info.uvs, e.a.mesh.uvs, sizeof(float) * 2 * e.a.mesh.nuvs);
+        assert_int_equal(info.faces, nt / 2);
+        assert_int_equal(info.fanned, nt / 2);
+        const uint32_t *ids = info.vertex_ids;
+        assert_true(renum ? ids != NULL : ids == NULL);
+        if (!renum) {
+            assert_memory_equal(info.tris, e.a.mesh.tris, 12 * (size_t)nt);
+            assert_memory_equal(info.tri_uvs, e.a.mesh.tri_uvs, 12 * (size_t)nt);
+            assert_memory_equal(info.poly_start, e.a.mesh.poly_start, nt);
+        }
+        /* renumbered: the same triangles and corner uvs through the ids (the order may
+         * differ); every stream corner's vertex and uv belong together as in the input */
+        for (size_t c = 0; renum && c < 3 * (size_t)nt; c++) {
+            uint32_t v = ids[info.tris[c]], uv = info.tri_uvs[c];
+            assert_true(uv == v || (v % 9 == 8 && uv == nv + v / 9));
+        }
+        /* the reconstruction in the stream's order */
+        e.recon = malloc(sizeof(float) * 3 * (size_t)nv * nf);
+        for (uint32_t f = 0; f < nf; f++)
+            for (uint32_t v = 0; v < nv; v++)
+                memcpy(e.recon + 3 * ((size_t)nv * f + v),
+                       recon_in + 3 * ((size_t)nv * f + (ids ? ids[v] : v)), 12);
+        rpl_decoder_destroy(&d);
+        check_golden(renum ? "grid-uv-renumbered-format-1.1.rpl" : "grid-uv-keep-format-1.1.rpl",
+                     &e);
+        /* the same stream in format 1.0 (no largest chunk in the header) still decodes */
+        char *path = test_join(getenv("RPL_GOLDEN_DIR"),
+                               renum ? "grid-uv-renumbered.rpl" : "grid-uv-keep.rpl");
+        size_t n = 0;
+        uint8_t *old = test_read_file(path, &n);
+        if (!old)
+            fail_msg("%s is missing", path);
+        assert_int_equal(old[9], 0);
+        decodes_to_recon(&e, old, n, split_random);
+        free(old);
+        free(path);
+        free(recon_in);
+        encoded_free(&e);
+    }
+}
+
+/* Old streams still decode: tests/golden/sphere-v1.rpl, sphere-v2.rpl and sphere-v2-coded.rpl
+ * (v2 with the coded MESH and HIER payloads), written by the codec v1 and v2 encoders from
+ * the same input in one block, decode to exactly what v3 reconstructs (one block on a static
+ * hierarchy codes the same frames; only the block heads, the payload forms, the coder block
+ * and the version differ); sphere-v3.rpl, the golden stream in container format 1.0 (no
+ * largest chunk in its header: the decoder's input buffer is then max_chunk_size), to the
+ * golden stream's frames. */
 static void test_golden_old(void **state)
 {
     (void)state;
-    for (unsigned v = 1; v <= 3; v++) {
-        char name[32];
-        snprintf(name, sizeof name, "sphere-v%u.rpl", v);
-        char *path = test_join(getenv("RPL_GOLDEN_DIR"), name);
+    static const char *const names[] = {"sphere-v1.rpl", "sphere-v2.rpl", "sphere-v2-coded.rpl",
+                                        "sphere-v3.rpl"};
+    for (unsigned i = 0; i < 4; i++) {
+        const unsigned v = i == 0 ? 1 : i < 3 ? 2 : 3;
+        char *path = test_join(getenv("RPL_GOLDEN_DIR"), names[i]);
         size_t n = 0;
         uint8_t *old = test_read_file(path, &n);
         if (!old)
@@ -1225,6 +1363,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_golden),
+        cmocka_unit_test(test_golden_mesh),
         cmocka_unit_test(test_round_trip),
         cmocka_unit_test(test_streaming),
         cmocka_unit_test(test_golden_old),

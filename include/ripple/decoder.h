@@ -125,8 +125,10 @@ typedef struct rpl_decoder_params {
  * half the vertices and the triangles of the level below (ripple's encoder removes about
  * three quarters of each level's vertices) — static or adaptive (blocks with their own
  * hierarchy or a transition). With max_memory at least this, such a stream is never refused
- * for memory (other hierarchies are bounded as they arrive: Memory above); a caller can
- * also reserve it before it creates the decoder. docs/results.md compares it with the
+ * for memory (other hierarchies are bounded as they arrive: Memory above, and so are texture
+ * coordinates: the MESH chunk says how many, up to 3 per triangle, about 18 bytes each while
+ * they are read and 8 each after, which this bound does not count); a caller can also
+ * reserve it before it creates the decoder. docs/results.md compares it with the
  * measured peak (tests/test_decoder_alloc.c checks it bounds it).
  * @return the bound in bytes; 0 when head does not start with a complete header of a
  *         stream p's decoder would read (bad magic or checksum, an unsupported version,
@@ -158,6 +160,22 @@ typedef struct rpl_decoder_info {
                                 until rpl_decoder_destroy() */
     uint32_t blocks;       /**< blocks = random-access points (keyframes) */
     uint32_t keyframe_interval; /**< the encoder's block length; 0: one block */
+    /* The arrays below are owned by the decoder, valid until rpl_decoder_destroy(). */
+    uint32_t nuvs;         /**< texture coordinates (0: the stream has none) */
+    const float *uvs;      /**< 2 * nuvs (u, v) pairs, exactly the input's, or NULL */
+    uint8_t uv_decimals;   /**< > 0: they are decimals with this many digits after the
+                                point (print them so to get the input's text back) */
+    const uint32_t *tri_uvs; /**< 3 * triangles indices into uvs, parallel to tris, or NULL */
+    uint8_t renumbered;    /**< 1: the vertex order (of frames and tris) is the encoder's */
+    uint8_t triangles_reordered; /**< 1: the triangle order and corner rotation are the
+                                      encoder's (the winding is the input's) */
+    const uint32_t *vertex_ids; /**< renumbered streams that carry it: the input id of each
+                                     output vertex (vertices entries); else NULL */
+    uint32_t faces;        /**< the input's faces before triangulation (= triangles when
+                                the stream does not say) */
+    uint32_t fanned;       /**< of those, polygons fan-triangulated into several triangles */
+    const uint8_t *poly_start; /**< triangles entries, 1 where an input face starts (its
+                                    other triangles follow it as a fan), or NULL */
 } rpl_decoder_info;
 
 typedef struct rpl_decoder rpl_decoder;
@@ -235,8 +253,10 @@ RPL_API int rpl_decoder_read_frame(rpl_decoder *d, rpl_frame_out *out);
 typedef struct rpl_level_info {
     uint32_t level;
     uint32_t vertices;       /**< the level's vertex count */
-    const uint32_t *vids;    /**< vertices entries: the input vertex id of each, increasing;
-                                  NULL at level 0 (the identity) */
+    const uint32_t *vids;    /**< vertices entries: the stream's vertex id of each,
+                                  increasing (the input's, unless the stream is renumbered:
+                                  then rpl_decoder_info.vertex_ids maps them); NULL at level 0
+                                  (the identity) */
     uint32_t triangles;
     const uint32_t *tris;    /**< 3 * triangles indices into the level's vertices (level 0:
                                   the input's triangles, rpl_decoder_info.tris) */

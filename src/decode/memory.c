@@ -8,7 +8,9 @@
 #include "common/coefmodel.h"
 #include "common/container.h"
 #include "common/frames.h"
+#include "common/hiercode.h"
 #include "common/hierarchy.h"
+#include "common/meshcode.h"
 #include "common/payload_mesh.h"
 #include "common/rcmodel.h"
 #include "common/sweep.h"
@@ -179,9 +181,13 @@ static uint64_t hierarchy(const rpl_mem_levels *h)
 
 /* rpl_payload_hier_read()'s scratch: its reader, the labels and flags of a level, the
  * level derivation's label map, the zstd stream with its window. */
-static uint64_t hier_read_scratch(uint64_t V)
+static uint64_t hier_read_scratch(uint64_t V, uint64_t T)
 {
-    return A(HIER_READER) + A(4 * V) + A(V) + A(4 * V) + ZSTD_DSTREAM;
+    const uint64_t zstd_form = A(HIER_READER) + A(4 * V) + A(V) + A(4 * V) + ZSTD_DSTREAM;
+    /* the coded form (hiercode.c): adjacency, labels, flags, counts, contexts */
+    const uint64_t coded = A(4 * (V + 1)) + A(24 * T + 4) + A(4 * V) + 2 * A(V) + A(4 * V) +
+                           A(RPL_HIERCODE_CTX_BYTES) + A(4 * (V + 1));
+    return max64(zstd_form, coded);
 }
 
 /* rpl_transition_decode()'s scratch (rpl_transition_code: V-sized maps, the adjacency of
@@ -222,19 +228,42 @@ uint64_t rpl_mem_decoder(const rpl_mem_stream *s)
            (s ? A(s->header_size) + (s->chunk_buffer ? A(s->chunk_buffer) : 0) : 0);
 }
 
+/* What the MESH chunk leaves for the whole decode beside its triangles: the texture
+ * coordinates and their corners' indices, the faces' marks, the input ids. */
+static uint64_t mesh_kept(const rpl_mem_stream *s)
+{
+    const uint64_t V = s->vertices, T = s->triangles, U = s->uvs;
+    return (U ? A(8 * U) + A(12 * T) : 0) + A(T) + A(4 * V);
+}
+
 /* Alive from the INDX chunk to the end: the decoder, the index, MESH's triangles (kept when
- * the hierarchy's level 0 dropped some). */
+ * the hierarchy's level 0 dropped some) and the rest of what it holds. */
 static uint64_t base(const rpl_mem_stream *s)
 {
     return rpl_mem_decoder(s) + A((uint64_t)s->blocks * sizeof(rpl_block_entry)) +
-           A(12 * (uint64_t)s->triangles);
+           A(12 * (uint64_t)s->triangles) + mesh_kept(s);
 }
 
 /* rpl_payload_mesh_read(): the zstd content (at most 1 + 3 varints of 5 bytes a triangle),
  * the triangles, the zstd context. */
 static uint64_t mesh_read(const rpl_mem_stream *s)
 {
-    return A(16 * (uint64_t)s->triangles) + A(12 * (uint64_t)s->triangles) + ZSTD_DCTX;
+    const uint64_t V = s->vertices, T = s->triangles, U = s->uvs;
+    const uint64_t first = A(16 * T) + A(12 * T) + ZSTD_DCTX;
+    /* The coded form (meshcode.c, meshtrav.c), every phase's structures at once (a bound of
+     * their largest phase): the coded surface (triangles, fans, open flags, vertex heads,
+     * six link lists and the gate stack, the hash table of up to 8 entries a triangle), the
+     * labels with their adjacency, the stream's triangles, the triangle order's lists and
+     * corners, the texture coordinates with their per-vertex lists, the faces' marks, the
+     * contexts; then what it hands out (mesh_kept() counts it from then on). */
+    const uint64_t surface = A(12 * T) + A(V) + A(3 * T) + 2 * A(4 * V) + 7 * A(12 * T) +
+                             A(32 * T + 4);
+    const uint64_t labels = A(4 * V) + A(V) + A(4 * V) + 2 * A(4 * (V + 1)) + A(24 * T + 4);
+    const uint64_t order = 3 * A(12 * T) + 3 * A(4 * V) + 2 * A(12 * T) + A(4 * T) + A(T);
+    const uint64_t uvs = A(8 * U) + A(12 * T) + A(16 * V) + A(U);
+    const uint64_t coded = A(RPL_MESHCODE_CTX_BYTES) + surface + labels + order + uvs + A(T) +
+                           mesh_kept(s);
+    return max64(first, coded);
 }
 
 /* Between blocks, pyramids apart: HIER's hierarchy, the frames (the last decoded one and the
@@ -278,7 +307,7 @@ uint64_t rpl_mem_peak(const rpl_mem_stream *s, const rpl_mem_levels *h, const rp
     /* MESH; HIER read; HIER's pyramid before the work and the model exist, then after */
     uint64_t peak = rpl_mem_decoder(s) + mesh_read(s);
     tris_by_previous(&b, h);
-    peak = max64(peak, base(s) + hierarchy(&b) + hier_read_scratch(V));
+    peak = max64(peak, base(s) + hierarchy(&b) + hier_read_scratch(V, s->triangles));
     peak = max64(peak, base(s) + hierarchy(h) + 2 * A(12 * V) + pyramid_peak(h));
     peak = max64(peak, steady(s, h) + pyramid_phase(s, h));
     if (blk) {
@@ -287,7 +316,7 @@ uint64_t rpl_mem_peak(const rpl_mem_stream *s, const rpl_mem_levels *h, const rp
          * pyramid; the previous block's pyramids are freed first */
         const uint64_t st = steady(s, h);
         rpl_mem_levels_tris_bound(&b, blk, h->ntris[0]);
-        peak = max64(peak, st + hierarchy(&b) + hier_read_scratch(V));
+        peak = max64(peak, st + hierarchy(&b) + hier_read_scratch(V, s->triangles));
         peak = max64(peak, rpl_mem_transition(s, h, blk, &b));
         peak = max64(peak, st + hierarchy(blk) + pyramid_phase(s, blk));
     }
@@ -306,8 +335,8 @@ uint64_t rpl_mem_reading(const rpl_mem_stream *s, const rpl_mem_levels *r, int o
 {
     const uint64_t V = s->vertices;
     if (own)
-        return steady(s, h) + hierarchy(r) + hier_read_scratch(V);
-    uint64_t reading = base(s) + hierarchy(r) + hier_read_scratch(V);
+        return steady(s, h) + hierarchy(r) + hier_read_scratch(V, s->triangles);
+    uint64_t reading = base(s) + hierarchy(r) + hier_read_scratch(V, s->triangles);
     if (r->nlevels < 2)
         return reading;
     /* the levels before the one being read are exact: the peak of a decode with them alone

@@ -58,6 +58,8 @@ typedef struct rpl_mem_stream {
     uint32_t header_size;         /**< the container's header buffer */
     uint32_t chunk_buffer;        /**< the container's input buffer: the stream's largest
                                        chunk, at most max_chunk_size */
+    uint32_t uvs;                 /**< MESH's texture coordinates (0 before it is read: a
+                                       lower bound) */
 } rpl_mem_stream;
 
 /** The decoder's struct (decoder.c checks it fits). */
