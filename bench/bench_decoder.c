@@ -3,6 +3,7 @@
  * usage: bench_decoder DATA_DIR [--seq NAME]... [--bpvf R] [--reps N] [--keyint K]
  *                      [--seek F] [--no-peers] [-o OUT.md]
  *        bench_decoder --decode STREAM.rpl [--level K] [--normals]
+ *        bench_decoder --memory STREAM.rpl...
  *
  * Per sequence (DATA_DIR/NAME/anim.pc2 + mesh.obj), ripple encodes at the default settings
  * with rate control at --bpvf R (default 2) — one stream with a single block (the default)
@@ -22,7 +23,11 @@
  *   peers/heap.h) against rpl_decoder_memory_estimate();
  * - level of detail: milliseconds per frame of a whole decode at each pyramid level.
  * --decode runs one decode of a stream file (for callgrind: bench/callgrind_decode.sh
- * divides its instruction count by the vertex-frames).
+ * divides its instruction count by the vertex-frames). --memory decodes each stream file
+ * whole (one push) and prints a table of its peak heap — what the decoder held at once from
+ * its allocator (rpl_decoder_get_memory(): every block at the size asked of the allocator,
+ * zstd's included) — against the decoder's own bound and rpl_decoder_memory_estimate() of
+ * the stream.
  *
  * Exit codes: 0 ok, 1 bad input or a failed decode, 2 usage. */
 #include <math.h>
@@ -42,6 +47,8 @@ enum { MAX_SEQS = 64, MAX_REPS = 25, PIECE = 4096 };
 
 typedef struct opts {
     const char *data, *out, *decode;
+    int memory; /* --memory: the stream files are argv[first_file ..] */
+    int first_file;
     const char *seqs[MAX_SEQS];
     int nseqs, reps, peers, normals;
     double bpvf;
@@ -332,13 +339,13 @@ done:
     return rc;
 }
 
-/* --decode: one decode of a stream file (for callgrind). */
-static int decode_file(const opts *op)
+/* A whole stream file, malloc'd (NULL: message printed). */
+static uint8_t *read_stream(const char *path, size_t *size)
 {
-    FILE *f = fopen(op->decode, "rb");
+    FILE *f = fopen(path, "rb");
     if (!f) {
-        perror(op->decode);
-        return 1;
+        perror(path);
+        return NULL;
     }
     fseek(f, 0, SEEK_END);
     long n = ftell(f);
@@ -347,23 +354,90 @@ static int decode_file(const opts *op)
     if (!s || n <= 0 || fread(s, 1, (size_t)n, f) != (size_t)n) {
         fclose(f);
         free(s);
-        fprintf(stderr, "bench_decoder: cannot read %s\n", op->decode);
-        return 1;
+        fprintf(stderr, "bench_decoder: cannot read %s\n", path);
+        return NULL;
     }
     fclose(f);
+    *size = (size_t)n;
+    return s;
+}
+
+/* The stream's info (its head read by a throwaway decoder). RPL_OK or an error (message
+ * printed). */
+static int stream_info(const uint8_t *s, size_t n, const char *path, rpl_decoder_info *info)
+{
+    rpl_decoder *d = NULL;
+    rpl_in_buffer in = {s, n, 0};
+    int st = rpl_decoder_create(&d, NULL);
+    while (st >= 0 && (st = rpl_decoder_get_info(d, info)) == RPL_NEED_INPUT)
+        st = rpl_decoder_push(d, &in);
+    rpl_decoder_destroy(&d);
+    if (st < 0)
+        fprintf(stderr, "bench_decoder: %s: not a stream\n", path);
+    return st < 0 ? st : RPL_OK;
+}
+
+/* --memory: each stream decoded whole; its peaks against the bound and the estimate. */
+static int memory_files(int argc, char **argv, const opts *op)
+{
+    printf("| stream | vertices | triangles | frames | peak | bound (/ peak) | estimate | "
+           "estimate / peak |\n|---|---:|---:|---:|---:|---:|---:|---:|\n");
+    int rc = 0;
+    for (int i = op->first_file; i < argc; i++) {
+        size_t n = 0;
+        uint8_t *s = read_stream(argv[i], &n);
+        rpl_decoder_info info;
+        if (!s || stream_info(s, n, argv[i], &info) < 0) {
+            free(s);
+            rc = 1;
+            continue;
+        }
+        const size_t cap = 12 * (size_t)info.vertices;
+        float *xyz = malloc(cap);
+        rpl_decoder *d = NULL;
+        rpl_decoder_memory m = {0};
+        long f = -1;
+        if (xyz && rpl_decoder_create(&d, NULL) == RPL_OK) {
+            rpl_in_buffer in = {s, n, 0};
+            int st;
+            f = 0;
+            while ((st = rpl_decoder_decode_frame(d, xyz, 12, cap)) == RPL_OK ||
+                   (st == RPL_NEED_INPUT && rpl_decoder_push(d, &in) >= 0))
+                f += st == RPL_OK;
+            rpl_decoder_get_memory(d, &m);
+            rpl_decoder_destroy(&d);
+            if (st != RPL_END)
+                f = -1;
+            const uint64_t est = rpl_decoder_memory_estimate(NULL, s, n);
+            if (f == (long)info.frames)
+                printf("| %s | %u | %u | %u | %.3f MB | %.3f MB (%.2fx) | %.3f MB | **%.2fx** |\n",
+                       argv[i], info.vertices, info.triangles, info.frames, m.peak * 1e-6,
+                       m.bound * 1e-6, (double)m.bound / (double)m.peak, est * 1e-6,
+                       (double)est / (double)m.peak);
+        }
+        if (f != (long)info.frames) {
+            fprintf(stderr, "bench_decoder: %s: the decode failed\n", argv[i]);
+            rc = 1;
+        }
+        free(xyz);
+        free(s);
+    }
+    return rc;
+}
+
+/* --decode: one decode of a stream file (for callgrind). */
+static int decode_file(const opts *op)
+{
+    size_t n = 0;
+    uint8_t *s = read_stream(op->decode, &n);
+    if (!s)
+        return 1;
     rpl_decoder_params dp;
     rpl_decoder_default_params(&dp);
     dp.level = op->level;
     /* the vertex count first, for the buffers */
-    rpl_decoder *d = NULL;
-    rpl_in_buffer in = {s, (size_t)n, 0};
     rpl_decoder_info info;
-    int st = rpl_decoder_create(&d, NULL);
-    while (st >= 0 && (st = rpl_decoder_get_info(d, &info)) == RPL_NEED_INPUT)
-        st = rpl_decoder_push(d, &in);
-    rpl_decoder_destroy(&d);
-    if (st < 0) {
-        fprintf(stderr, "bench_decoder: %s: not a stream\n", op->decode);
+    if (stream_info(s, n, op->decode, &info) < 0) {
         free(s);
         return 1;
     }
@@ -384,7 +458,8 @@ static int usage(void)
 {
     fprintf(stderr, "usage: bench_decoder DATA_DIR [--seq NAME]... [--bpvf R] [--reps N] "
                     "[--keyint K] [--seek F] [--no-peers] [-o OUT.md]\n"
-                    "       bench_decoder --decode STREAM.rpl [--level K] [--normals]\n");
+                    "       bench_decoder --decode STREAM.rpl [--level K] [--normals]\n"
+                    "       bench_decoder --memory STREAM.rpl...\n");
     return 2;
 }
 
@@ -408,7 +483,11 @@ int main(int argc, char **argv)
             op.level = (uint32_t)atoi(argv[++i]);
         else if (!strcmp(a, "--decode") && v)
             op.decode = argv[++i];
-        else if (!strcmp(a, "--normals"))
+        else if (!strcmp(a, "--memory") && v) {
+            op.memory = 1;
+            op.first_file = i + 1;
+            break;
+        } else if (!strcmp(a, "--normals"))
             op.normals = 1;
         else if (!strcmp(a, "--no-peers"))
             op.peers = 0;
@@ -419,6 +498,8 @@ int main(int argc, char **argv)
         else
             return usage();
     }
+    if (op.memory)
+        return memory_files(argc, argv, &op);
     if (op.decode)
         return decode_file(&op);
     if (!op.data || op.reps < 1 || op.reps > MAX_REPS || !(op.bpvf > 0))

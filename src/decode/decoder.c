@@ -42,6 +42,7 @@ struct rpl_decoder {
     uint32_t *vertex_ids; /* renumbered streams that carry them: input id of each vertex */
     uint8_t mesh_flags;  /* the MESH payload's flags */
     uint32_t mem_uvs;    /* its texture coordinates, for the memory model (0 before MESH) */
+    uint64_t mem_hier;   /* the form of the HIER payload read last (memory.h: hier_form) */
     const uint32_t *tris; /* the mesh's triangles: mesh.tris, or (memory) level 0's equal array
                              when HIER made one (mesh.tris is then freed) */
     rpl_hierarchy h;     /* the HIER chunk's hierarchy (kept: level 0 may hold the triangles) */
@@ -238,7 +239,8 @@ static int fail_reader(rpl_decoder *d, int st, int64_t base, const rpl_diag *dg,
 static rpl_mem_stream mem_stream(const rpl_decoder *d)
 {
     rpl_mem_stream s = {d->hdr.vertices, d->hdr.triangles, d->cb.blocks, d->cb.long_lag,
-                        d->cr.header_size, d->cr.chunkbuf_size, d->mem_uvs};
+                        d->cr.header_size, d->cr.chunkbuf_size, d->mem_uvs,
+                        d->mem_hier ? d->mem_hier : RPL_MEM_HIER_LEAST /* before HIER */};
     return s;
 }
 
@@ -299,6 +301,7 @@ static int read_hierarchy(rpl_decoder *d, rpl_hierarchy *h, const uint8_t *pl, s
     c.r.nverts[0] = d->hdr.vertices;
     c.r.ntris[0] = d->hdr.triangles;
     const uint32_t *tris = own ? d->tris : d->mesh.tris;
+    d->mem_hier = rpl_mem_hier_form(pl, size); /* the reading's checks count its scratch */
     return rpl_payload_hier_read_checked(h, &d->mem, pl, size, tris, d->mesh.ntris,
                                          d->mesh.nverts, check_level, &c, dg);
 }
@@ -1047,6 +1050,38 @@ int rpl_decoder_get_memory(const rpl_decoder *d, rpl_decoder_memory *m)
     return RPL_OK;
 }
 
+/* What the chunks after the header in head[0..size) (as many as there are: they are not
+ * verified, the decoder does that) tell the estimate: MESH's texture coordinates (its
+ * payload's head), the form of HIER's payload (its first bytes; the zstd frame's header).
+ * Stops at HIER, at a chunk that cannot come before it, or where the bytes end. */
+static void estimate_head_chunks(rpl_mem_stream *ms, const uint8_t *p, size_t n,
+                                 const rpl_decoder_params *dp)
+{
+    size_t at = 0;
+    while (n - at >= 8) {
+        const uint8_t *tag = p + at;
+        const uint32_t len = rpl_load_le32(p + at + 4);
+        const uint8_t *pl = p + at + 8;
+        const size_t have = n - at - 8 < len ? n - at - 8 : len;
+        if (!memcmp(tag, "MESH", 4)) {
+            rpl_mesh_head hd;
+            if (rpl_mesh_head_parse(&hd, pl, have, NULL) == RPL_OK &&
+                hd.nuvs <= 3 * (uint64_t)dp->max_triangles)
+                ms->uvs = hd.nuvs;
+        } else if (!memcmp(tag, "HIER", 4)) {
+            ms->hier_form = rpl_mem_hier_form(pl, have);
+            return;
+        } else if (tag[0] >= 'A' && tag[0] <= 'Z') {
+            return; /* a required chunk after HIER (INDX, BLCK, END) or damage */
+        }
+        if (have < len)
+            return;
+        at += 12 + (size_t)len;
+        if (at > n)
+            return;
+    }
+}
+
 uint64_t rpl_decoder_memory_estimate(const rpl_decoder_params *p, const void *head, size_t size)
 {
     rpl_decoder_params dp;
@@ -1076,7 +1111,8 @@ uint64_t rpl_decoder_memory_estimate(const rpl_decoder_params *p, const void *he
     rpl_mem_stream ms = {h.vertices, h.triangles, cb.blocks, cb.long_lag, h.header_size,
                          h.largest_chunk < p->max_chunk_size ? h.largest_chunk
                                                              : p->max_chunk_size,
-                         0 /* texture coordinates: not known from the header, not counted */};
+                         0, RPL_MEM_HIER_ANY};
+    estimate_head_chunks(&ms, (const uint8_t *)head + h.header_size, size - h.header_size, p);
     rpl_mem_levels l;
     rpl_mem_levels_halving(&l, h.vertices, h.triangles);
     return rpl_mem_peak(&ms, &l, &l);

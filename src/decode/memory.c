@@ -4,6 +4,11 @@
  * measured peak). Sizes are uint64_t: no product overflows for counts below 2^32. */
 #include "decode/memory.h"
 
+#define ZSTD_STATIC_LINKING_ONLY /* ZSTD_estimateDStreamSize_fromFrame */
+#include <zstd.h>
+
+#include "common/bytes.h"
+
 #include "common/codec.h"
 #include "common/coefmodel.h"
 #include "common/container.h"
@@ -19,9 +24,12 @@
 #define A RPL_MEM_ALLOC
 
 /* zstd's contexts (libzstd 1.5.4: ZSTD_estimateDCtxSize() 95992 bytes, and
- * ZSTD_estimateDStreamSize(2^23) 8877880 with the HIER window), with room to spare. */
+ * ZSTD_estimateDStreamSize(2^23) 8877880 with the HIER window), with room to spare; a
+ * stream context sized from its frame, what libzstd says plus its few blocks' headers and
+ * alignment. */
 #define ZSTD_DCTX (256u << 10)
 #define ZSTD_DSTREAM ((1u << RPL_HIER_WINDOW_LOG_MAX) + (1u << 20))
+#define ZSTD_SLACK 4096u
 /* Structures whose type is private to their file (each file checks its own bound). */
 #define DECODER_STRUCT RPL_MEM_DECODER_STRUCT
 #define HIER_READER RPL_HIER_READER_BYTES
@@ -179,15 +187,38 @@ static uint64_t hierarchy(const rpl_mem_levels *h)
     return b;
 }
 
-/* rpl_payload_hier_read()'s scratch: its reader, the labels and flags of a level, the
- * level derivation's label map, the zstd stream with its window. */
-static uint64_t hier_read_scratch(uint64_t V, uint64_t T)
+uint64_t rpl_mem_hier_form(const uint8_t *payload, size_t size)
 {
-    const uint64_t zstd_form = A(HIER_READER) + A(4 * V) + A(V) + A(4 * V) + ZSTD_DSTREAM;
-    /* the coded form (hiercode.c): adjacency, labels, flags, counts, contexts */
+    if (size < 4)
+        return RPL_MEM_HIER_ANY;
+    if (rpl_load_le32(payload) >> 8 == RPL_HIER_CODED)
+        return RPL_MEM_HIER_CODED;
+    const size_t n = ZSTD_estimateDStreamSize_fromFrame(payload + 4, size - 4);
+    if (ZSTD_isError(n) || n > ZSTD_DSTREAM)
+        return RPL_MEM_HIER_ANY;
+    return (uint64_t)n + ZSTD_SLACK;
+}
+
+/* rpl_payload_hier_read()'s scratch in the payload's form (s->hier_form): the zstd form's
+ * reader, the labels and flags of a level, the level derivation's label map, the zstd
+ * stream with its window; or the coded form's (hiercode.c) adjacency, labels, flags, counts,
+ * contexts and the label map. */
+static uint64_t hier_read_scratch(const rpl_mem_stream *s)
+{
+    const uint64_t V = s->vertices, T = s->triangles, f = s->hier_form;
+    const uint64_t reader = A(HIER_READER) + A(4 * V) + A(V) + A(4 * V);
     const uint64_t coded = A(4 * (V + 1)) + A(24 * T + 4) + A(4 * V) + 2 * A(V) + A(4 * V) +
                            A(RPL_HIERCODE_CTX_BYTES) + A(4 * (V + 1));
-    return max64(zstd_form, coded);
+    switch (f) {
+    case RPL_MEM_HIER_ANY:
+        return max64(reader + ZSTD_DSTREAM, coded);
+    case RPL_MEM_HIER_CODED:
+        return coded;
+    case RPL_MEM_HIER_LEAST:
+        return min64(reader, coded);
+    default:
+        return reader + f;
+    }
 }
 
 /* rpl_transition_decode()'s scratch (rpl_transition_code: V-sized maps, the adjacency of
@@ -307,7 +338,7 @@ uint64_t rpl_mem_peak(const rpl_mem_stream *s, const rpl_mem_levels *h, const rp
     /* MESH; HIER read; HIER's pyramid before the work and the model exist, then after */
     uint64_t peak = rpl_mem_decoder(s) + mesh_read(s);
     tris_by_previous(&b, h);
-    peak = max64(peak, base(s) + hierarchy(&b) + hier_read_scratch(V, s->triangles));
+    peak = max64(peak, base(s) + hierarchy(&b) + hier_read_scratch(s));
     peak = max64(peak, base(s) + hierarchy(h) + 2 * A(12 * V) + pyramid_peak(h));
     peak = max64(peak, steady(s, h) + pyramid_phase(s, h));
     if (blk) {
@@ -316,7 +347,7 @@ uint64_t rpl_mem_peak(const rpl_mem_stream *s, const rpl_mem_levels *h, const rp
          * pyramid; the previous block's pyramids are freed first */
         const uint64_t st = steady(s, h);
         rpl_mem_levels_tris_bound(&b, blk, h->ntris[0]);
-        peak = max64(peak, st + hierarchy(&b) + hier_read_scratch(V, s->triangles));
+        peak = max64(peak, st + hierarchy(&b) + hier_read_scratch(s));
         peak = max64(peak, rpl_mem_transition(s, h, blk, &b));
         peak = max64(peak, st + hierarchy(blk) + pyramid_phase(s, blk));
     }
@@ -333,10 +364,9 @@ uint64_t rpl_mem_transition(const rpl_mem_stream *s, const rpl_mem_levels *h,
 uint64_t rpl_mem_reading(const rpl_mem_stream *s, const rpl_mem_levels *r, int own,
                          const rpl_mem_levels *h)
 {
-    const uint64_t V = s->vertices;
     if (own)
-        return steady(s, h) + hierarchy(r) + hier_read_scratch(V, s->triangles);
-    uint64_t reading = base(s) + hierarchy(r) + hier_read_scratch(V, s->triangles);
+        return steady(s, h) + hierarchy(r) + hier_read_scratch(s);
+    uint64_t reading = base(s) + hierarchy(r) + hier_read_scratch(s);
     if (r->nlevels < 2)
         return reading;
     /* the levels before the one being read are exact: the peak of a decode with them alone

@@ -60,7 +60,25 @@ typedef struct rpl_mem_stream {
                                        chunk, at most max_chunk_size */
     uint32_t uvs;                 /**< MESH's texture coordinates (0 before it is read: a
                                        lower bound) */
+    uint64_t hier_form;           /**< the form of the HIER payloads read: RPL_MEM_HIER_ANY
+                                       (not known: the worse of both), RPL_MEM_HIER_CODED,
+                                       or the bytes of the zstd stream context the zstd
+                                       form's frame needs (rpl_mem_hier_form()) */
 } rpl_mem_stream;
+
+/** rpl_mem_stream.hier_form: not known (a zeroed struct: the worse of both forms, with the
+ * largest zstd window), the coded form (no zstd), or not known in a lower bound (the
+ * smaller of both, without zstd's window: the decoder's checks before HIER); any other
+ * value is a zstd stream context's bytes (more than these). */
+#define RPL_MEM_HIER_ANY 0u
+#define RPL_MEM_HIER_CODED 1u
+#define RPL_MEM_HIER_LEAST 2u
+
+/** The hier_form of a HIER payload (HIER's, or a block's own hierarchy) from its first
+ * bytes: the coded form, or the zstd stream context its zstd frame's header asks for (its
+ * window; libzstd's ZSTD_estimateDStreamSize_fromFrame()); RPL_MEM_HIER_ANY when the
+ * bytes do not say (too few, or not a valid frame header: the reader will refuse it). */
+uint64_t rpl_mem_hier_form(const uint8_t *payload, size_t size);
 
 /** The decoder's struct (decoder.c checks it fits). */
 #define RPL_MEM_DECODER_STRUCT 16384u
