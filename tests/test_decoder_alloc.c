@@ -348,6 +348,10 @@ static void bound_of(const rpl_anim *a0, uint32_t frames, const rpl_encoder_para
      * many-level hierarchy */
     if (!plan)
         assert_true(need <= est);
+    /* from the header alone (the HIER form not known: the worse of both) it is larger */
+    const size_t hs = (size_t)s[10] | (size_t)s[11] << 8;
+    assert_true(rpl_decoder_memory_estimate(NULL, s, hs) >= est);
+    assert_int_equal(rpl_decoder_memory_estimate(NULL, s, hs - 1), 0);
     free(xyz);
     free(s);
 }

@@ -119,17 +119,19 @@ typedef struct rpl_decoder_params {
 } rpl_decoder_params;
 
 /** An upper bound of what a decoder with params p (NULL: defaults) will hold at once to decode
- * the stream whose first `size` bytes are at `head` (its header at least, about 150 bytes;
- * more is fine, only the header is read): the decoder's struct, the container's buffers and
- * the stream's structures, whatever the frames, for a hierarchy whose levels have at most
- * half the vertices and the triangles of the level below (ripple's encoder removes about
- * three quarters of each level's vertices) — static or adaptive (blocks with their own
- * hierarchy or a transition). With max_memory at least this, such a stream is never refused
- * for memory (other hierarchies are bounded as they arrive: Memory above, and so are texture
- * coordinates: the MESH chunk says how many, up to 3 per triangle, about 18 bytes each while
- * they are read and 8 each after, which this bound does not count); a caller can also
- * reserve it before it creates the decoder. docs/results.md compares it with the
- * measured peak (tests/test_decoder_alloc.c checks it bounds it).
+ * the stream whose first `size` bytes are at `head`: the decoder's struct, the container's
+ * buffers and the stream's structures, whatever the frames, for a hierarchy whose levels
+ * have at most half the vertices and the triangles of the level below (ripple's encoder
+ * removes about three quarters of each level's vertices) — static or adaptive (blocks with
+ * their own hierarchy, in HIER's payload form, or a transition). head must hold the header
+ * (about 150 bytes); the chunks after it, as far as head goes, tighten the bound: up to the
+ * MESH chunk's head its texture coordinates are counted (without it, none), up to the HIER
+ * chunk's first bytes its form is known (without them, the worse of both forms, with zstd's
+ * largest window: about 9 MB more). The chunks are not verified (the decoder does that).
+ * With max_memory at least this, such a stream is never refused for memory (other
+ * hierarchies are bounded as they arrive: Memory above); a caller can also reserve it
+ * before it creates the decoder. docs/results.md compares it with the measured peak
+ * (tests/test_decoder_alloc.c checks it bounds it).
  * @return the bound in bytes; 0 when head does not start with a complete header of a
  *         stream p's decoder would read (bad magic or checksum, an unsupported version,
  *         counts over p's limits). Does not allocate. Thread-safe. */
