@@ -19,12 +19,12 @@
  *   first frame (header, MESH, HIER and the first I-frame), as ratios to the median;
  * - seeking: create a decoder, read the stream's head, seek to frame --seek F (default 150,
  *   or the last frame when shorter) and decode it, on both streams (median of --reps);
- * - memory: the decoder's peak heap (every malloc of the statically linked library,
- *   peers/heap.h) against rpl_decoder_memory_estimate();
+ * - memory: the decoder's peak heap (what it held from its allocator at once,
+ *   rpl_decoder_get_memory()) against rpl_decoder_memory_estimate();
  * - level of detail: milliseconds per frame of a whole decode at each pyramid level.
  * --decode runs one decode of a stream file (for callgrind: bench/callgrind_decode.sh
  * divides its instruction count by the vertex-frames). --memory decodes each stream file
- * whole (one push) and prints a table of its peak heap — what the decoder held at once from
+ * whole (in 4 KiB pushes, as the other decodes) and prints a table of its peak heap — what the decoder held at once from
  * its allocator (rpl_decoder_get_memory(): every block at the size asked of the allocator,
  * zstd's included) — against the decoder's own bound and rpl_decoder_memory_estimate() of
  * the stream.
@@ -40,7 +40,6 @@
 #include <ripple/io.h>
 
 #include "bench_time.h"
-#include "peers/heap.h"
 #include "peers/peers.h"
 
 enum { MAX_SEQS = 64, MAX_REPS = 25, PIECE = 4096 };
@@ -56,9 +55,10 @@ typedef struct opts {
 } opts;
 
 /* A decode from memory in PIECE-byte pushes into the caller's buffers. frame_s (may be NULL)
- * receives the time of every frame. Returns the frames decoded, or -1 (message printed). */
+ * receives the time of every frame, mem (may be NULL) what the decoder held from its
+ * allocator at the end. Returns the frames decoded, or -1 (message printed). */
 static long decode_stream(const uint8_t *s, size_t n, const rpl_decoder_params *dp, float *xyz,
-                          float *nrm, size_t cap, double *frame_s)
+                          float *nrm, size_t cap, double *frame_s, rpl_decoder_memory *mem)
 {
     rpl_decoder *d = NULL;
     if (rpl_decoder_create(&d, dp) < 0)
@@ -95,6 +95,8 @@ static long decode_stream(const uint8_t *s, size_t n, const rpl_decoder_params *
             break;
         }
     }
+    if (mem)
+        rpl_decoder_get_memory(d, mem);
     rpl_decoder_destroy(&d);
     return f;
 }
@@ -223,11 +225,11 @@ static int run_sequence(const opts *op, const char *name, FILE *out)
     /* throughput */
     for (int r = 0; r < op->reps; r++) {
         double t0 = now_s();
-        if (decode_stream(s1, n1, &dp, xyz, NULL, cap, NULL) != (long)nf)
+        if (decode_stream(s1, n1, &dp, xyz, NULL, cap, NULL, NULL) != (long)nf)
             goto done;
         td[r] = now_s() - t0;
         t0 = now_s();
-        if (decode_stream(s1, n1, &dp, xyz, nrm, cap, NULL) != (long)nf)
+        if (decode_stream(s1, n1, &dp, xyz, nrm, cap, NULL, NULL) != (long)nf)
             goto done;
         tn[r] = now_s() - t0;
     }
@@ -256,7 +258,7 @@ static int run_sequence(const opts *op, const char *name, FILE *out)
     if (!acc)
         goto done;
     for (int r = 0; r < op->reps; r++) {
-        if (decode_stream(sk, nk, &dp, xyz, nrm, cap, ft) != (long)nf) {
+        if (decode_stream(sk, nk, &dp, xyz, nrm, cap, ft, NULL) != (long)nf) {
             free(acc);
             goto done;
         }
@@ -283,12 +285,10 @@ static int run_sequence(const opts *op, const char *name, FILE *out)
             goto done;
         }
     }
-    /* memory */
-    size_t heap = 0;
-    if (bp_heap_available()) {
-        bp_heap_start();
-        long f = decode_stream(s1, n1, &dp, xyz, nrm, cap, NULL);
-        heap = bp_heap_stop();
+    /* memory: the most the decoder held from its allocator at once */
+    rpl_decoder_memory mem;
+    {
+        long f = decode_stream(s1, n1, &dp, xyz, nrm, cap, NULL, &mem);
         if (f != (long)nf)
             goto done;
     }
@@ -312,7 +312,7 @@ static int run_sequence(const opts *op, const char *name, FILE *out)
         double tl[MAX_REPS];
         for (int r = 0; r < op->reps; r++) {
             double t0 = now_s();
-            if (decode_stream(s1, n1, &lp, xyz, nrm, cap, NULL) != (long)nf)
+            if (decode_stream(s1, n1, &lp, xyz, nrm, cap, NULL, NULL) != (long)nf)
                 goto done;
             tl[r] = now_s() - t0;
         }
@@ -324,8 +324,8 @@ static int run_sequence(const opts *op, const char *name, FILE *out)
             "%.2f (%.1fx) | %.1f / %.1f | %.1f / %.1f MiB (%.2fx) | %s |\n",
             name, 8.0 * (double)n1 / vf, mvf, mvfn, mo, dr, p50 * 1e3, p99 * 1e3, mx * 1e3,
             p99 / p50, mx / p50, first * 1e3, first / p50, median(ts1, op->reps) * 1e3,
-            median(tsk, op->reps) * 1e3, heap / 1048576.0, est / 1048576.0,
-            heap ? (double)est / heap : 0.0, lod);
+            median(tsk, op->reps) * 1e3, mem.peak / 1048576.0, est / 1048576.0,
+            mem.peak ? (double)est / (double)mem.peak : 0.0, lod);
     fflush(out);
     rc = 0;
 done:
@@ -394,20 +394,12 @@ static int memory_files(int argc, char **argv, const opts *op)
         }
         const size_t cap = 12 * (size_t)info.vertices;
         float *xyz = malloc(cap);
-        rpl_decoder *d = NULL;
         rpl_decoder_memory m = {0};
         long f = -1;
-        if (xyz && rpl_decoder_create(&d, NULL) == RPL_OK) {
-            rpl_in_buffer in = {s, n, 0};
-            int st;
-            f = 0;
-            while ((st = rpl_decoder_decode_frame(d, xyz, 12, cap)) == RPL_OK ||
-                   (st == RPL_NEED_INPUT && rpl_decoder_push(d, &in) >= 0))
-                f += st == RPL_OK;
-            rpl_decoder_get_memory(d, &m);
-            rpl_decoder_destroy(&d);
-            if (st != RPL_END)
-                f = -1;
+        if (xyz) {
+            rpl_decoder_params dp;
+            rpl_decoder_default_params(&dp);
+            f = decode_stream(s, n, &dp, xyz, NULL, cap, NULL, &m);
             const uint64_t est = rpl_decoder_memory_estimate(NULL, s, n);
             if (f == (long)info.frames)
                 printf("| %s | %u | %u | %u | %.3f MB | %.3f MB (%.2fx) | %.3f MB | **%.2fx** |\n",
@@ -443,7 +435,7 @@ static int decode_file(const opts *op)
     }
     const size_t cap = 12 * (size_t)info.vertices;
     float *xyz = malloc(cap), *nrm = malloc(cap);
-    long fr = xyz && nrm ? decode_stream(s, (size_t)n, &dp, xyz, op->normals ? nrm : NULL, cap,
+    long fr = xyz && nrm ? decode_stream(s, n, &dp, xyz, op->normals ? nrm : NULL, cap, NULL,
                                          NULL)
                          : -1;
     printf("frames %ld\nvertices %u\nvertex_frames %.0f\n", fr, info.vertices,
