@@ -31,6 +31,7 @@
 #include "common/crc32c.h"
 #include "common/mem.h"
 #include "decode/memory.h"
+#include "support.h"
 #include "synth.h"
 
 /* ---- a caller's allocator that checks its caller --------------------------------------- */
@@ -433,35 +434,58 @@ static void test_input_buffer(void **state)
     assert_false(c.bad);
 }
 
-/* Each allocation fails in turn: the decode fails with RPL_ERR_NOMEM (or succeeds, where an
- * allocation has a fallback: a shrinking realloc keeps its block) and gives every block
- * back. */
+/* Each allocation of a decode of s[0..n) (nframes frames) fails in turn: the decode fails
+ * with RPL_ERR_NOMEM (or succeeds, where an allocation has a fallback: a shrinking realloc
+ * keeps its block) and gives every block back. */
+static void fail_each(const uint8_t *s, size_t n, uint32_t nframes, const char *what)
+{
+    counting c = {0};
+    rpl_decoder_params p = params_with(&c);
+    uint32_t nf = 0;
+    assert_int_equal(decode(NULL, s, n, 0, &p, &c, NULL, NULL, &nf), RPL_END);
+    const uint64_t total = c.allocs;
+    assert_true(total > 10);
+    for (uint64_t k = 1; k <= total; k++) {
+        counting f = {0};
+        f.fail_at = k;
+        rpl_decoder_params q = params_with(&f);
+        int st = decode(NULL, s, n, k % 2 ? 0 : 256, &q, &f, NULL, NULL, &nf);
+        if (st != RPL_ERR_NOMEM && !(st == RPL_END && nf == nframes))
+            fail_msg("%s: allocation %llu of %llu failed: status %d", what,
+                     (unsigned long long)k, (unsigned long long)total, st);
+        if (f.live || f.bad)
+            fail_msg("%s: allocation %llu failed: %llu bytes not given back%s", what,
+                     (unsigned long long)k, (unsigned long long)f.live,
+                     f.bad ? ", a block given back wrongly" : "");
+    }
+}
+
+/* fail_each() on the static and adaptive fixtures (the coded MESH and HIER), and on golden
+ * streams with the other payload forms (sphere-v1: MESH and HIER through zstd, zstd's
+ * contexts from the allocator; a block's own zstd-form hierarchy goes through the same
+ * reader) and with texture coordinates, polygons and vertex ids (grid-uv-renumbered). */
 static void test_failing_allocator(void **state)
 {
     (void)state;
     for (int variant = 0; variant <= 2; variant++) {
         fixture fx;
         make(&fx, variant ? 6 : 5, variant);
-        counting c = {0};
-        rpl_decoder_params p = params_with(&c);
-        uint32_t nf = 0;
-        assert_int_equal(decode(NULL, fx.s, fx.n, 0, &p, &c, NULL, NULL, &nf), RPL_END);
-        const uint64_t total = c.allocs;
-        assert_true(total > 10);
-        for (uint64_t k = 1; k <= total; k++) {
-            counting f = {0};
-            f.fail_at = k;
-            rpl_decoder_params q = params_with(&f);
-            int st = decode(NULL, fx.s, fx.n, k % 2 ? 0 : 256, &q, &f, NULL, NULL, &nf);
-            if (st != RPL_ERR_NOMEM && !(st == RPL_END && nf == fx.a.nframes))
-                fail_msg("variant %d: allocation %llu of %llu failed: status %d", variant,
-                         (unsigned long long)k, (unsigned long long)total, st);
-            if (f.live || f.bad)
-                fail_msg("variant %d: allocation %llu failed: %llu bytes not given back%s",
-                         variant, (unsigned long long)k, (unsigned long long)f.live,
-                         f.bad ? ", a block given back wrongly" : "");
-        }
+        char what[32];
+        snprintf(what, sizeof what, "variant %d", variant);
+        fail_each(fx.s, fx.n, fx.a.nframes, what);
         unmake(&fx);
+    }
+    static const char *const golden[] = {"sphere-v1.rpl", "grid-uv-renumbered-format-1.1.rpl"};
+    for (size_t i = 0; i < sizeof golden / sizeof *golden; i++) {
+        char *path = test_join(getenv("RPL_GOLDEN_DIR"), golden[i]);
+        size_t n = 0;
+        uint8_t *s = test_read_file(path, &n);
+        if (!s)
+            fail_msg("%s is missing", path);
+        assert_true(n > 32);
+        fail_each(s, n, rpl_load_le32(s + 28), golden[i]);
+        free(s);
+        free(path);
     }
 }
 

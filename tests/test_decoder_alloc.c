@@ -274,10 +274,46 @@ static void hook_free(void *user, void *p, size_t size)
 }
 #endif
 
-/* Nothing goes around the decoder's allocator: decoding a static stream with keyframes and
- * an adaptive one (MESH and HIER through zstd, transitions, own hierarchies), the C library
- * sees exactly the allocations a caller's allocator is asked for, and with the default
- * allocator exactly as many as the decoder counts; every byte comes back. */
+#ifndef NO_INTERPOSE
+/* s[0..n) decodes to its nframes frames with the C library seeing exactly the allocations
+ * a caller's allocator is asked for, and with the default allocator exactly as many as the
+ * decoder counts; every byte comes back. */
+static void bypass_check(const uint8_t *s, size_t n, uint32_t nv, uint32_t nframes,
+                         const char *what)
+{
+    float *xyz = malloc(12 * (size_t)nv);
+    assert_non_null(xyz);
+    for (int own = 0; own < 2; own++) {
+        hook h = {0};
+        rpl_decoder_params p;
+        rpl_decoder_default_params(&p);
+        if (own)
+            p.allocator = (rpl_allocator){hook_alloc, hook_free, &h};
+        decoded o;
+        count_start(0);
+        int st = decode_bytes(s, n, nv, &p, xyz, &o);
+        const uint64_t seen = n_alloc;
+        const int64_t left = live;
+        count_stop();
+        if (st != RPL_END || o.frames != nframes)
+            fail_msg("%s: status %d after %u frames: %s", what, st, o.frames, o.msg);
+        assert_int_equal(left, 0);
+        assert_int_equal(seen, o.m.allocations);
+        if (own)
+            assert_int_equal(seen, h.allocs);
+        if (!own)
+            print_message("# %s: %llu allocations, peak %llu bytes\n", what,
+                          (unsigned long long)seen, (unsigned long long)o.m.peak);
+    }
+    free(xyz);
+}
+#endif
+
+/* Nothing goes around the decoder's allocator: on a static stream with keyframes and
+ * adaptive ones (transitions, own hierarchies; the coded MESH and HIER), and on golden
+ * streams with the other payload forms (sphere-v1: MESH and HIER through zstd; morph-v2:
+ * zstd-form own hierarchies) and with texture coordinates, polygons and vertex ids
+ * (grid-uv-renumbered). */
 static void test_nothing_bypasses(void **state)
 {
     (void)state;
@@ -287,32 +323,23 @@ static void test_nothing_bypasses(void **state)
     for (int variant = 0; variant <= 2; variant++) {
         fixture fx;
         make(&fx, variant ? 6 : 4, variant);
-        float *xyz = malloc(12 * (size_t)fx.a.mesh.nverts);
-        assert_non_null(xyz);
-        for (int own = 0; own < 2; own++) {
-            hook h = {0};
-            rpl_decoder_params p;
-            rpl_decoder_default_params(&p);
-            if (own)
-                p.allocator = (rpl_allocator){hook_alloc, hook_free, &h};
-            decoded o;
-            count_start(0);
-            int st = decode_bytes(fx.s, fx.n, fx.a.mesh.nverts, &p, xyz, &o);
-            const uint64_t seen = n_alloc;
-            const int64_t left = live;
-            count_stop();
-            assert_int_equal(st, RPL_END);
-            assert_int_equal(o.frames, fx.a.nframes);
-            assert_int_equal(left, 0);
-            assert_int_equal(seen, o.m.allocations);
-            if (own)
-                assert_int_equal(seen, h.allocs);
-            if (!own)
-                print_message("# variant %d: %llu allocations, peak %llu bytes\n", variant,
-                              (unsigned long long)seen, (unsigned long long)o.m.peak);
-        }
-        free(xyz);
+        char what[32];
+        snprintf(what, sizeof what, "variant %d", variant);
+        bypass_check(fx.s, fx.n, fx.a.mesh.nverts, fx.a.nframes, what);
         unmake(&fx);
+    }
+    static const char *const golden[] = {"sphere-v1.rpl", "morph-v2-adaptive.rpl",
+                                         "grid-uv-renumbered-format-1.1.rpl"};
+    for (size_t i = 0; i < sizeof golden / sizeof *golden; i++) {
+        char *path = test_join(getenv("RPL_GOLDEN_DIR"), golden[i]);
+        size_t n = 0;
+        uint8_t *s = test_read_file(path, &n);
+        if (!s)
+            fail_msg("%s is missing", path);
+        assert_true(n > 32);
+        bypass_check(s, n, rpl_load_le32(s + 20), rpl_load_le32(s + 28), golden[i]);
+        free(s);
+        free(path);
     }
 #endif
 }
