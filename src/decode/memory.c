@@ -347,7 +347,11 @@ uint64_t rpl_mem_peak(const rpl_mem_stream *s, const rpl_mem_levels *h, const rp
          * pyramid; the previous block's pyramids are freed first */
         const uint64_t st = steady(s, h);
         rpl_mem_levels_tris_bound(&b, blk, h->ntris[0]);
-        peak = max64(peak, st + hierarchy(&b) + hier_read_scratch(s));
+        /* a block's zstd frame need not have HIER's window: the largest one */
+        rpl_mem_stream sb = *s;
+        if (sb.hier_form > RPL_MEM_HIER_LEAST)
+            sb.hier_form = RPL_MEM_HIER_ANY;
+        peak = max64(peak, st + hierarchy(&b) + hier_read_scratch(&sb));
         peak = max64(peak, rpl_mem_transition(s, h, blk, &b));
         peak = max64(peak, st + hierarchy(blk) + pyramid_phase(s, blk));
     }
