@@ -277,7 +277,8 @@ static void hook_free(void *user, void *p, size_t size)
 #ifndef NO_INTERPOSE
 /* s[0..n) decodes to its nframes frames with the C library seeing exactly the allocations
  * a caller's allocator is asked for, and with the default allocator exactly as many as the
- * decoder counts; every byte comes back. */
+ * decoder counts; every byte comes back; rpl_decoder_get_memory()'s estimate is
+ * rpl_decoder_memory_estimate() of the bytes. */
 static void bypass_check(const uint8_t *s, size_t n, uint32_t nv, uint32_t nframes,
                          const char *what)
 {
@@ -299,6 +300,8 @@ static void bypass_check(const uint8_t *s, size_t n, uint32_t nv, uint32_t nfram
             fail_msg("%s: status %d after %u frames: %s", what, st, o.frames, o.msg);
         assert_int_equal(left, 0);
         assert_int_equal(seen, o.m.allocations);
+        /* the decoder's estimate of the stream is the one from the stream's bytes */
+        assert_int_equal(o.m.estimate, rpl_decoder_memory_estimate(NULL, s, n));
         if (own)
             assert_int_equal(seen, h.allocs);
         if (!own)

@@ -319,6 +319,10 @@ typedef struct rpl_decoder_memory {
                                and once the stream has been decoded an upper bound of its
                                whole decode */
     uint64_t allocations; /**< allocations made since rpl_decoder_create() */
+    uint64_t estimate;    /**< rpl_decoder_memory_estimate() of the stream from what the
+                               decoder has read of it (0 before its header; MESH's texture
+                               coordinates and HIER's form once they are read): for a
+                               caller that does not keep the stream's first bytes */
 } rpl_decoder_memory;
 
 /** Fills m. RPL_OK; RPL_ERR_INVALID_ARG (NULL). Works after an error too. Does not

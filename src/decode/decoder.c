@@ -43,6 +43,7 @@ struct rpl_decoder {
     uint8_t mesh_flags;  /* the MESH payload's flags */
     uint32_t mem_uvs;    /* its texture coordinates, for the memory model (0 before MESH) */
     uint64_t mem_hier;   /* the form of the HIER payload read last (memory.h: hier_form) */
+    uint64_t mem_hier0;  /* HIER's own (the estimate's; 0 before it) */
     const uint32_t *tris; /* the mesh's triangles: mesh.tris, or (memory) level 0's equal array
                              when HIER made one (mesh.tris is then freed) */
     rpl_hierarchy h;     /* the HIER chunk's hierarchy (kept: level 0 may hold the triangles) */
@@ -302,6 +303,8 @@ static int read_hierarchy(rpl_decoder *d, rpl_hierarchy *h, const uint8_t *pl, s
     c.r.ntris[0] = d->hdr.triangles;
     const uint32_t *tris = own ? d->tris : d->mesh.tris;
     d->mem_hier = rpl_mem_hier_form(pl, size); /* the reading's checks count its scratch */
+    if (!own)
+        d->mem_hier0 = d->mem_hier;
     return rpl_payload_hier_read_checked(h, &d->mem, pl, size, tris, d->mesh.ntris,
                                          d->mesh.nverts, check_level, &c, dg);
 }
@@ -1038,16 +1041,24 @@ int rpl_decoder_set_symbol_sink(rpl_decoder *d, rpl_symbol_sink fn, void *user)
     return RPL_OK;
 }
 
-int rpl_decoder_get_memory(const rpl_decoder *d, rpl_decoder_memory *m)
+/* What the estimate knows from a stream's header and coder block (h, cb: checked). */
+static rpl_mem_stream estimate_stream(const rpl_decoder_params *p, const rpl_stream_header *h,
+                                      const rpl_coder_block *cb)
 {
-    if (!d || !m)
-        return RPL_ERR_INVALID_ARG;
-    memset(m, 0, sizeof *m);
-    m->live = d->mem.live;
-    m->peak = d->mem.peak;
-    m->bound = d->mem_need;
-    m->allocations = d->mem.count;
-    return RPL_OK;
+    rpl_mem_stream ms = {h->vertices, h->triangles, cb->blocks, cb->long_lag, h->header_size,
+                         h->largest_chunk < p->max_chunk_size ? h->largest_chunk
+                                                              : p->max_chunk_size,
+                         0, RPL_MEM_HIER_ANY};
+    return ms;
+}
+
+/* The estimate for ms: the hierarchy class's sizes (memory.h: levels that halve), blocks
+ * with their own hierarchies or transitions included. */
+static uint64_t estimate_of(const rpl_mem_stream *ms)
+{
+    rpl_mem_levels l;
+    rpl_mem_levels_halving(&l, ms->vertices, ms->triangles);
+    return rpl_mem_peak(ms, &l, &l);
 }
 
 /* What the chunks after the header in head[0..size) (as many as there are: they are not
@@ -1108,12 +1119,25 @@ uint64_t rpl_decoder_memory_estimate(const rpl_decoder_params *p, const void *he
     if (!h.vertices || !h.triangles || cb.blocks < 1 || cb.blocks > h.frames ||
         cb.long_lag == 1 || cb.long_lag > RPL_COEF_MAX_LAG)
         return 0;
-    rpl_mem_stream ms = {h.vertices, h.triangles, cb.blocks, cb.long_lag, h.header_size,
-                         h.largest_chunk < p->max_chunk_size ? h.largest_chunk
-                                                             : p->max_chunk_size,
-                         0, RPL_MEM_HIER_ANY};
+    rpl_mem_stream ms = estimate_stream(p, &h, &cb);
     estimate_head_chunks(&ms, (const uint8_t *)head + h.header_size, size - h.header_size, p);
-    rpl_mem_levels l;
-    rpl_mem_levels_halving(&l, h.vertices, h.triangles);
-    return rpl_mem_peak(&ms, &l, &l);
+    return estimate_of(&ms);
+}
+
+int rpl_decoder_get_memory(const rpl_decoder *d, rpl_decoder_memory *m)
+{
+    if (!d || !m)
+        return RPL_ERR_INVALID_ARG;
+    memset(m, 0, sizeof *m);
+    m->live = d->mem.live;
+    m->peak = d->mem.peak;
+    m->bound = d->mem_need;
+    m->allocations = d->mem.count;
+    if (d->stage > ST_HEADER) { /* the header and its coder block have been checked */
+        rpl_mem_stream ms = estimate_stream(&d->params, &d->hdr, &d->cb);
+        ms.uvs = d->mem_uvs;
+        ms.hier_form = d->mem_hier0;
+        m->estimate = estimate_of(&ms);
+    }
+    return RPL_OK;
 }
