@@ -87,7 +87,7 @@ static int mesh_read(const form_job *j, const uint8_t *p, size_t n)
 {
     (void)j;
     rpl_stream_mesh sm;
-    int st = rpl_payload_mesh_read(&sm, p, n, NULL, NULL);
+    int st = rpl_payload_mesh_read(&sm, NULL, p, n, NULL, NULL);
     rpl_stream_mesh_free(&sm);
     return st;
 }
@@ -100,7 +100,7 @@ static int hier_write(const form_job *j, uint8_t **p, size_t *n)
 static int hier_read(const form_job *j, const uint8_t *p, size_t n)
 {
     rpl_hierarchy back;
-    int st = rpl_payload_hier_read(&back, p, n, j->m->tris, j->m->ntris, j->m->nverts, NULL);
+    int st = rpl_payload_hier_read(&back, NULL, p, n, j->m->tris, j->m->ntris, j->m->nverts, NULL);
     rpl_hierarchy_free(&back);
     return st;
 }

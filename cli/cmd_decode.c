@@ -102,9 +102,10 @@ static int copy_mesh(decode_out *o, const rpl_decoder_info *info)
     return RPL_OK;
 }
 
-static int on_info(void *user, const rpl_decoder_info *info, uint32_t first, uint32_t count,
-                   rpl_diag *d)
+static int on_info(void *user, const rpl_decoder *dec, const rpl_decoder_info *info,
+                   uint32_t first, uint32_t count, rpl_diag *d)
 {
+    (void)dec;
     (void)first;
     decode_out *o = user;
     o->info = *info;

@@ -68,8 +68,8 @@ typedef struct stream_load {
     const char *path;
 } stream_load;
 
-static int load_info(void *user, const rpl_decoder_info *info, uint32_t first, uint32_t count,
-                     rpl_diag *d)
+static int load_info(void *user, const rpl_decoder *dec, const rpl_decoder_info *info,
+                     uint32_t first, uint32_t count, rpl_diag *d)
 {
     (void)first;
     stream_load *l = user;
@@ -77,11 +77,13 @@ static int load_info(void *user, const rpl_decoder_info *info, uint32_t first, u
     /* every frame is held: the stream's counts size that, and a few KB of stream may
      * announce any, so the decoder's cap bounds the decoder and the frames together */
     const uint64_t bytes = 12 * (uint64_t)info->vertices * count;
-    const uint64_t dec = rpl_decoder_memory_estimate(l->dp, info->vertices, info->triangles);
-    if (l->dp->max_memory && (bytes > l->dp->max_memory || dec > l->dp->max_memory - bytes)) {
+    rpl_decoder_memory m;
+    rpl_decoder_get_memory(dec, &m); /* its estimate: the stream's bound, from its chunks */
+    const uint64_t dbytes = m.estimate;
+    if (l->dp->max_memory && (bytes > l->dp->max_memory || dbytes > l->dp->max_memory - bytes)) {
         char need[32], dneed[32], cap[32];
         cli_format_bytes(need, sizeof need, bytes);
-        cli_format_bytes(dneed, sizeof dneed, dec);
+        cli_format_bytes(dneed, sizeof dneed, dbytes);
         cli_format_bytes(cap, sizeof cap, l->dp->max_memory);
         snprintf(d->message, sizeof d->message, "%s: %u frames of %u vertices need %s "
                  "decoded and the decoder up to %s: more than the memory cap of %s "

@@ -127,6 +127,21 @@ static int on_header(void *ctx, const rpl_stream_header *h)
     return 0;
 }
 
+/* Before the first frame: the decoder's estimate of the stream's memory, from the chunks it
+ * has read (the same number edit checks its cap with). */
+static int on_decode_info(void *user, const rpl_decoder *dec, const rpl_decoder_info *info,
+                          uint32_t first, uint32_t count, rpl_diag *d)
+{
+    (void)info;
+    (void)first;
+    (void)count;
+    (void)d;
+    rpl_decoder_memory m;
+    rpl_decoder_get_memory(dec, &m);
+    ((stream_info *)user)->decoder_memory = m.estimate;
+    return RPL_OK;
+}
+
 int stream_info_gather(const char *path, const cli_common *c, stream_info *s, rpl_diag *d)
 {
     memset(s, 0, sizeof *s);
@@ -141,9 +156,9 @@ int stream_info_gather(const char *path, const cli_common *c, stream_info *s, rp
         return st;
     /* ... then every frame through the decoder: a stream it does not finish cleanly is bad
      * input here too */
-    s->decoder_memory = rpl_decoder_memory_estimate(&dp, s->vertices, s->triangles);
     s->max_memory = dp.max_memory;
-    return cli_stream_decode(path, &dp, 0, UINT32_MAX, NULL, NULL, d);
+    const cli_decode_cb cb = {on_decode_info, NULL, s};
+    return cli_stream_decode(path, &dp, 0, UINT32_MAX, NULL, &cb, d);
 }
 
 static uint64_t tag_bytes(const stream_info *s, const char *tag)

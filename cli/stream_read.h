@@ -26,9 +26,10 @@
 typedef struct cli_decode_cb {
     /** Once the stream's MESH, HIER and INDX chunks have been read, before any frame: what
      * the stream holds, and the frames that will be delivered (first, count: already
-     * clamped to the stream). */
-    int (*info)(void *user, const rpl_decoder_info *info, uint32_t first, uint32_t count,
-                rpl_diag *d);
+     * clamped to the stream); dec for rpl_decoder_get_memory() and the like (the stream
+     * may come from a pipe: its first bytes cannot be read again). */
+    int (*info)(void *user, const rpl_decoder *dec, const rpl_decoder_info *info,
+                uint32_t first, uint32_t count, rpl_diag *d);
     /** Frame `index` (first .. first + count - 1, in order): 3 floats per vertex, valid
      * during the call; dec for rpl_edit_blocks_add_decoded() and the like. */
     int (*frame)(void *user, const rpl_decoder *dec, uint32_t index, const float *xyz,

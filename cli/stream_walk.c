@@ -31,7 +31,7 @@ int cli_stream_walk(const char *path, const rpl_container_limits *lim, const cli
         return st;
     rpl_container_reader cr;
     uint8_t *buf = malloc(CLI_READ_CHUNK);
-    st = buf ? rpl_container_reader_init(&cr, lim) : RPL_ERR_NOMEM;
+    st = buf ? rpl_container_reader_init(&cr, NULL, lim) : RPL_ERR_NOMEM;
     if (st < 0) {
         free(buf);
         close(fd);

@@ -56,6 +56,7 @@ if tests_on
     ['test_cli_sideinfo', 120],
     ['test_codec', 900],
     ['test_decoder_alloc', 300],
+    ['test_allocator', 300],
     ['test_decoder_errors', 300],
     ['test_ratecontrol', 120],
     ['test_encode_range', 60],

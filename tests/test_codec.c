@@ -171,9 +171,11 @@ static void check_golden(const char *name, const encoded *e)
     free(path);
 }
 
-/* Codec v3 is frozen by tests/golden/sphere-v3.rpl (a 12 x 20 sphere, 6 frames, step 2e-3, a
- * random-access block every 2 frames: the later blocks' I-frames in the first I-frame's
- * weights; the coded MESH and HIER payloads). */
+/* Codec v3 in container format 1.1 is frozen by tests/golden/sphere-v3-format-1.1.rpl (a
+ * 12 x 20 sphere, 6 frames, step 2e-3, a random-access block every 2 frames: the later
+ * blocks' I-frames in the first I-frame's weights; the coded MESH and HIER payloads).
+ * sphere-v3.rpl, the same stream in format 1.0 (before the header said its largest chunk),
+ * must keep decoding (test_golden_old). */
 #define GOLDEN_KEYINT 2
 static void test_golden(void **state)
 {
@@ -184,7 +186,8 @@ static void test_golden(void **state)
     g_keyint = 0;
     assert_int_equal(e.stats.blocks, 3);
     assert_int_equal(e.data[RPL_HEADER_FIXED_SIZE], RPL_CODER_VERSION);
-    check_golden("sphere-v3.rpl", &e);
+    assert_int_equal(e.data[9], 1); /* format 1.1 */
+    check_golden("sphere-v3-format-1.1.rpl", &e);
     encoded_free(&e);
 }
 
@@ -248,8 +251,9 @@ static void uv_grid(rpl_anim *a)
 }
 
 /* The MESH forms with texture coordinates and polygons, kept and renumbered, are frozen by
- * tests/golden/grid-uv-keep.rpl and grid-uv-renumbered.rpl: the encoder writes them byte for
- * byte; they decode to its reconstruction (in the stream's order) and the decoder reports
+ * tests/golden/grid-uv-keep-format-1.1.rpl and grid-uv-renumbered-format-1.1.rpl: the
+ * encoder writes them byte for byte (grid-uv-keep.rpl and grid-uv-renumbered.rpl, the same
+ * streams in format 1.0, still decode); they decode to its reconstruction (in the stream's order) and the decoder reports
  * the input's texture coordinates, faces and, renumbered, the input id of every vertex. */
 static void test_golden_mesh(void **state)
 {
@@ -298,7 +302,19 @@ static void test_golden_mesh(void **state)
                 memcpy(e.recon + 3 * ((size_t)nv * f + v),
                        recon_in + 3 * ((size_t)nv * f + (ids ? ids[v] : v)), 12);
         rpl_decoder_destroy(&d);
-        check_golden(renum ? "grid-uv-renumbered.rpl" : "grid-uv-keep.rpl", &e);
+        check_golden(renum ? "grid-uv-renumbered-format-1.1.rpl" : "grid-uv-keep-format-1.1.rpl",
+                     &e);
+        /* the same stream in format 1.0 (no largest chunk in the header) still decodes */
+        char *path = test_join(getenv("RPL_GOLDEN_DIR"),
+                               renum ? "grid-uv-renumbered.rpl" : "grid-uv-keep.rpl");
+        size_t n = 0;
+        uint8_t *old = test_read_file(path, &n);
+        if (!old)
+            fail_msg("%s is missing", path);
+        assert_int_equal(old[9], 0);
+        decodes_to_recon(&e, old, n, split_random);
+        free(old);
+        free(path);
         free(recon_in);
         encoded_free(&e);
     }
@@ -308,21 +324,27 @@ static void test_golden_mesh(void **state)
  * (v2 with the coded MESH and HIER payloads), written by the codec v1 and v2 encoders from
  * the same input in one block, decode to exactly what v3 reconstructs (one block on a static
  * hierarchy codes the same frames; only the block heads, the payload forms, the coder block
- * and the version differ). */
+ * and the version differ); sphere-v3.rpl, the golden stream in container format 1.0 (no
+ * largest chunk in its header: the decoder's input buffer is then max_chunk_size), to the
+ * golden stream's frames. */
 static void test_golden_old(void **state)
 {
     (void)state;
-    static const char *const names[] = {"sphere-v1.rpl", "sphere-v2.rpl", "sphere-v2-coded.rpl"};
-    for (unsigned i = 0; i < 3; i++) {
-        const unsigned v = i ? 2 : 1;
+    static const char *const names[] = {"sphere-v1.rpl", "sphere-v2.rpl", "sphere-v2-coded.rpl",
+                                        "sphere-v3.rpl"};
+    for (unsigned i = 0; i < 4; i++) {
+        const unsigned v = i == 0 ? 1 : i < 3 ? 2 : 3;
         char *path = test_join(getenv("RPL_GOLDEN_DIR"), names[i]);
         size_t n = 0;
         uint8_t *old = test_read_file(path, &n);
         if (!old)
             fail_msg("%s is missing", path);
         assert_int_equal(old[RPL_HEADER_FIXED_SIZE], v); /* really that version */
+        assert_int_equal(old[9], 0);                     /* format 1.0 */
         encoded e;
+        g_keyint = v == 3 ? GOLDEN_KEYINT : 0;
         encode(&e, 1, 2e-3);
+        g_keyint = 0;
         decodes_to_recon(&e, old, n, v == 1 ? split_one : split_random);
         free(old);
         free(path);
@@ -520,9 +542,9 @@ static void test_streaming(void **state)
     encoded_free(&e);
 }
 
-/* On the golden stream itself (tests/golden/sphere-v3.rpl, which test_golden checks is what
- * the encoder writes): every prefix fails cleanly, every single-bit flip is detected, and
- * trailing bytes are reported. */
+/* On the golden stream itself (tests/golden/sphere-v3-format-1.1.rpl, which test_golden
+ * checks is what the encoder writes): every prefix fails cleanly, every single-bit flip is
+ * detected, and trailing bytes are reported. */
 static void test_prefixes_and_flips(void **state)
 {
     (void)state;
@@ -530,7 +552,7 @@ static void test_prefixes_and_flips(void **state)
     g_keyint = GOLDEN_KEYINT;
     encode(&e, 1, 2e-3);
     g_keyint = 0;
-    char *path = test_join(getenv("RPL_GOLDEN_DIR"), "sphere-v3.rpl");
+    char *path = test_join(getenv("RPL_GOLDEN_DIR"), "sphere-v3-format-1.1.rpl");
     size_t gn = 0;
     uint8_t *golden = test_read_file(path, &gn);
     free(path);

@@ -37,7 +37,7 @@ static int read_copy(rpl_stream_mesh *m, const uint8_t *p, size_t n, rpl_diag *d
     uint8_t *q = malloc(n ? n : 1);
     assert_non_null(q);
     memcpy(q, p, n);
-    int st = rpl_payload_mesh_read(m, q, n, NULL, d);
+    int st = rpl_payload_mesh_read(m, NULL, q, n, NULL, d);
     free(q);
     return st;
 }
@@ -394,7 +394,7 @@ static void test_damage(void **state)
             uint8_t *q = malloc(n);
             memcpy(q, p, n);
             q[i / 8] ^= (uint8_t)(1u << (i % 8));
-            int st = rpl_payload_mesh_read(&m, q, n, NULL, &d);
+            int st = rpl_payload_mesh_read(&m, NULL, q, n, NULL, &d);
             free(q);
             if (st) {
                 assert_true(st == RPL_ERR_FORMAT || st == RPL_ERR_TRUNCATED ||

@@ -31,7 +31,8 @@
 
 /** Codes (io->encoding: src, a valid hierarchy in canonical numbering with nlevels levels)
  * or decodes (src NULL) the steps 1 .. nlevels - 1 onto h, which holds level 0 only
- * (rpl_hierarchy_init()); h then has the nlevels levels (when encoding, src's). check (may
+ * (rpl_hierarchy_init()); h then has the nlevels levels (when encoding, src's); the walker's
+ * scratch comes from h's context (h->mem). check (may
  * be NULL) is called for each level once its size is decoded, before anything is allocated
  * for it (payload_hier.h); a negative return stops the walk with that code.
  * @return RPL_OK; RPL_ERR_FORMAT (decoding: a size, a representative count or a cluster

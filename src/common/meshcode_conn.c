@@ -20,8 +20,8 @@ int mc_src_build(mc_state *s)
     while (nb < 3 * (size_t)T)
         nb <<= 1;
     s->smask = (uint32_t)(nb - 1);
-    s->shead = malloc(sizeof(uint32_t) * nb);
-    s->snext = malloc(sizeof(uint32_t) * (3 * (size_t)T + 1));
+    s->shead = rpl_alloc(s->mem, sizeof(uint32_t) * nb);
+    s->snext = rpl_alloc(s->mem, sizeof(uint32_t) * (3 * (size_t)T + 1));
     if (!s->shead || !s->snext)
         return RPL_ERR_NOMEM;
     memset(s->shead, 0xff, sizeof(uint32_t) * nb);

@@ -11,11 +11,11 @@
 static int build_adjacency(const mc_state *s, uint32_t nv, uint32_t **off_out, uint32_t **adj_out)
 {
     const uint32_t T = s->hd->ntris, *tr = s->t.tris;
-    uint32_t *off = calloc((size_t)nv + 1, sizeof *off);
-    uint32_t *adj = malloc(sizeof *adj * (6 * (size_t)T + 1));
+    uint32_t *off = rpl_calloc(s->mem, (size_t)nv + 1, sizeof *off);
+    uint32_t *adj = rpl_alloc(s->mem, sizeof *adj * (6 * (size_t)T + 1));
     if (!off || !adj) {
-        free(off);
-        free(adj);
+        rpl_free(s->mem, off);
+        rpl_free(s->mem, adj);
         return RPL_ERR_NOMEM;
     }
     for (size_t c = 0; c < 3 * (size_t)T; c++) {
@@ -27,10 +27,10 @@ static int build_adjacency(const mc_state *s, uint32_t nv, uint32_t **off_out, u
     }
     for (uint32_t v = 0; v < nv; v++)
         off[v + 1] += off[v];
-    uint32_t *fill = malloc(sizeof *fill * ((size_t)nv + 1));
+    uint32_t *fill = rpl_alloc(s->mem, sizeof *fill * ((size_t)nv + 1));
     if (!fill) {
-        free(off);
-        free(adj);
+        rpl_free(s->mem, off);
+        rpl_free(s->mem, adj);
         return RPL_ERR_NOMEM;
     }
     memcpy(fill, off, sizeof *fill * ((size_t)nv + 1));
@@ -41,7 +41,7 @@ static int build_adjacency(const mc_state *s, uint32_t nv, uint32_t **off_out, u
             adj[fill[y]++] = x;
         }
     }
-    free(fill);
+    rpl_free(s->mem, fill);
     *off_out = off;
     *adj_out = adj;
     return RPL_OK;
@@ -93,9 +93,9 @@ int mc_code_labels(mc_state *s)
     const rpl_rc_io *io = s->io;
     mc_ctx *cx = s->cx;
     const uint32_t V = s->hd->nverts, R = s->t.nv;
-    s->label = malloc(sizeof(uint32_t) * (V ? V : 1));
-    uint8_t *taken = calloc(V ? V : 1, 1); /* label used */
-    uint32_t *stamp = malloc(sizeof(uint32_t) * (R ? R : 1));
+    s->label = rpl_alloc(s->mem, sizeof(uint32_t) * (V ? V : 1));
+    uint8_t *taken = rpl_calloc(s->mem, V ? V : 1, 1); /* label used */
+    uint32_t *stamp = rpl_alloc(s->mem, sizeof(uint32_t) * (R ? R : 1));
     uint32_t *off = NULL, *adj = NULL;
     int st = RPL_ERR_NOMEM;
     if (!s->label || !taken || !stamp || build_adjacency(s, R, &off, &adj) < 0)
@@ -167,10 +167,10 @@ int mc_code_labels(mc_state *s)
     }
     st = io_failed(s) ? RPL_ERR_TRUNCATED : RPL_OK;
 done:
-    free(taken);
-    free(stamp);
-    free(off);
-    free(adj);
+    rpl_free(s->mem, taken);
+    rpl_free(s->mem, stamp);
+    rpl_free(s->mem, off);
+    rpl_free(s->mem, adj);
     return st;
 }
 

@@ -14,9 +14,10 @@ static uint32_t edge_hash(const rpl_mtrav *t, uint32_t x, uint32_t y)
     return (uint32_t)(k >> 32) & t->mask;
 }
 
-int rpl_mtrav_init(rpl_mtrav *t, uint32_t nverts, uint32_t cap)
+int rpl_mtrav_init(rpl_mtrav *t, rpl_mem *mem, uint32_t nverts, uint32_t cap)
 {
     memset(t, 0, sizeof *t);
+    t->mem = mem;
     t->nverts = nverts;
     t->cap = cap;
     size_t nc = 3 * (size_t)cap, nb = 1;
@@ -24,19 +25,19 @@ int rpl_mtrav_init(rpl_mtrav *t, uint32_t nverts, uint32_t cap)
         nb <<= 1; /* at most one open half-edge per bucket on average */
     t->mask = (uint32_t)(nb - 1);
     size_t n1 = nc ? nc : 1, nv1 = nverts ? nverts : 1;
-    t->tris = malloc(sizeof(uint32_t) * n1);
-    t->fan = calloc(nv1, 1);
-    t->open = calloc(n1, 1);
-    t->in_head = malloc(sizeof(uint32_t) * nv1);
-    t->out_head = malloc(sizeof(uint32_t) * nv1);
+    t->tris = rpl_alloc(t->mem, sizeof(uint32_t) * n1);
+    t->fan = rpl_calloc(t->mem, nv1, 1);
+    t->open = rpl_calloc(t->mem, n1, 1);
+    t->in_head = rpl_alloc(t->mem, sizeof(uint32_t) * nv1);
+    t->out_head = rpl_alloc(t->mem, sizeof(uint32_t) * nv1);
     uint32_t **links[] = {&t->hnext, &t->hprev, &t->inext, &t->iprev, &t->onext, &t->oprev,
                           &t->stack};
     int ok = t->tris && t->fan && t->open && t->in_head && t->out_head;
     for (size_t i = 0; i < sizeof links / sizeof *links; i++) {
-        *links[i] = malloc(sizeof(uint32_t) * n1);
+        *links[i] = rpl_alloc(t->mem, sizeof(uint32_t) * n1);
         ok = ok && *links[i];
     }
-    t->bucket = malloc(sizeof(uint32_t) * nb);
+    t->bucket = rpl_alloc(t->mem, sizeof(uint32_t) * nb);
     if (!ok || !t->bucket) {
         rpl_mtrav_free(t);
         return RPL_ERR_NOMEM;
@@ -51,19 +52,19 @@ void rpl_mtrav_free(rpl_mtrav *t)
 {
     if (!t)
         return;
-    free(t->tris);
-    free(t->fan);
-    free(t->open);
-    free(t->in_head);
-    free(t->out_head);
-    free(t->hnext);
-    free(t->hprev);
-    free(t->inext);
-    free(t->iprev);
-    free(t->onext);
-    free(t->oprev);
-    free(t->stack);
-    free(t->bucket);
+    rpl_free(t->mem, t->tris);
+    rpl_free(t->mem, t->fan);
+    rpl_free(t->mem, t->open);
+    rpl_free(t->mem, t->in_head);
+    rpl_free(t->mem, t->out_head);
+    rpl_free(t->mem, t->hnext);
+    rpl_free(t->mem, t->hprev);
+    rpl_free(t->mem, t->inext);
+    rpl_free(t->mem, t->iprev);
+    rpl_free(t->mem, t->onext);
+    rpl_free(t->mem, t->oprev);
+    rpl_free(t->mem, t->stack);
+    rpl_free(t->mem, t->bucket);
     memset(t, 0, sizeof *t);
 }
 

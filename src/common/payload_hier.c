@@ -4,6 +4,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#define ZSTD_STATIC_LINKING_ONLY /* ZSTD_createDStream_advanced: zstd's memory from mem */
 #include <zstd.h>
 
 #include "common/bytes.h"
@@ -156,8 +157,8 @@ static int read_step(zreader *r, uint32_t k, uint32_t nf, uint32_t *lab, uint8_t
 
 /* The coded form: u32 stream length, then the range-coder stream (common/hiercode.h) to the
  * end of the payload, consumed exactly. h holds level 0. */
-static int read_coded(rpl_hierarchy *h, uint32_t nlevels, const uint8_t *buf, size_t size,
-                      rpl_hier_level_check check, void *user, rpl_diag *diag)
+static int read_coded(rpl_hierarchy *h, rpl_mem *mem, uint32_t nlevels, const uint8_t *buf,
+                      size_t size, rpl_hier_level_check check, void *user, rpl_diag *diag)
 {
     int st;
     if (size < 8) {
@@ -193,16 +194,18 @@ fail:
     return st;
 }
 
-int rpl_payload_hier_read(rpl_hierarchy *h, const uint8_t *buf, size_t size,
+int rpl_payload_hier_read(rpl_hierarchy *h, rpl_mem *mem, const uint8_t *buf, size_t size,
                           const uint32_t *tris0, uint32_t ntris0, uint32_t nverts0,
                           rpl_diag *diag)
 {
-    return rpl_payload_hier_read_checked(h, buf, size, tris0, ntris0, nverts0, NULL, NULL, diag);
+    return rpl_payload_hier_read_checked(h, mem, buf, size, tris0, ntris0, nverts0, NULL, NULL,
+                                         diag);
 }
 
-int rpl_payload_hier_read_checked(rpl_hierarchy *h, const uint8_t *buf, size_t size,
-                                  const uint32_t *tris0, uint32_t ntris0, uint32_t nverts0,
-                                  rpl_hier_level_check check, void *user, rpl_diag *diag)
+int rpl_payload_hier_read_checked(rpl_hierarchy *h, rpl_mem *mem, const uint8_t *buf,
+                                  size_t size, const uint32_t *tris0, uint32_t ntris0,
+                                  uint32_t nverts0, rpl_hier_level_check check, void *user,
+                                  rpl_diag *diag)
 {
     if (!h)
         return RPL_ERR_INVALID_ARG;
@@ -219,14 +222,14 @@ int rpl_payload_hier_read_checked(rpl_hierarchy *h, const uint8_t *buf, size_t s
         return rpl_fail(diag, RPL_ERR_FORMAT, at_byte(0),
                         "HIER: byte 0: level count %u (1 to %u allowed)", word,
                         RPL_HIER_MAX_LEVELS);
-    int st = rpl_hierarchy_init(h, tris0, ntris0, nverts0);
+    int st = rpl_hierarchy_init(h, mem, tris0, ntris0, nverts0);
     if (st)
         return st;
     if (method == RPL_HIER_CODED)
-        return read_coded(h, nlevels, buf, size, check, user, diag);
-    zreader *r = malloc(sizeof *r);
-    uint32_t *lab = malloc(sizeof(uint32_t) * (nverts0 ? nverts0 : 1));
-    uint8_t *isrep = malloc(nverts0 ? nverts0 : 1);
+        return read_coded(h, mem, nlevels, buf, size, check, user, diag);
+    zreader *r = rpl_calloc(mem, 1, sizeof *r); /* zeroed: r->ds is freed on every path */
+    uint32_t *lab = rpl_alloc(mem, sizeof(uint32_t) * (nverts0 ? nverts0 : 1));
+    uint8_t *isrep = rpl_alloc(mem, nverts0 ? nverts0 : 1);
     if (!r || !lab || !isrep) {
         st = RPL_ERR_NOMEM;
         goto done;
@@ -234,7 +237,8 @@ int rpl_payload_hier_read_checked(rpl_hierarchy *h, const uint8_t *buf, size_t s
     memset(r, 0, sizeof *r);
     r->diag = diag;
     r->in = (ZSTD_inBuffer){buf + 4, size - 4, 0};
-    r->ds = ZSTD_createDStream();
+    r->ds = ZSTD_createDStream_advanced(
+        (ZSTD_customMem){rpl_mem_zstd_alloc, rpl_mem_zstd_free, mem});
     if (!r->ds ||
         ZSTD_isError(ZSTD_DCtx_setParameter(r->ds, ZSTD_d_windowLogMax,
                                             RPL_HIER_WINDOW_LOG_MAX))) {
@@ -276,9 +280,9 @@ int rpl_payload_hier_read_checked(rpl_hierarchy *h, const uint8_t *buf, size_t s
 done:
     if (r)
         ZSTD_freeDStream(r->ds);
-    free(r);
-    free(lab);
-    free(isrep);
+    rpl_free(mem, r);
+    rpl_free(mem, lab);
+    rpl_free(mem, isrep);
     if (st)
         rpl_hierarchy_free(h);
     return st;

@@ -35,6 +35,8 @@
 #include <ripple/common.h>
 #include <ripple/mesh.h>
 
+#include "common/mem.h"
+
 /* MESH flags. */
 #define RPL_MESH_FLAG_UVS 0x01u        /**< texture coordinates (coded form only) */
 #define RPL_MESH_FLAG_CODED 0x02u      /**< the range-coded form; clear: v1, all flags 0 */
@@ -78,10 +80,15 @@ typedef struct rpl_stream_mesh {
     uint32_t *vertex_ids;   /**< RENUMBERED with LABELS: the input id of every stream vertex
                                  (nverts entries); else NULL */
     uint8_t flags;          /**< the head's flags */
+    rpl_mem *mem;           /**< the context the arrays came from (common/mem.h) */
 } rpl_stream_mesh;
 
-/** Releases everything m owns and zeroes it; NULL is ignored. */
+/** Releases everything m owns (to m->mem) and zeroes it; NULL is ignored. */
 void rpl_stream_mesh_free(rpl_stream_mesh *m);
+
+/** Releases the arrays of a mesh whose arrays came from mem (one taken out of an
+ * rpl_stream_mesh) and zeroes it; NULL is ignored. With mem NULL, rpl_mesh_free(). */
+void rpl_payload_mesh_free(rpl_mesh *m, rpl_mem *mem);
 
 /** How many recent directed edges an edge reference can reach. */
 #define RPL_MESH_EDGE_WINDOW 256u
@@ -111,7 +118,8 @@ static inline size_t rpl_put_varint(uint8_t *p, uint64_t v)
     return n;
 }
 
-/** Decodes a MESH payload (either form) into m (zeroed first). Safe on hostile input: the
+/** Decodes a MESH payload (either form) into m (zeroed first; its arrays, the scratch and
+ * zstd's context from mem, NULL: the C heap: m->mem). Safe on hostile input: the
  * counts are checked against lim (NULL: the defaults; texture coordinates against 3 *
  * max_triangles, as the OBJ reader's) before anything is allocated; v1's zstd content size is capped by the most
  * the triangles can take and decompression writes into a buffer of exactly that size; the
@@ -124,7 +132,7 @@ static inline size_t rpl_put_varint(uint8_t *p, uint64_t v)
  *         corner), bytes after the frame or the range-coder stream); RPL_ERR_INVALID_ARG;
  *         RPL_ERR_NOMEM. On failure m holds nothing. diag->byte is the payload offset of the
  *         field that failed when known. */
-int rpl_payload_mesh_read(rpl_stream_mesh *m, const uint8_t *buf, size_t size,
+int rpl_payload_mesh_read(rpl_stream_mesh *m, rpl_mem *mem, const uint8_t *buf, size_t size,
                           const rpl_limits *lim, rpl_diag *diag);
 
 #endif

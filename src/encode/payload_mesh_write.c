@@ -142,7 +142,7 @@ static int write_coded(const rpl_mesh *m, uint8_t f, uint8_t **out, size_t *size
     rpl_rc_enc e;
     rpl_rc_enc_init(&e);
     rpl_rc_io io = rpl_rc_io_encoder(&e);
-    int st = rpl_meshcode(&io, &hd, m, sm, NULL);
+    int st = rpl_meshcode(&io, &hd, m, NULL, sm, NULL);
     if (st < 0 && e.err)
         st = e.err; /* the coder's own failure (out of memory) explains it */
     const uint8_t *rc = NULL;
@@ -264,7 +264,7 @@ static int write_form(const rpl_mesh *m, uint8_t form, uint8_t extra, uint8_t **
 static int verify(const rpl_mesh *m, const uint8_t *p, size_t n, const rpl_stream_mesh *sm)
 {
     rpl_stream_mesh back;
-    int st = rpl_payload_mesh_read(&back, p, n, NULL, NULL);
+    int st = rpl_payload_mesh_read(&back, NULL, p, n, NULL, NULL);
     if (st < 0)
         return st;
     rpl_stream_mesh cmp = *sm;
