@@ -8,7 +8,9 @@
  *   adaptive          --hierarchy adaptive with the encoder's defaults
  *   adaptive-noteleport, adaptive-iframe (adaptive blocks start with an I-frame),
  *   adaptive-last (seamless blocks take their weights from the last decoded frame)
- *   adaptive-tT       adaptive with block threshold T (e.g. adaptive-t0.02); -mN: min block N
+ *   adaptive-tT       adaptive with block threshold T (e.g. adaptive-t0.02); -mN: min block N;
+ *                     -nt: no trial encodes (every proposed block start is taken); -wN: at
+ *                     most N frames coded both ways per trial
  *                     adapter options (the plan is then built with rpl_block_plan_adaptive_ap
  *                     and coded with rpl_encode_planned, the same bytes as the encoder's):
  *                     -gX min_gain X, -LK adapt only the steps k >= K (first_level; the
@@ -21,6 +23,7 @@
  *                     block's first frame (when its level sizes match; else the old one)
  *   redecimate-last-N the same with weights from the last decoded frame
  *   redecimate-own-N  the same, every block a random-access block with an I-frame
+ *   (refresh and redecimate configs with -tr: every seamless block decided by a trial encode)
  * (default: static adaptive). Each config is encoded at 7 steps (2.5e-4 .. 4e-3); the
  * decoded result (the closed-loop reconstruction, bit-identical to the decoder's) is
  * measured with ripple's metrics, and the rate at mean normal error 1 and 3 degrees and at
@@ -121,6 +124,11 @@ static int run(const rpl_anim *a, const char *config, double rel, point *pt)
             const char *mb = strstr(config, "-m");
             if (mb)
                 p.min_block = (uint32_t)atoi(mb + 2);
+            if (strstr(config, "-nt"))
+                p.block_trial = 0;
+            const char *wn = strstr(config, "-w");
+            if (wn)
+                p.trial_frames = (uint32_t)atoi(wn + 2);
         }
         rpl_adapt_params ap;
         rpl_adapt_default_params(&ap);
@@ -168,6 +176,8 @@ static int run(const rpl_anim *a, const char *config, double rel, point *pt)
         rpl_decimate_params dp;
         rpl_decimate_default_params(&dp);
         rpl_block_plan plan;
+        if (strstr(config, "-tr")) /* the plan's seamless blocks decided by trial encodes */
+            p.hierarchy = RPL_HIERARCHY_ADAPTIVE;
         r = rpl_decimate(&h0, a->mesh.tris, a->mesh.ntris, nv, a->frames, &dp, NULL, &dg);
         if (r >= 0) {
             r = make_plan(&plan, a, &h0, every ? every : 1, config[0] == 'r' && config[2] == 'd',

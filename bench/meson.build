@@ -122,6 +122,9 @@ if encoder
   # What the coefficient rate depends on: quadric error against rate proxies, static against
   # adapted hierarchy (bench_fit ANIM [EVERY [REL_STEP]]).
   bench_fit = executable('bench_fit', 'bench_fit.c', dependencies: [ripple_static_dep, m_dep])
+  # The static hierarchy's depth against the rate, and what the coarsest positions cost
+  # (bench_hier ANIM [--steps ...] [--coarse] [CONFIG...]).
+  bench_hier = executable('bench_hier', 'bench_hier.c', dependencies: [ripple_static_dep, m_dep])
 endif
 
 # Hierarchy adaptation: per-frame improve time, operations, error (bench_adapt ANIM [FRAMES]

@@ -35,7 +35,9 @@ static const char rd_help[] =
     "  --steps S,S,...     relative quantisation steps in (0, 1] instead of rates\n"
     "  --plot FILE         also draw rate against KG error and against mean normal error,\n"
     "                      PNG or SVG by the extension (.png, .svg; needs cairo)\n"
-    "encoder settings for every point (as ripple encode):\n" CLI_ENCODE_TUNING_HELP;
+    "encoder settings for every point (as ripple encode):\n";
+/* printed after rd_help (one literal would pass C's 4095-character minimum) */
+static const char rd_help_tuning[] = CLI_ENCODE_TUNING_HELP;
 
 enum { OPT_RATES = OPT_FIRST_LOCAL, OPT_STEPS, OPT_PLOT };
 
@@ -267,6 +269,7 @@ int cmd_rd(int argc, char **argv)
     while ((opt = getopt_long(argc, argv, CLI_COMMON_SHORTOPTS, longopts, NULL)) != -1) {
         if (opt == 'h') {
             fputs(rd_help, stdout);
+            fputs(rd_help_tuning, stdout);
             return EXIT_OK;
         }
         if (opt == OPT_RATES || opt == OPT_STEPS) {

@@ -42,6 +42,8 @@ static const tune_opt table[] = {
     {OPT_TUNE_MINBLOCK, "min-block", T_UINT32, 1, 1e9, NULL},
     {OPT_TUNE_THREADS, "threads", T_UINT32, 0, 256, NULL},
     {OPT_TUNE_ADAPT_FIRST, "adapt-first-level", T_UINT32, 0, 64, NULL},
+    {OPT_TUNE_TRIAL, "block-trial", T_NAME, 0, 0, onoff_names},
+    {OPT_TUNE_TRIAL_FRAMES, "trial-frames", T_UINT32, 0, 1e9, NULL},
 };
 
 /* Stores a parsed value v (double, whole number or name index) into its field. */
@@ -66,6 +68,8 @@ static void store(rpl_encoder_params *ep, int id, double v)
     case OPT_TUNE_MINBLOCK: ep->min_block = (uint32_t)v; break;
     case OPT_TUNE_THREADS: ep->threads = (uint32_t)v; break;
     case OPT_TUNE_ADAPT_FIRST: ep->adapt_first_level = (uint32_t)v; break;
+    case OPT_TUNE_TRIAL: ep->block_trial = (uint8_t)v; break;
+    case OPT_TUNE_TRIAL_FRAMES: ep->trial_frames = (uint32_t)v; break;
     default: break;
     }
 }

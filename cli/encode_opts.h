@@ -28,6 +28,8 @@ enum {
     OPT_TUNE_MINBLOCK,
     OPT_TUNE_THREADS,
     OPT_TUNE_ADAPT_FIRST,
+    OPT_TUNE_TRIAL,
+    OPT_TUNE_TRIAL_FRAMES,
 };
 
 #define CLI_ENCODE_TUNING_LONGOPTS                                                             \
@@ -48,7 +50,9 @@ enum {
         {"block-start", required_argument, NULL, OPT_TUNE_BSTART},                             \
         {"min-block", required_argument, NULL, OPT_TUNE_MINBLOCK},                             \
         {"threads", required_argument, NULL, OPT_TUNE_THREADS},                                \
-        {"adapt-first-level", required_argument, NULL, OPT_TUNE_ADAPT_FIRST}
+        {"adapt-first-level", required_argument, NULL, OPT_TUNE_ADAPT_FIRST},                 \
+        {"block-trial", required_argument, NULL, OPT_TUNE_TRIAL},                              \
+        {"trial-frames", required_argument, NULL, OPT_TUNE_TRIAL_FRAMES}
 
 #define CLI_ENCODE_TUNING_HELP                                                                 \
     "  --keyframe-interval N  start a block (a random-access point, an I-frame) every N\n"     \
@@ -80,6 +84,11 @@ enum {
     "  --min-block N       adaptive: the shortest block an adaptation starts (default 20)\n"  \
     "  --adapt-first-level K  adaptive: adapt the clusterings of levels K and coarser\n"     \
     "                      (default 1: the finest stays as built; 0: every level)\n"         \
+    "  --block-trial on|off  adaptive: decide each proposed block start by coding the\n"     \
+    "                      frames to the next one both ways, keeping the smaller (default\n" \
+    "                      on; off: every proposal starts a block)\n"                         \
+    "  --trial-frames N    adaptive: at most N frames coded both ways per proposal\n"         \
+    "                      (default 0: up to the next proposal)\n"                           \
     "  --threads N         worker threads, 0 = every core (default 1; same bytes for any N)\n"
 
 /** Applies tuning option opt (its argument arg) to ep. Returns 1 when opt is a tuning option

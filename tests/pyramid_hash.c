@@ -98,6 +98,7 @@ static int hash_codec(const rpl_anim *a, uint32_t keyint, int adaptive, uint64_t
         ep.min_block = 2;
         ep.block_start = (uint8_t)(adaptive - 1);
         ep.adapt_first_level = 0; /* a small hierarchy: adapt every level */
+        ep.block_trial = adaptive == 2; /* every proposal, or the trials' choices */
     }
     uint8_t *s = NULL;
     size_t n = 0;

@@ -261,17 +261,17 @@ static void test_adaptive_cli(void **state)
 {
     (void)state;
     assert_int_equal(run("encode morph.pc2 -o am.rpl --hierarchy adaptive --block-threshold "
-                         "0.001 --min-block 2 --adapt-first-level 0 --force"), 0);
+                         "0.001 --min-block 2 --adapt-first-level 0 --block-trial off --force"), 0);
     assert_non_null(strstr(io.out, "adaptive hierarchy:"));
     assert_int_equal(run("encode morph.pc2 -o am2.rpl --hierarchy adaptive --block-threshold "
-                         "0.001 --min-block 2 --adapt-first-level 0 --threads 2 --json --force"), 0);
+                         "0.001 --min-block 2 --adapt-first-level 0 --block-trial off --threads 2 --json --force"), 0);
     assert_true(json_number("blocks") > 1);
     assert_true(json_number("swaps") > 0);
     assert_true(json_number("transition_bytes") > 0);
     assert_non_null(strstr(io.out, "\"block_list\":[{\"first_frame\":0,"));
     assert_non_null(strstr(io.out, "\"random_access\":false"));
     assert_int_equal(run("encode morph.pc2 -o am3.rpl --hierarchy adaptive --block-threshold "
-                         "0.001 --min-block 2 --adapt-first-level 0 --blocks --force"), 0);
+                         "0.001 --min-block 2 --adapt-first-level 0 --block-trial off --blocks --force"), 0);
     assert_non_null(strstr(io.out, "teleports  hierarchy B"));
     assert_non_null(strstr(io.out, "seamless"));
     /* the thread count does not change the bytes */
@@ -288,7 +288,7 @@ static void test_adaptive_cli(void **state)
     assert_true(json_number("max_error") < 0.01);
     /* the same with I-frame blocks and keyframes */
     assert_int_equal(run("encode morph.pc2 -o ai.rpl --hierarchy adaptive --block-start iframe "
-                         "--block-threshold 0.001 --min-block 2 --adapt-first-level 0 --keyframe-interval 5 "
+                         "--block-trial off --block-threshold 0.001 --min-block 2 --adapt-first-level 0 --keyframe-interval 5 "
                          "--teleport off --force"), 0);
     assert_int_equal(run("decode ai.rpl -o ai_dec.pc2 --first 6 --count 3 --force"), 0);
     /* the adapted hierarchy of a frame */

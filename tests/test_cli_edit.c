@@ -161,13 +161,13 @@ static void test_edit_adaptive(void **state)
     assert_int_equal(run("eval morph.pc2 ad_id.pc2 --json"), 0);
     assert_true(json_number("max_error") < 1e-6);
     assert_int_equal(run("encode morph.pc2 -o ad.rpl --hierarchy adaptive --block-threshold "
-                         "0.001 --min-block 2 --adapt-first-level 0"), 0);
+                         "0.001 --min-block 2 --adapt-first-level 0 --block-trial off"), 0);
     assert_int_equal(run("edit ad.rpl -o ad_rpl.pc2 --script smooth.json --json"), 0);
     /* the stream's blocks are the same plan's (same hierarchy from frame 0, same options) */
     assert_int_equal(json_blocks(), planned);
     /* random-access blocks with their own hierarchies, seamless ones between */
     assert_int_equal(run("encode morph.pc2 -o ad_k.rpl --hierarchy adaptive --block-threshold "
-                         "0.001 --min-block 2 --adapt-first-level 0 --keyframe-interval 6"), 0);
+                         "0.001 --min-block 2 --adapt-first-level 0 --keyframe-interval 6 --block-trial off"), 0);
     assert_int_equal(run("edit ad_k.rpl -o ad_k.pc2 --script smooth.json --json"), 0);
     assert_true(json_blocks() > 1);
     /* a static stream: one hierarchy however many random-access blocks */

@@ -229,6 +229,7 @@ static void check_morph_golden(const char *name, uint32_t want, int write)
         rpl_encoder_default_params(&p);
         p.rel_step = 2e-3;
         p.hierarchy = RPL_HIERARCHY_ADAPTIVE;
+        p.block_trial = 0; /* every proposed block: the golden has transitions */
         p.block_threshold = 0.001;
         p.min_block = 2;
         p.keyframe_interval = 8;
@@ -677,6 +678,7 @@ static void test_adaptive(void **state)
         rpl_encoder_default_params(&p);
         p.rel_step = 2e-3;
         p.hierarchy = RPL_HIERARCHY_ADAPTIVE;
+        p.block_trial = 0; /* every proposed block: this tests the transitions */
         p.block_threshold = 0.01;
         p.min_block = 2;
         p.adapt_first_level = 0; /* a small hierarchy: adapt every level */
@@ -848,6 +850,7 @@ static void test_level_of_detail(void **state)
             p.keyframe_interval = 4;
         } else {
             p.hierarchy = RPL_HIERARCHY_ADAPTIVE;
+            p.block_trial = 0; /* every proposed block: the level meshes change */
             p.block_threshold = 0.01;
             p.min_block = 2;
             p.adapt_first_level = 0;
@@ -939,6 +942,7 @@ static void test_long_term(void **state)
         p.long_term_lag = variant == 2 ? 0 : -1;
         if (variant == 3) { /* adaptive on a loop: no adaptive block (it would drop the lag) */
             p.hierarchy = RPL_HIERARCHY_ADAPTIVE;
+            p.block_trial = 0; /* not even proposed: the rule itself */
             p.block_threshold = 0.001;
             p.min_block = 1;
             p.adapt_first_level = 0;

@@ -138,6 +138,7 @@ static void make(fixture *fx, uint32_t keyint, int adaptive)
     p.keyframe_interval = keyint;
     if (adaptive) {
         p.hierarchy = RPL_HIERARCHY_ADAPTIVE;
+        p.block_trial = 0; /* every proposed block: transitions to decode */
         p.block_threshold = 0.001;
         p.min_block = 2;
         p.adapt_first_level = 0; /* a small hierarchy: adapt every level */
@@ -375,6 +376,7 @@ static void test_encoder_allocation_failures(void **state)
     p.keyframe_interval = adaptive ? 3 : 2;
     if (adaptive) { /* single-threaded: the counting allocator is not thread-safe */
         p.hierarchy = RPL_HIERARCHY_ADAPTIVE;
+        p.block_trial = 0; /* every proposed block: transitions to decode */
         p.block_threshold = 0.001;
         p.min_block = 1;
         p.adapt_first_level = 0;

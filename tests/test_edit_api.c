@@ -276,6 +276,7 @@ static void test_decoded_blocks(void **state)
     hp.adapt.block_threshold = 0.001;
     hp.adapt.min_block = 2;
     hp.adapt.adapt_first_level = 0;
+    hp.adapt.block_trial = 0; /* the stream takes every planned block */
     rpl_diag d;
     rpl_edit_blocks *planned = NULL, *decoded = NULL;
     if (rpl_edit_blocks_build(&planned, &a.mesh, a.frames, a.nframes, &hp, &d))

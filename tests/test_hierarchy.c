@@ -176,6 +176,69 @@ static int tkey_cmp(const void *p, const void *q)
     return a->c < b->c ? -1 : a->c > b->c;
 }
 
+/* comp[v] = the component of each vertex of the mesh of topology t (n vertices), or
+ * UINT32_MAX; all 0 without per_component. */
+static void vertex_components(const rpl_topology *t, uint32_t n, int per_component,
+                              uint32_t *comp)
+{
+    for (uint32_t v = 0; v < n; v++)
+        comp[v] = UINT32_MAX;
+    for (uint32_t s = 0; s < t->ntris; s++)
+        if (t->tri_component[s] != UINT32_MAX)
+            for (int j = 0; j < 3; j++)
+                comp[t->tris[3 * (size_t)s + j]] = per_component ? t->tri_component[s] : 0;
+}
+
+/* The quota rule of level k (topology tk) against level k - 1: per component of level k - 1
+ * (its vertices m: level k keeps exactly max(keep_of(m), 4) of them unless m <= 4 or the
+ * component is stuck, i.e. fell short before (its size then stays); falling short now makes
+ * it stuck. stuck[] is by original index, updated. */
+static void check_quotas(const rpl_hierarchy *h, uint32_t k, const rpl_topology *tk,
+                         const rpl_decimate_params *p, uint8_t *stuck)
+{
+    const rpl_level *f = &h->levels[k - 1], *l = &h->levels[k];
+    rpl_topology tf;
+    assert_int_equal(rpl_topology_build(&tf, f->tris, f->ntris, f->nverts, NULL), RPL_OK);
+    const uint32_t nc = tf.ncomponents + 1;
+    uint32_t *comp = malloc(sizeof *comp * (f->nverts + 1));
+    uint32_t *before = calloc(nc, sizeof *before), *after = calloc(nc, sizeof *after);
+    uint8_t *was_stuck = calloc(nc, 1);
+    assert_true(comp && before && after && was_stuck);
+    vertex_components(&tf, f->nverts, p->per_component != 0, comp);
+    for (uint32_t x = 0; x < f->nverts; x++)
+        if (comp[x] != UINT32_MAX) {
+            before[comp[x]]++;
+            was_stuck[comp[x]] |= stuck[f->vid[x]];
+        }
+    for (uint32_t u = 0; u < l->nverts; u++) {
+        uint32_t c = comp[l->rep[u]];
+        if (c != UINT32_MAX)
+            after[c]++;
+    }
+    for (uint32_t c = 0; c < nc; c++) {
+        if (!before[c])
+            continue;
+        uint32_t kept = keep_of(p->remove_fraction, before[c]);
+        if (kept < 4)
+            kept = 4;
+        if (was_stuck[c] || before[c] <= 4) {
+            assert_int_equal(after[c], before[c]);
+            continue;
+        }
+        assert_true(after[c] >= kept);
+        if (after[c] > kept) /* fell short: no further part */
+            for (uint32_t x = 0; x < f->nverts; x++)
+                if (comp[x] == c)
+                    stuck[f->vid[x]] = 1;
+    }
+    (void)tk;
+    free(comp);
+    free(before);
+    free(after);
+    free(was_stuck);
+    rpl_topology_free(&tf);
+}
+
 /* Every check that holds for any hierarchy built by rpl_decimate from (m, p). */
 static void check_hierarchy(const rpl_hierarchy *h, const tmesh *m, const rpl_decimate_params *p)
 {
@@ -215,7 +278,9 @@ static void check_hierarchy(const rpl_hierarchy *h, const tmesh *m, const rpl_de
         keys[s] = tri_key(l0->tris[3 * s], l0->tris[3 * s + 1], l0->tris[3 * s + 2]);
     qsort(keys, l0->ntris, sizeof *keys, tkey_cmp);
     uint32_t *val = malloc(sizeof *val * (m->nverts ? m->nverts : 1)); /* by original id */
+    uint8_t *stuck = calloc(m->nverts ? m->nverts : 1, 1);                /* by original id */
     assert_non_null(val);
+    assert_non_null(stuck);
     for (uint32_t v = 0; v < m->nverts; v++)
         val[v] = t0.ring_start[v + 1] - t0.ring_start[v];
 
@@ -242,13 +307,11 @@ static void check_hierarchy(const rpl_hierarchy *h, const tmesh *m, const rpl_de
             neven += rpl_hierarchy_is_even(h, k, x) != 0;
         assert_int_equal(neven, l->nverts);
 
-        /* Sizes: every level but the last hits its quota exactly; the last one may fall
-         * short (no valid collapse left) but never below min_vertices. */
-        uint32_t keep = keep_of(p->remove_fraction, f->nverts);
-        if (k + 1 < h->nlevels)
-            assert_int_equal(l->nverts, keep);
-        else
-            assert_true(l->nverts >= keep);
+        /* Sizes, per connected component (per_component; else the whole level is one): a
+         * component keeps exactly its quota, keep_of() of its vertices but at least 4, or
+         * falls short (no valid collapse left) and then keeps its size on every later level;
+         * one of 4 vertices or fewer keeps them. Never below min_vertices. */
+        check_quotas(h, k, &t, p, stuck);
         assert_true(l->nverts >= p->min_vertices);
 
         /* Valences: at least 3 inside, 2 on a boundary (manifold vertices); above
@@ -267,9 +330,10 @@ static void check_hierarchy(const rpl_hierarchy *h, const tmesh *m, const rpl_de
         double q = level_min_quality(l, m->xyz);
         assert_true(q >= (q0 < p->min_aspect ? q0 : p->min_aspect) - 1e-12);
 
-        /* No flipped triangles: every triangle that decimation made (not an unchanged
-         * input triangle) faces the side the input faces at its corners. */
-        for (uint32_t s = 0; s < l->ntris; s++) {
+        /* With the facing rule, no flipped triangles: every triangle that decimation made
+         * (not an unchanged input triangle) faces the side the input faces at its
+         * corners. */
+        for (uint32_t s = 0; p->facing && s < l->ntris; s++) {
             uint32_t A = l->vid[l->tris[3 * s]], B = l->vid[l->tris[3 * s + 1]],
                      C = l->vid[l->tris[3 * s + 2]];
             tkey key = tri_key(A, B, C);
@@ -294,6 +358,7 @@ static void check_hierarchy(const rpl_hierarchy *h, const tmesh *m, const rpl_de
         rpl_topology_free(&t);
     }
     free(val);
+    free(stuck);
     free(vn);
     free(keys);
 
@@ -387,6 +452,7 @@ static void check_grid(double f, int flat, int bare)
             m.xyz[3 * v + 2] = 0.0f;
     rpl_decimate_params p;
     params(&p, f);
+    p.corner_angle_deg = 60; /* the square's 90-degree corners are locked */
     if (bare) {
         p.min_aspect = 0;
         p.quality_weight = 0;
@@ -522,6 +588,89 @@ static void test_two_components(void **state)
     tmesh_free(&m);
 }
 
+/* A mesh of many pieces, as game characters have them (issue 12): a large sphere and twelve
+ * small closed pieces around it, every third one flattened to a thin shell (both sides a
+ * hundredth of its width apart, like chicken-crossing's feathers: slivers on the rim and
+ * vertex normals that cancel there). Each piece is decimated on its own quota, so none is
+ * left at the size where the level quota happened to be met: every small piece goes down
+ * to a tetrahedron (its minimal topology-preserving size), the large one to its own
+ * quota, and the build goes on while any piece can. */
+static void test_many_pieces(void **state)
+{
+    (void)state;
+    tmesh big, small;
+    make_sphere(&big, 40, 64);
+    make_sphere(&small, 5, 8); /* 34 vertices, 64 triangles */
+    const uint32_t npieces = 12, sv = small.nverts, st = small.ntris;
+    tmesh m = {big.nverts + npieces * sv, big.ntris + npieces * st, NULL, NULL};
+    m.tris = malloc(sizeof(uint32_t) * 3 * m.ntris);
+    m.xyz = malloc(sizeof(float) * 3 * m.nverts);
+    assert_true(m.tris && m.xyz);
+    memcpy(m.tris, big.tris, sizeof(uint32_t) * 3 * big.ntris);
+    memcpy(m.xyz, big.xyz, sizeof(float) * 3 * big.nverts);
+    for (uint32_t i = 0; i < npieces; i++) {
+        const uint32_t v0 = big.nverts + i * sv;
+        for (uint32_t j = 0; j < 3 * st; j++)
+            m.tris[3 * (big.ntris + i * st) + j] = v0 + small.tris[j];
+        const float scale = 0.05f + 0.02f * (float)(i % 4), flat = i % 3 == 0 ? 0.01f : 1.0f;
+        const double ang = 2 * 3.14159265358979 * i / npieces;
+        for (uint32_t v = 0; v < sv; v++) {
+            const float *q = small.xyz + 3 * (size_t)v;
+            float *x = m.xyz + 3 * (size_t)(v0 + v);
+            x[0] = (float)(1.5 * cos(ang)) + scale * q[0];
+            x[1] = (float)(1.5 * sin(ang)) + scale * q[1];
+            x[2] = 0.3f * (float)(i % 2) + scale * flat * q[2];
+        }
+    }
+    rpl_decimate_params p;
+    params(&p, 0.75);
+    rpl_hierarchy h;
+    build_checked(&h, &m, &p, NULL); /* the quota rule per piece is checked there */
+    print_message("# many pieces:");
+    for (uint32_t k = 0; k < h.nlevels; k++)
+        print_message(" %u", h.levels[k].nverts);
+    print_message("\n");
+    assert_true(h.nlevels >= 4);
+    const rpl_level *last = &h.levels[h.nlevels - 1];
+    uint32_t *per = calloc(npieces + 1, sizeof *per);
+    assert_non_null(per);
+    for (uint32_t u = 0; u < last->nverts; u++) {
+        const uint32_t v = last->vid[u];
+        per[v < big.nverts ? npieces : (v - big.nverts) / sv]++;
+    }
+    for (uint32_t i = 0; i < npieces; i++)
+        if (per[i] != 4)
+            fail_msg("piece %u (%s) keeps %u vertices on the coarsest level, not 4", i,
+                     i % 3 == 0 ? "thin shell" : "sphere", per[i]);
+    assert_true(per[npieces] <= 64); /* the large sphere went deep too */
+    /* the rules before issue 12: one quota for the whole level (the first level that misses
+     * it is the last) and the facing rule */
+    p.per_component = 0;
+    p.facing = 1;
+    rpl_hierarchy g;
+    build_checked(&g, &m, &p, NULL);
+    print_message("# many pieces, one quota:");
+    for (uint32_t k = 0; k < g.nlevels; k++)
+        print_message(" %u", g.levels[k].nverts);
+    print_message("\n");
+    const rpl_level *glast = &g.levels[g.nlevels - 1];
+    memset(per, 0, sizeof *per * (npieces + 1));
+    for (uint32_t u = 0; u < glast->nverts; u++) {
+        const uint32_t v = glast->vid[u];
+        per[v < big.nverts ? npieces : (v - big.nverts) / sv]++;
+    }
+    /* the facing rule refuses the thin shells' collapses (their rim normals cancel); the
+     * big sphere, the bulk of the level's quota, went down to 4 */
+    for (uint32_t i = 0; i < npieces; i += 3)
+        assert_true(per[i] > 4);
+    free(per);
+    rpl_hierarchy_free(&g);
+    rpl_hierarchy_free(&h);
+    tmesh_free(&m);
+    tmesh_free(&big);
+    tmesh_free(&small);
+}
+
 /* Two flat n x n grids, the second on [1, 2]^2, sharing the vertex (1, 1): a bowtie pinch. */
 static void make_bowtie(tmesh *m, unsigned n, uint32_t *pinch)
 {
@@ -570,6 +719,7 @@ static void test_nonmanifold_vertex(void **state)
         rpl_decimate_params p;
         params(&p, i ? 0.5 : 0.75);
         p.min_vertices = 16;
+        p.corner_angle_deg = 60; /* the grids' 90-degree corners are locked */
         rpl_hierarchy h;
         rpl_decimate_stats s;
         build_checked(&h, &m, &p, &s);
@@ -609,6 +759,7 @@ static void test_unreferenced_vertex(void **state)
     }
     rpl_decimate_params p;
     params(&p, 0.75);
+    p.corner_angle_deg = 60; /* the grid's 90-degree corners are locked */
     rpl_hierarchy h;
     rpl_decimate_stats s;
     build_checked(&h, &m, &p, &s);
@@ -1239,6 +1390,7 @@ int main(void)
         cmocka_unit_test(test_sphere),
         cmocka_unit_test(test_large_sphere),
         cmocka_unit_test(test_two_components),
+        cmocka_unit_test(test_many_pieces),
         cmocka_unit_test(test_nonmanifold_vertex),
         cmocka_unit_test(test_unreferenced_vertex),
         cmocka_unit_test(test_damaged_grids),

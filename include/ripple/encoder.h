@@ -150,6 +150,15 @@ typedef struct rpl_encoder_params {
      * (<= 64; default 1: the finest clustering stays as built, since its changes cost most
      * of the transition bytes and gain the least; 0 adapts every level). */
     uint32_t adapt_first_level;
+    /** Adaptive: 1 (default): each adaptive block start the adaptation proposes is decided by
+     * rate: the frames up to the next proposal (at most trial_frames) are coded both as a new
+     * seamless block on the adapted hierarchy and on in the current block, and the fewer
+     * bytes (the transition included) win; the encoder codes those frames twice.
+     * 0: every proposal starts a block (docs/adapt.md measures both). */
+    uint8_t block_trial;
+    /** Adaptive with block_trial: at most this many frames coded both ways per proposal
+     * (0, default: up to the next proposal). */
+    uint32_t trial_frames;
     /** Worker threads (0: the machine's cores, default 1). With 2 or more, the adaptive
      * hierarchy is planned on a second thread while the calling thread codes (at most 2 are
      * used; the static hierarchy uses 1). The output is the same bytes for any count; the
@@ -231,6 +240,12 @@ typedef struct rpl_encode_stats {
     double measured_max_error;  /**< measured max vertex error relative to the diagonal of
                                      the returned stream; -1 when not measured (target_bpvf
                                      or quality without a reconstruction buffer) */
+    uint32_t block_trials;      /**< adaptive: proposed block starts decided by trial encodes
+                                     (taken: blocks - random_access_blocks) */
+    uint64_t block_trial_frames; /**< frames the trials coded twice */
+    double coarse_bytes;        /**< of coef_bytes: the coarsest level's positions (band 0 of
+                                     every frame), from the range coder's state before and
+                                     after them (within a fraction of a byte per frame) */
 } rpl_encode_stats;
 
 /** Fills p with the defaults above. NULL is ignored. Thread-safe. */

@@ -52,7 +52,9 @@ def test_adaptive_and_streams(anim):
                         {"type": "brush", "vertex": 300, "radius": 0.2, "amount": 0.02}
                         for e in SCRIPT["edits"]]}
     planned = ripple.edit(a, script, hierarchy="adaptive", basis_smoothing=2, **opts)
-    data = ripple.encode(a.positions, a.triangles, hierarchy="adaptive", **opts)
+    # every planned block in the stream (trials would keep only those that pay)
+    data = ripple.encode(a.positions, a.triangles, hierarchy="adaptive", block_trial=False,
+                         **opts)
     streamed = ripple.edit(data, script, basis_smoothing=2)
     assert planned.info["blocks"] > 1
     assert streamed.info["blocks"] == planned.info["blocks"]

@@ -269,6 +269,37 @@ int rpl_codec_end_frame(rpl_codec *c, const double *rec, size_t *bad_vertex, con
     return RPL_OK;
 }
 
+int rpl_codec_fork(rpl_codec *dst, const rpl_codec *src)
+{
+    if (!dst || !src || dst == src || dst->hs != src->hs || dst->nverts != src->nverts ||
+        dst->nc != src->nc || dst->in_frame || src->in_frame)
+        return RPL_ERR_INVALID_ARG;
+    int st = rpl_coef_model_copy(&dst->m, &src->m);
+    if (st < 0)
+        return st;
+    const size_t n3 = 3 * (size_t)src->nverts;
+    memcpy(dst->recf, src->recf, sizeof(float) * n3);
+    memcpy(dst->reff, src->reff, sizeof(float) * n3);
+    memcpy(dst->qc, src->qc, sizeof(int32_t) * 3 * src->nc);
+    memcpy(dst->steps, src->steps, sizeof dst->steps);
+    memcpy(dst->isteps, src->isteps, sizeof dst->isteps);
+    memcpy(dst->bsteps, src->bsteps, sizeof dst->bsteps);
+    dst->q = src->q;
+    dst->qi = src->qi;
+    dst->qb = src->qb;
+    dst->q.step = dst->steps;
+    dst->qi.step = dst->isteps;
+    dst->qb.step = dst->bsteps;
+    dst->first_block = src->first_block;
+    dst->kind = src->kind;
+    dst->in_block = src->in_block;
+    dst->have_prev = src->have_prev;
+    dst->have_ref = src->have_ref;
+    dst->coef_hash = src->coef_hash;
+    dst->frame_hash = src->frame_hash;
+    return RPL_OK;
+}
+
 void rpl_codec_forget_previous(rpl_codec *c)
 {
     c->have_prev = 0;

@@ -159,6 +159,17 @@ int rpl_codec_needs_reconstruction(const rpl_codec *c, int iframe, int last_of_b
  * first I-frame's geometry at hand: its I-frame is coded in pd (those weights). */
 int rpl_codec_fixed_weights(const rpl_codec *c);
 
+/** Makes dst continue from src's state, so that a seamless block begun on dst
+ * (rpl_codec_begin_block(RPL_BLCK_SEAMLESS, ...), which must be the next call on dst) codes
+ * exactly as it would on src: the coefficient model (rpl_coef_model_copy()), the last
+ * reconstruction, the reference frame, the current block's quantisers and the flags. dst's
+ * pyramids and hierarchy stay as they were (the block start replaces them). Both states were
+ * started by rpl_codec_init() with the same config and stream hierarchy, and neither is
+ * inside a frame. For the encoder's trial of a block cut: it codes the next frames on src as
+ * they are and on dst from a new block, and keeps the cheaper. RPL_OK or
+ * RPL_ERR_INVALID_ARG (states that do not match). Allocates nothing. */
+int rpl_codec_fork(rpl_codec *dst, const rpl_codec *src);
+
 /** After a seek: the last reconstruction no longer precedes the next frame (a seamless block
  * cannot start from it). */
 void rpl_codec_forget_previous(rpl_codec *c);

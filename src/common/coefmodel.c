@@ -136,6 +136,30 @@ int rpl_coef_model_rebind(rpl_coef_model *m, const rpl_pyramid *p)
     return coef_parents(m, p);
 }
 
+int rpl_coef_model_copy(rpl_coef_model *dst, const rpl_coef_model *src)
+{
+    if (!dst || !src || dst->nbands != src->nbands || dst->ncoef != src->ncoef ||
+        dst->lag != src->lag)
+        return RPL_ERR_INVALID_ARG;
+    for (uint32_t b = 0; b <= src->nbands; b++)
+        if (dst->band_start[b] != src->band_start[b])
+            return RPL_ERR_INVALID_ARG;
+    const size_t nc = src->ncoef, nb = src->nbands;
+    memcpy(dst->parent, src->parent, sizeof(uint32_t) * nc);
+    memcpy(dst->prev, src->prev, sizeof(int32_t) * 3 * nc);
+    memcpy(dst->prev2, src->prev2, sizeof(int32_t) * 3 * nc);
+    memcpy(dst->pcls, src->pcls, 3 * nc);
+    memcpy(dst->mag, src->mag, nc);
+    memcpy(dst->ctx, src->ctx, sizeof *dst->ctx * nb * RPL_COEF_SETS_PER_BAND);
+    memcpy(dst->zctx, src->zctx, sizeof *dst->zctx * nb * RPL_COEF_ZSETS_PER_BAND);
+    memcpy(dst->mode_ctx, src->mode_ctx, sizeof *dst->mode_ctx * 3 * nb);
+    if (src->lag)
+        memcpy(dst->ring, src->ring, sizeof(int32_t) * 3 * nc * src->lag);
+    dst->t = src->t;
+    memcpy(dst->mode, src->mode, nb);
+    return RPL_OK;
+}
+
 void rpl_coef_model_set_reference(rpl_coef_model *m, const int32_t *q)
 {
     memcpy(m->prev, q, sizeof(int32_t) * 3 * m->ncoef);

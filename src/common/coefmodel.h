@@ -83,6 +83,14 @@ void rpl_coef_model_free(rpl_coef_model *m);
  * of max_level_verts entries are allocated and freed). */
 int rpl_coef_model_rebind(rpl_coef_model *m, const rpl_pyramid *p);
 
+/** dst takes src's whole coding state: contexts, history, parents, frame counter and modes.
+ * Both were initialised (rpl_coef_model_init()) for the same band sizes and lag; every
+ * field the coding reads or writes is copied, so dst then codes exactly as src would. For
+ * an encoder that codes frames two ways from one state (trial encodes, common/codec_state.h
+ * rpl_codec_fork()). RPL_OK, or RPL_ERR_INVALID_ARG (different sizes: dst unchanged).
+ * Allocates nothing. */
+int rpl_coef_model_copy(rpl_coef_model *dst, const rpl_coef_model *src);
+
 /** Start of a random-access block: every context back to its initial state, prev, prev2
  * and pcls to 0. */
 void rpl_coef_model_reset(rpl_coef_model *m);

@@ -172,7 +172,7 @@ int rpl_adapt_tri_ok(const rpl_pass *p, const double *const *o, const double *co
     const double *va = a->VN + 3 * (size_t)vv[0], *vb = a->VN + 3 * (size_t)vv[1],
                  *vc = a->VN + 3 * (size_t)vv[2];
     double ref[3] = {va[0] + vb[0] + vc[0], va[1] + vb[1] + vc[1], va[2] + vb[2] + vc[2]};
-    if (!(dot3(n1, ref) > 0.0))
+    if (a->dp.facing && !(dot3(n1, ref) > 0.0)) /* the build's facing rule (decimate.h) */
         return 0;
     if (o) {
         double n0[3];

@@ -55,10 +55,12 @@ void rpl_decimate_default_params(rpl_decimate_params *p)
     p->vertex_weight = 1.0;
     p->boundary_weight = 100.0;
     p->min_aspect = 0.2;
-    p->corner_angle_deg = 60.0;
+    p->corner_angle_deg = 120.0;
     p->max_valence = 16;
     p->min_normal_cos = 0.2;
     p->quality_weight = 1.0;
+    p->per_component = 1;
+    p->facing = 0;
 }
 
 /* Per level-k vertex state. */
@@ -86,6 +88,8 @@ typedef struct dctx {
     rpl_cand *cands;     /* n: v's candidate collapses, sorted (eval) */
     uint32_t *ring;      /* n: the survivor's neighbours (refresh) */
     rpl_cand_heap heap;
+    uint32_t *vcomp;     /* n: the level's component of each vertex (NONE: in none) */
+    uint32_t *ctarget;   /* per component: removals still allowed in this level */
     double area;         /* mean triangle area of the input: the scale of length^2 terms */
     double qmin;         /* collapse_ok's worst new triangle quality, for the penalty */
 } dctx;
@@ -244,7 +248,7 @@ static int collapse_ok(dctx *D, uint32_t v, uint32_t u, uint32_t tv, uint32_t nv
         const double *na = normal(D, a), *nb = normal(D, b), *nu = normal(D, u);
         double ref[3] = {na[0] + nb[0] + nu[0], na[1] + nb[1] + nu[1], na[2] + nb[2] + nu[2]};
         if (!(l1 > 0.0) || (l0 > 0.0 && !(dot3(n0, n1) > D->p->min_normal_cos * sqrt(l0 * l1))) ||
-            !(dot3(n1, ref) > 0.0)) {
+            (D->p->facing && !(dot3(n1, ref) > 0.0))) {
             st->rejected_flip++;
             return 0;
         }
@@ -265,7 +269,8 @@ static int collapse_ok(dctx *D, uint32_t v, uint32_t u, uint32_t tv, uint32_t nv
 static int eval_vertex(dctx *D, uint32_t v, rpl_cand *out)
 {
     uint8_t s = D->vs[v];
-    if (!(s & VS_ALIVE) || (s & (VS_LOCKED | VS_NOTARGET)))
+    if (!(s & VS_ALIVE) || (s & (VS_LOCKED | VS_NOTARGET)) ||
+        D->vcomp[v] == NONE || !D->ctarget[D->vcomp[v]])
         return 0;
     const rpl_wmesh *w = &D->w;
     if (w->head[v] == NONE)
@@ -356,6 +361,7 @@ static int perform(dctx *D, uint32_t v, uint32_t u)
     rpl_wmesh *w = &D->w;
     rpl_wmesh_collapse(w, v, u);
     rpl_quadric_add(&D->Q[u], &D->Q[v]);
+    D->ctarget[D->vcomp[v]]--; /* eval_vertex() made sure it was not 0 */
     D->into[v] = u;
     D->vs[v] &= (uint8_t)~VS_ALIVE;
     D->stamp[v]++;
@@ -581,7 +587,8 @@ static int params_ok(const rpl_decimate_params *p)
            p->min_aspect >= 0.0 && p->min_aspect <= 1.0 && p->corner_angle_deg >= 0.0 &&
            p->corner_angle_deg <= 180.0 && p->max_valence >= 3 &&
            p->min_normal_cos >= -1.0 && p->min_normal_cos < 1.0 &&
-           p->quality_weight >= 0.0 && isfinite(p->quality_weight);
+           p->quality_weight >= 0.0 && isfinite(p->quality_weight) && p->per_component <= 1 &&
+           p->facing <= 1;
 }
 
 static void dctx_free(dctx *D)
@@ -598,7 +605,58 @@ static void dctx_free(dctx *D)
     free(D->nbr);
     free(D->cands);
     free(D->ring);
+    free(D->vcomp);
+    free(D->ctarget);
     rpl_cand_heap_free(&D->heap);
+}
+
+/* The vertices a level of n keeps: ceil((1 - remove_fraction) n). */
+static uint32_t keep_of(const rpl_decimate_params *p, uint32_t n)
+{
+    return (uint32_t)ceil((1.0 - p->remove_fraction) * (double)n);
+}
+
+/* The smallest piece a component is reduced to: a tetrahedron (a closed piece's minimum; the
+ * rules stop open pieces and higher genus before). */
+#define MIN_PIECE 4
+
+/* The level's quotas (D->vcomp, D->ctarget) from its topology t: per component (per_component)
+ * or for the whole level, keep_of() of its vertices, never below MIN_PIECE per component;
+ * none for the components marked stuck (by original index). Returns the level's total;
+ * *quota_keep = what the level would keep at the quotas without that floor (the stop rule's
+ * measure: for one component, exactly keep_of() of the level). */
+static uint32_t level_targets(dctx *D, const rpl_topology *t, const rpl_level *L,
+                              const uint8_t *stuck, uint32_t *quota_keep)
+{
+    const uint32_t n = L->nverts, nc = D->p->per_component ? t->ncomponents : 1;
+    for (uint32_t x = 0; x < n; x++)
+        D->vcomp[x] = NONE;
+    for (uint32_t s = 0; s < t->ntris; s++) {
+        const uint32_t c = t->tri_component[s];
+        if (c != NONE)
+            for (int j = 0; j < 3; j++)
+                D->vcomp[t->tris[3 * (size_t)s + j]] = D->p->per_component ? c : 0;
+    }
+    /* ctarget counts the members first, then becomes the quota */
+    memset(D->ctarget, 0, (size_t)nc * sizeof *D->ctarget);
+    for (uint32_t x = 0; x < n; x++)
+        if (D->vcomp[x] != NONE) {
+            if (stuck[L->vid[x]])
+                D->vcomp[x] = NONE;
+            else
+                D->ctarget[D->vcomp[x]]++;
+        }
+    uint32_t total = 0, members = 0, keep_sum = 0;
+    for (uint32_t c = 0; c < nc; c++) {
+        const uint32_t m = D->ctarget[c], keep = keep_of(D->p, m);
+        const uint32_t kept = keep > MIN_PIECE ? keep : MIN_PIECE;
+        members += m;
+        keep_sum += keep;
+        D->ctarget[c] = m > kept ? m - kept : 0;
+        total += D->ctarget[c];
+    }
+    *quota_keep = n - members + keep_sum;
+    return total;
 }
 
 int rpl_decimate(rpl_hierarchy *h, const uint32_t *tris, uint32_t ntris, uint32_t nverts,
@@ -667,8 +725,11 @@ int rpl_decimate(rpl_hierarchy *h, const uint32_t *tris, uint32_t ntris, uint32_
     D.nbr = malloc((n0 ? n0 : 1) * sizeof *D.nbr);
     D.cands = malloc((n0 ? n0 : 1) * sizeof *D.cands);
     D.ring = malloc((n0 ? n0 : 1) * sizeof *D.ring);
+    D.vcomp = malloc((n0 ? n0 : 1) * sizeof *D.vcomp);
+    D.ctarget = malloc((n0 ? n0 : 1) * sizeof *D.ctarget); /* components <= n0 / 3 */
+    uint8_t *stuck = calloc(n0 ? n0 : 1, 1);
     if (!P || !VN || !lock || !lab || !D.vs || !D.into || !D.Q || !D.stamp || !D.markv || !D.cntv ||
-        !D.marku || !D.cntu || !D.nbr || !D.cands || !D.ring) {
+        !D.marku || !D.cntu || !D.nbr || !D.cands || !D.ring || !D.vcomp || !D.ctarget || !stuck) {
         st = RPL_ERR_NOMEM;
         goto done;
     }
@@ -687,11 +748,8 @@ int rpl_decimate(rpl_hierarchy *h, const uint32_t *tris, uint32_t ntris, uint32_
     for (uint32_t k = 0; h->nlevels < p->max_levels; k++) {
         const rpl_level *L = &h->levels[k];
         uint32_t n = L->nverts;
-        double keepd = ceil((1.0 - p->remove_fraction) * (double)n);
-        uint32_t keep = (uint32_t)keepd;
-        if (keep < p->min_vertices || keep >= n)
+        if (n < 2 || keep_of(p, n) >= n)
             break;
-        uint32_t target = n - keep;
         const rpl_topology *t = &t0;
         if (k > 0) {
             rpl_topology_free(&tk);
@@ -710,6 +768,10 @@ int rpl_decimate(rpl_hierarchy *h, const uint32_t *tris, uint32_t ntris, uint32_
                 break;
             }
         }
+        uint32_t quota_keep;
+        const uint32_t target = level_targets(&D, t, L, stuck, &quota_keep);
+        if (!target || quota_keep < p->min_vertices)
+            break;
         D.vid = L->vid;
         rpl_wmesh_free(&D.w);
         if (rpl_wmesh_init(&D.w, L->tris, L->ntris, n)) {
@@ -740,6 +802,12 @@ int rpl_decimate(rpl_hierarchy *h, const uint32_t *tris, uint32_t ntris, uint32_
         }
         if (removed == 0)
             break;
+        /* A piece that missed its quota has no valid collapse left (or made too little
+         * progress in MAX_SWEEPS sweeps): the next level, on the same mesh, would fare no
+         * better, so it takes no further part. */
+        for (uint32_t x = 0; x < n; x++)
+            if (D.vcomp[x] != NONE && D.ctarget[D.vcomp[x]])
+                stuck[L->vid[x]] = 1;
         /* Parents: the survivor each vertex was merged into, following chains (a vertex
          * that absorbed others and was removed later) with path halving; representatives:
          * the survivors. */
@@ -761,8 +829,6 @@ int rpl_decimate(rpl_hierarchy *h, const uint32_t *tris, uint32_t ntris, uint32_
         const rpl_level *N = &h->levels[k + 1];
         for (uint32_t j = 0; j < N->nverts; j++)
             D.Q[j] = D.Q[N->rep[j]];
-        if ((uint32_t)removed < target)
-            break; /* no valid collapse left: the next level would fare no better */
     }
 
 done:
@@ -773,6 +839,7 @@ done:
     free(VN);
     free(lock);
     free(lab);
+    free(stuck);
     if (st) {
         rpl_hierarchy_free(h);
         if (st == RPL_ERR_NOMEM)

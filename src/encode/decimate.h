@@ -54,6 +54,14 @@ typedef struct rpl_decimate_params {
                                   angle with its old one whose cosine is above this
                                   (default 0.2, about 78 degrees) */
     double quality_weight;   /**< weight of the shape penalty (default 1; 0 disables) */
+    uint32_t facing;         /**< 1 (default): the flip test's facing rule (a surviving
+                                  triangle faces the side the input faces at its corners);
+                                  0: only the per-step turn limit */
+    uint32_t per_component;  /**< 1 (default): every connected component has its own quota
+                                  per level (remove_fraction of its vertices, down to a
+                                  tetrahedron's 4) and a component that misses it takes no
+                                  further part, while the others go on; 0: one quota for the
+                                  whole level, and the first level that misses it is the last */
 } rpl_decimate_params;
 
 /** Fills p with the defaults. */

@@ -15,6 +15,7 @@
 #include "common/diag.h"
 #include "common/pyramid.h"
 #include "common/quant.h"
+#include "encode/blockcode.h"
 #include "encode/coefenc.h"
 #include "encode/container_write.h"
 #include "encode/decimate.h"
@@ -48,6 +49,7 @@ void rpl_encoder_default_params(rpl_encoder_params *p)
     p->block_threshold = RPL_ENCODER_DEFAULT_BLOCK_THRESHOLD;
     p->min_block = 20;
     p->adapt_first_level = 1;
+    p->block_trial = 1;
     p->threads = 1;
     rpl_limits_default(&p->limits);
 }
@@ -79,23 +81,18 @@ static double error_bound(const rpl_quantizer *q, uint32_t n, double dev)
 /* Everything the encoder allocates, freed in one place. */
 typedef struct encoder_state {
     const rpl_hierarchy *h; /* the stream's (HIER) hierarchy, borrowed */
-    rpl_codec c;           /* the block and frame state machine the decoder runs too */
     rpl_container_writer cw;
-    rpl_rc_enc e;
-    rpl_coef_encoder ce;
+    rpl_block_coder bc;     /* the blocks and frames */
     uint8_t *mesh_pl, *hier_pl, *indx;
-    rpl_block_entry *blocks;
 } encoder_state;
 
 static void encoder_state_free(encoder_state *s)
 {
     rpl_container_writer_free(&s->cw);
-    rpl_rc_enc_free(&s->e);
-    rpl_codec_free(&s->c);
+    rpl_block_coder_free(&s->bc);
     free(s->mesh_pl);
     free(s->hier_pl);
     free(s->indx);
-    free(s->blocks);
 }
 
 /* Checks the parameters and the animation; *dgn receives the bounding-box diagonal. */
@@ -141,7 +138,7 @@ static int check_input(const rpl_anim *a, const rpl_encoder_params *params, doub
     if (params->hierarchy > RPL_HIERARCHY_ADAPTIVE || params->teleport > 1 ||
         params->block_start > RPL_BLOCK_START_IFRAME || !(params->block_threshold >= 0) ||
         !(params->block_threshold < 1) || params->min_block < 1 || params->threads > 256 ||
-        params->adapt_first_level > 64 ||
+        params->adapt_first_level > 64 || params->block_trial > 1 ||
         params->block_start > RPL_BLOCK_START_IFRAME)
         return rpl_fail(diag, RPL_ERR_INVALID_ARG, RPL_NOWHERE,
                         "encode: bad hierarchy options (hierarchy %u, teleport %u, block start "
@@ -250,80 +247,6 @@ uint32_t rpl_encode_loop_lag(const rpl_anim *a)
     }
     free(cen);
     return lag && best < 0.25 * d1 ? lag : 0;
-}
-
-/* Codes frame x into one FRAM chunk with the pyramid and quantiser the codec state picks;
- * the state then holds the decoder's reconstruction (s->c.recf). */
-static int encode_frame(encoder_state *s, double dz, const float *x, uint64_t *clamped,
-                        uint64_t *bytes, int *was_iframe, rpl_diag *diag, uint32_t f)
-{
-    const rpl_pyramid *pf;
-    const rpl_quantizer *q;
-    const int iframe = rpl_codec_frame(&s->c, &pf, &q);
-    rpl_rc_enc_reset(&s->e);
-    s->ce.rc = &s->e;
-    s->ce.iframe = iframe;
-    *was_iframe = iframe;
-    *clamped += rpl_pyramid_analyze_banded(pf, &s->c.w, q, dz, x, rpl_coef_encode_band, &s->ce,
-                                           s->c.qc, NULL);
-    const uint8_t *buf;
-    size_t fsize;
-    int st = rpl_rc_enc_finish(&s->e, &buf, &fsize);
-    if (st < 0 || (st = rpl_container_write_chunk(&s->cw, "FRAM", buf, fsize)) < 0)
-        return st;
-    *bytes = fsize + RPL_CHUNK_OVERHEAD;
-    size_t bad = 0;
-    const char *what;
-    /* the reconstruction stays in the work's level-0 array */
-    if ((st = rpl_codec_end_frame(&s->c, s->c.w.x[0], &bad, &what)) < 0) {
-        rpl_place at = RPL_NOWHERE;
-        at.frame = f;
-        at.vertex = st == RPL_ERR_FORMAT ? (int64_t)bad : -1;
-        return rpl_fail(diag, st == RPL_ERR_FORMAT ? RPL_ERR_RANGE : st, at,
-                        "encode: frame %u: %s%s%s", f, what,
-                        st == RPL_ERR_FORMAT ? " (the coordinates are too large for the format)" : "",
-                        st == RPL_ERR_FORMAT ? "" : "");
-    }
-    return RPL_OK;
-}
-
-/* The BLCK payload of plan block pb (index b) after hierarchy `prev`: head, steps, then the
- * block's hierarchy (own) or the transition from prev (seamless). *tail_bytes: that part. */
-static int write_blck(encoder_state *s, uint32_t b, const rpl_plan_block *pb,
-                      const rpl_hierarchy *prev, const rpl_quantizer *q, uint32_t n,
-                      uint64_t *tail_bytes)
-{
-    uint8_t *tail = NULL;
-    size_t tsize = 0;
-    int st = RPL_OK;
-    if (pb->kind == RPL_BLCK_OWN)
-        st = rpl_payload_hier_write(&pb->h, &tail, &tsize);
-    else if (pb->kind == RPL_BLCK_SEAMLESS)
-        st = rpl_transition_write(prev, &pb->h, &tail, &tsize);
-    if (st < 0)
-        return st;
-    const size_t fixed = rpl_blck_size(s->h->nlevels, RPL_CODER_VERSION);
-    uint8_t *blck = malloc(fixed + tsize);
-    if (!blck) {
-        free(tail);
-        return RPL_ERR_NOMEM;
-    }
-    memset(blck, 0, RPL_BLCK_HEAD_SIZE);
-    rpl_store_le32(blck, b);
-    rpl_store_le32(blck + 4, pb->first_frame);
-    rpl_store_le32(blck + 8, pb->frames);
-    blck[12] = pb->kind;
-    blck[13] = pb->kind == RPL_BLCK_SEAMLESS ? pb->weights : 0;
-    rpl_store_f64(blck + RPL_BLCK_HEAD_SIZE, q->coarse_step);
-    for (uint32_t k = 0; k < n; k++)
-        rpl_store_f64(blck + RPL_BLCK_HEAD_SIZE + 8 * (1 + (size_t)k), q->step[k]);
-    if (tsize)
-        memcpy(blck + fixed, tail, tsize);
-    free(tail);
-    st = rpl_container_write_chunk(&s->cw, "BLCK", blck, fixed + tsize);
-    free(blck);
-    *tail_bytes = tsize;
-    return st;
 }
 
 /* Block b of a plan, when the blocks before it end at frame `next` of nf: it starts there,
@@ -559,17 +482,13 @@ static int encode_feed(const rpl_anim *a, const rpl_encoder_params *params, doub
     int st = RPL_OK;
     const double rel = params->rel_step;
     const uint32_t nv = a->mesh.nverts, nt = a->mesh.ntris, nf = a->nframes;
-    uint32_t nblocks = 0;
 
     encoder_state S;
     memset(&S, 0, sizeof S);
     encoder_state *s = &S;
     s->h = h0;
     rpl_container_writer_init(&s->cw);
-    rpl_rc_enc_init(&s->e);
-    uint64_t clamped = 0, iframe_bytes = 0, iframes_bytes = 0, transition_bytes = 0;
     size_t mesh_bytes = 0, hier_bytes = 0;
-    uint32_t ra_blocks = 0;
 
     const uint32_t lag = params->long_term_lag >= 0 ? (uint32_t)params->long_term_lag
                                                     : rpl_encode_loop_lag(a);
@@ -593,13 +512,6 @@ static int encode_feed(const rpl_anim *a, const rpl_encoder_params *params, doub
     rpl_codec_config cfg;
     rpl_codec_config_from_block(&cfg, &cb);
     cfg.keep_frames = 1; /* speed: each local frame computed once per analysis */
-    if ((st = rpl_codec_init(&s->c, &cfg, s->h)) < 0)
-        goto done;
-    rpl_coef_encoder_init(&s->ce, &s->c.m, params->rdo_lambda, params->max_deviation);
-    if ((st = rpl_payload_mesh_write(a->mesh.tris, nt, nv, &s->mesh_pl, &mesh_bytes)) < 0 ||
-        (st = rpl_payload_hier_write(s->h, &s->hier_pl, &hier_bytes)) < 0)
-        goto done;
-
     const uint32_t n = s->h->nlevels - 1;
     double steps[RPL_HIER_MAX_LEVELS], isteps[RPL_HIER_MAX_LEVELS];
     for (uint32_t k = 0; k < n; k++) {
@@ -611,16 +523,9 @@ static int encode_feed(const rpl_anim *a, const rpl_encoder_params *params, doub
     rpl_quantizer q = {.coarse_step = cstep, .step = steps, .tangent_ratio = tratio};
     rpl_quantizer qi = {.coarse_step = iratio * q.coarse_step, .step = isteps,
                         .tangent_ratio = tratio};
-    if (rpl_quantizer_check(&s->c.pu, &q) < 0 || rpl_quantizer_check(&s->c.pu, &qi) < 0) {
-        st = rpl_fail(diag, RPL_ERR_INVALID_ARG, RPL_NOWHERE,
-                      "encode: step %g of a diagonal %g gives unusable steps", rel, dgn);
+    if ((st = rpl_payload_mesh_write(a->mesh.tris, nt, nv, &s->mesh_pl, &mesh_bytes)) < 0 ||
+        (st = rpl_payload_hier_write(s->h, &s->hier_pl, &hier_bytes)) < 0)
         goto done;
-    }
-    s->blocks = calloc(nf, sizeof *s->blocks); /* at most a block per frame */
-    if (!s->blocks) {
-        st = RPL_ERR_NOMEM;
-        goto done;
-    }
 
     /* header, MESH, HIER, (meta), then the blocks; INDX goes in before the blocks once their
      * number and offsets are known (the plan may still be growing while they are coded).
@@ -655,8 +560,21 @@ static int encode_feed(const rpl_anim *a, const rpl_encoder_params *params, doub
         goto done;
     const size_t indx_at = s->cw.size;
 
+    const rpl_block_coder_config bcfg = {
+        .a = a, .h0 = h0, .codec = &cfg, .q = &q, .deadzone = dz, .lambda = params->rdo_lambda,
+        .max_dev = params->max_deviation,
+        .trials = params->hierarchy != RPL_HIERARCHY_STATIC && params->block_trial,
+        .trial_frames = params->trial_frames, .cw = &s->cw, .indx_at = indx_at,
+        .params = params};
+    if ((st = rpl_block_coder_init(&s->bc, &bcfg, diag)) < 0)
+        goto done;
+    if (rpl_quantizer_check(&s->bc.cs[0].pu, &q) < 0 ||
+        rpl_quantizer_check(&s->bc.cs[0].pu, &qi) < 0) {
+        st = rpl_fail(diag, RPL_ERR_INVALID_ARG, RPL_NOWHERE,
+                      "encode: step %g of a diagonal %g gives unusable steps", rel, dgn);
+        goto done;
+    }
     uint32_t next = 0; /* the first frame of the next block */
-    const rpl_hierarchy *prev_h = s->h; /* the hierarchy of the block before */
     for (uint32_t b = 0;; b++) {
         const rpl_plan_block *pb = feed_get(feed, b, &st);
         if (!pb) {
@@ -671,54 +589,14 @@ static int encode_feed(const rpl_anim *a, const rpl_encoder_params *params, doub
             goto done;
         }
         next += pb->frames;
-        nblocks = b + 1;
-        const uint32_t f0 = pb->first_frame, cnt = pb->frames;
-        const int seamless = pb->kind == RPL_BLCK_SEAMLESS;
-        s->blocks[b] = (rpl_block_entry){f0, cnt, s->cw.size - indx_at, pb->kind};
-        uint64_t tb = 0;
-        if ((st = write_blck(s, b, pb, prev_h, &q, n, &tb)) < 0)
+        if ((st = rpl_block_coder_add(&s->bc, pb, diag)) < 0)
             goto done;
-        transition_bytes += tb;
-        const char *what;
-        st = rpl_codec_begin_block(&s->c, pb->kind, pb->weights,
-                                   pb->kind == RPL_BLCK_STREAM ? NULL : &pb->h, NULL, q.coarse_step,
-                                   steps, b == 0, &what);
-        if (st < 0) {
-            rpl_fail(diag, st, RPL_NOWHERE, "encode: block %u: %s: %s", b, what, rpl_strerror(st));
-            goto done;
-        }
-        prev_h = s->c.cur;
-        ra_blocks += !seamless;
-        for (uint32_t f = f0; f < f0 + cnt; f++) {
-            const float *x = a->frames + 3 * (size_t)nv * f;
-            uint64_t fb = 0;
-            int iframe = 0;
-            if ((st = encode_frame(s, dz, x, &clamped, &fb, &iframe, diag, f)) < 0)
-                goto done;
-            if (params->reconstruction)
-                memcpy(params->reconstruction + 3 * (size_t)nv * f, s->c.recf,
-                       sizeof(float) * 3 * nv);
-            if (params->state_hashes) {
-                params->state_hashes[2 * (size_t)f] = s->c.coef_hash;
-                params->state_hashes[2 * (size_t)f + 1] = s->c.frame_hash;
-            }
-            if (params->progress)
-                params->progress(params->progress_user, f + 1, nf);
-            if (f == 0)
-                iframe_bytes = fb;
-            if (iframe)
-                iframes_bytes += fb;
-        }
-        if (params->block_report) {
-            rpl_block_report r = {
-                .index = b, .first_frame = f0, .frames = cnt,
-                .random_access = !seamless, .own_hierarchy = pb->kind != RPL_BLCK_STREAM,
-                .swaps = pb->swaps, .rep_changes = pb->rep_changes, .teleports = pb->teleports,
-                .hierarchy_bytes = tb, .bytes = s->cw.size - indx_at - s->blocks[b].offset};
-            params->block_report(params->block_report_user, &r);
-        }
     }
+    if ((st = rpl_block_coder_finish(&s->bc, diag)) < 0)
+        goto done;
     /* the index: block offsets were taken relative to where it goes */
+    const rpl_block_entry *blocks = s->bc.blocks;
+    const uint32_t nblocks = s->bc.nblocks;
     const size_t indx_size = rpl_indx_size(nblocks);
     if (!(s->indx = calloc(indx_size, 1))) {
         st = RPL_ERR_NOMEM;
@@ -726,10 +604,10 @@ static int encode_feed(const rpl_anim *a, const rpl_encoder_params *params, doub
     }
     for (uint32_t b = 0; b < nblocks; b++) {
         uint8_t *e = s->indx + 4 + RPL_INDX_ENTRY_SIZE * (size_t)b;
-        rpl_store_le32(e, s->blocks[b].first_frame);
-        rpl_store_le32(e + 4, s->blocks[b].frames |
-                                  (s->blocks[b].kind == RPL_BLCK_SEAMLESS ? RPL_INDX_CONTINUES : 0));
-        rpl_store_le64(e + 8, indx_at + RPL_CHUNK_OVERHEAD + indx_size + s->blocks[b].offset);
+        rpl_store_le32(e, blocks[b].first_frame);
+        rpl_store_le32(e + 4, blocks[b].frames |
+                                  (blocks[b].kind == RPL_BLCK_SEAMLESS ? RPL_INDX_CONTINUES : 0));
+        rpl_store_le64(e + 8, indx_at + RPL_CHUNK_OVERHEAD + indx_size + blocks[b].offset);
     }
     rpl_store_le32(s->indx, nblocks);
     cb.blocks = nblocks;
@@ -746,6 +624,7 @@ static int encode_feed(const rpl_anim *a, const rpl_encoder_params *params, doub
     }
     *size = total;
     if (stats) {
+        const rpl_block_coder_stats *bs = &s->bc.stats;
         memset(stats, 0, sizeof *stats);
         stats->total_bytes = total;
         stats->header_bytes = header_bytes;
@@ -756,23 +635,26 @@ static int encode_feed(const rpl_anim *a, const rpl_encoder_params *params, doub
                                 : 0;
         stats->coef_bytes = total - header_bytes - stats->mesh_bytes - stats->hierarchy_bytes -
                             stats->meta_bytes - RPL_CHUNK_OVERHEAD;
-        stats->iframe_bytes = iframe_bytes;
+        stats->iframe_bytes = bs->iframe_bytes;
         stats->levels = s->h->nlevels;
-        stats->clamped = clamped;
+        stats->clamped = bs->clamped;
         stats->diagonal = dgn;
         stats->max_error_bound = error_bound(&q, n, params->max_deviation);
         double ib = error_bound(&qi, n, params->max_deviation);
         if (ib > stats->max_error_bound)
             stats->max_error_bound = ib;
         stats->blocks = nblocks;
-        stats->random_access_blocks = ra_blocks;
-        stats->transition_bytes = transition_bytes;
-        stats->iframes_bytes = iframes_bytes;
-        stats->intra_bands = s->ce.bands[RPL_COEF_INTRA];
-        stats->delta_bands = s->ce.bands[RPL_COEF_DELTA];
-        stats->linear_bands = s->ce.bands[RPL_COEF_LINEAR];
-        stats->long_bands = s->ce.bands[RPL_COEF_LONG];
+        stats->random_access_blocks = bs->random_access;
+        stats->transition_bytes = bs->transition_bytes;
+        stats->iframes_bytes = bs->iframes_bytes;
+        stats->intra_bands = bs->bands[RPL_COEF_INTRA];
+        stats->delta_bands = bs->bands[RPL_COEF_DELTA];
+        stats->linear_bands = bs->bands[RPL_COEF_LINEAR];
+        stats->long_bands = bs->bands[RPL_COEF_LONG];
         stats->long_term_lag = lag;
+        stats->coarse_bytes = bs->coarse_bits / 8;
+        stats->block_trials = bs->trials;
+        stats->block_trial_frames = bs->trial_frames;
     }
 done:
     if (st < 0 && diag && diag->code == 0)

@@ -3,6 +3,7 @@ lib_sources += files(
   'adapt.c',
   'adapt_valid.c',
   'analysis.c',
+  'blockcode.c',
   'blockplan.c',
   'coefenc.c',
   'container_write.c',

@@ -26,6 +26,7 @@
 #ifndef RPL_ENCODE_RANGEENC_H
 #define RPL_ENCODE_RANGEENC_H
 
+#include <math.h>
 #include <stddef.h>
 #include <stdint.h>
 
@@ -77,6 +78,15 @@ static inline void rpl_rc_enc_bit(rpl_rc_enc *e, rpl_rc_prob *c, unsigned bin)
         e->range <<= 8;
         rpl_rc_enc_shift_low(e);
     }
+}
+
+/** The information coded so far, in bits: every byte shifted out of low (written or held)
+ * plus what the interval's width has taken of the 32-bit window. Statistics only (where the
+ * bits of a frame go); the difference across a run of symbols is their cost to within a
+ * fraction of a bit. */
+static inline double rpl_rc_enc_bits(const rpl_rc_enc *e)
+{
+    return 8.0 * (double)(e->size + e->pending + e->has_cache) + 32.0 - log2((double)e->range);
 }
 
 /** Codes the nbits (0..32) low bits of value, most significant first, each with

@@ -210,7 +210,7 @@ _FIELDS = {
     "sweep_start": "sweep_start", "long_term_lag": "long_term_lag", "hierarchy": "hierarchy",
     "teleport": "teleport", "block_threshold": "block_threshold", "block_start": "block_start",
     "min_block": "min_block", "threads": "threads", "adapt_first_level": "adapt_first_level",
-    "metadata": "metadata",
+    "block_trial": "block_trial", "trial_frames": "trial_frames", "metadata": "metadata",
 }
 
 
@@ -226,7 +226,7 @@ def _encoder_params(options: Mapping[str, Any], allowed: Optional[Sequence[str]]
             if v not in _NAMES[k]:
                 raise InvalidArgumentError(f"{k}: {v!r} is not one of {sorted(_NAMES[k])}")
             v = _NAMES[k][v]
-        elif k == "teleport":
+        elif k in ("teleport", "block_trial"):
             v = 1 if v else 0
         elif k == "long_term_lag":
             v = {"auto": -1, "off": 0}.get(v, v) if isinstance(v, str) else v
@@ -258,6 +258,8 @@ class EncodeStats(TypedDict):
     passes: int
     chosen_rel_step: float
     measured_max_error: float
+    block_trials: int
+    coarse_bytes: float
 
 
 def encode_with_stats(positions: ArrayLike, triangles: ArrayLike, *,
@@ -302,7 +304,8 @@ def encode(positions: ArrayLike, triangles: ArrayLike, *, bpvf: Optional[float] 
         **options: the options of ``ripple encode`` with ``_`` for ``-``:
             ``keyframe_interval``, ``hierarchy`` ("static" / "adaptive"), ``teleport``
             (bool), ``block_threshold``, ``block_start`` ("seamless", "seamless-last",
-            "iframe"), ``min_block``, ``adapt_first_level``, ``threads``, ``rdo_lambda``,
+            "iframe"), ``min_block``, ``adapt_first_level``, ``block_trial`` (bool),
+            ``trial_frames``, ``threads``, ``rdo_lambda``,
             ``max_deviation``, ``tangent_ratio``, ``iframe_ratio``, ``level_ratio``,
             ``relax`` ("isotropic" / "anisotropic"), ``feature_sigma``, ``sweeps``,
             ``sweep_step``, ``sweep_start``, ``long_term_lag`` ("auto", "off", 2..64),

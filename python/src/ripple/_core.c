@@ -322,6 +322,8 @@ static int encoder_params(PyObject *p, rpl_encoder_params *ep)
         D(block_threshold);
         U(min_block, uint32_t);
         U(adapt_first_level, uint32_t);
+        U(block_trial, uint8_t);
+        U(trial_frames, uint32_t);
         U(threads, uint32_t);
         else if (!strcmp(k, "metadata")) {
             ep->metadata = PyUnicode_AsUTF8(val); /* valid while p holds val */
@@ -340,7 +342,7 @@ static int encoder_params(PyObject *p, rpl_encoder_params *ep)
 static PyObject *stats_dict(const rpl_encode_stats *s)
 {
     return Py_BuildValue(
-        "{s:K,s:K,s:K,s:K,s:K,s:K,s:I,s:d,s:d,s:I,s:I,s:K,s:K,s:K,s:K,s:I,s:d,s:d}",
+        "{s:K,s:K,s:K,s:K,s:K,s:K,s:I,s:d,s:d,s:I,s:I,s:K,s:K,s:K,s:K,s:I,s:d,s:d,s:I,s:d}",
         "total_bytes", (unsigned long long)s->total_bytes, "header_bytes",
         (unsigned long long)s->header_bytes, "mesh_bytes", (unsigned long long)s->mesh_bytes,
         "hierarchy_bytes", (unsigned long long)s->hierarchy_bytes, "coef_bytes",
@@ -350,7 +352,8 @@ static PyObject *stats_dict(const rpl_encode_stats *s)
         s->random_access_blocks, "swaps", (unsigned long long)s->swaps, "rep_changes",
         (unsigned long long)s->rep_changes, "teleports", (unsigned long long)s->teleports,
         "meta_bytes", (unsigned long long)s->meta_bytes, "passes", s->passes,
-        "chosen_rel_step", s->chosen_rel_step, "measured_max_error", s->measured_max_error);
+        "chosen_rel_step", s->chosen_rel_step, "measured_max_error", s->measured_max_error,
+        "block_trials", s->block_trials, "coarse_bytes", s->coarse_bytes);
 }
 
 static PyObject *py_encode(PyObject *self, PyObject *args)

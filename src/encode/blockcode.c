@@ -1,0 +1,458 @@
+/* Coding a block plan into BLCK and FRAM chunks, with candidate cuts decided by trial
+ * encodes; see blockcode.h. */
+#include "encode/blockcode.h"
+
+#include <stdlib.h>
+#include <string.h>
+
+#include "common/bytes.h"
+#include "common/diag.h"
+#include "common/pyramid.h"
+#include "common/quant.h"
+#include "encode/payload_write.h"
+
+typedef struct rpl_frame_run frame_run;
+
+/* The counters of a run, saved before a trial so that its frames can be taken back. */
+typedef struct run_mark {
+    uint32_t n;
+    size_t size;
+    uint64_t iframes_bytes, clamped;
+    double coarse_bits;
+    uint64_t bands[RPL_COEF_NMODES];
+} run_mark;
+
+static void run_free(frame_run *r)
+{
+    free(r->data);
+    free(r->end);
+    free(r->hash);
+    free(r->rec);
+    memset(r, 0, sizeof *r);
+}
+
+static void run_clear(frame_run *r)
+{
+    r->size = 0;
+    r->n = 0;
+    r->iframes_bytes = 0;
+    r->coarse_bits = 0;
+    r->clamped = 0;
+    memset(r->bands, 0, sizeof r->bands);
+}
+
+static run_mark run_get_mark(const frame_run *r)
+{
+    run_mark m = {r->n, r->size, r->iframes_bytes, r->clamped, r->coarse_bits, {0}};
+    memcpy(m.bands, r->bands, sizeof m.bands);
+    return m;
+}
+
+static void run_back_to(frame_run *r, const run_mark *m)
+{
+    r->n = m->n;
+    r->size = m->size;
+    r->iframes_bytes = m->iframes_bytes;
+    r->clamped = m->clamped;
+    r->coarse_bits = m->coarse_bits;
+    memcpy(r->bands, m->bands, sizeof r->bands);
+}
+
+/* Room for one more frame of `bytes` payload bytes (and, with rec, its reconstruction). */
+static int run_reserve(frame_run *r, size_t bytes, size_t n3, int hashes, int rec)
+{
+    if (r->size + bytes > r->cap) {
+        size_t cap = r->cap ? r->cap : 4096;
+        while (cap < r->size + bytes)
+            cap *= 2;
+        uint8_t *d = realloc(r->data, cap);
+        if (!d)
+            return RPL_ERR_NOMEM;
+        r->data = d;
+        r->cap = cap;
+    }
+    if (r->n == r->ncap) {
+        uint32_t cap = r->ncap ? 2 * r->ncap : 32;
+        size_t *e = realloc(r->end, sizeof *e * cap);
+        if (!e)
+            return RPL_ERR_NOMEM;
+        r->end = e;
+        if (hashes) {
+            uint64_t *h = realloc(r->hash, sizeof *h * 2 * cap);
+            if (!h)
+                return RPL_ERR_NOMEM;
+            r->hash = h;
+        }
+        r->ncap = cap;
+    }
+    if (rec && r->n >= r->rec_cap) {
+        uint32_t cap = r->rec_cap ? 2 * r->rec_cap : 8;
+        while (cap <= r->n)
+            cap *= 2;
+        float *x = realloc(r->rec, sizeof *x * n3 * cap);
+        if (!x)
+            return RPL_ERR_NOMEM;
+        r->rec = x;
+        r->rec_cap = cap;
+    }
+    return RPL_OK;
+}
+
+/* Payload bytes of frames i .. n-1 of a run, framing included. */
+static uint64_t run_bytes_from(const frame_run *r, uint32_t i, size_t start)
+{
+    return (uint64_t)(r->size - start) + (uint64_t)(r->n - i) * RPL_CHUNK_OVERHEAD;
+}
+
+/* The analysis' band coder (rpl_band_quantizer): the coefficient encoder, with the bits of
+ * band 0 (the coarsest positions) counted into the run being coded. */
+typedef struct band_ctx {
+    rpl_coef_encoder *ce;
+    rpl_rc_enc *e;
+    double coarse_bits;
+} band_ctx;
+
+static void encode_band(void *user, uint32_t b, const double *u, size_t count, int32_t *q)
+{
+    band_ctx *bx = user;
+    const double before = b == 0 ? rpl_rc_enc_bits(bx->e) : 0;
+    rpl_coef_encode_band(bx->ce, b, u, count, q);
+    if (b == 0)
+        bx->coarse_bits += rpl_rc_enc_bits(bx->e) - before;
+}
+
+/* Codes frame f on codec state `which` into run r: its FRAM payload, its counters, and its
+ * reconstruction and state hash (into the caller's arrays for the stream's state, else into
+ * the run, to be copied when the trial's cut is taken). */
+static int code_frame(rpl_block_coder *bc, int which, uint32_t f, frame_run *r, rpl_diag *diag)
+{
+    const rpl_encoder_params *par = bc->cfg.params;
+    const rpl_anim *a = bc->cfg.a;
+    const uint32_t nv = a->mesh.nverts;
+    const size_t n3 = 3 * (size_t)nv;
+    const int trial = which != bc->cur;
+    rpl_codec *c = &bc->cs[which];
+    rpl_coef_encoder *ce = &bc->ce[which];
+    const rpl_pyramid *pf;
+    const rpl_quantizer *q;
+    const int iframe = rpl_codec_frame(c, &pf, &q);
+    rpl_rc_enc_reset(&bc->e);
+    ce->rc = &bc->e;
+    ce->iframe = iframe;
+    uint64_t bands0[RPL_COEF_NMODES];
+    memcpy(bands0, ce->bands, sizeof bands0);
+    band_ctx bx = {ce, &bc->e, 0};
+    r->clamped += rpl_pyramid_analyze_banded(pf, &c->w, q, bc->cfg.deadzone,
+                                             a->frames + n3 * f, encode_band, &bx, c->qc, NULL);
+    const uint8_t *buf;
+    size_t fsize;
+    int st = rpl_rc_enc_finish(&bc->e, &buf, &fsize);
+    if (st >= 0)
+        st = run_reserve(r, fsize, n3, par->state_hashes != NULL,
+                         trial && par->reconstruction != NULL);
+    if (st < 0)
+        return rpl_fail(diag, st, RPL_NOWHERE, "encode: frame %u: %s", f, rpl_strerror(st));
+    if (fsize)
+        memcpy(r->data + r->size, buf, fsize);
+    r->size += fsize;
+    r->end[r->n] = r->size;
+    if (iframe)
+        r->iframes_bytes += fsize + RPL_CHUNK_OVERHEAD;
+    r->coarse_bits += bx.coarse_bits;
+    for (int i = 0; i < RPL_COEF_NMODES; i++)
+        r->bands[i] += ce->bands[i] - bands0[i];
+    size_t bad = 0;
+    const char *what;
+    /* the reconstruction stays in the work's level-0 array */
+    if ((st = rpl_codec_end_frame(c, c->w.x[0], &bad, &what)) < 0) {
+        rpl_place at = RPL_NOWHERE;
+        at.frame = f;
+        at.vertex = st == RPL_ERR_FORMAT ? (int64_t)bad : -1;
+        return rpl_fail(diag, st == RPL_ERR_FORMAT ? RPL_ERR_RANGE : st, at,
+                        "encode: frame %u: %s%s", f, what,
+                        st == RPL_ERR_FORMAT ? " (the coordinates are too large for the format)"
+                                             : "");
+    }
+    if (par->reconstruction)
+        memcpy(trial ? r->rec + n3 * r->n : par->reconstruction + n3 * f, c->recf,
+               sizeof(float) * n3);
+    if (par->state_hashes) {
+        uint64_t *h = trial ? r->hash + 2 * (size_t)r->n : par->state_hashes + 2 * (size_t)f;
+        h[0] = c->coef_hash;
+        h[1] = c->frame_hash;
+    }
+    r->n++;
+    if (!trial && par->progress)
+        par->progress(par->progress_user, f + 1, a->nframes);
+    return RPL_OK;
+}
+
+/* The BLCK tail of a block of kind `kind` on hierarchy h after hierarchy prev. */
+static int make_tail(unsigned kind, const rpl_hierarchy *prev, const rpl_hierarchy *h,
+                     uint8_t **tail, size_t *size)
+{
+    *tail = NULL;
+    *size = 0;
+    if (kind == RPL_BLCK_OWN)
+        return rpl_payload_hier_write(h, tail, size);
+    if (kind == RPL_BLCK_SEAMLESS)
+        return rpl_transition_write(prev, h, tail, size);
+    return RPL_OK;
+}
+
+/* Size of the open block's BLCK chunk, framing included, with a tail of tsize bytes. */
+static size_t blck_chunk_size(const rpl_block_coder *bc, size_t tsize)
+{
+    return rpl_blck_size(bc->cfg.h0->nlevels, RPL_CODER_VERSION) + tsize + RPL_CHUNK_OVERHEAD;
+}
+
+/* Writes the open block: its BLCK chunk, then its frames; reports it. */
+static int close_block(rpl_block_coder *bc, rpl_diag *diag)
+{
+    if (!bc->open)
+        return RPL_OK;
+    rpl_container_writer *cw = bc->cfg.cw;
+    const rpl_quantizer *q = bc->cfg.q;
+    const uint32_t n = bc->cfg.h0->nlevels - 1;
+    frame_run *r = &bc->run[bc->cur];
+    const size_t at = cw->size;
+    const size_t fixed = rpl_blck_size(bc->cfg.h0->nlevels, RPL_CODER_VERSION);
+    uint8_t *blck = malloc(fixed + bc->tail_size);
+    if (!blck)
+        return rpl_fail(diag, RPL_ERR_NOMEM, RPL_NOWHERE, "encode: out of memory");
+    memset(blck, 0, RPL_BLCK_HEAD_SIZE);
+    rpl_store_le32(blck, bc->index);
+    rpl_store_le32(blck + 4, bc->first_frame);
+    rpl_store_le32(blck + 8, bc->frames);
+    blck[12] = bc->kind;
+    blck[13] = bc->kind == RPL_BLCK_SEAMLESS ? bc->weights : 0;
+    rpl_store_f64(blck + RPL_BLCK_HEAD_SIZE, q->coarse_step);
+    for (uint32_t k = 0; k < n; k++)
+        rpl_store_f64(blck + RPL_BLCK_HEAD_SIZE + 8 * (1 + (size_t)k), q->step[k]);
+    if (bc->tail_size)
+        memcpy(blck + fixed, bc->tail, bc->tail_size);
+    int st = rpl_container_write_chunk(cw, "BLCK", blck, fixed + bc->tail_size);
+    free(blck);
+    for (uint32_t i = 0; st >= 0 && i < r->n; i++) {
+        const size_t b0 = i ? r->end[i - 1] : 0;
+        st = rpl_container_write_chunk(cw, "FRAM", r->data + b0, r->end[i] - b0);
+        if (st >= 0 && bc->index == 0 && i == 0)
+            bc->stats.iframe_bytes = r->end[0] + RPL_CHUNK_OVERHEAD;
+    }
+    if (st < 0)
+        return rpl_fail(diag, st, RPL_NOWHERE, "encode: block %u: %s", bc->index,
+                        rpl_strerror(st));
+    bc->blocks[bc->nblocks++] =
+        (rpl_block_entry){bc->first_frame, bc->frames, at - bc->cfg.indx_at, bc->kind};
+    rpl_block_coder_stats *s = &bc->stats;
+    s->iframes_bytes += r->iframes_bytes;
+    s->transition_bytes += bc->tail_size;
+    s->random_access += bc->kind != RPL_BLCK_SEAMLESS;
+    s->coarse_bits += r->coarse_bits;
+    s->clamped += r->clamped;
+    for (int i = 0; i < RPL_COEF_NMODES; i++)
+        s->bands[i] += r->bands[i];
+    const rpl_encoder_params *par = bc->cfg.params;
+    if (par->block_report) {
+        rpl_block_report rep = {
+            .index = bc->index, .first_frame = bc->first_frame, .frames = bc->frames,
+            .random_access = bc->kind != RPL_BLCK_SEAMLESS,
+            .own_hierarchy = bc->kind != RPL_BLCK_STREAM, .swaps = bc->swaps,
+            .rep_changes = bc->rep_changes, .teleports = bc->teleports,
+            .hierarchy_bytes = bc->tail_size, .bytes = cw->size - at};
+        par->block_report(par->block_report_user, &rep);
+    }
+    free(bc->tail);
+    bc->tail = NULL;
+    bc->tail_size = 0;
+    bc->prev = bc->h;
+    bc->index++;
+    bc->open = 0;
+    run_clear(r);
+    return RPL_OK;
+}
+
+/* Makes plan block pb's head the open block's, with its tail (taken). */
+static void set_open(rpl_block_coder *bc, const rpl_plan_block *pb, uint8_t *tail, size_t tsize)
+{
+    bc->open = 1;
+    bc->first_frame = pb->first_frame;
+    bc->frames = 0;
+    bc->kind = pb->kind;
+    bc->weights = pb->kind == RPL_BLCK_SEAMLESS ? pb->weights : 0;
+    bc->h = pb->kind == RPL_BLCK_STREAM ? bc->cfg.h0 : &pb->h;
+    bc->tail = tail;
+    bc->tail_size = tsize;
+    bc->swaps = pb->swaps;
+    bc->rep_changes = pb->rep_changes;
+    bc->teleports = pb->teleports;
+}
+
+/* Begins pb as a block on codec state `which`. */
+static int begin(rpl_block_coder *bc, int which, const rpl_plan_block *pb, rpl_diag *diag)
+{
+    const char *what;
+    const rpl_quantizer *q = bc->cfg.q;
+    int st = rpl_codec_begin_block(&bc->cs[which], pb->kind, pb->weights,
+                                   pb->kind == RPL_BLCK_STREAM ? NULL : &pb->h, NULL,
+                                   q->coarse_step, q->step, bc->index == 0 && !bc->open, &what);
+    if (st < 0)
+        return rpl_fail(diag, st, RPL_NOWHERE, "encode: block %u: %s: %s", bc->index, what,
+                        rpl_strerror(st));
+    return RPL_OK;
+}
+
+/* Codes frames f .. f + cnt - 1 into the open block. */
+static int code_frames(rpl_block_coder *bc, uint32_t f, uint32_t cnt, rpl_diag *diag)
+{
+    for (uint32_t i = 0; i < cnt; i++) {
+        int st = code_frame(bc, bc->cur, f + i, &bc->run[bc->cur], diag);
+        if (st < 0)
+            return st;
+    }
+    bc->frames += cnt;
+    return RPL_OK;
+}
+
+/* The second codec state, on first use. */
+static int alt_state(rpl_block_coder *bc)
+{
+    if (bc->have_alt)
+        return RPL_OK;
+    const int alt = !bc->cur;
+    int st = rpl_codec_init(&bc->cs[alt], bc->cfg.codec, bc->cfg.h0);
+    if (st < 0)
+        return st;
+    rpl_coef_encoder_init(&bc->ce[alt], &bc->cs[alt].m, bc->cfg.lambda, bc->cfg.max_dev);
+    bc->have_alt = 1;
+    return RPL_OK;
+}
+
+/* Candidate pb: its first frames coded as a cut on the other state and on in the open block;
+ * the cheaper kept, the rest of pb's frames coded on it. */
+static int trial(rpl_block_coder *bc, const rpl_plan_block *pb, rpl_diag *diag)
+{
+    const int main = bc->cur, alt = !main;
+    const uint32_t f0 = pb->first_frame;
+    const uint32_t w = bc->cfg.trial_frames && bc->cfg.trial_frames < pb->frames
+                           ? bc->cfg.trial_frames
+                           : pb->frames;
+    uint8_t *tail = NULL;
+    size_t tsize = 0;
+    int st = alt_state(bc);
+    if (st >= 0)
+        st = make_tail(RPL_BLCK_SEAMLESS, bc->h, &pb->h, &tail, &tsize);
+    if (st >= 0)
+        st = rpl_codec_fork(&bc->cs[alt], &bc->cs[main]);
+    if (st < 0) {
+        free(tail);
+        return rpl_fail(diag, st, RPL_NOWHERE, "encode: block trial at frame %u: %s", f0,
+                        rpl_strerror(st));
+    }
+    /* the cut */
+    frame_run *rb = &bc->run[alt];
+    run_clear(rb);
+    st = begin(bc, alt, pb, diag);
+    for (uint32_t i = 0; st >= 0 && i < w; i++)
+        st = code_frame(bc, alt, f0 + i, rb, diag);
+    /* on in the open block */
+    frame_run *ra = &bc->run[main];
+    const run_mark mark = run_get_mark(ra);
+    for (uint32_t i = 0; st >= 0 && i < w; i++)
+        st = code_frame(bc, main, f0 + i, ra, diag);
+    if (st < 0) {
+        free(tail);
+        return st;
+    }
+    const uint64_t cost_on = run_bytes_from(ra, mark.n, mark.size);
+    const uint64_t cost_cut = run_bytes_from(rb, 0, 0) + blck_chunk_size(bc, tsize);
+    bc->stats.trials++;
+    bc->stats.trial_frames += w;
+    if (cost_cut < cost_on) {
+        /* the cut: the open block ends before f0, the trial's frames open the next */
+        run_back_to(ra, &mark);
+        if ((st = close_block(bc, diag)) < 0) {
+            free(tail);
+            return st;
+        }
+        const rpl_encoder_params *par = bc->cfg.params;
+        const size_t n3 = 3 * (size_t)bc->cfg.a->mesh.nverts;
+        for (uint32_t i = 0; i < w; i++) {
+            if (par->reconstruction)
+                memcpy(par->reconstruction + n3 * (f0 + i), rb->rec + n3 * i,
+                       sizeof(float) * n3);
+            if (par->state_hashes)
+                memcpy(par->state_hashes + 2 * (size_t)(f0 + i), rb->hash + 2 * (size_t)i,
+                       2 * sizeof *rb->hash);
+        }
+        bc->cur = alt;
+        set_open(bc, pb, tail, tsize);
+        bc->frames = w;
+        bc->stats.cuts++;
+    } else {
+        free(tail);
+        bc->frames += w;
+        bc->swaps += pb->swaps;
+        bc->rep_changes += pb->rep_changes;
+        bc->teleports += pb->teleports;
+    }
+    return code_frames(bc, f0 + w, pb->frames - w, diag);
+}
+
+int rpl_block_coder_add(rpl_block_coder *bc, const rpl_plan_block *pb, rpl_diag *diag)
+{
+    if (bc->cfg.trials && bc->open && pb->kind == RPL_BLCK_SEAMLESS)
+        return trial(bc, pb, diag);
+    uint8_t *tail = NULL;
+    size_t tsize = 0;
+    int st = make_tail(pb->kind, bc->open ? bc->h : bc->prev, &pb->h, &tail, &tsize);
+    if (st < 0)
+        return rpl_fail(diag, st, RPL_NOWHERE, "encode: block at frame %u: %s",
+                        pb->first_frame, rpl_strerror(st));
+    if ((st = close_block(bc, diag)) < 0 || (st = begin(bc, bc->cur, pb, diag)) < 0) {
+        free(tail);
+        return st;
+    }
+    set_open(bc, pb, tail, tsize);
+    return code_frames(bc, pb->first_frame, pb->frames, diag);
+}
+
+int rpl_block_coder_finish(rpl_block_coder *bc, rpl_diag *diag)
+{
+    return close_block(bc, diag);
+}
+
+int rpl_block_coder_init(rpl_block_coder *bc, const rpl_block_coder_config *cfg,
+                         rpl_diag *diag)
+{
+    memset(bc, 0, sizeof *bc);
+    if (!cfg || !cfg->a || !cfg->h0 || !cfg->codec || !cfg->q || !cfg->cw || !cfg->params)
+        return rpl_fail(diag, RPL_ERR_INVALID_ARG, RPL_NOWHERE, "encode: block coder: NULL");
+    bc->cfg = *cfg;
+    rpl_rc_enc_init(&bc->e);
+    bc->prev = cfg->h0;
+    int st = rpl_codec_init(&bc->cs[0], cfg->codec, cfg->h0);
+    if (st >= 0 && !(bc->blocks = calloc(cfg->a->nframes ? cfg->a->nframes : 1,
+                                         sizeof *bc->blocks)))
+        st = RPL_ERR_NOMEM;
+    if (st < 0) {
+        rpl_block_coder_free(bc);
+        return rpl_fail(diag, st, RPL_NOWHERE, "encode: %s", rpl_strerror(st));
+    }
+    rpl_coef_encoder_init(&bc->ce[0], &bc->cs[0].m, cfg->lambda, cfg->max_dev);
+    return RPL_OK;
+}
+
+void rpl_block_coder_free(rpl_block_coder *bc)
+{
+    if (!bc)
+        return;
+    rpl_codec_free(&bc->cs[0]);
+    rpl_codec_free(&bc->cs[1]);
+    rpl_rc_enc_free(&bc->e);
+    run_free(&bc->run[0]);
+    run_free(&bc->run[1]);
+    free(bc->tail);
+    free(bc->blocks);
+    memset(bc, 0, sizeof *bc);
+}

@@ -1,0 +1,120 @@
+/* Internal (encoder only): coding the blocks of a plan (encode/blockplan.h) into BLCK and FRAM
+ * chunks (docs/bitstream.md, "Codec v2"), and deciding the plan's candidate block cuts by
+ * their rate.
+ *
+ * Blocks are coded one after the other; a block's frames are kept until the block ends,
+ * since its BLCK chunk (which says how many frames it has) goes before them. Without trials
+ * every plan block is a stream block. With trials (the time-varying hierarchy decided by
+ * rate, docs/adapt.md), every seamless plan block after the first is only a candidate: its
+ * first frames are coded both ways from the same state, on as a new block with the
+ * candidate's hierarchy (a second codec state forked from the first: rpl_codec_fork()) and
+ * on in the open block, and the cheaper is kept: the cut when its bytes, transition and
+ * BLCK included, are fewer. A refused candidate's frames join the open block, whose
+ * hierarchy stays; a later candidate's transition is coded from the open block's hierarchy.
+ * Every frame is coded once for good, and, within the trials, once more the other way.
+ *
+ * What the decoder sees is an ordinary stream: the decisions only choose which blocks it
+ * has. Deterministic: the decisions depend on byte counts only.
+ *
+ * Threads: a coder is used by one thread. */
+#ifndef RPL_ENCODE_BLOCKCODE_H
+#define RPL_ENCODE_BLOCKCODE_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include <ripple/encoder.h>
+#include <ripple/io.h>
+
+#include "common/codec.h"
+#include "common/codec_state.h"
+#include "encode/blockplan.h"
+#include "encode/coefenc.h"
+#include "encode/container_write.h"
+#include "encode/rangeenc.h"
+
+/** The settings of a block coder; every pointer is borrowed and must outlive it. */
+typedef struct rpl_block_coder_config {
+    const rpl_anim *a;             /**< the frames */
+    const rpl_hierarchy *h0;       /**< the stream's (HIER) hierarchy */
+    const rpl_codec_config *codec; /**< the codec state's constants (the coder block) */
+    const rpl_quantizer *q;        /**< every block's steps (n = h0's levels - 1 of them) */
+    double deadzone;               /**< of the closed-loop analysis */
+    double lambda, max_dev;        /**< the coefficient encoder's (coefenc.h) */
+    int trials;                    /**< decide seamless plan blocks by trial encodes */
+    uint32_t trial_frames;         /**< frames coded both ways per trial (0: the candidate's
+                                        whole plan block) */
+    rpl_container_writer *cw;      /**< the stream: chunks are appended */
+    size_t indx_at;                /**< where the seek index will go: block offsets are
+                                        taken relative to it */
+    const rpl_encoder_params *params; /**< reconstruction, state_hashes, progress and
+                                        block_report outputs (the rest is not read) */
+} rpl_block_coder_config;
+
+/** What the coder did (statistics). */
+typedef struct rpl_block_coder_stats {
+    uint64_t clamped;          /**< quantised values clamped (rpl_pyramid_analyze_banded) */
+    uint64_t iframe_bytes;     /**< the first FRAM chunk */
+    uint64_t iframes_bytes;    /**< every block's first FRAM chunk */
+    uint64_t transition_bytes; /**< every BLCK's own hierarchy or transition */
+    uint32_t random_access;    /**< blocks that start with an I-frame */
+    double coarse_bits;        /**< band 0 of every kept frame (rpl_rc_enc_bits()) */
+    uint64_t bands[RPL_COEF_NMODES]; /**< P-frame bands per mode, kept frames */
+    uint32_t trials, cuts;     /**< candidates tried, and taken */
+    uint64_t trial_frames;     /**< frames coded in trials (each twice) */
+} rpl_block_coder_stats;
+
+typedef struct rpl_block_coder {
+    rpl_block_coder_config cfg;
+    rpl_codec cs[2];           /**< cs[cur] codes the stream; the other a trial's cut */
+    rpl_coef_encoder ce[2];
+    int cur, have_alt;
+    rpl_rc_enc e;
+    /* the open block */
+    int open;
+    uint32_t index, first_frame, frames;
+    uint8_t kind, weights;
+    const rpl_hierarchy *h;    /**< its hierarchy (borrowed from the plan; h0 for STREAM) */
+    const rpl_hierarchy *prev; /**< the hierarchy of the block before it */
+    uint8_t *tail;             /**< its BLCK tail: own hierarchy or transition */
+    size_t tail_size;
+    uint64_t swaps, rep_changes, teleports;
+    /* frames kept until their block ends: run[cur] the open block's, the other a trial's */
+    struct rpl_frame_run {
+        uint8_t *data;
+        size_t size, cap;
+        size_t *end;           /**< frame i's payload ends at data[end[i]] */
+        uint32_t n, ncap;
+        uint64_t *hash;        /**< 2 per frame, when params->state_hashes */
+        float *rec;            /**< a trial's reconstructions (3 * nverts per frame) */
+        uint32_t rec_cap;
+        uint64_t iframes_bytes, clamped;
+        double coarse_bits;
+        uint64_t bands[RPL_COEF_NMODES];
+    } run[2];
+    uint32_t next_frame;       /**< the first frame no block holds yet */
+    rpl_block_entry *blocks;   /**< one per stream block (room for one per frame); offsets
+                                    from indx_at */
+    uint32_t nblocks;
+    rpl_block_coder_stats stats;
+} rpl_block_coder;
+
+/** Starts bc on cfg (copied; its pointers borrowed): the codec state on cfg->h0 (and, with
+ * trials, a second one). RPL_OK, RPL_ERR_INVALID_ARG, RPL_ERR_NOMEM (bc then holds nothing
+ * to free, but rpl_block_coder_free() is harmless). */
+int rpl_block_coder_init(rpl_block_coder *bc, const rpl_block_coder_config *cfg,
+                         rpl_diag *diag);
+
+/** Codes plan block pb, the next one (plan order; checked by the caller: it starts where the
+ * last one ended and has h0's level sizes): a new stream block, or with trials a seamless
+ * candidate decided by trial (the chunks of a block are written once it ends). RPL_OK or an
+ * error (diag says; the coder must then only be freed). */
+int rpl_block_coder_add(rpl_block_coder *bc, const rpl_plan_block *pb, rpl_diag *diag);
+
+/** Ends the last block (writes it). RPL_OK or an error. */
+int rpl_block_coder_finish(rpl_block_coder *bc, rpl_diag *diag);
+
+/** Frees everything bc holds; a zeroed coder is fine. */
+void rpl_block_coder_free(rpl_block_coder *bc);
+
+#endif
