@@ -6,7 +6,7 @@
  * CONFIG is a comma-separated list of decimation settings over the defaults
  * (rpl_decimate_default_params): ratio=F, facing=0|1, per_component=0|1, aspect=A,
  * normal_cos=C, corner=DEG, min_vertices=N, valence=N; "default" is the defaults and "old"
- * the rules before issue 12 (facing=1,per_component=0). Default configs: old default.
+ * the rules before issue 12 (facing=1,per_component=0,corner=60). Default configs: old default.
  *
  * For each config: the levels (vertex counts), the coarsest level's size, its vertices per
  * connected component (largest, median), then one encode (rpl_encode_planned: the encoder's
@@ -62,6 +62,7 @@ static int parse_config(const char *cfg, rpl_decimate_params *p)
             if (!strcmp(tok, "old")) {
                 p->facing = 1;
                 p->per_component = 0;
+                p->corner_angle_deg = 60;
                 continue;
             }
             return -1;

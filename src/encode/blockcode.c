@@ -2,6 +2,7 @@
  * encodes; see blockcode.h. */
 #include "encode/blockcode.h"
 
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -328,15 +329,32 @@ static int alt_state(rpl_block_coder *bc)
     return RPL_OK;
 }
 
-/* Candidate pb: its first frames coded as a cut on the other state and on in the open block;
- * the cheaper kept, the rest of pb's frames coded on it. */
+/* How far a trial may run on when the cut's frames are cheaper but the transition has not
+ * paid for itself yet: up to this many times its first window more (the cut's gain per
+ * frame, where there is one, lasts as long as the block, while the transition is paid
+ * once). */
+#define TRIAL_EXTENSIONS 2
+/* A trial gives up on the cut once, after at least this many frames, its frames alone cost
+ * as much as the open block's (it then cannot pay for its transition): the rest of the
+ * window is coded once. */
+#define TRIAL_MIN_FRAMES 4
+
+/* Candidate pb: frames from its start coded as a cut on the other state and on in the open
+ * block, frame by frame, the cheaper kept. The window: the candidate's frames (or
+ * trial_frames), extended while the cut's frames alone are cheaper but the transition is not
+ * yet paid, up to TRIAL_EXTENSIONS windows more, never into the next random-access block;
+ * cut short once the cut's frames alone cost as much (after TRIAL_MIN_FRAMES). The rest of
+ * the window and of pb's frames are coded on the winner. */
 static int trial(rpl_block_coder *bc, const rpl_plan_block *pb, rpl_diag *diag)
 {
     const int main = bc->cur, alt = !main;
     const uint32_t f0 = pb->first_frame;
-    const uint32_t w = bc->cfg.trial_frames && bc->cfg.trial_frames < pb->frames
-                           ? bc->cfg.trial_frames
-                           : pb->frames;
+    const uint32_t w0 = bc->cfg.trial_frames && bc->cfg.trial_frames < pb->frames
+                            ? bc->cfg.trial_frames
+                            : pb->frames;
+    uint32_t limit = bc->cfg.next_random_access(bc->cfg.user, f0);
+    if ((uint64_t)f0 + (uint64_t)w0 * (1 + TRIAL_EXTENSIONS) < limit)
+        limit = f0 + w0 * (1 + TRIAL_EXTENSIONS);
     uint8_t *tail = NULL;
     size_t tsize = 0;
     int st = alt_state(bc);
@@ -349,26 +367,44 @@ static int trial(rpl_block_coder *bc, const rpl_plan_block *pb, rpl_diag *diag)
         return rpl_fail(diag, st, RPL_NOWHERE, "encode: block trial at frame %u: %s", f0,
                         rpl_strerror(st));
     }
-    /* the cut */
-    frame_run *rb = &bc->run[alt];
+    frame_run *rb = &bc->run[alt], *ra = &bc->run[main];
     run_clear(rb);
-    st = begin(bc, alt, pb, diag);
-    for (uint32_t i = 0; st >= 0 && i < w; i++)
-        st = code_frame(bc, alt, f0 + i, rb, diag);
-    /* on in the open block */
-    frame_run *ra = &bc->run[main];
     const run_mark mark = run_get_mark(ra);
-    for (uint32_t i = 0; st >= 0 && i < w; i++)
-        st = code_frame(bc, main, f0 + i, ra, diag);
+    const uint64_t head = blck_chunk_size(bc, tsize);
+    st = begin(bc, alt, pb, diag);
+    uint32_t w = 0, end = f0 + w0;
+    uint64_t cost_on = 0, cost_cut = 0;
+    int cut = 0;
+    while (st >= 0) {
+        if ((st = code_frame(bc, alt, f0 + w, rb, diag)) < 0 ||
+            (st = code_frame(bc, main, f0 + w, ra, diag)) < 0)
+            break;
+        w++;
+        cost_on = run_bytes_from(ra, mark.n, mark.size);
+        cost_cut = run_bytes_from(rb, 0, 0) + head;
+        if (w >= TRIAL_MIN_FRAMES && cost_cut - head >= cost_on)
+            break; /* the cut's frames alone cost as much */
+        if (f0 + w < end)
+            continue;
+        if (cost_cut < cost_on) {
+            cut = 1;
+            break;
+        }
+        if (end >= limit)
+            break;
+        end = limit - end < w0 ? limit : end + w0; /* run on: the transition may yet pay */
+    }
     if (st < 0) {
         free(tail);
         return st;
     }
-    const uint64_t cost_on = run_bytes_from(ra, mark.n, mark.size);
-    const uint64_t cost_cut = run_bytes_from(rb, 0, 0) + blck_chunk_size(bc, tsize);
+    if (getenv("RPL_TRIAL_DEBUG"))
+        fprintf(stderr, "trial at %u (%u frames): on %llu, cut %llu (transition %zu)%s\n", f0,
+                w, (unsigned long long)cost_on, (unsigned long long)cost_cut, tsize,
+                cut ? " cut" : "");
     bc->stats.trials++;
     bc->stats.trial_frames += w;
-    if (cost_cut < cost_on) {
+    if (cut) {
         /* the cut: the open block ends before f0, the trial's frames open the next */
         run_back_to(ra, &mark);
         if ((st = close_block(bc, diag)) < 0) {
@@ -396,11 +432,31 @@ static int trial(rpl_block_coder *bc, const rpl_plan_block *pb, rpl_diag *diag)
         bc->rep_changes += pb->rep_changes;
         bc->teleports += pb->teleports;
     }
-    return code_frames(bc, f0 + w, pb->frames - w, diag);
+    /* the rest of the window (the trial was cut short) and of pb, on the winner */
+    const uint32_t last = end > f0 + pb->frames ? end : f0 + pb->frames;
+    bc->next_frame = last;
+    return code_frames(bc, f0 + w, last - (f0 + w), diag);
 }
 
 int rpl_block_coder_add(rpl_block_coder *bc, const rpl_plan_block *pb, rpl_diag *diag)
 {
+    const uint32_t end = pb->first_frame + pb->frames;
+    if (bc->open && pb->first_frame < bc->next_frame) {
+        if (pb->kind != RPL_BLCK_SEAMLESS) /* next_random_access() said otherwise */
+            return rpl_fail(diag, RPL_ERR_INVALID_ARG, RPL_NOWHERE,
+                            "encode: a trial ran into the random-access block at frame %u",
+                            pb->first_frame);
+        /* a trial ran on into this block: its frames up to next_frame are coded, in the
+         * open block, and its proposal is past */
+        bc->swaps += pb->swaps;
+        bc->rep_changes += pb->rep_changes;
+        bc->teleports += pb->teleports;
+        if (end <= bc->next_frame)
+            return RPL_OK;
+        const uint32_t f = bc->next_frame;
+        bc->next_frame = end;
+        return code_frames(bc, f, end - f, diag);
+    }
     if (bc->cfg.trials && bc->open && pb->kind == RPL_BLCK_SEAMLESS)
         return trial(bc, pb, diag);
     uint8_t *tail = NULL;
@@ -414,6 +470,7 @@ int rpl_block_coder_add(rpl_block_coder *bc, const rpl_plan_block *pb, rpl_diag 
         return st;
     }
     set_open(bc, pb, tail, tsize);
+    bc->next_frame = end;
     return code_frames(bc, pb->first_frame, pb->frames, diag);
 }
 
@@ -426,7 +483,8 @@ int rpl_block_coder_init(rpl_block_coder *bc, const rpl_block_coder_config *cfg,
                          rpl_diag *diag)
 {
     memset(bc, 0, sizeof *bc);
-    if (!cfg || !cfg->a || !cfg->h0 || !cfg->codec || !cfg->q || !cfg->cw || !cfg->params)
+    if (!cfg || !cfg->a || !cfg->h0 || !cfg->codec || !cfg->q || !cfg->cw || !cfg->params ||
+        (cfg->trials && !cfg->next_random_access))
         return rpl_fail(diag, RPL_ERR_INVALID_ARG, RPL_NOWHERE, "encode: block coder: NULL");
     bc->cfg = *cfg;
     rpl_rc_enc_init(&bc->e);

@@ -43,7 +43,11 @@ typedef struct rpl_block_coder_config {
     double lambda, max_dev;        /**< the coefficient encoder's (coefenc.h) */
     int trials;                    /**< decide seamless plan blocks by trial encodes */
     uint32_t trial_frames;         /**< frames coded both ways per trial (0: the candidate's
-                                        whole plan block) */
+                                        whole plan block), before any extension */
+    /** The first frame after f where a random-access block starts (the frame count if
+     * none): a trial never runs into one. */
+    uint32_t (*next_random_access)(void *user, uint32_t f);
+    void *user;
     rpl_container_writer *cw;      /**< the stream: chunks are appended */
     size_t indx_at;                /**< where the seek index will go: block offsets are
                                         taken relative to it */

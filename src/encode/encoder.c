@@ -353,6 +353,23 @@ static int encode_feed(const rpl_anim *a, const rpl_encoder_params *params, doub
                        const rpl_hierarchy *h0, plan_feed *feed, uint8_t **out, size_t *size,
                        rpl_encode_stats *stats, rpl_diag *diag);
 
+/* The first frame after f where a random-access block starts (the block coder's trials stop
+ * there): from the plan when it is complete, else every kint frames (the adaptive plan's
+ * random-access points). */
+static uint32_t feed_next_ra(void *user, uint32_t f)
+{
+    const plan_feed *fd = user;
+    const uint32_t nf = fd->a->nframes;
+    if (!fd->threaded) {
+        for (uint32_t b = 0; b < fd->plan.nblocks; b++)
+            if (fd->plan.b[b].first_frame > f && fd->plan.b[b].kind != RPL_BLCK_SEAMLESS)
+                return fd->plan.b[b].first_frame;
+        return nf;
+    }
+    const uint64_t r = ((uint64_t)f / fd->kint + 1) * fd->kint;
+    return r < nf ? (uint32_t)r : nf;
+}
+
 /* The number of threads `threads` asks for (0: the machine's cores). */
 static uint32_t thread_count(uint32_t threads)
 {
@@ -382,6 +399,11 @@ int rpl_encode_anim(const rpl_anim *a, const rpl_encoder_params *params, uint8_t
     int st = check_input(a, params, &dgn, diag);
     if (st < 0)
         return st;
+    /* the loop's lag found once, for the planner and the coder */
+    rpl_encoder_params resolved = *params;
+    if (resolved.long_term_lag < 0)
+        resolved.long_term_lag = (int32_t)rpl_encode_loop_lag(a);
+    params = &resolved;
     const uint32_t nv = a->mesh.nverts, nt = a->mesh.ntris, nf = a->nframes;
     const uint32_t kint = params->keyframe_interval && params->keyframe_interval < nf
                               ? params->keyframe_interval
@@ -465,6 +487,8 @@ int rpl_encode_planned(const rpl_anim *a, const rpl_encoder_params *params,
     plan_feed feed;
     memset(&feed, 0, sizeof feed);
     feed.plan = *plan; /* borrowed: not freed here */
+    feed.a = a;
+    feed.kint = a->nframes;
     feed.ready = plan->nblocks;
     feed.done = 1;
     return encode_feed(a, params, dgn, h0, &feed, out, size, stats, diag);
@@ -564,7 +588,8 @@ static int encode_feed(const rpl_anim *a, const rpl_encoder_params *params, doub
         .a = a, .h0 = h0, .codec = &cfg, .q = &q, .deadzone = dz, .lambda = params->rdo_lambda,
         .max_dev = params->max_deviation,
         .trials = params->hierarchy != RPL_HIERARCHY_STATIC && params->block_trial,
-        .trial_frames = params->trial_frames, .cw = &s->cw, .indx_at = indx_at,
+        .trial_frames = params->trial_frames, .next_random_access = feed_next_ra,
+        .user = feed, .cw = &s->cw, .indx_at = indx_at,
         .params = params};
     if ((st = rpl_block_coder_init(&s->bc, &bcfg, diag)) < 0)
         goto done;
