@@ -5,6 +5,7 @@
  *
  * CONFIG is one of
  *   static            one hierarchy, one block (the reference)
+ *   auto              the encoder's default (RPL_HIERARCHY_AUTO)
  *   adaptive          --hierarchy adaptive with the encoder's defaults
  *   adaptive-noteleport, adaptive-iframe (adaptive blocks start with an I-frame),
  *   adaptive-last (seamless blocks take their weights from the last decoded frame)
@@ -109,7 +110,8 @@ static int run(const rpl_anim *a, const char *config, double rel, point *pt)
     int r;
     unsigned every = 0;
     double t0 = now_s();
-    if (!strcmp(config, "static") || !strncmp(config, "adaptive", 8)) {
+    if (!strcmp(config, "static") || !strcmp(config, "auto") || !strncmp(config, "adaptive", 8)) {
+        p.hierarchy = !strcmp(config, "auto") ? RPL_HIERARCHY_AUTO : RPL_HIERARCHY_STATIC;
         if (!strncmp(config, "adaptive", 8)) {
             p.hierarchy = RPL_HIERARCHY_ADAPTIVE;
             if (strstr(config, "noteleport"))
@@ -176,8 +178,8 @@ static int run(const rpl_anim *a, const char *config, double rel, point *pt)
         rpl_decimate_params dp;
         rpl_decimate_default_params(&dp);
         rpl_block_plan plan;
-        if (strstr(config, "-tr")) /* the plan's seamless blocks decided by trial encodes */
-            p.hierarchy = RPL_HIERARCHY_ADAPTIVE;
+        /* -tr: the plan's seamless blocks decided by trial encodes */
+        p.hierarchy = strstr(config, "-tr") ? RPL_HIERARCHY_ADAPTIVE : RPL_HIERARCHY_STATIC;
         r = rpl_decimate(&h0, a->mesh.tris, a->mesh.ntris, nv, a->frames, &dp, NULL, &dg);
         if (r >= 0) {
             r = make_plan(&plan, a, &h0, every ? every : 1, config[0] == 'r' && config[2] == 'd',

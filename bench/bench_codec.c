@@ -1,10 +1,11 @@
 /* Codec speed and decoder memory, in-process, single thread, on one animation.
  *
- * usage: bench_codec ANIM [STEP=0.001] [KEYINT=0] [REPEATS=5] [HIERARCHY=static|adaptive]
+ * usage: bench_codec ANIM [STEP=0.001] [KEYINT=0] [REPEATS=5] [HIERARCHY=auto|static|adaptive]
  *
  * Encodes ANIM REPEATS times (rpl_encode_anim), then decodes the stream REPEATS times from
  * memory in one push per chunk-sized window (rpl_decoder_push / rpl_decoder_decode_frame
- * into one caller buffer): the medians as vertex-frames per second. Decoder memory is counted
+ * into one caller buffer): the medians as vertex-frames per second, of wall time and of the
+ * thread's CPU time (one thread does all of it). Decoder memory is counted
  * by replacing malloc / calloc / realloc / free in this program (as tests/test_decoder_alloc.c
  * does): the peak of live heap bytes during a decode, and the part that scales with the mesh
  * (the peak minus the container reader's two buffers, which are max_chunk_size +
@@ -103,7 +104,7 @@ int main(int argc, char **argv)
 {
     if (argc < 2 || argc > 6) {
         fprintf(stderr, "usage: %s ANIM [STEP=0.001] [KEYINT=0] [REPEATS=5] "
-                        "[HIERARCHY=static|adaptive]\n", argv[0]);
+                        "[HIERARCHY=auto|static|adaptive]\n", argv[0]);
         return 2;
     }
     double step = argc > 2 ? atof(argv[2]) : 1e-3;
@@ -126,25 +127,30 @@ int main(int argc, char **argv)
     rpl_encoder_default_params(&p);
     p.rel_step = step;
     p.keyframe_interval = (uint32_t)keyint;
-    if (argc > 5 && !strcmp(argv[5], "adaptive"))
-        p.hierarchy = RPL_HIERARCHY_ADAPTIVE;
-    double te[100], td[100];
+    if (argc > 5)
+        p.hierarchy = !strcmp(argv[5], "adaptive") ? RPL_HIERARCHY_ADAPTIVE
+                      : !strcmp(argv[5], "static") ? RPL_HIERARCHY_STATIC
+                                                   : RPL_HIERARCHY_AUTO;
+    double te[100], td[100], tec[100], tdc[100];
+    rpl_encode_stats es;
     uint8_t *s = NULL;
     size_t n = 0;
     for (int r = 0; r < reps; r++) {
         free(s);
-        double t0 = now_s();
-        if (rpl_encode_anim(&a, &p, &s, &n, NULL, &dg)) {
+        double t0 = now_s(), c0 = cpu_s();
+        if (rpl_encode_anim(&a, &p, &s, &n, &es, &dg)) {
             fprintf(stderr, "%s: %s\n", argv[0], dg.message);
             return 1;
         }
         te[r] = now_s() - t0;
+        tec[r] = cpu_s() - c0;
     }
     float *xyz = malloc(12 * (size_t)nv);
     for (int r = 0; r < reps; r++) {
-        double t0 = now_s();
+        double t0 = now_s(), c0 = cpu_s();
         long f = decode(s, n, xyz, nv);
         td[r] = now_s() - t0;
+        tdc[r] = cpu_s() - c0;
         if (f != (long)nf)
             return 1;
     }
@@ -156,10 +162,14 @@ int main(int argc, char **argv)
     rpl_decoder_default_params(&dp);
     const int64_t fixed = (int64_t)dp.max_chunk_size + 4096;
     printf("anim %s\nhierarchy %s\nvertices %u\nframes %u\nstep %g\nkeyframe_interval %ld\n"
-           "bytes %zu\nbpvf %.4f\n", argv[1], p.hierarchy ? "adaptive" : "static", nv, nf, step,
-           keyint, n, 8.0 * (double)n / vf);
-    printf("encode_Mvf_s %.3f\ndecode_Mvf_s %.3f\n", vf / median(te, reps) * 1e-6,
-           vf / median(td, reps) * 1e-6);
+           "bytes %zu\nbpvf %.4f\nblocks %u\nblock_trials %u\n", argv[1],
+           p.hierarchy == RPL_HIERARCHY_AUTO       ? "auto"
+           : p.hierarchy == RPL_HIERARCHY_ADAPTIVE ? "adaptive"
+                                                   : "static",
+           nv, nf, step, keyint, n, 8.0 * (double)n / vf, es.blocks, es.block_trials);
+    printf("encode_Mvf_s %.3f\ndecode_Mvf_s %.3f\nencode_cpu_Mvf_s %.3f\ndecode_cpu_Mvf_s %.3f\n",
+           vf / median(te, reps) * 1e-6, vf / median(td, reps) * 1e-6,
+           vf / median(tec, reps) * 1e-6, vf / median(tdc, reps) * 1e-6);
     printf("decoder_peak_bytes %lld\ndecoder_container_buffers %lld\n"
            "decoder_bytes_per_vertex %.1f\ndecoder_steady_bytes_per_vertex %.1f\n"
            "decoder_estimate_bytes %llu\n",

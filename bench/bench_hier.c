@@ -279,6 +279,7 @@ static int run(const rpl_anim *a, const rpl_hierarchy *h, double rel, int coarse
     rpl_encoder_params p;
     rpl_encoder_default_params(&p);
     p.rel_step = rel;
+    p.hierarchy = RPL_HIERARCHY_STATIC; /* the hierarchy given, one block */
     float *rec = malloc(sizeof(float) * 3 * (size_t)nv * nf);
     if (!rec)
         return RPL_ERR_NOMEM;

@@ -14,6 +14,15 @@ static inline double now_s(void)
     return (double)ts.tv_sec + (double)ts.tv_nsec * 1e-9;
 }
 
+/* Seconds of CPU time of the calling thread (a loaded machine inflates wall times; a
+ * single-threaded encode's CPU time is what its speed per core means). */
+static inline double cpu_s(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+    return (double)ts.tv_sec + (double)ts.tv_nsec * 1e-9;
+}
+
 /* qsort order of doubles. */
 static inline int cmp_double(const void *a, const void *b)
 {

@@ -288,6 +288,9 @@ int cmd_edit(int argc, char **argv)
         return cli_usage_error("edit", "no edit script: give --script EDITS.json");
     const char *in = argv[optind];
     const int adaptive = hp.adapt.hierarchy == RPL_HIERARCHY_ADAPTIVE;
+    if (hp.adapt.hierarchy == RPL_HIERARCHY_AUTO)
+        return cli_usage_error("edit", "--hierarchy is static or adaptive here (auto is for "
+                               "ripple encode)");
     if (adapt_opt && !adaptive)
         return cli_usage_error("edit", "%s is for --hierarchy adaptive", adapt_opt);
     if (adaptive && cli_has_ext(in, ".rpl"))

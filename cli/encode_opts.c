@@ -19,7 +19,7 @@ typedef struct {
 
 static const char *const relax_names[] = {"isotropic", "", "anisotropic", NULL};
 static const char *const start_names[] = {"cluster", "even-row", "even-mean", "propagate", NULL};
-static const char *const hier_names[] = {"static", "adaptive", NULL};
+static const char *const hier_names[] = {"static", "adaptive", "auto", NULL};
 static const char *const onoff_names[] = {"off", "on", NULL};
 static const char *const bstart_names[] = {"seamless", "seamless-last", "iframe", NULL};
 

@@ -40,6 +40,9 @@ struct rpl_anim; /* io.h */
 enum {
     RPL_HIERARCHY_STATIC = 0,   /**< one hierarchy, built on the first frame */
     RPL_HIERARCHY_ADAPTIVE = 1, /**< adapted per frame, a new block when it pays */
+    RPL_HIERARCHY_AUTO = 2,     /**< the encoder picks: adaptive where a block start can be
+                                     proposed and pay (a motion that does not loop, with at
+                                     least 2 x min_block frames), else static */
 };
 
 /** rpl_encoder_params.block_start: how an adaptive block that is not a random-access point
@@ -129,7 +132,9 @@ typedef struct rpl_encoder_params {
      * call. NULL: none. */
     void (*block_report)(void *user, const rpl_block_report *r);
     void *block_report_user;
-    /** The time-varying hierarchy (RPL_HIERARCHY_*). Default RPL_HIERARCHY_STATIC. */
+    /** The time-varying hierarchy (RPL_HIERARCHY_*). Default RPL_HIERARCHY_AUTO: with
+     * block_trial, an adaptive block start is taken only where it codes in fewer bytes, so
+     * the adaptive hierarchy costs encoding time only (docs/adapt.md measures it). */
     uint8_t hierarchy;
     /** Adaptive: vertex teleportation on (1, default) or off (0: faster to encode;
      * docs/results.md measures both). */

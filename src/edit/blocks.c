@@ -22,6 +22,7 @@ void rpl_edit_hierarchy_default_params(rpl_edit_hierarchy_params *p)
     p->remove_fraction = dp.remove_fraction;
     p->min_vertices = dp.min_vertices;
     rpl_encoder_default_params(&p->adapt);
+    p->adapt.hierarchy = RPL_HIERARCHY_STATIC; /* the encoder's auto is for streams */
 }
 
 int rpl_edit_blocks_create(rpl_edit_blocks **out)
@@ -165,7 +166,8 @@ int rpl_edit_blocks_build(rpl_edit_blocks **out, const rpl_mesh *mesh, const flo
                         "the adaptive hierarchy is built on frame 0, not frame %u",
                         p->reference_frame);
     if (p->adapt.hierarchy > RPL_HIERARCHY_ADAPTIVE)
-        return rpl_fail(diag, RPL_ERR_INVALID_ARG, RPL_NOWHERE, "unknown hierarchy %u",
+        return rpl_fail(diag, RPL_ERR_INVALID_ARG, RPL_NOWHERE,
+                        "hierarchy %u: static or adaptive (auto is the encoder's)",
                         p->adapt.hierarchy);
     rpl_decimate_params dp;
     rpl_decimate_default_params(&dp);

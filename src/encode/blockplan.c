@@ -69,10 +69,6 @@ int rpl_block_plan_adaptive_ap(rpl_block_plan *plan, const rpl_anim *a, const rp
     const uint32_t nv = a->mesh.nverts, nf = a->nframes;
     rpl_decimate_params dp;
     rpl_decimate_default_params(&dp);
-    if (getenv("RPL_ADAPT_FACING"))
-        dp.facing = (uint32_t)atoi(getenv("RPL_ADAPT_FACING"));
-    if (getenv("RPL_ADAPT_CORNER"))
-        dp.corner_angle_deg = atof(getenv("RPL_ADAPT_CORNER"));
     rpl_adapt_params ap;
     rpl_adapt_default_params(&ap);
     ap.teleport = params->teleport;

@@ -43,7 +43,7 @@ void rpl_encoder_default_params(rpl_encoder_params *p)
     p->sweep_start = RPL_START_EVEN_MEAN;
     p->even_first = 1;
     p->long_term_lag = -1;
-    p->hierarchy = RPL_HIERARCHY_STATIC;
+    p->hierarchy = RPL_HIERARCHY_AUTO;
     p->teleport = 1;
     p->block_start = RPL_BLOCK_START_SEAMLESS;
     p->block_threshold = RPL_ENCODER_DEFAULT_BLOCK_THRESHOLD;
@@ -135,7 +135,7 @@ static int check_input(const rpl_anim *a, const rpl_encoder_params *params, doub
     if (!(params->level_ratio > 0) || !(params->level_ratio <= 4))
         return rpl_fail(diag, RPL_ERR_INVALID_ARG, RPL_NOWHERE,
                         "encode: level_ratio must be in (0, 4], not %g", params->level_ratio);
-    if (params->hierarchy > RPL_HIERARCHY_ADAPTIVE || params->teleport > 1 ||
+    if (params->hierarchy > RPL_HIERARCHY_AUTO || params->teleport > 1 ||
         params->block_start > RPL_BLOCK_START_IFRAME || !(params->block_threshold >= 0) ||
         !(params->block_threshold < 1) || params->min_block < 1 || params->threads > 256 ||
         params->adapt_first_level > 64 || params->block_trial > 1 ||
@@ -193,6 +193,20 @@ static int check_input(const rpl_anim *a, const rpl_encoder_params *params, doub
                     (hi[2] - lo[2]) * (hi[2] - lo[2]));
     *dgn = d > 0 && isfinite(d) ? d : 1.0; /* a single point: any step works */
     return RPL_OK;
+}
+
+/* RPL_HIERARCHY_AUTO's choice (params->long_term_lag resolved): the adaptive hierarchy when
+ * it can propose a block start that may pay, i.e. the motion does not loop (a block start
+ * would discard the long-term history: the plan makes none, docs/adapt.md) and there are at
+ * least two blocks of min_block frames; else the static one, which then costs no
+ * adaptation. With trials (block_trial) a proposed start is taken only when it codes in
+ * fewer bytes. */
+uint8_t rpl_encode_auto_hierarchy(const rpl_anim *a, const rpl_encoder_params *params)
+{
+    const uint64_t need = 2 * (uint64_t)params->min_block;
+    return params->long_term_lag == 0 && a->nframes >= need && params->block_trial
+               ? RPL_HIERARCHY_ADAPTIVE
+               : RPL_HIERARCHY_STATIC;
 }
 
 /* The long-term lag the encoder uses on its own (params->long_term_lag -1): the lag L in
@@ -403,6 +417,8 @@ int rpl_encode_anim(const rpl_anim *a, const rpl_encoder_params *params, uint8_t
     rpl_encoder_params resolved = *params;
     if (resolved.long_term_lag < 0)
         resolved.long_term_lag = (int32_t)rpl_encode_loop_lag(a);
+    if (resolved.hierarchy == RPL_HIERARCHY_AUTO)
+        resolved.hierarchy = rpl_encode_auto_hierarchy(a, &resolved);
     params = &resolved;
     const uint32_t nv = a->mesh.nverts, nt = a->mesh.ntris, nf = a->nframes;
     const uint32_t kint = params->keyframe_interval && params->keyframe_interval < nf
@@ -587,7 +603,7 @@ static int encode_feed(const rpl_anim *a, const rpl_encoder_params *params, doub
     const rpl_block_coder_config bcfg = {
         .a = a, .h0 = h0, .codec = &cfg, .q = &q, .deadzone = dz, .lambda = params->rdo_lambda,
         .max_dev = params->max_deviation,
-        .trials = params->hierarchy != RPL_HIERARCHY_STATIC && params->block_trial,
+        .trials = params->hierarchy == RPL_HIERARCHY_ADAPTIVE && params->block_trial,
         .trial_frames = params->trial_frames, .next_random_access = feed_next_ra,
         .user = feed, .cw = &s->cw, .indx_at = indx_at,
         .params = params};

@@ -8,7 +8,10 @@
 
 /** rpl_encode_anim() on hierarchy h0 (HIER; valid, built for a's connectivity) with the
  * blocks of plan (which must cover a's frames, block 0 RPL_BLCK_STREAM, every other
- * hierarchy with h0's level sizes). Rate-control targets are ignored. Same errors. */
+ * hierarchy with h0's level sizes). Every block is coded as planned, unless
+ * params->hierarchy is RPL_HIERARCHY_ADAPTIVE with block_trial: then each seamless block is
+ * a proposal decided by trial (encode/blockcode.h). Rate-control targets are ignored. Same
+ * errors. */
 int rpl_encode_planned(const struct rpl_anim *a, const rpl_encoder_params *params,
                        const rpl_hierarchy *h0, const rpl_block_plan *plan, uint8_t **out,
                        size_t *size, rpl_encode_stats *stats, rpl_diag *diag);
@@ -18,5 +21,9 @@ int rpl_encode_planned(const struct rpl_anim *a, const rpl_encoder_params *param
  * per frame it allocates are not there). Deterministic; thread-safe. The adaptive plan reads it: a block cut discards the
  * long-term prediction's history (blockplan.c). */
 uint32_t rpl_encode_loop_lag(const struct rpl_anim *a);
+
+/** What RPL_HIERARCHY_AUTO becomes for a with params (long_term_lag already resolved, >= 0):
+ * RPL_HIERARCHY_ADAPTIVE or RPL_HIERARCHY_STATIC (encoder.c says why). */
+uint8_t rpl_encode_auto_hierarchy(const struct rpl_anim *a, const rpl_encoder_params *params);
 
 #endif

@@ -199,7 +199,7 @@ def save(anim: Animation, path: PathLike, *, force: bool = False,
 _NAMES = {
     "relax": {"isotropic": 0, "anisotropic": 2},
     "sweep_start": {"cluster": 0, "even-row": 1, "even-mean": 2, "propagate": 3},
-    "hierarchy": {"static": 0, "adaptive": 1},
+    "hierarchy": {"static": 0, "adaptive": 1, "auto": 2},
     "block_start": {"seamless": 0, "seamless-last": 1, "iframe": 2},
 }
 _FIELDS = {
