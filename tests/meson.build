@@ -36,7 +36,7 @@ if tests_on
   suites = [
     # name, timeout (s)
     ['test_common', 30],
-    ['test_container', 60],
+    ['test_container', 240],
     ['test_topology', 60],
     ['test_hierarchy', 120],
     ['test_transition', 120],
@@ -50,6 +50,7 @@ if tests_on
     ['test_cli', 120],
     ['test_codec', 900],
     ['test_decoder_alloc', 300],
+    ['test_decoder_errors', 300],
     ['test_ratecontrol', 120],
     ['test_shared_data', 600],
     ['test_edit', 120],

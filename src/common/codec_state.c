@@ -6,6 +6,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "common/diag.h"
 #include "common/quant.h"
 
 void rpl_codec_config_from_block(rpl_codec_config *cfg, const rpl_coder_block *cb)
@@ -27,6 +28,7 @@ void rpl_codec_config_from_block(rpl_codec_config *cfg, const rpl_coder_block *c
     cfg->long_lag = cb->long_lag;
     cfg->version = cb->version;
     cfg->block_iframe_ratio = cb->block_iframe_ratio;
+    cfg->check = 1; /* a stream's hierarchies: validated before anything is built on them */
 }
 
 void rpl_codec_free(rpl_codec *c)
@@ -44,11 +46,15 @@ void rpl_codec_free(rpl_codec *c)
     memset(c, 0, sizeof *c);
 }
 
-int rpl_codec_init(rpl_codec *c, const rpl_codec_config *cfg, const rpl_hierarchy *hs)
+static int build(rpl_codec *c, rpl_pyramid *p, const float *ref, const rpl_pyramid_params *pp,
+                 const char *what, rpl_diag *dg);
+
+int rpl_codec_init(rpl_codec *c, const rpl_codec_config *cfg, const rpl_hierarchy *hs,
+                   rpl_diag *dg)
 {
     memset(c, 0, sizeof *c);
     if (!cfg || !hs || hs->nlevels < 1 || hs->nlevels > RPL_HIER_MAX_LEVELS)
-        return RPL_ERR_INVALID_ARG;
+        return rpl_fail(dg, RPL_ERR_INVALID_ARG, RPL_NOWHERE, "no hierarchy");
     c->pp = cfg->pp;
     c->ppu = cfg->ppu;
     c->deadzone = cfg->deadzone;
@@ -56,6 +62,7 @@ int rpl_codec_init(rpl_codec *c, const rpl_codec_config *cfg, const rpl_hierarch
     c->tangent_ratio = cfg->tangent_ratio;
     c->version = cfg->version;
     c->block_iframe_ratio = cfg->block_iframe_ratio;
+    c->check = cfg->check;
     c->hs = c->cur = hs;
     c->nverts = hs->levels[0].nverts;
     c->n = hs->nlevels - 1;
@@ -64,22 +71,41 @@ int rpl_codec_init(rpl_codec *c, const rpl_codec_config *cfg, const rpl_hierarch
     c->recf = calloc(3 * nv, sizeof(float));
     c->reff = calloc(3 * nv, sizeof(float));
     int st = RPL_ERR_NOMEM;
-    if (!c->recf || !c->reff)
+    if (!c->recf || !c->reff) {
+        rpl_fail(dg, st, RPL_NOWHERE, "out of memory");
         goto fail;
-    /* geometry-free weights: the positions (zeros) are not read */
-    if ((st = rpl_pyramid_build(&c->pu, hs, c->recf, &c->ppu)) < 0 ||
-        (st = rpl_pyramid_work_init(&c->w, &c->pu)) < 0 ||
+    }
+    /* geometry-free weights: the positions (zeros) are not read; the hierarchy is validated
+     * as the pyramid is built on it, before it is used */
+    if ((st = build(c, &c->pu, c->recf, &c->ppu, "the pyramid", dg)) < 0)
+        goto fail;
+    if ((st = rpl_pyramid_work_init(&c->w, &c->pu)) < 0 ||
         (cfg->keep_frames && (st = rpl_pyramid_work_add_frames(&c->w, &c->pu)) < 0) ||
-        (st = rpl_coef_model_init(&c->m, &c->pu, cfg->long_lag)) < 0)
+        (st = rpl_coef_model_init(&c->m, &c->pu, cfg->long_lag)) < 0) {
+        rpl_fail(dg, st, RPL_NOWHERE, "the pyramid's work and model: %s", rpl_strerror(st));
         goto fail;
+    }
     c->nc = rpl_pyramid_ncoef(&c->pu, RPL_MODE_WAVELET);
     if (!(c->qc = malloc(sizeof(int32_t) * 3 * (c->nc ? c->nc : 1)))) {
-        st = RPL_ERR_NOMEM;
+        st = rpl_fail(dg, RPL_ERR_NOMEM, RPL_NOWHERE, "out of memory");
         goto fail;
     }
     return RPL_OK;
 fail:
     rpl_codec_free(c);
+    return st;
+}
+
+/* Builds pyramid p of the current hierarchy with weights from ref: with c->check, the
+ * hierarchy's every level is validated first (rpl_pyramid_build_checked()), so a stream's
+ * hierarchy is never used unchecked. Failures fill dg ("what: ..."). */
+static int build(rpl_codec *c, rpl_pyramid *p, const float *ref, const rpl_pyramid_params *pp,
+                 const char *what, rpl_diag *dg)
+{
+    int st = c->check ? rpl_pyramid_build_checked(p, c->cur, ref, pp, dg)
+                      : rpl_pyramid_build(p, c->cur, ref, pp);
+    if (st < 0 && !(st == RPL_ERR_FORMAT && c->check))
+        rpl_fail(dg, st, RPL_NOWHERE, "%s: %s", what, rpl_strerror(st));
     return st;
 }
 
@@ -118,19 +144,14 @@ static void set_reference(rpl_codec *c)
 
 int rpl_codec_begin_block(rpl_codec *c, unsigned kind, unsigned weights,
                           const rpl_hierarchy *borrowed, rpl_hierarchy *taken, double coarse,
-                          const double *steps, int first_block, const char **what)
+                          const double *steps, int first_block, rpl_diag *dg)
 {
     const rpl_hierarchy *nh = taken ? taken : borrowed;
-    static const char *none = "";
-    const char *dummy;
-    if (!what)
-        what = &dummy;
-    *what = none;
     if (c->in_frame || kind >= RPL_BLCK_KINDS || (borrowed && taken) ||
         (kind == RPL_BLCK_SEAMLESS && !nh) ||
         (kind == RPL_BLCK_STREAM && nh) || (c->n && !steps)) {
         rpl_hierarchy_free(taken); /* taken is consumed whatever happens */
-        return RPL_ERR_INVALID_ARG;
+        return rpl_fail(dg, RPL_ERR_INVALID_ARG, RPL_NOWHERE, "a block begun wrongly");
     }
     c->q.coarse_step = coarse;
     c->qi.coarse_step = c->iframe_ratio * coarse;
@@ -151,50 +172,49 @@ int rpl_codec_begin_block(rpl_codec *c, unsigned kind, unsigned weights,
     if (kind == RPL_BLCK_SEAMLESS) {
         if (!c->have_prev) {
             rpl_hierarchy_free(taken);
-            *what = "it continues a block that was not decoded";
-            return RPL_ERR_FORMAT;
+            return rpl_fail(dg, RPL_ERR_FORMAT, RPL_NOWHERE,
+                            "it continues a block that was not decoded");
         }
-        /* the transition's hierarchy, weights from the last frame (or the last I-frame),
+        /* the transition's hierarchy, weights from the last frame (or the reference frame),
          * and the last frame re-analysed in them predicts the next one; contexts carry over */
         switch_hierarchy(c, borrowed, taken);
-        st = rpl_pyramid_build(&c->pd, c->cur, weights == RPL_WEIGHTS_REFERENCE ? c->reff : c->recf,
-                               &c->pp);
-        if (st >= 0)
-            st = rpl_coef_model_rebind(&c->m, &c->pd);
-        if (st < 0) {
-            *what = "the block's pyramid";
+        st = build(c, &c->pd, weights == RPL_WEIGHTS_REFERENCE ? c->reff : c->recf, &c->pp,
+                   "the block's pyramid", dg);
+        if (st >= 0 && (st = rpl_coef_model_rebind(&c->m, &c->pd)) < 0)
+            rpl_fail(dg, st, RPL_NOWHERE, "the coefficient model: %s", rpl_strerror(st));
+        if (st < 0)
             return st;
-        }
         set_reference(c);
         return RPL_OK;
     }
     const rpl_hierarchy *target = nh ? nh : c->hs;
+    const int moved = target != c->cur;
+    if (moved)
+        switch_hierarchy(c, borrowed, taken); /* the coefficient parents follow it (below) */
     if (rpl_codec_fixed_weights(c)) {
-        /* v3, a later random-access block: the weights of the stream's first I-frame on the
-         * block's hierarchy; on HIER's (or the same own one) nothing to build */
-        if (target != c->cur || !c->pd.nlevels) {
-            switch_hierarchy(c, borrowed, taken);
-            st = rpl_pyramid_build(&c->pd, c->cur, c->reff, &c->pp);
-            if (st >= 0)
-                st = rpl_coef_model_rebind(&c->m, &c->pd);
-            if (st < 0) {
-                *what = "the block's pyramid";
+        /* v3, a later random-access block: the reference frame's weights on the block's
+         * hierarchy; on HIER's (or the same own one) there is nothing to build */
+        if (!c->pd.nlevels) {
+            if ((st = build(c, &c->pd, c->reff, &c->pp, "the block's pyramid", dg)) < 0)
                 return st;
-            }
         }
-    } else if (target != c->cur || !c->pu.nlevels) {
-        /* a new hierarchy: its geometry-free pyramid, and the coefficient parents follow it */
-        switch_hierarchy(c, borrowed, taken);
-        st = rpl_pyramid_build(&c->pu, c->cur, c->recf, &c->ppu); /* recf is not read */
-        if (st >= 0)
-            st = rpl_coef_model_rebind(&c->m, &c->pu);
-        if (st < 0) {
-            *what = "the I-frame pyramid";
+    } else if (!c->pu.nlevels) {
+        /* the geometry-free pyramid of the I-frame (recf is not read) */
+        if ((st = build(c, &c->pu, c->recf, &c->ppu, "the I-frame pyramid", dg)) < 0)
             return st;
-        }
     }
+    if (moved && (st = rpl_coef_model_rebind(&c->m, c->pd.nlevels ? &c->pd : &c->pu)) < 0)
+        return rpl_fail(dg, st, RPL_NOWHERE, "the coefficient model: %s", rpl_strerror(st));
     rpl_coef_model_reset(&c->m);
     return RPL_OK;
+}
+
+void rpl_codec_release(rpl_codec *c, int drop_own)
+{
+    rpl_pyramid_free(&c->pd);
+    rpl_pyramid_free(&c->pu);
+    if (drop_own && c->cur != c->hs)
+        switch_hierarchy(c, NULL, NULL);
 }
 
 int rpl_codec_frame(rpl_codec *c, const rpl_pyramid **p, const rpl_quantizer **q)
@@ -218,16 +238,11 @@ int rpl_codec_needs_reconstruction(const rpl_codec *c, int iframe, int last_of_b
     return (iframe && c->in_frame != 3) || (last_of_block && next_seamless);
 }
 
-int rpl_codec_end_frame(rpl_codec *c, const double *rec, size_t *bad_vertex, const char **what)
+int rpl_codec_end_frame(rpl_codec *c, const double *rec, size_t *bad_vertex, rpl_diag *dg)
 {
-    static const char *none = "";
-    const char *dummy;
-    if (!what)
-        what = &dummy;
-    *what = none;
     const int iframe = c->in_frame == 2;
     if (!c->in_frame || (iframe && !rec))
-        return RPL_ERR_INVALID_ARG;
+        return rpl_fail(dg, RPL_ERR_INVALID_ARG, RPL_NOWHERE, "a frame ended wrongly");
     c->in_frame = 0;
     c->coef_hash = rpl_state_hash_i32(RPL_STATE_HASH_SEED, c->qc, 3 * c->nc);
     rpl_coef_model_end_frame(&c->m, c->qc);
@@ -242,29 +257,26 @@ int rpl_codec_end_frame(rpl_codec *c, const double *rec, size_t *bad_vertex, con
         if (!isfinite(c->recf[i])) {
             if (bad_vertex)
                 *bad_vertex = i / 3;
-            *what = "a reconstructed position is not finite";
-            return RPL_ERR_FORMAT;
+            return rpl_fail(dg, RPL_ERR_FORMAT, RPL_NOWHERE,
+                            "vertex %zu decodes to a non-finite position", i / 3);
         }
     }
     c->frame_hash = rpl_state_hash_f32(RPL_STATE_HASH_SEED, c->recf, n3);
     c->have_prev = 1;
     if (iframe) {
         /* the block's weights from its decoded I-frame, and the prediction of the next
-         * frame: this one re-analysed in them */
+         * frame: this one re-analysed in them. One pyramid at a time (memory): the
+         * geometry-free one goes first (a later random-access block builds it again; in v3
+         * only a seek back to the first block does) */
         memcpy(c->reff, c->recf, sizeof(float) * n3);
         rpl_pyramid_free(&c->pd);
-        int st = rpl_pyramid_build(&c->pd, c->cur, c->recf, &c->pp);
-        if (st < 0) {
-            *what = "the block's pyramid";
+        rpl_pyramid_free(&c->pu);
+        int st = build(c, &c->pd, c->recf, &c->pp, "the block's pyramid", dg);
+        if (st < 0)
             return st;
-        }
         set_reference(c);
-        if (c->version >= 3 && c->first_block) {
-            /* v3: these are every later random-access block's weights, and pu is used
-             * again only if the stream's first block is decoded again (a seek back) */
-            c->have_ref = 1;
-            rpl_pyramid_free(&c->pu);
-        }
+        if (c->version >= 3 && c->first_block)
+            c->have_ref = 1; /* v3: every later random-access block's weights */
     }
     return RPL_OK;
 }

@@ -163,16 +163,19 @@ static int code_frame(rpl_block_coder *bc, int which, uint32_t f, frame_run *r, 
     for (int i = 0; i < RPL_COEF_NMODES; i++)
         r->bands[i] += ce->bands[i] - bands0[i];
     size_t bad = 0;
-    const char *what;
+    rpl_diag fd;
+    rpl_diag_clear(&fd);
     /* the reconstruction stays in the work's level-0 array */
-    if ((st = rpl_codec_end_frame(c, c->w.x[0], &bad, &what)) < 0) {
+    if ((st = rpl_codec_end_frame(c, c->w.x[0], &bad, &fd)) < 0) {
         rpl_place at = RPL_NOWHERE;
         at.frame = f;
-        at.vertex = st == RPL_ERR_FORMAT ? (int64_t)bad : -1;
-        return rpl_fail(diag, st == RPL_ERR_FORMAT ? RPL_ERR_RANGE : st, at,
-                        "encode: frame %u: %s%s", f, what,
-                        st == RPL_ERR_FORMAT ? " (the coordinates are too large for the format)"
-                                             : "");
+        if (st != RPL_ERR_FORMAT)
+            return rpl_fail(diag, st, at, "encode: frame %u: %s", f, fd.message);
+        /* the decoder would refuse the stream: so does the encoder */
+        at.vertex = (int64_t)bad;
+        return rpl_fail(diag, RPL_ERR_RANGE, at,
+                        "encode: frame %u, vertex %zu: the reconstruction is not finite as a "
+                        "float (coordinates too large)", f, bad);
     }
     if (par->reconstruction)
         memcpy(trial ? r->rec + n3 * r->n : par->reconstruction + n3 * f, c->recf,
@@ -292,14 +295,14 @@ static void set_open(rpl_block_coder *bc, const rpl_plan_block *pb, uint8_t *tai
 /* Begins pb as a block on codec state `which`. */
 static int begin(rpl_block_coder *bc, int which, const rpl_plan_block *pb, rpl_diag *diag)
 {
-    const char *what;
+    rpl_diag bd;
+    rpl_diag_clear(&bd);
     const rpl_quantizer *q = bc->cfg.q;
     int st = rpl_codec_begin_block(&bc->cs[which], pb->kind, pb->weights,
                                    pb->kind == RPL_BLCK_STREAM ? NULL : &pb->h, NULL,
-                                   q->coarse_step, q->step, bc->index == 0 && !bc->open, &what);
+                                   q->coarse_step, q->step, bc->index == 0 && !bc->open, &bd);
     if (st < 0)
-        return rpl_fail(diag, st, RPL_NOWHERE, "encode: block %u: %s: %s", bc->index, what,
-                        rpl_strerror(st));
+        return rpl_fail(diag, st, RPL_NOWHERE, "encode: block %u: %s", bc->index, bd.message);
     return RPL_OK;
 }
 
@@ -321,7 +324,7 @@ static int alt_state(rpl_block_coder *bc)
     if (bc->have_alt)
         return RPL_OK;
     const int alt = !bc->cur;
-    int st = rpl_codec_init(&bc->cs[alt], bc->cfg.codec, bc->cfg.h0);
+    int st = rpl_codec_init(&bc->cs[alt], bc->cfg.codec, bc->cfg.h0, NULL);
     if (st < 0)
         return st;
     rpl_coef_encoder_init(&bc->ce[alt], &bc->cs[alt].m, bc->cfg.lambda, bc->cfg.max_dev);
@@ -489,13 +492,15 @@ int rpl_block_coder_init(rpl_block_coder *bc, const rpl_block_coder_config *cfg,
     bc->cfg = *cfg;
     rpl_rc_enc_init(&bc->e);
     bc->prev = cfg->h0;
-    int st = rpl_codec_init(&bc->cs[0], cfg->codec, cfg->h0);
+    int st = rpl_codec_init(&bc->cs[0], cfg->codec, cfg->h0, diag);
     if (st >= 0 && !(bc->blocks = calloc(cfg->a->nframes ? cfg->a->nframes : 1,
                                          sizeof *bc->blocks)))
         st = RPL_ERR_NOMEM;
     if (st < 0) {
         rpl_block_coder_free(bc);
-        return rpl_fail(diag, st, RPL_NOWHERE, "encode: %s", rpl_strerror(st));
+        if (diag && !diag->code)
+            rpl_fail(diag, st, RPL_NOWHERE, "encode: %s", rpl_strerror(st));
+        return st;
     }
     rpl_coef_encoder_init(&bc->ce[0], &bc->cs[0].m, cfg->lambda, cfg->max_dev);
     return RPL_OK;

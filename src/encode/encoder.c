@@ -552,6 +552,7 @@ static int encode_feed(const rpl_anim *a, const rpl_encoder_params *params, doub
     rpl_codec_config cfg;
     rpl_codec_config_from_block(&cfg, &cb);
     cfg.keep_frames = 1; /* speed: each local frame computed once per analysis */
+    cfg.check = 0;       /* the encoder's hierarchies are valid by construction */
     const uint32_t n = s->h->nlevels - 1;
     double steps[RPL_HIER_MAX_LEVELS], isteps[RPL_HIER_MAX_LEVELS];
     for (uint32_t k = 0; k < n; k++) {
