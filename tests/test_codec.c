@@ -658,6 +658,178 @@ static void test_planned_blocks(void **state)
     rpl_anim_free(&a);
 }
 
+#ifndef TRIAL_FOLD
+#define TRIAL_FOLD 3.0f
+#endif
+/* The stream blocks of an encode, as block_report tells them. */
+typedef struct block_log {
+    rpl_block_report b[64];
+    uint32_t n;
+} block_log;
+
+static void log_block(void *user, const rpl_block_report *r)
+{
+    block_log *l = user;
+    if (l->n < 64)
+        l->b[l->n++] = *r;
+}
+
+/* Block starts decided by trial encodes (encode/blockcode.h) on a cloth that starts flat and
+ * then folds (as cloth-flag: frame 0's hierarchy fits the later frames badly): the encoder codes
+ * every proposal's frames both ways from one state (rpl_codec_fork) and keeps the fewer
+ * bytes. What it keeps is exactly what a plain encode of the blocks it chose codes (the same
+ * bytes: the forked state coded as the original would), fewer bytes than taking every
+ * proposal, the same bytes with two threads, and the decoder's frames and state hashes are
+ * the encoder's. */
+static void test_block_trials(void **state)
+{
+    (void)state;
+    rpl_anim a;
+    assert_int_equal(synth_grid(&a, 32, 32, 30), RPL_OK);
+    const uint32_t nv = a.mesh.nverts, nf = a.nframes;
+    const size_t fs = 3 * (size_t)nv;
+    for (uint32_t f = 0; f < nf; f++) /* flat at first, then folds ever deeper */
+        for (uint32_t v = 0; v < nv; v++)
+            a.frames[fs * f + 3 * v + 2] *= TRIAL_FOLD * (float)f / (float)(nf - 1);
+    rpl_encoder_params p;
+    rpl_encoder_default_params(&p);
+    p.rel_step = 5e-4;
+    p.hierarchy = RPL_HIERARCHY_ADAPTIVE;
+    p.block_threshold = 0;
+    p.min_block = 4;
+    p.adapt_first_level = 1; /* the default: the finest clustering as built */
+    float *rec = malloc(sizeof(float) * fs * nf), *out = malloc(sizeof(float) * fs * nf);
+    uint64_t *hashes = malloc(sizeof(uint64_t) * 2 * nf);
+    assert_true(rec && out && hashes);
+    p.reconstruction = rec;
+    p.state_hashes = hashes;
+    block_log log = {.n = 0};
+    p.block_report = log_block;
+    p.block_report_user = &log;
+    rpl_hierarchy h0;
+    rpl_decimate_params dp;
+    rpl_decimate_default_params(&dp);
+    assert_int_equal(rpl_decimate(&h0, a.mesh.tris, a.mesh.ntris, nv, a.frames, &dp, NULL, NULL),
+                     RPL_OK);
+    rpl_block_plan plan;
+    assert_int_equal(rpl_block_plan_adaptive(&plan, &a, &h0, nf, &p, NULL, NULL, NULL), RPL_OK);
+    uint8_t *s1 = NULL, *s2 = NULL, *s3 = NULL, *s4 = NULL;
+    size_t n1 = 0, n2 = 0, n3 = 0, n4 = 0;
+    rpl_encode_stats st;
+    assert_int_equal(rpl_encode_planned(&a, &p, &h0, &plan, &s1, &n1, &st, NULL), RPL_OK);
+    print_message("# trials: %u proposals, %u blocks kept, %llu frames coded twice, %zu bytes\n",
+                  st.block_trials, st.blocks, (unsigned long long)st.block_trial_frames, n1);
+    assert_true(plan.nblocks > 2);
+    /* every proposal tried, but those a trial ran on into */
+    assert_true(st.block_trials >= 1 && st.block_trials <= plan.nblocks - 1);
+    assert_true(st.blocks > 1);                 /* a cut that pays */
+    assert_true(st.blocks < plan.nblocks);      /* and one that does not */
+    assert_int_equal(log.n, st.blocks);
+    /* the decoder's frames and state hashes are the encoder's */
+    uint32_t got = 0;
+    assert_int_equal(decode_split(s1, n1, nv, out, nf, &got, split_all, 1), RPL_END);
+    assert_int_equal(got, nf);
+    assert_memory_equal(out, rec, sizeof(float) * fs * nf);
+    /* the same blocks as a plan, coded without trials: the same bytes */
+    rpl_block_plan chosen = {.nblocks = log.n, .b = calloc(log.n, sizeof(rpl_plan_block))};
+    assert_non_null(chosen.b);
+    for (uint32_t b = 0; b < log.n; b++) {
+        rpl_plan_block *pb = &chosen.b[b];
+        pb->first_frame = log.b[b].first_frame;
+        pb->frames = log.b[b].frames;
+        pb->kind = b ? RPL_BLCK_SEAMLESS : RPL_BLCK_STREAM;
+        for (uint32_t i = 0; b && i < plan.nblocks; i++)
+            if (plan.b[i].first_frame == pb->first_frame) {
+                pb->weights = plan.b[i].weights;
+                assert_int_equal(rpl_hierarchy_copy(&pb->h, &plan.b[i].h), RPL_OK);
+            }
+        assert_true(!b || pb->h.nlevels == h0.nlevels);
+    }
+    rpl_encoder_params q = p;
+    q.block_trial = 0;
+    q.reconstruction = NULL;
+    q.state_hashes = NULL;
+    q.block_report = NULL;
+    assert_int_equal(rpl_encode_planned(&a, &q, &h0, &chosen, &s2, &n2, NULL, NULL), RPL_OK);
+    assert_int_equal(n2, n1);
+    assert_memory_equal(s2, s1, n1);
+    /* taking every proposal costs more */
+    assert_int_equal(rpl_encode_planned(&a, &q, &h0, &plan, &s3, &n3, NULL, NULL), RPL_OK);
+    /* and the static hierarchy more than the cut the trials kept */
+    rpl_block_plan one;
+    assert_int_equal(rpl_block_plan_static(&one, nf, nf), RPL_OK);
+    uint8_t *s0 = NULL;
+    size_t n0 = 0;
+    assert_int_equal(rpl_encode_planned(&a, &q, &h0, &one, &s0, &n0, NULL, NULL), RPL_OK);
+    print_message("# every proposal: %zu bytes; static: %zu bytes\n", n3, n0);
+    assert_true(n1 < n3);
+    assert_true(n1 < n0);
+    free(s0);
+    rpl_block_plan_free(&one);
+    /* the whole encoder, with one or two threads: the same bytes */
+    log.n = 0;
+    q = p;
+    q.reconstruction = NULL;
+    q.state_hashes = NULL;
+    q.block_report = NULL;
+    q.threads = 2;
+    uint8_t *s5 = NULL;
+    size_t n5 = 0;
+    assert_int_equal(rpl_encode_anim(&a, &q, &s4, &n4, NULL, NULL), RPL_OK);
+    q.threads = 1;
+    assert_int_equal(rpl_encode_anim(&a, &q, &s5, &n5, NULL, NULL), RPL_OK);
+    assert_int_equal(n4, n5);
+    assert_memory_equal(s4, s5, n4);
+    free(s1);
+    free(s2);
+    free(s3);
+    free(s4);
+    free(s5);
+    rpl_block_plan_free(&chosen);
+    rpl_block_plan_free(&plan);
+    rpl_hierarchy_free(&h0);
+    free(rec);
+    free(out);
+    free(hashes);
+    rpl_anim_free(&a);
+}
+
+/* RPL_HIERARCHY_AUTO (the default): adaptive (the adapter runs: swaps) on a motion that does
+ * not loop and has room for a proposal (2 x min_block frames), static otherwise: too few
+ * frames, a loop (long-term prediction), or trials off (every proposal would be taken). */
+static void test_auto_hierarchy(void **state)
+{
+    (void)state;
+    rpl_anim a;
+    assert_int_equal(synth_grid(&a, 12, 12, 44), RPL_OK);
+    rpl_encoder_params p;
+    rpl_encoder_default_params(&p);
+    assert_int_equal(p.hierarchy, RPL_HIERARCHY_AUTO);
+    p.long_term_lag = 0;
+    p.adapt_first_level = 0;
+    for (int variant = 0; variant < 4; variant++) {
+        rpl_encoder_params q = p;
+        if (variant == 1)
+            q.min_block = 23; /* 44 < 2 x 23 */
+        if (variant == 2)
+            q.long_term_lag = 11;
+        if (variant == 3)
+            q.block_trial = 0;
+        uint8_t *s = NULL;
+        size_t n = 0;
+        rpl_encode_stats st;
+        assert_int_equal(rpl_encode_anim(&a, &q, &s, &n, &st, NULL), RPL_OK);
+        print_message("# auto, variant %d: %llu swaps, %u proposals tried, %u blocks\n", variant,
+                      (unsigned long long)st.swaps, st.block_trials, st.blocks);
+        if (variant == 0)
+            assert_true(st.swaps > 0);
+        else
+            assert_true(st.swaps == 0 && st.block_trials == 0 && st.blocks == 1);
+        free(s);
+    }
+    rpl_anim_free(&a);
+}
+
 /* The adaptive hierarchy end to end (rpl_encode_anim with RPL_HIERARCHY_ADAPTIVE) on a
  * synthetic morph: blocks start where the adapted hierarchy wins, the stream decodes to the
  * closed loop (seamless blocks with either weights source, I-frame blocks, random-access
@@ -1228,6 +1400,8 @@ int main(void)
         cmocka_unit_test(test_prefixes_and_flips),
         cmocka_unit_test(test_keyframes_and_seek),
         cmocka_unit_test(test_planned_blocks),
+        cmocka_unit_test(test_block_trials),
+        cmocka_unit_test(test_auto_hierarchy),
         cmocka_unit_test(test_adaptive),
         cmocka_unit_test(test_level_of_detail),
         cmocka_unit_test(test_reset),

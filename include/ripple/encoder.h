@@ -2,11 +2,12 @@
  *
  * Encodes a whole animation held in memory in one call: a hierarchy built by decimation on
  * the first frame, either kept for the whole sequence (static) or adapted to every frame by
- * swaps and vertex teleportation (adaptive, paper §3.2-§3.5), the frames cut into blocks:
- * random-access blocks every keyframe_interval frames start with an I-frame coded with
- * geometry-free weights at a finer step, whose decoded geometry gives the block's relaxation
- * weights; adaptive blocks in between start where the adapted hierarchy beats the block's,
- * carry the transition (the coded hierarchy difference) and either continue seamlessly
+ * swaps and vertex teleportation (adaptive, paper §3.2-§3.5; by default the encoder picks),
+ * the frames cut into blocks: random-access blocks every keyframe_interval frames start
+ * with an I-frame coded with geometry-free weights at a finer step, whose decoded geometry
+ * gives the block's relaxation weights; adaptive blocks in between start where the adapted
+ * hierarchy beats the block's and (block_trial) a trial encode of the frames both ways says
+ * the new block takes fewer bytes, carry the transition (the coded hierarchy difference) and either continue seamlessly
  * (P-frames, the last decoded frame re-analysed in the new hierarchy as the prediction) or
  * start with an I-frame; the other frames code their
  * closed-loop quantised wavelet coefficients per band either intra or as the delta from the

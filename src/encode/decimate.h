@@ -4,7 +4,9 @@
  *
  * Each level removes a fixed fraction of the previous level's vertices by half-edge
  * collapses (a vertex v is contracted into a neighbouring cluster whose representative u
- * stays: subset placement) on the current level's mesh, cheapest first. Cost of a cluster C
+ * stays: subset placement) on the current level's mesh, cheapest first; the fraction is
+ * taken of every connected component on its own (per_component), so a mesh of many pieces
+ * goes down piece by piece, each to a tetrahedron's 4 vertices at least. Cost of a cluster C
  * with representative position p:
  *     E(C) = Q_planar(C)(p) + w_vertex * abar * Q_vertex(C)(p) + w_boundary * Q_boundary(C)(p)
  * where Q_planar sums the area-weighted face quadrics of the members' original triangles,
@@ -20,13 +22,15 @@
  *
  * Refused: collapses that break the link condition or the boundary rules, lower a valence
  * below 3 (2 on a boundary) or raise one above max_valence, turn a surviving triangle's
- * normal too far (min_normal_cos), or create a triangle of quality (4 sqrt(3) area / sum of
- * squared edges, 1 for equilateral) below min_aspect unless it is no worse than the worst
- * triangle it replaces. Locked (never removed): the input's non-manifold and unreferenced
- * vertices, boundary corners, and the neighbours of non-manifold vertices (so a
- * non-manifold vertex's star never changes). Levels stop at max_levels, when the next one
- * would have fewer than min_vertices, or when one cannot reach its quota (it is kept if it
- * removed anything, and is the last). Deterministic: ties break by (cost, v, u).
+ * normal too far (min_normal_cos; with facing, also make it face against the input's normals
+ * at its corners), or create a triangle of quality (4 sqrt(3) area / sum of squared edges, 1
+ * for equilateral) below min_aspect unless it is no worse than the worst triangle it
+ * replaces. Locked (never removed): the input's non-manifold and unreferenced vertices,
+ * boundary corners, and the neighbours of non-manifold vertices (so a non-manifold vertex's
+ * star never changes). A component that cannot reach its quota (no valid collapse left)
+ * takes no part in later levels; levels stop at max_levels, when the next one would keep
+ * fewer than min_vertices at the quotas, or when no component can go on (a level that
+ * removes nothing is not added). Deterministic: ties break by (cost, v, u).
  * docs/pyramid.md ("Hierarchy") gives the reasons for every default.
  */
 #ifndef RPL_ENCODE_DECIMATE_H
@@ -47,21 +51,27 @@ typedef struct rpl_decimate_params {
     double min_aspect;       /**< triangle quality below which a collapse is refused unless
                                   it improves on what it replaces (default 0.2) */
     double corner_angle_deg; /**< boundary vertices whose boundary turns by more than this
-                                  (in the reference frame) are corners, locked (default 60) */
+                                  (in the reference frame) are corners, locked (default 120:
+                                  spikes; rectangles keep their corners by the boundary
+                                  quadrics) */
     uint32_t max_valence;    /**< a collapse may not raise a vertex's valence above this
                                   (default 16) */
     double min_normal_cos;   /**< flip test: a surviving triangle's new normal must make an
                                   angle with its old one whose cosine is above this
                                   (default 0.2, about 78 degrees) */
     double quality_weight;   /**< weight of the shape penalty (default 1; 0 disables) */
-    uint32_t facing;         /**< 1 (default): the flip test's facing rule (a surviving
-                                  triangle faces the side the input faces at its corners);
-                                  0: only the per-step turn limit */
+    uint32_t facing;         /**< 1: the flip test's facing rule (a surviving triangle faces
+                                  the side the input faces at its corners, the sum of their
+                                  unit normals); 0 (default): only the per-step turn limit.
+                                  The rule refused most collapses on thin shells (their
+                                  rim normals cancel) and cost rate on every shared
+                                  sequence (docs/pyramid.md) */
     uint32_t per_component;  /**< 1 (default): every connected component has its own quota
                                   per level (remove_fraction of its vertices, down to a
                                   tetrahedron's 4) and a component that misses it takes no
                                   further part, while the others go on; 0: one quota for the
-                                  whole level, and the first level that misses it is the last */
+                                  whole level (the components in the greedy order of their
+                                  costs), and the first level that misses it is the last */
 } rpl_decimate_params;
 
 /** Fills p with the defaults. */
