@@ -1,7 +1,7 @@
 /* Static against time-varying hierarchies at equal error: the rate each block strategy needs
  * for a given mean normal error and KG error, as a ratio to the static hierarchy's.
  *
- * usage: bench_blocks ANIM [CONFIG...]
+ * usage: bench_blocks ANIM [--steps S1,S2,...] [CONFIG...]
  *
  * CONFIG is one of
  *   static            one hierarchy, one block (the reference)
@@ -25,7 +25,8 @@
  *   redecimate-last-N the same with weights from the last decoded frame
  *   redecimate-own-N  the same, every block a random-access block with an I-frame
  *   (refresh and redecimate configs with -tr: every seamless block decided by a trial encode)
- * (default: static adaptive). Each config is encoded at 7 steps (2.5e-4 .. 4e-3); the
+ * (default: static adaptive). Each config is encoded at 7 steps (2.5e-4 .. 4e-3; --steps:
+ * those, relative, in increasing order); the
  * decoded result (the closed-loop reconstruction, bit-identical to the decoder's) is
  * measured with ripple's metrics, and the rate at mean normal error 1 and 3 degrees and at
  * KG 0.25 and 0.5 is interpolated log-log. Prints one line per (config, step) (with the
@@ -49,8 +50,9 @@
 #include "encode/decimate.h"
 #include "encode/encoder_internal.h"
 
-#define NSTEPS 7
-static const double steps[NSTEPS] = {2.5e-4, 5e-4, 1e-3, 1.5e-3, 2e-3, 3e-3, 4e-3};
+#define MAX_STEPS 16
+static double steps[MAX_STEPS] = {2.5e-4, 5e-4, 1e-3, 1.5e-3, 2e-3, 3e-3, 4e-3};
+static int nsteps = 7;
 
 typedef struct point {
     double bpvf, kg, nrm, secs;
@@ -237,7 +239,7 @@ static int run(const rpl_anim *a, const char *config, double rel, point *pt)
  * outside the measured range. */
 static double rate_at(const point *pt, int which, double e, int coef)
 {
-    for (int i = 0; i + 1 < NSTEPS; i++) {
+    for (int i = 0; i + 1 < nsteps; i++) {
         const double r0 = coef ? pt[i].coef_bpvf : pt[i].bpvf;
         const double r1 = coef ? pt[i + 1].coef_bpvf : pt[i + 1].bpvf;
         double e0 = which ? pt[i].nrm : pt[i].kg, e1 = which ? pt[i + 1].nrm : pt[i + 1].kg;
@@ -254,8 +256,21 @@ static double rate_at(const point *pt, int which, double e, int coef)
 int main(int argc, char **argv)
 {
     if (argc < 2) {
-        fprintf(stderr, "usage: bench_blocks ANIM [CONFIG...]\n");
+        fprintf(stderr, "usage: bench_blocks ANIM [--steps S1,S2,...] [CONFIG...]\n");
         return 2;
+    }
+    int first = 2; /* the first config */
+    if (argc > 3 && !strcmp(argv[2], "--steps")) {
+        nsteps = 0;
+        char buf[512];
+        snprintf(buf, sizeof buf, "%s", argv[3]);
+        for (char *t = strtok(buf, ","); t && nsteps < MAX_STEPS; t = strtok(NULL, ","))
+            steps[nsteps++] = atof(t);
+        first = 4;
+        if (nsteps < 2) {
+            fprintf(stderr, "bench_blocks: --steps needs two steps at least\n");
+            return 2;
+        }
     }
     rpl_anim a;
     rpl_diag dg;
@@ -265,15 +280,15 @@ int main(int argc, char **argv)
         return 1;
     }
     static const char *defaults[] = {"static", "adaptive"};
-    const char **configs = argc > 2 ? (const char **)argv + 2 : defaults;
-    const int nconf = argc > 2 ? argc - 2 : 2;
+    const char **configs = argc > first ? (const char **)argv + first : defaults;
+    const int nconf = argc > first ? argc - first : 2;
     static const double targets[4][2] = {{1, 1.0}, {1, 3.0}, {0, 0.25}, {0, 0.5}};
     double ref[4] = {NAN, NAN, NAN, NAN};
     printf("%s: %u vertices, %u frames\n", argv[1], a.mesh.nverts, a.nframes);
     for (int c = 0; c < nconf; c++) {
-        point pt[NSTEPS];
+        point pt[MAX_STEPS];
         double secs = 0;
-        for (int i = 0; i < NSTEPS; i++) {
+        for (int i = 0; i < nsteps; i++) {
             if (run(&a, configs[c], steps[i], &pt[i]) < 0) {
                 rpl_anim_free(&a);
                 return 3;
@@ -288,7 +303,7 @@ int main(int argc, char **argv)
             printf("  %s %.2f%s: %.4f (x%.3f)", targets[t][0] ? "N" : "KG", targets[t][1],
                    targets[t][0] ? "deg" : "", r, r / ref[t]);
         }
-        printf("  encode %.0f vf/s\n", NSTEPS * (double)a.mesh.nverts * a.nframes / secs);
+        printf("  encode %.0f vf/s\n", nsteps * (double)a.mesh.nverts * a.nframes / secs);
         printf("coef-only %-20s", configs[c]);
         for (int t = 0; t < 4; t++) {
             double r = rate_at(pt, (int)targets[t][0], targets[t][1], 1);

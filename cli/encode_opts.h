@@ -87,8 +87,8 @@ enum {
     "  --block-trial on|off  adaptive: decide each proposed block start by coding the\n"     \
     "                      frames to the next one both ways, keeping the smaller (default\n" \
     "                      on; off: every proposal starts a block)\n"                         \
-    "  --trial-frames N    adaptive: at most N frames coded both ways per proposal\n"         \
-    "                      (default 0: up to the next proposal)\n"                           \
+    "  --trial-frames N    adaptive: frames coded both ways per proposal (default 20; 0: up\n" \
+    "                      to the next; up to 3 N while the new block's frames are cheaper)\n" \
     "  --threads N         worker threads, 0 = every core (default 1; same bytes for any N)\n"
 
 /** Applies tuning option opt (its argument arg) to ep. Returns 1 when opt is a tuning option

@@ -163,7 +163,8 @@ typedef struct rpl_encoder_params {
      * 0: every proposal starts a block (docs/adapt.md measures both). */
     uint8_t block_trial;
     /** Adaptive with block_trial: at most this many frames coded both ways per proposal
-     * (0, default: up to the next proposal). */
+     * (default 20; 0: up to the next proposal), run on by up to twice as many while the new
+     * block's frames are the cheaper but its transition not yet paid for. */
     uint32_t trial_frames;
     /** Worker threads (0: the machine's cores, default 1). With 2 or more, the adaptive
      * hierarchy is planned on a second thread while the calling thread codes (at most 2 are

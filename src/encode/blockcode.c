@@ -337,17 +337,14 @@ static int alt_state(rpl_block_coder *bc)
  * frame, where there is one, lasts as long as the block, while the transition is paid
  * once). */
 #define TRIAL_EXTENSIONS 2
-/* A trial gives up on the cut once, after at least this many frames, its frames alone cost
- * as much as the open block's (it then cannot pay for its transition): the rest of the
- * window is coded once. */
-#define TRIAL_MIN_FRAMES 4
 
 /* Candidate pb: frames from its start coded as a cut on the other state and on in the open
- * block, frame by frame, the cheaper kept. The window: the candidate's frames (or
+ * block, frame by frame, the cheaper kept. The window: the candidate's frames (at most
  * trial_frames), extended while the cut's frames alone are cheaper but the transition is not
- * yet paid, up to TRIAL_EXTENSIONS windows more, never into the next random-access block;
- * cut short once the cut's frames alone cost as much (after TRIAL_MIN_FRAMES). The rest of
- * the window and of pb's frames are coded on the winner. */
+ * yet paid, up to TRIAL_EXTENSIONS windows more, never into the next random-access block.
+ * The window is not cut short when the cut starts badly: its first frames pay for the
+ * prediction's restart in the new hierarchy (elastic-cow: +40 % on the first frame), its
+ * gain comes after (-4 % a frame there). The rest of pb's frames are coded on the winner. */
 static int trial(rpl_block_coder *bc, const rpl_plan_block *pb, rpl_diag *diag)
 {
     const int main = bc->cur, alt = !main;
@@ -385,16 +382,14 @@ static int trial(rpl_block_coder *bc, const rpl_plan_block *pb, rpl_diag *diag)
         w++;
         cost_on = run_bytes_from(ra, mark.n, mark.size);
         cost_cut = run_bytes_from(rb, 0, 0) + head;
-        if (w >= TRIAL_MIN_FRAMES && cost_cut - head >= cost_on)
-            break; /* the cut's frames alone cost as much */
         if (f0 + w < end)
             continue;
         if (cost_cut < cost_on) {
             cut = 1;
             break;
         }
-        if (end >= limit)
-            break;
+        if (end >= limit || cost_cut - head >= cost_on)
+            break; /* the cut's frames alone cost as much: no gain to wait for */
         end = limit - end < w0 ? limit : end + w0; /* run on: the transition may yet pay */
     }
     if (st < 0) {
@@ -435,8 +430,8 @@ static int trial(rpl_block_coder *bc, const rpl_plan_block *pb, rpl_diag *diag)
         bc->rep_changes += pb->rep_changes;
         bc->teleports += pb->teleports;
     }
-    /* the rest of the window (the trial was cut short) and of pb, on the winner */
-    const uint32_t last = end > f0 + pb->frames ? end : f0 + pb->frames;
+    /* the rest of pb, on the winner */
+    const uint32_t last = f0 + w > f0 + pb->frames ? f0 + w : f0 + pb->frames;
     bc->next_frame = last;
     return code_frames(bc, f0 + w, last - (f0 + w), diag);
 }

@@ -110,7 +110,10 @@ int rpl_block_plan_adaptive_ap(rpl_block_plan *plan, const rpl_anim *a, const rp
         const double adapted = as.error_after - after0; /* this frame's, after adapting */
         const int ra = f % kint == 0;
         int cut = ra;
-        if (!ra && !lag && f - start >= params->min_block) {
+        /* an adaptive block of min_block frames at least, also before the next random-access
+         * block or the end */
+        const uint32_t next_ra = (f / kint + 1) * (uint64_t)kint < nf ? (f / kint + 1) * kint : nf;
+        if (!ra && !lag && f - start >= params->min_block && next_ra - f >= params->min_block) {
             double e = 0;
             if ((st = rpl_adapter_error(ad, cur, x, &e)) < 0)
                 break;

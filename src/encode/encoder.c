@@ -50,6 +50,7 @@ void rpl_encoder_default_params(rpl_encoder_params *p)
     p->min_block = 20;
     p->adapt_first_level = 1;
     p->block_trial = 1;
+    p->trial_frames = 20;
     p->threads = 1;
     rpl_limits_default(&p->limits);
 }
