@@ -43,6 +43,7 @@
 #include <ripple/io.h>
 #include <ripple/metrics.h>
 
+#include "bench_rd.h"
 #include "bench_time.h"
 #include "common/codec.h"
 #include "encode/adapt.h"
@@ -202,17 +203,8 @@ static int run(const rpl_anim *a, const char *config, double rel, point *pt)
         free(rec);
         return r;
     }
-    rpl_metrics *m = NULL;
     rpl_metrics_result res;
-    r = rpl_metrics_create(&m, &a->mesh, 0);
-    for (uint32_t f = 0; r >= 0 && f < nf; f++)
-        r = rpl_metrics_add_reference(m, a->frames + 3 * (size_t)nv * f);
-    for (uint32_t f = 0; r >= 0 && f < nf; f++)
-        r = rpl_metrics_add_frame(m, a->frames + 3 * (size_t)nv * f,
-                                  rec + 3 * (size_t)nv * f);
-    if (r >= 0)
-        r = rpl_metrics_finish(m, &res);
-    rpl_metrics_destroy(&m);
+    r = bench_measure(a, rec, &res);
     free(rec);
     free(out);
     if (r < 0) {
@@ -235,22 +227,15 @@ static int run(const rpl_anim *a, const char *config, double rel, point *pt)
     return RPL_OK;
 }
 
-/* bpvf at error e (which = 0 KG, 1 normal), log-log between the two bracketing points; NAN
- * outside the measured range. */
+/* bpvf (coef: without the transitions) at error e (which = 0 KG, 1 normal). */
 static double rate_at(const point *pt, int which, double e, int coef)
 {
-    for (int i = 0; i + 1 < nsteps; i++) {
-        const double r0 = coef ? pt[i].coef_bpvf : pt[i].bpvf;
-        const double r1 = coef ? pt[i + 1].coef_bpvf : pt[i + 1].bpvf;
-        double e0 = which ? pt[i].nrm : pt[i].kg, e1 = which ? pt[i + 1].nrm : pt[i + 1].kg;
-        if ((e0 <= e && e <= e1) || (e1 <= e && e <= e0)) {
-            if (e0 == e1)
-                return r0;
-            double t = (log(e) - log(e0)) / (log(e1) - log(e0));
-            return exp(log(r0) + t * (log(r1) - log(r0)));
-        }
+    double rate[MAX_STEPS], err[MAX_STEPS];
+    for (int i = 0; i < nsteps; i++) {
+        rate[i] = coef ? pt[i].coef_bpvf : pt[i].bpvf;
+        err[i] = which ? pt[i].nrm : pt[i].kg;
     }
-    return NAN;
+    return bench_rate_at(rate, err, nsteps, e);
 }
 
 int main(int argc, char **argv)

@@ -35,6 +35,7 @@
 #include <ripple/io.h>
 #include <ripple/metrics.h>
 
+#include "bench_rd.h"
 #include "bench_time.h"
 #include "common/hierarchy.h"
 #include "common/topology.h"
@@ -257,19 +258,15 @@ out:
     free(nb);
 }
 
-/* bpvf at error e (which = 0 KG, 1 normal), log-log between the two bracketing points. */
+/* bpvf at error e (which = 0 KG, 1 normal). */
 static double rate_at(const point *pt, int np, int which, double e)
 {
-    for (int i = 0; i + 1 < np; i++) {
-        double e0 = which ? pt[i].nrm : pt[i].kg, e1 = which ? pt[i + 1].nrm : pt[i + 1].kg;
-        if ((e0 <= e && e <= e1) || (e1 <= e && e <= e0)) {
-            if (e0 == e1)
-                return pt[i].bpvf;
-            double t = (log(e) - log(e0)) / (log(e1) - log(e0));
-            return exp(log(pt[i].bpvf) + t * (log(pt[i + 1].bpvf) - log(pt[i].bpvf)));
-        }
+    double rate[MAX_STEPS], err[MAX_STEPS];
+    for (int i = 0; i < np; i++) {
+        rate[i] = pt[i].bpvf;
+        err[i] = which ? pt[i].nrm : pt[i].kg;
     }
-    return NAN;
+    return bench_rate_at(rate, err, np, e);
 }
 
 /* One encode of a on h at relative step rel; the point and, with coarse, the estimates. */
@@ -300,16 +297,8 @@ static int run(const rpl_anim *a, const rpl_hierarchy *h, double rel, int coarse
         free(rec);
         return r;
     }
-    rpl_metrics *m = NULL;
     rpl_metrics_result res;
-    r = rpl_metrics_create(&m, &a->mesh, 0);
-    for (uint32_t f = 0; r >= 0 && f < nf; f++)
-        r = rpl_metrics_add_reference(m, a->frames + 3 * (size_t)nv * f);
-    for (uint32_t f = 0; r >= 0 && f < nf; f++)
-        r = rpl_metrics_add_frame(m, a->frames + 3 * (size_t)nv * f, rec + 3 * (size_t)nv * f);
-    if (r >= 0)
-        r = rpl_metrics_finish(m, &res);
-    rpl_metrics_destroy(&m);
+    r = bench_measure(a, rec, &res);
     if (r < 0) {
         free(rec);
         return r;

@@ -73,9 +73,11 @@ enum {
     "  --long-term-lag L   predict bands from the previous cycle of a looping motion, L\n"     \
     "                      frames back: auto (default: the encoder looks for a loop), off,\n"  \
     "                      or 2..64\n"                                                        \
-    "  --hierarchy H       static (default: one hierarchy, built on the first frame) or\n"     \
-    "                      adaptive (adapted to every frame by swaps and teleports; a new\n"   \
-    "                      block where it beats the block's: docs/results.md measures it)\n"   \
+    "  --hierarchy H       auto (default: adaptive where a block start can be proposed and\n" \
+    "                      pay, i.e. no loop and 2 x min-block frames; else static), static\n" \
+    "                      (one hierarchy, built on the first frame) or adaptive (adapted\n"  \
+    "                      to every frame by swaps and teleports; a new block where it beats\n" \
+    "                      the block's and codes in fewer bytes: docs/adapt.md)\n"          \
     "  --teleport on|off   adaptive: vertex teleportation (default on)\n"                     \
     "  --block-threshold T adaptive: a new block when the adapted hierarchy's quadric error\n"  \
     "                      is below (1 - T) x the block's (0 <= T < 1, default 0.2)\n"        \

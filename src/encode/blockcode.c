@@ -2,7 +2,6 @@
  * encodes; see blockcode.h. */
 #include "encode/blockcode.h"
 
-#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -396,10 +395,6 @@ static int trial(rpl_block_coder *bc, const rpl_plan_block *pb, rpl_diag *diag)
         free(tail);
         return st;
     }
-    if (getenv("RPL_TRIAL_DEBUG"))
-        fprintf(stderr, "trial at %u (%u frames): on %llu, cut %llu (transition %zu)%s\n", f0,
-                w, (unsigned long long)cost_on, (unsigned long long)cost_cut, tsize,
-                cut ? " cut" : "");
     bc->stats.trials++;
     bc->stats.trial_frames += w;
     if (cut) {

@@ -302,7 +302,8 @@ def encode(positions: ArrayLike, triangles: ArrayLike, *, bpvf: Optional[float] 
         quality: 1 (coarsest) .. 100 (finest).
         frame_rate: frames per second stored in the stream (0: unknown).
         **options: the options of ``ripple encode`` with ``_`` for ``-``:
-            ``keyframe_interval``, ``hierarchy`` ("static" / "adaptive"), ``teleport``
+            ``keyframe_interval``, ``hierarchy`` ("auto", the default / "static" /
+            "adaptive"), ``teleport``
             (bool), ``block_threshold``, ``block_start`` ("seamless", "seamless-last",
             "iframe"), ``min_block``, ``adapt_first_level``, ``block_trial`` (bool),
             ``trial_frames``, ``threads``, ``rdo_lambda``,
