@@ -2,11 +2,13 @@
  * encodes; see blockcode.h. */
 #include "encode/blockcode.h"
 
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "common/bytes.h"
 #include "common/diag.h"
+#include "common/normals.h"
 #include "common/pyramid.h"
 #include "common/quant.h"
 #include "encode/payload_write.h"
@@ -18,7 +20,7 @@ typedef struct run_mark {
     uint32_t n;
     size_t size;
     uint64_t iframes_bytes, clamped;
-    double coarse_bits;
+    double coarse_bits, sq_err, angle;
     uint64_t bands[RPL_COEF_NMODES];
 } run_mark;
 
@@ -35,6 +37,8 @@ static void run_clear(frame_run *r)
 {
     r->size = 0;
     r->n = 0;
+    r->sq_err = 0;
+    r->angle = 0;
     r->iframes_bytes = 0;
     r->coarse_bits = 0;
     r->clamped = 0;
@@ -43,7 +47,8 @@ static void run_clear(frame_run *r)
 
 static run_mark run_get_mark(const frame_run *r)
 {
-    run_mark m = {r->n, r->size, r->iframes_bytes, r->clamped, r->coarse_bits, {0}};
+    run_mark m = {r->n, r->size, r->iframes_bytes, r->clamped, r->coarse_bits, r->sq_err,
+                  r->angle, {0}};
     memcpy(m.bands, r->bands, sizeof m.bands);
     return m;
 }
@@ -55,6 +60,8 @@ static void run_back_to(frame_run *r, const run_mark *m)
     r->iframes_bytes = m->iframes_bytes;
     r->clamped = m->clamped;
     r->coarse_bits = m->coarse_bits;
+    r->sq_err = m->sq_err;
+    r->angle = m->angle;
     memcpy(r->bands, m->bands, sizeof r->bands);
 }
 
@@ -121,10 +128,52 @@ static void encode_band(void *user, uint32_t b, const double *u, size_t count, i
         bx->coarse_bits += rpl_rc_enc_bits(bx->e) - before;
 }
 
+/* The error of a trial's frame f, reconstructed as rec, into r: the squared position errors,
+ * and the normal error as the chord |u - v| between the unit normals (2 sin(angle / 2): the
+ * angle for small angles, monotone, and exact in IEEE arithmetic, so the decisions are the
+ * same on every build) of the vertices whose input normal is not degenerate (common/
+ * normals.h), sqrt(2) (90 degrees) where only the reconstruction's is. The input's normals
+ * are kept for the other branch's frame f. */
+static void measure(rpl_block_coder *bc, uint32_t f, const float *rec, frame_run *r)
+{
+    const rpl_anim *a = bc->cfg.a;
+    const uint32_t nv = a->mesh.nverts;
+    const float *x = a->frames + 3 * (size_t)nv * f;
+    double se = 0;
+    for (size_t i = 0; i < 3 * (size_t)nv; i++) {
+        const double d = (double)rec[i] - x[i];
+        se += d * d;
+    }
+    if (bc->vn0_frame != f) {
+        rpl_vertex_normals(a->mesh.tris, a->mesh.ntris, nv, x, bc->vn0);
+        bc->vn0_frame = f;
+    }
+    rpl_vertex_normals(a->mesh.tris, a->mesh.ntris, nv, rec, bc->vn1);
+    const double thr = rpl_normal_threshold(bc->cfg.diagonal);
+    double ang = 0;
+    for (uint32_t v = 0; v < nv; v++) {
+        const double *p = bc->vn0 + 3 * (size_t)v, *q = bc->vn1 + 3 * (size_t)v;
+        const double lp = sqrt(p[0] * p[0] + p[1] * p[1] + p[2] * p[2]);
+        if (!(lp > thr))
+            continue;
+        const double lq = sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2]);
+        if (!(lq > thr)) {
+            ang += 1.4142135623730951;
+            continue;
+        }
+        const double d0 = p[0] / lp - q[0] / lq, d1 = p[1] / lp - q[1] / lq,
+                     d2 = p[2] / lp - q[2] / lq;
+        ang += sqrt(d0 * d0 + d1 * d1 + d2 * d2);
+    }
+    r->sq_err += se;
+    r->angle += ang;
+}
+
 /* Codes frame f on codec state `which` into run r: its FRAM payload, its counters, and its
  * reconstruction and state hash (into the caller's arrays for the stream's state, else into
  * the run, to be copied when the trial's cut is taken). */
-static int code_frame(rpl_block_coder *bc, int which, uint32_t f, frame_run *r, rpl_diag *diag)
+static int code_frame(rpl_block_coder *bc, int which, uint32_t f, frame_run *r, int measured,
+                      rpl_diag *diag)
 {
     const rpl_encoder_params *par = bc->cfg.params;
     const rpl_anim *a = bc->cfg.a;
@@ -179,6 +228,8 @@ static int code_frame(rpl_block_coder *bc, int which, uint32_t f, frame_run *r, 
     if (par->reconstruction)
         memcpy(trial ? r->rec + n3 * r->n : par->reconstruction + n3 * f, c->recf,
                sizeof(float) * n3);
+    if (measured)
+        measure(bc, f, c->recf, r);
     if (par->state_hashes) {
         uint64_t *h = trial ? r->hash + 2 * (size_t)r->n : par->state_hashes + 2 * (size_t)f;
         h[0] = c->coef_hash;
@@ -309,7 +360,7 @@ static int begin(rpl_block_coder *bc, int which, const rpl_plan_block *pb, rpl_d
 static int code_frames(rpl_block_coder *bc, uint32_t f, uint32_t cnt, rpl_diag *diag)
 {
     for (uint32_t i = 0; i < cnt; i++) {
-        int st = code_frame(bc, bc->cur, f + i, &bc->run[bc->cur], diag);
+        int st = code_frame(bc, bc->cur, f + i, &bc->run[bc->cur], 0, diag);
         if (st < 0)
             return st;
     }
@@ -337,8 +388,35 @@ static int alt_state(rpl_block_coder *bc)
  * once). */
 #define TRIAL_EXTENSIONS 2
 
+/* The rate-distortion slopes of the shared sequences (docs/adapt.md): at equal error the rate
+ * is about 0.8 % lower per 1 % more mean normal error and 0.4 % lower per 1 % more squared
+ * position error (0.6-0.9 and 0.3-0.4 between steps 2.5e-4 and 1e-3). */
+#define NORMAL_SLOPE 0.8
+#define SQERR_SLOPE 0.4
+
+/* The factor that takes the cut's bytes to the open block's errors over the same frames: the
+ * worse of the two errors' ratios, to first order (exact arithmetic: the same decision on
+ * every build). Below 1 when the cut's frames are better in both. */
+static double equal_error_factor(const frame_run *cut, const frame_run *on, const run_mark *m)
+{
+    const double ang_on = on->angle - m->angle, se_on = on->sq_err - m->sq_err;
+    double f = 0, g = 0;
+    int any = 0;
+    if (ang_on > 0) {
+        f = 1 + NORMAL_SLOPE * (cut->angle / ang_on - 1);
+        any = 1;
+    }
+    if (se_on > 0) {
+        g = 1 + SQERR_SLOPE * (cut->sq_err / se_on - 1);
+        f = any && f > g ? f : g;
+        any = 1;
+    }
+    return any && f > 0 ? f : 1;
+}
+
 /* Candidate pb: frames from its start coded as a cut on the other state and on in the open
- * block, frame by frame, the cheaper kept. The window: the candidate's frames (at most
+ * block, frame by frame, the cheaper at equal error kept (its bytes, its BLCK and transition
+ * included, scaled by equal_error_factor()). The window: the candidate's frames (at most
  * trial_frames), extended while the cut's frames alone are cheaper but the transition is not
  * yet paid, up to TRIAL_EXTENSIONS windows more, never into the next random-access block.
  * The window is not cut short when the cut starts badly: its first frames pay for the
@@ -375,19 +453,20 @@ static int trial(rpl_block_coder *bc, const rpl_plan_block *pb, rpl_diag *diag)
     uint64_t cost_on = 0, cost_cut = 0;
     int cut = 0;
     while (st >= 0) {
-        if ((st = code_frame(bc, alt, f0 + w, rb, diag)) < 0 ||
-            (st = code_frame(bc, main, f0 + w, ra, diag)) < 0)
+        if ((st = code_frame(bc, alt, f0 + w, rb, 1, diag)) < 0 ||
+            (st = code_frame(bc, main, f0 + w, ra, 1, diag)) < 0)
             break;
         w++;
-        cost_on = run_bytes_from(ra, mark.n, mark.size);
-        cost_cut = run_bytes_from(rb, 0, 0) + head;
         if (f0 + w < end)
             continue;
-        if (cost_cut < cost_on) {
+        cost_on = run_bytes_from(ra, mark.n, mark.size);
+        cost_cut = run_bytes_from(rb, 0, 0) + head;
+        const double fe = equal_error_factor(rb, ra, &mark);
+        if ((double)cost_cut * fe < (double)cost_on) {
             cut = 1;
             break;
         }
-        if (end >= limit || cost_cut - head >= cost_on)
+        if (end >= limit || (double)(cost_cut - head) * fe >= (double)cost_on)
             break; /* the cut's frames alone cost as much: no gain to wait for */
         end = limit - end < w0 ? limit : end + w0; /* run on: the transition may yet pay */
     }
@@ -482,10 +561,18 @@ int rpl_block_coder_init(rpl_block_coder *bc, const rpl_block_coder_config *cfg,
     bc->cfg = *cfg;
     rpl_rc_enc_init(&bc->e);
     bc->prev = cfg->h0;
+    bc->vn0_frame = UINT32_MAX;
     int st = rpl_codec_init(&bc->cs[0], cfg->codec, cfg->h0, diag);
     if (st >= 0 && !(bc->blocks = calloc(cfg->a->nframes ? cfg->a->nframes : 1,
                                          sizeof *bc->blocks)))
         st = RPL_ERR_NOMEM;
+    if (st >= 0 && cfg->trials) {
+        const size_t n3 = 3 * (size_t)(cfg->a->mesh.nverts ? cfg->a->mesh.nverts : 1);
+        bc->vn0 = malloc(sizeof *bc->vn0 * n3);
+        bc->vn1 = malloc(sizeof *bc->vn1 * n3);
+        if (!bc->vn0 || !bc->vn1)
+            st = RPL_ERR_NOMEM;
+    }
     if (st < 0) {
         rpl_block_coder_free(bc);
         if (diag && !diag->code)
@@ -507,5 +594,7 @@ void rpl_block_coder_free(rpl_block_coder *bc)
     run_free(&bc->run[1]);
     free(bc->tail);
     free(bc->blocks);
+    free(bc->vn0);
+    free(bc->vn1);
     memset(bc, 0, sizeof *bc);
 }

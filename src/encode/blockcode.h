@@ -8,8 +8,9 @@
  * rate, docs/adapt.md), every seamless plan block after the first is only a candidate: its
  * first frames are coded both ways from the same state, on as a new block with the
  * candidate's hierarchy (a second codec state forked from the first: rpl_codec_fork()) and
- * on in the open block, and the cheaper is kept: the cut when its bytes, transition and
- * BLCK included, are fewer. A refused candidate's frames join the open block, whose
+ * on in the open block, and the cheaper at equal error is kept: the cut when its bytes,
+ * transition and BLCK included, scaled by how its normal and position errors over those
+ * frames differ (the rate-distortion slopes), are fewer. A refused candidate's frames join the open block, whose
  * hierarchy stays; a later candidate's transition is coded from the open block's hierarchy.
  * Every frame is coded once for good, and, within the trials, once more the other way.
  *
@@ -48,6 +49,8 @@ typedef struct rpl_block_coder_config {
      * none): a trial never runs into one. */
     uint32_t (*next_random_access)(void *user, uint32_t f);
     void *user;
+    double diagonal;               /**< the animation's bounding-box diagonal (the normal
+                                        error's degenerate-normal threshold) */
     rpl_container_writer *cw;      /**< the stream: chunks are appended */
     size_t indx_at;                /**< where the seek index will go: block offsets are
                                         taken relative to it */
@@ -94,9 +97,14 @@ typedef struct rpl_block_coder {
         uint32_t rec_cap;
         uint64_t iframes_bytes, clamped;
         double coarse_bits;
+        double sq_err, angle;  /**< a trial's frames: sums of the squared position errors and
+                                    of the vertex normal angles (degrees), as the metrics */
         uint64_t bands[RPL_COEF_NMODES];
     } run[2];
     uint32_t next_frame;       /**< the first frame no block holds yet */
+    double *vn0, *vn1;         /**< trials: 3 * nverts normals of the frame vn0_frame of the
+                                    input (vn0) and of a reconstruction (vn1) */
+    uint32_t vn0_frame;        /**< UINT32_MAX: none yet */
     rpl_block_entry *blocks;   /**< one per stream block (room for one per frame); offsets
                                     from indx_at */
     uint32_t nblocks;

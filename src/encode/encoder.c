@@ -607,7 +607,7 @@ static int encode_feed(const rpl_anim *a, const rpl_encoder_params *params, doub
         .max_dev = params->max_deviation,
         .trials = params->hierarchy == RPL_HIERARCHY_ADAPTIVE && params->block_trial,
         .trial_frames = params->trial_frames, .next_random_access = feed_next_ra,
-        .user = feed, .cw = &s->cw, .indx_at = indx_at,
+        .user = feed, .diagonal = dgn, .cw = &s->cw, .indx_at = indx_at,
         .params = params};
     if ((st = rpl_block_coder_init(&s->bc, &bcfg, diag)) < 0)
         goto done;
