@@ -79,8 +79,9 @@ enum {
     "                      to every frame by swaps and teleports; a new block where it beats\n" \
     "                      the block's and codes in fewer bytes: docs/adapt.md)\n"          \
     "  --teleport on|off   adaptive: vertex teleportation (default on)\n"                     \
-    "  --block-threshold T adaptive: a new block when the adapted hierarchy's quadric error\n"  \
-    "                      is below (1 - T) x the block's (0 <= T < 1, default 0.2)\n"        \
+    "  --block-threshold T adaptive: propose a new block when the adapted hierarchy's\n"      \
+    "                      quadric error is below (1 - T) x the block's (0 <= T < 1,\n"      \
+    "                      default 0.05; 0.2 suits --block-trial off)\n"                    \
     "  --block-start S     adaptive blocks start seamless (default: weights of the last\n"     \
     "                      I-frame), seamless-last (weights of the last frame) or iframe\n"    \
     "  --min-block N       adaptive: the shortest block an adaptation starts (default 20)\n"  \

@@ -89,8 +89,10 @@ typedef struct rpl_edit_hierarchy_params {
      * RPL_HIERARCHY_ADAPTIVE (adapted to every frame, a new block where the adapted
      * hierarchy wins, as the encoder plans it, without random-access blocks); the adaptive
      * fields teleport, block_threshold, min_block, adapt_first_level and limits are read as
-     * rpl_encode_anim() reads them, the others are ignored. Default
-     * rpl_encoder_default_params(). */
+     * rpl_encode_anim() reads them, the others are ignored (no trial encodes: every block
+     * the quadric rule finds is one). Default rpl_encoder_default_params() with hierarchy
+     * RPL_HIERARCHY_STATIC and block_threshold RPL_ENCODER_QUADRIC_BLOCK_THRESHOLD (the
+     * encoder's auto and its threshold for trials are for streams). */
     rpl_encoder_params adapt;
 } rpl_edit_hierarchy_params;
 

@@ -35,7 +35,10 @@ struct rpl_anim; /* io.h */
 #define RPL_ENCODER_DEFAULT_BLOCK_IFRAME_RATIO 1.0
 #define RPL_ENCODER_DEFAULT_LEVEL_RATIO 0.8
 #define RPL_ENCODER_MAX_METADATA 65536
-#define RPL_ENCODER_DEFAULT_BLOCK_THRESHOLD 0.2
+#define RPL_ENCODER_DEFAULT_BLOCK_THRESHOLD 0.05
+/** The block threshold the quadric rule alone was tuned to (block_trial 0; ripple edit's
+ * adaptive blocks): docs/adapt.md. */
+#define RPL_ENCODER_QUADRIC_BLOCK_THRESHOLD 0.2
 
 /** rpl_encoder_params.hierarchy */
 enum {
@@ -143,9 +146,11 @@ typedef struct rpl_encoder_params {
     /** Adaptive: how blocks that are not random-access points start (RPL_BLOCK_START_*).
      * Default RPL_BLOCK_START_SEAMLESS. */
     uint8_t block_start;
-    /** Adaptive: a new block starts on the first frame where the adapted hierarchy's total
-     * quadric error is below (1 - block_threshold) times the current block's (in [0, 1)).
-     * Default RPL_ENCODER_DEFAULT_BLOCK_THRESHOLD. */
+    /** Adaptive: a new block is proposed on the first frame where the adapted hierarchy's
+     * total quadric error is below (1 - block_threshold) times the current block's (in
+     * [0, 1)); with block_trial a trial decides, else it starts. Default
+     * RPL_ENCODER_DEFAULT_BLOCK_THRESHOLD (with trials; without them
+     * RPL_ENCODER_QUADRIC_BLOCK_THRESHOLD costs less, docs/adapt.md). */
     double block_threshold;
     /** Adaptive: the shortest block (frames) an adaptation may start (>= 1; default 20);
      * random-access blocks are not affected. A looping motion (long-term prediction on) gets

@@ -23,6 +23,8 @@ void rpl_edit_hierarchy_default_params(rpl_edit_hierarchy_params *p)
     p->min_vertices = dp.min_vertices;
     rpl_encoder_default_params(&p->adapt);
     p->adapt.hierarchy = RPL_HIERARCHY_STATIC; /* the encoder's auto is for streams */
+    /* every block the quadric rule finds is taken (no trials): its own threshold */
+    p->adapt.block_threshold = RPL_ENCODER_QUADRIC_BLOCK_THRESHOLD;
 }
 
 int rpl_edit_blocks_create(rpl_edit_blocks **out)

@@ -15,9 +15,12 @@
  * Every frame is coded once for good, and, within the trials, once more the other way.
  *
  * What the decoder sees is an ordinary stream: the decisions only choose which blocks it
- * has. Deterministic: the decisions depend on byte counts only.
+ * has. Deterministic: the decisions depend on byte counts and on errors summed in a fixed
+ * order with exact (IEEE: +, *, /, sqrt) arithmetic.
  *
- * Threads: a coder is used by one thread. */
+ * Memory: the open block's FRAM payloads (and, in a trial, the other branch's with their
+ * reconstructions when the caller wants them); with trials a second codec state and two
+ * arrays of vertex normals. Threads: a coder is used by one thread. */
 #ifndef RPL_ENCODE_BLOCKCODE_H
 #define RPL_ENCODE_BLOCKCODE_H
 
