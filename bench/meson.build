@@ -11,6 +11,11 @@ if encoder
   endif
 endif
 
+# Decoder throughput on .rpl streams as an engine pushes them (bench_decode [--reps N]
+# [--push BYTES] [--normals] [--json] STREAM.rpl...; the decoder alone: also in decoder-only
+# builds). bench/decode_instructions.py runs it under callgrind.
+bench_decode = executable('bench_decode', 'bench_decode.c', dependencies: [ripple_static_dep, m_dep])
+
 # Pyramid: hierarchy build, operators, analysis and synthesis throughput (bench_pyramid ANIM).
 if encoder
   bench_pyramid = executable('bench_pyramid', 'bench_pyramid.c', dependencies: ripple_static_dep)
@@ -110,6 +115,15 @@ if encoder and not fuzz
                                    dependencies: [cmocka_dep, m_dep]),
          protocol: 'tap', env: ['CMOCKA_MESSAGE_OUTPUT=TAP'], suite: 'bench')
   endif
+  # Side information: MESH and HIER against meshopt's index codec and Draco's edgebreaker
+  # (bench_mesh DATA_DIR; docs/results.md, "Side information").
+  mesh_src = files('bench_mesh.c')
+  if have_bench_cpp
+    mesh_src += files('peers/draco_peer.cc')
+  endif
+  bench_mesh = executable('bench_mesh', mesh_src, dependencies: peers_deps,
+    c_args: peers_args, cpp_args: peers_args + ['-std=c++17'],
+    override_options: ['cpp_std=c++17'])
   run_target('bench-peers', command: [bench_peers,
     meson.project_source_root() / '..' / 'shared' / 'data', '-o',
     meson.project_build_root() / 'bench-out'])

@@ -36,7 +36,7 @@ static const char rd_help[] =
     "  --plot FILE         also draw rate against KG error and against mean normal error,\n"
     "                      PNG or SVG by the extension (.png, .svg; needs cairo)\n"
     "encoder settings for every point (as ripple encode):\n";
-/* printed after rd_help (one literal would pass C's 4095-character minimum) */
+/* printed after it (one literal would pass C's 4095-character minimum) */
 static const char rd_help_tuning[] = CLI_ENCODE_TUNING_HELP;
 
 enum { OPT_RATES = OPT_FIRST_LOCAL, OPT_STEPS, OPT_PLOT };

@@ -301,7 +301,7 @@ static void test_no_allocation_per_frame(void **state)
     {
         rpl_decoder_params dp;
         rpl_decoder_default_params(&dp);
-        rpl_mem_stream ms = {0, 0, 0, 0, dp.max_chunk_size};
+        rpl_mem_stream ms = {0, 0, 0, 0, dp.max_chunk_size, 0};
         dp.max_memory = rpl_mem_decoder(&ms) - 1;
         rpl_decoder *d = NULL;
         assert_int_equal(rpl_decoder_create(&d, &dp), RPL_ERR_INVALID_ARG);

@@ -32,11 +32,12 @@
  * sequences (docs/results.md). The price: a block decodes only once the stream's first frame
  * has been (rpl_decoder_seek() takes care of it).
  *
- * Between rpl_codec_frame() and rpl_codec_end_frame() the caller fills c->qc with the frame's
- * quantised coefficients and computes the reconstruction in c->w: the encoder by the
- * closed-loop analysis of the true frame (common/quant.h) with its coefficient coder, the
- * decoder by decoding the coefficients (common/coefmodel.h) and synthesising them
- * (common/pyramid.h). Both use the same pyramid, quantiser and model, chosen here.
+ * Between rpl_codec_frame() and rpl_codec_end_frame() the caller puts the frame's quantised
+ * coefficients in the model's frame array (rpl_coef_model_frame()) and computes the
+ * reconstruction in c->w: the encoder by the closed-loop analysis of the true frame
+ * (common/quant.h) with its coefficient coder (rpl_coef_apply()), the decoder by decoding the
+ * coefficients (common/coefmodel.h) and synthesising them (common/pyramid.h). Both use the
+ * same pyramid, quantiser and model, chosen here.
  *
  * The state hash (as opus's final range): after every frame, a 64-bit hash of the frame's
  * quantised coefficients (c->coef_hash) and, when the frame was synthesised to level 0, of
@@ -88,8 +89,10 @@ typedef struct rpl_codec {
     unsigned kind;              /**< RPL_BLCK_* */
     uint32_t in_block;          /**< frames of the block done */
     int in_frame;               /**< rpl_codec_frame() was called, end_frame not yet */
+    const rpl_pyramid *fp;      /**< that frame's pyramid */
     /* frames */
-    int32_t *qc;                /**< 3 * nc: the current frame's quantised coefficients */
+    int32_t *qc;                /**< 3 * nc: the re-analyses' coefficients (set_reference),
+                                     the encoder's analysis output */
     float *recf;                /**< 3 * nverts: the last reconstruction */
     float *reff;                /**< 3 * nverts: the last random-access block's I-frame */
     int have_prev;              /**< recf holds the last frame (a seamless block may follow) */
@@ -146,10 +149,10 @@ int rpl_codec_begin_block(rpl_codec *c, unsigned kind, unsigned weights,
  * frame of a random-access block: intra coefficients, geometry-free weights), else 0. */
 int rpl_codec_frame(rpl_codec *c, const rpl_pyramid **p, const rpl_quantizer **q);
 
-/** Ends the frame begun by rpl_codec_frame(): c->qc holds its coefficients; rec, when the
- * frame was synthesised (always for an I-frame and for the last frame before a seamless
- * block: rpl_codec_needs_reconstruction()), its level-0 reconstruction (3 * nverts doubles;
- * may be c->w.x[0]). Updates the long-term history, recf, the hashes, and after an I-frame
+/** Ends the frame begun by rpl_codec_frame(): the model's frame array holds its
+ * coefficients; rec, when the frame was synthesised (always for an I-frame and for the last
+ * frame before a seamless block: rpl_codec_needs_reconstruction()), its level-0
+ * reconstruction in the frame pyramid's layout (p->stride doubles per vertex: c->w.x[0]). Updates the long-term history, recf, the hashes, and after an I-frame
  * pd and the next frame's reference.
  * @return RPL_OK; RPL_ERR_FORMAT when a reconstructed position is not finite as a float
  *         (*bad_vertex names it); RPL_ERR_INVALID_ARG (no frame begun, rec NULL for an

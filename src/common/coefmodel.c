@@ -45,6 +45,14 @@ void rpl_coef_model_end_frame(rpl_coef_model *m, const int32_t *q)
     m->t++;
 }
 
+void rpl_coef_model_commit_frame(rpl_coef_model *m)
+{
+    int32_t *q = m->prev2;
+    m->prev2 = m->prev;
+    m->prev = q;
+    rpl_coef_model_end_frame(m, q);
+}
+
 /* The coefficient parents of pyramid p's hierarchy (m->parent). */
 static int coef_parents(rpl_coef_model *m, const rpl_pyramid *p)
 {
@@ -169,9 +177,115 @@ void rpl_coef_model_set_reference(rpl_coef_model *m, const int32_t *q)
     rpl_coef_model_end_frame(m, q); /* frame 0 of the block */
 }
 
+/* One band of a frame in prediction mode MODE (a constant in each instance: the prediction
+ * is then branch-free). q receives the frame's values; it is the model's q2 array, which
+ * entry i reads (LINEAR) before it writes q[i]. A coefficient whose "all zero" bin is set
+ * takes its prediction, which is always in range (q1, q2 and the long-term history hold
+ * decoded values; LINEAR clamps), so only coded residuals are range-checked. */
+#if defined(__GNUC__)
+#define ALWAYS_INLINE inline __attribute__((always_inline))
+#else
+#define ALWAYS_INLINE inline
+#endif
+
+/* The prediction of entry i in MODE (rpl_coef_pred() with the mode a constant). */
+static ALWAYS_INLINE int32_t predict(const int32_t *q1, const int32_t *q2, const int32_t *lt,
+                                     size_t i, const unsigned MODE)
+{
+    if (MODE == RPL_COEF_INTRA)
+        return 0;
+    if (MODE == RPL_COEF_DELTA)
+        return q1[i];
+    if (MODE == RPL_COEF_LONG)
+        return lt[i];
+    int64_t p = 2 * (int64_t)q1[i] - q2[i];
+    return (int32_t)(p > RPL_QUANT_MAX ? RPL_QUANT_MAX : p < -RPL_QUANT_MAX ? -RPL_QUANT_MAX : p);
+}
+
+static ALWAYS_INLINE int decode_band(rpl_coef_model *m, rpl_rc_dec *rd, uint32_t b, int32_t *q,
+                                     const unsigned MODE, size_t *bad_entry, int32_t *resid,
+                                     const int RESID)
+{
+    /* everything the loop reads in locals (the uint8_t stores below may alias any memory, so
+     * fields read through m or rd would be reloaded after each) */
+    rpl_rc_dec d = *rd; /* (written back before returning) */
+    const int32_t *const q1 = m->prev, *const q2 = q;
+    const int32_t *const lt =
+        MODE == RPL_COEF_LONG ? m->ring + (size_t)(m->t % m->lag) * 3 * m->ncoef : NULL;
+    const uint32_t *const parent = m->parent;
+    uint8_t *const mag = m->mag, *const pcls = m->pcls;
+    rpl_rc_prob *const zctx = m->zctx + (size_t)b * RPL_COEF_ZSETS_PER_BAND + MODE;
+    const size_t j0 = m->band_start[b], j1 = m->band_start[b + 1];
+    unsigned left = 0; /* the band's previous coefficient's magnitude class */
+    for (size_t j = j0; j < j1; j++) {
+        /* rpl_coef_parent_class(), rpl_coef_zctx(), rpl_coef_ctx() */
+        const uint32_t pj = parent[j];
+        const unsigned up = pj == RPL_COEF_NO_PARENT ? 0 : mag[pj];
+        const unsigned par = up + left > 2 ? 2 : up + left;
+        uint8_t *const pc = pcls + 3 * j;
+        const unsigned c01 = pc[0] > pc[1] ? pc[0] : pc[1], zc = c01 > pc[2] ? c01 : pc[2];
+        int32_t *const qj = q + 3 * j;
+        if (rpl_rc_dec_bit(&d, &zctx[(zc * RPL_COEF_NCLASS + par) * RPL_COEF_NMODES])) {
+            /* all three residuals 0: the prediction */
+            qj[0] = predict(q1, q2, lt, 3 * j, MODE);
+            qj[1] = predict(q1, q2, lt, 3 * j + 1, MODE);
+            qj[2] = predict(q1, q2, lt, 3 * j + 2, MODE);
+            pc[0] = pc[1] = pc[2] = 0;
+            if (RESID)
+                resid[3 * j] = resid[3 * j + 1] = resid[3 * j + 2] = 0;
+            mag[j] = 0;
+            left = 0;
+            continue;
+        }
+        rpl_rc_sint_ctx *const ctx =
+            m->ctx + (size_t)b * RPL_COEF_SETS_PER_BAND + par * RPL_COEF_NMODES + MODE;
+        int64_t sum = 0;
+        for (size_t c = 0; c < 3; c++) {
+            const size_t i = 3 * j + c;
+            const int32_t r = rpl_rc_dec_sint(
+                &d, &ctx[(c * RPL_COEF_NCLASS + pc[c]) * RPL_COEF_NCLASS * RPL_COEF_NMODES]);
+            if (RESID)
+                resid[i] = r;
+            const int64_t v = (int64_t)r + predict(q1, q2, lt, i, MODE);
+            if (v > RPL_QUANT_MAX || v < -RPL_QUANT_MAX) {
+                *bad_entry = i;
+                *rd = d;
+                return RPL_ERR_FORMAT;
+            }
+            qj[c] = (int32_t)v;
+            pc[c] = rpl_coef_class(r);
+            sum += r < 0 ? -(int64_t)r : r;
+        }
+        mag[j] = (uint8_t)(sum > 2 ? 2 : sum); /* rpl_coef_set_mag() */
+        left = mag[j];
+    }
+    *rd = d;
+    return RPL_OK;
+}
+
+/* One instance per mode, and per mode with the residuals for measurements. */
+#define BAND(name, MODE)                                                                      \
+    static int name(rpl_coef_model *m, rpl_rc_dec *rd, uint32_t b, int32_t *q, size_t *bad,   \
+                    int32_t *resid)                                                           \
+    {                                                                                         \
+        return resid ? decode_band(m, rd, b, q, MODE, bad, resid, 1)                          \
+                     : decode_band(m, rd, b, q, MODE, bad, NULL, 0);                          \
+    }
+BAND(band_intra, RPL_COEF_INTRA)
+BAND(band_delta, RPL_COEF_DELTA)
+BAND(band_linear, RPL_COEF_LINEAR)
+BAND(band_long, RPL_COEF_LONG)
+#undef BAND
+
 int rpl_coef_decode_frame(rpl_coef_model *m, rpl_rc_dec *rd, int iframe, int32_t *qc,
                           size_t *bad_entry, int32_t *resid)
 {
+    static int (*const band[RPL_COEF_NMODES])(rpl_coef_model *, rpl_rc_dec *, uint32_t,
+                                              int32_t *, size_t *, int32_t *) = {
+        band_intra, band_delta, band_linear, band_long};
+    /* the frame is decoded over q2 (rpl_coef_model_frame()), which then becomes q1 (and q1
+     * becomes q2): no copies */
+    int32_t *q = rpl_coef_model_frame(m);
     for (uint32_t b = 0; b < m->nbands; b++) {
         unsigned mode = RPL_COEF_INTRA;
         rpl_rc_prob *mc = &m->mode_ctx[3 * (size_t)b];
@@ -182,21 +296,11 @@ int rpl_coef_decode_frame(rpl_coef_model *m, rpl_rc_dec *rd, int iframe, int32_t
                                                                         : RPL_COEF_LINEAR;
         }
         m->mode[b] = (uint8_t)mode;
-        for (size_t j = m->band_start[b]; j < m->band_start[b + 1]; j++) {
-            int32_t r[3] = {0, 0, 0};
-            const unsigned par = rpl_coef_parent_class(m, b, j);
-            const int zero = rpl_rc_dec_bit(rd, rpl_coef_zctx(m, b, j, par, mode));
-            if (!zero)
-                for (size_t c = 0; c < 3; c++)
-                    r[c] = rpl_rc_dec_sint(rd, rpl_coef_ctx(m, b, 3 * j + c, par, mode));
-            if (resid)
-                memcpy(resid + 3 * j, r, sizeof r);
-            const int bad = rpl_coef_apply(m, j, mode, r, qc + 3 * j);
-            if (bad) {
-                *bad_entry = 3 * j + (size_t)(bad - 1);
-                return RPL_ERR_FORMAT;
-            }
-        }
+        int st = band[mode](m, rd, b, q, bad_entry, resid);
+        if (st < 0)
+            return st;
     }
-    return RPL_OK;
+    if (qc && qc != q)
+        memcpy(qc, q, sizeof(int32_t) * 3 * m->ncoef);
+    return RPL_OK; /* rpl_coef_model_commit_frame() makes it q1 */
 }

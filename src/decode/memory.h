@@ -55,6 +55,8 @@ typedef struct rpl_mem_stream {
     uint32_t blocks;              /**< the coder block's */
     uint32_t lag;                 /**< the long-term lag (0 .. RPL_COEF_MAX_LAG) */
     uint32_t max_chunk_size;      /**< rpl_decoder_params: the container's input buffer */
+    uint32_t uvs;                 /**< MESH's texture coordinates (0 before it is read: a
+                                       lower bound) */
 } rpl_mem_stream;
 
 /** The decoder's struct (decoder.c checks it fits). */

@@ -16,6 +16,7 @@ lib_sources += files(
   'rangeenc.c',
   'transition_write.c',
   'ratecontrol.c',
+  'stream_anim.c',
   'teleport.c',
   'wmesh.c',
 )

@@ -220,16 +220,16 @@ test('1000 decoders created, used and closed leave the WebAssembly heap at its b
     const d = ripple.createDecoder({ normals: i % 2 === 0 });
     // a prefix of the stream: every 10th decoder reads the header chunks (the stream's
     // structures: ~13 ms each), the others stop inside them
-    d.push(wave.bytes.subarray(0, i % 10 === 0 ? 4096 : 64 + (i * 37) % 2048));
+    d.push(wave.bytes.subarray(0, i % 10 === 0 ? wave.head : 64 + (i * 37) % Math.min(2048, wave.head - 64)));
     d.readFrame();
     assert.equal(!!d.info, i % 10 === 0, `decoder ${i} read the header`);
     if (i % 100 === 0) { // some decode frames, some fail
-      d.push(wave.bytes.subarray(4096, 12000));
+      d.push(wave.bytes.subarray(wave.head, wave.head + 8000));
       for (let f; (f = d.readFrame());)
         assert.ok(f.index < 60);
     }
     if (i % 100 === 50) {
-      d.push(streams.corrupt.bytes.subarray(4096));
+      d.push(streams.corrupt.bytes.subarray(wave.head));
       assert.throws(() => { while (d.readFrame()); }, RippleError);
     }
     assert.ok(ripple.heapUsed() > baseline + (1 << 20), 'an open decoder holds its buffers');
