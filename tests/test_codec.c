@@ -919,8 +919,9 @@ static void test_block_trials(void **state)
 }
 
 /* RPL_HIERARCHY_AUTO (the default): adaptive (the adapter runs: swaps) on a motion that does
- * not loop and has room for a proposal (2 x min_block frames), static otherwise: too few
- * frames, a loop (long-term prediction), or trials off (every proposal would be taken). */
+ * not loop and has room for a proposal (2 x min_block frames per random-access block),
+ * static otherwise: too few frames, a loop (long-term prediction), trials off (every
+ * proposal would be taken), or a keyframe interval shorter than 2 x min_block. */
 static void test_auto_hierarchy(void **state)
 {
     (void)state;
@@ -931,7 +932,7 @@ static void test_auto_hierarchy(void **state)
     assert_int_equal(p.hierarchy, RPL_HIERARCHY_AUTO);
     p.long_term_lag = 0;
     p.adapt_first_level = 0;
-    for (int variant = 0; variant < 4; variant++) {
+    for (int variant = 0; variant < 5; variant++) {
         rpl_encoder_params q = p;
         if (variant == 1)
             q.min_block = 23; /* 44 < 2 x 23 */
@@ -939,6 +940,8 @@ static void test_auto_hierarchy(void **state)
             q.long_term_lag = 11;
         if (variant == 3)
             q.block_trial = 0;
+        if (variant == 4)
+            q.keyframe_interval = 39; /* < 2 x 20: random-access blocks at 0 and 39 */
         uint8_t *s = NULL;
         size_t n = 0;
         rpl_encode_stats st;
@@ -948,9 +951,68 @@ static void test_auto_hierarchy(void **state)
         if (variant == 0)
             assert_true(st.swaps > 0);
         else
-            assert_true(st.swaps == 0 && st.block_trials == 0 && st.blocks == 1);
+            assert_true(st.swaps == 0 && st.block_trials == 0 &&
+                        st.blocks == (variant == 4 ? 2u : 1u));
         free(s);
     }
+    rpl_anim_free(&a);
+}
+
+/* With trials, random-access blocks keep the stream's hierarchy (an own one is coded whole
+ * and no trial decides it); without trials they take the adapted one. The folding cloth of
+ * test_block_trials with a random-access block every 15 frames: both streams decode to the
+ * encoder's closed loop. */
+static void test_trials_random_access(void **state)
+{
+    (void)state;
+    rpl_anim a;
+    assert_int_equal(synth_grid(&a, 24, 24, 45), RPL_OK);
+    const uint32_t nv = a.mesh.nverts, nf = a.nframes;
+    const size_t fs = 3 * (size_t)nv;
+    for (uint32_t f = 0; f < nf; f++)
+        for (uint32_t v = 0; v < nv; v++)
+            a.frames[fs * f + 3 * v + 2] *= TRIAL_FOLD * (float)f / (float)(nf - 1);
+    rpl_encoder_params p;
+    rpl_encoder_default_params(&p);
+    p.rel_step = 5e-4;
+    p.hierarchy = RPL_HIERARCHY_ADAPTIVE;
+    p.block_threshold = 0;
+    p.min_block = 4;
+    p.keyframe_interval = 15;
+    float *rec = malloc(sizeof(float) * fs * nf), *out = malloc(sizeof(float) * fs * nf);
+    assert_true(rec && out);
+    p.reconstruction = rec;
+    for (int trial = 0; trial < 2; trial++) {
+        block_log log = {.n = 0};
+        rpl_encoder_params q = p;
+        q.block_trial = (uint8_t)trial;
+        q.block_report = log_block;
+        q.block_report_user = &log;
+        uint8_t *s = NULL;
+        size_t n = 0;
+        rpl_encode_stats st;
+        assert_int_equal(rpl_encode_anim(&a, &q, &s, &n, &st, NULL), RPL_OK);
+        uint32_t ra = 0, own = 0;
+        for (uint32_t b = 0; b < log.n; b++)
+            if (log.b[b].random_access) {
+                ra++;
+                own += log.b[b].own_hierarchy;
+            }
+        print_message("# trials %d: %u blocks, %u random-access, %u with their own hierarchy, "
+                      "%zu bytes\n", trial, log.n, ra, own, n);
+        assert_int_equal(ra, 3);
+        if (trial)
+            assert_int_equal(own, 0);
+        else
+            assert_int_equal(own, 2); /* after the first: the adapter made swaps */
+        uint32_t got = 0;
+        assert_int_equal(decode_split(s, n, nv, out, nf, &got, split_all, 1), RPL_END);
+        assert_int_equal(got, nf);
+        assert_memory_equal(out, rec, sizeof(float) * fs * nf);
+        free(s);
+    }
+    free(rec);
+    free(out);
     rpl_anim_free(&a);
 }
 
@@ -1527,6 +1589,7 @@ int main(void)
         cmocka_unit_test(test_planned_blocks),
         cmocka_unit_test(test_block_trials),
         cmocka_unit_test(test_auto_hierarchy),
+        cmocka_unit_test(test_trials_random_access),
         cmocka_unit_test(test_adaptive),
         cmocka_unit_test(test_level_of_detail),
         cmocka_unit_test(test_reset),

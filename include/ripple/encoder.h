@@ -46,7 +46,8 @@ enum {
     RPL_HIERARCHY_ADAPTIVE = 1, /**< adapted per frame, a new block when it pays */
     RPL_HIERARCHY_AUTO = 2,     /**< the encoder picks: adaptive where a block start can be
                                      proposed and pay (a motion that does not loop, with at
-                                     least 2 x min_block frames), else static */
+                                     least 2 x min_block frames per random-access block),
+                                     else static */
 };
 
 /** rpl_encoder_params.block_start: how an adaptive block that is not a random-access point

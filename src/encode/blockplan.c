@@ -99,7 +99,7 @@ int rpl_block_plan_adaptive_ap(rpl_block_plan *plan, const rpl_anim *a, const rp
      * prediction's history, which a transition cannot carry, so the plan cuts only at the
      * random-access points (horse-gallop, lag 24 of 48 frames: one adaptive cut cost x1.2-1.37
      * with transitions of 0.004 bpvf; docs/adapt.md). The adapter still runs: random-access
-     * blocks take its hierarchy. */
+     * blocks take its hierarchy (without trials). */
     const uint32_t lag = params->long_term_lag >= 0 ? (uint32_t)params->long_term_lag
                                                     : rpl_encode_loop_lag(a);
     for (uint32_t f = 1; f < nf && st >= 0; f++) {
@@ -132,11 +132,20 @@ int rpl_block_plan_adaptive_ap(rpl_block_plan *plan, const rpl_anim *a, const rp
         reps0 = as.rep_changes;
         tele0 = as.teleports;
         pb->first_frame = start = f;
-        pb->kind = ra || params->block_start == RPL_BLOCK_START_IFRAME ? RPL_BLCK_OWN
-                                                                       : RPL_BLCK_SEAMLESS;
         pb->weights = params->block_start == RPL_BLOCK_START_SEAMLESS_LAST
                           ? RPL_WEIGHTS_LAST_FRAME
                           : RPL_WEIGHTS_REFERENCE;
+        if (ra && params->block_trial) {
+            /* With trials only what a trial decides changes the hierarchy: a random-access
+             * block takes the stream's (an own one is coded whole, 1-4 KB, and cost cloth-flag
+             * and elastic-cow 4-5 % at --keyframe-interval 30); the next proposal is coded
+             * from it. */
+            pb->kind = RPL_BLCK_STREAM;
+            cur = h0;
+            continue;
+        }
+        pb->kind = ra || params->block_start == RPL_BLOCK_START_IFRAME ? RPL_BLCK_OWN
+                                                                       : RPL_BLCK_SEAMLESS;
         if ((st = rpl_adapter_get(ad, &pb->h, diag)) < 0)
             break;
         cur = &pb->h;

@@ -46,9 +46,10 @@ typedef void (*rpl_plan_publish)(void *user, uint32_t ready);
 int rpl_block_plan_static(rpl_block_plan *plan, uint32_t nframes, uint32_t kint);
 
 /** The adaptive plan of animation a from hierarchy h0 (rpl_decimate's on frame 0 with the
- * default decimation parameters): random-access blocks every kint frames (RPL_BLCK_OWN
- * after the first), adaptive blocks between them as params says (hierarchy, teleport,
- * block_threshold, min_block, block_start). plan is zeroed first. RPL_OK, RPL_ERR_NOMEM,
+ * default decimation parameters): random-access blocks every kint frames (after the first:
+ * RPL_BLCK_OWN with the adapted hierarchy, or with params->block_trial RPL_BLCK_STREAM, the
+ * stream's), adaptive blocks between them as params says (hierarchy, teleport,
+ * block_threshold, min_block, block_start, block_trial). plan is zeroed first. RPL_OK, RPL_ERR_NOMEM,
  * or the adapter's errors (diag says). */
 int rpl_block_plan_adaptive(rpl_block_plan *plan, const rpl_anim *a, const rpl_hierarchy *h0,
                             uint32_t kint, const rpl_encoder_params *params,

@@ -190,14 +190,18 @@ static int check_input(const rpl_anim *a, const rpl_encoder_params *params, doub
 
 /* RPL_HIERARCHY_AUTO's choice (params->long_term_lag resolved): the adaptive hierarchy when
  * it can propose a block start that may pay, i.e. the motion does not loop (a block start
- * would discard the long-term history: the plan makes none, docs/adapt.md) and there are at
- * least two blocks of min_block frames; else the static one, which then costs no
- * adaptation. With trials (block_trial) a proposed start is taken only when it codes in
- * fewer bytes. */
+ * would discard the long-term history: the plan makes none, docs/adapt.md) and a
+ * random-access block (the whole sequence without a keyframe interval) has room for two
+ * blocks of min_block frames; else the static one, which then costs no adaptation. Only
+ * with trials (block_trial): a proposed start is then taken only when it codes in fewer
+ * bytes, and random-access blocks keep the stream's hierarchy. */
 uint8_t rpl_encode_auto_hierarchy(const rpl_anim *a, const rpl_encoder_params *params)
 {
     const uint64_t need = 2 * (uint64_t)params->min_block;
-    return params->long_term_lag == 0 && a->nframes >= need && params->block_trial
+    const uint32_t span = params->keyframe_interval && params->keyframe_interval < a->nframes
+                              ? params->keyframe_interval
+                              : a->nframes;
+    return params->long_term_lag == 0 && span >= need && params->block_trial
                ? RPL_HIERARCHY_ADAPTIVE
                : RPL_HIERARCHY_STATIC;
 }
