@@ -785,6 +785,23 @@ static void test_planned_blocks(void **state)
 #ifndef TRIAL_FOLD
 #define TRIAL_FOLD 3.0f
 #endif
+/* A side x side grid of nf frames that is flat at first, then folds ever deeper (as
+ * cloth-flag: frame 0's hierarchy fits the later frames badly), and the encoder settings of
+ * the trial tests: adaptive, every frame a proposal after min block 4. */
+static void folding_cloth(rpl_anim *a, uint32_t side, uint32_t nf, rpl_encoder_params *p)
+{
+    assert_int_equal(synth_grid(a, side, side, nf), RPL_OK);
+    const size_t fs = 3 * (size_t)a->mesh.nverts;
+    for (uint32_t f = 0; f < nf; f++)
+        for (uint32_t v = 0; v < a->mesh.nverts; v++)
+            a->frames[fs * f + 3 * v + 2] *= TRIAL_FOLD * (float)f / (float)(nf - 1);
+    rpl_encoder_default_params(p);
+    p->rel_step = 5e-4;
+    p->hierarchy = RPL_HIERARCHY_ADAPTIVE;
+    p->block_threshold = 0;
+    p->min_block = 4;
+}
+
 /* The stream blocks of an encode, as block_report tells them. */
 typedef struct block_log {
     rpl_block_report b[64];
@@ -809,18 +826,10 @@ static void test_block_trials(void **state)
 {
     (void)state;
     rpl_anim a;
-    assert_int_equal(synth_grid(&a, 32, 32, 30), RPL_OK);
+    rpl_encoder_params p;
+    folding_cloth(&a, 32, 30, &p);
     const uint32_t nv = a.mesh.nverts, nf = a.nframes;
     const size_t fs = 3 * (size_t)nv;
-    for (uint32_t f = 0; f < nf; f++) /* flat at first, then folds ever deeper */
-        for (uint32_t v = 0; v < nv; v++)
-            a.frames[fs * f + 3 * v + 2] *= TRIAL_FOLD * (float)f / (float)(nf - 1);
-    rpl_encoder_params p;
-    rpl_encoder_default_params(&p);
-    p.rel_step = 5e-4;
-    p.hierarchy = RPL_HIERARCHY_ADAPTIVE;
-    p.block_threshold = 0;
-    p.min_block = 4;
     p.adapt_first_level = 1; /* the default: the finest clustering as built */
     float *rec = malloc(sizeof(float) * fs * nf), *out = malloc(sizeof(float) * fs * nf);
     uint64_t *hashes = malloc(sizeof(uint64_t) * 2 * nf);
@@ -966,18 +975,10 @@ static void test_trials_random_access(void **state)
 {
     (void)state;
     rpl_anim a;
-    assert_int_equal(synth_grid(&a, 24, 24, 45), RPL_OK);
+    rpl_encoder_params p;
+    folding_cloth(&a, 24, 45, &p);
     const uint32_t nv = a.mesh.nverts, nf = a.nframes;
     const size_t fs = 3 * (size_t)nv;
-    for (uint32_t f = 0; f < nf; f++)
-        for (uint32_t v = 0; v < nv; v++)
-            a.frames[fs * f + 3 * v + 2] *= TRIAL_FOLD * (float)f / (float)(nf - 1);
-    rpl_encoder_params p;
-    rpl_encoder_default_params(&p);
-    p.rel_step = 5e-4;
-    p.hierarchy = RPL_HIERARCHY_ADAPTIVE;
-    p.block_threshold = 0;
-    p.min_block = 4;
     p.keyframe_interval = 15;
     float *rec = malloc(sizeof(float) * fs * nf), *out = malloc(sizeof(float) * fs * nf);
     assert_true(rec && out);
