@@ -28,6 +28,8 @@ enum {
     OPT_TUNE_MINBLOCK,
     OPT_TUNE_THREADS,
     OPT_TUNE_ADAPT_FIRST,
+    OPT_TUNE_TRIAL,
+    OPT_TUNE_TRIAL_FRAMES,
     OPT_TUNE_MESH_ORDER,
 };
 
@@ -50,6 +52,8 @@ enum {
         {"min-block", required_argument, NULL, OPT_TUNE_MINBLOCK},                             \
         {"threads", required_argument, NULL, OPT_TUNE_THREADS},                                \
         {"adapt-first-level", required_argument, NULL, OPT_TUNE_ADAPT_FIRST},                  \
+        {"block-trial", required_argument, NULL, OPT_TUNE_TRIAL},                              \
+        {"trial-frames", required_argument, NULL, OPT_TUNE_TRIAL_FRAMES},                      \
         {"mesh-order", required_argument, NULL, OPT_TUNE_MESH_ORDER}
 
 #define CLI_ENCODE_TUNING_HELP                                                                 \
@@ -71,17 +75,25 @@ enum {
     "  --long-term-lag L   predict bands from the previous cycle of a looping motion, L\n"     \
     "                      frames back: auto (default: the encoder looks for a loop), off,\n"  \
     "                      or 2..64\n"                                                        \
-    "  --hierarchy H       static (default: one hierarchy, built on the first frame) or\n"     \
-    "                      adaptive (adapted to every frame by swaps and teleports; a new\n"   \
-    "                      block where it beats the block's: docs/results.md measures it)\n"   \
+    "  --hierarchy H       auto (default: adaptive where a block start can be proposed and\n" \
+    "                      pay, i.e. no loop and 2 x min-block frames; else static), static\n" \
+    "                      (one hierarchy, built on the first frame) or adaptive (adapted\n"  \
+    "                      to every frame by swaps and teleports; a new block where it beats\n" \
+    "                      the block's and codes in fewer bytes: docs/adapt.md)\n"          \
     "  --teleport on|off   adaptive: vertex teleportation (default on)\n"                     \
-    "  --block-threshold T adaptive: a new block when the adapted hierarchy's quadric error\n"  \
-    "                      is below (1 - T) x the block's (0 <= T < 1, default 0.2)\n"        \
+    "  --block-threshold T adaptive: propose a new block when the adapted hierarchy's\n"      \
+    "                      quadric error is below (1 - T) x the block's (0 <= T < 1,\n"      \
+    "                      default 0.05; 0.2 suits --block-trial off)\n"                    \
     "  --block-start S     adaptive blocks start seamless (default: weights of the last\n"     \
     "                      I-frame), seamless-last (weights of the last frame) or iframe\n"    \
     "  --min-block N       adaptive: the shortest block an adaptation starts (default 20)\n"  \
     "  --adapt-first-level K  adaptive: adapt the clusterings of levels K and coarser\n"     \
     "                      (default 1: the finest stays as built; 0: every level)\n"         \
+    "  --block-trial on|off  adaptive: decide each proposed block start by coding the\n"     \
+    "                      frames to the next one both ways, keeping the smaller (default\n" \
+    "                      on; off: every proposal starts a block)\n"                         \
+    "  --trial-frames N    adaptive: frames coded both ways per proposal (default 20; 0: up\n" \
+    "                      to the next; up to 3 N while the new block's frames are cheaper)\n" \
     "  --threads N         worker threads, 0 = every core (default 1; same bytes for any N)\n" \
     "  --mesh-order O      what the stream may reorder: keep (default: vertices, triangles\n" \
     "                      and corners as given), vertices (keep the vertex order only),\n"  \
