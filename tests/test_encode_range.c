@@ -1,4 +1,4 @@
-/* The encoder on extreme coordinate ranges (src/encode/steps.c, encoder.c): every input is
+/* The encoder on extreme coordinate ranges (src/encode/steps.c, framecheck.c): every input is
  * either coded so that the real decoder accepts it and every vertex lands within the error
  * the step asks for, or refused with RPL_ERR_RANGE and a message, never a stream the decoder
  * rejects. Extents swept by powers of ten from 1e-30 to FLT_MAX, animations far from the
@@ -283,6 +283,18 @@ static void test_step_too_fine(void **state)
     rpl_anim_free(&a);
 }
 
+/* The diagnostics of an encode of a with p that must be refused (RPL_ERR_RANGE, no stream). */
+static rpl_diag refused(const rpl_anim *a, const rpl_encoder_params *p)
+{
+    rpl_diag d;
+    rpl_diag_clear(&d);
+    uint8_t *data = NULL;
+    size_t size = 0;
+    assert_int_equal(rpl_encode_anim(a, p, &data, &size, NULL, &d), RPL_ERR_RANGE);
+    assert_null(data);
+    return d;
+}
+
 /* The same guarantees with block starts decided by trial encodes (encode/blockcode.h), where
  * every frame is coded twice, once as the cut and once in the open block: a cloth that folds
  * (the adaptive hierarchy proposes blocks) moved 10^k from the origin, k = 0 ... 38, and at a
@@ -343,12 +355,7 @@ static void test_trials_checked(void **state)
     p.rel_step = 1e-9;
     for (int t = 0; t < 2; t++) {
         p.block_trial = t;
-        rpl_diag d;
-        rpl_diag_clear(&d);
-        uint8_t *data = NULL;
-        size_t size = 0;
-        assert_int_equal(rpl_encode_anim(&a, &p, &data, &size, NULL, &d), RPL_ERR_RANGE);
-        assert_null(data);
+        const rpl_diag d = refused(&a, &p);
         assert_int_equal(d.frame, 9);
         assert_non_null(strstr(d.message, "frame 9, vertex"));
     }
@@ -359,12 +366,7 @@ static void test_trials_checked(void **state)
     assert_int_equal(st.block_trials, 2);
     transform(&a, &g, 1.0, 0);
     p.rel_step = 1e-12;
-    rpl_diag d;
-    rpl_diag_clear(&d);
-    uint8_t *data = NULL;
-    size_t size = 0;
-    assert_int_equal(rpl_encode_anim(&a, &p, &data, &size, NULL, &d), RPL_ERR_RANGE);
-    assert_null(data);
+    const rpl_diag d = refused(&a, &p);
     assert_non_null(strstr(d.message, "too fine"));
     assert_true(d.frame >= 0);
     free(a.frames);

@@ -16,7 +16,7 @@
  *   instead (at most to 1: M < 2^128 for any float).
  * The floor can make the error bound larger than the asked steps give (coordinates of very
  * different magnitudes, e.g. one at 1e30 and one at 3e38): the encoder then checks every
- * decoded vertex against the asked bound (encoder.c).
+ * decoded vertex against the asked bound (encode/framecheck.h).
  *
  * Deterministic: powers of two and the caller's numbers only. */
 #ifndef RPL_ENCODE_STEPS_H
