@@ -36,8 +36,11 @@ def static():
 @pytest.fixture(scope="module")
 def adaptive():
     a = morph()
+    # every proposal starts a block (no trials, which may refuse them): the level meshes
+    # change between blocks
     data = ripple.encode(a.positions, a.triangles, step=2e-3, hierarchy="adaptive",
-                         block_threshold=0.01, min_block=2, adapt_first_level=0)
+                         block_threshold=0.01, min_block=2, adapt_first_level=0,
+                         block_trial=False)
     return data, ripple.decode(data)
 
 

@@ -2,8 +2,9 @@
 // committed): the README's example animation encoded with a block every 30 frames (4 blocks,
 // so seeking crosses blocks), the native decoder's hash of every frame, and a truncated and a
 // corrupt copy with the native decoder's error for each; for the level of detail, the native
-// hashes at every level, and the same animation with an adaptive hierarchy (whose level
-// meshes change between blocks).
+// hashes at every level, and the same animation with an adaptive hierarchy, every proposed
+// block start taken (no trials, which may refuse them), so that its level meshes change
+// between blocks.
 import { execFileSync } from 'node:child_process';
 import { mkdirSync, readFileSync, writeFileSync } from 'node:fs';
 import { join } from 'node:path';
@@ -66,7 +67,8 @@ export function makeStreams(dir) {
   execFileSync(env('RPL_RIPPLE'), ['encode', join(dir, 'wave.pc2'), '-o', adaptive,
                                    '--keyframe-interval', '30', '--hierarchy', 'adaptive',
                                    '--block-threshold', '0.01', '--min-block', '2',
-                                   '--adapt-first-level', '0', '--force'], { stdio: 'ignore' });
+                                   '--adapt-first-level', '0', '--block-trial', 'off',
+                                   '--force'], { stdio: 'ignore' });
   const native = nativeHashes(wave);
   return {
     dir,
