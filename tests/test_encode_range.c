@@ -1,4 +1,4 @@
-/* The encoder on extreme coordinate ranges (src/encode/steps.c, encoder.c): every input is
+/* The encoder on extreme coordinate ranges (src/encode/steps.c, framecheck.c): every input is
  * either coded so that the real decoder accepts it and every vertex lands within the error
  * the step asks for, or refused with RPL_ERR_RANGE and a message, never a stream the decoder
  * rejects. Extents swept by powers of ten from 1e-30 to FLT_MAX, animations far from the
@@ -74,11 +74,10 @@ static double diagonal(const rpl_anim *a)
  * reconstruction bit for bit, and every vertex must be within the asked bound (beyond float
  * spacing). On failure the code must be RPL_ERR_RANGE with a message and no stream. Returns
  * 1 when coded, 0 when refused. */
-static int code_or_refuse(const rpl_anim *a, double rel, const char *what)
+static int code_or_refuse_with(const rpl_anim *a, rpl_encoder_params p, const char *what,
+                               rpl_encode_stats *stats)
 {
-    rpl_encoder_params p;
-    rpl_encoder_default_params(&p);
-    p.rel_step = rel;
+    const double rel = p.rel_step;
     const size_t n = 3 * (size_t)a->mesh.nverts * a->nframes;
     float *rec = malloc(sizeof(float) * n), *dec = malloc(sizeof(float) * n);
     assert_non_null(rec);
@@ -111,10 +110,21 @@ static int code_or_refuse(const rpl_anim *a, double rel, const char *what)
             fail_msg("%s, step %g: a vertex decodes %g off, beyond the %g asked", what, rel,
                      err, bound);
     }
+    if (stats)
+        *stats = s;
     free(data);
     free(rec);
     free(dec);
     return coded;
+}
+
+/* code_or_refuse_with() at rel with the default parameters. */
+static int code_or_refuse(const rpl_anim *a, double rel, const char *what)
+{
+    rpl_encoder_params p;
+    rpl_encoder_default_params(&p);
+    p.rel_step = rel;
+    return code_or_refuse_with(a, p, what, NULL);
 }
 
 /* a's frames scaled by s and moved by t (in double, then rounded to float). */
@@ -273,6 +283,96 @@ static void test_step_too_fine(void **state)
     rpl_anim_free(&a);
 }
 
+/* The diagnostics of an encode of a with p that must be refused (RPL_ERR_RANGE, no stream). */
+static rpl_diag refused(const rpl_anim *a, const rpl_encoder_params *p)
+{
+    rpl_diag d;
+    rpl_diag_clear(&d);
+    uint8_t *data = NULL;
+    size_t size = 0;
+    assert_int_equal(rpl_encode_anim(a, p, &data, &size, NULL, &d), RPL_ERR_RANGE);
+    assert_null(data);
+    return d;
+}
+
+/* The same guarantees with block starts decided by trial encodes (encode/blockcode.h), where
+ * every frame is coded twice, once as the cut and once in the open block: a cloth that folds
+ * (the adaptive hierarchy proposes blocks) moved 10^k from the origin, k = 0 ... 38, and at a
+ * step too fine for its details. Every frame either way is checked (encode/framecheck.h):
+ * whatever the trials keep decodes within the asked error, or the encode is refused. */
+static void test_trials_checked(void **state)
+{
+    (void)state;
+    rpl_anim g, a;
+    assert_int_equal(synth_grid(&g, 12, 12, 16), RPL_OK);
+    const size_t fs = 3 * (size_t)g.mesh.nverts;
+    for (uint32_t f = 0; f < g.nframes; f++)
+        for (uint32_t v = 0; v < g.mesh.nverts; v++)
+            g.frames[fs * f + 3 * v + 2] *= 3.0f * (float)f / (float)(g.nframes - 1);
+    a = copy_of(&g);
+    rpl_encoder_params p;
+    rpl_encoder_default_params(&p);
+    p.rel_step = 5e-4;
+    p.hierarchy = RPL_HIERARCHY_ADAPTIVE;
+    p.block_threshold = 0;
+    p.min_block = 4;
+    p.block_trial = 1;
+    int coded = 0, coded_near = 0;
+    uint32_t trials = 0, trials_near = 0;
+    char list[256] = "";
+    for (int e = 0; e <= 38; e++) {
+        transform(&a, &g, 1.0, e ? pow(10.0, e) : 0);
+        char what[64];
+        snprintf(what, sizeof what, "trials, offset 1e%d", e);
+        rpl_encode_stats st;
+        memset(&st, 0, sizeof st);
+        const int c = code_or_refuse_with(&a, p, what, &st);
+        coded += c;
+        if (c)
+            trials += st.block_trials;
+        if (e <= 3) {
+            coded_near += c;
+            trials_near += c ? st.block_trials : 0;
+        }
+        if (!c)
+            snprintf(list + strlen(list), sizeof list - strlen(list), " 1e%d", e);
+    }
+    printf("# trials far from the origin: %d of 39 offsets coded (%u trials); refused:%s\n",
+           coded, trials, list);
+    assert_int_equal(coded_near, 4);
+    assert_true(trials_near >= 4); /* the trials ran: a cut was proposed in each */
+
+    /* too fine a step for the details: refused with the frame named, trials or not */
+    transform(&a, &g, 1.0, 0);
+    /* the cloth still for 8 frames, then folding: at a step of 1e-9 the coarse step floor
+     * (coordinates up to 1: at least 2^-29 of them) misses the asked bound at the first
+     * moving frame, 9, where the planner proposes a block (0-3, 4-8, 9-15): frame 9 is coded
+     * as a trial, first as the cut, which the checks refuse (the cut is not taken), then in
+     * the open block, which they refuse too: the encode fails naming frame 9, as without
+     * trials */
+    for (uint32_t f = 0; f < g.nframes; f++)
+        memcpy(a.frames + fs * f, g.frames + fs * (f < 8 ? 0 : f - 8), sizeof(float) * fs);
+    p.rel_step = 1e-9;
+    for (int t = 0; t < 2; t++) {
+        p.block_trial = t;
+        const rpl_diag d = refused(&a, &p);
+        assert_int_equal(d.frame, 9);
+        assert_non_null(strstr(d.message, "frame 9, vertex"));
+    }
+    /* a step a little coarser codes it, with the trials run */
+    p.rel_step = 2e-9;
+    rpl_encode_stats st;
+    assert_int_equal(code_or_refuse_with(&a, p, "still, then folding", &st), 1);
+    assert_int_equal(st.block_trials, 2);
+    transform(&a, &g, 1.0, 0);
+    p.rel_step = 1e-12;
+    const rpl_diag d = refused(&a, &p);
+    assert_non_null(strstr(d.message, "too fine"));
+    assert_true(d.frame >= 0);
+    free(a.frames);
+    rpl_anim_free(&g);
+}
+
 /* The encoder's largest step is the largest power of two below the format's limit, the one
  * constant the decoder checks (common/codec.h): 2^99 for 10^30. Steps asked above it come out
  * exactly at it (the coarse step at half), and no step of a plan reaches the limit. */
@@ -303,6 +403,7 @@ int main(void)
         cmocka_unit_test(test_far_from_origin),
         cmocka_unit_test(test_degenerate),
         cmocka_unit_test(test_step_too_fine),
+        cmocka_unit_test(test_trials_checked),
         cmocka_unit_test(test_step_limit),
     };
     return cmocka_run_group_tests(tests, setup, teardown);

@@ -2,11 +2,12 @@
  *
  * Encodes a whole animation held in memory in one call: a hierarchy built by decimation on
  * the first frame, either kept for the whole sequence (static) or adapted to every frame by
- * swaps and vertex teleportation (adaptive, paper §3.2-§3.5), the frames cut into blocks:
- * random-access blocks every keyframe_interval frames start with an I-frame coded with
- * geometry-free weights at a finer step, whose decoded geometry gives the block's relaxation
- * weights; adaptive blocks in between start where the adapted hierarchy beats the block's,
- * carry the transition (the coded hierarchy difference) and either continue seamlessly
+ * swaps and vertex teleportation (adaptive, paper §3.2-§3.5; by default the encoder picks),
+ * the frames cut into blocks: random-access blocks every keyframe_interval frames start
+ * with an I-frame coded with geometry-free weights at a finer step, whose decoded geometry
+ * gives the block's relaxation weights; adaptive blocks in between start where the adapted
+ * hierarchy beats the block's and (block_trial) a trial encode of the frames both ways says
+ * the new block takes fewer bytes, carry the transition (the coded hierarchy difference) and either continue seamlessly
  * (P-frames, the last decoded frame re-analysed in the new hierarchy as the prediction) or
  * start with an I-frame; the other frames code their
  * closed-loop quantised wavelet coefficients per band either intra or as the delta from the
@@ -34,12 +35,19 @@ struct rpl_anim; /* io.h */
 #define RPL_ENCODER_DEFAULT_BLOCK_IFRAME_RATIO 1.0
 #define RPL_ENCODER_DEFAULT_LEVEL_RATIO 0.8
 #define RPL_ENCODER_MAX_METADATA 65536
-#define RPL_ENCODER_DEFAULT_BLOCK_THRESHOLD 0.2
+#define RPL_ENCODER_DEFAULT_BLOCK_THRESHOLD 0.05
+/** The block threshold the quadric rule alone was tuned to (block_trial 0; ripple edit's
+ * adaptive blocks): docs/adapt.md. */
+#define RPL_ENCODER_QUADRIC_BLOCK_THRESHOLD 0.2
 
 /** rpl_encoder_params.hierarchy */
 enum {
     RPL_HIERARCHY_STATIC = 0,   /**< one hierarchy, built on the first frame */
     RPL_HIERARCHY_ADAPTIVE = 1, /**< adapted per frame, a new block when it pays */
+    RPL_HIERARCHY_AUTO = 2,     /**< the encoder picks: adaptive where a block start can be
+                                     proposed and pay (a motion that does not loop, with at
+                                     least 2 x min_block frames per random-access block),
+                                     else static */
 };
 
 /** rpl_encoder_params.block_start: how an adaptive block that is not a random-access point
@@ -152,7 +160,9 @@ typedef struct rpl_encoder_params {
      * call. NULL: none. */
     void (*block_report)(void *user, const rpl_block_report *r);
     void *block_report_user;
-    /** The time-varying hierarchy (RPL_HIERARCHY_*). Default RPL_HIERARCHY_STATIC. */
+    /** The time-varying hierarchy (RPL_HIERARCHY_*). Default RPL_HIERARCHY_AUTO: with
+     * block_trial, an adaptive block start is taken only where it codes in fewer bytes, so
+     * the adaptive hierarchy costs encoding time only (docs/adapt.md measures it). */
     uint8_t hierarchy;
     /** Adaptive: vertex teleportation on (1, default) or off (0: faster to encode;
      * docs/results.md measures both). */
@@ -160,9 +170,11 @@ typedef struct rpl_encoder_params {
     /** Adaptive: how blocks that are not random-access points start (RPL_BLOCK_START_*).
      * Default RPL_BLOCK_START_SEAMLESS. */
     uint8_t block_start;
-    /** Adaptive: a new block starts on the first frame where the adapted hierarchy's total
-     * quadric error is below (1 - block_threshold) times the current block's (in [0, 1)).
-     * Default RPL_ENCODER_DEFAULT_BLOCK_THRESHOLD. */
+    /** Adaptive: a new block is proposed on the first frame where the adapted hierarchy's
+     * total quadric error is below (1 - block_threshold) times the current block's (in
+     * [0, 1)); with block_trial a trial decides, else it starts. Default
+     * RPL_ENCODER_DEFAULT_BLOCK_THRESHOLD (with trials; without them
+     * RPL_ENCODER_QUADRIC_BLOCK_THRESHOLD costs less, docs/adapt.md). */
     double block_threshold;
     /** Adaptive: the shortest block (frames) an adaptation may start (>= 1; default 20);
      * random-access blocks are not affected. A looping motion (long-term prediction on) gets
@@ -173,6 +185,16 @@ typedef struct rpl_encoder_params {
      * (<= 64; default 1: the finest clustering stays as built, since its changes cost most
      * of the transition bytes and gain the least; 0 adapts every level). */
     uint32_t adapt_first_level;
+    /** Adaptive: 1 (default): each adaptive block start the adaptation proposes is decided by
+     * rate: the frames up to the next proposal (at most trial_frames) are coded both as a new
+     * seamless block on the adapted hierarchy and on in the current block, and the fewer
+     * bytes (the transition included) win; the encoder codes those frames twice.
+     * 0: every proposal starts a block (docs/adapt.md measures both). */
+    uint8_t block_trial;
+    /** Adaptive with block_trial: at most this many frames coded both ways per proposal
+     * (default 20; 0: up to the next proposal), run on by up to twice as many while the new
+     * block's frames are the cheaper but its transition not yet paid for. */
+    uint32_t trial_frames;
     /** Worker threads (0: the machine's cores, default 1). With 2 or more, the adaptive
      * hierarchy is planned on a second thread while the calling thread codes (at most 2 are
      * used; the static hierarchy uses 1). The output is the same bytes for any count; the
@@ -259,6 +281,12 @@ typedef struct rpl_encode_stats {
     double measured_max_error;  /**< measured max vertex error relative to the diagonal of
                                      the returned stream; -1 when not measured (target_bpvf
                                      or quality without a reconstruction buffer) */
+    uint32_t block_trials;      /**< adaptive: proposed block starts decided by trial encodes
+                                     (taken: blocks - random_access_blocks) */
+    uint64_t block_trial_frames; /**< frames the trials coded twice */
+    double coarse_bytes;        /**< of coef_bytes: the coarsest level's positions (band 0 of
+                                     every frame), from the range coder's state before and
+                                     after them (within a fraction of a byte per frame) */
 } rpl_encode_stats;
 
 /** Fills p with the defaults above. NULL is ignored. Thread-safe. */
