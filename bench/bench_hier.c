@@ -104,7 +104,7 @@ static void piece_sizes(const rpl_hierarchy *h, uint32_t *largest, uint32_t *med
     const rpl_level *L = &h->levels[h->nlevels - 1];
     rpl_topology t;
     *largest = *med = *np = 0;
-    if (rpl_topology_build(&t, L->tris, L->ntris, L->nverts, NULL) < 0)
+    if (rpl_topology_build(&t, NULL, L->tris, L->ntris, L->nverts, NULL) < 0)
         return;
     uint32_t *cnt = calloc(t.ncomponents + 1, sizeof *cnt);
     uint32_t *vc = malloc(sizeof *vc * (L->nverts + 1));

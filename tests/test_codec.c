@@ -896,7 +896,7 @@ static void test_block_trials(void **state)
         for (uint32_t i = 0; b && i < plan.nblocks; i++)
             if (plan.b[i].first_frame == pb->first_frame) {
                 pb->weights = plan.b[i].weights;
-                assert_int_equal(rpl_hierarchy_copy(&pb->h, &plan.b[i].h), RPL_OK);
+                assert_int_equal(rpl_hierarchy_copy(&pb->h, NULL, &plan.b[i].h), RPL_OK);
             }
         assert_true(!b || pb->h.nlevels == h0.nlevels);
     }

@@ -198,7 +198,7 @@ static void check_quotas(const rpl_hierarchy *h, uint32_t k, const rpl_topology 
 {
     const rpl_level *f = &h->levels[k - 1], *l = &h->levels[k];
     rpl_topology tf;
-    assert_int_equal(rpl_topology_build(&tf, f->tris, f->ntris, f->nverts, NULL), RPL_OK);
+    assert_int_equal(rpl_topology_build(&tf, NULL, f->tris, f->ntris, f->nverts, NULL), RPL_OK);
     const uint32_t nc = tf.ncomponents + 1;
     uint32_t *comp = malloc(sizeof *comp * (f->nverts + 1));
     uint32_t *before = calloc(nc, sizeof *before), *after = calloc(nc, sizeof *after);
