@@ -123,6 +123,7 @@ static void make(fixture *fx, uint32_t keyint, int adaptive)
         p.block_threshold = 0.001;
         p.min_block = 2;
         p.adapt_first_level = 0;
+        p.block_trial = 0; /* every proposed block: transitions and own hierarchies to decode */
         p.block_start = adaptive == 2 ? RPL_BLOCK_START_SEAMLESS_LAST : RPL_BLOCK_START_SEAMLESS;
     }
     assert_int_equal(rpl_encode_anim(&fx->a, &p, &fx->s, &fx->n, NULL, NULL), RPL_OK);
