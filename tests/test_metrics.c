@@ -240,6 +240,80 @@ static void test_translation_known(void **state)
     anim_release(&dec);
 }
 
+/* The per-frame errors: the translated frame alone carries the error, on the sequence's
+ * diagonal; its KG is against its own spread; the frames' shares add up to the totals. */
+static void test_per_frame(void **state)
+{
+    (void)state;
+    const unsigned nx = 2, ny = 2, nf = 4;
+    const double s = 0.5, dx = 0.25, dy = -0.5, dz = 0.125;
+    anim o, dec;
+    anim_init(&o, 9, 8, nf);
+    anim_init(&dec, 9, 8, nf);
+    grid_tris(o.mesh.tris, nx, ny);
+    for (unsigned f = 0; f < nf; f++) {
+        grid_frame(frame_of(&o, f), nx, ny, s, 0.5 * f, 0.0);
+        grid_frame(frame_of(&dec, f), nx, ny, s, 0.5 * f, 0.0);
+    }
+    float *p = frame_of(&dec, 2);
+    for (uint32_t v = 0; v < 9; v++) {
+        p[3 * v] += (float)dx;
+        p[3 * v + 1] += (float)dy;
+        p[3 * v + 2] += (float)dz;
+        p[3 * v + 2] += v == 4 ? 0.25f : 0.0f; /* a bump: normals change in frame 2 only */
+    }
+    rpl_metrics *m = NULL;
+    rpl_metrics_frame fr;
+    assert_int_equal(rpl_metrics_create(&m, &o.mesh, 0), RPL_OK);
+    for (uint32_t f = 0; f < nf; f++)
+        assert_int_equal(rpl_metrics_add_reference(m, frame_of(&o, f)), RPL_OK);
+    assert_int_equal(rpl_metrics_frame_result(m, &fr), RPL_ERR_INVALID_ARG);
+    assert_int_equal(rpl_metrics_frame_result(NULL, &fr), RPL_ERR_INVALID_ARG);
+    const double diag = sqrt(2.5 * 2.5 + 1.0);
+    double sum_ang = 0, sum_sted_s = 0, sum_sted_t = 0, max_err = 0;
+    uint64_t count = 0;
+    for (uint32_t f = 0; f < nf; f++) {
+        assert_int_equal(rpl_metrics_add_frame(m, frame_of(&o, f), frame_of(&dec, f)), RPL_OK);
+        assert_int_equal(rpl_metrics_frame_result(m, &fr), RPL_OK);
+        assert_int_equal(fr.frame, f);
+        assert_int_equal(fr.normal_count, 9);
+        if (f != 2) {
+            assert_true(fr.rms == 0.0 && fr.max_error == 0.0 && fr.kg == 0.0);
+            assert_true(fr.normal_mean_deg == 0.0 && fr.sted_s == 0.0);
+        } else {
+            /* 8 vertices off by |d|, the centre by |d + 0.25 z| */
+            const double d8 = dx * dx + dy * dy + dz * dz;
+            const double d1 = dx * dx + dy * dy + (dz + 0.25) * (dz + 0.25);
+            assert_close(fr.rms, sqrt((8 * d8 + d1) / 9.0) / diag, 1e-6, "frame rms");
+            assert_close(fr.max_error_abs, sqrt(d1), 1e-6, "frame max_error_abs");
+            assert_close(fr.max_error, sqrt(d1) / diag, 1e-6, "frame max_error");
+            /* the frame's spread about its centroid: 3 (test_translation_known) */
+            assert_close(fr.kg, 100.0 * sqrt(8 * d8 + d1) / sqrt(3.0), 1e-6, "frame kg");
+            assert_true(fr.normal_mean_deg > 0.0 && fr.normal_rms_deg >= fr.normal_mean_deg);
+            assert_true(fr.sted_s > 0.0);
+        }
+        if (f == 0)
+            assert_true(fr.sted_t == 0.0);
+        else if (f == 2 || f == 3)
+            assert_true(fr.sted_t > 0.0); /* the motion into and out of frame 2 */
+        sum_ang += fr.normal_mean_deg * (double)fr.normal_count;
+        count += fr.normal_count;
+        sum_sted_s += fr.sted_s;
+        sum_sted_t += fr.sted_t;
+        max_err = fmax(max_err, fr.max_error);
+    }
+    rpl_metrics_result r;
+    assert_int_equal(rpl_metrics_finish(m, &r), RPL_OK);
+    assert_int_equal(count, r.normal_count);
+    assert_close(sum_ang / (double)count, r.normal_mean_deg, 1e-12, "normal mean of frames");
+    assert_close(sum_sted_s / nf, r.sted_s, 1e-12, "sted_s of frames");
+    assert_close(sum_sted_t / (nf - 1), r.sted_t, 1e-12, "sted_t of frames");
+    assert_true(max_err == r.max_error);
+    rpl_metrics_destroy(&m);
+    anim_release(&o);
+    anim_release(&dec);
+}
+
 /* ---------------------------------------------------------------- STED */
 
 /* A rigid rotation of the whole sequence keeps every edge length: no spatial STED, while
@@ -868,6 +942,7 @@ int main(void)
         cmocka_unit_test(test_self_is_zero),
         cmocka_unit_test(test_single_frame),
         cmocka_unit_test(test_translation_known),
+        cmocka_unit_test(test_per_frame),
         cmocka_unit_test(test_rotation),
         cmocka_unit_test(test_sted_temporal_scaled_motion),
         cmocka_unit_test(test_sted_spatial_known),

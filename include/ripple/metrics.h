@@ -55,6 +55,22 @@ typedef struct rpl_metrics_result {
     double sted_t;          /**< temporal part (0 for one frame) */
 } rpl_metrics_result;
 
+/** The errors of one frame (rpl_metrics_frame_result()), on the scale of the whole
+ * sequence: relative errors use the sequence's diagonal, so that frames compare. */
+typedef struct rpl_metrics_frame {
+    uint32_t frame;         /**< 0-based index of the frame in pass 2 */
+    double rms;             /**< sqrt(mean over its vertices |p - p'|^2) / diagonal */
+    double max_error;       /**< max |p - p'| / diagonal */
+    double max_error_abs;   /**< max |p - p'| */
+    double kg;              /**< 100 ||A_f - A'_f|| / ||A_f - centroid(A_f)||, percent: the
+                                 KG error of this frame alone (0 / 0 = 0, x / 0 = inf) */
+    double normal_mean_deg; /**< mean and root mean square of the normal angles of the */
+    double normal_rms_deg;  /**< frame's vertices (0 when none counts) */
+    uint64_t normal_count;  /**< vertices in them (the original's normal not degenerate) */
+    double sted_s;          /**< the spatial STED part over the frame's vertices */
+    double sted_t;          /**< the temporal part from the previous frame (0 for frame 0) */
+} rpl_metrics_frame;
+
 typedef struct rpl_metrics rpl_metrics;
 
 /** Creates a metrics accumulator for animations with connectivity mesh (only nverts, ntris,
@@ -76,6 +92,11 @@ RPL_API int rpl_metrics_add_reference(rpl_metrics *m, const float *original);
  * NaN / Inf coordinate in either frame. May grow the array of normal angles (RPL_ERR_NOMEM).
  * A failed call leaves the object unchanged. */
 RPL_API int rpl_metrics_add_frame(rpl_metrics *m, const float *original, const float *decoded);
+
+/** The errors of the frame last accepted by rpl_metrics_add_frame() (computed then; this
+ * call only copies them). Returns RPL_ERR_INVALID_ARG for NULL arguments or before the
+ * first rpl_metrics_add_frame() succeeded. No allocation. */
+RPL_API int rpl_metrics_frame_result(const rpl_metrics *m, rpl_metrics_frame *frame);
 
 /** Computes the results. Returns RPL_ERR_MISMATCH unless pass 2 saw exactly the frames of
  * pass 1 (same count, and the same original positions: a checksum of each pass is kept).

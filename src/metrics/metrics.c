@@ -52,6 +52,8 @@ struct rpl_metrics {
     rpl_ksum sted_s, sted_t;
     uint64_t sted_t_inf;   /* temporal terms with an infinite relative change (dt = 0) */
 
+    rpl_metrics_frame last; /* the errors of the last frame of pass 2 */
+
     float *angles;         /* the normal angles, for the exact percentile */
     uint64_t nangles, angles_cap;
 
@@ -253,6 +255,54 @@ static int reserve_angles(rpl_metrics *m)
     return RPL_OK;
 }
 
+/* num / den for a ratio that must be exactly 0 when num is: 0/0 = 0, x/0 = +inf */
+static double ratio(double num, double den)
+{
+    if (den > 0.0)
+        return num / den;
+    return num > 0.0 ? INFINITY : 0.0;
+}
+
+/* The sequence's sums before a frame: their growth over the frame is the frame's share. */
+typedef struct frame_mark {
+    uint64_t angles, sted_t_inf;
+    double ang, ang2, sted_s, sted_t;
+} frame_mark;
+
+static frame_mark mark(const rpl_metrics *m)
+{
+    frame_mark k = {m->nangles, m->sted_t_inf, rpl_ksum_value(&m->ang),
+                    rpl_ksum_value(&m->ang2), rpl_ksum_value(&m->sted_s),
+                    rpl_ksum_value(&m->sted_t)};
+    return k;
+}
+
+/* m->last for the frame just measured: its own sums (fse, fden, fmax_d2) and the mark k
+ * taken before it. */
+static void frame_result(rpl_metrics *m, const rpl_ksum *fse, const rpl_ksum *fden,
+                         double fmax_d2, const frame_mark *k)
+{
+    rpl_metrics_frame *f = &m->last;
+    const double nv = (double)m->nverts, se = rpl_ksum_value(fse);
+    memset(f, 0, sizeof *f);
+    f->frame = m->cmp_frames;
+    f->rms = nv > 0.0 ? ratio(sqrt(se / nv), m->diag) : 0.0;
+    f->max_error_abs = sqrt(fmax_d2);
+    f->max_error = ratio(f->max_error_abs, m->diag);
+    f->kg = 100.0 * ratio(sqrt(se), sqrt(rpl_ksum_value(fden)));
+    f->normal_count = m->nangles - k->angles;
+    if (f->normal_count) {
+        const double n = (double)f->normal_count;
+        f->normal_mean_deg = (rpl_ksum_value(&m->ang) - k->ang) / n;
+        const double ms = (rpl_ksum_value(&m->ang2) - k->ang2) / n;
+        f->normal_rms_deg = ms > 0.0 ? sqrt(ms) : 0.0;
+    }
+    f->sted_s = nv > 0.0 ? (rpl_ksum_value(&m->sted_s) - k->sted_s) / nv : 0.0;
+    if (m->cmp_frames > 0 && nv > 0.0)
+        f->sted_t = m->sted_t_inf > k->sted_t_inf ? INFINITY
+                                                 : (rpl_ksum_value(&m->sted_t) - k->sted_t) / nv;
+}
+
 int rpl_metrics_add_frame(rpl_metrics *m, const float *original, const float *decoded)
 {
     if (!m || !original || !decoded)
@@ -270,17 +320,38 @@ int rpl_metrics_add_frame(rpl_metrics *m, const float *original, const float *de
     freeze(m);
     m->cmp_hash = h;
 
-    /* positions */
+    /* positions; the frame's own sums beside the sequence's (the sequence's are summed
+     * exactly as without them) */
+    rpl_ksum fse = {0.0, 0.0}, fden = {0.0, 0.0};
+    double fmax_d2 = 0.0, cen[3] = {0.0, 0.0, 0.0};
     for (size_t v = 0; v < nv; v++) {
         double d2 = 0.0;
         for (int c = 0; c < 3; c++) {
             const double d = (double)original[3 * v + c] - (double)decoded[3 * v + c];
             d2 += d * d;
+            cen[c] += original[3 * v + c];
         }
         rpl_ksum_add(&m->se, d2);
-        if (d2 > m->max_d2)
-            m->max_d2 = d2;
+        rpl_ksum_add(&fse, d2);
+        if (d2 > fmax_d2)
+            fmax_d2 = d2;
     }
+    if (fmax_d2 > m->max_d2)
+        m->max_d2 = fmax_d2;
+    /* the frame's KG denominator, as pass 1 sums it */
+    if (nv) {
+        for (int c = 0; c < 3; c++)
+            cen[c] /= (double)nv;
+        for (size_t v = 0; v < nv; v++) {
+            double k2 = 0.0;
+            for (int c = 0; c < 3; c++) {
+                const double k = (double)original[3 * v + c] - cen[c];
+                k2 += k * k;
+            }
+            rpl_ksum_add(&fden, k2);
+        }
+    }
+    const frame_mark k = mark(m);
 
     /* normals: skipped where the original's is degenerate, 90 degrees where only the
      * decoded one is */
@@ -314,16 +385,17 @@ int rpl_metrics_add_frame(rpl_metrics *m, const float *original, const float *de
         memcpy(m->prev0, original, n3 * sizeof(float));
         memcpy(m->prev1, decoded, n3 * sizeof(float));
     }
+    frame_result(m, &fse, &fden, fmax_d2, &k);
     m->cmp_frames++;
     return RPL_OK;
 }
 
-/* num / den for a ratio that must be exactly 0 when num is: 0/0 = 0, x/0 = +inf */
-static double ratio(double num, double den)
+int rpl_metrics_frame_result(const rpl_metrics *m, rpl_metrics_frame *frame)
 {
-    if (den > 0.0)
-        return num / den;
-    return num > 0.0 ? INFINITY : 0.0;
+    if (!m || !frame || m->cmp_frames == 0)
+        return RPL_ERR_INVALID_ARG;
+    *frame = m->last;
+    return RPL_OK;
 }
 
 int rpl_metrics_finish(rpl_metrics *m, rpl_metrics_result *r)
