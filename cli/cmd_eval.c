@@ -1,12 +1,16 @@
 /* ripple eval: rate and error of a decoded animation against its original. Streams: the
- * original is read twice (pass 1 measures it alone), the decoded animation once. */
+ * original is read twice (pass 1 measures it alone), the decoded animation once: an
+ * animation file, or a .rpl stream decoded frame by frame through the library. */
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
 
+#include "io/atomic.h"
 #include "json.h"
 #include "options.h"
 #include "progress.h"
+#include "stream_frames.h"
+#include "stream_info.h"
 
 static const char eval_help[] =
     "usage: ripple eval [OPTIONS] ORIGINAL DECODED\n"
@@ -16,33 +20,61 @@ static const char eval_help[] =
     "the whole original sequence, the KG error (percent), the mean / RMS / 95th-percentile\n"
     "angle between area-weighted vertex normals (degrees), STED and its spatial and temporal\n"
     "parts, and the rate in bits per vertex per frame when the compressed size is known.\n"
+    "DECODED may be a ripple stream (.rpl): it is then decoded frame by frame through the\n"
+    "library (every frame, its END, nothing after it) and its file size gives the rate.\n"
     "Definitions: docs/metrics.md.\n"
     "\n"
     "options:\n" CLI_COMMON_HELP
     "  --bytes N           the compressed size in bytes, for bpvf = 8 N / (vertices frames)\n"
-    "  --stream FILE       the compressed stream (.rpl); its file size gives bpvf\n";
+    "  --stream FILE       the compressed stream (.rpl); its file size gives bpvf\n"
+    "  --per-frame F.csv   also write the errors of every frame, one row each:\n"
+    "                      frame,rms,max_error,max_error_abs,kg,normal_mean_deg,\n"
+    "                      normal_rms_deg,normal_count,sted_s,sted_t (relative to the\n"
+    "                      sequence's diagonal; kg against the frame's own spread)\n";
 
-enum { OPT_BYTES = OPT_FIRST_LOCAL, OPT_STREAM };
+enum { OPT_BYTES = OPT_FIRST_LOCAL, OPT_STREAM, OPT_PER_FRAME };
 
 typedef struct eval_state {
-    rpl_reader *orig, *dec;
+    rpl_reader *orig, *dec; /* dec: an animation file as the decoded side */
+    cli_frames stream;      /* or a .rpl stream (is_stream) */
+    int is_stream;
     float *a, *b;
     rpl_metrics *m;
+    rpl_tmpfile per_frame;
 } eval_state;
 
 static void eval_free(eval_state *s)
 {
     rpl_reader_close(&s->orig);
     rpl_reader_close(&s->dec);
+    cli_frames_close(&s->stream);
     rpl_metrics_destroy(&s->m);
+    rpl_tmp_discard(&s->per_frame);
     free(s->a);
     free(s->b);
+}
+
+/* The next decoded frame into s->b: RPL_OK, RPL_END or an error with d filled. */
+static int read_decoded(eval_state *s, rpl_diag *d)
+{
+    return s->is_stream ? cli_frames_next(&s->stream, s->b, d)
+                        : rpl_reader_read_frame(s->dec, s->b, d);
+}
+
+static const char per_frame_head[] = "frame,rms,max_error,max_error_abs,kg,normal_mean_deg,"
+                                     "normal_rms_deg,normal_count,sted_s,sted_t\n";
+
+static void per_frame_row(FILE *f, const rpl_metrics_frame *r)
+{
+    fprintf(f, "%u,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%llu,%.9g,%.9g\n", r->frame, r->rms,
+            r->max_error, r->max_error_abs, r->kg, r->normal_mean_deg, r->normal_rms_deg,
+            (unsigned long long)r->normal_count, r->sted_s, r->sted_t);
 }
 
 /* The decoded animation must describe the same mesh: same counts, same triangles. */
 static int check_same_mesh(const char *orig_path, const char *dec_path, const rpl_mesh *mo,
                            const rpl_mesh *md, const rpl_anim_info *io, const rpl_anim_info *id,
-                           rpl_diag *d)
+                           int same_order, rpl_diag *d)
 {
     d->code = RPL_ERR_MISMATCH;
     if (mo->nverts != md->nverts) {
@@ -60,7 +92,7 @@ static int check_same_mesh(const char *orig_path, const char *dec_path, const rp
                  md->ntris, orig_path, mo->ntris);
         return RPL_ERR_MISMATCH;
     }
-    for (uint32_t t = 0; t < mo->ntris; t++)
+    for (uint32_t t = 0; same_order && t < mo->ntris; t++)
         if (memcmp(mo->tris + 3 * (size_t)t, md->tris + 3 * (size_t)t, 3 * sizeof(uint32_t))) {
             snprintf(d->message, sizeof d->message,
                      "%s: triangle %u is (%u %u %u), in %s it is (%u %u %u): the connectivity "
@@ -127,12 +159,13 @@ int cmd_eval(int argc, char **argv)
         CLI_COMMON_LONGOPTS,
         {"bytes", required_argument, NULL, OPT_BYTES},
         {"stream", required_argument, NULL, OPT_STREAM},
+        {"per-frame", required_argument, NULL, OPT_PER_FRAME},
         {NULL, 0, NULL, 0}};
     cli_common c;
     cli_common_init(&c);
     int opt, have_bytes = 0;
     uint64_t bytes = 0;
-    const char *stream = NULL;
+    const char *stream = NULL, *per_frame = NULL;
     optind = 1;
     while ((opt = getopt_long(argc, argv, CLI_COMMON_SHORTOPTS, longopts, NULL)) != -1) {
         if (opt == 'h') {
@@ -149,6 +182,10 @@ int cmd_eval(int argc, char **argv)
             stream = optarg;
             continue;
         }
+        if (opt == OPT_PER_FRAME) {
+            per_frame = optarg;
+            continue;
+        }
         int k = cli_common_option(&c, "eval", opt, optarg);
         if (k < 0)
             return EXIT_USAGE;
@@ -163,8 +200,16 @@ int cmd_eval(int argc, char **argv)
     if (have_bytes && stream)
         return cli_usage_error("eval", "give --bytes or --stream, not both");
     const char *opath = argv[optind], *dpath = argv[optind + 1];
+    if (per_frame && (cli_same_file(per_frame, opath) || cli_same_file(per_frame, dpath) ||
+                      cli_same_file(per_frame, stream)))
+        return cli_usage_error("eval", "--per-frame %s would replace an input", per_frame);
     rpl_diag d;
     rpl_diag_clear(&d);
+    eval_state s;
+    memset(&s, 0, sizeof s);
+    s.is_stream = stream_info_is_stream(dpath);
+    if (s.is_stream && !stream && !have_bytes)
+        stream = dpath; /* the rate of the stream being measured */
     if (stream) {
         struct stat st;
         if (stat(stream, &st) != 0 || !S_ISREG(st.st_mode)) {
@@ -174,27 +219,59 @@ int cmd_eval(int argc, char **argv)
         bytes = (uint64_t)st.st_size;
         have_bytes = 1;
     }
+    if (per_frame && rpl_tmp_check_target(per_frame, c.force, &d) < 0)
+        return cli_report("eval", d.code, &d);
 
-    eval_state s;
-    memset(&s, 0, sizeof s);
     rpl_read_opts ro = cli_read_opts(&c);
     int st = rpl_reader_open(&s.orig, opath, &ro, &d);
-    if (st >= 0)
+    rpl_mesh md_stream;
+    const rpl_mesh *mo = NULL, *md = NULL;
+    rpl_anim_info io, id;
+    int same_order = 1;
+    if (st >= 0) {
+        mo = rpl_reader_mesh(s.orig);
+        rpl_reader_info(s.orig, &io);
+    }
+    if (st >= 0 && s.is_stream) {
+        rpl_decoder_params dp;
+        rpl_decoder_default_params(&dp);
+        dp.max_vertices = c.limits.max_vertices;
+        dp.max_triangles = c.limits.max_triangles;
+        dp.max_frames = c.limits.max_frames;
+        st = cli_frames_open(&s.stream, dpath, NULL, 0, &dp, &d);
+        if (st >= 0) {
+            const rpl_decoder_info *di = &s.stream.info;
+            memset(&md_stream, 0, sizeof md_stream);
+            md_stream.nverts = di->vertices;
+            md_stream.ntris = di->triangles;
+            md_stream.tris = (uint32_t *)di->tris;
+            md = &md_stream;
+            memset(&id, 0, sizeof id);
+            id.nframes = di->frames;
+            same_order = !di->renumbered && !di->triangles_reordered;
+        }
+    } else if (st >= 0) {
         st = rpl_reader_open(&s.dec, dpath, &ro, &d);
+        if (st >= 0) {
+            md = rpl_reader_mesh(s.dec);
+            rpl_reader_info(s.dec, &id);
+        }
+    }
     if (st < 0) {
         eval_free(&s);
         return cli_report("eval", st, &d);
     }
-    const rpl_mesh *mo = rpl_reader_mesh(s.orig), *md = rpl_reader_mesh(s.dec);
-    rpl_anim_info io, id;
-    rpl_reader_info(s.orig, &io);
-    rpl_reader_info(s.dec, &id);
-    st = check_same_mesh(opath, dpath, mo, md, &io, &id, &d);
+    st = check_same_mesh(opath, dpath, mo, md, &io, &id, same_order, &d);
     if (st >= 0) {
         size_t n = 3 * (size_t)(mo->nverts ? mo->nverts : 1);
         s.a = malloc(n * sizeof(float));
         s.b = malloc(n * sizeof(float));
         st = s.a && s.b ? rpl_metrics_create(&s.m, mo, 0) : RPL_ERR_NOMEM;
+    }
+    if (st >= 0 && per_frame) {
+        st = rpl_tmp_open(&s.per_frame, per_frame, &d);
+        if (st >= 0)
+            fputs(per_frame_head, s.per_frame.f);
     }
     cli_progress pr;
     progress_begin(&pr, "eval", 2 * (uint64_t)io.nframes, c.quiet);
@@ -213,7 +290,7 @@ int cmd_eval(int argc, char **argv)
     for (uint32_t f = 0; st >= 0 && f < io.nframes; f++) {
         st = rpl_reader_read_frame(s.orig, s.a, &d);
         if (st == RPL_OK)
-            st = rpl_reader_read_frame(s.dec, s.b, &d);
+            st = read_decoded(&s, &d);
         if (st == RPL_END) {
             st = RPL_ERR_TRUNCATED;
             snprintf(d.message, sizeof d.message, "%s: ends at frame %u of %u", dpath, f,
@@ -221,12 +298,29 @@ int cmd_eval(int argc, char **argv)
         }
         if (st == RPL_OK)
             st = rpl_metrics_add_frame(s.m, s.a, s.b);
+        if (st == RPL_OK && s.per_frame.f) {
+            rpl_metrics_frame fr;
+            rpl_metrics_frame_result(s.m, &fr);
+            per_frame_row(s.per_frame.f, &fr);
+        }
         progress_update(&pr, ++done);
     }
     progress_end(&pr);
+    /* a stream must end cleanly after its last frame (its END, nothing after it) */
+    if (st >= 0 && s.is_stream && (st = cli_frames_next(&s.stream, s.b, &d)) == RPL_END)
+        st = RPL_OK;
+    else if (st == RPL_OK && s.is_stream) {
+        st = RPL_ERR_MISMATCH;
+        snprintf(d.message, sizeof d.message, "%s has more frames than %s", dpath, opath);
+    }
     rpl_metrics_result r;
     if (st >= 0)
         st = rpl_metrics_finish(s.m, &r);
+    if (st >= 0 && s.per_frame.f) {
+        st = rpl_tmp_close(&s.per_frame, &d);
+        if (st >= 0)
+            st = rpl_tmp_commit(&s.per_frame, c.force, &d);
+    }
     eval_free(&s);
     if (st < 0)
         return cli_report("eval", st, &d);
