@@ -362,7 +362,9 @@ static int emit_plot(const char *dir, const bp_seq *s, const bp_peer *peers, int
                 nd[ns][n++] = rows[i].m.normal_mean_deg;
             }
         if (n)
-            ser[ns] = (rpl_plot_series){peers[p].name, n, b[ns], k[ns], nd[ns]}, ns++;
+            ser[ns] = (rpl_plot_series){.name = peers[p].name, .n = n, .bpvf = b[ns], .kg = k[ns],
+                                        .normal_deg = nd[ns]},
+            ns++;
     }
     char path[4096], err[256];
     snprintf(path, sizeof path, "%s/%s.png", dir, s->name);

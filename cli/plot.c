@@ -1,9 +1,10 @@
 /* Rate-distortion plots with cairo; see plot.h.
  *
- * Layout (device units; pixels for PNG, points for SVG): a title band at the top, then two
- * columns of RPL_PLOT_WIDTH / 2, each holding one panel: its title above the plot area, the
- * y tick labels and axis title in the left margin, the x ones below. Every panel derives its
- * own axes from the data of all series, so curves stay comparable within a panel. */
+ * Layout (device units; pixels for PNG, points for SVG): a title band at the top, then rows
+ * of two columns of RPL_PLOT_WIDTH / 2, each holding one panel: its title above the plot
+ * area, the y tick labels and axis title in the left margin, the x ones below. Every panel
+ * derives its own axes from the data of all series, so curves stay comparable within a
+ * panel. */
 #include "plot.h"
 
 #include <ctype.h>
@@ -21,7 +22,7 @@ enum { COL_W = RPL_PLOT_WIDTH / 2, MARGIN_L = 100, MARGIN_R = 34, PLOT_TOP = 104
        MARGIN_B = 78 };
 
 typedef struct axis {
-    int log;        /* logarithmic: lo, hi are log10 of the data */
+    int log;        /* logarithmic: lo, hi are log10 of the data (always, now) */
     double lo, hi;  /* the axis range (log10 when log) */
 } axis;
 
@@ -45,15 +46,6 @@ static void set_err(char *err, size_t errlen, const char *msg)
 }
 
 /* 1, 2 or 5 times a power of ten, near x > 0. */
-static double nice_step(double x)
-{
-    double e = floor(log10(x)), f = x / pow(10, e);
-    double n = f < 1.5 ? 1 : f < 3 ? 2 : f < 7 ? 5 : 10;
-    return n * pow(10, e);
-}
-
-/* The axis end at or below v (up: at or above), v > 0: 1, 1.5, 2, 3, 5 or 7 times a power of
- * ten, so that an end wastes at most a factor 1.5 of the plot. */
 static double round_end(double v, int up)
 {
     static const double m[] = {1, 1.5, 2, 3, 5, 7, 10};
@@ -74,43 +66,67 @@ static double round_end(double v, int up)
 
 static int usable(double v, int log_axis) { return isfinite(v) && (!log_axis || v > 0); }
 
-/* The range of the values of one quantity over every series. which: 0 bpvf, 1 kg,
- * 2 normal. A panel's points need both coordinates, so this only looks at points whose x
- * and y are both finite. */
-static axis make_axis(const rpl_plot_series *s, size_t ns, int which, int ywhich)
+/* The y values of series s on the panel of metric m (NULL: none). */
+static const double *yarr(const rpl_plot_series *s, int m)
+{
+    switch (m) {
+    case RPL_PLOT_KG: return s->kg;
+    case RPL_PLOT_NORMAL_MEAN: return s->normal_deg;
+    case RPL_PLOT_RMS: return s->rms;
+    case RPL_PLOT_MAX_ERROR: return s->max_error;
+    case RPL_PLOT_NORMAL_P95: return s->normal_p95_deg;
+    default: return s->sted;
+    }
+}
+
+/* The log10 range of the values of one quantity (x: 1 the rate, 0 the metric m) over
+ * every series' points that the panel of m shows (both coordinates finite and positive),
+ * rounded out to 1-2-5 values with 4% of air for the markers. *count gets the points. */
+static axis make_axis(const rpl_plot_series *s, size_t ns, int x, int m, size_t *count)
 {
     double mn = INFINITY, mx = -INFINITY;
-    for (size_t k = 0; k < ns; k++)
-        for (size_t i = 0; i < s[k].n; i++) {
-            double x = s[k].bpvf[i], y = ywhich == 1 ? s[k].kg[i] : s[k].normal_deg[i];
-            if (!isfinite(x) || !isfinite(y))
+    size_t c = 0;
+    for (size_t k = 0; k < ns; k++) {
+        const double *y = yarr(&s[k], m);
+        for (size_t i = 0; y && i < s[k].n; i++) {
+            if (!usable(s[k].bpvf[i], 1) || !usable(y[i], 1))
                 continue;
-            double v = which == 0 ? x : y;
+            double v = x ? s[k].bpvf[i] : y[i];
             mn = fmin(mn, v);
             mx = fmax(mx, v);
+            c++;
         }
-    axis a = {0, 0, 1};
-    if (!(mx >= mn)) /* no data */
-        return a;
-    if (mn > 0 && mx / mn > 10) {
-        /* the ends on round values just outside the data (4% of air for the markers) */
-        a.log = 1;
-        a.lo = log10(round_end(mn / 1.04, 0));
-        a.hi = log10(round_end(mx * 1.04, 1));
-        return a;
     }
-    if (mx == mn) {
-        double d = mn != 0 ? 0.1 * fabs(mn) : 1;
-        a.lo = mn - d;
-        a.hi = mx + d;
-    } else {
-        double pad = 0.06 * (mx - mn);
-        a.lo = mn - pad;
-        a.hi = mx + pad;
-        if (mn >= 0 && a.lo < 0) /* errors and rates are never negative */
-            a.lo = 0;
-    }
+    if (count)
+        *count = c;
+    axis a = {1, 0, 1}; /* no data: one empty decade */
+    if (!(mx >= mn))
+        return a;
+    a.lo = log10(round_end(mn / 1.04, 0));
+    a.hi = log10(round_end(mx * 1.04, 1));
     return a;
+}
+
+size_t rpl_plot_layout(const rpl_plot_series *s, size_t ns, rpl_plot_panel *out)
+{
+    size_t np = 0;
+    for (int m = 0; m < RPL_PLOT_METRICS; m++) {
+        int given = m <= RPL_PLOT_NORMAL_MEAN;
+        for (size_t k = 0; k < ns && !given; k++)
+            given = s[k].n && yarr(&s[k], m);
+        if (!given)
+            continue;
+        rpl_plot_panel *p = &out[np++];
+        axis ax = make_axis(s, ns, 1, m, &p->points), ay = make_axis(s, ns, 0, m, NULL);
+        p->metric = m;
+        p->log_x = ax.log;
+        p->log_y = ay.log;
+        p->x_lo = ax.lo;
+        p->x_hi = ax.hi;
+        p->y_lo = ay.lo;
+        p->y_hi = ay.hi;
+    }
+    return np;
 }
 
 /* Fraction 0..1 of v along the axis (NaN when v cannot be shown). */
@@ -131,28 +147,15 @@ typedef void (*tick_fn)(cairo_t *cr, const panel *p, int vertical, double v, int
 static void for_ticks(cairo_t *cr, const panel *p, int vertical, tick_fn fn)
 {
     const axis *a = vertical ? &p->ay : &p->ax;
-    if (a->log) {
-        int label125 = a->hi - a->lo < 3.01; /* few decades: label 2 and 5 too */
-        for (int d = (int)floor(a->lo); d <= (int)ceil(a->hi); d++)
-            for (int m = 1; m <= 9; m++) {
-                double v = m * pow(10, d), l = log10(v);
-                if (l < a->lo - 1e-12 || l > a->hi + 1e-12)
-                    continue;
-                fn(cr, p, vertical, v, m == 1 || (label125 && (m == 2 || m == 5)));
-            }
-        return;
-    }
-    double step = nice_step((a->hi - a->lo) / 6);
-    for (double k = ceil(a->lo / step - 1e-9); k * step <= a->hi + 1e-9 * step; k++) {
-        double v = k * step;
-        if (fabs(v) < 1e-9 * step)
-            v = 0;
-        fn(cr, p, vertical, v, 1);
-        /* a minor line halfway */
-        double h = v + 0.5 * step;
-        if (h <= a->hi)
-            fn(cr, p, vertical, h, 0);
-    }
+    /* few decades: label 2 and 5 too; less than one: every tick */
+    const int label125 = a->hi - a->lo < 3.01, label_all = a->hi - a->lo < 0.7;
+    for (int d = (int)floor(a->lo); d <= (int)ceil(a->hi); d++)
+        for (int m = 1; m <= 9; m++) {
+            double v = m * pow(10, d), l = log10(v);
+            if (l < a->lo - 1e-12 || l > a->hi + 1e-12)
+                continue;
+            fn(cr, p, vertical, v, label_all || m == 1 || (label125 && (m == 2 || m == 5)));
+        }
 }
 
 /* Lines on 1-pixel boundaries look sharp: a 1-unit line centred on a half coordinate. */
@@ -246,21 +249,18 @@ static void draw_marker(cairo_t *cr, size_t k, double x, double y)
     cairo_stroke(cr);
 }
 
-/* The y value of point i of series s on panel ywhich (1 kg, 2 normal). */
-static double yval(const rpl_plot_series *s, int ywhich, size_t i)
-{
-    return ywhich == 1 ? s->kg[i] : s->normal_deg[i];
-}
-
 static void draw_series(cairo_t *cr, const panel *p, const rpl_plot_series *s, size_t k,
-                        int ywhich)
+                        int metric)
 {
+    const double *y = yarr(s, metric);
+    if (!y)
+        return;
     /* the points in order of increasing rate (insertion sort: a curve has few points) */
     size_t *order = malloc(sizeof(size_t) * (s->n ? s->n : 1)), n = 0;
     if (!order)
         return; /* no memory: the curve is missing, cairo would fail soon anyway */
     for (size_t i = 0; i < s->n; i++) {
-        if (!usable(s->bpvf[i], p->ax.log) || !usable(yval(s, ywhich, i), p->ay.log))
+        if (!usable(s->bpvf[i], p->ax.log) || !usable(y[i], p->ay.log))
             continue;
         size_t j = n++;
         while (j > 0 && s->bpvf[order[j - 1]] > s->bpvf[i]) {
@@ -278,15 +278,25 @@ static void draw_series(cairo_t *cr, const panel *p, const rpl_plot_series *s, s
     cairo_set_line_width(cr, 2.5);
     cairo_set_line_join(cr, CAIRO_LINE_JOIN_ROUND);
     for (size_t j = 0; j < n; j++) {
-        double x = px(p, s->bpvf[order[j]]), y = py(p, yval(s, ywhich, order[j]));
+        double xx = px(p, s->bpvf[order[j]]), yy = py(p, y[order[j]]);
         if (j == 0)
-            cairo_move_to(cr, x, y);
+            cairo_move_to(cr, xx, yy);
         else
-            cairo_line_to(cr, x, y);
+            cairo_line_to(cr, xx, yy);
     }
     cairo_stroke(cr);
     for (size_t j = 0; j < n; j++)
-        draw_marker(cr, k, px(p, s->bpvf[order[j]]), py(p, yval(s, ywhich, order[j])));
+        draw_marker(cr, k, px(p, s->bpvf[order[j]]), py(p, y[order[j]]));
+    /* the operating points' names, above and right of their markers */
+    cairo_set_font_size(cr, 12);
+    for (size_t j = 0; s->labels && j < n; j++) {
+        const char *t = s->labels[order[j]];
+        if (!t || !t[0])
+            continue;
+        cairo_set_source_rgb(cr, 0.55 * c[0], 0.55 * c[1], 0.55 * c[2]);
+        cairo_move_to(cr, px(p, s->bpvf[order[j]]) + 8, py(p, y[order[j]]) - 8);
+        cairo_show_text(cr, t);
+    }
     free(order);
 }
 
@@ -335,12 +345,22 @@ static void draw_legend(cairo_t *cr, const panel *p, const rpl_plot_series *s, s
     }
 }
 
-static void draw_panel(cairo_t *cr, double col_x, const rpl_plot_series *s, size_t ns,
-                       int ywhich, const char *ptitle, const char *ytitle, int legend)
+/* Titles of the panels, by enum rpl_plot_metric. */
+static const char *const panel_title[RPL_PLOT_METRICS] = {
+    "Rate vs KG error", "Rate vs mean vertex-normal error", "Rate vs RMS error",
+    "Rate vs maximum error", "Rate vs 95th-percentile normal error", "Rate vs STED"};
+static const char *const axis_title[RPL_PLOT_METRICS] = {
+    "KG error (%)", "mean normal error (degrees)", "RMS error (of the diagonal)",
+    "maximum error (of the diagonal)", "95th-percentile normal error (degrees)", "STED"};
+
+static void draw_panel(cairo_t *cr, double col_x, double row_y, const rpl_plot_series *s,
+                       size_t ns, const rpl_plot_panel *pl, int legend)
 {
-    panel p = {col_x + MARGIN_L, PLOT_TOP, COL_W - MARGIN_L - MARGIN_R,
-               RPL_PLOT_HEIGHT - PLOT_TOP - MARGIN_B, make_axis(s, ns, 0, ywhich),
-               make_axis(s, ns, 1, ywhich)};
+    const int metric = pl->metric;
+    const char *ptitle = panel_title[metric], *ytitle = axis_title[metric];
+    panel p = {col_x + MARGIN_L, row_y + PLOT_TOP, COL_W - MARGIN_L - MARGIN_R,
+               RPL_PLOT_HEIGHT - PLOT_TOP - MARGIN_B, {pl->log_x, pl->x_lo, pl->x_hi},
+               {pl->log_y, pl->y_lo, pl->y_hi}};
     /* plot background and grid */
     cairo_rectangle(cr, p.x0, p.y0, p.w, p.h);
     cairo_set_source_rgb(cr, 0.985, 0.985, 0.99);
@@ -384,7 +404,7 @@ static void draw_panel(cairo_t *cr, double col_x, const rpl_plot_series *s, size
     cairo_rectangle(cr, p.x0 - 7, p.y0 - 7, p.w + 14, p.h + 14);
     cairo_clip(cr);
     for (size_t k = 0; k < ns; k++)
-        draw_series(cr, &p, &s[k], k, ywhich);
+        draw_series(cr, &p, &s[k], k, metric);
     cairo_restore(cr);
     if (legend)
         draw_legend(cr, &p, s, ns);
@@ -405,9 +425,19 @@ static void draw(cairo_t *cr, const char *title, const rpl_plot_series *s, size_
         cairo_move_to(cr, RPL_PLOT_WIDTH / 2.0 - e.x_advance / 2, 42);
         cairo_show_text(cr, title);
     }
-    draw_panel(cr, 0, s, ns, 1, "Rate vs KG error", "KG error (%)", 1);
-    draw_panel(cr, COL_W, s, ns, 2, "Rate vs mean vertex-normal error",
-               "mean normal error (degrees)", 0);
+    rpl_plot_panel pl[RPL_PLOT_METRICS];
+    size_t np = rpl_plot_layout(s, ns, pl);
+    for (size_t i = 0; i < np; i++)
+        draw_panel(cr, (double)(i % 2) * COL_W, (double)(i / 2) * RPL_PLOT_ROW_HEIGHT, s, ns,
+                   &pl[i], i == 0);
+}
+
+/* The picture's height for the series: RPL_PLOT_HEIGHT, plus a row per two more panels. */
+static int picture_height(const rpl_plot_series *s, size_t ns)
+{
+    rpl_plot_panel pl[RPL_PLOT_METRICS];
+    size_t rows = (rpl_plot_layout(s, ns, pl) + 1) / 2;
+    return RPL_PLOT_HEIGHT + (int)(rows - 1) * RPL_PLOT_ROW_HEIGHT;
 }
 
 static cairo_status_t write_fn(void *closure, const unsigned char *data, unsigned int len)
@@ -457,10 +487,10 @@ int rpl_plot_rd(const char *path, const char *title, const rpl_plot_series *s, s
         rpl_tmp_discard(&t);
         return -1;
     }
+    const int height = picture_height(s, ns);
     cairo_surface_t *sf =
-        fmt == 1 ? cairo_image_surface_create(CAIRO_FORMAT_RGB24, RPL_PLOT_WIDTH, RPL_PLOT_HEIGHT)
-                 : cairo_svg_surface_create_for_stream(write_fn, t.f, RPL_PLOT_WIDTH,
-                                                       RPL_PLOT_HEIGHT);
+        fmt == 1 ? cairo_image_surface_create(CAIRO_FORMAT_RGB24, RPL_PLOT_WIDTH, height)
+                 : cairo_svg_surface_create_for_stream(write_fn, t.f, RPL_PLOT_WIDTH, height);
     cairo_t *cr = cairo_create(sf);
     draw(cr, title, s, ns);
     cairo_status_t cs = cairo_status(cr);
