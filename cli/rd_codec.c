@@ -235,6 +235,25 @@ static void remove_path(const char *path, int depth)
     }
 }
 
+/* Removes what the last point's commands made (everything but the input's two files), so
+ * that nothing of it is taken for this point's output. */
+static void clear_outputs(const rd_workdir *w)
+{
+    DIR *dd = opendir(w->dir);
+    struct dirent *e;
+    while (dd && (e = readdir(dd))) {
+        if (!strcmp(e->d_name, ".") || !strcmp(e->d_name, "..") ||
+            !strcmp(e->d_name, "in.pc2") || !strcmp(e->d_name, "in.obj"))
+            continue;
+        char *p = join(w->dir, e->d_name);
+        if (p)
+            remove_path(p, 1);
+        free(p);
+    }
+    if (dd)
+        closedir(dd);
+}
+
 void rd_workdir_close(rd_workdir *w)
 {
     if (w->dir)
@@ -387,6 +406,7 @@ static int measure(const rd_codec *c, const char *setting, const rpl_anim *a, co
                    const char *mesh, const rpl_limits *limits, rpl_metrics_result *res,
                    rpl_diag *d)
 {
+    rpl_diag_clear(d);
     rpl_read_opts ro;
     memset(&ro, 0, sizeof ro);
     ro.mesh_path = mesh;
@@ -436,8 +456,7 @@ int rd_codec_run(const rd_codec *c, const char *setting, const rpl_anim *a, cons
                  const rd_workdir *w, const rpl_limits *limits, rd_ext_point *p, rpl_diag *d)
 {
     memset(p, 0, sizeof *p);
-    remove_path(w->out, 0);
-    remove_path(w->out_pc2, 0);
+    clear_outputs(w);
     char nv[16], nf[16];
     snprintf(nv, sizeof nv, "%u", a->mesh.nverts);
     snprintf(nf, sizeof nf, "%u", a->nframes);
@@ -477,8 +496,15 @@ int rd_codec_run(const rd_codec *c, const char *setting, const rpl_anim *a, cons
                  "codec %s at %s: the decode command wrote nothing to {out}: %.300s", c->name,
                  setting, dcmd);
     }
-    if (st >= 0)
+    if (st >= 0) {
         st = measure(c, setting, a, w->out_pc2, w->in_obj, limits, &p->m, d);
+        if (st < 0 && strncmp(d->message, "codec ", 6)) {
+            char m[sizeof d->message];
+            snprintf(m, sizeof m, "%s", d->message);
+            snprintf(d->message, sizeof d->message, "codec %s at %s: its decoded output: %.400s",
+                     c->name, setting, m);
+        }
+    }
     free(ecmd);
     free(dcmd);
     return st;

@@ -51,6 +51,7 @@ if tests_on
     ['test_metrics', 60],
     ['test_cli', 120],
     ['test_cli_sideinfo', 120],
+    ['test_cli_rd', 180],
     ['test_codec', 900],
     ['test_decoder_alloc', 300],
     ['test_decoder_errors', 300],
@@ -69,7 +70,7 @@ if tests_on
   tap_skip = find_program('bash')
   tap_skip_sh = files('tap_skip.sh')
   foreach s : suites
-    if (s[0] == 'test_cli' or s[0] == 'test_cli_sideinfo') and not get_option('cli')
+    if s[0].startswith('test_cli') and not get_option('cli')
       continue
     endif
     if fs.is_file(s[0] + '.c')

@@ -348,8 +348,10 @@ static void test_encode_rate_control(void **state)
 }
 
 static const char rd_header[] =
-    "mode,target,rel_step,passes,bytes,bpvf,kg,rms,max_error,normal_mean_deg,normal_rms_deg,"
-    "normal_p95_deg,sted,encode_s,decode_s\n";
+    "sequence,input,codec,setting,bytes,bpvf,bpvf_mesh,bpvf_hier,bpvf_frames,bpvf_other,"
+    "passes,rel_step,frames,vertices,diagonal,rms,max_error,max_error_abs,kg,normal_mean_deg,"
+    "normal_rms_deg,normal_p95_deg,normal_count,normal_degenerate,sted,sted_s,sted_t,encode_s,"
+    "decode_s\n";
 
 /* Checks rd's CSV: the header, n rows, bpvf increasing, each near its target (rates) */
 static void check_csv(const char *name, int n, const double *rates)
@@ -418,8 +420,8 @@ static void test_rd(void **state)
         assert_non_null(f1);
         assert_non_null(fgets(l0, sizeof l0, f0)); /* headers */
         assert_non_null(fgets(l1, sizeof l1, f1));
-        assert_int_equal(fscanf(f0, "step,%*[^,],%*[^,],%*[^,],%lu", &b0), 1);
-        assert_int_equal(fscanf(f1, "step,%*[^,],%*[^,],%*[^,],%lu", &b1), 1);
+        assert_int_equal(fscanf(f0, "ball,ball.pc2,ripple,step=0.002,%lu", &b0), 1);
+        assert_int_equal(fscanf(f1, "ball,ball.pc2,ripple,step=0.002,%lu", &b1), 1);
         fclose(f0);
         fclose(f1);
         assert_true(b0 > b1);
@@ -436,6 +438,7 @@ static void test_rd(void **state)
         {"ball.pc2 --rates 1,-2 -o u.csv", "--rates"},
         {"ball.pc2 --steps 2 -o u.csv", "--steps"},
         {"ball.pc2 --rates 1 --steps 0.1 -o u.csv", "--steps"},
+        {"ball.pc2 --rates 1 -o ball.pc2 -f", "replace the input"},
         {"ball.pc2 --rates 1", "-o"},
         {"--rates 1 -o u.csv", "no input"},
         {"ball.pc2 --rates 1 -o u.csv --plot u.gif", "--plot"},
