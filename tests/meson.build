@@ -127,4 +127,8 @@ if tests_on and get_option('cli') and have_edit_script
                                    dependencies: [synth_dep, cmocka_dep, m_dep]),
        protocol: 'tap', env: test_env, timeout: 120, workdir: meson.current_build_dir(),
        suite: 'unit', depends: [ripple_exe, ripple_edit_exe])
+  test('doc_defaults', find_program('sh'),
+       args: [files('check_doc_defaults.sh'), ripple_edit_exe.full_path(),
+              meson.project_source_root() / 'docs' / 'editing.md'],
+       suite: 'unit', depends: [ripple_edit_exe])
 endif

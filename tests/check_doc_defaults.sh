@@ -1,0 +1,23 @@
+#!/bin/sh
+# docs/editing.md states the adaptive defaults that `ripple edit --help` prints
+# (--block-threshold, --min-block): the two drifted apart once (0.05 and 4 in the document
+# while the code had 0.2 and 20).
+# usage: check_doc_defaults.sh RIPPLE_EDIT DOCS_EDITING_MD
+set -eu
+edit=$1 doc=$2
+help=$("$edit" --help | tr '\n' ' ' | tr -s ' ')
+text=$(tr '\n' ' ' < "$doc" | tr -s ' ')
+help_t=$(printf '%s' "$help" | sed -n 's/.*--block-threshold T.*(0 <= T < 1, default \([0-9.]*\)).*/\1/p')
+help_n=$(printf '%s' "$help" | sed -n 's/.*--min-block N[^(]*(default \([0-9]*\)).*/\1/p')
+doc_t=$(printf '%s' "$text" | sed -n 's/.*`--block-threshold`, default \([0-9.]*\)).*/\1/p')
+doc_n=$(printf '%s' "$text" | sed -n 's/.*`--min-block` (default \([0-9]*\)).*/\1/p')
+bad=0
+for v in help_t help_n doc_t doc_n; do
+  eval "x=\$$v"
+  [ -n "$x" ] || { echo "not found: $v"; bad=1; }
+done
+[ "$bad" = 0 ] || exit 1
+[ "$help_t" = "$doc_t" ] || { echo "--block-threshold: help says $help_t, $doc says $doc_t"; bad=1; }
+[ "$help_n" = "$doc_n" ] || { echo "--min-block: help says $help_n, $doc says $doc_n"; bad=1; }
+[ "$bad" = 0 ] && echo "defaults agree: --block-threshold $help_t, --min-block $help_n"
+exit $bad
