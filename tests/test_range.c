@@ -16,6 +16,7 @@
 
 #include <ripple/common.h>
 
+#include "common/coefmodel.h"
 #include "common/rangedec.h"
 #include "encode/rangeenc.h"
 
@@ -631,6 +632,42 @@ static void test_impossible_window(void **state)
     free(exact);
 }
 
+/* The context layout coefmodel.h documents: 108 signed-integer sets and 36 zero bins per
+ * band, 64 bytes a set, and rpl_coef_ctx() indexing
+ * ((((band * 3 + component) * NCLASS + prev_class) * NCLASS + parent_class) * NMODES + mode)
+ * over exactly that many sets (the comment once said "* 3 + mode" and 54 sets). */
+static void test_coef_context_layout(void **state)
+{
+    (void)state;
+    assert_int_equal(RPL_COEF_SETS_PER_BAND, 108);
+    assert_int_equal(RPL_COEF_ZSETS_PER_BAND, 36);
+    assert_int_equal(sizeof(rpl_rc_sint_ctx), 64);
+    uint8_t pcls[6] = {0, 1, 2, 2, 0, 1};
+    rpl_coef_model m;
+    memset(&m, 0, sizeof m);
+    m.pcls = pcls;
+    rpl_rc_sint_ctx *base = calloc(2 * RPL_COEF_SETS_PER_BAND, sizeof *base); /* two bands */
+    assert_non_null(base);
+    m.ctx = base;
+    size_t seen = 0, last = 0;
+    for (uint32_t b = 0; b < 2; b++)
+        for (size_t i = 0; i < 6; i++)
+            for (unsigned par = 0; par < RPL_COEF_NCLASS; par++)
+                for (unsigned mode = 0; mode < RPL_COEF_NMODES; mode++) {
+                    size_t s = (size_t)(rpl_coef_ctx(&m, b, i, par, mode) - base);
+                    size_t want = (((b * 3 + i % 3) * RPL_COEF_NCLASS + pcls[i]) *
+                                       RPL_COEF_NCLASS + par) * RPL_COEF_NMODES + mode;
+                    assert_int_equal(s, want);
+                    assert_true(s < (b + 1) * (size_t)RPL_COEF_SETS_PER_BAND);
+                    assert_true(s >= b * (size_t)RPL_COEF_SETS_PER_BAND);
+                    last = s > last ? s : last;
+                    seen++;
+                }
+    assert_int_equal(last, 2 * RPL_COEF_SETS_PER_BAND - 1); /* the last set is used */
+    assert_true(seen > 0);
+    free(base);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -649,6 +686,7 @@ int main(void)
         cmocka_unit_test(test_arg_errors),
         cmocka_unit_test(test_model_bounds),
         cmocka_unit_test(test_impossible_window),
+        cmocka_unit_test(test_coef_context_layout),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -16,7 +16,9 @@
  * band, the largest prev_class of its entries, parent_class, mode; rpl_coef_zctx); when it
  * is 0, each entry's residual r = q - prediction follows as a signed integer of rcmodel.h
  * with the context set
- *     ((((band * 3 + component) * 3 + prev_class) * 3 + parent_class) * 3 + mode)
+ *     ((((band * 3 + component) * NCLASS + prev_class) * NCLASS + parent_class) * NMODES
+ *      + mode)
+ * (RPL_COEF_NCLASS = 3 classes, RPL_COEF_NMODES = 4 modes: rpl_coef_ctx())
  * where prev_class is the class (0, +-1, other) of the entry's residual in the previous frame
  * of the block (0 in an I-frame), parent_class min(2, P + N) with P = min(2, |r_n| + |r_t| +
  * |r_b|) of the coefficient's parent in this frame (0 without one) and N the same of the
@@ -27,8 +29,9 @@
  * Contexts live for a block: rpl_coef_model_reset() starts every block from the initial
  * state, so a block decodes without any earlier one.
  *
- * Memory: about 9 bytes per coefficient entry plus 64 bytes per context set (54 sets per
- * band); allocated once by rpl_coef_model_init(), nothing per frame.
+ * Memory: about 9 bytes per coefficient entry plus 64 bytes per context set
+ * (RPL_COEF_SETS_PER_BAND = 3 * 3 * 3 * 4 = 108 sets per band, and RPL_COEF_ZSETS_PER_BAND
+ * = 36 "all zero" bins); allocated once by rpl_coef_model_init(), nothing per frame.
  */
 #ifndef RPL_COMMON_COEFMODEL_H
 #define RPL_COMMON_COEFMODEL_H

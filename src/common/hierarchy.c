@@ -1,9 +1,11 @@
 /* The read side of the multilevel hierarchy; common/hierarchy.h states the invariants.
  *
  * Every level above 0 is derived by one routine (derive_level) from the level below, its
- * parent labels and representative flags: the encoder (rpl_hierarchy_push_level), the
- * decoder (rpl_hierarchy_deserialize) and rpl_hierarchy_from_parents all go through it, so
- * the level triangles, vid and rep cannot differ between them.
+ * parent labels and representative flags: the encoder's decimation and the decoder's HIER
+ * payload (both through rpl_hierarchy_push_level), the adaptation's rebuilt hierarchies
+ * (rpl_hierarchy_from_parents) and the compact form's reader (rpl_hierarchy_deserialize,
+ * for tests and benchmarks) all go through it, so the level triangles, vid and rep cannot
+ * differ between them.
  */
 #include "common/hierarchy.h"
 
@@ -492,7 +494,9 @@ int rpl_hierarchy_validate(const rpl_hierarchy *h, rpl_diag *diag)
     return st;
 }
 
-/* ---- compact form ------------------------------------------------------------------- */
+/* ---- compact form (hierarchy.h: the canonical description that tests and benchmarks
+ * compare and size; the stream codes the same canonical parents in the HIER payload,
+ * common/payload_hier.h, not this form) ----------------------------------------------- */
 
 static void put_u32(uint8_t *p, uint32_t v)
 {

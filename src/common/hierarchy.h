@@ -136,8 +136,9 @@ void rpl_hierarchy_ref_free(rpl_hierarchy_ref *r);
 int rpl_hierarchy_check_level(const rpl_hierarchy *h, uint32_t k, const rpl_topology *t,
                               const rpl_hierarchy_ref *r, rpl_diag *diag);
 
-/** Compact serialised form (what the codec will put in the bitstream after entropy coding):
- * u32 nlevels, then for each step k = 1..nlevels-1: u32 nverts of level k, then for each
+/** Compact serialised form: the hierarchy's canonical description, which tests and
+ * benchmarks compare and size (the stream does not carry it: the HIER payload,
+ * common/payload_hier.h, codes the same canonical parents in its own forms). u32 nlevels, then for each step k = 1..nlevels-1: u32 nverts of level k, then for each
  * level-(k-1) vertex its parent as u32 with bit 31 set when it is the representative. Little
  * endian. Size 4 + sum over steps of (4 + 4 * levels[k-1].nverts) bytes. The parents are the
  * hierarchy's own (canonical) level-local indices, so a hierarchy has exactly one compact
