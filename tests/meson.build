@@ -83,6 +83,14 @@ if tests_on
   endforeach
 endif
 
+# The progress bar's line (cli/progress.c, compiled in: the CLI's modules are no library).
+if tests_on and get_option('cli')
+  test('test_progress', executable('test_progress', 'test_progress.c', '../cli/progress.c',
+                                   include_directories: include_directories('../cli'),
+                                   dependencies: [cmocka_dep]),
+       protocol: 'tap', env: test_env, timeout: 30, suite: 'unit')
+endif
+
 # The plot module (cli/plot.c) when cairo was found.
 if tests_on and get_option('cli') and have_plot
   test('test_plot', executable('test_plot', 'test_plot.c',
