@@ -17,7 +17,7 @@ static const char decode_help[] =
     "are written to temporary files and renamed when complete; existing outputs are kept\n"
     "unless --force.\n"
     "\n"
-    "options:\n" CLI_COMMON_HELP
+    "options:\n" CLI_HELP_OUTPUT CLI_HELP_FORCE CLI_HELP_BASE
     "  --first F           start at frame F (0-based): the decoder seeks to the block holding\n"
     "                      it through the stream's index and decodes from there\n"
     "  --count N           decode N frames (default: to the end)\n"
@@ -41,7 +41,7 @@ static int frame_option(const char *name, const char *arg, uint32_t *out)
 
 int cmd_decode(int argc, char **argv)
 {
-    static const struct option longopts[] = {CLI_COMMON_LONGOPTS,
+    static const struct option longopts[] = {CLI_OPT_OUTPUT, CLI_OPT_FORCE, CLI_OPTS_BASE,
                                              {"first", required_argument, NULL, OPT_FIRST},
                                              {"count", required_argument, NULL, OPT_COUNT},
                                              {"stream-order", no_argument, NULL,

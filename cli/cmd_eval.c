@@ -24,7 +24,7 @@ static const char eval_help[] =
     "library (every frame, its END, nothing after it) and its file size gives the rate.\n"
     "Definitions: docs/metrics.md.\n"
     "\n"
-    "options:\n" CLI_COMMON_HELP
+    "options:\n" CLI_HELP_MESH CLI_HELP_FORCE CLI_HELP_BASE
     "  --bytes N           the compressed size in bytes, for bpvf = 8 N / (vertices frames)\n"
     "  --stream FILE       the compressed stream (.rpl); its file size gives bpvf\n"
     "  --per-frame F.csv   also write the errors of every frame, one row each:\n"
@@ -156,7 +156,9 @@ static void print_json(const char *o, const char *dpath, const rpl_metrics_resul
 int cmd_eval(int argc, char **argv)
 {
     static const struct option longopts[] = {
-        CLI_COMMON_LONGOPTS,
+        CLI_OPT_MESH,
+        CLI_OPT_FORCE,
+        CLI_OPTS_BASE,
         {"bytes", required_argument, NULL, OPT_BYTES},
         {"stream", required_argument, NULL, OPT_STREAM},
         {"per-frame", required_argument, NULL, OPT_PER_FRAME},
@@ -167,7 +169,7 @@ int cmd_eval(int argc, char **argv)
     uint64_t bytes = 0;
     const char *stream = NULL, *per_frame = NULL;
     optind = 1;
-    while ((opt = getopt_long(argc, argv, CLI_COMMON_SHORTOPTS, longopts, NULL)) != -1) {
+    while ((opt = getopt_long(argc, argv, CLI_SHORTOPTS_NO_OUTPUT, longopts, NULL)) != -1) {
         if (opt == 'h') {
             fputs(eval_help, stdout);
             return EXIT_OK;
@@ -195,8 +197,6 @@ int cmd_eval(int argc, char **argv)
     if (argc - optind != 2)
         return cli_usage_error("eval", "needs ORIGINAL and DECODED (got %d file%s)",
                                argc - optind, argc - optind == 1 ? "" : "s");
-    if (c.output)
-        return cli_usage_error("eval", "-o is not used by eval");
     if (have_bytes && stream)
         return cli_usage_error("eval", "give --bytes or --stream, not both");
     const char *opath = argv[optind], *dpath = argv[optind + 1];

@@ -25,7 +25,7 @@ static const char info_help[] =
     "and its split into mesh / hierarchy / coefficients, and the chunks; every chunk's\n"
     "checksum is verified, nothing is decoded.\n"
     "\n"
-    "options:\n" CLI_COMMON_HELP;
+    "options:\n" CLI_HELP_MESH CLI_HELP_BASE;
 
 typedef struct info_result {
     int is_stream; /* a .rpl stream: only `stream` is filled */
@@ -182,12 +182,12 @@ static void print_json(json_out *j, const char *path, const info_result *x)
 
 int cmd_info(int argc, char **argv)
 {
-    static const struct option longopts[] = {CLI_COMMON_LONGOPTS, {NULL, 0, NULL, 0}};
+    static const struct option longopts[] = {CLI_OPT_MESH, CLI_OPTS_BASE, {NULL, 0, NULL, 0}};
     cli_common c;
     cli_common_init(&c);
     int opt;
     optind = 1;
-    while ((opt = getopt_long(argc, argv, CLI_COMMON_SHORTOPTS, longopts, NULL)) != -1) {
+    while ((opt = getopt_long(argc, argv, CLI_SHORTOPTS_READ_ONLY, longopts, NULL)) != -1) {
         if (opt == 'h') {
             fputs(info_help, stdout);
             return EXIT_OK;
@@ -200,8 +200,6 @@ int cmd_info(int argc, char **argv)
     }
     if (optind >= argc)
         return cli_usage_error("info", "no input file");
-    if (c.output)
-        return cli_usage_error("info", "-o is not used by info");
     int nfiles = argc - optind, worst = EXIT_OK;
     info_result *res = calloc((size_t)nfiles, sizeof *res);
     int *ok = calloc((size_t)nfiles, sizeof *ok);

@@ -17,11 +17,13 @@ enum {
     OPT_FIRST_LOCAL = 300, /* subcommands number their own long options from here */
 };
 
-/* The common part of every subcommand's getopt_long table. */
-#define CLI_COMMON_LONGOPTS                                                                    \
-    {"mesh", required_argument, NULL, OPT_MESH},                                               \
-    {"output", required_argument, NULL, 'o'},                                                  \
-    {"force", no_argument, NULL, 'f'},                                                         \
+/* The common options in groups, so that a subcommand's table and help list only those that
+ * apply to it: --mesh (it reads PC2 / MDD animations), -o (it writes an output named so),
+ * -f (it writes outputs), and the options of every subcommand. */
+#define CLI_OPT_MESH {"mesh", required_argument, NULL, OPT_MESH}
+#define CLI_OPT_OUTPUT {"output", required_argument, NULL, 'o'}
+#define CLI_OPT_FORCE {"force", no_argument, NULL, 'f'}
+#define CLI_OPTS_BASE                                                                          \
     {"quiet", no_argument, NULL, 'q'},                                                         \
     {"verbose", no_argument, NULL, 'v'},                                                       \
     {"json", no_argument, NULL, OPT_JSON},                                                     \
@@ -30,14 +32,22 @@ enum {
     {"max-frames", required_argument, NULL, OPT_MAX_FRAMES},                                   \
     {"help", no_argument, NULL, 'h'}
 
-#define CLI_COMMON_SHORTOPTS "o:fqvh"
+/* All of them: subcommands that read animations and write outputs named by -o. */
+#define CLI_COMMON_LONGOPTS CLI_OPT_MESH, CLI_OPT_OUTPUT, CLI_OPT_FORCE, CLI_OPTS_BASE
 
-/* The help text of the common options. */
-#define CLI_COMMON_HELP                                                                        \
+#define CLI_COMMON_SHORTOPTS "o:fqvh"
+#define CLI_SHORTOPTS_NO_OUTPUT "fqvh"         /* -f without -o (eval) */
+#define CLI_SHORTOPTS_READ_ONLY "qvh"          /* neither (info) */
+
+/* The help text of each group, in the order of CLI_COMMON_HELP. */
+#define CLI_HELP_MESH                                                                          \
     "  --mesh FILE.obj     connectivity of PC2 / MDD inputs (default: the .obj of the same\n"  \
-    "                      base name beside the cache, else the only .obj in its folder)\n"    \
-    "  -o, --output PATH   output file (or printf pattern / folder for OBJ sequences)\n"       \
-    "  -f, --force         replace existing outputs (they are kept otherwise)\n"              \
+    "                      base name beside the cache, else the only .obj in its folder)\n"
+#define CLI_HELP_OUTPUT                                                                        \
+    "  -o, --output PATH   output file (or printf pattern / folder for OBJ sequences)\n"
+#define CLI_HELP_FORCE                                                                         \
+    "  -f, --force         replace existing outputs (they are kept otherwise)\n"
+#define CLI_HELP_BASE                                                                          \
     "  -q, --quiet         print only errors\n"                                                \
     "  -v, --verbose       print more detail\n"                                                \
     "  --json              print one JSON object on stdout instead of text\n"                   \
@@ -45,6 +55,8 @@ enum {
     "                      limits on counts read from files (defaults 16777216, 33554432,\n"  \
     "                      1048576)\n"                                                         \
     "  -h, --help          this help\n"
+
+#define CLI_COMMON_HELP CLI_HELP_MESH CLI_HELP_OUTPUT CLI_HELP_FORCE CLI_HELP_BASE
 
 /** Handles one common option. Returns 1 when opt was a common option, 0 when it is not one
  * (the subcommand handles it), or -1 after printing a usage error (bad value, '?'). */

@@ -92,11 +92,10 @@ static void test_help_version_usage(void **state)
     assert_int_equal(run("%s", ""), 2);
     assert_int_equal(run("frobnicate"), 2);
     assert_non_null(strstr(io.err, "unknown command 'frobnicate'"));
-    const char *cmds[] = {"info", "convert", "eval", "pyramid"};
-    for (int i = 0; i < 4; i++) {
+    const char *cmds[] = {"info", "convert", "eval", "pyramid", "encode", "decode", "rd"};
+    for (int i = 0; i < 7; i++) {
         assert_int_equal(run("%s --help", cmds[i]), 0);
         assert_non_null(strstr(io.out, "usage: ripple"));
-        assert_non_null(strstr(io.out, "--force"));
         assert_int_equal(run("%s --no-such-option", cmds[i]), 2);
     }
     assert_int_equal(run("info"), 2);
@@ -106,6 +105,49 @@ static void test_help_version_usage(void **state)
     assert_non_null(strstr(io.err, "-o"));
     assert_int_equal(run("eval grid.pc2"), 2);
 }
+
+/* One help test per subcommand: its help lists the common options that apply to it and no
+ * other, and those it does not list are refused (exit 2) rather than ignored. */
+static const char opt_mesh[] = "  --mesh FILE", opt_out[] = "  -o, --output", opt_force[] =
+                                                                           "  -f, --force";
+
+static void check_help(const char *cmd, int mesh, int out, int force, const char *own)
+{
+    if (run("%s --help", cmd) != 0)
+        fail_msg("ripple %s --help did not exit 0", cmd);
+    char want[64];
+    snprintf(want, sizeof want, "usage: ripple %s ", cmd);
+    assert_non_null(strstr(io.out, want));
+    const struct {
+        const char *line;
+        int listed;
+        const char *use; /* the option in use, where the command then refuses it */
+    } o[] = {{opt_mesh, mesh, "--mesh grid.obj"}, {opt_out, out, "-o x.out"},
+             {opt_force, force, "-f"}, {"  -q, --quiet", 1, NULL}, {"  --json", 1, NULL},
+             {"  --max-vertices N", 1, NULL}, {"  -h, --help", 1, NULL}};
+    for (size_t i = 0; i < sizeof o / sizeof *o; i++)
+        if (!strstr(io.out, o[i].line) != !o[i].listed)
+            fail_msg("ripple %s --help %s '%s'", cmd, o[i].listed ? "lacks" : "lists",
+                     o[i].line);
+    if (own && !strstr(io.out, own))
+        fail_msg("ripple %s --help lacks its own option '%s'", cmd, own);
+    for (size_t i = 0; i < sizeof o / sizeof *o; i++) {
+        if (o[i].listed || !o[i].use)
+            continue;
+        int rc = run("%s %s grid.pc2", cmd, o[i].use);
+        if (rc != 2 || !strstr(io.err, "option") || !strstr(io.err, "--help"))
+            fail_msg("ripple %s %s: exit %d (%s), not a usage error", cmd, o[i].use, rc,
+                     io.err);
+    }
+}
+
+static void test_help_info(void **state) { (void)state; check_help("info", 1, 0, 0, NULL); }
+static void test_help_convert(void **state) { (void)state; check_help("convert", 1, 1, 1, NULL); }
+static void test_help_eval(void **state) { (void)state; check_help("eval", 1, 0, 1, "--per-frame"); }
+static void test_help_pyramid(void **state) { (void)state; check_help("pyramid", 1, 1, 1, "--export-level"); }
+static void test_help_encode(void **state) { (void)state; check_help("encode", 1, 1, 1, "--bpvf"); }
+static void test_help_decode(void **state) { (void)state; check_help("decode", 0, 1, 1, "--first"); }
+static void test_help_rd(void **state) { (void)state; check_help("rd", 1, 1, 1, "--codec"); }
 
 static void test_info(void **state)
 {
@@ -485,6 +527,13 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_help_version_usage),
+        cmocka_unit_test(test_help_info),
+        cmocka_unit_test(test_help_convert),
+        cmocka_unit_test(test_help_eval),
+        cmocka_unit_test(test_help_pyramid),
+        cmocka_unit_test(test_help_encode),
+        cmocka_unit_test(test_help_decode),
+        cmocka_unit_test(test_help_rd),
         cmocka_unit_test(test_info),
         cmocka_unit_test(test_bad_input_messages),
         cmocka_unit_test(test_convert_round_trip),

@@ -85,6 +85,14 @@ static void test_edit_runs(void **state)
     (void)state;
     assert_int_equal(run("edit --help"), 0);
     assert_non_null(strstr(io.out, "--basis-smoothing"));
+    /* edit's help (test_cli checks the other subcommands'): every common option applies,
+     * the input may be a cache with its connectivity elsewhere */
+    assert_non_null(strstr(io.out, "usage: ripple edit "));
+    const char *common[] = {"  --mesh FILE", "  -o, --output", "  -f, --force", "  -q, --quiet",
+                            "  --json", "  --max-vertices N", "  -h, --help"};
+    for (size_t i = 0; i < sizeof common / sizeof *common; i++)
+        if (!strstr(io.out, common[i]))
+            fail_msg("ripple edit --help lacks '%s'", common[i]);
     assert_int_equal(run("edit grid.pc2 -o id.pc2 --script identity.json"), 0);
     assert_true(exists("id.pc2") && exists("id.obj"));
     assert_int_equal(run("eval grid.pc2 id.pc2 --json"), 0);
