@@ -83,6 +83,12 @@ if tests_on
   endforeach
 endif
 
+# The licence meson.build declares is the one in LICENSE.
+if tests_on
+  test('license', find_program('sh'),
+       args: [files('check_license.sh'), meson.project_source_root()], suite: 'unit')
+endif
+
 # The progress bar's line (cli/progress.c, compiled in: the CLI's modules are no library).
 if tests_on and get_option('cli')
   test('test_progress', executable('test_progress', 'test_progress.c', '../cli/progress.c',
