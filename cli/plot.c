@@ -293,8 +293,15 @@ static void draw_series(cairo_t *cr, const panel *p, const rpl_plot_series *s, s
         const char *t = s->labels[order[j]];
         if (!t || !t[0])
             continue;
+        cairo_text_extents_t e;
+        cairo_text_extents(cr, t, &e);
+        double lx = px(p, s->bpvf[order[j]]) + 8, ly = py(p, y[order[j]]) - 8;
+        if (ly - e.height < p->y0) /* at the top: below the marker */
+            ly += 16 + e.height;
+        if (lx + e.x_advance > p->x0 + p->w) /* at the right: left of it */
+            lx -= 16 + e.x_advance;
         cairo_set_source_rgb(cr, 0.55 * c[0], 0.55 * c[1], 0.55 * c[2]);
-        cairo_move_to(cr, px(p, s->bpvf[order[j]]) + 8, py(p, y[order[j]]) - 8);
+        cairo_move_to(cr, lx, ly);
         cairo_show_text(cr, t);
     }
     free(order);

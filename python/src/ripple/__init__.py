@@ -49,7 +49,7 @@ from ._errors import (EmptyError, Error, ExistsError, FileError, FormatError,
 
 __all__ = [
     "Animation", "Decoder", "load", "save", "encode", "encode_with_stats", "decode",
-    "metrics", "edit", "bpvf", "version",
+    "metrics", "PER_FRAME_COLUMNS", "edit", "bpvf", "version",
     "Error", "InvalidArgumentError", "OutOfMemoryError", "FileError", "FormatError",
     "TruncatedError", "LimitError", "MismatchError", "NonFiniteError", "RangeError",
     "ExistsError", "UnsupportedError", "EmptyError",
@@ -453,6 +453,13 @@ class Metrics(TypedDict, total=False):
     sted_t: float
     bytes: int
     bpvf: float
+    per_frame: Dict[str, np.ndarray]
+
+
+#: The per-frame columns of ``metrics(..., per_frame=True)["per_frame"]`` (rpl_metrics_frame,
+#: the rows of ``ripple eval --per-frame``), in the order the C table has them.
+PER_FRAME_COLUMNS = ("rms", "max_error", "max_error_abs", "kg", "normal_mean_deg",
+                     "normal_rms_deg", "normal_count", "sted_s", "sted_t")
 
 
 def _frames_of(x: Union[Animation, ArrayLike], what: str) -> np.ndarray:
@@ -460,17 +467,21 @@ def _frames_of(x: Union[Animation, ArrayLike], what: str) -> np.ndarray:
 
 
 def metrics(reference: Union[Animation, ArrayLike], decoded: Union[Animation, ArrayLike],
-            triangles: Optional[ArrayLike] = None, *, nbytes: Optional[int] = None) -> Metrics:
+            triangles: Optional[ArrayLike] = None, *, nbytes: Optional[int] = None,
+            per_frame: bool = False) -> Metrics:
     """Rate and distortion of ``decoded`` against ``reference``: the same numbers, computed
     by the same code, as ``ripple eval ORIGINAL DECODED --json`` (RMS and maximum error
     relative to the original's bounding-box diagonal, KG error, normal-angle errors,
     STED). ``triangles`` defaults to the reference Animation's; ``nbytes`` (a stream's size)
-    adds ``bytes`` and ``bpvf``.
+    adds ``bytes`` and ``bpvf``. ``per_frame=True`` adds ``per_frame``: a dict of float64
+    arrays of one value per frame (``PER_FRAME_COLUMNS``: the columns of ``ripple eval
+    --per-frame``, errors relative to the whole sequence's diagonal, ``kg`` the frame's own).
 
     Example::
 
-        m = ripple.metrics(anim, ripple.decode(data), nbytes=len(data))
+        m = ripple.metrics(anim, ripple.decode(data), nbytes=len(data), per_frame=True)
         print(m["bpvf"], m["kg"], m["normal_mean_deg"])
+        worst = int(m["per_frame"]["max_error"].argmax())   # the frame to look at
     """
     if triangles is None:
         if not isinstance(reference, Animation):
@@ -478,7 +489,11 @@ def metrics(reference: Union[Animation, ArrayLike], decoded: Union[Animation, Ar
         triangles = reference.triangles
     r = _frames_of(reference, "reference")
     d = _frames_of(decoded, "decoded")
-    m: Metrics = _core.metrics(r, d, _indices(triangles, "triangles"))
+    if per_frame:
+        m, table = _core.metrics(r, d, _indices(triangles, "triangles"), True)
+        m["per_frame"] = {name: table[:, k] for k, name in enumerate(PER_FRAME_COLUMNS)}
+    else:
+        m = _core.metrics(r, d, _indices(triangles, "triangles"))
     if nbytes is not None:
         m["bytes"] = int(nbytes)
         m["bpvf"] = _core.bpvf(int(nbytes), m["vertices"], m["frames"])

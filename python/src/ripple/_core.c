@@ -798,10 +798,29 @@ static PyTypeObject DecoderType = {
 
 /* ---- metrics ---- */
 
+/* The columns of the per-frame table (rpl_metrics_frame), in order. */
+enum { PER_FRAME_COLS = 9 };
+
+static void per_frame_row(double *row, const rpl_metrics_frame *f)
+{
+    row[0] = f->rms;
+    row[1] = f->max_error;
+    row[2] = f->max_error_abs;
+    row[3] = f->kg;
+    row[4] = f->normal_mean_deg;
+    row[5] = f->normal_rms_deg;
+    row[6] = (double)f->normal_count;
+    row[7] = f->sted_s;
+    row[8] = f->sted_t;
+}
+
+/* metrics(reference, decoded, triangles[, per_frame]): the dict of ripple eval --json; with
+ * per_frame, a tuple (dict, float64 array [frames, PER_FRAME_COLS]). */
 static PyObject *py_metrics(PyObject *self, PyObject *args)
 {
     PyObject *ref, *dec, *tris;
-    if (!PyArg_ParseTuple(args, "OOO", &ref, &dec, &tris))
+    int want_frames = 0;
+    if (!PyArg_ParseTuple(args, "OOO|p", &ref, &dec, &tris, &want_frames))
         return NULL;
     anim_view r, q;
     if (view_init(&r, ref, tris, NULL, NULL, 0) < 0)
@@ -823,15 +842,29 @@ static PyObject *py_metrics(PyObject *self, PyObject *args)
     rpl_diag d;
     rpl_diag_clear(&d);
     int st, bad_frame = -1;
+    double *pf = NULL;
+    const uint32_t nframes = r.a.nframes; /* the views are released before the table is made */
+    if (want_frames && nframes &&
+        !(pf = malloc(sizeof(double) * PER_FRAME_COLS * (size_t)nframes))) {
+        view_release(&r);
+        view_release(&q);
+        return PyErr_NoMemory();
+    }
     Py_BEGIN_ALLOW_THREADS
     st = rpl_metrics_create(&m, &r.a.mesh, 0);
     const size_t fs = 3 * (size_t)r.a.mesh.nverts;
     for (uint32_t f = 0; st >= 0 && f < r.a.nframes; f++)
         if ((st = rpl_metrics_add_reference(m, r.a.frames + fs * f)) < 0)
             bad_frame = (int)f;
-    for (uint32_t f = 0; st >= 0 && f < r.a.nframes; f++)
-        if ((st = rpl_metrics_add_frame(m, r.a.frames + fs * f, q.a.frames + fs * f)) < 0)
+    for (uint32_t f = 0; st >= 0 && f < r.a.nframes; f++) {
+        if ((st = rpl_metrics_add_frame(m, r.a.frames + fs * f, q.a.frames + fs * f)) < 0) {
             bad_frame = (int)f;
+        } else if (pf) {
+            rpl_metrics_frame fr;
+            rpl_metrics_frame_result(m, &fr);
+            per_frame_row(pf + PER_FRAME_COLS * (size_t)f, &fr);
+        }
+    }
     if (st >= 0)
         st = rpl_metrics_finish(m, &res);
     rpl_metrics_destroy(&m);
@@ -839,12 +872,19 @@ static PyObject *py_metrics(PyObject *self, PyObject *args)
     view_release(&r);
     view_release(&q);
     if (st < 0) {
+        free(pf);
         d.frame = bad_frame;
         snprintf(d.message, sizeof d.message, "metrics: %s%s", rpl_strerror(st),
                  bad_frame >= 0 ? " (at a frame: see .frame)" : "");
         return raise_status(st, &d);
     }
-    return Py_BuildValue(
+    PyObject *table = NULL;
+    if (want_frames) {
+        npy_intp dims[2] = {(npy_intp)nframes, PER_FRAME_COLS};
+        if (!(table = own_array(pf, 2, dims, NPY_FLOAT64))) /* frees pf on failure */
+            return NULL;
+    }
+    PyObject *dict = Py_BuildValue(
         "{s:I,s:I,s:d,s:d,s:d,s:d,s:d,s:d,s:d,s:d,s:K,s:K,s:d,s:d,s:d}", "frames", res.frames,
         "vertices", res.vertices, "diagonal", res.diagonal, "rms", res.rms, "max_error",
         res.max_error, "max_error_abs", res.max_error_abs, "kg", res.kg, "normal_mean_deg",
@@ -852,6 +892,14 @@ static PyObject *py_metrics(PyObject *self, PyObject *args)
         res.normal_p95_deg, "normal_count", (unsigned long long)res.normal_count,
         "normal_degenerate", (unsigned long long)res.normal_degenerate, "sted", res.sted,
         "sted_s", res.sted_s, "sted_t", res.sted_t);
+    if (!want_frames || !dict) {
+        Py_XDECREF(table);
+        return dict;
+    }
+    PyObject *pair = PyTuple_Pack(2, dict, table);
+    Py_DECREF(dict);
+    Py_DECREF(table);
+    return pair;
 }
 
 static PyObject *py_bpvf(PyObject *self, PyObject *args)
