@@ -566,8 +566,8 @@ int cmd_rd(int argc, char **argv)
         {NULL, 0, NULL, 0}};
     cli_common c;
     cli_common_init(&c);
-    static rd_list points, settings; /* large: not on the stack */
-    static rd_codec codecs[RD_MAX_CODECS];
+    rd_list points, settings;
+    rd_codec codecs[RD_MAX_CODECS];
     int steps = -1, opt, no_ripple = 0, ncodecs = 0, have_settings = 0, ret = EXIT_USAGE;
     const char *plot = NULL;
     rpl_encoder_params tuned; /* the defaults with the tuning options applied */
