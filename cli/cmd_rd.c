@@ -704,6 +704,16 @@ int cmd_rd(int argc, char **argv)
     }
     for (int i = 0; i < ninputs; i++)
         sequence_name(inputs[i], names[i], sizeof names[i]);
+    for (int i = 0; plot && i < ninputs; i++)
+        for (int k = 0; k < i; k++)
+            if (!strcmp(names[i], names[k])) {
+                cli_usage_error("rd", "%s and %s are both sequence '%s': their plots would have "
+                                      "one name",
+                                inputs[k], inputs[i], names[i]);
+                free(names);
+                free(rows);
+                goto done;
+            }
 
     rpl_diag d;
     rpl_diag_clear(&d);

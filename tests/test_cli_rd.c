@@ -316,6 +316,9 @@ static void test_rd_plot(void **state)
                      0);
     assert_true(exists("p-ball.png") && exists("p-wave.png"));
     assert_false(exists("p.png"));
+    /* two inputs of one name would share a picture */
+    assert_int_equal(run("rd ball.pc2 ./ball.pc2 --steps 0.004 -o p3.csv --plot q.png -q"), 2);
+    assert_non_null(strstr(io.err, "both sequence 'ball'"));
     /* an existing picture stops the run before any work without --force */
     assert_int_equal(run("rd ball.pc2 wave/anim.pc2 --steps 0.004 -o p2.csv --plot p.png -q"),
                      3);
