@@ -483,7 +483,10 @@ static int ripple_points(rd_run *run, int seq, const rpl_anim *a, const char *in
         progress_update(pr, ++*done);
         if (st == RPL_ERR_RANGE && !run->steps) {
             progress_end(pr);
-            fprintf(stderr, "ripple rd: %s: skipping %s bpvf: %s\n", in, l->text[i], d->message);
+            const char *why = d->message; /* the encoder's message names itself */
+            if (!strncmp(why, "encode: ", 8))
+                why += 8;
+            fprintf(stderr, "ripple rd: %s: skipping %s bpvf: %s\n", in, l->text[i], why);
             run->skipped++;
             continue;
         }
