@@ -66,22 +66,24 @@ static int format_fail(rpl_diag *d, const char *path, const char *what)
     return RPL_ERR_FORMAT;
 }
 
-/* One step of feeding dec from fd: refills *ib from fd (buf, CLI_READ_CHUNK bytes) when it is
- * used up, then pushes it. RPL_OK: the decoder took input; RPL_END: fd ended and
- * rpl_decoder_finish() found the stream complete; RPL_ERR_IO: a read error (errno); another
- * negative code: the decoder's sticky error. */
+/* One step of feeding dec: refills *ib from fd (buf, CLI_READ_CHUNK bytes; fd < 0: a stream
+ * in memory, all of it in *ib from the start) when it is used up, then pushes it. RPL_OK: the
+ * decoder took input; RPL_END: the input ended and rpl_decoder_finish() found the stream
+ * complete; RPL_ERR_IO: a read error (errno); another negative code: the decoder's sticky
+ * error. */
 static int feed(rpl_decoder *dec, int fd, uint8_t *buf, rpl_in_buffer *ib)
 {
     if (ib->pos == ib->size) {
-        ssize_t n = cli_read_some(fd, buf, CLI_READ_CHUNK);
+        ssize_t n = fd < 0 ? 0 : cli_read_some(fd, buf, CLI_READ_CHUNK);
         if (n < 0)
             return RPL_ERR_IO;
-        ib->size = (size_t)n;
-        ib->pos = 0;
         if (n == 0) {
             int st = rpl_decoder_finish(dec);
             return st == RPL_OK ? RPL_END : st;
         }
+        ib->src = buf;
+        ib->size = (size_t)n;
+        ib->pos = 0;
     }
     int st = rpl_decoder_push(dec, ib);
     return st < 0 ? st : RPL_OK; /* RPL_OK or RPL_NEED_INPUT: decode again */
@@ -89,10 +91,12 @@ static int feed(rpl_decoder *dec, int fd, uint8_t *buf, rpl_in_buffer *ib)
 
 typedef struct decode_run {
     const char *path;
-    int fd;
+    int fd;                /* -1: the stream is in memory (ib holds all of it) */
+    uint64_t mem_size;     /* its size then */
     rpl_decoder *dec;
     uint8_t *buf;
     float *xyz;
+    float *mapped;         /* a frame in the input's vertex order (cb->input_order, ids) */
     size_t cap;
     rpl_in_buffer ib;
     rpl_decoder_info info;
@@ -111,15 +115,15 @@ static int start(decode_run *r, const cli_decode_cb *cb, rpl_diag *d)
      * announces is refused before the callbacks size anything by that count (an OBJ
      * sequence's frame files, edit's frames) */
     struct stat fs;
-    if (fstat(r->fd, &fs) == 0 && S_ISREG(fs.st_mode) &&
-        (uint64_t)in->frames * RPL_FRAME_MIN_BYTES > (uint64_t)fs.st_size) {
+    int sized = r->fd < 0 || (fstat(r->fd, &fs) == 0 && S_ISREG(fs.st_mode));
+    const long long size = r->fd < 0 ? (long long)r->mem_size : sized ? (long long)fs.st_size : 0;
+    if (sized && (uint64_t)in->frames * RPL_FRAME_MIN_BYTES > (uint64_t)size) {
         rpl_diag_clear(d);
         d->code = RPL_ERR_TRUNCATED;
-        d->byte = (int64_t)fs.st_size;
+        d->byte = size;
         snprintf(d->message, sizeof d->message, "%s: byte %lld: the stream announces %u frames, "
                  "but its %lld bytes hold at most %lld (a frame is a chunk of 12 bytes or more)",
-                 r->path, (long long)fs.st_size, in->frames, (long long)fs.st_size,
-                 (long long)fs.st_size / RPL_FRAME_MIN_BYTES);
+                 r->path, size, in->frames, size, size / RPL_FRAME_MIN_BYTES);
         return RPL_ERR_TRUNCATED;
     }
     if (r->first >= in->frames) {
@@ -142,7 +146,9 @@ static int start(decode_run *r, const cli_decode_cb *cb, rpl_diag *d)
     }
     r->cap = sizeof(float) * 3 * (size_t)in->vertices;
     r->xyz = malloc(r->cap);
-    if (!r->xyz) {
+    if (cb && cb->input_order && in->vertex_ids)
+        r->mapped = malloc(r->cap);
+    if (!r->xyz || (cb && cb->input_order && in->vertex_ids && !r->mapped)) {
         rpl_diag_clear(d);
         d->code = RPL_ERR_NOMEM;
         snprintf(d->message, sizeof d->message, "%s: out of memory for a frame of %u vertices",
@@ -183,8 +189,16 @@ static int run(decode_run *r, const cli_decode_cb *cb, rpl_diag *d)
             if (st == RPL_OK) {
                 if (delivered == r->count)
                     return format_fail(d, r->path, "more frames than the stream announces");
+                const float *out = r->xyz;
+                if (r->mapped) { /* stream vertex v is the input's vertex_ids[v] */
+                    const uint32_t *ids = r->info.vertex_ids;
+                    for (uint32_t v = 0; v < r->info.vertices; v++)
+                        memcpy(r->mapped + 3 * (size_t)ids[v], r->xyz + 3 * (size_t)v,
+                               3 * sizeof(float));
+                    out = r->mapped;
+                }
                 if (cb && cb->frame && (st = cb->frame(cb->user, r->dec, r->first + delivered,
-                                                       r->xyz, d)) < 0)
+                                                       out, d)) < 0)
                     return st;
                 if (++delivered == r->count && !r->whole)
                     return RPL_OK; /* the rest is walked, not decoded */
@@ -214,6 +228,30 @@ static int run(decode_run *r, const cli_decode_cb *cb, rpl_diag *d)
     }
 }
 
+/* Creates r's decoder and buffer (buf: NULL for a stream in memory), runs the decode and
+ * frees everything but the file. */
+static int decode(decode_run *r, const rpl_decoder_params *dp, int with_buf,
+                  const cli_decode_cb *cb, rpl_diag *d)
+{
+    r->buf = with_buf ? malloc(CLI_READ_CHUNK) : NULL;
+    int st = r->buf || !with_buf ? rpl_decoder_create(&r->dec, dp) : RPL_ERR_NOMEM;
+    if (st < 0) {
+        rpl_diag_clear(d);
+        d->code = st;
+        snprintf(d->message, sizeof d->message, "%s: cannot create the decoder: %s", r->path,
+                 rpl_strerror(st));
+    } else {
+        if (r->buf)
+            r->ib.src = r->buf;
+        st = run(r, cb, d);
+    }
+    free(r->buf);
+    free(r->xyz);
+    free(r->mapped);
+    rpl_decoder_destroy(&r->dec);
+    return st;
+}
+
 int cli_stream_decode(const char *path, const rpl_decoder_params *dp, uint32_t first,
                       uint32_t count, cli_stream_check check_rest, const cli_decode_cb *cb,
                       rpl_diag *d)
@@ -227,23 +265,23 @@ int cli_stream_decode(const char *path, const rpl_decoder_params *dp, uint32_t f
     int st = cli_stream_open(path, &r.fd, d);
     if (st < 0)
         return st;
-    r.buf = malloc(CLI_READ_CHUNK);
-    st = r.buf ? rpl_decoder_create(&r.dec, dp) : RPL_ERR_NOMEM;
-    if (st < 0) {
-        rpl_diag_clear(d);
-        d->code = st;
-        snprintf(d->message, sizeof d->message, "%s: cannot create the decoder: %s", path,
-                 rpl_strerror(st));
-    } else {
-        r.ib.src = r.buf;
-        st = run(&r, cb, d);
-    }
-    const int partial = st >= 0 && !r.whole;
+    st = decode(&r, dp, 1, cb, d);
     close(r.fd);
-    free(r.buf);
-    free(r.xyz);
-    rpl_decoder_destroy(&r.dec);
-    if (partial)
+    if (st >= 0 && !r.whole)
         st = check_rest(path, dp, d);
     return st;
+}
+
+int cli_stream_decode_memory(const char *name, const void *data, size_t size,
+                             const rpl_decoder_params *dp, const cli_decode_cb *cb, rpl_diag *d)
+{
+    decode_run r;
+    memset(&r, 0, sizeof r);
+    r.path = name;
+    r.fd = -1;
+    r.mem_size = size;
+    r.ib.src = data;
+    r.ib.size = size;
+    r.count = UINT32_MAX;
+    return decode(&r, dp, 0, cb, d); /* every frame: whole, no check_rest needed */
 }

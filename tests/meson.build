@@ -54,6 +54,7 @@ if tests_on
     ['test_cli', 120],
     ['test_cli_robust', 300],
     ['test_cli_sideinfo', 120],
+    ['test_cli_rd', 180],
     ['test_codec', 900],
     ['test_decoder_alloc', 300],
     ['test_decoder_errors', 300],
@@ -76,7 +77,7 @@ if tests_on
   tap_skip = find_program('bash')
   tap_skip_sh = files('tap_skip.sh')
   foreach s : suites
-    if s[0] in ['test_cli', 'test_cli_robust', 'test_cli_sideinfo'] and not get_option('cli')
+    if s[0].startswith('test_cli') and not get_option('cli')
       continue
     endif
     if fs.is_file(s[0] + '.c')
@@ -87,6 +88,20 @@ if tests_on
            depends: [exe] + cli_exes)
     endif
   endforeach
+endif
+
+# The licence meson.build declares is the one in LICENSE.
+if tests_on
+  test('license', find_program('sh'),
+       args: [files('check_license.sh'), meson.project_source_root()], suite: 'unit')
+endif
+
+# The progress bar's line (cli/progress.c, compiled in: the CLI's modules are no library).
+if tests_on and get_option('cli')
+  test('test_progress', executable('test_progress', 'test_progress.c', '../cli/progress.c',
+                                   include_directories: include_directories('../cli'),
+                                   dependencies: [cmocka_dep]),
+       protocol: 'tap', env: test_env, timeout: 30, suite: 'unit')
 endif
 
 # The plot module (cli/plot.c) when cairo was found.
@@ -133,4 +148,8 @@ if tests_on and get_option('cli') and have_edit_script
                                    dependencies: [synth_dep, cmocka_dep, m_dep]),
        protocol: 'tap', env: test_env, timeout: 120, workdir: meson.current_build_dir(),
        suite: 'unit', depends: [ripple_exe, ripple_edit_exe])
+  test('doc_defaults', find_program('sh'),
+       args: [files('check_doc_defaults.sh'), ripple_edit_exe.full_path(),
+              meson.project_source_root() / 'docs' / 'editing.md'],
+       suite: 'unit', depends: [ripple_edit_exe])
 endif

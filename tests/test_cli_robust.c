@@ -182,6 +182,7 @@ static void test_damaged_streams(void **state)
     assert_int_equal(run("decode grid.rpl -o part.pc2 --first 9 --count 2"), 0);
     assert_int_equal(run("info grid.rpl"), 0);
     assert_non_null(strstr(io.out, "every frame decoded and checked"));
+    assert_int_equal(run("eval grid.pc2 grid.rpl -q"), 0);
     if (have_edit)
         assert_int_equal(run("edit grid.rpl -o edited.pc2 --script id.json"), 0);
 
@@ -208,6 +209,10 @@ static void test_damaged_streams(void **state)
             fail_msg("%s: the library accepts it", what);
         put("bad.rpl", s, n);
         expect_refused(what);
+        /* grid.rpl's damaged copies as eval's decoded side (against grid.pc2, its input) */
+        int rc = run("eval grid.pc2 bad.rpl");
+        if (rc != 1 || !strstr(io.err, "bad.rpl: ") || !strstr(io.err, "byte "))
+            fail_msg("%s: ripple eval: exit %d: %s", what, rc, io.err);
     }
     free(s);
 }
@@ -380,8 +385,8 @@ static void test_shared_repro(void **state)
 }
 
 /* --max-memory: parsed with suffixes, at least what a decoder needs before any stream
- * (rpl_decoder_memory_floor()), passed to the decoder, shown by info, and bounding edit's
- * decoded frames with the decoder. */
+ * (rpl_decoder_memory_floor()), passed to the decoder (decode, info, edit, eval's .rpl, rd's
+ * points), shown by info, and bounding edit's decoded frames with the decoder. */
 static void test_max_memory(void **state)
 {
     (void)state;
@@ -402,6 +407,7 @@ static void test_max_memory(void **state)
     if (have_edit)
         assert_int_equal(run("edit grid.rpl -o m.pc2 --script id.json --max-memory 64K"), 2);
     assert_int_equal(run("rd grid.pc2 --steps 0.01 -o m.csv --max-memory 64K"), 2);
+    assert_int_equal(run("eval grid.pc2 grid.rpl --max-memory 64K"), 2);
     /* the least cap a decoder accepts, below what this stream's decoder needs: the stream
      * is refused (at its header), nothing written */
     char floor_cap[32];
@@ -412,7 +418,11 @@ static void test_max_memory(void **state)
     assert_non_null(strstr(io.err, "max_memory"));
     assert_no_output(NULL, "m.");
     assert_int_equal(run("info grid.rpl --max-memory %s", floor_cap), 1);
+    assert_int_equal(run("eval grid.pc2 grid.rpl --max-memory %s", floor_cap), 1);
+    assert_non_null(strstr(io.err, "grid.rpl"));
+    assert_non_null(strstr(io.err, "max_memory"));
     assert_int_equal(run("decode grid.rpl -o m.pc2 --max-memory 1GiB"), 0);
+    assert_int_equal(run("eval grid.pc2 grid.rpl --max-memory 1GiB -q"), 0);
     assert_int_equal(run("info --json grid.rpl --max-memory 2G"), 0);
     assert_true(test_json_number(io.out, "max_memory") == 2147483648.0);
     const double need = test_json_number(io.out, "decoder_memory");
