@@ -8,6 +8,7 @@
 #include "support.h"
 
 #include <ripple/decoder.h>
+#include <ripple/io.h>
 
 #include <dirent.h>
 #include <stdio.h>
@@ -300,4 +301,22 @@ int test_decode_all(const void *data, size_t size, const struct rpl_decoder_para
     free(scratch);
     rpl_decoder_destroy(&d);
     return st;
+}
+
+int test_save_anim(const char *dir, const rpl_anim *a, const char *name, int with_mesh)
+{
+    char *p = test_join(dir, name);
+    char *mesh = with_mesh ? malloc(strlen(p) + 5) : NULL;
+    rpl_write_opts wo;
+    memset(&wo, 0, sizeof wo);
+    int bad = !p || (with_mesh && !mesh) || rpl_anim_save(a, p, &wo, NULL) != RPL_OK;
+    if (!bad && mesh) {
+        strcpy(mesh, p);
+        char *dot = strrchr(mesh, '.');
+        strcpy(dot && !strchr(dot, '/') ? dot : mesh + strlen(mesh), ".obj");
+        bad = rpl_obj_write_mesh(mesh, &a->mesh, a->frames, 1, NULL) != RPL_OK;
+    }
+    free(mesh);
+    free(p);
+    return bad ? -1 : 0;
 }

@@ -8,6 +8,11 @@
 #include <ripple/common.h>
 
 struct rpl_decoder_params;
+struct rpl_anim;
+
+/** Writes a to dir/name (its format by the extension) and, with with_mesh, its connectivity
+ * and first frame to the .obj of the same base name beside it. 0, or -1 when a write fails. */
+int test_save_anim(const char *dir, const struct rpl_anim *a, const char *name, int with_mesh);
 
 /** A fresh, empty scratch directory for this test program and name
  * ($RPL_TEST_TMP/<name>, or /tmp/ripple-test-<pid>/<name>); the path is malloc'd. */

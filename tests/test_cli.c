@@ -25,24 +25,6 @@ static test_output io;
 #define json_number(key) test_json_number(io.out, key)
 #define exists(name) test_exists(dir, name)
 
-static void save_anim(const rpl_anim *a, const char *name, int with_mesh)
-{
-    char *p = test_join(dir, name);
-    rpl_write_opts wo;
-    memset(&wo, 0, sizeof wo);
-    rpl_diag d;
-    rpl_diag_clear(&d);
-    assert_int_equal(rpl_anim_save(a, p, &wo, &d), RPL_OK);
-    if (with_mesh) {
-        char mesh[4096];
-        snprintf(mesh, sizeof mesh, "%s", p);
-        char *dot = strrchr(mesh, '.');
-        strcpy(dot, ".obj");
-        assert_int_equal(rpl_obj_write_mesh(mesh, &a->mesh, a->frames, 1, &d), RPL_OK);
-    }
-    free(p);
-}
-
 static int setup(void **state)
 {
     (void)state;
@@ -50,25 +32,25 @@ static int setup(void **state)
     rpl_anim a;
     if (synth_grid(&a, 8, 6, 10))
         return -1;
-    save_anim(&a, "grid.pc2", 1);
+    assert_int_equal(test_save_anim(dir, &a, "grid.pc2", 1), 0);
     /* a lossy copy: every coordinate moved by a known amount */
     for (size_t i = 0; i < 3 * (size_t)a.mesh.nverts * a.nframes; i += 3)
         a.frames[i] += 0.001f;
-    save_anim(&a, "shifted.pc2", 0);
+    assert_int_equal(test_save_anim(dir, &a, "shifted.pc2", 0), 0);
     rpl_anim_free(&a);
     if (synth_sphere(&a, 5, 7, 4))
         return -1;
-    save_anim(&a, "sphere.pc2", 1);
+    assert_int_equal(test_save_anim(dir, &a, "sphere.pc2", 1), 0);
     rpl_anim_free(&a);
     /* large enough for rate control to have a range of rates (362 vertices, 24 frames) */
     if (synth_sphere(&a, 16, 24, 24))
         return -1;
-    save_anim(&a, "ball.pc2", 1);
+    assert_int_equal(test_save_anim(dir, &a, "ball.pc2", 1), 0);
     rpl_anim_free(&a);
     /* the time-varying hierarchy's case: a sphere morphing into a stretched bumpy shape */
     if (synth_morph(&a, 12, 16, 12))
         return -1;
-    save_anim(&a, "morph.pc2", 1);
+    assert_int_equal(test_save_anim(dir, &a, "morph.pc2", 1), 0);
     rpl_anim_free(&a);
     return 0;
 }

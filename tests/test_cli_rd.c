@@ -24,20 +24,6 @@ static test_output io;
 #define json_number(key) test_json_number(io.out, key)
 #define exists(name) test_exists(dir, name)
 
-static void save_anim(const rpl_anim *a, const char *name)
-{
-    char *p = test_join(dir, name);
-    rpl_write_opts wo;
-    memset(&wo, 0, sizeof wo);
-    rpl_diag d;
-    rpl_diag_clear(&d);
-    assert_int_equal(rpl_anim_save(a, p, &wo, &d), RPL_OK);
-    char *dot = strrchr(p, '.');
-    strcpy(dot, ".obj");
-    assert_int_equal(rpl_obj_write_mesh(p, &a->mesh, a->frames, 1, &d), RPL_OK);
-    free(p);
-}
-
 static int setup(void **state)
 {
     (void)state;
@@ -50,11 +36,12 @@ static int setup(void **state)
     rpl_anim a;
     if (synth_sphere(&a, 12, 16, 12))
         return -1;
-    save_anim(&a, "ball.pc2");
+    assert_int_equal(test_save_anim(dir, &a, "ball.pc2", 1), 0);
     rpl_anim_free(&a);
     if (synth_grid(&a, 10, 8, 10))
         return -1;
-    save_anim(&a, "wave/anim.pc2"); /* named by its folder: "wave" */
+    /* named by its folder: "wave" */
+    assert_int_equal(test_save_anim(dir, &a, "wave/anim.pc2", 1), 0);
     rpl_anim_free(&a);
     return 0;
 }

@@ -69,19 +69,14 @@ static int setup(void **state)
     rpl_anim a;
     if (synth_grid(&a, 8, 6, 12))
         return -1;
-    char *p = test_join(dir, "grid.pc2"), *m = test_join(dir, "grid.obj");
-    rpl_write_opts wo;
-    memset(&wo, 0, sizeof wo);
-    if (rpl_anim_save(&a, p, &wo, NULL) || rpl_obj_write_mesh(m, &a.mesh, a.frames, 1, NULL))
+    if (test_save_anim(dir, &a, "grid.pc2", 1))
         return -1;
-    free(p);
-    free(m);
     rpl_encoder_params ep;
     rpl_encoder_default_params(&ep);
     ep.keyframe_interval = 3;
     if (rpl_encode_anim(&a, &ep, &good, &good_size, NULL, NULL))
         return -1;
-    p = test_join(dir, "grid.rpl");
+    char *p = test_join(dir, "grid.rpl");
     if (test_write_file(p, good, good_size))
         return -1;
     free(p);
