@@ -189,27 +189,35 @@ static void test_single_frame(void **state)
 
 /* ---------------------------------------------------------------- positions and KG */
 
-/* A 3x3-vertex grid (spacing 0.5) translated by (0.5 f, 0, 0) in frame f; the decoded
- * sequence equals it except frame 2, moved by d. All coordinates are exact in float. */
-static void test_translation_known(void **state)
+/* A 3x3-vertex grid (spacing 0.5) translated by (0.5 f, 0, 0) in frame f, nf frames, in o;
+ * dec equals it except frame 2, moved by (dx, dy, dz) and its centre vertex by bump more in z.
+ * All coordinates are exact in float. */
+static void translated_grid(anim *o, anim *dec, unsigned nf, double dx, double dy, double dz,
+                            float bump)
 {
-    (void)state;
-    const unsigned nx = 2, ny = 2, nf = 4;
-    const double s = 0.5, dx = 0.25, dy = -0.5, dz = 0.125;
-    anim o, dec;
-    anim_init(&o, 9, 8, nf);
-    anim_init(&dec, 9, 8, nf);
-    grid_tris(o.mesh.tris, nx, ny);
+    anim_init(o, 9, 8, nf);
+    anim_init(dec, 9, 8, nf);
+    grid_tris(o->mesh.tris, 2, 2);
     for (unsigned f = 0; f < nf; f++) {
-        grid_frame(frame_of(&o, f), nx, ny, s, 0.5 * f, 0.0);
-        grid_frame(frame_of(&dec, f), nx, ny, s, 0.5 * f, 0.0);
+        grid_frame(frame_of(o, f), 2, 2, 0.5, 0.5 * f, 0.0);
+        grid_frame(frame_of(dec, f), 2, 2, 0.5, 0.5 * f, 0.0);
     }
-    float *p = frame_of(&dec, 2);
+    float *p = frame_of(dec, 2);
     for (uint32_t v = 0; v < 9; v++) {
         p[3 * v] += (float)dx;
         p[3 * v + 1] += (float)dy;
-        p[3 * v + 2] += (float)dz;
+        p[3 * v + 2] += (float)dz + (v == 4 ? bump : 0.0f);
     }
+}
+
+/* translated_grid() without a bump: the errors known in closed form. */
+static void test_translation_known(void **state)
+{
+    (void)state;
+    const unsigned nf = 4;
+    const double dx = 0.25, dy = -0.5, dz = 0.125;
+    anim o, dec;
+    translated_grid(&o, &dec, nf, dx, dy, dz, 0.0f);
     rpl_metrics_result r;
     assert_int_equal(evaluate(&o.mesh, o.frames, dec.frames, nf, &r), RPL_OK);
 
@@ -245,23 +253,10 @@ static void test_translation_known(void **state)
 static void test_per_frame(void **state)
 {
     (void)state;
-    const unsigned nx = 2, ny = 2, nf = 4;
-    const double s = 0.5, dx = 0.25, dy = -0.5, dz = 0.125;
+    const unsigned nf = 4;
+    const double dx = 0.25, dy = -0.5, dz = 0.125;
     anim o, dec;
-    anim_init(&o, 9, 8, nf);
-    anim_init(&dec, 9, 8, nf);
-    grid_tris(o.mesh.tris, nx, ny);
-    for (unsigned f = 0; f < nf; f++) {
-        grid_frame(frame_of(&o, f), nx, ny, s, 0.5 * f, 0.0);
-        grid_frame(frame_of(&dec, f), nx, ny, s, 0.5 * f, 0.0);
-    }
-    float *p = frame_of(&dec, 2);
-    for (uint32_t v = 0; v < 9; v++) {
-        p[3 * v] += (float)dx;
-        p[3 * v + 1] += (float)dy;
-        p[3 * v + 2] += (float)dz;
-        p[3 * v + 2] += v == 4 ? 0.25f : 0.0f; /* a bump: normals change in frame 2 only */
-    }
+    translated_grid(&o, &dec, nf, dx, dy, dz, 0.25f); /* a bump: normals change in frame 2 only */
     rpl_metrics *m = NULL;
     rpl_metrics_frame fr;
     assert_int_equal(rpl_metrics_create(&m, &o.mesh, 0), RPL_OK);
