@@ -1,33 +1,27 @@
-/* Fuzz target: the HIER chunk payload (src/common/payload_hier.h). The first 2 input bytes
- * choose the connectivity it is read against, built here: a grid of (2 + (b0 & 15)) x
- * (2 + (b1 & 15)) vertices, two triangles per cell, plus (b0 >> 4) & 3 unreferenced
- * vertices after the grid; the rest is the payload. A failure must be a documented code with
- * a "HIER: ..." message. A success must satisfy every structural invariant of
- * common/hierarchy.h (the reader builds levels with rpl_hierarchy_push_level and promises
- * the canonical form; only topology is left to rpl_hierarchy_validate), so validate may only
- * fail on a topological check; and re-encoding must be deterministic and decode to an equal
- * hierarchy. Seed corpus (fuzz/corpus/hier_payload/): 2 grid bytes + writer output of
- * rpl_decimate() hierarchies of a few grids, and a 1-level payload. */
+/* Fuzz target: the HIER chunk payload (src/common/payload_hier.h) and what the decoder does
+ * with the hierarchy it reads. The first 2 input bytes choose the connectivity it is read
+ * against (fuzz_grid.h): a grid of (2 + (b0 & 15)) x (2 + (b1 & 15)) vertices, two triangles per
+ * cell, less b1 >> 4 triangles spread over it (holes, pinched vertices: a mesh that is not
+ * the one the hierarchy was written for, as when a MESH byte is damaged), plus (b0 >> 4) & 3
+ * unreferenced vertices after the grid; the rest is the payload. A failure must be a
+ * documented code with a "HIER: ..." message. A success must satisfy every structural
+ * invariant of common/hierarchy.h (the reader builds levels with rpl_hierarchy_push_level
+ * and promises the canonical form; only topology is left to rpl_hierarchy_validate), so
+ * validate may only fail on a topological check; re-encoding must be deterministic and
+ * decode to an equal hierarchy; and the decoder's later stages (fuzz_stages.h: the I-frame
+ * and block pyramids, the closed loop, the coefficient model) must hold on it, with
+ * parameters from a CRC of the payload. The decoder does not run rpl_hierarchy_validate, so
+ * the stages run on whatever the reader accepts. Seed corpus (fuzz/corpus/hier_payload/):
+ * 2 grid bytes + writer output of rpl_decimate() hierarchies of a few grids, and a 1-level
+ * payload. */
 #include "fuzz.h"
 
+#include "common/crc32c.h"
 #include "common/hierarchy.h"
 #include "common/payload_hier.h"
 #include "encode/payload_write.h"
-
-/* Triangles of a w x h vertex grid (row-major), two per cell; returns the count. */
-static uint32_t grid(uint32_t *t, uint32_t w, uint32_t h)
-{
-    uint32_t n = 0;
-    for (uint32_t y = 0; y + 1 < h; y++)
-        for (uint32_t x = 0; x + 1 < w; x++) {
-            uint32_t v = y * w + x;
-            uint32_t *p = t + 3 * (size_t)n;
-            p[0] = v, p[1] = v + 1, p[2] = v + w + 1;
-            p[3] = v, p[4] = v + w + 1, p[5] = v + w;
-            n += 2;
-        }
-    return n;
-}
+#include "fuzz_grid.h"
+#include "fuzz_stages.h"
 
 /* The checks of rpl_hierarchy_validate() that come after the structural ones (their
  * messages): the only ones a hierarchy the reader accepted may fail. */
@@ -59,7 +53,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     uint32_t nverts = w * gh + extra;
     uint32_t *tris = malloc(sizeof(uint32_t) * 6 * (w - 1) * (gh - 1));
     FUZZ_CHECK(tris != NULL);
-    uint32_t ntris = grid(tris, w, gh);
+    uint32_t ntris = fuzz_grid_tris(tris, w, gh, data[1] >> 4);
     data += 2;
     size -= 2;
 
@@ -82,6 +76,12 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
             fprintf(stderr, "validate: %s\n", d.message);
         FUZZ_CHECK(st == RPL_ERR_FORMAT && topological(d.message));
     }
+
+    float *xyz = malloc(sizeof(float) * 3 * nverts);
+    FUZZ_CHECK(xyz != NULL);
+    fuzz_grid_positions(xyz, w, nverts);
+    fuzz_hier_stages(&h, xyz, rpl_crc32c(0, data, size));
+    free(xyz);
 
     uint8_t *out = NULL, *out2 = NULL;
     size_t n = 0, n2 = 0;

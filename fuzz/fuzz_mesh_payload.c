@@ -1,13 +1,30 @@
 /* Fuzz target: the MESH chunk payload (src/common/payload_mesh.h) on raw bytes, with tight
- * limits. A failure must be a documented code with a "MESH: ..." message; a success must
- * hold only indices < the vertex count and no texture coordinates, and re-encoding it
- * (src/encode/payload_write.h) must be deterministic and decode to the same triangles.
- * Seed corpus (fuzz/corpus/mesh_payload/): writer output for a few small meshes (one
- * triangle, a grid, a fan, no triangles, repeated and degenerate triangles). */
+ * limits, and what follows it in a stream. A failure must be a documented code with a
+ * "MESH: ..." message; a success must hold only indices < the vertex count and no texture
+ * coordinates, and re-encoding it (src/encode/payload_write.h) must be deterministic and
+ * decode to the same triangles. Then, for a mesh of at most FUZZ_STAGE_VERTICES vertices
+ * with triangles, the stages of a stream on this connectivity, whatever it is (degenerate,
+ * repeated, non-manifold triangles, unreferenced vertices): its vertex normals; the
+ * hierarchy the encoder builds on it (rpl_decimate, positions from the vertex index), which
+ * must satisfy rpl_hierarchy_validate(), written as a HIER payload and read back against the
+ * parsed mesh as the decoder does, equal; and the decoder's stages on that hierarchy
+ * (fuzz_stages.h, parameters from a CRC of the input). Seed corpus (fuzz/corpus/mesh_payload/):
+ * writer output for a few small meshes (one triangle, a grid, a fan, no triangles, repeated
+ * and degenerate triangles) and the MESH payloads of the decode seeds (make_decode_corpus.c),
+ * some with their zstd frame stored, so that mutations reach the triangle codes directly. */
 #include "fuzz.h"
 
+#include <math.h>
+
+#include "common/crc32c.h"
+#include "common/normals.h"
+#include "common/payload_hier.h"
 #include "common/payload_mesh.h"
+#include "encode/decimate.h"
 #include "encode/payload_write.h"
+#include "fuzz_stages.h"
+
+#define FUZZ_STAGE_VERTICES 512u
 
 static rpl_limits limits(void)
 {
@@ -24,6 +41,51 @@ static int read_copy(rpl_mesh *m, const uint8_t *p, size_t n, rpl_diag *d)
     int st = rpl_payload_mesh_read(m, q, n, &lim, d);
     free(q);
     return st;
+}
+
+/* Positions from the vertex index alone: scattered in the unit cube, none repeated. */
+static void positions(float *xyz, uint32_t n)
+{
+    for (uint32_t v = 0; v < n; v++)
+        for (int c = 0; c < 3; c++)
+            xyz[3 * (size_t)v + c] = (float)((v * 2654435761u >> (8 * c)) & 1023) / 1023.0f;
+}
+
+static void stages(const rpl_mesh *m, uint32_t ctl)
+{
+    float *xyz = malloc(sizeof(float) * 3 * m->nverts);
+    double *vn = malloc(sizeof(double) * 3 * m->nverts);
+    FUZZ_CHECK(xyz && vn);
+    positions(xyz, m->nverts);
+    rpl_vertex_normals(m->tris, m->ntris, m->nverts, xyz, vn);
+    for (size_t i = 0; i < 3 * (size_t)m->nverts; i++)
+        FUZZ_CHECK(isfinite(vn[i]));
+    rpl_hierarchy h, h2;
+    rpl_decimate_params dp;
+    rpl_decimate_default_params(&dp);
+    dp.min_vertices = 4;
+    rpl_diag d;
+    int st = rpl_decimate(&h, m->tris, m->ntris, m->nverts, xyz, &dp, NULL, &d);
+    FUZZ_CHECK(st == RPL_OK || st == RPL_ERR_NOMEM);
+    if (st == RPL_OK) {
+        st = rpl_hierarchy_validate(&h, &d);
+        if (st)
+            fprintf(stderr, "decimate: %s\n", d.message);
+        FUZZ_CHECK(st == RPL_OK);
+        uint8_t *hp = NULL;
+        size_t hn = 0;
+        FUZZ_CHECK(rpl_payload_hier_write(&h, &hp, &hn) == RPL_OK);
+        st = rpl_payload_hier_read(&h2, hp, hn, m->tris, m->ntris, m->nverts, &d);
+        if (st)
+            fprintf(stderr, "HIER re-read: %s\n", d.message);
+        FUZZ_CHECK(st == RPL_OK && rpl_hierarchy_equal(&h, &h2));
+        fuzz_hier_stages(&h2, xyz, ctl);
+        rpl_hierarchy_free(&h2);
+        rpl_hierarchy_free(&h);
+        free(hp);
+    }
+    free(vn);
+    free(xyz);
 }
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
@@ -58,6 +120,8 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     FUZZ_CHECK(m2.nverts == m.nverts && m2.ntris == m.ntris);
     FUZZ_CHECK(m.ntris == 0 || !memcmp(m.tris, m2.tris, sizeof(uint32_t) * 3 * m.ntris));
     rpl_mesh_free(&m2);
+    if (m.ntris && m.nverts <= FUZZ_STAGE_VERTICES)
+        stages(&m, rpl_crc32c(0, data, size));
     rpl_mesh_free(&m);
     free(w);
     free(w2);

@@ -8,7 +8,10 @@
  * the fuzzer explores folded, degenerate and jumping geometry. Always-on invariants: the
  * encoder succeeds on any finite animation; the stream decodes in one piece and in 1-byte
  * pieces to exactly the encoder's closed-loop reconstruction; every vertex is within the
- * encoder's error bound of the input; seeking to any frame gives the same frames. */
+ * encoder's error bound of the input; seeking to any frame gives the same frames. Then the
+ * stream, a real one of whatever block kinds the input chose, is damaged: one bit flipped in
+ * one chunk of each tag (the byte and the bit from a CRC of the input), the CRCs repaired
+ * (fuzz_repair.h), each mutant decoded with the invariants of fuzz_decode.h. */
 #include "fuzz.h"
 
 #include <math.h>
@@ -17,6 +20,9 @@
 #include <ripple/encoder.h>
 #include <ripple/io.h>
 
+#include "common/crc32c.h"
+#include "fuzz_decode.h"
+#include "fuzz_repair.h"
 #include "synth.h"
 
 /* Decodes s in pieces of `piece` bytes from frame `from` on (seeking when from > 0); the
@@ -64,6 +70,36 @@ static int decode(const uint8_t *s, size_t n, size_t piece, uint32_t from, uint3
     }
     rpl_decoder_destroy(&d);
     return st;
+}
+
+/* One mutant per chunk tag of s: a bit of one of its chunks flipped (chosen by h), the CRCs
+ * repaired, decoded with fuzz_decode.h's checks. */
+static void damage(const uint8_t *s, size_t n, uint32_t h)
+{
+    static const char tags[][5] = {"MESH", "HIER", "INDX", "BLCK", "FRAM", "END "};
+    uint8_t *m = malloc(n);
+    FUZZ_CHECK(m != NULL);
+    const size_t hs = fuzz_header_size(s, n);
+    for (int t = 0; t < 6; t++) {
+        size_t count = 0, len, pick;
+        for (size_t off = hs; fuzz_chunk_at(s, n, off, &len); off += RPL_CHUNK_OVERHEAD + len)
+            count += !memcmp(s + off, tags[t], 4);
+        FUZZ_CHECK(count > 0); /* every tag is in every stream */
+        h = h * 1103515245u + 12345u;
+        pick = (h >> 8) % count;
+        for (size_t off = hs; fuzz_chunk_at(s, n, off, &len); off += RPL_CHUNK_OVERHEAD + len)
+            if (!memcmp(s + off, tags[t], 4) && !pick--) {
+                h = h * 1103515245u + 12345u;
+                memcpy(m, s, n);
+                m[off + (h >> 8) % (RPL_CHUNK_OVERHEAD + len)] ^= (uint8_t)(1u << (h >> 4) % 8);
+                fuzz_repair_crcs(m, n);
+                dec_result r;
+                dec_run(m, n, NULL, &r);
+                dec_result_free(&r);
+                break;
+            }
+    }
+    free(m);
 }
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
@@ -130,6 +166,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     FUZZ_CHECK(decode(s, n, 97, from, nv, out) == RPL_END);
     FUZZ_CHECK(!memcmp(out + 3 * (size_t)nv * from, rec + 3 * (size_t)nv * from,
                        sizeof(float) * 3 * nv * (nf - from)));
+    damage(s, n, rpl_crc32c(0, data, size));
     free(s);
     free(rec);
     free(out);

@@ -13,7 +13,8 @@ foreach t : fuzz_targets
     extra = fuzz_extra.get(t, [])
     if fuzz
       executable('fuzz_' + t, 'fuzz_' + t + '.c', extra, include_directories: fuzz_inc,
-                 dependencies: [ripple_static_dep, m_dep], link_args: '-fsanitize=fuzzer')
+                 dependencies: [ripple_static_dep, m_dep], link_args: '-fsanitize=fuzzer',
+                 c_args: '-DRPL_LIBFUZZER')
     elif tests_on
       exe = executable('replay_fuzz_' + t, 'fuzz_' + t + '.c', 'replay_main.c', extra,
                        include_directories: fuzz_inc, dependencies: [ripple_static_dep, m_dep])
@@ -42,5 +43,5 @@ endif
 if encoder and tests_on
   executable('make_decode_corpus', 'make_decode_corpus.c',
     '../tests/synth.c', include_directories: include_directories('../tests'),
-    dependencies: [ripple_static_dep, m_dep])
+    dependencies: [ripple_static_dep, m_dep, zstd_dep])
 endif

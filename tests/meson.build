@@ -4,6 +4,7 @@ shared_data = meson.project_source_root() / '..' / 'shared' / 'data'
 test_env = ['CMOCKA_MESSAGE_OUTPUT=TAP', 'RPL_SHARED_DATA=' + shared_data,
             'RPL_TEST_TMP=' + meson.current_build_dir() / 'tmp',
             'RPL_GOLDEN_DIR=' + meson.current_source_dir() / 'golden',
+            'RPL_FUZZ_CORPUS=' + meson.project_source_root() / 'fuzz' / 'corpus',
             'LSAN_OPTIONS=suppressions=' + meson.current_source_dir() / 'lsan.supp']
 
 synth_lib = static_library('synth', 'synth.c', 'support.c', dependencies: ripple_static_dep)
@@ -52,7 +53,11 @@ if tests_on
     ['test_ratecontrol', 120],
     ['test_shared_data', 600],
     ['test_edit', 120],
+    ['test_mutation', 600],
   ]
+  # Suites with more than their own file: the counting allocator, the fuzzers' stream repair.
+  suite_extra = {'test_mutation': files('alloc_count.c')}
+  suite_inc = {'test_mutation': include_directories('../fuzz')}
   if get_option('cli')
     test_env += 'RPL_RIPPLE=' + ripple_exe.full_path()
     test_env += 'RPL_HAVE_PLOT=' + (have_plot ? '1' : '0')
@@ -65,7 +70,9 @@ if tests_on
       continue
     endif
     if fs.is_file(s[0] + '.c')
-      exe = executable(s[0], s[0] + '.c', dependencies: [synth_dep, cmocka_dep, m_dep] +
+      exe = executable(s[0], s[0] + '.c', suite_extra.get(s[0], []),
+                       include_directories: suite_inc.get(s[0], []),
+                       dependencies: [synth_dep, cmocka_dep, m_dep] +
                        (s[0] == 'test_edit' ? edit_script_deps : []))
       test(s[0], tap_skip, args: [tap_skip_sh, exe.full_path()], protocol: 'tap',
            env: test_env, timeout: s[1], workdir: meson.current_build_dir(), suite: 'unit',
