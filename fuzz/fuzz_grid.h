@@ -1,7 +1,9 @@
 /* The connectivity fuzz_hier_payload reads its payload against, shared with the seed writer
  * (make_decode_corpus.c), which must build hierarchies of exactly these meshes: a grid of
  * w x h vertices (row-major), two triangles per cell, less `holes` of them, and `extra`
- * unreferenced vertices after it; and its positions, a wavy sheet. */
+ * unreferenced vertices after it, optionally damaged as a MESH byte damages it (one corner
+ * moved to another vertex, or, since the MESH payload codes indices as deltas, every corner
+ * from one on shifted); and its positions, a wavy sheet. */
 #ifndef RPL_FUZZ_FUZZ_GRID_H
 #define RPL_FUZZ_FUZZ_GRID_H
 
@@ -26,6 +28,18 @@ static inline uint32_t fuzz_grid_tris(uint32_t *t, uint32_t w, uint32_t h, uint3
         n--;
     }
     return n;
+}
+
+/* edit (16 bits) != 0: with c = (edit & 4095) % (3 ntris) and d = edit >> 12, corner c
+ * becomes the next vertex (d = 0), or every corner from c on moves d vertices on (mod
+ * nverts). */
+static inline void fuzz_grid_edit(uint32_t *t, uint32_t ntris, uint32_t nverts, uint32_t edit)
+{
+    if (!edit || !ntris)
+        return;
+    const uint32_t c = (edit & 4095) % (3 * ntris), d = edit >> 12;
+    for (uint32_t i = c; i < (d ? 3 * ntris : c + 1); i++)
+        t[i] = (t[i] + (d ? d : 1)) % nverts;
 }
 
 /* Positions of the w-wide grid's vertices and the unreferenced ones after them (nverts). */

@@ -1,19 +1,19 @@
 /* Fuzz target: the HIER chunk payload (src/common/payload_hier.h) and what the decoder does
- * with the hierarchy it reads. The first 2 input bytes choose the connectivity it is read
- * against (fuzz_grid.h): a grid of (2 + (b0 & 15)) x (2 + (b1 & 15)) vertices, two triangles per
- * cell, less b1 >> 4 triangles spread over it (holes, pinched vertices: a mesh that is not
- * the one the hierarchy was written for, as when a MESH byte is damaged), plus (b0 >> 4) & 3
- * unreferenced vertices after the grid; the rest is the payload. A failure must be a
- * documented code with a "HIER: ..." message. A success must satisfy every structural
- * invariant of common/hierarchy.h (the reader builds levels with rpl_hierarchy_push_level
- * and promises the canonical form; only topology is left to rpl_hierarchy_validate), so
- * validate may only fail on a topological check; re-encoding must be deterministic and
- * decode to an equal hierarchy; and the decoder's later stages (fuzz_stages.h: the I-frame
- * and block pyramids, the closed loop, the coefficient model) must hold on it, with
- * parameters from a CRC of the payload. The decoder does not run rpl_hierarchy_validate, so
- * the stages run on whatever the reader accepts. Seed corpus (fuzz/corpus/hier_payload/):
- * 2 grid bytes + writer output of rpl_decimate() hierarchies of a few grids, and a 1-level
- * payload. */
+ * with the hierarchy it reads. The first 4 input bytes choose the connectivity it is read
+ * against (fuzz_grid.h): a grid of (2 + (b0 & 15)) x (2 + (b1 & 15)) vertices, two triangles
+ * per cell, less b1 >> 4 triangles spread over it (holes), plus (b0 >> 4) & 3 unreferenced
+ * vertices after the grid, and when b2 | b3 << 8 is not 0 damaged as a MESH byte damages it
+ * (fuzz_grid_edit: a mesh that is not the one the hierarchy was written for); the rest is the
+ * payload. A failure must be a documented code with a "HIER: ..." message. A
+ * success must satisfy every structural invariant of common/hierarchy.h (the reader builds
+ * levels with rpl_hierarchy_push_level and promises the canonical form; only topology is
+ * left to rpl_hierarchy_validate), so validate may only fail on a topological check;
+ * re-encoding must be deterministic and decode to an equal hierarchy; and the decoder's later
+ * stages (fuzz_stages.h: the I-frame and block pyramids, the closed loop, the coefficient
+ * model) must hold on it, with parameters from a CRC of the payload. The decoder does not run
+ * rpl_hierarchy_validate, so the stages run on whatever the reader accepts. Seed corpus
+ * (fuzz/corpus/hier_payload/): 4 mesh bytes + writer output of rpl_decimate() hierarchies of
+ * a few grids (make_decode_corpus.c; "_raw": the zstd frame stored), and a 1-level payload. */
 #include "fuzz.h"
 
 #include "common/crc32c.h"
@@ -47,15 +47,16 @@ static int read_copy(rpl_hierarchy *h, const uint8_t *p, size_t n, const uint32_
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 {
-    if (size < 2)
+    if (size < 4)
         return 0;
     uint32_t w = 2 + (data[0] & 15), gh = 2 + (data[1] & 15), extra = (data[0] >> 4) & 3;
     uint32_t nverts = w * gh + extra;
     uint32_t *tris = malloc(sizeof(uint32_t) * 6 * (w - 1) * (gh - 1));
     FUZZ_CHECK(tris != NULL);
     uint32_t ntris = fuzz_grid_tris(tris, w, gh, data[1] >> 4);
-    data += 2;
-    size -= 2;
+    fuzz_grid_edit(tris, ntris, nverts, data[2] | (uint32_t)data[3] << 8);
+    data += 4;
+    size -= 4;
 
     rpl_hierarchy h;
     rpl_diag d;
@@ -68,8 +69,16 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         return 0;
     }
     FUZZ_CHECK(h.nlevels >= 1 && h.nlevels <= RPL_HIER_MAX_LEVELS && h.levels != NULL);
-    FUZZ_CHECK(h.levels[0].nverts == nverts && h.levels[0].ntris == ntris);
-    FUZZ_CHECK(!memcmp(h.levels[0].tris, tris, sizeof(uint32_t) * 3 * ntris));
+    /* level 0: the mesh's triangles, those degenerate by index (an edit's) dropped */
+    uint32_t kept = 0;
+    for (uint32_t t = 0; t < ntris; t++) {
+        const uint32_t *p = tris + 3 * (size_t)t;
+        if (p[0] != p[1] && p[1] != p[2] && p[0] != p[2]) {
+            FUZZ_CHECK(kept < h.levels[0].ntris);
+            FUZZ_CHECK(!memcmp(h.levels[0].tris + 3 * (size_t)kept++, p, sizeof(uint32_t) * 3));
+        }
+    }
+    FUZZ_CHECK(h.levels[0].nverts == nverts && h.levels[0].ntris == kept);
     st = rpl_hierarchy_validate(&h, &d);
     if (st) {
         if (!topological(d.message))

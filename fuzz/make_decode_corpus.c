@@ -16,7 +16,7 @@
  *   error). Every variant must decode to exactly its base stream's frames, and the set must
  *   hold every block kind and weight source; else the program fails.
  * - mesh_payload/: the MESH payloads of those streams, plain and stored.
- * - hier_payload/: 2 grid bytes + HIER payloads of rpl_decimate() hierarchies of the grids
+ * - hier_payload/: 4 mesh bytes + HIER payloads of rpl_decimate() hierarchies of the grids
  *   fuzz_hier_payload builds (fuzz_grid.h), plain and stored.
  * - roundtrip/: fuzz_roundtrip control bytes for each hierarchy mode and block start. */
 #include <stdio.h>
@@ -411,6 +411,7 @@ static void hier_seeds(void)
         rpl_decimate_params dp;
         rpl_decimate_default_params(&dp);
         dp.min_vertices = 4;
+        dp.remove_fraction = 0.5; /* more levels */
         uint8_t *pl = NULL;
         size_t n = 0;
         if (rpl_decimate(&hr, tris, nt, nv, xyz, &dp, NULL, NULL) ||
@@ -418,15 +419,15 @@ static void hier_seeds(void)
             fprintf(stderr, "grid %ux%u: no hierarchy\n", w, h);
             g_bad = 1;
         } else {
-            const uint8_t pre[2] = {(uint8_t)((w - 2) | extra << 4),
-                                    (uint8_t)((h - 2) | holes << 4)};
+            const uint8_t pre[4] = {(uint8_t)((w - 2) | extra << 4),
+                                    (uint8_t)((h - 2) | holes << 4), 0, 0};
             char name[64];
             snprintf(name, sizeof name, "dec%ux%u_extra%u_holes%u", w, h, extra, holes);
-            put("hier_payload", name, "", pre, 2, pl, n);
+            put("hier_payload", name, "", pre, 4, pl, n);
             buf st = {NULL, 0, 0};
             add(&st, pl, 4);
             if (store_frame(pl + 4, n - 4, &st) == 0)
-                put("hier_payload", name, "_raw", pre, 2, st.d, st.n);
+                put("hier_payload", name, "_raw", pre, 4, st.d, st.n);
             else
                 g_bad = 1;
             free(st.d);
