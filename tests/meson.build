@@ -20,7 +20,8 @@ pyramid_hash_exe = executable('pyramid_hash', 'pyramid_hash.c', dependencies: sy
 have_cpp = add_languages('cpp', required: false, native: false)
 header_srcs_c = []
 header_srcs_cpp = []
-foreach h : ['common', 'version', 'mesh', 'io', 'metrics', 'decoder', 'encoder', 'ripple']
+foreach h : ['common', 'version', 'mesh', 'io', 'metrics', 'decoder', 'encoder', 'edit',
+           'ripple']
   header_srcs_c += configure_file(output: 'header_' + h + '.c',
     configuration: {'H': h}, input: 'header_check.c.in')
   header_srcs_cpp += configure_file(output: 'header_' + h + '.cpp',
@@ -55,6 +56,9 @@ if tests_on
     ['test_edit', 120],
     ['test_mutation', 600],
   ]
+  if have_edit_script # the public editing API with its scripts
+    suites += [['test_edit_api', 60]]
+  endif
   # Suites with more than their own file: the counting allocator, the fuzzers' stream repair.
   suite_extra = {'test_mutation': files('alloc_count.c')}
   suite_inc = {'test_mutation': include_directories('../fuzz')}
@@ -73,7 +77,7 @@ if tests_on
       exe = executable(s[0], s[0] + '.c', suite_extra.get(s[0], []),
                        include_directories: suite_inc.get(s[0], []),
                        dependencies: [synth_dep, cmocka_dep, m_dep] +
-                       (s[0] == 'test_edit' ? edit_script_deps : []))
+                       (s[0].startswith('test_edit') ? edit_script_deps : []))
       test(s[0], tap_skip, args: [tap_skip_sh, exe.full_path()], protocol: 'tap',
            env: test_env, timeout: s[1], workdir: meson.current_build_dir(), suite: 'unit',
            depends: [exe] + (get_option('cli') ? [ripple_exe] : []))
@@ -96,6 +100,27 @@ if tests_on and nm.found() and not get_option('b_sanitize').contains('address')
        args: [files('check_exports.sh'), ripple_lib.full_path(),
               meson.project_source_root() / 'include'],
        depends: ripple_lib, suite: 'unit')
+  # ripple-edit uses the library as any program would: every rpl_ function it calls comes
+  # from the shared library, none is linked into it.
+  if get_option('cli') and have_edit_script
+    test('edit_links_shared', find_program('sh'),
+         args: [files('check_uses_shared.sh'), ripple_edit_exe.full_path(), ripple_lib.full_path()],
+         depends: [ripple_edit_exe, ripple_lib], suite: 'unit')
+  endif
+endif
+
+# The Python package (python/): built with pip into a venv in the build folder, its pytest
+# suite run against this build's ripple program (ripple.metrics must equal ripple eval
+# --json). Not in sanitizer builds: the package builds its own copy of the library.
+pymod = import('python')
+test_py = pymod.find_installation(required: false)
+if (tests_on and get_option('cli') and have_edit_script and test_py.found() and
+    get_option('b_sanitize') == 'none')
+  test('python', find_program('sh'),
+       args: [files('../python/run_tests.sh'), test_py.full_path(),
+              meson.project_source_root(), meson.current_build_dir() / 'python'],
+       env: test_env, timeout: 900, suite: 'python', is_parallel: false,
+       depends: [ripple_exe, ripple_edit_exe])
 endif
 
 # ripple edit end to end (only when it is built: jansson and libpng found).
@@ -103,5 +128,5 @@ if tests_on and get_option('cli') and have_edit_script
   test('test_cli_edit', executable('test_cli_edit', 'test_cli_edit.c',
                                    dependencies: [synth_dep, cmocka_dep, m_dep]),
        protocol: 'tap', env: test_env, timeout: 120, workdir: meson.current_build_dir(),
-       suite: 'unit', depends: [ripple_exe])
+       suite: 'unit', depends: [ripple_exe, ripple_edit_exe])
 endif
