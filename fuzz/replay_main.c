@@ -1,5 +1,8 @@
 /* Replays fuzz inputs without libFuzzer, so gcc builds can run the corpus as a test: every
- * file named on the command line, and every regular file in the directories named there. */
+ * file named on the command line, and every regular file in the directories named there.
+ * With --prefixes first, every prefix of each file instead (its sizes 0 .. n, each in an
+ * exact-size copy): e.g. every truncation of every decode seed under a sanitizer build,
+ *     build-asan/fuzz/replay_fuzz_decode --prefixes fuzz/corpus/decode */
 #include <dirent.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -7,6 +10,9 @@
 #include <sys/stat.h>
 
 #include "fuzz.h"
+
+static int prefixes;
+static unsigned long long runs;
 
 static int run_file(const char *path)
 {
@@ -26,15 +32,26 @@ static int run_file(const char *path)
         buf = realloc(buf, cap);
     }
     fclose(f);
-    LLVMFuzzerTestOneInput(buf, n);
+    for (size_t k = prefixes ? 0 : n; k <= n; k++) {
+        uint8_t *copy = malloc(k ? k : 1);
+        FUZZ_CHECK(copy != NULL);
+        memcpy(copy, buf, k);
+        LLVMFuzzerTestOneInput(copy, k);
+        free(copy);
+        runs++;
+    }
     free(buf);
     return 0;
 }
 
 int main(int argc, char **argv)
 {
-    int files = 0, bad = 0;
-    for (int i = 1; i < argc; i++) {
+    int files = 0, bad = 0, first = 1;
+    if (argc > 1 && !strcmp(argv[1], "--prefixes")) {
+        prefixes = 1;
+        first = 2;
+    }
+    for (int i = first; i < argc; i++) {
         struct stat st;
         if (stat(argv[i], &st) != 0) {
             fprintf(stderr, "%s: no such file or directory\n", argv[i]);
@@ -62,6 +79,6 @@ int main(int argc, char **argv)
         if (d)
             closedir(d);
     }
-    printf("replayed %d inputs\n", files);
+    printf("replayed %d inputs (%llu runs)\n", files, runs);
     return bad ? 1 : 0;
 }

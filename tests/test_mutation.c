@@ -2,7 +2,7 @@
  * bits of the small golden streams (tests/golden/, and the golden_* seeds of
  * fuzz/corpus/decode/ that are not copies of them) flipped one at a time, the CRCs repaired
  * (fuzz/fuzz_repair.h) so that each flip reaches the payload behind them, each mutant
- * decoded in full with the public API: in one piece and in pieces of a fixed cycle of sizes.
+ * decoded in full with the public API, in one piece and in pieces of a fixed cycle of sizes.
  * Every run must end in RPL_END (with every announced frame) or a documented negative code
  * with an error offset inside the stream and a message; both runs must agree (status,
  * offset, message, frames bit for bit); no crash, no sanitizer report, no endless loop. The
@@ -17,9 +17,8 @@
  * each byte gets one flip (bit i % 8), decoded in one piece (in pieces too for every 8th
  * byte). RPL_MUTATION_SHARE "k/n" restricts a run to the bytes i with i % n == k - 1 (.ci/run
  * gives its slower sanitizer build half of them; docs/results.md, "Robustness", has the
- * counts and times). A TAP comment per stream and
- * part counts the outcomes. The reproducers of ../shared/repro (.rpl), when present, are
- * decoded the same way. */
+ * counts and times). A TAP comment per stream and part counts the outcomes. The reproducers
+ * of ../shared/repro (.rpl), when present, are decoded the same way. */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
