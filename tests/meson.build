@@ -62,6 +62,9 @@ if tests_on
   # Suites with more than their own file: the counting allocator, the fuzzers' stream repair.
   suite_extra = {'test_mutation': files('alloc_count.c')}
   suite_inc = {'test_mutation': include_directories('../fuzz')}
+  # Minutes under a sanitizer at -O0 (test_codec's every prefix and flip, test_pyramid's shared
+  # sequences): also in suite 'heavy', which .ci/run runs under one of its two sanitizer builds.
+  heavy = ['test_codec', 'test_pyramid']
   if get_option('cli')
     test_env += 'RPL_RIPPLE=' + ripple_exe.full_path()
     test_env += 'RPL_HAVE_PLOT=' + (have_plot ? '1' : '0')
@@ -79,7 +82,8 @@ if tests_on
                        dependencies: [synth_dep, cmocka_dep, m_dep] +
                        (s[0].startswith('test_edit') ? edit_script_deps : []))
       test(s[0], tap_skip, args: [tap_skip_sh, exe.full_path()], protocol: 'tap',
-           env: test_env, timeout: s[1], workdir: meson.current_build_dir(), suite: 'unit',
+           env: test_env, timeout: s[1], workdir: meson.current_build_dir(),
+           suite: heavy.contains(s[0]) ? ['unit', 'heavy'] : 'unit',
            depends: [exe] + (get_option('cli') ? [ripple_exe] : []))
     endif
   endforeach

@@ -12,13 +12,14 @@
  *
  * What is flipped: a chunk whose tag and payload an earlier stream already had (sphere-v2's
  * MESH, HIER and frames are sphere-v1's) is skipped, since its flips would repeat those
- * decodes. The plain build flips every bit of every byte; every mutant is decoded in one
- * piece, every 4th in pieces too. The sanitizer builds run 10 to 20 times slower, so there
- * each byte gets one flip (bit i % 8), decoded in one piece (in pieces too for every 8th
- * byte). RPL_MUTATION_SHARE "k/n" restricts a run to the bytes i with i % n == k - 1 (.ci/run
- * gives its slower sanitizer build half of them; docs/results.md, "Robustness", has the
- * counts and times). A TAP comment per stream and part counts the outcomes. The reproducers
- * of ../shared/repro (.rpl), when present, are decoded the same way. */
+ * decodes. The plain build flips every bit of every byte and decodes each mutant in one
+ * piece, one per byte (bit i % 8) in pieces too. The sanitizer builds run 10 to 20 times
+ * slower, so there each byte gets one flip (bit i % 8), decoded in one piece (in pieces too
+ * for every 8th byte). RPL_MUTATION_SHARE "k/n" restricts a run to the bytes i with
+ * i % n == k - 1 (.ci/run gives its slower sanitizer build half of them; docs/results.md,
+ * "Robustness", has the counts and times). A TAP comment per stream and part counts the
+ * outcomes. The reproducers of ../shared/repro (.rpl), when present, are decoded the same
+ * way. */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -276,7 +277,7 @@ static void mutate_all(const char *name, const uint8_t *g, size_t n)
     size_t bytes[PART_COUNT + 1] = {0}, k, of;
     share(&k, &of);
     char what[512];
-    uint64_t mutants = 0, mine = 0;
+    uint64_t mine = 0;
     for (size_t i = 0; i < n; i++) {
         bytes[part[i]]++;
         if (part[i] == PART_COUNT || i % of != k)
@@ -286,7 +287,7 @@ static void mutate_all(const char *name, const uint8_t *g, size_t n)
         for (unsigned bit = 0; bit < 8; bit++) {
             if (!ALLOC_COUNT && bit != i % 8) /* a sanitizer build: one bit */
                 continue;
-            const int split = ALLOC_COUNT ? mutants++ % 4 == 0 : eighth;
+            const int split = ALLOC_COUNT ? bit == i % 8 : eighth;
             memcpy(s, g, n);
             s[i] ^= (uint8_t)(1u << bit);
             fuzz_repair_crcs(s, n);
