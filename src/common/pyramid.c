@@ -275,7 +275,7 @@ void rpl_pyramid_subdivide(const rpl_pyramid *p, uint32_t k, rpl_pyramid_mode mo
     rpl_start_run(&p->startp[k - 1], fine);
     /* 2. Interpolation: Gauss-Seidel over the odd vertices, in increasing index, evens fixed
      * (the order is part of the format; the wave schedule reproduces it exactly). */
-    const rpl_relax *R = &p->relax[k - 1];
+    const rpl_relax *R = p->relax ? &p->relax[k - 1] : NULL;
     const rpl_sweep_plan *S = &p->sweep[k - 1];
     const double *base = NULL;
     if (p->params.even_first && p->params.gs_sweeps > 0) {

@@ -107,8 +107,8 @@ int rpl_sweep_plan_build(rpl_sweep_plan *s, const rpl_relax_rows *rows, uint32_t
     if (fixed) {
         /* the fixed part of every scheduled row, in sweep order */
         size_t nb = 0;
-        for (uint32_t i = 0; i < nq; i++)
-            for (uint32_t j = rows->start[odd[i]]; j < rows->start[odd[i] + 1]; j++)
+        for (uint32_t i = 0; i < nodd; i++)
+            for (uint32_t j = rows->start[odd[i]]; wave[i] != NONE && j < rows->start[odd[i] + 1]; j++)
                 nb += !SWEPT(j);
         s->nbase = nq;
         s->bvert = malloc(sizeof(uint32_t) * (nq ? nq : 1));
