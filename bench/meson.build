@@ -11,6 +11,11 @@ if encoder
   endif
 endif
 
+# Decoder throughput on .rpl streams as an engine pushes them (bench_decode [--reps N]
+# [--push BYTES] [--normals] [--json] STREAM.rpl...; the decoder alone: also in decoder-only
+# builds). bench/decode_instructions.py runs it under callgrind.
+bench_decode = executable('bench_decode', 'bench_decode.c', dependencies: [ripple_static_dep, m_dep])
+
 # Pyramid: hierarchy build, operators, analysis and synthesis throughput (bench_pyramid ANIM).
 if encoder
   bench_pyramid = executable('bench_pyramid', 'bench_pyramid.c', dependencies: ripple_static_dep)
@@ -87,6 +92,17 @@ if encoder and not fuzz
   bench_peers = executable('bench_peers', peers_src, dependencies: peers_deps,
     c_args: peers_args, cpp_args: peers_args + ['-std=c++17'], link_args: peers_link,
     override_options: ['cpp_std=c++17'])
+  # The decoder as an engine component: throughput beside meshopt and Draco, frame times,
+  # seeking, heap against the estimate, level of detail (bench_decoder DATA_DIR [-o OUT.md];
+  # `meson compile -C BUILD bench-decoder` runs it on ../shared/data).
+  bench_decoder = executable('bench_decoder', 'bench_decoder.c', 'peers/common.c',
+    'peers/heap.c', 'peers/peer_draco.c', 'peers/peer_meshopt.c',
+    have_bench_cpp ? files('peers/draco_peer.cc') : [],
+    dependencies: peers_deps, c_args: peers_args, cpp_args: peers_args + ['-std=c++17'],
+    link_args: peers_link, override_options: ['cpp_std=c++17'])
+  run_target('bench-decoder', command: [bench_decoder,
+    meson.project_source_root() / '..' / 'shared' / 'data', '-o',
+    meson.project_build_root() / 'bench-decoder.md'])
   # The smoke test: a small synthetic animation through every peer (no ../shared needed).
   test('bench_peers_synthetic', bench_peers,
        args: ['--synthetic', '--quick', '--reps', '1', '--zstd-level', '3', '-o',
@@ -99,6 +115,15 @@ if encoder and not fuzz
                                    dependencies: [cmocka_dep, m_dep]),
          protocol: 'tap', env: ['CMOCKA_MESSAGE_OUTPUT=TAP'], suite: 'bench')
   endif
+  # Side information: MESH and HIER against meshopt's index codec and Draco's edgebreaker
+  # (bench_mesh DATA_DIR; docs/results.md, "Side information").
+  mesh_src = files('bench_mesh.c')
+  if have_bench_cpp
+    mesh_src += files('peers/draco_peer.cc')
+  endif
+  bench_mesh = executable('bench_mesh', mesh_src, dependencies: peers_deps,
+    c_args: peers_args, cpp_args: peers_args + ['-std=c++17'],
+    override_options: ['cpp_std=c++17'])
   run_target('bench-peers', command: [bench_peers,
     meson.project_source_root() / '..' / 'shared' / 'data', '-o',
     meson.project_build_root() / 'bench-out'])

@@ -1,19 +1,21 @@
-/* Fuzz target: the HIER chunk payload (src/common/payload_hier.h) and what the decoder does
- * with the hierarchy it reads. The first 4 input bytes choose the connectivity it is read
- * against (fuzz_grid.h): a grid of (2 + (b0 & 15)) x (2 + (b1 & 15)) vertices, two triangles
- * per cell, less b1 >> 4 triangles spread over it (holes), plus (b0 >> 4) & 3 unreferenced
+/* Fuzz target: the HIER chunk payload (src/common/payload_hier.h, both forms: the zstd one
+ * and the range-coded one of common/hiercode.h) and what the decoder does with the hierarchy
+ * it reads. The first 4 input bytes choose the connectivity it is read against
+ * (fuzz_grid.h): a grid of (2 + (b0 & 15)) x (2 + (b1 & 15)) vertices, two triangles per
+ * cell, less b1 >> 4 triangles spread over it (holes), plus (b0 >> 4) & 3 unreferenced
  * vertices after the grid, and when b2 | b3 << 8 is not 0 damaged as a MESH byte damages it
  * (fuzz_grid_edit: a mesh that is not the one the hierarchy was written for); the rest is the
- * payload. A failure must be a documented code with a "HIER: ..." message. A
- * success must satisfy every structural invariant of common/hierarchy.h (the reader builds
- * levels with rpl_hierarchy_push_level and promises the canonical form; only topology is
- * left to rpl_hierarchy_validate), so validate may only fail on a topological check;
- * re-encoding must be deterministic and decode to an equal hierarchy; and the decoder's later
- * stages (fuzz_stages.h: the I-frame and block pyramids, the closed loop, the coefficient
- * model) must hold on it, with parameters from a CRC of the payload. The decoder does not run
- * rpl_hierarchy_validate, so the stages run on whatever the reader accepts. Seed corpus
+ * payload. A failure must be a documented code with a "HIER: ..." message. A success must
+ * satisfy every structural invariant of common/hierarchy.h (the reader builds levels with
+ * rpl_hierarchy_push_level and promises the canonical form; only topology is left to
+ * rpl_hierarchy_validate), so validate may only fail on a topological check; re-encoding
+ * must be deterministic and decode to an equal hierarchy; and the decoder's later stages
+ * (fuzz_stages.h: the checked I-frame and block pyramid builds, the closed loop, the
+ * coefficient model) must hold on it, with parameters from a CRC of the payload: the checked
+ * build refuses exactly the hierarchies validate refuses. Seed corpus
  * (fuzz/corpus/hier_payload/): 4 mesh bytes + writer output of rpl_decimate() hierarchies of
- * a few grids (make_decode_corpus.c; "_raw": the zstd frame stored), and a 1-level payload. */
+ * a few grids (make_decode_corpus.c, "_raw": the zstd frame stored; coded_*: the coded form,
+ * make_payload_corpus.c), and a 1-level payload. */
 #include "fuzz.h"
 
 #include "common/crc32c.h"

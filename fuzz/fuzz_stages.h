@@ -4,15 +4,18 @@
  * accepts, so that a hierarchy that parses but breaks a later stage (the sweep plan, the
  * start plan, the frame stencils, the coefficient model) is found without a stream, a CRC or
  * an index in the way:
- * 1. the geometry-free I-frame pyramid (uniform rule, positions not read), its work and the
- *    coefficient model, as on HIER;
+ * 1. the geometry-free I-frame pyramid (uniform rule, positions not read), built checked as
+ *    the decoder builds every stream hierarchy (rpl_pyramid_build_checked: a hierarchy
+ *    rpl_hierarchy_validate refuses is refused there with RPL_ERR_FORMAT, and only then),
+ *    its work and the coefficient model, as on HIER;
  * 2. an I-frame's synthesis of a fixed pattern of quantised coefficients in it;
  * 3. the block pyramid from positions (the decoded I-frame's, as in the decoder, or the
  *    target's geometry), with the rule, start, sweeps and even_first the control word picks,
  *    and the closed loop in it: the quantised analysis of those positions, synthesised again,
  *    gives exactly the analysis's reconstruction (common/quant.h);
  * 4. the coefficient model rebound to the block pyramid and its reference set.
- * Always-on invariants: builds fail only with RPL_ERR_NOMEM; one coefficient per vertex
+ * Always-on invariants: builds fail only with RPL_ERR_NOMEM, or RPL_ERR_FORMAT on exactly
+ * the hierarchies validate refuses (then nothing further runs); one coefficient per vertex
  * (wavelet mode is critically sampled); the closed loop is bit-exact. */
 #ifndef RPL_FUZZ_FUZZ_STAGES_H
 #define RPL_FUZZ_FUZZ_STAGES_H
@@ -56,8 +59,13 @@ static inline void fuzz_hier_stages(const rpl_hierarchy *h, const float *xyz, ui
     rpl_pyramid pu, pd;
     rpl_pyramid_work w;
     rpl_coef_model m;
-    int st = rpl_pyramid_build(&pu, h, zero, &ppu);
-    FUZZ_CHECK(st == RPL_OK || st == RPL_ERR_NOMEM);
+    rpl_diag d;
+    const int valid = rpl_hierarchy_validate(h, &d) == RPL_OK;
+    int st = rpl_pyramid_build_checked(&pu, h, zero, &ppu, &d);
+    if (st == RPL_ERR_FORMAT)
+        fuzz_check_diag(&d, st, "");
+    FUZZ_CHECK(st == RPL_OK || st == RPL_ERR_NOMEM || (st == RPL_ERR_FORMAT && !valid));
+    FUZZ_CHECK(st != RPL_OK || valid);
     if (st == RPL_OK) {
         FUZZ_CHECK(rpl_pyramid_work_init(&w, &pu) == RPL_OK);
         const size_t nc = rpl_pyramid_ncoef(&pu, RPL_MODE_WAVELET);
@@ -68,19 +76,19 @@ static inline void fuzz_hier_stages(const rpl_hierarchy *h, const float *xyz, ui
         FUZZ_CHECK(qc && recon);
         for (size_t i = 0; i < 3 * nc; i++) /* small residuals, as an I-frame's */
             qc[i] = (int32_t)((uint32_t)(i * 2654435761u + ctl) >> 28) - 8;
-        rpl_pyramid_synthesize_quantized(&pu, &w, &qi, qc, NULL);
-        for (size_t i = 0; i < 3 * (size_t)nv; i++) {
-            rec[i] = (float)w.x[0][i];
-            FUZZ_CHECK(isfinite(rec[i]));
-        }
+        /* the decoder's output of an I-frame: floats, all finite at these steps */
+        FUZZ_CHECK(rpl_pyramid_synthesize_quantized_float(&pu, &w, &qi, qc, rec) == nv);
         rpl_pyramid_free(&pu);
         const float *ref = (ctl >> 16) & 1 ? rec : xyz; /* the decoded I-frame, or geometry */
-        st = rpl_pyramid_build(&pd, h, ref, &pp);
+        st = rpl_pyramid_build_checked(&pd, h, ref, &pp, &d);
         FUZZ_CHECK(st == RPL_OK || st == RPL_ERR_NOMEM);
         if (st == RPL_OK) {
+            double *syn = malloc(sizeof(double) * 3 * (size_t)nv);
+            FUZZ_CHECK(syn != NULL);
             rpl_pyramid_analyze_quantized(&pd, &w, &q, 0.2, ref, qc, recon);
-            rpl_pyramid_synthesize_quantized(&pd, &w, &q, qc, NULL);
-            FUZZ_CHECK(!memcmp(w.x[0], recon, sizeof(double) * 3 * (size_t)nv));
+            rpl_pyramid_synthesize_quantized(&pd, &w, &q, qc, syn);
+            FUZZ_CHECK(!memcmp(syn, recon, sizeof(double) * 3 * (size_t)nv));
+            free(syn);
             FUZZ_CHECK(rpl_coef_model_rebind(&m, &pd) == RPL_OK);
             rpl_coef_model_set_reference(&m, qc);
             rpl_pyramid_free(&pd);

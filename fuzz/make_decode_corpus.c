@@ -34,6 +34,8 @@
 #include "common/codec.h"
 #include "common/container.h"
 #include "common/crc32c.h"
+#include "common/payload_hier.h"
+#include "common/payload_mesh.h"
 #include "encode/decimate.h"
 #include "encode/payload_write.h"
 #include "fuzz_grid.h"
@@ -113,8 +115,50 @@ static int store_frame(const uint8_t *z, size_t n, buf *out)
     return 0;
 }
 
-/* How a stream is rewritten: its payloads stored, or its blocks made v1. */
-enum { TO_RAW, TO_V1 };
+/* How a stream is rewritten: its payloads in their first (zstd) forms and stored, its
+ * header made v2 (a v3 stream with one random-access block: the two versions then code the
+ * same frames, docs/bitstream.md "Codec v3"), or its blocks made v1 (a static v2 stream). */
+enum { TO_RAW, TO_V2, TO_V1 };
+
+/* Appends HIER payload p[0..n) (either form, read against mesh m) in the first form with its
+ * zstd frame stored. */
+static int store_hier(const uint8_t *p, size_t n, const rpl_stream_mesh *m, buf *out)
+{
+    rpl_hierarchy h;
+    uint8_t *f = NULL;
+    size_t fn = 0;
+    if (rpl_payload_hier_read(&h, p, n, m->mesh.tris, m->mesh.ntris, m->mesh.nverts, NULL))
+        return -1;
+    int st = rpl_payload_hier_write_form(&h, 0, &f, &fn);
+    rpl_hierarchy_free(&h);
+    if (st == RPL_OK && fn >= 4) {
+        add(out, f, 4);
+        st = store_frame(f + 4, fn - 4, out);
+    }
+    free(f);
+    return st ? -1 : 0;
+}
+
+/* Appends MESH payload p[0..n) in the first form with its zstd frame stored, and reads it
+ * into *m (for the hierarchies after it); -1 when the mesh has what only the coded form
+ * holds (texture coordinates, polygons, a vertex order of its own). */
+static int store_mesh(const uint8_t *p, size_t n, rpl_stream_mesh *m, buf *out)
+{
+    uint8_t *f = NULL;
+    size_t fn = 0;
+    if (rpl_payload_mesh_read(m, p, n, NULL, NULL))
+        return -1;
+    if (m->mesh.tri_uvs || m->mesh.npolys != m->mesh.ntris || m->vertex_ids ||
+        (m->flags & RPL_MESH_FLAG_RENUMBERED) ||
+        rpl_payload_mesh_write_form(&m->mesh, 0, &f, &fn, NULL) || fn < 9) {
+        free(f);
+        return -1;
+    }
+    add(out, f, 9);
+    int st = store_frame(f + 9, fn - 9, out);
+    free(f);
+    return st;
+}
 
 /* The stream s[0..n) rewritten chunk by chunk into out; the INDX offsets are set to where its
  * BLCK chunks now start and the CRCs recomputed. */
@@ -124,37 +168,53 @@ static int rewrite(const uint8_t *s, size_t n, int how, buf *out)
     if (!hs)
         return -1;
     out->n = 0;
-    add(out, s, hs);
     const unsigned ver = s[RPL_HEADER_FIXED_SIZE];
+    if (how == TO_V2) { /* the coder block without block_iframe_ratio (its last 8 bytes) */
+        if (ver != 3 || (s[72] | s[73] << 8) != RPL_CODER_BLOCK_SIZE)
+            return -1;
+        add(out, s, RPL_HEADER_FIXED_SIZE + RPL_CODER_BLOCK_SIZE_V2);
+        add(out, s + RPL_HEADER_FIXED_SIZE + RPL_CODER_BLOCK_SIZE,
+            hs - RPL_HEADER_FIXED_SIZE - RPL_CODER_BLOCK_SIZE);
+        out->d[10] = (uint8_t)(hs - 8), out->d[11] = (uint8_t)((hs - 8) >> 8);
+        out->d[72] = RPL_CODER_BLOCK_SIZE_V2, out->d[73] = 0;
+        out->d[RPL_HEADER_FIXED_SIZE] = 2;
+    } else {
+        add(out, s, hs);
+    }
     if (how == TO_V1)
         out->d[RPL_HEADER_FIXED_SIZE] = 1;
-    uint32_t nlevels = 0;
+    uint32_t nlevels = 0, nrandom = 0;
     uint64_t blocks[4096];
     size_t nb = 0, indx = 0;
-    for (size_t off = hs; fuzz_chunk_at(s, n, off, &len); off += RPL_CHUNK_OVERHEAD + len) {
+    rpl_stream_mesh mesh;
+    memset(&mesh, 0, sizeof mesh);
+    int bad = 0;
+    for (size_t off = hs; !bad && fuzz_chunk_at(s, n, off, &len);
+         off += RPL_CHUNK_OVERHEAD + len) {
         const uint8_t *p = s + off + 8;
         buf pl = {NULL, 0, 0};
         int own = 0;
         if (!memcmp(s + off, "HIER", 4))
-            nlevels = rpl_load_le32(p);
+            nlevels = rpl_load_le32(p) & 255; /* the coded form: L + 256 */
         if (!memcmp(s + off, "BLCK", 4)) {
             if (nb == 4096)
                 return -1;
             blocks[nb++] = out->n;
             own = ver >= 2 && p[12] == RPL_BLCK_OWN;
+            nrandom += ver < 2 || p[12] != RPL_BLCK_SEAMLESS;
             if (how == TO_V1 && (ver != 2 || p[12] != RPL_BLCK_STREAM))
-                return -1; /* only static v2 streams convert */
+                bad = 1; /* only static v2 streams convert */
+            if (how == TO_V2 && nrandom > 1)
+                bad = 1;
         }
-        size_t head = !memcmp(s + off, "MESH", 4) ? 9
-                      : !memcmp(s + off, "HIER", 4) ? 4
-                      : own ? rpl_blck_size(nlevels, 2) + 4
-                            : 0;
+        const size_t bs = own ? rpl_blck_size(nlevels, 2) : 0;
         if (!memcmp(s + off, "INDX", 4))
             indx = out->n;
-        if (how == TO_RAW && head && head <= len) {
-            add(&pl, p, head);
-            if (store_frame(p + head, len - head, &pl) < 0)
-                return -1;
+        if (how == TO_RAW && !memcmp(s + off, "MESH", 4)) {
+            bad = store_mesh(p, len, &mesh, &pl) < 0;
+        } else if (how == TO_RAW && (!memcmp(s + off, "HIER", 4) || (own && bs < len))) {
+            add(&pl, p, bs);
+            bad = store_hier(p + bs, len - bs, &mesh, &pl) < 0;
         } else if (how == TO_V1 && !memcmp(s + off, "BLCK", 4)) {
             add(&pl, p, 12); /* block, first frame, frames; no kind, weights, zeros */
             add(&pl, p + RPL_BLCK_HEAD_SIZE, len - RPL_BLCK_HEAD_SIZE);
@@ -168,6 +228,9 @@ static int rewrite(const uint8_t *s, size_t n, int how, buf *out)
         add32(out, 0); /* CRC below */
         free(pl.d);
     }
+    rpl_stream_mesh_free(&mesh);
+    if (bad)
+        return -1;
     if (indx && rpl_load_le32(out->d + indx + 8) == nb)
         for (size_t b = 0; b < nb; b++)
             rpl_store_le64(out->d + indx + 8 + 4 + 16 * b + 8, blocks[b]);
@@ -285,7 +348,7 @@ static void stream_seeds(unsigned *kinds)
     static const stream_case cases[] = {
         {"grid2x2_f1", 0, 2, 2, 1, 0, 0, 0, -1, -1, -1, -1, 4},
         {"grid4x3_f5", 0, 4, 3, 5, 0, 0, 0, -1, -1, -1, -1, 1 | 4},
-        {"grid6x5_f4_k2", 0, 6, 5, 4, 2, 0, 0, -1, -1, -1, -1, 1 | 2 | 4},
+        {"grid6x5_f4_k2", 0, 6, 5, 4, 2, 0, 0, -1, -1, -1, -1, 2 | 4},
         {"sphere4x6_f3", 1, 4, 6, 3, 0, 0, 0, -1, -1, -1, -1, 2 | 4},
         {"two3_f2", 2, 3, 0, 2, 0, 0, 0, -1, -1, -1, -1, 1 | 2 | 4},
         {"grid8x6_f6_k3", 0, 8, 6, 6, 3, 0, 0, -1, -1, -1, -1, 4},
@@ -310,6 +373,13 @@ static void stream_seeds(unsigned *kinds)
         if (st) {
             g_bad = 1;
             return;
+        }
+        if (c->variants & 2) { /* the first MESH form, stored in _raw, holds no uvs */
+            free(a.mesh.uvs);
+            free(a.mesh.tri_uvs);
+            a.mesh.uvs = NULL;
+            a.mesh.tri_uvs = NULL;
+            a.mesh.nuvs = 0;
         }
         rpl_encoder_params p;
         rpl_encoder_default_params(&p);
@@ -352,17 +422,21 @@ static void stream_seeds(unsigned *kinds)
             put_mesh(c->name, "", d, n);
         }
         buf v = {NULL, 0, 0}, w = {NULL, 0, 0};
-        if (c->variants & 1) {
-            if (rewrite(d, n, TO_V1, &v) < 0) {
-                fprintf(stderr, "%s: no v1 form\n", c->name);
+        if (c->variants & 1) { /* v3 -> v2 -> v1 */
+            buf v2 = {NULL, 0, 0};
+            if (rewrite(d, n, TO_V2, &v2) < 0 || rewrite(v2.d, v2.n, TO_V1, &v) < 0) {
+                fprintf(stderr, "%s: no v2 / v1 form\n", c->name);
                 g_bad = 1;
             } else {
                 *kinds |= kinds_of(v.d, v.n);
-                if (!(c->variants & 8))
+                if (!(c->variants & 8)) {
+                    put_variant(c->name, "_v2", &v2, crc);
                     put_variant(c->name, "_v1", &v, crc);
+                }
                 if ((c->variants & 2) && rewrite(v.d, v.n, TO_RAW, &w) == 0)
                     put_variant(c->name, "_v1_raw", &w, crc);
             }
+            free(v2.d);
         }
         if (c->variants & 2) {
             if (rewrite(d, n, TO_RAW, &w) < 0) {
@@ -415,7 +489,7 @@ static void hier_seeds(void)
         uint8_t *pl = NULL;
         size_t n = 0;
         if (rpl_decimate(&hr, tris, nt, nv, xyz, &dp, NULL, NULL) ||
-            rpl_payload_hier_write(&hr, &pl, &n)) {
+            rpl_payload_hier_write_form(&hr, 0, &pl, &n)) {
             fprintf(stderr, "grid %ux%u: no hierarchy\n", w, h);
             g_bad = 1;
         } else {
@@ -431,6 +505,13 @@ static void hier_seeds(void)
             else
                 g_bad = 1;
             free(st.d);
+            uint8_t *cp = NULL; /* the coded form (common/hiercode.h) */
+            size_t cn = 0;
+            if (rpl_payload_hier_write_form(&hr, 1, &cp, &cn) == RPL_OK)
+                put("hier_payload", name, "_coded", pre, 4, cp, cn);
+            else
+                g_bad = 1;
+            free(cp);
             rpl_hierarchy_free(&hr);
         }
         free(pl);

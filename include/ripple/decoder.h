@@ -43,16 +43,26 @@
  * linear in the vertex count, independent of the number of frames) are allocated when the
  * MESH, HIER and INDX chunks arrive. The first frame of each block (its I-frame) rebuilds
  * the block pyramid's relaxation weights from its decoded geometry: that frees the previous
- * block's pyramid and allocates the same amount again. No other frame allocates
+ * block's pyramid and allocates the same amount again; a block with its own hierarchy or
+ * a transition also allocates that hierarchy. No other frame allocates
  * (tests/test_decoder_alloc.c counts). Input counts beyond the limits are RPL_ERR_LIMIT,
- * checked before anything is allocated from them.
+ * checked before anything is allocated from them; so is a stream that would make the
+ * decoder allocate more than max_memory (RPL_DEFAULT_MAX_MEMORY, 1 GiB, by default): the
+ * decoder bounds the heap each of its phases needs from the counts that size it and checks
+ * the bound before the phase allocates: at the header (the least any hierarchy of its
+ * counts needs: a stream of 2.5 KB announcing 16.7 M vertices is refused there, its peak
+ * the input buffer), as each level of a hierarchy is read, once HIER's hierarchy is known,
+ * and at each block that brings its own hierarchy or a transition. The bound takes worst
+ * cases where the decoder cannot know better (2 to 3 times the measured peak of the shared
+ * sequences and of large grids: docs/results.md), so a stream whose real peak is below
+ * max_memory may still be refused; the error message gives the bound.
  *
  * Seeking: the INDX chunk, near the start of the stream, lists the blocks; after
  * rpl_decoder_get_info() succeeds, rpl_decoder_seek() repositions the decoder on the block
  * holding a frame and says which byte of the stream to push next.
  *
  * Errors are sticky: after a negative return every later call returns the same code until
- * the decoder is destroyed. rpl_decoder_error_offset() gives the stream byte at fault.
+ * rpl_decoder_reset() or the decoder is destroyed. rpl_decoder_error_offset() gives the stream byte at fault.
  *
  * Threads: a decoder is used by one thread at a time; different decoders are independent.
  */
@@ -68,6 +78,13 @@
 extern "C" {
 #endif
 
+/** The default max_memory: 1 GiB. Why: a default must let the meshes engines play decode
+ * (a 470,000-vertex grid has a 242 MB peak and a bound of 647 MB, within it: about 800,000
+ * vertices fit) and must not let a few KB of unchecked input make a process allocate GBs
+ * (a 2.5 KB stream can announce 16.7 M vertices, 7.9 GB by the bound). Larger meshes need
+ * max_memory raised (or 0) on purpose. */
+#define RPL_DEFAULT_MAX_MEMORY ((uint64_t)1 << 30)
+
 /** Decoder settings: caps applied to untrusted input. */
 typedef struct rpl_decoder_params {
     uint32_t max_vertices;   /**< default RPL_DEFAULT_MAX_VERTICES */
@@ -75,18 +92,31 @@ typedef struct rpl_decoder_params {
     uint32_t max_frames;     /**< default RPL_DEFAULT_MAX_FRAMES */
     uint32_t max_chunk_size; /**< largest chunk payload accepted, and the size of the input
                                   buffer the decoder allocates; default 16 MiB */
-    uint64_t max_memory;     /**< 0: no cap (default); else a stream whose
-                                  rpl_decoder_memory_estimate() exceeds it is RPL_ERR_LIMIT,
-                                  refused when its header arrives, before anything is
-                                  allocated for it */
+    uint64_t max_memory;     /**< the most heap the decoder may allocate (its own struct
+                                  and input buffer included), default
+                                  RPL_DEFAULT_MAX_MEMORY; 0: no cap. A stream that would
+                                  need more (see Memory above) is RPL_ERR_LIMIT, refused
+                                  before the phase that would allocate it; a value below
+                                  what the decoder needs before any stream (about
+                                  max_chunk_size + 20 KB) is RPL_ERR_INVALID_ARG at
+                                  rpl_decoder_create() */
+    uint32_t level;          /**< the pyramid level frames are decoded at (level of detail):
+                                  0 (default) the input mesh; k > 0 level k's vertices and
+                                  triangles (rpl_decoder_get_level()); a level beyond the
+                                  stream's coarsest gives its coarsest.
+                                  rpl_decoder_set_level() changes it on any frame */
 } rpl_decoder_params;
 
 /** An upper bound of the heap a decoder with params p (NULL: defaults) uses for a stream of
  * `vertices` and `triangles`, container buffers included, whatever the number of frames
- * and whatever long-term prediction lag the stream uses (up to 64 frames of coefficients,
- * 768 bytes per vertex; the max_memory check at the header uses the stream's own lag): the
- * sizes of its structures per vertex and per triangle, rounded up (tests/
- * test_decoder_alloc.c checks that the measured peak stays below it). Thread-safe. */
+ * and blocks and whatever long-term prediction lag the stream uses (up to 64 frames of
+ * coefficients, 768 bytes per vertex), for hierarchies whose levels have at most half the
+ * vertices and triangles of the level below (ripple's encoder keeps a quarter): with
+ * max_memory at least this, such a stream is never refused for memory. Streams with other
+ * hierarchies are bounded as they arrive (Memory above), and so are texture coordinates
+ * (the MESH chunk says how many: up to 3 per triangle, about 18 bytes each while they are
+ * read and 8 each after, which this bound does not count). tests/test_decoder_alloc.c
+ * checks it against the measured peak. Thread-safe. */
 RPL_API uint64_t rpl_decoder_memory_estimate(const rpl_decoder_params *p, uint32_t vertices,
                                              uint32_t triangles);
 
@@ -114,13 +144,29 @@ typedef struct rpl_decoder_info {
                                 until rpl_decoder_destroy() */
     uint32_t blocks;       /**< blocks = random-access points (keyframes) */
     uint32_t keyframe_interval; /**< the encoder's block length; 0: one block */
+    /* The arrays below are owned by the decoder, valid until rpl_decoder_destroy(). */
+    uint32_t nuvs;         /**< texture coordinates (0: the stream has none) */
+    const float *uvs;      /**< 2 * nuvs (u, v) pairs, exactly the input's, or NULL */
+    uint8_t uv_decimals;   /**< > 0: they are decimals with this many digits after the
+                                point (print them so to get the input's text back) */
+    const uint32_t *tri_uvs; /**< 3 * triangles indices into uvs, parallel to tris, or NULL */
+    uint8_t renumbered;    /**< 1: the vertex order (of frames and tris) is the encoder's */
+    uint8_t triangles_reordered; /**< 1: the triangle order and corner rotation are the
+                                      encoder's (the winding is the input's) */
+    const uint32_t *vertex_ids; /**< renumbered streams that carry it: the input id of each
+                                     output vertex (vertices entries); else NULL */
+    uint32_t faces;        /**< the input's faces before triangulation (= triangles when
+                                the stream does not say) */
+    uint32_t fanned;       /**< of those, polygons fan-triangulated into several triangles */
+    const uint8_t *poly_start; /**< triangles entries, 1 where an input face starts (its
+                                    other triangles follow it as a fan), or NULL */
 } rpl_decoder_info;
 
 typedef struct rpl_decoder rpl_decoder;
 
 /** Creates a decoder (params NULL: defaults) in *out (NULL on failure).
- * @return RPL_OK, RPL_ERR_INVALID_ARG (out NULL, a zero limit, max_chunk_size below 64),
- *         RPL_ERR_NOMEM. Allocates (see Memory above). Thread-safe. */
+ * @return RPL_OK, RPL_ERR_INVALID_ARG (out NULL, a zero limit, max_chunk_size below 64,
+ *         max_memory below what the decoder itself needs), RPL_ERR_NOMEM. Allocates (see Memory above). Thread-safe. */
 RPL_API int rpl_decoder_create(rpl_decoder **out, const rpl_decoder_params *params);
 
 /** Frees the decoder and everything it owns and sets *d to NULL; NULL and *d == NULL are
@@ -132,11 +178,13 @@ RPL_API void rpl_decoder_destroy(rpl_decoder **d);
  * frame is waiting nothing is consumed.
  * @return RPL_OK: a frame is waiting, or the stream is complete; RPL_NEED_INPUT: in is used
  *         up, push more; a negative code (sticky): RPL_ERR_FORMAT (malformed: bad CRC,
- *         chunk order, payload, or bytes after END, whenever they are pushed),
- *         RPL_ERR_LIMIT, RPL_ERR_UNSUPPORTED (a
- *         newer format or coder version), RPL_ERR_TRUNCATED (a frame's range-coder data is
- *         too short), RPL_ERR_NOMEM; RPL_ERR_INVALID_ARG (NULL arguments, pos > size:
- *         returned, not sticky).
+ *         chunk order, a payload, an invalid hierarchy, or bytes after END, whenever
+ *         they are pushed), RPL_ERR_LIMIT (a count over the limits, or a stream that would
+ *         need more than max_memory), RPL_ERR_UNSUPPORTED (a newer format or coder
+ *         version), RPL_ERR_TRUNCATED (a frame's range-coder data is too short),
+ *         RPL_ERR_NOMEM; RPL_ERR_INVALID_ARG (NULL arguments, pos > size: returned, not
+ *         sticky). docs/bitstream.md ("What the decoder checks") lists every check, its
+ *         code and the byte it names.
  * Allocates only as described in Memory above. */
 RPL_API int rpl_decoder_push(rpl_decoder *d, rpl_in_buffer *in);
 
@@ -145,7 +193,8 @@ RPL_API int rpl_decoder_push(rpl_decoder *d, rpl_in_buffer *in);
  * Does not allocate. */
 RPL_API int rpl_decoder_get_info(const rpl_decoder *d, rpl_decoder_info *info);
 
-/** Hands out the waiting frame: vertex v's x, y, z as three floats at
+/** Hands out the waiting frame (at level 0, or at the decoder's level: see
+ * rpl_decoder_read_frame()): vertex v's x, y, z as three floats at
  * (char *)dst + v * stride_bytes. The output is written sequentially and never read back.
  * @param stride_bytes at least 3 * sizeof(float), a multiple of sizeof(float)
  * @param capacity_bytes bytes available at dst: at least stride_bytes * (vertices - 1) +
@@ -169,23 +218,84 @@ typedef struct rpl_frame_out {
     size_t normal_stride;
     size_t normal_capacity;
     uint32_t frame;         /**< out: the index of the frame written */
+    uint32_t level;         /**< out: the pyramid level it was decoded at */
+    uint32_t vertices;      /**< out: the vertices written (the level's vertex count) */
 } rpl_frame_out;
 
-/** rpl_decoder_decode_frame() with optional vertex normals and the frame's index. Same
- * returns; RPL_ERR_INVALID_ARG also for a bad normals layout. The normals are computed in
- * double from the float positions, in a fixed order (identical on every build). Does not
- * allocate. */
+/** rpl_decoder_decode_frame() with optional vertex normals, the frame's index and level.
+ * A frame decoded at level k > 0 (rpl_decoder_set_level()) holds level k's vertices in its
+ * own order (rpl_level_info.vids gives their input ids), and its normals are those of
+ * level k's triangles; the capacities are checked against that vertex count. Same returns;
+ * RPL_ERR_INVALID_ARG also for a bad normals layout. The normals are computed in double from
+ * the float positions, in a fixed order (identical on every build). Does not allocate. */
 RPL_API int rpl_decoder_read_frame(rpl_decoder *d, rpl_frame_out *out);
+
+/** A pyramid level's mesh: the vertices of level k are a subset of the input's (subset
+ * placement), so a level-k frame is those vertices' positions, bit for bit the positions the
+ * full decode gives them. */
+typedef struct rpl_level_info {
+    uint32_t level;
+    uint32_t vertices;       /**< the level's vertex count */
+    const uint32_t *vids;    /**< vertices entries: the stream's vertex id of each,
+                                  increasing (the input's, unless the stream is renumbered:
+                                  then rpl_decoder_info.vertex_ids maps them); NULL at level 0
+                                  (the identity) */
+    uint32_t triangles;
+    const uint32_t *tris;    /**< 3 * triangles indices into the level's vertices (level 0:
+                                  the input's triangles, rpl_decoder_info.tris) */
+    uint32_t generation;     /**< changes whenever a block changes the hierarchy (streams
+                                  with a time-varying hierarchy): the level's vertices and
+                                  triangles are then new, and an engine rebuilds its buffers */
+} rpl_level_info;
+
+/** The mesh of level `level` for the frame waiting (or, before any frame, the stream's
+ * first block): vids and tris point into the decoder, valid until the next
+ * rpl_decoder_push(), rpl_decoder_seek(), rpl_decoder_reset() or destroy (a BLCK chunk may
+ * change the hierarchy: compare generation).
+ * @return RPL_OK; RPL_NEED_INPUT (the stream's HIER and INDX chunks not read yet);
+ *         RPL_ERR_RANGE (level >= info.levels); the sticky error; RPL_ERR_INVALID_ARG.
+ * Does not allocate. */
+RPL_API int rpl_decoder_get_level(const rpl_decoder *d, uint32_t level, rpl_level_info *li);
+
+/** Sets the level of detail of the frames decoded from now on (those a later push decodes;
+ * a frame already waiting keeps its level): 0 the input mesh, k level k (a level beyond the
+ * stream's coarsest gives its coarsest). Cheap and possible on any frame: the decoder keeps
+ * its temporal state exact whatever the level (it decodes every coefficient) and skips the
+ * synthesis below the level, except where the state needs the full frame (a block's
+ * I-frame, the frame before a seamless block), so the cost falls with the level.
+ * @return RPL_OK; the sticky error; RPL_ERR_INVALID_ARG (d NULL). */
+RPL_API int rpl_decoder_set_level(rpl_decoder *d, uint32_t level);
 
 /** Seeks to frame `frame`: the decoder drops any waiting frame and partial input and
  * expects the stream from byte *offset on (the start of the block that holds the frame);
  * the caller repositions its input there and pushes as before. The frames of the block
- * before `frame` are decoded but not handed out, so the next frame delivered is `frame`.
+ * before `frame` are decoded but not handed out (nor synthesised: their coefficients carry
+ * the state), so the next frame delivered is `frame`. A codec v3 stream's blocks take their
+ * weights from the stream's first frame: until that frame has been decoded, a seek starts at
+ * the first block; afterwards it starts at the frame's block.
  * Needs the INDX chunk (rpl_decoder_get_info() returns RPL_OK).
  * @return RPL_OK; RPL_NEED_INPUT (the index has not been read yet); RPL_ERR_RANGE (frame
  *         >= frames); the sticky error; RPL_ERR_INVALID_ARG (NULL). The non-sticky errors
  *         leave the decoder as it was. Does not allocate. */
 RPL_API int rpl_decoder_seek(rpl_decoder *d, uint32_t frame, uint64_t *offset);
+
+/** The state hash of the last frame decoded (the one waiting, or the last one handed out or
+ * skipped after a seek), as opus's final range: *coef_hash over its quantised coefficients
+ * and *frame_hash over its reconstructed positions (the bits of the floats
+ * rpl_decoder_read_frame() hands out). The encoder reports the same two values for every
+ * frame (rpl_encoder_params.state_hashes), so comparing them finds where a decoder drifts
+ * from the encoder. Either pointer may be NULL.
+ * @return RPL_OK; RPL_NEED_INPUT (no frame decoded yet); the sticky error;
+ *         RPL_ERR_INVALID_ARG (d NULL). Does not allocate. */
+RPL_API int rpl_decoder_state_hash(const rpl_decoder *d, uint64_t *coef_hash,
+                                   uint64_t *frame_hash);
+
+/** Returns the decoder to its state after rpl_decoder_create() (as dav1d_flush): it forgets
+ * the stream, a waiting frame and the sticky error, and expects a new stream (or the same
+ * one again) from its first byte. Keeps the params, the level of detail set last and the
+ * container reader's buffers; frees the stream's structures. Does not allocate.
+ * @return RPL_OK; RPL_ERR_INVALID_ARG (d NULL). */
+RPL_API int rpl_decoder_reset(rpl_decoder *d);
 
 /** Says the input has ended: RPL_OK when the stream's END chunk was read, else
  * RPL_ERR_TRUNCATED (sticky; the error offset is the end of the input). */

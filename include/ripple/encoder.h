@@ -31,6 +31,7 @@ struct rpl_anim; /* io.h */
 #define RPL_ENCODER_DEFAULT_MAX_DEVIATION 1.0
 #define RPL_ENCODER_DEFAULT_TANGENT_RATIO 1.5
 #define RPL_ENCODER_DEFAULT_IFRAME_RATIO 0.25
+#define RPL_ENCODER_DEFAULT_BLOCK_IFRAME_RATIO 1.0
 #define RPL_ENCODER_DEFAULT_LEVEL_RATIO 0.8
 #define RPL_ENCODER_MAX_METADATA 65536
 #define RPL_ENCODER_DEFAULT_BLOCK_THRESHOLD 0.2
@@ -51,6 +52,22 @@ enum {
     RPL_BLOCK_START_SEAMLESS_LAST = 1, /**< the same with weights from the last decoded frame
                                        (fresh, but with its quantisation noise) */
     RPL_BLOCK_START_IFRAME = 2,   /**< an I-frame, as a random-access block (paper §5) */
+};
+
+/** rpl_encoder_params.mesh_order: how much of the input's order the stream may change. The
+ * encoder writes the smallest MESH payload (docs/results.md, "Side information") among the
+ * forms that keep at least this much, on a tie the one asked for (so RENUMBER renumbers
+ * unless keeping the order is strictly smaller, as on regular grids). */
+enum {
+    RPL_MESH_ORDER_KEEP = 0,     /**< vertex order, triangle order and corner rotation are the
+                                      input's (default) */
+    RPL_MESH_ORDER_VERTICES = 1, /**< the vertex order is the input's; triangle order and
+                                      corner rotation may be the encoder's (winding kept) */
+    RPL_MESH_ORDER_RENUMBER = 2, /**< the vertex order may be the encoder's too: the decoder
+                                      hands out frames in the stream's order and the input
+                                      id of every vertex (rpl_decoder_info.vertex_ids) */
+    RPL_MESH_ORDER_RENUMBER_NOMAP = 3, /**< the same without the input ids (smallest: for
+                                      engines that need nothing but the stream) */
 };
 
 /** One block of the stream, as rpl_encoder_params.block_report tells it. */
@@ -85,10 +102,15 @@ typedef struct rpl_encoder_params {
     /** Tangential steps as a multiple of the normal step of the same level (> 0, <= 100).
      * Default RPL_ENCODER_DEFAULT_TANGENT_RATIO. */
     double tangent_ratio;
-    /** An I-frame's steps as a fraction of the block's (> 0, <= 1): I-frames are finer,
-     * since every frame of the block is predicted from them. Default
-     * RPL_ENCODER_DEFAULT_IFRAME_RATIO. */
+    /** The stream's first I-frame's steps as a fraction of the block's (> 0, <= 1): it is
+     * finer, since its decoded geometry gives the relaxation weights of every random-access
+     * block. Default RPL_ENCODER_DEFAULT_IFRAME_RATIO. */
     double iframe_ratio;
+    /** The I-frames of the later random-access blocks (--keyframe-interval): their steps as a
+     * multiple of the block's (> 0, <= 16). They are intra-coded in the first I-frame's
+     * weights, so they need not be finer. Default RPL_ENCODER_DEFAULT_BLOCK_IFRAME_RATIO
+     * (docs/results.md has the measurement). */
+    double block_iframe_ratio;
     /** Each coarser level's step is level_ratio times the next finer one's (> 0, <= 4); the
      * coarsest positions use half the coarsest detail step. Below 1 coarse levels are finer
      * (fewer coefficients, each predicting many vertices). Default
@@ -149,6 +171,10 @@ typedef struct rpl_encoder_params {
      * used; the static hierarchy uses 1). The output is the same bytes for any count; the
      * callbacks are always called from the calling thread. */
     uint32_t threads;
+    /** What of the input's order the stream keeps (RPL_MESH_ORDER_*). Default
+     * RPL_MESH_ORDER_KEEP. With the vertices renumbered every per-vertex output of the
+     * encoder (reconstruction) is still in the input's order. */
+    uint8_t mesh_order;
     /** Optional NUL-terminated UTF-8 text stored in the stream's `meta` chunk (at most
      * RPL_ENCODER_MAX_METADATA bytes; decoders that do not want it skip it): e.g.
      * "source=anim.pc2\nauthor=...". NULL: no meta chunk. */
@@ -157,6 +183,11 @@ typedef struct rpl_encoder_params {
      * decoder will output, bit for bit (the encoder's closed-loop reconstruction). NULL: not
      * wanted. Under rate control it holds the reconstruction of the returned stream. */
     float *reconstruction;
+    /** Optional, caller-owned: receives 2 * nframes values, per frame the decoder's state
+     * hash (rpl_decoder_state_hash(): its coefficients' hash, then its reconstruction's),
+     * so that a caller can compare the two sides frame by frame. NULL: not wanted. Under
+     * rate control it holds the hashes of the returned stream. */
+    uint64_t *state_hashes;
 
     /* Rate control (src/encode/ratecontrol.c). At most one of the three targets may be
      * nonzero (else RPL_ERR_INVALID_ARG); when one is set it overrides rel_step, which is

@@ -14,7 +14,10 @@
  *                 representative
  *       each parent < nc, and after the last vertex r == nc.
  *   Varints are unsigned LEB128 of at most 5 bytes, value < 2^32. Nothing follows the frame
- *   or the last step inside it. The frame's window is at most 2^23 bytes. */
+ *   or the last step inside it. The frame's window is at most 2^23 bytes.
+ *
+ * The coded form: u32 nlevels | RPL_HIER_CODED << 8, u32 n, then n bytes of one range-coder
+ * stream holding the steps (common/hiercode.h), the end of the payload. */
 #ifndef RPL_COMMON_PAYLOAD_HIER_H
 #define RPL_COMMON_PAYLOAD_HIER_H
 
@@ -25,12 +28,19 @@
 
 #include "common/hierarchy.h"
 
+/** The first u32 of the coded form: nlevels | RPL_HIER_CODED << 8. */
+#define RPL_HIER_CODED 1u
+
 /** Most levels (M_0 included) a HIER payload may carry: bounds the decoding work to
  * RPL_HIER_MAX_LEVELS passes over the vertices whatever the input. */
 #define RPL_HIER_MAX_LEVELS 64u
 
 /** zstd window log the HIER decoder accepts at most (memory bound of its stream decoder). */
 #define RPL_HIER_WINDOW_LOG_MAX 23
+
+/** The reader's own state (its decompression buffer included; payload_hier.c checks it):
+ * for the decoder's memory model (src/decode/memory.c). */
+#define RPL_HIER_READER_BYTES 17408u
 
 /** Rebuilds a hierarchy (zeroed first) from a HIER payload and the input connectivity (from
  * the MESH chunk). Safe on hostile input: decompresses as a stream through a fixed buffer
@@ -46,5 +56,19 @@
 int rpl_payload_hier_read(rpl_hierarchy *h, const uint8_t *buf, size_t size,
                           const uint32_t *tris0, uint32_t ntris0, uint32_t nverts0,
                           rpl_diag *diag);
+
+/** The caller's say on each level of a hierarchy being read, once its size is known and
+ * before anything is allocated for it: level k (>= 1) has nverts vertices and will have at
+ * most ntris_bound triangles (level k - 1's count). RPL_OK to go on; a negative code stops
+ * the read and is its result, with diag filled by the callback (the reader sets diag->byte
+ * to where it is in the payload when the callback left it -1). */
+typedef int (*rpl_hier_level_check)(void *user, uint32_t k, uint32_t nverts,
+                                    uint32_t ntris_bound, rpl_diag *diag);
+
+/** rpl_payload_hier_read() with check (may be NULL) called for each level (the decoder's
+ * level-size and memory checks). */
+int rpl_payload_hier_read_checked(rpl_hierarchy *h, const uint8_t *buf, size_t size,
+                                  const uint32_t *tris0, uint32_t ntris0, uint32_t nverts0,
+                                  rpl_hier_level_check check, void *user, rpl_diag *diag);
 
 #endif

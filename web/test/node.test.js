@@ -189,7 +189,11 @@ test('not a stream, a memory cap, bad options and a closed decoder are RippleErr
   assert.throws(() => junk.readFrame(), (e) => e.code === -4 && e.offset === 0 && /byte 0/.test(e.message));
   junk.close();
 
-  const capped = ripple.createDecoder({ maxMemory: 1 << 16 });
+  // a cap below what the decoder itself needs is refused at once; one the stream exceeds,
+  // when its header arrives
+  assert.throws(() => ripple.createDecoder({ maxMemory: 1 << 16 }),
+                (e) => e instanceof RippleError && e.codeName === 'RPL_ERR_INVALID_ARG');
+  const capped = ripple.createDecoder({ maxChunkSize: 1 << 16, maxMemory: 1 << 20 });
   capped.push(wave.bytes);
   assert.throws(() => capped.readFrame(), (e) => e.codeName === 'RPL_ERR_LIMIT' && e.offset >= 0);
   capped.close();
@@ -216,16 +220,16 @@ test('1000 decoders created, used and closed leave the WebAssembly heap at its b
     const d = ripple.createDecoder({ normals: i % 2 === 0 });
     // a prefix of the stream: every 10th decoder reads the header chunks (the stream's
     // structures: ~13 ms each), the others stop inside them
-    d.push(wave.bytes.subarray(0, i % 10 === 0 ? 4096 : 64 + (i * 37) % 2048));
+    d.push(wave.bytes.subarray(0, i % 10 === 0 ? wave.head : 64 + (i * 37) % Math.min(2048, wave.head - 64)));
     d.readFrame();
     assert.equal(!!d.info, i % 10 === 0, `decoder ${i} read the header`);
     if (i % 100 === 0) { // some decode frames, some fail
-      d.push(wave.bytes.subarray(4096, 12000));
+      d.push(wave.bytes.subarray(wave.head, wave.head + 8000));
       for (let f; (f = d.readFrame());)
         assert.ok(f.index < 60);
     }
     if (i % 100 === 50) {
-      d.push(streams.corrupt.bytes.subarray(4096));
+      d.push(streams.corrupt.bytes.subarray(wave.head));
       assert.throws(() => { while (d.readFrame()); }, RippleError);
     }
     assert.ok(ripple.heapUsed() > baseline + (1 << 20), 'an open decoder holds its buffers');

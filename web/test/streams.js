@@ -23,6 +23,20 @@ function nativeHashes(path) {
   }
 }
 
+// The offset of the first BLCK chunk of a .rpl stream (docs/bitstream.md: the header's size
+// at byte 10, then chunks of tag, u32 length, payload, u32 CRC).
+export function headBytes(bytes) {
+  const view = new DataView(bytes.buffer, bytes.byteOffset, bytes.byteLength);
+  let at = view.getUint16(10, true);
+  while (at + 8 <= bytes.length) {
+    const tag = String.fromCharCode(...bytes.subarray(at, at + 4));
+    if (tag === 'BLCK')
+      return at;
+    at += 12 + view.getUint32(at + 4, true);
+  }
+  throw new Error('no BLCK chunk');
+}
+
 // dir: a fresh folder of the test's own. Returns the streams' paths, bytes and native results.
 export function makeStreams(dir) {
   mkdirSync(dir, { recursive: true });
@@ -31,15 +45,18 @@ export function makeStreams(dir) {
   execFileSync(env('RPL_RIPPLE'), ['encode', join(dir, 'wave.pc2'), '-o', wave,
                                    '--keyframe-interval', '30', '--force'], { stdio: 'ignore' });
   const bytes = new Uint8Array(readFileSync(wave));
-  const truncatedBytes = bytes.slice(0, Math.floor(bytes.length * 0.6));
+  // the stream's head (header, MESH, HIER, INDX: what a decoder reads before any frame) ends
+  // where the first BLCK chunk starts; the damage goes into the frames after it
+  const head = headBytes(bytes);
+  const truncatedBytes = bytes.slice(0, head + Math.floor((bytes.length - head) * 0.6));
   const corruptBytes = bytes.slice();
-  corruptBytes[Math.floor(bytes.length * 0.5)] ^= 0x55; // in a frame: its chunk's CRC fails
+  corruptBytes[head + Math.floor((bytes.length - head) * 0.5)] ^= 0x55; // in a frame: its chunk's CRC fails
   const truncated = join(dir, 'truncated.rpl'), corrupt = join(dir, 'corrupt.rpl');
   writeFileSync(truncated, truncatedBytes);
   writeFileSync(corrupt, corruptBytes);
   return {
     dir,
-    wave: { path: wave, bytes, native: nativeHashes(wave) },
+    wave: { path: wave, bytes, head, native: nativeHashes(wave) },
     truncated: { path: truncated, bytes: truncatedBytes, native: nativeHashes(truncated) },
     corrupt: { path: corrupt, bytes: corruptBytes, native: nativeHashes(corrupt) },
   };
