@@ -5,19 +5,23 @@
  * - decode/ (fuzz_decode) and decode_stream/ (fuzz_decode_stream: 4 split bytes first, none
  *   and a cycle): small valid streams covering every block kind (random access on the HIER
  *   hierarchy, random access with its own hierarchy, seamless with either weight source),
- *   codec v1 and v2, one to several levels, keyframe intervals, a long-term lag, one and
- *   two components, open and closed meshes, both relaxation rules the encoder writes, every
- *   subdivision start, a meta chunk; truncations of some. Variants: "_v1", the stream
- *   converted to codec v1 (a static stream's blocks are v1's but for their 4 head bytes and
- *   the version: sphere12x20_f6, which is tests/golden/sphere-v2.rpl, converts to exactly
- *   sphere-v1.rpl), and "_raw", its MESH and HIER payloads (and the blocks' own hierarchies)
- *   with their zstd frames stored as raw blocks, so that a mutation lands on the varints
- *   themselves instead of in an entropy-coded frame (where almost every change is a zstd
- *   error). Every variant must decode to exactly its base stream's frames, and the set must
- *   hold every block kind and weight source; else the program fails.
+ *   codec v3 and its v2 and v1 forms, one to several levels, keyframe intervals, a long-term
+ *   lag, one and two components, open and closed meshes, texture coordinates, both
+ *   relaxation rules the encoder writes, every subdivision start, a meta chunk; truncations
+ *   of some. Variants: "_v2", the stream converted to codec v2 (a v3 stream with one
+ *   random-access block codes the same frames as v2: its coder block loses
+ *   block_iframe_ratio), and "_v1" from that (a static v2 stream's blocks are v1's but for
+ *   their 4 head bytes and the version); "_raw", its MESH and HIER payloads (and the blocks'
+ *   own hierarchies) rewritten in their first forms with their zstd frames stored as raw
+ *   blocks, so that a mutation lands on the varints themselves instead of in an
+ *   entropy-coded frame (where almost every change is a zstd error); the cases with "_raw"
+ *   are encoded without texture coordinates, which only the coded MESH form holds. Every
+ *   variant must decode to exactly its base stream's frames, and the set must hold every
+ *   block kind and weight source and v1; else the program fails. sphere12x20_f6 is
+ *   tests/golden/sphere-v3.rpl's case (the goldens are copied in by hand as golden_*).
  * - mesh_payload/: the MESH payloads of those streams, plain and stored.
  * - hier_payload/: 4 mesh bytes + HIER payloads of rpl_decimate() hierarchies of the grids
- *   fuzz_hier_payload builds (fuzz_grid.h), plain and stored.
+ *   fuzz_hier_payload builds (fuzz_grid.h): the first form plain and stored, the coded form.
  * - roundtrip/: fuzz_roundtrip control bytes for each hierarchy mode and block start. */
 #include <stdio.h>
 #include <stdlib.h>
@@ -340,7 +344,7 @@ typedef struct stream_case {
     int adaptive; /* 0 static, else 1 + the block start (RPL_BLOCK_START_*) */
     int lag;      /* long_term_lag: 0 off (these short clips have no loop to find) */
     int rule, start, even_first, sweeps; /* -1: the default */
-    int variants; /* 1: _v1, 2: _raw, 4: truncations, 8: no plain _v1 (it is golden_v1) */
+    int variants; /* 1: _v2 and _v1, 2: _raw, 4: truncations, 8: no plain, _v2, _v1 (golden) */
 } stream_case;
 
 static void stream_seeds(unsigned *kinds)
@@ -354,7 +358,7 @@ static void stream_seeds(unsigned *kinds)
         {"grid8x6_f6_k3", 0, 8, 6, 6, 3, 0, 0, -1, -1, -1, -1, 4},
         {"grid7x6_f8_lag3_evenrow", 0, 7, 6, 8, 0, 0, 3, -1, 1, -1, -1, 1 | 2},
         {"sphere6x8_f4_gss_cluster", 1, 6, 8, 4, 0, 0, 0, 0, 0, 0, 3, 2},
-        /* tests/golden/sphere-v2.rpl; its v1 form is sphere-v1.rpl (golden_v1) */
+        /* tests/golden/sphere-v3.rpl's case (golden_v3) */
         {"sphere12x20_f6", 1, 12, 20, 6, 0, 0, 0, -1, -1, -1, -1, 1 | 2 | 8},
         /* the time-varying hierarchy: transitions, own hierarchies, both weight sources */
         {"morph12x16_f4_seamless", 3, 12, 16, 4, 0, 1, 0, -1, -1, -1, -1, 2 | 4},
