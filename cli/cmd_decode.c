@@ -2,11 +2,12 @@
  * (include/ripple/decoder.h) and written frame by frame. */
 #include <stdlib.h>
 #include <string.h>
-#include <sys/stat.h>
 
-#include "feed.h"
+#include "inputs.h"
 #include "json.h"
 #include "options.h"
+#include "stream_read.h"
+#include "stream_walk.h"
 
 static const char decode_help[] =
     "usage: ripple decode [OPTIONS] IN.rpl -o OUT\n"
@@ -17,7 +18,13 @@ static const char decode_help[] =
     "are written to temporary files and renamed when complete; existing outputs are kept\n"
     "unless --force.\n"
     "\n"
-    "options:\n" CLI_COMMON_HELP
+    "A damaged stream is never accepted: the exit code is 1 and no output is left when a\n"
+    "byte of the stream is missing, extra or changed. A whole decode reads every byte through\n"
+    "the decoder (every frame, the END chunk, nothing after it). With --first / --count only\n"
+    "the blocks holding those frames are decoded, and the rest of the stream is checked chunk\n"
+    "by chunk (every checksum, the framing, END last and nothing after it) but not decoded.\n"
+    "\n"
+    "options:\n" CLI_COMMON_HELP CLI_DECODE_HELP
     "  --first F           start at frame F (0-based): the decoder seeks to the block holding\n"
     "                      it through the stream's index and decodes from there\n"
     "  --count N           decode N frames (default: to the end)\n"
@@ -39,9 +46,111 @@ static int frame_option(const char *name, const char *arg, uint32_t *out)
     return 0;
 }
 
+/* What the decode callbacks share: the writer opens once the stream's sizes are known. */
+typedef struct decode_out {
+    const cli_common *c;
+    cli_inputs *inputs; /* the stream: no output may be it */
+    const char *in;     /* its path, for messages */
+    int stream_order;   /* --stream-order: a renumbered stream's vertices as the stream has them */
+    rpl_writer *w;
+    rpl_mesh mesh;      /* the stream's connectivity, texture coordinates and faces, in the
+                           output's vertex order (a copy: the writer needs it until its
+                           commit, after the decoder is gone) */
+    const uint32_t *ids; /* the input id of each stream vertex when frames are mapped back to
+                            the input's order (the decoder's; only during the decode), or NULL */
+    float *remapped;    /* a frame in the input's order (with ids) */
+    int input_order;    /* the output's vertices are in the input's order */
+    char *mesh_out;     /* the .obj written beside a .pc2 / .mdd output, or NULL */
+    rpl_decoder_info info; /* its counts (the arrays are the decoder's: not used after it) */
+    uint32_t frames;    /* written */
+} decode_out;
+
+/* A copy of bytes from src (NULL when src is; *fail set when the allocation fails). */
+static void *copy_of(const void *src, size_t bytes, int *fail)
+{
+    if (!src)
+        return NULL;
+    void *p = malloc(bytes ? bytes : 1);
+    if (p)
+        memcpy(p, src, bytes);
+    *fail |= !p;
+    return p;
+}
+
+/* o->mesh becomes the stream's mesh (info's arrays copied); with o->ids, its triangles name
+ * the input's vertex ids. */
+static int copy_mesh(decode_out *o, const rpl_decoder_info *info)
+{
+    rpl_mesh *m = &o->mesh;
+    const size_t nc = 3 * (size_t)info->triangles;
+    m->nverts = info->vertices;
+    m->ntris = info->triangles;
+    m->npolys = info->faces;
+    m->nfanned = info->fanned;
+    m->nuvs = info->nuvs;
+    m->uv_decimals = info->uv_decimals;
+    int fail = 0;
+    m->tris = copy_of(info->tris, sizeof(uint32_t) * nc, &fail);
+    m->uvs = copy_of(info->uvs, sizeof(float) * 2 * (size_t)info->nuvs, &fail);
+    m->tri_uvs = copy_of(info->tri_uvs, sizeof(uint32_t) * nc, &fail);
+    m->poly_start = copy_of(info->poly_start, info->triangles, &fail);
+    if (fail || !m->tris)
+        return RPL_ERR_NOMEM;
+    if (o->ids)
+        for (size_t k = 0; k < nc; k++)
+            m->tris[k] = o->ids[m->tris[k]];
+    return RPL_OK;
+}
+
+static int on_info(void *user, const rpl_decoder_info *info, uint32_t first, uint32_t count,
+                   rpl_diag *d)
+{
+    (void)first;
+    decode_out *o = user;
+    o->info = *info;
+    if (info->vertex_ids && !o->stream_order) { /* back to the input's vertex order */
+        o->ids = info->vertex_ids;
+        o->remapped = malloc(sizeof(float) * 3 * (size_t)info->vertices + 1);
+    } else if (info->renumbered && !info->vertex_ids && !o->c->quiet && !o->c->json) {
+        fprintf(stderr, "ripple decode: %s: the stream's vertex order is the encoder's and the "
+                "stream does not say the input's (encode --mesh-order renumber-nomap): "
+                "written in the stream's order\n", o->in);
+    }
+    o->input_order = !info->renumbered || o->ids;
+    if ((o->ids && !o->remapped) || copy_mesh(o, info) < 0) {
+        snprintf(d->message, sizeof d->message, "%s: out of memory", o->c->output);
+        return d->code = RPL_ERR_NOMEM;
+    }
+    rpl_write_opts wo;
+    memset(&wo, 0, sizeof wo);
+    wo.format = RPL_FORMAT_AUTO;
+    wo.force = o->c->force;
+    wo.nframes = count;
+    wo.frame_rate = info->frame_rate;
+    wo.mesh_path = o->mesh_out;
+    int st = cli_inputs_check_anim(o->inputs, o->c->output, &wo, d);
+    return st < 0 ? st : rpl_writer_open(&o->w, o->c->output, &o->mesh, &wo, d);
+}
+
+static int on_frame(void *user, const rpl_decoder *dec, uint32_t index, const float *xyz,
+                    rpl_diag *d)
+{
+    (void)dec;
+    (void)index;
+    decode_out *o = user;
+    if (o->ids) {
+        for (uint32_t v = 0; v < o->info.vertices; v++)
+            memcpy(o->remapped + 3 * (size_t)o->ids[v], xyz + 3 * (size_t)v, 3 * sizeof(float));
+        xyz = o->remapped;
+    }
+    int st = rpl_writer_write_frame(o->w, xyz, d);
+    o->frames += st >= 0;
+    return st;
+}
+
 int cmd_decode(int argc, char **argv)
 {
-    static const struct option longopts[] = {CLI_COMMON_LONGOPTS,
+    static const struct option longopts[] = {CLI_COMMON_LONGOPTS, CLI_DECODE_LONGOPTS,
                                              {"first", required_argument, NULL, OPT_FIRST},
                                              {"count", required_argument, NULL, OPT_COUNT},
                                              {"stream-order", no_argument, NULL,
@@ -55,6 +164,7 @@ int cmd_decode(int argc, char **argv)
     while ((opt = getopt_long(argc, argv, CLI_COMMON_SHORTOPTS, longopts, NULL)) != -1) {
         if (opt == 'h') {
             fputs(decode_help, stdout);
+            cli_print_memory_default(stdout);
             return EXIT_OK;
         }
         if (opt == OPT_STREAM_ORDER) {
@@ -84,168 +194,32 @@ int cmd_decode(int argc, char **argv)
         return cli_usage_error("decode", "no output: give -o OUT");
     const char *in = argv[optind];
 
+    cli_inputs ins;
+    memset(&ins, 0, sizeof ins);
+    decode_out o;
+    memset(&o, 0, sizeof o);
+    o.c = &c;
+    o.inputs = &ins;
+    o.in = in;
+    o.stream_order = stream_order;
     rpl_diag d;
     rpl_diag_clear(&d);
-    FILE *f = fopen(in, "rb");
-    if (!f) {
-        snprintf(d.message, sizeof d.message, "%s: cannot open", in);
-        d.code = RPL_ERR_IO;
-        return cli_report("decode", RPL_ERR_IO, &d);
-    }
+    int st = cli_inputs_add(&ins, in);
+    if (st >= 0 && cli_cache_output(c.output) && !(o.mesh_out = cli_sibling_obj(c.output)))
+        st = RPL_ERR_NOMEM;
     rpl_decoder_params dp;
-    rpl_decoder_default_params(&dp);
-    dp.max_vertices = c.limits.max_vertices ? c.limits.max_vertices : dp.max_vertices;
-    dp.max_triangles = c.limits.max_triangles ? c.limits.max_triangles : dp.max_triangles;
-    dp.max_frames = c.limits.max_frames ? c.limits.max_frames : dp.max_frames;
-    rpl_decoder *dec = NULL;
-    int st = rpl_decoder_create(&dec, &dp);
+    cli_decoder_params(&c, &dp);
+    const cli_decode_cb cb = {on_info, on_frame, &o};
+    if (st >= 0)
+        st = cli_stream_decode(in, &dp, first, count, cli_stream_check_rest, &cb, &d);
+    if (st >= 0)
+        st = rpl_writer_commit(&o.w, &d); /* the writer checks the frame count again */
+    rpl_writer_abort(&o.w);
+    rpl_mesh_free(&o.mesh);
+    free(o.remapped);
+    cli_inputs_free(&ins);
     if (st < 0) {
-        fclose(f);
-        return cli_report("decode", st, NULL);
-    }
-    static uint8_t buf[1 << 16];
-    rpl_in_buffer ib = {buf, 0, 0};
-    float *xyz = NULL, *remapped = NULL; /* remapped: xyz in the input's vertex order */
-    uint32_t *tris_in = NULL;            /* the triangles in the input's vertex ids */
-    size_t cap = 0;
-    rpl_writer *w = NULL;
-    rpl_mesh mesh;
-    memset(&mesh, 0, sizeof mesh);
-    rpl_decoder_info info;
-    memset(&info, 0, sizeof info);
-    char *mesh_out = NULL;
-    int mesh_written = 0, stream_error = 0;
-    uint32_t nframes = 0;
-    for (;;) {
-        if (!xyz && rpl_decoder_get_info(dec, &info) == RPL_OK) {
-            cap = sizeof(float) * 3 * (size_t)info.vertices;
-            xyz = malloc(cap);
-            if (!xyz) {
-                st = RPL_ERR_NOMEM;
-                break;
-            }
-            /* borrowed from the decoder, never freed here */
-            mesh.nverts = info.vertices;
-            mesh.ntris = info.triangles;
-            mesh.tris = (uint32_t *)info.tris;
-            mesh.npolys = info.faces;
-            mesh.nfanned = info.fanned;
-            mesh.poly_start = (uint8_t *)info.poly_start;
-            mesh.nuvs = info.nuvs;
-            mesh.uvs = (float *)info.uvs;
-            mesh.tri_uvs = (uint32_t *)info.tri_uvs;
-            mesh.uv_decimals = info.uv_decimals;
-            if (info.vertex_ids && !stream_order) { /* back to the input's vertex order */
-                remapped = malloc(cap);
-                tris_in = malloc(sizeof(uint32_t) * 3 * (size_t)info.triangles + 1);
-                if (!remapped || !tris_in) {
-                    st = RPL_ERR_NOMEM;
-                    break;
-                }
-                for (size_t k = 0; k < 3 * (size_t)info.triangles; k++)
-                    tris_in[k] = info.vertex_ids[info.tris[k]];
-                mesh.tris = tris_in;
-            } else if (info.renumbered && !c.quiet && !c.json) {
-                fprintf(stderr, "ripple decode: %s: the stream's vertex order is the encoder's "
-                        "and the stream does not say the input's (encode --mesh-order "
-                        "renumber-nomap): written in the stream's order\n", in);
-            }
-            if (first >= info.frames) {
-                snprintf(d.message, sizeof d.message, "%s: --first %u, but the stream has %u frames",
-                         in, first, info.frames);
-                d.code = RPL_ERR_RANGE;
-                st = RPL_ERR_RANGE;
-                break;
-            }
-            if (count > info.frames - first)
-                count = info.frames - first;
-            if (first > 0) {
-                uint64_t off = 0;
-                st = rpl_decoder_seek(dec, first, &off);
-                if (st == RPL_OK && fseeko(f, (off_t)off, SEEK_SET) != 0)
-                    st = RPL_ERR_IO;
-                if (st < 0) {
-                    snprintf(d.message, sizeof d.message, "%s: cannot seek to frame %u", in, first);
-                    d.code = st;
-                    break;
-                }
-                ib.pos = ib.size = 0;
-            }
-            rpl_write_opts wo;
-            memset(&wo, 0, sizeof wo);
-            wo.format = RPL_FORMAT_AUTO;
-            wo.force = c.force;
-            wo.nframes = count;
-            wo.frame_rate = info.frame_rate;
-            st = rpl_writer_open(&w, c.output, &mesh, &wo, &d);
-            if (st < 0)
-                break;
-            if (cli_has_ext(c.output, ".pc2") || cli_has_ext(c.output, ".mdd")) {
-                mesh_out = cli_sibling_obj(c.output);
-                if (!mesh_out) {
-                    st = RPL_ERR_NOMEM;
-                    break;
-                }
-            }
-        }
-        st = rpl_decoder_decode_frame(dec, xyz, 3 * sizeof(float), cap);
-        if (st == RPL_OK) {
-            const float *out = xyz;
-            if (remapped) {
-                for (uint32_t v = 0; v < info.vertices; v++)
-                    memcpy(remapped + 3 * (size_t)info.vertex_ids[v], xyz + 3 * (size_t)v,
-                           3 * sizeof(float));
-                out = remapped;
-            }
-            if (nframes == 0 && mesh_out) {
-                st = rpl_obj_write_mesh(mesh_out, &mesh, out, c.force, &d);
-                if (st < 0)
-                    break;
-                mesh_written = 1;
-            }
-            st = rpl_writer_write_frame(w, out, &d);
-            if (st < 0)
-                break;
-            if (++nframes == count) {
-                st = RPL_END; /* the rest of the stream is not read */
-                break;
-            }
-            continue;
-        }
-        if (st == RPL_END)
-            break;
-        if (st < 0) {
-            stream_error = 1;
-            break;
-        }
-        st = cli_feed(dec, f, buf, sizeof buf, &ib, &stream_error);
-        if (st == RPL_END)
-            stream_error = 1; /* as before the helper; TODO: a failed commit then reports
-                                 the decoder's (empty) message instead of the writer's */
-        if (st != RPL_OK)
-            break;
-    }
-    fclose(f);
-    if (st == RPL_END && !w)
-        st = RPL_ERR_FORMAT; /* cannot happen: END needs MESH, HIER, BLCK */
-    if (st == RPL_END)
-        st = rpl_writer_commit(&w, &d);
-    if (st < 0 && st != RPL_END) {
-        if (stream_error) {
-            rpl_diag_clear(&d);
-            d.code = st;
-            d.byte = rpl_decoder_error_offset(dec);
-            snprintf(d.message, sizeof d.message, "%s: %s (%s)", in,
-                     rpl_decoder_error_message(dec), rpl_strerror(st));
-        }
-        rpl_writer_abort(&w);
-        if (mesh_written)
-            remove(mesh_out);
-        free(mesh_out);
-        free(xyz);
-        free(remapped);
-        free(tris_in);
-        rpl_decoder_destroy(&dec);
+        free(o.mesh_out);
         return cli_report("decode", st, &d);
     }
     if (c.json) {
@@ -253,27 +227,23 @@ int cmd_decode(int argc, char **argv)
         json_begin(&j, stdout);
         json_string(&j, "input", in);
         json_string(&j, "output", c.output);
-        if (mesh_out)
-            json_string(&j, "mesh", mesh_out);
-        json_uint(&j, "vertices", info.vertices);
-        json_uint(&j, "triangles", info.triangles);
-        json_uint(&j, "frames", nframes);
-        json_uint(&j, "faces", info.faces);
-        json_uint(&j, "uvs", info.nuvs);
-        json_bool(&j, "renumbered", info.renumbered);
-        json_bool(&j, "input_order", !info.renumbered || (info.vertex_ids && !stream_order));
+        if (o.mesh_out)
+            json_string(&j, "mesh", o.mesh_out);
+        json_uint(&j, "vertices", o.info.vertices);
+        json_uint(&j, "triangles", o.info.triangles);
+        json_uint(&j, "frames", o.frames);
+        json_uint(&j, "faces", o.info.faces);
+        json_uint(&j, "uvs", o.info.nuvs);
+        json_bool(&j, "renumbered", o.info.renumbered);
+        json_bool(&j, "input_order", o.input_order);
         json_end(&j);
     } else if (!c.quiet) {
         fprintf(stderr, "ripple decode: %s -> %s: %u frames of %u vertices", in, c.output,
-                nframes, info.vertices);
-        if (mesh_out)
-            fprintf(stderr, " (connectivity in %s)", mesh_out);
+                o.frames, o.info.vertices);
+        if (o.mesh_out)
+            fprintf(stderr, " (connectivity in %s)", o.mesh_out);
         fprintf(stderr, "\n");
     }
-    free(mesh_out);
-    free(xyz);
-    free(remapped);
-    free(tris_in);
-    rpl_decoder_destroy(&dec);
+    free(o.mesh_out);
     return EXIT_OK;
 }

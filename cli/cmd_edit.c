@@ -2,7 +2,6 @@
  * or a .rpl stream, with or without basis smoothing, and writes an animation or a .rpl.
  * Built as its own program (ripple-edit, which `ripple edit` runs) on the public API only:
  * ripple/edit.h and the shared library, as any user of the library would. */
-#include <errno.h>
 #include <locale.h>
 #include <stdlib.h>
 #include <string.h>
@@ -10,10 +9,11 @@
 #include <ripple/edit.h>
 
 #include "encode_opts.h"
-#include "feed.h"
+#include "inputs.h"
 #include "json.h"
 #include "options.h"
 #include "progress.h"
+#include "stream_read.h"
 
 static const char edit_help[] =
     "usage: ripple edit [OPTIONS] IN -o OUT --script EDITS.json\n"
@@ -31,7 +31,8 @@ static const char edit_help[] =
     "geometry (or its segment's first frame, --basis-frames). Outputs are written to\n"
     "temporary files and renamed when complete.\n"
     "\n"
-    "options:\n" CLI_COMMON_HELP
+    "options:\n" CLI_COMMON_HELP CLI_DECODE_HELP
+    "                      (a .rpl input: its frames, all held decoded, count too)\n"
     "  --script FILE       the JSON edit script (required)\n"
     "  --basis-smoothing W process each frame with the pyramids of the frames within W on\n"
     "                      each side and average (paper 3.3; default 0: off)\n"
@@ -59,141 +60,118 @@ enum {
     OPT_MIN_VERTICES,
 };
 
-/* Decodes a whole .rpl file into a (zeroed first), and the hierarchy of each of its blocks
- * into hl (empty first; consecutive blocks on one hierarchy are one entry). */
-static int load_rpl(rpl_anim *a, rpl_edit_blocks *hl, const char *path, const cli_common *c,
-                    rpl_diag *d)
+/* What the .rpl callbacks fill: the whole animation, and its block hierarchies. */
+typedef struct stream_load {
+    rpl_anim *a;
+    rpl_edit_blocks *hl;
+    const rpl_decoder_params *dp; /* max_memory bounds the decoder and the frames */
+    const char *path;
+} stream_load;
+
+static int load_info(void *user, const rpl_decoder_info *info, uint32_t first, uint32_t count,
+                     rpl_diag *d)
 {
-    int hier_error = 0;
-    memset(a, 0, sizeof *a);
-    FILE *f = fopen(path, "rb");
-    if (!f) {
-        snprintf(d->message, sizeof d->message, "%s: cannot open: %s", path, strerror(errno));
-        return RPL_ERR_IO;
+    (void)first;
+    stream_load *l = user;
+    rpl_anim *a = l->a;
+    /* every frame is held: the stream's counts size that, and a few KB of stream may
+     * announce any, so the decoder's cap bounds the decoder and the frames together */
+    const uint64_t bytes = 12 * (uint64_t)info->vertices * count;
+    const uint64_t dec = rpl_decoder_memory_estimate(l->dp, info->vertices, info->triangles);
+    if (l->dp->max_memory && (bytes > l->dp->max_memory || dec > l->dp->max_memory - bytes)) {
+        char need[32], dneed[32], cap[32];
+        cli_format_bytes(need, sizeof need, bytes);
+        cli_format_bytes(dneed, sizeof dneed, dec);
+        cli_format_bytes(cap, sizeof cap, l->dp->max_memory);
+        snprintf(d->message, sizeof d->message, "%s: %u frames of %u vertices need %s "
+                 "decoded and the decoder up to %s: more than the memory cap of %s "
+                 "(--max-memory)", l->path, count, info->vertices, need, dneed, cap);
+        return d->code = RPL_ERR_LIMIT;
     }
-    rpl_decoder_params dp;
-    rpl_decoder_default_params(&dp);
-    dp.max_vertices = c->limits.max_vertices ? c->limits.max_vertices : dp.max_vertices;
-    dp.max_triangles = c->limits.max_triangles ? c->limits.max_triangles : dp.max_triangles;
-    dp.max_frames = c->limits.max_frames ? c->limits.max_frames : dp.max_frames;
-    rpl_decoder *dec = NULL;
-    int st = rpl_decoder_create(&dec, &dp);
-    if (st < 0) {
-        fclose(f);
-        return st;
+    a->mesh.nverts = info->vertices;
+    a->mesh.ntris = info->triangles;
+    a->mesh.npolys = info->triangles;
+    a->mesh.tris = malloc(sizeof(uint32_t) * 3 * (size_t)info->triangles);
+    a->frames = bytes <= SIZE_MAX ? malloc((size_t)bytes) : NULL;
+    a->frame_rate = info->frame_rate;
+    if (!a->mesh.tris || !a->frames) {
+        snprintf(d->message, sizeof d->message, "%s: out of memory for %u frames of %u "
+                 "vertices", l->path, count, info->vertices);
+        return d->code = RPL_ERR_NOMEM;
     }
-    static uint8_t buf[1 << 16];
-    rpl_in_buffer ib = {buf, 0, 0};
-    rpl_decoder_info info;
-    uint32_t nf = 0;
-    int stream_error = 0;
-    for (;;) {
-        if (!a->frames && rpl_decoder_get_info(dec, &info) == RPL_OK) {
-            a->mesh.nverts = info.vertices;
-            a->mesh.ntris = info.triangles;
-            a->mesh.npolys = info.triangles;
-            a->mesh.tris = malloc(sizeof(uint32_t) * 3 * (size_t)info.triangles);
-            a->frames = malloc(sizeof(float) * 3 * (size_t)info.vertices * info.frames);
-            a->frame_rate = info.frame_rate;
-            if (!a->mesh.tris || !a->frames) {
-                st = RPL_ERR_NOMEM;
-                break;
-            }
-            memcpy(a->mesh.tris, info.tris, sizeof(uint32_t) * 3 * (size_t)info.triangles);
-        }
-        if (a->frames) {
-            const size_t fs = 3 * (size_t)info.vertices;
-            /* after the last frame only RPL_END (or more input) can come; the last slot is
-             * a valid destination should a malformed stream hand out one more */
-            const uint32_t slot = nf < info.frames ? nf : info.frames - 1;
-            st = info.frames ? rpl_decoder_decode_frame(dec, a->frames + fs * slot,
-                                                        3 * sizeof(float), fs * sizeof(float))
-                             : RPL_ERR_FORMAT;
-            if (st == RPL_OK && nf < info.frames) {
-                nf++;
-                st = rpl_edit_blocks_add_decoded(hl, dec, d);
-                if (st < 0) {
-                    hier_error = 1;
-                    break;
-                }
-                continue;
-            }
-            if (st == RPL_OK)
-                st = RPL_ERR_FORMAT;
-            if (st == RPL_END)
-                break;
-            if (st < 0 && st != RPL_ERR_INVALID_ARG) {
-                stream_error = 1;
-                break;
-            }
-        }
-        st = cli_feed(dec, f, buf, sizeof buf, &ib, &stream_error);
-        if (st == RPL_END) { /* END read but a frame missing: cannot happen */
-            st = RPL_ERR_TRUNCATED;
-            stream_error = 1;
-        }
-        if (st != RPL_OK)
-            break;
+    memcpy(a->mesh.tris, info->tris, sizeof(uint32_t) * 3 * (size_t)info->triangles);
+    return RPL_OK;
+}
+
+static int load_frame(void *user, const rpl_decoder *dec, uint32_t index, const float *xyz,
+                      rpl_diag *d)
+{
+    stream_load *l = user;
+    const size_t fs = 3 * (size_t)l->a->mesh.nverts;
+    memcpy(l->a->frames + fs * index, xyz, sizeof(float) * fs);
+    l->a->nframes = index + 1;
+    /* its block's hierarchy, kept when it differs from the last block's */
+    int st = rpl_edit_blocks_add_decoded(l->hl, dec, d);
+    if (st < 0) { /* out of memory, or a decoder hierarchy that is not canonical (a bug) */
+        char msg[sizeof d->message];
+        snprintf(msg, sizeof msg, "%s", d->message[0] ? d->message : rpl_strerror(st));
+        snprintf(d->message, sizeof d->message, "%.200s: frame %u: the block's hierarchy: "
+                 "%.250s", l->path, index, msg);
+        d->code = st;
     }
-    fclose(f);
-    if (st == RPL_END && a->frames && nf == info.frames) {
-        a->nframes = nf;
-        st = RPL_OK;
-    } else if (st >= 0 || st == RPL_END) {
-        st = RPL_ERR_FORMAT;
-        stream_error = 1;
-    }
-    if (st < 0) {
-        if (hier_error)
-            ; /* d says (a copy failed: out of memory) */
-        else if (stream_error)
-            snprintf(d->message, sizeof d->message, "%s: %s (%s)", path,
-                     rpl_decoder_error_message(dec), rpl_strerror(st));
-        else if (st == RPL_ERR_IO)
-            snprintf(d->message, sizeof d->message, "%s: read error", path);
-        rpl_anim_free(a);
-    }
-    rpl_decoder_destroy(&dec);
     return st;
 }
 
-/* Writes the edited animation e to out (an animation file, or a .rpl stream). */
-static int save(const rpl_anim *e, const char *out, const cli_common *c, const char *mesh_in,
-                rpl_diag *d)
+/* Decodes a whole .rpl file into a (zeroed first), and the hierarchy of each of its blocks
+ * into hl (empty first; consecutive blocks on one hierarchy are one entry): every byte of
+ * the file through the decoder (stream_read.h), the held frames within --max-memory. */
+static int load_rpl(rpl_anim *a, rpl_edit_blocks *hl, const char *path, const cli_common *c,
+                    rpl_diag *d)
 {
-    if (cli_has_ext(out, ".rpl")) {
-        uint8_t *buf = NULL;
-        size_t size = 0;
-        int st = rpl_encode_anim(e, NULL, &buf, &size, NULL, d);
-        if (st >= 0)
-            st = rpl_write_file(out, buf, size, c->force, d);
-        free(buf);
-        return st;
-    }
-    rpl_write_opts wo;
-    memset(&wo, 0, sizeof wo);
-    wo.force = c->force;
-    wo.frame_rate = e->frame_rate;
-    /* A cache's connectivity goes beside it, written first; removed if the cache fails. */
-    char *mesh_out = NULL;
-    int mesh_written = 0;
-    if (cli_has_ext(out, ".pc2") || cli_has_ext(out, ".mdd")) {
-        mesh_out = cli_sibling_obj(out);
-        if (!mesh_out)
-            return RPL_ERR_NOMEM;
-        if (!(mesh_in && cli_same_file(mesh_out, mesh_in))) {
-            int st = rpl_obj_write_mesh(mesh_out, &e->mesh, e->frames, c->force, d);
-            if (st < 0) {
-                free(mesh_out);
-                return st;
-            }
-            mesh_written = 1;
-        }
-    }
-    int st = rpl_anim_save(e, out, &wo, d);
-    if (st < 0 && mesh_written)
-        remove(mesh_out);
-    free(mesh_out);
+    memset(a, 0, sizeof *a);
+    rpl_decoder_params dp;
+    cli_decoder_params(c, &dp);
+    stream_load l = {a, hl, &dp, path};
+    const cli_decode_cb cb = {load_info, load_frame, &l};
+    int st = cli_stream_decode(path, &dp, 0, UINT32_MAX, NULL, &cb, d);
+    if (st < 0)
+        rpl_anim_free(a);
+    return st;
+}
+
+/* The options of an animation output at out for a's frames: its connectivity beside a cache
+ * (committed with it), unless that is where the input's came from (mesh_in, may be NULL):
+ * then it is already the right one. *mesh_out: the sibling's name (malloc'd) or NULL. */
+static int out_opts(const char *out, const cli_common *c, const char *mesh_in,
+                    const rpl_anim *a, rpl_write_opts *wo, char **mesh_out)
+{
+    memset(wo, 0, sizeof *wo);
+    wo->force = c->force;
+    wo->frame_rate = a->frame_rate;
+    wo->nframes = a->nframes;
+    *mesh_out = NULL;
+    if (!cli_cache_output(out))
+        return RPL_OK;
+    if (!(*mesh_out = cli_sibling_obj(out)))
+        return RPL_ERR_NOMEM;
+    if (!(mesh_in && cli_same_file(*mesh_out, mesh_in)))
+        wo->mesh_path = *mesh_out;
+    return RPL_OK;
+}
+
+/* Writes the edited animation e to out: an animation with options wo, or (wo NULL) a .rpl
+ * stream. */
+static int save(const rpl_anim *e, const char *out, const cli_common *c,
+                const rpl_write_opts *wo, rpl_diag *d)
+{
+    if (wo)
+        return rpl_anim_save(e, out, wo, d);
+    uint8_t *buf = NULL;
+    size_t size = 0;
+    int st = rpl_encode_anim(e, NULL, &buf, &size, NULL, d);
+    if (st >= 0)
+        st = rpl_write_file(out, buf, size, c->force, d);
+    free(buf);
     return st;
 }
 
@@ -208,6 +186,7 @@ int cmd_edit(int argc, char **argv)
 {
     static const struct option longopts[] = {
         CLI_COMMON_LONGOPTS,
+        CLI_DECODE_LONGOPTS,
         {"script", required_argument, NULL, OPT_SCRIPT},
         {"basis-smoothing", required_argument, NULL, OPT_BASIS_SMOOTHING},
         {"basis-frames", required_argument, NULL, OPT_BASIS_FRAMES},
@@ -235,7 +214,10 @@ int cmd_edit(int argc, char **argv)
     optind = 1;
     while ((opt = getopt_long(argc, argv, CLI_COMMON_SHORTOPTS, longopts, NULL)) != -1) {
         switch (opt) {
-        case 'h': fputs(edit_help, stdout); return EXIT_OK;
+        case 'h':
+            fputs(edit_help, stdout);
+            cli_print_memory_default(stdout);
+            return EXIT_OK;
         case OPT_SCRIPT: script = optarg; continue;
         case OPT_BASIS_SMOOTHING:
             if (cli_parse_u32(optarg, &window) || window > 1000)
@@ -310,6 +292,12 @@ int cmd_edit(int argc, char **argv)
     rpl_editor *ed = NULL;
     rpl_edit_set *s = NULL;
     char mesh_in[1024] = "";
+    cli_inputs ins;
+    memset(&ins, 0, sizeof ins);
+    const int to_rpl = cli_has_ext(c.output, ".rpl");
+    rpl_write_opts wo;
+    memset(&wo, 0, sizeof wo);
+    char *mesh_out = NULL;
     /* An existing output is refused before any work (the writers check again at the end). */
     int st = cli_has_ext(c.output, ".rpl") || cli_has_ext(c.output, ".pc2") ||
                      cli_has_ext(c.output, ".mdd")
@@ -317,11 +305,15 @@ int cmd_edit(int argc, char **argv)
                  : RPL_OK;
     if (st < 0)
         goto done;
-    if (cli_has_ext(in, ".rpl")) {
-        st = rpl_edit_blocks_create(&hl);
+    /* the inputs: the script, the stream or every file of the animation */
+    st = cli_inputs_add(&ins, script);
+    if (st >= 0 && cli_has_ext(in, ".rpl")) {
+        st = cli_inputs_add(&ins, in);
+        if (st >= 0)
+            st = rpl_edit_blocks_create(&hl);
         if (st >= 0)
             st = load_rpl(&a, hl, in, &c, &d);
-    } else {
+    } else if (st >= 0) {
         rpl_read_opts ro = cli_read_opts(&c);
         rpl_reader *r = NULL;
         st = rpl_reader_open(&r, in, &ro, &d);
@@ -329,16 +321,26 @@ int cmd_edit(int argc, char **argv)
             rpl_anim_info info;
             rpl_reader_info(r, &info);
             snprintf(mesh_in, sizeof mesh_in, "%s", info.mesh_path);
+            st = cli_inputs_add_reader(&ins, r);
+            if (st >= 0)
+                st = rpl_anim_read(&a, r, &d);
             rpl_reader_close(&r);
-            st = rpl_anim_load(&a, in, &ro, &d);
         }
     }
+    /* no output may replace an input (checked now that the frame count is known) */
+    if (st >= 0 && !to_rpl)
+        st = out_opts(c.output, &c, mesh_in[0] ? mesh_in : NULL, &a, &wo, &mesh_out);
+    if (st >= 0)
+        st = to_rpl ? cli_inputs_check(&ins, c.output, &d)
+                    : cli_inputs_check_anim(&ins, c.output, &wo, &d);
     if (st < 0)
         goto done;
     if (ref_frame >= a.nframes) {
         const uint32_t nf = a.nframes;
         rpl_anim_free(&a);
         rpl_edit_blocks_destroy(&hl);
+        cli_inputs_free(&ins);
+        free(mesh_out);
         return cli_usage_error("edit", "--frame %u: %s has %u frames", ref_frame, in, nf);
     }
     const uint32_t nv = a.mesh.nverts;
@@ -380,7 +382,7 @@ int cmd_edit(int argc, char **argv)
     if (st < 0)
         goto done;
     double t2 = cli_now();
-    st = save(&e, c.output, &c, mesh_in[0] ? mesh_in : NULL, &d);
+    st = save(&e, c.output, &c, to_rpl ? NULL : &wo, &d);
     if (st < 0)
         goto done;
     rpl_editor_stats es;
@@ -418,6 +420,8 @@ int cmd_edit(int argc, char **argv)
                 1e3 * (t2 - t1) / a.nframes);
     }
 done:
+    free(mesh_out);
+    cli_inputs_free(&ins);
     free(e.frames);
     rpl_edit_set_destroy(&s);
     rpl_editor_destroy(&ed);
@@ -433,5 +437,8 @@ int main(int argc, char **argv)
 {
     /* Numbers in files and in output always use '.' whatever the user's locale. */
     setlocale(LC_ALL, "C");
+    /* Interrupted, no temporary file or half-committed output stays (ripple's handlers do
+     * not survive its exec of this program). */
+    rpl_output_cleanup_on_signals();
     return cmd_edit(argc, argv);
 }

@@ -6,6 +6,7 @@
 #include <ripple/metrics.h>
 
 #include "encode_opts.h"
+#include "inputs.h"
 #include "io/atomic.h"
 #include "json.h"
 #include "options.h"
@@ -214,7 +215,8 @@ int cmd_encode(int argc, char **argv)
         return cli_report("encode", st, &d);
     rpl_read_opts ro = cli_read_opts(&c);
     rpl_anim a;
-    st = rpl_anim_load(&a, in, &ro, &d);
+    const char *outs[] = {c.output};
+    st = cli_load_checked(&a, in, &ro, outs, 1, &d);
     if (st < 0)
         return cli_report("encode", st, &d);
     ep.limits = ro.limits;
@@ -260,15 +262,7 @@ int cmd_encode(int argc, char **argv)
         rpl_metrics_destroy(&mt);
     }
     free(rec);
-    rpl_tmpfile t;
-    st = rpl_tmp_open(&t, c.output, &d);
-    if (st >= 0) {
-        fwrite(buf, 1, size, t.f);
-        st = rpl_tmp_close(&t, &d);
-    }
-    if (st >= 0)
-        st = rpl_tmp_commit(&t, c.force, &d);
-    rpl_tmp_discard(&t);
+    st = rpl_write_file(c.output, buf, size, c.force, &d);
     free(buf);
     const uint32_t nv = a.mesh.nverts, nf = a.nframes;
     rpl_anim_free(&a);
@@ -368,8 +362,7 @@ int cmd_encode(int argc, char **argv)
                    (unsigned long long)s.long_bands,
                    (unsigned long long)(s.intra_bands + s.delta_bands + s.linear_bands +
                                         s.long_bands));
-        printf("  error bound per vertex %g%s\n", s.max_error_bound,
-               s.clamped ? " (exceeded: values were clamped)" : "");
+        printf("  error bound per vertex %g\n", s.max_error_bound);
         if (have_metrics)
             printf("  decoded: KG %.4f, RMS %.3g, max %.3g of the diagonal, normals %.3f deg mean "
                    "(p95 %.3f)\n",

@@ -26,10 +26,14 @@ static const char usage[] =
     "\n"
     "exit codes:\n"
     "  0  success\n"
-    "  1  bad input: malformed, inconsistent, non-finite or over-limit data\n"
-    "  2  bad usage: unknown command or option, missing or invalid argument\n"
-    "  3  I/O error: a file could not be read or written, an output exists (use --force),\n"
-    "     or memory ran out\n"
+    "  1  bad input: malformed, inconsistent, non-finite or over-limit data; a .rpl stream\n"
+    "     the decoder does not finish cleanly (damaged, cut, bytes after its end, over\n"
+    "     --max-memory); coordinates the encoder cannot code within the asked error\n"
+    "  2  bad usage: unknown command or option, missing or invalid argument, an output that\n"
+    "     is one of the inputs\n"
+    "  3  I/O error: a file could not be read or written (a directory where a file is\n"
+    "     expected), an output exists (use --force), or memory ran out\n"
+    "A failed command leaves no output, and an interrupted one removes its temporary files.\n"
     "\n"
     "  --version   print the version\n"
     "  --help      this help\n";
@@ -38,6 +42,8 @@ int main(int argc, char **argv)
 {
     /* Numbers in files and in output always use '.' whatever the user's locale. */
     setlocale(LC_ALL, "C");
+    /* Interrupted (Ctrl-C, kill), no temporary file or half-committed output stays. */
+    rpl_output_cleanup_on_signals();
     if (argc < 2) {
         fputs(usage, stderr);
         return EXIT_USAGE;

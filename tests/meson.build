@@ -4,6 +4,7 @@ shared_data = meson.project_source_root() / '..' / 'shared' / 'data'
 test_env = ['CMOCKA_MESSAGE_OUTPUT=TAP', 'RPL_SHARED_DATA=' + shared_data,
             'RPL_TEST_TMP=' + meson.current_build_dir() / 'tmp',
             'RPL_GOLDEN_DIR=' + meson.current_source_dir() / 'golden',
+            'RPL_SHARED_REPRO=' + meson.project_source_root() / '..' / 'shared' / 'repro',
             'RPL_FUZZ_CORPUS=' + meson.project_source_root() / 'fuzz' / 'corpus',
             'LSAN_OPTIONS=suppressions=' + meson.current_source_dir() / 'lsan.supp']
 
@@ -43,7 +44,7 @@ if tests_on
     ['test_transition', 120],
     ['test_adapt', 300],
     ['test_relax', 60],
-    ['test_pyramid', 300],
+    ['test_pyramid', 600],
     ['test_kernels', 120],
     ['test_range', 120],
     ['test_payload', 60],
@@ -51,11 +52,13 @@ if tests_on
     ['test_io', 120],
     ['test_metrics', 60],
     ['test_cli', 120],
+    ['test_cli_robust', 300],
     ['test_cli_sideinfo', 120],
     ['test_codec', 900],
     ['test_decoder_alloc', 300],
     ['test_decoder_errors', 300],
     ['test_ratecontrol', 120],
+    ['test_encode_range', 60],
     ['test_shared_data', 600],
     ['test_edit', 120],
     ['test_mutation', 600],
@@ -69,7 +72,10 @@ if tests_on
   # Minutes under a sanitizer at -O0 (test_codec's every prefix and flip, test_pyramid's shared
   # sequences): also in suite 'heavy', which .ci/run runs under one of its two sanitizer builds.
   heavy = ['test_codec', 'test_pyramid']
+  # the programs the suites run: ripple, and ripple-edit that `ripple edit` runs
+  cli_exes = []
   if get_option('cli')
+    cli_exes = [ripple_exe] + (have_edit_script ? [ripple_edit_exe] : [])
     test_env += 'RPL_RIPPLE=' + ripple_exe.full_path()
     test_env += 'RPL_HAVE_PLOT=' + (have_plot ? '1' : '0')
   endif
@@ -77,7 +83,7 @@ if tests_on
   tap_skip = find_program('bash')
   tap_skip_sh = files('tap_skip.sh')
   foreach s : suites
-    if (s[0] == 'test_cli' or s[0] == 'test_cli_sideinfo') and not get_option('cli')
+    if s[0] in ['test_cli', 'test_cli_robust', 'test_cli_sideinfo'] and not get_option('cli')
       continue
     endif
     if fs.is_file(s[0] + '.c')
@@ -88,7 +94,7 @@ if tests_on
       test(s[0], tap_skip, args: [tap_skip_sh, exe.full_path()], protocol: 'tap',
            env: test_env, timeout: s[1], workdir: meson.current_build_dir(),
            suite: heavy.contains(s[0]) ? ['unit', 'heavy'] : 'unit',
-           depends: [exe] + (get_option('cli') ? [ripple_exe] : []))
+           depends: [exe] + cli_exes)
     endif
   endforeach
 endif

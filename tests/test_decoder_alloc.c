@@ -301,10 +301,13 @@ static void test_no_allocation_per_frame(void **state)
         rpl_decoder_params dp;
         rpl_decoder_default_params(&dp);
         rpl_mem_stream ms = {0, 0, 0, 0, dp.max_chunk_size, 0};
-        dp.max_memory = rpl_mem_decoder(&ms) - 1;
+        /* the public floor is the model's decoder before any stream, and create's limit */
+        assert_true(rpl_decoder_memory_floor(&dp) == rpl_mem_decoder(&ms));
+        assert_true(rpl_decoder_memory_floor(NULL) == rpl_mem_decoder(&ms));
+        dp.max_memory = rpl_decoder_memory_floor(&dp) - 1;
         rpl_decoder *d = NULL;
         assert_int_equal(rpl_decoder_create(&d, &dp), RPL_ERR_INVALID_ARG);
-        dp.max_memory += 2;
+        dp.max_memory += 1;
         count_start(0);
         assert_int_equal(rpl_decoder_create(&d, &dp), RPL_OK);
         const int64_t created = live;

@@ -14,7 +14,6 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
 
 #include <ripple/mesh.h>
 
@@ -1447,14 +1446,6 @@ static void test_frames_fallbacks(void **state)
     expect_vec(F + 6, 0, 1, 0, 0);
 }
 
-/* Timing on a 42k-vertex sphere (synth_sphere(150, 280)): relaxation rows, stencil, frames. */
-static double now(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
-
 /* FNV-1a over bytes: a fingerprint of arrays, printed so builds can be compared. */
 static uint64_t fnv(uint64_t h, const void *p, size_t n)
 {
@@ -1529,7 +1520,13 @@ static void test_subsets(void **state)
     }
 }
 
-static void test_timing(void **state)
+/* The operators at scale: a 42k-vertex sphere (synth_sphere(150, 280)), whose relaxation
+ * rows and frames are checked as on the small meshes (every invariant, built twice to the
+ * same bits), and whose build visits each interior edge's flap once and keeps each row within
+ * the 2-ring: the work that makes both linear in the mesh. How fast they are is measured by
+ * bench/bench_pyramid ("operators"), not asserted here: a timed assertion fails on a loaded
+ * machine, or under the sanitizers, without anything being wrong. */
+static void test_large_sphere(void **state)
 {
     (void)state;
     rpl_anim a;
@@ -1539,41 +1536,25 @@ static void test_timing(void **state)
     rpl_anim_free(&a);
     rpl_topology t;
     topo_of(&t, &m);
-    double best_r = 1e9, best_s = 1e9, best_f = 1e9;
-    double *f = malloc(sizeof(double) * 9 * m.nv);
-    assert_non_null(f);
+    assert_true(m.nv > 40000);
+    assert_int_equal(t.report.boundary_edges, 0); /* closed: every edge has a flap */
     rpl_relax r;
-    rpl_frame_stencil s;
-    for (int rep = 0; rep < 5; rep++) {
-        double t0 = now();
-        assert_int_equal(rpl_relax_build(&r, &t, m.xyz, NULL), RPL_OK);
-        double t1 = now();
-        assert_int_equal(rpl_frame_stencil_build(&s, &t, NULL, 0), RPL_OK);
-        double t2 = now();
-        rpl_frames_compute(&s, m.xyz, f);
-        double t3 = now();
-        best_r = fmin(best_r, t1 - t0);
-        best_s = fmin(best_s, t2 - t1);
-        best_f = fmin(best_f, t3 - t2);
-        if (rep < 4) {
-            rpl_relax_free(&r);
-            rpl_frame_stencil_free(&s);
-        }
-    }
-    check_relax(&r, &t);
-    max_frame_error(f, m.nv);
+    relax_checked(&r, &t, m.xyz);
+    assert_int_equal(r.flaps + r.skipped_flaps, t.nedges);
+    /* a vertex's flap row holds its 2-ring (checked): on this mesh of valence 6 at most
+     * 1 + 6 + 12 = 19 entries, and its interpolating row no more */
+    assert_true(r.smooth.start[m.nv] <= 19 * (size_t)m.nv);
+    assert_true(r.interp.start[m.nv] <= r.smooth.start[m.nv]);
+    double worst = 0;
+    double *f = frames_checked(&m, &t, &worst);
     uint64_t h = 14695981039346656037ull;
     h = fnv(h, r.smooth.w, sizeof(double) * r.smooth.start[m.nv]);
     h = fnv(h, r.interp.w, sizeof(double) * r.interp.start[m.nv]);
     h = fnv(h, f, sizeof(double) * 9 * m.nv);
-    print_message("fingerprint of weights and frames: %016llx\n", (unsigned long long)h);
-    print_message("%u verts, %u tris: relax build %.2f ms (%u flaps, %u skipped, %u uniform "
-                  "rows), stencil %.2f ms, frames %.2f ms\n",
-                  m.nv, m.nt, 1e3 * best_r, r.flaps, r.skipped_flaps, r.uniform_rows,
-                  1e3 * best_s, 1e3 * best_f);
-    assert_true(best_r < 1.0 && best_f < 1.0);
+    print_message("# %u verts, %u tris: %u flaps, %u skipped, %u uniform rows; worst frame "
+                  "error %.3g; fingerprint of weights and frames %016llx\n", m.nv, m.nt,
+                  r.flaps, r.skipped_flaps, r.uniform_rows, worst, (unsigned long long)h);
     rpl_relax_free(&r);
-    rpl_frame_stencil_free(&s);
     free(f);
     rpl_topology_free(&t);
     mesh_free(&m);
@@ -1603,7 +1584,7 @@ int main(void)
         cmocka_unit_test(test_frames_permutation),
         cmocka_unit_test(test_frames_fallbacks),
         cmocka_unit_test(test_subsets),
-        cmocka_unit_test(test_timing),
+        cmocka_unit_test(test_large_sphere),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -97,9 +97,9 @@ typedef struct rpl_decoder_params {
                                   RPL_DEFAULT_MAX_MEMORY; 0: no cap. A stream that would
                                   need more (see Memory above) is RPL_ERR_LIMIT, refused
                                   before the phase that would allocate it; a value below
-                                  what the decoder needs before any stream (about
-                                  max_chunk_size + 20 KB) is RPL_ERR_INVALID_ARG at
-                                  rpl_decoder_create() */
+                                  what the decoder needs before any stream
+                                  (rpl_decoder_memory_floor(): about max_chunk_size +
+                                  20 KB) is RPL_ERR_INVALID_ARG at rpl_decoder_create() */
     uint32_t level;          /**< the pyramid level frames are decoded at (level of detail):
                                   0 (default) the input mesh; k > 0 level k's vertices and
                                   triangles (rpl_decoder_get_level()); a level beyond the
@@ -119,6 +119,12 @@ typedef struct rpl_decoder_params {
  * checks it against the measured peak. Thread-safe. */
 RPL_API uint64_t rpl_decoder_memory_estimate(const rpl_decoder_params *p, uint32_t vertices,
                                              uint32_t triangles);
+
+/** The least max_memory rpl_decoder_create() accepts with p's other settings (NULL:
+ * defaults): what the decoder needs before any stream, its own state and its input buffer
+ * (max_chunk_size), about max_chunk_size + 20 KB. A program that takes a memory cap from its
+ * user can refuse a smaller one up front. Thread-safe. */
+RPL_API uint64_t rpl_decoder_memory_floor(const rpl_decoder_params *p);
 
 /** Fills p with the defaults. NULL is ignored. Thread-safe. */
 RPL_API void rpl_decoder_default_params(rpl_decoder_params *p);
@@ -161,6 +167,13 @@ typedef struct rpl_decoder_info {
     const uint8_t *poly_start; /**< triangles entries, 1 where an input face starts (its
                                     other triangles follow it as a fan), or NULL */
 } rpl_decoder_info;
+
+/** The fewest bytes a frame takes in a stream: each frame is a chunk of its own, and a
+ * chunk's framing alone (tag, length, checksum) is 12 bytes (docs/bitstream.md). A stream of
+ * n bytes therefore holds at most n / RPL_FRAME_MIN_BYTES frames: a reader that knows the
+ * stream's size can refuse a frame count no such stream holds (rpl_decoder_info.frames)
+ * before it sizes anything by that count. */
+#define RPL_FRAME_MIN_BYTES 12
 
 typedef struct rpl_decoder rpl_decoder;
 

@@ -23,6 +23,13 @@
 #include "decode/decoder_internal.h"
 #include "decode/memory.h"
 
+_Static_assert(RPL_FRAME_MIN_BYTES == RPL_CHUNK_OVERHEAD, "a frame is one chunk (FRAM)");
+
+/* RPL_STEP_LIMIT as the messages write it ("1e30"). */
+#define STEP_LIMIT_TEXT2(x) #x
+#define STEP_LIMIT_TEXT1(x) STEP_LIMIT_TEXT2(x)
+#define STEP_LIMIT_TEXT STEP_LIMIT_TEXT1(RPL_STEP_LIMIT)
+
 /* What the decoder waits for next. */
 enum { ST_HEADER, ST_MESH, ST_HIER, ST_INDX, ST_BLCK, ST_FRAMES, ST_ENDED };
 
@@ -104,6 +111,17 @@ uint64_t rpl_decoder_memory_estimate(const rpl_decoder_params *p, uint32_t verti
     return rpl_mem_peak(&s, &h, &h);
 }
 
+uint64_t rpl_decoder_memory_floor(const rpl_decoder_params *p)
+{
+    rpl_decoder_params d;
+    if (!p) {
+        rpl_decoder_default_params(&d);
+        p = &d;
+    }
+    const rpl_mem_stream ms = {0, 0, 0, 0, p->max_chunk_size, 0};
+    return rpl_mem_decoder(&ms);
+}
+
 int rpl_decoder_create(rpl_decoder **out, const rpl_decoder_params *params)
 {
     if (!out)
@@ -116,8 +134,7 @@ int rpl_decoder_create(rpl_decoder **out, const rpl_decoder_params *params)
         rpl_decoder_default_params(&p);
     if (!p.max_vertices || !p.max_triangles || !p.max_frames || p.max_chunk_size < 64)
         return RPL_ERR_INVALID_ARG;
-    rpl_mem_stream ms = {0, 0, 0, 0, p.max_chunk_size, 0};
-    if (p.max_memory && p.max_memory < rpl_mem_decoder(&ms))
+    if (p.max_memory && p.max_memory < rpl_decoder_memory_floor(&p))
         return RPL_ERR_INVALID_ARG; /* not even the decoder and its input buffer fit */
     rpl_decoder *d = calloc(1, sizeof *d);
     if (!d)
@@ -620,20 +637,20 @@ static int on_blck(rpl_decoder *d, const rpl_container_chunk *c)
             return fail(d, RPL_ERR_FORMAT, at + (int64_t)fixed, "BLCK: %zu bytes after the steps of a block on the HIER hierarchy",
                         c->size - fixed);
     }
-    /* The steps, each positive, finite and below 1e30 (the I-frame's too: iframe_ratio
-     * times it), at its byte: coarse_step, then step[k]. */
+    /* The steps, each positive, finite and below RPL_STEP_LIMIT (the I-frame's too:
+     * iframe_ratio times it), at its byte: coarse_step, then step[k]. */
     const size_t head = ver == 1 ? RPL_BLCK_HEAD_SIZE_V1 : RPL_BLCK_HEAD_SIZE;
     const uint8_t *s = c->payload + head;
     for (uint32_t k = 0; k <= d->n; k++) {
         double v = rpl_load_f64(s + 8 * (size_t)k);
-        if (v > 0 && v < 1e30 && d->cb.iframe_ratio * v > 0)
+        if (v > 0 && v < RPL_STEP_LIMIT && d->cb.iframe_ratio * v > 0)
             continue;
         const int64_t vat = at + (int64_t)(head + 8 * (size_t)k);
         if (k == 0)
-            return fail(d, RPL_ERR_FORMAT, vat,
-                        "BLCK: coarse step %g is not positive, finite and below 1e30", v);
-        return fail(d, RPL_ERR_FORMAT, vat,
-                    "BLCK: step %u %g is not positive, finite and below 1e30", k - 1, v);
+            return fail(d, RPL_ERR_FORMAT, vat, "BLCK: coarse step %g is not positive, finite "
+                        "and below " STEP_LIMIT_TEXT, v);
+        return fail(d, RPL_ERR_FORMAT, vat, "BLCK: step %u %g is not positive, finite and "
+                    "below " STEP_LIMIT_TEXT, k - 1, v);
     }
     const uint8_t *tail = c->payload + fixed;
     if (passing_over(d)) { /* a block before the one a seek goes to */

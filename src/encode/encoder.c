@@ -4,6 +4,7 @@
 #include <ripple/encoder.h>
 #include <ripple/io.h>
 
+#include <float.h>
 #include <math.h>
 #include <pthread.h>
 #include <stdlib.h>
@@ -23,6 +24,7 @@
 #include "encode/payload_write.h"
 #include "encode/rangeenc.h"
 #include "encode/ratecontrol.h"
+#include "encode/steps.h"
 #include "encode/stream_anim.h"
 
 void rpl_encoder_default_params(rpl_encoder_params *p)
@@ -90,8 +92,14 @@ static void encoder_state_free(encoder_state *s)
     free(s->blocks);
 }
 
-/* Checks the parameters and the animation; *dgn receives the bounding-box diagonal. */
-static int check_input(const rpl_anim *a, const rpl_encoder_params *params, double *dgn,
+/* What the steps depend on (check_input() measures it). */
+typedef struct extent {
+    double diagonal; /* of the bounding box of every frame; 1 when it is 0 (one point) */
+    double max_abs;  /* the largest |coordinate| */
+} extent;
+
+/* Checks the parameters and the animation; *ext receives its extent. */
+static int check_input(const rpl_anim *a, const rpl_encoder_params *params, extent *ext,
                        rpl_diag *diag)
 {
     const double rel = params->rel_step;
@@ -184,9 +192,13 @@ static int check_input(const rpl_anim *a, const rpl_encoder_params *params, doub
         lo[i % 3] = fmin(lo[i % 3], a->frames[i]);
         hi[i % 3] = fmax(hi[i % 3], a->frames[i]);
     }
+    /* in double: the extent of float coordinates is finite (at most 2 FLT_MAX per axis) */
     double d = sqrt((hi[0] - lo[0]) * (hi[0] - lo[0]) + (hi[1] - lo[1]) * (hi[1] - lo[1]) +
                     (hi[2] - lo[2]) * (hi[2] - lo[2]));
-    *dgn = d > 0 && isfinite(d) ? d : 1.0; /* a single point: any step works */
+    ext->diagonal = d > 0 && isfinite(d) ? d : 1.0; /* a single point: any step works */
+    ext->max_abs = 0;
+    for (int k = 0; k < 3; k++)
+        ext->max_abs = fmax(ext->max_abs, fmax(fabs(lo[k]), fabs(hi[k])));
     return RPL_OK;
 }
 
@@ -244,10 +256,32 @@ uint32_t rpl_encode_loop_lag(const rpl_anim *a)
     return lag && best < 0.25 * d1 ? lag : 0;
 }
 
-/* Codes frame x into one FRAM chunk with the pyramid and quantiser the codec state picks;
- * the state then holds the decoder's reconstruction (s->c.recf). */
-static int encode_frame(encoder_state *s, double dz, const float *x, uint64_t *clamped,
-                        uint64_t *bytes, int *was_iframe, rpl_diag *diag, uint32_t f)
+/* The spacing of floats at magnitude m: their resolution there. */
+static double float_spacing(double m)
+{
+    return m >= FLT_MIN ? ldexp(1.0, ilogb(m) - (FLT_MANT_DIG - 1)) : ldexp(1.0, FLT_MIN_EXP - FLT_MANT_DIG);
+}
+
+/* What encode_frame() refuses beyond (see there). */
+typedef struct frame_check {
+    double rel;         /* the caller's relative step (for messages) */
+    double bound;       /* > 0: check every vertex against it */
+    double bound_block; /* the same for a v3 later random-access block's I-frame, coded at
+                           block_iframe_ratio x the steps */
+    double max_abs;     /* the largest |coordinate| (for messages) */
+} frame_check;
+
+/* Codes frame f (x) into one FRAM chunk with the pyramid and quantiser the codec state picks;
+ * the state then holds the decoder's reconstruction (s->c.recf). Refuses (RPL_ERR_RANGE)
+ * what would not decode to within the error asked: a value the quantiser clamps (a step too
+ * fine for the coefficients, which rpl_encode_steps() rules out for the coarsest positions
+ * but not for the details), a reconstruction beyond the float range (the decoder refuses the
+ * stream then), and when chk->bound > 0 (rpl_encode_steps() raised the coarse step beyond
+ * what the asked steps allow) a vertex decoded farther than that bound once each
+ * coordinate's error is reduced by the float spacing there. */
+static int encode_frame(encoder_state *s, double dz, const float *x, uint32_t f,
+                        const frame_check *chk, uint64_t *bytes, int *was_iframe,
+                        rpl_diag *diag)
 {
     const rpl_pyramid *pf;
     const rpl_quantizer *q;
@@ -256,8 +290,19 @@ static int encode_frame(encoder_state *s, double dz, const float *x, uint64_t *c
     s->ce.rc = &s->e;
     s->ce.iframe = iframe;
     *was_iframe = iframe;
-    *clamped += rpl_pyramid_analyze_banded(pf, &s->c.w, q, dz, x, rpl_coef_encode_band, &s->ce,
-                                           s->c.qc, NULL);
+    const double bound = iframe && rpl_codec_fixed_weights(&s->c) ? chk->bound_block
+                                                                  : chk->bound;
+    const uint64_t clamped = rpl_pyramid_analyze_banded(pf, &s->c.w, q, dz, x,
+                                                        rpl_coef_encode_band, &s->ce, s->c.qc,
+                                                        NULL);
+    rpl_place at = RPL_NOWHERE;
+    at.frame = f;
+    if (clamped)
+        return rpl_fail(diag, RPL_ERR_RANGE, at,
+                        "encode: frame %u: %llu quantised values are beyond the coder's range "
+                        "(2^30 steps): the step %g of the diagonal is too fine for this "
+                        "animation; use a coarser step",
+                        f, (unsigned long long)clamped, chk->rel);
     const uint8_t *buf;
     size_t fsize;
     int st = rpl_rc_enc_finish(&s->e, &buf, &fsize);
@@ -269,15 +314,35 @@ static int encode_frame(encoder_state *s, double dz, const float *x, uint64_t *c
     rpl_diag_clear(&fd);
     /* the reconstruction stays in the work's level-0 array */
     if ((st = rpl_codec_end_frame(&s->c, s->c.w.x[0], &bad, &fd)) < 0) {
-        rpl_place at = RPL_NOWHERE;
-        at.frame = f;
         if (st != RPL_ERR_FORMAT)
             return rpl_fail(diag, st, at, "encode: frame %u: %s", f, fd.message);
         /* the decoder would refuse the stream: so does the encoder */
         at.vertex = (int64_t)bad;
         return rpl_fail(diag, RPL_ERR_RANGE, at,
-                        "encode: frame %u, vertex %zu: the reconstruction is not finite as a "
-                        "float (coordinates too large)", f, bad);
+                        "encode: frame %u, vertex %zu: the decoded position is beyond the "
+                        "float range (coordinates too close to FLT_MAX for this step)", f, bad);
+    }
+    const float *recf = s->c.recf;
+    for (uint32_t v = 0; bound > 0 && v < s->c.nverts; v++) {
+        /* each coordinate's error beyond the float spacing there (what any float output
+         * may be off by), then Euclidean */
+        double e2 = 0, d2 = 0;
+        for (int k = 0; k < 3; k++) {
+            const double a = x[3 * (size_t)v + k], b = recf[3 * (size_t)v + k];
+            const double e = fmax(fabs(a - b) - float_spacing(fmax(fabs(a), fabs(b))), 0);
+            e2 += e * e;
+            d2 += (a - b) * (a - b);
+        }
+        if (sqrt(e2) > bound) {
+            at.vertex = v;
+            return rpl_fail(diag, RPL_ERR_RANGE, at,
+                            "encode: frame %u, vertex %u would decode %g away, more than the "
+                            "%g the step %g allows: coordinates up to %g need a coarsest step "
+                            "of %g (positions are coded in at most 2^%d steps from the "
+                            "origin); use a coarser step, or move the animation near the origin",
+                            f, v, sqrt(d2), bound, chk->rel, chk->max_abs, q->coarse_step,
+                            RPL_ENCODE_COARSE_BITS);
+        }
     }
     return RPL_OK;
 }
@@ -421,12 +486,12 @@ static const rpl_plan_block *feed_get(plan_feed *f, uint32_t b, int *st)
     return ok ? &f->plan.b[b] : NULL;
 }
 
-static int encode_feed(const rpl_anim *a, const rpl_encoder_params *params, double dgn,
+static int encode_feed(const rpl_anim *a, const rpl_encoder_params *params, const extent *ext,
                        const rpl_hierarchy *h0, plan_feed *feed, const uint8_t *mesh_pl,
                        size_t mesh_n, uint8_t **out, size_t *size, rpl_encode_stats *stats,
                        rpl_diag *diag);
 
-static int encode_stream(const rpl_anim *a, const rpl_encoder_params *params, double dgn,
+static int encode_stream(const rpl_anim *a, const rpl_encoder_params *params, const extent *ext,
                          const uint8_t *mesh_pl, size_t mesh_n, uint8_t **out, size_t *size,
                          rpl_encode_stats *stats, rpl_diag *diag);
 
@@ -455,8 +520,8 @@ int rpl_encode_anim(const rpl_anim *a, const rpl_encoder_params *params, uint8_t
     }
     if (!a || !out || !size)
         return rpl_fail(diag, RPL_ERR_INVALID_ARG, RPL_NOWHERE, "encode: NULL argument");
-    double dgn = 1.0;
-    int st = check_input(a, params, &dgn, diag);
+    extent ext;
+    int st = check_input(a, params, &ext, diag);
     if (st < 0)
         return st;
     if (params->mesh_order > RPL_MESH_ORDER_RENUMBER_NOMAP)
@@ -477,7 +542,7 @@ int rpl_encode_anim(const rpl_anim *a, const rpl_encoder_params *params, uint8_t
         }
         ps.reconstruction = recon;
     }
-    st = encode_stream(&sa.anim, &ps, dgn, sa.payload, sa.size, out, size, stats, diag);
+    st = encode_stream(&sa.anim, &ps, &ext, sa.payload, sa.size, out, size, stats, diag);
     if (st >= 0 && recon)
         rpl_stream_anim_to_input(&sa, recon, params->reconstruction, a->nframes);
     free(recon);
@@ -485,8 +550,9 @@ int rpl_encode_anim(const rpl_anim *a, const rpl_encoder_params *params, uint8_t
     return st;
 }
 
-/* rpl_encode_anim() on the animation in the stream's order (its MESH payload mesh_pl). */
-static int encode_stream(const rpl_anim *a, const rpl_encoder_params *params, double dgn,
+/* rpl_encode_anim() on the animation in the stream's order (its MESH payload mesh_pl; the
+ * extent ext of the input's, which renumbering does not change). */
+static int encode_stream(const rpl_anim *a, const rpl_encoder_params *params, const extent *ext,
                          const uint8_t *mesh_pl, size_t mesh_n, uint8_t **out, size_t *size,
                          rpl_encode_stats *stats, rpl_diag *diag)
 {
@@ -537,7 +603,7 @@ static int encode_stream(const rpl_anim *a, const rpl_encoder_params *params, do
         }
     }
     if (st >= 0)
-        st = encode_feed(a, params, dgn, &h0, &feed, mesh_pl, mesh_n, out, size, stats, diag);
+        st = encode_feed(a, params, ext, &h0, &feed, mesh_pl, mesh_n, out, size, stats, diag);
     if (started) {
         pthread_join(planner, NULL);
         pthread_cond_destroy(&feed.cv);
@@ -565,8 +631,8 @@ int rpl_encode_planned(const rpl_anim *a, const rpl_encoder_params *params,
         *size = 0;
     if (!a || !params || !h0 || !out || !size)
         return rpl_fail(diag, RPL_ERR_INVALID_ARG, RPL_NOWHERE, "encode: NULL argument");
-    double dgn = 1.0;
-    int st = check_input(a, params, &dgn, diag);
+    extent ext;
+    int st = check_input(a, params, &ext, diag);
     if (st < 0)
         return st;
     if (!plan_ok(plan, h0, a->nframes))
@@ -576,12 +642,12 @@ int rpl_encode_planned(const rpl_anim *a, const rpl_encoder_params *params,
     feed.plan = *plan; /* borrowed: not freed here */
     feed.ready = plan->nblocks;
     feed.done = 1;
-    return encode_feed(a, params, dgn, h0, &feed, NULL, 0, out, size, stats, diag);
+    return encode_feed(a, params, &ext, h0, &feed, NULL, 0, out, size, stats, diag);
 }
 
-/* The encode proper, on a checked animation (check_input() gave its diagonal dgn) in the
+/* The encode proper, on a checked animation (check_input() gave its extent ext) in the
  * stream's order, whose MESH payload is mesh_pl (borrowed; NULL: a's connectivity, kept). */
-static int encode_feed(const rpl_anim *a, const rpl_encoder_params *params, double dgn,
+static int encode_feed(const rpl_anim *a, const rpl_encoder_params *params, const extent *ext,
                        const rpl_hierarchy *h0, plan_feed *feed, const uint8_t *mesh_pl,
                        size_t mesh_n, uint8_t **out, size_t *size, rpl_encode_stats *stats,
                        rpl_diag *diag)
@@ -601,18 +667,52 @@ static int encode_feed(const rpl_anim *a, const rpl_encoder_params *params, doub
     s->h = h0;
     rpl_container_writer_init(&s->cw);
     rpl_rc_enc_init(&s->e);
-    uint64_t clamped = 0, iframe_bytes = 0, iframes_bytes = 0, transition_bytes = 0;
+    uint64_t iframe_bytes = 0, iframes_bytes = 0, transition_bytes = 0;
     size_t mesh_bytes = 0, hier_bytes = 0;
     uint32_t ra_blocks = 0;
 
     const uint32_t lag = params->long_term_lag >= 0 ? (uint32_t)params->long_term_lag
                                                     : rpl_encode_loop_lag(a);
-    const double iratio = params->iframe_ratio, tratio = params->tangent_ratio;
+    const double tratio = params->tangent_ratio, bratio = params->block_iframe_ratio;
     const double dz = 0.2;
     const uint32_t kint = params->keyframe_interval && params->keyframe_interval < nf
                               ? params->keyframe_interval
                               : 0;
-    /* the coder block first: the codec state the decoder will run is configured from it */
+    /* the steps first: their plan may raise the I-frame ratio the coder block carries */
+    const uint32_t n = s->h->nlevels - 1;
+    const double dgn = ext->diagonal;
+    rpl_step_plan sp;
+    rpl_encode_steps(n, rel, dgn, params->level_ratio, params->iframe_ratio, ext->max_abs, &sp);
+    const double iratio = sp.iframe_ratio;
+    double *steps = sp.step, isteps[RPL_ENCODE_MAX_STEPS], bsteps[RPL_ENCODE_MAX_STEPS];
+    double basked[RPL_ENCODE_MAX_STEPS];
+    for (uint32_t k = 0; k < n; k++) {
+        isteps[k] = iratio * steps[k];
+        bsteps[k] = bratio * steps[k];
+        basked[k] = bratio * sp.asked[k];
+    }
+    rpl_quantizer q = {.coarse_step = sp.coarse_step, .step = steps, .tangent_ratio = tratio};
+    rpl_quantizer qi = {.coarse_step = iratio * q.coarse_step, .step = isteps,
+                        .tangent_ratio = tratio};
+    /* v3: the I-frames of the random-access blocks after the first */
+    const rpl_quantizer qb = {.coarse_step = bratio * q.coarse_step, .step = bsteps,
+                              .tangent_ratio = tratio};
+    /* the bounds the asked steps give (those I-frames': at bratio x them); checked on every
+     * frame when the coarse step was raised above them */
+    const rpl_quantizer qa = {.coarse_step = sp.asked_coarse, .step = sp.asked,
+                              .tangent_ratio = tratio};
+    const rpl_quantizer qab = {.coarse_step = bratio * sp.asked_coarse, .step = basked,
+                               .tangent_ratio = tratio};
+    const double dev = params->max_deviation, asked = error_bound(&qa, n, dev);
+    const double asked_block = fmax(asked, error_bound(&qab, n, dev));
+    const int check = sp.floored && (error_bound(&q, n, dev) > asked ||
+                                     error_bound(&qi, n, dev) > asked ||
+                                     error_bound(&qb, n, dev) > asked_block);
+    const frame_check chk = {.rel = rel,
+                             .bound = check ? asked : 0,
+                             .bound_block = check ? asked_block : 0,
+                             .max_abs = ext->max_abs};
+    /* the coder block: the codec state the decoder will run is configured from it */
     rpl_coder_block cb = {.version = RPL_CODER_VERSION, .rel_step = rel, .iframe_ratio = iratio,
                           .tangent_ratio = tratio, .deadzone = dz,
                           .gs_sweeps = (uint8_t)params->gs_sweeps,
@@ -623,7 +723,7 @@ static int encode_feed(const rpl_anim *a, const rpl_encoder_params *params, doub
                           .feature_sigma = params->feature_sigma,
                           .keyframe_interval = kint, .blocks = 0,
                           .long_lag = (uint16_t)lag,
-                          .block_iframe_ratio = params->block_iframe_ratio};
+                          .block_iframe_ratio = bratio};
     rpl_codec_config cfg;
     rpl_codec_config_from_block(&cfg, &cb);
     cfg.keep_frames = 1; /* speed: each local frame computed once per analysis */
@@ -640,18 +740,6 @@ static int encode_feed(const rpl_anim *a, const rpl_encoder_params *params, doub
     mesh_bytes = mesh_n;
     if ((st = rpl_payload_hier_write(s->h, &s->hier_pl, &hier_bytes)) < 0)
         goto done;
-
-    const uint32_t n = s->h->nlevels - 1;
-    double steps[RPL_HIER_MAX_LEVELS], isteps[RPL_HIER_MAX_LEVELS];
-    for (uint32_t k = 0; k < n; k++) {
-        steps[k] = rel * dgn * pow(params->level_ratio, (double)k); /* finest: rel * dgn */
-        isteps[k] = iratio * steps[k];
-    }
-    /* the coarsest positions: half the coarsest detail step (one level: half the step) */
-    const double cstep = 0.5 * (n ? steps[n - 1] : rel * dgn);
-    rpl_quantizer q = {.coarse_step = cstep, .step = steps, .tangent_ratio = tratio};
-    rpl_quantizer qi = {.coarse_step = iratio * q.coarse_step, .step = isteps,
-                        .tangent_ratio = tratio};
     if (rpl_quantizer_check(&s->c.pu, &q) < 0 || rpl_quantizer_check(&s->c.pu, &qi) < 0) {
         st = rpl_fail(diag, RPL_ERR_INVALID_ARG, RPL_NOWHERE,
                       "encode: step %g of a diagonal %g gives unusable steps", rel, dgn);
@@ -731,7 +819,7 @@ static int encode_feed(const rpl_anim *a, const rpl_encoder_params *params, doub
             const float *x = a->frames + 3 * (size_t)nv * f;
             uint64_t fb = 0;
             int iframe = 0;
-            if ((st = encode_frame(s, dz, x, &clamped, &fb, &iframe, diag, f)) < 0)
+            if ((st = encode_frame(s, dz, x, f, &chk, &fb, &iframe, diag)) < 0)
                 goto done;
             if (params->reconstruction)
                 memcpy(params->reconstruction + 3 * (size_t)nv * f, s->c.recf,
@@ -796,12 +884,12 @@ static int encode_feed(const rpl_anim *a, const rpl_encoder_params *params, doub
                             stats->meta_bytes - RPL_CHUNK_OVERHEAD;
         stats->iframe_bytes = iframe_bytes;
         stats->levels = s->h->nlevels;
-        stats->clamped = clamped;
+        stats->clamped = 0; /* encode_frame() refuses clamping */
         stats->diagonal = dgn;
-        stats->max_error_bound = error_bound(&q, n, params->max_deviation);
-        double ib = error_bound(&qi, n, params->max_deviation);
-        if (ib > stats->max_error_bound)
-            stats->max_error_bound = ib;
+        /* P-frames, I-frames, and (v3) the later random-access blocks' I-frames */
+        stats->max_error_bound = fmax(error_bound(&q, n, dev), error_bound(&qi, n, dev));
+        if (ra_blocks > 1)
+            stats->max_error_bound = fmax(stats->max_error_bound, error_bound(&qb, n, dev));
         stats->blocks = nblocks;
         stats->random_access_blocks = ra_blocks;
         stats->transition_bytes = transition_bytes;

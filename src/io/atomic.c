@@ -3,6 +3,8 @@
 
 #include <errno.h>
 #include <fcntl.h>
+#include <signal.h>
+#include <stdatomic.h>
 #include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
@@ -10,8 +12,111 @@
 #include <time.h>
 #include <unistd.h>
 
+#include <ripple/io.h>
+
 #include "common/diag.h"
 #include "io/file.h"
+
+/* The list of files to remove on a fatal signal: a singly linked list pushed at its head,
+ * read by the handler without a lock. An entry is never freed, only marked free and reused
+ * (a handler on another thread may be walking it), so the list holds as many entries as
+ * files were ever listed at once. state: FREE, BUSY (being claimed or filled: the handler
+ * skips it), LIVE (path is the file to remove). */
+enum { ENTRY_FREE = 0, ENTRY_BUSY = 1, ENTRY_LIVE = 2 };
+
+typedef struct tmp_entry {
+    struct tmp_entry *_Atomic next;
+    atomic_int state;
+    size_t cap; /* bytes of path */
+    char path[];
+} tmp_entry;
+
+static tmp_entry *_Atomic tmp_list;
+
+/* Lists path; returns its entry for forget(), or NULL when out of memory (the file is then
+ * just not listed). Thread-safe and lock-free; entries are reused, never freed. */
+static void *remember(const char *path)
+{
+    const size_t n = strlen(path) + 1;
+    for (tmp_entry *e = atomic_load(&tmp_list); e; e = atomic_load(&e->next)) {
+        int expect = ENTRY_FREE;
+        if (e->cap >= n && atomic_compare_exchange_strong(&e->state, &expect, ENTRY_BUSY)) {
+            memcpy(e->path, path, n);
+            atomic_store(&e->state, ENTRY_LIVE);
+            return e;
+        }
+    }
+    const size_t cap = n < 128 ? 128 : n;
+    tmp_entry *e = malloc(sizeof *e + cap);
+    if (!e)
+        return NULL;
+    e->cap = cap;
+    memcpy(e->path, path, n);
+    atomic_init(&e->state, ENTRY_LIVE);
+    tmp_entry *head = atomic_load(&tmp_list);
+    do
+        atomic_store(&e->next, head); /* e is not reachable yet */
+    while (!atomic_compare_exchange_weak(&tmp_list, &head, e));
+    return e;
+}
+
+/* Takes an entry off the list (NULL is ignored). */
+static void forget(void *entry)
+{
+    if (entry)
+        atomic_store(&((tmp_entry *)entry)->state, ENTRY_FREE);
+}
+
+static void remove_listed(int sig)
+{
+    const int saved = errno;
+    for (tmp_entry *e = atomic_load(&tmp_list); e; e = atomic_load(&e->next))
+        if (atomic_load(&e->state) == ENTRY_LIVE)
+            unlink(e->path);
+    /* SA_RESETHAND restored the default action: raised again, the signal does what it
+     * would have done without us (the exit status says so) */
+    raise(sig);
+    errno = saved;
+}
+
+/* The signals the handler takes, and the steps below hold. */
+static const int fatal_sigs[] = {SIGHUP, SIGINT, SIGQUIT, SIGTERM};
+enum { NFATAL = sizeof fatal_sigs / sizeof *fatal_sigs };
+
+void rpl_tmp_signals_hold(sigset_t *saved)
+{
+    sigset_t s;
+    sigemptyset(&s);
+    for (int i = 0; i < NFATAL; i++)
+        sigaddset(&s, fatal_sigs[i]);
+    pthread_sigmask(SIG_BLOCK, &s, saved);
+}
+
+void rpl_tmp_signals_release(const sigset_t *saved)
+{
+    pthread_sigmask(SIG_SETMASK, saved, NULL);
+}
+
+int rpl_output_cleanup_on_signals(void)
+{
+#if ATOMIC_POINTER_LOCK_FREE == 2 && ATOMIC_INT_LOCK_FREE == 2
+    for (int i = 0; i < NFATAL; i++) {
+        struct sigaction old, sa;
+        if (sigaction(fatal_sigs[i], NULL, &old) != 0 || old.sa_handler == SIG_IGN)
+            continue;
+        memset(&sa, 0, sizeof sa);
+        sa.sa_handler = remove_listed;
+        sa.sa_flags = SA_RESETHAND;
+        sigemptyset(&sa.sa_mask);
+        for (int k = 0; k < NFATAL; k++)
+            sigaddset(&sa.sa_mask, fatal_sigs[k]); /* one handler at a time */
+        sigaction(fatal_sigs[i], &sa, NULL);
+    }
+    return RPL_OK;
+#else
+    return RPL_ERR_UNSUPPORTED;
+#endif
+}
 
 int rpl_tmp_check_target(const char *final, int force, rpl_diag *diag)
 {
@@ -69,6 +174,9 @@ int rpl_tmp_open(rpl_tmpfile *t, const char *final, rpl_diag *diag)
                     ((uint64_t)getpid() << 16) ^ (uint64_t)(uintptr_t)t;
     static const char alphabet[] = "abcdefghijklmnopqrstuvwxyz0123456789";
     int fd = -1, err = 0;
+    /* created and listed with the fatal signals held: no signal finds it unlisted */
+    sigset_t saved;
+    rpl_tmp_signals_hold(&saved);
     /* O_EXCL with our own random suffix rather than mkstemp(): the file is created with mode
      * 0666 minus the umask, as fopen() would make the final file, not mkstemp's 0600. */
     for (int attempt = 0; attempt < 100 && fd < 0; attempt++) {
@@ -92,6 +200,9 @@ int rpl_tmp_open(rpl_tmpfile *t, const char *final, rpl_diag *diag)
     }
     free(dir);
     free(name);
+    if (fd >= 0)
+        t->reg = remember(t->tmp); /* once it exists and is ours: never someone else's */
+    rpl_tmp_signals_release(&saved);
     if (fd < 0) {
         free(t->tmp);
         t->tmp = NULL; /* not ours: nothing to remove */
@@ -133,11 +244,14 @@ int rpl_tmp_close(rpl_tmpfile *t, rpl_diag *diag)
     return RPL_OK;
 }
 
-int rpl_tmp_commit(rpl_tmpfile *t, int force, rpl_diag *diag)
+/* The move itself; the caller holds the signals. */
+static int commit(rpl_tmpfile *t, int force, rpl_diag *diag)
 {
     if (!force) {
         if (link(t->tmp, t->final) == 0) {
             unlink(t->tmp);
+            forget(t->reg);
+            t->reg = NULL;
             free(t->tmp);
             t->tmp = NULL;
             return RPL_OK;
@@ -161,9 +275,21 @@ int rpl_tmp_commit(rpl_tmpfile *t, int force, rpl_diag *diag)
     if (rename(t->tmp, t->final) != 0)
         return rpl_fail(diag, RPL_ERR_IO, RPL_NOWHERE, "%s: cannot rename %s into place: %s",
                         t->final, t->tmp, strerror(errno));
+    forget(t->reg);
+    t->reg = NULL;
     free(t->tmp);
     t->tmp = NULL;
     return RPL_OK;
+}
+
+int rpl_tmp_commit(rpl_tmpfile *t, int force, rpl_diag *diag)
+{
+    /* moved and unlisted with the fatal signals held: no signal removes a file in place */
+    sigset_t saved;
+    rpl_tmp_signals_hold(&saved);
+    int st = commit(t, force, diag);
+    rpl_tmp_signals_release(&saved);
+    return st;
 }
 
 void rpl_tmp_discard(rpl_tmpfile *t)
@@ -174,6 +300,7 @@ void rpl_tmp_discard(rpl_tmpfile *t)
         fclose(t->f);
     if (t->tmp)
         unlink(t->tmp);
+    forget(t->reg);
     free(t->tmp);
     free(t->final);
     memset(t, 0, sizeof *t);

@@ -6,6 +6,7 @@
 #ifndef RPL_IO_ATOMIC_H
 #define RPL_IO_ATOMIC_H
 
+#include <signal.h>
 #include <stdio.h>
 
 #include <ripple/common.h>
@@ -14,6 +15,7 @@ typedef struct rpl_tmpfile {
     char *final; /**< the target path */
     char *tmp;   /**< the temporary file, NULL when there is none */
     FILE *f;     /**< open for writing between rpl_tmp_open() and rpl_tmp_close() */
+    void *reg;   /**< tmp's entry among the files removed on a fatal signal, or NULL */
 } rpl_tmpfile;
 
 /** RPL_ERR_EXISTS (naming the file) when final exists and !force; RPL_ERR_IO when its
@@ -32,6 +34,27 @@ int rpl_tmp_commit(rpl_tmpfile *t, int force, rpl_diag *diag);
 
 /** Closes and removes the temporary file if any and frees t's strings; zeroes t. */
 void rpl_tmp_discard(rpl_tmpfile *t);
+
+/* Fatal signals. A temporary file that a signal leaves behind is never renamed into place,
+ * but it litters the target's directory; so every temporary file, from rpl_tmp_open() until
+ * it is committed or discarded, is listed, and rpl_output_cleanup_on_signals() (public,
+ * ripple/io.h; defined in atomic.c beside the list) installs a handler that removes the
+ * listed files and then dies of the signal as it would have. The list is kept whether or
+ * not the handler is installed.
+ *
+ * The steps that create or move a file and list or unlist it run with the fatal signals
+ * held (blocked in the calling thread; one that arrives waits), so the handler never sees
+ * a file that exists but is not listed, or one moved into place but still listed. A writer
+ * holds them across its whole commit too (every frame of an OBJ sequence, or a cache with
+ * its connectivity), so that a signal finds either all of the output in place or none. */
+
+/** Blocks SIGHUP, SIGINT, SIGQUIT and SIGTERM in the calling thread; *saved receives the
+ * mask to give back to rpl_tmp_signals_release(). Nests. */
+void rpl_tmp_signals_hold(sigset_t *saved);
+
+/** Restores the mask of the matching rpl_tmp_signals_hold(): a signal held meanwhile is
+ * delivered now. */
+void rpl_tmp_signals_release(const sigset_t *saved);
 
 /** Flushes the directory holding path to disk so that renames into it survive a crash
  * (best effort, errors ignored). */

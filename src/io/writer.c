@@ -25,6 +25,8 @@ struct rpl_writer {
 
     rpl_tmpfile cache; /* PC2 / MDD */
     uint8_t *buf;      /* one encoded frame */
+    char *mesh_path;   /* PC2 / MDD: the connectivity OBJ beside the cache, or NULL */
+    rpl_tmpfile mesh_tmp; /* its temporary file, written with the first frame */
 
     rpl_pattern pat;   /* OBJ: frame names, unless single */
     int single;        /* OBJ: one frame to a plain file name */
@@ -181,6 +183,8 @@ static char *frame_name(const rpl_writer *w, uint32_t f)
 static void writer_free(rpl_writer *w)
 {
     rpl_tmp_discard(&w->cache);
+    rpl_tmp_discard(&w->mesh_tmp);
+    free(w->mesh_path);
     if (w->tmps)
         for (uint32_t f = 0; f < w->o.nframes; f++)
             rpl_tmp_discard(&w->tmps[f]);
@@ -191,30 +195,69 @@ static void writer_free(rpl_writer *w)
     free(w);
 }
 
+/* How an OBJ output at path names its nframes frames: *pat (a printf pattern, or an existing
+ * directory's frame_%04d.obj) or, for one frame, the plain file path (*single = 1). */
+static int obj_names(const char *path, uint32_t nframes, rpl_pattern *pat, int *single,
+                     rpl_diag *diag)
+{
+    *single = 0;
+    if (rpl_path_kind(path) == RPL_PATH_DIR) {
+        pat->dir = rpl_strdup(path);
+        pat->prefix = rpl_strdup("frame_");
+        pat->suffix = rpl_strdup(".obj");
+        pat->zero_pad = 1;
+        pat->width = 4;
+        if (!pat->dir || !pat->prefix || !pat->suffix)
+            return rpl_fail(diag, RPL_ERR_NOMEM, RPL_NOWHERE, "%s: out of memory", path);
+        return RPL_OK;
+    }
+    int isp = rpl_pattern_parse(pat, path, diag);
+    if (isp < 0)
+        return isp;
+    if (!isp) {
+        if (nframes != 1)
+            return rpl_fail(diag, RPL_ERR_INVALID_ARG, RPL_NOWHERE,
+                            "%s: %lu frames as OBJ need a pattern with a frame number "
+                            "(such as frame_%%04d.obj) or an existing directory",
+                            path, (unsigned long)nframes);
+        *single = 1;
+    }
+    return RPL_OK;
+}
+
+int rpl_writer_targets(const char *path, const rpl_write_opts *opts,
+                       int (*fn)(void *user, const char *file), void *user, rpl_diag *diag)
+{
+    if (!path || !opts || !fn)
+        return rpl_fail(diag, RPL_ERR_INVALID_ARG, RPL_NOWHERE,
+                        "rpl_writer_targets: NULL argument");
+    rpl_format fmt = opts->format;
+    if (fmt == RPL_FORMAT_AUTO)
+        RPL_TRY(rpl_format_resolve(path, 1, &fmt, diag));
+    else if (fmt != RPL_FORMAT_OBJ && fmt != RPL_FORMAT_PC2 && fmt != RPL_FORMAT_MDD)
+        return rpl_fail(diag, RPL_ERR_INVALID_ARG, RPL_NOWHERE, "%s: unknown format %d", path,
+                        (int)fmt);
+    if (fmt != RPL_FORMAT_OBJ) {
+        int st = fn(user, path);
+        return st >= 0 && opts->mesh_path ? fn(user, opts->mesh_path) : st;
+    }
+    rpl_pattern pat;
+    memset(&pat, 0, sizeof pat);
+    int single, st = obj_names(path, opts->nframes, &pat, &single, diag);
+    for (uint32_t f = 0; st >= 0 && f < opts->nframes; f++) {
+        char *name = single ? rpl_strdup(path) : rpl_pattern_format(&pat, f);
+        st = name ? fn(user, name)
+                  : rpl_fail(diag, RPL_ERR_NOMEM, RPL_NOWHERE, "%s: out of memory", path);
+        free(name);
+    }
+    rpl_pattern_free(&pat);
+    return st;
+}
+
 static int open_obj(rpl_writer *w, rpl_diag *diag)
 {
     const char *path = w->path;
-    if (rpl_path_kind(path) == RPL_PATH_DIR) {
-        w->pat.dir = rpl_strdup(path);
-        w->pat.prefix = rpl_strdup("frame_");
-        w->pat.suffix = rpl_strdup(".obj");
-        w->pat.zero_pad = 1;
-        w->pat.width = 4;
-        if (!w->pat.dir || !w->pat.prefix || !w->pat.suffix)
-            return rpl_fail(diag, RPL_ERR_NOMEM, RPL_NOWHERE, "%s: out of memory", path);
-    } else {
-        int isp = rpl_pattern_parse(&w->pat, path, diag);
-        if (isp < 0)
-            return isp;
-        if (!isp) {
-            if (w->o.nframes != 1)
-                return rpl_fail(diag, RPL_ERR_INVALID_ARG, RPL_NOWHERE,
-                                "%s: %lu frames as OBJ need a pattern with a frame number "
-                                "(such as frame_%%04d.obj) or an existing directory",
-                                path, (unsigned long)w->o.nframes);
-            w->single = 1;
-        }
-    }
+    RPL_TRY(obj_names(path, w->o.nframes, &w->pat, &w->single, diag));
     for (uint32_t f = 0; f < w->o.nframes; f++) {
         char *name = frame_name(w, f);
         if (!name)
@@ -238,6 +281,12 @@ static int open_cache(rpl_writer *w, rpl_diag *diag)
                         "%s: %lu vertices x %lu frames do not fit the int32 counts of %s", path,
                         (unsigned long)nv, (unsigned long)nf, rpl_format_name(w->format));
     RPL_TRY(rpl_tmp_check_target(path, w->o.force, diag));
+    if (w->o.mesh_path) {
+        RPL_TRY(check_mesh(w->mesh, w->o.mesh_path, 1, diag));
+        RPL_TRY(rpl_tmp_check_target(w->o.mesh_path, w->o.force, diag));
+        if (!(w->mesh_path = rpl_strdup(w->o.mesh_path)))
+            return rpl_fail(diag, RPL_ERR_NOMEM, RPL_NOWHERE, "%s: out of memory", path);
+    }
     w->buf = malloc(12 * (size_t)nv);
     if (!w->buf)
         return rpl_fail(diag, RPL_ERR_NOMEM, RPL_NOWHERE, "%s: out of memory", path);
@@ -324,7 +373,10 @@ int rpl_writer_write_frame(rpl_writer *w, const float *xyz, rpl_diag *diag)
                   : rpl_fail(&w->err_diag, RPL_ERR_NOMEM, RPL_NOWHERE, "%s: out of memory",
                              w->path);
         free(name);
-    } else if (!st) {
+    } else if (!st && w->written == 0 && w->mesh_path) {
+        st = write_obj_tmp(&w->mesh_tmp, w->mesh_path, w->mesh, xyz, &w->err_diag);
+    }
+    if (!st && w->format != RPL_FORMAT_OBJ) {
         size_t nb = 12 * (size_t)w->mesh->nverts;
         rpl_cache_encode_frame(w->format, xyz, w->mesh->nverts, w->buf);
         if (fwrite(w->buf, 1, nb, w->cache.f) != nb)
@@ -357,11 +409,27 @@ int rpl_writer_commit(rpl_writer **wp, rpl_diag *diag)
                       w->path, (unsigned long)w->written, (unsigned long)w->o.nframes);
     } else if (w->format != RPL_FORMAT_OBJ) {
         st = rpl_tmp_close(&w->cache, diag);
+        /* the connectivity first, so that a cache in place always has its mesh beside it;
+         * with the fatal signals held, a signal finds both in place or neither (atomic.h) */
+        sigset_t saved;
+        rpl_tmp_signals_hold(&saved);
+        int mesh_moved = 0;
+        if (!st && w->mesh_path) {
+            st = rpl_tmp_commit(&w->mesh_tmp, w->o.force, diag);
+            mesh_moved = !st;
+        }
         if (!st)
             st = rpl_tmp_commit(&w->cache, w->o.force, diag);
+        if (st && mesh_moved)
+            remove(w->mesh_path); /* no half output (with force, what it replaced is gone) */
+        rpl_tmp_signals_release(&saved);
         if (!st)
             rpl_sync_dir_of(w->path);
     } else {
+        /* every frame moved into place with the fatal signals held: a signal finds the whole
+         * sequence in place or none of it (atomic.h) */
+        sigset_t saved;
+        rpl_tmp_signals_hold(&saved);
         uint32_t f = 0;
         for (; f < w->o.nframes && !st; f++)
             st = rpl_tmp_commit(&w->tmps[f], w->o.force, diag);
@@ -370,9 +438,10 @@ int rpl_writer_commit(rpl_writer **wp, rpl_diag *diag)
              * (With force the files they replaced are gone; that is what force allows.) */
             for (uint32_t g = 0; g + 1 < f; g++)
                 remove(w->tmps[g].final);
-        } else {
-            rpl_sync_dir_of(w->tmps[0].final);
         }
+        rpl_tmp_signals_release(&saved);
+        if (!st)
+            rpl_sync_dir_of(w->tmps[0].final);
     }
     writer_free(w);
     return st;
