@@ -1,14 +1,17 @@
 /* Static against time-varying hierarchies at equal error: the rate each block strategy needs
  * for a given mean normal error and KG error, as a ratio to the static hierarchy's.
  *
- * usage: bench_blocks ANIM [CONFIG...]
+ * usage: bench_blocks ANIM [--steps S1,S2,...] [CONFIG...]
  *
  * CONFIG is one of
  *   static            one hierarchy, one block (the reference)
+ *   auto              the encoder's default (RPL_HIERARCHY_AUTO)
  *   adaptive          --hierarchy adaptive with the encoder's defaults
  *   adaptive-noteleport, adaptive-iframe (adaptive blocks start with an I-frame),
  *   adaptive-last (seamless blocks take their weights from the last decoded frame)
- *   adaptive-tT       adaptive with block threshold T (e.g. adaptive-t0.02); -mN: min block N
+ *   adaptive-tT       adaptive with block threshold T (e.g. adaptive-t0.02); -mN: min block N;
+ *                     -nt: no trial encodes (every proposed block start is taken); -wN: at
+ *                     most N frames coded both ways per trial
  *                     adapter options (the plan is then built with rpl_block_plan_adaptive_ap
  *                     and coded with rpl_encode_planned, the same bytes as the encoder's):
  *                     -gX min_gain X, -LK adapt only the steps k >= K (first_level; the
@@ -21,7 +24,9 @@
  *                     block's first frame (when its level sizes match; else the old one)
  *   redecimate-last-N the same with weights from the last decoded frame
  *   redecimate-own-N  the same, every block a random-access block with an I-frame
- * (default: static adaptive). Each config is encoded at 7 steps (2.5e-4 .. 4e-3); the
+ *   (refresh and redecimate configs with -tr: every seamless block decided by a trial encode)
+ * (default: static adaptive). Each config is encoded at 7 steps (2.5e-4 .. 4e-3; --steps:
+ * those, relative, in increasing order); the
  * decoded result (the closed-loop reconstruction, bit-identical to the decoder's) is
  * measured with ripple's metrics, and the rate at mean normal error 1 and 3 degrees and at
  * KG 0.25 and 0.5 is interpolated log-log. Prints one line per (config, step) (with the
@@ -38,6 +43,7 @@
 #include <ripple/io.h>
 #include <ripple/metrics.h>
 
+#include "bench_rd.h"
 #include "bench_time.h"
 #include "common/codec.h"
 #include "encode/adapt.h"
@@ -45,8 +51,9 @@
 #include "encode/decimate.h"
 #include "encode/encoder_internal.h"
 
-#define NSTEPS 7
-static const double steps[NSTEPS] = {2.5e-4, 5e-4, 1e-3, 1.5e-3, 2e-3, 3e-3, 4e-3};
+#define MAX_STEPS 16
+static double steps[MAX_STEPS] = {2.5e-4, 5e-4, 1e-3, 1.5e-3, 2e-3, 3e-3, 4e-3};
+static int nsteps = 7;
 
 typedef struct point {
     double bpvf, kg, nrm, secs;
@@ -106,7 +113,8 @@ static int run(const rpl_anim *a, const char *config, double rel, point *pt)
     int r;
     unsigned every = 0;
     double t0 = now_s();
-    if (!strcmp(config, "static") || !strncmp(config, "adaptive", 8)) {
+    if (!strcmp(config, "static") || !strcmp(config, "auto") || !strncmp(config, "adaptive", 8)) {
+        p.hierarchy = !strcmp(config, "auto") ? RPL_HIERARCHY_AUTO : RPL_HIERARCHY_STATIC;
         if (!strncmp(config, "adaptive", 8)) {
             p.hierarchy = RPL_HIERARCHY_ADAPTIVE;
             if (strstr(config, "noteleport"))
@@ -121,6 +129,11 @@ static int run(const rpl_anim *a, const char *config, double rel, point *pt)
             const char *mb = strstr(config, "-m");
             if (mb)
                 p.min_block = (uint32_t)atoi(mb + 2);
+            if (strstr(config, "-nt"))
+                p.block_trial = 0;
+            const char *wn = strstr(config, "-w");
+            if (wn)
+                p.trial_frames = (uint32_t)atoi(wn + 2);
         }
         rpl_adapt_params ap;
         rpl_adapt_default_params(&ap);
@@ -168,6 +181,8 @@ static int run(const rpl_anim *a, const char *config, double rel, point *pt)
         rpl_decimate_params dp;
         rpl_decimate_default_params(&dp);
         rpl_block_plan plan;
+        /* -tr: the plan's seamless blocks decided by trial encodes */
+        p.hierarchy = strstr(config, "-tr") ? RPL_HIERARCHY_ADAPTIVE : RPL_HIERARCHY_STATIC;
         r = rpl_decimate(&h0, a->mesh.tris, a->mesh.ntris, nv, a->frames, &dp, NULL, &dg);
         if (r >= 0) {
             r = make_plan(&plan, a, &h0, every ? every : 1, config[0] == 'r' && config[2] == 'd',
@@ -188,17 +203,8 @@ static int run(const rpl_anim *a, const char *config, double rel, point *pt)
         free(rec);
         return r;
     }
-    rpl_metrics *m = NULL;
     rpl_metrics_result res;
-    r = rpl_metrics_create(&m, &a->mesh, 0);
-    for (uint32_t f = 0; r >= 0 && f < nf; f++)
-        r = rpl_metrics_add_reference(m, a->frames + 3 * (size_t)nv * f);
-    for (uint32_t f = 0; r >= 0 && f < nf; f++)
-        r = rpl_metrics_add_frame(m, a->frames + 3 * (size_t)nv * f,
-                                  rec + 3 * (size_t)nv * f);
-    if (r >= 0)
-        r = rpl_metrics_finish(m, &res);
-    rpl_metrics_destroy(&m);
+    r = bench_measure(a, rec, &res);
     free(rec);
     free(out);
     if (r < 0) {
@@ -221,29 +227,35 @@ static int run(const rpl_anim *a, const char *config, double rel, point *pt)
     return RPL_OK;
 }
 
-/* bpvf at error e (which = 0 KG, 1 normal), log-log between the two bracketing points; NAN
- * outside the measured range. */
+/* bpvf (coef: without the transitions) at error e (which = 0 KG, 1 normal). */
 static double rate_at(const point *pt, int which, double e, int coef)
 {
-    for (int i = 0; i + 1 < NSTEPS; i++) {
-        const double r0 = coef ? pt[i].coef_bpvf : pt[i].bpvf;
-        const double r1 = coef ? pt[i + 1].coef_bpvf : pt[i + 1].bpvf;
-        double e0 = which ? pt[i].nrm : pt[i].kg, e1 = which ? pt[i + 1].nrm : pt[i + 1].kg;
-        if ((e0 <= e && e <= e1) || (e1 <= e && e <= e0)) {
-            if (e0 == e1)
-                return r0;
-            double t = (log(e) - log(e0)) / (log(e1) - log(e0));
-            return exp(log(r0) + t * (log(r1) - log(r0)));
-        }
+    double rate[MAX_STEPS], err[MAX_STEPS];
+    for (int i = 0; i < nsteps; i++) {
+        rate[i] = coef ? pt[i].coef_bpvf : pt[i].bpvf;
+        err[i] = which ? pt[i].nrm : pt[i].kg;
     }
-    return NAN;
+    return bench_rate_at(rate, err, nsteps, e);
 }
 
 int main(int argc, char **argv)
 {
     if (argc < 2) {
-        fprintf(stderr, "usage: bench_blocks ANIM [CONFIG...]\n");
+        fprintf(stderr, "usage: bench_blocks ANIM [--steps S1,S2,...] [CONFIG...]\n");
         return 2;
+    }
+    int first = 2; /* the first config */
+    if (argc > 3 && !strcmp(argv[2], "--steps")) {
+        nsteps = 0;
+        char buf[512];
+        snprintf(buf, sizeof buf, "%s", argv[3]);
+        for (char *t = strtok(buf, ","); t && nsteps < MAX_STEPS; t = strtok(NULL, ","))
+            steps[nsteps++] = atof(t);
+        first = 4;
+        if (nsteps < 2) {
+            fprintf(stderr, "bench_blocks: --steps needs two steps at least\n");
+            return 2;
+        }
     }
     rpl_anim a;
     rpl_diag dg;
@@ -253,15 +265,15 @@ int main(int argc, char **argv)
         return 1;
     }
     static const char *defaults[] = {"static", "adaptive"};
-    const char **configs = argc > 2 ? (const char **)argv + 2 : defaults;
-    const int nconf = argc > 2 ? argc - 2 : 2;
+    const char **configs = argc > first ? (const char **)argv + first : defaults;
+    const int nconf = argc > first ? argc - first : 2;
     static const double targets[4][2] = {{1, 1.0}, {1, 3.0}, {0, 0.25}, {0, 0.5}};
     double ref[4] = {NAN, NAN, NAN, NAN};
     printf("%s: %u vertices, %u frames\n", argv[1], a.mesh.nverts, a.nframes);
     for (int c = 0; c < nconf; c++) {
-        point pt[NSTEPS];
+        point pt[MAX_STEPS];
         double secs = 0;
-        for (int i = 0; i < NSTEPS; i++) {
+        for (int i = 0; i < nsteps; i++) {
             if (run(&a, configs[c], steps[i], &pt[i]) < 0) {
                 rpl_anim_free(&a);
                 return 3;
@@ -276,7 +288,7 @@ int main(int argc, char **argv)
             printf("  %s %.2f%s: %.4f (x%.3f)", targets[t][0] ? "N" : "KG", targets[t][1],
                    targets[t][0] ? "deg" : "", r, r / ref[t]);
         }
-        printf("  encode %.0f vf/s\n", NSTEPS * (double)a.mesh.nverts * a.nframes / secs);
+        printf("  encode %.0f vf/s\n", nsteps * (double)a.mesh.nverts * a.nframes / secs);
         printf("coef-only %-20s", configs[c]);
         for (int t = 0; t < 4; t++) {
             double r = rate_at(pt, (int)targets[t][0], targets[t][1], 1);

@@ -4,7 +4,6 @@
 #include <ripple/encoder.h>
 #include <ripple/io.h>
 
-#include <float.h>
 #include <math.h>
 #include <pthread.h>
 #include <stdlib.h>
@@ -17,6 +16,7 @@
 #include "common/fraction.h"
 #include "common/pyramid.h"
 #include "common/quant.h"
+#include "encode/blockcode.h"
 #include "encode/coefenc.h"
 #include "encode/container_write.h"
 #include "encode/decimate.h"
@@ -46,12 +46,14 @@ void rpl_encoder_default_params(rpl_encoder_params *p)
     p->sweep_start = RPL_START_EVEN_MEAN;
     p->even_first = 1;
     p->long_term_lag = -1;
-    p->hierarchy = RPL_HIERARCHY_STATIC;
+    p->hierarchy = RPL_HIERARCHY_AUTO;
     p->teleport = 1;
     p->block_start = RPL_BLOCK_START_SEAMLESS;
     p->block_threshold = RPL_ENCODER_DEFAULT_BLOCK_THRESHOLD;
     p->min_block = 20;
     p->adapt_first_level = 1;
+    p->block_trial = 1;
+    p->trial_frames = 20;
     p->threads = 1;
     rpl_limits_default(&p->limits);
 }
@@ -73,23 +75,18 @@ static double error_bound(const rpl_quantizer *q, uint32_t n, double dev)
 /* Everything the encoder allocates, freed in one place. */
 typedef struct encoder_state {
     const rpl_hierarchy *h; /* the stream's (HIER) hierarchy, borrowed */
-    rpl_codec c;           /* the block and frame state machine the decoder runs too */
     rpl_container_writer cw;
-    rpl_rc_enc e;
-    rpl_coef_encoder ce;
+    rpl_block_coder bc;     /* the blocks and frames */
     uint8_t *mesh_pl, *hier_pl, *indx;
-    rpl_block_entry *blocks;
 } encoder_state;
 
 static void encoder_state_free(encoder_state *s)
 {
     rpl_container_writer_free(&s->cw);
-    rpl_rc_enc_free(&s->e);
-    rpl_codec_free(&s->c);
+    rpl_block_coder_free(&s->bc);
     free(s->mesh_pl);
     free(s->hier_pl);
     free(s->indx);
-    free(s->blocks);
 }
 
 /* What the steps depend on (check_input() measures it). */
@@ -138,10 +135,10 @@ static int check_input(const rpl_anim *a, const rpl_encoder_params *params, exte
     if (!(params->level_ratio > 0) || !(params->level_ratio <= 4))
         return rpl_fail(diag, RPL_ERR_INVALID_ARG, RPL_NOWHERE,
                         "encode: level_ratio must be in (0, 4], not %g", params->level_ratio);
-    if (params->hierarchy > RPL_HIERARCHY_ADAPTIVE || params->teleport > 1 ||
+    if (params->hierarchy > RPL_HIERARCHY_AUTO || params->teleport > 1 ||
         params->block_start > RPL_BLOCK_START_IFRAME || !(params->block_threshold >= 0) ||
         !(params->block_threshold < 1) || params->min_block < 1 || params->threads > 256 ||
-        params->adapt_first_level > 64 ||
+        params->adapt_first_level > 64 || params->block_trial > 1 ||
         params->block_start > RPL_BLOCK_START_IFRAME)
         return rpl_fail(diag, RPL_ERR_INVALID_ARG, RPL_NOWHERE,
                         "encode: bad hierarchy options (hierarchy %u, teleport %u, block start "
@@ -202,6 +199,24 @@ static int check_input(const rpl_anim *a, const rpl_encoder_params *params, exte
     return RPL_OK;
 }
 
+/* RPL_HIERARCHY_AUTO's choice (params->long_term_lag resolved): the adaptive hierarchy when
+ * it can propose a block start that may pay, i.e. the motion does not loop (a block start
+ * would discard the long-term history: the plan makes none, docs/adapt.md) and a
+ * random-access block (the whole sequence without a keyframe interval) has room for two
+ * blocks of min_block frames; else the static one, which then costs no adaptation. Only
+ * with trials (block_trial): a proposed start is then taken only when it codes in fewer
+ * bytes, and random-access blocks keep the stream's hierarchy. */
+uint8_t rpl_encode_auto_hierarchy(const rpl_anim *a, const rpl_encoder_params *params)
+{
+    const uint64_t need = 2 * (uint64_t)params->min_block;
+    const uint32_t span = params->keyframe_interval && params->keyframe_interval < a->nframes
+                              ? params->keyframe_interval
+                              : a->nframes;
+    return params->long_term_lag == 0 && span >= need && params->block_trial
+               ? RPL_HIERARCHY_ADAPTIVE
+               : RPL_HIERARCHY_STATIC;
+}
+
 /* The long-term lag the encoder uses on its own (params->long_term_lag -1): the lag L in
  * 2 .. 64 (and at most half the frames) minimising the mean distance between frame t and
  * frame t - L with each frame's centroid removed, if that is below a quarter of the same
@@ -254,136 +269,6 @@ uint32_t rpl_encode_loop_lag(const rpl_anim *a)
     }
     free(cen);
     return lag && best < 0.25 * d1 ? lag : 0;
-}
-
-/* The spacing of floats at magnitude m: their resolution there. */
-static double float_spacing(double m)
-{
-    return m >= FLT_MIN ? ldexp(1.0, ilogb(m) - (FLT_MANT_DIG - 1)) : ldexp(1.0, FLT_MIN_EXP - FLT_MANT_DIG);
-}
-
-/* What encode_frame() refuses beyond (see there). */
-typedef struct frame_check {
-    double rel;         /* the caller's relative step (for messages) */
-    double bound;       /* > 0: check every vertex against it */
-    double bound_block; /* the same for a v3 later random-access block's I-frame, coded at
-                           block_iframe_ratio x the steps */
-    double max_abs;     /* the largest |coordinate| (for messages) */
-} frame_check;
-
-/* Codes frame f (x) into one FRAM chunk with the pyramid and quantiser the codec state picks;
- * the state then holds the decoder's reconstruction (s->c.recf). Refuses (RPL_ERR_RANGE)
- * what would not decode to within the error asked: a value the quantiser clamps (a step too
- * fine for the coefficients, which rpl_encode_steps() rules out for the coarsest positions
- * but not for the details), a reconstruction beyond the float range (the decoder refuses the
- * stream then), and when chk->bound > 0 (rpl_encode_steps() raised the coarse step beyond
- * what the asked steps allow) a vertex decoded farther than that bound once each
- * coordinate's error is reduced by the float spacing there. */
-static int encode_frame(encoder_state *s, double dz, const float *x, uint32_t f,
-                        const frame_check *chk, uint64_t *bytes, int *was_iframe,
-                        rpl_diag *diag)
-{
-    const rpl_pyramid *pf;
-    const rpl_quantizer *q;
-    const int iframe = rpl_codec_frame(&s->c, &pf, &q);
-    rpl_rc_enc_reset(&s->e);
-    s->ce.rc = &s->e;
-    s->ce.iframe = iframe;
-    *was_iframe = iframe;
-    const double bound = iframe && rpl_codec_fixed_weights(&s->c) ? chk->bound_block
-                                                                  : chk->bound;
-    const uint64_t clamped = rpl_pyramid_analyze_banded(pf, &s->c.w, q, dz, x,
-                                                        rpl_coef_encode_band, &s->ce, s->c.qc,
-                                                        NULL);
-    rpl_place at = RPL_NOWHERE;
-    at.frame = f;
-    if (clamped)
-        return rpl_fail(diag, RPL_ERR_RANGE, at,
-                        "encode: frame %u: %llu quantised values are beyond the coder's range "
-                        "(2^30 steps): the step %g of the diagonal is too fine for this "
-                        "animation; use a coarser step",
-                        f, (unsigned long long)clamped, chk->rel);
-    const uint8_t *buf;
-    size_t fsize;
-    int st = rpl_rc_enc_finish(&s->e, &buf, &fsize);
-    if (st < 0 || (st = rpl_container_write_chunk(&s->cw, "FRAM", buf, fsize)) < 0)
-        return st;
-    *bytes = fsize + RPL_CHUNK_OVERHEAD;
-    size_t bad = 0;
-    rpl_diag fd;
-    rpl_diag_clear(&fd);
-    /* the reconstruction stays in the work's level-0 array */
-    if ((st = rpl_codec_end_frame(&s->c, s->c.w.x[0], &bad, &fd)) < 0) {
-        if (st != RPL_ERR_FORMAT)
-            return rpl_fail(diag, st, at, "encode: frame %u: %s", f, fd.message);
-        /* the decoder would refuse the stream: so does the encoder */
-        at.vertex = (int64_t)bad;
-        return rpl_fail(diag, RPL_ERR_RANGE, at,
-                        "encode: frame %u, vertex %zu: the decoded position is beyond the "
-                        "float range (coordinates too close to FLT_MAX for this step)", f, bad);
-    }
-    const float *recf = s->c.recf;
-    for (uint32_t v = 0; bound > 0 && v < s->c.nverts; v++) {
-        /* each coordinate's error beyond the float spacing there (what any float output
-         * may be off by), then Euclidean */
-        double e2 = 0, d2 = 0;
-        for (int k = 0; k < 3; k++) {
-            const double a = x[3 * (size_t)v + k], b = recf[3 * (size_t)v + k];
-            const double e = fmax(fabs(a - b) - float_spacing(fmax(fabs(a), fabs(b))), 0);
-            e2 += e * e;
-            d2 += (a - b) * (a - b);
-        }
-        if (sqrt(e2) > bound) {
-            at.vertex = v;
-            return rpl_fail(diag, RPL_ERR_RANGE, at,
-                            "encode: frame %u, vertex %u would decode %g away, more than the "
-                            "%g the step %g allows: coordinates up to %g need a coarsest step "
-                            "of %g (positions are coded in at most 2^%d steps from the "
-                            "origin); use a coarser step, or move the animation near the origin",
-                            f, v, sqrt(d2), bound, chk->rel, chk->max_abs, q->coarse_step,
-                            RPL_ENCODE_COARSE_BITS);
-        }
-    }
-    return RPL_OK;
-}
-
-/* The BLCK payload of plan block pb (index b) after hierarchy `prev`: head, steps, then the
- * block's hierarchy (own) or the transition from prev (seamless). *tail_bytes: that part. */
-static int write_blck(encoder_state *s, uint32_t b, const rpl_plan_block *pb,
-                      const rpl_hierarchy *prev, const rpl_quantizer *q, uint32_t n,
-                      uint64_t *tail_bytes)
-{
-    uint8_t *tail = NULL;
-    size_t tsize = 0;
-    int st = RPL_OK;
-    if (pb->kind == RPL_BLCK_OWN)
-        st = rpl_payload_hier_write(&pb->h, &tail, &tsize);
-    else if (pb->kind == RPL_BLCK_SEAMLESS)
-        st = rpl_transition_write(prev, &pb->h, &tail, &tsize);
-    if (st < 0)
-        return st;
-    const size_t fixed = rpl_blck_size(s->h->nlevels, RPL_CODER_VERSION);
-    uint8_t *blck = malloc(fixed + tsize);
-    if (!blck) {
-        free(tail);
-        return RPL_ERR_NOMEM;
-    }
-    memset(blck, 0, RPL_BLCK_HEAD_SIZE);
-    rpl_store_le32(blck, b);
-    rpl_store_le32(blck + 4, pb->first_frame);
-    rpl_store_le32(blck + 8, pb->frames);
-    blck[12] = pb->kind;
-    blck[13] = pb->kind == RPL_BLCK_SEAMLESS ? pb->weights : 0;
-    rpl_store_f64(blck + RPL_BLCK_HEAD_SIZE, q->coarse_step);
-    for (uint32_t k = 0; k < n; k++)
-        rpl_store_f64(blck + RPL_BLCK_HEAD_SIZE + 8 * (1 + (size_t)k), q->step[k]);
-    if (tsize)
-        memcpy(blck + fixed, tail, tsize);
-    free(tail);
-    st = rpl_container_write_chunk(&s->cw, "BLCK", blck, fixed + tsize);
-    free(blck);
-    *tail_bytes = tsize;
-    return st;
 }
 
 /* Block b of a plan, when the blocks before it end at frame `next` of nf: it starts there,
@@ -495,6 +380,23 @@ static int encode_stream(const rpl_anim *a, const rpl_encoder_params *params, co
                          const uint8_t *mesh_pl, size_t mesh_n, uint8_t **out, size_t *size,
                          rpl_encode_stats *stats, rpl_diag *diag);
 
+/* The first frame after f where a random-access block starts (the block coder's trials stop
+ * there): from the plan when it is complete, else every kint frames (the adaptive plan's
+ * random-access points). */
+static uint32_t feed_next_ra(void *user, uint32_t f)
+{
+    const plan_feed *fd = user;
+    const uint32_t nf = fd->a->nframes;
+    if (!fd->threaded) {
+        for (uint32_t b = 0; b < fd->plan.nblocks; b++)
+            if (fd->plan.b[b].first_frame > f && fd->plan.b[b].kind != RPL_BLCK_SEAMLESS)
+                return fd->plan.b[b].first_frame;
+        return nf;
+    }
+    const uint64_t r = ((uint64_t)f / fd->kint + 1) * fd->kint;
+    return r < nf ? (uint32_t)r : nf;
+}
+
 /* The number of threads `threads` asks for (0: the machine's cores). */
 static uint32_t thread_count(uint32_t threads)
 {
@@ -557,6 +459,13 @@ static int encode_stream(const rpl_anim *a, const rpl_encoder_params *params, co
                          rpl_encode_stats *stats, rpl_diag *diag)
 {
     int st = RPL_OK;
+    /* the loop's lag found once, for the planner and the coder */
+    rpl_encoder_params resolved = *params;
+    if (resolved.long_term_lag < 0)
+        resolved.long_term_lag = (int32_t)rpl_encode_loop_lag(a);
+    if (resolved.hierarchy == RPL_HIERARCHY_AUTO)
+        resolved.hierarchy = rpl_encode_auto_hierarchy(a, &resolved);
+    params = &resolved;
     const uint32_t nv = a->mesh.nverts, nt = a->mesh.ntris, nf = a->nframes;
     const uint32_t kint = params->keyframe_interval && params->keyframe_interval < nf
                               ? params->keyframe_interval
@@ -640,6 +549,8 @@ int rpl_encode_planned(const rpl_anim *a, const rpl_encoder_params *params,
     plan_feed feed;
     memset(&feed, 0, sizeof feed);
     feed.plan = *plan; /* borrowed: not freed here */
+    feed.a = a;
+    feed.kint = a->nframes;
     feed.ready = plan->nblocks;
     feed.done = 1;
     return encode_feed(a, params, &ext, h0, &feed, NULL, 0, out, size, stats, diag);
@@ -659,17 +570,13 @@ static int encode_feed(const rpl_anim *a, const rpl_encoder_params *params, cons
     int st = RPL_OK;
     const double rel = params->rel_step;
     const uint32_t nv = a->mesh.nverts, nt = a->mesh.ntris, nf = a->nframes;
-    uint32_t nblocks = 0;
 
     encoder_state S;
     memset(&S, 0, sizeof S);
     encoder_state *s = &S;
     s->h = h0;
     rpl_container_writer_init(&s->cw);
-    rpl_rc_enc_init(&s->e);
-    uint64_t iframe_bytes = 0, iframes_bytes = 0, transition_bytes = 0;
     size_t mesh_bytes = 0, hier_bytes = 0;
-    uint32_t ra_blocks = 0;
 
     const uint32_t lag = params->long_term_lag >= 0 ? (uint32_t)params->long_term_lag
                                                     : rpl_encode_loop_lag(a);
@@ -708,10 +615,10 @@ static int encode_feed(const rpl_anim *a, const rpl_encoder_params *params, cons
     const int check = sp.floored && (error_bound(&q, n, dev) > asked ||
                                      error_bound(&qi, n, dev) > asked ||
                                      error_bound(&qb, n, dev) > asked_block);
-    const frame_check chk = {.rel = rel,
-                             .bound = check ? asked : 0,
-                             .bound_block = check ? asked_block : 0,
-                             .max_abs = ext->max_abs};
+    const rpl_frame_check chk = {.rel = rel,
+                                 .bound = check ? asked : 0,
+                                 .bound_block = check ? asked_block : 0,
+                                 .max_abs = ext->max_abs};
     /* the coder block: the codec state the decoder will run is configured from it */
     rpl_coder_block cb = {.version = RPL_CODER_VERSION, .rel_step = rel, .iframe_ratio = iratio,
                           .tangent_ratio = tratio, .deadzone = dz,
@@ -728,9 +635,6 @@ static int encode_feed(const rpl_anim *a, const rpl_encoder_params *params, cons
     rpl_codec_config_from_block(&cfg, &cb);
     cfg.keep_frames = 1; /* speed: each local frame computed once per analysis */
     cfg.check = 0;       /* the encoder's hierarchies are valid by construction */
-    if ((st = rpl_codec_init(&s->c, &cfg, s->h, diag)) < 0)
-        goto done;
-    rpl_coef_encoder_init(&s->ce, &s->c.m, params->rdo_lambda, params->max_deviation);
     if (!mesh_pl) {
         if ((st = rpl_payload_mesh_write(&a->mesh, RPL_MESH_ORDER_KEEP, &s->mesh_pl, &mesh_n,
                                          NULL)) < 0)
@@ -740,17 +644,6 @@ static int encode_feed(const rpl_anim *a, const rpl_encoder_params *params, cons
     mesh_bytes = mesh_n;
     if ((st = rpl_payload_hier_write(s->h, &s->hier_pl, &hier_bytes)) < 0)
         goto done;
-    if (rpl_quantizer_check(&s->c.pu, &q) < 0 || rpl_quantizer_check(&s->c.pu, &qi) < 0) {
-        st = rpl_fail(diag, RPL_ERR_INVALID_ARG, RPL_NOWHERE,
-                      "encode: step %g of a diagonal %g gives unusable steps", rel, dgn);
-        goto done;
-    }
-    s->blocks = calloc(nf, sizeof *s->blocks); /* at most a block per frame */
-    if (!s->blocks) {
-        st = RPL_ERR_NOMEM;
-        goto done;
-    }
-
     /* header, MESH, HIER, (meta), then the blocks; INDX goes in before the blocks once their
      * number and offsets are known (the plan may still be growing while they are coded).
      * The coder block's block count is written then too. */
@@ -780,8 +673,22 @@ static int encode_feed(const rpl_anim *a, const rpl_encoder_params *params, cons
         goto done;
     const size_t indx_at = s->cw.size;
 
+    const rpl_block_coder_config bcfg = {
+        .a = a, .h0 = h0, .codec = &cfg, .q = &q, .deadzone = dz, .lambda = params->rdo_lambda,
+        .max_dev = params->max_deviation, .check = &chk,
+        .trials = params->hierarchy == RPL_HIERARCHY_ADAPTIVE && params->block_trial,
+        .trial_frames = params->trial_frames, .next_random_access = feed_next_ra,
+        .user = feed, .diagonal = dgn, .cw = &s->cw, .indx_at = indx_at,
+        .params = params};
+    if ((st = rpl_block_coder_init(&s->bc, &bcfg, diag)) < 0)
+        goto done;
+    if (rpl_quantizer_check(&s->bc.cs[0].pu, &q) < 0 ||
+        rpl_quantizer_check(&s->bc.cs[0].pu, &qi) < 0) {
+        st = rpl_fail(diag, RPL_ERR_INVALID_ARG, RPL_NOWHERE,
+                      "encode: step %g of a diagonal %g gives unusable steps", rel, dgn);
+        goto done;
+    }
     uint32_t next = 0; /* the first frame of the next block */
-    const rpl_hierarchy *prev_h = s->h; /* the hierarchy of the block before */
     for (uint32_t b = 0;; b++) {
         const rpl_plan_block *pb = feed_get(feed, b, &st);
         if (!pb) {
@@ -796,55 +703,14 @@ static int encode_feed(const rpl_anim *a, const rpl_encoder_params *params, cons
             goto done;
         }
         next += pb->frames;
-        nblocks = b + 1;
-        const uint32_t f0 = pb->first_frame, cnt = pb->frames;
-        const int seamless = pb->kind == RPL_BLCK_SEAMLESS;
-        s->blocks[b] = (rpl_block_entry){f0, cnt, s->cw.size - indx_at, pb->kind};
-        uint64_t tb = 0;
-        if ((st = write_blck(s, b, pb, prev_h, &q, n, &tb)) < 0)
+        if ((st = rpl_block_coder_add(&s->bc, pb, diag)) < 0)
             goto done;
-        transition_bytes += tb;
-        rpl_diag bd;
-        rpl_diag_clear(&bd);
-        st = rpl_codec_begin_block(&s->c, pb->kind, pb->weights,
-                                   pb->kind == RPL_BLCK_STREAM ? NULL : &pb->h, NULL, q.coarse_step,
-                                   steps, b == 0, &bd);
-        if (st < 0) {
-            rpl_fail(diag, st, RPL_NOWHERE, "encode: block %u: %s", b, bd.message);
-            goto done;
-        }
-        prev_h = s->c.cur;
-        ra_blocks += !seamless;
-        for (uint32_t f = f0; f < f0 + cnt; f++) {
-            const float *x = a->frames + 3 * (size_t)nv * f;
-            uint64_t fb = 0;
-            int iframe = 0;
-            if ((st = encode_frame(s, dz, x, f, &chk, &fb, &iframe, diag)) < 0)
-                goto done;
-            if (params->reconstruction)
-                memcpy(params->reconstruction + 3 * (size_t)nv * f, s->c.recf,
-                       sizeof(float) * 3 * nv);
-            if (params->state_hashes) {
-                params->state_hashes[2 * (size_t)f] = s->c.coef_hash;
-                params->state_hashes[2 * (size_t)f + 1] = s->c.frame_hash;
-            }
-            if (params->progress)
-                params->progress(params->progress_user, f + 1, nf);
-            if (f == 0)
-                iframe_bytes = fb;
-            if (iframe)
-                iframes_bytes += fb;
-        }
-        if (params->block_report) {
-            rpl_block_report r = {
-                .index = b, .first_frame = f0, .frames = cnt,
-                .random_access = !seamless, .own_hierarchy = pb->kind != RPL_BLCK_STREAM,
-                .swaps = pb->swaps, .rep_changes = pb->rep_changes, .teleports = pb->teleports,
-                .hierarchy_bytes = tb, .bytes = s->cw.size - indx_at - s->blocks[b].offset};
-            params->block_report(params->block_report_user, &r);
-        }
     }
+    if ((st = rpl_block_coder_finish(&s->bc, diag)) < 0)
+        goto done;
     /* the index: block offsets were taken relative to where it goes */
+    const rpl_block_entry *blocks = s->bc.blocks;
+    const uint32_t nblocks = s->bc.nblocks;
     const size_t indx_size = rpl_indx_size(nblocks);
     if (!(s->indx = calloc(indx_size, 1))) {
         st = RPL_ERR_NOMEM;
@@ -852,10 +718,10 @@ static int encode_feed(const rpl_anim *a, const rpl_encoder_params *params, cons
     }
     for (uint32_t b = 0; b < nblocks; b++) {
         uint8_t *e = s->indx + 4 + RPL_INDX_ENTRY_SIZE * (size_t)b;
-        rpl_store_le32(e, s->blocks[b].first_frame);
-        rpl_store_le32(e + 4, s->blocks[b].frames |
-                                  (s->blocks[b].kind == RPL_BLCK_SEAMLESS ? RPL_INDX_CONTINUES : 0));
-        rpl_store_le64(e + 8, indx_at + RPL_CHUNK_OVERHEAD + indx_size + s->blocks[b].offset);
+        rpl_store_le32(e, blocks[b].first_frame);
+        rpl_store_le32(e + 4, blocks[b].frames |
+                                  (blocks[b].kind == RPL_BLCK_SEAMLESS ? RPL_INDX_CONTINUES : 0));
+        rpl_store_le64(e + 8, indx_at + RPL_CHUNK_OVERHEAD + indx_size + blocks[b].offset);
     }
     rpl_store_le32(s->indx, nblocks);
     cb.blocks = nblocks;
@@ -872,6 +738,7 @@ static int encode_feed(const rpl_anim *a, const rpl_encoder_params *params, cons
     }
     *size = total;
     if (stats) {
+        const rpl_block_coder_stats *bs = &s->bc.stats;
         memset(stats, 0, sizeof *stats);
         stats->total_bytes = total;
         stats->header_bytes = header_bytes;
@@ -882,23 +749,26 @@ static int encode_feed(const rpl_anim *a, const rpl_encoder_params *params, cons
                                 : 0;
         stats->coef_bytes = total - header_bytes - stats->mesh_bytes - stats->hierarchy_bytes -
                             stats->meta_bytes - RPL_CHUNK_OVERHEAD;
-        stats->iframe_bytes = iframe_bytes;
+        stats->iframe_bytes = bs->iframe_bytes;
         stats->levels = s->h->nlevels;
-        stats->clamped = 0; /* encode_frame() refuses clamping */
+        stats->clamped = 0; /* the frame checks refuse clamping (encode/framecheck.h) */
         stats->diagonal = dgn;
         /* P-frames, I-frames, and (v3) the later random-access blocks' I-frames */
         stats->max_error_bound = fmax(error_bound(&q, n, dev), error_bound(&qi, n, dev));
-        if (ra_blocks > 1)
+        if (bs->random_access > 1)
             stats->max_error_bound = fmax(stats->max_error_bound, error_bound(&qb, n, dev));
         stats->blocks = nblocks;
-        stats->random_access_blocks = ra_blocks;
-        stats->transition_bytes = transition_bytes;
-        stats->iframes_bytes = iframes_bytes;
-        stats->intra_bands = s->ce.bands[RPL_COEF_INTRA];
-        stats->delta_bands = s->ce.bands[RPL_COEF_DELTA];
-        stats->linear_bands = s->ce.bands[RPL_COEF_LINEAR];
-        stats->long_bands = s->ce.bands[RPL_COEF_LONG];
+        stats->random_access_blocks = bs->random_access;
+        stats->transition_bytes = bs->transition_bytes;
+        stats->iframes_bytes = bs->iframes_bytes;
+        stats->intra_bands = bs->bands[RPL_COEF_INTRA];
+        stats->delta_bands = bs->bands[RPL_COEF_DELTA];
+        stats->linear_bands = bs->bands[RPL_COEF_LINEAR];
+        stats->long_bands = bs->bands[RPL_COEF_LONG];
         stats->long_term_lag = lag;
+        stats->coarse_bytes = bs->coarse_bits / 8;
+        stats->block_trials = bs->trials;
+        stats->block_trial_frames = bs->trial_frames;
     }
 done:
     if (st < 0 && diag && diag->code == 0)
