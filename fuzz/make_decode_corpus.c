@@ -404,6 +404,9 @@ static void stream_seeds(unsigned *kinds)
             p.block_threshold = 0.001;
             p.min_block = 1;
             p.adapt_first_level = 0;
+            /* every proposal taken: trials would refuse most cuts of these short
+             * animations and keep random-access blocks on the stream's hierarchy */
+            p.block_trial = 0;
         }
         if (i == 0)
             p.metadata = "source=make_decode_corpus\n";
