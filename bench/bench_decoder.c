@@ -10,9 +10,9 @@
  * like an engine's decodes them from memory, pushing 4 KiB pieces and reading each frame into
  * its own buffer:
  * - throughput: vertex-frames per second of a whole decode, positions only and positions +
- *   normals (median of --reps runs, default 5, wall time), beside meshoptimizer (vertex codec
- *   on 12-bit frame deltas + zstd) and Draco (edgebreaker, 11 bits) decoding the same
- *   sequence in the same run;
+ *   normals (median of --reps runs, default 5), beside meshoptimizer (vertex codec on
+ *   12-bit frame deltas + zstd) and Draco (edgebreaker, 11 bits) decoding the same sequence
+ *   in the same run;
  * - hitches: the time of every frame (from handing out one frame to handing out the next,
  *   input pushes included) of the keyframe stream: median, 99th percentile, maximum, and the
  *   first frame (header, MESH, HIER and the first I-frame), as ratios to the median;
@@ -21,6 +21,9 @@
  * - memory: the decoder's peak heap (every malloc of the statically linked library,
  *   peers/heap.h) against rpl_decoder_memory_estimate();
  * - level of detail: milliseconds per frame of a whole decode at each pyramid level.
+ * Every time is the calling thread's CPU time (CLOCK_THREAD_CPUTIME_ID): the decoder is
+ * single-threaded, and a loaded machine preempts a process for whole scheduler slices that
+ * a wall clock would count as hitches.
  * --decode runs one decode of a stream file (for callgrind: bench/callgrind_decode.sh
  * divides its instruction count by the vertex-frames).
  *
@@ -58,14 +61,14 @@ static long decode_stream(const uint8_t *s, size_t n, const rpl_decoder_params *
         return -1;
     rpl_in_buffer in = {s, 0, 0};
     long f = 0;
-    double t = now_s();
+    double t = cpu_s();
     for (;;) {
         rpl_frame_out o = {.xyz = xyz, .xyz_stride = 12, .xyz_capacity = cap,
                            .normals = nrm, .normal_stride = 12, .normal_capacity = cap};
         int st = rpl_decoder_read_frame(d, &o);
         if (st == RPL_OK) {
             if (frame_s) {
-                double t1 = now_s();
+                double t1 = cpu_s();
                 frame_s[f] = t1 - t;
                 t = t1;
             }
@@ -96,7 +99,7 @@ static long decode_stream(const uint8_t *s, size_t n, const rpl_decoder_params *
  * the pushes until that frame is handed out; -1 on failure. */
 static double seek_time(const uint8_t *s, size_t n, uint32_t target, float *xyz, size_t cap)
 {
-    double t0 = now_s();
+    double t0 = cpu_s();
     rpl_decoder *d = NULL;
     if (rpl_decoder_create(&d, NULL) < 0)
         return -1;
@@ -117,7 +120,7 @@ static double seek_time(const uint8_t *s, size_t n, uint32_t target, float *xyz,
             st = rpl_decoder_read_frame(d, &o);
             if (st == RPL_OK) {
                 if (o.frame == target)
-                    t = now_s() - t0;
+                    t = cpu_s() - t0;
                 break;
             }
             if (st != RPL_NEED_INPUT)
@@ -153,10 +156,10 @@ static double peer_speed(bp_peer *p, const bp_seq *q, double v, int reps, float 
         p->encode(p, q, v, &buf, &size, &conn, msg, sizeof msg))
         goto done;
     for (int i = 0; i < reps; i++) {
-        double t0 = now_s();
+        double t0 = cpu_s();
         if (p->decode(p, q, v, buf, size, frames, msg, sizeof msg))
             goto done;
-        td[i] = now_s() - t0;
+        td[i] = cpu_s() - t0;
     }
     if (p->verify(p, q, v, frames, msg, sizeof msg))
         goto done;
@@ -215,14 +218,14 @@ static int run_sequence(const opts *op, const char *name, FILE *out)
     rpl_decoder_default_params(&dp);
     /* throughput */
     for (int r = 0; r < op->reps; r++) {
-        double t0 = now_s();
+        double t0 = cpu_s();
         if (decode_stream(s1, n1, &dp, xyz, NULL, cap, NULL) != (long)nf)
             goto done;
-        td[r] = now_s() - t0;
-        t0 = now_s();
+        td[r] = cpu_s() - t0;
+        t0 = cpu_s();
         if (decode_stream(s1, n1, &dp, xyz, nrm, cap, NULL) != (long)nf)
             goto done;
-        tn[r] = now_s() - t0;
+        tn[r] = cpu_s() - t0;
     }
     const double mvf = vf / median(td, op->reps) * 1e-6, mvfn = vf / median(tn, op->reps) * 1e-6;
     /* the peers on the same sequence */
@@ -304,10 +307,10 @@ static int run_sequence(const opts *op, const char *name, FILE *out)
         lp.level = k;
         double tl[MAX_REPS];
         for (int r = 0; r < op->reps; r++) {
-            double t0 = now_s();
+            double t0 = cpu_s();
             if (decode_stream(s1, n1, &lp, xyz, nrm, cap, NULL) != (long)nf)
                 goto done;
-            tl[r] = now_s() - t0;
+            tl[r] = cpu_s() - t0;
         }
         at += (size_t)snprintf(lod + at, sizeof lod - at, "%s%.3f", k ? " / " : "",
                                median(tl, op->reps) / nf * 1e3);
