@@ -62,10 +62,17 @@ if tests_on
     ['test_encode_range', 60],
     ['test_shared_data', 600],
     ['test_edit', 120],
+    ['test_mutation', 600],
   ]
   if have_edit_script # the public editing API with its scripts
     suites += [['test_edit_api', 60]]
   endif
+  # Suites with more than their own file: the counting allocator, the fuzzers' stream repair.
+  suite_extra = {'test_mutation': files('alloc_count.c')}
+  suite_inc = {'test_mutation': include_directories('../fuzz')}
+  # Minutes under a sanitizer at -O0 (test_codec's every prefix and flip, test_pyramid's shared
+  # sequences): also in suite 'heavy', which .ci/run runs under one of its two sanitizer builds.
+  heavy = ['test_codec', 'test_pyramid']
   # the programs the suites run: ripple, and ripple-edit that `ripple edit` runs
   cli_exes = []
   if get_option('cli')
@@ -81,10 +88,13 @@ if tests_on
       continue
     endif
     if fs.is_file(s[0] + '.c')
-      exe = executable(s[0], s[0] + '.c', dependencies: [synth_dep, cmocka_dep, m_dep] +
+      exe = executable(s[0], s[0] + '.c', suite_extra.get(s[0], []),
+                       include_directories: suite_inc.get(s[0], []),
+                       dependencies: [synth_dep, cmocka_dep, m_dep] +
                        (s[0].startswith('test_edit') ? edit_script_deps : []))
       test(s[0], tap_skip, args: [tap_skip_sh, exe.full_path()], protocol: 'tap',
-           env: test_env, timeout: s[1], workdir: meson.current_build_dir(), suite: 'unit',
+           env: test_env, timeout: s[1], workdir: meson.current_build_dir(),
+           suite: heavy.contains(s[0]) ? ['unit', 'heavy'] : 'unit',
            depends: [exe] + cli_exes)
     endif
   endforeach

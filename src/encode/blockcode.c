@@ -1,0 +1,607 @@
+/* Coding a block plan into BLCK and FRAM chunks, with candidate cuts decided by trial
+ * encodes; see blockcode.h. */
+#include "encode/blockcode.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "common/bytes.h"
+#include "common/diag.h"
+#include "common/normals.h"
+#include "common/pyramid.h"
+#include "common/quant.h"
+#include "encode/payload_write.h"
+
+typedef struct rpl_frame_run frame_run;
+
+/* The counters of a run, saved before a trial so that its frames can be taken back. */
+typedef struct run_mark {
+    uint32_t n;
+    size_t size;
+    uint64_t iframes_bytes;
+    double coarse_bits, sq_err, angle;
+    uint64_t bands[RPL_COEF_NMODES];
+} run_mark;
+
+static void run_free(frame_run *r)
+{
+    free(r->data);
+    free(r->end);
+    free(r->hash);
+    free(r->rec);
+    memset(r, 0, sizeof *r);
+}
+
+static void run_clear(frame_run *r)
+{
+    r->size = 0;
+    r->n = 0;
+    r->sq_err = 0;
+    r->angle = 0;
+    r->iframes_bytes = 0;
+    r->coarse_bits = 0;
+    memset(r->bands, 0, sizeof r->bands);
+}
+
+static run_mark run_get_mark(const frame_run *r)
+{
+    run_mark m = {r->n, r->size, r->iframes_bytes, r->coarse_bits, r->sq_err, r->angle, {0}};
+    memcpy(m.bands, r->bands, sizeof m.bands);
+    return m;
+}
+
+static void run_back_to(frame_run *r, const run_mark *m)
+{
+    r->n = m->n;
+    r->size = m->size;
+    r->iframes_bytes = m->iframes_bytes;
+    r->coarse_bits = m->coarse_bits;
+    r->sq_err = m->sq_err;
+    r->angle = m->angle;
+    memcpy(r->bands, m->bands, sizeof r->bands);
+}
+
+/* Room for one more frame of `bytes` payload bytes (and, with rec, its reconstruction). */
+static int run_reserve(frame_run *r, size_t bytes, size_t n3, int hashes, int rec)
+{
+    if (r->size + bytes > r->cap) {
+        size_t cap = r->cap ? r->cap : 4096;
+        while (cap < r->size + bytes)
+            cap *= 2;
+        uint8_t *d = realloc(r->data, cap);
+        if (!d)
+            return RPL_ERR_NOMEM;
+        r->data = d;
+        r->cap = cap;
+    }
+    if (r->n == r->ncap) {
+        uint32_t cap = r->ncap ? 2 * r->ncap : 32;
+        size_t *e = realloc(r->end, sizeof *e * cap);
+        if (!e)
+            return RPL_ERR_NOMEM;
+        r->end = e;
+        if (hashes) {
+            uint64_t *h = realloc(r->hash, sizeof *h * 2 * cap);
+            if (!h)
+                return RPL_ERR_NOMEM;
+            r->hash = h;
+        }
+        r->ncap = cap;
+    }
+    if (rec && r->n >= r->rec_cap) {
+        uint32_t cap = r->rec_cap ? 2 * r->rec_cap : 8;
+        while (cap <= r->n)
+            cap *= 2;
+        float *x = realloc(r->rec, sizeof *x * n3 * cap);
+        if (!x)
+            return RPL_ERR_NOMEM;
+        r->rec = x;
+        r->rec_cap = cap;
+    }
+    return RPL_OK;
+}
+
+/* Payload bytes of frames i .. n-1 of a run, framing included. */
+static uint64_t run_bytes_from(const frame_run *r, uint32_t i, size_t start)
+{
+    return (uint64_t)(r->size - start) + (uint64_t)(r->n - i) * RPL_CHUNK_OVERHEAD;
+}
+
+/* The analysis' band coder (rpl_band_quantizer): the coefficient encoder, with the bits of
+ * band 0 (the coarsest positions) counted into the run being coded. */
+typedef struct band_ctx {
+    rpl_coef_encoder *ce;
+    rpl_rc_enc *e;
+    double coarse_bits;
+} band_ctx;
+
+static void encode_band(void *user, uint32_t b, const double *u, size_t count, int32_t *q)
+{
+    band_ctx *bx = user;
+    const double before = b == 0 ? rpl_rc_enc_bits(bx->e) : 0;
+    rpl_coef_encode_band(bx->ce, b, u, count, q);
+    if (b == 0)
+        bx->coarse_bits += rpl_rc_enc_bits(bx->e) - before;
+}
+
+/* The error of a trial's frame f, reconstructed as rec, into r: the squared position errors,
+ * and the normal error as the chord |u - v| between the unit normals (2 sin(angle / 2): the
+ * angle for small angles, monotone, and exact in IEEE arithmetic, so the decisions are the
+ * same on every build) of the vertices whose input normal is not degenerate (common/
+ * normals.h), sqrt(2) (90 degrees) where only the reconstruction's is. The input's normals
+ * are kept for the other branch's frame f. */
+static void measure(rpl_block_coder *bc, uint32_t f, const float *rec, frame_run *r)
+{
+    const rpl_anim *a = bc->cfg.a;
+    const uint32_t nv = a->mesh.nverts;
+    const float *x = a->frames + 3 * (size_t)nv * f;
+    double se = 0;
+    for (size_t i = 0; i < 3 * (size_t)nv; i++) {
+        const double d = (double)rec[i] - x[i];
+        se += d * d;
+    }
+    if (bc->vn0_frame != f) {
+        rpl_vertex_normals(a->mesh.tris, a->mesh.ntris, nv, x, bc->vn0);
+        bc->vn0_frame = f;
+    }
+    rpl_vertex_normals(a->mesh.tris, a->mesh.ntris, nv, rec, bc->vn1);
+    const double thr = rpl_normal_threshold(bc->cfg.diagonal);
+    double ang = 0;
+    for (uint32_t v = 0; v < nv; v++) {
+        const double *p = bc->vn0 + 3 * (size_t)v, *q = bc->vn1 + 3 * (size_t)v;
+        const double lp = sqrt(p[0] * p[0] + p[1] * p[1] + p[2] * p[2]);
+        if (!(lp > thr))
+            continue;
+        const double lq = sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2]);
+        if (!(lq > thr)) {
+            ang += 1.4142135623730951;
+            continue;
+        }
+        const double d0 = p[0] / lp - q[0] / lq, d1 = p[1] / lp - q[1] / lq,
+                     d2 = p[2] / lp - q[2] / lq;
+        ang += sqrt(d0 * d0 + d1 * d1 + d2 * d2);
+    }
+    r->sq_err += se;
+    r->angle += ang;
+}
+
+/* Codes frame f on codec state `which` into run r: its FRAM payload, its counters, and its
+ * reconstruction and state hash (into the caller's arrays for the stream's state, else into
+ * the run, to be copied when the trial's cut is taken). */
+static int code_frame(rpl_block_coder *bc, int which, uint32_t f, frame_run *r, int measured,
+                      rpl_diag *diag)
+{
+    const rpl_encoder_params *par = bc->cfg.params;
+    const rpl_anim *a = bc->cfg.a;
+    const uint32_t nv = a->mesh.nverts;
+    const size_t n3 = 3 * (size_t)nv;
+    const int trial = which != bc->cur;
+    rpl_codec *c = &bc->cs[which];
+    rpl_coef_encoder *ce = &bc->ce[which];
+    const rpl_pyramid *pf;
+    const rpl_quantizer *q;
+    const int iframe = rpl_codec_frame(c, &pf, &q);
+    rpl_rc_enc_reset(&bc->e);
+    ce->rc = &bc->e;
+    ce->iframe = iframe;
+    uint64_t bands0[RPL_COEF_NMODES];
+    memcpy(bands0, ce->bands, sizeof bands0);
+    band_ctx bx = {ce, &bc->e, 0};
+    const float *x = a->frames + n3 * f;
+    const uint64_t clamped = rpl_pyramid_analyze_banded(pf, &c->w, q, bc->cfg.deadzone, x,
+                                                        encode_band, &bx, c->qc, NULL);
+    int st = rpl_frame_check_clamped(bc->cfg.check, f, clamped, diag);
+    if (st < 0)
+        return st;
+    const uint8_t *buf;
+    size_t fsize;
+    st = rpl_rc_enc_finish(&bc->e, &buf, &fsize);
+    if (st >= 0)
+        st = run_reserve(r, fsize, n3, par->state_hashes != NULL,
+                         trial && par->reconstruction != NULL);
+    if (st < 0)
+        return rpl_fail(diag, st, RPL_NOWHERE, "encode: frame %u: %s", f, rpl_strerror(st));
+    if (fsize)
+        memcpy(r->data + r->size, buf, fsize);
+    r->size += fsize;
+    r->end[r->n] = r->size;
+    if (iframe)
+        r->iframes_bytes += fsize + RPL_CHUNK_OVERHEAD;
+    r->coarse_bits += bx.coarse_bits;
+    for (int i = 0; i < RPL_COEF_NMODES; i++)
+        r->bands[i] += ce->bands[i] - bands0[i];
+    size_t bad = 0;
+    rpl_diag fd;
+    rpl_diag_clear(&fd);
+    /* the reconstruction stays in the work's level-0 array */
+    if ((st = rpl_codec_end_frame(c, c->w.x[0], &bad, &fd)) < 0)
+        return rpl_frame_check_end_failed(f, st, bad, &fd, diag);
+    /* a later random-access block's I-frame is coded at block_iframe_ratio x the steps */
+    if ((st = rpl_frame_check_bound(bc->cfg.check, f, iframe && rpl_codec_fixed_weights(c), x,
+                                    c->recf, nv, q, diag)) < 0)
+        return st;
+    if (par->reconstruction)
+        memcpy(trial ? r->rec + n3 * r->n : par->reconstruction + n3 * f, c->recf,
+               sizeof(float) * n3);
+    if (measured)
+        measure(bc, f, c->recf, r);
+    if (par->state_hashes) {
+        uint64_t *h = trial ? r->hash + 2 * (size_t)r->n : par->state_hashes + 2 * (size_t)f;
+        h[0] = c->coef_hash;
+        h[1] = c->frame_hash;
+    }
+    r->n++;
+    if (!trial && par->progress)
+        par->progress(par->progress_user, f + 1, a->nframes);
+    return RPL_OK;
+}
+
+/* The BLCK tail of a block of kind `kind` on hierarchy h after hierarchy prev. */
+static int make_tail(unsigned kind, const rpl_hierarchy *prev, const rpl_hierarchy *h,
+                     uint8_t **tail, size_t *size)
+{
+    *tail = NULL;
+    *size = 0;
+    if (kind == RPL_BLCK_OWN)
+        return rpl_payload_hier_write(h, tail, size);
+    if (kind == RPL_BLCK_SEAMLESS)
+        return rpl_transition_write(prev, h, tail, size);
+    return RPL_OK;
+}
+
+/* Size of the open block's BLCK chunk, framing included, with a tail of tsize bytes. */
+static size_t blck_chunk_size(const rpl_block_coder *bc, size_t tsize)
+{
+    return rpl_blck_size(bc->cfg.h0->nlevels, RPL_CODER_VERSION) + tsize + RPL_CHUNK_OVERHEAD;
+}
+
+/* Writes the open block: its BLCK chunk, then its frames; reports it. */
+static int close_block(rpl_block_coder *bc, rpl_diag *diag)
+{
+    if (!bc->open)
+        return RPL_OK;
+    rpl_container_writer *cw = bc->cfg.cw;
+    const rpl_quantizer *q = bc->cfg.q;
+    const uint32_t n = bc->cfg.h0->nlevels - 1;
+    frame_run *r = &bc->run[bc->cur];
+    const size_t at = cw->size;
+    const size_t fixed = rpl_blck_size(bc->cfg.h0->nlevels, RPL_CODER_VERSION);
+    uint8_t *blck = malloc(fixed + bc->tail_size);
+    if (!blck)
+        return rpl_fail(diag, RPL_ERR_NOMEM, RPL_NOWHERE, "encode: out of memory");
+    memset(blck, 0, RPL_BLCK_HEAD_SIZE);
+    rpl_store_le32(blck, bc->index);
+    rpl_store_le32(blck + 4, bc->first_frame);
+    rpl_store_le32(blck + 8, bc->frames);
+    blck[12] = bc->kind;
+    blck[13] = bc->kind == RPL_BLCK_SEAMLESS ? bc->weights : 0;
+    rpl_store_f64(blck + RPL_BLCK_HEAD_SIZE, q->coarse_step);
+    for (uint32_t k = 0; k < n; k++)
+        rpl_store_f64(blck + RPL_BLCK_HEAD_SIZE + 8 * (1 + (size_t)k), q->step[k]);
+    if (bc->tail_size)
+        memcpy(blck + fixed, bc->tail, bc->tail_size);
+    int st = rpl_container_write_chunk(cw, "BLCK", blck, fixed + bc->tail_size);
+    free(blck);
+    for (uint32_t i = 0; st >= 0 && i < r->n; i++) {
+        const size_t b0 = i ? r->end[i - 1] : 0;
+        st = rpl_container_write_chunk(cw, "FRAM", r->data + b0, r->end[i] - b0);
+        if (st >= 0 && bc->index == 0 && i == 0)
+            bc->stats.iframe_bytes = r->end[0] + RPL_CHUNK_OVERHEAD;
+    }
+    if (st < 0)
+        return rpl_fail(diag, st, RPL_NOWHERE, "encode: block %u: %s", bc->index,
+                        rpl_strerror(st));
+    bc->blocks[bc->nblocks++] =
+        (rpl_block_entry){bc->first_frame, bc->frames, at - bc->cfg.indx_at, bc->kind};
+    rpl_block_coder_stats *s = &bc->stats;
+    s->iframes_bytes += r->iframes_bytes;
+    s->transition_bytes += bc->tail_size;
+    s->random_access += bc->kind != RPL_BLCK_SEAMLESS;
+    s->coarse_bits += r->coarse_bits;
+    for (int i = 0; i < RPL_COEF_NMODES; i++)
+        s->bands[i] += r->bands[i];
+    const rpl_encoder_params *par = bc->cfg.params;
+    if (par->block_report) {
+        rpl_block_report rep = {
+            .index = bc->index, .first_frame = bc->first_frame, .frames = bc->frames,
+            .random_access = bc->kind != RPL_BLCK_SEAMLESS,
+            .own_hierarchy = bc->kind != RPL_BLCK_STREAM, .swaps = bc->swaps,
+            .rep_changes = bc->rep_changes, .teleports = bc->teleports,
+            .hierarchy_bytes = bc->tail_size, .bytes = cw->size - at};
+        par->block_report(par->block_report_user, &rep);
+    }
+    free(bc->tail);
+    bc->tail = NULL;
+    bc->tail_size = 0;
+    bc->prev = bc->h;
+    bc->index++;
+    bc->open = 0;
+    run_clear(r);
+    return RPL_OK;
+}
+
+/* Makes plan block pb's head the open block's, with its tail (taken). */
+static void set_open(rpl_block_coder *bc, const rpl_plan_block *pb, uint8_t *tail, size_t tsize)
+{
+    bc->open = 1;
+    bc->first_frame = pb->first_frame;
+    bc->frames = 0;
+    bc->kind = pb->kind;
+    bc->weights = pb->kind == RPL_BLCK_SEAMLESS ? pb->weights : 0;
+    bc->h = pb->kind == RPL_BLCK_STREAM ? bc->cfg.h0 : &pb->h;
+    bc->tail = tail;
+    bc->tail_size = tsize;
+    bc->swaps = pb->swaps;
+    bc->rep_changes = pb->rep_changes;
+    bc->teleports = pb->teleports;
+}
+
+/* Begins pb as a block on codec state `which`. */
+static int begin(rpl_block_coder *bc, int which, const rpl_plan_block *pb, rpl_diag *diag)
+{
+    rpl_diag bd;
+    rpl_diag_clear(&bd);
+    const rpl_quantizer *q = bc->cfg.q;
+    int st = rpl_codec_begin_block(&bc->cs[which], pb->kind, pb->weights,
+                                   pb->kind == RPL_BLCK_STREAM ? NULL : &pb->h, NULL,
+                                   q->coarse_step, q->step, bc->index == 0 && !bc->open, &bd);
+    if (st < 0)
+        return rpl_fail(diag, st, RPL_NOWHERE, "encode: block %u: %s", bc->index, bd.message);
+    return RPL_OK;
+}
+
+/* Codes frames f .. f + cnt - 1 into the open block. */
+static int code_frames(rpl_block_coder *bc, uint32_t f, uint32_t cnt, rpl_diag *diag)
+{
+    for (uint32_t i = 0; i < cnt; i++) {
+        int st = code_frame(bc, bc->cur, f + i, &bc->run[bc->cur], 0, diag);
+        if (st < 0)
+            return st;
+    }
+    bc->frames += cnt;
+    return RPL_OK;
+}
+
+/* The second codec state, on first use. */
+static int alt_state(rpl_block_coder *bc)
+{
+    if (bc->have_alt)
+        return RPL_OK;
+    const int alt = !bc->cur;
+    int st = rpl_codec_init(&bc->cs[alt], bc->cfg.codec, bc->cfg.h0, NULL);
+    if (st < 0)
+        return st;
+    rpl_coef_encoder_init(&bc->ce[alt], &bc->cs[alt].m, bc->cfg.lambda, bc->cfg.max_dev);
+    bc->have_alt = 1;
+    return RPL_OK;
+}
+
+/* How far a trial may run on when the cut's frames are cheaper but the transition has not
+ * paid for itself yet: up to this many times its first window more (the cut's gain per
+ * frame, where there is one, lasts as long as the block, while the transition is paid
+ * once). */
+#define TRIAL_EXTENSIONS 2
+
+/* The rate-distortion slopes of the shared sequences (docs/adapt.md): at equal error the rate
+ * is about 0.8 % lower per 1 % more mean normal error and 0.4 % lower per 1 % more squared
+ * position error (0.6-0.9 and 0.3-0.4 between steps 2.5e-4 and 1e-3). */
+#define NORMAL_SLOPE 0.8
+#define SQERR_SLOPE 0.4
+
+/* The factor that takes the cut's bytes to the open block's errors over the same frames: the
+ * worse of the two errors' ratios, to first order (exact arithmetic: the same decision on
+ * every build). Below 1 when the cut's frames are better in both. */
+static double equal_error_factor(const frame_run *cut, const frame_run *on, const run_mark *m)
+{
+    const double ang_on = on->angle - m->angle, se_on = on->sq_err - m->sq_err;
+    double f = 0, g = 0;
+    int any = 0;
+    if (ang_on > 0) {
+        f = 1 + NORMAL_SLOPE * (cut->angle / ang_on - 1);
+        any = 1;
+    }
+    if (se_on > 0) {
+        g = 1 + SQERR_SLOPE * (cut->sq_err / se_on - 1);
+        f = any && f > g ? f : g;
+        any = 1;
+    }
+    return any && f > 0 ? f : 1;
+}
+
+/* Candidate pb: frames from its start coded as a cut on the other state and on in the open
+ * block, frame by frame, the cheaper at equal error kept (its bytes, its BLCK and transition
+ * included, scaled by equal_error_factor()). The window: the candidate's frames (at most
+ * trial_frames), extended while the cut's frames alone are cheaper but the transition is not
+ * yet paid, up to TRIAL_EXTENSIONS windows more, never into the next random-access block.
+ * The window is not cut short when the cut starts badly: its first frames pay for the
+ * prediction's restart in the new hierarchy (elastic-cow: +40 % on the first frame), its
+ * gain comes after (-4 % a frame there). The rest of pb's frames are coded on the winner. */
+static int trial(rpl_block_coder *bc, const rpl_plan_block *pb, rpl_diag *diag)
+{
+    const int main = bc->cur, alt = !main;
+    const uint32_t f0 = pb->first_frame;
+    const uint32_t w0 = bc->cfg.trial_frames && bc->cfg.trial_frames < pb->frames
+                            ? bc->cfg.trial_frames
+                            : pb->frames;
+    uint32_t limit = bc->cfg.next_random_access(bc->cfg.user, f0);
+    if ((uint64_t)f0 + (uint64_t)w0 * (1 + TRIAL_EXTENSIONS) < limit)
+        limit = f0 + w0 * (1 + TRIAL_EXTENSIONS);
+    uint8_t *tail = NULL;
+    size_t tsize = 0;
+    int st = alt_state(bc);
+    if (st >= 0)
+        st = make_tail(RPL_BLCK_SEAMLESS, bc->h, &pb->h, &tail, &tsize);
+    if (st >= 0)
+        st = rpl_codec_fork(&bc->cs[alt], &bc->cs[main]);
+    if (st < 0) {
+        free(tail);
+        return rpl_fail(diag, st, RPL_NOWHERE, "encode: block trial at frame %u: %s", f0,
+                        rpl_strerror(st));
+    }
+    frame_run *rb = &bc->run[alt], *ra = &bc->run[main];
+    run_clear(rb);
+    const run_mark mark = run_get_mark(ra);
+    const uint64_t head = blck_chunk_size(bc, tsize);
+    st = begin(bc, alt, pb, diag);
+    uint32_t w = 0, end = f0 + w0;
+    uint64_t cost_on = 0, cost_cut = 0;
+    int cut = 0;
+    while (st >= 0) {
+        /* a cut frame the checks refuse is no error: the cut is not taken, and the open
+         * block's frames coded so far stand */
+        rpl_diag cd;
+        rpl_diag_clear(&cd);
+        if ((st = code_frame(bc, alt, f0 + w, rb, 1, &cd)) < 0) {
+            if (st == RPL_ERR_RANGE) {
+                st = RPL_OK;
+                bc->stats.refused_cuts++;
+            } else if (diag) {
+                *diag = cd;
+            }
+            break;
+        }
+        if ((st = code_frame(bc, main, f0 + w, ra, 1, diag)) < 0)
+            break;
+        w++;
+        if (f0 + w < end)
+            continue;
+        cost_on = run_bytes_from(ra, mark.n, mark.size);
+        cost_cut = run_bytes_from(rb, 0, 0) + head;
+        const double fe = equal_error_factor(rb, ra, &mark);
+        if ((double)cost_cut * fe < (double)cost_on) {
+            cut = 1;
+            break;
+        }
+        if (end >= limit || (double)(cost_cut - head) * fe >= (double)cost_on)
+            break; /* the cut's frames alone cost as much: no gain to wait for */
+        end = limit - end < w0 ? limit : end + w0; /* run on: the transition may yet pay */
+    }
+    if (st < 0) {
+        free(tail);
+        return st;
+    }
+    bc->stats.trials++;
+    bc->stats.trial_frames += w;
+    if (cut) {
+        /* the cut: the open block ends before f0, the trial's frames open the next */
+        run_back_to(ra, &mark);
+        if ((st = close_block(bc, diag)) < 0) {
+            free(tail);
+            return st;
+        }
+        const rpl_encoder_params *par = bc->cfg.params;
+        const size_t n3 = 3 * (size_t)bc->cfg.a->mesh.nverts;
+        for (uint32_t i = 0; i < w; i++) {
+            if (par->reconstruction)
+                memcpy(par->reconstruction + n3 * (f0 + i), rb->rec + n3 * i,
+                       sizeof(float) * n3);
+            if (par->state_hashes)
+                memcpy(par->state_hashes + 2 * (size_t)(f0 + i), rb->hash + 2 * (size_t)i,
+                       2 * sizeof *rb->hash);
+        }
+        bc->cur = alt;
+        set_open(bc, pb, tail, tsize);
+        bc->frames = w;
+        bc->stats.cuts++;
+    } else {
+        free(tail);
+        bc->frames += w;
+        bc->swaps += pb->swaps;
+        bc->rep_changes += pb->rep_changes;
+        bc->teleports += pb->teleports;
+    }
+    /* the rest of pb, on the winner */
+    const uint32_t last = f0 + w > f0 + pb->frames ? f0 + w : f0 + pb->frames;
+    bc->next_frame = last;
+    return code_frames(bc, f0 + w, last - (f0 + w), diag);
+}
+
+int rpl_block_coder_add(rpl_block_coder *bc, const rpl_plan_block *pb, rpl_diag *diag)
+{
+    const uint32_t end = pb->first_frame + pb->frames;
+    if (bc->open && pb->first_frame < bc->next_frame) {
+        if (pb->kind != RPL_BLCK_SEAMLESS) /* next_random_access() said otherwise */
+            return rpl_fail(diag, RPL_ERR_INVALID_ARG, RPL_NOWHERE,
+                            "encode: a trial ran into the random-access block at frame %u",
+                            pb->first_frame);
+        /* a trial ran on into this block: its frames up to next_frame are coded, in the
+         * open block, and its proposal is past */
+        bc->swaps += pb->swaps;
+        bc->rep_changes += pb->rep_changes;
+        bc->teleports += pb->teleports;
+        if (end <= bc->next_frame)
+            return RPL_OK;
+        const uint32_t f = bc->next_frame;
+        bc->next_frame = end;
+        return code_frames(bc, f, end - f, diag);
+    }
+    if (bc->cfg.trials && bc->open && pb->kind == RPL_BLCK_SEAMLESS)
+        return trial(bc, pb, diag);
+    uint8_t *tail = NULL;
+    size_t tsize = 0;
+    int st = make_tail(pb->kind, bc->open ? bc->h : bc->prev, &pb->h, &tail, &tsize);
+    if (st < 0)
+        return rpl_fail(diag, st, RPL_NOWHERE, "encode: block at frame %u: %s",
+                        pb->first_frame, rpl_strerror(st));
+    if ((st = close_block(bc, diag)) < 0 || (st = begin(bc, bc->cur, pb, diag)) < 0) {
+        free(tail);
+        return st;
+    }
+    set_open(bc, pb, tail, tsize);
+    bc->next_frame = end;
+    return code_frames(bc, pb->first_frame, pb->frames, diag);
+}
+
+int rpl_block_coder_finish(rpl_block_coder *bc, rpl_diag *diag)
+{
+    return close_block(bc, diag);
+}
+
+int rpl_block_coder_init(rpl_block_coder *bc, const rpl_block_coder_config *cfg,
+                         rpl_diag *diag)
+{
+    memset(bc, 0, sizeof *bc);
+    if (!cfg || !cfg->a || !cfg->h0 || !cfg->codec || !cfg->q || !cfg->cw || !cfg->params ||
+        !cfg->check || (cfg->trials && !cfg->next_random_access))
+        return rpl_fail(diag, RPL_ERR_INVALID_ARG, RPL_NOWHERE, "encode: block coder: NULL");
+    bc->cfg = *cfg;
+    rpl_rc_enc_init(&bc->e);
+    bc->prev = cfg->h0;
+    bc->vn0_frame = UINT32_MAX;
+    int st = rpl_codec_init(&bc->cs[0], cfg->codec, cfg->h0, diag);
+    if (st >= 0 && !(bc->blocks = calloc(cfg->a->nframes ? cfg->a->nframes : 1,
+                                         sizeof *bc->blocks)))
+        st = RPL_ERR_NOMEM;
+    if (st >= 0 && cfg->trials) {
+        const size_t n3 = 3 * (size_t)(cfg->a->mesh.nverts ? cfg->a->mesh.nverts : 1);
+        bc->vn0 = malloc(sizeof *bc->vn0 * n3);
+        bc->vn1 = malloc(sizeof *bc->vn1 * n3);
+        if (!bc->vn0 || !bc->vn1)
+            st = RPL_ERR_NOMEM;
+    }
+    if (st < 0) {
+        rpl_block_coder_free(bc);
+        if (diag && !diag->code)
+            rpl_fail(diag, st, RPL_NOWHERE, "encode: %s", rpl_strerror(st));
+        return st;
+    }
+    rpl_coef_encoder_init(&bc->ce[0], &bc->cs[0].m, cfg->lambda, cfg->max_dev);
+    return RPL_OK;
+}
+
+void rpl_block_coder_free(rpl_block_coder *bc)
+{
+    if (!bc)
+        return;
+    rpl_codec_free(&bc->cs[0]);
+    rpl_codec_free(&bc->cs[1]);
+    rpl_rc_enc_free(&bc->e);
+    run_free(&bc->run[0]);
+    run_free(&bc->run[1]);
+    free(bc->tail);
+    free(bc->blocks);
+    free(bc->vn0);
+    free(bc->vn1);
+    memset(bc, 0, sizeof *bc);
+}
