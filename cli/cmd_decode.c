@@ -24,7 +24,7 @@ static const char decode_help[] =
     "the blocks holding those frames are decoded, and the rest of the stream is checked chunk\n"
     "by chunk (every checksum, the framing, END last and nothing after it) but not decoded.\n"
     "\n"
-    "options:\n" CLI_COMMON_HELP CLI_DECODE_HELP
+    "options:\n" CLI_HELP_OUTPUT CLI_HELP_FORCE CLI_HELP_BASE CLI_DECODE_HELP
     "  --first F           start at frame F (0-based): the decoder seeks to the block holding\n"
     "                      it through the stream's index and decodes from there\n"
     "  --count N           decode N frames (default: to the end)\n"
@@ -56,9 +56,10 @@ typedef struct decode_out {
     rpl_mesh mesh;      /* the stream's connectivity, texture coordinates and faces, in the
                            output's vertex order (a copy: the writer needs it until its
                            commit, after the decoder is gone) */
-    const uint32_t *ids; /* the input id of each stream vertex when frames are mapped back to
-                            the input's order (the decoder's; only during the decode), or NULL */
-    float *remapped;    /* a frame in the input's order (with ids) */
+    const uint32_t *ids; /* the input id of each stream vertex when the output is in the
+                            input's order (the decoder's; only during the decode), or NULL:
+                            the triangles are mapped through them, the frames come mapped
+                            (cli_decode_cb.input_order) */
     int input_order;    /* the output's vertices are in the input's order */
     char *mesh_out;     /* the .obj written beside a .pc2 / .mdd output, or NULL */
     rpl_decoder_info info; /* its counts (the arrays are the decoder's: not used after it) */
@@ -111,14 +112,13 @@ static int on_info(void *user, const rpl_decoder *dec, const rpl_decoder_info *i
     o->info = *info;
     if (info->vertex_ids && !o->stream_order) { /* back to the input's vertex order */
         o->ids = info->vertex_ids;
-        o->remapped = malloc(sizeof(float) * 3 * (size_t)info->vertices + 1);
     } else if (info->renumbered && !info->vertex_ids && !o->c->quiet && !o->c->json) {
         fprintf(stderr, "ripple decode: %s: the stream's vertex order is the encoder's and the "
                 "stream does not say the input's (encode --mesh-order renumber-nomap): "
                 "written in the stream's order\n", o->in);
     }
     o->input_order = !info->renumbered || o->ids;
-    if ((o->ids && !o->remapped) || copy_mesh(o, info) < 0) {
+    if (copy_mesh(o, info) < 0) {
         snprintf(d->message, sizeof d->message, "%s: out of memory", o->c->output);
         return d->code = RPL_ERR_NOMEM;
     }
@@ -139,11 +139,6 @@ static int on_frame(void *user, const rpl_decoder *dec, uint32_t index, const fl
     (void)dec;
     (void)index;
     decode_out *o = user;
-    if (o->ids) {
-        for (uint32_t v = 0; v < o->info.vertices; v++)
-            memcpy(o->remapped + 3 * (size_t)o->ids[v], xyz + 3 * (size_t)v, 3 * sizeof(float));
-        xyz = o->remapped;
-    }
     int st = rpl_writer_write_frame(o->w, xyz, d);
     o->frames += st >= 0;
     return st;
@@ -151,7 +146,8 @@ static int on_frame(void *user, const rpl_decoder *dec, uint32_t index, const fl
 
 int cmd_decode(int argc, char **argv)
 {
-    static const struct option longopts[] = {CLI_COMMON_LONGOPTS, CLI_DECODE_LONGOPTS,
+    static const struct option longopts[] = {CLI_OPT_OUTPUT, CLI_OPT_FORCE, CLI_OPTS_BASE,
+                                             CLI_DECODE_LONGOPTS,
                                              {"first", required_argument, NULL, OPT_FIRST},
                                              {"count", required_argument, NULL, OPT_COUNT},
                                              {"stream-order", no_argument, NULL,
@@ -210,14 +206,13 @@ int cmd_decode(int argc, char **argv)
         st = RPL_ERR_NOMEM;
     rpl_decoder_params dp;
     cli_decoder_params(&c, &dp);
-    const cli_decode_cb cb = {on_info, on_frame, &o};
+    const cli_decode_cb cb = {on_info, on_frame, &o, !stream_order};
     if (st >= 0)
         st = cli_stream_decode(in, &dp, first, count, cli_stream_check_rest, &cb, &d);
     if (st >= 0)
         st = rpl_writer_commit(&o.w, &d); /* the writer checks the frame count again */
     rpl_writer_abort(&o.w);
     rpl_mesh_free(&o.mesh);
-    free(o.remapped);
     cli_inputs_free(&ins);
     if (st < 0) {
         free(o.mesh_out);

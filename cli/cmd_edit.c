@@ -134,7 +134,7 @@ static int load_rpl(rpl_anim *a, rpl_edit_blocks *hl, const char *path, const cl
     rpl_decoder_params dp;
     cli_decoder_params(c, &dp);
     stream_load l = {a, hl, &dp, path};
-    const cli_decode_cb cb = {load_info, load_frame, &l};
+    const cli_decode_cb cb = {load_info, load_frame, &l, 0}; /* the stream's order */
     int st = cli_stream_decode(path, &dp, 0, UINT32_MAX, NULL, &cb, d);
     if (st < 0)
         rpl_anim_free(a);

@@ -27,7 +27,7 @@ static const char info_help[] =
     "decoder does not finish cleanly (damaged, cut, with bytes after its end, or over a\n"
     "limit) is bad input (exit 1).\n"
     "\n"
-    "options:\n" CLI_COMMON_HELP CLI_DECODE_HELP;
+    "options:\n" CLI_HELP_MESH CLI_HELP_BASE CLI_DECODE_HELP;
 
 typedef struct info_result {
     int is_stream; /* a .rpl stream: only `stream` is filled */
@@ -184,13 +184,13 @@ static void print_json(json_out *j, const char *path, const info_result *x)
 
 int cmd_info(int argc, char **argv)
 {
-    static const struct option longopts[] = {CLI_COMMON_LONGOPTS, CLI_DECODE_LONGOPTS,
+    static const struct option longopts[] = {CLI_OPT_MESH, CLI_OPTS_BASE, CLI_DECODE_LONGOPTS,
                                              {NULL, 0, NULL, 0}};
     cli_common c;
     cli_common_init(&c);
     int opt;
     optind = 1;
-    while ((opt = getopt_long(argc, argv, CLI_COMMON_SHORTOPTS, longopts, NULL)) != -1) {
+    while ((opt = getopt_long(argc, argv, CLI_SHORTOPTS_READ_ONLY, longopts, NULL)) != -1) {
         if (opt == 'h') {
             fputs(info_help, stdout);
             cli_print_memory_default(stdout);
@@ -204,8 +204,6 @@ int cmd_info(int argc, char **argv)
     }
     if (optind >= argc)
         return cli_usage_error("info", "no input file");
-    if (c.output)
-        return cli_usage_error("info", "-o is not used by info");
     int nfiles = argc - optind, worst = EXIT_OK;
     info_result *res = calloc((size_t)nfiles, sizeof *res);
     int *ok = calloc((size_t)nfiles, sizeof *ok);

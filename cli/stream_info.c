@@ -157,7 +157,7 @@ int stream_info_gather(const char *path, const cli_common *c, stream_info *s, rp
     /* ... then every frame through the decoder: a stream it does not finish cleanly is bad
      * input here too */
     s->max_memory = dp.max_memory;
-    const cli_decode_cb cb = {on_decode_info, NULL, s};
+    const cli_decode_cb cb = {on_decode_info, NULL, s, 0};
     return cli_stream_decode(path, &dp, 0, UINT32_MAX, NULL, &cb, d);
 }
 

@@ -1,5 +1,6 @@
-/* The read side of the commands that take a .rpl stream (ripple decode, info, edit): a file
- * decoded frame by frame through a rpl_decoder. The public decoder API only (ripple/
+/* The read side of the commands that take a .rpl stream (ripple decode, info, edit, eval,
+ * rd): a file (or, for rd, a stream in memory) decoded frame by frame through a rpl_decoder,
+ * the frames handed to callbacks. The only stream reader of the CLI. The public decoder API only (ripple/
  * decoder.h), so that ripple-edit, built on the public headers and the shared library, uses
  * it as ripple does.
  *
@@ -35,6 +36,10 @@ typedef struct cli_decode_cb {
     int (*frame)(void *user, const rpl_decoder *dec, uint32_t index, const float *xyz,
                  rpl_diag *d);
     void *user;
+    /** Non-zero: a stream that carries its vertices' input ids (one that renumbers them) has
+     * its frames delivered in the input's vertex order, mapped back through the ids; 0: in
+     * the stream's order. (info's arrays are the stream's either way.) */
+    int input_order;
 } cli_decode_cb;
 
 /** Checks the stream in the file at path beyond what a partial decode with params dp read:
@@ -55,6 +60,12 @@ typedef int (*cli_stream_check)(const char *path, const rpl_decoder_params *dp, 
 int cli_stream_decode(const char *path, const rpl_decoder_params *dp, uint32_t first,
                       uint32_t count, cli_stream_check check_rest, const cli_decode_cb *cb,
                       rpl_diag *d);
+
+/** Decodes the whole stream in data[0 .. size) (named `name` in messages) as
+ * cli_stream_decode() decodes a whole file: every frame to cb, then END and nothing after it,
+ * rpl_decoder_finish() agreeing. Same returns (no RPL_ERR_IO, no range: every frame). */
+int cli_stream_decode_memory(const char *name, const void *data, size_t size,
+                             const rpl_decoder_params *dp, const cli_decode_cb *cb, rpl_diag *d);
 
 /** Opens path for reading a stream (a file descriptor in *fd: a pipe's reads return what
  * has arrived, so frames are decoded as they come): RPL_ERR_IO with d naming the file

@@ -1,34 +1,29 @@
-/* Fuzz target: the HIER chunk payload (src/common/payload_hier.h). The first 2 input bytes
- * choose the connectivity it is read against, built here: a grid of (2 + (b0 & 15)) x
- * (2 + (b1 & 15)) vertices, two triangles per cell, plus (b0 >> 4) & 3 unreferenced
- * vertices after the grid; the rest is the payload. A failure must be a documented code with
- * a "HIER: ..." message. A success must satisfy every structural invariant of
- * common/hierarchy.h (the reader builds levels with rpl_hierarchy_push_level and promises
- * the canonical form; only topology is left to rpl_hierarchy_validate), so validate may only
- * fail on a topological check; and re-encoding must be deterministic and decode to an equal
- * hierarchy. Seed corpus (fuzz/corpus/hier_payload/): 2 grid bytes + writer output of
- * rpl_decimate() hierarchies of a few grids (both forms: coded_* by make_payload_corpus.c),
- * and a 1-level payload. */
+/* Fuzz target: the HIER chunk payload (src/common/payload_hier.h, both forms: the zstd one
+ * and the range-coded one of common/hiercode.h) and what the decoder does with the hierarchy
+ * it reads. The first 4 input bytes choose the connectivity it is read against
+ * (fuzz_grid.h): a grid of (2 + (b0 & 15)) x (2 + (b1 & 15)) vertices, two triangles per
+ * cell, less b1 >> 4 triangles spread over it (holes), plus (b0 >> 4) & 3 unreferenced
+ * vertices after the grid, and when b2 | b3 << 8 is not 0 damaged as a MESH byte damages it
+ * (fuzz_grid_edit: a mesh that is not the one the hierarchy was written for); the rest is the
+ * payload. A failure must be a documented code with a "HIER: ..." message. A success must
+ * satisfy every structural invariant of common/hierarchy.h (the reader builds levels with
+ * rpl_hierarchy_push_level and promises the canonical form; only topology is left to
+ * rpl_hierarchy_validate), so validate may only fail on a topological check; re-encoding
+ * must be deterministic and decode to an equal hierarchy; and the decoder's later stages
+ * (fuzz_stages.h: the checked I-frame and block pyramid builds, the closed loop, the
+ * coefficient model) must hold on it, with parameters from a CRC of the payload: the checked
+ * build refuses exactly the hierarchies validate refuses. Seed corpus
+ * (fuzz/corpus/hier_payload/): 4 mesh bytes + writer output of rpl_decimate() hierarchies of
+ * a few grids (make_decode_corpus.c, "_raw": the zstd frame stored; coded_*: the coded form,
+ * make_payload_corpus.c), and a 1-level payload. */
 #include "fuzz.h"
 
+#include "common/crc32c.h"
 #include "common/hierarchy.h"
 #include "common/payload_hier.h"
 #include "encode/payload_write.h"
-
-/* Triangles of a w x h vertex grid (row-major), two per cell; returns the count. */
-static uint32_t grid(uint32_t *t, uint32_t w, uint32_t h)
-{
-    uint32_t n = 0;
-    for (uint32_t y = 0; y + 1 < h; y++)
-        for (uint32_t x = 0; x + 1 < w; x++) {
-            uint32_t v = y * w + x;
-            uint32_t *p = t + 3 * (size_t)n;
-            p[0] = v, p[1] = v + 1, p[2] = v + w + 1;
-            p[3] = v, p[4] = v + w + 1, p[5] = v + w;
-            n += 2;
-        }
-    return n;
-}
+#include "fuzz_grid.h"
+#include "fuzz_stages.h"
 
 /* The checks of rpl_hierarchy_validate() that come after the structural ones (their
  * messages): the only ones a hierarchy the reader accepted may fail. */
@@ -54,15 +49,16 @@ static int read_copy(rpl_hierarchy *h, const uint8_t *p, size_t n, const uint32_
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 {
-    if (size < 2)
+    if (size < 4)
         return 0;
     uint32_t w = 2 + (data[0] & 15), gh = 2 + (data[1] & 15), extra = (data[0] >> 4) & 3;
     uint32_t nverts = w * gh + extra;
     uint32_t *tris = malloc(sizeof(uint32_t) * 6 * (w - 1) * (gh - 1));
     FUZZ_CHECK(tris != NULL);
-    uint32_t ntris = grid(tris, w, gh);
-    data += 2;
-    size -= 2;
+    uint32_t ntris = fuzz_grid_tris(tris, w, gh, data[1] >> 4);
+    fuzz_grid_edit(tris, ntris, nverts, data[2] | (uint32_t)data[3] << 8);
+    data += 4;
+    size -= 4;
 
     rpl_hierarchy h;
     rpl_diag d;
@@ -75,14 +71,28 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         return 0;
     }
     FUZZ_CHECK(h.nlevels >= 1 && h.nlevels <= RPL_HIER_MAX_LEVELS && h.levels != NULL);
-    FUZZ_CHECK(h.levels[0].nverts == nverts && h.levels[0].ntris == ntris);
-    FUZZ_CHECK(!memcmp(h.levels[0].tris, tris, sizeof(uint32_t) * 3 * ntris));
+    /* level 0: the mesh's triangles, those degenerate by index (an edit's) dropped */
+    uint32_t kept = 0;
+    for (uint32_t t = 0; t < ntris; t++) {
+        const uint32_t *p = tris + 3 * (size_t)t;
+        if (p[0] != p[1] && p[1] != p[2] && p[0] != p[2]) {
+            FUZZ_CHECK(kept < h.levels[0].ntris);
+            FUZZ_CHECK(!memcmp(h.levels[0].tris + 3 * (size_t)kept++, p, sizeof(uint32_t) * 3));
+        }
+    }
+    FUZZ_CHECK(h.levels[0].nverts == nverts && h.levels[0].ntris == kept);
     st = rpl_hierarchy_validate(&h, &d);
     if (st) {
         if (!topological(d.message))
             fprintf(stderr, "validate: %s\n", d.message);
         FUZZ_CHECK(st == RPL_ERR_FORMAT && topological(d.message));
     }
+
+    float *xyz = malloc(sizeof(float) * 3 * nverts);
+    FUZZ_CHECK(xyz != NULL);
+    fuzz_grid_positions(xyz, w, nverts);
+    fuzz_hier_stages(&h, xyz, rpl_crc32c(0, data, size));
+    free(xyz);
 
     uint8_t *out = NULL, *out2 = NULL;
     size_t n = 0, n2 = 0;

@@ -4,14 +4,32 @@
  * success must hold only indices in range (vertices, texture coordinates, the input ids of a
  * renumbered stream as a permutation) and polygon counts that fit, and re-encoding it in the
  * order it came in (src/encode/payload_write.h) must be deterministic and decode to the same
- * mesh. Seed corpus (fuzz/corpus/mesh_payload/): writer output for a few small meshes in
- * every order, with and without texture coordinates and polygons (make_corpus.py). */
+ * mesh. Then, for a mesh of at most FUZZ_STAGE_VERTICES vertices with triangles, the stages
+ * of a stream on this connectivity, whatever it is (degenerate, repeated, non-manifold
+ * triangles, unreferenced vertices): its vertex normals; the hierarchy the encoder builds on
+ * it (rpl_decimate, positions from the vertex index), which must satisfy
+ * rpl_hierarchy_validate(), written as a HIER payload and read back against the parsed mesh
+ * as the decoder does, equal; and the decoder's stages on that hierarchy (fuzz_stages.h,
+ * parameters from a CRC of the input). Seed corpus (fuzz/corpus/mesh_payload/): writer
+ * output for a few small meshes in every order, with and without texture coordinates and
+ * polygons (coded_*: make_payload_corpus.c, make_corpus.py), and the MESH payloads of the
+ * decode seeds (make_decode_corpus.c), some with their zstd frame stored, so that mutations
+ * reach the triangle codes directly. */
 #include "fuzz.h"
+
+#include <math.h>
 
 #include <ripple/encoder.h>
 
+#include "common/crc32c.h"
+#include "common/normals.h"
+#include "common/payload_hier.h"
 #include "common/payload_mesh.h"
+#include "encode/decimate.h"
 #include "encode/payload_write.h"
+#include "fuzz_stages.h"
+
+#define FUZZ_STAGE_VERTICES 512u
 
 static rpl_limits limits(void)
 {
@@ -40,6 +58,51 @@ static int same_mesh(const rpl_mesh *a, const rpl_mesh *b)
                        (a->nuvs && memcmp(a->uvs, b->uvs, 8 * (size_t)a->nuvs))))
         return 0;
     return 1;
+}
+
+/* Positions from the vertex index alone: scattered in the unit cube, none repeated. */
+static void positions(float *xyz, uint32_t n)
+{
+    for (uint32_t v = 0; v < n; v++)
+        for (int c = 0; c < 3; c++)
+            xyz[3 * (size_t)v + c] = (float)((v * 2654435761u >> (8 * c)) & 1023) / 1023.0f;
+}
+
+static void stages(const rpl_mesh *m, uint32_t ctl)
+{
+    float *xyz = malloc(sizeof(float) * 3 * m->nverts);
+    double *vn = malloc(sizeof(double) * 3 * m->nverts);
+    FUZZ_CHECK(xyz && vn);
+    positions(xyz, m->nverts);
+    rpl_vertex_normals(m->tris, m->ntris, m->nverts, xyz, vn);
+    for (size_t i = 0; i < 3 * (size_t)m->nverts; i++)
+        FUZZ_CHECK(isfinite(vn[i]));
+    rpl_hierarchy h, h2;
+    rpl_decimate_params dp;
+    rpl_decimate_default_params(&dp);
+    dp.min_vertices = 4;
+    rpl_diag d;
+    int st = rpl_decimate(&h, m->tris, m->ntris, m->nverts, xyz, &dp, NULL, &d);
+    FUZZ_CHECK(st == RPL_OK || st == RPL_ERR_NOMEM);
+    if (st == RPL_OK) {
+        st = rpl_hierarchy_validate(&h, &d);
+        if (st)
+            fprintf(stderr, "decimate: %s\n", d.message);
+        FUZZ_CHECK(st == RPL_OK);
+        uint8_t *hp = NULL;
+        size_t hn = 0;
+        FUZZ_CHECK(rpl_payload_hier_write(&h, &hp, &hn) == RPL_OK);
+        st = rpl_payload_hier_read(&h2, NULL, hp, hn, m->tris, m->ntris, m->nverts, &d);
+        if (st)
+            fprintf(stderr, "HIER re-read: %s\n", d.message);
+        FUZZ_CHECK(st == RPL_OK && rpl_hierarchy_equal(&h, &h2));
+        fuzz_hier_stages(&h2, xyz, ctl);
+        rpl_hierarchy_free(&h2);
+        rpl_hierarchy_free(&h);
+        free(hp);
+    }
+    free(vn);
+    free(xyz);
 }
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
@@ -86,6 +149,8 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     FUZZ_CHECK(st == RPL_OK);
     FUZZ_CHECK(same_mesh(m, &m2.mesh));
     rpl_stream_mesh_free(&m2);
+    if (m->ntris && m->nverts <= FUZZ_STAGE_VERTICES)
+        stages(m, rpl_crc32c(0, data, size));
     rpl_stream_mesh_free(&sm);
     free(w);
     free(w2);

@@ -2,7 +2,7 @@
  * (fuzz/corpus/mesh_payload/coded_*, fuzz/corpus/hier_payload/coded_*): MESH payloads of
  * small meshes in every order the writer offers, with and without texture coordinates and
  * polygons (a grid with its vertices shuffled, a sphere, a fan, repeated corners), and HIER
- * payloads of decimated grids behind the two grid-choosing bytes of fuzz_hier_payload. Run
+ * payloads of decimated grids behind the four mesh-choosing bytes of fuzz_hier_payload. Run
  * after a format change:
  *     build/fuzz/make_payload_corpus fuzz/corpus
  * The output is checked in. */
@@ -101,7 +101,8 @@ static int mesh_seeds(const char *dir)
     return bad;
 }
 
-/* fuzz_hier_payload reads its grid from 2 bytes: (2 + (b0 & 15)) x (2 + (b1 & 15)). */
+/* fuzz_hier_payload reads its mesh from 4 bytes (fuzz_grid.h): a (2 + (b0 & 15)) x
+ * (2 + (b1 & 15)) grid, no holes, no unreferenced vertices, no damage here. */
 static int hier_seeds(const char *dir)
 {
     static const unsigned sizes[][2] = {{6, 5}, {10, 9}, {17, 13}};
@@ -123,10 +124,10 @@ static int hier_seeds(const char *dir)
             fprintf(stderr, "grid %ux%u: no hierarchy\n", w, h);
             bad = 1;
         } else {
-            const uint8_t pre[2] = {(uint8_t)(w - 2), (uint8_t)(h - 2)};
+            const uint8_t pre[4] = {(uint8_t)(w - 2), (uint8_t)(h - 2), 0, 0};
             char file[64];
             snprintf(file, sizeof file, "coded_grid%ux%u", w, h);
-            bad |= p[1] ? put(dir, "hier_payload", file, pre, 2, p, n) : 0;
+            bad |= p[1] ? put(dir, "hier_payload", file, pre, 4, p, n) : 0;
             free(p);
             rpl_hierarchy_free(&hi);
         }

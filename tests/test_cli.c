@@ -25,24 +25,6 @@ static test_output io;
 #define json_number(key) test_json_number(io.out, key)
 #define exists(name) test_exists(dir, name)
 
-static void save_anim(const rpl_anim *a, const char *name, int with_mesh)
-{
-    char *p = test_join(dir, name);
-    rpl_write_opts wo;
-    memset(&wo, 0, sizeof wo);
-    rpl_diag d;
-    rpl_diag_clear(&d);
-    assert_int_equal(rpl_anim_save(a, p, &wo, &d), RPL_OK);
-    if (with_mesh) {
-        char mesh[4096];
-        snprintf(mesh, sizeof mesh, "%s", p);
-        char *dot = strrchr(mesh, '.');
-        strcpy(dot, ".obj");
-        assert_int_equal(rpl_obj_write_mesh(mesh, &a->mesh, a->frames, 1, &d), RPL_OK);
-    }
-    free(p);
-}
-
 static int setup(void **state)
 {
     (void)state;
@@ -50,25 +32,25 @@ static int setup(void **state)
     rpl_anim a;
     if (synth_grid(&a, 8, 6, 10))
         return -1;
-    save_anim(&a, "grid.pc2", 1);
+    assert_int_equal(test_save_anim(dir, &a, "grid.pc2", 1), 0);
     /* a lossy copy: every coordinate moved by a known amount */
     for (size_t i = 0; i < 3 * (size_t)a.mesh.nverts * a.nframes; i += 3)
         a.frames[i] += 0.001f;
-    save_anim(&a, "shifted.pc2", 0);
+    assert_int_equal(test_save_anim(dir, &a, "shifted.pc2", 0), 0);
     rpl_anim_free(&a);
     if (synth_sphere(&a, 5, 7, 4))
         return -1;
-    save_anim(&a, "sphere.pc2", 1);
+    assert_int_equal(test_save_anim(dir, &a, "sphere.pc2", 1), 0);
     rpl_anim_free(&a);
     /* large enough for rate control to have a range of rates (362 vertices, 24 frames) */
     if (synth_sphere(&a, 16, 24, 24))
         return -1;
-    save_anim(&a, "ball.pc2", 1);
+    assert_int_equal(test_save_anim(dir, &a, "ball.pc2", 1), 0);
     rpl_anim_free(&a);
     /* the time-varying hierarchy's case: a sphere morphing into a stretched bumpy shape */
     if (synth_morph(&a, 12, 16, 12))
         return -1;
-    save_anim(&a, "morph.pc2", 1);
+    assert_int_equal(test_save_anim(dir, &a, "morph.pc2", 1), 0);
     rpl_anim_free(&a);
     return 0;
 }
@@ -92,11 +74,10 @@ static void test_help_version_usage(void **state)
     assert_int_equal(run("%s", ""), 2);
     assert_int_equal(run("frobnicate"), 2);
     assert_non_null(strstr(io.err, "unknown command 'frobnicate'"));
-    const char *cmds[] = {"info", "convert", "eval", "pyramid"};
-    for (int i = 0; i < 4; i++) {
+    const char *cmds[] = {"info", "convert", "eval", "pyramid", "encode", "decode", "rd"};
+    for (int i = 0; i < 7; i++) {
         assert_int_equal(run("%s --help", cmds[i]), 0);
         assert_non_null(strstr(io.out, "usage: ripple"));
-        assert_non_null(strstr(io.out, "--force"));
         assert_int_equal(run("%s --no-such-option", cmds[i]), 2);
     }
     assert_int_equal(run("info"), 2);
@@ -106,6 +87,49 @@ static void test_help_version_usage(void **state)
     assert_non_null(strstr(io.err, "-o"));
     assert_int_equal(run("eval grid.pc2"), 2);
 }
+
+/* One help test per subcommand: its help lists the common options that apply to it and no
+ * other, and those it does not list are refused (exit 2) rather than ignored. */
+static const char opt_mesh[] = "  --mesh FILE", opt_out[] = "  -o, --output", opt_force[] =
+                                                                           "  -f, --force";
+
+static void check_help(const char *cmd, int mesh, int out, int force, const char *own)
+{
+    if (run("%s --help", cmd) != 0)
+        fail_msg("ripple %s --help did not exit 0", cmd);
+    char want[64];
+    snprintf(want, sizeof want, "usage: ripple %s ", cmd);
+    assert_non_null(strstr(io.out, want));
+    const struct {
+        const char *line;
+        int listed;
+        const char *use; /* the option in use, where the command then refuses it */
+    } o[] = {{opt_mesh, mesh, "--mesh grid.obj"}, {opt_out, out, "-o x.out"},
+             {opt_force, force, "-f"}, {"  -q, --quiet", 1, NULL}, {"  --json", 1, NULL},
+             {"  --max-vertices N", 1, NULL}, {"  -h, --help", 1, NULL}};
+    for (size_t i = 0; i < sizeof o / sizeof *o; i++)
+        if (!strstr(io.out, o[i].line) != !o[i].listed)
+            fail_msg("ripple %s --help %s '%s'", cmd, o[i].listed ? "lacks" : "lists",
+                     o[i].line);
+    if (own && !strstr(io.out, own))
+        fail_msg("ripple %s --help lacks its own option '%s'", cmd, own);
+    for (size_t i = 0; i < sizeof o / sizeof *o; i++) {
+        if (o[i].listed || !o[i].use)
+            continue;
+        int rc = run("%s %s grid.pc2", cmd, o[i].use);
+        if (rc != 2 || !strstr(io.err, "option") || !strstr(io.err, "--help"))
+            fail_msg("ripple %s %s: exit %d (%s), not a usage error", cmd, o[i].use, rc,
+                     io.err);
+    }
+}
+
+static void test_help_info(void **state) { (void)state; check_help("info", 1, 0, 0, NULL); }
+static void test_help_convert(void **state) { (void)state; check_help("convert", 1, 1, 1, NULL); }
+static void test_help_eval(void **state) { (void)state; check_help("eval", 1, 0, 1, "--per-frame"); }
+static void test_help_pyramid(void **state) { (void)state; check_help("pyramid", 1, 1, 1, "--export-level"); }
+static void test_help_encode(void **state) { (void)state; check_help("encode", 1, 1, 1, "--bpvf"); }
+static void test_help_decode(void **state) { (void)state; check_help("decode", 0, 1, 1, "--first"); }
+static void test_help_rd(void **state) { (void)state; check_help("rd", 1, 1, 1, "--codec"); }
 
 static void test_info(void **state)
 {
@@ -348,8 +372,10 @@ static void test_encode_rate_control(void **state)
 }
 
 static const char rd_header[] =
-    "mode,target,rel_step,passes,bytes,bpvf,kg,rms,max_error,normal_mean_deg,normal_rms_deg,"
-    "normal_p95_deg,sted,encode_s,decode_s\n";
+    "sequence,input,codec,setting,bytes,bpvf,bpvf_mesh,bpvf_hier,bpvf_frames,bpvf_other,"
+    "passes,rel_step,frames,vertices,diagonal,rms,max_error,max_error_abs,kg,normal_mean_deg,"
+    "normal_rms_deg,normal_p95_deg,normal_count,normal_degenerate,sted,sted_s,sted_t,encode_s,"
+    "decode_s\n";
 
 /* Checks rd's CSV: the header, n rows, bpvf increasing, each near its target (rates) */
 static void check_csv(const char *name, int n, const double *rates)
@@ -418,8 +444,8 @@ static void test_rd(void **state)
         assert_non_null(f1);
         assert_non_null(fgets(l0, sizeof l0, f0)); /* headers */
         assert_non_null(fgets(l1, sizeof l1, f1));
-        assert_int_equal(fscanf(f0, "step,%*[^,],%*[^,],%*[^,],%lu", &b0), 1);
-        assert_int_equal(fscanf(f1, "step,%*[^,],%*[^,],%*[^,],%lu", &b1), 1);
+        assert_int_equal(fscanf(f0, "ball,ball.pc2,ripple,step=0.002,%lu", &b0), 1);
+        assert_int_equal(fscanf(f1, "ball,ball.pc2,ripple,step=0.002,%lu", &b1), 1);
         fclose(f0);
         fclose(f1);
         assert_true(b0 > b1);
@@ -436,6 +462,7 @@ static void test_rd(void **state)
         {"ball.pc2 --rates 1,-2 -o u.csv", "--rates"},
         {"ball.pc2 --steps 2 -o u.csv", "--steps"},
         {"ball.pc2 --rates 1 --steps 0.1 -o u.csv", "--steps"},
+        {"ball.pc2 --rates 1 -o ball.pc2 -f", "replace the input"},
         {"ball.pc2 --rates 1", "-o"},
         {"--rates 1 -o u.csv", "no input"},
         {"ball.pc2 --rates 1 -o u.csv --plot u.gif", "--plot"},
@@ -482,6 +509,13 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_help_version_usage),
+        cmocka_unit_test(test_help_info),
+        cmocka_unit_test(test_help_convert),
+        cmocka_unit_test(test_help_eval),
+        cmocka_unit_test(test_help_pyramid),
+        cmocka_unit_test(test_help_encode),
+        cmocka_unit_test(test_help_decode),
+        cmocka_unit_test(test_help_rd),
         cmocka_unit_test(test_info),
         cmocka_unit_test(test_bad_input_messages),
         cmocka_unit_test(test_convert_round_trip),
