@@ -725,7 +725,11 @@ static pid_t start_on_pipe(const char *cmd, const char *out, const char *arg1,
     pid_t pid = fork();
     assert_true(pid >= 0);
     if (pid == 0) {
+        /* ripple leaves an ignored signal ignored (as nohup wants): the child gets the
+         * defaults whatever the test runs under (a background job, nohup) */
+        signal(SIGHUP, SIG_DFL);
         signal(SIGINT, SIG_DFL);
+        signal(SIGQUIT, SIG_DFL);
         signal(SIGTERM, SIG_DFL);
         if (chdir(dir) != 0)
             _exit(99);
