@@ -844,14 +844,22 @@ int rpl_decoder_frame_hierarchy(const rpl_decoder *d, const rpl_hierarchy **h,
     return RPL_OK;
 }
 
+/* What the calls that need the stream's head (MESH, HIER and INDX read) return before it:
+ * the sticky error, else RPL_NEED_INPUT until the head is in; RPL_OK after. */
+static int head_status(const rpl_decoder *d)
+{
+    if (d->err)
+        return d->err;
+    return d->stage < ST_BLCK ? RPL_NEED_INPUT : RPL_OK;
+}
+
 int rpl_decoder_get_info(const rpl_decoder *d, rpl_decoder_info *info)
 {
     if (!d || !info)
         return RPL_ERR_INVALID_ARG;
-    if (d->err)
-        return d->err;
-    if (d->stage < ST_BLCK)
-        return RPL_NEED_INPUT;
+    const int hs = head_status(d);
+    if (hs != RPL_OK)
+        return hs;
     memset(info, 0, sizeof *info);
     info->vertices = d->mesh.nverts;
     info->triangles = d->mesh.ntris;
@@ -930,10 +938,9 @@ int rpl_decoder_seek(rpl_decoder *d, uint32_t frame, uint64_t *offset)
 {
     if (!d || !offset)
         return RPL_ERR_INVALID_ARG;
-    if (d->err)
-        return d->err;
-    if (d->stage < ST_BLCK)
-        return RPL_NEED_INPUT;
+    const int hs = head_status(d);
+    if (hs != RPL_OK)
+        return hs;
     if (frame >= d->hdr.frames)
         return RPL_ERR_RANGE;
     uint32_t lo = 0, hi = d->cb.blocks - 1; /* the last block whose first frame <= frame */
@@ -971,10 +978,9 @@ int rpl_decoder_get_level(const rpl_decoder *d, uint32_t level, rpl_level_info *
 {
     if (!d || !li)
         return RPL_ERR_INVALID_ARG;
-    if (d->err)
-        return d->err;
-    if (d->stage < ST_BLCK)
-        return RPL_NEED_INPUT;
+    const int hs = head_status(d);
+    if (hs != RPL_OK)
+        return hs;
     if (level >= d->h.nlevels)
         return RPL_ERR_RANGE;
     const rpl_level *L = &d->c.cur->levels[level];
