@@ -3,6 +3,7 @@
  * usage: bench_decoder DATA_DIR [--seq NAME]... [--bpvf R] [--reps N] [--keyint K]
  *                      [--seek F] [--no-peers] [-o OUT.md]
  *        bench_decoder --decode STREAM.rpl [--level K] [--normals]
+ *        bench_decoder --memory STREAM.rpl...
  *
  * Per sequence (DATA_DIR/NAME/anim.pc2 + mesh.obj), ripple encodes at the default settings
  * with rate control at --bpvf R (default 2) — one stream with a single block (the default)
@@ -18,14 +19,18 @@
  *   first frame (header, MESH, HIER and the first I-frame), as ratios to the median;
  * - seeking: create a decoder, read the stream's head, seek to frame --seek F (default 150,
  *   or the last frame when shorter) and decode it, on both streams (median of --reps);
- * - memory: the decoder's peak heap (every malloc of the statically linked library,
- *   peers/heap.h) against rpl_decoder_memory_estimate();
+ * - memory: the decoder's peak heap (what it held from its allocator at once,
+ *   rpl_decoder_get_memory()) against rpl_decoder_memory_estimate();
  * - level of detail: milliseconds per frame of a whole decode at each pyramid level.
  * Every time is the calling thread's CPU time (CLOCK_THREAD_CPUTIME_ID): the decoder is
  * single-threaded, and a loaded machine preempts a process for whole scheduler slices that
  * a wall clock would count as hitches.
  * --decode runs one decode of a stream file (for callgrind: bench/callgrind_decode.sh
- * divides its instruction count by the vertex-frames).
+ * divides its instruction count by the vertex-frames). --memory decodes each stream file
+ * whole (in 4 KiB pushes, as the other decodes) and prints a table of its peak heap — what the decoder held at once from
+ * its allocator (rpl_decoder_get_memory(): every block at the size asked of the allocator,
+ * zstd's included) — against the decoder's own bound and rpl_decoder_memory_estimate() of
+ * the stream.
  *
  * Exit codes: 0 ok, 1 bad input or a failed decode, 2 usage. */
 #include <math.h>
@@ -38,13 +43,14 @@
 #include <ripple/io.h>
 
 #include "bench_time.h"
-#include "peers/heap.h"
 #include "peers/peers.h"
 
 enum { MAX_SEQS = 64, MAX_REPS = 25, PIECE = 4096 };
 
 typedef struct opts {
     const char *data, *out, *decode;
+    int memory; /* --memory: the stream files are argv[first_file ..] */
+    int first_file;
     const char *seqs[MAX_SEQS];
     int nseqs, reps, peers, normals;
     double bpvf;
@@ -52,9 +58,10 @@ typedef struct opts {
 } opts;
 
 /* A decode from memory in PIECE-byte pushes into the caller's buffers. frame_s (may be NULL)
- * receives the time of every frame. Returns the frames decoded, or -1 (message printed). */
+ * receives the time of every frame, mem (may be NULL) what the decoder held from its
+ * allocator at the end. Returns the frames decoded, or -1 (message printed). */
 static long decode_stream(const uint8_t *s, size_t n, const rpl_decoder_params *dp, float *xyz,
-                          float *nrm, size_t cap, double *frame_s)
+                          float *nrm, size_t cap, double *frame_s, rpl_decoder_memory *mem)
 {
     rpl_decoder *d = NULL;
     if (rpl_decoder_create(&d, dp) < 0)
@@ -91,6 +98,8 @@ static long decode_stream(const uint8_t *s, size_t n, const rpl_decoder_params *
             break;
         }
     }
+    if (mem)
+        rpl_decoder_get_memory(d, mem);
     rpl_decoder_destroy(&d);
     return f;
 }
@@ -219,11 +228,11 @@ static int run_sequence(const opts *op, const char *name, FILE *out)
     /* throughput */
     for (int r = 0; r < op->reps; r++) {
         double t0 = cpu_s();
-        if (decode_stream(s1, n1, &dp, xyz, NULL, cap, NULL) != (long)nf)
+        if (decode_stream(s1, n1, &dp, xyz, NULL, cap, NULL, NULL) != (long)nf)
             goto done;
         td[r] = cpu_s() - t0;
         t0 = cpu_s();
-        if (decode_stream(s1, n1, &dp, xyz, nrm, cap, NULL) != (long)nf)
+        if (decode_stream(s1, n1, &dp, xyz, nrm, cap, NULL, NULL) != (long)nf)
             goto done;
         tn[r] = cpu_s() - t0;
     }
@@ -252,7 +261,7 @@ static int run_sequence(const opts *op, const char *name, FILE *out)
     if (!acc)
         goto done;
     for (int r = 0; r < op->reps; r++) {
-        if (decode_stream(sk, nk, &dp, xyz, nrm, cap, ft) != (long)nf) {
+        if (decode_stream(sk, nk, &dp, xyz, nrm, cap, ft, NULL) != (long)nf) {
             free(acc);
             goto done;
         }
@@ -279,16 +288,14 @@ static int run_sequence(const opts *op, const char *name, FILE *out)
             goto done;
         }
     }
-    /* memory */
-    size_t heap = 0;
-    if (bp_heap_available()) {
-        bp_heap_start();
-        long f = decode_stream(s1, n1, &dp, xyz, nrm, cap, NULL);
-        heap = bp_heap_stop();
+    /* memory: the most the decoder held from its allocator at once */
+    rpl_decoder_memory mem;
+    {
+        long f = decode_stream(s1, n1, &dp, xyz, nrm, cap, NULL, &mem);
         if (f != (long)nf)
             goto done;
     }
-    const uint64_t est = rpl_decoder_memory_estimate(NULL, nv, a.mesh.ntris);
+    const uint64_t est = rpl_decoder_memory_estimate(NULL, s1, n1);
     /* level of detail */
     rpl_decoder_info info;
     {
@@ -308,7 +315,7 @@ static int run_sequence(const opts *op, const char *name, FILE *out)
         double tl[MAX_REPS];
         for (int r = 0; r < op->reps; r++) {
             double t0 = cpu_s();
-            if (decode_stream(s1, n1, &lp, xyz, nrm, cap, NULL) != (long)nf)
+            if (decode_stream(s1, n1, &lp, xyz, nrm, cap, NULL, NULL) != (long)nf)
                 goto done;
             tl[r] = cpu_s() - t0;
         }
@@ -320,8 +327,8 @@ static int run_sequence(const opts *op, const char *name, FILE *out)
             "%.2f (%.1fx) | %.1f / %.1f | %.1f / %.1f MiB (%.2fx) | %s |\n",
             name, 8.0 * (double)n1 / vf, mvf, mvfn, mo, dr, p50 * 1e3, p99 * 1e3, mx * 1e3,
             p99 / p50, mx / p50, first * 1e3, first / p50, median(ts1, op->reps) * 1e3,
-            median(tsk, op->reps) * 1e3, heap / 1048576.0, est / 1048576.0,
-            heap ? (double)est / heap : 0.0, lod);
+            median(tsk, op->reps) * 1e3, mem.peak / 1048576.0, est / 1048576.0,
+            mem.peak ? (double)est / (double)mem.peak : 0.0, lod);
     fflush(out);
     rc = 0;
 done:
@@ -335,13 +342,13 @@ done:
     return rc;
 }
 
-/* --decode: one decode of a stream file (for callgrind). */
-static int decode_file(const opts *op)
+/* A whole stream file, malloc'd (NULL: message printed). */
+static uint8_t *read_stream(const char *path, size_t *size)
 {
-    FILE *f = fopen(op->decode, "rb");
+    FILE *f = fopen(path, "rb");
     if (!f) {
-        perror(op->decode);
-        return 1;
+        perror(path);
+        return NULL;
     }
     fseek(f, 0, SEEK_END);
     long n = ftell(f);
@@ -350,29 +357,88 @@ static int decode_file(const opts *op)
     if (!s || n <= 0 || fread(s, 1, (size_t)n, f) != (size_t)n) {
         fclose(f);
         free(s);
-        fprintf(stderr, "bench_decoder: cannot read %s\n", op->decode);
-        return 1;
+        fprintf(stderr, "bench_decoder: cannot read %s\n", path);
+        return NULL;
     }
     fclose(f);
+    *size = (size_t)n;
+    return s;
+}
+
+/* The stream's info (its head read by a throwaway decoder). RPL_OK or an error (message
+ * printed). */
+static int stream_info(const uint8_t *s, size_t n, const char *path, rpl_decoder_info *info)
+{
+    rpl_decoder *d = NULL;
+    rpl_in_buffer in = {s, n, 0};
+    int st = rpl_decoder_create(&d, NULL);
+    while (st >= 0 && (st = rpl_decoder_get_info(d, info)) == RPL_NEED_INPUT)
+        st = rpl_decoder_push(d, &in);
+    rpl_decoder_destroy(&d);
+    if (st < 0)
+        fprintf(stderr, "bench_decoder: %s: not a stream\n", path);
+    return st < 0 ? st : RPL_OK;
+}
+
+/* --memory: each stream decoded whole; its peaks against the bound and the estimate. */
+static int memory_files(int argc, char **argv, const opts *op)
+{
+    printf("| stream | vertices | triangles | frames | peak | bound (/ peak) | estimate | "
+           "estimate / peak |\n|---|---:|---:|---:|---:|---:|---:|---:|\n");
+    int rc = 0;
+    for (int i = op->first_file; i < argc; i++) {
+        size_t n = 0;
+        uint8_t *s = read_stream(argv[i], &n);
+        rpl_decoder_info info;
+        if (!s || stream_info(s, n, argv[i], &info) < 0) {
+            free(s);
+            rc = 1;
+            continue;
+        }
+        const size_t cap = 12 * (size_t)info.vertices;
+        float *xyz = malloc(cap);
+        rpl_decoder_memory m = {0};
+        long f = -1;
+        if (xyz) {
+            rpl_decoder_params dp;
+            rpl_decoder_default_params(&dp);
+            f = decode_stream(s, n, &dp, xyz, NULL, cap, NULL, &m);
+            const uint64_t est = rpl_decoder_memory_estimate(NULL, s, n);
+            if (f == (long)info.frames)
+                printf("| %s | %u | %u | %u | %.3f MB | %.3f MB (%.2fx) | %.3f MB | **%.2fx** |\n",
+                       argv[i], info.vertices, info.triangles, info.frames, m.peak * 1e-6,
+                       m.bound * 1e-6, (double)m.bound / (double)m.peak, est * 1e-6,
+                       (double)est / (double)m.peak);
+        }
+        if (f != (long)info.frames) {
+            fprintf(stderr, "bench_decoder: %s: the decode failed\n", argv[i]);
+            rc = 1;
+        }
+        free(xyz);
+        free(s);
+    }
+    return rc;
+}
+
+/* --decode: one decode of a stream file (for callgrind). */
+static int decode_file(const opts *op)
+{
+    size_t n = 0;
+    uint8_t *s = read_stream(op->decode, &n);
+    if (!s)
+        return 1;
     rpl_decoder_params dp;
     rpl_decoder_default_params(&dp);
     dp.level = op->level;
     /* the vertex count first, for the buffers */
-    rpl_decoder *d = NULL;
-    rpl_in_buffer in = {s, (size_t)n, 0};
     rpl_decoder_info info;
-    int st = rpl_decoder_create(&d, NULL);
-    while (st >= 0 && (st = rpl_decoder_get_info(d, &info)) == RPL_NEED_INPUT)
-        st = rpl_decoder_push(d, &in);
-    rpl_decoder_destroy(&d);
-    if (st < 0) {
-        fprintf(stderr, "bench_decoder: %s: not a stream\n", op->decode);
+    if (stream_info(s, n, op->decode, &info) < 0) {
         free(s);
         return 1;
     }
     const size_t cap = 12 * (size_t)info.vertices;
     float *xyz = malloc(cap), *nrm = malloc(cap);
-    long fr = xyz && nrm ? decode_stream(s, (size_t)n, &dp, xyz, op->normals ? nrm : NULL, cap,
+    long fr = xyz && nrm ? decode_stream(s, n, &dp, xyz, op->normals ? nrm : NULL, cap, NULL,
                                          NULL)
                          : -1;
     printf("frames %ld\nvertices %u\nvertex_frames %.0f\n", fr, info.vertices,
@@ -387,7 +453,8 @@ static int usage(void)
 {
     fprintf(stderr, "usage: bench_decoder DATA_DIR [--seq NAME]... [--bpvf R] [--reps N] "
                     "[--keyint K] [--seek F] [--no-peers] [-o OUT.md]\n"
-                    "       bench_decoder --decode STREAM.rpl [--level K] [--normals]\n");
+                    "       bench_decoder --decode STREAM.rpl [--level K] [--normals]\n"
+                    "       bench_decoder --memory STREAM.rpl...\n");
     return 2;
 }
 
@@ -411,7 +478,11 @@ int main(int argc, char **argv)
             op.level = (uint32_t)atoi(argv[++i]);
         else if (!strcmp(a, "--decode") && v)
             op.decode = argv[++i];
-        else if (!strcmp(a, "--normals"))
+        else if (!strcmp(a, "--memory") && v) {
+            op.memory = 1;
+            op.first_file = i + 1;
+            break;
+        } else if (!strcmp(a, "--normals"))
             op.normals = 1;
         else if (!strcmp(a, "--no-peers"))
             op.peers = 0;
@@ -422,6 +493,8 @@ int main(int argc, char **argv)
         else
             return usage();
     }
+    if (op.memory)
+        return memory_files(argc, argv, &op);
     if (op.decode)
         return decode_file(&op);
     if (!op.data || op.reps < 1 || op.reps > MAX_REPS || !(op.bpvf > 0))

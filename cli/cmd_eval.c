@@ -153,9 +153,10 @@ static int compare_frame(eval_state *s, const float *b, rpl_diag *d)
 
 /* A .rpl as the decoded side (cli_decode_cb): its mesh against the original's, then pass 1
  * before the stream's first frame. Frames come in the input's order (input_order). */
-static int on_stream_info(void *user, const rpl_decoder_info *di, uint32_t first,
+static int on_stream_info(void *user, const rpl_decoder *dec, const rpl_decoder_info *di, uint32_t first,
                           uint32_t count, rpl_diag *d)
 {
+    (void)dec;
     (void)first;
     (void)count;
     eval_state *s = user;

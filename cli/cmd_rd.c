@@ -189,9 +189,10 @@ typedef struct rd_measure {
     double cb_s; /* time spent in the callbacks, not the decoder */
 } rd_measure;
 
-static int measure_info(void *user, const rpl_decoder_info *info, uint32_t first,
+static int measure_info(void *user, const rpl_decoder *dec, const rpl_decoder_info *info, uint32_t first,
                         uint32_t count, rpl_diag *d)
 {
+    (void)dec;
     (void)first;
     (void)count;
     const rd_measure *rm = user;

@@ -153,7 +153,7 @@ int cli_common_option(cli_common *c, const char *cmd, int opt, const char *arg)
             char least[32];
             cli_format_bytes(least, sizeof least, need);
             cli_usage_error(cmd, "--max-memory '%s' is below the %s a decoder needs before any "
-                            "stream (its input buffer and its own state)", arg, least);
+                            "stream (its own state)", arg, least);
             return -1;
         }
         return 1;

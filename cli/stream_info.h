@@ -46,7 +46,7 @@ typedef struct stream_info {
         uint64_t bytes; /* payloads + 12 bytes of framing each */
     } tags[STREAM_INFO_MAX_TAGS];
     uint64_t other_tags; /* chunks past the table (never expected) */
-    uint64_t decoder_memory; /* rpl_decoder_memory_estimate() with the command's params */
+    uint64_t decoder_memory; /* rpl_decoder_get_memory()'s estimate, the command's params */
     uint64_t max_memory;     /* their cap (0: none) */
 } stream_info;
 

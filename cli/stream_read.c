@@ -155,7 +155,7 @@ static int start(decode_run *r, const cli_decode_cb *cb, rpl_diag *d)
                  r->path, in->vertices);
         return RPL_ERR_NOMEM;
     }
-    int st = cb && cb->info ? cb->info(cb->user, in, r->first, r->count, d) : RPL_OK;
+    int st = cb && cb->info ? cb->info(cb->user, r->dec, in, r->first, r->count, d) : RPL_OK;
     if (st < 0 || r->first == 0)
         return st;
     uint64_t off = 0;

@@ -50,8 +50,10 @@ static inline void dec_run(const uint8_t *s, size_t n, const uint8_t *splits, de
     p.max_triangles = FUZZ_MAX_TRIANGLES;
     p.max_frames = FUZZ_MAX_FRAMES;
     p.max_chunk_size = FUZZ_MAX_CHUNK;
-    /* the memory cap below the counts' limits, so that both refusals are reached */
-    p.max_memory = rpl_decoder_memory_estimate(&p, FUZZ_MAX_VERTICES / 2, FUZZ_MAX_TRIANGLES / 2);
+    /* the memory cap below the counts' limits, so that both refusals are reached: about the
+     * estimate of a stream of FUZZ_MAX_VERTICES / 2 vertices (docs/results.md: 2-3 KB per
+     * vertex) */
+    p.max_memory = (uint64_t)3 << 20;
     rpl_decoder *d = NULL;
     FUZZ_CHECK(rpl_decoder_create(&d, &p) == RPL_OK && d != NULL);
     int one_piece = !splits || !(splits[0] | splits[1] | splits[2] | splits[3]);

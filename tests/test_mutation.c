@@ -264,7 +264,8 @@ static void mutate_all(const char *name, const uint8_t *g, size_t n)
     p.max_triangles = 2 * rpl_load_le32(g + 24);
     p.max_frames = 2 * rpl_load_le32(g + 28);
     p.max_chunk_size = MAX_CHUNK;
-    p.max_memory = rpl_decoder_memory_estimate(&p, rpl_load_le32(g + 20), rpl_load_le32(g + 24));
+    p.max_memory = rpl_decoder_memory_estimate(&p, g, n); /* the stream's own bound */
+    assert_true(p.max_memory > 0);
     tally t[PART_COUNT + 1], all;
     memset(t, 0, sizeof t);
     memset(&all, 0, sizeof all);
@@ -369,7 +370,8 @@ static void test_golden_flips(void **state)
 }
 
 /* A reproducer is decoded as a mutant is, with limits that refuse what it announces beyond
- * 2^16 vertices or triangles and a cap of the estimate for 2^14 vertices. */
+ * 2^16 vertices or triangles and a cap of 64 MiB (about the estimate of a stream of 2^14
+ * vertices: docs/results.md's estimates are 2.3 KB per vertex). */
 static void replay(const char *name, const uint8_t *s, size_t n)
 {
     rpl_decoder_params p;
@@ -377,7 +379,7 @@ static void replay(const char *name, const uint8_t *s, size_t n)
     p.max_vertices = p.max_triangles = 1u << 16;
     p.max_frames = 1u << 12;
     p.max_chunk_size = 1u << 20;
-    p.max_memory = rpl_decoder_memory_estimate(&p, 1u << 14, 1u << 15);
+    p.max_memory = (uint64_t)64 << 20;
     tally t;
     memset(&t, 0, sizeof t);
     check_stream(s, n, &p, 1, name, &t);

@@ -52,6 +52,7 @@ typedef struct mc_state {
     const rpl_mesh_head *hd;
     const rpl_mesh *src; /* encoding only */
     rpl_diag *diag;
+    rpl_mem *mem;        /* every array's allocation context, out's included */
     mc_ctx *cx;
     rpl_mtrav t;
     uint32_t ntrav;      /* triangles with three distinct corners (the traversal's) */

@@ -51,10 +51,10 @@ int mc_code_uvs(mc_state *s)
     mc_ctx *cx = s->cx;
     const uint32_t U = s->hd->nuvs, T = s->hd->ntris, R = s->t.nv;
     const size_t n = 2 * (size_t)U;
-    float *uvs = malloc(sizeof(float) * (n ? n : 1));
-    uint32_t *tuv = malloc(sizeof(uint32_t) * (3 * (size_t)T + 1)); /* per traversal corner */
-    uint32_t *mru = malloc(sizeof(uint32_t) * UV_MRU * (R ? R : 1));
-    uint8_t *used = calloc(U ? U : 1, 1);
+    float *uvs = rpl_alloc(s->mem, sizeof(float) * (n ? n : 1));
+    uint32_t *tuv = rpl_alloc(s->mem, sizeof(uint32_t) * (3 * (size_t)T + 1)); /* per traversal corner */
+    uint32_t *mru = rpl_alloc(s->mem, sizeof(uint32_t) * UV_MRU * (R ? R : 1));
+    uint8_t *used = rpl_calloc(s->mem, U ? U : 1, 1);
     int st = RPL_ERR_NOMEM;
     if (!uvs || !tuv || !mru || !used)
         goto done;
@@ -144,10 +144,10 @@ int mc_code_uvs(mc_state *s)
     tuv = NULL;
     st = RPL_OK;
 done:
-    free(uvs);
-    free(tuv);
-    free(mru);
-    free(used);
+    rpl_free(s->mem, uvs);
+    rpl_free(s->mem, tuv);
+    rpl_free(s->mem, mru);
+    rpl_free(s->mem, used);
     return st;
 }
 

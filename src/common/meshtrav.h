@@ -31,6 +31,8 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "common/mem.h"
+
 #define RPL_MT_NONE UINT32_MAX
 /** Hash-chain entries a twin lookup examines. */
 #define RPL_MT_PROBE 64u
@@ -53,11 +55,12 @@ typedef struct rpl_mtrav {
     uint32_t mask;
     uint32_t *stack;   /**< 3 * cap corners */
     uint32_t sp;
+    rpl_mem *mem;      /**< the arrays' allocation context (common/mem.h) */
 } rpl_mtrav;
 
-/** Allocates t (zeroed first) for nverts vertex ids and cap triangles. RPL_OK or
- * RPL_ERR_NOMEM (t then holds nothing). */
-int rpl_mtrav_init(rpl_mtrav *t, uint32_t nverts, uint32_t cap);
+/** Allocates t (zeroed first; its arrays from mem, NULL: the C heap) for nverts vertex ids
+ * and cap triangles. RPL_OK or RPL_ERR_NOMEM (t then holds nothing). */
+int rpl_mtrav_init(rpl_mtrav *t, rpl_mem *mem, uint32_t nverts, uint32_t cap);
 
 void rpl_mtrav_free(rpl_mtrav *t);
 

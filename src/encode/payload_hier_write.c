@@ -98,7 +98,7 @@ static int write_coded(const rpl_hierarchy *h, uint8_t **out, size_t *size)
 {
     const rpl_level *l0 = &h->levels[0];
     rpl_hierarchy built;
-    int st = rpl_hierarchy_init(&built, l0->tris, l0->ntris, l0->nverts);
+    int st = rpl_hierarchy_init(&built, NULL, l0->tris, l0->ntris, l0->nverts);
     if (st < 0)
         return st;
     rpl_rc_enc e;
@@ -123,7 +123,7 @@ static int write_coded(const rpl_hierarchy *h, uint8_t **out, size_t *size)
         if (n)
             memcpy(buf + 8, rc, n);
         rpl_hierarchy back;
-        st = rpl_payload_hier_read(&back, buf, 8 + n, l0->tris, l0->ntris, l0->nverts, NULL);
+        st = rpl_payload_hier_read(&back, NULL, buf, 8 + n, l0->tris, l0->ntris, l0->nverts, NULL);
         if (st >= 0) {
             if (!rpl_hierarchy_equal(&back, h))
                 st = RPL_ERR_INVALID_ARG;
