@@ -5,6 +5,7 @@
  * Every input, codec and setting gives one row of one tidy CSV. */
 #include <ripple/decoder.h>
 
+#include <errno.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -63,6 +64,8 @@ static const char rd_help_tail[] =
     "                      the PC2 to decode into (decode), {setting}, {nverts}, {nframes},\n"
     "                      {orig} the input's path; also {in_pc2}, {in_mesh}, {out_pc2},\n"
     "                      {rate} as in ../shared/bench's hook\n"
+    "  --codec-timeout SECONDS  kill a codec command (its whole process group) that runs\n"
+    "                      longer, and report its point as failed (default 0: no limit)\n"
     "  --plot FILE         also draw rate against every metric, log-log, one curve per codec\n"
     "                      with its settings labelled, PNG or SVG by the extension (.png,\n"
     "                      .svg; needs cairo); with several inputs one picture each,\n"
@@ -77,7 +80,8 @@ enum {
     OPT_NO_RIPPLE,
     OPT_CODEC,
     OPT_CODEC_DECODE,
-    OPT_CODEC_SETTINGS
+    OPT_CODEC_SETTINGS,
+    OPT_CODEC_TIMEOUT
 };
 
 enum { RD_MAX_POINTS = 64, RD_MAX_CODECS = 16, RD_SETTING = 32 };
@@ -592,6 +596,7 @@ int cmd_rd(int argc, char **argv)
         {"codec", required_argument, NULL, OPT_CODEC},
         {"codec-decode", required_argument, NULL, OPT_CODEC_DECODE},
         {"codec-settings", required_argument, NULL, OPT_CODEC_SETTINGS},
+        {"codec-timeout", required_argument, NULL, OPT_CODEC_TIMEOUT},
         CLI_ENCODE_TUNING_LONGOPTS,
         {NULL, 0, NULL, 0}};
     cli_common c;
@@ -600,6 +605,7 @@ int cmd_rd(int argc, char **argv)
     rd_codec codecs[RD_MAX_CODECS];
     int steps = -1, opt, no_ripple = 0, ncodecs = 0, have_settings = 0, ret = EXIT_USAGE;
     const char *plot = NULL;
+    double timeout = 0;
     rpl_encoder_params tuned; /* the defaults with the tuning options applied */
     rpl_encoder_default_params(&tuned);
     points.n = settings.n = 0;
@@ -650,6 +656,17 @@ int cmd_rd(int argc, char **argv)
             }
             if (parse_list("--codec-settings", optarg, 2, &settings))
                 goto done;
+            continue;
+        }
+        if (opt == OPT_CODEC_TIMEOUT) {
+            char *end = NULL;
+            errno = 0;
+            timeout = strtod(optarg, &end);
+            if (errno || end == optarg || *end || !(timeout >= 0) || timeout > 1e6) {
+                cli_usage_error("rd", "--codec-timeout takes seconds in [0, 1e6], not '%s'",
+                                optarg);
+                goto done;
+            }
             continue;
         }
         if (opt == OPT_PLOT) {
@@ -710,6 +727,10 @@ int cmd_rd(int argc, char **argv)
     }
     if (rd_codec_check(codecs, ncodecs))
         goto done;
+    for (int i = 0; i < ncodecs; i++)
+        codecs[i].timeout = timeout;
+    if (ncodecs)
+        rd_signals_install();
     if (!c.output) {
         cli_usage_error("rd", "no output: give -o RD.csv");
         goto done;

@@ -4,11 +4,13 @@
 #include <dirent.h>
 #include <errno.h>
 #include <fcntl.h>
+#include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
+#include <time.h>
 #include <unistd.h>
 
 #include "cli.h"
@@ -166,6 +168,70 @@ void rd_codec_free(rd_codec *c, int n)
     }
 }
 
+/* What the signal handler undoes: the running command's process group (0: none) and the
+ * open work folder (NULL: none). Set and cleared with the fatal signals blocked, so the
+ * handler never sees a half-made or half-freed folder. */
+static volatile sig_atomic_t sig_child;
+static const rd_workdir *volatile sig_wd;
+
+static const int rd_fatal_sigs[] = {SIGHUP, SIGINT, SIGQUIT, SIGTERM};
+enum { RD_NFATAL = sizeof rd_fatal_sigs / sizeof *rd_fatal_sigs };
+static struct sigaction rd_prev[RD_NFATAL]; /* what was installed before ours */
+
+static void fatal_hold(sigset_t *saved)
+{
+    sigset_t s;
+    sigemptyset(&s);
+    for (int i = 0; i < RD_NFATAL; i++)
+        sigaddset(&s, rd_fatal_sigs[i]);
+    sigprocmask(SIG_BLOCK, &s, saved);
+}
+
+static void fatal_release(const sigset_t *saved)
+{
+    sigprocmask(SIG_SETMASK, saved, NULL);
+}
+
+/* Async-signal-safe only: kill(), unlink(), rmdir(), sigaction(), raise(). */
+static void on_fatal(int sig)
+{
+    const int saved = errno;
+    const pid_t child = (pid_t)sig_child;
+    if (child > 0)
+        kill(-child, SIGKILL);
+    const rd_workdir *w = sig_wd;
+    if (w) {
+        const char *files[] = {w->in_pc2, w->in_obj, w->out, w->out_pc2};
+        for (int i = 0; i < 4; i++)
+            if (files[i] && unlink(files[i]) != 0)
+                rmdir(files[i]); /* an {out} the encoder made a folder of, when empty */
+        rmdir(w->dir);
+    }
+    /* the handler before ours takes the signal next: it is blocked while this one runs,
+     * so raised again it is delivered, to that handler, as this one returns */
+    for (int i = 0; i < RD_NFATAL; i++)
+        if (rd_fatal_sigs[i] == sig)
+            sigaction(sig, &rd_prev[i], NULL);
+    raise(sig);
+    errno = saved;
+}
+
+void rd_signals_install(void)
+{
+    for (int i = 0; i < RD_NFATAL; i++) {
+        struct sigaction sa;
+        if (sigaction(rd_fatal_sigs[i], NULL, &rd_prev[i]) != 0 ||
+            rd_prev[i].sa_handler == SIG_IGN)
+            continue;
+        memset(&sa, 0, sizeof sa);
+        sa.sa_handler = on_fatal;
+        sigemptyset(&sa.sa_mask);
+        for (int k = 0; k < RD_NFATAL; k++)
+            sigaddset(&sa.sa_mask, rd_fatal_sigs[k]); /* one handler at a time */
+        sigaction(rd_fatal_sigs[i], &sa, NULL);
+    }
+}
+
 static char *join(const char *dir, const char *name)
 {
     size_t n = strlen(dir) + strlen(name) + 2;
@@ -203,6 +269,10 @@ int rd_workdir_open(rd_workdir *w, const rpl_anim *a, rpl_diag *d)
     memset(&wo, 0, sizeof wo);
     wo.format = RPL_FORMAT_PC2;
     wo.force = 1;
+    sigset_t held;
+    fatal_hold(&held);
+    sig_wd = w; /* from here on a signal removes what is in it */
+    fatal_release(&held);
     int st = rpl_anim_save(a, w->in_pc2, &wo, d);
     if (st >= 0)
         st = rpl_obj_write_mesh(w->in_obj, &a->mesh, a->frames, 1, d);
@@ -256,6 +326,11 @@ static void clear_outputs(const rd_workdir *w)
 
 void rd_workdir_close(rd_workdir *w)
 {
+    sigset_t held;
+    fatal_hold(&held);
+    if (sig_wd == w)
+        sig_wd = NULL;
+    fatal_release(&held);
     if (w->dir)
         remove_path(w->dir, 0);
     free(w->dir);
@@ -331,17 +406,37 @@ oom:
     return NULL;
 }
 
-/* Runs cmd with /bin/sh, its standard output sent to our standard error; *secs the wall
- * time. Returns the exit status (0 ok), 128 + N for signal N, or -1 when it cannot start. */
-static int run(const char *cmd, double *secs)
+/* run()'s status for a command killed at its timeout. */
+#define RUN_TIMED_OUT (-2)
+
+static void sleep_ms(long ms)
+{
+    struct timespec t = {ms / 1000, (ms % 1000) * 1000000L};
+    while (nanosleep(&t, &t) != 0 && errno == EINTR)
+        ;
+}
+
+/* Runs cmd with /bin/sh in a process group of its own, its standard output sent to our
+ * standard error; *secs the wall time. timeout > 0: the group is killed once it has run that
+ * long. Returns the exit status (0 ok), 128 + N for signal N, RUN_TIMED_OUT, or -1 when it
+ * cannot start. */
+static int run(const char *cmd, double timeout, double *secs)
 {
     fflush(stdout);
     fflush(stderr);
     double t0 = cli_now();
+    sigset_t held;
+    fatal_hold(&held); /* the handler must see the group once the child exists */
     pid_t pid = fork();
-    if (pid < 0)
+    if (pid < 0) {
+        fatal_release(&held);
         return -1;
+    }
     if (pid == 0) {
+        /* exec gives the command the default action of every signal ripple handles and
+         * keeps the ignored ones ignored: the dispositions ripple was started with */
+        setpgid(0, 0);
+        fatal_release(&held);
         dup2(STDERR_FILENO, STDOUT_FILENO);
         int nul = open("/dev/null", O_RDONLY);
         if (nul >= 0)
@@ -349,11 +444,43 @@ static int run(const char *cmd, double *secs)
         execl("/bin/sh", "sh", "-c", cmd, (char *)NULL);
         _exit(127);
     }
+    setpgid(pid, pid); /* also here: whichever of the two runs first */
+    sig_child = pid;
+    fatal_release(&held);
+    int timed_out = 0, lost = 0;
+    siginfo_t info;
+    for (long nap = 1;;) {
+        /* WNOWAIT: the shell stays a zombie, so its pid (the group's id) cannot be reused
+         * before the group is killed below */
+        memset(&info, 0, sizeof info);
+        int r = waitid(P_PID, (id_t)pid, &info, WEXITED | WNOWAIT | (timeout > 0 ? WNOHANG : 0));
+        if (r == 0 && info.si_pid == pid)
+            break;
+        if (r < 0 && errno != EINTR) {
+            lost = 1;
+            break;
+        }
+        if (r == 0 && !timed_out && cli_now() - t0 >= timeout) {
+            timed_out = 1;
+            kill(-pid, SIGKILL); /* the shell and whatever it started */
+        }
+        if (r == 0) {
+            sleep_ms(nap); /* 1 ms growing to 50: short commands stay quick to reap */
+            nap = nap < 50 ? nap * 2 : 50;
+        }
+    }
+    kill(-pid, SIGKILL); /* what the command left running in its group */
     int status = 0;
-    while (waitpid(pid, &status, 0) < 0)
-        if (errno != EINTR)
-            return -1;
+    while (waitpid(pid, &status, 0) < 0 && errno == EINTR)
+        ;
+    fatal_hold(&held);
+    sig_child = 0;
+    fatal_release(&held);
     *secs = cli_now() - t0;
+    if (timed_out)
+        return RUN_TIMED_OUT;
+    if (lost)
+        return -1;
     if (WIFEXITED(status))
         return WEXITSTATUS(status);
     return WIFSIGNALED(status) ? 128 + WTERMSIG(status) : -1;
@@ -387,7 +514,12 @@ static int cmd_failed(const rd_codec *c, const char *setting, const char *what, 
 {
     rpl_diag_clear(d);
     d->code = RPL_ERR_FORMAT;
-    if (status < 0)
+    if (status == RUN_TIMED_OUT)
+        snprintf(d->message, sizeof d->message,
+                 "codec %s at %s: the %s command ran longer than --codec-timeout %g s and was "
+                 "killed: %.300s",
+                 c->name, setting, what, c->timeout, cmd);
+    else if (status < 0)
         snprintf(d->message, sizeof d->message, "codec %s at %s: cannot run the %s command: %.300s",
                  c->name, setting, what, cmd);
     else if (status > 128)
@@ -476,7 +608,7 @@ int rd_codec_run(const rd_codec *c, const char *setting, const rpl_anim *a, cons
         snprintf(d->message, sizeof d->message, "out of memory");
     }
     int status = 0;
-    if (st >= 0 && (status = run(ecmd, &p->enc_s)) != 0)
+    if (st >= 0 && (status = run(ecmd, c->timeout, &p->enc_s)) != 0)
         st = cmd_failed(c, setting, "encode", ecmd, status, d);
     int64_t bytes = st >= 0 ? size_of(w->out) : 0;
     if (st >= 0 && bytes < 0) {
@@ -487,7 +619,7 @@ int rd_codec_run(const rd_codec *c, const char *setting, const rpl_anim *a, cons
                  setting, ecmd);
     }
     p->bytes = bytes > 0 ? (uint64_t)bytes : 0;
-    if (st >= 0 && (status = run(dcmd, &p->dec_s)) != 0)
+    if (st >= 0 && (status = run(dcmd, c->timeout, &p->dec_s)) != 0)
         st = cmd_failed(c, setting, "decode", dcmd, status, d);
     if (st >= 0 && size_of(w->out_pc2) < 0) {
         rpl_diag_clear(d);

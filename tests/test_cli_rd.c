@@ -1,18 +1,27 @@
 /* The research workflow end to end: `ripple rd` over several inputs into one tidy CSV (the
  * rate split by chunks, every metric), other codecs through command templates (ripple's own
  * CLI as the other codec must measure the same numbers; failing and lying codecs are
- * reported), `ripple eval` with a .rpl as the decoded side, and `eval --per-frame`. */
+ * reported; a codec that hangs is killed at --codec-timeout with what it started, and a
+ * signal to rd stops the running codec and removes the work folder), `ripple eval` with a
+ * .rpl as the decoded side, and `eval --per-frame`. */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
 #include <stdint.h>
 #include <cmocka.h>
 
+#include <dirent.h>
+#include <fcntl.h>
+#include <errno.h>
 #include <math.h>
+#include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
+#include <sys/wait.h>
+#include <time.h>
+#include <unistd.h>
 
 #include "support.h"
 #include "synth.h"
@@ -293,6 +302,125 @@ static void test_eval_stream_per_frame(void **state)
 }
 
 /* --plot: one picture per input, named after the sequence. */
+static void nap_10ms(void)
+{
+    struct timespec ts = {0, 10 * 1000 * 1000};
+    nanosleep(&ts, NULL);
+}
+
+/* The pid a codec command wrote into file name of dir (0 when not there yet). */
+static long read_pid(const char *name)
+{
+    char *p = test_join(dir, name);
+    size_t len = 0;
+    char *t = test_read_file(p, &len);
+    free(p);
+    long pid = t && len ? strtol(t, NULL, 10) : 0;
+    free(t);
+    return pid;
+}
+
+/* Whether process pid has ended (gone, or a zombie waiting for its new parent to reap it),
+ * waiting up to 10 s for it to. */
+static int ended(long pid)
+{
+    for (int i = 0; i < 1000; i++) {
+        char path[64], st[512];
+        snprintf(path, sizeof path, "/proc/%ld/stat", pid);
+        FILE *f = fopen(path, "r");
+        if (!f)
+            return 1;
+        size_t n = fread(st, 1, sizeof st - 1, f);
+        fclose(f);
+        st[n] = 0;
+        const char *close = strrchr(st, ')'); /* "pid (comm) S ..." */
+        if (close && close[1] == ' ' && close[2] == 'Z')
+            return 1;
+        nap_10ms();
+    }
+    return 0;
+}
+
+/* A codec command that hangs is killed at --codec-timeout, with what it started (its
+ * process group), and its point is a failure named by the message. */
+static void test_rd_timeout(void **state)
+{
+    (void)state;
+    assert_int_equal(run("rd ball.pc2 --no-ripple --codec-settings 1 -o slow.csv -q "
+                         "--codec-timeout 0.2 "
+                         "--codec 'slow=sleep 60 & echo $! > sleeper.pid; wait; cp {in} {out}' "
+                         "--codec-decode 'slow=true'"),
+                     1);
+    assert_non_null(strstr(io.err, "codec slow at 1: the encode command ran longer than "
+                                   "--codec-timeout 0.2 s and was killed"));
+    assert_false(exists("slow.csv"));
+    const long sleeper = read_pid("sleeper.pid");
+    assert_true(sleeper > 0);
+    assert_true(ended(sleeper));
+    /* bad values are usage errors */
+    assert_int_equal(run("rd ball.pc2 --no-ripple --codec-settings 1 -o x.csv "
+                         "--codec-timeout -1 --codec 'x=true {in} {out}' --codec-decode x=true"),
+                     2);
+    assert_non_null(strstr(io.err, "--codec-timeout"));
+}
+
+/* Whether folder path holds anything. */
+static int has_entries(const char *path)
+{
+    DIR *d = opendir(path);
+    assert_non_null(d);
+    int n = 0;
+    for (struct dirent *e; (e = readdir(d));)
+        n += strcmp(e->d_name, ".") && strcmp(e->d_name, "..");
+    closedir(d);
+    return n;
+}
+
+/* A fatal signal to rd while a codec command runs: the command's process group is killed,
+ * the work folder removed, no output written, and rd ends by the signal. */
+static void test_rd_signal(void **state)
+{
+    (void)state;
+    static const int sigs[] = {SIGTERM, SIGINT, SIGHUP};
+    char *tmp = test_join(dir, "tmp");
+    mkdir(tmp, 0755);
+    for (int i = 0; i < 3; i++) {
+        char *pidfile = test_join(dir, "started.pid");
+        unlink(pidfile);
+        free(pidfile);
+        pid_t pid = fork();
+        assert_true(pid >= 0);
+        if (pid == 0) {
+            for (int k = 0; k < 3; k++) /* whatever the test runs under (nohup, a job) */
+                signal(sigs[k], SIG_DFL);
+            if (chdir(dir) != 0 || setenv("TMPDIR", tmp, 1) != 0)
+                _exit(99);
+            int null = open("/dev/null", O_WRONLY);
+            dup2(null, 1);
+            dup2(null, 2);
+            execl(getenv("RPL_RIPPLE"), "ripple", "rd", "ball.pc2", "--no-ripple",
+                  "--codec-settings", "1", "-o", "sig.csv", "-q", "--codec",
+                  "slow=sleep 60 & echo $! > started.pid; wait; cp {in} {out}", "--codec-decode",
+                  "slow=true", (char *)NULL);
+            _exit(98);
+        }
+        long sleeper = 0;
+        for (int k = 0; k < 1000 && !(sleeper = read_pid("started.pid")); k++)
+            nap_10ms();
+        assert_true(sleeper > 0);
+        assert_int_equal(kill(pid, sigs[i]), 0);
+        int status = 0;
+        assert_int_equal(waitpid(pid, &status, 0), pid);
+        assert_true(WIFSIGNALED(status));
+        assert_int_equal(WTERMSIG(status), sigs[i]);
+        assert_true(ended(sleeper));
+        assert_false(has_entries(tmp));
+        assert_false(exists("sig.csv"));
+    }
+    rmdir(tmp);
+    free(tmp);
+}
+
 static void test_rd_plot(void **state)
 {
     (void)state;
@@ -317,6 +445,8 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_rd_tidy),
         cmocka_unit_test(test_rd_codecs),
+        cmocka_unit_test(test_rd_timeout),
+        cmocka_unit_test(test_rd_signal),
         cmocka_unit_test(test_eval_stream_per_frame),
         cmocka_unit_test(test_rd_plot),
     };
