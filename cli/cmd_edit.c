@@ -66,6 +66,7 @@ typedef struct stream_load {
     rpl_edit_blocks *hl;
     const rpl_decoder_params *dp; /* max_memory bounds the decoder and the frames */
     const char *path;
+    int quiet; /* no note on stderr (-q, --json) */
 } stream_load;
 
 static int load_info(void *user, const rpl_decoder *dec, const rpl_decoder_info *info,
@@ -77,9 +78,9 @@ static int load_info(void *user, const rpl_decoder *dec, const rpl_decoder_info 
     /* every frame is held: the stream's counts size that, and a few KB of stream may
      * announce any, so the decoder's cap bounds the decoder and the frames together */
     const uint64_t bytes = 12 * (uint64_t)info->vertices * count;
-    rpl_decoder_memory m;
-    rpl_decoder_get_memory(dec, &m); /* its estimate: the stream's bound, from its chunks */
-    const uint64_t dbytes = m.estimate;
+    rpl_decoder_memory dm;
+    rpl_decoder_get_memory(dec, &dm); /* its estimate: the stream's bound, from its chunks */
+    const uint64_t dbytes = dm.estimate;
     if (l->dp->max_memory && (bytes > l->dp->max_memory || dbytes > l->dp->max_memory - bytes)) {
         char need[32], dneed[32], cap[32];
         cli_format_bytes(need, sizeof need, bytes);
@@ -90,18 +91,49 @@ static int load_info(void *user, const rpl_decoder *dec, const rpl_decoder_info 
                  "(--max-memory)", l->path, count, info->vertices, need, dneed, cap);
         return d->code = RPL_ERR_LIMIT;
     }
-    a->mesh.nverts = info->vertices;
-    a->mesh.ntris = info->triangles;
-    a->mesh.npolys = info->triangles;
-    a->mesh.tris = malloc(sizeof(uint32_t) * 3 * (size_t)info->triangles);
+    /* the stream's mesh whole: triangles, texture coordinates and faces travel to the
+     * output as they would through ripple decode */
+    rpl_mesh *m = &a->mesh;
+    const size_t nt = info->triangles;
+    m->nverts = info->vertices;
+    m->ntris = info->triangles;
+    m->npolys = info->faces ? info->faces : info->triangles;
+    m->nfanned = info->fanned;
+    m->tris = malloc(sizeof(uint32_t) * 3 * (nt ? nt : 1));
+    int ok = m->tris != NULL;
+    if (info->nuvs && info->uvs && info->tri_uvs) {
+        m->nuvs = info->nuvs;
+        m->uv_decimals = info->uv_decimals;
+        m->uvs = malloc(sizeof(float) * 2 * (size_t)info->nuvs);
+        m->tri_uvs = malloc(sizeof(uint32_t) * 3 * (nt ? nt : 1));
+        ok = ok && m->uvs && m->tri_uvs;
+        if (ok) {
+            memcpy(m->uvs, info->uvs, sizeof(float) * 2 * (size_t)info->nuvs);
+            memcpy(m->tri_uvs, info->tri_uvs, sizeof(uint32_t) * 3 * nt);
+        }
+    }
+    if (info->poly_start) {
+        m->poly_start = malloc(nt ? nt : 1);
+        ok = ok && m->poly_start;
+        if (ok)
+            memcpy(m->poly_start, info->poly_start, nt);
+    }
     a->frames = bytes <= SIZE_MAX ? malloc((size_t)bytes) : NULL;
     a->frame_rate = info->frame_rate;
-    if (!a->mesh.tris || !a->frames) {
+    if (!ok || !a->frames) {
         snprintf(d->message, sizeof d->message, "%s: out of memory for %u frames of %u "
                  "vertices", l->path, count, info->vertices);
         return d->code = RPL_ERR_NOMEM;
     }
-    memcpy(a->mesh.tris, info->tris, sizeof(uint32_t) * 3 * (size_t)info->triangles);
+    memcpy(m->tris, info->tris, sizeof(uint32_t) * 3 * nt);
+    /* A renumbered stream's hierarchies number the vertices in the stream's order, so the
+     * edit is done, and written, in that order: say so, since the script's vertex ids and
+     * the output's order are then not the input's. */
+    if (info->renumbered && !l->quiet)
+        fprintf(stderr, "ripple edit: %s: a renumbered stream (encode --mesh-order renumber): "
+                "vertex ids in the script and the output's vertex order are the stream's, not "
+                "the input's (ripple decode --stream-order writes that order)\n",
+                l->path);
     return RPL_OK;
 }
 
@@ -133,7 +165,7 @@ static int load_rpl(rpl_anim *a, rpl_edit_blocks *hl, const char *path, const cl
     memset(a, 0, sizeof *a);
     rpl_decoder_params dp;
     cli_decoder_params(c, &dp);
-    stream_load l = {a, hl, &dp, path};
+    stream_load l = {a, hl, &dp, path, c->quiet || c->json};
     const cli_decode_cb cb = {load_info, load_frame, &l, 0}; /* the stream's order */
     int st = cli_stream_decode(path, &dp, 0, UINT32_MAX, NULL, &cb, d);
     if (st < 0)

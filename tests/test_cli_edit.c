@@ -80,6 +80,72 @@ static int teardown(void **state)
     return 0;
 }
 
+/* Writes frame f of a QN x QN vertex grid of quads with texture coordinates as OBJ. */
+enum { QN = 12 };
+
+static void write_quad_frame(const char *name, int f)
+{
+    static char text[32768];
+    size_t n = 0;
+    for (int y = 0; y < QN; y++)
+        for (int x = 0; x < QN; x++)
+            n += (size_t)snprintf(text + n, sizeof text - n, "v %d %d %.3f\n", x, y,
+                                  0.1 * f * ((x * y) % 3));
+    for (int y = 0; y < QN; y++)
+        for (int x = 0; x < QN; x++)
+            n += (size_t)snprintf(text + n, sizeof text - n, "vt %.2f %.2f\n", x / (QN - 1.0),
+                                  y / (QN - 1.0));
+    for (int y = 0; y + 1 < QN; y++)
+        for (int x = 0; x + 1 < QN; x++) {
+            const int a = 1 + y * QN + x, b = a + 1, c = a + QN + 1, d = a + QN;
+            n += (size_t)snprintf(text + n, sizeof text - n, "f %d/%d %d/%d %d/%d %d/%d\n", a,
+                                  a, b, b, c, c, d, d);
+        }
+    write_script(name, text);
+}
+
+/* How many lines of the scratch file name start with prefix. */
+static int count_lines(const char *name, const char *prefix)
+{
+    char *p = test_join(dir, name);
+    size_t len = 0;
+    char *t = test_read_file(p, &len);
+    free(p);
+    assert_non_null(t);
+    int n = 0;
+    for (char *line = t; line && *line; line = strchr(line, '\n') ? strchr(line, '\n') + 1 : NULL)
+        n += !strncmp(line, prefix, strlen(prefix));
+    free(t);
+    return n;
+}
+
+/* A stream's texture coordinates and faces go through edit as through decode; a renumbered
+ * stream is edited in its own vertex order, and edit says so. */
+static void test_edit_keeps_mesh(void **state)
+{
+    (void)state;
+    char name[32];
+    for (int f = 0; f < 6; f++) {
+        snprintf(name, sizeof name, "quad_%02d.obj", f);
+        write_quad_frame(name, f);
+    }
+    assert_int_equal(run("encode 'quad_%%02d.obj' -o quad.rpl -q"), 0);
+    assert_int_equal(run("edit quad.rpl -o 'qe_%%02d.obj' --script identity.json -q"), 0);
+    assert_int_equal(run("decode quad.rpl -o 'qd_%%02d.obj' -q"), 0);
+    assert_int_equal(count_lines("qe_03.obj", "vt "), QN * QN);
+    assert_int_equal(count_lines("qe_03.obj", "f "), count_lines("qd_03.obj", "f "));
+    assert_int_equal(count_lines("qe_03.obj", "f "), (QN - 1) * (QN - 1)); /* quads */
+    assert_int_equal(run("edit quad.rpl -o qe.rpl --script identity.json -q"), 0);
+    assert_int_equal(run("info qe.rpl --json"), 0);
+    assert_true(json_number("uvs") == QN * QN);
+    /* renumbered: a note, in its order */
+    assert_int_equal(run("encode 'quad_%%02d.obj' -o quadr.rpl -q --renumber"), 0);
+    assert_int_equal(run("edit quadr.rpl -o qr.pc2 --script identity.json"), 0);
+    assert_non_null(strstr(io.err, "renumbered stream"));
+    assert_int_equal(run("edit quadr.rpl -o qr.pc2 -f --script identity.json -q"), 0);
+    assert_null(strstr(io.err, "renumbered stream"));
+}
+
 static void test_edit_runs(void **state)
 {
     (void)state;
@@ -201,6 +267,7 @@ int main(void)
         cmocka_unit_test(test_edit_runs),
         cmocka_unit_test(test_edit_errors),
         cmocka_unit_test(test_edit_adaptive),
+        cmocka_unit_test(test_edit_keeps_mesh),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }
