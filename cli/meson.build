@@ -14,8 +14,8 @@ endif
 ripple_exe = executable('ripple',
   'main.c', 'options.c', 'progress.c', 'json.c', 'subprogram.c',
   'cmd_info.c', 'stream_info.c', 'cmd_convert.c', 'cmd_eval.c', 'cmd_pyramid.c',
-  'cmd_encode.c', 'encode_opts.c', 'cmd_decode.c', 'stream_read.c', 'stream_walk.c',
-  'inputs.c', 'cmd_rd.c', 'rd_codec.c',
+  'cmd_encode.c', 'encode_opts.c', 'cmd_decode.c', 'level_mesh.c', 'stream_read.c',
+  'stream_walk.c', 'inputs.c', 'cmd_rd.c', 'rd_codec.c',
   dependencies: [ripple_static_dep, m_dep] + cli_plot + edit_script_deps,
   install: true)
 # `ripple edit` is the program ripple-edit (run by ripple, cli/subprogram.c), built as any

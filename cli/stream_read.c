@@ -185,12 +185,14 @@ static int run(decode_run *r, const cli_decode_cb *cb, rpl_diag *d)
                 return st;
         }
         if (r->xyz && !ended) {
-            int st = rpl_decoder_decode_frame(r->dec, r->xyz, 3 * sizeof(float), r->cap);
+            rpl_frame_out fo = {.xyz = r->xyz, .xyz_stride = 3 * sizeof(float),
+                                .xyz_capacity = r->cap};
+            int st = rpl_decoder_read_frame(r->dec, &fo);
             if (st == RPL_OK) {
                 if (delivered == r->count)
                     return format_fail(d, r->path, "more frames than the stream announces");
                 const float *out = r->xyz;
-                if (r->mapped) { /* stream vertex v is the input's vertex_ids[v] */
+                if (r->mapped && fo.level == 0) { /* stream vertex v is input vertex_ids[v] */
                     const uint32_t *ids = r->info.vertex_ids;
                     for (uint32_t v = 0; v < r->info.vertices; v++)
                         memcpy(r->mapped + 3 * (size_t)ids[v], r->xyz + 3 * (size_t)v,

@@ -32,7 +32,10 @@ typedef struct cli_decode_cb {
     int (*info)(void *user, const rpl_decoder *dec, const rpl_decoder_info *info,
                 uint32_t first, uint32_t count, rpl_diag *d);
     /** Frame `index` (first .. first + count - 1, in order): 3 floats per vertex, valid
-     * during the call; dec for rpl_edit_blocks_add_decoded() and the like. */
+     * during the call; dec for rpl_edit_blocks_add_decoded() and the like. With a level of
+     * detail (dp->level > 0, clamped to the stream's coarsest) the frame holds that level's
+     * vertices in the decoder's order (rpl_decoder_get_level(dec, ...) gives them, valid
+     * during the call), never mapped by input_order. */
     int (*frame)(void *user, const rpl_decoder *dec, uint32_t index, const float *xyz,
                  rpl_diag *d);
     void *user;
