@@ -136,9 +136,38 @@ static int on_decode_info(void *user, const rpl_decoder *dec, const rpl_decoder_
     (void)first;
     (void)count;
     (void)d;
+    stream_info *s = user;
     rpl_decoder_memory m;
     rpl_decoder_get_memory(dec, &m);
-    ((stream_info *)user)->decoder_memory = m.estimate;
+    s->decoder_memory = m.estimate;
+    s->nlevel = info->levels;
+    return RPL_OK;
+}
+
+/* Each frame: the level meshes of its block (the same until a block changes the hierarchy). */
+static int on_decode_frame(void *user, const rpl_decoder *dec, uint32_t index, const float *xyz,
+                           rpl_diag *d)
+{
+    (void)xyz;
+    (void)d;
+    stream_info *s = user;
+    for (uint32_t k = 0; k < s->nlevel && k < STREAM_INFO_MAX_LEVELS; k++) {
+        rpl_level_info li;
+        if (rpl_decoder_get_level(dec, k, &li) != RPL_OK)
+            break; /* not for want of a level: k < levels */
+        if (k == 0 && index > 0 && li.generation == s->generation)
+            break; /* the meshes of the frame before */
+        if (k == 0) {
+            s->generation = li.generation;
+            s->level_meshes++;
+        }
+        stream_level *l = &s->level[k];
+        l->vertices = li.vertices;
+        if (index == 0 || li.triangles < l->tris_min)
+            l->tris_min = li.triangles;
+        if (li.triangles > l->tris_max)
+            l->tris_max = li.triangles;
+    }
     return RPL_OK;
 }
 
@@ -157,7 +186,7 @@ int stream_info_gather(const char *path, const cli_common *c, stream_info *s, rp
     /* ... then every frame through the decoder: a stream it does not finish cleanly is bad
      * input here too */
     s->max_memory = dp.max_memory;
-    const cli_decode_cb cb = {on_decode_info, NULL, s, 0};
+    const cli_decode_cb cb = {on_decode_info, on_decode_frame, s, 0};
     return cli_stream_decode(path, &dp, 0, UINT32_MAX, NULL, &cb, d);
 }
 
@@ -236,6 +265,20 @@ void stream_info_print_text(const char *path, const stream_info *s)
         if (shown < s->blocks)
             printf("    ... (%u more)\n", s->blocks - shown);
     }
+    if (s->nlevel) {
+        printf("  levels        %u (level of detail: ripple decode --level K)%s\n", s->nlevel,
+               s->level_meshes > 1 ? "; the hierarchy changes with the blocks: triangles over "
+                                     "its meshes" : "");
+        for (uint32_t k = 0; k < s->nlevel && k < STREAM_INFO_MAX_LEVELS; k++) {
+            const stream_level *l = &s->level[k];
+            printf("    level %-4u %u vertices, %u", k, l->vertices, l->tris_min);
+            if (l->tris_max != l->tris_min)
+                printf("-%u", l->tris_max);
+            printf(" triangles%s\n", k == 0 ? " (the input mesh)" : "");
+        }
+        if (s->nlevel > STREAM_INFO_MAX_LEVELS)
+            printf("    ... (%u more)\n", s->nlevel - STREAM_INFO_MAX_LEVELS);
+    }
     printf("  bytes         %llu, %.4g bpvf\n", (unsigned long long)s->bytes,
            rpl_bpvf(s->bytes, s->vertices, s->frames));
     char mem[32], cap[32];
@@ -301,6 +344,18 @@ void stream_info_print_json(json_out *j, const char *path, const stream_info *s)
         json_string(j, "kind", b->kind < 3 ? kinds[b->kind] : "unknown");
         json_uint(j, "hierarchy_bytes", b->tail_bytes);
         json_uint(j, "frame_bytes", b->frame_bytes);
+        json_close_object(j);
+    }
+    json_close_array(j);
+    json_uint(j, "levels", s->nlevel);
+    json_uint(j, "level_meshes", s->level_meshes);
+    json_key_array(j, "level_list");
+    for (uint32_t k = 0; k < s->nlevel && k < STREAM_INFO_MAX_LEVELS; k++) {
+        json_object_in_array(j);
+        json_uint(j, "level", k);
+        json_uint(j, "vertices", s->level[k].vertices);
+        json_uint(j, "triangles", s->level[k].tris_min);
+        json_uint(j, "triangles_max", s->level[k].tris_max);
         json_close_object(j);
     }
     json_close_array(j);

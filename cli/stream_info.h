@@ -8,7 +8,15 @@
 #include "json.h"
 #include "options.h"
 
-enum { STREAM_INFO_MAX_TAGS = 16, STREAM_INFO_MAX_BLOCKS = 256 };
+enum { STREAM_INFO_MAX_TAGS = 16, STREAM_INFO_MAX_BLOCKS = 256, STREAM_INFO_MAX_LEVELS = 32 };
+
+/* One pyramid level as the decoder gives it (rpl_decoder_get_level()): what `ripple decode
+ * --level K` writes. An adaptive hierarchy keeps each level's vertex count; its triangles may
+ * differ from block to block. */
+typedef struct stream_level {
+    uint32_t vertices;
+    uint32_t tris_min, tris_max; /* over the stream's blocks */
+} stream_level;
 
 /* One block as its BLCK chunk says (coder version 2; version 1 blocks are random access). */
 typedef struct stream_block {
@@ -46,6 +54,10 @@ typedef struct stream_info {
         uint64_t bytes; /* payloads + 12 bytes of framing each */
     } tags[STREAM_INFO_MAX_TAGS];
     uint64_t other_tags; /* chunks past the table (never expected) */
+    uint32_t nlevel;         /* the decoder's levels (rpl_decoder_info.levels) */
+    stream_level level[STREAM_INFO_MAX_LEVELS]; /* the first of them */
+    uint32_t generation;     /* the level meshes seen last (rpl_level_info.generation) */
+    uint32_t level_meshes;   /* different level meshes over the frames (hierarchies) */
     uint64_t decoder_memory; /* rpl_decoder_get_memory()'s estimate, the command's params */
     uint64_t max_memory;     /* their cap (0: none) */
 } stream_info;

@@ -54,6 +54,7 @@ if tests_on
     ['test_cli', 120],
     ['test_cli_robust', 300],
     ['test_cli_sideinfo', 120],
+    ['test_cli_level', 120],
     ['test_cli_rd', 180],
     ['test_codec', 900],
     ['test_decoder_alloc', 300],
