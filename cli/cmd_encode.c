@@ -144,12 +144,8 @@ int cmd_encode(int argc, char **argv)
             return EXIT_OK;
         }
         if (opt == OPT_STEP) {
-            char *end;
-            double s = strtod(optarg, &end);
-            if (*end || !(s > 0) || !(s <= 1))
-                return cli_usage_error("encode", "--step needs a number in (0, 1], not '%s'",
-                                       optarg);
-            ep.rel_step = s;
+            if (cli_encoder_number("encode", "step", "rel_step", optarg, NULL, &ep.rel_step))
+                return EXIT_USAGE;
             if (seen && strcmp(seen, "--step"))
                 return cli_usage_error("encode", "%s and --step cannot be combined", seen);
             seen = "--step";

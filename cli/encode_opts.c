@@ -6,15 +6,16 @@
 
 #include "options.h"
 
-/* How an option's argument is read and where it goes. */
-typedef enum { T_DOUBLE, T_UINT32, T_NAME } tune_kind;
+/* How an option's argument is read: a number, whose range and field are the library's table
+ * (rpl_encoder_param_bound(): the bounds the encoder checks, docs/params.md), or a name. */
+typedef enum { T_NUMBER, T_NAME } tune_kind;
 
 typedef struct {
     int id;
     const char *name;
     tune_kind kind;
-    double lo, hi;                      /* T_DOUBLE, T_UINT32 */
-    const char *const *names;           /* T_NAME: NULL-terminated, value = index + base */
+    const char *field;                  /* T_NUMBER: the rpl_encoder_params field */
+    const char *const *names;           /* T_NAME: NULL-terminated, value = index */
 } tune_opt;
 
 static const char *const relax_names[] = {"isotropic", "", "anisotropic", NULL};
@@ -25,56 +26,75 @@ static const char *const bstart_names[] = {"seamless", "seamless-last", "iframe"
 static const char *const order_names[] = {"keep", "vertices", "renumber", "renumber-nomap", NULL};
 
 static const tune_opt table[] = {
-    {OPT_TUNE_KEYINT, "keyframe-interval", T_UINT32, 0, 1e9, NULL},
-    {OPT_TUNE_LAMBDA, "lambda", T_DOUBLE, 0, 1e5, NULL},
-    {OPT_TUNE_MAXDEV, "max-deviation", T_DOUBLE, 0.5, 4, NULL},
-    {OPT_TUNE_TRATIO, "tangent-ratio", T_DOUBLE, 0.01, 100, NULL},
-    {OPT_TUNE_IRATIO, "iframe-ratio", T_DOUBLE, 0.01, 1, NULL},
-    {OPT_TUNE_LRATIO, "level-ratio", T_DOUBLE, 0.01, 4, NULL},
-    {OPT_TUNE_RELAX, "relax", T_NAME, 0, 0, relax_names},
-    {OPT_TUNE_SWEEPS, "sweeps", T_UINT32, 0, 64, NULL},
-    {OPT_TUNE_SWSTEP, "sweep-step", T_DOUBLE, 0.01, 1.99, NULL},
-    {OPT_TUNE_SWSTART, "sweep-start", T_NAME, 0, 0, start_names},
-    {OPT_TUNE_LAG, "long-term-lag", T_UINT32, 2, 64, NULL}, /* and "auto", "off" below */
-    {OPT_TUNE_HIER, "hierarchy", T_NAME, 0, 0, hier_names},
-    {OPT_TUNE_TELEPORT, "teleport", T_NAME, 0, 0, onoff_names},
-    {OPT_TUNE_BTHRESH, "block-threshold", T_DOUBLE, 0, 0.999999, NULL},
-    {OPT_TUNE_BSTART, "block-start", T_NAME, 0, 0, bstart_names},
-    {OPT_TUNE_MINBLOCK, "min-block", T_UINT32, 1, 1e9, NULL},
-    {OPT_TUNE_THREADS, "threads", T_UINT32, 0, 256, NULL},
-    {OPT_TUNE_ADAPT_FIRST, "adapt-first-level", T_UINT32, 0, 64, NULL},
-    {OPT_TUNE_TRIAL, "block-trial", T_NAME, 0, 0, onoff_names},
-    {OPT_TUNE_TRIAL_FRAMES, "trial-frames", T_UINT32, 0, 1e9, NULL},
-    {OPT_TUNE_MESH_ORDER, "mesh-order", T_NAME, 0, 0, order_names},
+    {OPT_TUNE_KEYINT, "keyframe-interval", T_NUMBER, "keyframe_interval", NULL},
+    {OPT_TUNE_LAMBDA, "lambda", T_NUMBER, "rdo_lambda", NULL},
+    {OPT_TUNE_MAXDEV, "max-deviation", T_NUMBER, "max_deviation", NULL},
+    {OPT_TUNE_TRATIO, "tangent-ratio", T_NUMBER, "tangent_ratio", NULL},
+    {OPT_TUNE_IRATIO, "iframe-ratio", T_NUMBER, "iframe_ratio", NULL},
+    {OPT_TUNE_LRATIO, "level-ratio", T_NUMBER, "level_ratio", NULL},
+    {OPT_TUNE_RELAX, "relax", T_NAME, NULL, relax_names},
+    {OPT_TUNE_SWEEPS, "sweeps", T_NUMBER, "gs_sweeps", NULL},
+    {OPT_TUNE_SWSTEP, "sweep-step", T_NUMBER, "gs_step", NULL},
+    {OPT_TUNE_SWSTART, "sweep-start", T_NAME, NULL, start_names},
+    {OPT_TUNE_LAG, "long-term-lag", T_NUMBER, "long_term_lag", NULL}, /* and "auto", "off" */
+    {OPT_TUNE_HIER, "hierarchy", T_NAME, NULL, hier_names},
+    {OPT_TUNE_TELEPORT, "teleport", T_NAME, NULL, onoff_names},
+    {OPT_TUNE_BTHRESH, "block-threshold", T_NUMBER, "block_threshold", NULL},
+    {OPT_TUNE_BSTART, "block-start", T_NAME, NULL, bstart_names},
+    {OPT_TUNE_MINBLOCK, "min-block", T_NUMBER, "min_block", NULL},
+    {OPT_TUNE_THREADS, "threads", T_NUMBER, "threads", NULL},
+    {OPT_TUNE_ADAPT_FIRST, "adapt-first-level", T_NUMBER, "adapt_first_level", NULL},
+    {OPT_TUNE_TRIAL, "block-trial", T_NAME, NULL, onoff_names},
+    {OPT_TUNE_TRIAL_FRAMES, "trial-frames", T_NUMBER, "trial_frames", NULL},
+    {OPT_TUNE_MESH_ORDER, "mesh-order", T_NAME, NULL, order_names},
 };
 
-/* Stores a parsed value v (double, whole number or name index) into its field. */
-static void store(rpl_encoder_params *ep, int id, double v)
+/* Stores a value the bound accepts into its field (every accepted value fits the type). */
+static void store_number(rpl_encoder_params *ep, const rpl_param_bound *b, double v)
+{
+    char *at = (char *)ep + b->offset;
+    if (b->type == RPL_PARAM_UINT32) {
+        const uint32_t u = (uint32_t)v;
+        memcpy(at, &u, sizeof u);
+    } else if (b->type == RPL_PARAM_INT32) {
+        const int32_t i = (int32_t)v;
+        memcpy(at, &i, sizeof i);
+    } else {
+        memcpy(at, &v, sizeof v);
+    }
+}
+
+/* Stores name index v of a T_NAME option. */
+static void store_name(rpl_encoder_params *ep, int id, int v)
 {
     switch (id) {
-    case OPT_TUNE_KEYINT: ep->keyframe_interval = (uint32_t)v; break;
-    case OPT_TUNE_LAMBDA: ep->rdo_lambda = v; break;
-    case OPT_TUNE_MAXDEV: ep->max_deviation = v; break;
-    case OPT_TUNE_TRATIO: ep->tangent_ratio = v; break;
-    case OPT_TUNE_IRATIO: ep->iframe_ratio = v; break;
-    case OPT_TUNE_LRATIO: ep->level_ratio = v; break;
     case OPT_TUNE_RELAX: ep->relax_rule = (uint8_t)v; break;
-    case OPT_TUNE_SWEEPS: ep->gs_sweeps = (uint32_t)v; break;
-    case OPT_TUNE_SWSTEP: ep->gs_step = v; break;
     case OPT_TUNE_SWSTART: ep->sweep_start = (uint8_t)v; break;
-    case OPT_TUNE_LAG: ep->long_term_lag = (int32_t)v; break;
     case OPT_TUNE_HIER: ep->hierarchy = (uint8_t)v; break;
     case OPT_TUNE_TELEPORT: ep->teleport = (uint8_t)v; break;
-    case OPT_TUNE_BTHRESH: ep->block_threshold = v; break;
     case OPT_TUNE_BSTART: ep->block_start = (uint8_t)v; break;
-    case OPT_TUNE_MINBLOCK: ep->min_block = (uint32_t)v; break;
-    case OPT_TUNE_THREADS: ep->threads = (uint32_t)v; break;
-    case OPT_TUNE_ADAPT_FIRST: ep->adapt_first_level = (uint32_t)v; break;
     case OPT_TUNE_TRIAL: ep->block_trial = (uint8_t)v; break;
-    case OPT_TUNE_TRIAL_FRAMES: ep->trial_frames = (uint32_t)v; break;
     case OPT_TUNE_MESH_ORDER: ep->mesh_order = (uint8_t)v; break;
     default: break;
     }
+}
+
+int cli_encoder_number(const char *cmd, const char *option, const char *field, const char *arg,
+                       const char *also, double *out)
+{
+    const rpl_param_bound *b = rpl_encoder_param_bound(field);
+    char *end;
+    double v = strtod(arg, &end);
+    if (!b || end == arg || *end || !rpl_param_bound_accepts(b, v)) {
+        char range[96];
+        rpl_param_bound_format(b, range, sizeof range);
+        cli_usage_error(cmd, "--%s needs %s in %s%s, not '%s'", option,
+                        b && b->type != RPL_PARAM_DOUBLE ? "a whole number" : "a number", range,
+                        also ? also : "", arg);
+        return EXIT_USAGE;
+    }
+    *out = v;
+    return 0;
 }
 
 int cli_encode_tuning_option(const char *cmd, int opt, const char *arg, rpl_encoder_params *ep)
@@ -88,7 +108,7 @@ int cli_encode_tuning_option(const char *cmd, int opt, const char *arg, rpl_enco
     if (t->kind == T_NAME) {
         for (int i = 0; t->names[i]; i++)
             if (*t->names[i] && !strcmp(arg, t->names[i])) {
-                store(ep, t->id, i);
+                store_name(ep, t->id, i);
                 return 1;
             }
         char list[128] = "";
@@ -100,19 +120,15 @@ int cli_encode_tuning_option(const char *cmd, int opt, const char *arg, rpl_enco
         cli_usage_error(cmd, "--%s is one of %s, not '%s'", t->name, list, arg);
         return EXIT_USAGE;
     }
+    const rpl_param_bound *b = rpl_encoder_param_bound(t->field);
     if (t->id == OPT_TUNE_LAG && (!strcmp(arg, "auto") || !strcmp(arg, "off"))) {
-        store(ep, t->id, !strcmp(arg, "auto") ? -1 : 0);
+        store_number(ep, b, !strcmp(arg, "auto") ? -1 : 0);
         return 1;
     }
-    char *end;
-    double v = strtod(arg, &end);
-    if (end == arg || *end || !(v >= t->lo) || !(v <= t->hi) ||
-        (t->kind == T_UINT32 && v != (double)(uint32_t)v)) {
-        cli_usage_error(cmd, "--%s needs %s in [%g, %g]%s, not '%s'", t->name,
-                        t->kind == T_UINT32 ? "a whole number" : "a number", t->lo, t->hi,
-                        t->id == OPT_TUNE_LAG ? " (or auto, off)" : "", arg);
+    double v;
+    if (cli_encoder_number(cmd, t->name, t->field, arg,
+                           t->id == OPT_TUNE_LAG ? " (or auto, off)" : NULL, &v))
         return EXIT_USAGE;
-    }
-    store(ep, t->id, v);
+    store_number(ep, b, v);
     return 1;
 }

@@ -1,6 +1,6 @@
-/* The encoder's tuning options, shared by `ripple encode` and `ripple rd`: one table of names,
- * ranges and the rpl_encoder_params field each sets, so both commands parse and document
- * them the same way. */
+/* The encoder's tuning options, shared by `ripple encode` and `ripple rd`: one table of names
+ * and the rpl_encoder_params field each sets, so both commands parse and document them the
+ * same way; the ranges are the library's (rpl_encoder_param_bounds()). */
 #ifndef RPL_CLI_ENCODE_OPTS_H
 #define RPL_CLI_ENCODE_OPTS_H
 
@@ -101,9 +101,16 @@ enum {
     "                      writes the input's order) or renumber-nomap (smallest: no input\n" \
     "                      ids); the smallest connectivity among the allowed forms is kept\n"
 
+/** Parses arg as the value of the numeric rpl_encoder_params field `field` for option
+ * --option: 0 with *out set when the library's table accepts it (rpl_encoder_param_bound()),
+ * else EXIT_USAGE after printing "--lambda needs a number in [0, 1000000), not 'x'" for
+ * command cmd (also: more accepted text for the message, or NULL). */
+int cli_encoder_number(const char *cmd, const char *option, const char *field, const char *arg,
+                       const char *also, double *out);
+
 /** Applies tuning option opt (its argument arg) to ep. Returns 1 when opt is a tuning option
  * and arg is valid, 0 when opt is not a tuning option, EXIT_USAGE after printing a usage
- * error for command cmd ("--lambda needs a number in [0, 100000], not 'x'"). */
+ * error for command cmd ("--lambda needs a number in [0, 1000000), not 'x'"). */
 int cli_encode_tuning_option(const char *cmd, int opt, const char *arg, rpl_encoder_params *ep);
 
 #endif

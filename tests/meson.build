@@ -38,6 +38,7 @@ if tests_on
   suites = [
     # name, timeout (s)
     ['test_common', 30],
+    ['test_params', 60],
     ['test_container', 240],
     ['test_topology', 60],
     ['test_hierarchy', 120],
@@ -160,8 +161,11 @@ if tests_on and get_option('cli') and have_edit_script
                                    dependencies: [synth_dep, cmocka_dep, m_dep]),
        protocol: 'tap', env: test_env, timeout: 120, workdir: meson.current_build_dir(),
        suite: 'unit', depends: [ripple_exe, ripple_edit_exe])
+  # ... and docs/params.md the encoder's table of bounds (param_table prints it)
+  param_table_exe = executable('param_table', 'param_table.c', dependencies: ripple_dep)
   test('doc_defaults', find_program('sh'),
        args: [files('check_doc_defaults.sh'), ripple_edit_exe.full_path(),
-              meson.project_source_root() / 'docs' / 'editing.md'],
-       suite: 'unit', depends: [ripple_edit_exe])
+              meson.project_source_root() / 'docs' / 'editing.md',
+              param_table_exe.full_path(), meson.project_source_root() / 'docs' / 'params.md'],
+       suite: 'unit', depends: [ripple_edit_exe, param_table_exe])
 endif

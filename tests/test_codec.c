@@ -1486,7 +1486,8 @@ static void test_api(void **state)
     rpl_diag dg;
     rpl_diag_clear(&dg);
     assert_int_equal(rpl_encode_anim(&e.a, &ep, &out, &size, NULL, &dg), RPL_ERR_INVALID_ARG);
-    assert_non_null(strstr(dg.message, "adapt first level 65"));
+    assert_non_null(
+        strstr(dg.message, "adapt_first_level must be a whole number in [0, 64], not 65"));
     assert_int_equal(rpl_encode_anim(NULL, NULL, &out, &size, NULL, NULL), RPL_ERR_INVALID_ARG);
     e.a.frames[7] = INFINITY;
     assert_int_equal(rpl_encode_anim(&e.a, NULL, &out, &size, NULL, NULL), RPL_ERR_NONFINITE);

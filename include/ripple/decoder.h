@@ -94,8 +94,25 @@ extern "C" {
  * max_memory raised (or 0) on purpose. */
 #define RPL_DEFAULT_MAX_MEMORY ((uint64_t)1 << 30)
 
-/** Decoder settings: caps applied to untrusted input, and where memory comes from. */
+/** The layout of rpl_decoder_params this header describes: "RD" and its revision (the low 16
+ * bits). rpl_decoder_default_params() stamps it into the struct; see the rule below. */
+#define RPL_DECODER_PARAMS_LAYOUT 0x52440001u
+
+/** Decoder settings: caps applied to untrusted input, and where memory comes from. Always
+ * start from rpl_decoder_default_params(), then change what you need: the rule that lets the
+ * struct grow without breaking the ABI (as dav1d's Dav1dSettings, whose reserved bytes take
+ * new fields). New fields are added in `reserved`, each addition a new revision of
+ * RPL_DECODER_PARAMS_LAYOUT, so the struct's size never changes; rpl_decoder_default_params()
+ * (a macro) passes the layout of the header the caller was compiled with, and the library
+ * fills every field it knows with its default, the new fields an older program does not know
+ * included. rpl_decoder_create() then refuses (RPL_ERR_INVALID_ARG) a struct whose stamp is
+ * not a layout stamp (not made by rpl_decoder_default_params(): zeroed, or on the stack
+ * unset), of a newer revision than the library knows (a program built against newer
+ * headers), or whose reserved space is not zero; rpl_decoder_params_check() says why. */
 typedef struct rpl_decoder_params {
+    uint32_t layout;         /**< set by rpl_decoder_default_params():
+                                  RPL_DECODER_PARAMS_LAYOUT of the caller's header; never
+                                  set by hand (copying a struct the defaults filled is fine) */
     uint32_t max_vertices;   /**< default RPL_DEFAULT_MAX_VERTICES */
     uint32_t max_triangles;  /**< default RPL_DEFAULT_MAX_TRIANGLES */
     uint32_t max_frames;     /**< default RPL_DEFAULT_MAX_FRAMES */
@@ -117,6 +134,8 @@ typedef struct rpl_decoder_params {
     rpl_allocator allocator; /**< every allocation of the decoder (common.h); zeroed (the
                                   default): the C heap. Must stay valid until
                                   rpl_decoder_destroy() */
+    uint64_t reserved[8];    /**< room for the fields later revisions add (the rule above):
+                                  zero, as the defaults leave it */
 } rpl_decoder_params;
 
 /** An upper bound of what a decoder with params p (NULL: defaults) will hold at once to decode
@@ -135,7 +154,8 @@ typedef struct rpl_decoder_params {
  * (tests/test_decoder_alloc.c checks it bounds it).
  * @return the bound in bytes; 0 when head does not start with a complete header of a
  *         stream p's decoder would read (bad magic or checksum, an unsupported version,
- *         counts over p's limits). Does not allocate. Thread-safe. */
+ *         counts over p's limits), or when rpl_decoder_create() would refuse p
+ *         (rpl_decoder_params_check()). Does not allocate. Thread-safe. */
 RPL_API uint64_t rpl_decoder_memory_estimate(const rpl_decoder_params *p, const void *head,
                                              size_t size);
 
@@ -146,8 +166,21 @@ RPL_API uint64_t rpl_decoder_memory_estimate(const rpl_decoder_params *p, const 
  * Thread-safe. */
 RPL_API uint64_t rpl_decoder_memory_floor(const rpl_decoder_params *p);
 
-/** Fills p with the defaults. NULL is ignored. Thread-safe. */
-RPL_API void rpl_decoder_default_params(rpl_decoder_params *p);
+/** Fills p with the defaults for a caller whose header has layout `layout`
+ * (RPL_DECODER_PARAMS_LAYOUT): call it through rpl_decoder_default_params(). A layout the
+ * library cannot fill (another struct's stamp, a newer revision) gets only p->layout set, so
+ * that rpl_decoder_create() refuses it. NULL is ignored. Thread-safe. */
+RPL_API void rpl_decoder_params_init(rpl_decoder_params *p, uint32_t layout);
+
+/** Fills p with the defaults: the way every rpl_decoder_params starts. */
+#define rpl_decoder_default_params(p) rpl_decoder_params_init((p), RPL_DECODER_PARAMS_LAYOUT)
+
+/** Checks p as rpl_decoder_create() does: the layout stamp and reserved space (the rule
+ * above), the limits (none zero), max_chunk_size (at least 64), max_memory (0 or at least
+ * rpl_decoder_memory_floor()), the allocator (both functions or neither).
+ * @return RPL_OK or RPL_ERR_INVALID_ARG (p NULL too) with diag (may be NULL) saying which
+ *         field and why. Does not allocate. Thread-safe. */
+RPL_API int rpl_decoder_params_check(const rpl_decoder_params *p, rpl_diag *diag);
 
 /** The caller's input window (as zstd's ZSTD_inBuffer): the decoder consumes
  * src[pos..size) and advances pos. The bytes are only read during rpl_decoder_push(). */
@@ -198,9 +231,11 @@ typedef struct rpl_decoder_info {
 typedef struct rpl_decoder rpl_decoder;
 
 /** Creates a decoder (params NULL: defaults) in *out (NULL on failure).
- * @return RPL_OK, RPL_ERR_INVALID_ARG (out NULL, a zero limit, max_chunk_size below 64,
- *         max_memory below the decoder's struct, an allocator with one function NULL),
- *         RPL_ERR_NOMEM. Allocates its struct only (Memory above). Thread-safe. */
+ * @return RPL_OK, RPL_ERR_INVALID_ARG (out NULL, params not made by
+ *         rpl_decoder_default_params() or of a newer layout, a zero limit, max_chunk_size
+ *         below 64, max_memory below the decoder's struct, an allocator with one function
+ *         NULL: rpl_decoder_params_check() says which), RPL_ERR_NOMEM. Allocates its struct
+ *         only (Memory above). Thread-safe. */
 RPL_API int rpl_decoder_create(rpl_decoder **out, const rpl_decoder_params *params);
 
 /** Frees the decoder and everything it owns and sets *d to NULL; NULL and *d == NULL are

@@ -89,8 +89,25 @@ typedef struct rpl_block_report {
     uint64_t bytes;            /**< its BLCK and FRAM chunks, framing included */
 } rpl_block_report;
 
-/** Encoder settings. Fill with rpl_encoder_default_params(), then change what you need. */
+/** The layout of rpl_encoder_params this header describes: "RE" and its revision (the low 16
+ * bits). rpl_encoder_default_params() stamps it into the struct; see the rule below. */
+#define RPL_ENCODER_PARAMS_LAYOUT 0x52450001u
+
+/** Encoder settings. Always start from rpl_encoder_default_params(), then change what you
+ * need: the rule that lets the struct grow without breaking the ABI (as dav1d's
+ * Dav1dSettings, whose reserved bytes take new fields). New fields are added in `reserved`,
+ * each addition a new revision of RPL_ENCODER_PARAMS_LAYOUT, so the struct's size never
+ * changes; rpl_encoder_default_params() (a macro) passes the layout of the header the caller
+ * was compiled with, and the library fills every field it knows with its default, the new
+ * fields an older program does not know included. rpl_encode_anim() then refuses
+ * (RPL_ERR_INVALID_ARG, its diag saying why) a struct whose stamp is not a layout stamp
+ * (not made by rpl_encoder_default_params(): zeroed, or on the stack unset), of a newer
+ * revision than the library knows (a program built against newer headers), or whose reserved
+ * space is not zero. rpl_encoder_params_check() says the same without encoding. */
 typedef struct rpl_encoder_params {
+    /** Set by rpl_encoder_default_params(): RPL_ENCODER_PARAMS_LAYOUT of the caller's header.
+     * Never set by hand (copying a struct the defaults filled is fine). */
+    uint32_t layout;
     /** Quantisation step relative to the bounding-box diagonal of the whole animation (all
      * frames); finite, in (0, 1]. Default 1e-3. The finest level's normal step is
      * rel_step * diagonal, each coarser level's level_ratio times the finer one's, each at
@@ -242,6 +259,10 @@ typedef struct rpl_encoder_params {
      * points are a factor 10 and 100 is 1e-5. One encode; outside [1, 100] is
      * RPL_ERR_INVALID_ARG. */
     double quality;
+
+    /** Room for the fields later revisions add (the rule above): zero, as the defaults
+     * leave it. */
+    uint64_t reserved[16];
 } rpl_encoder_params;
 
 /** What rpl_encode_anim() produced. Byte counts include the chunks' framing
@@ -289,8 +310,57 @@ typedef struct rpl_encode_stats {
                                      after them (within a fraction of a byte per frame) */
 } rpl_encode_stats;
 
-/** Fills p with the defaults above. NULL is ignored. Thread-safe. */
-RPL_API void rpl_encoder_default_params(rpl_encoder_params *p);
+/** Fills p with the defaults above for a caller whose header has layout `layout`
+ * (RPL_ENCODER_PARAMS_LAYOUT): call it through rpl_encoder_default_params(). A layout the
+ * library cannot fill (another struct's stamp, a newer revision) gets only p->layout set,
+ * so that the encode refuses it with the reason. NULL is ignored. Thread-safe. */
+RPL_API void rpl_encoder_params_init(rpl_encoder_params *p, uint32_t layout);
+
+/** Fills p with the defaults: the way every rpl_encoder_params starts. */
+#define rpl_encoder_default_params(p) rpl_encoder_params_init((p), RPL_ENCODER_PARAMS_LAYOUT)
+
+/** Checks p as rpl_encode_anim() does before it reads the animation: the layout stamp and
+ * reserved space (the rule above), every bound of rpl_encoder_param_bounds(), the names
+ * (hierarchy, block_start, relax_rule, sweep_start, mesh_order and the flags), at most one
+ * rate-control target and the metadata's length.
+ * @return RPL_OK or RPL_ERR_INVALID_ARG (p NULL too) with diag (may be NULL) saying which
+ *         field and why. Does not allocate. Thread-safe. */
+RPL_API int rpl_encoder_params_check(const rpl_encoder_params *p, rpl_diag *diag);
+
+/** rpl_param_bound.type: how the field is stored. */
+enum { RPL_PARAM_DOUBLE = 0, RPL_PARAM_UINT32 = 1, RPL_PARAM_INT32 = 2 };
+
+/** A numeric field of rpl_encoder_params and the values the encoder accepts: one table that
+ * the library's checks, the ripple program's options (ripple encode, rd, edit) and the
+ * documentation (docs/params.md, compared with it by the test doc_defaults) share. */
+typedef struct rpl_param_bound {
+    const char *field;       /**< its name in rpl_encoder_params ("rdo_lambda") */
+    size_t offset;           /**< offsetof(rpl_encoder_params, field) */
+    uint8_t type;            /**< RPL_PARAM_* */
+    uint8_t lo_open, hi_open; /**< 1: lo (hi) itself is outside the range */
+    double lo, hi;           /**< the range (integer types: whole numbers in it) */
+    uint8_t nextra;          /**< values accepted outside the range (0 to 2) ... */
+    double extra[2];         /**< ... such as long_term_lag's -1 (look for a lag), 0 (off) */
+    double def;              /**< the default (rpl_encoder_default_params()) */
+} rpl_param_bound;
+
+/** The table: *count entries (count may be NULL), static, in a fixed order. Thread-safe. */
+RPL_API const rpl_param_bound *rpl_encoder_param_bounds(size_t *count);
+
+/** The entry of field (its name in rpl_encoder_params), NULL when the table has none.
+ * Thread-safe. */
+RPL_API const rpl_param_bound *rpl_encoder_param_bound(const char *field);
+
+/** Nonzero when v is a value b accepts (in its range, a whole number for integer types, or
+ * one of its extra values). Thread-safe. */
+RPL_API int rpl_param_bound_accepts(const rpl_param_bound *b, double v);
+
+/** Writes b's accepted values as text into buf (size bytes, NUL-terminated, cut to fit):
+ * "[0, 1000000)", "(0, 1]", whole numbers "[0, 64]", extra values after the range
+ * "[2, 64] or -1, 0"; numbers as printf's %.10g. What ripple's option errors and
+ * docs/params.md say.
+ * @return the length of the full text (as snprintf). Thread-safe. */
+RPL_API int rpl_param_bound_format(const rpl_param_bound *b, char *buf, size_t size);
 
 /** Encodes animation a into a complete .rpl stream.
  * @param a      the animation (io.h); not modified. At least one frame, one vertex and one

@@ -156,7 +156,10 @@ typedef struct rpl_writer rpl_writer;
  *             as frame_%04d.obj in it); PC2 / MDD: the cache file (positions only: write the
  *             connectivity with rpl_obj_write_mesh()).
  * @param mesh connectivity; the writer keeps a pointer to it, so it must stay valid until
- *             rpl_writer_commit() or rpl_writer_abort()
+ *             rpl_writer_commit() or rpl_writer_abort(). An OBJ sequence writes each frame
+ *             with the mesh as it is at that rpl_writer_write_frame() (its triangles may
+ *             change between frames, its vertex count not: ripple decode --level on a
+ *             hierarchy that changes); a PC2 / MDD's connectivity is the first frame's
  * Everything is written to temporary files in the target directory; only rpl_writer_commit()
  * renames them into place. An existing output (opts->mesh_path included) is an error
  * (RPL_ERR_EXISTS) unless opts->force. */

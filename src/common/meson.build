@@ -12,6 +12,7 @@ lib_sources += files(
   'mem.c',
   'mesh.c',
   'normals.c',
+  'params.c',
   'payload_hier.c',
   'payload_mesh.c',
   'pyramid.c',

@@ -10,6 +10,7 @@
 
 #include "common/codec.h"
 #include "common/codec_state.h"
+#include "common/params.h"
 #include "common/coefmodel.h"
 #include "common/container.h"
 #include "common/diag.h"
@@ -83,11 +84,16 @@ struct rpl_decoder {
 _Static_assert(sizeof(struct rpl_decoder) <= RPL_MEM_DECODER_STRUCT,
                "memory model: RPL_MEM_DECODER_STRUCT");
 
-void rpl_decoder_default_params(rpl_decoder_params *p)
+void rpl_decoder_params_init(rpl_decoder_params *p, uint32_t layout)
 {
     if (!p)
         return;
+    if (!rpl_params_layout_known(layout, RPL_DECODER_PARAMS_LAYOUT)) {
+        p->layout = layout; /* only the stamp (in every layout): create refuses it */
+        return;
+    }
     memset(p, 0, sizeof *p);
+    p->layout = layout;
     p->max_vertices = RPL_DEFAULT_MAX_VERTICES;
     p->max_triangles = RPL_DEFAULT_MAX_TRIANGLES;
     p->max_frames = RPL_DEFAULT_MAX_FRAMES;
@@ -102,6 +108,31 @@ uint64_t rpl_decoder_memory_floor(const rpl_decoder_params *p)
     return rpl_mem_decoder(NULL);
 }
 
+int rpl_decoder_params_check(const rpl_decoder_params *p, rpl_diag *diag)
+{
+    if (!p)
+        return rpl_fail(diag, RPL_ERR_INVALID_ARG, RPL_NOWHERE, "decoder: params NULL");
+    RPL_TRY(rpl_params_check_layout("decoder: rpl_decoder_params", "rpl_decoder_default_params",
+                                    p->layout, RPL_DECODER_PARAMS_LAYOUT, p->reserved,
+                                    sizeof p->reserved / sizeof p->reserved[0], diag));
+    if (!p->max_vertices || !p->max_triangles || !p->max_frames)
+        return rpl_fail(diag, RPL_ERR_INVALID_ARG, RPL_NOWHERE,
+                        "decoder: a zero limit (max_vertices %u, max_triangles %u, max_frames "
+                        "%u)", p->max_vertices, p->max_triangles, p->max_frames);
+    if (p->max_chunk_size < 64)
+        return rpl_fail(diag, RPL_ERR_INVALID_ARG, RPL_NOWHERE,
+                        "decoder: max_chunk_size %u is below 64", p->max_chunk_size);
+    const uint64_t floor = rpl_decoder_memory_floor(p);
+    if (p->max_memory && p->max_memory < floor) /* not even the decoder's struct fits */
+        return rpl_fail(diag, RPL_ERR_INVALID_ARG, RPL_NOWHERE,
+                        "decoder: max_memory %llu is below the decoder's own %llu bytes",
+                        (unsigned long long)p->max_memory, (unsigned long long)floor);
+    if (!p->allocator.alloc != !p->allocator.free)
+        return rpl_fail(diag, RPL_ERR_INVALID_ARG, RPL_NOWHERE,
+                        "decoder: the allocator needs both functions or neither");
+    return RPL_OK;
+}
+
 int rpl_decoder_create(rpl_decoder **out, const rpl_decoder_params *params)
 {
     if (!out)
@@ -112,10 +143,8 @@ int rpl_decoder_create(rpl_decoder **out, const rpl_decoder_params *params)
         p = *params;
     else
         rpl_decoder_default_params(&p);
-    if (!p.max_vertices || !p.max_triangles || !p.max_frames || p.max_chunk_size < 64)
+    if (rpl_decoder_params_check(&p, NULL) < 0)
         return RPL_ERR_INVALID_ARG;
-    if (p.max_memory && p.max_memory < rpl_decoder_memory_floor(&p))
-        return RPL_ERR_INVALID_ARG; /* not even the decoder's struct fits */
     rpl_mem mem;
     if (rpl_mem_init(&mem, &p.allocator, p.max_memory) < 0)
         return RPL_ERR_INVALID_ARG;
@@ -1119,6 +1148,8 @@ uint64_t rpl_decoder_memory_estimate(const rpl_decoder_params *p, const void *he
         rpl_decoder_default_params(&dp);
         p = &dp;
     }
+    if (rpl_decoder_params_check(p, NULL) < 0)
+        return 0;
     rpl_container_limits lim;
     rpl_container_limits_default(&lim);
     lim.counts.max_vertices = p->max_vertices;

@@ -14,6 +14,7 @@
 #include "common/codec_state.h"
 #include "common/diag.h"
 #include "common/fraction.h"
+#include "common/params.h"
 #include "common/pyramid.h"
 #include "common/quant.h"
 #include "encode/blockcode.h"
@@ -27,11 +28,16 @@
 #include "encode/steps.h"
 #include "encode/stream_anim.h"
 
-void rpl_encoder_default_params(rpl_encoder_params *p)
+void rpl_encoder_params_init(rpl_encoder_params *p, uint32_t layout)
 {
     if (!p)
         return;
+    if (!rpl_params_layout_known(layout, RPL_ENCODER_PARAMS_LAYOUT)) {
+        p->layout = layout; /* only the stamp (in every layout): the encode says why */
+        return;
+    }
     memset(p, 0, sizeof *p);
+    p->layout = layout;
     p->rel_step = 1e-3;
     p->rdo_lambda = RPL_ENCODER_DEFAULT_LAMBDA;
     p->max_deviation = RPL_ENCODER_DEFAULT_MAX_DEVIATION;
@@ -95,64 +101,11 @@ typedef struct extent {
     double max_abs;  /* the largest |coordinate| */
 } extent;
 
-/* Checks the parameters and the animation; *ext receives its extent. */
+/* Checks the animation (the parameters are rpl_encoder_params_check()'s); *ext receives its
+ * extent. */
 static int check_input(const rpl_anim *a, const rpl_encoder_params *params, extent *ext,
                        rpl_diag *diag)
 {
-    const double rel = params->rel_step;
-    if (!(rel > 0) || !(rel <= 1))
-        return rpl_fail(diag, RPL_ERR_INVALID_ARG, RPL_NOWHERE,
-                        "encode: the relative step must be in (0, 1], not %g", rel);
-    if (!(params->rdo_lambda >= 0) || !(params->rdo_lambda < 1e6))
-        return rpl_fail(diag, RPL_ERR_INVALID_ARG, RPL_NOWHERE,
-                        "encode: rdo_lambda must be finite and >= 0, not %g", params->rdo_lambda);
-    if (!(params->max_deviation >= 0.5) || !(params->max_deviation <= 4))
-        return rpl_fail(diag, RPL_ERR_INVALID_ARG, RPL_NOWHERE,
-                        "encode: max_deviation must be in [0.5, 4], not %g",
-                        params->max_deviation);
-    if (!(params->tangent_ratio > 0) || !(params->tangent_ratio <= 100))
-        return rpl_fail(diag, RPL_ERR_INVALID_ARG, RPL_NOWHERE,
-                        "encode: tangent_ratio must be in (0, 100], not %g",
-                        params->tangent_ratio);
-    if ((params->relax_rule != RPL_RELAX_GSS99 && params->relax_rule != RPL_RELAX_BILATERAL) ||
-        !(params->feature_sigma > 0 && params->feature_sigma < 1e6) ||
-        params->gs_sweeps > RPL_CODEC_MAX_SWEEPS || !(params->gs_step > 0 && params->gs_step < 2) ||
-        params->sweep_start >= RPL_START_COUNT || params->even_first > 1)
-        return rpl_fail(diag, RPL_ERR_INVALID_ARG, RPL_NOWHERE,
-                        "encode: bad subdivision parameters (rule %u, feature_sigma %g, %u sweeps, "
-                        "step %g, start %u, even_first %u)",
-                        params->relax_rule, params->feature_sigma, params->gs_sweeps,
-                        params->gs_step, params->sweep_start, params->even_first);
-    if (params->long_term_lag < -1 || params->long_term_lag == 1 ||
-        params->long_term_lag > RPL_COEF_MAX_LAG)
-        return rpl_fail(diag, RPL_ERR_INVALID_ARG, RPL_NOWHERE,
-                        "encode: long_term_lag must be -1, 0 or 2..%d, not %d", RPL_COEF_MAX_LAG,
-                        params->long_term_lag);
-    if (params->metadata && strlen(params->metadata) > RPL_ENCODER_MAX_METADATA)
-        return rpl_fail(diag, RPL_ERR_INVALID_ARG, RPL_NOWHERE,
-                        "encode: metadata of %zu bytes (at most %d)", strlen(params->metadata),
-                        RPL_ENCODER_MAX_METADATA);
-    if (!(params->level_ratio > 0) || !(params->level_ratio <= 4))
-        return rpl_fail(diag, RPL_ERR_INVALID_ARG, RPL_NOWHERE,
-                        "encode: level_ratio must be in (0, 4], not %g", params->level_ratio);
-    if (params->hierarchy > RPL_HIERARCHY_AUTO || params->teleport > 1 ||
-        params->block_start > RPL_BLOCK_START_IFRAME || !(params->block_threshold >= 0) ||
-        !(params->block_threshold < 1) || params->min_block < 1 || params->threads > 256 ||
-        params->adapt_first_level > 64 || params->block_trial > 1 ||
-        params->block_start > RPL_BLOCK_START_IFRAME)
-        return rpl_fail(diag, RPL_ERR_INVALID_ARG, RPL_NOWHERE,
-                        "encode: bad hierarchy options (hierarchy %u, teleport %u, block start "
-                        "%u, block threshold %g, min block %u, adapt first level %u, threads %u)",
-                        params->hierarchy, params->teleport, params->block_start,
-                        params->block_threshold, params->min_block, params->adapt_first_level,
-                        params->threads);
-    if (!(params->iframe_ratio > 0) || !(params->iframe_ratio <= 1))
-        return rpl_fail(diag, RPL_ERR_INVALID_ARG, RPL_NOWHERE,
-                        "encode: iframe_ratio must be in (0, 1], not %g", params->iframe_ratio);
-    if (!(params->block_iframe_ratio > 0) || !(params->block_iframe_ratio <= 16))
-        return rpl_fail(diag, RPL_ERR_INVALID_ARG, RPL_NOWHERE,
-                        "encode: block_iframe_ratio must be in (0, 16], not %g",
-                        params->block_iframe_ratio);
     const uint32_t nv = a->mesh.nverts, nt = a->mesh.ntris, nf = a->nframes;
     if (!nv || !nt || !nf || !a->frames || !a->mesh.tris)
         return rpl_fail(diag, RPL_ERR_INVALID_ARG, RPL_NOWHERE,
@@ -413,6 +366,11 @@ int rpl_encode_anim(const rpl_anim *a, const rpl_encoder_params *params, uint8_t
         *out = NULL;
     if (size)
         *size = 0;
+    if (params) { /* the defaults pass: only a caller's params are checked */
+        int st = rpl_encoder_params_check(params, diag);
+        if (st < 0)
+            return st;
+    }
     if (params && rpl_ratectl_has_target(params)) /* rate control re-enters with the target off */
         return rpl_encode_rate_controlled(a, params, out, size, stats, diag);
     rpl_encoder_params defp;
@@ -426,9 +384,6 @@ int rpl_encode_anim(const rpl_anim *a, const rpl_encoder_params *params, uint8_t
     int st = check_input(a, params, &ext, diag);
     if (st < 0)
         return st;
-    if (params->mesh_order > RPL_MESH_ORDER_RENUMBER_NOMAP)
-        return rpl_fail(diag, RPL_ERR_INVALID_ARG, RPL_NOWHERE, "encode: mesh order %u",
-                        params->mesh_order);
     /* everything after MESH is coded on what the decoder gets from it */
     rpl_stream_anim sa;
     if ((st = rpl_stream_anim_build(&sa, a, params->mesh_order)) < 0)
