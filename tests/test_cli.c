@@ -333,6 +333,34 @@ static void test_adaptive_cli(void **state)
     assert_false(exists("x.rpl"));
 }
 
+/* The tuning options take the library's ranges (rpl_encoder_param_bounds(): one table): what
+ * the encoder accepts is accepted (lambda 5e5, once above the CLI's own 1e5), what it refuses
+ * is a usage error naming the range, each end as the table has it. */
+static void test_option_bounds(void **state)
+{
+    (void)state;
+    assert_int_equal(run("encode ball.pc2 -o lam.rpl --lambda 5e5 -q"), 0);
+    assert_int_equal(run("encode ball.pc2 -o tr.rpl --tangent-ratio 0.005 -q"), 0);
+    static const struct {
+        const char *args, *message;
+    } bad[] = {
+        {"--lambda 1e6", "--lambda needs a number in [0, 1000000), not '1e6'"},
+        {"--tangent-ratio 0", "--tangent-ratio needs a number in (0, 100], not '0'"},
+        {"--sweeps 65", "--sweeps needs a whole number in [0, 64], not '65'"},
+        {"--sweeps 2.5", "--sweeps needs a whole number in [0, 64]"},
+        {"--long-term-lag 1", "--long-term-lag needs a whole number in [2, 64] or -1, 0 (or "
+                              "auto, off), not '1'"},
+        {"--step 0", "--step needs a number in (0, 1], not '0'"},
+    };
+    for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
+        assert_int_equal(test_run_ripple(dir, &io, 0, "encode ball.pc2 -o no.rpl %s",
+                                         bad[i].args), 2);
+        if (!strstr(io.err, bad[i].message))
+            fail_msg("%s: no '%s' in: %s", bad[i].args, bad[i].message, io.err);
+    }
+    assert_false(exists("no.rpl"));
+}
+
 static void test_encode_rate_control(void **state)
 {
     (void)state;
@@ -523,6 +551,7 @@ int main(void)
         cmocka_unit_test(test_pyramid),
         cmocka_unit_test(test_stream_info),
         cmocka_unit_test(test_adaptive_cli),
+        cmocka_unit_test(test_option_bounds),
         cmocka_unit_test(test_encode_rate_control),
         cmocka_unit_test(test_rd),
     };
