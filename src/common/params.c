@@ -142,9 +142,8 @@ int rpl_encoder_params_check(const rpl_encoder_params *p, rpl_diag *diag)
 {
     if (!p)
         return rpl_fail(diag, RPL_ERR_INVALID_ARG, RPL_NOWHERE, "encode: params NULL");
-    RPL_TRY(rpl_params_check_layout("encode: rpl_encoder_params", "rpl_encoder_default_params",
-                                    p->layout, RPL_ENCODER_PARAMS_LAYOUT, p->reserved,
-                                    sizeof p->reserved / sizeof p->reserved[0], diag));
+    RPL_TRY(RPL_PARAMS_CHECK_LAYOUT("encode: rpl_encoder_params", "rpl_encoder_default_params",
+                                    p, RPL_ENCODER_PARAMS_LAYOUT, diag));
     /* a rate-control target overrides rel_step: it is not read then */
     const int target = p->target_bpvf != 0 || p->max_error != 0 || p->quality != 0;
     for (size_t i = 0; i < sizeof bounds / sizeof bounds[0]; i++) {

@@ -22,4 +22,9 @@ int rpl_params_check_layout(const char *what, const char *defaults, uint32_t lay
                             uint32_t own, const uint64_t *reserved, size_t nreserved,
                             rpl_diag *diag);
 
+/** rpl_params_check_layout() of params struct *p (its layout and reserved members). */
+#define RPL_PARAMS_CHECK_LAYOUT(what, defaults, p, own, diag)                                    \
+    rpl_params_check_layout((what), (defaults), (p)->layout, (own), (p)->reserved,             \
+                            sizeof (p)->reserved / sizeof (p)->reserved[0], (diag))
+
 #endif

@@ -112,9 +112,8 @@ int rpl_decoder_params_check(const rpl_decoder_params *p, rpl_diag *diag)
 {
     if (!p)
         return rpl_fail(diag, RPL_ERR_INVALID_ARG, RPL_NOWHERE, "decoder: params NULL");
-    RPL_TRY(rpl_params_check_layout("decoder: rpl_decoder_params", "rpl_decoder_default_params",
-                                    p->layout, RPL_DECODER_PARAMS_LAYOUT, p->reserved,
-                                    sizeof p->reserved / sizeof p->reserved[0], diag));
+    RPL_TRY(RPL_PARAMS_CHECK_LAYOUT("decoder: rpl_decoder_params", "rpl_decoder_default_params",
+                                    p, RPL_DECODER_PARAMS_LAYOUT, diag));
     if (!p->max_vertices || !p->max_triangles || !p->max_frames)
         return rpl_fail(diag, RPL_ERR_INVALID_ARG, RPL_NOWHERE,
                         "decoder: a zero limit (max_vertices %u, max_triangles %u, max_frames "

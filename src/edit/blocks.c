@@ -160,11 +160,9 @@ int rpl_edit_blocks_build(rpl_edit_blocks **out, const rpl_mesh *mesh, const flo
         rpl_edit_hierarchy_default_params(&def);
         p = &def;
     }
-    const rpl_encoder_params *ap = &p->adapt;
-    RPL_TRY(rpl_params_check_layout("rpl_edit_blocks_build: adapt (rpl_encoder_params)",
-                                    "rpl_edit_hierarchy_default_params", ap->layout,
-                                    RPL_ENCODER_PARAMS_LAYOUT, ap->reserved,
-                                    sizeof ap->reserved / sizeof ap->reserved[0], diag));
+    RPL_TRY(RPL_PARAMS_CHECK_LAYOUT("rpl_edit_blocks_build: adapt (rpl_encoder_params)",
+                                    "rpl_edit_hierarchy_default_params", &p->adapt,
+                                    RPL_ENCODER_PARAMS_LAYOUT, diag));
     const int adaptive = p->adapt.hierarchy == RPL_HIERARCHY_ADAPTIVE;
     if (p->reference_frame >= nframes)
         return rpl_fail(diag, RPL_ERR_RANGE, RPL_NOWHERE,
