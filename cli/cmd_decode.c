@@ -37,10 +37,11 @@ static const char decode_help[] =
     "                      vertices, a subset of the input's with exactly the positions the\n"
     "                      full decode gives them, in the input's order (or the stream's with\n"
     "                      --stream-order), and its triangles, renumbered to them; no texture\n"
-    "                      coordinates or polygons (they are the input mesh's). A PC2 / MDD\n"
-    "                      holds one mesh: a stream whose level-K mesh changes (an adaptive\n"
-    "                      hierarchy) needs an OBJ sequence, where each frame has its own, or\n"
-    "                      --first / --count within one mesh (exit 1 names the frame)\n"
+    "                      coordinates or polygons (they are the input mesh's). Where the\n"
+    "                      level-K mesh changes with the blocks (an adaptive hierarchy), an\n"
+    "                      OBJ sequence gives each frame its own; a PC2 / MDD (one mesh) and\n"
+    "                      --level-ids keep the first frame's level-K mesh over every frame,\n"
+    "                      its vertices' exact positions taken from full decodes (slower)\n"
     "  --level-ids FILE    also write FILE: the input vertex id (0-based) of each output\n"
     "                      vertex, one a line in the output's order, after one '#' comment\n"
     "                      line (a stream that does not carry the input ids: its own ids)\n"
@@ -82,6 +83,10 @@ typedef struct decode_out {
     uint32_t want_level, level;
     level_mesh lm;      /* level > 0: the mesh written (o->mesh borrows its triangles) */
     uint32_t mesh_changes; /* an OBJ sequence: frames whose level mesh differs from the last */
+    uint32_t changed_at; /* a one-mesh output: the first frame whose level mesh differs from
+                            the first frame's (0: none) ... */
+    int hold;           /* ... which makes a second pass decode every frame in full and write
+                           the first frame's level vertices from it (lm kept) */
     rpl_write_opts wo;  /* level > 0: the writer opens with the first frame's level mesh */
     const char *ids_path; /* --level-ids */
     uint32_t *ids0;     /* level 0 with --level-ids: the id of each output vertex */
@@ -195,6 +200,11 @@ static int on_level_frame(decode_out *o, const rpl_decoder *dec, uint32_t index,
         return d->code = st;
     }
     const uint32_t *map = o->info.vertex_ids;
+    if (o->hold) { /* a full frame: the held mesh's vertices from it */
+        if (!o->w && (st = rpl_writer_open(&o->w, o->c->output, &o->mesh, &o->wo, d)) < 0)
+            return st;
+        return rpl_writer_write_frame(o->w, level_mesh_pick(&o->lm, xyz, o->ids != NULL), d);
+    }
     if (!o->w) {
         if (level_mesh_set(&o->lm, &li, map, o->input_order) < 0)
             return out_of_memory(o, d);
@@ -209,16 +219,13 @@ static int on_level_frame(decode_out *o, const rpl_decoder *dec, uint32_t index,
             o->lm.generation = nm.generation;
             level_mesh_free(&nm);
         } else if (o->mesh_out || o->ids_path || nm.nverts != o->lm.nverts) {
+            /* one mesh for every frame: the first's, from full frames (a second pass) */
             level_mesh_free(&nm);
+            o->changed_at = index;
             rpl_diag_clear(d);
-            d->frame = index;
-            snprintf(d->message, sizeof d->message,
-                     "%s: frame %u: level %u's mesh changes here (its block brings another "
-                     "hierarchy): %s holds one mesh; write an OBJ sequence (each frame has its "
-                     "own mesh), or decode the frames before %u and from %u apart (--first, "
-                     "--count)", o->in, index, o->level,
-                     o->mesh_out ? "a PC2 / MDD output" : "the --level-ids file", index, index);
-            return d->code = RPL_ERR_UNSUPPORTED;
+            snprintf(d->message, sizeof d->message, "%s: frame %u: level %u's mesh changes",
+                     o->in, index, o->level);
+            return d->code = RPL_ERR_UNSUPPORTED; /* stops the pass; cmd_decode() goes on */
         } else {
             level_mesh_free(&o->lm);
             o->lm = nm;
@@ -352,6 +359,17 @@ int cmd_decode(int argc, char **argv)
     const cli_decode_cb cb = {on_info, on_frame, &o, !stream_order};
     if (st >= 0)
         st = cli_stream_decode(in, &dp, first, count, cli_stream_check_rest, &cb, &d);
+    if (st == RPL_ERR_UNSUPPORTED && o.changed_at) {
+        /* a level mesh that changes, into an output of one mesh: the first frame's level
+         * mesh over every frame, its vertices taken from full decodes (exactly their level
+         * positions: they are even below the level) */
+        rpl_writer_abort(&o.w);
+        o.hold = 1;
+        o.frames = 0;
+        dp.level = 0;
+        rpl_diag_clear(&d);
+        st = cli_stream_decode(in, &dp, first, count, cli_stream_check_rest, &cb, &d);
+    }
     int ids_written = 0;
     if (st >= 0 && ids_path)
         ids_written = (st = write_ids(&o, &d)) >= 0;
@@ -388,6 +406,7 @@ int cmd_decode(int argc, char **argv)
         json_uint(&j, "levels", o.info.levels);
         json_uint(&j, "stream_vertices", o.info.vertices);
         json_uint(&j, "mesh_changes", o.mesh_changes);
+        json_uint(&j, "held_from", o.changed_at);
         if (ids_path)
             json_string(&j, "level_ids", ids_path);
         json_bool(&j, "renumbered", o.info.renumbered);
@@ -400,6 +419,9 @@ int cmd_decode(int argc, char **argv)
             fprintf(stderr, " (level %u of 0..%u%s, %u triangles%s)", o.level,
                     o.info.levels - 1, level > o.level ? ": the coarsest" : "", nt,
                     o.mesh_changes ? ", the mesh changing with the blocks" : "");
+        if (o.changed_at)
+            fprintf(stderr, " (frame %u's level mesh held over every frame: the stream's "
+                    "changes at frame %u; decoded in full)", first, o.changed_at);
         if (o.mesh_out)
             fprintf(stderr, " (connectivity in %s)", o.mesh_out);
         if (ids_path)

@@ -17,6 +17,7 @@ void level_mesh_free(level_mesh *m)
 {
     free(m->order);
     free(m->ids);
+    free(m->sids);
     free(m->tris);
     free(m->xyz);
     memset(m, 0, sizeof *m);
@@ -33,11 +34,12 @@ int level_mesh_set(level_mesh *m, const rpl_level_info *li, const uint32_t *vert
     m->ntris = li->triangles;
     m->order = malloc(sizeof(uint32_t) * (n ? n : 1));
     m->ids = malloc(sizeof(uint32_t) * (n ? n : 1));
+    m->sids = malloc(sizeof(uint32_t) * (n ? n : 1));
     m->tris = malloc(sizeof(uint32_t) * 3 * ((size_t)li->triangles ? li->triangles : 1));
     m->xyz = malloc(sizeof(float) * 3 * (n ? n : 1));
     uint32_t *inv = malloc(sizeof(uint32_t) * (n ? n : 1));
     uint64_t *key = vertex_ids && input_order ? malloc(sizeof(uint64_t) * (n ? n : 1)) : NULL;
-    if (!m->order || !m->ids || !m->tris || !m->xyz || !inv || (vertex_ids && input_order && !key)) {
+    if (!m->order || !m->ids || !m->sids || !m->tris || !m->xyz || !inv || (vertex_ids && input_order && !key)) {
         free(inv);
         free(key);
         level_mesh_free(m);
@@ -56,6 +58,7 @@ int level_mesh_set(level_mesh *m, const rpl_level_info *li, const uint32_t *vert
     for (uint32_t j = 0; j < n; j++) {
         const uint32_t i = m->order[j], s = li->vids ? li->vids[i] : i;
         m->ids[j] = vertex_ids ? vertex_ids[s] : s;
+        m->sids[j] = s;
         inv[i] = j;
     }
     for (size_t k = 0; k < 3 * (size_t)li->triangles; k++)
@@ -76,6 +79,14 @@ const float *level_mesh_frame(level_mesh *m, const float *xyz)
 {
     for (uint32_t j = 0; j < m->nverts; j++)
         memcpy(m->xyz + 3 * (size_t)j, xyz + 3 * (size_t)m->order[j], 3 * sizeof(float));
+    return m->xyz;
+}
+
+const float *level_mesh_pick(level_mesh *m, const float *xyz, int by_input)
+{
+    const uint32_t *at = by_input ? m->ids : m->sids;
+    for (uint32_t j = 0; j < m->nverts; j++)
+        memcpy(m->xyz + 3 * (size_t)j, xyz + 3 * (size_t)at[j], 3 * sizeof(float));
     return m->xyz;
 }
 

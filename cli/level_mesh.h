@@ -23,7 +23,8 @@ typedef struct level_mesh {
     uint32_t generation; /* rpl_level_info.generation of the level mesh held */
     uint32_t nverts, ntris;
     uint32_t *order;     /* output vertex j is the level's vertex order[j] */
-    uint32_t *ids;       /* output vertex j's id: the input's, or the stream's (stream order) */
+    uint32_t *ids;       /* output vertex j's id: the input's (when the stream carries them) */
+    uint32_t *sids;      /* output vertex j's stream id */
     uint32_t *tris;      /* 3 * ntris indices into the output's vertices */
     float *xyz;          /* one frame in the output's order (level_mesh_frame()) */
 } level_mesh;
@@ -41,6 +42,11 @@ int level_mesh_same(const level_mesh *a, const level_mesh *b);
 /** A frame of the level in the decoder's order (li's vertices, 3 floats each) in the
  * output's order: m->xyz, valid until the next call. */
 const float *level_mesh_frame(level_mesh *m, const float *xyz);
+
+/** The same from a full frame (every vertex of the stream, 3 floats each), indexed by input
+ * id (by_input: a frame mapped to the input's order) or by stream id: m's vertices are even
+ * below their level, so the full frame holds exactly their level positions. */
+const float *level_mesh_pick(level_mesh *m, const float *xyz, int by_input);
 
 /** The text of the --level-ids file: a comment line (header, which should say what the ids
  * are), then the id of each output vertex, one decimal a line. malloc'd (NULL: out of

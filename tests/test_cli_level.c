@@ -159,9 +159,11 @@ static void check_frame(const stream *s, const lib_level *l, const rpl_level_inf
 }
 
 /* Checks a PC2 / MDD output (its sibling OBJ, the ids file) of frames first .. first + n - 1
- * at level `level` (the library clamps it to the coarsest). */
-static void check_cache(const stream *s, uint32_t level, const char *cache, const char *obj,
-                        const char *ids_name, uint32_t first, uint32_t n, int input_order)
+ * at level `level` (the library clamps it to the coarsest); hold: every frame has frame
+ * first's level mesh (a one-mesh output of a level mesh that changes). */
+static void check_cache_held(const stream *s, uint32_t level, const char *cache,
+                             const char *obj, const char *ids_name, uint32_t first, uint32_t n,
+                             int input_order, int hold)
 {
     char *path = test_join(dir, cache), *mesh = test_join(dir, obj);
     rpl_read_opts ro;
@@ -175,14 +177,28 @@ static void check_cache(const stream *s, uint32_t level, const char *cache, cons
     uint32_t *ids = read_ids(ids_name, a.mesh.nverts);
     lib_level l;
     lib_open(&l, s, want);
+    rpl_level_info held;
+    uint32_t *vids = NULL, *tris = NULL;
     for (uint32_t f = 0; f < first + n; f++) {
         rpl_level_info li;
         lib_next(&l, want, &li);
+        if (hold && f == first) { /* a copy: li's arrays live until the next push */
+            held = li;
+            vids = malloc(sizeof(uint32_t) * li.vertices);
+            tris = malloc(sizeof(uint32_t) * 3 * li.triangles);
+            for (uint32_t i = 0; i < li.vertices; i++)
+                vids[i] = li.vids ? li.vids[i] : i;
+            memcpy(tris, li.tris, sizeof(uint32_t) * 3 * li.triangles);
+            held.vids = vids;
+            held.tris = tris;
+        }
         if (f >= first)
-            check_frame(s, &l, &li, &a.mesh, a.frames + 3 * (size_t)a.mesh.nverts * (f - first),
-                        ids, f, input_order);
+            check_frame(s, &l, hold ? &held : &li, &a.mesh,
+                        a.frames + 3 * (size_t)a.mesh.nverts * (f - first), ids, f, input_order);
     }
     lib_close(&l);
+    free(vids);
+    free(tris);
     free(ids);
     rpl_anim_free(&a);
     free(path);
@@ -191,6 +207,12 @@ static void check_cache(const stream *s, uint32_t level, const char *cache, cons
 
 /* A static hierarchy with keyframes: every level to PC2 and its ids; beyond the coarsest the
  * coarsest's bytes; a range to MDD; a single frame to OBJ; ripple info's levels. */
+static void check_cache(const stream *s, uint32_t level, const char *cache, const char *obj,
+                        const char *ids_name, uint32_t first, uint32_t n, int input_order)
+{
+    check_cache_held(s, level, cache, obj, ids_name, first, n, input_order, 0);
+}
+
 static void test_static_levels(void **state)
 {
     (void)state;
@@ -284,9 +306,10 @@ static void test_renumbered(void **state)
     stream_free(&s);
 }
 
-/* An adaptive hierarchy whose level meshes change with the blocks: a PC2 is refused naming the
- * frame (nothing written); an OBJ sequence has each frame's level mesh; the frames of each
- * mesh decode to PC2 apart. */
+/* An adaptive hierarchy whose level meshes change with the blocks: an OBJ sequence has each
+ * frame's level mesh; a PC2 (one mesh) holds the first frame's level mesh over every frame,
+ * from full decodes, bit for bit (also from a --first inside the stream); the frames of each
+ * mesh decode to PC2 apart as well. */
 static void test_adaptive(void **state)
 {
     (void)state;
@@ -325,14 +348,13 @@ static void test_adaptive(void **state)
     print_message("# adaptive: %u levels, level 1 changes at frames %u and %u\n", s.levels,
                   change, next);
     assert_true(change > 0);
-    /* one mesh per output: refused at the change, and no output left */
-    assert_int_equal(test_run_ripple(dir, &io, 0, "decode morph.rpl --level 1 -o m.pc2"), 1);
-    char want[64];
-    snprintf(want, sizeof want, "frame %u: level 1's mesh changes", change);
-    if (!strstr(io.err, want))
-        fail_msg("no '%s' in: %s", want, io.err);
-    assert_false(test_exists(dir, "m.pc2"));
-    assert_false(test_exists(dir, "m.obj"));
+    /* one mesh per output: frame 0's level mesh held over every frame */
+    assert_int_equal(run("decode morph.rpl --level 1 -o m.pc2 --level-ids m.ids --json"), 0);
+    assert_int_equal((uint32_t)json_number("held_from"), change);
+    check_cache_held(&s, 1, "m.pc2", "m.obj", "m.ids", 0, s.nf, 1, 1);
+    assert_int_equal(run("decode morph.rpl --level 1 --first 1 -o m1.mdd --level-ids m1.ids -q"),
+                     0);
+    check_cache_held(&s, 1, "m1.mdd", "m1.obj", "m1.ids", 1, s.nf - 1, 1, 1);
     /* an OBJ sequence: each frame's own level mesh */
     assert_int_equal(run("decode morph.rpl --level 1 -o 'seq_%%03d.obj' --json"), 0);
     assert_true(json_number("mesh_changes") >= 1);
