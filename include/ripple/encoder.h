@@ -371,8 +371,10 @@ RPL_API int rpl_param_bound_format(const rpl_param_bound *b, char *buf, size_t s
  * @param size   receives its size in bytes (0 on failure)
  * @param stats  filled on success when not NULL
  * @param diag   filled on failure when not NULL
- * @return RPL_OK, RPL_ERR_INVALID_ARG (NULL arguments, a bad rel_step, rdo_lambda,
- *         max_deviation or rate-control target, two targets, an empty animation),
+ * @return RPL_OK, RPL_ERR_INVALID_ARG (NULL arguments, params not made by
+ *         rpl_encoder_default_params() or of a newer layout, a field outside
+ *         rpl_encoder_param_bounds() or a bad name: rpl_encoder_params_check(); a bad
+ *         rate-control target, two targets, an empty animation),
  *         RPL_ERR_LIMIT, RPL_ERR_NONFINITE, RPL_ERR_RANGE (a triangle index >= nverts, a
  *         rate-control target this input cannot reach, or coordinates the format cannot
  *         code within the error the step asks for: see rel_step), RPL_ERR_NOMEM.
