@@ -244,9 +244,9 @@ static void test_static_levels(void **state)
     test_assert_same_files(dir, "l99.pc2", name);
     snprintf(name, sizeof name, "l%u.obj", s.levels - 1);
     test_assert_same_files(dir, "l99.obj", name);
-    /* a range across a keyframe, to MDD; one frame to a single OBJ */
+    /* a range across a keyframe, to MDD, under a memory cap; one frame to a single OBJ */
     assert_int_equal(run("decode ball.rpl --level 1 --first 3 --count 4 -o r.mdd "
-                         "--level-ids r.ids -q"), 0);
+                         "--level-ids r.ids --max-memory 64M -q"), 0);
     check_cache(&s, 1, "r.mdd", "r.obj", "r.ids", 3, 4, 1);
     assert_int_equal(run("decode ball.rpl --level 2 --first 6 --count 1 -o one.obj "
                          "--level-ids one.ids -q"), 0);
