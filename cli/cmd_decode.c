@@ -186,8 +186,9 @@ static void lend_level_mesh(decode_out *o)
 
 /* A frame at level o->level > 0: the writer opens with the first; a block that changes the
  * level's mesh (an adaptive hierarchy) changes an OBJ sequence's mesh from that frame on (the
- * writer writes each OBJ frame with the mesh as it is then), and is refused for an output that
- * holds one mesh. */
+ * writer writes each OBJ frame with the mesh as it is then). An output that holds one mesh
+ * (PC2 / MDD, the ids file) stops the pass there instead: the second pass (o->hold) delivers
+ * full frames, from which the first frame's level mesh is taken. */
 static int on_level_frame(decode_out *o, const rpl_decoder *dec, uint32_t index,
                           const float *xyz, rpl_diag *d)
 {
