@@ -330,9 +330,10 @@ RPL_API int rpl_encoder_params_check(const rpl_encoder_params *p, rpl_diag *diag
 /** rpl_param_bound.type: how the field is stored. */
 enum { RPL_PARAM_DOUBLE = 0, RPL_PARAM_UINT32 = 1, RPL_PARAM_INT32 = 2 };
 
-/** A numeric field of rpl_encoder_params and the values the encoder accepts: one table that
- * the library's checks, the ripple program's options (ripple encode, rd, edit) and the
- * documentation (docs/params.md, compared with it by the test doc_defaults) share. */
+/** A numeric field of rpl_encoder_params and the values the encoder accepts (as zstd's
+ * ZSTD_cParam_getBounds()): one table that the library's checks, the ripple program's options
+ * (ripple encode, rd, edit) and the documentation (docs/params.md, compared with it by the
+ * test doc_defaults) share. */
 typedef struct rpl_param_bound {
     const char *field;       /**< its name in rpl_encoder_params ("rdo_lambda") */
     size_t offset;           /**< offsetof(rpl_encoder_params, field) */
