@@ -33,73 +33,104 @@ static void deadzone_band(double z, uint32_t band, const double *u, size_t count
         q[i] = rpl_quantize(u[i], 1.0, zz);
 }
 
+size_t rpl_analysis_band_values(const rpl_pyramid *p, rpl_pyramid_work *w,
+                                const rpl_quantizer *q, const float *xyz, uint32_t b)
+{
+    const uint32_t n = p->nlevels - 1;
+    const size_t stride = p->stride; /* of the work's level arrays (pyramid.h, Layout) */
+    double *u = w->tmp;
+    if (b == 0) {
+        const rpl_level *C = &p->h->levels[n];
+        for (uint32_t v = 0; v < C->nverts; v++)
+            for (int c = 0; c < 3; c++)
+                u[3 * (size_t)v + c] = xyz[3 * (size_t)C->vid[v] + c] / q->coarse_step;
+        return C->nverts;
+    }
+    const uint32_t k = n - b + 1; /* band b: the details of level k - 1 */
+    const rpl_level *F = &p->h->levels[k - 1];
+    double *fine = w->x[k - 1];
+    rpl_pyramid_subdivide(p, k, RPL_MODE_WAVELET, w->x[k], fine, w->tmp);
+    const rpl_frame_stencil *S = &p->stencil[k - 1];
+    const uint32_t *odd = p->odd[k - 1], nodd = p->nodd[k - 1];
+    const double sn = q->step[k - 1], st = q->tangent_ratio * q->step[k - 1];
+    /* a detail's local coordinates depend on its own σ position and frame only, so the
+     * whole band is known before any of it is quantised; the frames are kept in w->frames
+     * when there is one (else computed again by rpl_analysis_band_apply()) */
+    double *fr = w->frames;
+    if (fr)
+        p->kern.frames_compute(S, fine, fr);
+    for (uint32_t i = 0; i < nodd; i++) {
+        const float *t = xyz + 3 * (size_t)F->vid[odd[i]];
+        double truth[3] = {t[0], t[1], t[2]}, d[3], fl[9];
+        double *f = fr ? fr + 9 * (size_t)i : fl;
+        if (!fr)
+            rpl_frame_of(S, fine, i, f);
+        rpl_frame_to_local(truth, fine + stride * odd[i], f, d);
+        u[3 * (size_t)i] = d[0] / sn;
+        u[3 * (size_t)i + 1] = d[1] / st;
+        u[3 * (size_t)i + 2] = d[2] / st;
+    }
+    return nodd;
+}
+
+uint64_t rpl_analysis_band_apply(const rpl_pyramid *p, rpl_pyramid_work *w,
+                                 const rpl_quantizer *q, uint32_t b, const int32_t *qb)
+{
+    const uint32_t n = p->nlevels - 1;
+    const size_t stride = p->stride;
+    uint64_t clamped = 0;
+    if (b == 0) {
+        const rpl_level *C = &p->h->levels[n];
+        for (size_t i = 0; i < 3 * (size_t)C->nverts; i++) {
+            clamped += qb[i] == RPL_QUANT_MAX || qb[i] == -RPL_QUANT_MAX;
+            w->x[n][stride * (i / 3) + i % 3] = (double)qb[i] * q->coarse_step;
+        }
+        return clamped;
+    }
+    const uint32_t k = n - b + 1;
+    double *fine = w->x[k - 1];
+    const rpl_frame_stencil *S = &p->stencil[k - 1];
+    const uint32_t *odd = p->odd[k - 1], nodd = p->nodd[k - 1];
+    const double sn = q->step[k - 1], st = q->tangent_ratio * q->step[k - 1];
+    const double *fr = w->frames;
+    double *u = w->tmp;
+    /* the band's values in tmp are used up: the global details go there (without w->frames
+     * each frame again from σ, which no detail has touched yet: the same bits), then are
+     * added */
+    for (uint32_t i = 0; i < nodd; i++) {
+        const int32_t *qi = qb + 3 * (size_t)i;
+        for (int c = 0; c < 3; c++)
+            clamped += qi[c] == RPL_QUANT_MAX || qi[c] == -RPL_QUANT_MAX;
+        double fl[9], dq[3] = {(double)qi[0] * sn, (double)qi[1] * st, (double)qi[2] * st};
+        const double *f = fr ? fr + 9 * (size_t)i : fl;
+        if (!fr)
+            rpl_frame_of(S, fine, i, fl);
+        double *g = u + stride * i; /* (u[3 j ..], j <= i, already read) */
+        rpl_frame_local_to_global(f, dq, g);
+        if (stride == 4)
+            g[3] = 0.0;
+    }
+    p->kern.add_details(fine, odd, nodd, u);
+    return clamped;
+}
+
 uint64_t rpl_pyramid_analyze_banded(const rpl_pyramid *p, rpl_pyramid_work *w,
                                     const rpl_quantizer *q, double deadzone, const float *xyz,
                                     rpl_band_quantizer fn, void *user, int32_t *qc,
                                     double *recon)
 {
     const uint32_t n = p->nlevels - 1;
-    const rpl_level *C = &p->h->levels[n];
-    const size_t stride = p->stride; /* of the work's level arrays (pyramid.h, Layout) */
-    double *u = w->tmp;
+    const size_t stride = p->stride;
     uint64_t clamped = 0;
-    for (uint32_t v = 0; v < C->nverts; v++)
-        for (int c = 0; c < 3; c++)
-            u[3 * (size_t)v + c] = xyz[3 * (size_t)C->vid[v] + c] / q->coarse_step;
-    if (fn)
-        fn(user, 0, u, C->nverts, qc);
-    else
-        deadzone_band(deadzone, 0, u, C->nverts, qc);
-    for (size_t i = 0; i < 3 * (size_t)C->nverts; i++) {
-        clamped += qc[i] == RPL_QUANT_MAX || qc[i] == -RPL_QUANT_MAX;
-        w->x[n][stride * (i / 3) + i % 3] = (double)qc[i] * q->coarse_step;
-    }
-    int32_t *out = qc + 3 * (size_t)C->nverts;
-    for (uint32_t k = n; k >= 1; k--) {
-        const rpl_level *F = &p->h->levels[k - 1];
-        double *fine = w->x[k - 1];
-        rpl_pyramid_subdivide(p, k, RPL_MODE_WAVELET, w->x[k], fine, w->tmp);
-        const rpl_frame_stencil *S = &p->stencil[k - 1];
-        const uint32_t *odd = p->odd[k - 1], nodd = p->nodd[k - 1];
-        const double sn = q->step[k - 1], st = q->tangent_ratio * q->step[k - 1];
-        /* a detail's local coordinates depend on its own σ position and frame only, so the
-         * whole band is known before any of it is quantised; the frames are kept in
-         * w->frames when there is one (else computed again below) */
-        double *fr = w->frames;
-        if (fr)
-            p->kern.frames_compute(S, fine, fr);
-        for (uint32_t i = 0; i < nodd; i++) {
-            const float *t = xyz + 3 * (size_t)F->vid[odd[i]];
-            double truth[3] = {t[0], t[1], t[2]}, d[3], fl[9];
-            double *f = fr ? fr + 9 * (size_t)i : fl;
-            if (!fr)
-                rpl_frame_of(S, fine, i, f);
-            rpl_frame_to_local(truth, fine + stride * odd[i], f, d);
-            u[3 * (size_t)i] = d[0] / sn;
-            u[3 * (size_t)i + 1] = d[1] / st;
-            u[3 * (size_t)i + 2] = d[2] / st;
-        }
+    int32_t *out = qc;
+    for (uint32_t b = 0; b <= n; b++) {
+        const size_t count = rpl_analysis_band_values(p, w, q, xyz, b);
         if (fn)
-            fn(user, n - k + 1, u, nodd, out);
+            fn(user, b, w->tmp, count, out);
         else
-            deadzone_band(deadzone, n - k + 1, u, nodd, out);
-        /* u is used up: the global details go there (without w->frames each frame again
-         * from σ, which no detail has touched yet: the same bits), then are added */
-        for (uint32_t i = 0; i < nodd; i++) {
-            const int32_t *qi = out + 3 * (size_t)i;
-            for (int c = 0; c < 3; c++)
-                clamped += qi[c] == RPL_QUANT_MAX || qi[c] == -RPL_QUANT_MAX;
-            double fl[9], dq[3] = {(double)qi[0] * sn, (double)qi[1] * st, (double)qi[2] * st};
-            const double *f = fr ? fr + 9 * (size_t)i : fl;
-            if (!fr)
-                rpl_frame_of(S, fine, i, fl);
-            double *g = u + stride * i; /* (u[3 j ..], j <= i, already read) */
-            rpl_frame_local_to_global(f, dq, g);
-            if (stride == 4)
-                g[3] = 0.0;
-        }
-        p->kern.add_details(fine, odd, nodd, u);
-        out += 3 * (size_t)nodd;
+            deadzone_band(deadzone, b, w->tmp, count, out);
+        clamped += rpl_analysis_band_apply(p, w, q, b, out);
+        out += 3 * count;
     }
     if (recon) {
         const double *x = w->x[0];

@@ -46,4 +46,19 @@ uint64_t rpl_pyramid_analyze_banded(const rpl_pyramid *p, rpl_pyramid_work *w,
                                     rpl_band_quantizer fn, void *user, int32_t *qc,
                                     double *recon);
 
+/** The closed loop one band at a time (what rpl_pyramid_analyze_banded() runs, exposed so
+ * that an encoder can interleave several frames, each with its own work: a window coder
+ * quantises band b of every frame of its window before any frame's band b + 1 is
+ * analysed). For b = 0 .. n in order: rpl_analysis_band_values() puts band b's values, in
+ * units of their steps (3 per coefficient), into w->tmp and returns its coefficient count;
+ * the caller quantises them; rpl_analysis_band_apply() adds the quantised band qb to the
+ * work's reconstruction (band 0: the coarsest positions; band b: the details of level
+ * n - b) and returns how many of its values are at +-RPL_QUANT_MAX. w->tmp must be left
+ * alone between the two calls of a band (it holds the values, then the band's global
+ * details). The same bits as rpl_pyramid_analyze_banded(); no allocation. */
+size_t rpl_analysis_band_values(const rpl_pyramid *p, rpl_pyramid_work *w,
+                                const rpl_quantizer *q, const float *xyz, uint32_t b);
+uint64_t rpl_analysis_band_apply(const rpl_pyramid *p, rpl_pyramid_work *w,
+                                 const rpl_quantizer *q, uint32_t b, const int32_t *qb);
+
 #endif
