@@ -35,6 +35,10 @@ struct rpl_anim; /* io.h */
 #define RPL_ENCODER_DEFAULT_LEVEL_RATIO 0.8
 #define RPL_ENCODER_MAX_METADATA 65536
 #define RPL_ENCODER_DEFAULT_BLOCK_THRESHOLD 0.2
+/** The default latency: P-frames coded in windows of 32 frames. */
+#define RPL_ENCODER_DEFAULT_LATENCY 32
+/** The largest latency (window) a stream can have. */
+#define RPL_ENCODER_MAX_LATENCY 32
 
 /** rpl_encoder_params.hierarchy */
 enum {
@@ -120,6 +124,15 @@ typedef struct rpl_encoder_params {
      * from one frame to the next, and uses it if it finds one; 0: off; 2 .. 64: that lag.
      * The decoder keeps lag frames of coefficients (12 bytes per vertex each). */
     int32_t long_term_lag;
+    /** Latency in frames: 0 codes every P-frame on its own as soon as it is given (the
+     * decoder hands each frame out as soon as its chunk arrives); 2 .. 32 (default
+     * RPL_ENCODER_DEFAULT_LATENCY) codes the P-frames in windows of that many frames, each
+     * coefficient's trajectory over the window through a temporal transform (much fewer
+     * bits for smooth motion; docs/results.md), so a frame is decodable once its window's
+     * last frame has been coded: the decoder keeps one window of coefficients (12 bytes per
+     * vertex and frame of the window). With a long-term lag below it, the window is the
+     * lag (the long-term prediction needs a whole window of history). 1 is refused. */
+    uint32_t latency;
     /** Optional: called after each encoded frame with the frames done so far and the total
      * (rate control: per pass, done restarting at 1), from the encoding thread. NULL: none. */
     void (*progress)(void *user, uint32_t done, uint32_t total);
@@ -224,6 +237,7 @@ typedef struct rpl_encode_stats {
                                      two previous frames */
     uint64_t long_bands;        /**< P-frame bands coded from long_term_lag frames back */
     uint32_t long_term_lag;     /**< the lag used (0: none) */
+    uint32_t window;            /**< the window used, the latency in frames (0: none) */
     /* Rate control; all 0 for an encode without a target (whose step is params->rel_step
      * and which took one pass). */
     uint32_t passes;            /**< encodes rate control ran (the returned one included) */

@@ -8,7 +8,7 @@
 
 #include "common/bytes.h"
 
-#define RPL_CODER_VERSION 3
+#define RPL_CODER_VERSION 4
 /** The oldest coder version the decoder still reads: v1 is v2 with every block a random-access
  * block on the HIER hierarchy, a 12-byte BLCK head and no INDX flags; v2 is v3 with every
  * random-access block's weights from its own I-frame (docs/bitstream.md, "Codec v3"). */
@@ -16,13 +16,16 @@
 /** v1, v2: u8 version, f64 rel_step, iframe_ratio, tangent_ratio, deadzone, u8 gs_sweeps,
  * u8 relax_rule, u8 iframe_rule, u8 start, u8 even_first, f64 gs_step, f64 feature_sigma,
  * u32 keyframe_interval, u32 blocks, u16 long_lag (64 bytes); v3 adds f64
- * block_iframe_ratio (72 bytes). */
+ * block_iframe_ratio (72 bytes); v4 adds u8 window (73 bytes). */
 #define RPL_CODER_BLOCK_SIZE_V2 64
-#define RPL_CODER_BLOCK_SIZE 72
+#define RPL_CODER_BLOCK_SIZE_V3 72
+#define RPL_CODER_BLOCK_SIZE 73
 /** The coder block's size in coder version `version`. */
 static inline unsigned rpl_coder_block_size(unsigned version)
 {
-    return version >= 3 ? RPL_CODER_BLOCK_SIZE : RPL_CODER_BLOCK_SIZE_V2;
+    return version >= 4   ? RPL_CODER_BLOCK_SIZE
+           : version == 3 ? RPL_CODER_BLOCK_SIZE_V3
+                          : RPL_CODER_BLOCK_SIZE_V2;
 }
 /** Largest gs_sweeps a decoder accepts (bounds the work per frame). */
 #define RPL_CODEC_MAX_SWEEPS 64
@@ -48,6 +51,9 @@ typedef struct rpl_coder_block {
      * v2: every random-access block's I-frame is coded with geometry-free weights at
      * iframe_ratio, and its decoded geometry gives the block's weights) */
     double block_iframe_ratio;
+    /** v4: the window W, 0 (every P-frame on its own, as v3) or 2 .. RPL_WIN_MAX: a block's
+     * P-frames are coded in windows of W frames (common/winmodel.h); v1-v3: 0 */
+    uint8_t window;
 } rpl_coder_block;
 
 /** Writes c (rpl_coder_block_size(c->version) bytes). */
@@ -71,6 +77,8 @@ static inline void rpl_coder_block_write(const rpl_coder_block *c, uint8_t *out)
     out[63] = (uint8_t)(c->long_lag >> 8);
     if (c->version >= 3)
         rpl_store_f64(out + 64, c->block_iframe_ratio);
+    if (c->version >= 4)
+        out[72] = c->window;
 }
 
 /** Reads a coder block of rpl_coder_block_size(in[0]) bytes (the caller checked the size). */
@@ -92,6 +100,7 @@ static inline void rpl_coder_block_read(rpl_coder_block *c, const uint8_t *in)
     c->blocks = rpl_load_le32(in + 58);
     c->long_lag = (uint16_t)(in[62] | in[63] << 8);
     c->block_iframe_ratio = c->version >= 3 ? rpl_load_f64(in + 64) : c->iframe_ratio;
+    c->window = c->version >= 4 ? in[72] : 0;
 }
 
 /** INDX payload: u32 blocks, then per block u32 first_frame, u32 frames, u64 offset (the

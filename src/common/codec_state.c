@@ -28,6 +28,7 @@ void rpl_codec_config_from_block(rpl_codec_config *cfg, const rpl_coder_block *c
     cfg->long_lag = cb->long_lag;
     cfg->version = cb->version;
     cfg->block_iframe_ratio = cb->block_iframe_ratio;
+    cfg->window = cb->window;
     cfg->check = 1; /* a stream's hierarchies: validated before anything is built on them */
 }
 
@@ -39,6 +40,8 @@ void rpl_codec_free(rpl_codec *c)
     rpl_pyramid_free(&c->pu);
     rpl_pyramid_work_free(&c->w);
     rpl_coef_model_free(&c->m);
+    rpl_win_model_free(&c->wm);
+    free(c->wbuf);
     rpl_hierarchy_free(&c->own);
     free(c->qc);
     free(c->recf);
@@ -63,6 +66,7 @@ int rpl_codec_init(rpl_codec *c, const rpl_codec_config *cfg, const rpl_hierarch
     c->version = cfg->version;
     c->block_iframe_ratio = cfg->block_iframe_ratio;
     c->check = cfg->check;
+    c->window = cfg->window;
     c->hs = c->cur = hs;
     c->nverts = hs->levels[0].nverts;
     c->n = hs->nlevels - 1;
@@ -86,7 +90,9 @@ int rpl_codec_init(rpl_codec *c, const rpl_codec_config *cfg, const rpl_hierarch
         goto fail;
     }
     c->nc = rpl_pyramid_ncoef(&c->pu, RPL_MODE_WAVELET);
-    if (!(c->qc = malloc(sizeof(int32_t) * 3 * (c->nc ? c->nc : 1)))) {
+    if (!(c->qc = malloc(sizeof(int32_t) * 3 * (c->nc ? c->nc : 1))) ||
+        (c->window && (!(c->wbuf = malloc(sizeof(int32_t) * 3 * (c->nc ? c->nc : 1) * c->window)) ||
+                       rpl_win_model_init(&c->wm, c->n + 1, c->nc) < 0))) {
         st = rpl_fail(dg, RPL_ERR_NOMEM, RPL_NOWHERE, "out of memory");
         goto fail;
     }
@@ -139,12 +145,17 @@ int rpl_codec_fixed_weights(const rpl_codec *c)
 static void set_reference(rpl_codec *c)
 {
     rpl_pyramid_analyze_quantized(&c->pd, &c->w, &c->q, c->deadzone, c->recf, c->qc, NULL);
+    if (c->window) /* the windows' values are fixed-point */
+        for (size_t i = 0; i < 3 * c->nc; i++) {
+            const int64_t v = (int64_t)c->qc[i] * (1 << RPL_WIN_FRAC);
+            c->qc[i] = (int32_t)(v > RPL_QUANT_MAX ? RPL_QUANT_MAX : v < -RPL_QUANT_MAX ? -RPL_QUANT_MAX : v);
+        }
     rpl_coef_model_set_reference(&c->m, c->qc);
 }
 
 int rpl_codec_begin_block(rpl_codec *c, unsigned kind, unsigned weights,
                           const rpl_hierarchy *borrowed, rpl_hierarchy *taken, double coarse,
-                          const double *steps, int first_block, rpl_diag *dg)
+                          const double *steps, uint32_t frames, int first_block, rpl_diag *dg)
 {
     const rpl_hierarchy *nh = taken ? taken : borrowed;
     if (c->in_frame || kind >= RPL_BLCK_KINDS || (borrowed && taken) ||
@@ -161,10 +172,19 @@ int rpl_codec_begin_block(rpl_codec *c, unsigned kind, unsigned weights,
         c->isteps[k] = c->iframe_ratio * steps[k];
         c->bsteps[k] = c->block_iframe_ratio * steps[k];
     }
+    /* the window frames' values are fixed-point: steps scaled by 2^-RPL_WIN_FRAC (exact) */
+    const double wscale = 1.0 / (double)(1 << RPL_WIN_FRAC);
+    c->qw.coarse_step = coarse * wscale;
+    for (uint32_t k = 0; k < c->n; k++)
+        c->wsteps[k] = steps[k] * wscale;
     c->q.step = c->steps;
     c->qi.step = c->isteps;
     c->qb.step = c->bsteps;
-    c->q.tangent_ratio = c->qi.tangent_ratio = c->qb.tangent_ratio = c->tangent_ratio;
+    c->qw.step = c->wsteps;
+    c->q.tangent_ratio = c->qi.tangent_ratio = c->qb.tangent_ratio = c->qw.tangent_ratio =
+        c->tangent_ratio;
+    c->block_frames = frames;
+    c->win_len = c->win_pos = 0;
     c->first_block = first_block;
     c->kind = kind;
     c->in_block = 0;
@@ -206,7 +226,36 @@ int rpl_codec_begin_block(rpl_codec *c, unsigned kind, unsigned weights,
     if (moved && (st = rpl_coef_model_rebind(&c->m, c->pd.nlevels ? &c->pd : &c->pu)) < 0)
         return rpl_fail(dg, st, RPL_NOWHERE, "the coefficient model: %s", rpl_strerror(st));
     rpl_coef_model_reset(&c->m);
+    if (c->window)
+        rpl_win_model_reset(&c->wm);
     return RPL_OK;
+}
+
+uint32_t rpl_codec_chunk_frames_of(uint32_t window, unsigned kind, uint32_t in_block,
+                                   uint32_t block_frames)
+{
+    const int iframe = in_block == 0 && kind != RPL_BLCK_SEAMLESS;
+    if (!window || iframe || in_block >= block_frames)
+        return 0;
+    const uint32_t left = block_frames - in_block;
+    return left < window ? left : window;
+}
+
+uint32_t rpl_codec_chunk_frames(const rpl_codec *c)
+{
+    return rpl_codec_chunk_frames_of(c->window, c->kind, c->in_block, c->block_frames);
+}
+
+void rpl_codec_window(rpl_codec *c, const rpl_pyramid **p, const rpl_quantizer **q,
+                      uint32_t *len)
+{
+    const uint32_t L = rpl_codec_chunk_frames(c);
+    c->win_len = L;
+    c->win_pos = 0;
+    rpl_win_model_set_len(&c->wm, L);
+    *p = &c->pd;
+    *q = &c->qw;
+    *len = L;
 }
 
 void rpl_codec_release(rpl_codec *c, int drop_own)
@@ -219,6 +268,17 @@ void rpl_codec_release(rpl_codec *c, int drop_own)
 
 int rpl_codec_frame(rpl_codec *c, const rpl_pyramid **p, const rpl_quantizer **q)
 {
+    if (c->win_pos < c->win_len) {
+        /* a frame of the window: its values from the window buffer */
+        memcpy(rpl_coef_model_frame(&c->m), c->wbuf + (size_t)c->win_pos * 3 * c->nc,
+               sizeof(int32_t) * 3 * c->nc);
+        if (++c->win_pos == c->win_len)
+            c->win_len = c->win_pos = 0;
+        *p = c->fp = &c->pd;
+        *q = &c->qw;
+        c->in_frame = 1;
+        return 0;
+    }
     const int iframe = c->in_block == 0 && c->kind != RPL_BLCK_SEAMLESS;
     *p = iframe ? &c->pu : &c->pd;
     *q = iframe ? &c->qi : &c->q;
@@ -235,14 +295,15 @@ int rpl_codec_frame(rpl_codec *c, const rpl_pyramid **p, const rpl_quantizer **q
 int rpl_codec_needs_reconstruction(const rpl_codec *c, int iframe, int last_of_block,
                                    int next_seamless)
 {
-    /* an I-frame coded in pu gives the block's weights; one coded in pd (v3) gives nothing */
-    return (iframe && c->in_frame != 3) || (last_of_block && next_seamless);
+    /* an I-frame coded in pu gives the block's weights; one coded in pd (v3) gives nothing
+     * but, with windows, the reference of the first window (its re-analysis) */
+    return (iframe && (c->in_frame != 3 || c->window)) || (last_of_block && next_seamless);
 }
 
 int rpl_codec_end_frame(rpl_codec *c, const double *rec, size_t *bad_vertex, rpl_diag *dg)
 {
-    const int iframe = c->in_frame == 2;
-    if (!c->in_frame || (iframe && !rec))
+    const int iframe = c->in_frame == 2, block_iframe = c->in_frame == 3;
+    if (!c->in_frame || ((iframe || (block_iframe && c->window)) && !rec))
         return rpl_fail(dg, RPL_ERR_INVALID_ARG, RPL_NOWHERE, "a frame ended wrongly");
     c->in_frame = 0;
     /* the frame's coefficients are in the model's frame array (both sides put them there):
@@ -280,6 +341,10 @@ int rpl_codec_end_frame(rpl_codec *c, const double *rec, size_t *bad_vertex, rpl
         set_reference(c);
         if (c->version >= 3 && c->first_block)
             c->have_ref = 1; /* v3: every later random-access block's weights */
+    } else if (block_iframe && c->window) {
+        /* v4 windows: the I-frame coded in pd predicts the first window through its
+         * re-analysis with the block's quantiser (its own steps are block_iframe_ratio's) */
+        set_reference(c);
     }
     return RPL_OK;
 }
@@ -288,6 +353,7 @@ void rpl_codec_forget_previous(rpl_codec *c)
 {
     c->have_prev = 0;
     c->in_frame = 0;
+    c->win_len = c->win_pos = 0;
 }
 
 /* A 64-bit multiply-xorshift mix of each 32-bit word into the state (exact integer

@@ -61,6 +61,7 @@
 #include "common/hierarchy.h"
 #include "common/payload_hier.h"
 #include "common/pyramid.h"
+#include "common/winmodel.h"
 
 typedef struct rpl_codec {
     /* the stream's constants (the coder block) */
@@ -82,6 +83,14 @@ typedef struct rpl_codec {
     /* the current block */
     double steps[RPL_HIER_MAX_LEVELS], isteps[RPL_HIER_MAX_LEVELS], bsteps[RPL_HIER_MAX_LEVELS];
     rpl_quantizer q, qi, qb;    /**< P-frames, I-frames in pu, v3 block I-frames in pd */
+    /* window coding (v4 with a window W > 0, common/winmodel.h) */
+    uint32_t window;            /**< W: 0 = every P-frame on its own */
+    rpl_win_model wm;           /**< its contexts (when window > 0) */
+    int32_t *wbuf;              /**< W * 3 * nc: the current window's frames (fixed-point) */
+    double wsteps[RPL_HIER_MAX_LEVELS];
+    rpl_quantizer qw;           /**< the window frames': q's steps * 2^-RPL_WIN_FRAC */
+    uint32_t block_frames;      /**< frames of the current block */
+    uint32_t win_len, win_pos;  /**< the current window's frames, the next one to end */
     unsigned version;           /**< the coder version */
     int check;                  /**< hierarchies validated before use (rpl_codec_config) */
     double block_iframe_ratio;  /**< v3 */
@@ -109,6 +118,7 @@ typedef struct rpl_codec_config {
     double deadzone, iframe_ratio, tangent_ratio, block_iframe_ratio;
     uint32_t long_lag;
     unsigned version;
+    uint32_t window; /**< v4: the window W (0: every P-frame coded on its own) */
     int keep_frames; /**< the encoder: local frames kept in the work (speed, 72 bytes per odd
                           vertex; rpl_pyramid_work_add_frames()) */
     int check;       /**< validate every hierarchy before a pyramid is built on it (a
@@ -143,10 +153,32 @@ void rpl_codec_free(rpl_codec *c);
  *         (free it). */
 int rpl_codec_begin_block(rpl_codec *c, unsigned kind, unsigned weights,
                           const rpl_hierarchy *borrowed, rpl_hierarchy *taken, double coarse,
-                          const double *steps, int first_block, rpl_diag *dg);
+                          const double *steps, uint32_t frames, int first_block, rpl_diag *dg);
+
+/** The next chunk (FRAM) of the block: 0 when it is one frame coded on its own (an I-frame
+ * and, without a window, every frame), else a window of L frames: with window W the
+ * P-frames come in windows of min(W, the frames left in the block), L >= 1. */
+uint32_t rpl_codec_chunk_frames(const rpl_codec *c);
+
+/** rpl_codec_chunk_frames() of a block of kind RPL_BLCK_* and block_frames frames, in_block
+ * of them done, in a stream of window `window` (what a decoder passing over a block without
+ * beginning it counts). */
+uint32_t rpl_codec_chunk_frames_of(uint32_t window, unsigned kind, uint32_t in_block,
+                                   uint32_t block_frames);
+
+/** Begins a window of rpl_codec_chunk_frames() > 1 frames (window coding only): its pyramid
+ * and quantiser (pd, qw: every frame of the window's), its length in *len, and the window
+ * model set to it. The coder then fills c->wbuf (frame t at t * 3 * nc: the decoder with
+ * rpl_win_decode(), the encoder while it analyses the window band by band), and each frame
+ * then runs through rpl_codec_frame() / rpl_codec_end_frame() as any other, its
+ * coefficients taken from c->wbuf. */
+void rpl_codec_window(rpl_codec *c, const rpl_pyramid **p, const rpl_quantizer **q,
+                      uint32_t *len);
 
 /** The next frame's pyramid and quantiser; returns 1 for the block's I-frame (the first
- * frame of a random-access block: intra coefficients, geometry-free weights), else 0. */
+ * frame of a random-access block: intra coefficients, geometry-free weights), else 0. In a
+ * window (rpl_codec_window()), the frame's coefficients are copied from c->wbuf into the
+ * model's frame array. */
 int rpl_codec_frame(rpl_codec *c, const rpl_pyramid **p, const rpl_quantizer **q);
 
 /** Ends the frame begun by rpl_codec_frame(): the model's frame array holds its

@@ -21,4 +21,6 @@ lib_sources += files(
   'sweep.c',
   'transition.c',
   'topology.c',
+  'winmodel.c',
+  'wintransform.c',
 )

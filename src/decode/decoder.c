@@ -20,6 +20,7 @@
 #include "common/quant.h"
 #include "common/rangedec.h"
 #include "common/transition.h"
+#include "common/winmodel.h"
 #include "decode/decoder_internal.h"
 #include "decode/memory.h"
 
@@ -51,7 +52,11 @@ struct rpl_decoder {
     uint32_t seek_block;  /* v3, a seek before the first frame was decoded: the block it goes
                              to; the frames before it, but the first, are not decoded */
     uint32_t delivered;   /* frames handed out */
-    int ready;            /* a decoded frame waits in c.recf (or lodf) */
+    int ready;            /* a decoded frame waits in c.recf (or lodf), or (lazy) in the
+                             window buffer, to be synthesised when it is read */
+    int lazy;             /* the waiting frame is the next of the window, not produced yet */
+    uint32_t win_left;    /* frames of the decoded window not produced yet */
+    int64_t win_at;       /* the window chunk's payload offset (errors of its frames) */
     int decoded_any;      /* a frame was decoded (the state hashes are set) */
     uint32_t level;       /* the level of detail of the frames decoded from now on */
     uint32_t frame_level; /* the waiting frame's (0: in c.recf; else in lodf) */
@@ -357,6 +362,8 @@ static int on_header(rpl_decoder *d, const rpl_stream_header *h)
                 "long-term lag %u (0 or 2..%d)", b->long_lag, RPL_COEF_MAX_LAG);
     CODER_CHECK(b->block_iframe_ratio > 0 && b->block_iframe_ratio <= 16, F, 64,
                 "block_iframe_ratio %g (0 < block_iframe_ratio <= 16)", b->block_iframe_ratio);
+    CODER_CHECK(b->window != 1 && b->window <= RPL_WIN_MAX, F, 72, "window %u (0 or 2..%d)",
+                b->window, RPL_WIN_MAX);
     /* Memory, before anything is allocated for the stream: the least any hierarchy of these
      * counts needs (its level 0 alone), with the stream's blocks and lag. */
     rpl_mem_stream ms = mem_stream(d);
@@ -644,7 +651,7 @@ static int on_blck(rpl_decoder *d, const rpl_container_chunk *c)
     rpl_diag dg;
     rpl_diag_clear(&dg);
     st = rpl_codec_begin_block(&d->c, kind, ver >= 2 ? c->payload[13] : 0, NULL,
-                               kind == RPL_BLCK_STREAM ? NULL : &nh, coarse, steps,
+                               kind == RPL_BLCK_STREAM ? NULL : &nh, coarse, steps, x->frames,
                                d->block == 0, &dg);
     if (st < 0) { /* a hierarchy that fails validation, or memory */
         char what[48];
@@ -658,31 +665,19 @@ static int on_blck(rpl_decoder *d, const rpl_container_chunk *c)
     return RPL_OK;
 }
 
-static int on_frame(rpl_decoder *d, const rpl_container_chunk *c)
+/* A frame whose coefficients are in the model's frame array (rpl_codec_frame() was called:
+ * pyramid pf, quantiser qf): synthesised as far as it is handed out or the state needs it,
+ * ended, counted; ready unless it is skipped after a seek. at: its chunk's payload offset
+ * (for errors); size: that chunk's payload bytes (the symbol sink's). */
+static int produce(rpl_decoder *d, const rpl_pyramid *pf, const rpl_quantizer *qf, int iframe,
+                   int64_t at, uint32_t size)
 {
-    if (passing_over(d))
-        return pass_frame(d);
-    int64_t at = (int64_t)c->offset + 8;
     const uint32_t f = d->frames_done;
-    const rpl_pyramid *pf;
-    const rpl_quantizer *qf;
-    const int iframe = rpl_codec_frame(&d->c, &pf, &qf);
-    rpl_rc_dec rd;
-    rpl_rc_dec_init(&rd, c->payload, c->size);
-    size_t bad = 0;
-    /* the frame's coefficients stay in the model's frame array: no copy */
-    if (rpl_coef_decode_frame(&d->c.m, &rd, iframe, NULL, &bad, d->sink_resid) < 0)
-        return fail(d, RPL_ERR_FORMAT, at + (int64_t)rpl_rc_dec_consumed(&rd),
-                    "frame %u: coefficient %zu out of range", f, bad / 3);
-    int st = rpl_rc_dec_end(&rd);
-    if (st < 0)
-        return fail(d, st, at + (int64_t)rpl_rc_dec_consumed(&rd), "frame %u: bad coefficient data: %s", f,
-                    rpl_strerror(st));
     /* What to synthesise: down to the frame's level when it is handed out, to level 0 when
      * the state needs the whole frame (an I-frame's geometry gives the block's weights; a
      * seamless block starts from the frame before it), nothing for a frame skipped after a
-     * seek (the coefficients above carry the temporal state). The synthesised doubles stay
-     * in the work's arrays (no copy). */
+     * seek (the coefficients carry the temporal state). The synthesised doubles stay in
+     * the work's arrays (no copy). */
     const rpl_block_entry *be = &d->blocks[d->block];
     const int last = d->in_block + 1 == be->frames;
     const int next_seamless =
@@ -708,13 +703,15 @@ static int on_frame(rpl_decoder *d, const rpl_container_chunk *c)
     }
     rpl_diag dg;
     rpl_diag_clear(&dg);
-    st = rpl_codec_end_frame(&d->c, full || (deliver && lev == 0) ? d->c.w.x[0] : NULL, &bad,
-                             &dg);
+    size_t bad = 0;
+    int st = rpl_codec_end_frame(&d->c, full || (deliver && lev == 0) ? d->c.w.x[0] : NULL,
+                                 &bad, &dg);
     if (st < 0)
         return fail(d, st, at, "frame %u: %s", f, dg.message);
     d->frame_level = deliver ? lev : 0;
     if (d->sink)
-        d->sink(d->sink_user, f, iframe, d->sink_resid, 3 * d->nc, c->size);
+        d->sink(d->sink_user, f, iframe, size ? d->sink_resid : NULL, size ? 3 * d->nc : 0,
+                size);
     d->decoded_any = 1;
     d->frames_done++;
     if (++d->in_block == d->blocks[d->block].frames) {
@@ -726,6 +723,80 @@ static int on_frame(rpl_decoder *d, const rpl_container_chunk *c)
     else
         d->ready = 1;
     return RPL_OK;
+}
+
+/* The next frame of the decoded window (its values in the window buffer). */
+static int produce_window_frame(rpl_decoder *d)
+{
+    const rpl_pyramid *pf;
+    const rpl_quantizer *qf;
+    (void)rpl_codec_frame(&d->c, &pf, &qf); /* copies the frame's values from the window */
+    d->win_left--;
+    return produce(d, pf, qf, 0, d->win_at, 0);
+}
+
+/* A window chunk: every frame's coefficients decoded at once into the window buffer; the
+ * frames skipped after a seek are ended at once, the others one at a time as they are read
+ * (rpl_decoder_read_frame()). */
+static int on_window(rpl_decoder *d, const rpl_container_chunk *c)
+{
+    int64_t at = (int64_t)c->offset + 8;
+    const uint32_t f = d->frames_done;
+    const rpl_pyramid *pf;
+    const rpl_quantizer *qf;
+    uint32_t len = 0;
+    rpl_codec_window(&d->c, &pf, &qf, &len);
+    rpl_rc_dec rd;
+    rpl_rc_dec_init(&rd, c->payload, c->size);
+    size_t bad = 0;
+    if (rpl_win_decode(&d->c.wm, &d->c.m, &rd, d->c.wbuf, &bad) < 0)
+        return fail(d, RPL_ERR_FORMAT, at + (int64_t)rpl_rc_dec_consumed(&rd),
+                    "frames %u-%u: transform coefficient of coefficient %zu out of range", f,
+                    f + len - 1, bad / 3);
+    int st = rpl_rc_dec_end(&rd);
+    if (st < 0)
+        return fail(d, st, at + (int64_t)rpl_rc_dec_consumed(&rd),
+                    "frames %u-%u: bad window data: %s", f, f + len - 1, rpl_strerror(st));
+    d->win_left = len;
+    d->win_at = at;
+    while (d->win_left && d->skip)
+        if ((st = produce_window_frame(d)) < 0)
+            return st;
+    if (d->win_left) {
+        d->ready = 1;
+        d->lazy = 1;
+    }
+    return RPL_OK;
+}
+
+static int on_frame(rpl_decoder *d, const rpl_container_chunk *c)
+{
+    const uint32_t window = rpl_codec_chunk_frames_of(
+        d->cb.window, d->blocks[d->block].kind, d->in_block, d->blocks[d->block].frames);
+    if (passing_over(d)) {
+        for (uint32_t t = 0; t < (window ? window : 1); t++)
+            pass_frame(d);
+        return RPL_OK;
+    }
+    if (window)
+        return on_window(d, c);
+    int64_t at = (int64_t)c->offset + 8;
+    const uint32_t f = d->frames_done;
+    const rpl_pyramid *pf;
+    const rpl_quantizer *qf;
+    const int iframe = rpl_codec_frame(&d->c, &pf, &qf);
+    rpl_rc_dec rd;
+    rpl_rc_dec_init(&rd, c->payload, c->size);
+    size_t bad = 0;
+    /* the frame's coefficients stay in the model's frame array: no copy */
+    if (rpl_coef_decode_frame(&d->c.m, &rd, iframe, NULL, &bad, d->sink_resid) < 0)
+        return fail(d, RPL_ERR_FORMAT, at + (int64_t)rpl_rc_dec_consumed(&rd),
+                    "frame %u: coefficient %zu out of range", f, bad / 3);
+    int st = rpl_rc_dec_end(&rd);
+    if (st < 0)
+        return fail(d, st, at + (int64_t)rpl_rc_dec_consumed(&rd), "frame %u: bad coefficient data: %s", f,
+                    rpl_strerror(st));
+    return produce(d, pf, qf, iframe, at, c->size);
 }
 
 int rpl_decoder_push(rpl_decoder *d, rpl_in_buffer *in)
@@ -845,6 +916,13 @@ int rpl_decoder_read_frame(rpl_decoder *d, rpl_frame_out *o)
         return d->err;
     if (!d->ready)
         return d->stage == ST_ENDED ? RPL_END : RPL_NEED_INPUT;
+    if (d->lazy) { /* the next frame of the window: synthesised now */
+        d->lazy = 0;
+        d->ready = 0;
+        int st = produce_window_frame(d);
+        if (st < 0)
+            return st;
+    }
     const uint32_t lev = d->frame_level;
     const rpl_level *L = &d->c.cur->levels[lev];
     const uint32_t nv = lev ? L->nverts : d->mesh.nverts;
@@ -869,6 +947,8 @@ int rpl_decoder_read_frame(rpl_decoder *d, rpl_frame_out *o)
     o->vertices = nv;
     d->ready = 0;
     d->delivered++;
+    if (d->win_left) /* the window's next frame waits */
+        d->ready = d->lazy = 1;
     return RPL_OK;
 }
 
@@ -914,6 +994,8 @@ int rpl_decoder_seek(rpl_decoder *d, uint32_t frame, uint64_t *offset)
     d->frames_done = x->first_frame;
     d->skip = frame - x->first_frame;
     d->ready = 0;
+    d->lazy = 0;
+    d->win_left = 0;
     rpl_codec_forget_previous(&d->c);
     d->stage = ST_BLCK;
     *offset = x->offset;

@@ -16,42 +16,17 @@ void rpl_coef_encoder_init(rpl_coef_encoder *ce, rpl_coef_model *m, double lambd
     ce->m = m;
     ce->lambda = lambda;
     ce->max_dev = max_dev < 0.5 ? 0.5 : max_dev;
-    const size_t n = (RPL_RC_PROB_ONE >> RPL_COEF_COST_SHIFT) + 1;
-    for (size_t i = 0; i < n; i++) {
-        double pr = ((double)(i << RPL_COEF_COST_SHIFT) + 0.5 * (1 << RPL_COEF_COST_SHIFT)) /
-                    RPL_RC_PROB_ONE;
-        if (pr > 1 - 1e-6)
-            pr = 1 - 1e-6;
-        ce->cost[i] = (float)-log2(pr);
-    }
+    rpl_bitcost_init(&ce->bc);
 }
 
-/* Bits of bin with context c (model probabilities, not adapted). */
 static inline double bin_cost(const rpl_coef_encoder *ce, const rpl_rc_prob *c, unsigned bin)
 {
-    unsigned p0 = c->p0;
-    unsigned p = bin ? RPL_RC_PROB_ONE - p0 : p0;
-    return ce->cost[p >> RPL_COEF_COST_SHIFT];
+    return rpl_bitcost_bin(&ce->bc, c, bin);
 }
 
-/* Bits of the signed integer v with context set s (rcmodel.h binarisation). */
-static double sint_cost(const rpl_coef_encoder *ce, const rpl_rc_sint_ctx *s, int64_t v)
+static inline double sint_cost(const rpl_coef_encoder *ce, const rpl_rc_sint_ctx *s, int64_t v)
 {
-    double b = bin_cost(ce, &s->zero, v != 0);
-    if (v == 0)
-        return b;
-    b += bin_cost(ce, &s->sign, v < 0);
-    uint64_t m1 = (uint64_t)(v < 0 ? -v : v) - 1;
-    uint64_t n = m1 < RPL_RC_SINT_UNARY ? m1 : RPL_RC_SINT_UNARY;
-    for (uint64_t i = 0; i < n; i++)
-        b += bin_cost(ce, &s->mag[i], 1);
-    if (m1 < RPL_RC_SINT_UNARY)
-        return b + bin_cost(ce, &s->mag[m1], 0);
-    uint64_t u = m1 - (RPL_RC_SINT_UNARY - 1);
-    unsigned k = 0;
-    while ((u >> k) > 1u)
-        k++;
-    return b + 2.0 * k + 1.0;
+    return rpl_bitcost_sint(&ce->bc, s, v);
 }
 
 /* The residual of value d (= u - prediction, in steps) with context set s: RDO choice among

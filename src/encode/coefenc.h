@@ -16,9 +16,8 @@
 #include <stdint.h>
 
 #include "common/coefmodel.h"
+#include "encode/bitcost.h"
 #include "encode/rangeenc.h"
-
-#define RPL_COEF_COST_SHIFT 3 /* the cost table has 2^15 >> 3 entries */
 
 typedef struct rpl_coef_encoder {
     rpl_coef_model *m;   /**< the codec state's model (borrowed, common/codec_state.h) */
@@ -27,7 +26,7 @@ typedef struct rpl_coef_encoder {
     double lambda;       /**< bits to squared steps */
     double max_dev;      /**< >= 0.5: the largest |u - q| allowed, in steps */
     uint64_t bands[RPL_COEF_NMODES]; /**< P-frame bands coded per mode (statistics) */
-    float cost[(RPL_RC_PROB_ONE >> RPL_COEF_COST_SHIFT) + 1]; /**< -log2(p0 / 2^15) */
+    rpl_bitcost bc;      /**< the bit-cost table */
 } rpl_coef_encoder;
 
 /** Starts ce (zeroed first) on model m (borrowed: the codec state's) and builds the cost

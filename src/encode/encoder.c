@@ -22,6 +22,7 @@
 #include "encode/payload_write.h"
 #include "encode/rangeenc.h"
 #include "encode/ratecontrol.h"
+#include "encode/winenc.h"
 
 void rpl_encoder_default_params(rpl_encoder_params *p)
 {
@@ -42,6 +43,7 @@ void rpl_encoder_default_params(rpl_encoder_params *p)
     p->sweep_start = RPL_START_EVEN_MEAN;
     p->even_first = 1;
     p->long_term_lag = -1;
+    p->latency = RPL_ENCODER_DEFAULT_LATENCY;
     p->hierarchy = RPL_HIERARCHY_STATIC;
     p->teleport = 1;
     p->block_start = RPL_BLOCK_START_SEAMLESS;
@@ -83,6 +85,11 @@ typedef struct encoder_state {
     rpl_container_writer cw;
     rpl_rc_enc e;
     rpl_coef_encoder ce;
+    rpl_win_encoder we;
+    rpl_pyramid_work *ww;   /* window: one work per frame of the window */
+    uint32_t nww;
+    const rpl_encoder_params *params;
+    uint32_t nv, nf;
     uint8_t *mesh_pl, *hier_pl, *indx;
     rpl_block_entry *blocks;
 } encoder_state;
@@ -92,6 +99,10 @@ static void encoder_state_free(encoder_state *s)
     rpl_container_writer_free(&s->cw);
     rpl_rc_enc_free(&s->e);
     rpl_codec_free(&s->c);
+    for (uint32_t t = 0; t < s->nww; t++)
+        rpl_pyramid_work_free(&s->ww[t]);
+    free(s->ww);
+    rpl_win_encoder_free(&s->we);
     free(s->mesh_pl);
     free(s->hier_pl);
     free(s->indx);
@@ -131,6 +142,10 @@ static int check_input(const rpl_anim *a, const rpl_encoder_params *params, doub
         return rpl_fail(diag, RPL_ERR_INVALID_ARG, RPL_NOWHERE,
                         "encode: long_term_lag must be -1, 0 or 2..%d, not %d", RPL_COEF_MAX_LAG,
                         params->long_term_lag);
+    if (params->latency == 1 || params->latency > RPL_ENCODER_MAX_LATENCY)
+        return rpl_fail(diag, RPL_ERR_INVALID_ARG, RPL_NOWHERE,
+                        "encode: latency must be 0 or 2..%d frames, not %u",
+                        RPL_ENCODER_MAX_LATENCY, params->latency);
     if (params->metadata && strlen(params->metadata) > RPL_ENCODER_MAX_METADATA)
         return rpl_fail(diag, RPL_ERR_INVALID_ARG, RPL_NOWHERE,
                         "encode: metadata of %zu bytes (at most %d)", strlen(params->metadata),
@@ -286,6 +301,80 @@ static int encode_frame(encoder_state *s, double dz, const float *x, uint64_t *c
         return rpl_fail(diag, RPL_ERR_RANGE, at,
                         "encode: frame %u, vertex %zu: the reconstruction is not finite as a "
                         "float (coordinates too large)", f, bad);
+    }
+    return RPL_OK;
+}
+
+/* What the caller asked to see of frame f, once it is coded: its reconstruction, the state
+ * hashes, progress. */
+static void emit_frame(encoder_state *s, uint32_t f)
+{
+    const rpl_encoder_params *params = s->params;
+    if (params->reconstruction)
+        memcpy(params->reconstruction + 3 * (size_t)s->nv * f, s->c.recf,
+               sizeof(float) * 3 * s->nv);
+    if (params->state_hashes) {
+        params->state_hashes[2 * (size_t)f] = s->c.coef_hash;
+        params->state_hashes[2 * (size_t)f + 1] = s->c.frame_hash;
+    }
+    if (params->progress)
+        params->progress(params->progress_user, f + 1, s->nf);
+}
+
+/* Codes the window of frames x[t] = a's frame f + t (t < the window's L) into one FRAM
+ * chunk: band by band, each band of every frame of the window analysed from the frames'
+ * reconstructed coarser levels (common/quant.h), then coded across the window
+ * (encode/winenc.h); then each frame ends as any other (the state then holds its
+ * reconstruction), the callers' per-frame outputs done by emit. */
+static int encode_window(encoder_state *s, const rpl_anim *a, uint32_t f, uint64_t *clamped,
+                         uint64_t *bytes, rpl_diag *diag)
+{
+    const rpl_pyramid *pf;
+    const rpl_quantizer *q;
+    uint32_t L = 0;
+    rpl_codec_window(&s->c, &pf, &q, &L);
+    const uint32_t nv = a->mesh.nverts, n = s->c.n;
+    const size_t row = 3 * s->c.nc;
+    rpl_rc_enc_reset(&s->e);
+    s->we.rc = &s->e;
+    const double *u[RPL_WIN_MAX];
+    int32_t *out[RPL_WIN_MAX];
+    for (uint32_t b = 0; b <= n; b++) {
+        size_t count = 0;
+        for (uint32_t t = 0; t < L; t++) {
+            count = rpl_analysis_band_values(pf, &s->ww[t], q, a->frames + 3 * (size_t)nv * (f + t),
+                                             b);
+            u[t] = s->ww[t].tmp;
+            out[t] = s->c.wbuf + row * t + 3 * s->c.m.band_start[b];
+        }
+        rpl_win_encode_band(&s->we, b, u, count, out);
+        for (uint32_t t = 0; t < L; t++)
+            *clamped += rpl_analysis_band_apply(pf, &s->ww[t], q, b, out[t]);
+    }
+    const uint8_t *buf;
+    size_t fsize;
+    int st = rpl_rc_enc_finish(&s->e, &buf, &fsize);
+    if (st < 0 || (st = rpl_container_write_chunk(&s->cw, "FRAM", buf, fsize)) < 0)
+        return st;
+    *bytes = fsize + RPL_CHUNK_OVERHEAD;
+    for (uint32_t t = 0; t < L; t++) {
+        const rpl_pyramid *pt;
+        const rpl_quantizer *qt;
+        (void)rpl_codec_frame(&s->c, &pt, &qt); /* frame t's values from the window */
+        size_t bad = 0;
+        rpl_diag fd;
+        rpl_diag_clear(&fd);
+        if ((st = rpl_codec_end_frame(&s->c, s->ww[t].x[0], &bad, &fd)) < 0) {
+            rpl_place at = RPL_NOWHERE;
+            at.frame = f + t;
+            if (st != RPL_ERR_FORMAT)
+                return rpl_fail(diag, st, at, "encode: frame %u: %s", f + t, fd.message);
+            at.vertex = (int64_t)bad;
+            return rpl_fail(diag, RPL_ERR_RANGE, at,
+                            "encode: frame %u, vertex %zu: the reconstruction is not finite as "
+                            "a float (coordinates too large)", f + t, bad);
+        }
+        emit_frame(s, f + t);
     }
     return RPL_OK;
 }
@@ -576,6 +665,12 @@ static int encode_feed(const rpl_anim *a, const rpl_encoder_params *params, doub
 
     const uint32_t lag = params->long_term_lag >= 0 ? (uint32_t)params->long_term_lag
                                                     : rpl_encode_loop_lag(a);
+    /* the window: the latency, at most the lag when there is one (the long-term prediction
+     * of a window needs the lag frames before it) */
+    const uint32_t window = lag >= 2 && lag < params->latency ? lag : params->latency;
+    s->params = params;
+    s->nv = nv;
+    s->nf = nf;
     const double iratio = params->iframe_ratio, tratio = params->tangent_ratio;
     const double dz = 0.2;
     const uint32_t kint = params->keyframe_interval && params->keyframe_interval < nf
@@ -592,7 +687,8 @@ static int encode_feed(const rpl_anim *a, const rpl_encoder_params *params, doub
                           .feature_sigma = params->feature_sigma,
                           .keyframe_interval = kint, .blocks = 0,
                           .long_lag = (uint16_t)lag,
-                          .block_iframe_ratio = params->block_iframe_ratio};
+                          .block_iframe_ratio = params->block_iframe_ratio,
+                          .window = (uint8_t)window};
     rpl_codec_config cfg;
     rpl_codec_config_from_block(&cfg, &cb);
     cfg.keep_frames = 1; /* speed: each local frame computed once per analysis */
@@ -600,6 +696,22 @@ static int encode_feed(const rpl_anim *a, const rpl_encoder_params *params, doub
     if ((st = rpl_codec_init(&s->c, &cfg, s->h, diag)) < 0)
         goto done;
     rpl_coef_encoder_init(&s->ce, &s->c.m, params->rdo_lambda, params->max_deviation);
+    if (window) {
+        /* a work per frame of the window (every pyramid of the stream has HIER's level
+         * sizes: the geometry-free one sizes them) */
+        if ((st = rpl_win_encoder_init(&s->we, &s->c.wm, &s->c.m, params->rdo_lambda,
+                                       params->max_deviation)) < 0 ||
+            !(s->ww = calloc(window, sizeof *s->ww))) {
+            st = RPL_ERR_NOMEM;
+            goto done;
+        }
+        for (; s->nww < window; s->nww++)
+            if ((st = rpl_pyramid_work_init(&s->ww[s->nww], &s->c.pu)) < 0 ||
+                (st = rpl_pyramid_work_add_frames(&s->ww[s->nww], &s->c.pu)) < 0) {
+                rpl_pyramid_work_free(&s->ww[s->nww]);
+                goto done;
+            }
+    }
     if ((st = rpl_payload_mesh_write(a->mesh.tris, nt, nv, &s->mesh_pl, &mesh_bytes)) < 0 ||
         (st = rpl_payload_hier_write(s->h, &s->hier_pl, &hier_bytes)) < 0)
         goto done;
@@ -629,7 +741,7 @@ static int encode_feed(const rpl_anim *a, const rpl_encoder_params *params, doub
     /* header, MESH, HIER, (meta), then the blocks; INDX goes in before the blocks once their
      * number and offsets are known (the plan may still be growing while they are coded).
      * The coder block's block count is written then too. */
-    uint8_t cbytes[RPL_CODER_BLOCK_SIZE]; /* v3's */
+    uint8_t cbytes[RPL_CODER_BLOCK_SIZE]; /* v4's */
     rpl_coder_block_write(&cb, cbytes);
     rpl_stream_header hd;
     memset(&hd, 0, sizeof hd);
@@ -687,32 +799,32 @@ static int encode_feed(const rpl_anim *a, const rpl_encoder_params *params, doub
         rpl_diag_clear(&bd);
         st = rpl_codec_begin_block(&s->c, pb->kind, pb->weights,
                                    pb->kind == RPL_BLCK_STREAM ? NULL : &pb->h, NULL, q.coarse_step,
-                                   steps, b == 0, &bd);
+                                   steps, cnt, b == 0, &bd);
         if (st < 0) {
             rpl_fail(diag, st, RPL_NOWHERE, "encode: block %u: %s", b, bd.message);
             goto done;
         }
         prev_h = s->c.cur;
         ra_blocks += !seamless;
-        for (uint32_t f = f0; f < f0 + cnt; f++) {
+        for (uint32_t f = f0; f < f0 + cnt;) {
             const float *x = a->frames + 3 * (size_t)nv * f;
             uint64_t fb = 0;
             int iframe = 0;
+            const uint32_t wl = rpl_codec_chunk_frames(&s->c);
+            if (wl) { /* a window of wl frames */
+                if ((st = encode_window(s, a, f, &clamped, &fb, diag)) < 0)
+                    goto done;
+                f += wl;
+                continue;
+            }
             if ((st = encode_frame(s, dz, x, &clamped, &fb, &iframe, diag, f)) < 0)
                 goto done;
-            if (params->reconstruction)
-                memcpy(params->reconstruction + 3 * (size_t)nv * f, s->c.recf,
-                       sizeof(float) * 3 * nv);
-            if (params->state_hashes) {
-                params->state_hashes[2 * (size_t)f] = s->c.coef_hash;
-                params->state_hashes[2 * (size_t)f + 1] = s->c.frame_hash;
-            }
-            if (params->progress)
-                params->progress(params->progress_user, f + 1, nf);
+            emit_frame(s, f);
             if (f == 0)
                 iframe_bytes = fb;
             if (iframe)
                 iframes_bytes += fb;
+            f++;
         }
         if (params->block_report) {
             rpl_block_report r = {
@@ -773,11 +885,12 @@ static int encode_feed(const rpl_anim *a, const rpl_encoder_params *params, doub
         stats->random_access_blocks = ra_blocks;
         stats->transition_bytes = transition_bytes;
         stats->iframes_bytes = iframes_bytes;
-        stats->intra_bands = s->ce.bands[RPL_COEF_INTRA];
-        stats->delta_bands = s->ce.bands[RPL_COEF_DELTA];
-        stats->linear_bands = s->ce.bands[RPL_COEF_LINEAR];
-        stats->long_bands = s->ce.bands[RPL_COEF_LONG];
+        stats->intra_bands = s->ce.bands[RPL_COEF_INTRA] + s->we.bands[RPL_COEF_INTRA];
+        stats->delta_bands = s->ce.bands[RPL_COEF_DELTA] + s->we.bands[RPL_COEF_DELTA];
+        stats->linear_bands = s->ce.bands[RPL_COEF_LINEAR] + s->we.bands[RPL_COEF_LINEAR];
+        stats->long_bands = s->ce.bands[RPL_COEF_LONG] + s->we.bands[RPL_COEF_LONG];
         stats->long_term_lag = lag;
+        stats->window = window;
     }
 done:
     if (st < 0 && diag && diag->code == 0)

@@ -4,6 +4,7 @@ lib_sources += files(
   'adapt_valid.c',
   'analysis.c',
   'blockplan.c',
+  'bitcost.c',
   'coefenc.c',
   'container_write.c',
   'encoder.c',
@@ -16,5 +17,6 @@ lib_sources += files(
   'transition_write.c',
   'ratecontrol.c',
   'teleport.c',
+  'winenc.c',
   'wmesh.c',
 )

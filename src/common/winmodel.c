@@ -1,0 +1,127 @@
+/* The context model of window coding and its window decoder; see winmodel.h. */
+#include "common/winmodel.h"
+
+#include <stdlib.h>
+#include <string.h>
+
+#include <ripple/common.h>
+
+void rpl_win_model_free(rpl_win_model *wm)
+{
+    if (!wm)
+        return;
+    free(wm->mode_ctx);
+    free(wm->top_ctx);
+    free(wm->ctx);
+    free(wm->top);
+    free(wm->mode);
+    free(wm->basis);
+    memset(wm, 0, sizeof *wm);
+}
+
+int rpl_win_model_init(rpl_win_model *wm, uint32_t nbands, size_t ncoef)
+{
+    memset(wm, 0, sizeof *wm);
+    wm->nbands = nbands;
+    wm->ncoef = ncoef;
+    wm->mode_ctx = malloc(sizeof *wm->mode_ctx * 3 * (size_t)nbands);
+    wm->top_ctx = malloc(sizeof *wm->top_ctx * (size_t)nbands * RPL_WIN_TOP_CTX);
+    wm->ctx = malloc(sizeof *wm->ctx * (size_t)nbands * RPL_WIN_SETS_PER_BAND);
+    wm->top = malloc(ncoef ? ncoef : 1);
+    wm->mode = malloc(nbands ? nbands : 1);
+    wm->basis = malloc(sizeof *wm->basis * RPL_WIN_KINDS);
+    if (!wm->mode_ctx || !wm->top_ctx || !wm->ctx || !wm->top || !wm->mode || !wm->basis) {
+        rpl_win_model_free(wm);
+        return RPL_ERR_NOMEM;
+    }
+    rpl_win_model_reset(wm);
+    return RPL_OK;
+}
+
+void rpl_win_model_reset(rpl_win_model *wm)
+{
+    rpl_rc_prob_init_array(wm->mode_ctx, 3 * (size_t)wm->nbands);
+    rpl_rc_prob_init_array(wm->top_ctx, (size_t)wm->nbands * RPL_WIN_TOP_CTX);
+    rpl_rc_sint_ctx_init_array(wm->ctx, (size_t)wm->nbands * RPL_WIN_SETS_PER_BAND);
+    memset(wm->top, 0, wm->ncoef);
+    memset(wm->mode, 0, wm->nbands);
+}
+
+void rpl_win_model_set_len(rpl_win_model *wm, uint32_t len)
+{
+    if (wm->len == len)
+        return;
+    wm->len = len;
+    for (unsigned k = 0; k < RPL_WIN_KINDS; k++)
+        rpl_win_basis_init(&wm->basis[k], len, k);
+}
+
+void rpl_win_predict(const rpl_win_model *wm, const rpl_coef_model *m, size_t i, unsigned mode,
+                     int32_t *p)
+{
+    const uint32_t L = wm->len;
+    if (mode == RPL_COEF_INTRA) {
+        for (uint32_t t = 0; t < L; t++)
+            p[t] = 0;
+    } else if (mode == RPL_COEF_DELTA) {
+        for (uint32_t t = 0; t < L; t++)
+            p[t] = m->prev[i];
+    } else if (mode == RPL_COEF_LINEAR) {
+        const int64_t q1 = m->prev[i], d = q1 - m->prev2[i];
+        for (uint32_t t = 0; t < L; t++) {
+            int64_t v = q1 + (int64_t)(t + 1) * d;
+            p[t] = (int32_t)(v > RPL_QUANT_MAX ? RPL_QUANT_MAX : v < -RPL_QUANT_MAX ? -RPL_QUANT_MAX : v);
+        }
+    } else {
+        /* slot (t0 + t) % lag still holds frame t0 + t - lag for t < L <= lag (the window's
+         * frames are stored only once it is decoded) */
+        for (uint32_t t = 0; t < L; t++)
+            p[t] = m->ring[(size_t)((m->t + t) % m->lag) * 3 * m->ncoef + i];
+    }
+}
+
+int rpl_win_decode(rpl_win_model *wm, const rpl_coef_model *m, rpl_rc_dec *rd, int32_t *out,
+                   size_t *bad_entry)
+{
+    const uint32_t L = wm->len;
+    const unsigned ng = rpl_win_group(L - 1) + 1;
+    const size_t row = 3 * m->ncoef;
+    const int lok = rpl_win_long_ok(m, L);
+    for (uint32_t b = 0; b < m->nbands; b++) {
+        rpl_rc_prob *mc = &wm->mode_ctx[3 * (size_t)b];
+        unsigned mode = RPL_COEF_INTRA;
+        if (rpl_rc_dec_bit(rd, &mc[0])) {
+            mode = RPL_COEF_DELTA;
+            if (rpl_rc_dec_bit(rd, &mc[1]))
+                mode = lok && rpl_rc_dec_bit(rd, &mc[2]) ? RPL_COEF_LONG : RPL_COEF_LINEAR;
+        }
+        wm->mode[b] = (uint8_t)mode;
+        const rpl_win_basis *basis = &wm->basis[rpl_win_mode_kind(mode)];
+        for (size_t j = m->band_start[b]; j < m->band_start[b + 1]; j++) {
+            unsigned top = 0;
+            while (top < ng && rpl_rc_dec_bit(rd, rpl_win_top_ctx(wm, m, b, j, top)))
+                top++;
+            const unsigned ptop = rpl_win_parent_top(wm, m, j);
+            wm->top[j] = (uint8_t)top;
+            const uint32_t nk = top ? rpl_win_group_end(top - 1) < L ? rpl_win_group_end(top - 1) : L
+                                    : 0;
+            for (unsigned c = 0; c < 3; c++) {
+                const size_t i = 3 * j + c;
+                int32_t pred[RPL_WIN_MAX], coef[RPL_WIN_MAX];
+                rpl_win_predict(wm, m, i, mode, pred);
+                int32_t prev = 0;
+                for (uint32_t k = 0; k < nk; k++) {
+                    const int32_t v =
+                        rpl_rc_dec_sint(rd, rpl_win_ctx(wm, b, c, k, prev, ptop, mode));
+                    if (v > RPL_QUANT_MAX || v < -RPL_QUANT_MAX) {
+                        *bad_entry = i;
+                        return RPL_ERR_FORMAT;
+                    }
+                    coef[k] = prev = v;
+                }
+                rpl_win_inverse(basis, coef, nk, pred, out + i, row);
+            }
+        }
+    }
+    return RPL_OK;
+}

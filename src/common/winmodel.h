@@ -1,0 +1,152 @@
+/* Internal: the context model of window coding (codec v4, docs/bitstream.md "Codec v4"),
+ * shared by the encoder (src/encode/winenc.c) and the decoder (rpl_win_decode() below).
+ *
+ * A window is L consecutive P-frames of a block (L <= the stream's window W). Its
+ * coefficients are coded band by band (common/coefmodel.h's bands, coarsest first), each
+ * band for all L frames at once, so that the encoder's closed loop can analyse band b + 1
+ * of every frame from the reconstructed coarser levels (common/quant.h,
+ * rpl_analysis_band_values()). Per band a mode gives each entry's prediction over the
+ * window: intra 0; delta q1 (the entry in the frame before the window); linear q1 + (t + 1)
+ * (q1 - q2); long the entry lag frames back (only when lag >= L and the block has lag
+ * frames before the window). The residual trajectory is coded as L transform coefficients
+ * (common/wintransform.h: DCT-II for intra and long, DST-VII for delta and linear, whose
+ * residual starts from 0 at the frame before the window), each coefficient's three entries
+ * together:
+ *
+ *   top    1 + the highest frequency group (RPL_WIN_GROUPS: {0}, {1}, {2,3}, {4..7},
+ *          {8..15}, {16..31}) holding a nonzero value in any of its three entries, 0 when
+ *          they are all zero: a unary code, bin i = (top > i) for i < the window's group
+ *          count, context (band, i, a), a = how many of the coefficient's parent (this
+ *          window), the band's previous coefficient (this window) and the coefficient
+ *          itself in the previous window have top > i;
+ *   values for each entry (n, t, b) the coefficients of the groups below top, frequency
+ *          by frequency, as signed integers (rcmodel.h) with the context set (band,
+ *          component, group, cls, predicted) where cls is 0..2, the class of the same
+ *          entry's previous frequency (0, +-1, larger; 3 at frequency 0) plus 4 when the
+ *          parent's top exceeds the group, and predicted 1 unless the mode is intra.
+ *
+ * The frame values are pred + the inverse transform, fixed-point with RPL_WIN_FRAC
+ * fractional bits (common/wintransform.h); every decoded transform coefficient must be
+ * within +-2^30 (RPL_ERR_FORMAT). Contexts and tops reset at every random-access block
+ * (rpl_win_model_reset) and carry over seamless ones, as common/coefmodel.h's do.
+ *
+ * Memory: 9 KB of contexts per band and a byte per coefficient (its top); allocated once
+ * by rpl_win_model_init(), nothing per window. Threads: one model per codec state. */
+#ifndef RPL_COMMON_WINMODEL_H
+#define RPL_COMMON_WINMODEL_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "common/coefmodel.h"
+#include "common/rangedec.h"
+#include "common/rcmodel.h"
+#include "common/wintransform.h"
+
+#define RPL_WIN_GROUPS 6
+#define RPL_WIN_CLS 8
+#define RPL_WIN_TOP_CTX (RPL_WIN_GROUPS * 4)
+#define RPL_WIN_SETS_PER_BAND (3 * RPL_WIN_GROUPS * RPL_WIN_CLS * 2)
+
+/** The frequency group of frequency k (0, 1, 2-3, 4-7, 8-15, 16-31). */
+static inline unsigned rpl_win_group(uint32_t k)
+{
+    unsigned g = 0;
+    while (k) {
+        g++;
+        k >>= 1;
+    }
+    return g;
+}
+
+/** One past the last frequency of group g. */
+static inline uint32_t rpl_win_group_end(unsigned g)
+{
+    return (uint32_t)1 << g;
+}
+
+/** The transform of each mode (RPL_COEF_*): the basis kind. */
+static inline unsigned rpl_win_mode_kind(unsigned mode)
+{
+    return mode == RPL_COEF_DELTA || mode == RPL_COEF_LINEAR ? RPL_WIN_DST : RPL_WIN_DCT;
+}
+
+typedef struct rpl_win_model {
+    uint32_t nbands;
+    size_t ncoef;
+    rpl_rc_prob *mode_ctx;  /**< 3 * nbands */
+    rpl_rc_prob *top_ctx;   /**< nbands * RPL_WIN_TOP_CTX */
+    rpl_rc_sint_ctx *ctx;   /**< nbands * RPL_WIN_SETS_PER_BAND */
+    uint8_t *top;           /**< ncoef: each coefficient's top, this window's once coded */
+    uint8_t *mode;          /**< nbands: the window's mode of each band */
+    uint32_t len;           /**< the current window's L (the bases below) */
+    rpl_win_basis *basis;   /**< RPL_WIN_KINDS: the bases of length len */
+} rpl_win_model;
+
+/** Allocates the model for nbands bands and ncoef coefficients (wm zeroed first). RPL_OK or
+ * RPL_ERR_NOMEM (then wm holds nothing). */
+int rpl_win_model_init(rpl_win_model *wm, uint32_t nbands, size_t ncoef);
+void rpl_win_model_free(rpl_win_model *wm);
+
+/** Start of a random-access block: contexts to their initial state, tops 0. */
+void rpl_win_model_reset(rpl_win_model *wm);
+
+/** The next window has L frames: the bases of that length (computed only when L changes). */
+void rpl_win_model_set_len(rpl_win_model *wm, uint32_t len);
+
+/** 1 when band modes may be long in the next window of L frames (the coefficient model m
+ * holds lag >= L frames of the block before it). */
+static inline int rpl_win_long_ok(const rpl_coef_model *m, uint32_t len)
+{
+    return m->lag >= len && m->t >= m->lag;
+}
+
+/** The prediction of entry i over the window (L = wm->len values into p) in mode, from the
+ * coefficient model's q1, q2 and long-term history (the frames before the window). */
+void rpl_win_predict(const rpl_win_model *wm, const rpl_coef_model *m, size_t i, unsigned mode,
+                     int32_t *p);
+
+/** The context a of top bin i for coefficient j of band b (parent's and previous
+ * coefficient's tops of this window, its own of the previous window: wm->top[j] before it
+ * is coded). */
+static inline rpl_rc_prob *rpl_win_top_ctx(const rpl_win_model *wm, const rpl_coef_model *m,
+                                           uint32_t b, size_t j, unsigned i)
+{
+    const uint32_t pj = m->parent[j];
+    const unsigned a = (pj != RPL_COEF_NO_PARENT && wm->top[pj] > i) +
+                       (j > m->band_start[b] && wm->top[j - 1] > i) + (wm->top[j] > i);
+    return &wm->top_ctx[((size_t)b * RPL_WIN_GROUPS + i) * 4 + a];
+}
+
+/** The context set of frequency k of component c of a coefficient of band b, whose parent's
+ * top is ptop, given its previous frequency's value prev (ignored at k = 0). */
+static inline rpl_rc_sint_ctx *rpl_win_ctx(const rpl_win_model *wm, uint32_t b, unsigned c,
+                                           uint32_t k, int32_t prev, unsigned ptop,
+                                           unsigned mode)
+{
+    const unsigned g = rpl_win_group(k);
+    unsigned cls = k == 0 ? 3 : prev == 0 ? 0 : (prev == 1 || prev == -1) ? 1 : 2;
+    cls += ptop > g ? 4 : 0;
+    const size_t s = ((((size_t)b * 3 + c) * RPL_WIN_GROUPS + g) * RPL_WIN_CLS + cls) * 2 +
+                     (mode != RPL_COEF_INTRA);
+    return &wm->ctx[s];
+}
+
+/** The parent's top of coefficient j (0 without a parent). */
+static inline unsigned rpl_win_parent_top(const rpl_win_model *wm, const rpl_coef_model *m,
+                                          size_t j)
+{
+    const uint32_t pj = m->parent[j];
+    return pj == RPL_COEF_NO_PARENT ? 0 : wm->top[pj];
+}
+
+/** Decodes one window of wm->len frames (set with rpl_win_model_set_len()) from rd: frame
+ * t's values (3 * ncoef int32, fixed-point) into out + t * 3 * ncoef. m is the codec's
+ * coefficient model, holding the frames before the window (read only). Returns RPL_OK, or
+ * RPL_ERR_FORMAT with *bad_entry set (the entry index) when a transform coefficient leaves
+ * [-RPL_QUANT_MAX, RPL_QUANT_MAX] (the range decoder's error is checked by the caller with
+ * rpl_rc_dec_end()). No allocation. */
+int rpl_win_decode(rpl_win_model *wm, const rpl_coef_model *m, rpl_rc_dec *rd, int32_t *out,
+                   size_t *bad_entry);
+
+#endif

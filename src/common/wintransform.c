@@ -1,0 +1,117 @@
+/* The temporal transforms of window coding; see wintransform.h. */
+#include "common/wintransform.h"
+
+#include <math.h>
+#include <stddef.h>
+
+#include "common/pyramid.h" /* RPL_QUANT_MAX */
+
+/* cos and sin of x in [0, pi/4] by their Taylor series to x^16 / x^17 (the next term is below
+ * 3e-18), Horner's rule in a fixed order. */
+static double cos_small(double x)
+{
+    const double x2 = x * x;
+    double s = 1.0 / 20922789888000.0; /* 1/16! */
+    static const double inv[] = {1.0 / 87178291200.0, 1.0 / 479001600.0, 1.0 / 3628800.0,
+                                 1.0 / 40320.0,       1.0 / 720.0,       1.0 / 24.0,
+                                 1.0 / 2.0,           1.0};
+    /* cos x = 1 - x^2 (1/2! - x^2 (1/4! - ...)): from the x^16 term down */
+    for (int j = 0; j < 8; j++)
+        s = inv[j] - x2 * s;
+    return s;
+}
+
+static double sin_small(double x)
+{
+    const double x2 = x * x;
+    double s = 1.0 / 355687428096000.0; /* 1/17! */
+    static const double inv[] = {1.0 / 1307674368000.0, 1.0 / 6227020800.0, 1.0 / 39916800.0,
+                                 1.0 / 362880.0,        1.0 / 5040.0,       1.0 / 120.0,
+                                 1.0 / 6.0,             1.0};
+    for (int j = 0; j < 8; j++)
+        s = inv[j] - x2 * s;
+    return s * x;
+}
+
+double rpl_cos_pi(int64_t num, int64_t den)
+{
+    /* cos(pi r / den) with r = num mod 2 den in [0, 2 den) */
+    int64_t r = num % (2 * den);
+    if (r < 0)
+        r += 2 * den;
+    if (r > den)
+        r = 2 * den - r; /* cos(2 pi - y) = cos y: r in [0, den] */
+    double sign = 1.0;
+    if (2 * r > den) {
+        r = den - r; /* cos(pi - y) = -cos y: r in [0, den / 2] */
+        sign = -1.0;
+    }
+    if (4 * r <= den)
+        return sign * cos_small(M_PI * (double)r / (double)den);
+    /* y in (pi/4, pi/2]: cos y = sin(pi/2 - y) = sin(pi (den - 2 r) / (2 den)) */
+    return sign * sin_small(M_PI * (double)(den - 2 * r) / (double)(2 * den));
+}
+
+void rpl_win_basis_init(rpl_win_basis *w, uint32_t len, unsigned kind)
+{
+    const int64_t L = len < 1 ? 1 : len > RPL_WIN_MAX ? RPL_WIN_MAX : len;
+    w->len = (uint32_t)L;
+    w->kind = kind;
+    const double scale = (double)(1 << RPL_WIN_BASIS_BITS);
+    for (int64_t k = 0; k < RPL_WIN_MAX; k++)
+        for (int64_t t = 0; t < RPL_WIN_MAX; t++) {
+            double phi = 0;
+            if (k < L && t < L) {
+                if (kind == RPL_WIN_DST) /* sin(pi a / b) = cos(pi (b - 2 a) / (2 b)) */
+                    phi = 2.0 / sqrt((double)(2 * L + 1)) *
+                          rpl_cos_pi((2 * L + 1) - 2 * (2 * k + 1) * (t + 1), 2 * (2 * L + 1));
+                else
+                    phi = (k ? sqrt(2.0 / (double)L) : sqrt(1.0 / (double)L)) *
+                          rpl_cos_pi((2 * t + 1) * k, 2 * L);
+            }
+            const double v = floor(phi * scale + 0.5);
+            w->b[k][t] = (int32_t)v;
+            w->f[k][t] = v / scale;
+        }
+    w->absmax = 0;
+    for (int64_t t = 0; t < L; t++) {
+        double s = 0;
+        for (int64_t k = 0; k < L; k++)
+            s += fabs(w->f[k][t]);
+        if (s > w->absmax)
+            w->absmax = s;
+    }
+}
+
+void rpl_win_forward(const rpl_win_basis *w, const double *in, double *out)
+{
+    const uint32_t L = w->len;
+    for (uint32_t k = 0; k < L; k++) {
+        double s = 0;
+        for (uint32_t t = 0; t < L; t++)
+            s += w->f[k][t] * in[t];
+        out[k] = s;
+    }
+}
+
+void rpl_win_inverse(const rpl_win_basis *w, const int32_t *c, uint32_t nk, const int32_t *pred,
+                     int32_t *v, size_t stride)
+{
+    const uint32_t L = w->len;
+    const unsigned sh = RPL_WIN_BASIS_BITS - RPL_WIN_FRAC;
+    /* floor((s + half) / 2^sh) without shifting a negative value: s is offset by 2^62
+     * (|s| < 2^50: 32 terms of at most 2^30 * 2^14) */
+    const uint64_t off = (uint64_t)1 << 62, half = (uint64_t)1 << (sh - 1);
+    const int64_t back = (int64_t)(off >> sh);
+    if (nk > L)
+        nk = L;
+    for (uint32_t t = 0; t < L; t++) {
+        int64_t s = 0;
+        for (uint32_t k = 0; k < nk; k++)
+            s += (int64_t)c[k] * w->b[k][t];
+        const int64_t r = (int64_t)(((uint64_t)s + off + half) >> sh) - back;
+        int64_t x = (int64_t)pred[t] + r;
+        x = x > RPL_QUANT_MAX ? RPL_QUANT_MAX : x < -RPL_QUANT_MAX ? -RPL_QUANT_MAX : x;
+        v[(size_t)t * stride] = (int32_t)x;
+    }
+}

@@ -1,0 +1,66 @@
+/* Internal: the temporal transforms of window coding (docs/bitstream.md "Codec v4"): each
+ * coefficient entry's trajectory over a window of L <= RPL_WIN_MAX frames, minus its
+ * prediction, is coded as L transform coefficients, so that the few temporal dimensions the
+ * motion lives in are coded once per window instead of as a change every frame.
+ *
+ * Two orthonormal bases of length L (phi_k(t), k the frequency, t the frame in the window):
+ *   RPL_WIN_DCT  DCT-II:  phi_k(t) = a_k cos(pi (2t + 1) k / (2L)), a_0 = sqrt(1/L), else
+ *                sqrt(2/L): for residuals with no known end (intra);
+ *   RPL_WIN_DST  DST-VII: phi_k(t) = 2 / sqrt(2L + 1) sin(pi (2k + 1)(t + 1) / (2L + 1)):
+ *                the Karhunen-Loeve basis of a trajectory that starts from a known value
+ *                (it vanishes at t = -1, the frame the prediction comes from), as AV1's
+ *                and VVC's ADST / DST-VII are for intra residuals that grow away from their
+ *                predicted edge.
+ *
+ * Exactness: the decoder's inverse is integer arithmetic on a table of the basis scaled by
+ * 2^RPL_WIN_BASIS_BITS and rounded; the table is computed from the definitions above with
+ * IEEE operations only (+, -, *, /, sqrt, floor; a sine and cosine of our own by exact
+ * argument reduction and a fixed polynomial, not libm's), so it is the same on every build
+ * and platform. The reconstruction is fixed-point with RPL_WIN_FRAC fractional bits (units
+ * of step / 2^RPL_WIN_FRAC): the synthesis takes it as quantised values of steps scaled by
+ * 2^-RPL_WIN_FRAC, which is exact. The encoder's forward transform is the transpose of the
+ * same table (doubles), so quantising in the transform domain with step 1 costs, per frame,
+ * the error of quantising with the frame's step.
+ *
+ * Threads: a basis is immutable after rpl_win_basis_init(); no allocation anywhere. */
+#ifndef RPL_COMMON_WINTRANSFORM_H
+#define RPL_COMMON_WINTRANSFORM_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+/** Largest window (frames). */
+#define RPL_WIN_MAX 32
+/** Fractional bits of a window frame's reconstructed values. */
+#define RPL_WIN_FRAC 4
+/** The basis table's scale: phi * 2^RPL_WIN_BASIS_BITS, rounded. */
+#define RPL_WIN_BASIS_BITS 14
+
+enum { RPL_WIN_DCT = 0, RPL_WIN_DST = 1, RPL_WIN_KINDS = 2 };
+
+typedef struct rpl_win_basis {
+    uint32_t len;                              /**< L, 1 .. RPL_WIN_MAX */
+    unsigned kind;                             /**< RPL_WIN_DCT or RPL_WIN_DST */
+    int32_t b[RPL_WIN_MAX][RPL_WIN_MAX];       /**< b[k][t] = round(phi_k(t) 2^14) */
+    double f[RPL_WIN_MAX][RPL_WIN_MAX];        /**< f[k][t] = b[k][t] / 2^14 (forward) */
+    double absmax;                             /**< max over t of sum_k |f[k][t]| */
+} rpl_win_basis;
+
+/** The basis of kind over L frames (1 <= L <= RPL_WIN_MAX; else L is clamped). */
+void rpl_win_basis_init(rpl_win_basis *w, uint32_t len, unsigned kind);
+
+/** cos(pi num / den) for den > 0, by exact integer argument reduction and a fixed
+ * polynomial: bit-identical on every build (within 2e-16 of the true value). */
+double rpl_cos_pi(int64_t num, int64_t den);
+
+/** The forward transform (the encoder's): out[k] = sum_t f[k][t] in[t], k < L. */
+void rpl_win_forward(const rpl_win_basis *w, const double *in, double *out);
+
+/** One entry's reconstruction over the window: v[t * stride] = clamp(pred[t] + round(sum_k
+ * c[k] b[k][t] / 2^(RPL_WIN_BASIS_BITS - RPL_WIN_FRAC))) for t < L, only the k < nk
+ * (c[k] = 0 beyond), clamped to +-2^30 (RPL_QUANT_MAX). Integer arithmetic only: the same
+ * on both sides and every build. |c[k]| <= 2^30 keeps every sum within int64. */
+void rpl_win_inverse(const rpl_win_basis *w, const int32_t *c, uint32_t nk, const int32_t *pred,
+                     int32_t *v, size_t stride);
+
+#endif

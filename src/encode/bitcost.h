@@ -1,0 +1,32 @@
+/* Internal: the encoder's estimate of what a bin or a signed integer costs with a given
+ * adaptive context (common/rcmodel.h), in bits: -log2 of the model's probability, from a
+ * table. The rate-distortion decisions of the coefficient coders (coefenc.h, winenc.h)
+ * weigh these against the distortion; the contexts are read, never adapted here.
+ * Allocates nothing; a table is immutable after rpl_bitcost_init(). */
+#ifndef RPL_ENCODE_BITCOST_H
+#define RPL_ENCODE_BITCOST_H
+
+#include <stdint.h>
+
+#include "common/rcmodel.h"
+
+#define RPL_BITCOST_SHIFT 3 /* the table has 2^15 >> 3 entries */
+
+typedef struct rpl_bitcost {
+    float cost[(RPL_RC_PROB_ONE >> RPL_BITCOST_SHIFT) + 1]; /**< -log2(p / 2^15) */
+} rpl_bitcost;
+
+void rpl_bitcost_init(rpl_bitcost *t);
+
+/** Bits of bin with context c (its probability now, not adapted). */
+static inline double rpl_bitcost_bin(const rpl_bitcost *t, const rpl_rc_prob *c, unsigned bin)
+{
+    unsigned p0 = c->p0;
+    unsigned p = bin ? RPL_RC_PROB_ONE - p0 : p0;
+    return t->cost[p >> RPL_BITCOST_SHIFT];
+}
+
+/** Bits of the signed integer v with context set s (rcmodel.h binarisation). */
+double rpl_bitcost_sint(const rpl_bitcost *t, const rpl_rc_sint_ctx *s, int64_t v);
+
+#endif

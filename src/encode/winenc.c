@@ -1,0 +1,228 @@
+/* Rate-distortion optimised coding of window bands; see winenc.h. The decisions only change
+ * which integers are coded: rpl_win_decode() reads them whatever was decided. */
+#include "encode/winenc.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <ripple/common.h>
+
+int rpl_win_encoder_init(rpl_win_encoder *we, rpl_win_model *wm, rpl_coef_model *m,
+                         double lambda, double max_dev)
+{
+    memset(we, 0, sizeof *we);
+    we->wm = wm;
+    we->m = m;
+    we->lambda = lambda;
+    we->max_dev = max_dev < 0.5 ? 0.5 : max_dev;
+    rpl_bitcost_init(&we->bc);
+    if (!(we->saved = malloc(m->ncoef ? m->ncoef : 1)))
+        return RPL_ERR_NOMEM;
+    return RPL_OK;
+}
+
+void rpl_win_encoder_free(rpl_win_encoder *we)
+{
+    if (!we)
+        return;
+    free(we->saved);
+    we->saved = NULL;
+}
+
+/* One coefficient's decision in a mode: its three entries' transform coefficients c (the
+ * groups from top on zero) and its top. */
+typedef struct coef_choice {
+    int32_t c[3][RPL_WIN_MAX];
+    unsigned top;
+    double cost; /* distortion (squared steps) + lambda * bits */
+} coef_choice;
+
+/* Coefficient j (band b, values u[t][3 jj + c], jj its index in the band) in mode: the
+ * choice with the contexts as they are now. pred receives the three entries' predictions. */
+static void choose(const rpl_win_encoder *we, uint32_t b, size_t j, size_t jj,
+                   const double *const *u, unsigned mode, coef_choice *ch,
+                   int32_t pred[3][RPL_WIN_MAX])
+{
+    const rpl_win_model *wm = we->wm;
+    const rpl_coef_model *m = we->m;
+    const uint32_t L = wm->len;
+    const unsigned ng = rpl_win_group(L - 1) + 1;
+    const rpl_win_basis *basis = &wm->basis[rpl_win_mode_kind(mode)];
+    const unsigned ptop = rpl_win_parent_top(wm, m, j);
+    const double lambda = we->lambda, maxd = we->max_dev;
+    const double inv = 1.0 / (double)(1 << RPL_WIN_FRAC);
+    double keep[RPL_WIN_GROUPS] = {0}, drop[RPL_WIN_GROUPS] = {0};
+    int drop_ok[RPL_WIN_GROUPS], nz[RPL_WIN_GROUPS];
+    for (unsigned g = 0; g < RPL_WIN_GROUPS; g++)
+        drop_ok[g] = 1, nz[g] = 0;
+    for (unsigned c = 0; c < 3; c++) {
+        const size_t i = 3 * j + c;
+        double d[RPL_WIN_MAX], D[RPL_WIN_MAX];
+        rpl_win_predict(wm, m, i, mode, pred[c]);
+        for (uint32_t t = 0; t < L; t++)
+            d[t] = (u[t][3 * jj + c] - (double)pred[c][t]) * inv;
+        rpl_win_forward(basis, d, D);
+        int32_t prev = 0;
+        for (uint32_t k = 0; k < L; k++) {
+            const unsigned g = rpl_win_group(k);
+            const rpl_rc_sint_ctx *s = rpl_win_ctx(wm, b, c, k, prev, ptop, mode);
+            double a = floor(fabs(D[k]) + 0.5);
+            if (a > (double)RPL_QUANT_MAX)
+                a = (double)RPL_QUANT_MAX;
+            int32_t r = (int32_t)(D[k] < 0 ? -a : a);
+            double e = D[k] - r, best = e * e + lambda * rpl_bitcost_sint(&we->bc, s, r);
+            if (r != 0 && lambda > 0) {
+                const int32_t r1 = r > 0 ? r - 1 : r + 1;
+                const double e1 = D[k] - r1;
+                if (fabs(e1) <= maxd) {
+                    const double j1 = e1 * e1 + lambda * rpl_bitcost_sint(&we->bc, s, r1);
+                    if (j1 < best) {
+                        best = j1;
+                        r = r1;
+                    }
+                }
+            }
+            ch->c[c][k] = r;
+            keep[g] += best;
+            /* dropped: the value 0 at this frequency and, as a context, for the next; its
+             * zero-flag cost is not paid when the group is beyond top */
+            drop[g] += D[k] * D[k];
+            drop_ok[g] &= fabs(D[k]) <= maxd;
+            nz[g] |= r != 0;
+            prev = r;
+        }
+    }
+    unsigned natural = 0;
+    for (unsigned g = 0; g < ng; g++)
+        if (nz[g])
+            natural = g + 1;
+    /* the top: every candidate from natural down to 0, groups from it on zeroed */
+    double best = INFINITY, tail = 0; /* tail: the dropped cost of the groups >= t */
+    for (unsigned g = natural; g < ng; g++)
+        tail += drop[g]; /* (all zero there: drop is their distortion) */
+    int tail_ok = 1;
+    unsigned top = natural;
+    for (int t = (int)natural; t >= 0; t--) {
+        if (t < (int)natural) {
+            tail += drop[t];
+            tail_ok &= drop_ok[t] || !nz[t];
+        }
+        if (!tail_ok)
+            break;
+        double head = 0;
+        for (int g = 0; g < t; g++)
+            head += keep[g];
+        /* the top bins: (top > i) for i < t, then a 0 unless t == ng */
+        double bits = 0;
+        for (unsigned i = 0; i < (unsigned)t; i++)
+            bits += rpl_bitcost_bin(&we->bc, rpl_win_top_ctx(wm, m, b, j, i), 1);
+        if ((unsigned)t < ng)
+            bits += rpl_bitcost_bin(&we->bc, rpl_win_top_ctx(wm, m, b, j, (unsigned)t), 0);
+        const double cost = head + tail + lambda * bits;
+        if (cost < best) {
+            best = cost;
+            top = (unsigned)t;
+        }
+    }
+    const uint32_t nk = top ? (rpl_win_group_end(top - 1) < L ? rpl_win_group_end(top - 1) : L) : 0;
+    for (unsigned c = 0; c < 3; c++)
+        for (uint32_t k = nk; k < L; k++)
+            ch->c[c][k] = 0;
+    ch->top = top;
+    ch->cost = best;
+}
+
+/* The estimated cost of band b in mode (contexts frozen; the tops of this window as the
+ * estimate goes: a coefficient's parent and neighbour come before it). wm->top is restored
+ * afterwards. */
+static double band_cost(rpl_win_encoder *we, uint32_t b, const double *const *u, size_t count,
+                        unsigned mode, uint8_t *saved)
+{
+    rpl_win_model *wm = we->wm;
+    const size_t j0 = we->m->band_start[b];
+    memcpy(saved, wm->top + j0, count);
+    double total = 0;
+    for (size_t jj = 0; jj < count; jj++) {
+        coef_choice ch;
+        int32_t pred[3][RPL_WIN_MAX];
+        choose(we, b, j0 + jj, jj, u, mode, &ch, pred);
+        total += ch.cost;
+        wm->top[j0 + jj] = (uint8_t)ch.top;
+    }
+    memcpy(wm->top + j0, saved, count);
+    return total;
+}
+
+void rpl_win_encode_band(rpl_win_encoder *we, uint32_t b, const double *const *u, size_t count,
+                         int32_t *const *out)
+{
+    rpl_win_model *wm = we->wm;
+    rpl_coef_model *m = we->m;
+    const uint32_t L = wm->len;
+    const unsigned ng = rpl_win_group(L - 1) + 1;
+    const size_t j0 = m->band_start[b];
+    rpl_rc_prob *mc = &wm->mode_ctx[3 * (size_t)b];
+    const int lok = rpl_win_long_ok(m, L);
+    const rpl_bitcost *bc = &we->bc;
+    double mbits[RPL_COEF_NMODES];
+    mbits[RPL_COEF_INTRA] = rpl_bitcost_bin(bc, &mc[0], 0);
+    mbits[RPL_COEF_DELTA] = rpl_bitcost_bin(bc, &mc[0], 1) + rpl_bitcost_bin(bc, &mc[1], 0);
+    mbits[RPL_COEF_LINEAR] = rpl_bitcost_bin(bc, &mc[0], 1) + rpl_bitcost_bin(bc, &mc[1], 1) +
+                             (lok ? rpl_bitcost_bin(bc, &mc[2], 0) : 0.0);
+    mbits[RPL_COEF_LONG] = rpl_bitcost_bin(bc, &mc[0], 1) + rpl_bitcost_bin(bc, &mc[1], 1) +
+                           rpl_bitcost_bin(bc, &mc[2], 1);
+    /* ties prefer delta, then intra, linear, long */
+    static const unsigned order[RPL_COEF_NMODES] = {RPL_COEF_DELTA, RPL_COEF_INTRA,
+                                                    RPL_COEF_LINEAR, RPL_COEF_LONG};
+    unsigned mode = RPL_COEF_DELTA;
+    double best = 0;
+    /* the saved tops: the band's tops are the previous window's until it is coded */
+    uint8_t *saved = we->saved;
+    for (unsigned k = 0; k < (lok ? 4u : 3u); k++) {
+        const unsigned md = order[k];
+        const double cst = band_cost(we, b, u, count, md, saved) + we->lambda * mbits[md];
+        if (k == 0 || cst < best) {
+            best = cst;
+            mode = md;
+        }
+    }
+    rpl_rc_enc_bit(we->rc, &mc[0], mode != RPL_COEF_INTRA);
+    if (mode != RPL_COEF_INTRA)
+        rpl_rc_enc_bit(we->rc, &mc[1], mode != RPL_COEF_DELTA);
+    if ((mode == RPL_COEF_LINEAR || mode == RPL_COEF_LONG) && lok)
+        rpl_rc_enc_bit(we->rc, &mc[2], mode == RPL_COEF_LONG);
+    we->bands[mode]++;
+    wm->mode[b] = (uint8_t)mode;
+    const rpl_win_basis *basis = &wm->basis[rpl_win_mode_kind(mode)];
+    for (size_t jj = 0; jj < count; jj++) {
+        const size_t j = j0 + jj;
+        coef_choice ch;
+        int32_t pred[3][RPL_WIN_MAX];
+        choose(we, b, j, jj, u, mode, &ch, pred);
+        const unsigned ptop = rpl_win_parent_top(wm, m, j);
+        for (unsigned i = 0; i < ng; i++) {
+            const unsigned bin = ch.top > i;
+            rpl_rc_enc_bit(we->rc, rpl_win_top_ctx(wm, m, b, j, i), bin);
+            if (!bin)
+                break;
+        }
+        wm->top[j] = (uint8_t)ch.top;
+        const uint32_t nk =
+            ch.top ? (rpl_win_group_end(ch.top - 1) < L ? rpl_win_group_end(ch.top - 1) : L) : 0;
+        for (unsigned c = 0; c < 3; c++) {
+            int32_t prev = 0;
+            for (uint32_t k = 0; k < nk; k++) {
+                rpl_rc_enc_sint(we->rc, rpl_win_ctx(wm, b, c, k, prev, ptop, mode), ch.c[c][k]);
+                prev = ch.c[c][k];
+            }
+            /* frame t's value of entry jj into out[t] + 3 jj + c: the inverse's stride is
+             * the distance between the frames' arrays, which need not be regular, so it
+             * runs once per frame row through a local */
+            int32_t v[RPL_WIN_MAX];
+            rpl_win_inverse(basis, ch.c[c], nk, pred[c], v, 1);
+            for (uint32_t t = 0; t < L; t++)
+                out[t][3 * jj + c] = v[t];
+        }
+    }
+}

@@ -1,0 +1,52 @@
+/* Internal: the encoder's side of window coding (common/winmodel.h): for one band of a
+ * window of L frames, the choice of the band's mode and rate-distortion optimised
+ * quantisation of the transform coefficients, coded at once into the window's range coder.
+ *
+ * Per coefficient and mode, each entry's residual trajectory d_t = u_t - pred_t (in steps)
+ * goes through the forward transform (common/wintransform.h) to D_k; each D_k is quantised
+ * to the candidate among round(D_k) and its neighbour towards 0 (when |D_k - r| <= max_dev)
+ * minimising (D_k - r)^2 + lambda bits(r), frequency by frequency (the context of a
+ * frequency depends on the value chosen for the one before); then the coefficient's top is
+ * the candidate 0 .. its natural top (groups above it zeroed, allowed when every zeroed
+ * |D_k| <= max_dev) of least total cost, its top bins included. The band's mode is the one
+ * of least estimated cost (contexts frozen); the coding pass then decides again with the
+ * live contexts. The orthonormal transform makes the squared error in the transform domain
+ * the squared error over the window's frames (up to the table's rounding). No allocation
+ * per window. */
+#ifndef RPL_ENCODE_WINENC_H
+#define RPL_ENCODE_WINENC_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "common/coefmodel.h"
+#include "common/winmodel.h"
+#include "encode/bitcost.h"
+#include "encode/rangeenc.h"
+
+typedef struct rpl_win_encoder {
+    rpl_win_model *wm;   /**< the codec state's window model (borrowed) */
+    rpl_coef_model *m;   /**< its coefficient model: the frames before the window (borrowed) */
+    rpl_rc_enc *rc;      /**< the window's coder (borrowed) */
+    double lambda;       /**< bits to squared steps */
+    double max_dev;      /**< >= 0.5: the largest |D_k - c_k| allowed, in steps */
+    uint64_t bands[RPL_COEF_NMODES]; /**< window bands coded per mode (statistics) */
+    uint8_t *saved;      /**< ncoef: a band's tops while its modes are estimated */
+    rpl_bitcost bc;
+} rpl_win_encoder;
+
+/** Starts we (zeroed first) on the codec state's models. RPL_OK or RPL_ERR_NOMEM (one array
+ * of a byte per coefficient). */
+int rpl_win_encoder_init(rpl_win_encoder *we, rpl_win_model *wm, rpl_coef_model *m,
+                         double lambda, double max_dev);
+/** Frees what we owns; NULL and a zeroed encoder are ignored. */
+void rpl_win_encoder_free(rpl_win_encoder *we);
+
+/** Band b of the window (wm->len = L frames): u[t] holds frame t's 3 * count values in
+ * units of the window quantiser's steps (fixed-point: 2^RPL_WIN_FRAC per step); decides,
+ * codes into we->rc, and writes frame t's reconstructed values (fixed-point) into out[t].
+ * Bands must come in order 0 .. n for each window. */
+void rpl_win_encode_band(rpl_win_encoder *we, uint32_t b, const double *const *u, size_t count,
+                         int32_t *const *out);
+
+#endif
