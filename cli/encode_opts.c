@@ -42,6 +42,7 @@ static const tune_opt table[] = {
     {OPT_TUNE_MINBLOCK, "min-block", T_UINT32, 1, 1e9, NULL},
     {OPT_TUNE_THREADS, "threads", T_UINT32, 0, 256, NULL},
     {OPT_TUNE_ADAPT_FIRST, "adapt-first-level", T_UINT32, 0, 64, NULL},
+    {OPT_TUNE_LATENCY, "latency", T_UINT32, 0, RPL_ENCODER_MAX_LATENCY, NULL}, /* not 1 */
 };
 
 /* Stores a parsed value v (double, whole number or name index) into its field. */
@@ -66,6 +67,7 @@ static void store(rpl_encoder_params *ep, int id, double v)
     case OPT_TUNE_MINBLOCK: ep->min_block = (uint32_t)v; break;
     case OPT_TUNE_THREADS: ep->threads = (uint32_t)v; break;
     case OPT_TUNE_ADAPT_FIRST: ep->adapt_first_level = (uint32_t)v; break;
+    case OPT_TUNE_LATENCY: ep->latency = (uint32_t)v; break;
     default: break;
     }
 }
@@ -100,10 +102,13 @@ int cli_encode_tuning_option(const char *cmd, int opt, const char *arg, rpl_enco
     char *end;
     double v = strtod(arg, &end);
     if (end == arg || *end || !(v >= t->lo) || !(v <= t->hi) ||
-        (t->kind == T_UINT32 && v != (double)(uint32_t)v)) {
+        (t->kind == T_UINT32 && v != (double)(uint32_t)v) || (t->id == OPT_TUNE_LATENCY && v == 1)) {
         cli_usage_error(cmd, "--%s needs %s in [%g, %g]%s, not '%s'", t->name,
                         t->kind == T_UINT32 ? "a whole number" : "a number", t->lo, t->hi,
-                        t->id == OPT_TUNE_LAG ? " (or auto, off)" : "", arg);
+                        t->id == OPT_TUNE_LAG       ? " (or auto, off)"
+                        : t->id == OPT_TUNE_LATENCY ? " other than 1"
+                                                    : "",
+                        arg);
         return EXIT_USAGE;
     }
     store(ep, t->id, v);

@@ -28,6 +28,7 @@ enum {
     OPT_TUNE_MINBLOCK,
     OPT_TUNE_THREADS,
     OPT_TUNE_ADAPT_FIRST,
+    OPT_TUNE_LATENCY,
 };
 
 #define CLI_ENCODE_TUNING_LONGOPTS                                                             \
@@ -48,7 +49,8 @@ enum {
         {"block-start", required_argument, NULL, OPT_TUNE_BSTART},                             \
         {"min-block", required_argument, NULL, OPT_TUNE_MINBLOCK},                             \
         {"threads", required_argument, NULL, OPT_TUNE_THREADS},                                \
-        {"adapt-first-level", required_argument, NULL, OPT_TUNE_ADAPT_FIRST}
+        {"adapt-first-level", required_argument, NULL, OPT_TUNE_ADAPT_FIRST},                  \
+        {"latency", required_argument, NULL, OPT_TUNE_LATENCY}
 
 #define CLI_ENCODE_TUNING_HELP                                                                 \
     "  --keyframe-interval N  start a block (a random-access point, an I-frame) every N\n"     \
@@ -66,6 +68,10 @@ enum {
     "  --sweeps N          Gauss-Seidel sweeps of the subdivision (0..64, default 9)\n"        \
     "  --sweep-step W      their relaxation factor (0 < W < 2, default 1.3)\n"                 \
     "  --sweep-start S     their start: cluster, even-row, even-mean (default), propagate\n"   \
+    "  --latency N         frames of look-ahead: 0 codes every frame on its own (a decoder\n"  \
+    "                      shows each frame as soon as it arrives), 2..32 (default 32)\n"    \
+    "                      codes the frames in windows of N through a temporal transform\n"  \
+    "                      (far fewer bits for smooth motion; the decoder keeps a window)\n" \
     "  --long-term-lag L   predict bands from the previous cycle of a looping motion, L\n"     \
     "                      frames back: auto (default: the encoder looks for a loop), off,\n"  \
     "                      or 2..64\n"                                                        \

@@ -92,7 +92,8 @@ int rpl_codec_init(rpl_codec *c, const rpl_codec_config *cfg, const rpl_hierarch
     c->nc = rpl_pyramid_ncoef(&c->pu, RPL_MODE_WAVELET);
     if (!(c->qc = malloc(sizeof(int32_t) * 3 * (c->nc ? c->nc : 1))) ||
         (c->window && (!(c->wbuf = malloc(sizeof(int32_t) * 3 * (c->nc ? c->nc : 1) * c->window)) ||
-                       rpl_win_model_init(&c->wm, c->n + 1, c->nc) < 0))) {
+                       rpl_win_model_init(&c->wm, c->n + 1, c->nc) < 0 ||
+                       rpl_win_model_bind(&c->wm, hs) < 0))) {
         st = rpl_fail(dg, RPL_ERR_NOMEM, RPL_NOWHERE, "out of memory");
         goto fail;
     }
@@ -200,7 +201,8 @@ int rpl_codec_begin_block(rpl_codec *c, unsigned kind, unsigned weights,
         switch_hierarchy(c, borrowed, taken);
         st = build(c, &c->pd, weights == RPL_WEIGHTS_REFERENCE ? c->reff : c->recf, &c->pp,
                    "the block's pyramid", dg);
-        if (st >= 0 && (st = rpl_coef_model_rebind(&c->m, &c->pd)) < 0)
+        if (st >= 0 && ((st = rpl_coef_model_rebind(&c->m, &c->pd)) < 0 ||
+                        (c->window && (st = rpl_win_model_bind(&c->wm, c->cur)) < 0)))
             rpl_fail(dg, st, RPL_NOWHERE, "the coefficient model: %s", rpl_strerror(st));
         if (st < 0)
             return st;
@@ -223,7 +225,8 @@ int rpl_codec_begin_block(rpl_codec *c, unsigned kind, unsigned weights,
         if ((st = build(c, &c->pu, c->recf, &c->ppu, "the I-frame pyramid", dg)) < 0)
             return st;
     }
-    if (moved && (st = rpl_coef_model_rebind(&c->m, c->pd.nlevels ? &c->pd : &c->pu)) < 0)
+    if (moved && ((st = rpl_coef_model_rebind(&c->m, c->pd.nlevels ? &c->pd : &c->pu)) < 0 ||
+                  (c->window && (st = rpl_win_model_bind(&c->wm, c->cur)) < 0)))
         return rpl_fail(dg, st, RPL_NOWHERE, "the coefficient model: %s", rpl_strerror(st));
     rpl_coef_model_reset(&c->m);
     if (c->window)

@@ -107,6 +107,10 @@ static inline int32_t rpl_rc_dec_sint(rpl_rc_dec *d, rpl_rc_sint_ctx *s)
     return neg ? -mag : mag;
 }
 
+/** Decodes a wide signed integer (rcmodel.h) with context set s (adapted); |v| <= 2^31 - 1
+ * always (bounded work: at most 63 bins). */
+int32_t rpl_rc_dec_wide(rpl_rc_dec *d, rpl_rc_wide_ctx *s);
+
 /** 0, or the first error (negative RPL_ERR_*). */
 static inline int rpl_rc_dec_error(const rpl_rc_dec *d)
 {

@@ -106,4 +106,34 @@ static inline void rpl_rc_sint_ctx_init_array(rpl_rc_sint_ctx *s, size_t n)
         rpl_rc_sint_ctx_init(&s[i]);
 }
 
+/* ---------------------------------------------------------------------------------------
+ * Wide signed integers (window coding's coarsest positions, whose transform coefficients
+ * reach thousands of steps), binarised by their exponent:
+ *     zero flag      bin = (v != 0)                          context zero
+ *     sign           bin = (v < 0), only when v != 0         context sign
+ *     exponent       e = floor(log2 |v|) in 0 .. 30: e ones with contexts exp[0 .. e - 1],
+ *                    then a 0 with context exp[e] when e < 30
+ *     mantissa       when e >= 1: the bit below the leading one with context msb[e], then
+ *                    the e - 1 lower bits in bypass, most significant first
+ * A value costs about 2 log2 |v| context bins at most, against the signed integers' escape
+ * of 14 unary bins and 2 log2 |v| bypass bins. Bounded: at most 63 bins.
+ */
+#define RPL_RC_WIDE_EXP 31
+
+typedef struct rpl_rc_wide_ctx {
+    rpl_rc_prob zero, sign;
+    rpl_rc_prob exp[RPL_RC_WIDE_EXP]; /**< exp[i]: e > i (given e >= i) */
+    rpl_rc_prob msb[RPL_RC_WIDE_EXP]; /**< msb[e]: the bit below the leading one */
+} rpl_rc_wide_ctx;
+
+static inline void rpl_rc_wide_ctx_init_array(rpl_rc_wide_ctx *s, size_t n)
+{
+    for (size_t i = 0; i < n; i++) {
+        rpl_rc_prob_init(&s[i].zero);
+        rpl_rc_prob_init(&s[i].sign);
+        rpl_rc_prob_init_array(s[i].exp, RPL_RC_WIDE_EXP);
+        rpl_rc_prob_init_array(s[i].msb, RPL_RC_WIDE_EXP);
+    }
+}
+
 #endif

@@ -16,11 +16,17 @@ void rpl_win_model_free(rpl_win_model *wm)
     free(wm->top);
     free(wm->mode);
     free(wm->basis);
+    free(wm->wctx);
+    free(wm->nstart);
+    free(wm->nbr);
+    free(wm->c0);
     memset(wm, 0, sizeof *wm);
 }
 
+int rpl_x_kind;
 int rpl_win_model_init(rpl_win_model *wm, uint32_t nbands, size_t ncoef)
 {
+    if (getenv("RPL_X_KIND")) rpl_x_kind = atoi(getenv("RPL_X_KIND"));
     memset(wm, 0, sizeof *wm);
     wm->nbands = nbands;
     wm->ncoef = ncoef;
@@ -30,7 +36,9 @@ int rpl_win_model_init(rpl_win_model *wm, uint32_t nbands, size_t ncoef)
     wm->top = malloc(ncoef ? ncoef : 1);
     wm->mode = malloc(nbands ? nbands : 1);
     wm->basis = malloc(sizeof *wm->basis * RPL_WIN_KINDS);
-    if (!wm->mode_ctx || !wm->top_ctx || !wm->ctx || !wm->top || !wm->mode || !wm->basis) {
+    wm->wctx = malloc(sizeof *wm->wctx * RPL_WIN_WSETS);
+    if (!wm->mode_ctx || !wm->top_ctx || !wm->ctx || !wm->top || !wm->mode || !wm->basis ||
+        !wm->wctx) {
         rpl_win_model_free(wm);
         return RPL_ERR_NOMEM;
     }
@@ -43,8 +51,72 @@ void rpl_win_model_reset(rpl_win_model *wm)
     rpl_rc_prob_init_array(wm->mode_ctx, 3 * (size_t)wm->nbands);
     rpl_rc_prob_init_array(wm->top_ctx, (size_t)wm->nbands * RPL_WIN_TOP_CTX);
     rpl_rc_sint_ctx_init_array(wm->ctx, (size_t)wm->nbands * RPL_WIN_SETS_PER_BAND);
+    rpl_rc_wide_ctx_init_array(wm->wctx, RPL_WIN_WSETS);
     memset(wm->top, 0, wm->ncoef);
     memset(wm->mode, 0, wm->nbands);
+}
+
+int rpl_win_model_bind(rpl_win_model *wm, const rpl_hierarchy *h)
+{
+    const rpl_level *C = &h->levels[h->nlevels - 1];
+    const uint32_t nv = C->nverts;
+    uint32_t *start = calloc((size_t)nv + 1, sizeof *start);
+    uint32_t *nbr = malloc(sizeof *nbr * (6 * (size_t)C->ntris + 1));
+    int32_t *c0 = calloc((size_t)nv * 3 * RPL_WIN_MAX + 1, sizeof *c0);
+    if (!start || !nbr || !c0) {
+        free(start);
+        free(nbr);
+        free(c0);
+        return RPL_ERR_NOMEM;
+    }
+    /* each triangle's three edges, the earlier vertex a neighbour of the later one; counted,
+     * then filled, then each list sorted and made unique in place */
+    for (uint32_t t = 0; t < C->ntris; t++)
+        for (int e = 0; e < 3; e++) {
+            const uint32_t a = C->tris[3 * (size_t)t + e], b = C->tris[3 * (size_t)t + (e + 1) % 3];
+            if (a != b && a < nv && b < nv)
+                start[(a > b ? a : b) + 1]++;
+        }
+    for (uint32_t v = 0; v < nv; v++)
+        start[v + 1] += start[v];
+    uint32_t *fill = malloc(sizeof *fill * ((size_t)nv + 1));
+    if (!fill) {
+        free(start);
+        free(nbr);
+        free(c0);
+        return RPL_ERR_NOMEM;
+    }
+    memcpy(fill, start, sizeof *fill * ((size_t)nv + 1));
+    for (uint32_t t = 0; t < C->ntris; t++)
+        for (int e = 0; e < 3; e++) {
+            const uint32_t a = C->tris[3 * (size_t)t + e], b = C->tris[3 * (size_t)t + (e + 1) % 3];
+            if (a != b && a < nv && b < nv)
+                nbr[fill[a > b ? a : b]++] = a > b ? b : a;
+        }
+    uint32_t w = 0;
+    for (uint32_t v = 0; v < nv; v++) {
+        const uint32_t a = start[v], e = start[v + 1];
+        for (uint32_t i = a + 1; i < e; i++) /* insertion sort: short lists */
+            for (uint32_t k = i; k > a && nbr[k - 1] > nbr[k]; k--) {
+                const uint32_t x = nbr[k];
+                nbr[k] = nbr[k - 1];
+                nbr[k - 1] = x;
+            }
+        start[v] = w;
+        for (uint32_t i = a; i < e; i++)
+            if (i == a || nbr[i] != nbr[i - 1])
+                nbr[w++] = nbr[i];
+    }
+    start[nv] = w;
+    free(fill);
+    free(wm->nstart);
+    free(wm->nbr);
+    free(wm->c0);
+    wm->nstart = start;
+    wm->nbr = nbr;
+    wm->c0 = c0;
+    wm->nb0 = nv;
+    return RPL_OK;
 }
 
 void rpl_win_model_set_len(rpl_win_model *wm, uint32_t len)
@@ -110,6 +182,24 @@ int rpl_win_decode(rpl_win_model *wm, const rpl_coef_model *m, rpl_rc_dec *rd, i
                 int32_t pred[RPL_WIN_MAX], coef[RPL_WIN_MAX];
                 rpl_win_predict(wm, m, i, mode, pred);
                 int32_t prev = 0;
+                if (b == 0) {
+                    /* wide residuals from the neighbours' prediction, at every frequency
+                     * (the prediction stands where none is coded) */
+                    int32_t *c0 = wm->c0 + i * RPL_WIN_MAX;
+                    for (uint32_t k = 0; k < L; k++) {
+                        const int32_t r =
+                            k < nk ? rpl_rc_dec_wide(rd, rpl_win_wctx(wm, c, k, prev, mode)) : 0;
+                        const int64_t v = (int64_t)r + rpl_win_tpred(wm, j, c, k);
+                        if (v > RPL_QUANT_MAX || v < -RPL_QUANT_MAX) {
+                            *bad_entry = i;
+                            return RPL_ERR_FORMAT;
+                        }
+                        coef[k] = c0[k] = (int32_t)v;
+                        prev = r;
+                    }
+                    rpl_win_inverse(basis, coef, L, pred, out + i, row);
+                    continue;
+                }
                 for (uint32_t k = 0; k < nk; k++) {
                     const int32_t v =
                         rpl_rc_dec_sint(rd, rpl_win_ctx(wm, b, c, k, prev, ptop, mode));

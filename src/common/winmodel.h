@@ -47,6 +47,9 @@
 #define RPL_WIN_CLS 8
 #define RPL_WIN_TOP_CTX (RPL_WIN_GROUPS * 4)
 #define RPL_WIN_SETS_PER_BAND (3 * RPL_WIN_GROUPS * RPL_WIN_CLS * 2)
+/** Band 0's wide-integer context sets: component, group, 5 classes, predicted. */
+#define RPL_WIN_WCLS 5
+#define RPL_WIN_WSETS (3 * RPL_WIN_GROUPS * RPL_WIN_WCLS * 2)
 
 /** The frequency group of frequency k (0, 1, 2-3, 4-7, 8-15, 16-31). */
 static inline unsigned rpl_win_group(uint32_t k)
@@ -66,8 +69,11 @@ static inline uint32_t rpl_win_group_end(unsigned g)
 }
 
 /** The transform of each mode (RPL_COEF_*): the basis kind. */
+extern int rpl_x_kind; /* EXPERIMENT */
 static inline unsigned rpl_win_mode_kind(unsigned mode)
 {
+    if (rpl_x_kind == 1) return RPL_WIN_DCT;
+    if (rpl_x_kind == 2) return RPL_WIN_DST;
     return mode == RPL_COEF_DELTA || mode == RPL_COEF_LINEAR ? RPL_WIN_DST : RPL_WIN_DCT;
 }
 
@@ -79,6 +85,12 @@ typedef struct rpl_win_model {
     rpl_rc_sint_ctx *ctx;   /**< nbands * RPL_WIN_SETS_PER_BAND */
     uint8_t *top;           /**< ncoef: each coefficient's top, this window's once coded */
     uint8_t *mode;          /**< nbands: the window's mode of each band */
+    /* band 0, the coarsest positions: wide integers, predicted from the neighbours */
+    rpl_rc_wide_ctx *wctx;  /**< RPL_WIN_WSETS */
+    uint32_t nb0;           /**< band 0's coefficients (the coarsest level's vertices) */
+    uint32_t *nstart, *nbr; /**< CSR: vertex j's neighbours u < j on the coarsest level */
+    int32_t *c0;            /**< nb0 * 3 * RPL_WIN_MAX: band 0's transform coefficients of
+                                 this window, entry (3 j + c) at (3 j + c) * RPL_WIN_MAX */
     uint32_t len;           /**< the current window's L (the bases below) */
     rpl_win_basis *basis;   /**< RPL_WIN_KINDS: the bases of length len */
 } rpl_win_model;
@@ -87,6 +99,11 @@ typedef struct rpl_win_model {
  * RPL_ERR_NOMEM (then wm holds nothing). */
 int rpl_win_model_init(rpl_win_model *wm, uint32_t nbands, size_t ncoef);
 void rpl_win_model_free(rpl_win_model *wm);
+
+/** The coarsest level of h (whose vertices are band 0's coefficients) gives band 0's
+ * neighbours: its earlier neighbours on that level's triangles. Called at init and whenever
+ * the block's hierarchy changes. RPL_OK or RPL_ERR_NOMEM (the old lists are kept). */
+int rpl_win_model_bind(rpl_win_model *wm, const rpl_hierarchy *h);
 
 /** Start of a random-access block: contexts to their initial state, tops 0. */
 void rpl_win_model_reset(rpl_win_model *wm);
@@ -138,6 +155,37 @@ static inline unsigned rpl_win_parent_top(const rpl_win_model *wm, const rpl_coe
 {
     const uint32_t pj = m->parent[j];
     return pj == RPL_COEF_NO_PARENT ? 0 : wm->top[pj];
+}
+
+/** Band 0's transform-domain prediction of frequency k of entry (3 j + c): the mean of the
+ * same coefficient of its earlier neighbours (this window), rounded (0 without one). */
+static inline int32_t rpl_win_tpred(const rpl_win_model *wm, size_t j, unsigned c, uint32_t k)
+{
+    const uint32_t a = wm->nstart[j], e = wm->nstart[j + 1];
+    if (a == e)
+        return 0;
+    int64_t s = 0;
+    for (uint32_t x = a; x < e; x++)
+        s += wm->c0[((size_t)wm->nbr[x] * 3 + c) * RPL_WIN_MAX + k];
+    const int64_t n = e - a;
+    /* round(s / n), halves up, with floor division */
+    int64_t num = 2 * s + n, den = 2 * n;
+    int64_t q = num / den;
+    if ((num % den != 0) && ((num < 0) != (den < 0)))
+        q--;
+    return (int32_t)q;
+}
+
+/** Band 0's wide context set of frequency k of component c, given the previous frequency's
+ * residual prev (ignored at k = 0). */
+static inline rpl_rc_wide_ctx *rpl_win_wctx(const rpl_win_model *wm, unsigned c, uint32_t k,
+                                            int32_t prev, unsigned mode)
+{
+    const uint32_t a = prev < 0 ? (uint32_t)-(int64_t)prev : (uint32_t)prev;
+    const unsigned cls = k == 0 ? 4 : a == 0 ? 0 : a <= 2 ? 1 : a <= 15 ? 2 : 3;
+    const size_t s = (((size_t)c * RPL_WIN_GROUPS + rpl_win_group(k)) * RPL_WIN_WCLS + cls) * 2 +
+                     (mode != RPL_COEF_INTRA);
+    return &wm->wctx[s];
 }
 
 /** Decodes one window of wm->len frames (set with rpl_win_model_set_len()) from rd: frame

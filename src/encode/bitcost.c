@@ -33,3 +33,22 @@ double rpl_bitcost_sint(const rpl_bitcost *t, const rpl_rc_sint_ctx *s, int64_t 
         k++;
     return b + 2.0 * k + 1.0;
 }
+
+double rpl_bitcost_wide(const rpl_bitcost *t, const rpl_rc_wide_ctx *s, int64_t v)
+{
+    double b = rpl_bitcost_bin(t, &s->zero, v != 0);
+    if (v == 0)
+        return b;
+    b += rpl_bitcost_bin(t, &s->sign, v < 0);
+    const uint64_t m = (uint64_t)(v < 0 ? -v : v);
+    unsigned x = 0;
+    while ((m >> x) > 1u && x < RPL_RC_WIDE_EXP - 1)
+        x++;
+    for (unsigned i = 0; i < x; i++)
+        b += rpl_bitcost_bin(t, &s->exp[i], 1);
+    if (x < RPL_RC_WIDE_EXP - 1)
+        b += rpl_bitcost_bin(t, &s->exp[x], 0);
+    if (x >= 1)
+        b += rpl_bitcost_bin(t, &s->msb[x], (unsigned)(m >> (x - 1)) & 1u) + (double)(x - 1);
+    return b;
+}

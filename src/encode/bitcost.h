@@ -29,4 +29,7 @@ static inline double rpl_bitcost_bin(const rpl_bitcost *t, const rpl_rc_prob *c,
 /** Bits of the signed integer v with context set s (rcmodel.h binarisation). */
 double rpl_bitcost_sint(const rpl_bitcost *t, const rpl_rc_sint_ctx *s, int64_t v);
 
+/** Bits of the wide signed integer v with context set s (rcmodel.h). */
+double rpl_bitcost_wide(const rpl_bitcost *t, const rpl_rc_wide_ctx *s, int64_t v);
+
 #endif

@@ -723,7 +723,7 @@ static int encode_feed(const rpl_anim *a, const rpl_encoder_params *params, doub
         isteps[k] = iratio * steps[k];
     }
     /* the coarsest positions: half the coarsest detail step (one level: half the step) */
-    const double cstep = 0.5 * (n ? steps[n - 1] : rel * dgn);
+    const double cstep = (getenv("RPL_X_CSTEP") ? atof(getenv("RPL_X_CSTEP")) : 0.5) * (n ? steps[n - 1] : rel * dgn);
     rpl_quantizer q = {.coarse_step = cstep, .step = steps, .tangent_ratio = tratio};
     rpl_quantizer qi = {.coarse_step = iratio * q.coarse_step, .step = isteps,
                         .tangent_ratio = tratio};

@@ -144,3 +144,29 @@ int rpl_rc_enc_finish(rpl_rc_enc *e, const uint8_t **buf, size_t *size)
     *size = e->size;
     return RPL_OK;
 }
+
+void rpl_rc_enc_wide(rpl_rc_enc *e, rpl_rc_wide_ctx *s, int32_t v)
+{
+    if (v == INT32_MIN) {
+        if (!e->err)
+            e->err = RPL_ERR_RANGE;
+        return;
+    }
+    rpl_rc_enc_bit(e, &s->zero, v != 0);
+    if (v == 0)
+        return;
+    rpl_rc_enc_bit(e, &s->sign, v < 0);
+    const uint32_t m = (uint32_t)(v < 0 ? -v : v);
+    unsigned x = 0; /* floor(log2 m) <= 30 */
+    while ((m >> x) > 1u)
+        x++;
+    for (unsigned i = 0; i < x; i++)
+        rpl_rc_enc_bit(e, &s->exp[i], 1);
+    if (x < RPL_RC_WIDE_EXP - 1)
+        rpl_rc_enc_bit(e, &s->exp[x], 0);
+    if (x >= 1) {
+        rpl_rc_enc_bit(e, &s->msb[x], (m >> (x - 1)) & 1u);
+        if (x >= 2)
+            rpl_rc_enc_bypass(e, m & ((1u << (x - 1)) - 1u), x - 1);
+    }
+}

@@ -87,4 +87,8 @@ void rpl_rc_enc_bypass(rpl_rc_enc *e, uint32_t value, unsigned nbits);
  * (adapted). INT32_MIN sets RPL_ERR_RANGE and codes nothing. */
 void rpl_rc_enc_sint(rpl_rc_enc *e, rpl_rc_sint_ctx *s, int32_t v);
 
+/** Encodes a wide signed integer (rcmodel.h) with context set s (adapted); v == INT32_MIN
+ * sets the error RPL_ERR_RANGE. */
+void rpl_rc_enc_wide(rpl_rc_enc *e, rpl_rc_wide_ctx *s, int32_t v);
+
 #endif

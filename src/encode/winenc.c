@@ -14,7 +14,7 @@ int rpl_win_encoder_init(rpl_win_encoder *we, rpl_win_model *wm, rpl_coef_model 
     memset(we, 0, sizeof *we);
     we->wm = wm;
     we->m = m;
-    we->lambda = lambda;
+    we->lambda = lambda * (getenv("RPL_X_WLAMBDA") ? atof(getenv("RPL_X_WLAMBDA")) : 1.0);
     we->max_dev = max_dev < 0.5 ? 0.5 : max_dev;
     rpl_bitcost_init(&we->bc);
     if (!(we->saved = malloc(m->ncoef ? m->ncoef : 1)))
@@ -30,16 +30,18 @@ void rpl_win_encoder_free(rpl_win_encoder *we)
     we->saved = NULL;
 }
 
-/* One coefficient's decision in a mode: its three entries' transform coefficients c (the
- * groups from top on zero) and its top. */
+/* One coefficient's decision in a mode: its three entries' transform coefficients c, their
+ * coded residuals r (c minus band 0's neighbour prediction; c itself in the other bands;
+ * 0 from the top's group on) and its top. */
 typedef struct coef_choice {
-    int32_t c[3][RPL_WIN_MAX];
+    int32_t c[3][RPL_WIN_MAX], r[3][RPL_WIN_MAX];
     unsigned top;
     double cost; /* distortion (squared steps) + lambda * bits */
 } coef_choice;
 
 /* Coefficient j (band b, values u[t][3 jj + c], jj its index in the band) in mode: the
- * choice with the contexts as they are now. pred receives the three entries' predictions. */
+ * choice with the contexts as they are now. pred receives the three entries' predictions.
+ * Band 0: its transform coefficients go to wm->c0 (its later neighbours' prediction). */
 static void choose(const rpl_win_encoder *we, uint32_t b, size_t j, size_t jj,
                    const double *const *u, unsigned mode, coef_choice *ch,
                    int32_t pred[3][RPL_WIN_MAX])
@@ -54,6 +56,7 @@ static void choose(const rpl_win_encoder *we, uint32_t b, size_t j, size_t jj,
     const double inv = 1.0 / (double)(1 << RPL_WIN_FRAC);
     double keep[RPL_WIN_GROUPS] = {0}, drop[RPL_WIN_GROUPS] = {0};
     int drop_ok[RPL_WIN_GROUPS], nz[RPL_WIN_GROUPS];
+    int32_t tp[3][RPL_WIN_MAX];
     for (unsigned g = 0; g < RPL_WIN_GROUPS; g++)
         drop_ok[g] = 1, nz[g] = 0;
     for (unsigned c = 0; c < 3; c++) {
@@ -66,29 +69,41 @@ static void choose(const rpl_win_encoder *we, uint32_t b, size_t j, size_t jj,
         int32_t prev = 0;
         for (uint32_t k = 0; k < L; k++) {
             const unsigned g = rpl_win_group(k);
-            const rpl_rc_sint_ctx *s = rpl_win_ctx(wm, b, c, k, prev, ptop, mode);
-            double a = floor(fabs(D[k]) + 0.5);
+            tp[c][k] = b == 0 ? rpl_win_tpred(wm, j, c, k) : 0;
+            const double x = D[k] - (double)tp[c][k]; /* what the residual codes */
+            const rpl_rc_sint_ctx *s = b ? rpl_win_ctx(wm, b, c, k, prev, ptop, mode) : NULL;
+            const rpl_rc_wide_ctx *ws = b ? NULL : rpl_win_wctx(wm, c, k, prev, mode);
+            double a = floor(fabs(x) + 0.5);
             if (a > (double)RPL_QUANT_MAX)
                 a = (double)RPL_QUANT_MAX;
-            int32_t r = (int32_t)(D[k] < 0 ? -a : a);
-            double e = D[k] - r, best = e * e + lambda * rpl_bitcost_sint(&we->bc, s, r);
+            int32_t r = (int32_t)(x < 0 ? -a : a);
+            double e = x - r;
+            double best = e * e + lambda * (b ? rpl_bitcost_sint(&we->bc, s, r)
+                                              : rpl_bitcost_wide(&we->bc, ws, r));
             if (r != 0 && lambda > 0) {
                 const int32_t r1 = r > 0 ? r - 1 : r + 1;
-                const double e1 = D[k] - r1;
+                const double e1 = x - r1;
                 if (fabs(e1) <= maxd) {
-                    const double j1 = e1 * e1 + lambda * rpl_bitcost_sint(&we->bc, s, r1);
+                    const double j1 = e1 * e1 + lambda * (b ? rpl_bitcost_sint(&we->bc, s, r1)
+                                                            : rpl_bitcost_wide(&we->bc, ws, r1));
                     if (j1 < best) {
                         best = j1;
                         r = r1;
                     }
                 }
             }
-            ch->c[c][k] = r;
+            /* the value must stay codable */
+            int64_t v = (int64_t)tp[c][k] + r;
+            if (v > RPL_QUANT_MAX)
+                r = RPL_QUANT_MAX - tp[c][k];
+            else if (v < -RPL_QUANT_MAX)
+                r = -RPL_QUANT_MAX - tp[c][k];
+            ch->r[c][k] = r;
             keep[g] += best;
-            /* dropped: the value 0 at this frequency and, as a context, for the next; its
+            /* dropped: the residual 0 at this frequency and, as a context, for the next; its
              * zero-flag cost is not paid when the group is beyond top */
-            drop[g] += D[k] * D[k];
-            drop_ok[g] &= fabs(D[k]) <= maxd;
+            drop[g] += x * x;
+            drop_ok[g] &= fabs(x) <= maxd;
             nz[g] |= r != 0;
             prev = r;
         }
@@ -127,8 +142,13 @@ static void choose(const rpl_win_encoder *we, uint32_t b, size_t j, size_t jj,
     }
     const uint32_t nk = top ? (rpl_win_group_end(top - 1) < L ? rpl_win_group_end(top - 1) : L) : 0;
     for (unsigned c = 0; c < 3; c++)
-        for (uint32_t k = nk; k < L; k++)
-            ch->c[c][k] = 0;
+        for (uint32_t k = 0; k < L; k++) {
+            if (k >= nk)
+                ch->r[c][k] = 0;
+            ch->c[c][k] = tp[c][k] + ch->r[c][k];
+            if (b == 0)
+                wm->c0[(3 * j + c) * RPL_WIN_MAX + k] = ch->c[c][k];
+        }
     ch->top = top;
     ch->cost = best;
 }
@@ -154,9 +174,25 @@ static double band_cost(rpl_win_encoder *we, uint32_t b, const double *const *u,
     return total;
 }
 
+#include <stdio.h>
+static double xs_top[16], xs_val[16][8], xs_nz[16][8], xs_n[16][8], xs_coef[16], xs_mode[16][4];
+static int xs_on;
+static void xs_print(void)
+{
+    for (int b = 0; b < 16; b++) {
+        if (!xs_coef[b]) continue;
+        double tv = 0;
+        for (int g = 0; g < 8; g++) tv += xs_val[b][g];
+        fprintf(stderr, "band %d: coefs %.0f  top %.0f bits (%.2f/coef)  values %.0f bits  modes %.0f %.0f %.0f %.0f\n", b, xs_coef[b], xs_top[b], xs_top[b] / xs_coef[b], tv,
+                xs_mode[b][0], xs_mode[b][1], xs_mode[b][2], xs_mode[b][3]);
+        for (int g = 0; g < 6; g++)
+            if (xs_n[b][g]) fprintf(stderr, "   g%d: values %.0f nz %.3f bits %.0f (%.3f/val)\n", g, xs_n[b][g], xs_nz[b][g] / xs_n[b][g], xs_val[b][g], xs_val[b][g] / xs_n[b][g]);
+    }
+}
 void rpl_win_encode_band(rpl_win_encoder *we, uint32_t b, const double *const *u, size_t count,
                          int32_t *const *out)
 {
+    if (!xs_on && getenv("RPL_X_STATS")) { xs_on = 1; atexit(xs_print); }
     rpl_win_model *wm = we->wm;
     rpl_coef_model *m = we->m;
     const uint32_t L = wm->len;
@@ -193,6 +229,7 @@ void rpl_win_encode_band(rpl_win_encoder *we, uint32_t b, const double *const *u
     if ((mode == RPL_COEF_LINEAR || mode == RPL_COEF_LONG) && lok)
         rpl_rc_enc_bit(we->rc, &mc[2], mode == RPL_COEF_LONG);
     we->bands[mode]++;
+    if (xs_on) { xs_coef[b] += count; xs_mode[b][mode]++; }
     wm->mode[b] = (uint8_t)mode;
     const rpl_win_basis *basis = &wm->basis[rpl_win_mode_kind(mode)];
     for (size_t jj = 0; jj < count; jj++) {
@@ -203,6 +240,7 @@ void rpl_win_encode_band(rpl_win_encoder *we, uint32_t b, const double *const *u
         const unsigned ptop = rpl_win_parent_top(wm, m, j);
         for (unsigned i = 0; i < ng; i++) {
             const unsigned bin = ch.top > i;
+            if (xs_on) xs_top[b] += rpl_bitcost_bin(&we->bc, rpl_win_top_ctx(wm, m, b, j, i), bin);
             rpl_rc_enc_bit(we->rc, rpl_win_top_ctx(wm, m, b, j, i), bin);
             if (!bin)
                 break;
@@ -213,14 +251,19 @@ void rpl_win_encode_band(rpl_win_encoder *we, uint32_t b, const double *const *u
         for (unsigned c = 0; c < 3; c++) {
             int32_t prev = 0;
             for (uint32_t k = 0; k < nk; k++) {
-                rpl_rc_enc_sint(we->rc, rpl_win_ctx(wm, b, c, k, prev, ptop, mode), ch.c[c][k]);
-                prev = ch.c[c][k];
+                const int32_t r = ch.r[c][k];
+                if (xs_on) { unsigned g = rpl_win_group(k); xs_n[b][g]++; xs_nz[b][g] += r != 0; xs_val[b][g] += b ? rpl_bitcost_sint(&we->bc, rpl_win_ctx(wm, b, c, k, prev, ptop, mode), r) : rpl_bitcost_wide(&we->bc, rpl_win_wctx(wm, c, k, prev, mode), r); }
+                if (b)
+                    rpl_rc_enc_sint(we->rc, rpl_win_ctx(wm, b, c, k, prev, ptop, mode), r);
+                else
+                    rpl_rc_enc_wide(we->rc, rpl_win_wctx(wm, c, k, prev, mode), r);
+                prev = r;
             }
             /* frame t's value of entry jj into out[t] + 3 jj + c: the inverse's stride is
              * the distance between the frames' arrays, which need not be regular, so it
              * runs once per frame row through a local */
             int32_t v[RPL_WIN_MAX];
-            rpl_win_inverse(basis, ch.c[c], nk, pred[c], v, 1);
+            rpl_win_inverse(basis, ch.c[c], b == 0 ? L : nk, pred[c], v, 1);
             for (uint32_t t = 0; t < L; t++)
                 out[t][3 * jj + c] = v[t];
         }
