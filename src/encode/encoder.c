@@ -558,7 +558,6 @@ int rpl_encode_anim(const rpl_anim *a, const rpl_encoder_params *params, uint8_t
     rpl_hierarchy h0;
     rpl_decimate_params dp;
     rpl_decimate_default_params(&dp);
-    if (getenv("RPL_X_MINV")) dp.min_vertices = (uint32_t)atoi(getenv("RPL_X_MINV"));
     st = rpl_decimate(&h0, a->mesh.tris, nt, nv, a->frames, &dp, NULL, diag);
     if (st < 0)
         return st;
