@@ -6,6 +6,7 @@
 #include <ripple/metrics.h>
 
 #include "encode_opts.h"
+#include "inputs.h"
 #include "io/atomic.h"
 #include "json.h"
 #include "options.h"
@@ -62,6 +63,9 @@ static const char encode_help[] =
 /* printed between the two halves (one literal would pass C's 4095-character minimum) */
 static const char encode_help_tuning[] = CLI_ENCODE_TUNING_HELP;
 static const char encode_help_rest[] =
+    "  --renumber          --mesh-order renumber\n"
+    "  --fps R             the frame rate to record (default: the input's, from MDD frame\n"
+    "                      times; PC2 and OBJ sequences have none)\n"
     "  --meta TEXT         store TEXT (UTF-8, e.g. \"author=me\") in the stream's meta chunk;\n"
     "                      ripple info shows it\n"
     "  --blocks            list the blocks: frames, kind, the adaptation's swaps,\n"
@@ -75,7 +79,16 @@ static const char encode_help_rest[] =
     "A target the input cannot reach (a rate below what the coarsest step gives, an error\n"
     "below what the finest step 1e-6 gives) exits with 1 and says what is reachable.\n";
 
-enum { OPT_STEP = OPT_FIRST_LOCAL, OPT_BPVF, OPT_MAX_ERROR, OPT_QUALITY, OPT_META, OPT_BLOCKS };
+enum {
+    OPT_STEP = OPT_FIRST_LOCAL,
+    OPT_BPVF,
+    OPT_MAX_ERROR,
+    OPT_QUALITY,
+    OPT_META,
+    OPT_BLOCKS,
+    OPT_RENUMBER,
+    OPT_FPS
+};
 
 /* The value of a rate-control option: a positive finite number (quality: in [1, 100]).
  * Returns 0, or -1 after printing the usage error. */
@@ -109,6 +122,8 @@ int cmd_encode(int argc, char **argv)
         CLI_ENCODE_TUNING_LONGOPTS,
         {"meta", required_argument, NULL, OPT_META},
         {"blocks", no_argument, NULL, OPT_BLOCKS},
+        {"renumber", no_argument, NULL, OPT_RENUMBER},
+        {"fps", required_argument, NULL, OPT_FPS},
         {"bpvf", required_argument, NULL, OPT_BPVF},
         {"max-error", required_argument, NULL, OPT_MAX_ERROR},
         {"quality", required_argument, NULL, OPT_QUALITY},
@@ -119,6 +134,7 @@ int cmd_encode(int argc, char **argv)
     rpl_encoder_params ep;
     rpl_encoder_default_params(&ep);
     int opt, list_blocks = 0;
+    double fps = 0;
     optind = 1;
     while ((opt = getopt_long(argc, argv, CLI_COMMON_SHORTOPTS, longopts, NULL)) != -1) {
         if (opt == 'h') {
@@ -154,6 +170,18 @@ int cmd_encode(int argc, char **argv)
             list_blocks = 1;
             continue;
         }
+        if (opt == OPT_RENUMBER) {
+            ep.mesh_order = RPL_MESH_ORDER_RENUMBER;
+            continue;
+        }
+        if (opt == OPT_FPS) {
+            char *end;
+            fps = strtod(optarg, &end);
+            if (*end || end == optarg || !(fps > 0) || !(fps <= 1e6))
+                return cli_usage_error("encode", "--fps needs a number in (0, 1000000], not '%s'",
+                                       optarg);
+            continue;
+        }
         if (opt == OPT_META) {
             if (strlen(optarg) > RPL_ENCODER_MAX_METADATA)
                 return cli_usage_error("encode", "--meta: at most %d bytes",
@@ -187,10 +215,13 @@ int cmd_encode(int argc, char **argv)
         return cli_report("encode", st, &d);
     rpl_read_opts ro = cli_read_opts(&c);
     rpl_anim a;
-    st = rpl_anim_load(&a, in, &ro, &d);
+    const char *outs[] = {c.output};
+    st = cli_load_checked(&a, in, &ro, outs, 1, &d);
     if (st < 0)
         return cli_report("encode", st, &d);
     ep.limits = ro.limits;
+    if (fps > 0)
+        a.frame_rate = fps;
     uint8_t *buf = NULL;
     size_t size = 0;
     rpl_encode_stats s;
@@ -231,15 +262,7 @@ int cmd_encode(int argc, char **argv)
         rpl_metrics_destroy(&mt);
     }
     free(rec);
-    rpl_tmpfile t;
-    st = rpl_tmp_open(&t, c.output, &d);
-    if (st >= 0) {
-        fwrite(buf, 1, size, t.f);
-        st = rpl_tmp_close(&t, &d);
-    }
-    if (st >= 0)
-        st = rpl_tmp_commit(&t, c.force, &d);
-    rpl_tmp_discard(&t);
+    st = rpl_write_file(c.output, buf, size, c.force, &d);
     free(buf);
     const uint32_t nv = a.mesh.nverts, nf = a.nframes;
     rpl_anim_free(&a);
@@ -339,8 +362,7 @@ int cmd_encode(int argc, char **argv)
                    (unsigned long long)s.long_bands,
                    (unsigned long long)(s.intra_bands + s.delta_bands + s.linear_bands +
                                         s.long_bands));
-        printf("  error bound per vertex %g%s\n", s.max_error_bound,
-               s.clamped ? " (exceeded: values were clamped)" : "");
+        printf("  error bound per vertex %g\n", s.max_error_bound);
         if (have_metrics)
             printf("  decoded: KG %.4f, RMS %.3g, max %.3g of the diagonal, normals %.3f deg mean "
                    "(p95 %.3f)\n",

@@ -13,7 +13,8 @@ foreach t : fuzz_targets
     extra = fuzz_extra.get(t, [])
     if fuzz
       executable('fuzz_' + t, 'fuzz_' + t + '.c', extra, include_directories: fuzz_inc,
-                 dependencies: [ripple_static_dep, m_dep], link_args: '-fsanitize=fuzzer')
+                 dependencies: [ripple_static_dep, m_dep], link_args: '-fsanitize=fuzzer',
+                 c_args: '-DRPL_LIBFUZZER')
     elif tests_on
       exe = executable('replay_fuzz_' + t, 'fuzz_' + t + '.c', 'replay_main.c', extra,
                        include_directories: fuzz_inc, dependencies: [ripple_static_dep, m_dep])
@@ -41,6 +42,9 @@ endif
 # The decoder targets' seed corpus writer (run by hand after a format change; see the file).
 if encoder and tests_on
   executable('make_decode_corpus', 'make_decode_corpus.c',
+    '../tests/synth.c', include_directories: include_directories('../tests'),
+    dependencies: [ripple_static_dep, m_dep, zstd_dep])
+  executable('make_payload_corpus', 'make_payload_corpus.c',
     '../tests/synth.c', include_directories: include_directories('../tests'),
     dependencies: [ripple_static_dep, m_dep])
 endif

@@ -4,6 +4,8 @@ shared_data = meson.project_source_root() / '..' / 'shared' / 'data'
 test_env = ['CMOCKA_MESSAGE_OUTPUT=TAP', 'RPL_SHARED_DATA=' + shared_data,
             'RPL_TEST_TMP=' + meson.current_build_dir() / 'tmp',
             'RPL_GOLDEN_DIR=' + meson.current_source_dir() / 'golden',
+            'RPL_SHARED_REPRO=' + meson.project_source_root() / '..' / 'shared' / 'repro',
+            'RPL_FUZZ_CORPUS=' + meson.project_source_root() / 'fuzz' / 'corpus',
             'LSAN_OPTIONS=suppressions=' + meson.current_source_dir() / 'lsan.supp']
 
 synth_lib = static_library('synth', 'synth.c', 'support.c', dependencies: ripple_static_dep)
@@ -42,24 +44,39 @@ if tests_on
     ['test_transition', 120],
     ['test_adapt', 300],
     ['test_relax', 60],
-    ['test_pyramid', 300],
+    ['test_pyramid', 600],
     ['test_kernels', 120],
     ['test_range', 120],
     ['test_payload', 60],
+    ['test_meshcode', 120],
     ['test_io', 120],
     ['test_metrics', 60],
     ['test_cli', 120],
+    ['test_cli_robust', 300],
+    ['test_cli_sideinfo', 120],
+    ['test_cli_rd', 180],
     ['test_codec', 900],
     ['test_decoder_alloc', 300],
     ['test_decoder_errors', 300],
     ['test_ratecontrol', 120],
+    ['test_encode_range', 60],
     ['test_shared_data', 600],
     ['test_edit', 120],
+    ['test_mutation', 600],
   ]
   if have_edit_script # the public editing API with its scripts
     suites += [['test_edit_api', 60]]
   endif
+  # Suites with more than their own file: the counting allocator, the fuzzers' stream repair.
+  suite_extra = {'test_mutation': files('alloc_count.c')}
+  suite_inc = {'test_mutation': include_directories('../fuzz')}
+  # Minutes under a sanitizer at -O0 (test_codec's every prefix and flip, test_pyramid's shared
+  # sequences): also in suite 'heavy', which .ci/run runs under one of its two sanitizer builds.
+  heavy = ['test_codec', 'test_pyramid']
+  # the programs the suites run: ripple, and ripple-edit that `ripple edit` runs
+  cli_exes = []
   if get_option('cli')
+    cli_exes = [ripple_exe] + (have_edit_script ? [ripple_edit_exe] : [])
     test_env += 'RPL_RIPPLE=' + ripple_exe.full_path()
     test_env += 'RPL_HAVE_PLOT=' + (have_plot ? '1' : '0')
   endif
@@ -67,17 +84,34 @@ if tests_on
   tap_skip = find_program('bash')
   tap_skip_sh = files('tap_skip.sh')
   foreach s : suites
-    if s[0] == 'test_cli' and not get_option('cli')
+    if s[0].startswith('test_cli') and not get_option('cli')
       continue
     endif
     if fs.is_file(s[0] + '.c')
-      exe = executable(s[0], s[0] + '.c', dependencies: [synth_dep, cmocka_dep, m_dep] +
+      exe = executable(s[0], s[0] + '.c', suite_extra.get(s[0], []),
+                       include_directories: suite_inc.get(s[0], []),
+                       dependencies: [synth_dep, cmocka_dep, m_dep] +
                        (s[0].startswith('test_edit') ? edit_script_deps : []))
       test(s[0], tap_skip, args: [tap_skip_sh, exe.full_path()], protocol: 'tap',
-           env: test_env, timeout: s[1], workdir: meson.current_build_dir(), suite: 'unit',
-           depends: [exe] + (get_option('cli') ? [ripple_exe] : []))
+           env: test_env, timeout: s[1], workdir: meson.current_build_dir(),
+           suite: heavy.contains(s[0]) ? ['unit', 'heavy'] : 'unit',
+           depends: [exe] + cli_exes)
     endif
   endforeach
+endif
+
+# The licence meson.build declares is the one in LICENSE.
+if tests_on
+  test('license', find_program('sh'),
+       args: [files('check_license.sh'), meson.project_source_root()], suite: 'unit')
+endif
+
+# The progress bar's line (cli/progress.c, compiled in: the CLI's modules are no library).
+if tests_on and get_option('cli')
+  test('test_progress', executable('test_progress', 'test_progress.c', '../cli/progress.c',
+                                   include_directories: include_directories('../cli'),
+                                   dependencies: [cmocka_dep]),
+       protocol: 'tap', env: test_env, timeout: 30, suite: 'unit')
 endif
 
 # The plot module (cli/plot.c) when cairo was found.
@@ -124,4 +158,8 @@ if tests_on and get_option('cli') and have_edit_script
                                    dependencies: [synth_dep, cmocka_dep, m_dep]),
        protocol: 'tap', env: test_env, timeout: 120, workdir: meson.current_build_dir(),
        suite: 'unit', depends: [ripple_exe, ripple_edit_exe])
+  test('doc_defaults', find_program('sh'),
+       args: [files('check_doc_defaults.sh'), ripple_edit_exe.full_path(),
+              meson.project_source_root() / 'docs' / 'editing.md'],
+       suite: 'unit', depends: [ripple_edit_exe])
 endif

@@ -147,51 +147,175 @@ static void decodes_to_recon(const encoded *e, const uint8_t *data, size_t n,
     free(out);
 }
 
-/* Golden stream: codec v3 is frozen by tests/golden/sphere-v3.rpl (a 12 x 20 sphere, 6
- * frames, step 2e-3, a random-access block every 2 frames: the later blocks' I-frames in the
- * first I-frame's weights). The encoder must still write exactly those bytes, and they must
- * decode to the closed-loop reconstruction. Changing a byte of the format means a version
- * bump and a new golden file (write it with RPL_WRITE_GOLDEN=1 meson test test_codec). */
+/* Golden streams: the encoder must still write exactly a golden stream's bytes, and they
+ * must decode to the closed-loop reconstruction. Changing a byte of the format means a
+ * version bump and new golden files (write them with RPL_WRITE_GOLDEN=1 meson test
+ * test_codec). */
+static void check_golden(const char *name, const encoded *e)
+{
+    const char *dir = getenv("RPL_GOLDEN_DIR");
+    assert_non_null(dir);
+    char *path = test_join(dir, name);
+    const char *w = getenv("RPL_WRITE_GOLDEN");
+    if (w && *w == '1')
+        assert_int_equal(test_write_file(path, e->data, e->size), 0);
+    size_t n = 0;
+    uint8_t *golden = test_read_file(path, &n);
+    if (!golden)
+        fail_msg("%s is missing", path);
+    if (n != e->size || memcmp(golden, e->data, n))
+        fail_msg("the encoder no longer writes %s (%zu bytes now, %zu in the file): a format "
+                 "change needs a version bump and a new golden stream", path, e->size, n);
+    decodes_to_recon(e, golden, n, split_all);
+    free(golden);
+    free(path);
+}
+
+/* Codec v3 is frozen by tests/golden/sphere-v3.rpl (a 12 x 20 sphere, 6 frames, step 2e-3, a
+ * random-access block every 2 frames: the later blocks' I-frames in the first I-frame's
+ * weights; the coded MESH and HIER payloads). */
 #define GOLDEN_KEYINT 2
 static void test_golden(void **state)
 {
     (void)state;
-    const char *dir = getenv("RPL_GOLDEN_DIR");
-    assert_non_null(dir);
-    char *path = test_join(dir, "sphere-v3.rpl");
     encoded e;
     g_keyint = GOLDEN_KEYINT;
     encode(&e, 1, 2e-3);
     g_keyint = 0;
     assert_int_equal(e.stats.blocks, 3);
-    const char *w = getenv("RPL_WRITE_GOLDEN");
-    if (w && *w == '1')
-        assert_int_equal(test_write_file(path, e.data, e.size), 0);
-    size_t n = 0;
-    uint8_t *golden = test_read_file(path, &n);
-    if (!golden)
-        fail_msg("%s is missing", path);
-    if (n != e.size || memcmp(golden, e.data, n))
-        fail_msg("the encoder no longer writes %s (%zu bytes now, %zu in the file): a format "
-                 "change needs a version bump and a new golden stream", path, e.size, n);
-    assert_int_equal(golden[RPL_HEADER_FIXED_SIZE], RPL_CODER_VERSION);
-    decodes_to_recon(&e, golden, n, split_all);
-    free(golden);
-    free(path);
+    assert_int_equal(e.data[RPL_HEADER_FIXED_SIZE], RPL_CODER_VERSION);
+    check_golden("sphere-v3.rpl", &e);
     encoded_free(&e);
 }
 
-/* Old streams still decode: tests/golden/sphere-v1.rpl and sphere-v2.rpl, written by the
- * codec v1 and v2 encoders from the same input in one block, decode to exactly what v3
- * reconstructs (one block on a static hierarchy codes the same frames; only the block heads,
- * the coder block and the version differ). */
+/* A polygon mesh with texture coordinates whose vertex ids and face order were shuffled: an
+ * 8 x 6 grid of quads (each fanned into two triangles), decimal texture coordinates with a
+ * seam, 4 frames. */
+static void uv_grid(rpl_anim *a)
+{
+    rpl_anim g;
+    assert_int_equal(synth_grid(&g, 8, 6, 4), RPL_OK);
+    *a = g;
+    const uint32_t nv = g.mesh.nverts, nt = g.mesh.ntris;
+    uint32_t *perm = malloc(sizeof(uint32_t) * nv), *tris = malloc(12 * (size_t)nt);
+    float *frames = malloc(sizeof(float) * 3 * (size_t)nv * g.nframes);
+    assert_true(perm && tris && frames);
+    uint32_t r = 7;
+    for (uint32_t v = 0; v < nv; v++)
+        perm[v] = v;
+    for (uint32_t v = nv; v > 1; v--) {
+        r = r * 1103515245u + 12345u;
+        uint32_t j = (r >> 8) % v, t = perm[v - 1];
+        perm[v - 1] = perm[j];
+        perm[j] = t;
+    }
+    const uint32_t nq = nt / 2;
+    for (uint32_t q = 0; q < nq; q++) { /* quads in a scrambled order, ids permuted */
+        uint32_t src = (q * 17) % nq;
+        for (uint32_t c = 0; c < 6; c++)
+            tris[6 * q + c] = perm[g.mesh.tris[6 * src + c]];
+    }
+    for (uint32_t f = 0; f < g.nframes; f++)
+        for (uint32_t v = 0; v < nv; v++)
+            memcpy(frames + 3 * ((size_t)nv * f + perm[v]), g.frames + 3 * ((size_t)nv * f + v),
+                   12);
+    free(g.mesh.tris);
+    free(g.frames);
+    a->mesh.tris = tris;
+    a->frames = frames;
+    /* texture coordinates: the rest grid in thousandths, the right column a second time (a
+     * seam), indexed per corner through the same permutation */
+    const uint32_t nuv = nv + 7;
+    float *uv = realloc(a->mesh.uvs, sizeof(float) * 2 * nuv);
+    assert_non_null(uv);
+    for (uint32_t i = 0; i < nuv; i++) {
+        uv[2 * i] = (float)((i % 9) * 125 / 1e3);
+        uv[2 * i + 1] = (float)((i / 9) * 167 / 1e3);
+    }
+    a->mesh.uvs = uv;
+    a->mesh.nuvs = nuv;
+    for (size_t c = 0; c < 3 * (size_t)nt; c++) {
+        uint32_t v = a->mesh.tris[c];
+        a->mesh.tri_uvs[c] = (v % 9 == 8 && c % 6 < 3) ? nv + v / 9 : v;
+    }
+    a->mesh.poly_start = malloc(nt);
+    assert_non_null(a->mesh.poly_start);
+    for (uint32_t t = 0; t < nt; t++)
+        a->mesh.poly_start[t] = t % 2 == 0;
+    a->mesh.npolys = nq;
+    a->mesh.nfanned = nq;
+    free(perm);
+}
+
+/* The MESH forms with texture coordinates and polygons, kept and renumbered, are frozen by
+ * tests/golden/grid-uv-keep.rpl and grid-uv-renumbered.rpl: the encoder writes them byte for
+ * byte; they decode to its reconstruction (in the stream's order) and the decoder reports
+ * the input's texture coordinates, faces and, renumbered, the input id of every vertex. */
+static void test_golden_mesh(void **state)
+{
+    (void)state;
+    for (int renum = 0; renum < 2; renum++) {
+        encoded e;
+        memset(&e, 0, sizeof e);
+        uv_grid(&e.a);
+        rpl_encoder_params p;
+        rpl_encoder_default_params(&p);
+        p.rel_step = 2e-3;
+        p.mesh_order = renum ? RPL_MESH_ORDER_RENUMBER : RPL_MESH_ORDER_KEEP;
+        const uint32_t nv = e.a.mesh.nverts, nt = e.a.mesh.ntris, nf = e.a.nframes;
+        float *recon_in = malloc(sizeof(float) * 3 * (size_t)nv * nf);
+        p.reconstruction = recon_in;
+        assert_int_equal(rpl_encode_anim(&e.a, &p, &e.data, &e.size, &e.stats, NULL), RPL_OK);
+        /* the decoder's view */
+        rpl_decoder *d = NULL;
+        assert_int_equal(rpl_decoder_create(&d, NULL), RPL_OK);
+        rpl_in_buffer in = {e.data, e.size, 0};
+        rpl_decoder_info info;
+        while (rpl_decoder_get_info(d, &info) == RPL_NEED_INPUT)
+            assert_true(rpl_decoder_push(d, &in) >= 0);
+        assert_int_equal(info.renumbered, renum);
+        assert_int_equal(info.nuvs, e.a.mesh.nuvs);
+        assert_memory_equal(info.uvs, e.a.mesh.uvs, sizeof(float) * 2 * e.a.mesh.nuvs);
+        assert_int_equal(info.faces, nt / 2);
+        assert_int_equal(info.fanned, nt / 2);
+        const uint32_t *ids = info.vertex_ids;
+        assert_true(renum ? ids != NULL : ids == NULL);
+        if (!renum) {
+            assert_memory_equal(info.tris, e.a.mesh.tris, 12 * (size_t)nt);
+            assert_memory_equal(info.tri_uvs, e.a.mesh.tri_uvs, 12 * (size_t)nt);
+            assert_memory_equal(info.poly_start, e.a.mesh.poly_start, nt);
+        }
+        /* renumbered: the same triangles and corner uvs through the ids (the order may
+         * differ); every stream corner's vertex and uv belong together as in the input */
+        for (size_t c = 0; renum && c < 3 * (size_t)nt; c++) {
+            uint32_t v = ids[info.tris[c]], uv = info.tri_uvs[c];
+            assert_true(uv == v || (v % 9 == 8 && uv == nv + v / 9));
+        }
+        /* the reconstruction in the stream's order */
+        e.recon = malloc(sizeof(float) * 3 * (size_t)nv * nf);
+        for (uint32_t f = 0; f < nf; f++)
+            for (uint32_t v = 0; v < nv; v++)
+                memcpy(e.recon + 3 * ((size_t)nv * f + v),
+                       recon_in + 3 * ((size_t)nv * f + (ids ? ids[v] : v)), 12);
+        rpl_decoder_destroy(&d);
+        check_golden(renum ? "grid-uv-renumbered.rpl" : "grid-uv-keep.rpl", &e);
+        free(recon_in);
+        encoded_free(&e);
+    }
+}
+
+/* Old streams still decode: tests/golden/sphere-v1.rpl, sphere-v2.rpl and sphere-v2-coded.rpl
+ * (v2 with the coded MESH and HIER payloads), written by the codec v1 and v2 encoders from
+ * the same input in one block, decode to exactly what v3 reconstructs (one block on a static
+ * hierarchy codes the same frames; only the block heads, the payload forms, the coder block
+ * and the version differ). */
 static void test_golden_old(void **state)
 {
     (void)state;
-    for (unsigned v = 1; v <= 2; v++) {
-        char name[32];
-        snprintf(name, sizeof name, "sphere-v%u.rpl", v);
-        char *path = test_join(getenv("RPL_GOLDEN_DIR"), name);
+    static const char *const names[] = {"sphere-v1.rpl", "sphere-v2.rpl", "sphere-v2-coded.rpl"};
+    for (unsigned i = 0; i < 3; i++) {
+        const unsigned v = i ? 2 : 1;
+        char *path = test_join(getenv("RPL_GOLDEN_DIR"), names[i]);
         size_t n = 0;
         uint8_t *old = test_read_file(path, &n);
         if (!old)
@@ -229,6 +353,7 @@ static void check_morph_golden(const char *name, uint32_t want, int write)
         rpl_encoder_default_params(&p);
         p.rel_step = 2e-3;
         p.hierarchy = RPL_HIERARCHY_ADAPTIVE;
+        p.block_trial = 0; /* every proposed block: the golden has transitions */
         p.block_threshold = 0.001;
         p.min_block = 2;
         p.keyframe_interval = 8;
@@ -396,7 +521,7 @@ static void test_streaming(void **state)
     encoded_free(&e);
 }
 
-/* On the golden stream itself (tests/golden/sphere-v1.rpl, which test_golden checks is what
+/* On the golden stream itself (tests/golden/sphere-v3.rpl, which test_golden checks is what
  * the encoder writes): every prefix fails cleanly, every single-bit flip is detected, and
  * trailing bytes are reported. */
 static void test_prefixes_and_flips(void **state)
@@ -657,6 +782,241 @@ static void test_planned_blocks(void **state)
     rpl_anim_free(&a);
 }
 
+#ifndef TRIAL_FOLD
+#define TRIAL_FOLD 3.0f
+#endif
+/* A side x side grid of nf frames that is flat at first, then folds ever deeper (as
+ * cloth-flag: frame 0's hierarchy fits the later frames badly), and the encoder settings of
+ * the trial tests: adaptive, every frame a proposal after min block 4. */
+static void folding_cloth(rpl_anim *a, uint32_t side, uint32_t nf, rpl_encoder_params *p)
+{
+    assert_int_equal(synth_grid(a, side, side, nf), RPL_OK);
+    const size_t fs = 3 * (size_t)a->mesh.nverts;
+    for (uint32_t f = 0; f < nf; f++)
+        for (uint32_t v = 0; v < a->mesh.nverts; v++)
+            a->frames[fs * f + 3 * v + 2] *= TRIAL_FOLD * (float)f / (float)(nf - 1);
+    rpl_encoder_default_params(p);
+    p->rel_step = 5e-4;
+    p->hierarchy = RPL_HIERARCHY_ADAPTIVE;
+    p->block_threshold = 0;
+    p->min_block = 4;
+}
+
+/* The stream blocks of an encode, as block_report tells them. */
+typedef struct block_log {
+    rpl_block_report b[64];
+    uint32_t n;
+} block_log;
+
+static void log_block(void *user, const rpl_block_report *r)
+{
+    block_log *l = user;
+    if (l->n < 64)
+        l->b[l->n++] = *r;
+}
+
+/* Block starts decided by trial encodes (encode/blockcode.h) on a cloth that starts flat and
+ * then folds (as cloth-flag: frame 0's hierarchy fits the later frames badly): the encoder codes
+ * every proposal's frames both ways from one state (rpl_codec_fork) and keeps the fewer
+ * bytes. What it keeps is exactly what a plain encode of the blocks it chose codes (the same
+ * bytes: the forked state coded as the original would), fewer bytes than taking every
+ * proposal, the same bytes with two threads, and the decoder's frames and state hashes are
+ * the encoder's. */
+static void test_block_trials(void **state)
+{
+    (void)state;
+    rpl_anim a;
+    rpl_encoder_params p;
+    folding_cloth(&a, 32, 30, &p);
+    const uint32_t nv = a.mesh.nverts, nf = a.nframes;
+    const size_t fs = 3 * (size_t)nv;
+    p.adapt_first_level = 1; /* the default: the finest clustering as built */
+    float *rec = malloc(sizeof(float) * fs * nf), *out = malloc(sizeof(float) * fs * nf);
+    uint64_t *hashes = malloc(sizeof(uint64_t) * 2 * nf);
+    assert_true(rec && out && hashes);
+    p.reconstruction = rec;
+    p.state_hashes = hashes;
+    block_log log = {.n = 0};
+    p.block_report = log_block;
+    p.block_report_user = &log;
+    rpl_hierarchy h0;
+    rpl_decimate_params dp;
+    rpl_decimate_default_params(&dp);
+    assert_int_equal(rpl_decimate(&h0, a.mesh.tris, a.mesh.ntris, nv, a.frames, &dp, NULL, NULL),
+                     RPL_OK);
+    rpl_block_plan plan;
+    assert_int_equal(rpl_block_plan_adaptive(&plan, &a, &h0, nf, &p, NULL, NULL, NULL), RPL_OK);
+    uint8_t *s1 = NULL, *s2 = NULL, *s3 = NULL, *s4 = NULL;
+    size_t n1 = 0, n2 = 0, n3 = 0, n4 = 0;
+    rpl_encode_stats st;
+    assert_int_equal(rpl_encode_planned(&a, &p, &h0, &plan, &s1, &n1, &st, NULL), RPL_OK);
+    print_message("# trials: %u proposals, %u blocks kept, %llu frames coded twice, %zu bytes\n",
+                  st.block_trials, st.blocks, (unsigned long long)st.block_trial_frames, n1);
+    assert_true(plan.nblocks > 2);
+    /* every proposal tried, but those a trial ran on into */
+    assert_true(st.block_trials >= 1 && st.block_trials <= plan.nblocks - 1);
+    assert_true(st.blocks > 1);                 /* a cut that pays */
+    assert_true(st.blocks < plan.nblocks);      /* and one that does not */
+    assert_int_equal(log.n, st.blocks);
+    /* the decoder's frames and state hashes are the encoder's */
+    uint32_t got = 0;
+    assert_int_equal(decode_split(s1, n1, nv, out, nf, &got, split_all, 1), RPL_END);
+    assert_int_equal(got, nf);
+    assert_memory_equal(out, rec, sizeof(float) * fs * nf);
+    /* the same blocks as a plan, coded without trials: the same bytes */
+    rpl_block_plan chosen = {.nblocks = log.n, .b = calloc(log.n, sizeof(rpl_plan_block))};
+    assert_non_null(chosen.b);
+    for (uint32_t b = 0; b < log.n; b++) {
+        rpl_plan_block *pb = &chosen.b[b];
+        pb->first_frame = log.b[b].first_frame;
+        pb->frames = log.b[b].frames;
+        pb->kind = b ? RPL_BLCK_SEAMLESS : RPL_BLCK_STREAM;
+        for (uint32_t i = 0; b && i < plan.nblocks; i++)
+            if (plan.b[i].first_frame == pb->first_frame) {
+                pb->weights = plan.b[i].weights;
+                assert_int_equal(rpl_hierarchy_copy(&pb->h, &plan.b[i].h), RPL_OK);
+            }
+        assert_true(!b || pb->h.nlevels == h0.nlevels);
+    }
+    rpl_encoder_params q = p;
+    q.block_trial = 0;
+    q.reconstruction = NULL;
+    q.state_hashes = NULL;
+    q.block_report = NULL;
+    assert_int_equal(rpl_encode_planned(&a, &q, &h0, &chosen, &s2, &n2, NULL, NULL), RPL_OK);
+    assert_int_equal(n2, n1);
+    assert_memory_equal(s2, s1, n1);
+    /* taking every proposal costs more */
+    assert_int_equal(rpl_encode_planned(&a, &q, &h0, &plan, &s3, &n3, NULL, NULL), RPL_OK);
+    /* and the static hierarchy more than the cut the trials kept */
+    rpl_block_plan one;
+    assert_int_equal(rpl_block_plan_static(&one, nf, nf), RPL_OK);
+    uint8_t *s0 = NULL;
+    size_t n0 = 0;
+    assert_int_equal(rpl_encode_planned(&a, &q, &h0, &one, &s0, &n0, NULL, NULL), RPL_OK);
+    print_message("# every proposal: %zu bytes; static: %zu bytes\n", n3, n0);
+    assert_true(n1 < n3);
+    assert_true(n1 < n0);
+    free(s0);
+    rpl_block_plan_free(&one);
+    /* the whole encoder, with one or two threads: the same bytes */
+    log.n = 0;
+    q = p;
+    q.reconstruction = NULL;
+    q.state_hashes = NULL;
+    q.block_report = NULL;
+    q.threads = 2;
+    uint8_t *s5 = NULL;
+    size_t n5 = 0;
+    assert_int_equal(rpl_encode_anim(&a, &q, &s4, &n4, NULL, NULL), RPL_OK);
+    q.threads = 1;
+    assert_int_equal(rpl_encode_anim(&a, &q, &s5, &n5, NULL, NULL), RPL_OK);
+    assert_int_equal(n4, n5);
+    assert_memory_equal(s4, s5, n4);
+    free(s1);
+    free(s2);
+    free(s3);
+    free(s4);
+    free(s5);
+    rpl_block_plan_free(&chosen);
+    rpl_block_plan_free(&plan);
+    rpl_hierarchy_free(&h0);
+    free(rec);
+    free(out);
+    free(hashes);
+    rpl_anim_free(&a);
+}
+
+/* RPL_HIERARCHY_AUTO (the default): adaptive (the adapter runs: swaps) on a motion that does
+ * not loop and has room for a proposal (2 x min_block frames per random-access block),
+ * static otherwise: too few frames, a loop (long-term prediction), trials off (every
+ * proposal would be taken), or a keyframe interval shorter than 2 x min_block. */
+static void test_auto_hierarchy(void **state)
+{
+    (void)state;
+    rpl_anim a;
+    assert_int_equal(synth_grid(&a, 12, 12, 44), RPL_OK);
+    rpl_encoder_params p;
+    rpl_encoder_default_params(&p);
+    assert_int_equal(p.hierarchy, RPL_HIERARCHY_AUTO);
+    p.long_term_lag = 0;
+    p.adapt_first_level = 0;
+    for (int variant = 0; variant < 5; variant++) {
+        rpl_encoder_params q = p;
+        if (variant == 1)
+            q.min_block = 23; /* 44 < 2 x 23 */
+        if (variant == 2)
+            q.long_term_lag = 11;
+        if (variant == 3)
+            q.block_trial = 0;
+        if (variant == 4)
+            q.keyframe_interval = 39; /* < 2 x 20: random-access blocks at 0 and 39 */
+        uint8_t *s = NULL;
+        size_t n = 0;
+        rpl_encode_stats st;
+        assert_int_equal(rpl_encode_anim(&a, &q, &s, &n, &st, NULL), RPL_OK);
+        print_message("# auto, variant %d: %llu swaps, %u proposals tried, %u blocks\n", variant,
+                      (unsigned long long)st.swaps, st.block_trials, st.blocks);
+        if (variant == 0)
+            assert_true(st.swaps > 0);
+        else
+            assert_true(st.swaps == 0 && st.block_trials == 0 &&
+                        st.blocks == (variant == 4 ? 2u : 1u));
+        free(s);
+    }
+    rpl_anim_free(&a);
+}
+
+/* With trials, random-access blocks keep the stream's hierarchy (an own one is coded whole
+ * and no trial decides it); without trials they take the adapted one. The folding cloth of
+ * test_block_trials with a random-access block every 15 frames: both streams decode to the
+ * encoder's closed loop. */
+static void test_trials_random_access(void **state)
+{
+    (void)state;
+    rpl_anim a;
+    rpl_encoder_params p;
+    folding_cloth(&a, 24, 45, &p);
+    const uint32_t nv = a.mesh.nverts, nf = a.nframes;
+    const size_t fs = 3 * (size_t)nv;
+    p.keyframe_interval = 15;
+    float *rec = malloc(sizeof(float) * fs * nf), *out = malloc(sizeof(float) * fs * nf);
+    assert_true(rec && out);
+    p.reconstruction = rec;
+    for (int trial = 0; trial < 2; trial++) {
+        block_log log = {.n = 0};
+        rpl_encoder_params q = p;
+        q.block_trial = (uint8_t)trial;
+        q.block_report = log_block;
+        q.block_report_user = &log;
+        uint8_t *s = NULL;
+        size_t n = 0;
+        rpl_encode_stats st;
+        assert_int_equal(rpl_encode_anim(&a, &q, &s, &n, &st, NULL), RPL_OK);
+        uint32_t ra = 0, own = 0;
+        for (uint32_t b = 0; b < log.n; b++)
+            if (log.b[b].random_access) {
+                ra++;
+                own += log.b[b].own_hierarchy;
+            }
+        print_message("# trials %d: %u blocks, %u random-access, %u with their own hierarchy, "
+                      "%zu bytes\n", trial, log.n, ra, own, n);
+        assert_int_equal(ra, 3);
+        if (trial)
+            assert_int_equal(own, 0);
+        else
+            assert_int_equal(own, 2); /* after the first: the adapter made swaps */
+        uint32_t got = 0;
+        assert_int_equal(decode_split(s, n, nv, out, nf, &got, split_all, 1), RPL_END);
+        assert_int_equal(got, nf);
+        assert_memory_equal(out, rec, sizeof(float) * fs * nf);
+        free(s);
+    }
+    free(rec);
+    free(out);
+    rpl_anim_free(&a);
+}
+
 /* The adaptive hierarchy end to end (rpl_encode_anim with RPL_HIERARCHY_ADAPTIVE) on a
  * synthetic morph: blocks start where the adapted hierarchy wins, the stream decodes to the
  * closed loop (seamless blocks with either weights source, I-frame blocks, random-access
@@ -677,6 +1037,7 @@ static void test_adaptive(void **state)
         rpl_encoder_default_params(&p);
         p.rel_step = 2e-3;
         p.hierarchy = RPL_HIERARCHY_ADAPTIVE;
+        p.block_trial = 0; /* every proposed block: this tests the transitions */
         p.block_threshold = 0.01;
         p.min_block = 2;
         p.adapt_first_level = 0; /* a small hierarchy: adapt every level */
@@ -848,6 +1209,7 @@ static void test_level_of_detail(void **state)
             p.keyframe_interval = 4;
         } else {
             p.hierarchy = RPL_HIERARCHY_ADAPTIVE;
+            p.block_trial = 0; /* every proposed block: the level meshes change */
             p.block_threshold = 0.01;
             p.min_block = 2;
             p.adapt_first_level = 0;
@@ -939,6 +1301,7 @@ static void test_long_term(void **state)
         p.long_term_lag = variant == 2 ? 0 : -1;
         if (variant == 3) { /* adaptive on a loop: no adaptive block (it would drop the lag) */
             p.hierarchy = RPL_HIERARCHY_ADAPTIVE;
+            p.block_trial = 0; /* not even proposed: the rule itself */
             p.block_threshold = 0.001;
             p.min_block = 1;
             p.adapt_first_level = 0;
@@ -1217,6 +1580,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_golden),
+        cmocka_unit_test(test_golden_mesh),
         cmocka_unit_test(test_round_trip),
         cmocka_unit_test(test_streaming),
         cmocka_unit_test(test_golden_old),
@@ -1224,6 +1588,9 @@ int main(void)
         cmocka_unit_test(test_prefixes_and_flips),
         cmocka_unit_test(test_keyframes_and_seek),
         cmocka_unit_test(test_planned_blocks),
+        cmocka_unit_test(test_block_trials),
+        cmocka_unit_test(test_auto_hierarchy),
+        cmocka_unit_test(test_trials_random_access),
         cmocka_unit_test(test_adaptive),
         cmocka_unit_test(test_level_of_detail),
         cmocka_unit_test(test_reset),

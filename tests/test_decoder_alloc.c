@@ -146,6 +146,7 @@ static void make(fixture *fx, uint32_t keyint, int adaptive)
     p.keyframe_interval = keyint;
     if (adaptive) {
         p.hierarchy = RPL_HIERARCHY_ADAPTIVE;
+        p.block_trial = 0; /* every proposed block: transitions to decode */
         p.block_threshold = 0.001;
         p.min_block = 2;
         p.adapt_first_level = 0; /* a small hierarchy: adapt every level */
@@ -300,11 +301,14 @@ static void test_no_allocation_per_frame(void **state)
     {
         rpl_decoder_params dp;
         rpl_decoder_default_params(&dp);
-        rpl_mem_stream ms = {0, 0, 0, 0, dp.max_chunk_size};
-        dp.max_memory = rpl_mem_decoder(&ms) - 1;
+        rpl_mem_stream ms = {0, 0, 0, 0, dp.max_chunk_size, 0};
+        /* the public floor is the model's decoder before any stream, and create's limit */
+        assert_true(rpl_decoder_memory_floor(&dp) == rpl_mem_decoder(&ms));
+        assert_true(rpl_decoder_memory_floor(NULL) == rpl_mem_decoder(&ms));
+        dp.max_memory = rpl_decoder_memory_floor(&dp) - 1;
         rpl_decoder *d = NULL;
         assert_int_equal(rpl_decoder_create(&d, &dp), RPL_ERR_INVALID_ARG);
-        dp.max_memory += 2;
+        dp.max_memory += 1;
         count_start(0);
         assert_int_equal(rpl_decoder_create(&d, &dp), RPL_OK);
         const int64_t created = live;
@@ -631,6 +635,7 @@ static void test_encoder_allocation_failures(void **state)
     p.keyframe_interval = adaptive ? 3 : 2;
     if (adaptive) { /* single-threaded: the counting allocator is not thread-safe */
         p.hierarchy = RPL_HIERARCHY_ADAPTIVE;
+        p.block_trial = 0; /* every proposed block: transitions to decode */
         p.block_threshold = 0.001;
         p.min_block = 1;
         p.adapt_first_level = 0;

@@ -97,9 +97,9 @@ typedef struct rpl_decoder_params {
                                   RPL_DEFAULT_MAX_MEMORY; 0: no cap. A stream that would
                                   need more (see Memory above) is RPL_ERR_LIMIT, refused
                                   before the phase that would allocate it; a value below
-                                  what the decoder needs before any stream (about
-                                  max_chunk_size + 20 KB) is RPL_ERR_INVALID_ARG at
-                                  rpl_decoder_create() */
+                                  what the decoder needs before any stream
+                                  (rpl_decoder_memory_floor(): about max_chunk_size +
+                                  20 KB) is RPL_ERR_INVALID_ARG at rpl_decoder_create() */
     uint32_t level;          /**< the pyramid level frames are decoded at (level of detail):
                                   0 (default) the input mesh; k > 0 level k's vertices and
                                   triangles (rpl_decoder_get_level()); a level beyond the
@@ -113,10 +113,18 @@ typedef struct rpl_decoder_params {
  * coefficients, 768 bytes per vertex), for hierarchies whose levels have at most half the
  * vertices and triangles of the level below (ripple's encoder keeps a quarter): with
  * max_memory at least this, such a stream is never refused for memory. Streams with other
- * hierarchies are bounded as they arrive (Memory above). tests/test_decoder_alloc.c checks
- * it against the measured peak. Thread-safe. */
+ * hierarchies are bounded as they arrive (Memory above), and so are texture coordinates
+ * (the MESH chunk says how many: up to 3 per triangle, about 18 bytes each while they are
+ * read and 8 each after, which this bound does not count). tests/test_decoder_alloc.c
+ * checks it against the measured peak. Thread-safe. */
 RPL_API uint64_t rpl_decoder_memory_estimate(const rpl_decoder_params *p, uint32_t vertices,
                                              uint32_t triangles);
+
+/** The least max_memory rpl_decoder_create() accepts with p's other settings (NULL:
+ * defaults): what the decoder needs before any stream, its own state and its input buffer
+ * (max_chunk_size), about max_chunk_size + 20 KB. A program that takes a memory cap from its
+ * user can refuse a smaller one up front. Thread-safe. */
+RPL_API uint64_t rpl_decoder_memory_floor(const rpl_decoder_params *p);
 
 /** Fills p with the defaults. NULL is ignored. Thread-safe. */
 RPL_API void rpl_decoder_default_params(rpl_decoder_params *p);
@@ -142,7 +150,30 @@ typedef struct rpl_decoder_info {
                                 until rpl_decoder_destroy() */
     uint32_t blocks;       /**< blocks = random-access points (keyframes) */
     uint32_t keyframe_interval; /**< the encoder's block length; 0: one block */
+    /* The arrays below are owned by the decoder, valid until rpl_decoder_destroy(). */
+    uint32_t nuvs;         /**< texture coordinates (0: the stream has none) */
+    const float *uvs;      /**< 2 * nuvs (u, v) pairs, exactly the input's, or NULL */
+    uint8_t uv_decimals;   /**< > 0: they are decimals with this many digits after the
+                                point (print them so to get the input's text back) */
+    const uint32_t *tri_uvs; /**< 3 * triangles indices into uvs, parallel to tris, or NULL */
+    uint8_t renumbered;    /**< 1: the vertex order (of frames and tris) is the encoder's */
+    uint8_t triangles_reordered; /**< 1: the triangle order and corner rotation are the
+                                      encoder's (the winding is the input's) */
+    const uint32_t *vertex_ids; /**< renumbered streams that carry it: the input id of each
+                                     output vertex (vertices entries); else NULL */
+    uint32_t faces;        /**< the input's faces before triangulation (= triangles when
+                                the stream does not say) */
+    uint32_t fanned;       /**< of those, polygons fan-triangulated into several triangles */
+    const uint8_t *poly_start; /**< triangles entries, 1 where an input face starts (its
+                                    other triangles follow it as a fan), or NULL */
 } rpl_decoder_info;
+
+/** The fewest bytes a frame takes in a stream: each frame is a chunk of its own, and a
+ * chunk's framing alone (tag, length, checksum) is 12 bytes (docs/bitstream.md). A stream of
+ * n bytes therefore holds at most n / RPL_FRAME_MIN_BYTES frames: a reader that knows the
+ * stream's size can refuse a frame count no such stream holds (rpl_decoder_info.frames)
+ * before it sizes anything by that count. */
+#define RPL_FRAME_MIN_BYTES 12
 
 typedef struct rpl_decoder rpl_decoder;
 
@@ -218,8 +249,10 @@ RPL_API int rpl_decoder_read_frame(rpl_decoder *d, rpl_frame_out *out);
 typedef struct rpl_level_info {
     uint32_t level;
     uint32_t vertices;       /**< the level's vertex count */
-    const uint32_t *vids;    /**< vertices entries: the input vertex id of each, increasing;
-                                  NULL at level 0 (the identity) */
+    const uint32_t *vids;    /**< vertices entries: the stream's vertex id of each,
+                                  increasing (the input's, unless the stream is renumbered:
+                                  then rpl_decoder_info.vertex_ids maps them); NULL at level 0
+                                  (the identity) */
     uint32_t triangles;
     const uint32_t *tris;    /**< 3 * triangles indices into the level's vertices (level 0:
                                   the input's triangles, rpl_decoder_info.tris) */

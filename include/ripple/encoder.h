@@ -2,11 +2,12 @@
  *
  * Encodes a whole animation held in memory in one call: a hierarchy built by decimation on
  * the first frame, either kept for the whole sequence (static) or adapted to every frame by
- * swaps and vertex teleportation (adaptive, paper §3.2-§3.5), the frames cut into blocks:
- * random-access blocks every keyframe_interval frames start with an I-frame coded with
- * geometry-free weights at a finer step, whose decoded geometry gives the block's relaxation
- * weights; adaptive blocks in between start where the adapted hierarchy beats the block's,
- * carry the transition (the coded hierarchy difference) and either continue seamlessly
+ * swaps and vertex teleportation (adaptive, paper §3.2-§3.5; by default the encoder picks),
+ * the frames cut into blocks: random-access blocks every keyframe_interval frames start
+ * with an I-frame coded with geometry-free weights at a finer step, whose decoded geometry
+ * gives the block's relaxation weights; adaptive blocks in between start where the adapted
+ * hierarchy beats the block's and (block_trial) a trial encode of the frames both ways says
+ * the new block takes fewer bytes, carry the transition (the coded hierarchy difference) and either continue seamlessly
  * (P-frames, the last decoded frame re-analysed in the new hierarchy as the prediction) or
  * start with an I-frame; the other frames code their
  * closed-loop quantised wavelet coefficients per band either intra or as the delta from the
@@ -34,7 +35,10 @@ struct rpl_anim; /* io.h */
 #define RPL_ENCODER_DEFAULT_BLOCK_IFRAME_RATIO 1.0
 #define RPL_ENCODER_DEFAULT_LEVEL_RATIO 0.8
 #define RPL_ENCODER_MAX_METADATA 65536
-#define RPL_ENCODER_DEFAULT_BLOCK_THRESHOLD 0.2
+#define RPL_ENCODER_DEFAULT_BLOCK_THRESHOLD 0.05
+/** The block threshold the quadric rule alone was tuned to (block_trial 0; ripple edit's
+ * adaptive blocks): docs/adapt.md. */
+#define RPL_ENCODER_QUADRIC_BLOCK_THRESHOLD 0.2
 /** The default latency: P-frames coded in windows of 32 frames. */
 #define RPL_ENCODER_DEFAULT_LATENCY 32
 /** The largest latency (window) a stream can have. */
@@ -44,6 +48,10 @@ struct rpl_anim; /* io.h */
 enum {
     RPL_HIERARCHY_STATIC = 0,   /**< one hierarchy, built on the first frame */
     RPL_HIERARCHY_ADAPTIVE = 1, /**< adapted per frame, a new block when it pays */
+    RPL_HIERARCHY_AUTO = 2,     /**< the encoder picks: adaptive where a block start can be
+                                     proposed and pay (a motion that does not loop, with at
+                                     least 2 x min_block frames per random-access block),
+                                     else static */
 };
 
 /** rpl_encoder_params.block_start: how an adaptive block that is not a random-access point
@@ -56,6 +64,22 @@ enum {
     RPL_BLOCK_START_SEAMLESS_LAST = 1, /**< the same with weights from the last decoded frame
                                        (fresh, but with its quantisation noise) */
     RPL_BLOCK_START_IFRAME = 2,   /**< an I-frame, as a random-access block (paper §5) */
+};
+
+/** rpl_encoder_params.mesh_order: how much of the input's order the stream may change. The
+ * encoder writes the smallest MESH payload (docs/results.md, "Side information") among the
+ * forms that keep at least this much, on a tie the one asked for (so RENUMBER renumbers
+ * unless keeping the order is strictly smaller, as on regular grids). */
+enum {
+    RPL_MESH_ORDER_KEEP = 0,     /**< vertex order, triangle order and corner rotation are the
+                                      input's (default) */
+    RPL_MESH_ORDER_VERTICES = 1, /**< the vertex order is the input's; triangle order and
+                                      corner rotation may be the encoder's (winding kept) */
+    RPL_MESH_ORDER_RENUMBER = 2, /**< the vertex order may be the encoder's too: the decoder
+                                      hands out frames in the stream's order and the input
+                                      id of every vertex (rpl_decoder_info.vertex_ids) */
+    RPL_MESH_ORDER_RENUMBER_NOMAP = 3, /**< the same without the input ids (smallest: for
+                                      engines that need nothing but the stream) */
 };
 
 /** One block of the stream, as rpl_encoder_params.block_report tells it. */
@@ -73,7 +97,14 @@ typedef struct rpl_block_report {
 typedef struct rpl_encoder_params {
     /** Quantisation step relative to the bounding-box diagonal of the whole animation (all
      * frames); finite, in (0, 1]. Default 1e-3. The finest level's normal step is
-     * rel_step * diagonal, each coarser level's level_ratio times the finer one's. */
+     * rel_step * diagonal, each coarser level's level_ratio times the finer one's, each at
+     * most 2^99 (the format's steps are below 10^30: an extent of 10^27 and more gets finer
+     * steps than asked). The coarsest positions, coded from the origin, get a step of at
+     * least 2^-29 of the largest |coordinate| M (a fraction of the float spacing at M: it
+     * matters only far from the origin), and the I-frame ratio is raised when M is near
+     * FLT_MAX. An animation the format cannot code within the error the step asks for
+     * (coordinates of very different magnitudes, a step too fine for its details) is
+     * refused: RPL_ERR_RANGE, naming the frame. */
     double rel_step;
     /** Caps on the input counts (RPL_ERR_LIMIT beyond them). Default rpl_limits_default(). */
     rpl_limits limits;
@@ -142,7 +173,9 @@ typedef struct rpl_encoder_params {
      * call. NULL: none. */
     void (*block_report)(void *user, const rpl_block_report *r);
     void *block_report_user;
-    /** The time-varying hierarchy (RPL_HIERARCHY_*). Default RPL_HIERARCHY_STATIC. */
+    /** The time-varying hierarchy (RPL_HIERARCHY_*). Default RPL_HIERARCHY_AUTO: with
+     * block_trial, an adaptive block start is taken only where it codes in fewer bytes, so
+     * the adaptive hierarchy costs encoding time only (docs/adapt.md measures it). */
     uint8_t hierarchy;
     /** Adaptive: vertex teleportation on (1, default) or off (0: faster to encode;
      * docs/results.md measures both). */
@@ -150,9 +183,11 @@ typedef struct rpl_encoder_params {
     /** Adaptive: how blocks that are not random-access points start (RPL_BLOCK_START_*).
      * Default RPL_BLOCK_START_SEAMLESS. */
     uint8_t block_start;
-    /** Adaptive: a new block starts on the first frame where the adapted hierarchy's total
-     * quadric error is below (1 - block_threshold) times the current block's (in [0, 1)).
-     * Default RPL_ENCODER_DEFAULT_BLOCK_THRESHOLD. */
+    /** Adaptive: a new block is proposed on the first frame where the adapted hierarchy's
+     * total quadric error is below (1 - block_threshold) times the current block's (in
+     * [0, 1)); with block_trial a trial decides, else it starts. Default
+     * RPL_ENCODER_DEFAULT_BLOCK_THRESHOLD (with trials; without them
+     * RPL_ENCODER_QUADRIC_BLOCK_THRESHOLD costs less, docs/adapt.md). */
     double block_threshold;
     /** Adaptive: the shortest block (frames) an adaptation may start (>= 1; default 20);
      * random-access blocks are not affected. A looping motion (long-term prediction on) gets
@@ -163,11 +198,25 @@ typedef struct rpl_encoder_params {
      * (<= 64; default 1: the finest clustering stays as built, since its changes cost most
      * of the transition bytes and gain the least; 0 adapts every level). */
     uint32_t adapt_first_level;
+    /** Adaptive: 1 (default): each adaptive block start the adaptation proposes is decided by
+     * rate: the frames up to the next proposal (at most trial_frames) are coded both as a new
+     * seamless block on the adapted hierarchy and on in the current block, and the fewer
+     * bytes (the transition included) win; the encoder codes those frames twice.
+     * 0: every proposal starts a block (docs/adapt.md measures both). */
+    uint8_t block_trial;
+    /** Adaptive with block_trial: at most this many frames coded both ways per proposal
+     * (default 20; 0: up to the next proposal), run on by up to twice as many while the new
+     * block's frames are the cheaper but its transition not yet paid for. */
+    uint32_t trial_frames;
     /** Worker threads (0: the machine's cores, default 1). With 2 or more, the adaptive
      * hierarchy is planned on a second thread while the calling thread codes (at most 2 are
      * used; the static hierarchy uses 1). The output is the same bytes for any count; the
      * callbacks are always called from the calling thread. */
     uint32_t threads;
+    /** What of the input's order the stream keeps (RPL_MESH_ORDER_*). Default
+     * RPL_MESH_ORDER_KEEP. With the vertices renumbered every per-vertex output of the
+     * encoder (reconstruction) is still in the input's order. */
+    uint8_t mesh_order;
     /** Optional NUL-terminated UTF-8 text stored in the stream's `meta` chunk (at most
      * RPL_ENCODER_MAX_METADATA bytes; decoders that do not want it skip it): e.g.
      * "source=anim.pc2\nauthor=...". NULL: no meta chunk. */
@@ -220,7 +269,8 @@ typedef struct rpl_encode_stats {
     uint64_t meta_bytes;        /**< the meta chunk (0 without metadata) */
     uint64_t iframe_bytes;      /**< the first FRAM chunk (the first I-frame) */
     uint32_t levels;            /**< pyramid levels (M_0 included) */
-    uint64_t clamped;           /**< quantised values clamped to +-2^30 (0 for sane steps) */
+    uint64_t clamped;           /**< always 0: a value the quantiser would clamp to +-2^30
+                                     makes the encode fail (RPL_ERR_RANGE) */
     double diagonal;            /**< bounding-box diagonal the steps are relative to */
     double max_error_bound;     /**< per-vertex error bound of the closed loop (Euclidean,
                                      in input units), over all frames */
@@ -245,6 +295,12 @@ typedef struct rpl_encode_stats {
     double measured_max_error;  /**< measured max vertex error relative to the diagonal of
                                      the returned stream; -1 when not measured (target_bpvf
                                      or quality without a reconstruction buffer) */
+    uint32_t block_trials;      /**< adaptive: proposed block starts decided by trial encodes
+                                     (taken: blocks - random_access_blocks) */
+    uint64_t block_trial_frames; /**< frames the trials coded twice */
+    double coarse_bytes;        /**< of coef_bytes: the coarsest level's positions (band 0 of
+                                     every frame), from the range coder's state before and
+                                     after them (within a fraction of a byte per frame) */
 } rpl_encode_stats;
 
 /** Fills p with the defaults above. NULL is ignored. Thread-safe. */
@@ -261,8 +317,11 @@ RPL_API void rpl_encoder_default_params(rpl_encoder_params *p);
  * @param diag   filled on failure when not NULL
  * @return RPL_OK, RPL_ERR_INVALID_ARG (NULL arguments, a bad rel_step, rdo_lambda,
  *         max_deviation or rate-control target, two targets, an empty animation),
- *         RPL_ERR_LIMIT, RPL_ERR_NONFINITE, RPL_ERR_RANGE (a triangle index >= nverts, or a
- *         rate-control target this input cannot reach), RPL_ERR_NOMEM.
+ *         RPL_ERR_LIMIT, RPL_ERR_NONFINITE, RPL_ERR_RANGE (a triangle index >= nverts, a
+ *         rate-control target this input cannot reach, or coordinates the format cannot
+ *         code within the error the step asks for: see rel_step), RPL_ERR_NOMEM.
+ *         A stream it returns always decodes (rpl_decoder accepts it) to the closed loop's
+ *         reconstruction, within stats->max_error_bound of the input.
  *         Bad hierarchy options (hierarchy, teleport, block_start, block_threshold,
  *         min_block, threads) are RPL_ERR_INVALID_ARG.
  * Deterministic: the same input and parameters give the same bytes on every build and for

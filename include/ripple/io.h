@@ -43,6 +43,16 @@ typedef enum rpl_format {
 /** A static name of a format ("obj", "pc2", "mdd", "auto"); never NULL. */
 RPL_API const char *rpl_format_name(rpl_format f);
 
+/** The format a reader (for_write 0) or a writer with RPL_FORMAT_AUTO (for_write nonzero)
+ * takes path for: a directory or a printf pattern with one integer conversion is an OBJ
+ * sequence, else the extension decides (an existing file is never taken for a pattern).
+ * @return RPL_OK with *out set; RPL_ERR_IO (reading a path that does not exist, with the
+ *         system's reason), RPL_ERR_INVALID_ARG (an unknown extension, a malformed pattern,
+ *         NULL), RPL_ERR_NOMEM; diag names path.
+ * Looks at the file system (stat), changes nothing. Thread-safe. */
+RPL_API int rpl_format_resolve(const char *path, int for_write, rpl_format *out,
+                               rpl_diag *diag);
+
 /** Options of rpl_reader_open(). Zero-initialise, then set what you need; a zero limit
  * means the default of rpl_limits_default(). */
 typedef struct rpl_read_opts {
@@ -95,6 +105,14 @@ RPL_API int rpl_reader_rewind(rpl_reader *r, rpl_diag *diag);
 /** Closes the reader and sets *r to NULL; NULL and *r == NULL are ignored. */
 RPL_API void rpl_reader_close(rpl_reader **r);
 
+/** Calls fn(user, file) for every file r reads: a PC2 / MDD cache and its connectivity OBJ,
+ * or each OBJ file of a sequence in frame order (so that a program can refuse an output
+ * that would replace one of its inputs). Each name is valid during its call.
+ * @return RPL_OK; fn's first negative return, where the calls stop; RPL_ERR_INVALID_ARG
+ *         (NULL). Does not allocate or touch the files; use r from one thread. */
+RPL_API int rpl_reader_files(const rpl_reader *r, int (*fn)(void *user, const char *file),
+                             void *user);
+
 /** A whole animation in memory (tests, small tools). Owns its arrays. */
 typedef struct rpl_anim {
     rpl_mesh mesh;
@@ -107,6 +125,12 @@ typedef struct rpl_anim {
 RPL_API int rpl_anim_load(rpl_anim *a, const char *path, const rpl_read_opts *opts,
                           rpl_diag *diag);
 
+/** rpl_anim_load() on an open reader: reads the frames r has not delivered yet into a
+ * (zeroed first; every frame when r is fresh) and moves r's connectivity there, leaving r
+ * an empty mesh; the caller still closes r. Errors as rpl_reader_read_frame(), RPL_ERR_NOMEM,
+ * RPL_ERR_INVALID_ARG (NULL); a is empty on failure. Free a with rpl_anim_free(). */
+RPL_API int rpl_anim_read(rpl_anim *a, rpl_reader *r, rpl_diag *diag);
+
 /** Releases the arrays of a and zeroes it; NULL is ignored. */
 RPL_API void rpl_anim_free(rpl_anim *a);
 
@@ -118,6 +142,10 @@ typedef struct rpl_write_opts {
     double frame_rate; /**< MDD: frames per time unit for the frame times (0: 1 per unit);
                             PC2 always records a sample rate of 1 frame per sample */
     double start_time; /**< MDD: time of the first frame; PC2: its start frame */
+    const char *mesh_path; /**< PC2 / MDD: also write the connectivity there, as an OBJ
+                                with the first frame's positions (what
+                                rpl_obj_write_mesh() writes), committed and aborted together
+                                with the cache; NULL: none. Ignored for OBJ outputs. */
 } rpl_write_opts;
 
 typedef struct rpl_writer rpl_writer;
@@ -130,17 +158,30 @@ typedef struct rpl_writer rpl_writer;
  * @param mesh connectivity; the writer keeps a pointer to it, so it must stay valid until
  *             rpl_writer_commit() or rpl_writer_abort()
  * Everything is written to temporary files in the target directory; only rpl_writer_commit()
- * renames them into place. An existing output is an error (RPL_ERR_EXISTS) unless
- * opts->force. */
+ * renames them into place. An existing output (opts->mesh_path included) is an error
+ * (RPL_ERR_EXISTS) unless opts->force. */
 RPL_API int rpl_writer_open(rpl_writer **out, const char *path, const rpl_mesh *mesh,
                             const rpl_write_opts *opts, rpl_diag *diag);
+
+/** Calls fn(user, file) for every file rpl_writer_open(path, ..., opts) would create and
+ * rpl_writer_commit() move into place: the PC2 / MDD cache and opts->mesh_path, or each frame
+ * file of an OBJ output (opts->nframes of them, named as the writer names them), so that a
+ * program can check its outputs against its inputs before any work. Each name is valid
+ * during its call.
+ * @return RPL_OK; fn's first negative return, where the calls stop; the errors of
+ *         rpl_writer_open() for a path it refuses (RPL_ERR_INVALID_ARG: an unknown format, OBJ
+ *         frames without a pattern or directory; RPL_ERR_NOMEM), with diag filled.
+ * Looks at the file system (stat), creates nothing. Thread-safe. */
+RPL_API int rpl_writer_targets(const char *path, const rpl_write_opts *opts,
+                               int (*fn)(void *user, const char *file), void *user,
+                               rpl_diag *diag);
 
 /** Writes the next frame (3*nverts floats). Rejects NaN / Inf (naming frame and vertex). */
 RPL_API int rpl_writer_write_frame(rpl_writer *w, const float *xyz, rpl_diag *diag);
 
 /** Checks that opts->nframes frames were written, flushes, and renames the temporary files
- * into place. Frees the writer and sets *w to NULL whatever the outcome; on failure nothing
- * of the output is left behind. */
+ * into place (the connectivity of opts->mesh_path first). Frees the writer and sets *w to
+ * NULL whatever the outcome; on failure nothing of the output is left behind. */
 RPL_API int rpl_writer_commit(rpl_writer **w, rpl_diag *diag);
 
 /** Removes the temporary files, frees the writer, sets *w to NULL. NULL is ignored. */
@@ -168,6 +209,20 @@ RPL_API int rpl_output_check(const char *path, int force, rpl_diag *diag);
  * the temporary name. Thread-safe for distinct paths. */
 RPL_API int rpl_write_file(const char *path, const void *data, size_t size, int force,
                            rpl_diag *diag);
+
+/** For programs: makes a fatal signal (SIGHUP, SIGINT, SIGQUIT, SIGTERM) remove the
+ * temporary files of every output being written (rpl_writer_*, rpl_obj_write_mesh(),
+ * rpl_write_file()), then end the process as the signal would have (its default action,
+ * raised again). An output whose commit is under way is finished first (the library holds
+ * these signals while it moves files into place), so a signal leaves every output whole or
+ * absent. A signal the process ignores stays ignored; a handler the process installs later
+ * replaces this one.
+ * Call it once at start, before any thread is created: it changes process-wide signal
+ * dispositions, so a library inside someone else's program must leave it to the program.
+ * The handler only calls unlink() (async-signal-safe) on a lock-free list.
+ * @return RPL_OK, or RPL_ERR_UNSUPPORTED where pointers are not lock-free atomics (nothing
+ *         is installed then). */
+RPL_API int rpl_output_cleanup_on_signals(void);
 
 #ifdef __cplusplus
 }

@@ -9,6 +9,9 @@
 #include "common/bytes.h"
 
 #define RPL_CODER_VERSION 4
+/** The version of a stream without windows (rpl_coder_block.window 0): the encoder writes v3,
+ * which v4 extends only by the window. */
+#define RPL_CODER_VERSION_V3 3
 /** The oldest coder version the decoder still reads: v1 is v2 with every block a random-access
  * block on the HIER hierarchy, a 12-byte BLCK head and no INDX flags; v2 is v3 with every
  * random-access block's weights from its own I-frame (docs/bitstream.md, "Codec v3"). */
@@ -126,6 +129,10 @@ typedef struct rpl_block_entry {
  * block's hierarchy (RPL_BLCK_SEAMLESS, common/transition.h). */
 #define RPL_BLCK_HEAD_SIZE_V1 12
 #define RPL_BLCK_HEAD_SIZE 16
+/** Every step of a BLCK (coarse_step and step[k]) is positive, finite and below this: the
+ * decoder refuses a larger one (decode/decoder.c), and the encoder's steps stay below it
+ * (encode/steps.h: at most the largest power of two below it, 2^99). */
+#define RPL_STEP_LIMIT 1e30
 enum {
     RPL_BLCK_STREAM = 0,   /**< random access: I-frame, the HIER chunk's hierarchy */
     RPL_BLCK_OWN = 1,      /**< random access: I-frame, its own hierarchy */

@@ -156,7 +156,7 @@ static void set_reference(rpl_codec *c)
 
 int rpl_codec_begin_block(rpl_codec *c, unsigned kind, unsigned weights,
                           const rpl_hierarchy *borrowed, rpl_hierarchy *taken, double coarse,
-                          const double *steps, uint32_t frames, int first_block, rpl_diag *dg)
+                          const double *steps, int first_block, rpl_diag *dg)
 {
     const rpl_hierarchy *nh = taken ? taken : borrowed;
     if (c->in_frame || kind >= RPL_BLCK_KINDS || (borrowed && taken) ||
@@ -184,7 +184,6 @@ int rpl_codec_begin_block(rpl_codec *c, unsigned kind, unsigned weights,
     c->qw.step = c->wsteps;
     c->q.tangent_ratio = c->qi.tangent_ratio = c->qb.tangent_ratio = c->qw.tangent_ratio =
         c->tangent_ratio;
-    c->block_frames = frames;
     c->win_len = c->win_pos = 0;
     c->first_block = first_block;
     c->kind = kind;
@@ -234,31 +233,19 @@ int rpl_codec_begin_block(rpl_codec *c, unsigned kind, unsigned weights,
     return RPL_OK;
 }
 
-uint32_t rpl_codec_chunk_frames_of(uint32_t window, unsigned kind, uint32_t in_block,
-                                   uint32_t block_frames)
+int rpl_codec_windowed(const rpl_codec *c)
 {
-    const int iframe = in_block == 0 && kind != RPL_BLCK_SEAMLESS;
-    if (!window || iframe || in_block >= block_frames)
-        return 0;
-    const uint32_t left = block_frames - in_block;
-    return left < window ? left : window;
+    return c->window && !(c->in_block == 0 && c->kind != RPL_BLCK_SEAMLESS);
 }
 
-uint32_t rpl_codec_chunk_frames(const rpl_codec *c)
+void rpl_codec_window(rpl_codec *c, uint32_t len, const rpl_pyramid **p,
+                      const rpl_quantizer **q)
 {
-    return rpl_codec_chunk_frames_of(c->window, c->kind, c->in_block, c->block_frames);
-}
-
-void rpl_codec_window(rpl_codec *c, const rpl_pyramid **p, const rpl_quantizer **q,
-                      uint32_t *len)
-{
-    const uint32_t L = rpl_codec_chunk_frames(c);
-    c->win_len = L;
+    c->win_len = len;
     c->win_pos = 0;
-    rpl_win_model_set_len(&c->wm, L);
+    rpl_win_model_set_len(&c->wm, len);
     *p = &c->pd;
     *q = &c->qw;
-    *len = L;
 }
 
 void rpl_codec_release(rpl_codec *c, int drop_own)
@@ -349,6 +336,44 @@ int rpl_codec_end_frame(rpl_codec *c, const double *rec, size_t *bad_vertex, rpl
          * re-analysis with the block's quantiser (its own steps are block_iframe_ratio's) */
         set_reference(c);
     }
+    return RPL_OK;
+}
+
+int rpl_codec_fork(rpl_codec *dst, const rpl_codec *src)
+{
+    if (!dst || !src || dst == src || dst->hs != src->hs || dst->nverts != src->nverts ||
+        dst->nc != src->nc || dst->in_frame || src->in_frame)
+        return RPL_ERR_INVALID_ARG;
+    int st = rpl_coef_model_copy(&dst->m, &src->m);
+    if (st < 0)
+        return st;
+    const size_t n3 = 3 * (size_t)src->nverts;
+    memcpy(dst->recf, src->recf, sizeof(float) * n3);
+    memcpy(dst->reff, src->reff, sizeof(float) * n3);
+    memcpy(dst->qc, src->qc, sizeof(int32_t) * 3 * src->nc);
+    memcpy(dst->steps, src->steps, sizeof dst->steps);
+    memcpy(dst->isteps, src->isteps, sizeof dst->isteps);
+    memcpy(dst->bsteps, src->bsteps, sizeof dst->bsteps);
+    dst->q = src->q;
+    dst->qi = src->qi;
+    dst->qb = src->qb;
+    dst->q.step = dst->steps;
+    dst->qi.step = dst->isteps;
+    dst->qb.step = dst->bsteps;
+    if (src->window) {
+        rpl_win_model_copy(&dst->wm, &src->wm);
+        memcpy(dst->wsteps, src->wsteps, sizeof dst->wsteps);
+        dst->qw = src->qw;
+        dst->qw.step = dst->wsteps;
+    }
+    dst->win_len = dst->win_pos = 0;
+    dst->first_block = src->first_block;
+    dst->kind = src->kind;
+    dst->in_block = src->in_block;
+    dst->have_prev = src->have_prev;
+    dst->have_ref = src->have_ref;
+    dst->coef_hash = src->coef_hash;
+    dst->frame_hash = src->frame_hash;
     return RPL_OK;
 }
 

@@ -89,7 +89,6 @@ typedef struct rpl_codec {
     int32_t *wbuf;              /**< W * 3 * nc: the current window's frames (fixed-point) */
     double wsteps[RPL_HIER_MAX_LEVELS];
     rpl_quantizer qw;           /**< the window frames': q's steps * 2^-RPL_WIN_FRAC */
-    uint32_t block_frames;      /**< frames of the current block */
     uint32_t win_len, win_pos;  /**< the current window's frames, the next one to end */
     unsigned version;           /**< the coder version */
     int check;                  /**< hierarchies validated before use (rpl_codec_config) */
@@ -153,27 +152,22 @@ void rpl_codec_free(rpl_codec *c);
  *         (free it). */
 int rpl_codec_begin_block(rpl_codec *c, unsigned kind, unsigned weights,
                           const rpl_hierarchy *borrowed, rpl_hierarchy *taken, double coarse,
-                          const double *steps, uint32_t frames, int first_block, rpl_diag *dg);
+                          const double *steps, int first_block, rpl_diag *dg);
 
-/** The next chunk (FRAM) of the block: 0 when it is one frame coded on its own (an I-frame
- * and, without a window, every frame), else a window of L frames: with window W the
- * P-frames come in windows of min(W, the frames left in the block), L >= 1. */
-uint32_t rpl_codec_chunk_frames(const rpl_codec *c);
+/** 1 when the block's next chunk (FRAM) is a window (common/winmodel.h): in a stream with a
+ * window W > 0, every chunk but a random-access block's I-frame; else 0 (one frame coded on
+ * its own). The window's length L (1 .. W, at most the frames left in the block) is the
+ * encoder's choice, written in the chunk (docs/bitstream.md "Codec v4"). */
+int rpl_codec_windowed(const rpl_codec *c);
 
-/** rpl_codec_chunk_frames() of a block of kind RPL_BLCK_* and block_frames frames, in_block
- * of them done, in a stream of window `window` (what a decoder passing over a block without
- * beginning it counts). */
-uint32_t rpl_codec_chunk_frames_of(uint32_t window, unsigned kind, uint32_t in_block,
-                                   uint32_t block_frames);
-
-/** Begins a window of rpl_codec_chunk_frames() > 1 frames (window coding only): its pyramid
- * and quantiser (pd, qw: every frame of the window's), its length in *len, and the window
- * model set to it. The coder then fills c->wbuf (frame t at t * 3 * nc: the decoder with
- * rpl_win_decode(), the encoder while it analyses the window band by band), and each frame
- * then runs through rpl_codec_frame() / rpl_codec_end_frame() as any other, its
+/** Begins a window of len frames (rpl_codec_windowed(); 1 <= len <= c->window, checked by
+ * the caller): its pyramid and quantiser (pd, qw: every frame of the window's), and the
+ * window model set to it. The coder then fills c->wbuf (frame t at t * 3 * nc: the decoder
+ * with rpl_win_decode(), the encoder while it analyses the window band by band), and each
+ * frame then runs through rpl_codec_frame() / rpl_codec_end_frame() as any other, its
  * coefficients taken from c->wbuf. */
-void rpl_codec_window(rpl_codec *c, const rpl_pyramid **p, const rpl_quantizer **q,
-                      uint32_t *len);
+void rpl_codec_window(rpl_codec *c, uint32_t len, const rpl_pyramid **p,
+                      const rpl_quantizer **q);
 
 /** The next frame's pyramid and quantiser; returns 1 for the block's I-frame (the first
  * frame of a random-access block: intra coefficients, geometry-free weights), else 0. In a
@@ -205,6 +199,17 @@ int rpl_codec_needs_reconstruction(const rpl_codec *c, int iframe, int last_of_b
 /** 1 when the current block is a v3 random-access block after the stream's first, with the
  * first I-frame's geometry at hand: its I-frame is coded in pd (those weights). */
 int rpl_codec_fixed_weights(const rpl_codec *c);
+
+/** Makes dst continue from src's state, so that a seamless block begun on dst
+ * (rpl_codec_begin_block(RPL_BLCK_SEAMLESS, ...), which must be the next call on dst) codes
+ * exactly as it would on src: the coefficient model (rpl_coef_model_copy()), the last
+ * reconstruction, the reference frame, the current block's quantisers and the flags. dst's
+ * pyramids and hierarchy stay as they were (the block start replaces them). Both states were
+ * started by rpl_codec_init() with the same config and stream hierarchy, and neither is
+ * inside a frame. For the encoder's trial of a block cut: it codes the next frames on src as
+ * they are and on dst from a new block, and keeps the cheaper. RPL_OK or
+ * RPL_ERR_INVALID_ARG (states that do not match). Allocates nothing. */
+int rpl_codec_fork(rpl_codec *dst, const rpl_codec *src);
 
 /** After a seek: the last reconstruction no longer precedes the next frame (a seamless block
  * cannot start from it). */

@@ -23,10 +23,8 @@ void rpl_win_model_free(rpl_win_model *wm)
     memset(wm, 0, sizeof *wm);
 }
 
-int rpl_x_kind;
 int rpl_win_model_init(rpl_win_model *wm, uint32_t nbands, size_t ncoef)
 {
-    if (getenv("RPL_X_KIND")) rpl_x_kind = atoi(getenv("RPL_X_KIND"));
     memset(wm, 0, sizeof *wm);
     wm->nbands = nbands;
     wm->ncoef = ncoef;
@@ -54,6 +52,16 @@ void rpl_win_model_reset(rpl_win_model *wm)
     rpl_rc_wide_ctx_init_array(wm->wctx, RPL_WIN_WSETS);
     memset(wm->top, 0, wm->ncoef);
     memset(wm->mode, 0, wm->nbands);
+}
+
+void rpl_win_model_copy(rpl_win_model *dst, const rpl_win_model *src)
+{
+    memcpy(dst->mode_ctx, src->mode_ctx, sizeof *dst->mode_ctx * 3 * (size_t)src->nbands);
+    memcpy(dst->top_ctx, src->top_ctx, sizeof *dst->top_ctx * (size_t)src->nbands * RPL_WIN_TOP_CTX);
+    memcpy(dst->ctx, src->ctx, sizeof *dst->ctx * (size_t)src->nbands * RPL_WIN_SETS_PER_BAND);
+    memcpy(dst->wctx, src->wctx, sizeof *dst->wctx * RPL_WIN_WSETS);
+    memcpy(dst->top, src->top, src->ncoef);
+    memcpy(dst->mode, src->mode, src->nbands);
 }
 
 int rpl_win_model_bind(rpl_win_model *wm, const rpl_hierarchy *h)

@@ -69,11 +69,8 @@ static inline uint32_t rpl_win_group_end(unsigned g)
 }
 
 /** The transform of each mode (RPL_COEF_*): the basis kind. */
-extern int rpl_x_kind; /* EXPERIMENT */
 static inline unsigned rpl_win_mode_kind(unsigned mode)
 {
-    if (rpl_x_kind == 1) return RPL_WIN_DCT;
-    if (rpl_x_kind == 2) return RPL_WIN_DST;
     return mode == RPL_COEF_DELTA || mode == RPL_COEF_LINEAR ? RPL_WIN_DST : RPL_WIN_DCT;
 }
 
@@ -104,6 +101,11 @@ void rpl_win_model_free(rpl_win_model *wm);
  * neighbours: its earlier neighbours on that level's triangles. Called at init and whenever
  * the block's hierarchy changes. RPL_OK or RPL_ERR_NOMEM (the old lists are kept). */
 int rpl_win_model_bind(rpl_win_model *wm, const rpl_hierarchy *h);
+
+/** Makes dst's contexts and tops src's (the codec state's fork: rpl_codec_fork()); both
+ * were started with the same band and coefficient counts. Band 0's neighbour lists are not
+ * copied: the seamless block begun after a fork binds its own hierarchy's. No allocation. */
+void rpl_win_model_copy(rpl_win_model *dst, const rpl_win_model *src);
 
 /** Start of a random-access block: contexts to their initial state, tops 0. */
 void rpl_win_model_reset(rpl_win_model *wm);

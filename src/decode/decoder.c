@@ -24,6 +24,13 @@
 #include "decode/decoder_internal.h"
 #include "decode/memory.h"
 
+_Static_assert(RPL_FRAME_MIN_BYTES == RPL_CHUNK_OVERHEAD, "a frame is one chunk (FRAM)");
+
+/* RPL_STEP_LIMIT as the messages write it ("1e30"). */
+#define STEP_LIMIT_TEXT2(x) #x
+#define STEP_LIMIT_TEXT1(x) STEP_LIMIT_TEXT2(x)
+#define STEP_LIMIT_TEXT STEP_LIMIT_TEXT1(RPL_STEP_LIMIT)
+
 /* What the decoder waits for next. */
 enum { ST_HEADER, ST_MESH, ST_HIER, ST_INDX, ST_BLCK, ST_FRAMES, ST_ENDED };
 
@@ -36,7 +43,10 @@ struct rpl_decoder {
     char err_msg[600];
     rpl_stream_header hdr;
     rpl_coder_block cb;
-    rpl_mesh mesh;
+    rpl_mesh mesh;       /* the MESH chunk's, in the stream's order */
+    uint32_t *vertex_ids; /* renumbered streams that carry them: input id of each vertex */
+    uint8_t mesh_flags;  /* the MESH payload's flags */
+    uint32_t mem_uvs;    /* its texture coordinates, for the memory model (0 before MESH) */
     const uint32_t *tris; /* the mesh's triangles: mesh.tris, or (memory) level 0's equal array
                              when HIER made one (mesh.tris is then freed) */
     rpl_hierarchy h;     /* the HIER chunk's hierarchy (kept: level 0 may hold the triangles) */
@@ -100,10 +110,21 @@ uint64_t rpl_decoder_memory_estimate(const rpl_decoder_params *p, uint32_t verti
         rpl_decoder_default_params(&d);
         p = &d;
     }
-    rpl_mem_stream s = {vertices, triangles, max_blocks(p), RPL_COEF_MAX_LAG, p->max_chunk_size};
+    rpl_mem_stream s = {vertices, triangles, max_blocks(p), RPL_COEF_MAX_LAG, p->max_chunk_size, 0};
     rpl_mem_levels h;
     rpl_mem_levels_halving(&h, vertices, triangles);
     return rpl_mem_peak(&s, &h, &h);
+}
+
+uint64_t rpl_decoder_memory_floor(const rpl_decoder_params *p)
+{
+    rpl_decoder_params d;
+    if (!p) {
+        rpl_decoder_default_params(&d);
+        p = &d;
+    }
+    const rpl_mem_stream ms = {0, 0, 0, 0, p->max_chunk_size, 0};
+    return rpl_mem_decoder(&ms);
 }
 
 int rpl_decoder_create(rpl_decoder **out, const rpl_decoder_params *params)
@@ -118,8 +139,7 @@ int rpl_decoder_create(rpl_decoder **out, const rpl_decoder_params *params)
         rpl_decoder_default_params(&p);
     if (!p.max_vertices || !p.max_triangles || !p.max_frames || p.max_chunk_size < 64)
         return RPL_ERR_INVALID_ARG;
-    rpl_mem_stream ms = {0, 0, 0, 0, p.max_chunk_size};
-    if (p.max_memory && p.max_memory < rpl_mem_decoder(&ms))
+    if (p.max_memory && p.max_memory < rpl_decoder_memory_floor(&p))
         return RPL_ERR_INVALID_ARG; /* not even the decoder and its input buffer fit */
     rpl_decoder *d = calloc(1, sizeof *d);
     if (!d)
@@ -146,6 +166,7 @@ int rpl_decoder_create(rpl_decoder **out, const rpl_decoder_params *params)
 static void free_stream(rpl_decoder *d)
 {
     rpl_mesh_free(&d->mesh);
+    free(d->vertex_ids);
     rpl_codec_free(&d->c); /* before h: it may refer to it */
     rpl_hierarchy_free(&d->h);
     free(d->blocks);
@@ -238,7 +259,7 @@ static int fail_reader(rpl_decoder *d, int st, int64_t base, const rpl_diag *dg,
 static rpl_mem_stream mem_stream(const rpl_decoder *d)
 {
     rpl_mem_stream s = {d->hdr.vertices, d->hdr.triangles, d->cb.blocks, d->cb.long_lag,
-                        d->params.max_chunk_size};
+                        d->params.max_chunk_size, d->mem_uvs};
     return s;
 }
 
@@ -393,9 +414,25 @@ static int on_mesh(rpl_decoder *d, const rpl_container_chunk *c)
     rpl_limits lim = {d->hdr.vertices, d->hdr.triangles, d->params.max_frames};
     rpl_diag dg;
     rpl_diag_clear(&dg);
-    int st = rpl_payload_mesh_read(&d->mesh, c->payload, c->size, &lim, &dg);
+    /* texture coordinates: their count is in the payload's head; the memory they take is
+     * checked before the reader allocates anything */
+    rpl_mesh_head hd;
+    if (rpl_mesh_head_parse(&hd, c->payload, c->size, NULL) == RPL_OK && hd.nuvs) {
+        d->mem_uvs = hd.nuvs;
+        rpl_mem_stream ms = mem_stream(d);
+        rpl_mem_levels l0 = {.nlevels = 1, .nverts = {d->hdr.vertices},
+                             .ntris = {d->hdr.triangles}};
+        uint64_t need = rpl_mem_peak(&ms, &l0, NULL);
+        if (mem_over(d, need))
+            return fail_memory(d, at + 13, "MESH: texture coordinates", need);
+    }
+    rpl_stream_mesh sm;
+    int st = rpl_payload_mesh_read(&sm, c->payload, c->size, &lim, &dg);
     if (st < 0)
         return fail_reader(d, st, at, &dg, "MESH");
+    d->mesh = sm.mesh;
+    d->vertex_ids = sm.vertex_ids;
+    d->mesh_flags = sm.flags;
     d->stage = ST_HIER;
     return RPL_OK;
 }
@@ -607,20 +644,20 @@ static int on_blck(rpl_decoder *d, const rpl_container_chunk *c)
             return fail(d, RPL_ERR_FORMAT, at + (int64_t)fixed, "BLCK: %zu bytes after the steps of a block on the HIER hierarchy",
                         c->size - fixed);
     }
-    /* The steps, each positive, finite and below 1e30 (the I-frame's too: iframe_ratio
-     * times it), at its byte: coarse_step, then step[k]. */
+    /* The steps, each positive, finite and below RPL_STEP_LIMIT (the I-frame's too:
+     * iframe_ratio times it), at its byte: coarse_step, then step[k]. */
     const size_t head = ver == 1 ? RPL_BLCK_HEAD_SIZE_V1 : RPL_BLCK_HEAD_SIZE;
     const uint8_t *s = c->payload + head;
     for (uint32_t k = 0; k <= d->n; k++) {
         double v = rpl_load_f64(s + 8 * (size_t)k);
-        if (v > 0 && v < 1e30 && d->cb.iframe_ratio * v > 0)
+        if (v > 0 && v < RPL_STEP_LIMIT && d->cb.iframe_ratio * v > 0)
             continue;
         const int64_t vat = at + (int64_t)(head + 8 * (size_t)k);
         if (k == 0)
-            return fail(d, RPL_ERR_FORMAT, vat,
-                        "BLCK: coarse step %g is not positive, finite and below 1e30", v);
-        return fail(d, RPL_ERR_FORMAT, vat,
-                    "BLCK: step %u %g is not positive, finite and below 1e30", k - 1, v);
+            return fail(d, RPL_ERR_FORMAT, vat, "BLCK: coarse step %g is not positive, finite "
+                        "and below " STEP_LIMIT_TEXT, v);
+        return fail(d, RPL_ERR_FORMAT, vat, "BLCK: step %u %g is not positive, finite and "
+                    "below " STEP_LIMIT_TEXT, k - 1, v);
     }
     const uint8_t *tail = c->payload + fixed;
     if (passing_over(d)) { /* a block before the one a seek goes to */
@@ -651,7 +688,7 @@ static int on_blck(rpl_decoder *d, const rpl_container_chunk *c)
     rpl_diag dg;
     rpl_diag_clear(&dg);
     st = rpl_codec_begin_block(&d->c, kind, ver >= 2 ? c->payload[13] : 0, NULL,
-                               kind == RPL_BLCK_STREAM ? NULL : &nh, coarse, steps, x->frames,
+                               kind == RPL_BLCK_STREAM ? NULL : &nh, coarse, steps,
                                d->block == 0, &dg);
     if (st < 0) { /* a hierarchy that fails validation, or memory */
         char what[48];
@@ -738,16 +775,16 @@ static int produce_window_frame(rpl_decoder *d)
 /* A window chunk: every frame's coefficients decoded at once into the window buffer; the
  * frames skipped after a seek are ended at once, the others one at a time as they are read
  * (rpl_decoder_read_frame()). */
-static int on_window(rpl_decoder *d, const rpl_container_chunk *c)
+static int on_window(rpl_decoder *d, const rpl_container_chunk *c, uint32_t len)
 {
     int64_t at = (int64_t)c->offset + 8;
     const uint32_t f = d->frames_done;
     const rpl_pyramid *pf;
     const rpl_quantizer *qf;
-    uint32_t len = 0;
-    rpl_codec_window(&d->c, &pf, &qf, &len);
+    rpl_codec_window(&d->c, len, &pf, &qf);
     rpl_rc_dec rd;
-    rpl_rc_dec_init(&rd, c->payload, c->size);
+    rpl_rc_dec_init(&rd, c->payload + 1, c->size - 1); /* after the window's length */
+    at++;
     size_t bad = 0;
     if (rpl_win_decode(&d->c.wm, &d->c.m, &rd, d->c.wbuf, &bad) < 0)
         return fail(d, RPL_ERR_FORMAT, at + (int64_t)rpl_rc_dec_consumed(&rd),
@@ -769,17 +806,40 @@ static int on_window(rpl_decoder *d, const rpl_container_chunk *c)
     return RPL_OK;
 }
 
+/* The frames of chunk c, the block's next (its payload checked for the window's length when
+ * the chunk is a window): 1 for a frame coded on its own, else the window's L. 0 and the
+ * decoder failed on a bad length. */
+static uint32_t chunk_frames(rpl_decoder *d, const rpl_container_chunk *c, int *window)
+{
+    const rpl_block_entry *be = &d->blocks[d->block];
+    /* a window: every chunk of a windowed stream but a random-access block's I-frame (the
+     * state's rpl_codec_windowed(), which a block passed over does not run) */
+    *window = d->cb.window && !(d->in_block == 0 && be->kind != RPL_BLCK_SEAMLESS);
+    if (!*window)
+        return 1;
+    const uint32_t left = be->frames - d->in_block, len = c->size ? c->payload[0] : 0;
+    if (len < 1 || len > d->cb.window || len > left) {
+        fail(d, RPL_ERR_FORMAT, (int64_t)c->offset + 8,
+             "frame %u: a window of %u frames (1..%u, at most the %u left in block %u)",
+             d->frames_done, len, (unsigned)d->cb.window, left, d->block);
+        return 0;
+    }
+    return len;
+}
+
 static int on_frame(rpl_decoder *d, const rpl_container_chunk *c)
 {
-    const uint32_t window = rpl_codec_chunk_frames_of(
-        d->cb.window, d->blocks[d->block].kind, d->in_block, d->blocks[d->block].frames);
+    int window = 0;
+    const uint32_t len = chunk_frames(d, c, &window);
+    if (!len)
+        return d->err;
     if (passing_over(d)) {
-        for (uint32_t t = 0; t < (window ? window : 1); t++)
+        for (uint32_t t = 0; t < len; t++)
             pass_frame(d);
         return RPL_OK;
     }
     if (window)
-        return on_window(d, c);
+        return on_window(d, c, len);
     int64_t at = (int64_t)c->offset + 8;
     const uint32_t f = d->frames_done;
     const rpl_pyramid *pf;
@@ -878,14 +938,22 @@ int rpl_decoder_frame_hierarchy(const rpl_decoder *d, const rpl_hierarchy **h,
     return RPL_OK;
 }
 
+/* What the calls that need the stream's head (MESH, HIER and INDX read) return before it:
+ * the sticky error, else RPL_NEED_INPUT until the head is in; RPL_OK after. */
+static int head_status(const rpl_decoder *d)
+{
+    if (d->err)
+        return d->err;
+    return d->stage < ST_BLCK ? RPL_NEED_INPUT : RPL_OK;
+}
+
 int rpl_decoder_get_info(const rpl_decoder *d, rpl_decoder_info *info)
 {
     if (!d || !info)
         return RPL_ERR_INVALID_ARG;
-    if (d->err)
-        return d->err;
-    if (d->stage < ST_BLCK)
-        return RPL_NEED_INPUT;
+    const int hs = head_status(d);
+    if (hs != RPL_OK)
+        return hs;
     memset(info, 0, sizeof *info);
     info->vertices = d->mesh.nverts;
     info->triangles = d->mesh.ntris;
@@ -898,6 +966,16 @@ int rpl_decoder_get_info(const rpl_decoder *d, rpl_decoder_info *info)
     info->tris = d->tris;
     info->blocks = d->cb.blocks;
     info->keyframe_interval = d->cb.keyframe_interval;
+    info->nuvs = d->mesh.tri_uvs ? d->mesh.nuvs : 0;
+    info->uvs = d->mesh.tri_uvs ? d->mesh.uvs : NULL;
+    info->tri_uvs = d->mesh.tri_uvs;
+    info->uv_decimals = d->mesh.uv_decimals;
+    info->renumbered = (d->mesh_flags & RPL_MESH_FLAG_RENUMBERED) != 0;
+    info->triangles_reordered = d->mesh_flags && !(d->mesh_flags & RPL_MESH_FLAG_ORDER);
+    info->vertex_ids = d->vertex_ids;
+    info->faces = d->mesh.npolys;
+    info->fanned = d->mesh.nfanned;
+    info->poly_start = d->mesh.poly_start;
     return RPL_OK;
 }
 
@@ -963,10 +1041,9 @@ int rpl_decoder_seek(rpl_decoder *d, uint32_t frame, uint64_t *offset)
 {
     if (!d || !offset)
         return RPL_ERR_INVALID_ARG;
-    if (d->err)
-        return d->err;
-    if (d->stage < ST_BLCK)
-        return RPL_NEED_INPUT;
+    const int hs = head_status(d);
+    if (hs != RPL_OK)
+        return hs;
     if (frame >= d->hdr.frames)
         return RPL_ERR_RANGE;
     uint32_t lo = 0, hi = d->cb.blocks - 1; /* the last block whose first frame <= frame */
@@ -1006,10 +1083,9 @@ int rpl_decoder_get_level(const rpl_decoder *d, uint32_t level, rpl_level_info *
 {
     if (!d || !li)
         return RPL_ERR_INVALID_ARG;
-    if (d->err)
-        return d->err;
-    if (d->stage < ST_BLCK)
-        return RPL_NEED_INPUT;
+    const int hs = head_status(d);
+    if (hs != RPL_OK)
+        return hs;
     if (level >= d->h.nlevels)
         return RPL_ERR_RANGE;
     const rpl_level *L = &d->c.cur->levels[level];

@@ -13,8 +13,10 @@
 #include "common/codec.h"
 #include "common/codec_state.h"
 #include "common/diag.h"
+#include "common/fraction.h"
 #include "common/pyramid.h"
 #include "common/quant.h"
+#include "encode/blockcode.h"
 #include "encode/coefenc.h"
 #include "encode/container_write.h"
 #include "encode/decimate.h"
@@ -22,7 +24,8 @@
 #include "encode/payload_write.h"
 #include "encode/rangeenc.h"
 #include "encode/ratecontrol.h"
-#include "encode/winenc.h"
+#include "encode/steps.h"
+#include "encode/stream_anim.h"
 
 void rpl_encoder_default_params(rpl_encoder_params *p)
 {
@@ -44,24 +47,16 @@ void rpl_encoder_default_params(rpl_encoder_params *p)
     p->even_first = 1;
     p->long_term_lag = -1;
     p->latency = RPL_ENCODER_DEFAULT_LATENCY;
-    p->hierarchy = RPL_HIERARCHY_STATIC;
+    p->hierarchy = RPL_HIERARCHY_AUTO;
     p->teleport = 1;
     p->block_start = RPL_BLOCK_START_SEAMLESS;
     p->block_threshold = RPL_ENCODER_DEFAULT_BLOCK_THRESHOLD;
     p->min_block = 20;
     p->adapt_first_level = 1;
+    p->block_trial = 1;
+    p->trial_frames = 20;
     p->threads = 1;
     rpl_limits_default(&p->limits);
-}
-
-static uint64_t gcd64(uint64_t a, uint64_t b)
-{
-    while (b) {
-        uint64_t t = a % b;
-        a = b;
-        b = t;
-    }
-    return a;
 }
 
 /* The closed-loop error bound of quantiser q (common/quant.h) when every coefficient is off
@@ -81,36 +76,28 @@ static double error_bound(const rpl_quantizer *q, uint32_t n, double dev)
 /* Everything the encoder allocates, freed in one place. */
 typedef struct encoder_state {
     const rpl_hierarchy *h; /* the stream's (HIER) hierarchy, borrowed */
-    rpl_codec c;           /* the block and frame state machine the decoder runs too */
     rpl_container_writer cw;
-    rpl_rc_enc e;
-    rpl_coef_encoder ce;
-    rpl_win_encoder we;
-    rpl_pyramid_work *ww;   /* window: one work per frame of the window */
-    uint32_t nww;
-    const rpl_encoder_params *params;
-    uint32_t nv, nf;
+    rpl_block_coder bc;     /* the blocks and frames */
     uint8_t *mesh_pl, *hier_pl, *indx;
-    rpl_block_entry *blocks;
 } encoder_state;
 
 static void encoder_state_free(encoder_state *s)
 {
     rpl_container_writer_free(&s->cw);
-    rpl_rc_enc_free(&s->e);
-    rpl_codec_free(&s->c);
-    for (uint32_t t = 0; t < s->nww; t++)
-        rpl_pyramid_work_free(&s->ww[t]);
-    free(s->ww);
-    rpl_win_encoder_free(&s->we);
+    rpl_block_coder_free(&s->bc);
     free(s->mesh_pl);
     free(s->hier_pl);
     free(s->indx);
-    free(s->blocks);
 }
 
-/* Checks the parameters and the animation; *dgn receives the bounding-box diagonal. */
-static int check_input(const rpl_anim *a, const rpl_encoder_params *params, double *dgn,
+/* What the steps depend on (check_input() measures it). */
+typedef struct extent {
+    double diagonal; /* of the bounding box of every frame; 1 when it is 0 (one point) */
+    double max_abs;  /* the largest |coordinate| */
+} extent;
+
+/* Checks the parameters and the animation; *ext receives its extent. */
+static int check_input(const rpl_anim *a, const rpl_encoder_params *params, extent *ext,
                        rpl_diag *diag)
 {
     const double rel = params->rel_step;
@@ -153,10 +140,10 @@ static int check_input(const rpl_anim *a, const rpl_encoder_params *params, doub
     if (!(params->level_ratio > 0) || !(params->level_ratio <= 4))
         return rpl_fail(diag, RPL_ERR_INVALID_ARG, RPL_NOWHERE,
                         "encode: level_ratio must be in (0, 4], not %g", params->level_ratio);
-    if (params->hierarchy > RPL_HIERARCHY_ADAPTIVE || params->teleport > 1 ||
+    if (params->hierarchy > RPL_HIERARCHY_AUTO || params->teleport > 1 ||
         params->block_start > RPL_BLOCK_START_IFRAME || !(params->block_threshold >= 0) ||
         !(params->block_threshold < 1) || params->min_block < 1 || params->threads > 256 ||
-        params->adapt_first_level > 64 ||
+        params->adapt_first_level > 64 || params->block_trial > 1 ||
         params->block_start > RPL_BLOCK_START_IFRAME)
         return rpl_fail(diag, RPL_ERR_INVALID_ARG, RPL_NOWHERE,
                         "encode: bad hierarchy options (hierarchy %u, teleport %u, block start "
@@ -207,10 +194,32 @@ static int check_input(const rpl_anim *a, const rpl_encoder_params *params, doub
         lo[i % 3] = fmin(lo[i % 3], a->frames[i]);
         hi[i % 3] = fmax(hi[i % 3], a->frames[i]);
     }
+    /* in double: the extent of float coordinates is finite (at most 2 FLT_MAX per axis) */
     double d = sqrt((hi[0] - lo[0]) * (hi[0] - lo[0]) + (hi[1] - lo[1]) * (hi[1] - lo[1]) +
                     (hi[2] - lo[2]) * (hi[2] - lo[2]));
-    *dgn = d > 0 && isfinite(d) ? d : 1.0; /* a single point: any step works */
+    ext->diagonal = d > 0 && isfinite(d) ? d : 1.0; /* a single point: any step works */
+    ext->max_abs = 0;
+    for (int k = 0; k < 3; k++)
+        ext->max_abs = fmax(ext->max_abs, fmax(fabs(lo[k]), fabs(hi[k])));
     return RPL_OK;
+}
+
+/* RPL_HIERARCHY_AUTO's choice (params->long_term_lag resolved): the adaptive hierarchy when
+ * it can propose a block start that may pay, i.e. the motion does not loop (a block start
+ * would discard the long-term history: the plan makes none, docs/adapt.md) and a
+ * random-access block (the whole sequence without a keyframe interval) has room for two
+ * blocks of min_block frames; else the static one, which then costs no adaptation. Only
+ * with trials (block_trial): a proposed start is then taken only when it codes in fewer
+ * bytes, and random-access blocks keep the stream's hierarchy. */
+uint8_t rpl_encode_auto_hierarchy(const rpl_anim *a, const rpl_encoder_params *params)
+{
+    const uint64_t need = 2 * (uint64_t)params->min_block;
+    const uint32_t span = params->keyframe_interval && params->keyframe_interval < a->nframes
+                              ? params->keyframe_interval
+                              : a->nframes;
+    return params->long_term_lag == 0 && span >= need && params->block_trial
+               ? RPL_HIERARCHY_ADAPTIVE
+               : RPL_HIERARCHY_STATIC;
 }
 
 /* The long-term lag the encoder uses on its own (params->long_term_lag -1): the lag L in
@@ -265,157 +274,6 @@ uint32_t rpl_encode_loop_lag(const rpl_anim *a)
     }
     free(cen);
     return lag && best < 0.25 * d1 ? lag : 0;
-}
-
-/* Codes frame x into one FRAM chunk with the pyramid and quantiser the codec state picks;
- * the state then holds the decoder's reconstruction (s->c.recf). */
-static int encode_frame(encoder_state *s, double dz, const float *x, uint64_t *clamped,
-                        uint64_t *bytes, int *was_iframe, rpl_diag *diag, uint32_t f)
-{
-    const rpl_pyramid *pf;
-    const rpl_quantizer *q;
-    const int iframe = rpl_codec_frame(&s->c, &pf, &q);
-    rpl_rc_enc_reset(&s->e);
-    s->ce.rc = &s->e;
-    s->ce.iframe = iframe;
-    *was_iframe = iframe;
-    *clamped += rpl_pyramid_analyze_banded(pf, &s->c.w, q, dz, x, rpl_coef_encode_band, &s->ce,
-                                           s->c.qc, NULL);
-    const uint8_t *buf;
-    size_t fsize;
-    int st = rpl_rc_enc_finish(&s->e, &buf, &fsize);
-    if (st < 0 || (st = rpl_container_write_chunk(&s->cw, "FRAM", buf, fsize)) < 0)
-        return st;
-    *bytes = fsize + RPL_CHUNK_OVERHEAD;
-    size_t bad = 0;
-    rpl_diag fd;
-    rpl_diag_clear(&fd);
-    /* the reconstruction stays in the work's level-0 array */
-    if ((st = rpl_codec_end_frame(&s->c, s->c.w.x[0], &bad, &fd)) < 0) {
-        rpl_place at = RPL_NOWHERE;
-        at.frame = f;
-        if (st != RPL_ERR_FORMAT)
-            return rpl_fail(diag, st, at, "encode: frame %u: %s", f, fd.message);
-        /* the decoder would refuse the stream: so does the encoder */
-        at.vertex = (int64_t)bad;
-        return rpl_fail(diag, RPL_ERR_RANGE, at,
-                        "encode: frame %u, vertex %zu: the reconstruction is not finite as a "
-                        "float (coordinates too large)", f, bad);
-    }
-    return RPL_OK;
-}
-
-/* What the caller asked to see of frame f, once it is coded: its reconstruction, the state
- * hashes, progress. */
-static void emit_frame(encoder_state *s, uint32_t f)
-{
-    const rpl_encoder_params *params = s->params;
-    if (params->reconstruction)
-        memcpy(params->reconstruction + 3 * (size_t)s->nv * f, s->c.recf,
-               sizeof(float) * 3 * s->nv);
-    if (params->state_hashes) {
-        params->state_hashes[2 * (size_t)f] = s->c.coef_hash;
-        params->state_hashes[2 * (size_t)f + 1] = s->c.frame_hash;
-    }
-    if (params->progress)
-        params->progress(params->progress_user, f + 1, s->nf);
-}
-
-/* Codes the window of frames x[t] = a's frame f + t (t < the window's L) into one FRAM
- * chunk: band by band, each band of every frame of the window analysed from the frames'
- * reconstructed coarser levels (common/quant.h), then coded across the window
- * (encode/winenc.h); then each frame ends as any other (the state then holds its
- * reconstruction), the callers' per-frame outputs done by emit. */
-static int encode_window(encoder_state *s, const rpl_anim *a, uint32_t f, uint64_t *clamped,
-                         uint64_t *bytes, rpl_diag *diag)
-{
-    const rpl_pyramid *pf;
-    const rpl_quantizer *q;
-    uint32_t L = 0;
-    rpl_codec_window(&s->c, &pf, &q, &L);
-    const uint32_t nv = a->mesh.nverts, n = s->c.n;
-    const size_t row = 3 * s->c.nc;
-    rpl_rc_enc_reset(&s->e);
-    s->we.rc = &s->e;
-    const double *u[RPL_WIN_MAX];
-    int32_t *out[RPL_WIN_MAX];
-    for (uint32_t b = 0; b <= n; b++) {
-        size_t count = 0;
-        for (uint32_t t = 0; t < L; t++) {
-            count = rpl_analysis_band_values(pf, &s->ww[t], q, a->frames + 3 * (size_t)nv * (f + t),
-                                             b);
-            u[t] = s->ww[t].tmp;
-            out[t] = s->c.wbuf + row * t + 3 * s->c.m.band_start[b];
-        }
-        rpl_win_encode_band(&s->we, b, u, count, out);
-        for (uint32_t t = 0; t < L; t++)
-            *clamped += rpl_analysis_band_apply(pf, &s->ww[t], q, b, out[t]);
-    }
-    const uint8_t *buf;
-    size_t fsize;
-    int st = rpl_rc_enc_finish(&s->e, &buf, &fsize);
-    if (st < 0 || (st = rpl_container_write_chunk(&s->cw, "FRAM", buf, fsize)) < 0)
-        return st;
-    *bytes = fsize + RPL_CHUNK_OVERHEAD;
-    for (uint32_t t = 0; t < L; t++) {
-        const rpl_pyramid *pt;
-        const rpl_quantizer *qt;
-        (void)rpl_codec_frame(&s->c, &pt, &qt); /* frame t's values from the window */
-        size_t bad = 0;
-        rpl_diag fd;
-        rpl_diag_clear(&fd);
-        if ((st = rpl_codec_end_frame(&s->c, s->ww[t].x[0], &bad, &fd)) < 0) {
-            rpl_place at = RPL_NOWHERE;
-            at.frame = f + t;
-            if (st != RPL_ERR_FORMAT)
-                return rpl_fail(diag, st, at, "encode: frame %u: %s", f + t, fd.message);
-            at.vertex = (int64_t)bad;
-            return rpl_fail(diag, RPL_ERR_RANGE, at,
-                            "encode: frame %u, vertex %zu: the reconstruction is not finite as "
-                            "a float (coordinates too large)", f + t, bad);
-        }
-        emit_frame(s, f + t);
-    }
-    return RPL_OK;
-}
-
-/* The BLCK payload of plan block pb (index b) after hierarchy `prev`: head, steps, then the
- * block's hierarchy (own) or the transition from prev (seamless). *tail_bytes: that part. */
-static int write_blck(encoder_state *s, uint32_t b, const rpl_plan_block *pb,
-                      const rpl_hierarchy *prev, const rpl_quantizer *q, uint32_t n,
-                      uint64_t *tail_bytes)
-{
-    uint8_t *tail = NULL;
-    size_t tsize = 0;
-    int st = RPL_OK;
-    if (pb->kind == RPL_BLCK_OWN)
-        st = rpl_payload_hier_write(&pb->h, &tail, &tsize);
-    else if (pb->kind == RPL_BLCK_SEAMLESS)
-        st = rpl_transition_write(prev, &pb->h, &tail, &tsize);
-    if (st < 0)
-        return st;
-    const size_t fixed = rpl_blck_size(s->h->nlevels, RPL_CODER_VERSION);
-    uint8_t *blck = malloc(fixed + tsize);
-    if (!blck) {
-        free(tail);
-        return RPL_ERR_NOMEM;
-    }
-    memset(blck, 0, RPL_BLCK_HEAD_SIZE);
-    rpl_store_le32(blck, b);
-    rpl_store_le32(blck + 4, pb->first_frame);
-    rpl_store_le32(blck + 8, pb->frames);
-    blck[12] = pb->kind;
-    blck[13] = pb->kind == RPL_BLCK_SEAMLESS ? pb->weights : 0;
-    rpl_store_f64(blck + RPL_BLCK_HEAD_SIZE, q->coarse_step);
-    for (uint32_t k = 0; k < n; k++)
-        rpl_store_f64(blck + RPL_BLCK_HEAD_SIZE + 8 * (1 + (size_t)k), q->step[k]);
-    if (tsize)
-        memcpy(blck + fixed, tail, tsize);
-    free(tail);
-    st = rpl_container_write_chunk(&s->cw, "BLCK", blck, fixed + tsize);
-    free(blck);
-    *tail_bytes = tsize;
-    return st;
 }
 
 /* Block b of a plan, when the blocks before it end at frame `next` of nf: it starts there,
@@ -518,9 +376,31 @@ static const rpl_plan_block *feed_get(plan_feed *f, uint32_t b, int *st)
     return ok ? &f->plan.b[b] : NULL;
 }
 
-static int encode_feed(const rpl_anim *a, const rpl_encoder_params *params, double dgn,
-                       const rpl_hierarchy *h0, plan_feed *feed, uint8_t **out, size_t *size,
-                       rpl_encode_stats *stats, rpl_diag *diag);
+static int encode_feed(const rpl_anim *a, const rpl_encoder_params *params, const extent *ext,
+                       const rpl_hierarchy *h0, plan_feed *feed, const uint8_t *mesh_pl,
+                       size_t mesh_n, uint8_t **out, size_t *size, rpl_encode_stats *stats,
+                       rpl_diag *diag);
+
+static int encode_stream(const rpl_anim *a, const rpl_encoder_params *params, const extent *ext,
+                         const uint8_t *mesh_pl, size_t mesh_n, uint8_t **out, size_t *size,
+                         rpl_encode_stats *stats, rpl_diag *diag);
+
+/* The first frame after f where a random-access block starts (the block coder's trials stop
+ * there): from the plan when it is complete, else every kint frames (the adaptive plan's
+ * random-access points). */
+static uint32_t feed_next_ra(void *user, uint32_t f)
+{
+    const plan_feed *fd = user;
+    const uint32_t nf = fd->a->nframes;
+    if (!fd->threaded) {
+        for (uint32_t b = 0; b < fd->plan.nblocks; b++)
+            if (fd->plan.b[b].first_frame > f && fd->plan.b[b].kind != RPL_BLCK_SEAMLESS)
+                return fd->plan.b[b].first_frame;
+        return nf;
+    }
+    const uint64_t r = ((uint64_t)f / fd->kint + 1) * fd->kint;
+    return r < nf ? (uint32_t)r : nf;
+}
 
 /* The number of threads `threads` asks for (0: the machine's cores). */
 static uint32_t thread_count(uint32_t threads)
@@ -547,10 +427,50 @@ int rpl_encode_anim(const rpl_anim *a, const rpl_encoder_params *params, uint8_t
     }
     if (!a || !out || !size)
         return rpl_fail(diag, RPL_ERR_INVALID_ARG, RPL_NOWHERE, "encode: NULL argument");
-    double dgn = 1.0;
-    int st = check_input(a, params, &dgn, diag);
+    extent ext;
+    int st = check_input(a, params, &ext, diag);
     if (st < 0)
         return st;
+    if (params->mesh_order > RPL_MESH_ORDER_RENUMBER_NOMAP)
+        return rpl_fail(diag, RPL_ERR_INVALID_ARG, RPL_NOWHERE, "encode: mesh order %u",
+                        params->mesh_order);
+    /* everything after MESH is coded on what the decoder gets from it */
+    rpl_stream_anim sa;
+    if ((st = rpl_stream_anim_build(&sa, a, params->mesh_order)) < 0)
+        return rpl_fail(diag, st, RPL_NOWHERE, "encode: the MESH payload: %s",
+                        rpl_strerror(st));
+    rpl_encoder_params ps = *params;
+    float *recon = NULL; /* renumbered: the reconstruction in the stream's order */
+    if (params->reconstruction && sa.vertex_ids) {
+        recon = malloc(sizeof(float) * 3 * (size_t)a->mesh.nverts * a->nframes);
+        if (!recon) {
+            rpl_stream_anim_free(&sa);
+            return RPL_ERR_NOMEM;
+        }
+        ps.reconstruction = recon;
+    }
+    st = encode_stream(&sa.anim, &ps, &ext, sa.payload, sa.size, out, size, stats, diag);
+    if (st >= 0 && recon)
+        rpl_stream_anim_to_input(&sa, recon, params->reconstruction, a->nframes);
+    free(recon);
+    rpl_stream_anim_free(&sa);
+    return st;
+}
+
+/* rpl_encode_anim() on the animation in the stream's order (its MESH payload mesh_pl; the
+ * extent ext of the input's, which renumbering does not change). */
+static int encode_stream(const rpl_anim *a, const rpl_encoder_params *params, const extent *ext,
+                         const uint8_t *mesh_pl, size_t mesh_n, uint8_t **out, size_t *size,
+                         rpl_encode_stats *stats, rpl_diag *diag)
+{
+    int st = RPL_OK;
+    /* the loop's lag found once, for the planner and the coder */
+    rpl_encoder_params resolved = *params;
+    if (resolved.long_term_lag < 0)
+        resolved.long_term_lag = (int32_t)rpl_encode_loop_lag(a);
+    if (resolved.hierarchy == RPL_HIERARCHY_AUTO)
+        resolved.hierarchy = rpl_encode_auto_hierarchy(a, &resolved);
+    params = &resolved;
     const uint32_t nv = a->mesh.nverts, nt = a->mesh.ntris, nf = a->nframes;
     const uint32_t kint = params->keyframe_interval && params->keyframe_interval < nf
                               ? params->keyframe_interval
@@ -597,7 +517,7 @@ int rpl_encode_anim(const rpl_anim *a, const rpl_encoder_params *params, uint8_t
         }
     }
     if (st >= 0)
-        st = encode_feed(a, params, dgn, &h0, &feed, out, size, stats, diag);
+        st = encode_feed(a, params, ext, &h0, &feed, mesh_pl, mesh_n, out, size, stats, diag);
     if (started) {
         pthread_join(planner, NULL);
         pthread_cond_destroy(&feed.cv);
@@ -625,8 +545,8 @@ int rpl_encode_planned(const rpl_anim *a, const rpl_encoder_params *params,
         *size = 0;
     if (!a || !params || !h0 || !out || !size)
         return rpl_fail(diag, RPL_ERR_INVALID_ARG, RPL_NOWHERE, "encode: NULL argument");
-    double dgn = 1.0;
-    int st = check_input(a, params, &dgn, diag);
+    extent ext;
+    int st = check_input(a, params, &ext, diag);
     if (st < 0)
         return st;
     if (!plan_ok(plan, h0, a->nframes))
@@ -634,15 +554,19 @@ int rpl_encode_planned(const rpl_anim *a, const rpl_encoder_params *params,
     plan_feed feed;
     memset(&feed, 0, sizeof feed);
     feed.plan = *plan; /* borrowed: not freed here */
+    feed.a = a;
+    feed.kint = a->nframes;
     feed.ready = plan->nblocks;
     feed.done = 1;
-    return encode_feed(a, params, dgn, h0, &feed, out, size, stats, diag);
+    return encode_feed(a, params, &ext, h0, &feed, NULL, 0, out, size, stats, diag);
 }
 
-/* The encode proper, on a checked animation (check_input() gave its diagonal dgn). */
-static int encode_feed(const rpl_anim *a, const rpl_encoder_params *params, double dgn,
-                       const rpl_hierarchy *h0, plan_feed *feed, uint8_t **out, size_t *size,
-                       rpl_encode_stats *stats, rpl_diag *diag)
+/* The encode proper, on a checked animation (check_input() gave its extent ext) in the
+ * stream's order, whose MESH payload is mesh_pl (borrowed; NULL: a's connectivity, kept). */
+static int encode_feed(const rpl_anim *a, const rpl_encoder_params *params, const extent *ext,
+                       const rpl_hierarchy *h0, plan_feed *feed, const uint8_t *mesh_pl,
+                       size_t mesh_n, uint8_t **out, size_t *size, rpl_encode_stats *stats,
+                       rpl_diag *diag)
 {
     if (out)
         *out = NULL;
@@ -651,33 +575,62 @@ static int encode_feed(const rpl_anim *a, const rpl_encoder_params *params, doub
     int st = RPL_OK;
     const double rel = params->rel_step;
     const uint32_t nv = a->mesh.nverts, nt = a->mesh.ntris, nf = a->nframes;
-    uint32_t nblocks = 0;
 
     encoder_state S;
     memset(&S, 0, sizeof S);
     encoder_state *s = &S;
     s->h = h0;
     rpl_container_writer_init(&s->cw);
-    rpl_rc_enc_init(&s->e);
-    uint64_t clamped = 0, iframe_bytes = 0, iframes_bytes = 0, transition_bytes = 0;
     size_t mesh_bytes = 0, hier_bytes = 0;
-    uint32_t ra_blocks = 0;
 
     const uint32_t lag = params->long_term_lag >= 0 ? (uint32_t)params->long_term_lag
                                                     : rpl_encode_loop_lag(a);
     /* the window: the latency, at most the lag when there is one (the long-term prediction
      * of a window needs the lag frames before it) */
     const uint32_t window = lag >= 2 && lag < params->latency ? lag : params->latency;
-    s->params = params;
-    s->nv = nv;
-    s->nf = nf;
-    const double iratio = params->iframe_ratio, tratio = params->tangent_ratio;
+    const double tratio = params->tangent_ratio, bratio = params->block_iframe_ratio;
     const double dz = 0.2;
     const uint32_t kint = params->keyframe_interval && params->keyframe_interval < nf
                               ? params->keyframe_interval
                               : 0;
-    /* the coder block first: the codec state the decoder will run is configured from it */
-    rpl_coder_block cb = {.version = RPL_CODER_VERSION, .rel_step = rel, .iframe_ratio = iratio,
+    /* the steps first: their plan may raise the I-frame ratio the coder block carries */
+    const uint32_t n = s->h->nlevels - 1;
+    const double dgn = ext->diagonal;
+    rpl_step_plan sp;
+    rpl_encode_steps(n, rel, dgn, params->level_ratio, params->iframe_ratio, ext->max_abs, &sp);
+    const double iratio = sp.iframe_ratio;
+    double *steps = sp.step, isteps[RPL_ENCODE_MAX_STEPS], bsteps[RPL_ENCODE_MAX_STEPS];
+    double basked[RPL_ENCODE_MAX_STEPS];
+    for (uint32_t k = 0; k < n; k++) {
+        isteps[k] = iratio * steps[k];
+        bsteps[k] = bratio * steps[k];
+        basked[k] = bratio * sp.asked[k];
+    }
+    rpl_quantizer q = {.coarse_step = sp.coarse_step, .step = steps, .tangent_ratio = tratio};
+    rpl_quantizer qi = {.coarse_step = iratio * q.coarse_step, .step = isteps,
+                        .tangent_ratio = tratio};
+    /* v3: the I-frames of the random-access blocks after the first */
+    const rpl_quantizer qb = {.coarse_step = bratio * q.coarse_step, .step = bsteps,
+                              .tangent_ratio = tratio};
+    /* the bounds the asked steps give (those I-frames': at bratio x them); checked on every
+     * frame when the coarse step was raised above them */
+    const rpl_quantizer qa = {.coarse_step = sp.asked_coarse, .step = sp.asked,
+                              .tangent_ratio = tratio};
+    const rpl_quantizer qab = {.coarse_step = bratio * sp.asked_coarse, .step = basked,
+                               .tangent_ratio = tratio};
+    const double dev = params->max_deviation, asked = error_bound(&qa, n, dev);
+    const double asked_block = fmax(asked, error_bound(&qab, n, dev));
+    const int check = sp.floored && (error_bound(&q, n, dev) > asked ||
+                                     error_bound(&qi, n, dev) > asked ||
+                                     error_bound(&qb, n, dev) > asked_block);
+    const rpl_frame_check chk = {.rel = rel,
+                                 .bound = check ? asked : 0,
+                                 .bound_block = check ? asked_block : 0,
+                                 .max_abs = ext->max_abs};
+    /* the coder block: the codec state the decoder will run is configured from it */
+    /* v4 only with windows: without, the stream is v3's, byte for byte */
+    const unsigned version = window ? RPL_CODER_VERSION : RPL_CODER_VERSION_V3;
+    rpl_coder_block cb = {.version = version, .rel_step = rel, .iframe_ratio = iratio,
                           .tangent_ratio = tratio, .deadzone = dz,
                           .gs_sweeps = (uint8_t)params->gs_sweeps,
                           .relax_rule = (uint8_t)params->relax_rule,
@@ -687,82 +640,42 @@ static int encode_feed(const rpl_anim *a, const rpl_encoder_params *params, doub
                           .feature_sigma = params->feature_sigma,
                           .keyframe_interval = kint, .blocks = 0,
                           .long_lag = (uint16_t)lag,
-                          .block_iframe_ratio = params->block_iframe_ratio,
-                          .window = (uint8_t)window};
+                          .block_iframe_ratio = bratio, .window = (uint8_t)window};
     rpl_codec_config cfg;
     rpl_codec_config_from_block(&cfg, &cb);
     cfg.keep_frames = 1; /* speed: each local frame computed once per analysis */
     cfg.check = 0;       /* the encoder's hierarchies are valid by construction */
-    if ((st = rpl_codec_init(&s->c, &cfg, s->h, diag)) < 0)
-        goto done;
-    rpl_coef_encoder_init(&s->ce, &s->c.m, params->rdo_lambda, params->max_deviation);
-    if (window) {
-        /* a work per frame of the window (every pyramid of the stream has HIER's level
-         * sizes: the geometry-free one sizes them) */
-        if ((st = rpl_win_encoder_init(&s->we, &s->c.wm, &s->c.m, params->rdo_lambda,
-                                       params->max_deviation)) < 0 ||
-            !(s->ww = calloc(window, sizeof *s->ww))) {
-            st = RPL_ERR_NOMEM;
+    if (!mesh_pl) {
+        if ((st = rpl_payload_mesh_write(&a->mesh, RPL_MESH_ORDER_KEEP, &s->mesh_pl, &mesh_n,
+                                         NULL)) < 0)
             goto done;
-        }
-        for (; s->nww < window; s->nww++)
-            if ((st = rpl_pyramid_work_init(&s->ww[s->nww], &s->c.pu)) < 0 ||
-                (st = rpl_pyramid_work_add_frames(&s->ww[s->nww], &s->c.pu)) < 0) {
-                rpl_pyramid_work_free(&s->ww[s->nww]);
-                goto done;
-            }
+        mesh_pl = s->mesh_pl;
     }
-    if ((st = rpl_payload_mesh_write(a->mesh.tris, nt, nv, &s->mesh_pl, &mesh_bytes)) < 0 ||
-        (st = rpl_payload_hier_write(s->h, &s->hier_pl, &hier_bytes)) < 0)
+    mesh_bytes = mesh_n;
+    if ((st = rpl_payload_hier_write(s->h, &s->hier_pl, &hier_bytes)) < 0)
         goto done;
-
-    const uint32_t n = s->h->nlevels - 1;
-    double steps[RPL_HIER_MAX_LEVELS], isteps[RPL_HIER_MAX_LEVELS];
-    for (uint32_t k = 0; k < n; k++) {
-        steps[k] = rel * dgn * pow(params->level_ratio, (double)k); /* finest: rel * dgn */
-        isteps[k] = iratio * steps[k];
-    }
-    /* the coarsest positions: half the coarsest detail step (one level: half the step) */
-    const double cstep = (getenv("RPL_X_CSTEP") ? atof(getenv("RPL_X_CSTEP")) : 0.5) * (n ? steps[n - 1] : rel * dgn);
-    rpl_quantizer q = {.coarse_step = cstep, .step = steps, .tangent_ratio = tratio};
-    rpl_quantizer qi = {.coarse_step = iratio * q.coarse_step, .step = isteps,
-                        .tangent_ratio = tratio};
-    if (rpl_quantizer_check(&s->c.pu, &q) < 0 || rpl_quantizer_check(&s->c.pu, &qi) < 0) {
-        st = rpl_fail(diag, RPL_ERR_INVALID_ARG, RPL_NOWHERE,
-                      "encode: step %g of a diagonal %g gives unusable steps", rel, dgn);
-        goto done;
-    }
-    s->blocks = calloc(nf, sizeof *s->blocks); /* at most a block per frame */
-    if (!s->blocks) {
-        st = RPL_ERR_NOMEM;
-        goto done;
-    }
-
     /* header, MESH, HIER, (meta), then the blocks; INDX goes in before the blocks once their
      * number and offsets are known (the plan may still be growing while they are coded).
      * The coder block's block count is written then too. */
-    uint8_t cbytes[RPL_CODER_BLOCK_SIZE]; /* v4's */
+    uint8_t cbytes[RPL_CODER_BLOCK_SIZE];
+    const unsigned cbsize = rpl_coder_block_size(version);
     rpl_coder_block_write(&cb, cbytes);
     rpl_stream_header hd;
     memset(&hd, 0, sizeof hd);
     hd.vertices = nv;
     hd.triangles = nt;
     hd.frames = nf;
-    if (a->frame_rate > 0 && a->frame_rate < 1e6) {
-        uint64_t num = (uint64_t)llround(a->frame_rate * 1000.0), den = 1000;
-        uint64_t g = gcd64(num, den);
-        if (num > 0 && g) {
-            hd.rate_num = (uint32_t)(num / g);
-            hd.rate_den = (uint32_t)(den / g);
-        }
-    }
+    /* the rate as the simplest fraction within 1e-9 of it (30000/1001 stays 30000/1001) */
+    if (a->frame_rate > 0 && a->frame_rate <= 1e6 &&
+        !rpl_fraction(a->frame_rate, 1e-9, 1000000, &hd.rate_num, &hd.rate_den))
+        hd.rate_num = hd.rate_den = 0;
     hd.scale = 1.0;
     hd.coder_params = cbytes;
-    hd.coder_params_size = RPL_CODER_BLOCK_SIZE;
+    hd.coder_params_size = cbsize;
     if ((st = rpl_container_write_header(&s->cw, &hd)) < 0)
         goto done;
     size_t header_bytes = s->cw.size;
-    if ((st = rpl_container_write_chunk(&s->cw, "MESH", s->mesh_pl, mesh_bytes)) < 0 ||
+    if ((st = rpl_container_write_chunk(&s->cw, "MESH", mesh_pl, mesh_bytes)) < 0 ||
         (st = rpl_container_write_chunk(&s->cw, "HIER", s->hier_pl, hier_bytes)) < 0)
         goto done;
     if (params->metadata && *params->metadata &&
@@ -771,8 +684,22 @@ static int encode_feed(const rpl_anim *a, const rpl_encoder_params *params, doub
         goto done;
     const size_t indx_at = s->cw.size;
 
+    const rpl_block_coder_config bcfg = {
+        .a = a, .h0 = h0, .codec = &cfg, .q = &q, .deadzone = dz, .lambda = params->rdo_lambda,
+        .max_dev = params->max_deviation, .check = &chk,
+        .trials = params->hierarchy == RPL_HIERARCHY_ADAPTIVE && params->block_trial,
+        .trial_frames = params->trial_frames, .next_random_access = feed_next_ra,
+        .user = feed, .diagonal = dgn, .cw = &s->cw, .indx_at = indx_at,
+        .params = params};
+    if ((st = rpl_block_coder_init(&s->bc, &bcfg, diag)) < 0)
+        goto done;
+    if (rpl_quantizer_check(&s->bc.cs[0].pu, &q) < 0 ||
+        rpl_quantizer_check(&s->bc.cs[0].pu, &qi) < 0) {
+        st = rpl_fail(diag, RPL_ERR_INVALID_ARG, RPL_NOWHERE,
+                      "encode: step %g of a diagonal %g gives unusable steps", rel, dgn);
+        goto done;
+    }
     uint32_t next = 0; /* the first frame of the next block */
-    const rpl_hierarchy *prev_h = s->h; /* the hierarchy of the block before */
     for (uint32_t b = 0;; b++) {
         const rpl_plan_block *pb = feed_get(feed, b, &st);
         if (!pb) {
@@ -787,55 +714,14 @@ static int encode_feed(const rpl_anim *a, const rpl_encoder_params *params, doub
             goto done;
         }
         next += pb->frames;
-        nblocks = b + 1;
-        const uint32_t f0 = pb->first_frame, cnt = pb->frames;
-        const int seamless = pb->kind == RPL_BLCK_SEAMLESS;
-        s->blocks[b] = (rpl_block_entry){f0, cnt, s->cw.size - indx_at, pb->kind};
-        uint64_t tb = 0;
-        if ((st = write_blck(s, b, pb, prev_h, &q, n, &tb)) < 0)
+        if ((st = rpl_block_coder_add(&s->bc, pb, diag)) < 0)
             goto done;
-        transition_bytes += tb;
-        rpl_diag bd;
-        rpl_diag_clear(&bd);
-        st = rpl_codec_begin_block(&s->c, pb->kind, pb->weights,
-                                   pb->kind == RPL_BLCK_STREAM ? NULL : &pb->h, NULL, q.coarse_step,
-                                   steps, cnt, b == 0, &bd);
-        if (st < 0) {
-            rpl_fail(diag, st, RPL_NOWHERE, "encode: block %u: %s", b, bd.message);
-            goto done;
-        }
-        prev_h = s->c.cur;
-        ra_blocks += !seamless;
-        for (uint32_t f = f0; f < f0 + cnt;) {
-            const float *x = a->frames + 3 * (size_t)nv * f;
-            uint64_t fb = 0;
-            int iframe = 0;
-            const uint32_t wl = rpl_codec_chunk_frames(&s->c);
-            if (wl) { /* a window of wl frames */
-                if ((st = encode_window(s, a, f, &clamped, &fb, diag)) < 0)
-                    goto done;
-                f += wl;
-                continue;
-            }
-            if ((st = encode_frame(s, dz, x, &clamped, &fb, &iframe, diag, f)) < 0)
-                goto done;
-            emit_frame(s, f);
-            if (f == 0)
-                iframe_bytes = fb;
-            if (iframe)
-                iframes_bytes += fb;
-            f++;
-        }
-        if (params->block_report) {
-            rpl_block_report r = {
-                .index = b, .first_frame = f0, .frames = cnt,
-                .random_access = !seamless, .own_hierarchy = pb->kind != RPL_BLCK_STREAM,
-                .swaps = pb->swaps, .rep_changes = pb->rep_changes, .teleports = pb->teleports,
-                .hierarchy_bytes = tb, .bytes = s->cw.size - indx_at - s->blocks[b].offset};
-            params->block_report(params->block_report_user, &r);
-        }
     }
+    if ((st = rpl_block_coder_finish(&s->bc, diag)) < 0)
+        goto done;
     /* the index: block offsets were taken relative to where it goes */
+    const rpl_block_entry *blocks = s->bc.blocks;
+    const uint32_t nblocks = s->bc.nblocks;
     const size_t indx_size = rpl_indx_size(nblocks);
     if (!(s->indx = calloc(indx_size, 1))) {
         st = RPL_ERR_NOMEM;
@@ -843,16 +729,16 @@ static int encode_feed(const rpl_anim *a, const rpl_encoder_params *params, doub
     }
     for (uint32_t b = 0; b < nblocks; b++) {
         uint8_t *e = s->indx + 4 + RPL_INDX_ENTRY_SIZE * (size_t)b;
-        rpl_store_le32(e, s->blocks[b].first_frame);
-        rpl_store_le32(e + 4, s->blocks[b].frames |
-                                  (s->blocks[b].kind == RPL_BLCK_SEAMLESS ? RPL_INDX_CONTINUES : 0));
-        rpl_store_le64(e + 8, indx_at + RPL_CHUNK_OVERHEAD + indx_size + s->blocks[b].offset);
+        rpl_store_le32(e, blocks[b].first_frame);
+        rpl_store_le32(e + 4, blocks[b].frames |
+                                  (blocks[b].kind == RPL_BLCK_SEAMLESS ? RPL_INDX_CONTINUES : 0));
+        rpl_store_le64(e + 8, indx_at + RPL_CHUNK_OVERHEAD + indx_size + blocks[b].offset);
     }
     rpl_store_le32(s->indx, nblocks);
     cb.blocks = nblocks;
     rpl_coder_block_write(&cb, cbytes);
     if ((st = rpl_container_insert_chunk(&s->cw, indx_at, "INDX", s->indx, indx_size)) < 0 ||
-        (st = rpl_container_patch_header_coder(&s->cw, cbytes, RPL_CODER_BLOCK_SIZE)) < 0 ||
+        (st = rpl_container_patch_header_coder(&s->cw, cbytes, cbsize)) < 0 ||
         (st = rpl_container_write_end(&s->cw)) < 0)
         goto done;
     size_t total = 0;
@@ -863,6 +749,7 @@ static int encode_feed(const rpl_anim *a, const rpl_encoder_params *params, doub
     }
     *size = total;
     if (stats) {
+        const rpl_block_coder_stats *bs = &s->bc.stats;
         memset(stats, 0, sizeof *stats);
         stats->total_bytes = total;
         stats->header_bytes = header_bytes;
@@ -873,24 +760,27 @@ static int encode_feed(const rpl_anim *a, const rpl_encoder_params *params, doub
                                 : 0;
         stats->coef_bytes = total - header_bytes - stats->mesh_bytes - stats->hierarchy_bytes -
                             stats->meta_bytes - RPL_CHUNK_OVERHEAD;
-        stats->iframe_bytes = iframe_bytes;
+        stats->iframe_bytes = bs->iframe_bytes;
         stats->levels = s->h->nlevels;
-        stats->clamped = clamped;
+        stats->clamped = 0; /* the frame checks refuse clamping (encode/framecheck.h) */
         stats->diagonal = dgn;
-        stats->max_error_bound = error_bound(&q, n, params->max_deviation);
-        double ib = error_bound(&qi, n, params->max_deviation);
-        if (ib > stats->max_error_bound)
-            stats->max_error_bound = ib;
+        /* P-frames, I-frames, and (v3) the later random-access blocks' I-frames */
+        stats->max_error_bound = fmax(error_bound(&q, n, dev), error_bound(&qi, n, dev));
+        if (bs->random_access > 1)
+            stats->max_error_bound = fmax(stats->max_error_bound, error_bound(&qb, n, dev));
         stats->blocks = nblocks;
-        stats->random_access_blocks = ra_blocks;
-        stats->transition_bytes = transition_bytes;
-        stats->iframes_bytes = iframes_bytes;
-        stats->intra_bands = s->ce.bands[RPL_COEF_INTRA] + s->we.bands[RPL_COEF_INTRA];
-        stats->delta_bands = s->ce.bands[RPL_COEF_DELTA] + s->we.bands[RPL_COEF_DELTA];
-        stats->linear_bands = s->ce.bands[RPL_COEF_LINEAR] + s->we.bands[RPL_COEF_LINEAR];
-        stats->long_bands = s->ce.bands[RPL_COEF_LONG] + s->we.bands[RPL_COEF_LONG];
+        stats->random_access_blocks = bs->random_access;
+        stats->transition_bytes = bs->transition_bytes;
+        stats->iframes_bytes = bs->iframes_bytes;
+        stats->intra_bands = bs->bands[RPL_COEF_INTRA];
+        stats->delta_bands = bs->bands[RPL_COEF_DELTA];
+        stats->linear_bands = bs->bands[RPL_COEF_LINEAR];
+        stats->long_bands = bs->bands[RPL_COEF_LONG];
         stats->long_term_lag = lag;
         stats->window = window;
+        stats->coarse_bytes = bs->coarse_bits / 8;
+        stats->block_trials = bs->trials;
+        stats->block_trial_frames = bs->trial_frames;
     }
 done:
     if (st < 0 && diag && diag->code == 0)

@@ -26,9 +26,11 @@
 #ifndef RPL_ENCODE_RANGEENC_H
 #define RPL_ENCODE_RANGEENC_H
 
+#include <math.h>
 #include <stddef.h>
 #include <stdint.h>
 
+#include "common/rcio.h"
 #include "common/rcmodel.h"
 
 typedef struct rpl_rc_enc {
@@ -79,9 +81,21 @@ static inline void rpl_rc_enc_bit(rpl_rc_enc *e, rpl_rc_prob *c, unsigned bin)
     }
 }
 
+/** The information coded so far, in bits: every byte shifted out of low (written or held)
+ * plus what the interval's width has taken of the 32-bit window. Statistics only (where the
+ * bits of a frame go); the difference across a run of symbols is their cost to within a
+ * fraction of a bit. */
+static inline double rpl_rc_enc_bits(const rpl_rc_enc *e)
+{
+    return 8.0 * (double)(e->size + e->pending + e->has_cache) + 32.0 - log2((double)e->range);
+}
+
 /** Codes the nbits (0..32) low bits of value, most significant first, each with
  * probability 1/2. nbits > 32 sets RPL_ERR_INVALID_ARG. */
 void rpl_rc_enc_bypass(rpl_rc_enc *e, uint32_t value, unsigned nbits);
+
+/** The encoding side of common/rcio.h over e (e must outlive the returned value). */
+rpl_rc_io rpl_rc_io_encoder(rpl_rc_enc *e);
 
 /** Codes v in [-(2^31 - 1), 2^31 - 1] with the binarisation of rcmodel.h and context set s
  * (adapted). INT32_MIN sets RPL_ERR_RANGE and codes nothing. */

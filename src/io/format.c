@@ -32,6 +32,9 @@ rpl_format rpl_format_from_ext(const char *path)
 
 int rpl_format_resolve(const char *path, int for_write, rpl_format *out, rpl_diag *diag)
 {
+    if (!path || !out)
+        return rpl_fail(diag, RPL_ERR_INVALID_ARG, RPL_NOWHERE,
+                        "rpl_format_resolve: NULL argument");
     int kind = rpl_path_kind(path);
     int err = errno;
     if (kind == RPL_PATH_DIR) {
