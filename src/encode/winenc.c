@@ -14,7 +14,7 @@ int rpl_win_encoder_init(rpl_win_encoder *we, rpl_win_model *wm, rpl_coef_model 
     memset(we, 0, sizeof *we);
     we->wm = wm;
     we->m = m;
-    we->lambda = lambda * (getenv("RPL_X_WLAMBDA") ? atof(getenv("RPL_X_WLAMBDA")) : 1.0);
+    we->lambda = lambda;
     we->max_dev = max_dev < 0.5 ? 0.5 : max_dev;
     rpl_bitcost_init(&we->bc);
     if (!(we->saved = malloc(m->ncoef ? m->ncoef : 1)))
@@ -174,25 +174,9 @@ static double band_cost(rpl_win_encoder *we, uint32_t b, const double *const *u,
     return total;
 }
 
-#include <stdio.h>
-static double xs_top[16], xs_val[16][8], xs_nz[16][8], xs_n[16][8], xs_coef[16], xs_mode[16][4];
-static int xs_on;
-static void xs_print(void)
-{
-    for (int b = 0; b < 16; b++) {
-        if (!xs_coef[b]) continue;
-        double tv = 0;
-        for (int g = 0; g < 8; g++) tv += xs_val[b][g];
-        fprintf(stderr, "band %d: coefs %.0f  top %.0f bits (%.2f/coef)  values %.0f bits  modes %.0f %.0f %.0f %.0f\n", b, xs_coef[b], xs_top[b], xs_top[b] / xs_coef[b], tv,
-                xs_mode[b][0], xs_mode[b][1], xs_mode[b][2], xs_mode[b][3]);
-        for (int g = 0; g < 6; g++)
-            if (xs_n[b][g]) fprintf(stderr, "   g%d: values %.0f nz %.3f bits %.0f (%.3f/val)\n", g, xs_n[b][g], xs_nz[b][g] / xs_n[b][g], xs_val[b][g], xs_val[b][g] / xs_n[b][g]);
-    }
-}
 void rpl_win_encode_band(rpl_win_encoder *we, uint32_t b, const double *const *u, size_t count,
                          int32_t *const *out)
 {
-    if (!xs_on && getenv("RPL_X_STATS")) { xs_on = 1; atexit(xs_print); }
     rpl_win_model *wm = we->wm;
     rpl_coef_model *m = we->m;
     const uint32_t L = wm->len;
@@ -229,7 +213,6 @@ void rpl_win_encode_band(rpl_win_encoder *we, uint32_t b, const double *const *u
     if ((mode == RPL_COEF_LINEAR || mode == RPL_COEF_LONG) && lok)
         rpl_rc_enc_bit(we->rc, &mc[2], mode == RPL_COEF_LONG);
     we->bands[mode]++;
-    if (xs_on) { xs_coef[b] += count; xs_mode[b][mode]++; }
     wm->mode[b] = (uint8_t)mode;
     const rpl_win_basis *basis = &wm->basis[rpl_win_mode_kind(mode)];
     for (size_t jj = 0; jj < count; jj++) {
@@ -240,7 +223,6 @@ void rpl_win_encode_band(rpl_win_encoder *we, uint32_t b, const double *const *u
         const unsigned ptop = rpl_win_parent_top(wm, m, j);
         for (unsigned i = 0; i < ng; i++) {
             const unsigned bin = ch.top > i;
-            if (xs_on) xs_top[b] += rpl_bitcost_bin(&we->bc, rpl_win_top_ctx(wm, m, b, j, i), bin);
             rpl_rc_enc_bit(we->rc, rpl_win_top_ctx(wm, m, b, j, i), bin);
             if (!bin)
                 break;
@@ -252,7 +234,6 @@ void rpl_win_encode_band(rpl_win_encoder *we, uint32_t b, const double *const *u
             int32_t prev = 0;
             for (uint32_t k = 0; k < nk; k++) {
                 const int32_t r = ch.r[c][k];
-                if (xs_on) { unsigned g = rpl_win_group(k); xs_n[b][g]++; xs_nz[b][g] += r != 0; xs_val[b][g] += b ? rpl_bitcost_sint(&we->bc, rpl_win_ctx(wm, b, c, k, prev, ptop, mode), r) : rpl_bitcost_wide(&we->bc, rpl_win_wctx(wm, c, k, prev, mode), r); }
                 if (b)
                     rpl_rc_enc_sint(we->rc, rpl_win_ctx(wm, b, c, k, prev, ptop, mode), r);
                 else
