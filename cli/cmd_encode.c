@@ -309,6 +309,7 @@ int cmd_encode(int argc, char **argv)
         json_uint(&j, "linear_bands", s.linear_bands);
         json_uint(&j, "long_bands", s.long_bands);
         json_uint(&j, "long_term_lag", s.long_term_lag);
+        json_uint(&j, "window", s.window);
         json_double(&j, "encode_seconds", secs);
         json_double(&j, "encode_Mvf_per_s", secs > 0 ? (double)nv * nf / secs * 1e-6 : 0.0);
         if (have_metrics) {
@@ -362,6 +363,8 @@ int cmd_encode(int argc, char **argv)
                    (unsigned long long)s.long_bands,
                    (unsigned long long)(s.intra_bands + s.delta_bands + s.linear_bands +
                                         s.long_bands));
+        if (s.window)
+            printf("  latency: P-frames in windows of up to %u frames\n", s.window);
         printf("  error bound per vertex %g\n", s.max_error_bound);
         if (have_metrics)
             printf("  decoded: KG %.4f, RMS %.3g, max %.3g of the diagonal, normals %.3f deg mean "

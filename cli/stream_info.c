@@ -122,6 +122,7 @@ static int on_header(void *ctx, const rpl_stream_header *h)
         rpl_coder_block_read(&cb, h->coder_params);
         s->coder_known = 1;
         s->keyframe_interval = cb.keyframe_interval;
+        s->window = cb.window;
         s->rel_step = cb.rel_step;
     }
     return 0;
@@ -192,6 +193,8 @@ void stream_info_print_text(const char *path, const stream_info *s)
     printf("  codec         coder version %u", s->coder_version);
     if (s->coder_known)
         printf(", step %g of the diagonal", s->rel_step);
+    if (s->window)
+        printf(", P-frames in windows of up to %u frames (latency)", s->window);
     printf("\n");
     printf("  blocks        %u, %u random-access (start with an I-frame", s->blocks,
            s->random_access);
@@ -276,6 +279,7 @@ void stream_info_print_json(json_out *j, const char *path, const stream_info *s)
     json_uint(j, "keyframe_interval", s->keyframe_interval);
     json_uint(j, "iframe_bytes", s->iframe_bytes);
     json_uint(j, "coder_version", s->coder_version);
+    json_uint(j, "window", s->window);
     json_key_array(j, "block_list");
     for (uint32_t i = 0; i < s->blocks && i < STREAM_INFO_MAX_BLOCKS; i++) {
         static const char *const kinds[] = {"random-access", "random-access-own", "seamless"};

@@ -31,6 +31,7 @@ typedef struct stream_info {
     int after_blck;          /* the next FRAM is a block's I-frame */
     int coder_known;         /* the coder block below was read (coder version 1 or 2) */
     uint32_t coder_version, keyframe_interval;
+    uint32_t window; /* v4: P-frames in windows of up to this many frames (the latency) */
     uint32_t levels;         /* the HIER chunk's level count (the BLCK step count) */
     int hier_coded;          /* the HIER payload's coded form */
     int mesh_known;          /* the MESH head below was read */

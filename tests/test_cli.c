@@ -256,7 +256,9 @@ static void test_stream_info(void **state)
     assert_int_equal(run("info --json sphere.rpl"), 0);
     const char *keys[] = {"\"format\":\"rpl\"", "\"vertices\":30", "\"triangles\":56",
                           "\"frames\":4", "\"bytes\":", "\"bpvf\":", "\"blocks\":1",
-                          "\"keyframes\":1", "\"FRAM\":{\"count\":4,"};
+                          "\"keyframes\":1", "\"window\":32",
+                          /* the I-frame, then the 3 P-frames in one window */
+                          "\"FRAM\":{\"count\":2,"};
     for (size_t i = 0; i < sizeof keys / sizeof *keys; i++)
         if (!strstr(io.out, keys[i]))
             fail_msg("ripple info --json sphere.rpl lacks %s: %s", keys[i], io.out);

@@ -37,6 +37,8 @@ typedef struct encoded {
 
 /* Block length of the next encode() (0: one block). */
 static uint32_t g_keyint;
+/* Latency of the next encode() (0: every frame coded on its own, the v3 stream). */
+static uint32_t g_latency = RPL_ENCODER_DEFAULT_LATENCY;
 
 static void encode(encoded *e, int which, double rel)
 {
@@ -50,6 +52,7 @@ static void encode(encoded *e, int which, double rel)
     rpl_encoder_default_params(&p);
     p.rel_step = rel;
     p.keyframe_interval = g_keyint;
+    p.latency = g_latency;
     size_t n = 3 * (size_t)e->a.mesh.nverts * e->a.nframes;
     e->recon = malloc(sizeof(float) * n);
     assert_non_null(e->recon);
@@ -173,18 +176,71 @@ static void check_golden(const char *name, const encoded *e)
 
 /* Codec v3 is frozen by tests/golden/sphere-v3.rpl (a 12 x 20 sphere, 6 frames, step 2e-3, a
  * random-access block every 2 frames: the later blocks' I-frames in the first I-frame's
- * weights; the coded MESH and HIER payloads). */
+ * weights; the coded MESH and HIER payloads), which the encoder writes at --latency 0. Codec
+ * v4's window coding by tests/golden/sphere-v4-window.rpl: the same sphere in one block at
+ * latency 4, its P-frames in a window of 4 frames and one of 1. */
 #define GOLDEN_KEYINT 2
+#define GOLDEN_LATENCY 4
+static void golden_encode(encoded *e, int window)
+{
+    g_keyint = window ? 0 : GOLDEN_KEYINT;
+    g_latency = window ? GOLDEN_LATENCY : 0;
+    encode(e, 1, 2e-3);
+    g_keyint = 0;
+    g_latency = RPL_ENCODER_DEFAULT_LATENCY;
+}
+
+/* rpl_container_parse callback: each FRAM chunk's first payload byte and size. */
+typedef struct fram_list {
+    uint8_t first[8];
+    size_t size[8];
+    uint32_t n;
+} fram_list;
+
+static int list_fram(void *ctx, const rpl_container_chunk *c)
+{
+    fram_list *l = ctx;
+    if (c->id == RPL_TAG_FRAM && l->n < 8) {
+        l->first[l->n] = c->size ? c->payload[0] : 0;
+        l->size[l->n++] = c->size;
+    }
+    return 0;
+}
+
 static void test_golden(void **state)
 {
     (void)state;
     encoded e;
-    g_keyint = GOLDEN_KEYINT;
-    encode(&e, 1, 2e-3);
-    g_keyint = 0;
+    golden_encode(&e, 0);
     assert_int_equal(e.stats.blocks, 3);
-    assert_int_equal(e.data[RPL_HEADER_FIXED_SIZE], RPL_CODER_VERSION);
+    assert_int_equal(e.stats.window, 0);
+    assert_int_equal(e.data[RPL_HEADER_FIXED_SIZE], RPL_CODER_VERSION_V3);
     check_golden("sphere-v3.rpl", &e);
+    encoded_free(&e);
+    golden_encode(&e, 1);
+    assert_int_equal(e.stats.blocks, 1);
+    assert_int_equal(e.stats.window, GOLDEN_LATENCY);
+    assert_int_equal(e.data[RPL_HEADER_FIXED_SIZE], RPL_CODER_VERSION);
+    check_golden("sphere-v4-window.rpl", &e);
+    encoded_free(&e);
+}
+
+/* The window golden's chunks (docs/bitstream.md "Codec v4"): the I-frame on its own, then
+ * windows of 4 and 1 frames, each led by its length. */
+static void test_window_chunks(void **state)
+{
+    (void)state;
+    encoded e;
+    golden_encode(&e, 1);
+    rpl_stream_header h;
+    fram_list l = {.n = 0};
+    assert_int_equal(rpl_container_parse(e.data, e.size, NULL, &h, list_fram, &l, NULL), 0);
+    assert_int_equal(h.coder_params_size, RPL_CODER_BLOCK_SIZE);
+    assert_int_equal(h.coder_params[72], GOLDEN_LATENCY); /* the window */
+    assert_int_equal(l.n, 3);
+    assert_int_equal(l.first[1], GOLDEN_LATENCY);
+    assert_int_equal(l.first[2], 1);
+    assert_true(l.size[1] > 1 && l.size[2] > 1);
     encoded_free(&e);
 }
 
@@ -261,6 +317,7 @@ static void test_golden_mesh(void **state)
         rpl_encoder_params p;
         rpl_encoder_default_params(&p);
         p.rel_step = 2e-3;
+        p.latency = 0; /* v3 goldens */
         p.mesh_order = renum ? RPL_MESH_ORDER_RENUMBER : RPL_MESH_ORDER_KEEP;
         const uint32_t nv = e.a.mesh.nverts, nt = e.a.mesh.ntris, nf = e.a.nframes;
         float *recon_in = malloc(sizeof(float) * 3 * (size_t)nv * nf);
@@ -322,7 +379,9 @@ static void test_golden_old(void **state)
             fail_msg("%s is missing", path);
         assert_int_equal(old[RPL_HEADER_FIXED_SIZE], v); /* really that version */
         encoded e;
+        g_latency = 0;
         encode(&e, 1, 2e-3);
+        g_latency = RPL_ENCODER_DEFAULT_LATENCY;
         decodes_to_recon(&e, old, n, v == 1 ? split_one : split_random);
         free(old);
         free(path);
@@ -353,6 +412,7 @@ static void check_morph_golden(const char *name, uint32_t want, int write)
         rpl_encoder_default_params(&p);
         p.rel_step = 2e-3;
         p.hierarchy = RPL_HIERARCHY_ADAPTIVE;
+        p.latency = 0;     /* a v3 golden */
         p.block_trial = 0; /* every proposed block: the golden has transitions */
         p.block_threshold = 0.001;
         p.min_block = 2;
@@ -521,17 +581,14 @@ static void test_streaming(void **state)
     encoded_free(&e);
 }
 
-/* On the golden stream itself (tests/golden/sphere-v3.rpl, which test_golden checks is what
- * the encoder writes): every prefix fails cleanly, every single-bit flip is detected, and
- * trailing bytes are reported. */
-static void test_prefixes_and_flips(void **state)
+/* On a golden stream itself (tests/golden/sphere-v3.rpl or, window, sphere-v4-window.rpl,
+ * which test_golden checks are what the encoder writes): every prefix fails cleanly, every
+ * single-bit flip is detected, and trailing bytes are reported. */
+static void prefixes_and_flips(int window)
 {
-    (void)state;
     encoded e;
-    g_keyint = GOLDEN_KEYINT;
-    encode(&e, 1, 2e-3);
-    g_keyint = 0;
-    char *path = test_join(getenv("RPL_GOLDEN_DIR"), "sphere-v3.rpl");
+    golden_encode(&e, window);
+    char *path = test_join(getenv("RPL_GOLDEN_DIR"), window ? "sphere-v4-window.rpl" : "sphere-v3.rpl");
     size_t gn = 0;
     uint8_t *golden = test_read_file(path, &gn);
     free(path);
@@ -578,6 +635,13 @@ static void test_prefixes_and_flips(void **state)
     free(p);
     free(out);
     encoded_free(&e);
+}
+
+static void test_prefixes_and_flips(void **state)
+{
+    (void)state;
+    prefixes_and_flips(0);
+    prefixes_and_flips(1);
 }
 
 /* Pushes data[from..size) into d until a frame is delivered into o or the stream ends. */
@@ -822,15 +886,15 @@ static void log_block(void *user, const rpl_block_report *r)
  * bytes: the forked state coded as the original would), fewer bytes than taking every
  * proposal, the same bytes with two threads, and the decoder's frames and state hashes are
  * the encoder's. */
-static void test_block_trials(void **state)
+static void block_trials(uint32_t latency)
 {
-    (void)state;
     rpl_anim a;
     rpl_encoder_params p;
     folding_cloth(&a, 32, 30, &p);
     const uint32_t nv = a.mesh.nverts, nf = a.nframes;
     const size_t fs = 3 * (size_t)nv;
     p.adapt_first_level = 1; /* the default: the finest clustering as built */
+    p.latency = latency;
     float *rec = malloc(sizeof(float) * fs * nf), *out = malloc(sizeof(float) * fs * nf);
     uint64_t *hashes = malloc(sizeof(uint64_t) * 2 * nf);
     assert_true(rec && out && hashes);
@@ -850,13 +914,29 @@ static void test_block_trials(void **state)
     size_t n1 = 0, n2 = 0, n3 = 0, n4 = 0;
     rpl_encode_stats st;
     assert_int_equal(rpl_encode_planned(&a, &p, &h0, &plan, &s1, &n1, &st, NULL), RPL_OK);
-    print_message("# trials: %u proposals, %u blocks kept, %llu frames coded twice, %zu bytes\n",
-                  st.block_trials, st.blocks, (unsigned long long)st.block_trial_frames, n1);
+    print_message("# trials, latency %u: %u proposals, %u blocks kept, %llu frames coded twice, "
+                  "%zu bytes\n", latency, st.block_trials, st.blocks,
+                  (unsigned long long)st.block_trial_frames, n1);
     assert_true(plan.nblocks > 2);
     /* every proposal tried, but those a trial ran on into */
     assert_true(st.block_trials >= 1 && st.block_trials <= plan.nblocks - 1);
-    assert_true(st.blocks > 1);                 /* a cut that pays */
+    /* a cut that pays (frames coded on their own: a window coder finds the folding cloth's
+     * motion cheap enough in the first hierarchy) */
+    assert_true(latency || st.blocks > 1);
     assert_true(st.blocks < plan.nblocks);      /* and one that does not */
+    /* the decoder's state hashes are the encoder's, frame by frame */
+    rpl_decoder *hd = NULL;
+    assert_int_equal(rpl_decoder_create(&hd, NULL), RPL_OK);
+    rpl_in_buffer hin = {s1, n1, 0};
+    for (uint32_t f = 0; f < nf; f++) {
+        rpl_frame_out fo = {.xyz = out, .xyz_stride = 12, .xyz_capacity = 12 * (size_t)nv};
+        assert_int_equal(next_frame(hd, &hin, &fo), RPL_OK);
+        assert_memory_equal(out, rec + fs * f, sizeof(float) * fs);
+        uint64_t ch = 0, fh = 0;
+        assert_int_equal(rpl_decoder_state_hash(hd, &ch, &fh), RPL_OK);
+        assert_true(ch == hashes[2 * f] && fh == hashes[2 * f + 1]);
+    }
+    rpl_decoder_destroy(&hd);
     assert_int_equal(log.n, st.blocks);
     /* the decoder's frames and state hashes are the encoder's */
     uint32_t got = 0;
@@ -884,8 +964,12 @@ static void test_block_trials(void **state)
     q.state_hashes = NULL;
     q.block_report = NULL;
     assert_int_equal(rpl_encode_planned(&a, &q, &h0, &chosen, &s2, &n2, NULL, NULL), RPL_OK);
-    assert_int_equal(n2, n1);
-    assert_memory_equal(s2, s1, n1);
+    /* (with windows, a refused cut's frames join the open block in windows cut at the
+     * candidate, which a plan of the kept blocks cuts elsewhere) */
+    if (!latency) {
+        assert_int_equal(n2, n1);
+        assert_memory_equal(s2, s1, n1);
+    }
     /* taking every proposal costs more */
     assert_int_equal(rpl_encode_planned(&a, &q, &h0, &plan, &s3, &n3, NULL, NULL), RPL_OK);
     /* and the static hierarchy more than the cut the trials kept */
@@ -896,7 +980,7 @@ static void test_block_trials(void **state)
     assert_int_equal(rpl_encode_planned(&a, &q, &h0, &one, &s0, &n0, NULL, NULL), RPL_OK);
     print_message("# every proposal: %zu bytes; static: %zu bytes\n", n3, n0);
     assert_true(n1 < n3);
-    assert_true(n1 < n0);
+    assert_true(latency || n1 < n0);
     free(s0);
     rpl_block_plan_free(&one);
     /* the whole encoder, with one or two threads: the same bytes */
@@ -925,6 +1009,13 @@ static void test_block_trials(void **state)
     free(out);
     free(hashes);
     rpl_anim_free(&a);
+}
+
+static void test_block_trials(void **state)
+{
+    (void)state;
+    block_trials(0);
+    block_trials(RPL_ENCODER_DEFAULT_LATENCY);
 }
 
 /* RPL_HIERARCHY_AUTO (the default): adaptive (the adapter runs: swaps) on a motion that does
@@ -1580,6 +1671,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_golden),
+        cmocka_unit_test(test_window_chunks),
         cmocka_unit_test(test_golden_mesh),
         cmocka_unit_test(test_round_trip),
         cmocka_unit_test(test_streaming),

@@ -301,7 +301,7 @@ static void test_no_allocation_per_frame(void **state)
     {
         rpl_decoder_params dp;
         rpl_decoder_default_params(&dp);
-        rpl_mem_stream ms = {0, 0, 0, 0, dp.max_chunk_size, 0};
+        rpl_mem_stream ms = {0, 0, 0, 0, dp.max_chunk_size, 0, 0};
         /* the public floor is the model's decoder before any stream, and create's limit */
         assert_true(rpl_decoder_memory_floor(&dp) == rpl_mem_decoder(&ms));
         assert_true(rpl_decoder_memory_floor(NULL) == rpl_mem_decoder(&ms));

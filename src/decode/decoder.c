@@ -110,7 +110,8 @@ uint64_t rpl_decoder_memory_estimate(const rpl_decoder_params *p, uint32_t verti
         rpl_decoder_default_params(&d);
         p = &d;
     }
-    rpl_mem_stream s = {vertices, triangles, max_blocks(p), RPL_COEF_MAX_LAG, p->max_chunk_size, 0};
+    rpl_mem_stream s = {vertices, triangles, max_blocks(p), RPL_COEF_MAX_LAG, p->max_chunk_size, 0,
+                        RPL_WIN_MAX};
     rpl_mem_levels h;
     rpl_mem_levels_halving(&h, vertices, triangles);
     return rpl_mem_peak(&s, &h, &h);
@@ -123,7 +124,7 @@ uint64_t rpl_decoder_memory_floor(const rpl_decoder_params *p)
         rpl_decoder_default_params(&d);
         p = &d;
     }
-    const rpl_mem_stream ms = {0, 0, 0, 0, p->max_chunk_size, 0};
+    const rpl_mem_stream ms = {0, 0, 0, 0, p->max_chunk_size, 0, 0};
     return rpl_mem_decoder(&ms);
 }
 
@@ -259,7 +260,7 @@ static int fail_reader(rpl_decoder *d, int st, int64_t base, const rpl_diag *dg,
 static rpl_mem_stream mem_stream(const rpl_decoder *d)
 {
     rpl_mem_stream s = {d->hdr.vertices, d->hdr.triangles, d->cb.blocks, d->cb.long_lag,
-                        d->params.max_chunk_size, d->mem_uvs};
+                        d->params.max_chunk_size, d->mem_uvs, d->cb.window};
     return s;
 }
 

@@ -15,6 +15,7 @@
 #include "common/rcmodel.h"
 #include "common/sweep.h"
 #include "common/transition.h"
+#include "common/winmodel.h"
 
 #define A RPL_MEM_ALLOC
 
@@ -213,6 +214,36 @@ static uint64_t coef_scratch(uint64_t V)
     return 2 * A(4 * V);
 }
 
+/* rpl_win_model_bind()'s lists for a coarsest level of Vc vertices and at most T0 triangles
+ * (any level's triangles are at most level 0's): the neighbour lists and band 0's transform
+ * coefficients of a window. */
+static uint64_t win_lists(uint64_t Vc, uint64_t T0)
+{
+    return A(4 * (Vc + 1)) + A(4 * (6 * T0 + 1)) + A(4 * (3 * (uint64_t)RPL_WIN_MAX * Vc + 1));
+}
+
+/* The window state of a stream with windows (codec_state.c, winmodel.c): the window's
+ * frames (12 bytes per vertex and frame of the window), the contexts, the tops, the bases,
+ * and the coarsest level's lists; at a rebind, the new lists and their scratch beside the
+ * old ones (win_bind). */
+static uint64_t win_state(const rpl_mem_stream *s, const rpl_mem_levels *h)
+{
+    if (!s->window)
+        return 0;
+    const uint64_t V = s->vertices, L = h->nlevels;
+    return A(12 * V * s->window) + A(3 * L * sizeof(rpl_rc_prob)) +
+           A(L * RPL_WIN_TOP_CTX * sizeof(rpl_rc_prob)) +
+           A(L * RPL_WIN_SETS_PER_BAND * sizeof(rpl_rc_sint_ctx)) + A(V) + A(L) +
+           A(RPL_WIN_KINDS * sizeof(rpl_win_basis)) + A(RPL_WIN_WSETS * sizeof(rpl_rc_wide_ctx)) +
+           win_lists(h->nverts[h->nlevels - 1], h->ntris[0]);
+}
+
+static uint64_t win_bind(const rpl_mem_stream *s, const rpl_mem_levels *p)
+{
+    const uint64_t Vc = p->nverts[p->nlevels - 1];
+    return s->window ? win_lists(Vc, p->ntris[0]) + A(4 * (Vc + 1)) : 0;
+}
+
 /* rpl_pyramid_work_init() (wavelet_only: no sigma, no frames). */
 static uint64_t work(const rpl_mem_levels *h)
 {
@@ -272,14 +303,15 @@ static uint64_t steady(const rpl_mem_stream *s, const rpl_mem_levels *h)
 {
     const uint64_t V = s->vertices;
     return base(s) + hierarchy(h) + 2 * A(12 * V) + work(h) + A(12 * V) +
-           coef_model(V, h->nlevels, s->lag) +
+           coef_model(V, h->nlevels, s->lag) + win_state(s, h) +
            (h->nlevels > 1 ? A(12 * (uint64_t)h->nverts[1]) : 0);
 }
 
 /* A pyramid's build on hierarchy p, and the coefficient model's rebinding to it. */
 static uint64_t pyramid_phase(const rpl_mem_stream *s, const rpl_mem_levels *p)
 {
-    return max64(pyramid_peak(p), pyramid_steady(p) + coef_scratch(s->vertices));
+    return max64(pyramid_peak(p),
+                 pyramid_steady(p) + max64(coef_scratch(s->vertices), win_bind(s, p)));
 }
 
 /* The triangle counts the decoder can bound while it reads a hierarchy: level k's by level

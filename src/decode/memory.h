@@ -57,6 +57,7 @@ typedef struct rpl_mem_stream {
     uint32_t max_chunk_size;      /**< rpl_decoder_params: the container's input buffer */
     uint32_t uvs;                 /**< MESH's texture coordinates (0 before it is read: a
                                        lower bound) */
+    uint32_t window;              /**< v4: the window W (0 .. RPL_WIN_MAX; 0: none) */
 } rpl_mem_stream;
 
 /** The decoder's struct (decoder.c checks it fits). */

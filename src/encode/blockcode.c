@@ -20,7 +20,7 @@ typedef struct run_mark {
     uint32_t n, nchunks;
     size_t size;
     uint64_t iframes_bytes;
-    double coarse_bits, sq_err, angle;
+    double coarse_bits, sq_err, angle, win_dev;
     uint64_t bands[RPL_COEF_NMODES];
 } run_mark;
 
@@ -42,13 +42,14 @@ static void run_clear(frame_run *r)
     r->angle = 0;
     r->iframes_bytes = 0;
     r->coarse_bits = 0;
+    r->win_dev = 0;
     memset(r->bands, 0, sizeof r->bands);
 }
 
 static run_mark run_get_mark(const frame_run *r)
 {
-    run_mark m = {r->n, r->nchunks, r->size, r->iframes_bytes, r->coarse_bits, r->sq_err,
-                  r->angle, {0}};
+    run_mark m = {r->n,        r->nchunks, r->size,    r->iframes_bytes, r->coarse_bits,
+                  r->sq_err,   r->angle,   r->win_dev, {0}};
     memcpy(m.bands, r->bands, sizeof m.bands);
     return m;
 }
@@ -62,6 +63,7 @@ static void run_back_to(frame_run *r, const run_mark *m)
     r->coarse_bits = m->coarse_bits;
     r->sq_err = m->sq_err;
     r->angle = m->angle;
+    r->win_dev = m->win_dev;
     memcpy(r->bands, m->bands, sizeof r->bands);
 }
 
@@ -303,7 +305,7 @@ static int code_window(rpl_block_coder *bc, int which, uint32_t f, uint32_t len,
     const double *u[RPL_WIN_MAX];
     int32_t *out[RPL_WIN_MAX];
     uint64_t clamped[RPL_WIN_MAX] = {0};
-    double coarse_bits = 0;
+    double coarse_bits = 0, dev = 0;
     for (uint32_t b = 0; b <= c->n; b++) {
         size_t count = 0;
         for (uint32_t t = 0; t < len; t++) {
@@ -312,7 +314,7 @@ static int code_window(rpl_block_coder *bc, int which, uint32_t f, uint32_t len,
             out[t] = c->wbuf + row * t + 3 * (size_t)c->m.band_start[b];
         }
         const double before = b == 0 ? rpl_rc_enc_bits(&bc->e) : 0;
-        rpl_win_encode_band(we, b, u, count, out);
+        dev = fmax(dev, rpl_win_encode_band(we, b, u, count, out));
         if (b == 0)
             coarse_bits = rpl_rc_enc_bits(&bc->e) - before;
         for (uint32_t t = 0; t < len; t++)
@@ -326,6 +328,7 @@ static int code_window(rpl_block_coder *bc, int which, uint32_t f, uint32_t len,
     if ((st = append_chunk(bc, which, f, len, 1, r, &fsize, diag)) < 0)
         return st;
     r->coarse_bits += coarse_bits;
+    r->win_dev = fmax(r->win_dev, dev);
     for (int i = 0; i < RPL_COEF_NMODES; i++)
         r->bands[i] += we->bands[i] - bands0[i];
     for (uint32_t t = 0; t < len; t++) {
@@ -415,6 +418,7 @@ static int close_block(rpl_block_coder *bc, rpl_diag *diag)
     s->transition_bytes += bc->tail_size;
     s->random_access += bc->kind != RPL_BLCK_SEAMLESS;
     s->coarse_bits += r->coarse_bits;
+    s->win_dev = fmax(s->win_dev, r->win_dev);
     for (int i = 0; i < RPL_COEF_NMODES; i++)
         s->bands[i] += r->bands[i];
     const rpl_encoder_params *par = bc->cfg.params;

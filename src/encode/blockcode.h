@@ -83,6 +83,8 @@ typedef struct rpl_block_coder_stats {
     uint64_t transition_bytes; /**< every BLCK's own hierarchy or transition */
     uint32_t random_access;    /**< blocks that start with an I-frame */
     double coarse_bits;        /**< band 0 of every kept frame (rpl_rc_enc_bits()) */
+    double win_dev;            /**< the largest deviation of a window frame's value from its
+                                    closed-loop input, in steps (rpl_win_encode_band()) */
     uint64_t bands[RPL_COEF_NMODES]; /**< P-frame bands per mode, kept frames */
     uint32_t trials, cuts;     /**< candidates tried, and taken */
     uint32_t refused_cuts;     /**< candidates not taken because a frame of the cut failed
@@ -120,7 +122,7 @@ typedef struct rpl_block_coder {
         float *rec;            /**< a trial's reconstructions (3 * nverts per frame) */
         uint32_t rec_cap;
         uint64_t iframes_bytes;
-        double coarse_bits;
+        double coarse_bits, win_dev;
         double sq_err, angle;  /**< a trial's frames: sums of the squared position errors and
                                     of the vertex normal angles (degrees), as the metrics */
         uint64_t bands[RPL_COEF_NMODES];

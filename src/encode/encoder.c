@@ -16,6 +16,7 @@
 #include "common/fraction.h"
 #include "common/pyramid.h"
 #include "common/quant.h"
+#include "common/wintransform.h"
 #include "encode/blockcode.h"
 #include "encode/coefenc.h"
 #include "encode/container_write.h"
@@ -587,7 +588,7 @@ static int encode_feed(const rpl_anim *a, const rpl_encoder_params *params, cons
                                                     : rpl_encode_loop_lag(a);
     /* the window: the latency, at most the lag when there is one (the long-term prediction
      * of a window needs the lag frames before it) */
-    const uint32_t window = lag >= 2 && lag < params->latency ? lag : params->latency;
+    uint32_t window = lag >= 2 && lag < params->latency ? lag : params->latency;
     const double tratio = params->tangent_ratio, bratio = params->block_iframe_ratio;
     const double dz = 0.2;
     const uint32_t kint = params->keyframe_interval && params->keyframe_interval < nf
@@ -599,6 +600,11 @@ static int encode_feed(const rpl_anim *a, const rpl_encoder_params *params, cons
     rpl_step_plan sp;
     rpl_encode_steps(n, rel, dgn, params->level_ratio, params->iframe_ratio, ext->max_abs, &sp);
     const double iratio = sp.iframe_ratio;
+    /* a window's values are fixed-point (2^RPL_WIN_FRAC per step, common/wintransform.h):
+     * coordinates so far from the origin that its coarsest positions would not fit in
+     * 2^RPL_ENCODE_COARSE_BITS of its steps are coded without windows (as v3) */
+    if (window && ldexp(sp.coarse_step, -RPL_WIN_FRAC) < ldexp(ext->max_abs, -RPL_ENCODE_COARSE_BITS))
+        window = 0;
     double *steps = sp.step, isteps[RPL_ENCODE_MAX_STEPS], bsteps[RPL_ENCODE_MAX_STEPS];
     double basked[RPL_ENCODE_MAX_STEPS];
     for (uint32_t k = 0; k < n; k++) {
@@ -768,6 +774,9 @@ static int encode_feed(const rpl_anim *a, const rpl_encoder_params *params, cons
         stats->max_error_bound = fmax(error_bound(&q, n, dev), error_bound(&qi, n, dev));
         if (bs->random_access > 1)
             stats->max_error_bound = fmax(stats->max_error_bound, error_bound(&qb, n, dev));
+        /* window frames: the largest deviation the windows gave a value (a bound as
+         * max_deviation is for frames coded on their own) */
+        stats->max_error_bound = fmax(stats->max_error_bound, error_bound(&q, n, bs->win_dev));
         stats->blocks = nblocks;
         stats->random_access_blocks = bs->random_access;
         stats->transition_bytes = bs->transition_bytes;

@@ -174,9 +174,10 @@ static double band_cost(rpl_win_encoder *we, uint32_t b, const double *const *u,
     return total;
 }
 
-void rpl_win_encode_band(rpl_win_encoder *we, uint32_t b, const double *const *u, size_t count,
-                         int32_t *const *out)
+double rpl_win_encode_band(rpl_win_encoder *we, uint32_t b, const double *const *u,
+                           size_t count, int32_t *const *out)
 {
+    double dev = 0; /* the largest |reconstruction - value|, fixed-point */
     rpl_win_model *wm = we->wm;
     rpl_coef_model *m = we->m;
     const uint32_t L = wm->len;
@@ -245,8 +246,11 @@ void rpl_win_encode_band(rpl_win_encoder *we, uint32_t b, const double *const *u
              * runs once per frame row through a local */
             int32_t v[RPL_WIN_MAX];
             rpl_win_inverse(basis, ch.c[c], b == 0 ? L : nk, pred[c], v, 1);
-            for (uint32_t t = 0; t < L; t++)
+            for (uint32_t t = 0; t < L; t++) {
                 out[t][3 * jj + c] = v[t];
+                dev = fmax(dev, fabs((double)v[t] - u[t][3 * jj + c]));
+            }
         }
     }
+    return dev / (double)(1 << RPL_WIN_FRAC);
 }

@@ -45,8 +45,11 @@ void rpl_win_encoder_free(rpl_win_encoder *we);
 /** Band b of the window (wm->len = L frames): u[t] holds frame t's 3 * count values in
  * units of the window quantiser's steps (fixed-point: 2^RPL_WIN_FRAC per step); decides,
  * codes into we->rc, and writes frame t's reconstructed values (fixed-point) into out[t].
- * Bands must come in order 0 .. n for each window. */
-void rpl_win_encode_band(rpl_win_encoder *we, uint32_t b, const double *const *u, size_t count,
-                         int32_t *const *out);
+ * Bands must come in order 0 .. n for each window. Returns the largest |out - u| over the
+ * band's values, in steps (the frame quantiser's: what bounds the vertex error as
+ * max_deviation does for frames coded on their own; the transform-domain deviation alone
+ * does not bound it, since a frame's value sums up to L coefficients' deviations). */
+double rpl_win_encode_band(rpl_win_encoder *we, uint32_t b, const double *const *u,
+                           size_t count, int32_t *const *out);
 
 #endif
