@@ -18,7 +18,10 @@
  *   are encoded without texture coordinates, which only the coded MESH form holds. Every
  *   variant must decode to exactly its base stream's frames, and the set must hold every
  *   block kind and weight source and v1; else the program fails. sphere12x20_f6 is
- *   tests/golden/sphere-v3.rpl's case (the goldens are copied in by hand as golden_*).
+ *   tests/golden/sphere-v3.rpl's case (the goldens are copied in by hand as golden_*). The
+ *   cases without _v2 / _v1 variants are codec v4 streams at the default latency (P-frames
+ *   in windows: windows of every length up to the block's, a lag-limited window, windows in
+ *   seamless and own-hierarchy blocks), the others v3 (latency 0).
  * - mesh_payload/: the MESH payloads of those streams, plain and stored.
  * - hier_payload/: 4 mesh bytes + HIER payloads of rpl_decimate() hierarchies of the grids
  *   fuzz_hier_payload builds (fuzz_grid.h): the first form plain and stored, the coded form.
@@ -174,11 +177,11 @@ static int rewrite(const uint8_t *s, size_t n, int how, buf *out)
     out->n = 0;
     const unsigned ver = s[RPL_HEADER_FIXED_SIZE];
     if (how == TO_V2) { /* the coder block without block_iframe_ratio (its last 8 bytes) */
-        if (ver != 3 || (s[72] | s[73] << 8) != RPL_CODER_BLOCK_SIZE)
+        if (ver != 3 || (s[72] | s[73] << 8) != RPL_CODER_BLOCK_SIZE_V3)
             return -1;
         add(out, s, RPL_HEADER_FIXED_SIZE + RPL_CODER_BLOCK_SIZE_V2);
-        add(out, s + RPL_HEADER_FIXED_SIZE + RPL_CODER_BLOCK_SIZE,
-            hs - RPL_HEADER_FIXED_SIZE - RPL_CODER_BLOCK_SIZE);
+        add(out, s + RPL_HEADER_FIXED_SIZE + RPL_CODER_BLOCK_SIZE_V3,
+            hs - RPL_HEADER_FIXED_SIZE - RPL_CODER_BLOCK_SIZE_V3);
         out->d[10] = (uint8_t)(hs - 8), out->d[11] = (uint8_t)((hs - 8) >> 8);
         out->d[72] = RPL_CODER_BLOCK_SIZE_V2, out->d[73] = 0;
         out->d[RPL_HEADER_FIXED_SIZE] = 2;
@@ -358,6 +361,8 @@ static void stream_seeds(unsigned *kinds)
         {"grid8x6_f6_k3", 0, 8, 6, 6, 3, 0, 0, -1, -1, -1, -1, 4},
         {"grid7x6_f8_lag3_evenrow", 0, 7, 6, 8, 0, 0, 3, -1, 1, -1, -1, 1 | 2},
         {"sphere6x8_f4_gss_cluster", 1, 6, 8, 4, 0, 0, 0, 0, 0, 0, 3, 2},
+        /* windows of the lag (3) with long-term prediction in them */
+        {"grid7x6_f12_lag3_window", 0, 7, 6, 12, 0, 0, 3, -1, -1, -1, -1, 4},
         /* tests/golden/sphere-v3.rpl's case (golden_v3) */
         {"sphere12x20_f6", 1, 12, 20, 6, 0, 0, 0, -1, -1, -1, -1, 1 | 2 | 8},
         /* the time-varying hierarchy: transitions, own hierarchies, both weight sources */
@@ -390,6 +395,9 @@ static void stream_seeds(unsigned *kinds)
         p.rel_step = 2e-3;
         p.keyframe_interval = c->keyint;
         p.long_term_lag = c->lag;
+        /* codec v4's windows (the default latency) but where the case is converted to v2 and
+         * v1 or is the v3 golden's: those are v3 streams (latency 0) */
+        p.latency = c->variants & (1 | 8) ? 0 : RPL_ENCODER_DEFAULT_LATENCY;
         if (c->rule >= 0)
             p.relax_rule = (uint8_t)c->rule;
         if (c->start >= 0)
