@@ -75,6 +75,7 @@ static const char encode_help_rest[] =
     "  --bpvf R            the whole file within +-5% of R bits per vertex per frame\n"
     "  --max-error E       every vertex on every frame within E (relative to the\n"
     "                      bounding-box diagonal) of the original: measured, guaranteed\n"
+    "                      (every frame coded on its own: --latency 0)\n"
     "  --quality Q         1 (coarsest) .. 100 (finest); step = 0.001 * 10^((50 - Q) / 25)\n"
     "A target the input cannot reach (a rate below what the coarsest step gives, an error\n"
     "below what the finest step 1e-6 gives) exits with 1 and says what is reachable.\n";

@@ -248,7 +248,10 @@ typedef struct rpl_encoder_params {
      * diagonal of the whole animation (the metrics.h max_error of the decoded stream). The
      * search measures the closed-loop reconstruction (what the decoder outputs, bit for bit)
      * and returns the smallest stream it found whose measured maximum error is <= max_error:
-     * guaranteed and verified. Unreachable (RPL_ERR_RANGE): even the step 1e-6 exceeds it. */
+     * guaranteed and verified. Every frame is coded on its own (latency is taken as 0,
+     * whatever it says): that coding's error bound holds a priori, and it reaches a worst-
+     * vertex error in fewer bytes than windows do. Unreachable (RPL_ERR_RANGE): even the
+     * step 1e-6 exceeds it. */
     double max_error;
     /** Quality on a scale of 1 (coarsest) to 100 (finest), mapped log-linearly onto the step:
      * rel_step = 1e-3 * 10^((50 - quality) / 25), so 50 is the default step 1e-3, every 25

@@ -280,6 +280,12 @@ int rpl_encode_rate_controlled(const rpl_anim *a, const rpl_encoder_params *para
     s.a = a;
     s.p = *params;
     s.p.target_bpvf = s.p.max_error = s.p.quality = 0;
+    /* a maximum error: every frame coded on its own (latency 0), whose error bound holds a
+     * priori (max_deviation per value); windows spread a value's deviation over the
+     * window's frames, which costs more at equal worst-vertex error (walking-cat at 0.002:
+     * 5.01 against 4.29 bpvf) */
+    if (te != 0)
+        s.p.latency = 0;
     s.diag = diag;
     float *own = NULL;
     if (te != 0 && !s.p.reconstruction) {
