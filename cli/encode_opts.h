@@ -76,8 +76,9 @@ enum {
     "  --sweep-start S     their start: cluster, even-row, even-mean (default), propagate\n"   \
     "  --latency N         frames of look-ahead: 0 codes every frame on its own (a decoder\n"  \
     "                      shows each frame as soon as it arrives), 2..32 (default 32)\n"    \
-    "                      codes the frames in windows of N through a temporal transform\n"  \
-    "                      (far fewer bits for smooth motion; the decoder keeps a window)\n" \
+    "                      codes the P-frames in windows of N through a temporal transform\n"\
+    "                      (far fewer bits for smooth motion; the decoder keeps a window,\n"  \
+    "                      12 bytes per vertex and frame of it); --max-error uses 0\n"       \
     "  --long-term-lag L   predict bands from the previous cycle of a looping motion, L\n"     \
     "                      frames back: auto (default: the encoder looks for a loop), off,\n"  \
     "                      or 2..64\n"                                                        \
