@@ -715,7 +715,8 @@ int rpl_block_coder_init(rpl_block_coder *bc, const rpl_block_coder_config *cfg,
         if (!bc->vn0 || !bc->vn1)
             st = RPL_ERR_NOMEM;
     }
-    const uint32_t W = bc->cs[0].window;
+    /* a window holds at most W frames, and no more than the animation has */
+    const uint32_t W = bc->cs[0].window < cfg->a->nframes ? bc->cs[0].window : cfg->a->nframes;
     if (st >= 0 && W) {
         /* the window encoder, and a work per frame of a window (every pyramid of the stream
          * has HIER's level sizes: the geometry-free one sizes them) */
