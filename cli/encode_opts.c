@@ -47,6 +47,7 @@ static const tune_opt table[] = {
     {OPT_TUNE_TRIAL, "block-trial", T_NAME, NULL, onoff_names},
     {OPT_TUNE_TRIAL_FRAMES, "trial-frames", T_NUMBER, "trial_frames", NULL},
     {OPT_TUNE_MESH_ORDER, "mesh-order", T_NAME, NULL, order_names},
+    {OPT_TUNE_LATENCY, "latency", T_NUMBER, "latency", NULL}, /* [2, 32] or 0 */
 };
 
 /* Stores a value the bound accepts into its field (every accepted value fits the type). */

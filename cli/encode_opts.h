@@ -31,6 +31,7 @@ enum {
     OPT_TUNE_TRIAL,
     OPT_TUNE_TRIAL_FRAMES,
     OPT_TUNE_MESH_ORDER,
+    OPT_TUNE_LATENCY,
 };
 
 #define CLI_ENCODE_TUNING_LONGOPTS                                                             \
@@ -54,7 +55,8 @@ enum {
         {"adapt-first-level", required_argument, NULL, OPT_TUNE_ADAPT_FIRST},                  \
         {"block-trial", required_argument, NULL, OPT_TUNE_TRIAL},                              \
         {"trial-frames", required_argument, NULL, OPT_TUNE_TRIAL_FRAMES},                      \
-        {"mesh-order", required_argument, NULL, OPT_TUNE_MESH_ORDER}
+        {"mesh-order", required_argument, NULL, OPT_TUNE_MESH_ORDER},                          \
+        {"latency", required_argument, NULL, OPT_TUNE_LATENCY}
 
 #define CLI_ENCODE_TUNING_HELP                                                                 \
     "  --keyframe-interval N  start a block (a random-access point, an I-frame) every N\n"     \
@@ -72,6 +74,11 @@ enum {
     "  --sweeps N          Gauss-Seidel sweeps of the subdivision (0..64, default 9)\n"        \
     "  --sweep-step W      their relaxation factor (0 < W < 2, default 1.3)\n"                 \
     "  --sweep-start S     their start: cluster, even-row, even-mean (default), propagate\n"   \
+    "  --latency N         frames of look-ahead: 0 codes every frame on its own (a decoder\n"  \
+    "                      shows each frame as soon as it arrives), 2..32 (default 32)\n"    \
+    "                      codes the P-frames in windows of N through a temporal transform\n"\
+    "                      (far fewer bits for smooth motion; the decoder keeps a window,\n"  \
+    "                      12 bytes per vertex and frame of it); --max-error uses 0\n"       \
     "  --long-term-lag L   predict bands from the previous cycle of a looping motion, L\n"     \
     "                      frames back: auto (default: the encoder looks for a loop), off,\n"  \
     "                      or 2..64\n"                                                        \

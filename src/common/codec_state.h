@@ -61,6 +61,7 @@
 #include "common/hierarchy.h"
 #include "common/payload_hier.h"
 #include "common/pyramid.h"
+#include "common/winmodel.h"
 
 typedef struct rpl_codec {
     rpl_mem *mem;               /**< what everything below is allocated from (common/mem.h) */
@@ -83,6 +84,13 @@ typedef struct rpl_codec {
     /* the current block */
     double steps[RPL_HIER_MAX_LEVELS], isteps[RPL_HIER_MAX_LEVELS], bsteps[RPL_HIER_MAX_LEVELS];
     rpl_quantizer q, qi, qb;    /**< P-frames, I-frames in pu, v3 block I-frames in pd */
+    /* window coding (v4 with a window W > 0, common/winmodel.h) */
+    uint32_t window;            /**< W: 0 = every P-frame on its own */
+    rpl_win_model wm;           /**< its contexts (when window > 0) */
+    int32_t *wbuf;              /**< W * 3 * nc: the current window's frames (fixed-point) */
+    double wsteps[RPL_HIER_MAX_LEVELS];
+    rpl_quantizer qw;           /**< the window frames': q's steps * 2^-RPL_WIN_FRAC */
+    uint32_t win_len, win_pos;  /**< the current window's frames, the next one to end */
     unsigned version;           /**< the coder version */
     int check;                  /**< hierarchies validated before use (rpl_codec_config) */
     double block_iframe_ratio;  /**< v3 */
@@ -110,6 +118,7 @@ typedef struct rpl_codec_config {
     double deadzone, iframe_ratio, tangent_ratio, block_iframe_ratio;
     uint32_t long_lag;
     unsigned version;
+    uint32_t window; /**< v4: the window W (0: every P-frame coded on its own) */
     int keep_frames; /**< the encoder: local frames kept in the work (speed, 72 bytes per odd
                           vertex; rpl_pyramid_work_add_frames()) */
     int check;       /**< validate every hierarchy before a pyramid is built on it (a
@@ -148,8 +157,25 @@ int rpl_codec_begin_block(rpl_codec *c, unsigned kind, unsigned weights,
                           const rpl_hierarchy *borrowed, rpl_hierarchy *taken, double coarse,
                           const double *steps, int first_block, rpl_diag *dg);
 
+/** 1 when the block's next chunk (FRAM) is a window (common/winmodel.h): in a stream with a
+ * window W > 0, every chunk but a random-access block's I-frame; else 0 (one frame coded on
+ * its own). The window's length L (1 .. W, at most the frames left in the block) is the
+ * encoder's choice, written in the chunk (docs/bitstream.md "Codec v4"). */
+int rpl_codec_windowed(const rpl_codec *c);
+
+/** Begins a window of len frames (rpl_codec_windowed(); 1 <= len <= c->window, checked by
+ * the caller): its pyramid and quantiser (pd, qw: every frame of the window's), and the
+ * window model set to it. The coder then fills c->wbuf (frame t at t * 3 * nc: the decoder
+ * with rpl_win_decode(), the encoder while it analyses the window band by band), and each
+ * frame then runs through rpl_codec_frame() / rpl_codec_end_frame() as any other, its
+ * coefficients taken from c->wbuf. */
+void rpl_codec_window(rpl_codec *c, uint32_t len, const rpl_pyramid **p,
+                      const rpl_quantizer **q);
+
 /** The next frame's pyramid and quantiser; returns 1 for the block's I-frame (the first
- * frame of a random-access block: intra coefficients, geometry-free weights), else 0. */
+ * frame of a random-access block: intra coefficients, geometry-free weights), else 0. In a
+ * window (rpl_codec_window()), the frame's coefficients are copied from c->wbuf into the
+ * model's frame array. */
 int rpl_codec_frame(rpl_codec *c, const rpl_pyramid **p, const rpl_quantizer **q);
 
 /** Ends the frame begun by rpl_codec_frame(): the model's frame array holds its

@@ -31,4 +31,6 @@ lib_sources += files(
   'sweep.c',
   'transition.c',
   'topology.c',
+  'winmodel.c',
+  'wintransform.c',
 )

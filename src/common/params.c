@@ -67,6 +67,9 @@ static const rpl_param_bound bounds[] = {
     {F(gs_step), RPL_PARAM_DOUBLE, 1, 1, 0, 2, 0, {0, 0}, 1.3},
     /* -1: the encoder looks for a lag; 0: off */
     {F(long_term_lag), RPL_PARAM_INT32, 0, 0, 2, RPL_COEF_MAX_LAG, 2, {-1, 0}, -1},
+    /* 0: no look-ahead (every P-frame on its own); 1 is no window */
+    {F(latency), RPL_PARAM_UINT32, 0, 0, 2, RPL_ENCODER_MAX_LATENCY, 1, {0, 0},
+     RPL_ENCODER_DEFAULT_LATENCY},
     {F(block_threshold), RPL_PARAM_DOUBLE, 0, 1, 0, 1, 0, {0, 0},
      RPL_ENCODER_DEFAULT_BLOCK_THRESHOLD},
     {F(min_block), RPL_PARAM_UINT32, 0, 0, 1, WHOLE_MAX, 0, {0, 0}, 20},

@@ -64,6 +64,7 @@ typedef struct rpl_mem_stream {
                                        (not known: the worse of both), RPL_MEM_HIER_CODED,
                                        or the bytes of the zstd stream context the zstd
                                        form's frame needs (rpl_mem_hier_form()) */
+    uint32_t window;              /**< v4: the window W (0 .. RPL_WIN_MAX; 0: none) */
 } rpl_mem_stream;
 
 /** rpl_mem_stream.hier_form: not known (a zeroed struct: the worse of both forms, with the

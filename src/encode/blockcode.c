@@ -17,10 +17,10 @@ typedef struct rpl_frame_run frame_run;
 
 /* The counters of a run, saved before a trial so that its frames can be taken back. */
 typedef struct run_mark {
-    uint32_t n;
+    uint32_t n, nchunks;
     size_t size;
     uint64_t iframes_bytes;
-    double coarse_bits, sq_err, angle;
+    double coarse_bits, sq_err, angle, win_dev;
     uint64_t bands[RPL_COEF_NMODES];
 } run_mark;
 
@@ -37,16 +37,19 @@ static void run_clear(frame_run *r)
 {
     r->size = 0;
     r->n = 0;
+    r->nchunks = 0;
     r->sq_err = 0;
     r->angle = 0;
     r->iframes_bytes = 0;
     r->coarse_bits = 0;
+    r->win_dev = 0;
     memset(r->bands, 0, sizeof r->bands);
 }
 
 static run_mark run_get_mark(const frame_run *r)
 {
-    run_mark m = {r->n, r->size, r->iframes_bytes, r->coarse_bits, r->sq_err, r->angle, {0}};
+    run_mark m = {r->n,        r->nchunks, r->size,    r->iframes_bytes, r->coarse_bits,
+                  r->sq_err,   r->angle,   r->win_dev, {0}};
     memcpy(m.bands, r->bands, sizeof m.bands);
     return m;
 }
@@ -54,16 +57,20 @@ static run_mark run_get_mark(const frame_run *r)
 static void run_back_to(frame_run *r, const run_mark *m)
 {
     r->n = m->n;
+    r->nchunks = m->nchunks;
     r->size = m->size;
     r->iframes_bytes = m->iframes_bytes;
     r->coarse_bits = m->coarse_bits;
     r->sq_err = m->sq_err;
     r->angle = m->angle;
+    r->win_dev = m->win_dev;
     memcpy(r->bands, m->bands, sizeof r->bands);
 }
 
-/* Room for one more frame of `bytes` payload bytes (and, with rec, its reconstruction). */
-static int run_reserve(frame_run *r, size_t bytes, size_t n3, int hashes, int rec)
+/* Room for one more chunk of `bytes` payload bytes holding `frames` frames (their hashes
+ * and, with rec, their reconstructions). */
+static int run_reserve(frame_run *r, size_t bytes, uint32_t frames, size_t n3, int hashes,
+                       int rec)
 {
     if (r->size + bytes > r->cap) {
         size_t cap = r->cap ? r->cap : 4096;
@@ -75,12 +82,18 @@ static int run_reserve(frame_run *r, size_t bytes, size_t n3, int hashes, int re
         r->data = d;
         r->cap = cap;
     }
-    if (r->n == r->ncap) {
-        uint32_t cap = r->ncap ? 2 * r->ncap : 32;
+    if (r->nchunks == r->ccap) {
+        uint32_t cap = r->ccap ? 2 * r->ccap : 32;
         size_t *e = realloc(r->end, sizeof *e * cap);
         if (!e)
             return RPL_ERR_NOMEM;
         r->end = e;
+        r->ccap = cap;
+    }
+    if (r->n + frames > r->ncap) {
+        uint32_t cap = r->ncap ? 2 * r->ncap : 32;
+        while (cap < r->n + frames)
+            cap *= 2;
         if (hashes) {
             uint64_t *h = realloc(r->hash, sizeof *h * 2 * cap);
             if (!h)
@@ -89,9 +102,9 @@ static int run_reserve(frame_run *r, size_t bytes, size_t n3, int hashes, int re
         }
         r->ncap = cap;
     }
-    if (rec && r->n >= r->rec_cap) {
+    if (rec && r->n + frames > r->rec_cap) {
         uint32_t cap = r->rec_cap ? 2 * r->rec_cap : 8;
-        while (cap <= r->n)
+        while (cap < r->n + frames)
             cap *= 2;
         float *x = realloc(r->rec, sizeof *x * n3 * cap);
         if (!x)
@@ -102,10 +115,10 @@ static int run_reserve(frame_run *r, size_t bytes, size_t n3, int hashes, int re
     return RPL_OK;
 }
 
-/* Payload bytes of frames i .. n-1 of a run, framing included. */
+/* Payload bytes of chunks i .. nchunks-1 of a run (from byte start), framing included. */
 static uint64_t run_bytes_from(const frame_run *r, uint32_t i, size_t start)
 {
-    return (uint64_t)(r->size - start) + (uint64_t)(r->n - i) * RPL_CHUNK_OVERHEAD;
+    return (uint64_t)(r->size - start) + (uint64_t)(r->nchunks - i) * RPL_CHUNK_OVERHEAD;
 }
 
 /* The analysis' band coder (rpl_band_quantizer): the coefficient encoder, with the bits of
@@ -166,17 +179,79 @@ static void measure(rpl_block_coder *bc, uint32_t f, const float *rec, frame_run
     r->angle += ang;
 }
 
-/* Codes frame f on codec state `which` into run r: its FRAM payload, its counters, and its
- * reconstruction and state hash (into the caller's arrays for the stream's state, else into
- * the run, to be copied when the trial's cut is taken). */
-static int code_frame(rpl_block_coder *bc, int which, uint32_t f, frame_run *r, int measured,
-                      rpl_diag *diag)
+/* The range coder's payload as run r's next chunk, of `frames` frames (first f) coded on
+ * state `which`: a window's (window) after a byte holding its length (docs/bitstream.md
+ * "Codec v4"). *size: the chunk's payload bytes. */
+static int append_chunk(rpl_block_coder *bc, int which, uint32_t f, uint32_t frames,
+                        int window, frame_run *r, size_t *size, rpl_diag *diag)
+{
+    const rpl_encoder_params *par = bc->cfg.params;
+    const size_t n3 = 3 * (size_t)bc->cfg.a->mesh.nverts;
+    const uint8_t *buf;
+    size_t fsize;
+    int st = rpl_rc_enc_finish(&bc->e, &buf, &fsize);
+    if (st >= 0)
+        st = run_reserve(r, fsize + (size_t)window, frames, n3, par->state_hashes != NULL,
+                         which != bc->cur && par->reconstruction != NULL);
+    if (st < 0)
+        return rpl_fail(diag, st, RPL_NOWHERE, "encode: frame %u: %s", f, rpl_strerror(st));
+    if (window)
+        r->data[r->size++] = (uint8_t)frames;
+    if (fsize)
+        memcpy(r->data + r->size, buf, fsize);
+    r->size += fsize;
+    r->end[r->nchunks++] = r->size;
+    *size = fsize + (size_t)window;
+    return RPL_OK;
+}
+
+/* Ends frame f, begun on codec state `which` (rpl_codec_frame()) and coded into run r, whose
+ * level-0 reconstruction is rec: the state's end of frame, the checks (block_iframe: a later
+ * random-access block's I-frame, coded at block_iframe_ratio x the steps; q the frame's
+ * quantiser, for the message), then what the caller wants of it. */
+static int end_frame(rpl_block_coder *bc, int which, uint32_t f, const double *rec,
+                     int block_iframe, const rpl_quantizer *q, frame_run *r, int measured,
+                     rpl_diag *diag)
 {
     const rpl_encoder_params *par = bc->cfg.params;
     const rpl_anim *a = bc->cfg.a;
     const uint32_t nv = a->mesh.nverts;
     const size_t n3 = 3 * (size_t)nv;
     const int trial = which != bc->cur;
+    rpl_codec *c = &bc->cs[which];
+    const float *x = a->frames + n3 * f;
+    size_t bad = 0;
+    rpl_diag fd;
+    rpl_diag_clear(&fd);
+    int st = rpl_codec_end_frame(c, rec, &bad, &fd);
+    if (st < 0)
+        return rpl_frame_check_end_failed(f, st, bad, &fd, diag);
+    if ((st = rpl_frame_check_bound(bc->cfg.check, f, block_iframe, x, c->recf, nv, q, diag)) < 0)
+        return st;
+    if (par->reconstruction)
+        memcpy(trial ? r->rec + n3 * r->n : par->reconstruction + n3 * f, c->recf,
+               sizeof(float) * n3);
+    if (measured)
+        measure(bc, f, c->recf, r);
+    if (par->state_hashes) {
+        uint64_t *h = trial ? r->hash + 2 * (size_t)r->n : par->state_hashes + 2 * (size_t)f;
+        h[0] = c->coef_hash;
+        h[1] = c->frame_hash;
+    }
+    r->n++;
+    if (!trial && par->progress)
+        par->progress(par->progress_user, f + 1, a->nframes);
+    return RPL_OK;
+}
+
+/* Codes frame f on codec state `which` into run r: its FRAM payload, its counters, and its
+ * reconstruction and state hash (into the caller's arrays for the stream's state, else into
+ * the run, to be copied when the trial's cut is taken). */
+static int code_frame(rpl_block_coder *bc, int which, uint32_t f, frame_run *r, int measured,
+                      rpl_diag *diag)
+{
+    const rpl_anim *a = bc->cfg.a;
+    const size_t n3 = 3 * (size_t)a->mesh.nverts;
     rpl_codec *c = &bc->cs[which];
     rpl_coef_encoder *ce = &bc->ce[which];
     const rpl_pyramid *pf;
@@ -194,47 +269,91 @@ static int code_frame(rpl_block_coder *bc, int which, uint32_t f, frame_run *r, 
     int st = rpl_frame_check_clamped(bc->cfg.check, f, clamped, diag);
     if (st < 0)
         return st;
-    const uint8_t *buf;
-    size_t fsize;
-    st = rpl_rc_enc_finish(&bc->e, &buf, &fsize);
-    if (st >= 0)
-        st = run_reserve(r, fsize, n3, par->state_hashes != NULL,
-                         trial && par->reconstruction != NULL);
-    if (st < 0)
-        return rpl_fail(diag, st, RPL_NOWHERE, "encode: frame %u: %s", f, rpl_strerror(st));
-    if (fsize)
-        memcpy(r->data + r->size, buf, fsize);
-    r->size += fsize;
-    r->end[r->n] = r->size;
+    size_t fsize = 0;
+    if ((st = append_chunk(bc, which, f, 1, 0, r, &fsize, diag)) < 0)
+        return st;
     if (iframe)
         r->iframes_bytes += fsize + RPL_CHUNK_OVERHEAD;
     r->coarse_bits += bx.coarse_bits;
     for (int i = 0; i < RPL_COEF_NMODES; i++)
         r->bands[i] += ce->bands[i] - bands0[i];
-    size_t bad = 0;
-    rpl_diag fd;
-    rpl_diag_clear(&fd);
     /* the reconstruction stays in the work's level-0 array */
-    if ((st = rpl_codec_end_frame(c, c->w.x[0], &bad, &fd)) < 0)
-        return rpl_frame_check_end_failed(f, st, bad, &fd, diag);
-    /* a later random-access block's I-frame is coded at block_iframe_ratio x the steps */
-    if ((st = rpl_frame_check_bound(bc->cfg.check, f, iframe && rpl_codec_fixed_weights(c), x,
-                                    c->recf, nv, q, diag)) < 0)
-        return st;
-    if (par->reconstruction)
-        memcpy(trial ? r->rec + n3 * r->n : par->reconstruction + n3 * f, c->recf,
-               sizeof(float) * n3);
-    if (measured)
-        measure(bc, f, c->recf, r);
-    if (par->state_hashes) {
-        uint64_t *h = trial ? r->hash + 2 * (size_t)r->n : par->state_hashes + 2 * (size_t)f;
-        h[0] = c->coef_hash;
-        h[1] = c->frame_hash;
+    return end_frame(bc, which, f, c->w.x[0], iframe && rpl_codec_fixed_weights(c), q, r,
+                     measured, diag);
+}
+
+/* Codes the window of frames f .. f + len - 1 (rpl_codec_windowed(); 1 <= len <= W) on
+ * codec state `which` into one chunk of run r: band by band, each band of every frame
+ * analysed from that frame's reconstructed coarser levels (common/quant.h, a pyramid work
+ * per frame), then coded across the window (encode/winenc.h); then each frame ends as a
+ * frame coded on its own does (end_frame()). */
+static int code_window(rpl_block_coder *bc, int which, uint32_t f, uint32_t len, frame_run *r,
+                       int measured, rpl_diag *diag)
+{
+    const rpl_anim *a = bc->cfg.a;
+    const size_t n3 = 3 * (size_t)a->mesh.nverts;
+    rpl_codec *c = &bc->cs[which];
+    rpl_win_encoder *we = &bc->we[which];
+    const rpl_pyramid *pf;
+    const rpl_quantizer *q;
+    rpl_codec_window(c, len, &pf, &q);
+    rpl_rc_enc_reset(&bc->e);
+    we->rc = &bc->e;
+    uint64_t bands0[RPL_COEF_NMODES];
+    memcpy(bands0, we->bands, sizeof bands0);
+    const size_t row = 3 * c->nc;
+    const double *u[RPL_WIN_MAX];
+    int32_t *out[RPL_WIN_MAX];
+    uint64_t clamped[RPL_WIN_MAX] = {0};
+    double coarse_bits = 0, dev = 0;
+    for (uint32_t b = 0; b <= c->n; b++) {
+        size_t count = 0;
+        for (uint32_t t = 0; t < len; t++) {
+            count = rpl_analysis_band_values(pf, &bc->ww[t], q, a->frames + n3 * (f + t), b);
+            u[t] = bc->ww[t].tmp;
+            out[t] = c->wbuf + row * t + 3 * (size_t)c->m.band_start[b];
+        }
+        const double before = b == 0 ? rpl_rc_enc_bits(&bc->e) : 0;
+        dev = fmax(dev, rpl_win_encode_band(we, b, u, count, out));
+        if (b == 0)
+            coarse_bits = rpl_rc_enc_bits(&bc->e) - before;
+        for (uint32_t t = 0; t < len; t++)
+            clamped[t] += rpl_analysis_band_apply(pf, &bc->ww[t], q, b, out[t]);
     }
-    r->n++;
-    if (!trial && par->progress)
-        par->progress(par->progress_user, f + 1, a->nframes);
+    int st = RPL_OK;
+    for (uint32_t t = 0; t < len; t++)
+        if ((st = rpl_frame_check_clamped(bc->cfg.check, f + t, clamped[t], diag)) < 0)
+            return st;
+    size_t fsize = 0;
+    if ((st = append_chunk(bc, which, f, len, 1, r, &fsize, diag)) < 0)
+        return st;
+    r->coarse_bits += coarse_bits;
+    r->win_dev = fmax(r->win_dev, dev);
+    for (int i = 0; i < RPL_COEF_NMODES; i++)
+        r->bands[i] += we->bands[i] - bands0[i];
+    for (uint32_t t = 0; t < len; t++) {
+        const rpl_pyramid *pt;
+        const rpl_quantizer *qt;
+        (void)rpl_codec_frame(c, &pt, &qt); /* frame t's values from the window */
+        if ((st = end_frame(bc, which, f + t, bc->ww[t].x[0], 0, bc->cfg.q, r, measured,
+                            diag)) < 0)
+            return st;
+    }
     return RPL_OK;
+}
+
+/* Codes the next chunk of the block on state `which`, from frame f, at most `most` frames
+ * (>= 1): a window of up to W frames, or one frame. *done: its frames. */
+static int code_chunk(rpl_block_coder *bc, int which, uint32_t f, uint32_t most, frame_run *r,
+                      int measured, uint32_t *done, rpl_diag *diag)
+{
+    const rpl_codec *c = &bc->cs[which];
+    if (!rpl_codec_windowed(c)) {
+        *done = 1;
+        return code_frame(bc, which, f, r, measured, diag);
+    }
+    *done = most < c->window ? most : c->window;
+    return code_window(bc, which, f, *done, r, measured, diag);
 }
 
 /* The BLCK tail of a block of kind `kind` on hierarchy h after hierarchy prev. */
@@ -283,7 +402,7 @@ static int close_block(rpl_block_coder *bc, rpl_diag *diag)
         memcpy(blck + fixed, bc->tail, bc->tail_size);
     int st = rpl_container_write_chunk(cw, "BLCK", blck, fixed + bc->tail_size);
     free(blck);
-    for (uint32_t i = 0; st >= 0 && i < r->n; i++) {
+    for (uint32_t i = 0; st >= 0 && i < r->nchunks; i++) {
         const size_t b0 = i ? r->end[i - 1] : 0;
         st = rpl_container_write_chunk(cw, "FRAM", r->data + b0, r->end[i] - b0);
         if (st >= 0 && bc->index == 0 && i == 0)
@@ -299,6 +418,7 @@ static int close_block(rpl_block_coder *bc, rpl_diag *diag)
     s->transition_bytes += bc->tail_size;
     s->random_access += bc->kind != RPL_BLCK_SEAMLESS;
     s->coarse_bits += r->coarse_bits;
+    s->win_dev = fmax(s->win_dev, r->win_dev);
     for (int i = 0; i < RPL_COEF_NMODES; i++)
         s->bands[i] += r->bands[i];
     const rpl_encoder_params *par = bc->cfg.params;
@@ -351,13 +471,16 @@ static int begin(rpl_block_coder *bc, int which, const rpl_plan_block *pb, rpl_d
     return RPL_OK;
 }
 
-/* Codes frames f .. f + cnt - 1 into the open block. */
+/* Codes frames f .. f + cnt - 1 into the open block (with windows: in windows of W from f,
+ * the last one shorter). */
 static int code_frames(rpl_block_coder *bc, uint32_t f, uint32_t cnt, rpl_diag *diag)
 {
-    for (uint32_t i = 0; i < cnt; i++) {
-        int st = code_frame(bc, bc->cur, f + i, &bc->run[bc->cur], 0, diag);
+    for (uint32_t i = 0; i < cnt;) {
+        uint32_t done = 0;
+        int st = code_chunk(bc, bc->cur, f + i, cnt - i, &bc->run[bc->cur], 0, &done, diag);
         if (st < 0)
             return st;
+        i += done;
     }
     bc->frames += cnt;
     return RPL_OK;
@@ -373,6 +496,12 @@ static int alt_state(rpl_block_coder *bc)
     if (st < 0)
         return st;
     rpl_coef_encoder_init(&bc->ce[alt], &bc->cs[alt].m, bc->cfg.lambda, bc->cfg.max_dev);
+    if (bc->cs[alt].window &&
+        (st = rpl_win_encoder_init(&bc->we[alt], &bc->cs[alt].wm, &bc->cs[alt].m,
+                                   bc->cfg.lambda, bc->cfg.max_dev)) < 0) {
+        rpl_codec_free(&bc->cs[alt]);
+        return st;
+    }
     bc->have_alt = 1;
     return RPL_OK;
 }
@@ -410,7 +539,7 @@ static double equal_error_factor(const frame_run *cut, const frame_run *on, cons
 }
 
 /* Candidate pb: frames from its start coded as a cut on the other state and on in the open
- * block, frame by frame, the cheaper at equal error kept (its bytes, its BLCK and transition
+ * block, chunk by chunk (frames, or windows of the same frames both ways), the cheaper at equal error kept (its bytes, its BLCK and transition
  * included, scaled by equal_error_factor()). The window: the candidate's frames (at most
  * trial_frames), extended while the cut's frames alone are cheaper but the transition is not
  * yet paid, up to TRIAL_EXTENSIONS windows more, never into the next random-access block.
@@ -452,7 +581,8 @@ static int trial(rpl_block_coder *bc, const rpl_plan_block *pb, rpl_diag *diag)
          * block's frames coded so far stand */
         rpl_diag cd;
         rpl_diag_clear(&cd);
-        if ((st = code_frame(bc, alt, f0 + w, rb, 1, &cd)) < 0) {
+        uint32_t done = 0, done_on = 0;
+        if ((st = code_chunk(bc, alt, f0 + w, end - (f0 + w), rb, 1, &done, &cd)) < 0) {
             if (st == RPL_ERR_RANGE) {
                 st = RPL_OK;
                 bc->stats.refused_cuts++;
@@ -461,12 +591,17 @@ static int trial(rpl_block_coder *bc, const rpl_plan_block *pb, rpl_diag *diag)
             }
             break;
         }
-        if ((st = code_frame(bc, main, f0 + w, ra, 1, diag)) < 0)
+        if ((st = code_chunk(bc, main, f0 + w, done, ra, 1, &done_on, diag)) < 0)
             break;
-        w++;
+        if (done_on != done) { /* both states are windowed or neither */
+            st = rpl_fail(diag, RPL_ERR_INVALID_ARG, RPL_NOWHERE,
+                          "encode: block trial at frame %u: chunks differ", f0);
+            break;
+        }
+        w += done;
         if (f0 + w < end)
             continue;
-        cost_on = run_bytes_from(ra, mark.n, mark.size);
+        cost_on = run_bytes_from(ra, mark.nchunks, mark.size);
         cost_cut = run_bytes_from(rb, 0, 0) + head;
         const double fe = equal_error_factor(rb, ra, &mark);
         if ((double)cost_cut * fe < (double)cost_on) {
@@ -580,6 +715,24 @@ int rpl_block_coder_init(rpl_block_coder *bc, const rpl_block_coder_config *cfg,
         if (!bc->vn0 || !bc->vn1)
             st = RPL_ERR_NOMEM;
     }
+    /* a window holds at most W frames, and no more than the animation has */
+    const uint32_t W = bc->cs[0].window < cfg->a->nframes ? bc->cs[0].window : cfg->a->nframes;
+    if (st >= 0 && W) {
+        /* the window encoder, and a work per frame of a window (every pyramid of the stream
+         * has HIER's level sizes: the geometry-free one sizes them) */
+        if ((st = rpl_win_encoder_init(&bc->we[0], &bc->cs[0].wm, &bc->cs[0].m, cfg->lambda,
+                                       cfg->max_dev)) >= 0 &&
+            !(bc->ww = calloc(W, sizeof *bc->ww)))
+            st = RPL_ERR_NOMEM;
+        while (st >= 0 && bc->nww < W) {
+            rpl_pyramid_work *w = &bc->ww[bc->nww];
+            if ((st = rpl_pyramid_work_init(w, bc->cs[0].mem, &bc->cs[0].pu)) < 0 ||
+                (st = rpl_pyramid_work_add_frames(w, &bc->cs[0].pu)) < 0)
+                rpl_pyramid_work_free(w);
+            else
+                bc->nww++;
+        }
+    }
     if (st < 0) {
         rpl_block_coder_free(bc);
         if (diag && !diag->code)
@@ -596,6 +749,11 @@ void rpl_block_coder_free(rpl_block_coder *bc)
         return;
     rpl_codec_free(&bc->cs[0]);
     rpl_codec_free(&bc->cs[1]);
+    rpl_win_encoder_free(&bc->we[0]);
+    rpl_win_encoder_free(&bc->we[1]);
+    for (uint32_t t = 0; t < bc->nww; t++)
+        rpl_pyramid_work_free(&bc->ww[t]);
+    free(bc->ww);
     rpl_rc_enc_free(&bc->e);
     run_free(&bc->run[0]);
     run_free(&bc->run[1]);

@@ -21,9 +21,17 @@
  * has. Deterministic: the decisions depend on byte counts and on errors summed in a fixed
  * order with exact (IEEE: +, *, /, sqrt) arithmetic.
  *
+ * Window coding (the codec config's window W > 0, common/winmodel.h): a block's P-frames go
+ * in windows of up to W frames, one FRAM chunk each, whose length the chunk says; a run of
+ * frames (a plan block's, a trial's) is cut into windows of W from its first frame, the last
+ * one shorter, so that a trial codes the same windows both ways and a refused cut's frames
+ * join the open block as whole windows. Each window is analysed band by band over its frames
+ * (a pyramid work per frame) and coded by encode/winenc.h.
+ *
  * Memory: the open block's FRAM payloads (and, in a trial, the other branch's with their
  * reconstructions when the caller wants them); with trials a second codec state and two
- * arrays of vertex normals. Threads: a coder is used by one thread. */
+ * arrays of vertex normals; with windows W pyramid works. Threads: a coder is used by one
+ * thread. */
 #ifndef RPL_ENCODE_BLOCKCODE_H
 #define RPL_ENCODE_BLOCKCODE_H
 
@@ -40,6 +48,7 @@
 #include "encode/container_write.h"
 #include "encode/framecheck.h"
 #include "encode/rangeenc.h"
+#include "encode/winenc.h"
 
 /** The settings of a block coder; every pointer is borrowed and must outlive it. */
 typedef struct rpl_block_coder_config {
@@ -74,6 +83,8 @@ typedef struct rpl_block_coder_stats {
     uint64_t transition_bytes; /**< every BLCK's own hierarchy or transition */
     uint32_t random_access;    /**< blocks that start with an I-frame */
     double coarse_bits;        /**< band 0 of every kept frame (rpl_rc_enc_bits()) */
+    double win_dev;            /**< the largest deviation of a window frame's value from its
+                                    closed-loop input, in steps (rpl_win_encode_band()) */
     uint64_t bands[RPL_COEF_NMODES]; /**< P-frame bands per mode, kept frames */
     uint32_t trials, cuts;     /**< candidates tried, and taken */
     uint32_t refused_cuts;     /**< candidates not taken because a frame of the cut failed
@@ -85,6 +96,9 @@ typedef struct rpl_block_coder {
     rpl_block_coder_config cfg;
     rpl_codec cs[2];           /**< cs[cur] codes the stream; the other a trial's cut */
     rpl_coef_encoder ce[2];
+    rpl_win_encoder we[2];     /**< window coding (the codec config's window > 0) */
+    rpl_pyramid_work *ww;      /**< window: a work per frame of a window (W), either state's */
+    uint32_t nww;
     int cur, have_alt;
     rpl_rc_enc e;
     /* the open block */
@@ -96,17 +110,19 @@ typedef struct rpl_block_coder {
     uint8_t *tail;             /**< its BLCK tail: own hierarchy or transition */
     size_t tail_size;
     uint64_t swaps, rep_changes, teleports;
-    /* frames kept until their block ends: run[cur] the open block's, the other a trial's */
+    /* frames kept until their block ends: run[cur] the open block's, the other a trial's;
+     * a chunk (FRAM) is one frame or a window of frames */
     struct rpl_frame_run {
         uint8_t *data;
         size_t size, cap;
-        size_t *end;           /**< frame i's payload ends at data[end[i]] */
-        uint32_t n, ncap;
+        size_t *end;           /**< chunk i's payload ends at data[end[i]] */
+        uint32_t nchunks, ccap;
+        uint32_t n, ncap;      /**< frames, and room for their hashes */
         uint64_t *hash;        /**< 2 per frame, when params->state_hashes */
         float *rec;            /**< a trial's reconstructions (3 * nverts per frame) */
         uint32_t rec_cap;
         uint64_t iframes_bytes;
-        double coarse_bits;
+        double coarse_bits, win_dev;
         double sq_err, angle;  /**< a trial's frames: sums of the squared position errors and
                                     of the vertex normal angles (degrees), as the metrics */
         uint64_t bands[RPL_COEF_NMODES];

@@ -17,6 +17,7 @@
 #include "common/params.h"
 #include "common/pyramid.h"
 #include "common/quant.h"
+#include "common/wintransform.h"
 #include "encode/blockcode.h"
 #include "encode/coefenc.h"
 #include "encode/container_write.h"
@@ -52,6 +53,7 @@ void rpl_encoder_params_init(rpl_encoder_params *p, uint32_t layout)
     p->sweep_start = RPL_START_EVEN_MEAN;
     p->even_first = 1;
     p->long_term_lag = -1;
+    p->latency = RPL_ENCODER_DEFAULT_LATENCY;
     p->hierarchy = RPL_HIERARCHY_AUTO;
     p->teleport = 1;
     p->block_start = RPL_BLOCK_START_SEAMLESS;
@@ -535,6 +537,9 @@ static int encode_feed(const rpl_anim *a, const rpl_encoder_params *params, cons
 
     const uint32_t lag = params->long_term_lag >= 0 ? (uint32_t)params->long_term_lag
                                                     : rpl_encode_loop_lag(a);
+    /* the window: the latency, at most the lag when there is one (the long-term prediction
+     * of a window needs the lag frames before it) */
+    uint32_t window = lag >= 2 && lag < params->latency ? lag : params->latency;
     const double tratio = params->tangent_ratio, bratio = params->block_iframe_ratio;
     const double dz = 0.2;
     const uint32_t kint = params->keyframe_interval && params->keyframe_interval < nf
@@ -546,6 +551,11 @@ static int encode_feed(const rpl_anim *a, const rpl_encoder_params *params, cons
     rpl_step_plan sp;
     rpl_encode_steps(n, rel, dgn, params->level_ratio, params->iframe_ratio, ext->max_abs, &sp);
     const double iratio = sp.iframe_ratio;
+    /* a window's values are fixed-point (2^RPL_WIN_FRAC per step, common/wintransform.h):
+     * coordinates so far from the origin that its coarsest positions would not fit in
+     * 2^RPL_ENCODE_COARSE_BITS of its steps are coded without windows (as v3) */
+    if (window && ldexp(sp.coarse_step, -RPL_WIN_FRAC) < ldexp(ext->max_abs, -RPL_ENCODE_COARSE_BITS))
+        window = 0;
     double *steps = sp.step, isteps[RPL_ENCODE_MAX_STEPS], bsteps[RPL_ENCODE_MAX_STEPS];
     double basked[RPL_ENCODE_MAX_STEPS];
     for (uint32_t k = 0; k < n; k++) {
@@ -575,7 +585,9 @@ static int encode_feed(const rpl_anim *a, const rpl_encoder_params *params, cons
                                  .bound_block = check ? asked_block : 0,
                                  .max_abs = ext->max_abs};
     /* the coder block: the codec state the decoder will run is configured from it */
-    rpl_coder_block cb = {.version = RPL_CODER_VERSION, .rel_step = rel, .iframe_ratio = iratio,
+    /* v4 only with windows: without, the stream is v3's, byte for byte */
+    const unsigned version = window ? RPL_CODER_VERSION : RPL_CODER_VERSION_V3;
+    rpl_coder_block cb = {.version = version, .rel_step = rel, .iframe_ratio = iratio,
                           .tangent_ratio = tratio, .deadzone = dz,
                           .gs_sweeps = (uint8_t)params->gs_sweeps,
                           .relax_rule = (uint8_t)params->relax_rule,
@@ -585,7 +597,7 @@ static int encode_feed(const rpl_anim *a, const rpl_encoder_params *params, cons
                           .feature_sigma = params->feature_sigma,
                           .keyframe_interval = kint, .blocks = 0,
                           .long_lag = (uint16_t)lag,
-                          .block_iframe_ratio = bratio};
+                          .block_iframe_ratio = bratio, .window = (uint8_t)window};
     rpl_codec_config cfg;
     rpl_codec_config_from_block(&cfg, &cb);
     cfg.keep_frames = 1; /* speed: each local frame computed once per analysis */
@@ -602,7 +614,8 @@ static int encode_feed(const rpl_anim *a, const rpl_encoder_params *params, cons
     /* header, MESH, HIER, (meta), then the blocks; INDX goes in before the blocks once their
      * number and offsets are known (the plan may still be growing while they are coded).
      * The coder block's block count is written then too. */
-    uint8_t cbytes[RPL_CODER_BLOCK_SIZE]; /* v3's */
+    uint8_t cbytes[RPL_CODER_BLOCK_SIZE];
+    const unsigned cbsize = rpl_coder_block_size(version);
     rpl_coder_block_write(&cb, cbytes);
     rpl_stream_header hd;
     memset(&hd, 0, sizeof hd);
@@ -615,7 +628,7 @@ static int encode_feed(const rpl_anim *a, const rpl_encoder_params *params, cons
         hd.rate_num = hd.rate_den = 0;
     hd.scale = 1.0;
     hd.coder_params = cbytes;
-    hd.coder_params_size = RPL_CODER_BLOCK_SIZE;
+    hd.coder_params_size = cbsize;
     if ((st = rpl_container_write_header(&s->cw, &hd)) < 0)
         goto done;
     size_t header_bytes = s->cw.size;
@@ -682,7 +695,7 @@ static int encode_feed(const rpl_anim *a, const rpl_encoder_params *params, cons
     cb.blocks = nblocks;
     rpl_coder_block_write(&cb, cbytes);
     if ((st = rpl_container_insert_chunk(&s->cw, indx_at, "INDX", s->indx, indx_size)) < 0 ||
-        (st = rpl_container_patch_header_coder(&s->cw, cbytes, RPL_CODER_BLOCK_SIZE)) < 0 ||
+        (st = rpl_container_patch_header_coder(&s->cw, cbytes, cbsize)) < 0 ||
         (st = rpl_container_write_end(&s->cw)) < 0)
         goto done;
     size_t total = 0;
@@ -712,6 +725,9 @@ static int encode_feed(const rpl_anim *a, const rpl_encoder_params *params, cons
         stats->max_error_bound = fmax(error_bound(&q, n, dev), error_bound(&qi, n, dev));
         if (bs->random_access > 1)
             stats->max_error_bound = fmax(stats->max_error_bound, error_bound(&qb, n, dev));
+        /* window frames: the largest deviation the windows gave a value (a bound as
+         * max_deviation is for frames coded on their own) */
+        stats->max_error_bound = fmax(stats->max_error_bound, error_bound(&q, n, bs->win_dev));
         stats->blocks = nblocks;
         stats->random_access_blocks = bs->random_access;
         stats->transition_bytes = bs->transition_bytes;
@@ -721,6 +737,7 @@ static int encode_feed(const rpl_anim *a, const rpl_encoder_params *params, cons
         stats->linear_bands = bs->bands[RPL_COEF_LINEAR];
         stats->long_bands = bs->bands[RPL_COEF_LONG];
         stats->long_term_lag = lag;
+        stats->window = window;
         stats->coarse_bytes = bs->coarse_bits / 8;
         stats->block_trials = bs->trials;
         stats->block_trial_frames = bs->trial_frames;

@@ -5,6 +5,7 @@ lib_sources += files(
   'analysis.c',
   'blockcode.c',
   'blockplan.c',
+  'bitcost.c',
   'coefenc.c',
   'container_write.c',
   'encoder.c',
@@ -20,5 +21,6 @@ lib_sources += files(
   'steps.c',
   'stream_anim.c',
   'teleport.c',
+  'winenc.c',
   'wmesh.c',
 )

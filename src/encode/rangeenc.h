@@ -101,4 +101,8 @@ rpl_rc_io rpl_rc_io_encoder(rpl_rc_enc *e);
  * (adapted). INT32_MIN sets RPL_ERR_RANGE and codes nothing. */
 void rpl_rc_enc_sint(rpl_rc_enc *e, rpl_rc_sint_ctx *s, int32_t v);
 
+/** Encodes a wide signed integer (rcmodel.h) with context set s (adapted); v == INT32_MIN
+ * sets the error RPL_ERR_RANGE. */
+void rpl_rc_enc_wide(rpl_rc_enc *e, rpl_rc_wide_ctx *s, int32_t v);
+
 #endif
