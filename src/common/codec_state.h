@@ -44,9 +44,17 @@
  * its reconstructed float positions (c->frame_hash); the encoder and the decoder compute the
  * same values, so a test (or a user) comparing them finds drift at the frame where it starts.
  *
+ * Window coding (codec v4, a stream window W > 0: common/winmodel.h): a block's P-frames come
+ * in windows of up to W frames; rpl_codec_windowed() says the next chunk is one,
+ * rpl_codec_window() begins it, the coder fills c->wbuf with its frames' fixed-point values
+ * (2^RPL_WIN_FRAC per step: the references set at an I-frame or a seamless block start are
+ * scaled so), and each frame then runs through rpl_codec_frame() / rpl_codec_end_frame() as
+ * any other, synthesised with the window quantiser qw (q's steps / 2^RPL_WIN_FRAC).
+ *
  * Memory: both pyramids live for as long as the hierarchy does (a random-access block on the
- * same hierarchy rebuilds only pd); allocation happens in rpl_codec_init(), at block starts
- * and after I-frames (pd), never for a P-frame.
+ * same hierarchy rebuilds only pd); allocation happens in rpl_codec_init() (with windows the
+ * window buffer, 12 bytes per coefficient and frame of W, and the window model), at block
+ * starts and after I-frames (pd), never for a P-frame.
  *
  * Threads: a state is used by one thread at a time.
  */

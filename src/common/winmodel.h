@@ -30,8 +30,10 @@
  * within +-2^30 (RPL_ERR_FORMAT). Contexts and tops reset at every random-access block
  * (rpl_win_model_reset) and carry over seamless ones, as common/coefmodel.h's do.
  *
- * Memory: 9 KB of contexts per band and a byte per coefficient (its top); allocated once
- * by rpl_win_model_init(), nothing per window. Threads: one model per codec state. */
+ * Memory: 18 KB of contexts per band (45 KB more for band 0), a byte per coefficient (its
+ * top), two basis tables (24 KB), allocated once by rpl_win_model_init(); the coarsest
+ * level's lists at each hierarchy change (rpl_win_model_bind()); nothing per window.
+ * Threads: one model per codec state. */
 #ifndef RPL_COMMON_WINMODEL_H
 #define RPL_COMMON_WINMODEL_H
 
