@@ -2,7 +2,7 @@
  *
  * usage: bench_decoder DATA_DIR [--seq NAME]... [--bpvf R] [--reps N] [--keyint K]
  *                      [--seek F] [--no-peers] [-o OUT.md]
- *        bench_decoder --decode STREAM.rpl [--level K] [--normals]
+ *        bench_decoder --decode STREAM.rpl [--level K] [--normals] [--frames N]
  *
  * Per sequence (DATA_DIR/NAME/anim.pc2 + mesh.obj), ripple encodes at the default settings
  * with rate control at --bpvf R (default 2) — one stream with a single block (the default)
@@ -24,8 +24,10 @@
  * Every time is the calling thread's CPU time (CLOCK_THREAD_CPUTIME_ID): the decoder is
  * single-threaded, and a loaded machine preempts a process for whole scheduler slices that
  * a wall clock would count as hitches.
- * --decode runs one decode of a stream file (for callgrind: bench/callgrind_decode.sh
- * divides its instruction count by the vertex-frames).
+ * --decode runs one decode of a stream file, or of its first --frames N frames (for
+ * callgrind: bench/decode_instructions.py divides its instruction count by the vertex-frames;
+ * bench/first_frame_instructions.py counts decode_stream's instructions for one frame and for
+ * all, the first frame's set-up against a later frame's cost).
  *
  * Exit codes: 0 ok, 1 bad input or a failed decode, 2 usage. */
 #include <math.h>
@@ -49,12 +51,14 @@ typedef struct opts {
     int nseqs, reps, peers, normals;
     double bpvf;
     uint32_t keyint, seek, level;
+    long frames; /* --decode: stop after this many frames (0: all) */
 } opts;
 
-/* A decode from memory in PIECE-byte pushes into the caller's buffers. frame_s (may be NULL)
- * receives the time of every frame. Returns the frames decoded, or -1 (message printed). */
+/* A decode from memory in PIECE-byte pushes into the caller's buffers, of the first max
+ * frames (0: all). frame_s (may be NULL) receives the time of every frame. Returns the frames
+ * decoded, or -1 (message printed). */
 static long decode_stream(const uint8_t *s, size_t n, const rpl_decoder_params *dp, float *xyz,
-                          float *nrm, size_t cap, double *frame_s)
+                          float *nrm, size_t cap, double *frame_s, long max)
 {
     rpl_decoder *d = NULL;
     if (rpl_decoder_create(&d, dp) < 0)
@@ -72,7 +76,8 @@ static long decode_stream(const uint8_t *s, size_t n, const rpl_decoder_params *
                 frame_s[f] = t1 - t;
                 t = t1;
             }
-            f++;
+            if (++f == max)
+                break;
             continue;
         }
         if (st == RPL_END)
@@ -219,11 +224,11 @@ static int run_sequence(const opts *op, const char *name, FILE *out)
     /* throughput */
     for (int r = 0; r < op->reps; r++) {
         double t0 = cpu_s();
-        if (decode_stream(s1, n1, &dp, xyz, NULL, cap, NULL) != (long)nf)
+        if (decode_stream(s1, n1, &dp, xyz, NULL, cap, NULL, 0) != (long)nf)
             goto done;
         td[r] = cpu_s() - t0;
         t0 = cpu_s();
-        if (decode_stream(s1, n1, &dp, xyz, nrm, cap, NULL) != (long)nf)
+        if (decode_stream(s1, n1, &dp, xyz, nrm, cap, NULL, 0) != (long)nf)
             goto done;
         tn[r] = cpu_s() - t0;
     }
@@ -252,7 +257,7 @@ static int run_sequence(const opts *op, const char *name, FILE *out)
     if (!acc)
         goto done;
     for (int r = 0; r < op->reps; r++) {
-        if (decode_stream(sk, nk, &dp, xyz, nrm, cap, ft) != (long)nf) {
+        if (decode_stream(sk, nk, &dp, xyz, nrm, cap, ft, 0) != (long)nf) {
             free(acc);
             goto done;
         }
@@ -283,7 +288,7 @@ static int run_sequence(const opts *op, const char *name, FILE *out)
     size_t heap = 0;
     if (bp_heap_available()) {
         bp_heap_start();
-        long f = decode_stream(s1, n1, &dp, xyz, nrm, cap, NULL);
+        long f = decode_stream(s1, n1, &dp, xyz, nrm, cap, NULL, 0);
         heap = bp_heap_stop();
         if (f != (long)nf)
             goto done;
@@ -308,7 +313,7 @@ static int run_sequence(const opts *op, const char *name, FILE *out)
         double tl[MAX_REPS];
         for (int r = 0; r < op->reps; r++) {
             double t0 = cpu_s();
-            if (decode_stream(s1, n1, &lp, xyz, nrm, cap, NULL) != (long)nf)
+            if (decode_stream(s1, n1, &lp, xyz, nrm, cap, NULL, 0) != (long)nf)
                 goto done;
             tl[r] = cpu_s() - t0;
         }
@@ -373,21 +378,25 @@ static int decode_file(const opts *op)
     const size_t cap = 12 * (size_t)info.vertices;
     float *xyz = malloc(cap), *nrm = malloc(cap);
     long fr = xyz && nrm ? decode_stream(s, (size_t)n, &dp, xyz, op->normals ? nrm : NULL, cap,
-                                         NULL)
+                                         NULL, op->frames)
                          : -1;
     printf("frames %ld\nvertices %u\nvertex_frames %.0f\n", fr, info.vertices,
            (double)fr * info.vertices);
     free(xyz);
     free(nrm);
     free(s);
-    return fr == (long)info.frames ? 0 : 1;
+    return fr == (op->frames > 0 && op->frames < (long)info.frames ? op->frames
+                                                                    : (long)info.frames)
+               ? 0
+               : 1;
 }
 
 static int usage(void)
 {
     fprintf(stderr, "usage: bench_decoder DATA_DIR [--seq NAME]... [--bpvf R] [--reps N] "
                     "[--keyint K] [--seek F] [--no-peers] [-o OUT.md]\n"
-                    "       bench_decoder --decode STREAM.rpl [--level K] [--normals]\n");
+                    "       bench_decoder --decode STREAM.rpl [--level K] [--normals] "
+                    "[--frames N]\n");
     return 2;
 }
 
@@ -411,6 +420,8 @@ int main(int argc, char **argv)
             op.level = (uint32_t)atoi(argv[++i]);
         else if (!strcmp(a, "--decode") && v)
             op.decode = argv[++i];
+        else if (!strcmp(a, "--frames") && v)
+            op.frames = atol(argv[++i]);
         else if (!strcmp(a, "--normals"))
             op.normals = 1;
         else if (!strcmp(a, "--no-peers"))

@@ -32,14 +32,50 @@ typedef struct sched {
     uint32_t wave, len, blen, i;
 } sched;
 
-static int cmp_sched(const void *a, const void *b)
+/* Sorts q[0 .. nq), built in increasing i, by (wave, len, i) in linear time, with no memory
+ * of its own: a stable counting sort of the indices by len, then one by wave (LSD radix;
+ * i is unique, so this is the order any sort on (wave, len, i) gives), then q permuted in
+ * place. by_len, by_wave: nq entries of scratch; count: max(nwaves, maxlen + 1) entries. */
+static void sort_sched(sched *q, uint32_t nq, uint32_t nwaves, uint32_t maxlen,
+                       uint32_t *by_len, uint32_t *by_wave, uint32_t *count)
 {
-    const sched *x = a, *y = b;
-    if (x->wave != y->wave)
-        return (x->wave > y->wave) - (x->wave < y->wave);
-    if (x->len != y->len)
-        return (x->len > y->len) - (x->len < y->len);
-    return (x->i > y->i) - (x->i < y->i);
+    memset(count, 0, sizeof *count * ((size_t)maxlen + 1));
+    for (uint32_t n = 0; n < nq; n++)
+        count[q[n].len]++;
+    for (uint32_t k = 0, sum = 0; k <= maxlen; k++) {
+        uint32_t c = count[k];
+        count[k] = sum;
+        sum += c;
+    }
+    for (uint32_t n = 0; n < nq; n++)
+        by_len[count[q[n].len]++] = n;
+    memset(count, 0, sizeof *count * (size_t)nwaves);
+    for (uint32_t n = 0; n < nq; n++)
+        count[q[n].wave]++;
+    for (uint32_t k = 0, sum = 0; k < nwaves; k++) {
+        uint32_t c = count[k];
+        count[k] = sum;
+        sum += c;
+    }
+    for (uint32_t n = 0; n < nq; n++)
+        by_wave[count[q[by_len[n]].wave]++] = by_len[n];
+    /* q[n] becomes the old q[by_wave[n]]: one cycle at a time, by_wave[n] = n once done */
+    for (uint32_t n = 0; n < nq; n++) {
+        if (by_wave[n] == n)
+            continue;
+        sched first = q[n];
+        uint32_t j = n;
+        for (;;) {
+            uint32_t k = by_wave[j];
+            by_wave[j] = j;
+            if (k == n) {
+                q[j] = first;
+                break;
+            }
+            q[j] = q[k];
+            j = k;
+        }
+    }
 }
 
 /* Entry j of row v enters the sweep groups (not the even part). */
@@ -71,6 +107,7 @@ int rpl_sweep_plan_build(rpl_sweep_plan *s, const rpl_relax_rows *rows, uint32_t
     uint32_t *wave = malloc(sizeof(uint32_t) * (nodd ? nodd : 1));
     uint32_t *minw = calloc(nodd ? nodd : 1, sizeof(uint32_t));
     sched *q = malloc(sizeof *q * (nodd ? nodd : 1));
+    uint32_t maxlen = 0;
     int st = RPL_ERR_NOMEM;
     if (!pos || !wave || !minw || !q)
         goto done;
@@ -108,6 +145,8 @@ int rpl_sweep_plan_build(rpl_sweep_plan *s, const rpl_relax_rows *rows, uint32_t
         q[nq].blen = (b - a) - len;
         q[nq].i = i;
         nq++;
+        if (len > maxlen)
+            maxlen = len;
         if (lev + 1 > s->nwaves)
             s->nwaves = lev + 1;
     }
@@ -138,7 +177,10 @@ int rpl_sweep_plan_build(rpl_sweep_plan *s, const rpl_relax_rows *rows, uint32_t
         }
         s->bstart[nq] = at;
     }
-    qsort(q, nq, sizeof *q, cmp_sched);
+    /* wave, minw and pos are free now: the sort's scratch (nq <= nodd; a row's swept
+     * entries are distinct vertices other than its own, so maxlen < nverts, and the waves
+     * nwaves <= nq) */
+    sort_sched(q, nq, s->nwaves, maxlen, wave, minw, pos);
     /* Groups: a group is as long as its longest row (the first pass counts, the second
      * fills). */
     uint32_t ngroups = 0;
