@@ -10,6 +10,7 @@ typedef struct order_lists {
     uint32_t *head, *next, *prev; /* per vertex: its corners not placed yet */
     uint32_t *count;
     uint32_t *stamp; /* per vertex: 1 + the triangle it was last a candidate for */
+    uint8_t *inrec;  /* per vertex: 1 while it is in the recent list */
 } order_lists;
 
 static void order_remove(order_lists *o, const uint32_t *lt, uint32_t c)
@@ -27,20 +28,38 @@ static void order_remove(order_lists *o, const uint32_t *lt, uint32_t c)
 /* Rotation k of traversal triangle t in label space. */
 static void rotated(const uint32_t *lt, uint32_t c, uint32_t out[3])
 {
-    uint32_t b = c - c % 3, k = c % 3;
-    for (uint32_t i = 0; i < 3; i++)
-        out[i] = lt[b + (k + i) % 3];
+    static const uint8_t next[3] = {1, 2, 0}, prev[3] = {2, 0, 1};
+    const uint32_t *t = lt + (c - c % 3);
+    out[0] = lt[c];
+    out[1] = t[next[c % 3]];
+    out[2] = t[prev[c % 3]];
 }
 
-/* 0 when rotation (a, b, c) shares an edge with P, reversed (a neighbour), else 1. */
-static unsigned order_key(const uint32_t *r, const uint32_t *P)
+/* A directed edge a -> b as one key. */
+static inline uint64_t dir_edge(uint32_t a, uint32_t b)
 {
-    if (!P)
+    return (uint64_t)a << 32 | b;
+}
+
+/* The previous triangle's edges reversed (the directed edges a neighbour of it has), for
+ * order_key(). */
+static void reversed_edges(const uint32_t *P, uint64_t e[3])
+{
+    e[0] = dir_edge(P[1], P[0]);
+    e[1] = dir_edge(P[2], P[1]);
+    e[2] = dir_edge(P[0], P[2]);
+}
+
+/* 0 when rotation (a, b, c) shares an edge with P, reversed (a neighbour), else 1; pe is
+ * reversed_edges(P), NULL without a previous triangle. */
+static unsigned order_key(const uint32_t *r, const uint64_t *pe)
+{
+    if (!pe)
         return 1;
-    for (int i = 0; i < 3; i++)
-        for (int k = 0; k < 3; k++)
-            if (r[i] == P[(k + 1) % 3] && r[(i + 1) % 3] == P[k])
-                return 0;
+    const uint64_t a = dir_edge(r[0], r[1]), b = dir_edge(r[1], r[2]), c = dir_edge(r[2], r[0]);
+    for (int k = 0; k < 3; k++)
+        if (a == pe[k] || b == pe[k] || c == pe[k])
+            return 0;
     return 1;
 }
 
@@ -54,12 +73,13 @@ int mc_code_order(mc_state *s, const uint32_t *lt)
     o.head = malloc(sizeof(uint32_t) * (V ? V : 1));
     o.count = calloc(V ? V : 1, sizeof(uint32_t));
     o.stamp = calloc(V ? V : 1, sizeof(uint32_t));
+    o.inrec = calloc(V ? V : 1, 1);
     o.next = malloc(sizeof(uint32_t) * (nc ? nc : 1));
     o.prev = malloc(sizeof(uint32_t) * (nc ? nc : 1));
     uint32_t *t2i = malloc(sizeof(uint32_t) * (T ? T : 1)); /* encoding: input triangle -> corner */
     uint8_t *placed = calloc(T ? T : 1, 1);
     int st = RPL_ERR_NOMEM;
-    if (!o.head || !o.count || !o.stamp || !o.next || !o.prev || !t2i || !placed)
+    if (!o.head || !o.count || !o.stamp || !o.inrec || !o.next || !o.prev || !t2i || !placed)
         goto done;
     memset(o.head, 0xff, sizeof(uint32_t) * (V ? V : 1));
     for (size_t c = nc; c-- > 0;) { /* lists in increasing corner order */
@@ -89,7 +109,9 @@ int mc_code_order(mc_state *s, const uint32_t *lt)
         uint32_t cand[ORDER_CANDS], n = 0;
         while (minl < V && !o.count[minl])
             minl++;
-        uint32_t pool[3 + 3 + ORDER_RECENT], np = 0;
+        /* the pool: the previous triangle's corners, the lowest vertex with triangles left,
+         * the one after P's first, the one after the highest seen, then the recent ones */
+        uint32_t pool[3 + 3], np = 0;
         if (P) {
             pool[np++] = P[0];
             pool[np++] = P[2];
@@ -99,10 +121,8 @@ int mc_code_order(mc_state *s, const uint32_t *lt)
         if (P)
             pool[np++] = P[0] + 1;
         pool[np++] = maxseen + 1;
-        for (uint32_t k = 0; k < nrec; k++)
-            pool[np++] = recent[k];
-        for (uint32_t k = 0; k < np && n < ORDER_CANDS; k++) {
-            uint32_t v = pool[k];
+        for (uint32_t k = 0; k < np + nrec && n < ORDER_CANDS; k++) {
+            uint32_t v = k < np ? pool[k] : recent[k - np];
             if (v >= V || !o.count[v] || o.stamp[v] == i + 1)
                 continue;
             o.stamp[v] = i + 1; /* listed for triangle i */
@@ -127,10 +147,13 @@ int mc_code_order(mc_state *s, const uint32_t *lt)
         /* which of v0's triangles: the first ORDER_OPTS of its list, neighbours of the
          * previous triangle first (a stable sort), then an escape when there are more */
         uint32_t opt[ORDER_OPTS + 1], key[ORDER_OPTS], no = 0;
+        uint64_t pe[3];
+        if (P)
+            reversed_edges(P, pe);
         for (uint32_t c = o.head[v0]; c != NONE && no < ORDER_OPTS; c = o.next[c]) {
             uint32_t r[3];
             rotated(lt, c, r);
-            uint32_t kk = order_key(r, P), m = no++;
+            uint32_t kk = order_key(r, P ? pe : NULL), m = no++;
             while (m > 0 && key[m - 1] > kk) {
                 opt[m] = opt[m - 1];
                 key[m] = key[m - 1];
@@ -168,12 +191,18 @@ int mc_code_order(mc_state *s, const uint32_t *lt)
         P = out;
         for (int k = 2; k >= 0; k--) { /* recent corners: move to front */
             uint32_t v = out[k], m = 0;
-            while (m < nrec && recent[m] != v)
-                m++;
+            if (o.inrec[v]) /* searched only when it is there */
+                while (recent[m] != v)
+                    m++;
+            else
+                m = nrec;
             if (m == nrec && nrec < ORDER_RECENT)
                 nrec++;
-            if (m == nrec)
+            if (m == nrec) { /* v is new and the list full: its last vertex drops out */
                 m = nrec - 1;
+                o.inrec[recent[m]] = 0;
+            }
+            o.inrec[v] = 1;
             memmove(recent + 1, recent, sizeof *recent * m);
             recent[0] = v;
             if (v > maxseen)
@@ -185,6 +214,7 @@ done:
     free(o.head);
     free(o.count);
     free(o.stamp);
+    free(o.inrec);
     free(o.next);
     free(o.prev);
     free(t2i);
