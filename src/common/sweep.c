@@ -243,11 +243,14 @@ int rpl_sweep_plan_set_stride(rpl_sweep_plan *s, uint32_t stride)
     if (stride != 3 && stride != 4)
         return RPL_ERR_INVALID_ARG;
     const size_t n = (size_t)s->gstart[s->ngroups] * LANES, nb = s->nbase ? s->bstart[s->nbase] : 0;
-    for (size_t i = 0; i < n; i++)
-        if (s->nbr[i] / s->stride > UINT32_MAX / stride)
+    if (stride == s->stride)
+        return RPL_OK;
+    /* from 4 to 3 offsets shrink; from 3 to 4 they grow by 4/3 (checked) */
+    for (size_t i = 0; stride == 4 && i < n; i++)
+        if (s->nbr[i] / 3 > UINT32_MAX / 4)
             return RPL_ERR_NOMEM;
-    for (size_t i = 0; i < nb; i++)
-        if (s->bnbr[i] / s->stride > UINT32_MAX / stride)
+    for (size_t i = 0; stride == 4 && i < nb; i++)
+        if (s->bnbr[i] / 3 > UINT32_MAX / 4)
             return RPL_ERR_NOMEM;
     uint32_t *voff = NULL;
     if (stride == 4) {
@@ -265,10 +268,18 @@ int rpl_sweep_plan_set_stride(rpl_sweep_plan *s, uint32_t stride)
     }
     free(s->voff);
     s->voff = voff;
-    for (size_t i = 0; i < n; i++)
-        s->nbr[i] = s->nbr[i] / s->stride * stride;
-    for (size_t i = 0; i < nb; i++)
-        s->bnbr[i] = s->bnbr[i] / s->stride * stride;
+    /* offsets are stride * index: constant divisors (a multiply each, not a division) */
+    if (stride == 4) {
+        for (size_t i = 0; i < n; i++)
+            s->nbr[i] = s->nbr[i] / 3 * 4;
+        for (size_t i = 0; i < nb; i++)
+            s->bnbr[i] = s->bnbr[i] / 3 * 4;
+    } else {
+        for (size_t i = 0; i < n; i++)
+            s->nbr[i] = s->nbr[i] / 4 * 3;
+        for (size_t i = 0; i < nb; i++)
+            s->bnbr[i] = s->bnbr[i] / 4 * 3;
+    }
     s->stride = stride;
     return RPL_OK;
 }
