@@ -121,11 +121,18 @@ int mc_code_order(mc_state *s, const uint32_t *lt)
         if (P)
             pool[np++] = P[0] + 1;
         pool[np++] = maxseen + 1;
-        for (uint32_t k = 0; k < np + nrec && n < ORDER_CANDS; k++) {
-            uint32_t v = k < np ? pool[k] : recent[k - np];
+        for (uint32_t k = 0; k < np; k++) { /* n < np <= 6 < ORDER_CANDS */
+            uint32_t v = pool[k];
             if (v >= V || !o.count[v] || o.stamp[v] == i + 1)
                 continue;
             o.stamp[v] = i + 1; /* listed for triangle i */
+            cand[n++] = v;
+        }
+        for (uint32_t k = 0; k < nrec && n < ORDER_CANDS; k++) { /* recent: all below V */
+            uint32_t v = recent[k];
+            if (!o.count[v] || o.stamp[v] == i + 1)
+                continue;
+            o.stamp[v] = i + 1;
             cand[n++] = v;
         }
         uint32_t idx = NONE;
