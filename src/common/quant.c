@@ -66,6 +66,32 @@ uint64_t rpl_pyramid_analyze_banded(const rpl_pyramid *p, rpl_pyramid_work *w,
          * whole band is known before any of it is quantised; the frames are kept in
          * w->frames when there is one (else computed again below) */
         double *fr = w->frames;
+        if (!fn && !fr) {
+            /* the dead-zone rounding decides each value alone: each frame computed once,
+             * and the detail's global form written as soon as it is decided (into u, from
+             * σ, which no detail touches before add_details: the same bits as the loops
+             * below) */
+            for (uint32_t i = 0; i < nodd; i++) {
+                const float *t = xyz + 3 * (size_t)F->vid[odd[i]];
+                double truth[3] = {t[0], t[1], t[2]}, d[3], f[9];
+                rpl_frame_of(S, fine, i, f);
+                rpl_frame_to_local(truth, fine + stride * odd[i], f, d);
+                int32_t *qi = out + 3 * (size_t)i;
+                qi[0] = rpl_quantize(d[0] / sn, 1.0, deadzone);
+                qi[1] = rpl_quantize(d[1] / st, 1.0, deadzone);
+                qi[2] = rpl_quantize(d[2] / st, 1.0, deadzone);
+                for (int c = 0; c < 3; c++)
+                    clamped += qi[c] == RPL_QUANT_MAX || qi[c] == -RPL_QUANT_MAX;
+                double dq[3] = {(double)qi[0] * sn, (double)qi[1] * st, (double)qi[2] * st};
+                double *g = u + stride * i;
+                rpl_frame_local_to_global(f, dq, g);
+                if (stride == 4)
+                    g[3] = 0.0;
+            }
+            p->kern.add_details(fine, odd, nodd, u);
+            out += 3 * (size_t)nodd;
+            continue;
+        }
         if (fr)
             p->kern.frames_compute(S, fine, fr);
         for (uint32_t i = 0; i < nodd; i++) {
