@@ -32,6 +32,8 @@ typedef struct sched {
     uint32_t wave, len, blen, i;
 } sched;
 
+static void permute_sched(sched *q, uint32_t nq, uint32_t *perm);
+
 /* Sorts q[0 .. nq), built in increasing i, by (wave, len, i) in linear time, with no memory
  * of its own: a stable counting sort of the indices by len, then one by wave (LSD radix;
  * i is unique, so this is the order any sort on (wave, len, i) gives), then q permuted in
@@ -59,15 +61,93 @@ static void sort_sched(sched *q, uint32_t nq, uint32_t nwaves, uint32_t maxlen,
     }
     for (uint32_t n = 0; n < nq; n++)
         by_wave[count[q[by_len[n]].wave]++] = by_len[n];
-    /* q[n] becomes the old q[by_wave[n]]: one cycle at a time, by_wave[n] = n once done */
+    permute_sched(q, nq, by_wave);
+}
+
+/* Entry j of row v enters the sweep groups (not the even part). */
+#define SWEPT(j) (!fixed || !fixed[rows->nbr[j]])
+
+/* Vertices q[x] and q[y] (the rows of odd[q[.].i]) conflict: one's row holds the other. */
+static int conflict(const sched *qx, const sched *qy, const rpl_relax_rows *rows,
+                    const uint32_t *odd)
+{
+    const uint32_t vx = odd[qx->i], vy = odd[qy->i];
+    for (uint32_t j = rows->start[vx]; j < rows->start[vx + 1]; j++)
+        if (rows->nbr[j] == vy)
+            return 1;
+    for (uint32_t j = rows->start[vy]; j < rows->start[vy + 1]; j++)
+        if (rows->nbr[j] == vx)
+            return 1;
+    return 0;
+}
+
+/* Candidates of the next wave a wave's last group looks at. */
+#define PULL_TRIES 32
+
+/* The groups of q (sorted by wave, len, i): each wave's vertices LANES at a time, and a
+ * wave's last group, when it has lanes left, takes vertices of the next wave (wave + 1) that
+ * conflict with none of its members and whose rows are no longer than its longest (so the
+ * group gains no entry row). Such a vertex may run there: every vertex it conflicts with
+ * is in a wave below (in an earlier group, or pulled into one) or above (later), since a
+ * vertex's wave is above every earlier and below every later one it conflicts with, so the
+ * sweep's order between conflicting vertices is kept and the bits are the sequential
+ * sweep's. Writes the new order of q's entries into perm and each group's end (in that
+ * order) into gend; returns the group count. mark: nq words of scratch. */
+static uint32_t pack_groups(const sched *q, uint32_t nq, const rpl_relax_rows *rows,
+                            const uint32_t *odd, uint32_t *perm, uint32_t *gend,
+                            uint32_t *mark)
+{
+    memset(mark, 0, sizeof *mark * (size_t)nq);
+    uint32_t out = 0, ng = 0;
+    for (uint32_t a = 0, b; a < nq; a = b) {
+        for (b = a; b < nq && q[b].wave == q[a].wave; b++)
+            ;
+        uint32_t in_group = 0;
+        for (uint32_t x = a; x < b; x++) {
+            if (mark[x])
+                continue;
+            perm[out++] = x;
+            if (++in_group == LANES) {
+                gend[ng++] = out;
+                in_group = 0;
+            }
+        }
+        if (!in_group)
+            continue;
+        /* the last group: its members are perm[out - in_group .. out), the longest last */
+        const uint32_t g0 = out - in_group, longest = q[perm[out - 1]].len;
+        uint32_t c = b, e = b;
+        while (e < nq && q[e].wave == q[a].wave + 1)
+            e++;
+        for (uint32_t y = e, tries = 0; y-- > c && in_group < LANES && tries < PULL_TRIES;) {
+            if (q[y].len > longest)
+                continue;
+            tries++;
+            int free = 1;
+            for (uint32_t m = g0; m < out && free; m++)
+                free = !conflict(&q[perm[m]], &q[y], rows, odd);
+            if (free) {
+                mark[y] = 1;
+                perm[out++] = y;
+                in_group++;
+            }
+        }
+        gend[ng++] = out;
+    }
+    return ng;
+}
+
+/* Reorders q in place so that q[n] is the old q[perm[n]] (perm is used up). */
+static void permute_sched(sched *q, uint32_t nq, uint32_t *perm)
+{
     for (uint32_t n = 0; n < nq; n++) {
-        if (by_wave[n] == n)
+        if (perm[n] == n)
             continue;
         sched first = q[n];
         uint32_t j = n;
         for (;;) {
-            uint32_t k = by_wave[j];
-            by_wave[j] = j;
+            uint32_t k = perm[j];
+            perm[j] = j;
             if (k == n) {
                 q[j] = first;
                 break;
@@ -78,22 +158,14 @@ static void sort_sched(sched *q, uint32_t nq, uint32_t nwaves, uint32_t maxlen,
     }
 }
 
-/* Entry j of row v enters the sweep groups (not the even part). */
-#define SWEPT(j) (!fixed || !fixed[rows->nbr[j]])
-
-/* The group starting at q[g0] (sorted): up to LANES consecutive vertices of one wave. Returns
- * its end g1 and, in *len, its entry rows (its longest swept row). Both passes over the
- * groups (the count and the fill) call this, so they cannot disagree. */
-static uint32_t group_end(const sched *q, uint32_t nq, uint32_t g0, uint32_t *len)
+/* The longest row of group q[g0 .. g1). */
+static uint32_t group_len(const sched *q, uint32_t g0, uint32_t g1)
 {
-    uint32_t g1 = g0 + 1, n = q[g0].len;
-    while (g1 < nq && g1 - g0 < LANES && q[g1].wave == q[g0].wave) {
-        if (q[g1].len > n)
-            n = q[g1].len;
-        g1++;
-    }
-    *len = n;
-    return g1;
+    uint32_t n = 0;
+    for (uint32_t x = g0; x < g1; x++)
+        if (q[x].len > n)
+            n = q[x].len;
+    return n;
 }
 
 int rpl_sweep_plan_build(rpl_sweep_plan *s, const rpl_relax_rows *rows, uint32_t nverts,
@@ -181,14 +253,14 @@ int rpl_sweep_plan_build(rpl_sweep_plan *s, const rpl_relax_rows *rows, uint32_t
      * entries are distinct vertices other than its own, so maxlen < nverts, and the waves
      * nwaves <= nq) */
     sort_sched(q, nq, s->nwaves, maxlen, wave, minw, pos);
-    /* Groups: a group is as long as its longest row (the first pass counts, the second
-     * fills). */
-    uint32_t ngroups = 0;
+    /* Groups (wave: their ends, minw: the order, pos: the marks): a group is as long as
+     * its longest row */
+    const uint32_t ngroups = pack_groups(q, nq, rows, odd, minw, wave, pos);
+    permute_sched(q, nq, minw);
+    const uint32_t *gend = wave;
     size_t nrows = 0;
-    for (uint32_t g0 = 0, len; g0 < nq; ngroups++) {
-        g0 = group_end(q, nq, g0, &len);
-        nrows += len;
-    }
+    for (uint32_t g = 0, g0 = 0; g < ngroups; g0 = gend[g++])
+        nrows += group_len(q, g0, gend[g]);
     if (nrows > UINT32_MAX)
         goto done;
     s->ngroups = ngroups;
@@ -198,9 +270,9 @@ int rpl_sweep_plan_build(rpl_sweep_plan *s, const rpl_relax_rows *rows, uint32_t
     s->w = malloc(sizeof(double) * LANES * (nrows ? nrows : 1));
     if (!s->gstart || !s->vert || !s->nbr || !s->w)
         goto done;
-    uint32_t g = 0, r0 = 0;
-    for (uint32_t g0 = 0; g0 < nq; g++) {
-        uint32_t len, g1 = group_end(q, nq, g0, &len);
+    uint32_t r0 = 0;
+    for (uint32_t g = 0, g0 = 0; g < ngroups; g++) {
+        const uint32_t g1 = gend[g], len = group_len(q, g0, g1);
         s->gstart[g] = r0;
         for (uint32_t l = 0; l < LANES; l++) {
             /* an unused lane repeats lane 0's neighbours with weight 0; padding repeats a

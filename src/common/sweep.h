@@ -16,7 +16,11 @@
  * are padded to its longest row with weight 0 entries (their neighbour is a real vertex of the
  * lane's row, so 0 * x is +-0 for finite x, and adding +-0 to a partial sum leaves it
  * unchanged: a sum that starts at +0 is never -0). Within a wave the vertices are sorted by
- * row length (then index), which keeps the padding small.
+ * row length (then index), which keeps the padding small, and a wave's last group fills its
+ * free lanes with vertices of the next wave that conflict with none of its members and have
+ * no longer rows (each still runs after every earlier vertex it conflicts with and before
+ * every later one, so the values stay the sequential sweep's): on dance's finest level 98 %
+ * of the lanes are used instead of 89 %, 7 % fewer entry rows to sum.
  *
  * Determinism: building uses integers only; the weights are the interp rows' bits, copied.
  * The start rows are computed once per level from the interp rows in a fixed order. */
