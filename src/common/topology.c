@@ -48,11 +48,18 @@ static uint32_t *calloc_u32(size_t n)
     return calloc(n ? n : 1, sizeof(uint32_t));
 }
 
-/* Corner of triangle tr holding v; tr has three distinct corners and contains v.
- * Branch-free: which corner it is does not follow a pattern the CPU could predict. */
-static inline unsigned corner_of(const uint32_t *tr, uint32_t v)
+/* While the build runs, a vertex's triangle list entry vt[j] also says which corner of the
+ * triangle the vertex is: (triangle << 2) | corner (triangles are below 2^30,
+ * RPL_TOPOLOGY_MAX_TRIANGLES), so no pass has to search the triangle for it; the last step
+ * leaves the triangle ids alone, as the header states. */
+static inline uint32_t vt_tri(uint32_t packed)
 {
-    return (unsigned)(tr[1] == v) | (unsigned)(tr[2] == v) << 1;
+    return packed >> 2;
+}
+
+static inline unsigned vt_corner(uint32_t packed)
+{
+    return packed & 3;
 }
 
 void rpl_topology_free(rpl_topology *t)
@@ -124,9 +131,9 @@ static int fan_fill(const rpl_topology *t, uint32_t v, uint32_t *fan, uint32_t *
     int broken = 0;
     uint32_t m = 0, low = NONE;
     for (uint32_t j = t->vt_start[v]; j < t->vt_start[v + 1]; j++) {
-        const uint32_t *tr = tris + 3 * (size_t)t->vt[j];
-        unsigned kk = corner_of(tr, v);
-        uint32_t c = 3 * t->vt[j] + kk, a = tr[NEXT[kk]], b = tr[PREV[kk]];
+        const uint32_t *tr = tris + 3 * (size_t)vt_tri(t->vt[j]);
+        unsigned kk = vt_corner(t->vt[j]);
+        uint32_t c = 3 * vt_tri(t->vt[j]) + kk, a = tr[NEXT[kk]], b = tr[PREV[kk]];
         if (a < low)
             low = a;
         if (FAN(a, SO) == v) {
@@ -244,7 +251,7 @@ static void pair_nonmanifold(const rpl_topology *t, uint32_t v, uint32_t *bnext,
     uint32_t j0 = t->vt_start[v], j1 = t->vt_start[v + 1], k = j1 - j0, matched, lowest;
     (void)fan_fill(t, v, fan, &matched, &lowest);
     for (uint32_t j = j0; j < j1; j++) {
-        uint32_t c = 3 * t->vt[j] + corner_of(tris + 3 * (size_t)t->vt[j], v);
+        uint32_t c = 3 * vt_tri(t->vt[j]) + vt_corner(t->vt[j]);
         uint32_t e_in = t->tri_edge[side_into(c)];
         if (t->edge_ntris[e_in] != 1)
             continue;
@@ -480,7 +487,7 @@ int rpl_topology_build(rpl_topology *t, const uint32_t *tris, uint32_t ntris, ui
             continue;
         }
         for (int c = 0; c < 3; c++)
-            t->vt[t->vt_start[tr[c]]++] = (uint32_t)s;
+            t->vt[t->vt_start[tr[c]]++] = (uint32_t)s << 2 | (uint32_t)c;
     }
     memmove(t->vt_start + 1, t->vt_start, V * sizeof *t->vt_start);
     t->vt_start[0] = 0;
@@ -497,8 +504,8 @@ int rpl_topology_build(rpl_topology *t, const uint32_t *tris, uint32_t ntris, ui
     size_t E = 0;
     for (uint32_t w = 0; w < nverts; w++)
         for (uint32_t j = t->vt_start[w]; j < t->vt_start[w + 1]; j++) {
-            const uint32_t *tr = tris + 3 * (size_t)t->vt[j];
-            unsigned k = corner_of(tr, w);
+            const uint32_t *tr = tris + 3 * (size_t)vt_tri(t->vt[j]);
+            unsigned k = vt_corner(t->vt[j]);
             uint32_t n1 = tr[NEXT[k]], n2 = tr[PREV[k]];
             if (n1 < w && MARK(n1) != w) {
                 MARK(n1) = w;
@@ -529,8 +536,8 @@ int rpl_topology_build(rpl_topology *t, const uint32_t *tris, uint32_t ntris, ui
     }
     for (uint32_t w = 0; w < nverts; w++)
         for (uint32_t j = t->vt_start[w]; j < t->vt_start[w + 1]; j++) {
-            size_t base = 3 * (size_t)t->vt[j];
-            unsigned k = corner_of(tris + base, w);
+            size_t base = 3 * (size_t)vt_tri(t->vt[j]);
+            unsigned k = vt_corner(t->vt[j]);
             /* side k runs w -> next (hi -> lo when next < w); side PREV[k] runs prev -> w */
             for (int side = 0; side < 2; side++) {
                 unsigned c = side ? PREV[k] : k;
@@ -596,11 +603,11 @@ int rpl_topology_build(rpl_topology *t, const uint32_t *tris, uint32_t ntris, ui
     uint32_t ndup = 0;
     for (uint32_t x = 0; x < nverts; x++)
         for (uint32_t j = t->vt_start[x]; j < t->vt_start[x + 1]; j++) {
-            size_t base = 3 * (size_t)t->vt[j];
+            size_t base = 3 * (size_t)vt_tri(t->vt[j]);
             const uint32_t *tr = tris + base;
             if (tr[0] < x || tr[1] < x || tr[2] < x)
                 continue;
-            uint32_t e = t->tri_edge[base + NEXT[corner_of(tr, x)]];
+            uint32_t e = t->tri_edge[base + NEXT[vt_corner(t->vt[j])]];
             if (etmp[e] == x)
                 ndup++;
             else
@@ -659,6 +666,8 @@ int rpl_topology_build(rpl_topology *t, const uint32_t *tris, uint32_t ntris, ui
         rep->coincident_vertices = flag_coincident(t, positions, scratch, nslots);
     }
 
+    for (uint32_t j = 0; j < t->vt_start[V]; j++) /* the triangle ids the header states */
+        t->vt[j] = vt_tri(t->vt[j]);
     free(scratch);
     free(etmp);
     free(eflags);
