@@ -155,7 +155,7 @@ static int start(decode_run *r, const cli_decode_cb *cb, rpl_diag *d)
                  r->path, in->vertices);
         return RPL_ERR_NOMEM;
     }
-    int st = cb && cb->info ? cb->info(cb->user, in, r->first, r->count, d) : RPL_OK;
+    int st = cb && cb->info ? cb->info(cb->user, r->dec, in, r->first, r->count, d) : RPL_OK;
     if (st < 0 || r->first == 0)
         return st;
     uint64_t off = 0;
@@ -185,12 +185,14 @@ static int run(decode_run *r, const cli_decode_cb *cb, rpl_diag *d)
                 return st;
         }
         if (r->xyz && !ended) {
-            int st = rpl_decoder_decode_frame(r->dec, r->xyz, 3 * sizeof(float), r->cap);
+            rpl_frame_out fo = {.xyz = r->xyz, .xyz_stride = 3 * sizeof(float),
+                                .xyz_capacity = r->cap};
+            int st = rpl_decoder_read_frame(r->dec, &fo);
             if (st == RPL_OK) {
                 if (delivered == r->count)
                     return format_fail(d, r->path, "more frames than the stream announces");
                 const float *out = r->xyz;
-                if (r->mapped) { /* stream vertex v is the input's vertex_ids[v] */
+                if (r->mapped && fo.level == 0) { /* stream vertex v is input vertex_ids[v] */
                     const uint32_t *ids = r->info.vertex_ids;
                     for (uint32_t v = 0; v < r->info.vertices; v++)
                         memcpy(r->mapped + 3 * (size_t)ids[v], r->xyz + 3 * (size_t)v,

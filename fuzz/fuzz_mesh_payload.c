@@ -43,7 +43,7 @@ static int read_copy(rpl_stream_mesh *m, const uint8_t *p, size_t n, rpl_diag *d
 {
     uint8_t *q = fuzz_copy(p, n);
     rpl_limits lim = limits();
-    int st = rpl_payload_mesh_read(m, q, n, &lim, d);
+    int st = rpl_payload_mesh_read(m, NULL, q, n, &lim, d);
     free(q);
     return st;
 }
@@ -92,7 +92,7 @@ static void stages(const rpl_mesh *m, uint32_t ctl)
         uint8_t *hp = NULL;
         size_t hn = 0;
         FUZZ_CHECK(rpl_payload_hier_write(&h, &hp, &hn) == RPL_OK);
-        st = rpl_payload_hier_read(&h2, hp, hn, m->tris, m->ntris, m->nverts, &d);
+        st = rpl_payload_hier_read(&h2, NULL, hp, hn, m->tris, m->ntris, m->nverts, &d);
         if (st)
             fprintf(stderr, "HIER re-read: %s\n", d.message);
         FUZZ_CHECK(st == RPL_OK && rpl_hierarchy_equal(&h, &h2));

@@ -61,16 +61,16 @@ static inline void fuzz_hier_stages(const rpl_hierarchy *h, const float *xyz, ui
     rpl_coef_model m;
     rpl_diag d;
     const int valid = rpl_hierarchy_validate(h, &d) == RPL_OK;
-    int st = rpl_pyramid_build_checked(&pu, h, zero, &ppu, &d);
+    int st = rpl_pyramid_build_checked(&pu, NULL, h, zero, &ppu, &d);
     if (st == RPL_ERR_FORMAT)
         fuzz_check_diag(&d, st, "");
     FUZZ_CHECK(st == RPL_OK || st == RPL_ERR_NOMEM || (st == RPL_ERR_FORMAT && !valid));
     FUZZ_CHECK(st != RPL_OK || valid);
     if (st == RPL_OK) {
-        FUZZ_CHECK(rpl_pyramid_work_init(&w, &pu) == RPL_OK);
+        FUZZ_CHECK(rpl_pyramid_work_init(&w, NULL, &pu) == RPL_OK);
         const size_t nc = rpl_pyramid_ncoef(&pu, RPL_MODE_WAVELET);
         FUZZ_CHECK(nc == nv);
-        FUZZ_CHECK(rpl_coef_model_init(&m, &pu, lag) == RPL_OK);
+        FUZZ_CHECK(rpl_coef_model_init(&m, NULL, &pu, lag) == RPL_OK);
         int32_t *qc = malloc(sizeof(int32_t) * 3 * nc);
         double *recon = malloc(sizeof(double) * 3 * (size_t)nv);
         FUZZ_CHECK(qc && recon);
@@ -80,7 +80,7 @@ static inline void fuzz_hier_stages(const rpl_hierarchy *h, const float *xyz, ui
         FUZZ_CHECK(rpl_pyramid_synthesize_quantized_float(&pu, &w, &qi, qc, rec) == nv);
         rpl_pyramid_free(&pu);
         const float *ref = (ctl >> 16) & 1 ? rec : xyz; /* the decoded I-frame, or geometry */
-        st = rpl_pyramid_build_checked(&pd, h, ref, &pp, &d);
+        st = rpl_pyramid_build_checked(&pd, NULL, h, ref, &pp, &d);
         FUZZ_CHECK(st == RPL_OK || st == RPL_ERR_NOMEM);
         if (st == RPL_OK) {
             double *syn = malloc(sizeof(double) * 3 * (size_t)nv);

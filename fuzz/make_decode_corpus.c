@@ -131,7 +131,7 @@ static int store_hier(const uint8_t *p, size_t n, const rpl_stream_mesh *m, buf 
     rpl_hierarchy h;
     uint8_t *f = NULL;
     size_t fn = 0;
-    if (rpl_payload_hier_read(&h, p, n, m->mesh.tris, m->mesh.ntris, m->mesh.nverts, NULL))
+    if (rpl_payload_hier_read(&h, NULL, p, n, m->mesh.tris, m->mesh.ntris, m->mesh.nverts, NULL))
         return -1;
     int st = rpl_payload_hier_write_form(&h, 0, &f, &fn);
     rpl_hierarchy_free(&h);
@@ -150,7 +150,7 @@ static int store_mesh(const uint8_t *p, size_t n, rpl_stream_mesh *m, buf *out)
 {
     uint8_t *f = NULL;
     size_t fn = 0;
-    if (rpl_payload_mesh_read(m, p, n, NULL, NULL))
+    if (rpl_payload_mesh_read(m, NULL, p, n, NULL, NULL))
         return -1;
     if (m->mesh.tri_uvs || m->mesh.npolys != m->mesh.ntris || m->vertex_ids ||
         (m->flags & RPL_MESH_FLAG_RENUMBERED) ||
@@ -193,6 +193,7 @@ static int rewrite(const uint8_t *s, size_t n, int how, buf *out)
     rpl_stream_mesh mesh;
     memset(&mesh, 0, sizeof mesh);
     int bad = 0;
+    uint32_t largest = 0; /* the largest payload written: format 1.1's header field */
     for (size_t off = hs; !bad && fuzz_chunk_at(s, n, off, &len);
          off += RPL_CHUNK_OVERHEAD + len) {
         const uint8_t *p = s + off + 8;
@@ -227,6 +228,8 @@ static int rewrite(const uint8_t *s, size_t n, int how, buf *out)
         }
         add(out, s + off, 4);
         add32(out, (uint32_t)pl.n);
+        if (pl.n > largest)
+            largest = (uint32_t)pl.n;
         if (pl.n)
             add(out, pl.d, pl.n);
         add32(out, 0); /* CRC below */
@@ -238,6 +241,11 @@ static int rewrite(const uint8_t *s, size_t n, int how, buf *out)
     if (indx && rpl_load_le32(out->d + indx + 8) == nb)
         for (size_t b = 0; b < nb; b++)
             rpl_store_le64(out->d + indx + 8 + 4 + 16 * b + 8, blocks[b]);
+    /* a format-1.1 header announces the largest chunk (before its CRC): the rewritten
+     * payloads (the first MESH and HIER forms are larger) change it */
+    const size_t ohs = how == TO_V2 ? hs - 8 : hs;
+    if (out->d[9] >= 1 && ohs >= 8)
+        rpl_store_le32(out->d + ohs - 8, largest);
     fuzz_repair_crcs(out->d, out->n);
     return 0;
 }

@@ -396,13 +396,13 @@ static void test_max_memory(void **state)
     assert_non_null(strstr(io.out, "the default of --max-memory:"));
     assert_non_null(strstr(io.out, "the least it may be:"));
     /* a cap below what any decoder needs before a stream: a usage error, for every command */
-    assert_int_equal(run("decode grid.rpl -o m.pc2 --max-memory 64K"), 2);
-    assert_non_null(strstr(io.err, "--max-memory '64K' is below"));
-    assert_int_equal(run("info grid.rpl --max-memory 64k"), 2);
+    assert_int_equal(run("decode grid.rpl -o m.pc2 --max-memory 4K"), 2);
+    assert_non_null(strstr(io.err, "--max-memory '4K' is below"));
+    assert_int_equal(run("info grid.rpl --max-memory 4k"), 2);
     if (have_edit)
-        assert_int_equal(run("edit grid.rpl -o m.pc2 --script id.json --max-memory 64K"), 2);
-    assert_int_equal(run("rd grid.pc2 --steps 0.01 -o m.csv --max-memory 64K"), 2);
-    assert_int_equal(run("eval grid.pc2 grid.rpl --max-memory 64K"), 2);
+        assert_int_equal(run("edit grid.rpl -o m.pc2 --script id.json --max-memory 4K"), 2);
+    assert_int_equal(run("rd grid.pc2 --steps 0.01 -o m.csv --max-memory 4K"), 2);
+    assert_int_equal(run("eval grid.pc2 grid.rpl --max-memory 4K"), 2);
     /* the least cap a decoder accepts, below what this stream's decoder needs: the stream
      * is refused (at its header), nothing written */
     char floor_cap[32];

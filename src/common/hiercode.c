@@ -26,16 +26,17 @@ typedef struct hc_scratch {
     uint8_t *isrep;
     uint8_t *ready;      /* in the current pass */
     uint32_t *count;     /* per cluster: neighbours of the current vertex in it */
+    rpl_mem *mem;        /* the arrays' context: the hierarchy's */
 } hc_scratch;
 
 static void scratch_free(hc_scratch *s)
 {
-    free(s->off);
-    free(s->adj);
-    free(s->lab);
-    free(s->isrep);
-    free(s->ready);
-    free(s->count);
+    rpl_free(s->mem, s->off);
+    rpl_free(s->mem, s->adj);
+    rpl_free(s->mem, s->lab);
+    rpl_free(s->mem, s->isrep);
+    rpl_free(s->mem, s->ready);
+    rpl_free(s->mem, s->count);
 }
 
 /* CSR adjacency of level l (each triangle edge in both directions, repeats kept). */
@@ -47,7 +48,7 @@ static int adjacency(const rpl_level *l, hc_scratch *s)
         s->off[l->tris[c] + 1] += 2;
     for (uint32_t v = 0; v < n; v++)
         s->off[v + 1] += s->off[v];
-    uint32_t *fill = malloc(sizeof(uint32_t) * ((size_t)n + 1));
+    uint32_t *fill = rpl_alloc(s->mem, sizeof(uint32_t) * ((size_t)n + 1));
     if (!fill)
         return RPL_ERR_NOMEM;
     memcpy(fill, s->off, sizeof(uint32_t) * ((size_t)n + 1));
@@ -59,7 +60,7 @@ static int adjacency(const rpl_level *l, hc_scratch *s)
             s->adj[fill[b]++] = a;
         }
     }
-    free(fill);
+    rpl_free(s->mem, fill);
     return RPL_OK;
 }
 
@@ -190,13 +191,14 @@ int rpl_hiercode(const rpl_rc_io *io, const rpl_hierarchy *src, uint32_t nlevels
     const uint32_t n0 = h->levels[0].nverts;
     const size_t na = 6 * (size_t)h->levels[0].ntris + 1; /* level 0 has the most triangles */
     hc_scratch s;
-    s.off = malloc(sizeof(uint32_t) * ((size_t)n0 + 1));
-    s.adj = malloc(sizeof(uint32_t) * na);
-    s.lab = malloc(sizeof(uint32_t) * (n0 ? n0 : 1));
-    s.isrep = malloc(n0 ? n0 : 1);
-    s.ready = malloc(n0 ? n0 : 1);
-    s.count = calloc(n0 ? n0 : 1, sizeof(uint32_t));
-    hc_ctx *cx = malloc(sizeof *cx);
+    s.mem = h->mem;
+    s.off = rpl_alloc(s.mem, sizeof(uint32_t) * ((size_t)n0 + 1));
+    s.adj = rpl_alloc(s.mem, sizeof(uint32_t) * na);
+    s.lab = rpl_alloc(s.mem, sizeof(uint32_t) * (n0 ? n0 : 1));
+    s.isrep = rpl_alloc(s.mem, n0 ? n0 : 1);
+    s.ready = rpl_alloc(s.mem, n0 ? n0 : 1);
+    s.count = rpl_calloc(s.mem, n0 ? n0 : 1, sizeof(uint32_t));
+    hc_ctx *cx = rpl_alloc(s.mem, sizeof *cx);
     int st = RPL_ERR_NOMEM;
     if (!s.off || !s.adj || !s.lab || !s.isrep || !s.ready || !s.count || !cx)
         goto done;
@@ -214,6 +216,6 @@ int rpl_hiercode(const rpl_rc_io *io, const rpl_hierarchy *src, uint32_t nlevels
     }
 done:
     scratch_free(&s);
-    free(cx);
+    rpl_free(s.mem, cx);
     return st;
 }

@@ -11,17 +11,17 @@
 static void state_free(mc_state *s)
 {
     rpl_mtrav_free(&s->t);
-    free(s->tid);
-    free(s->oid);
-    free(s->tsrc);
-    free(s->done);
-    free(s->shead);
-    free(s->snext);
-    free(s->label);
-    free(s->ocorner);
-    free(s->otris);
-    free(s->uvs);
-    free(s->tuv);
+    rpl_free(s->mem, s->tid);
+    rpl_free(s->mem, s->oid);
+    rpl_free(s->mem, s->tsrc);
+    rpl_free(s->mem, s->done);
+    rpl_free(s->mem, s->shead);
+    rpl_free(s->mem, s->snext);
+    rpl_free(s->mem, s->label);
+    rpl_free(s->mem, s->ocorner);
+    rpl_free(s->mem, s->otris);
+    rpl_free(s->mem, s->uvs);
+    rpl_free(s->mem, s->tuv);
 }
 
 static void ctx_init(mc_ctx *cx)
@@ -55,12 +55,13 @@ static int src_matches(const rpl_mesh_head *hd, const rpl_mesh *src)
 }
 
 int rpl_meshcode(const rpl_rc_io *io, const rpl_mesh_head *hd, const rpl_mesh *src,
-                 rpl_stream_mesh *out, rpl_diag *diag)
+                 rpl_mem *mem, rpl_stream_mesh *out, rpl_diag *diag)
 {
     if (!io || !hd || !out || (io->encoding && !src) || !rpl_mesh_flags_valid(hd->flags) ||
         !(hd->flags & RPL_MESH_FLAG_CODED))
         return RPL_ERR_INVALID_ARG;
     memset(out, 0, sizeof *out);
+    out->mem = mem;
     if (!io->encoding)
         src = NULL;
     else if (!src_matches(hd, src))
@@ -75,16 +76,17 @@ int rpl_meshcode(const rpl_rc_io *io, const rpl_mesh_head *hd, const rpl_mesh *s
     s->hd = hd;
     s->src = src;
     s->diag = diag;
-    s->cx = malloc(sizeof *s->cx);
+    s->mem = mem;
+    s->cx = rpl_alloc(s->mem, sizeof *s->cx);
     int st = RPL_ERR_NOMEM;
-    if (!s->cx || rpl_mtrav_init(&s->t, V, T) < 0)
+    if (!s->cx || rpl_mtrav_init(&s->t, mem, V, T) < 0)
         goto done;
     ctx_init(s->cx);
     if (src) {
-        s->tid = malloc(sizeof(uint32_t) * (V ? V : 1));
-        s->oid = malloc(sizeof(uint32_t) * (V ? V : 1));
-        s->tsrc = malloc(sizeof(uint32_t) * (T ? T : 1));
-        s->done = calloc(T ? T : 1, 1);
+        s->tid = rpl_alloc(s->mem, sizeof(uint32_t) * (V ? V : 1));
+        s->oid = rpl_alloc(s->mem, sizeof(uint32_t) * (V ? V : 1));
+        s->tsrc = rpl_alloc(s->mem, sizeof(uint32_t) * (T ? T : 1));
+        s->done = rpl_calloc(s->mem, T ? T : 1, 1);
         if (!s->tid || !s->oid || !s->tsrc || !s->done || mc_src_build(s) < 0)
             goto done;
         memset(s->tid, 0xff, sizeof(uint32_t) * (V ? V : 1));
@@ -94,22 +96,22 @@ int rpl_meshcode(const rpl_rc_io *io, const rpl_mesh_head *hd, const rpl_mesh *s
     if ((f & RPL_MESH_FLAG_LABELS) && (st = mc_code_labels(s)) < 0)
         goto done;
     /* the stream's triangles: the input's order, or the traversal's in stream ids */
-    s->otris = malloc(sizeof(uint32_t) * (nc ? nc : 1));
+    s->otris = rpl_alloc(s->mem, sizeof(uint32_t) * (nc ? nc : 1));
     st = RPL_ERR_NOMEM;
     if (!s->otris)
         goto done;
     const int renum = (f & RPL_MESH_FLAG_RENUMBERED) != 0;
     if (f & RPL_MESH_FLAG_ORDER) {
-        uint32_t *lt = malloc(sizeof(uint32_t) * (nc ? nc : 1));
-        s->ocorner = malloc(sizeof(uint32_t) * (nc ? nc : 1));
+        uint32_t *lt = rpl_alloc(s->mem, sizeof(uint32_t) * (nc ? nc : 1));
+        s->ocorner = rpl_alloc(s->mem, sizeof(uint32_t) * (nc ? nc : 1));
         if (!lt || !s->ocorner) {
-            free(lt);
+            rpl_free(s->mem, lt);
             goto done;
         }
         for (size_t c = 0; c < nc; c++)
             lt[c] = s->label[s->t.tris[c]];
         st = mc_code_order(s, lt);
-        free(lt);
+        rpl_free(s->mem, lt);
         if (st < 0)
             goto done;
     } else {
@@ -120,10 +122,10 @@ int rpl_meshcode(const rpl_rc_io *io, const rpl_mesh_head *hd, const rpl_mesh *s
         goto done;
     uint8_t *pstart = NULL;
     if ((f & RPL_MESH_FLAG_POLYGONS) && (f & RPL_MESH_FLAG_ORDER)) {
-        pstart = malloc(T ? T : 1);
+        pstart = rpl_alloc(s->mem, T ? T : 1);
         st = RPL_ERR_NOMEM;
         if (!pstart || (st = mc_code_polygons(s, pstart)) < 0) {
-            free(pstart);
+            rpl_free(s->mem, pstart);
             goto done;
         }
     }
@@ -165,7 +167,7 @@ int rpl_meshcode(const rpl_rc_io *io, const rpl_mesh_head *hd, const rpl_mesh *s
     st = RPL_OK;
 done:
     state_free(s);
-    free(s->cx);
+    rpl_free(s->mem, s->cx);
     if (st < 0)
         rpl_stream_mesh_free(out);
     return st;

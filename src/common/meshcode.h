@@ -52,7 +52,8 @@
 
 /** Codes (io->encoding: src is the input) or decodes (src NULL) the coded part of a MESH
  * payload whose head is hd (flags with RPL_MESH_FLAG_CODED and a valid combination, counts
- * within the caller's limits). Fills *out (zeroed first; free with rpl_stream_mesh_free()):
+ * within the caller's limits). Fills *out (zeroed first; its arrays, and the walker's, from
+ * mem, NULL: the C heap; free with rpl_stream_mesh_free()):
  * the stream mesh the decoder gets — when encoding, the same, plus out->vertex_ids always
  * (the input id of every stream vertex) when the order is not the input's.
  * Encoding: src must match hd (counts, texture coordinates present when UVS, poly_start
@@ -63,6 +64,6 @@
  *         errors (a truncated stream) and its exact end afterwards. On failure out holds
  *         nothing. */
 int rpl_meshcode(const rpl_rc_io *io, const rpl_mesh_head *hd, const rpl_mesh *src,
-                 rpl_stream_mesh *out, rpl_diag *diag);
+                 rpl_mem *mem, rpl_stream_mesh *out, rpl_diag *diag);
 
 #endif

@@ -70,14 +70,14 @@ int mc_code_order(mc_state *s, const uint32_t *lt)
     const uint32_t V = s->hd->nverts, T = s->hd->ntris;
     const size_t nc = 3 * (size_t)T;
     order_lists o;
-    o.head = malloc(sizeof(uint32_t) * (V ? V : 1));
-    o.count = calloc(V ? V : 1, sizeof(uint32_t));
-    o.stamp = calloc(V ? V : 1, sizeof(uint32_t));
-    o.inrec = calloc(V ? V : 1, 1);
-    o.next = malloc(sizeof(uint32_t) * (nc ? nc : 1));
-    o.prev = malloc(sizeof(uint32_t) * (nc ? nc : 1));
-    uint32_t *t2i = malloc(sizeof(uint32_t) * (T ? T : 1)); /* encoding: input triangle -> corner */
-    uint8_t *placed = calloc(T ? T : 1, 1);
+    o.head = rpl_alloc(s->mem, sizeof(uint32_t) * (V ? V : 1));
+    o.count = rpl_calloc(s->mem, V ? V : 1, sizeof(uint32_t));
+    o.stamp = rpl_calloc(s->mem, V ? V : 1, sizeof(uint32_t));
+    o.inrec = rpl_calloc(s->mem, V ? V : 1, 1);
+    o.next = rpl_alloc(s->mem, sizeof(uint32_t) * (nc ? nc : 1));
+    o.prev = rpl_alloc(s->mem, sizeof(uint32_t) * (nc ? nc : 1));
+    uint32_t *t2i = rpl_alloc(s->mem, sizeof(uint32_t) * (T ? T : 1)); /* encoding: input triangle -> corner */
+    uint8_t *placed = rpl_calloc(s->mem, T ? T : 1, 1);
     int st = RPL_ERR_NOMEM;
     if (!o.head || !o.count || !o.stamp || !o.inrec || !o.next || !o.prev || !t2i || !placed)
         goto done;
@@ -218,14 +218,14 @@ int mc_code_order(mc_state *s, const uint32_t *lt)
     }
     st = RPL_OK;
 done:
-    free(o.head);
-    free(o.count);
-    free(o.stamp);
-    free(o.inrec);
-    free(o.next);
-    free(o.prev);
-    free(t2i);
-    free(placed);
+    rpl_free(s->mem, o.head);
+    rpl_free(s->mem, o.count);
+    rpl_free(s->mem, o.stamp);
+    rpl_free(s->mem, o.inrec);
+    rpl_free(s->mem, o.next);
+    rpl_free(s->mem, o.prev);
+    rpl_free(s->mem, t2i);
+    rpl_free(s->mem, placed);
     return st;
 }
 

@@ -4,6 +4,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#define ZSTD_STATIC_LINKING_ONLY /* ZSTD_createDCtx_advanced: zstd's memory from mem */
 #include <zstd.h>
 #include <zstd_errors.h>
 
@@ -61,12 +62,23 @@ static rpl_place at_byte(size_t byte)
     return at;
 }
 
+void rpl_payload_mesh_free(rpl_mesh *m, rpl_mem *mem)
+{
+    if (!m)
+        return;
+    rpl_free(mem, m->tris);
+    rpl_free(mem, m->uvs);
+    rpl_free(mem, m->tri_uvs);
+    rpl_free(mem, m->poly_start);
+    memset(m, 0, sizeof *m);
+}
+
 void rpl_stream_mesh_free(rpl_stream_mesh *m)
 {
     if (!m)
         return;
-    rpl_mesh_free(&m->mesh);
-    free(m->vertex_ids);
+    rpl_payload_mesh_free(&m->mesh, m->mem);
+    rpl_free(m->mem, m->vertex_ids);
     memset(m, 0, sizeof *m);
 }
 
@@ -116,8 +128,8 @@ int rpl_mesh_head_parse(rpl_mesh_head *hd, const uint8_t *buf, size_t size, rpl_
 }
 
 /* The coded form, after the head. */
-static int read_coded(rpl_stream_mesh *m, const rpl_mesh_head *hd, const uint8_t *buf,
-                      size_t size, rpl_diag *diag)
+static int read_coded(rpl_stream_mesh *m, rpl_mem *mem, const rpl_mesh_head *hd,
+                      const uint8_t *buf, size_t size, rpl_diag *diag)
 {
     if (size - hd->size != hd->coded_size)
         return rpl_fail(diag, size - hd->size < hd->coded_size ? RPL_ERR_TRUNCATED : RPL_ERR_FORMAT,
@@ -133,7 +145,7 @@ static int read_coded(rpl_stream_mesh *m, const rpl_mesh_head *hd, const uint8_t
     rpl_rc_dec rd;
     rpl_rc_dec_init(&rd, buf + hd->size, size - hd->size);
     rpl_rc_io io = rpl_rc_io_decoder(&rd);
-    int st = rpl_meshcode(&io, hd, NULL, m, diag);
+    int st = rpl_meshcode(&io, hd, NULL, mem, m, diag);
     if (st == RPL_ERR_NOMEM)
         return st;
     /* a stream that ran out explains a bad symbol better than the symbol itself */
@@ -148,12 +160,13 @@ static int read_coded(rpl_stream_mesh *m, const rpl_mesh_head *hd, const uint8_t
     return st;
 }
 
-int rpl_payload_mesh_read(rpl_stream_mesh *sm, const uint8_t *buf, size_t size,
+int rpl_payload_mesh_read(rpl_stream_mesh *sm, rpl_mem *mem, const uint8_t *buf, size_t size,
                           const rpl_limits *lim, rpl_diag *diag)
 {
     if (!sm)
         return RPL_ERR_INVALID_ARG;
     memset(sm, 0, sizeof *sm);
+    sm->mem = mem;
     if (!buf && size)
         return RPL_ERR_INVALID_ARG;
     rpl_limits defl;
@@ -185,7 +198,7 @@ int rpl_payload_mesh_read(rpl_stream_mesh *sm, const uint8_t *buf, size_t size,
                         "MESH: byte %u: texture coordinates for %u triangles, but none given",
                         MESH_HEAD + 4, ntris);
     if (hd.flags)
-        return read_coded(sm, &hd, buf, size, diag);
+        return read_coded(sm, mem, &hd, buf, size, diag);
     rpl_mesh *m = &sm->mesh;
 
     /* The frame: exactly the rest of the payload, with its content size, which must lie
@@ -222,9 +235,10 @@ int rpl_payload_mesh_read(rpl_stream_mesh *sm, const uint8_t *buf, size_t size,
     if (ncorners > SIZE_MAX / sizeof(uint32_t)) /* a 32-bit size_t */
         return rpl_fail(diag, RPL_ERR_LIMIT, at_byte(4),
                         "MESH: byte 4: %u triangles do not fit this platform's memory", ntris);
-    uint8_t *raw = malloc(csize ? (size_t)csize : 1);
-    uint32_t *tris = malloc(ncorners ? (size_t)ncorners * sizeof *tris : 1);
-    ZSTD_DCtx *dctx = ZSTD_createDCtx();
+    uint8_t *raw = rpl_alloc(mem, csize ? (size_t)csize : 1);
+    uint32_t *tris = rpl_alloc(mem, ncorners ? (size_t)ncorners * sizeof *tris : 1);
+    ZSTD_DCtx *dctx =
+        ZSTD_createDCtx_advanced((ZSTD_customMem){rpl_mem_zstd_alloc, rpl_mem_zstd_free, mem});
     int st = RPL_OK;
     if (!raw || !tris || !dctx) {
         st = RPL_ERR_NOMEM;
@@ -320,7 +334,7 @@ int rpl_payload_mesh_read(rpl_stream_mesh *sm, const uint8_t *buf, size_t size,
     tris = NULL;
 done:
     ZSTD_freeDCtx(dctx);
-    free(raw);
-    free(tris);
+    rpl_free(mem, raw);
+    rpl_free(mem, tris);
     return st;
 }

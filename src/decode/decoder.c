@@ -10,9 +10,11 @@
 
 #include "common/codec.h"
 #include "common/codec_state.h"
+#include "common/params.h"
 #include "common/coefmodel.h"
 #include "common/container.h"
 #include "common/diag.h"
+#include "common/mem.h"
 #include "common/normals.h"
 #include "common/payload_hier.h"
 #include "common/payload_mesh.h"
@@ -34,6 +36,8 @@ _Static_assert(RPL_FRAME_MIN_BYTES == RPL_CHUNK_OVERHEAD, "a frame is one chunk 
 enum { ST_HEADER, ST_MESH, ST_HIER, ST_INDX, ST_BLCK, ST_FRAMES, ST_ENDED };
 
 struct rpl_decoder {
+    rpl_mem mem;         /* every allocation below, the struct's own included: the params'
+                            allocator, counted, capped by max_memory */
     rpl_decoder_params params;
     rpl_container_reader cr;
     int stage;
@@ -46,6 +50,8 @@ struct rpl_decoder {
     uint32_t *vertex_ids; /* renumbered streams that carry them: input id of each vertex */
     uint8_t mesh_flags;  /* the MESH payload's flags */
     uint32_t mem_uvs;    /* its texture coordinates, for the memory model (0 before MESH) */
+    uint64_t mem_hier;   /* the form of the HIER payload read last (memory.h: hier_form) */
+    uint64_t mem_hier0;  /* HIER's own (the estimate's; 0 before it) */
     const uint32_t *tris; /* the mesh's triangles: mesh.tris, or (memory) level 0's equal array
                              when HIER made one (mesh.tris is then freed) */
     rpl_hierarchy h;     /* the HIER chunk's hierarchy (kept: level 0 may hold the triangles) */
@@ -78,10 +84,16 @@ struct rpl_decoder {
 _Static_assert(sizeof(struct rpl_decoder) <= RPL_MEM_DECODER_STRUCT,
                "memory model: RPL_MEM_DECODER_STRUCT");
 
-void rpl_decoder_default_params(rpl_decoder_params *p)
+void rpl_decoder_params_init(rpl_decoder_params *p, uint32_t layout)
 {
     if (!p)
         return;
+    if (!rpl_params_layout_known(layout, RPL_DECODER_PARAMS_LAYOUT)) {
+        p->layout = layout; /* only the stamp (in every layout): create refuses it */
+        return;
+    }
+    memset(p, 0, sizeof *p);
+    p->layout = layout;
     p->max_vertices = RPL_DEFAULT_MAX_VERTICES;
     p->max_triangles = RPL_DEFAULT_MAX_TRIANGLES;
     p->max_frames = RPL_DEFAULT_MAX_FRAMES;
@@ -90,36 +102,34 @@ void rpl_decoder_default_params(rpl_decoder_params *p)
     p->level = 0;
 }
 
-/* The most blocks a stream can have under p: one per frame, and an INDX entry each. */
-static uint32_t max_blocks(const rpl_decoder_params *p)
-{
-    uint32_t by_index = p->max_chunk_size >= 4 ? (p->max_chunk_size - 4) / RPL_INDX_ENTRY_SIZE : 0;
-    return p->max_frames < by_index ? p->max_frames : by_index;
-}
-
-uint64_t rpl_decoder_memory_estimate(const rpl_decoder_params *p, uint32_t vertices,
-                                     uint32_t triangles)
-{
-    rpl_decoder_params d;
-    if (!p) {
-        rpl_decoder_default_params(&d);
-        p = &d;
-    }
-    rpl_mem_stream s = {vertices, triangles, max_blocks(p), RPL_COEF_MAX_LAG, p->max_chunk_size, 0};
-    rpl_mem_levels h;
-    rpl_mem_levels_halving(&h, vertices, triangles);
-    return rpl_mem_peak(&s, &h, &h);
-}
-
 uint64_t rpl_decoder_memory_floor(const rpl_decoder_params *p)
 {
-    rpl_decoder_params d;
-    if (!p) {
-        rpl_decoder_default_params(&d);
-        p = &d;
-    }
-    const rpl_mem_stream ms = {0, 0, 0, 0, p->max_chunk_size, 0};
-    return rpl_mem_decoder(&ms);
+    (void)p; /* the container's buffers come with the stream's header, whatever p says */
+    return rpl_mem_decoder(NULL);
+}
+
+int rpl_decoder_params_check(const rpl_decoder_params *p, rpl_diag *diag)
+{
+    if (!p)
+        return rpl_fail(diag, RPL_ERR_INVALID_ARG, RPL_NOWHERE, "decoder: params NULL");
+    RPL_TRY(RPL_PARAMS_CHECK_LAYOUT("decoder: rpl_decoder_params", "rpl_decoder_default_params",
+                                    p, RPL_DECODER_PARAMS_LAYOUT, diag));
+    if (!p->max_vertices || !p->max_triangles || !p->max_frames)
+        return rpl_fail(diag, RPL_ERR_INVALID_ARG, RPL_NOWHERE,
+                        "decoder: a zero limit (max_vertices %u, max_triangles %u, max_frames "
+                        "%u)", p->max_vertices, p->max_triangles, p->max_frames);
+    if (p->max_chunk_size < 64)
+        return rpl_fail(diag, RPL_ERR_INVALID_ARG, RPL_NOWHERE,
+                        "decoder: max_chunk_size %u is below 64", p->max_chunk_size);
+    const uint64_t floor = rpl_decoder_memory_floor(p);
+    if (p->max_memory && p->max_memory < floor) /* not even the decoder's struct fits */
+        return rpl_fail(diag, RPL_ERR_INVALID_ARG, RPL_NOWHERE,
+                        "decoder: max_memory %llu is below the decoder's own %llu bytes",
+                        (unsigned long long)p->max_memory, (unsigned long long)floor);
+    if (!p->allocator.alloc != !p->allocator.free)
+        return rpl_fail(diag, RPL_ERR_INVALID_ARG, RPL_NOWHERE,
+                        "decoder: the allocator needs both functions or neither");
+    return RPL_OK;
 }
 
 int rpl_decoder_create(rpl_decoder **out, const rpl_decoder_params *params)
@@ -132,13 +142,15 @@ int rpl_decoder_create(rpl_decoder **out, const rpl_decoder_params *params)
         p = *params;
     else
         rpl_decoder_default_params(&p);
-    if (!p.max_vertices || !p.max_triangles || !p.max_frames || p.max_chunk_size < 64)
+    if (rpl_decoder_params_check(&p, NULL) < 0)
         return RPL_ERR_INVALID_ARG;
-    if (p.max_memory && p.max_memory < rpl_decoder_memory_floor(&p))
-        return RPL_ERR_INVALID_ARG; /* not even the decoder and its input buffer fit */
-    rpl_decoder *d = calloc(1, sizeof *d);
+    rpl_mem mem;
+    if (rpl_mem_init(&mem, &p.allocator, p.max_memory) < 0)
+        return RPL_ERR_INVALID_ARG;
+    rpl_decoder *d = rpl_calloc(&mem, 1, sizeof *d);
     if (!d)
         return RPL_ERR_NOMEM;
+    d->mem = mem; /* the struct's own block counted: from here on every block is d->mem's */
     d->params = p;
     d->err_offset = -1;
     d->level = p.level;
@@ -148,9 +160,9 @@ int rpl_decoder_create(rpl_decoder **out, const rpl_decoder_params *params)
     lim.counts.max_triangles = p.max_triangles;
     lim.counts.max_frames = p.max_frames;
     lim.max_chunk_size = p.max_chunk_size;
-    int st = rpl_container_reader_init(&d->cr, &lim);
+    int st = rpl_container_reader_init(&d->cr, &d->mem, &lim); /* allocates nothing */
     if (st < 0) {
-        free(d);
+        rpl_free(&mem, d);
         return st;
     }
     *out = d;
@@ -160,13 +172,13 @@ int rpl_decoder_create(rpl_decoder **out, const rpl_decoder_params *params)
 /* Frees what the stream made the decoder allocate (everything but the container reader). */
 static void free_stream(rpl_decoder *d)
 {
-    rpl_mesh_free(&d->mesh);
-    free(d->vertex_ids);
+    rpl_payload_mesh_free(&d->mesh, &d->mem);
+    rpl_free(&d->mem, d->vertex_ids);
     rpl_codec_free(&d->c); /* before h: it may refer to it */
     rpl_hierarchy_free(&d->h);
-    free(d->blocks);
-    free(d->sink_resid);
-    free(d->lodf);
+    rpl_free(&d->mem, d->blocks);
+    rpl_free(&d->mem, d->sink_resid);
+    rpl_free(&d->mem, d->lodf);
 }
 
 void rpl_decoder_destroy(rpl_decoder **dp)
@@ -176,7 +188,8 @@ void rpl_decoder_destroy(rpl_decoder **dp)
     rpl_decoder *d = *dp;
     rpl_container_reader_free(&d->cr);
     free_stream(d);
-    free(d);
+    rpl_mem mem = d->mem; /* the struct's own block goes last, out of a copy */
+    rpl_free(&mem, d);
     *dp = NULL;
 }
 
@@ -185,19 +198,23 @@ int rpl_decoder_reset(rpl_decoder *d)
     if (!d)
         return RPL_ERR_INVALID_ARG;
     free_stream(d);
-    rpl_container_reader_reset(&d->cr);
-    /* everything after the reader back to its state after create */
+    rpl_container_reader_reset(&d->cr); /* its buffers too: the next stream sizes them */
+    /* everything after the reader back to its state after create; the allocation context
+     * keeps counting (its peak restarts) */
     const rpl_decoder_params p = d->params;
     rpl_container_reader cr = d->cr;
+    rpl_mem mem = d->mem;
     const uint32_t level = d->level;
     memset(d, 0, sizeof *d);
+    d->mem = mem;
+    d->mem.peak = d->mem.live;
+    d->mem.refused = 0;
     d->params = p;
     d->cr = cr;
     d->level = level;
     d->err_offset = -1;
     return RPL_OK;
 }
-
 
 #if defined(__GNUC__)
 __attribute__((format(printf, 4, 5)))
@@ -209,6 +226,16 @@ static int fail(rpl_decoder *d, int code, int64_t offset, const char *fmt, ...)
     int k = snprintf(d->err_msg, sizeof d->err_msg, "byte %lld: ", (long long)offset);
     if (k < 0)
         k = 0;
+    if (code == RPL_ERR_NOMEM && d->mem.refused) {
+        /* not the allocator: the cap refused an allocation (a bound below the real need
+         * would do that; the model's checks before each phase normally come first) */
+        d->err = code = RPL_ERR_LIMIT;
+        snprintf(d->err_msg + k, sizeof d->err_msg - (size_t)k,
+                 "an allocation of %llu bytes would take the decoder's heap past the limit "
+                 "(max_memory) of %llu bytes", (unsigned long long)d->mem.refused,
+                 (unsigned long long)d->params.max_memory);
+        return code;
+    }
     va_list ap;
     va_start(ap, fmt);
     vsnprintf(d->err_msg + k, sizeof d->err_msg - (size_t)k, fmt, ap);
@@ -254,7 +281,8 @@ static int fail_reader(rpl_decoder *d, int st, int64_t base, const rpl_diag *dg,
 static rpl_mem_stream mem_stream(const rpl_decoder *d)
 {
     rpl_mem_stream s = {d->hdr.vertices, d->hdr.triangles, d->cb.blocks, d->cb.long_lag,
-                        d->params.max_chunk_size, d->mem_uvs};
+                        d->cr.header_size, d->cr.chunkbuf_size, d->mem_uvs,
+                        d->mem_hier ? d->mem_hier : RPL_MEM_HIER_LEAST /* before HIER */};
     return s;
 }
 
@@ -315,8 +343,11 @@ static int read_hierarchy(rpl_decoder *d, rpl_hierarchy *h, const uint8_t *pl, s
     c.r.nverts[0] = d->hdr.vertices;
     c.r.ntris[0] = d->hdr.triangles;
     const uint32_t *tris = own ? d->tris : d->mesh.tris;
-    return rpl_payload_hier_read_checked(h, pl, size, tris, d->mesh.ntris, d->mesh.nverts,
-                                         check_level, &c, dg);
+    d->mem_hier = rpl_mem_hier_form(pl, size); /* the reading's checks count its scratch */
+    if (!own)
+        d->mem_hier0 = d->mem_hier;
+    return rpl_payload_hier_read_checked(h, &d->mem, pl, size, tris, d->mesh.ntris,
+                                         d->mesh.nverts, check_level, &c, dg);
 }
 
 /* A coder-block field that fails its check: the error at the field's own byte. */
@@ -420,7 +451,7 @@ static int on_mesh(rpl_decoder *d, const rpl_container_chunk *c)
             return fail_memory(d, at + 13, "MESH: texture coordinates", need);
     }
     rpl_stream_mesh sm;
-    int st = rpl_payload_mesh_read(&sm, c->payload, c->size, &lim, &dg);
+    int st = rpl_payload_mesh_read(&sm, &d->mem, c->payload, c->size, &lim, &dg);
     if (st < 0)
         return fail_reader(d, st, at, &dg, "MESH");
     d->mesh = sm.mesh;
@@ -450,7 +481,7 @@ static int on_hier(rpl_decoder *d, const rpl_container_chunk *c)
     if (L0->ntris == d->mesh.ntris &&
         !memcmp(L0->tris, d->mesh.tris, sizeof(uint32_t) * 3 * (size_t)L0->ntris)) {
         /* no triangle dropped (hierarchy.h: level 0 keeps the input's order): one copy */
-        free(d->mesh.tris);
+        rpl_free(&d->mem, d->mesh.tris);
         d->mesh.tris = NULL;
         d->tris = L0->tris;
     }
@@ -460,6 +491,7 @@ static int on_hier(rpl_decoder *d, const rpl_container_chunk *c)
      * before anything uses it), the work, the coefficient model */
     rpl_codec_config cfg;
     rpl_codec_config_from_block(&cfg, &d->cb);
+    cfg.mem = &d->mem;
     rpl_diag_clear(&dg);
     if ((st = rpl_codec_init(&d->c, &cfg, &d->h, &dg)) < 0)
         return st == RPL_ERR_FORMAT ? fail_reader(d, st, at, &dg, "HIER")
@@ -468,7 +500,7 @@ static int on_hier(rpl_decoder *d, const rpl_container_chunk *c)
     /* a frame at a coarser level: level 1 is the largest (own and seamless hierarchies keep
      * HIER's level sizes) */
     if (d->h.nlevels > 1 &&
-        !(d->lodf = malloc(sizeof(float) * 3 * (size_t)d->h.levels[1].nverts)))
+        !(d->lodf = rpl_alloc(&d->mem, sizeof(float) * 3 * (size_t)d->h.levels[1].nverts)))
         return fail(d, RPL_ERR_NOMEM, at, "out of memory");
     d->stage = ST_INDX;
     return RPL_OK;
@@ -484,7 +516,7 @@ static int on_indx(rpl_decoder *d, const rpl_container_chunk *c)
     if (rpl_load_le32(c->payload) != nb)
         return fail(d, RPL_ERR_FORMAT, at, "INDX: %u blocks; the header says %u",
                     rpl_load_le32(c->payload), nb);
-    d->blocks = malloc(sizeof *d->blocks * nb);
+    d->blocks = rpl_alloc(&d->mem, sizeof *d->blocks * nb);
     if (!d->blocks)
         return fail(d, RPL_ERR_NOMEM, at, "out of memory");
     uint64_t frame = 0, min_offset = c->offset + RPL_CHUNK_OVERHEAD + c->size;
@@ -551,7 +583,7 @@ static int block_hierarchy(rpl_decoder *d, unsigned kind, const uint8_t *pl, siz
         uint64_t need = rpl_mem_transition(&ms, &d->mem_h, d->c.cur == &d->h ? NULL : &from, &to);
         if (mem_over(d, need))
             return fail_memory(d, at, what, need);
-        st = rpl_transition_decode(d->c.cur, pl, size, nh, &dg);
+        st = rpl_transition_decode(d->c.cur, pl, size, nh, &d->mem, &dg);
     } else {
         snprintf(what, sizeof what, "BLCK %u: hierarchy", d->block);
         rpl_codec_release(&d->c, 1); /* the old block's hierarchy goes too */
@@ -1048,7 +1080,7 @@ int rpl_decoder_set_symbol_sink(rpl_decoder *d, rpl_symbol_sink fn, void *user)
 {
     if (!d || d->stage < ST_INDX || d->sink_resid)
         return RPL_ERR_INVALID_ARG;
-    d->sink_resid = malloc(sizeof(int32_t) * 3 * (d->nc ? d->nc : 1));
+    d->sink_resid = rpl_alloc(&d->mem, sizeof(int32_t) * 3 * (d->nc ? d->nc : 1));
     if (!d->sink_resid)
         return RPL_ERR_NOMEM;
     d->sink = fn;
@@ -1056,7 +1088,105 @@ int rpl_decoder_set_symbol_sink(rpl_decoder *d, rpl_symbol_sink fn, void *user)
     return RPL_OK;
 }
 
-uint64_t rpl_decoder_memory_need(const rpl_decoder *d)
+/* What the estimate knows from a stream's header and coder block (h, cb: checked). */
+static rpl_mem_stream estimate_stream(const rpl_decoder_params *p, const rpl_stream_header *h,
+                                      const rpl_coder_block *cb)
 {
-    return d ? d->mem_need : 0;
+    rpl_mem_stream ms = {h->vertices, h->triangles, cb->blocks, cb->long_lag, h->header_size,
+                         h->largest_chunk < p->max_chunk_size ? h->largest_chunk
+                                                              : p->max_chunk_size,
+                         0, RPL_MEM_HIER_ANY};
+    return ms;
+}
+
+/* The estimate for ms: the hierarchy class's sizes (memory.h: levels that halve), blocks
+ * with their own hierarchies or transitions included. */
+static uint64_t estimate_of(const rpl_mem_stream *ms)
+{
+    rpl_mem_levels l;
+    rpl_mem_levels_halving(&l, ms->vertices, ms->triangles);
+    return rpl_mem_peak(ms, &l, &l);
+}
+
+/* What the chunks after the header in head[0..size) (as many as there are: they are not
+ * verified, the decoder does that) tell the estimate: MESH's texture coordinates (its
+ * payload's head), the form of HIER's payload (its first bytes; the zstd frame's header).
+ * Stops at HIER, at a chunk that cannot come before it, or where the bytes end. */
+static void estimate_head_chunks(rpl_mem_stream *ms, const uint8_t *p, size_t n,
+                                 const rpl_decoder_params *dp)
+{
+    size_t at = 0;
+    while (n - at >= 8) {
+        const uint8_t *tag = p + at;
+        const uint32_t len = rpl_load_le32(p + at + 4);
+        const uint8_t *pl = p + at + 8;
+        const size_t have = n - at - 8 < len ? n - at - 8 : len;
+        if (!memcmp(tag, "MESH", 4)) {
+            rpl_mesh_head hd;
+            if (rpl_mesh_head_parse(&hd, pl, have, NULL) == RPL_OK &&
+                hd.nuvs <= 3 * (uint64_t)dp->max_triangles)
+                ms->uvs = hd.nuvs;
+        } else if (!memcmp(tag, "HIER", 4)) {
+            ms->hier_form = rpl_mem_hier_form(pl, have);
+            return;
+        } else if (tag[0] >= 'A' && tag[0] <= 'Z') {
+            return; /* a required chunk after HIER (INDX, BLCK, END) or damage */
+        }
+        if (have < len)
+            return;
+        at += 12 + (size_t)len;
+        if (at > n)
+            return;
+    }
+}
+
+uint64_t rpl_decoder_memory_estimate(const rpl_decoder_params *p, const void *head, size_t size)
+{
+    rpl_decoder_params dp;
+    if (!p) {
+        rpl_decoder_default_params(&dp);
+        p = &dp;
+    }
+    if (rpl_decoder_params_check(p, NULL) < 0)
+        return 0;
+    rpl_container_limits lim;
+    rpl_container_limits_default(&lim);
+    lim.counts.max_vertices = p->max_vertices;
+    lim.counts.max_triangles = p->max_triangles;
+    lim.counts.max_frames = p->max_frames;
+    lim.max_chunk_size = p->max_chunk_size;
+    rpl_stream_header h;
+    if (rpl_container_parse_header(head, size, &lim, &h, NULL) != RPL_OK)
+        return 0;
+    /* the coder block's counts that size the decoder (on_header() checks them all) */
+    const uint8_t *c = h.coder_params;
+    rpl_coder_block cb;
+    if (h.coder_params_size < 1 || c[0] < RPL_CODER_VERSION_MIN || c[0] > RPL_CODER_VERSION ||
+        h.coder_params_size != rpl_coder_block_size(c[0]))
+        return 0;
+    rpl_coder_block_read(&cb, c);
+    if (!h.vertices || !h.triangles || cb.blocks < 1 || cb.blocks > h.frames ||
+        cb.long_lag == 1 || cb.long_lag > RPL_COEF_MAX_LAG)
+        return 0;
+    rpl_mem_stream ms = estimate_stream(p, &h, &cb);
+    estimate_head_chunks(&ms, (const uint8_t *)head + h.header_size, size - h.header_size, p);
+    return estimate_of(&ms);
+}
+
+int rpl_decoder_get_memory(const rpl_decoder *d, rpl_decoder_memory *m)
+{
+    if (!d || !m)
+        return RPL_ERR_INVALID_ARG;
+    memset(m, 0, sizeof *m);
+    m->live = d->mem.live;
+    m->peak = d->mem.peak;
+    m->bound = d->mem_need;
+    m->allocations = d->mem.count;
+    if (d->stage > ST_HEADER) { /* the header and its coder block have been checked */
+        rpl_mem_stream ms = estimate_stream(&d->params, &d->hdr, &d->cb);
+        ms.uvs = d->mem_uvs;
+        ms.hier_form = d->mem_hier0;
+        m->estimate = estimate_of(&ms);
+    }
+    return RPL_OK;
 }
