@@ -2,7 +2,7 @@
  *
  * usage: bench_decoder DATA_DIR [--seq NAME]... [--bpvf R] [--reps N] [--keyint K]
  *                      [--seek F] [--no-peers] [-o OUT.md]
- *        bench_decoder --decode STREAM.rpl [--level K] [--normals]
+ *        bench_decoder --decode STREAM.rpl [--level K] [--normals] [--frames N]
  *        bench_decoder --memory STREAM.rpl...
  *
  * Per sequence (DATA_DIR/NAME/anim.pc2 + mesh.obj), ripple encodes at the default settings
@@ -25,8 +25,10 @@
  * Every time is the calling thread's CPU time (CLOCK_THREAD_CPUTIME_ID): the decoder is
  * single-threaded, and a loaded machine preempts a process for whole scheduler slices that
  * a wall clock would count as hitches.
- * --decode runs one decode of a stream file (for callgrind: bench/callgrind_decode.sh
- * divides its instruction count by the vertex-frames). --memory decodes each stream file
+ * --decode runs one decode of a stream file, or of its first --frames N frames (for
+ * callgrind: bench/decode_instructions.py divides its instruction count by the vertex-frames;
+ * bench/first_frame_instructions.py counts decode_stream's instructions for one frame and for
+ * all, the first frame's set-up against a later frame's cost). --memory decodes each stream file
  * whole (in 4 KiB pushes, as the other decodes) and prints a table of its peak heap — what the decoder held at once from
  * its allocator (rpl_decoder_get_memory(): every block at the size asked of the allocator,
  * zstd's included) — against the decoder's own bound and rpl_decoder_memory_estimate() of
@@ -55,13 +57,16 @@ typedef struct opts {
     int nseqs, reps, peers, normals;
     double bpvf;
     uint32_t keyint, seek, level;
+    long frames; /* --decode: stop after this many frames (0: all) */
 } opts;
 
-/* A decode from memory in PIECE-byte pushes into the caller's buffers. frame_s (may be NULL)
- * receives the time of every frame, mem (may be NULL) what the decoder held from its
- * allocator at the end. Returns the frames decoded, or -1 (message printed). */
+/* A decode from memory in PIECE-byte pushes into the caller's buffers, of the first max
+ * frames (0: all). frame_s (may be NULL) receives the time of every frame, mem (may be NULL)
+ * what the decoder held from its allocator at the end. Returns the frames decoded, or -1
+ * (message printed). */
 static long decode_stream(const uint8_t *s, size_t n, const rpl_decoder_params *dp, float *xyz,
-                          float *nrm, size_t cap, double *frame_s, rpl_decoder_memory *mem)
+                          float *nrm, size_t cap, double *frame_s, rpl_decoder_memory *mem,
+                          long max)
 {
     rpl_decoder *d = NULL;
     if (rpl_decoder_create(&d, dp) < 0)
@@ -79,7 +84,8 @@ static long decode_stream(const uint8_t *s, size_t n, const rpl_decoder_params *
                 frame_s[f] = t1 - t;
                 t = t1;
             }
-            f++;
+            if (++f == max)
+                break;
             continue;
         }
         if (st == RPL_END)
@@ -228,11 +234,11 @@ static int run_sequence(const opts *op, const char *name, FILE *out)
     /* throughput */
     for (int r = 0; r < op->reps; r++) {
         double t0 = cpu_s();
-        if (decode_stream(s1, n1, &dp, xyz, NULL, cap, NULL, NULL) != (long)nf)
+        if (decode_stream(s1, n1, &dp, xyz, NULL, cap, NULL, NULL, 0) != (long)nf)
             goto done;
         td[r] = cpu_s() - t0;
         t0 = cpu_s();
-        if (decode_stream(s1, n1, &dp, xyz, nrm, cap, NULL, NULL) != (long)nf)
+        if (decode_stream(s1, n1, &dp, xyz, nrm, cap, NULL, NULL, 0) != (long)nf)
             goto done;
         tn[r] = cpu_s() - t0;
     }
@@ -261,7 +267,7 @@ static int run_sequence(const opts *op, const char *name, FILE *out)
     if (!acc)
         goto done;
     for (int r = 0; r < op->reps; r++) {
-        if (decode_stream(sk, nk, &dp, xyz, nrm, cap, ft, NULL) != (long)nf) {
+        if (decode_stream(sk, nk, &dp, xyz, nrm, cap, ft, NULL, 0) != (long)nf) {
             free(acc);
             goto done;
         }
@@ -291,7 +297,7 @@ static int run_sequence(const opts *op, const char *name, FILE *out)
     /* memory: the most the decoder held from its allocator at once */
     rpl_decoder_memory mem;
     {
-        long f = decode_stream(s1, n1, &dp, xyz, nrm, cap, NULL, &mem);
+        long f = decode_stream(s1, n1, &dp, xyz, nrm, cap, NULL, &mem, 0);
         if (f != (long)nf)
             goto done;
     }
@@ -315,7 +321,7 @@ static int run_sequence(const opts *op, const char *name, FILE *out)
         double tl[MAX_REPS];
         for (int r = 0; r < op->reps; r++) {
             double t0 = cpu_s();
-            if (decode_stream(s1, n1, &lp, xyz, nrm, cap, NULL, NULL) != (long)nf)
+            if (decode_stream(s1, n1, &lp, xyz, nrm, cap, NULL, NULL, 0) != (long)nf)
                 goto done;
             tl[r] = cpu_s() - t0;
         }
@@ -402,7 +408,7 @@ static int memory_files(int argc, char **argv, const opts *op)
         if (xyz) {
             rpl_decoder_params dp;
             rpl_decoder_default_params(&dp);
-            f = decode_stream(s, n, &dp, xyz, NULL, cap, NULL, &m);
+            f = decode_stream(s, n, &dp, xyz, NULL, cap, NULL, &m, 0);
             const uint64_t est = rpl_decoder_memory_estimate(NULL, s, n);
             if (f == (long)info.frames)
                 printf("| %s | %u | %u | %u | %.3f MB | %.3f MB (%.2fx) | %.3f MB | **%.2fx** |\n",
@@ -439,21 +445,25 @@ static int decode_file(const opts *op)
     const size_t cap = 12 * (size_t)info.vertices;
     float *xyz = malloc(cap), *nrm = malloc(cap);
     long fr = xyz && nrm ? decode_stream(s, n, &dp, xyz, op->normals ? nrm : NULL, cap, NULL,
-                                         NULL)
+                                         NULL, op->frames)
                          : -1;
     printf("frames %ld\nvertices %u\nvertex_frames %.0f\n", fr, info.vertices,
            (double)fr * info.vertices);
     free(xyz);
     free(nrm);
     free(s);
-    return fr == (long)info.frames ? 0 : 1;
+    return fr == (op->frames > 0 && op->frames < (long)info.frames ? op->frames
+                                                                    : (long)info.frames)
+               ? 0
+               : 1;
 }
 
 static int usage(void)
 {
     fprintf(stderr, "usage: bench_decoder DATA_DIR [--seq NAME]... [--bpvf R] [--reps N] "
                     "[--keyint K] [--seek F] [--no-peers] [-o OUT.md]\n"
-                    "       bench_decoder --decode STREAM.rpl [--level K] [--normals]\n"
+                    "       bench_decoder --decode STREAM.rpl [--level K] [--normals] "
+                    "[--frames N]\n"
                     "       bench_decoder --memory STREAM.rpl...\n");
     return 2;
 }
@@ -482,7 +492,9 @@ int main(int argc, char **argv)
             op.memory = 1;
             op.first_file = i + 1;
             break;
-        } else if (!strcmp(a, "--normals"))
+        } else if (!strcmp(a, "--frames") && v)
+            op.frames = atol(argv[++i]);
+        else if (!strcmp(a, "--normals"))
             op.normals = 1;
         else if (!strcmp(a, "--no-peers"))
             op.peers = 0;

@@ -321,7 +321,7 @@ static uint64_t mesh_read(const rpl_mem_stream *s)
     const uint64_t surface = A(12 * T) + A(V) + A(3 * T) + 2 * A(4 * V) + 7 * A(12 * T) +
                              A(32 * T + 4);
     const uint64_t labels = A(4 * V) + A(V) + A(4 * V) + 2 * A(4 * (V + 1)) + A(24 * T + 4);
-    const uint64_t order = 3 * A(12 * T) + 3 * A(4 * V) + 2 * A(12 * T) + A(4 * T) + A(T);
+    const uint64_t order = 3 * A(12 * T) + 3 * A(4 * V) + A(V) + 2 * A(12 * T) + A(4 * T) + A(T);
     const uint64_t uvs = A(8 * U) + A(12 * T) + A(16 * V) + A(U);
     const uint64_t coded = A(RPL_MESHCODE_CTX_BYTES) + surface + labels + order + uvs + A(T) +
                            mesh_kept(s);
