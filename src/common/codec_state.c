@@ -386,8 +386,8 @@ void rpl_codec_forget_previous(rpl_codec *c)
     c->win_len = c->win_pos = 0;
 }
 
-/* A 64-bit multiply-xorshift mix of each 32-bit word into the state (exact integer
- * arithmetic: the same on every platform). */
+/* A 64-bit multiply-xorshift mix of a 32-bit word into a state (exact integer arithmetic:
+ * the same on every platform). */
 static inline uint64_t mix(uint64_t h, uint32_t v)
 {
     h ^= v;
@@ -396,19 +396,40 @@ static inline uint64_t mix(uint64_t h, uint32_t v)
     return h;
 }
 
+/* The n 32-bit words at v (any alignment) into h. Four lanes take every fourth word each, so
+ * that four multiply chains run at once (one chain waits on each multiply: a third of the
+ * time per word); the tail words and the count go into lane 0, then the lanes into one. */
+static uint64_t hash_words(uint64_t h, const void *v, size_t n)
+{
+    const unsigned char *p = v;
+    uint64_t l0 = h, l1 = h ^ 0x632be59bd9b4e019ull, l2 = h ^ 0xc2b2ae3d27d4eb4full,
+             l3 = h ^ 0x165667b19e3779f9ull;
+    size_t i = 0;
+    for (; i + 4 <= n; i += 4) {
+        uint32_t w[4];
+        memcpy(w, p + 4 * i, sizeof w);
+        l0 = mix(l0, w[0]);
+        l1 = mix(l1, w[1]);
+        l2 = mix(l2, w[2]);
+        l3 = mix(l3, w[3]);
+    }
+    for (; i < n; i++) {
+        uint32_t w;
+        memcpy(&w, p + 4 * i, sizeof w);
+        l0 = mix(l0, w);
+    }
+    l0 = mix(l0, (uint32_t)n);
+    l0 = mix(mix(l0, (uint32_t)l1), (uint32_t)(l1 >> 32));
+    l0 = mix(mix(l0, (uint32_t)l2), (uint32_t)(l2 >> 32));
+    return mix(mix(l0, (uint32_t)l3), (uint32_t)(l3 >> 32));
+}
+
 uint64_t rpl_state_hash_i32(uint64_t h, const int32_t *v, size_t n)
 {
-    for (size_t i = 0; i < n; i++)
-        h = mix(h, (uint32_t)v[i]);
-    return mix(h, (uint32_t)n);
+    return hash_words(h, v, n);
 }
 
 uint64_t rpl_state_hash_f32(uint64_t h, const float *v, size_t n)
 {
-    for (size_t i = 0; i < n; i++) {
-        uint32_t b;
-        memcpy(&b, &v[i], sizeof b);
-        h = mix(h, b);
-    }
-    return mix(h, (uint32_t)n);
+    return hash_words(h, v, n); /* the floats' bits */
 }
