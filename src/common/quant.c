@@ -114,6 +114,48 @@ uint64_t rpl_analysis_band_apply(const rpl_pyramid *p, rpl_pyramid_work *w,
     return clamped;
 }
 
+/* Band b >= 1 with the dead-zone rounding and no frame array (the decoder's re-analysis of
+ * an I-frame, a seamless start): rpl_analysis_band_values(), deadzone_band() and
+ * rpl_analysis_band_apply() in one pass, each local frame computed once instead of twice and
+ * each detail's global form written as soon as it is decided (into tmp, from σ, which no
+ * detail touches before add_details): the same bits. Returns the values clamped; *count the
+ * band's entries. */
+static uint64_t band_deadzone_fused(const rpl_pyramid *p, rpl_pyramid_work *w,
+                                    const rpl_quantizer *q, double deadzone, const float *xyz,
+                                    uint32_t b, int32_t *out, size_t *count)
+{
+    const uint32_t n = p->nlevels - 1;
+    const size_t stride = p->stride;
+    const uint32_t k = n - b + 1;
+    const rpl_level *F = &p->h->levels[k - 1];
+    double *fine = w->x[k - 1], *u = w->tmp;
+    rpl_pyramid_subdivide(p, k, RPL_MODE_WAVELET, w->x[k], fine, w->tmp);
+    const rpl_frame_stencil *S = &p->stencil[k - 1];
+    const uint32_t *odd = p->odd[k - 1], nodd = p->nodd[k - 1];
+    const double sn = q->step[k - 1], st = q->tangent_ratio * q->step[k - 1];
+    uint64_t clamped = 0;
+    for (uint32_t i = 0; i < nodd; i++) {
+        const float *t = xyz + 3 * (size_t)F->vid[odd[i]];
+        double truth[3] = {t[0], t[1], t[2]}, d[3], f[9];
+        rpl_frame_of(S, fine, i, f);
+        rpl_frame_to_local(truth, fine + stride * odd[i], f, d);
+        int32_t *qi = out + 3 * (size_t)i;
+        qi[0] = rpl_quantize(d[0] / sn, 1.0, deadzone);
+        qi[1] = rpl_quantize(d[1] / st, 1.0, deadzone);
+        qi[2] = rpl_quantize(d[2] / st, 1.0, deadzone);
+        for (int c = 0; c < 3; c++)
+            clamped += qi[c] == RPL_QUANT_MAX || qi[c] == -RPL_QUANT_MAX;
+        double dq[3] = {(double)qi[0] * sn, (double)qi[1] * st, (double)qi[2] * st};
+        double *g = u + stride * i;
+        rpl_frame_local_to_global(f, dq, g);
+        if (stride == 4)
+            g[3] = 0.0;
+    }
+    p->kern.add_details(fine, odd, nodd, u);
+    *count = nodd;
+    return clamped;
+}
+
 uint64_t rpl_pyramid_analyze_banded(const rpl_pyramid *p, rpl_pyramid_work *w,
                                     const rpl_quantizer *q, double deadzone, const float *xyz,
                                     rpl_band_quantizer fn, void *user, int32_t *qc,
@@ -124,6 +166,12 @@ uint64_t rpl_pyramid_analyze_banded(const rpl_pyramid *p, rpl_pyramid_work *w,
     uint64_t clamped = 0;
     int32_t *out = qc;
     for (uint32_t b = 0; b <= n; b++) {
+        if (b > 0 && !fn && !w->frames) {
+            size_t count = 0;
+            clamped += band_deadzone_fused(p, w, q, deadzone, xyz, b, out, &count);
+            out += 3 * count;
+            continue;
+        }
         const size_t count = rpl_analysis_band_values(p, w, q, xyz, b);
         if (fn)
             fn(user, b, w->tmp, count, out);
