@@ -14,6 +14,7 @@
 #include <unistd.h>
 
 #include "cli.h"
+#include "io/atomic.h" /* rpl_tmp_signals_hold(): the fatal signals blocked */
 #include "progress.h"
 
 /* The placeholders of each template (rd_codec.h). */
@@ -178,20 +179,6 @@ static const int rd_fatal_sigs[] = {SIGHUP, SIGINT, SIGQUIT, SIGTERM};
 enum { RD_NFATAL = sizeof rd_fatal_sigs / sizeof *rd_fatal_sigs };
 static struct sigaction rd_prev[RD_NFATAL]; /* what was installed before ours */
 
-static void fatal_hold(sigset_t *saved)
-{
-    sigset_t s;
-    sigemptyset(&s);
-    for (int i = 0; i < RD_NFATAL; i++)
-        sigaddset(&s, rd_fatal_sigs[i]);
-    sigprocmask(SIG_BLOCK, &s, saved);
-}
-
-static void fatal_release(const sigset_t *saved)
-{
-    sigprocmask(SIG_SETMASK, saved, NULL);
-}
-
 /* Async-signal-safe only: kill(), unlink(), rmdir(), sigaction(), raise(). */
 static void on_fatal(int sig)
 {
@@ -270,9 +257,9 @@ int rd_workdir_open(rd_workdir *w, const rpl_anim *a, rpl_diag *d)
     wo.format = RPL_FORMAT_PC2;
     wo.force = 1;
     sigset_t held;
-    fatal_hold(&held);
+    rpl_tmp_signals_hold(&held);
     sig_wd = w; /* from here on a signal removes what is in it */
-    fatal_release(&held);
+    rpl_tmp_signals_release(&held);
     int st = rpl_anim_save(a, w->in_pc2, &wo, d);
     if (st >= 0)
         st = rpl_obj_write_mesh(w->in_obj, &a->mesh, a->frames, 1, d);
@@ -327,10 +314,10 @@ static void clear_outputs(const rd_workdir *w)
 void rd_workdir_close(rd_workdir *w)
 {
     sigset_t held;
-    fatal_hold(&held);
+    rpl_tmp_signals_hold(&held);
     if (sig_wd == w)
         sig_wd = NULL;
-    fatal_release(&held);
+    rpl_tmp_signals_release(&held);
     if (w->dir)
         remove_path(w->dir, 0);
     free(w->dir);
@@ -426,17 +413,17 @@ static int run(const char *cmd, double timeout, double *secs)
     fflush(stderr);
     double t0 = cli_now();
     sigset_t held;
-    fatal_hold(&held); /* the handler must see the group once the child exists */
+    rpl_tmp_signals_hold(&held); /* the handler must see the group once the child exists */
     pid_t pid = fork();
     if (pid < 0) {
-        fatal_release(&held);
+        rpl_tmp_signals_release(&held);
         return -1;
     }
     if (pid == 0) {
         /* exec gives the command the default action of every signal ripple handles and
          * keeps the ignored ones ignored: the dispositions ripple was started with */
         setpgid(0, 0);
-        fatal_release(&held);
+        rpl_tmp_signals_release(&held);
         dup2(STDERR_FILENO, STDOUT_FILENO);
         int nul = open("/dev/null", O_RDONLY);
         if (nul >= 0)
@@ -446,7 +433,7 @@ static int run(const char *cmd, double timeout, double *secs)
     }
     setpgid(pid, pid); /* also here: whichever of the two runs first */
     sig_child = pid;
-    fatal_release(&held);
+    rpl_tmp_signals_release(&held);
     int timed_out = 0, lost = 0;
     siginfo_t info;
     for (long nap = 1;;) {
@@ -473,9 +460,9 @@ static int run(const char *cmd, double timeout, double *secs)
     int status = 0;
     while (waitpid(pid, &status, 0) < 0 && errno == EINTR)
         ;
-    fatal_hold(&held);
+    rpl_tmp_signals_hold(&held);
     sig_child = 0;
-    fatal_release(&held);
+    rpl_tmp_signals_release(&held);
     *secs = cli_now() - t0;
     if (timed_out)
         return RUN_TIMED_OUT;

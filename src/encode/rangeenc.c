@@ -87,18 +87,28 @@ void rpl_rc_enc_bypass(rpl_rc_enc *e, uint32_t value, unsigned nbits)
     }
 }
 
-void rpl_rc_enc_sint(rpl_rc_enc *e, rpl_rc_sint_ctx *s, int32_t v)
+/* The head both signed binarisations share: v != 0, then its sign. Returns |v|, 0 when
+ * nothing more is coded (v is 0, or INT32_MIN, which no context codes: a sticky error). */
+static uint32_t enc_zero_sign(rpl_rc_enc *e, rpl_rc_prob *zero, rpl_rc_prob *sign, int32_t v)
 {
     if (v == INT32_MIN) {
         if (!e->err)
             e->err = RPL_ERR_RANGE;
-        return;
+        return 0;
     }
-    rpl_rc_enc_bit(e, &s->zero, v != 0);
+    rpl_rc_enc_bit(e, zero, v != 0);
     if (v == 0)
+        return 0;
+    rpl_rc_enc_bit(e, sign, v < 0);
+    return (uint32_t)(v < 0 ? -v : v);
+}
+
+void rpl_rc_enc_sint(rpl_rc_enc *e, rpl_rc_sint_ctx *s, int32_t v)
+{
+    const uint32_t a = enc_zero_sign(e, &s->zero, &s->sign, v);
+    if (!a)
         return;
-    rpl_rc_enc_bit(e, &s->sign, v < 0);
-    uint32_t m1 = (uint32_t)(v < 0 ? -v : v) - 1u; /* |v| - 1, < 2^31 - 1 */
+    uint32_t m1 = a - 1u; /* |v| - 1, < 2^31 - 1 */
     uint32_t n = m1 < RPL_RC_SINT_UNARY ? m1 : RPL_RC_SINT_UNARY;
     for (uint32_t i = 0; i < n; i++)
         rpl_rc_enc_bit(e, &s->mag[i], 1);
@@ -147,16 +157,9 @@ int rpl_rc_enc_finish(rpl_rc_enc *e, const uint8_t **buf, size_t *size)
 
 void rpl_rc_enc_wide(rpl_rc_enc *e, rpl_rc_wide_ctx *s, int32_t v)
 {
-    if (v == INT32_MIN) {
-        if (!e->err)
-            e->err = RPL_ERR_RANGE;
+    const uint32_t m = enc_zero_sign(e, &s->zero, &s->sign, v);
+    if (!m)
         return;
-    }
-    rpl_rc_enc_bit(e, &s->zero, v != 0);
-    if (v == 0)
-        return;
-    rpl_rc_enc_bit(e, &s->sign, v < 0);
-    const uint32_t m = (uint32_t)(v < 0 ? -v : v);
     unsigned x = 0; /* floor(log2 m) <= 30 */
     while ((m >> x) > 1u)
         x++;
