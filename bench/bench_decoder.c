@@ -74,10 +74,25 @@ static long decode_stream(const uint8_t *s, size_t n, const rpl_decoder_params *
     rpl_in_buffer in = {s, 0, 0};
     long f = 0;
     double t = cpu_s();
+    /* as an engine with the asset in memory: before each frame is read, pieces are pushed
+     * for as long as the decoder takes them all, so that it can read a window ahead while
+     * frames wait (a push takes nothing when it needs nothing) */
     for (;;) {
+        int st = RPL_OK;
+        do {
+            if (in.pos == in.size && in.size < n)
+                in.size = n - in.size < PIECE ? n : in.size + PIECE;
+            if (in.pos < in.size)
+                st = rpl_decoder_push(d, &in);
+        } while (st >= 0 && in.pos == in.size && in.size < n);
+        if (st < 0) {
+            fprintf(stderr, "bench_decoder: decode: %s\n", rpl_decoder_error_message(d));
+            f = -1;
+            break;
+        }
         rpl_frame_out o = {.xyz = xyz, .xyz_stride = 12, .xyz_capacity = cap,
                            .normals = nrm, .normal_stride = 12, .normal_capacity = cap};
-        int st = rpl_decoder_read_frame(d, &o);
+        st = rpl_decoder_read_frame(d, &o);
         if (st == RPL_OK) {
             if (frame_s) {
                 double t1 = cpu_s();
@@ -90,15 +105,10 @@ static long decode_stream(const uint8_t *s, size_t n, const rpl_decoder_params *
         }
         if (st == RPL_END)
             break;
-        if (st == RPL_NEED_INPUT && in.pos == in.size && in.size < n) {
-            in.size = n - in.size < PIECE ? n : in.size + PIECE;
-            st = RPL_OK;
-        } else if (st == RPL_NEED_INPUT && in.pos == in.size) {
-            st = rpl_decoder_finish(d);
-            if (st == RPL_OK)
-                continue;
-        }
-        if (st < 0 || (st = rpl_decoder_push(d, &in)) < 0) {
+        if (st == RPL_NEED_INPUT && in.pos == in.size && in.size == n &&
+            (st = rpl_decoder_finish(d)) == RPL_OK)
+            continue;
+        if (st < 0) {
             fprintf(stderr, "bench_decoder: decode: %s\n", rpl_decoder_error_message(d));
             f = -1;
             break;

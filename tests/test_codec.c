@@ -22,6 +22,7 @@
 #include "common/codec.h"
 #include "common/container.h"
 #include "common/crc32c.h"
+#include "decode/decoder_internal.h"
 #include "encode/decimate.h"
 #include "encode/encoder_internal.h"
 #include "support.h"
@@ -601,6 +602,141 @@ static void test_streaming(void **state)
     free(a);
     free(b);
     encoded_free(&e);
+}
+
+/* ---- lookahead: the next window decoded while the last one plays (decoder.c) ---------- */
+
+static uint64_t la_allocs; /* allocations through la_alloc() since last cleared */
+
+static void *la_alloc(void *user, size_t size, size_t align)
+{
+    (void)user;
+    la_allocs++;
+    void *p = NULL;
+    return posix_memalign(&p, align < sizeof(void *) ? sizeof(void *) : align, size ? size : 1)
+               ? NULL
+               : p;
+}
+
+static void la_free(void *user, void *p, size_t size)
+{
+    (void)user;
+    (void)size;
+    free(p);
+}
+
+static int count_fram(void *ctx, const rpl_container_chunk *c)
+{
+    *(uint32_t *)ctx += c->id == RPL_TAG_FRAM;
+    return 0;
+}
+
+/* Decodes s as an engine with the stream in memory does: before each frame is read, every
+ * byte it takes is pushed (pieces of `piece` bytes, 0: all at once) — so the decoder reads
+ * each window ahead. Frames into out, state hashes into hash (2 per frame), allocations
+ * after the first frame into *late; the window counts of decoder_internal.h. */
+static void decode_ahead(const uint8_t *s, size_t n, uint32_t nv, uint32_t nf, size_t piece,
+                         float *out, uint64_t *hash, uint64_t *late, uint32_t *ahead,
+                         uint32_t *at_once)
+{
+    rpl_decoder_params p;
+    rpl_decoder_default_params(&p);
+    p.allocator = (rpl_allocator){la_alloc, la_free, NULL};
+    rpl_decoder *d = NULL;
+    assert_int_equal(rpl_decoder_create(&d, &p), RPL_OK);
+    rpl_in_buffer in = {s, 0, 0};
+    uint32_t f = 0;
+    for (;;) {
+        int st = RPL_OK;
+        do {
+            if (in.pos == in.size && in.size < n)
+                in.size = piece && n - in.size > piece ? in.size + piece : n;
+            if (in.pos < in.size)
+                st = rpl_decoder_push(d, &in);
+        } while (st >= 0 && in.pos == in.size && in.size < n);
+        assert_true(st >= 0);
+        rpl_frame_out o = {.xyz = out + 3 * (size_t)nv * (f < nf ? f : 0),
+                           .xyz_stride = 12, .xyz_capacity = sizeof(float) * 3 * nv};
+        st = rpl_decoder_read_frame(d, &o);
+        if (st == RPL_OK) {
+            assert_true(f < nf);
+            assert_int_equal(o.frame, f);
+            assert_int_equal(rpl_decoder_state_hash(d, &hash[2 * f], &hash[2 * f + 1]), RPL_OK);
+            if (f++ == 0)
+                la_allocs = 0;
+            continue;
+        }
+        if (st == RPL_END)
+            break;
+        assert_int_equal(st, RPL_NEED_INPUT);
+        assert_int_equal(in.size, n);
+        assert_int_equal(rpl_decoder_finish(d), RPL_OK);
+    }
+    assert_int_equal(f, nf);
+    *late = la_allocs;
+    rpl_decoder_window_counts(d, ahead, at_once);
+    rpl_decoder_destroy(&d);
+}
+
+/* A window stream decoded as an engine does (the whole stream, or 64-byte pieces, pushed
+ * before each read): every window but a block's first is decoded ahead, and the frames and
+ * the state hashes are the encoder's, bit for bit, as in a decode that pushes one byte at a
+ * time only when asked; no frame after the first allocates. */
+static void test_lookahead(void **state)
+{
+    (void)state;
+    for (uint32_t keyint = 0; keyint <= 17; keyint += 17) {
+        rpl_anim a;
+        assert_int_equal(synth_grid(&a, 16, 12, 45), RPL_OK);
+        const uint32_t nv = a.mesh.nverts, nf = a.nframes;
+        const size_t n3 = 3 * (size_t)nv * nf;
+        rpl_encoder_params p;
+        rpl_encoder_default_params(&p);
+        p.rel_step = 1e-3;
+        p.latency = 4;
+        p.long_term_lag = 0; /* windows of the latency */
+        p.keyframe_interval = keyint;
+        float *recon = malloc(sizeof(float) * n3), *out = malloc(sizeof(float) * n3);
+        uint64_t *want = malloc(sizeof(uint64_t) * 2 * nf), *got = malloc(sizeof(uint64_t) * 2 * nf);
+        assert_true(recon && out && want && got);
+        p.reconstruction = recon;
+        p.state_hashes = want;
+        uint8_t *s = NULL;
+        size_t n = 0;
+        rpl_encode_stats es;
+        rpl_diag dg;
+        rpl_diag_clear(&dg);
+        assert_int_equal(rpl_encode_anim(&a, &p, &s, &n, &es, &dg), RPL_OK);
+        uint32_t chunks = 0;
+        rpl_stream_header h;
+        assert_int_equal(rpl_container_parse(s, n, NULL, &h, count_fram, &chunks, NULL), 0);
+        const uint32_t windows = chunks - es.blocks; /* each block's I-frame on its own */
+        assert_true(windows >= 2 * es.blocks);
+        for (size_t piece = 0; piece <= 64; piece += 64) {
+            uint64_t late = 0;
+            uint32_t ahead = 0, at_once = 0;
+            memset(out, 0, sizeof(float) * n3);
+            decode_ahead(s, n, nv, nf, piece, out, got, &late, &ahead, &at_once);
+            assert_memory_equal(out, recon, sizeof(float) * n3);
+            assert_memory_equal(got, want, sizeof(uint64_t) * 2 * nf);
+            assert_int_equal(at_once, es.blocks);
+            assert_int_equal(ahead, windows - es.blocks);
+            assert_int_equal(late, 0);
+        }
+        uint32_t f = 0;
+        memset(out, 0, sizeof(float) * n3);
+        assert_int_equal(decode_split(s, n, nv, out, nf, &f, split_one, 1), RPL_END);
+        assert_int_equal(f, nf);
+        assert_memory_equal(out, recon, sizeof(float) * n3);
+        print_message("# lookahead, keyint %u: %u blocks, %u windows, %zu bytes\n", keyint,
+                      es.blocks, windows, n);
+        free(s);
+        free(recon);
+        free(out);
+        free(want);
+        free(got);
+        rpl_anim_free(&a);
+    }
 }
 
 /* On a golden stream itself (tests/golden/sphere-v3-format-1.1.rpl or, window,
@@ -1699,6 +1835,7 @@ int main(void)
         cmocka_unit_test(test_golden_mesh),
         cmocka_unit_test(test_round_trip),
         cmocka_unit_test(test_streaming),
+        cmocka_unit_test(test_lookahead),
         cmocka_unit_test(test_golden_old),
         cmocka_unit_test(test_golden_adaptive),
         cmocka_unit_test(test_prefixes_and_flips),

@@ -29,6 +29,7 @@ void rpl_codec_config_from_block(rpl_codec_config *cfg, const rpl_coder_block *c
     cfg->version = cb->version;
     cfg->block_iframe_ratio = cb->block_iframe_ratio;
     cfg->window = cb->window;
+    cfg->lookahead = 0;
     cfg->check = 1; /* a stream's hierarchies: validated before anything is built on them */
 }
 
@@ -41,6 +42,8 @@ void rpl_codec_free(rpl_codec *c)
     rpl_pyramid_work_free(&c->w);
     rpl_coef_model_free(&c->m);
     rpl_win_model_free(&c->wm);
+    if (c->wplay != c->wbuf)
+        rpl_free(c->mem, c->wplay);
     rpl_free(c->mem, c->wbuf);
     rpl_hierarchy_free(&c->own);
     rpl_free(c->mem, c->qc);
@@ -68,6 +71,7 @@ int rpl_codec_init(rpl_codec *c, const rpl_codec_config *cfg, const rpl_hierarch
     c->block_iframe_ratio = cfg->block_iframe_ratio;
     c->check = cfg->check;
     c->window = cfg->window;
+    c->lookahead = cfg->window && cfg->lookahead;
     c->hs = c->cur = hs;
     c->nverts = hs->levels[0].nverts;
     c->n = hs->nlevels - 1;
@@ -91,14 +95,17 @@ int rpl_codec_init(rpl_codec *c, const rpl_codec_config *cfg, const rpl_hierarch
         goto fail;
     }
     c->nc = rpl_pyramid_ncoef(&c->pu, RPL_MODE_WAVELET);
+    const size_t wsize = sizeof(int32_t) * 3 * (c->nc ? c->nc : 1) * c->window;
     if (!(c->qc = rpl_alloc(c->mem, sizeof(int32_t) * 3 * (c->nc ? c->nc : 1))) ||
         (c->window &&
-         (!(c->wbuf = rpl_alloc(c->mem, sizeof(int32_t) * 3 * (c->nc ? c->nc : 1) * c->window)) ||
+         (!(c->wbuf = rpl_alloc(c->mem, wsize)) ||
+          !(c->wplay = c->lookahead ? rpl_alloc(c->mem, wsize) : c->wbuf) ||
           rpl_win_model_init(&c->wm, c->mem, c->n + 1, c->nc) < 0 ||
           rpl_win_model_bind(&c->wm, hs) < 0))) {
         st = rpl_fail(dg, RPL_ERR_NOMEM, RPL_NOWHERE, "out of memory");
         goto fail;
     }
+    c->fq = rpl_coef_model_frame(&c->m);
     return RPL_OK;
 fail:
     rpl_codec_free(c);
@@ -243,11 +250,40 @@ int rpl_codec_windowed(const rpl_codec *c)
 void rpl_codec_window(rpl_codec *c, uint32_t len, const rpl_pyramid **p,
                       const rpl_quantizer **q)
 {
-    c->win_len = len;
-    c->win_pos = 0;
     rpl_win_model_set_len(&c->wm, len);
+    c->wlen = len;
     *p = &c->pd;
     *q = &c->qw;
+}
+
+void rpl_codec_window_end(rpl_codec *c)
+{
+    /* every frame of the window into the model, as rpl_coef_model_commit_frame() would one
+     * at a time: each into the long-term history, the last two as q1 and q2 */
+    const uint32_t len = c->wlen;
+    const size_t row = 3 * c->nc, bytes = sizeof(int32_t) * row;
+    rpl_coef_model *m = &c->m;
+    for (uint32_t t = 0; t < len; t++)
+        rpl_coef_model_end_frame(m, c->wbuf + row * t);
+    int32_t *q1 = m->prev;
+    if (len >= 2) {
+        memcpy(m->prev2, c->wbuf + row * (len - 2), bytes);
+    } else {
+        m->prev = m->prev2; /* q2 is the old q1 */
+        m->prev2 = q1;
+    }
+    memcpy(m->prev, c->wbuf + row * (len - 1), bytes);
+    if (c->win_pos < c->win_len) { /* lookahead: after the playing window */
+        c->win_queued = len;
+        return;
+    }
+    if (c->lookahead) {
+        int32_t *x = c->wplay;
+        c->wplay = c->wbuf;
+        c->wbuf = x;
+    }
+    c->win_len = len;
+    c->win_pos = 0;
 }
 
 void rpl_codec_release(rpl_codec *c, int drop_own)
@@ -260,17 +296,26 @@ void rpl_codec_release(rpl_codec *c, int drop_own)
 
 int rpl_codec_frame(rpl_codec *c, const rpl_pyramid **p, const rpl_quantizer **q)
 {
+    if (c->win_pos == c->win_len && c->win_queued) {
+        /* the queued window plays: its buffer becomes the playing one */
+        int32_t *x = c->wplay;
+        c->wplay = c->wbuf;
+        c->wbuf = x;
+        c->win_len = c->win_queued;
+        c->win_pos = 0;
+        c->win_queued = 0;
+    }
     if (c->win_pos < c->win_len) {
-        /* a frame of the window: its values from the window buffer */
-        memcpy(rpl_coef_model_frame(&c->m), c->wbuf + (size_t)c->win_pos * 3 * c->nc,
-               sizeof(int32_t) * 3 * c->nc);
-        if (++c->win_pos == c->win_len)
+        /* a frame of the window: its values are its row (committed already) */
+        c->fq = c->wplay + (size_t)c->win_pos * 3 * c->nc;
+        if (++c->win_pos == c->win_len && !c->win_queued)
             c->win_len = c->win_pos = 0;
         *p = c->fp = &c->pd;
         *q = &c->qw;
-        c->in_frame = 1;
+        c->in_frame = 4;
         return 0;
     }
+    c->fq = rpl_coef_model_frame(&c->m);
     const int iframe = c->in_block == 0 && c->kind != RPL_BLCK_SEAMLESS;
     *p = iframe ? &c->pu : &c->pd;
     *q = iframe ? &c->qi : &c->q;
@@ -295,14 +340,15 @@ int rpl_codec_needs_reconstruction(const rpl_codec *c, int iframe, int last_of_b
 int rpl_codec_end_frame(rpl_codec *c, const double *rec, size_t *bad_vertex, rpl_diag *dg)
 {
     const int iframe = c->in_frame == 2, block_iframe = c->in_frame == 3;
+    const int windowed = c->in_frame == 4;
     if (!c->in_frame || ((iframe || (block_iframe && c->window)) && !rec))
         return rpl_fail(dg, RPL_ERR_INVALID_ARG, RPL_NOWHERE, "a frame ended wrongly");
     c->in_frame = 0;
-    /* the frame's coefficients are in the model's frame array (both sides put them there):
-     * hashed, then q1 for the next frame and in the long-term history */
-    c->coef_hash = rpl_state_hash_i32(RPL_STATE_HASH_SEED, rpl_coef_model_frame(&c->m),
-                                      3 * c->nc);
-    rpl_coef_model_commit_frame(&c->m);
+    /* the frame's coefficients (both sides put them there) hashed, then, unless its window
+     * committed them already, q1 for the next frame and in the long-term history */
+    c->coef_hash = rpl_state_hash_i32(RPL_STATE_HASH_SEED, c->fq, 3 * c->nc);
+    if (!windowed)
+        rpl_coef_model_commit_frame(&c->m);
     c->in_block++;
     c->frame_hash = 0;
     c->have_prev = 0;
@@ -368,7 +414,8 @@ int rpl_codec_fork(rpl_codec *dst, const rpl_codec *src)
         dst->qw = src->qw;
         dst->qw.step = dst->wsteps;
     }
-    dst->win_len = dst->win_pos = 0;
+    dst->win_len = dst->win_pos = dst->win_queued = 0;
+    dst->fq = rpl_coef_model_frame(&dst->m);
     dst->first_block = src->first_block;
     dst->kind = src->kind;
     dst->in_block = src->in_block;
@@ -383,7 +430,7 @@ void rpl_codec_forget_previous(rpl_codec *c)
 {
     c->have_prev = 0;
     c->in_frame = 0;
-    c->win_len = c->win_pos = 0;
+    c->win_len = c->win_pos = c->win_queued = 0;
 }
 
 /* A 64-bit multiply-xorshift mix of a 32-bit word into a state (exact integer arithmetic:

@@ -48,8 +48,13 @@
  * in windows of up to W frames; rpl_codec_windowed() says the next chunk is one,
  * rpl_codec_window() begins it, the coder fills c->wbuf with its frames' fixed-point values
  * (2^RPL_WIN_FRAC per step: the references set at an I-frame or a seamless block start are
- * scaled so), and each frame then runs through rpl_codec_frame() / rpl_codec_end_frame() as
- * any other, synthesised with the window quantiser qw (q's steps / 2^RPL_WIN_FRAC).
+ * scaled so), rpl_codec_window_end() commits them all to the coefficient model at once (the
+ * next window's predictions read only the model, never the frames still to be played), and
+ * each frame then runs through rpl_codec_frame() / rpl_codec_end_frame() as any other,
+ * synthesised with the window quantiser qw (q's steps / 2^RPL_WIN_FRAC). With a second
+ * window buffer (rpl_codec_config.lookahead, the decoder's) the next window of the block may
+ * be decoded while the frames of the one before it are still being played: it waits
+ * (queued) and plays after them.
  *
  * Memory: both pyramids live for as long as the hierarchy does (a random-access block on the
  * same hierarchy rebuilds only pd); allocation happens in rpl_codec_init() (with windows the
@@ -95,10 +100,18 @@ typedef struct rpl_codec {
     /* window coding (v4 with a window W > 0, common/winmodel.h) */
     uint32_t window;            /**< W: 0 = every P-frame on its own */
     rpl_win_model wm;           /**< its contexts (when window > 0) */
-    int32_t *wbuf;              /**< W * 3 * nc: the current window's frames (fixed-point) */
+    int32_t *wbuf;              /**< W * 3 * nc: the window being coded (fixed-point) */
+    int32_t *wplay;             /**< the window being played: wbuf, or with lookahead the
+                                     second buffer (swapped with wbuf as a window starts) */
     double wsteps[RPL_HIER_MAX_LEVELS];
     rpl_quantizer qw;           /**< the window frames': q's steps * 2^-RPL_WIN_FRAC */
-    uint32_t win_len, win_pos;  /**< the current window's frames, the next one to end */
+    uint32_t win_len, win_pos;  /**< the playing window's frames, the next one to begin */
+    uint32_t wlen;              /**< the frames of the window in wbuf (rpl_codec_window()) */
+    uint32_t win_queued;        /**< lookahead: the frames of a committed window in wbuf
+                                     that plays after the current one (0: none) */
+    int lookahead;              /**< two window buffers (rpl_codec_config) */
+    const int32_t *fq;          /**< the frame begun: its coefficients (the model's frame
+                                     array, or a row of wplay) */
     unsigned version;           /**< the coder version */
     int check;                  /**< hierarchies validated before use (rpl_codec_config) */
     double block_iframe_ratio;  /**< v3 */
@@ -127,6 +140,9 @@ typedef struct rpl_codec_config {
     uint32_t long_lag;
     unsigned version;
     uint32_t window; /**< v4: the window W (0: every P-frame coded on its own) */
+    int lookahead;   /**< windows: a second window buffer, so that the next window can be
+                          decoded while the last one's frames play (the decoder's; 12 bytes
+                          per coefficient and frame of W) */
     int keep_frames; /**< the encoder: local frames kept in the work (speed, 72 bytes per odd
                           vertex; rpl_pyramid_work_add_frames()) */
     int check;       /**< validate every hierarchy before a pyramid is built on it (a
@@ -172,22 +188,42 @@ int rpl_codec_begin_block(rpl_codec *c, unsigned kind, unsigned weights,
 int rpl_codec_windowed(const rpl_codec *c);
 
 /** Begins a window of len frames (rpl_codec_windowed(); 1 <= len <= c->window, checked by
- * the caller): its pyramid and quantiser (pd, qw: every frame of the window's), and the
- * window model set to it. The coder then fills c->wbuf (frame t at t * 3 * nc: the decoder
- * with rpl_win_decode(), the encoder while it analyses the window band by band), and each
- * frame then runs through rpl_codec_frame() / rpl_codec_end_frame() as any other, its
- * coefficients taken from c->wbuf. */
+ * the caller; no window may be queued, and without lookahead none may be playing): its
+ * pyramid and quantiser (pd, qw: every frame of the window's), and the window model set to
+ * it. The coder then fills c->wbuf (frame t at t * 3 * nc: the decoder with
+ * rpl_win_decode_part(), the encoder while it analyses the window band by band) and calls
+ * rpl_codec_window_end(). */
 void rpl_codec_window(rpl_codec *c, uint32_t len, const rpl_pyramid **p,
                       const rpl_quantizer **q);
 
+/** The window begun by rpl_codec_window() is in c->wbuf: its frames are committed to the
+ * coefficient model (q1, q2, the long-term history: what predicts the next window), and it
+ * plays now or, when a window is still playing (lookahead), after it. Each of its frames
+ * then runs through rpl_codec_frame() / rpl_codec_end_frame() as any other, its
+ * coefficients a row of the window. No allocation. */
+void rpl_codec_window_end(rpl_codec *c);
+
+/** Frames of committed windows not begun yet (the playing one's and the queued one's). */
+static inline uint32_t rpl_codec_window_left(const rpl_codec *c)
+{
+    return c->win_len - c->win_pos + c->win_queued;
+}
+
 /** The next frame's pyramid and quantiser; returns 1 for the block's I-frame (the first
- * frame of a random-access block: intra coefficients, geometry-free weights), else 0. In a
- * window (rpl_codec_window()), the frame's coefficients are copied from c->wbuf into the
- * model's frame array. */
+ * frame of a random-access block: intra coefficients, geometry-free weights), else 0. The
+ * frame's coefficients are then rpl_codec_frame_values(): for a frame of a committed window
+ * (rpl_codec_window_end()) its row of the window, else the model's frame array, which the
+ * caller fills. */
 int rpl_codec_frame(rpl_codec *c, const rpl_pyramid **p, const rpl_quantizer **q);
 
-/** Ends the frame begun by rpl_codec_frame(): the model's frame array holds its
- * coefficients; rec, when the frame was synthesised (always for an I-frame and for the last
+/** The coefficients of the frame begun by rpl_codec_frame() (3 * nc). */
+static inline const int32_t *rpl_codec_frame_values(const rpl_codec *c)
+{
+    return c->fq;
+}
+
+/** Ends the frame begun by rpl_codec_frame(): rpl_codec_frame_values() holds its
+ * coefficients (committed to the model now unless the frame is a window's); rec, when the frame was synthesised (always for an I-frame and for the last
  * frame before a seamless block: rpl_codec_needs_reconstruction()), its level-0
  * reconstruction in the frame pyramid's layout (p->stride doubles per vertex: c->w.x[0]). Updates the long-term history, recf, the hashes, and after an I-frame
  * pd and the next frame's reference.

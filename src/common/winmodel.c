@@ -163,66 +163,92 @@ void rpl_win_predict(const rpl_win_model *wm, const rpl_coef_model *m, size_t i,
     }
 }
 
+/* Coefficient j of band b (mode, ng frequency groups) into out: its top, then each
+ * entry's transform coefficients and inverse transform. RPL_OK or RPL_ERR_FORMAT. */
+static int decode_coef(rpl_win_model *wm, const rpl_coef_model *m, rpl_rc_dec *rd,
+                       int32_t *out, uint32_t b, size_t j, unsigned mode, unsigned ng,
+                       size_t *bad_entry)
+{
+    const uint32_t L = wm->len;
+    const size_t row = 3 * m->ncoef;
+    const rpl_win_basis *basis = &wm->basis[rpl_win_mode_kind(mode)];
+    unsigned top = 0;
+    while (top < ng && rpl_rc_dec_bit(rd, rpl_win_top_ctx(wm, m, b, j, top)))
+        top++;
+    const unsigned ptop = rpl_win_parent_top(wm, m, j);
+    wm->top[j] = (uint8_t)top;
+    const uint32_t nk = top ? rpl_win_group_end(top - 1) < L ? rpl_win_group_end(top - 1) : L
+                            : 0;
+    for (unsigned c = 0; c < 3; c++) {
+        const size_t i = 3 * j + c;
+        int32_t pred[RPL_WIN_MAX], coef[RPL_WIN_MAX];
+        rpl_win_predict(wm, m, i, mode, pred);
+        int32_t prev = 0;
+        if (b == 0) {
+            /* wide residuals from the neighbours' prediction, at every frequency (the
+             * prediction stands where none is coded) */
+            int32_t *c0 = wm->c0 + i * RPL_WIN_MAX;
+            for (uint32_t k = 0; k < L; k++) {
+                const int32_t r =
+                    k < nk ? rpl_rc_dec_wide(rd, rpl_win_wctx(wm, c, k, prev, mode)) : 0;
+                const int64_t v = (int64_t)r + rpl_win_tpred(wm, j, c, k);
+                if (v > RPL_QUANT_MAX || v < -RPL_QUANT_MAX) {
+                    *bad_entry = i;
+                    return RPL_ERR_FORMAT;
+                }
+                coef[k] = c0[k] = (int32_t)v;
+                prev = r;
+            }
+            rpl_win_inverse(basis, coef, L, pred, out + i, row);
+            continue;
+        }
+        for (uint32_t k = 0; k < nk; k++) {
+            const int32_t v = rpl_rc_dec_sint(rd, rpl_win_ctx(wm, b, c, k, prev, ptop, mode));
+            if (v > RPL_QUANT_MAX || v < -RPL_QUANT_MAX) {
+                *bad_entry = i;
+                return RPL_ERR_FORMAT;
+            }
+            coef[k] = prev = v;
+        }
+        rpl_win_inverse(basis, coef, nk, pred, out + i, row);
+    }
+    return RPL_OK;
+}
+
+int rpl_win_decode_part(rpl_win_model *wm, const rpl_coef_model *m, rpl_rc_dec *rd,
+                        int32_t *out, rpl_win_cursor *cur, size_t budget, size_t *bad_entry)
+{
+    const unsigned ng = rpl_win_group(wm->len - 1) + 1;
+    const int lok = rpl_win_long_ok(m, wm->len);
+    for (; cur->band < m->nbands; cur->band++, cur->mode_read = 0) {
+        const uint32_t b = cur->band;
+        if (!cur->mode_read) {
+            rpl_rc_prob *mc = &wm->mode_ctx[3 * (size_t)b];
+            unsigned mode = RPL_COEF_INTRA;
+            if (rpl_rc_dec_bit(rd, &mc[0])) {
+                mode = RPL_COEF_DELTA;
+                if (rpl_rc_dec_bit(rd, &mc[1]))
+                    mode = lok && rpl_rc_dec_bit(rd, &mc[2]) ? RPL_COEF_LONG : RPL_COEF_LINEAR;
+            }
+            wm->mode[b] = (uint8_t)mode;
+            cur->mode_read = 1;
+            cur->coef = m->band_start[b];
+        }
+        for (; cur->coef < m->band_start[b + 1]; cur->coef++) {
+            if (!budget)
+                return 0;
+            budget--;
+            if (decode_coef(wm, m, rd, out, b, cur->coef, wm->mode[b], ng, bad_entry) < 0)
+                return RPL_ERR_FORMAT;
+        }
+    }
+    return 1;
+}
+
 int rpl_win_decode(rpl_win_model *wm, const rpl_coef_model *m, rpl_rc_dec *rd, int32_t *out,
                    size_t *bad_entry)
 {
-    const uint32_t L = wm->len;
-    const unsigned ng = rpl_win_group(L - 1) + 1;
-    const size_t row = 3 * m->ncoef;
-    const int lok = rpl_win_long_ok(m, L);
-    for (uint32_t b = 0; b < m->nbands; b++) {
-        rpl_rc_prob *mc = &wm->mode_ctx[3 * (size_t)b];
-        unsigned mode = RPL_COEF_INTRA;
-        if (rpl_rc_dec_bit(rd, &mc[0])) {
-            mode = RPL_COEF_DELTA;
-            if (rpl_rc_dec_bit(rd, &mc[1]))
-                mode = lok && rpl_rc_dec_bit(rd, &mc[2]) ? RPL_COEF_LONG : RPL_COEF_LINEAR;
-        }
-        wm->mode[b] = (uint8_t)mode;
-        const rpl_win_basis *basis = &wm->basis[rpl_win_mode_kind(mode)];
-        for (size_t j = m->band_start[b]; j < m->band_start[b + 1]; j++) {
-            unsigned top = 0;
-            while (top < ng && rpl_rc_dec_bit(rd, rpl_win_top_ctx(wm, m, b, j, top)))
-                top++;
-            const unsigned ptop = rpl_win_parent_top(wm, m, j);
-            wm->top[j] = (uint8_t)top;
-            const uint32_t nk = top ? rpl_win_group_end(top - 1) < L ? rpl_win_group_end(top - 1) : L
-                                    : 0;
-            for (unsigned c = 0; c < 3; c++) {
-                const size_t i = 3 * j + c;
-                int32_t pred[RPL_WIN_MAX], coef[RPL_WIN_MAX];
-                rpl_win_predict(wm, m, i, mode, pred);
-                int32_t prev = 0;
-                if (b == 0) {
-                    /* wide residuals from the neighbours' prediction, at every frequency
-                     * (the prediction stands where none is coded) */
-                    int32_t *c0 = wm->c0 + i * RPL_WIN_MAX;
-                    for (uint32_t k = 0; k < L; k++) {
-                        const int32_t r =
-                            k < nk ? rpl_rc_dec_wide(rd, rpl_win_wctx(wm, c, k, prev, mode)) : 0;
-                        const int64_t v = (int64_t)r + rpl_win_tpred(wm, j, c, k);
-                        if (v > RPL_QUANT_MAX || v < -RPL_QUANT_MAX) {
-                            *bad_entry = i;
-                            return RPL_ERR_FORMAT;
-                        }
-                        coef[k] = c0[k] = (int32_t)v;
-                        prev = r;
-                    }
-                    rpl_win_inverse(basis, coef, L, pred, out + i, row);
-                    continue;
-                }
-                for (uint32_t k = 0; k < nk; k++) {
-                    const int32_t v =
-                        rpl_rc_dec_sint(rd, rpl_win_ctx(wm, b, c, k, prev, ptop, mode));
-                    if (v > RPL_QUANT_MAX || v < -RPL_QUANT_MAX) {
-                        *bad_entry = i;
-                        return RPL_ERR_FORMAT;
-                    }
-                    coef[k] = prev = v;
-                }
-                rpl_win_inverse(basis, coef, nk, pred, out + i, row);
-            }
-        }
-    }
-    return RPL_OK;
+    rpl_win_cursor cur = {0, 0, 0};
+    const int st = rpl_win_decode_part(wm, m, rd, out, &cur, SIZE_MAX, bad_entry);
+    return st < 0 ? st : RPL_OK;
 }

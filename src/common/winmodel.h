@@ -195,12 +195,29 @@ static inline rpl_rc_wide_ctx *rpl_win_wctx(const rpl_win_model *wm, unsigned c,
     return &wm->wctx[s];
 }
 
-/** Decodes one window of wm->len frames (set with rpl_win_model_set_len()) from rd: frame
- * t's values (3 * ncoef int32, fixed-point) into out + t * 3 * ncoef. m is the codec's
- * coefficient model, holding the frames before the window (read only). Returns RPL_OK, or
- * RPL_ERR_FORMAT with *bad_entry set (the entry index) when a transform coefficient leaves
+/** Where a window's decoding stands (rpl_win_decode_part()): the band, its next
+ * coefficient, whether the band's mode has been read. Zeroed: the window's start. */
+typedef struct rpl_win_cursor {
+    uint32_t band;
+    size_t coef;
+    int mode_read;
+} rpl_win_cursor;
+
+/** Decodes the next coefficients of one window of wm->len frames (set with
+ * rpl_win_model_set_len()) from rd, from where cur stands, at most `budget` of them (a
+ * band's mode counts as none): frame t's values (3 * ncoef int32, fixed-point) into
+ * out + t * 3 * ncoef. The caller keeps rd, cur and out between calls and changes nothing in
+ * wm or m meanwhile: so a window can be decoded in slices, the same values as at once. m is
+ * the codec's coefficient model, holding the frames before the window (read only). Returns
+ * 1 when the window is complete, 0 when the budget ran out first, or RPL_ERR_FORMAT with
+ * *bad_entry set (the entry index) when a transform coefficient leaves
  * [-RPL_QUANT_MAX, RPL_QUANT_MAX] (the range decoder's error is checked by the caller with
  * rpl_rc_dec_end()). No allocation. */
+int rpl_win_decode_part(rpl_win_model *wm, const rpl_coef_model *m, rpl_rc_dec *rd,
+                        int32_t *out, rpl_win_cursor *cur, size_t budget, size_t *bad_entry);
+
+/** The whole window at once: rpl_win_decode_part() from the start without a budget;
+ * RPL_OK or its error. */
 int rpl_win_decode(rpl_win_model *wm, const rpl_coef_model *m, rpl_rc_dec *rd, int32_t *out,
                    size_t *bad_entry);
 

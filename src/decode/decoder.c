@@ -71,8 +71,23 @@ struct rpl_decoder {
     int ready;            /* a decoded frame waits in c.recf (or lodf), or (lazy) in the
                              window buffer, to be synthesised when it is read */
     int lazy;             /* the waiting frame is the next of the window, not produced yet */
-    uint32_t win_left;    /* frames of the decoded window not produced yet */
-    int64_t win_at;       /* the window chunk's payload offset (errors of its frames) */
+    int64_t win_at;       /* the playing window chunk's payload offset (errors of its frames) */
+    int64_t next_at;      /* the queued window's */
+    /* lookahead (codec_state.h): the block's next window chunk, read while the frames of the
+     * window before it wait, decoded a slice per frame handed out, so that no frame pays
+     * for a whole window's coefficients */
+    uint8_t *abuf;        /* its payload, copied (the stream's largest chunk); NULL: no
+                             lookahead (no windows, or a format-1.0 header) */
+    int ahead;            /* a window chunk is being decoded (in wbuf) */
+    uint32_t alen;        /* its frames */
+    uint32_t asize;       /* its coded bytes (after the length byte) */
+    int64_t aat;          /* its payload offset, after the length byte */
+    rpl_rc_dec ard;       /* its range decoder, over abuf or the chunk */
+    rpl_win_cursor acur;  /* how far its decoding is */
+    int in_ahead;         /* fail() defers the error: frames before it still wait */
+    uint32_t windows_ahead, windows_at_once; /* window chunks decoded each way (tests) */
+    int later;            /* a deferred error: raised once the frames before it are out
+                             (its message and offset are in err_msg, err_offset) */
     int decoded_any;      /* a frame was decoded (the state hashes are set) */
     uint32_t level;       /* the level of detail of the frames decoded from now on */
     uint32_t frame_level; /* the waiting frame's (0: in c.recf; else in lodf) */
@@ -184,6 +199,7 @@ static void free_stream(rpl_decoder *d)
     rpl_free(&d->mem, d->blocks);
     rpl_free(&d->mem, d->sink_resid);
     rpl_free(&d->mem, d->lodf);
+    rpl_free(&d->mem, d->abuf);
 }
 
 void rpl_decoder_destroy(rpl_decoder **dp)
@@ -226,7 +242,12 @@ __attribute__((format(printf, 4, 5)))
 #endif
 static int fail(rpl_decoder *d, int code, int64_t offset, const char *fmt, ...)
 {
-    d->err = code;
+    /* reading or decoding ahead, the error is the frames' after those that wait: they are
+     * handed out first (read_frame() raises it after them, raise_later()) */
+    if (d->in_ahead)
+        d->later = code;
+    else
+        d->err = code;
     d->err_offset = offset;
     int k = snprintf(d->err_msg, sizeof d->err_msg, "byte %lld: ", (long long)offset);
     if (k < 0)
@@ -234,7 +255,11 @@ static int fail(rpl_decoder *d, int code, int64_t offset, const char *fmt, ...)
     if (code == RPL_ERR_NOMEM && d->mem.refused) {
         /* not the allocator: the cap refused an allocation (a bound below the real need
          * would do that; the model's checks before each phase normally come first) */
-        d->err = code = RPL_ERR_LIMIT;
+        code = RPL_ERR_LIMIT;
+        if (d->in_ahead)
+            d->later = code;
+        else
+            d->err = code;
         snprintf(d->err_msg + k, sizeof d->err_msg - (size_t)k,
                  "an allocation of %llu bytes would take the decoder's heap past the limit "
                  "(max_memory) of %llu bytes", (unsigned long long)d->mem.refused,
@@ -288,7 +313,8 @@ static rpl_mem_stream mem_stream(const rpl_decoder *d)
     rpl_mem_stream s = {d->hdr.vertices, d->hdr.triangles, d->cb.blocks, d->cb.long_lag,
                         d->cr.header_size, d->cr.chunkbuf_size, d->mem_uvs,
                         d->mem_hier ? d->mem_hier : RPL_MEM_HIER_LEAST /* before HIER */,
-                        d->cb.window};
+                        d->cb.window,
+                        d->cb.window && d->cr.header.largest_chunk != RPL_LARGEST_CHUNK_UNKNOWN};
     return s;
 }
 
@@ -500,11 +526,16 @@ static int on_hier(rpl_decoder *d, const rpl_container_chunk *c)
     rpl_codec_config cfg;
     rpl_codec_config_from_block(&cfg, &d->cb);
     cfg.mem = &d->mem;
+    /* windows read ahead (the next window decoded while the last one's frames wait) when
+     * the header says how large a chunk can be: a second window buffer and a chunk's copy */
+    cfg.lookahead = mem_stream(d).lookahead;
     rpl_diag_clear(&dg);
     if ((st = rpl_codec_init(&d->c, &cfg, &d->h, &dg)) < 0)
         return st == RPL_ERR_FORMAT ? fail_reader(d, st, at, &dg, "HIER")
                                     : fail(d, st, at, "HIER: %s", dg.message);
     d->nc = d->c.nc;
+    if (cfg.lookahead && !(d->abuf = rpl_alloc(&d->mem, d->cr.chunkbuf_size ? d->cr.chunkbuf_size : 1)))
+        return fail(d, RPL_ERR_NOMEM, at, "out of memory");
     /* a frame at a coarser level: level 1 is the largest (own and seamless hierarchies keep
      * HIER's level sizes) */
     if (d->h.nlevels > 1 &&
@@ -755,7 +786,7 @@ static int produce(rpl_decoder *d, const rpl_pyramid *pf, const rpl_quantizer *q
     const int full = rpl_codec_needs_reconstruction(&d->c, iframe, last, next_seamless);
     const int deliver = d->skip == 0;
     const uint32_t lev = d->level < d->h.nlevels ? d->level : d->h.nlevels - 1;
-    const int32_t *q = rpl_coef_model_frame(&d->c.m);
+    const int32_t *q = rpl_codec_frame_values(&d->c);
     if (full || (deliver && lev == 0))
         rpl_pyramid_synthesize_level(pf, &d->c.w, qf, q, 0);
     else if (deliver)
@@ -795,48 +826,148 @@ static int produce(rpl_decoder *d, const rpl_pyramid *pf, const rpl_quantizer *q
     return RPL_OK;
 }
 
-/* The next frame of the decoded window (its values in the window buffer). */
+/* The next frame of the committed windows (its values in the window buffer). */
 static int produce_window_frame(rpl_decoder *d)
 {
     const rpl_pyramid *pf;
     const rpl_quantizer *qf;
-    (void)rpl_codec_frame(&d->c, &pf, &qf); /* copies the frame's values from the window */
-    d->win_left--;
+    if (d->c.win_pos == d->c.win_len) /* the queued window starts playing */
+        d->win_at = d->next_at;
+    (void)rpl_codec_frame(&d->c, &pf, &qf); /* the frame's values: its row of the window */
     return produce(d, pf, qf, 0, d->win_at, 0);
 }
 
-/* A window chunk: every frame's coefficients decoded at once into the window buffer; the
- * frames skipped after a seek are ended at once, the others one at a time as they are read
- * (rpl_decoder_read_frame()). */
-static int on_window(rpl_decoder *d, const rpl_container_chunk *c, uint32_t len)
+/* A window chunk of len frames (its payload, size bytes at stream offset at, the length
+ * byte first) starts decoding into the codec's window buffer. */
+static void window_begin(rpl_decoder *d, const uint8_t *payload, uint32_t size, uint32_t len,
+                         int64_t at)
 {
-    int64_t at = (int64_t)c->offset + 8;
-    const uint32_t f = d->frames_done;
     const rpl_pyramid *pf;
     const rpl_quantizer *qf;
     rpl_codec_window(&d->c, len, &pf, &qf);
-    rpl_rc_dec rd;
-    rpl_rc_dec_init(&rd, c->payload + 1, c->size - 1); /* after the window's length */
-    at++;
+    rpl_rc_dec_init(&d->ard, payload + 1, size - 1); /* after the window's length */
+    memset(&d->acur, 0, sizeof d->acur);
+    d->alen = len;
+    if (d->ready)
+        d->windows_ahead++;
+    else
+        d->windows_at_once++;
+    d->asize = size - 1;
+    d->aat = at + 1;
+    d->ahead = 1;
+}
+
+/* Decodes at most budget more coefficients of the window begun by window_begin(); once it
+ * is complete, checks its end and commits it (it plays next). RPL_OK or the error. */
+static int window_part(rpl_decoder *d, size_t budget)
+{
+    const uint32_t f = d->frames_done + rpl_codec_window_left(&d->c), len = d->alen;
     size_t bad = 0;
-    if (rpl_win_decode(&d->c.wm, &d->c.m, &rd, d->c.wbuf, &bad) < 0)
-        return fail(d, RPL_ERR_FORMAT, at + (int64_t)rpl_rc_dec_consumed(&rd),
+    const int k =
+        rpl_win_decode_part(&d->c.wm, &d->c.m, &d->ard, d->c.wbuf, &d->acur, budget, &bad);
+    if (k == 0)
+        return RPL_OK;
+    d->ahead = 0;
+    const int64_t at = d->aat + (int64_t)rpl_rc_dec_consumed(&d->ard);
+    if (k < 0)
+        return fail(d, RPL_ERR_FORMAT, at,
                     "frames %u-%u: transform coefficient of coefficient %zu out of range", f,
                     f + len - 1, bad / 3);
-    int st = rpl_rc_dec_end(&rd);
+    const int st = rpl_rc_dec_end(&d->ard);
     if (st < 0)
-        return fail(d, st, at + (int64_t)rpl_rc_dec_consumed(&rd),
-                    "frames %u-%u: bad window data: %s", f, f + len - 1, rpl_strerror(st));
-    d->win_left = len;
-    d->win_at = at;
-    while (d->win_left && d->skip)
+        return fail(d, st, at, "frames %u-%u: bad window data: %s", f, f + len - 1,
+                    rpl_strerror(st));
+    if (rpl_codec_window_left(&d->c))
+        d->next_at = d->aat;
+    else
+        d->win_at = d->aat;
+    rpl_codec_window_end(&d->c);
+    return RPL_OK;
+}
+
+/* A window chunk read when no frame waits: its coefficients decoded at once; the frames
+ * skipped after a seek are ended at once, the others one at a time as they are read
+ * (rpl_decoder_read_frame()). */
+static int on_window(rpl_decoder *d, const rpl_container_chunk *c, uint32_t len)
+{
+    window_begin(d, c->payload, c->size, len, (int64_t)c->offset + 8);
+    int st = window_part(d, SIZE_MAX);
+    if (st < 0)
+        return st;
+    while (rpl_codec_window_left(&d->c) && d->skip)
         if ((st = produce_window_frame(d)) < 0)
             return st;
-    if (d->win_left) {
+    if (rpl_codec_window_left(&d->c)) {
         d->ready = 1;
         d->lazy = 1;
     }
     return RPL_OK;
+}
+
+/* A window chunk read ahead, while frames of the window before it wait: its payload is
+ * copied (the caller's buffer may change after the push), and read_frame() decodes it a
+ * slice per frame handed out. */
+static int on_ahead(rpl_decoder *d, const rpl_container_chunk *c, uint32_t len)
+{
+    memcpy(d->abuf, c->payload, c->size); /* size <= the largest chunk: the reader checked */
+    window_begin(d, d->abuf, c->size, len, (int64_t)c->offset + 8);
+    return RPL_OK;
+}
+
+/* 1 when the push should read the block's next chunk although a frame waits: a window
+ * plays, nothing is queued or being decoded behind it, and the block has frames after it
+ * (so that chunk is a window: lookahead never crosses a block). */
+static int want_ahead(const rpl_decoder *d)
+{
+    if (!d->ready || !d->abuf || d->ahead || d->later || d->skip || d->stage != ST_FRAMES ||
+        d->c.win_queued)
+        return 0;
+    const uint32_t left = rpl_codec_window_left(&d->c);
+    return left && d->in_block + left < d->blocks[d->block].frames;
+}
+
+/* The work done on the window being decoded ahead, and its whole, in units that track
+ * the decoder's time: a coefficient (its top, prediction and inverse transform over the
+ * window) and a byte of payload (the values coded in it) count one each. By coefficients
+ * alone the first slices, which hold the coarse bands and most of the bits, cost several
+ * times the last ones. */
+static uint64_t ahead_done(const rpl_decoder *d)
+{
+    return d->acur.coef + rpl_rc_dec_consumed(&d->ard);
+}
+
+static uint64_t ahead_total(const rpl_decoder *d)
+{
+    return d->nc + d->asize;
+}
+
+/* After a frame was handed out: a slice of the window being decoded ahead, as much of its
+ * work as spreads what is left evenly over the frames still waiting before it (all of it
+ * when none waits); then the next frame waits if one is committed. An error is deferred to
+ * after the waiting frames. */
+static void after_frame(rpl_decoder *d)
+{
+    if (d->ahead) {
+        const uint32_t left = rpl_codec_window_left(&d->c);
+        const uint64_t done = ahead_done(d), total = ahead_total(d);
+        const uint64_t goal = total > done ? done + (total - done + left) / (left + 1) : done;
+        d->in_ahead = 1;
+        /* in steps of 64 coefficients, until the goal (the last step may pass it) */
+        while (d->ahead && (left == 0 || ahead_done(d) < goal))
+            if (window_part(d, left ? 64 : SIZE_MAX) < 0)
+                break;
+        d->in_ahead = 0;
+    }
+    if (rpl_codec_window_left(&d->c))
+        d->ready = d->lazy = 1;
+}
+
+/* The deferred error, now that no frame before it waits. */
+static int raise_later(rpl_decoder *d)
+{
+    d->err = d->later;
+    d->later = 0;
+    return d->err;
 }
 
 /* The frames of chunk c, the block's next (its payload checked for the window's length when
@@ -850,11 +981,13 @@ static uint32_t chunk_frames(rpl_decoder *d, const rpl_container_chunk *c, int *
     *window = d->cb.window && !(d->in_block == 0 && be->kind != RPL_BLCK_SEAMLESS);
     if (!*window)
         return 1;
-    const uint32_t left = be->frames - d->in_block, len = c->size ? c->payload[0] : 0;
+    const uint32_t left = be->frames - d->in_block - rpl_codec_window_left(&d->c),
+                   len = c->size ? c->payload[0] : 0;
     if (len < 1 || len > d->cb.window || len > left) {
         fail(d, RPL_ERR_FORMAT, (int64_t)c->offset + 8,
              "frame %u: a window of %u frames (1..%u, at most the %u left in block %u)",
-             d->frames_done, len, (unsigned)d->cb.window, left, d->block);
+             d->frames_done + rpl_codec_window_left(&d->c), len, (unsigned)d->cb.window, left,
+             d->block);
         return 0;
     }
     return len;
@@ -872,7 +1005,7 @@ static int on_frame(rpl_decoder *d, const rpl_container_chunk *c)
         return RPL_OK;
     }
     if (window)
-        return on_window(d, c, len);
+        return d->ready ? on_ahead(d, c, len) : on_window(d, c, len);
     int64_t at = (int64_t)c->offset + 8;
     const uint32_t f = d->frames_done;
     const rpl_pyramid *pf;
@@ -898,24 +1031,36 @@ int rpl_decoder_push(rpl_decoder *d, rpl_in_buffer *in)
         return RPL_ERR_INVALID_ARG;
     if (d->err)
         return d->err;
-    /* after END, bytes in the window are pushed on: the reader refuses them */
-    while (!d->ready && (d->stage != ST_ENDED || in->pos < in->size)) {
+    if (d->later && !d->ready)
+        return raise_later(d);
+    if (d->ahead && !d->ready) /* the frames before it are out: the rest now */
+        after_frame(d);
+    /* after END, bytes in the window are pushed on: the reader refuses them. While a frame
+     * waits, only the block's next window is read (want_ahead()), its errors deferred */
+    while ((!d->ready || want_ahead(d)) && (d->stage != ST_ENDED || in->pos < in->size)) {
         rpl_container_input ci = {(const uint8_t *)in->src, in->size, in->pos};
         rpl_container_event ev;
         int k = rpl_container_push(&d->cr, &ci, &ev);
         in->pos = ci.pos;
-        if (k < 0)
-            return fail(d, k, rpl_container_error_offset(&d->cr), "%s",
-                        reader_text(rpl_container_error_message(&d->cr)));
-        if (k == 0)
-            return RPL_NEED_INPUT;
+        d->in_ahead = d->ready; /* until the end of this event */
+        if (k < 0) {
+            k = fail(d, k, rpl_container_error_offset(&d->cr), "%s",
+                     reader_text(rpl_container_error_message(&d->cr)));
+            d->in_ahead = 0;
+            return d->ready ? RPL_OK : k;
+        }
+        if (k == 0) {
+            d->in_ahead = 0;
+            return d->ready ? RPL_OK : RPL_NEED_INPUT;
+        }
         int st = RPL_OK;
         if (ev.kind == RPL_CONTAINER_EV_HEADER) {
             st = on_header(d, ev.header);
         } else if (ev.kind == RPL_CONTAINER_EV_END) {
             if (d->stage != ST_BLCK || d->frames_done != d->hdr.frames)
                 st = fail(d, RPL_ERR_FORMAT, (int64_t)ev.chunk.offset,
-                          "END after %u of %u frames", d->frames_done, d->hdr.frames);
+                          "END after %u of %u frames",
+                          d->frames_done + rpl_codec_window_left(&d->c), d->hdr.frames);
             else
                 d->stage = ST_ENDED;
         } else if (ev.kind == RPL_CONTAINER_EV_CHUNK) {
@@ -944,10 +1089,18 @@ int rpl_decoder_push(rpl_decoder *d, rpl_in_buffer *in)
             else
                 st = on_frame(d, c);
         }
+        d->in_ahead = 0;
         if (st < 0)
-            return st;
+            return d->ready ? RPL_OK : st;
     }
+    d->in_ahead = 0;
     return RPL_OK;
+}
+
+void rpl_decoder_window_counts(const rpl_decoder *d, uint32_t *ahead, uint32_t *at_once)
+{
+    *ahead = d->windows_ahead;
+    *at_once = d->windows_at_once;
 }
 
 int rpl_decoder_frame_hierarchy(const rpl_decoder *d, const rpl_hierarchy **h,
@@ -1025,6 +1178,8 @@ int rpl_decoder_read_frame(rpl_decoder *d, rpl_frame_out *o)
         return RPL_ERR_INVALID_ARG;
     if (d->err)
         return d->err;
+    if (!d->ready && d->later)
+        return raise_later(d);
     if (!d->ready)
         return d->stage == ST_ENDED ? RPL_END : RPL_NEED_INPUT;
     if (d->lazy) { /* the next frame of the window: synthesised now */
@@ -1058,8 +1213,7 @@ int rpl_decoder_read_frame(rpl_decoder *d, rpl_frame_out *o)
     o->vertices = nv;
     d->ready = 0;
     d->delivered++;
-    if (d->win_left) /* the window's next frame waits */
-        d->ready = d->lazy = 1;
+    after_frame(d); /* a slice of the next window; the window's next frame waits */
     return RPL_OK;
 }
 
@@ -1105,7 +1259,8 @@ int rpl_decoder_seek(rpl_decoder *d, uint32_t frame, uint64_t *offset)
     d->skip = frame - x->first_frame;
     d->ready = 0;
     d->lazy = 0;
-    d->win_left = 0;
+    d->ahead = 0;
+    d->later = 0;
     rpl_codec_forget_previous(&d->c);
     d->stage = ST_BLCK;
     *offset = x->offset;
@@ -1163,6 +1318,8 @@ int rpl_decoder_finish(rpl_decoder *d)
         return RPL_ERR_INVALID_ARG;
     if (d->err)
         return d->err;
+    if (d->later && !d->ready)
+        return raise_later(d);
     if (d->stage == ST_ENDED)
         return RPL_OK;
     int st = rpl_container_finish(&d->cr);
@@ -1201,7 +1358,8 @@ static rpl_mem_stream estimate_stream(const rpl_decoder_params *p, const rpl_str
     rpl_mem_stream ms = {h->vertices, h->triangles, cb->blocks, cb->long_lag, h->header_size,
                          h->largest_chunk < p->max_chunk_size ? h->largest_chunk
                                                               : p->max_chunk_size,
-                         0, RPL_MEM_HIER_ANY, cb->window};
+                         0, RPL_MEM_HIER_ANY, cb->window,
+                         cb->window && h->largest_chunk != RPL_LARGEST_CHUNK_UNKNOWN};
     return ms;
 }
 

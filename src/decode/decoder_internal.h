@@ -1,7 +1,7 @@
 /* Internal (not installed): read-only hooks into the decoder: the symbols of every frame
  * (bench/bench_symbols.c compares the range coder with zstd on them) and the hierarchy each
- * frame was coded on (`ripple edit` of a .rpl edits with every block's hierarchy). Neither
- * changes what the decoder decodes. */
+ * frame was coded on (`ripple edit` of a .rpl edits with every block's hierarchy), and how
+ * it decoded its windows. None changes what the decoder decodes. */
 #ifndef RPL_DECODE_DECODER_INTERNAL_H
 #define RPL_DECODE_DECODER_INTERNAL_H
 
@@ -34,5 +34,11 @@ int rpl_decoder_set_symbol_sink(rpl_decoder *d, rpl_symbol_sink fn, void *user);
  * RPL_OK; RPL_ERR_INVALID_ARG (NULL d or h, or no frame decoded yet); the sticky error. */
 int rpl_decoder_frame_hierarchy(const rpl_decoder *d, const rpl_hierarchy **h,
                                 uint32_t *first_frame);
+
+/** How many window chunks (codec v4) the decoder has decoded ahead, a slice per frame
+ * handed out while the window before them played, and at once, as their chunk was read
+ * with no frame waiting (the first window of each block, or when the caller pushes only
+ * once the decoder asks for input). Counted since create or reset; tests read them. */
+void rpl_decoder_window_counts(const rpl_decoder *d, uint32_t *ahead, uint32_t *at_once);
 
 #endif

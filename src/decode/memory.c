@@ -254,7 +254,8 @@ static uint64_t win_lists(uint64_t Vc, uint64_t T0)
 }
 
 /* The window state of a stream with windows (codec_state.c, winmodel.c): the window's
- * frames (12 bytes per vertex and frame of the window), the contexts, the tops, the bases,
+ * frames (12 bytes per vertex and frame of the window; twice, with the copy of the chunk
+ * read ahead, when the decoder reads ahead), the contexts, the tops, the bases,
  * and the coarsest level's lists; at a rebind, the new lists and their scratch beside the
  * old ones (win_bind). */
 static uint64_t win_state(const rpl_mem_stream *s, const rpl_mem_levels *h)
@@ -262,7 +263,8 @@ static uint64_t win_state(const rpl_mem_stream *s, const rpl_mem_levels *h)
     if (!s->window)
         return 0;
     const uint64_t V = s->vertices, L = h->nlevels;
-    return A(12 * V * s->window) + A(3 * L * sizeof(rpl_rc_prob)) +
+    const uint64_t ahead = s->lookahead ? A(12 * V * s->window) + A(s->chunk_buffer) : 0;
+    return ahead + A(12 * V * s->window) + A(3 * L * sizeof(rpl_rc_prob)) +
            A(L * RPL_WIN_TOP_CTX * sizeof(rpl_rc_prob)) +
            A(L * RPL_WIN_SETS_PER_BAND * sizeof(rpl_rc_sint_ctx)) + A(V) + A(L) +
            A(RPL_WIN_KINDS * sizeof(rpl_win_basis)) + A(RPL_WIN_WSETS * sizeof(rpl_rc_wide_ctx)) +

@@ -65,6 +65,9 @@ typedef struct rpl_mem_stream {
                                        or the bytes of the zstd stream context the zstd
                                        form's frame needs (rpl_mem_hier_form()) */
     uint32_t window;              /**< v4: the window W (0 .. RPL_WIN_MAX; 0: none) */
+    int lookahead;                /**< windows read ahead (a format-1.1 header: the largest
+                                       chunk known): a second window buffer and a copy of
+                                       a chunk (decoder.c) */
 } rpl_mem_stream;
 
 /** rpl_mem_stream.hier_form: not known (a zeroed struct: the worse of both forms, with the

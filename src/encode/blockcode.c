@@ -329,6 +329,7 @@ static int code_window(rpl_block_coder *bc, int which, uint32_t f, uint32_t len,
         return st;
     r->coarse_bits += coarse_bits;
     r->win_dev = fmax(r->win_dev, dev);
+    rpl_codec_window_end(c); /* the window's frames into the model: they predict the next */
     for (int i = 0; i < RPL_COEF_NMODES; i++)
         r->bands[i] += we->bands[i] - bands0[i];
     for (uint32_t t = 0; t < len; t++) {
