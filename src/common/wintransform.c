@@ -99,12 +99,47 @@ void rpl_win_inverse(const rpl_win_basis *w, const int32_t *c, uint32_t nk, cons
 {
     const uint32_t L = w->len;
     const unsigned sh = RPL_WIN_BASIS_BITS - RPL_WIN_FRAC;
+    if (nk > L)
+        nk = L;
+    if (nk == 0) {
+        /* no coefficient (most entries of the fine bands): the prediction, clamped */
+        for (uint32_t t = 0; t < L; t++) {
+            const int32_t x = pred[t];
+            v[(size_t)t * stride] = x > RPL_QUANT_MAX ? RPL_QUANT_MAX : x < -RPL_QUANT_MAX ? -RPL_QUANT_MAX : x;
+        }
+        return;
+    }
+    uint32_t mag = 0; /* sum of |c[k]|, saturated at 2^16 */
+    for (uint32_t k = 0; k < nk && mag < 65536u; k++)
+        mag += c[k] < 0 ? (uint32_t)-(int64_t)c[k] : (uint32_t)c[k];
+    if (mag < 65536u) {
+        /* the common case, exactly the same sums in 32 bits: |b| <= 1.16 * 2^14, so
+         * |s| < 2^16 * 1.16 * 2^14 < 2^31 - 2^(sh - 1); frequency by frequency over all
+         * RPL_WIN_MAX frames (the table is 0 beyond L), which compilers vectorise. floor((s +
+         * half) / 2^sh) without shifting a negative value: s offset by 2^31 (no wrap) */
+        int32_t s[RPL_WIN_MAX] = {0};
+        for (uint32_t k = 0; k < nk; k++) {
+            const int32_t ck = c[k];
+            if (!ck) /* many within the coded groups */
+                continue;
+            const int32_t *bk = w->b[k];
+            for (uint32_t t = 0; t < RPL_WIN_MAX; t++)
+                s[t] += ck * bk[t];
+        }
+        const uint32_t off = (uint32_t)1 << 31, half = (uint32_t)1 << (sh - 1);
+        const int32_t back = (int32_t)(off >> sh);
+        for (uint32_t t = 0; t < L; t++) {
+            const int32_t r = (int32_t)((((uint32_t)s[t] + off + half) >> sh)) - back;
+            int64_t x = (int64_t)pred[t] + r;
+            x = x > RPL_QUANT_MAX ? RPL_QUANT_MAX : x < -RPL_QUANT_MAX ? -RPL_QUANT_MAX : x;
+            v[(size_t)t * stride] = (int32_t)x;
+        }
+        return;
+    }
     /* floor((s + half) / 2^sh) without shifting a negative value: s is offset by 2^62
      * (|s| < 2^50: 32 terms of at most 2^30 * 2^14) */
     const uint64_t off = (uint64_t)1 << 62, half = (uint64_t)1 << (sh - 1);
     const int64_t back = (int64_t)(off >> sh);
-    if (nk > L)
-        nk = L;
     for (uint32_t t = 0; t < L; t++) {
         int64_t s = 0;
         for (uint32_t k = 0; k < nk; k++)
