@@ -564,8 +564,13 @@ static void test_round_trip(void **state)
             assert_int_equal(rpl_decoder_decode_frame(d, wide, 16, 16 * (size_t)nv - 4), RPL_OK);
             for (uint32_t v = 0; v < nv; v++)
                 assert_memory_equal(wide + 4 * (size_t)v, e.recon + 3 * (size_t)v, 12);
+            /* the next frame needs the next chunk: with windows, the first push read it
+             * ahead (while frame 0 waited) and handing frame 0 out decoded it */
             assert_int_equal(rpl_decoder_decode_frame(d, wide, 16, 16 * (size_t)nv),
-                             RPL_NEED_INPUT);
+                             e.stats.window && nf > 1 ? RPL_OK : RPL_NEED_INPUT);
+            if (e.stats.window && nf > 1)
+                for (uint32_t v = 0; v < nv; v++)
+                    assert_memory_equal(wide + 4 * (size_t)v, e.recon + 3 * ((size_t)nv + v), 12);
             free(wide);
             rpl_decoder_destroy(&d);
             free(out);
@@ -679,7 +684,8 @@ static void decode_ahead(const uint8_t *s, size_t n, uint32_t nv, uint32_t nf, s
 }
 
 /* A window stream decoded as an engine does (the whole stream, or 64-byte pieces, pushed
- * before each read): every window but a block's first is decoded ahead, and the frames and
+ * before each read): every window is decoded ahead (a block's first as its I-frame is
+ * handed out, the others a slice per frame of the window before them), and the frames and
  * the state hashes are the encoder's, bit for bit, as in a decode that pushes one byte at a
  * time only when asked; no frame after the first allocates. */
 static void test_lookahead(void **state)
@@ -719,8 +725,9 @@ static void test_lookahead(void **state)
             decode_ahead(s, n, nv, nf, piece, out, got, &late, &ahead, &at_once);
             assert_memory_equal(out, recon, sizeof(float) * n3);
             assert_memory_equal(got, want, sizeof(uint64_t) * 2 * nf);
-            assert_int_equal(at_once, es.blocks);
-            assert_int_equal(ahead, windows - es.blocks);
+            /* every window, a block's first too (read while its I-frame waits) */
+            assert_int_equal(at_once, 0);
+            assert_int_equal(ahead, windows);
             assert_int_equal(late, 0);
         }
         uint32_t f = 0;

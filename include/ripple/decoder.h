@@ -244,7 +244,18 @@ RPL_API void rpl_decoder_destroy(rpl_decoder **d);
 
 /** Consumes input from in (in->pos advances) until a frame has been decoded and is waiting
  * for rpl_decoder_decode_frame(), the stream's END has been read, or in is used up. While a
- * frame is waiting nothing is consumed.
+ * frame is waiting nothing is consumed, but in a stream coded in windows (codec v4: a
+ * block's P-frames in chunks of up to `latency` frames, whose every coefficient must be
+ * decoded before the window's first frame can be): while the frames of a window wait, the
+ * push reads the block's next window chunk (at most one, copied: in may change after the
+ * call), and each frame handed out then decodes a share of it, so that no frame pays for a
+ * whole window. An engine that wants even frame times therefore pushes whatever input it
+ * has before reading each frame, not only when the decoder asks (RPL_NEED_INPUT); a push
+ * with nothing to do returns at once. (A block's first window, and one whose chunk arrives
+ * after the frames before it are out, is decoded when its chunk is read; a format-1.0
+ * stream, whose header does not size its chunks, is never read ahead.) An error in what is
+ * read ahead is reported once the frames before it have been handed out, as it would be
+ * without the lookahead: the same code, byte and message whatever the input's pieces.
  * @return RPL_OK: a frame is waiting, or the stream is complete; RPL_NEED_INPUT: in is used
  *         up, push more; a negative code (sticky): RPL_ERR_FORMAT (malformed: bad CRC,
  *         chunk order, a payload, an invalid hierarchy, or bytes after END, whenever

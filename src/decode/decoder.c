@@ -914,16 +914,18 @@ static int on_ahead(rpl_decoder *d, const rpl_container_chunk *c, uint32_t len)
     return RPL_OK;
 }
 
-/* 1 when the push should read the block's next chunk although a frame waits: a window
- * plays, nothing is queued or being decoded behind it, and the block has frames after it
- * (so that chunk is a window: lookahead never crosses a block). */
+/* 1 when the push should read the block's next chunk although a frame waits: nothing is
+ * queued or being decoded behind the waiting frame (a window's, or the block's I-frame),
+ * and the block has frames after the windows committed (so that chunk is a window:
+ * lookahead never crosses a block). The first window after an I-frame is decoded as that
+ * frame is handed out: in a stream of one block, the frame after the first is then as
+ * cheap as the others. */
 static int want_ahead(const rpl_decoder *d)
 {
     if (!d->ready || !d->abuf || d->ahead || d->later || d->skip || d->stage != ST_FRAMES ||
         d->c.win_queued)
         return 0;
-    const uint32_t left = rpl_codec_window_left(&d->c);
-    return left && d->in_block + left < d->blocks[d->block].frames;
+    return d->in_block + rpl_codec_window_left(&d->c) < d->blocks[d->block].frames;
 }
 
 /* The work done on the window being decoded ahead, and its whole, in units that track
