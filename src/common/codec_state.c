@@ -193,7 +193,7 @@ int rpl_codec_begin_block(rpl_codec *c, unsigned kind, unsigned weights,
     c->qw.step = c->wsteps;
     c->q.tangent_ratio = c->qi.tangent_ratio = c->qb.tangent_ratio = c->qw.tangent_ratio =
         c->tangent_ratio;
-    c->win_len = c->win_pos = 0;
+    c->win_len = c->win_pos = c->win_queued = 0;
     c->first_block = first_block;
     c->kind = kind;
     c->in_block = 0;
@@ -252,6 +252,7 @@ void rpl_codec_window(rpl_codec *c, uint32_t len, const rpl_pyramid **p,
 {
     rpl_win_model_set_len(&c->wm, len);
     c->wlen = len;
+    c->wfill = c->win_queued; /* after the windows queued in wbuf */
     *p = &c->pd;
     *q = &c->qw;
 }
@@ -262,28 +263,29 @@ void rpl_codec_window_end(rpl_codec *c)
      * at a time: each into the long-term history, the last two as q1 and q2 */
     const uint32_t len = c->wlen;
     const size_t row = 3 * c->nc, bytes = sizeof(int32_t) * row;
+    const int32_t *w = c->wbuf + row * c->wfill;
     rpl_coef_model *m = &c->m;
     for (uint32_t t = 0; t < len; t++)
-        rpl_coef_model_end_frame(m, c->wbuf + row * t);
+        rpl_coef_model_end_frame(m, w + row * t);
     int32_t *q1 = m->prev;
     if (len >= 2) {
-        memcpy(m->prev2, c->wbuf + row * (len - 2), bytes);
+        memcpy(m->prev2, w + row * (len - 2), bytes);
     } else {
         m->prev = m->prev2; /* q2 is the old q1 */
         m->prev2 = q1;
     }
-    memcpy(m->prev, c->wbuf + row * (len - 1), bytes);
-    if (c->win_pos < c->win_len) { /* lookahead: after the playing window */
-        c->win_queued = len;
+    memcpy(m->prev, w + row * (len - 1), bytes);
+    c->win_queued += len;
+    if (c->win_pos < c->win_len) /* lookahead: it plays after the playing window */
         return;
-    }
     if (c->lookahead) {
         int32_t *x = c->wplay;
         c->wplay = c->wbuf;
         c->wbuf = x;
     }
-    c->win_len = len;
+    c->win_len = c->win_queued;
     c->win_pos = 0;
+    c->win_queued = 0;
 }
 
 void rpl_codec_release(rpl_codec *c, int drop_own)

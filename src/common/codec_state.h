@@ -105,10 +105,12 @@ typedef struct rpl_codec {
                                      second buffer (swapped with wbuf as a window starts) */
     double wsteps[RPL_HIER_MAX_LEVELS];
     rpl_quantizer qw;           /**< the window frames': q's steps * 2^-RPL_WIN_FRAC */
-    uint32_t win_len, win_pos;  /**< the playing window's frames, the next one to begin */
-    uint32_t wlen;              /**< the frames of the window in wbuf (rpl_codec_window()) */
-    uint32_t win_queued;        /**< lookahead: the frames of a committed window in wbuf
-                                     that plays after the current one (0: none) */
+    uint32_t win_len, win_pos;  /**< the frames in wplay to play (one window or, with
+                                     lookahead, several in a row), the next one to begin */
+    uint32_t wlen, wfill;       /**< the window being coded: its frames, its first row in
+                                     wbuf (rpl_codec_window()) */
+    uint32_t win_queued;        /**< lookahead: the frames of committed windows in wbuf's
+                                     first rows, which play after wplay's (0: none) */
     int lookahead;              /**< two window buffers (rpl_codec_config) */
     const int32_t *fq;          /**< the frame begun: its coefficients (the model's frame
                                      array, or a row of wplay) */
@@ -188,11 +190,11 @@ int rpl_codec_begin_block(rpl_codec *c, unsigned kind, unsigned weights,
 int rpl_codec_windowed(const rpl_codec *c);
 
 /** Begins a window of len frames (rpl_codec_windowed(); 1 <= len <= c->window, checked by
- * the caller; no window may be queued, and without lookahead none may be playing): its
+ * the caller, and rpl_codec_window_fits(); without lookahead no window may be playing): its
  * pyramid and quantiser (pd, qw: every frame of the window's), and the window model set to
- * it. The coder then fills c->wbuf (frame t at t * 3 * nc: the decoder with
- * rpl_win_decode_part(), the encoder while it analyses the window band by band) and calls
- * rpl_codec_window_end(). */
+ * it. The coder then fills its rows of c->wbuf, from rpl_codec_window_rows() (frame t at
+ * t * 3 * nc: the decoder with rpl_win_decode_part(), the encoder while it analyses the
+ * window band by band) and calls rpl_codec_window_end(). */
 void rpl_codec_window(rpl_codec *c, uint32_t len, const rpl_pyramid **p,
                       const rpl_quantizer **q);
 
@@ -203,7 +205,20 @@ void rpl_codec_window(rpl_codec *c, uint32_t len, const rpl_pyramid **p,
  * coefficients a row of the window. No allocation. */
 void rpl_codec_window_end(rpl_codec *c);
 
-/** Frames of committed windows not begun yet (the playing one's and the queued one's). */
+/** 1 when a window of len frames fits in wbuf after the windows queued there (always when
+ * none is queued). */
+static inline int rpl_codec_window_fits(const rpl_codec *c, uint32_t len)
+{
+    return c->win_queued + len <= c->window;
+}
+
+/** The rows of the window begun by rpl_codec_window(). */
+static inline int32_t *rpl_codec_window_rows(const rpl_codec *c)
+{
+    return c->wbuf + (size_t)c->wfill * 3 * c->nc;
+}
+
+/** Frames of committed windows not begun yet (the playing ones' and the queued ones'). */
 static inline uint32_t rpl_codec_window_left(const rpl_codec *c)
 {
     return c->win_len - c->win_pos + c->win_queued;

@@ -71,17 +71,19 @@ struct rpl_decoder {
     int ready;            /* a decoded frame waits in c.recf (or lodf), or (lazy) in the
                              window buffer, to be synthesised when it is read */
     int lazy;             /* the waiting frame is the next of the window, not produced yet */
-    int64_t win_at;       /* the playing window chunk's payload offset (errors of its frames) */
-    int64_t next_at;      /* the queued window's */
+    int64_t win_at[2 * RPL_WIN_MAX]; /* frame f's window chunk's payload offset (errors),
+                             at f mod 2 W_max: at most 2 W frames are committed unplayed */
     /* lookahead (codec_state.h): the block's next window chunk, read while the frames of the
      * window before it wait, decoded a slice per frame handed out, so that no frame pays
      * for a whole window's coefficients */
     uint8_t *abuf;        /* its payload, copied (the stream's largest chunk); NULL: no
                              lookahead (no windows, or a format-1.0 header) */
-    int ahead;            /* a window chunk is being decoded (in wbuf) */
+    int ahead;            /* 0; 1 a window chunk is held in abuf, waiting for room in the
+                             window buffer; 2 a window is being decoded into it */
     uint32_t alen;        /* its frames */
-    uint32_t asize;       /* its coded bytes (after the length byte) */
-    int64_t aat;          /* its payload offset, after the length byte */
+    uint32_t asize;       /* its payload's bytes (with the length byte: held) / its coded
+                             bytes (after the length byte: being decoded) */
+    int64_t aat;          /* its payload offset (held) / after the length byte */
     rpl_rc_dec ard;       /* its range decoder, over abuf or the chunk */
     rpl_win_cursor acur;  /* how far its decoding is */
     int in_ahead;         /* fail() defers the error: frames before it still wait */
@@ -831,10 +833,8 @@ static int produce_window_frame(rpl_decoder *d)
 {
     const rpl_pyramid *pf;
     const rpl_quantizer *qf;
-    if (d->c.win_pos == d->c.win_len) /* the queued window starts playing */
-        d->win_at = d->next_at;
     (void)rpl_codec_frame(&d->c, &pf, &qf); /* the frame's values: its row of the window */
-    return produce(d, pf, qf, 0, d->win_at, 0);
+    return produce(d, pf, qf, 0, d->win_at[d->frames_done % (2 * RPL_WIN_MAX)], 0);
 }
 
 /* A window chunk of len frames (its payload, size bytes at stream offset at, the length
@@ -848,13 +848,9 @@ static void window_begin(rpl_decoder *d, const uint8_t *payload, uint32_t size, 
     rpl_rc_dec_init(&d->ard, payload + 1, size - 1); /* after the window's length */
     memset(&d->acur, 0, sizeof d->acur);
     d->alen = len;
-    if (d->ready)
-        d->windows_ahead++;
-    else
-        d->windows_at_once++;
     d->asize = size - 1;
     d->aat = at + 1;
-    d->ahead = 1;
+    d->ahead = 2;
 }
 
 /* Decodes at most budget more coefficients of the window begun by window_begin(); once it
@@ -863,8 +859,8 @@ static int window_part(rpl_decoder *d, size_t budget)
 {
     const uint32_t f = d->frames_done + rpl_codec_window_left(&d->c), len = d->alen;
     size_t bad = 0;
-    const int k =
-        rpl_win_decode_part(&d->c.wm, &d->c.m, &d->ard, d->c.wbuf, &d->acur, budget, &bad);
+    const int k = rpl_win_decode_part(&d->c.wm, &d->c.m, &d->ard, rpl_codec_window_rows(&d->c),
+                                      &d->acur, budget, &bad);
     if (k == 0)
         return RPL_OK;
     d->ahead = 0;
@@ -877,10 +873,8 @@ static int window_part(rpl_decoder *d, size_t budget)
     if (st < 0)
         return fail(d, st, at, "frames %u-%u: bad window data: %s", f, f + len - 1,
                     rpl_strerror(st));
-    if (rpl_codec_window_left(&d->c))
-        d->next_at = d->aat;
-    else
-        d->win_at = d->aat;
+    for (uint32_t t = 0; t < len; t++)
+        d->win_at[(f + t) % (2 * RPL_WIN_MAX)] = d->aat;
     rpl_codec_window_end(&d->c);
     return RPL_OK;
 }
@@ -890,6 +884,7 @@ static int window_part(rpl_decoder *d, size_t budget)
  * (rpl_decoder_read_frame()). */
 static int on_window(rpl_decoder *d, const rpl_container_chunk *c, uint32_t len)
 {
+    d->windows_at_once++;
     window_begin(d, c->payload, c->size, len, (int64_t)c->offset + 8);
     int st = window_part(d, SIZE_MAX);
     if (st < 0)
@@ -904,26 +899,32 @@ static int on_window(rpl_decoder *d, const rpl_container_chunk *c, uint32_t len)
     return RPL_OK;
 }
 
-/* A window chunk read ahead, while frames of the window before it wait: its payload is
- * copied (the caller's buffer may change after the push), and read_frame() decodes it a
- * slice per frame handed out. */
+/* A window chunk read ahead, while frames before it wait: its payload is copied (the
+ * caller's buffer may change after the push), and read_frame() decodes it a slice per frame
+ * handed out, once there is room for it in the window buffer (after the windows queued
+ * there: at once, unless they and it make more than W frames). */
 static int on_ahead(rpl_decoder *d, const rpl_container_chunk *c, uint32_t len)
 {
     memcpy(d->abuf, c->payload, c->size); /* size <= the largest chunk: the reader checked */
-    window_begin(d, d->abuf, c->size, len, (int64_t)c->offset + 8);
+    d->windows_ahead++;
+    d->ahead = 1;
+    d->alen = len;
+    d->asize = c->size;
+    d->aat = (int64_t)c->offset + 8;
+    if (rpl_codec_window_fits(&d->c, len))
+        window_begin(d, d->abuf, d->asize, len, d->aat);
     return RPL_OK;
 }
 
-/* 1 when the push should read the block's next chunk although a frame waits: nothing is
- * queued or being decoded behind the waiting frame (a window's, or the block's I-frame),
- * and the block has frames after the windows committed (so that chunk is a window:
+/* 1 when the push should read the block's next chunk although a frame waits (a window's,
+ * or the block's I-frame): no chunk is held or being decoded, and the block has frames
+ * after the windows committed (so that chunk is a window:
  * lookahead never crosses a block). The first window after an I-frame is decoded as that
  * frame is handed out: in a stream of one block, the frame after the first is then as
  * cheap as the others. */
 static int want_ahead(const rpl_decoder *d)
 {
-    if (!d->ready || !d->abuf || d->ahead || d->later || d->skip || d->stage != ST_FRAMES ||
-        d->c.win_queued)
+    if (!d->ready || !d->abuf || d->ahead || d->later || d->skip || d->stage != ST_FRAMES)
         return 0;
     return d->in_block + rpl_codec_window_left(&d->c) < d->blocks[d->block].frames;
 }
@@ -943,16 +944,22 @@ static uint64_t ahead_total(const rpl_decoder *d)
     return d->nc + d->asize;
 }
 
-/* After a frame was handed out: a slice of the window being decoded ahead, as much of its
- * work as spreads what is left evenly over the frames still waiting before it (all of it
- * when none waits); then the next frame waits if one is committed. An error is deferred to
- * after the waiting frames. */
+/* After a frame was handed out: a slice of the window being decoded ahead (all of it when
+ * no frame waits before it); then the next frame waits if one is committed. An error is
+ * deferred to after the waiting frames. */
 static void after_frame(rpl_decoder *d)
 {
-    if (d->ahead) {
+    if (d->ahead == 1 && rpl_codec_window_fits(&d->c, d->alen)) /* room now */
+        window_begin(d, d->abuf, d->asize, d->alen, d->aat);
+    if (d->ahead == 2) {
+        /* the window's share per frame of its own (decoding as fast as frames play, so that
+         * a short window leaves the frames before it to the long one after it), or more
+         * when fewer frames than that wait before it */
         const uint32_t left = rpl_codec_window_left(&d->c);
         const uint64_t done = ahead_done(d), total = ahead_total(d);
-        const uint64_t goal = total > done ? done + (total - done + left) / (left + 1) : done;
+        const uint64_t rest = total > done ? total - done : 0;
+        const uint64_t own = (total + d->alen - 1) / d->alen, even = (rest + left) / (left + 1);
+        const uint64_t goal = done + (own > even ? own : even);
         d->in_ahead = 1;
         /* in steps of 64 coefficients, until the goal (the last step may pass it) */
         while (d->ahead && (left == 0 || ahead_done(d) < goal))

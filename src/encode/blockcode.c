@@ -311,7 +311,7 @@ static int code_window(rpl_block_coder *bc, int which, uint32_t f, uint32_t len,
         for (uint32_t t = 0; t < len; t++) {
             count = rpl_analysis_band_values(pf, &bc->ww[t], q, a->frames + n3 * (f + t), b);
             u[t] = bc->ww[t].tmp;
-            out[t] = c->wbuf + row * t + 3 * (size_t)c->m.band_start[b];
+            out[t] = rpl_codec_window_rows(c) + row * t + 3 * (size_t)c->m.band_start[b];
         }
         const double before = b == 0 ? rpl_rc_enc_bits(&bc->e) : 0;
         dev = fmax(dev, rpl_win_encode_band(we, b, u, count, out));
