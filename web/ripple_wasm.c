@@ -187,6 +187,11 @@ int rplw_next(rplw_decoder *w)
                 return st;
         }
         if (w->out.xyz) {
+            /* what input there is first, even while a frame waits: the decoder reads the
+             * next window ahead and spreads its decoding over the frames before it (a push
+             * with nothing to do returns at once) */
+            if (w->in.pos < w->in.size && (st = rpl_decoder_push(w->d, &w->in)) < 0)
+                return st;
             st = read_frame(w);
             if (st != RPL_NEED_INPUT)
                 return st;
