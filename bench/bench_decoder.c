@@ -8,8 +8,9 @@
  * Per sequence (DATA_DIR/NAME/anim.pc2 + mesh.obj), ripple encodes at the default settings
  * with rate control at --bpvf R (default 2) — one stream with a single block (the default)
  * and one with a random-access block every --keyint K frames (default 30) — and a consumer
- * like an engine's decodes them from memory, pushing 4 KiB pieces and reading each frame into
- * its own buffer:
+ * like an engine's decodes them from memory, pushing 4 KiB pieces (before each frame, as
+ * many as the decoder takes: it reads a window ahead while frames wait) and reading each
+ * frame into its own buffer:
  * - throughput: vertex-frames per second of a whole decode, positions only and positions +
  *   normals (median of --reps runs, default 5), beside meshoptimizer (vertex codec on
  *   12-bit frame deltas + zstd) and Draco (edgebreaker, 11 bits) decoding the same sequence
