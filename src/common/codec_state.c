@@ -163,6 +163,8 @@ static void set_reference(rpl_codec *c)
     rpl_coef_model_set_reference(&c->m, c->qc);
 }
 
+static void keep_hash(rpl_codec *c);
+
 int rpl_codec_begin_block(rpl_codec *c, unsigned kind, unsigned weights,
                           const rpl_hierarchy *borrowed, rpl_hierarchy *taken, double coarse,
                           const double *steps, int first_block, rpl_diag *dg)
@@ -174,6 +176,7 @@ int rpl_codec_begin_block(rpl_codec *c, unsigned kind, unsigned weights,
         rpl_hierarchy_free(taken); /* taken is consumed whatever happens */
         return rpl_fail(dg, RPL_ERR_INVALID_ARG, RPL_NOWHERE, "a block begun wrongly");
     }
+    keep_hash(c);
     c->q.coarse_step = coarse;
     c->qi.coarse_step = c->iframe_ratio * coarse;
     c->qb.coarse_step = c->block_iframe_ratio * coarse;
@@ -290,6 +293,7 @@ void rpl_codec_window_end(rpl_codec *c)
 
 void rpl_codec_release(rpl_codec *c, int drop_own)
 {
+    keep_hash(c);
     rpl_pyramid_free(&c->pd);
     rpl_pyramid_free(&c->pu);
     if (drop_own && c->cur != c->hs)
@@ -346,13 +350,14 @@ int rpl_codec_end_frame(rpl_codec *c, const double *rec, size_t *bad_vertex, rpl
     if (!c->in_frame || ((iframe || (block_iframe && c->window)) && !rec))
         return rpl_fail(dg, RPL_ERR_INVALID_ARG, RPL_NOWHERE, "a frame ended wrongly");
     c->in_frame = 0;
-    /* the frame's coefficients (both sides put them there) hashed, then, unless its window
-     * committed them already, q1 for the next frame and in the long-term history */
-    c->coef_hash = rpl_state_hash_i32(RPL_STATE_HASH_SEED, c->fq, 3 * c->nc);
+    /* the frame's coefficients (both sides put them there), unless its window committed
+     * them already, become q1 for the next frame and join the long-term history; c->fq
+     * still points at them (rpl_codec_state_hash() hashes them when asked) */
     if (!windowed)
         rpl_coef_model_commit_frame(&c->m);
     c->in_block++;
-    c->frame_hash = 0;
+    c->hashed = 0;
+    c->synth = 0;
     c->have_prev = 0;
     if (!rec)
         return RPL_OK;
@@ -365,8 +370,14 @@ int rpl_codec_end_frame(rpl_codec *c, const double *rec, size_t *bad_vertex, rpl
                         "vertex %u decodes to a non-finite position", bad);
     }
     const size_t n3 = 3 * (size_t)c->nverts;
-    c->frame_hash = rpl_state_hash_f32(RPL_STATE_HASH_SEED, c->recf, n3);
     c->have_prev = 1;
+    c->synth = 1;
+    if (iframe || (block_iframe && c->window)) {
+        /* the re-analysis below overwrites q1, where the frame's coefficients are: hashed
+         * now */
+        rpl_codec_state_hash(c, &c->coef_hash, &c->frame_hash);
+        c->hashed = 1;
+    }
     if (iframe) {
         /* the block's weights from its decoded I-frame, and the prediction of the next
          * frame: this one re-analysed in them. One pyramid at a time (memory): the
@@ -423,13 +434,14 @@ int rpl_codec_fork(rpl_codec *dst, const rpl_codec *src)
     dst->in_block = src->in_block;
     dst->have_prev = src->have_prev;
     dst->have_ref = src->have_ref;
-    dst->coef_hash = src->coef_hash;
-    dst->frame_hash = src->frame_hash;
+    rpl_codec_state_hash(src, &dst->coef_hash, &dst->frame_hash);
+    dst->hashed = 1;
     return RPL_OK;
 }
 
 void rpl_codec_forget_previous(rpl_codec *c)
 {
+    keep_hash(c);
     c->have_prev = 0;
     c->in_frame = 0;
     c->win_len = c->win_pos = c->win_queued = 0;
@@ -471,6 +483,29 @@ static uint64_t hash_words(uint64_t h, const void *v, size_t n)
     l0 = mix(mix(l0, (uint32_t)l1), (uint32_t)(l1 >> 32));
     l0 = mix(mix(l0, (uint32_t)l2), (uint32_t)(l2 >> 32));
     return mix(mix(l0, (uint32_t)l3), (uint32_t)(l3 >> 32));
+}
+
+void rpl_codec_state_hash(const rpl_codec *c, uint64_t *coef_hash, uint64_t *frame_hash)
+{
+    if (c->hashed) {
+        *coef_hash = c->coef_hash;
+        *frame_hash = c->frame_hash;
+        return;
+    }
+    *coef_hash = rpl_state_hash_i32(RPL_STATE_HASH_SEED, c->fq, 3 * c->nc);
+    *frame_hash = c->synth ? rpl_state_hash_f32(RPL_STATE_HASH_SEED, c->recf,
+                                                3 * (size_t)c->nverts)
+                           : 0;
+}
+
+/* The last frame's hashes into coef_hash / frame_hash, before what they are computed from
+ * may change (a block start resets or re-analyses q1; a seek forgets). */
+static void keep_hash(rpl_codec *c)
+{
+    if (!c->hashed) {
+        rpl_codec_state_hash(c, &c->coef_hash, &c->frame_hash);
+        c->hashed = 1;
+    }
 }
 
 uint64_t rpl_state_hash_i32(uint64_t h, const int32_t *v, size_t n)

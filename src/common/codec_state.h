@@ -39,10 +39,11 @@
  * coefficients (common/coefmodel.h) and synthesising them (common/pyramid.h). Both use the
  * same pyramid, quantiser and model, chosen here.
  *
- * The state hash (as opus's final range): after every frame, a 64-bit hash of the frame's
- * quantised coefficients (c->coef_hash) and, when the frame was synthesised to level 0, of
- * its reconstructed float positions (c->frame_hash); the encoder and the decoder compute the
- * same values, so a test (or a user) comparing them finds drift at the frame where it starts.
+ * The state hash (as opus's final range): of every frame, a 64-bit hash of the frame's
+ * quantised coefficients and, when the frame was synthesised to level 0, of its
+ * reconstructed float positions (rpl_codec_state_hash(), computed when asked); the encoder
+ * and the decoder compute the same values, so a test (or a user) comparing them finds drift
+ * at the frame where it starts.
  *
  * Window coding (codec v4, a stream window W > 0: common/winmodel.h): a block's P-frames come
  * in windows of up to W frames; rpl_codec_windowed() says the next chunk is one,
@@ -129,6 +130,11 @@ typedef struct rpl_codec {
     float *reff;                /**< 3 * nverts: the last random-access block's I-frame */
     int have_prev;              /**< recf holds the last frame (a seamless block may follow) */
     int have_ref;               /**< v3: reff holds the stream's first I-frame */
+    int synth;                  /**< the last frame was synthesised to level 0 (recf) */
+    int hashed;                 /**< the last frame's hashes are in the two below (an
+                                     I-frame's, hashed before its re-analysis overwrote its
+                                     coefficients; a fork's); else rpl_codec_state_hash()
+                                     computes them from fq and recf */
     uint64_t coef_hash;         /**< the last frame's state hash: its coefficients */
     uint64_t frame_hash;        /**< its reconstruction (0 when it was not synthesised) */
 } rpl_codec;
@@ -280,6 +286,12 @@ void rpl_codec_forget_previous(rpl_codec *c);
 /** 64-bit hashes of the state hash: of n int32 values and of n floats (their bits), chained
  * from h (start with RPL_STATE_HASH_SEED). Deterministic on every platform. */
 #define RPL_STATE_HASH_SEED 0x9e3779b97f4a7c15ull
+
+/** The state hash of the frame ended last (rpl_codec_end_frame()): its coefficients' and,
+ * when it was synthesised to level 0, its reconstruction's (else 0). Computed when asked,
+ * from the frame's coefficients and recf, which stay until the next frame begins (the
+ * hashes cost ~4 % of a decode, and only tests and drift hunts ask). No allocation. */
+void rpl_codec_state_hash(const rpl_codec *c, uint64_t *coef_hash, uint64_t *frame_hash);
 uint64_t rpl_state_hash_i32(uint64_t h, const int32_t *v, size_t n);
 uint64_t rpl_state_hash_f32(uint64_t h, const float *v, size_t n);
 

@@ -1314,10 +1314,12 @@ int rpl_decoder_state_hash(const rpl_decoder *d, uint64_t *coef_hash, uint64_t *
         return d->err;
     if (!d->decoded_any)
         return RPL_NEED_INPUT;
+    uint64_t ch, fh;
+    rpl_codec_state_hash(&d->c, &ch, &fh);
     if (coef_hash)
-        *coef_hash = d->c.coef_hash;
+        *coef_hash = ch;
     if (frame_hash)
-        *frame_hash = d->c.frame_hash;
+        *frame_hash = fh;
     return RPL_OK;
 }
 

@@ -235,8 +235,7 @@ static int end_frame(rpl_block_coder *bc, int which, uint32_t f, const double *r
         measure(bc, f, c->recf, r);
     if (par->state_hashes) {
         uint64_t *h = trial ? r->hash + 2 * (size_t)r->n : par->state_hashes + 2 * (size_t)f;
-        h[0] = c->coef_hash;
-        h[1] = c->frame_hash;
+        rpl_codec_state_hash(c, &h[0], &h[1]);
     }
     r->n++;
     if (!trial && par->progress)
