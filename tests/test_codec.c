@@ -19,6 +19,7 @@
 #include <ripple/io.h>
 #include <ripple/metrics.h>
 
+#include "common/bytes.h"
 #include "common/codec.h"
 #include "common/container.h"
 #include "common/crc32c.h"
@@ -744,6 +745,119 @@ static void test_lookahead(void **state)
         free(got);
         rpl_anim_free(&a);
     }
+}
+
+/* The last FRAM chunk's offset and payload size (rpl_container_parse()'s callback). */
+typedef struct last_fram {
+    uint64_t offset;
+    uint32_t size;
+} last_fram;
+
+static int find_last_fram(void *ctx, const rpl_container_chunk *c)
+{
+    last_fram *l = ctx;
+    if (c->id == RPL_TAG_FRAM) {
+        l->offset = c->offset;
+        l->size = c->size;
+    }
+    return 0;
+}
+
+/* How a decode of s ends: frames handed out, the code, byte and message. engine: the whole
+ * stream pushed before each read (every window read ahead); else one byte at a time, only
+ * when the decoder asks. */
+typedef struct ending {
+    uint32_t frames;
+    int st;
+    int64_t off;
+    char msg[256];
+} ending;
+
+static void decode_ending(const uint8_t *s, size_t n, uint32_t nv, int engine, ending *e)
+{
+    memset(e, 0, sizeof *e);
+    rpl_decoder *d = NULL;
+    assert_int_equal(rpl_decoder_create(&d, NULL), RPL_OK);
+    float *xyz = malloc(sizeof(float) * 3 * nv);
+    assert_non_null(xyz);
+    rpl_in_buffer in = {s, engine ? n : 0, 0};
+    int st;
+    for (;;) {
+        if (engine && in.pos < in.size && (st = rpl_decoder_push(d, &in)) < 0)
+            break;
+        st = rpl_decoder_decode_frame(d, xyz, 12, sizeof(float) * 3 * nv);
+        if (st == RPL_OK) {
+            e->frames++;
+            continue;
+        }
+        if (st != RPL_NEED_INPUT)
+            break;
+        if (in.pos == in.size) {
+            if (in.size == n) {
+                st = rpl_decoder_finish(d);
+                break;
+            }
+            in.size++;
+        }
+        if ((st = rpl_decoder_push(d, &in)) < 0)
+            break;
+    }
+    e->st = st;
+    e->off = rpl_decoder_error_offset(d);
+    snprintf(e->msg, sizeof e->msg, "%s", rpl_decoder_error_message(d));
+    free(xyz);
+    rpl_decoder_destroy(&d);
+}
+
+/* An error in a window read ahead is reported after the frames before it, as without the
+ * lookahead: a byte of the last window chunk changed (its CRC repaired, so the window's data
+ * is what is wrong) ends the decode at the same frame with the same code, byte and message
+ * whether the decoder read it ahead or as the frames before it ran out. */
+static void test_lookahead_errors(void **state)
+{
+    (void)state;
+    rpl_anim a;
+    assert_int_equal(synth_grid(&a, 16, 12, 45), RPL_OK);
+    rpl_encoder_params p;
+    rpl_encoder_default_params(&p);
+    p.rel_step = 1e-3;
+    p.latency = 4;
+    p.long_term_lag = 0;
+    uint8_t *s = NULL;
+    size_t n = 0;
+    rpl_diag dg;
+    rpl_diag_clear(&dg);
+    assert_int_equal(rpl_encode_anim(&a, &p, &s, &n, NULL, &dg), RPL_OK);
+    last_fram l = {0, 0};
+    rpl_stream_header h;
+    assert_int_equal(rpl_container_parse(s, n, NULL, &h, find_last_fram, &l, NULL), 0);
+    assert_true(l.size > 8);
+    const uint32_t nv = a.mesh.nverts;
+    unsigned errors = 0;
+    for (uint32_t at = 1; at < l.size; at += 3) {
+        uint8_t *m = malloc(n);
+        assert_non_null(m);
+        memcpy(m, s, n);
+        m[l.offset + 8 + at] ^= 0xA5;
+        rpl_store_le32(m + l.offset + 8 + l.size, rpl_crc32c(0, m + l.offset, 8 + (size_t)l.size));
+        ending x, y;
+        decode_ending(m, n, nv, 1, &x);
+        decode_ending(m, n, nv, 0, &y);
+        if (x.frames != y.frames || x.st != y.st || x.off != y.off || strcmp(x.msg, y.msg))
+            fail_msg("byte %u of the last window: read ahead %u frames, %d at %lld (\"%s\"); "
+                     "at once %u frames, %d at %lld (\"%s\")", at, x.frames, x.st,
+                     (long long)x.off, x.msg, y.frames, y.st, (long long)y.off, y.msg);
+        if (x.st < 0) {
+            errors++;
+            assert_true(x.frames >= a.nframes - 4); /* every frame before the window */
+        }
+        free(m);
+    }
+    assert_true(errors > 0);
+    print_message("# lookahead errors: %u of %u changed bytes of the last window refused\n",
+                  errors, (l.size + 1) / 3);
+    free(s);
+    rpl_anim_free(&a);
 }
 
 /* On a golden stream itself (tests/golden/sphere-v3-format-1.1.rpl or, window,
@@ -1843,6 +1957,7 @@ int main(void)
         cmocka_unit_test(test_round_trip),
         cmocka_unit_test(test_streaming),
         cmocka_unit_test(test_lookahead),
+        cmocka_unit_test(test_lookahead_errors),
         cmocka_unit_test(test_golden_old),
         cmocka_unit_test(test_golden_adaptive),
         cmocka_unit_test(test_prefixes_and_flips),
