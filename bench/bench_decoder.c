@@ -16,7 +16,7 @@
  *   12-bit frame deltas + zstd) and Draco (edgebreaker, 11 bits) decoding the same sequence
  *   in the same run;
  * - hitches: the time of every frame (from handing out one frame to handing out the next,
- *   input pushes included) of the keyframe stream: median, 99th percentile, maximum, and the
+ *   input pushes included) of both streams: median, 99th percentile, maximum, and the
  *   first frame (header, MESH, HIER and the first I-frame), as ratios to the median;
  * - seeking: create a decoder, read the stream's head, seek to frame --seek F (default 150,
  *   or the last frame when shorter) and decode it, on both streams (median of --reps);
@@ -171,6 +171,35 @@ static double percentile(double *v, long n, double p)
     return v[i < 0 ? 0 : i >= n ? n - 1 : i];
 }
 
+/* The frame times of stream s (nf frames; ft: room for them), the median of reps runs per
+ * frame: d = the first frame, and the median, 99th percentile and maximum of the others.
+ * 0, or -1 when a decode failed. */
+static int frame_times(const uint8_t *s, size_t n, const rpl_decoder_params *dp, float *xyz,
+                       float *nrm, size_t cap, double *ft, uint32_t nf, int reps, double d[4])
+{
+    double *acc = calloc((size_t)nf * reps, sizeof(double));
+    if (!acc)
+        return -1;
+    for (int r = 0; r < reps; r++) {
+        if (decode_stream(s, n, dp, xyz, nrm, cap, ft, NULL, 0) != (long)nf) {
+            free(acc);
+            return -1;
+        }
+        for (uint32_t f = 0; f < nf; f++)
+            acc[(size_t)f * reps + r] = ft[f];
+    }
+    for (uint32_t f = 0; f < nf; f++)
+        ft[f] = median(acc + (size_t)f * reps, reps);
+    free(acc);
+    d[0] = ft[0];
+    double *rest = ft + 1;
+    const long nr = (long)nf - 1;
+    d[1] = nr > 0 ? percentile(rest, nr, 0.5) : d[0];
+    d[2] = nr > 0 ? percentile(rest, nr, 0.99) : d[0];
+    d[3] = nr > 0 ? rest[nr - 1] : d[0]; /* sorted by percentile() */
+    return 0;
+}
+
 /* Median decode throughput of a peer at setting v on sequence q (Mvf/s), or 0. */
 static double peer_speed(bp_peer *p, const bp_seq *q, double v, int reps, float *frames)
 {
@@ -273,27 +302,12 @@ static int run_sequence(const opts *op, const char *name, FILE *out)
         if (bp_peer_draco(&p, 1, 5) == 0)
             dr = peer_speed(&p, &q, 11, op->reps, frames);
     }
-    /* hitches: the frame times of the keyframe stream, median of reps per frame */
-    double *acc = calloc((size_t)nf * op->reps, sizeof(double));
-    if (!acc)
+    /* hitches: the frame times of both streams, median of reps per frame */
+    double dist1[4], distk[4]; /* first, p50, p99, max */
+    if (frame_times(s1, n1, &dp, xyz, nrm, cap, ft, nf, op->reps, dist1) < 0 ||
+        frame_times(sk, nk, &dp, xyz, nrm, cap, ft, nf, op->reps, distk) < 0)
         goto done;
-    for (int r = 0; r < op->reps; r++) {
-        if (decode_stream(sk, nk, &dp, xyz, nrm, cap, ft, NULL, 0) != (long)nf) {
-            free(acc);
-            goto done;
-        }
-        for (uint32_t f = 0; f < nf; f++)
-            acc[(size_t)f * op->reps + r] = ft[f];
-    }
-    for (uint32_t f = 0; f < nf; f++)
-        ft[f] = median(acc + (size_t)f * op->reps, op->reps);
-    free(acc);
-    const double first = ft[0];
-    double *rest = ft + 1;
-    const long nr = (long)nf - 1;
-    double p50 = nr > 0 ? percentile(rest, nr, 0.5) : first;
-    double p99 = nr > 0 ? percentile(rest, nr, 0.99) : first;
-    double mx = nr > 0 ? rest[nr - 1] : first; /* sorted by percentile() */
+    const double first = distk[0], p50 = distk[1], p99 = distk[2], mx = distk[3];
     /* seeking */
     const uint32_t target = op->seek < nf ? op->seek : nf - 1;
     double ts1[MAX_REPS], tsk[MAX_REPS];
@@ -341,9 +355,11 @@ static int run_sequence(const opts *op, const char *name, FILE *out)
     }
     fprintf(out,
             "| %s | %.2f | %.2f | %.2f | %.1f | %.1f | %.3f / %.3f / %.3f (%.1fx / %.1fx) | "
+            "%.3f / %.3f / %.3f (%.1fx / %.1fx) | "
             "%.2f (%.1fx) | %.1f / %.1f | %.1f / %.1f MiB (%.2fx) | %s |\n",
-            name, 8.0 * (double)n1 / vf, mvf, mvfn, mo, dr, p50 * 1e3, p99 * 1e3, mx * 1e3,
-            p99 / p50, mx / p50, first * 1e3, first / p50, median(ts1, op->reps) * 1e3,
+            name, 8.0 * (double)n1 / vf, mvf, mvfn, mo, dr, dist1[1] * 1e3, dist1[2] * 1e3,
+            dist1[3] * 1e3, dist1[2] / dist1[1], dist1[3] / dist1[1], p50 * 1e3, p99 * 1e3,
+            mx * 1e3, p99 / p50, mx / p50, first * 1e3, first / p50, median(ts1, op->reps) * 1e3,
             median(tsk, op->reps) * 1e3, mem.peak / 1048576.0, est / 1048576.0,
             mem.peak ? (double)est / (double)mem.peak : 0.0, lod);
     fflush(out);
@@ -534,10 +550,11 @@ int main(int argc, char **argv)
     }
     fprintf(out,
             "| sequence | bpvf | ripple Mvf/s | + normals | meshopt Mvf/s | Draco Mvf/s | frame ms "
-            "p50 / p99 / max, keyint %u (p99, max / p50) | first frame ms (/ p50) | seek to %u "
-            "ms: one block / keyint %u | heap peak / estimate | ms per frame at level 0 / 1 / "
-            "... |\n|---|---|---|---|---|---|---|---|---|---|---|\n",
-            op.keyint, op.seek, op.keyint);
+            "p50 / p99 / max, one block (p99, max / p50) | frame ms p50 / p99 / max, keyint %u "
+            "(p99, max / p50) | first frame ms (/ p50), keyint %u | seek to %u ms: one block / "
+            "keyint %u | heap peak / estimate | ms per frame at level 0 / 1 / "
+            "... |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n",
+            op.keyint, op.keyint, op.seek, op.keyint);
     int rc = 0;
     for (int i = 0; i < op.nseqs; i++)
         rc |= run_sequence(&op, op.seqs[i], out);
