@@ -5,7 +5,8 @@
  * conversion with non-finite values, the frames and dequantised details of random vertex
  * subsets of several meshes with degenerate geometry that takes every fallback, whole
  * wavelet_only pyramids (analysis and synthesis, the codec's closed loop) and the decoder's
- * unit normals. The stride-4 C
+ * unit normals; the window encoder's forward transforms (encode/winforward.h) against
+ * common/wintransform.h's rpl_win_forward() at every window length. The stride-4 C
  * reference is also compared with the stride-3 one, and the fourth double of every vertex
  * must stay 0. */
 #include <setjmp.h>
@@ -27,6 +28,7 @@
 #include "common/sweep.h"
 #include "common/topology.h"
 #include "encode/decimate.h"
+#include "encode/winforward.h"
 #include "synth.h"
 
 /* The kernel sets to compare with the C reference: each one alone, then all (what the
@@ -638,6 +640,47 @@ static void test_normal_kernels(void **state)
     }
 }
 
+/* The window encoder's three-entry forward transforms, every version (the C reference, then
+ * each set) against rpl_win_forward() entry by entry, bit for bit: both bases at every L,
+ * trajectories of mixed magnitudes, zeros and signs (a -0 too). The frequencies from L to
+ * the next multiple of 4 must be written as 0. */
+static void test_winforward_kernels(void **state)
+{
+    (void)state;
+    find_sets();
+    rng_state = 0x9e3779b97f4a7c15ull;
+    static rpl_win_basis basis;
+    static rpl_win_ftable ft;
+    for (unsigned kind = 0; kind < RPL_WIN_KINDS; kind++)
+        for (uint32_t L = 1; L <= RPL_WIN_MAX; L++) {
+            rpl_win_basis_init(&basis, L, kind);
+            rpl_win_ftable_init(&ft, &basis);
+            for (int trial = 0; trial < 8; trial++) {
+                rpl_win_traj3 d;
+                memset(&d, 0, sizeof d);
+                for (unsigned c = 0; c < 3; c++)
+                    for (uint32_t t = 0; t < L; t++)
+                        d.v[c][t] = trial == 0 && t % 3 == 0 ? (t % 2 ? -0.0 : 0.0)
+                                                             : rnd_double(trial % 2 ? 4 : 24);
+                double ref[3][RPL_WIN_MAX];
+                for (unsigned c = 0; c < 3; c++)
+                    rpl_win_forward(&basis, d.v[c], ref[c]);
+                for (unsigned s = 0; s <= nsets; s++) {
+                    rpl_win_traj3 D;
+                    for (unsigned c = 0; c < 3; c++)
+                        for (uint32_t k = 0; k < RPL_WIN_MAX; k++)
+                            D.v[c][k] = 1234.5; /* must be overwritten up to 4 * ceil(L / 4) */
+                    rpl_win_forward3_get(s ? sets[s - 1] : 0)(&ft, &d, &D);
+                    for (unsigned c = 0; c < 3; c++) {
+                        assert_memory_equal(D.v[c], ref[c], sizeof(double) * L);
+                        for (uint32_t k = L; k < (L + 3) / 4 * 4; k++)
+                            assert_true(D.v[c][k] == 0.0);
+                    }
+                }
+            }
+        }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -648,6 +691,7 @@ int main(void)
         cmocka_unit_test(test_frame_kernels),
         cmocka_unit_test(test_pyramid_kernels),
         cmocka_unit_test(test_normal_kernels),
+        cmocka_unit_test(test_winforward_kernels),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

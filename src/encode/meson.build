@@ -22,5 +22,6 @@ lib_sources += files(
   'stream_anim.c',
   'teleport.c',
   'winenc.c',
+  'winforward.c',
   'wmesh.c',
 )

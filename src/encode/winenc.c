@@ -8,6 +8,8 @@
 
 #include <ripple/common.h>
 
+#include "common/kernels.h"
+
 int rpl_win_encoder_init(rpl_win_encoder *we, rpl_win_model *wm, rpl_coef_model *m,
                          double lambda, double max_dev)
 {
@@ -17,6 +19,7 @@ int rpl_win_encoder_init(rpl_win_encoder *we, rpl_win_model *wm, rpl_coef_model 
     we->lambda = lambda;
     we->max_dev = max_dev < 0.5 ? 0.5 : max_dev;
     rpl_bitcost_init(&we->bc);
+    we->forward3 = rpl_win_forward3_get(RPL_CPU_ALL);
     if (!(we->saved = malloc(m->ncoef ? m->ncoef : 1)))
         return RPL_ERR_NOMEM;
     return RPL_OK;
@@ -50,7 +53,6 @@ static void choose(const rpl_win_encoder *we, uint32_t b, size_t j, size_t jj,
     const rpl_coef_model *m = we->m;
     const uint32_t L = wm->len;
     const unsigned ng = rpl_win_group(L - 1) + 1;
-    const rpl_win_basis *basis = &wm->basis[rpl_win_mode_kind(mode)];
     const unsigned ptop = rpl_win_parent_top(wm, m, j);
     const double lambda = we->lambda, maxd = we->max_dev;
     const double inv = 1.0 / (double)(1 << RPL_WIN_FRAC);
@@ -59,23 +61,25 @@ static void choose(const rpl_win_encoder *we, uint32_t b, size_t j, size_t jj,
     int32_t tp[3][RPL_WIN_MAX];
     for (unsigned g = 0; g < RPL_WIN_GROUPS; g++)
         drop_ok[g] = 1, nz[g] = 0;
+    rpl_win_traj3 d, D;
     for (unsigned c = 0; c < 3; c++) {
-        const size_t i = 3 * j + c;
-        double d[RPL_WIN_MAX], D[RPL_WIN_MAX];
-        rpl_win_predict(wm, m, i, mode, pred[c]);
+        rpl_win_predict(wm, m, 3 * j + c, mode, pred[c]);
         for (uint32_t t = 0; t < L; t++)
-            d[t] = (u[t][3 * jj + c] - (double)pred[c][t]) * inv;
-        rpl_win_forward(basis, d, D);
+            d.v[c][t] = (u[t][3 * jj + c] - (double)pred[c][t]) * inv;
+    }
+    we->forward3(&we->ft[rpl_win_mode_kind(mode)], &d, &D);
+    for (unsigned c = 0; c < 3; c++) {
         int32_t prev = 0;
         for (uint32_t k = 0; k < L; k++) {
             const unsigned g = rpl_win_group(k);
             tp[c][k] = b == 0 ? rpl_win_tpred(wm, j, c, k) : 0;
-            const double x = D[k] - (double)tp[c][k]; /* what the residual codes */
+            const double x = D.v[c][k] - (double)tp[c][k]; /* what the residual codes */
             const rpl_rc_sint_ctx *s = b ? rpl_win_ctx(wm, b, c, k, prev, ptop, mode) : NULL;
             const rpl_rc_wide_ctx *ws = b ? NULL : rpl_win_wctx(wm, c, k, prev, mode);
-            double a = floor(fabs(x) + 0.5);
-            if (a > (double)RPL_QUANT_MAX)
-                a = (double)RPL_QUANT_MAX;
+            /* round(|x|) clamped: floor of y >= 0 is its truncation (a libm call saved;
+             * the same value, and NaN clamps too) */
+            const double y = fabs(x) + 0.5;
+            const double a = y < (double)RPL_QUANT_MAX ? (double)(int64_t)y : (double)RPL_QUANT_MAX;
             int32_t r = (int32_t)(x < 0 ? -a : a);
             double e = x - r;
             double best = e * e + lambda * (b ? rpl_bitcost_sint(&we->bc, s, r)
@@ -200,6 +204,9 @@ double rpl_win_encode_band(rpl_win_encoder *we, uint32_t b, const double *const 
     double best = 0;
     /* the saved tops: the band's tops are the previous window's until it is coded */
     uint8_t *saved = we->saved;
+    if (we->ft[0].len != L)
+        for (unsigned k = 0; k < RPL_WIN_KINDS; k++)
+            rpl_win_ftable_init(&we->ft[k], &wm->basis[k]);
     for (unsigned k = 0; k < (lok ? 4u : 3u); k++) {
         const unsigned md = order[k];
         const double cst = band_cost(we, b, u, count, md, saved) + we->lambda * mbits[md];

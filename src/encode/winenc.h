@@ -23,6 +23,7 @@
 #include "common/winmodel.h"
 #include "encode/bitcost.h"
 #include "encode/rangeenc.h"
+#include "encode/winforward.h"
 
 typedef struct rpl_win_encoder {
     rpl_win_model *wm;   /**< the codec state's window model (borrowed) */
@@ -33,6 +34,8 @@ typedef struct rpl_win_encoder {
     uint64_t bands[RPL_COEF_NMODES]; /**< window bands coded per mode (statistics) */
     uint8_t *saved;      /**< ncoef: a band's tops while its modes are estimated */
     rpl_bitcost bc;
+    rpl_win_forward3_fn forward3;           /**< the CPU's fastest (winforward.h) */
+    rpl_win_ftable ft[RPL_WIN_KINDS];       /**< wm->basis transposed, once per length */
 } rpl_win_encoder;
 
 /** Starts we (zeroed first) on the codec state's models. RPL_OK or RPL_ERR_NOMEM (one array
