@@ -15,25 +15,6 @@ void rpl_bitcost_init(rpl_bitcost *t)
     }
 }
 
-double rpl_bitcost_sint(const rpl_bitcost *t, const rpl_rc_sint_ctx *s, int64_t v)
-{
-    double b = rpl_bitcost_bin(t, &s->zero, v != 0);
-    if (v == 0)
-        return b;
-    b += rpl_bitcost_bin(t, &s->sign, v < 0);
-    uint64_t m1 = (uint64_t)(v < 0 ? -v : v) - 1;
-    uint64_t n = m1 < RPL_RC_SINT_UNARY ? m1 : RPL_RC_SINT_UNARY;
-    for (uint64_t i = 0; i < n; i++)
-        b += rpl_bitcost_bin(t, &s->mag[i], 1);
-    if (m1 < RPL_RC_SINT_UNARY)
-        return b + rpl_bitcost_bin(t, &s->mag[m1], 0);
-    uint64_t u = m1 - (RPL_RC_SINT_UNARY - 1);
-    unsigned k = 0;
-    while ((u >> k) > 1u)
-        k++;
-    return b + 2.0 * k + 1.0;
-}
-
 double rpl_bitcost_wide(const rpl_bitcost *t, const rpl_rc_wide_ctx *s, int64_t v)
 {
     double b = rpl_bitcost_bin(t, &s->zero, v != 0);

@@ -42,6 +42,21 @@ typedef struct coef_choice {
     double cost; /* distortion (squared steps) + lambda * bits */
 } coef_choice;
 
+/* rpl_win_group() of each frequency, by table (choose() asks for it per frequency). */
+static const uint8_t group_of[RPL_WIN_MAX] = {0, 1, 2, 2, 3, 3, 3, 3, 4, 4, 4, 4, 4, 4, 4, 4,
+                                              5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5};
+
+/* rpl_win_ctx() from the entry's first set base = rpl_win_ctx(wm, b, c, 0, 0, 0, mode) - 3 * 2
+ * (the sets of group g and class cls follow it at (g RPL_WIN_CLS + cls) 2): the same set,
+ * without the group's loop and the index's products per frequency. */
+static inline const rpl_rc_sint_ctx *set_of(const rpl_rc_sint_ctx *base, uint32_t k, unsigned g,
+                                            int32_t prev, unsigned ptop)
+{
+    unsigned cls = k == 0 ? 3 : prev == 0 ? 0 : (prev == 1 || prev == -1) ? 1 : 2;
+    cls += ptop > g ? 4 : 0;
+    return base + ((size_t)g * RPL_WIN_CLS + cls) * 2;
+}
+
 /* Coefficient j (band b, values u[t][3 jj + c], jj its index in the band) in mode: the
  * choice with the contexts as they are now. pred receives the three entries' predictions.
  * Band 0: its transform coefficients go to wm->c0 (its later neighbours' prediction). */
@@ -70,11 +85,12 @@ static void choose(const rpl_win_encoder *we, uint32_t b, size_t j, size_t jj,
     we->forward3(&we->ft[rpl_win_mode_kind(mode)], &d, &D);
     for (unsigned c = 0; c < 3; c++) {
         int32_t prev = 0;
+        const rpl_rc_sint_ctx *base = b ? rpl_win_ctx(wm, b, c, 0, 0, 0, mode) - 3 * 2 : NULL;
         for (uint32_t k = 0; k < L; k++) {
-            const unsigned g = rpl_win_group(k);
+            const unsigned g = group_of[k];
             tp[c][k] = b == 0 ? rpl_win_tpred(wm, j, c, k) : 0;
             const double x = D.v[c][k] - (double)tp[c][k]; /* what the residual codes */
-            const rpl_rc_sint_ctx *s = b ? rpl_win_ctx(wm, b, c, k, prev, ptop, mode) : NULL;
+            const rpl_rc_sint_ctx *s = b ? set_of(base, k, g, prev, ptop) : NULL;
             const rpl_rc_wide_ctx *ws = b ? NULL : rpl_win_wctx(wm, c, k, prev, mode);
             /* round(|x|) clamped: floor of y >= 0 is its truncation (a libm call saved;
              * the same value, and NaN clamps too) */
