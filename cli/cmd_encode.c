@@ -307,6 +307,8 @@ int cmd_encode(int argc, char **argv)
         json_uint(&j, "long_bands", s.long_bands);
         json_uint(&j, "long_term_lag", s.long_term_lag);
         json_uint(&j, "window", s.window);
+        json_uint(&j, "window_searches", s.window_searches);
+        json_uint(&j, "window_splits", s.window_splits);
         json_double(&j, "encode_seconds", secs);
         json_double(&j, "encode_Mvf_per_s", secs > 0 ? (double)nv * nf / secs * 1e-6 : 0.0);
         if (have_metrics) {
@@ -360,7 +362,10 @@ int cmd_encode(int argc, char **argv)
                    (unsigned long long)s.long_bands,
                    (unsigned long long)(s.intra_bands + s.delta_bands + s.linear_bands +
                                         s.long_bands));
-        if (s.window)
+        if (s.window && s.window_searches)
+            printf("  latency: P-frames in windows of up to %u frames (window search: %u "
+                   "decided, %u cut in two)\n", s.window, s.window_searches, s.window_splits);
+        else if (s.window)
             printf("  latency: P-frames in windows of up to %u frames\n", s.window);
         printf("  error bound per vertex %g\n", s.max_error_bound);
         if (have_metrics)

@@ -48,6 +48,7 @@ static const tune_opt table[] = {
     {OPT_TUNE_TRIAL_FRAMES, "trial-frames", T_NUMBER, "trial_frames", NULL},
     {OPT_TUNE_MESH_ORDER, "mesh-order", T_NAME, NULL, order_names},
     {OPT_TUNE_LATENCY, "latency", T_NUMBER, "latency", NULL}, /* [2, 32] or 0 */
+    {OPT_TUNE_WSEARCH, "window-search", T_NAME, NULL, onoff_names},
 };
 
 /* Stores a value the bound accepts into its field (every accepted value fits the type). */
@@ -75,6 +76,7 @@ static void store_name(rpl_encoder_params *ep, int id, int v)
     case OPT_TUNE_TELEPORT: ep->teleport = (uint8_t)v; break;
     case OPT_TUNE_BSTART: ep->block_start = (uint8_t)v; break;
     case OPT_TUNE_TRIAL: ep->block_trial = (uint8_t)v; break;
+    case OPT_TUNE_WSEARCH: ep->window_search = (uint32_t)v; break;
     case OPT_TUNE_MESH_ORDER: ep->mesh_order = (uint8_t)v; break;
     default: break;
     }

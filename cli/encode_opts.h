@@ -32,6 +32,7 @@ enum {
     OPT_TUNE_TRIAL_FRAMES,
     OPT_TUNE_MESH_ORDER,
     OPT_TUNE_LATENCY,
+    OPT_TUNE_WSEARCH,
 };
 
 #define CLI_ENCODE_TUNING_LONGOPTS                                                             \
@@ -56,7 +57,8 @@ enum {
         {"block-trial", required_argument, NULL, OPT_TUNE_TRIAL},                              \
         {"trial-frames", required_argument, NULL, OPT_TUNE_TRIAL_FRAMES},                      \
         {"mesh-order", required_argument, NULL, OPT_TUNE_MESH_ORDER},                          \
-        {"latency", required_argument, NULL, OPT_TUNE_LATENCY}
+        {"latency", required_argument, NULL, OPT_TUNE_LATENCY},                                \
+        {"window-search", required_argument, NULL, OPT_TUNE_WSEARCH}
 
 #define CLI_ENCODE_TUNING_HELP                                                                 \
     "  --keyframe-interval N  start a block (a random-access point, an I-frame) every N\n"     \
@@ -79,6 +81,9 @@ enum {
     "                      codes the P-frames in windows of N through a temporal transform\n"\
     "                      (far fewer bits for smooth motion; the decoder keeps a window,\n"  \
     "                      12 bytes per vertex and frame of it); --max-error uses 0\n"       \
+    "  --window-search on|off  windows: choose each window's length by rate, N or two of\n" \
+    "                      N / 2, by coding both (default off: about 2.5x the encode time;\n" \
+    "                      the same format, N stays the most a window holds)\n"              \
     "  --long-term-lag L   predict bands from the previous cycle of a looping motion, L\n"     \
     "                      frames back: auto (default: the encoder looks for a loop), off,\n"  \
     "                      or 2..64\n"                                                        \

@@ -908,8 +908,9 @@ static void log_block(void *user, const rpl_block_report *r)
  * bytes. What it keeps is exactly what a plain encode of the blocks it chose codes (the same
  * bytes: the forked state coded as the original would), fewer bytes than taking every
  * proposal, the same bytes with two threads, and the decoder's frames and state hashes are
- * the encoder's. */
-static void block_trials(uint32_t latency)
+ * the encoder's: at latency 0, with windows, and with windows and the window search (each
+ * state's windows in the trials searched: 12 searches here). */
+static void block_trials(uint32_t latency, int search)
 {
     rpl_anim a;
     rpl_encoder_params p;
@@ -918,6 +919,7 @@ static void block_trials(uint32_t latency)
     const size_t fs = 3 * (size_t)nv;
     p.adapt_first_level = 1; /* the default: the finest clustering as built */
     p.latency = latency;
+    p.window_search = (uint32_t)search;
     float *rec = malloc(sizeof(float) * fs * nf), *out = malloc(sizeof(float) * fs * nf);
     uint64_t *hashes = malloc(sizeof(uint64_t) * 2 * nf);
     assert_true(rec && out && hashes);
@@ -937,8 +939,8 @@ static void block_trials(uint32_t latency)
     size_t n1 = 0, n2 = 0, n3 = 0, n4 = 0;
     rpl_encode_stats st;
     assert_int_equal(rpl_encode_planned(&a, &p, &h0, &plan, &s1, &n1, &st, NULL), RPL_OK);
-    print_message("# trials, latency %u: %u proposals, %u blocks kept, %llu frames coded twice, "
-                  "%zu bytes\n", latency, st.block_trials, st.blocks,
+    print_message("# trials, latency %u%s: %u proposals, %u blocks kept, %llu frames coded twice, "
+                  "%zu bytes\n", latency, search ? " (window search)" : "", st.block_trials, st.blocks,
                   (unsigned long long)st.block_trial_frames, n1);
     assert_true(plan.nblocks > 2);
     /* every proposal tried, but those a trial ran on into */
@@ -1037,8 +1039,113 @@ static void block_trials(uint32_t latency)
 static void test_block_trials(void **state)
 {
     (void)state;
-    block_trials(0);
-    block_trials(RPL_ENCODER_DEFAULT_LATENCY);
+    block_trials(0, 0);
+    block_trials(RPL_ENCODER_DEFAULT_LATENCY, 0);
+    block_trials(RPL_ENCODER_DEFAULT_LATENCY, 1);
+}
+
+/* The window lengths of a stream's FRAM chunks that are windows (a chunk of one frame on
+ * its own has no length byte; with one block and no keyframes only the first is one). */
+typedef struct win_list {
+    uint8_t len[64];
+    uint32_t n;
+} win_list;
+
+static int list_windows(void *ctx, const rpl_container_chunk *c)
+{
+    win_list *l = ctx;
+    if (c->id == RPL_TAG_FRAM && l->n < 64)
+        l->len[l->n++] = c->size ? c->payload[0] : 0;
+    return 0;
+}
+
+/* The window search (window_search, encode/blockcode.h; within trials: block_trials()): a
+ * grid whose surface jumps into a ripple at frame 21 (inside the third window of 8), the
+ * static hierarchy. The stream has windows of 8 and of 4 (the jump's window cut in two, the
+ * smooth ones whole), every window at most the latency, the frames adding up, in fewer
+ * bytes than without the search, whose windows are all 8 frames but the last; it decodes
+ * to the encoder's reconstruction, the decoder's state hashes the encoder's frame by frame;
+ * the same bytes again and with two threads. */
+static void test_window_search(void **state)
+{
+    (void)state;
+    rpl_anim a;
+    assert_int_equal(synth_grid(&a, 16, 12, 41), RPL_OK);
+    const uint32_t nv = a.mesh.nverts, nf = a.nframes;
+    const size_t fs = 3 * (size_t)nv;
+    for (uint32_t f = 21; f < nf; f++)
+        for (uint32_t v = 0; v < nv; v++) {
+            float *x = a.frames + fs * f + 3 * (size_t)v;
+            x[2] += (float)(0.2 * sin(7 * x[0]) * x[1]);
+        }
+    float *rec = malloc(sizeof(float) * fs * nf), *out = malloc(sizeof(float) * fs * nf);
+    uint64_t *hashes = malloc(sizeof(uint64_t) * 2 * nf);
+    assert_true(rec && out && hashes);
+    {
+        rpl_encoder_params p;
+        rpl_encoder_default_params(&p);
+        p.rel_step = 1e-3;
+        p.latency = 8;
+        p.hierarchy = RPL_HIERARCHY_STATIC;
+        uint8_t *s0 = NULL, *s1 = NULL, *s2 = NULL, *s3 = NULL;
+        size_t n0 = 0, n1 = 0, n2 = 0, n3 = 0;
+        assert_int_equal(rpl_encode_anim(&a, &p, &s0, &n0, NULL, NULL), RPL_OK);
+        p.window_search = 1;
+        p.reconstruction = rec;
+        p.state_hashes = hashes;
+        rpl_encode_stats st;
+        assert_int_equal(rpl_encode_anim(&a, &p, &s1, &n1, &st, NULL), RPL_OK);
+        print_message("# window search: %zu bytes, without %zu\n", n1, n0);
+        assert_int_equal(st.window, 8);
+        assert_true(n1 < n0);
+        /* the windows: mixed lengths with the search, whole ones without */
+        win_list w0 = {.n = 0}, w1 = {.n = 0};
+        rpl_stream_header h;
+        assert_int_equal(rpl_container_parse(s0, n0, NULL, &h, list_windows, &w0, NULL), 0);
+        assert_int_equal(rpl_container_parse(s1, n1, NULL, &h, list_windows, &w1, NULL), 0);
+        uint32_t total = 1, whole = 0, halves = 0;
+        for (uint32_t i = 1; i < w1.n; i++) { /* chunk 0: the I-frame */
+            assert_true(w1.len[i] >= 1 && w1.len[i] <= 8);
+            total += w1.len[i];
+            whole += w1.len[i] == 8;
+            halves += w1.len[i] == 4;
+        }
+        assert_int_equal(total, nf);
+        assert_true(whole >= 1 && halves >= 2);
+        for (uint32_t i = 1, f = 1; i < w0.n; f += w0.len[i++])
+            assert_int_equal(w0.len[i], nf - f < 8 ? nf - f : 8);
+        /* the decoder's frames and state hashes are the encoder's, frame by frame */
+        rpl_decoder *d = NULL;
+        assert_int_equal(rpl_decoder_create(&d, NULL), RPL_OK);
+        rpl_in_buffer in = {s1, n1, 0};
+        for (uint32_t f = 0; f < nf; f++) {
+            rpl_frame_out fo = {.xyz = out, .xyz_stride = 12, .xyz_capacity = 12 * (size_t)nv};
+            assert_int_equal(next_frame(d, &in, &fo), RPL_OK);
+            assert_memory_equal(out, rec + fs * f, sizeof(float) * fs);
+            uint64_t ch = 0, fh = 0;
+            assert_int_equal(rpl_decoder_state_hash(d, &ch, &fh), RPL_OK);
+            assert_true(ch == hashes[2 * f] && fh == hashes[2 * f + 1]);
+        }
+        rpl_decoder_destroy(&d);
+        /* deterministic: again, and with two threads */
+        p.reconstruction = NULL;
+        p.state_hashes = NULL;
+        assert_int_equal(rpl_encode_anim(&a, &p, &s2, &n2, NULL, NULL), RPL_OK);
+        p.threads = 2;
+        assert_int_equal(rpl_encode_anim(&a, &p, &s3, &n3, NULL, NULL), RPL_OK);
+        assert_int_equal(n2, n1);
+        assert_memory_equal(s2, s1, n1);
+        assert_int_equal(n3, n1);
+        assert_memory_equal(s3, s1, n1);
+        free(s0);
+        free(s1);
+        free(s2);
+        free(s3);
+    }
+    free(rec);
+    free(out);
+    free(hashes);
+    rpl_anim_free(&a);
 }
 
 /* RPL_HIERARCHY_AUTO (the default): adaptive (the adapter runs: swaps) on a motion that does
@@ -1696,6 +1803,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_golden),
         cmocka_unit_test(test_window_chunks),
+        cmocka_unit_test(test_window_search),
         cmocka_unit_test(test_golden_mesh),
         cmocka_unit_test(test_round_trip),
         cmocka_unit_test(test_streaming),

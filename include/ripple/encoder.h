@@ -95,7 +95,7 @@ typedef struct rpl_block_report {
 
 /** The layout of rpl_encoder_params this header describes: "RE" and its revision (the low 16
  * bits). rpl_encoder_default_params() stamps it into the struct; see the rule below. */
-#define RPL_ENCODER_PARAMS_LAYOUT 0x52450001u
+#define RPL_ENCODER_PARAMS_LAYOUT 0x52450002u
 
 /** Encoder settings. Always start from rpl_encoder_default_params(), then change what you
  * need: the rule that lets the struct grow without breaking the ABI (as dav1d's
@@ -276,9 +276,17 @@ typedef struct rpl_encoder_params {
      * RPL_ERR_INVALID_ARG. */
     double quality;
 
+    /** Window coding (latency >= 2): 1 chooses each window's length by rate, between one
+     * window of up to latency frames and two of half as many, by coding both (the encoder
+     * codes the windowed frames about three times: slower; docs/results.md, "Window
+     * coding", measures it); 0 (default): windows of latency frames, the last of a block
+     * shorter. The latency stays the most a window holds; the stream's format is the same.
+     * Revision 2 of the layout. */
+    uint32_t window_search;
+    uint32_t reserved32; /**< zero (the rest of the reserved word window_search took) */
     /** Room for the fields later revisions add (the rule above): zero, as the defaults
      * leave it. */
-    uint64_t reserved[16];
+    uint64_t reserved[15];
 } rpl_encoder_params;
 
 /** What rpl_encode_anim() produced. Byte counts include the chunks' framing
@@ -325,6 +333,9 @@ typedef struct rpl_encode_stats {
     double coarse_bytes;        /**< of coef_bytes: the coarsest level's positions (band 0 of
                                      every frame), from the range coder's state before and
                                      after them (within a fraction of a byte per frame) */
+    uint32_t window_searches;   /**< window_search: windows whose length was decided (trial
+                                     encodes included) */
+    uint32_t window_splits;     /**< of them, cut in two */
 } rpl_encode_stats;
 
 /** Fills p with the defaults above for a caller whose header has layout `layout`

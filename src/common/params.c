@@ -70,6 +70,8 @@ static const rpl_param_bound bounds[] = {
     /* 0: no look-ahead (every P-frame on its own); 1 is no window */
     {F(latency), RPL_PARAM_UINT32, 0, 0, 2, RPL_ENCODER_MAX_LATENCY, 1, {0, 0},
      RPL_ENCODER_DEFAULT_LATENCY},
+    /* a flag: 1 decides each window's length by rate */
+    {F(window_search), RPL_PARAM_UINT32, 0, 0, 0, 1, 0, {0, 0}, 0},
     {F(block_threshold), RPL_PARAM_DOUBLE, 0, 1, 0, 1, 0, {0, 0},
      RPL_ENCODER_DEFAULT_BLOCK_THRESHOLD},
     {F(min_block), RPL_PARAM_UINT32, 0, 0, 1, WHOLE_MAX, 0, {0, 0}, 20},
@@ -175,6 +177,10 @@ int rpl_encoder_params_check(const rpl_encoder_params *p, rpl_diag *diag)
                         "%u, block trial %u, mesh order %u)",
                         p->hierarchy, p->teleport, p->block_start, p->block_trial,
                         p->mesh_order);
+    if (p->reserved32)
+        return rpl_fail(diag, RPL_ERR_INVALID_ARG, RPL_NOWHERE,
+                        "encode: rpl_encoder_params: reserved32 is not zero (room for later "
+                        "fields: leave it as rpl_encoder_default_params() sets it)");
     if (p->metadata && strlen(p->metadata) > RPL_ENCODER_MAX_METADATA)
         return rpl_fail(diag, RPL_ERR_INVALID_ARG, RPL_NOWHERE,
                         "encode: metadata of %zu bytes (at most %d)", strlen(p->metadata),

@@ -239,7 +239,7 @@ static int end_frame(rpl_block_coder *bc, int which, uint32_t f, const double *r
         h[1] = c->frame_hash;
     }
     r->n++;
-    if (!trial && par->progress)
+    if (!trial && !bc->searching && par->progress)
         par->progress(par->progress_user, f + 1, a->nframes);
     return RPL_OK;
 }
@@ -342,8 +342,123 @@ static int code_window(rpl_block_coder *bc, int which, uint32_t f, uint32_t len,
     return RPL_OK;
 }
 
+/* The rate-distortion slopes of the shared sequences (docs/adapt.md): at equal error the rate
+ * is about 0.8 % lower per 1 % more mean normal error and 0.4 % lower per 1 % more squared
+ * position error (0.6-0.9 and 0.3-0.4 between steps 2.5e-4 and 1e-3). */
+#define NORMAL_SLOPE 0.8
+#define SQERR_SLOPE 0.4
+
+/* The factor that takes the cut's bytes to the open block's errors over the same frames: the
+ * worse of the two errors' ratios, to first order (exact arithmetic: the same decision on
+ * every build). Below 1 when the cut's frames are better in both. */
+static double equal_error(double ang_cut, double se_cut, double ang_on, double se_on)
+{
+    double f = 0, g = 0;
+    int any = 0;
+    if (ang_on > 0) {
+        f = 1 + NORMAL_SLOPE * (ang_cut / ang_on - 1);
+        any = 1;
+    }
+    if (se_on > 0) {
+        g = 1 + SQERR_SLOPE * (se_cut / se_on - 1);
+        f = any && f > g ? f : g;
+        any = 1;
+    }
+    return any && f > 0 ? f : 1;
+}
+
+/* The same for a trial: the cut's run against the open block's frames since mark m. */
+static double equal_error_factor(const frame_run *cut, const frame_run *on, const run_mark *m)
+{
+    return equal_error(cut->angle, cut->sq_err, on->angle - m->angle, on->sq_err - m->sq_err);
+}
+
+/* The snapshot holder of state `which` for the window search, on first use: a codec state
+ * on the stream's hierarchy that only ever receives and gives back a fork. */
+static int snap_state(rpl_block_coder *bc, int which)
+{
+    if (bc->have_snap[which])
+        return RPL_OK;
+    int st = rpl_codec_init(&bc->snap[which], bc->cfg.codec, bc->cfg.h0, NULL);
+    if (st >= 0)
+        bc->have_snap[which] = 1;
+    return st;
+}
+
+/* The window search's choice for the L frames from f on state `which` (blockcode.h): the
+ * state before them is saved (rpl_codec_fork()) in its snapshot holder; two windows of
+ * L / 2 and L - L / 2 are coded and measured (measure()), the state restored, one window of
+ * L coded and measured; the halves win when their bytes scaled by equal_error() are fewer
+ * than the one window's. The winner is the state's last coding: the one window as it
+ * stands, the halves coded again after a second restore. Halves whose frame fails the checks
+ * (RPL_ERR_RANGE) are not taken; the one window's failure is the chunk's. The run's error
+ * sums keep the last coding's only when `measured`. */
+static int code_searched(rpl_block_coder *bc, int which, uint32_t f, uint32_t L, frame_run *r,
+                         int measured, rpl_diag *diag)
+{
+    rpl_codec *c = &bc->cs[which], *snap = &bc->snap[which];
+    int st = snap_state(bc, which);
+    if (st >= 0)
+        st = rpl_codec_fork(snap, c); /* the state before the frames */
+    if (st < 0)
+        return rpl_fail(diag, st, RPL_NOWHERE, "encode: window search at frame %u: %s", f,
+                        rpl_strerror(st));
+    const run_mark mark = run_get_mark(r);
+    const uint32_t h = L / 2;
+    bc->searching = 1;
+    /* two halves */
+    rpl_diag hd;
+    rpl_diag_clear(&hd);
+    st = code_window(bc, which, f, h, r, 1, &hd);
+    if (st >= 0)
+        st = code_window(bc, which, f + h, L - h, r, 1, &hd);
+    const int halves_ok = st >= 0;
+    if (st < 0 && st != RPL_ERR_RANGE) {
+        bc->searching = 0;
+        if (diag)
+            *diag = hd;
+        return st;
+    }
+    const double bytes2 = (double)run_bytes_from(r, mark.nchunks, mark.size);
+    const double ang2 = r->angle - mark.angle, se2 = r->sq_err - mark.sq_err;
+    run_back_to(r, &mark);
+    if ((st = rpl_codec_fork(c, snap)) < 0) {
+        bc->searching = 0;
+        return rpl_fail(diag, st, RPL_NOWHERE, "encode: window search at frame %u: %s", f,
+                        rpl_strerror(st));
+    }
+    /* one window */
+    st = code_window(bc, which, f, L, r, 1, diag);
+    bc->searching = 0;
+    if (st < 0)
+        return st;
+    const double bytes1 = (double)run_bytes_from(r, mark.nchunks, mark.size);
+    const int halves = halves_ok && bytes2 * equal_error(ang2, se2, r->angle - mark.angle,
+                                                         r->sq_err - mark.sq_err) < bytes1;
+    bc->stats.searches++;
+    if (halves) {
+        run_back_to(r, &mark);
+        if ((st = rpl_codec_fork(c, snap)) < 0)
+            return rpl_fail(diag, st, RPL_NOWHERE, "encode: window search at frame %u: %s", f,
+                            rpl_strerror(st));
+        bc->stats.splits++;
+        if ((st = code_window(bc, which, f, h, r, measured, diag)) < 0)
+            return st;
+        return code_window(bc, which, f + h, L - h, r, measured, diag);
+    }
+    if (!measured) {
+        r->angle = mark.angle;
+        r->sq_err = mark.sq_err;
+    }
+    if (which == bc->cur) /* the frames were not reported while candidates */
+        for (uint32_t t = 1; bc->cfg.params->progress && t <= L; t++)
+            bc->cfg.params->progress(bc->cfg.params->progress_user, f + t, bc->cfg.a->nframes);
+    return RPL_OK;
+}
+
 /* Codes the next chunk of the block on state `which`, from frame f, at most `most` frames
- * (>= 1): a window of up to W frames, or one frame. *done: its frames. */
+ * (>= 1): a window of up to W frames (with the window search, of L = min(W, most) >= 4
+ * frames: that window or two halves of it), or one frame. *done: its frames. */
 static int code_chunk(rpl_block_coder *bc, int which, uint32_t f, uint32_t most, frame_run *r,
                       int measured, uint32_t *done, rpl_diag *diag)
 {
@@ -353,6 +468,8 @@ static int code_chunk(rpl_block_coder *bc, int which, uint32_t f, uint32_t most,
         return code_frame(bc, which, f, r, measured, diag);
     }
     *done = most < c->window ? most : c->window;
+    if (bc->cfg.window_search && *done >= 4)
+        return code_searched(bc, which, f, *done, r, measured, diag);
     return code_window(bc, which, f, *done, r, measured, diag);
 }
 
@@ -471,21 +588,6 @@ static int begin(rpl_block_coder *bc, int which, const rpl_plan_block *pb, rpl_d
     return RPL_OK;
 }
 
-/* Codes frames f .. f + cnt - 1 into the open block (with windows: in windows of W from f,
- * the last one shorter). */
-static int code_frames(rpl_block_coder *bc, uint32_t f, uint32_t cnt, rpl_diag *diag)
-{
-    for (uint32_t i = 0; i < cnt;) {
-        uint32_t done = 0;
-        int st = code_chunk(bc, bc->cur, f + i, cnt - i, &bc->run[bc->cur], 0, &done, diag);
-        if (st < 0)
-            return st;
-        i += done;
-    }
-    bc->frames += cnt;
-    return RPL_OK;
-}
-
 /* The second codec state, on first use. */
 static int alt_state(rpl_block_coder *bc)
 {
@@ -506,37 +608,26 @@ static int alt_state(rpl_block_coder *bc)
     return RPL_OK;
 }
 
+/* Codes frames f .. f + cnt - 1 into the open block (with windows: in windows of W from f,
+ * the last one shorter). */
+static int code_frames(rpl_block_coder *bc, uint32_t f, uint32_t cnt, rpl_diag *diag)
+{
+    for (uint32_t i = 0; i < cnt;) {
+        uint32_t done = 0;
+        int st = code_chunk(bc, bc->cur, f + i, cnt - i, &bc->run[bc->cur], 0, &done, diag);
+        if (st < 0)
+            return st;
+        i += done;
+    }
+    bc->frames += cnt;
+    return RPL_OK;
+}
+
 /* How far a trial may run on when the cut's frames are cheaper but the transition has not
  * paid for itself yet: up to this many times its first window more (the cut's gain per
  * frame, where there is one, lasts as long as the block, while the transition is paid
  * once). */
 #define TRIAL_EXTENSIONS 2
-
-/* The rate-distortion slopes of the shared sequences (docs/adapt.md): at equal error the rate
- * is about 0.8 % lower per 1 % more mean normal error and 0.4 % lower per 1 % more squared
- * position error (0.6-0.9 and 0.3-0.4 between steps 2.5e-4 and 1e-3). */
-#define NORMAL_SLOPE 0.8
-#define SQERR_SLOPE 0.4
-
-/* The factor that takes the cut's bytes to the open block's errors over the same frames: the
- * worse of the two errors' ratios, to first order (exact arithmetic: the same decision on
- * every build). Below 1 when the cut's frames are better in both. */
-static double equal_error_factor(const frame_run *cut, const frame_run *on, const run_mark *m)
-{
-    const double ang_on = on->angle - m->angle, se_on = on->sq_err - m->sq_err;
-    double f = 0, g = 0;
-    int any = 0;
-    if (ang_on > 0) {
-        f = 1 + NORMAL_SLOPE * (cut->angle / ang_on - 1);
-        any = 1;
-    }
-    if (se_on > 0) {
-        g = 1 + SQERR_SLOPE * (cut->sq_err / se_on - 1);
-        f = any && f > g ? f : g;
-        any = 1;
-    }
-    return any && f > 0 ? f : 1;
-}
 
 /* Candidate pb: frames from its start coded as a cut on the other state and on in the open
  * block, chunk by chunk (frames, or windows of the same frames both ways), the cheaper at equal error kept (its bytes, its BLCK and transition
@@ -708,7 +799,7 @@ int rpl_block_coder_init(rpl_block_coder *bc, const rpl_block_coder_config *cfg,
     if (st >= 0 && !(bc->blocks = calloc(cfg->a->nframes ? cfg->a->nframes : 1,
                                          sizeof *bc->blocks)))
         st = RPL_ERR_NOMEM;
-    if (st >= 0 && cfg->trials) {
+    if (st >= 0 && (cfg->trials || cfg->window_search)) {
         const size_t n3 = 3 * (size_t)(cfg->a->mesh.nverts ? cfg->a->mesh.nverts : 1);
         bc->vn0 = malloc(sizeof *bc->vn0 * n3);
         bc->vn1 = malloc(sizeof *bc->vn1 * n3);
@@ -749,6 +840,8 @@ void rpl_block_coder_free(rpl_block_coder *bc)
         return;
     rpl_codec_free(&bc->cs[0]);
     rpl_codec_free(&bc->cs[1]);
+    rpl_codec_free(&bc->snap[0]);
+    rpl_codec_free(&bc->snap[1]);
     rpl_win_encoder_free(&bc->we[0]);
     rpl_win_encoder_free(&bc->we[1]);
     for (uint32_t t = 0; t < bc->nww; t++)

@@ -26,11 +26,18 @@
  * frames (a plan block's, a trial's) is cut into windows of W from its first frame, the last
  * one shorter, so that a trial codes the same windows both ways and a refused cut's frames
  * join the open block as whole windows. Each window is analysed band by band over its frames
- * (a pyramid work per frame) and coded by encode/winenc.h.
+ * (a pyramid work per frame) and coded by encode/winenc.h. With the window search
+ * (cfg.window_search), each window of the open block outside a trial is chosen by rate
+ * between one window of L = min(W, the frames left) and two of L / 2 and L - L / 2: both
+ * are coded from the same state (saved in the second codec state, rpl_codec_fork(), and
+ * restored), the cheaper at equal error kept as the trials decide (the two halves when
+ * their bytes, scaled by how their normal and position errors differ, are fewer), and the
+ * one window coded again when it wins, so that what the stream keeps was coded last. The
+ * decoder takes any window length (docs/bitstream.md "Codec v4"): the format is the same.
  *
  * Memory: the open block's FRAM payloads (and, in a trial, the other branch's with their
- * reconstructions when the caller wants them); with trials a second codec state and two
- * arrays of vertex normals; with windows W pyramid works. Threads: a coder is used by one
+ * reconstructions when the caller wants them); with trials or the window search a second
+ * codec state and two arrays of vertex normals; with windows W pyramid works. Threads: a coder is used by one
  * thread. */
 #ifndef RPL_ENCODE_BLOCKCODE_H
 #define RPL_ENCODE_BLOCKCODE_H
@@ -61,6 +68,7 @@ typedef struct rpl_block_coder_config {
     double deadzone;               /**< of the closed-loop analysis */
     double lambda, max_dev;        /**< the coefficient encoder's (coefenc.h) */
     int trials;                    /**< decide seamless plan blocks by trial encodes */
+    int window_search;             /**< windows: choose each window's length by rate */
     uint32_t trial_frames;         /**< frames coded both ways per trial (0: the candidate's
                                         whole plan block), before any extension */
     /** The first frame after f where a random-access block starts (the frame count if
@@ -90,6 +98,7 @@ typedef struct rpl_block_coder_stats {
     uint32_t refused_cuts;     /**< candidates not taken because a frame of the cut failed
                                     the checks (encode/framecheck.h) */
     uint64_t trial_frames;     /**< frames coded in trials (each twice) */
+    uint32_t searches, splits; /**< window search: windows decided, and cut in two */
 } rpl_block_coder_stats;
 
 typedef struct rpl_block_coder {
@@ -100,6 +109,10 @@ typedef struct rpl_block_coder {
     rpl_pyramid_work *ww;      /**< window: a work per frame of a window (W), either state's */
     uint32_t nww;
     int cur, have_alt;
+    int searching;             /**< a window search's candidate is being coded: no progress */
+    rpl_codec snap[2];         /**< window search: snap[i] holds cs[i]'s state before the
+                                    frames it decides (rpl_codec_fork() both ways) */
+    int have_snap[2];
     rpl_rc_enc e;
     /* the open block */
     int open;
@@ -128,7 +141,7 @@ typedef struct rpl_block_coder {
         uint64_t bands[RPL_COEF_NMODES];
     } run[2];
     uint32_t next_frame;       /**< the first frame no block holds yet */
-    double *vn0, *vn1;         /**< trials: 3 * nverts normals of the frame vn0_frame of the
+    double *vn0, *vn1;         /**< trials, window search: 3 * nverts normals of the frame vn0_frame of the
                                     input (vn0) and of a reconstruction (vn1) */
     uint32_t vn0_frame;        /**< UINT32_MAX: none yet */
     rpl_block_entry *blocks;   /**< one per stream block (room for one per frame); offsets

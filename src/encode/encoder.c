@@ -645,6 +645,7 @@ static int encode_feed(const rpl_anim *a, const rpl_encoder_params *params, cons
         .a = a, .h0 = h0, .codec = &cfg, .q = &q, .deadzone = dz, .lambda = params->rdo_lambda,
         .max_dev = params->max_deviation, .check = &chk,
         .trials = params->hierarchy == RPL_HIERARCHY_ADAPTIVE && params->block_trial,
+        .window_search = params->window_search && cfg.window,
         .trial_frames = params->trial_frames, .next_random_access = feed_next_ra,
         .user = feed, .diagonal = dgn, .cw = &s->cw, .indx_at = indx_at,
         .params = params};
@@ -741,6 +742,8 @@ static int encode_feed(const rpl_anim *a, const rpl_encoder_params *params, cons
         stats->coarse_bytes = bs->coarse_bits / 8;
         stats->block_trials = bs->trials;
         stats->block_trial_frames = bs->trial_frames;
+        stats->window_searches = bs->searches;
+        stats->window_splits = bs->splits;
     }
 done:
     if (st < 0 && diag && diag->code == 0)
