@@ -192,17 +192,18 @@ static void golden_encode(encoded *e, int window)
     g_latency = RPL_ENCODER_DEFAULT_LATENCY;
 }
 
-/* rpl_container_parse callback: each FRAM chunk's first payload byte and size. */
+/* rpl_container_parse callback: the first 64 FRAM chunks' first payload bytes (a window's
+ * length; a frame coded on its own has none) and sizes. */
 typedef struct fram_list {
-    uint8_t first[8];
-    size_t size[8];
+    uint8_t first[64];
+    size_t size[64];
     uint32_t n;
 } fram_list;
 
 static int list_fram(void *ctx, const rpl_container_chunk *c)
 {
     fram_list *l = ctx;
-    if (c->id == RPL_TAG_FRAM && l->n < 8) {
+    if (c->id == RPL_TAG_FRAM && l->n < 64) {
         l->first[l->n] = c->size ? c->payload[0] : 0;
         l->size[l->n++] = c->size;
     }
@@ -902,6 +903,26 @@ static void log_block(void *user, const rpl_block_report *r)
         l->b[l->n++] = *r;
 }
 
+/* Decodes stream s (n bytes) frame by frame: each frame is rec's, bit for bit, and the
+ * decoder's state hash after it the encoder's (hashes, 2 per frame). out: room for a frame. */
+static void same_frames_and_hashes(const uint8_t *s, size_t n, uint32_t nv, uint32_t nf,
+                                   const float *rec, const uint64_t *hashes, float *out)
+{
+    const size_t fs = 3 * (size_t)nv;
+    rpl_decoder *d = NULL;
+    assert_int_equal(rpl_decoder_create(&d, NULL), RPL_OK);
+    rpl_in_buffer in = {s, n, 0};
+    for (uint32_t f = 0; f < nf; f++) {
+        rpl_frame_out fo = {.xyz = out, .xyz_stride = 12, .xyz_capacity = 12 * (size_t)nv};
+        assert_int_equal(next_frame(d, &in, &fo), RPL_OK);
+        assert_memory_equal(out, rec + fs * f, sizeof(float) * fs);
+        uint64_t ch = 0, fh = 0;
+        assert_int_equal(rpl_decoder_state_hash(d, &ch, &fh), RPL_OK);
+        assert_true(ch == hashes[2 * f] && fh == hashes[2 * f + 1]);
+    }
+    rpl_decoder_destroy(&d);
+}
+
 /* Block starts decided by trial encodes (encode/blockcode.h) on a cloth that starts flat and
  * then folds (as cloth-flag: frame 0's hierarchy fits the later frames badly): the encoder codes
  * every proposal's frames both ways from one state (rpl_codec_fork) and keeps the fewer
@@ -950,18 +971,7 @@ static void block_trials(uint32_t latency, int search)
     assert_true(latency || st.blocks > 1);
     assert_true(st.blocks < plan.nblocks);      /* and one that does not */
     /* the decoder's state hashes are the encoder's, frame by frame */
-    rpl_decoder *hd = NULL;
-    assert_int_equal(rpl_decoder_create(&hd, NULL), RPL_OK);
-    rpl_in_buffer hin = {s1, n1, 0};
-    for (uint32_t f = 0; f < nf; f++) {
-        rpl_frame_out fo = {.xyz = out, .xyz_stride = 12, .xyz_capacity = 12 * (size_t)nv};
-        assert_int_equal(next_frame(hd, &hin, &fo), RPL_OK);
-        assert_memory_equal(out, rec + fs * f, sizeof(float) * fs);
-        uint64_t ch = 0, fh = 0;
-        assert_int_equal(rpl_decoder_state_hash(hd, &ch, &fh), RPL_OK);
-        assert_true(ch == hashes[2 * f] && fh == hashes[2 * f + 1]);
-    }
-    rpl_decoder_destroy(&hd);
+    same_frames_and_hashes(s1, n1, nv, nf, rec, hashes, out);
     assert_int_equal(log.n, st.blocks);
     /* the decoder's frames and state hashes are the encoder's */
     uint32_t got = 0;
@@ -1044,21 +1054,6 @@ static void test_block_trials(void **state)
     block_trials(RPL_ENCODER_DEFAULT_LATENCY, 1);
 }
 
-/* The window lengths of a stream's FRAM chunks that are windows (a chunk of one frame on
- * its own has no length byte; with one block and no keyframes only the first is one). */
-typedef struct win_list {
-    uint8_t len[64];
-    uint32_t n;
-} win_list;
-
-static int list_windows(void *ctx, const rpl_container_chunk *c)
-{
-    win_list *l = ctx;
-    if (c->id == RPL_TAG_FRAM && l->n < 64)
-        l->len[l->n++] = c->size ? c->payload[0] : 0;
-    return 0;
-}
-
 /* The window search (window_search, encode/blockcode.h; within trials: block_trials()): a
  * grid whose surface jumps into a ripple at frame 21 (inside the third window of 8), the
  * static hierarchy. The stream has windows of 8 and of 4 (the jump's window cut in two, the
@@ -1099,34 +1094,23 @@ static void test_window_search(void **state)
         assert_int_equal(st.window, 8);
         assert_true(n1 < n0);
         /* the windows: mixed lengths with the search, whole ones without */
-        win_list w0 = {.n = 0}, w1 = {.n = 0};
+        fram_list w0 = {.n = 0}, w1 = {.n = 0};
         rpl_stream_header h;
-        assert_int_equal(rpl_container_parse(s0, n0, NULL, &h, list_windows, &w0, NULL), 0);
-        assert_int_equal(rpl_container_parse(s1, n1, NULL, &h, list_windows, &w1, NULL), 0);
+        assert_int_equal(rpl_container_parse(s0, n0, NULL, &h, list_fram, &w0, NULL), 0);
+        assert_int_equal(rpl_container_parse(s1, n1, NULL, &h, list_fram, &w1, NULL), 0);
         uint32_t total = 1, whole = 0, halves = 0;
         for (uint32_t i = 1; i < w1.n; i++) { /* chunk 0: the I-frame */
-            assert_true(w1.len[i] >= 1 && w1.len[i] <= 8);
-            total += w1.len[i];
-            whole += w1.len[i] == 8;
-            halves += w1.len[i] == 4;
+            assert_true(w1.first[i] >= 1 && w1.first[i] <= 8);
+            total += w1.first[i];
+            whole += w1.first[i] == 8;
+            halves += w1.first[i] == 4;
         }
         assert_int_equal(total, nf);
         assert_true(whole >= 1 && halves >= 2);
-        for (uint32_t i = 1, f = 1; i < w0.n; f += w0.len[i++])
-            assert_int_equal(w0.len[i], nf - f < 8 ? nf - f : 8);
+        for (uint32_t i = 1, f = 1; i < w0.n; f += w0.first[i++])
+            assert_int_equal(w0.first[i], nf - f < 8 ? nf - f : 8);
         /* the decoder's frames and state hashes are the encoder's, frame by frame */
-        rpl_decoder *d = NULL;
-        assert_int_equal(rpl_decoder_create(&d, NULL), RPL_OK);
-        rpl_in_buffer in = {s1, n1, 0};
-        for (uint32_t f = 0; f < nf; f++) {
-            rpl_frame_out fo = {.xyz = out, .xyz_stride = 12, .xyz_capacity = 12 * (size_t)nv};
-            assert_int_equal(next_frame(d, &in, &fo), RPL_OK);
-            assert_memory_equal(out, rec + fs * f, sizeof(float) * fs);
-            uint64_t ch = 0, fh = 0;
-            assert_int_equal(rpl_decoder_state_hash(d, &ch, &fh), RPL_OK);
-            assert_true(ch == hashes[2 * f] && fh == hashes[2 * f + 1]);
-        }
-        rpl_decoder_destroy(&d);
+        same_frames_and_hashes(s1, n1, nv, nf, rec, hashes, out);
         /* deterministic: again, and with two threads */
         p.reconstruction = NULL;
         p.state_hashes = NULL;
