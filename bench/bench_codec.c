@@ -1,6 +1,7 @@
 /* Codec speed and decoder memory, in-process, single thread, on one animation.
  *
  * usage: bench_codec ANIM [STEP=0.001] [KEYINT=0] [REPEATS=5] [HIERARCHY=auto|static|adaptive]
+ *                    [WINDOW_SEARCH=off|on]
  *
  * Encodes ANIM REPEATS times (rpl_encode_anim), then decodes the stream REPEATS times from
  * memory in one push per chunk-sized window (rpl_decoder_push / rpl_decoder_decode_frame
@@ -102,9 +103,9 @@ static long decode(const uint8_t *s, size_t n, float *xyz, uint32_t nv)
 
 int main(int argc, char **argv)
 {
-    if (argc < 2 || argc > 6) {
+    if (argc < 2 || argc > 7) {
         fprintf(stderr, "usage: %s ANIM [STEP=0.001] [KEYINT=0] [REPEATS=5] "
-                        "[HIERARCHY=auto|static|adaptive]\n", argv[0]);
+                        "[HIERARCHY=auto|static|adaptive] [WINDOW_SEARCH=off|on]\n", argv[0]);
         return 2;
     }
     double step = argc > 2 ? atof(argv[2]) : 1e-3;
@@ -131,6 +132,7 @@ int main(int argc, char **argv)
         p.hierarchy = !strcmp(argv[5], "adaptive") ? RPL_HIERARCHY_ADAPTIVE
                       : !strcmp(argv[5], "static") ? RPL_HIERARCHY_STATIC
                                                    : RPL_HIERARCHY_AUTO;
+    p.window_search = argc > 6 && !strcmp(argv[6], "on");
     double te[100], td[100], tec[100], tdc[100];
     rpl_encode_stats es;
     uint8_t *s = NULL;
