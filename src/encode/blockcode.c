@@ -385,11 +385,18 @@ static int snap_state(rpl_block_coder *bc, int which)
     return st;
 }
 
+/* The halves must win by this factor: a cut also changes what the next windows are coded
+ * from (their prediction and contexts), which the window's own bytes do not see. Measured
+ * with the peer harness on the shared sequences: at 1 (no margin) cloth-flag's rate at KG 0.25
+ * came out 0.6 % above the default's; at 1.02 it is the default's, and the five sequences
+ * where cuts pay keep all of their gain (docs/results.md, "Window coding"). */
+#define SPLIT_MARGIN 1.02
+
 /* The window search's choice for the L frames from f on state `which` (blockcode.h): the
  * state before them is saved (rpl_codec_fork()) in its snapshot holder; two windows of
  * L / 2 and L - L / 2 are coded and measured (measure()), the state restored, one window of
  * L coded and measured; the halves win when their bytes scaled by equal_error() are fewer
- * than the one window's. The winner is the state's last coding: the one window as it
+ * than the one window's by SPLIT_MARGIN. The winner is the state's last coding: the one window as it
  * stands, the halves coded again after a second restore. Halves whose frame fails the checks
  * (RPL_ERR_RANGE) are not taken; the one window's failure is the chunk's. The run's error
  * sums keep the last coding's only when `measured`. */
@@ -433,8 +440,9 @@ static int code_searched(rpl_block_coder *bc, int which, uint32_t f, uint32_t L,
     if (st < 0)
         return st;
     const double bytes1 = (double)run_bytes_from(r, mark.nchunks, mark.size);
-    const int halves = halves_ok && bytes2 * equal_error(ang2, se2, r->angle - mark.angle,
-                                                         r->sq_err - mark.sq_err) < bytes1;
+    const int halves = halves_ok && bytes2 * SPLIT_MARGIN *
+                                        equal_error(ang2, se2, r->angle - mark.angle,
+                                                    r->sq_err - mark.sq_err) < bytes1;
     bc->stats.searches++;
     if (halves) {
         run_back_to(r, &mark);

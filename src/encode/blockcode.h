@@ -27,17 +27,20 @@
  * one shorter, so that a trial codes the same windows both ways and a refused cut's frames
  * join the open block as whole windows. Each window is analysed band by band over its frames
  * (a pyramid work per frame) and coded by encode/winenc.h. With the window search
- * (cfg.window_search), each window of the open block outside a trial is chosen by rate
- * between one window of L = min(W, the frames left) and two of L / 2 and L - L / 2: both
- * are coded from the same state (saved in the second codec state, rpl_codec_fork(), and
- * restored), the cheaper at equal error kept as the trials decide (the two halves when
- * their bytes, scaled by how their normal and position errors differ, are fewer), and the
- * one window coded again when it wins, so that what the stream keeps was coded last. The
- * decoder takes any window length (docs/bitstream.md "Codec v4"): the format is the same.
+ * (cfg.window_search), each window of L = min(W, the frames left) >= 4 frames, in a trial on
+ * both states too, is chosen by rate between one window and two of L / 2 and L - L / 2:
+ * both are coded from the same state (saved in the state's snapshot holder with
+ * rpl_codec_fork() and restored between them), the halves first; the cheaper at equal
+ * error is kept as the trials decide (the halves when their bytes, scaled by how their
+ * normal and position errors differ, are 2 % fewer), the halves coded again when they win,
+ * so that what the stream keeps was coded last (1 window in 3 was cut on the shared
+ * sequences: about 2.3 codings per frame). The decoder takes any window length
+ * (docs/bitstream.md "Codec v4"): the format is the same.
  *
  * Memory: the open block's FRAM payloads (and, in a trial, the other branch's with their
  * reconstructions when the caller wants them); with trials or the window search a second
- * codec state and two arrays of vertex normals; with windows W pyramid works. Threads: a coder is used by one
+ * codec state and two arrays of vertex normals, with the search a snapshot holder per state
+ * (two more codec states); with windows W pyramid works. Threads: a coder is used by one
  * thread. */
 #ifndef RPL_ENCODE_BLOCKCODE_H
 #define RPL_ENCODE_BLOCKCODE_H
