@@ -278,9 +278,9 @@ typedef struct rpl_encoder_params {
 
     /** Window coding (latency >= 2): 1 chooses each window's length by rate, between one
      * window of up to latency frames and two of half as many, by coding both (the encoder
-     * codes the windowed frames about three times: slower; docs/results.md, "Window
-     * coding", measures it); 0 (default): windows of latency frames, the last of a block
-     * shorter. The latency stays the most a window holds; the stream's format is the same.
+     * codes the windowed frames two or three times: 1.7-2x the encode time; docs/results.md,
+     * "Window coding", measures it); 0 (default): windows of latency frames, the last of a
+     * block shorter. The latency stays the most a window holds; the stream's format is the same.
      * Revision 2 of the layout. */
     uint32_t window_search;
     uint32_t reserved32; /**< zero (the rest of the reserved word window_search took) */

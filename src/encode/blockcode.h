@@ -33,8 +33,9 @@
  * rpl_codec_fork() and restored between them), the halves first; the cheaper at equal
  * error is kept as the trials decide (the halves when their bytes, scaled by how their
  * normal and position errors differ, are 2 % fewer), the halves coded again when they win,
- * so that what the stream keeps was coded last (1 window in 3 was cut on the shared
- * sequences: about 2.3 codings per frame). The decoder takes any window length
+ * so that what the stream keeps was coded last (at --bpvf 2 a quarter of the shared
+ * sequences' windows were cut: about 2.25 codings per searched frame). The decoder takes
+ * any window length
  * (docs/bitstream.md "Codec v4"): the format is the same.
  *
  * Memory: the open block's FRAM payloads (and, in a trial, the other branch's with their
