@@ -396,10 +396,10 @@ static int snap_state(rpl_block_coder *bc, int which)
  * state before them is saved (rpl_codec_fork()) in its snapshot holder; two windows of
  * L / 2 and L - L / 2 are coded and measured (measure()), the state restored, one window of
  * L coded and measured; the halves win when their bytes scaled by equal_error() are fewer
- * than the one window's by SPLIT_MARGIN. The winner is the state's last coding: the one window as it
- * stands, the halves coded again after a second restore. Halves whose frame fails the checks
- * (RPL_ERR_RANGE) are not taken; the one window's failure is the chunk's. The run's error
- * sums keep the last coding's only when `measured`. */
+ * than the one window's by SPLIT_MARGIN. The winner is the state's last coding: the one
+ * window as it stands, the halves coded again after a second restore. Halves whose frame
+ * fails the checks (RPL_ERR_RANGE) are not taken; the one window's failure is the chunk's.
+ * The run's error sums keep the last coding's only when `measured`. */
 static int code_searched(rpl_block_coder *bc, int which, uint32_t f, uint32_t L, frame_run *r,
                          int measured, rpl_diag *diag)
 {
@@ -596,6 +596,21 @@ static int begin(rpl_block_coder *bc, int which, const rpl_plan_block *pb, rpl_d
     return RPL_OK;
 }
 
+/* Codes frames f .. f + cnt - 1 into the open block (with windows: in windows of W from f,
+ * the last one shorter). */
+static int code_frames(rpl_block_coder *bc, uint32_t f, uint32_t cnt, rpl_diag *diag)
+{
+    for (uint32_t i = 0; i < cnt;) {
+        uint32_t done = 0;
+        int st = code_chunk(bc, bc->cur, f + i, cnt - i, &bc->run[bc->cur], 0, &done, diag);
+        if (st < 0)
+            return st;
+        i += done;
+    }
+    bc->frames += cnt;
+    return RPL_OK;
+}
+
 /* The second codec state, on first use. */
 static int alt_state(rpl_block_coder *bc)
 {
@@ -613,21 +628,6 @@ static int alt_state(rpl_block_coder *bc)
         return st;
     }
     bc->have_alt = 1;
-    return RPL_OK;
-}
-
-/* Codes frames f .. f + cnt - 1 into the open block (with windows: in windows of W from f,
- * the last one shorter). */
-static int code_frames(rpl_block_coder *bc, uint32_t f, uint32_t cnt, rpl_diag *diag)
-{
-    for (uint32_t i = 0; i < cnt;) {
-        uint32_t done = 0;
-        int st = code_chunk(bc, bc->cur, f + i, cnt - i, &bc->run[bc->cur], 0, &done, diag);
-        if (st < 0)
-            return st;
-        i += done;
-    }
-    bc->frames += cnt;
     return RPL_OK;
 }
 

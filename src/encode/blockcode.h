@@ -145,8 +145,9 @@ typedef struct rpl_block_coder {
         uint64_t bands[RPL_COEF_NMODES];
     } run[2];
     uint32_t next_frame;       /**< the first frame no block holds yet */
-    double *vn0, *vn1;         /**< trials, window search: 3 * nverts normals of the frame vn0_frame of the
-                                    input (vn0) and of a reconstruction (vn1) */
+    double *vn0, *vn1;         /**< trials, window search: 3 * nverts normals of the frame
+                                    vn0_frame of the input (vn0) and of a reconstruction
+                                    (vn1) */
     uint32_t vn0_frame;        /**< UINT32_MAX: none yet */
     rpl_block_entry *blocks;   /**< one per stream block (room for one per frame); offsets
                                     from indx_at */
