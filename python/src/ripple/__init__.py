@@ -211,6 +211,7 @@ _FIELDS = {
     "teleport": "teleport", "block_threshold": "block_threshold", "block_start": "block_start",
     "min_block": "min_block", "threads": "threads", "adapt_first_level": "adapt_first_level",
     "block_trial": "block_trial", "trial_frames": "trial_frames", "metadata": "metadata",
+    "latency": "latency", "window_search": "window_search",
 }
 
 
@@ -226,7 +227,7 @@ def _encoder_params(options: Mapping[str, Any], allowed: Optional[Sequence[str]]
             if v not in _NAMES[k]:
                 raise InvalidArgumentError(f"{k}: {v!r} is not one of {sorted(_NAMES[k])}")
             v = _NAMES[k][v]
-        elif k in ("teleport", "block_trial"):
+        elif k in ("teleport", "block_trial", "window_search"):
             v = 1 if v else 0
         elif k == "long_term_lag":
             v = {"auto": -1, "off": 0}.get(v, v) if isinstance(v, str) else v
@@ -310,7 +311,10 @@ def encode(positions: ArrayLike, triangles: ArrayLike, *, bpvf: Optional[float] 
             ``max_deviation``, ``tangent_ratio``, ``iframe_ratio``, ``level_ratio``,
             ``relax`` ("isotropic" / "anisotropic"), ``feature_sigma``, ``sweeps``,
             ``sweep_step``, ``sweep_start``, ``long_term_lag`` ("auto", "off", 2..64),
-            ``metadata`` (text stored in the stream).
+            ``latency`` (frames of look-ahead: P-frames coded in windows of up to that
+            many, default 32; 0 codes each on its own), ``window_search`` (bool: each
+            window's length chosen by rate, slower), ``metadata`` (text stored in the
+            stream).
 
     At most one of ``bpvf``, ``max_error``, ``step``, ``quality``. Deterministic: the same
     input and options give the same bytes. An unknown option is a ``TypeError``; a bad

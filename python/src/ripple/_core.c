@@ -325,6 +325,8 @@ static int encoder_params(PyObject *p, rpl_encoder_params *ep)
         U(block_trial, uint8_t);
         U(trial_frames, uint32_t);
         U(threads, uint32_t);
+        U(latency, uint32_t);
+        U(window_search, uint32_t);
         else if (!strcmp(k, "metadata")) {
             ep->metadata = PyUnicode_AsUTF8(val); /* valid while p holds val */
             if (!ep->metadata)
