@@ -613,25 +613,6 @@ static void test_streaming(void **state)
 
 /* ---- lookahead: the next window decoded while the last one plays (decoder.c) ---------- */
 
-static uint64_t la_allocs; /* allocations through la_alloc() since last cleared */
-
-static void *la_alloc(void *user, size_t size, size_t align)
-{
-    (void)user;
-    la_allocs++;
-    void *p = NULL;
-    return posix_memalign(&p, align < sizeof(void *) ? sizeof(void *) : align, size ? size : 1)
-               ? NULL
-               : p;
-}
-
-static void la_free(void *user, void *p, size_t size)
-{
-    (void)user;
-    (void)size;
-    free(p);
-}
-
 static int count_fram(void *ctx, const rpl_container_chunk *c)
 {
     *(uint32_t *)ctx += c->id == RPL_TAG_FRAM;
@@ -646,13 +627,12 @@ static void decode_ahead(const uint8_t *s, size_t n, uint32_t nv, uint32_t nf, s
                          float *out, uint64_t *hash, uint64_t *late, uint32_t *ahead,
                          uint32_t *at_once)
 {
-    rpl_decoder_params p;
-    rpl_decoder_default_params(&p);
-    p.allocator = (rpl_allocator){la_alloc, la_free, NULL};
     rpl_decoder *d = NULL;
-    assert_int_equal(rpl_decoder_create(&d, &p), RPL_OK);
+    assert_int_equal(rpl_decoder_create(&d, NULL), RPL_OK);
     rpl_in_buffer in = {s, 0, 0};
     uint32_t f = 0;
+    rpl_decoder_memory m;
+    uint64_t after_first = 0;
     for (;;) {
         int st = RPL_OK;
         do {
@@ -669,8 +649,10 @@ static void decode_ahead(const uint8_t *s, size_t n, uint32_t nv, uint32_t nf, s
             assert_true(f < nf);
             assert_int_equal(o.frame, f);
             assert_int_equal(rpl_decoder_state_hash(d, &hash[2 * f], &hash[2 * f + 1]), RPL_OK);
-            if (f++ == 0)
-                la_allocs = 0;
+            if (f++ == 0) {
+                assert_int_equal(rpl_decoder_get_memory(d, &m), RPL_OK);
+                after_first = m.allocations;
+            }
             continue;
         }
         if (st == RPL_END)
@@ -680,7 +662,8 @@ static void decode_ahead(const uint8_t *s, size_t n, uint32_t nv, uint32_t nf, s
         assert_int_equal(rpl_decoder_finish(d), RPL_OK);
     }
     assert_int_equal(f, nf);
-    *late = la_allocs;
+    assert_int_equal(rpl_decoder_get_memory(d, &m), RPL_OK);
+    *late = m.allocations - after_first;
     rpl_decoder_window_counts(d, ahead, at_once);
     rpl_decoder_destroy(&d);
 }

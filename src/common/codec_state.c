@@ -260,6 +260,20 @@ void rpl_codec_window(rpl_codec *c, uint32_t len, const rpl_pyramid **p,
     *q = &c->qw;
 }
 
+/* The windows queued in wbuf start playing (the playing ones are over): with lookahead
+ * their buffer becomes the playing one (one buffer without: it is both). */
+static void play_queued(rpl_codec *c)
+{
+    if (c->lookahead) {
+        int32_t *x = c->wplay;
+        c->wplay = c->wbuf;
+        c->wbuf = x;
+    }
+    c->win_len = c->win_queued;
+    c->win_pos = 0;
+    c->win_queued = 0;
+}
+
 void rpl_codec_window_end(rpl_codec *c)
 {
     /* every frame of the window into the model, as rpl_coef_model_commit_frame() would one
@@ -279,16 +293,8 @@ void rpl_codec_window_end(rpl_codec *c)
     }
     memcpy(m->prev, w + row * (len - 1), bytes);
     c->win_queued += len;
-    if (c->win_pos < c->win_len) /* lookahead: it plays after the playing window */
-        return;
-    if (c->lookahead) {
-        int32_t *x = c->wplay;
-        c->wplay = c->wbuf;
-        c->wbuf = x;
-    }
-    c->win_len = c->win_queued;
-    c->win_pos = 0;
-    c->win_queued = 0;
+    if (c->win_pos == c->win_len) /* nothing plays: it plays now (else after the playing) */
+        play_queued(c);
 }
 
 void rpl_codec_release(rpl_codec *c, int drop_own)
@@ -302,15 +308,8 @@ void rpl_codec_release(rpl_codec *c, int drop_own)
 
 int rpl_codec_frame(rpl_codec *c, const rpl_pyramid **p, const rpl_quantizer **q)
 {
-    if (c->win_pos == c->win_len && c->win_queued) {
-        /* the queued window plays: its buffer becomes the playing one */
-        int32_t *x = c->wplay;
-        c->wplay = c->wbuf;
-        c->wbuf = x;
-        c->win_len = c->win_queued;
-        c->win_pos = 0;
-        c->win_queued = 0;
-    }
+    if (c->win_pos == c->win_len && c->win_queued)
+        play_queued(c);
     if (c->win_pos < c->win_len) {
         /* a frame of the window: its values are its row (committed already) */
         c->fq = c->wplay + (size_t)c->win_pos * 3 * c->nc;

@@ -244,11 +244,3 @@ int rpl_win_decode_part(rpl_win_model *wm, const rpl_coef_model *m, rpl_rc_dec *
     }
     return 1;
 }
-
-int rpl_win_decode(rpl_win_model *wm, const rpl_coef_model *m, rpl_rc_dec *rd, int32_t *out,
-                   size_t *bad_entry)
-{
-    rpl_win_cursor cur = {0, 0, 0};
-    const int st = rpl_win_decode_part(wm, m, rd, out, &cur, SIZE_MAX, bad_entry);
-    return st < 0 ? st : RPL_OK;
-}

@@ -1,5 +1,5 @@
 /* Internal: the context model of window coding (codec v4, docs/bitstream.md "Codec v4"),
- * shared by the encoder (src/encode/winenc.c) and the decoder (rpl_win_decode() below).
+ * shared by the encoder (src/encode/winenc.c) and the decoder (rpl_win_decode_part() below).
  *
  * A window is L consecutive P-frames of a block (L <= the stream's window W). Its
  * coefficients are coded band by band (common/coefmodel.h's bands, coarsest first), each
@@ -215,10 +215,5 @@ typedef struct rpl_win_cursor {
  * rpl_rc_dec_end()). No allocation. */
 int rpl_win_decode_part(rpl_win_model *wm, const rpl_coef_model *m, rpl_rc_dec *rd,
                         int32_t *out, rpl_win_cursor *cur, size_t budget, size_t *bad_entry);
-
-/** The whole window at once: rpl_win_decode_part() from the start without a budget;
- * RPL_OK or its error. */
-int rpl_win_decode(rpl_win_model *wm, const rpl_coef_model *m, rpl_rc_dec *rd, int32_t *out,
-                   size_t *bad_entry);
 
 #endif

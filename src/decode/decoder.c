@@ -81,9 +81,8 @@ struct rpl_decoder {
     int ahead;            /* 0; 1 a window chunk is held in abuf, waiting for room in the
                              window buffer; 2 a window is being decoded into it */
     uint32_t alen;        /* its frames */
-    uint32_t asize;       /* its payload's bytes (with the length byte: held) / its coded
-                             bytes (after the length byte: being decoded) */
-    int64_t aat;          /* its payload offset (held) / after the length byte */
+    uint32_t asize;       /* its payload's bytes (the length byte first) */
+    int64_t aat;          /* its payload's stream offset */
     rpl_rc_dec ard;       /* its range decoder, over abuf or the chunk */
     rpl_win_cursor acur;  /* how far its decoding is */
     int in_ahead;         /* fail() defers the error: frames before it still wait */
@@ -848,8 +847,8 @@ static void window_begin(rpl_decoder *d, const uint8_t *payload, uint32_t size, 
     rpl_rc_dec_init(&d->ard, payload + 1, size - 1); /* after the window's length */
     memset(&d->acur, 0, sizeof d->acur);
     d->alen = len;
-    d->asize = size - 1;
-    d->aat = at + 1;
+    d->asize = size;
+    d->aat = at;
     d->ahead = 2;
 }
 
@@ -864,7 +863,7 @@ static int window_part(rpl_decoder *d, size_t budget)
     if (k == 0)
         return RPL_OK;
     d->ahead = 0;
-    const int64_t at = d->aat + (int64_t)rpl_rc_dec_consumed(&d->ard);
+    const int64_t at = d->aat + 1 + (int64_t)rpl_rc_dec_consumed(&d->ard);
     if (k < 0)
         return fail(d, RPL_ERR_FORMAT, at,
                     "frames %u-%u: transform coefficient of coefficient %zu out of range", f,
@@ -874,7 +873,7 @@ static int window_part(rpl_decoder *d, size_t budget)
         return fail(d, st, at, "frames %u-%u: bad window data: %s", f, f + len - 1,
                     rpl_strerror(st));
     for (uint32_t t = 0; t < len; t++)
-        d->win_at[(f + t) % (2 * RPL_WIN_MAX)] = d->aat;
+        d->win_at[(f + t) % (2 * RPL_WIN_MAX)] = d->aat + 1;
     rpl_codec_window_end(&d->c);
     return RPL_OK;
 }
@@ -941,7 +940,7 @@ static uint64_t ahead_done(const rpl_decoder *d)
 
 static uint64_t ahead_total(const rpl_decoder *d)
 {
-    return d->nc + d->asize;
+    return d->nc + d->asize - 1; /* the coded bytes: after the length */
 }
 
 /* After a frame was handed out: a slice of the window being decoded ahead (all of it when

@@ -1,5 +1,5 @@
 /* Rate-distortion optimised coding of window bands; see winenc.h. The decisions only change
- * which integers are coded: rpl_win_decode() reads them whatever was decided. */
+ * which integers are coded: rpl_win_decode_part() reads them whatever was decided. */
 #include "encode/winenc.h"
 
 #include <math.h>
