@@ -42,9 +42,12 @@ void rpl_codec_free(rpl_codec *c)
     rpl_pyramid_work_free(&c->w);
     rpl_coef_model_free(&c->m);
     rpl_win_model_free(&c->wm);
-    if (c->wplay != c->wbuf)
-        rpl_free(c->mem, c->wplay);
     rpl_free(c->mem, c->wbuf);
+    rpl_win_store_free(&c->ws[0], c->mem);
+    rpl_win_store_free(&c->ws[1], c->mem);
+    rpl_free(c->mem, c->pbasis);
+    rpl_free(c->mem, c->rows[0]);
+    rpl_free(c->mem, c->rows[1]);
     rpl_hierarchy_free(&c->own);
     rpl_free(c->mem, c->qc);
     rpl_free(c->mem, c->recf);
@@ -95,16 +98,22 @@ int rpl_codec_init(rpl_codec *c, const rpl_codec_config *cfg, const rpl_hierarch
         goto fail;
     }
     c->nc = rpl_pyramid_ncoef(&c->pu, RPL_MODE_WAVELET);
-    const size_t wsize = sizeof(int32_t) * 3 * (c->nc ? c->nc : 1) * c->window;
-    if (!(c->qc = rpl_alloc(c->mem, sizeof(int32_t) * 3 * (c->nc ? c->nc : 1))) ||
-        (c->window &&
-         (!(c->wbuf = rpl_alloc(c->mem, wsize)) ||
-          !(c->wplay = c->lookahead ? rpl_alloc(c->mem, wsize) : c->wbuf) ||
-          rpl_win_model_init(&c->wm, c->mem, c->n + 1, c->nc) < 0 ||
-          rpl_win_model_bind(&c->wm, hs) < 0))) {
+    const size_t rsize = sizeof(int32_t) * 3 * (c->nc ? c->nc : 1);
+    if (!(c->qc = rpl_alloc(c->mem, rsize)) ||
+        (c->window && !c->lookahead && !(c->wbuf = rpl_alloc(c->mem, rsize * c->window))) ||
+        (c->lookahead && (rpl_win_store_init(&c->ws[0], c->mem, c->nc, c->window) < 0 ||
+                          rpl_win_store_init(&c->ws[1], c->mem, c->nc, c->window) < 0 ||
+                          !(c->pbasis = rpl_alloc(c->mem, sizeof *c->pbasis * RPL_WIN_KINDS)) ||
+                          !(c->rows[0] = rpl_alloc(c->mem, rsize)) ||
+                          !(c->rows[1] = rpl_alloc(c->mem, rsize)))) ||
+        (c->window && (rpl_win_model_init(&c->wm, c->mem, c->n + 1, c->nc) < 0 ||
+                       rpl_win_model_bind(&c->wm, hs) < 0))) {
         st = rpl_fail(dg, RPL_ERR_NOMEM, RPL_NOWHERE, "out of memory");
         goto fail;
     }
+    c->wplay = c->wbuf;
+    c->sfill = &c->ws[0];
+    c->splay = &c->ws[1];
     c->fq = rpl_coef_model_frame(&c->m);
     return RPL_OK;
 fail:
@@ -165,6 +174,17 @@ static void set_reference(rpl_codec *c)
 
 static void keep_hash(rpl_codec *c);
 
+/* No window plays or waits. */
+static void win_clear(rpl_codec *c)
+{
+    c->win_len = c->win_pos = c->win_queued = 0;
+    if (c->lookahead) {
+        rpl_win_store_clear(c->sfill);
+        rpl_win_store_clear(c->splay);
+        c->pw = c->pt = 0;
+    }
+}
+
 int rpl_codec_begin_block(rpl_codec *c, unsigned kind, unsigned weights,
                           const rpl_hierarchy *borrowed, rpl_hierarchy *taken, double coarse,
                           const double *steps, int first_block, rpl_diag *dg)
@@ -196,7 +216,7 @@ int rpl_codec_begin_block(rpl_codec *c, unsigned kind, unsigned weights,
     c->qw.step = c->wsteps;
     c->q.tangent_ratio = c->qi.tangent_ratio = c->qb.tangent_ratio = c->qw.tangent_ratio =
         c->tangent_ratio;
-    c->win_len = c->win_pos = c->win_queued = 0;
+    win_clear(c);
     c->first_block = first_block;
     c->kind = kind;
     c->in_block = 0;
@@ -256,18 +276,22 @@ void rpl_codec_window(rpl_codec *c, uint32_t len, const rpl_pyramid **p,
     rpl_win_model_set_len(&c->wm, len);
     c->wlen = len;
     c->wfill = c->win_queued; /* after the windows queued in wbuf */
+    if (c->lookahead)
+        rpl_win_store_begin(c->sfill, len);
     *p = &c->pd;
     *q = &c->qw;
 }
 
-/* The windows queued in wbuf start playing (the playing ones are over): with lookahead
- * their buffer becomes the playing one (one buffer without: it is both). */
+/* The windows queued start playing (the playing ones are over): with lookahead their
+ * store becomes the playing one (wbuf without: it is both). */
 static void play_queued(rpl_codec *c)
 {
     if (c->lookahead) {
-        int32_t *x = c->wplay;
-        c->wplay = c->wbuf;
-        c->wbuf = x;
+        rpl_win_store *x = c->splay;
+        c->splay = c->sfill;
+        c->sfill = x;
+        rpl_win_store_clear(x);
+        c->pw = c->pt = 0;
     }
     c->win_len = c->win_queued;
     c->win_pos = 0;
@@ -276,25 +300,58 @@ static void play_queued(rpl_codec *c)
 
 void rpl_codec_window_end(rpl_codec *c)
 {
-    /* every frame of the window into the model, as rpl_coef_model_commit_frame() would one
-     * at a time: each into the long-term history, the last two as q1 and q2 */
-    const uint32_t len = c->wlen;
-    const size_t row = 3 * c->nc, bytes = sizeof(int32_t) * row;
-    const int32_t *w = c->wbuf + row * c->wfill;
-    rpl_coef_model *m = &c->m;
-    for (uint32_t t = 0; t < len; t++)
-        rpl_coef_model_end_frame(m, w + row * t);
-    int32_t *q1 = m->prev;
-    if (len >= 2) {
-        memcpy(m->prev2, w + row * (len - 2), bytes);
-    } else {
-        m->prev = m->prev2; /* q2 is the old q1 */
-        m->prev2 = q1;
-    }
-    memcpy(m->prev, w + row * (len - 1), bytes);
-    c->win_queued += len;
+    /* its frames enter the model one at a time as they end (rpl_codec_end_frame()) */
+    c->win_queued += c->wlen;
     if (c->win_pos == c->win_len) /* nothing plays: it plays now (else after the playing) */
         play_queued(c);
+}
+
+/* The values of the next frame of the playing windows into c->fq: wbuf's row, or (with
+ * lookahead) computed from the store, the bases set to its window's length. */
+static void window_frame(rpl_codec *c)
+{
+    c->fq_prev = c->fq;
+    if (!c->lookahead) {
+        c->fq = c->wplay + (size_t)c->win_pos * 3 * c->nc;
+        c->fw_len = c->win_len; /* one window at a time */
+        c->fw_last = c->win_pos + 1 == c->win_len;
+        return;
+    }
+    const rpl_win_store *s = c->splay;
+    if (c->pt == s->win[c->pw].len) {
+        c->pw++;
+        c->pt = 0;
+    }
+    const uint32_t len = s->win[c->pw].len;
+    if (c->plen != len) {
+        for (unsigned k = 0; k < RPL_WIN_KINDS; k++)
+            rpl_win_basis_init(&c->pbasis[k], len, k);
+        c->plen = len;
+    }
+    c->row_sel ^= 1;
+    rpl_win_frame(s, c->pw, c->pt, c->pbasis, &c->m, c->rows[c->row_sel]);
+    c->fq = c->rows[c->row_sel];
+    c->fw_len = len;
+    c->fw_last = ++c->pt == len;
+}
+
+/* A window's frame ends: into the long-term history, and after the window's last frame its
+ * last two frames become q1 and q2 (the old q1 q2 when the window has one frame). */
+static void window_commit(rpl_codec *c)
+{
+    rpl_coef_model *m = &c->m;
+    rpl_coef_model_end_frame(m, c->fq);
+    if (!c->fw_last)
+        return;
+    const size_t bytes = sizeof(int32_t) * 3 * c->nc;
+    int32_t *q1 = m->prev;
+    if (c->fw_len >= 2) {
+        memcpy(m->prev2, c->fq_prev, bytes);
+    } else {
+        m->prev = m->prev2;
+        m->prev2 = q1;
+    }
+    memcpy(m->prev, c->fq, bytes);
 }
 
 void rpl_codec_release(rpl_codec *c, int drop_own)
@@ -311,8 +368,8 @@ int rpl_codec_frame(rpl_codec *c, const rpl_pyramid **p, const rpl_quantizer **q
     if (c->win_pos == c->win_len && c->win_queued)
         play_queued(c);
     if (c->win_pos < c->win_len) {
-        /* a frame of the window: its values are its row (committed already) */
-        c->fq = c->wplay + (size_t)c->win_pos * 3 * c->nc;
+        /* a frame of the window: its values are its row */
+        window_frame(c);
         if (++c->win_pos == c->win_len && !c->win_queued)
             c->win_len = c->win_pos = 0;
         *p = c->fp = &c->pd;
@@ -349,10 +406,12 @@ int rpl_codec_end_frame(rpl_codec *c, const double *rec, size_t *bad_vertex, rpl
     if (!c->in_frame || ((iframe || (block_iframe && c->window)) && !rec))
         return rpl_fail(dg, RPL_ERR_INVALID_ARG, RPL_NOWHERE, "a frame ended wrongly");
     c->in_frame = 0;
-    /* the frame's coefficients (both sides put them there), unless its window committed
-     * them already, become q1 for the next frame and join the long-term history; c->fq
-     * still points at them (rpl_codec_state_hash() hashes them when asked) */
-    if (!windowed)
+    /* the frame's coefficients (both sides put them there) become q1 for the next frame
+     * (a window's once the window is over) and join the long-term history; c->fq still
+     * points at them (rpl_codec_state_hash() hashes them when asked) */
+    if (windowed)
+        window_commit(c);
+    else
         rpl_coef_model_commit_frame(&c->m);
     c->in_block++;
     c->hashed = 0;
@@ -426,7 +485,7 @@ int rpl_codec_fork(rpl_codec *dst, const rpl_codec *src)
         dst->qw = src->qw;
         dst->qw.step = dst->wsteps;
     }
-    dst->win_len = dst->win_pos = dst->win_queued = 0;
+    win_clear(dst);
     dst->fq = rpl_coef_model_frame(&dst->m);
     dst->first_block = src->first_block;
     dst->kind = src->kind;
@@ -443,7 +502,7 @@ void rpl_codec_forget_previous(rpl_codec *c)
     keep_hash(c);
     c->have_prev = 0;
     c->in_frame = 0;
-    c->win_len = c->win_pos = c->win_queued = 0;
+    win_clear(c);
 }
 
 /* A 64-bit multiply-xorshift mix of a 32-bit word into a state (exact integer arithmetic:

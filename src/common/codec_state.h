@@ -47,15 +47,19 @@
  *
  * Window coding (codec v4, a stream window W > 0: common/winmodel.h): a block's P-frames come
  * in windows of up to W frames; rpl_codec_windowed() says the next chunk is one,
- * rpl_codec_window() begins it, the coder fills c->wbuf with its frames' fixed-point values
+ * rpl_codec_window() begins it; the encoder fills c->wbuf with its frames' fixed-point values
  * (2^RPL_WIN_FRAC per step: the references set at an I-frame or a seamless block start are
- * scaled so), rpl_codec_window_end() commits them all to the coefficient model at once (the
- * next window's predictions read only the model, never the frames still to be played), and
- * each frame then runs through rpl_codec_frame() / rpl_codec_end_frame() as any other,
- * synthesised with the window quantiser qw (q's steps / 2^RPL_WIN_FRAC). With a second
- * window buffer (rpl_codec_config.lookahead, the decoder's) the next window of the block may
- * be decoded while the frames of the one before it are still being played: it waits
- * (queued) and plays after them.
+ * scaled so), the decoder (rpl_codec_config.lookahead) entropy-decodes its transform
+ * coefficients into a store (rpl_codec_window_store(), common/winmodel.h), and
+ * rpl_codec_window_end() queues it. Each frame then runs through rpl_codec_frame() /
+ * rpl_codec_end_frame() as any other, synthesised with the window quantiser qw (q's steps /
+ * 2^RPL_WIN_FRAC): rpl_codec_frame() takes its values from wbuf or computes them from the
+ * store (prediction plus the inverse transform at that frame: the same integers), and
+ * rpl_codec_end_frame() commits it to the coefficient model, as both sides do: into the
+ * long-term history at once, as q1 and q2 only after the window's last frame (the window's
+ * predictions are of the frames before it). The decoder's next windows, of this block or
+ * of the next random-access one, are entropy-decoded while the frames before them play
+ * (their predictions are not needed for that): they wait (queued) and play after them.
  *
  * Memory: both pyramids live for as long as the hierarchy does (a random-access block on the
  * same hierarchy rebuilds only pd); allocation happens in rpl_codec_init() (with windows the
@@ -101,9 +105,23 @@ typedef struct rpl_codec {
     /* window coding (v4 with a window W > 0, common/winmodel.h) */
     uint32_t window;            /**< W: 0 = every P-frame on its own */
     rpl_win_model wm;           /**< its contexts (when window > 0) */
-    int32_t *wbuf;              /**< W * 3 * nc: the window being coded (fixed-point) */
-    int32_t *wplay;             /**< the window being played: wbuf, or with lookahead the
-                                     second buffer (swapped with wbuf as a window starts) */
+    int32_t *wbuf;              /**< W * 3 * nc: the window being coded (fixed-point; the
+                                     encoder's: without lookahead) */
+    int32_t *wplay;             /**< the window being played: wbuf */
+    /* with lookahead (the decoder's) windows are entropy-decoded into a store and each
+     * frame's values computed from it as the frame begins (rpl_win_frame()) */
+    rpl_win_store ws[2];        /**< the two stores: */
+    rpl_win_store *sfill;       /**< the windows being decoded and queued, */
+    rpl_win_store *splay;       /**< the windows playing */
+    uint32_t pw, pt;            /**< the playing window of splay, its next frame */
+    rpl_win_basis *pbasis;      /**< RPL_WIN_KINDS: the bases of the playing window's length */
+    uint32_t plen;              /**< that length (0: none yet) */
+    int32_t *rows[2];           /**< 3 * nc each: the frames' values, alternately */
+    int row_sel;                /**< rows[row_sel] holds the frame begun */
+    const int32_t *fq_prev;     /**< the frame before it, when of the same window */
+    uint32_t fw_len;            /**< the window of the frame begun: its L, */
+    int fw_last;                /**< and 1 when the frame is its last (then q1 and q2 of the
+                                     model become the window's last two frames) */
     double wsteps[RPL_HIER_MAX_LEVELS];
     rpl_quantizer qw;           /**< the window frames': q's steps * 2^-RPL_WIN_FRAC */
     uint32_t win_len, win_pos;  /**< the frames in wplay to play (one window or, with
@@ -204,12 +222,19 @@ int rpl_codec_windowed(const rpl_codec *c);
 void rpl_codec_window(rpl_codec *c, uint32_t len, const rpl_pyramid **p,
                       const rpl_quantizer **q);
 
-/** The window begun by rpl_codec_window() is in c->wbuf: its frames are committed to the
- * coefficient model (q1, q2, the long-term history: what predicts the next window), and it
- * plays now or, when a window is still playing (lookahead), after it. Each of its frames
- * then runs through rpl_codec_frame() / rpl_codec_end_frame() as any other, its
- * coefficients a row of the window. No allocation. */
+/** The window begun by rpl_codec_window() is in c->wbuf (or, with lookahead, in
+ * rpl_codec_window_store()): it plays now or, when a window is still playing (lookahead),
+ * after it. Each of its frames then runs through rpl_codec_frame() / rpl_codec_end_frame()
+ * as any other, its coefficients a row of the window, committed to the model frame by
+ * frame. No allocation. */
 void rpl_codec_window_end(rpl_codec *c);
+
+/** With lookahead: the store the window begun by rpl_codec_window() is decoded into
+ * (rpl_win_decode_part()). */
+static inline rpl_win_store *rpl_codec_window_store(const rpl_codec *c)
+{
+    return c->sfill;
+}
 
 /** 1 when a window of len frames fits in wbuf after the windows queued there (always when
  * none is queued). */
@@ -230,11 +255,19 @@ static inline uint32_t rpl_codec_window_left(const rpl_codec *c)
     return c->win_len - c->win_pos + c->win_queued;
 }
 
+/** 1 when long modes may be coded in the window begun by rpl_codec_window() (len frames):
+ * its first frame is the block's m.t + rpl_codec_window_left() (the frames queued before
+ * it are not committed yet). */
+static inline int rpl_codec_window_long_ok(const rpl_codec *c, uint32_t len)
+{
+    return rpl_win_long_ok_at(&c->m, c->m.t + rpl_codec_window_left(c), len);
+}
+
 /** The next frame's pyramid and quantiser; returns 1 for the block's I-frame (the first
  * frame of a random-access block: intra coefficients, geometry-free weights), else 0. The
- * frame's coefficients are then rpl_codec_frame_values(): for a frame of a committed window
- * (rpl_codec_window_end()) its row of the window, else the model's frame array, which the
- * caller fills. */
+ * frame's coefficients are then rpl_codec_frame_values(): for a frame of a queued window
+ * (rpl_codec_window_end()) its row of the window (computed now from the store with
+ * lookahead), else the model's frame array, which the caller fills. */
 int rpl_codec_frame(rpl_codec *c, const rpl_pyramid **p, const rpl_quantizer **q);
 
 /** The coefficients of the frame begun by rpl_codec_frame() (3 * nc). */

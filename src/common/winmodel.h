@@ -118,11 +118,17 @@ void rpl_win_model_reset(rpl_win_model *wm);
 /** The next window has L frames: the bases of that length (computed only when L changes). */
 void rpl_win_model_set_len(rpl_win_model *wm, uint32_t len);
 
-/** 1 when band modes may be long in the next window of L frames (the coefficient model m
- * holds lag >= L frames of the block before it). */
+/** 1 when band modes may be long in a window of L frames whose first frame is frame t0 of
+ * the block (the coefficient model m holds lag >= L frames of the block before it). */
+static inline int rpl_win_long_ok_at(const rpl_coef_model *m, uint32_t t0, uint32_t len)
+{
+    return m->lag >= len && t0 >= m->lag;
+}
+
+/** rpl_win_long_ok_at() for the window that starts at the model's next frame (m->t). */
 static inline int rpl_win_long_ok(const rpl_coef_model *m, uint32_t len)
 {
-    return m->lag >= len && m->t >= m->lag;
+    return rpl_win_long_ok_at(m, m->t, len);
 }
 
 /** The prediction of entry i over the window (L = wm->len values into p) in mode, from the
@@ -195,6 +201,54 @@ static inline rpl_rc_wide_ctx *rpl_win_wctx(const rpl_win_model *wm, unsigned c,
     return &wm->wctx[s];
 }
 
+/** The bands a window can have (a hierarchy's levels). */
+#define RPL_WIN_MAX_BANDS 64
+
+/** One entropy-decoded window of a store (rpl_win_store): its length, its bands' modes and
+ * where its coefficients are in the store's arrays. */
+typedef struct rpl_win_coded {
+    uint32_t len;
+    size_t val_at;                    /**< its first transform coefficient in val */
+    size_t nk_at;                     /**< its ncoef counts in nk */
+    uint8_t mode[RPL_WIN_MAX_BANDS];  /**< each band's mode (RPL_COEF_*) */
+} rpl_win_coded;
+
+/** Windows entropy-decoded but not inverted (the decoder's; docs/bitstream.md "Codec v4"):
+ * several in a row, at most W frames in all. Per window and coefficient j, nk[j] = the
+ * frequencies it holds (its coded groups' end, at most L; band 0: all L, the neighbours'
+ * prediction included), and its three entries' nk transform coefficients one after the
+ * other in val, coefficient after coefficient. A frame's values are computed from them when
+ * it plays (rpl_win_frame()), so a window is decoded without the predictions that the
+ * frames before it still have to set.
+ * Memory: val 3 * ncoef * W int32 (a window's coefficients fill at most 3 ncoef L), nk
+ * ncoef * W bytes (a window takes ncoef: at most W windows of one frame), allocated by
+ * rpl_win_store_init(). Threads: one store per codec state. */
+typedef struct rpl_win_store {
+    int32_t *val;
+    uint8_t *nk;
+    size_t ncoef;
+    uint32_t cap;                     /**< W: the frames it holds at most */
+    uint32_t nwin, frames;            /**< its windows and their frames */
+    size_t nval;                      /**< val's entries in use */
+    rpl_win_coded win[RPL_WIN_MAX];
+} rpl_win_store;
+
+/** Allocates a store for ncoef coefficients and W = cap frames from mem (s zeroed first).
+ * RPL_OK or RPL_ERR_NOMEM (then s holds nothing). */
+int rpl_win_store_init(rpl_win_store *s, rpl_mem *mem, size_t ncoef, uint32_t cap);
+void rpl_win_store_free(rpl_win_store *s, rpl_mem *mem);
+
+/** Empties the store (no window). */
+static inline void rpl_win_store_clear(rpl_win_store *s)
+{
+    s->nwin = s->frames = 0;
+    s->nval = 0;
+}
+
+/** Begins a window of len frames at the store's end (s->frames + len <= s->cap: checked by
+ * the caller); rpl_win_decode_part() fills it. */
+void rpl_win_store_begin(rpl_win_store *s, uint32_t len);
+
 /** Where a window's decoding stands (rpl_win_decode_part()): the band, its next
  * coefficient, whether the band's mode has been read. Zeroed: the window's start. */
 typedef struct rpl_win_cursor {
@@ -203,17 +257,29 @@ typedef struct rpl_win_cursor {
     int mode_read;
 } rpl_win_cursor;
 
-/** Decodes the next coefficients of one window of wm->len frames (set with
+/** Entropy-decodes the next coefficients of one window of wm->len frames (set with
  * rpl_win_model_set_len()) from rd, from where cur stands, at most `budget` of them (a
- * band's mode counts as none): frame t's values (3 * ncoef int32, fixed-point) into
- * out + t * 3 * ncoef. The caller keeps rd, cur and out between calls and changes nothing in
- * wm or m meanwhile: so a window can be decoded in slices, the same values as at once. m is
- * the codec's coefficient model, holding the frames before the window (read only). Returns
- * 1 when the window is complete, 0 when the budget ran out first, or RPL_ERR_FORMAT with
- * *bad_entry set (the entry index) when a transform coefficient leaves
- * [-RPL_QUANT_MAX, RPL_QUANT_MAX] (the range decoder's error is checked by the caller with
- * rpl_rc_dec_end()). No allocation. */
+ * band's mode counts as none), into the last window of s (rpl_win_store_begin(), of
+ * wm->len frames). lok: long modes may be coded (rpl_win_long_ok_at() of the window's first
+ * frame). The caller keeps rd, cur and s between calls and changes nothing in wm meanwhile:
+ * so a window can be decoded in slices, the same values as at once. Of m (read only) only
+ * the hierarchy's shape is read (bands, parents): not its predictions, so a window can be
+ * decoded while the frames before it are still to play. Returns 1 when the window is
+ * complete, 0 when the budget ran out first, or RPL_ERR_FORMAT with *bad_entry set (the
+ * entry index) when a transform coefficient leaves [-RPL_QUANT_MAX, RPL_QUANT_MAX] (the
+ * range decoder's error is checked by the caller with rpl_rc_dec_end()). No allocation. */
 int rpl_win_decode_part(rpl_win_model *wm, const rpl_coef_model *m, rpl_rc_dec *rd,
-                        int32_t *out, rpl_win_cursor *cur, size_t budget, size_t *bad_entry);
+                        rpl_win_store *s, int lok, rpl_win_cursor *cur, size_t budget,
+                        size_t *bad_entry);
+
+/** Frame t of window w of s (fixed-point, 3 * ncoef values into row): each entry's
+ * prediction plus its inverse transform at t, the same integers as rpl_win_inverse() of the
+ * window gives at row t (exact integer sums). basis: the two bases of the window's length
+ * (RPL_WIN_KINDS, rpl_win_basis_init()). m holds the frames before frame t of the window in
+ * its long-term history (slot m->t % lag is frame t's lag-th predecessor: m->t is the frame's
+ * index in the block) and, as q1 and q2, the two before the window (they are committed only
+ * after its last frame: common/codec_state.h). No allocation. */
+void rpl_win_frame(const rpl_win_store *s, uint32_t w, uint32_t t, const rpl_win_basis *basis,
+                   const rpl_coef_model *m, int32_t *row);
 
 #endif

@@ -85,6 +85,7 @@ struct rpl_decoder {
     int64_t aat;          /* its payload's stream offset */
     rpl_rc_dec ard;       /* its range decoder, over abuf or the chunk */
     rpl_win_cursor acur;  /* how far its decoding is */
+    int alok;             /* long modes may be coded in it (rpl_codec_window_long_ok()) */
     int in_ahead;         /* fail() defers the error: frames before it still wait */
     uint32_t windows_ahead, windows_at_once; /* window chunks decoded each way (tests) */
     int later;            /* a deferred error: raised once the frames before it are out
@@ -843,6 +844,7 @@ static void window_begin(rpl_decoder *d, const uint8_t *payload, uint32_t size, 
 {
     const rpl_pyramid *pf;
     const rpl_quantizer *qf;
+    d->alok = rpl_codec_window_long_ok(&d->c, len); /* before it is queued */
     rpl_codec_window(&d->c, len, &pf, &qf);
     rpl_rc_dec_init(&d->ard, payload + 1, size - 1); /* after the window's length */
     memset(&d->acur, 0, sizeof d->acur);
@@ -858,8 +860,8 @@ static int window_part(rpl_decoder *d, size_t budget)
 {
     const uint32_t f = d->frames_done + rpl_codec_window_left(&d->c), len = d->alen;
     size_t bad = 0;
-    const int k = rpl_win_decode_part(&d->c.wm, &d->c.m, &d->ard, rpl_codec_window_rows(&d->c),
-                                      &d->acur, budget, &bad);
+    const int k = rpl_win_decode_part(&d->c.wm, &d->c.m, &d->ard, rpl_codec_window_store(&d->c),
+                                      d->alok, &d->acur, budget, &bad);
     if (k == 0)
         return RPL_OK;
     d->ahead = 0;
