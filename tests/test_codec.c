@@ -641,7 +641,7 @@ static void decode_ahead(const uint8_t *s, size_t n, uint32_t nv, uint32_t nf, s
             if (in.pos < in.size)
                 st = rpl_decoder_push(d, &in);
         } while (st >= 0 && in.pos == in.size && in.size < n);
-        assert_true(st >= 0);
+        if (st < 0) fail_msg("push %d at frame %u: %s", st, f, rpl_decoder_error_message(d));
         rpl_frame_out o = {.xyz = out + 3 * (size_t)nv * (f < nf ? f : 0),
                            .xyz_stride = 12, .xyz_capacity = sizeof(float) * 3 * nv};
         st = rpl_decoder_read_frame(d, &o);

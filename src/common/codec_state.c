@@ -45,7 +45,6 @@ void rpl_codec_free(rpl_codec *c)
     rpl_free(c->mem, c->wbuf);
     rpl_win_store_free(&c->ws[0], c->mem);
     rpl_win_store_free(&c->ws[1], c->mem);
-    rpl_free(c->mem, c->pbasis);
     rpl_free(c->mem, c->rows[0]);
     rpl_free(c->mem, c->rows[1]);
     rpl_hierarchy_free(&c->own);
@@ -103,7 +102,6 @@ int rpl_codec_init(rpl_codec *c, const rpl_codec_config *cfg, const rpl_hierarch
         (c->window && !c->lookahead && !(c->wbuf = rpl_alloc(c->mem, rsize * c->window))) ||
         (c->lookahead && (rpl_win_store_init(&c->ws[0], c->mem, c->nc, c->window) < 0 ||
                           rpl_win_store_init(&c->ws[1], c->mem, c->nc, c->window) < 0 ||
-                          !(c->pbasis = rpl_alloc(c->mem, sizeof *c->pbasis * RPL_WIN_KINDS)) ||
                           !(c->rows[0] = rpl_alloc(c->mem, rsize)) ||
                           !(c->rows[1] = rpl_alloc(c->mem, rsize)))) ||
         (c->window && (rpl_win_model_init(&c->wm, c->mem, c->n + 1, c->nc) < 0 ||
@@ -178,6 +176,7 @@ static void keep_hash(rpl_codec *c);
 static void win_clear(rpl_codec *c)
 {
     c->win_len = c->win_pos = c->win_queued = 0;
+    c->xheld = 0;
     if (c->lookahead) {
         rpl_win_store_clear(c->sfill);
         rpl_win_store_clear(c->splay);
@@ -216,7 +215,15 @@ int rpl_codec_begin_block(rpl_codec *c, unsigned kind, unsigned weights,
     c->qw.step = c->wsteps;
     c->q.tangent_ratio = c->qi.tangent_ratio = c->qb.tangent_ratio = c->qw.tangent_ratio =
         c->tangent_ratio;
-    win_clear(c);
+    const int held = c->xheld && kind == RPL_BLCK_STREAM; /* its first windows, decoded */
+    if (held) {
+        c->win_len = c->win_pos = 0; /* the last block's are over; the queued ones wait */
+        rpl_win_store_clear(c->splay);
+        c->pw = c->pt = 0;
+        c->xheld = 0;
+    } else {
+        win_clear(c);
+    }
     c->first_block = first_block;
     c->kind = kind;
     c->in_block = 0;
@@ -260,9 +267,15 @@ int rpl_codec_begin_block(rpl_codec *c, unsigned kind, unsigned weights,
                   (c->window && (st = rpl_win_model_bind(&c->wm, c->cur)) < 0)))
         return rpl_fail(dg, st, RPL_NOWHERE, "the coefficient model: %s", rpl_strerror(st));
     rpl_coef_model_reset(&c->m);
-    if (c->window)
+    if (c->window && !held) /* else reset when its first window was begun (rpl_codec_cross) */
         rpl_win_model_reset(&c->wm);
     return RPL_OK;
+}
+
+void rpl_codec_cross(rpl_codec *c)
+{
+    rpl_win_model_reset(&c->wm);
+    c->xheld = 1;
 }
 
 int rpl_codec_windowed(const rpl_codec *c)
@@ -302,12 +315,14 @@ void rpl_codec_window_end(rpl_codec *c)
 {
     /* its frames enter the model one at a time as they end (rpl_codec_end_frame()) */
     c->win_queued += c->wlen;
-    if (c->win_pos == c->win_len) /* nothing plays: it plays now (else after the playing) */
+    /* nothing plays: it plays now (else after the playing; the next block's after its
+     * I-frame) */
+    if (c->win_pos == c->win_len && !c->xheld)
         play_queued(c);
 }
 
 /* The values of the next frame of the playing windows into c->fq: wbuf's row, or (with
- * lookahead) computed from the store, the bases set to its window's length. */
+ * lookahead) its prediction plus its row of the store. */
 static void window_frame(rpl_codec *c)
 {
     c->fq_prev = c->fq;
@@ -323,13 +338,8 @@ static void window_frame(rpl_codec *c)
         c->pt = 0;
     }
     const uint32_t len = s->win[c->pw].len;
-    if (c->plen != len) {
-        for (unsigned k = 0; k < RPL_WIN_KINDS; k++)
-            rpl_win_basis_init(&c->pbasis[k], len, k);
-        c->plen = len;
-    }
     c->row_sel ^= 1;
-    rpl_win_frame(s, c->pw, c->pt, c->pbasis, &c->m, c->rows[c->row_sel]);
+    rpl_win_frame(s, c->pw, c->pt, &c->m, c->rows[c->row_sel]);
     c->fq = c->rows[c->row_sel];
     c->fw_len = len;
     c->fw_last = ++c->pt == len;
@@ -365,9 +375,10 @@ void rpl_codec_release(rpl_codec *c, int drop_own)
 
 int rpl_codec_frame(rpl_codec *c, const rpl_pyramid **p, const rpl_quantizer **q)
 {
-    if (c->win_pos == c->win_len && c->win_queued)
+    const int iframe = c->in_block == 0 && c->kind != RPL_BLCK_SEAMLESS;
+    if (!iframe && c->win_pos == c->win_len && c->win_queued) /* queued windows wait for it */
         play_queued(c);
-    if (c->win_pos < c->win_len) {
+    if (!iframe && c->win_pos < c->win_len) {
         /* a frame of the window: its values are its row */
         window_frame(c);
         if (++c->win_pos == c->win_len && !c->win_queued)
@@ -378,7 +389,6 @@ int rpl_codec_frame(rpl_codec *c, const rpl_pyramid **p, const rpl_quantizer **q
         return 0;
     }
     c->fq = rpl_coef_model_frame(&c->m);
-    const int iframe = c->in_block == 0 && c->kind != RPL_BLCK_SEAMLESS;
     *p = iframe ? &c->pu : &c->pd;
     *q = iframe ? &c->qi : &c->q;
     c->in_frame = 1 + iframe;

@@ -54,7 +54,8 @@
  * rpl_codec_window_end() queues it. Each frame then runs through rpl_codec_frame() /
  * rpl_codec_end_frame() as any other, synthesised with the window quantiser qw (q's steps /
  * 2^RPL_WIN_FRAC): rpl_codec_frame() takes its values from wbuf or computes them from the
- * store (prediction plus the inverse transform at that frame: the same integers), and
+ * store (its prediction plus its residuals, the inverse transform the store holds: the
+ * same integers), and
  * rpl_codec_end_frame() commits it to the coefficient model, as both sides do: into the
  * long-term history at once, as q1 and q2 only after the window's last frame (the window's
  * predictions are of the frames before it). The decoder's next windows, of this block or
@@ -114,8 +115,6 @@ typedef struct rpl_codec {
     rpl_win_store *sfill;       /**< the windows being decoded and queued, */
     rpl_win_store *splay;       /**< the windows playing */
     uint32_t pw, pt;            /**< the playing window of splay, its next frame */
-    rpl_win_basis *pbasis;      /**< RPL_WIN_KINDS: the bases of the playing window's length */
-    uint32_t plen;              /**< that length (0: none yet) */
     int32_t *rows[2];           /**< 3 * nc each: the frames' values, alternately */
     int row_sel;                /**< rows[row_sel] holds the frame begun */
     const int32_t *fq_prev;     /**< the frame before it, when of the same window */
@@ -131,6 +130,8 @@ typedef struct rpl_codec {
     uint32_t win_queued;        /**< lookahead: the frames of committed windows in wbuf's
                                      first rows, which play after wplay's (0: none) */
     int lookahead;              /**< two window buffers (rpl_codec_config) */
+    int xheld;                  /**< the windows queued are the next random-access block's
+                                     (rpl_codec_cross()): they wait for its I-frame */
     const int32_t *fq;          /**< the frame begun: its coefficients (the model's frame
                                      array, or a row of wplay) */
     unsigned version;           /**< the coder version */
@@ -229,6 +230,14 @@ void rpl_codec_window(rpl_codec *c, uint32_t len, const rpl_pyramid **p,
  * frame. No allocation. */
 void rpl_codec_window_end(rpl_codec *c);
 
+/** With lookahead, when every window of the current block is playing (none queued): the
+ * windows begun from now on are the next block's, a random-access block on HIER's hierarchy
+ * (RPL_BLCK_STREAM) whose BLCK and I-frame the caller holds; the window model starts that
+ * block now (rpl_win_model_reset(): the current block's windows are decoded). They wait
+ * until that block has begun (rpl_codec_begin_block() keeps them) and its I-frame has been
+ * ended: its re-analysis is what they are predicted from. No allocation. */
+void rpl_codec_cross(rpl_codec *c);
+
 /** With lookahead: the store the window begun by rpl_codec_window() is decoded into
  * (rpl_win_decode_part()). */
 static inline rpl_win_store *rpl_codec_window_store(const rpl_codec *c)
@@ -249,10 +258,11 @@ static inline int32_t *rpl_codec_window_rows(const rpl_codec *c)
     return c->wbuf + (size_t)c->wfill * 3 * c->nc;
 }
 
-/** Frames of committed windows not begun yet (the playing ones' and the queued ones'). */
+/** Frames of the block's queued windows not begun yet (the playing ones' and the queued
+ * ones'; not those of the next block's, rpl_codec_cross()). */
 static inline uint32_t rpl_codec_window_left(const rpl_codec *c)
 {
-    return c->win_len - c->win_pos + c->win_queued;
+    return c->win_len - c->win_pos + (c->xheld ? 0 : c->win_queued);
 }
 
 /** 1 when long modes may be coded in the window begun by rpl_codec_window() (len frames):

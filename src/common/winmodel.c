@@ -172,21 +172,15 @@ int rpl_win_store_init(rpl_win_store *s, rpl_mem *mem, size_t ncoef, uint32_t ca
     memset(s, 0, sizeof *s);
     s->ncoef = ncoef;
     s->cap = cap;
-    s->val = rpl_alloc(mem, sizeof *s->val * 3 * (ncoef ? ncoef : 1) * cap);
-    s->nk = rpl_alloc(mem, (ncoef ? ncoef : 1) * cap);
-    if (!s->val || !s->nk) {
-        rpl_win_store_free(s, mem);
-        return RPL_ERR_NOMEM;
-    }
-    return RPL_OK;
+    s->res = rpl_alloc(mem, sizeof *s->res * 3 * (ncoef ? ncoef : 1) * cap);
+    return s->res ? RPL_OK : RPL_ERR_NOMEM;
 }
 
 void rpl_win_store_free(rpl_win_store *s, rpl_mem *mem)
 {
     if (!s)
         return;
-    rpl_free(mem, s->val);
-    rpl_free(mem, s->nk);
+    rpl_free(mem, s->res);
     memset(s, 0, sizeof *s);
 }
 
@@ -194,39 +188,37 @@ void rpl_win_store_begin(rpl_win_store *s, uint32_t len)
 {
     rpl_win_coded *w = &s->win[s->nwin++];
     w->len = len;
-    w->val_at = s->nval;
-    w->nk_at = (size_t)(s->nwin - 1) * s->ncoef;
+    w->row = s->frames;
     s->frames += len;
 }
 
-/* Coefficient j of band b (mode, ng frequency groups) into window w of s: its top, then
- * each entry's transform coefficients. RPL_OK or RPL_ERR_FORMAT. */
+/* Coefficient j of band b (mode, ng frequency groups) into rows out: its top, then each
+ * entry's transform coefficients and residual trajectory. RPL_OK or RPL_ERR_FORMAT. */
 static int decode_coef(rpl_win_model *wm, const rpl_coef_model *m, rpl_rc_dec *rd,
-                       rpl_win_store *s, rpl_win_coded *w, uint32_t b, size_t j, unsigned mode,
-                       unsigned ng, size_t *bad_entry)
+                       int32_t *out, uint32_t b, size_t j, unsigned mode, unsigned ng,
+                       size_t *bad_entry)
 {
     const uint32_t L = wm->len;
+    const size_t row = 3 * m->ncoef;
+    const rpl_win_basis *basis = &wm->basis[rpl_win_mode_kind(mode)];
     unsigned top = 0;
     while (top < ng && rpl_rc_dec_bit(rd, rpl_win_top_ctx(wm, m, b, j, top)))
         top++;
     const unsigned ptop = rpl_win_parent_top(wm, m, j);
     wm->top[j] = (uint8_t)top;
-    const uint32_t nk = b == 0 ? L
-                        : top  ? (rpl_win_group_end(top - 1) < L ? rpl_win_group_end(top - 1) : L)
-                               : 0;
-    s->nk[w->nk_at + j] = (uint8_t)nk;
-    int32_t *coef = s->val + s->nval;
-    for (unsigned c = 0; c < 3; c++, coef += nk) {
+    const uint32_t nk = top ? rpl_win_group_end(top - 1) < L ? rpl_win_group_end(top - 1) : L
+                            : 0;
+    for (unsigned c = 0; c < 3; c++) {
         const size_t i = 3 * j + c;
+        int32_t coef[RPL_WIN_MAX];
         int32_t prev = 0;
         if (b == 0) {
             /* wide residuals from the neighbours' prediction, at every frequency (the
-             * prediction stands where none is coded: top's groups end at nc) */
-            const uint32_t nc = top ? rpl_win_group_end(top - 1) : 0;
+             * prediction stands where none is coded) */
             int32_t *c0 = wm->c0 + i * RPL_WIN_MAX;
             for (uint32_t k = 0; k < L; k++) {
                 const int32_t r =
-                    k < nc ? rpl_rc_dec_wide(rd, rpl_win_wctx(wm, c, k, prev, mode)) : 0;
+                    k < nk ? rpl_rc_dec_wide(rd, rpl_win_wctx(wm, c, k, prev, mode)) : 0;
                 const int64_t v = (int64_t)r + rpl_win_tpred(wm, j, c, k);
                 if (v > RPL_QUANT_MAX || v < -RPL_QUANT_MAX) {
                     *bad_entry = i;
@@ -235,6 +227,7 @@ static int decode_coef(rpl_win_model *wm, const rpl_coef_model *m, rpl_rc_dec *r
                 coef[k] = c0[k] = (int32_t)v;
                 prev = r;
             }
+            rpl_win_residual(basis, coef, L, out + i, row);
             continue;
         }
         for (uint32_t k = 0; k < nk; k++) {
@@ -245,8 +238,8 @@ static int decode_coef(rpl_win_model *wm, const rpl_coef_model *m, rpl_rc_dec *r
             }
             coef[k] = prev = v;
         }
+        rpl_win_residual(basis, coef, nk, out + i, row);
     }
-    s->nval += 3 * (size_t)nk;
     return RPL_OK;
 }
 
@@ -256,6 +249,7 @@ int rpl_win_decode_part(rpl_win_model *wm, const rpl_coef_model *m, rpl_rc_dec *
 {
     const unsigned ng = rpl_win_group(wm->len - 1) + 1;
     rpl_win_coded *w = &s->win[s->nwin - 1];
+    int32_t *out = s->res + (size_t)w->row * 3 * s->ncoef;
     for (; cur->band < m->nbands; cur->band++, cur->mode_read = 0) {
         const uint32_t b = cur->band;
         if (!cur->mode_read) {
@@ -274,79 +268,65 @@ int rpl_win_decode_part(rpl_win_model *wm, const rpl_coef_model *m, rpl_rc_dec *
             if (!budget)
                 return 0;
             budget--;
-            if (decode_coef(wm, m, rd, s, w, b, cur->coef, wm->mode[b], ng, bad_entry) < 0)
+            if (decode_coef(wm, m, rd, out, b, cur->coef, wm->mode[b], ng, bad_entry) < 0)
                 return RPL_ERR_FORMAT;
         }
     }
     return 1;
 }
 
-/* The entries of band b's coefficients [j0, j1) of frame t in mode MODE (a constant in each
- * instance: the prediction is then branch-free), from their transform coefficients at *cp
- * (advanced past them). q1, q2: the model's, the frames before the window; lt: the long-term
- * history's slot of frame t's lag-th predecessor. */
+/* Band entries [i0, i1) of frame t in mode MODE (a constant in each instance: the
+ * prediction is then branch-free): prediction plus residual r. q1, q2: the model's, the
+ * frames before the window; lt: the long-term history's slot of frame t's lag-th
+ * predecessor. */
 #if defined(__GNUC__)
 #define WIN_INLINE inline __attribute__((always_inline))
 #else
 #define WIN_INLINE inline
 #endif
-static WIN_INLINE void frame_band(const int32_t **cp, const uint8_t *nk, size_t j0, size_t j1,
-                                  const int32_t *bt, const int32_t *q1, const int32_t *q2,
-                                  const int32_t *lt, uint32_t t, int32_t *row,
-                                  const unsigned MODE)
+static WIN_INLINE void frame_band(size_t i0, size_t i1, const int32_t *r, const int32_t *q1,
+                                  const int32_t *q2, const int32_t *lt, uint32_t t,
+                                  int32_t *row, const unsigned MODE)
 {
-    /* floor((s + half) / 2^sh) without shifting a negative value: s is offset by 2^62
-     * (|s| < 2^50: 32 terms of at most 2^30 * 2^14), as rpl_win_inverse() rounds */
-    const unsigned sh = RPL_WIN_BASIS_BITS - RPL_WIN_FRAC;
-    const uint64_t off = (uint64_t)1 << 62, half = (uint64_t)1 << (sh - 1);
-    const int64_t back = (int64_t)(off >> sh);
-    const int32_t *c = *cp;
-    for (size_t j = j0; j < j1; j++) {
-        const uint32_t k = nk[j];
-        for (size_t i = 3 * j; i < 3 * j + 3; i++) {
-            int64_t x;
-            if (MODE == RPL_COEF_INTRA)
-                x = 0;
-            else if (MODE == RPL_COEF_DELTA)
-                x = q1[i];
-            else if (MODE == RPL_COEF_LONG)
-                x = lt[i];
-            else {
-                const int64_t v = q1[i] + (int64_t)(t + 1) * ((int64_t)q1[i] - q2[i]);
-                x = v > RPL_QUANT_MAX ? RPL_QUANT_MAX : v < -RPL_QUANT_MAX ? -RPL_QUANT_MAX : v;
-            }
-            if (k) {
-                int64_t s = 0;
-                for (uint32_t f = 0; f < k; f++)
-                    s += (int64_t)c[f] * bt[f * RPL_WIN_MAX];
-                c += k;
-                x += (int64_t)(((uint64_t)s + off + half) >> sh) - back;
-            }
-            row[i] = (int32_t)(x > RPL_QUANT_MAX ? RPL_QUANT_MAX : x < -RPL_QUANT_MAX ? -RPL_QUANT_MAX : x);
+    for (size_t i = i0; i < i1; i++) {
+        int32_t p;
+        if (MODE == RPL_COEF_INTRA) {
+            p = 0;
+        } else if (MODE == RPL_COEF_DELTA) {
+            p = q1[i];
+        } else if (MODE == RPL_COEF_LONG) {
+            p = lt[i];
+        } else {
+            const int64_t v = q1[i] + (int64_t)(t + 1) * ((int64_t)q1[i] - q2[i]);
+            p = (int32_t)(v > RPL_QUANT_MAX ? RPL_QUANT_MAX : v < -RPL_QUANT_MAX ? -RPL_QUANT_MAX : v);
         }
+        row[i] = rpl_win_value(p, r[i]);
     }
-    *cp = c;
 }
 
-void rpl_win_frame(const rpl_win_store *s, uint32_t w, uint32_t t, const rpl_win_basis *basis,
-                   const rpl_coef_model *m, int32_t *row)
+void rpl_win_frame(const rpl_win_store *s, uint32_t w, uint32_t t, const rpl_coef_model *m,
+                   int32_t *row)
 {
     const rpl_win_coded *x = &s->win[w];
-    const int32_t *c = s->val + x->val_at;
-    const uint8_t *nk = s->nk + x->nk_at;
-    const int32_t *lt = m->lag ? m->ring + (size_t)(m->t % m->lag) * 3 * m->ncoef : NULL;
+    const size_t n3 = 3 * m->ncoef;
+    const int32_t *r = s->res + (size_t)(x->row + t) * n3;
+    const int32_t *lt = m->lag ? m->ring + (size_t)(m->t % m->lag) * n3 : NULL;
+    const int32_t *q1 = m->prev, *q2 = m->prev2;
     for (uint32_t b = 0; b < m->nbands; b++) {
-        const unsigned mode = x->mode[b];
-        /* column t of the mode's basis: b[k][t] at bt[k * RPL_WIN_MAX] */
-        const int32_t *bt = &basis[rpl_win_mode_kind(mode)].b[0][t];
-        const size_t j0 = m->band_start[b], j1 = m->band_start[b + 1];
-        if (mode == RPL_COEF_INTRA)
-            frame_band(&c, nk, j0, j1, bt, m->prev, m->prev2, lt, t, row, RPL_COEF_INTRA);
-        else if (mode == RPL_COEF_DELTA)
-            frame_band(&c, nk, j0, j1, bt, m->prev, m->prev2, lt, t, row, RPL_COEF_DELTA);
-        else if (mode == RPL_COEF_LINEAR)
-            frame_band(&c, nk, j0, j1, bt, m->prev, m->prev2, lt, t, row, RPL_COEF_LINEAR);
-        else
-            frame_band(&c, nk, j0, j1, bt, m->prev, m->prev2, lt, t, row, RPL_COEF_LONG);
+        const size_t i0 = 3 * m->band_start[b], i1 = 3 * m->band_start[b + 1];
+        switch (x->mode[b]) {
+        case RPL_COEF_INTRA:
+            frame_band(i0, i1, r, q1, q2, lt, t, row, RPL_COEF_INTRA);
+            break;
+        case RPL_COEF_DELTA:
+            frame_band(i0, i1, r, q1, q2, lt, t, row, RPL_COEF_DELTA);
+            break;
+        case RPL_COEF_LINEAR:
+            frame_band(i0, i1, r, q1, q2, lt, t, row, RPL_COEF_LINEAR);
+            break;
+        default:
+            frame_band(i0, i1, r, q1, q2, lt, t, row, RPL_COEF_LONG);
+            break;
+        }
     }
 }

@@ -204,32 +204,27 @@ static inline rpl_rc_wide_ctx *rpl_win_wctx(const rpl_win_model *wm, unsigned c,
 /** The bands a window can have (a hierarchy's levels). */
 #define RPL_WIN_MAX_BANDS 64
 
-/** One entropy-decoded window of a store (rpl_win_store): its length, its bands' modes and
- * where its coefficients are in the store's arrays. */
+/** One window of a store (rpl_win_store): its length, its bands' modes and its first row
+ * in the store. */
 typedef struct rpl_win_coded {
     uint32_t len;
-    size_t val_at;                    /**< its first transform coefficient in val */
-    size_t nk_at;                     /**< its ncoef counts in nk */
+    uint32_t row;                     /**< its frame t is row row + t of res */
     uint8_t mode[RPL_WIN_MAX_BANDS];  /**< each band's mode (RPL_COEF_*) */
 } rpl_win_coded;
 
-/** Windows entropy-decoded but not inverted (the decoder's; docs/bitstream.md "Codec v4"):
- * several in a row, at most W frames in all. Per window and coefficient j, nk[j] = the
- * frequencies it holds (its coded groups' end, at most L; band 0: all L, the neighbours'
- * prediction included), and its three entries' nk transform coefficients one after the
- * other in val, coefficient after coefficient. A frame's values are computed from them when
- * it plays (rpl_win_frame()), so a window is decoded without the predictions that the
- * frames before it still have to set.
- * Memory: val 3 * ncoef * W int32 (a window's coefficients fill at most 3 ncoef L), nk
- * ncoef * W bytes (a window takes ncoef: at most W windows of one frame), allocated by
- * rpl_win_store_init(). Threads: one store per codec state. */
+/** Windows decoded but not predicted (the decoder's; docs/bitstream.md "Codec v4"):
+ * several in a row, at most W frames in all, each as its bands' modes and its entries'
+ * residual trajectories (rpl_win_residual(): the inverse transform without the
+ * prediction), one row of 3 * ncoef per frame. A frame's values are its prediction plus
+ * its row (rpl_win_frame()), computed when it plays: so a window is decoded before the
+ * frames its prediction comes from have been played.
+ * Memory: res 3 * ncoef * W int32, allocated by rpl_win_store_init(). Threads: one store
+ * per codec state. */
 typedef struct rpl_win_store {
-    int32_t *val;
-    uint8_t *nk;
+    int32_t *res;
     size_t ncoef;
     uint32_t cap;                     /**< W: the frames it holds at most */
     uint32_t nwin, frames;            /**< its windows and their frames */
-    size_t nval;                      /**< val's entries in use */
     rpl_win_coded win[RPL_WIN_MAX];
 } rpl_win_store;
 
@@ -242,7 +237,6 @@ void rpl_win_store_free(rpl_win_store *s, rpl_mem *mem);
 static inline void rpl_win_store_clear(rpl_win_store *s)
 {
     s->nwin = s->frames = 0;
-    s->nval = 0;
 }
 
 /** Begins a window of len frames at the store's end (s->frames + len <= s->cap: checked by
@@ -257,10 +251,10 @@ typedef struct rpl_win_cursor {
     int mode_read;
 } rpl_win_cursor;
 
-/** Entropy-decodes the next coefficients of one window of wm->len frames (set with
+/** Decodes the next coefficients of one window of wm->len frames (set with
  * rpl_win_model_set_len()) from rd, from where cur stands, at most `budget` of them (a
  * band's mode counts as none), into the last window of s (rpl_win_store_begin(), of
- * wm->len frames). lok: long modes may be coded (rpl_win_long_ok_at() of the window's first
+ * wm->len frames): their transform coefficients, inverted to residual trajectories. lok: long modes may be coded (rpl_win_long_ok_at() of the window's first
  * frame). The caller keeps rd, cur and s between calls and changes nothing in wm meanwhile:
  * so a window can be decoded in slices, the same values as at once. Of m (read only) only
  * the hierarchy's shape is read (bands, parents): not its predictions, so a window can be
@@ -273,13 +267,12 @@ int rpl_win_decode_part(rpl_win_model *wm, const rpl_coef_model *m, rpl_rc_dec *
                         size_t *bad_entry);
 
 /** Frame t of window w of s (fixed-point, 3 * ncoef values into row): each entry's
- * prediction plus its inverse transform at t, the same integers as rpl_win_inverse() of the
- * window gives at row t (exact integer sums). basis: the two bases of the window's length
- * (RPL_WIN_KINDS, rpl_win_basis_init()). m holds the frames before frame t of the window in
+ * prediction plus its residual at t (rpl_win_value()), the same integers as
+ * rpl_win_inverse() of the window gives at row t. m holds the frames before frame t of the window in
  * its long-term history (slot m->t % lag is frame t's lag-th predecessor: m->t is the frame's
  * index in the block) and, as q1 and q2, the two before the window (they are committed only
  * after its last frame: common/codec_state.h). No allocation. */
-void rpl_win_frame(const rpl_win_store *s, uint32_t w, uint32_t t, const rpl_win_basis *basis,
-                   const rpl_coef_model *m, int32_t *row);
+void rpl_win_frame(const rpl_win_store *s, uint32_t w, uint32_t t, const rpl_coef_model *m,
+                   int32_t *row);
 
 #endif

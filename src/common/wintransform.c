@@ -6,6 +6,8 @@
 
 #include "common/pyramid.h" /* RPL_QUANT_MAX */
 
+_Static_assert(RPL_QUANT_MAX == (1 << 30), "rpl_win_value() clamps to RPL_QUANT_MAX");
+
 /* cos and sin of x in [0, pi/4] by their Taylor series to x^16 / x^17 (the next term is below
  * 3e-18), Horner's rule in a fixed order. */
 static double cos_small(double x)
@@ -94,19 +96,17 @@ void rpl_win_forward(const rpl_win_basis *w, const double *in, double *out)
     }
 }
 
-void rpl_win_inverse(const rpl_win_basis *w, const int32_t *c, uint32_t nk, const int32_t *pred,
-                     int32_t *v, size_t stride)
+void rpl_win_residual(const rpl_win_basis *w, const int32_t *c, uint32_t nk, int32_t *r,
+                      size_t stride)
 {
     const uint32_t L = w->len;
     const unsigned sh = RPL_WIN_BASIS_BITS - RPL_WIN_FRAC;
     if (nk > L)
         nk = L;
     if (nk == 0) {
-        /* no coefficient (most entries of the fine bands): the prediction, clamped */
-        for (uint32_t t = 0; t < L; t++) {
-            const int32_t x = pred[t];
-            v[(size_t)t * stride] = x > RPL_QUANT_MAX ? RPL_QUANT_MAX : x < -RPL_QUANT_MAX ? -RPL_QUANT_MAX : x;
-        }
+        /* no coefficient (most entries of the fine bands) */
+        for (uint32_t t = 0; t < L; t++)
+            r[(size_t)t * stride] = 0;
         return;
     }
     uint32_t mag = 0; /* sum of |c[k]|, saturated at 2^16 */
@@ -128,12 +128,8 @@ void rpl_win_inverse(const rpl_win_basis *w, const int32_t *c, uint32_t nk, cons
         }
         const uint32_t off = (uint32_t)1 << 31, half = (uint32_t)1 << (sh - 1);
         const int32_t back = (int32_t)(off >> sh);
-        for (uint32_t t = 0; t < L; t++) {
-            const int32_t r = (int32_t)((((uint32_t)s[t] + off + half) >> sh)) - back;
-            int64_t x = (int64_t)pred[t] + r;
-            x = x > RPL_QUANT_MAX ? RPL_QUANT_MAX : x < -RPL_QUANT_MAX ? -RPL_QUANT_MAX : x;
-            v[(size_t)t * stride] = (int32_t)x;
-        }
+        for (uint32_t t = 0; t < L; t++)
+            r[(size_t)t * stride] = (int32_t)((((uint32_t)s[t] + off + half) >> sh)) - back;
         return;
     }
     /* floor((s + half) / 2^sh) without shifting a negative value: s is offset by 2^62
@@ -144,9 +140,17 @@ void rpl_win_inverse(const rpl_win_basis *w, const int32_t *c, uint32_t nk, cons
         int64_t s = 0;
         for (uint32_t k = 0; k < nk; k++)
             s += (int64_t)c[k] * w->b[k][t];
-        const int64_t r = (int64_t)(((uint64_t)s + off + half) >> sh) - back;
-        int64_t x = (int64_t)pred[t] + r;
-        x = x > RPL_QUANT_MAX ? RPL_QUANT_MAX : x < -RPL_QUANT_MAX ? -RPL_QUANT_MAX : x;
-        v[(size_t)t * stride] = (int32_t)x;
+        const int64_t x = (int64_t)(((uint64_t)s + off + half) >> sh) - back;
+        r[(size_t)t * stride] =
+            (int32_t)(x > RPL_WIN_RES_MAX ? RPL_WIN_RES_MAX : x < -RPL_WIN_RES_MAX ? -RPL_WIN_RES_MAX : x);
     }
+}
+
+void rpl_win_inverse(const rpl_win_basis *w, const int32_t *c, uint32_t nk, const int32_t *pred,
+                     int32_t *v, size_t stride)
+{
+    int32_t r[RPL_WIN_MAX];
+    rpl_win_residual(w, c, nk, r, 1);
+    for (uint32_t t = 0; t < w->len; t++)
+        v[(size_t)t * stride] = rpl_win_value(pred[t], r[t]);
 }

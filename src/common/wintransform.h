@@ -56,10 +56,29 @@ double rpl_cos_pi(int64_t num, int64_t den);
 /** The forward transform (the encoder's): out[k] = sum_t f[k][t] in[t], k < L. */
 void rpl_win_forward(const rpl_win_basis *w, const double *in, double *out);
 
-/** One entry's reconstruction over the window: v[t * stride] = clamp(pred[t] + round(sum_k
- * c[k] b[k][t] / 2^(RPL_WIN_BASIS_BITS - RPL_WIN_FRAC))) for t < L, only the k < nk
- * (c[k] = 0 beyond), clamped to +-2^30 (RPL_QUANT_MAX). Integer arithmetic only: the same
- * on both sides and every build. |c[k]| <= 2^30 keeps every sum within int64. */
+/** One entry's residual trajectory over the window: r[t * stride] = round(sum_k c[k] b[k][t]
+ * / 2^(RPL_WIN_BASIS_BITS - RPL_WIN_FRAC)) for t < L, only the k < nk (c[k] = 0 beyond),
+ * saturated to +-(2^31 - 1) (RPL_WIN_RES_MAX; only a stream no encoder writes gets there: a
+ * window's residuals are bounded by its values' range, +-2^30). Integer arithmetic only:
+ * the same on both sides and every build. |c[k]| <= 2^30 keeps every sum within int64. It
+ * needs no prediction, so the decoder computes it before the frames the prediction comes
+ * from have been played. */
+void rpl_win_residual(const rpl_win_basis *w, const int32_t *c, uint32_t nk, int32_t *r,
+                      size_t stride);
+
+/** Largest residual magnitude (rpl_win_residual()). */
+#define RPL_WIN_RES_MAX INT32_MAX
+
+/** A frame's value of an entry from its prediction and its residual: clamp(pred + r) to
+ * +-2^30 (RPL_QUANT_MAX). */
+static inline int32_t rpl_win_value(int32_t pred, int32_t r)
+{
+    const int64_t x = (int64_t)pred + r;
+    return (int32_t)(x > (1 << 30) ? (1 << 30) : x < -(1 << 30) ? -(1 << 30) : x);
+}
+
+/** One entry's reconstruction over the window: v[t * stride] = rpl_win_value(pred[t],
+ * rpl_win_residual()'s r[t]) for t < L (the encoder's, band by band). */
 void rpl_win_inverse(const rpl_win_basis *w, const int32_t *c, uint32_t nk, const int32_t *pred,
                      int32_t *v, size_t stride);
 

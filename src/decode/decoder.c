@@ -33,6 +33,14 @@ _Static_assert(RPL_FRAME_MIN_BYTES == RPL_CHUNK_OVERHEAD, "a frame is one chunk 
 #define STEP_LIMIT_TEXT1(x) STEP_LIMIT_TEXT2(x)
 #define STEP_LIMIT_TEXT STEP_LIMIT_TEXT1(RPL_STEP_LIMIT)
 
+/* Slots of the window chunks' offsets (win_at). */
+#define WIN_AT_SLOTS (2 * RPL_WIN_MAX + 1)
+
+/* Reading ahead across a block start (xs): the next block's BLCK is expected; its BLCK is
+ * held and its I-frame expected; both held and its first window expected; nothing more is
+ * read until that block starts (the held chunks are then handled as if read now). */
+enum { XS_NONE, XS_BLCK, XS_IFRAME, XS_WINDOW, XS_HELD };
+
 /* What the decoder waits for next. */
 enum { ST_HEADER, ST_MESH, ST_HIER, ST_INDX, ST_BLCK, ST_FRAMES, ST_ENDED };
 
@@ -71,8 +79,10 @@ struct rpl_decoder {
     int ready;            /* a decoded frame waits in c.recf (or lodf), or (lazy) in the
                              window buffer, to be synthesised when it is read */
     int lazy;             /* the waiting frame is the next of the window, not produced yet */
-    int64_t win_at[2 * RPL_WIN_MAX]; /* frame f's window chunk's payload offset (errors),
-                             at f mod 2 W_max: at most 2 W frames are committed unplayed */
+    int64_t win_at[WIN_AT_SLOTS]; /* frame f's window chunk's payload offset (errors), at
+                             f mod WIN_AT_SLOTS: the frames queued unplayed span at most
+                             2 W + 1 (a block's last windows, the next one's I-frame and
+                             first window) */
     /* lookahead (codec_state.h): the block's next window chunk, read while the frames of the
      * window before it wait, decoded a slice per frame handed out, so that no frame pays
      * for a whole window's coefficients */
@@ -85,7 +95,22 @@ struct rpl_decoder {
     int64_t aat;          /* its payload's stream offset */
     rpl_rc_dec ard;       /* its range decoder, over abuf or the chunk */
     rpl_win_cursor acur;  /* how far its decoding is */
-    int alok;             /* long modes may be coded in it (rpl_codec_window_long_ok()) */
+    int alok;             /* long modes may be coded in it */
+    uint32_t afirst;      /* its first frame */
+    int across;           /* it is the next block's first window (read across the start) */
+    /* across a block start (a random-access block on HIER's hierarchy after one: the
+     * keyframe interval's blocks): its BLCK and I-frame chunks read and held while the
+     * current block's last frames wait, then its first window read and entropy-decoded a
+     * slice per frame, as a window of the block is (codec_state.h rpl_codec_cross()) */
+    int xs;               /* XS_*: what is read next */
+    int xb_held;          /* the BLCK is held: 1 in xblck (RPL_BLCK_STREAM), 2 in bbuf (another
+                             kind: nothing after it is read ahead) */
+    int xi_held;          /* its I-frame is held in bbuf */
+    uint64_t xb_at, xi_at; /* their chunks' offsets */
+    uint32_t xb_size, xi_size; /* their payloads' bytes */
+    uint8_t xblck[RPL_BLCK_HEAD_SIZE + 8 * RPL_HIER_MAX_LEVELS];
+    uint8_t *bbuf;        /* the stream's largest chunk: the held I-frame (or BLCK) */
+    uint32_t windows_crossed; /* windows read across a block start (tests) */
     int in_ahead;         /* fail() defers the error: frames before it still wait */
     uint32_t windows_ahead, windows_at_once; /* window chunks decoded each way (tests) */
     int later;            /* a deferred error: raised once the frames before it are out
@@ -202,6 +227,7 @@ static void free_stream(rpl_decoder *d)
     rpl_free(&d->mem, d->sink_resid);
     rpl_free(&d->mem, d->lodf);
     rpl_free(&d->mem, d->abuf);
+    rpl_free(&d->mem, d->bbuf);
 }
 
 void rpl_decoder_destroy(rpl_decoder **dp)
@@ -536,7 +562,9 @@ static int on_hier(rpl_decoder *d, const rpl_container_chunk *c)
         return st == RPL_ERR_FORMAT ? fail_reader(d, st, at, &dg, "HIER")
                                     : fail(d, st, at, "HIER: %s", dg.message);
     d->nc = d->c.nc;
-    if (cfg.lookahead && !(d->abuf = rpl_alloc(&d->mem, d->cr.chunkbuf_size ? d->cr.chunkbuf_size : 1)))
+    const size_t cbs = d->cr.chunkbuf_size ? d->cr.chunkbuf_size : 1;
+    if (cfg.lookahead && (!(d->abuf = rpl_alloc(&d->mem, cbs)) ||
+                          !(d->bbuf = rpl_alloc(&d->mem, cbs))))
         return fail(d, RPL_ERR_NOMEM, at, "out of memory");
     /* a frame at a coarser level: level 1 is the largest (own and seamless hierarchies keep
      * HIER's level sizes) */
@@ -834,7 +862,7 @@ static int produce_window_frame(rpl_decoder *d)
     const rpl_pyramid *pf;
     const rpl_quantizer *qf;
     (void)rpl_codec_frame(&d->c, &pf, &qf); /* the frame's values: its row of the window */
-    return produce(d, pf, qf, 0, d->win_at[d->frames_done % (2 * RPL_WIN_MAX)], 0);
+    return produce(d, pf, qf, 0, d->win_at[d->frames_done % WIN_AT_SLOTS], 0);
 }
 
 /* A window chunk of len frames (its payload, size bytes at stream offset at, the length
@@ -844,7 +872,16 @@ static void window_begin(rpl_decoder *d, const uint8_t *payload, uint32_t size, 
 {
     const rpl_pyramid *pf;
     const rpl_quantizer *qf;
-    d->alok = rpl_codec_window_long_ok(&d->c, len); /* before it is queued */
+    /* its first frame and whether long modes can be coded in it, before it is queued: after
+     * the frames queued, or the next block's second (the frames of this block before it
+     * are not committed yet) */
+    if (d->across) {
+        d->afirst = d->blocks[d->block + 1].first_frame + 1;
+        d->alok = rpl_win_long_ok_at(&d->c.m, 1, len);
+    } else {
+        d->afirst = d->frames_done + rpl_codec_window_left(&d->c);
+        d->alok = rpl_codec_window_long_ok(&d->c, len);
+    }
     rpl_codec_window(&d->c, len, &pf, &qf);
     rpl_rc_dec_init(&d->ard, payload + 1, size - 1); /* after the window's length */
     memset(&d->acur, 0, sizeof d->acur);
@@ -858,7 +895,7 @@ static void window_begin(rpl_decoder *d, const uint8_t *payload, uint32_t size, 
  * is complete, checks its end and commits it (it plays next). RPL_OK or the error. */
 static int window_part(rpl_decoder *d, size_t budget)
 {
-    const uint32_t f = d->frames_done + rpl_codec_window_left(&d->c), len = d->alen;
+    const uint32_t f = d->afirst, len = d->alen;
     size_t bad = 0;
     const int k = rpl_win_decode_part(&d->c.wm, &d->c.m, &d->ard, rpl_codec_window_store(&d->c),
                                       d->alok, &d->acur, budget, &bad);
@@ -875,7 +912,7 @@ static int window_part(rpl_decoder *d, size_t budget)
         return fail(d, st, at, "frames %u-%u: bad window data: %s", f, f + len - 1,
                     rpl_strerror(st));
     for (uint32_t t = 0; t < len; t++)
-        d->win_at[(f + t) % (2 * RPL_WIN_MAX)] = d->aat + 1;
+        d->win_at[(f + t) % WIN_AT_SLOTS] = d->aat + 1;
     rpl_codec_window_end(&d->c);
     return RPL_OK;
 }
@@ -917,17 +954,113 @@ static int on_ahead(rpl_decoder *d, const rpl_container_chunk *c, uint32_t len)
     return RPL_OK;
 }
 
-/* 1 when the push should read the block's next chunk although a frame waits (a window's,
- * or the block's I-frame): no chunk is held or being decoded, and the block has frames
- * after the windows committed (so that chunk is a window:
- * lookahead never crosses a block). The first window after an I-frame is decoded as that
- * frame is handed out: in a stream of one block, the frame after the first is then as
- * cheap as the others. */
-static int want_ahead(const rpl_decoder *d)
+/* 1 when the push should read the next chunk although a frame waits (a window's, or the
+ * block's I-frame): no chunk is held or being decoded, and the block has frames after the
+ * windows queued (so that chunk is a window), or every chunk of the block has been read
+ * and the next block's first chunks can be read across its start (can_cross(); then xs
+ * says which). The first window after an I-frame is decoded as that frame is handed out
+ * (or, across, while the block before it plays): in a stream of one block, the frame after
+ * the first is then as cheap as the others. */
+static int can_cross(const rpl_decoder *d);
+
+static int want_ahead(rpl_decoder *d)
 {
     if (!d->ready || !d->abuf || d->ahead || d->later || d->skip || d->stage != ST_FRAMES)
         return 0;
-    return d->in_block + rpl_codec_window_left(&d->c) < d->blocks[d->block].frames;
+    if (d->xs == XS_NONE && d->in_block + rpl_codec_window_left(&d->c) < d->blocks[d->block].frames)
+        return 1;
+    if (d->xs == XS_NONE && can_cross(d))
+        d->xs = XS_BLCK;
+    return d->xs != XS_NONE && d->xs != XS_HELD;
+}
+
+/* 1 when the next block's first chunks can be read while the current block's last frames
+ * wait: every chunk of this block read and its windows decoded and playing (none queued),
+ * this block on HIER's hierarchy and the next a random-access block (a kind-0 BLCK, on the
+ * same hierarchy, whose I-frame takes the first I-frame's weights: nothing the current
+ * frames use changes before it starts), not passed over by a seek. A block of another kind
+ * is held and not crossed (its hierarchy would replace the current one). */
+static int can_cross(const rpl_decoder *d)
+{
+    const uint32_t nb = d->block + 1;
+    return nb < d->cb.blocks && d->blocks[nb].kind != RPL_BLCK_SEAMLESS &&
+           d->in_block + rpl_codec_window_left(&d->c) == d->blocks[d->block].frames &&
+           d->c.win_queued == 0 && d->c.cur == d->c.hs && d->c.version >= 3 && d->c.have_ref &&
+           d->seek_block == 0;
+}
+
+/* A chunk read across the block start (want_ahead()): the next block's BLCK, then its
+ * I-frame, are copied and held; its first window is read ahead as a window of this block
+ * is, into the window store after the current block's (rpl_codec_cross()). The errors
+ * found are those the decoder would meet reading the chunks after the current block's
+ * frames (deferred: the frames before them wait): a chunk out of order, a bad window
+ * length; the held chunks' own are found when the block starts (start_held()). */
+static int on_ahead(rpl_decoder *d, const rpl_container_chunk *c, uint32_t len);
+
+static int on_cross(rpl_decoder *d, const rpl_container_chunk *c)
+{
+    const uint32_t nb = d->block + 1;
+    if (c->id != (d->xs == XS_BLCK ? RPL_TAG_BLCK : RPL_TAG_FRAM)) {
+        d->xs = XS_HELD;
+        return fail(d, RPL_ERR_FORMAT, (int64_t)c->offset, "chunk %s out of order", c->tag);
+    }
+    if (d->xs == XS_BLCK) {
+        d->xb_at = c->offset;
+        d->xb_size = c->size;
+        if (d->cb.version >= 2 && c->size > 12 && c->size <= sizeof d->xblck &&
+            c->payload[12] == RPL_BLCK_STREAM) {
+            memcpy(d->xblck, c->payload, c->size);
+            d->xb_held = 1;
+            d->xs = XS_IFRAME;
+        } else { /* <= the largest chunk: the reader checked */
+            memcpy(d->bbuf, c->payload, c->size);
+            d->xb_held = 2;
+            d->xs = XS_HELD;
+        }
+        return RPL_OK;
+    }
+    if (d->xs == XS_IFRAME) {
+        memcpy(d->bbuf, c->payload, c->size);
+        d->xi_held = 1;
+        d->xi_at = c->offset;
+        d->xi_size = c->size;
+        d->xs = d->blocks[nb].frames > 1 ? XS_WINDOW : XS_HELD;
+        return RPL_OK;
+    }
+    /* the block's first window (chunk_frames()' checks, as it would make them then) */
+    d->xs = XS_HELD;
+    const uint32_t left = d->blocks[nb].frames - 1, len = c->size ? c->payload[0] : 0;
+    if (len < 1 || len > d->cb.window || len > left)
+        return fail(d, RPL_ERR_FORMAT, (int64_t)c->offset + 8,
+                    "frame %u: a window of %u frames (1..%u, at most the %u left in block %u)",
+                    d->blocks[nb].first_frame + 1, len, (unsigned)d->cb.window, left, nb);
+    rpl_codec_cross(&d->c);
+    d->across = 1;
+    d->windows_crossed++;
+    return on_ahead(d, c, len);
+}
+
+static int on_blck(rpl_decoder *d, const rpl_container_chunk *c);
+static int on_frame(rpl_decoder *d, const rpl_container_chunk *c);
+
+/* No frame waits, so the current block is over: the chunks held across its end are
+ * handled as if read now (the BLCK, then the I-frame, decoded: it waits), and reading goes
+ * on from where it stopped. */
+static int start_held(rpl_decoder *d)
+{
+    const int xb = d->xb_held, xi = d->xi_held;
+    d->xs = XS_NONE;
+    d->xb_held = d->xi_held = 0;
+    d->across = 0; /* its window is this block's now */
+    if (!xb)
+        return RPL_OK;
+    const rpl_container_chunk b = {RPL_TAG_BLCK, "BLCK", 1, d->xb_at, d->xb_size,
+                                   xb == 1 ? d->xblck : d->bbuf};
+    int st = on_blck(d, &b);
+    if (st < 0 || !xi)
+        return st;
+    const rpl_container_chunk f = {RPL_TAG_FRAM, "FRAM", 1, d->xi_at, d->xi_size, d->bbuf};
+    return on_frame(d, &f);
 }
 
 /* The work done on the window being decoded ahead, and its whole, in units that track
@@ -956,7 +1089,7 @@ static void after_frame(rpl_decoder *d)
         /* the window's share per frame of its own (decoding as fast as frames play, so that
          * a short window leaves the frames before it to the long one after it), or more
          * when fewer frames than that wait before it */
-        const uint32_t left = rpl_codec_window_left(&d->c);
+        const uint32_t left = rpl_codec_window_left(&d->c) + (d->across ? 1 : 0);
         const uint64_t done = ahead_done(d), total = ahead_total(d);
         const uint64_t rest = total > done ? total - done : 0;
         const uint64_t own = (total + d->alen - 1) / d->alen, even = (rest + left) / (left + 1);
@@ -1041,6 +1174,9 @@ int rpl_decoder_push(rpl_decoder *d, rpl_in_buffer *in)
         return RPL_ERR_INVALID_ARG;
     if (d->err)
         return d->err;
+    int st0;
+    if (d->xs && !d->ready && (st0 = start_held(d)) < 0)
+        return st0;
     if (d->later && !d->ready)
         return raise_later(d);
     if (d->ahead && !d->ready) /* the frames before it are out: the rest now */
@@ -1067,7 +1203,11 @@ int rpl_decoder_push(rpl_decoder *d, rpl_in_buffer *in)
         if (ev.kind == RPL_CONTAINER_EV_HEADER) {
             st = on_header(d, ev.header);
         } else if (ev.kind == RPL_CONTAINER_EV_END) {
-            if (d->stage != ST_BLCK || d->frames_done != d->hdr.frames)
+            if (d->xs)
+                st = fail(d, RPL_ERR_FORMAT, (int64_t)ev.chunk.offset,
+                          "END after %u of %u frames", d->frames_done +
+                          rpl_codec_window_left(&d->c) + (uint32_t)d->xi_held, d->hdr.frames);
+            else if (d->stage != ST_BLCK || d->frames_done != d->hdr.frames)
                 st = fail(d, RPL_ERR_FORMAT, (int64_t)ev.chunk.offset,
                           "END after %u of %u frames",
                           d->frames_done + rpl_codec_window_left(&d->c), d->hdr.frames);
@@ -1078,6 +1218,13 @@ int rpl_decoder_push(rpl_decoder *d, rpl_in_buffer *in)
             uint32_t id = c->id;
             if (!c->known || id == RPL_TAG_META)
                 continue; /* optional */
+            if (d->xs) {
+                st = on_cross(d, c);
+                d->in_ahead = 0;
+                if (st < 0)
+                    return RPL_OK; /* deferred: a frame waits */
+                continue;
+            }
             uint32_t want = d->stage == ST_MESH   ? RPL_TAG_MESH
                             : d->stage == ST_HIER ? RPL_TAG_HIER
                             : d->stage == ST_INDX ? RPL_TAG_INDX
@@ -1111,6 +1258,11 @@ void rpl_decoder_window_counts(const rpl_decoder *d, uint32_t *ahead, uint32_t *
 {
     *ahead = d->windows_ahead;
     *at_once = d->windows_at_once;
+}
+
+uint32_t rpl_decoder_windows_crossed(const rpl_decoder *d)
+{
+    return d->windows_crossed;
 }
 
 int rpl_decoder_frame_hierarchy(const rpl_decoder *d, const rpl_hierarchy **h,
@@ -1188,6 +1340,9 @@ int rpl_decoder_read_frame(rpl_decoder *d, rpl_frame_out *o)
         return RPL_ERR_INVALID_ARG;
     if (d->err)
         return d->err;
+    int st0;
+    if (d->xs && !d->ready && (st0 = start_held(d)) < 0)
+        return st0;
     if (!d->ready && d->later)
         return raise_later(d);
     if (!d->ready)
@@ -1271,6 +1426,9 @@ int rpl_decoder_seek(rpl_decoder *d, uint32_t frame, uint64_t *offset)
     d->lazy = 0;
     d->ahead = 0;
     d->later = 0;
+    d->xs = XS_NONE;
+    d->xb_held = d->xi_held = 0;
+    d->across = 0;
     rpl_codec_forget_previous(&d->c);
     d->stage = ST_BLCK;
     *offset = x->offset;
@@ -1330,6 +1488,9 @@ int rpl_decoder_finish(rpl_decoder *d)
         return RPL_ERR_INVALID_ARG;
     if (d->err)
         return d->err;
+    int st0;
+    if (d->xs && !d->ready && (st0 = start_held(d)) < 0)
+        return st0;
     if (d->later && !d->ready)
         return raise_later(d);
     if (d->stage == ST_ENDED)

@@ -41,4 +41,8 @@ int rpl_decoder_frame_hierarchy(const rpl_decoder *d, const rpl_hierarchy **h,
  * once the decoder asks for input). Counted since create or reset; tests read them. */
 void rpl_decoder_window_counts(const rpl_decoder *d, uint32_t *ahead, uint32_t *at_once);
 
+/** Of the windows decoded ahead, those read across a block start (the next random-access
+ * block's first window, entropy-decoded while the block before it played). */
+uint32_t rpl_decoder_windows_crossed(const rpl_decoder *d);
+
 #endif
