@@ -622,10 +622,11 @@ static int count_fram(void *ctx, const rpl_container_chunk *c)
 /* Decodes s as an engine with the stream in memory does: before each frame is read, every
  * byte it takes is pushed (pieces of `piece` bytes, 0: all at once) — so the decoder reads
  * each window ahead. Frames into out, state hashes into hash (2 per frame), allocations
- * after the first frame into *late; the window counts of decoder_internal.h. */
+ * after the first frame into *late; the window counts of decoder_internal.h (crossed: the
+ * windows read across a block start, each block's I-frame decoded ahead with it). */
 static void decode_ahead(const uint8_t *s, size_t n, uint32_t nv, uint32_t nf, size_t piece,
                          float *out, uint64_t *hash, uint64_t *late, uint32_t *ahead,
-                         uint32_t *at_once)
+                         uint32_t *at_once, uint32_t *crossed)
 {
     rpl_decoder *d = NULL;
     assert_int_equal(rpl_decoder_create(&d, NULL), RPL_OK);
@@ -665,6 +666,9 @@ static void decode_ahead(const uint8_t *s, size_t n, uint32_t nv, uint32_t nf, s
     assert_int_equal(rpl_decoder_get_memory(d, &m), RPL_OK);
     *late = m.allocations - after_first;
     rpl_decoder_window_counts(d, ahead, at_once);
+    uint32_t iframes = 0;
+    *crossed = rpl_decoder_windows_crossed(d, &iframes);
+    assert_int_equal(iframes, *crossed); /* each with its block's I-frame */
     rpl_decoder_destroy(&d);
 }
 
@@ -705,14 +709,15 @@ static void test_lookahead(void **state)
         assert_true(windows >= 2 * es.blocks);
         for (size_t piece = 0; piece <= 64; piece += 64) {
             uint64_t late = 0;
-            uint32_t ahead = 0, at_once = 0;
+            uint32_t ahead = 0, at_once = 0, crossed = 0;
             memset(out, 0, sizeof(float) * n3);
-            decode_ahead(s, n, nv, nf, piece, out, got, &late, &ahead, &at_once);
+            decode_ahead(s, n, nv, nf, piece, out, got, &late, &ahead, &at_once, &crossed);
             assert_memory_equal(out, recon, sizeof(float) * n3);
             assert_memory_equal(got, want, sizeof(uint64_t) * 2 * nf);
             /* every window, a block's first too (read while its I-frame waits) */
             assert_int_equal(at_once, 0);
             assert_int_equal(ahead, windows);
+            assert_int_equal(crossed, es.blocks - 1); /* every later block's first window */
             assert_int_equal(late, 0);
         }
         uint32_t f = 0;
@@ -722,6 +727,80 @@ static void test_lookahead(void **state)
         assert_memory_equal(out, recon, sizeof(float) * n3);
         print_message("# lookahead, keyint %u: %u blocks, %u windows, %zu bytes\n", keyint,
                       es.blocks, windows, n);
+        free(s);
+        free(recon);
+        free(out);
+        free(want);
+        free(got);
+        rpl_anim_free(&a);
+    }
+}
+
+/* Short random-access blocks (the keyframe interval's) with windows: every block's first
+ * window is decoded before its block starts (read across the start with the block's BLCK
+ * and I-frame, while the block before it plays), so no block start pays for a window; the
+ * frames and state hashes are the encoder's whatever the pushes' pieces (the whole stream,
+ * 64 bytes, one byte at a time), as a decode that pushes only when asked; no frame after
+ * the first allocates. Windows of several lengths (4 and the block's rest) and blocks of
+ * one window or two. */
+static void test_lookahead_blocks(void **state)
+{
+    (void)state;
+    static const uint32_t keyints[] = {5, 9, 13}; /* 40 frames: blocks of 5; 9 and 4; 13 and 1 */
+    for (size_t v = 0; v < sizeof keyints / sizeof *keyints; v++) {
+        rpl_anim a;
+        assert_int_equal(synth_grid(&a, 14, 10, 40), RPL_OK);
+        const uint32_t nv = a.mesh.nverts, nf = a.nframes;
+        const size_t n3 = 3 * (size_t)nv * nf;
+        rpl_encoder_params p;
+        rpl_encoder_default_params(&p);
+        p.rel_step = 1e-3;
+        p.latency = 4;
+        p.long_term_lag = 0;
+        p.keyframe_interval = keyints[v];
+        float *recon = malloc(sizeof(float) * n3), *out = malloc(sizeof(float) * n3);
+        uint64_t *want = malloc(sizeof(uint64_t) * 2 * nf), *got = malloc(sizeof(uint64_t) * 2 * nf);
+        assert_true(recon && out && want && got);
+        p.reconstruction = recon;
+        p.state_hashes = want;
+        uint8_t *s = NULL;
+        size_t n = 0;
+        rpl_encode_stats es;
+        rpl_diag dg;
+        rpl_diag_clear(&dg);
+        assert_int_equal(rpl_encode_anim(&a, &p, &s, &n, &es, &dg), RPL_OK);
+        assert_int_equal(es.blocks, (nf + keyints[v] - 1) / keyints[v]);
+        assert_int_equal(es.random_access_blocks, es.blocks);
+        uint32_t chunks = 0;
+        rpl_stream_header h;
+        assert_int_equal(rpl_container_parse(s, n, NULL, &h, count_fram, &chunks, NULL), 0);
+        const uint32_t windows = chunks - es.blocks;
+        uint32_t crossing = 0; /* the later blocks with a window (more than their I-frame) */
+        for (uint32_t b = 1; b < es.blocks; b++)
+            crossing += nf - b * keyints[v] > 1 && keyints[v] > 1;
+        static const size_t pieces[] = {0, 64, 1};
+        for (size_t k = 0; k < 3; k++) {
+            uint64_t late = 0;
+            uint32_t ahead = 0, at_once = 0, crossed = 0;
+            memset(out, 0, sizeof(float) * n3);
+            memset(got, 0, sizeof(uint64_t) * 2 * nf);
+            decode_ahead(s, n, nv, nf, pieces[k], out, got, &late, &ahead, &at_once, &crossed);
+            assert_memory_equal(out, recon, sizeof(float) * n3);
+            assert_memory_equal(got, want, sizeof(uint64_t) * 2 * nf);
+            assert_int_equal(at_once, 0);
+            assert_int_equal(ahead, windows);
+            /* every block's but the first (and the last of 40 at keyint 13: an I-frame
+             * alone): read across its start */
+            assert_int_equal(crossed, crossing);
+            assert_int_equal(late, 0);
+        }
+        uint32_t f = 0;
+        memset(out, 0, sizeof(float) * n3);
+        assert_int_equal(decode_split(s, n, nv, out, nf, &f, split_one, 1), RPL_END);
+        assert_int_equal(f, nf);
+        assert_memory_equal(out, recon, sizeof(float) * n3);
+        print_message("# lookahead across blocks, keyint %u: %u blocks, %u windows, %zu bytes\n",
+                      keyints[v], es.blocks, windows, n);
         free(s);
         free(recon);
         free(out);
@@ -1064,6 +1143,19 @@ static void test_planned_blocks(void **state)
         assert_memory_equal(out, rec, sizeof(float) * fs * nf);
         assert_int_equal(decode_split(data, size, nv, out, nf, &got, split_one, 1), RPL_END);
         assert_memory_equal(out, rec, sizeof(float) * fs * nf);
+        /* as an engine decodes it (everything pushed before each read): a block with its own
+         * hierarchy is not read across (its BLCK held until the block before it is over),
+         * nor a seamless one */
+        for (size_t piece = 0; piece <= 1; piece++) {
+            uint64_t *hashes = malloc(sizeof(uint64_t) * 2 * nf), late = 0;
+            uint32_t ahead = 0, at_once = 0, crossed = 0;
+            assert_non_null(hashes);
+            memset(out, 0, sizeof(float) * fs * nf);
+            decode_ahead(data, size, nv, nf, piece, out, hashes, &late, &ahead, &at_once, &crossed);
+            assert_memory_equal(out, rec, sizeof(float) * fs * nf);
+            assert_int_equal(crossed, 0);
+            free(hashes);
+        }
         /* seeks: to the last random-access block, then decoding on through the others */
         float *xyz = malloc(sizeof(float) * fs);
         for (uint32_t target = 0; target < nf; target++) {
@@ -2032,6 +2124,7 @@ int main(void)
         cmocka_unit_test(test_round_trip),
         cmocka_unit_test(test_streaming),
         cmocka_unit_test(test_lookahead),
+        cmocka_unit_test(test_lookahead_blocks),
         cmocka_unit_test(test_lookahead_errors),
         cmocka_unit_test(test_golden_old),
         cmocka_unit_test(test_golden_adaptive),

@@ -251,9 +251,14 @@ RPL_API void rpl_decoder_destroy(rpl_decoder **d);
  * call), and each frame handed out then decodes a share of it, so that no frame pays for a
  * whole window. An engine that wants even frame times therefore pushes whatever input it
  * has before reading each frame, not only when the decoder asks (RPL_NEED_INPUT); a push
- * with nothing to do returns at once. (A block's first window, and one whose chunk arrives
- * after the frames before it are out, is decoded when its chunk is read; a format-1.0
- * stream, whose header does not size its chunks, is never read ahead.) An error in what is
+ * with nothing to do returns at once. When every chunk of a block has been read, the push
+ * goes on into the next block if it is a random-access block on the stream's hierarchy
+ * (the keyframe interval's): it reads and holds its BLCK and I-frame (copied) and reads its
+ * first window, which the last frames of the block before it decode a share each, so that
+ * a block start pays for its I-frame only. (A block's first window after a block with its
+ * own hierarchy or before a seamless one, and one whose chunk arrives after the frames
+ * before it are out, is decoded when its chunk is read; a format-1.0 stream, whose header
+ * does not size its chunks, is never read ahead.) An error in what is
  * read ahead is reported once the frames before it have been handed out, as it would be
  * without the lookahead: the same code, byte and message whatever the input's pieces.
  * @return RPL_OK: a frame is waiting, or the stream is complete; RPL_NEED_INPUT: in is used

@@ -47,6 +47,7 @@ void rpl_codec_free(rpl_codec *c)
     rpl_win_store_free(&c->ws[1], c->mem);
     rpl_free(c->mem, c->rows[0]);
     rpl_free(c->mem, c->rows[1]);
+    rpl_free(c->mem, c->xf);
     rpl_hierarchy_free(&c->own);
     rpl_free(c->mem, c->qc);
     rpl_free(c->mem, c->recf);
@@ -103,7 +104,8 @@ int rpl_codec_init(rpl_codec *c, const rpl_codec_config *cfg, const rpl_hierarch
         (c->lookahead && (rpl_win_store_init(&c->ws[0], c->mem, c->nc, c->window) < 0 ||
                           rpl_win_store_init(&c->ws[1], c->mem, c->nc, c->window) < 0 ||
                           !(c->rows[0] = rpl_alloc(c->mem, rsize)) ||
-                          !(c->rows[1] = rpl_alloc(c->mem, rsize)))) ||
+                          !(c->rows[1] = rpl_alloc(c->mem, rsize)) ||
+                          !(c->xf = rpl_alloc(c->mem, sizeof(float) * 3 * nv)))) ||
         (c->window && (rpl_win_model_init(&c->wm, c->mem, c->n + 1, c->nc) < 0 ||
                        rpl_win_model_bind(&c->wm, hs) < 0))) {
         st = rpl_fail(dg, RPL_ERR_NOMEM, RPL_NOWHERE, "out of memory");
@@ -172,11 +174,24 @@ static void set_reference(rpl_codec *c)
 
 static void keep_hash(rpl_codec *c);
 
+/* A v3 block I-frame's quantiser (intra in pd) of a BLCK's steps: block_iframe_ratio times
+ * them, into q (its steps in bsteps, c->n of them). */
+static void block_iframe_quantizer(const rpl_codec *c, double coarse, const double *steps,
+                                   rpl_quantizer *q, double *bsteps)
+{
+    q->coarse_step = c->block_iframe_ratio * coarse;
+    for (uint32_t k = 0; k < c->n; k++)
+        bsteps[k] = c->block_iframe_ratio * steps[k];
+    q->step = bsteps;
+    q->tangent_ratio = c->tangent_ratio;
+}
+
 /* No window plays or waits. */
 static void win_clear(rpl_codec *c)
 {
     c->win_len = c->win_pos = c->win_queued = 0;
     c->xheld = 0;
+    c->xi_ready = 0;
     if (c->lookahead) {
         rpl_win_store_clear(c->sfill);
         rpl_win_store_clear(c->splay);
@@ -198,11 +213,10 @@ int rpl_codec_begin_block(rpl_codec *c, unsigned kind, unsigned weights,
     keep_hash(c);
     c->q.coarse_step = coarse;
     c->qi.coarse_step = c->iframe_ratio * coarse;
-    c->qb.coarse_step = c->block_iframe_ratio * coarse;
+    block_iframe_quantizer(c, coarse, steps, &c->qb, c->bsteps);
     for (uint32_t k = 0; k < c->n; k++) {
         c->steps[k] = steps[k];
         c->isteps[k] = c->iframe_ratio * steps[k];
-        c->bsteps[k] = c->block_iframe_ratio * steps[k];
     }
     /* the window frames' values are fixed-point: steps scaled by 2^-RPL_WIN_FRAC (exact) */
     const double wscale = 1.0 / (double)(1 << RPL_WIN_FRAC);
@@ -211,10 +225,8 @@ int rpl_codec_begin_block(rpl_codec *c, unsigned kind, unsigned weights,
         c->wsteps[k] = steps[k] * wscale;
     c->q.step = c->steps;
     c->qi.step = c->isteps;
-    c->qb.step = c->bsteps;
     c->qw.step = c->wsteps;
-    c->q.tangent_ratio = c->qi.tangent_ratio = c->qb.tangent_ratio = c->qw.tangent_ratio =
-        c->tangent_ratio;
+    c->q.tangent_ratio = c->qi.tangent_ratio = c->qw.tangent_ratio = c->tangent_ratio;
     const int held = c->xheld && kind == RPL_BLCK_STREAM; /* its first windows, decoded */
     if (held) {
         c->win_len = c->win_pos = 0; /* the last block's are over; the queued ones wait */
@@ -276,6 +288,55 @@ void rpl_codec_cross(rpl_codec *c)
 {
     rpl_win_model_reset(&c->wm);
     c->xheld = 1;
+    c->xi_ready = 0;
+}
+
+int rpl_codec_iframe_ahead(rpl_codec *c, rpl_rc_dec *rd, double coarse, const double *steps,
+                           int32_t *resid)
+{
+    if (!c->lookahead || !c->xheld || c->in_frame || c->version < 3 || !c->have_ref ||
+        !c->pd.nlevels || c->cur != c->hs)
+        return RPL_ERR_INVALID_ARG;
+    c->xi_ready = 0;
+    double bsteps[RPL_HIER_MAX_LEVELS];
+    rpl_quantizer qb;
+    block_iframe_quantizer(c, coarse, steps, &qb, bsteps);
+    if (rpl_quantizer_check(&c->pd, &qb) < 0)
+        return RPL_ERR_INVALID_ARG;
+    rpl_coef_model_reset_contexts(&c->m);
+    size_t bad = 0;
+    int st = rpl_coef_decode_iframe_into(&c->m, rd, c->qc, &bad, resid);
+    if (st < 0 || (st = rpl_rc_dec_end(rd)) < 0)
+        return st;
+    rpl_pyramid_synthesize_level(&c->pd, &c->w, &qb, c->qc, 0);
+    if (c->pd.kern.to_float(c->w.x[0], c->nverts, c->xf) < c->nverts)
+        return RPL_ERR_FORMAT;
+    /* its state hash now: the re-analysis at the block's start overwrites qc */
+    c->xi_coef_hash = rpl_state_hash_i32(RPL_STATE_HASH_SEED, c->qc, 3 * c->nc);
+    c->xi_frame_hash = rpl_state_hash_f32(RPL_STATE_HASH_SEED, c->xf, 3 * (size_t)c->nverts);
+    c->xi_ready = 1;
+    return RPL_OK;
+}
+
+int rpl_codec_held_iframe(rpl_codec *c)
+{
+    if (!c->xi_ready || c->in_frame || c->in_block || c->kind != RPL_BLCK_STREAM ||
+        !rpl_codec_fixed_weights(c) || !c->window)
+        return RPL_ERR_INVALID_ARG;
+    c->xi_ready = 0;
+    /* rpl_codec_end_frame() of a block I-frame: its coefficients would become q1 and enter
+     * the history, which the re-analysis then restarts (rpl_coef_model_set_reference()), so
+     * only the hash keeps them */
+    c->in_block = 1;
+    memcpy(c->recf, c->xf, sizeof(float) * 3 * (size_t)c->nverts);
+    c->have_prev = 1;
+    c->synth = 1;
+    c->coef_hash = c->xi_coef_hash;
+    c->frame_hash = c->xi_frame_hash;
+    c->hashed = 1;
+    c->fp = &c->pd;
+    set_reference(c);
+    return RPL_OK;
 }
 
 int rpl_codec_windowed(const rpl_codec *c)

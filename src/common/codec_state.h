@@ -49,23 +49,24 @@
  * in windows of up to W frames; rpl_codec_windowed() says the next chunk is one,
  * rpl_codec_window() begins it; the encoder fills c->wbuf with its frames' fixed-point values
  * (2^RPL_WIN_FRAC per step: the references set at an I-frame or a seamless block start are
- * scaled so), the decoder (rpl_codec_config.lookahead) entropy-decodes its transform
- * coefficients into a store (rpl_codec_window_store(), common/winmodel.h), and
- * rpl_codec_window_end() queues it. Each frame then runs through rpl_codec_frame() /
- * rpl_codec_end_frame() as any other, synthesised with the window quantiser qw (q's steps /
- * 2^RPL_WIN_FRAC): rpl_codec_frame() takes its values from wbuf or computes them from the
- * store (its prediction plus its residuals, the inverse transform the store holds: the
- * same integers), and
- * rpl_codec_end_frame() commits it to the coefficient model, as both sides do: into the
- * long-term history at once, as q1 and q2 only after the window's last frame (the window's
- * predictions are of the frames before it). The decoder's next windows, of this block or
- * of the next random-access one, are entropy-decoded while the frames before them play
- * (their predictions are not needed for that): they wait (queued) and play after them.
+ * scaled so), the decoder (rpl_codec_config.lookahead) decodes it into a store
+ * (rpl_codec_window_store(), common/winmodel.h: the bands' modes and the entries' residual
+ * trajectories, the inverse transform without the prediction), and rpl_codec_window_end()
+ * queues it. Each frame then runs through rpl_codec_frame() / rpl_codec_end_frame() as any
+ * other, synthesised with the window quantiser qw (q's steps / 2^RPL_WIN_FRAC):
+ * rpl_codec_frame() takes its values from wbuf or computes them from the store (its
+ * prediction plus its residuals: the same integers), and rpl_codec_end_frame() commits it to
+ * the coefficient model, as both sides do: into the long-term history at once, as q1 and q2
+ * only after the window's last frame (the window's predictions are of the frames before
+ * it). So the decoder's next windows, of this block or of the next random-access one
+ * (rpl_codec_cross()), are decoded while the frames before them play (their predictions are
+ * not needed for that): they wait (queued) and play after them.
  *
  * Memory: both pyramids live for as long as the hierarchy does (a random-access block on the
  * same hierarchy rebuilds only pd); allocation happens in rpl_codec_init() (with windows the
- * window buffer, 12 bytes per coefficient and frame of W, and the window model), at block
- * starts and after I-frames (pd), never for a P-frame.
+ * window buffer, 12 bytes per coefficient and frame of W, or with lookahead two stores of
+ * that size and two frames' rows; the window model), at block starts and after I-frames
+ * (pd), never for a P-frame.
  *
  * Threads: a state is used by one thread at a time.
  */
@@ -132,6 +133,11 @@ typedef struct rpl_codec {
     int lookahead;              /**< two window buffers (rpl_codec_config) */
     int xheld;                  /**< the windows queued are the next random-access block's
                                      (rpl_codec_cross()): they wait for its I-frame */
+    /* with lookahead: that block's I-frame decoded ahead (rpl_codec_iframe_ahead()), its
+     * coefficients in qc */
+    float *xf;                  /**< 3 * nverts: its positions */
+    int xi_ready;               /**< it is decoded: the block's rpl_codec_held_iframe() */
+    uint64_t xi_coef_hash, xi_frame_hash; /**< its state hash */
     const int32_t *fq;          /**< the frame begun: its coefficients (the model's frame
                                      array, or a row of wplay) */
     unsigned version;           /**< the coder version */
@@ -237,6 +243,39 @@ void rpl_codec_window_end(rpl_codec *c);
  * until that block has begun (rpl_codec_begin_block() keeps them) and its I-frame has been
  * ended: its re-analysis is what they are predicted from. No allocation. */
 void rpl_codec_cross(rpl_codec *c);
+
+/** With lookahead, after rpl_codec_cross(): the next block's I-frame decoded now (its BLCK's
+ * steps coarse and steps[k], k < n, checked by the caller), from rd (its FRAM payload): its
+ * coefficients (the coefficient model's contexts reset for it, rpl_coef_model_reset_contexts():
+ * the frames still to play read only q1, q2 and the history) and its synthesis, in the
+ * block's pyramid (pd: a random-access block on HIER's hierarchy takes the stream's first
+ * I-frame's weights, which the current block's pd has), with the block I-frame quantiser
+ * that rpl_codec_begin_block() will make of those steps. The work (c->w) is free between
+ * frames. So the block's start only ends it (rpl_codec_held_iframe()): the same values as
+ * decoding it then. resid: rpl_coef_decode_frame()'s (may be NULL). RPL_OK; on an error
+ * (RPL_ERR_FORMAT: a bad value, range-coder data or position; RPL_ERR_INVALID_ARG: not
+ * after rpl_codec_cross(), or steps that make no quantiser) nothing is held and the block
+ * decodes the I-frame when it starts. No allocation. */
+int rpl_codec_iframe_ahead(rpl_codec *c, rpl_rc_dec *rd, double coarse, const double *steps,
+                           int32_t *resid);
+
+/** 1 when the I-frame of the block begun is held (rpl_codec_iframe_ahead()). */
+static inline int rpl_codec_iframe_held(const rpl_codec *c)
+{
+    return c->xi_ready;
+}
+
+/** The held I-frame is the block's first frame (rpl_codec_begin_block() just began it, a
+ * random-access block on HIER's hierarchy): what rpl_codec_frame() and rpl_codec_end_frame()
+ * do for it, its reconstruction recf and its re-analysis the reference of the first window.
+ * RPL_OK, or RPL_ERR_INVALID_ARG (none held, or not at the block's start). Drops it after. */
+int rpl_codec_held_iframe(rpl_codec *c);
+
+/** Forgets the held I-frame (the block decodes it: rpl_codec_frame()). */
+static inline void rpl_codec_drop_iframe(rpl_codec *c)
+{
+    c->xi_ready = 0;
+}
 
 /** With lookahead: the store the window begun by rpl_codec_window() is decoded into
  * (rpl_win_decode_part()). */

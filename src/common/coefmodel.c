@@ -24,16 +24,21 @@ void rpl_coef_model_free(rpl_coef_model *m)
     memset(m, 0, sizeof *m);
 }
 
-void rpl_coef_model_reset(rpl_coef_model *m)
+void rpl_coef_model_reset_contexts(rpl_coef_model *m)
 {
     rpl_rc_sint_ctx_init_array(m->ctx, (size_t)m->nbands * RPL_COEF_SETS_PER_BAND);
     rpl_rc_prob_init_array(m->zctx, (size_t)m->nbands * RPL_COEF_ZSETS_PER_BAND);
     rpl_rc_prob_init_array(m->mode_ctx, 3 * (size_t)m->nbands);
-    memset(m->prev, 0, sizeof(int32_t) * 3 * m->ncoef);
-    memset(m->prev2, 0, sizeof(int32_t) * 3 * m->ncoef);
     memset(m->pcls, 0, 3 * m->ncoef);
     memset(m->mag, 0, m->ncoef);
     memset(m->mode, 0, m->nbands);
+}
+
+void rpl_coef_model_reset(rpl_coef_model *m)
+{
+    rpl_coef_model_reset_contexts(m);
+    memset(m->prev, 0, sizeof(int32_t) * 3 * m->ncoef);
+    memset(m->prev2, 0, sizeof(int32_t) * 3 * m->ncoef);
     m->t = 0; /* the history's slots are written before they are read */
 }
 
@@ -278,15 +283,13 @@ BAND(band_linear, RPL_COEF_LINEAR)
 BAND(band_long, RPL_COEF_LONG)
 #undef BAND
 
-int rpl_coef_decode_frame(rpl_coef_model *m, rpl_rc_dec *rd, int iframe, int32_t *qc,
-                          size_t *bad_entry, int32_t *resid)
+/* The frame's values into q (the model's q2 array, or for an I-frame any array). */
+static int decode_frame(rpl_coef_model *m, rpl_rc_dec *rd, int iframe, int32_t *q,
+                        size_t *bad_entry, int32_t *resid)
 {
     static int (*const band[RPL_COEF_NMODES])(rpl_coef_model *, rpl_rc_dec *, uint32_t,
                                               int32_t *, size_t *, int32_t *) = {
         band_intra, band_delta, band_linear, band_long};
-    /* the frame is decoded over q2 (rpl_coef_model_frame()), which then becomes q1 (and q1
-     * becomes q2): no copies */
-    int32_t *q = rpl_coef_model_frame(m);
     for (uint32_t b = 0; b < m->nbands; b++) {
         unsigned mode = RPL_COEF_INTRA;
         rpl_rc_prob *mc = &m->mode_ctx[3 * (size_t)b];
@@ -301,6 +304,24 @@ int rpl_coef_decode_frame(rpl_coef_model *m, rpl_rc_dec *rd, int iframe, int32_t
         if (st < 0)
             return st;
     }
+    return RPL_OK;
+}
+
+int rpl_coef_decode_iframe_into(rpl_coef_model *m, rpl_rc_dec *rd, int32_t *q,
+                                size_t *bad_entry, int32_t *resid)
+{
+    return decode_frame(m, rd, 1, q, bad_entry, resid);
+}
+
+int rpl_coef_decode_frame(rpl_coef_model *m, rpl_rc_dec *rd, int iframe, int32_t *qc,
+                          size_t *bad_entry, int32_t *resid)
+{
+    /* the frame is decoded over q2 (rpl_coef_model_frame()), which then becomes q1 (and q1
+     * becomes q2): no copies */
+    int32_t *q = rpl_coef_model_frame(m);
+    const int st = decode_frame(m, rd, iframe, q, bad_entry, resid);
+    if (st < 0)
+        return st;
     if (qc && qc != q)
         memcpy(qc, q, sizeof(int32_t) * 3 * m->ncoef);
     return RPL_OK; /* rpl_coef_model_commit_frame() makes it q1 */

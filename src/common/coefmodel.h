@@ -223,4 +223,16 @@ void rpl_coef_model_end_frame(rpl_coef_model *m, const int32_t *q);
 int rpl_coef_decode_frame(rpl_coef_model *m, rpl_rc_dec *rd, int iframe, int32_t *qc,
                           size_t *bad_entry, int32_t *resid);
 
+/** The contexts and classes of rpl_coef_model_reset() (not q1, q2, the long-term history or
+ * the frame index): a random-access block's I-frame decoded ahead
+ * (rpl_coef_decode_iframe_into()) while the frames before it, which read only q1, q2 and
+ * the history, still play. */
+void rpl_coef_model_reset_contexts(rpl_coef_model *m);
+
+/** rpl_coef_decode_frame() of an I-frame into q (3 * ncoef int32), not the model's frame
+ * array: an intra frame reads nothing of q1, q2 or the history, so they stay as they are.
+ * The same returns; no allocation. */
+int rpl_coef_decode_iframe_into(rpl_coef_model *m, rpl_rc_dec *rd, int32_t *q,
+                                size_t *bad_entry, int32_t *resid);
+
 #endif

@@ -106,11 +106,14 @@ struct rpl_decoder {
     int xb_held;          /* the BLCK is held: 1 in xblck (RPL_BLCK_STREAM), 2 in bbuf (another
                              kind: nothing after it is read ahead) */
     int xi_held;          /* its I-frame is held in bbuf */
+    int xi_tried;         /* it was decoded ahead (rpl_codec_iframe_ahead()), or that failed
+                             and it is decoded when the block starts */
     uint64_t xb_at, xi_at; /* their chunks' offsets */
     uint32_t xb_size, xi_size; /* their payloads' bytes */
     uint8_t xblck[RPL_BLCK_HEAD_SIZE + 8 * RPL_HIER_MAX_LEVELS];
     uint8_t *bbuf;        /* the stream's largest chunk: the held I-frame (or BLCK) */
     uint32_t windows_crossed; /* windows read across a block start (tests) */
+    uint32_t iframes_ahead; /* I-frames decoded before their block started (tests) */
     int in_ahead;         /* fail() defers the error: frames before it still wait */
     uint32_t windows_ahead, windows_at_once; /* window chunks decoded each way (tests) */
     int later;            /* a deferred error: raised once the frames before it are out
@@ -796,6 +799,8 @@ static int on_blck(rpl_decoder *d, const rpl_container_chunk *c)
     return RPL_OK;
 }
 
+static void frame_done(rpl_decoder *d, int iframe, uint32_t size, uint32_t lev);
+
 /* A frame whose coefficients are in the model's frame array (rpl_codec_frame() was called:
  * pyramid pf, quantiser qf): synthesised as far as it is handed out or the state needs it,
  * ended, counted; ready unless it is skipped after a seek. at: its chunk's payload offset
@@ -839,7 +844,16 @@ static int produce(rpl_decoder *d, const rpl_pyramid *pf, const rpl_quantizer *q
                                  &bad, &dg);
     if (st < 0)
         return fail(d, st, at, "frame %u: %s", f, dg.message);
-    d->frame_level = deliver ? lev : 0;
+    frame_done(d, iframe, size, deliver ? lev : 0);
+    return RPL_OK;
+}
+
+/* The frame ended (in c.recf, or at level lev > 0 in lodf): counted, the block ended when it
+ * was its last; it waits unless it is skipped after a seek. */
+static void frame_done(rpl_decoder *d, int iframe, uint32_t size, uint32_t lev)
+{
+    const uint32_t f = d->frames_done;
+    d->frame_level = lev;
     if (d->sink)
         d->sink(d->sink_user, f, iframe, size ? d->sink_resid : NULL, size ? 3 * d->nc : 0,
                 size);
@@ -853,7 +867,6 @@ static int produce(rpl_decoder *d, const rpl_pyramid *pf, const rpl_quantizer *q
         d->skip--;
     else
         d->ready = 1;
-    return RPL_OK;
 }
 
 /* The next frame of the committed windows (its values in the window buffer). */
@@ -1050,7 +1063,7 @@ static int start_held(rpl_decoder *d)
 {
     const int xb = d->xb_held, xi = d->xi_held;
     d->xs = XS_NONE;
-    d->xb_held = d->xi_held = 0;
+    d->xb_held = d->xi_held = d->xi_tried = 0;
     d->across = 0; /* its window is this block's now */
     if (!xb)
         return RPL_OK;
@@ -1059,6 +1072,14 @@ static int start_held(rpl_decoder *d)
     int st = on_blck(d, &b);
     if (st < 0 || !xi)
         return st;
+    if (rpl_codec_iframe_held(&d->c) && d->level == 0) { /* decoded: the block begins with it */
+        if ((st = rpl_codec_held_iframe(&d->c)) < 0)
+            return fail(d, st, (int64_t)d->xi_at + 8, "frame %u: the I-frame held", d->frames_done);
+        frame_done(d, 1, d->xi_size, 0);
+        d->iframes_ahead++;
+        return RPL_OK;
+    }
+    rpl_codec_drop_iframe(&d->c);
     const rpl_container_chunk f = {RPL_TAG_FRAM, "FRAM", 1, d->xi_at, d->xi_size, d->bbuf};
     return on_frame(d, &f);
 }
@@ -1078,6 +1099,32 @@ static uint64_t ahead_total(const rpl_decoder *d)
     return d->nc + d->asize - 1; /* the coded bytes: after the length */
 }
 
+/* The next block's I-frame, held, decoded and synthesised now that the block before it has
+ * handed out its last frame and its first window is decoded (rpl_codec_iframe_ahead()):
+ * its block's start then only re-analyses it. At level 0 (the re-analysis needs the whole
+ * frame; a level of detail decodes it when the block starts); a BLCK whose steps on_blck()
+ * would refuse, or an error in the I-frame, leaves it to the block's start, which finds the
+ * error as it would without the lookahead. */
+static void iframe_ahead(rpl_decoder *d)
+{
+    d->xi_tried = 1;
+    if (d->xb_held != 1 || d->level != 0 || d->xb_size != rpl_blck_size(d->h.nlevels, d->cb.version))
+        return;
+    const uint8_t *s = d->xblck + RPL_BLCK_HEAD_SIZE;
+    double steps[RPL_HIER_MAX_LEVELS];
+    const double coarse = rpl_load_f64(s);
+    for (uint32_t k = 0; k <= d->n; k++) {
+        const double v = rpl_load_f64(s + 8 * (size_t)k);
+        if (!(v > 0 && v < RPL_STEP_LIMIT && d->cb.iframe_ratio * v > 0))
+            return;
+        if (k)
+            steps[k - 1] = v;
+    }
+    rpl_rc_dec rd;
+    rpl_rc_dec_init(&rd, d->bbuf, d->xi_size);
+    (void)rpl_codec_iframe_ahead(&d->c, &rd, coarse, steps, d->sink_resid);
+}
+
 /* After a frame was handed out: a slice of the window being decoded ahead (all of it when
  * no frame waits before it); then the next frame waits if one is committed. An error is
  * deferred to after the waiting frames. */
@@ -1089,7 +1136,11 @@ static void after_frame(rpl_decoder *d)
         /* the window's share per frame of its own (decoding as fast as frames play, so that
          * a short window leaves the frames before it to the long one after it), or more
          * when fewer frames than that wait before it */
-        const uint32_t left = rpl_codec_window_left(&d->c) + (d->across ? 1 : 0);
+        /* across a block start, the frames before it but the block's last, whose turn
+         * decodes the next block's I-frame (iframe_ahead()) */
+        uint32_t left = rpl_codec_window_left(&d->c);
+        if (d->across && left)
+            left--;
         const uint64_t done = ahead_done(d), total = ahead_total(d);
         const uint64_t rest = total > done ? total - done : 0;
         const uint64_t own = (total + d->alen - 1) / d->alen, even = (rest + left) / (left + 1);
@@ -1101,6 +1152,8 @@ static void after_frame(rpl_decoder *d)
                 break;
         d->in_ahead = 0;
     }
+    if (d->xi_held && !d->xi_tried && !d->ahead && !d->later && !rpl_codec_window_left(&d->c))
+        iframe_ahead(d);
     if (rpl_codec_window_left(&d->c))
         d->ready = d->lazy = 1;
 }
@@ -1260,8 +1313,10 @@ void rpl_decoder_window_counts(const rpl_decoder *d, uint32_t *ahead, uint32_t *
     *at_once = d->windows_at_once;
 }
 
-uint32_t rpl_decoder_windows_crossed(const rpl_decoder *d)
+uint32_t rpl_decoder_windows_crossed(const rpl_decoder *d, uint32_t *iframes)
 {
+    if (iframes)
+        *iframes = d->iframes_ahead;
     return d->windows_crossed;
 }
 
@@ -1427,7 +1482,7 @@ int rpl_decoder_seek(rpl_decoder *d, uint32_t frame, uint64_t *offset)
     d->ahead = 0;
     d->later = 0;
     d->xs = XS_NONE;
-    d->xb_held = d->xi_held = 0;
+    d->xb_held = d->xi_held = d->xi_tried = 0;
     d->across = 0;
     rpl_codec_forget_previous(&d->c);
     d->stage = ST_BLCK;

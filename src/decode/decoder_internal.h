@@ -42,7 +42,9 @@ int rpl_decoder_frame_hierarchy(const rpl_decoder *d, const rpl_hierarchy **h,
 void rpl_decoder_window_counts(const rpl_decoder *d, uint32_t *ahead, uint32_t *at_once);
 
 /** Of the windows decoded ahead, those read across a block start (the next random-access
- * block's first window, entropy-decoded while the block before it played). */
-uint32_t rpl_decoder_windows_crossed(const rpl_decoder *d);
+ * block's first window, decoded while the block before it played); *iframes (may be NULL):
+ * the I-frames decoded before their block started (the block's start only re-analysed
+ * them). Counted since create or reset. */
+uint32_t rpl_decoder_windows_crossed(const rpl_decoder *d, uint32_t *iframes);
 
 #endif
