@@ -923,6 +923,87 @@ static void test_lookahead_errors(void **state)
     rpl_anim_free(&a);
 }
 
+/* The chunks after the header (rpl_container_parse()'s callback): their ids, offsets and
+ * payload sizes, the first 64. */
+typedef struct chunk_list {
+    uint32_t n;
+    uint32_t id[64], size[64];
+    uint64_t offset[64];
+} chunk_list;
+
+static int list_chunks(void *ctx, const rpl_container_chunk *c)
+{
+    chunk_list *x = ctx;
+    if (x->n < 64) {
+        x->id[x->n] = c->id;
+        x->offset[x->n] = c->offset;
+        x->size[x->n++] = c->size;
+    }
+    return 0;
+}
+
+/* An error in what is read across a block start (the next block's BLCK, its I-frame, its
+ * first window, each changed byte with the chunk's CRC repaired, its tag too) ends the
+ * decode at the same frame with the same code, byte and message whether the decoder read
+ * it ahead or only once the frames before it were out. */
+static void test_lookahead_block_errors(void **state)
+{
+    (void)state;
+    rpl_anim a;
+    assert_int_equal(synth_grid(&a, 14, 10, 24), RPL_OK);
+    rpl_encoder_params p;
+    rpl_encoder_default_params(&p);
+    p.rel_step = 1e-3;
+    p.latency = 4;
+    p.long_term_lag = 0;
+    p.keyframe_interval = 9; /* blocks of an I-frame and windows of 4 and 4 */
+    uint8_t *s = NULL;
+    size_t n = 0;
+    rpl_diag dg;
+    rpl_diag_clear(&dg);
+    assert_int_equal(rpl_encode_anim(&a, &p, &s, &n, NULL, &dg), RPL_OK);
+    const uint32_t nv = a.mesh.nverts;
+    /* block 1's BLCK (the second), its I-frame and its first window */
+    chunk_list cl;
+    memset(&cl, 0, sizeof cl);
+    rpl_stream_header h;
+    assert_int_equal(rpl_container_parse(s, n, NULL, &h, list_chunks, &cl, NULL), 0);
+    uint32_t b1 = 0;
+    for (uint32_t i = 0, blcks = 0; i < cl.n && !b1; i++)
+        if (cl.id[i] == RPL_TAG_BLCK && ++blcks == 2)
+            b1 = i;
+    assert_true(b1 > 0 && b1 + 2 < cl.n);
+    assert_int_equal(cl.id[b1 + 1], RPL_TAG_FRAM);
+    assert_int_equal(cl.id[b1 + 2], RPL_TAG_FRAM);
+    unsigned errors = 0, tried = 0;
+    for (uint32_t k = b1; k <= b1 + 2; k++) {
+        const struct { uint64_t offset; uint32_t size; } x = {cl.offset[k], cl.size[k]};
+        for (uint32_t at = 0; at < 8 + x.size; at += at < 8 ? 1 : 2) {
+            if (at >= 4 && at < 8)
+                continue; /* the length: the chunks after it would move */
+            uint8_t *m = malloc(n);
+            assert_non_null(m);
+            memcpy(m, s, n);
+            m[x.offset + at] ^= at < 4 ? 0x01 : 0x5A;
+            rpl_store_le32(m + x.offset + 8 + x.size, rpl_crc32c(0, m + x.offset, 8 + (size_t)x.size));
+            ending e1, e2;
+            decode_ending(m, n, nv, 1, &e1);
+            decode_ending(m, n, nv, 0, &e2);
+            if (e1.frames != e2.frames || e1.st != e2.st || e1.off != e2.off || strcmp(e1.msg, e2.msg))
+                fail_msg("chunk %u byte %u: read ahead %u frames, %d at %lld (\"%s\"); at once "
+                         "%u frames, %d at %lld (\"%s\")", k, at, e1.frames, e1.st,
+                         (long long)e1.off, e1.msg, e2.frames, e2.st, (long long)e2.off, e2.msg);
+            errors += e1.st < 0;
+            tried++;
+            free(m);
+        }
+    }
+    assert_true(errors > 0);
+    print_message("# errors across a block start: %u of %u changed bytes refused\n", errors, tried);
+    free(s);
+    rpl_anim_free(&a);
+}
+
 /* On a golden stream itself (tests/golden/sphere-v3-format-1.1.rpl or, window,
  * sphere-v4-window.rpl, which test_golden checks are what the encoder writes): every prefix
  * fails cleanly, every single-bit flip is detected, and trailing bytes are reported. */
@@ -2126,6 +2207,7 @@ int main(void)
         cmocka_unit_test(test_lookahead),
         cmocka_unit_test(test_lookahead_blocks),
         cmocka_unit_test(test_lookahead_errors),
+        cmocka_unit_test(test_lookahead_block_errors),
         cmocka_unit_test(test_golden_old),
         cmocka_unit_test(test_golden_adaptive),
         cmocka_unit_test(test_prefixes_and_flips),

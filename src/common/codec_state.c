@@ -298,29 +298,36 @@ int rpl_codec_iframe_ahead(rpl_codec *c, rpl_rc_dec *rd, double coarse, const do
         !c->pd.nlevels || c->cur != c->hs)
         return RPL_ERR_INVALID_ARG;
     c->xi_ready = 0;
-    double bsteps[RPL_HIER_MAX_LEVELS];
-    rpl_quantizer qb;
-    block_iframe_quantizer(c, coarse, steps, &qb, bsteps);
-    if (rpl_quantizer_check(&c->pd, &qb) < 0)
+    block_iframe_quantizer(c, coarse, steps, &c->xqb, c->xbsteps);
+    if (rpl_quantizer_check(&c->pd, &c->xqb) < 0)
         return RPL_ERR_INVALID_ARG;
     rpl_coef_model_reset_contexts(&c->m);
     size_t bad = 0;
     int st = rpl_coef_decode_iframe_into(&c->m, rd, c->qc, &bad, resid);
     if (st < 0 || (st = rpl_rc_dec_end(rd)) < 0)
         return st;
-    rpl_pyramid_synthesize_level(&c->pd, &c->w, &qb, c->qc, 0);
+    c->xi_ready = 1;
+    return RPL_OK;
+}
+
+int rpl_codec_iframe_synth_ahead(rpl_codec *c)
+{
+    if (c->xi_ready != 1 || c->in_frame)
+        return RPL_ERR_INVALID_ARG;
+    c->xi_ready = 0;
+    rpl_pyramid_synthesize_level(&c->pd, &c->w, &c->xqb, c->qc, 0);
     if (c->pd.kern.to_float(c->w.x[0], c->nverts, c->xf) < c->nverts)
         return RPL_ERR_FORMAT;
     /* its state hash now: the re-analysis at the block's start overwrites qc */
     c->xi_coef_hash = rpl_state_hash_i32(RPL_STATE_HASH_SEED, c->qc, 3 * c->nc);
     c->xi_frame_hash = rpl_state_hash_f32(RPL_STATE_HASH_SEED, c->xf, 3 * (size_t)c->nverts);
-    c->xi_ready = 1;
+    c->xi_ready = 2;
     return RPL_OK;
 }
 
 int rpl_codec_held_iframe(rpl_codec *c)
 {
-    if (!c->xi_ready || c->in_frame || c->in_block || c->kind != RPL_BLCK_STREAM ||
+    if (c->xi_ready != 2 || c->in_frame || c->in_block || c->kind != RPL_BLCK_STREAM ||
         !rpl_codec_fixed_weights(c) || !c->window)
         return RPL_ERR_INVALID_ARG;
     c->xi_ready = 0;

@@ -136,7 +136,10 @@ typedef struct rpl_codec {
     /* with lookahead: that block's I-frame decoded ahead (rpl_codec_iframe_ahead()), its
      * coefficients in qc */
     float *xf;                  /**< 3 * nverts: its positions */
-    int xi_ready;               /**< it is decoded: the block's rpl_codec_held_iframe() */
+    int xi_ready;               /**< 1 its coefficients are decoded, 2 it is synthesised too:
+                                     the block's rpl_codec_held_iframe() */
+    rpl_quantizer xqb;          /**< its quantiser (the block I-frame's of its BLCK) */
+    double xbsteps[RPL_HIER_MAX_LEVELS];
     uint64_t xi_coef_hash, xi_frame_hash; /**< its state hash */
     const int32_t *fq;          /**< the frame begun: its coefficients (the model's frame
                                      array, or a row of wplay) */
@@ -244,22 +247,26 @@ void rpl_codec_window_end(rpl_codec *c);
  * ended: its re-analysis is what they are predicted from. No allocation. */
 void rpl_codec_cross(rpl_codec *c);
 
-/** With lookahead, after rpl_codec_cross(): the next block's I-frame decoded now (its BLCK's
- * steps coarse and steps[k], k < n, checked by the caller), from rd (its FRAM payload): its
- * coefficients (the coefficient model's contexts reset for it, rpl_coef_model_reset_contexts():
- * the frames still to play read only q1, q2 and the history) and its synthesis, in the
- * block's pyramid (pd: a random-access block on HIER's hierarchy takes the stream's first
- * I-frame's weights, which the current block's pd has), with the block I-frame quantiser
- * that rpl_codec_begin_block() will make of those steps. The work (c->w) is free between
- * frames. So the block's start only ends it (rpl_codec_held_iframe()): the same values as
- * decoding it then. resid: rpl_coef_decode_frame()'s (may be NULL). RPL_OK; on an error
- * (RPL_ERR_FORMAT: a bad value, range-coder data or position; RPL_ERR_INVALID_ARG: not
- * after rpl_codec_cross(), or steps that make no quantiser) nothing is held and the block
- * decodes the I-frame when it starts. No allocation. */
+/** With lookahead, after rpl_codec_cross(): the next block's I-frame decoded now, in two
+ * steps (two frames' turns): rpl_codec_iframe_ahead() its coefficients (its BLCK's steps
+ * coarse and steps[k], k < n, checked by the caller), from rd (its FRAM payload), the
+ * coefficient model's contexts reset for it (rpl_coef_model_reset_contexts(): the frames
+ * still to play read only q1, q2 and the history); rpl_codec_iframe_synth_ahead() its
+ * synthesis, in the block's pyramid (pd: a random-access block on HIER's hierarchy takes the
+ * stream's first I-frame's weights, which the current block's pd has), with the block
+ * I-frame quantiser that rpl_codec_begin_block() will make of those steps (the work, c->w,
+ * is free between frames). The block's start then only ends it (rpl_codec_held_iframe()):
+ * the same values as decoding it then. resid: rpl_coef_decode_frame()'s (may be NULL).
+ * RPL_OK; on an error (RPL_ERR_FORMAT: a bad value, range-coder data or position;
+ * RPL_ERR_INVALID_ARG: not after rpl_codec_cross() or not in this order, or steps that
+ * make no quantiser) nothing is held and the block decodes the I-frame when it starts. No
+ * allocation. */
 int rpl_codec_iframe_ahead(rpl_codec *c, rpl_rc_dec *rd, double coarse, const double *steps,
                            int32_t *resid);
+int rpl_codec_iframe_synth_ahead(rpl_codec *c);
 
-/** 1 when the I-frame of the block begun is held (rpl_codec_iframe_ahead()). */
+/** 1 when the I-frame of the block begun is held, decoded (rpl_codec_iframe_ahead()); 2
+ * when it is synthesised too (rpl_codec_iframe_synth_ahead()). */
 static inline int rpl_codec_iframe_held(const rpl_codec *c)
 {
     return c->xi_ready;

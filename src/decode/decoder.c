@@ -106,8 +106,10 @@ struct rpl_decoder {
     int xb_held;          /* the BLCK is held: 1 in xblck (RPL_BLCK_STREAM), 2 in bbuf (another
                              kind: nothing after it is read ahead) */
     int xi_held;          /* its I-frame is held in bbuf */
-    int xi_tried;         /* it was decoded ahead (rpl_codec_iframe_ahead()), or that failed
-                             and it is decoded when the block starts */
+    uint32_t xi_level;    /* the level it was decoded ahead at (its positions there in lodf) */
+    int xi_tried;         /* 1 its coefficients were decoded ahead (rpl_codec_iframe_ahead()),
+                             2 it was synthesised too, or that failed and it is decoded when
+                             the block starts */
     uint64_t xb_at, xi_at; /* their chunks' offsets */
     uint32_t xb_size, xi_size; /* their payloads' bytes */
     uint8_t xblck[RPL_BLCK_HEAD_SIZE + 8 * RPL_HIER_MAX_LEVELS];
@@ -801,6 +803,12 @@ static int on_blck(rpl_decoder *d, const rpl_container_chunk *c)
 
 static void frame_done(rpl_decoder *d, int iframe, uint32_t size, uint32_t lev);
 
+/* The level a frame decoded now is handed out at: the level asked, at most the coarsest. */
+static uint32_t out_level(const rpl_decoder *d)
+{
+    return d->level < d->h.nlevels ? d->level : d->h.nlevels - 1;
+}
+
 /* A frame whose coefficients are in the model's frame array (rpl_codec_frame() was called:
  * pyramid pf, quantiser qf): synthesised as far as it is handed out or the state needs it,
  * ended, counted; ready unless it is skipped after a seek. at: its chunk's payload offset
@@ -820,7 +828,7 @@ static int produce(rpl_decoder *d, const rpl_pyramid *pf, const rpl_quantizer *q
         d->block + 1 < d->cb.blocks && d->blocks[d->block + 1].kind == RPL_BLCK_SEAMLESS;
     const int full = rpl_codec_needs_reconstruction(&d->c, iframe, last, next_seamless);
     const int deliver = d->skip == 0;
-    const uint32_t lev = d->level < d->h.nlevels ? d->level : d->h.nlevels - 1;
+    const uint32_t lev = out_level(d);
     const int32_t *q = rpl_codec_frame_values(&d->c);
     if (full || (deliver && lev == 0))
         rpl_pyramid_synthesize_level(pf, &d->c.w, qf, q, 0);
@@ -1072,10 +1080,10 @@ static int start_held(rpl_decoder *d)
     int st = on_blck(d, &b);
     if (st < 0 || !xi)
         return st;
-    if (rpl_codec_iframe_held(&d->c) && d->level == 0) { /* decoded: the block begins with it */
+    if (rpl_codec_iframe_held(&d->c) == 2 && d->level == d->xi_level) { /* it begins the block */
         if ((st = rpl_codec_held_iframe(&d->c)) < 0)
             return fail(d, st, (int64_t)d->xi_at + 8, "frame %u: the I-frame held", d->frames_done);
-        frame_done(d, 1, d->xi_size, 0);
+        frame_done(d, 1, d->xi_size, out_level(d));
         d->iframes_ahead++;
         return RPL_OK;
     }
@@ -1099,16 +1107,28 @@ static uint64_t ahead_total(const rpl_decoder *d)
     return d->nc + d->asize - 1; /* the coded bytes: after the length */
 }
 
-/* The next block's I-frame, held, decoded and synthesised now that the block before it has
- * handed out its last frame and its first window is decoded (rpl_codec_iframe_ahead()):
- * its block's start then only re-analyses it. At level 0 (the re-analysis needs the whole
- * frame; a level of detail decodes it when the block starts); a BLCK whose steps on_blck()
+/* The next block's I-frame, held, decoded once the block before it has one frame left and
+ * its first window is decoded (rpl_codec_iframe_ahead()), synthesised once that frame is out
+ * too (rpl_codec_iframe_synth_ahead()): its block's start then only re-analyses it. At a
+ * level of detail its positions there go to lodf then (the last frame's are out), and the
+ * block decodes it again when it starts at another level. A BLCK whose steps on_blck()
  * would refuse, or an error in the I-frame, leaves it to the block's start, which finds the
  * error as it would without the lookahead. */
 static void iframe_ahead(rpl_decoder *d)
 {
-    d->xi_tried = 1;
-    if (d->xb_held != 1 || d->level != 0 || d->xb_size != rpl_blck_size(d->h.nlevels, d->cb.version))
+    if (d->xi_tried == 1) {
+        d->xi_tried = 2;
+        if (rpl_codec_iframe_synth_ahead(&d->c) < 0)
+            return;
+        d->xi_level = d->level;
+        const uint32_t lev = out_level(d);
+        if (lev > 0 && rpl_pyramid_level_float(&d->c.pd, &d->c.w, lev, d->lodf) <
+                           d->c.cur->levels[lev].nverts)
+            rpl_codec_drop_iframe(&d->c); /* not finite: the block's start says where */
+        return;
+    }
+    d->xi_tried = 2; /* unless the coefficients are decoded below */
+    if (d->xb_held != 1 || d->xb_size != rpl_blck_size(d->h.nlevels, d->cb.version))
         return;
     const uint8_t *s = d->xblck + RPL_BLCK_HEAD_SIZE;
     double steps[RPL_HIER_MAX_LEVELS];
@@ -1122,7 +1142,8 @@ static void iframe_ahead(rpl_decoder *d)
     }
     rpl_rc_dec rd;
     rpl_rc_dec_init(&rd, d->bbuf, d->xi_size);
-    (void)rpl_codec_iframe_ahead(&d->c, &rd, coarse, steps, d->sink_resid);
+    if (rpl_codec_iframe_ahead(&d->c, &rd, coarse, steps, d->sink_resid) == RPL_OK)
+        d->xi_tried = 1;
 }
 
 /* After a frame was handed out: a slice of the window being decoded ahead (all of it when
@@ -1136,11 +1157,11 @@ static void after_frame(rpl_decoder *d)
         /* the window's share per frame of its own (decoding as fast as frames play, so that
          * a short window leaves the frames before it to the long one after it), or more
          * when fewer frames than that wait before it */
-        /* across a block start, the frames before it but the block's last, whose turn
-         * decodes the next block's I-frame (iframe_ahead()) */
+        /* across a block start, the frames before it but the block's last two, whose turns
+         * decode the next block's I-frame (iframe_ahead()) */
         uint32_t left = rpl_codec_window_left(&d->c);
-        if (d->across && left)
-            left--;
+        if (d->across)
+            left = left > 2 ? left - 2 : 0;
         const uint64_t done = ahead_done(d), total = ahead_total(d);
         const uint64_t rest = total > done ? total - done : 0;
         const uint64_t own = (total + d->alen - 1) / d->alen, even = (rest + left) / (left + 1);
@@ -1152,8 +1173,15 @@ static void after_frame(rpl_decoder *d)
                 break;
         d->in_ahead = 0;
     }
-    if (d->xi_held && !d->xi_tried && !d->ahead && !d->later && !rpl_codec_window_left(&d->c))
+    /* the I-frame's coefficients on the turn of the block's last frame but one, its
+     * synthesis on the last one's (both on the last when the window came late) */
+    const uint32_t rest = rpl_codec_window_left(&d->c);
+    if (d->xi_held && d->xi_tried < 2 && !d->ahead && !d->later && rest <= 1) {
+        const int was = d->xi_tried;
         iframe_ahead(d);
+        if (rest == 0 && was == 0 && d->xi_tried == 1)
+            iframe_ahead(d);
+    }
     if (rpl_codec_window_left(&d->c))
         d->ready = d->lazy = 1;
 }
