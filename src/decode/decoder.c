@@ -1080,14 +1080,13 @@ static int start_held(rpl_decoder *d)
     int st = on_blck(d, &b);
     if (st < 0 || !xi)
         return st;
-    if (rpl_codec_iframe_held(&d->c) == 2 && d->level == d->xi_level) { /* it begins the block */
-        if ((st = rpl_codec_held_iframe(&d->c)) < 0)
-            return fail(d, st, (int64_t)d->xi_at + 8, "frame %u: the I-frame held", d->frames_done);
+    if (rpl_codec_iframe_held(&d->c) == 2 && d->level == d->xi_level &&
+        rpl_codec_held_iframe(&d->c) == RPL_OK) { /* decoded ahead: it begins the block */
         frame_done(d, 1, d->xi_size, out_level(d));
         d->iframes_ahead++;
         return RPL_OK;
     }
-    rpl_codec_drop_iframe(&d->c);
+    rpl_codec_drop_iframe(&d->c); /* else it is decoded now */
     const rpl_container_chunk f = {RPL_TAG_FRAM, "FRAM", 1, d->xi_at, d->xi_size, d->bbuf};
     return on_frame(d, &f);
 }
@@ -1108,25 +1107,13 @@ static uint64_t ahead_total(const rpl_decoder *d)
 }
 
 /* The next block's I-frame, held, decoded once the block before it has one frame left and
- * its first window is decoded (rpl_codec_iframe_ahead()), synthesised once that frame is out
- * too (rpl_codec_iframe_synth_ahead()): its block's start then only re-analyses it. At a
- * level of detail its positions there go to lodf then (the last frame's are out), and the
- * block decodes it again when it starts at another level. A BLCK whose steps on_blck()
- * would refuse, or an error in the I-frame, leaves it to the block's start, which finds the
- * error as it would without the lookahead. */
-static void iframe_ahead(rpl_decoder *d)
+ * its first window is decoded (iframe_coefs_ahead(): rpl_codec_iframe_ahead()), synthesised
+ * once that frame is out too (iframe_synth_ahead()): its block's start then only
+ * re-analyses it. A BLCK whose steps on_blck() would refuse, or an error in the I-frame,
+ * leaves it to the block's start, which finds the error as it would without the
+ * lookahead. */
+static void iframe_coefs_ahead(rpl_decoder *d)
 {
-    if (d->xi_tried == 1) {
-        d->xi_tried = 2;
-        if (rpl_codec_iframe_synth_ahead(&d->c) < 0)
-            return;
-        d->xi_level = d->level;
-        const uint32_t lev = out_level(d);
-        if (lev > 0 && rpl_pyramid_level_float(&d->c.pd, &d->c.w, lev, d->lodf) <
-                           d->c.cur->levels[lev].nverts)
-            rpl_codec_drop_iframe(&d->c); /* not finite: the block's start says where */
-        return;
-    }
     d->xi_tried = 2; /* unless the coefficients are decoded below */
     if (d->xb_held != 1 || d->xb_size != rpl_blck_size(d->h.nlevels, d->cb.version))
         return;
@@ -1146,6 +1133,20 @@ static void iframe_ahead(rpl_decoder *d)
         d->xi_tried = 1;
 }
 
+/* Its synthesis; at a level of detail its positions there go to lodf (the last frame's are
+ * out), and the block decodes it again when it starts at another level. */
+static void iframe_synth_ahead(rpl_decoder *d)
+{
+    d->xi_tried = 2;
+    if (rpl_codec_iframe_synth_ahead(&d->c) < 0)
+        return;
+    d->xi_level = d->level;
+    const uint32_t lev = out_level(d);
+    if (lev > 0 && rpl_pyramid_level_float(&d->c.pd, &d->c.w, lev, d->lodf) <
+                       d->c.cur->levels[lev].nverts)
+        rpl_codec_drop_iframe(&d->c); /* not finite: the block's start says where */
+}
+
 /* After a frame was handed out: a slice of the window being decoded ahead (all of it when
  * no frame waits before it); then the next frame waits if one is committed. An error is
  * deferred to after the waiting frames. */
@@ -1158,7 +1159,7 @@ static void after_frame(rpl_decoder *d)
          * a short window leaves the frames before it to the long one after it), or more
          * when fewer frames than that wait before it */
         /* across a block start, the frames before it but the block's last two, whose turns
-         * decode the next block's I-frame (iframe_ahead()) */
+         * decode the next block's I-frame (iframe_coefs_ahead()) */
         uint32_t left = rpl_codec_window_left(&d->c);
         if (d->across)
             left = left > 2 ? left - 2 : 0;
@@ -1173,14 +1174,14 @@ static void after_frame(rpl_decoder *d)
                 break;
         d->in_ahead = 0;
     }
-    /* the I-frame's coefficients on the turn of the block's last frame but one, its
-     * synthesis on the last one's (both on the last when the window came late) */
-    const uint32_t rest = rpl_codec_window_left(&d->c);
-    if (d->xi_held && d->xi_tried < 2 && !d->ahead && !d->later && rest <= 1) {
-        const int was = d->xi_tried;
-        iframe_ahead(d);
-        if (rest == 0 && was == 0 && d->xi_tried == 1)
-            iframe_ahead(d);
+    /* the next block's I-frame: its coefficients on the turn of this block's last frame but
+     * one, its synthesis on the last one's (both then when the window came late) */
+    if (d->xi_held && !d->ahead && !d->later) {
+        const uint32_t rest = rpl_codec_window_left(&d->c);
+        if (rest <= 1 && d->xi_tried == 0)
+            iframe_coefs_ahead(d);
+        if (rest == 0 && d->xi_tried == 1)
+            iframe_synth_ahead(d);
     }
     if (rpl_codec_window_left(&d->c))
         d->ready = d->lazy = 1;
