@@ -672,6 +672,41 @@ static void decode_ahead(const uint8_t *s, size_t n, uint32_t nv, uint32_t nf, s
     rpl_decoder_destroy(&d);
 }
 
+/* Decodes s as an engine fed by a slow source does: one piece of `piece` bytes pushed before
+ * each read (more only when the decoder asks), so window chunks arrive while few frames wait
+ * before them and the lookahead's schedules change with every piece size. Frames into out,
+ * state hashes into hash. */
+static void decode_trickle(const uint8_t *s, size_t n, uint32_t nv, uint32_t nf, size_t piece,
+                           float *out, uint64_t *hash)
+{
+    rpl_decoder *d = NULL;
+    assert_int_equal(rpl_decoder_create(&d, NULL), RPL_OK);
+    rpl_in_buffer in = {s, 0, 0};
+    uint32_t f = 0;
+    for (;;) {
+        if (in.size < n)
+            in.size = n - in.size > piece ? in.size + piece : n;
+        assert_true(rpl_decoder_push(d, &in) >= 0);
+        rpl_frame_out o = {.xyz = out + 3 * (size_t)nv * (f < nf ? f : 0), .xyz_stride = 12,
+                           .xyz_capacity = sizeof(float) * 3 * nv};
+        const int st = rpl_decoder_read_frame(d, &o);
+        if (st == RPL_OK) {
+            assert_true(f < nf);
+            assert_int_equal(o.frame, f);
+            assert_int_equal(rpl_decoder_state_hash(d, &hash[2 * f], &hash[2 * f + 1]), RPL_OK);
+            f++;
+            continue;
+        }
+        if (st == RPL_END)
+            break;
+        assert_int_equal(st, RPL_NEED_INPUT);
+        if (in.size == n && in.pos == n)
+            assert_int_equal(rpl_decoder_finish(d), RPL_OK);
+    }
+    assert_int_equal(f, nf);
+    rpl_decoder_destroy(&d);
+}
+
 /* A window stream decoded as an engine does (the whole stream, or 64-byte pieces, pushed
  * before each read): every window is decoded ahead (a block's first as its I-frame is
  * handed out, the others a slice per frame of the window before them), and the frames and
@@ -793,6 +828,12 @@ static void test_lookahead_blocks(void **state)
              * alone): read across its start */
             assert_int_equal(crossed, crossing);
             assert_int_equal(late, 0);
+        }
+        for (size_t trickle = 8; trickle <= 512; trickle *= 4) {
+            memset(out, 0, sizeof(float) * n3);
+            decode_trickle(s, n, nv, nf, trickle, out, got);
+            assert_memory_equal(out, recon, sizeof(float) * n3);
+            assert_memory_equal(got, want, sizeof(uint64_t) * 2 * nf);
         }
         uint32_t f = 0;
         memset(out, 0, sizeof(float) * n3);
@@ -1524,6 +1565,25 @@ static void test_window_search(void **state)
             assert_int_equal(w0.first[i], nf - f < 8 ? nf - f : 8);
         /* the decoder's frames and state hashes are the encoder's, frame by frame */
         same_frames_and_hashes(s1, n1, nv, nf, rec, hashes, out);
+        /* also read ahead (windows of 4 queue behind the playing one while the next is
+         * decoded: the playing store runs out while it is), whatever the pushes' pieces */
+        for (size_t piece = 0; piece <= 64; piece += 32) {
+            uint64_t *got = malloc(sizeof(uint64_t) * 2 * nf), late = 0;
+            uint32_t ahead = 0, at_once = 0, crossed = 0;
+            assert_non_null(got);
+            memset(out, 0, sizeof(float) * fs * nf);
+            decode_ahead(s1, n1, nv, nf, piece, out, got, &late, &ahead, &at_once, &crossed);
+            assert_memory_equal(out, rec, sizeof(float) * fs * nf);
+            assert_memory_equal(got, hashes, sizeof(uint64_t) * 2 * nf);
+            assert_int_equal(ahead, w1.n - 1);
+            for (size_t trickle = 5; trickle <= 400; trickle += 9) {
+                memset(out, 0, sizeof(float) * fs * nf);
+                decode_trickle(s1, n1, nv, nf, trickle, out, got);
+                assert_memory_equal(out, rec, sizeof(float) * fs * nf);
+                assert_memory_equal(got, hashes, sizeof(uint64_t) * 2 * nf);
+            }
+            free(got);
+        }
         /* deterministic: again, and with two threads */
         p.reconstruction = NULL;
         p.state_hashes = NULL;

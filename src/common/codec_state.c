@@ -112,7 +112,7 @@ int rpl_codec_init(rpl_codec *c, const rpl_codec_config *cfg, const rpl_hierarch
         goto fail;
     }
     c->wplay = c->wbuf;
-    c->sfill = &c->ws[0];
+    c->sfill = c->sdec = &c->ws[0];
     c->splay = &c->ws[1];
     c->fq = rpl_coef_model_frame(&c->m);
     return RPL_OK;
@@ -357,8 +357,10 @@ void rpl_codec_window(rpl_codec *c, uint32_t len, const rpl_pyramid **p,
     rpl_win_model_set_len(&c->wm, len);
     c->wlen = len;
     c->wfill = c->win_queued; /* after the windows queued in wbuf */
-    if (c->lookahead)
-        rpl_win_store_begin(c->sfill, len);
+    if (c->lookahead) {
+        c->sdec = c->sfill;
+        rpl_win_store_begin(c->sdec, len);
+    }
     *p = &c->pd;
     *q = &c->qw;
 }
@@ -382,6 +384,12 @@ static void play_queued(rpl_codec *c)
 void rpl_codec_window_end(rpl_codec *c)
 {
     /* its frames enter the model one at a time as they end (rpl_codec_end_frame()) */
+    if (c->lookahead && c->sdec == c->splay) {
+        /* its store began playing meanwhile (the windows queued before it): it plays after
+         * them, in that store */
+        c->win_len += c->wlen;
+        return;
+    }
     c->win_queued += c->wlen;
     /* nothing plays: it plays now (else after the playing; the next block's after its
      * I-frame) */

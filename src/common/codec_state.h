@@ -113,8 +113,11 @@ typedef struct rpl_codec {
     /* with lookahead (the decoder's) windows are entropy-decoded into a store and each
      * frame's values computed from it as the frame begins (rpl_win_frame()) */
     rpl_win_store ws[2];        /**< the two stores: */
-    rpl_win_store *sfill;       /**< the windows being decoded and queued, */
-    rpl_win_store *splay;       /**< the windows playing */
+    rpl_win_store *sfill;       /**< the windows queued and the next begun, */
+    rpl_win_store *splay;       /**< the windows playing (and the one begun, when the
+                                     playing ones ran out while it was decoded after
+                                     windows queued in its store: it plays after them) */
+    rpl_win_store *sdec;        /**< the store of the window begun (rpl_codec_window()) */
     uint32_t pw, pt;            /**< the playing window of splay, its next frame */
     int32_t *rows[2];           /**< 3 * nc each: the frames' values, alternately */
     int row_sel;                /**< rows[row_sel] holds the frame begun */
@@ -288,7 +291,7 @@ static inline void rpl_codec_drop_iframe(rpl_codec *c)
  * (rpl_win_decode_part()). */
 static inline rpl_win_store *rpl_codec_window_store(const rpl_codec *c)
 {
-    return c->sfill;
+    return c->sdec;
 }
 
 /** 1 when a window of len frames fits in wbuf after the windows queued there (always when
