@@ -191,6 +191,7 @@ static void win_clear(rpl_codec *c)
 {
     c->win_len = c->win_pos = c->win_queued = 0;
     c->xheld = 0;
+    c->xq = 0;
     c->xi_ready = 0;
     if (c->lookahead) {
         rpl_win_store_clear(c->sfill);
@@ -229,10 +230,19 @@ int rpl_codec_begin_block(rpl_codec *c, unsigned kind, unsigned weights,
     c->q.tangent_ratio = c->qi.tangent_ratio = c->qw.tangent_ratio = c->tangent_ratio;
     const int held = c->xheld && kind == RPL_BLCK_STREAM; /* its first windows, decoded */
     if (held) {
-        c->win_len = c->win_pos = 0; /* the last block's are over; the queued ones wait */
-        rpl_win_store_clear(c->splay);
-        c->pw = c->pt = 0;
+        /* the last block's windows are over (win_pos == win_len, none queued); the held ones
+         * play after its I-frame: next in the playing store when they are there (decoded
+         * after windows queued in their store, which then played), else from the other */
+        if (c->xstore == c->splay) {
+            c->win_len += c->xq;
+        } else {
+            c->win_len = c->win_pos = 0;
+            rpl_win_store_clear(c->splay);
+            c->pw = c->pt = 0;
+            c->win_queued = c->xq;
+        }
         c->xheld = 0;
+        c->xq = 0;
     } else {
         win_clear(c);
     }
@@ -384,6 +394,11 @@ static void play_queued(rpl_codec *c)
 void rpl_codec_window_end(rpl_codec *c)
 {
     /* its frames enter the model one at a time as they end (rpl_codec_end_frame()) */
+    if (c->xheld) { /* the next block's: they wait for its start (rpl_codec_begin_block()) */
+        c->xq += c->wlen;
+        c->xstore = c->sdec;
+        return;
+    }
     if (c->lookahead && c->sdec == c->splay) {
         /* its store began playing meanwhile (the windows queued before it): it plays after
          * them, in that store */
@@ -452,7 +467,7 @@ void rpl_codec_release(rpl_codec *c, int drop_own)
 int rpl_codec_frame(rpl_codec *c, const rpl_pyramid **p, const rpl_quantizer **q)
 {
     const int iframe = c->in_block == 0 && c->kind != RPL_BLCK_SEAMLESS;
-    if (!iframe && c->win_pos == c->win_len && c->win_queued) /* queued windows wait for it */
+    if (!iframe && c->win_pos == c->win_len && c->win_queued)
         play_queued(c);
     if (!iframe && c->win_pos < c->win_len) {
         /* a frame of the window: its values are its row */

@@ -134,8 +134,10 @@ typedef struct rpl_codec {
     uint32_t win_queued;        /**< lookahead: the frames of committed windows in wbuf's
                                      first rows, which play after wplay's (0: none) */
     int lookahead;              /**< two window buffers (rpl_codec_config) */
-    int xheld;                  /**< the windows queued are the next random-access block's
-                                     (rpl_codec_cross()): they wait for its I-frame */
+    int xheld;                  /**< the windows begun from now on are the next random-access
+                                     block's (rpl_codec_cross()): they wait for its I-frame */
+    uint32_t xq;                /**< their frames, decoded (not in win_len, win_queued) */
+    rpl_win_store *xstore;      /**< the store they are in */
     /* with lookahead: that block's I-frame decoded ahead (rpl_codec_iframe_ahead()), its
      * coefficients in qc */
     float *xf;                  /**< 3 * nverts: its positions */
@@ -242,12 +244,13 @@ void rpl_codec_window(rpl_codec *c, uint32_t len, const rpl_pyramid **p,
  * frame. No allocation. */
 void rpl_codec_window_end(rpl_codec *c);
 
-/** With lookahead, when every window of the current block is playing (none queued): the
- * windows begun from now on are the next block's, a random-access block on HIER's hierarchy
- * (RPL_BLCK_STREAM) whose BLCK and I-frame the caller holds; the window model starts that
- * block now (rpl_win_model_reset(): the current block's windows are decoded). They wait
- * until that block has begun (rpl_codec_begin_block() keeps them) and its I-frame has been
- * ended: its re-analysis is what they are predicted from. No allocation. */
+/** With lookahead, when every window of the current block has been decoded (queued or
+ * playing): the windows begun from now on are the next block's, a random-access block on
+ * HIER's hierarchy (RPL_BLCK_STREAM) whose BLCK and I-frame the caller holds; the window
+ * model starts that block now (rpl_win_model_reset()). They are stored after the current
+ * block's and wait, not counted by rpl_codec_window_left(), until that block has begun
+ * (rpl_codec_begin_block() keeps them) and its I-frame has been ended: its re-analysis is
+ * what they are predicted from. No allocation. */
 void rpl_codec_cross(rpl_codec *c);
 
 /** With lookahead, after rpl_codec_cross(): the next block's I-frame decoded now, in two
@@ -311,7 +314,7 @@ static inline int32_t *rpl_codec_window_rows(const rpl_codec *c)
  * ones'; not those of the next block's, rpl_codec_cross()). */
 static inline uint32_t rpl_codec_window_left(const rpl_codec *c)
 {
-    return c->win_len - c->win_pos + (c->xheld ? 0 : c->win_queued);
+    return c->win_len - c->win_pos + c->win_queued;
 }
 
 /** 1 when long modes may be coded in the window begun by rpl_codec_window() (len frames):

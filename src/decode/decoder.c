@@ -996,7 +996,7 @@ static int want_ahead(rpl_decoder *d)
 }
 
 /* 1 when the next block's first chunks can be read while the current block's last frames
- * wait: every chunk of this block read and its windows decoded and playing (none queued),
+ * wait: every chunk of this block read and its windows decoded (queued or playing),
  * this block on HIER's hierarchy and the next a random-access block (a kind-0 BLCK, on the
  * same hierarchy, whose I-frame takes the first I-frame's weights: nothing the current
  * frames use changes before it starts), not passed over by a seek. A block of another kind
@@ -1006,8 +1006,7 @@ static int can_cross(const rpl_decoder *d)
     const uint32_t nb = d->block + 1;
     return nb < d->cb.blocks && d->blocks[nb].kind != RPL_BLCK_SEAMLESS &&
            d->in_block + rpl_codec_window_left(&d->c) == d->blocks[d->block].frames &&
-           d->c.win_queued == 0 && d->c.cur == d->c.hs && d->c.version >= 3 && d->c.have_ref &&
-           d->seek_block == 0;
+           d->c.cur == d->c.hs && d->c.version >= 3 && d->c.have_ref && d->seek_block == 0;
 }
 
 /* A chunk read across the block start (want_ahead()): the next block's BLCK, then its
