@@ -406,9 +406,7 @@ void rpl_codec_window_end(rpl_codec *c)
         return;
     }
     c->win_queued += c->wlen;
-    /* nothing plays: it plays now (else after the playing; the next block's after its
-     * I-frame) */
-    if (c->win_pos == c->win_len && !c->xheld)
+    if (c->win_pos == c->win_len) /* nothing plays: it plays now (else after the playing) */
         play_queued(c);
 }
 
