@@ -851,6 +851,97 @@ static void test_lookahead_blocks(void **state)
     }
 }
 
+/* The chunks after the header (rpl_container_parse()'s callback): their ids, offsets and
+ * payload sizes, the first 64. */
+typedef struct chunk_list {
+    uint32_t n;
+    uint32_t id[64], size[64];
+    uint64_t offset[64];
+} chunk_list;
+
+static int list_chunks(void *ctx, const rpl_container_chunk *c)
+{
+    chunk_list *x = ctx;
+    if (x->n < 64) {
+        x->id[x->n] = c->id;
+        x->offset[x->n] = c->offset;
+        x->size[x->n++] = c->size;
+    }
+    return 0;
+}
+
+/* A window stream in container format 1.0 (its header without the largest chunk, every
+ * chunk 4 bytes earlier: the index's offsets moved with them), which the decoder does not
+ * read ahead (it cannot size the copies), decodes to the encoder's frames, each window
+ * decoded when its chunk is read. */
+static void test_window_format_1_0(void **state)
+{
+    (void)state;
+    rpl_anim a;
+    assert_int_equal(synth_grid(&a, 12, 10, 30), RPL_OK);
+    const uint32_t nv = a.mesh.nverts, nf = a.nframes;
+    const size_t n3 = 3 * (size_t)nv * nf;
+    rpl_encoder_params p;
+    rpl_encoder_default_params(&p);
+    p.rel_step = 1e-3;
+    p.latency = 4;
+    p.long_term_lag = 0;
+    p.keyframe_interval = 11;
+    float *recon = malloc(sizeof(float) * n3), *out = malloc(sizeof(float) * n3);
+    uint64_t *want = malloc(sizeof(uint64_t) * 2 * nf), *got = malloc(sizeof(uint64_t) * 2 * nf);
+    assert_true(recon && out && want && got);
+    p.reconstruction = recon;
+    p.state_hashes = want;
+    uint8_t *s = NULL;
+    size_t n = 0;
+    assert_int_equal(rpl_encode_anim(&a, &p, &s, &n, NULL, NULL), RPL_OK);
+    chunk_list cl;
+    memset(&cl, 0, sizeof cl);
+    rpl_stream_header h;
+    assert_int_equal(rpl_container_parse(s, n, NULL, &h, list_chunks, &cl, NULL), 0);
+    /* the format-1.0 form: the header's last 4 bytes before its CRC (largest_chunk) go */
+    const size_t hs = (size_t)(s[10] | s[11] << 8);
+    assert_int_equal(s[9], 1);
+    uint8_t *t = malloc(n);
+    assert_non_null(t);
+    memcpy(t, s, hs - 8);
+    memcpy(t + hs - 8, s + hs - 4, n - (hs - 4));
+    t[9] = 0;
+    t[10] = (uint8_t)(hs - 4);
+    t[11] = (uint8_t)((hs - 4) >> 8);
+    rpl_store_le32(t + hs - 8, rpl_crc32c(0, t, hs - 8));
+    const size_t tn = n - 4;
+    for (uint32_t i = 0; i < cl.n; i++) {
+        if (cl.id[i] != RPL_TAG_INDX)
+            continue;
+        uint8_t *x = t + cl.offset[i] - 4, *pl = x + 8;
+        const uint32_t nb = rpl_load_le32(pl);
+        for (uint32_t b = 0; b < nb; b++) {
+            uint8_t *e = pl + 4 + RPL_INDX_ENTRY_SIZE * (size_t)b;
+            rpl_store_le64(e + 8, rpl_load_le64(e + 8) - 4);
+        }
+        rpl_store_le32(pl + cl.size[i], rpl_crc32c(0, x, 8 + (size_t)cl.size[i]));
+    }
+    for (size_t piece = 0; piece <= 64; piece += 64) {
+        uint64_t late = 0;
+        uint32_t ahead = 0, at_once = 0, crossed = 0;
+        memset(out, 0, sizeof(float) * n3);
+        decode_ahead(t, tn, nv, nf, piece, out, got, &late, &ahead, &at_once, &crossed);
+        assert_memory_equal(out, recon, sizeof(float) * n3);
+        assert_memory_equal(got, want, sizeof(uint64_t) * 2 * nf);
+        assert_int_equal(ahead, 0); /* not read ahead */
+        assert_true(at_once > 0);
+        assert_int_equal(late, 0);
+    }
+    free(t);
+    free(s);
+    free(recon);
+    free(out);
+    free(want);
+    free(got);
+    rpl_anim_free(&a);
+}
+
 /* The last FRAM chunk's offset and payload size (rpl_container_parse()'s callback). */
 typedef struct last_fram {
     uint64_t offset;
@@ -962,25 +1053,6 @@ static void test_lookahead_errors(void **state)
                   errors, (l.size + 1) / 3);
     free(s);
     rpl_anim_free(&a);
-}
-
-/* The chunks after the header (rpl_container_parse()'s callback): their ids, offsets and
- * payload sizes, the first 64. */
-typedef struct chunk_list {
-    uint32_t n;
-    uint32_t id[64], size[64];
-    uint64_t offset[64];
-} chunk_list;
-
-static int list_chunks(void *ctx, const rpl_container_chunk *c)
-{
-    chunk_list *x = ctx;
-    if (x->n < 64) {
-        x->id[x->n] = c->id;
-        x->offset[x->n] = c->offset;
-        x->size[x->n++] = c->size;
-    }
-    return 0;
 }
 
 /* An error in what is read across a block start (the next block's BLCK, its I-frame, its
@@ -2266,6 +2338,7 @@ int main(void)
         cmocka_unit_test(test_streaming),
         cmocka_unit_test(test_lookahead),
         cmocka_unit_test(test_lookahead_blocks),
+        cmocka_unit_test(test_window_format_1_0),
         cmocka_unit_test(test_lookahead_errors),
         cmocka_unit_test(test_lookahead_block_errors),
         cmocka_unit_test(test_golden_old),

@@ -181,9 +181,10 @@ typedef struct rpl_codec_config {
     uint32_t long_lag;
     unsigned version;
     uint32_t window; /**< v4: the window W (0: every P-frame coded on its own) */
-    int lookahead;   /**< windows: a second window buffer, so that the next window can be
-                          decoded while the last one's frames play (the decoder's; 12 bytes
-                          per coefficient and frame of W) */
+    int lookahead;   /**< windows, the decoder's: decoded into two window stores
+                          (rpl_codec_window_store(), 12 bytes per coefficient and frame of W
+                          each), so that the next window can be decoded while the last one's
+                          frames play, and each frame's values computed as it begins */
     int keep_frames; /**< the encoder: local frames kept in the work (speed, 72 bytes per odd
                           vertex; rpl_pyramid_work_add_frames()) */
     int check;       /**< validate every hierarchy before a pyramid is built on it (a

@@ -559,16 +559,17 @@ static int on_hier(rpl_decoder *d, const rpl_container_chunk *c)
     rpl_codec_config cfg;
     rpl_codec_config_from_block(&cfg, &d->cb);
     cfg.mem = &d->mem;
-    /* windows read ahead (the next window decoded while the last one's frames wait) when
-     * the header says how large a chunk can be: a second window buffer and a chunk's copy */
-    cfg.lookahead = mem_stream(d).lookahead;
+    /* windows go to the window stores (codec_state.h), and are read ahead (the next window
+     * decoded while the last one's frames wait) when the header says how large a chunk can
+     * be: the copies of a window chunk and of the next block's I-frame (abuf, bbuf) */
+    cfg.lookahead = d->cb.window != 0;
     rpl_diag_clear(&dg);
     if ((st = rpl_codec_init(&d->c, &cfg, &d->h, &dg)) < 0)
         return st == RPL_ERR_FORMAT ? fail_reader(d, st, at, &dg, "HIER")
                                     : fail(d, st, at, "HIER: %s", dg.message);
     d->nc = d->c.nc;
     const size_t cbs = d->cr.chunkbuf_size ? d->cr.chunkbuf_size : 1;
-    if (cfg.lookahead && (!(d->abuf = rpl_alloc(&d->mem, cbs)) ||
+    if (mem_stream(d).lookahead && (!(d->abuf = rpl_alloc(&d->mem, cbs)) ||
                           !(d->bbuf = rpl_alloc(&d->mem, cbs))))
         return fail(d, RPL_ERR_NOMEM, at, "out of memory");
     /* a frame at a coarser level: level 1 is the largest (own and seamless hierarchies keep

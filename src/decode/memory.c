@@ -254,20 +254,18 @@ static uint64_t win_lists(uint64_t Vc, uint64_t T0)
 }
 
 /* The window state of a stream with windows (codec_state.c, winmodel.c): the window's
- * frames (12 bytes per vertex and frame of the window; when the decoder reads ahead, two
- * window stores of that size, two frames' rows, the copy of the window chunk read ahead, and
- * the next block's I-frame held across its start: its chunk's copy and its positions), the
- * contexts, the tops, the
- * bases, and the coarsest level's lists; at a rebind, the new lists and their scratch
- * beside the old ones (win_bind). */
+ * frames (two window stores of 12 bytes per vertex and frame of the window, two frames'
+ * rows, the next block's I-frame's positions; when the decoder reads ahead, the copies of
+ * the window chunk read ahead and of the I-frame held across a block start), the contexts,
+ * the tops, the bases, and the coarsest level's lists; at a rebind, the new lists and their
+ * scratch beside the old ones (win_bind). */
 static uint64_t win_state(const rpl_mem_stream *s, const rpl_mem_levels *h)
 {
     if (!s->window)
         return 0;
     const uint64_t V = s->vertices, L = h->nlevels;
-    const uint64_t ahead = s->lookahead ? A(12 * V * s->window) + 3 * A(12 * V) +
-                                              2 * A(s->chunk_buffer)
-                                        : 0;
+    const uint64_t ahead = A(12 * V * s->window) + 3 * A(12 * V) +
+                           (s->lookahead ? 2 * A(s->chunk_buffer) : 0);
     return ahead + A(12 * V * s->window) + A(3 * L * sizeof(rpl_rc_prob)) +
            A(L * RPL_WIN_TOP_CTX * sizeof(rpl_rc_prob)) +
            A(L * RPL_WIN_SETS_PER_BAND * sizeof(rpl_rc_sint_ctx)) + A(V) + A(L) +
