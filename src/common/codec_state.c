@@ -70,6 +70,9 @@ int rpl_codec_init(rpl_codec *c, const rpl_codec_config *cfg, const rpl_hierarch
     c->version = cfg->version;
     c->block_iframe_ratio = cfg->block_iframe_ratio;
     c->check = cfg->check;
+    c->record = cfg->record;
+    c->promise = cfg->promise;
+    c->promise_at = cfg->promise_at;
     c->window = cfg->window;
     c->lookahead = cfg->window && cfg->lookahead;
     c->hs = c->cur = hs;
@@ -122,6 +125,17 @@ static int build(rpl_codec *c, rpl_pyramid *p, const float *ref, const rpl_pyram
                       : rpl_pyramid_build(p, c->mem, c->cur, ref, pp);
     if (st < 0 && !(st == RPL_ERR_FORMAT && c->check))
         rpl_fail(dg, st, RPL_NOWHERE, "%s: %s", what, rpl_strerror(st));
+    if (st < 0 || (!c->record && !c->promise))
+        return st;
+    /* the size announcement: what the encoder's closed loop builds, the decoder builds
+     * (the same hierarchies and reference frames), so the counts recorded here bound it */
+    rpl_sizes z;
+    rpl_pyramid_sizes(p, &z);
+    if (c->record && rpl_sizes_fold(c->record, &z) < 0)
+        st = rpl_fail(dg, RPL_ERR_INVALID_ARG, RPL_NOWHERE, "%s: a hierarchy of %u levels",
+                      what, z.nlevels);
+    if (st >= 0 && c->promise && (st = rpl_sizes_check(c->promise, &z, c->promise_at, dg)) < 0)
+        rpl_pyramid_free(p);
     return st;
 }
 

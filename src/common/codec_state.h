@@ -93,6 +93,9 @@ typedef struct rpl_codec {
     uint32_t generation;        /**< incremented whenever cur changes */
     /* pyramids, work, model */
     rpl_pyramid pu, pd;
+    rpl_sizes *record;          /**< rpl_codec_config's */
+    const rpl_sizes *promise;
+    uint32_t promise_at;
     rpl_pyramid_work w;
     rpl_coef_model m;
     /* the current block */
@@ -157,6 +160,12 @@ typedef struct rpl_codec_config {
                           stream's: set by rpl_codec_config_from_block()) */
     rpl_mem *mem;    /**< the allocation context (NULL, rpl_codec_config_from_block()'s: the
                           C heap) */
+    /* The size announcement (common/sizes.h), both NULL by default. */
+    rpl_sizes *record;        /**< the encoder's: every pyramid built folded in (the counts
+                                   the header announces) */
+    const rpl_sizes *promise; /**< the decoder's: the header's; every pyramid built is
+                                   checked against it (RPL_ERR_FORMAT when over) */
+    uint32_t promise_at;      /**< the header byte the announcement starts at (messages) */
 } rpl_codec_config;
 
 /** The config of coder block cb (wavelet-only pyramids). */

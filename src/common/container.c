@@ -17,6 +17,7 @@
 #include "common/container.h"
 #include "common/crc32c.h"
 #include "common/diag.h"
+#include "common/sizes.h"
 
 enum {
     ST_HDR_FIXED, /* magic, versions, header_size: byte by byte into fixed[] */
@@ -174,16 +175,31 @@ static int parse_header(rpl_container_reader *r, const uint8_t *h)
     o->coder_params_size = rd16(h + 72);
     /* After the coder block: nothing in 1.0, largest_chunk in 1.1; later minors may append
      * more before the CRC, which this reader skips. The coder block and the fields this
-     * reader knows must fit (else the coder size is wrong); up to 1.1 exactly (else
+     * reader knows must fit (else the coder size is wrong); up to 1.2 exactly (else
      * header_size is). */
     const uint32_t ext = o->format_minor >= 1 ? RPL_HEADER_EXT_1_1 : 0;
-    const uint32_t need = RPL_HEADER_MIN_SIZE + (uint32_t)o->coder_params_size + ext;
+    uint32_t need = RPL_HEADER_MIN_SIZE + (uint32_t)o->coder_params_size + ext;
     if (need > hs)
         return fail(r, RPL_ERR_FORMAT, 72,
                     "byte 72: coder-parameter block of %u bytes does not fit in the %u-byte "
                     "header%s",
                     o->coder_params_size, hs, ext ? " with the fields of format 1.1" : "");
-    if (o->format_minor <= 1 && need != hs)
+    /* 1.2: the size announcement, whose first u32 gives its levels and so its size */
+    o->sizes = NULL;
+    o->sizes_size = 0;
+    if (o->format_minor >= 2) {
+        const uint32_t at = RPL_HEADER_SIZES_AT(o->coder_params_size);
+        const uint32_t L = need + 4 <= hs ? rpl_load_le32(h + at) : 0;
+        if (L < 1 || L > RPL_HIER_MAX_LEVELS || need + RPL_SIZES_BYTES(L) > hs)
+            return fail(r, RPL_ERR_FORMAT, need + 4 <= hs ? at : 10,
+                        "byte %u: a size announcement of %u levels (1 to %u) does not fit in "
+                        "the %u-byte header", need + 4 <= hs ? at : 10, L, RPL_HIER_MAX_LEVELS,
+                        hs);
+        o->sizes = h + at;
+        o->sizes_size = RPL_SIZES_BYTES(L);
+        need += o->sizes_size;
+    }
+    if (o->format_minor <= 2 && need != hs)
         return fail(r, RPL_ERR_FORMAT, 10,
                     "byte 10: header_size %u is too large for format %u.%u (%u expected)", hs,
                     o->format_major, o->format_minor, need);

@@ -14,6 +14,7 @@
  *            f64 offset[3], f64 scale                           40, 64
  *            u16 coder_size, coder bytes[coder_size]            72, 74
  *            u32 largest_chunk (format 1.1)                     74 + coder_size
+ *            sizes: u32 L, L x 11 u32 (format 1.2, sizes.h)     78 + coder_size
  *            (fields of later minors, skipped by this reader)
  *            u32 CRC-32C of the header_size - 4 bytes before it header_size - 4
  *   chunk    tag[4], u32 length, payload[length], u32 CRC-32C of tag + length + payload
@@ -33,7 +34,7 @@
 #include "common/mem.h"
 
 #define RPL_FORMAT_MAJOR 1
-#define RPL_FORMAT_MINOR 1
+#define RPL_FORMAT_MINOR 2
 
 #define RPL_MAGIC_SIZE 8
 /** Bytes of the fixed header fields before the coder block's bytes (magic .. coder_size). */
@@ -46,6 +47,9 @@
 #define RPL_CHUNK_OVERHEAD 12
 /** Bytes format 1.1 appends to the header after the coder block: u32 largest_chunk. */
 #define RPL_HEADER_EXT_1_1 4
+/** Bytes format 1.2 appends after largest_chunk: the size announcement of L levels
+ * (common/sizes.h: RPL_SIZES_BYTES(L), its first u32 L). */
+#define RPL_HEADER_SIZES_AT(coder_size) (RPL_HEADER_FIXED_SIZE + (coder_size) + RPL_HEADER_EXT_1_1)
 /** largest_chunk of a stream that does not announce it (format 1.0). */
 #define RPL_LARGEST_CHUNK_UNKNOWN UINT32_MAX
 
@@ -85,6 +89,13 @@ typedef struct rpl_stream_header {
      * which a reader checks every chunk against); RPL_LARGEST_CHUNK_UNKNOWN for format 1.0.
      * Writer: ignored (the writer computes it). */
     uint32_t largest_chunk;
+    /** The size announcement (format 1.2, common/sizes.h): its bytes, which the reader has
+     * checked only for their length (RPL_SIZES_BYTES of their first u32), where the header
+     * is (as coder_params); NULL with sizes_size 0 before 1.2. Writer: sizes_levels levels
+     * are reserved, written as zeros (rpl_container_patch_header_sizes() fills them). */
+    const uint8_t *sizes;
+    uint32_t sizes_size;
+    uint32_t sizes_levels; /**< writer only: 0 writes a format-1.1 header */
 } rpl_stream_header;
 
 /** Caps applied before anything is allocated from stream data. */

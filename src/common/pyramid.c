@@ -52,7 +52,15 @@ void rpl_pyramid_free(rpl_pyramid *p)
     rpl_free(p->mem, p->nodd);
     rpl_free(p->mem, p->sweep);
     rpl_free(p->mem, p->startp);
+    rpl_free(p->mem, p->sizes);
     memset(p, 0, sizeof *p);
+}
+
+void rpl_pyramid_sizes(const rpl_pyramid *p, rpl_sizes *s)
+{
+    s->nlevels = p->nlevels;
+    for (uint32_t k = 0; k < p->nlevels; k++)
+        s->level[k] = p->sizes[k];
 }
 
 void rpl_pyramid_drop_topology(rpl_pyramid *p)
@@ -103,6 +111,7 @@ static int build(rpl_pyramid *p, rpl_mem *mem, const rpl_hierarchy *h, const flo
     p->nodd = rpl_calloc(mem, n, sizeof *p->nodd);
     p->sweep = rpl_calloc(mem, n, sizeof *p->sweep);
     p->startp = rpl_calloc(mem, n, sizeof *p->startp);
+    p->sizes = rpl_calloc(mem, n, sizeof *p->sizes);
     double *pos = NULL; /* the level's reference positions, while its rows are computed */
     /* wavelet_only: each level's topology and rows live only while the level is built */
     rpl_topology tlocal;
@@ -115,7 +124,7 @@ static int build(rpl_pyramid *p, rpl_mem *mem, const rpl_hierarchy *h, const flo
         goto fail;
     }
     if ((full && (!p->topo || !p->relax || !p->stencil_all)) || !p->stencil || !p->odd ||
-        !p->nodd || !p->sweep || !p->startp) {
+        !p->nodd || !p->sweep || !p->startp || !p->sizes) {
         st = RPL_ERR_NOMEM;
         goto fail;
     }
@@ -131,6 +140,13 @@ static int build(rpl_pyramid *p, rpl_mem *mem, const rpl_hierarchy *h, const flo
             goto fail;
         if (check && (st = rpl_hierarchy_check_level(h, k, T, &href, diag)) < 0)
             goto fail;
+        rpl_level_sizes *z = &p->sizes[k];
+        z->nverts = L->nverts;
+        z->ntris = L->ntris;
+        z->edges = T->nedges;
+        for (uint32_t v = 0; v < L->nverts; v++)
+            if (T->ring_start[v + 1] - T->ring_start[v] > z->ring_max)
+                z->ring_max = T->ring_start[v + 1] - T->ring_start[v];
         if (k + 1 == n)
             break;
         rpl_relax *R = full ? &p->relax[k] : &rlocal;
@@ -169,6 +185,7 @@ static int build(rpl_pyramid *p, rpl_mem *mem, const rpl_hierarchy *h, const flo
         pos = NULL;
         if (st < 0)
             goto fail;
+        z->rows = R->interp.start[L->nverts];
         st = rpl_start_plan_build(&p->startp[k], mem, p->params.start, h, k + 1, T, &R->interp,
                                   p->odd[k], nodd);
         if (st < 0)
@@ -181,6 +198,9 @@ static int build(rpl_pyramid *p, rpl_mem *mem, const rpl_hierarchy *h, const flo
         if (st < 0)
             goto fail;
         p->startp[k].stride = p->stride;
+        z->start = p->startp[k].start[p->startp[k].n];
+        z->odd_ring = p->stencil[k].start[nodd];
+        z->nm_tris = p->stencil[k].tri_start[nodd];
         rpl_topology_free(&tlocal); /* the sweep plan reads the rows only (lower peak) */
         uint8_t *fixed = NULL;
         if (p->params.even_first) {
@@ -199,6 +219,9 @@ static int build(rpl_pyramid *p, rpl_mem *mem, const rpl_hierarchy *h, const flo
             st = rpl_sweep_plan_set_stride(&p->sweep[k], p->stride);
         if (st < 0)
             goto fail;
+        z->sweep_rows = p->sweep[k].gstart[p->sweep[k].ngroups];
+        z->sweep_groups = p->sweep[k].ngroups;
+        z->sweep_fixed = p->sweep[k].nbase ? p->sweep[k].bstart[p->sweep[k].nbase] : 0;
         rpl_relax_free(&rlocal);
     }
     rpl_topology_free(&tlocal);

@@ -58,6 +58,7 @@
 #include "common/hierarchy.h"
 #include "common/kernels.h"
 #include "common/relax.h"
+#include "common/sizes.h"
 #include "common/sweep.h"
 #include "common/topology.h"
 
@@ -110,6 +111,7 @@ typedef struct rpl_pyramid {
     rpl_sweep_plan *sweep;      /**< nlevels - 1: the interp sweeps' schedule of levels
                                      0 .. n-1 */
     rpl_start_plan *startp;     /**< nlevels - 1: their start rows */
+    rpl_level_sizes *sizes;     /**< nlevels: each level's counts (common/sizes.h), as built */
     uint32_t max_level_verts;   /**< levels[0].nverts */
     uint32_t max_odd;           /**< the largest nodd[k] */
     uint32_t stride;            /**< doubles per vertex of the work's level arrays (Layout) */
@@ -138,6 +140,10 @@ int rpl_pyramid_build_checked(rpl_pyramid *p, rpl_mem *mem, const rpl_hierarchy 
 
 /** Frees what p owns and zeroes it; NULL is ignored. */
 void rpl_pyramid_free(rpl_pyramid *p);
+
+/** s becomes built pyramid p's size announcement (common/sizes.h): its levels' counts,
+ * which the build recorded. */
+void rpl_pyramid_sizes(const rpl_pyramid *p, rpl_sizes *s);
 
 /** Frees the per-level topologies (p->topo becomes NULL): analysis and synthesis do not use
  * them (the relaxation rows and the frame stencils hold what they need), only reports do.

@@ -96,6 +96,8 @@ struct rpl_decoder {
     /* memory (decode/memory.h): HIER's level sizes, the largest need checked so far */
     rpl_mem_levels mem_h;
     uint64_t mem_need;
+    rpl_sizes sizes;      /* the header's size announcement (0 levels: none, before 1.2) */
+    uint32_t sizes_at;    /* its header byte */
     /* measurements only (decoder_internal.h): the residuals of every frame */
     rpl_symbol_sink sink;
     void *sink_user;
@@ -352,10 +354,20 @@ static int check_level(void *user, uint32_t k, uint32_t nverts, uint32_t ntris_b
         return rpl_fail(dg, RPL_ERR_FORMAT, RPL_NOWHERE,
                         "level %u has %u vertices, HIER's %u (a block's hierarchy has HIER's "
                         "level sizes)", k, nverts, k < d->mem_h.nlevels ? d->mem_h.nverts[k] : 0);
+    const rpl_sizes *z = &d->sizes;
+    if (z->nlevels && (k >= z->nlevels || nverts != z->level[k].nverts))
+        return rpl_fail(dg, RPL_ERR_FORMAT, RPL_NOWHERE,
+                        "level %u has %u vertices; the header announces %u (byte %u)", k,
+                        nverts, k < z->nlevels ? z->level[k].nverts : 0,
+                        d->sizes_at + (k < z->nlevels ? 4 + 4 * RPL_SIZES_FIELDS * k : 0));
     c->r.ntris[k - 1] = ntris_bound; /* level k - 1's own count */
     c->r.nverts[k] = nverts;
     c->r.ntris[k] = ntris_bound;
     c->r.nlevels = k + 1;
+    /* the levels' pyramids are checked against the announcement when they are built */
+    c->r.sized = z->nlevels != 0;
+    for (uint32_t j = 0; c->r.sized && j <= k; j++)
+        c->r.sz[j] = z->level[j];
     rpl_mem_stream ms = mem_stream(d);
     uint64_t need = rpl_mem_reading(&ms, &c->r, c->own, &d->mem_h);
     if (mem_over(d, need))
@@ -444,10 +456,26 @@ static int on_header(rpl_decoder *d, const rpl_stream_header *h)
                 "block_iframe_ratio %g (0 < block_iframe_ratio <= 16)", b->block_iframe_ratio);
     CODER_CHECK(b->window != 1 && b->window <= RPL_WIN_MAX, F, 72, "window %u (0 or 2..%d)",
                 b->window, RPL_WIN_MAX);
+    /* format 1.2: the size announcement, which every pyramid is checked against */
+    memset(&d->sizes, 0, sizeof d->sizes);
+    if (h->sizes) {
+        uint32_t bad;
+        d->sizes_at = RPL_HEADER_SIZES_AT(h->coder_params_size);
+        d->hdr.sizes = NULL;
+        if (rpl_sizes_read(&d->sizes, h->sizes, h->sizes_size, h->vertices, h->triangles,
+                           &bad) < 0)
+            return fail(d, RPL_ERR_FORMAT, d->sizes_at + bad,
+                        "the size announcement does not fit the stream's %u vertices and %u "
+                        "triangles (levels of at most the vertices of the level below)",
+                        h->vertices, h->triangles);
+    }
     /* Memory, before anything is allocated for the stream: the least any hierarchy of these
-     * counts needs (its level 0 alone), with the stream's blocks and lag. */
+     * counts needs (its level 0 alone), or the announced hierarchy's whole decode, with
+     * the stream's blocks and lag. */
     rpl_mem_stream ms = mem_stream(d);
     rpl_mem_levels l0 = {.nlevels = 1, .nverts = {h->vertices}, .ntris = {h->triangles}};
+    if (d->sizes.nlevels)
+        rpl_mem_levels_announced(&l0, &d->sizes);
     uint64_t need = rpl_mem_peak(&ms, &l0, NULL);
     if (mem_over(d, need))
         return fail(d, RPL_ERR_LIMIT, 20, "%u vertices and %u triangles: " MEM_FMT, h->vertices,
@@ -496,6 +524,25 @@ static int on_mesh(rpl_decoder *d, const rpl_container_chunk *c)
     return RPL_OK;
 }
 
+/* A hierarchy read from the stream (HIER's, a block's own, a transition's) against the
+ * header's size announcement: its levels, their vertices and triangles (what the model
+ * sizes the hierarchy by; its pyramids are checked as they are built). */
+static int check_announced(rpl_decoder *d, const rpl_hierarchy *h, int64_t at, const char *what)
+{
+    rpl_sizes got;
+    got.nlevels = h->nlevels;
+    for (uint32_t k = 0; k < h->nlevels; k++) {
+        memset(&got.level[k], 0, sizeof got.level[k]);
+        got.level[k].nverts = h->levels[k].nverts;
+        got.level[k].ntris = h->levels[k].ntris;
+    }
+    rpl_diag dg;
+    rpl_diag_clear(&dg);
+    if (rpl_sizes_check(&d->sizes, &got, d->sizes_at, &dg) < 0)
+        return fail(d, RPL_ERR_FORMAT, at, "%s: %s", what, dg.message);
+    return RPL_OK;
+}
+
 static int on_hier(rpl_decoder *d, const rpl_container_chunk *c)
 {
     rpl_diag dg;
@@ -504,8 +551,13 @@ static int on_hier(rpl_decoder *d, const rpl_container_chunk *c)
     int st = read_hierarchy(d, &d->h, c->payload, c->size, 0, &dg);
     if (st < 0)
         return fail_reader(d, st, at, &dg, "HIER");
+    /* the announced sizes: the hierarchy's levels (its pyramids are checked as they are
+     * built, rpl_codec_config.promise) */
+    if (d->sizes.nlevels && (st = check_announced(d, &d->h, at, "HIER")) < 0)
+        return st;
     /* the whole decode on this hierarchy (blocks with their own are checked at their BLCK) */
     rpl_mem_levels_of(&d->mem_h, &d->h);
+    rpl_mem_levels_promise(&d->mem_h, &d->sizes);
     rpl_mem_stream ms = mem_stream(d);
     uint64_t need = rpl_mem_peak(&ms, &d->mem_h, NULL);
     if (mem_over(d, need))
@@ -530,6 +582,8 @@ static int on_hier(rpl_decoder *d, const rpl_container_chunk *c)
     /* windows read ahead (the next window decoded while the last one's frames wait) when
      * the header says how large a chunk can be: a second window buffer and a chunk's copy */
     cfg.lookahead = mem_stream(d).lookahead;
+    cfg.promise = d->sizes.nlevels ? &d->sizes : NULL;
+    cfg.promise_at = d->sizes_at;
     rpl_diag_clear(&dg);
     if ((st = rpl_codec_init(&d->c, &cfg, &d->h, &dg)) < 0)
         return st == RPL_ERR_FORMAT ? fail_reader(d, st, at, &dg, "HIER")
@@ -636,7 +690,12 @@ static int block_hierarchy(rpl_decoder *d, unsigned kind, const uint8_t *pl, siz
     }
     if (st < 0)
         return fail_reader(d, st, at, &dg, what);
+    if (d->sizes.nlevels && (st = check_announced(d, nh, at, what)) < 0) {
+        rpl_hierarchy_free(nh);
+        return st;
+    }
     rpl_mem_levels_of(&got, nh);
+    rpl_mem_levels_promise(&got, &d->sizes);
     uint64_t need = rpl_mem_peak(&ms, &d->mem_h, &got);
     if (mem_over(d, need)) {
         rpl_hierarchy_free(nh);
@@ -1373,12 +1432,16 @@ static rpl_mem_stream estimate_stream(const rpl_decoder_params *p, const rpl_str
     return ms;
 }
 
-/* The estimate for ms: the hierarchy class's sizes (memory.h: levels that halve), blocks
- * with their own hierarchies or transitions included. */
-static uint64_t estimate_of(const rpl_mem_stream *ms)
+/* The estimate for ms: the announced hierarchy (z, format 1.2: every pyramid the decoder
+ * builds is checked against it) or, without one, the hierarchy class's sizes (memory.h:
+ * levels that halve); blocks with their own hierarchies or transitions included. */
+static uint64_t estimate_of(const rpl_mem_stream *ms, const rpl_sizes *z)
 {
     rpl_mem_levels l;
-    rpl_mem_levels_halving(&l, ms->vertices, ms->triangles);
+    if (z->nlevels)
+        rpl_mem_levels_announced(&l, z);
+    else
+        rpl_mem_levels_halving(&l, ms->vertices, ms->triangles);
     return rpl_mem_peak(ms, &l, &l);
 }
 
@@ -1442,9 +1505,14 @@ uint64_t rpl_decoder_memory_estimate(const rpl_decoder_params *p, const void *he
     if (!h.vertices || !h.triangles || cb.blocks < 1 || cb.blocks > h.frames ||
         cb.long_lag == 1 || cb.long_lag > RPL_COEF_MAX_LAG)
         return 0;
+    rpl_sizes z;
+    uint32_t bad;
+    memset(&z, 0, sizeof z);
+    if (h.sizes && rpl_sizes_read(&z, h.sizes, h.sizes_size, h.vertices, h.triangles, &bad) < 0)
+        return 0; /* the decoder refuses the header */
     rpl_mem_stream ms = estimate_stream(p, &h, &cb);
     estimate_head_chunks(&ms, (const uint8_t *)head + h.header_size, size - h.header_size, p);
-    return estimate_of(&ms);
+    return estimate_of(&ms, &z);
 }
 
 int rpl_decoder_get_memory(const rpl_decoder *d, rpl_decoder_memory *m)
@@ -1460,7 +1528,7 @@ int rpl_decoder_get_memory(const rpl_decoder *d, rpl_decoder_memory *m)
         rpl_mem_stream ms = estimate_stream(&d->params, &d->hdr, &d->cb);
         ms.uvs = d->mem_uvs;
         ms.hier_form = d->mem_hier0;
-        m->estimate = estimate_of(&ms);
+        m->estimate = estimate_of(&ms, &d->sizes);
     }
     return RPL_OK;
 }

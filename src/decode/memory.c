@@ -7,6 +7,8 @@
 #define ZSTD_STATIC_LINKING_ONLY /* ZSTD_estimateDStreamSize_fromFrame */
 #include <zstd.h>
 
+#include <string.h>
+
 #include "common/bytes.h"
 
 #include "common/codec.h"
@@ -46,14 +48,18 @@ static uint64_t min64(uint64_t a, uint64_t b)
     return a < b ? a : b;
 }
 
-/* Level k's counts and the worst cases of what the decoder learns only by building it:
+/* Level k's counts: the announced ones (h->sized: the decoder checks every pyramid it
+ * builds against them), or the worst cases of what the decoder learns only by building it:
  * E edges (each triangle has 3), R ring entries of its odd vertices (the levels' bound),
  * Rw relaxation row entries of its odd vertices (at most 2 per ring entry: a flap row's
  * neighbours are the ring and the link's opposite corners; a boundary row has 2, a uniform
- * one the ring), maxring the longest ring of any vertex (a neighbour per other vertex, 2
- * per triangle). */
+ * one the ring), S start row entries (at most a row's or a ring's), maxring the longest
+ * ring of any vertex (a neighbour per other vertex, 2 per triangle), nm the triangles around
+ * non-manifold odd vertices (3 corners a triangle), and the sweep schedule's entry rows Q
+ * (one per swept entry: a group of one lane), groups G (one per odd vertex) and fixed
+ * entries F (at most the rows'). */
 typedef struct counts {
-    uint64_t nv, nt, nodd, E, R, Rw, maxring;
+    uint64_t nv, nt, nodd, E, R, Rw, S, maxring, nm, Q, G, F;
 } counts;
 
 static counts level_counts(const rpl_mem_levels *h, uint32_t k)
@@ -62,10 +68,28 @@ static counts level_counts(const rpl_mem_levels *h, uint32_t k)
     c.nv = h->nverts[k];
     c.nt = h->ntris[k];
     c.nodd = k + 1 < h->nlevels ? c.nv - h->nverts[k + 1] : 0;
+    if (h->sized) {
+        const rpl_level_sizes *z = &h->sz[k];
+        c.E = z->edges;
+        c.R = z->odd_ring;
+        c.Rw = z->rows;
+        c.S = z->start;
+        c.maxring = z->ring_max;
+        c.nm = z->nm_tris;
+        c.Q = z->sweep_rows;
+        c.G = z->sweep_groups;
+        c.F = z->sweep_fixed;
+        return c;
+    }
     c.E = 3 * c.nt;
     c.R = h->rodd[k];
     c.Rw = 2 * c.R;
+    c.S = 2 * c.R;
     c.maxring = min64(c.nv, 2 * c.nt);
+    c.nm = 3 * c.nt;
+    c.Q = c.Rw;
+    c.G = c.nodd;
+    c.F = c.Rw;
     return c;
 }
 
@@ -77,25 +101,28 @@ static uint64_t topology(const counts *c)
            A(8 * E) + A(4 * E) + A(8 * E) + A(4 * E) + A(E) + A(4 * (E + 1)) + A(4 * E);
 }
 
-/* The relaxation rows of the odd vertices (rpl_relax_build_some, interp rows only): built,
- * and at their build's peak. */
-static uint64_t relax_rows(const counts *c)
+/* The relaxation rows of the odd vertices (rpl_relax_build_some, interp rows only) with n
+ * entries: at their build's capacity (2 per ring entry), and trimmed (Rw). */
+static uint64_t relax_rows(const counts *c, uint64_t n)
 {
-    const uint64_t cap = 2 * c->R;
-    return A(c->nv) + A(4 * (c->nv + 1)) + A(4 * cap) + A(8 * cap);
+    return A(c->nv) + A(4 * (c->nv + 1)) + A(4 * n) + A(8 * n);
 }
 
+/* The build's peak: the rows at capacity with the flaps' scratch (opposite corners, usable
+ * flags, a rule's coefficients), the slots and a row; or, while the rows are trimmed (the
+ * scratch freed), the capacity's rows and the new weights. */
 static uint64_t relax_peak(const counts *c)
 {
-    return A(8 * c->E) + A(c->E) + A(4 * c->nv) + A(16 * (2 * c->maxring + 1)) + relax_rows(c);
+    const uint64_t flaps = A(8 * c->E) + A(c->E) + A(40 * c->E) + A(4 * c->nv) +
+                           A(16 * (2 * c->maxring + 1));
+    return relax_rows(c, 2 * c->R) + max64(flaps, A(8 * c->Rw));
 }
 
-/* rpl_start_plan_build(): the plan (an entry per row or ring entry), and its scratch (the
+/* rpl_start_plan_build(): the plan (an entry per start row entry), and its scratch (the
  * placed flags; the propagate mode's breadth-first search). */
 static uint64_t start_plan(const counts *c)
 {
-    const uint64_t cap = 2 * c->R;
-    return A(4 * c->nodd) + A(4 * (c->nodd + 1)) + A(4 * cap) + A(8 * cap);
+    return A(4 * c->nodd) + A(4 * (c->nodd + 1)) + A(4 * c->S) + A(8 * c->S);
 }
 
 static uint64_t start_scratch(const counts *c)
@@ -103,12 +130,18 @@ static uint64_t start_scratch(const counts *c)
     return A(c->nv) + 2 * A(4 * c->nv) + A(4 * c->nodd) + A(4 * (c->nodd + 2));
 }
 
-/* rpl_frame_stencil_build() of the odd vertices, and its coefficient-row table. */
+/* rpl_frame_stencil_build() of the odd vertices with its batches and the padded layout's
+ * offsets (rpl_frame_stencil_set_stride: at most a ring entry and one more per entry):
+ * starts, rings, coefficient offsets, triangle starts, kinds, vertices, the batch order,
+ * the non-manifold triangles' corner pairs, the coefficient rows (one per (kind, ring
+ * length) that occurs: at most the ring entries, and at most 4 kinds of every length up
+ * to the longest ring). */
 static uint64_t stencil(const counts *c)
 {
     const uint64_t n = c->nodd;
+    const uint64_t ntw = min64(c->R, 2 * c->maxring * (c->maxring + 1));
     return A(4 * (n + 1)) + A(4 * c->R) + A(4 * n) + A(4 * (n + 1)) + A(n) + A(4 * n) +
-           A(8 * 3 * c->nt) + 2 * A(8 * c->R);
+           A(4 * n) + A(8 * c->nm) + 2 * A(8 * ntw) + A(4 * (c->R + n));
 }
 
 static uint64_t stencil_scratch(const counts *c)
@@ -116,13 +149,14 @@ static uint64_t stencil_scratch(const counts *c)
     return A(16 * (c->maxring + 1));
 }
 
-/* rpl_sweep_plan_build(): the plan (the fixed parts, 12 bytes an entry, and the groups, 4
- * lanes of 12 bytes per entry row, at most one row per swept entry), and its scratch. */
+/* rpl_sweep_plan_build(): the plan (the fixed parts: vertices, starts and F entries of 12
+ * bytes; the groups' starts, lane vertices and, after rpl_sweep_plan_set_stride(), lane
+ * offsets; Q entry rows of 4 lanes of 12 bytes), and its scratch. */
 static uint64_t sweep_plan(const counts *c)
 {
     const uint64_t n = c->nodd;
-    return A(4 * n) + A(4 * (n + 1)) + A(4 * (n + 1)) + A(16 * n) + A(16 * c->Rw) +
-           A(32 * c->Rw) + 64;
+    return A(4 * n) + A(4 * (n + 1)) + A(4 * c->F) + A(8 * c->F) + A(4 * (c->G + 1)) +
+           2 * A(16 * c->G) + A(16 * c->Q) + A(32 * c->Q);
 }
 
 static uint64_t sweep_scratch(const counts *c)
@@ -134,7 +168,8 @@ static uint64_t sweep_scratch(const counts *c)
 static uint64_t pyramid_top(uint32_t L)
 {
     return A(L * sizeof(rpl_frame_stencil)) + A(8 * (uint64_t)L) + A(4 * (uint64_t)L) +
-           A(L * sizeof(rpl_sweep_plan)) + A(L * sizeof(rpl_start_plan));
+           A(L * sizeof(rpl_sweep_plan)) + A(L * sizeof(rpl_start_plan)) +
+           A(L * sizeof(rpl_level_sizes));
 }
 
 static uint64_t pyramid_level(const counts *c)
@@ -164,7 +199,7 @@ static uint64_t pyramid_peak(const rpl_mem_levels *h)
             peak = max64(peak, done + topology(&c));
             break;
         }
-        const uint64_t rows = relax_rows(&c), sp = start_plan(&c), st = stencil(&c);
+        const uint64_t rows = relax_rows(&c, c.Rw), sp = start_plan(&c), st = stencil(&c);
         uint64_t r = A(24 * c.nv) + A(c.nv) + relax_peak(&c);
         uint64_t s = rows + sp + start_scratch(&c);
         uint64_t f = rows + sp + st + stencil_scratch(&c);
@@ -427,13 +462,36 @@ void rpl_mem_levels_halving(rpl_mem_levels *l, uint32_t vertices, uint32_t trian
         nt = nt / 2 + nt % 2;
     }
     l->nlevels = k;
+    l->sized = 0;
     for (uint32_t j = 0; j < k; j++)
         l->rodd[j] = 3 * (uint64_t)l->ntris[j] + (j + 1 < k ? l->nverts[j] - l->nverts[j + 1] : 0);
+}
+
+void rpl_mem_levels_announced(rpl_mem_levels *l, const rpl_sizes *s)
+{
+    memset(l, 0, sizeof *l);
+    l->nlevels = s->nlevels;
+    for (uint32_t k = 0; k < s->nlevels; k++) {
+        l->nverts[k] = s->level[k].nverts;
+        l->ntris[k] = s->level[k].ntris;
+        l->rodd[k] = s->level[k].odd_ring;
+    }
+    rpl_mem_levels_promise(l, s);
+}
+
+void rpl_mem_levels_promise(rpl_mem_levels *l, const rpl_sizes *s)
+{
+    if (!s || !s->nlevels || s->nlevels != l->nlevels)
+        return;
+    l->sized = 1;
+    for (uint32_t k = 0; k < s->nlevels; k++)
+        l->sz[k] = s->level[k];
 }
 
 void rpl_mem_levels_of(rpl_mem_levels *l, const rpl_hierarchy *h)
 {
     l->nlevels = h->nlevels;
+    l->sized = 0;
     for (uint32_t k = 0; k < h->nlevels; k++) {
         const rpl_level *L = &h->levels[k];
         l->nverts[k] = L->nverts;

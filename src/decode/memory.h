@@ -25,6 +25,7 @@
 #include "common/hierarchy.h"
 #include "common/mem.h"
 #include "common/payload_hier.h"
+#include "common/sizes.h"
 
 /** What an n-byte block costs the decoder's allocation context: n and its header, exactly
  * what the allocator is asked for and max_memory counts (common/mem.h). */
@@ -42,7 +43,21 @@ typedef struct rpl_mem_levels {
     uint32_t ntris[RPL_HIER_MAX_LEVELS]; /**< exact, or a bound */
     uint64_t rodd[RPL_HIER_MAX_LEVELS];  /**< ring entries of the odd vertices, a bound (0 in
                                               a lower bound) */
+    /** 1: sz holds the stream's size announcement (common/sizes.h), which every pyramid
+     * the decoder builds is checked against: the pyramids' counts are those; 0: they take
+     * their worst cases from the counts above. */
+    int sized;
+    rpl_level_sizes sz[RPL_HIER_MAX_LEVELS];
 } rpl_mem_levels;
+
+/** l becomes the hierarchy a size announcement describes (s->nlevels >= 1; the counts as
+ * rpl_sizes_read() accepts them): its counts, sized. */
+void rpl_mem_levels_announced(rpl_mem_levels *l, const rpl_sizes *s);
+
+/** l (a hierarchy's real sizes, rpl_mem_levels_of()) takes s's pyramid counts (a stream's
+ * announcement of as many levels, which its pyramids are checked against); s NULL or
+ * without levels: unchanged. */
+void rpl_mem_levels_promise(rpl_mem_levels *l, const rpl_sizes *s);
 
 /** l becomes h's sizes: its counts, and for each level the triangles' corners at odd
  * vertices plus the odd vertices (the ring entries of the odd vertices of a valid level,

@@ -97,14 +97,20 @@ int rpl_container_write_header(rpl_container_writer *w, const rpl_stream_header 
         ok = ok && isfinite(h->offset[i]);
     if (!ok)
         return werr(w, RPL_ERR_INVALID_ARG);
-    size_t hs = RPL_HEADER_MIN_SIZE + (size_t)h->coder_params_size + RPL_HEADER_EXT_1_1;
+    if (h->sizes_levels > RPL_HIER_MAX_LEVELS)
+        return werr(w, RPL_ERR_INVALID_ARG);
+    /* 1.2 when the encoder announces sizes, else 1.1 */
+    const size_t sizes = h->sizes_levels ? RPL_SIZES_BYTES(h->sizes_levels) : 0;
+    size_t hs = RPL_HEADER_MIN_SIZE + (size_t)h->coder_params_size + RPL_HEADER_EXT_1_1 + sizes;
+    if (hs > UINT16_MAX)
+        return werr(w, RPL_ERR_INVALID_ARG);
     if (reserve(w, hs) < 0)
         return w->status;
     static const uint8_t magic[RPL_MAGIC_SIZE] = {0x89, 'R', 'P', 'L', '\r', '\n', 0x1a, '\n'};
     size_t start = w->size;
     put(w, magic, sizeof magic);
     put_le(w, RPL_FORMAT_MAJOR, 1);
-    put_le(w, RPL_FORMAT_MINOR, 1);
+    put_le(w, sizes ? RPL_FORMAT_MINOR : 1, 1);
     put_le(w, hs, 2);
     put_le(w, h->required_features, 4);
     put_le(w, h->optional_features, 4);
@@ -119,6 +125,11 @@ int rpl_container_write_header(rpl_container_writer *w, const rpl_stream_header 
     put_le(w, h->coder_params_size, 2);
     put(w, h->coder_params, h->coder_params_size);
     put_le(w, 0, 4); /* largest_chunk: rpl_container_write_end() writes it */
+    if (sizes) { /* the announcement: its level count, the counts patched at the end */
+        put_le(w, h->sizes_levels, 4);
+        for (size_t i = 4; i < sizes; i++)
+            put_le(w, 0, 1);
+    }
     put_le(w, rpl_crc32c(0, w->data + start, hs - 4), 4);
     w->state = W_HEADER;
     return RPL_OK;
@@ -196,10 +207,16 @@ int rpl_container_write_chunk(rpl_container_writer *w, const char *tag, const vo
     return st;
 }
 
-/* The header's header_size (the header was written whole). */
+/* The header's header_size and coder_size (the header was written whole). */
 static size_t header_size(const rpl_container_writer *w)
 {
     return (size_t)w->data[10] | (size_t)w->data[11] << 8;
+}
+
+static size_t coder_size(const rpl_container_writer *w)
+{
+    return (size_t)w->data[RPL_HEADER_FIXED_SIZE - 2] |
+           (size_t)w->data[RPL_HEADER_FIXED_SIZE - 1] << 8;
 }
 
 int rpl_container_write_end(rpl_container_writer *w)
@@ -213,7 +230,7 @@ int rpl_container_write_end(rpl_container_writer *w)
      * reader sizes its input buffer by */
     uint8_t *h = w->data;
     const size_t hs = header_size(w);
-    rpl_store_le32(h + hs - 8, w->largest);
+    rpl_store_le32(h + RPL_HEADER_FIXED_SIZE + coder_size(w), w->largest);
     rpl_store_le32(h + hs - 4, rpl_crc32c(0, h, hs - 4));
     w->state = W_ENDED;
     return RPL_OK;
@@ -275,11 +292,29 @@ int rpl_container_patch_header_coder(rpl_container_writer *w, const void *coder,
         return RPL_ERR_INVALID_ARG;
     uint8_t *h = w->data;
     const size_t hs = header_size(w);
-    const size_t cs = (size_t)h[RPL_HEADER_FIXED_SIZE - 2] | (size_t)h[RPL_HEADER_FIXED_SIZE - 1] << 8;
-    if (cs != size || hs != RPL_HEADER_MIN_SIZE + size + RPL_HEADER_EXT_1_1 || w->size < hs)
+    if (coder_size(w) != size || hs < RPL_HEADER_MIN_SIZE + size + RPL_HEADER_EXT_1_1 ||
+        w->size < hs)
         return RPL_ERR_INVALID_ARG;
     if (size)
         memcpy(h + RPL_HEADER_FIXED_SIZE, coder, size);
+    rpl_store_le32(h + hs - 4, rpl_crc32c(0, h, hs - 4));
+    return RPL_OK;
+}
+
+int rpl_container_patch_header_sizes(rpl_container_writer *w, const rpl_sizes *s)
+{
+    if (!w || !s)
+        return RPL_ERR_INVALID_ARG;
+    if (w->status < 0)
+        return w->status;
+    if (w->state == W_EMPTY || w->size < RPL_HEADER_MIN_SIZE || w->data[9] < 2)
+        return RPL_ERR_INVALID_ARG;
+    uint8_t *h = w->data;
+    const size_t hs = header_size(w), at = RPL_HEADER_SIZES_AT(coder_size(w));
+    if (w->size < hs || at + 4 > hs || rpl_load_le32(h + at) != s->nlevels ||
+        at + RPL_SIZES_BYTES(s->nlevels) + 4 != hs)
+        return RPL_ERR_INVALID_ARG;
+    rpl_sizes_write(s, h + at);
     rpl_store_le32(h + hs - 4, rpl_crc32c(0, h, hs - 4));
     return RPL_OK;
 }

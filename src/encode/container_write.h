@@ -9,6 +9,7 @@
 #include <stdint.h>
 
 #include "common/container.h"
+#include "common/sizes.h"
 
 /** The stream built so far is data[0..size). Fields are read-only for the caller; the
  * buffer belongs to the writer until rpl_container_writer_take(). */
@@ -69,6 +70,12 @@ int rpl_container_insert_chunk(rpl_container_writer *w, size_t offset, const cha
 /** Overwrites the header's coder parameters (size bytes, the size the header was written
  * with) and its CRC: for counts known only at the end. RPL_OK or RPL_ERR_INVALID_ARG. */
 int rpl_container_patch_header_coder(rpl_container_writer *w, const void *coder, size_t size);
+
+/** Overwrites the header's size announcement (format 1.2: written with s->nlevels levels
+ * reserved, rpl_stream_header.sizes_levels) with s, and its CRC: the counts are known only
+ * once every block is coded. RPL_OK or RPL_ERR_INVALID_ARG (no announcement reserved, or
+ * of another level count). */
+int rpl_container_patch_header_sizes(rpl_container_writer *w, const rpl_sizes *s);
 
 /** Appends the END chunk, then writes the largest chunk payload of the stream into the
  * header (and its CRC again); nothing can follow. */

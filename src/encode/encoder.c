@@ -86,6 +86,7 @@ typedef struct encoder_state {
     rpl_container_writer cw;
     rpl_block_coder bc;     /* the blocks and frames */
     uint8_t *mesh_pl, *hier_pl, *indx;
+    rpl_sizes sizes;        /* the size announcement: every pyramid the coding built */
 } encoder_state;
 
 static void encoder_state_free(encoder_state *s)
@@ -602,6 +603,7 @@ static int encode_feed(const rpl_anim *a, const rpl_encoder_params *params, cons
     rpl_codec_config_from_block(&cfg, &cb);
     cfg.keep_frames = 1; /* speed: each local frame computed once per analysis */
     cfg.check = 0;       /* the encoder's hierarchies are valid by construction */
+    cfg.record = &s->sizes; /* the header's size announcement (format 1.2) */
     if (!mesh_pl) {
         if ((st = rpl_payload_mesh_write(&a->mesh, RPL_MESH_ORDER_KEEP, &s->mesh_pl, &mesh_n,
                                          NULL)) < 0)
@@ -629,6 +631,7 @@ static int encode_feed(const rpl_anim *a, const rpl_encoder_params *params, cons
     hd.scale = 1.0;
     hd.coder_params = cbytes;
     hd.coder_params_size = cbsize;
+    hd.sizes_levels = s->h->nlevels;
     if ((st = rpl_container_write_header(&s->cw, &hd)) < 0)
         goto done;
     size_t header_bytes = s->cw.size;
@@ -697,6 +700,7 @@ static int encode_feed(const rpl_anim *a, const rpl_encoder_params *params, cons
     rpl_coder_block_write(&cb, cbytes);
     if ((st = rpl_container_insert_chunk(&s->cw, indx_at, "INDX", s->indx, indx_size)) < 0 ||
         (st = rpl_container_patch_header_coder(&s->cw, cbytes, cbsize)) < 0 ||
+        (st = rpl_container_patch_header_sizes(&s->cw, &s->sizes)) < 0 ||
         (st = rpl_container_write_end(&s->cw)) < 0)
         goto done;
     size_t total = 0;
