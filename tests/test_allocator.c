@@ -374,8 +374,10 @@ static void test_input_buffer(void **state)
     fixture fx;
     make(&fx, 0, 0);
     const uint32_t hs = (uint32_t)(fx.s[10] | fx.s[11] << 8);
-    const uint32_t largest = rpl_load_le32(fx.s + hs - 8);
-    assert_int_equal(fx.s[9], 1); /* format 1.1 */
+    const uint32_t cs = (uint32_t)(fx.s[RPL_HEADER_FIXED_SIZE - 2] |
+                                   fx.s[RPL_HEADER_FIXED_SIZE - 1] << 8);
+    const uint32_t largest = rpl_load_le32(fx.s + RPL_HEADER_FIXED_SIZE + cs);
+    assert_int_equal(fx.s[9], 2); /* format 1.2: largest_chunk after the coder block */
     /* the largest chunk is the largest chunk */
     uint32_t max = 0;
     for (size_t at = hs; at < fx.n;) {

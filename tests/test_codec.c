@@ -176,13 +176,15 @@ static void check_golden(const char *name, const encoded *e)
     free(path);
 }
 
-/* Codec v3 in container format 1.1 is frozen by tests/golden/sphere-v3-format-1.1.rpl (a
+/* Codec v3 in container format 1.2 is frozen by tests/golden/sphere-v3-format-1.2.rpl (a
  * 12 x 20 sphere, 6 frames, step 2e-3, a random-access block every 2 frames: the later
  * blocks' I-frames in the first I-frame's weights; the coded MESH and HIER payloads), which
- * the encoder writes at --latency 0. sphere-v3.rpl, the same stream in format 1.0 (before
- * the header said its largest chunk), must keep decoding (test_golden_old). Codec v4's
- * window coding by tests/golden/sphere-v4-window.rpl: the same sphere in one block at
- * latency 4, its P-frames in a window of 4 frames and one of 1. */
+ * the encoder writes at --latency 0. sphere-v3-format-1.1.rpl, the same stream in format
+ * 1.1 (before the header announced its sizes), and sphere-v3.rpl, in format 1.0 (before
+ * the header said its largest chunk), must keep decoding (here and test_golden_old). Codec
+ * v4's window coding by tests/golden/sphere-v4-window-format-1.2.rpl: the same sphere in
+ * one block at latency 4, its P-frames in a window of 4 frames and one of 1
+ * (sphere-v4-window.rpl: in format 1.1). */
 #define GOLDEN_KEYINT 2
 #define GOLDEN_LATENCY 4
 static void golden_encode(encoded *e, int window)
@@ -212,6 +214,21 @@ static int list_fram(void *ctx, const rpl_container_chunk *c)
     return 0;
 }
 
+/* A format-1.1 golden (the same chunks as the 1.2 stream e, a header without the size
+ * announcement) still decodes to e's reconstruction, in random pieces. */
+static void decodes_golden_1_1(const char *name, const encoded *e)
+{
+    char *path = test_join(getenv("RPL_GOLDEN_DIR"), name);
+    size_t n = 0;
+    uint8_t *old = test_read_file(path, &n);
+    if (!old)
+        fail_msg("%s is missing", path);
+    assert_int_equal(old[9], 1);
+    decodes_to_recon(e, old, n, split_random);
+    free(old);
+    free(path);
+}
+
 static void test_golden(void **state)
 {
     (void)state;
@@ -220,14 +237,16 @@ static void test_golden(void **state)
     assert_int_equal(e.stats.blocks, 3);
     assert_int_equal(e.stats.window, 0);
     assert_int_equal(e.data[RPL_HEADER_FIXED_SIZE], RPL_CODER_VERSION_V3);
-    assert_int_equal(e.data[9], 1); /* format 1.1 */
-    check_golden("sphere-v3-format-1.1.rpl", &e);
+    assert_int_equal(e.data[9], 2); /* format 1.2 */
+    check_golden("sphere-v3-format-1.2.rpl", &e);
+    decodes_golden_1_1("sphere-v3-format-1.1.rpl", &e);
     encoded_free(&e);
     golden_encode(&e, 1);
     assert_int_equal(e.stats.blocks, 1);
     assert_int_equal(e.stats.window, GOLDEN_LATENCY);
     assert_int_equal(e.data[RPL_HEADER_FIXED_SIZE], RPL_CODER_VERSION);
-    check_golden("sphere-v4-window.rpl", &e);
+    check_golden("sphere-v4-window-format-1.2.rpl", &e);
+    decodes_golden_1_1("sphere-v4-window.rpl", &e);
     encoded_free(&e);
 }
 
@@ -310,9 +329,9 @@ static void uv_grid(rpl_anim *a)
 }
 
 /* The MESH forms with texture coordinates and polygons, kept and renumbered, are frozen by
- * tests/golden/grid-uv-keep-format-1.1.rpl and grid-uv-renumbered-format-1.1.rpl: the
- * encoder writes them byte for byte (grid-uv-keep.rpl and grid-uv-renumbered.rpl, the same
- * streams in format 1.0, still decode); they decode to its reconstruction (in the stream's order) and the decoder reports
+ * tests/golden/grid-uv-keep-format-1.2.rpl and grid-uv-renumbered-format-1.2.rpl: the
+ * encoder writes them byte for byte (the -format-1.1 streams and grid-uv-keep.rpl and
+ * grid-uv-renumbered.rpl, the same streams in formats 1.1 and 1.0, still decode); they decode to its reconstruction (in the stream's order) and the decoder reports
  * the input's texture coordinates, faces and, renumbered, the input id of every vertex. */
 static void test_golden_mesh(void **state)
 {
@@ -362,8 +381,11 @@ static void test_golden_mesh(void **state)
                 memcpy(e.recon + 3 * ((size_t)nv * f + v),
                        recon_in + 3 * ((size_t)nv * f + (ids ? ids[v] : v)), 12);
         rpl_decoder_destroy(&d);
-        check_golden(renum ? "grid-uv-renumbered-format-1.1.rpl" : "grid-uv-keep-format-1.1.rpl",
+        check_golden(renum ? "grid-uv-renumbered-format-1.2.rpl" : "grid-uv-keep-format-1.2.rpl",
                      &e);
+        decodes_golden_1_1(renum ? "grid-uv-renumbered-format-1.1.rpl"
+                                 : "grid-uv-keep-format-1.1.rpl",
+                           &e);
         /* the same stream in format 1.0 (no largest chunk in the header) still decodes */
         char *path = test_join(getenv("RPL_GOLDEN_DIR"),
                                renum ? "grid-uv-renumbered.rpl" : "grid-uv-keep.rpl");
@@ -844,15 +866,16 @@ static void test_lookahead_errors(void **state)
     rpl_anim_free(&a);
 }
 
-/* On a golden stream itself (tests/golden/sphere-v3-format-1.1.rpl or, window,
- * sphere-v4-window.rpl, which test_golden checks are what the encoder writes): every prefix
+/* On a golden stream itself (tests/golden/sphere-v3-format-1.2.rpl or, window,
+ * sphere-v4-window-format-1.2.rpl, which test_golden checks are what the encoder writes): every prefix
  * fails cleanly, every single-bit flip is detected, and trailing bytes are reported. */
 static void prefixes_and_flips(int window)
 {
     encoded e;
     golden_encode(&e, window);
     char *path = test_join(getenv("RPL_GOLDEN_DIR"),
-                           window ? "sphere-v4-window.rpl" : "sphere-v3-format-1.1.rpl");
+                           window ? "sphere-v4-window-format-1.2.rpl"
+                                  : "sphere-v3-format-1.2.rpl");
     size_t gn = 0;
     uint8_t *golden = test_read_file(path, &gn);
     free(path);

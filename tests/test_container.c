@@ -13,6 +13,7 @@
 
 #include "common/bytes.h"
 #include "common/container.h"
+#include "common/sizes.h"
 #include "common/crc32c.h"
 #include "encode/container_write.h"
 
@@ -556,7 +557,7 @@ static void test_header_errors(void **state)
     (void)state;
     size_t n;
     uint8_t *s = sample_stream(&n);
-    uint8_t *t = malloc(n + 8);
+    uint8_t *t = malloc(n + RPL_SIZES_BYTES(1) + 8);
     assert_non_null(t);
     const size_t hs = RPL_HEADER_MIN_SIZE + sizeof coder + RPL_HEADER_EXT_1_1;
     record r;
@@ -607,19 +608,44 @@ static void test_header_errors(void **state)
     fix_header_crc(t);
     expect_error(t, n, NULL, RPL_ERR_FORMAT, 10,
                  "byte 10: header_size 85 is too large for format 1.0 (81 expected)");
-    /* a later minor's appended field, which this reader skips */
-    memcpy(t, s, hs - 4);
-    memset(t + hs - 4, 0, 4);
-    memcpy(t + hs + 4, s + hs, n - hs);
-    t[9] = 2;
-    t[10] = (uint8_t)(hs + 4);
-    fix_header_crc(t);
-    oneshot(t, n + 4, NULL, &r);
-    assert_int_equal(r.status, 0);
-    assert_int_equal(r.ev[0].h.format_minor, 2);
-    assert_int_equal(r.ev[0].h.header_size, hs + 4);
-    assert_int_equal(r.ev[0].h.largest_chunk, 300);
-    assert_int_equal(r.ev[1].offset, hs + 4);
+    /* format 1.2: the size announcement after largest_chunk (its first u32 its levels),
+     * which the reader hands on unread; a later minor's appended field after it, which
+     * this reader skips */
+    const size_t za = RPL_SIZES_BYTES(1);
+    for (int extra = 0; extra <= 4; extra += 4) {
+        memcpy(t, s, hs - 4);
+        memset(t + hs - 4, 0, za + (size_t)extra);
+        rpl_store_le32(t + hs - 4, 1);
+        rpl_store_le32(t + hs, 1000); /* level 0's vertices */
+        memcpy(t + hs + za + (size_t)extra, s + hs, n - hs);
+        t[9] = extra ? 3 : 2;
+        t[10] = (uint8_t)(hs + za + (size_t)extra);
+        fix_header_crc(t);
+        oneshot(t, n + za + (size_t)extra, NULL, &r);
+        assert_int_equal(r.status, 0);
+        assert_int_equal(r.ev[0].h.format_minor, extra ? 3 : 2);
+        assert_int_equal(r.ev[0].h.header_size, hs + za + (size_t)extra);
+        assert_int_equal(r.ev[0].h.largest_chunk, 300);
+        assert_int_equal(r.ev[0].h.sizes_size, za);
+        assert_int_equal(r.ev[1].offset, hs + za + (size_t)extra);
+        if (extra)
+            continue;
+        /* 1.2 with 4 bytes more than its announcement: header_size is wrong */
+        t[10] = (uint8_t)(hs + za + 4);
+        memset(t + hs + za, 0, 4);
+        memcpy(t + hs + za + 4, s + hs, n - hs);
+        fix_header_crc(t);
+        expect_error(t, n + za + 4, NULL, RPL_ERR_FORMAT, 10,
+                     "header_size 137 is too large for format 1.2 (133 expected)");
+        /* an announcement of 0 levels, or of more than fit */
+        for (uint32_t L = 0; L <= 2; L += 2) {
+            rpl_store_le32(t + hs - 4, L);
+            fix_header_crc(t);
+            expect_error(t, n + za + 4, NULL, RPL_ERR_FORMAT, (int64_t)hs - 4,
+                         L ? "byte 81: a size announcement of 2 levels (1 to 64) does not fit"
+                           : "byte 81: a size announcement of 0 levels");
+        }
+    }
 
     rpl_container_limits lim;
     rpl_container_limits_default(&lim);

@@ -29,6 +29,7 @@
 #include <ripple/encoder.h>
 #include <ripple/io.h>
 
+#include "common/container.h"
 #include "common/bytes.h"
 #include "common/codec.h"
 #include "common/crc32c.h"
@@ -397,14 +398,22 @@ static void bound_of(const rpl_anim *a0, uint32_t frames, const rpl_encoder_para
 static uint8_t *bomb_stream(const fixture *fx, int header_too, size_t *n)
 {
     const uint32_t V = 1u << 24, T = 1u << 25, blocks = 1024;
-    const uint32_t hs = (uint32_t)(fx->s[10] | fx->s[11] << 8);
-    const uint32_t mlen = rpl_load_le32(fx->s + hs + 4); /* the MESH chunk is first */
-    const size_t rest = fx->n - (hs + 12 + (size_t)mlen);
+    const uint32_t shs = (uint32_t)(fx->s[10] | fx->s[11] << 8);
+    const uint32_t mlen = rpl_load_le32(fx->s + shs + 4); /* the MESH chunk is first */
+    const size_t rest = fx->n - (shs + 12 + (size_t)mlen);
     const uint32_t plen = 9 + 4 + 1 + 8 + 4 * blocks;
+    /* the header in format 1.1: without the size announcement (a bomb's would not fit its
+     * counts; tests/test_sizes.c has those) */
+    const uint32_t cs = (uint32_t)(fx->s[RPL_HEADER_FIXED_SIZE - 2] |
+                                   fx->s[RPL_HEADER_FIXED_SIZE - 1] << 8);
+    const uint32_t hs = RPL_HEADER_MIN_SIZE + cs + RPL_HEADER_EXT_1_1;
     *n = hs + 12 + (size_t)plen + rest;
     uint8_t *b = malloc(*n);
     assert_non_null(b);
-    memcpy(b, fx->s, hs);
+    memcpy(b, fx->s, hs - 4);
+    b[9] = 1;
+    b[10] = (uint8_t)hs;
+    b[11] = (uint8_t)(hs >> 8);
     if (header_too) {
         rpl_store_le32(b + 20, V);
         rpl_store_le32(b + 24, T);
@@ -433,7 +442,7 @@ static uint8_t *bomb_stream(const fixture *fx, int header_too, size_t *n)
         p[3] = 0;
     }
     rpl_store_le32(p, rpl_crc32c(0, c, 8 + (size_t)plen));
-    memcpy(p + 4, fx->s + hs + 12 + mlen, rest);
+    memcpy(p + 4, fx->s + shs + 12 + mlen, rest);
     return b;
 }
 #endif

@@ -337,6 +337,20 @@ static int fail_memory(rpl_decoder *d, int64_t at, const char *what, uint64_t ne
     return fail(d, RPL_ERR_LIMIT, at, "%s: " MEM_FMT, what, MEM_ARGS(need, d));
 }
 
+/* The hierarchy the memory checks before HIER assume: the announced one (format 1.2),
+ * else the least of the header's counts (level 0 alone: a lower bound). */
+static void header_levels(const rpl_decoder *d, rpl_mem_levels *l)
+{
+    if (d->sizes.nlevels) {
+        rpl_mem_levels_announced(l, &d->sizes);
+        return;
+    }
+    memset(l, 0, sizeof *l);
+    l->nlevels = 1;
+    l->nverts[0] = d->hdr.vertices;
+    l->ntris[0] = d->hdr.triangles;
+}
+
 /* rpl_payload_hier_read_checked()'s callback: a block's own hierarchy must have HIER's level
  * sizes; every level is checked against max_memory before it is built. */
 typedef struct level_check {
@@ -364,12 +378,11 @@ static int check_level(void *user, uint32_t k, uint32_t nverts, uint32_t ntris_b
     c->r.nverts[k] = nverts;
     c->r.ntris[k] = ntris_bound;
     c->r.nlevels = k + 1;
-    /* the levels' pyramids are checked against the announcement when they are built */
-    c->r.sized = z->nlevels != 0;
-    for (uint32_t j = 0; c->r.sized && j <= k; j++)
-        c->r.sz[j] = z->level[j];
     rpl_mem_stream ms = mem_stream(d);
-    uint64_t need = rpl_mem_reading(&ms, &c->r, c->own, &d->mem_h);
+    rpl_mem_levels whole;
+    if (z->nlevels)
+        header_levels(d, &whole);
+    uint64_t need = rpl_mem_reading(&ms, &c->r, c->own, &d->mem_h, z->nlevels ? &whole : NULL);
     if (mem_over(d, need))
         return rpl_fail(dg, RPL_ERR_LIMIT, RPL_NOWHERE, "level %u of %u vertices: " MEM_FMT, k,
                         nverts, MEM_ARGS(need, d));
@@ -473,9 +486,8 @@ static int on_header(rpl_decoder *d, const rpl_stream_header *h)
      * counts needs (its level 0 alone), or the announced hierarchy's whole decode, with
      * the stream's blocks and lag. */
     rpl_mem_stream ms = mem_stream(d);
-    rpl_mem_levels l0 = {.nlevels = 1, .nverts = {h->vertices}, .ntris = {h->triangles}};
-    if (d->sizes.nlevels)
-        rpl_mem_levels_announced(&l0, &d->sizes);
+    rpl_mem_levels l0;
+    header_levels(d, &l0);
     uint64_t need = rpl_mem_peak(&ms, &l0, NULL);
     if (mem_over(d, need))
         return fail(d, RPL_ERR_LIMIT, 20, "%u vertices and %u triangles: " MEM_FMT, h->vertices,
@@ -507,8 +519,8 @@ static int on_mesh(rpl_decoder *d, const rpl_container_chunk *c)
     if (rpl_mesh_head_parse(&hd, c->payload, c->size, NULL) == RPL_OK && hd.nuvs) {
         d->mem_uvs = hd.nuvs;
         rpl_mem_stream ms = mem_stream(d);
-        rpl_mem_levels l0 = {.nlevels = 1, .nverts = {d->hdr.vertices},
-                             .ntris = {d->hdr.triangles}};
+        rpl_mem_levels l0;
+        header_levels(d, &l0);
         uint64_t need = rpl_mem_peak(&ms, &l0, NULL);
         if (mem_over(d, need))
             return fail_memory(d, at + 13, "MESH: texture coordinates", need);

@@ -435,11 +435,13 @@ uint64_t rpl_mem_transition(const rpl_mem_stream *s, const rpl_mem_levels *h,
 }
 
 uint64_t rpl_mem_reading(const rpl_mem_stream *s, const rpl_mem_levels *r, int own,
-                         const rpl_mem_levels *h)
+                         const rpl_mem_levels *h, const rpl_mem_levels *whole)
 {
     if (own)
         return steady(s, h) + hierarchy(r) + hier_read_scratch(s);
     uint64_t reading = base(s) + hierarchy(r) + hier_read_scratch(s);
+    if (whole) /* the announced hierarchy, which the levels are checked against */
+        return max64(reading, rpl_mem_peak(s, whole, NULL));
     if (r->nlevels < 2)
         return reading;
     /* the levels before the one being read are exact: the peak of a decode with them alone

@@ -124,10 +124,12 @@ void rpl_mem_levels_tris_bound(rpl_mem_levels *b, const rpl_mem_levels *h, uint3
 
 /** The peak while a hierarchy is read level by level: r holds the levels read so far and
  * the next one, whose triangle count is bounded by its predecessor's; the rest as
- * rpl_mem_peak() with h = r (a lower bound of what follows). own: a block's own hierarchy
- * being read (HIER's hierarchy h alive too); else HIER's. */
+ * rpl_mem_peak() with h = whole, the announced hierarchy (format 1.2: the levels are
+ * checked against it as they are read), or without one with h = r (a lower bound of what
+ * follows). own: a block's own hierarchy being read (HIER's hierarchy h alive too); else
+ * HIER's. */
 uint64_t rpl_mem_reading(const rpl_mem_stream *s, const rpl_mem_levels *r, int own,
-                         const rpl_mem_levels *h);
+                         const rpl_mem_levels *h, const rpl_mem_levels *whole);
 
 /** The sizes of the hierarchy rpl_decoder_memory_estimate() assumes for a stream of V
  * vertices and T triangles: each level at most half its predecessor's vertices and
