@@ -244,11 +244,12 @@ static int rewrite(const uint8_t *s, size_t n, int how, buf *out)
     if (indx && rpl_load_le32(out->d + indx + 8) == nb)
         for (size_t b = 0; b < nb; b++)
             rpl_store_le64(out->d + indx + 8 + 4 + 16 * b + 8, blocks[b]);
-    /* a format-1.1 header announces the largest chunk (before its CRC): the rewritten
-     * payloads (the first MESH and HIER forms are larger) change it */
-    const size_t ohs = how == TO_V2 ? hs - 8 : hs;
-    if (out->d[9] >= 1 && ohs >= 8)
-        rpl_store_le32(out->d + ohs - 8, largest);
+    /* a format-1.1 header announces the largest chunk (after the coder block; in 1.2 the
+     * size announcement follows it, unchanged: the same pyramids): the rewritten payloads
+     * (the first MESH and HIER forms are larger) change it */
+    const size_t lat = RPL_HEADER_FIXED_SIZE + (size_t)(out->d[72] | out->d[73] << 8);
+    if (out->d[9] >= 1 && lat + 8 <= (size_t)(out->d[10] | out->d[11] << 8))
+        rpl_store_le32(out->d + lat, largest);
     fuzz_repair_crcs(out->d, out->n);
     return 0;
 }

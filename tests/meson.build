@@ -59,6 +59,7 @@ if tests_on
     ['test_cli_rd', 180],
     ['test_codec', 900],
     ['test_decoder_alloc', 300],
+    ['test_sizes', 300],
     ['test_allocator', 300],
     ['test_decoder_errors', 300],
     ['test_ratecontrol', 120],

@@ -51,6 +51,7 @@ struct rpl_decoder {
     uint32_t *vertex_ids; /* renumbered streams that carry them: input id of each vertex */
     uint8_t mesh_flags;  /* the MESH payload's flags */
     uint32_t mem_uvs;    /* its texture coordinates, for the memory model (0 before MESH) */
+    uint32_t mem_mesh;   /* its payload's form, for the memory model (0 before MESH) */
     uint64_t mem_hier;   /* the form of the HIER payload read last (memory.h: hier_form) */
     uint64_t mem_hier0;  /* HIER's own (the estimate's; 0 before it) */
     const uint32_t *tris; /* the mesh's triangles: mesh.tris, or (memory) level 0's equal array
@@ -317,7 +318,8 @@ static rpl_mem_stream mem_stream(const rpl_decoder *d)
                         d->cr.header_size, d->cr.chunkbuf_size, d->mem_uvs,
                         d->mem_hier ? d->mem_hier : RPL_MEM_HIER_LEAST /* before HIER */,
                         d->cb.window,
-                        d->cb.window && d->cr.header.largest_chunk != RPL_LARGEST_CHUNK_UNKNOWN};
+                        d->cb.window && d->cr.header.largest_chunk != RPL_LARGEST_CHUNK_UNKNOWN,
+                        d->mem_mesh ? d->mem_mesh : RPL_MEM_MESH_LEAST /* before MESH */};
     return s;
 }
 
@@ -513,11 +515,12 @@ static int on_mesh(rpl_decoder *d, const rpl_container_chunk *c)
     rpl_limits lim = {d->hdr.vertices, d->hdr.triangles, d->params.max_frames};
     rpl_diag dg;
     rpl_diag_clear(&dg);
-    /* texture coordinates: their count is in the payload's head; the memory they take is
+    /* the payload's form and texture coordinates are in its head: the memory they take is
      * checked before the reader allocates anything */
     rpl_mesh_head hd;
-    if (rpl_mesh_head_parse(&hd, c->payload, c->size, NULL) == RPL_OK && hd.nuvs) {
+    if (rpl_mesh_head_parse(&hd, c->payload, c->size, NULL) == RPL_OK) {
         d->mem_uvs = hd.nuvs;
+        d->mem_mesh = hd.flags & RPL_MESH_FLAG_CODED ? RPL_MEM_MESH_CODED : RPL_MEM_MESH_ZSTD;
         rpl_mem_stream ms = mem_stream(d);
         rpl_mem_levels l0;
         header_levels(d, &l0);
@@ -1440,7 +1443,8 @@ static rpl_mem_stream estimate_stream(const rpl_decoder_params *p, const rpl_str
                          h->largest_chunk < p->max_chunk_size ? h->largest_chunk
                                                               : p->max_chunk_size,
                          0, RPL_MEM_HIER_ANY, cb->window,
-                         cb->window && h->largest_chunk != RPL_LARGEST_CHUNK_UNKNOWN};
+                         cb->window && h->largest_chunk != RPL_LARGEST_CHUNK_UNKNOWN,
+                         RPL_MEM_MESH_ANY};
     return ms;
 }
 
@@ -1473,8 +1477,11 @@ static void estimate_head_chunks(rpl_mem_stream *ms, const uint8_t *p, size_t n,
         if (!memcmp(tag, "MESH", 4)) {
             rpl_mesh_head hd;
             if (rpl_mesh_head_parse(&hd, pl, have, NULL) == RPL_OK &&
-                hd.nuvs <= 3 * (uint64_t)dp->max_triangles)
+                hd.nuvs <= 3 * (uint64_t)dp->max_triangles) {
                 ms->uvs = hd.nuvs;
+                ms->mesh_form = hd.flags & RPL_MESH_FLAG_CODED ? RPL_MEM_MESH_CODED
+                                                               : RPL_MEM_MESH_ZSTD;
+            }
         } else if (!memcmp(tag, "HIER", 4)) {
             ms->hier_form = rpl_mem_hier_form(pl, have);
             return;
@@ -1539,6 +1546,7 @@ int rpl_decoder_get_memory(const rpl_decoder *d, rpl_decoder_memory *m)
     if (d->stage > ST_HEADER) { /* the header and its coder block have been checked */
         rpl_mem_stream ms = estimate_stream(&d->params, &d->hdr, &d->cb);
         ms.uvs = d->mem_uvs;
+        ms.mesh_form = d->mem_mesh;
         ms.hier_form = d->mem_hier0;
         m->estimate = estimate_of(&ms, &d->sizes);
     }

@@ -26,11 +26,12 @@
 
 #define A RPL_MEM_ALLOC
 
-/* zstd's contexts (libzstd 1.5.4: ZSTD_estimateDCtxSize() 95992 bytes, and
- * ZSTD_estimateDStreamSize(2^23) 8877880 with the HIER window), with room to spare; a
- * stream context sized from its frame, what libzstd says plus its few blocks' headers and
- * alignment. */
-#define ZSTD_DCTX (256u << 10)
+/* zstd's contexts: a decompression context, what the linked libzstd says
+ * (ZSTD_estimateDCtxSize(): 95992 bytes in 1.5.4), and a stream context, at most
+ * ZSTD_estimateDStreamSize(2^23) (8877880 bytes) with the HIER window, with room to spare,
+ * or sized from its frame; each what libzstd says plus its few blocks' headers and
+ * alignment (ZSTD_SLACK). */
+#define ZSTD_DCTX ((uint64_t)ZSTD_estimateDCtxSize() + ZSTD_SLACK)
 #define ZSTD_DSTREAM ((1u << RPL_HIER_WINDOW_LOG_MAX) + (1u << 20))
 #define ZSTD_SLACK 4096u
 /* Structures whose type is private to their file (each file checks its own bound). */
@@ -139,7 +140,7 @@ static uint64_t start_scratch(const counts *c)
 static uint64_t stencil(const counts *c)
 {
     const uint64_t n = c->nodd;
-    const uint64_t ntw = min64(c->R, 2 * c->maxring * (c->maxring + 1));
+    const uint64_t m = c->maxring, ntw = m < (1u << 20) ? min64(c->R, 2 * m * (m + 1)) : c->R;
     return A(4 * (n + 1)) + A(4 * c->R) + A(4 * n) + A(4 * (n + 1)) + A(n) + A(4 * n) +
            A(4 * n) + A(8 * c->nm) + 2 * A(8 * ntw) + A(4 * (c->R + n));
 }
@@ -343,8 +344,9 @@ static uint64_t base(const rpl_mem_stream *s)
            A(12 * (uint64_t)s->triangles) + mesh_kept(s);
 }
 
-/* rpl_payload_mesh_read(): the zstd content (at most 1 + 3 varints of 5 bytes a triangle),
- * the triangles, the zstd context. */
+/* rpl_payload_mesh_read() in the payload's form (s->mesh_form): the zstd form's content (at
+ * most 1 + 3 varints of 5 bytes a triangle), triangles and zstd context; or the coded
+ * form's structures. */
 static uint64_t mesh_read(const rpl_mem_stream *s)
 {
     const uint64_t V = s->vertices, T = s->triangles, U = s->uvs;
@@ -362,7 +364,16 @@ static uint64_t mesh_read(const rpl_mem_stream *s)
     const uint64_t uvs = A(8 * U) + A(12 * T) + A(16 * V) + A(U);
     const uint64_t coded = A(RPL_MESHCODE_CTX_BYTES) + surface + labels + order + uvs + A(T) +
                            mesh_kept(s);
-    return max64(first, coded);
+    switch (s->mesh_form) {
+    case RPL_MEM_MESH_ZSTD:
+        return first;
+    case RPL_MEM_MESH_CODED:
+        return coded;
+    case RPL_MEM_MESH_LEAST:
+        return min64(first, coded);
+    default:
+        return max64(first, coded);
+    }
 }
 
 /* Between blocks, pyramids apart: HIER's hierarchy, the frames (the last decoded one and the

@@ -83,7 +83,16 @@ typedef struct rpl_mem_stream {
     int lookahead;                /**< windows read ahead (a format-1.1 header: the largest
                                        chunk known): a second window buffer and a copy of
                                        a chunk (decoder.c) */
+    uint32_t mesh_form;           /**< MESH's payload form: RPL_MEM_MESH_* */
 } rpl_mem_stream;
+
+/** rpl_mem_stream.mesh_form: not known (a zeroed struct: the worse of both forms), the
+ * zstd form, the coded form, or not known in a lower bound (the smaller of both: the
+ * decoder's checks before MESH). */
+#define RPL_MEM_MESH_ANY 0u
+#define RPL_MEM_MESH_ZSTD 1u
+#define RPL_MEM_MESH_CODED 2u
+#define RPL_MEM_MESH_LEAST 3u
 
 /** rpl_mem_stream.hier_form: not known (a zeroed struct: the worse of both forms, with the
  * largest zstd window), the coded form (no zstd), or not known in a lower bound (the

@@ -671,6 +671,11 @@ static int trial(rpl_block_coder *bc, const rpl_plan_block *pb, rpl_diag *diag)
     run_clear(rb);
     const run_mark mark = run_get_mark(ra);
     const uint64_t head = blck_chunk_size(bc, tsize);
+    /* the size announcement counts the trial's pyramids only if the cut is taken (the
+     * decoder never builds the others) */
+    rpl_sizes *announce = bc->cs[alt].record, tried;
+    tried.nlevels = 0;
+    bc->cs[alt].record = announce ? &tried : NULL;
     st = begin(bc, alt, pb, diag);
     uint32_t w = 0, end = f0 + w0;
     uint64_t cost_on = 0, cost_cut = 0;
@@ -711,6 +716,11 @@ static int trial(rpl_block_coder *bc, const rpl_plan_block *pb, rpl_diag *diag)
             break; /* the cut's frames alone cost as much: no gain to wait for */
         end = limit - end < w0 ? limit : end + w0; /* run on: the transition may yet pay */
     }
+    bc->cs[alt].record = announce;
+    if (st >= 0 && cut && announce && rpl_sizes_fold(announce, &tried) < 0)
+        st = rpl_fail(diag, RPL_ERR_INVALID_ARG, RPL_NOWHERE,
+                      "encode: block trial at frame %u: a hierarchy of %u levels", f0,
+                      tried.nlevels);
     if (st < 0) {
         free(tail);
         return st;
