@@ -349,7 +349,8 @@ static void test_announcement_mutants(void **state)
         decoded o;
         decode(t, x.n, x.a.mesh.nverts, 0, 0, &o);
         assert_int_equal(o.status, RPL_ERR_LIMIT);
-        assert_int_equal(o.offset, 20);
+        assert_int_equal(o.offset, za);
+        assert_non_null(strstr(o.msg, "the announced sizes of"));
         free(t);
         unmake(&x);
     }

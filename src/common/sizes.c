@@ -22,10 +22,17 @@ static uint32_t get(const rpl_level_sizes *l, uint32_t f)
 const char *rpl_sizes_field_name(uint32_t f)
 {
     static const char *const names[RPL_SIZES_FIELDS] = {
-        "vertices",          "triangles",          "edges",
-        "longest 1-ring",    "odd 1-ring entries", "interp row entries",
-        "start row entries", "non-manifold odd triangles", "sweep entry rows",
-        "sweep groups",      "sweep fixed entries"};
+        "vertices",
+        "triangles",
+        "edges",
+        "neighbours in its longest 1-ring",
+        "1-ring entries at odd vertices",
+        "interp row entries",
+        "start row entries",
+        "triangles at non-manifold odd vertices",
+        "sweep entry rows",
+        "sweep groups",
+        "sweep fixed entries"};
     return f < RPL_SIZES_FIELDS ? names[f] : "?";
 }
 

@@ -491,6 +491,9 @@ static int on_header(rpl_decoder *d, const rpl_stream_header *h)
     rpl_mem_levels l0;
     header_levels(d, &l0);
     uint64_t need = rpl_mem_peak(&ms, &l0, NULL);
+    if (mem_over(d, need) && d->sizes.nlevels)
+        return fail(d, RPL_ERR_LIMIT, d->sizes_at, "the announced sizes of %u levels: " MEM_FMT,
+                    d->sizes.nlevels, MEM_ARGS(need, d));
     if (mem_over(d, need))
         return fail(d, RPL_ERR_LIMIT, 20, "%u vertices and %u triangles: " MEM_FMT, h->vertices,
                     h->triangles, MEM_ARGS(need, d));
