@@ -58,12 +58,13 @@
  * ways. Exactly: an allocation that would take the count past it is refused
  * (RPL_ERR_LIMIT). And early: the decoder bounds the heap each of its phases needs from the
  * counts that size it and checks the bound before the phase allocates: at the header (the
- * least any hierarchy of its counts needs: a stream of 2.5 KB announcing 16.7 M vertices is
+ * whole decode of the sizes a format-1.2 header announces, or for older streams the least
+ * any hierarchy of its counts needs: a stream of 2.5 KB announcing 16.7 M vertices is
  * refused there, before anything is allocated for it), as each level of a hierarchy is
  * read, once HIER's hierarchy is known, and at each block that brings its own hierarchy or
- * a transition. The bound takes worst cases where the decoder cannot know better, so a
- * stream whose real peak is below max_memory may still be refused by it; the error message
- * gives the bound. rpl_decoder_memory_estimate() gives the bound for a stream from its
+ * a transition. The bound takes worst cases where the decoder cannot know better (older
+ * streams' pyramids), so a stream whose real peak is below max_memory may still be refused
+ * by it; the error message gives the bound. rpl_decoder_memory_estimate() gives the bound for a stream from its
  * header, before any decoder exists.
  *
  * Seeking: the INDX chunk, near the start of the stream, lists the blocks; after
@@ -140,18 +141,25 @@ typedef struct rpl_decoder_params {
 
 /** An upper bound of what a decoder with params p (NULL: defaults) will hold at once to decode
  * the stream whose first `size` bytes are at `head`: the decoder's struct, the container's
- * buffers and the stream's structures, whatever the frames, for a hierarchy whose levels
- * have at most half the vertices and the triangles of the level below (ripple's encoder
- * removes about three quarters of each level's vertices) — static or adaptive (blocks with
- * their own hierarchy, in HIER's payload form, or a transition). head must hold the header
- * (about 150 bytes); the chunks after it, as far as head goes, tighten the bound: up to the
- * MESH chunk's head its texture coordinates are counted (without it, none), up to the HIER
- * chunk's first bytes its form is known (without them, the worse of both forms, with zstd's
- * largest window: about 9 MB more). The chunks are not verified (the decoder does that).
- * With max_memory at least this, such a stream is never refused for memory (other
- * hierarchies are bounded as they arrive: Memory above); a caller can also reserve it
- * before it creates the decoder. docs/results.md compares it with the measured peak
- * (tests/test_decoder_alloc.c checks it bounds it).
+ * buffers and the stream's structures, whatever the frames and the level of detail, blocks
+ * with their own hierarchy or a transition included. head must hold the header (about 330
+ * bytes for a 4-level hierarchy). A format-1.2 header announces the counts of every level
+ * of every hierarchy and pyramid the decode builds (docs/bitstream.md "Format 1.2"), and
+ * the decoder refuses a stream whose hierarchies or pyramids exceed them (RPL_ERR_FORMAT):
+ * the bound is then that of the announced sizes, for any stream, hostile ones included
+ * (within 1.2x of the measured peak on the shared sequences: docs/results.md). Older
+ * streams get the bound of a hierarchy whose levels have at most half the vertices and
+ * the triangles of the level below (ripple's encoder removes about three quarters), with
+ * the worst cases of what such a hierarchy's pyramids can hold (2 to 4x the peak). The
+ * chunks after the header, as far as head goes, tighten it: up to the MESH chunk's head its
+ * form and texture coordinates are counted (without it, the worse form and none), up to the
+ * HIER chunk's first bytes its form is known (without them, the worse of both forms, with
+ * zstd's largest window: about 9 MB more). The chunks are not verified (the decoder does
+ * that). With max_memory at least this, the stream is never refused for memory; with
+ * max_memory at this (or a caller's allocator holding this much), the decoder never holds
+ * more, whatever the stream (a lying one is refused, RPL_ERR_FORMAT or RPL_ERR_LIMIT), so an
+ * engine can reserve it before it creates the decoder. tests/test_sizes.c and
+ * tests/test_decoder_alloc.c check it bounds the measured peak.
  * @return the bound in bytes; 0 when head does not start with a complete header of a
  *         stream p's decoder would read (bad magic or checksum, an unsupported version,
  *         counts over p's limits), or when rpl_decoder_create() would refuse p

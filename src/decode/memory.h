@@ -4,10 +4,13 @@
  *
  * Every structure's size is bounded from the counts that size it (vertices and triangles
  * of each hierarchy level, the odd vertices, the stream's lag and blocks), each allocation
- * rounded up as glibc's malloc rounds it (RPL_MEM_ALLOC). Counts the decoder cannot know
- * before it builds something (a level's edges and ring entries, a relaxation row's length)
- * take their worst case from the triangles: E <= 3 T, ring entries <= 2 E, row entries <=
- * 2 ring entries. The decoder's peak is then the largest of its phases (reading MESH,
+ * at the size the allocator is asked for (RPL_MEM_ALLOC). The counts a pyramid's
+ * structures are sized by (a level's edges, longest ring, odd ring entries, relaxation and
+ * start row entries, non-manifold triangles, the sweep schedule's rows, groups and fixed
+ * entries) are a format-1.2 stream's announced ones (common/sizes.h: rpl_mem_levels.sized;
+ * the decoder checks every pyramid against them); for older streams, which do not announce
+ * them, they take their worst case from the triangles: E <= 3 T, ring entries <= 2 E, row
+ * entries <= 2 ring entries, a sweep row per row entry. The decoder's peak is then the largest of its phases (reading MESH,
  * reading a hierarchy, building a pyramid, starting a block), each the structures alive
  * then. So the bound holds for any stream, hostile ones included; it is loose where the
  * worst cases are (tests/test_decoder_alloc.c measures it against the real peak).
