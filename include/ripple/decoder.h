@@ -41,12 +41,12 @@
  * Memory: every byte the decoder allocates comes from the params' allocator (rpl_allocator,
  * common.h; default the C heap) and goes back to it by rpl_decoder_destroy(); the decoder
  * counts what it holds (rpl_decoder_get_memory()). rpl_decoder_create() allocates the
- * decoder's struct (about 10 KB) and nothing else. The header allocates the container's
+ * decoder's struct (about 13 KB) and nothing else. The header allocates the container's
  * two buffers, once: the header's own bytes, and the input buffer a chunk that arrives
- * split across pushes is assembled in, of the stream's largest chunk (a format-1.1 header
- * announces it; 1.0 streams get max_chunk_size). The stream's structures (connectivity,
- * hierarchy, pyramids, coefficient state: linear in the vertex count, independent of the
- * number of frames) are allocated when the MESH, HIER and INDX chunks arrive, and the
+ * split across pushes is assembled in, of the stream's largest chunk (a header of format
+ * 1.1 or later announces it; 1.0 streams get max_chunk_size). The stream's structures
+ * (connectivity, hierarchy, pyramids, coefficient state: linear in the vertex count,
+ * independent of the number of frames) are allocated when the MESH, HIER and INDX chunks arrive, and the
  * block's weights when the stream's first I-frame has been decoded. After that nothing is
  * allocated but by blocks that change the hierarchy (a transition, or a block's own
  * hierarchy: it and its pyramid): no P-frame allocates, nor does a block start on the
