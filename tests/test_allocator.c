@@ -521,7 +521,8 @@ static void test_max_memory(void **state)
         assert_int_equal(k.live, 0);
     }
     /* a cap below the decoder's struct is refused at create; one that leaves nothing for the
-     * stream refuses it at its header (byte 20), holding only the header's own bytes */
+     * stream refuses it at its header (at the size announcement: format 1.2), holding only
+     * the header's own bytes */
     /* the public floor is the model's decoder before any stream, and create's limit */
     assert_true(rpl_decoder_memory_floor(&p) == rpl_mem_decoder(NULL));
     assert_true(rpl_decoder_memory_floor(NULL) == rpl_mem_decoder(NULL));
@@ -535,7 +536,9 @@ static void test_max_memory(void **state)
     const uint64_t created = c.live;
     rpl_in_buffer in = {fx.s, fx.n, 0};
     assert_int_equal(rpl_decoder_push(d, &in), RPL_ERR_LIMIT);
-    assert_int_equal(rpl_decoder_error_offset(d), 20);
+    const uint32_t cs = (uint32_t)(fx.s[RPL_HEADER_FIXED_SIZE - 2] |
+                                   fx.s[RPL_HEADER_FIXED_SIZE - 1] << 8);
+    assert_int_equal(rpl_decoder_error_offset(d), RPL_HEADER_SIZES_AT(cs));
     const uint32_t hs = (uint32_t)(fx.s[10] | fx.s[11] << 8);
     assert_int_equal(c.live - created, rpl_mem_block(hs));
     rpl_decoder_destroy(&d);

@@ -491,12 +491,13 @@ static int on_header(rpl_decoder *d, const rpl_stream_header *h)
     rpl_mem_levels l0;
     header_levels(d, &l0);
     uint64_t need = rpl_mem_peak(&ms, &l0, NULL);
-    if (mem_over(d, need) && d->sizes.nlevels)
-        return fail(d, RPL_ERR_LIMIT, d->sizes_at, "the announced sizes of %u levels: " MEM_FMT,
-                    d->sizes.nlevels, MEM_ARGS(need, d));
     if (mem_over(d, need))
-        return fail(d, RPL_ERR_LIMIT, 20, "%u vertices and %u triangles: " MEM_FMT, h->vertices,
-                    h->triangles, MEM_ARGS(need, d));
+        return d->sizes.nlevels
+                   ? fail(d, RPL_ERR_LIMIT, d->sizes_at,
+                          "the announced sizes of %u levels: " MEM_FMT, d->sizes.nlevels,
+                          MEM_ARGS(need, d))
+                   : fail(d, RPL_ERR_LIMIT, 20, "%u vertices and %u triangles: " MEM_FMT,
+                          h->vertices, h->triangles, MEM_ARGS(need, d));
     d->stage = ST_MESH;
     return RPL_OK;
 }
@@ -528,8 +529,9 @@ static int on_mesh(rpl_decoder *d, const rpl_container_chunk *c)
         rpl_mem_levels l0;
         header_levels(d, &l0);
         uint64_t need = rpl_mem_peak(&ms, &l0, NULL);
-        if (mem_over(d, need))
-            return fail_memory(d, at + 13, "MESH: texture coordinates", need);
+        if (mem_over(d, need)) /* at the texture coordinates' count, or the form's flags */
+            return fail_memory(d, at + (hd.nuvs ? 13 : 8),
+                               hd.nuvs ? "MESH: texture coordinates" : "MESH", need);
     }
     rpl_stream_mesh sm;
     int st = rpl_payload_mesh_read(&sm, &d->mem, c->payload, c->size, &lim, &dg);
