@@ -376,10 +376,9 @@ static void bound_of(const rpl_anim *a0, uint32_t frames, const rpl_encoder_para
                   "estimate %llu (%.2fx)\n", what, a.mesh.nverts, (unsigned long long)top,
                   (long long)usable, (unsigned long long)need, (double)need / (double)top,
                   (unsigned long long)est, (double)est / (double)top);
-    /* the estimate assumes hierarchies that halve (the encoder's quarter), so not for the
-     * many-level hierarchy */
-    if (!plan)
-        assert_true(need <= est);
+    /* the estimate is the announced sizes' (format 1.2): it bounds the decoder's own checks
+     * on any hierarchy, the many-level one included */
+    assert_true(need <= est);
     /* from the header alone (the HIER form not known: the worse of both) it is larger */
     const size_t hs = (size_t)s[10] | (size_t)s[11] << 8;
     assert_true(rpl_decoder_memory_estimate(NULL, s, hs) >= est);
@@ -451,8 +450,8 @@ static uint8_t *bomb_stream(const fixture *fx, int header_too, size_t *n)
  * with the static and the adaptive hierarchy: blocks of their own and transitions), and a
  * hierarchy of many small levels (each keeps 90 % of the vertices, down to 8) with blocks of
  * their own and seamless ones: the measured peak is within the decoder's bound
- * (rpl_decoder_get_memory()), and within rpl_decoder_memory_estimate() where the levels
- * halve; max_memory at the bound decodes, one byte below it refuses. The issue's bomb
+ * (rpl_decoder_get_memory()), and within rpl_decoder_memory_estimate() (the announced
+ * sizes'); max_memory at the bound decodes, one byte below it refuses. The issue's bomb
  * (synthetic: a 4 KB MESH of 16.7 M vertices and 33.5 M degenerate triangles) is refused at
  * byte 20 with the default cap, and its MESH behind a small header at MESH's counts, with
  * nothing allocated for the stream. */
