@@ -10,15 +10,17 @@
  * entries) are a format-1.2 stream's announced ones (common/sizes.h: rpl_mem_levels.sized;
  * the decoder checks every pyramid against them); for older streams, which do not announce
  * them, they take their worst case from the triangles: E <= 3 T, ring entries <= 2 E, row
- * entries <= 2 ring entries, a sweep row per row entry. The decoder's peak is then the largest of its phases (reading MESH,
- * reading a hierarchy, building a pyramid, starting a block), each the structures alive
- * then. So the bound holds for any stream, hostile ones included; it is loose where the
- * worst cases are (tests/test_decoder_alloc.c measures it against the real peak).
+ * entries <= 2 ring entries, a sweep row per row entry. The decoder's peak is then the
+ * largest of its phases (reading MESH, reading a hierarchy, building a pyramid, starting a
+ * block), each the structures alive then. So the bound holds for any stream, hostile ones
+ * included; it is loose where the worst cases are (tests/test_decoder_alloc.c and
+ * tests/test_sizes.c measure it against the real peak).
  *
  * The decoder checks max_memory against this model before each phase that allocates from
- * new counts: at the header (a lower bound: the smallest hierarchy the header allows), for
- * each level of a hierarchy as it is read, once HIER's hierarchy is known, and at each block
- * that brings its own hierarchy or a transition. Pure functions of their arguments:
+ * new counts: at the header (the announced hierarchy's whole decode; before format 1.2 a
+ * lower bound: the smallest hierarchy the header allows), at MESH's head (its form and
+ * texture coordinates), for each level of a hierarchy as it is read, once HIER's hierarchy
+ * is known, and at each block that brings its own hierarchy or a transition. Pure functions of their arguments:
  * thread-safe, no allocation. */
 #ifndef RPL_DECODE_MEMORY_H
 #define RPL_DECODE_MEMORY_H
