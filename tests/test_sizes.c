@@ -3,7 +3,7 @@
  * - on synthetic streams (static and adaptive hierarchies, keyframe intervals, latency 0
  *   and 32, decoded at every level of detail) the peak the decoder's allocator held is
  *   within the estimate, and the estimate within 1.5x of the peak of a full decode; with
- *   max_memory at the estimate the stream decodes;
+ *   max_memory at the estimate the stream decodes, with seeks too;
  * - an announcement made smaller than the stream's (any count of any level) is refused
  *   with RPL_ERR_FORMAT, a message naming the level, the count and its header byte, and
  *   never more held than the estimate; made larger, the stream decodes to the same frames
@@ -116,6 +116,51 @@ static void decode(const uint8_t *s, size_t n, uint32_t nv, uint64_t max_memory,
     free(xyz);
 }
 
+/* Decodes s[0..n) with seeks, max_memory at est: frames 0 and 1, then from the middle to
+ * the end, then back to frame 0 (the first block again) and its next frame. Returns the
+ * peak. */
+static uint64_t decode_seeking(const uint8_t *s, size_t n, uint32_t nv, uint32_t nf,
+                               uint64_t est)
+{
+    counter c = {0, 0};
+    rpl_decoder_params p;
+    rpl_decoder_default_params(&p);
+    p.allocator = (rpl_allocator){count_alloc, count_free, &c};
+    p.max_memory = est;
+    rpl_decoder *d = NULL;
+    assert_int_equal(rpl_decoder_create(&d, &p), RPL_OK);
+    float *xyz = malloc(12 * (size_t)nv);
+    assert_non_null(xyz);
+    rpl_in_buffer in = {s, n, 0};
+    const uint32_t plan[3][2] = {{0, 2}, {nf / 2, nf - nf / 2}, {0, 2}};
+    for (int step = 0; step < 3; step++) {
+        if (step) {
+            uint64_t off = 0;
+            assert_int_equal(rpl_decoder_seek(d, plan[step][0], &off), RPL_OK);
+            in.pos = (size_t)off;
+        }
+        for (uint32_t got = 0; got < plan[step][1];) {
+            int st = rpl_decoder_decode_frame(d, xyz, 12, 12 * (size_t)nv);
+            if (st == RPL_OK) {
+                got++;
+                continue;
+            }
+            if (st == RPL_NEED_INPUT && in.pos == in.size)
+                st = rpl_decoder_finish(d);
+            else if (st == RPL_NEED_INPUT)
+                st = rpl_decoder_push(d, &in);
+            if (st < 0)
+                fail_msg("seeking decode, step %d: %s", step, rpl_decoder_error_message(d));
+        }
+    }
+    rpl_decoder_memory m;
+    assert_int_equal(rpl_decoder_get_memory(d, &m), RPL_OK);
+    rpl_decoder_destroy(&d);
+    free(xyz);
+    assert_int_equal(c.live, 0);
+    return m.peak;
+}
+
 /* ---- streams -------------------------------------------------------------------------- */
 
 typedef struct stream {
@@ -221,10 +266,12 @@ static void test_estimate_within_1_5(void **state)
         if ((double)est > 1.5 * (double)full)
             fail_msg("%s: the estimate %llu is more than 1.5x the peak %llu", cases[i].what,
                      (unsigned long long)est, (unsigned long long)full);
-        /* an engine's budget: max_memory at the estimate decodes */
+        /* an engine's budget: max_memory at the estimate decodes, seeks included (a seek
+         * back to the first block rebuilds its I-frame pyramid) */
         decoded o;
         decode(x.s, x.n, nv, est, 0, &o);
         assert_int_equal(o.status, RPL_END);
+        assert_true(decode_seeking(x.s, x.n, nv, x.a.nframes, est) <= est);
         unmake(&x);
     }
 }

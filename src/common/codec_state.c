@@ -246,7 +246,10 @@ int rpl_codec_begin_block(rpl_codec *c, unsigned kind, unsigned weights,
                 return st;
         }
     } else if (!c->pu.nlevels) {
-        /* the geometry-free pyramid of the I-frame (recf is not read) */
+        /* the geometry-free pyramid of the I-frame (recf is not read). One pyramid at a
+         * time (memory): the last block's pd goes first, as the I-frame rebuilds it anyway
+         * (a v1 / v2 random-access block, or a seek back to the first block) */
+        rpl_pyramid_free(&c->pd);
         if ((st = build(c, &c->pu, c->recf, &c->ppu, "the I-frame pyramid", dg)) < 0)
             return st;
     }

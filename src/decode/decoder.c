@@ -99,6 +99,8 @@ struct rpl_decoder {
     uint64_t mem_need;
     rpl_sizes sizes;      /* the header's size announcement (0 levels: none, before 1.2) */
     uint32_t sizes_at;    /* its header byte */
+    uint64_t promised;    /* the heap it allows (the estimate from what is known of the
+                             stream), the allocation cap when below max_memory; 0: none */
     /* measurements only (decoder_internal.h): the residuals of every frame */
     rpl_symbol_sink sink;
     void *sink_user;
@@ -234,6 +236,7 @@ int rpl_decoder_reset(rpl_decoder *d)
     d->mem = mem;
     d->mem.peak = d->mem.live;
     d->mem.refused = 0;
+    d->mem.cap = p.max_memory; /* a stream's announcement may have lowered it */
     d->params = p;
     d->cr = cr;
     d->level = level;
@@ -256,6 +259,23 @@ static int fail(rpl_decoder *d, int code, int64_t offset, const char *fmt, ...)
     int k = snprintf(d->err_msg, sizeof d->err_msg, "byte %lld: ", (long long)offset);
     if (k < 0)
         k = 0;
+    if (code == RPL_ERR_NOMEM && d->mem.refused && d->promised &&
+        d->mem.cap == d->promised) {
+        /* the cap of the stream's size announcement refused it: the stream needs more than
+         * it announced (its hierarchies and pyramids are checked against the announcement
+         * too; this catches what exceeds it while it is built) */
+        code = RPL_ERR_FORMAT;
+        if (d->in_ahead)
+            d->later = code;
+        else
+            d->err = code;
+        snprintf(d->err_msg + k, sizeof d->err_msg - (size_t)k,
+                 "an allocation of %llu bytes would take the decoder's heap past the %llu "
+                 "bytes the stream's size announcement allows (byte %u)",
+                 (unsigned long long)d->mem.refused, (unsigned long long)d->promised,
+                 d->sizes_at);
+        return code;
+    }
     if (code == RPL_ERR_NOMEM && d->mem.refused) {
         /* not the allocator: the cap refused an allocation (a bound below the real need
          * would do that; the model's checks before each phase normally come first) */
@@ -351,6 +371,22 @@ static void header_levels(const rpl_decoder *d, rpl_mem_levels *l)
     l->nlevels = 1;
     l->nverts[0] = d->hdr.vertices;
     l->ntris[0] = d->hdr.triangles;
+}
+
+static uint64_t stream_estimate(const rpl_decoder *d);
+
+/* Format 1.2: the heap the announcement allows, from what is known of the stream so far
+ * (MESH's head: its form and texture coordinates; HIER's form once it is read), becomes the
+ * allocation cap when it is below max_memory: whatever the stream does, the decoder then
+ * never holds more than rpl_decoder_memory_estimate() of its head (an allocation past it
+ * is RPL_ERR_FORMAT, fail()). It only falls as more is known. */
+static void promise_cap(rpl_decoder *d)
+{
+    if (!d->sizes.nlevels)
+        return;
+    d->promised = stream_estimate(d);
+    if (!d->params.max_memory || d->promised < d->params.max_memory)
+        d->mem.cap = d->promised;
 }
 
 /* rpl_payload_hier_read_checked()'s callback: a block's own hierarchy must have HIER's level
@@ -532,6 +568,7 @@ static int on_mesh(rpl_decoder *d, const rpl_container_chunk *c)
         if (mem_over(d, need)) /* at the texture coordinates' count, or the form's flags */
             return fail_memory(d, at + (hd.nuvs ? 13 : 8),
                                hd.nuvs ? "MESH: texture coordinates" : "MESH", need);
+        promise_cap(d);
     }
     rpl_stream_mesh sm;
     int st = rpl_payload_mesh_read(&sm, &d->mem, c->payload, c->size, &lim, &dg);
@@ -575,6 +612,7 @@ static int on_hier(rpl_decoder *d, const rpl_container_chunk *c)
      * built, rpl_codec_config.promise) */
     if (d->sizes.nlevels && (st = check_announced(d, &d->h, at, "HIER")) < 0)
         return st;
+    promise_cap(d); /* HIER's form is known */
     /* the whole decode on this hierarchy (blocks with their own are checked at their BLCK) */
     rpl_mem_levels_of(&d->mem_h, &d->h);
     rpl_mem_levels_promise(&d->mem_h, &d->sizes);
@@ -1539,6 +1577,16 @@ uint64_t rpl_decoder_memory_estimate(const rpl_decoder_params *p, const void *he
     return estimate_of(&ms, &z);
 }
 
+/* rpl_decoder_memory_estimate() of the stream from what the decoder has read of it. */
+static uint64_t stream_estimate(const rpl_decoder *d)
+{
+    rpl_mem_stream ms = estimate_stream(&d->params, &d->hdr, &d->cb);
+    ms.uvs = d->mem_uvs;
+    ms.mesh_form = d->mem_mesh;
+    ms.hier_form = d->mem_hier0;
+    return estimate_of(&ms, &d->sizes);
+}
+
 int rpl_decoder_get_memory(const rpl_decoder *d, rpl_decoder_memory *m)
 {
     if (!d || !m)
@@ -1548,12 +1596,7 @@ int rpl_decoder_get_memory(const rpl_decoder *d, rpl_decoder_memory *m)
     m->peak = d->mem.peak;
     m->bound = d->mem_need;
     m->allocations = d->mem.count;
-    if (d->stage > ST_HEADER) { /* the header and its coder block have been checked */
-        rpl_mem_stream ms = estimate_stream(&d->params, &d->hdr, &d->cb);
-        ms.uvs = d->mem_uvs;
-        ms.mesh_form = d->mem_mesh;
-        ms.hier_form = d->mem_hier0;
-        m->estimate = estimate_of(&ms, &d->sizes);
-    }
+    if (d->stage > ST_HEADER) /* the header and its coder block have been checked */
+        m->estimate = stream_estimate(d);
     return RPL_OK;
 }
