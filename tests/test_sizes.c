@@ -6,7 +6,7 @@
  *   max_memory at the estimate the stream decodes, with seeks too;
  * - an announcement made smaller than the stream's (any count of any level) is refused
  *   with RPL_ERR_FORMAT, a message naming the level, the count and its header byte, and
- *   never more held than the estimate; made larger, the stream decodes to the same frames
+ *   never more held than the estimate (the decoder's cap); made larger, the stream decodes to the same frames
  *   within the (larger) estimate; inconsistent with the header's counts, refused at the
  *   header (and the estimate is 0).
  * A stream is decoded through a counting allocator (every byte the decoder holds). */

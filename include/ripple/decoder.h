@@ -155,10 +155,10 @@ typedef struct rpl_decoder_params {
  * form and texture coordinates are counted (without it, the worse form and none), up to the
  * HIER chunk's first bytes its form is known (without them, the worse of both forms, with
  * zstd's largest window: about 9 MB more). The chunks are not verified (the decoder does
- * that). With max_memory at least this, the stream is never refused for memory; with
- * max_memory at this (or a caller's allocator holding this much), the decoder never holds
- * more, whatever the stream (a lying one is refused, RPL_ERR_FORMAT or RPL_ERR_LIMIT), so an
- * engine can reserve it before it creates the decoder. tests/test_sizes.c and
+ * that). With max_memory at least this, the stream is never refused for memory; and for a
+ * format-1.2 stream the decoder never holds more than this (from MESH's head on it caps its
+ * allocations there: a stream that lies is refused, RPL_ERR_FORMAT, or RPL_ERR_LIMIT when
+ * max_memory is lower), so an engine can reserve it before it creates the decoder. tests/test_sizes.c and
  * tests/test_decoder_alloc.c check it bounds the measured peak.
  * @return the bound in bytes; 0 when head does not start with a complete header of a
  *         stream p's decoder would read (bad magic or checksum, an unsupported version,
