@@ -403,6 +403,41 @@ static void test_announcement_mutants(void **state)
     }
 }
 
+/* A large lie (every level's edges, rings, rows and sweeps at 1) on an 80 x 80 grid at
+ * latency 0: refused (the first pyramid's counts, or the cap the lie sets when an
+ * allocation would pass it first), and nothing past the lying estimate is held. */
+static void test_cap(void **state)
+{
+    (void)state;
+    stream x;
+    memset(&x, 0, sizeof x);
+    assert_int_equal(synth_grid(&x.a, 80, 80, 4), RPL_OK);
+    rpl_encoder_params p;
+    rpl_encoder_default_params(&p);
+    p.rel_step = 2e-3;
+    p.latency = 0;
+    assert_int_equal(rpl_encode_anim(&x.a, &p, &x.s, &x.n, NULL, NULL), RPL_OK);
+    uint8_t *t = malloc(x.n);
+    assert_non_null(t);
+    memcpy(t, x.s, x.n);
+    const uint32_t za = sizes_at(t), L = rpl_load_le32(t + za);
+    for (uint32_t k = 0; k < L; k++)
+        for (uint32_t f = 2; f < (k + 1 < L ? RPL_SIZES_FIELDS : 4); f++)
+            rpl_store_le32(t + za + 4 + 4 * (RPL_SIZES_FIELDS * k + f), 1);
+    fix_crc(t);
+    const uint64_t est = rpl_decoder_memory_estimate(NULL, t, x.n);
+    decoded o;
+    decode(t, x.n, x.a.mesh.nverts, 0, 0, &o);
+    print_message("# a large lie: %s (estimate %llu, peak %llu)\n", o.msg,
+                  (unsigned long long)est, (unsigned long long)o.peak);
+    assert_int_equal(o.status, RPL_ERR_FORMAT);
+    assert_true(o.peak <= est);
+    assert_true(strstr(o.msg, "the stream's size announcement allows") ||
+                strstr(o.msg, "the header announces at most 1"));
+    free(t);
+    unmake(&x);
+}
+
 /* Block trials build pyramids the stream does not keep: the announcement covers them too (a
  * larger, still correct estimate). */
 static void test_trials(void **state)
@@ -425,6 +460,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_estimate_within_1_5),
         cmocka_unit_test(test_announcement_mutants),
+        cmocka_unit_test(test_cap),
         cmocka_unit_test(test_trials),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
