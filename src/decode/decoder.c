@@ -1470,7 +1470,10 @@ int rpl_decoder_set_symbol_sink(rpl_decoder *d, rpl_symbol_sink fn, void *user)
 {
     if (!d || d->stage < ST_INDX || d->sink_resid)
         return RPL_ERR_INVALID_ARG;
-    d->sink_resid = rpl_alloc(&d->mem, sizeof(int32_t) * 3 * (d->nc ? d->nc : 1));
+    const size_t n = sizeof(int32_t) * 3 * (d->nc ? d->nc : 1);
+    if (d->promised && d->mem.cap == d->promised) /* a measurement's, beyond the stream's */
+        d->mem.cap = d->promised += RPL_MEM_ALLOC(n);
+    d->sink_resid = rpl_alloc(&d->mem, n);
     if (!d->sink_resid)
         return RPL_ERR_NOMEM;
     d->sink = fn;
