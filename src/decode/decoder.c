@@ -59,6 +59,7 @@ struct rpl_decoder {
     uint32_t *vertex_ids; /* renumbered streams that carry them: input id of each vertex */
     uint8_t mesh_flags;  /* the MESH payload's flags */
     uint32_t mem_uvs;    /* its texture coordinates, for the memory model (0 before MESH) */
+    uint32_t mem_mesh;   /* its payload's form, for the memory model (0 before MESH) */
     uint64_t mem_hier;   /* the form of the HIER payload read last (memory.h: hier_form) */
     uint64_t mem_hier0;  /* HIER's own (the estimate's; 0 before it) */
     const uint32_t *tris; /* the mesh's triangles: mesh.tris, or (memory) level 0's equal array
@@ -127,6 +128,10 @@ struct rpl_decoder {
     /* memory (decode/memory.h): HIER's level sizes, the largest need checked so far */
     rpl_mem_levels mem_h;
     uint64_t mem_need;
+    rpl_sizes sizes;      /* the header's size announcement (0 levels: none, before 1.2) */
+    uint32_t sizes_at;    /* its header byte */
+    uint64_t promised;    /* the heap it allows (the estimate from what is known of the
+                             stream), the allocation cap when below max_memory; 0: none */
     /* measurements only (decoder_internal.h): the residuals of every frame */
     rpl_symbol_sink sink;
     void *sink_user;
@@ -263,6 +268,7 @@ int rpl_decoder_reset(rpl_decoder *d)
     d->mem = mem;
     d->mem.peak = d->mem.live;
     d->mem.refused = 0;
+    d->mem.cap = p.max_memory; /* a stream's announcement may have lowered it */
     d->params = p;
     d->cr = cr;
     d->level = level;
@@ -285,6 +291,23 @@ static int fail(rpl_decoder *d, int code, int64_t offset, const char *fmt, ...)
     int k = snprintf(d->err_msg, sizeof d->err_msg, "byte %lld: ", (long long)offset);
     if (k < 0)
         k = 0;
+    if (code == RPL_ERR_NOMEM && d->mem.refused && d->promised &&
+        d->mem.cap == d->promised) {
+        /* the cap of the stream's size announcement refused it: the stream needs more than
+         * it announced (its hierarchies and pyramids are checked against the announcement
+         * too; this catches what exceeds it while it is built) */
+        code = RPL_ERR_FORMAT;
+        if (d->in_ahead)
+            d->later = code;
+        else
+            d->err = code;
+        snprintf(d->err_msg + k, sizeof d->err_msg - (size_t)k,
+                 "an allocation of %llu bytes would take the decoder's heap past the %llu "
+                 "bytes the stream's size announcement allows (byte %u)",
+                 (unsigned long long)d->mem.refused, (unsigned long long)d->promised,
+                 d->sizes_at);
+        return code;
+    }
     if (code == RPL_ERR_NOMEM && d->mem.refused) {
         /* not the allocator: the cap refused an allocation (a bound below the real need
          * would do that; the model's checks before each phase normally come first) */
@@ -347,7 +370,8 @@ static rpl_mem_stream mem_stream(const rpl_decoder *d)
                         d->cr.header_size, d->cr.chunkbuf_size, d->mem_uvs,
                         d->mem_hier ? d->mem_hier : RPL_MEM_HIER_LEAST /* before HIER */,
                         d->cb.window,
-                        d->cb.window && d->cr.header.largest_chunk != RPL_LARGEST_CHUNK_UNKNOWN};
+                        d->cb.window && d->cr.header.largest_chunk != RPL_LARGEST_CHUNK_UNKNOWN,
+                        d->mem_mesh ? d->mem_mesh : RPL_MEM_MESH_LEAST /* before MESH */};
     return s;
 }
 
@@ -367,6 +391,36 @@ static int fail_memory(rpl_decoder *d, int64_t at, const char *what, uint64_t ne
     return fail(d, RPL_ERR_LIMIT, at, "%s: " MEM_FMT, what, MEM_ARGS(need, d));
 }
 
+/* The hierarchy the memory checks before HIER assume: the announced one (format 1.2),
+ * else the least of the header's counts (level 0 alone: a lower bound). */
+static void header_levels(const rpl_decoder *d, rpl_mem_levels *l)
+{
+    if (d->sizes.nlevels) {
+        rpl_mem_levels_announced(l, &d->sizes);
+        return;
+    }
+    memset(l, 0, sizeof *l);
+    l->nlevels = 1;
+    l->nverts[0] = d->hdr.vertices;
+    l->ntris[0] = d->hdr.triangles;
+}
+
+static uint64_t stream_estimate(const rpl_decoder *d);
+
+/* Format 1.2: the heap the announcement allows, from what is known of the stream so far
+ * (MESH's head: its form and texture coordinates; HIER's form once it is read), becomes the
+ * allocation cap when it is below max_memory: whatever the stream does, the decoder then
+ * never holds more than rpl_decoder_memory_estimate() of its head (an allocation past it
+ * is RPL_ERR_FORMAT, fail()). It only falls as more is known. */
+static void promise_cap(rpl_decoder *d)
+{
+    if (!d->sizes.nlevels)
+        return;
+    d->promised = stream_estimate(d);
+    if (!d->params.max_memory || d->promised < d->params.max_memory)
+        d->mem.cap = d->promised;
+}
+
 /* rpl_payload_hier_read_checked()'s callback: a block's own hierarchy must have HIER's level
  * sizes; every level is checked against max_memory before it is built. */
 typedef struct level_check {
@@ -384,12 +438,21 @@ static int check_level(void *user, uint32_t k, uint32_t nverts, uint32_t ntris_b
         return rpl_fail(dg, RPL_ERR_FORMAT, RPL_NOWHERE,
                         "level %u has %u vertices, HIER's %u (a block's hierarchy has HIER's "
                         "level sizes)", k, nverts, k < d->mem_h.nlevels ? d->mem_h.nverts[k] : 0);
+    const rpl_sizes *z = &d->sizes;
+    if (z->nlevels && (k >= z->nlevels || nverts != z->level[k].nverts))
+        return rpl_fail(dg, RPL_ERR_FORMAT, RPL_NOWHERE,
+                        "level %u has %u vertices; the header announces %u (byte %u)", k,
+                        nverts, k < z->nlevels ? z->level[k].nverts : 0,
+                        d->sizes_at + (k < z->nlevels ? 4 + 4 * RPL_SIZES_FIELDS * k : 0));
     c->r.ntris[k - 1] = ntris_bound; /* level k - 1's own count */
     c->r.nverts[k] = nverts;
     c->r.ntris[k] = ntris_bound;
     c->r.nlevels = k + 1;
     rpl_mem_stream ms = mem_stream(d);
-    uint64_t need = rpl_mem_reading(&ms, &c->r, c->own, &d->mem_h);
+    rpl_mem_levels whole;
+    if (z->nlevels)
+        header_levels(d, &whole);
+    uint64_t need = rpl_mem_reading(&ms, &c->r, c->own, &d->mem_h, z->nlevels ? &whole : NULL);
     if (mem_over(d, need))
         return rpl_fail(dg, RPL_ERR_LIMIT, RPL_NOWHERE, "level %u of %u vertices: " MEM_FMT, k,
                         nverts, MEM_ARGS(need, d));
@@ -476,14 +539,33 @@ static int on_header(rpl_decoder *d, const rpl_stream_header *h)
                 "block_iframe_ratio %g (0 < block_iframe_ratio <= 16)", b->block_iframe_ratio);
     CODER_CHECK(b->window != 1 && b->window <= RPL_WIN_MAX, F, 72, "window %u (0 or 2..%d)",
                 b->window, RPL_WIN_MAX);
+    /* format 1.2: the size announcement, which every pyramid is checked against */
+    memset(&d->sizes, 0, sizeof d->sizes);
+    if (h->sizes) {
+        uint32_t bad;
+        d->sizes_at = RPL_HEADER_SIZES_AT(h->coder_params_size);
+        d->hdr.sizes = NULL;
+        if (rpl_sizes_read(&d->sizes, h->sizes, h->sizes_size, h->vertices, h->triangles,
+                           &bad) < 0)
+            return fail(d, RPL_ERR_FORMAT, d->sizes_at + bad,
+                        "the size announcement does not fit the stream's %u vertices and %u "
+                        "triangles (levels of at most the vertices of the level below)",
+                        h->vertices, h->triangles);
+    }
     /* Memory, before anything is allocated for the stream: the least any hierarchy of these
-     * counts needs (its level 0 alone), with the stream's blocks and lag. */
+     * counts needs (its level 0 alone), or the announced hierarchy's whole decode, with
+     * the stream's blocks and lag. */
     rpl_mem_stream ms = mem_stream(d);
-    rpl_mem_levels l0 = {.nlevels = 1, .nverts = {h->vertices}, .ntris = {h->triangles}};
+    rpl_mem_levels l0;
+    header_levels(d, &l0);
     uint64_t need = rpl_mem_peak(&ms, &l0, NULL);
     if (mem_over(d, need))
-        return fail(d, RPL_ERR_LIMIT, 20, "%u vertices and %u triangles: " MEM_FMT, h->vertices,
-                    h->triangles, MEM_ARGS(need, d));
+        return d->sizes.nlevels
+                   ? fail(d, RPL_ERR_LIMIT, d->sizes_at,
+                          "the announced sizes of %u levels: " MEM_FMT, d->sizes.nlevels,
+                          MEM_ARGS(need, d))
+                   : fail(d, RPL_ERR_LIMIT, 20, "%u vertices and %u triangles: " MEM_FMT,
+                          h->vertices, h->triangles, MEM_ARGS(need, d));
     d->stage = ST_MESH;
     return RPL_OK;
 }
@@ -505,17 +587,20 @@ static int on_mesh(rpl_decoder *d, const rpl_container_chunk *c)
     rpl_limits lim = {d->hdr.vertices, d->hdr.triangles, d->params.max_frames};
     rpl_diag dg;
     rpl_diag_clear(&dg);
-    /* texture coordinates: their count is in the payload's head; the memory they take is
+    /* the payload's form and texture coordinates are in its head: the memory they take is
      * checked before the reader allocates anything */
     rpl_mesh_head hd;
-    if (rpl_mesh_head_parse(&hd, c->payload, c->size, NULL) == RPL_OK && hd.nuvs) {
+    if (rpl_mesh_head_parse(&hd, c->payload, c->size, NULL) == RPL_OK) {
         d->mem_uvs = hd.nuvs;
+        d->mem_mesh = hd.flags & RPL_MESH_FLAG_CODED ? RPL_MEM_MESH_CODED : RPL_MEM_MESH_ZSTD;
         rpl_mem_stream ms = mem_stream(d);
-        rpl_mem_levels l0 = {.nlevels = 1, .nverts = {d->hdr.vertices},
-                             .ntris = {d->hdr.triangles}};
+        rpl_mem_levels l0;
+        header_levels(d, &l0);
         uint64_t need = rpl_mem_peak(&ms, &l0, NULL);
-        if (mem_over(d, need))
-            return fail_memory(d, at + 13, "MESH: texture coordinates", need);
+        if (mem_over(d, need)) /* at the texture coordinates' count, or the form's flags */
+            return fail_memory(d, at + (hd.nuvs ? 13 : 8),
+                               hd.nuvs ? "MESH: texture coordinates" : "MESH", need);
+        promise_cap(d);
     }
     rpl_stream_mesh sm;
     int st = rpl_payload_mesh_read(&sm, &d->mem, c->payload, c->size, &lim, &dg);
@@ -528,6 +613,25 @@ static int on_mesh(rpl_decoder *d, const rpl_container_chunk *c)
     return RPL_OK;
 }
 
+/* A hierarchy read from the stream (HIER's, a block's own, a transition's) against the
+ * header's size announcement: its levels, their vertices and triangles (what the model
+ * sizes the hierarchy by; its pyramids are checked as they are built). */
+static int check_announced(rpl_decoder *d, const rpl_hierarchy *h, int64_t at, const char *what)
+{
+    rpl_sizes got;
+    got.nlevels = h->nlevels;
+    for (uint32_t k = 0; k < h->nlevels; k++) {
+        memset(&got.level[k], 0, sizeof got.level[k]);
+        got.level[k].nverts = h->levels[k].nverts;
+        got.level[k].ntris = h->levels[k].ntris;
+    }
+    rpl_diag dg;
+    rpl_diag_clear(&dg);
+    if (rpl_sizes_check(&d->sizes, &got, d->sizes_at, &dg) < 0)
+        return fail(d, RPL_ERR_FORMAT, at, "%s: %s", what, dg.message);
+    return RPL_OK;
+}
+
 static int on_hier(rpl_decoder *d, const rpl_container_chunk *c)
 {
     rpl_diag dg;
@@ -536,8 +640,14 @@ static int on_hier(rpl_decoder *d, const rpl_container_chunk *c)
     int st = read_hierarchy(d, &d->h, c->payload, c->size, 0, &dg);
     if (st < 0)
         return fail_reader(d, st, at, &dg, "HIER");
+    /* the announced sizes: the hierarchy's levels (its pyramids are checked as they are
+     * built, rpl_codec_config.promise) */
+    if (d->sizes.nlevels && (st = check_announced(d, &d->h, at, "HIER")) < 0)
+        return st;
+    promise_cap(d); /* HIER's form is known */
     /* the whole decode on this hierarchy (blocks with their own are checked at their BLCK) */
     rpl_mem_levels_of(&d->mem_h, &d->h);
+    rpl_mem_levels_promise(&d->mem_h, &d->sizes);
     rpl_mem_stream ms = mem_stream(d);
     uint64_t need = rpl_mem_peak(&ms, &d->mem_h, NULL);
     if (mem_over(d, need))
@@ -563,6 +673,8 @@ static int on_hier(rpl_decoder *d, const rpl_container_chunk *c)
      * decoded while the last one's frames wait) when the header says how large a chunk can
      * be: the copies of a window chunk and of the next block's I-frame (abuf, bbuf) */
     cfg.lookahead = d->cb.window != 0;
+    cfg.promise = d->sizes.nlevels ? &d->sizes : NULL;
+    cfg.promise_at = d->sizes_at;
     rpl_diag_clear(&dg);
     if ((st = rpl_codec_init(&d->c, &cfg, &d->h, &dg)) < 0)
         return st == RPL_ERR_FORMAT ? fail_reader(d, st, at, &dg, "HIER")
@@ -671,7 +783,12 @@ static int block_hierarchy(rpl_decoder *d, unsigned kind, const uint8_t *pl, siz
     }
     if (st < 0)
         return fail_reader(d, st, at, &dg, what);
+    if (d->sizes.nlevels && (st = check_announced(d, nh, at, what)) < 0) {
+        rpl_hierarchy_free(nh);
+        return st;
+    }
     rpl_mem_levels_of(&got, nh);
+    rpl_mem_levels_promise(&got, &d->sizes);
     uint64_t need = rpl_mem_peak(&ms, &d->mem_h, &got);
     if (mem_over(d, need)) {
         rpl_hierarchy_free(nh);
@@ -1600,7 +1717,10 @@ int rpl_decoder_set_symbol_sink(rpl_decoder *d, rpl_symbol_sink fn, void *user)
 {
     if (!d || d->stage < ST_INDX || d->sink_resid)
         return RPL_ERR_INVALID_ARG;
-    d->sink_resid = rpl_alloc(&d->mem, sizeof(int32_t) * 3 * (d->nc ? d->nc : 1));
+    const size_t n = sizeof(int32_t) * 3 * (d->nc ? d->nc : 1);
+    if (d->promised && d->mem.cap == d->promised) /* a measurement's, beyond the stream's */
+        d->mem.cap = d->promised += RPL_MEM_ALLOC(n);
+    d->sink_resid = rpl_alloc(&d->mem, n);
     if (!d->sink_resid)
         return RPL_ERR_NOMEM;
     d->sink = fn;
@@ -1616,16 +1736,21 @@ static rpl_mem_stream estimate_stream(const rpl_decoder_params *p, const rpl_str
                          h->largest_chunk < p->max_chunk_size ? h->largest_chunk
                                                               : p->max_chunk_size,
                          0, RPL_MEM_HIER_ANY, cb->window,
-                         cb->window && h->largest_chunk != RPL_LARGEST_CHUNK_UNKNOWN};
+                         cb->window && h->largest_chunk != RPL_LARGEST_CHUNK_UNKNOWN,
+                         RPL_MEM_MESH_ANY};
     return ms;
 }
 
-/* The estimate for ms: the hierarchy class's sizes (memory.h: levels that halve), blocks
- * with their own hierarchies or transitions included. */
-static uint64_t estimate_of(const rpl_mem_stream *ms)
+/* The estimate for ms: the announced hierarchy (z, format 1.2: every pyramid the decoder
+ * builds is checked against it) or, without one, the hierarchy class's sizes (memory.h:
+ * levels that halve); blocks with their own hierarchies or transitions included. */
+static uint64_t estimate_of(const rpl_mem_stream *ms, const rpl_sizes *z)
 {
     rpl_mem_levels l;
-    rpl_mem_levels_halving(&l, ms->vertices, ms->triangles);
+    if (z->nlevels)
+        rpl_mem_levels_announced(&l, z);
+    else
+        rpl_mem_levels_halving(&l, ms->vertices, ms->triangles);
     return rpl_mem_peak(ms, &l, &l);
 }
 
@@ -1645,8 +1770,11 @@ static void estimate_head_chunks(rpl_mem_stream *ms, const uint8_t *p, size_t n,
         if (!memcmp(tag, "MESH", 4)) {
             rpl_mesh_head hd;
             if (rpl_mesh_head_parse(&hd, pl, have, NULL) == RPL_OK &&
-                hd.nuvs <= 3 * (uint64_t)dp->max_triangles)
+                hd.nuvs <= 3 * (uint64_t)dp->max_triangles) {
                 ms->uvs = hd.nuvs;
+                ms->mesh_form = hd.flags & RPL_MESH_FLAG_CODED ? RPL_MEM_MESH_CODED
+                                                               : RPL_MEM_MESH_ZSTD;
+            }
         } else if (!memcmp(tag, "HIER", 4)) {
             ms->hier_form = rpl_mem_hier_form(pl, have);
             return;
@@ -1689,9 +1817,24 @@ uint64_t rpl_decoder_memory_estimate(const rpl_decoder_params *p, const void *he
     if (!h.vertices || !h.triangles || cb.blocks < 1 || cb.blocks > h.frames ||
         cb.long_lag == 1 || cb.long_lag > RPL_COEF_MAX_LAG)
         return 0;
+    rpl_sizes z;
+    uint32_t bad;
+    memset(&z, 0, sizeof z);
+    if (h.sizes && rpl_sizes_read(&z, h.sizes, h.sizes_size, h.vertices, h.triangles, &bad) < 0)
+        return 0; /* the decoder refuses the header */
     rpl_mem_stream ms = estimate_stream(p, &h, &cb);
     estimate_head_chunks(&ms, (const uint8_t *)head + h.header_size, size - h.header_size, p);
-    return estimate_of(&ms);
+    return estimate_of(&ms, &z);
+}
+
+/* rpl_decoder_memory_estimate() of the stream from what the decoder has read of it. */
+static uint64_t stream_estimate(const rpl_decoder *d)
+{
+    rpl_mem_stream ms = estimate_stream(&d->params, &d->hdr, &d->cb);
+    ms.uvs = d->mem_uvs;
+    ms.mesh_form = d->mem_mesh;
+    ms.hier_form = d->mem_hier0;
+    return estimate_of(&ms, &d->sizes);
 }
 
 int rpl_decoder_get_memory(const rpl_decoder *d, rpl_decoder_memory *m)
@@ -1703,11 +1846,7 @@ int rpl_decoder_get_memory(const rpl_decoder *d, rpl_decoder_memory *m)
     m->peak = d->mem.peak;
     m->bound = d->mem_need;
     m->allocations = d->mem.count;
-    if (d->stage > ST_HEADER) { /* the header and its coder block have been checked */
-        rpl_mem_stream ms = estimate_stream(&d->params, &d->hdr, &d->cb);
-        ms.uvs = d->mem_uvs;
-        ms.hier_form = d->mem_hier0;
-        m->estimate = estimate_of(&ms);
-    }
+    if (d->stage > ST_HEADER) /* the header and its coder block have been checked */
+        m->estimate = stream_estimate(d);
     return RPL_OK;
 }

@@ -4,18 +4,23 @@
  *
  * Every structure's size is bounded from the counts that size it (vertices and triangles
  * of each hierarchy level, the odd vertices, the stream's lag and blocks), each allocation
- * rounded up as glibc's malloc rounds it (RPL_MEM_ALLOC). Counts the decoder cannot know
- * before it builds something (a level's edges and ring entries, a relaxation row's length)
- * take their worst case from the triangles: E <= 3 T, ring entries <= 2 E, row entries <=
- * 2 ring entries. The decoder's peak is then the largest of its phases (reading MESH,
- * reading a hierarchy, building a pyramid, starting a block), each the structures alive
- * then. So the bound holds for any stream, hostile ones included; it is loose where the
- * worst cases are (tests/test_decoder_alloc.c measures it against the real peak).
+ * at the size the allocator is asked for (RPL_MEM_ALLOC). The counts a pyramid's
+ * structures are sized by (a level's edges, longest ring, odd ring entries, relaxation and
+ * start row entries, non-manifold triangles, the sweep schedule's rows, groups and fixed
+ * entries) are a format-1.2 stream's announced ones (common/sizes.h: rpl_mem_levels.sized;
+ * the decoder checks every pyramid against them); for older streams, which do not announce
+ * them, they take their worst case from the triangles: E <= 3 T, ring entries <= 2 E, row
+ * entries <= 2 ring entries, a sweep row per row entry. The decoder's peak is then the
+ * largest of its phases (reading MESH, reading a hierarchy, building a pyramid, starting a
+ * block), each the structures alive then. So the bound holds for any stream, hostile ones
+ * included; it is loose where the worst cases are (tests/test_decoder_alloc.c and
+ * tests/test_sizes.c measure it against the real peak).
  *
  * The decoder checks max_memory against this model before each phase that allocates from
- * new counts: at the header (a lower bound: the smallest hierarchy the header allows), for
- * each level of a hierarchy as it is read, once HIER's hierarchy is known, and at each block
- * that brings its own hierarchy or a transition. Pure functions of their arguments:
+ * new counts: at the header (the announced hierarchy's whole decode; before format 1.2 a
+ * lower bound: the smallest hierarchy the header allows), at MESH's head (its form and
+ * texture coordinates), for each level of a hierarchy as it is read, once HIER's hierarchy
+ * is known, and at each block that brings its own hierarchy or a transition. Pure functions of their arguments:
  * thread-safe, no allocation. */
 #ifndef RPL_DECODE_MEMORY_H
 #define RPL_DECODE_MEMORY_H
@@ -25,6 +30,7 @@
 #include "common/hierarchy.h"
 #include "common/mem.h"
 #include "common/payload_hier.h"
+#include "common/sizes.h"
 
 /** What an n-byte block costs the decoder's allocation context: n and its header, exactly
  * what the allocator is asked for and max_memory counts (common/mem.h). */
@@ -42,7 +48,21 @@ typedef struct rpl_mem_levels {
     uint32_t ntris[RPL_HIER_MAX_LEVELS]; /**< exact, or a bound */
     uint64_t rodd[RPL_HIER_MAX_LEVELS];  /**< ring entries of the odd vertices, a bound (0 in
                                               a lower bound) */
+    /** 1: sz holds the stream's size announcement (common/sizes.h), which every pyramid
+     * the decoder builds is checked against: the pyramids' counts are those; 0: they take
+     * their worst cases from the counts above. */
+    int sized;
+    rpl_level_sizes sz[RPL_HIER_MAX_LEVELS];
 } rpl_mem_levels;
+
+/** l becomes the hierarchy a size announcement describes (s->nlevels >= 1; the counts as
+ * rpl_sizes_read() accepts them): its counts, sized. */
+void rpl_mem_levels_announced(rpl_mem_levels *l, const rpl_sizes *s);
+
+/** l (a hierarchy's real sizes, rpl_mem_levels_of()) takes s's pyramid counts (a stream's
+ * announcement of as many levels, which its pyramids are checked against); s NULL or
+ * without levels: unchanged. */
+void rpl_mem_levels_promise(rpl_mem_levels *l, const rpl_sizes *s);
 
 /** l becomes h's sizes: its counts, and for each level the triangles' corners at odd
  * vertices plus the odd vertices (the ring entries of the odd vertices of a valid level,
@@ -68,7 +88,16 @@ typedef struct rpl_mem_stream {
     int lookahead;                /**< windows read ahead (a format-1.1 header: the largest
                                        chunk known): a second window buffer and a copy of
                                        a chunk (decoder.c) */
+    uint32_t mesh_form;           /**< MESH's payload form: RPL_MEM_MESH_* */
 } rpl_mem_stream;
+
+/** rpl_mem_stream.mesh_form: not known (a zeroed struct: the worse of both forms), the
+ * zstd form, the coded form, or not known in a lower bound (the smaller of both: the
+ * decoder's checks before MESH). */
+#define RPL_MEM_MESH_ANY 0u
+#define RPL_MEM_MESH_ZSTD 1u
+#define RPL_MEM_MESH_CODED 2u
+#define RPL_MEM_MESH_LEAST 3u
 
 /** rpl_mem_stream.hier_form: not known (a zeroed struct: the worse of both forms, with the
  * largest zstd window), the coded form (no zstd), or not known in a lower bound (the
@@ -109,10 +138,12 @@ void rpl_mem_levels_tris_bound(rpl_mem_levels *b, const rpl_mem_levels *h, uint3
 
 /** The peak while a hierarchy is read level by level: r holds the levels read so far and
  * the next one, whose triangle count is bounded by its predecessor's; the rest as
- * rpl_mem_peak() with h = r (a lower bound of what follows). own: a block's own hierarchy
- * being read (HIER's hierarchy h alive too); else HIER's. */
+ * rpl_mem_peak() with h = whole, the announced hierarchy (format 1.2: the levels are
+ * checked against it as they are read), or without one with h = r (a lower bound of what
+ * follows). own: a block's own hierarchy being read (HIER's hierarchy h alive too); else
+ * HIER's. */
 uint64_t rpl_mem_reading(const rpl_mem_stream *s, const rpl_mem_levels *r, int own,
-                         const rpl_mem_levels *h);
+                         const rpl_mem_levels *h, const rpl_mem_levels *whole);
 
 /** The sizes of the hierarchy rpl_decoder_memory_estimate() assumes for a stream of V
  * vertices and T triangles: each level at most half its predecessor's vertices and
