@@ -41,7 +41,7 @@
  * Memory: every byte the decoder allocates comes from the params' allocator (rpl_allocator,
  * common.h; default the C heap) and goes back to it by rpl_decoder_destroy(); the decoder
  * counts what it holds (rpl_decoder_get_memory()). rpl_decoder_create() allocates the
- * decoder's struct (about 13 KB) and nothing else. The header allocates the container's
+ * decoder's struct (about 19 KB) and nothing else. The header allocates the container's
  * two buffers, once: the header's own bytes, and the input buffer a chunk that arrives
  * split across pushes is assembled in, of the stream's largest chunk (a header of format
  * 1.1 or later announces it; 1.0 streams get max_chunk_size). The stream's structures
@@ -168,7 +168,7 @@ RPL_API uint64_t rpl_decoder_memory_estimate(const rpl_decoder_params *p, const 
                                              size_t size);
 
 /** The least max_memory rpl_decoder_create() accepts with p's other settings (NULL:
- * defaults): what the decoder needs before any stream, its own struct (about 16 KB; the
+ * defaults): what the decoder needs before any stream, its own struct (about 20 KB; the
  * container's buffers come with the stream's header, Memory above). A program that takes a
  * memory cap from its user can refuse a smaller one up front. Does not allocate.
  * Thread-safe. */

@@ -114,7 +114,7 @@ typedef struct rpl_mem_stream {
 uint64_t rpl_mem_hier_form(const uint8_t *payload, size_t size);
 
 /** The decoder's struct (decoder.c checks it fits). */
-#define RPL_MEM_DECODER_STRUCT 16384u
+#define RPL_MEM_DECODER_STRUCT 20480u
 
 /** The decoder itself with its container reader's buffers for stream s (NULL: before any
  * stream, the decoder's struct alone). */
