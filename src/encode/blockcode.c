@@ -16,13 +16,8 @@
 typedef struct rpl_frame_run frame_run;
 
 /* The counters of a run, saved before a trial so that its frames can be taken back. */
-typedef struct run_mark {
-    uint32_t n, nchunks;
-    size_t size;
-    uint64_t iframes_bytes;
-    double coarse_bits, sq_err, angle, win_dev;
-    uint64_t bands[RPL_COEF_NMODES];
-} run_mark;
+typedef struct rpl_run_mark run_mark;
+typedef struct rpl_window_aside window_aside;
 
 static void run_free(frame_run *r)
 {
@@ -236,7 +231,11 @@ static int end_frame(rpl_block_coder *bc, int which, uint32_t f, const double *r
     if (par->state_hashes) {
         uint64_t *h = trial ? r->hash + 2 * (size_t)r->n : par->state_hashes + 2 * (size_t)f;
         rpl_codec_state_hash(c, &h[0], &h[1]);
+        if (bc->aside.on)
+            memcpy(bc->aside.hash + 2 * (size_t)bc->aside.n, h, 2 * sizeof *h);
     }
+    if (bc->aside.on) /* a window search's one window (code_searched()) */
+        memcpy(bc->aside.rec + n3 * bc->aside.n++, c->recf, sizeof(float) * n3);
     r->n++;
     if (!trial && !bc->searching && par->progress)
         par->progress(par->progress_user, f + 1, a->nframes);
@@ -373,16 +372,26 @@ static double equal_error_factor(const frame_run *cut, const frame_run *on, cons
     return equal_error(cut->angle, cut->sq_err, on->angle - m->angle, on->sq_err - m->sq_err);
 }
 
-/* The snapshot holder of state `which` for the window search, on first use: a codec state
- * on the stream's hierarchy that only ever receives and gives back a fork. */
-static int snap_state(rpl_block_coder *bc, int which)
+/* Holder `which` of an array of two (the window search's snapshots), on first use: a codec
+ * state on the stream's hierarchy that only ever receives and gives back a fork. */
+static int holder(rpl_block_coder *bc, rpl_codec *hold, int *have, int which)
 {
-    if (bc->have_snap[which])
+    if (have[which])
         return RPL_OK;
-    int st = rpl_codec_init(&bc->snap[which], bc->cfg.codec, bc->cfg.h0, NULL);
+    int st = rpl_codec_init(&hold[which], bc->cfg.codec, bc->cfg.h0, NULL);
     if (st >= 0)
-        bc->have_snap[which] = 1;
+        have[which] = 1;
     return st;
+}
+
+/* Whether the halves of the window just coded on state `which` (L frames) are worth a
+ * trial. */
+static int halves_worth_trying(const rpl_block_coder *bc, int which, uint32_t L)
+{
+    (void)bc;
+    (void)which;
+    (void)L;
+    return 1;
 }
 
 /* The halves must win by this factor: a cut also changes what the next windows are coded
@@ -392,71 +401,156 @@ static int snap_state(rpl_block_coder *bc, int which)
  * where cuts pay keep all of their gain (docs/results.md, "Window coding"). */
 #define SPLIT_MARGIN 1.02
 
+/* The error of the frames just put aside (aside.rec, aside.n of them, the first aside.f), as
+ * measure() would have summed it while they were coded: into *ang and *se. */
+static void measure_aside(rpl_block_coder *bc, double *ang, double *se)
+{
+    frame_run acc = {0};
+    const size_t n3 = 3 * (size_t)bc->cfg.a->mesh.nverts;
+    for (uint32_t t = 0; t < bc->aside.n; t++)
+        measure(bc, bc->aside.f + t, bc->aside.rec + n3 * t, &acc);
+    *ang = acc.angle;
+    *se = acc.sq_err;
+}
+
+/* Puts the one window's coding back after the halves were tried (code_searched()): the
+ * state after it (from its holder), its chunk into run r from mark m on, the run's counters
+ * as they were after it, and its frames' reconstructions and state hashes where end_frame()
+ * wrote them (the halves overwrote them). */
+static int restore_aside(rpl_block_coder *bc, int which, frame_run *r, const run_mark *m)
+{
+    int st = rpl_codec_fork(&bc->cs[which], &bc->kept[which]);
+    if (st < 0)
+        return st;
+    const window_aside *x = &bc->aside;
+    /* the run held it before: its arrays have the room */
+    memcpy(r->data + m->size, x->chunk, x->size);
+    r->end[m->nchunks] = m->size + x->size;
+    run_back_to(r, &x->after);
+    const rpl_encoder_params *par = bc->cfg.params;
+    const size_t n3 = 3 * (size_t)bc->cfg.a->mesh.nverts;
+    const int trial = which != bc->cur;
+    for (uint32_t t = 0; t < x->n; t++) {
+        const uint32_t f = x->f + t, i = m->n + t;
+        if (par->reconstruction)
+            memcpy(trial ? r->rec + n3 * i : par->reconstruction + n3 * f, x->rec + n3 * t,
+                   sizeof(float) * n3);
+        if (par->state_hashes)
+            memcpy(trial ? r->hash + 2 * (size_t)i : par->state_hashes + 2 * (size_t)f,
+                   x->hash + 2 * (size_t)t, 2 * sizeof *x->hash);
+    }
+    return RPL_OK;
+}
+
+/* Keeps the one window's coding aside (its chunk, the state after it, the run's counters)
+ * while code_searched() tries the halves. */
+static int put_aside(rpl_block_coder *bc, int which, const frame_run *r, const run_mark *m)
+{
+    window_aside *x = &bc->aside;
+    int st = holder(bc, bc->kept, bc->have_kept, which);
+    if (st >= 0)
+        st = rpl_codec_fork(&bc->kept[which], &bc->cs[which]);
+    if (st < 0)
+        return st;
+    const size_t size = r->size - m->size;
+    if (size > x->cap) {
+        uint8_t *d = realloc(x->chunk, size);
+        if (!d)
+            return RPL_ERR_NOMEM;
+        x->chunk = d;
+        x->cap = size;
+    }
+    memcpy(x->chunk, r->data + m->size, size);
+    x->size = size;
+    x->after = run_get_mark(r);
+    return RPL_OK;
+}
+
 /* The window search's choice for the L frames from f on state `which` (blockcode.h): the
- * state before them is saved (rpl_codec_fork()) in its snapshot holder; two windows of
- * L / 2 and L - L / 2 are coded and measured (measure()), the state restored, one window of
- * L coded and measured; the halves win when their bytes scaled by equal_error() are fewer
- * than the one window's by SPLIT_MARGIN. The winner is the state's last coding: the one
- * window as it stands, the halves coded again after a second restore. Halves whose frame
- * fails the checks (RPL_ERR_RANGE) are not taken; the one window's failure is the chunk's.
- * The run's error sums keep the last coding's only when `measured`. */
+ * state before them is saved (rpl_codec_fork()) in its snapshot holder; one window of L is
+ * coded, its frames' reconstructions and hashes recorded (bc->aside); when the halves are
+ * worth a try (halves_worth_trying()), its coding is put aside (put_aside()), the state
+ * restored, two windows of L / 2 and L - L / 2 coded and measured, and the halves win when
+ * their bytes scaled by equal_error() against the one window's errors (measured from what
+ * was recorded) are fewer than its bytes by SPLIT_MARGIN; else the one window's coding is
+ * put back (restore_aside()). Either way the winner is coded once more than it is not: no
+ * third coding. Halves whose frame fails the checks (RPL_ERR_RANGE) are not taken; the one
+ * window's failure is the chunk's. The run's error sums hold the winner's only when
+ * `measured`. */
 static int code_searched(rpl_block_coder *bc, int which, uint32_t f, uint32_t L, frame_run *r,
                          int measured, rpl_diag *diag)
 {
-    rpl_codec *c = &bc->cs[which], *snap = &bc->snap[which];
-    int st = snap_state(bc, which);
+    rpl_codec *c = &bc->cs[which];
+    int st = holder(bc, bc->snap, bc->have_snap, which);
     if (st >= 0)
-        st = rpl_codec_fork(snap, c); /* the state before the frames */
+        st = rpl_codec_fork(&bc->snap[which], c); /* the state before the frames */
     if (st < 0)
         return rpl_fail(diag, st, RPL_NOWHERE, "encode: window search at frame %u: %s", f,
                         rpl_strerror(st));
     const run_mark mark = run_get_mark(r);
     const uint32_t h = L / 2;
+    /* one window, its frames recorded */
     bc->searching = 1;
-    /* two halves */
-    rpl_diag hd;
-    rpl_diag_clear(&hd);
-    st = code_window(bc, which, f, h, r, 1, &hd);
-    if (st >= 0)
-        st = code_window(bc, which, f + h, L - h, r, 1, &hd);
-    const int halves_ok = st >= 0;
-    if (st < 0 && st != RPL_ERR_RANGE) {
+    bc->aside.f = f;
+    bc->aside.n = 0;
+    bc->aside.on = 1;
+    st = code_window(bc, which, f, L, r, 0, diag);
+    bc->aside.on = 0;
+    if (st < 0) {
         bc->searching = 0;
-        if (diag)
-            *diag = hd;
         return st;
     }
-    const double bytes2 = (double)run_bytes_from(r, mark.nchunks, mark.size);
-    const double ang2 = r->angle - mark.angle, se2 = r->sq_err - mark.sq_err;
-    run_back_to(r, &mark);
-    if ((st = rpl_codec_fork(c, snap)) < 0) {
-        bc->searching = 0;
-        return rpl_fail(diag, st, RPL_NOWHERE, "encode: window search at frame %u: %s", f,
-                        rpl_strerror(st));
-    }
-    /* one window */
-    st = code_window(bc, which, f, L, r, 1, diag);
-    bc->searching = 0;
-    if (st < 0)
-        return st;
-    const double bytes1 = (double)run_bytes_from(r, mark.nchunks, mark.size);
-    const int halves = halves_ok && bytes2 * SPLIT_MARGIN *
-                                        equal_error(ang2, se2, r->angle - mark.angle,
-                                                    r->sq_err - mark.sq_err) < bytes1;
     bc->stats.searches++;
-    if (halves) {
-        run_back_to(r, &mark);
-        if ((st = rpl_codec_fork(c, snap)) < 0)
+    double ang1 = 0, se1 = 0;
+    int halves = 0, tried = 0;
+    const double bytes1 = (double)run_bytes_from(r, mark.nchunks, mark.size);
+    if (halves_worth_trying(bc, which, L)) {
+        bc->stats.tried++;
+        tried = 1;
+        measure_aside(bc, &ang1, &se1);
+        if ((st = put_aside(bc, which, r, &mark)) >= 0) {
+            run_back_to(r, &mark);
+            st = rpl_codec_fork(c, &bc->snap[which]);
+        }
+        if (st < 0) {
+            bc->searching = 0;
             return rpl_fail(diag, st, RPL_NOWHERE, "encode: window search at frame %u: %s", f,
                             rpl_strerror(st));
-        bc->stats.splits++;
-        if ((st = code_window(bc, which, f, h, r, measured, diag)) < 0)
+        }
+        /* two halves */
+        rpl_diag hd;
+        rpl_diag_clear(&hd);
+        st = code_window(bc, which, f, h, r, 1, &hd);
+        if (st >= 0)
+            st = code_window(bc, which, f + h, L - h, r, 1, &hd);
+        if (st < 0 && st != RPL_ERR_RANGE) {
+            bc->searching = 0;
+            if (diag)
+                *diag = hd;
             return st;
-        return code_window(bc, which, f + h, L - h, r, measured, diag);
+        }
+        const double bytes2 = (double)run_bytes_from(r, mark.nchunks, mark.size);
+        halves = st >= 0 && bytes2 * SPLIT_MARGIN *
+                                    equal_error(r->angle - mark.angle, r->sq_err - mark.sq_err,
+                                                ang1, se1) < bytes1;
+        if (!halves && (st = restore_aside(bc, which, r, &mark)) < 0) {
+            bc->searching = 0;
+            return rpl_fail(diag, st, RPL_NOWHERE, "encode: window search at frame %u: %s", f,
+                            rpl_strerror(st));
+        }
     }
-    if (!measured) {
-        r->angle = mark.angle;
-        r->sq_err = mark.sq_err;
+    bc->searching = 0;
+    if (halves) {
+        bc->stats.splits++;
+        if (!measured) {
+            r->angle = mark.angle;
+            r->sq_err = mark.sq_err;
+        }
+    } else if (measured) {
+        if (!tried) /* the one window's errors, not measured yet */
+            measure_aside(bc, &ang1, &se1);
+        r->angle = mark.angle + ang1;
+        r->sq_err = mark.sq_err + se1;
     }
     if (which == bc->cur) /* the frames were not reported while candidates */
         for (uint32_t t = 1; bc->cfg.params->progress && t <= L; t++)
@@ -816,6 +910,13 @@ int rpl_block_coder_init(rpl_block_coder *bc, const rpl_block_coder_config *cfg,
     }
     /* a window holds at most W frames, and no more than the animation has */
     const uint32_t W = bc->cs[0].window < cfg->a->nframes ? bc->cs[0].window : cfg->a->nframes;
+    if (st >= 0 && cfg->window_search && W) {
+        const size_t n3 = 3 * (size_t)(cfg->a->mesh.nverts ? cfg->a->mesh.nverts : 1);
+        bc->aside.rec = malloc(sizeof *bc->aside.rec * n3 * W);
+        bc->aside.hash = malloc(sizeof *bc->aside.hash * 2 * W);
+        if (!bc->aside.rec || !bc->aside.hash)
+            st = RPL_ERR_NOMEM;
+    }
     if (st >= 0 && W) {
         /* the window encoder, and a work per frame of a window (every pyramid of the stream
          * has HIER's level sizes: the geometry-free one sizes them) */
@@ -850,6 +951,11 @@ void rpl_block_coder_free(rpl_block_coder *bc)
     rpl_codec_free(&bc->cs[1]);
     rpl_codec_free(&bc->snap[0]);
     rpl_codec_free(&bc->snap[1]);
+    rpl_codec_free(&bc->kept[0]);
+    rpl_codec_free(&bc->kept[1]);
+    free(bc->aside.rec);
+    free(bc->aside.hash);
+    free(bc->aside.chunk);
     rpl_win_encoder_free(&bc->we[0]);
     rpl_win_encoder_free(&bc->we[1]);
     for (uint32_t t = 0; t < bc->nww; t++)

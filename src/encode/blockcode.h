@@ -103,6 +103,7 @@ typedef struct rpl_block_coder_stats {
                                     the checks (encode/framecheck.h) */
     uint64_t trial_frames;     /**< frames coded in trials (each twice) */
     uint32_t searches, splits; /**< window search: windows decided, and cut in two */
+    uint32_t tried;            /**< window search: windows whose halves were coded */
 } rpl_block_coder_stats;
 
 typedef struct rpl_block_coder {
@@ -116,7 +117,26 @@ typedef struct rpl_block_coder {
     int searching;             /**< a window search's candidate is being coded: no progress */
     rpl_codec snap[2];         /**< window search: snap[i] holds cs[i]'s state before the
                                     frames it decides (rpl_codec_fork() both ways) */
-    int have_snap[2];
+    rpl_codec kept[2];         /**< and kept[i] its state after the one window while the
+                                    halves are tried */
+    int have_snap[2], have_kept[2];
+    /** The window search's one window while the halves are tried: what its coding left
+     * (so that it need not be coded again when it wins) */
+    struct rpl_window_aside {
+        int on;                /**< its frames are being coded: end_frame() records them */
+        uint32_t f, n;         /**< its first frame, and the frames recorded */
+        float *rec;            /**< W * 3 * nverts: their reconstructions */
+        uint64_t *hash;        /**< 2 W: their state hashes (params->state_hashes) */
+        uint8_t *chunk;        /**< its chunk's payload */
+        size_t size, cap;
+        struct rpl_run_mark {
+            uint32_t n, nchunks;
+            size_t size;
+            uint64_t iframes_bytes;
+            double coarse_bits, sq_err, angle, win_dev;
+            uint64_t bands[RPL_COEF_NMODES];
+        } after;               /**< the run's counters after it */
+    } aside;
     rpl_rc_enc e;
     /* the open block */
     int open;
