@@ -372,6 +372,16 @@ static double equal_error_factor(const frame_run *cut, const frame_run *on, cons
     return equal_error(cut->angle, cut->sq_err, on->angle - m->angle, on->sq_err - m->sq_err);
 }
 
+/* The progress of the stream's frames f .. f + L - 1 on state `which`, not reported while
+ * they were candidates (bc->searching). */
+static void report_frames(const rpl_block_coder *bc, int which, uint32_t f, uint32_t L)
+{
+    const rpl_encoder_params *par = bc->cfg.params;
+    if (which == bc->cur)
+        for (uint32_t t = 1; par->progress && t <= L; t++)
+            par->progress(par->progress_user, f + t, bc->cfg.a->nframes);
+}
+
 /* Holder `which` of an array of two (the window search's snapshots), on first use: a codec
  * state on the stream's hierarchy that only ever receives and gives back a fork. */
 static int holder(rpl_block_coder *bc, rpl_codec *hold, int *have, int which)
@@ -400,6 +410,10 @@ static int halves_worth_trying(const rpl_block_coder *bc, int which, uint32_t L)
  * came out 0.6 % above the default's; at 1.02 it is the default's, and the five sequences
  * where cuts pay keep all of their gain (docs/results.md, "Window coding"). */
 #define SPLIT_MARGIN 1.02
+
+/* A window's length (code_chunk()): chosen by the window search, or given: one window of L
+ * frames or two of L / 2 and L - L / 2. */
+enum { SPLIT_SEARCH = -1, SPLIT_NO = 0, SPLIT_YES = 1 };
 
 /* The error of the frames just put aside (aside.rec, aside.n of them, the first aside.f), as
  * measure() would have summed it while they were coded: into *ang and *se. */
@@ -476,9 +490,9 @@ static int put_aside(rpl_block_coder *bc, int which, const frame_run *r, const r
  * put back (restore_aside()). Either way the winner is coded once more than it is not: no
  * third coding. Halves whose frame fails the checks (RPL_ERR_RANGE) are not taken; the one
  * window's failure is the chunk's. The run's error sums hold the winner's only when
- * `measured`. */
+ * `measured`. *split: whether the halves won. */
 static int code_searched(rpl_block_coder *bc, int which, uint32_t f, uint32_t L, frame_run *r,
-                         int measured, rpl_diag *diag)
+                         int measured, int *split, rpl_diag *diag)
 {
     rpl_codec *c = &bc->cs[which];
     int st = holder(bc, bc->snap, bc->have_snap, which);
@@ -540,6 +554,7 @@ static int code_searched(rpl_block_coder *bc, int which, uint32_t f, uint32_t L,
         }
     }
     bc->searching = 0;
+    *split = halves;
     if (halves) {
         bc->stats.splits++;
         if (!measured) {
@@ -552,27 +567,71 @@ static int code_searched(rpl_block_coder *bc, int which, uint32_t f, uint32_t L,
         r->angle = mark.angle + ang1;
         r->sq_err = mark.sq_err + se1;
     }
-    if (which == bc->cur) /* the frames were not reported while candidates */
-        for (uint32_t t = 1; bc->cfg.params->progress && t <= L; t++)
-            bc->cfg.params->progress(bc->cfg.params->progress_user, f + t, bc->cfg.a->nframes);
+    report_frames(bc, which, f, L);
+    return RPL_OK;
+}
+
+/* Codes the L frames from f on state `which` as two windows of L / 2 and L - L / 2 (a window
+ * search's decision taken elsewhere: code_chunk()), or, when a frame of the halves fails the
+ * checks, as one window (the state restored from its snapshot holder first). *split: which
+ * of the two it was. */
+static int code_halves(rpl_block_coder *bc, int which, uint32_t f, uint32_t L, frame_run *r,
+                       int measured, int *split, rpl_diag *diag)
+{
+    int st = holder(bc, bc->snap, bc->have_snap, which);
+    if (st >= 0)
+        st = rpl_codec_fork(&bc->snap[which], &bc->cs[which]);
+    if (st < 0)
+        return rpl_fail(diag, st, RPL_NOWHERE, "encode: window at frame %u: %s", f,
+                        rpl_strerror(st));
+    const run_mark mark = run_get_mark(r);
+    const uint32_t h = L / 2;
+    rpl_diag hd;
+    rpl_diag_clear(&hd);
+    bc->searching = 1; /* the frames are reported once they stand */
+    st = code_window(bc, which, f, h, r, measured, &hd);
+    if (st >= 0)
+        st = code_window(bc, which, f + h, L - h, r, measured, &hd);
+    bc->searching = 0;
+    *split = st >= 0;
+    if (st == RPL_ERR_RANGE) { /* one window instead */
+        run_back_to(r, &mark);
+        if ((st = rpl_codec_fork(&bc->cs[which], &bc->snap[which])) < 0)
+            return rpl_fail(diag, st, RPL_NOWHERE, "encode: window at frame %u: %s", f,
+                            rpl_strerror(st));
+        return code_window(bc, which, f, L, r, measured, diag);
+    }
+    if (st < 0) {
+        if (diag)
+            *diag = hd;
+        return st;
+    }
+    report_frames(bc, which, f, L);
     return RPL_OK;
 }
 
 /* Codes the next chunk of the block on state `which`, from frame f, at most `most` frames
- * (>= 1): a window of up to W frames (with the window search, of L = min(W, most) >= 4
- * frames: that window or two halves of it), or one frame. *done: its frames. */
+ * (>= 1): a window of up to W frames, or one frame. *done: its frames. With the window
+ * search, a window of L = min(W, most) >= 4 frames is that window or two halves of it:
+ * *split is the choice, made here when it is SPLIT_SEARCH on entry (code_searched()), else
+ * the caller's (SPLIT_NO, SPLIT_YES: a block trial's other branch decided the same frames)
+ * and set to what was coded. */
 static int code_chunk(rpl_block_coder *bc, int which, uint32_t f, uint32_t most, frame_run *r,
-                      int measured, uint32_t *done, rpl_diag *diag)
+                      int measured, int *split, uint32_t *done, rpl_diag *diag)
 {
     const rpl_codec *c = &bc->cs[which];
+    const int ask = *split;
+    *split = SPLIT_NO;
     if (!rpl_codec_windowed(c)) {
         *done = 1;
         return code_frame(bc, which, f, r, measured, diag);
     }
     *done = most < c->window ? most : c->window;
-    if (bc->cfg.window_search && *done >= 4)
-        return code_searched(bc, which, f, *done, r, measured, diag);
-    return code_window(bc, which, f, *done, r, measured, diag);
+    if (!bc->cfg.window_search || *done < 4 || ask == SPLIT_NO)
+        return code_window(bc, which, f, *done, r, measured, diag);
+    if (ask == SPLIT_YES)
+        return code_halves(bc, which, f, *done, r, measured, split, diag);
+    return code_searched(bc, which, f, *done, r, measured, split, diag);
 }
 
 /* The BLCK tail of a block of kind `kind` on hierarchy h after hierarchy prev. */
@@ -696,7 +755,9 @@ static int code_frames(rpl_block_coder *bc, uint32_t f, uint32_t cnt, rpl_diag *
 {
     for (uint32_t i = 0; i < cnt;) {
         uint32_t done = 0;
-        int st = code_chunk(bc, bc->cur, f + i, cnt - i, &bc->run[bc->cur], 0, &done, diag);
+        int split = SPLIT_SEARCH;
+        int st = code_chunk(bc, bc->cur, f + i, cnt - i, &bc->run[bc->cur], 0, &split, &done,
+                            diag);
         if (st < 0)
             return st;
         i += done;
@@ -774,8 +835,17 @@ static int trial(rpl_block_coder *bc, const rpl_plan_block *pb, rpl_diag *diag)
          * block's frames coded so far stand */
         rpl_diag cd;
         rpl_diag_clear(&cd);
-        uint32_t done = 0, done_on = 0;
-        if ((st = code_chunk(bc, alt, f0 + w, end - (f0 + w), rb, 1, &done, &cd)) < 0) {
+        /* the open block's window search decides the window for both branches (the same
+         * frames either way; the stream mostly keeps the open block's: on the shared
+         * sequences each branch searching its own agreed on 91 % of the windows, the others
+         * at the margin) */
+        uint32_t done = 0, done_cut = 0;
+        int split = SPLIT_SEARCH;
+        if ((st = code_chunk(bc, main, f0 + w, end - (f0 + w), ra, 1, &split, &done, diag)) < 0)
+            break;
+        w += done;
+        if ((st = code_chunk(bc, alt, f0 + w - done, done, rb, 1, &split, &done_cut, &cd)) <
+            0) {
             if (st == RPL_ERR_RANGE) {
                 st = RPL_OK;
                 bc->stats.refused_cuts++;
@@ -784,14 +854,11 @@ static int trial(rpl_block_coder *bc, const rpl_plan_block *pb, rpl_diag *diag)
             }
             break;
         }
-        if ((st = code_chunk(bc, main, f0 + w, done, ra, 1, &done_on, diag)) < 0)
-            break;
-        if (done_on != done) { /* both states are windowed or neither */
+        if (done_cut != done) { /* both states are windowed or neither */
             st = rpl_fail(diag, RPL_ERR_INVALID_ARG, RPL_NOWHERE,
                           "encode: block trial at frame %u: chunks differ", f0);
             break;
         }
-        w += done;
         if (f0 + w < end)
             continue;
         cost_on = run_bytes_from(ra, mark.nchunks, mark.size);
