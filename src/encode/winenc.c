@@ -174,10 +174,14 @@ static void choose(const rpl_win_encoder *we, uint32_t b, size_t j, size_t jj,
 }
 
 /* The estimated cost of band b in mode (contexts frozen; the tops of this window as the
- * estimate goes: a coefficient's parent and neighbour come before it). wm->top is restored
- * afterwards. */
+ * estimate goes: a coefficient's parent and neighbour come before it), plus `extra`; or, as
+ * soon as the sum so far reaches `limit`, that sum (the mode cannot be chosen: every
+ * coefficient's cost is >= 0, and a rounded sum of non-negative terms never falls, so the
+ * whole is >= limit too; the same choice as the whole sum's, on every build). wm->top is
+ * restored afterwards; band 0's wm->c0 entries are rewritten by the next pass before they
+ * are read. */
 static double band_cost(rpl_win_encoder *we, uint32_t b, const double *const *u, size_t count,
-                        unsigned mode, uint8_t *saved)
+                        unsigned mode, uint8_t *saved, double extra, double limit)
 {
     rpl_win_model *wm = we->wm;
     const size_t j0 = we->m->band_start[b];
@@ -189,9 +193,11 @@ static double band_cost(rpl_win_encoder *we, uint32_t b, const double *const *u,
         choose(we, b, j0 + jj, jj, u, mode, &ch, pred);
         total += ch.cost;
         wm->top[j0 + jj] = (uint8_t)ch.top;
+        if (total + extra >= limit)
+            break;
     }
     memcpy(wm->top + j0, saved, count);
-    return total;
+    return total + extra;
 }
 
 double rpl_win_encode_band(rpl_win_encoder *we, uint32_t b, const double *const *u,
@@ -225,7 +231,10 @@ double rpl_win_encode_band(rpl_win_encoder *we, uint32_t b, const double *const 
             rpl_win_ftable_init(&we->ft[k], &wm->basis[k]);
     for (unsigned k = 0; k < (lok ? 4u : 3u); k++) {
         const unsigned md = order[k];
-        const double cst = band_cost(we, b, u, count, md, saved) + we->lambda * mbits[md];
+        /* a later mode must cost less than the best so far: its estimate stops once it
+         * cannot */
+        const double cst = band_cost(we, b, u, count, md, saved, we->lambda * mbits[md],
+                                     k == 0 ? INFINITY : best);
         if (k == 0 || cst < best) {
             best = cst;
             mode = md;
