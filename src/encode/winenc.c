@@ -175,13 +175,15 @@ static void choose(const rpl_win_encoder *we, uint32_t b, size_t j, size_t jj,
 
 /* The estimated cost of band b in mode (contexts frozen; the tops of this window as the
  * estimate goes: a coefficient's parent and neighbour come before it), plus `extra`; or, as
- * soon as the sum so far reaches `limit`, that sum (the mode cannot be chosen: every
- * coefficient's cost is >= 0, and a rounded sum of non-negative terms never falls, so the
- * whole is >= limit too; the same choice as the whole sum's, on every build). wm->top is
+ * soon as the sum so far reaches `limit` (exceeds it, unless ties lose), that sum: the mode
+ * cannot be chosen (every coefficient's cost is >= 0, and a rounded sum of non-negative
+ * terms never falls, so the whole is at least as far beyond; the same choice as the whole
+ * sum's, on every build). wm->top is
  * restored afterwards; band 0's wm->c0 entries are rewritten by the next pass before they
  * are read. */
 static double band_cost(rpl_win_encoder *we, uint32_t b, const double *const *u, size_t count,
-                        unsigned mode, uint8_t *saved, double extra, double limit)
+                        unsigned mode, uint8_t *saved, double extra, double limit,
+                        int ties_lose)
 {
     rpl_win_model *wm = we->wm;
     const size_t j0 = we->m->band_start[b];
@@ -193,7 +195,8 @@ static double band_cost(rpl_win_encoder *we, uint32_t b, const double *const *u,
         choose(we, b, j0 + jj, jj, u, mode, &ch, pred);
         total += ch.cost;
         wm->top[j0 + jj] = (uint8_t)ch.top;
-        if (total + extra >= limit)
+        const double sum = total + extra;
+        if (sum > limit || (ties_lose && sum == limit))
             break;
     }
     memcpy(wm->top + j0, saved, count);
@@ -219,23 +222,32 @@ double rpl_win_encode_band(rpl_win_encoder *we, uint32_t b, const double *const 
                              (lok ? rpl_bitcost_bin(bc, &mc[2], 0) : 0.0);
     mbits[RPL_COEF_LONG] = rpl_bitcost_bin(bc, &mc[0], 1) + rpl_bitcost_bin(bc, &mc[1], 1) +
                            rpl_bitcost_bin(bc, &mc[2], 1);
-    /* ties prefer delta, then intra, linear, long */
+    /* the least cost, ties preferring delta, then intra, linear, long (rank) */
+    static const unsigned rank[RPL_COEF_NMODES] = {[RPL_COEF_DELTA] = 0, [RPL_COEF_INTRA] = 1,
+                                                   [RPL_COEF_LINEAR] = 2, [RPL_COEF_LONG] = 3};
     static const unsigned order[RPL_COEF_NMODES] = {RPL_COEF_DELTA, RPL_COEF_INTRA,
                                                     RPL_COEF_LINEAR, RPL_COEF_LONG};
-    unsigned mode = RPL_COEF_DELTA;
-    double best = 0;
+    const unsigned nmodes = lok ? 4u : 3u;
+    /* the band's mode in the last window first: most often the best, so that the others'
+     * estimates stop early (band_cost()); the choice is the same in any order */
+    const unsigned last = wm->mode[b] < RPL_COEF_NMODES && rank[wm->mode[b]] < nmodes
+                              ? wm->mode[b]
+                              : RPL_COEF_DELTA;
+    unsigned mode = last;
+    double best = INFINITY;
     /* the saved tops: the band's tops are the previous window's until it is coded */
     uint8_t *saved = we->saved;
     if (we->ft[0].len != L)
         for (unsigned k = 0; k < RPL_WIN_KINDS; k++)
             rpl_win_ftable_init(&we->ft[k], &wm->basis[k]);
-    for (unsigned k = 0; k < (lok ? 4u : 3u); k++) {
-        const unsigned md = order[k];
-        /* a later mode must cost less than the best so far: its estimate stops once it
-         * cannot */
+    for (unsigned k = 0; k <= nmodes; k++) {
+        const unsigned md = k == 0 ? last : order[k - 1];
+        if (k > 0 && md == last)
+            continue;
+        const int ties_lose = k > 0 && rank[md] > rank[mode];
         const double cst = band_cost(we, b, u, count, md, saved, we->lambda * mbits[md],
-                                     k == 0 ? INFINITY : best);
-        if (k == 0 || cst < best) {
+                                     best, ties_lose);
+        if (k == 0 || cst < best || (cst == best && !ties_lose)) {
             best = cst;
             mode = md;
         }
