@@ -138,7 +138,8 @@ static void encode_band(void *user, uint32_t b, const double *u, size_t count, i
  * angle for small angles, monotone, and exact in IEEE arithmetic, so the decisions are the
  * same on every build) of the vertices whose input normal is not degenerate (common/
  * normals.h), sqrt(2) (90 degrees) where only the reconstruction's is. The input's normals
- * are kept for the other branch's frame f. */
+ * are kept (a slot per frame of a window: bc->vn0) for the other codings of frame f: the
+ * other branch's, the window search's other candidate. */
 static void measure(rpl_block_coder *bc, uint32_t f, const float *rec, frame_run *r)
 {
     const rpl_anim *a = bc->cfg.a;
@@ -149,15 +150,17 @@ static void measure(rpl_block_coder *bc, uint32_t f, const float *rec, frame_run
         const double d = (double)rec[i] - x[i];
         se += d * d;
     }
-    if (bc->vn0_frame != f) {
-        rpl_vertex_normals(a->mesh.tris, a->mesh.ntris, nv, x, bc->vn0);
-        bc->vn0_frame = f;
+    const uint32_t slot = f % bc->nvn0;
+    double *vn0 = bc->vn0 + 3 * (size_t)nv * slot;
+    if (bc->vn0_frame[slot] != f) {
+        rpl_vertex_normals(a->mesh.tris, a->mesh.ntris, nv, x, vn0);
+        bc->vn0_frame[slot] = f;
     }
     rpl_vertex_normals(a->mesh.tris, a->mesh.ntris, nv, rec, bc->vn1);
     const double thr = rpl_normal_threshold(bc->cfg.diagonal);
     double ang = 0;
     for (uint32_t v = 0; v < nv; v++) {
-        const double *p = bc->vn0 + 3 * (size_t)v, *q = bc->vn1 + 3 * (size_t)v;
+        const double *p = vn0 + 3 * (size_t)v, *q = bc->vn1 + 3 * (size_t)v;
         const double lp = sqrt(p[0] * p[0] + p[1] * p[1] + p[2] * p[2]);
         if (!(lp > thr))
             continue;
@@ -963,20 +966,25 @@ int rpl_block_coder_init(rpl_block_coder *bc, const rpl_block_coder_config *cfg,
     bc->cfg = *cfg;
     rpl_rc_enc_init(&bc->e);
     bc->prev = cfg->h0;
-    bc->vn0_frame = UINT32_MAX;
     int st = rpl_codec_init(&bc->cs[0], cfg->codec, cfg->h0, diag);
     if (st >= 0 && !(bc->blocks = calloc(cfg->a->nframes ? cfg->a->nframes : 1,
                                          sizeof *bc->blocks)))
         st = RPL_ERR_NOMEM;
-    if (st >= 0 && (cfg->trials || cfg->window_search)) {
-        const size_t n3 = 3 * (size_t)(cfg->a->mesh.nverts ? cfg->a->mesh.nverts : 1);
-        bc->vn0 = malloc(sizeof *bc->vn0 * n3);
-        bc->vn1 = malloc(sizeof *bc->vn1 * n3);
-        if (!bc->vn0 || !bc->vn1)
-            st = RPL_ERR_NOMEM;
-    }
     /* a window holds at most W frames, and no more than the animation has */
     const uint32_t W = bc->cs[0].window < cfg->a->nframes ? bc->cs[0].window : cfg->a->nframes;
+    if (st >= 0 && (cfg->trials || cfg->window_search)) {
+        /* the input's normals of a window's frames (one frame without windows): a trial's
+         * two branches and a search's candidates code the same frames, chunk by chunk */
+        const size_t n3 = 3 * (size_t)(cfg->a->mesh.nverts ? cfg->a->mesh.nverts : 1);
+        bc->nvn0 = W ? W : 1;
+        bc->vn0 = malloc(sizeof *bc->vn0 * n3 * bc->nvn0);
+        bc->vn0_frame = malloc(sizeof *bc->vn0_frame * bc->nvn0);
+        bc->vn1 = malloc(sizeof *bc->vn1 * n3);
+        if (!bc->vn0 || !bc->vn0_frame || !bc->vn1)
+            st = RPL_ERR_NOMEM;
+        for (uint32_t i = 0; st >= 0 && i < bc->nvn0; i++)
+            bc->vn0_frame[i] = UINT32_MAX;
+    }
     if (st >= 0 && cfg->window_search && W) {
         const size_t n3 = 3 * (size_t)(cfg->a->mesh.nverts ? cfg->a->mesh.nverts : 1);
         bc->aside.rec = malloc(sizeof *bc->aside.rec * n3 * W);
@@ -1034,6 +1042,7 @@ void rpl_block_coder_free(rpl_block_coder *bc)
     free(bc->tail);
     free(bc->blocks);
     free(bc->vn0);
+    free(bc->vn0_frame);
     free(bc->vn1);
     memset(bc, 0, sizeof *bc);
 }

@@ -27,22 +27,24 @@
  * one shorter, so that a trial codes the same windows both ways and a refused cut's frames
  * join the open block as whole windows. Each window is analysed band by band over its frames
  * (a pyramid work per frame) and coded by encode/winenc.h. With the window search
- * (cfg.window_search), each window of L = min(W, the frames left) >= 4 frames, in a trial on
- * both states too, is chosen by rate between one window and two of L / 2 and L - L / 2:
- * both are coded from the same state (saved in the state's snapshot holder with
- * rpl_codec_fork() and restored between them), the halves first; the cheaper at equal
+ * (cfg.window_search), each window of L = min(W, the frames left) >= 4 frames is chosen by
+ * rate between one window and two of L / 2 and L - L / 2: the one window is coded first from
+ * the state before it (saved in the state's snapshot holder with rpl_codec_fork()), its
+ * coding put aside (the state after it in a second holder, its chunk, its frames'
+ * reconstructions and hashes), the state restored and the halves coded; the cheaper at equal
  * error is kept as the trials decide (the halves when their bytes, scaled by how their
- * normal and position errors differ, are 2 % fewer), the halves coded again when they win,
- * so that what the stream keeps was coded last (at --bpvf 2 a quarter of the shared
- * sequences' windows were cut: about 2.25 codings per searched frame). The decoder takes
- * any window length
- * (docs/bitstream.md "Codec v4"): the format is the same.
+ * normal and position errors differ, are 2 % fewer), the one window put back when it wins,
+ * so that every searched window is coded twice, never three times. In a trial the open
+ * block's search decides each window for both branches: the cut codes the same lengths
+ * (each branch searching its own agreed on 91 % of the shared sequences' windows). The
+ * decoder takes any window length (docs/bitstream.md "Codec v4"): the format is the same.
  *
  * Memory: the open block's FRAM payloads (and, in a trial, the other branch's with their
  * reconstructions when the caller wants them); with trials or the window search a second
- * codec state and two arrays of vertex normals, with the search a snapshot holder per state
- * (two more codec states); with windows W pyramid works. Threads: a coder is used by one
- * thread. */
+ * codec state, the input's vertex normals of W frames (24 bytes per vertex and frame) and
+ * one reconstruction's; with the search two snapshot holders per state (four more codec
+ * states) and the one window's reconstructions (12 bytes per vertex and frame of W), state
+ * hashes and chunk; with windows W pyramid works. Threads: a coder is used by one thread. */
 #ifndef RPL_ENCODE_BLOCKCODE_H
 #define RPL_ENCODE_BLOCKCODE_H
 
@@ -165,10 +167,11 @@ typedef struct rpl_block_coder {
         uint64_t bands[RPL_COEF_NMODES];
     } run[2];
     uint32_t next_frame;       /**< the first frame no block holds yet */
-    double *vn0, *vn1;         /**< trials, window search: 3 * nverts normals of the frame
-                                    vn0_frame of the input (vn0) and of a reconstruction
-                                    (vn1) */
-    uint32_t vn0_frame;        /**< UINT32_MAX: none yet */
+    double *vn0, *vn1;         /**< trials, window search: 3 * nverts normals per slot of the
+                                    input's frames (vn0, nvn0 slots, frame f in f % nvn0) and
+                                    of a reconstruction (vn1) */
+    uint32_t *vn0_frame;       /**< each slot's frame (UINT32_MAX: none yet) */
+    uint32_t nvn0;             /**< slots: W (the animation's frames when fewer), else 1 */
     rpl_block_entry *blocks;   /**< one per stream block (room for one per frame); offsets
                                     from indx_at */
     uint32_t nblocks;
