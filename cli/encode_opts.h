@@ -82,8 +82,9 @@ enum {
     "                      (far fewer bits for smooth motion; the decoder keeps a window,\n"  \
     "                      12 bytes per vertex and frame of it); --max-error uses 0\n"       \
     "  --window-search on|off  windows: choose each window's length by rate, N or two of\n" \
-    "                      N / 2, by coding both (default off: 1.7-2x the encode time;\n"  \
-    "                      the same format, N stays the most a window holds)\n"              \
+    "                      N / 2, by coding both where the first shows a cue (default on;\n"\
+    "                      off: fixed windows, a faster encode; the same format, N stays\n" \
+    "                      the most a window holds)\n"                                      \
     "  --long-term-lag L   predict bands from the previous cycle of a looping motion, L\n"     \
     "                      frames back: auto (default: the encoder looks for a loop), off,\n"  \
     "                      or 2..64\n"                                                        \

@@ -1324,8 +1324,9 @@ static void test_window_search(void **state)
         p.hierarchy = RPL_HIERARCHY_STATIC;
         uint8_t *s0 = NULL, *s1 = NULL, *s2 = NULL, *s3 = NULL;
         size_t n0 = 0, n1 = 0, n2 = 0, n3 = 0;
+        p.window_search = 0;
         assert_int_equal(rpl_encode_anim(&a, &p, &s0, &n0, NULL, NULL), RPL_OK);
-        p.window_search = 1;
+        p.window_search = 1; /* the default */
         p.reconstruction = rec;
         p.state_hashes = hashes;
         rpl_encode_stats st;
@@ -1366,6 +1367,49 @@ static void test_window_search(void **state)
         free(s2);
         free(s3);
     }
+    free(rec);
+    free(out);
+    free(hashes);
+    rpl_anim_free(&a);
+}
+
+/* The window search where the halves do not pay: the grid's smooth motion, the static
+ * hierarchy. Its first window is always tried (no last window to judge it by) and the
+ * halves lose: the one window's coding is put back (blockcode.c restore_aside()), so the
+ * stream is byte for byte the stream without the search; the decoder's frames and state
+ * hashes are the encoder's (the put-back reconstructions and hashes). */
+static void test_window_search_kept(void **state)
+{
+    (void)state;
+    rpl_anim a;
+    assert_int_equal(synth_grid(&a, 16, 12, 25), RPL_OK);
+    const uint32_t nv = a.mesh.nverts, nf = a.nframes;
+    const size_t fs = 3 * (size_t)nv;
+    float *rec = malloc(sizeof(float) * fs * nf), *out = malloc(sizeof(float) * fs * nf);
+    uint64_t *hashes = malloc(sizeof(uint64_t) * 2 * nf);
+    assert_true(rec && out && hashes);
+    rpl_encoder_params p;
+    rpl_encoder_default_params(&p);
+    p.latency = 8;
+    p.hierarchy = RPL_HIERARCHY_STATIC;
+    uint8_t *s0 = NULL, *s1 = NULL;
+    size_t n0 = 0, n1 = 0;
+    p.window_search = 0;
+    assert_int_equal(rpl_encode_anim(&a, &p, &s0, &n0, NULL, NULL), RPL_OK);
+    p.window_search = 1;
+    p.reconstruction = rec;
+    p.state_hashes = hashes;
+    rpl_encode_stats st;
+    assert_int_equal(rpl_encode_anim(&a, &p, &s1, &n1, &st, NULL), RPL_OK);
+    print_message("# window search, smooth motion: %u windows decided, %u cut, %zu bytes\n",
+                  st.window_searches, st.window_splits, n1);
+    assert_int_equal(st.window_searches, 3);
+    assert_int_equal(st.window_splits, 0);
+    assert_int_equal(n1, n0);
+    assert_memory_equal(s1, s0, n0);
+    same_frames_and_hashes(s1, n1, nv, nf, rec, hashes, out);
+    free(s0);
+    free(s1);
     free(rec);
     free(out);
     free(hashes);
@@ -2028,6 +2072,7 @@ int main(void)
         cmocka_unit_test(test_golden),
         cmocka_unit_test(test_window_chunks),
         cmocka_unit_test(test_window_search),
+        cmocka_unit_test(test_window_search_kept),
         cmocka_unit_test(test_golden_mesh),
         cmocka_unit_test(test_round_trip),
         cmocka_unit_test(test_streaming),

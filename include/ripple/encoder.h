@@ -276,12 +276,14 @@ typedef struct rpl_encoder_params {
      * RPL_ERR_INVALID_ARG. */
     double quality;
 
-    /** Window coding (latency >= 2): 1 chooses each window's length by rate, between one
-     * window of up to latency frames and two of half as many, by coding both (the encoder
-     * codes the windowed frames two or three times: 1.7-2x the encode time; docs/results.md,
-     * "Window coding", measures it); 0 (default): windows of latency frames, the last of a
-     * block shorter. The latency stays the most a window holds; the stream's format is the same.
-     * Revision 2 of the layout. */
+    /** Window coding (latency >= 2): 1 (default) chooses each window's length by rate,
+     * between one window of up to latency frames and two of half as many, by coding both
+     * where the one window's coding shows a cue that the halves may pay (its bytes per frame
+     * differ from the last window's, or its residuals reach its highest temporal
+     * frequencies), once elsewhere (docs/results.md, "The window search as the default",
+     * measures it); 0: windows of latency frames, the last of a block shorter (faster). The
+     * latency stays the most a window holds; the stream's format is the same. Revision 2 of
+     * the layout (a revision 1 program gets the default). */
     uint32_t window_search;
     uint32_t reserved32; /**< zero (the rest of the reserved word window_search took) */
     /** Room for the fields later revisions add (the rule above): zero, as the defaults

@@ -70,8 +70,9 @@ static const rpl_param_bound bounds[] = {
     /* 0: no look-ahead (every P-frame on its own); 1 is no window */
     {F(latency), RPL_PARAM_UINT32, 0, 0, 2, RPL_ENCODER_MAX_LATENCY, 1, {0, 0},
      RPL_ENCODER_DEFAULT_LATENCY},
-    /* a flag: 1 decides each window's length by rate */
-    {F(window_search), RPL_PARAM_UINT32, 0, 0, 0, 1, 0, {0, 0}, 0},
+    /* a flag: 1 decides each window's length by rate (the default since the search's trials
+     * are skipped where they cannot pay: docs/results.md) */
+    {F(window_search), RPL_PARAM_UINT32, 0, 0, 0, 1, 0, {0, 0}, 1},
     {F(block_threshold), RPL_PARAM_DOUBLE, 0, 1, 0, 1, 0, {0, 0},
      RPL_ENCODER_DEFAULT_BLOCK_THRESHOLD},
     {F(min_block), RPL_PARAM_UINT32, 0, 0, 1, WHOLE_MAX, 0, {0, 0}, 20},

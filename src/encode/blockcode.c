@@ -397,14 +397,27 @@ static int holder(rpl_block_coder *bc, rpl_codec *hold, int *have, int which)
     return st;
 }
 
-/* Whether the halves of the window just coded on state `which` (L frames) are worth a
- * trial. */
-static int halves_worth_trying(const rpl_block_coder *bc, int which, uint32_t L)
+/* The window search's cue (measured on the shared sequences at --bpvf 1 and 4, every rate
+ * control pass: the windows where the halves won, and those where they lost): they win where
+ * the motion changes within the window (the cloth settling, a jump, a bounce), which shows
+ * as a window whose bytes per frame differ from the last window's on the state by more than
+ * a factor e^0.2 (bpf, last_bpf; no last window: a try), or whose detail residuals reach the
+ * window's highest frequency group (nz_top of nz nonzero residuals) in more than 2 %. The
+ * windows without either cue were 46 % of cloth-flag's, 40 % of dance's, 21 % of
+ * cloth-drape's, 17 % of elastic-cow's, 12 % of chicken-crossing's; the halves had won in 6
+ * of them (two each of chicken-crossing's, cloth-flag's, elastic-cow's: at most 0.015 % of a
+ * sequence's bytes). */
+#define CUE_BYTES 0.2
+#define CUE_TOP 0.02
+
+/* Whether the halves of a window are worth a trial, from the one window's coding (its bytes
+ * per frame bpf, its detail residuals' nonzeros nz, nz_top of them in its highest frequency
+ * group) and the last window's bytes per frame on the state (last_bpf; 0: none). */
+static int halves_worth_trying(double bpf, double last_bpf, uint64_t nz, uint64_t nz_top)
 {
-    (void)bc;
-    (void)which;
-    (void)L;
-    return 1;
+    if (!(last_bpf > 0) || fabs(log(bpf / last_bpf)) >= CUE_BYTES)
+        return 1;
+    return (double)nz_top >= CUE_TOP * (double)nz && nz_top > 0;
 }
 
 /* The halves must win by this factor: a cut also changes what the next windows are coded
@@ -490,8 +503,7 @@ static int put_aside(rpl_block_coder *bc, int which, const frame_run *r, const r
  * restored, two windows of L / 2 and L - L / 2 coded and measured, and the halves win when
  * their bytes scaled by equal_error() against the one window's errors (measured from what
  * was recorded) are fewer than its bytes by SPLIT_MARGIN; else the one window's coding is
- * put back (restore_aside()). Either way the winner is coded once more than it is not: no
- * third coding. Halves whose frame fails the checks (RPL_ERR_RANGE) are not taken; the one
+ * put back (restore_aside()): no window is coded a third time. Halves whose frame fails the checks (RPL_ERR_RANGE) are not taken; the one
  * window's failure is the chunk's. The run's error sums hold the winner's only when
  * `measured`. *split: whether the halves won. */
 static int code_searched(rpl_block_coder *bc, int which, uint32_t f, uint32_t L, frame_run *r,
@@ -511,6 +523,7 @@ static int code_searched(rpl_block_coder *bc, int which, uint32_t f, uint32_t L,
     bc->aside.f = f;
     bc->aside.n = 0;
     bc->aside.on = 1;
+    const uint64_t nz0 = bc->we[which].nz, nz_top0 = bc->we[which].nz_top;
     st = code_window(bc, which, f, L, r, 0, diag);
     bc->aside.on = 0;
     if (st < 0) {
@@ -521,8 +534,8 @@ static int code_searched(rpl_block_coder *bc, int which, uint32_t f, uint32_t L,
     double ang1 = 0, se1 = 0;
     int halves = 0, tried = 0;
     const double bytes1 = (double)run_bytes_from(r, mark.nchunks, mark.size);
-    if (halves_worth_trying(bc, which, L)) {
-        bc->stats.tried++;
+    if (halves_worth_trying(bytes1 / L, bc->last_bpf[which], bc->we[which].nz - nz0,
+                            bc->we[which].nz_top - nz_top0)) {
         tried = 1;
         measure_aside(bc, &ang1, &se1);
         if ((st = put_aside(bc, which, r, &mark)) >= 0) {
@@ -630,11 +643,19 @@ static int code_chunk(rpl_block_coder *bc, int which, uint32_t f, uint32_t most,
         return code_frame(bc, which, f, r, measured, diag);
     }
     *done = most < c->window ? most : c->window;
+    const uint32_t nchunks = r->nchunks;
+    const size_t size = r->size;
+    int st;
     if (!bc->cfg.window_search || *done < 4 || ask == SPLIT_NO)
-        return code_window(bc, which, f, *done, r, measured, diag);
-    if (ask == SPLIT_YES)
-        return code_halves(bc, which, f, *done, r, measured, split, diag);
-    return code_searched(bc, which, f, *done, r, measured, split, diag);
+        st = code_window(bc, which, f, *done, r, measured, diag);
+    else if (ask == SPLIT_YES)
+        st = code_halves(bc, which, f, *done, r, measured, split, diag);
+    else
+        st = code_searched(bc, which, f, *done, r, measured, split, diag);
+    /* the search's cue for the state's next window */
+    if (st >= 0)
+        bc->last_bpf[which] = (double)run_bytes_from(r, nchunks, size) / *done;
+    return st;
 }
 
 /* The BLCK tail of a block of kind `kind` on hierarchy h after hierarchy prev. */

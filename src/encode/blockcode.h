@@ -105,7 +105,6 @@ typedef struct rpl_block_coder_stats {
                                     the checks (encode/framecheck.h) */
     uint64_t trial_frames;     /**< frames coded in trials (each twice) */
     uint32_t searches, splits; /**< window search: windows decided, and cut in two */
-    uint32_t tried;            /**< window search: windows whose halves were coded */
 } rpl_block_coder_stats;
 
 typedef struct rpl_block_coder {
@@ -122,6 +121,8 @@ typedef struct rpl_block_coder {
     rpl_codec kept[2];         /**< and kept[i] its state after the one window while the
                                     halves are tried */
     int have_snap[2], have_kept[2];
+    double last_bpf[2];        /**< window search: the bytes per frame of the last window
+                                    chunk (or two halves) cs[i] coded (0: none yet) */
     /** The window search's one window while the halves are tried: what its coding left
      * (so that it need not be coded again when it wins) */
     struct rpl_window_aside {

@@ -279,6 +279,10 @@ double rpl_win_encode_band(rpl_win_encoder *we, uint32_t b, const double *const 
             int32_t prev = 0;
             for (uint32_t k = 0; k < nk; k++) {
                 const int32_t r = ch.r[c][k];
+                if (b && r) {
+                    we->nz++;
+                    we->nz_top += group_of[k] + 1u == ng;
+                }
                 if (b)
                     rpl_rc_enc_sint(we->rc, rpl_win_ctx(wm, b, c, k, prev, ptop, mode), r);
                 else

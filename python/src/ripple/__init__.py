@@ -312,8 +312,8 @@ def encode(positions: ArrayLike, triangles: ArrayLike, *, bpvf: Optional[float] 
             ``relax`` ("isotropic" / "anisotropic"), ``feature_sigma``, ``sweeps``,
             ``sweep_step``, ``sweep_start``, ``long_term_lag`` ("auto", "off", 2..64),
             ``latency`` (frames of look-ahead: P-frames coded in windows of up to that
-            many, default 32; 0 codes each on its own), ``window_search`` (bool: each
-            window's length chosen by rate, slower), ``metadata`` (text stored in the
+            many, default 32; 0 codes each on its own), ``window_search`` (bool, default
+            True: each window's length chosen by rate; False: fixed windows, faster), ``metadata`` (text stored in the
             stream).
 
     At most one of ``bpvf``, ``max_error``, ``step``, ``quality``. Deterministic: the same
