@@ -503,9 +503,9 @@ static int put_aside(rpl_block_coder *bc, int which, const frame_run *r, const r
  * restored, two windows of L / 2 and L - L / 2 coded and measured, and the halves win when
  * their bytes scaled by equal_error() against the one window's errors (measured from what
  * was recorded) are fewer than its bytes by SPLIT_MARGIN; else the one window's coding is
- * put back (restore_aside()): no window is coded a third time. Halves whose frame fails the checks (RPL_ERR_RANGE) are not taken; the one
- * window's failure is the chunk's. The run's error sums hold the winner's only when
- * `measured`. *split: whether the halves won. */
+ * put back (restore_aside()): no window is coded a third time. Halves whose frame fails the
+ * checks (RPL_ERR_RANGE) are not taken; the one window's failure is the chunk's. The run's
+ * error sums hold the winner's only when `measured`. *split: whether the halves won. */
 static int code_searched(rpl_block_coder *bc, int which, uint32_t f, uint32_t L, frame_run *r,
                          int measured, int *split, rpl_diag *diag)
 {
@@ -816,9 +816,10 @@ static int alt_state(rpl_block_coder *bc)
  * once). */
 #define TRIAL_EXTENSIONS 2
 
-/* Candidate pb: frames from its start coded as a cut on the other state and on in the open
- * block, chunk by chunk (frames, or windows of the same frames both ways), the cheaper at equal error kept (its bytes, its BLCK and transition
- * included, scaled by equal_error_factor()). The window: the candidate's frames (at most
+/* Candidate pb: frames from its start coded on in the open block and as a cut on the other
+ * state, chunk by chunk (frames, or windows of the same frames both ways: the open block's
+ * window search decides each), the cheaper at equal error kept (its bytes, its BLCK and
+ * transition included, scaled by equal_error_factor()). The window: the candidate's frames (at most
  * trial_frames), extended while the cut's frames alone are cheaper but the transition is not
  * yet paid, up to TRIAL_EXTENSIONS windows more, never into the next random-access block.
  * The window is not cut short when the cut starts badly: its first frames pay for the
