@@ -407,15 +407,16 @@ static int holder(rpl_block_coder *bc, rpl_codec *hold, int *have, int which)
  * cloth-drape's, 17 % of elastic-cow's, 12 % of chicken-crossing's; the halves had won in 6
  * of them (two each of chicken-crossing's, cloth-flag's, elastic-cow's: at most 0.015 % of a
  * sequence's bytes). */
-#define CUE_BYTES 0.2
+#define CUE_BYTES 1.2214027581601699 /* e^0.2 */
 #define CUE_TOP 0.02
 
 /* Whether the halves of a window are worth a trial, from the one window's coding (its bytes
  * per frame bpf, its detail residuals' nonzeros nz, nz_top of them in its highest frequency
- * group) and the last window's bytes per frame on the state (last_bpf; 0: none). */
+ * group) and the last window's bytes per frame on the state (last_bpf; 0: none). Products
+ * and comparisons only (no libm): the same decision on every build. */
 static int halves_worth_trying(double bpf, double last_bpf, uint64_t nz, uint64_t nz_top)
 {
-    if (!(last_bpf > 0) || fabs(log(bpf / last_bpf)) >= CUE_BYTES)
+    if (!(last_bpf > 0) || bpf >= CUE_BYTES * last_bpf || bpf * CUE_BYTES <= last_bpf)
         return 1;
     return (double)nz_top >= CUE_TOP * (double)nz && nz_top > 0;
 }
