@@ -45,12 +45,14 @@ def test_options(anim):
                                      block_threshold=0.001, min_block=2, adapt_first_level=0,
                                      teleport=False, long_term_lag="off", relax="isotropic")
     assert st["blocks"] >= 1
-    # the look-ahead: latency 0 writes a stream without windows (coder version 3), the
-    # default and the window search streams with them; all decode to the same shape
+    # the look-ahead: latency 0 writes a stream without windows (coder version 3), fixed
+    # windows and the window search (the default) streams with them; all decode to the
+    # same shape
     a = grid(n=16, frames=20)
     plain = ripple.encode(a.positions, a.triangles, latency=0)
-    windows = ripple.encode(a.positions, a.triangles, latency=8)
-    searched = ripple.encode(a.positions, a.triangles, latency=8, window_search=True)
+    windows = ripple.encode(a.positions, a.triangles, latency=8, window_search=False)
+    searched = ripple.encode(a.positions, a.triangles, latency=8)
+    assert searched == ripple.encode(a.positions, a.triangles, latency=8, window_search=True)
     assert plain != windows
     for d in (plain, windows, searched):
         assert ripple.decode(d).positions.shape == a.positions.shape
