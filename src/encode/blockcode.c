@@ -16,13 +16,8 @@
 typedef struct rpl_frame_run frame_run;
 
 /* The counters of a run, saved before a trial so that its frames can be taken back. */
-typedef struct run_mark {
-    uint32_t n, nchunks;
-    size_t size;
-    uint64_t iframes_bytes;
-    double coarse_bits, sq_err, angle, win_dev;
-    uint64_t bands[RPL_COEF_NMODES];
-} run_mark;
+typedef struct rpl_run_mark run_mark;
+typedef struct rpl_window_aside window_aside;
 
 static void run_free(frame_run *r)
 {
@@ -143,7 +138,8 @@ static void encode_band(void *user, uint32_t b, const double *u, size_t count, i
  * angle for small angles, monotone, and exact in IEEE arithmetic, so the decisions are the
  * same on every build) of the vertices whose input normal is not degenerate (common/
  * normals.h), sqrt(2) (90 degrees) where only the reconstruction's is. The input's normals
- * are kept for the other branch's frame f. */
+ * are kept (a slot per frame of a window: bc->vn0) for the other codings of frame f: the
+ * other branch's, the window search's other candidate. */
 static void measure(rpl_block_coder *bc, uint32_t f, const float *rec, frame_run *r)
 {
     const rpl_anim *a = bc->cfg.a;
@@ -154,15 +150,17 @@ static void measure(rpl_block_coder *bc, uint32_t f, const float *rec, frame_run
         const double d = (double)rec[i] - x[i];
         se += d * d;
     }
-    if (bc->vn0_frame != f) {
-        rpl_vertex_normals(a->mesh.tris, a->mesh.ntris, nv, x, bc->vn0);
-        bc->vn0_frame = f;
+    const uint32_t slot = f % bc->nvn0;
+    double *vn0 = bc->vn0 + 3 * (size_t)nv * slot;
+    if (bc->vn0_frame[slot] != f) {
+        rpl_vertex_normals(a->mesh.tris, a->mesh.ntris, nv, x, vn0);
+        bc->vn0_frame[slot] = f;
     }
     rpl_vertex_normals(a->mesh.tris, a->mesh.ntris, nv, rec, bc->vn1);
     const double thr = rpl_normal_threshold(bc->cfg.diagonal);
     double ang = 0;
     for (uint32_t v = 0; v < nv; v++) {
-        const double *p = bc->vn0 + 3 * (size_t)v, *q = bc->vn1 + 3 * (size_t)v;
+        const double *p = vn0 + 3 * (size_t)v, *q = bc->vn1 + 3 * (size_t)v;
         const double lp = sqrt(p[0] * p[0] + p[1] * p[1] + p[2] * p[2]);
         if (!(lp > thr))
             continue;
@@ -236,7 +234,11 @@ static int end_frame(rpl_block_coder *bc, int which, uint32_t f, const double *r
     if (par->state_hashes) {
         uint64_t *h = trial ? r->hash + 2 * (size_t)r->n : par->state_hashes + 2 * (size_t)f;
         rpl_codec_state_hash(c, &h[0], &h[1]);
+        if (bc->aside.on)
+            memcpy(bc->aside.hash + 2 * (size_t)bc->aside.n, h, 2 * sizeof *h);
     }
+    if (bc->aside.on) /* a window search's one window (code_searched()) */
+        memcpy(bc->aside.rec + n3 * bc->aside.n++, c->recf, sizeof(float) * n3);
     r->n++;
     if (!trial && !bc->searching && par->progress)
         par->progress(par->progress_user, f + 1, a->nframes);
@@ -373,16 +375,50 @@ static double equal_error_factor(const frame_run *cut, const frame_run *on, cons
     return equal_error(cut->angle, cut->sq_err, on->angle - m->angle, on->sq_err - m->sq_err);
 }
 
-/* The snapshot holder of state `which` for the window search, on first use: a codec state
- * on the stream's hierarchy that only ever receives and gives back a fork. */
-static int snap_state(rpl_block_coder *bc, int which)
+/* The progress of the stream's frames f .. f + L - 1 on state `which`, not reported while
+ * they were candidates (bc->searching). */
+static void report_frames(const rpl_block_coder *bc, int which, uint32_t f, uint32_t L)
 {
-    if (bc->have_snap[which])
+    const rpl_encoder_params *par = bc->cfg.params;
+    if (which == bc->cur)
+        for (uint32_t t = 1; par->progress && t <= L; t++)
+            par->progress(par->progress_user, f + t, bc->cfg.a->nframes);
+}
+
+/* Holder `which` of an array of two (the window search's snapshots), on first use: a codec
+ * state on the stream's hierarchy that only ever receives and gives back a fork. */
+static int holder(rpl_block_coder *bc, rpl_codec *hold, int *have, int which)
+{
+    if (have[which])
         return RPL_OK;
-    int st = rpl_codec_init(&bc->snap[which], bc->cfg.codec, bc->cfg.h0, NULL);
+    int st = rpl_codec_init(&hold[which], bc->cfg.codec, bc->cfg.h0, NULL);
     if (st >= 0)
-        bc->have_snap[which] = 1;
+        have[which] = 1;
     return st;
+}
+
+/* The window search's cue (measured on the shared sequences at --bpvf 1 and 4, every rate
+ * control pass: the windows where the halves won, and those where they lost): they win where
+ * the motion changes within the window (the cloth settling, a jump, a bounce), which shows
+ * as a window whose bytes per frame differ from the last window's on the state by more than
+ * a factor e^0.2 (bpf, last_bpf; no last window: a try), or whose detail residuals reach the
+ * window's highest frequency group (nz_top of nz nonzero residuals) in more than 2 %. The
+ * windows without either cue were 46 % of cloth-flag's, 40 % of dance's, 21 % of
+ * cloth-drape's, 17 % of elastic-cow's, 12 % of chicken-crossing's; the halves had won in 6
+ * of them (two each of chicken-crossing's, cloth-flag's, elastic-cow's: at most 0.015 % of a
+ * sequence's bytes). */
+#define CUE_BYTES 1.2214027581601699 /* e^0.2 */
+#define CUE_TOP 0.02
+
+/* Whether the halves of a window are worth a trial, from the one window's coding (its bytes
+ * per frame bpf, its detail residuals' nonzeros nz, nz_top of them in its highest frequency
+ * group) and the last window's bytes per frame on the state (last_bpf; 0: none). Products
+ * and comparisons only (no libm): the same decision on every build. */
+static int halves_worth_trying(double bpf, double last_bpf, uint64_t nz, uint64_t nz_top)
+{
+    if (!(last_bpf > 0) || bpf >= CUE_BYTES * last_bpf || bpf * CUE_BYTES <= last_bpf)
+        return 1;
+    return (double)nz_top >= CUE_TOP * (double)nz && nz_top > 0;
 }
 
 /* The halves must win by this factor: a cut also changes what the next windows are coded
@@ -392,93 +428,235 @@ static int snap_state(rpl_block_coder *bc, int which)
  * where cuts pay keep all of their gain (docs/results.md, "Window coding"). */
 #define SPLIT_MARGIN 1.02
 
-/* The window search's choice for the L frames from f on state `which` (blockcode.h): the
- * state before them is saved (rpl_codec_fork()) in its snapshot holder; two windows of
- * L / 2 and L - L / 2 are coded and measured (measure()), the state restored, one window of
- * L coded and measured; the halves win when their bytes scaled by equal_error() are fewer
- * than the one window's by SPLIT_MARGIN. The winner is the state's last coding: the one
- * window as it stands, the halves coded again after a second restore. Halves whose frame
- * fails the checks (RPL_ERR_RANGE) are not taken; the one window's failure is the chunk's.
- * The run's error sums keep the last coding's only when `measured`. */
-static int code_searched(rpl_block_coder *bc, int which, uint32_t f, uint32_t L, frame_run *r,
-                         int measured, rpl_diag *diag)
+/* A window's length (code_chunk()): chosen by the window search, or given: one window of L
+ * frames or two of L / 2 and L - L / 2. */
+enum { SPLIT_SEARCH = -1, SPLIT_NO = 0, SPLIT_YES = 1 };
+
+/* The error of the frames just put aside (aside.rec, aside.n of them, the first aside.f), as
+ * measure() would have summed it while they were coded: into *ang and *se. */
+static void measure_aside(rpl_block_coder *bc, double *ang, double *se)
 {
-    rpl_codec *c = &bc->cs[which], *snap = &bc->snap[which];
-    int st = snap_state(bc, which);
+    frame_run acc = {0};
+    const size_t n3 = 3 * (size_t)bc->cfg.a->mesh.nverts;
+    for (uint32_t t = 0; t < bc->aside.n; t++)
+        measure(bc, bc->aside.f + t, bc->aside.rec + n3 * t, &acc);
+    *ang = acc.angle;
+    *se = acc.sq_err;
+}
+
+/* Puts the one window's coding back after the halves were tried (code_searched()): the
+ * state after it (from its holder), its chunk into run r from mark m on, the run's counters
+ * as they were after it, and its frames' reconstructions and state hashes where end_frame()
+ * wrote them (the halves overwrote them). */
+static int restore_aside(rpl_block_coder *bc, int which, frame_run *r, const run_mark *m)
+{
+    int st = rpl_codec_fork(&bc->cs[which], &bc->kept[which]);
+    if (st < 0)
+        return st;
+    const window_aside *x = &bc->aside;
+    /* the run held it before: its arrays have the room */
+    memcpy(r->data + m->size, x->chunk, x->size);
+    r->end[m->nchunks] = m->size + x->size;
+    run_back_to(r, &x->after);
+    const rpl_encoder_params *par = bc->cfg.params;
+    const size_t n3 = 3 * (size_t)bc->cfg.a->mesh.nverts;
+    const int trial = which != bc->cur;
+    for (uint32_t t = 0; t < x->n; t++) {
+        const uint32_t f = x->f + t, i = m->n + t;
+        if (par->reconstruction)
+            memcpy(trial ? r->rec + n3 * i : par->reconstruction + n3 * f, x->rec + n3 * t,
+                   sizeof(float) * n3);
+        if (par->state_hashes)
+            memcpy(trial ? r->hash + 2 * (size_t)i : par->state_hashes + 2 * (size_t)f,
+                   x->hash + 2 * (size_t)t, 2 * sizeof *x->hash);
+    }
+    return RPL_OK;
+}
+
+/* Keeps the one window's coding aside (its chunk, the state after it, the run's counters)
+ * while code_searched() tries the halves. */
+static int put_aside(rpl_block_coder *bc, int which, const frame_run *r, const run_mark *m)
+{
+    window_aside *x = &bc->aside;
+    int st = holder(bc, bc->kept, bc->have_kept, which);
     if (st >= 0)
-        st = rpl_codec_fork(snap, c); /* the state before the frames */
+        st = rpl_codec_fork(&bc->kept[which], &bc->cs[which]);
+    if (st < 0)
+        return st;
+    const size_t size = r->size - m->size;
+    if (size > x->cap) {
+        uint8_t *d = realloc(x->chunk, size);
+        if (!d)
+            return RPL_ERR_NOMEM;
+        x->chunk = d;
+        x->cap = size;
+    }
+    memcpy(x->chunk, r->data + m->size, size);
+    x->size = size;
+    x->after = run_get_mark(r);
+    return RPL_OK;
+}
+
+/* The window search's choice for the L frames from f on state `which` (blockcode.h): the
+ * state before them is saved (rpl_codec_fork()) in its snapshot holder; one window of L is
+ * coded, its frames' reconstructions and hashes recorded (bc->aside); when the halves are
+ * worth a try (halves_worth_trying()), its coding is put aside (put_aside()), the state
+ * restored, two windows of L / 2 and L - L / 2 coded and measured, and the halves win when
+ * their bytes scaled by equal_error() against the one window's errors (measured from what
+ * was recorded) are fewer than its bytes by SPLIT_MARGIN; else the one window's coding is
+ * put back (restore_aside()): no window is coded a third time. Halves whose frame fails the
+ * checks (RPL_ERR_RANGE) are not taken; the one window's failure is the chunk's. The run's
+ * error sums hold the winner's only when `measured`. *split: whether the halves won. */
+static int code_searched(rpl_block_coder *bc, int which, uint32_t f, uint32_t L, frame_run *r,
+                         int measured, int *split, rpl_diag *diag)
+{
+    rpl_codec *c = &bc->cs[which];
+    int st = holder(bc, bc->snap, bc->have_snap, which);
+    if (st >= 0)
+        st = rpl_codec_fork(&bc->snap[which], c); /* the state before the frames */
     if (st < 0)
         return rpl_fail(diag, st, RPL_NOWHERE, "encode: window search at frame %u: %s", f,
                         rpl_strerror(st));
     const run_mark mark = run_get_mark(r);
     const uint32_t h = L / 2;
+    /* one window, its frames recorded */
     bc->searching = 1;
-    /* two halves */
+    bc->aside.f = f;
+    bc->aside.n = 0;
+    bc->aside.on = 1;
+    const uint64_t nz0 = bc->we[which].nz, nz_top0 = bc->we[which].nz_top;
+    st = code_window(bc, which, f, L, r, 0, diag);
+    bc->aside.on = 0;
+    if (st < 0) {
+        bc->searching = 0;
+        return st;
+    }
+    bc->stats.searches++;
+    double ang1 = 0, se1 = 0;
+    int halves = 0, tried = 0;
+    const double bytes1 = (double)run_bytes_from(r, mark.nchunks, mark.size);
+    if (halves_worth_trying(bytes1 / L, bc->last_bpf[which], bc->we[which].nz - nz0,
+                            bc->we[which].nz_top - nz_top0)) {
+        tried = 1;
+        measure_aside(bc, &ang1, &se1);
+        if ((st = put_aside(bc, which, r, &mark)) >= 0) {
+            run_back_to(r, &mark);
+            st = rpl_codec_fork(c, &bc->snap[which]);
+        }
+        if (st < 0) {
+            bc->searching = 0;
+            return rpl_fail(diag, st, RPL_NOWHERE, "encode: window search at frame %u: %s", f,
+                            rpl_strerror(st));
+        }
+        /* two halves */
+        rpl_diag hd;
+        rpl_diag_clear(&hd);
+        st = code_window(bc, which, f, h, r, 1, &hd);
+        if (st >= 0)
+            st = code_window(bc, which, f + h, L - h, r, 1, &hd);
+        if (st < 0 && st != RPL_ERR_RANGE) {
+            bc->searching = 0;
+            if (diag)
+                *diag = hd;
+            return st;
+        }
+        const double bytes2 = (double)run_bytes_from(r, mark.nchunks, mark.size);
+        halves = st >= 0 && bytes2 * SPLIT_MARGIN *
+                                    equal_error(r->angle - mark.angle, r->sq_err - mark.sq_err,
+                                                ang1, se1) < bytes1;
+        if (!halves && (st = restore_aside(bc, which, r, &mark)) < 0) {
+            bc->searching = 0;
+            return rpl_fail(diag, st, RPL_NOWHERE, "encode: window search at frame %u: %s", f,
+                            rpl_strerror(st));
+        }
+    }
+    bc->searching = 0;
+    *split = halves;
+    if (halves) {
+        bc->stats.splits++;
+        if (!measured) {
+            r->angle = mark.angle;
+            r->sq_err = mark.sq_err;
+        }
+    } else if (measured) {
+        if (!tried) /* the one window's errors, not measured yet */
+            measure_aside(bc, &ang1, &se1);
+        r->angle = mark.angle + ang1;
+        r->sq_err = mark.sq_err + se1;
+    }
+    report_frames(bc, which, f, L);
+    return RPL_OK;
+}
+
+/* Codes the L frames from f on state `which` as two windows of L / 2 and L - L / 2 (a window
+ * search's decision taken elsewhere: code_chunk()), or, when a frame of the halves fails the
+ * checks, as one window (the state restored from its snapshot holder first). *split: which
+ * of the two it was. */
+static int code_halves(rpl_block_coder *bc, int which, uint32_t f, uint32_t L, frame_run *r,
+                       int measured, int *split, rpl_diag *diag)
+{
+    int st = holder(bc, bc->snap, bc->have_snap, which);
+    if (st >= 0)
+        st = rpl_codec_fork(&bc->snap[which], &bc->cs[which]);
+    if (st < 0)
+        return rpl_fail(diag, st, RPL_NOWHERE, "encode: window at frame %u: %s", f,
+                        rpl_strerror(st));
+    const run_mark mark = run_get_mark(r);
+    const uint32_t h = L / 2;
     rpl_diag hd;
     rpl_diag_clear(&hd);
-    st = code_window(bc, which, f, h, r, 1, &hd);
+    bc->searching = 1; /* the frames are reported once they stand */
+    st = code_window(bc, which, f, h, r, measured, &hd);
     if (st >= 0)
-        st = code_window(bc, which, f + h, L - h, r, 1, &hd);
-    const int halves_ok = st >= 0;
-    if (st < 0 && st != RPL_ERR_RANGE) {
-        bc->searching = 0;
+        st = code_window(bc, which, f + h, L - h, r, measured, &hd);
+    bc->searching = 0;
+    *split = st >= 0;
+    if (st == RPL_ERR_RANGE) { /* one window instead */
+        run_back_to(r, &mark);
+        if ((st = rpl_codec_fork(&bc->cs[which], &bc->snap[which])) < 0)
+            return rpl_fail(diag, st, RPL_NOWHERE, "encode: window at frame %u: %s", f,
+                            rpl_strerror(st));
+        return code_window(bc, which, f, L, r, measured, diag);
+    }
+    if (st < 0) {
         if (diag)
             *diag = hd;
         return st;
     }
-    const double bytes2 = (double)run_bytes_from(r, mark.nchunks, mark.size);
-    const double ang2 = r->angle - mark.angle, se2 = r->sq_err - mark.sq_err;
-    run_back_to(r, &mark);
-    if ((st = rpl_codec_fork(c, snap)) < 0) {
-        bc->searching = 0;
-        return rpl_fail(diag, st, RPL_NOWHERE, "encode: window search at frame %u: %s", f,
-                        rpl_strerror(st));
-    }
-    /* one window */
-    st = code_window(bc, which, f, L, r, 1, diag);
-    bc->searching = 0;
-    if (st < 0)
-        return st;
-    const double bytes1 = (double)run_bytes_from(r, mark.nchunks, mark.size);
-    const int halves = halves_ok && bytes2 * SPLIT_MARGIN *
-                                        equal_error(ang2, se2, r->angle - mark.angle,
-                                                    r->sq_err - mark.sq_err) < bytes1;
-    bc->stats.searches++;
-    if (halves) {
-        run_back_to(r, &mark);
-        if ((st = rpl_codec_fork(c, snap)) < 0)
-            return rpl_fail(diag, st, RPL_NOWHERE, "encode: window search at frame %u: %s", f,
-                            rpl_strerror(st));
-        bc->stats.splits++;
-        if ((st = code_window(bc, which, f, h, r, measured, diag)) < 0)
-            return st;
-        return code_window(bc, which, f + h, L - h, r, measured, diag);
-    }
-    if (!measured) {
-        r->angle = mark.angle;
-        r->sq_err = mark.sq_err;
-    }
-    if (which == bc->cur) /* the frames were not reported while candidates */
-        for (uint32_t t = 1; bc->cfg.params->progress && t <= L; t++)
-            bc->cfg.params->progress(bc->cfg.params->progress_user, f + t, bc->cfg.a->nframes);
+    report_frames(bc, which, f, L);
     return RPL_OK;
 }
 
 /* Codes the next chunk of the block on state `which`, from frame f, at most `most` frames
- * (>= 1): a window of up to W frames (with the window search, of L = min(W, most) >= 4
- * frames: that window or two halves of it), or one frame. *done: its frames. */
+ * (>= 1): a window of up to W frames, or one frame. *done: its frames. With the window
+ * search, a window of L = min(W, most) >= 4 frames is that window or two halves of it:
+ * *split is the choice, made here when it is SPLIT_SEARCH on entry (code_searched()), else
+ * the caller's (SPLIT_NO, SPLIT_YES: a block trial's other branch decided the same frames)
+ * and set to what was coded. */
 static int code_chunk(rpl_block_coder *bc, int which, uint32_t f, uint32_t most, frame_run *r,
-                      int measured, uint32_t *done, rpl_diag *diag)
+                      int measured, int *split, uint32_t *done, rpl_diag *diag)
 {
     const rpl_codec *c = &bc->cs[which];
+    const int ask = *split;
+    *split = SPLIT_NO;
     if (!rpl_codec_windowed(c)) {
         *done = 1;
         return code_frame(bc, which, f, r, measured, diag);
     }
     *done = most < c->window ? most : c->window;
-    if (bc->cfg.window_search && *done >= 4)
-        return code_searched(bc, which, f, *done, r, measured, diag);
-    return code_window(bc, which, f, *done, r, measured, diag);
+    const uint32_t nchunks = r->nchunks;
+    const size_t size = r->size;
+    int st;
+    if (!bc->cfg.window_search || *done < 4 || ask == SPLIT_NO)
+        st = code_window(bc, which, f, *done, r, measured, diag);
+    else if (ask == SPLIT_YES)
+        st = code_halves(bc, which, f, *done, r, measured, split, diag);
+    else
+        st = code_searched(bc, which, f, *done, r, measured, split, diag);
+    /* the search's cue for the state's next window */
+    if (st >= 0)
+        bc->last_bpf[which] = (double)run_bytes_from(r, nchunks, size) / *done;
+    return st;
 }
 
 /* The BLCK tail of a block of kind `kind` on hierarchy h after hierarchy prev. */
@@ -602,7 +780,9 @@ static int code_frames(rpl_block_coder *bc, uint32_t f, uint32_t cnt, rpl_diag *
 {
     for (uint32_t i = 0; i < cnt;) {
         uint32_t done = 0;
-        int st = code_chunk(bc, bc->cur, f + i, cnt - i, &bc->run[bc->cur], 0, &done, diag);
+        int split = SPLIT_SEARCH;
+        int st = code_chunk(bc, bc->cur, f + i, cnt - i, &bc->run[bc->cur], 0, &split, &done,
+                            diag);
         if (st < 0)
             return st;
         i += done;
@@ -637,9 +817,10 @@ static int alt_state(rpl_block_coder *bc)
  * once). */
 #define TRIAL_EXTENSIONS 2
 
-/* Candidate pb: frames from its start coded as a cut on the other state and on in the open
- * block, chunk by chunk (frames, or windows of the same frames both ways), the cheaper at equal error kept (its bytes, its BLCK and transition
- * included, scaled by equal_error_factor()). The window: the candidate's frames (at most
+/* Candidate pb: frames from its start coded on in the open block and as a cut on the other
+ * state, chunk by chunk (frames, or windows of the same frames both ways: the open block's
+ * window search decides each), the cheaper at equal error kept (its bytes, its BLCK and
+ * transition included, scaled by equal_error_factor()). The window: the candidate's frames (at most
  * trial_frames), extended while the cut's frames alone are cheaper but the transition is not
  * yet paid, up to TRIAL_EXTENSIONS windows more, never into the next random-access block.
  * The window is not cut short when the cut starts badly: its first frames pay for the
@@ -685,8 +866,17 @@ static int trial(rpl_block_coder *bc, const rpl_plan_block *pb, rpl_diag *diag)
          * block's frames coded so far stand */
         rpl_diag cd;
         rpl_diag_clear(&cd);
-        uint32_t done = 0, done_on = 0;
-        if ((st = code_chunk(bc, alt, f0 + w, end - (f0 + w), rb, 1, &done, &cd)) < 0) {
+        /* the open block's window search decides the window for both branches (the same
+         * frames either way; the stream mostly keeps the open block's: on the shared
+         * sequences each branch searching its own agreed on 91 % of the windows, the others
+         * at the margin) */
+        uint32_t done = 0, done_cut = 0;
+        int split = SPLIT_SEARCH;
+        if ((st = code_chunk(bc, main, f0 + w, end - (f0 + w), ra, 1, &split, &done, diag)) < 0)
+            break;
+        w += done;
+        if ((st = code_chunk(bc, alt, f0 + w - done, done, rb, 1, &split, &done_cut, &cd)) <
+            0) {
             if (st == RPL_ERR_RANGE) {
                 st = RPL_OK;
                 bc->stats.refused_cuts++;
@@ -695,14 +885,11 @@ static int trial(rpl_block_coder *bc, const rpl_plan_block *pb, rpl_diag *diag)
             }
             break;
         }
-        if ((st = code_chunk(bc, main, f0 + w, done, ra, 1, &done_on, diag)) < 0)
-            break;
-        if (done_on != done) { /* both states are windowed or neither */
+        if (done_cut != done) { /* both states are windowed or neither */
             st = rpl_fail(diag, RPL_ERR_INVALID_ARG, RPL_NOWHERE,
                           "encode: block trial at frame %u: chunks differ", f0);
             break;
         }
-        w += done;
         if (f0 + w < end)
             continue;
         cost_on = run_bytes_from(ra, mark.nchunks, mark.size);
@@ -812,20 +999,32 @@ int rpl_block_coder_init(rpl_block_coder *bc, const rpl_block_coder_config *cfg,
     bc->cfg = *cfg;
     rpl_rc_enc_init(&bc->e);
     bc->prev = cfg->h0;
-    bc->vn0_frame = UINT32_MAX;
     int st = rpl_codec_init(&bc->cs[0], cfg->codec, cfg->h0, diag);
     if (st >= 0 && !(bc->blocks = calloc(cfg->a->nframes ? cfg->a->nframes : 1,
                                          sizeof *bc->blocks)))
         st = RPL_ERR_NOMEM;
-    if (st >= 0 && (cfg->trials || cfg->window_search)) {
-        const size_t n3 = 3 * (size_t)(cfg->a->mesh.nverts ? cfg->a->mesh.nverts : 1);
-        bc->vn0 = malloc(sizeof *bc->vn0 * n3);
-        bc->vn1 = malloc(sizeof *bc->vn1 * n3);
-        if (!bc->vn0 || !bc->vn1)
-            st = RPL_ERR_NOMEM;
-    }
     /* a window holds at most W frames, and no more than the animation has */
     const uint32_t W = bc->cs[0].window < cfg->a->nframes ? bc->cs[0].window : cfg->a->nframes;
+    if (st >= 0 && (cfg->trials || cfg->window_search)) {
+        /* the input's normals of a window's frames (one frame without windows): a trial's
+         * two branches and a search's candidates code the same frames, chunk by chunk */
+        const size_t n3 = 3 * (size_t)(cfg->a->mesh.nverts ? cfg->a->mesh.nverts : 1);
+        bc->nvn0 = W ? W : 1;
+        bc->vn0 = malloc(sizeof *bc->vn0 * n3 * bc->nvn0);
+        bc->vn0_frame = malloc(sizeof *bc->vn0_frame * bc->nvn0);
+        bc->vn1 = malloc(sizeof *bc->vn1 * n3);
+        if (!bc->vn0 || !bc->vn0_frame || !bc->vn1)
+            st = RPL_ERR_NOMEM;
+        for (uint32_t i = 0; st >= 0 && i < bc->nvn0; i++)
+            bc->vn0_frame[i] = UINT32_MAX;
+    }
+    if (st >= 0 && cfg->window_search && W) {
+        const size_t n3 = 3 * (size_t)(cfg->a->mesh.nverts ? cfg->a->mesh.nverts : 1);
+        bc->aside.rec = malloc(sizeof *bc->aside.rec * n3 * W);
+        bc->aside.hash = malloc(sizeof *bc->aside.hash * 2 * W);
+        if (!bc->aside.rec || !bc->aside.hash)
+            st = RPL_ERR_NOMEM;
+    }
     if (st >= 0 && W) {
         /* the window encoder, and a work per frame of a window (every pyramid of the stream
          * has HIER's level sizes: the geometry-free one sizes them) */
@@ -860,6 +1059,11 @@ void rpl_block_coder_free(rpl_block_coder *bc)
     rpl_codec_free(&bc->cs[1]);
     rpl_codec_free(&bc->snap[0]);
     rpl_codec_free(&bc->snap[1]);
+    rpl_codec_free(&bc->kept[0]);
+    rpl_codec_free(&bc->kept[1]);
+    free(bc->aside.rec);
+    free(bc->aside.hash);
+    free(bc->aside.chunk);
     rpl_win_encoder_free(&bc->we[0]);
     rpl_win_encoder_free(&bc->we[1]);
     for (uint32_t t = 0; t < bc->nww; t++)
@@ -871,6 +1075,7 @@ void rpl_block_coder_free(rpl_block_coder *bc)
     free(bc->tail);
     free(bc->blocks);
     free(bc->vn0);
+    free(bc->vn0_frame);
     free(bc->vn1);
     memset(bc, 0, sizeof *bc);
 }
