@@ -921,26 +921,27 @@ static void test_window_format_1_0(void **state)
     memset(&cl, 0, sizeof cl);
     rpl_stream_header h;
     assert_int_equal(rpl_container_parse(s, n, NULL, &h, list_chunks, &cl, NULL), 0);
-    /* the format-1.0 form: the header's last 4 bytes before its CRC (largest_chunk) go */
-    const size_t hs = (size_t)(s[10] | s[11] << 8);
-    assert_int_equal(s[9], 1);
+    /* the format-1.0 form: the header's fields after 1.0's (largest_chunk, 1.1, and the size
+     * announcement, 1.2: the header's last bytes before its CRC) go */
+    const size_t hs = (size_t)(s[10] | s[11] << 8), cut = 4 + (size_t)h.sizes_size;
+    assert_int_equal(s[9], 2);
     uint8_t *t = malloc(n);
     assert_non_null(t);
-    memcpy(t, s, hs - 8);
-    memcpy(t + hs - 8, s + hs - 4, n - (hs - 4));
+    memcpy(t, s, hs - 4 - cut);
+    memcpy(t + hs - 4 - cut, s + hs - 4, n - (hs - 4));
     t[9] = 0;
-    t[10] = (uint8_t)(hs - 4);
-    t[11] = (uint8_t)((hs - 4) >> 8);
-    rpl_store_le32(t + hs - 8, rpl_crc32c(0, t, hs - 8));
-    const size_t tn = n - 4;
+    t[10] = (uint8_t)(hs - cut);
+    t[11] = (uint8_t)((hs - cut) >> 8);
+    rpl_store_le32(t + hs - 4 - cut, rpl_crc32c(0, t, hs - 4 - cut));
+    const size_t tn = n - cut;
     for (uint32_t i = 0; i < cl.n; i++) {
         if (cl.id[i] != RPL_TAG_INDX)
             continue;
-        uint8_t *x = t + cl.offset[i] - 4, *pl = x + 8;
+        uint8_t *x = t + cl.offset[i] - cut, *pl = x + 8;
         const uint32_t nb = rpl_load_le32(pl);
         for (uint32_t b = 0; b < nb; b++) {
             uint8_t *e = pl + 4 + RPL_INDX_ENTRY_SIZE * (size_t)b;
-            rpl_store_le64(e + 8, rpl_load_le64(e + 8) - 4);
+            rpl_store_le64(e + 8, rpl_load_le64(e + 8) - cut);
         }
         rpl_store_le32(pl + cl.size[i], rpl_crc32c(0, x, 8 + (size_t)cl.size[i]));
     }
