@@ -729,6 +729,56 @@ static void decode_trickle(const uint8_t *s, size_t n, uint32_t nv, uint32_t nf,
     rpl_decoder_destroy(&d);
 }
 
+/* A window stream of a synthetic grid (gw x gh vertices, nf frames: synth_grid) at step 1e-3,
+ * windows of 4 frames (no long-term mode: the windows are the latency's), the given keyframe
+ * interval, with the encoder's reconstruction and per-frame state hashes, and room for a
+ * decode's (out, got) — what the lookahead tests decode and compare. */
+typedef struct win_case {
+    rpl_anim a;
+    uint32_t nv, nf;
+    size_t n3;               /* 3 nv nf: the floats of every frame */
+    float *recon, *out;      /* the encoder's frames; a decode's */
+    uint64_t *want, *got;    /* the encoder's state hashes, 2 per frame; a decode's */
+    uint8_t *s;
+    size_t n;
+    rpl_encode_stats es;
+} win_case;
+
+static void win_case_encode(win_case *w, uint32_t gw, uint32_t gh, uint32_t nf, uint32_t keyint)
+{
+    memset(w, 0, sizeof *w);
+    assert_int_equal(synth_grid(&w->a, gw, gh, nf), RPL_OK);
+    w->nv = w->a.mesh.nverts;
+    w->nf = w->a.nframes;
+    w->n3 = 3 * (size_t)w->nv * w->nf;
+    rpl_encoder_params p;
+    rpl_encoder_default_params(&p);
+    p.rel_step = 1e-3;
+    p.latency = 4;
+    p.long_term_lag = 0; /* windows of the latency */
+    p.keyframe_interval = keyint;
+    w->recon = malloc(sizeof(float) * w->n3);
+    w->out = malloc(sizeof(float) * w->n3);
+    w->want = malloc(sizeof(uint64_t) * 2 * w->nf);
+    w->got = malloc(sizeof(uint64_t) * 2 * w->nf);
+    assert_true(w->recon && w->out && w->want && w->got);
+    p.reconstruction = w->recon;
+    p.state_hashes = w->want;
+    rpl_diag dg;
+    rpl_diag_clear(&dg);
+    assert_int_equal(rpl_encode_anim(&w->a, &p, &w->s, &w->n, &w->es, &dg), RPL_OK);
+}
+
+static void win_case_free(win_case *w)
+{
+    free(w->s);
+    free(w->recon);
+    free(w->out);
+    free(w->want);
+    free(w->got);
+    rpl_anim_free(&w->a);
+}
+
 /* A window stream decoded as an engine does (the whole stream, or 64-byte pieces, pushed
  * before each read): every window is decoded ahead (a block's first as its I-frame is
  * handed out, the others a slice per frame of the window before them), and the frames and
@@ -738,27 +788,14 @@ static void test_lookahead(void **state)
 {
     (void)state;
     for (uint32_t keyint = 0; keyint <= 17; keyint += 17) {
-        rpl_anim a;
-        assert_int_equal(synth_grid(&a, 16, 12, 45), RPL_OK);
-        const uint32_t nv = a.mesh.nverts, nf = a.nframes;
-        const size_t n3 = 3 * (size_t)nv * nf;
-        rpl_encoder_params p;
-        rpl_encoder_default_params(&p);
-        p.rel_step = 1e-3;
-        p.latency = 4;
-        p.long_term_lag = 0; /* windows of the latency */
-        p.keyframe_interval = keyint;
-        float *recon = malloc(sizeof(float) * n3), *out = malloc(sizeof(float) * n3);
-        uint64_t *want = malloc(sizeof(uint64_t) * 2 * nf), *got = malloc(sizeof(uint64_t) * 2 * nf);
-        assert_true(recon && out && want && got);
-        p.reconstruction = recon;
-        p.state_hashes = want;
-        uint8_t *s = NULL;
-        size_t n = 0;
-        rpl_encode_stats es;
-        rpl_diag dg;
-        rpl_diag_clear(&dg);
-        assert_int_equal(rpl_encode_anim(&a, &p, &s, &n, &es, &dg), RPL_OK);
+        win_case w;
+        win_case_encode(&w, 16, 12, 45, keyint);
+        const uint32_t nv = w.nv, nf = w.nf;
+        const size_t n3 = w.n3, n = w.n;
+        const uint8_t *s = w.s;
+        float *recon = w.recon, *out = w.out;
+        uint64_t *want = w.want, *got = w.got;
+        const rpl_encode_stats es = w.es;
         uint32_t chunks = 0;
         rpl_stream_header h;
         assert_int_equal(rpl_container_parse(s, n, NULL, &h, count_fram, &chunks, NULL), 0);
@@ -784,12 +821,7 @@ static void test_lookahead(void **state)
         assert_memory_equal(out, recon, sizeof(float) * n3);
         print_message("# lookahead, keyint %u: %u blocks, %u windows, %zu bytes\n", keyint,
                       es.blocks, windows, n);
-        free(s);
-        free(recon);
-        free(out);
-        free(want);
-        free(got);
-        rpl_anim_free(&a);
+        win_case_free(&w);
     }
 }
 
@@ -805,27 +837,14 @@ static void test_lookahead_blocks(void **state)
     (void)state;
     static const uint32_t keyints[] = {5, 9, 13}; /* 40 frames: blocks of 5; 9 and 4; 13 and 1 */
     for (size_t v = 0; v < sizeof keyints / sizeof *keyints; v++) {
-        rpl_anim a;
-        assert_int_equal(synth_grid(&a, 14, 10, 40), RPL_OK);
-        const uint32_t nv = a.mesh.nverts, nf = a.nframes;
-        const size_t n3 = 3 * (size_t)nv * nf;
-        rpl_encoder_params p;
-        rpl_encoder_default_params(&p);
-        p.rel_step = 1e-3;
-        p.latency = 4;
-        p.long_term_lag = 0;
-        p.keyframe_interval = keyints[v];
-        float *recon = malloc(sizeof(float) * n3), *out = malloc(sizeof(float) * n3);
-        uint64_t *want = malloc(sizeof(uint64_t) * 2 * nf), *got = malloc(sizeof(uint64_t) * 2 * nf);
-        assert_true(recon && out && want && got);
-        p.reconstruction = recon;
-        p.state_hashes = want;
-        uint8_t *s = NULL;
-        size_t n = 0;
-        rpl_encode_stats es;
-        rpl_diag dg;
-        rpl_diag_clear(&dg);
-        assert_int_equal(rpl_encode_anim(&a, &p, &s, &n, &es, &dg), RPL_OK);
+        win_case w;
+        win_case_encode(&w, 14, 10, 40, keyints[v]);
+        const uint32_t nv = w.nv, nf = w.nf;
+        const size_t n3 = w.n3, n = w.n;
+        const uint8_t *s = w.s;
+        float *recon = w.recon, *out = w.out;
+        uint64_t *want = w.want, *got = w.got;
+        const rpl_encode_stats es = w.es;
         assert_int_equal(es.blocks, (nf + keyints[v] - 1) / keyints[v]);
         assert_int_equal(es.random_access_blocks, es.blocks);
         uint32_t chunks = 0;
@@ -864,12 +883,7 @@ static void test_lookahead_blocks(void **state)
         assert_memory_equal(out, recon, sizeof(float) * n3);
         print_message("# lookahead across blocks, keyint %u: %u blocks, %u windows, %zu bytes\n",
                       keyints[v], es.blocks, windows, n);
-        free(s);
-        free(recon);
-        free(out);
-        free(want);
-        free(got);
-        rpl_anim_free(&a);
+        win_case_free(&w);
     }
 }
 
@@ -899,24 +913,13 @@ static int list_chunks(void *ctx, const rpl_container_chunk *c)
 static void test_window_format_1_0(void **state)
 {
     (void)state;
-    rpl_anim a;
-    assert_int_equal(synth_grid(&a, 12, 10, 30), RPL_OK);
-    const uint32_t nv = a.mesh.nverts, nf = a.nframes;
-    const size_t n3 = 3 * (size_t)nv * nf;
-    rpl_encoder_params p;
-    rpl_encoder_default_params(&p);
-    p.rel_step = 1e-3;
-    p.latency = 4;
-    p.long_term_lag = 0;
-    p.keyframe_interval = 11;
-    float *recon = malloc(sizeof(float) * n3), *out = malloc(sizeof(float) * n3);
-    uint64_t *want = malloc(sizeof(uint64_t) * 2 * nf), *got = malloc(sizeof(uint64_t) * 2 * nf);
-    assert_true(recon && out && want && got);
-    p.reconstruction = recon;
-    p.state_hashes = want;
-    uint8_t *s = NULL;
-    size_t n = 0;
-    assert_int_equal(rpl_encode_anim(&a, &p, &s, &n, NULL, NULL), RPL_OK);
+    win_case w;
+    win_case_encode(&w, 12, 10, 30, 11);
+    const uint32_t nv = w.nv, nf = w.nf;
+    const size_t n3 = w.n3, n = w.n;
+    const uint8_t *s = w.s;
+    float *recon = w.recon, *out = w.out;
+    uint64_t *want = w.want, *got = w.got;
     chunk_list cl;
     memset(&cl, 0, sizeof cl);
     rpl_stream_header h;
@@ -957,12 +960,7 @@ static void test_window_format_1_0(void **state)
         assert_int_equal(late, 0);
     }
     free(t);
-    free(s);
-    free(recon);
-    free(out);
-    free(want);
-    free(got);
-    rpl_anim_free(&a);
+    win_case_free(&w);
 }
 
 /* The last FRAM chunk's offset and payload size (rpl_container_parse()'s callback). */
@@ -1027,6 +1025,28 @@ static void decode_ending(const uint8_t *s, size_t n, uint32_t nv, int engine, e
     rpl_decoder_destroy(&d);
 }
 
+/* Stream s with byte `at` of the chunk at `offset` (its 8-byte head and `size`-byte payload)
+ * changed by xor and the chunk's CRC repaired, decoded twice: reading ahead as an engine
+ * does and fed only when it asks. Fails unless both end alike (frames, code, byte,
+ * message); the ending into e. `what` names the change in the failure. */
+static void mutant_ending(const uint8_t *s, size_t n, uint32_t nv, uint64_t offset,
+                          uint32_t size, uint32_t at, uint8_t xor, const char *what, ending *e)
+{
+    uint8_t *m = malloc(n);
+    assert_non_null(m);
+    memcpy(m, s, n);
+    m[offset + at] ^= xor;
+    rpl_store_le32(m + offset + 8 + size, rpl_crc32c(0, m + offset, 8 + (size_t)size));
+    ending y;
+    decode_ending(m, n, nv, 1, e);
+    decode_ending(m, n, nv, 0, &y);
+    if (e->frames != y.frames || e->st != y.st || e->off != y.off || strcmp(e->msg, y.msg))
+        fail_msg("%s byte %u: read ahead %u frames, %d at %lld (\"%s\"); at once %u frames, %d "
+                 "at %lld (\"%s\")", what, at, e->frames, e->st, (long long)e->off, e->msg,
+                 y.frames, y.st, (long long)y.off, y.msg);
+    free(m);
+}
+
 /* An error in a window read ahead is reported after the frames before it, as without the
  * lookahead: a byte of the last window chunk changed (its CRC repaired, so the window's data
  * is what is wrong) ends the decode at the same frame with the same code, byte and message
@@ -1034,48 +1054,26 @@ static void decode_ending(const uint8_t *s, size_t n, uint32_t nv, int engine, e
 static void test_lookahead_errors(void **state)
 {
     (void)state;
-    rpl_anim a;
-    assert_int_equal(synth_grid(&a, 16, 12, 45), RPL_OK);
-    rpl_encoder_params p;
-    rpl_encoder_default_params(&p);
-    p.rel_step = 1e-3;
-    p.latency = 4;
-    p.long_term_lag = 0;
-    uint8_t *s = NULL;
-    size_t n = 0;
-    rpl_diag dg;
-    rpl_diag_clear(&dg);
-    assert_int_equal(rpl_encode_anim(&a, &p, &s, &n, NULL, &dg), RPL_OK);
+    win_case w;
+    win_case_encode(&w, 16, 12, 45, 0);
     last_fram l = {0, 0};
     rpl_stream_header h;
-    assert_int_equal(rpl_container_parse(s, n, NULL, &h, find_last_fram, &l, NULL), 0);
+    assert_int_equal(rpl_container_parse(w.s, w.n, NULL, &h, find_last_fram, &l, NULL), 0);
     assert_true(l.size > 8);
-    const uint32_t nv = a.mesh.nverts;
     unsigned errors = 0;
     for (uint32_t at = 1; at < l.size; at += 3) {
-        uint8_t *m = malloc(n);
-        assert_non_null(m);
-        memcpy(m, s, n);
-        m[l.offset + 8 + at] ^= 0xA5;
-        rpl_store_le32(m + l.offset + 8 + l.size, rpl_crc32c(0, m + l.offset, 8 + (size_t)l.size));
-        ending x, y;
-        decode_ending(m, n, nv, 1, &x);
-        decode_ending(m, n, nv, 0, &y);
-        if (x.frames != y.frames || x.st != y.st || x.off != y.off || strcmp(x.msg, y.msg))
-            fail_msg("byte %u of the last window: read ahead %u frames, %d at %lld (\"%s\"); "
-                     "at once %u frames, %d at %lld (\"%s\")", at, x.frames, x.st,
-                     (long long)x.off, x.msg, y.frames, y.st, (long long)y.off, y.msg);
+        ending x;
+        mutant_ending(w.s, w.n, w.nv, l.offset, l.size, 8 + at, 0xA5, "the last window's",
+                      &x);
         if (x.st < 0) {
             errors++;
-            assert_true(x.frames >= a.nframes - 4); /* every frame before the window */
+            assert_true(x.frames >= w.nf - 4); /* every frame before the window */
         }
-        free(m);
     }
     assert_true(errors > 0);
     print_message("# lookahead errors: %u of %u changed bytes of the last window refused\n",
                   errors, (l.size + 1) / 3);
-    free(s);
-    rpl_anim_free(&a);
+    win_case_free(&w);
 }
 
 /* An error in what is read across a block start (the next block's BLCK, its I-frame, its
@@ -1085,20 +1083,10 @@ static void test_lookahead_errors(void **state)
 static void test_lookahead_block_errors(void **state)
 {
     (void)state;
-    rpl_anim a;
-    assert_int_equal(synth_grid(&a, 14, 10, 24), RPL_OK);
-    rpl_encoder_params p;
-    rpl_encoder_default_params(&p);
-    p.rel_step = 1e-3;
-    p.latency = 4;
-    p.long_term_lag = 0;
-    p.keyframe_interval = 9; /* blocks of an I-frame and windows of 4 and 4 */
-    uint8_t *s = NULL;
-    size_t n = 0;
-    rpl_diag dg;
-    rpl_diag_clear(&dg);
-    assert_int_equal(rpl_encode_anim(&a, &p, &s, &n, NULL, &dg), RPL_OK);
-    const uint32_t nv = a.mesh.nverts;
+    win_case w;
+    win_case_encode(&w, 14, 10, 24, 9); /* blocks of an I-frame and windows of 4 and 4 */
+    const uint8_t *s = w.s;
+    const size_t n = w.n;
     /* block 1's BLCK (the second), its I-frame and its first window */
     chunk_list cl;
     memset(&cl, 0, sizeof cl);
@@ -1117,27 +1105,17 @@ static void test_lookahead_block_errors(void **state)
         for (uint32_t at = 0; at < 8 + x.size; at += at < 8 ? 1 : 2) {
             if (at >= 4 && at < 8)
                 continue; /* the length: the chunks after it would move */
-            uint8_t *m = malloc(n);
-            assert_non_null(m);
-            memcpy(m, s, n);
-            m[x.offset + at] ^= at < 4 ? 0x01 : 0x5A;
-            rpl_store_le32(m + x.offset + 8 + x.size, rpl_crc32c(0, m + x.offset, 8 + (size_t)x.size));
-            ending e1, e2;
-            decode_ending(m, n, nv, 1, &e1);
-            decode_ending(m, n, nv, 0, &e2);
-            if (e1.frames != e2.frames || e1.st != e2.st || e1.off != e2.off || strcmp(e1.msg, e2.msg))
-                fail_msg("chunk %u byte %u: read ahead %u frames, %d at %lld (\"%s\"); at once "
-                         "%u frames, %d at %lld (\"%s\")", k, at, e1.frames, e1.st,
-                         (long long)e1.off, e1.msg, e2.frames, e2.st, (long long)e2.off, e2.msg);
-            errors += e1.st < 0;
+            char what[32];
+            snprintf(what, sizeof what, "chunk %u's", k);
+            ending e;
+            mutant_ending(s, n, w.nv, x.offset, x.size, at, at < 4 ? 0x01 : 0x5A, what, &e);
+            errors += e.st < 0;
             tried++;
-            free(m);
         }
     }
     assert_true(errors > 0);
     print_message("# errors across a block start: %u of %u changed bytes refused\n", errors, tried);
-    free(s);
-    rpl_anim_free(&a);
+    win_case_free(&w);
 }
 
 /* On a golden stream itself (tests/golden/sphere-v3-format-1.2.rpl or, window,
