@@ -281,6 +281,15 @@ __attribute__((format(printf, 4, 5)))
 #endif
 static int fail(rpl_decoder *d, int code, int64_t offset, const char *fmt, ...)
 {
+    /* not the allocator but the cap refused an allocation: the cap of the stream's size
+     * announcement (the stream needs more than it announced: its hierarchies and pyramids
+     * are checked against the announcement too, this catches what exceeds it while it is
+     * built), or max_memory (a bound below the real need would do that; the model's checks
+     * before each phase normally come first) */
+    const int refused = code == RPL_ERR_NOMEM && d->mem.refused;
+    const int promise = refused && d->promised && d->mem.cap == d->promised;
+    if (refused)
+        code = promise ? RPL_ERR_FORMAT : RPL_ERR_LIMIT;
     /* reading or decoding ahead, the error is the frames' after those that wait: they are
      * handed out first (read_frame() raises it after them, raise_later()) */
     if (d->in_ahead)
@@ -291,32 +300,18 @@ static int fail(rpl_decoder *d, int code, int64_t offset, const char *fmt, ...)
     int k = snprintf(d->err_msg, sizeof d->err_msg, "byte %lld: ", (long long)offset);
     if (k < 0)
         k = 0;
-    if (code == RPL_ERR_NOMEM && d->mem.refused && d->promised &&
-        d->mem.cap == d->promised) {
-        /* the cap of the stream's size announcement refused it: the stream needs more than
-         * it announced (its hierarchies and pyramids are checked against the announcement
-         * too; this catches what exceeds it while it is built) */
-        code = RPL_ERR_FORMAT;
-        if (d->in_ahead)
-            d->later = code;
-        else
-            d->err = code;
-        snprintf(d->err_msg + k, sizeof d->err_msg - (size_t)k,
+    char *const msg = d->err_msg + k;
+    const size_t room = sizeof d->err_msg - (size_t)k;
+    if (promise) {
+        snprintf(msg, room,
                  "an allocation of %llu bytes would take the decoder's heap past the %llu "
                  "bytes the stream's size announcement allows (byte %u)",
                  (unsigned long long)d->mem.refused, (unsigned long long)d->promised,
                  d->sizes_at);
         return code;
     }
-    if (code == RPL_ERR_NOMEM && d->mem.refused) {
-        /* not the allocator: the cap refused an allocation (a bound below the real need
-         * would do that; the model's checks before each phase normally come first) */
-        code = RPL_ERR_LIMIT;
-        if (d->in_ahead)
-            d->later = code;
-        else
-            d->err = code;
-        snprintf(d->err_msg + k, sizeof d->err_msg - (size_t)k,
+    if (refused) {
+        snprintf(msg, room,
                  "an allocation of %llu bytes would take the decoder's heap past the limit "
                  "(max_memory) of %llu bytes", (unsigned long long)d->mem.refused,
                  (unsigned long long)d->params.max_memory);
@@ -324,7 +319,7 @@ static int fail(rpl_decoder *d, int code, int64_t offset, const char *fmt, ...)
     }
     va_list ap;
     va_start(ap, fmt);
-    vsnprintf(d->err_msg + k, sizeof d->err_msg - (size_t)k, fmt, ap);
+    vsnprintf(msg, room, fmt, ap);
     va_end(ap);
     return code;
 }
