@@ -37,45 +37,53 @@ static KINLINE KTARGET v4d KFN(splat)(double a)
  * (s->voff),
  * every lane's old position is read before any is written, and lane 0 is written last, so
  * its own value is the one that stays (the unused lane's sum, of weight-0 entries, is
- * dropped as in the reference). RELAX (step != 1) is a constant in each instance. */
+ * dropped as in the reference). */
 static KINLINE KTARGET void KFN(sweep_groups)(const rpl_sweep_plan *s, double step, double *x,
-                                             const double *base, const int RELAX)
+                                             const double *base, const int RELAX,
+                                             const int BASE)
 {
     const uint32_t *vo = s->voff, *nb = s->nbr;
     const double *w = s->w;
     const v4d om = KFN(splat)(1.0 - step), sp = KFN(splat)(step), zero = KFN(splat)(0.0);
-    uint32_t r0 = s->gstart[0];
-    for (uint32_t g = 0; g < s->ngroups; g++, vo += 4) {
-        const uint32_t r1 = s->gstart[g + 1], nr = r1 - r0;
-        r0 = r1;
+    const uint32_t *gs = s->gstart, *const gend = s->gstart + s->ngroups;
+    for (; gs < gend; gs++, vo += 4) {
+        const uint32_t nr = gs[1] - gs[0];
         const size_t v0 = vo[0], v1 = vo[1], v2 = vo[2], v3 = vo[3]; /* (unused: lane 0's) */
         v4d a = zero, b = zero, c = zero, d = zero;
-        if (base) {
+        if (BASE) {
             a = KFN(ld)(base + v0);
             b = KFN(ld)(base + v1);
             c = KFN(ld)(base + v2);
             d = KFN(ld)(base + v3);
         }
-        /* two entry rows per iteration: each sum still takes its products in row order */
-        uint32_t r = 0;
-        for (; r + 2 <= nr; r += 2, nb += 8, w += 8) {
-            a += KFN(splat)(w[0]) * KFN(ld)(x + nb[0]);
-            b += KFN(splat)(w[1]) * KFN(ld)(x + nb[1]);
-            c += KFN(splat)(w[2]) * KFN(ld)(x + nb[2]);
-            d += KFN(splat)(w[3]) * KFN(ld)(x + nb[3]);
-            a += KFN(splat)(w[4]) * KFN(ld)(x + nb[4]);
-            b += KFN(splat)(w[5]) * KFN(ld)(x + nb[5]);
-            c += KFN(splat)(w[6]) * KFN(ld)(x + nb[6]);
-            d += KFN(splat)(w[7]) * KFN(ld)(x + nb[7]);
+        /* four, then two, then one entry row per step: each sum still takes its products in
+         * row order (a lane's sum is one chain; the steps only save loop counting) */
+#define SWEEP_ROW_(k)                                                                         \
+    do {                                                                                      \
+        a += KFN(splat)(w[4 * (k)]) * KFN(ld)(x + nb[4 * (k)]);                               \
+        b += KFN(splat)(w[4 * (k) + 1]) * KFN(ld)(x + nb[4 * (k) + 1]);                       \
+        c += KFN(splat)(w[4 * (k) + 2]) * KFN(ld)(x + nb[4 * (k) + 2]);                       \
+        d += KFN(splat)(w[4 * (k) + 3]) * KFN(ld)(x + nb[4 * (k) + 3]);                       \
+    } while (0)
+        const uint32_t *const nbe = nb + 4 * (size_t)nr;
+        for (; nb + 16 <= nbe; nb += 16, w += 16) {
+            SWEEP_ROW_(0);
+            SWEEP_ROW_(1);
+            SWEEP_ROW_(2);
+            SWEEP_ROW_(3);
         }
-        if (r < nr) {
-            a += KFN(splat)(w[0]) * KFN(ld)(x + nb[0]);
-            b += KFN(splat)(w[1]) * KFN(ld)(x + nb[1]);
-            c += KFN(splat)(w[2]) * KFN(ld)(x + nb[2]);
-            d += KFN(splat)(w[3]) * KFN(ld)(x + nb[3]);
+        if (nb + 8 <= nbe) {
+            SWEEP_ROW_(0);
+            SWEEP_ROW_(1);
+            nb += 8;
+            w += 8;
+        }
+        if (nb < nbe) {
+            SWEEP_ROW_(0);
             nb += 4;
             w += 4;
         }
+#undef SWEEP_ROW_
         double *y0 = x + v0, *y1 = x + v1, *y2 = x + v2, *y3 = x + v3;
         if (RELAX) { /* (1 - step) y + step s, as put() */
             a = om * KFN(ld)(y0) + sp * a;
@@ -90,13 +98,21 @@ static KINLINE KTARGET void KFN(sweep_groups)(const rpl_sweep_plan *s, double st
     }
 }
 
+/* RELAX (step != 1) and BASE (base != NULL) are constants in each instance. */
 static KTARGET void KFN(sweep_run)(const rpl_sweep_plan *s, double step, double *x,
                                    const double *base)
 {
-    if (step != 1.0)
-        KFN(sweep_groups)(s, step, x, base, 1);
-    else
-        KFN(sweep_groups)(s, step, x, base, 0);
+    if (step != 1.0) {
+        if (base)
+            KFN(sweep_groups)(s, step, x, base, 1, 1);
+        else
+            KFN(sweep_groups)(s, step, x, base, 1, 0);
+    } else {
+        if (base)
+            KFN(sweep_groups)(s, step, x, base, 0, 1);
+        else
+            KFN(sweep_groups)(s, step, x, base, 0, 0);
+    }
 }
 
 /* sweep.c: rpl_sweep_base(). */
