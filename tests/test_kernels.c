@@ -6,9 +6,10 @@
  * subsets of several meshes with degenerate geometry that takes every fallback, whole
  * wavelet_only pyramids (analysis and synthesis, the codec's closed loop) and the decoder's
  * unit normals; the window encoder's forward transforms (encode/winforward.h) against
- * common/wintransform.h's rpl_win_forward() at every window length. The stride-4 C
- * reference is also compared with the stride-3 one, and the fourth double of every vertex
- * must stay 0. */
+ * common/wintransform.h's rpl_win_forward() at every window length, and the window
+ * decoder's residual trajectories (rpl_win_residual_sets()) against their reference. The
+ * stride-4 C reference is also compared with the stride-3 one, and the fourth double of
+ * every vertex must stay 0. */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -681,6 +682,65 @@ static void test_winforward_kernels(void **state)
         }
 }
 
+/* The window decoder's residual trajectories (common/wintransform.h), every set against the
+ * C reference (flags 0), bit for bit: both bases at every L, every nk, coefficients of sum
+ * |c| on either side of the 32-bit path's 2^16 bound (and at it), zeros among them, up to
+ * +-2^30 (the 64-bit path and its saturation), written with a row stride; what lies between
+ * the rows must stay untouched. */
+static void test_winresidual_kernels(void **state)
+{
+    (void)state;
+    find_sets();
+    rng_state = 0x243f6a8885a308d3ull;
+    static rpl_win_basis basis;
+    enum { STRIDE = 3 };
+    for (unsigned kind = 0; kind < RPL_WIN_KINDS; kind++)
+        for (uint32_t L = 1; L <= RPL_WIN_MAX; L++) {
+            rpl_win_basis_init(&basis, L, kind);
+            for (uint32_t nk = 0; nk <= L + 1; nk++)
+                for (int trial = 0; trial < 6; trial++) {
+                    int32_t c[RPL_WIN_MAX + 1];
+                    /* trial 0: small; 1: near the bound; 2: exactly 2^16 in total; 3: wide;
+                     * 4: +-2^30; 5: sparse */
+                    const uint32_t span[] = {64, 8192, 0, 1u << 20, 0, 4096};
+                    uint32_t left = 65536;
+                    for (uint32_t k = 0; k < RPL_WIN_MAX + 1; k++) {
+                        int32_t v;
+                        if (trial == 2) {
+                            v = (int32_t)(k + 1 < nk ? rnd_below(left / 2 + 1) : left);
+                            left -= (uint32_t)v;
+                        } else if (trial == 4) {
+                            v = (int32_t)(1 << 30) - (int32_t)rnd_below(3);
+                        } else {
+                            v = (int32_t)rnd_below(span[trial]);
+                            if (trial == 5 && rnd_below(3))
+                                v = 0;
+                        }
+                        c[k] = rnd_below(2) ? -v : v;
+                    }
+                    int32_t ref[RPL_WIN_MAX * STRIDE];
+                    for (uint32_t i = 0; i < RPL_WIN_MAX * STRIDE; i++)
+                        ref[i] = 0x5a5a5a5a;
+                    rpl_win_residual_sets(&basis, c, nk, ref, STRIDE, 0);
+                    for (unsigned set = 0; set < nsets; set++) {
+                        int32_t got[RPL_WIN_MAX * STRIDE];
+                        for (uint32_t i = 0; i < RPL_WIN_MAX * STRIDE; i++)
+                            got[i] = 0x5a5a5a5a;
+                        rpl_win_residual_sets(&basis, c, nk, got, STRIDE, sets[set]);
+                        assert_memory_equal(got, ref, sizeof got);
+                    }
+                    int32_t lib[RPL_WIN_MAX * STRIDE];
+                    for (uint32_t i = 0; i < RPL_WIN_MAX * STRIDE; i++)
+                        lib[i] = 0x5a5a5a5a;
+                    rpl_win_residual(&basis, c, nk, lib, STRIDE);
+                    assert_memory_equal(lib, ref, sizeof lib);
+                    for (uint32_t i = 0; i < RPL_WIN_MAX * STRIDE; i++)
+                        if (i % STRIDE || i / STRIDE >= L)
+                            assert_int_equal(ref[i], 0x5a5a5a5a);
+                }
+        }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -692,6 +752,7 @@ int main(void)
         cmocka_unit_test(test_pyramid_kernels),
         cmocka_unit_test(test_normal_kernels),
         cmocka_unit_test(test_winforward_kernels),
+        cmocka_unit_test(test_winresidual_kernels),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

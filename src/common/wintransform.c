@@ -3,7 +3,9 @@
 
 #include <math.h>
 #include <stddef.h>
+#include <string.h>
 
+#include "common/kernels.h" /* rpl_cpu_flags() */
 #include "common/pyramid.h" /* RPL_QUANT_MAX */
 
 _Static_assert(RPL_QUANT_MAX == (1 << 30), "rpl_win_value() clamps to RPL_QUANT_MAX");
@@ -96,8 +98,105 @@ void rpl_win_forward(const rpl_win_basis *w, const double *in, double *out)
     }
 }
 
-void rpl_win_residual(const rpl_win_basis *w, const int32_t *c, uint32_t nk, int32_t *r,
-                      size_t stride)
+/* rpl_win_residual()'s common case, 0 < nk <= L and sum_k |c[k]| < 2^16, exactly the same
+ * sums in 32 bits: |b| <= 1.16 * 2^14, so |s| < 2^16 * 1.16 * 2^14 < 2^31 - 2^(sh - 1).
+ * Returns 0 (nothing written) when sum_k |c[k]| >= 2^16: the caller sums in 64 bits. The
+ * sums go frequency by frequency over all RPL_WIN_MAX frames (the table is 0 beyond L), which
+ * compilers vectorise; floor((s + half) / 2^sh) without shifting a negative value: s offset by
+ * 2^31 (no wrap). The C reference. */
+static int residual_small_c(const rpl_win_basis *w, const int32_t *c, uint32_t nk, int32_t *r,
+                            size_t stride)
+{
+    const uint32_t L = w->len;
+    const unsigned sh = RPL_WIN_BASIS_BITS - RPL_WIN_FRAC;
+    uint32_t mag = 0; /* sum of |c[k]|, saturated at 2^16 */
+    for (uint32_t k = 0; k < nk && mag < 65536u; k++)
+        mag += c[k] < 0 ? (uint32_t)-(int64_t)c[k] : (uint32_t)c[k];
+    if (mag >= 65536u)
+        return 0;
+    int32_t s[RPL_WIN_MAX] = {0};
+    for (uint32_t k = 0; k < nk; k++) {
+        const int32_t ck = c[k];
+        if (!ck) /* many within the coded groups */
+            continue;
+        const int32_t *bk = w->b[k];
+        for (uint32_t t = 0; t < RPL_WIN_MAX; t++)
+            s[t] += ck * bk[t];
+    }
+    const uint32_t off = (uint32_t)1 << 31, half = (uint32_t)1 << (sh - 1);
+    const int32_t back = (int32_t)(off >> sh);
+    for (uint32_t t = 0; t < L; t++)
+        r[(size_t)t * stride] = (int32_t)((((uint32_t)s[t] + off + half) >> sh)) - back;
+    return 1;
+}
+
+#if RPL_KERNELS_AVX2
+/* The 32-byte vectors never cross this file's functions. */
+#pragma GCC diagnostic ignored "-Wpsabi"
+
+typedef uint32_t v8u __attribute__((vector_size(32)));
+
+/* residual_small_c() on AVX2: the four vectors of 8 frames hold the same sums, in unsigned
+ * (wrapping) lanes, whose low 32 bits are the reference's int32 products and sums whenever
+ * those do not overflow, which the magnitude test guarantees before anything is written.
+ * The magnitude is summed in the same pass over k, each |c[k]| capped at 2^16 (at most 32
+ * terms: no wrap), so the test decides as the reference's saturated sum does. */
+__attribute__((target("avx2"))) static int residual_small_avx2(const rpl_win_basis *w,
+                                                               const int32_t *c, uint32_t nk,
+                                                               int32_t *r, size_t stride)
+{
+    const uint32_t L = w->len;
+    const unsigned sh = RPL_WIN_BASIS_BITS - RPL_WIN_FRAC;
+    v8u s0 = {0}, s1 = s0, s2 = s0, s3 = s0;
+    uint32_t mag = 0;
+    for (uint32_t k = 0; k < nk; k++) {
+        const int32_t ck = c[k];
+        const uint32_t a = ck < 0 ? 0u - (uint32_t)ck : (uint32_t)ck;
+        mag += a < 65536u ? a : 65536u;
+        if (!ck)
+            continue;
+        v8u b0, b1, b2, b3;
+        memcpy(&b0, w->b[k], sizeof b0);
+        memcpy(&b1, w->b[k] + 8, sizeof b1);
+        memcpy(&b2, w->b[k] + 16, sizeof b2);
+        memcpy(&b3, w->b[k] + 24, sizeof b3);
+        const uint32_t u = (uint32_t)ck;
+        s0 += u * b0;
+        s1 += u * b1;
+        s2 += u * b2;
+        s3 += u * b3;
+    }
+    if (mag >= 65536u)
+        return 0;
+    const uint32_t off = (uint32_t)1 << 31, half = (uint32_t)1 << (sh - 1);
+    const uint32_t back = off >> sh;
+    /* (x + off + half) >> sh, minus back, in uint32: the reference's int32 bits */
+    s0 = ((s0 + (off + half)) >> sh) - back;
+    s1 = ((s1 + (off + half)) >> sh) - back;
+    s2 = ((s2 + (off + half)) >> sh) - back;
+    s3 = ((s3 + (off + half)) >> sh) - back;
+    uint32_t v[RPL_WIN_MAX];
+    memcpy(v, &s0, sizeof s0);
+    memcpy(v + 8, &s1, sizeof s1);
+    memcpy(v + 16, &s2, sizeof s2);
+    memcpy(v + 24, &s3, sizeof s3);
+    /* four frames per step (the stores are strided: a row per frame) */
+    uint32_t t = 0;
+    int32_t *o = r;
+    for (; t + 4 <= L; t += 4, o += 4 * stride) {
+        o[0] = (int32_t)v[t];
+        o[stride] = (int32_t)v[t + 1];
+        o[2 * stride] = (int32_t)v[t + 2];
+        o[3 * stride] = (int32_t)v[t + 3];
+    }
+    for (; t < L; t++, o += stride)
+        o[0] = (int32_t)v[t];
+    return 1;
+}
+#endif
+
+void rpl_win_residual_sets(const rpl_win_basis *w, const int32_t *c, uint32_t nk, int32_t *r,
+                           size_t stride, unsigned flags)
 {
     const uint32_t L = w->len;
     const unsigned sh = RPL_WIN_BASIS_BITS - RPL_WIN_FRAC;
@@ -109,29 +208,16 @@ void rpl_win_residual(const rpl_win_basis *w, const int32_t *c, uint32_t nk, int
             r[(size_t)t * stride] = 0;
         return;
     }
-    uint32_t mag = 0; /* sum of |c[k]|, saturated at 2^16 */
-    for (uint32_t k = 0; k < nk && mag < 65536u; k++)
-        mag += c[k] < 0 ? (uint32_t)-(int64_t)c[k] : (uint32_t)c[k];
-    if (mag < 65536u) {
-        /* the common case, exactly the same sums in 32 bits: |b| <= 1.16 * 2^14, so
-         * |s| < 2^16 * 1.16 * 2^14 < 2^31 - 2^(sh - 1); frequency by frequency over all
-         * RPL_WIN_MAX frames (the table is 0 beyond L), which compilers vectorise. floor((s +
-         * half) / 2^sh) without shifting a negative value: s offset by 2^31 (no wrap) */
-        int32_t s[RPL_WIN_MAX] = {0};
-        for (uint32_t k = 0; k < nk; k++) {
-            const int32_t ck = c[k];
-            if (!ck) /* many within the coded groups */
-                continue;
-            const int32_t *bk = w->b[k];
-            for (uint32_t t = 0; t < RPL_WIN_MAX; t++)
-                s[t] += ck * bk[t];
-        }
-        const uint32_t off = (uint32_t)1 << 31, half = (uint32_t)1 << (sh - 1);
-        const int32_t back = (int32_t)(off >> sh);
-        for (uint32_t t = 0; t < L; t++)
-            r[(size_t)t * stride] = (int32_t)((((uint32_t)s[t] + off + half) >> sh)) - back;
+    int done;
+#if RPL_KERNELS_AVX2
+    if ((flags & RPL_CPU_AVX2) && (rpl_cpu_flags() & RPL_CPU_AVX2))
+        done = residual_small_avx2(w, c, nk, r, stride);
+    else
+#endif
+        done = residual_small_c(w, c, nk, r, stride);
+    (void)flags;
+    if (done)
         return;
-    }
     /* floor((s + half) / 2^sh) without shifting a negative value: s is offset by 2^62
      * (|s| < 2^50: 32 terms of at most 2^30 * 2^14) */
     const uint64_t off = (uint64_t)1 << 62, half = (uint64_t)1 << (sh - 1);
@@ -144,6 +230,12 @@ void rpl_win_residual(const rpl_win_basis *w, const int32_t *c, uint32_t nk, int
         r[(size_t)t * stride] =
             (int32_t)(x > RPL_WIN_RES_MAX ? RPL_WIN_RES_MAX : x < -RPL_WIN_RES_MAX ? -RPL_WIN_RES_MAX : x);
     }
+}
+
+void rpl_win_residual(const rpl_win_basis *w, const int32_t *c, uint32_t nk, int32_t *r,
+                      size_t stride)
+{
+    rpl_win_residual_sets(w, c, nk, r, stride, RPL_CPU_ALL);
 }
 
 void rpl_win_inverse(const rpl_win_basis *w, const int32_t *c, uint32_t nk, const int32_t *pred,

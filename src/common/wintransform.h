@@ -66,6 +66,13 @@ void rpl_win_forward(const rpl_win_basis *w, const double *in, double *out);
 void rpl_win_residual(const rpl_win_basis *w, const int32_t *c, uint32_t nk, int32_t *r,
                       size_t stride);
 
+/** rpl_win_residual() computed with the kernel sets flags allows (common/kernels.h:
+ * flags & rpl_cpu_flags(); 0: the C reference; rpl_win_residual() allows them all, and on
+ * x86-64 sums in AVX2 when the CPU has it): the same values whatever the flags
+ * (tests/test_kernels compares every set with the reference). Reentrant, no allocation. */
+void rpl_win_residual_sets(const rpl_win_basis *w, const int32_t *c, uint32_t nk, int32_t *r,
+                           size_t stride, unsigned flags);
+
 /** Largest residual magnitude (rpl_win_residual()). */
 #define RPL_WIN_RES_MAX INT32_MAX
 
