@@ -7,9 +7,9 @@
  * wavelet_only pyramids (analysis and synthesis, the codec's closed loop) and the decoder's
  * unit normals; the window encoder's forward transforms (encode/winforward.h) against
  * common/wintransform.h's rpl_win_forward() at every window length, and the window
- * decoder's residual trajectories (rpl_win_residual_sets()) against their reference. The
- * stride-4 C reference is also compared with the stride-3 one, and the fourth double of
- * every vertex must stay 0. */
+ * decoder's residual trajectories and frame values (rpl_win_residual_sets(),
+ * rpl_win_frame_sets()) against their reference. The stride-4 C reference is also
+ * compared with the stride-3 one, and the fourth double of every vertex must stay 0. */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -28,6 +28,7 @@
 #include "common/quant.h"
 #include "common/sweep.h"
 #include "common/topology.h"
+#include "common/winmodel.h"
 #include "encode/decimate.h"
 #include "encode/winforward.h"
 #include "synth.h"
@@ -741,6 +742,64 @@ static void test_winresidual_kernels(void **state)
         }
 }
 
+/* A window frame's values (common/winmodel.h rpl_win_frame_sets()), every set against the C
+ * reference: bands of each mode (rotated over the bands) and of lengths with and without a
+ * tail of the vector step, predictions up to +-2^30 and residuals over the whole int32
+ * range (so that p + r wraps 32 bits both ways, and lands on and beyond the clamp). */
+static void test_winframe_kernels(void **state)
+{
+    (void)state;
+    find_sets();
+    rng_state = 0x13198a2e03707344ull;
+    enum { NCOEF = 37, LAG = 3, FRAMES = 3 };
+    static const size_t band_start[] = {0, 1, 6, 14, 30, 37};
+    static int32_t res[FRAMES * 3 * NCOEF], prev[3 * NCOEF], prev2[3 * NCOEF],
+        ring[LAG * 3 * NCOEF];
+    rpl_coef_model m;
+    memset(&m, 0, sizeof m);
+    m.nbands = 5;
+    m.ncoef = NCOEF;
+    m.band_start = (size_t *)band_start;
+    m.prev = prev;
+    m.prev2 = prev2;
+    m.ring = ring;
+    m.lag = LAG;
+    rpl_win_store st;
+    memset(&st, 0, sizeof st);
+    st.res = res;
+    st.ncoef = NCOEF;
+    st.cap = FRAMES;
+    st.nwin = 1;
+    st.frames = FRAMES;
+    st.win[0].len = FRAMES;
+    st.win[0].row = 0;
+    const int32_t qext[] = {RPL_QUANT_MAX, -RPL_QUANT_MAX, 0, 1, -1};
+    const int32_t rext[] = {INT32_MAX, -INT32_MAX, RPL_QUANT_MAX, -RPL_QUANT_MAX, 0, 1};
+    for (int trial = 0; trial < 40; trial++) {
+        for (size_t i = 0; i < 3 * NCOEF; i++) {
+            prev[i] = trial % 4 ? (int32_t)(rnd() >> 33) - (1 << 30) : qext[rnd_below(5)];
+            prev2[i] = (int32_t)(rnd() >> 33) - (1 << 30);
+        }
+        for (size_t i = 0; i < LAG * 3 * NCOEF; i++)
+            ring[i] = trial % 3 ? (int32_t)(rnd() >> 33) - (1 << 30) : qext[rnd_below(5)];
+        for (size_t i = 0; i < FRAMES * 3 * NCOEF; i++)
+            res[i] = trial % 2 ? (int32_t)(uint32_t)rnd() : rext[rnd_below(6)];
+        for (uint32_t b = 0; b < m.nbands; b++)
+            st.win[0].mode[b] = (uint8_t)((b + (uint32_t)trial) % 4);
+        m.t = (uint32_t)trial;
+        const uint32_t t = (uint32_t)trial % FRAMES;
+        int32_t ref[3 * NCOEF], got[3 * NCOEF];
+        rpl_win_frame_sets(&st, 0, t, &m, ref, 0);
+        for (unsigned set = 0; set < nsets; set++) {
+            memset(got, 0x5a, sizeof got);
+            rpl_win_frame_sets(&st, 0, t, &m, got, sets[set]);
+            assert_memory_equal(got, ref, sizeof got);
+        }
+        rpl_win_frame(&st, 0, t, &m, got);
+        assert_memory_equal(got, ref, sizeof got);
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -753,6 +812,7 @@ int main(void)
         cmocka_unit_test(test_normal_kernels),
         cmocka_unit_test(test_winforward_kernels),
         cmocka_unit_test(test_winresidual_kernels),
+        cmocka_unit_test(test_winframe_kernels),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -6,7 +6,12 @@
 
 #include <ripple/common.h>
 
+#include "common/kernels.h"      /* rpl_cpu_flags() */
 #include "common/payload_hier.h" /* RPL_HIER_MAX_LEVELS */
+
+#if RPL_KERNELS_AVX2
+#include <immintrin.h>
+#endif
 
 void rpl_win_model_free(rpl_win_model *wm)
 {
@@ -304,16 +309,69 @@ static WIN_INLINE void frame_band(size_t i0, size_t i1, const int32_t *r, const 
     }
 }
 
+#if RPL_KERNELS_AVX2
+/* frame_band() of a mode whose prediction is a value per entry (p; NULL: 0, intra) on AVX2,
+ * eight entries per step, the same integers: p + r in wrapping 32-bit lanes, and where that
+ * wrapped (p and r of one sign, the sum of the other) the true sum is beyond +-2^31, so
+ * beyond +-2^30 on r's side (|p| <= 2^30): the lane takes r's extreme; then the clamp to
+ * +-2^30 (rpl_win_value()). The tail entries by the reference. */
+__attribute__((target("avx2"))) static void values_avx2(size_t i0, size_t i1, const int32_t *r,
+                                                        const int32_t *p, int32_t *row)
+{
+    const __m256i hi = _mm256_set1_epi32(RPL_QUANT_MAX), lo = _mm256_set1_epi32(-RPL_QUANT_MAX);
+    const __m256i top = _mm256_set1_epi32(INT32_MAX);
+    size_t i = i0;
+    for (; i + 8 <= i1; i += 8) {
+        const __m256i rv = _mm256_loadu_si256((const __m256i *)(r + i));
+        __m256i v = rv;
+        if (p) {
+            const __m256i pv = _mm256_loadu_si256((const __m256i *)(p + i));
+            v = _mm256_add_epi32(pv, rv);
+            const __m256i wrap = _mm256_and_si256(_mm256_xor_si256(pv, v),
+                                                  _mm256_xor_si256(rv, v));
+            /* r's extreme: INT32_MAX for r >= 0, INT32_MIN for r < 0 */
+            const __m256i ext = _mm256_xor_si256(_mm256_srai_epi32(rv, 31), top);
+            v = _mm256_castps_si256(_mm256_blendv_ps(_mm256_castsi256_ps(v),
+                                                     _mm256_castsi256_ps(ext),
+                                                     _mm256_castsi256_ps(wrap)));
+        }
+        v = _mm256_max_epi32(_mm256_min_epi32(v, hi), lo);
+        _mm256_storeu_si256((__m256i *)(row + i), v);
+    }
+    for (; i < i1; i++)
+        row[i] = rpl_win_value(p ? p[i] : 0, r[i]);
+}
+#endif
+
 void rpl_win_frame(const rpl_win_store *s, uint32_t w, uint32_t t, const rpl_coef_model *m,
                    int32_t *row)
+{
+    rpl_win_frame_sets(s, w, t, m, row, RPL_CPU_ALL);
+}
+
+void rpl_win_frame_sets(const rpl_win_store *s, uint32_t w, uint32_t t, const rpl_coef_model *m,
+                        int32_t *row, unsigned flags)
 {
     const rpl_win_coded *x = &s->win[w];
     const size_t n3 = 3 * m->ncoef;
     const int32_t *r = s->res + (size_t)(x->row + t) * n3;
     const int32_t *lt = m->lag ? m->ring + (size_t)(m->t % m->lag) * n3 : NULL;
     const int32_t *q1 = m->prev, *q2 = m->prev2;
+    int avx2 = 0;
+#if RPL_KERNELS_AVX2
+    avx2 = (flags & RPL_CPU_AVX2) && (rpl_cpu_flags() & RPL_CPU_AVX2);
+#endif
+    (void)flags;
     for (uint32_t b = 0; b < m->nbands; b++) {
         const size_t i0 = 3 * m->band_start[b], i1 = 3 * m->band_start[b + 1];
+#if RPL_KERNELS_AVX2
+        if (avx2 && x->mode[b] != RPL_COEF_LINEAR) {
+            values_avx2(i0, i1, r, x->mode[b] == RPL_COEF_INTRA ? NULL
+                                   : x->mode[b] == RPL_COEF_DELTA ? q1 : lt, row);
+            continue;
+        }
+#endif
+        (void)avx2;
         switch (x->mode[b]) {
         case RPL_COEF_INTRA:
             frame_band(i0, i1, r, q1, q2, lt, t, row, RPL_COEF_INTRA);

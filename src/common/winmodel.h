@@ -275,4 +275,11 @@ int rpl_win_decode_part(rpl_win_model *wm, const rpl_coef_model *m, rpl_rc_dec *
 void rpl_win_frame(const rpl_win_store *s, uint32_t w, uint32_t t, const rpl_coef_model *m,
                    int32_t *row);
 
+/** rpl_win_frame() computed with the kernel sets flags allows (common/kernels.h: flags &
+ * rpl_cpu_flags(); 0: the C reference; rpl_win_frame() allows them all, and on x86-64 adds
+ * the intra, delta and long-term bands in AVX2 when the CPU has it): the same values
+ * whatever the flags (tests/test_kernels compares the sets). No allocation. */
+void rpl_win_frame_sets(const rpl_win_store *s, uint32_t w, uint32_t t, const rpl_coef_model *m,
+                        int32_t *row, unsigned flags);
+
 #endif
