@@ -118,10 +118,19 @@ static KTARGET void KFN(sweep_run)(const rpl_sweep_plan *s, double step, double 
 /* sweep.c: rpl_sweep_base(). */
 static KTARGET void KFN(sweep_base)(const rpl_sweep_plan *s, const double *x, double *base)
 {
+    const uint32_t *nb = s->bnbr;
+    const double *w = s->bw;
     for (uint32_t i = 0; i < s->nbase; i++) {
         v4d acc = KFN(splat)(0.0);
-        for (uint32_t j = s->bstart[i]; j < s->bstart[i + 1]; j++)
-            acc += KFN(splat)(s->bw[j]) * KFN(ld)(x + s->bnbr[j]);
+        /* two entries per step, in row order (one chain) */
+        uint32_t j = s->bstart[i];
+        const uint32_t e = s->bstart[i + 1];
+        for (; j + 2 <= e; j += 2) {
+            acc += KFN(splat)(w[j]) * KFN(ld)(x + nb[j]);
+            acc += KFN(splat)(w[j + 1]) * KFN(ld)(x + nb[j + 1]);
+        }
+        if (j < e)
+            acc += KFN(splat)(w[j]) * KFN(ld)(x + nb[j]);
         KFN(st)(base + 4 * (size_t)s->bvert[i], acc);
     }
 }
@@ -129,10 +138,19 @@ static KTARGET void KFN(sweep_base)(const rpl_sweep_plan *s, const double *x, do
 /* sweep.c: rpl_start_run(). */
 static KTARGET void KFN(start_run)(const rpl_start_plan *s, double *x)
 {
+    const uint32_t *nb = s->nbr;
+    const double *w = s->w;
     for (uint32_t i = 0; i < s->n; i++) {
         v4d acc = KFN(splat)(0.0);
-        for (uint32_t j = s->start[i]; j < s->start[i + 1]; j++)
-            acc += KFN(splat)(s->w[j]) * KFN(ld)(x + 4 * (size_t)s->nbr[j]);
+        /* two entries per step, in row order (one chain) */
+        uint32_t j = s->start[i];
+        const uint32_t e = s->start[i + 1];
+        for (; j + 2 <= e; j += 2) {
+            acc += KFN(splat)(w[j]) * KFN(ld)(x + 4 * (size_t)nb[j]);
+            acc += KFN(splat)(w[j + 1]) * KFN(ld)(x + 4 * (size_t)nb[j + 1]);
+        }
+        if (j < e)
+            acc += KFN(splat)(w[j]) * KFN(ld)(x + 4 * (size_t)nb[j]);
         KFN(st)(x + 4 * (size_t)s->vert[i], acc);
     }
 }
