@@ -57,6 +57,11 @@
 /** The frequency group of frequency k (0, 1, 2-3, 4-7, 8-15, 16-31). */
 static inline unsigned rpl_win_group(uint32_t k)
 {
+    /* the bit length of k: a table for a window's frequencies (the decoder asks per symbol) */
+    static const uint8_t bits[32] = {0, 1, 2, 2, 3, 3, 3, 3, 4, 4, 4, 4, 4, 4, 4, 4,
+                                     5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5};
+    if (k < 32)
+        return bits[k];
     unsigned g = 0;
     while (k) {
         g++;
