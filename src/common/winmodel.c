@@ -312,8 +312,8 @@ static WIN_INLINE void frame_band(size_t i0, size_t i1, const int32_t *r, const 
 #if RPL_KERNELS_AVX2
 /* frame_band() of a mode whose prediction is a value per entry (p; NULL: 0, intra) on AVX2,
  * eight entries per step, the same integers: p + r in wrapping 32-bit lanes, and where that
- * wrapped (p and r of one sign, the sum of the other) the true sum is beyond +-2^31, so
- * beyond +-2^30 on r's side (|p| <= 2^30): the lane takes r's extreme; then the clamp to
+ * wrapped (p and r of one sign, the sum of the other) the true sum lies beyond the int32
+ * range on r's side, so beyond the clamp: the lane takes r's extreme; then the clamp to
  * +-2^30 (rpl_win_value()). The tail entries by the reference. */
 __attribute__((target("avx2"))) static void values_avx2(size_t i0, size_t i1, const int32_t *r,
                                                         const int32_t *p, int32_t *row)
