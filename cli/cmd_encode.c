@@ -305,6 +305,7 @@ int cmd_encode(int argc, char **argv)
         json_uint(&j, "delta_bands", s.delta_bands);
         json_uint(&j, "linear_bands", s.linear_bands);
         json_uint(&j, "long_bands", s.long_bands);
+        json_uint(&j, "other_basis_bands", s.other_basis_bands);
         json_uint(&j, "long_term_lag", s.long_term_lag);
         json_uint(&j, "window", s.window);
         json_uint(&j, "window_searches", s.window_searches);
@@ -367,6 +368,12 @@ int cmd_encode(int argc, char **argv)
                    "decided, %u cut in two)\n", s.window, s.window_searches, s.window_splits);
         else if (s.window)
             printf("  latency: P-frames in windows of up to %u frames\n", s.window);
+        if (s.window && c.verbose)
+            printf("  window bases: %llu of %llu bands in the basis their mode does not "
+                   "usually take\n",
+                   (unsigned long long)s.other_basis_bands,
+                   (unsigned long long)(s.intra_bands + s.delta_bands + s.linear_bands +
+                                        s.long_bands));
         printf("  error bound per vertex %g\n", s.max_error_bound);
         if (have_metrics)
             printf("  decoded: KG %.4f, RMS %.3g, max %.3g of the diagonal, normals %.3f deg mean "

@@ -182,9 +182,12 @@ static void check_golden(const char *name, const encoded *e)
  * the encoder writes at --latency 0. sphere-v3-format-1.1.rpl, the same stream in format
  * 1.1 (before the header announced its sizes), and sphere-v3.rpl, in format 1.0 (before
  * the header said its largest chunk), must keep decoding (here and test_golden_old). Codec
- * v4's window coding by tests/golden/sphere-v4-window-format-1.2.rpl: the same sphere in
- * one block at latency 4, its P-frames in a window of 4 frames and one of 1
- * (sphere-v4-window.rpl: in format 1.1). */
+ * v5's window coding by tests/golden/sphere-v5-window-format-1.2.rpl: the same sphere in
+ * one block at latency 4, its P-frames in a window of 4 frames and one of 1, each window
+ * band's basis coded. Codec v4's (the basis fixed by the mode), the same input through the
+ * v4 encoder, sphere-v4-window-format-1.2.rpl (and sphere-v4-window.rpl, format 1.1), must
+ * keep decoding to frames of the CRC-32C below (the v4 encoder's reconstruction; the v5
+ * encoder may choose other bases, so it need not be v5's). */
 #define GOLDEN_KEYINT 2
 #define GOLDEN_LATENCY 4
 static void golden_encode(encoded *e, int window)
@@ -212,6 +215,35 @@ static int list_fram(void *ctx, const rpl_container_chunk *c)
         l->size[l->n++] = c->size;
     }
     return 0;
+}
+
+/* An older golden of coder version `version` and container format 1.minor decodes, in
+ * random pieces, to frames of CRC-32C `want` (the reconstruction of the encoder that wrote
+ * it). */
+#define SPHERE_V4_WINDOW_CRC 0xcebc583eu
+static void decodes_golden_crc(const char *name, unsigned version, unsigned minor, uint32_t want)
+{
+    char *path = test_join(getenv("RPL_GOLDEN_DIR"), name);
+    size_t n = 0;
+    uint8_t *old = test_read_file(path, &n);
+    if (!old)
+        fail_msg("%s is missing", path);
+    assert_true(n > RPL_HEADER_FIXED_SIZE);
+    assert_int_equal(old[RPL_HEADER_FIXED_SIZE], version); /* really that version */
+    assert_int_equal(old[9], minor);
+    const uint32_t nv = rpl_load_le32(old + 20), nf = rpl_load_le32(old + 28);
+    float *out = malloc(sizeof(float) * 3 * (size_t)nv * nf);
+    assert_non_null(out);
+    uint32_t got = 0;
+    assert_int_equal(decode_split(old, n, nv, out, nf, &got, split_random, 1), RPL_END);
+    assert_int_equal(got, nf);
+    const uint32_t crc = rpl_crc32c(0, out, sizeof(float) * 3 * (size_t)nv * nf);
+    if (crc != want)
+        fail_msg("%s decodes to frames with CRC 0x%08x, not 0x%08x: the decoder changed",
+                 path, crc, want);
+    free(out);
+    free(old);
+    free(path);
 }
 
 /* A format-1.1 golden (the same chunks as the 1.2 stream e, a header without the size
@@ -245,9 +277,10 @@ static void test_golden(void **state)
     assert_int_equal(e.stats.blocks, 1);
     assert_int_equal(e.stats.window, GOLDEN_LATENCY);
     assert_int_equal(e.data[RPL_HEADER_FIXED_SIZE], RPL_CODER_VERSION);
-    check_golden("sphere-v4-window-format-1.2.rpl", &e);
-    decodes_golden_1_1("sphere-v4-window.rpl", &e);
+    check_golden("sphere-v5-window-format-1.2.rpl", &e);
     encoded_free(&e);
+    decodes_golden_crc("sphere-v4-window-format-1.2.rpl", 4, 2, SPHERE_V4_WINDOW_CRC);
+    decodes_golden_crc("sphere-v4-window.rpl", 4, 1, SPHERE_V4_WINDOW_CRC);
 }
 
 /* The window golden's chunks (docs/bitstream.md "Codec v4"): the I-frame on its own, then
@@ -267,6 +300,48 @@ static void test_window_chunks(void **state)
     assert_int_equal(l.first[2], 1);
     assert_true(l.size[1] > 1 && l.size[2] > 1);
     encoded_free(&e);
+}
+
+/* Codec v5's basis per band and window (docs/bitstream.md "Codec v5"): on a sphere (12 x 20,
+ * 45 frames, windows of 4, step 4e-3) the encoder's estimate takes the basis the mode has in
+ * v4 for most bands and the other one for some (the golden's six frames take none), and the
+ * stream decodes to the encoder's reconstruction whatever its pieces. */
+static void test_window_basis(void **state)
+{
+    (void)state;
+    rpl_anim a;
+    assert_int_equal(synth_sphere(&a, 12, 20, 45), RPL_OK);
+    const uint32_t nv = a.mesh.nverts, nf = a.nframes;
+    const size_t n3 = 3 * (size_t)nv * nf;
+    float *recon = malloc(sizeof(float) * n3), *out = malloc(sizeof(float) * n3);
+    assert_true(recon && out);
+    rpl_encoder_params p;
+    rpl_encoder_default_params(&p);
+    p.rel_step = 4e-3;
+    p.latency = 4;
+    p.long_term_lag = 0;
+    p.reconstruction = recon;
+    uint8_t *d = NULL;
+    size_t n = 0;
+    rpl_encode_stats es;
+    assert_int_equal(rpl_encode_anim(&a, &p, &d, &n, &es, NULL), RPL_OK);
+    assert_int_equal(d[RPL_HEADER_FIXED_SIZE], RPL_CODER_VERSION);
+    const uint64_t nb = es.intra_bands + es.delta_bands + es.linear_bands + es.long_bands;
+    assert_true(es.other_basis_bands > 0 && es.other_basis_bands < nb);
+    for (int k = 0; k < 2; k++) {
+        uint32_t got = 0;
+        memset(out, 0, sizeof(float) * n3);
+        assert_int_equal(decode_split(d, n, nv, out, nf, &got, k ? split_random : split_one, 1),
+                         RPL_END);
+        assert_int_equal(got, nf);
+        assert_memory_equal(out, recon, sizeof(float) * n3);
+    }
+    print_message("# window bases: %llu of %llu bands in the other basis, %zu bytes\n",
+                  (unsigned long long)es.other_basis_bands, (unsigned long long)nb, n);
+    free(d);
+    free(recon);
+    free(out);
+    rpl_anim_free(&a);
 }
 
 /* A polygon mesh with texture coordinates whose vertex ids and face order were shuffled: an
@@ -1119,14 +1194,14 @@ static void test_lookahead_block_errors(void **state)
 }
 
 /* On a golden stream itself (tests/golden/sphere-v3-format-1.2.rpl or, window,
- * sphere-v4-window-format-1.2.rpl, which test_golden checks are what the encoder writes): every prefix
+ * sphere-v5-window-format-1.2.rpl, which test_golden checks are what the encoder writes): every prefix
  * fails cleanly, every single-bit flip is detected, and trailing bytes are reported. */
 static void prefixes_and_flips(int window)
 {
     encoded e;
     golden_encode(&e, window);
     char *path = test_join(getenv("RPL_GOLDEN_DIR"),
-                           window ? "sphere-v4-window-format-1.2.rpl"
+                           window ? "sphere-v5-window-format-1.2.rpl"
                                   : "sphere-v3-format-1.2.rpl");
     size_t gn = 0;
     uint8_t *golden = test_read_file(path, &gn);
@@ -2378,6 +2453,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_golden),
         cmocka_unit_test(test_window_chunks),
+        cmocka_unit_test(test_window_basis),
         cmocka_unit_test(test_window_search),
         cmocka_unit_test(test_window_search_kept),
         cmocka_unit_test(test_golden_mesh),

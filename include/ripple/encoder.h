@@ -338,6 +338,10 @@ typedef struct rpl_encode_stats {
     uint32_t window_searches;   /**< window_search: windows whose length was decided (trial
                                      encodes included) */
     uint32_t window_splits;     /**< of them, cut in two */
+    uint64_t other_basis_bands; /**< window bands (of intra_bands ... long_bands) whose
+                                     temporal basis is not their mode's usual one (DST-VII
+                                     for intra and long, DCT-II for delta and linear;
+                                     docs/bitstream.md "Codec v5") */
 } rpl_encode_stats;
 
 /** Fills p with the defaults above for a caller whose header has layout `layout`

@@ -14,6 +14,8 @@ void rpl_win_model_free(rpl_win_model *wm)
         return;
     rpl_mem *m = wm->mem;
     rpl_free(m, wm->mode_ctx);
+    rpl_free(m, wm->basis_ctx);
+    rpl_free(m, wm->kind);
     rpl_free(m, wm->top_ctx);
     rpl_free(m, wm->ctx);
     rpl_free(m, wm->top);
@@ -26,21 +28,25 @@ void rpl_win_model_free(rpl_win_model *wm)
     memset(wm, 0, sizeof *wm);
 }
 
-int rpl_win_model_init(rpl_win_model *wm, rpl_mem *mem, uint32_t nbands, size_t ncoef)
+int rpl_win_model_init(rpl_win_model *wm, rpl_mem *mem, uint32_t nbands, size_t ncoef,
+                       int basis_bin)
 {
     memset(wm, 0, sizeof *wm);
     wm->mem = mem;
     wm->nbands = nbands;
     wm->ncoef = ncoef;
+    wm->basis_bin = basis_bin != 0;
     wm->mode_ctx = rpl_alloc(mem, sizeof *wm->mode_ctx * 3 * (size_t)nbands);
+    wm->basis_ctx = rpl_alloc(mem, sizeof *wm->basis_ctx * RPL_WIN_KINDS * (size_t)nbands);
+    wm->kind = rpl_alloc(mem, nbands ? nbands : 1);
     wm->top_ctx = rpl_alloc(mem, sizeof *wm->top_ctx * (size_t)nbands * RPL_WIN_TOP_CTX);
     wm->ctx = rpl_alloc(mem, sizeof *wm->ctx * (size_t)nbands * RPL_WIN_SETS_PER_BAND);
     wm->top = rpl_alloc(mem, ncoef ? ncoef : 1);
     wm->mode = rpl_alloc(mem, nbands ? nbands : 1);
     wm->basis = rpl_alloc(mem, sizeof *wm->basis * RPL_WIN_KINDS);
     wm->wctx = rpl_alloc(mem, sizeof *wm->wctx * RPL_WIN_WSETS);
-    if (!wm->mode_ctx || !wm->top_ctx || !wm->ctx || !wm->top || !wm->mode || !wm->basis ||
-        !wm->wctx) {
+    if (!wm->mode_ctx || !wm->basis_ctx || !wm->kind || !wm->top_ctx || !wm->ctx || !wm->top ||
+        !wm->mode || !wm->basis || !wm->wctx) {
         rpl_win_model_free(wm);
         return RPL_ERR_NOMEM;
     }
@@ -51,21 +57,26 @@ int rpl_win_model_init(rpl_win_model *wm, rpl_mem *mem, uint32_t nbands, size_t 
 void rpl_win_model_reset(rpl_win_model *wm)
 {
     rpl_rc_prob_init_array(wm->mode_ctx, 3 * (size_t)wm->nbands);
+    rpl_rc_prob_init_array(wm->basis_ctx, RPL_WIN_KINDS * (size_t)wm->nbands);
     rpl_rc_prob_init_array(wm->top_ctx, (size_t)wm->nbands * RPL_WIN_TOP_CTX);
     rpl_rc_sint_ctx_init_array(wm->ctx, (size_t)wm->nbands * RPL_WIN_SETS_PER_BAND);
     rpl_rc_wide_ctx_init_array(wm->wctx, RPL_WIN_WSETS);
     memset(wm->top, 0, wm->ncoef);
     memset(wm->mode, 0, wm->nbands);
+    memset(wm->kind, 0, wm->nbands);
 }
 
 void rpl_win_model_copy(rpl_win_model *dst, const rpl_win_model *src)
 {
     memcpy(dst->mode_ctx, src->mode_ctx, sizeof *dst->mode_ctx * 3 * (size_t)src->nbands);
+    memcpy(dst->basis_ctx, src->basis_ctx,
+           sizeof *dst->basis_ctx * RPL_WIN_KINDS * (size_t)src->nbands);
     memcpy(dst->top_ctx, src->top_ctx, sizeof *dst->top_ctx * (size_t)src->nbands * RPL_WIN_TOP_CTX);
     memcpy(dst->ctx, src->ctx, sizeof *dst->ctx * (size_t)src->nbands * RPL_WIN_SETS_PER_BAND);
     memcpy(dst->wctx, src->wctx, sizeof *dst->wctx * RPL_WIN_WSETS);
     memcpy(dst->top, src->top, src->ncoef);
     memcpy(dst->mode, src->mode, src->nbands);
+    memcpy(dst->kind, src->kind, src->nbands);
 }
 
 int rpl_win_model_bind(rpl_win_model *wm, const rpl_hierarchy *h)
@@ -192,15 +203,16 @@ void rpl_win_store_begin(rpl_win_store *s, uint32_t len)
     s->frames += len;
 }
 
-/* Coefficient j of band b (mode, ng frequency groups) into rows out: its top, then each
- * entry's transform coefficients and residual trajectory. RPL_OK or RPL_ERR_FORMAT. */
+/* Coefficient j of band b (mode, ng frequency groups; the band's basis wm->kind[b]) into
+ * rows out: its top, then each entry's transform coefficients and residual trajectory.
+ * RPL_OK or RPL_ERR_FORMAT. */
 static int decode_coef(rpl_win_model *wm, const rpl_coef_model *m, rpl_rc_dec *rd,
                        int32_t *out, uint32_t b, size_t j, unsigned mode, unsigned ng,
                        size_t *bad_entry)
 {
     const uint32_t L = wm->len;
     const size_t row = 3 * m->ncoef;
-    const rpl_win_basis *basis = &wm->basis[rpl_win_mode_kind(mode)];
+    const rpl_win_basis *basis = &wm->basis[wm->kind[b]];
     unsigned top = 0;
     while (top < ng && rpl_rc_dec_bit(rd, rpl_win_top_ctx(wm, m, b, j, top)))
         top++;
@@ -261,6 +273,9 @@ int rpl_win_decode_part(rpl_win_model *wm, const rpl_coef_model *m, rpl_rc_dec *
                     mode = lok && rpl_rc_dec_bit(rd, &mc[2]) ? RPL_COEF_LONG : RPL_COEF_LINEAR;
             }
             wm->mode[b] = w->mode[b] = (uint8_t)mode;
+            wm->kind[b] = (uint8_t)(wm->basis_bin
+                                        ? rpl_rc_dec_bit(rd, rpl_win_basis_ctx(wm, b, mode))
+                                        : rpl_win_mode_kind(mode));
             cur->mode_read = 1;
             cur->coef = m->band_start[b];
         }

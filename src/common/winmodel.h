@@ -9,8 +9,10 @@
  * window: intra 0; delta q1 (the entry in the frame before the window); linear q1 + (t + 1)
  * (q1 - q2); long the entry lag frames back (only when lag >= L and the block has lag
  * frames before the window). The residual trajectory is coded as L transform coefficients
- * (common/wintransform.h: DCT-II for intra and long, DST-VII for delta and linear, whose
- * residual starts from 0 at the frame before the window), each coefficient's three entries
+ * (common/wintransform.h: DCT-II or DST-VII, the band's basis: in codec v4 fixed by the mode,
+ * DCT-II for intra and long, DST-VII for delta and linear, whose residual starts from 0 at
+ * the frame before the window; from codec v5 on coded per band and window, a bin after the
+ * mode with the context (band, the mode's v4 basis)), each coefficient's three entries
  * together:
  *
  *   top    1 + the highest frequency group (RPL_WIN_GROUPS: {0}, {1}, {2,3}, {4..7},
@@ -31,7 +33,7 @@
  * (rpl_win_model_reset) and carry over seamless ones, as common/coefmodel.h's do.
  *
  * Memory: 18 KB of contexts per band (45 KB more for band 0), a byte per coefficient (its
- * top), two basis tables (24 KB), allocated once by rpl_win_model_init(); the coarsest
+ * top), two per band (its mode and basis), two basis tables (24 KB), allocated once by rpl_win_model_init(); the coarsest
  * level's lists at each hierarchy change (rpl_win_model_bind()); nothing per window.
  * Threads: one model per codec state. */
 #ifndef RPL_COMMON_WINMODEL_H
@@ -71,7 +73,8 @@ static inline uint32_t rpl_win_group_end(unsigned g)
     return (uint32_t)1 << g;
 }
 
-/** The transform of each mode (RPL_COEF_*): the basis kind. */
+/** The transform of each mode (RPL_COEF_*): the basis kind of codec v4, the basis bin's
+ * context from v5 on. */
 static inline unsigned rpl_win_mode_kind(unsigned mode)
 {
     return mode == RPL_COEF_DELTA || mode == RPL_COEF_LINEAR ? RPL_WIN_DST : RPL_WIN_DCT;
@@ -82,10 +85,14 @@ typedef struct rpl_win_model {
     uint32_t nbands;
     size_t ncoef;
     rpl_rc_prob *mode_ctx;  /**< 3 * nbands */
+    rpl_rc_prob *basis_ctx; /**< RPL_WIN_KINDS * nbands: the basis bin's, (band, the mode's
+                                 v4 kind) */
+    int basis_bin;          /**< 1: each band's basis is coded (v5), 0: the mode's (v4) */
     rpl_rc_prob *top_ctx;   /**< nbands * RPL_WIN_TOP_CTX */
     rpl_rc_sint_ctx *ctx;   /**< nbands * RPL_WIN_SETS_PER_BAND */
     uint8_t *top;           /**< ncoef: each coefficient's top, this window's once coded */
     uint8_t *mode;          /**< nbands: the window's mode of each band */
+    uint8_t *kind;          /**< nbands: the window's basis of each band (RPL_WIN_DCT, _DST) */
     /* band 0, the coarsest positions: wide integers, predicted from the neighbours */
     rpl_rc_wide_ctx *wctx;  /**< RPL_WIN_WSETS */
     uint32_t nb0;           /**< band 0's coefficients (the coarsest level's vertices) */
@@ -97,9 +104,26 @@ typedef struct rpl_win_model {
 } rpl_win_model;
 
 /** Allocates the model for nbands bands and ncoef coefficients (wm zeroed first) from mem,
- * which it keeps for rpl_win_model_bind() and _free(). RPL_OK or RPL_ERR_NOMEM (then wm
- * holds nothing). */
-int rpl_win_model_init(rpl_win_model *wm, rpl_mem *mem, uint32_t nbands, size_t ncoef);
+ * which it keeps for rpl_win_model_bind() and _free(). basis_bin: each band's basis is
+ * coded (codec v5 and later; rpl_win_basis_bin()), else the mode's (v4). RPL_OK or
+ * RPL_ERR_NOMEM (then wm holds nothing). */
+int rpl_win_model_init(rpl_win_model *wm, rpl_mem *mem, uint32_t nbands, size_t ncoef,
+                       int basis_bin);
+
+/** The first coder version whose windows code each band's basis (docs/bitstream.md "Codec
+ * v5"). */
+#define RPL_WIN_BASIS_BIN_VERSION 5
+/** Whether coder version `version` codes each window band's basis. */
+static inline int rpl_win_basis_bin(unsigned version)
+{
+    return version >= RPL_WIN_BASIS_BIN_VERSION;
+}
+
+/** The context of band b's basis bin in mode. */
+static inline rpl_rc_prob *rpl_win_basis_ctx(const rpl_win_model *wm, uint32_t b, unsigned mode)
+{
+    return &wm->basis_ctx[(size_t)b * RPL_WIN_KINDS + rpl_win_mode_kind(mode)];
+}
 void rpl_win_model_free(rpl_win_model *wm);
 
 /** The coarsest level of h (whose vertices are band 0's coefficients) gives band 0's
@@ -205,7 +229,7 @@ static inline rpl_rc_wide_ctx *rpl_win_wctx(const rpl_win_model *wm, unsigned c,
 #define RPL_WIN_MAX_BANDS 64
 
 /** One window of a store (rpl_win_store): its length, its bands' modes and its first row
- * in the store. */
+ * in the store (the bases are spent once its residuals are: they are not kept). */
 typedef struct rpl_win_coded {
     uint32_t len;
     uint32_t row;                     /**< its frame t is row row + t of res */

@@ -39,12 +39,13 @@ static void run_clear(frame_run *r)
     r->coarse_bits = 0;
     r->win_dev = 0;
     memset(r->bands, 0, sizeof r->bands);
+    r->other_basis = 0;
 }
 
 static run_mark run_get_mark(const frame_run *r)
 {
     run_mark m = {r->n,        r->nchunks, r->size,    r->iframes_bytes, r->coarse_bits,
-                  r->sq_err,   r->angle,   r->win_dev, {0}};
+                  r->sq_err,   r->angle,   r->win_dev, {0},           r->other_basis};
     memcpy(m.bands, r->bands, sizeof m.bands);
     return m;
 }
@@ -60,6 +61,7 @@ static void run_back_to(frame_run *r, const run_mark *m)
     r->angle = m->angle;
     r->win_dev = m->win_dev;
     memcpy(r->bands, m->bands, sizeof r->bands);
+    r->other_basis = m->other_basis;
 }
 
 /* Room for one more chunk of `bytes` payload bytes holding `frames` frames (their hashes
@@ -302,6 +304,7 @@ static int code_window(rpl_block_coder *bc, int which, uint32_t f, uint32_t len,
     we->rc = &bc->e;
     uint64_t bands0[RPL_COEF_NMODES];
     memcpy(bands0, we->bands, sizeof bands0);
+    const uint64_t other0 = we->other_basis;
     const size_t row = 3 * c->nc;
     const double *u[RPL_WIN_MAX];
     int32_t *out[RPL_WIN_MAX];
@@ -333,6 +336,7 @@ static int code_window(rpl_block_coder *bc, int which, uint32_t f, uint32_t len,
     rpl_codec_window_end(c); /* the window's frames into the model: they predict the next */
     for (int i = 0; i < RPL_COEF_NMODES; i++)
         r->bands[i] += we->bands[i] - bands0[i];
+    r->other_basis += we->other_basis - other0;
     for (uint32_t t = 0; t < len; t++) {
         const rpl_pyramid *pt;
         const rpl_quantizer *qt;
@@ -724,6 +728,7 @@ static int close_block(rpl_block_coder *bc, rpl_diag *diag)
     s->win_dev = fmax(s->win_dev, r->win_dev);
     for (int i = 0; i < RPL_COEF_NMODES; i++)
         s->bands[i] += r->bands[i];
+    s->other_basis += r->other_basis;
     const rpl_encoder_params *par = bc->cfg.params;
     if (par->block_report) {
         rpl_block_report rep = {

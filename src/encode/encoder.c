@@ -742,6 +742,7 @@ static int encode_feed(const rpl_anim *a, const rpl_encoder_params *params, cons
         stats->delta_bands = bs->bands[RPL_COEF_DELTA];
         stats->linear_bands = bs->bands[RPL_COEF_LINEAR];
         stats->long_bands = bs->bands[RPL_COEF_LONG];
+        stats->other_basis_bands = bs->other_basis;
         stats->long_term_lag = lag;
         stats->window = window;
         stats->coarse_bytes = bs->coarse_bits / 8;

@@ -57,11 +57,12 @@ static inline const rpl_rc_sint_ctx *set_of(const rpl_rc_sint_ctx *base, uint32_
     return base + ((size_t)g * RPL_WIN_CLS + cls) * 2;
 }
 
-/* Coefficient j (band b, values u[t][3 jj + c], jj its index in the band) in mode: the
- * choice with the contexts as they are now. pred receives the three entries' predictions.
- * Band 0: its transform coefficients go to wm->c0 (its later neighbours' prediction). */
+/* Coefficient j (band b, values u[t][3 jj + c], jj its index in the band) in mode with the
+ * basis kind: the choice with the contexts as they are now. pred receives the three
+ * entries' predictions. Band 0: its transform coefficients go to wm->c0 (its later
+ * neighbours' prediction). */
 static void choose(const rpl_win_encoder *we, uint32_t b, size_t j, size_t jj,
-                   const double *const *u, unsigned mode, coef_choice *ch,
+                   const double *const *u, unsigned mode, unsigned kind, coef_choice *ch,
                    int32_t pred[3][RPL_WIN_MAX])
 {
     const rpl_win_model *wm = we->wm;
@@ -82,7 +83,7 @@ static void choose(const rpl_win_encoder *we, uint32_t b, size_t j, size_t jj,
         for (uint32_t t = 0; t < L; t++)
             d.v[c][t] = (u[t][3 * jj + c] - (double)pred[c][t]) * inv;
     }
-    we->forward3(&we->ft[rpl_win_mode_kind(mode)], &d, &D);
+    we->forward3(&we->ft[kind], &d, &D);
     for (unsigned c = 0; c < 3; c++) {
         int32_t prev = 0;
         const rpl_rc_sint_ctx *base = b ? rpl_win_ctx(wm, b, c, 0, 0, 0, mode) - 3 * 2 : NULL;
@@ -173,17 +174,16 @@ static void choose(const rpl_win_encoder *we, uint32_t b, size_t j, size_t jj,
     ch->cost = best;
 }
 
-/* The estimated cost of band b in mode (contexts frozen; the tops of this window as the
- * estimate goes: a coefficient's parent and neighbour come before it), plus `extra`; or, as
- * soon as the sum so far reaches `limit` (exceeds it, unless ties lose), that sum: the mode
- * cannot be chosen (every coefficient's cost is >= 0, and a rounded sum of non-negative
- * terms never falls, so the whole is at least as far beyond; the same choice as the whole
- * sum's, on every build). wm->top is
- * restored afterwards; band 0's wm->c0 entries are rewritten by the next pass before they
- * are read. */
+/* The estimated cost of band b in mode with the basis kind (contexts frozen; the tops of
+ * this window as the estimate goes: a coefficient's parent and neighbour come before it),
+ * plus `extra`; or, as soon as the sum so far reaches `limit` (exceeds it, unless ties
+ * lose), that sum: the candidate cannot be chosen (every coefficient's cost is >= 0, and a
+ * rounded sum of non-negative terms never falls, so the whole is at least as far beyond;
+ * the same choice as the whole sum's, on every build). wm->top is restored afterwards;
+ * band 0's wm->c0 entries are rewritten by the next pass before they are read. */
 static double band_cost(rpl_win_encoder *we, uint32_t b, const double *const *u, size_t count,
-                        unsigned mode, uint8_t *saved, double extra, double limit,
-                        int ties_lose)
+                        unsigned mode, unsigned kind, uint8_t *saved, double extra,
+                        double limit, int ties_lose)
 {
     rpl_win_model *wm = we->wm;
     const size_t j0 = we->m->band_start[b];
@@ -192,7 +192,7 @@ static double band_cost(rpl_win_encoder *we, uint32_t b, const double *const *u,
     for (size_t jj = 0; jj < count; jj++) {
         coef_choice ch;
         int32_t pred[3][RPL_WIN_MAX];
-        choose(we, b, j0 + jj, jj, u, mode, &ch, pred);
+        choose(we, b, j0 + jj, jj, u, mode, kind, &ch, pred);
         total += ch.cost;
         wm->top[j0 + jj] = (uint8_t)ch.top;
         const double sum = total + extra;
@@ -201,6 +201,51 @@ static double band_cost(rpl_win_encoder *we, uint32_t b, const double *const *u,
     }
     memcpy(wm->top + j0, saved, count);
     return total + extra;
+}
+
+/* The band's candidates (a mode and a basis) and the search for the cheapest. Ties prefer
+ * delta, then intra, linear, long (rank), each with its v4 basis before the other. */
+static const unsigned mode_rank[RPL_COEF_NMODES] = {[RPL_COEF_DELTA] = 0, [RPL_COEF_INTRA] = 1,
+                                                    [RPL_COEF_LINEAR] = 2, [RPL_COEF_LONG] = 3};
+static const unsigned mode_order[RPL_COEF_NMODES] = {RPL_COEF_DELTA, RPL_COEF_INTRA,
+                                                     RPL_COEF_LINEAR, RPL_COEF_LONG};
+
+typedef struct band_search {
+    rpl_win_encoder *we;
+    uint32_t b;
+    const double *const *u;
+    size_t count;
+    double mbits[RPL_COEF_NMODES]; /* the mode bins' cost */
+    unsigned mode, kind;           /* the best so far */
+    double best;                   /* its cost (INFINITY: none yet) */
+    uint8_t tried[RPL_COEF_NMODES]; /* bit k: (mode, kind k) estimated */
+} band_search;
+
+static unsigned cand_rank(unsigned mode, unsigned kind)
+{
+    return 2 * mode_rank[mode] + (kind != rpl_win_mode_kind(mode));
+}
+
+/* Estimates (mode, kind) against the best so far, once. */
+static void band_try(band_search *s, unsigned mode, unsigned kind)
+{
+    if (s->tried[mode] & (1u << kind))
+        return;
+    s->tried[mode] |= (uint8_t)(1u << kind);
+    rpl_win_encoder *we = s->we;
+    const rpl_win_model *wm = we->wm;
+    double bits = s->mbits[mode];
+    if (wm->basis_bin)
+        bits += rpl_bitcost_bin(&we->bc, rpl_win_basis_ctx(wm, s->b, mode), kind);
+    const int first = s->best == INFINITY;
+    const int ties_lose = !first && cand_rank(mode, kind) > cand_rank(s->mode, s->kind);
+    const double cst = band_cost(we, s->b, s->u, s->count, mode, kind, we->saved,
+                                 we->lambda * bits, s->best, ties_lose);
+    if (first || cst < s->best || (cst == s->best && !ties_lose)) {
+        s->best = cst;
+        s->mode = mode;
+        s->kind = kind;
+    }
 }
 
 double rpl_win_encode_band(rpl_win_encoder *we, uint32_t b, const double *const *u,
@@ -215,56 +260,49 @@ double rpl_win_encode_band(rpl_win_encoder *we, uint32_t b, const double *const 
     rpl_rc_prob *mc = &wm->mode_ctx[3 * (size_t)b];
     const int lok = rpl_win_long_ok(m, L);
     const rpl_bitcost *bc = &we->bc;
-    double mbits[RPL_COEF_NMODES];
-    mbits[RPL_COEF_INTRA] = rpl_bitcost_bin(bc, &mc[0], 0);
-    mbits[RPL_COEF_DELTA] = rpl_bitcost_bin(bc, &mc[0], 1) + rpl_bitcost_bin(bc, &mc[1], 0);
-    mbits[RPL_COEF_LINEAR] = rpl_bitcost_bin(bc, &mc[0], 1) + rpl_bitcost_bin(bc, &mc[1], 1) +
-                             (lok ? rpl_bitcost_bin(bc, &mc[2], 0) : 0.0);
-    mbits[RPL_COEF_LONG] = rpl_bitcost_bin(bc, &mc[0], 1) + rpl_bitcost_bin(bc, &mc[1], 1) +
-                           rpl_bitcost_bin(bc, &mc[2], 1);
-    /* the least cost, ties preferring delta, then intra, linear, long (rank) */
-    static const unsigned rank[RPL_COEF_NMODES] = {[RPL_COEF_DELTA] = 0, [RPL_COEF_INTRA] = 1,
-                                                   [RPL_COEF_LINEAR] = 2, [RPL_COEF_LONG] = 3};
-    static const unsigned order[RPL_COEF_NMODES] = {RPL_COEF_DELTA, RPL_COEF_INTRA,
-                                                    RPL_COEF_LINEAR, RPL_COEF_LONG};
+    band_search s = {.we = we, .b = b, .u = u, .count = count, .best = INFINITY};
+    s.mbits[RPL_COEF_INTRA] = rpl_bitcost_bin(bc, &mc[0], 0);
+    s.mbits[RPL_COEF_DELTA] = rpl_bitcost_bin(bc, &mc[0], 1) + rpl_bitcost_bin(bc, &mc[1], 0);
+    s.mbits[RPL_COEF_LINEAR] = rpl_bitcost_bin(bc, &mc[0], 1) + rpl_bitcost_bin(bc, &mc[1], 1) +
+                               (lok ? rpl_bitcost_bin(bc, &mc[2], 0) : 0.0);
+    s.mbits[RPL_COEF_LONG] = rpl_bitcost_bin(bc, &mc[0], 1) + rpl_bitcost_bin(bc, &mc[1], 1) +
+                             rpl_bitcost_bin(bc, &mc[2], 1);
     const unsigned nmodes = lok ? 4u : 3u;
-    /* the band's mode in the last window first: most often the best, so that the others'
-     * estimates stop early (band_cost()); the choice is the same in any order */
-    const unsigned last = wm->mode[b] < RPL_COEF_NMODES && rank[wm->mode[b]] < nmodes
-                              ? wm->mode[b]
-                              : RPL_COEF_DELTA;
-    unsigned mode = last;
-    double best = INFINITY;
-    /* the saved tops: the band's tops are the previous window's until it is coded */
-    uint8_t *saved = we->saved;
     if (we->ft[0].len != L)
         for (unsigned k = 0; k < RPL_WIN_KINDS; k++)
             rpl_win_ftable_init(&we->ft[k], &wm->basis[k]);
-    for (unsigned k = 0; k <= nmodes; k++) {
-        const unsigned md = k == 0 ? last : order[k - 1];
-        if (k > 0 && md == last)
-            continue;
-        const int ties_lose = k > 0 && rank[md] > rank[mode];
-        const double cst = band_cost(we, b, u, count, md, saved, we->lambda * mbits[md],
-                                     best, ties_lose);
-        if (k == 0 || cst < best || (cst == best && !ties_lose)) {
-            best = cst;
-            mode = md;
-        }
-    }
+    /* the band's mode and basis in the last window first: most often the best, so that the
+     * others' estimates stop early (band_cost()); the choice is the same in any order */
+    const int last_ok = wm->mode[b] < RPL_COEF_NMODES && mode_rank[wm->mode[b]] < nmodes &&
+                        (wm->basis_bin || wm->kind[b] == rpl_win_mode_kind(wm->mode[b]));
+    if (last_ok)
+        band_try(&s, wm->mode[b], wm->kind[b]);
+    else
+        band_try(&s, RPL_COEF_DELTA, rpl_win_mode_kind(RPL_COEF_DELTA));
+    for (unsigned k = 0; k < nmodes; k++)
+        band_try(&s, mode_order[k], rpl_win_mode_kind(mode_order[k]));
+    /* the other basis of the best mode only: the basis and the mode's gains are nearly
+     * independent (measured: docs/results.md "The basis per band and window") */
+    if (wm->basis_bin)
+        band_try(&s, s.mode, RPL_WIN_KINDS - 1 - rpl_win_mode_kind(s.mode));
+    const unsigned mode = s.mode, kind = s.kind;
     rpl_rc_enc_bit(we->rc, &mc[0], mode != RPL_COEF_INTRA);
     if (mode != RPL_COEF_INTRA)
         rpl_rc_enc_bit(we->rc, &mc[1], mode != RPL_COEF_DELTA);
     if ((mode == RPL_COEF_LINEAR || mode == RPL_COEF_LONG) && lok)
         rpl_rc_enc_bit(we->rc, &mc[2], mode == RPL_COEF_LONG);
+    if (wm->basis_bin)
+        rpl_rc_enc_bit(we->rc, rpl_win_basis_ctx(wm, b, mode), kind);
     we->bands[mode]++;
+    we->other_basis += kind != rpl_win_mode_kind(mode);
     wm->mode[b] = (uint8_t)mode;
-    const rpl_win_basis *basis = &wm->basis[rpl_win_mode_kind(mode)];
+    wm->kind[b] = (uint8_t)kind;
+    const rpl_win_basis *basis = &wm->basis[kind];
     for (size_t jj = 0; jj < count; jj++) {
         const size_t j = j0 + jj;
         coef_choice ch;
         int32_t pred[3][RPL_WIN_MAX];
-        choose(we, b, j, jj, u, mode, &ch, pred);
+        choose(we, b, j, jj, u, mode, kind, &ch, pred);
         const unsigned ptop = rpl_win_parent_top(wm, m, j);
         for (unsigned i = 0; i < ng; i++) {
             const unsigned bin = ch.top > i;

@@ -32,6 +32,8 @@ typedef struct rpl_win_encoder {
     double lambda;       /**< bits to squared steps */
     double max_dev;      /**< >= 0.5: the largest |D_k - c_k| allowed, in steps */
     uint64_t bands[RPL_COEF_NMODES]; /**< window bands coded per mode (statistics) */
+    uint64_t other_basis;            /**< window bands coded in the basis their mode does
+                                          not have in codec v4 (statistics) */
     uint64_t nz, nz_top; /**< nonzero residuals coded in bands >= 1, and those of them in the
                               window's highest frequency group (statistics: the window
                               search's cue, encode/blockcode.c) */
