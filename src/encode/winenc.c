@@ -175,21 +175,21 @@ static void choose(const rpl_win_encoder *we, uint32_t b, size_t j, size_t jj,
 }
 
 /* The estimated cost of band b in mode with the basis kind (contexts frozen; the tops of
- * this window as the estimate goes: a coefficient's parent and neighbour come before it),
- * plus `extra`; or, as soon as the sum so far reaches `limit` (exceeds it, unless ties
- * lose), that sum: the candidate cannot be chosen (every coefficient's cost is >= 0, and a
+ * this window as the estimate goes: a coefficient's parent and neighbour come before it), of
+ * every stride-th coefficient from the band's first, plus `extra`; or, as soon as the sum so
+ * far reaches `limit` (exceeds it, unless ties lose), that sum: the candidate cannot be chosen (every coefficient's cost is >= 0, and a
  * rounded sum of non-negative terms never falls, so the whole is at least as far beyond;
  * the same choice as the whole sum's, on every build). wm->top is restored afterwards;
  * band 0's wm->c0 entries are rewritten by the next pass before they are read. */
 static double band_cost(rpl_win_encoder *we, uint32_t b, const double *const *u, size_t count,
-                        unsigned mode, unsigned kind, uint8_t *saved, double extra,
-                        double limit, int ties_lose)
+                        unsigned mode, unsigned kind, size_t stride, uint8_t *saved,
+                        double extra, double limit, int ties_lose)
 {
     rpl_win_model *wm = we->wm;
     const size_t j0 = we->m->band_start[b];
     memcpy(saved, wm->top + j0, count);
     double total = 0;
-    for (size_t jj = 0; jj < count; jj++) {
+    for (size_t jj = 0; jj < count; jj += stride) {
         coef_choice ch;
         int32_t pred[3][RPL_WIN_MAX];
         choose(we, b, j0 + jj, jj, u, mode, kind, &ch, pred);
@@ -239,7 +239,7 @@ static void band_try(band_search *s, unsigned mode, unsigned kind)
         bits += rpl_bitcost_bin(&we->bc, rpl_win_basis_ctx(wm, s->b, mode), kind);
     const int first = s->best == INFINITY;
     const int ties_lose = !first && cand_rank(mode, kind) > cand_rank(s->mode, s->kind);
-    const double cst = band_cost(we, s->b, s->u, s->count, mode, kind, we->saved,
+    const double cst = band_cost(we, s->b, s->u, s->count, mode, kind, 1, we->saved,
                                  we->lambda * bits, s->best, ties_lose);
     if (first || cst < s->best || (cst == s->best && !ties_lose)) {
         s->best = cst;
@@ -247,6 +247,75 @@ static void band_try(band_search *s, unsigned mode, unsigned kind)
         s->kind = kind;
     }
 }
+
+/* The most coefficients of a band whose other basis is estimated in full (band_basis()). */
+#define BASIS_SAMPLE 256
+
+/* The best mode's other basis: estimated in full in band 0 (whose estimate predicts each
+ * coefficient from its earlier neighbours': they must all be estimated) and in a band of at
+ * most BASIS_SAMPLE coefficients; in a larger one both bases of the mode on every stride-th coefficient
+ * (stride = ceil(count / BASIS_SAMPLE): at most BASIS_SAMPLE each), each sum scaled by the
+ * stride and the basis bin's cost added, the chosen basis kept on a tie. The extra estimate
+ * costs the encoder a full band pass otherwise (measured: docs/results.md "The basis per band
+ * and window"); s->best is no longer the band's cost afterwards (nothing reads it). */
+static void band_basis(band_search *s)
+{
+    const unsigned mode = s->mode, kind = s->kind, other = RPL_WIN_KINDS - 1 - kind;
+    if (s->b == 0 || s->count <= BASIS_SAMPLE) {
+        band_try(s, mode, other);
+        return;
+    }
+    if (s->tried[mode] & (1u << other))
+        return;
+    s->tried[mode] |= (uint8_t)(1u << other);
+    rpl_win_encoder *we = s->we;
+    const rpl_win_model *wm = we->wm;
+    const size_t stride = (s->count + BASIS_SAMPLE - 1) / BASIS_SAMPLE;
+    rpl_rc_prob *bctx = rpl_win_basis_ctx(wm, s->b, mode);
+    const double ck = (double)stride * band_cost(we, s->b, s->u, s->count, mode, kind, stride,
+                                                 we->saved, 0, INFINITY, 0) +
+                      we->lambda * rpl_bitcost_bin(&we->bc, bctx, kind);
+    const double co = (double)stride * band_cost(we, s->b, s->u, s->count, mode, other, stride,
+                                                 we->saved, 0, INFINITY, 0) +
+                      we->lambda * rpl_bitcost_bin(&we->bc, bctx, other);
+    if (co < ck)
+        s->kind = other;
+}
+
+#ifdef RPL_WIN_DUMP
+#include <stdio.h>
+/* A measurement build's hook (meson setup -Dc_args=-DRPL_WIN_DUMP; never a default build):
+ * appends each coded band's residual trajectories, the values the transform takes, to the
+ * file named by the environment's RPL_WIN_DUMP: per band a head of u32 band, count, L, mode,
+ * kind, then count x 3 x L doubles (entry-major, in steps of the band's quantiser) of
+ * u - pred. bench/winbasis_measure.py reads it. Not thread-safe (--threads 1), and every
+ * coding of a window is written (use --window-search off, --hierarchy static, a fixed
+ * --step). */
+static void dump_band(const rpl_win_encoder *we, uint32_t b, const double *const *u,
+                      size_t count, unsigned mode, unsigned kind)
+{
+    static FILE *f;
+    const char *path = getenv("RPL_WIN_DUMP");
+    if (!path)
+        return;
+    if (!f && !(f = fopen(path, "ab")))
+        return;
+    const uint32_t L = we->wm->len, j0 = we->m->band_start[b];
+    const uint32_t head[5] = {b, (uint32_t)count, L, mode, kind};
+    fwrite(head, sizeof head, 1, f);
+    const double inv = 1.0 / (double)(1 << RPL_WIN_FRAC);
+    for (size_t jj = 0; jj < count; jj++)
+        for (unsigned c = 0; c < 3; c++) {
+            int32_t pred[RPL_WIN_MAX];
+            double d[RPL_WIN_MAX];
+            rpl_win_predict(we->wm, we->m, 3 * (j0 + jj) + c, mode, pred);
+            for (uint32_t t = 0; t < L; t++)
+                d[t] = (u[t][3 * jj + c] - (double)pred[t]) * inv;
+            fwrite(d, sizeof *d, L, f);
+        }
+    fflush(f);
+}
+#endif
 
 double rpl_win_encode_band(rpl_win_encoder *we, uint32_t b, const double *const *u,
                            size_t count, int32_t *const *out)
@@ -284,7 +353,7 @@ double rpl_win_encode_band(rpl_win_encoder *we, uint32_t b, const double *const 
     /* the other basis of the best mode only: the basis and the mode's gains are nearly
      * independent (measured: docs/results.md "The basis per band and window") */
     if (wm->basis_bin)
-        band_try(&s, s.mode, RPL_WIN_KINDS - 1 - rpl_win_mode_kind(s.mode));
+        band_basis(&s);
     const unsigned mode = s.mode, kind = s.kind;
     rpl_rc_enc_bit(we->rc, &mc[0], mode != RPL_COEF_INTRA);
     if (mode != RPL_COEF_INTRA)
@@ -298,6 +367,9 @@ double rpl_win_encode_band(rpl_win_encoder *we, uint32_t b, const double *const 
     wm->mode[b] = (uint8_t)mode;
     wm->kind[b] = (uint8_t)kind;
     const rpl_win_basis *basis = &wm->basis[kind];
+#ifdef RPL_WIN_DUMP
+    dump_band(we, b, u, count, mode, kind);
+#endif
     for (size_t jj = 0; jj < count; jj++) {
         const size_t j = j0 + jj;
         coef_choice ch;
