@@ -11,6 +11,9 @@
  *                (it vanishes at t = -1, the frame the prediction comes from), as AV1's
  *                and VVC's ADST / DST-VII are for intra residuals that grow away from their
  *                predicted edge.
+ * Codec v4 ties the basis to the band's mode (DCT-II for intra and long, DST-VII for delta
+ * and linear); codec v5 codes it per band and window ("Codec v5"): a predicted residual
+ * whose trajectory does not start from 0 is often cheaper in DCT-II.
  *
  * Exactness: the decoder's inverse is integer arithmetic on a table of the basis scaled by
  * 2^RPL_WIN_BASIS_BITS and rounded; the table is computed from the definitions above with

@@ -248,8 +248,10 @@ static void band_try(band_search *s, unsigned mode, unsigned kind)
     }
 }
 
-/* The most coefficients of a band whose other basis is estimated in full (band_basis()). */
-#define BASIS_SAMPLE 256
+/* The most coefficients of a band whose other basis is estimated in full (band_basis()):
+ * 256 cost 2.75 % more of cloth-flag's encode instructions than main, 64 1.24 % (and the
+ * same bytes within 0.3 %, either sign). */
+#define BASIS_SAMPLE 64
 
 /* The best mode's other basis: estimated in full in band 0 (whose estimate predicts each
  * coefficient from its earlier neighbours': they must all be estimated) and in a band of at
