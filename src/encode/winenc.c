@@ -177,10 +177,11 @@ static void choose(const rpl_win_encoder *we, uint32_t b, size_t j, size_t jj,
 /* The estimated cost of band b in mode with the basis kind (contexts frozen; the tops of
  * this window as the estimate goes: a coefficient's parent and neighbour come before it), of
  * every stride-th coefficient from the band's first, plus `extra`; or, as soon as the sum so
- * far reaches `limit` (exceeds it, unless ties lose), that sum: the candidate cannot be chosen (every coefficient's cost is >= 0, and a
- * rounded sum of non-negative terms never falls, so the whole is at least as far beyond;
- * the same choice as the whole sum's, on every build). wm->top is restored afterwards;
- * band 0's wm->c0 entries are rewritten by the next pass before they are read. */
+ * far reaches `limit` (exceeds it, unless ties lose), that sum: the candidate cannot be
+ * chosen (every coefficient's cost is >= 0, and a rounded sum of non-negative terms never
+ * falls, so the whole is at least as far beyond; the same choice as the whole sum's, on
+ * every build). wm->top is restored afterwards; band 0's wm->c0 entries are rewritten by
+ * the next pass before they are read (with stride 1: band_basis()). */
 static double band_cost(rpl_win_encoder *we, uint32_t b, const double *const *u, size_t count,
                         unsigned mode, unsigned kind, size_t stride, uint8_t *saved,
                         double extra, double limit, int ties_lose)
@@ -255,11 +256,12 @@ static void band_try(band_search *s, unsigned mode, unsigned kind)
 
 /* The best mode's other basis: estimated in full in band 0 (whose estimate predicts each
  * coefficient from its earlier neighbours': they must all be estimated) and in a band of at
- * most BASIS_SAMPLE coefficients; in a larger one both bases of the mode on every stride-th coefficient
- * (stride = ceil(count / BASIS_SAMPLE): at most BASIS_SAMPLE each), each sum scaled by the
- * stride and the basis bin's cost added, the chosen basis kept on a tie. The extra estimate
- * costs the encoder a full band pass otherwise (measured: docs/results.md "The basis per band
- * and window"); s->best is no longer the band's cost afterwards (nothing reads it). */
+ * most BASIS_SAMPLE coefficients; in a larger one both bases of the mode on every stride-th
+ * coefficient (stride = ceil(count / BASIS_SAMPLE): at most BASIS_SAMPLE each), each sum
+ * scaled by the stride and the basis bin's cost added, the chosen basis kept on a tie. In
+ * full, the extra estimate costs the encoder a band pass (measured: docs/results.md "The
+ * basis per band and window"); s->best is no longer the band's cost afterwards (nothing
+ * reads it). */
 static void band_basis(band_search *s)
 {
     const unsigned mode = s->mode, kind = s->kind, other = RPL_WIN_KINDS - 1 - kind;
