@@ -2,7 +2,7 @@
  *
  * usage: bench_decoder DATA_DIR [--seq NAME]... [--bpvf R] [--reps N] [--keyint K]
  *                      [--seek F] [--no-peers] [-o OUT.md]
- *        bench_decoder --decode STREAM.rpl [--level K] [--normals] [--frames N]
+ *        bench_decoder --decode STREAM.rpl [--level K] [--normals] [--frames N] [--prepare]
  *        bench_decoder --memory STREAM.rpl...
  *
  * Per sequence (DATA_DIR/NAME/anim.pc2 + mesh.obj), ripple encodes at the default settings
@@ -17,7 +17,9 @@
  *   in the same run;
  * - hitches: the time of every frame (from handing out one frame to handing out the next,
  *   input pushes included) of both streams: median, 99th percentile, maximum, and the
- *   first frame (header, MESH, HIER and the first I-frame), as ratios to the median;
+ *   first frame (header, MESH, HIER and the first I-frame), as ratios to the median; and the
+ *   same ratios after rpl_decoder_prepare() (pushes and prepare before the first frame, as an
+ *   engine's load time, not counted in it);
  * - seeking: create a decoder, read the stream's head, seek to frame --seek F (default 150,
  *   or the last frame when shorter) and decode it, on both streams (median of --reps);
  * - memory: the decoder's peak heap (what it held from its allocator at once,
@@ -29,7 +31,9 @@
  * --decode runs one decode of a stream file, or of its first --frames N frames (for
  * callgrind: bench/decode_instructions.py divides its instruction count by the vertex-frames;
  * bench/first_frame_instructions.py counts decode_stream's instructions for one frame and for
- * all, the first frame's set-up against a later frame's cost). --memory decodes each stream file
+ * all, the first frame's set-up against a later frame's cost); with --prepare the decode calls
+ * rpl_decoder_prepare() before its first frame (bench/frame_instructions.py --prepare).
+ * --memory decodes each stream file
  * whole (in 4 KiB pushes, as the other decodes) and prints a table of its peak heap — what the decoder held at once from
  * its allocator (rpl_decoder_get_memory(): every block at the size asked of the allocator,
  * zstd's included) — against the decoder's own bound and rpl_decoder_memory_estimate() of
@@ -56,36 +60,67 @@ typedef struct opts {
     int first_file;
     const char *seqs[MAX_SEQS];
     int nseqs, reps, peers, normals;
+    int prepare; /* --decode --prepare: rpl_decoder_prepare() before the first frame */
     double bpvf;
     uint32_t keyint, seek, level;
     long frames; /* --decode: stop after this many frames (0: all) */
 } opts;
 
+/* Pieces pushed into d from in over s (n bytes) for as long as d takes them all (a push
+ * takes nothing when it needs nothing): RPL_OK, RPL_NEED_INPUT or the error. */
+static int push_pieces(rpl_decoder *d, rpl_in_buffer *in, size_t n)
+{
+    int st = RPL_OK;
+    do {
+        if (in->pos == in->size && in->size < n)
+            in->size = n - in->size < PIECE ? n : in->size + PIECE;
+        if (in->pos < in->size)
+            st = rpl_decoder_push(d, in);
+    } while (st >= 0 && in->pos == in->size && in->size < n);
+    return st;
+}
+
+/* As an engine's load time: pieces pushed until rpl_decoder_prepare() says the first frame
+ * and those after it are normal frames (or all is pushed: the decode finds what is
+ * missing). RPL_OK or the error (message printed). */
+static int prepare_start(rpl_decoder *d, rpl_in_buffer *in, size_t n)
+{
+    for (;;) {
+        int st = push_pieces(d, in, n);
+        if (st >= 0)
+            st = rpl_decoder_prepare(d);
+        if (st == RPL_NEED_INPUT && in->size < n)
+            continue;
+        if (st < 0)
+            fprintf(stderr, "bench_decoder: prepare: %s\n", rpl_decoder_error_message(d));
+        return st < 0 ? st : RPL_OK;
+    }
+}
+
 /* A decode from memory in PIECE-byte pushes into the caller's buffers, of the first max
- * frames (0: all). frame_s (may be NULL) receives the time of every frame, mem (may be NULL)
- * what the decoder held from its allocator at the end. Returns the frames decoded, or -1
- * (message printed). */
+ * frames (0: all); prepare: rpl_decoder_prepare() first (prepare_start(), not counted in
+ * the first frame's time). frame_s (may be NULL) receives the time of every frame, mem (may
+ * be NULL) what the decoder held from its allocator at the end. Returns the frames decoded,
+ * or -1 (message printed). */
 static long decode_stream(const uint8_t *s, size_t n, const rpl_decoder_params *dp, float *xyz,
                           float *nrm, size_t cap, double *frame_s, rpl_decoder_memory *mem,
-                          long max)
+                          long max, int prepare)
 {
     rpl_decoder *d = NULL;
     if (rpl_decoder_create(&d, dp) < 0)
         return -1;
     rpl_in_buffer in = {s, 0, 0};
     long f = 0;
+    if (prepare && prepare_start(d, &in, n) < 0) {
+        rpl_decoder_destroy(&d);
+        return -1;
+    }
     double t = cpu_s();
     /* as an engine with the asset in memory: before each frame is read, pieces are pushed
      * for as long as the decoder takes them all, so that it can read a window ahead while
      * frames wait (a push takes nothing when it needs nothing) */
     for (;;) {
-        int st = RPL_OK;
-        do {
-            if (in.pos == in.size && in.size < n)
-                in.size = n - in.size < PIECE ? n : in.size + PIECE;
-            if (in.pos < in.size)
-                st = rpl_decoder_push(d, &in);
-        } while (st >= 0 && in.pos == in.size && in.size < n);
+        int st = push_pieces(d, &in, n);
         if (st < 0) {
             fprintf(stderr, "bench_decoder: decode: %s\n", rpl_decoder_error_message(d));
             f = -1;
@@ -172,16 +207,17 @@ static double percentile(double *v, long n, double p)
 }
 
 /* The frame times of stream s (nf frames; ft: room for them), the median of reps runs per
- * frame: d = the first frame, and the median, 99th percentile and maximum of the others.
- * 0, or -1 when a decode failed. */
+ * frame, after rpl_decoder_prepare() when prepare: d = the first frame, and the median,
+ * 99th percentile and maximum of the others. 0, or -1 when a decode failed. */
 static int frame_times(const uint8_t *s, size_t n, const rpl_decoder_params *dp, float *xyz,
-                       float *nrm, size_t cap, double *ft, uint32_t nf, int reps, double d[4])
+                       float *nrm, size_t cap, double *ft, uint32_t nf, int reps, int prepare,
+                       double d[4])
 {
     double *acc = calloc((size_t)nf * reps, sizeof(double));
     if (!acc)
         return -1;
     for (int r = 0; r < reps; r++) {
-        if (decode_stream(s, n, dp, xyz, nrm, cap, ft, NULL, 0) != (long)nf) {
+        if (decode_stream(s, n, dp, xyz, nrm, cap, ft, NULL, 0, prepare) != (long)nf) {
             free(acc);
             return -1;
         }
@@ -274,11 +310,11 @@ static int run_sequence(const opts *op, const char *name, FILE *out)
     /* throughput */
     for (int r = 0; r < op->reps; r++) {
         double t0 = cpu_s();
-        if (decode_stream(s1, n1, &dp, xyz, NULL, cap, NULL, NULL, 0) != (long)nf)
+        if (decode_stream(s1, n1, &dp, xyz, NULL, cap, NULL, NULL, 0, 0) != (long)nf)
             goto done;
         td[r] = cpu_s() - t0;
         t0 = cpu_s();
-        if (decode_stream(s1, n1, &dp, xyz, nrm, cap, NULL, NULL, 0) != (long)nf)
+        if (decode_stream(s1, n1, &dp, xyz, nrm, cap, NULL, NULL, 0, 0) != (long)nf)
             goto done;
         tn[r] = cpu_s() - t0;
     }
@@ -303,9 +339,11 @@ static int run_sequence(const opts *op, const char *name, FILE *out)
             dr = peer_speed(&p, &q, 11, op->reps, frames);
     }
     /* hitches: the frame times of both streams, median of reps per frame */
-    double dist1[4], distk[4]; /* first, p50, p99, max */
-    if (frame_times(s1, n1, &dp, xyz, nrm, cap, ft, nf, op->reps, dist1) < 0 ||
-        frame_times(sk, nk, &dp, xyz, nrm, cap, ft, nf, op->reps, distk) < 0)
+    double dist1[4], distk[4], prep1[4], prepk[4]; /* first, p50, p99, max */
+    if (frame_times(s1, n1, &dp, xyz, nrm, cap, ft, nf, op->reps, 0, dist1) < 0 ||
+        frame_times(sk, nk, &dp, xyz, nrm, cap, ft, nf, op->reps, 0, distk) < 0 ||
+        frame_times(s1, n1, &dp, xyz, nrm, cap, ft, nf, op->reps, 1, prep1) < 0 ||
+        frame_times(sk, nk, &dp, xyz, nrm, cap, ft, nf, op->reps, 1, prepk) < 0)
         goto done;
     const double first = distk[0], p50 = distk[1], p99 = distk[2], mx = distk[3];
     /* seeking */
@@ -322,7 +360,7 @@ static int run_sequence(const opts *op, const char *name, FILE *out)
     /* memory: the most the decoder held from its allocator at once */
     rpl_decoder_memory mem;
     {
-        long f = decode_stream(s1, n1, &dp, xyz, nrm, cap, NULL, &mem, 0);
+        long f = decode_stream(s1, n1, &dp, xyz, nrm, cap, NULL, &mem, 0, 0);
         if (f != (long)nf)
             goto done;
     }
@@ -346,7 +384,7 @@ static int run_sequence(const opts *op, const char *name, FILE *out)
         double tl[MAX_REPS];
         for (int r = 0; r < op->reps; r++) {
             double t0 = cpu_s();
-            if (decode_stream(s1, n1, &lp, xyz, nrm, cap, NULL, NULL, 0) != (long)nf)
+            if (decode_stream(s1, n1, &lp, xyz, nrm, cap, NULL, NULL, 0, 0) != (long)nf)
                 goto done;
             tl[r] = cpu_s() - t0;
         }
@@ -356,10 +394,13 @@ static int run_sequence(const opts *op, const char *name, FILE *out)
     fprintf(out,
             "| %s | %.2f | %.2f | %.2f | %.1f | %.1f | %.3f / %.3f / %.3f (%.1fx / %.1fx) | "
             "%.3f / %.3f / %.3f (%.1fx / %.1fx) | "
-            "%.2f (%.1fx) | %.1f / %.1f | %.1f / %.1f MiB (%.2fx) | %s |\n",
+            "%.2f (%.1fx) | %.1fx / %.1fx / %.1fx, %.1fx / %.1fx / %.1fx | "
+            "%.1f / %.1f | %.1f / %.1f MiB (%.2fx) | %s |\n",
             name, 8.0 * (double)n1 / vf, mvf, mvfn, mo, dr, dist1[1] * 1e3, dist1[2] * 1e3,
             dist1[3] * 1e3, dist1[2] / dist1[1], dist1[3] / dist1[1], p50 * 1e3, p99 * 1e3,
-            mx * 1e3, p99 / p50, mx / p50, first * 1e3, first / p50, median(ts1, op->reps) * 1e3,
+            mx * 1e3, p99 / p50, mx / p50, first * 1e3, first / p50, prep1[0] / prep1[1],
+            prep1[2] / prep1[1], prep1[3] / prep1[1], prepk[0] / prepk[1], prepk[2] / prepk[1],
+            prepk[3] / prepk[1], median(ts1, op->reps) * 1e3,
             median(tsk, op->reps) * 1e3, mem.peak / 1048576.0, est / 1048576.0,
             mem.peak ? (double)est / (double)mem.peak : 0.0, lod);
     fflush(out);
@@ -435,7 +476,7 @@ static int memory_files(int argc, char **argv, const opts *op)
         if (xyz) {
             rpl_decoder_params dp;
             rpl_decoder_default_params(&dp);
-            f = decode_stream(s, n, &dp, xyz, NULL, cap, NULL, &m, 0);
+            f = decode_stream(s, n, &dp, xyz, NULL, cap, NULL, &m, 0, 0);
             const uint64_t est = rpl_decoder_memory_estimate(NULL, s, n);
             if (f == (long)info.frames)
                 printf("| %s | %u | %u | %u | %.3f MB | %.3f MB (%.2fx) | %.3f MB | **%.2fx** |\n",
@@ -472,7 +513,7 @@ static int decode_file(const opts *op)
     const size_t cap = 12 * (size_t)info.vertices;
     float *xyz = malloc(cap), *nrm = malloc(cap);
     long fr = xyz && nrm ? decode_stream(s, n, &dp, xyz, op->normals ? nrm : NULL, cap, NULL,
-                                         NULL, op->frames)
+                                         NULL, op->frames, op->prepare)
                          : -1;
     printf("frames %ld\nvertices %u\nvertex_frames %.0f\n", fr, info.vertices,
            (double)fr * info.vertices);
@@ -490,7 +531,7 @@ static int usage(void)
     fprintf(stderr, "usage: bench_decoder DATA_DIR [--seq NAME]... [--bpvf R] [--reps N] "
                     "[--keyint K] [--seek F] [--no-peers] [-o OUT.md]\n"
                     "       bench_decoder --decode STREAM.rpl [--level K] [--normals] "
-                    "[--frames N]\n"
+                    "[--frames N] [--prepare]\n"
                     "       bench_decoder --memory STREAM.rpl...\n");
     return 2;
 }
@@ -521,6 +562,8 @@ int main(int argc, char **argv)
             break;
         } else if (!strcmp(a, "--frames") && v)
             op.frames = atol(argv[++i]);
+        else if (!strcmp(a, "--prepare"))
+            op.prepare = 1;
         else if (!strcmp(a, "--normals"))
             op.normals = 1;
         else if (!strcmp(a, "--no-peers"))
@@ -551,10 +594,11 @@ int main(int argc, char **argv)
     fprintf(out,
             "| sequence | bpvf | ripple Mvf/s | + normals | meshopt Mvf/s | Draco Mvf/s | frame ms "
             "p50 / p99 / max, one block (p99, max / p50) | frame ms p50 / p99 / max, keyint %u "
-            "(p99, max / p50) | first frame ms (/ p50), keyint %u | seek to %u ms: one block / "
+            "(p99, max / p50) | first frame ms (/ p50), keyint %u | after rpl_decoder_prepare(): "
+            "first / p50, p99 / p50, max / p50, one block, keyint %u | seek to %u ms: one block / "
             "keyint %u | heap peak / estimate | ms per frame at level 0 / 1 / "
-            "... |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n",
-            op.keyint, op.keyint, op.seek, op.keyint);
+            "... |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
+            op.keyint, op.keyint, op.keyint, op.seek, op.keyint);
     int rc = 0;
     for (int i = 0; i < op.nseqs; i++)
         rc |= run_sequence(&op, op.seqs[i], out);

@@ -323,6 +323,35 @@ typedef struct rpl_frame_out {
  * the float positions, in a fixed order (identical on every build). Does not allocate. */
 RPL_API int rpl_decoder_read_frame(rpl_decoder *d, rpl_frame_out *out);
 
+/** Does now the work the next frame and the one after it would otherwise pay for as they
+ * are read, so that both cost what a normal frame does: for an engine that wants no hitch
+ * on the first frame, called at load time (or after rpl_decoder_seek()), off the render
+ * thread if it likes. A stream's first frame needs its header, MESH, HIER, INDX, BLCK and
+ * I-frame chunks: the pushes that read them build the stream's structures (connectivity,
+ * hierarchy, pyramids), decode the I-frame and build the block's pyramid from it, all
+ * before that frame waits; in a stream coded in windows the second frame then needs the
+ * block's first window chunk, whose coefficients are decoded whole as the first frame is
+ * handed out (there are no frames before it to share them). prepare uses only the bytes
+ * pushed so far (it reads no input): once a frame waits and the chunk of the window after
+ * it has been pushed, it decodes that window (and, when no frame waits, what a push does
+ * first: a block start read ahead, the rest of a window decoded ahead), and the frames
+ * read after it are normal frames. A push that has bytes to spare reads the window chunk
+ * while the frame waits, so the load-time loop is: push, prepare, and push again while
+ * prepare says RPL_NEED_INPUT. Decoded positions, state hashes and errors are the same as
+ * without it; it allocates nothing. Threads: call it from any thread, but nothing else on
+ * the same decoder may run meanwhile (as for every call); other decoders are independent.
+ * @return RPL_OK: prepared (a frame waits and the next one's coefficients are decoded, or
+ *         the stream's next frame needs nothing more: a stream not coded in windows, a
+ *         block's last frame, a format-1.0 stream that reads no window ahead, or every
+ *         frame read); RPL_NEED_INPUT: the bytes are not there yet, push more: no frame
+ *         waits yet (the stream's chunks through its first I-frame, or after a seek the
+ *         block's through the target frame, are not all pushed), or one waits and its
+ *         block's next window chunk has not been pushed; the sticky error, or one raised as
+ *         a push would raise it (the same code, byte and message): an error found in the
+ *         window it decodes is, as without prepare, reported after the frames before it
+ *         have been handed out; RPL_ERR_INVALID_ARG (d NULL). */
+RPL_API int rpl_decoder_prepare(rpl_decoder *d);
+
 /** A pyramid level's mesh: the vertices of level k are a subset of the input's (subset
  * placement), so a level-k frame is those vertices' positions, bit for bit the positions the
  * full decode gives them. */

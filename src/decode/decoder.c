@@ -1362,19 +1362,30 @@ static int on_frame(rpl_decoder *d, const rpl_container_chunk *c)
     return produce(d, pf, qf, iframe, at, c->size);
 }
 
+/* What waits for the frames before it to be out, once they are (no frame waits): the block
+ * start held across (start_held()), the deferred error, the rest of the window decoded
+ * ahead. RPL_OK or the error. */
+static int catch_up(rpl_decoder *d)
+{
+    int st;
+    if (d->xs && !d->ready && (st = start_held(d)) < 0)
+        return st;
+    if (d->later && !d->ready)
+        return raise_later(d);
+    if (d->ahead && !d->ready) /* the frames before it are out: the rest now */
+        after_frame(d);
+    return RPL_OK;
+}
+
 int rpl_decoder_push(rpl_decoder *d, rpl_in_buffer *in)
 {
     if (!d || !in || in->pos > in->size || (!in->src && in->size))
         return RPL_ERR_INVALID_ARG;
     if (d->err)
         return d->err;
-    int st0;
-    if (d->xs && !d->ready && (st0 = start_held(d)) < 0)
+    const int st0 = catch_up(d);
+    if (st0 < 0)
         return st0;
-    if (d->later && !d->ready)
-        return raise_later(d);
-    if (d->ahead && !d->ready) /* the frames before it are out: the rest now */
-        after_frame(d);
     /* after END, bytes in the window are pushed on: the reader refuses them. While a frame
      * waits, only the block's next window is read (want_ahead()), its errors deferred */
     while ((!d->ready || want_ahead(d)) && (d->stage != ST_ENDED || in->pos < in->size)) {
@@ -1583,6 +1594,44 @@ int rpl_decoder_decode_frame(rpl_decoder *d, float *dst, size_t stride_bytes,
 {
     rpl_frame_out o = {.xyz = dst, .xyz_stride = stride_bytes, .xyz_capacity = capacity_bytes};
     return rpl_decoder_read_frame(d, &o);
+}
+
+/* 1 when the frame after the waiting one needs a window chunk not read yet: a windowed
+ * stream whose block has frames after the windows queued, none queued after the waiting
+ * frame and none read ahead. (A format-1.0 stream reads no window ahead: its next window is
+ * decoded when the chunk is pushed after the waiting frame is out.) */
+static int next_window_unread(const rpl_decoder *d)
+{
+    const uint32_t queued = rpl_codec_window_left(&d->c) - (d->lazy ? 1u : 0u);
+    return d->cb.window && d->abuf && !d->ahead && !d->later && d->stage == ST_FRAMES &&
+           queued == 0 &&
+           d->in_block + rpl_codec_window_left(&d->c) < d->blocks[d->block].frames;
+}
+
+int rpl_decoder_prepare(rpl_decoder *d)
+{
+    if (!d)
+        return RPL_ERR_INVALID_ARG;
+    if (d->err)
+        return d->err;
+    /* as a push would before it reads: a block start held across begins (its I-frame
+     * waits), a deferred error is raised */
+    const int st = catch_up(d);
+    if (st < 0)
+        return st;
+    if (!d->ready)
+        return d->stage == ST_ENDED ? RPL_OK : RPL_NEED_INPUT;
+    /* the window read ahead, decoded whole now rather than a slice per frame handed out
+     * (the same calls in the same order as after_frame() makes them, earlier: the frames
+     * decode the same); an error in it stays deferred to after the frames that wait */
+    if (d->ahead == 1 && rpl_codec_window_fits(&d->c, d->alen))
+        window_begin(d, d->abuf, d->asize, d->alen, d->aat);
+    if (d->ahead == 2) {
+        d->in_ahead = 1;
+        (void)window_part(d, SIZE_MAX); /* complete: ahead is 0 after it */
+        d->in_ahead = 0;
+    }
+    return next_window_unread(d) ? RPL_NEED_INPUT : RPL_OK;
 }
 
 int rpl_decoder_seek(rpl_decoder *d, uint32_t frame, uint64_t *offset)
