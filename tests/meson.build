@@ -62,6 +62,7 @@ if tests_on
     ['test_sizes', 300],
     ['test_allocator', 300],
     ['test_decoder_errors', 300],
+    ['test_decoder_prepare', 120],
     ['test_ratecontrol', 120],
     ['test_encode_range', 60],
     ['test_shared_data', 600],

@@ -119,6 +119,7 @@ struct rpl_decoder {
     uint32_t iframes_ahead; /* I-frames decoded before their block started (tests) */
     int in_ahead;         /* fail() defers the error: frames before it still wait */
     uint32_t windows_ahead, windows_at_once; /* window chunks decoded each way (tests) */
+    uint32_t windows_prepared; /* of those ahead, decoded whole by prepare (tests) */
     int later;            /* a deferred error: raised once the frames before it are out
                              (its message and offset are in err_msg, err_offset) */
     int decoded_any;      /* a frame was decoded (the state hashes are set) */
@@ -1465,6 +1466,11 @@ void rpl_decoder_window_counts(const rpl_decoder *d, uint32_t *ahead, uint32_t *
     *at_once = d->windows_at_once;
 }
 
+uint32_t rpl_decoder_windows_prepared(const rpl_decoder *d)
+{
+    return d->windows_prepared;
+}
+
 uint32_t rpl_decoder_windows_crossed(const rpl_decoder *d, uint32_t *iframes)
 {
     if (iframes)
@@ -1630,6 +1636,7 @@ int rpl_decoder_prepare(rpl_decoder *d)
         d->in_ahead = 1;
         (void)window_part(d, SIZE_MAX); /* complete: ahead is 0 after it */
         d->in_ahead = 0;
+        d->windows_prepared++;
     }
     return next_window_unread(d) ? RPL_NEED_INPUT : RPL_OK;
 }

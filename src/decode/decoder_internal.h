@@ -47,4 +47,9 @@ void rpl_decoder_window_counts(const rpl_decoder *d, uint32_t *ahead, uint32_t *
  * them). Counted since create or reset. */
 uint32_t rpl_decoder_windows_crossed(const rpl_decoder *d, uint32_t *iframes);
 
+/** Of the windows decoded ahead, those rpl_decoder_prepare() decoded whole (the others a
+ * slice per frame, or at once as a frame was handed out). Counted since create or reset;
+ * tests read it. */
+uint32_t rpl_decoder_windows_prepared(const rpl_decoder *d);
+
 #endif
