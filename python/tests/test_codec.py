@@ -144,3 +144,28 @@ def test_streaming_truncated(anim):
     with pytest.raises(ripple.TruncatedError) as e:
         dec.finish()
     assert e.value.byte is not None
+
+
+def test_prepare(anim):
+    """prepare() says False until the input fed reaches the first frame and the window after
+    it, True then; the frames read after it are those of a plain decode, bit for bit."""
+    for latency in (0, 4):
+        data = ripple.encode(anim.positions, anim.triangles, latency=latency)
+        whole = ripple.decode(data).positions
+        dec = ripple.Decoder()
+        assert dec.prepare() is False  # nothing fed
+        pos, answers = 0, []
+        while pos < len(data):
+            dec.feed(data[pos:pos + 97])
+            pos += 97
+            answers.append(dec.prepare())
+            if answers[-1]:
+                break
+        assert answers[-1] is True and answers[:-1] == [False] * (len(answers) - 1)
+        assert len(answers) > 1
+        dec.feed(data[pos:])
+        got = list(dec)
+        dec.finish()
+        assert len(got) == anim.nframes
+        np.testing.assert_array_equal(np.stack(got), whole)
+        assert dec.prepare() is True  # the stream read: nothing to prepare

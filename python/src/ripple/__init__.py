@@ -481,6 +481,16 @@ class Decoder:
         """The level of detail asked for last (the frames' own: ``mesh.level``)."""
         return int(self._d.level)
 
+    def prepare(self) -> bool:
+        """Does now, from the input fed so far, the work the next frame and the one after it
+        would otherwise pay for as they are read (``rpl_decoder_prepare()``): at load time,
+        the stream's set-up, its first I-frame and its first window, so that the first frames
+        cost what the others do. True when done; False when the input fed does not reach that
+        far yet (feed more and call it again). Errors raise as :meth:`read_frame` does; an
+        error in the window it decodes is raised after the frames before it, as without it.
+        The decoded frames are the same either way."""
+        return bool(self._d.prepare())
+
     def set_level(self, level: int) -> None:
         """Sets the level of detail of the frames read from now on (0: the full mesh; a
         level beyond the stream's coarsest gives the coarsest). Possible on any frame."""

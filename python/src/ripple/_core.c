@@ -857,6 +857,18 @@ static PyObject *decoder_read(DecoderObject *o, PyObject *args, PyObject *kw)
     }
 }
 
+/* prepare() -> bool: pushes the input pending, then rpl_decoder_prepare(): True once the
+ * next frame and the one after it are normal frames, False when more input is needed. */
+static PyObject *decoder_prepare(DecoderObject *o, PyObject *unused)
+{
+    int st = decoder_pump(o);
+    if (st >= 0)
+        st = rpl_decoder_prepare(o->dec);
+    if (st < 0)
+        return decoder_error(o, st);
+    return PyBool_FromLong(st == RPL_OK);
+}
+
 /* set_level(level): the level of detail of the frames read from now on. */
 static PyObject *decoder_set_level(DecoderObject *o, PyObject *arg)
 {
@@ -940,6 +952,8 @@ static PyMethodDef decoder_methods[] = {
      "read_frame(out=None, normals=None) -> array | None | Ellipsis"},
     {"seek", (PyCFunction)decoder_seek, METH_O, "seek(frame) -> byte offset to feed from"},
     {"finish", (PyCFunction)decoder_finish, METH_NOARGS, "finish(): the input has ended"},
+    {"prepare", (PyCFunction)decoder_prepare, METH_NOARGS,
+     "prepare() -> bool: the start's work done now (rpl_decoder_prepare())"},
     {"set_level", (PyCFunction)decoder_set_level, METH_O,
      "set_level(level): the level of detail of the frames read from now on"},
     {"mesh", (PyCFunction)decoder_mesh, METH_NOARGS,
