@@ -169,6 +169,11 @@ export class Decoder {
   end(): void;
   /** The next frame; null when more input is needed, or when done. Throws RippleError. */
   readFrame(): Frame | null;
+  /** Does now, from the bytes pushed so far, the work of the stream's start (its set-up,
+   * first I-frame and first window: rpl_decoder_prepare()), so that the first frames cost
+   * what the others do: true when done, false when more input is needed. Throws
+   * RippleError. */
+  prepare(): boolean;
   /** Positions the decoder on frame `frame` (needs info): returns the stream byte offset
    * from which to push the input again; the next frame read is `frame`. */
   seek(frame: number): number;

@@ -241,6 +241,24 @@ export class Decoder {
     throw this._error(st);
   }
 
+  /**
+   * Does now, from the bytes pushed so far, the work the next frame and the one after it
+   * would pay for as they are read (rpl_decoder_prepare()): at load time the stream's
+   * set-up, its first I-frame and its first window, so that the first frames cost what the
+   * others do. true when done, false when the input pushed does not reach that far yet
+   * (push more and call it again). Throws a RippleError on a bad stream; the frames decoded
+   * are the same with or without it.
+   */
+  prepare() {
+    this._check();
+    const st = this._x.rplw_prepare(this._w);
+    if (st === OK)
+      return true;
+    if (st === NEED_INPUT)
+      return false;
+    throw this._error(st);
+  }
+
   /** The level of detail asked for last (the frames' own: frame.level). */
   get level() {
     return this._level;

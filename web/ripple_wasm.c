@@ -213,6 +213,15 @@ int rplw_next(rplw_decoder *w)
 }
 
 EMSCRIPTEN_KEEPALIVE
+int rplw_prepare(rplw_decoder *w)
+{
+    int st = RPL_OK;
+    if (w->in.pos < w->in.size)
+        st = rpl_decoder_push(w->d, &w->in);
+    return st < 0 ? st : rpl_decoder_prepare(w->d);
+}
+
+EMSCRIPTEN_KEEPALIVE
 const double *rplw_info(rplw_decoder *w)
 {
     if (!w->out.xyz)

@@ -45,6 +45,12 @@ void rplw_end(rplw_decoder *w);
  *         delivered); a negative code (the decoder's sticky error, or RPL_ERR_NOMEM). */
 int rplw_next(rplw_decoder *w);
 
+/* rpl_decoder_prepare() after pushing the buffered input: RPL_OK when the next frames are
+ * normal frames (the stream's set-up, its first I-frame and the window after it done);
+ * RPL_NEED_INPUT (the input pushed does not reach that far: rplw_input() more); the
+ * sticky error. */
+int rplw_prepare(rplw_decoder *w);
+
 /* [count, vertices, triangles, frames, rate_num, rate_den, frame_rate, levels, rel_step,
  * blocks, keyframe_interval], or NULL while the stream's header chunks have not arrived. */
 const double *rplw_info(rplw_decoder *w);

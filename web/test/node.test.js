@@ -105,6 +105,32 @@ test('every frame bit-exact, from a ReadableStream fed in 97-byte chunks', async
   assert.deepEqual(r.nrm, wave.native.normals);
 });
 
+test('prepare() is false until the start is pushed, then true; the frames stay bit-exact', () => {
+  const d = ripple.createDecoder();
+  try {
+    assert.equal(d.prepare(), false); // nothing pushed
+    let at = 0, answers = [];
+    while (at < wave.bytes.length) {
+      d.push(wave.bytes.subarray(at, at + 97));
+      at += 97;
+      answers.push(d.prepare());
+      if (answers.at(-1))
+        break;
+    }
+    assert.ok(answers.length > 1 && answers.at(-1) === true);
+    assert.deepEqual(answers.slice(0, -1), Array(answers.length - 1).fill(false));
+    d.push(wave.bytes.subarray(at));
+    d.end();
+    const pos = [];
+    for (let f; (f = d.readFrame());)
+      pos.push(hashXyz(f.positions, f.vertices, f.stride, 0));
+    assert.ok(d.done);
+    assert.deepEqual(pos, wave.native.positions);
+  } finally {
+    d.close();
+  }
+});
+
 test('strides and interleaved normals give the same frames', async () => {
   for (const options of [{ stride: 4 }, { stride: 4, normals: true },
                          { normals: 'interleaved' }, { normals: 'interleaved', stride: 8, normalOffset: 4 }]) {
