@@ -71,6 +71,12 @@
  * rpl_decoder_get_info() succeeds, rpl_decoder_seek() repositions the decoder on the block
  * holding a frame and says which byte of the stream to push next.
  *
+ * Load time: the pushes that read a stream's first frame build all its structures and decode
+ * the frame; in a stream coded in windows the frame after it also needs its window's
+ * coefficients. rpl_decoder_prepare(), called once the stream's start has been pushed (off the
+ * render thread if need be), does that work then, so that the first frames read cost what
+ * the others do.
+ *
  * Errors are sticky: after a negative return every later call returns the same code until
  * rpl_decoder_reset() or the decoder is destroyed. rpl_decoder_error_offset() gives the stream byte at fault.
  *
