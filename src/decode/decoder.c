@@ -108,6 +108,9 @@ struct rpl_decoder {
                              kind: nothing after it is read ahead) */
     int xi_held;          /* its I-frame is held in bbuf */
     uint32_t xi_level;    /* the level it was decoded ahead at (its positions there in lodf) */
+    int started;          /* a held block start was handled since the last frame out (its
+                             I-frame re-analysed or decoded: that frame's turn decodes no
+                             slice of a window while frames before it remain to share it) */
     int xi_tried;         /* 1 its coefficients were decoded ahead (rpl_codec_iframe_ahead()),
                              2 it was synthesised too, or that failed and it is decoded when
                              the block starts */
@@ -1188,6 +1191,7 @@ static int start_held(rpl_decoder *d)
     d->across = 0; /* its window is this block's now */
     if (!xb)
         return RPL_OK;
+    d->started = 1;
     const rpl_container_chunk b = {RPL_TAG_BLCK, "BLCK", 1, d->xb_at, d->xb_size,
                                    xb == 1 ? d->xblck : d->bbuf};
     int st = on_blck(d, &b);
@@ -1270,21 +1274,29 @@ static void after_frame(rpl_decoder *d)
     if (d->ahead == 2) {
         /* the window's share per frame of its own (decoding as fast as frames play, so that
          * a short window leaves the frames before it to the long one after it), or more
-         * when fewer frames than that wait before it */
-        /* across a block start, the frames before it but the block's last two, whose turns
-         * decode the next block's I-frame (iframe_coefs_ahead()) */
+         * when fewer frames than that wait before it; across a block start, the frames
+         * before it but the block's last two, whose turns decode the next block's I-frame
+         * (iframe_coefs_ahead()). None on a block start's turn, which re-analysed the
+         * block's I-frame (about a frame and a half of work), while frames after it remain
+         * to share the window. */
         uint32_t left = rpl_codec_window_left(&d->c);
         if (d->across)
             left = left > 2 ? left - 2 : 0;
+        const int skip = d->started && left > 0;
         const uint64_t done = ahead_done(d), total = ahead_total(d);
         const uint64_t rest = total > done ? total - done : 0;
         const uint64_t own = (total + d->alen - 1) / d->alen, even = (rest + left) / (left + 1);
         const uint64_t goal = done + (own > even ? own : even);
         d->in_ahead = 1;
-        /* in steps of 64 coefficients, until the goal (the last step may pass it) */
-        while (d->ahead && (left == 0 || ahead_done(d) < goal))
-            if (window_part(d, left ? 64 : SIZE_MAX) < 0)
+        /* in steps of one coefficient, until the goal: the last step passes it by at most
+         * one coefficient's work (a coarse band's holds tens of bytes: a step of 64 passed
+         * the goal by twice a frame's share, chicken-crossing's frame 307) */
+        for (uint64_t at = ahead_done(d); !skip && d->ahead && (left == 0 || at < goal);
+             at = ahead_done(d)) {
+            const uint64_t step = (goal - at) / 128;
+            if (window_part(d, left == 0 ? SIZE_MAX : step < 1 ? 1 : step > 64 ? 64 : step) < 0)
                 break;
+        }
         d->in_ahead = 0;
     }
     /* the next block's I-frame: its coefficients on the turn of this block's last frame but
@@ -1296,6 +1308,7 @@ static void after_frame(rpl_decoder *d)
         if (rest == 0 && d->xi_tried == 1)
             iframe_synth_ahead(d);
     }
+    d->started = 0;
     if (rpl_codec_window_left(&d->c))
         d->ready = d->lazy = 1;
 }
@@ -1679,7 +1692,7 @@ int rpl_decoder_seek(rpl_decoder *d, uint32_t frame, uint64_t *offset)
     d->ahead = 0;
     d->later = 0;
     d->xs = XS_NONE;
-    d->xb_held = d->xi_held = d->xi_tried = 0;
+    d->xb_held = d->xi_held = d->xi_tried = d->started = 0;
     d->across = 0;
     rpl_codec_forget_previous(&d->c);
     d->stage = ST_BLCK;
