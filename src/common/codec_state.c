@@ -338,12 +338,41 @@ int rpl_codec_iframe_ahead(rpl_codec *c, rpl_rc_dec *rd, double coarse, const do
     return RPL_OK;
 }
 
-int rpl_codec_iframe_synth_ahead(rpl_codec *c)
+/* Bytes of level 1's positions in the work (the coarse part of a split synthesis), or 0
+ * when there is no level 1 or they do not fit in xf, the held I-frame's positions, which
+ * keep them between the two parts (xf is written only by the second). */
+static size_t coarse_part_bytes(const rpl_codec *c)
+{
+    if (c->n == 0)
+        return 0;
+    const size_t b = sizeof(double) * c->pd.stride * c->pd.h->levels[1].nverts;
+    return b <= sizeof(float) * 3 * (size_t)c->nverts ? b : 0;
+}
+
+int rpl_codec_iframe_synth_coarse(rpl_codec *c)
 {
     if (c->xi_ready != 1 || c->in_frame)
         return RPL_ERR_INVALID_ARG;
+    const size_t b = coarse_part_bytes(c);
+    if (!b)
+        return RPL_OK; /* all of it in rpl_codec_iframe_synth_ahead() */
+    rpl_pyramid_synthesize_level(&c->pd, &c->w, &c->xqb, c->qc, 1);
+    memcpy(c->xf, c->w.x[1], b);
+    c->xi_ready = 3;
+    return RPL_OK;
+}
+
+int rpl_codec_iframe_synth_ahead(rpl_codec *c)
+{
+    if ((c->xi_ready != 1 && c->xi_ready != 3) || c->in_frame)
+        return RPL_ERR_INVALID_ARG;
+    if (c->xi_ready == 3) { /* the finest level from level 1's positions, put back */
+        memcpy(c->w.x[1], c->xf, coarse_part_bytes(c));
+        rpl_pyramid_synthesize_from(&c->pd, &c->w, &c->xqb, c->qc, 1, 0);
+    } else {
+        rpl_pyramid_synthesize_level(&c->pd, &c->w, &c->xqb, c->qc, 0);
+    }
     c->xi_ready = 0;
-    rpl_pyramid_synthesize_level(&c->pd, &c->w, &c->xqb, c->qc, 0);
     if (c->pd.kern.to_float(c->w.x[0], c->nverts, c->xf) < c->nverts)
         return RPL_ERR_FORMAT;
     /* its state hash now: the re-analysis at the block's start overwrites qc */

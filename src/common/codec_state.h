@@ -144,8 +144,9 @@ typedef struct rpl_codec {
     /* with lookahead: that block's I-frame decoded ahead (rpl_codec_iframe_ahead()), its
      * coefficients in qc */
     float *xf;                  /**< 3 * nverts: its positions */
-    int xi_ready;               /**< 1 its coefficients are decoded, 2 it is synthesised too:
-                                     the block's rpl_codec_held_iframe() */
+    int xi_ready;               /**< 1 its coefficients are decoded, 3 its coarse levels
+                                     synthesised too (level 1's positions in xf), 2 it is
+                                     synthesised: the block's rpl_codec_held_iframe() */
     rpl_quantizer xqb;          /**< its quantiser (the block I-frame's of its BLCK) */
     double xbsteps[RPL_HIER_MAX_LEVELS];
     uint64_t xi_coef_hash, xi_frame_hash; /**< its state hash */
@@ -281,8 +282,18 @@ int rpl_codec_iframe_ahead(rpl_codec *c, rpl_rc_dec *rd, double coarse, const do
                            int32_t *resid);
 int rpl_codec_iframe_synth_ahead(rpl_codec *c);
 
-/** 1 when the I-frame of the block begun is held, decoded (rpl_codec_iframe_ahead()); 2
- * when it is synthesised too (rpl_codec_iframe_synth_ahead()). */
+/** Optional, between rpl_codec_iframe_ahead() and rpl_codec_iframe_synth_ahead(), on a
+ * frame's turn of its own: the synthesis' coarse levels (down to level 1, about a quarter of
+ * it), so that rpl_codec_iframe_synth_ahead() computes only the finest. Level 1's positions
+ * wait in c->xf (free until the synthesis ends; when they do not fit there, or there is one
+ * level, this does nothing and rpl_codec_iframe_synth_ahead() does all). The same values as
+ * the synthesis in one step. RPL_OK, or RPL_ERR_INVALID_ARG (not after
+ * rpl_codec_iframe_ahead()). No allocation. */
+int rpl_codec_iframe_synth_coarse(rpl_codec *c);
+
+/** 1 when the I-frame of the block begun is held, decoded (rpl_codec_iframe_ahead()); 3
+ * when its coarse levels are synthesised too (rpl_codec_iframe_synth_coarse()); 2 when it
+ * is synthesised (rpl_codec_iframe_synth_ahead()). */
 static inline int rpl_codec_iframe_held(const rpl_codec *c)
 {
     return c->xi_ready;

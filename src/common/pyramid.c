@@ -452,8 +452,19 @@ void rpl_pyramid_synthesize_level(const rpl_pyramid *p, rpl_pyramid_work *w,
     for (uint32_t v = 0; v < nn; v++)
         for (int c = 0; c < 3; c++)
             w->x[n][stride * v + (size_t)c] = (double)qc[3 * (size_t)v + (size_t)c] * q->coarse_step;
-    const int32_t *c = qc + 3 * (size_t)nn;
-    for (uint32_t k = n; k > level; k--) {
+    rpl_pyramid_synthesize_from(p, w, q, qc, n, level);
+}
+
+void rpl_pyramid_synthesize_from(const rpl_pyramid *p, rpl_pyramid_work *w,
+                                 const rpl_quantizer *q, const int32_t *qc, uint32_t from,
+                                 uint32_t level)
+{
+    const uint32_t n = p->nlevels - 1;
+    /* the details of the levels above from come first in qc (coarsest first) */
+    const int32_t *c = qc + 3 * (size_t)p->h->levels[n].nverts;
+    for (uint32_t k = n; k > from; k--)
+        c += 3 * (size_t)p->nodd[k - 1];
+    for (uint32_t k = from; k > level; k--) {
         double *fine = w->x[k - 1];
         rpl_pyramid_subdivide(p, k, RPL_MODE_WAVELET, w->x[k], fine, w->tmp);
         const uint32_t nodd = p->nodd[k - 1];

@@ -236,6 +236,15 @@ void rpl_pyramid_synthesize_quantized(const rpl_pyramid *p, rpl_pyramid_work *w,
 void rpl_pyramid_synthesize_level(const rpl_pyramid *p, rpl_pyramid_work *w,
                                   const rpl_quantizer *q, const int32_t *qc, uint32_t level);
 
+/** The rest of rpl_pyramid_synthesize_level(): w->x[from] holds level from's positions (as
+ * that function leaves them down to from, or a copy of them put back: nothing else of w is
+ * read), the levels from - 1 down to `level` are computed from them and qc's details of
+ * those levels (level <= from < nlevels). The same bits as the whole synthesis, so that it
+ * can be split across calls with other work on w between them. No allocation. */
+void rpl_pyramid_synthesize_from(const rpl_pyramid *p, rpl_pyramid_work *w,
+                                 const rpl_quantizer *q, const int32_t *qc, uint32_t from,
+                                 uint32_t level);
+
 /** rpl_pyramid_synthesize_quantized() with the positions rounded to float (3 per vertex,
  * input order) into out, the decoder's output. Returns levels[0].nverts when every float is
  * finite, else the first vertex (input numbering) with a non-finite one. No allocation. */

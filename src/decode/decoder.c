@@ -1250,15 +1250,22 @@ static void iframe_coefs_ahead(rpl_decoder *d)
         d->xi_tried = 1;
 }
 
-/* Its synthesis; at a level of detail its positions there go to lodf (the last frame's are
+/* Its synthesis, in two parts when it can be (rpl_codec_iframe_synth_coarse(): the coarse
+ * levels, the rest in iframe_synth_ahead()); at a level of detail its positions there go to lodf (the last frame's are
  * out), and the block decodes it again when it starts at another level. */
 static void iframe_synth_ahead(rpl_decoder *d)
 {
     d->xi_tried = 2;
+    const uint32_t lev = out_level(d);
+    if (lev > 1 && rpl_codec_iframe_held(&d->c) == 3) {
+        /* split, and the level went up since: its levels above 1 are gone from the work
+         * (the frame between the parts was synthesised there) */
+        rpl_codec_drop_iframe(&d->c);
+        return;
+    }
     if (rpl_codec_iframe_synth_ahead(&d->c) < 0)
         return;
     d->xi_level = d->level;
-    const uint32_t lev = out_level(d);
     if (lev > 0 && rpl_pyramid_level_float(&d->c.pd, &d->c.w, lev, d->lodf) <
                        d->c.cur->levels[lev].nverts)
         rpl_codec_drop_iframe(&d->c); /* not finite: the block's start says where */
@@ -1299,12 +1306,17 @@ static void after_frame(rpl_decoder *d)
         }
         d->in_ahead = 0;
     }
-    /* the next block's I-frame: its coefficients on the turn of this block's last frame but
-     * one, its synthesis on the last one's (both then when the window came late) */
+    /* the next block's I-frame: its coefficients and its synthesis' coarse levels on the
+     * turn of this block's last frame but one, the rest of its synthesis (the finest level,
+     * three quarters of it) on the last one's (all then when the window came late): no turn
+     * carries more than about a frame's work besides its own frame */
     if (d->xi_held && !d->ahead && !d->later) {
         const uint32_t rest = rpl_codec_window_left(&d->c);
-        if (rest <= 1 && d->xi_tried == 0)
+        if (rest <= 1 && d->xi_tried == 0) {
             iframe_coefs_ahead(d);
+            if (d->xi_tried == 1 && out_level(d) <= 1) /* (iframe_synth_ahead()) */
+                (void)rpl_codec_iframe_synth_coarse(&d->c); /* RPL_OK: after the coefficients */
+        }
         if (rest == 0 && d->xi_tried == 1)
             iframe_synth_ahead(d);
     }
