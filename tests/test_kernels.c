@@ -407,6 +407,19 @@ static void check_frames(const rpl_topology *t, const double *x3, const double *
                     fail_msg("pass %d: frame of entry %u (kind %u) differs at %u: %.17g against %.17g", pass,
                              i / 9, s3.flags[i / 9], i % 9, f3[i], f4[i]);
         }
+        /* a chunk at a time (quant.c's fused band): chunks of 4 .. 64 entries, breaking
+         * at the batches' end, each entry's frame the reference's */
+        const uint32_t *off = s4.boff, nb = 4 * s4.nbatch, chunk = 4u << (pass + 1 < 4 ? pass + 1 : 4);
+        for (uint32_t j0 = 0, cnt = 0; j0 < nsel; j0 += cnt) {
+            const uint32_t end = j0 < nb ? nb : nsel;
+            cnt = end - j0 < chunk ? end - j0 : chunk;
+            memset(f4, 0xFF, sizeof(double) * 9 * cnt);
+            k.frames_chunk(&s4, x4, j0, cnt, &off, f4);
+            for (uint32_t j = 0; j < cnt; j++)
+                if (memcmp(f3 + 9 * (size_t)s4.order[j0 + j], f4 + 9 * (size_t)j,
+                           9 * sizeof(double)))
+                    fail_msg("pass %d: chunk frame of entry %u differs", pass, s4.order[j0 + j]);
+        }
         memset(g4, 0xFF, sizeof(double) * 4 * n);
         k.frames_details(&s4, x4, q, sn, st, g4);
         for (uint32_t i = 0; i < nsel; i++)

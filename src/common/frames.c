@@ -505,6 +505,14 @@ void rpl_frames_compute(const rpl_frame_stencil *s, const double *xyz, double *f
         frame_one(s, xyz, v, frames + 9 * (size_t)v);
 }
 
+void rpl_frames_chunk(const rpl_frame_stencil *s, const double *xyz, uint32_t from,
+                      uint32_t count, const uint32_t **off, double *frames)
+{
+    (void)off; /* the vector kernels' */
+    for (uint32_t j = 0; j < count; j++)
+        frame_one(s, xyz, s->order[from + j], frames + 9 * (size_t)j);
+}
+
 void rpl_frames_details(const rpl_frame_stencil *s, const double *xyz, const int32_t *q,
                         double sn, double st, double *g)
 {

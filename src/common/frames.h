@@ -143,6 +143,16 @@ int rpl_frame_stencil_set_stride(rpl_frame_stencil *s, uint32_t stride);
  * vector kernels of common/kernels.h give the same bits). */
 void rpl_frames_compute(const rpl_frame_stencil *s, const double *xyz, double *frames);
 
+/** The frames of the entries s->order[from .. from + count) (the batches' order, then the
+ * rest: frames.h's batches) into frames (9 each, in that order), for a caller that handles
+ * the entries a chunk at a time without an array of every frame. A chunk starts and ends on
+ * a batch's boundary (from and count multiples of 4) while it is within the batches (before
+ * 4 * nbatch); the chunks go in order from 0, with *off (the vector kernels' cursor in
+ * boff) set to s->boff before the first and passed on. No allocation; the same bits as
+ * rpl_frame_of(). The C reference (common/kernels.h). */
+void rpl_frames_chunk(const rpl_frame_stencil *s, const double *xyz, uint32_t from,
+                      uint32_t count, const uint32_t **off, double *frames);
+
 /** Frame of entry e (the same computation, the same bits). */
 void rpl_frame_of(const rpl_frame_stencil *s, const double *xyz, uint32_t e, double frame[9]);
 

@@ -91,6 +91,7 @@ void rpl_kernels_init(rpl_kernels *k, uint32_t stride, unsigned flags)
     k->sweep_base = rpl_sweep_base;
     k->start_run = rpl_start_run;
     k->frames_compute = rpl_frames_compute;
+    k->frames_chunk = rpl_frames_chunk;
     k->frames_details = rpl_frames_details;
     k->cluster = stride == 4 ? cluster4 : cluster3;
     k->add_details = stride == 4 ? add_details4 : add_details3;

@@ -65,6 +65,9 @@ typedef struct rpl_kernels {
     void (*cluster)(double *fine, const double *coarse, const uint32_t *parent, uint32_t n);
     /** rpl_frames_compute() */
     void (*frames_compute)(const rpl_frame_stencil *s, const double *xyz, double *frames);
+    /** rpl_frames_chunk() */
+    void (*frames_chunk)(const rpl_frame_stencil *s, const double *xyz, uint32_t from,
+                         uint32_t count, const uint32_t **off, double *frames);
     /** rpl_frames_details() */
     void (*frames_details)(const rpl_frame_stencil *s, const double *xyz, const int32_t *q,
                            double sn, double st, double *g);

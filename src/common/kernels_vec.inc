@@ -296,6 +296,24 @@ static KINLINE KTARGET unsigned KFN(frame4)(const rpl_frame_stencil *s, const do
     return ~KMASK(ok) & 15u;
 }
 
+/* The frames of batch e (four entries) into o[l] (9 doubles each): frame4()'s lanes, the
+ * reference's where a lane took a fallback branch. */
+static KINLINE KTARGET void KFN(batch_frames)(const rpl_frame_stencil *s, const double *xyz,
+                                              const uint32_t e[4], const uint32_t **off,
+                                              double *const o[4])
+{
+    v4d f[9];
+    unsigned bad = KFN(frame4)(s, xyz, e, off, f);
+    for (int l = 0; l < 4; l++) {
+        if (bad & (1u << l)) {
+            rpl_frame_of(s, xyz, e[l], o[l]);
+            continue;
+        }
+        for (int c = 0; c < 9; c++)
+            o[l][c] = f[c][l];
+    }
+}
+
 /* frames.c: rpl_frames_compute(). */
 static KTARGET void KFN(frames_compute)(const rpl_frame_stencil *s, const double *xyz,
                                         double *frames)
@@ -303,20 +321,27 @@ static KTARGET void KFN(frames_compute)(const rpl_frame_stencil *s, const double
     const uint32_t *off = s->boff;
     for (uint32_t g = 0; g < s->nbatch; g++) {
         const uint32_t *e = s->order + 4 * (size_t)g;
-        v4d f[9];
-        unsigned bad = KFN(frame4)(s, xyz, e, &off, f);
-        for (int l = 0; l < 4; l++) {
-            double *o = frames + 9 * (size_t)e[l];
-            if (bad & (1u << l)) {
-                rpl_frame_of(s, xyz, e[l], o);
-                continue;
-            }
-            for (int c = 0; c < 9; c++)
-                o[c] = f[c][l];
-        }
+        double *const o[4] = {frames + 9 * (size_t)e[0], frames + 9 * (size_t)e[1],
+                              frames + 9 * (size_t)e[2], frames + 9 * (size_t)e[3]};
+        KFN(batch_frames)(s, xyz, e, &off, o);
     }
     for (uint32_t i = 4 * s->nbatch; i < s->nverts; i++)
         rpl_frame_of(s, xyz, s->order[i], frames + 9 * (size_t)s->order[i]);
+}
+
+/* frames.c: rpl_frames_chunk(). */
+static KTARGET void KFN(frames_chunk)(const rpl_frame_stencil *s, const double *xyz,
+                                      uint32_t from, uint32_t count, const uint32_t **off,
+                                      double *frames)
+{
+    uint32_t j = 0;
+    for (; j < count && from + j < 4 * s->nbatch; j += 4) {
+        double *const o[4] = {frames + 9 * (size_t)j, frames + 9 * (size_t)(j + 1),
+                              frames + 9 * (size_t)(j + 2), frames + 9 * (size_t)(j + 3)};
+        KFN(batch_frames)(s, xyz, s->order + from + j, off, o);
+    }
+    for (; j < count; j++)
+        rpl_frame_of(s, xyz, s->order[from + j], frames + 9 * (size_t)j);
 }
 
 /* frames.c: rpl_frames_details() (rpl_frame_local_to_global of the dequantised detail). */
@@ -368,5 +393,6 @@ static void KFN(set)(rpl_kernels *k)
     k->add_details = KFN(add_details);
     k->to_float = KFN(to_float);
     k->frames_compute = KFN(frames_compute);
+    k->frames_chunk = KFN(frames_chunk);
     k->frames_details = KFN(frames_details);
 }

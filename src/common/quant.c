@@ -114,6 +114,34 @@ uint64_t rpl_analysis_band_apply(const rpl_pyramid *p, rpl_pyramid_work *w,
     return clamped;
 }
 
+/* Entries a fused band decides at a time (their frames on the stack: 4.6 KiB). */
+#define FUSED_CHUNK 64
+
+/* Entry i of a fused band (below) with its frame f: its detail quantised into out, its
+ * global form into u; returns its values clamped. */
+static inline uint64_t entry_deadzone(uint32_t i, const double *f, const rpl_level *F,
+                                      const uint32_t *odd, const double *fine, size_t stride,
+                                      const float *xyz, double sn, double st, double deadzone,
+                                      int32_t *out, double *u)
+{
+    const float *t = xyz + 3 * (size_t)F->vid[odd[i]];
+    double truth[3] = {t[0], t[1], t[2]}, d[3];
+    rpl_frame_to_local(truth, fine + stride * odd[i], f, d);
+    int32_t *qi = out + 3 * (size_t)i;
+    qi[0] = rpl_quantize(d[0] / sn, 1.0, deadzone);
+    qi[1] = rpl_quantize(d[1] / st, 1.0, deadzone);
+    qi[2] = rpl_quantize(d[2] / st, 1.0, deadzone);
+    uint64_t clamped = 0;
+    for (int c = 0; c < 3; c++)
+        clamped += qi[c] == RPL_QUANT_MAX || qi[c] == -RPL_QUANT_MAX;
+    double dq[3] = {(double)qi[0] * sn, (double)qi[1] * st, (double)qi[2] * st};
+    double *g = u + stride * i;
+    rpl_frame_local_to_global(f, dq, g);
+    if (stride == 4)
+        g[3] = 0.0;
+    return clamped;
+}
+
 /* Band b >= 1 with the dead-zone rounding and no frame array (the decoder's re-analysis of
  * an I-frame, a seamless start): rpl_analysis_band_values(), deadzone_band() and
  * rpl_analysis_band_apply() in one pass, each local frame computed once instead of twice and
@@ -134,22 +162,17 @@ static uint64_t band_deadzone_fused(const rpl_pyramid *p, rpl_pyramid_work *w,
     const uint32_t *odd = p->odd[k - 1], nodd = p->nodd[k - 1];
     const double sn = q->step[k - 1], st = q->tangent_ratio * q->step[k - 1];
     uint64_t clamped = 0;
-    for (uint32_t i = 0; i < nodd; i++) {
-        const float *t = xyz + 3 * (size_t)F->vid[odd[i]];
-        double truth[3] = {t[0], t[1], t[2]}, d[3], f[9];
-        rpl_frame_of(S, fine, i, f);
-        rpl_frame_to_local(truth, fine + stride * odd[i], f, d);
-        int32_t *qi = out + 3 * (size_t)i;
-        qi[0] = rpl_quantize(d[0] / sn, 1.0, deadzone);
-        qi[1] = rpl_quantize(d[1] / st, 1.0, deadzone);
-        qi[2] = rpl_quantize(d[2] / st, 1.0, deadzone);
-        for (int c = 0; c < 3; c++)
-            clamped += qi[c] == RPL_QUANT_MAX || qi[c] == -RPL_QUANT_MAX;
-        double dq[3] = {(double)qi[0] * sn, (double)qi[1] * st, (double)qi[2] * st};
-        double *g = u + stride * i;
-        rpl_frame_local_to_global(f, dq, g);
-        if (stride == 4)
-            g[3] = 0.0;
+    /* the frames a chunk at a time by the vector kernels (in the batches' order; each
+     * entry's values depend on its own frame only) */
+    double fr[9 * FUSED_CHUNK];
+    const uint32_t *off = S->boff, nb = 4 * S->nbatch;
+    for (uint32_t j0 = 0, cnt = 0; j0 < nodd; j0 += cnt) {
+        const uint32_t end = j0 < nb ? nb : nodd;
+        cnt = end - j0 < FUSED_CHUNK ? end - j0 : FUSED_CHUNK;
+        p->kern.frames_chunk(S, fine, j0, cnt, &off, fr);
+        for (uint32_t j = 0; j < cnt; j++)
+            clamped += entry_deadzone(S->order[j0 + j], fr + 9 * (size_t)j, F, odd, fine,
+                                      stride, xyz, sn, st, deadzone, out, u);
     }
     p->kern.add_details(fine, odd, nodd, u);
     *count = nodd;

@@ -1282,13 +1282,13 @@ static void after_frame(rpl_decoder *d)
         /* the window's share per frame of its own (decoding as fast as frames play, so that
          * a short window leaves the frames before it to the long one after it), or more
          * when fewer frames than that wait before it; across a block start, the frames
-         * before it but the block's last two, whose turns decode the next block's I-frame
+         * before it but the block's last three, whose turns decode the next block's I-frame
          * (iframe_coefs_ahead()). None on a block start's turn, which re-analysed the
          * block's I-frame (about a frame and a half of work), while frames after it remain
          * to share the window. */
         uint32_t left = rpl_codec_window_left(&d->c);
         if (d->across)
-            left = left > 2 ? left - 2 : 0;
+            left = left > 3 ? left - 3 : 0;
         const int skip = d->started && left > 0;
         const uint64_t done = ahead_done(d), total = ahead_total(d);
         const uint64_t rest = total > done ? total - done : 0;
@@ -1306,17 +1306,17 @@ static void after_frame(rpl_decoder *d)
         }
         d->in_ahead = 0;
     }
-    /* the next block's I-frame: its coefficients and its synthesis' coarse levels on the
-     * turn of this block's last frame but one, the rest of its synthesis (the finest level,
-     * three quarters of it) on the last one's (all then when the window came late): no turn
-     * carries more than about a frame's work besides its own frame */
+    /* the next block's I-frame: its coefficients on the turn of this block's third frame
+     * from the end, its synthesis' coarse levels on the second's, the rest of it (the finest
+     * level, three quarters) on the last one's (those left all then when the window came
+     * late): no turn carries more than about a frame's work besides its own frame */
     if (d->xi_held && !d->ahead && !d->later) {
         const uint32_t rest = rpl_codec_window_left(&d->c);
-        if (rest <= 1 && d->xi_tried == 0) {
+        if (rest <= 2 && d->xi_tried == 0)
             iframe_coefs_ahead(d);
-            if (d->xi_tried == 1 && out_level(d) <= 1) /* (iframe_synth_ahead()) */
-                (void)rpl_codec_iframe_synth_coarse(&d->c); /* RPL_OK: after the coefficients */
-        }
+        if (rest <= 1 && d->xi_tried == 1 && rpl_codec_iframe_held(&d->c) == 1 &&
+            out_level(d) <= 1) /* (iframe_synth_ahead()) */
+            (void)rpl_codec_iframe_synth_coarse(&d->c); /* RPL_OK: after the coefficients */
         if (rest == 0 && d->xi_tried == 1)
             iframe_synth_ahead(d);
     }
