@@ -1152,9 +1152,11 @@ static void test_lookahead_errors(void **state)
 }
 
 /* An error in what is read across a block start (the next block's BLCK, its I-frame, its
- * first window, each changed byte with the chunk's CRC repaired, its tag too) ends the
- * decode at the same frame with the same code, byte and message whether the decoder read
- * it ahead or only once the frames before it were out. */
+ * first window, each changed byte with the chunk's CRC repaired, its tag too) or in the
+ * block's second window (read as the block starts, its slices only from the frame after
+ * the start, whose turn re-analyses the I-frame) ends the decode at the same frame with the
+ * same code, byte and message whether the decoder read it ahead or only once the frames
+ * before it were out. */
 static void test_lookahead_block_errors(void **state)
 {
     (void)state;
@@ -1162,7 +1164,7 @@ static void test_lookahead_block_errors(void **state)
     win_case_encode(&w, 14, 10, 24, 9); /* blocks of an I-frame and windows of 4 and 4 */
     const uint8_t *s = w.s;
     const size_t n = w.n;
-    /* block 1's BLCK (the second), its I-frame and its first window */
+    /* block 1's BLCK (the second), its I-frame and its two windows */
     chunk_list cl;
     memset(&cl, 0, sizeof cl);
     rpl_stream_header h;
@@ -1171,11 +1173,12 @@ static void test_lookahead_block_errors(void **state)
     for (uint32_t i = 0, blcks = 0; i < cl.n && !b1; i++)
         if (cl.id[i] == RPL_TAG_BLCK && ++blcks == 2)
             b1 = i;
-    assert_true(b1 > 0 && b1 + 2 < cl.n);
+    assert_true(b1 > 0 && b1 + 3 < cl.n);
     assert_int_equal(cl.id[b1 + 1], RPL_TAG_FRAM);
     assert_int_equal(cl.id[b1 + 2], RPL_TAG_FRAM);
+    assert_int_equal(cl.id[b1 + 3], RPL_TAG_FRAM);
     unsigned errors = 0, tried = 0;
-    for (uint32_t k = b1; k <= b1 + 2; k++) {
+    for (uint32_t k = b1; k <= b1 + 3; k++) {
         const struct { uint64_t offset; uint32_t size; } x = {cl.offset[k], cl.size[k]};
         for (uint32_t at = 0; at < 8 + x.size; at += at < 8 ? 1 : 2) {
             if (at >= 4 && at < 8)

@@ -265,7 +265,8 @@ void rpl_codec_window_end(rpl_codec *c);
 void rpl_codec_cross(rpl_codec *c);
 
 /** With lookahead, after rpl_codec_cross(): the next block's I-frame decoded now, in two
- * steps (two frames' turns): rpl_codec_iframe_ahead() its coefficients (its BLCK's steps
+ * steps (two frames' turns; three with rpl_codec_iframe_synth_coarse() between them):
+ * rpl_codec_iframe_ahead() its coefficients (its BLCK's steps
  * coarse and steps[k], k < n, checked by the caller), from rd (its FRAM payload), the
  * coefficient model's contexts reset for it (rpl_coef_model_reset_contexts(): the frames
  * still to play read only q1, q2 and the history); rpl_codec_iframe_synth_ahead() its
