@@ -2064,6 +2064,60 @@ static void check_level_frame(const rpl_level_info *li, const rpl_frame_out *o, 
         assert_true(li->tris[t] < li->vertices);
 }
 
+/* Level of detail while the next block's I-frame is read ahead, its synthesis split
+ * across two turns (coarse levels, then the finest: rpl_codec_iframe_synth_coarse()): with
+ * the level changing every one to three frames, blocks' I-frames are split at level 0 or 1
+ * and finished at 0 or 1, or split and then asked for at level 2 (their coarse levels are
+ * gone from the work: dropped, their block decodes them; without the drop the held frame's
+ * level-2 positions are a later frame's and this fails), and every frame handed out is the
+ * full decode's positions of its level's vertices, bit for bit. */
+static void test_lookahead_levels(void **state)
+{
+    (void)state;
+    rpl_anim a;
+    assert_int_equal(synth_sphere(&a, 24, 40, 46), RPL_OK);
+    const uint32_t nv = a.mesh.nverts, nf = a.nframes;
+    rpl_encoder_params p;
+    rpl_encoder_default_params(&p);
+    p.latency = 4;
+    p.long_term_lag = 0; /* windows of the latency: blocks of an I-frame and windows 4, 4 */
+    p.keyframe_interval = 9;
+    float *rec = malloc(sizeof(float) * 3 * (size_t)nv * nf), *xyz = malloc(12 * (size_t)nv);
+    assert_true(rec && xyz);
+    p.reconstruction = rec;
+    uint8_t *s = NULL;
+    size_t n = 0;
+    rpl_encode_stats es;
+    assert_int_equal(rpl_encode_anim(&a, &p, &s, &n, &es, NULL), RPL_OK);
+    assert_true(es.levels >= 3);
+    /* the level held for `hold` frames, then the next (from `from`): a level held over a
+     * block's last frame and its start after a change between the two parts */
+    for (uint32_t c = 0; c < 9; c++) {
+        const uint32_t hold = 1 + c / 3, from = c % 3;
+        rpl_decoder *d = NULL;
+        assert_int_equal(rpl_decoder_create(&d, NULL), RPL_OK);
+        rpl_in_buffer in = {s, n, 0};
+        for (uint32_t f = 0; f < nf; f++) {
+            const uint32_t lev = (f / hold + from) % es.levels;
+            assert_int_equal(rpl_decoder_set_level(d, lev), RPL_OK);
+            rpl_frame_out o = {.xyz = xyz, .xyz_stride = 12, .xyz_capacity = 12 * (size_t)nv};
+            assert_int_equal(next_frame(d, &in, &o), RPL_OK);
+            rpl_level_info li;
+            assert_int_equal(rpl_decoder_get_level(d, lev, &li), RPL_OK);
+            check_level_frame(&li, &o, xyz, rec, nv, f);
+        }
+        uint32_t iframes = 0;
+        assert_true(rpl_decoder_windows_crossed(d, &iframes) > 0);
+        print_message("# lookahead with levels, each held %u frames from %u: %u of %u "
+                      "I-frames decoded ahead\n", hold, from, iframes, es.blocks - 1);
+        rpl_decoder_destroy(&d);
+    }
+    free(s);
+    free(rec);
+    free(xyz);
+    rpl_anim_free(&a);
+}
+
 /* Level of detail: decoding at pyramid level k gives level k's vertices (input ids) and
  * triangles, with exactly the full decode's positions of those vertices; the level can change
  * on any frame (the temporal state stays exact), also after a seek, on a static hierarchy with
@@ -2477,6 +2531,7 @@ int main(void)
         cmocka_unit_test(test_trials_random_access),
         cmocka_unit_test(test_adaptive),
         cmocka_unit_test(test_level_of_detail),
+        cmocka_unit_test(test_lookahead_levels),
         cmocka_unit_test(test_reset),
         cmocka_unit_test(test_normals),
         cmocka_unit_test(test_metadata),
