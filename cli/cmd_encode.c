@@ -62,6 +62,7 @@ static const char encode_help[] =
     "                      (default 0.001; smaller is finer and larger)\n";
 /* printed between the two halves (one literal would pass C's 4095-character minimum) */
 static const char encode_help_tuning[] = CLI_ENCODE_TUNING_HELP;
+static const char encode_help_window[] = CLI_ENCODE_WINDOW_HELP;
 static const char encode_help_rest[] =
     "  --renumber          --mesh-order renumber\n"
     "  --fps R             the frame rate to record (default: the input's, from MDD frame\n"
@@ -141,6 +142,7 @@ int cmd_encode(int argc, char **argv)
         if (opt == 'h') {
             fputs(encode_help, stdout);
             fputs(encode_help_tuning, stdout);
+            fputs(encode_help_window, stdout);
             fputs(encode_help_rest, stdout);
             return EXIT_OK;
         }
@@ -306,6 +308,7 @@ int cmd_encode(int argc, char **argv)
         json_uint(&j, "linear_bands", s.linear_bands);
         json_uint(&j, "long_bands", s.long_bands);
         json_uint(&j, "other_basis_bands", s.other_basis_bands);
+        json_uint(&j, "learned_basis_windows", s.learned_basis_windows);
         json_uint(&j, "long_term_lag", s.long_term_lag);
         json_uint(&j, "window", s.window);
         json_uint(&j, "window_searches", s.window_searches);
@@ -374,6 +377,9 @@ int cmd_encode(int argc, char **argv)
                    (unsigned long long)s.other_basis_bands,
                    (unsigned long long)(s.intra_bands + s.delta_bands + s.linear_bands +
                                         s.long_bands));
+        if (s.learned_basis_windows)
+            printf("  band 0's learned basis: %llu windows\n",
+                   (unsigned long long)s.learned_basis_windows);
         printf("  error bound per vertex %g\n", s.max_error_bound);
         if (have_metrics)
             printf("  decoded: KG %.4f, RMS %.3g, max %.3g of the diagonal, normals %.3f deg mean "

@@ -72,6 +72,7 @@ static const char rd_help_tail[] =
     "                      FILE's name with -SEQUENCE before the extension\n"
     "encoder settings for every point (as ripple encode):\n";
 static const char rd_help_tuning[] = CLI_ENCODE_TUNING_HELP;
+static const char rd_help_window[] = CLI_ENCODE_WINDOW_HELP;
 
 enum {
     OPT_RATES = OPT_FIRST_LOCAL,
@@ -616,6 +617,7 @@ int cmd_rd(int argc, char **argv)
             cli_print_memory_default(stdout);
             fputs(rd_help_tail, stdout);
             fputs(rd_help_tuning, stdout);
+            fputs(rd_help_window, stdout);
             ret = EXIT_OK;
             goto done;
         }

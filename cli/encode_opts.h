@@ -33,6 +33,7 @@ enum {
     OPT_TUNE_MESH_ORDER,
     OPT_TUNE_LATENCY,
     OPT_TUNE_WSEARCH,
+    OPT_TUNE_WBASIS,
 };
 
 #define CLI_ENCODE_TUNING_LONGOPTS                                                             \
@@ -58,7 +59,8 @@ enum {
         {"trial-frames", required_argument, NULL, OPT_TUNE_TRIAL_FRAMES},                      \
         {"mesh-order", required_argument, NULL, OPT_TUNE_MESH_ORDER},                          \
         {"latency", required_argument, NULL, OPT_TUNE_LATENCY},                                \
-        {"window-search", required_argument, NULL, OPT_TUNE_WSEARCH}
+        {"window-search", required_argument, NULL, OPT_TUNE_WSEARCH},                          \
+        {"window-basis", required_argument, NULL, OPT_TUNE_WBASIS}
 
 #define CLI_ENCODE_TUNING_HELP                                                                 \
     "  --keyframe-interval N  start a block (a random-access point, an I-frame) every N\n"     \
@@ -76,15 +78,6 @@ enum {
     "  --sweeps N          Gauss-Seidel sweeps of the subdivision (0..64, default 9)\n"        \
     "  --sweep-step W      their relaxation factor (0 < W < 2, default 1.3)\n"                 \
     "  --sweep-start S     their start: cluster, even-row, even-mean (default), propagate\n"   \
-    "  --latency N         frames of look-ahead: 0 codes every frame on its own (a decoder\n"  \
-    "                      shows each frame as soon as it arrives), 2..32 (default 32)\n"    \
-    "                      codes the P-frames in windows of N through a temporal transform\n"\
-    "                      (far fewer bits for smooth motion; the decoder keeps a window,\n"  \
-    "                      12 bytes per vertex and frame of it); --max-error uses 0\n"       \
-    "  --window-search on|off  windows: choose each window's length by rate, N or two of\n" \
-    "                      N / 2, by coding both where the first shows a cue (default on;\n"\
-    "                      off: fixed windows, a faster encode; the same format, N stays\n" \
-    "                      the most a window holds)\n"                                      \
     "  --long-term-lag L   predict bands from the previous cycle of a looping motion, L\n"     \
     "                      frames back: auto (default: the encoder looks for a loop), off,\n"  \
     "                      or 2..64\n"                                                        \
@@ -113,6 +106,21 @@ enum {
     "                      renumber (the vertices too; the input ids travel, ripple decode\n" \
     "                      writes the input's order) or renumber-nomap (smallest: no input\n" \
     "                      ids); the smallest connectivity among the allowed forms is kept\n"
+
+/* The window options' help, its own literal (one would pass C's 4095-character minimum). */
+#define CLI_ENCODE_WINDOW_HELP                                                                 \
+    "  --latency N         frames of look-ahead: 0 codes every frame on its own (a decoder\n"  \
+    "                      shows each frame as soon as it arrives), 2..32 (default 32)\n"    \
+    "                      codes the P-frames in windows of N through a temporal transform\n"\
+    "                      (far fewer bits for smooth motion; the decoder keeps a window,\n"  \
+    "                      12 bytes per vertex and frame of it); --max-error uses 0\n"       \
+    "  --window-search on|off  windows: choose each window's length by rate, N or two of\n" \
+    "                      N / 2, by coding both where the first shows a cue (default on;\n"\
+    "                      off: fixed windows, a faster encode; the same format, N stays\n" \
+    "                      the most a window holds)\n"                                      \
+    "  --window-basis R    windows: code band 0 (the coarsest positions) in a basis of up\n" \
+    "                      to R vectors (1..8) learned from each window where it pays\n"   \
+    "                      (default 0: the fixed bases only; slower)\n"
 
 /** Parses arg as the value of the numeric rpl_encoder_params field `field` for option
  * --option: 0 with *out set when the library's table accepts it (rpl_encoder_param_bound()),

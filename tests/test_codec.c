@@ -1526,6 +1526,57 @@ static void same_frames_and_hashes(const uint8_t *s, size_t n, uint32_t nv, uint
     rpl_decoder_destroy(&d);
 }
 
+/* Band 0's learned basis (window_basis, docs/bitstream.md "Codec v5"): a sphere whose
+ * coarsest positions move along a few temporal shapes, coded in windows of 8 with up to 8
+ * learned vectors: some windows' band 0 take a learned basis (the encoder's estimate finds it
+ * cheaper), and the decoder's frames and state hashes are the encoder's, frame by frame and
+ * in random pieces; with window_basis 0 no window does, and the bytes differ. */
+static void test_window_learned(void **state)
+{
+    (void)state;
+    rpl_anim a;
+    assert_int_equal(synth_morph(&a, 12, 20, 40), RPL_OK);
+    const uint32_t nv = a.mesh.nverts, nf = a.nframes;
+    const size_t n3 = 3 * (size_t)nv * nf;
+    float *rec = malloc(sizeof(float) * n3), *out = malloc(sizeof(float) * n3);
+    uint64_t *hashes = malloc(sizeof(uint64_t) * 2 * nf);
+    assert_true(rec && out && hashes);
+    rpl_encoder_params p;
+    rpl_encoder_default_params(&p);
+    p.rel_step = 1e-3;
+    p.latency = 8;
+    p.long_term_lag = 0;
+    p.window_basis = 8;
+    p.reconstruction = rec;
+    p.state_hashes = hashes;
+    uint8_t *d = NULL, *d0 = NULL;
+    size_t n = 0, n0 = 0;
+    rpl_encode_stats es, es0;
+    assert_int_equal(rpl_encode_anim(&a, &p, &d, &n, &es, NULL), RPL_OK);
+    assert_int_equal(d[RPL_HEADER_FIXED_SIZE], RPL_CODER_VERSION);
+    print_message("# learned basis: %llu windows, %zu bytes\n",
+                  (unsigned long long)es.learned_basis_windows, n);
+    assert_true(es.learned_basis_windows > 0);
+    same_frames_and_hashes(d, n, nv, nf, rec, hashes, out);
+    uint32_t got = 0;
+    assert_int_equal(decode_split(d, n, nv, out, nf, &got, split_random, 1), RPL_END);
+    assert_int_equal(got, nf);
+    assert_memory_equal(out, rec, sizeof(float) * n3);
+    p.window_basis = 0;
+    p.reconstruction = NULL;
+    p.state_hashes = NULL;
+    assert_int_equal(rpl_encode_anim(&a, &p, &d0, &n0, &es0, NULL), RPL_OK);
+    assert_int_equal(es0.learned_basis_windows, 0);
+    assert_true(n0 != n || memcmp(d0, d, n));
+    print_message("# without: %zu bytes\n", n0);
+    free(d);
+    free(d0);
+    free(rec);
+    free(out);
+    free(hashes);
+    rpl_anim_free(&a);
+}
+
 /* Block starts decided by trial encodes (encode/blockcode.h) on a cloth that starts flat and
  * then folds (as cloth-flag: frame 0's hierarchy fits the later frames badly): the encoder codes
  * every proposal's frames both ways from one state (rpl_codec_fork) and keeps the fewer
@@ -2454,6 +2505,7 @@ int main(void)
         cmocka_unit_test(test_golden),
         cmocka_unit_test(test_window_chunks),
         cmocka_unit_test(test_window_basis),
+        cmocka_unit_test(test_window_learned),
         cmocka_unit_test(test_window_search),
         cmocka_unit_test(test_window_search_kept),
         cmocka_unit_test(test_golden_mesh),

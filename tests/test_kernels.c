@@ -642,9 +642,30 @@ static void test_normal_kernels(void **state)
     }
 }
 
+/* Table `kind` of L frames: a fixed basis, or (RPL_WIN_LEARNED) a learned one from r
+ * random quantised vectors, among them ones at the entries' bound +-2^RPL_WIN_LEARN_BITS
+ * (the largest table entries a stream can give), completed by DCT-II or DST-VII. */
+static void make_basis(rpl_win_basis *b, uint32_t L, unsigned kind)
+{
+    if (kind < RPL_WIN_KINDS) {
+        rpl_win_basis_init(b, L, kind);
+        return;
+    }
+    const int32_t qmax = 1 << RPL_WIN_LEARN_BITS;
+    for (;;) {
+        const uint32_t r = 1 + rnd_below(L < RPL_WIN_LEARN_MAX ? L : RPL_WIN_LEARN_MAX);
+        int32_t q[RPL_WIN_LEARN_MAX * RPL_WIN_MAX];
+        for (uint32_t i = 0; i < r * L; i++)
+            q[i] = i % 5 == 0 ? (rnd_below(2) ? qmax : -qmax)
+                              : (int32_t)rnd_below(2 * qmax + 1) - qmax;
+        if (rpl_win_basis_learned(b, L, q, r, rnd_below(2)) == 0)
+            return;
+    }
+}
+
 /* The window encoder's three-entry forward transforms, every version (the C reference, then
  * each set) against rpl_win_forward() entry by entry, bit for bit: both bases at every L,
- * trajectories of mixed magnitudes, zeros and signs (a -0 too). The frequencies from L to
+ * and a learned one (make_basis()), trajectories of mixed magnitudes, zeros and signs (a -0 too). The frequencies from L to
  * the next multiple of 4 must be written as 0. */
 static void test_winforward_kernels(void **state)
 {
@@ -653,9 +674,9 @@ static void test_winforward_kernels(void **state)
     rng_state = 0x9e3779b97f4a7c15ull;
     static rpl_win_basis basis;
     static rpl_win_ftable ft;
-    for (unsigned kind = 0; kind < RPL_WIN_KINDS; kind++)
+    for (unsigned kind = 0; kind < RPL_WIN_TABLES; kind++)
         for (uint32_t L = 1; L <= RPL_WIN_MAX; L++) {
-            rpl_win_basis_init(&basis, L, kind);
+            make_basis(&basis, L, kind);
             rpl_win_ftable_init(&ft, &basis);
             for (int trial = 0; trial < 8; trial++) {
                 rpl_win_traj3 d;
@@ -684,7 +705,7 @@ static void test_winforward_kernels(void **state)
 }
 
 /* The window decoder's residual trajectories (common/wintransform.h), every set against the
- * C reference (flags 0), bit for bit: both bases at every L, every nk, coefficients of sum
+ * C reference (flags 0), bit for bit: both fixed bases and a learned one at every L, every nk, coefficients of sum
  * |c| on either side of the 32-bit path's 2^16 bound (and at it), zeros among them, up to
  * +-2^30 (the 64-bit path and its saturation), written with a row stride; what lies between
  * the rows must stay untouched. */
@@ -695,9 +716,9 @@ static void test_winresidual_kernels(void **state)
     rng_state = 0x243f6a8885a308d3ull;
     static rpl_win_basis basis;
     enum { STRIDE = 3 };
-    for (unsigned kind = 0; kind < RPL_WIN_KINDS; kind++)
+    for (unsigned kind = 0; kind < RPL_WIN_TABLES; kind++)
         for (uint32_t L = 1; L <= RPL_WIN_MAX; L++) {
-            rpl_win_basis_init(&basis, L, kind);
+            make_basis(&basis, L, kind);
             for (uint32_t nk = 0; nk <= L + 1; nk++)
                 for (int trial = 0; trial < 6; trial++) {
                     int32_t c[RPL_WIN_MAX + 1];
@@ -740,6 +761,73 @@ static void test_winresidual_kernels(void **state)
                             assert_int_equal(ref[i], 0x5a5a5a5a);
                 }
         }
+}
+
+/* Band 0's learned basis (rpl_win_basis_learned()): from random quantised vectors at every
+ * L and r, the table is orthonormal within its rounding (|B B^T / 2^28 - I| < 2e-3), its
+ * first r rows span the vectors (each vector's remainder outside them below its rounding),
+ * every entry within +-2^14, and the same twice; a zero vector and a vector repeated (or
+ * nearly: more than half its norm in the earlier ones' span) are refused with their index
+ * + 1. */
+static void test_win_learned_basis(void **state)
+{
+    (void)state;
+    rng_state = 0xa4093822299f31d0ull;
+    static rpl_win_basis b, b2;
+    const int32_t qmax = 1 << RPL_WIN_LEARN_BITS;
+    const double one = (double)(1 << RPL_WIN_BASIS_BITS);
+    for (uint32_t L = 1; L <= RPL_WIN_MAX; L++)
+        for (uint32_t r = 1; r <= L && r <= RPL_WIN_LEARN_MAX; r++) {
+            int32_t q[RPL_WIN_LEARN_MAX * RPL_WIN_MAX];
+            int ok;
+            do {
+                for (uint32_t i = 0; i < r * L; i++)
+                    q[i] = (int32_t)rnd_below(2 * qmax + 1) - qmax;
+                ok = rpl_win_basis_learned(&b, L, q, r, r % 2) == 0;
+            } while (!ok);
+            assert_int_equal(b.len, L);
+            assert_int_equal(b.kind, RPL_WIN_LEARNED);
+            assert_int_equal(rpl_win_basis_learned(&b2, L, q, r, r % 2), 0);
+            assert_memory_equal(b.b, b2.b, sizeof b.b);
+            for (uint32_t k = 0; k < RPL_WIN_MAX; k++)
+                for (uint32_t t = 0; t < RPL_WIN_MAX; t++) {
+                    assert_true(b.b[k][t] <= (1 << 14) && b.b[k][t] >= -(1 << 14));
+                    if (k >= L || t >= L)
+                        assert_int_equal(b.b[k][t], 0);
+                }
+            for (uint32_t k = 0; k < L; k++)
+                for (uint32_t l = 0; l < L; l++) {
+                    double s = 0;
+                    for (uint32_t t = 0; t < L; t++)
+                        s += (double)b.b[k][t] * b.b[l][t];
+                    assert_true(fabs(s / (one * one) - (k == l)) < 2e-3);
+                }
+            for (uint32_t k = 0; k < r; k++) {
+                double x[RPL_WIN_MAX], n = 0;
+                for (uint32_t t = 0; t < L; t++)
+                    x[t] = q[k * L + t];
+                for (uint32_t i = 0; i < r; i++) {
+                    double p = 0;
+                    for (uint32_t t = 0; t < L; t++)
+                        p += x[t] * b.f[i][t];
+                    for (uint32_t t = 0; t < L; t++)
+                        x[t] -= p * b.f[i][t];
+                }
+                for (uint32_t t = 0; t < L; t++)
+                    n += x[t] * x[t];
+                assert_true(sqrt(n) < 0.05 * qmax);
+            }
+        }
+    int32_t q[3 * 8] = {0};
+    assert_int_equal(rpl_win_basis_learned(&b, 8, q, 1, RPL_WIN_DCT), 1); /* zero */
+    for (uint32_t t = 0; t < 8; t++)
+        q[t] = q[8 + t] = (int32_t)t - 3, q[16 + t] = t == 2 ? qmax : 0;
+    assert_int_equal(rpl_win_basis_learned(&b, 8, q, 3, RPL_WIN_DCT), 2); /* repeated */
+    q[8] += 1; /* nearly repeated: still mostly in the first's span */
+    assert_int_equal(rpl_win_basis_learned(&b, 8, q, 3, RPL_WIN_DST), 2);
+    for (uint32_t t = 0; t < 8; t++)
+        q[8 + t] = t == 7 ? -qmax : 0;
+    assert_int_equal(rpl_win_basis_learned(&b, 8, q, 3, RPL_WIN_DST), 0);
 }
 
 /* A window frame's values (common/winmodel.h rpl_win_frame_sets()), every set against the C
@@ -812,6 +900,7 @@ int main(void)
         cmocka_unit_test(test_normal_kernels),
         cmocka_unit_test(test_winforward_kernels),
         cmocka_unit_test(test_winresidual_kernels),
+        cmocka_unit_test(test_win_learned_basis),
         cmocka_unit_test(test_winframe_kernels),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

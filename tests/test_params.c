@@ -62,13 +62,13 @@ static void test_encoder_layout(void **state)
     rpl_encoder_params_init(&p, RPL_ENCODER_PARAMS_LAYOUT + 1);
     assert_int_equal(p.layout, RPL_ENCODER_PARAMS_LAYOUT + 1);
     assert_int_equal(((const uint8_t *)&p)[sizeof p - 1], 0x5a);
-    expect_refused(&a, &p, "layout revision 3, this library knows 1 to 2");
+    expect_refused(&a, &p, "layout revision 4, this library knows 1 to 3");
     /* a program built against revision 1 (before window_search): filled with every default,
      * the field it does not know included (the search, on by default), and encodes */
     memset(&p, 0x5a, sizeof p);
     rpl_encoder_params_init(&p, (RPL_ENCODER_PARAMS_LAYOUT & ~0xffffu) | 1);
     assert_int_equal(p.window_search, 1);
-    assert_int_equal(p.reserved32, 0);
+    assert_int_equal(p.window_basis, 0);
     assert_int_equal(encode_with(&a, &p, &dg), RPL_OK);
     /* revision 2's flag: 0 or 1, and the rest of its word zero */
     rpl_encoder_default_params(&p);
@@ -76,9 +76,10 @@ static void test_encoder_layout(void **state)
     assert_int_equal(encode_with(&a, &p, &dg), RPL_OK);
     p.window_search = 2;
     expect_refused(&a, &p, "window_search must be a whole number in [0, 1], not 2");
+    /* revision 3's count of learned vectors: 0 .. 8 */
     rpl_encoder_default_params(&p);
-    p.reserved32 = 7;
-    expect_refused(&a, &p, "reserved32 is not zero");
+    p.window_basis = 9;
+    expect_refused(&a, &p, "window_basis must be a whole number in [0, 8], not 9");
     /* another struct's stamp */
     rpl_encoder_params_init(&p, RPL_DECODER_PARAMS_LAYOUT);
     expect_refused(&a, &p, "not made by");

@@ -95,7 +95,7 @@ typedef struct rpl_block_report {
 
 /** The layout of rpl_encoder_params this header describes: "RE" and its revision (the low 16
  * bits). rpl_encoder_default_params() stamps it into the struct; see the rule below. */
-#define RPL_ENCODER_PARAMS_LAYOUT 0x52450002u
+#define RPL_ENCODER_PARAMS_LAYOUT 0x52450003u
 
 /** Encoder settings. Always start from rpl_encoder_default_params(), then change what you
  * need: the rule that lets the struct grow without breaking the ABI (as dav1d's
@@ -285,7 +285,13 @@ typedef struct rpl_encoder_params {
      * latency stays the most a window holds; the stream's format is the same. Revision 2 of
      * the layout (a revision 1 program gets the default). */
     uint32_t window_search;
-    uint32_t reserved32; /**< zero (the rest of the reserved word window_search took) */
+    /** Windows of a codec v5 stream: the most vectors (1 .. 8) of a basis learned from each
+     * window's coarsest positions (band 0: the eigenvectors of their residual
+     * trajectories' temporal covariance), coded in the window where the encoder's estimate
+     * says it pays, bits of the basis included (docs/bitstream.md "Codec v5"); 0 (the
+     * default): v5's fixed bases only. A slower encode (docs/results.md "A learned basis for
+     * band 0, built"). Revision 3 of the layout (an older program gets the default). */
+    uint32_t window_basis;
     /** Room for the fields later revisions add (the rule above): zero, as the defaults
      * leave it. */
     uint64_t reserved[15];
@@ -342,6 +348,9 @@ typedef struct rpl_encode_stats {
                                      temporal basis is not their mode's usual one (DST-VII
                                      for intra and long, DCT-II for delta and linear;
                                      docs/bitstream.md "Codec v5") */
+    uint64_t learned_basis_windows; /**< windows whose band 0 (the coarsest positions) is
+                                         coded in a basis learned from the window
+                                         (window_basis; docs/bitstream.md "Codec v5") */
 } rpl_encode_stats;
 
 /** Fills p with the defaults above for a caller whose header has layout `layout`

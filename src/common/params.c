@@ -16,6 +16,7 @@
 #include "common/diag.h"
 #include "common/relax.h"
 #include "common/sweep.h"
+#include "common/wintransform.h" /* RPL_WIN_LEARN_MAX */
 
 int rpl_params_layout_known(uint32_t layout, uint32_t own)
 {
@@ -73,6 +74,8 @@ static const rpl_param_bound bounds[] = {
     /* a flag: 1 decides each window's length by rate (the default since the search's trials
      * are skipped where they cannot pay: docs/results.md) */
     {F(window_search), RPL_PARAM_UINT32, 0, 0, 0, 1, 0, {0, 0}, 1},
+    /* band 0's learned window basis: its most vectors, 0 off */
+    {F(window_basis), RPL_PARAM_UINT32, 0, 0, 0, RPL_WIN_LEARN_MAX, 0, {0, 0}, 0},
     {F(block_threshold), RPL_PARAM_DOUBLE, 0, 1, 0, 1, 0, {0, 0},
      RPL_ENCODER_DEFAULT_BLOCK_THRESHOLD},
     {F(min_block), RPL_PARAM_UINT32, 0, 0, 1, WHOLE_MAX, 0, {0, 0}, 20},
@@ -178,10 +181,6 @@ int rpl_encoder_params_check(const rpl_encoder_params *p, rpl_diag *diag)
                         "%u, block trial %u, mesh order %u)",
                         p->hierarchy, p->teleport, p->block_start, p->block_trial,
                         p->mesh_order);
-    if (p->reserved32)
-        return rpl_fail(diag, RPL_ERR_INVALID_ARG, RPL_NOWHERE,
-                        "encode: rpl_encoder_params: reserved32 is not zero (room for later "
-                        "fields: leave it as rpl_encoder_default_params() sets it)");
     if (p->metadata && strlen(p->metadata) > RPL_ENCODER_MAX_METADATA)
         return rpl_fail(diag, RPL_ERR_INVALID_ARG, RPL_NOWHERE,
                         "encode: metadata of %zu bytes (at most %d)", strlen(p->metadata),

@@ -48,7 +48,7 @@ int rpl_win_model_init(rpl_win_model *wm, rpl_mem *mem, uint32_t nbands, size_t 
     wm->ctx = rpl_alloc(mem, sizeof *wm->ctx * (size_t)nbands * RPL_WIN_SETS_PER_BAND);
     wm->top = rpl_alloc(mem, ncoef ? ncoef : 1);
     wm->mode = rpl_alloc(mem, nbands ? nbands : 1);
-    wm->basis = rpl_alloc(mem, sizeof *wm->basis * RPL_WIN_KINDS);
+    wm->basis = rpl_alloc(mem, sizeof *wm->basis * RPL_WIN_TABLES);
     wm->wctx = rpl_alloc(mem, sizeof *wm->wctx * RPL_WIN_WSETS);
     if (!wm->mode_ctx || !wm->basis_ctx || !wm->kind || !wm->top_ctx || !wm->ctx || !wm->top ||
         !wm->mode || !wm->basis || !wm->wctx) {
@@ -66,6 +66,8 @@ void rpl_win_model_reset(rpl_win_model *wm)
     rpl_rc_prob_init_array(wm->top_ctx, (size_t)wm->nbands * RPL_WIN_TOP_CTX);
     rpl_rc_sint_ctx_init_array(wm->ctx, (size_t)wm->nbands * RPL_WIN_SETS_PER_BAND);
     rpl_rc_wide_ctx_init_array(wm->wctx, RPL_WIN_WSETS);
+    rpl_rc_prob_init_array(&wm->learn_ctx, 1);
+    rpl_rc_sint_ctx_init_array(wm->learn_sctx, RPL_WIN_LEARN_SETS);
     memset(wm->top, 0, wm->ncoef);
     memset(wm->mode, 0, wm->nbands);
     memset(wm->kind, 0, wm->nbands);
@@ -79,6 +81,8 @@ void rpl_win_model_copy(rpl_win_model *dst, const rpl_win_model *src)
     memcpy(dst->top_ctx, src->top_ctx, sizeof *dst->top_ctx * (size_t)src->nbands * RPL_WIN_TOP_CTX);
     memcpy(dst->ctx, src->ctx, sizeof *dst->ctx * (size_t)src->nbands * RPL_WIN_SETS_PER_BAND);
     memcpy(dst->wctx, src->wctx, sizeof *dst->wctx * RPL_WIN_WSETS);
+    dst->learn_ctx = src->learn_ctx;
+    memcpy(dst->learn_sctx, src->learn_sctx, sizeof dst->learn_sctx);
     memcpy(dst->top, src->top, src->ncoef);
     memcpy(dst->mode, src->mode, src->nbands);
     memcpy(dst->kind, src->kind, src->nbands);
@@ -208,6 +212,29 @@ void rpl_win_store_begin(rpl_win_store *s, uint32_t len)
     s->frames += len;
 }
 
+/* Band 0's learned basis after its bin (r - 1 in 3 bypass bins, then the vectors' entries)
+ * into wm->basis[RPL_WIN_LEARNED]. RPL_OK, or RPL_ERR_FORMAT when r > L, an entry leaves
+ * +-2^RPL_WIN_LEARN_BITS or the vectors are degenerate (rpl_win_basis_learned()). */
+static int decode_learned(rpl_win_model *wm, rpl_rc_dec *rd, unsigned kind)
+{
+    const uint32_t L = wm->len, r = rpl_rc_dec_bypass(rd, 3) + 1;
+    if (r > L)
+        return RPL_ERR_FORMAT;
+    int32_t q[RPL_WIN_LEARN_MAX * RPL_WIN_MAX];
+    const int64_t qmax = 1 << RPL_WIN_LEARN_BITS;
+    for (uint32_t k = 0; k < r; k++) {
+        int64_t prev = 0;
+        for (uint32_t t = 0; t < L; t++) {
+            const int64_t v = prev + rpl_rc_dec_sint(rd, rpl_win_learn_ctx(wm, k, t));
+            if (v > qmax || v < -qmax)
+                return RPL_ERR_FORMAT;
+            q[k * L + t] = (int32_t)(prev = v);
+        }
+    }
+    return rpl_win_basis_learned(&wm->basis[RPL_WIN_LEARNED], L, q, r, kind) ? RPL_ERR_FORMAT
+                                                                               : RPL_OK;
+}
+
 /* Coefficient j of band b (mode, ng frequency groups; the band's basis wm->kind[b]) into
  * rows out: its top, then each entry's transform coefficients and residual trajectory.
  * RPL_OK or RPL_ERR_FORMAT. */
@@ -281,6 +308,14 @@ int rpl_win_decode_part(rpl_win_model *wm, const rpl_coef_model *m, rpl_rc_dec *
             wm->kind[b] = (uint8_t)(wm->basis_bin
                                         ? rpl_rc_dec_bit(rd, rpl_win_basis_ctx(wm, b, mode))
                                         : rpl_win_mode_kind(mode));
+            if (rpl_win_learn_ok(wm, b) && rpl_rc_dec_bit(rd, &wm->learn_ctx)) {
+                /* band 0's learned basis, completed by the fixed one K names */
+                if (decode_learned(wm, rd, wm->kind[b]) < 0) {
+                    *bad_entry = RPL_WIN_BAD_BASIS;
+                    return RPL_ERR_FORMAT;
+                }
+                wm->kind[b] = RPL_WIN_LEARNED;
+            }
             cur->mode_read = 1;
             cur->coef = m->band_start[b];
         }

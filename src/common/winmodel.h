@@ -55,6 +55,11 @@
 /** Band 0's wide-integer context sets: component, group, 5 classes, predicted. */
 #define RPL_WIN_WCLS 5
 #define RPL_WIN_WSETS (3 * RPL_WIN_GROUPS * RPL_WIN_WCLS * 2)
+/** Band 0's learned basis: the context sets of its vectors' entries (min(k, 3), t > 0). */
+#define RPL_WIN_LEARN_SETS 8
+/** rpl_win_decode_part()'s *bad_entry when band 0's learned basis is out of range or
+ * degenerate (no entry). */
+#define RPL_WIN_BAD_BASIS SIZE_MAX
 
 /** The frequency group of frequency k (0, 1, 2-3, 4-7, 8-15, 16-31). */
 static inline unsigned rpl_win_group(uint32_t k)
@@ -105,7 +110,12 @@ typedef struct rpl_win_model {
     int32_t *c0;            /**< nb0 * 3 * RPL_WIN_MAX: band 0's transform coefficients of
                                  this window, entry (3 j + c) at (3 j + c) * RPL_WIN_MAX */
     uint32_t len;           /**< the current window's L (the bases below) */
-    rpl_win_basis *basis;   /**< RPL_WIN_KINDS: the bases of length len */
+    rpl_win_basis *basis;   /**< RPL_WIN_TABLES: the fixed bases of length len, then band
+                                 0's learned one of this window (when kind[0] is
+                                 RPL_WIN_LEARNED) */
+    /* band 0's learned basis (v5): its bin, then r - 1 and the vectors' entries */
+    rpl_rc_prob learn_ctx;
+    rpl_rc_sint_ctx learn_sctx[RPL_WIN_LEARN_SETS];
 } rpl_win_model;
 
 /** Allocates the model for nbands bands and ncoef coefficients (wm zeroed first) from mem,
@@ -122,6 +132,19 @@ int rpl_win_model_init(rpl_win_model *wm, rpl_mem *mem, uint32_t nbands, size_t 
 static inline int rpl_win_basis_bin(unsigned version)
 {
     return version >= RPL_WIN_BASIS_BIN_VERSION;
+}
+
+/** The context set of entry t of learned vector k (its first entry coded as itself, the
+ * others as the change from the entry before). */
+static inline rpl_rc_sint_ctx *rpl_win_learn_ctx(rpl_win_model *wm, uint32_t k, uint32_t t)
+{
+    return &wm->learn_sctx[(k < 3 ? k : 3) * 2 + (t > 0)];
+}
+
+/** Whether band b's windows may code a learned basis (band 0 of a v5 stream). */
+static inline int rpl_win_learn_ok(const rpl_win_model *wm, uint32_t b)
+{
+    return wm->basis_bin && b == 0;
 }
 
 /** The context of band b's basis bin in mode. */

@@ -56,35 +56,132 @@ double rpl_cos_pi(int64_t num, int64_t den)
     return sign * sin_small(M_PI * (double)(den - 2 * r) / (double)(2 * den));
 }
 
-void rpl_win_basis_init(rpl_win_basis *w, uint32_t len, unsigned kind)
+/* w's table from the orthonormal vectors phi[k][t] (k, t < L; 0 beyond): b rounded at
+ * 2^RPL_WIN_BASIS_BITS, f = b / 2^14, absmax. */
+static void set_table(rpl_win_basis *w, uint32_t L, double phi[RPL_WIN_MAX][RPL_WIN_MAX])
 {
-    const int64_t L = len < 1 ? 1 : len > RPL_WIN_MAX ? RPL_WIN_MAX : len;
-    w->len = (uint32_t)L;
-    w->kind = kind;
     const double scale = (double)(1 << RPL_WIN_BASIS_BITS);
-    for (int64_t k = 0; k < RPL_WIN_MAX; k++)
-        for (int64_t t = 0; t < RPL_WIN_MAX; t++) {
-            double phi = 0;
-            if (k < L && t < L) {
-                if (kind == RPL_WIN_DST) /* sin(pi a / b) = cos(pi (b - 2 a) / (2 b)) */
-                    phi = 2.0 / sqrt((double)(2 * L + 1)) *
-                          rpl_cos_pi((2 * L + 1) - 2 * (2 * k + 1) * (t + 1), 2 * (2 * L + 1));
-                else
-                    phi = (k ? sqrt(2.0 / (double)L) : sqrt(1.0 / (double)L)) *
-                          rpl_cos_pi((2 * t + 1) * k, 2 * L);
-            }
-            const double v = floor(phi * scale + 0.5);
+    w->len = L;
+    for (uint32_t k = 0; k < RPL_WIN_MAX; k++)
+        for (uint32_t t = 0; t < RPL_WIN_MAX; t++) {
+            const double v = k < L && t < L ? floor(phi[k][t] * scale + 0.5) : 0.0;
             w->b[k][t] = (int32_t)v;
             w->f[k][t] = v / scale;
         }
     w->absmax = 0;
-    for (int64_t t = 0; t < L; t++) {
+    for (uint32_t t = 0; t < L; t++) {
         double s = 0;
-        for (int64_t k = 0; k < L; k++)
+        for (uint32_t k = 0; k < L; k++)
             s += fabs(w->f[k][t]);
         if (s > w->absmax)
             w->absmax = s;
     }
+}
+
+/* The fixed bases' vectors (definitions in wintransform.h). */
+static void fixed_vectors(uint32_t len, unsigned kind, double phi[RPL_WIN_MAX][RPL_WIN_MAX])
+{
+    const int64_t L = len;
+    for (int64_t k = 0; k < RPL_WIN_MAX; k++)
+        for (int64_t t = 0; t < RPL_WIN_MAX; t++) {
+            double v = 0;
+            if (k < L && t < L) {
+                if (kind == RPL_WIN_DST) /* sin(pi a / b) = cos(pi (b - 2 a) / (2 b)) */
+                    v = 2.0 / sqrt((double)(2 * L + 1)) *
+                        rpl_cos_pi((2 * L + 1) - 2 * (2 * k + 1) * (t + 1), 2 * (2 * L + 1));
+                else
+                    v = (k ? sqrt(2.0 / (double)L) : sqrt(1.0 / (double)L)) *
+                        rpl_cos_pi((2 * t + 1) * k, 2 * L);
+            }
+            phi[k][t] = v;
+        }
+}
+
+void rpl_win_basis_init(rpl_win_basis *w, uint32_t len, unsigned kind)
+{
+    const uint32_t L = len < 1 ? 1 : len > RPL_WIN_MAX ? RPL_WIN_MAX : len;
+    double phi[RPL_WIN_MAX][RPL_WIN_MAX];
+    fixed_vectors(L, kind, phi);
+    w->kind = kind;
+    set_table(w, L, phi);
+}
+
+static double dot(const double *a, const double *b, uint32_t L)
+{
+    double s = 0;
+    for (uint32_t t = 0; t < L; t++)
+        s += a[t] * b[t];
+    return s;
+}
+
+/* x minus its projections on the n orthonormal rows o (twice: classical Gram-Schmidt with
+ * re-orthogonalisation, as good as modified Gram-Schmidt and in a fixed order). */
+static void remove_span(double *x, double o[RPL_WIN_MAX][RPL_WIN_MAX], uint32_t n, uint32_t L)
+{
+    for (int pass = 0; pass < 2; pass++)
+        for (uint32_t i = 0; i < n; i++) {
+            const double p = dot(x, o[i], L);
+            for (uint32_t t = 0; t < L; t++)
+                x[t] -= p * o[i][t];
+        }
+}
+
+int rpl_win_basis_learned(rpl_win_basis *w, uint32_t len, const int32_t *q, uint32_t r,
+                          unsigned kind)
+{
+    const uint32_t L = len < 1 ? 1 : len > RPL_WIN_MAX ? RPL_WIN_MAX : len;
+    if (r > L)
+        r = L;
+    double o[RPL_WIN_MAX][RPL_WIN_MAX] = {{0}};
+    w->kind = RPL_WIN_LEARNED;
+    const double unit = 1.0 / (double)(1 << RPL_WIN_LEARN_BITS);
+    for (uint32_t k = 0; k < r; k++) {
+        double x[RPL_WIN_MAX];
+        for (uint32_t t = 0; t < L; t++)
+            x[t] = (double)q[(size_t)k * L + t] * unit;
+        const double n0 = dot(x, x, L);
+        remove_span(x, o, k, L);
+        const double n1 = dot(x, x, L);
+        /* at least half its norm left (and a norm at all: q = 0 is degenerate) */
+        if (!(n1 > 0) || 4 * n1 < n0)
+            return (int)k + 1;
+        const double s = 1.0 / sqrt(n1);
+        for (uint32_t t = 0; t < L; t++)
+            o[k][t] = x[t] * s;
+    }
+    /* the completion: the fixed basis's vectors' remainders, the largest first */
+    double c[RPL_WIN_MAX][RPL_WIN_MAX];
+    uint8_t used[RPL_WIN_MAX] = {0};
+    fixed_vectors(L, kind == RPL_WIN_DST ? RPL_WIN_DST : RPL_WIN_DCT, c);
+    for (uint32_t i = 0; i < L; i++)
+        remove_span(c[i], o, r, L);
+    for (uint32_t k = r; k < L; k++) {
+        uint32_t best = L;
+        double bn = -1;
+        for (uint32_t i = 0; i < L; i++) {
+            if (used[i])
+                continue;
+            const double n = dot(c[i], c[i], L);
+            if (n > bn) {
+                bn = n;
+                best = i;
+            }
+        }
+        /* the remainders span the complement (L - k dimensions left, their squared norms sum
+         * to at least L - k over L candidates): bn >= (L - k) / L > 0 up to rounding */
+        used[best] = 1;
+        double x[RPL_WIN_MAX];
+        memcpy(x, c[best], sizeof x);
+        remove_span(x, o, k, L);
+        const double s = 1.0 / sqrt(dot(x, x, L));
+        for (uint32_t t = 0; t < L; t++)
+            o[k][t] = x[t] * s;
+        for (uint32_t i = 0; i < L; i++) /* the candidates' remainders, for the next pick */
+            if (!used[i])
+                remove_span(c[i], o + k, 1, L);
+    }
+    set_table(w, L, o);
+    return 0;
 }
 
 void rpl_win_forward(const rpl_win_basis *w, const double *in, double *out)
@@ -99,7 +196,7 @@ void rpl_win_forward(const rpl_win_basis *w, const double *in, double *out)
 }
 
 /* rpl_win_residual()'s common case, 0 < nk <= L and sum_k |c[k]| < 2^16, exactly the same
- * sums in 32 bits: |b| <= 1.16 * 2^14, so |s| < 2^16 * 1.16 * 2^14 < 2^31 - 2^(sh - 1).
+ * sums in 32 bits: |b| <= 1.16 * 2^14 (a learned table's <= 2^14), so |s| < 2^16 * 1.16 * 2^14 < 2^31 - 2^(sh - 1).
  * Returns 0 (nothing written) when sum_k |c[k]| >= 2^16: the caller sums in 64 bits. The
  * sums go frequency by frequency over all RPL_WIN_MAX frames (the table is 0 beyond L), which
  * compilers vectorise; floor((s + half) / 2^sh) without shifting a negative value: s offset by

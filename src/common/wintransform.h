@@ -40,6 +40,14 @@
 #define RPL_WIN_BASIS_BITS 14
 
 enum { RPL_WIN_DCT = 0, RPL_WIN_DST = 1, RPL_WIN_KINDS = 2 };
+/** The third table of band 0 (codec v5, docs/bitstream.md "Codec v5"): a window's learned
+ * basis (rpl_win_basis_learned()), in wm->basis[RPL_WIN_LEARNED]. */
+#define RPL_WIN_LEARNED 2
+#define RPL_WIN_TABLES 3
+/** A learned vector's entries are q / 2^RPL_WIN_LEARN_BITS, |q| <= 2^RPL_WIN_LEARN_BITS. */
+#define RPL_WIN_LEARN_BITS 7
+/** The most learned vectors of a window (r). */
+#define RPL_WIN_LEARN_MAX 8
 
 typedef struct rpl_win_basis {
     uint32_t len;                              /**< L, 1 .. RPL_WIN_MAX */
@@ -51,6 +59,20 @@ typedef struct rpl_win_basis {
 
 /** The basis of kind over L frames (1 <= L <= RPL_WIN_MAX; else L is clamped). */
 void rpl_win_basis_init(rpl_win_basis *w, uint32_t len, unsigned kind);
+
+/** The learned basis of L = len frames (1 <= len <= RPL_WIN_MAX) from r <= min(len,
+ * RPL_WIN_LEARN_MAX) quantised vectors q[k * len + t] (|q| <= 2^RPL_WIN_LEARN_BITS, checked
+ * by the caller): the vectors orthonormalised in order (Gram-Schmidt, each projection
+ * removed twice), completed to len vectors by the vectors of the fixed basis `kind`
+ * (RPL_WIN_DCT or RPL_WIN_DST) of length len orthonormalised against them, the one with the largest remaining norm first (ties: the
+ * lowest frequency), then scaled to the table as the fixed bases are. Doubles with IEEE
+ * operations in a fixed order only (+, -, *, /, sqrt): the same table on every build, so
+ * the decoder stays integer-exact. Every entry is within +-2^14 (a unit vector's), the
+ * bound rpl_win_residual()'s sums rely on. Returns 0, or k + 1 when vector k keeps less than
+ * half its norm after the vectors before it are removed (a degenerate basis: the caller's
+ * RPL_ERR_FORMAT; w is then unusable). kind becomes RPL_WIN_LEARNED. */
+int rpl_win_basis_learned(rpl_win_basis *w, uint32_t len, const int32_t *q, uint32_t r,
+                          unsigned kind);
 
 /** cos(pi num / den) for den > 0, by exact integer argument reduction and a fixed
  * polynomial: bit-identical on every build (within 2e-16 of the true value). */

@@ -1038,6 +1038,11 @@ static int window_part(rpl_decoder *d, size_t budget)
         return RPL_OK;
     d->ahead = 0;
     const int64_t at = d->aat + 1 + (int64_t)rpl_rc_dec_consumed(&d->ard);
+    if (k < 0 && bad == RPL_WIN_BAD_BASIS)
+        return fail(d, RPL_ERR_FORMAT, at,
+                    "frames %u-%u: band 0's learned basis has more vectors than frames, an "
+                    "entry beyond +-%d or a degenerate vector", f, f + len - 1,
+                    1 << RPL_WIN_LEARN_BITS);
     if (k < 0)
         return fail(d, RPL_ERR_FORMAT, at,
                     "frames %u-%u: transform coefficient of coefficient %zu out of range", f,

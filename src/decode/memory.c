@@ -294,7 +294,8 @@ static uint64_t win_lists(uint64_t Vc, uint64_t T0)
  * rows, the next block's I-frame's positions; when the decoder reads ahead, the copies of
  * the window chunk read ahead and of the I-frame held across a block start), the contexts
  * (the basis bins' too: v4 streams allocate them unused), the tops, each band's mode and
- * basis, the basis tables, and the coarsest level's lists; at a rebind, the new lists and their
+ * basis, the basis tables (the two fixed ones and band 0's learned one), and the coarsest
+ * level's lists; at a rebind, the new lists and their
  * scratch beside the old ones (win_bind). */
 static uint64_t win_state(const rpl_mem_stream *s, const rpl_mem_levels *h)
 {
@@ -307,7 +308,7 @@ static uint64_t win_state(const rpl_mem_stream *s, const rpl_mem_levels *h)
            A(RPL_WIN_KINDS * L * sizeof(rpl_rc_prob)) +
            A(L * RPL_WIN_TOP_CTX * sizeof(rpl_rc_prob)) +
            A(L * RPL_WIN_SETS_PER_BAND * sizeof(rpl_rc_sint_ctx)) + A(V) + 2 * A(L) +
-           A(RPL_WIN_KINDS * sizeof(rpl_win_basis)) + A(RPL_WIN_WSETS * sizeof(rpl_rc_wide_ctx)) +
+           A(RPL_WIN_TABLES * sizeof(rpl_win_basis)) + A(RPL_WIN_WSETS * sizeof(rpl_rc_wide_ctx)) +
            win_lists(h->nverts[h->nlevels - 1], h->ntris[0]);
 }
 

@@ -55,6 +55,7 @@ void rpl_encoder_params_init(rpl_encoder_params *p, uint32_t layout)
     p->long_term_lag = -1;
     p->latency = RPL_ENCODER_DEFAULT_LATENCY;
     p->window_search = 1;
+    p->window_basis = 0;
     p->hierarchy = RPL_HIERARCHY_AUTO;
     p->teleport = 1;
     p->block_start = RPL_BLOCK_START_SEAMLESS;
@@ -743,6 +744,7 @@ static int encode_feed(const rpl_anim *a, const rpl_encoder_params *params, cons
         stats->linear_bands = bs->bands[RPL_COEF_LINEAR];
         stats->long_bands = bs->bands[RPL_COEF_LONG];
         stats->other_basis_bands = bs->other_basis;
+        stats->learned_basis_windows = bs->learned;
         stats->long_term_lag = lag;
         stats->window = window;
         stats->coarse_bytes = bs->coarse_bits / 8;

@@ -30,7 +30,10 @@ void rpl_win_encoder_free(rpl_win_encoder *we)
     if (!we)
         return;
     free(we->saved);
+    free(we->traj);
     we->saved = NULL;
+    we->traj = NULL;
+    we->ntraj = 0;
 }
 
 /* One coefficient's decision in a mode: its three entries' transform coefficients c, their
@@ -236,6 +239,8 @@ static void band_try(band_search *s, unsigned mode, unsigned kind)
     rpl_win_encoder *we = s->we;
     const rpl_win_model *wm = we->wm;
     double bits = s->mbits[mode];
+    if (rpl_win_learn_ok(wm, s->b))
+        bits += rpl_bitcost_bin(&we->bc, &wm->learn_ctx, 0);
     if (wm->basis_bin)
         bits += rpl_bitcost_bin(&we->bc, rpl_win_basis_ctx(wm, s->b, mode), kind);
     const int first = s->best == INFINITY;
@@ -284,6 +289,191 @@ static void band_basis(band_search *s)
                       we->lambda * rpl_bitcost_bin(&we->bc, bctx, other);
     if (co < ck)
         s->kind = other;
+}
+
+/* The eigenvectors of the symmetric L x L matrix a (destroyed) by cyclic Jacobi rotations
+ * in a fixed order (p < q, row by row), sweeps until the off-diagonal entries' squares sum
+ * below 1e-24 of the matrix's or 40 sweeps: v[k][t], k by decreasing eigenvalue (ties: the
+ * lower index), each signed so that its largest entry (the first on a tie) is positive.
+ * Doubles in a fixed order: the same vectors on every build (only their quantised values
+ * reach the stream, so exactness does not depend on it). */
+static void eigen(double a[RPL_WIN_MAX][RPL_WIN_MAX], uint32_t L,
+                  double v[RPL_WIN_MAX][RPL_WIN_MAX])
+{
+    double e[RPL_WIN_MAX][RPL_WIN_MAX]; /* columns: the eigenvectors */
+    for (uint32_t i = 0; i < L; i++)
+        for (uint32_t j = 0; j < L; j++)
+            e[i][j] = i == j;
+    double total = 0;
+    for (uint32_t i = 0; i < L; i++)
+        for (uint32_t j = 0; j < L; j++)
+            total += a[i][j] * a[i][j];
+    for (int sweep = 0; sweep < 40; sweep++) {
+        double off = 0;
+        for (uint32_t i = 0; i < L; i++)
+            for (uint32_t j = i + 1; j < L; j++)
+                off += a[i][j] * a[i][j];
+        if (!(off > 1e-24 * total))
+            break;
+        for (uint32_t p = 0; p < L; p++)
+            for (uint32_t q = p + 1; q < L; q++) {
+                if (a[p][q] == 0)
+                    continue;
+                /* the rotation that zeroes a[p][q]: cot 2 phi = theta, t = tan phi */
+                const double theta = (a[q][q] - a[p][p]) / (2 * a[p][q]);
+                const double t = (theta >= 0 ? 1.0 : -1.0) / (fabs(theta) + sqrt(theta * theta + 1));
+                const double c = 1 / sqrt(t * t + 1), s = t * c;
+                for (uint32_t k = 0; k < L; k++) {
+                    const double kp = a[k][p], kq = a[k][q];
+                    a[k][p] = c * kp - s * kq;
+                    a[k][q] = s * kp + c * kq;
+                }
+                for (uint32_t k = 0; k < L; k++) {
+                    const double pk = a[p][k], qk = a[q][k];
+                    a[p][k] = c * pk - s * qk;
+                    a[q][k] = s * pk + c * qk;
+                }
+                for (uint32_t k = 0; k < L; k++) {
+                    const double kp = e[k][p], kq = e[k][q];
+                    e[k][p] = c * kp - s * kq;
+                    e[k][q] = s * kp + c * kq;
+                }
+            }
+    }
+    uint8_t done[RPL_WIN_MAX] = {0};
+    for (uint32_t k = 0; k < L; k++) {
+        uint32_t best = 0;
+        for (uint32_t i = 0, first = 1; i < L; i++)
+            if (!done[i] && (first || a[i][i] > a[best][best])) {
+                best = i;
+                first = 0;
+            }
+        done[best] = 1;
+        uint32_t big = 0;
+        for (uint32_t t = 1; t < L; t++)
+            if (fabs(e[t][best]) > fabs(e[big][best]))
+                big = t;
+        const double sg = e[big][best] < 0 ? -1.0 : 1.0;
+        for (uint32_t t = 0; t < L; t++)
+            v[k][t] = sg * e[t][best];
+    }
+}
+
+/* The bits of band 0's learned basis of r vectors q (after its bin): r - 1 in 3 bypass bins,
+ * then each vector's entries, the first as itself, the others as the change. */
+static double learned_bits(const rpl_win_encoder *we, const int32_t *q, uint32_t r)
+{
+    rpl_win_model *wm = we->wm;
+    const uint32_t L = wm->len;
+    double bits = 3;
+    for (uint32_t k = 0; k < r; k++)
+        for (uint32_t t = 0; t < L; t++)
+            bits += rpl_bitcost_sint(&we->bc, rpl_win_learn_ctx(wm, k, t),
+                                     q[k * L + t] - (t ? q[k * L + t - 1] : 0));
+    return bits;
+}
+
+static void put_learned(rpl_win_encoder *we, const int32_t *q, uint32_t r)
+{
+    rpl_win_model *wm = we->wm;
+    const uint32_t L = wm->len;
+    rpl_rc_enc_bypass(we->rc, r - 1, 3);
+    for (uint32_t k = 0; k < r; k++)
+        for (uint32_t t = 0; t < L; t++)
+            rpl_rc_enc_sint(we->rc, rpl_win_learn_ctx(wm, k, t),
+                            q[k * L + t] - (t ? q[k * L + t - 1] : 0));
+}
+
+/* Band 0's learned basis against the best of v5's (s, estimated in full: band_basis()): the
+ * eigenvectors of the L x L covariance of the band's residual trajectories in s's mode
+ * (the KLT of the window), the first r for r = 1 .. we->learn quantised to
+ * RPL_WIN_LEARN_BITS, each made the table rpl_win_basis_learned() gives (the decoder's:
+ * the forward transform is its transpose) and estimated as the band's candidates are,
+ * the basis's bits included; r stops growing once a vector more does not pay. The
+ * cheapest wins (ties: v5's); then wm->basis[RPL_WIN_LEARNED] and we->ft[RPL_WIN_LEARNED]
+ * hold its table, and *r and q its vectors. Returns whether it won. */
+static int band_learned(band_search *s, uint32_t *r, int32_t *q)
+{
+    rpl_win_encoder *we = s->we;
+    rpl_win_model *wm = we->wm;
+    const rpl_coef_model *m = we->m;
+    const uint32_t L = wm->len, j0 = m->band_start[s->b];
+    const double inv = 1.0 / (double)(1 << RPL_WIN_FRAC);
+    uint32_t rmax = we->learn < RPL_WIN_LEARN_MAX ? we->learn : RPL_WIN_LEARN_MAX;
+    if (rmax > L)
+        rmax = L;
+    if (L < 2 || !rmax)
+        return 0;
+    if (s->count > we->ntraj) {
+        double *g = realloc(we->traj, sizeof *g * 3 * RPL_WIN_MAX * s->count);
+        if (!g)
+            return 0; /* v5's bases then: the same stream as without the learned one */
+        we->traj = g;
+        we->ntraj = s->count;
+    }
+    double *d = we->traj;
+    for (size_t jj = 0; jj < s->count; jj++)
+        for (unsigned c = 0; c < 3; c++) {
+            int32_t pred[RPL_WIN_MAX];
+            double *x = d + (3 * jj + c) * RPL_WIN_MAX;
+            rpl_win_predict(wm, m, 3 * (j0 + jj) + c, s->mode, pred);
+            for (uint32_t t = 0; t < L; t++)
+                x[t] = (s->u[t][3 * jj + c] - (double)pred[t]) * inv;
+        }
+    /* what band 0 codes: each trajectory minus its earlier neighbours' mean (the transform
+     * domain's prediction rpl_win_tpred(), linear up to its rounding) */
+    double cov[RPL_WIN_MAX][RPL_WIN_MAX] = {{0}};
+    for (size_t jj = 0; jj < s->count; jj++)
+        for (unsigned c = 0; c < 3; c++) {
+            double e[RPL_WIN_MAX];
+            const double *x = d + (3 * jj + c) * RPL_WIN_MAX;
+            const uint32_t a = wm->nstart[j0 + jj], z = wm->nstart[j0 + jj + 1];
+            for (uint32_t t = 0; t < L; t++) {
+                double sum = 0;
+                for (uint32_t n = a; n < z; n++)
+                    sum += d[(3 * (size_t)wm->nbr[n] + c) * RPL_WIN_MAX + t];
+                e[t] = x[t] - (a < z ? sum / (double)(z - a) : 0.0);
+            }
+            for (uint32_t t = 0; t < L; t++)
+                for (uint32_t t2 = t; t2 < L; t2++)
+                    cov[t][t2] += e[t] * e[t2];
+        }
+    for (uint32_t t = 0; t < L; t++)
+        for (uint32_t t2 = 0; t2 < t; t2++)
+            cov[t][t2] = cov[t2][t];
+    double v[RPL_WIN_MAX][RPL_WIN_MAX];
+    eigen(cov, L, v);
+    int32_t qq[RPL_WIN_LEARN_MAX * RPL_WIN_MAX];
+    const double scale = (double)(1 << RPL_WIN_LEARN_BITS);
+    const uint32_t mode = s->mode;
+    double best = s->best;
+    uint32_t br = 0;
+    for (uint32_t k = 0; k < rmax; k++) {
+        for (uint32_t t = 0; t < L; t++) {
+            const double x = floor(v[k][t] * scale + 0.5);
+            qq[k * L + t] = (int32_t)(x > scale ? scale : x < -scale ? -scale : x);
+        }
+        if (rpl_win_basis_learned(&wm->basis[RPL_WIN_LEARNED], L, qq, k + 1, s->kind))
+            break;
+        rpl_win_ftable_init(&we->ft[RPL_WIN_LEARNED], &wm->basis[RPL_WIN_LEARNED]);
+        const double bits = s->mbits[mode] +
+                            rpl_bitcost_bin(&we->bc, rpl_win_basis_ctx(wm, s->b, mode), s->kind) +
+                            rpl_bitcost_bin(&we->bc, &wm->learn_ctx, 1) +
+                            learned_bits(we, qq, k + 1);
+        const double cst = band_cost(we, s->b, s->u, s->count, mode, RPL_WIN_LEARNED, 1,
+                                     we->saved, we->lambda * bits, best, 1);
+        if (cst < best) {
+            best = cst;
+            br = k + 1;
+        }
+    }
+    if (!br)
+        return 0;
+    *r = br;
+    memcpy(q, qq, sizeof *q * br * L);
+    rpl_win_basis_learned(&wm->basis[RPL_WIN_LEARNED], L, q, br, s->kind); /* the winner's */
+    rpl_win_ftable_init(&we->ft[RPL_WIN_LEARNED], &wm->basis[RPL_WIN_LEARNED]);
+    return 1;
 }
 
 #ifdef RPL_WIN_DUMP
@@ -347,6 +537,7 @@ double rpl_win_encode_band(rpl_win_encoder *we, uint32_t b, const double *const 
     /* the band's mode and basis in the last window first: most often the best, so that the
      * others' estimates stop early (band_cost()); the choice is the same in any order */
     const int last_ok = wm->mode[b] < RPL_COEF_NMODES && mode_rank[wm->mode[b]] < nmodes &&
+                        wm->kind[b] < RPL_WIN_KINDS &&
                         (wm->basis_bin || wm->kind[b] == rpl_win_mode_kind(wm->mode[b]));
     if (last_ok)
         band_try(&s, wm->mode[b], wm->kind[b]);
@@ -358,16 +549,25 @@ double rpl_win_encode_band(rpl_win_encoder *we, uint32_t b, const double *const 
      * independent (measured: docs/results.md "The basis per band and window") */
     if (wm->basis_bin)
         band_basis(&s);
-    const unsigned mode = s.mode, kind = s.kind;
+    uint32_t lr = 0;
+    int32_t lq[RPL_WIN_LEARN_MAX * RPL_WIN_MAX];
+    const int learned = rpl_win_learn_ok(wm, b) && we->learn && band_learned(&s, &lr, lq);
+    const unsigned mode = s.mode, fixed = s.kind, kind = learned ? RPL_WIN_LEARNED : fixed;
     rpl_rc_enc_bit(we->rc, &mc[0], mode != RPL_COEF_INTRA);
     if (mode != RPL_COEF_INTRA)
         rpl_rc_enc_bit(we->rc, &mc[1], mode != RPL_COEF_DELTA);
     if ((mode == RPL_COEF_LINEAR || mode == RPL_COEF_LONG) && lok)
         rpl_rc_enc_bit(we->rc, &mc[2], mode == RPL_COEF_LONG);
     if (wm->basis_bin)
-        rpl_rc_enc_bit(we->rc, rpl_win_basis_ctx(wm, b, mode), kind);
+        rpl_rc_enc_bit(we->rc, rpl_win_basis_ctx(wm, b, mode), fixed);
+    if (rpl_win_learn_ok(wm, b))
+        rpl_rc_enc_bit(we->rc, &wm->learn_ctx, learned);
+    if (learned) {
+        put_learned(we, lq, lr);
+        we->learned++;
+    }
     we->bands[mode]++;
-    we->other_basis += kind != rpl_win_mode_kind(mode);
+    we->other_basis += fixed != rpl_win_mode_kind(mode);
     wm->mode[b] = (uint8_t)mode;
     wm->kind[b] = (uint8_t)kind;
     const rpl_win_basis *basis = &wm->basis[kind];

@@ -37,10 +37,17 @@ typedef struct rpl_win_encoder {
     uint64_t nz, nz_top; /**< nonzero residuals coded in bands >= 1, and those of them in the
                               window's highest frequency group (statistics: the window
                               search's cue, encode/blockcode.c) */
+    uint32_t learn;      /**< the most vectors of band 0's learned basis (0: v5's fixed
+                              bases only; at most RPL_WIN_LEARN_MAX) */
+    uint64_t learned;    /**< windows whose band 0 was coded in a learned basis (statistics) */
+    double *traj;        /**< ntraj * 3 * RPL_WIN_MAX: band 0's residual trajectories while
+                              its basis is learned (grown to the band's size, rarely) */
+    size_t ntraj;
     uint8_t *saved;      /**< ncoef: a band's tops while its modes are estimated */
     rpl_bitcost bc;
     rpl_win_forward3_fn forward3;           /**< the CPU's fastest (winforward.h) */
-    rpl_win_ftable ft[RPL_WIN_KINDS];       /**< wm->basis transposed, once per length */
+    rpl_win_ftable ft[RPL_WIN_TABLES];      /**< wm->basis transposed: the fixed ones once per
+                                                 length, the learned one per candidate */
 } rpl_win_encoder;
 
 /** Starts we (zeroed first) on the codec state's models. RPL_OK or RPL_ERR_NOMEM (one array
