@@ -30,6 +30,7 @@
 #include "common/topology.h"
 #include "common/winmodel.h"
 #include "encode/decimate.h"
+#include "encode/rangeenc.h"
 #include "encode/winforward.h"
 #include "synth.h"
 
@@ -830,6 +831,96 @@ static void test_win_learned_basis(void **state)
     assert_int_equal(rpl_win_basis_learned(&b, 8, q, 3, RPL_WIN_DST), 0);
 }
 
+/* One window of 4 frames of a one-band model of 2 coefficients (band 0, the coarsest level
+ * of one triangle's 2 vertices, no neighbour between them) whose band 0 codes a learned
+ * basis of r vectors q (as rpl_win_encode_band() writes it), its coefficients all zero;
+ * rpl_win_decode_part()'s result and *bad. */
+static int decode_learned_window(uint32_t r, const int32_t *q, size_t *bad)
+{
+    enum { L = 4 };
+    uint32_t vid[2] = {0, 1}, tris[3] = {0, 1, 1};
+    rpl_level lv = {.nverts = 2, .ntris = 1, .vid = vid, .tris = tris};
+    rpl_hierarchy h = {.nlevels = 1, .levels = &lv};
+    size_t band_start[2] = {0, 2};
+    uint32_t parent[2] = {RPL_COEF_NO_PARENT, RPL_COEF_NO_PARENT};
+    rpl_coef_model m;
+    memset(&m, 0, sizeof m);
+    m.nbands = 1;
+    m.ncoef = 2;
+    m.band_start = band_start;
+    m.parent = parent;
+    rpl_win_model wm, we;
+    assert_int_equal(rpl_win_model_init(&wm, NULL, 1, 2, 1), RPL_OK);
+    assert_int_equal(rpl_win_model_init(&we, NULL, 1, 2, 1), RPL_OK);
+    assert_int_equal(rpl_win_model_bind(&wm, &h), RPL_OK);
+    rpl_win_model_set_len(&wm, L);
+    rpl_win_model_set_len(&we, L);
+    /* the encoder's side: intra, K = DCT-II, learned, r - 1, the entries, two zero tops */
+    rpl_rc_enc e;
+    rpl_rc_enc_init(&e);
+    rpl_rc_enc_bit(&e, &we.mode_ctx[0], 0);
+    rpl_rc_enc_bit(&e, rpl_win_basis_ctx(&we, 0, RPL_COEF_INTRA), RPL_WIN_DCT);
+    rpl_rc_enc_bit(&e, &we.learn_ctx, 1);
+    rpl_rc_enc_bypass(&e, r - 1, 3);
+    for (uint32_t k = 0; k < r; k++)
+        for (uint32_t t = 0; t < L; t++)
+            rpl_rc_enc_sint(&e, rpl_win_learn_ctx(&we, k, t),
+                            q[k * L + t] - (t ? q[k * L + t - 1] : 0));
+    rpl_coef_model mc = m;
+    for (size_t j = 0; j < 2; j++)
+        rpl_rc_enc_bit(&e, rpl_win_top_ctx(&we, &mc, 0, j, 0), 0);
+    const uint8_t *buf;
+    size_t n;
+    assert_int_equal(rpl_rc_enc_finish(&e, &buf, &n), RPL_OK);
+    rpl_win_store s;
+    assert_int_equal(rpl_win_store_init(&s, NULL, 2, L), RPL_OK);
+    rpl_win_store_begin(&s, L);
+    rpl_rc_dec d;
+    rpl_rc_dec_init(&d, buf, n);
+    rpl_win_cursor cur;
+    memset(&cur, 0, sizeof cur);
+    *bad = 0;
+    const int st = rpl_win_decode_part(&wm, &m, &d, &s, 0, &cur, SIZE_MAX, bad);
+    if (st == 1) {
+        assert_int_equal(wm.kind[0], RPL_WIN_LEARNED);
+        for (size_t i = 0; i < 3 * 2 * L; i++)
+            assert_int_equal(s.res[i], 0);
+    }
+    rpl_win_store_free(&s, NULL);
+    rpl_rc_enc_free(&e);
+    rpl_win_model_free(&wm);
+    rpl_win_model_free(&we);
+    return st;
+}
+
+/* The window decoder's checks of band 0's learned basis: a valid one decodes (its table
+ * is the window's), and r > L, an entry beyond +-2^RPL_WIN_LEARN_BITS and a degenerate
+ * vector are RPL_ERR_FORMAT with *bad_entry RPL_WIN_BAD_BASIS, never a table. */
+static void test_win_learned_decode(void **state)
+{
+    (void)state;
+    const int32_t qmax = 1 << RPL_WIN_LEARN_BITS;
+    int32_t q[8 * 4] = {60, 60, 60, 60, 60, -60, 60, -60};
+    size_t bad;
+    assert_int_equal(decode_learned_window(2, q, &bad), 1);
+    assert_int_equal(decode_learned_window(5, q, &bad), RPL_ERR_FORMAT); /* r > L */
+    assert_true(bad == RPL_WIN_BAD_BASIS);
+    q[5] = qmax + 1; /* an entry out of range */
+    assert_int_equal(decode_learned_window(2, q, &bad), RPL_ERR_FORMAT);
+    assert_true(bad == RPL_WIN_BAD_BASIS);
+    q[5] = -qmax - 1;
+    assert_int_equal(decode_learned_window(2, q, &bad), RPL_ERR_FORMAT);
+    q[5] = -qmax;
+    assert_int_equal(decode_learned_window(2, q, &bad), 1);
+    for (int t = 0; t < 4; t++) /* the second vector the first's */
+        q[4 + t] = q[t];
+    assert_int_equal(decode_learned_window(2, q, &bad), RPL_ERR_FORMAT);
+    assert_true(bad == RPL_WIN_BAD_BASIS);
+    memset(q, 0, sizeof q); /* a zero vector */
+    assert_int_equal(decode_learned_window(1, q, &bad), RPL_ERR_FORMAT);
+    assert_true(bad == RPL_WIN_BAD_BASIS);
+}
+
 /* A window frame's values (common/winmodel.h rpl_win_frame_sets()), every set against the C
  * reference: bands of each mode (rotated over the bands) and of lengths with and without a
  * tail of the vector step, predictions up to +-2^30 and residuals over the whole int32
@@ -901,6 +992,7 @@ int main(void)
         cmocka_unit_test(test_winforward_kernels),
         cmocka_unit_test(test_winresidual_kernels),
         cmocka_unit_test(test_win_learned_basis),
+        cmocka_unit_test(test_win_learned_decode),
         cmocka_unit_test(test_winframe_kernels),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
