@@ -32,9 +32,15 @@
  * within +-2^30 (RPL_ERR_FORMAT). Contexts and tops reset at every random-access block
  * (rpl_win_model_reset) and carry over seamless ones, as common/coefmodel.h's do.
  *
+ * Codec v5 also codes band 0's basis as one learned from the window where a bin after its
+ * basis bin says so (rpl_win_learn_ok(); docs/bitstream.md "Codec v5"): r <= 8 vectors,
+ * made a table by rpl_win_basis_learned() and checked by the decoder (RPL_ERR_FORMAT,
+ * *bad_entry RPL_WIN_BAD_BASIS).
+ *
  * Memory: 18 KB of contexts per band (45 KB more for band 0), a byte per coefficient (its
- * top), two per band (its mode and basis), two basis tables (24 KB), allocated once by rpl_win_model_init(); the coarsest
- * level's lists at each hierarchy change (rpl_win_model_bind()); nothing per window.
+ * top), two per band (its mode and basis), three basis tables (36 KB: the fixed two and
+ * band 0's learned one), allocated once by rpl_win_model_init(); the coarsest level's lists
+ * at each hierarchy change (rpl_win_model_bind()); nothing per window.
  * Threads: one model per codec state. */
 #ifndef RPL_COMMON_WINMODEL_H
 #define RPL_COMMON_WINMODEL_H
