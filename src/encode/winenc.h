@@ -11,8 +11,11 @@
  * |D_k| <= max_dev) of least total cost, its top bins included. The band's mode is the one
  * of least estimated cost (contexts frozen); the coding pass then decides again with the
  * live contexts. The orthonormal transform makes the squared error in the transform domain
- * the squared error over the window's frames (up to the table's rounding). No allocation
- * per window. */
+ * the squared error over the window's frames (up to the table's rounding). Band 0 of a v5
+ * stream may also take a basis learned from the window (learn > 0: the KLT of its
+ * neighbour-predicted residual trajectories, r = 1 .. learn vectors each estimated, the
+ * basis's bits included, against the best fixed one; docs/bitstream.md "Codec v5"). No
+ * allocation per window (band 0's trajectories grow a buffer when the band grows). */
 #ifndef RPL_ENCODE_WINENC_H
 #define RPL_ENCODE_WINENC_H
 
