@@ -41,6 +41,7 @@ typedef struct encoded {
 static uint32_t g_keyint;
 /* Latency of the next encode() (0: every frame coded on its own, the v3 stream). */
 static uint32_t g_latency = RPL_ENCODER_DEFAULT_LATENCY;
+static uint32_t g_window_basis = 0; /* window_basis (band 0's learned basis) */
 
 static void encode(encoded *e, int which, double rel)
 {
@@ -55,6 +56,7 @@ static void encode(encoded *e, int which, double rel)
     p.rel_step = rel;
     p.keyframe_interval = g_keyint;
     p.latency = g_latency;
+    p.window_basis = g_window_basis;
     size_t n = 3 * (size_t)e->a.mesh.nverts * e->a.nframes;
     e->recon = malloc(sizeof(float) * n);
     assert_non_null(e->recon);
@@ -278,6 +280,15 @@ static void test_golden(void **state)
     assert_int_equal(e.stats.window, GOLDEN_LATENCY);
     assert_int_equal(e.data[RPL_HEADER_FIXED_SIZE], RPL_CODER_VERSION);
     check_golden("sphere-v5-window-format-1.2.rpl", &e);
+    encoded_free(&e);
+    /* the same with band 0's learned basis allowed: its window of 4 takes one */
+    g_window_basis = 8;
+    golden_encode(&e, 1);
+    g_window_basis = 0;
+    print_message("# golden: %llu windows with a learned basis\n",
+                  (unsigned long long)e.stats.learned_basis_windows);
+    assert_true(e.stats.learned_basis_windows > 0);
+    check_golden("sphere-v5-learned-format-1.2.rpl", &e);
     encoded_free(&e);
     decodes_golden_crc("sphere-v4-window-format-1.2.rpl", 4, 2, SPHERE_V4_WINDOW_CRC);
     decodes_golden_crc("sphere-v4-window.rpl", 4, 1, SPHERE_V4_WINDOW_CRC);
