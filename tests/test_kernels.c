@@ -30,6 +30,7 @@
 #include "common/topology.h"
 #include "common/winmodel.h"
 #include "encode/decimate.h"
+#include "encode/rangeenc.h"
 #include "encode/winforward.h"
 #include "synth.h"
 
@@ -655,9 +656,30 @@ static void test_normal_kernels(void **state)
     }
 }
 
+/* Table `kind` of L frames: a fixed basis, or (RPL_WIN_LEARNED) a learned one from r
+ * random quantised vectors, among them ones at the entries' bound +-2^RPL_WIN_LEARN_BITS
+ * (the largest table entries a stream can give), completed by DCT-II or DST-VII. */
+static void make_basis(rpl_win_basis *b, uint32_t L, unsigned kind)
+{
+    if (kind < RPL_WIN_KINDS) {
+        rpl_win_basis_init(b, L, kind);
+        return;
+    }
+    const int32_t qmax = 1 << RPL_WIN_LEARN_BITS;
+    for (;;) {
+        const uint32_t r = 1 + rnd_below(L < RPL_WIN_LEARN_MAX ? L : RPL_WIN_LEARN_MAX);
+        int32_t q[RPL_WIN_LEARN_MAX * RPL_WIN_MAX];
+        for (uint32_t i = 0; i < r * L; i++)
+            q[i] = i % 5 == 0 ? (rnd_below(2) ? qmax : -qmax)
+                              : (int32_t)rnd_below(2 * qmax + 1) - qmax;
+        if (rpl_win_basis_learned(b, L, q, r, rnd_below(2)) == 0)
+            return;
+    }
+}
+
 /* The window encoder's three-entry forward transforms, every version (the C reference, then
  * each set) against rpl_win_forward() entry by entry, bit for bit: both bases at every L,
- * trajectories of mixed magnitudes, zeros and signs (a -0 too). The frequencies from L to
+ * and a learned one (make_basis()), trajectories of mixed magnitudes, zeros and signs (a -0 too). The frequencies from L to
  * the next multiple of 4 must be written as 0. */
 static void test_winforward_kernels(void **state)
 {
@@ -666,9 +688,9 @@ static void test_winforward_kernels(void **state)
     rng_state = 0x9e3779b97f4a7c15ull;
     static rpl_win_basis basis;
     static rpl_win_ftable ft;
-    for (unsigned kind = 0; kind < RPL_WIN_KINDS; kind++)
+    for (unsigned kind = 0; kind < RPL_WIN_TABLES; kind++)
         for (uint32_t L = 1; L <= RPL_WIN_MAX; L++) {
-            rpl_win_basis_init(&basis, L, kind);
+            make_basis(&basis, L, kind);
             rpl_win_ftable_init(&ft, &basis);
             for (int trial = 0; trial < 8; trial++) {
                 rpl_win_traj3 d;
@@ -697,7 +719,7 @@ static void test_winforward_kernels(void **state)
 }
 
 /* The window decoder's residual trajectories (common/wintransform.h), every set against the
- * C reference (flags 0), bit for bit: both bases at every L, every nk, coefficients of sum
+ * C reference (flags 0), bit for bit: both fixed bases and a learned one at every L, every nk, coefficients of sum
  * |c| on either side of the 32-bit path's 2^16 bound (and at it), zeros among them, up to
  * +-2^30 (the 64-bit path and its saturation), written with a row stride; what lies between
  * the rows must stay untouched. */
@@ -708,9 +730,9 @@ static void test_winresidual_kernels(void **state)
     rng_state = 0x243f6a8885a308d3ull;
     static rpl_win_basis basis;
     enum { STRIDE = 3 };
-    for (unsigned kind = 0; kind < RPL_WIN_KINDS; kind++)
+    for (unsigned kind = 0; kind < RPL_WIN_TABLES; kind++)
         for (uint32_t L = 1; L <= RPL_WIN_MAX; L++) {
-            rpl_win_basis_init(&basis, L, kind);
+            make_basis(&basis, L, kind);
             for (uint32_t nk = 0; nk <= L + 1; nk++)
                 for (int trial = 0; trial < 6; trial++) {
                     int32_t c[RPL_WIN_MAX + 1];
@@ -753,6 +775,163 @@ static void test_winresidual_kernels(void **state)
                             assert_int_equal(ref[i], 0x5a5a5a5a);
                 }
         }
+}
+
+/* Band 0's learned basis (rpl_win_basis_learned()): from random quantised vectors at every
+ * L and r, the table is orthonormal within its rounding (|B B^T / 2^28 - I| < 2e-3), its
+ * first r rows span the vectors (each vector's remainder outside them below its rounding),
+ * every entry within +-2^14, and the same twice; a zero vector and a vector repeated (or
+ * nearly: more than half its norm in the earlier ones' span) are refused with their index
+ * + 1. */
+static void test_win_learned_basis(void **state)
+{
+    (void)state;
+    rng_state = 0xa4093822299f31d0ull;
+    static rpl_win_basis b, b2;
+    const int32_t qmax = 1 << RPL_WIN_LEARN_BITS;
+    const double one = (double)(1 << RPL_WIN_BASIS_BITS);
+    for (uint32_t L = 1; L <= RPL_WIN_MAX; L++)
+        for (uint32_t r = 1; r <= L && r <= RPL_WIN_LEARN_MAX; r++) {
+            int32_t q[RPL_WIN_LEARN_MAX * RPL_WIN_MAX];
+            int ok;
+            do {
+                for (uint32_t i = 0; i < r * L; i++)
+                    q[i] = (int32_t)rnd_below(2 * qmax + 1) - qmax;
+                ok = rpl_win_basis_learned(&b, L, q, r, r % 2) == 0;
+            } while (!ok);
+            assert_int_equal(b.len, L);
+            assert_int_equal(b.kind, RPL_WIN_LEARNED);
+            assert_int_equal(rpl_win_basis_learned(&b2, L, q, r, r % 2), 0);
+            assert_memory_equal(b.b, b2.b, sizeof b.b);
+            for (uint32_t k = 0; k < RPL_WIN_MAX; k++)
+                for (uint32_t t = 0; t < RPL_WIN_MAX; t++) {
+                    assert_true(b.b[k][t] <= (1 << 14) && b.b[k][t] >= -(1 << 14));
+                    if (k >= L || t >= L)
+                        assert_int_equal(b.b[k][t], 0);
+                }
+            for (uint32_t k = 0; k < L; k++)
+                for (uint32_t l = 0; l < L; l++) {
+                    double s = 0;
+                    for (uint32_t t = 0; t < L; t++)
+                        s += (double)b.b[k][t] * b.b[l][t];
+                    assert_true(fabs(s / (one * one) - (k == l)) < 2e-3);
+                }
+            for (uint32_t k = 0; k < r; k++) {
+                double x[RPL_WIN_MAX], n = 0;
+                for (uint32_t t = 0; t < L; t++)
+                    x[t] = q[k * L + t];
+                for (uint32_t i = 0; i < r; i++) {
+                    double p = 0;
+                    for (uint32_t t = 0; t < L; t++)
+                        p += x[t] * b.f[i][t];
+                    for (uint32_t t = 0; t < L; t++)
+                        x[t] -= p * b.f[i][t];
+                }
+                for (uint32_t t = 0; t < L; t++)
+                    n += x[t] * x[t];
+                assert_true(sqrt(n) < 0.05 * qmax);
+            }
+        }
+    int32_t q[3 * 8] = {0};
+    assert_int_equal(rpl_win_basis_learned(&b, 8, q, 1, RPL_WIN_DCT), 1); /* zero */
+    for (uint32_t t = 0; t < 8; t++)
+        q[t] = q[8 + t] = (int32_t)t - 3, q[16 + t] = t == 2 ? qmax : 0;
+    assert_int_equal(rpl_win_basis_learned(&b, 8, q, 3, RPL_WIN_DCT), 2); /* repeated */
+    q[8] += 1; /* nearly repeated: still mostly in the first's span */
+    assert_int_equal(rpl_win_basis_learned(&b, 8, q, 3, RPL_WIN_DST), 2);
+    for (uint32_t t = 0; t < 8; t++)
+        q[8 + t] = t == 7 ? -qmax : 0;
+    assert_int_equal(rpl_win_basis_learned(&b, 8, q, 3, RPL_WIN_DST), 0);
+}
+
+/* One window of 4 frames of a one-band model of 2 coefficients (band 0, the coarsest level
+ * of one triangle's 2 vertices, no neighbour between them) whose band 0 codes a learned
+ * basis of r vectors q (as rpl_win_encode_band() writes it), its coefficients all zero;
+ * rpl_win_decode_part()'s result and *bad. */
+static int decode_learned_window(uint32_t r, const int32_t *q, size_t *bad)
+{
+    enum { L = 4 };
+    uint32_t vid[2] = {0, 1}, tris[3] = {0, 1, 1};
+    rpl_level lv = {.nverts = 2, .ntris = 1, .vid = vid, .tris = tris};
+    rpl_hierarchy h = {.nlevels = 1, .levels = &lv};
+    size_t band_start[2] = {0, 2};
+    uint32_t parent[2] = {RPL_COEF_NO_PARENT, RPL_COEF_NO_PARENT};
+    rpl_coef_model m;
+    memset(&m, 0, sizeof m);
+    m.nbands = 1;
+    m.ncoef = 2;
+    m.band_start = band_start;
+    m.parent = parent;
+    rpl_win_model wm, we;
+    assert_int_equal(rpl_win_model_init(&wm, NULL, 1, 2, 1), RPL_OK);
+    assert_int_equal(rpl_win_model_init(&we, NULL, 1, 2, 1), RPL_OK);
+    assert_int_equal(rpl_win_model_bind(&wm, &h), RPL_OK);
+    rpl_win_model_set_len(&wm, L);
+    rpl_win_model_set_len(&we, L);
+    /* the encoder's side: intra, K = DCT-II, learned, r - 1, the entries, two zero tops */
+    rpl_rc_enc e;
+    rpl_rc_enc_init(&e);
+    rpl_rc_enc_bit(&e, &we.mode_ctx[0], 0);
+    rpl_rc_enc_bit(&e, rpl_win_basis_ctx(&we, 0, RPL_COEF_INTRA), RPL_WIN_DCT);
+    rpl_rc_enc_bit(&e, &we.learn_ctx, 1);
+    rpl_rc_enc_bypass(&e, r - 1, 3);
+    for (uint32_t k = 0; k < r; k++)
+        for (uint32_t t = 0; t < L; t++)
+            rpl_rc_enc_sint(&e, rpl_win_learn_ctx(&we, k, t),
+                            q[k * L + t] - (t ? q[k * L + t - 1] : 0));
+    rpl_coef_model mc = m;
+    for (size_t j = 0; j < 2; j++)
+        rpl_rc_enc_bit(&e, rpl_win_top_ctx(&we, &mc, 0, j, 0), 0);
+    const uint8_t *buf;
+    size_t n;
+    assert_int_equal(rpl_rc_enc_finish(&e, &buf, &n), RPL_OK);
+    rpl_win_store s;
+    assert_int_equal(rpl_win_store_init(&s, NULL, 2, L), RPL_OK);
+    rpl_win_store_begin(&s, L);
+    rpl_rc_dec d;
+    rpl_rc_dec_init(&d, buf, n);
+    rpl_win_cursor cur;
+    memset(&cur, 0, sizeof cur);
+    *bad = 0;
+    const int st = rpl_win_decode_part(&wm, &m, &d, &s, 0, &cur, SIZE_MAX, bad);
+    if (st == 1) {
+        assert_int_equal(wm.kind[0], RPL_WIN_LEARNED);
+        for (size_t i = 0; i < 3 * 2 * L; i++)
+            assert_int_equal(s.res[i], 0);
+    }
+    rpl_win_store_free(&s, NULL);
+    rpl_rc_enc_free(&e);
+    rpl_win_model_free(&wm);
+    rpl_win_model_free(&we);
+    return st;
+}
+
+/* The window decoder's checks of band 0's learned basis: a valid one decodes (its table
+ * is the window's), and r > L, an entry beyond +-2^RPL_WIN_LEARN_BITS and a degenerate
+ * vector are RPL_ERR_FORMAT with *bad_entry RPL_WIN_BAD_BASIS, never a table. */
+static void test_win_learned_decode(void **state)
+{
+    (void)state;
+    const int32_t qmax = 1 << RPL_WIN_LEARN_BITS;
+    int32_t q[8 * 4] = {60, 60, 60, 60, 60, -60, 60, -60};
+    size_t bad;
+    assert_int_equal(decode_learned_window(2, q, &bad), 1);
+    assert_int_equal(decode_learned_window(5, q, &bad), RPL_ERR_FORMAT); /* r > L */
+    assert_true(bad == RPL_WIN_BAD_BASIS);
+    q[5] = qmax + 1; /* an entry out of range */
+    assert_int_equal(decode_learned_window(2, q, &bad), RPL_ERR_FORMAT);
+    assert_true(bad == RPL_WIN_BAD_BASIS);
+    q[5] = -qmax - 1;
+    assert_int_equal(decode_learned_window(2, q, &bad), RPL_ERR_FORMAT);
+    q[5] = -qmax;
+    assert_int_equal(decode_learned_window(2, q, &bad), 1);
+    for (int t = 0; t < 4; t++) /* the second vector the first's */
+        q[4 + t] = q[t];
+    assert_int_equal(decode_learned_window(2, q, &bad), RPL_ERR_FORMAT);
+    assert_true(bad == RPL_WIN_BAD_BASIS);
+    memset(q, 0, sizeof q); /* a zero vector */
+    assert_int_equal(decode_learned_window(1, q, &bad), RPL_ERR_FORMAT);
+    assert_true(bad == RPL_WIN_BAD_BASIS);
 }
 
 /* A window frame's values (common/winmodel.h rpl_win_frame_sets()), every set against the C
@@ -825,6 +1004,8 @@ int main(void)
         cmocka_unit_test(test_normal_kernels),
         cmocka_unit_test(test_winforward_kernels),
         cmocka_unit_test(test_winresidual_kernels),
+        cmocka_unit_test(test_win_learned_basis),
+        cmocka_unit_test(test_win_learned_decode),
         cmocka_unit_test(test_winframe_kernels),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

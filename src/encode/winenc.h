@@ -11,8 +11,11 @@
  * |D_k| <= max_dev) of least total cost, its top bins included. The band's mode is the one
  * of least estimated cost (contexts frozen); the coding pass then decides again with the
  * live contexts. The orthonormal transform makes the squared error in the transform domain
- * the squared error over the window's frames (up to the table's rounding). No allocation
- * per window. */
+ * the squared error over the window's frames (up to the table's rounding). Band 0 of a v5
+ * stream may also take a basis learned from the window (learn > 0: the KLT of its
+ * neighbour-predicted residual trajectories, r = 1 .. learn vectors each estimated, the
+ * basis's bits included, against the best fixed one; docs/bitstream.md "Codec v5"). No
+ * allocation per window (band 0's trajectories grow a buffer when the band grows). */
 #ifndef RPL_ENCODE_WINENC_H
 #define RPL_ENCODE_WINENC_H
 
@@ -37,10 +40,17 @@ typedef struct rpl_win_encoder {
     uint64_t nz, nz_top; /**< nonzero residuals coded in bands >= 1, and those of them in the
                               window's highest frequency group (statistics: the window
                               search's cue, encode/blockcode.c) */
+    uint32_t learn;      /**< the most vectors of band 0's learned basis (0: v5's fixed
+                              bases only; at most RPL_WIN_LEARN_MAX) */
+    uint64_t learned;    /**< windows whose band 0 was coded in a learned basis (statistics) */
+    double *traj;        /**< ntraj * 3 * RPL_WIN_MAX: band 0's residual trajectories while
+                              its basis is learned (grown to the band's size, rarely) */
+    size_t ntraj;
     uint8_t *saved;      /**< ncoef: a band's tops while its modes are estimated */
     rpl_bitcost bc;
     rpl_win_forward3_fn forward3;           /**< the CPU's fastest (winforward.h) */
-    rpl_win_ftable ft[RPL_WIN_KINDS];       /**< wm->basis transposed, once per length */
+    rpl_win_ftable ft[RPL_WIN_TABLES];      /**< wm->basis transposed: the fixed ones once per
+                                                 length, the learned one per candidate */
 } rpl_win_encoder;
 
 /** Starts we (zeroed first) on the codec state's models. RPL_OK or RPL_ERR_NOMEM (one array
