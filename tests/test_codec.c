@@ -141,17 +141,26 @@ static size_t split_random(size_t i)
     return (rng >> 16) % 97 + ((rng >> 8) % 4 == 0 ? 300 : 0);
 }
 
+/* Stream data (n bytes, fed in pieces of split) decodes to exactly the nf frames of nv
+ * vertices in rec. */
+static void decodes_to(const uint8_t *data, size_t n, uint32_t nv, uint32_t nf,
+                       const float *rec, size_t (*split)(size_t))
+{
+    const size_t n3 = 3 * (size_t)nv * nf;
+    uint32_t got = 0;
+    float *out = malloc(sizeof(float) * n3);
+    assert_non_null(out);
+    assert_int_equal(decode_split(data, n, nv, out, nf, &got, split, 1), RPL_END);
+    assert_int_equal(got, nf);
+    assert_memory_equal(out, rec, sizeof(float) * n3);
+    free(out);
+}
+
 /* Stream data (n bytes, fed in pieces of split) decodes to exactly e's reconstruction. */
 static void decodes_to_recon(const encoded *e, const uint8_t *data, size_t n,
                              size_t (*split)(size_t))
 {
-    uint32_t nv = e->a.mesh.nverts, nf = 0;
-    float *out = malloc(sizeof(float) * 3 * nv * e->a.nframes);
-    assert_non_null(out);
-    assert_int_equal(decode_split(data, n, nv, out, e->a.nframes, &nf, split, 1), RPL_END);
-    assert_int_equal(nf, e->a.nframes);
-    assert_memory_equal(out, e->recon, sizeof(float) * 3 * nv * e->a.nframes);
-    free(out);
+    decodes_to(data, n, e->a.mesh.nverts, e->a.nframes, e->recon, split);
 }
 
 /* Golden streams: the encoder must still write exactly a golden stream's bytes, and they
@@ -324,8 +333,8 @@ static void test_window_basis(void **state)
     assert_int_equal(synth_sphere(&a, 12, 20, 45), RPL_OK);
     const uint32_t nv = a.mesh.nverts, nf = a.nframes;
     const size_t n3 = 3 * (size_t)nv * nf;
-    float *recon = malloc(sizeof(float) * n3), *out = malloc(sizeof(float) * n3);
-    assert_true(recon && out);
+    float *recon = malloc(sizeof(float) * n3);
+    assert_non_null(recon);
     rpl_encoder_params p;
     rpl_encoder_default_params(&p);
     p.rel_step = 4e-3;
@@ -339,19 +348,12 @@ static void test_window_basis(void **state)
     assert_int_equal(d[RPL_HEADER_FIXED_SIZE], RPL_CODER_VERSION);
     const uint64_t nb = es.intra_bands + es.delta_bands + es.linear_bands + es.long_bands;
     assert_true(es.other_basis_bands > 0 && es.other_basis_bands < nb);
-    for (int k = 0; k < 2; k++) {
-        uint32_t got = 0;
-        memset(out, 0, sizeof(float) * n3);
-        assert_int_equal(decode_split(d, n, nv, out, nf, &got, k ? split_random : split_one, 1),
-                         RPL_END);
-        assert_int_equal(got, nf);
-        assert_memory_equal(out, recon, sizeof(float) * n3);
-    }
+    decodes_to(d, n, nv, nf, recon, split_one);
+    decodes_to(d, n, nv, nf, recon, split_random);
     print_message("# window bases: %llu of %llu bands in the other basis, %zu bytes\n",
                   (unsigned long long)es.other_basis_bands, (unsigned long long)nb, n);
     free(d);
     free(recon);
-    free(out);
     rpl_anim_free(&a);
 }
 
@@ -1572,10 +1574,7 @@ static void test_window_learned(void **state)
                   (unsigned long long)es.learned_basis_windows, n);
     assert_true(es.learned_basis_windows > 0);
     same_frames_and_hashes(d, n, nv, nf, rec, hashes, out);
-    uint32_t got = 0;
-    assert_int_equal(decode_split(d, n, nv, out, nf, &got, split_random, 1), RPL_END);
-    assert_int_equal(got, nf);
-    assert_memory_equal(out, rec, sizeof(float) * n3);
+    decodes_to(d, n, nv, nf, rec, split_random);
     p.window_basis = 0;
     p.reconstruction = NULL;
     p.state_hashes = NULL;
