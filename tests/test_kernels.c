@@ -7,8 +7,8 @@
  * wavelet_only pyramids (analysis and synthesis, the codec's closed loop) and the decoder's
  * unit normals; the window encoder's forward transforms (encode/winforward.h) against
  * common/wintransform.h's rpl_win_forward() at every window length, and the window
- * decoder's residual trajectories and frame values (rpl_win_residual_sets(),
- * rpl_win_frame_sets()) against their reference. The stride-4 C reference is also
+ * decoder's residual trajectories and frame values (rpl_win_residual(), rpl_win_frame()
+ * with each set's table) against their reference. The stride-4 C reference is also
  * compared with the stride-3 one, and the fourth double of every vertex must stay 0. */
 #include <setjmp.h>
 #include <stdarg.h>
@@ -110,12 +110,16 @@ static void test_cpu_flags(void **state)
         assert_true(k.frames_details != c.frames_details && k.to_float != c.to_float);
         /* σ's kernels only with AVX2 (the baseline vector set keeps the C sweeps) */
         if (sets[i] & RPL_CPU_AVX2)
-            assert_true(k.sweep_run != c.sweep_run && k.start_run != c.start_run);
+            assert_true(k.sweep_run != c.sweep_run && k.start_run != c.start_run &&
+                        k.win_residual != c.win_residual && k.win_values != c.win_values);
     }
-    /* stride 3 has only the reference */
+    /* stride 3 has only the reference for positions; the window kernels any stride */
     rpl_kernels_init(&k, 3, RPL_CPU_ALL);
     assert_ptr_equal(k.sweep_run, rpl_sweep_run);
     assert_ptr_equal(k.frames_details, rpl_frames_details);
+    rpl_kernels_init(&c, 4, RPL_CPU_ALL);
+    assert_ptr_equal(k.win_residual, c.win_residual);
+    assert_ptr_equal(k.win_values, c.win_values);
 }
 
 /* Random relaxation rows over nv vertices: each row 1..16 distinct other vertices in
@@ -730,6 +734,11 @@ static void test_winresidual_kernels(void **state)
     rng_state = 0x243f6a8885a308d3ull;
     static rpl_win_basis basis;
     enum { STRIDE = 3 };
+    rpl_kernels k0, ks[4], kall;
+    rpl_kernels_init(&k0, 4, 0);
+    rpl_kernels_init(&kall, 4, RPL_CPU_ALL);
+    for (unsigned set = 0; set < nsets; set++)
+        rpl_kernels_init(&ks[set], 4, sets[set]);
     for (unsigned kind = 0; kind < RPL_WIN_TABLES; kind++)
         for (uint32_t L = 1; L <= RPL_WIN_MAX; L++) {
             make_basis(&basis, L, kind);
@@ -757,18 +766,18 @@ static void test_winresidual_kernels(void **state)
                     int32_t ref[RPL_WIN_MAX * STRIDE];
                     for (uint32_t i = 0; i < RPL_WIN_MAX * STRIDE; i++)
                         ref[i] = 0x5a5a5a5a;
-                    rpl_win_residual_sets(&basis, c, nk, ref, STRIDE, 0);
+                    rpl_win_residual(&k0, &basis, c, nk, ref, STRIDE);
                     for (unsigned set = 0; set < nsets; set++) {
                         int32_t got[RPL_WIN_MAX * STRIDE];
                         for (uint32_t i = 0; i < RPL_WIN_MAX * STRIDE; i++)
                             got[i] = 0x5a5a5a5a;
-                        rpl_win_residual_sets(&basis, c, nk, got, STRIDE, sets[set]);
+                        rpl_win_residual(&ks[set], &basis, c, nk, got, STRIDE);
                         assert_memory_equal(got, ref, sizeof got);
                     }
                     int32_t lib[RPL_WIN_MAX * STRIDE];
                     for (uint32_t i = 0; i < RPL_WIN_MAX * STRIDE; i++)
                         lib[i] = 0x5a5a5a5a;
-                    rpl_win_residual(&basis, c, nk, lib, STRIDE);
+                    rpl_win_residual(&kall, &basis, c, nk, lib, STRIDE);
                     assert_memory_equal(lib, ref, sizeof lib);
                     for (uint32_t i = 0; i < RPL_WIN_MAX * STRIDE; i++)
                         if (i % STRIDE || i / STRIDE >= L)
@@ -934,8 +943,8 @@ static void test_win_learned_decode(void **state)
     assert_true(bad == RPL_WIN_BAD_BASIS);
 }
 
-/* A window frame's values (common/winmodel.h rpl_win_frame_sets()), every set against the C
- * reference: bands of each mode (rotated over the bands) and of lengths with and without a
+/* A window frame's values (common/winmodel.h rpl_win_frame()), every set against the
+ * definition (each entry's prediction by its band's mode, rpl_win_value()): bands of each mode (rotated over the bands) and of lengths with and without a
  * tail of the vector step, predictions up to +-2^30 and residuals over the whole int32
  * range (so that p + r wraps 32 bits both ways, and lands on and beyond the clamp). */
 static void test_winframe_kernels(void **state)
@@ -981,14 +990,31 @@ static void test_winframe_kernels(void **state)
         m.t = (uint32_t)trial;
         const uint32_t t = (uint32_t)trial % FRAMES;
         int32_t ref[3 * NCOEF], got[3 * NCOEF];
-        rpl_win_frame_sets(&st, 0, t, &m, ref, 0);
-        for (unsigned set = 0; set < nsets; set++) {
+        const int32_t *r = res + (size_t)t * 3 * NCOEF, *lt = ring + (size_t)(m.t % LAG) * 3 * NCOEF;
+        for (uint32_t b = 0; b < m.nbands; b++)
+            for (size_t i = 3 * band_start[b]; i < 3 * band_start[b + 1]; i++) {
+                int64_t p = 0;
+                switch (st.win[0].mode[b]) {
+                case RPL_COEF_DELTA:
+                    p = prev[i];
+                    break;
+                case RPL_COEF_LINEAR:
+                    p = prev[i] + (int64_t)(t + 1) * ((int64_t)prev[i] - prev2[i]);
+                    p = p > RPL_QUANT_MAX ? RPL_QUANT_MAX : p < -RPL_QUANT_MAX ? -RPL_QUANT_MAX : p;
+                    break;
+                case RPL_COEF_LONG:
+                    p = lt[i];
+                    break;
+                }
+                ref[i] = rpl_win_value((int32_t)p, r[i]);
+            }
+        rpl_kernels k;
+        for (unsigned set = 0; set <= nsets; set++) {
+            rpl_kernels_init(&k, 4, set ? sets[set - 1] : 0);
             memset(got, 0x5a, sizeof got);
-            rpl_win_frame_sets(&st, 0, t, &m, got, sets[set]);
+            rpl_win_frame(&k, &st, 0, t, &m, got);
             assert_memory_equal(got, ref, sizeof got);
         }
-        rpl_win_frame(&st, 0, t, &m, got);
-        assert_memory_equal(got, ref, sizeof got);
     }
 }
 

@@ -475,7 +475,7 @@ static void window_frame(rpl_codec *c)
     }
     const uint32_t len = s->win[c->pw].len;
     c->row_sel ^= 1;
-    rpl_win_frame(s, c->pw, c->pt, &c->m, c->rows[c->row_sel]);
+    rpl_win_frame(&c->wm.kern, s, c->pw, c->pt, &c->m, c->rows[c->row_sel]);
     c->fq = c->rows[c->row_sel];
     c->fw_len = len;
     c->fw_last = ++c->pt == len;

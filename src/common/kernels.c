@@ -96,9 +96,17 @@ void rpl_kernels_init(rpl_kernels *k, uint32_t stride, unsigned flags)
     k->cluster = stride == 4 ? cluster4 : cluster3;
     k->add_details = stride == 4 ? add_details4 : add_details3;
     k->to_float = stride == 4 ? to_float4 : to_float3;
+    k->win_residual = rpl_win_residual_small_c;
+    k->win_values = rpl_win_values_c;
+    flags &= rpl_cpu_flags();
+#if RPL_KERNELS_AVX2
+    if (flags & RPL_CPU_AVX2) {
+        k->win_residual = rpl_win_residual_small_avx2;
+        k->win_values = rpl_win_values_avx2;
+    }
+#endif
     if (stride != 4)
         return;
-    flags &= rpl_cpu_flags();
 #if RPL_KERNELS_VEC
     if (flags & RPL_CPU_VEC)
         rpl_kernels_set_vec(k);

@@ -29,6 +29,8 @@
 #include "common/frames.h"
 #include "common/sweep.h"
 
+struct rpl_win_basis; /* common/wintransform.h */
+
 /* Which vector sets this build has: GCC or clang (vector extensions, target attributes),
  * unless RPL_NO_VECTOR_KERNELS (meson -Dvector_kernels=false) keeps the C reference only. */
 #if (defined(__GNUC__) || defined(__clang__)) && !defined(RPL_NO_VECTOR_KERNELS)
@@ -76,11 +78,21 @@ typedef struct rpl_kernels {
     /** out[3 v + c] = (float)x[stride v + c] for v < n; returns the first v whose three
      * floats are not all finite, or n */
     uint32_t (*to_float)(const double *x, uint32_t n, float *out);
+    /* Window coding's integer kernels (any stride: they do not touch positions). */
+    /** rpl_win_residual()'s common case (common/wintransform.h: 0 < nk <= L, sum_k |c[k]| <
+     * 2^16, exact in 32 bits): r[t * stride] for t < L and returns 1, or returns 0 having
+     * written nothing (the caller sums in 64 bits) */
+    int (*win_residual)(const struct rpl_win_basis *w, const int32_t *c, uint32_t nk,
+                        int32_t *r, size_t stride);
+    /** row[i] = rpl_win_value(p ? p[i] : 0, r[i]) for i < n (common/winmodel.c: a band's
+     * frame values whose prediction is a value per entry, or 0) */
+    void (*win_values)(size_t n, const int32_t *r, const int32_t *p, int32_t *row);
 } rpl_kernels;
 
 /** Fills k for position arrays of stride (3 or 4) doubles per vertex: each kernel the best
  * version among the sets flags allows (flags & rpl_cpu_flags(); 0: the C reference
- * everywhere). */
+ * everywhere). The CPU is asked here, once: callers keep the table (a pyramid's, the window
+ * model's) instead of choosing per call. */
 void rpl_kernels_init(rpl_kernels *k, uint32_t stride, unsigned flags);
 
 /* Not for callers: kernels_vec.c's sets, installed over the C reference by
@@ -88,6 +100,16 @@ void rpl_kernels_init(rpl_kernels *k, uint32_t stride, unsigned flags);
  * picks it; it leaves rpl_vertex_normals()'s sums in scratch, 4 doubles per vertex). */
 void rpl_kernels_set_vec(rpl_kernels *k);
 void rpl_kernels_set_avx2(rpl_kernels *k);
+/* Not for callers: the window kernels' C references and AVX2 versions (wintransform.c,
+ * winmodel.c), installed by rpl_kernels_init(). */
+int rpl_win_residual_small_c(const struct rpl_win_basis *w, const int32_t *c, uint32_t nk,
+                             int32_t *r, size_t stride);
+void rpl_win_values_c(size_t n, const int32_t *r, const int32_t *p, int32_t *row);
+#if RPL_KERNELS_AVX2
+int rpl_win_residual_small_avx2(const struct rpl_win_basis *w, const int32_t *c, uint32_t nk,
+                                int32_t *r, size_t stride);
+void rpl_win_values_avx2(size_t n, const int32_t *r, const int32_t *p, int32_t *row);
+#endif
 void rpl_vertex_normals_unit_avx2(const uint32_t *tris, uint32_t ntris, uint32_t nverts,
                                   const float *pos, double *scratch, float *out, size_t stride);
 

@@ -6,7 +6,7 @@
 
 #include <ripple/common.h>
 
-#include "common/kernels.h"      /* rpl_cpu_flags() */
+#include "common/kernels.h"      /* the kernel table */
 #include "common/payload_hier.h" /* RPL_HIER_MAX_LEVELS */
 
 #if RPL_KERNELS_AVX2
@@ -55,6 +55,7 @@ int rpl_win_model_init(rpl_win_model *wm, rpl_mem *mem, uint32_t nbands, size_t 
         rpl_win_model_free(wm);
         return RPL_ERR_NOMEM;
     }
+    rpl_kernels_init(&wm->kern, 4, RPL_CPU_ALL);
     rpl_win_model_reset(wm);
     return RPL_OK;
 }
@@ -271,7 +272,7 @@ static int decode_coef(rpl_win_model *wm, const rpl_coef_model *m, rpl_rc_dec *r
                 coef[k] = c0[k] = (int32_t)v;
                 prev = r;
             }
-            rpl_win_residual(basis, coef, L, out + i, row);
+            rpl_win_residual(&wm->kern, basis, coef, L, out + i, row);
             continue;
         }
         for (uint32_t k = 0; k < nk; k++) {
@@ -282,7 +283,7 @@ static int decode_coef(rpl_win_model *wm, const rpl_coef_model *m, rpl_rc_dec *r
             }
             coef[k] = prev = v;
         }
-        rpl_win_residual(basis, coef, nk, out + i, row);
+        rpl_win_residual(&wm->kern, basis, coef, nk, out + i, row);
     }
     return RPL_OK;
 }
@@ -330,48 +331,39 @@ int rpl_win_decode_part(rpl_win_model *wm, const rpl_coef_model *m, rpl_rc_dec *
     return 1;
 }
 
-/* Band entries [i0, i1) of frame t in mode MODE (a constant in each instance: the
- * prediction is then branch-free): prediction plus residual r. q1, q2: the model's, the
- * frames before the window; lt: the long-term history's slot of frame t's lag-th
- * predecessor. */
-#if defined(__GNUC__)
-#define WIN_INLINE inline __attribute__((always_inline))
-#else
-#define WIN_INLINE inline
-#endif
-static WIN_INLINE void frame_band(size_t i0, size_t i1, const int32_t *r, const int32_t *q1,
-                                  const int32_t *q2, const int32_t *lt, uint32_t t,
-                                  int32_t *row, const unsigned MODE)
+/* Band entries [i0, i1) of frame t of a linear band: prediction q1 + (t + 1)(q1 - q2),
+ * clamped, plus residual r. q1, q2: the model's, the frames before the window. */
+static void linear_band(size_t i0, size_t i1, const int32_t *r, const int32_t *q1,
+                        const int32_t *q2, uint32_t t, int32_t *row)
 {
     for (size_t i = i0; i < i1; i++) {
-        int32_t p;
-        if (MODE == RPL_COEF_INTRA) {
-            p = 0;
-        } else if (MODE == RPL_COEF_DELTA) {
-            p = q1[i];
-        } else if (MODE == RPL_COEF_LONG) {
-            p = lt[i];
-        } else {
-            const int64_t v = q1[i] + (int64_t)(t + 1) * ((int64_t)q1[i] - q2[i]);
-            p = (int32_t)(v > RPL_QUANT_MAX ? RPL_QUANT_MAX : v < -RPL_QUANT_MAX ? -RPL_QUANT_MAX : v);
-        }
+        const int64_t v = q1[i] + (int64_t)(t + 1) * ((int64_t)q1[i] - q2[i]);
+        const int32_t p =
+            (int32_t)(v > RPL_QUANT_MAX ? RPL_QUANT_MAX : v < -RPL_QUANT_MAX ? -RPL_QUANT_MAX : v);
         row[i] = rpl_win_value(p, r[i]);
     }
 }
 
+/* rpl_kernels.win_values: frame_band() of a mode whose prediction is a value per entry (p;
+ * NULL: 0, intra), entries [0, n). The C reference. */
+void rpl_win_values_c(size_t n, const int32_t *r, const int32_t *p, int32_t *row)
+{
+    for (size_t i = 0; i < n; i++)
+        row[i] = rpl_win_value(p ? p[i] : 0, r[i]);
+}
+
 #if RPL_KERNELS_AVX2
-/* frame_band() of a mode whose prediction is a value per entry (p; NULL: 0, intra) on AVX2,
- * eight entries per step, the same integers: p + r in wrapping 32-bit lanes, and where that
- * wrapped (p and r of one sign, the sum of the other) the true sum lies beyond the int32
- * range on r's side, so beyond the clamp: the lane takes r's extreme; then the clamp to
- * +-2^30 (rpl_win_value()). The tail entries by the reference. */
-__attribute__((target("avx2"))) static void values_avx2(size_t i0, size_t i1, const int32_t *r,
-                                                        const int32_t *p, int32_t *row)
+/* rpl_win_values_c() on AVX2, eight entries per step, the same integers: p + r in wrapping
+ * 32-bit lanes, and where that wrapped (p and r of one sign, the sum of the other) the true
+ * sum lies beyond the int32 range on r's side, so beyond the clamp: the lane takes r's
+ * extreme; then the clamp to +-2^30 (rpl_win_value()). The tail entries by the reference. */
+__attribute__((target("avx2"))) void rpl_win_values_avx2(size_t n, const int32_t *r,
+                                                         const int32_t *p, int32_t *row)
 {
     const __m256i hi = _mm256_set1_epi32(RPL_QUANT_MAX), lo = _mm256_set1_epi32(-RPL_QUANT_MAX);
     const __m256i top = _mm256_set1_epi32(INT32_MAX);
-    size_t i = i0;
-    for (; i + 8 <= i1; i += 8) {
+    size_t i = 0;
+    for (; i + 8 <= n; i += 8) {
         const __m256i rv = _mm256_loadu_si256((const __m256i *)(r + i));
         __m256i v = rv;
         if (p) {
@@ -388,52 +380,33 @@ __attribute__((target("avx2"))) static void values_avx2(size_t i0, size_t i1, co
         v = _mm256_max_epi32(_mm256_min_epi32(v, hi), lo);
         _mm256_storeu_si256((__m256i *)(row + i), v);
     }
-    for (; i < i1; i++)
+    for (; i < n; i++)
         row[i] = rpl_win_value(p ? p[i] : 0, r[i]);
 }
 #endif
 
-void rpl_win_frame(const rpl_win_store *s, uint32_t w, uint32_t t, const rpl_coef_model *m,
-                   int32_t *row)
-{
-    rpl_win_frame_sets(s, w, t, m, row, RPL_CPU_ALL);
-}
-
-void rpl_win_frame_sets(const rpl_win_store *s, uint32_t w, uint32_t t, const rpl_coef_model *m,
-                        int32_t *row, unsigned flags)
+void rpl_win_frame(const rpl_kernels *k, const rpl_win_store *s, uint32_t w, uint32_t t,
+                   const rpl_coef_model *m, int32_t *row)
 {
     const rpl_win_coded *x = &s->win[w];
     const size_t n3 = 3 * m->ncoef;
     const int32_t *r = s->res + (size_t)(x->row + t) * n3;
     const int32_t *lt = m->lag ? m->ring + (size_t)(m->t % m->lag) * n3 : NULL;
     const int32_t *q1 = m->prev, *q2 = m->prev2;
-    int avx2 = 0;
-#if RPL_KERNELS_AVX2
-    avx2 = (flags & RPL_CPU_AVX2) && (rpl_cpu_flags() & RPL_CPU_AVX2);
-#endif
-    (void)flags;
     for (uint32_t b = 0; b < m->nbands; b++) {
         const size_t i0 = 3 * m->band_start[b], i1 = 3 * m->band_start[b + 1];
-#if RPL_KERNELS_AVX2
-        if (avx2 && x->mode[b] != RPL_COEF_LINEAR) {
-            values_avx2(i0, i1, r, x->mode[b] == RPL_COEF_INTRA ? NULL
-                                   : x->mode[b] == RPL_COEF_DELTA ? q1 : lt, row);
-            continue;
-        }
-#endif
-        (void)avx2;
         switch (x->mode[b]) {
         case RPL_COEF_INTRA:
-            frame_band(i0, i1, r, q1, q2, lt, t, row, RPL_COEF_INTRA);
+            k->win_values(i1 - i0, r + i0, NULL, row + i0);
             break;
         case RPL_COEF_DELTA:
-            frame_band(i0, i1, r, q1, q2, lt, t, row, RPL_COEF_DELTA);
+            k->win_values(i1 - i0, r + i0, q1 + i0, row + i0);
             break;
         case RPL_COEF_LINEAR:
-            frame_band(i0, i1, r, q1, q2, lt, t, row, RPL_COEF_LINEAR);
+            linear_band(i0, i1, r, q1, q2, t, row);
             break;
-        default:
-            frame_band(i0, i1, r, q1, q2, lt, t, row, RPL_COEF_LONG);
+        default: /* long-term (a stream with a lag: lt is set) */
+            k->win_values(i1 - i0, r + i0, lt ? lt + i0 : NULL, row + i0);
             break;
         }
     }

@@ -122,12 +122,16 @@ typedef struct rpl_win_model {
     /* band 0's learned basis (v5): its bin, then r - 1 and the vectors' entries */
     rpl_rc_prob learn_ctx;
     rpl_rc_sint_ctx learn_sctx[RPL_WIN_LEARN_SETS];
+    /** the integer kernels of the residuals and frame values (common/kernels.h), chosen
+     * from the CPU once, at rpl_win_model_init() (all the sets the CPU has) */
+    rpl_kernels kern;
 } rpl_win_model;
 
 /** Allocates the model for nbands bands and ncoef coefficients (wm zeroed first) from mem,
- * which it keeps for rpl_win_model_bind() and _free(). basis_bin: each band's basis is
- * coded (codec v5 and later; rpl_win_basis_bin()), else the mode's (v4). RPL_OK or
- * RPL_ERR_NOMEM (then wm holds nothing). */
+ * which it keeps for rpl_win_model_bind() and _free(), and fills its kernel table (wm->kern:
+ * every set the CPU has). basis_bin: each band's basis is coded (codec v5 and later;
+ * rpl_win_basis_bin()), else the mode's (v4). RPL_OK or RPL_ERR_NOMEM (then wm holds
+ * nothing). */
 int rpl_win_model_init(rpl_win_model *wm, rpl_mem *mem, uint32_t nbands, size_t ncoef,
                        int basis_bin);
 
@@ -329,15 +333,10 @@ int rpl_win_decode_part(rpl_win_model *wm, const rpl_coef_model *m, rpl_rc_dec *
  * rpl_win_inverse() of the window gives at row t. m holds the frames before frame t of the window in
  * its long-term history (slot m->t % lag is frame t's lag-th predecessor: m->t is the frame's
  * index in the block) and, as q1 and q2, the two before the window (they are committed only
- * after its last frame: common/codec_state.h). No allocation. */
-void rpl_win_frame(const rpl_win_store *s, uint32_t w, uint32_t t, const rpl_coef_model *m,
-                   int32_t *row);
-
-/** rpl_win_frame() computed with the kernel sets flags allows (common/kernels.h: flags &
- * rpl_cpu_flags(); 0: the C reference; rpl_win_frame() allows them all, and on x86-64 adds
- * the intra, delta and long-term bands in AVX2 when the CPU has it): the same values
- * whatever the flags (tests/test_kernels compares the sets). No allocation. */
-void rpl_win_frame_sets(const rpl_win_store *s, uint32_t w, uint32_t t, const rpl_coef_model *m,
-                        int32_t *row, unsigned flags);
+ * after its last frame: common/codec_state.h). k: the kernels (the window model's
+ * wm->kern; the same values whatever set it holds: tests/test_kernels compares them). No
+ * allocation. */
+void rpl_win_frame(const rpl_kernels *k, const rpl_win_store *s, uint32_t w, uint32_t t,
+                   const rpl_coef_model *m, int32_t *row);
 
 #endif

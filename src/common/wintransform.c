@@ -5,7 +5,7 @@
 #include <stddef.h>
 #include <string.h>
 
-#include "common/kernels.h" /* rpl_cpu_flags() */
+#include "common/kernels.h" /* the kernels' declarations */
 #include "common/pyramid.h" /* RPL_QUANT_MAX */
 
 _Static_assert(RPL_QUANT_MAX == (1 << 30), "rpl_win_value() clamps to RPL_QUANT_MAX");
@@ -201,8 +201,8 @@ void rpl_win_forward(const rpl_win_basis *w, const double *in, double *out)
  * sums go frequency by frequency over all RPL_WIN_MAX frames (the table is 0 beyond L), which
  * compilers vectorise; floor((s + half) / 2^sh) without shifting a negative value: s offset by
  * 2^31 (no wrap). The C reference. */
-static int residual_small_c(const rpl_win_basis *w, const int32_t *c, uint32_t nk, int32_t *r,
-                            size_t stride)
+int rpl_win_residual_small_c(const rpl_win_basis *w, const int32_t *c, uint32_t nk, int32_t *r,
+                             size_t stride)
 {
     const uint32_t L = w->len;
     const unsigned sh = RPL_WIN_BASIS_BITS - RPL_WIN_FRAC;
@@ -233,14 +233,14 @@ static int residual_small_c(const rpl_win_basis *w, const int32_t *c, uint32_t n
 
 typedef uint32_t v8u __attribute__((vector_size(32)));
 
-/* residual_small_c() on AVX2: the four vectors of 8 frames hold the same sums, in unsigned
+/* rpl_win_residual_small_c() on AVX2: the four vectors of 8 frames hold the same sums, in unsigned
  * (wrapping) lanes, whose low 32 bits are the reference's int32 products and sums whenever
  * those do not overflow, which the magnitude test guarantees before anything is written.
  * The magnitude is summed in the same pass over k, each |c[k]| capped at 2^16 (at most 32
  * terms: no wrap), so the test decides as the reference's saturated sum does. */
-__attribute__((target("avx2"))) static int residual_small_avx2(const rpl_win_basis *w,
-                                                               const int32_t *c, uint32_t nk,
-                                                               int32_t *r, size_t stride)
+__attribute__((target("avx2"))) int rpl_win_residual_small_avx2(const rpl_win_basis *w,
+                                                                const int32_t *c, uint32_t nk,
+                                                                int32_t *r, size_t stride)
 {
     const uint32_t L = w->len;
     const unsigned sh = RPL_WIN_BASIS_BITS - RPL_WIN_FRAC;
@@ -292,29 +292,11 @@ __attribute__((target("avx2"))) static int residual_small_avx2(const rpl_win_bas
 }
 #endif
 
-void rpl_win_residual_sets(const rpl_win_basis *w, const int32_t *c, uint32_t nk, int32_t *r,
-                           size_t stride, unsigned flags)
+void rpl_win_residual_wide(const rpl_win_basis *w, const int32_t *c, uint32_t nk, int32_t *r,
+                           size_t stride)
 {
     const uint32_t L = w->len;
     const unsigned sh = RPL_WIN_BASIS_BITS - RPL_WIN_FRAC;
-    if (nk > L)
-        nk = L;
-    if (nk == 0) {
-        /* no coefficient (most entries of the fine bands) */
-        for (uint32_t t = 0; t < L; t++)
-            r[(size_t)t * stride] = 0;
-        return;
-    }
-    int done;
-#if RPL_KERNELS_AVX2
-    if ((flags & RPL_CPU_AVX2) && (rpl_cpu_flags() & RPL_CPU_AVX2))
-        done = residual_small_avx2(w, c, nk, r, stride);
-    else
-#endif
-        done = residual_small_c(w, c, nk, r, stride);
-    (void)flags;
-    if (done)
-        return;
     /* floor((s + half) / 2^sh) without shifting a negative value: s is offset by 2^62
      * (|s| < 2^50: 32 terms of at most 2^30 * 2^14) */
     const uint64_t off = (uint64_t)1 << 62, half = (uint64_t)1 << (sh - 1);
@@ -329,17 +311,11 @@ void rpl_win_residual_sets(const rpl_win_basis *w, const int32_t *c, uint32_t nk
     }
 }
 
-void rpl_win_residual(const rpl_win_basis *w, const int32_t *c, uint32_t nk, int32_t *r,
-                      size_t stride)
-{
-    rpl_win_residual_sets(w, c, nk, r, stride, RPL_CPU_ALL);
-}
-
-void rpl_win_inverse(const rpl_win_basis *w, const int32_t *c, uint32_t nk, const int32_t *pred,
-                     int32_t *v, size_t stride)
+void rpl_win_inverse(const rpl_kernels *k, const rpl_win_basis *w, const int32_t *c, uint32_t nk,
+                     const int32_t *pred, int32_t *v, size_t stride)
 {
     int32_t r[RPL_WIN_MAX];
-    rpl_win_residual(w, c, nk, r, 1);
+    rpl_win_residual(k, w, c, nk, r, 1);
     for (uint32_t t = 0; t < w->len; t++)
         v[(size_t)t * stride] = rpl_win_value(pred[t], r[t]);
 }

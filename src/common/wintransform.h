@@ -32,6 +32,8 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "common/kernels.h"
+
 /** Largest window (frames). */
 #define RPL_WIN_MAX 32
 /** Fractional bits of a window frame's reconstructed values. */
@@ -81,22 +83,43 @@ double rpl_cos_pi(int64_t num, int64_t den);
 /** The forward transform (the encoder's): out[k] = sum_t f[k][t] in[t], k < L. */
 void rpl_win_forward(const rpl_win_basis *w, const double *in, double *out);
 
+/** rpl_win_residual() of entries whose coefficients are too large for the 32-bit kernel
+ * (k->win_residual): the same values summed in 64 bits, 0 < nk <= L. The C code only. */
+void rpl_win_residual_wide(const rpl_win_basis *w, const int32_t *c, uint32_t nk, int32_t *r,
+                           size_t stride);
+
 /** One entry's residual trajectory over the window: r[t * stride] = round(sum_k c[k] b[k][t]
  * / 2^(RPL_WIN_BASIS_BITS - RPL_WIN_FRAC)) for t < L, only the k < nk (c[k] = 0 beyond),
  * saturated to +-(2^31 - 1) (RPL_WIN_RES_MAX; only a stream no encoder writes gets there: a
  * window's residuals are bounded by its values' range, +-2^30). Integer arithmetic only:
- * the same on both sides and every build. |c[k]| <= 2^30 keeps every sum within int64. It
- * needs no prediction, so the decoder computes it before the frames the prediction comes
- * from have been played. */
-void rpl_win_residual(const rpl_win_basis *w, const int32_t *c, uint32_t nk, int32_t *r,
-                      size_t stride);
-
-/** rpl_win_residual() computed with the kernel sets flags allows (common/kernels.h:
- * flags & rpl_cpu_flags(); 0: the C reference; rpl_win_residual() allows them all, and on
- * x86-64 sums in AVX2 when the CPU has it): the same values whatever the flags
- * (tests/test_kernels compares every set with the reference). Reentrant, no allocation. */
-void rpl_win_residual_sets(const rpl_win_basis *w, const int32_t *c, uint32_t nk, int32_t *r,
-                           size_t stride, unsigned flags);
+ * the same on both sides and every build, whichever kernel set k holds (common/kernels.h:
+ * the caller's table, filled once; tests/test_kernels compares the sets with the C
+ * reference). |c[k]| <= 2^30 keeps every sum within int64. It needs no prediction, so the
+ * decoder computes it before the frames the prediction comes from have been played.
+ * Reentrant, no allocation. Inline: the decoder calls it per coefficient entry, and most
+ * entries of the fine bands have no coefficient (nk = 0). */
+static inline void rpl_win_residual(const rpl_kernels *k, const rpl_win_basis *w,
+                                    const int32_t *c, uint32_t nk, int32_t *r, size_t stride)
+{
+    const uint32_t L = w->len;
+    if (nk > L)
+        nk = L;
+    if (nk == 0) {
+        /* four frames per step (the stores are strided: a row per frame) */
+        uint32_t t = 0;
+        for (; t + 4 <= L; t += 4, r += 4 * stride) {
+            r[0] = 0;
+            r[stride] = 0;
+            r[2 * stride] = 0;
+            r[3 * stride] = 0;
+        }
+        for (; t < L; t++, r += stride)
+            r[0] = 0;
+        return;
+    }
+    if (!k->win_residual(w, c, nk, r, stride))
+        rpl_win_residual_wide(w, c, nk, r, stride);
+}
 
 /** Largest residual magnitude (rpl_win_residual()). */
 #define RPL_WIN_RES_MAX INT32_MAX
@@ -110,8 +133,9 @@ static inline int32_t rpl_win_value(int32_t pred, int32_t r)
 }
 
 /** One entry's reconstruction over the window: v[t * stride] = rpl_win_value(pred[t],
- * rpl_win_residual()'s r[t]) for t < L (the encoder's, band by band). */
-void rpl_win_inverse(const rpl_win_basis *w, const int32_t *c, uint32_t nk, const int32_t *pred,
-                     int32_t *v, size_t stride);
+ * rpl_win_residual()'s r[t]) for t < L (the encoder's, band by band; k: the kernels, as
+ * there). */
+void rpl_win_inverse(const rpl_kernels *k, const rpl_win_basis *w, const int32_t *c, uint32_t nk,
+                     const int32_t *pred, int32_t *v, size_t stride);
 
 #endif

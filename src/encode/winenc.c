@@ -607,7 +607,7 @@ double rpl_win_encode_band(rpl_win_encoder *we, uint32_t b, const double *const 
              * the distance between the frames' arrays, which need not be regular, so it
              * runs once per frame row through a local */
             int32_t v[RPL_WIN_MAX];
-            rpl_win_inverse(basis, ch.c[c], b == 0 ? L : nk, pred[c], v, 1);
+            rpl_win_inverse(&wm->kern, basis, ch.c[c], b == 0 ? L : nk, pred[c], v, 1);
             for (uint32_t t = 0; t < L; t++) {
                 out[t][3 * jj + c] = v[t];
                 dev = fmax(dev, fabs((double)v[t] - u[t][3 * jj + c]));
