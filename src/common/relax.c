@@ -152,12 +152,22 @@ static int flap_coefficients(double c[4], double *phi, double sigma, uint32_t j,
  * merged). Small rows (the usual ~12 entries) by rank: each entry goes to the position given
  * by the number of smaller keys, counted without branches (an insertion sort's
  * data-dependent branches mispredict on every row); larger ones (a high-valence cone) are
- * qsorted first. */
+ * qsorted first. The ranks of four entries are counted side by side (GCC / clang vector
+ * extensions: each key against four at once; the keys biased by 2^31 so that a signed
+ * compare orders them as unsigned); the C loop elsewhere.
+ * Integers only: the same rows either way. */
 static int cmp_entry(const void *a, const void *b)
 {
     uint32_t x = ((const row_entry *)a)->v, y = ((const row_entry *)b)->v;
     return (x > y) - (x < y);
 }
+
+#if (defined(__GNUC__) || defined(__clang__)) && !defined(RPL_NO_VECTOR_KERNELS)
+#define RANK_VEC 1
+typedef int32_t rank_v4 __attribute__((vector_size(16)));
+#else
+#define RANK_VEC 0
+#endif
 
 static void emit_sorted(rpl_relax_rows *rows, uint32_t *at, row_entry *e, uint32_t n)
 {
@@ -172,6 +182,29 @@ static void emit_sorted(rpl_relax_rows *rows, uint32_t *at, row_entry *e, uint32
         }
         return;
     }
+#if RANK_VEC
+    int32_t key[32];
+    const uint32_t n4 = (n + 3) & ~3u;
+    for (uint32_t i = 0; i < n; i++)
+        key[i] = (int32_t)(e[i].v ^ 0x80000000u);
+    for (uint32_t i = n; i < n4; i++)
+        key[i] = INT32_MIN; /* a padding entry's rank is computed and dropped */
+    int32_t rank[32];
+    /* the ranks of four entries at a time: each key j against the four */
+    for (uint32_t i = 0; i < n4; i += 4) {
+        rank_v4 vi, acc = {0, 0, 0, 0};
+        memcpy(&vi, key + i, sizeof vi);
+        for (uint32_t j = 0; j < n; j++) {
+            const rank_v4 kj = {key[j], key[j], key[j], key[j]};
+            acc -= kj < vi; /* -1 where key j is smaller */
+        }
+        memcpy(rank + i, &acc, sizeof acc);
+    }
+    for (uint32_t i = 0; i < n; i++) {
+        nbr[rank[i]] = e[i].v;
+        w[rank[i]] = e[i].w;
+    }
+#else
     for (uint32_t i = 0; i < n; i++) {
         uint32_t rank = 0, v = e[i].v;
         for (uint32_t j = 0; j < n; j++)
@@ -179,6 +212,7 @@ static void emit_sorted(rpl_relax_rows *rows, uint32_t *at, row_entry *e, uint32
         nbr[rank] = v;
         w[rank] = e[i].w;
     }
+#endif
 }
 
 /* Adds w to neighbour v's entry of the row being built (slot[v] is its position, or NONE). */
