@@ -293,8 +293,8 @@ static void test_start_kernels(void **state)
     }
 }
 
-/* The cluster copy, the detail add and the float conversion (non-finite values included:
- * the first bad vertex is the reference's). */
+/* The cluster copy (of every vertex, and of a list's), the detail add and the float
+ * conversion (non-finite values included: the first bad vertex is the reference's). */
 static void test_small_kernels(void **state)
 {
     (void)state;
@@ -335,18 +335,36 @@ static void test_small_kernels(void **state)
         rpl_kernels r3, k;
         rpl_kernels_init(&r3, 3, 0);
         memset(f4, 0xFF, sizeof(double) * 4 * nf); /* the copy writes all four */
-        r3.cluster(f3, c3, parent, nf);
+        r3.cluster(f3, c3, parent, NULL, nf);
         r3.add_details(f3, odd, nodd, g3);
         uint32_t bad3 = r3.to_float(f3, nf, o3);
         for (int pass = -1; pass < (int)nsets; pass++) {
             rpl_kernels_init(&k, 4, pass < 0 ? 0 : sets[pass]);
             memcpy(h4, f4, sizeof(double) * 4 * nf);
-            k.cluster(h4, c4, parent, nf);
+            k.cluster(h4, c4, parent, NULL, nf);
             k.add_details(h4, odd, nodd, g4);
             assert_same_layout(f3, h4, nf, pass < 0 ? "cluster + details, C stride 4" : "cluster + details, vector set");
             memset(o4, 0, sizeof(float) * 3 * nf);
             assert_int_equal(k.to_float(h4, nf, o4), bad3);
             assert_memory_equal(o3, o4, sizeof(float) * 3 * nf);
+        }
+        /* with a cluster list (rpl_start_plan's, increasing): its vertices copied, every
+         * other byte untouched, by every set */
+        for (int pass = -1; pass < (int)nsets; pass++) {
+            rpl_kernels_init(&k, 4, pass < 0 ? 0 : sets[pass]);
+            for (size_t i = 0; i < 4 * (size_t)nf; i++)
+                h4[i] = -1.0 - (double)i;
+            k.cluster(h4, c4, parent, odd, nodd);
+            uint32_t j = 0;
+            for (uint32_t v = 0; v < nf; v++) {
+                const int listed = j < nodd && odd[j] == v;
+                for (int c = 0; c < 4; c++) {
+                    const double want = listed ? c4[4 * (size_t)parent[v] + c]
+                                               : -1.0 - (double)(4 * (size_t)v + c);
+                    assert_memory_equal(&h4[4 * (size_t)v + c], &want, sizeof want);
+                }
+                j += listed;
+            }
         }
         free(c3);
         free(c4);

@@ -21,9 +21,10 @@ unsigned rpl_cpu_flags(void)
 
 /* C references, one per stride (a constant, so each loop is specialised). */
 static inline void cluster_s(double *fine, const double *coarse, const uint32_t *parent,
-                             uint32_t n, const size_t stride)
+                             const uint32_t *list, uint32_t n, const size_t stride)
 {
-    for (uint32_t v = 0; v < n; v++) {
+    for (uint32_t i = 0; i < n; i++) {
+        const uint32_t v = list ? list[i] : i;
         const double *c = coarse + stride * parent[v];
         double *f = fine + stride * v;
         f[0] = c[0];
@@ -54,14 +55,16 @@ static inline uint32_t to_float_s(const double *x, uint32_t n, float *out, const
     return bad;
 }
 
-static void cluster3(double *fine, const double *coarse, const uint32_t *parent, uint32_t n)
+static void cluster3(double *fine, const double *coarse, const uint32_t *parent,
+                     const uint32_t *list, uint32_t n)
 {
-    cluster_s(fine, coarse, parent, n, 3);
+    cluster_s(fine, coarse, parent, list, n, 3);
 }
 
-static void cluster4(double *fine, const double *coarse, const uint32_t *parent, uint32_t n)
+static void cluster4(double *fine, const double *coarse, const uint32_t *parent,
+                     const uint32_t *list, uint32_t n)
 {
-    cluster_s(fine, coarse, parent, n, 4);
+    cluster_s(fine, coarse, parent, list, n, 4);
 }
 
 static void add_details3(double *x, const uint32_t *odd, uint32_t n, const double *g)

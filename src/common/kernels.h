@@ -62,9 +62,11 @@ typedef struct rpl_kernels {
     void (*sweep_base)(const rpl_sweep_plan *s, const double *x, double *base);
     /** rpl_start_run() */
     void (*start_run)(const rpl_start_plan *s, double *x);
-    /** σ's first step: fine vertex v = coarse vertex parent[v], for v < n (stride doubles
-     * each, the table's) */
-    void (*cluster)(double *fine, const double *coarse, const uint32_t *parent, uint32_t n);
+    /** σ's first step: fine vertex v = coarse vertex parent[v] for the n vertices v of list
+     * (rpl_start_plan's cluster list), or for v < n (list NULL); stride doubles each, the
+     * table's */
+    void (*cluster)(double *fine, const double *coarse, const uint32_t *parent,
+                    const uint32_t *list, uint32_t n);
     /** rpl_frames_compute() */
     void (*frames_compute)(const rpl_frame_stencil *s, const double *xyz, double *frames);
     /** rpl_frames_chunk() */

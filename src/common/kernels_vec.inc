@@ -157,10 +157,17 @@ static KTARGET void KFN(start_run)(const rpl_start_plan *s, double *x)
 
 /* kernels.c: cluster_s(). */
 static KTARGET void KFN(cluster)(double *fine, const double *coarse, const uint32_t *parent,
-                                 uint32_t n)
+                                 const uint32_t *list, uint32_t n)
 {
-    for (uint32_t v = 0; v < n; v++)
-        KFN(st)(fine + 4 * (size_t)v, KFN(ld)(coarse + 4 * (size_t)parent[v]));
+    if (!list) {
+        for (uint32_t v = 0; v < n; v++)
+            KFN(st)(fine + 4 * (size_t)v, KFN(ld)(coarse + 4 * (size_t)parent[v]));
+        return;
+    }
+    for (uint32_t i = 0; i < n; i++) {
+        const size_t v = list[i];
+        KFN(st)(fine + 4 * v, KFN(ld)(coarse + 4 * (size_t)parent[v]));
+    }
 }
 
 #endif

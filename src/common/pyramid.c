@@ -329,9 +329,12 @@ void rpl_pyramid_subdivide(const rpl_pyramid *p, uint32_t k, rpl_pyramid_mode mo
 {
     const rpl_level *F = &p->h->levels[k - 1];
     const uint32_t nv = F->nverts;
-    /* 1. Every vertex starts at its cluster's position. */
-    p->kern.cluster(fine, coarse, F->parent, nv);
-    p->kern.start_run(&p->startp[k - 1], fine);
+    /* 1. Every vertex starts at its cluster's position (copied only where it is read: the
+     * start rows overwrite the others first), */
+    const rpl_start_plan *P = &p->startp[k - 1];
+    p->kern.cluster(fine, coarse, F->parent, P->cluster, P->cluster ? P->ncluster : nv);
+    /* then odd vertices move by their start rows. */
+    p->kern.start_run(P, fine);
     /* 2. Interpolation: Gauss-Seidel over the odd vertices, in increasing index, evens fixed
      * (the order is part of the format; the wave schedule reproduces it exactly). */
     const rpl_sweep_plan *S = &p->sweep[k - 1];

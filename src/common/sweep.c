@@ -462,6 +462,7 @@ void rpl_start_plan_free(rpl_start_plan *s)
     rpl_free(s->mem, s->start);
     rpl_free(s->mem, s->nbr);
     rpl_free(s->mem, s->w);
+    rpl_free(s->mem, s->cluster);
     memset(s, 0, sizeof *s);
 }
 
@@ -614,6 +615,36 @@ static void start_rows(rpl_start_plan *s, uint32_t *at, rpl_sweep_start mode,
     }
 }
 
+/* The plan's cluster list (sweep.h): the rows in order, a vertex read while not yet written
+ * keeps its cluster position; so does a vertex no row writes. flag: V bytes of scratch. */
+static int cluster_list(rpl_start_plan *s, uint32_t V, uint8_t *flag)
+{
+    enum { WRITTEN = 1, READ = 2 };
+    s->ncluster = V;
+    s->cluster = NULL;
+    memset(flag, 0, V);
+    for (uint32_t i = 0; i < s->n; i++) {
+        for (uint32_t j = s->start[i]; j < s->start[i + 1]; j++)
+            if (!(flag[s->nbr[j]] & WRITTEN))
+                flag[s->nbr[j]] |= READ;
+        flag[s->vert[i]] |= WRITTEN;
+    }
+    uint32_t n = 0;
+    for (uint32_t v = 0; v < V; v++)
+        n += flag[v] != WRITTEN;
+    if (n == V)
+        return RPL_OK; /* every vertex (RPL_START_CLUSTER's empty plan) */
+    s->cluster = rpl_alloc(s->mem, sizeof(uint32_t) * (n ? n : 1));
+    if (!s->cluster)
+        return RPL_ERR_NOMEM;
+    s->ncluster = n;
+    n = 0;
+    for (uint32_t v = 0; v < V; v++)
+        if (flag[v] != WRITTEN)
+            s->cluster[n++] = v;
+    return RPL_OK;
+}
+
 int rpl_start_plan_build(rpl_start_plan *s, rpl_mem *mem, rpl_sweep_start mode,
                          const rpl_hierarchy *h, uint32_t k, const rpl_topology *t,
                          const rpl_relax_rows *rows, const uint32_t *odd, uint32_t nodd)
@@ -651,9 +682,12 @@ int rpl_start_plan_build(rpl_start_plan *s, rpl_mem *mem, rpl_sweep_start mode,
     }
     start_rows(s, &at, mode, h, k, t, rows, odd, nodd, &y, placed);
     s->start[s->n] = at;
-    rpl_free(mem, placed);
     layers_free(&y);
-    return RPL_OK;
+    int st = cluster_list(s, V, placed);
+    rpl_free(mem, placed);
+    if (st < 0)
+        rpl_start_plan_free(s);
+    return st;
 }
 
 void rpl_start_run(const rpl_start_plan *s, double *x)

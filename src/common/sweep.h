@@ -98,6 +98,11 @@ typedef struct rpl_start_plan {
     uint32_t *start; /**< n + 1 */
     uint32_t *nbr;
     double *w;
+    /* The vertices whose cluster position is read (σ's first step need copy no other: a
+     * vertex moved by its start row before any row reads it never shows its cluster
+     * position), increasing; NULL: every vertex of the level (ncluster of them). */
+    uint32_t ncluster;
+    uint32_t *cluster;
 } rpl_start_plan;
 
 /** Builds the sweep schedule of the odd vertices odd[0 .. nodd) (increasing) for rows (one
@@ -137,7 +142,9 @@ void rpl_sweep_run(const rpl_sweep_plan *s, double step, double *x, const double
 
 /** Builds the start rows of level k-1 of h (1 <= k < h->nlevels) in mode, from rows (the level's
  * interp rows) and t (its topology); odd[0 .. nodd) are its odd vertices. RPL_START_CLUSTER
- * gives an empty plan. RPL_OK, RPL_ERR_INVALID_ARG (unknown mode) or RPL_ERR_NOMEM (then s
+ * gives an empty plan. Also the list of the vertices whose cluster position is read
+ * (s->cluster: those without a start row, and those a start row reads before their own;
+ * NULL when that is every vertex), which is all σ's first step copies. RPL_OK, RPL_ERR_INVALID_ARG (unknown mode) or RPL_ERR_NOMEM (then s
  * holds nothing). Thread-safe. */
 int rpl_start_plan_build(rpl_start_plan *s, rpl_mem *mem, rpl_sweep_start mode,
                          const rpl_hierarchy *h, uint32_t k, const rpl_topology *t,
@@ -146,7 +153,8 @@ int rpl_start_plan_build(rpl_start_plan *s, rpl_mem *mem, rpl_sweep_start mode,
 void rpl_start_plan_free(rpl_start_plan *s);
 
 /** Applies the start rows to x (s->stride doubles per vertex; after the cluster
- * initialisation). No allocation. The C reference. */
+ * initialisation of s->cluster's vertices, or of every vertex). No allocation. The C
+ * reference. */
 void rpl_start_run(const rpl_start_plan *s, double *x);
 
 #endif

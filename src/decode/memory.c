@@ -119,11 +119,12 @@ static uint64_t relax_peak(const counts *c)
     return relax_rows(c, 2 * c->R) + max64(flaps, A(8 * c->Rw));
 }
 
-/* rpl_start_plan_build(): the plan (an entry per start row entry), and its scratch (the
- * placed flags; the propagate mode's breadth-first search). */
+/* rpl_start_plan_build(): the plan (an entry per start row entry, and its cluster list: at
+ * most a vertex each), and its scratch (the placed flags, which the cluster list's count
+ * reuses; the propagate mode's breadth-first search). */
 static uint64_t start_plan(const counts *c)
 {
-    return A(4 * c->nodd) + A(4 * (c->nodd + 1)) + A(4 * c->S) + A(8 * c->S);
+    return A(4 * c->nodd) + A(4 * (c->nodd + 1)) + A(4 * c->S) + A(8 * c->S) + A(4 * c->nv);
 }
 
 static uint64_t start_scratch(const counts *c)
