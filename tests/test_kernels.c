@@ -400,14 +400,21 @@ static void check_frames(const rpl_topology *t, const double *x3, const double *
         assert_true(s4.order[i] < nsel && !seen[s4.order[i]]);
         seen[s4.order[i]] = 1;
     }
-    for (uint32_t b = 0; b < s4.nbatch; b++) {
-        const uint32_t *e = s4.order + 4 * b;
+    /* the batches, then the tail batches: each of one class; a tail batch's entries are the
+     * next of order[4 nbatch .. nbatched), its last one repeated in the lanes after them */
+    uint32_t at = 4 * s4.nbatch;
+    for (uint32_t b = 0; b < s4.nbatch + s4.ntail; b++) {
+        const uint32_t *e = b < s4.nbatch ? s4.order + 4 * b : s4.tail + 4 * (b - s4.nbatch);
         for (int l = 0; l < 4; l++) {
             assert_int_equal(s4.flags[e[l]], s4.flags[e[0]]);
             assert_true(s4.flags[e[0]] == RPL_FRAME_INTERIOR || s4.flags[e[0]] == RPL_FRAME_BOUNDARY);
             assert_int_equal(s4.start[e[l] + 1] - s4.start[e[l]], s4.start[e[0] + 1] - s4.start[e[0]]);
+            if (b >= s4.nbatch && (l == 0 || e[l] != e[l - 1]))
+                assert_int_equal(e[l], s4.order[at++]);
         }
     }
+    assert_int_equal(at, s4.nbatched);
+    assert_true(s4.nbatched <= nsel && s4.ntail <= RPL_FRAME_BATCH_CLASSES);
     free(seen);
     const size_t n = nsel ? nsel : 1;
     double *f3 = malloc(sizeof(double) * 9 * n), *f4 = malloc(sizeof(double) * 9 * n);

@@ -100,16 +100,17 @@ int rpl_frame_stencil_set_stride(rpl_frame_stencil *s, uint32_t stride)
     uint32_t *boff = NULL;
     if (stride == 4) {
         size_t n = 0;
-        for (uint32_t b = 0; b < s->nbatch; b++) {
-            const uint32_t e = s->order[4 * (size_t)b];
+        for (uint32_t b = 0; b < s->nbatch + s->ntail; b++) {
+            const uint32_t e = b < s->nbatch ? s->order[4 * (size_t)b] : s->tail[4 * (b - s->nbatch)];
             n += 4 * (size_t)(s->start[e + 1] - s->start[e] + 1);
         }
         boff = rpl_alloc(s->mem, sizeof(uint32_t) * (n ? n : 1));
         if (!boff)
             return RPL_ERR_NOMEM;
         size_t at = 0;
-        for (uint32_t b = 0; b < s->nbatch; b++) {
-            const uint32_t *e = s->order + 4 * (size_t)b;
+        for (uint32_t b = 0; b < s->nbatch + s->ntail; b++) {
+            const uint32_t *e = b < s->nbatch ? s->order + 4 * (size_t)b
+                                              : s->tail + 4 * (size_t)(b - s->nbatch);
             const uint32_t m = s->start[e[0] + 1] - s->start[e[0]];
             for (uint32_t i = 0; i <= m; i++)
                 for (int l = 0; l < 4; l++) {
@@ -168,12 +169,13 @@ static void loop_coefficients(uint8_t kind, uint32_t m, double *tw, double *tw2)
 }
 
 /* The batches of the vector kernels (frames.h): a counting sort of the fan entries with
- * short rings by (kind, ring length), four at a time; the rest, in entry order, after them.
- * Connectivity only, so it is built with the stencil. */
+ * short rings by (kind, ring length), four at a time, then each class's last one to three
+ * (the tail batches); the rest, in entry order, after them. Connectivity only, so it is
+ * built with the stencil. */
 static int build_batches(rpl_frame_stencil *s)
 {
-    enum { NCLASS = 2 * (RPL_FRAME_BATCH_RING + 1) };
-    uint32_t count[NCLASS] = {0}, at[NCLASS], fill[NCLASS];
+    enum { NCLASS = RPL_FRAME_BATCH_CLASSES };
+    uint32_t count[NCLASS] = {0}, at[NCLASS], tat[NCLASS], fill[NCLASS];
     const uint32_t V = s->nverts;
     s->order = rpl_alloc(s->mem, sizeof(uint32_t) * (V ? V : 1));
     if (!s->order)
@@ -185,24 +187,35 @@ static int build_batches(rpl_frame_stencil *s)
     for (uint32_t e = 0; e < V; e++)
         if (BATCHED(e))
             count[CLASS(e)]++;
-    uint32_t nb = 0;
+    uint32_t nb = 0, left = 0, nt = 0;
     for (int c = 0; c < NCLASS; c++) {
         at[c] = 4 * nb;
         fill[c] = 0;
         nb += count[c] / 4;
     }
+    for (int c = 0; c < NCLASS; c++) {
+        tat[c] = 4 * nb + left;
+        left += count[c] % 4;
+    }
     s->nbatch = nb;
-    uint32_t rest = 4 * nb;
+    s->nbatched = 4 * nb + left;
+    uint32_t rest = s->nbatched;
     for (uint32_t e = 0; e < V; e++) {
         if (BATCHED(e)) {
-            uint32_t c = CLASS(e);
-            if (fill[c] < count[c] / 4 * 4) {
-                s->order[at[c] + fill[c]++] = e;
-                continue;
-            }
+            const uint32_t c = CLASS(e), full = count[c] / 4 * 4;
+            const uint32_t i = fill[c]++;
+            s->order[i < full ? at[c] + i : tat[c] + (i - full)] = e;
+            continue;
         }
         s->order[rest++] = e;
     }
+    for (int c = 0; c < NCLASS; c++) {
+        const uint32_t r = count[c] % 4;
+        for (uint32_t l = 0; r && l < 4; l++)
+            s->tail[4 * nt + l] = s->order[tat[c] + (l < r ? l : r - 1)];
+        nt += r != 0;
+    }
+    s->ntail = nt;
 #undef CLASS
 #undef BATCHED
     return RPL_OK;

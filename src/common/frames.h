@@ -67,6 +67,14 @@ enum {
     RPL_FRAME_ISOLATED = 3,    /**< empty ring: identity frame */
 };
 
+/** Longest ring a batched entry has (longer rings are computed one at a time). */
+#define RPL_FRAME_BATCH_RING 16
+/** Batch classes: (interior or boundary, ring length 0 .. RPL_FRAME_BATCH_RING). */
+#define RPL_FRAME_BATCH_CLASSES (2 * (RPL_FRAME_BATCH_RING + 1))
+/** The most offsets the tail batches' repeated lanes add to boff (3 lanes of (m + 1) offsets
+ * per class): what a stencil's boff holds beyond one per entry and ring entry. */
+#define RPL_FRAME_TAIL_OFFSETS (3 * 2 * (RPL_FRAME_BATCH_RING + 1) * (RPL_FRAME_BATCH_RING + 2) / 2)
+
 /** The stencil of a set of vertices of one mesh: every array below is indexed by entry e,
  * 0 <= e < nverts, the frame of vertex vert[e] (vert NULL: of vertex e, every vertex of the
  * mesh). Ring and triangle entries are mesh vertex indices. */
@@ -96,18 +104,22 @@ typedef struct rpl_frame_stencil {
     /* Batches for the vector kernels (common/kernels.h): order[4 g .. 4 g + 4) for g <
      * nbatch are four entries of one fan kind (interior or boundary) and one ring length <=
      * RPL_FRAME_BATCH_RING, whose frames are computed side by side with the scalar
-     * operations of one entry in each lane; order[4 nbatch .. nverts) are the other entries.
-     * Every entry appears once. */
+     * operations of one entry in each lane. The one to three entries of a class left over
+     * are order[4 nbatch .. nbatched), class by class, and make the ntail tail batches
+     * tail[4 t .. 4 t + 4): a class's entries, its last one repeated in the lanes beyond
+     * them (such a lane computes the frame of the entry it repeats: the same values,
+     * written twice). order[nbatched .. nverts) are the other entries (nonmanifold,
+     * isolated, longer rings), in entry order. Every entry appears once in order. */
     uint32_t nbatch;
     uint32_t *order;     /**< nverts */
+    uint32_t ntail, nbatched;
+    uint32_t tail[4 * RPL_FRAME_BATCH_CLASSES];
     /* With stride 4: the batches' vertices as offsets (4 * index) in the order the vector
-     * kernels read them, batch after batch: the four entries' own vertices, then for each
-     * ring position i the four entries' ring_i. NULL with stride 3. */
+     * kernels read them, batch after batch, then the tail batches: the four entries' own
+     * vertices, then for each ring position i the four entries' ring_i. NULL with stride
+     * 3. */
     uint32_t *boff;
 } rpl_frame_stencil;
-
-/** Longest ring a batched entry has (longer rings are computed one at a time). */
-#define RPL_FRAME_BATCH_RING 16
 
 /** Entry e's Loop tangent coefficients, one per ring entry: t1 = sum_j tw[j] (ring_j - v). */
 static inline const double *rpl_frame_tw(const rpl_frame_stencil *s, uint32_t e)

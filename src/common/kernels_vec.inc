@@ -332,7 +332,13 @@ static KTARGET void KFN(frames_compute)(const rpl_frame_stencil *s, const double
                               frames + 9 * (size_t)e[2], frames + 9 * (size_t)e[3]};
         KFN(batch_frames)(s, xyz, e, &off, o);
     }
-    for (uint32_t i = 4 * s->nbatch; i < s->nverts; i++)
+    for (uint32_t t = 0; t < s->ntail; t++) {
+        const uint32_t *e = s->tail + 4 * (size_t)t;
+        double *const o[4] = {frames + 9 * (size_t)e[0], frames + 9 * (size_t)e[1],
+                              frames + 9 * (size_t)e[2], frames + 9 * (size_t)e[3]};
+        KFN(batch_frames)(s, xyz, e, &off, o);
+    }
+    for (uint32_t i = s->nbatched; i < s->nverts; i++)
         rpl_frame_of(s, xyz, s->order[i], frames + 9 * (size_t)s->order[i]);
 }
 
@@ -356,8 +362,10 @@ static KTARGET void KFN(frames_details)(const rpl_frame_stencil *s, const double
                                         const int32_t *q, double sn, double st, double *g)
 {
     const uint32_t *off = s->boff;
-    for (uint32_t b = 0; b < s->nbatch; b++) {
-        const uint32_t *e = s->order + 4 * (size_t)b;
+    for (uint32_t b = 0; b < s->nbatch + s->ntail; b++) {
+        /* the batches, then the tail batches (a repeated lane writes its entry again) */
+        const uint32_t *e = b < s->nbatch ? s->order + 4 * (size_t)b
+                                          : s->tail + 4 * (size_t)(b - s->nbatch);
         v4d f[9];
         unsigned bad = KFN(frame4)(s, xyz, e, &off, f);
         const int32_t *q0 = q + 3 * (size_t)e[0], *q1 = q + 3 * (size_t)e[1],
@@ -378,7 +386,7 @@ static KTARGET void KFN(frames_details)(const rpl_frame_stencil *s, const double
                 rpl_frame_local_to_global(fr, d, g + 4 * (size_t)e[l]);
             }
     }
-    for (uint32_t i = 4 * s->nbatch; i < s->nverts; i++) {
+    for (uint32_t i = s->nbatched; i < s->nverts; i++) {
         const uint32_t e = s->order[i];
         const int32_t *qe = q + 3 * (size_t)e;
         double fr[9], d[3] = {(double)qe[0] * sn, (double)qe[1] * st, (double)qe[2] * st};

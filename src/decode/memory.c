@@ -133,7 +133,8 @@ static uint64_t start_scratch(const counts *c)
 }
 
 /* rpl_frame_stencil_build() of the odd vertices with its batches and the padded layout's
- * offsets (rpl_frame_stencil_set_stride: at most a ring entry and one more per entry):
+ * offsets (rpl_frame_stencil_set_stride: at most a ring entry and one more per entry, and
+ * the tail batches' repeated lanes, RPL_FRAME_TAIL_OFFSETS):
  * starts, rings, coefficient offsets, triangle starts, kinds, vertices, the batch order,
  * the non-manifold triangles' corner pairs, the coefficient rows (one per (kind, ring
  * length) that occurs: at most the ring entries, and at most 4 kinds of every length up
@@ -143,7 +144,7 @@ static uint64_t stencil(const counts *c)
     const uint64_t n = c->nodd;
     const uint64_t m = c->maxring, ntw = m < (1u << 20) ? min64(c->R, 2 * m * (m + 1)) : c->R;
     return A(4 * (n + 1)) + A(4 * c->R) + A(4 * n) + A(4 * (n + 1)) + A(n) + A(4 * n) +
-           A(4 * n) + A(8 * c->nm) + 2 * A(8 * ntw) + A(4 * (c->R + n));
+           A(4 * n) + A(8 * c->nm) + 2 * A(8 * ntw) + A(4 * (c->R + n + RPL_FRAME_TAIL_OFFSETS));
 }
 
 static uint64_t stencil_scratch(const counts *c)
