@@ -1,25 +1,27 @@
-/* Internal: the hot loops of σ (common/sweep.h) and of the local frames (common/frames.h)
- * behind one table of function pointers, as dav1d's DSP tables: the C reference of every
- * kernel, and versions on vectors of 4 doubles (GCC / clang vector extensions,
- * kernels_vec.c) built twice, for the baseline instruction set (the frames and the small
- * kernels; σ's sweeps lose there, measured, and keep the C reference) and, on x86, for AVX2
- * (every kernel), picked at run time from the CPU.
+/* Internal: the hot loops of σ (common/sweep.h), of the local frames (common/frames.h) and
+ * of window coding's integer reconstruction (common/wintransform.h, winmodel.h) behind one
+ * table of function pointers, as dav1d's DSP tables: the C reference of every kernel, and
+ * versions on vectors of 4 doubles (GCC / clang vector extensions, kernels_vec.c) built
+ * twice, for the baseline instruction set (the frames and the small kernels; σ's sweeps lose
+ * there, measured, and keep the C reference) and, on x86, for AVX2 (every kernel; the window
+ * kernels are AVX2 intrinsics in their own files), picked at run time from the CPU.
  *
  * Same bits: every version computes, for every result, the same IEEE 754 operations (+, -,
  * *, /, sqrt, double -> float) on the same operands in the same order as the C reference;
  * a vector lane is one scalar computation, never a reassociated sum. The project builds with
- * -ffp-contract=off, so no multiply-add is fused in any of them. tests/test_kernels.c runs
- * every version available on the machine against the C reference on random data and
- * compares the bits (checkasm style); tests/pyramid_hash compares whole pyramids.
+ * -ffp-contract=off, so no multiply-add is fused in any of them. The window kernels are
+ * integer code and give the reference's integers. tests/test_kernels.c runs every version
+ * available on the machine against the C reference on random data and compares the bits
+ * (checkasm style); tests/pyramid_hash compares whole pyramids.
  *
- * Layout: the vector versions need the padded position layout, 4 doubles per vertex (x, y,
- * z, 0: one 32-byte load per vertex), which wavelet_only pyramids use (pyramid.h); with
- * stride 3 every kernel is the C reference. The fourth double of every vertex is 0 and stays
- * 0 (the C reference only copies it; the vector versions add products w * 0, which are +-0,
- * to sums that start at +0).
+ * Layout: the vector versions of the position kernels need the padded position layout, 4
+ * doubles per vertex (x, y, z, 0: one 32-byte load per vertex), which wavelet_only pyramids
+ * use (pyramid.h); with stride 3 every position kernel is the C reference. The fourth double
+ * of every vertex is 0 and stays 0 (the C reference only copies it; the vector versions add
+ * products w * 0, which are +-0, to sums that start at +0).
  *
- * Threads: the table is filled once per pyramid and read only; every kernel is reentrant and
- * allocates nothing. */
+ * Threads: a table is filled once (per pyramid; per window model) and read only; every
+ * kernel is reentrant and allocates nothing. */
 #ifndef RPL_COMMON_KERNELS_H
 #define RPL_COMMON_KERNELS_H
 
