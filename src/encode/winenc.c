@@ -509,6 +509,44 @@ static void dump_band(const rpl_win_encoder *we, uint32_t b, const double *const
         }
     fflush(f);
 }
+
+/* The second measurement hook (bench/subspace_measure.py): appends each coded band's values
+ * as a whole, to the file named by RPL_WIN_DUMP_U: a head of u32 band, count, L, mode, kind,
+ * the window's first frame in the block (m->t), for band 0 its neighbour lists (u32
+ * nstart[0 .. count], then the nstart[count] nbr), then in steps of the band's quantiser the
+ * count x 3 values q1 of the frame before the window, the count x 3 x L inputs u and the
+ * count x 3 x L reconstructed values out (entry-major), all doubles. What a predictor from
+ * the block's past decoded frames would see: the earlier windows' out. Same caveats. */
+static void dump_values(const rpl_win_encoder *we, uint32_t b, const double *const *u,
+                        size_t count, unsigned mode, unsigned kind, int32_t *const *out)
+{
+    static FILE *f;
+    const char *path = getenv("RPL_WIN_DUMP_U");
+    if (!path)
+        return;
+    if (!f && !(f = fopen(path, "ab")))
+        return;
+    const uint32_t L = we->wm->len, j0 = we->m->band_start[b];
+    const uint32_t head[6] = {b, (uint32_t)count, L, mode, kind, we->m->t};
+    fwrite(head, sizeof head, 1, f);
+    if (b == 0) { /* band 0's neighbour lists (rpl_win_tpred()): nstart[0 .. count], nbr */
+        fwrite(we->wm->nstart, sizeof *we->wm->nstart, count + 1, f);
+        fwrite(we->wm->nbr, sizeof *we->wm->nbr, we->wm->nstart[count], f);
+    }
+    const double inv = 1.0 / (double)(1 << RPL_WIN_FRAC);
+    for (size_t i = 0; i < 3 * count; i++) {
+        const double q1 = (double)we->m->prev[3 * j0 + i] * inv;
+        fwrite(&q1, sizeof q1, 1, f);
+    }
+    for (int which = 0; which < 2; which++)
+        for (size_t i = 0; i < 3 * count; i++) {
+            double d[RPL_WIN_MAX];
+            for (uint32_t t = 0; t < L; t++)
+                d[t] = (which ? (double)out[t][i] : u[t][i]) * inv;
+            fwrite(d, sizeof *d, L, f);
+        }
+    fflush(f);
+}
 #endif
 
 double rpl_win_encode_band(rpl_win_encoder *we, uint32_t b, const double *const *u,
@@ -614,5 +652,8 @@ double rpl_win_encode_band(rpl_win_encoder *we, uint32_t b, const double *const 
             }
         }
     }
+#ifdef RPL_WIN_DUMP
+    dump_values(we, b, u, count, mode, kind, out);
+#endif
     return dev / (double)(1 << RPL_WIN_FRAC);
 }
