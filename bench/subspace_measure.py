@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """How much predicting a window's band from the block's own past decoded frames would save
 over codec v5 (issue 12 item 1; docs/results.md "Frames predicted from the block's past
-frames: measured before building").
+frames: measured, not built").
 
 Reads both dumps of a measurement build (src/encode/winenc.c, dump_band() and dump_values():
 meson setup B -Dc_args=-DRPL_WIN_DUMP, then RPL_WIN_DUMP=S.res RPL_WIN_DUMP_U=S.bin
@@ -32,18 +32,21 @@ the two per band as v5 chooses), plus the side information at `--bits` B bits pe
     reconstruction uses the quantised weights); side: K P weights of B bits, K lags of
     ceil(log2 H) bits, 3 bits for K; the residual D - prediction as v5 codes D.
   - (B) backward subspace: both sides take the top K eigenvectors of the history's references
-    (the SVD of the H x N matrix, no side information: deterministic on both sides); the
+    (the SVD of the H x N matrix, no side information; a codec would need it bit-exact); the
     window codes each frame's K coordinates (an orthonormal basis: coordinates in steps) as K
     trajectories through the window's transform at the proxy (the codec would code them as
     it codes values), and the residual D - U U^T D as v5 codes D; side: 3 bits for K.
   - each against v5 where it pays (per band and window, the encoder's choice with a bin of
     1 bit more), K (and P) chosen per band and window by the proxy.
-The caveat that matters: u in the history stands in for nothing here, the reconstructed
-values are the decoder's own (at the measured step); band 0 is coded with a neighbour
-prediction in the transform domain that the proxy does not see (winbasis_measure.py's note),
-so band 0's numbers are an upper bound; the real coder's contexts are not modelled.
+The history holds the reconstructed values, the decoder's own at the measured step (not the
+inputs u). Band 0's coefficients are taken minus their earlier neighbours' mean, as the codec
+predicts them (rpl_win_tpred(), unrounded; --no-neighbours: without, winbasis_measure.py's
+proxy, which overstates band 0's gains); the coordinates of (B) are unquantised, and no
+coder's contexts are modelled: an optimistic proxy for both forms. (A)'s K is at most 8 and
+does not depend on --kmax.
 
-usage: subspace_measure.py [--history H] [--bits B] [--bands all|coarse|detail] S.res S.bin
+usage: subspace_measure.py [--history H] [--kmax K] [--bits B] [--no-neighbours] [--per-window]
+                           [--bands all|coarse|detail] S.res S.bin
        (pairs: S.res S.bin T.res T.bin ...)
 """
 import argparse
@@ -139,13 +142,19 @@ KS_B = (1, 2, 4, 8, 16, 32)  # --kmax bounds it
 PS = (1, 2, 3)
 
 
-def subspace(D, G, kmax, M):
-    """(B): the cheapest K of KS (and its proxy) for D (n x L) in the top eigenvectors of the
-    references G (H x n). Returns {K: proxy} (side bits excluded)."""
-    out = {}
+def eigvecs(G):
+    """The eigenvectors of G^T G as rows, largest first (the right singular vectors of the
+    references G, H x n; numpy's SVD: a measurement, a codec would need its own
+    deterministic one)."""
     if G.shape[0] == 0:
-        return out
-    _, s, Vt = np.linalg.svd(G, full_matrices=False)
+        return np.zeros((0, G.shape[1]))
+    return np.linalg.svd(G, full_matrices=False)[2]
+
+
+def subspace(D, Vt, kmax, M):
+    """(B): the proxy of D (n x L) coded as its coordinates in the first K rows of Vt and the
+    residual, for each K of KS_B up to kmax. Returns {K: proxy} (side bits excluded)."""
+    out = {}
     Bc, Bs = bases(D.shape[1])
     for K in KS_B:
         if K > min(kmax, Vt.shape[0]):
@@ -211,6 +220,7 @@ def measure(res_path, bin_path, H, bits, which, kmax, nbpred):
     taken = dict(A=0, B=0, AB=0)
     nb = 0
     hist = {}    # band -> list of decoded frames (n-vectors), oldest first
+    perwin = {}  # the window's first frame -> [history frames, v5, (B), energy, energy in (B)'s span]
     for band, mode, L, t0, D, q1, rec, M in read_pairs(res_path, bin_path):
         if not nbpred:
             M = None
@@ -226,7 +236,8 @@ def measure(res_path, bin_path, H, bits, which, kmax, nbpred):
             v5 = v5_proxy(D, M)
             side = 1.0  # the bin: v5 or the new prediction
             a = multiref(D, G, bits, M)
-            b = subspace(D, G, kmax, M)
+            Vt = eigvecs(G)
+            b = subspace(D, Vt, kmax, M)
             pa = min([r + s for r, s in a.values()], default=math.inf) + 3 + side
             pb = min(b.values(), default=math.inf) + 3 + side
             tot['v5'] += v5
@@ -236,10 +247,15 @@ def measure(res_path, bin_path, H, bits, which, kmax, nbpred):
             taken['A'] += pa < v5 + side
             taken['B'] += pb < v5 + side
             taken['AB'] += min(pa, pb) < v5 + side
+            w = perwin.setdefault(t0, [len(hist[band]), 0.0, 0.0, 0.0, 0.0])
+            w[1] += v5
+            w[2] += min(v5 + side, pb)
+            w[3] += float((D ** 2).sum())
+            w[4] += float(((Vt[:kmax] @ D) ** 2).sum())
         for t in range(L):
             hist[band].append(rec[:, t].copy())
         del hist[band][:-H]
-    return tot, taken, nwin, nb
+    return tot, taken, nwin, nb, perwin
 
 
 def main():
@@ -249,6 +265,8 @@ def main():
     ap.add_argument('--kmax', type=int, default=8, help='(B): most basis vectors (default 8)')
     ap.add_argument('--no-neighbours', action='store_true',
                     help="band 0 without its neighbours' prediction (winbasis_measure.py's proxy)")
+    ap.add_argument('--per-window', action='store_true',
+                    help="(B)'s change and the energy in its span per window of the block")
     ap.add_argument('--bands', choices=('all', 'coarse', 'detail'), default='all')
     ap.add_argument('dumps', nargs='+')
     a = ap.parse_args()
@@ -260,14 +278,27 @@ def main():
     print('| dump | windows / bands | v5 proxy bits | (A) where it pays | (B) where it pays | '
           'either | bands taken A / B / either |')
     print('|---|---:|---:|---:|---:|---:|---:|')
+    per = []
     for i in range(0, len(a.dumps), 2):
-        tot, taken, nwin, nb = measure(a.dumps[i], a.dumps[i + 1], a.history, a.bits, a.bands, a.kmax,
+        tot, taken, nwin, nb, perwin = measure(a.dumps[i], a.dumps[i + 1], a.history, a.bits, a.bands, a.kmax,
                                        not a.no_neighbours)
         v5 = tot['v5']
         pct = {k: 100 * (tot[k] / v5 - 1) if v5 else 0.0 for k in ('A', 'B', 'AB')}
         print(f"| {a.dumps[i + 1]} | {nwin} / {nb} | {v5:.0f} | {pct['A']:+.1f} % | "
               f"{pct['B']:+.1f} % | {pct['AB']:+.1f} % | {taken['A']} / {taken['B']} / "
               f"{taken['AB']} |")
+        if a.per_window:
+            per.append((a.dumps[i + 1], perwin))
+    for p, perwin in per:
+        print()
+        print(f"{p}, per window (its first frame in the block; its history's frames): (B)'s proxy change where it "
+              f"pays, and the share of the window residual's energy in the span of (B)'s first "
+              f"{a.kmax} vectors")
+        print()
+        for w in sorted(perwin):
+            h, v5, b, e, eb = perwin[w]
+            print(f"- frame {w} ({h}): {100 * (b / v5 - 1) if v5 else 0.0:+.1f} %, "
+                  f"{100 * eb / e if e else 0.0:.1f} %")
     return 0
 
 
