@@ -138,7 +138,7 @@ NBR = {}
 
 
 KS = (1, 2, 4, 8)
-KS_B = (1, 2, 4, 8, 16, 32)  # --kmax bounds it
+KS_B = (1, 2, 4, 8, 16, 32, 64)  # --kmax bounds it
 PS = (1, 2, 3)
 
 
