@@ -32,6 +32,7 @@
 #include "encode/decimate.h"
 #include "encode/rangeenc.h"
 #include "encode/winforward.h"
+#include "encode/winklt.h"
 #include "synth.h"
 
 /* The kernel sets to compare with the C reference: each one alone, then all (what the
@@ -906,6 +907,101 @@ static int decode_learned_window(uint32_t r, const int32_t *q, size_t *bad)
     return st;
 }
 
+/* Band 0's KLT and its cue (encode/winklt.h) on covariances of random trajectories, some
+ * near the span of the fixed basis's first vectors, some near random directions, with
+ * noise of varied size: the vectors are orthonormal eigenvectors (C v = lambda v within
+ * rounding); with the cue, the answer is the exact rule's (some r <= min(rmax, L - 1)
+ * whose eigenvalues beyond r sum to at most RPL_WIN_KLT_TAIL of the fixed basis's
+ * energies beyond r; the Jacobi sweeps it may cut short decide the same), both answers
+ * occur, and where it says yes the vectors are exactly those without it. */
+static void test_win_klt(void **state)
+{
+    (void)state;
+    rng_state = 0x5be1c9d3a0e2f417ull;
+    static rpl_win_basis w;
+    unsigned yes = 0, no = 0, near = 0;
+    for (int trial = 0; trial < 400; trial++) {
+        const uint32_t L = 2 + rnd_below(RPL_WIN_MAX - 1);
+        const uint32_t rmax = 1 + rnd_below(RPL_WIN_LEARN_MAX);
+        rpl_win_basis_init(&w, L, rnd_below(2) ? RPL_WIN_DST : RPL_WIN_DCT);
+        double dir[3][RPL_WIN_MAX];
+        const int smooth = (int)rnd_below(2); /* the fixed basis's first rows, or random */
+        for (int j = 0; j < 3; j++)
+            for (uint32_t t = 0; t < L; t++)
+                dir[j][t] = smooth ? w.f[j < (int)L ? j : 0][t] : rnd_double(0);
+        const double noise = ldexp(1.0, -(int)rnd_below(12));
+        double c[RPL_WIN_MAX][RPL_WIN_MAX] = {{0}};
+        for (int n = 0; n < 60; n++) {
+            double x[RPL_WIN_MAX];
+            const double a0 = rnd_double(3), a1 = rnd_double(2), a2 = rnd_double(1);
+            for (uint32_t t = 0; t < L; t++)
+                x[t] = a0 * dir[0][t] + a1 * dir[1][t] + a2 * dir[2][t] + noise * rnd_double(0);
+            for (uint32_t t = 0; t < L; t++)
+                for (uint32_t t2 = 0; t2 < L; t2++)
+                    c[t][t2] += x[t] * x[t2];
+        }
+        double c1[RPL_WIN_MAX][RPL_WIN_MAX], c2[RPL_WIN_MAX][RPL_WIN_MAX];
+        double v[RPL_WIN_MAX][RPL_WIN_MAX], v2[RPL_WIN_MAX][RPL_WIN_MAX];
+        memcpy(c1, c, sizeof c);
+        memcpy(c2, c, sizeof c);
+        assert_int_equal(rpl_win_klt(c1, L, NULL, rmax, v), 1);
+        double lam[RPL_WIN_MAX], fe[RPL_WIN_MAX], norm = 0;
+        for (uint32_t t = 0; t < L; t++)
+            for (uint32_t t2 = 0; t2 < L; t2++)
+                norm += c[t][t2] * c[t][t2];
+        norm = sqrt(norm);
+        for (uint32_t k = 0; k < L; k++) {
+            double cv[RPL_WIN_MAX], fv[RPL_WIN_MAX];
+            lam[k] = fe[k] = 0;
+            for (uint32_t t = 0; t < L; t++) {
+                cv[t] = fv[t] = 0;
+                for (uint32_t t2 = 0; t2 < L; t2++) {
+                    cv[t] += c[t][t2] * v[k][t2];
+                    fv[t] += c[t][t2] * w.f[k][t2];
+                }
+                lam[k] += v[k][t] * cv[t];
+                fe[k] += w.f[k][t] * fv[t];
+            }
+            for (uint32_t t = 0; t < L; t++) /* an eigenvector */
+                assert_true(fabs(cv[t] - lam[k] * v[k][t]) <= 1e-9 * norm);
+            for (uint32_t j = 0; j <= k; j++) { /* orthonormal */
+                double d = 0;
+                for (uint32_t t = 0; t < L; t++)
+                    d += v[k][t] * v[j][t];
+                assert_true(fabs(d - (j == k)) < 1e-12);
+            }
+            if (k)
+                assert_true(lam[k] <= lam[k - 1] + 1e-9 * norm); /* decreasing */
+        }
+        /* the rule, and how close it came to the share (a rounding's worth away: either) */
+        int expect = 0;
+        double closest = INFINITY, te = 0, tf = 0;
+        for (uint32_t k = L; k-- > 1;) {
+            te += lam[k] > 0 ? lam[k] : 0.0;
+            tf += fe[k] > 0 ? fe[k] : 0.0;
+            if (k > rmax)
+                continue;
+            expect |= te <= RPL_WIN_KLT_TAIL * tf;
+            closest = fmin(closest, fabs(te - RPL_WIN_KLT_TAIL * tf));
+        }
+        const int got = rpl_win_klt(c2, L, &w, rmax, v2);
+        if (closest <= 1e-9 * norm) {
+            near++;
+            continue;
+        }
+        assert_int_equal(got, expect);
+        if (got) {
+            yes++;
+            for (uint32_t k = 0; k < L; k++)
+                assert_memory_equal(v2[k], v[k], sizeof(double) * L);
+        } else {
+            no++;
+        }
+    }
+    print_message("# klt cue: %u yes, %u no, %u at the share\n", yes, no, near);
+    assert_true(yes >= 40 && no >= 40 && near <= 4);
+}
+
 /* The window decoder's checks of band 0's learned basis: a valid one decodes (its table
  * is the window's), and r > L, an entry beyond +-2^RPL_WIN_LEARN_BITS and a degenerate
  * vector are RPL_ERR_FORMAT with *bad_entry RPL_WIN_BAD_BASIS, never a table. */
@@ -1006,6 +1102,7 @@ int main(void)
         cmocka_unit_test(test_winresidual_kernels),
         cmocka_unit_test(test_win_learned_basis),
         cmocka_unit_test(test_win_learned_decode),
+        cmocka_unit_test(test_win_klt),
         cmocka_unit_test(test_winframe_kernels),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

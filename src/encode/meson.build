@@ -23,5 +23,6 @@ lib_sources += files(
   'teleport.c',
   'winenc.c',
   'winforward.c',
+  'winklt.c',
   'wmesh.c',
 )

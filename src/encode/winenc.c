@@ -9,6 +9,7 @@
 #include <ripple/common.h>
 
 #include "common/kernels.h"
+#include "encode/winklt.h"
 
 int rpl_win_encoder_init(rpl_win_encoder *we, rpl_win_model *wm, rpl_coef_model *m,
                          double lambda, double max_dev)
@@ -291,74 +292,6 @@ static void band_basis(band_search *s)
         s->kind = other;
 }
 
-/* The eigenvectors of the symmetric L x L matrix a (destroyed) by cyclic Jacobi rotations
- * in a fixed order (p < q, row by row), sweeps until the off-diagonal entries' squares sum
- * below 1e-24 of the matrix's or 40 sweeps: v[k][t], k by decreasing eigenvalue (ties: the
- * lower index), each signed so that its largest entry (the first on a tie) is positive.
- * Doubles in a fixed order: the same vectors on every build (only their quantised values
- * reach the stream, so exactness does not depend on it). */
-static void eigen(double a[RPL_WIN_MAX][RPL_WIN_MAX], uint32_t L,
-                  double v[RPL_WIN_MAX][RPL_WIN_MAX])
-{
-    double e[RPL_WIN_MAX][RPL_WIN_MAX]; /* columns: the eigenvectors */
-    for (uint32_t i = 0; i < L; i++)
-        for (uint32_t j = 0; j < L; j++)
-            e[i][j] = i == j;
-    double total = 0;
-    for (uint32_t i = 0; i < L; i++)
-        for (uint32_t j = 0; j < L; j++)
-            total += a[i][j] * a[i][j];
-    for (int sweep = 0; sweep < 40; sweep++) {
-        double off = 0;
-        for (uint32_t i = 0; i < L; i++)
-            for (uint32_t j = i + 1; j < L; j++)
-                off += a[i][j] * a[i][j];
-        if (!(off > 1e-24 * total))
-            break;
-        for (uint32_t p = 0; p < L; p++)
-            for (uint32_t q = p + 1; q < L; q++) {
-                if (a[p][q] == 0)
-                    continue;
-                /* the rotation that zeroes a[p][q]: cot 2 phi = theta, t = tan phi */
-                const double theta = (a[q][q] - a[p][p]) / (2 * a[p][q]);
-                const double t = (theta >= 0 ? 1.0 : -1.0) / (fabs(theta) + sqrt(theta * theta + 1));
-                const double c = 1 / sqrt(t * t + 1), s = t * c;
-                for (uint32_t k = 0; k < L; k++) {
-                    const double kp = a[k][p], kq = a[k][q];
-                    a[k][p] = c * kp - s * kq;
-                    a[k][q] = s * kp + c * kq;
-                }
-                for (uint32_t k = 0; k < L; k++) {
-                    const double pk = a[p][k], qk = a[q][k];
-                    a[p][k] = c * pk - s * qk;
-                    a[q][k] = s * pk + c * qk;
-                }
-                for (uint32_t k = 0; k < L; k++) {
-                    const double kp = e[k][p], kq = e[k][q];
-                    e[k][p] = c * kp - s * kq;
-                    e[k][q] = s * kp + c * kq;
-                }
-            }
-    }
-    uint8_t done[RPL_WIN_MAX] = {0};
-    for (uint32_t k = 0; k < L; k++) {
-        uint32_t best = 0;
-        for (uint32_t i = 0, first = 1; i < L; i++)
-            if (!done[i] && (first || a[i][i] > a[best][best])) {
-                best = i;
-                first = 0;
-            }
-        done[best] = 1;
-        uint32_t big = 0;
-        for (uint32_t t = 1; t < L; t++)
-            if (fabs(e[t][best]) > fabs(e[big][best]))
-                big = t;
-        const double sg = e[big][best] < 0 ? -1.0 : 1.0;
-        for (uint32_t t = 0; t < L; t++)
-            v[k][t] = sg * e[t][best];
-    }
-}
-
 /* The bits of band 0's learned basis of r vectors q (after its bin): r - 1 in 3 bypass bins,
  * then each vector's entries, the first as itself, the others as the change. */
 static double learned_bits(const rpl_win_encoder *we, const int32_t *q, uint32_t r)
@@ -442,7 +375,8 @@ static int band_learned(band_search *s, uint32_t *r, int32_t *q)
         for (uint32_t t2 = 0; t2 < t; t2++)
             cov[t][t2] = cov[t2][t];
     double v[RPL_WIN_MAX][RPL_WIN_MAX];
-    eigen(cov, L, v);
+    if (!rpl_win_klt(cov, L, &wm->basis[s->kind], rmax, v))
+        return 0; /* the cue: no r can pay (winklt.h) */
     int32_t qq[RPL_WIN_LEARN_MAX * RPL_WIN_MAX];
     const double scale = (double)(1 << RPL_WIN_LEARN_BITS);
     const uint32_t mode = s->mode;
