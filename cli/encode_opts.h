@@ -120,7 +120,7 @@ enum {
     "                      the most a window holds)\n"                                      \
     "  --window-basis R    windows: code band 0 (the coarsest positions) in a basis of up\n" \
     "                      to R vectors (1..8) learned from each window where it pays\n"   \
-    "                      (default 0: the fixed bases only; slower)\n"
+    "                      (default 8; 0: the fixed bases only, a little faster)\n"
 
 /** Parses arg as the value of the numeric rpl_encoder_params field `field` for option
  * --option: 0 with *out set when the library's table accepts it (rpl_encoder_param_bound()),

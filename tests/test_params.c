@@ -64,11 +64,13 @@ static void test_encoder_layout(void **state)
     assert_int_equal(((const uint8_t *)&p)[sizeof p - 1], 0x5a);
     expect_refused(&a, &p, "layout revision 4, this library knows 1 to 3");
     /* a program built against revision 1 (before window_search): filled with every default,
-     * the field it does not know included (the search, on by default), and encodes */
+     * the fields it does not know included (the search, on by default; the learned basis of
+     * up to 8 vectors, the default too), and encodes */
     memset(&p, 0x5a, sizeof p);
     rpl_encoder_params_init(&p, (RPL_ENCODER_PARAMS_LAYOUT & ~0xffffu) | 1);
     assert_int_equal(p.window_search, 1);
-    assert_int_equal(p.window_basis, 0);
+    assert_int_equal(p.window_basis, RPL_ENCODER_DEFAULT_WINDOW_BASIS);
+    assert_int_equal(p.window_basis, 8);
     assert_int_equal(encode_with(&a, &p, &dg), RPL_OK);
     /* revision 2's flag: 0 or 1, and the rest of its word zero */
     rpl_encoder_default_params(&p);

@@ -41,6 +41,9 @@ struct rpl_anim; /* io.h */
 #define RPL_ENCODER_QUADRIC_BLOCK_THRESHOLD 0.2
 /** The default latency: P-frames coded in windows of 32 frames. */
 #define RPL_ENCODER_DEFAULT_LATENCY 32
+/** The default window_basis: band 0's learned basis of up to 8 vectors, tried where the
+ * window's KLT shows it can pay (docs/results.md "Band 0's learned basis by default"). */
+#define RPL_ENCODER_DEFAULT_WINDOW_BASIS 8
 /** The largest latency (window) a stream can have. */
 #define RPL_ENCODER_MAX_LATENCY 32
 
@@ -288,9 +291,11 @@ typedef struct rpl_encoder_params {
     /** Windows of a codec v5 stream: the most vectors (1 .. 8) of a basis learned from each
      * window's coarsest positions (band 0: the eigenvectors of their residual
      * trajectories' temporal covariance), coded in the window where the encoder's estimate
-     * says it pays, bits of the basis included (docs/bitstream.md "Codec v5"); 0 (the
-     * default): v5's fixed bases only. A slower encode (docs/results.md "A learned basis for
-     * band 0, built"). Revision 3 of the layout (an older program gets the default). */
+     * says it pays, bits of the basis included (docs/bitstream.md "Codec v5"), tried only
+     * where the window's KLT shows it can (encode/winklt.h); default
+     * RPL_ENCODER_DEFAULT_WINDOW_BASIS (8); 0: v5's fixed bases only (docs/results.md "Band
+     * 0's learned basis by default"). Revision 3 of the layout (an older program gets the
+     * default). */
     uint32_t window_basis;
     /** Room for the fields later revisions add (the rule above): zero, as the defaults
      * leave it. */

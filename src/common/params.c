@@ -75,7 +75,8 @@ static const rpl_param_bound bounds[] = {
      * are skipped where they cannot pay: docs/results.md) */
     {F(window_search), RPL_PARAM_UINT32, 0, 0, 0, 1, 0, {0, 0}, 1},
     /* band 0's learned window basis: its most vectors, 0 off */
-    {F(window_basis), RPL_PARAM_UINT32, 0, 0, 0, RPL_WIN_LEARN_MAX, 0, {0, 0}, 0},
+    {F(window_basis), RPL_PARAM_UINT32, 0, 0, 0, RPL_WIN_LEARN_MAX, 0, {0, 0},
+     RPL_ENCODER_DEFAULT_WINDOW_BASIS},
     {F(block_threshold), RPL_PARAM_DOUBLE, 0, 1, 0, 1, 0, {0, 0},
      RPL_ENCODER_DEFAULT_BLOCK_THRESHOLD},
     {F(min_block), RPL_PARAM_UINT32, 0, 0, 1, WHOLE_MAX, 0, {0, 0}, 20},

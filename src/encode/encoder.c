@@ -55,7 +55,7 @@ void rpl_encoder_params_init(rpl_encoder_params *p, uint32_t layout)
     p->long_term_lag = -1;
     p->latency = RPL_ENCODER_DEFAULT_LATENCY;
     p->window_search = 1;
-    p->window_basis = 0;
+    p->window_basis = RPL_ENCODER_DEFAULT_WINDOW_BASIS;
     p->hierarchy = RPL_HIERARCHY_AUTO;
     p->teleport = 1;
     p->block_start = RPL_BLOCK_START_SEAMLESS;
