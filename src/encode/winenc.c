@@ -322,9 +322,11 @@ static void put_learned(rpl_win_encoder *we, const int32_t *q, uint32_t r)
  * (the KLT of the window), the first r for r = 1 .. we->learn quantised to
  * RPL_WIN_LEARN_BITS, each made the table rpl_win_basis_learned() gives (the decoder's:
  * the forward transform is its transpose) and estimated as the band's candidates are,
- * the basis's bits included; r stops growing once a vector more does not pay. The
- * cheapest wins (ties: v5's); then wm->basis[RPL_WIN_LEARNED] and we->ft[RPL_WIN_LEARNED]
- * hold its table, and *r and q its vectors. Returns whether it won. */
+ * the basis's bits included, every r tried (an estimate stops early once it cannot win:
+ * band_cost()). None is estimated where the KLT's cue says no r can pay (winklt.h): the
+ * same as a trial that lost, nothing the coding reads is changed. The cheapest wins (ties:
+ * v5's); then wm->basis[RPL_WIN_LEARNED] and we->ft[RPL_WIN_LEARNED] hold its table, and
+ * *r and q its vectors. Returns whether it won. */
 static int band_learned(band_search *s, uint32_t *r, int32_t *q)
 {
     rpl_win_encoder *we = s->we;

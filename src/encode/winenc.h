@@ -14,7 +14,8 @@
  * the squared error over the window's frames (up to the table's rounding). Band 0 of a v5
  * stream may also take a basis learned from the window (learn > 0: the KLT of its
  * neighbour-predicted residual trajectories, r = 1 .. learn vectors each estimated, the
- * basis's bits included, against the best fixed one; docs/bitstream.md "Codec v5"). No
+ * basis's bits included, against the best fixed one, where the KLT's eigenvalues show
+ * it can pay: encode/winklt.h; docs/bitstream.md "Codec v5"). No
  * allocation per window (band 0's trajectories grow a buffer when the band grows). */
 #ifndef RPL_ENCODE_WINENC_H
 #define RPL_ENCODE_WINENC_H
