@@ -97,6 +97,10 @@ typedef struct rpl_codec {
     rpl_hierarchy own;          /**< the current block's when the state owns it, else empty */
     const rpl_hierarchy *cur;   /**< the current block's: hs, &own or a caller's */
     uint32_t generation;        /**< incremented whenever cur changes */
+    uint8_t cur_checked;        /**< with check: cur passed a checked pyramid build, so
+                                     later builds on it (the block's pyramid after the
+                                     I-frame's, a later block's) skip the check; cleared
+                                     whenever cur changes */
     /* pyramids, work, model */
     rpl_pyramid pu, pd;
     rpl_sizes *record;          /**< rpl_codec_config's */

@@ -192,10 +192,11 @@ static uint64_t pyramid_steady(const rpl_mem_levels *h)
 
 /* The build's peak: the levels built so far, and level k's topology with its operators'
  * phases (rows from the reference positions; start rows; stencils; the topology freed,
- * the sweep plan), as pyramid.c runs them. The hierarchy check's reference included. */
-static uint64_t pyramid_peak(const rpl_mem_levels *h)
+ * the sweep plan), as pyramid.c runs them. With checked, the hierarchy check's reference
+ * (the first pyramid on a hierarchy checks it; the later ones on it do not: codec_state.c). */
+static uint64_t pyramid_peak(const rpl_mem_levels *h, int checked)
 {
-    uint64_t done = pyramid_top(h->nlevels) + A(h->nverts[0]), peak = 0;
+    uint64_t done = pyramid_top(h->nlevels) + (checked ? A(h->nverts[0]) : 0), peak = 0;
     for (uint32_t k = 0; k < h->nlevels; k++) {
         counts c = level_counts(h, k);
         if (k + 1 == h->nlevels) {
@@ -394,10 +395,11 @@ static uint64_t steady(const rpl_mem_stream *s, const rpl_mem_levels *h)
            (h->nlevels > 1 ? A(12 * (uint64_t)h->nverts[1]) : 0);
 }
 
-/* A pyramid's build on hierarchy p, and the coefficient model's rebinding to it. */
-static uint64_t pyramid_phase(const rpl_mem_stream *s, const rpl_mem_levels *p)
+/* A pyramid's build on hierarchy p (checked: the first on it), and the coefficient model's
+ * rebinding to it. */
+static uint64_t pyramid_phase(const rpl_mem_stream *s, const rpl_mem_levels *p, int checked)
 {
-    return max64(pyramid_peak(p),
+    return max64(pyramid_peak(p, checked),
                  pyramid_steady(p) + max64(coef_scratch(s->vertices), win_bind(s, p)));
 }
 
@@ -426,8 +428,8 @@ uint64_t rpl_mem_peak(const rpl_mem_stream *s, const rpl_mem_levels *h, const rp
     uint64_t peak = rpl_mem_decoder(s) + mesh_read(s);
     tris_by_previous(&b, h);
     peak = max64(peak, base(s) + hierarchy(&b) + hier_read_scratch(s));
-    peak = max64(peak, base(s) + hierarchy(h) + 2 * A(12 * V) + pyramid_peak(h));
-    peak = max64(peak, steady(s, h) + pyramid_phase(s, h));
+    peak = max64(peak, base(s) + hierarchy(h) + 2 * A(12 * V) + pyramid_peak(h, 1));
+    peak = max64(peak, steady(s, h) + pyramid_phase(s, h, 0)); /* HIER's, checked already */
     if (blk) {
         /* a block hierarchy being read (own) or decoded (a transition from the current
          * one), as the decoder checks them (rpl_mem_reading, rpl_mem_transition), then its
@@ -440,7 +442,7 @@ uint64_t rpl_mem_peak(const rpl_mem_stream *s, const rpl_mem_levels *h, const rp
             sb.hier_form = RPL_MEM_HIER_ANY;
         peak = max64(peak, st + hierarchy(&b) + hier_read_scratch(&sb));
         peak = max64(peak, rpl_mem_transition(s, h, blk, &b));
-        peak = max64(peak, st + hierarchy(blk) + pyramid_phase(s, blk));
+        peak = max64(peak, st + hierarchy(blk) + pyramid_phase(s, blk, 1));
     }
     return peak;
 }
