@@ -128,17 +128,19 @@ fail:
 /* Builds pyramid p of the current hierarchy with weights from ref: with c->check, the
  * hierarchy's every level is validated by the first pyramid built on it
  * (rpl_pyramid_build_checked()), so a stream's hierarchy is never used unchecked; the later
- * ones on the same hierarchy skip the check, which depends on the hierarchy alone (not on
- * ref) and so would pass again: the same pyramid (pyramid.h), the same errors, fewer
- * instructions. Failures fill dg ("what: ..."). */
+ * ones on the same hierarchy (HIER's: for the codec's life) skip the check, which depends on
+ * the hierarchy alone (not on ref) and so would pass again: the same pyramid (pyramid.h),
+ * the same errors, fewer instructions. Failures fill dg ("what: ..."). */
 static int build(rpl_codec *c, rpl_pyramid *p, const float *ref, const rpl_pyramid_params *pp,
                  const char *what, rpl_diag *dg)
 {
     const int checked = c->check && !c->cur_checked;
     int st = checked ? rpl_pyramid_build_checked(p, c->mem, c->cur, ref, pp, dg)
                      : rpl_pyramid_build(p, c->mem, c->cur, ref, pp);
-    if (st >= 0 && checked)
+    if (st >= 0 && checked) {
         c->cur_checked = 1;
+        c->hs_checked |= c->cur == c->hs;
+    }
     if (st < 0 && !(st == RPL_ERR_FORMAT && checked))
         rpl_fail(dg, st, RPL_NOWHERE, "%s: %s", what, rpl_strerror(st));
     if (st < 0 || (!c->record && !c->promise))
@@ -173,7 +175,8 @@ static void switch_hierarchy(rpl_codec *c, const rpl_hierarchy *borrowed, rpl_hi
     }
     rpl_hierarchy_free(&old);
     c->generation++;
-    c->cur_checked = 0; /* a new hierarchy: its first pyramid checks it */
+    /* a new hierarchy: its first pyramid checks it (HIER's only once, memory.c counts it so) */
+    c->cur_checked = c->cur == c->hs && c->hs_checked;
 }
 
 int rpl_codec_fixed_weights(const rpl_codec *c)

@@ -100,7 +100,8 @@ typedef struct rpl_codec {
     uint8_t cur_checked;        /**< with check: cur passed a checked pyramid build, so
                                      later builds on it (the block's pyramid after the
                                      I-frame's, a later block's) skip the check; cleared
-                                     whenever cur changes */
+                                     whenever cur changes, but to hs once hs passed */
+    uint8_t hs_checked;         /**< with check: hs passed a checked pyramid build */
     /* pyramids, work, model */
     rpl_pyramid pu, pd;
     rpl_sizes *record;          /**< rpl_codec_config's */
