@@ -4,7 +4,7 @@
 usage: tune_defaults.py steps --ripple RIPPLE --data DIR --out OUT [--jobs N] [--seqs S,S]
        tune_defaults.py run   --ripple RIPPLE --data DIR --out OUT [--jobs N] [--seqs S,S]
                               CONFIG...
-       tune_defaults.py table --out OUT [--seqs S,S] CONFIG...
+       tune_defaults.py table --out OUT [--seqs S,S] [--base CONFIG] CONFIG...
 
 CONFIG is `default` or options joined by `+`, each NAME=VALUE for `ripple rd --NAME VALUE`:
 `level-ratio=0.65`, `tangent-ratio=2+lambda=0.1`.
@@ -12,7 +12,8 @@ CONFIG is `default` or options joined by `+`, each NAME=VALUE for `ripple rd --N
 `steps` encodes every sequence DIR/S/anim.pc2 (mesh DIR/S/mesh.obj) once at --step 0.001
 (kept if OUT/probe-S.csv exists) and writes OUT/steps.txt: four relative steps per sequence, log-spaced from 0.7x the smaller
 to 1.4x the larger of the two steps that reach 1 deg and KG 0.25 if the error is
-proportional to the step (it nearly is). The same steps then serve every CONFIG, so each
+proportional to the step (it nearly is; where it is not, a step may be added to the file by
+hand, as chicken-crossing's 5.5e-5 was). The same steps then serve every CONFIG, so each
 configuration's front is sampled at the same places.
 
 `run` runs `ripple rd ... --steps <those> -o OUT/S--CONFIG.csv -q` for every CONFIG and
@@ -22,8 +23,9 @@ once, in the order given (so that a grid value can be judged, and dropped, early
 `table` reads each sequence's rate-distortion front (the points no cheaper point beats) and
 interpolates the bpvf at mean normal error 1 deg and at KG 0.25 between the two points
 around the target, log bpvf linear in log error (as the peer harness's tables are read),
-and prints, per CONFIG and sequence, the change against `default`, with the worst and the
-mean over the sequences. A target outside the sampled front prints as "-" and keeps the
+and prints, per CONFIG and sequence, the change against `default` (or --base), with the
+worst and the mean over the sequences. A target at most 5 % (in error) beyond the sampled front is read
+off the end segment's line, marked "*"; one further out prints as "-" and keeps the
 CONFIG's worst and mean out (they would not be over the same sequences).
 """
 import argparse
@@ -36,6 +38,7 @@ import sys
 
 SEQS = ["walking-cat", "horse-gallop", "elastic-cow", "dance", "chicken-crossing",
         "cloth-drape", "cloth-flag"]
+EXTRAPOLATE = math.log(1.05)  # a target at most 5 % beyond the sampled errors
 TARGETS = [("normal_mean_deg", 1.0, "1 deg"), ("kg", 0.25, "KG 0.25")]
 
 
@@ -111,10 +114,19 @@ def front(rows, key):
 
 
 def at(f, t):
-    for (b0, e0), (b1, e1) in zip(f, f[1:]):
-        if e0 >= t >= e1:
-            u = (math.log(t) - math.log(e0)) / (math.log(e1) - math.log(e0))
-            return math.exp(math.log(b0) + u * (math.log(b1) - math.log(b0)))
+    """(bpvf, extrapolated) at error t on front f, or None; beyond the front's ends by at
+    most EXTRAPOLATE (in log error) the end segment's line is extended, and said so."""
+    def line(p0, p1):
+        (b0, e0), (b1, e1) = p0, p1
+        u = (math.log(t) - math.log(e0)) / (math.log(e1) - math.log(e0))
+        return math.exp(math.log(b0) + u * (math.log(b1) - math.log(b0)))
+    for p0, p1 in zip(f, f[1:]):
+        if p0[1] >= t >= p1[1]:
+            return line(p0, p1), False
+    if len(f) >= 2 and 0 < math.log(f[-1][1] / t) <= EXTRAPOLATE:
+        return line(f[-2], f[-1]), True
+    if len(f) >= 2 and 0 < math.log(t / f[0][1]) <= EXTRAPOLATE:
+        return line(f[0], f[1]), True
     return None
 
 
@@ -125,16 +137,20 @@ def bpvf_at_targets(path):
     return [at(front(rows, k), t) for k, t, _ in TARGETS]
 
 
+def value(v):
+    return "%.4f%s" % (v[0], "*" if v[1] else "")
+
+
 def cmd_table(args):
-    base = {s: bpvf_at_targets(os.path.join(args.out, "%s--default.csv" % s))
+    base = {s: bpvf_at_targets(os.path.join(args.out, "%s--%s.csv" % (s, args.base)))
             for s in args.seqs}
     print("| configuration | target | " + " | ".join(args.seqs) + " | worst | mean |")
     print("|---|---|" + "---:|" * (len(args.seqs) + 2))
     for i, (_, _, label) in enumerate(TARGETS):
-        print("| default | %s | %s | | |" % (label, " | ".join(
-            "%.4f" % base[s][i] if base[s] and base[s][i] else "-" for s in args.seqs)))
+        print("| %s | %s | %s | | |" % (args.base.replace("+", " "), label, " | ".join(
+            value(base[s][i]) if base[s] and base[s][i] else "-" for s in args.seqs)))
     for config in args.configs:
-        if config == "default":
+        if config == args.base:
             continue
         got = {s: bpvf_at_targets(os.path.join(args.out, "%s--%s.csv" % (s, config)))
                for s in args.seqs}
@@ -143,8 +159,8 @@ def cmd_table(args):
             for s in args.seqs:
                 b, g = base[s] and base[s][i], got[s] and got[s][i]
                 if b and g:
-                    changes.append(100.0 * (g / b - 1.0))
-                    cells.append("%+.1f %%" % changes[-1])
+                    changes.append(100.0 * (g[0] / b[0] - 1.0))
+                    cells.append("%+.1f %%%s" % (changes[-1], "*" if b[1] or g[1] else ""))
                 else:
                     cells.append("-")
             whole = len(changes) == len(args.seqs)
@@ -162,6 +178,7 @@ def main():
     ap.add_argument("--data", default="../shared/data")
     ap.add_argument("--out", required=True)
     ap.add_argument("--jobs", type=int, default=2)
+    ap.add_argument("--base", default="default", help="table: the CONFIG changes are against")
     ap.add_argument("--seqs", default=",".join(SEQS))
     args = ap.parse_intermixed_args()
     args.seqs = args.seqs.split(",")
