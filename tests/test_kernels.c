@@ -7,8 +7,8 @@
  * wavelet_only pyramids (analysis and synthesis, the codec's closed loop) and the decoder's
  * unit normals; the window encoder's forward transforms (encode/winforward.h) against
  * common/wintransform.h's rpl_win_forward() at every window length, and the window
- * decoder's residual trajectories and frame values (rpl_win_residual_sets(),
- * rpl_win_frame_sets()) against their reference. The stride-4 C reference is also
+ * decoder's residual trajectories and frame values (rpl_win_residual(), rpl_win_frame()
+ * with each set's table) against their reference. The stride-4 C reference is also
  * compared with the stride-3 one, and the fourth double of every vertex must stay 0. */
 #include <setjmp.h>
 #include <stdarg.h>
@@ -110,12 +110,16 @@ static void test_cpu_flags(void **state)
         assert_true(k.frames_details != c.frames_details && k.to_float != c.to_float);
         /* σ's kernels only with AVX2 (the baseline vector set keeps the C sweeps) */
         if (sets[i] & RPL_CPU_AVX2)
-            assert_true(k.sweep_run != c.sweep_run && k.start_run != c.start_run);
+            assert_true(k.sweep_run != c.sweep_run && k.start_run != c.start_run &&
+                        k.win_residual != c.win_residual && k.win_values != c.win_values);
     }
-    /* stride 3 has only the reference */
+    /* stride 3 has only the reference for positions; the window kernels any stride */
     rpl_kernels_init(&k, 3, RPL_CPU_ALL);
     assert_ptr_equal(k.sweep_run, rpl_sweep_run);
     assert_ptr_equal(k.frames_details, rpl_frames_details);
+    rpl_kernels_init(&c, 4, RPL_CPU_ALL);
+    assert_ptr_equal(k.win_residual, c.win_residual);
+    assert_ptr_equal(k.win_values, c.win_values);
 }
 
 /* Random relaxation rows over nv vertices: each row 1..16 distinct other vertices in
@@ -289,8 +293,8 @@ static void test_start_kernels(void **state)
     }
 }
 
-/* The cluster copy, the detail add and the float conversion (non-finite values included:
- * the first bad vertex is the reference's). */
+/* The cluster copy (of every vertex, and of a list's), the detail add and the float
+ * conversion (non-finite values included: the first bad vertex is the reference's). */
 static void test_small_kernels(void **state)
 {
     (void)state;
@@ -331,18 +335,36 @@ static void test_small_kernels(void **state)
         rpl_kernels r3, k;
         rpl_kernels_init(&r3, 3, 0);
         memset(f4, 0xFF, sizeof(double) * 4 * nf); /* the copy writes all four */
-        r3.cluster(f3, c3, parent, nf);
+        r3.cluster(f3, c3, parent, NULL, nf);
         r3.add_details(f3, odd, nodd, g3);
         uint32_t bad3 = r3.to_float(f3, nf, o3);
         for (int pass = -1; pass < (int)nsets; pass++) {
             rpl_kernels_init(&k, 4, pass < 0 ? 0 : sets[pass]);
             memcpy(h4, f4, sizeof(double) * 4 * nf);
-            k.cluster(h4, c4, parent, nf);
+            k.cluster(h4, c4, parent, NULL, nf);
             k.add_details(h4, odd, nodd, g4);
             assert_same_layout(f3, h4, nf, pass < 0 ? "cluster + details, C stride 4" : "cluster + details, vector set");
             memset(o4, 0, sizeof(float) * 3 * nf);
             assert_int_equal(k.to_float(h4, nf, o4), bad3);
             assert_memory_equal(o3, o4, sizeof(float) * 3 * nf);
+        }
+        /* with a cluster list (rpl_start_plan's, increasing): its vertices copied, every
+         * other byte untouched, by every set */
+        for (int pass = -1; pass < (int)nsets; pass++) {
+            rpl_kernels_init(&k, 4, pass < 0 ? 0 : sets[pass]);
+            for (size_t i = 0; i < 4 * (size_t)nf; i++)
+                h4[i] = -1.0 - (double)i;
+            k.cluster(h4, c4, parent, odd, nodd);
+            uint32_t j = 0;
+            for (uint32_t v = 0; v < nf; v++) {
+                const int listed = j < nodd && odd[j] == v;
+                for (int c = 0; c < 4; c++) {
+                    const double want = listed ? c4[4 * (size_t)parent[v] + c]
+                                               : -1.0 - (double)(4 * (size_t)v + c);
+                    assert_memory_equal(&h4[4 * (size_t)v + c], &want, sizeof want);
+                }
+                j += listed;
+            }
         }
         free(c3);
         free(c4);
@@ -378,14 +400,21 @@ static void check_frames(const rpl_topology *t, const double *x3, const double *
         assert_true(s4.order[i] < nsel && !seen[s4.order[i]]);
         seen[s4.order[i]] = 1;
     }
-    for (uint32_t b = 0; b < s4.nbatch; b++) {
-        const uint32_t *e = s4.order + 4 * b;
+    /* the batches, then the tail batches: each of one class; a tail batch's entries are the
+     * next of order[4 nbatch .. nbatched), its last one repeated in the lanes after them */
+    uint32_t at = 4 * s4.nbatch;
+    for (uint32_t b = 0; b < s4.nbatch + s4.ntail; b++) {
+        const uint32_t *e = b < s4.nbatch ? s4.order + 4 * b : s4.tail + 4 * (b - s4.nbatch);
         for (int l = 0; l < 4; l++) {
             assert_int_equal(s4.flags[e[l]], s4.flags[e[0]]);
             assert_true(s4.flags[e[0]] == RPL_FRAME_INTERIOR || s4.flags[e[0]] == RPL_FRAME_BOUNDARY);
             assert_int_equal(s4.start[e[l] + 1] - s4.start[e[l]], s4.start[e[0] + 1] - s4.start[e[0]]);
+            if (b >= s4.nbatch && (l == 0 || e[l] != e[l - 1]))
+                assert_int_equal(e[l], s4.order[at++]);
         }
     }
+    assert_int_equal(at, s4.nbatched);
+    assert_true(s4.nbatched <= nsel && s4.ntail <= RPL_FRAME_BATCH_CLASSES);
     free(seen);
     const size_t n = nsel ? nsel : 1;
     double *f3 = malloc(sizeof(double) * 9 * n), *f4 = malloc(sizeof(double) * 9 * n);
@@ -730,6 +759,11 @@ static void test_winresidual_kernels(void **state)
     rng_state = 0x243f6a8885a308d3ull;
     static rpl_win_basis basis;
     enum { STRIDE = 3 };
+    rpl_kernels k0, ks[4], kall;
+    rpl_kernels_init(&k0, 4, 0);
+    rpl_kernels_init(&kall, 4, RPL_CPU_ALL);
+    for (unsigned set = 0; set < nsets; set++)
+        rpl_kernels_init(&ks[set], 4, sets[set]);
     for (unsigned kind = 0; kind < RPL_WIN_TABLES; kind++)
         for (uint32_t L = 1; L <= RPL_WIN_MAX; L++) {
             make_basis(&basis, L, kind);
@@ -757,18 +791,18 @@ static void test_winresidual_kernels(void **state)
                     int32_t ref[RPL_WIN_MAX * STRIDE];
                     for (uint32_t i = 0; i < RPL_WIN_MAX * STRIDE; i++)
                         ref[i] = 0x5a5a5a5a;
-                    rpl_win_residual_sets(&basis, c, nk, ref, STRIDE, 0);
+                    rpl_win_residual(&k0, &basis, c, nk, ref, STRIDE);
                     for (unsigned set = 0; set < nsets; set++) {
                         int32_t got[RPL_WIN_MAX * STRIDE];
                         for (uint32_t i = 0; i < RPL_WIN_MAX * STRIDE; i++)
                             got[i] = 0x5a5a5a5a;
-                        rpl_win_residual_sets(&basis, c, nk, got, STRIDE, sets[set]);
+                        rpl_win_residual(&ks[set], &basis, c, nk, got, STRIDE);
                         assert_memory_equal(got, ref, sizeof got);
                     }
                     int32_t lib[RPL_WIN_MAX * STRIDE];
                     for (uint32_t i = 0; i < RPL_WIN_MAX * STRIDE; i++)
                         lib[i] = 0x5a5a5a5a;
-                    rpl_win_residual(&basis, c, nk, lib, STRIDE);
+                    rpl_win_residual(&kall, &basis, c, nk, lib, STRIDE);
                     assert_memory_equal(lib, ref, sizeof lib);
                     for (uint32_t i = 0; i < RPL_WIN_MAX * STRIDE; i++)
                         if (i % STRIDE || i / STRIDE >= L)
@@ -934,8 +968,8 @@ static void test_win_learned_decode(void **state)
     assert_true(bad == RPL_WIN_BAD_BASIS);
 }
 
-/* A window frame's values (common/winmodel.h rpl_win_frame_sets()), every set against the C
- * reference: bands of each mode (rotated over the bands) and of lengths with and without a
+/* A window frame's values (common/winmodel.h rpl_win_frame()), every set against the
+ * definition (each entry's prediction by its band's mode, rpl_win_value()): bands of each mode (rotated over the bands) and of lengths with and without a
  * tail of the vector step, predictions up to +-2^30 and residuals over the whole int32
  * range (so that p + r wraps 32 bits both ways, and lands on and beyond the clamp). */
 static void test_winframe_kernels(void **state)
@@ -981,14 +1015,31 @@ static void test_winframe_kernels(void **state)
         m.t = (uint32_t)trial;
         const uint32_t t = (uint32_t)trial % FRAMES;
         int32_t ref[3 * NCOEF], got[3 * NCOEF];
-        rpl_win_frame_sets(&st, 0, t, &m, ref, 0);
-        for (unsigned set = 0; set < nsets; set++) {
+        const int32_t *r = res + (size_t)t * 3 * NCOEF, *lt = ring + (size_t)(m.t % LAG) * 3 * NCOEF;
+        for (uint32_t b = 0; b < m.nbands; b++)
+            for (size_t i = 3 * band_start[b]; i < 3 * band_start[b + 1]; i++) {
+                int64_t p = 0;
+                switch (st.win[0].mode[b]) {
+                case RPL_COEF_DELTA:
+                    p = prev[i];
+                    break;
+                case RPL_COEF_LINEAR:
+                    p = prev[i] + (int64_t)(t + 1) * ((int64_t)prev[i] - prev2[i]);
+                    p = p > RPL_QUANT_MAX ? RPL_QUANT_MAX : p < -RPL_QUANT_MAX ? -RPL_QUANT_MAX : p;
+                    break;
+                case RPL_COEF_LONG:
+                    p = lt[i];
+                    break;
+                }
+                ref[i] = rpl_win_value((int32_t)p, r[i]);
+            }
+        rpl_kernels k;
+        for (unsigned set = 0; set <= nsets; set++) {
+            rpl_kernels_init(&k, 4, set ? sets[set - 1] : 0);
             memset(got, 0x5a, sizeof got);
-            rpl_win_frame_sets(&st, 0, t, &m, got, sets[set]);
+            rpl_win_frame(&k, &st, 0, t, &m, got);
             assert_memory_equal(got, ref, sizeof got);
         }
-        rpl_win_frame(&st, 0, t, &m, got);
-        assert_memory_equal(got, ref, sizeof got);
     }
 }
 
