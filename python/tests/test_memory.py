@@ -51,14 +51,18 @@ def test_flat_memory():
         cycle(a, data)
     gc.collect()
     tracemalloc.start()
-    before_rss = rss_kib()
+    rss = [rss_kib()]
     snap0 = tracemalloc.take_snapshot()
-    for _ in range(15):
-        cycle(a, data)
-    gc.collect()
+    for _ in range(2):  # two phases of 15 cycles: a leak grows both, a one-off step one
+        for _ in range(15):
+            cycle(a, data)
+        gc.collect()
+        rss.append(rss_kib())
     grown = sum(s.size_diff for s in tracemalloc.take_snapshot().compare_to(snap0, "filename"))
     tracemalloc.stop()
-    rss_growth = rss_kib() - before_rss
-    # one frame array (or animation) leaked per cycle would be 15 x 120 KiB: 1.8 MiB
-    assert grown < 256 * 1024, f"Python allocations grew by {grown} bytes"
-    assert rss_growth < 1024, f"RSS grew by {rss_growth} KiB"
+    rss_growth = min(rss[1] - rss[0], rss[2] - rss[1])
+    # one frame array (or animation) leaked per cycle would be 15 x 120 KiB (1.8 MiB) in each
+    # phase; a single step of the allocator (an arena, a page run kept, seen at 1.2 MiB on a
+    # loaded machine) lands in one phase only, so the smaller phase's growth is the measure
+    assert grown < 2 * 256 * 1024, f"Python allocations grew by {grown} bytes"
+    assert rss_growth < 1024, f"RSS grew by {rss[1] - rss[0]} and {rss[2] - rss[1]} KiB"
