@@ -70,7 +70,9 @@ enum {
     "  --max-deviation D   the most, in steps, the optimisation may move a coefficient\n"      \
     "                      (0.5 to 4, default 1; bounds every vertex's error)\n"               \
     "  --tangent-ratio T   tangential steps are T times the normal step (default 1.5)\n"       \
-    "  --iframe-ratio R    I-frame steps are R times the others (0 < R <= 1, default 0.25)\n"  \
+    "  --iframe-ratio R    the first I-frame's steps are R times the others (0 <= R <= 1;\n"   \
+    "                      default 0: by the keyframe interval, 0.6 in one block, 0.25\n"      \
+    "                      with keyframes)\n"                                                  \
     "  --level-ratio R     each coarser level's step is R times the finer one's (0 < R <= 4,\n" \
     "                      default 0.8)\n"                                                     \
     "  --relax R           relaxation rule: anisotropic (default; feature-preserving) or\n"    \

@@ -42,6 +42,8 @@ static uint32_t g_keyint;
 /* Latency of the next encode() (0: every frame coded on its own, the v3 stream). */
 static uint32_t g_latency = RPL_ENCODER_DEFAULT_LATENCY;
 static uint32_t g_window_basis = 0; /* window_basis (band 0's learned basis) */
+/* iframe_ratio of the next encode() (the golden encodes pin theirs) */
+static double g_iframe_ratio = RPL_ENCODER_DEFAULT_IFRAME_RATIO;
 
 static void encode(encoded *e, int which, double rel)
 {
@@ -57,6 +59,7 @@ static void encode(encoded *e, int which, double rel)
     p.keyframe_interval = g_keyint;
     p.latency = g_latency;
     p.window_basis = g_window_basis;
+    p.iframe_ratio = g_iframe_ratio;
     size_t n = 3 * (size_t)e->a.mesh.nverts * e->a.nframes;
     e->recon = malloc(sizeof(float) * n);
     assert_non_null(e->recon);
@@ -167,6 +170,10 @@ static void decodes_to_recon(const encoded *e, const uint8_t *data, size_t n,
  * must decode to the closed-loop reconstruction. Changing a byte of the format means a
  * version bump and new golden files (write them with RPL_WRITE_GOLDEN=1 meson test
  * test_codec). */
+/* The goldens freeze the format, not the defaults: they were written at iframe_ratio 0.25
+ * (the default before 0, "by the block structure", which gives 0.6 in one block), so every
+ * encode compared with one pins it. */
+#define GOLDEN_IFRAME_RATIO 0.25
 static void check_golden(const char *name, const encoded *e)
 {
     const char *dir = getenv("RPL_GOLDEN_DIR");
@@ -205,9 +212,11 @@ static void golden_encode(encoded *e, int window)
 {
     g_keyint = window ? 0 : GOLDEN_KEYINT;
     g_latency = window ? GOLDEN_LATENCY : 0;
+    g_iframe_ratio = GOLDEN_IFRAME_RATIO;
     encode(e, 1, 2e-3);
     g_keyint = 0;
     g_latency = RPL_ENCODER_DEFAULT_LATENCY;
+    g_iframe_ratio = RPL_ENCODER_DEFAULT_IFRAME_RATIO;
 }
 
 /* rpl_container_parse callback: the first 64 FRAM chunks' first payload bytes (a window's
@@ -322,6 +331,52 @@ static void test_window_chunks(void **state)
     encoded_free(&e);
 }
 
+/* The coder block's iframe_ratio (docs/bitstream.md "Codec v2", offset 9). */
+static double stream_iframe_ratio(const encoded *e)
+{
+    rpl_stream_header h;
+    assert_int_equal(rpl_container_parse_header(e->data, e->size, NULL, &h, NULL), RPL_OK);
+    assert_true(h.coder_params_size >= 17);
+    return rpl_load_f64(h.coder_params + 9);
+}
+
+/* iframe_ratio 0, the default, is by the block structure: the sphere's six frames in one
+ * random-access block (keyframe interval 0, or one at least the frame count) are coded as at
+ * RPL_ENCODER_IFRAME_RATIO_ONE_BLOCK, in blocks of 2 frames as at
+ * RPL_ENCODER_IFRAME_RATIO_BLOCKS, byte for byte, and the stream holds the resolved ratio;
+ * the two differ, so the bytes show which one was taken. */
+static void test_iframe_ratio_by_blocks(void **state)
+{
+    (void)state;
+    static const uint32_t keyints[] = {0, 6, 2};
+    assert_true(RPL_ENCODER_DEFAULT_IFRAME_RATIO == 0);
+    for (unsigned i = 0; i < 3; i++) {
+        const double want = keyints[i] == 2 ? RPL_ENCODER_IFRAME_RATIO_BLOCKS
+                                            : RPL_ENCODER_IFRAME_RATIO_ONE_BLOCK;
+        const double other = keyints[i] == 2 ? RPL_ENCODER_IFRAME_RATIO_ONE_BLOCK
+                                             : RPL_ENCODER_IFRAME_RATIO_BLOCKS;
+        encoded e0, ew, eo;
+        g_keyint = keyints[i];
+        g_iframe_ratio = 0;
+        encode(&e0, 1, 2e-3);
+        g_iframe_ratio = want;
+        encode(&ew, 1, 2e-3);
+        g_iframe_ratio = other;
+        encode(&eo, 1, 2e-3);
+        g_keyint = 0;
+        g_iframe_ratio = RPL_ENCODER_DEFAULT_IFRAME_RATIO;
+        assert_int_equal(e0.stats.random_access_blocks, keyints[i] == 2 ? 3 : 1);
+        assert_true(stream_iframe_ratio(&e0) == want);
+        assert_true(stream_iframe_ratio(&eo) == other);
+        assert_int_equal(e0.size, ew.size);
+        assert_memory_equal(e0.data, ew.data, e0.size);
+        assert_true(e0.size != eo.size || memcmp(e0.data, eo.data, e0.size));
+        encoded_free(&e0);
+        encoded_free(&ew);
+        encoded_free(&eo);
+    }
+}
+
 /* Codec v5's basis per band and window (docs/bitstream.md "Codec v5"): on a sphere (12 x 20,
  * 45 frames, windows of 4, step 4e-3) the encoder's estimate takes the basis the mode has in
  * v4 for most bands and the other one for some (the golden's six frames take none), and the
@@ -432,6 +487,7 @@ static void test_golden_mesh(void **state)
         rpl_encoder_default_params(&p);
         p.rel_step = 2e-3;
         p.latency = 0; /* v3 goldens */
+        p.iframe_ratio = GOLDEN_IFRAME_RATIO;
         p.mesh_order = renum ? RPL_MESH_ORDER_RENUMBER : RPL_MESH_ORDER_KEEP;
         const uint32_t nv = e.a.mesh.nverts, nt = e.a.mesh.ntris, nf = e.a.nframes;
         float *recon_in = malloc(sizeof(float) * 3 * (size_t)nv * nf);
@@ -514,9 +570,11 @@ static void test_golden_old(void **state)
         encoded e;
         g_keyint = v == 3 ? GOLDEN_KEYINT : 0;
         g_latency = 0;
+        g_iframe_ratio = GOLDEN_IFRAME_RATIO;
         encode(&e, 1, 2e-3);
         g_keyint = 0;
         g_latency = RPL_ENCODER_DEFAULT_LATENCY;
+        g_iframe_ratio = RPL_ENCODER_DEFAULT_IFRAME_RATIO;
         decodes_to_recon(&e, old, n, v == 1 ? split_one : split_random);
         free(old);
         free(path);
@@ -2603,6 +2661,7 @@ int main(void)
         cmocka_unit_test(test_window_search),
         cmocka_unit_test(test_window_search_kept),
         cmocka_unit_test(test_golden_mesh),
+        cmocka_unit_test(test_iframe_ratio_by_blocks),
         cmocka_unit_test(test_round_trip),
         cmocka_unit_test(test_streaming),
         cmocka_unit_test(test_lookahead),

@@ -229,6 +229,23 @@ static void test_bounds_table(void **state)
     rpl_param_bound_format(rpl_encoder_param_bound("rel_step"), text, sizeof text);
     assert_string_equal(text, "(0, 1]");
     assert_null(rpl_encoder_param_bound("no_such_field"));
+    /* iframe_ratio 0 is "by the block structure" (the default): accepted, and the check
+     * refuses below 0 and above 1 with the table's range */
+    rpl_param_bound_format(rpl_encoder_param_bound("iframe_ratio"), text, sizeof text);
+    assert_string_equal(text, "[0, 1]");
+    assert_true(def.iframe_ratio == 0);
+    static const double iratios[] = {0, 0.6, 1, -0.25, 1.5};
+    static const char *const said[] = {
+        NULL, NULL, NULL, "encode: iframe_ratio must be a number in [0, 1], not -0.25",
+        "encode: iframe_ratio must be a number in [0, 1], not 1.5"};
+    for (int i = 0; i < 5; i++) {
+        rpl_encoder_params p = def;
+        p.iframe_ratio = iratios[i];
+        rpl_diag_clear(&dg);
+        assert_int_equal(rpl_encoder_params_check(&p, &dg), said[i] ? RPL_ERR_INVALID_ARG : RPL_OK);
+        if (said[i])
+            assert_string_equal(dg.message, said[i]);
+    }
     /* one table: the lambda the encoder accepts is the one ripple's options accept */
     assert_true(rpl_param_bound_accepts(rpl_encoder_param_bound("rdo_lambda"), 5e5));
     assert_false(rpl_param_bound_accepts(rpl_encoder_param_bound("rdo_lambda"), 1e6));

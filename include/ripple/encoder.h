@@ -31,7 +31,18 @@ struct rpl_anim; /* io.h */
 #define RPL_ENCODER_DEFAULT_LAMBDA 0.15
 #define RPL_ENCODER_DEFAULT_MAX_DEVIATION 1.0
 #define RPL_ENCODER_DEFAULT_TANGENT_RATIO 1.5
-#define RPL_ENCODER_DEFAULT_IFRAME_RATIO 0.25
+/** The default iframe_ratio, 0: by the block structure, RPL_ENCODER_IFRAME_RATIO_ONE_BLOCK
+ * when the animation is coded as one random-access block, RPL_ENCODER_IFRAME_RATIO_BLOCKS
+ * with random-access blocks (docs/results.md "The quantiser's defaults under window
+ * coding"). */
+#define RPL_ENCODER_DEFAULT_IFRAME_RATIO 0.0
+/** iframe_ratio 0's value in one random-access block (keyframe_interval 0, or at least the
+ * frame count): the first I-frame gives only its own block's relaxation weights, and a
+ * coarser one saves rate. */
+#define RPL_ENCODER_IFRAME_RATIO_ONE_BLOCK 0.6
+/** iframe_ratio 0's value with random-access blocks: the first I-frame's decoded geometry
+ * gives the relaxation weights of every block, so it is finer. */
+#define RPL_ENCODER_IFRAME_RATIO_BLOCKS 0.25
 #define RPL_ENCODER_DEFAULT_BLOCK_IFRAME_RATIO 1.0
 #define RPL_ENCODER_DEFAULT_LEVEL_RATIO 0.8
 #define RPL_ENCODER_MAX_METADATA 65536
@@ -143,7 +154,10 @@ typedef struct rpl_encoder_params {
     double tangent_ratio;
     /** The stream's first I-frame's steps as a fraction of the block's (> 0, <= 1): it is
      * finer, since its decoded geometry gives the relaxation weights of every random-access
-     * block. Default RPL_ENCODER_DEFAULT_IFRAME_RATIO. */
+     * block. 0: by the block structure, RPL_ENCODER_IFRAME_RATIO_ONE_BLOCK (0.6) when the
+     * animation is one random-access block (keyframe_interval 0 or >= the frame count),
+     * RPL_ENCODER_IFRAME_RATIO_BLOCKS (0.25) with random-access blocks; the stream holds the
+     * resolved ratio. Default RPL_ENCODER_DEFAULT_IFRAME_RATIO (0). */
     double iframe_ratio;
     /** The I-frames of the later random-access blocks (--keyframe-interval): their steps as a
      * multiple of the block's (> 0, <= 16). They are intra-coded in the first I-frame's

@@ -58,7 +58,8 @@ static const rpl_param_bound bounds[] = {
      RPL_ENCODER_DEFAULT_MAX_DEVIATION},
     {F(tangent_ratio), RPL_PARAM_DOUBLE, 1, 0, 0, 100, 0, {0, 0},
      RPL_ENCODER_DEFAULT_TANGENT_RATIO},
-    {F(iframe_ratio), RPL_PARAM_DOUBLE, 1, 0, 0, 1, 0, {0, 0}, RPL_ENCODER_DEFAULT_IFRAME_RATIO},
+    /* 0: by the block structure (the encoder resolves it, steps.h) */
+    {F(iframe_ratio), RPL_PARAM_DOUBLE, 0, 0, 0, 1, 0, {0, 0}, RPL_ENCODER_DEFAULT_IFRAME_RATIO},
     {F(block_iframe_ratio), RPL_PARAM_DOUBLE, 1, 0, 0, 16, 0, {0, 0},
      RPL_ENCODER_DEFAULT_BLOCK_IFRAME_RATIO},
     {F(level_ratio), RPL_PARAM_DOUBLE, 1, 0, 0, 4, 0, {0, 0}, RPL_ENCODER_DEFAULT_LEVEL_RATIO},

@@ -548,11 +548,13 @@ static int encode_feed(const rpl_anim *a, const rpl_encoder_params *params, cons
     const uint32_t kint = params->keyframe_interval && params->keyframe_interval < nf
                               ? params->keyframe_interval
                               : 0;
-    /* the steps first: their plan may raise the I-frame ratio the coder block carries */
+    /* the steps first: their plan may raise the I-frame ratio the coder block carries (the
+     * ratio asked, or by the block structure when 0: the stream holds the resolved one) */
     const uint32_t n = s->h->nlevels - 1;
     const double dgn = ext->diagonal;
     rpl_step_plan sp;
-    rpl_encode_steps(n, rel, dgn, params->level_ratio, params->iframe_ratio, ext->max_abs, &sp);
+    rpl_encode_steps(n, rel, dgn, params->level_ratio,
+                     rpl_encode_iframe_ratio(params->iframe_ratio, kint), ext->max_abs, &sp);
     const double iratio = sp.iframe_ratio;
     /* a window's values are fixed-point (2^RPL_WIN_FRAC per step, common/wintransform.h):
      * coordinates so far from the origin that its coarsest positions would not fit in

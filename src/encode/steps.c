@@ -4,6 +4,17 @@
 #include <math.h>
 #include <string.h>
 
+#include <ripple/encoder.h>
+
+double rpl_encode_iframe_ratio(double asked, uint32_t kint)
+{
+    if (asked > 0)
+        return asked;
+    /* measured on the shared sequences (docs/results.md): a coarser first I-frame saves in
+     * one block, and costs with blocks, whose weights all come from its geometry */
+    return kint ? RPL_ENCODER_IFRAME_RATIO_BLOCKS : RPL_ENCODER_IFRAME_RATIO_ONE_BLOCK;
+}
+
 void rpl_encode_steps(uint32_t n, double rel, double diagonal, double level_ratio,
                       double iframe_ratio, double max_abs, rpl_step_plan *out)
 {
