@@ -308,7 +308,8 @@ def encode(positions: ArrayLike, triangles: ArrayLike, *, bpvf: Optional[float] 
             (bool), ``block_threshold``, ``block_start`` ("seamless", "seamless-last",
             "iframe"), ``min_block``, ``adapt_first_level``, ``block_trial`` (bool),
             ``trial_frames``, ``threads``, ``rdo_lambda``,
-            ``max_deviation``, ``tangent_ratio``, ``iframe_ratio``, ``level_ratio``,
+            ``max_deviation``, ``tangent_ratio``, ``iframe_ratio`` (0, the default: by
+            the keyframe interval, 0.6 in one block, 0.25 with keyframes), ``level_ratio``,
             ``relax`` ("isotropic" / "anisotropic"), ``feature_sigma``, ``sweeps``,
             ``sweep_step``, ``sweep_start``, ``long_term_lag`` ("auto", "off", 2..64),
             ``latency`` (frames of look-ahead: P-frames coded in windows of up to that
