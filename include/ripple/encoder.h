@@ -152,12 +152,12 @@ typedef struct rpl_encoder_params {
     /** Tangential steps as a multiple of the normal step of the same level (> 0, <= 100).
      * Default RPL_ENCODER_DEFAULT_TANGENT_RATIO. */
     double tangent_ratio;
-    /** The stream's first I-frame's steps as a fraction of the block's (> 0, <= 1): it is
-     * finer, since its decoded geometry gives the relaxation weights of every random-access
-     * block. 0: by the block structure, RPL_ENCODER_IFRAME_RATIO_ONE_BLOCK (0.6) when the
-     * animation is one random-access block (keyframe_interval 0 or >= the frame count),
-     * RPL_ENCODER_IFRAME_RATIO_BLOCKS (0.25) with random-access blocks; the stream holds the
-     * resolved ratio. Default RPL_ENCODER_DEFAULT_IFRAME_RATIO (0). */
+    /** The stream's first I-frame's steps as a fraction of the block's (> 0, <= 1; or 0).
+     * Its decoded geometry gives the relaxation weights of every random-access block, so with
+     * blocks it pays finer. 0: by the block structure, RPL_ENCODER_IFRAME_RATIO_ONE_BLOCK
+     * (0.6) when the animation is one random-access block (keyframe_interval 0 or >= the
+     * frame count), RPL_ENCODER_IFRAME_RATIO_BLOCKS (0.25) with random-access blocks; the
+     * stream holds the resolved ratio. Default RPL_ENCODER_DEFAULT_IFRAME_RATIO (0). */
     double iframe_ratio;
     /** The I-frames of the later random-access blocks (--keyframe-interval): their steps as a
      * multiple of the block's (> 0, <= 16). They are intra-coded in the first I-frame's
