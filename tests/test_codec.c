@@ -208,15 +208,22 @@ static void check_golden(const char *name, const encoded *e)
  * encoder may choose other bases, so it need not be v5's). */
 #define GOLDEN_KEYINT 2
 #define GOLDEN_LATENCY 4
-static void golden_encode(encoded *e, int window)
+/* The golden sphere encoded as the goldens were written (step 2e-3, iframe_ratio pinned) at
+ * keyframe interval keyint and latency; the next encode() has the defaults again. */
+static void golden_encode_at(encoded *e, uint32_t keyint, uint32_t latency)
 {
-    g_keyint = window ? 0 : GOLDEN_KEYINT;
-    g_latency = window ? GOLDEN_LATENCY : 0;
+    g_keyint = keyint;
+    g_latency = latency;
     g_iframe_ratio = GOLDEN_IFRAME_RATIO;
     encode(e, 1, 2e-3);
     g_keyint = 0;
     g_latency = RPL_ENCODER_DEFAULT_LATENCY;
     g_iframe_ratio = RPL_ENCODER_DEFAULT_IFRAME_RATIO;
+}
+
+static void golden_encode(encoded *e, int window)
+{
+    golden_encode_at(e, window ? 0 : GOLDEN_KEYINT, window ? GOLDEN_LATENCY : 0);
 }
 
 /* rpl_container_parse callback: the first 64 FRAM chunks' first payload bytes (a window's
@@ -568,13 +575,7 @@ static void test_golden_old(void **state)
         assert_int_equal(old[RPL_HEADER_FIXED_SIZE], v); /* really that version */
         assert_int_equal(old[9], 0);                     /* format 1.0 */
         encoded e;
-        g_keyint = v == 3 ? GOLDEN_KEYINT : 0;
-        g_latency = 0;
-        g_iframe_ratio = GOLDEN_IFRAME_RATIO;
-        encode(&e, 1, 2e-3);
-        g_keyint = 0;
-        g_latency = RPL_ENCODER_DEFAULT_LATENCY;
-        g_iframe_ratio = RPL_ENCODER_DEFAULT_IFRAME_RATIO;
+        golden_encode_at(&e, v == 3 ? GOLDEN_KEYINT : 0, 0);
         decodes_to_recon(&e, old, n, v == 1 ? split_one : split_random);
         free(old);
         free(path);

@@ -421,14 +421,22 @@ static int band_learned(band_search *s, uint32_t *r, int32_t *q)
  * u - pred. bench/winbasis_measure.py reads it. Not thread-safe (--threads 1), and every
  * coding of a window is written (use --window-search off, --hierarchy static, a fixed
  * --step). */
+/* The dump file named by the environment's var, opened for appending on first use into *f;
+ * NULL when var is unset or the file cannot be opened. */
+static FILE *dump_file(const char *var, FILE **f)
+{
+    const char *path = getenv(var);
+    if (path && !*f)
+        *f = fopen(path, "ab");
+    return path ? *f : NULL;
+}
+
 static void dump_band(const rpl_win_encoder *we, uint32_t b, const double *const *u,
                       size_t count, unsigned mode, unsigned kind)
 {
-    static FILE *f;
-    const char *path = getenv("RPL_WIN_DUMP");
-    if (!path)
-        return;
-    if (!f && !(f = fopen(path, "ab")))
+    static FILE *file;
+    FILE *f = dump_file("RPL_WIN_DUMP", &file);
+    if (!f)
         return;
     const uint32_t L = we->wm->len, j0 = we->m->band_start[b];
     const uint32_t head[5] = {b, (uint32_t)count, L, mode, kind};
@@ -456,11 +464,9 @@ static void dump_band(const rpl_win_encoder *we, uint32_t b, const double *const
 static void dump_values(const rpl_win_encoder *we, uint32_t b, const double *const *u,
                         size_t count, unsigned mode, unsigned kind, int32_t *const *out)
 {
-    static FILE *f;
-    const char *path = getenv("RPL_WIN_DUMP_U");
-    if (!path)
-        return;
-    if (!f && !(f = fopen(path, "ab")))
+    static FILE *file;
+    FILE *f = dump_file("RPL_WIN_DUMP_U", &file);
+    if (!f)
         return;
     const uint32_t L = we->wm->len, j0 = we->m->band_start[b];
     const uint32_t head[6] = {b, (uint32_t)count, L, mode, kind, we->m->t};
