@@ -56,7 +56,7 @@ void rpl_codec_free(rpl_codec *c)
 }
 
 static int build(rpl_codec *c, rpl_pyramid *p, const float *ref, const rpl_pyramid_params *pp,
-                 const char *what, rpl_diag *dg);
+                 rpl_topology *topo, const char *what, rpl_diag *dg);
 
 int rpl_codec_init(rpl_codec *c, const rpl_codec_config *cfg, const rpl_hierarchy *hs,
                    rpl_diag *dg)
@@ -67,6 +67,10 @@ int rpl_codec_init(rpl_codec *c, const rpl_codec_config *cfg, const rpl_hierarch
     c->mem = cfg->mem;
     c->pp = cfg->pp;
     c->ppu = cfg->ppu;
+    /* the I-frame's pyramid keeps its level topologies for the block's pyramid that follows
+     * it on the same hierarchy (rpl_codec_end_frame()): the same connectivity is not built
+     * twice */
+    c->ppu.keep_topology = c->ppu.wavelet_only;
     c->deadzone = cfg->deadzone;
     c->iframe_ratio = cfg->iframe_ratio;
     c->tangent_ratio = cfg->tangent_ratio;
@@ -92,7 +96,7 @@ int rpl_codec_init(rpl_codec *c, const rpl_codec_config *cfg, const rpl_hierarch
     }
     /* geometry-free weights: the positions (zeros) are not read; the hierarchy is validated
      * as the pyramid is built on it, before it is used */
-    if ((st = build(c, &c->pu, c->recf, &c->ppu, "the pyramid", dg)) < 0)
+    if ((st = build(c, &c->pu, c->recf, &c->ppu, NULL, "the pyramid", dg)) < 0)
         goto fail;
     if ((st = rpl_pyramid_work_init(&c->w, c->mem, &c->pu)) < 0 ||
         (cfg->keep_frames && (st = rpl_pyramid_work_add_frames(&c->w, &c->pu)) < 0) ||
@@ -125,18 +129,22 @@ fail:
     return st;
 }
 
-/* Builds pyramid p of the current hierarchy with weights from ref: with c->check, the
+/* Builds pyramid p of the current hierarchy with weights from ref, on its level topologies
+ * topo when not NULL (taken: rpl_pyramid_take_topology() of a pyramid on the same
+ * hierarchy, so the hierarchy was checked already): with c->check, the
  * hierarchy's every level is validated by the first pyramid built on it
  * (rpl_pyramid_build_checked()), so a stream's hierarchy is never used unchecked; the later
  * ones on the same hierarchy (HIER's: for the codec's life) skip the check, which depends on
  * the hierarchy alone (not on ref) and so would pass again: the same pyramid (pyramid.h),
  * the same errors, fewer instructions. Failures fill dg ("what: ..."). */
 static int build(rpl_codec *c, rpl_pyramid *p, const float *ref, const rpl_pyramid_params *pp,
-                 const char *what, rpl_diag *dg)
+                 rpl_topology *topo, const char *what, rpl_diag *dg)
 {
     const int checked = c->check && !c->cur_checked;
+    if (checked) /* not reached: topologies come from a build on the same, checked hierarchy */
+        rpl_pyramid_free_topology(c->mem, topo, c->cur->nlevels);
     int st = checked ? rpl_pyramid_build_checked(p, c->mem, c->cur, ref, pp, dg)
-                     : rpl_pyramid_build(p, c->mem, c->cur, ref, pp);
+                     : rpl_pyramid_build_from(p, c->mem, c->cur, ref, pp, topo);
     if (st >= 0 && checked) {
         c->cur_checked = 1;
         c->hs_checked |= c->cur == c->hs;
@@ -285,7 +293,7 @@ int rpl_codec_begin_block(rpl_codec *c, unsigned kind, unsigned weights,
          * and the last frame re-analysed in them predicts the next one; contexts carry over */
         switch_hierarchy(c, borrowed, taken);
         st = build(c, &c->pd, weights == RPL_WEIGHTS_REFERENCE ? c->reff : c->recf, &c->pp,
-                   "the block's pyramid", dg);
+                   NULL, "the block's pyramid", dg);
         if (st >= 0 && ((st = rpl_coef_model_rebind(&c->m, &c->pd)) < 0 ||
                         (c->window && (st = rpl_win_model_bind(&c->wm, c->cur)) < 0)))
             rpl_fail(dg, st, RPL_NOWHERE, "the coefficient model: %s", rpl_strerror(st));
@@ -302,7 +310,7 @@ int rpl_codec_begin_block(rpl_codec *c, unsigned kind, unsigned weights,
         /* v3, a later random-access block: the reference frame's weights on the block's
          * hierarchy; on HIER's (or the same own one) there is nothing to build */
         if (!c->pd.nlevels) {
-            if ((st = build(c, &c->pd, c->reff, &c->pp, "the block's pyramid", dg)) < 0)
+            if ((st = build(c, &c->pd, c->reff, &c->pp, NULL, "the block's pyramid", dg)) < 0)
                 return st;
         }
     } else if (!c->pu.nlevels) {
@@ -310,7 +318,7 @@ int rpl_codec_begin_block(rpl_codec *c, unsigned kind, unsigned weights,
          * time (memory): the last block's pd goes first, as the I-frame rebuilds it anyway
          * (a v1 / v2 random-access block, or a seek back to the first block) */
         rpl_pyramid_free(&c->pd);
-        if ((st = build(c, &c->pu, c->recf, &c->ppu, "the I-frame pyramid", dg)) < 0)
+        if ((st = build(c, &c->pu, c->recf, &c->ppu, NULL, "the I-frame pyramid", dg)) < 0)
             return st;
     }
     if (moved && ((st = rpl_coef_model_rebind(&c->m, c->pd.nlevels ? &c->pd : &c->pu)) < 0 ||
@@ -596,11 +604,13 @@ int rpl_codec_end_frame(rpl_codec *c, const double *rec, size_t *bad_vertex, rpl
         /* the block's weights from its decoded I-frame, and the prediction of the next
          * frame: this one re-analysed in them. One pyramid at a time (memory): the
          * geometry-free one goes first (a later random-access block builds it again; in v3
-         * only a seek back to the first block does) */
+         * only a seek back to the first block does), but for its level topologies: the
+         * same hierarchy's, which the block's pyramid takes instead of building them */
         memcpy(c->reff, c->recf, sizeof(float) * n3);
         rpl_pyramid_free(&c->pd);
+        rpl_topology *topo = rpl_pyramid_take_topology(&c->pu);
         rpl_pyramid_free(&c->pu);
-        int st = build(c, &c->pd, c->recf, &c->pp, "the block's pyramid", dg);
+        int st = build(c, &c->pd, c->recf, &c->pp, topo, "the block's pyramid", dg);
         if (st < 0)
             return st;
         set_reference(c);

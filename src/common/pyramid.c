@@ -18,6 +18,7 @@ void rpl_pyramid_default_params(rpl_pyramid_params *p)
     p->start = RPL_START_CLUSTER;
     p->even_first = 0;
     p->wavelet_only = 0;
+    p->keep_topology = 0;
     p->kernels_off = 0;
     rpl_relax_default_params(&p->relax);
 }
@@ -63,29 +64,59 @@ void rpl_pyramid_sizes(const rpl_pyramid *p, rpl_sizes *s)
         s->level[k] = p->sizes[k];
 }
 
+void rpl_pyramid_free_topology(rpl_mem *mem, rpl_topology *topo, uint32_t n)
+{
+    if (!topo)
+        return;
+    for (uint32_t k = 0; k < n; k++)
+        rpl_topology_free(&topo[k]);
+    rpl_free(mem, topo);
+}
+
 void rpl_pyramid_drop_topology(rpl_pyramid *p)
 {
     if (!p || !p->topo)
         return;
-    for (uint32_t k = 0; k < p->nlevels; k++)
-        rpl_topology_free(&p->topo[k]);
-    rpl_free(p->mem, p->topo);
+    rpl_pyramid_free_topology(p->mem, p->topo, p->nlevels);
     p->topo = NULL;
 }
 
-/* The build; with check set, h is validated as it goes (rpl_pyramid_build_checked()). */
-static int build(rpl_pyramid *p, rpl_mem *mem, const rpl_hierarchy *h, const float *ref,
-                 const rpl_pyramid_params *params, int check, rpl_diag *diag)
+rpl_topology *rpl_pyramid_take_topology(rpl_pyramid *p)
 {
     if (!p)
+        return NULL;
+    rpl_topology *t = p->topo;
+    p->topo = NULL;
+    return t;
+}
+
+/* The build; with check set, h is validated as it goes (rpl_pyramid_build_checked()); given
+ * (taken: NULL or h->nlevels topologies of h's levels, wavelet_only) replaces the topology
+ * builds (rpl_pyramid_build_from()). */
+static int build(rpl_pyramid *p, rpl_mem *mem, const rpl_hierarchy *h, const float *ref,
+                 const rpl_pyramid_params *params, int check, rpl_diag *diag,
+                 rpl_topology *given)
+{
+    const uint32_t ngiven = h && h->levels ? h->nlevels : 0;
+    if (!p) {
+        rpl_pyramid_free_topology(mem, given, ngiven);
         return RPL_ERR_INVALID_ARG;
+    }
     memset(p, 0, sizeof *p);
     p->mem = mem;
-    if (!h || !ref || h->nlevels < 1 || !h->levels)
+    if (!h || !ref || h->nlevels < 1 || !h->levels ||
+        (given && !(params && params->wavelet_only))) {
+        rpl_pyramid_free_topology(mem, given, ngiven);
         return RPL_ERR_INVALID_ARG;
+    }
     /* structure first: everything below indexes through parent, rep and the triangles */
-    if (check)
-        RPL_TRY(rpl_hierarchy_check_structure(h, diag));
+    if (check) {
+        const int cs = rpl_hierarchy_check_structure(h, diag);
+        if (cs < 0) {
+            rpl_pyramid_free_topology(mem, given, ngiven);
+            return cs;
+        }
+    }
     rpl_hierarchy_ref href; /* level 0's topology, which each level is checked against */
     memset(&href, 0, sizeof href);
     uint32_t n = h->nlevels;
@@ -96,13 +127,15 @@ static int build(rpl_pyramid *p, rpl_mem *mem, const rpl_hierarchy *h, const flo
     else
         rpl_pyramid_default_params(&p->params);
     const int full = !p->params.wavelet_only; /* also what editing mode and reports need */
+    const int keep = full || p->params.keep_topology; /* the levels' topologies stay in topo */
     rpl_relax_params rp = p->params.relax;
     rp.interp_only = full ? rp.interp_only : 1;
     p->max_level_verts = h->levels[0].nverts;
     p->stride = full ? 3 : 4;
     rpl_kernels_init(&p->kern, p->stride, RPL_CPU_ALL & ~p->params.kernels_off);
-    if (full) {
+    if (keep)
         p->topo = rpl_calloc(mem, n, sizeof *p->topo);
+    if (full) {
         p->relax = rpl_calloc(mem, n, sizeof *p->relax);
         p->stencil_all = rpl_calloc(mem, n, sizeof *p->stencil_all);
     }
@@ -113,7 +146,8 @@ static int build(rpl_pyramid *p, rpl_mem *mem, const rpl_hierarchy *h, const flo
     p->startp = rpl_calloc(mem, n, sizeof *p->startp);
     p->sizes = rpl_calloc(mem, n, sizeof *p->sizes);
     double *pos = NULL; /* the level's reference positions, while its rows are computed */
-    /* wavelet_only: each level's topology and rows live only while the level is built */
+    /* wavelet_only: each level's topology (unless kept) and rows live only while the level
+     * is built */
     rpl_topology tlocal;
     rpl_relax rlocal;
     memset(&tlocal, 0, sizeof tlocal);
@@ -123,15 +157,21 @@ static int build(rpl_pyramid *p, rpl_mem *mem, const rpl_hierarchy *h, const flo
         st = RPL_ERR_INVALID_ARG;
         goto fail;
     }
-    if ((full && (!p->topo || !p->relax || !p->stencil_all)) || !p->stencil || !p->odd ||
-        !p->nodd || !p->sweep || !p->startp || !p->sizes) {
+    if ((keep && !p->topo) || (full && (!p->relax || !p->stencil_all)) || !p->stencil ||
+        !p->odd || !p->nodd || !p->sweep || !p->startp || !p->sizes) {
         st = RPL_ERR_NOMEM;
         goto fail;
     }
     for (uint32_t k = 0; k < n; k++) {
         const rpl_level *L = &h->levels[k];
-        rpl_topology *T = full ? &p->topo[k] : &tlocal;
-        st = rpl_topology_build(T, mem, L->tris, L->ntris, L->nverts, NULL);
+        /* level k's topology: built, or the given one (moved into topo when kept) */
+        rpl_topology *T = keep ? &p->topo[k] : given ? &given[k] : &tlocal;
+        if (!given)
+            st = rpl_topology_build(T, mem, L->tris, L->ntris, L->nverts, NULL);
+        else if (T != &given[k]) {
+            *T = given[k];
+            memset(&given[k], 0, sizeof given[k]);
+        }
         if (st < 0)
             goto fail;
         /* a level is checked before anything is built on it (its operators, the odd set
@@ -201,7 +241,8 @@ static int build(rpl_pyramid *p, rpl_mem *mem, const rpl_hierarchy *h, const flo
         z->start = p->startp[k].start[p->startp[k].n];
         z->odd_ring = p->stencil[k].start[nodd];
         z->nm_tris = p->stencil[k].tri_start[nodd];
-        rpl_topology_free(&tlocal); /* the sweep plan reads the rows only (lower peak) */
+        if (!keep)
+            rpl_topology_free(T); /* the sweep plan reads the rows only (lower peak) */
         uint8_t *fixed = NULL;
         if (p->params.even_first) {
             fixed = rpl_alloc(mem, L->nverts ? L->nverts : 1);
@@ -226,12 +267,14 @@ static int build(rpl_pyramid *p, rpl_mem *mem, const rpl_hierarchy *h, const flo
     }
     rpl_topology_free(&tlocal);
     rpl_hierarchy_ref_free(&href);
+    rpl_pyramid_free_topology(mem, given, n); /* the coarsest level's, and the array */
     return RPL_OK;
 fail:
     rpl_relax_free(&rlocal);
     rpl_topology_free(&tlocal);
     rpl_hierarchy_ref_free(&href);
     rpl_free(mem, pos);
+    rpl_pyramid_free_topology(mem, given, n);
     rpl_pyramid_free(p);
     return st;
 }
@@ -239,14 +282,21 @@ fail:
 int rpl_pyramid_build(rpl_pyramid *p, rpl_mem *mem, const rpl_hierarchy *h, const float *ref,
                       const rpl_pyramid_params *params)
 {
-    return build(p, mem, h, ref, params, 0, NULL);
+    return build(p, mem, h, ref, params, 0, NULL, NULL);
+}
+
+int rpl_pyramid_build_from(rpl_pyramid *p, rpl_mem *mem, const rpl_hierarchy *h,
+                           const float *ref, const rpl_pyramid_params *params,
+                           rpl_topology *topo)
+{
+    return build(p, mem, h, ref, params, 0, NULL, topo);
 }
 
 int rpl_pyramid_build_checked(rpl_pyramid *p, rpl_mem *mem, const rpl_hierarchy *h,
                               const float *ref, const rpl_pyramid_params *params,
                               rpl_diag *diag)
 {
-    return build(p, mem, h, ref, params, 1, diag);
+    return build(p, mem, h, ref, params, 1, diag, NULL);
 }
 
 /* Details carried by level k (k < n) in mode. */

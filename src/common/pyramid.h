@@ -84,6 +84,11 @@ typedef struct rpl_pyramid_params {
                                  stencil_all are NULL, and editing mode must not be used) and
                                  the padded layout (see Layout). Not a stream parameter: the
                                  same bits either way. */
+    uint8_t keep_topology;  /**< wavelet_only: 1 keeps each level's topology (topo) after
+                                 the build, for rpl_pyramid_take_topology() and a later
+                                 build on the same hierarchy (rpl_pyramid_build_from()):
+                                 the codec's I-frame pyramid, whose topologies the block's
+                                 pyramid takes. Not a stream parameter: the same bits. */
     uint32_t kernels_off;   /**< kernel sets (RPL_CPU_*, common/kernels.h) not to use: 0
                                  (default) the best this CPU has, RPL_CPU_ALL the C reference
                                  only. The same bits either way (tests compare them). */
@@ -98,7 +103,9 @@ typedef struct rpl_pyramid {
     uint32_t nlevels;
     rpl_pyramid_params params;
     rpl_topology *topo;         /**< nlevels: each level's topology (over its tris); NULL with
-                                     wavelet_only or after rpl_pyramid_drop_topology() */
+                                     wavelet_only (unless keep_topology), after
+                                     rpl_pyramid_drop_topology() or
+                                     rpl_pyramid_take_topology() */
     rpl_relax *relax;           /**< nlevels - 1: rows of levels 0 .. n-1 (the fine mesh of
                                      each subdivision step); NULL with wavelet_only */
     rpl_frame_stencil *stencil; /**< nlevels - 1: frame stencils of the odd vertices of levels
@@ -138,6 +145,29 @@ int rpl_pyramid_build_checked(rpl_pyramid *p, rpl_mem *mem, const rpl_hierarchy 
                               const float *ref, const rpl_pyramid_params *params,
                               rpl_diag *diag);
 
+/** rpl_pyramid_build() of a wavelet_only pyramid on the level topologies topo (NULL: built
+ * here, as rpl_pyramid_build()): what rpl_pyramid_take_topology() returned from a pyramid on
+ * the same hierarchy h, unchanged since, so exactly the topologies the build would make (a
+ * topology depends on its level's triangles alone): the same pyramid, without nlevels
+ * topology builds. topo is taken whatever the outcome: each level's is freed once that level
+ * is built (as the build frees its own: the peak is the coarser levels' topologies above
+ * rpl_pyramid_build()'s, less a topology build's scratch; src/decode/memory.c), or kept in p
+ * with params->keep_topology, and the array at the end. RPL_ERR_INVALID_ARG also when
+ * params is not wavelet_only. */
+int rpl_pyramid_build_from(rpl_pyramid *p, rpl_mem *mem, const rpl_hierarchy *h,
+                           const float *ref, const rpl_pyramid_params *params,
+                           rpl_topology *topo);
+
+/** The level topologies of p (nlevels of them, allocated from p->mem, which the caller now
+ * owns: rpl_pyramid_build_from() takes them, or rpl_pyramid_free_topology() frees them);
+ * p->topo becomes NULL (p stays usable: analysis and synthesis do not read them). NULL when
+ * p keeps none. */
+rpl_topology *rpl_pyramid_take_topology(rpl_pyramid *p);
+
+/** Frees n level topologies from mem as rpl_pyramid_take_topology() returned them, and the
+ * array; NULL is ignored. */
+void rpl_pyramid_free_topology(rpl_mem *mem, rpl_topology *topo, uint32_t n);
+
 /** Frees what p owns and zeroes it; NULL is ignored. */
 void rpl_pyramid_free(rpl_pyramid *p);
 
@@ -147,7 +177,7 @@ void rpl_pyramid_sizes(const rpl_pyramid *p, rpl_sizes *s);
 
 /** Frees the per-level topologies (p->topo becomes NULL): analysis and synthesis do not use
  * them (the relaxation rows and the frame stencils hold what they need), only reports do.
- * (wavelet_only pyramids, the codec's, never keep them: then a no-op.) */
+ * (wavelet_only pyramids keep them only with keep_topology: else a no-op.) */
 void rpl_pyramid_drop_topology(rpl_pyramid *p);
 
 /** Number of 3-vector coefficients of one frame in mode. */

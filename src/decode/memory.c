@@ -94,12 +94,21 @@ static counts level_counts(const rpl_mem_levels *h, uint32_t k)
     return c;
 }
 
-/* rpl_topology_build() while it runs (its scratch included). */
-static uint64_t topology(const counts *c)
+/* A built topology (rpl_topology_build(): its starts, triangle edges and components, flags,
+ * vertex-triangle lists, edges, their triangle counts, rings, and the boundary loops: at
+ * most an edge each). */
+static uint64_t topology_kept(const counts *c)
 {
     const uint64_t nv = c->nv, nt = c->nt, E = c->E;
-    return A(20 * nv) + 3 * A(4 * (nv + 1)) + A(12 * nt) + A(4 * nt) + A(nv) + A(12 * nt) +
-           A(8 * E) + A(4 * E) + A(8 * E) + A(4 * E) + A(E) + A(4 * (E + 1)) + A(4 * E);
+    return 3 * A(4 * (nv + 1)) + A(12 * nt) + A(4 * nt) + A(nv) + A(12 * nt) + A(8 * E) +
+           A(4 * E) + A(8 * E) + A(4 * (E + 1)) + A(4 * E);
+}
+
+/* rpl_topology_build() while it runs: the topology and its scratch (5 words per vertex; a
+ * word and a byte per edge). */
+static uint64_t topology(const counts *c)
+{
+    return topology_kept(c) + A(20 * c->nv) + A(4 * c->E) + A(c->E);
 }
 
 /* The relaxation rows of the odd vertices (rpl_relax_build_some, interp rows only) with n
@@ -190,26 +199,59 @@ static uint64_t pyramid_steady(const rpl_mem_levels *h)
     return b;
 }
 
-/* The build's peak: the levels built so far, and level k's topology with its operators'
- * phases (rows from the reference positions; start rows; stencils; the topology freed,
- * the sweep plan), as pyramid.c runs them. With checked, the hierarchy check's reference
- * (the first pyramid on a hierarchy checks it; the later ones on it do not: codec_state.c). */
-static uint64_t pyramid_peak(const rpl_mem_levels *h, int checked)
+/* The level topologies a pyramid keeps (keep_topology: the codec's I-frame pyramid, for
+ * the block's pyramid to take), with their array. */
+static uint64_t topologies_kept(const rpl_mem_levels *h)
 {
-    uint64_t done = pyramid_top(h->nlevels) + (checked ? A(h->nverts[0]) : 0), peak = 0;
+    uint64_t b = A(h->nlevels * sizeof(rpl_topology));
     for (uint32_t k = 0; k < h->nlevels; k++) {
         counts c = level_counts(h, k);
+        b += topology_kept(&c);
+    }
+    return b;
+}
+
+/* How a pyramid's build gets its level topologies (codec_state.c): */
+enum {
+    TOPO_BUILT, /* built and freed level by level (rpl_pyramid_build()) */
+    TOPO_KEPT,  /* built and kept (keep_topology: the I-frame pyramid) */
+    TOPO_GIVEN, /* a kept pyramid's, taken: each freed once its level is built, the array
+                   at the end (rpl_pyramid_build_from(): the block's pyramid) */
+};
+
+/* The build's peak: the levels built so far, and level k's topology with its operators'
+ * phases (rows from the reference positions; start rows; stencils; the topology freed
+ * unless kept, the sweep plan), as pyramid.c runs them; given topologies: the levels' not
+ * yet built held from the start, none built. With checked, the hierarchy check's reference
+ * (the first pyramid on a hierarchy checks it; the later ones on it do not: codec_state.c). */
+static uint64_t pyramid_peak(const rpl_mem_levels *h, int checked, int topo)
+{
+    uint64_t done = pyramid_top(h->nlevels) + (checked ? A(h->nverts[0]) : 0), peak = 0;
+    if (topo != TOPO_BUILT) /* the kept array, or the given one with every level's */
+        done += topo == TOPO_KEPT ? A(h->nlevels * sizeof(rpl_topology)) : topologies_kept(h);
+    for (uint32_t k = 0; k < h->nlevels; k++) {
+        counts c = level_counts(h, k);
+        /* level k's topology while its operators are built: built (with the scratch) or
+         * given (counted in done until freed) */
+        const uint64_t t = topo == TOPO_GIVEN ? 0 : topology(&c);
+        const uint64_t kept = topology_kept(&c);
         if (k + 1 == h->nlevels) {
-            peak = max64(peak, done + topology(&c));
+            peak = max64(peak, done + t);
+            done += topo == TOPO_KEPT ? kept : 0;
             break;
         }
         const uint64_t rows = relax_rows(&c, c.Rw), sp = start_plan(&c), st = stencil(&c);
         uint64_t r = A(24 * c.nv) + A(c.nv) + relax_peak(&c);
         uint64_t s = rows + sp + start_scratch(&c);
         uint64_t f = rows + sp + st + stencil_scratch(&c);
-        uint64_t w = rows + sp + st + A(c.nv) + sweep_scratch(&c) + sweep_plan(&c);
-        peak = max64(peak, done + A(4 * c.nodd) + max64(topology(&c) + max64(r, max64(s, f)), w));
-        done += pyramid_level(&c);
+        const uint64_t w = rows + sp + st + A(c.nv) + sweep_scratch(&c) + sweep_plan(&c);
+        peak = max64(peak, done + A(4 * c.nodd) + t + max64(r, max64(s, f)));
+        /* the sweep plan's phase: the topology freed first, unless kept */
+        if (topo == TOPO_GIVEN)
+            done -= kept;
+        const uint64_t after = topo == TOPO_KEPT ? kept : 0;
+        peak = max64(peak, done + after + A(4 * c.nodd) + w);
+        done += after + pyramid_level(&c);
     }
     return max64(peak, done);
 }
@@ -395,12 +437,23 @@ static uint64_t steady(const rpl_mem_stream *s, const rpl_mem_levels *h)
            (h->nlevels > 1 ? A(12 * (uint64_t)h->nverts[1]) : 0);
 }
 
-/* A pyramid's build on hierarchy p (checked: the first on it), and the coefficient model's
- * rebinding to it. */
-static uint64_t pyramid_phase(const rpl_mem_stream *s, const rpl_mem_levels *p, int checked)
+/* A pyramid's build on hierarchy p (checked: the first on it; topo: how it gets its
+ * topologies), and the coefficient model's rebinding to it (with the kept topologies: the
+ * I-frame's decode in it, until the block's pyramid takes them). */
+static uint64_t pyramid_phase(const rpl_mem_stream *s, const rpl_mem_levels *p, int checked,
+                              int topo)
 {
-    return max64(pyramid_peak(p, checked),
-                 pyramid_steady(p) + max64(coef_scratch(s->vertices), win_bind(s, p)));
+    return max64(pyramid_peak(p, checked, topo),
+                 pyramid_steady(p) + (topo == TOPO_KEPT ? topologies_kept(p) : 0) +
+                     max64(coef_scratch(s->vertices), win_bind(s, p)));
+}
+
+/* Every later pyramid on hierarchy p (checked: the first on it): an I-frame's, which keeps
+ * its topologies (above a built one's: a v3 block's, a seamless one's), and the block's
+ * pyramid that takes them (never checked: the I-frame's was). */
+static uint64_t pyramid_phases(const rpl_mem_stream *s, const rpl_mem_levels *p, int checked)
+{
+    return max64(pyramid_phase(s, p, checked, TOPO_KEPT), pyramid_phase(s, p, 0, TOPO_GIVEN));
 }
 
 /* The triangle counts the decoder can bound while it reads a hierarchy: level k's by level
@@ -428,8 +481,8 @@ uint64_t rpl_mem_peak(const rpl_mem_stream *s, const rpl_mem_levels *h, const rp
     uint64_t peak = rpl_mem_decoder(s) + mesh_read(s);
     tris_by_previous(&b, h);
     peak = max64(peak, base(s) + hierarchy(&b) + hier_read_scratch(s));
-    peak = max64(peak, base(s) + hierarchy(h) + 2 * A(12 * V) + pyramid_peak(h, 1));
-    peak = max64(peak, steady(s, h) + pyramid_phase(s, h, 0)); /* HIER's, checked already */
+    peak = max64(peak, base(s) + hierarchy(h) + 2 * A(12 * V) + pyramid_peak(h, 1, TOPO_KEPT));
+    peak = max64(peak, steady(s, h) + pyramid_phases(s, h, 0)); /* HIER's, checked already */
     if (blk) {
         /* a block hierarchy being read (own) or decoded (a transition from the current
          * one), as the decoder checks them (rpl_mem_reading, rpl_mem_transition), then its
@@ -442,7 +495,7 @@ uint64_t rpl_mem_peak(const rpl_mem_stream *s, const rpl_mem_levels *h, const rp
             sb.hier_form = RPL_MEM_HIER_ANY;
         peak = max64(peak, st + hierarchy(&b) + hier_read_scratch(&sb));
         peak = max64(peak, rpl_mem_transition(s, h, blk, &b));
-        peak = max64(peak, st + hierarchy(blk) + pyramid_phase(s, blk, 1));
+        peak = max64(peak, st + hierarchy(blk) + pyramid_phases(s, blk, 1));
     }
     return peak;
 }
