@@ -180,6 +180,8 @@ static int build(rpl_pyramid *p, rpl_mem *mem, const rpl_hierarchy *h, const flo
             goto fail;
         if (check && (st = rpl_hierarchy_check_level(h, k, T, &href, diag)) < 0)
             goto fail;
+        if (keep && !full)
+            rpl_topology_drop_loops(T); /* kept for the operators only (memory) */
         rpl_level_sizes *z = &p->sizes[k];
         z->nverts = L->nverts;
         z->ntris = L->ntris;

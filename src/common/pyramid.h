@@ -84,8 +84,10 @@ typedef struct rpl_pyramid_params {
                                  stencil_all are NULL, and editing mode must not be used) and
                                  the padded layout (see Layout). Not a stream parameter: the
                                  same bits either way. */
-    uint8_t keep_topology;  /**< wavelet_only: 1 keeps each level's topology (topo) after
-                                 the build, for rpl_pyramid_take_topology() and a later
+    uint8_t keep_topology;  /**< wavelet_only: 1 keeps each level's topology (topo; its
+                                 loops and components dropped once checked:
+                                 rpl_topology_drop_loops()) after the build, for
+                                 rpl_pyramid_take_topology() and a later
                                  build on the same hierarchy (rpl_pyramid_build_from()):
                                  the codec's I-frame pyramid, whose topologies the block's
                                  pyramid takes. Not a stream parameter: the same bits. */

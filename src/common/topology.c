@@ -82,6 +82,16 @@ void rpl_topology_free(rpl_topology *t)
     memset(t, 0, sizeof *t);
 }
 
+void rpl_topology_drop_loops(rpl_topology *t)
+{
+    if (!t)
+        return;
+    rpl_free(t->mem, t->loop_start);
+    rpl_free(t->mem, t->loop_verts);
+    rpl_free(t->mem, t->tri_component);
+    t->loop_start = t->loop_verts = t->tri_component = NULL;
+}
+
 uint32_t rpl_topology_find_edge(const rpl_topology *t, uint32_t a, uint32_t b)
 {
     if (!t || a >= t->nverts || b >= t->nverts || a == b)

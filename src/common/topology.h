@@ -129,6 +129,12 @@ int rpl_topology_build(rpl_topology *t, rpl_mem *mem, const uint32_t *tris, uint
 /** Frees everything t owns and zeroes it; NULL is ignored. */
 void rpl_topology_free(rpl_topology *t);
 
+/** Frees t's boundary loops and components (loop_start, loop_verts and tri_component become
+ * NULL; nloops, ncomponents and the report keep their counts): what only reports and the
+ * hierarchy's checks read, not the operators built on a topology (relaxation rows, start
+ * plans, frame stencils). For a topology kept for later builds (memory). NULL is ignored. */
+void rpl_topology_drop_loops(rpl_topology *t);
+
 /** The edge id of the undirected edge {a, b}, or UINT32_MAX when there is none (binary
  * search in the bucket of min(a, b)). */
 uint32_t rpl_topology_find_edge(const rpl_topology *t, uint32_t a, uint32_t b);

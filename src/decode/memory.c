@@ -94,21 +94,23 @@ static counts level_counts(const rpl_mem_levels *h, uint32_t k)
     return c;
 }
 
-/* A built topology (rpl_topology_build(): its starts, triangle edges and components, flags,
- * vertex-triangle lists, edges, their triangle counts, rings, and the boundary loops: at
- * most an edge each). */
+/* A topology kept for later builds (rpl_topology_build() less rpl_topology_drop_loops():
+ * its starts, triangle edges, flags, vertex-triangle lists, edges, their triangle counts,
+ * rings). */
 static uint64_t topology_kept(const counts *c)
 {
     const uint64_t nv = c->nv, nt = c->nt, E = c->E;
-    return 3 * A(4 * (nv + 1)) + A(12 * nt) + A(4 * nt) + A(nv) + A(12 * nt) + A(8 * E) +
-           A(4 * E) + A(8 * E) + A(4 * (E + 1)) + A(4 * E);
+    return 3 * A(4 * (nv + 1)) + A(12 * nt) + A(nv) + A(12 * nt) + A(8 * E) + A(4 * E) +
+           A(8 * E);
 }
 
-/* rpl_topology_build() while it runs: the topology and its scratch (5 words per vertex; a
- * word and a byte per edge). */
+/* rpl_topology_build() while it runs: that, the components, the boundary loops (at most an
+ * edge each) and the scratch (5 words per vertex; a word and a byte per edge). */
 static uint64_t topology(const counts *c)
 {
-    return topology_kept(c) + A(20 * c->nv) + A(4 * c->E) + A(c->E);
+    const uint64_t E = c->E;
+    return topology_kept(c) + A(4 * c->nt) + A(4 * (E + 1)) + A(4 * E) + A(20 * c->nv) +
+           A(4 * E) + A(E);
 }
 
 /* The relaxation rows of the odd vertices (rpl_relax_build_some, interp rows only) with n
@@ -231,10 +233,16 @@ static uint64_t pyramid_peak(const rpl_mem_levels *h, int checked, int topo)
         done += topo == TOPO_KEPT ? A(h->nlevels * sizeof(rpl_topology)) : topologies_kept(h);
     for (uint32_t k = 0; k < h->nlevels; k++) {
         counts c = level_counts(h, k);
-        /* level k's topology while its operators are built: built (with the scratch) or
+        /* level k's topology while its operators are built: built (with the scratch), built
+         * and kept (its build's peak; then without the scratch, loops and components) or
          * given (counted in done until freed) */
-        const uint64_t t = topo == TOPO_GIVEN ? 0 : topology(&c);
         const uint64_t kept = topology_kept(&c);
+        uint64_t t = topology(&c);
+        if (topo != TOPO_BUILT) {
+            if (topo == TOPO_KEPT)
+                peak = max64(peak, done + t);
+            t = topo == TOPO_KEPT ? kept : 0;
+        }
         if (k + 1 == h->nlevels) {
             peak = max64(peak, done + t);
             done += topo == TOPO_KEPT ? kept : 0;
