@@ -369,6 +369,116 @@ static void test_wavelet_only_same_bits(void **state)
     }
 }
 
+/* The codec's two pyramids on one hierarchy (codec_state.c): the I-frame's (geometry-free,
+ * checked, keep_topology) keeps every level's topology, without its loops and components,
+ * and the block's pyramid built on them (rpl_pyramid_build_from()) is the one
+ * rpl_pyramid_build() makes: the same counts, odd lists, rows' plans and bits (the closed
+ * loop and synthesis of a later frame), on a mesh with a boundary and on two components;
+ * the taken topologies are the ones a build makes. A build_from that fails still frees
+ * what it was given (the sanitizer's leak check). */
+static void test_taken_topology_same_pyramid(void **state)
+{
+    (void)state;
+    for (int which = 0; which < 2; which++) {
+        rpl_anim a;
+        int st = which == 0 ? synth_grid(&a, 19, 13, 3) : synth_two_components(&a, 10, 3);
+        assert_int_equal(st, RPL_OK);
+        rpl_decimate_params dp;
+        rpl_decimate_default_params(&dp);
+        dp.min_vertices = 8;
+        rpl_hierarchy h;
+        assert_int_equal(rpl_decimate(&h, a.mesh.tris, a.mesh.ntris, a.mesh.nverts, a.frames,
+                                      &dp, NULL, NULL), RPL_OK);
+        assert_true(h.nlevels >= 3);
+        const uint32_t nv = a.mesh.nverts, n = h.nlevels;
+        rpl_pyramid_params pu_par, pd_par;
+        rpl_pyramid_default_params(&pd_par);
+        pd_par.wavelet_only = 1;
+        pd_par.relax.rule = RPL_RELAX_BILATERAL;
+        pu_par = pd_par;
+        pu_par.relax.rule = RPL_RELAX_UNIFORM;
+        pu_par.keep_topology = 1;
+        float *zeros = calloc(3 * (size_t)nv, sizeof(float));
+        assert_non_null(zeros);
+        rpl_diag d;
+        rpl_diag_clear(&d);
+        rpl_pyramid pu, pd, ref;
+        assert_int_equal(rpl_pyramid_build_checked(&pu, NULL, &h, zeros, &pu_par, &d), RPL_OK);
+        assert_non_null(pu.topo);
+        for (uint32_t k = 0; k < n; k++) {
+            rpl_topology t;
+            assert_int_equal(rpl_topology_build(&t, NULL, h.levels[k].tris, h.levels[k].ntris,
+                                                h.levels[k].nverts, NULL), RPL_OK);
+            const rpl_topology *u = &pu.topo[k];
+            assert_null(u->loop_start);
+            assert_null(u->tri_component);
+            assert_int_equal(u->nedges, t.nedges);
+            assert_memory_equal(u->ring_start, t.ring_start, 4 * ((size_t)t.nverts + 1));
+            assert_memory_equal(u->ring, t.ring, 8 * (size_t)t.nedges);
+            assert_memory_equal(u->edge_v, t.edge_v, 8 * (size_t)t.nedges);
+            assert_memory_equal(u->tri_edge, t.tri_edge, 12 * (size_t)t.ntris);
+            assert_memory_equal(u->vflags, t.vflags, t.nverts);
+            rpl_topology_free(&t);
+        }
+        rpl_topology *topo = rpl_pyramid_take_topology(&pu);
+        assert_non_null(topo);
+        assert_null(pu.topo);
+        assert_null(rpl_pyramid_take_topology(&pu));
+        rpl_pyramid_free(&pu);
+        const float *x1 = a.frames + 3 * (size_t)nv; /* the block's weights: frame 1 */
+        assert_int_equal(rpl_pyramid_build_from(&pd, NULL, &h, x1, &pd_par, topo), RPL_OK);
+        assert_null(pd.topo);
+        assert_int_equal(rpl_pyramid_build(&ref, NULL, &h, x1, &pd_par), RPL_OK);
+        rpl_sizes z1, z2;
+        memset(&z1, 0, sizeof z1);
+        memset(&z2, 0, sizeof z2);
+        rpl_pyramid_sizes(&pd, &z1);
+        rpl_pyramid_sizes(&ref, &z2);
+        assert_memory_equal(&z1, &z2, sizeof z1);
+        for (uint32_t k = 0; k + 1 < n; k++) {
+            assert_int_equal(pd.nodd[k], ref.nodd[k]);
+            assert_memory_equal(pd.odd[k], ref.odd[k], 4 * (size_t)ref.nodd[k]);
+        }
+        rpl_pyramid_work w1, w2;
+        assert_int_equal(rpl_pyramid_work_init(&w1, NULL, &pd), RPL_OK);
+        assert_int_equal(rpl_pyramid_work_init(&w2, NULL, &ref), RPL_OK);
+        const size_t nc = rpl_pyramid_ncoef(&ref, RPL_MODE_WAVELET);
+        int32_t *q1 = malloc(sizeof(int32_t) * 3 * nc), *q2 = malloc(sizeof(int32_t) * 3 * nc);
+        double *o1 = malloc(sizeof(double) * 3 * nv), *o2 = malloc(sizeof(double) * 3 * nv);
+        assert_true(q1 && q2 && o1 && o2 && n <= 64);
+        double steps[64];
+        for (uint32_t k = 0; k + 1 < n; k++)
+            steps[k] = 1e-3 * (double)(k + 1);
+        rpl_quantizer q = {.coarse_step = 1e-3, .step = steps, .tangent_ratio = 1.5};
+        const float *x2 = a.frames + 6 * (size_t)nv;
+        rpl_pyramid_analyze_quantized(&pd, &w1, &q, 0.2, x2, q1, o1);
+        rpl_pyramid_analyze_quantized(&ref, &w2, &q, 0.2, x2, q2, o2);
+        assert_memory_equal(q1, q2, sizeof(int32_t) * 3 * nc);
+        assert_memory_equal(o1, o2, sizeof(double) * 3 * nv);
+        rpl_pyramid_synthesize_quantized(&pd, &w1, &q, q1, o1);
+        assert_memory_equal(o1, o2, sizeof(double) * 3 * nv);
+        free(q1);
+        free(q2);
+        free(o1);
+        free(o2);
+        rpl_pyramid_work_free(&w1);
+        rpl_pyramid_work_free(&w2);
+        rpl_pyramid_free(&pd);
+        /* a refused build_from frees what it was given */
+        assert_int_equal(rpl_pyramid_build_checked(&pu, NULL, &h, zeros, &pu_par, &d), RPL_OK);
+        topo = rpl_pyramid_take_topology(&pu);
+        rpl_pyramid_free(&pu);
+        rpl_pyramid_params full;
+        rpl_pyramid_default_params(&full);
+        assert_int_equal(rpl_pyramid_build_from(&pd, NULL, &h, x1, &full, topo),
+                         RPL_ERR_INVALID_ARG);
+        free(zeros);
+        rpl_pyramid_free(&ref);
+        rpl_hierarchy_free(&h);
+        rpl_anim_free(&a);
+    }
+}
+
 /* The wave schedule of the sweeps (common/sweep.h) gives exactly the sequential sweeps' bits,
  * for every start mode, relaxation step, rule and summation order (even_first), on meshes with boundaries, closed meshes
  * and two components; a later frame (other geometry than the weights') too. */
@@ -881,6 +991,7 @@ int main(void)
         cmocka_unit_test(test_sweep_plan_empty_rows),
         cmocka_unit_test(test_propagate_long_chains),
         cmocka_unit_test(test_wavelet_only_same_bits),
+        cmocka_unit_test(test_taken_topology_same_pyramid),
         cmocka_unit_test(test_start_modes),
         cmocka_unit_test(test_canonical_frames),
         cmocka_unit_test(test_quantized_closed_loop),
