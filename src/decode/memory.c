@@ -456,12 +456,14 @@ static uint64_t pyramid_phase(const rpl_mem_stream *s, const rpl_mem_levels *p, 
                      max64(coef_scratch(s->vertices), win_bind(s, p)));
 }
 
-/* Every later pyramid on hierarchy p (checked: the first on it): an I-frame's, which keeps
- * its topologies (above a built one's: a v3 block's, a seamless one's), and the block's
- * pyramid that takes them (never checked: the I-frame's was). */
+/* Every later pyramid on hierarchy p (checked: the first on it): one that builds its
+ * topologies (a v3 block's, a seamless one's), an I-frame's, which keeps them, and the
+ * block's pyramid that takes them (never checked: the I-frame's was). */
 static uint64_t pyramid_phases(const rpl_mem_stream *s, const rpl_mem_levels *p, int checked)
 {
-    return max64(pyramid_phase(s, p, checked, TOPO_KEPT), pyramid_phase(s, p, 0, TOPO_GIVEN));
+    return max64(max64(pyramid_phase(s, p, checked, TOPO_BUILT),
+                       pyramid_phase(s, p, checked, TOPO_KEPT)),
+                 pyramid_phase(s, p, 0, TOPO_GIVEN));
 }
 
 /* The triangle counts the decoder can bound while it reads a hierarchy: level k's by level
