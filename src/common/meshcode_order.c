@@ -35,6 +35,21 @@ static void rotated(const uint32_t *lt, uint32_t c, uint32_t out[3])
     out[2] = t[prev[c % 3]];
 }
 
+_Static_assert(ORDER_RECENT <= 32, "a bit of mc_code_order()'s live per recent entry");
+
+/* The lowest set bit of m != 0. */
+static inline unsigned lowest_bit(uint32_t m)
+{
+#if defined(__GNUC__) || defined(__clang__)
+    return (unsigned)__builtin_ctz(m);
+#else
+    unsigned k = 0;
+    while (!(m >> k & 1))
+        k++;
+    return k;
+#endif
+}
+
 /* A directed edge a -> b as one key. */
 static inline uint64_t dir_edge(uint32_t a, uint32_t b)
 {
@@ -50,8 +65,9 @@ static void reversed_edges(const uint32_t *P, uint64_t e[3])
     e[2] = dir_edge(P[0], P[2]);
 }
 
-/* 0 when rotation (a, b, c) shares an edge with P, reversed (a neighbour), else 1; pe is
- * reversed_edges(P), NULL without a previous triangle. */
+/* 0 when triangle r (its three corners in any rotation: the same directed edges) shares an
+ * edge with P, reversed (a neighbour), else 1; pe is reversed_edges(P), NULL without a
+ * previous triangle. */
 static unsigned order_key(const uint32_t *r, const uint64_t *pe)
 {
     if (!pe)
@@ -96,7 +112,10 @@ int mc_code_order(mc_state *s, const uint32_t *lt)
             uint32_t k = s->tsrc[t] % 3;
             t2i[s->tsrc[t] / 3] = 3 * t + (3 - k) % 3;
         }
-    uint32_t recent[ORDER_RECENT], nrec = 0, minl = 0, maxseen = 0;
+    /* recent first corners, most recent first; bit k of live: recent[k] has triangles left
+     * (a count changes only for the corners of the triangle placed, which then move to the
+     * front with their new bit), so the candidates skip the others without reading them */
+    uint32_t recent[ORDER_RECENT], nrec = 0, minl = 0, maxseen = 0, live = 0;
     const uint32_t *P = NULL;
     for (uint32_t i = 0; i < T; i++) {
         if (io_failed(s)) {
@@ -128,9 +147,9 @@ int mc_code_order(mc_state *s, const uint32_t *lt)
             o.stamp[v] = i + 1; /* listed for triangle i */
             cand[n++] = v;
         }
-        for (uint32_t k = 0; k < nrec && n < ORDER_CANDS; k++) { /* recent: all below V */
-            uint32_t v = recent[k];
-            if (!o.count[v] || o.stamp[v] == i + 1)
+        for (uint32_t m = live; m && n < ORDER_CANDS; m &= m - 1) { /* recent: all below V */
+            uint32_t v = recent[lowest_bit(m)];
+            if (o.stamp[v] == i + 1)
                 continue;
             o.stamp[v] = i + 1;
             cand[n++] = v;
@@ -158,9 +177,7 @@ int mc_code_order(mc_state *s, const uint32_t *lt)
         if (P)
             reversed_edges(P, pe);
         for (uint32_t c = o.head[v0]; c != NONE && no < ORDER_OPTS; c = o.next[c]) {
-            uint32_t r[3];
-            rotated(lt, c, r);
-            uint32_t kk = order_key(r, P ? pe : NULL), m = no++;
+            uint32_t kk = order_key(lt + (c - c % 3), P ? pe : NULL), m = no++;
             while (m > 0 && key[m - 1] > kk) {
                 opt[m] = opt[m - 1];
                 key[m] = key[m - 1];
@@ -212,6 +229,11 @@ int mc_code_order(mc_state *s, const uint32_t *lt)
             o.inrec[v] = 1;
             memmove(recent + 1, recent, sizeof *recent * m);
             recent[0] = v;
+            /* the bits below m move up with their entries, m's (v's old slot, the dropped
+             * vertex's or an empty one) goes, v's is its count's */
+            const uint64_t below = ((uint64_t)1 << m) - 1;
+            live = (uint32_t)((live & ~((below << 1) | 1)) | (live & below) << 1 |
+                              (o.count[v] != 0));
             if (v > maxseen)
                 maxseen = v;
         }
