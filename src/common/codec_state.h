@@ -66,7 +66,10 @@
  * same hierarchy rebuilds only pd); allocation happens in rpl_codec_init() (with windows the
  * window buffer, 12 bytes per coefficient and frame of W, or with lookahead two stores of
  * that size and two frames' rows; the window model), at block starts and after I-frames
- * (pd), never for a P-frame.
+ * (pd), never for a P-frame. pu keeps its level topologies (keep_topology) until the block's
+ * pyramid built after its I-frame takes them (rpl_pyramid_build_from()): each level's
+ * connectivity is built once per I-frame in pu, not twice, for the coarser levels'
+ * topologies held across the I-frame and pd's build (src/decode/memory.c counts them).
  *
  * Threads: a state is used by one thread at a time.
  */
