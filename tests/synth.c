@@ -174,3 +174,65 @@ int synth_two_components(rpl_anim *a, unsigned n, unsigned nframes)
     rpl_anim_free(&s);
     return st;
 }
+
+int synth_riders(rpl_anim *a, unsigned nlat, unsigned nlon, unsigned nriders, unsigned nframes)
+{
+    if (!a || nlat < 2 || nlon < 3 || nriders < 1 || nframes < 1)
+        return RPL_ERR_INVALID_ARG;
+    rpl_anim s;
+    int st = synth_sphere(&s, nlat, nlon, nframes);
+    if (st)
+        return st;
+    const uint32_t sv = s.mesh.nverts, nv = sv + 4 * nriders, nt = s.mesh.ntris + 4 * nriders;
+    if (nriders > sv - 2) {
+        rpl_anim_free(&s);
+        return RPL_ERR_INVALID_ARG;
+    }
+    st = alloc_anim(a, nv, nt, nframes, 0);
+    if (st) {
+        rpl_anim_free(&s);
+        return st;
+    }
+    memcpy(a->mesh.tris, s.mesh.tris, sizeof(uint32_t) * 3 * s.mesh.ntris);
+    /* each rider a closed tetrahedron (4 faces, outward or not: the codec does not care) */
+    static const uint32_t tet[4][3] = {{0, 2, 1}, {0, 1, 3}, {1, 2, 3}, {0, 3, 2}};
+    for (unsigned k = 0; k < nriders; k++)
+        for (unsigned f = 0; f < 4; f++)
+            for (unsigned e = 0; e < 3; e++)
+                a->mesh.tris[3 * (s.mesh.ntris + 4 * k + f) + e] = sv + 4 * k + tet[f][e];
+    for (unsigned f = 0; f < nframes; f++) {
+        const double tt = nframes > 1 ? (double)f / (nframes - 1) : 0.0;
+        /* the whole body travels a curve and turns about z: the riders follow it */
+        const double ang = 1.2 * tt, ca = cos(ang), sa = sin(ang);
+        const double ox = 3.0 * tt, oy = 1.5 * sin(PI * tt), oz = 0.5 * tt * tt;
+        const float *q = s.frames + (size_t)3 * sv * f;
+        float *p = a->frames + (size_t)3 * nv * f;
+        double body[3];
+        for (uint32_t v = 0; v < nv; v++) {
+            double x, y, z;
+            if (v < sv) {
+                x = q[3 * v], y = q[3 * v + 1], z = q[3 * v + 2];
+            } else {
+                /* rider k sits on sphere vertex 1 + k * (sv - 2) / nriders, its corners a
+                 * small tetrahedron just outside, wobbling a little on its own */
+                const uint32_t k = (v - sv) / 4, c = (v - sv) % 4;
+                const uint32_t on = 1 + (uint32_t)((uint64_t)k * (sv - 2) / nriders);
+                for (int i = 0; i < 3; i++)
+                    body[i] = q[3 * on + i];
+                const double r = sqrt(body[0] * body[0] + body[1] * body[1] + body[2] * body[2]);
+                const double out = 1.0 + 0.08 / (r > 0 ? r : 1);
+                static const double corner[4][3] = {{1, 1, 1}, {1, -1, -1}, {-1, 1, -1},
+                                                    {-1, -1, 1}};
+                const double w = 0.01 * sin(2 * PI * tt * 2 + k);
+                x = body[0] * out + 0.04 * corner[c][0] + w;
+                y = body[1] * out + 0.04 * corner[c][1];
+                z = body[2] * out + 0.04 * corner[c][2] - w;
+            }
+            p[3 * v] = (float)(ca * x - sa * y + ox);
+            p[3 * v + 1] = (float)(sa * x + ca * y + oy);
+            p[3 * v + 2] = (float)(z + oz);
+        }
+    }
+    rpl_anim_free(&s);
+    return RPL_OK;
+}

@@ -25,4 +25,11 @@ int synth_morph(rpl_anim *a, unsigned nlat, unsigned nlon, unsigned nframes);
  * boundary loop), grid vertices first. */
 int synth_two_components(rpl_anim *a, unsigned n, unsigned nframes);
 
+/** The sphere of synth_sphere() (vertices first) travelling a curve and turning, carrying
+ * nriders small closed tetrahedra (4 vertices each, one component each, after the sphere's
+ * vertices) that sit just outside sphere vertices spread over it and follow them, each
+ * wobbling a little: a mesh of many pieces that move with the body, as a character's
+ * feathers or eyes do. nriders <= the sphere's vertices - 2. */
+int synth_riders(rpl_anim *a, unsigned nlat, unsigned nlon, unsigned nriders, unsigned nframes);
+
 #endif

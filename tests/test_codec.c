@@ -45,12 +45,16 @@ static uint32_t g_window_basis = 0; /* window_basis (band 0's learned basis) */
 /* iframe_ratio of the next encode() (the golden encodes pin theirs) */
 static double g_iframe_ratio = RPL_ENCODER_DEFAULT_IFRAME_RATIO;
 
+/* encode()'s animation 4: a sphere of 8 x 12 carrying 10 tetrahedra (synth_riders()) */
+#define RIDERS_SPHERE 8
+#define RIDERS 10
 static void encode(encoded *e, int which, double rel)
 {
     memset(e, 0, sizeof *e);
     int st = which == 0   ? synth_grid(&e->a, 24, 20, 8)
              : which == 1 ? synth_sphere(&e->a, 12, 20, 6)
              : which == 2 ? synth_two_components(&e->a, 14, 5)
+             : which == 4 ? synth_riders(&e->a, RIDERS_SPHERE, 12, RIDERS, 24)
                           : synth_grid(&e->a, 4, 3, 3); /* too small to decimate: 1 level */
     assert_int_equal(st, RPL_OK);
     rpl_encoder_params p;
@@ -226,6 +230,17 @@ static void golden_encode(encoded *e, int window)
     golden_encode_at(e, window ? 0 : GOLDEN_KEYINT, window ? GOLDEN_LATENCY : 0);
 }
 
+/* tests/golden/riders-v6-window-format-1.2.rpl: codec v6's band 0 across pieces, the riders
+ * of encode()'s animation 4 at the goldens' step, one block, windows of GOLDEN_LATENCY. */
+static void golden_encode_riders(encoded *e)
+{
+    g_latency = GOLDEN_LATENCY;
+    g_iframe_ratio = GOLDEN_IFRAME_RATIO;
+    encode(e, 4, 2e-3);
+    g_latency = RPL_ENCODER_DEFAULT_LATENCY;
+    g_iframe_ratio = RPL_ENCODER_DEFAULT_IFRAME_RATIO;
+}
+
 /* rpl_container_parse callback: the first 64 FRAM chunks' first payload bytes (a window's
  * length; a frame coded on its own has none) and sizes. */
 typedef struct fram_list {
@@ -273,6 +288,33 @@ static void decodes_golden_crc(const char *name, unsigned version, unsigned mino
     free(path);
 }
 
+/* A golden of the previous coder version (5) is e's stream but for the version byte (and
+ * the header's CRC over it), and decodes to e's reconstruction, in random pieces: what v6
+ * changed does not reach a mesh of one piece. */
+static void same_but_version(const char *name, const encoded *e)
+{
+    char *path = test_join(getenv("RPL_GOLDEN_DIR"), name);
+    size_t n = 0;
+    uint8_t *old = test_read_file(path, &n);
+    if (!old)
+        fail_msg("%s is missing", path);
+    assert_int_equal(n, e->size);
+    assert_int_equal(old[RPL_HEADER_FIXED_SIZE], 5);
+    rpl_stream_header ho, hn;
+    assert_int_equal(rpl_container_parse_header(old, n, NULL, &ho, NULL), RPL_OK);
+    assert_int_equal(rpl_container_parse_header(e->data, e->size, NULL, &hn, NULL), RPL_OK);
+    assert_int_equal(ho.header_size, hn.header_size);
+    /* the chunks after the header: byte for byte */
+    assert_memory_equal(old + ho.header_size, e->data + hn.header_size, n - ho.header_size);
+    size_t differ = 0;
+    for (size_t i = 0; i < ho.header_size; i++)
+        differ += old[i] != e->data[i];
+    assert_true(differ >= 1 && differ <= 5); /* the version and the header's CRC-32C */
+    decodes_to_recon(e, old, n, split_random);
+    free(old);
+    free(path);
+}
+
 /* A format-1.1 golden (the same chunks as the 1.2 stream e, a header without the size
  * announcement) still decodes to e's reconstruction, in random pieces. */
 static void decodes_golden_1_1(const char *name, const encoded *e)
@@ -304,7 +346,10 @@ static void test_golden(void **state)
     assert_int_equal(e.stats.blocks, 1);
     assert_int_equal(e.stats.window, GOLDEN_LATENCY);
     assert_int_equal(e.data[RPL_HEADER_FIXED_SIZE], RPL_CODER_VERSION);
-    check_golden("sphere-v5-window-format-1.2.rpl", &e);
+    check_golden("sphere-v6-window-format-1.2.rpl", &e);
+    /* one piece: v6 codes v5's coefficients (no vertex without earlier neighbours but the
+     * first), so the v5 golden is the same stream but for the version */
+    same_but_version("sphere-v5-window-format-1.2.rpl", &e);
     encoded_free(&e);
     /* the same with band 0's learned basis allowed: its window of 4 takes one */
     g_window_basis = 8;
@@ -313,7 +358,13 @@ static void test_golden(void **state)
     print_message("# golden: %llu windows with a learned basis\n",
                   (unsigned long long)e.stats.learned_basis_windows);
     assert_true(e.stats.learned_basis_windows > 0);
-    check_golden("sphere-v5-learned-format-1.2.rpl", &e);
+    check_golden("sphere-v6-learned-format-1.2.rpl", &e);
+    same_but_version("sphere-v5-learned-format-1.2.rpl", &e);
+    encoded_free(&e);
+    /* band 0's virtual neighbours: the sphere's riders, whose first vertices have no earlier
+     * neighbours on the coarsest level */
+    golden_encode_riders(&e);
+    check_golden("riders-v6-window-format-1.2.rpl", &e);
     encoded_free(&e);
     decodes_golden_crc("sphere-v4-window-format-1.2.rpl", 4, 2, SPHERE_V4_WINDOW_CRC);
     decodes_golden_crc("sphere-v4-window.rpl", 4, 1, SPHERE_V4_WINDOW_CRC);
@@ -891,10 +942,15 @@ typedef struct win_case {
     rpl_encode_stats es;
 } win_case;
 
+/* 1: win_case_encode() codes encode()'s riders (animation 4) of nf frames instead of a grid */
+static int g_case_riders;
+
 static void win_case_encode(win_case *w, uint32_t gw, uint32_t gh, uint32_t nf, uint32_t keyint)
 {
     memset(w, 0, sizeof *w);
-    assert_int_equal(synth_grid(&w->a, gw, gh, nf), RPL_OK);
+    assert_int_equal(g_case_riders ? synth_riders(&w->a, RIDERS_SPHERE, 12, RIDERS, nf)
+                                   : synth_grid(&w->a, gw, gh, nf),
+                     RPL_OK);
     w->nv = w->a.mesh.nverts;
     w->nf = w->a.nframes;
     w->n3 = 3 * (size_t)w->nv * w->nf;
@@ -1269,14 +1325,15 @@ static void test_lookahead_block_errors(void **state)
 }
 
 /* On a golden stream itself (tests/golden/sphere-v3-format-1.2.rpl or, window,
- * sphere-v5-window-format-1.2.rpl, which test_golden checks are what the encoder writes): every prefix
+ * sphere-v6-window-format-1.2.rpl, which test_golden checks are what the encoder writes): every prefix
  * fails cleanly, every single-bit flip is detected, and trailing bytes are reported. */
+static void prefixes_and_flips_of(const encoded *ep);
 static void prefixes_and_flips(int window)
 {
     encoded e;
     golden_encode(&e, window);
     char *path = test_join(getenv("RPL_GOLDEN_DIR"),
-                           window ? "sphere-v5-window-format-1.2.rpl"
+                           window ? "sphere-v6-window-format-1.2.rpl"
                                   : "sphere-v3-format-1.2.rpl");
     size_t gn = 0;
     uint8_t *golden = test_read_file(path, &gn);
@@ -1286,6 +1343,15 @@ static void prefixes_and_flips(int window)
     assert_int_equal(gn, e.size);
     assert_memory_equal(golden, e.data, gn);
     free(golden);
+    prefixes_and_flips_of(&e);
+    encoded_free(&e);
+}
+
+/* Every prefix of e's stream fails cleanly (the frames before the cut are e's), every
+ * single-bit flip is detected, and trailing bytes are reported. */
+static void prefixes_and_flips_of(const encoded *ep)
+{
+    const encoded e = *ep;
     const uint32_t nv = e.a.mesh.nverts, nf = e.a.nframes;
     float *out = malloc(sizeof(float) * 3 * (size_t)nv * nf);
     for (size_t len = 0; len < e.size; len++) {
@@ -1323,7 +1389,6 @@ static void prefixes_and_flips(int window)
     free(q);
     free(p);
     free(out);
-    encoded_free(&e);
 }
 
 static void test_prefixes_and_flips(void **state)
@@ -1350,13 +1415,12 @@ static int next_frame(rpl_decoder *d, rpl_in_buffer *in, rpl_frame_out *o)
 
 /* Blocks: every keyframe_interval frames an I-frame; the index lets a decoder start at any
  * frame, and the frames it delivers from there are the closed loop's, bit for bit. */
-static void test_keyframes_and_seek(void **state)
+static void keyframes_and_seek(int which, uint32_t ki_step)
 {
-    (void)state;
-    for (uint32_t ki = 1; ki <= 9; ki += 2) {
+    for (uint32_t ki = 1; ki <= 9; ki += ki_step) {
         g_keyint = ki;
         encoded e;
-        encode(&e, 0, 1e-3); /* a 24 x 20 grid, 8 frames */
+        encode(&e, which, 1e-3);
         g_keyint = 0;
         const uint32_t nv = e.a.mesh.nverts, nf = e.a.nframes;
         assert_int_equal(e.stats.blocks, (nf + ki - 1) / ki);
@@ -1414,6 +1478,12 @@ static void test_keyframes_and_seek(void **state)
         free(out);
         encoded_free(&e);
     }
+}
+
+static void test_keyframes_and_seek(void **state)
+{
+    (void)state;
+    keyframes_and_seek(0, 2); /* a 24 x 20 grid, 8 frames */
 }
 
 /* Blocks on changing hierarchies (codec v2): a plan with seamless blocks (transitions) and a
@@ -2652,6 +2722,62 @@ static void test_cli_round_trip(void **state)
     free(dir);
 }
 
+/* The chunks of two streams after their headers are the same bytes. */
+static void same_chunks(const encoded *a, const encoded *b)
+{
+    rpl_stream_header ha, hb;
+    assert_int_equal(rpl_container_parse_header(a->data, a->size, NULL, &ha, NULL), RPL_OK);
+    assert_int_equal(rpl_container_parse_header(b->data, b->size, NULL, &hb, NULL), RPL_OK);
+    assert_int_equal(a->size - ha.header_size, b->size - hb.header_size);
+    assert_memory_equal(a->data + ha.header_size, b->data + hb.header_size,
+                        a->size - ha.header_size);
+}
+
+/* Codec v6 (docs/bitstream.md "Codec v6"): band 0's coarsest vertices without earlier
+ * neighbours (a piece's first) are predicted from the nearest earlier vertex in the
+ * reference frame. On small tetrahedra riding a moving sphere the stream is smaller than
+ * the same encode in v5 (the rest of the coding is the same), and decodes to the encoder's
+ * frames: whole, in random pieces, read ahead across block starts, after seeks, cut and
+ * flipped. A mesh of one piece codes exactly v5's chunks. */
+static void test_pieces(void **state)
+{
+    encoded e6, e5;
+    for (int k = 0; k < 2; k++) {
+        const double step = k ? 4e-3 : 1e-3;
+        encode(&e6, 4, step);
+        rpl_encode_set_window_version(5);
+        encode(&e5, 4, step);
+        rpl_encode_set_window_version(0);
+        assert_int_equal(e6.data[RPL_HEADER_FIXED_SIZE], 6);
+        assert_int_equal(e5.data[RPL_HEADER_FIXED_SIZE], 5);
+        assert_true(e6.stats.window > 0 && e6.stats.levels >= 2);
+        print_message("# riders at step %g: v6 %zu bytes, v5 %zu\n", step, e6.size, e5.size);
+        assert_true(e6.size < e5.size);
+        decodes_to_recon(&e6, e6.data, e6.size, split_random);
+        decodes_to_recon(&e5, e5.data, e5.size, split_random);
+        if (k == 0)
+            prefixes_and_flips_of(&e6);
+        encoded_free(&e6);
+        encoded_free(&e5);
+    }
+    /* one piece: the sphere at the defaults, v6 and v5 the same chunks */
+    encode(&e6, 1, 2e-3);
+    rpl_encode_set_window_version(5);
+    encode(&e5, 1, 2e-3);
+    rpl_encode_set_window_version(0);
+    assert_true(e6.stats.window > 0);
+    same_chunks(&e6, &e5);
+    encoded_free(&e6);
+    encoded_free(&e5);
+    /* blocks: seeks (before and after the first frame), windows read ahead across block
+     * starts (a block's first window decoded before its I-frame) */
+    keyframes_and_seek(4, 4);
+    g_case_riders = 1;
+    test_lookahead(state);
+    test_lookahead_blocks(state);
+    g_case_riders = 0;
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -2685,6 +2811,7 @@ int main(void)
         cmocka_unit_test(test_normals),
         cmocka_unit_test(test_metadata),
         cmocka_unit_test(test_long_term),
+        cmocka_unit_test(test_pieces),
         cmocka_unit_test(test_api),
         cmocka_unit_test(test_cli_round_trip),
     };

@@ -8,7 +8,7 @@
 
 #include "common/bytes.h"
 
-#define RPL_CODER_VERSION 5
+#define RPL_CODER_VERSION 6
 /** The version of a stream without windows (rpl_coder_block.window 0): the encoder writes v3,
  * which v4 extends only by the window (and v5, v4 with each window band's basis coded, by
  * nothing more in the coder block). */

@@ -111,6 +111,7 @@ int rpl_codec_init(rpl_codec *c, const rpl_codec_config *cfg, const rpl_hierarch
                           !(c->xf = rpl_alloc(c->mem, sizeof(float) * 3 * nv)))) ||
         (c->window && (rpl_win_model_init(&c->wm, c->mem, c->n + 1, c->nc,
                                           rpl_win_basis_bin(c->version)) < 0 ||
+                       (c->wm.pieces = rpl_win_pieces(c->version), 0) ||
                        rpl_win_model_bind(&c->wm, hs) < 0))) {
         st = rpl_fail(dg, RPL_ERR_NOMEM, RPL_NOWHERE, "out of memory");
         goto fail;
@@ -182,6 +183,17 @@ static void switch_hierarchy(rpl_codec *c, const rpl_hierarchy *borrowed, rpl_hi
 int rpl_codec_fixed_weights(const rpl_codec *c)
 {
     return c->version >= 3 && c->have_ref && !c->first_block;
+}
+
+/* v6: band 0's virtual neighbours on the current hierarchy from the stream's reference
+ * frame (none before it is known). After every rpl_win_model_bind() and once the reference
+ * frame is decoded: both sides then hold the same lists before any window that reads them.
+ * The reference frame, not the block's own I-frame: a decoder reading ahead decodes a
+ * block's first window before its I-frame (rpl_codec_cross()). */
+static void place_pieces(rpl_codec *c)
+{
+    if (c->window)
+        rpl_win_model_place(&c->wm, c->cur, c->have_ref ? c->reff : NULL);
 }
 
 /* The I-frame's or the seamless start's reference: recf re-analysed in pd with the block's
@@ -291,6 +303,7 @@ int rpl_codec_begin_block(rpl_codec *c, unsigned kind, unsigned weights,
             rpl_fail(dg, st, RPL_NOWHERE, "the coefficient model: %s", rpl_strerror(st));
         if (st < 0)
             return st;
+        place_pieces(c);
         set_reference(c);
         return RPL_OK;
     }
@@ -316,6 +329,8 @@ int rpl_codec_begin_block(rpl_codec *c, unsigned kind, unsigned weights,
     if (moved && ((st = rpl_coef_model_rebind(&c->m, c->pd.nlevels ? &c->pd : &c->pu)) < 0 ||
                   (c->window && (st = rpl_win_model_bind(&c->wm, c->cur)) < 0)))
         return rpl_fail(dg, st, RPL_NOWHERE, "the coefficient model: %s", rpl_strerror(st));
+    if (moved)
+        place_pieces(c);
     rpl_coef_model_reset(&c->m);
     if (c->window && !held) /* else reset when its first window was begun (rpl_codec_cross) */
         rpl_win_model_reset(&c->wm);
@@ -604,8 +619,10 @@ int rpl_codec_end_frame(rpl_codec *c, const double *rec, size_t *bad_vertex, rpl
         if (st < 0)
             return st;
         set_reference(c);
-        if (c->version >= 3 && c->first_block)
+        if (c->version >= 3 && c->first_block) {
             c->have_ref = 1; /* v3: every later random-access block's weights */
+            place_pieces(c);
+        }
     } else if (block_iframe && c->window) {
         /* v4 windows: the I-frame coded in pd predicts the first window through its
          * re-analysis with the block's quantiser (its own steps are block_iframe_ratio's) */
@@ -648,6 +665,7 @@ int rpl_codec_fork(rpl_codec *dst, const rpl_codec *src)
     dst->in_block = src->in_block;
     dst->have_prev = src->have_prev;
     dst->have_ref = src->have_ref;
+    place_pieces(dst); /* its lists on its hierarchy, from the reference frame just copied */
     rpl_codec_state_hash(src, &dst->coef_hash, &dst->frame_hash);
     dst->hashed = 1;
     return RPL_OK;

@@ -30,6 +30,8 @@ void rpl_win_model_free(rpl_win_model *wm)
     rpl_free(m, wm->nstart);
     rpl_free(m, wm->nbr);
     rpl_free(m, wm->c0);
+    rpl_free(m, wm->vn);
+    rpl_free(m, wm->vnbr);
     memset(wm, 0, sizeof *wm);
 }
 
@@ -97,10 +99,16 @@ int rpl_win_model_bind(rpl_win_model *wm, const rpl_hierarchy *h)
     uint32_t *start = rpl_calloc(m, (size_t)nv + 1, sizeof *start);
     uint32_t *nbr = rpl_alloc(m, sizeof *nbr * (6 * (size_t)C->ntris + 1));
     int32_t *c0 = rpl_calloc(m, (size_t)nv * 3 * RPL_WIN_MAX + 1, sizeof *c0);
-    if (!start || !nbr || !c0) {
+    /* v6: the virtual lists, empty until rpl_win_model_place() fills them */
+    uint8_t *vn = wm->pieces ? rpl_calloc(m, (size_t)nv + 1, 1) : NULL;
+    uint32_t *vnbr = wm->pieces ? rpl_alloc(m, sizeof *vnbr * ((size_t)nv * RPL_WIN_PIECE_K + 1))
+                                : NULL;
+    if (!start || !nbr || !c0 || (wm->pieces && (!vn || !vnbr))) {
         rpl_free(m, start);
         rpl_free(m, nbr);
         rpl_free(m, c0);
+        rpl_free(m, vn);
+        rpl_free(m, vnbr);
         return RPL_ERR_NOMEM;
     }
     /* each triangle's three edges, the earlier vertex a neighbour of the later one; counted,
@@ -118,6 +126,8 @@ int rpl_win_model_bind(rpl_win_model *wm, const rpl_hierarchy *h)
         rpl_free(m, start);
         rpl_free(m, nbr);
         rpl_free(m, c0);
+        rpl_free(m, vn);
+        rpl_free(m, vnbr);
         return RPL_ERR_NOMEM;
     }
     memcpy(fill, start, sizeof *fill * ((size_t)nv + 1));
@@ -146,11 +156,53 @@ int rpl_win_model_bind(rpl_win_model *wm, const rpl_hierarchy *h)
     rpl_free(m, wm->nstart);
     rpl_free(m, wm->nbr);
     rpl_free(m, wm->c0);
+    rpl_free(m, wm->vn);
+    rpl_free(m, wm->vnbr);
     wm->nstart = start;
     wm->nbr = nbr;
     wm->c0 = c0;
+    wm->vn = vn;
+    wm->vnbr = vnbr;
     wm->nb0 = nv;
     return RPL_OK;
+}
+
+void rpl_win_model_place(rpl_win_model *wm, const rpl_hierarchy *h, const float *pos)
+{
+    if (!wm->pieces)
+        return;
+    const rpl_level *C = &h->levels[h->nlevels - 1];
+    const uint32_t nv = wm->nb0;
+    memset(wm->vn, 0, nv);
+    if (!pos || C->nverts != nv)
+        return;
+    const unsigned kmax = RPL_WIN_PIECE_K;
+    for (uint32_t j = 1; j < nv; j++) {
+        if (wm->nstart[j] != wm->nstart[j + 1])
+            continue; /* it has earlier neighbours: their mean predicts it */
+        const float *pj = pos + 3 * (size_t)C->vid[j];
+        uint32_t *best = wm->vnbr + (size_t)j * RPL_WIN_PIECE_K;
+        double bd[RPL_WIN_PIECE_K];
+        unsigned n = 0;
+        /* the kmax nearest u < j in order of (distance, index): u ascends, so an equal
+         * distance never displaces an earlier index */
+        for (uint32_t u = 0; u < j; u++) {
+            const float *pu = pos + 3 * (size_t)C->vid[u];
+            const double dx = (double)pu[0] - (double)pj[0], dy = (double)pu[1] - (double)pj[1],
+                         dz = (double)pu[2] - (double)pj[2];
+            const double d = dx * dx + dy * dy + dz * dz;
+            if (n == kmax && !(d < bd[n - 1]))
+                continue;
+            unsigned i = n < kmax ? n++ : n - 1;
+            for (; i > 0 && d < bd[i - 1]; i--) {
+                bd[i] = bd[i - 1];
+                best[i] = best[i - 1];
+            }
+            bd[i] = d;
+            best[i] = u;
+        }
+        wm->vn[j] = (uint8_t)n;
+    }
 }
 
 void rpl_win_model_set_len(rpl_win_model *wm, uint32_t len)

@@ -113,6 +113,13 @@ typedef struct rpl_win_model {
     rpl_rc_wide_ctx *wctx;  /**< RPL_WIN_WSETS */
     uint32_t nb0;           /**< band 0's coefficients (the coarsest level's vertices) */
     uint32_t *nstart, *nbr; /**< CSR: vertex j's neighbours u < j on the coarsest level */
+    /* codec v6: band 0's virtual neighbours (rpl_win_model_place()) */
+    int pieces;             /**< 1: a vertex without earlier neighbours is predicted from
+                                 its virtual ones (v6, rpl_win_pieces()); set before the
+                                 first rpl_win_model_bind() */
+    uint8_t *vn;            /**< nb0 (pieces only): vertex j's virtual neighbours, 0 ..
+                                 RPL_WIN_PIECE_K (0 where it has earlier neighbours) */
+    uint32_t *vnbr;         /**< nb0 * RPL_WIN_PIECE_K: they, nearest first */
     int32_t *c0;            /**< nb0 * 3 * RPL_WIN_MAX: band 0's transform coefficients of
                                  this window, entry (3 j + c) at (3 j + c) * RPL_WIN_MAX */
     uint32_t len;           /**< the current window's L (the bases below) */
@@ -138,6 +145,19 @@ int rpl_win_model_init(rpl_win_model *wm, rpl_mem *mem, uint32_t nbands, size_t 
 /** The first coder version whose windows code each band's basis (docs/bitstream.md "Codec
  * v5"). */
 #define RPL_WIN_BASIS_BIN_VERSION 5
+/** The first coder version whose band 0 predicts a coarsest vertex without earlier
+ * neighbours from its virtual neighbours (docs/bitstream.md "Codec v6"). */
+#define RPL_WIN_PIECES_VERSION 6
+/** Virtual neighbours per coarsest vertex (the K nearest earlier ones). 1: on
+ * chicken-crossing the mean of the 2, 3 or 4 nearest coded within 0.3 % of the nearest's
+ * bytes, none fewer at both steps measured (docs/results.md "Band 0 across pieces"). */
+#define RPL_WIN_PIECE_K 1
+/** Whether coder version `version` gives band 0 virtual neighbours. */
+static inline int rpl_win_pieces(unsigned version)
+{
+    return version >= RPL_WIN_PIECES_VERSION;
+}
+
 /** Whether coder version `version` codes each window band's basis. */
 static inline int rpl_win_basis_bin(unsigned version)
 {
@@ -168,6 +188,16 @@ void rpl_win_model_free(rpl_win_model *wm);
  * neighbours: its earlier neighbours on that level's triangles. Called at init and whenever
  * the block's hierarchy changes. RPL_OK or RPL_ERR_NOMEM (the old lists are kept). */
 int rpl_win_model_bind(rpl_win_model *wm, const rpl_hierarchy *h);
+
+/** Codec v6: band 0's virtual neighbours from the positions pos (3 floats per vertex of
+ * h's level 0: the stream's reference frame, the decoded first I-frame, which both sides
+ * hold before any window and which no later block replaces), on h's coarsest level, the
+ * one rpl_win_model_bind() was last given: every vertex j > 0 without earlier neighbours
+ * gets the up to RPL_WIN_PIECE_K vertices u < j nearest to it there (squared distance in
+ * double, ties to the lower index; docs/bitstream.md "Codec v6"). pos NULL: none (before
+ * the reference frame is known). Nothing without wm->pieces. No allocation; O(P * nb0)
+ * for P vertices without earlier neighbours (the pieces after the first). */
+void rpl_win_model_place(rpl_win_model *wm, const rpl_hierarchy *h, const float *pos);
 
 /** Makes dst's contexts and tops src's (the codec state's fork: rpl_codec_fork()); both
  * were started with the same band and coefficient counts. Band 0's neighbour lists are not
@@ -232,17 +262,33 @@ static inline unsigned rpl_win_parent_top(const rpl_win_model *wm, const rpl_coe
     return pj == RPL_COEF_NO_PARENT ? 0 : wm->top[pj];
 }
 
-/** Band 0's transform-domain prediction of frequency k of entry (3 j + c): the mean of the
- * same coefficient of its earlier neighbours (this window), rounded (0 without one). */
-static inline int32_t rpl_win_tpred(const rpl_win_model *wm, size_t j, unsigned c, uint32_t k)
+/** The vertices band 0's coefficient j is predicted from: its earlier neighbours, or in
+ * codec v6 where it has none its virtual ones (rpl_win_model_place()); *n of them (0:
+ * none, the prediction 0). */
+static inline const uint32_t *rpl_win_pred_list(const rpl_win_model *wm, size_t j, uint32_t *n)
 {
     const uint32_t a = wm->nstart[j], e = wm->nstart[j + 1];
-    if (a == e)
+    if (a == e && wm->pieces) {
+        *n = wm->vn[j];
+        return wm->vnbr + j * RPL_WIN_PIECE_K;
+    }
+    *n = e - a;
+    return wm->nbr + a;
+}
+
+/** Band 0's transform-domain prediction of frequency k of entry (3 j + c): the mean of the
+ * same coefficient of the vertices of rpl_win_pred_list() (this window), rounded (0
+ * without one). */
+static inline int32_t rpl_win_tpred(const rpl_win_model *wm, size_t j, unsigned c, uint32_t k)
+{
+    uint32_t cnt;
+    const uint32_t *nb = rpl_win_pred_list(wm, j, &cnt);
+    if (!cnt)
         return 0;
     int64_t s = 0;
-    for (uint32_t x = a; x < e; x++)
-        s += wm->c0[((size_t)wm->nbr[x] * 3 + c) * RPL_WIN_MAX + k];
-    const int64_t n = e - a;
+    for (uint32_t x = 0; x < cnt; x++)
+        s += wm->c0[((size_t)nb[x] * 3 + c) * RPL_WIN_MAX + k];
+    const int64_t n = cnt;
     /* round(s / n), halves up, with floor division */
     int64_t num = 2 * s + n, den = 2 * n;
     int64_t q = num / den;

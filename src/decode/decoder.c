@@ -370,7 +370,8 @@ static rpl_mem_stream mem_stream(const rpl_decoder *d)
                         d->mem_hier ? d->mem_hier : RPL_MEM_HIER_LEAST /* before HIER */,
                         d->cb.window,
                         d->cb.window && d->cr.header.largest_chunk != RPL_LARGEST_CHUNK_UNKNOWN,
-                        d->mem_mesh ? d->mem_mesh : RPL_MEM_MESH_LEAST /* before MESH */};
+                        d->mem_mesh ? d->mem_mesh : RPL_MEM_MESH_LEAST /* before MESH */,
+                        d->cb.version};
     return s;
 }
 
@@ -1818,7 +1819,7 @@ static rpl_mem_stream estimate_stream(const rpl_decoder_params *p, const rpl_str
                                                               : p->max_chunk_size,
                          0, RPL_MEM_HIER_ANY, cb->window,
                          cb->window && h->largest_chunk != RPL_LARGEST_CHUNK_UNKNOWN,
-                         RPL_MEM_MESH_ANY};
+                         RPL_MEM_MESH_ANY, cb->version};
     return ms;
 }
 

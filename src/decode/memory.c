@@ -286,10 +286,15 @@ static uint64_t coef_scratch(uint64_t V)
 
 /* rpl_win_model_bind()'s lists for a coarsest level of Vc vertices and at most T0 triangles
  * (any level's triangles are at most level 0's): the neighbour lists and band 0's transform
- * coefficients of a window. */
-static uint64_t win_lists(uint64_t Vc, uint64_t T0)
+ * coefficients of a window; from codec v6 on the virtual neighbours' counts and lists
+ * (rpl_win_model_place() fills them in place). */
+static uint64_t win_lists(const rpl_mem_stream *s, uint64_t Vc, uint64_t T0)
 {
-    return A(4 * (Vc + 1)) + A(4 * (6 * T0 + 1)) + A(4 * (3 * (uint64_t)RPL_WIN_MAX * Vc + 1));
+    const uint64_t virt = rpl_win_pieces(s->version)
+                              ? A(Vc + 1) + A(4 * ((uint64_t)RPL_WIN_PIECE_K * Vc + 1))
+                              : 0;
+    return A(4 * (Vc + 1)) + A(4 * (6 * T0 + 1)) + A(4 * (3 * (uint64_t)RPL_WIN_MAX * Vc + 1)) +
+           virt;
 }
 
 /* The window state of a stream with windows (codec_state.c, winmodel.c): the window's
@@ -312,13 +317,13 @@ static uint64_t win_state(const rpl_mem_stream *s, const rpl_mem_levels *h)
            A(L * RPL_WIN_TOP_CTX * sizeof(rpl_rc_prob)) +
            A(L * RPL_WIN_SETS_PER_BAND * sizeof(rpl_rc_sint_ctx)) + A(V) + 2 * A(L) +
            A(RPL_WIN_TABLES * sizeof(rpl_win_basis)) + A(RPL_WIN_WSETS * sizeof(rpl_rc_wide_ctx)) +
-           win_lists(h->nverts[h->nlevels - 1], h->ntris[0]);
+           win_lists(s, h->nverts[h->nlevels - 1], h->ntris[0]);
 }
 
 static uint64_t win_bind(const rpl_mem_stream *s, const rpl_mem_levels *p)
 {
     const uint64_t Vc = p->nverts[p->nlevels - 1];
-    return s->window ? win_lists(Vc, p->ntris[0]) + A(4 * (Vc + 1)) : 0;
+    return s->window ? win_lists(s, Vc, p->ntris[0]) + A(4 * (Vc + 1)) : 0;
 }
 
 /* rpl_pyramid_work_init() (wavelet_only: no sigma, no frames). */

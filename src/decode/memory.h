@@ -89,6 +89,8 @@ typedef struct rpl_mem_stream {
                                        chunk known): a second window buffer and a copy of
                                        a chunk (decoder.c) */
     uint32_t mesh_form;           /**< MESH's payload form: RPL_MEM_MESH_* */
+    uint32_t version;             /**< the coder version (v6 windows: band 0's virtual
+                                       neighbour lists) */
 } rpl_mem_stream;
 
 /** rpl_mem_stream.mesh_form: not known (a zeroed struct: the worse of both forms), the

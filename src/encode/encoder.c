@@ -175,6 +175,19 @@ uint8_t rpl_encode_auto_hierarchy(const rpl_anim *a, const rpl_encoder_params *p
                : RPL_HIERARCHY_STATIC;
 }
 
+/* The tests' switch (encoder_internal.h): 0 is the default. */
+static unsigned g_window_version;
+
+void rpl_encode_set_window_version(unsigned version)
+{
+    g_window_version = version == 5 ? version : 0;
+}
+
+unsigned rpl_encode_window_version(void)
+{
+    return g_window_version ? g_window_version : RPL_CODER_VERSION;
+}
+
 /* The long-term lag the encoder uses on its own (params->long_term_lag -1): the lag L in
  * 2 .. 64 (and at most half the frames) minimising the mean distance between frame t and
  * frame t - L with each frame's centroid removed, if that is below a quarter of the same
@@ -591,7 +604,7 @@ static int encode_feed(const rpl_anim *a, const rpl_encoder_params *params, cons
                                  .max_abs = ext->max_abs};
     /* the coder block: the codec state the decoder will run is configured from it */
     /* v4 only with windows: without, the stream is v3's, byte for byte */
-    const unsigned version = window ? RPL_CODER_VERSION : RPL_CODER_VERSION_V3;
+    const unsigned version = window ? rpl_encode_window_version() : RPL_CODER_VERSION_V3;
     rpl_coder_block cb = {.version = version, .rel_step = rel, .iframe_ratio = iratio,
                           .tangent_ratio = tratio, .deadzone = dz,
                           .gs_sweeps = (uint8_t)params->gs_sweeps,

@@ -26,4 +26,13 @@ uint32_t rpl_encode_loop_lag(const struct rpl_anim *a);
  * RPL_HIERARCHY_ADAPTIVE or RPL_HIERARCHY_STATIC (encoder.c says why). */
 uint8_t rpl_encode_auto_hierarchy(const struct rpl_anim *a, const rpl_encoder_params *params);
 
+/** Tests only: the coder version of the streams with windows that the encodes after it
+ * write, RPL_CODER_VERSION (6, the default) or 5 (band 0 without codec v6's virtual
+ * neighbours, docs/bitstream.md "Codec v6": so a test measures what they save); anything
+ * else is taken as the default. Process-wide: not to be called while an encode runs. */
+void rpl_encode_set_window_version(unsigned version);
+
+/** The coder version of a stream with windows (rpl_encode_set_window_version()). */
+unsigned rpl_encode_window_version(void);
+
 #endif

@@ -355,19 +355,21 @@ static int band_learned(band_search *s, uint32_t *r, int32_t *q)
             for (uint32_t t = 0; t < L; t++)
                 x[t] = (s->u[t][3 * jj + c] - (double)pred[t]) * inv;
         }
-    /* what band 0 codes: each trajectory minus its earlier neighbours' mean (the transform
-     * domain's prediction rpl_win_tpred(), linear up to its rounding) */
+    /* what band 0 codes: each trajectory minus its predicting vertices' mean (earlier
+     * neighbours, v6's virtual ones where it has none: the transform domain's prediction
+     * rpl_win_tpred(), linear up to its rounding) */
     double cov[RPL_WIN_MAX][RPL_WIN_MAX] = {{0}};
     for (size_t jj = 0; jj < s->count; jj++)
         for (unsigned c = 0; c < 3; c++) {
             double e[RPL_WIN_MAX];
             const double *x = d + (3 * jj + c) * RPL_WIN_MAX;
-            const uint32_t a = wm->nstart[j0 + jj], z = wm->nstart[j0 + jj + 1];
+            uint32_t z;
+            const uint32_t *nb = rpl_win_pred_list(wm, j0 + jj, &z);
             for (uint32_t t = 0; t < L; t++) {
                 double sum = 0;
-                for (uint32_t n = a; n < z; n++)
-                    sum += d[(3 * (size_t)wm->nbr[n] + c) * RPL_WIN_MAX + t];
-                e[t] = x[t] - (a < z ? sum / (double)(z - a) : 0.0);
+                for (uint32_t n = 0; n < z; n++)
+                    sum += d[(3 * (size_t)nb[n] + c) * RPL_WIN_MAX + t];
+                e[t] = x[t] - (z ? sum / (double)z : 0.0);
             }
             for (uint32_t t = 0; t < L; t++)
                 for (uint32_t t2 = t; t2 < L; t2++)
