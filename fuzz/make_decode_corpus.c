@@ -19,10 +19,13 @@
  *   variant must decode to exactly its base stream's frames, and the set must hold every
  *   block kind and weight source and v1; else the program fails. sphere12x20_f6 is
  *   tests/golden/sphere-v3.rpl's case (the goldens are copied in by hand as golden_*). The
- *   cases without _v2 / _v1 variants are codec v5 streams at the default latency (P-frames
+ *   cases without _v2 / _v1 variants are streams of the encoder's coder version (codec v6
+ *   since it was made; the seeds checked in before are v5, kept as they are: the decoder
+ *   reads both) at the default latency (P-frames
  *   in windows: windows of every length up to the block's, a lag-limited window, windows in
- *   seamless and own-hierarchy blocks, windows of 4 with bands in either basis, and windows
- *   of 8 whose band 0 has a learned basis), the
+ *   seamless and own-hierarchy blocks, windows of 4 with bands in either basis, windows
+ *   of 8 whose band 0 has a learned basis, and tetrahedra riding a sphere whose first
+ *   vertices take codec v6's virtual neighbours), the
  *   others v3 (latency 0).
  * - mesh_payload/: the MESH payloads of those streams, plain and stored.
  * - hier_payload/: 4 mesh bytes + HIER payloads of rpl_decimate() hierarchies of the grids
@@ -353,7 +356,7 @@ static void put_mesh(const char *name, const char *suffix, const uint8_t *s, siz
 
 typedef struct stream_case {
     const char *name;
-    int shape; /* 0 grid, 1 sphere, 2 two components, 3 morph */
+    int shape; /* 0 grid, 1 sphere, 2 two components, 3 morph, 4 riders (a = the riders) */
     unsigned a, b, frames, keyint;
     int adaptive; /* 0 static, else 1 + the block start (RPL_BLOCK_START_*) */
     int lag;      /* long_term_lag: 0 off (these short clips have no loop to find) */
@@ -390,6 +393,10 @@ static void stream_seeds(unsigned *kinds, uint64_t *other_basis, uint64_t *learn
         {"sphere12x20_f45_w4_basis", 1, 12, 20, 45, 0, 0, 0, -1, -1, -1, -1, 0, 4, 4e-3, 0},
         /* band 0's learned basis in some windows of 8 (test_window_learned's case) */
         {"morph12x20_f40_w8_learned", 3, 12, 20, 40, 0, 0, 0, -1, -1, -1, -1, 0, 8, 1e-3, 8},
+        /* codec v6's virtual neighbours: 6 tetrahedra riding a sphere of 6 x 8 (the first
+         * vertex of each has no earlier neighbour on the coarsest level), windows of 4 in
+         * random-access blocks of 6 */
+        {"riders6_f12_w4_k6", 4, 6, 8, 12, 6, 0, 0, -1, -1, -1, -1, 4, 4, 2e-3, 0},
     };
     for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
         const stream_case *c = &cases[i];
@@ -397,6 +404,7 @@ static void stream_seeds(unsigned *kinds, uint64_t *other_basis, uint64_t *learn
         int st = c->shape == 0   ? synth_grid(&a, c->a, c->b, c->frames)
                  : c->shape == 1 ? synth_sphere(&a, c->a, c->b, c->frames)
                  : c->shape == 3 ? synth_morph(&a, c->a, c->b, c->frames)
+                 : c->shape == 4 ? synth_riders(&a, 6, c->b, c->a, c->frames)
                                  : synth_two_components(&a, c->a, c->frames);
         if (st) {
             g_bad = 1;
