@@ -10,8 +10,8 @@
 
 #define RPL_CODER_VERSION 6
 /** The version of a stream without windows (rpl_coder_block.window 0): the encoder writes v3,
- * which v4 extends only by the window (and v5, v4 with each window band's basis coded, by
- * nothing more in the coder block). */
+ * which v4 extends only by the window (and v5, v4 with each window band's basis coded, and
+ * v6, v5 with band 0's virtual neighbours, by nothing more in the coder block). */
 #define RPL_CODER_VERSION_V3 3
 /** The oldest coder version the decoder still reads: v1 is v2 with every block a random-access
  * block on the HIER hierarchy, a 12-byte BLCK head and no INDX flags; v2 is v3 with every
@@ -20,7 +20,7 @@
 /** v1, v2: u8 version, f64 rel_step, iframe_ratio, tangent_ratio, deadzone, u8 gs_sweeps,
  * u8 relax_rule, u8 iframe_rule, u8 start, u8 even_first, f64 gs_step, f64 feature_sigma,
  * u32 keyframe_interval, u32 blocks, u16 long_lag (64 bytes); v3 adds f64
- * block_iframe_ratio (72 bytes); v4 adds u8 window (73 bytes); v5's is v4's. */
+ * block_iframe_ratio (72 bytes); v4 adds u8 window (73 bytes); v5's and v6's are v4's. */
 #define RPL_CODER_BLOCK_SIZE_V2 64
 #define RPL_CODER_BLOCK_SIZE_V3 72
 #define RPL_CODER_BLOCK_SIZE 73
@@ -55,7 +55,7 @@ typedef struct rpl_coder_block {
      * v2: every random-access block's I-frame is coded with geometry-free weights at
      * iframe_ratio, and its decoded geometry gives the block's weights) */
     double block_iframe_ratio;
-    /** v4, v5: the window W, 0 (every P-frame on its own, as v3) or 2 .. RPL_WIN_MAX: a
+    /** v4 - v6: the window W, 0 (every P-frame on its own, as v3) or 2 .. RPL_WIN_MAX: a
      * block's P-frames are coded in windows of W frames (common/winmodel.h); v1-v3: 0 */
     uint8_t window;
 } rpl_coder_block;

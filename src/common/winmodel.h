@@ -37,10 +37,15 @@
  * made a table by rpl_win_basis_learned() and checked by the decoder (RPL_ERR_FORMAT,
  * *bad_entry RPL_WIN_BAD_BASIS).
  *
+ * Codec v6 predicts a coarsest vertex without earlier neighbours (a piece's first) from its
+ * virtual neighbour, the nearest earlier coarsest vertex in the stream's reference frame
+ * (rpl_win_model_place(), rpl_win_pred_list(); docs/bitstream.md "Codec v6").
+ *
  * Memory: 18 KB of contexts per band (45 KB more for band 0), a byte per coefficient (its
  * top), two per band (its mode and basis), three basis tables (36 KB: the fixed two and
  * band 0's learned one), allocated once by rpl_win_model_init(); the coarsest level's lists
- * at each hierarchy change (rpl_win_model_bind()); nothing per window.
+ * (v6: the virtual ones too, 5 bytes per coarsest vertex) at each hierarchy change
+ * (rpl_win_model_bind()); nothing per window.
  * Threads: one model per codec state. */
 #ifndef RPL_COMMON_WINMODEL_H
 #define RPL_COMMON_WINMODEL_H
@@ -185,8 +190,9 @@ static inline rpl_rc_prob *rpl_win_basis_ctx(const rpl_win_model *wm, uint32_t b
 void rpl_win_model_free(rpl_win_model *wm);
 
 /** The coarsest level of h (whose vertices are band 0's coefficients) gives band 0's
- * neighbours: its earlier neighbours on that level's triangles. Called at init and whenever
- * the block's hierarchy changes. RPL_OK or RPL_ERR_NOMEM (the old lists are kept). */
+ * neighbours: its earlier neighbours on that level's triangles (with wm->pieces, room for
+ * the virtual ones, none yet: rpl_win_model_place()). Called at init and whenever the
+ * block's hierarchy changes. RPL_OK or RPL_ERR_NOMEM (the old lists are kept). */
 int rpl_win_model_bind(rpl_win_model *wm, const rpl_hierarchy *h);
 
 /** Codec v6: band 0's virtual neighbours from the positions pos (3 floats per vertex of
