@@ -309,6 +309,7 @@ int cmd_encode(int argc, char **argv)
         json_uint(&j, "long_bands", s.long_bands);
         json_uint(&j, "other_basis_bands", s.other_basis_bands);
         json_uint(&j, "learned_basis_windows", s.learned_basis_windows);
+        json_uint(&j, "learned_detail_bands", s.learned_detail_bands);
         json_uint(&j, "long_term_lag", s.long_term_lag);
         json_uint(&j, "window", s.window);
         json_uint(&j, "window_searches", s.window_searches);
@@ -380,6 +381,9 @@ int cmd_encode(int argc, char **argv)
         if (s.learned_basis_windows)
             printf("  band 0's learned basis: %llu windows\n",
                    (unsigned long long)s.learned_basis_windows);
+        if (s.learned_detail_bands)
+            printf("  detail bands' learned basis: %llu window bands\n",
+                   (unsigned long long)s.learned_detail_bands);
         printf("  error bound per vertex %g\n", s.max_error_bound);
         if (have_metrics)
             printf("  decoded: KG %.4f, RMS %.3g, max %.3g of the diagonal, normals %.3f deg mean "

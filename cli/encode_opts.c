@@ -50,6 +50,7 @@ static const tune_opt table[] = {
     {OPT_TUNE_LATENCY, "latency", T_NUMBER, "latency", NULL}, /* [2, 32] or 0 */
     {OPT_TUNE_WSEARCH, "window-search", T_NAME, NULL, onoff_names},
     {OPT_TUNE_WBASIS, "window-basis", T_NUMBER, "window_basis", NULL},
+    {OPT_TUNE_WBASIS_DETAIL, "window-basis-detail", T_NUMBER, "window_basis_detail", NULL},
 };
 
 /* Stores a value the bound accepts into its field (every accepted value fits the type). */

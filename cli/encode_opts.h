@@ -34,6 +34,7 @@ enum {
     OPT_TUNE_LATENCY,
     OPT_TUNE_WSEARCH,
     OPT_TUNE_WBASIS,
+    OPT_TUNE_WBASIS_DETAIL,
 };
 
 #define CLI_ENCODE_TUNING_LONGOPTS                                                             \
@@ -60,7 +61,8 @@ enum {
         {"mesh-order", required_argument, NULL, OPT_TUNE_MESH_ORDER},                          \
         {"latency", required_argument, NULL, OPT_TUNE_LATENCY},                                \
         {"window-search", required_argument, NULL, OPT_TUNE_WSEARCH},                          \
-        {"window-basis", required_argument, NULL, OPT_TUNE_WBASIS}
+        {"window-basis", required_argument, NULL, OPT_TUNE_WBASIS},                            \
+        {"window-basis-detail", required_argument, NULL, OPT_TUNE_WBASIS_DETAIL}
 
 #define CLI_ENCODE_TUNING_HELP                                                                 \
     "  --keyframe-interval N  start a block (a random-access point, an I-frame) every N\n"     \
@@ -122,7 +124,10 @@ enum {
     "                      the most a window holds)\n"                                      \
     "  --window-basis R    windows: code band 0 (the coarsest positions) in a basis of up\n" \
     "                      to R vectors (1..8) learned from each window where it pays\n"   \
-    "                      (default 8; 0: the fixed bases only, a little faster)\n"
+    "                      (default 8; 0: the fixed bases only, a little faster)\n"   \
+    "  --window-basis-detail R  windows: the same for each detail band (the finer levels)\n"\
+    "                      of at least 4 N coefficients, up to R vectors (1..8; default\n"\
+    "                      0: the fixed bases; nonzero writes codec v6)\n"
 
 /** Parses arg as the value of the numeric rpl_encoder_params field `field` for option
  * --option: 0 with *out set when the library's table accepts it (rpl_encoder_param_bound()),

@@ -898,8 +898,8 @@ static int decode_learned_window(uint32_t r, const int32_t *q, size_t *bad)
     m.band_start = band_start;
     m.parent = parent;
     rpl_win_model wm, we;
-    assert_int_equal(rpl_win_model_init(&wm, NULL, 1, 2, 1), RPL_OK);
-    assert_int_equal(rpl_win_model_init(&we, NULL, 1, 2, 1), RPL_OK);
+    assert_int_equal(rpl_win_model_init(&wm, NULL, 1, 2, 5), RPL_OK);
+    assert_int_equal(rpl_win_model_init(&we, NULL, 1, 2, 5), RPL_OK);
     assert_int_equal(rpl_win_model_bind(&wm, &h), RPL_OK);
     rpl_win_model_set_len(&wm, L);
     rpl_win_model_set_len(&we, L);
@@ -912,7 +912,7 @@ static int decode_learned_window(uint32_t r, const int32_t *q, size_t *bad)
     rpl_rc_enc_bypass(&e, r - 1, 3);
     for (uint32_t k = 0; k < r; k++)
         for (uint32_t t = 0; t < L; t++)
-            rpl_rc_enc_sint(&e, rpl_win_learn_ctx(&we, k, t),
+            rpl_rc_enc_sint(&e, rpl_win_learn_ctx(&we, 0, k, t),
                             q[k * L + t] - (t ? q[k * L + t - 1] : 0));
     rpl_coef_model mc = m;
     for (size_t j = 0; j < 2; j++)
@@ -978,7 +978,7 @@ static void test_win_klt(void **state)
         double v[RPL_WIN_MAX][RPL_WIN_MAX], v2[RPL_WIN_MAX][RPL_WIN_MAX];
         memcpy(c1, c, sizeof c);
         memcpy(c2, c, sizeof c);
-        assert_int_equal(rpl_win_klt(c1, L, NULL, rmax, v), 1);
+        assert_int_equal(rpl_win_klt(c1, L, NULL, rmax, RPL_WIN_KLT_TAIL, v), 1);
         double lam[RPL_WIN_MAX], fe[RPL_WIN_MAX], norm = 0;
         for (uint32_t t = 0; t < L; t++)
             for (uint32_t t2 = 0; t2 < L; t2++)
@@ -1018,7 +1018,7 @@ static void test_win_klt(void **state)
             expect |= te <= RPL_WIN_KLT_TAIL * tf;
             closest = fmin(closest, fabs(te - RPL_WIN_KLT_TAIL * tf));
         }
-        const int got = rpl_win_klt(c2, L, &w, rmax, v2);
+        const int got = rpl_win_klt(c2, L, &w, rmax, RPL_WIN_KLT_TAIL, v2);
         if (closest <= 1e-9 * norm) {
             near++;
             continue;

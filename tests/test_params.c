@@ -62,7 +62,7 @@ static void test_encoder_layout(void **state)
     rpl_encoder_params_init(&p, RPL_ENCODER_PARAMS_LAYOUT + 1);
     assert_int_equal(p.layout, RPL_ENCODER_PARAMS_LAYOUT + 1);
     assert_int_equal(((const uint8_t *)&p)[sizeof p - 1], 0x5a);
-    expect_refused(&a, &p, "layout revision 4, this library knows 1 to 3");
+    expect_refused(&a, &p, "layout revision 5, this library knows 1 to 4");
     /* a program built against revision 1 (before window_search): filled with every default,
      * the fields it does not know included (the search, on by default; the learned basis of
      * up to 8 vectors, the default too), and encodes */
@@ -71,6 +71,7 @@ static void test_encoder_layout(void **state)
     assert_int_equal(p.window_search, 1);
     assert_int_equal(p.window_basis, RPL_ENCODER_DEFAULT_WINDOW_BASIS);
     assert_int_equal(p.window_basis, 8);
+    assert_int_equal(p.window_basis_detail, RPL_ENCODER_DEFAULT_WINDOW_BASIS_DETAIL);
     assert_int_equal(encode_with(&a, &p, &dg), RPL_OK);
     /* revision 2's flag: 0 or 1, and the rest of its word zero */
     rpl_encoder_default_params(&p);
@@ -82,6 +83,14 @@ static void test_encoder_layout(void **state)
     rpl_encoder_default_params(&p);
     p.window_basis = 9;
     expect_refused(&a, &p, "window_basis must be a whole number in [0, 8], not 9");
+    /* revision 4's count of the detail bands' learned vectors: 0 .. 8, and the rest of its
+     * word zero */
+    rpl_encoder_default_params(&p);
+    p.window_basis_detail = 9;
+    expect_refused(&a, &p, "window_basis_detail must be a whole number in [0, 8], not 9");
+    rpl_encoder_default_params(&p);
+    p.reserved32 = 1;
+    expect_refused(&a, &p, "reserved32 is not zero");
     /* another struct's stamp */
     rpl_encoder_params_init(&p, RPL_DECODER_PARAMS_LAYOUT);
     expect_refused(&a, &p, "not made by");

@@ -55,6 +55,8 @@ struct rpl_anim; /* io.h */
 /** The default window_basis: band 0's learned basis of up to 8 vectors, tried where the
  * window's KLT shows it can pay (docs/results.md "Band 0's learned basis by default"). */
 #define RPL_ENCODER_DEFAULT_WINDOW_BASIS 8
+/** The default window_basis_detail: off (the detail bands' fixed bases; a v5 stream). */
+#define RPL_ENCODER_DEFAULT_WINDOW_BASIS_DETAIL 0
 /** The largest latency (window) a stream can have. */
 #define RPL_ENCODER_MAX_LATENCY 32
 
@@ -109,7 +111,7 @@ typedef struct rpl_block_report {
 
 /** The layout of rpl_encoder_params this header describes: "RE" and its revision (the low 16
  * bits). rpl_encoder_default_params() stamps it into the struct; see the rule below. */
-#define RPL_ENCODER_PARAMS_LAYOUT 0x52450003u
+#define RPL_ENCODER_PARAMS_LAYOUT 0x52450004u
 
 /** Encoder settings. Always start from rpl_encoder_default_params(), then change what you
  * need: the rule that lets the struct grow without breaking the ABI (as dav1d's
@@ -311,9 +313,20 @@ typedef struct rpl_encoder_params {
      * 0's learned basis by default"). Revision 3 of the layout (an older program gets the
      * default). */
     uint32_t window_basis;
+    /** Windows: the most vectors (1 .. 8) of a basis learned from each window's detail
+     * band (levels 0 .. n-1's wavelet details: the eigenvectors of the band's residual
+     * trajectories' temporal covariance), for a band of at least 4 L coefficients in a
+     * window of L frames, coded where the encoder's estimate says it pays, bits of the basis
+     * included, tried only where the band's KLT shows it can (encode/winklt.h); nonzero
+     * makes the stream codec v6 (docs/bitstream.md "Codec v6"), which a decoder older than
+     * v6 cannot read. Default RPL_ENCODER_DEFAULT_WINDOW_BASIS_DETAIL (0: the fixed bases,
+     * a v5 stream; docs/results.md "A learned basis for the detail bands"). Revision 4 of
+     * the layout (an older program gets the default). */
+    uint32_t window_basis_detail;
+    uint32_t reserved32; /**< zero (pads window_basis_detail to 8 bytes) */
     /** Room for the fields later revisions add (the rule above): zero, as the defaults
      * leave it. */
-    uint64_t reserved[15];
+    uint64_t reserved[14];
 } rpl_encoder_params;
 
 /** What rpl_encode_anim() produced. Byte counts include the chunks' framing
@@ -370,6 +383,9 @@ typedef struct rpl_encode_stats {
     uint64_t learned_basis_windows; /**< windows whose band 0 (the coarsest positions) is
                                          coded in a basis learned from the window
                                          (window_basis; docs/bitstream.md "Codec v5") */
+    uint64_t learned_detail_bands; /**< window bands >= 1 (the wavelet details) coded in
+                                        a basis learned from the window
+                                        (window_basis_detail; "Codec v6") */
 } rpl_encode_stats;
 
 /** Fills p with the defaults above for a caller whose header has layout `layout`

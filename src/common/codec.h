@@ -8,7 +8,11 @@
 
 #include "common/bytes.h"
 
-#define RPL_CODER_VERSION 5
+#define RPL_CODER_VERSION 6
+/** The version of a window stream whose detail bands take no learned basis
+ * (window_basis_detail 0): v6 extends v5 only by their learned-basis bins
+ * (docs/bitstream.md "Codec v6"). */
+#define RPL_CODER_VERSION_V5 5
 /** The version of a stream without windows (rpl_coder_block.window 0): the encoder writes v3,
  * which v4 extends only by the window (and v5, v4 with each window band's basis coded, by
  * nothing more in the coder block). */

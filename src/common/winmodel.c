@@ -20,6 +20,7 @@ void rpl_win_model_free(rpl_win_model *wm)
     rpl_mem *m = wm->mem;
     rpl_free(m, wm->mode_ctx);
     rpl_free(m, wm->basis_ctx);
+    rpl_free(m, wm->dlearn_ctx);
     rpl_free(m, wm->kind);
     rpl_free(m, wm->top_ctx);
     rpl_free(m, wm->ctx);
@@ -34,15 +35,17 @@ void rpl_win_model_free(rpl_win_model *wm)
 }
 
 int rpl_win_model_init(rpl_win_model *wm, rpl_mem *mem, uint32_t nbands, size_t ncoef,
-                       int basis_bin)
+                       unsigned version)
 {
     memset(wm, 0, sizeof *wm);
     wm->mem = mem;
     wm->nbands = nbands;
     wm->ncoef = ncoef;
-    wm->basis_bin = basis_bin != 0;
+    wm->basis_bin = rpl_win_basis_bin(version);
+    wm->learn_detail = rpl_win_learn_detail(version);
     wm->mode_ctx = rpl_alloc(mem, sizeof *wm->mode_ctx * 3 * (size_t)nbands);
     wm->basis_ctx = rpl_alloc(mem, sizeof *wm->basis_ctx * RPL_WIN_KINDS * (size_t)nbands);
+    wm->dlearn_ctx = rpl_alloc(mem, sizeof *wm->dlearn_ctx * (nbands ? nbands : 1));
     wm->kind = rpl_alloc(mem, nbands ? nbands : 1);
     wm->top_ctx = rpl_alloc(mem, sizeof *wm->top_ctx * (size_t)nbands * RPL_WIN_TOP_CTX);
     wm->ctx = rpl_alloc(mem, sizeof *wm->ctx * (size_t)nbands * RPL_WIN_SETS_PER_BAND);
@@ -50,7 +53,7 @@ int rpl_win_model_init(rpl_win_model *wm, rpl_mem *mem, uint32_t nbands, size_t 
     wm->mode = rpl_alloc(mem, nbands ? nbands : 1);
     wm->basis = rpl_alloc(mem, sizeof *wm->basis * RPL_WIN_TABLES);
     wm->wctx = rpl_alloc(mem, sizeof *wm->wctx * RPL_WIN_WSETS);
-    if (!wm->mode_ctx || !wm->basis_ctx || !wm->kind || !wm->top_ctx || !wm->ctx || !wm->top ||
+    if (!wm->mode_ctx || !wm->basis_ctx || !wm->dlearn_ctx || !wm->kind || !wm->top_ctx || !wm->ctx || !wm->top ||
         !wm->mode || !wm->basis || !wm->wctx) {
         rpl_win_model_free(wm);
         return RPL_ERR_NOMEM;
@@ -69,6 +72,8 @@ void rpl_win_model_reset(rpl_win_model *wm)
     rpl_rc_wide_ctx_init_array(wm->wctx, RPL_WIN_WSETS);
     rpl_rc_prob_init_array(&wm->learn_ctx, 1);
     rpl_rc_sint_ctx_init_array(wm->learn_sctx, RPL_WIN_LEARN_SETS);
+    rpl_rc_prob_init_array(wm->dlearn_ctx, wm->nbands ? wm->nbands : 1);
+    rpl_rc_sint_ctx_init_array(wm->dlearn_sctx, RPL_WIN_LEARN_SETS);
     memset(wm->top, 0, wm->ncoef);
     memset(wm->mode, 0, wm->nbands);
     memset(wm->kind, 0, wm->nbands);
@@ -84,6 +89,8 @@ void rpl_win_model_copy(rpl_win_model *dst, const rpl_win_model *src)
     memcpy(dst->wctx, src->wctx, sizeof *dst->wctx * RPL_WIN_WSETS);
     dst->learn_ctx = src->learn_ctx;
     memcpy(dst->learn_sctx, src->learn_sctx, sizeof dst->learn_sctx);
+    memcpy(dst->dlearn_ctx, src->dlearn_ctx, sizeof *dst->dlearn_ctx * (src->nbands ? src->nbands : 1));
+    memcpy(dst->dlearn_sctx, src->dlearn_sctx, sizeof dst->dlearn_sctx);
     memcpy(dst->top, src->top, src->ncoef);
     memcpy(dst->mode, src->mode, src->nbands);
     memcpy(dst->kind, src->kind, src->nbands);
@@ -213,10 +220,10 @@ void rpl_win_store_begin(rpl_win_store *s, uint32_t len)
     s->frames += len;
 }
 
-/* Band 0's learned basis after its bin (r - 1 in 3 bypass bins, then the vectors' entries)
+/* Band b's learned basis after its bin (r - 1 in 3 bypass bins, then the vectors' entries)
  * into wm->basis[RPL_WIN_LEARNED]. RPL_OK, or RPL_ERR_FORMAT when r > L, an entry leaves
  * +-2^RPL_WIN_LEARN_BITS or the vectors are degenerate (rpl_win_basis_learned()). */
-static int decode_learned(rpl_win_model *wm, rpl_rc_dec *rd, unsigned kind)
+static int decode_learned(rpl_win_model *wm, rpl_rc_dec *rd, uint32_t b, unsigned kind)
 {
     const uint32_t L = wm->len, r = rpl_rc_dec_bypass(rd, 3) + 1;
     if (r > L)
@@ -226,7 +233,7 @@ static int decode_learned(rpl_win_model *wm, rpl_rc_dec *rd, unsigned kind)
     for (uint32_t k = 0; k < r; k++) {
         int64_t prev = 0;
         for (uint32_t t = 0; t < L; t++) {
-            const int64_t v = prev + rpl_rc_dec_sint(rd, rpl_win_learn_ctx(wm, k, t));
+            const int64_t v = prev + rpl_rc_dec_sint(rd, rpl_win_learn_ctx(wm, b, k, t));
             if (v > qmax || v < -qmax)
                 return RPL_ERR_FORMAT;
             q[k * L + t] = (int32_t)(prev = v);
@@ -309,9 +316,10 @@ int rpl_win_decode_part(rpl_win_model *wm, const rpl_coef_model *m, rpl_rc_dec *
             wm->kind[b] = (uint8_t)(wm->basis_bin
                                         ? rpl_rc_dec_bit(rd, rpl_win_basis_ctx(wm, b, mode))
                                         : rpl_win_mode_kind(mode));
-            if (rpl_win_learn_ok(wm, b) && rpl_rc_dec_bit(rd, &wm->learn_ctx)) {
-                /* band 0's learned basis, completed by the fixed one K names */
-                if (decode_learned(wm, rd, wm->kind[b]) < 0) {
+            if (rpl_win_learn_ok(wm, b, m->band_start[b + 1] - m->band_start[b]) &&
+                rpl_rc_dec_bit(rd, rpl_win_learn_bin(wm, b))) {
+                /* the band's learned basis, completed by the fixed one K names */
+                if (decode_learned(wm, rd, b, wm->kind[b]) < 0) {
                     *bad_entry = RPL_WIN_BAD_BASIS;
                     return RPL_ERR_FORMAT;
                 }

@@ -35,10 +35,13 @@
  * Codec v5 also codes band 0's basis as one learned from the window where a bin after its
  * basis bin says so (rpl_win_learn_ok(); docs/bitstream.md "Codec v5"): r <= 8 vectors,
  * made a table by rpl_win_basis_learned() and checked by the decoder (RPL_ERR_FORMAT,
- * *bad_entry RPL_WIN_BAD_BASIS).
+ * *bad_entry RPL_WIN_BAD_BASIS). Codec v6 adds the same bin and basis to each detail band
+ * of enough coefficients (rpl_win_learn_ok(); "Codec v6"), with its own bin context per band
+ * and the detail bands' own vector contexts; the one learned table serves each band in
+ * turn (a band's residuals are inverted before the next band's basis is read).
  *
  * Memory: 18 KB of contexts per band (45 KB more for band 0), a byte per coefficient (its
- * top), two per band (its mode and basis), three basis tables (36 KB: the fixed two and
+ * top), two per band (its mode and basis) and a learned-basis bin context, three basis tables (36 KB: the fixed two and
  * band 0's learned one), allocated once by rpl_win_model_init(); the coarsest level's lists
  * at each hierarchy change (rpl_win_model_bind()); nothing per window.
  * Threads: one model per codec state. */
@@ -61,8 +64,15 @@
 /** Band 0's wide-integer context sets: component, group, 5 classes, predicted. */
 #define RPL_WIN_WCLS 5
 #define RPL_WIN_WSETS (3 * RPL_WIN_GROUPS * RPL_WIN_WCLS * 2)
-/** Band 0's learned basis: the context sets of its vectors' entries (min(k, 3), t > 0). */
+/** A learned basis's vectors: the context sets of their entries (min(k, 3), t > 0), one
+ * group for band 0's and, from codec v6 on, one shared by the detail bands'. */
 #define RPL_WIN_LEARN_SETS 8
+/** Codec v6: a detail band b >= 1 codes a learned-basis bin in a window of L frames only
+ * when it has at least RPL_WIN_LEARN_PER_LEN * L coefficients: a basis of r vectors costs
+ * some r L entries of ~4 bits, which a ~5 % saving of the band's bits (docs/results.md
+ * "A basis learned from the window: measured before building") pays back only over a few
+ * times L coefficients. */
+#define RPL_WIN_LEARN_PER_LEN 4
 /** rpl_win_decode_part()'s *bad_entry when band 0's learned basis is out of range or
  * degenerate (no entry). */
 #define RPL_WIN_BAD_BASIS SIZE_MAX
@@ -122,6 +132,10 @@ typedef struct rpl_win_model {
     /* band 0's learned basis (v5): its bin, then r - 1 and the vectors' entries */
     rpl_rc_prob learn_ctx;
     rpl_rc_sint_ctx learn_sctx[RPL_WIN_LEARN_SETS];
+    /* the detail bands' learned bases (v6): each band's bin, the vectors' entries */
+    int learn_detail;         /**< 1: detail bands may code a learned basis (v6) */
+    rpl_rc_prob *dlearn_ctx;  /**< nbands (entry 0 unused: band 0's is learn_ctx) */
+    rpl_rc_sint_ctx dlearn_sctx[RPL_WIN_LEARN_SETS];
     /** the integer kernels of the residuals and frame values (common/kernels.h), chosen
      * from the CPU once, at rpl_win_model_init() (all the sets the CPU has) */
     rpl_kernels kern;
@@ -129,11 +143,12 @@ typedef struct rpl_win_model {
 
 /** Allocates the model for nbands bands and ncoef coefficients (wm zeroed first) from mem,
  * which it keeps for rpl_win_model_bind() and _free(), and fills its kernel table (wm->kern:
- * every set the CPU has). basis_bin: each band's basis is coded (codec v5 and later;
- * rpl_win_basis_bin()), else the mode's (v4). RPL_OK or RPL_ERR_NOMEM (then wm holds
+ * every set the CPU has), for coder version `version` (>= 4): from v5 on each band's basis
+ * is coded (rpl_win_basis_bin()), else the mode's (v4); from v6 on the detail bands may
+ * code a learned one (rpl_win_learn_detail()). RPL_OK or RPL_ERR_NOMEM (then wm holds
  * nothing). */
 int rpl_win_model_init(rpl_win_model *wm, rpl_mem *mem, uint32_t nbands, size_t ncoef,
-                       int basis_bin);
+                       unsigned version);
 
 /** The first coder version whose windows code each band's basis (docs/bitstream.md "Codec
  * v5"). */
@@ -144,17 +159,38 @@ static inline int rpl_win_basis_bin(unsigned version)
     return version >= RPL_WIN_BASIS_BIN_VERSION;
 }
 
-/** The context set of entry t of learned vector k (its first entry coded as itself, the
- * others as the change from the entry before). */
-static inline rpl_rc_sint_ctx *rpl_win_learn_ctx(rpl_win_model *wm, uint32_t k, uint32_t t)
+/** The first coder version whose detail bands may code a learned basis (docs/bitstream.md
+ * "Codec v6"). */
+#define RPL_WIN_LEARN_DETAIL_VERSION 6
+/** Whether coder version `version` lets the detail bands code a learned basis. */
+static inline int rpl_win_learn_detail(unsigned version)
 {
-    return &wm->learn_sctx[(k < 3 ? k : 3) * 2 + (t > 0)];
+    return version >= RPL_WIN_LEARN_DETAIL_VERSION;
 }
 
-/** Whether band b's windows may code a learned basis (band 0 of a v5 stream). */
-static inline int rpl_win_learn_ok(const rpl_win_model *wm, uint32_t b)
+/** The context set of entry t of band b's learned vector k (its first entry coded as
+ * itself, the others as the change from the entry before): band 0's sets or the detail
+ * bands'. */
+static inline rpl_rc_sint_ctx *rpl_win_learn_ctx(rpl_win_model *wm, uint32_t b, uint32_t k,
+                                                 uint32_t t)
 {
-    return wm->basis_bin && b == 0;
+    return &(b ? wm->dlearn_sctx : wm->learn_sctx)[(k < 3 ? k : 3) * 2 + (t > 0)];
+}
+
+/** Whether band b (count coefficients) codes a learned-basis bin in a window of wm->len
+ * frames: band 0 of a v5 stream; from v6 on also a detail band of at least
+ * RPL_WIN_LEARN_PER_LEN * len coefficients. */
+static inline int rpl_win_learn_ok(const rpl_win_model *wm, uint32_t b, size_t count)
+{
+    if (b == 0)
+        return wm->basis_bin;
+    return wm->learn_detail && count >= (size_t)RPL_WIN_LEARN_PER_LEN * wm->len;
+}
+
+/** The context of band b's learned-basis bin (rpl_win_learn_ok()). */
+static inline rpl_rc_prob *rpl_win_learn_bin(rpl_win_model *wm, uint32_t b)
+{
+    return b ? &wm->dlearn_ctx[b] : &wm->learn_ctx;
 }
 
 /** The context of band b's basis bin in mode. */

@@ -41,13 +41,14 @@ static void run_clear(frame_run *r)
     memset(r->bands, 0, sizeof r->bands);
     r->other_basis = 0;
     r->learned = 0;
+    r->learned_detail = 0;
 }
 
 static run_mark run_get_mark(const frame_run *r)
 {
     run_mark m = {r->n,        r->nchunks, r->size,    r->iframes_bytes, r->coarse_bits,
                   r->sq_err,   r->angle,   r->win_dev, {0},           r->other_basis,
-                  r->learned};
+                  r->learned,  r->learned_detail};
     memcpy(m.bands, r->bands, sizeof m.bands);
     return m;
 }
@@ -65,6 +66,7 @@ static void run_back_to(frame_run *r, const run_mark *m)
     memcpy(r->bands, m->bands, sizeof r->bands);
     r->other_basis = m->other_basis;
     r->learned = m->learned;
+    r->learned_detail = m->learned_detail;
 }
 
 /* Room for one more chunk of `bytes` payload bytes holding `frames` frames (their hashes
@@ -301,6 +303,7 @@ static int code_window(rpl_block_coder *bc, int which, uint32_t f, uint32_t len,
     rpl_codec *c = &bc->cs[which];
     rpl_win_encoder *we = &bc->we[which];
     we->learn = bc->cfg.params->window_basis; /* band 0's learned basis (winenc.h) */
+    we->learn_detail = bc->cfg.params->window_basis_detail; /* the detail bands' (v6) */
     const rpl_pyramid *pf;
     const rpl_quantizer *q;
     rpl_codec_window(c, len, &pf, &q);
@@ -308,7 +311,8 @@ static int code_window(rpl_block_coder *bc, int which, uint32_t f, uint32_t len,
     we->rc = &bc->e;
     uint64_t bands0[RPL_COEF_NMODES];
     memcpy(bands0, we->bands, sizeof bands0);
-    const uint64_t other0 = we->other_basis, learned0 = we->learned;
+    const uint64_t other0 = we->other_basis, learned0 = we->learned,
+                   detail0 = we->learned_detail;
     const size_t row = 3 * c->nc;
     const double *u[RPL_WIN_MAX];
     int32_t *out[RPL_WIN_MAX];
@@ -342,6 +346,7 @@ static int code_window(rpl_block_coder *bc, int which, uint32_t f, uint32_t len,
         r->bands[i] += we->bands[i] - bands0[i];
     r->other_basis += we->other_basis - other0;
     r->learned += we->learned - learned0;
+    r->learned_detail += we->learned_detail - detail0;
     for (uint32_t t = 0; t < len; t++) {
         const rpl_pyramid *pt;
         const rpl_quantizer *qt;
@@ -735,6 +740,7 @@ static int close_block(rpl_block_coder *bc, rpl_diag *diag)
         s->bands[i] += r->bands[i];
     s->other_basis += r->other_basis;
     s->learned += r->learned;
+    s->learned_detail += r->learned_detail;
     const rpl_encoder_params *par = bc->cfg.params;
     if (par->block_report) {
         rpl_block_report rep = {

@@ -102,6 +102,7 @@ typedef struct rpl_block_coder_stats {
     uint64_t bands[RPL_COEF_NMODES]; /**< P-frame bands per mode, kept frames */
     uint64_t other_basis;      /**< window bands of those in the other basis (winenc.h) */
     uint64_t learned;          /**< windows whose band 0 has a learned basis (winenc.h) */
+    uint64_t learned_detail;   /**< window bands >= 1 in a learned basis (winenc.h) */
     uint32_t trials, cuts;     /**< candidates tried, and taken */
     uint32_t refused_cuts;     /**< candidates not taken because a frame of the cut failed
                                     the checks (encode/framecheck.h) */
@@ -139,7 +140,7 @@ typedef struct rpl_block_coder {
             size_t size;
             uint64_t iframes_bytes;
             double coarse_bits, sq_err, angle, win_dev;
-            uint64_t bands[RPL_COEF_NMODES], other_basis, learned;
+            uint64_t bands[RPL_COEF_NMODES], other_basis, learned, learned_detail;
         } after;               /**< the run's counters after it */
     } aside;
     rpl_rc_enc e;
@@ -167,7 +168,7 @@ typedef struct rpl_block_coder {
         double coarse_bits, win_dev;
         double sq_err, angle;  /**< a trial's frames: sums of the squared position errors and
                                     of the vertex normal angles (degrees), as the metrics */
-        uint64_t bands[RPL_COEF_NMODES], other_basis, learned;
+        uint64_t bands[RPL_COEF_NMODES], other_basis, learned, learned_detail;
     } run[2];
     uint32_t next_frame;       /**< the first frame no block holds yet */
     double *vn0, *vn1;         /**< trials, window search: 3 * nverts normals per slot of the

@@ -56,6 +56,7 @@ void rpl_encoder_params_init(rpl_encoder_params *p, uint32_t layout)
     p->latency = RPL_ENCODER_DEFAULT_LATENCY;
     p->window_search = 1;
     p->window_basis = RPL_ENCODER_DEFAULT_WINDOW_BASIS;
+    p->window_basis_detail = RPL_ENCODER_DEFAULT_WINDOW_BASIS_DETAIL;
     p->hierarchy = RPL_HIERARCHY_AUTO;
     p->teleport = 1;
     p->block_start = RPL_BLOCK_START_SEAMLESS;
@@ -591,7 +592,11 @@ static int encode_feed(const rpl_anim *a, const rpl_encoder_params *params, cons
                                  .max_abs = ext->max_abs};
     /* the coder block: the codec state the decoder will run is configured from it */
     /* v4 only with windows: without, the stream is v3's, byte for byte */
-    const unsigned version = window ? RPL_CODER_VERSION : RPL_CODER_VERSION_V3;
+    /* v6 only where the detail bands may learn a basis: without, the stream is v5's, byte
+     * for byte */
+    const unsigned version = !window                     ? RPL_CODER_VERSION_V3
+                             : params->window_basis_detail ? RPL_CODER_VERSION
+                                                           : RPL_CODER_VERSION_V5;
     rpl_coder_block cb = {.version = version, .rel_step = rel, .iframe_ratio = iratio,
                           .tangent_ratio = tratio, .deadzone = dz,
                           .gs_sweeps = (uint8_t)params->gs_sweeps,
@@ -747,6 +752,7 @@ static int encode_feed(const rpl_anim *a, const rpl_encoder_params *params, cons
         stats->long_bands = bs->bands[RPL_COEF_LONG];
         stats->other_basis_bands = bs->other_basis;
         stats->learned_basis_windows = bs->learned;
+        stats->learned_detail_bands = bs->learned_detail;
         stats->long_term_lag = lag;
         stats->window = window;
         stats->coarse_bytes = bs->coarse_bits / 8;

@@ -223,12 +223,28 @@ typedef struct band_search {
     double mbits[RPL_COEF_NMODES]; /* the mode bins' cost */
     unsigned mode, kind;           /* the best so far */
     double best;                   /* its cost (INFINITY: none yet) */
+    int sampled;                   /* 1: band_basis() chose kind from a sample, best is
+                                      the other basis's */
     uint8_t tried[RPL_COEF_NMODES]; /* bit k: (mode, kind k) estimated */
 } band_search;
 
 static unsigned cand_rank(unsigned mode, unsigned kind)
 {
     return 2 * mode_rank[mode] + (kind != rpl_win_mode_kind(mode));
+}
+
+/* The bits of the band's head with (mode, fixed basis kind), the learned-basis bin (where
+ * coded) at `learned`: the mode bins, the basis bin, the learned bin. */
+static double head_bits(const band_search *s, unsigned mode, unsigned kind, int learned)
+{
+    const rpl_win_encoder *we = s->we;
+    rpl_win_model *wm = we->wm;
+    double bits = s->mbits[mode];
+    if (rpl_win_learn_ok(wm, s->b, s->count))
+        bits += rpl_bitcost_bin(&we->bc, rpl_win_learn_bin(wm, s->b), learned);
+    if (wm->basis_bin)
+        bits += rpl_bitcost_bin(&we->bc, rpl_win_basis_ctx(wm, s->b, mode), kind);
+    return bits;
 }
 
 /* Estimates (mode, kind) against the best so far, once. */
@@ -238,12 +254,7 @@ static void band_try(band_search *s, unsigned mode, unsigned kind)
         return;
     s->tried[mode] |= (uint8_t)(1u << kind);
     rpl_win_encoder *we = s->we;
-    const rpl_win_model *wm = we->wm;
-    double bits = s->mbits[mode];
-    if (rpl_win_learn_ok(wm, s->b))
-        bits += rpl_bitcost_bin(&we->bc, &wm->learn_ctx, 0);
-    if (wm->basis_bin)
-        bits += rpl_bitcost_bin(&we->bc, rpl_win_basis_ctx(wm, s->b, mode), kind);
+    const double bits = head_bits(s, mode, kind, 0);
     const int first = s->best == INFINITY;
     const int ties_lose = !first && cand_rank(mode, kind) > cand_rank(s->mode, s->kind);
     const double cst = band_cost(we, s->b, s->u, s->count, mode, kind, 1, we->saved,
@@ -288,77 +299,76 @@ static void band_basis(band_search *s)
     const double co = (double)stride * band_cost(we, s->b, s->u, s->count, mode, other, stride,
                                                  we->saved, 0, INFINITY, 0) +
                       we->lambda * rpl_bitcost_bin(&we->bc, bctx, other);
-    if (co < ck)
+    if (co < ck) {
         s->kind = other;
+        s->sampled = 1;
+    }
 }
 
-/* The bits of band 0's learned basis of r vectors q (after its bin): r - 1 in 3 bypass bins,
+/* The bits of band b's learned basis of r vectors q (after its bin): r - 1 in 3 bypass bins,
  * then each vector's entries, the first as itself, the others as the change. */
-static double learned_bits(const rpl_win_encoder *we, const int32_t *q, uint32_t r)
+static double learned_bits(const rpl_win_encoder *we, uint32_t b, const int32_t *q, uint32_t r)
 {
     rpl_win_model *wm = we->wm;
     const uint32_t L = wm->len;
     double bits = 3;
     for (uint32_t k = 0; k < r; k++)
         for (uint32_t t = 0; t < L; t++)
-            bits += rpl_bitcost_sint(&we->bc, rpl_win_learn_ctx(wm, k, t),
+            bits += rpl_bitcost_sint(&we->bc, rpl_win_learn_ctx(wm, b, k, t),
                                      q[k * L + t] - (t ? q[k * L + t - 1] : 0));
     return bits;
 }
 
-static void put_learned(rpl_win_encoder *we, const int32_t *q, uint32_t r)
+static void put_learned(rpl_win_encoder *we, uint32_t b, const int32_t *q, uint32_t r)
 {
     rpl_win_model *wm = we->wm;
     const uint32_t L = wm->len;
     rpl_rc_enc_bypass(we->rc, r - 1, 3);
     for (uint32_t k = 0; k < r; k++)
         for (uint32_t t = 0; t < L; t++)
-            rpl_rc_enc_sint(we->rc, rpl_win_learn_ctx(wm, k, t),
+            rpl_rc_enc_sint(we->rc, rpl_win_learn_ctx(wm, b, k, t),
                             q[k * L + t] - (t ? q[k * L + t - 1] : 0));
 }
 
-/* Band 0's learned basis against the best of v5's (s, estimated in full: band_basis()): the
- * eigenvectors of the L x L covariance of the band's residual trajectories in s's mode
- * (the KLT of the window), the first r for r = 1 .. we->learn quantised to
- * RPL_WIN_LEARN_BITS, each made the table rpl_win_basis_learned() gives (the decoder's:
- * the forward transform is its transpose) and estimated as the band's candidates are,
- * the basis's bits included, every r tried (an estimate stops early once it cannot win:
- * band_cost()). None is estimated where the KLT's cue says no r can pay (winklt.h): the
- * same as a trial that lost, nothing the coding reads is changed. The cheapest wins (ties:
- * v5's); then wm->basis[RPL_WIN_LEARNED] and we->ft[RPL_WIN_LEARNED] hold its table, and
- * *r and q its vectors. Returns whether it won. */
-static int band_learned(band_search *s, uint32_t *r, int32_t *q)
+/* The L x L covariance of what band b codes in s's mode, upper triangle and mirrored, into
+ * cov: band 0 its residual trajectories minus their earlier neighbours' mean (the transform
+ * domain's prediction rpl_win_tpred(), linear up to its rounding; the trajectories kept in
+ * we->traj for the neighbours), a detail band its residual trajectories themselves (their
+ * coefficients are coded as they are). 0 when we->traj cannot grow (then no learned basis:
+ * the same stream as without one). */
+static int band_cov(band_search *s, double cov[RPL_WIN_MAX][RPL_WIN_MAX])
 {
     rpl_win_encoder *we = s->we;
     rpl_win_model *wm = we->wm;
     const rpl_coef_model *m = we->m;
     const uint32_t L = wm->len, j0 = m->band_start[s->b];
     const double inv = 1.0 / (double)(1 << RPL_WIN_FRAC);
-    uint32_t rmax = we->learn < RPL_WIN_LEARN_MAX ? we->learn : RPL_WIN_LEARN_MAX;
-    if (rmax > L)
-        rmax = L;
-    if (L < 2 || !rmax)
-        return 0;
-    if (s->count > we->ntraj) {
-        double *g = realloc(we->traj, sizeof *g * 3 * RPL_WIN_MAX * s->count);
+    const size_t nt = s->b == 0 ? s->count : 1; /* the trajectories kept */
+    if (nt > we->ntraj) {
+        double *g = realloc(we->traj, sizeof *g * 3 * RPL_WIN_MAX * nt);
         if (!g)
-            return 0; /* v5's bases then: the same stream as without the learned one */
+            return 0;
         we->traj = g;
-        we->ntraj = s->count;
+        we->ntraj = nt;
     }
     double *d = we->traj;
+    for (uint32_t t = 0; t < L; t++)
+        for (uint32_t t2 = 0; t2 < L; t2++)
+            cov[t][t2] = 0;
     for (size_t jj = 0; jj < s->count; jj++)
         for (unsigned c = 0; c < 3; c++) {
             int32_t pred[RPL_WIN_MAX];
-            double *x = d + (3 * jj + c) * RPL_WIN_MAX;
+            double *x = d + (s->b == 0 ? 3 * jj + c : 0) * RPL_WIN_MAX;
             rpl_win_predict(wm, m, 3 * (j0 + jj) + c, s->mode, pred);
             for (uint32_t t = 0; t < L; t++)
                 x[t] = (s->u[t][3 * jj + c] - (double)pred[t]) * inv;
+            if (s->b == 0)
+                continue;
+            for (uint32_t t = 0; t < L; t++)
+                for (uint32_t t2 = t; t2 < L; t2++)
+                    cov[t][t2] += x[t] * x[t2];
         }
-    /* what band 0 codes: each trajectory minus its earlier neighbours' mean (the transform
-     * domain's prediction rpl_win_tpred(), linear up to its rounding) */
-    double cov[RPL_WIN_MAX][RPL_WIN_MAX] = {{0}};
-    for (size_t jj = 0; jj < s->count; jj++)
+    for (size_t jj = 0; s->b == 0 && jj < s->count; jj++)
         for (unsigned c = 0; c < 3; c++) {
             double e[RPL_WIN_MAX];
             const double *x = d + (3 * jj + c) * RPL_WIN_MAX;
@@ -376,12 +386,45 @@ static int band_learned(band_search *s, uint32_t *r, int32_t *q)
     for (uint32_t t = 0; t < L; t++)
         for (uint32_t t2 = 0; t2 < t; t2++)
             cov[t][t2] = cov[t2][t];
+    return 1;
+}
+
+/* Band b's learned basis against the best of the fixed ones (s: estimated in full in band
+ * 0 and in a band of at most BASIS_SAMPLE coefficients, band_basis(); a larger band's best
+ * is estimated in full first where its kind came from the sample): the eigenvectors of the
+ * L x L covariance of what the band codes in s's mode (band_cov(): the KLT of the window),
+ * the first r for r = 1 .. learn quantised to RPL_WIN_LEARN_BITS, each made the table
+ * rpl_win_basis_learned() gives (the decoder's: the forward transform is its transpose)
+ * and estimated as the band's candidates are, the basis's bits included, every r tried (an
+ * estimate stops early once it cannot win: band_cost()). None is estimated where the KLT's
+ * cue says no r can pay (winklt.h): the same as a trial that lost, nothing the coding
+ * reads is changed. The cheapest wins (ties: the fixed basis); then
+ * wm->basis[RPL_WIN_LEARNED] and we->ft[RPL_WIN_LEARNED] hold its table, and *r and q its
+ * vectors. Returns whether it won. */
+static int band_learned(band_search *s, uint32_t learn, uint32_t *r, int32_t *q)
+{
+    rpl_win_encoder *we = s->we;
+    rpl_win_model *wm = we->wm;
+    const uint32_t L = wm->len;
+    uint32_t rmax = learn < RPL_WIN_LEARN_MAX ? learn : RPL_WIN_LEARN_MAX;
+    if (rmax > L)
+        rmax = L;
+    if (L < 2 || !rmax)
+        return 0;
+    double cov[RPL_WIN_MAX][RPL_WIN_MAX];
+    if (!band_cov(s, cov))
+        return 0;
     double v[RPL_WIN_MAX][RPL_WIN_MAX];
-    if (!rpl_win_klt(cov, L, &wm->basis[s->kind], rmax, v))
+    const double tail = s->b ? RPL_WIN_KLT_TAIL_DETAIL : RPL_WIN_KLT_TAIL;
+    if (!rpl_win_klt(cov, L, &wm->basis[s->kind], rmax, tail, v))
         return 0; /* the cue: no r can pay (winklt.h) */
+    const uint32_t mode = s->mode;
+    if (s->sampled) /* the best's own estimate, in full */
+        s->best = band_cost(we, s->b, s->u, s->count, mode, s->kind, 1, we->saved,
+                            we->lambda * head_bits(s, mode, s->kind, 0), INFINITY, 0);
     int32_t qq[RPL_WIN_LEARN_MAX * RPL_WIN_MAX];
     const double scale = (double)(1 << RPL_WIN_LEARN_BITS);
-    const uint32_t mode = s->mode;
+    const double bits0 = head_bits(s, mode, s->kind, 1);
     double best = s->best;
     uint32_t br = 0;
     for (uint32_t k = 0; k < rmax; k++) {
@@ -392,10 +435,7 @@ static int band_learned(band_search *s, uint32_t *r, int32_t *q)
         if (rpl_win_basis_learned(&wm->basis[RPL_WIN_LEARNED], L, qq, k + 1, s->kind))
             break;
         rpl_win_ftable_init(&we->ft[RPL_WIN_LEARNED], &wm->basis[RPL_WIN_LEARNED]);
-        const double bits = s->mbits[mode] +
-                            rpl_bitcost_bin(&we->bc, rpl_win_basis_ctx(wm, s->b, mode), s->kind) +
-                            rpl_bitcost_bin(&we->bc, &wm->learn_ctx, 1) +
-                            learned_bits(we, qq, k + 1);
+        const double bits = bits0 + learned_bits(we, s->b, qq, k + 1);
         const double cst = band_cost(we, s->b, s->u, s->count, mode, RPL_WIN_LEARNED, 1,
                                      we->saved, we->lambda * bits, best, 1);
         if (cst < best) {
@@ -531,7 +571,9 @@ double rpl_win_encode_band(rpl_win_encoder *we, uint32_t b, const double *const 
         band_basis(&s);
     uint32_t lr = 0;
     int32_t lq[RPL_WIN_LEARN_MAX * RPL_WIN_MAX];
-    const int learned = rpl_win_learn_ok(wm, b) && we->learn && band_learned(&s, &lr, lq);
+    const uint32_t learn = b ? we->learn_detail : we->learn;
+    const int learn_ok = rpl_win_learn_ok(wm, b, count);
+    const int learned = learn_ok && learn && band_learned(&s, learn, &lr, lq);
     const unsigned mode = s.mode, fixed = s.kind, kind = learned ? RPL_WIN_LEARNED : fixed;
     rpl_rc_enc_bit(we->rc, &mc[0], mode != RPL_COEF_INTRA);
     if (mode != RPL_COEF_INTRA)
@@ -540,11 +582,14 @@ double rpl_win_encode_band(rpl_win_encoder *we, uint32_t b, const double *const 
         rpl_rc_enc_bit(we->rc, &mc[2], mode == RPL_COEF_LONG);
     if (wm->basis_bin)
         rpl_rc_enc_bit(we->rc, rpl_win_basis_ctx(wm, b, mode), fixed);
-    if (rpl_win_learn_ok(wm, b))
-        rpl_rc_enc_bit(we->rc, &wm->learn_ctx, learned);
+    if (learn_ok)
+        rpl_rc_enc_bit(we->rc, rpl_win_learn_bin(wm, b), learned);
     if (learned) {
-        put_learned(we, lq, lr);
-        we->learned++;
+        put_learned(we, b, lq, lr);
+        if (b)
+            we->learned_detail++;
+        else
+            we->learned++;
     }
     we->bands[mode]++;
     we->other_basis += fixed != rpl_win_mode_kind(mode);

@@ -15,8 +15,10 @@
  * stream may also take a basis learned from the window (learn > 0: the KLT of its
  * neighbour-predicted residual trajectories, r = 1 .. learn vectors each estimated, the
  * basis's bits included, against the best fixed one, where the KLT's eigenvalues show
- * it can pay: encode/winklt.h; docs/bitstream.md "Codec v5"). No
- * allocation per window (band 0's trajectories grow a buffer when the band grows). */
+ * it can pay: encode/winklt.h; docs/bitstream.md "Codec v5"); from codec v6 on, so may each
+ * detail band of enough coefficients (learn_detail > 0: the KLT of its residual
+ * trajectories; "Codec v6"). No allocation per window (band 0's trajectories grow a buffer
+ * when the band grows). */
 #ifndef RPL_ENCODE_WINENC_H
 #define RPL_ENCODE_WINENC_H
 
@@ -44,6 +46,9 @@ typedef struct rpl_win_encoder {
     uint32_t learn;      /**< the most vectors of band 0's learned basis (0: v5's fixed
                               bases only; at most RPL_WIN_LEARN_MAX) */
     uint64_t learned;    /**< windows whose band 0 was coded in a learned basis (statistics) */
+    uint32_t learn_detail; /**< the most vectors of a detail band's learned basis (0: none;
+                                used only where the stream is v6: rpl_win_learn_ok()) */
+    uint64_t learned_detail; /**< window bands >= 1 coded in a learned basis (statistics) */
     double *traj;        /**< ntraj * 3 * RPL_WIN_MAX: band 0's residual trajectories while
                               its basis is learned (grown to the band's size, rarely) */
     size_t ntraj;

@@ -1,4 +1,4 @@
-/* The KLT of band 0's window and the cue whether a learned basis can pay; see winklt.h. */
+/* The KLT of a window band and the cue whether a learned basis can pay; see winklt.h. */
 #include "encode/winklt.h"
 
 #include <math.h>
@@ -40,13 +40,13 @@ static void diagonal_order(double a[RPL_WIN_MAX][RPL_WIN_MAX], uint32_t L,
 /* The cue's answer from the sorted eigenvalues lam (exact = 1), or from a's sorted diagonal
  * d and the off-diagonal squares' sum above the diagonal `off` (exact = 0): whether for
  * some r = 1 .. min(rmax, L - 1) the energy beyond r, sum_{k >= r} max(lam_k, 0), is at most
- * RPL_WIN_KLT_TAIL of the fixed basis's tf(r) = sum_{k >= r} fixed[k]. Not exact, it answers
+ * the share tail of the fixed basis's tf(r) = sum_{k >= r} fixed[k]. Not exact, it answers
  * 0 only where that sum's lower bound sum_{k >= r} d_k - sqrt(2 r off) (the sum of the top
  * r eigenvalues is within sqrt(r) * ||lam - d|| <= sqrt(r * 2 off) of the top r d's), less
  * the margin, exceeds the share for every r: the exact answer is 0 then too. */
 static int may_pay(double a[RPL_WIN_MAX][RPL_WIN_MAX], uint32_t L,
-                   const double fixed[RPL_WIN_MAX], uint32_t rmax, double off, double margin,
-                   int exact)
+                   const double fixed[RPL_WIN_MAX], uint32_t rmax, double tail, double off,
+                   double margin, int exact)
 {
     uint32_t order[RPL_WIN_MAX];
     diagonal_order(a, L, order);
@@ -58,7 +58,7 @@ static int may_pay(double a[RPL_WIN_MAX][RPL_WIN_MAX], uint32_t L,
         if (k > rmax)
             continue;
         const double low = exact ? te : te - sqrt(2.0 * (double)k * off) - margin;
-        if (low <= RPL_WIN_KLT_TAIL * tf)
+        if (low <= tail * tf)
             return 1;
     }
     return 0;
@@ -96,7 +96,7 @@ static void sweep(double a[RPL_WIN_MAX][RPL_WIN_MAX], double e[RPL_WIN_MAX][RPL_
 }
 
 int rpl_win_klt(double a[RPL_WIN_MAX][RPL_WIN_MAX], uint32_t L, const rpl_win_basis *w,
-                uint32_t rmax, double v[RPL_WIN_MAX][RPL_WIN_MAX])
+                uint32_t rmax, double tail, double v[RPL_WIN_MAX][RPL_WIN_MAX])
 {
     double fixed[RPL_WIN_MAX];
     if (w)
@@ -117,11 +117,11 @@ int rpl_win_klt(double a[RPL_WIN_MAX][RPL_WIN_MAX], uint32_t L, const rpl_win_ba
                 off += a[i][j] * a[i][j];
         if (!(off > 1e-24 * total))
             break;
-        if (w && !may_pay(a, L, fixed, rmax, off, margin, 0))
+        if (w && !may_pay(a, L, fixed, rmax, tail, off, margin, 0))
             return 0;
         sweep(a, e, L);
     }
-    if (w && !may_pay(a, L, fixed, rmax, 0, 0, 1))
+    if (w && !may_pay(a, L, fixed, rmax, tail, 0, 0, 1))
         return 0;
     uint32_t order[RPL_WIN_MAX];
     diagonal_order(a, L, order);
