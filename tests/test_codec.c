@@ -303,7 +303,7 @@ static void test_golden(void **state)
     golden_encode(&e, 1);
     assert_int_equal(e.stats.blocks, 1);
     assert_int_equal(e.stats.window, GOLDEN_LATENCY);
-    assert_int_equal(e.data[RPL_HEADER_FIXED_SIZE], RPL_CODER_VERSION);
+    assert_int_equal(e.data[RPL_HEADER_FIXED_SIZE], RPL_CODER_VERSION_V5);
     check_golden("sphere-v5-window-format-1.2.rpl", &e);
     encoded_free(&e);
     /* the same with band 0's learned basis allowed: its window of 4 takes one */
@@ -407,7 +407,7 @@ static void test_window_basis(void **state)
     size_t n = 0;
     rpl_encode_stats es;
     assert_int_equal(rpl_encode_anim(&a, &p, &d, &n, &es, NULL), RPL_OK);
-    assert_int_equal(d[RPL_HEADER_FIXED_SIZE], RPL_CODER_VERSION);
+    assert_int_equal(d[RPL_HEADER_FIXED_SIZE], RPL_CODER_VERSION_V5);
     const uint64_t nb = es.intra_bands + es.delta_bands + es.linear_bands + es.long_bands;
     assert_true(es.other_basis_bands > 0 && es.other_basis_bands < nb);
     decodes_to(d, n, nv, nf, recon, split_one);
@@ -1628,7 +1628,7 @@ static void test_window_learned(void **state)
     size_t n = 0, n0 = 0;
     rpl_encode_stats es, es0;
     assert_int_equal(rpl_encode_anim(&a, &p, &d, &n, &es, NULL), RPL_OK);
-    assert_int_equal(d[RPL_HEADER_FIXED_SIZE], RPL_CODER_VERSION);
+    assert_int_equal(d[RPL_HEADER_FIXED_SIZE], RPL_CODER_VERSION_V5);
     print_message("# learned basis: %llu windows, %zu bytes\n",
                   (unsigned long long)es.learned_basis_windows, n);
     assert_true(es.learned_basis_windows > 0);
@@ -1671,6 +1671,129 @@ static void test_window_learned(void **state)
     free(out);
     free(hashes);
     rpl_anim_free(&a);
+}
+
+/* The detail bands' learned basis (window_basis_detail, docs/bitstream.md "Codec v6"): the
+ * morphing sphere of test_window_learned in windows of 8, every detail band of 4 x 8
+ * coefficients or more allowed up to 8 learned vectors: the stream is v6, some window
+ * bands take a learned basis, and the decoder's frames and state hashes are the encoder's,
+ * frame by frame and in random pieces; every 7th prefix ends cleanly with the frames so far
+ * the encoder's, every 5th byte changed (the chunk's CRC repaired) decodes or fails cleanly,
+ * never differently in pieces. With window_basis_detail 0 the stream is v5 and none does. */
+static void test_window_learned_detail(void **state)
+{
+    (void)state;
+    rpl_anim a;
+    assert_int_equal(synth_morph(&a, 12, 20, 40), RPL_OK);
+    const uint32_t nv = a.mesh.nverts, nf = a.nframes;
+    const size_t fs = 3 * (size_t)nv, n3 = fs * nf;
+    float *rec = malloc(sizeof(float) * n3), *out = malloc(sizeof(float) * n3);
+    uint64_t *hashes = malloc(sizeof(uint64_t) * 2 * nf);
+    assert_true(rec && out && hashes);
+    rpl_encoder_params p;
+    rpl_encoder_default_params(&p);
+    p.rel_step = 1e-3;
+    p.latency = 8;
+    p.long_term_lag = 0;
+    p.window_basis_detail = 8;
+    p.reconstruction = rec;
+    p.state_hashes = hashes;
+    uint8_t *d = NULL, *d0 = NULL;
+    size_t n = 0, n0 = 0;
+    rpl_encode_stats es, es0;
+    assert_int_equal(rpl_encode_anim(&a, &p, &d, &n, &es, NULL), RPL_OK);
+    assert_int_equal(d[RPL_HEADER_FIXED_SIZE], RPL_CODER_VERSION);
+    assert_int_equal(RPL_CODER_VERSION, 6);
+    print_message("# detail bands' learned basis: %llu window bands, %zu bytes\n",
+                  (unsigned long long)es.learned_detail_bands, n);
+    assert_true(es.learned_detail_bands > 0);
+    same_frames_and_hashes(d, n, nv, nf, rec, hashes, out);
+    decodes_to(d, n, nv, nf, rec, split_random);
+    for (size_t len = 0; len < n; len += 7) {
+        uint32_t g = 0;
+        assert_true(decode_split(d, len, nv, out, nf, &g, split_all, 1) < 0);
+        if (g)
+            assert_memory_equal(out, rec, sizeof(float) * fs * g);
+    }
+    /* changed bytes of the window chunks (FRAM), their CRCs repaired: what the range decoder
+     * reads, the learned bases' bins and vectors among it; read ahead or at once alike */
+    chunk_list cl;
+    memset(&cl, 0, sizeof cl);
+    rpl_stream_header h;
+    assert_int_equal(rpl_container_parse(d, n, NULL, &h, list_chunks, &cl, NULL), 0);
+    unsigned refused = 0, tried = 0;
+    for (uint32_t k = 0; k < cl.n; k++) {
+        if (cl.id[k] != RPL_TAG_FRAM)
+            continue;
+        for (uint32_t at = 8; at < 8 + cl.size[k]; at += 5) {
+            ending e;
+            mutant_ending(d, n, nv, cl.offset[k], cl.size[k], at, 0x5A, "a window chunk's", &e);
+            refused += e.st < 0;
+            tried++;
+        }
+    }
+    assert_true(tried > 0 && refused > 0);
+    print_message("# changed bytes: %u of %u refused\n", refused, tried);
+    p.window_basis_detail = 0;
+    p.reconstruction = NULL;
+    p.state_hashes = NULL;
+    assert_int_equal(rpl_encode_anim(&a, &p, &d0, &n0, &es0, NULL), RPL_OK);
+    assert_int_equal(d0[RPL_HEADER_FIXED_SIZE], RPL_CODER_VERSION_V5);
+    assert_int_equal(es0.learned_detail_bands, 0);
+    print_message("# without: %zu bytes\n", n0);
+    free(d);
+    free(d0);
+    free(rec);
+    free(out);
+    free(hashes);
+    rpl_anim_free(&a);
+}
+
+/* The cue skips every detail band's trial (encode/winklt.h) on the jittered grid of
+ * test_window_learned (white in time: no r vectors take much more of a band's energy than
+ * the fixed bases' first r): window_basis_detail 8 codes no learned basis, and a skipped
+ * trial leaves nothing behind: the same decisions as window_basis_detail 0's v5 stream (its
+ * reconstruction, bit for bit), the v6 stream longer only by the detail bands' bins at 0. */
+static void test_window_learned_detail_cue(void **state)
+{
+    (void)state;
+    rpl_anim g;
+    assert_int_equal(synth_grid(&g, 24, 20, 40), RPL_OK);
+    uint64_t x = 0x9e3779b97f4a7c15ull;
+    for (size_t i = 0; i < 3 * (size_t)g.mesh.nverts * g.nframes; i++) {
+        x ^= x << 13, x ^= x >> 7, x ^= x << 17; /* xorshift64 */
+        g.frames[i] += (float)((double)(x >> 11) / 9007199254740992.0 - 0.5) * 0.02;
+    }
+    const size_t n3 = 3 * (size_t)g.mesh.nverts * g.nframes;
+    float *rec = malloc(sizeof(float) * n3), *rec0 = malloc(sizeof(float) * n3);
+    assert_true(rec && rec0);
+    rpl_encoder_params p;
+    rpl_encoder_default_params(&p);
+    p.rel_step = 1e-3;
+    p.window_search = 0; /* fixed windows: the search compares bytes, which the bins change */
+    p.window_basis_detail = 8;
+    p.reconstruction = rec;
+    uint8_t *d = NULL, *d0 = NULL;
+    size_t n = 0, n0 = 0;
+    rpl_encode_stats es, es0;
+    assert_int_equal(rpl_encode_anim(&g, &p, &d, &n, &es, NULL), RPL_OK);
+    p.window_basis_detail = 0;
+    p.reconstruction = rec0;
+    assert_int_equal(rpl_encode_anim(&g, &p, &d0, &n0, &es0, NULL), RPL_OK);
+    print_message("# grid: %llu detail window bands with a learned basis, %zu / %zu bytes\n",
+                  (unsigned long long)es.learned_detail_bands, n, n0);
+    assert_int_equal(d[RPL_HEADER_FIXED_SIZE], RPL_CODER_VERSION);
+    assert_int_equal(d0[RPL_HEADER_FIXED_SIZE], RPL_CODER_VERSION_V5);
+    assert_int_equal(es.learned_detail_bands, 0);
+    assert_int_equal(es.learned_basis_windows, es0.learned_basis_windows);
+    assert_memory_equal(rec, rec0, sizeof(float) * n3);
+    assert_true(n >= n0 && n <= n0 + n0 / 50);
+    decodes_to(d, n, g.mesh.nverts, g.nframes, rec, split_random);
+    free(d);
+    free(d0);
+    free(rec);
+    free(rec0);
+    rpl_anim_free(&g);
 }
 
 /* Block starts decided by trial encodes (encode/blockcode.h) on a cloth that starts flat and
@@ -2659,6 +2782,8 @@ int main(void)
         cmocka_unit_test(test_window_chunks),
         cmocka_unit_test(test_window_basis),
         cmocka_unit_test(test_window_learned),
+        cmocka_unit_test(test_window_learned_detail),
+        cmocka_unit_test(test_window_learned_detail_cue),
         cmocka_unit_test(test_window_search),
         cmocka_unit_test(test_window_search_kept),
         cmocka_unit_test(test_golden_mesh),
