@@ -330,11 +330,17 @@ static void put_learned(rpl_win_encoder *we, uint32_t b, const int32_t *q, uint3
                             q[k * L + t] - (t ? q[k * L + t - 1] : 0));
 }
 
+/* The most coefficients of a detail band whose trajectories make its covariance: a larger
+ * band's every stride-th (the KLT of 3 COV_SAMPLE trajectories of up to 32 frames is as
+ * good, and the covariance's L^2 / 2 products per trajectory were 5 % of elastic-cow's
+ * encode with every one). */
+#define COV_SAMPLE 512
+
 /* The L x L covariance of what band b codes in s's mode, upper triangle and mirrored, into
  * cov: band 0 its residual trajectories minus their earlier neighbours' mean (the transform
  * domain's prediction rpl_win_tpred(), linear up to its rounding; the trajectories kept in
  * we->traj for the neighbours), a detail band its residual trajectories themselves (their
- * coefficients are coded as they are). 0 when we->traj cannot grow (then no learned basis:
+ * coefficients are coded as they are), of at most COV_SAMPLE of its coefficients. 0 when we->traj cannot grow (then no learned basis:
  * the same stream as without one). */
 static int band_cov(band_search *s, double cov[RPL_WIN_MAX][RPL_WIN_MAX])
 {
@@ -344,6 +350,8 @@ static int band_cov(band_search *s, double cov[RPL_WIN_MAX][RPL_WIN_MAX])
     const uint32_t L = wm->len, j0 = m->band_start[s->b];
     const double inv = 1.0 / (double)(1 << RPL_WIN_FRAC);
     const size_t nt = s->b == 0 ? s->count : 1; /* the trajectories kept */
+    /* a detail band's covariance from every cstride-th coefficient, COV_SAMPLE at most */
+    const size_t cstride = s->b == 0 ? 1 : (s->count + COV_SAMPLE - 1) / COV_SAMPLE;
     if (nt > we->ntraj) {
         double *g = realloc(we->traj, sizeof *g * 3 * RPL_WIN_MAX * nt);
         if (!g)
@@ -355,7 +363,7 @@ static int band_cov(band_search *s, double cov[RPL_WIN_MAX][RPL_WIN_MAX])
     for (uint32_t t = 0; t < L; t++)
         for (uint32_t t2 = 0; t2 < L; t2++)
             cov[t][t2] = 0;
-    for (size_t jj = 0; jj < s->count; jj++)
+    for (size_t jj = 0; jj < s->count; jj += cstride)
         for (unsigned c = 0; c < 3; c++) {
             int32_t pred[RPL_WIN_MAX];
             double *x = d + (s->b == 0 ? 3 * jj + c : 0) * RPL_WIN_MAX;
@@ -389,6 +397,45 @@ static int band_cov(band_search *s, double cov[RPL_WIN_MAX][RPL_WIN_MAX])
     return 1;
 }
 
+/* The most coefficients of a detail band whose learned candidates are each estimated in
+ * full; a larger band's are first estimated on every stride-th coefficient (stride =
+ * ceil(count / LEARN_SAMPLE)), as band_basis() does. */
+#define LEARN_SAMPLE 64
+
+/* A large detail band's learned candidates on a sample: s's fixed basis and the learned
+ * bases of r = 1 .. rmax of the vectors qq (after the basis bin: bits0), each on every
+ * stride-th coefficient, the sums scaled by the stride and the bits of the head and basis
+ * added (a learned estimate stops early once it cannot beat the best so far: band_cost()).
+ * Returns the r of the cheapest learned basis when it is cheaper than the fixed one, else 0
+ * (also where a table cannot be made: rpl_win_basis_learned()). Leaves
+ * wm->basis[RPL_WIN_LEARNED] and we->ft[RPL_WIN_LEARNED] set to any candidate's. */
+static uint32_t learned_sample(band_search *s, const int32_t *qq, uint32_t rmax, double bits0)
+{
+    rpl_win_encoder *we = s->we;
+    rpl_win_model *wm = we->wm;
+    const uint32_t L = wm->len;
+    const size_t stride = (s->count + LEARN_SAMPLE - 1) / LEARN_SAMPLE;
+    const double sd = (double)stride;
+    double best = sd * band_cost(we, s->b, s->u, s->count, s->mode, s->kind, stride, we->saved,
+                                 0, INFINITY, 0) +
+                  we->lambda * head_bits(s, s->mode, s->kind, 0);
+    uint32_t br = 0;
+    for (uint32_t k = 0; k < rmax; k++) {
+        if (rpl_win_basis_learned(&wm->basis[RPL_WIN_LEARNED], L, qq, k + 1, s->kind))
+            break;
+        rpl_win_ftable_init(&we->ft[RPL_WIN_LEARNED], &wm->basis[RPL_WIN_LEARNED]);
+        const double extra = we->lambda * (bits0 + learned_bits(we, s->b, qq, k + 1));
+        const double cst = sd * band_cost(we, s->b, s->u, s->count, s->mode, RPL_WIN_LEARNED,
+                                          stride, we->saved, 0, (best - extra) / sd, 1) +
+                           extra;
+        if (cst < best) {
+            best = cst;
+            br = k + 1;
+        }
+    }
+    return br;
+}
+
 /* Band b's learned basis against the best of the fixed ones (s: estimated in full in band
  * 0 and in a band of at most BASIS_SAMPLE coefficients, band_basis(); a larger band's best
  * is estimated in full first where its kind came from the sample): the eigenvectors of the
@@ -396,7 +443,9 @@ static int band_cov(band_search *s, double cov[RPL_WIN_MAX][RPL_WIN_MAX])
  * the first r for r = 1 .. learn quantised to RPL_WIN_LEARN_BITS, each made the table
  * rpl_win_basis_learned() gives (the decoder's: the forward transform is its transpose)
  * and estimated as the band's candidates are, the basis's bits included, every r tried (an
- * estimate stops early once it cannot win: band_cost()). None is estimated where the KLT's
+ * estimate stops early once it cannot win: band_cost()); in a detail band of more than
+ * LEARN_SAMPLE coefficients only the r a sample finds cheapest (learned_sample()), and none
+ * where the sample finds the fixed basis cheaper. None is estimated where the KLT's
  * cue says no r can pay (winklt.h): the same as a trial that lost, nothing the coding
  * reads is changed. The cheapest wins (ties: the fixed basis); then
  * wm->basis[RPL_WIN_LEARNED] and we->ft[RPL_WIN_LEARNED] hold its table, and *r and q its
@@ -419,19 +468,27 @@ static int band_learned(band_search *s, uint32_t learn, uint32_t *r, int32_t *q)
     if (!rpl_win_klt(cov, L, &wm->basis[s->kind], rmax, tail, v))
         return 0; /* the cue: no r can pay (winklt.h) */
     const uint32_t mode = s->mode;
-    if (s->sampled) /* the best's own estimate, in full */
-        s->best = band_cost(we, s->b, s->u, s->count, mode, s->kind, 1, we->saved,
-                            we->lambda * head_bits(s, mode, s->kind, 0), INFINITY, 0);
     int32_t qq[RPL_WIN_LEARN_MAX * RPL_WIN_MAX];
     const double scale = (double)(1 << RPL_WIN_LEARN_BITS);
-    const double bits0 = head_bits(s, mode, s->kind, 1);
-    double best = s->best;
-    uint32_t br = 0;
-    for (uint32_t k = 0; k < rmax; k++) {
+    for (uint32_t k = 0; k < rmax; k++) /* the vectors; the first r make basis r */
         for (uint32_t t = 0; t < L; t++) {
             const double x = floor(v[k][t] * scale + 0.5);
             qq[k * L + t] = (int32_t)(x > scale ? scale : x < -scale ? -scale : x);
         }
+    const double bits0 = head_bits(s, mode, s->kind, 1);
+    /* a detail band larger than LEARN_SAMPLE: r from a sample (learned_sample()), then only
+     * that r estimated in full */
+    uint32_t r0 = 1, r1 = rmax;
+    if (s->b && s->count > LEARN_SAMPLE) {
+        if (!(r0 = r1 = learned_sample(s, qq, rmax, bits0)))
+            return 0;
+    }
+    if (s->sampled) /* the best's own estimate, in full */
+        s->best = band_cost(we, s->b, s->u, s->count, mode, s->kind, 1, we->saved,
+                            we->lambda * head_bits(s, mode, s->kind, 0), INFINITY, 0);
+    double best = s->best;
+    uint32_t br = 0;
+    for (uint32_t k = r0 - 1; k < r1; k++) {
         if (rpl_win_basis_learned(&wm->basis[RPL_WIN_LEARNED], L, qq, k + 1, s->kind))
             break;
         rpl_win_ftable_init(&we->ft[RPL_WIN_LEARNED], &wm->basis[RPL_WIN_LEARNED]);

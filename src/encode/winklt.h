@@ -31,7 +31,7 @@
  * (at least RPL_WIN_LEARN_PER_LEN L, common/winmodel.h), so a smaller compaction pays:
  * the winners measured on elastic-cow and chicken-crossing leave 0.6 .. 0.9 of the fixed
  * basis's tail (docs/results.md "A learned basis for the detail bands"). */
-#define RPL_WIN_KLT_TAIL_DETAIL 0.9
+#define RPL_WIN_KLT_TAIL_DETAIL 0.8
 
 /** The eigenvectors of the symmetric L x L covariance c (2 <= L <= RPL_WIN_MAX; destroyed)
  * by cyclic Jacobi rotations in a fixed order (p < q, row by row), sweeps until the
