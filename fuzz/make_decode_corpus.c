@@ -22,7 +22,8 @@
  *   cases without _v2 / _v1 variants are codec v5 streams at the default latency (P-frames
  *   in windows: windows of every length up to the block's, a lag-limited window, windows in
  *   seamless and own-hierarchy blocks, windows of 4 with bands in either basis, and windows
- *   of 8 whose band 0 has a learned basis), the
+ *   of 8 whose band 0 has a learned basis; one codec v6 stream, windows of 8 whose detail
+ *   bands have learned bases too), the
  *   others v3 (latency 0).
  * - mesh_payload/: the MESH payloads of those streams, plain and stored.
  * - hier_payload/: 4 mesh bytes + HIER payloads of rpl_decimate() hierarchies of the grids
@@ -362,34 +363,40 @@ typedef struct stream_case {
     unsigned latency; /* 0: the default's (or 0 for the v3 cases: variants 1 or 8) */
     double step;      /* 0: 2e-3 */
     unsigned learn;   /* window_basis: band 0's learned basis, its most vectors (0 off) */
+    unsigned learn_detail; /* window_basis_detail: the detail bands' (0 off; else codec v6) */
 } stream_case;
 
-static void stream_seeds(unsigned *kinds, uint64_t *other_basis, uint64_t *learned)
+static void stream_seeds(unsigned *kinds, uint64_t *other_basis, uint64_t *learned,
+                         uint64_t *learned_detail)
 {
     static const stream_case cases[] = {
-        {"grid2x2_f1", 0, 2, 2, 1, 0, 0, 0, -1, -1, -1, -1, 4, 0, 0, 0},
-        {"grid4x3_f5", 0, 4, 3, 5, 0, 0, 0, -1, -1, -1, -1, 1 | 4, 0, 0, 0},
-        {"grid6x5_f4_k2", 0, 6, 5, 4, 2, 0, 0, -1, -1, -1, -1, 2 | 4, 0, 0, 0},
-        {"sphere4x6_f3", 1, 4, 6, 3, 0, 0, 0, -1, -1, -1, -1, 2 | 4, 0, 0, 0},
-        {"two3_f2", 2, 3, 0, 2, 0, 0, 0, -1, -1, -1, -1, 1 | 2 | 4, 0, 0, 0},
-        {"grid8x6_f6_k3", 0, 8, 6, 6, 3, 0, 0, -1, -1, -1, -1, 4, 0, 0, 0},
-        {"grid7x6_f8_lag3_evenrow", 0, 7, 6, 8, 0, 0, 3, -1, 1, -1, -1, 1 | 2, 0, 0, 0},
-        {"sphere6x8_f4_gss_cluster", 1, 6, 8, 4, 0, 0, 0, 0, 0, 0, 3, 2, 0, 0, 0},
+        {"grid2x2_f1", 0, 2, 2, 1, 0, 0, 0, -1, -1, -1, -1, 4, 0, 0, 0, 0},
+        {"grid4x3_f5", 0, 4, 3, 5, 0, 0, 0, -1, -1, -1, -1, 1 | 4, 0, 0, 0, 0},
+        {"grid6x5_f4_k2", 0, 6, 5, 4, 2, 0, 0, -1, -1, -1, -1, 2 | 4, 0, 0, 0, 0},
+        {"sphere4x6_f3", 1, 4, 6, 3, 0, 0, 0, -1, -1, -1, -1, 2 | 4, 0, 0, 0, 0},
+        {"two3_f2", 2, 3, 0, 2, 0, 0, 0, -1, -1, -1, -1, 1 | 2 | 4, 0, 0, 0, 0},
+        {"grid8x6_f6_k3", 0, 8, 6, 6, 3, 0, 0, -1, -1, -1, -1, 4, 0, 0, 0, 0},
+        {"grid7x6_f8_lag3_evenrow", 0, 7, 6, 8, 0, 0, 3, -1, 1, -1, -1, 1 | 2, 0, 0, 0, 0},
+        {"sphere6x8_f4_gss_cluster", 1, 6, 8, 4, 0, 0, 0, 0, 0, 0, 3, 2, 0, 0, 0, 0},
         /* windows of the lag (3) with long-term prediction in them */
-        {"grid7x6_f12_lag3_window", 0, 7, 6, 12, 0, 0, 3, -1, -1, -1, -1, 4, 0, 0, 0},
+        {"grid7x6_f12_lag3_window", 0, 7, 6, 12, 0, 0, 3, -1, -1, -1, -1, 4, 0, 0, 0, 0},
         /* tests/golden/sphere-v3.rpl's case (golden_v3) */
-        {"sphere12x20_f6", 1, 12, 20, 6, 0, 0, 0, -1, -1, -1, -1, 1 | 2 | 8, 0, 0, 0},
+        {"sphere12x20_f6", 1, 12, 20, 6, 0, 0, 0, -1, -1, -1, -1, 1 | 2 | 8, 0, 0, 0, 0},
         /* the time-varying hierarchy: transitions, own hierarchies, both weight sources */
-        {"morph12x16_f4_seamless", 3, 12, 16, 4, 0, 1, 0, -1, -1, -1, -1, 2 | 4, 0, 0, 0},
-        {"morph12x16_f5_last_k3", 3, 12, 16, 5, 3, 2, 0, -1, -1, -1, -1, 4, 0, 0, 0},
-        {"morph12x16_f3_iframe", 3, 12, 16, 3, 0, 3, 0, -1, -1, -1, -1, 2, 0, 0, 0},
-        {"morph12x14_f3_last_gss_propagate", 3, 12, 14, 3, 0, 2, 0, 0, 3, 1, 5, 2, 0, 0, 0},
-        {"two4_f6_own_k3", 2, 4, 0, 6, 3, 3, 0, -1, 1, -1, -1, 2, 0, 0, 0},
+        {"morph12x16_f4_seamless", 3, 12, 16, 4, 0, 1, 0, -1, -1, -1, -1, 2 | 4, 0, 0, 0, 0},
+        {"morph12x16_f5_last_k3", 3, 12, 16, 5, 3, 2, 0, -1, -1, -1, -1, 4, 0, 0, 0, 0},
+        {"morph12x16_f3_iframe", 3, 12, 16, 3, 0, 3, 0, -1, -1, -1, -1, 2, 0, 0, 0, 0},
+        {"morph12x14_f3_last_gss_propagate", 3, 12, 14, 3, 0, 2, 0, 0, 3, 1, 5, 2, 0, 0, 0, 0},
+        {"two4_f6_own_k3", 2, 4, 0, 6, 3, 3, 0, -1, 1, -1, -1, 2, 0, 0, 0, 0},
         /* codec v5's basis bin at both values (windows of 4: bands in the basis their mode
          * does not have in v4; test_window_basis's case) */
-        {"sphere12x20_f45_w4_basis", 1, 12, 20, 45, 0, 0, 0, -1, -1, -1, -1, 0, 4, 4e-3, 0},
+        {"sphere12x20_f45_w4_basis", 1, 12, 20, 45, 0, 0, 0, -1, -1, -1, -1, 0, 4, 4e-3, 0, 0},
         /* band 0's learned basis in some windows of 8 (test_window_learned's case) */
-        {"morph12x20_f40_w8_learned", 3, 12, 20, 40, 0, 0, 0, -1, -1, -1, -1, 0, 8, 1e-3, 8},
+        {"morph12x20_f40_w8_learned", 3, 12, 20, 40, 0, 0, 0, -1, -1, -1, -1, 0, 8, 1e-3, 8, 0},
+        /* codec v6: detail bands' learned bases in some windows of 8 as well
+         * (test_window_learned_detail's case) */
+        {"morph12x20_f40_w8_learned_v6", 3, 12, 20, 40, 0, 0, 0, -1, -1, -1, -1, 0, 8, 1e-3, 8,
+         8},
     };
     for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
         const stream_case *c = &cases[i];
@@ -415,6 +422,7 @@ static void stream_seeds(unsigned *kinds, uint64_t *other_basis, uint64_t *learn
         p.keyframe_interval = c->keyint;
         p.long_term_lag = c->lag;
         p.window_basis = c->learn;
+        p.window_basis_detail = c->learn_detail;
         /* codec v5's windows (the default latency) but where the case is converted to v2 and
          * v1 or is the v3 golden's: those are v3 streams (latency 0) */
         p.latency = c->variants & (1 | 8)  ? 0
@@ -455,6 +463,7 @@ static void stream_seeds(unsigned *kinds, uint64_t *other_basis, uint64_t *learn
         *kinds |= kinds_of(d, n);
         *other_basis += es.other_basis_bands;
         *learned += es.learned_basis_windows;
+        *learned_detail += es.learned_detail_bands;
         if (!(c->variants & 8)) { /* else the stream is a golden one */
             put("decode", c->name, "", NULL, 0, d, n);
             put("decode_stream", c->name, "_one", one, 4, d, n);
@@ -589,8 +598,8 @@ int main(int argc, char **argv)
     }
     g_dir = argv[1];
     unsigned kinds = 0;
-    uint64_t other_basis = 0, learned = 0;
-    stream_seeds(&kinds, &other_basis, &learned);
+    uint64_t other_basis = 0, learned = 0, learned_detail = 0;
+    stream_seeds(&kinds, &other_basis, &learned, &learned_detail);
     hier_seeds();
     roundtrip_seeds();
     /* every block kind, both weight sources, v1 */
@@ -606,6 +615,10 @@ int main(int argc, char **argv)
     }
     if (!learned) { /* codec v5's learned basis of band 0 */
         fprintf(stderr, "no window with a learned basis\n");
+        g_bad = 1;
+    }
+    if (!learned_detail) { /* codec v6's learned bases of the detail bands */
+        fprintf(stderr, "no detail band with a learned basis\n");
         g_bad = 1;
     }
     return g_bad;
