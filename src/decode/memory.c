@@ -296,7 +296,8 @@ static uint64_t win_lists(uint64_t Vc, uint64_t T0)
  * frames (two window stores of 12 bytes per vertex and frame of the window, two frames'
  * rows, the next block's I-frame's positions; when the decoder reads ahead, the copies of
  * the window chunk read ahead and of the I-frame held across a block start), the contexts
- * (the basis bins' too: v4 streams allocate them unused), the tops, each band's mode and
+ * (the basis bins' and the learned-basis bins' too: older streams allocate them unused),
+ * the tops, each band's mode and
  * basis, the basis tables (the two fixed ones and band 0's learned one), and the coarsest
  * level's lists; at a rebind, the new lists and their
  * scratch beside the old ones (win_bind). */
@@ -308,7 +309,7 @@ static uint64_t win_state(const rpl_mem_stream *s, const rpl_mem_levels *h)
     const uint64_t ahead = A(12 * V * s->window) + 3 * A(12 * V) +
                            (s->lookahead ? 2 * A(s->chunk_buffer) : 0);
     return ahead + A(12 * V * s->window) + A(3 * L * sizeof(rpl_rc_prob)) +
-           A(RPL_WIN_KINDS * L * sizeof(rpl_rc_prob)) +
+           A(RPL_WIN_KINDS * L * sizeof(rpl_rc_prob)) + A(L * sizeof(rpl_rc_prob)) +
            A(L * RPL_WIN_TOP_CTX * sizeof(rpl_rc_prob)) +
            A(L * RPL_WIN_SETS_PER_BAND * sizeof(rpl_rc_sint_ctx)) + A(V) + 2 * A(L) +
            A(RPL_WIN_TABLES * sizeof(rpl_win_basis)) + A(RPL_WIN_WSETS * sizeof(rpl_rc_wide_ctx)) +
