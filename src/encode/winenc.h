@@ -50,7 +50,8 @@ typedef struct rpl_win_encoder {
                                 used only where the stream is v6: rpl_win_learn_ok()) */
     uint64_t learned_detail; /**< window bands >= 1 coded in a learned basis (statistics) */
     double *traj;        /**< ntraj * 3 * RPL_WIN_MAX: band 0's residual trajectories while
-                              its basis is learned (grown to the band's size, rarely) */
+                              its basis is learned (grown to the band's size, rarely; a
+                              detail band's covariance takes one at a time) */
     size_t ntraj;
     uint8_t *saved;      /**< ncoef: a band's tops while its modes are estimated */
     rpl_bitcost bc;
