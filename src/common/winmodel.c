@@ -53,7 +53,8 @@ int rpl_win_model_init(rpl_win_model *wm, rpl_mem *mem, uint32_t nbands, size_t 
     wm->mode = rpl_alloc(mem, nbands ? nbands : 1);
     wm->basis = rpl_alloc(mem, sizeof *wm->basis * RPL_WIN_TABLES);
     wm->wctx = rpl_alloc(mem, sizeof *wm->wctx * RPL_WIN_WSETS);
-    if (!wm->mode_ctx || !wm->basis_ctx || !wm->dlearn_ctx || !wm->kind || !wm->top_ctx || !wm->ctx || !wm->top ||
+    if (!wm->mode_ctx || !wm->basis_ctx || !wm->dlearn_ctx || !wm->kind || !wm->top_ctx ||
+        !wm->ctx || !wm->top ||
         !wm->mode || !wm->basis || !wm->wctx) {
         rpl_win_model_free(wm);
         return RPL_ERR_NOMEM;
@@ -89,7 +90,8 @@ void rpl_win_model_copy(rpl_win_model *dst, const rpl_win_model *src)
     memcpy(dst->wctx, src->wctx, sizeof *dst->wctx * RPL_WIN_WSETS);
     dst->learn_ctx = src->learn_ctx;
     memcpy(dst->learn_sctx, src->learn_sctx, sizeof dst->learn_sctx);
-    memcpy(dst->dlearn_ctx, src->dlearn_ctx, sizeof *dst->dlearn_ctx * (src->nbands ? src->nbands : 1));
+    memcpy(dst->dlearn_ctx, src->dlearn_ctx,
+           sizeof *dst->dlearn_ctx * (src->nbands ? src->nbands : 1));
     memcpy(dst->dlearn_sctx, src->dlearn_sctx, sizeof dst->dlearn_sctx);
     memcpy(dst->top, src->top, src->ncoef);
     memcpy(dst->mode, src->mode, src->nbands);

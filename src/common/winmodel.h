@@ -41,9 +41,10 @@
  * turn (a band's residuals are inverted before the next band's basis is read).
  *
  * Memory: 18 KB of contexts per band (45 KB more for band 0), a byte per coefficient (its
- * top), two per band (its mode and basis) and a learned-basis bin context, three basis tables (36 KB: the fixed two and
- * band 0's learned one), allocated once by rpl_win_model_init(); the coarsest level's lists
- * at each hierarchy change (rpl_win_model_bind()); nothing per window.
+ * top), two per band (its mode and basis) and a learned-basis bin context, three basis
+ * tables (36 KB: the fixed two and the learned one), allocated once by
+ * rpl_win_model_init(); the coarsest level's lists at each hierarchy change
+ * (rpl_win_model_bind()); nothing per window.
  * Threads: one model per codec state. */
 #ifndef RPL_COMMON_WINMODEL_H
 #define RPL_COMMON_WINMODEL_H

@@ -340,8 +340,8 @@ static void put_learned(rpl_win_encoder *we, uint32_t b, const int32_t *q, uint3
  * cov: band 0 its residual trajectories minus their earlier neighbours' mean (the transform
  * domain's prediction rpl_win_tpred(), linear up to its rounding; the trajectories kept in
  * we->traj for the neighbours), a detail band its residual trajectories themselves (their
- * coefficients are coded as they are), of at most COV_SAMPLE of its coefficients. 0 when we->traj cannot grow (then no learned basis:
- * the same stream as without one). */
+ * coefficients are coded as they are), of at most COV_SAMPLE of its coefficients. 0 when
+ * we->traj cannot grow (then no learned basis: the same stream as without one). */
 static int band_cov(band_search *s, double cov[RPL_WIN_MAX][RPL_WIN_MAX])
 {
     rpl_win_encoder *we = s->we;
