@@ -1749,11 +1749,13 @@ static void test_window_learned_detail(void **state)
     rpl_anim_free(&a);
 }
 
-/* The cue skips every detail band's trial (encode/winklt.h) on the jittered grid of
- * test_window_learned (white in time: no r vectors take much more of a band's energy than
- * the fixed bases' first r): window_basis_detail 8 codes no learned basis, and a skipped
- * trial leaves nothing behind: the same decisions as window_basis_detail 0's v5 stream (its
- * reconstruction, bit for bit), the v6 stream longer only by the detail bands' bins at 0. */
+/* The jittered grid of test_window_learned (white in time: few r vectors take much more of
+ * a band's energy than the fixed bases' first r): the cue (encode/winklt.h; its rule on
+ * both shares: test_kernels' test_win_klt) skips the trials of half its 4 detail window
+ * bands with a bin and the other two lose, so window_basis_detail 8 codes no learned
+ * basis, and a skipped or lost trial leaves nothing behind: the same decisions as
+ * window_basis_detail 0's v5 stream (its reconstruction, bit for bit), the v6 stream
+ * longer only by the detail bands' bins at 0 (here not by a byte). */
 static void test_window_learned_detail_cue(void **state)
 {
     (void)state;

@@ -941,11 +941,12 @@ static int decode_learned_window(uint32_t r, const int32_t *q, size_t *bad)
     return st;
 }
 
-/* Band 0's KLT and its cue (encode/winklt.h) on covariances of random trajectories, some
- * near the span of the fixed basis's first vectors, some near random directions, with
- * noise of varied size: the vectors are orthonormal eigenvectors (C v = lambda v within
- * rounding); with the cue, the answer is the exact rule's (some r <= min(rmax, L - 1)
- * whose eigenvalues beyond r sum to at most RPL_WIN_KLT_TAIL of the fixed basis's
+/* The KLT of a window band and its cue (encode/winklt.h) on covariances of random
+ * trajectories, some near the span of the fixed basis's first vectors, some near random
+ * directions, with noise of varied size: the vectors are orthonormal eigenvectors (C v =
+ * lambda v within rounding); with the cue, the answer is the exact rule's (some r <=
+ * min(rmax, L - 1) whose eigenvalues beyond r sum to at most the share, band 0's
+ * RPL_WIN_KLT_TAIL or the detail bands' RPL_WIN_KLT_TAIL_DETAIL, of the fixed basis's
  * energies beyond r; the Jacobi sweeps it may cut short decide the same), both answers
  * occur, and where it says yes the vectors are exactly those without it. */
 static void test_win_klt(void **state)
@@ -964,6 +965,8 @@ static void test_win_klt(void **state)
             for (uint32_t t = 0; t < L; t++)
                 dir[j][t] = smooth ? w.f[j < (int)L ? j : 0][t] : rnd_double(0);
         const double noise = ldexp(1.0, -(int)rnd_below(12));
+        /* band 0's share or the detail bands' */
+        const double share = rnd_below(2) ? RPL_WIN_KLT_TAIL : RPL_WIN_KLT_TAIL_DETAIL;
         double c[RPL_WIN_MAX][RPL_WIN_MAX] = {{0}};
         for (int n = 0; n < 60; n++) {
             double x[RPL_WIN_MAX];
@@ -1015,10 +1018,10 @@ static void test_win_klt(void **state)
             tf += fe[k] > 0 ? fe[k] : 0.0;
             if (k > rmax)
                 continue;
-            expect |= te <= RPL_WIN_KLT_TAIL * tf;
-            closest = fmin(closest, fabs(te - RPL_WIN_KLT_TAIL * tf));
+            expect |= te <= share * tf;
+            closest = fmin(closest, fabs(te - share * tf));
         }
-        const int got = rpl_win_klt(c2, L, &w, rmax, RPL_WIN_KLT_TAIL, v2);
+        const int got = rpl_win_klt(c2, L, &w, rmax, share, v2);
         if (closest <= 1e-9 * norm) {
             near++;
             continue;
