@@ -177,6 +177,15 @@ int rpl_win_model_bind(rpl_win_model *wm, const rpl_hierarchy *h)
     return RPL_OK;
 }
 
+uint64_t rpl_win_piece_work(const rpl_win_model *wm)
+{
+    uint64_t w = 0; /* at most nb0^2 / 2 < 2^63 */
+    for (uint32_t j = 1; j < wm->nb0; j++)
+        if (wm->nstart[j] == wm->nstart[j + 1])
+            w += j;
+    return w;
+}
+
 void rpl_win_model_place(rpl_win_model *wm, const rpl_hierarchy *h, const float *pos)
 {
     if (!wm->pieces)
@@ -186,6 +195,8 @@ void rpl_win_model_place(rpl_win_model *wm, const rpl_hierarchy *h, const float 
     memset(wm->vn, 0, nv);
     if (!pos || C->nverts != nv)
         return;
+    if (rpl_win_piece_work(wm) > RPL_WIN_PIECE_BUDGET)
+        return; /* too many pieces for the brute force: none (v5's prediction) */
     const unsigned kmax = RPL_WIN_PIECE_K;
     for (uint32_t j = 1; j < nv; j++) {
         if (wm->nstart[j] != wm->nstart[j + 1])
