@@ -236,3 +236,41 @@ int synth_riders(rpl_anim *a, unsigned nlat, unsigned nlon, unsigned nriders, un
     rpl_anim_free(&s);
     return RPL_OK;
 }
+
+int synth_debris(rpl_anim *a, unsigned ntris, unsigned nframes)
+{
+    if (!a || ntris < 1 || nframes < 1)
+        return RPL_ERR_INVALID_ARG;
+    const uint32_t nv = 3 * ntris;
+    int st = alloc_anim(a, nv, ntris, nframes, 0);
+    if (st)
+        return st;
+    for (uint32_t i = 0; i < nv; i++)
+        a->mesh.tris[i] = i;
+    unsigned side = 1;
+    while ((uint64_t)side * side * side < ntris)
+        side++;
+    for (unsigned f = 0; f < nframes; f++) {
+        const double tt = nframes > 1 ? (double)f / (nframes - 1) : 0.0;
+        const double ang = 0.8 * tt, ca = cos(ang), sa = sin(ang);
+        float *p = a->frames + (size_t)3 * nv * f;
+        for (uint32_t k = 0; k < ntris; k++) {
+            /* the grid cell of triangle k, jittered by a fixed hash of k */
+            const uint32_t h = k * 2654435761u;
+            const double cx = (k % side + 0.3 * ((h & 255) / 255.0)) / side,
+                         cy = (k / side % side + 0.3 * ((h >> 8 & 255) / 255.0)) / side,
+                         cz = (k / side / side + 0.3 * ((h >> 16 & 255) / 255.0)) / side;
+            const double spin = 2 * PI * tt + k, s = 0.2 / side;
+            for (unsigned c = 0; c < 3; c++) {
+                const double a0 = spin + 2 * PI * c / 3;
+                const double x = cx + s * cos(a0), y = cy + s * sin(a0),
+                             z = cz + 0.1 * sin(2 * PI * (tt + cx));
+                float *q = p + 3 * (3 * (size_t)k + c);
+                q[0] = (float)(ca * x - sa * y);
+                q[1] = (float)(sa * x + ca * y);
+                q[2] = (float)z;
+            }
+        }
+    }
+    return RPL_OK;
+}

@@ -32,4 +32,10 @@ int synth_two_components(rpl_anim *a, unsigned n, unsigned nframes);
  * feathers or eyes do. nriders <= the sphere's vertices - 2. */
 int synth_riders(rpl_anim *a, unsigned nlat, unsigned nlon, unsigned nriders, unsigned nframes);
 
+/** ntris separate small triangles (3 vertices each, vertex 3 k + c corner c of triangle k,
+ * one component each) on a jittered grid filling a cube, the whole cloud swirling and each
+ * triangle spinning a little: debris, the mesh of many tiny pieces whose coarsest level
+ * cannot be decimated (codec v6's worst case for band 0's virtual neighbours). */
+int synth_debris(rpl_anim *a, unsigned ntris, unsigned nframes);
+
 #endif

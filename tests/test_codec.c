@@ -23,6 +23,8 @@
 #include "common/codec.h"
 #include "common/container.h"
 #include "common/crc32c.h"
+#include "common/hierarchy.h"
+#include "common/winmodel.h"
 #include "decode/decoder_internal.h"
 #include "encode/decimate.h"
 #include "encode/encoder_internal.h"
@@ -48,6 +50,8 @@ static double g_iframe_ratio = RPL_ENCODER_DEFAULT_IFRAME_RATIO;
 /* encode()'s animation 4: a sphere of 8 x 12 carrying 10 tetrahedra (synth_riders()) */
 #define RIDERS_SPHERE 8
 #define RIDERS 10
+/* encode()'s animation 5: g_debris separate triangles (synth_debris()) */
+static unsigned g_debris = 1;
 static void encode(encoded *e, int which, double rel)
 {
     memset(e, 0, sizeof *e);
@@ -55,6 +59,7 @@ static void encode(encoded *e, int which, double rel)
              : which == 1 ? synth_sphere(&e->a, 12, 20, 6)
              : which == 2 ? synth_two_components(&e->a, 14, 5)
              : which == 4 ? synth_riders(&e->a, RIDERS_SPHERE, 12, RIDERS, 24)
+             : which == 5 ? synth_debris(&e->a, g_debris, 12)
                           : synth_grid(&e->a, 4, 3, 3); /* too small to decimate: 1 level */
     assert_int_equal(st, RPL_OK);
     rpl_encoder_params p;
@@ -2903,6 +2908,95 @@ static void test_pieces(void **state)
     g_case_riders = 0;
 }
 
+/* Band 0's virtual neighbours on a one-level hierarchy of n vertices, none but 0, 1 and x
+ * on a triangle (0, 1, x), so that the brute force's evaluations W (the sum of the lonely
+ * j >= 1) are exactly w: made (each the nearest earlier vertex, ties to the lower index)
+ * when w <= RPL_WIN_PIECE_BUDGET, else none at all. */
+static void place_at_work(uint64_t w)
+{
+    uint32_t n = 2;
+    while ((uint64_t)n * (n - 1) / 2 < w)
+        n++;
+    const uint64_t e = (uint64_t)n * (n - 1) / 2 - w; /* removed by vertices 1 and x */
+    assert_true(e >= 3 && e < n);
+    const uint32_t tri[3] = {0, 1, (uint32_t)e - 1};
+    rpl_hierarchy h;
+    assert_int_equal(rpl_hierarchy_init(&h, NULL, tri, 1, n), RPL_OK);
+    float *pos = malloc(sizeof *pos * 3 * n);
+    assert_non_null(pos);
+    uint32_t seed = 7;
+    for (uint32_t i = 0; i < 3 * n; i++) /* on a coarse lattice: ties happen */
+        pos[i] = (float)((seed = seed * 1664525u + 1013904223u) >> 26);
+    rpl_win_model wm;
+    assert_int_equal(rpl_win_model_init(&wm, NULL, 1, n, RPL_CODER_VERSION_V6), RPL_OK);
+    assert_int_equal(rpl_win_model_bind(&wm, &h), RPL_OK);
+    assert_true(rpl_win_piece_work(&wm) == w);
+    rpl_win_model_place(&wm, &h, pos);
+    const int made = w <= RPL_WIN_PIECE_BUDGET;
+    for (uint32_t j = 0; j < n; j++) {
+        uint32_t cnt;
+        const uint32_t *l = rpl_win_pred_list(&wm, j, &cnt);
+        if (j == 1 || j == e - 1) {
+            assert_int_equal(cnt, j == 1 ? 1 : 2); /* its earlier neighbours */
+            continue;
+        }
+        assert_int_equal(cnt, made && j > 0);
+        if (!cnt || j % 61)
+            continue; /* every 61st checked against the nearest */
+        uint32_t best = 0;
+        double bd = -1;
+        for (uint32_t u = 0; u < j; u++) {
+            double d = 0;
+            for (int c = 0; c < 3; c++) {
+                const double x = (double)pos[3 * u + c] - (double)pos[3 * j + c];
+                d += x * x;
+            }
+            if (bd < 0 || d < bd)
+                bd = d, best = u;
+        }
+        assert_int_equal(l[0], best);
+    }
+    rpl_win_model_free(&wm);
+    rpl_hierarchy_free(&h);
+    free(pos);
+}
+
+/* Codec v6's bound (docs/bitstream.md "Codec v6"): the virtual neighbours are made only
+ * within RPL_WIN_PIECE_BUDGET distance evaluations, at the budget exactly and not one
+ * above. End to end on debris (separate triangles: one level, W = 3 n (n - 1) / 2 for n
+ * triangles): the most triangles within the budget code fewer bytes than v5, one more
+ * codes v5's chunks byte for byte (no virtual neighbour); both decode to the encoder's
+ * frames. */
+static void test_pieces_budget(void **state)
+{
+    (void)state;
+    place_at_work(RPL_WIN_PIECE_BUDGET);
+    place_at_work(RPL_WIN_PIECE_BUDGET + 1);
+    unsigned n = 1;
+    while ((uint64_t)3 * (n + 1) * n / 2 <= RPL_WIN_PIECE_BUDGET)
+        n++;
+    for (unsigned k = 0; k < 2; k++) {
+        encoded e6, e5;
+        g_debris = n + k;
+        encode(&e6, 5, 2e-3);
+        rpl_encode_set_window_version(5);
+        encode(&e5, 5, 2e-3);
+        rpl_encode_set_window_version(0);
+        assert_int_equal(e6.data[RPL_HEADER_FIXED_SIZE], RPL_CODER_VERSION_V6);
+        assert_true(e6.stats.window > 0 && e6.stats.levels == 1);
+        print_message("# debris of %u triangles: v6 %zu bytes, v5 %zu\n", g_debris, e6.size,
+                      e5.size);
+        if (k == 0)
+            assert_true(e6.size < e5.size);
+        else
+            same_chunks(&e6, &e5);
+        decodes_to_recon(&e6, e6.data, e6.size, split_random);
+        encoded_free(&e6);
+        encoded_free(&e5);
+    }
+    g_debris = 1;
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -2939,6 +3033,7 @@ int main(void)
         cmocka_unit_test(test_metadata),
         cmocka_unit_test(test_long_term),
         cmocka_unit_test(test_pieces),
+        cmocka_unit_test(test_pieces_budget),
         cmocka_unit_test(test_api),
         cmocka_unit_test(test_cli_round_trip),
     };
