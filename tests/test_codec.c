@@ -2963,7 +2963,7 @@ static void place_at_work(uint64_t w)
 
 /* Codec v6's bound (docs/bitstream.md "Codec v6"): the virtual neighbours are made only
  * within RPL_WIN_PIECE_BUDGET distance evaluations, at the budget exactly and not one
- * above. End to end on debris (separate triangles: one level, W = 3 n (n - 1) / 2 for n
+ * above, and a level of 10^5 pieces gets none at once. End to end on debris (separate triangles: one level, W = 3 n (n - 1) / 2 for n
  * triangles): the most triangles within the budget code fewer bytes than v5, one more
  * codes v5's chunks byte for byte (no virtual neighbour); both decode to the encoder's
  * frames. */
@@ -2972,6 +2972,32 @@ static void test_pieces_budget(void **state)
     (void)state;
     place_at_work(RPL_WIN_PIECE_BUDGET);
     place_at_work(RPL_WIN_PIECE_BUDGET + 1);
+    /* a hostile stream's level: 10^5 separate triangles, W = 1.5e10 (the brute force's
+     * ~20 s at -O2, far beyond this suite's timeout under a sanitizer): none, in O(V) */
+    {
+        const uint32_t nt = 100000, nv = 3 * nt;
+        uint32_t *tris = malloc(sizeof *tris * 3 * nt);
+        float *pos = calloc(3 * (size_t)nv, sizeof *pos);
+        assert_true(tris && pos);
+        for (uint32_t i = 0; i < nv; i++)
+            tris[i] = i;
+        rpl_hierarchy h;
+        rpl_win_model wm;
+        assert_int_equal(rpl_hierarchy_init(&h, NULL, tris, nt, nv), RPL_OK);
+        assert_int_equal(rpl_win_model_init(&wm, NULL, 1, nv, RPL_CODER_VERSION_V6), RPL_OK);
+        assert_int_equal(rpl_win_model_bind(&wm, &h), RPL_OK);
+        assert_true(rpl_win_piece_work(&wm) == (uint64_t)3 * nt * (nt - 1) / 2);
+        rpl_win_model_place(&wm, &h, pos);
+        for (uint32_t j = 0; j < nv; j += 3) {
+            uint32_t cnt;
+            rpl_win_pred_list(&wm, j, &cnt);
+            assert_int_equal(cnt, 0);
+        }
+        rpl_win_model_free(&wm);
+        rpl_hierarchy_free(&h);
+        free(tris);
+        free(pos);
+    }
     unsigned n = 1;
     while ((uint64_t)3 * (n + 1) * n / 2 <= RPL_WIN_PIECE_BUDGET)
         n++;
