@@ -1676,6 +1676,26 @@ static void same_frames_and_hashes(const uint8_t *s, size_t n, uint32_t nv, uint
     rpl_decoder_destroy(&d);
 }
 
+/* The learned-basis tests' case: the morphing sphere (12 x 20, 40 frames) in windows of 8 at
+ * step 1e-3 without long-term prediction, the encoder's reconstruction and state hashes into
+ * *rec and *hashes, *out as large as *rec for the decodes (all three malloc'd, the caller's). */
+static void learned_case(rpl_anim *a, float **rec, float **out, uint64_t **hashes,
+                         rpl_encoder_params *p)
+{
+    assert_int_equal(synth_morph(a, 12, 20, 40), RPL_OK);
+    const size_t n3 = 3 * (size_t)a->mesh.nverts * a->nframes;
+    *rec = malloc(sizeof(float) * n3);
+    *out = malloc(sizeof(float) * n3);
+    *hashes = malloc(sizeof(uint64_t) * 2 * a->nframes);
+    assert_true(*rec && *out && *hashes);
+    rpl_encoder_default_params(p);
+    p->rel_step = 1e-3;
+    p->latency = 8;
+    p->long_term_lag = 0;
+    p->reconstruction = *rec;
+    p->state_hashes = *hashes;
+}
+
 /* Band 0's learned basis (window_basis, docs/bitstream.md "Codec v5"): a sphere whose
  * coarsest positions move along a few temporal shapes, coded in windows of 8 with up to 8
  * learned vectors: some windows' band 0 take a learned basis (the encoder's estimate finds it
@@ -1685,20 +1705,12 @@ static void test_window_learned(void **state)
 {
     (void)state;
     rpl_anim a;
-    assert_int_equal(synth_morph(&a, 12, 20, 40), RPL_OK);
-    const uint32_t nv = a.mesh.nverts, nf = a.nframes;
-    const size_t n3 = 3 * (size_t)nv * nf;
-    float *rec = malloc(sizeof(float) * n3), *out = malloc(sizeof(float) * n3);
-    uint64_t *hashes = malloc(sizeof(uint64_t) * 2 * nf);
-    assert_true(rec && out && hashes);
+    float *rec, *out;
+    uint64_t *hashes;
     rpl_encoder_params p;
-    rpl_encoder_default_params(&p);
-    p.rel_step = 1e-3;
-    p.latency = 8;
-    p.long_term_lag = 0;
+    learned_case(&a, &rec, &out, &hashes, &p);
+    const uint32_t nv = a.mesh.nverts, nf = a.nframes;
     p.window_basis = 8;
-    p.reconstruction = rec;
-    p.state_hashes = hashes;
     uint8_t *d = NULL, *d0 = NULL;
     size_t n = 0, n0 = 0;
     rpl_encode_stats es, es0;
@@ -1759,20 +1771,13 @@ static void test_window_learned_detail(void **state)
 {
     (void)state;
     rpl_anim a;
-    assert_int_equal(synth_morph(&a, 12, 20, 40), RPL_OK);
-    const uint32_t nv = a.mesh.nverts, nf = a.nframes;
-    const size_t fs = 3 * (size_t)nv, n3 = fs * nf;
-    float *rec = malloc(sizeof(float) * n3), *out = malloc(sizeof(float) * n3);
-    uint64_t *hashes = malloc(sizeof(uint64_t) * 2 * nf);
-    assert_true(rec && out && hashes);
+    float *rec, *out;
+    uint64_t *hashes;
     rpl_encoder_params p;
-    rpl_encoder_default_params(&p);
-    p.rel_step = 1e-3;
-    p.latency = 8;
-    p.long_term_lag = 0;
+    learned_case(&a, &rec, &out, &hashes, &p);
+    const uint32_t nv = a.mesh.nverts, nf = a.nframes;
+    const size_t fs = 3 * (size_t)nv;
     p.window_basis_detail = 8;
-    p.reconstruction = rec;
-    p.state_hashes = hashes;
     uint8_t *d = NULL, *d0 = NULL;
     size_t n = 0, n0 = 0;
     rpl_encode_stats es, es0;
