@@ -2913,44 +2913,51 @@ static void test_pieces(void **state)
     g_case_riders = 0;
 }
 
-/* Band 0's virtual neighbours on a one-level hierarchy of n vertices, none but 0, 1 and x
- * on a triangle (0, 1, x), so that the brute force's evaluations W (the sum of the lonely
- * j >= 1) are exactly w: made (each the nearest earlier vertex, ties to the lower index)
- * when w <= RPL_WIN_PIECE_BUDGET, else none at all. */
-static void place_at_work(uint64_t w)
+/* The window of the virtual neighbours' search over the lonely j (lone[j]: j >= 1 without
+ * earlier neighbours), counted up the plain way: the largest m whose search, each lonely j
+ * over u in [max(0, j - m), j), takes at most RPL_WIN_PIECE_BUDGET evaluations; n when
+ * the full search fits. */
+static uint32_t window_of(const uint8_t *lone, uint32_t n)
 {
-    uint32_t n = 2;
-    while ((uint64_t)n * (n - 1) / 2 < w)
-        n++;
-    const uint64_t e = (uint64_t)n * (n - 1) / 2 - w; /* removed by vertices 1 and x */
-    assert_true(e >= 3 && e < n);
-    const uint32_t tri[3] = {0, 1, (uint32_t)e - 1};
-    rpl_hierarchy h;
-    assert_int_equal(rpl_hierarchy_init(&h, NULL, tri, 1, n), RPL_OK);
-    float *pos = malloc(sizeof *pos * 3 * n);
-    assert_non_null(pos);
-    uint32_t seed = 7;
-    for (uint32_t i = 0; i < 3 * n; i++) /* on a coarse lattice: ties happen */
-        pos[i] = (float)((seed = seed * 1664525u + 1013904223u) >> 26);
+    uint32_t m = 0;
+    for (;;) {
+        uint64_t f = 0;
+        for (uint32_t j = 1; j < n; j++)
+            if (lone[j])
+                f += j < m + 1 ? j : m + 1;
+        if (f > RPL_WIN_PIECE_BUDGET)
+            return m;
+        if (++m >= n)
+            return n;
+    }
+}
+
+/* Band 0's virtual neighbours of the n vertices of a one-level hierarchy h at positions
+ * pos, lone[j] set where j >= 1 has no earlier neighbour: each lonely j has the nearest u
+ * in its window [j - m, j) (window_of(); ties to the lower index), the others their
+ * earlier neighbours only; every `every`-th lonely j is checked against the brute force.
+ * Returns m. */
+static uint32_t check_place(const rpl_hierarchy *h, const float *pos, const uint8_t *lone,
+                            uint32_t n, uint32_t every)
+{
     rpl_win_model wm;
     assert_int_equal(rpl_win_model_init(&wm, NULL, 1, n, RPL_CODER_VERSION_V6), RPL_OK);
-    assert_int_equal(rpl_win_model_bind(&wm, &h), RPL_OK);
-    assert_true(rpl_win_piece_work(&wm) == w);
-    rpl_win_model_place(&wm, &h, pos);
-    const int made = w <= RPL_WIN_PIECE_BUDGET;
-    for (uint32_t j = 0; j < n; j++) {
+    assert_int_equal(rpl_win_model_bind(&wm, h), RPL_OK);
+    rpl_win_model_place(&wm, h, pos);
+    const uint32_t m = window_of(lone, n);
+    for (uint32_t j = 0, seen = 0; j < n; j++) {
         uint32_t cnt;
         const uint32_t *l = rpl_win_pred_list(&wm, j, &cnt);
-        if (j == 1 || j == e - 1) {
-            assert_int_equal(cnt, j == 1 ? 1 : 2); /* its earlier neighbours */
+        if (j > 0 && !lone[j]) {
+            assert_true(cnt > 0); /* its earlier neighbours */
             continue;
         }
-        assert_int_equal(cnt, made && j > 0);
-        if (!cnt || j % 61)
-            continue; /* every 61st checked against the nearest */
+        assert_int_equal(cnt, j > 0 && m > 0);
+        if (!cnt || seen++ % every)
+            continue;
         uint32_t best = 0;
         double bd = -1;
-        for (uint32_t u = 0; u < j; u++) {
+        for (uint32_t u = j > m ? j - m : 0; u < j; u++) {
             double d = 0;
             for (int c = 0; c < 3; c++) {
                 const double x = (double)pos[3 * u + c] - (double)pos[3 * j + c];
@@ -2962,44 +2969,76 @@ static void place_at_work(uint64_t w)
         assert_int_equal(l[0], best);
     }
     rpl_win_model_free(&wm);
+    return m;
+}
+
+/* Band 0's virtual neighbours on a one-level hierarchy of n vertices, none but 0, 1 and x
+ * on a triangle (0, 1, x), so that the brute force's evaluations W (the sum of the lonely
+ * j >= 1) are exactly w: the nearest earlier vertex (ties to the lower index) when w <=
+ * RPL_WIN_PIECE_BUDGET, else the nearest in the window (check_place()). */
+static void place_at_work(uint64_t w)
+{
+    uint32_t n = 2;
+    while ((uint64_t)n * (n - 1) / 2 < w)
+        n++;
+    const uint64_t e = (uint64_t)n * (n - 1) / 2 - w; /* removed by vertices 1 and x */
+    assert_true(e >= 3 && e < n);
+    const uint32_t tri[3] = {0, 1, (uint32_t)e - 1};
+    rpl_hierarchy h;
+    assert_int_equal(rpl_hierarchy_init(&h, NULL, tri, 1, n), RPL_OK);
+    float *pos = malloc(sizeof *pos * 3 * n);
+    uint8_t *lone = calloc(n, 1);
+    assert_true(pos && lone);
+    uint32_t seed = 7;
+    for (uint32_t i = 0; i < 3 * n; i++) /* on a coarse lattice: ties happen */
+        pos[i] = (float)((seed = seed * 1664525u + 1013904223u) >> 26);
+    for (uint32_t j = 2; j < n; j++)
+        lone[j] = j != e - 1;
+    rpl_win_model wm;
+    assert_int_equal(rpl_win_model_init(&wm, NULL, 1, n, RPL_CODER_VERSION_V6), RPL_OK);
+    assert_int_equal(rpl_win_model_bind(&wm, &h), RPL_OK);
+    assert_true(rpl_win_piece_work(&wm) == w);
+    rpl_win_model_free(&wm);
+    const uint32_t m = check_place(&h, pos, lone, n, 61);
+    if (w <= RPL_WIN_PIECE_BUDGET)
+        assert_int_equal(m, n); /* the whole search: every u < j */
+    else
+        assert_true(m > 0 && m < n - 1); /* just over: all but the last few search all */
     rpl_hierarchy_free(&h);
+    free(lone);
     free(pos);
 }
 
-/* Codec v6's bound (docs/bitstream.md "Codec v6"): the virtual neighbours are made only
- * within RPL_WIN_PIECE_BUDGET distance evaluations, at the budget exactly and not one
- * above, and a level of 10^5 pieces gets none at once. End to end on debris (separate triangles: one level, W = 3 n (n - 1) / 2 for n
- * triangles): the most triangles within the budget code fewer bytes than v5, one more
- * codes v5's chunks byte for byte (no virtual neighbour); both decode to the encoder's
- * frames. */
+/* Codec v6's bound (docs/bitstream.md "Codec v6"): the virtual neighbours search every
+ * earlier vertex within RPL_WIN_PIECE_BUDGET distance evaluations (at the budget exactly),
+ * the largest window within it above (one above; 10^5 pieces; more lonely vertices than
+ * the budget: none). End to end on debris (separate triangles: one level, W = 3 n (n - 1)
+ * / 2 for n triangles): the most triangles within the budget and one more code fewer bytes
+ * than v5 and decode to the encoder's frames in random pieces. */
 static void test_pieces_budget(void **state)
 {
     (void)state;
     place_at_work(RPL_WIN_PIECE_BUDGET);
     place_at_work(RPL_WIN_PIECE_BUDGET + 1);
-    /* a hostile stream's level: 10^5 separate triangles, W = 1.5e10 (the brute force's
-     * ~20 s at -O2, far beyond this suite's timeout under a sanitizer): none, in O(V) */
-    {
-        const uint32_t nt = 100000, nv = 3 * nt;
+    /* a hostile stream's level: nt separate triangles (10^5: W = 1.5e10, the brute force's
+     * ~20 s at -O2; then more first vertices than the budget), all at one point: each
+     * first vertex's nearest in its window is the window's first, in O(V + budget) */
+    for (int big = 0; big < 2; big++) {
+        const uint32_t nt = big ? (uint32_t)RPL_WIN_PIECE_BUDGET + 2 : 100000, nv = 3 * nt;
         uint32_t *tris = malloc(sizeof *tris * 3 * nt);
         float *pos = calloc(3 * (size_t)nv, sizeof *pos);
-        assert_true(tris && pos);
+        uint8_t *lone = calloc(nv, 1);
+        assert_true(tris && pos && lone);
         for (uint32_t i = 0; i < nv; i++)
             tris[i] = i;
+        for (uint32_t j = 3; j < nv; j += 3)
+            lone[j] = 1;
         rpl_hierarchy h;
-        rpl_win_model wm;
         assert_int_equal(rpl_hierarchy_init(&h, NULL, tris, nt, nv), RPL_OK);
-        assert_int_equal(rpl_win_model_init(&wm, NULL, 1, nv, RPL_CODER_VERSION_V6), RPL_OK);
-        assert_int_equal(rpl_win_model_bind(&wm, &h), RPL_OK);
-        assert_true(rpl_win_piece_work(&wm) == (uint64_t)3 * nt * (nt - 1) / 2);
-        rpl_win_model_place(&wm, &h, pos);
-        for (uint32_t j = 0; j < nv; j += 3) {
-            uint32_t cnt;
-            rpl_win_pred_list(&wm, j, &cnt);
-            assert_int_equal(cnt, 0);
-        }
-        rpl_win_model_free(&wm);
+        const uint32_t m = check_place(&h, pos, lone, nv, big ? 1 << 16 : 1);
+        assert_true(big ? m == 0 : m >= RPL_WIN_PIECE_BUDGET / (nt - 1) && m < 3 * nt);
         rpl_hierarchy_free(&h);
+        free(lone);
         free(tris);
         free(pos);
     }
@@ -3017,10 +3056,7 @@ static void test_pieces_budget(void **state)
         assert_true(e6.stats.window > 0 && e6.stats.levels == 1);
         print_message("# debris of %u triangles: v6 %zu bytes, v5 %zu\n", g_debris, e6.size,
                       e5.size);
-        if (k == 0)
-            assert_true(e6.size < e5.size);
-        else
-            same_chunks(&e6, &e5);
+        assert_true(e6.size < e5.size);
         decodes_to_recon(&e6, e6.data, e6.size, split_random);
         encoded_free(&e6);
         encoded_free(&e5);

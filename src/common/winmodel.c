@@ -186,6 +186,30 @@ uint64_t rpl_win_piece_work(const rpl_win_model *wm)
     return w;
 }
 
+/* The window m of the virtual neighbours' search (docs/bitstream.md "Codec v6"): the largest
+ * m whose search, each lonely j >= 1 (without earlier neighbours) over u in
+ * [max(0, j - m), j), takes F(m) = the sum of min(j, m) <= RPL_WIN_PIECE_BUDGET distance
+ * evaluations; nb0 when the whole search fits (W <= the budget: every window is [0, j)).
+ * The lonely j ascend j_1 < ... < j_P; with S_i = j_1 + ... + j_i, F(m) = S_i + m (P - i)
+ * for m in [j_i, j_(i+1)], so the first i with F(j_(i+1)) over the budget places m there.
+ * O(nb0); 0 when P exceeds the budget. */
+static uint32_t piece_window(const rpl_win_model *wm)
+{
+    uint64_t p = 0;
+    for (uint32_t j = 1; j < wm->nb0; j++)
+        p += wm->nstart[j] == wm->nstart[j + 1];
+    uint64_t s = 0; /* S_i; F(m) <= W <= nb0^2 / 2 < 2^63 */
+    for (uint32_t j = 1; j < wm->nb0; j++) {
+        if (wm->nstart[j] != wm->nstart[j + 1])
+            continue;
+        if (s + (uint64_t)j * p > RPL_WIN_PIECE_BUDGET)
+            return (uint32_t)((RPL_WIN_PIECE_BUDGET - s) / p); /* in [j_i, j) */
+        s += j;
+        p--; /* the lonely vertices after j */
+    }
+    return wm->nb0;
+}
+
 void rpl_win_model_place(rpl_win_model *wm, const rpl_hierarchy *h, const float *pos)
 {
     if (!wm->pieces)
@@ -195,8 +219,9 @@ void rpl_win_model_place(rpl_win_model *wm, const rpl_hierarchy *h, const float 
     memset(wm->vn, 0, nv);
     if (!pos || C->nverts != nv)
         return;
-    if (rpl_win_piece_work(wm) > RPL_WIN_PIECE_BUDGET)
-        return; /* too many pieces for the brute force: none (v5's prediction) */
+    const uint32_t m = piece_window(wm);
+    if (!m)
+        return; /* more lonely vertices than the budget: none (v5's prediction) */
     const unsigned kmax = RPL_WIN_PIECE_K;
     for (uint32_t j = 1; j < nv; j++) {
         if (wm->nstart[j] != wm->nstart[j + 1])
@@ -205,9 +230,9 @@ void rpl_win_model_place(rpl_win_model *wm, const rpl_hierarchy *h, const float 
         uint32_t *best = wm->vnbr + (size_t)j * RPL_WIN_PIECE_K;
         double bd[RPL_WIN_PIECE_K];
         unsigned n = 0;
-        /* the kmax nearest u < j in order of (distance, index): u ascends, so an equal
-         * distance never displaces an earlier index */
-        for (uint32_t u = 0; u < j; u++) {
+        /* the kmax nearest u in the window [j - m, j) in order of (distance, index): u
+         * ascends, so an equal distance never displaces an earlier index */
+        for (uint32_t u = j > m ? j - m : 0; u < j; u++) {
             const float *pu = pos + 3 * (size_t)C->vid[u];
             const double dx = (double)pu[0] - (double)pj[0], dy = (double)pu[1] - (double)pj[1],
                          dz = (double)pu[2] - (double)pj[2];

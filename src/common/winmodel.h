@@ -176,13 +176,14 @@ int rpl_win_model_init(rpl_win_model *wm, rpl_mem *mem, uint32_t nbands, size_t 
  * chicken-crossing the mean of the 2, 3 or 4 nearest coded within 0.3 % of the nearest's
  * bytes, none fewer at both steps measured (docs/results.md "Band 0 across pieces"). */
 #define RPL_WIN_PIECE_K 1
-/** The most distance evaluations the virtual neighbours may take: W = the sum of j over the
- * coarsest vertices j >= 1 without earlier neighbours (the brute force's exact count). A
- * level with W above it gets none (v5's prediction), so a mesh of many pieces or a hostile
- * stream (a one-level HIER of separate triangles) cannot make a block start quadratic in
- * the vertices. 2^21: ~61 M instructions, ~3 ms at the budget on the reference machine
- * (docs/bitstream.md "Codec v6", docs/results.md "Band 0 across pieces"). Part of the
- * format: both sides count the same W. */
+/** The most distance evaluations the virtual neighbours may take. Within it (W = the sum of
+ * j over the coarsest vertices j >= 1 without earlier neighbours, the brute force's exact
+ * count, at most the budget) each searches every u < j; above it each searches only the
+ * previous m coarsest vertices, m the largest window within the budget, so a mesh of many
+ * pieces keeps them and a hostile stream (a one-level HIER of separate triangles) cannot
+ * make a block start quadratic in the vertices. 2^21: ~61 M instructions, ~3 ms at the
+ * budget on the reference machine (docs/bitstream.md "Codec v6", docs/results.md "Band 0
+ * across pieces"). Part of the format: both sides count the same m. */
 #define RPL_WIN_PIECE_BUDGET ((uint64_t)1 << 21)
 /** Whether coder version `version` gives band 0 virtual neighbours. */
 static inline int rpl_win_pieces(unsigned version)
@@ -248,15 +249,18 @@ int rpl_win_model_bind(rpl_win_model *wm, const rpl_hierarchy *h);
  * hold before any window and which no later block replaces), on h's coarsest level, the
  * one rpl_win_model_bind() was last given: every vertex j > 0 without earlier neighbours
  * gets the up to RPL_WIN_PIECE_K vertices u < j nearest to it there (squared distance in
- * double, ties to the lower index; docs/bitstream.md "Codec v6"), unless that takes more
- * than RPL_WIN_PIECE_BUDGET distance evaluations: then none has any. pos NULL: none (before
+ * double, ties to the lower index; docs/bitstream.md "Codec v6"); when that takes more
+ * than RPL_WIN_PIECE_BUDGET distance evaluations, the nearest among u in [j - m, j) only,
+ * m the largest window whose search takes at most the budget (0, none at all, when more
+ * vertices than the budget lack earlier neighbours). pos NULL: none (before
  * the reference frame is known). Nothing without wm->pieces. No allocation; at most
  * O(nb0 + RPL_WIN_PIECE_BUDGET). */
 void rpl_win_model_place(rpl_win_model *wm, const rpl_hierarchy *h, const float *pos);
 
-/** The distance evaluations rpl_win_model_place() would take on the lists
- * rpl_win_model_bind() last made: the sum of j over the coarsest vertices j >= 1 without
- * earlier neighbours (compared with RPL_WIN_PIECE_BUDGET). O(nb0); no allocation. */
+/** The distance evaluations rpl_win_model_place()'s full search (every u < j) would take on
+ * the lists rpl_win_model_bind() last made: W, the sum of j over the coarsest vertices
+ * j >= 1 without earlier neighbours (above RPL_WIN_PIECE_BUDGET the search is windowed).
+ * O(nb0); no allocation. */
 uint64_t rpl_win_piece_work(const rpl_win_model *wm);
 
 /** Makes dst's contexts and tops src's (the codec state's fork: rpl_codec_fork()); both
