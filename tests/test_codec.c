@@ -3011,8 +3011,8 @@ static void place_at_work(uint64_t w)
 
 /* Codec v6's bound (docs/bitstream.md "Codec v6"): the virtual neighbours search every
  * earlier vertex within RPL_WIN_PIECE_BUDGET distance evaluations (at the budget exactly),
- * the largest window within it above (one above; 10^5 pieces; more lonely vertices than
- * the budget: none). End to end on debris (separate triangles: one level, W = 3 n (n - 1)
+ * the largest window within it above (one above; 10^5 pieces, every list checked
+ * against a brute force over its window; more lonely vertices than the budget: none). End to end on debris (separate triangles: one level, W = 3 n (n - 1)
  * / 2 for n triangles): the most triangles within the budget and one more code fewer bytes
  * than v5 and decode to the encoder's frames in random pieces. */
 static void test_pieces_budget(void **state)
@@ -3020,26 +3020,41 @@ static void test_pieces_budget(void **state)
     (void)state;
     place_at_work(RPL_WIN_PIECE_BUDGET);
     place_at_work(RPL_WIN_PIECE_BUDGET + 1);
-    /* a hostile stream's level: nt separate triangles (10^5: W = 1.5e10, the brute force's
-     * ~20 s at -O2; then more first vertices than the budget), all at one point: each
-     * first vertex's nearest in its window is the window's first, in O(V + budget) */
-    for (int big = 0; big < 2; big++) {
-        const uint32_t nt = big ? (uint32_t)RPL_WIN_PIECE_BUDGET + 2 : 100000, nv = 3 * nt;
+    /* a hostile stream's level: 10^5 separate triangles (W = 1.5e10, the brute force's ~20
+     * s at -O2): every first vertex has the nearest in its window of m = 20, O(V + budget) */
+    {
+        const uint32_t nt = 100000, nv = 3 * nt;
         uint32_t *tris = malloc(sizeof *tris * 3 * nt);
-        float *pos = calloc(3 * (size_t)nv, sizeof *pos);
+        float *pos = malloc(sizeof *pos * 3 * nv);
         uint8_t *lone = calloc(nv, 1);
         assert_true(tris && pos && lone);
+        uint32_t seed = 11;
+        for (uint32_t i = 0; i < 3 * nv; i++) /* ties happen, and the window decides */
+            pos[i] = (float)((seed = seed * 1664525u + 1013904223u) >> 27);
         for (uint32_t i = 0; i < nv; i++)
             tris[i] = i;
         for (uint32_t j = 3; j < nv; j += 3)
             lone[j] = 1;
         rpl_hierarchy h;
         assert_int_equal(rpl_hierarchy_init(&h, NULL, tris, nt, nv), RPL_OK);
-        const uint32_t m = check_place(&h, pos, lone, nv, big ? 1 << 16 : 1);
-        assert_true(big ? m == 0 : m >= RPL_WIN_PIECE_BUDGET / (nt - 1) && m < 3 * nt);
+        assert_int_equal(check_place(&h, pos, lone, nv, 1), 20);
         rpl_hierarchy_free(&h);
         free(lone);
         free(tris);
+        free(pos);
+    }
+    /* more lonely vertices than the budget (one triangle over 2^21 + 4 vertices): none */
+    {
+        const uint32_t nv = (uint32_t)RPL_WIN_PIECE_BUDGET + 4, tri[3] = {0, 1, 2};
+        float *pos = calloc(3 * (size_t)nv, sizeof *pos);
+        uint8_t *lone = calloc(nv, 1);
+        assert_true(pos && lone);
+        memset(lone + 3, 1, nv - 3);
+        rpl_hierarchy h;
+        assert_int_equal(rpl_hierarchy_init(&h, NULL, tri, 1, nv), RPL_OK);
+        assert_int_equal(check_place(&h, pos, lone, nv, 1), 0);
+        rpl_hierarchy_free(&h);
+        free(lone);
         free(pos);
     }
     unsigned n = 1;
