@@ -198,7 +198,7 @@ static uint32_t piece_window(const rpl_win_model *wm)
     uint64_t p = 0;
     for (uint32_t j = 1; j < wm->nb0; j++)
         p += wm->nstart[j] == wm->nstart[j + 1];
-    uint64_t s = 0; /* S_i; F(m) <= W <= nb0^2 / 2 < 2^63 */
+    uint64_t s = 0; /* S_i <= the budget, j p < nb0^2 < 2^64 - 2^33: no overflow */
     for (uint32_t j = 1; j < wm->nb0; j++) {
         if (wm->nstart[j] != wm->nstart[j + 1])
             continue;
