@@ -225,8 +225,12 @@ int cmd_encode(int argc, char **argv)
     size_t size = 0;
     rpl_encode_stats s;
     /* the decoder's output (the closed loop), to report the errors the stream will have;
-     * without memory for it the stats line just leaves them out */
-    float *rec = malloc(sizeof(float) * 3 * (size_t)a.mesh.nverts * a.nframes);
+     * without memory for it the stats line just leaves them out. Only when they are
+     * reported: with -q (and no --json) the copy and the metrics (a sixth of a quiet
+     * encode's instructions on walking-cat) would be thrown away. */
+    const int report_errors = !c.quiet || c.json;
+    float *rec = report_errors ? malloc(sizeof(float) * 3 * (size_t)a.mesh.nverts * a.nframes)
+                               : NULL;
     ep.reconstruction = rec;
     cli_progress pr;
     progress_begin(&pr, "encode", a.nframes, c.quiet || c.json);
