@@ -6,7 +6,8 @@
  *     verdict does not depend on corner rotation); each interior edge collects its two
  *     opposite corners and whether a bad triangle touches it.
  *  2. edges: which interior edges' flaps are usable (the area guard, finite coefficients).
- *  3. vertices: E2(i) walked in ring order (spoke j, then link edge j), the products
+ *  3. vertices: E2(i) walked in ring order (spoke j, then link edge j: read from tri_edge
+ *     through the ring's triangles, ring_corners()), the products
  *     c_{e,i} c_{e,j} accumulated per neighbour through a per-vertex slot map, then the row is
  *     sorted by neighbour index and normalised. A flap's coefficients are computed where they
  *     are used (up to four vertices use one), always by flap_coefficients() from the edge's
@@ -248,23 +249,54 @@ static void add_flap(const flaps *fl, uint32_t e, uint32_t i, row_entry *row, ui
             row_add(row, n, slot, v[s], fi * c[s]);
 }
 
+static const uint8_t NEXT[3] = {1, 2, 0};
+static const uint8_t PREV[3] = {2, 0, 1};
+
+/* The ring's triangles of manifold vertex i: corner[j] = 3 t + c for the triangle t = (i,
+ * p[j], p[j+1]) (cyclically; i its corner c), j < m, or m - 1 at a boundary vertex, whose
+ * last neighbour starts no triangle. A manifold vertex's triangles are exactly these, each
+ * once (topology.h: consecutive ring neighbours a, b have the triangle (i, a, b), a the
+ * corner after i), so each is placed by the position of its corner after i in the ring:
+ * slot[] maps the ring's vertices to their positions meanwhile (NONE again on return).
+ * The spoke and link edges of every ring entry are then reads of tri_edge, where two
+ * binary searches of the edge list per entry found the same edges. */
+static void ring_corners(const rpl_topology *t, uint32_t i, const uint32_t *p, uint32_t m,
+                         uint32_t *slot, uint32_t *corner)
+{
+    for (uint32_t j = 0; j < m; j++)
+        slot[p[j]] = j;
+    for (uint32_t x = t->vt_start[i]; x < t->vt_start[i + 1]; x++) {
+        const uint32_t tri = t->vt[x], *tr = t->tris + 3 * (size_t)tri;
+        const unsigned c = tr[0] == i ? 0 : tr[1] == i ? 1 : 2;
+        corner[slot[tr[NEXT[c]]]] = 3 * tri + c;
+    }
+    for (uint32_t j = 0; j < m; j++)
+        slot[p[j]] = NONE;
+}
+
 /* The divided-difference row of manifold vertex i into row (n entries, unsorted); returns 1
- * when usable (den > 0 and every weight finite). slot is reset before returning. */
+ * when usable (den > 0 and every weight finite). slot is reset before returning; corner is
+ * scratch for the ring's triangles (the longest ring's length). E2(i) in ring order: the
+ * spoke (i, p[j]), then the link edge (p[j], p[j+1]) (none after a boundary vertex's last
+ * neighbour, whose spoke is the arriving side of the triangle before it). */
 static int flap_row(const rpl_topology *t, const flaps *fl, uint32_t i, row_entry *row,
-                    uint32_t *n, uint32_t *slot)
+                    uint32_t *n, uint32_t *slot, uint32_t *corner)
 {
     uint32_t m;
     const uint32_t *p = rpl_topology_ring(t, i, &m);
     int interior = !(t->vflags[i] & RPL_VF_BOUNDARY);
     double den = 0.0;
     *n = 0;
+    ring_corners(t, i, p, m, slot, corner);
     for (uint32_t j = 0; j < m; j++) {
-        uint32_t e = rpl_topology_find_edge(t, i, p[j]);
+        const int link = j + 1 < m || interior; /* the triangle (i, p[j], p[j+1]) exists */
+        const uint32_t c = corner[link ? j : j - 1], base = c - c % 3;
+        uint32_t e = t->tri_edge[link ? c : base + PREV[c % 3]];
         if (fl->usable[e])
             add_flap(fl, e, i, row, n, slot, &den);
-        if (j + 1 < m || interior) {
-            e = rpl_topology_find_edge(t, p[j], p[(j + 1) % m]);
-            if (e != NONE && fl->usable[e])
+        if (link) {
+            e = t->tri_edge[base + NEXT[c % 3]];
+            if (fl->usable[e])
                 add_flap(fl, e, i, row, n, slot, &den);
         }
     }
@@ -342,9 +374,10 @@ int rpl_relax_build_some(rpl_relax *r, rpl_mem *mem, const rpl_topology *t, cons
                 uniform ? NULL : rpl_alloc(mem, sizeof(double) * 5 * (E ? E : 1))};
     uint32_t *slot = rpl_alloc(mem, sizeof *slot * (V ? V : 1));
     row_entry *row = rpl_alloc(mem, sizeof *row * (2 * (size_t)maxring + 1));
+    uint32_t *corner = rpl_alloc(mem, sizeof *corner * (maxring ? maxring : 1));
     r->nverts = V;
     r->kind = rpl_alloc(mem, V ? V : 1);
-    int ok = fl.opp && fl.usable && (uniform || fl.coef) && slot && row && r->kind &&
+    int ok = fl.opp && fl.usable && (uniform || fl.coef) && slot && row && corner && r->kind &&
              (!both || rows_alloc(mem, &r->smooth, V, cap)) && rows_alloc(mem, &r->interp, V, cap);
     if (!ok) {
         rpl_free(mem, fl.opp);
@@ -352,6 +385,7 @@ int rpl_relax_build_some(rpl_relax *r, rpl_mem *mem, const rpl_topology *t, cons
         rpl_free(mem, fl.coef);
         rpl_free(mem, slot);
         rpl_free(mem, row);
+        rpl_free(mem, corner);
         rpl_relax_free(r);
         return RPL_ERR_NOMEM;
     }
@@ -412,7 +446,7 @@ int rpl_relax_build_some(rpl_relax *r, rpl_mem *mem, const rpl_topology *t, cons
         }
         uint8_t kind = RPL_RELAX_ROW_UNIFORM;
         if (!uniform && !(t->vflags[v] & RPL_VF_NONMANIFOLD) &&
-            flap_row(t, &fl, v, row, &n, slot))
+            flap_row(t, &fl, v, row, &n, slot, corner))
             kind = RPL_RELAX_ROW_FLAP;
         if (kind == RPL_RELAX_ROW_UNIFORM) {
             r->uniform_rows++;
@@ -464,6 +498,7 @@ int rpl_relax_build_some(rpl_relax *r, rpl_mem *mem, const rpl_topology *t, cons
     rpl_free(mem, fl.coef);
     rpl_free(mem, slot);
     rpl_free(mem, row);
+    rpl_free(mem, corner);
     if (both) {
         r->smooth.start[V] = at_s;
         rows_trim(mem, &r->smooth, V);

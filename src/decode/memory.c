@@ -121,12 +121,12 @@ static uint64_t relax_rows(const counts *c, uint64_t n)
 }
 
 /* The build's peak: the rows at capacity with the flaps' scratch (opposite corners, usable
- * flags, a rule's coefficients), the slots and a row; or, while the rows are trimmed (the
- * scratch freed), the capacity's rows and the new weights. */
+ * flags, a rule's coefficients), the slots, a row and a ring's triangles; or, while the rows
+ * are trimmed (the scratch freed), the capacity's rows and the new weights. */
 static uint64_t relax_peak(const counts *c)
 {
     const uint64_t flaps = A(8 * c->E) + A(c->E) + A(40 * c->E) + A(4 * c->nv) +
-                           A(16 * (2 * c->maxring + 1));
+                           A(16 * (2 * c->maxring + 1)) + A(4 * max64(c->maxring, 1));
     return relax_rows(c, 2 * c->R) + max64(flaps, A(8 * c->Rw));
 }
 
