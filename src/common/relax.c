@@ -229,23 +229,26 @@ static inline void row_add(row_entry *row, uint32_t *n, uint32_t *slot, uint32_t
     row[s].w += w;
 }
 
-/* Accumulates the flap of edge e into vertex i's row: den += c_i^2, row[j] += c_i c_j. */
-static void add_flap(const flaps *fl, uint32_t e, uint32_t i, row_entry *row, uint32_t *n,
-                     uint32_t *slot, double *den)
+/* Accumulates the flap of edge e into vertex i's row: den += c_i^2, row[j] += c_i c_j, where
+ * c_i sums the coefficients of i's slots and i gets no entry. The caller knows which slots
+ * hold i, si and sj (sj == si: one; slots 0, 1 are the edge's ends, 2, 3 its opposite
+ * corners): a ring's spoke has i at one end and its other neighbours opposite, a link has i
+ * opposite, twice only on a two-triangle fan (flap_row()). */
+static inline void add_flap(const flaps *fl, uint32_t e, unsigned si, unsigned sj,
+                            row_entry *row, uint32_t *n, uint32_t *slot, double *den)
 {
     const uint32_t v[4] = {fl->edge_v[2 * (size_t)e], fl->edge_v[2 * (size_t)e + 1],
                            fl->opp[2 * (size_t)e], fl->opp[2 * (size_t)e + 1]};
     /* usable: pass 2 computed these values and found them finite */
     const double *c = fl->coef + 5 * (size_t)e, phi = c[4];
-    double ci = 0.0;
-    for (int s = 0; s < 4; s++)
-        if (v[s] == i)
-            ci += c[s];
+    double ci = 0.0 + c[si]; /* the sum in slot order from 0.0, as over every slot */
+    if (sj != si)
+        ci += c[sj];
     /* energy weight: phi_e c_i (the GSS99 rows keep their exact bits without it) */
     double fi = fl->bilateral ? phi * ci : ci;
     *den += fi * ci;
-    for (int s = 0; s < 4; s++)
-        if (v[s] != i)
+    for (unsigned s = 0; s < 4; s++)
+        if (s != si && s != sj)
             row_add(row, n, slot, v[s], fi * c[s]);
 }
 
@@ -292,12 +295,21 @@ static int flap_row(const rpl_topology *t, const flaps *fl, uint32_t i, row_entr
         const int link = j + 1 < m || interior; /* the triangle (i, p[j], p[j+1]) exists */
         const uint32_t c = corner[link ? j : j - 1], base = c - c % 3;
         uint32_t e = t->tri_edge[link ? c : base + PREV[c % 3]];
-        if (fl->usable[e])
-            add_flap(fl, e, i, row, n, slot, &den);
+        if (fl->usable[e]) {
+            const unsigned si = fl->edge_v[2 * (size_t)e] == i ? 0 : 1;
+            add_flap(fl, e, si, si, row, n, slot, &den);
+        }
         if (link) {
             e = t->tri_edge[base + NEXT[c % 3]];
-            if (fl->usable[e])
-                add_flap(fl, e, i, row, n, slot, &den);
+            if (fl->usable[e]) {
+                const uint32_t *o = fl->opp + 2 * (size_t)e;
+                if (o[0] != o[1]) {
+                    const unsigned si = o[0] == i ? 2 : 3;
+                    add_flap(fl, e, si, si, row, n, slot, &den);
+                } else {
+                    add_flap(fl, e, 2, 3, row, n, slot, &den);
+                }
+            }
         }
     }
     int ok = den > 0.0 && isfinite(den);
