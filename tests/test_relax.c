@@ -676,6 +676,91 @@ static void test_degenerate_geometry(void **state)
     mesh_free(&m);
 }
 
+/* relax.h's flap coefficients c[0..3] of (j, k, l1, l2), written out from the definition. */
+static void ref_flap(const double *xyz, uint32_t j, uint32_t k, uint32_t l1, uint32_t l2,
+                     double c[4])
+{
+    const double *xj = xyz + 3 * j, *xk = xyz + 3 * k, *x1 = xyz + 3 * l1, *x2 = xyz + 3 * l2;
+    double e[3], a[3], b[3], n1[3], n2[3];
+    for (int d = 0; d < 3; d++) {
+        e[d] = xk[d] - xj[d];
+        a[d] = x1[d] - xj[d];
+        b[d] = x2[d] - xj[d];
+    }
+    n1[0] = e[1] * a[2] - e[2] * a[1];
+    n1[1] = e[2] * a[0] - e[0] * a[2];
+    n1[2] = e[0] * a[1] - e[1] * a[0];
+    n2[0] = e[1] * b[2] - e[2] * b[1];
+    n2[1] = e[2] * b[0] - e[0] * b[2];
+    n2[2] = e[0] * b[1] - e[1] * b[0];
+    double L = sqrt(e[0] * e[0] + e[1] * e[1] + e[2] * e[2]);
+    double A1 = 0.5 * sqrt(n1[0] * n1[0] + n1[1] * n1[1] + n1[2] * n1[2]);
+    double A2 = 0.5 * sqrt(n2[0] * n2[0] + n2[1] * n2[1] + n2[2] * n2[2]);
+    double s1 = (a[0] * e[0] + a[1] * e[1] + a[2] * e[2]) / L;
+    double s2 = (b[0] * e[0] + b[1] * e[1] + b[2] * e[2]) / L;
+    c[0] = -((L - s1) / A1 + (L - s2) / A2);
+    c[1] = -(s1 / A1 + s2 / A2);
+    c[2] = L / A1;
+    c[3] = L / A2;
+}
+
+/* A two-triangle fan (the closed "pillow" (0, 1, 2), (0, 2, 1)): every vertex is interior
+ * with a ring of two, so a link's flap holds the row's own vertex in both opposite-corner
+ * slots (c_i sums both, and the vertex gets no entry of its own row), and a spoke's holds
+ * the other neighbour twice. The rows against relax.h's formula over E2 as flap_row() walks
+ * it (spoke 0, link 0, spoke 1, link 1: the one link edge twice). */
+static void test_two_triangle_fan(void **state)
+{
+    (void)state;
+    mesh m;
+    mesh_alloc(&m, 3, 2);
+    static const uint32_t tris[6] = {0, 1, 2, 0, 2, 1};
+    static const double xyz[9] = {0.0, 0.0, 0.0, 2.0, 0.0, 0.0, 0.5, 1.5, 0.25};
+    memcpy(m.tris, tris, sizeof tris);
+    memcpy(m.xyz, xyz, sizeof xyz);
+    rpl_topology t;
+    topo_of(&t, &m);
+    rpl_relax r;
+    relax_checked(&r, &t, m.xyz);
+    for (uint32_t i = 0; i < 3; i++) {
+        assert_int_equal(r.kind[i], RPL_RELAX_ROW_FLAP);
+        uint32_t n;
+        const uint32_t *p = rpl_topology_ring(&t, i, &n);
+        assert_int_equal(n, 2);
+        double num[3] = {0, 0, 0}, den = 0.0;
+        for (uint32_t j = 0; j < 2; j++) {
+            /* the spoke (i, p[j]), opposite corners p[1 - j] twice; the link (p[j], p[1 - j]),
+             * opposite corners i twice */
+            const uint32_t spoke[4] = {i < p[j] ? i : p[j], i < p[j] ? p[j] : i, p[1 - j],
+                                       p[1 - j]};
+            const uint32_t lo = p[0] < p[1] ? p[0] : p[1], hi = p[0] < p[1] ? p[1] : p[0];
+            const uint32_t link[4] = {lo, hi, i, i};
+            const uint32_t *f[2] = {spoke, link};
+            for (int q = 0; q < 2; q++) {
+                double c[4], ci = 0.0;
+                ref_flap(m.xyz, f[q][0], f[q][1], f[q][2], f[q][3], c);
+                for (int s = 0; s < 4; s++)
+                    if (f[q][s] == i)
+                        ci += c[s];
+                den += ci * ci;
+                for (int s = 0; s < 4; s++)
+                    if (f[q][s] != i)
+                        num[f[q][s]] += ci * c[s];
+            }
+        }
+        assert_int_equal(r.smooth.start[i + 1] - r.smooth.start[i], 2);
+        for (uint32_t x = r.smooth.start[i]; x < r.smooth.start[i + 1]; x++) {
+            const double want = -num[r.smooth.nbr[x]] / den;
+            if (fabs(r.smooth.w[x] - want) > 1e-12 * fabs(want))
+                fail_msg("vertex %u, neighbour %u: %.17g, formula %.17g", i, r.smooth.nbr[x],
+                         r.smooth.w[x], want);
+        }
+    }
+    rpl_relax_free(&r);
+    rpl_topology_free(&t);
+    mesh_free(&m);
+}
+
 /* Non-manifold vertices get uniform rows; isolated vertices empty rows that leave them in
  * place; the invariants hold on random triangle soups and random sphere subsets. */
 static void test_nonmanifold_and_soups(void **state)
@@ -1570,6 +1655,7 @@ int main(void)
         cmocka_unit_test(test_sliver_skipped),
         cmocka_unit_test(test_sliver_fallback),
         cmocka_unit_test(test_degenerate_geometry),
+        cmocka_unit_test(test_two_triangle_fan),
         cmocka_unit_test(test_nonmanifold_and_soups),
         cmocka_unit_test(test_synth_meshes),
         cmocka_unit_test(test_relax_permutation),
