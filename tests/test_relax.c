@@ -1,7 +1,8 @@
 /* Relaxation operator (src/common/relax.c) and local frames (src/common/frames.c): the row
  * invariants of relax.h on every mesh built here, linear precision of the divided-difference
  * rule on planar meshes of many triangulations, the boundary rows, bad-aspect flap skipping
- * and the fallbacks, GSS99 against uniform weights on a sphere, frames orthonormal and
+ * and the fallbacks, the rows of a two-triangle fan (a flap holding the row's vertex twice)
+ * against the formula, GSS99 against uniform weights on a sphere, frames orthonormal and
  * right-handed with the documented normal / tangent choices and fallbacks, independence from
  * the triangle order, determinism, and timing on a 42k-vertex sphere. */
 #include <setjmp.h>
