@@ -146,3 +146,11 @@ endif
 if encoder
   bench_adapt = executable('bench_adapt', 'bench_adapt.c', dependencies: ripple_static_dep)
 endif
+
+# Iterations for σ's interpolation system against its Gauss-Seidel sweeps, open loop: the
+# distance to the fixed point and the prediction error per cost (bench_krylov [--every K]
+# [--ref N] [--only LIST] ANIM; docs/results.md "Fewer passes to the same fixed point").
+if encoder
+  bench_krylov = executable('bench_krylov', 'bench_krylov.c',
+    dependencies: [ripple_static_dep, m_dep])
+endif
