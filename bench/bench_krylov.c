@@ -35,8 +35,8 @@
  *   pcg    the same preconditioned by SSOR(1.3) (2 sweeps per iteration; reference)
  *   tl     two-level: nu forward sweeps of 1.3, a coarse correction on aggregates (the odd
  *          vertices of one cluster, level k-1+depth, piecewise constant or smoothed once by
- *          Jacobi) solved exactly (CG to 1e-12: its cost is not counted, the coarse size is
- *          printed), nu backward sweeps of 1.3
+ *          Jacobi) solved exactly (dense LU factors, Galerkin A_c = P^T D A P: its cost is
+ *          not counted, the coarse size is printed), nu backward sweeps of 1.3
  * All of gs, sgs, jcheb, scheb and tl are fixed linear maps of the coarser positions.
  *
  * Output, per candidate: its name, its cost, then the RMS over every odd vertex of every level
@@ -69,12 +69,15 @@ typedef struct sys {
     uint32_t *bcol;
     double *bw;
     uint8_t *empty;    /* n: the row is empty (the vertex never moves) */
+    uint32_t *dist;    /* n: row steps to an even vertex (1: the row holds one) */
     double *d;         /* n: the symmetrising weights */
     /* the two-level correction */
     uint32_t nagg;
     uint32_t *pstart;  /* n + 1: P's rows */
     uint32_t *pcol;
     double *pw;
+    double *lu;        /* nagg x nagg: A_c's LU factors */
+    uint32_t *piv;
     double lmax;       /* largest eigenvalue of A (power iteration) */
     double lmin_s1;    /* smallest eigenvalue of M^-1 A for SSOR(1.0) (shifted power iteration) */
     int nref;          /* Chebyshev-SSOR(1.0) iterations of the reference solve */
@@ -302,16 +305,93 @@ static void coarse_apply(const sys *s, const double *y, double *out, double *t1,
                 out[3 * (size_t)s->pcol[e] + c] += s->pw[e] * t2[3 * (size_t)i + c];
 }
 
+/* A_c = P^T D A P assembled dense (column by column) and factored in place by Gaussian
+ * elimination with partial pivoting (row-major s->lu, pivots s->piv): the coarse solve is
+ * then exact whether or not the system is symmetric. */
+static void lu_build(sys *s)
+{
+    const uint32_t nc = s->nagg;
+    size_t m = 3 * (size_t)s->n, mc = 3 * (size_t)nc;
+    free(s->lu);
+    free(s->piv);
+    s->lu = xcalloc((size_t)nc * nc, sizeof(double));
+    s->piv = xcalloc(nc, sizeof(uint32_t));
+    double *y = xcalloc(mc, sizeof(double)), *out = xcalloc(mc, sizeof(double));
+    double *t1 = xcalloc(m, sizeof(double)), *t2 = xcalloc(m, sizeof(double));
+    for (uint32_t j = 0; j < nc; j++) {
+        y[3 * (size_t)j] = 1;
+        coarse_apply(s, y, out, t1, t2);
+        y[3 * (size_t)j] = 0;
+        for (uint32_t i = 0; i < nc; i++)
+            s->lu[(size_t)i * nc + j] = out[3 * (size_t)i];
+    }
+    double *L = s->lu;
+    for (uint32_t k = 0; k < nc; k++) {
+        uint32_t pr = k;
+        for (uint32_t i = k + 1; i < nc; i++)
+            if (fabs(L[(size_t)i * nc + k]) > fabs(L[(size_t)pr * nc + k]))
+                pr = i;
+        s->piv[k] = pr;
+        if (pr != k)
+            for (uint32_t j = 0; j < nc; j++) {
+                double t = L[(size_t)k * nc + j];
+                L[(size_t)k * nc + j] = L[(size_t)pr * nc + j];
+                L[(size_t)pr * nc + j] = t;
+            }
+        double pv = L[(size_t)k * nc + k];
+        if (pv == 0)
+            continue;
+        for (uint32_t i = k + 1; i < nc; i++) {
+            double f = L[(size_t)i * nc + k] / pv;
+            L[(size_t)i * nc + k] = f;
+            if (f != 0)
+                for (uint32_t j = k + 1; j < nc; j++)
+                    L[(size_t)i * nc + j] -= f * L[(size_t)k * nc + j];
+        }
+    }
+    free(y);
+    free(out);
+    free(t1);
+    free(t2);
+}
+
+/* e = A_c^-1 rc (3 right-hand sides) from the factors; rc is overwritten. */
+static void lu_solve(const sys *s, double *rc, double *e)
+{
+    const uint32_t nc = s->nagg;
+    const double *L = s->lu;
+    for (uint32_t k = 0; k < nc; k++)
+        if (s->piv[k] != k)
+            for (int c = 0; c < 3; c++) {
+                double t = rc[3 * (size_t)k + c];
+                rc[3 * (size_t)k + c] = rc[3 * (size_t)s->piv[k] + c];
+                rc[3 * (size_t)s->piv[k] + c] = t;
+            }
+    for (uint32_t i = 0; i < nc; i++)
+        for (uint32_t j = 0; j < i; j++)
+            for (int c = 0; c < 3; c++)
+                rc[3 * (size_t)i + c] -= L[(size_t)i * nc + j] * rc[3 * (size_t)j + c];
+    for (uint32_t i = nc; i-- > 0;) {
+        double pv = L[(size_t)i * nc + i];
+        for (int c = 0; c < 3; c++) {
+            double v = rc[3 * (size_t)i + c];
+            for (uint32_t j = i + 1; j < nc; j++)
+                v -= L[(size_t)i * nc + j] * e[3 * (size_t)j + c];
+            e[3 * (size_t)i + c] = pv != 0 ? v / pv : 0;
+        }
+    }
+}
+
 /* Two-level cycle: nu forward sweeps, the exact coarse correction, nu backward sweeps. */
 static void twolevel(const sys *s, const double *b, double *x, int nu)
 {
     size_t m = 3 * (size_t)s->n, mc = 3 * (size_t)s->nagg;
     for (int i = 0; i < nu; i++)
         gs(s, b, x, 1.3, 1);
-    double *r = xcalloc(m, sizeof(double)), *t1 = xcalloc(m, sizeof(double));
-    double *t2 = xcalloc(m, sizeof(double));
+    double *r = xcalloc(m, sizeof(double));
     double *rc = xcalloc(mc, sizeof(double)), *e = xcalloc(mc, sizeof(double));
-    double *p = xcalloc(mc, sizeof(double)), *q = xcalloc(mc, sizeof(double));
+    if (!s->nagg)
+        goto post; /* depth 0: the same sweeps without the correction */
     jacobi(s, b, x, r);
     for (size_t i = 0; i < m; i++)
         r[i] = s->d[i / 3] * (r[i] - x[i]);
@@ -319,42 +399,18 @@ static void twolevel(const sys *s, const double *b, double *x, int nu)
         for (uint32_t k = s->pstart[i]; k < s->pstart[i + 1]; k++)
             for (int c = 0; c < 3; c++)
                 rc[3 * (size_t)s->pcol[k] + c] += s->pw[k] * r[3 * (size_t)i + c];
-    /* CG on A_c e = rc, all coordinates at once (the coarse system is one matrix) */
-    double rr = 0, r0;
-    for (size_t i = 0; i < mc; i++)
-        rr += rc[i] * rc[i];
-    r0 = rr;
-    memcpy(p, rc, sizeof(double) * mc);
-    for (int it = 0; it < 20000 && rr > 1e-24 * r0; it++) {
-        coarse_apply(s, p, q, t1, t2);
-        double pq = 0;
-        for (size_t i = 0; i < mc; i++)
-            pq += p[i] * q[i];
-        if (!(pq > 0))
-            break;
-        double alpha = rr / pq, rn = 0;
-        for (size_t i = 0; i < mc; i++) {
-            e[i] += alpha * p[i];
-            rc[i] -= alpha * q[i];
-            rn += rc[i] * rc[i];
-        }
-        for (size_t i = 0; i < mc; i++)
-            p[i] = rc[i] + rn / rr * p[i];
-        rr = rn;
-    }
+    /* the coarse system, solved exactly by its LU factors */
+    lu_solve(s, rc, e);
     for (uint32_t i = 0; i < s->n; i++)
         for (uint32_t k = s->pstart[i]; k < s->pstart[i + 1]; k++)
             for (int c = 0; c < 3; c++)
                 x[3 * (size_t)i + c] += s->pw[k] * e[3 * (size_t)s->pcol[k] + c];
+post:
     for (int i = 0; i < nu; i++)
         gs(s, b, x, 1.3, -1);
     free(r);
-    free(t1);
-    free(t2);
     free(rc);
     free(e);
-    free(p);
-    free(q);
 }
 
 /* The relative residual |b - A x| / |b| (D norm, all coordinates). */
@@ -563,10 +619,30 @@ static void build_sys(sys *s, const rpl_pyramid *p, uint32_t k)
         s->bstart[i + 1] = (uint32_t)ne;
     }
     free(loc);
+    /* breadth-first over the rows from the vertices whose row holds an even */
+    s->dist = xcalloc(n, sizeof(uint32_t));
+    uint32_t *queue = xcalloc(n, sizeof(uint32_t)), head = 0, tail = 0;
+    for (uint32_t i = 0; i < n; i++) {
+        s->dist[i] = s->bstart[i + 1] > s->bstart[i] ? 1 : NONE;
+        if (s->dist[i] == 1)
+            queue[tail++] = i;
+    }
+    while (head < tail) {
+        uint32_t i = queue[head++];
+        for (uint32_t e = s->start[i]; e < s->start[i + 1]; e++)
+            if (s->dist[s->col[e]] == NONE) {
+                s->dist[s->col[e]] = s->dist[i] + 1;
+                queue[tail++] = s->col[e];
+            }
+    }
+    free(queue);
 }
 
 static void free_sys(sys *s)
 {
+    free(s->lu);
+    free(s->piv);
+    free(s->dist);
     free(s->start);
     free(s->col);
     free(s->w);
@@ -602,6 +678,12 @@ static void rhs(const sys *s, const double *fine, double *b, double *x)
         b[3 * i + 2] = s2;
         memcpy(x + 3 * (size_t)i, f, 3 * sizeof(double));
     }
+}
+
+static int cmp_desc(const void *x, const void *y)
+{
+    double a = *(const double *)x, b = *(const double *)y;
+    return a < b ? 1 : a > b ? -1 : 0;
 }
 
 /* ---- the candidate table ---- */
@@ -643,7 +725,11 @@ static void cand_name(const cand *c, char *buf, size_t len)
         snprintf(buf, len, "pcg-ssor n%d (nonlinear)", c->n);
         break;
     case F_TL:
-        snprintf(buf, len, "tl nu%d depth%d %s", c->n, c->depth, c->smooth ? "smoothed" : "const");
+        if (!c->depth)
+            snprintf(buf, len, "tl nu%d none", c->n);
+        else
+            snprintf(buf, len, "tl nu%d depth%d %s", c->n, c->depth,
+                     c->smooth ? "smoothed" : "const");
         break;
     default:
         snprintf(buf, len, "lib 9x1.3");
@@ -814,6 +900,8 @@ int main(int argc, char **argv)
         C[nc++] = (cand){.fam = F_CG, .n = n};
     for (int n = 1; n <= 4; n++)
         C[nc++] = (cand){.fam = F_PCG, .n = n};
+    for (int nu = 1; nu <= 2; nu++)
+        C[nc++] = (cand){.fam = F_TL, .n = nu, .depth = 0};
     for (int d = 1; d <= 2; d++)
         for (int sm = 0; sm <= 1; sm++)
             for (int nu = 1; nu <= 2; nu++)
@@ -826,7 +914,12 @@ int main(int argc, char **argv)
     double *tmp = xcalloc(3 * (size_t)V, sizeof(double));
     double *b = xcalloc(3 * (size_t)V, sizeof(double));
     double *x = xcalloc(3 * (size_t)V, sizeof(double));
-    double libdiff = 0, refres = 0, refgs = 0;
+    double libdiff = 0, refres = 0, refgs = 0, ebnd = 0, eneg = 0;
+    size_t nev = 0, evcap = 0, nneg = 0;
+    for (uint32_t f = 0; f < a.nframes; f += (uint32_t)every)
+        for (uint32_t k = 1; k < nl; k++)
+            evcap += S[k].n;
+    double *ev = xcalloc(evcap, sizeof(double));
     size_t nall = 0, n0 = 0;
     for (int ci = 0; ci < nc; ci++) {
         cand *c = &C[ci];
@@ -834,8 +927,12 @@ int main(int argc, char **argv)
             continue;
         c->efix = c->efix0 = c->epred = c->epred0 = 0;
         if (c->fam == F_TL)
-            for (uint32_t k = 1; k < nl; k++)
+            for (uint32_t k = 1; k < nl; k++) {
                 build_prolongation(&S[k], &h, k, c->depth, c->smooth);
+                if (!c->depth)
+                    S[k].nagg = 0;
+                lu_build(&S[k]);
+            }
         for (uint32_t f = 0; f < a.nframes; f += (uint32_t)every) {
             const float *xyz = a.frames + 3 * (size_t)V * f;
             for (uint32_t k = 1; k < nl; k++) {
@@ -909,11 +1006,24 @@ int main(int argc, char **argv)
                         double e = x[3 * i + q] - fixedp[3 * i + q], pe = x[3 * i + q] - t[q];
                         c->efix += e * e;
                         c->epred += pe * pe;
+                        if (c->fam == F_GS && c->n == 9) {
+                            ev[nev + i] += e * e;
+                            if (s->dist[i] >= 2)
+                                eneg += e * e;
+                        }
+                        if (c->fam == F_GS && c->n == 9 &&
+                            s->start[i + 1] - s->start[i] + s->bstart[i + 1] - s->bstart[i] <= 2)
+                            ebnd += e * e;
                         if (k == 1) {
                             c->efix0 += e * e;
                             c->epred0 += pe * pe;
                         }
                     }
+                }
+                if (c->fam == F_GS && c->n == 9) {
+                    nev += s->n;
+                    for (uint32_t i = 0; i < s->n; i++)
+                        nneg += s->dist[i] >= 2;
                 }
                 if (ci == 0) {
                     nall += s->n;
@@ -931,8 +1041,22 @@ int main(int argc, char **argv)
                sqrt(c->epred0 / (double)(n0 ? n0 : 1)) / diag);
         if (c->fam == F_TL)
             printf(" coarse %u", S[1].nagg);
-        if (c->fam == F_GS && c->n == 9)
-            printf(" (max |gs - lib| %.1e)", libdiff);
+        if (c->fam == F_GS && c->n == 9) {
+            /* how concentrated the remaining distance is: the share of the worst 1 % and
+             * 10 % of the (vertex, frame) pairs */
+            qsort(ev, nev, sizeof *ev, cmp_desc);
+            double top1 = 0, top10 = 0;
+            for (size_t i = 0; i < nev; i++) {
+                top1 += i < nev / 100 ? ev[i] : 0;
+                top10 += i < nev / 10 ? ev[i] : 0;
+            }
+            double tot = c->efix > 0 ? c->efix : 1;
+            printf(" (max |gs - lib| %.1e; of the squared distance %.1f %% on boundary rows, "
+                   "%.1f %% on the worst 1 %% and %.1f %% on the worst 10 %% of the vertices, "
+                   "%.1f %% on the %.1f %% whose row holds no even)",
+                   libdiff, 100 * ebnd / tot, 100 * top1 / tot, 100 * top10 / tot,
+                   100 * eneg / tot, 100.0 * (double)nneg / (double)(nev ? nev : 1));
+        }
         printf("\n");
         if (ci == 0)
             printf("reference: largest relative residual %.1e; %d sweeps of 1.3 are %.3e from "
@@ -943,6 +1067,7 @@ int main(int argc, char **argv)
     for (uint32_t k = 1; k < nl; k++)
         free_sys(&S[k]);
     free(S);
+    free(ev);
     free(coarse);
     free(fine);
     free(fixedp);
