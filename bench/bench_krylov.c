@@ -37,6 +37,11 @@
  *          vertices of one cluster, level k-1+depth, piecewise constant or smoothed once by
  *          Jacobi) solved exactly (dense LU factors, Galerkin A_c = P^T D A P: its cost is
  *          not counted, the coarse size is printed), nu backward sweeps of 1.3
+ *   fixed  the fixed point itself (what any of them converges to)
+ *   defl   the same correction on the m slowest error modes of the sweeps (found per level
+ *          by sweeping random vectors, a per-block set-up cost not counted), between n1
+ *          and n2 forward sweeps of 1.3; its restriction and prolongation (2 m multiply-adds
+ *          per unknown) are counted
  * All of gs, sgs, jcheb, scheb and tl are fixed linear maps of the coarser positions.
  *
  * Output, per candidate: its name, its cost, then the RMS over every odd vertex of every level
@@ -382,8 +387,9 @@ static void lu_solve(const sys *s, double *rc, double *e)
     }
 }
 
-/* Two-level cycle: nu forward sweeps, the exact coarse correction, nu backward sweeps. */
-static void twolevel(const sys *s, const double *b, double *x, int nu)
+/* Two-level cycle: nu forward sweeps, the exact coarse correction, nu2 sweeps in direction
+ * post_dir. */
+static void twolevel(const sys *s, const double *b, double *x, int nu, int nu2, int post_dir)
 {
     size_t m = 3 * (size_t)s->n, mc = 3 * (size_t)s->nagg;
     for (int i = 0; i < nu; i++)
@@ -406,8 +412,8 @@ static void twolevel(const sys *s, const double *b, double *x, int nu)
             for (int c = 0; c < 3; c++)
                 x[3 * (size_t)i + c] += s->pw[k] * e[3 * (size_t)s->pcol[k] + c];
 post:
-    for (int i = 0; i < nu; i++)
-        gs(s, b, x, 1.3, -1);
+    for (int i = 0; i < nu2; i++)
+        gs(s, b, x, 1.3, post_dir);
     free(r);
     free(rc);
     free(e);
@@ -577,6 +583,54 @@ static void build_prolongation(sys *s, const rpl_hierarchy *h, uint32_t k, int d
     free(agg);
 }
 
+/* The prolongation onto the sweeps' slowest error modes: m vectors (at most n) that many
+ * homogeneous forward sweeps of 1.3 (30 rounds of 10, D-orthonormalised after each round)
+ * leave from random ones; P is dense (n x m). A fixed linear map per block, as the
+ * aggregates are. */
+static void build_deflation(sys *s, int m)
+{
+    const uint32_t n = s->n, q = (uint32_t)m < n ? (uint32_t)m : n;
+    double **v = xcalloc(q, sizeof(double *));
+    uint64_t st = 777;
+    for (uint32_t j = 0; j < q; j++) {
+        v[j] = xcalloc(3 * (size_t)n, sizeof(double));
+        for (uint32_t i = 0; i < n; i++)
+            v[j][3 * (size_t)i] = s->empty[i] ? 0 : rnd(&st);
+    }
+    for (int round = 0; round < 30; round++) {
+        for (uint32_t j = 0; j < q; j++)
+            for (int it = 0; it < 10; it++)
+                gs(s, NULL, v[j], 1.3, 1);
+        for (uint32_t j = 0; j < q; j++) {
+            for (uint32_t l = 0; l < j; l++) {
+                double pr = dot(s, v[j], v[l], 0);
+                for (uint32_t i = 0; i < n; i++)
+                    v[j][3 * (size_t)i] -= pr * v[l][3 * (size_t)i];
+            }
+            double nr = sqrt(dot(s, v[j], v[j], 0));
+            for (uint32_t i = 0; i < n && nr > 0; i++)
+                v[j][3 * (size_t)i] /= nr;
+        }
+    }
+    free(s->pstart);
+    free(s->pcol);
+    free(s->pw);
+    s->pstart = xcalloc((size_t)n + 1, sizeof(uint32_t));
+    s->pcol = xcalloc((size_t)n * q, sizeof(uint32_t));
+    s->pw = xcalloc((size_t)n * q, sizeof(double));
+    for (uint32_t i = 0; i < n; i++) {
+        for (uint32_t j = 0; j < q; j++) {
+            s->pcol[(size_t)i * q + j] = j;
+            s->pw[(size_t)i * q + j] = v[j][3 * (size_t)i];
+        }
+        s->pstart[i + 1] = (i + 1) * q;
+    }
+    s->nagg = q;
+    for (uint32_t j = 0; j < q; j++)
+        free(v[j]);
+    free(v);
+}
+
 static void build_sys(sys *s, const rpl_pyramid *p, uint32_t k)
 {
     memset(s, 0, sizeof *s);
@@ -688,7 +742,7 @@ static int cmp_desc(const void *x, const void *y)
 
 /* ---- the candidate table ---- */
 
-enum { F_GS, F_SGS, F_JCHEB, F_SCHEB, F_CG, F_PCG, F_TL, F_LIB };
+enum { F_GS, F_SGS, F_JCHEB, F_SCHEB, F_CG, F_PCG, F_TL, F_DEFL, F_FIXED, F_LIB };
 
 typedef struct cand {
     int fam;
@@ -697,11 +751,14 @@ typedef struct cand {
     double ratio; /* jcheb: a / b; scheb: a */
     int depth;    /* tl */
     int smooth;   /* tl */
+    int n2;       /* defl: sweeps after the correction */
+    int m;        /* defl: slow modes */
     /* results */
     double efix, efix0, epred, epred0, cost;
 } cand;
 
-static const char *const fam_names[] = {"gs", "sgs", "jcheb", "scheb", "cg", "pcg", "tl", "lib"};
+static const char *const fam_names[] = {"gs",  "sgs", "jcheb", "scheb", "cg",
+                                        "pcg", "tl",  "defl",  "fixed", "lib"};
 
 static void cand_name(const cand *c, char *buf, size_t len)
 {
@@ -731,6 +788,12 @@ static void cand_name(const cand *c, char *buf, size_t len)
             snprintf(buf, len, "tl nu%d depth%d %s", c->n, c->depth,
                      c->smooth ? "smoothed" : "const");
         break;
+    case F_DEFL:
+        snprintf(buf, len, "defl m%d %d+%d", c->m, c->n, c->n2);
+        break;
+    case F_FIXED:
+        snprintf(buf, len, "fixed point");
+        break;
     default:
         snprintf(buf, len, "lib 9x1.3");
     }
@@ -744,6 +807,8 @@ static double cost_of(const cand *c, const sys *s0)
     case F_GS:
     case F_LIB:
         return c->n;
+    case F_FIXED:
+        return 0; /* not an iteration: the exact solve */
     case F_SGS:
         return 2.0 * c->n;
     case F_JCHEB: /* per iteration: one product (b + W x, then - x), 2 vector ops */
@@ -754,9 +819,10 @@ static double cost_of(const cand *c, const sys *s0)
         return c->n * (nnz + 7 * n) / sweep;
     case F_PCG:
         return c->n * (nnz + 2 * sweep + 7 * n) / sweep;
-    default: { /* 2 nu sweeps, the residual, P^T and P */
+    default: { /* the sweeps, the residual, P^T and P */
         double pn = s0->pstart ? s0->pstart[s0->n] : n;
-        return (2.0 * c->n * sweep + nnz + 2 * n + 2 * pn) / sweep;
+        int sw = c->fam == F_TL ? 2 * c->n : c->n + c->n2;
+        return (sw * sweep + nnz + 2 * n + 2 * pn) / sweep;
     }
     }
 }
@@ -879,6 +945,7 @@ int main(int argc, char **argv)
     cand C[256];
     int nc = 0;
     C[nc++] = (cand){.fam = F_LIB, .n = 9};
+    C[nc++] = (cand){.fam = F_FIXED};
     static const int gsn[] = {3, 4, 5, 6, 7, 8, 9, 12, 16};
     for (size_t i = 0; i < sizeof gsn / sizeof *gsn; i++)
         C[nc++] = (cand){.fam = F_GS, .n = gsn[i]};
@@ -902,6 +969,11 @@ int main(int argc, char **argv)
         C[nc++] = (cand){.fam = F_PCG, .n = n};
     for (int nu = 1; nu <= 2; nu++)
         C[nc++] = (cand){.fam = F_TL, .n = nu, .depth = 0};
+    static const int dm[] = {4, 16, 64};
+    static const int dn[][2] = {{2, 1}, {3, 1}, {2, 2}, {4, 0}, {6, 1}, {8, 0}};
+    for (size_t i = 0; i < sizeof dm / sizeof *dm; i++)
+        for (size_t j = 0; j < sizeof dn / sizeof *dn; j++)
+            C[nc++] = (cand){.fam = F_DEFL, .m = dm[i], .n = dn[j][0], .n2 = dn[j][1]};
     for (int d = 1; d <= 2; d++)
         for (int sm = 0; sm <= 1; sm++)
             for (int nu = 1; nu <= 2; nu++)
@@ -909,7 +981,6 @@ int main(int argc, char **argv)
 
     double *coarse = xcalloc(3 * (size_t)V, sizeof(double));
     double *fine = xcalloc(3 * (size_t)V, sizeof(double));
-    double *fixedp = xcalloc(3 * (size_t)V, sizeof(double));
     double *libx = xcalloc(3 * (size_t)V, sizeof(double));
     double *tmp = xcalloc(3 * (size_t)V, sizeof(double));
     double *b = xcalloc(3 * (size_t)V, sizeof(double));
@@ -920,12 +991,20 @@ int main(int argc, char **argv)
         for (uint32_t k = 1; k < nl; k++)
             evcap += S[k].n;
     double *ev = xcalloc(evcap, sizeof(double));
+    double *fixall = xcalloc(3 * evcap, sizeof(double));
     size_t nall = 0, n0 = 0;
     for (int ci = 0; ci < nc; ci++) {
         cand *c = &C[ci];
         if (c->fam != F_LIB && !family_on(only, c->fam))
             continue;
         c->efix = c->efix0 = c->epred = c->epred0 = 0;
+        size_t at = 0;
+        if (c->fam == F_DEFL && (ci == 0 || C[ci - 1].fam != F_DEFL || C[ci - 1].m != c->m ||
+                                 !family_on(only, F_DEFL)))
+            for (uint32_t k = 1; k < nl; k++) {
+                build_deflation(&S[k], c->m);
+                lu_build(&S[k]);
+            }
         if (c->fam == F_TL)
             for (uint32_t k = 1; k < nl; k++) {
                 build_prolongation(&S[k], &h, k, c->depth, c->smooth);
@@ -943,20 +1022,22 @@ int main(int argc, char **argv)
                 rpl_pyramid_subdivide(&p0, k, RPL_MODE_WAVELET, coarse, fine, tmp);
                 const sys *s = &S[k];
                 rhs(s, fine, b, x);
-                /* the fixed point (unknowns' order in fixedp) */
-                memcpy(fixedp, x, sizeof(double) * 3 * s->n);
-                reference(s, b, fixedp);
+                /* the fixed point (unknowns' order), solved once (by the first candidate)
+                 * and kept */
+                double *fixedp = fixall + at;
+                at += 3 * (size_t)s->n;
                 if (ci == 0) {
+                    memcpy(fixedp, x, sizeof(double) * 3 * s->n);
+                    reference(s, b, fixedp);
                     /* the reference's residual, and the library's nref sweeps against it */
                     double res = rel_residual(s, b, fixedp);
                     rpl_pyramid_subdivide(&pref, k, RPL_MODE_WAVELET, coarse, libx, tmp);
-                    double dd = 0, ff = 0;
+                    double dd = 0;
                     for (uint32_t i = 0; i < s->n; i++)
                         for (int q = 0; q < 3; q++) {
                             double e = libx[3 * (size_t)s->odd[i] + q] - fixedp[3 * i + q];
                             dd += e * e;
                         }
-                    (void)ff;
                     refres = res > refres ? res : refres;
                     refgs += dd;
                 }
@@ -997,8 +1078,14 @@ int main(int argc, char **argv)
                 case F_PCG:
                     cg(s, 1, b, x, c->n);
                     break;
+                case F_FIXED:
+                    memcpy(x, fixedp, sizeof(double) * 3 * s->n);
+                    break;
                 default:
-                    twolevel(s, b, x, c->n);
+                    if (c->fam == F_TL)
+                        twolevel(s, b, x, c->n, c->n, -1);
+                    else
+                        twolevel(s, b, x, c->n, c->n2, 1);
                 }
                 for (uint32_t i = 0; i < s->n; i++) {
                     const float *t = xyz + 3 * (size_t)Lf->vid[s->odd[i]];
@@ -1070,7 +1157,7 @@ int main(int argc, char **argv)
     free(ev);
     free(coarse);
     free(fine);
-    free(fixedp);
+    free(fixall);
     free(libx);
     free(tmp);
     free(b);
