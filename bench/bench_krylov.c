@@ -819,7 +819,9 @@ static double cost_of(const cand *c, const sys *s0)
         return c->n * (nnz + 7 * n) / sweep;
     case F_PCG:
         return c->n * (nnz + 2 * sweep + 7 * n) / sweep;
-    default: { /* the sweeps, the residual, P^T and P */
+    default: { /* the sweeps, the residual, P^T and P (tl depth 0: the sweeps alone) */
+        if (c->fam == F_TL && !c->depth)
+            return 2.0 * c->n;
         double pn = s0->pstart ? s0->pstart[s0->n] : n;
         int sw = c->fam == F_TL ? 2 * c->n : c->n + c->n2;
         return (sw * sweep + nnz + 2 * n + 2 * pn) / sweep;
@@ -969,8 +971,8 @@ int main(int argc, char **argv)
         C[nc++] = (cand){.fam = F_PCG, .n = n};
     for (int nu = 1; nu <= 2; nu++)
         C[nc++] = (cand){.fam = F_TL, .n = nu, .depth = 0};
-    static const int dm[] = {4, 16, 64};
-    static const int dn[][2] = {{2, 1}, {3, 1}, {2, 2}, {4, 0}, {6, 1}, {8, 0}};
+    static const int dm[] = {4, 8, 16, 64};
+    static const int dn[][2] = {{2, 1}, {2, 2}, {4, 0}, {5, 0}, {6, 0}, {7, 0}, {8, 0}};
     for (size_t i = 0; i < sizeof dm / sizeof *dm; i++)
         for (size_t j = 0; j < sizeof dn / sizeof *dn; j++)
             C[nc++] = (cand){.fam = F_DEFL, .m = dm[i], .n = dn[j][0], .n2 = dn[j][1]};

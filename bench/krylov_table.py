@@ -26,6 +26,9 @@ FAMILIES = [
     ("cg", r"cg n(\d+) \(nonlinear\)$"),
     ("pcg", r"pcg-ssor n(\d+) \(nonlinear\)$"),
     ("tl", r"tl nu(\d+) (depth\d \w+)$"),
+    ("tlnone", r"tl nu(\d+) (none)$"),
+    ("defl", r"defl (m4 [4-8]\+0|m(?:16|64) [48]\+0)$"),
+    ("fixed", r"(fixed point)$"),
 ]
 
 LABEL = {
@@ -36,6 +39,9 @@ LABEL = {
     "cg": "CG, {n} iterations (nonlinear)",
     "pcg": "PCG-SSOR(1.3), {n} iterations (nonlinear)",
     "tl": "two-level, {n}+{n} sweeps, exact coarse solve ({p})",
+    "tlnone": "the same {n}+{n} sweeps without the correction",
+    "defl": "deflation, {n}",
+    "fixed": "the fixed point",
 }
 
 
@@ -61,7 +67,10 @@ def main():
         return data[s][n][i] / data[s]["lib 9x1.3"][i]
 
     def geo(n, i):
-        return math.exp(sum(math.log(ratio(s, n, i)) for s in seqs) / len(seqs))
+        r = [ratio(s, n, i) for s in seqs]
+        if min(r) <= 0:
+            return 0.0
+        return math.exp(sum(math.log(x) for x in r) / len(r))
 
     rows = []
     for fam, pat in FAMILIES:
@@ -69,8 +78,10 @@ def main():
         for n in names:
             m = re.match(pat, n)
             if m:
-                groups.setdefault(int(m.group(1)), []).append((n, m.group(2) if m.lastindex > 1 else ""))
-        for it in sorted(groups):
+                key = int(m.group(1)) if m.group(1).isdigit() else m.group(1)
+                groups.setdefault(key, []).append((n, m.group(2) if m.lastindex > 1 else ""))
+        order = (lambda g: (int(g.split()[0][1:]), g)) if fam == "defl" else None
+        for it in sorted(groups, key=order):
             best = min(groups[it], key=lambda c: geo(c[0], 3))
             rows.append((fam, it, best[0], best[1]))
     print("| σ | cost | " + " | ".join(seqs) + " | geo. mean |")
