@@ -87,6 +87,7 @@ typedef struct sys {
     double lmin_s1;    /* smallest eigenvalue of M^-1 A for SSOR(1.0) (shifted power iteration) */
     int nref;          /* Chebyshev-SSOR(1.0) iterations of the reference solve */
     uint32_t nasym;    /* odd-odd entries with d_i w_ij != d_j w_ji beyond 1e-9 relative */
+    uint32_t nasym_flap; /* those between two rows that each have a negative weight */
 } sys;
 
 static void *xcalloc(size_t n, size_t s)
@@ -447,6 +448,19 @@ static void reference(const sys *s, const double *b, double *x)
 
 /* ---- building a level's system ---- */
 
+/* Row i has no negative weight: a boundary row or a uniform fallback row (common/relax.h);
+ * the flap rows' 2-ring weights are negative. */
+static int positive_row(const sys *s, uint32_t i)
+{
+    for (uint32_t e = s->start[i]; e < s->start[i + 1]; e++)
+        if (s->w[e] < 0)
+            return 0;
+    for (uint32_t e = s->bstart[i]; e < s->bstart[i + 1]; e++)
+        if (s->bw[e] < 0)
+            return 0;
+    return 1;
+}
+
 /* The symmetrising weights: d = 1 at each component's first vertex, d_j = d_i w_ij / w_ji
  * along a breadth-first forest of the entries with both w_ij and w_ji nonzero. Returns the
  * largest relative asymmetry |d_i w_ij - d_j w_ji| / max(|d_i w_ij|, |d_j w_ji|) over every
@@ -499,6 +513,7 @@ static double symmetrise(sys *s, double *asym_rms)
             sum += rel * rel;
             cnt++;
             s->nasym += rel > 1e-9;
+            s->nasym_flap += rel > 1e-9 && !positive_row(s, i) && !positive_row(s, j);
         }
     *asym_rms = cnt ? sqrt(sum / (double)cnt) : 0;
     free(queue);
@@ -922,9 +937,11 @@ int main(int argc, char **argv)
         for (uint32_t i = 0; i < S[k].n; i++)
             nb += S[k].start[i + 1] - S[k].start[i] <= 2;
         printf("level %u: %u vertices, %u odd (%zu with <= 2 odd entries), nnz(W) %u (%.1f per row), "
-               "asymmetry max %.2e rms %.2e (%u entries > 1e-9), lambda_max(A) %.4f\n",
+               "asymmetry max %.2e rms %.2e (%u entries > 1e-9, %u of them between rows with "
+               "negative weights), lambda_max(A) %.4f\n",
                k - 1, S[k].nv, S[k].n, nb, S[k].start[S[k].n],
-               S[k].n ? (double)S[k].start[S[k].n] / S[k].n : 0, aw, arms, S[k].nasym, S[k].lmax);
+               S[k].n ? (double)S[k].start[S[k].n] / S[k].n : 0, aw, arms, S[k].nasym,
+               S[k].nasym_flap, S[k].lmax);
     }
     /* eigenvalue bounds per level: lambda_min of A (Jacobi) and of M^-1 A (SSOR 1.3) by
      * shifted power iteration */
