@@ -3,10 +3,11 @@
  *
  * usage: bench_krylov [--every K] [--ref N] [--only LIST] ANIM
  *   --every  every K-th frame is measured (default 20)
- *   --ref    Gauss-Seidel sweeps of step 1.3 after the start that give the fixed point
- *            (default 600; the fixed point does not depend on the step)
- *   --only   a comma-separated list of families to run (gs, sgs, jcheb, scheb, cg, pcg, tl;
- *            default all)
+ *   --ref    Gauss-Seidel sweeps of step 1.3 that the library's σ runs to be compared with
+ *            the fixed point (default 600; printed once, as a check of the sweeps' limit)
+ *   --only   a comma-separated list of families to run (gs, sgs, jcheb, scheb, cg, pcg, tl,
+ *            defl, fixed; default all; the library's 9 x 1.3, every ratio's base, always
+ *            runs)
  *
  * The system. On level k-1 of σ(M_k) the odd vertices i solve x_i = sum_j w_ij x_j (the
  * interp rows, common/relax.h), the even ones fixed: with W the odd-odd part of the rows and
@@ -16,7 +17,13 @@
  * eigenvalues, and Chebyshev and CG apply. The program finds such a D from the rows alone (d_j
  * = d_i w_ij / w_ji along a spanning forest of the odd-odd graph) and reports how far every
  * entry is from d_i w_ij = d_j w_ji (boundary rows, uniform fallback rows and the bilateral
- * weights' rounding are what can break it).
+ * weights' rounding are what can break it: it counts the asymmetric entries with no row
+ * without a negative weight, i.e. neither a boundary nor a fallback row, at either end).
+ * The fixed point itself is solved per frame and level to rounding (reference(): Chebyshev-
+ * SSOR with the measured bound, then symmetric sweeps; its largest residual is printed).
+ * Where the distance left after 9 sweeps sits is printed on gs 9's line: the share of its
+ * square on boundary rows, on the worst 1 % and 10 % of the odd vertex-frames, and on the
+ * rows that hold no even vertex.
  *
  * The candidates (all start from the codec's start, even-mean; costs in Gauss-Seidel sweep
  * equivalents of level 0: one sweep is nnz(W) multiply-adds plus one blend per unknown, a
@@ -42,14 +49,17 @@
  *          by sweeping random vectors, a per-block set-up cost not counted), between n1
  *          and n2 forward sweeps of 1.3; its restriction and prolongation (2 m multiply-adds
  *          per unknown) are counted
- * All of gs, sgs, jcheb, scheb and tl are fixed linear maps of the coarser positions.
+ * All of gs, sgs, jcheb, scheb, tl and defl are fixed linear maps of the coarser positions.
+ * docs/results.md "Fewer passes to the same fixed point" has the table bench/krylov_table.py
+ * makes of the outputs.
  *
  * Output, per candidate: its name, its cost, then the RMS over every odd vertex of every level
  * and measured frame, relative to the frame-0 bounding-box diagonal: the distance to the fixed
  * point (all levels), the same on level 0 only, the prediction error (all levels), the
  * prediction error on level 0. The codec's σ otherwise (bilateral rows from frame 0,
  * even-mean start, the default decimation on frame 0). Measurement only: no decoded bit
- * depends on this program. */
+ * depends on this program. Exit status 1 also when its premises fail: its own 9 sweeps differ
+ * from the library's σ (with gs run), or a fixed point's residual exceeds 1e-10. */
 #include <math.h>
 #include <stdint.h>
 #include <stdio.h>
@@ -1018,8 +1028,8 @@ int main(int argc, char **argv)
             continue;
         c->efix = c->efix0 = c->epred = c->epred0 = 0;
         size_t at = 0;
-        if (c->fam == F_DEFL && (ci == 0 || C[ci - 1].fam != F_DEFL || C[ci - 1].m != c->m ||
-                                 !family_on(only, F_DEFL)))
+        /* the modes once per m (the candidates of one m are consecutive) */
+        if (c->fam == F_DEFL && (C[ci - 1].fam != F_DEFL || C[ci - 1].m != c->m))
             for (uint32_t k = 1; k < nl; k++) {
                 build_deflation(&S[k], c->m);
                 lu_build(&S[k]);
@@ -1186,5 +1196,12 @@ int main(int argc, char **argv)
     rpl_pyramid_free(&plib);
     rpl_hierarchy_free(&h);
     rpl_anim_free(&a);
+    /* the premises of every number above: the tool's sweeps are the library's σ, and the
+     * fixed point is one */
+    if (libdiff != 0 || !(refres < 1e-10)) {
+        fprintf(stderr, "bench_krylov: self-check failed (|gs - lib| %.1e, residual %.1e)\n",
+                libdiff, refres);
+        return 1;
+    }
     return 0;
 }

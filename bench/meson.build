@@ -153,4 +153,11 @@ endif
 if encoder
   bench_krylov = executable('bench_krylov', 'bench_krylov.c',
     dependencies: [ripple_static_dep, m_dep])
+  # Its self-check (its sweeps are the library's σ, its fixed point one) on the smallest
+  # shared sequence's first frame, when ../shared/data is there.
+  krylov_anim = meson.project_source_root() / '..' / 'shared' / 'data' / 'walking-cat' / 'anim.pc2'
+  if fs.is_file(krylov_anim)
+    test('bench_krylov_selfcheck', bench_krylov,
+         args: ['--every', '100000', '--only', 'gs', krylov_anim], suite: 'bench', timeout: 120)
+  endif
 endif
