@@ -146,3 +146,18 @@ endif
 if encoder
   bench_adapt = executable('bench_adapt', 'bench_adapt.c', dependencies: ripple_static_dep)
 endif
+
+# Iterations for σ's interpolation system against its Gauss-Seidel sweeps, open loop: the
+# distance to the fixed point and the prediction error per cost (bench_krylov [--every K]
+# [--ref N] [--only LIST] ANIM; docs/results.md "Fewer passes to the same fixed point").
+if encoder
+  bench_krylov = executable('bench_krylov', 'bench_krylov.c',
+    dependencies: [ripple_static_dep, m_dep])
+  # Its self-check (its sweeps are the library's σ, its fixed point one) on the smallest
+  # shared sequence's first frame, when ../shared/data is there.
+  krylov_anim = meson.project_source_root() / '..' / 'shared' / 'data' / 'walking-cat' / 'anim.pc2'
+  if fs.is_file(krylov_anim)
+    test('bench_krylov_selfcheck', bench_krylov,
+         args: ['--every', '100000', '--only', 'gs', krylov_anim], suite: 'bench', timeout: 120)
+  endif
+endif
