@@ -13,6 +13,100 @@
 #include <immintrin.h>
 #endif
 
+#ifdef RPL_WIN_DUMP
+#include <stdio.h>
+/* A measurement build's hook (meson setup -Dc_args=-DRPL_WIN_DUMP; never a default build):
+ * the decoder's view of every window coefficient it decodes, appended to the file named by
+ * the environment's RPL_WIN_DUMP_DEC, so that context maps can be evaluated offline with the
+ * same adaptive model (bench/winctx_measure.c reads it). Records of int32 words, each
+ * starting with a letter:
+ *   'H' nbands, the bands' sizes, then per band b >= 1 and coefficient jj of it (its odd
+ *       vertex on level nbands - 1 - b) the count and band-local indices of its neighbours
+ *       on that level's triangles that are odd vertices too (rpl_win_model_bind());
+ *   'Z' a random-access block's reset;   'W' L, a window's start;
+ *   'B' band, mode, kind (RPL_WIN_LEARNED when learned);
+ *   'C' band, j, parent (-1: none), top, nk, then 3 x nk values (component-major: the
+ *       transform coefficients; band 0: the residuals from rpl_win_tpred()).
+ * Not thread-safe; decode only (the encoder shares bind and reset: leave the variable unset
+ * when encoding). */
+static FILE *dump_dec(void)
+{
+    static FILE *f;
+    const char *path = getenv("RPL_WIN_DUMP_DEC");
+    if (path && !f)
+        f = fopen(path, "ab");
+    return path ? f : NULL;
+}
+
+static void dump_words(const int32_t *w, size_t n)
+{
+    FILE *f = dump_dec();
+    if (f)
+        fwrite(w, sizeof *w, n, f);
+}
+
+static void dump_hier(const rpl_hierarchy *h)
+{
+    FILE *f = dump_dec();
+    if (!f)
+        return;
+    const uint32_t nb = h->nlevels;
+    int32_t w[2] = {'H', (int32_t)nb};
+    fwrite(w, sizeof *w, 2, f);
+    for (uint32_t b = 0; b < nb; b++) {
+        int32_t cnt = (int32_t)h->levels[nb - 1].nverts;
+        if (b) {
+            const uint32_t k = nb - b; /* band b: level k - 1's odd vertices */
+            cnt = 0;
+            for (uint32_t x = 0; x < h->levels[k - 1].nverts; x++)
+                cnt += !rpl_hierarchy_is_even(h, k, x);
+        }
+        fwrite(&cnt, sizeof cnt, 1, f);
+    }
+    for (uint32_t b = 1; b < nb; b++) {
+        const uint32_t k = nb - b;
+        const rpl_level *L = &h->levels[k - 1];
+        int32_t *idx = malloc(sizeof *idx * (L->nverts + 1));
+        uint32_t *deg = calloc(L->nverts + 1, sizeof *deg);
+        int32_t *adj = malloc(sizeof *adj * (6 * (size_t)L->ntris + 1));
+        uint32_t *st = calloc(L->nverts + 1, sizeof *st);
+        int32_t n = 0;
+        for (uint32_t x = 0; x < L->nverts; x++)
+            idx[x] = rpl_hierarchy_is_even(h, k, x) ? -1 : n++;
+        for (uint32_t t = 0; t < L->ntris; t++)
+            for (int e = 0; e < 3; e++) {
+                const uint32_t a = L->tris[3 * t + e], c = L->tris[3 * t + (e + 1) % 3];
+                if (idx[a] >= 0 && idx[c] >= 0)
+                    deg[a]++, deg[c]++;
+            }
+        for (uint32_t x = 0; x < L->nverts; x++)
+            st[x + 1] = st[x] + deg[x];
+        memset(deg, 0, sizeof *deg * L->nverts);
+        for (uint32_t t = 0; t < L->ntris; t++)
+            for (int e = 0; e < 3; e++) {
+                const uint32_t a = L->tris[3 * t + e], c = L->tris[3 * t + (e + 1) % 3];
+                if (idx[a] >= 0 && idx[c] >= 0) {
+                    adj[st[a] + deg[a]++] = idx[c];
+                    adj[st[c] + deg[c]++] = idx[a];
+                }
+            }
+        for (uint32_t x = 0; x < L->nverts; x++)
+            if (idx[x] >= 0) {
+                const int32_t d = (int32_t)deg[x];
+                fwrite(&d, sizeof d, 1, f);
+                fwrite(adj + st[x], sizeof *adj, deg[x], f);
+            }
+        free(idx);
+        free(deg);
+        free(adj);
+        free(st);
+    }
+}
+#else
+#define dump_words(w, n) ((void)0)
+#define dump_hier(h) ((void)0)
+#endif
+
 void rpl_win_model_free(rpl_win_model *wm)
 {
     if (!wm)
@@ -81,6 +175,7 @@ void rpl_win_model_reset(rpl_win_model *wm)
     memset(wm->top, 0, wm->ncoef);
     memset(wm->mode, 0, wm->nbands);
     memset(wm->kind, 0, wm->nbands);
+    dump_words((const int32_t[]){'Z'}, 1);
 }
 
 void rpl_win_model_copy(rpl_win_model *dst, const rpl_win_model *src)
@@ -174,6 +269,7 @@ int rpl_win_model_bind(rpl_win_model *wm, const rpl_hierarchy *h)
     wm->vn = vn;
     wm->vnbr = vnbr;
     wm->nb0 = nv;
+    dump_hier(h);
     return RPL_OK;
 }
 
@@ -351,6 +447,12 @@ static int decode_coef(rpl_win_model *wm, const rpl_coef_model *m, rpl_rc_dec *r
     wm->top[j] = (uint8_t)top;
     const uint32_t nk = top ? rpl_win_group_end(top - 1) < L ? rpl_win_group_end(top - 1) : L
                             : 0;
+#ifdef RPL_WIN_DUMP
+    int32_t dw[6 + 3 * RPL_WIN_MAX] = {'C', (int32_t)b, (int32_t)j,
+                                       m->parent[j] == RPL_COEF_NO_PARENT ? -1
+                                                                          : (int32_t)m->parent[j],
+                                       (int32_t)top, (int32_t)nk};
+#endif
     for (unsigned c = 0; c < 3; c++) {
         const size_t i = 3 * j + c;
         int32_t coef[RPL_WIN_MAX];
@@ -369,6 +471,10 @@ static int decode_coef(rpl_win_model *wm, const rpl_coef_model *m, rpl_rc_dec *r
                 }
                 coef[k] = c0[k] = (int32_t)v;
                 prev = r;
+#ifdef RPL_WIN_DUMP
+                if (k < nk)
+                    dw[6 + c * nk + k] = r;
+#endif
             }
             rpl_win_residual(&wm->kern, basis, coef, L, out + i, row);
             continue;
@@ -380,9 +486,15 @@ static int decode_coef(rpl_win_model *wm, const rpl_coef_model *m, rpl_rc_dec *r
                 return RPL_ERR_FORMAT;
             }
             coef[k] = prev = v;
+#ifdef RPL_WIN_DUMP
+            dw[6 + c * nk + k] = v;
+#endif
         }
         rpl_win_residual(&wm->kern, basis, coef, nk, out + i, row);
     }
+#ifdef RPL_WIN_DUMP
+    dump_words(dw, 6 + 3 * nk);
+#endif
     return RPL_OK;
 }
 
@@ -395,6 +507,10 @@ int rpl_win_decode_part(rpl_win_model *wm, const rpl_coef_model *m, rpl_rc_dec *
     int32_t *out = s->res + (size_t)w->row * 3 * s->ncoef;
     for (; cur->band < m->nbands; cur->band++, cur->mode_read = 0) {
         const uint32_t b = cur->band;
+#ifdef RPL_WIN_DUMP
+        if (b == 0 && !cur->mode_read)
+            dump_words((const int32_t[]){'W', (int32_t)wm->len}, 2);
+#endif
         if (!cur->mode_read) {
             rpl_rc_prob *mc = &wm->mode_ctx[3 * (size_t)b];
             unsigned mode = RPL_COEF_INTRA;
@@ -418,6 +534,9 @@ int rpl_win_decode_part(rpl_win_model *wm, const rpl_coef_model *m, rpl_rc_dec *
             }
             cur->mode_read = 1;
             cur->coef = m->band_start[b];
+#ifdef RPL_WIN_DUMP
+            dump_words((const int32_t[]){'B', (int32_t)b, wm->mode[b], wm->kind[b]}, 4);
+#endif
         }
         for (; cur->coef < m->band_start[b + 1]; cur->coef++) {
             if (!budget)
