@@ -16,6 +16,12 @@ endif
 # builds). bench/decode_instructions.py runs it under callgrind.
 bench_decode = executable('bench_decode', 'bench_decode.c', dependencies: [ripple_static_dep, m_dep])
 
+# Context maps of the window coefficients measured offline on the decoder's dump of a
+# measurement build (-Dc_args=-DRPL_WIN_DUMP; winctx_measure [-w] DUMP...: docs/results.md
+# "Context modelling of the window coefficients"). Built here so that it follows rcmodel.h.
+winctx_measure = executable('winctx_measure', 'winctx_measure.c',
+  dependencies: [ripple_static_dep, m_dep])
+
 # Pyramid: hierarchy build, operators, analysis and synthesis throughput (bench_pyramid ANIM).
 if encoder
   bench_pyramid = executable('bench_pyramid', 'bench_pyramid.c', dependencies: ripple_static_dep)

@@ -9,11 +9,19 @@
  * Variant "base" is codec v6's map and rcmodel.h's rule exactly: its bits are the stream's
  * tops, values and band 0 (the window chunks' other bins, the modes and bases, are not
  * counted). It prints, per variant, the bits of tops, zero flags, signs, magnitudes, band 0,
- * the total and its saving against base.
+ * the total and its saving against base, and the work a neighbour feature adds (bands >= 1:
+ * value symbols and top bins, and their earlier neighbours each).
  *
- * build: cc -O2 -std=c11 -I src -I include bench/winctx_measure.c -o winctx_measure -lm
- * usage: winctx_measure DUMP.bin...
- * Not part of the build: a measurement tool. */
+ * The variants are V[] below, each a set of features (F_*: what splits a context, and how)
+ * and a rule (rcmodel.h's schedule with a rate cap, or two caps mixed: p0 the mean of two
+ * estimates updated from one count). Everything but the contexts' choice is base's: the
+ * binarisation (rcmodel.h's signed and wide integers, the unary top), the tops' and
+ * values' order, the encoder's decisions (those of the dumped stream).
+ *
+ * build: bench/meson.build (BUILD/bench/winctx_measure), or by hand: cc -O2 -std=c11 -I src
+ *        -I include bench/winctx_measure.c -o winctx_measure -lm
+ * usage: winctx_measure [-w] DUMP.bin...   (-w: contexts trained on the dump first)
+ * A measurement tool: no test runs it. */
 #include <math.h>
 #include <stdint.h>
 #include <stdio.h>
@@ -49,14 +57,10 @@ static unsigned rate_of(unsigned n, unsigned rmax)
     return r;
 }
 
-static void prob_init(prob *p, size_t n)
-{
-    for (size_t i = 0; i < n; i++)
-        p[i].a = p[i].b = RPL_RC_PROB_ONE / 2, p[i].n = 0;
-}
-
 static double code(const rule *ru, prob *p, unsigned bin)
 {
+    if (!p->a)
+        p->a = p->b = RPL_RC_PROB_ONE / 2, p->n = 0; /* fresh (alloc_variants()) */
     unsigned p0 = ru->rmax_b ? (p->a + p->b + 1) >> 1 : p->a;
     if (p0 < 1)
         p0 = 1;
@@ -142,6 +146,12 @@ static inline uint32_t cls3(uint32_t a)
     return a > 2 ? 2 : a;
 }
 
+/* band 0's classes of a magnitude (rpl_win_wctx()'s) */
+static inline unsigned wcls(uint32_t a)
+{
+    return a == 0 ? 0 : a <= 2 ? 1 : a <= 15 ? 2 : 3;
+}
+
 static inline uint32_t absv(int32_t v)
 {
     return v < 0 ? (uint32_t)-(int64_t)v : (uint32_t)v;
@@ -164,6 +174,11 @@ enum {
     F_TNBR3 = 1024, /* F_TNBR as a count: 0, 1, 2+ earlier neighbours with top > i */
     F_LEAN = 2048,  /* with F_SIGN0: only the zero flag and the first magnitude bin take the
                        split set; the sign and the other magnitude bins the base map's */
+    F_B0COMP = 4096, /* band 0: the earlier components' max |r_k| (wide classes) */
+    F_B0NBR = 8192,  /* band 0: the earlier neighbours' mean |r_k| (wide classes) */
+    F_B0TNBR = 16384, /* band 0's tops: F_TNBR too */
+    F_CAP3 = 32768,  /* the neighbours' |C_k| capped at 3 before the sum (a 2-bit store) */
+    F_B0NOMIX = 65536, /* band 0 keeps base's rule (the mix for bands >= 1 only) */
 };
 
 typedef struct variant {
@@ -211,6 +226,15 @@ static variant V[] = {
     VAR("nbr+comp+tnbr lean mix4+7", F_NBR | F_COMP | F_TNBR | F_SIGN0 | F_LEAN, 4, 7),
     VAR("nbr5+comp+tnbr lean mix4+7", F_NBR5 | F_COMP | F_TNBR | F_SIGN0 | F_LEAN, 4, 7),
     VAR("nbr+comp+tnbr lean", F_NBR | F_COMP | F_TNBR | F_SIGN0 | F_LEAN, 7, 0),
+    VAR("b0comp", F_B0COMP, 7, 0),
+    VAR("b0nbr", F_B0NBR, 7, 0),
+    VAR("b0comp+b0nbr", F_B0COMP | F_B0NBR, 7, 0),
+    VAR("b0tnbr", F_TNBR | F_B0TNBR, 7, 0),
+    VAR("best mix4+7", F_NBR5 | F_COMP | F_TNBR | F_SIGN0 | F_LEAN, 4, 7),
+    VAR("best+b0comp mix4+7", F_NBR5 | F_COMP | F_TNBR | F_SIGN0 | F_LEAN | F_B0COMP, 4, 7),
+    VAR("best+b0 mix4+7", F_NBR5 | F_COMP | F_TNBR | F_SIGN0 | F_LEAN | F_B0COMP | F_B0NBR | F_B0TNBR, 4, 7),
+    VAR("best cap3 mix4+7", F_NBR5 | F_COMP | F_TNBR | F_SIGN0 | F_LEAN | F_CAP3, 4, 7),
+    VAR("best mix4+7, band 0 unmixed", F_NBR5 | F_COMP | F_TNBR | F_SIGN0 | F_LEAN | F_B0NOMIX, 4, 7),
     VAR("all", F_NBR | F_COMP | F_PAR | F_LWIN | F_PREV2 | F_TNBR | F_TNBRL, 7, 0),
 };
 #define NV (sizeof V / sizeof V[0])
@@ -220,15 +244,27 @@ static variant V[] = {
 #define VDIM (5 * 4 * 5 * 3 * 4 * 2)
 #define TDIM (4 * 3 * 2)
 
+/* The variants' contexts, zeroed: a probability with a == 0 (never a valid state) is fresh
+ * and starts at p0 = 1/2 when first used (prob_fresh()), so that the pages of the many
+ * contexts a map never touches are never made resident. */
+static void free_variants(void)
+{
+    for (size_t v = 0; v < NV; v++) {
+        free(V[v].sets);
+        free(V[v].wsets);
+        free(V[v].tops);
+        V[v].sets = NULL;
+        V[v].wsets = NULL;
+        V[v].tops = NULL;
+    }
+}
+
 static void alloc_variants(void)
 {
     for (size_t v = 0; v < NV; v++) {
-        if (V[v].sets)
-            continue;
-        const size_t ns = (size_t)nbands * 3 * GROUPS * VDIM;
-        V[v].sets = malloc(sizeof *V[v].sets * ns);
-        V[v].wsets = malloc(sizeof *V[v].wsets * 3 * GROUPS * 5 * 2);
-        V[v].tops = malloc(sizeof *V[v].tops * MAXB * GROUPS * TDIM);
+        V[v].sets = calloc((size_t)nbands * 3 * GROUPS * VDIM, sizeof *V[v].sets);
+        V[v].wsets = calloc(3 * GROUPS * 5 * 2 * 25, sizeof *V[v].wsets);
+        V[v].tops = calloc(MAXB * GROUPS * TDIM, sizeof *V[v].tops);
         if (!V[v].sets || !V[v].wsets || !V[v].tops) {
             fprintf(stderr, "out of memory\n");
             exit(3);
@@ -236,14 +272,12 @@ static void alloc_variants(void)
     }
 }
 
+/* A block's start: every context fresh, the tops 0. */
 static void reset_variants(void)
 {
-    for (size_t v = 0; v < NV; v++) {
-        if (!V[v].sets)
-            continue;
-        prob_init((prob *)V[v].sets, (size_t)nbands * 3 * GROUPS * VDIM * (sizeof(sset) / sizeof(prob)));
-        prob_init((prob *)V[v].wsets, 3 * GROUPS * 5 * 2 * (sizeof(wset) / sizeof(prob)));
-        prob_init(V[v].tops, MAXB * GROUPS * TDIM);
+    if (V[0].sets) {
+        free_variants();
+        alloc_variants();
     }
     if (top) {
         memset(top, 0, ncoef);
@@ -267,9 +301,34 @@ static inline int32_t cur(size_t j, unsigned c, uint32_t k)
     return done[j] ? val[(j * 3 + c) * MAXL + k] : 0;
 }
 
+/* The max |value| at frequency k of the coefficient's components before c (vals: 3 x nk). */
+static uint32_t comp_max(const int32_t *vals, uint32_t nk, unsigned c, uint32_t k)
+{
+    uint32_t mx = 0;
+    for (unsigned d = 0; d < c; d++) {
+        const uint32_t a = absv(vals[d * nk + k]);
+        mx = a > mx ? a : mx;
+    }
+    return mx;
+}
+
+/* the decoder's work a neighbour feature adds: value symbols and top bins of bands >= 1,
+ * and their earlier neighbours (each one a look-up more per symbol) */
+static double n_vals, n_tops, n_vnb, n_tnb;
+
 static void code_coef(uint32_t b, size_t j, int32_t parent, unsigned tp, uint32_t nk,
                       const int32_t *vals)
 {
+    if (b) {
+        uint32_t e = 0;
+        for (uint32_t q = nst[j]; q < nst[j + 1]; q++)
+            e += nbr[q] < j;
+        const unsigned ngr = group(L - 1) + 1, nt = tp < ngr ? tp + 1 : tp;
+        n_vals += 3.0 * nk;
+        n_tops += nt;
+        n_vnb += 3.0 * nk * e;
+        n_tnb += (double)nt * e;
+    }
     const unsigned ng = group(L - 1) + 1;
     const unsigned ptop = parent >= 0 ? top[parent] : 0;
     const size_t jb = bstart[b];
@@ -281,7 +340,7 @@ static void code_coef(uint32_t b, size_t j, int32_t parent, unsigned tp, uint32_
             unsigned a = (parent >= 0 && top[parent] > i) + (j > jb && top[j - 1] > i) +
                          (ltop[j] > i);
             unsigned e1 = 0, e2 = 0;
-            if (x->f & (F_TNBR | F_TNBRL | F_TNBR3))
+            if ((x->f & (F_TNBR | F_TNBRL | F_TNBR3)) && (b > 0 || (x->f & F_B0TNBR)))
                 for (uint32_t q = nst[j]; q < nst[j + 1]; q++) {
                     const uint32_t u = nbr[q];
                     if (u < j && (x->f & F_TNBR) && top[u] > i)
@@ -302,8 +361,21 @@ static void code_coef(uint32_t b, size_t j, int32_t parent, unsigned tp, uint32_
                 const unsigned g = group(k);
                 if (b == 0) {
                     const uint32_t pa = k ? absv(cv[k - 1]) : 0;
-                    const unsigned cl = k == 0 ? 4 : pa == 0 ? 0 : pa <= 2 ? 1 : pa <= 15 ? 2 : 3;
-                    code_wide(&x->ru, &x->wsets[((c * GROUPS + g) * 5 + cl) * 2 + (mode[0] != 0)],
+                    const unsigned cl = k == 0 ? 4 : wcls(pa);
+                    unsigned bc = 0, bn = 0;
+                    if (x->f & F_B0COMP)
+                        bc = c == 0 ? 4 : wcls(comp_max(vals, nk, c, k));
+                    if (x->f & F_B0NBR) {
+                        uint32_t sum = 0, n = 0;
+                        for (uint32_t q = nst[j]; q < nst[j + 1]; q++) {
+                            sum += absv(cur(nbr[q], c, k));
+                            n++;
+                        }
+                        bn = n == 0 ? 4 : wcls(sum / n);
+                    }
+                    const size_t w0 = ((c * GROUPS + g) * 5 + cl) * 2 + (mode[0] != 0);
+                    static const rule plain = {RPL_RC_RATE_MAX, 0};
+                    code_wide(x->f & F_B0NOMIX ? &plain : &x->ru, &x->wsets[w0 * 25 + bc * 5 + bn],
                               cv[k], x->bits);
                     continue;
                 }
@@ -323,7 +395,8 @@ static void code_coef(uint32_t b, size_t j, int32_t parent, unsigned tp, uint32_
                     for (uint32_t q = nst[j]; q < nst[j + 1]; q++) {
                         const uint32_t u = nbr[q];
                         if (u < j) {
-                            s += absv(cur(u, c, k));
+                            const uint32_t m = absv(cur(u, c, k));
+                            s += (x->f & F_CAP3) && m > 3 ? 3 : m;
                             n++;
                         } else if ((x->f & F_NBR2) && lL == L) {
                             s += absv(lval[((size_t)u * 3 + c) * MAXL + k]);
@@ -339,14 +412,8 @@ static void code_coef(uint32_t b, size_t j, int32_t parent, unsigned tp, uint32_
                 }
                 if (x->f & F_LWIN)
                     lw = lL == L ? cls3(absv(lval[(j * 3 + c) * MAXL + k])) : 0;
-                if (x->f & F_COMP) {
-                    uint32_t mx = 0;
-                    for (unsigned d = 0; d < c; d++) {
-                        const uint32_t a = absv(vals[d * nk + k]);
-                        mx = a > mx ? a : mx;
-                    }
-                    cp = c == 0 ? 3 : cls3(mx);
-                }
+                if (x->f & F_COMP)
+                    cp = c == 0 ? 3 : cls3(comp_max(vals, nk, c, k));
                 const size_t s =
                     (((size_t)b * 3 + c) * GROUPS + g) * VDIM +
                     ((((cls * 4 + par) * 5 + nb) * 3 + lw) * 4 + cp) * 2 + (mode[b] != 0);
@@ -402,8 +469,16 @@ static void read_hier(FILE *f, int *ok)
     size_t cap = 1024, used = 0;
     nbr = malloc(sizeof *nbr * cap);
     nst[0] = 0;
-    for (size_t j = 0; j < bstart[1]; j++)
-        nst[j + 1] = 0;
+    for (size_t j = 0; j < bstart[1]; j++) {
+        const int32_t d = rd(f, ok);
+        for (int32_t q = 0; q < d; q++) {
+            const uint32_t u = (uint32_t)rd(f, ok);
+            if (used == cap)
+                nbr = realloc(nbr, sizeof *nbr * (cap *= 2));
+            nbr[used++] = u;
+        }
+        nst[j + 1] = (uint32_t)used;
+    }
     for (uint32_t b = 1; b < nbands; b++)
         for (size_t jj = 0; jj < bstart[b + 1] - bstart[b]; jj++) {
             const int32_t d = rd(f, ok);
@@ -426,16 +501,31 @@ int main(int argc, char **argv)
 {
     for (unsigned p = 1; p <= RPL_RC_PROB_ONE; p++)
         lg[p] = -log2((double)p / RPL_RC_PROB_ONE);
-    for (int a = 1; a < argc; a++) {
+    int warm = 0, a0 = 1;
+    if (argc > 1 && !strcmp(argv[1], "-w"))
+        warm = 1, a0 = 2;
+    for (int a = a0; a < argc; a++) {
         FILE *f = fopen(argv[a], "rb");
         if (!f) {
             fprintf(stderr, "%s: cannot open\n", argv[a]);
             return 3;
         }
         ncoef = 0;
+        reset_variants();
+        for (int pass = 0; pass <= warm; pass++) {
+        /* -w: a first pass trains the contexts, the second codes from them (an oracle's
+         * initial state: the most a better initialisation could save) */
         for (size_t v = 0; v < NV; v++)
             memset(V[v].bits, 0, sizeof V[v].bits);
-        reset_variants();
+        if (pass) {
+            rewind(f);
+            memset(top, 0, ncoef);
+            memset(ltop, 0, ncoef);
+            memset(done, 0, ncoef);
+            memset(val, 0, sizeof *val * ncoef * 3 * MAXL);
+            memset(lval, 0, sizeof *val * ncoef * 3 * MAXL);
+            L = lL = 0;
+        }
         int ok = 1;
         for (;;) {
             const int32_t t = rd(f, &ok);
@@ -445,17 +535,14 @@ int main(int argc, char **argv)
                 const uint32_t nb = nbands;
                 read_hier(f, &ok);
                 if (!V[0].sets || nb != nbands) {
-                    for (size_t v = 0; v < NV; v++) {
-                        free(V[v].sets);
-                        free(V[v].wsets);
-                        free(V[v].tops);
-                        V[v].sets = NULL;
-                    }
+                    free_variants();
                     alloc_variants();
-                    reset_variants();
                 }
             } else if (t == 'Z') {
-                reset_variants();
+                if (!pass)
+                    reset_variants();
+                else
+                    memset(top, 0, ncoef);
             } else if (t == 'W') {
                 memcpy(lval, val, sizeof *val * ncoef * 3 * MAXL);
                 memcpy(ltop, top, ncoef);
@@ -485,7 +572,12 @@ int main(int argc, char **argv)
                 return 1;
             }
         }
+        }
         fclose(f);
+        printf("%s: bands >= 1: %.0f value symbols (%.2f earlier neighbours each), %.0f top "
+               "bins (%.2f each)\n", argv[a], n_vals, n_vals ? n_vnb / n_vals : 0, n_tops,
+               n_tops ? n_tnb / n_tops : 0);
+        n_vals = n_tops = n_vnb = n_tnb = 0;
         const double base = V[0].bits[C_TOP] + V[0].bits[C_ZERO] + V[0].bits[C_SIGN] +
                             V[0].bits[C_MAG] + V[0].bits[C_B0];
         printf("%s\n%-24s %9s %9s %9s %9s %9s %10s %8s\n", argv[a], "variant", "tops", "zero",

@@ -20,9 +20,11 @@
  * the environment's RPL_WIN_DUMP_DEC, so that context maps can be evaluated offline with the
  * same adaptive model (bench/winctx_measure.c reads it). Records of int32 words, each
  * starting with a letter:
- *   'H' nbands, the bands' sizes, then per band b >= 1 and coefficient jj of it (its odd
- *       vertex on level nbands - 1 - b) the count and band-local indices of its neighbours
- *       on that level's triangles that are odd vertices too (rpl_win_model_bind());
+ *   'H' nbands, the bands' sizes, then per coefficient of band 0 the count and indices of
+ *       its earlier neighbours (rpl_win_model_bind()'s lists), then per band b >= 1 and
+ *       coefficient jj of it (its odd vertex on level nbands - 1 - b) the count and
+ *       band-local indices of its neighbours on that level's triangles that are odd
+ *       vertices too (any order, repeats possible);
  *   'Z' a random-access block's reset;   'W' L, a window's start;
  *   'B' band, mode, kind (RPL_WIN_LEARNED when learned);
  *   'C' band, j, parent (-1: none), top, nk, then 3 x nk values (component-major: the
@@ -45,7 +47,7 @@ static void dump_words(const int32_t *w, size_t n)
         fwrite(w, sizeof *w, n, f);
 }
 
-static void dump_hier(const rpl_hierarchy *h)
+static void dump_hier(const rpl_win_model *wm, const rpl_hierarchy *h)
 {
     FILE *f = dump_dec();
     if (!f)
@@ -63,6 +65,11 @@ static void dump_hier(const rpl_hierarchy *h)
         }
         fwrite(&cnt, sizeof cnt, 1, f);
     }
+    for (uint32_t j = 0; j < wm->nb0; j++) { /* band 0: its earlier neighbours */
+        const int32_t d = (int32_t)(wm->nstart[j + 1] - wm->nstart[j]);
+        fwrite(&d, sizeof d, 1, f);
+        fwrite(wm->nbr + wm->nstart[j], sizeof *wm->nbr, wm->nstart[j + 1] - wm->nstart[j], f);
+    }
     for (uint32_t b = 1; b < nb; b++) {
         const uint32_t k = nb - b;
         const rpl_level *L = &h->levels[k - 1];
@@ -71,6 +78,13 @@ static void dump_hier(const rpl_hierarchy *h)
         int32_t *adj = malloc(sizeof *adj * (6 * (size_t)L->ntris + 1));
         uint32_t *st = calloc(L->nverts + 1, sizeof *st);
         int32_t n = 0;
+        if (!idx || !deg || !adj || !st) { /* the dump is cut short: the reader says so */
+            free(idx);
+            free(deg);
+            free(adj);
+            free(st);
+            return;
+        }
         for (uint32_t x = 0; x < L->nverts; x++)
             idx[x] = rpl_hierarchy_is_even(h, k, x) ? -1 : n++;
         for (uint32_t t = 0; t < L->ntris; t++)
@@ -104,7 +118,7 @@ static void dump_hier(const rpl_hierarchy *h)
 }
 #else
 #define dump_words(w, n) ((void)0)
-#define dump_hier(h) ((void)0)
+#define dump_hier(wm, h) ((void)0)
 #endif
 
 void rpl_win_model_free(rpl_win_model *wm)
@@ -269,7 +283,7 @@ int rpl_win_model_bind(rpl_win_model *wm, const rpl_hierarchy *h)
     wm->vn = vn;
     wm->vnbr = vnbr;
     wm->nb0 = nv;
-    dump_hier(h);
+    dump_hier(wm, h);
     return RPL_OK;
 }
 
