@@ -179,6 +179,12 @@ enum {
     F_B0TNBR = 16384, /* band 0's tops: F_TNBR too */
     F_CAP3 = 32768,  /* the neighbours' |C_k| capped at 3 before the sum (a 2-bit store) */
     F_B0NOMIX = 65536, /* band 0 keeps base's rule (the mix for bands >= 1 only) */
+    F_SNBR = 1 << 17,  /* the sign by the sign of the earlier neighbours' sum of C_k */
+    F_SPAR = 1 << 18,  /* the sign by the parent's C_k's sign (0 when not coded) */
+    F_SPREV = 1 << 19, /* the sign by C_{k-1}'s sign */
+    F_SCOMP = 1 << 20, /* the sign by the earlier components' C_k's sign (the last nonzero) */
+    F_SNBR5 = 1 << 21, /* F_SNBR in 5 classes: the sum 0, +1, -1, >= +2, <= -2 */
+    F_SNBRL = 1 << 22, /* F_SNBR's sum also over the later neighbours' last-window C_k */
 };
 
 typedef struct variant {
@@ -188,10 +194,11 @@ typedef struct variant {
     sset *sets;
     wset *wsets;
     prob *tops;
+    prob *signs; /* F_S*: (band, component, group, nbr, par, prev, comp, predicted) */
     double bits[C_N];
 } variant;
 
-#define VAR(name, f, a, b) {name, f, {a, b}, NULL, NULL, NULL, {0}}
+#define VAR(name, f, a, b) {name, f, {a, b}, NULL, NULL, NULL, NULL, {0}}
 static variant V[] = {
     VAR("base", 0, 7, 0),
     VAR("rate6", 0, 6, 0),
@@ -235,6 +242,21 @@ static variant V[] = {
     VAR("best+b0 mix4+7", F_NBR5 | F_COMP | F_TNBR | F_SIGN0 | F_LEAN | F_B0COMP | F_B0NBR | F_B0TNBR, 4, 7),
     VAR("best cap3 mix4+7", F_NBR5 | F_COMP | F_TNBR | F_SIGN0 | F_LEAN | F_CAP3, 4, 7),
     VAR("best mix4+7, band 0 unmixed", F_NBR5 | F_COMP | F_TNBR | F_SIGN0 | F_LEAN | F_B0NOMIX, 4, 7),
+    VAR("snbr", F_SNBR, 7, 0),
+    VAR("spar", F_SPAR, 7, 0),
+    VAR("sprev", F_SPREV, 7, 0),
+    VAR("scomp", F_SCOMP, 7, 0),
+    VAR("snbr+sprev", F_SNBR | F_SPREV, 7, 0),
+    VAR("snbr+spar", F_SNBR | F_SPAR, 7, 0),
+    VAR("snbr+spar+sprev", F_SNBR | F_SPAR | F_SPREV, 7, 0),
+    VAR("snbr mix4+7", F_SNBR, 4, 7),
+    VAR("snbr5", F_SNBR | F_SNBR5, 7, 0),
+    VAR("snbrl", F_SNBR | F_SNBRL, 7, 0),
+    VAR("snbr5+sprev mix4+7", F_SNBR | F_SNBR5 | F_SPREV, 4, 7),
+    VAR("best+snbr5+sprev mix4+7", F_NBR5 | F_COMP | F_TNBR | F_SIGN0 | F_LEAN | F_SNBR | F_SNBR5 | F_SPREV, 4, 7),
+    VAR("best+snbr", F_NBR5 | F_COMP | F_TNBR | F_SIGN0 | F_LEAN | F_SNBR, 7, 0),
+    VAR("best+snbr mix4+7", F_NBR5 | F_COMP | F_TNBR | F_SIGN0 | F_LEAN | F_SNBR, 4, 7),
+    VAR("best+snbr+sprev mix4+7", F_NBR5 | F_COMP | F_TNBR | F_SIGN0 | F_LEAN | F_SNBR | F_SPREV, 4, 7),
     VAR("all", F_NBR | F_COMP | F_PAR | F_LWIN | F_PREV2 | F_TNBR | F_TNBRL, 7, 0),
 };
 #define NV (sizeof V / sizeof V[0])
@@ -243,6 +265,7 @@ static variant V[] = {
  * lwin (3) x comp (4) x predicted (2) */
 #define VDIM (5 * 4 * 5 * 3 * 4 * 2)
 #define TDIM (4 * 3 * 2)
+#define SDIM (5 * 3 * 3 * 3 * 2)
 
 /* The variants' contexts, zeroed: a probability with a == 0 (never a valid state) is fresh
  * and starts at p0 = 1/2 when first used (prob_fresh()), so that the pages of the many
@@ -253,6 +276,8 @@ static void free_variants(void)
         free(V[v].sets);
         free(V[v].wsets);
         free(V[v].tops);
+        free(V[v].signs);
+        V[v].signs = NULL;
         V[v].sets = NULL;
         V[v].wsets = NULL;
         V[v].tops = NULL;
@@ -265,7 +290,8 @@ static void alloc_variants(void)
         V[v].sets = calloc((size_t)nbands * 3 * GROUPS * VDIM, sizeof *V[v].sets);
         V[v].wsets = calloc(3 * GROUPS * 5 * 2 * 25, sizeof *V[v].wsets);
         V[v].tops = calloc(MAXB * GROUPS * TDIM, sizeof *V[v].tops);
-        if (!V[v].sets || !V[v].wsets || !V[v].tops) {
+        V[v].signs = calloc((size_t)nbands * 3 * GROUPS * SDIM, sizeof *V[v].signs);
+        if (!V[v].sets || !V[v].wsets || !V[v].tops || !V[v].signs) {
             fprintf(stderr, "out of memory\n");
             exit(3);
         }
@@ -419,8 +445,35 @@ static void code_coef(uint32_t b, size_t j, int32_t parent, unsigned tp, uint32_
                     ((((cls * 4 + par) * 5 + nb) * 3 + lw) * 4 + cp) * 2 + (mode[b] != 0);
                 const size_t s0 = (((size_t)b * 3 + c) * GROUPS + g) * VDIM +
                                   ((cls * 4 + par) * 5 * 3 * 4) * 2 + (mode[b] != 0);
-                code_sint(&x->ru, &x->sets[s], &x->sets[x->f & F_SIGN0 ? s0 : s].sign,
-                          &x->sets[x->f & F_LEAN ? s0 : s], cv[k], x->bits);
+                prob *sg = &x->sets[x->f & F_SIGN0 ? s0 : s].sign;
+                if (x->f & (F_SNBR | F_SPAR | F_SPREV | F_SCOMP)) {
+                    unsigned sn = 0, sp = 0, sq = 0, sc = 0;
+                    if (x->f & F_SNBR) {
+                        int64_t sum = 0;
+                        for (uint32_t q = nst[j]; q < nst[j + 1]; q++)
+                            if (nbr[q] < j)
+                                sum += cur(nbr[q], c, k);
+                            else if ((x->f & F_SNBRL) && lL == L)
+                                sum += lval[((size_t)nbr[q] * 3 + c) * MAXL + k];
+                        sn = sum > 0 ? 1 : sum < 0 ? 2 : 0;
+                        if ((x->f & F_SNBR5) && (sum >= 2 || sum <= -2))
+                            sn += 2; /* 3, 4: the strong ones */
+                    }
+                    if ((x->f & F_SPAR) && parent >= 0) {
+                        const int32_t pv = cur((size_t)parent, c, k);
+                        sp = pv > 0 ? 1 : pv < 0 ? 2 : 0;
+                    }
+                    if ((x->f & F_SPREV) && k)
+                        sq = cv[k - 1] > 0 ? 1 : cv[k - 1] < 0 ? 2 : 0;
+                    if (x->f & F_SCOMP)
+                        for (unsigned d = 0; d < c; d++)
+                            if (vals[d * nk + k])
+                                sc = vals[d * nk + k] > 0 ? 1 : 2;
+                    sg = &x->signs[(((size_t)b * 3 + c) * GROUPS + g) * SDIM +
+                                   (((sn * 3 + sp) * 3 + sq) * 3 + sc) * 2 + (mode[b] != 0)];
+                }
+                code_sint(&x->ru, &x->sets[s], sg, &x->sets[x->f & F_LEAN ? s0 : s], cv[k],
+                          x->bits);
             }
         }
     }
