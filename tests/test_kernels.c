@@ -1071,6 +1071,75 @@ static void test_win_learned_decode(void **state)
  * definition (each entry's prediction by its band's mode, rpl_win_value()): bands of each mode (rotated over the bands) and of lengths with and without a
  * tail of the vector step, predictions up to +-2^30 and residuals over the whole int32
  * range (so that p + r wraps 32 bits both ways, and lands on and beyond the clamp). */
+/* rpl_win_cov_damped() (encode/winklt.h), the detail bands' covariance: 4 trajectories of
+ * one shape A, 10 times larger than 60 of another, B (each shape plus a little noise; the
+ * small ones 13 % of the energy), decide the energy-weighted covariance's first eigenvector
+ * (A), and the damped one's is B: the many small motions are what the damped KLT fits. Where every trajectory has the same
+ * energy, the damping is a scale, the same eigenvectors; a zero trajectory adds nothing. */
+static void test_win_cov_damped(void **state)
+{
+    (void)state;
+    rng_state = 0x3c6ef372fe94f82bull;
+    enum { L = 12, NA = 4, NB = 60 };
+    static double x[(NA + NB + 1) * RPL_WIN_MAX];
+    double a[L], b[L];
+    for (uint32_t t = 0; t < L; t++) { /* two orthogonal shapes */
+        a[t] = cos(3.14159265358979 * (t + 0.5) / L);
+        b[t] = cos(3.14159265358979 * 3 * (t + 0.5) / L);
+    }
+    for (int i = 0; i < NA + NB; i++) {
+        const double amp = (i < NA ? 10.0 : 1.0) * (1.0 + 0.5 * rnd_double(0));
+        for (uint32_t t = 0; t < L; t++)
+            x[i * RPL_WIN_MAX + t] = amp * ((i < NA ? a[t] : b[t]) + 0.05 * rnd_double(0));
+    }
+    /* the last trajectory 0: it must add nothing, and no NaN */
+    for (uint32_t t = 0; t < L; t++)
+        x[(NA + NB) * RPL_WIN_MAX + t] = 0;
+    double na = 0, nb = 0;
+    for (uint32_t t = 0; t < L; t++)
+        na += a[t] * a[t], nb += b[t] * b[t];
+    for (int damped = 0; damped < 2; damped++) {
+        double c[RPL_WIN_MAX][RPL_WIN_MAX] = {{0}}, v[RPL_WIN_MAX][RPL_WIN_MAX];
+        if (damped)
+            rpl_win_cov_damped(x, NA + NB + 1, L, RPL_WIN_KLT_DAMP, c);
+        else /* the energy-weighted covariance */
+            for (int i = 0; i < NA + NB + 1; i++)
+                for (uint32_t t = 0; t < L; t++)
+                    for (uint32_t t2 = t; t2 < L; t2++)
+                        c[t][t2] += x[i * RPL_WIN_MAX + t] * x[i * RPL_WIN_MAX + t2];
+        for (uint32_t t = 0; t < L; t++)
+            for (uint32_t t2 = 0; t2 < t; t2++) {
+                assert_true(isfinite(c[t2][t]));
+                c[t][t2] = c[t2][t];
+            }
+        assert_int_equal(rpl_win_klt(c, L, NULL, 1, RPL_WIN_KLT_TAIL_DETAIL, v), 1);
+        double pa = 0, pb = 0;
+        for (uint32_t t = 0; t < L; t++)
+            pa += v[0][t] * a[t], pb += v[0][t] * b[t];
+        pa = fabs(pa) / sqrt(na), pb = fabs(pb) / sqrt(nb);
+        print_message("# %s: first eigenvector . A %.4f, . B %.4f\n",
+                      damped ? "damped" : "energy-weighted", pa, pb);
+        assert_true(damped ? pb > 0.99 && pa < 0.1 : pa > 0.99 && pb < 0.1);
+    }
+    /* equal energies: the damped covariance is the plain one over (e + damp e) */
+    for (int i = 0; i < NB; i++) {
+        double e = 0;
+        for (uint32_t t = 0; t < L; t++)
+            e += x[i * RPL_WIN_MAX + t] * x[i * RPL_WIN_MAX + t];
+        for (uint32_t t = 0; t < L; t++)
+            x[i * RPL_WIN_MAX + t] /= sqrt(e);
+    }
+    double c[RPL_WIN_MAX][RPL_WIN_MAX] = {{0}};
+    rpl_win_cov_damped(x, NB, L, RPL_WIN_KLT_DAMP, c);
+    for (uint32_t t = 0; t < L; t++)
+        for (uint32_t t2 = t; t2 < L; t2++) {
+            double plain = 0;
+            for (int i = 0; i < NB; i++)
+                plain += x[i * RPL_WIN_MAX + t] * x[i * RPL_WIN_MAX + t2];
+            assert_true(fabs(c[t][t2] - plain / (1 + RPL_WIN_KLT_DAMP)) <= 1e-12 * NB);
+        }
+}
+
 static void test_winframe_kernels(void **state)
 {
     (void)state;
@@ -1157,6 +1226,7 @@ int main(void)
         cmocka_unit_test(test_win_learned_basis),
         cmocka_unit_test(test_win_learned_decode),
         cmocka_unit_test(test_win_klt),
+        cmocka_unit_test(test_win_cov_damped),
         cmocka_unit_test(test_winframe_kernels),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

@@ -336,22 +336,13 @@ static void put_learned(rpl_win_encoder *we, uint32_t b, const int32_t *q, uint3
  * encode with every one). */
 #define COV_SAMPLE 512
 
-/* A detail band's trajectory of energy e (sum of its squares, steps^2) enters the
- * covariance with the weight 1 / (e + COV_DAMP mean), mean the sampled trajectories' mean
- * energy: one below a quarter of the mean votes by its energy as before, a larger one by at
- * most about COV_DAMP^-1 of the mean's (its direction, not its size). The energy-weighted
- * KLT fits the largest motions, and the sequences' smaller ones (small triangles, where the
- * normal metric is the most sensitive to an error) then code worse than with the fixed
- * basis although the squared error + bits say the basis pays: horse-gallop +2.3 % at 1 deg
- * with it (docs/results.md "The detail bands' learned basis by default"). */
-#define COV_DAMP 0.25
-
 /* The L x L covariance of what band b codes in s's mode, upper triangle and mirrored, into
  * cov: band 0 its residual trajectories minus their predicting vertices' mean (earlier
  * neighbours, from v6 on virtual ones where there are none: the transform domain's
  * prediction rpl_win_tpred(), linear up to its rounding), a detail band its residual
  * trajectories themselves (their coefficients are coded as they are) of at most COV_SAMPLE
- * of its coefficients, each damped by its energy (COV_DAMP). The trajectories are kept in
+ * of its coefficients, each damped by its energy (rpl_win_cov_damped(),
+ * RPL_WIN_KLT_DAMP). The trajectories are kept in
  * we->traj (band 0's for the neighbours, a detail band's for the damping's mean). 0 when
  * we->traj cannot grow (then no learned basis: the same stream as without one). */
 static int band_cov(band_search *s, double cov[RPL_WIN_MAX][RPL_WIN_MAX])
@@ -375,34 +366,17 @@ static int band_cov(band_search *s, double cov[RPL_WIN_MAX][RPL_WIN_MAX])
     for (uint32_t t = 0; t < L; t++)
         for (uint32_t t2 = 0; t2 < L; t2++)
             cov[t][t2] = 0;
-    double energy = 0; /* a detail band's: the sampled trajectories' */
     for (size_t i = 0; i < nt; i++)
         for (unsigned c = 0; c < 3; c++) {
             const size_t jj = i * cstride;
             int32_t pred[RPL_WIN_MAX];
             double *x = d + (3 * i + c) * RPL_WIN_MAX;
             rpl_win_predict(wm, m, 3 * (j0 + jj) + c, s->mode, pred);
-            for (uint32_t t = 0; t < L; t++) {
+            for (uint32_t t = 0; t < L; t++)
                 x[t] = (s->u[t][3 * jj + c] - (double)pred[t]) * inv;
-                energy += x[t] * x[t];
-            }
         }
-    /* a detail band: each trajectory damped by its energy against the mean (COV_DAMP) */
-    const double floor = COV_DAMP * energy / (double)(3 * nt);
-    for (size_t i = 0; s->b != 0 && i < 3 * nt; i++) {
-        const double *x = d + i * RPL_WIN_MAX;
-        double e = 0;
-        for (uint32_t t = 0; t < L; t++)
-            e += x[t] * x[t];
-        if (e == 0)
-            continue; /* (then floor may be 0 too) */
-        const double w = 1.0 / (e + floor);
-        for (uint32_t t = 0; t < L; t++) {
-            const double wx = w * x[t];
-            for (uint32_t t2 = t; t2 < L; t2++)
-                cov[t][t2] += wx * x[t2];
-        }
-    }
+    if (s->b != 0)
+        rpl_win_cov_damped(d, 3 * nt, L, RPL_WIN_KLT_DAMP, cov);
     /* band 0: each trajectory minus its predicting vertices' mean (earlier neighbours, v6's
      * virtual ones where it has none) */
     for (size_t jj = 0; s->b == 0 && jj < s->count; jj++)

@@ -17,8 +17,8 @@
  * basis's bits included, against the best fixed one, where the KLT's eigenvalues show
  * it can pay: encode/winklt.h; docs/bitstream.md "Codec v5"); from codec v7 on, so may each
  * detail band of enough coefficients (learn_detail > 0: the KLT of its residual
- * trajectories; "Codec v7"). No allocation per window (band 0's trajectories grow a buffer
- * when the band grows). */
+ * trajectories, each damped by its energy: rpl_win_cov_damped(); "Codec v7"). No
+ * allocation per window (the trajectories grow a buffer when a band grows). */
 #ifndef RPL_ENCODE_WINENC_H
 #define RPL_ENCODE_WINENC_H
 
@@ -49,9 +49,9 @@ typedef struct rpl_win_encoder {
     uint32_t learn_detail; /**< the most vectors of a detail band's learned basis (0: none;
                                 used only where the stream is v7: rpl_win_learn_ok()) */
     uint64_t learned_detail; /**< window bands >= 1 coded in a learned basis (statistics) */
-    double *traj;        /**< ntraj * 3 * RPL_WIN_MAX: band 0's residual trajectories while
-                              its basis is learned (grown to the band's size, rarely; a
-                              detail band's covariance takes one at a time) */
+    double *traj;        /**< ntraj * 3 * RPL_WIN_MAX: a band's residual trajectories while
+                              its basis is learned (band 0's all, a detail band's sample:
+                              grown to the largest, rarely) */
     size_t ntraj;
     uint8_t *saved;      /**< ncoef: a band's tops while its modes are estimated */
     rpl_bitcost bc;

@@ -137,3 +137,27 @@ int rpl_win_klt(double a[RPL_WIN_MAX][RPL_WIN_MAX], uint32_t L, const rpl_win_ba
     }
     return 1;
 }
+
+void rpl_win_cov_damped(const double *x, size_t n, uint32_t L, double damp,
+                        double cov[RPL_WIN_MAX][RPL_WIN_MAX])
+{
+    double energy = 0;
+    for (size_t i = 0; i < n; i++)
+        for (uint32_t t = 0; t < L; t++)
+            energy += x[i * RPL_WIN_MAX + t] * x[i * RPL_WIN_MAX + t];
+    const double floor = n ? damp * energy / (double)n : 0.0;
+    for (size_t i = 0; i < n; i++) {
+        const double *xi = x + i * RPL_WIN_MAX;
+        double e = 0;
+        for (uint32_t t = 0; t < L; t++)
+            e += xi[t] * xi[t];
+        if (e == 0)
+            continue; /* (floor may be 0 then too) */
+        const double w = 1.0 / (e + floor);
+        for (uint32_t t = 0; t < L; t++) {
+            const double wx = w * xi[t];
+            for (uint32_t t2 = t; t2 < L; t2++)
+                cov[t][t2] += wx * xi[t2];
+        }
+    }
+}

@@ -20,6 +20,7 @@
 #ifndef RPL_ENCODE_WINKLT_H
 #define RPL_ENCODE_WINKLT_H
 
+#include <stddef.h>
 #include <stdint.h>
 
 #include "common/wintransform.h"
@@ -32,6 +33,25 @@
  * the winners measured on elastic-cow and chicken-crossing leave 0.6 .. 0.9 of the fixed
  * basis's tail (docs/results.md "A learned basis for the detail bands"). */
 #define RPL_WIN_KLT_TAIL_DETAIL 0.8
+
+/** A detail band's trajectories enter its covariance damped by their energy
+ * (rpl_win_cov_damped()): one above this share of the band's mean energy counts for less
+ * than its energy (docs/results.md "The detail bands' learned basis by default"). */
+#define RPL_WIN_KLT_DAMP 0.25
+
+/** Adds the damped covariance of the n trajectories x (trajectory i the L doubles from
+ * x + i RPL_WIN_MAX; 1 <= L <= RPL_WIN_MAX) into the upper triangle t <= t2 of cov: each
+ * x_i x_i^T weighted 1 / (e_i + damp mean), e_i = sum_t x_i[t]^2 and mean the n
+ * trajectories' mean energy; a zero trajectory adds nothing. With damp > 0, a trajectory far
+ * below damp mean counts by its energy (weight ~ 1 / (damp mean), the undamped covariance
+ * scaled), one far above it by its direction alone (its outer product of norm ~ 1): a few
+ * large motions cannot decide the KLT for the many small ones. The energy-weighted KLT
+ * they decided coded the smaller motions (small triangles, where the normal metric is the
+ * most sensitive to an error) worse than the fixed basis although the squared error and
+ * bits said it paid. Sums in i, then t order: the same on every build. damp 0 and one
+ * nonzero trajectory: its outer product over its energy. */
+void rpl_win_cov_damped(const double *x, size_t n, uint32_t L, double damp,
+                        double cov[RPL_WIN_MAX][RPL_WIN_MAX]);
 
 /** The eigenvectors of the symmetric L x L covariance c (2 <= L <= RPL_WIN_MAX; destroyed)
  * by cyclic Jacobi rotations in a fixed order (p < q, row by row), sweeps until the
