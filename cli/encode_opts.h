@@ -127,7 +127,7 @@ enum {
     "                      (default 8; 0: the fixed bases only, a little faster)\n"   \
     "  --window-basis-detail R  windows: the same for each detail band (the finer levels)\n"\
     "                      of at least 4 N coefficients, up to R vectors (1..8; default\n"\
-    "                      0: the fixed bases; nonzero writes codec v6)\n"
+    "                      8, codec v7; 0: the fixed bases, a codec v6 stream)\n"
 
 /** Parses arg as the value of the numeric rpl_encoder_params field `field` for option
  * --option: 0 with *out set when the library's table accepts it (rpl_encoder_param_bound()),

@@ -44,6 +44,9 @@ static uint32_t g_keyint;
 /* Latency of the next encode() (0: every frame coded on its own, the v3 stream). */
 static uint32_t g_latency = RPL_ENCODER_DEFAULT_LATENCY;
 static uint32_t g_window_basis = 0; /* window_basis (band 0's learned basis) */
+/* window_basis_detail of every encode(): 0, the goldens' v6 streams (the default, 8, writes
+ * v7: its tests set it themselves) */
+static const uint32_t g_window_basis_detail = 0;
 /* iframe_ratio of the next encode() (the golden encodes pin theirs) */
 static double g_iframe_ratio = RPL_ENCODER_DEFAULT_IFRAME_RATIO;
 
@@ -68,6 +71,7 @@ static void encode(encoded *e, int which, double rel)
     p.keyframe_interval = g_keyint;
     p.latency = g_latency;
     p.window_basis = g_window_basis;
+    p.window_basis_detail = g_window_basis_detail;
     p.iframe_ratio = g_iframe_ratio;
     size_t n = 3 * (size_t)e->a.mesh.nverts * e->a.nframes;
     e->recon = malloc(sizeof(float) * n);
@@ -463,7 +467,7 @@ static void test_window_basis(void **state)
     size_t n = 0;
     rpl_encode_stats es;
     assert_int_equal(rpl_encode_anim(&a, &p, &d, &n, &es, NULL), RPL_OK);
-    assert_int_equal(d[RPL_HEADER_FIXED_SIZE], RPL_CODER_VERSION_V6);
+    assert_int_equal(d[RPL_HEADER_FIXED_SIZE], RPL_CODER_VERSION); /* the default: v7 */
     const uint64_t nb = es.intra_bands + es.delta_bands + es.linear_bands + es.long_bands;
     assert_true(es.other_basis_bands > 0 && es.other_basis_bands < nb);
     decodes_to(d, n, nv, nf, recon, split_one);
@@ -1710,6 +1714,7 @@ static void test_window_learned(void **state)
     rpl_encoder_params p;
     learned_case(&a, &rec, &out, &hashes, &p);
     const uint32_t nv = a.mesh.nverts, nf = a.nframes;
+    p.window_basis_detail = 0; /* band 0's alone, in a v6 stream (the detail bands': below) */
     p.window_basis = 8;
     uint8_t *d = NULL, *d0 = NULL;
     size_t n = 0, n0 = 0;

@@ -55,8 +55,10 @@ struct rpl_anim; /* io.h */
 /** The default window_basis: band 0's learned basis of up to 8 vectors, tried where the
  * window's KLT shows it can pay (docs/results.md "Band 0's learned basis by default"). */
 #define RPL_ENCODER_DEFAULT_WINDOW_BASIS 8
-/** The default window_basis_detail: off (the detail bands' fixed bases; a v5 stream). */
-#define RPL_ENCODER_DEFAULT_WINDOW_BASIS_DETAIL 0
+/** The default window_basis_detail: each detail band's learned basis of up to 8 vectors,
+ * tried where the band's KLT shows it can pay (a v7 stream; docs/results.md "The detail
+ * bands' learned basis by default"). */
+#define RPL_ENCODER_DEFAULT_WINDOW_BASIS_DETAIL 8
 /** The largest latency (window) a stream can have. */
 #define RPL_ENCODER_MAX_LATENCY 32
 
@@ -319,9 +321,10 @@ typedef struct rpl_encoder_params {
      * window of L frames, coded where the encoder's estimate says it pays, bits of the basis
      * included, tried only where the band's KLT shows it can (encode/winklt.h); nonzero
      * makes the stream codec v7 (docs/bitstream.md "Codec v7"), which a decoder older than
-     * v7 cannot read. Default RPL_ENCODER_DEFAULT_WINDOW_BASIS_DETAIL (0: the fixed bases,
-     * a v6 stream; docs/results.md "A learned basis for the detail bands"). Revision 4 of
-     * the layout (an older program gets the default). */
+     * v7 cannot read; 0: the fixed bases, a v6 stream. Default
+     * RPL_ENCODER_DEFAULT_WINDOW_BASIS_DETAIL (8; docs/results.md "A learned basis for the
+     * detail bands", "The detail bands' learned basis by default"). Revision 4 of the
+     * layout (an older program gets the default). */
     uint32_t window_basis_detail;
     uint32_t reserved32; /**< zero (pads window_basis_detail to 8 bytes) */
     /** Room for the fields later revisions add (the rule above): zero, as the defaults

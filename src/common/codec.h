@@ -9,10 +9,11 @@
 #include "common/bytes.h"
 
 /** The newest coder version (the decoder reads RPL_CODER_VERSION_MIN ... this one). The
- * encoder writes it only where the detail bands may learn a basis (window_basis_detail >
- * 0): v7 extends v6 only by their learned-basis bins (docs/bitstream.md "Codec v7"). */
+ * encoder writes it where the detail bands may learn a basis (window_basis_detail > 0, the
+ * default): v7 extends v6 only by their learned-basis bins (docs/bitstream.md "Codec v7"). */
 #define RPL_CODER_VERSION 7
-/** The version of a window stream whose detail bands take no learned basis (the default):
+/** The version of a window stream whose detail bands take no learned basis
+ * (window_basis_detail 0):
  * v6, v5 with band 0's virtual neighbours (docs/bitstream.md "Codec v6"). */
 #define RPL_CODER_VERSION_V6 6
 /** The version of a stream without windows (rpl_coder_block.window 0): the encoder writes v3,

@@ -27,7 +27,8 @@ uint32_t rpl_encode_loop_lag(const struct rpl_anim *a);
 uint8_t rpl_encode_auto_hierarchy(const struct rpl_anim *a, const rpl_encoder_params *params);
 
 /** Tests only: the coder version of the streams with windows that the encodes after it
- * write without the detail bands' learned basis, RPL_CODER_VERSION_V6 (the default) or 5 (band 0 without codec v6's virtual
+ * write without the detail bands' learned basis (window_basis_detail 0),
+ * RPL_CODER_VERSION_V6 (the default) or 5 (band 0 without codec v6's virtual
  * neighbours, docs/bitstream.md "Codec v6": so a test measures what they save); anything
  * else is taken as the default. Process-wide: not to be called while an encode runs. */
 void rpl_encode_set_window_version(unsigned version);
