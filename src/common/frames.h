@@ -175,6 +175,13 @@ void rpl_frame_of(const rpl_frame_stencil *s, const double *xyz, uint32_t e, dou
 void rpl_frames_details(const rpl_frame_stencil *s, const double *xyz, const int32_t *q,
                         double sn, double st, double *g);
 
+/** rpl_frames_details() with entry e's steps rpl_shape_steps(sn, st, scale[e], tangent)
+ * (common/shape.h: a codec-v8 level's per-vertex steps). The C code only: shaped levels are
+ * rare enough on the decoder's path not to need the vector kernels. No allocation. */
+void rpl_frames_details_scaled(const rpl_frame_stencil *s, const double *xyz, const int32_t *q,
+                               double sn, double st, const double *scale, int tangent,
+                               double *g);
+
 /** g = d_n n + d_t t + d_b b for frame f: a local detail as a global vector. The one place
  * this sum is written, so the encoder's closed-loop reconstruction and the decoder's agree
  * bit for bit. */

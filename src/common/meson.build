@@ -27,6 +27,7 @@ lib_sources += files(
   'meshcode_uv.c',
   'meshtrav.c',
   'relax.c',
+  'shape.c',
   'sizes.c',
   'status.c',
   'sweep.c',

@@ -20,6 +20,8 @@ void rpl_pyramid_default_params(rpl_pyramid_params *p)
     p->wavelet_only = 0;
     p->keep_topology = 0;
     p->kernels_off = 0;
+    memset(&p->shape, 0, sizeof p->shape);
+    p->shape_steps = 0;
     rpl_relax_default_params(&p->relax);
 }
 
@@ -44,7 +46,10 @@ void rpl_pyramid_free(rpl_pyramid *p)
         }
         if (p->odd)
             rpl_free(p->mem, p->odd[k]);
+        if (p->scale && k + 1 < p->nlevels)
+            rpl_free(p->mem, p->scale[k]);
     }
+    rpl_free(p->mem, p->scale);
     rpl_free(p->mem, p->topo);
     rpl_free(p->mem, p->relax);
     rpl_free(p->mem, p->stencil);
@@ -145,6 +150,9 @@ static int build(rpl_pyramid *p, rpl_mem *mem, const rpl_hierarchy *h, const flo
     p->sweep = rpl_calloc(mem, n, sizeof *p->sweep);
     p->startp = rpl_calloc(mem, n, sizeof *p->startp);
     p->sizes = rpl_calloc(mem, n, sizeof *p->sizes);
+    const int shaped = p->params.shape.alpha4 != 0;
+    if (shaped)
+        p->scale = rpl_calloc(mem, n, sizeof *p->scale);
     double *pos = NULL; /* the level's reference positions, while its rows are computed */
     /* wavelet_only: each level's topology (unless kept) and rows live only while the level
      * is built */
@@ -158,7 +166,7 @@ static int build(rpl_pyramid *p, rpl_mem *mem, const rpl_hierarchy *h, const flo
         goto fail;
     }
     if ((keep && !p->topo) || (full && (!p->relax || !p->stencil_all)) || !p->stencil ||
-        !p->odd || !p->nodd || !p->sweep || !p->startp || !p->sizes) {
+        !p->odd || !p->nodd || !p->sweep || !p->startp || !p->sizes || (shaped && !p->scale)) {
         st = RPL_ERR_NOMEM;
         goto fail;
     }
@@ -223,6 +231,12 @@ static int build(rpl_pyramid *p, rpl_mem *mem, const rpl_hierarchy *h, const flo
                 pos[3 * (size_t)v + c] = ref[3 * (size_t)L->vid[v] + c];
         st = rpl_relax_build_some(R, mem, T, pos, &rp, want);
         rpl_free(mem, want);
+        if (st >= 0 && rpl_shape_level(&p->params.shape, k)) {
+            if (!(p->scale[k] = rpl_alloc(mem, sizeof(double) * (nodd ? nodd : 1))))
+                st = RPL_ERR_NOMEM;
+            else
+                rpl_shape_scales(&p->params.shape, T, pos, p->odd[k], nodd, p->scale[k]);
+        }
         rpl_free(mem, pos);
         pos = NULL;
         if (st < 0)
@@ -526,7 +540,12 @@ void rpl_pyramid_synthesize_from(const rpl_pyramid *p, rpl_pyramid_work *w,
         const double sn = q->step[k - 1], st = q->tangent_ratio * q->step[k - 1];
         /* the global details (w->tmp is free after σ), added once all are known: every
          * frame comes from σ(M_k) as a whole */
-        p->kern.frames_details(&p->stencil[k - 1], fine, c, sn, st, w->tmp);
+        const double *sc = rpl_pyramid_step_scale(p, k - 1);
+        if (sc)
+            rpl_frames_details_scaled(&p->stencil[k - 1], fine, c, sn, st, sc,
+                                      p->params.shape.tangent, w->tmp);
+        else
+            p->kern.frames_details(&p->stencil[k - 1], fine, c, sn, st, w->tmp);
         p->kern.add_details(fine, p->odd[k - 1], nodd, w->tmp);
         c += 3 * (size_t)nodd;
     }

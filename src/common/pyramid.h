@@ -58,6 +58,7 @@
 #include "common/hierarchy.h"
 #include "common/kernels.h"
 #include "common/relax.h"
+#include "common/shape.h"
 #include "common/sizes.h"
 #include "common/sweep.h"
 #include "common/topology.h"
@@ -91,6 +92,11 @@ typedef struct rpl_pyramid_params {
                                  build on the same hierarchy (rpl_pyramid_build_from()):
                                  the codec's I-frame pyramid, whose topologies the block's
                                  pyramid takes. Not a stream parameter: the same bits. */
+    rpl_shape shape;        /**< per-vertex step scales of the detail levels (common/shape.h;
+                                 alpha4 0, the default: none): computed from the reference
+                                 frame as the levels are built, into scale */
+    uint8_t shape_steps;    /**< 1: the quantiser's steps use the scales (codec v8); 0: they
+                                 are only kept (an encoder's distortion weights) */
     uint32_t kernels_off;   /**< kernel sets (RPL_CPU_*, common/kernels.h) not to use: 0
                                  (default) the best this CPU has, RPL_CPU_ALL the C reference
                                  only. The same bits either way (tests compare them). */
@@ -120,6 +126,10 @@ typedef struct rpl_pyramid {
     rpl_sweep_plan *sweep;      /**< nlevels - 1: the interp sweeps' schedule of levels
                                      0 .. n-1 */
     rpl_start_plan *startp;     /**< nlevels - 1: their start rows */
+    double **scale;             /**< nlevels - 1: the odd vertices' step scales of level k
+                                     (nodd[k], entry i is odd[k][i]; common/shape.h), NULL
+                                     for an unshaped level; the array NULL when params.shape
+                                     is off */
     rpl_level_sizes *sizes;     /**< nlevels: each level's counts (common/sizes.h), as built */
     uint32_t max_level_verts;   /**< levels[0].nverts */
     uint32_t max_odd;           /**< the largest nodd[k] */
@@ -242,6 +252,13 @@ typedef struct rpl_quantizer {
     const double *step;   /**< nlevels - 1 entries */
     double tangent_ratio;
 } rpl_quantizer;
+
+/** The step scales of level k's details the quantiser applies (entry i's steps are
+ * rpl_shape_steps() of the level's and scale[i]), or NULL when its steps are the level's. */
+static inline const double *rpl_pyramid_step_scale(const rpl_pyramid *p, uint32_t k)
+{
+    return p->scale && p->params.shape_steps ? p->scale[k] : NULL;
+}
 
 /** Largest magnitude of a quantised value (the encoder clamps to it; the decoder's inputs
  * never exceed it). */

@@ -53,6 +53,8 @@ size_t rpl_analysis_band_values(const rpl_pyramid *p, rpl_pyramid_work *w,
     const rpl_frame_stencil *S = &p->stencil[k - 1];
     const uint32_t *odd = p->odd[k - 1], nodd = p->nodd[k - 1];
     const double sn = q->step[k - 1], st = q->tangent_ratio * q->step[k - 1];
+    const double *sc = rpl_pyramid_step_scale(p, k - 1);
+    const int tangent = p->params.shape.tangent;
     /* a detail's local coordinates depend on its own σ position and frame only, so the
      * whole band is known before any of it is quantised; the frames are kept in w->frames
      * when there is one (else computed again by rpl_analysis_band_apply()) */
@@ -66,9 +68,12 @@ size_t rpl_analysis_band_values(const rpl_pyramid *p, rpl_pyramid_work *w,
         if (!fr)
             rpl_frame_of(S, fine, i, f);
         rpl_frame_to_local(truth, fine + stride * odd[i], f, d);
-        u[3 * (size_t)i] = d[0] / sn;
-        u[3 * (size_t)i + 1] = d[1] / st;
-        u[3 * (size_t)i + 2] = d[2] / st;
+        double ei = sn, et = st; /* entry i's steps */
+        if (sc)
+            rpl_shape_steps(sn, st, sc[i], tangent, &ei, &et);
+        u[3 * (size_t)i] = d[0] / ei;
+        u[3 * (size_t)i + 1] = d[1] / et;
+        u[3 * (size_t)i + 2] = d[2] / et;
     }
     return nodd;
 }
@@ -93,6 +98,8 @@ uint64_t rpl_analysis_band_apply(const rpl_pyramid *p, rpl_pyramid_work *w,
     const uint32_t *odd = p->odd[k - 1], nodd = p->nodd[k - 1];
     const double sn = q->step[k - 1], st = q->tangent_ratio * q->step[k - 1];
     const double *fr = w->frames;
+    const double *sc = rpl_pyramid_step_scale(p, k - 1);
+    const int tangent = p->params.shape.tangent;
     double *u = w->tmp;
     /* the band's values in tmp are used up: the global details go there (without w->frames
      * each frame again from σ, which no detail has touched yet: the same bits), then are
@@ -101,7 +108,10 @@ uint64_t rpl_analysis_band_apply(const rpl_pyramid *p, rpl_pyramid_work *w,
         const int32_t *qi = qb + 3 * (size_t)i;
         for (int c = 0; c < 3; c++)
             clamped += qi[c] == RPL_QUANT_MAX || qi[c] == -RPL_QUANT_MAX;
-        double fl[9], dq[3] = {(double)qi[0] * sn, (double)qi[1] * st, (double)qi[2] * st};
+        double ei = sn, et = st; /* entry i's steps */
+        if (sc)
+            rpl_shape_steps(sn, st, sc[i], tangent, &ei, &et);
+        double fl[9], dq[3] = {(double)qi[0] * ei, (double)qi[1] * et, (double)qi[2] * et};
         const double *f = fr ? fr + 9 * (size_t)i : fl;
         if (!fr)
             rpl_frame_of(S, fine, i, fl);
@@ -189,7 +199,8 @@ uint64_t rpl_pyramid_analyze_banded(const rpl_pyramid *p, rpl_pyramid_work *w,
     uint64_t clamped = 0;
     int32_t *out = qc;
     for (uint32_t b = 0; b <= n; b++) {
-        if (b > 0 && !fn && !w->frames) {
+        /* (a shaped level takes the general path: the fused one has the level's steps) */
+        if (b > 0 && !fn && !w->frames && !rpl_pyramid_step_scale(p, n - b)) {
             size_t count = 0;
             clamped += band_deadzone_fused(p, w, q, deadzone, xyz, b, out, &count);
             out += 3 * count;
