@@ -35,6 +35,7 @@ enum {
     OPT_TUNE_WSEARCH,
     OPT_TUNE_WBASIS,
     OPT_TUNE_WBASIS_DETAIL,
+    OPT_TUNE_SHAPE,
 };
 
 #define CLI_ENCODE_TUNING_LONGOPTS                                                             \
@@ -62,7 +63,8 @@ enum {
         {"latency", required_argument, NULL, OPT_TUNE_LATENCY},                                \
         {"window-search", required_argument, NULL, OPT_TUNE_WSEARCH},                          \
         {"window-basis", required_argument, NULL, OPT_TUNE_WBASIS},                            \
-        {"window-basis-detail", required_argument, NULL, OPT_TUNE_WBASIS_DETAIL}
+        {"window-basis-detail", required_argument, NULL, OPT_TUNE_WBASIS_DETAIL},              \
+        {"shape-alpha4", required_argument, NULL, OPT_TUNE_SHAPE}
 
 #define CLI_ENCODE_TUNING_HELP                                                                 \
     "  --keyframe-interval N  start a block (a random-access point, an I-frame) every N\n"     \
@@ -127,7 +129,10 @@ enum {
     "                      (default 8; 0: the fixed bases only, a little faster)\n"   \
     "  --window-basis-detail R  windows: the same for each detail band (the finer levels)\n"\
     "                      of at least 4 N coefficients, up to R vectors (1..8; default\n"\
-    "                      0: the fixed bases; nonzero writes codec v6)\n"
+    "                      0: the fixed bases; nonzero writes codec v7)\n"\
+    "  --shape-alpha4 A    detail steps per vertex ~ (its mean edge length / the level's)\n"\
+    "                      ^ (A / 4), clamped to [1/4, 4], for the normal error (1..8;\n"\
+    "                      default 0: the level's steps; nonzero writes codec v8)\n"
 
 /** Parses arg as the value of the numeric rpl_encoder_params field `field` for option
  * --option: 0 with *out set when the library's table accepts it (rpl_encoder_param_bound()),

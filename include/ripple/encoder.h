@@ -57,6 +57,9 @@ struct rpl_anim; /* io.h */
 #define RPL_ENCODER_DEFAULT_WINDOW_BASIS 8
 /** The default window_basis_detail: off (the detail bands' fixed bases; a v5 stream). */
 #define RPL_ENCODER_DEFAULT_WINDOW_BASIS_DETAIL 0
+/** The default shape_alpha4: 0, the steps not shaped per vertex (docs/results.md "Noise
+ * shaped for the normal metric"). */
+#define RPL_ENCODER_DEFAULT_SHAPE_ALPHA4 0
 /** The largest latency (window) a stream can have. */
 #define RPL_ENCODER_MAX_LATENCY 32
 
@@ -111,7 +114,7 @@ typedef struct rpl_block_report {
 
 /** The layout of rpl_encoder_params this header describes: "RE" and its revision (the low 16
  * bits). rpl_encoder_default_params() stamps it into the struct; see the rule below. */
-#define RPL_ENCODER_PARAMS_LAYOUT 0x52450004u
+#define RPL_ENCODER_PARAMS_LAYOUT 0x52450005u
 
 /** Encoder settings. Always start from rpl_encoder_default_params(), then change what you
  * need: the rule that lets the struct grow without breaking the ABI (as dav1d's
@@ -323,7 +326,15 @@ typedef struct rpl_encoder_params {
      * a v6 stream; docs/results.md "A learned basis for the detail bands"). Revision 4 of
      * the layout (an older program gets the default). */
     uint32_t window_basis_detail;
-    uint32_t reserved32; /**< zero (pads window_basis_detail to 8 bytes) */
+    /** Noise shaped for the normal metric: the detail steps of each odd vertex of the
+     * finest levels scaled by (l_v / mean l)^alpha, l_v the mean length of its incident
+     * edges in the block's reference frame, alpha = shape_alpha4 / 4 (1 .. 8: 0.25 .. 2),
+     * clamped (docs/bitstream.md "Codec v8": the stream is codec v8, which a decoder older
+     * than v8 cannot read); 0 (default RPL_ENCODER_DEFAULT_SHAPE_ALPHA4): uniform steps per
+     * level. Trades KG error for normal error (docs/results.md "Noise shaped for the normal
+     * metric"). Revision 5 of the layout (it took reserved32; an older program gets the
+     * default). */
+    uint32_t shape_alpha4;
     /** Room for the fields later revisions add (the rule above): zero, as the defaults
      * leave it. */
     uint64_t reserved[14];

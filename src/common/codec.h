@@ -9,9 +9,12 @@
 #include "common/bytes.h"
 
 /** The newest coder version (the decoder reads RPL_CODER_VERSION_MIN ... this one). The
- * encoder writes it only where the detail bands may learn a basis (window_basis_detail >
- * 0): v7 extends v6 only by their learned-basis bins (docs/bitstream.md "Codec v7"). */
-#define RPL_CODER_VERSION 7
+ * encoder writes it only where the steps are shaped per vertex (shape_alpha > 0): v8 is v7
+ * with the shaping's four bytes in the coder block (docs/bitstream.md "Codec v8"). */
+#define RPL_CODER_VERSION 8
+/** The version of a window stream whose detail bands may learn a basis and whose steps are
+ * not shaped (docs/bitstream.md "Codec v7"). */
+#define RPL_CODER_VERSION_V7 7
 /** The version of a window stream whose detail bands take no learned basis (the default):
  * v6, v5 with band 0's virtual neighbours (docs/bitstream.md "Codec v6"). */
 #define RPL_CODER_VERSION_V6 6
@@ -31,12 +34,17 @@
 #define RPL_CODER_BLOCK_SIZE_V2 64
 #define RPL_CODER_BLOCK_SIZE_V3 72
 #define RPL_CODER_BLOCK_SIZE 73
+/** v8 adds u8 shape_alpha4, u8 shape_clamp, u8 shape_tangent, u8 shape_levels (77 bytes). */
+#define RPL_CODER_BLOCK_SIZE_V8 77
+/** The first coder version whose steps are shaped per vertex (common/shape.h). */
+#define RPL_CODER_SHAPE_VERSION 8
 /** The coder block's size in coder version `version`. */
 static inline unsigned rpl_coder_block_size(unsigned version)
 {
-    return version >= 4   ? RPL_CODER_BLOCK_SIZE
-           : version == 3 ? RPL_CODER_BLOCK_SIZE_V3
-                          : RPL_CODER_BLOCK_SIZE_V2;
+    return version >= RPL_CODER_SHAPE_VERSION ? RPL_CODER_BLOCK_SIZE_V8
+           : version >= 4                     ? RPL_CODER_BLOCK_SIZE
+           : version == 3                     ? RPL_CODER_BLOCK_SIZE_V3
+                                              : RPL_CODER_BLOCK_SIZE_V2;
 }
 /** Largest gs_sweeps a decoder accepts (bounds the work per frame). */
 #define RPL_CODEC_MAX_SWEEPS 64
@@ -65,7 +73,28 @@ typedef struct rpl_coder_block {
     /** v4 - v6: the window W, 0 (every P-frame on its own, as v3) or 2 .. RPL_WIN_MAX: a
      * block's P-frames are coded in windows of W frames (common/winmodel.h); v1-v3: 0 */
     uint8_t window;
+    /** v8: the per-vertex step scales of the block pyramids' detail levels
+     * (common/shape.h: rpl_shape's alpha4, clamp, tangent, levels); v1-v7: none (all 0) */
+    uint8_t shape_alpha4, shape_clamp, shape_tangent, shape_levels;
 } rpl_coder_block;
+
+/* v8's shaping bytes (at 73): their own functions, as each version's additions are. */
+static inline void rpl_coder_block_write_shape(const rpl_coder_block *c, uint8_t *out)
+{
+    out[73] = c->shape_alpha4;
+    out[74] = c->shape_clamp;
+    out[75] = c->shape_tangent;
+    out[76] = c->shape_levels;
+}
+
+static inline void rpl_coder_block_read_shape(rpl_coder_block *c, const uint8_t *in)
+{
+    const int v8 = c->version >= RPL_CODER_SHAPE_VERSION;
+    c->shape_alpha4 = v8 ? in[73] : 0;
+    c->shape_clamp = v8 ? in[74] : 0;
+    c->shape_tangent = v8 ? in[75] : 0;
+    c->shape_levels = v8 ? in[76] : 0;
+}
 
 /** Writes c (rpl_coder_block_size(c->version) bytes). */
 static inline void rpl_coder_block_write(const rpl_coder_block *c, uint8_t *out)
@@ -90,6 +119,8 @@ static inline void rpl_coder_block_write(const rpl_coder_block *c, uint8_t *out)
         rpl_store_f64(out + 64, c->block_iframe_ratio);
     if (c->version >= 4)
         out[72] = c->window;
+    if (c->version >= RPL_CODER_SHAPE_VERSION)
+        rpl_coder_block_write_shape(c, out);
 }
 
 /** Reads a coder block of rpl_coder_block_size(in[0]) bytes (the caller checked the size). */
@@ -112,6 +143,7 @@ static inline void rpl_coder_block_read(rpl_coder_block *c, const uint8_t *in)
     c->long_lag = (uint16_t)(in[62] | in[63] << 8);
     c->block_iframe_ratio = c->version >= 3 ? rpl_load_f64(in + 64) : c->iframe_ratio;
     c->window = c->version >= 4 ? in[72] : 0;
+    rpl_coder_block_read_shape(c, in);
 }
 
 /** INDX payload: u32 blocks, then per block u32 first_frame, u32 frames, u64 offset (the

@@ -3,7 +3,6 @@
 #include "common/codec_state.h"
 
 #include <math.h>
-#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -22,17 +21,13 @@ void rpl_codec_config_from_block(rpl_codec_config *cfg, const rpl_coder_block *c
     cfg->pp.relax.feature_sigma = cb->feature_sigma;
     cfg->pp.wavelet_only = 1; /* memory: only what wavelet mode reads */
     cfg->ppu = cfg->pp;
-    {   /* PROTOTYPE (measurement only): RPL_SHAPE=steps,alpha4,tangent,levels,clamp */
-        const char *e = getenv("RPL_SHAPE");
-        unsigned a = 0, b = 0, t = 0, l = 0, cl = 4;
-        if (e && sscanf(e, "%u,%u,%u,%u,%u", &a, &b, &t, &l, &cl) >= 4) {
-            cfg->pp.shape_steps = (uint8_t)a;
-            cfg->pp.shape.alpha4 = (uint8_t)b;
-            cfg->pp.shape.tangent = (uint8_t)t;
-            cfg->pp.shape.levels = (uint8_t)l;
-            cfg->pp.shape.clamp = (uint8_t)cl;
-        }
-    }
+    /* v8: the block pyramids' steps shaped per vertex (the I-frame pyramid's weights are
+     * geometry-free: it has no lengths to shape by) */
+    cfg->pp.shape.alpha4 = cb->shape_alpha4;
+    cfg->pp.shape.clamp = cb->shape_clamp;
+    cfg->pp.shape.tangent = cb->shape_tangent;
+    cfg->pp.shape.levels = cb->shape_levels;
+    cfg->pp.shape_steps = 1;
     cfg->ppu.relax.rule = (rpl_relax_rule)cb->iframe_rule;
     cfg->deadzone = cb->deadzone;
     cfg->iframe_ratio = cb->iframe_ratio;

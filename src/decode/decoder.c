@@ -485,6 +485,27 @@ static int read_hierarchy(rpl_decoder *d, rpl_hierarchy *h, const uint8_t *pl, s
             return fail(d, code, RPL_HEADER_FIXED_SIZE + (field_off), __VA_ARGS__);           \
     } while (0)
 
+/* v8's shaping bytes (docs/bitstream.md "Codec v8"): alpha4 0 (none: then the others 0
+ * too) or 1 .. RPL_SHAPE_MAX_ALPHA4, clamp 1 .. RPL_SHAPE_MAX_CLAMP, tangent 0 or 1, levels
+ * >= 1. */
+static int check_shape(rpl_decoder *d, const rpl_coder_block *b)
+{
+    const int F = RPL_ERR_FORMAT;
+    if (b->shape_alpha4 == 0) {
+        CODER_CHECK(b->shape_clamp == 0 && b->shape_tangent == 0 && b->shape_levels == 0, F, 74,
+                    "shaping bytes %u %u %u without shape_alpha4 (all 0)", b->shape_clamp,
+                    b->shape_tangent, b->shape_levels);
+        return RPL_OK;
+    }
+    CODER_CHECK(b->shape_alpha4 <= RPL_SHAPE_MAX_ALPHA4, F, 73, "shape_alpha4 %u (0..%u)",
+                b->shape_alpha4, RPL_SHAPE_MAX_ALPHA4);
+    CODER_CHECK(b->shape_clamp >= 1 && b->shape_clamp <= RPL_SHAPE_MAX_CLAMP, F, 74,
+                "shape_clamp %u (1..%u)", b->shape_clamp, RPL_SHAPE_MAX_CLAMP);
+    CODER_CHECK(b->shape_tangent <= 1, F, 75, "shape_tangent %u (0 or 1)", b->shape_tangent);
+    CODER_CHECK(b->shape_levels >= 1, F, 76, "shape_levels 0 (1..255)");
+    return RPL_OK;
+}
+
 static int on_header(rpl_decoder *d, const rpl_stream_header *h)
 {
     d->hdr = *h;
@@ -539,6 +560,11 @@ static int on_header(rpl_decoder *d, const rpl_stream_header *h)
                 "block_iframe_ratio %g (0 < block_iframe_ratio <= 16)", b->block_iframe_ratio);
     CODER_CHECK(b->window != 1 && b->window <= RPL_WIN_MAX, F, 72, "window %u (0 or 2..%d)",
                 b->window, RPL_WIN_MAX);
+    if (b->version >= RPL_CODER_SHAPE_VERSION) {
+        const int st = check_shape(d, b);
+        if (st < 0)
+            return st;
+    }
     /* format 1.2: the size announcement, which every pyramid is checked against */
     memset(&d->sizes, 0, sizeof d->sizes);
     if (h->sizes) {

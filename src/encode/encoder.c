@@ -57,6 +57,7 @@ void rpl_encoder_params_init(rpl_encoder_params *p, uint32_t layout)
     p->window_search = 1;
     p->window_basis = RPL_ENCODER_DEFAULT_WINDOW_BASIS;
     p->window_basis_detail = RPL_ENCODER_DEFAULT_WINDOW_BASIS_DETAIL;
+    p->shape_alpha4 = RPL_ENCODER_DEFAULT_SHAPE_ALPHA4;
     p->hierarchy = RPL_HIERARCHY_AUTO;
     p->teleport = 1;
     p->block_start = RPL_BLOCK_START_SEAMLESS;
@@ -69,13 +70,27 @@ void rpl_encoder_params_init(rpl_encoder_params *p, uint32_t layout)
     rpl_limits_default(&p->limits);
 }
 
+rpl_shape rpl_encode_shape(const rpl_encoder_params *p)
+{
+    rpl_shape sh = {0, 0, 0, 0};
+    if (p->shape_alpha4) {
+        sh.alpha4 = (uint8_t)p->shape_alpha4;
+        sh.clamp = RPL_ENCODER_SHAPE_CLAMP;
+        sh.tangent = RPL_ENCODER_SHAPE_TANGENT;
+        sh.levels = RPL_ENCODER_SHAPE_LEVELS;
+    }
+    return sh;
+}
+
 /* The closed-loop error bound of quantiser q (common/quant.h) when every coefficient is off
- * by at most dev steps (encode/coefenc.h). */
-static double error_bound(const rpl_quantizer *q, uint32_t n, double dev)
+ * by at most dev steps (encode/coefenc.h), the detail levels' steps shaped by sh (each
+ * vertex's at most sh->clamp times its level's). */
+static double error_bound(const rpl_quantizer *q, uint32_t n, double dev, const rpl_shape *sh)
 {
     double b = dev * sqrt(3.0) * q->coarse_step;
     for (uint32_t k = 0; k < n; k++) {
-        double s = q->step[k], t = q->tangent_ratio * s;
+        const double g = rpl_shape_level(sh, k) ? (double)sh->clamp : 1.0;
+        double s = q->step[k] * g, t = q->tangent_ratio * q->step[k] * (sh->tangent ? g : 1.0);
         double e = dev * sqrt(s * s + 2 * t * t);
         if (e > b)
             b = e;
@@ -594,11 +609,12 @@ static int encode_feed(const rpl_anim *a, const rpl_encoder_params *params, cons
                               .tangent_ratio = tratio};
     const rpl_quantizer qab = {.coarse_step = bratio * sp.asked_coarse, .step = basked,
                                .tangent_ratio = tratio};
-    const double dev = params->max_deviation, asked = error_bound(&qa, n, dev);
-    const double asked_block = fmax(asked, error_bound(&qab, n, dev));
-    const int check = sp.floored && (error_bound(&q, n, dev) > asked ||
-                                     error_bound(&qi, n, dev) > asked ||
-                                     error_bound(&qb, n, dev) > asked_block);
+    const rpl_shape shape = rpl_encode_shape(params); /* v8's per-vertex steps (or none) */
+    const double dev = params->max_deviation, asked = error_bound(&qa, n, dev, &shape);
+    const double asked_block = fmax(asked, error_bound(&qab, n, dev, &shape));
+    const int check = sp.floored && (error_bound(&q, n, dev, &shape) > asked ||
+                                     error_bound(&qi, n, dev, &shape) > asked ||
+                                     error_bound(&qb, n, dev, &shape) > asked_block);
     const rpl_frame_check chk = {.rel = rel,
                                  .bound = check ? asked : 0,
                                  .bound_block = check ? asked_block : 0,
@@ -606,8 +622,10 @@ static int encode_feed(const rpl_anim *a, const rpl_encoder_params *params, cons
     /* the coder block: the codec state the decoder will run is configured from it */
     /* v4 only with windows: without, the stream is v3's, byte for byte */
     /* v7 only where the detail bands may learn a basis: without, the stream is v6's */
-    const unsigned version = !window                     ? RPL_CODER_VERSION_V3
-                             : params->window_basis_detail ? RPL_CODER_VERSION
+    /* v8 only where the steps are shaped: without, the stream is v7's or v6's */
+    const unsigned version = shape.alpha4                ? RPL_CODER_SHAPE_VERSION
+                             : !window                     ? RPL_CODER_VERSION_V3
+                             : params->window_basis_detail ? RPL_CODER_VERSION_V7
                                                            : rpl_encode_window_version();
     rpl_coder_block cb = {.version = version, .rel_step = rel, .iframe_ratio = iratio,
                           .tangent_ratio = tratio, .deadzone = dz,
@@ -619,7 +637,9 @@ static int encode_feed(const rpl_anim *a, const rpl_encoder_params *params, cons
                           .feature_sigma = params->feature_sigma,
                           .keyframe_interval = kint, .blocks = 0,
                           .long_lag = (uint16_t)lag,
-                          .block_iframe_ratio = bratio, .window = (uint8_t)window};
+                          .block_iframe_ratio = bratio, .window = (uint8_t)window,
+                          .shape_alpha4 = shape.alpha4, .shape_clamp = shape.clamp,
+                          .shape_tangent = shape.tangent, .shape_levels = shape.levels};
     rpl_codec_config cfg;
     rpl_codec_config_from_block(&cfg, &cb);
     cfg.keep_frames = 1; /* speed: each local frame computed once per analysis */
@@ -637,7 +657,7 @@ static int encode_feed(const rpl_anim *a, const rpl_encoder_params *params, cons
     /* header, MESH, HIER, (meta), then the blocks; INDX goes in before the blocks once their
      * number and offsets are known (the plan may still be growing while they are coded).
      * The coder block's block count is written then too. */
-    uint8_t cbytes[RPL_CODER_BLOCK_SIZE];
+    uint8_t cbytes[RPL_CODER_BLOCK_SIZE_V8];
     const unsigned cbsize = rpl_coder_block_size(version);
     rpl_coder_block_write(&cb, cbytes);
     rpl_stream_header hd;
@@ -748,12 +768,12 @@ static int encode_feed(const rpl_anim *a, const rpl_encoder_params *params, cons
         stats->clamped = 0; /* the frame checks refuse clamping (encode/framecheck.h) */
         stats->diagonal = dgn;
         /* P-frames, I-frames, and (v3) the later random-access blocks' I-frames */
-        stats->max_error_bound = fmax(error_bound(&q, n, dev), error_bound(&qi, n, dev));
+        stats->max_error_bound = fmax(error_bound(&q, n, dev, &shape), error_bound(&qi, n, dev, &shape));
         if (bs->random_access > 1)
-            stats->max_error_bound = fmax(stats->max_error_bound, error_bound(&qb, n, dev));
+            stats->max_error_bound = fmax(stats->max_error_bound, error_bound(&qb, n, dev, &shape));
         /* window frames: the largest deviation the windows gave a value (a bound as
          * max_deviation is for frames coded on their own) */
-        stats->max_error_bound = fmax(stats->max_error_bound, error_bound(&q, n, bs->win_dev));
+        stats->max_error_bound = fmax(stats->max_error_bound, error_bound(&q, n, bs->win_dev, &shape));
         stats->blocks = nblocks;
         stats->random_access_blocks = bs->random_access;
         stats->transition_bytes = bs->transition_bytes;

@@ -4,6 +4,7 @@
 
 #include <ripple/encoder.h>
 
+#include "common/shape.h"
 #include "encode/blockplan.h"
 
 /** rpl_encode_anim() on hierarchy h0 (HIER; valid, built for a's connectivity) with the
@@ -34,5 +35,13 @@ void rpl_encode_set_window_version(unsigned version);
 
 /** The coder version of a stream with windows (rpl_encode_set_window_version()). */
 unsigned rpl_encode_window_version(void);
+
+/** The v8 shaping the encoder states for params (common/shape.h): none (all 0) when
+ * shape_alpha4 is 0, else alpha4 = shape_alpha4 with the fixed clamp, components and
+ * levels below (docs/results.md "Noise shaped for the normal metric" measured them). */
+#define RPL_ENCODER_SHAPE_CLAMP 4
+#define RPL_ENCODER_SHAPE_TANGENT 0
+#define RPL_ENCODER_SHAPE_LEVELS 255
+rpl_shape rpl_encode_shape(const rpl_encoder_params *params);
 
 #endif
