@@ -371,7 +371,7 @@ static rpl_mem_stream mem_stream(const rpl_decoder *d)
                         d->cb.window,
                         d->cb.window && d->cr.header.largest_chunk != RPL_LARGEST_CHUNK_UNKNOWN,
                         d->mem_mesh ? d->mem_mesh : RPL_MEM_MESH_LEAST /* before MESH */,
-                        d->cb.version};
+                        d->cb.version, d->cb.shape_alpha4 ? d->cb.shape_levels : 0};
     return s;
 }
 
@@ -1845,7 +1845,7 @@ static rpl_mem_stream estimate_stream(const rpl_decoder_params *p, const rpl_str
                                                               : p->max_chunk_size,
                          0, RPL_MEM_HIER_ANY, cb->window,
                          cb->window && h->largest_chunk != RPL_LARGEST_CHUNK_UNKNOWN,
-                         RPL_MEM_MESH_ANY, cb->version};
+                         RPL_MEM_MESH_ANY, cb->version, cb->shape_alpha4 ? cb->shape_levels : 0};
     return ms;
 }
 

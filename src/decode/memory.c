@@ -178,27 +178,43 @@ static uint64_t sweep_scratch(const counts *c)
     return A(4 * c->nv) + 2 * A(4 * c->nodd) + A(16 * c->nodd);
 }
 
-/* rpl_pyramid_build() (wavelet_only, as the decoder builds them): the per-level arrays. */
-static uint64_t pyramid_top(uint32_t L)
+/* rpl_pyramid_build() (wavelet_only, as the decoder builds them): the per-level arrays;
+ * shape: the levels whose steps are shaped (codec v8, common/shape.h: 0 none), each with a
+ * double per odd vertex and the array of their pointers. Every pyramid of a shaped stream
+ * is counted as shaped (the I-frame's is not: 8 bytes per odd vertex of room). */
+static uint64_t pyramid_top(uint32_t L, uint32_t shape)
 {
     return A(L * sizeof(rpl_frame_stencil)) + A(8 * (uint64_t)L) + A(4 * (uint64_t)L) +
            A(L * sizeof(rpl_sweep_plan)) + A(L * sizeof(rpl_start_plan)) +
-           A(L * sizeof(rpl_level_sizes));
+           A(L * sizeof(rpl_level_sizes)) + (shape ? A(8 * (uint64_t)L) : 0);
 }
 
-static uint64_t pyramid_level(const counts *c)
+/* Level k's step scales (shape: as pyramid_top()'s). */
+static uint64_t pyramid_scales(const counts *c, uint32_t k, uint32_t shape)
 {
-    return A(4 * c->nodd) + start_plan(c) + stencil(c) + sweep_plan(c);
+    return k < shape ? A(8 * c->nodd) : 0;
 }
 
-static uint64_t pyramid_steady(const rpl_mem_levels *h)
+static uint64_t pyramid_level(const counts *c, uint32_t k, uint32_t shape)
 {
-    uint64_t b = pyramid_top(h->nlevels);
+    return A(4 * c->nodd) + start_plan(c) + stencil(c) + sweep_plan(c) +
+           pyramid_scales(c, k, shape);
+}
+
+static uint64_t pyramid_steady(const rpl_mem_levels *h, uint32_t shape)
+{
+    uint64_t b = pyramid_top(h->nlevels, shape);
     for (uint32_t k = 0; k + 1 < h->nlevels; k++) {
         counts c = level_counts(h, k);
-        b += pyramid_level(&c);
+        b += pyramid_level(&c, k, shape);
     }
     return b;
+}
+
+/* The levels a stream shapes (pyramid_top()'s shape). */
+static uint32_t stream_shape(const rpl_mem_stream *s)
+{
+    return s->shape_levels;
 }
 
 /* The level topologies a pyramid keeps (keep_topology: the codec's I-frame pyramid, for
@@ -226,9 +242,9 @@ enum {
  * unless kept, the sweep plan), as pyramid.c runs them; given topologies: the levels' not
  * yet built held from the start, none built. With checked, the hierarchy check's reference
  * (the first pyramid on a hierarchy checks it; the later ones on it do not: codec_state.c). */
-static uint64_t pyramid_peak(const rpl_mem_levels *h, int checked, int topo)
+static uint64_t pyramid_peak(const rpl_mem_levels *h, int checked, int topo, uint32_t shape)
 {
-    uint64_t done = pyramid_top(h->nlevels) + (checked ? A(h->nverts[0]) : 0), peak = 0;
+    uint64_t done = pyramid_top(h->nlevels, shape) + (checked ? A(h->nverts[0]) : 0), peak = 0;
     if (topo != TOPO_BUILT) /* the kept array, or the given one with every level's */
         done += topo == TOPO_KEPT ? A(h->nlevels * sizeof(rpl_topology)) : topologies_kept(h);
     for (uint32_t k = 0; k < h->nlevels; k++) {
@@ -249,7 +265,8 @@ static uint64_t pyramid_peak(const rpl_mem_levels *h, int checked, int topo)
             break;
         }
         const uint64_t rows = relax_rows(&c, c.Rw), sp = start_plan(&c), st = stencil(&c);
-        uint64_t r = A(24 * c.nv) + A(c.nv) + relax_peak(&c);
+        /* (the scales are computed after the rows, with the reference positions alive) */
+        uint64_t r = A(24 * c.nv) + A(c.nv) + relax_peak(&c) + pyramid_scales(&c, k, shape);
         uint64_t s = rows + sp + start_scratch(&c);
         uint64_t f = rows + sp + st + stencil_scratch(&c);
         const uint64_t w = rows + sp + st + A(c.nv) + sweep_scratch(&c) + sweep_plan(&c);
@@ -259,7 +276,7 @@ static uint64_t pyramid_peak(const rpl_mem_levels *h, int checked, int topo)
             done -= kept;
         const uint64_t after = topo == TOPO_KEPT ? kept : 0;
         peak = max64(peak, done + after + A(4 * c.nodd) + w);
-        done += after + pyramid_level(&c);
+        done += after + pyramid_level(&c, k, shape);
     }
     return max64(peak, done);
 }
@@ -457,8 +474,8 @@ static uint64_t steady(const rpl_mem_stream *s, const rpl_mem_levels *h)
 static uint64_t pyramid_phase(const rpl_mem_stream *s, const rpl_mem_levels *p, int checked,
                               int topo)
 {
-    return max64(pyramid_peak(p, checked, topo),
-                 pyramid_steady(p) + (topo == TOPO_KEPT ? topologies_kept(p) : 0) +
+    return max64(pyramid_peak(p, checked, topo, stream_shape(s)),
+                 pyramid_steady(p, stream_shape(s)) + (topo == TOPO_KEPT ? topologies_kept(p) : 0) +
                      max64(coef_scratch(s->vertices), win_bind(s, p)));
 }
 
@@ -497,7 +514,7 @@ uint64_t rpl_mem_peak(const rpl_mem_stream *s, const rpl_mem_levels *h, const rp
     uint64_t peak = rpl_mem_decoder(s) + mesh_read(s);
     tris_by_previous(&b, h);
     peak = max64(peak, base(s) + hierarchy(&b) + hier_read_scratch(s));
-    peak = max64(peak, base(s) + hierarchy(h) + 2 * A(12 * V) + pyramid_peak(h, 1, TOPO_KEPT));
+    peak = max64(peak, base(s) + hierarchy(h) + 2 * A(12 * V) + pyramid_peak(h, 1, TOPO_KEPT, stream_shape(s)));
     peak = max64(peak, steady(s, h) + pyramid_phases(s, h, 0)); /* HIER's, checked already */
     if (blk) {
         /* a block hierarchy being read (own) or decoded (a transition from the current

@@ -91,6 +91,9 @@ typedef struct rpl_mem_stream {
     uint32_t mesh_form;           /**< MESH's payload form: RPL_MEM_MESH_* */
     uint32_t version;             /**< the coder version (v6 windows: band 0's virtual
                                        neighbour lists) */
+    uint32_t shape_levels;        /**< v8: the levels whose steps are shaped (the coder
+                                       block's shape_levels when shape_alpha4 > 0, else 0):
+                                       a double per odd vertex of each (common/shape.h) */
 } rpl_mem_stream;
 
 /** rpl_mem_stream.mesh_form: not known (a zeroed struct: the worse of both forms), the
