@@ -1782,8 +1782,7 @@ static void test_window_learned_detail(void **state)
     size_t n = 0, n0 = 0;
     rpl_encode_stats es, es0;
     assert_int_equal(rpl_encode_anim(&a, &p, &d, &n, &es, NULL), RPL_OK);
-    assert_int_equal(d[RPL_HEADER_FIXED_SIZE], RPL_CODER_VERSION);
-    assert_int_equal(RPL_CODER_VERSION, 7);
+    assert_int_equal(d[RPL_HEADER_FIXED_SIZE], RPL_CODER_VERSION_V7);
     print_message("# detail bands' learned basis: %llu window bands, %zu bytes\n",
                   (unsigned long long)es.learned_detail_bands, n);
     assert_true(es.learned_detail_bands > 0);
@@ -1829,6 +1828,119 @@ static void test_window_learned_detail(void **state)
     rpl_anim_free(&a);
 }
 
+/* Steps shaped per vertex (shape_alpha4, docs/bitstream.md "Codec v8") on the morphing
+ * sphere of test_window_learned (its latitude rings' edges shorten toward the poles), in
+ * windows of 8 and with every P-frame on its own: the stream is v8 with the encoder's
+ * shaping in its coder block, and the decoder's frames and state hashes are the encoder's,
+ * frame by frame and in random pieces; every 7th prefix ends cleanly with the frames so far
+ * the encoder's, every 3rd byte of the coder block and every 5th of the window chunks
+ * changed (their CRCs repaired) decodes or fails cleanly, never differently in pieces; the
+ * error stays within the encoder's bound, and a max_error target holds; the bytes differ
+ * from the unshaped v6 stream's. */
+static void test_shaped_steps(void **state)
+{
+    (void)state;
+    rpl_anim a;
+    float *rec, *out;
+    uint64_t *hashes;
+    rpl_encoder_params p;
+    learned_case(&a, &rec, &out, &hashes, &p);
+    const uint32_t nv = a.mesh.nverts, nf = a.nframes;
+    const size_t fs = 3 * (size_t)nv;
+    uint8_t *d0 = NULL;
+    size_t n0 = 0;
+    rpl_encode_stats es0;
+    assert_int_equal(rpl_encode_anim(&a, &p, &d0, &n0, &es0, NULL), RPL_OK);
+    assert_int_equal(d0[RPL_HEADER_FIXED_SIZE], RPL_CODER_VERSION_V6);
+    for (uint32_t latency = 8;; latency = 0) {
+        p.latency = latency;
+        p.shape_alpha4 = 2;
+        p.reconstruction = rec;
+        p.state_hashes = hashes;
+        uint8_t *d = NULL;
+        size_t n = 0;
+        rpl_encode_stats es;
+        assert_int_equal(rpl_encode_anim(&a, &p, &d, &n, &es, NULL), RPL_OK);
+        const uint8_t *cb = d + RPL_HEADER_FIXED_SIZE;
+        assert_int_equal(cb[0], RPL_CODER_SHAPE_VERSION);
+        assert_int_equal(d[RPL_HEADER_FIXED_SIZE - 2] | d[RPL_HEADER_FIXED_SIZE - 1] << 8,
+                         RPL_CODER_BLOCK_SIZE_V8);
+        assert_int_equal(cb[73], 2);
+        assert_int_equal(cb[74], RPL_ENCODER_SHAPE_CLAMP);
+        assert_int_equal(cb[75], RPL_ENCODER_SHAPE_TANGENT);
+        assert_int_equal(cb[76], RPL_ENCODER_SHAPE_LEVELS);
+        print_message("# shaped steps, latency %u: %zu bytes (unshaped v6 %zu)\n", latency, n,
+                      n0);
+        if (latency)
+            assert_true(n != n0 || memcmp(d, d0, n) != 0);
+        same_frames_and_hashes(d, n, nv, nf, rec, hashes, out);
+        decodes_to(d, n, nv, nf, rec, split_random);
+        double worst = 0;
+        for (size_t i = 0; i < fs * nf; i++)
+            worst = fmax(worst, fabs((double)rec[i] - (double)a.frames[i]));
+        assert_true(worst <= es.max_error_bound);
+        for (size_t len = 0; len < n; len += 7) {
+            uint32_t g = 0;
+            assert_true(decode_split(d, len, nv, out, nf, &g, split_all, 1) < 0);
+            if (g)
+                assert_memory_equal(out, rec, sizeof(float) * fs * g);
+        }
+        chunk_list cl;
+        memset(&cl, 0, sizeof cl);
+        rpl_stream_header h;
+        assert_int_equal(rpl_container_parse(d, n, NULL, &h, list_chunks, &cl, NULL), 0);
+        unsigned refused = 0, tried = 0;
+        for (uint32_t k = 0; k < cl.n; k++) {
+            if (cl.id[k] != RPL_TAG_FRAM)
+                continue;
+            for (uint32_t at = 8; at < 8 + cl.size[k]; at += 5) {
+                ending e;
+                mutant_ending(d, n, nv, cl.offset[k], cl.size[k], at, 0x5A, "a window chunk's",
+                              &e);
+                refused += e.st < 0;
+                tried++;
+            }
+        }
+        assert_true(!latency || (tried > 0 && refused > 0));
+        /* the shaping's bytes: out of range they are refused at their byte */
+        for (unsigned at = 73; at < 77; at++) {
+            uint8_t *m = malloc(n);
+            assert_non_null(m);
+            memcpy(m, d, n);
+            m[RPL_HEADER_FIXED_SIZE + at] = at == 75 ? 2 : at == 76 ? 0 : 0xFF;
+            const uint32_t hs = (uint32_t)(m[10] | m[11] << 8); /* the header's CRC repaired */
+            rpl_store_le32(m + hs - 4, rpl_crc32c(0, m, hs - 4));
+            uint32_t g = 0;
+            assert_int_equal(decode_split(m, n, nv, out, nf, &g, split_all, 1), RPL_ERR_FORMAT);
+            free(m);
+        }
+        free(d);
+        if (!latency)
+            break;
+    }
+    /* a max_error target holds on the shaped stream too (the rate control measures it) */
+    p.latency = 8;
+    p.rel_step = 1e-3;
+    p.max_error = 2e-3;
+    p.reconstruction = rec;
+    p.state_hashes = NULL;
+    uint8_t *d = NULL;
+    size_t n = 0;
+    rpl_encode_stats es;
+    assert_int_equal(rpl_encode_anim(&a, &p, &d, &n, &es, NULL), RPL_OK);
+    assert_int_equal(d[RPL_HEADER_FIXED_SIZE], RPL_CODER_SHAPE_VERSION);
+    double worst = 0;
+    for (size_t i = 0; i < fs * nf; i++)
+        worst = fmax(worst, fabs((double)rec[i] - (double)a.frames[i]));
+    assert_true(worst <= 2e-3 * es.diagonal);
+    free(d);
+    free(d0);
+    free(rec);
+    free(out);
+    free(hashes);
+    rpl_anim_free(&a);
+}
+
 /* The jittered grid of test_window_learned (white in time: few r vectors take much more of
  * a band's energy than the fixed bases' first r): the cue (encode/winklt.h; its rule on
  * both shares: test_kernels' test_win_klt) skips the trials of half its 4 detail window
@@ -1864,7 +1976,7 @@ static void test_window_learned_detail_cue(void **state)
     assert_int_equal(rpl_encode_anim(&g, &p, &d0, &n0, &es0, NULL), RPL_OK);
     print_message("# grid: %llu detail window bands with a learned basis, %zu / %zu bytes\n",
                   (unsigned long long)es.learned_detail_bands, n, n0);
-    assert_int_equal(d[RPL_HEADER_FIXED_SIZE], RPL_CODER_VERSION);
+    assert_int_equal(d[RPL_HEADER_FIXED_SIZE], RPL_CODER_VERSION_V7);
     assert_int_equal(d0[RPL_HEADER_FIXED_SIZE], RPL_CODER_VERSION_V6);
     assert_int_equal(es.learned_detail_bands, 0);
     assert_int_equal(es.learned_basis_windows, es0.learned_basis_windows);
@@ -3102,6 +3214,7 @@ int main(void)
         cmocka_unit_test(test_golden_old),
         cmocka_unit_test(test_golden_adaptive),
         cmocka_unit_test(test_prefixes_and_flips),
+        cmocka_unit_test(test_shaped_steps),
         cmocka_unit_test(test_keyframes_and_seek),
         cmocka_unit_test(test_planned_blocks),
         cmocka_unit_test(test_block_trials),
