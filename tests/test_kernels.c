@@ -425,8 +425,16 @@ static void check_frames(const rpl_topology *t, const double *x3, const double *
     for (uint32_t i = 0; i < 3 * nsel; i++)
         q[i] = (int32_t)rnd_below(2001) - 1000;
     const double sn = 1e-3 * (1.0 + rnd_double(0)), st = 1.5 * sn;
+    /* per-vertex step scales (codec v8) on the even calls of this function, the tangential
+     * steps scaled too on every fourth */
+    static unsigned calls;
+    const unsigned call = calls++;
+    double *scale = call % 2 ? NULL : malloc(sizeof(double) * n);
+    const int tangent = call % 4 == 0;
+    for (uint32_t i = 0; scale && i < nsel; i++)
+        scale[i] = 0.25 + 1.875 * (1.0 + rnd_double(0)); /* [0.25, 4) */
     rpl_frames_compute(&s3, x3, f3);
-    rpl_frames_details(&s3, x3, q, sn, st, g3);
+    rpl_frames_details(&s3, x3, q, sn, st, scale, tangent, g3);
     for (int pass = -1; pass < (int)nsets; pass++) {
         rpl_kernels k;
         rpl_kernels_init(&k, 4, pass < 0 ? 0 : sets[pass]);
@@ -452,7 +460,7 @@ static void check_frames(const rpl_topology *t, const double *x3, const double *
                     fail_msg("pass %d: chunk frame of entry %u differs", pass, s4.order[j0 + j]);
         }
         memset(g4, 0xFF, sizeof(double) * 4 * n);
-        k.frames_details(&s4, x4, q, sn, st, g4);
+        k.frames_details(&s4, x4, q, sn, st, scale, tangent, g4);
         for (uint32_t i = 0; i < nsel; i++)
             if (memcmp(g3 + 3 * (size_t)i, g4 + 4 * (size_t)i, 3 * sizeof(double)) ||
                 g4[4 * (size_t)i + 3] != 0.0)
@@ -463,6 +471,7 @@ static void check_frames(const rpl_topology *t, const double *x3, const double *
     free(g3);
     free(g4);
     free(q);
+    free(scale);
     rpl_frame_stencil_free(&s3);
     rpl_frame_stencil_free(&s4);
 }

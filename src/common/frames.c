@@ -528,29 +528,14 @@ void rpl_frames_chunk(const rpl_frame_stencil *s, const double *xyz, uint32_t fr
 }
 
 void rpl_frames_details(const rpl_frame_stencil *s, const double *xyz, const int32_t *q,
-                        double sn, double st, double *g)
+                        double sn, double st, const double *scale, int tangent, double *g)
 {
     const size_t stride = s->stride;
     for (uint32_t e = 0; e < s->nverts; e++) {
         const int32_t *qe = q + 3 * (size_t)e;
-        double f[9], d[3] = {(double)qe[0] * sn, (double)qe[1] * st, (double)qe[2] * st};
-        double *ge = g + stride * e;
-        frame_one(s, xyz, e, f);
-        rpl_frame_local_to_global(f, d, ge);
-        if (stride == 4)
-            ge[3] = 0.0;
-    }
-}
-
-void rpl_frames_details_scaled(const rpl_frame_stencil *s, const double *xyz, const int32_t *q,
-                               double sn, double st, const double *scale, int tangent,
-                               double *g)
-{
-    const size_t stride = s->stride;
-    for (uint32_t e = 0; e < s->nverts; e++) {
-        const int32_t *qe = q + 3 * (size_t)e;
-        double en, et;
-        rpl_shape_steps(sn, st, scale[e], tangent, &en, &et);
+        double en = sn, et = st;
+        if (scale)
+            rpl_shape_steps(sn, st, scale[e], tangent, &en, &et);
         double f[9], d[3] = {(double)qe[0] * en, (double)qe[1] * et, (double)qe[2] * et};
         double *ge = g + stride * e;
         frame_one(s, xyz, e, f);

@@ -169,18 +169,12 @@ void rpl_frames_chunk(const rpl_frame_stencil *s, const double *xyz, uint32_t fr
 void rpl_frame_of(const rpl_frame_stencil *s, const double *xyz, uint32_t e, double frame[9]);
 
 /** The dequantised global details of every entry: g[stride e ..] =
- * rpl_frame_local_to_global(frame of e, (q[3e] * sn, q[3e+1] * st, q[3e+2] * st)) with
- * stride = s->stride (with stride 4, g[4e + 3] = 0). The decoder's synthesis of a level; no
- * allocation. The C reference. */
+ * rpl_frame_local_to_global(frame of e, (q[3e] * sn_e, q[3e+1] * st_e, q[3e+2] * st_e))
+ * with stride = s->stride (with stride 4, g[4e + 3] = 0), where sn_e, st_e are sn, st, or
+ * with scale (a codec-v8 level's per-vertex steps, common/shape.h) rpl_shape_steps(sn, st,
+ * scale[e], tangent). The decoder's synthesis of a level; no allocation. The C reference. */
 void rpl_frames_details(const rpl_frame_stencil *s, const double *xyz, const int32_t *q,
-                        double sn, double st, double *g);
-
-/** rpl_frames_details() with entry e's steps rpl_shape_steps(sn, st, scale[e], tangent)
- * (common/shape.h: a codec-v8 level's per-vertex steps). The C code only: shaped levels are
- * rare enough on the decoder's path not to need the vector kernels. No allocation. */
-void rpl_frames_details_scaled(const rpl_frame_stencil *s, const double *xyz, const int32_t *q,
-                               double sn, double st, const double *scale, int tangent,
-                               double *g);
+                        double sn, double st, const double *scale, int tangent, double *g);
 
 /** g = d_n n + d_t t + d_b b for frame f: a local detail as a global vector. The one place
  * this sum is written, so the encoder's closed-loop reconstruction and the decoder's agree

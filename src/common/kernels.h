@@ -76,7 +76,7 @@ typedef struct rpl_kernels {
                          uint32_t count, const uint32_t **off, double *frames);
     /** rpl_frames_details() */
     void (*frames_details)(const rpl_frame_stencil *s, const double *xyz, const int32_t *q,
-                           double sn, double st, double *g);
+                           double sn, double st, const double *scale, int tangent, double *g);
     /** x[odd[i]] += g[i] for i < n, 3-vectors (stride doubles each, the table's) */
     void (*add_details)(double *x, const uint32_t *odd, uint32_t n, const double *g);
     /** out[3 v + c] = (float)x[stride v + c] for v < n; returns the first v whose three

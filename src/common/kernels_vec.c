@@ -3,6 +3,7 @@
  * library keeps the baseline, and rpl_kernels_init() installs the AVX2 set only on a CPU
  * that has it). */
 #include "common/kernels.h"
+#include "common/shape.h"
 
 #if RPL_KERNELS_VEC
 

@@ -359,9 +359,11 @@ static KTARGET void KFN(frames_chunk)(const rpl_frame_stencil *s, const double *
 
 /* frames.c: rpl_frames_details() (rpl_frame_local_to_global of the dequantised detail). */
 static KTARGET void KFN(frames_details)(const rpl_frame_stencil *s, const double *xyz,
-                                        const int32_t *q, double sn, double st, double *g)
+                                        const int32_t *q, double sn, double st,
+                                        const double *scale, int tangent, double *g)
 {
     const uint32_t *off = s->boff;
+    const int tscale = scale && tangent;
     for (uint32_t b = 0; b < s->nbatch + s->ntail; b++) {
         /* the batches, then the tail batches (a repeated lane writes its entry again) */
         const uint32_t *e = b < s->nbatch ? s->order + 4 * (size_t)b
@@ -370,9 +372,15 @@ static KTARGET void KFN(frames_details)(const rpl_frame_stencil *s, const double
         unsigned bad = KFN(frame4)(s, xyz, e, &off, f);
         const int32_t *q0 = q + 3 * (size_t)e[0], *q1 = q + 3 * (size_t)e[1],
                       *q2 = q + 3 * (size_t)e[2], *q3 = q + 3 * (size_t)e[3];
-        const v4d dn = (v4d){(double)q0[0], (double)q1[0], (double)q2[0], (double)q3[0]} * sn;
-        const v4d dt = (v4d){(double)q0[1], (double)q1[1], (double)q2[1], (double)q3[1]} * st;
-        const v4d db = (v4d){(double)q0[2], (double)q1[2], (double)q2[2], (double)q3[2]} * st;
+        /* the lanes' steps: the level's, or rpl_shape_steps()' products (the same doubles) */
+        v4d sn4 = {sn, sn, sn, sn}, st4 = {st, st, st, st};
+        if (scale)
+            sn4 = (v4d){sn * scale[e[0]], sn * scale[e[1]], sn * scale[e[2]], sn * scale[e[3]]};
+        if (tscale)
+            st4 = (v4d){st * scale[e[0]], st * scale[e[1]], st * scale[e[2]], st * scale[e[3]]};
+        const v4d dn = (v4d){(double)q0[0], (double)q1[0], (double)q2[0], (double)q3[0]} * sn4;
+        const v4d dt = (v4d){(double)q0[1], (double)q1[1], (double)q2[1], (double)q3[1]} * st4;
+        const v4d db = (v4d){(double)q0[2], (double)q1[2], (double)q2[2], (double)q3[2]} * st4;
         const v4d gx = (dn * f[0] + dt * f[3]) + db * f[6];
         const v4d gy = (dn * f[1] + dt * f[4]) + db * f[7];
         const v4d gz = (dn * f[2] + dt * f[5]) + db * f[8];
@@ -381,7 +389,10 @@ static KTARGET void KFN(frames_details)(const rpl_frame_stencil *s, const double
         for (int l = 0; bad && l < 4; l++)
             if (bad & (1u << l)) {
                 const int32_t *ql = q + 3 * (size_t)e[l];
-                double fr[9], d[3] = {(double)ql[0] * sn, (double)ql[1] * st, (double)ql[2] * st};
+                double en = sn, et = st;
+                if (scale)
+                    rpl_shape_steps(sn, st, scale[e[l]], tangent, &en, &et);
+                double fr[9], d[3] = {(double)ql[0] * en, (double)ql[1] * et, (double)ql[2] * et};
                 rpl_frame_of(s, xyz, e[l], fr);
                 rpl_frame_local_to_global(fr, d, g + 4 * (size_t)e[l]);
             }
@@ -389,7 +400,10 @@ static KTARGET void KFN(frames_details)(const rpl_frame_stencil *s, const double
     for (uint32_t i = s->nbatched; i < s->nverts; i++) {
         const uint32_t e = s->order[i];
         const int32_t *qe = q + 3 * (size_t)e;
-        double fr[9], d[3] = {(double)qe[0] * sn, (double)qe[1] * st, (double)qe[2] * st};
+        double en = sn, et = st;
+        if (scale)
+            rpl_shape_steps(sn, st, scale[e], tangent, &en, &et);
+        double fr[9], d[3] = {(double)qe[0] * en, (double)qe[1] * et, (double)qe[2] * et};
         double *ge = g + 4 * (size_t)e;
         rpl_frame_of(s, xyz, e, fr);
         rpl_frame_local_to_global(fr, d, ge);

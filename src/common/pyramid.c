@@ -540,12 +540,9 @@ void rpl_pyramid_synthesize_from(const rpl_pyramid *p, rpl_pyramid_work *w,
         const double sn = q->step[k - 1], st = q->tangent_ratio * q->step[k - 1];
         /* the global details (w->tmp is free after σ), added once all are known: every
          * frame comes from σ(M_k) as a whole */
-        const double *sc = rpl_pyramid_step_scale(p, k - 1);
-        if (sc)
-            rpl_frames_details_scaled(&p->stencil[k - 1], fine, c, sn, st, sc,
-                                      p->params.shape.tangent, w->tmp);
-        else
-            p->kern.frames_details(&p->stencil[k - 1], fine, c, sn, st, w->tmp);
+        p->kern.frames_details(&p->stencil[k - 1], fine, c, sn, st,
+                               rpl_pyramid_step_scale(p, k - 1), p->params.shape.tangent,
+                               w->tmp);
         p->kern.add_details(fine, p->odd[k - 1], nodd, w->tmp);
         c += 3 * (size_t)nodd;
     }
