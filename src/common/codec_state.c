@@ -27,7 +27,6 @@ void rpl_codec_config_from_block(rpl_codec_config *cfg, const rpl_coder_block *c
     cfg->pp.shape.clamp = cb->shape_clamp;
     cfg->pp.shape.tangent = cb->shape_tangent;
     cfg->pp.shape.levels = cb->shape_levels;
-    cfg->pp.shape_steps = 1;
     cfg->ppu.relax.rule = (rpl_relax_rule)cb->iframe_rule;
     cfg->deadzone = cb->deadzone;
     cfg->iframe_ratio = cb->iframe_ratio;

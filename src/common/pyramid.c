@@ -21,7 +21,6 @@ void rpl_pyramid_default_params(rpl_pyramid_params *p)
     p->keep_topology = 0;
     p->kernels_off = 0;
     memset(&p->shape, 0, sizeof p->shape);
-    p->shape_steps = 0;
     rpl_relax_default_params(&p->relax);
 }
 

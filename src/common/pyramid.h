@@ -94,9 +94,8 @@ typedef struct rpl_pyramid_params {
                                  pyramid takes. Not a stream parameter: the same bits. */
     rpl_shape shape;        /**< per-vertex step scales of the detail levels (common/shape.h;
                                  alpha4 0, the default: none): computed from the reference
-                                 frame as the levels are built, into scale */
-    uint8_t shape_steps;    /**< 1: the quantiser's steps use the scales (codec v8); 0: they
-                                 are only kept (an encoder's distortion weights) */
+                                 frame as the levels are built, into scale, which the
+                                 quantiser's steps then use (codec v8) */
     uint32_t kernels_off;   /**< kernel sets (RPL_CPU_*, common/kernels.h) not to use: 0
                                  (default) the best this CPU has, RPL_CPU_ALL the C reference
                                  only. The same bits either way (tests compare them). */
@@ -257,7 +256,7 @@ typedef struct rpl_quantizer {
  * rpl_shape_steps() of the level's and scale[i]), or NULL when its steps are the level's. */
 static inline const double *rpl_pyramid_step_scale(const rpl_pyramid *p, uint32_t k)
 {
-    return p->scale && p->params.shape_steps ? p->scale[k] : NULL;
+    return p->scale ? p->scale[k] : NULL;
 }
 
 /** Largest magnitude of a quantised value (the encoder clamps to it; the decoder's inputs

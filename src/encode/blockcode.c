@@ -307,9 +307,6 @@ static int code_window(rpl_block_coder *bc, int which, uint32_t f, uint32_t len,
     const rpl_pyramid *pf;
     const rpl_quantizer *q;
     rpl_codec_window(c, len, &pf, &q);
-    we->wscale = pf->scale && !pf->params.shape_steps ? (const double *const *)pf->scale : NULL;
-    we->wn = pf->nlevels - 1;
-    we->wtangent = pf->params.shape.tangent;
     rpl_rc_enc_reset(&bc->e);
     we->rc = &bc->e;
     uint64_t bands0[RPL_COEF_NMODES];

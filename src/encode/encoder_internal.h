@@ -40,7 +40,7 @@ unsigned rpl_encode_window_version(void);
  * shape_alpha4 is 0, else alpha4 = shape_alpha4 with the fixed clamp, components and
  * levels below (docs/results.md "Noise shaped for the normal metric" measured them). */
 #define RPL_ENCODER_SHAPE_CLAMP 4
-#define RPL_ENCODER_SHAPE_TANGENT 0
+#define RPL_ENCODER_SHAPE_TANGENT 1
 #define RPL_ENCODER_SHAPE_LEVELS 255
 rpl_shape rpl_encode_shape(const rpl_encoder_params *params);
 

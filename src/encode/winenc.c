@@ -82,13 +82,6 @@ static void choose(const rpl_win_encoder *we, uint32_t b, size_t j, size_t jj,
     for (unsigned g = 0; g < RPL_WIN_GROUPS; g++)
         drop_ok[g] = 1, nz[g] = 0;
     rpl_win_traj3 d, D;
-    double wc[3] = {1.0, 1.0, 1.0}; /* the components' distortion weights */
-    const double *sw = b && we->wscale ? we->wscale[we->wn - b] : NULL;
-    if (sw) {
-        wc[0] = 1.0 / (sw[jj] * sw[jj]);
-        if (we->wtangent)
-            wc[1] = wc[2] = wc[0];
-    }
     for (unsigned c = 0; c < 3; c++) {
         rpl_win_predict(wm, m, 3 * j + c, mode, pred[c]);
         for (uint32_t t = 0; t < L; t++)
@@ -110,13 +103,13 @@ static void choose(const rpl_win_encoder *we, uint32_t b, size_t j, size_t jj,
             const double a = y < (double)RPL_QUANT_MAX ? (double)(int64_t)y : (double)RPL_QUANT_MAX;
             int32_t r = (int32_t)(x < 0 ? -a : a);
             double e = x - r;
-            double best = wc[c] * (e * e) + lambda * (b ? rpl_bitcost_sint(&we->bc, s, r)
+            double best = e * e + lambda * (b ? rpl_bitcost_sint(&we->bc, s, r)
                                               : rpl_bitcost_wide(&we->bc, ws, r));
             if (r != 0 && lambda > 0) {
                 const int32_t r1 = r > 0 ? r - 1 : r + 1;
                 const double e1 = x - r1;
                 if (fabs(e1) <= maxd) {
-                    const double j1 = wc[c] * (e1 * e1) + lambda * (b ? rpl_bitcost_sint(&we->bc, s, r1)
+                    const double j1 = e1 * e1 + lambda * (b ? rpl_bitcost_sint(&we->bc, s, r1)
                                                             : rpl_bitcost_wide(&we->bc, ws, r1));
                     if (j1 < best) {
                         best = j1;
@@ -134,7 +127,7 @@ static void choose(const rpl_win_encoder *we, uint32_t b, size_t j, size_t jj,
             keep[g] += best;
             /* dropped: the residual 0 at this frequency and, as a context, for the next; its
              * zero-flag cost is not paid when the group is beyond top */
-            drop[g] += wc[c] * (x * x);
+            drop[g] += x * x;
             drop_ok[g] &= fabs(x) <= maxd;
             nz[g] |= r != 0;
             prev = r;

@@ -53,14 +53,6 @@ typedef struct rpl_win_encoder {
                               its basis is learned (grown to the band's size, rarely; a
                               detail band's covariance takes one at a time) */
     size_t ntraj;
-    const double *const *wscale; /**< NULL, or the window pyramid's per-vertex scales
-                                      (common/pyramid.h scale, levels 0 .. wn - 1) when its
-                                      steps do not apply them: band b's entry i's squared
-                                      error then counts 1 / wscale[wn - b][i]^2 times (the
-                                      normal component's; the tangential ones' too with
-                                      wtangent): an angle-aware distortion */
-    uint32_t wn;
-    int wtangent;
     uint8_t *saved;      /**< ncoef: a band's tops while its modes are estimated */
     rpl_bitcost bc;
     rpl_win_forward3_fn forward3;           /**< the CPU's fastest (winforward.h) */
