@@ -44,6 +44,7 @@ static uint32_t g_keyint;
 /* Latency of the next encode() (0: every frame coded on its own, the v3 stream). */
 static uint32_t g_latency = RPL_ENCODER_DEFAULT_LATENCY;
 static uint32_t g_window_basis = 0; /* window_basis (band 0's learned basis) */
+static uint32_t g_shape = 0;        /* shape_alpha4 (codec v8's per-vertex steps) */
 /* iframe_ratio of the next encode() (the golden encodes pin theirs) */
 static double g_iframe_ratio = RPL_ENCODER_DEFAULT_IFRAME_RATIO;
 
@@ -68,6 +69,7 @@ static void encode(encoded *e, int which, double rel)
     p.keyframe_interval = g_keyint;
     p.latency = g_latency;
     p.window_basis = g_window_basis;
+    p.shape_alpha4 = g_shape;
     p.iframe_ratio = g_iframe_ratio;
     size_t n = 3 * (size_t)e->a.mesh.nverts * e->a.nframes;
     e->recon = malloc(sizeof(float) * n);
@@ -370,6 +372,13 @@ static void test_golden(void **state)
      * neighbours on the coarsest level */
     golden_encode_riders(&e);
     check_golden("riders-v6-window-format-1.2.rpl", &e);
+    encoded_free(&e);
+    /* codec v8: the window golden with its steps shaped per vertex (alpha 1/2) */
+    g_shape = 2;
+    golden_encode(&e, 1);
+    g_shape = 0;
+    assert_int_equal(e.data[RPL_HEADER_FIXED_SIZE], RPL_CODER_SHAPE_VERSION);
+    check_golden("sphere-v8-shaped-format-1.2.rpl", &e);
     encoded_free(&e);
     decodes_golden_crc("sphere-v4-window-format-1.2.rpl", 4, 2, SPHERE_V4_WINDOW_CRC);
     decodes_golden_crc("sphere-v4-window.rpl", 4, 1, SPHERE_V4_WINDOW_CRC);

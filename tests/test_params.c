@@ -62,7 +62,7 @@ static void test_encoder_layout(void **state)
     rpl_encoder_params_init(&p, RPL_ENCODER_PARAMS_LAYOUT + 1);
     assert_int_equal(p.layout, RPL_ENCODER_PARAMS_LAYOUT + 1);
     assert_int_equal(((const uint8_t *)&p)[sizeof p - 1], 0x5a);
-    expect_refused(&a, &p, "layout revision 5, this library knows 1 to 4");
+    expect_refused(&a, &p, "layout revision 6, this library knows 1 to 5");
     /* a program built against revision 1 (before window_search): filled with every default,
      * the fields it does not know included (the search, on by default; the learned basis of
      * up to 8 vectors, the default too), and encodes */
