@@ -449,7 +449,7 @@ static uint8_t *bomb_stream(const fixture *fx, int header_too, size_t *n)
 /* The memory bound on real and unusual streams: each shared sequence (its first 16 frames,
  * with the static and the adaptive hierarchy: blocks of their own and transitions), and a
  * hierarchy of many small levels (each keeps 90 % of the vertices, down to 8) with blocks of
- * their own and seamless ones: the measured peak is within the decoder's bound
+ * their own and seamless ones, that one and the grid also with steps shaped (codec v8): the measured peak is within the decoder's bound
  * (rpl_decoder_get_memory()), and within rpl_decoder_memory_estimate() (the announced
  * sizes'); max_memory at the bound decodes, one byte below it refuses. The issue's bomb
  * (synthetic: a 4 KB MESH of 16.7 M vertices and 33.5 M degenerate triangles) is refused at
@@ -496,6 +496,9 @@ static void test_memory_bound(void **state)
         }
     }
     bound_of(&a, 0, &p, &h0, &plan, "64-level");
+    rpl_encoder_params ps = p; /* codec v8: a scale per odd vertex of every level */
+    ps.shape_alpha4 = 2;
+    bound_of(&a, 0, &ps, &h0, &plan, "64-level, shaped steps");
     for (uint32_t b = 0; b < 4; b++)
         rpl_hierarchy_free(&plan.b[b].h);
     free(plan.b);
@@ -536,6 +539,7 @@ static void test_memory_bound(void **state)
     /* a grid with keyframes and an adaptive stream */
     make(&fx, 4, 0);
     bound_of(&fx.a, 0, &p, NULL, NULL, "grid");
+    bound_of(&fx.a, 0, &ps, NULL, NULL, "grid, shaped steps");
     unmake(&fx);
 
     /* the shared sequences */
