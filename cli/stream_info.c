@@ -123,6 +123,8 @@ static int on_header(void *ctx, const rpl_stream_header *h)
         s->coder_known = 1;
         s->keyframe_interval = cb.keyframe_interval;
         s->window = cb.window;
+        s->shape_alpha4 = cb.shape_alpha4;
+        s->shape_clamp = cb.shape_clamp;
         s->rel_step = cb.rel_step;
     }
     return 0;
@@ -239,6 +241,9 @@ void stream_info_print_text(const char *path, const stream_info *s)
         printf(", step %g of the diagonal", s->rel_step);
     if (s->window)
         printf(", P-frames in windows of up to %u frames (latency)", s->window);
+    if (s->shape_alpha4)
+        printf(", detail steps per vertex ~ edge length^%g (clamp %u)", s->shape_alpha4 / 4.0,
+               s->shape_clamp);
     printf("\n");
     printf("  blocks        %u, %u random-access (start with an I-frame", s->blocks,
            s->random_access);
@@ -338,6 +343,7 @@ void stream_info_print_json(json_out *j, const char *path, const stream_info *s)
     json_uint(j, "iframe_bytes", s->iframe_bytes);
     json_uint(j, "coder_version", s->coder_version);
     json_uint(j, "window", s->window);
+    json_uint(j, "shape_alpha4", s->shape_alpha4);
     json_key_array(j, "block_list");
     for (uint32_t i = 0; i < s->blocks && i < STREAM_INFO_MAX_BLOCKS; i++) {
         static const char *const kinds[] = {"random-access", "random-access-own", "seamless"};

@@ -40,6 +40,7 @@ typedef struct stream_info {
     int coder_known;         /* the coder block below was read (coder version 1 or 2) */
     uint32_t coder_version, keyframe_interval;
     uint32_t window; /* v4: P-frames in windows of up to this many frames (the latency) */
+    uint32_t shape_alpha4, shape_clamp; /* v8: detail steps shaped per vertex (0: not) */
     uint32_t levels;         /* the HIER chunk's level count (the BLCK step count) */
     int hier_coded;          /* the HIER payload's coded form */
     int mesh_known;          /* the MESH head below was read */
