@@ -62,7 +62,7 @@ static void test_encoder_layout(void **state)
     rpl_encoder_params_init(&p, RPL_ENCODER_PARAMS_LAYOUT + 1);
     assert_int_equal(p.layout, RPL_ENCODER_PARAMS_LAYOUT + 1);
     assert_int_equal(((const uint8_t *)&p)[sizeof p - 1], 0x5a);
-    expect_refused(&a, &p, "layout revision 5, this library knows 1 to 4");
+    expect_refused(&a, &p, "layout revision 6, this library knows 1 to 5");
     /* a program built against revision 1 (before window_search): filled with every default,
      * the fields it does not know included (the search, on by default; the learned basis of
      * up to 8 vectors, the default too), and encodes */
@@ -88,9 +88,10 @@ static void test_encoder_layout(void **state)
     rpl_encoder_default_params(&p);
     p.window_basis_detail = 9;
     expect_refused(&a, &p, "window_basis_detail must be a whole number in [0, 8], not 9");
+    /* revision 5's per-vertex steps' exponent in quarters (codec v8): 0 .. 8 */
     rpl_encoder_default_params(&p);
-    p.reserved32 = 1;
-    expect_refused(&a, &p, "reserved32 is not zero");
+    p.shape_alpha4 = 9;
+    expect_refused(&a, &p, "shape_alpha4 must be a whole number in [0, 8], not 9");
     /* another struct's stamp */
     rpl_encoder_params_init(&p, RPL_DECODER_PARAMS_LAYOUT);
     expect_refused(&a, &p, "not made by");

@@ -21,6 +21,12 @@ void rpl_codec_config_from_block(rpl_codec_config *cfg, const rpl_coder_block *c
     cfg->pp.relax.feature_sigma = cb->feature_sigma;
     cfg->pp.wavelet_only = 1; /* memory: only what wavelet mode reads */
     cfg->ppu = cfg->pp;
+    /* v8: the block pyramids' steps shaped per vertex (the I-frame pyramid's weights are
+     * geometry-free: it has no lengths to shape by) */
+    cfg->pp.shape.alpha4 = cb->shape_alpha4;
+    cfg->pp.shape.clamp = cb->shape_clamp;
+    cfg->pp.shape.tangent = cb->shape_tangent;
+    cfg->pp.shape.levels = cb->shape_levels;
     cfg->ppu.relax.rule = (rpl_relax_rule)cb->iframe_rule;
     cfg->deadzone = cb->deadzone;
     cfg->iframe_ratio = cb->iframe_ratio;
