@@ -1850,7 +1850,7 @@ static void test_window_learned_detail(void **state)
  * the encoder's, every 3rd byte of the coder block and every 5th of the window chunks
  * changed (their CRCs repaired) decodes or fails cleanly, never differently in pieces; the
  * error stays within the encoder's bound, and a max_error target holds; the bytes differ
- * from the unshaped v6 stream's. */
+ * from the unshaped default's (a v7 stream). */
 static void test_shaped_steps(void **state)
 {
     (void)state;
@@ -1865,7 +1865,7 @@ static void test_shaped_steps(void **state)
     size_t n0 = 0;
     rpl_encode_stats es0;
     assert_int_equal(rpl_encode_anim(&a, &p, &d0, &n0, &es0, NULL), RPL_OK);
-    assert_int_equal(d0[RPL_HEADER_FIXED_SIZE], RPL_CODER_VERSION_V6);
+    assert_int_equal(d0[RPL_HEADER_FIXED_SIZE], RPL_CODER_VERSION_V7);
     for (uint32_t latency = 8;; latency = 0) {
         p.latency = latency;
         p.shape_alpha4 = 2;
