@@ -1689,6 +1689,42 @@ static void same_frames_and_hashes(const uint8_t *s, size_t n, uint32_t nv, uint
     rpl_decoder_destroy(&d);
 }
 
+/* Every 7th prefix of the stream d (n bytes, nf frames of nv vertices) ends with an error,
+ * the frames decoded before it the encoder's (rec); out: scratch as large as rec. */
+static void prefixes_end_cleanly(const uint8_t *d, size_t n, uint32_t nv, uint32_t nf,
+                                 const float *rec, float *out)
+{
+    for (size_t len = 0; len < n; len += 7) {
+        uint32_t g = 0;
+        assert_true(decode_split(d, len, nv, out, nf, &g, split_all, 1) < 0);
+        if (g)
+            assert_memory_equal(out, rec, sizeof(float) * 3 * (size_t)nv * g);
+    }
+}
+
+/* Every 5th byte of the window chunks (FRAM) of stream d changed, their CRCs repaired
+ * (mutant_ending(): decoded read ahead or at once alike, or refused cleanly); how many were
+ * tried and refused. */
+static void window_chunks_mutated(const uint8_t *d, size_t n, uint32_t nv, unsigned *refused,
+                                  unsigned *tried)
+{
+    chunk_list cl;
+    memset(&cl, 0, sizeof cl);
+    rpl_stream_header h;
+    assert_int_equal(rpl_container_parse(d, n, NULL, &h, list_chunks, &cl, NULL), 0);
+    *refused = *tried = 0;
+    for (uint32_t k = 0; k < cl.n; k++) {
+        if (cl.id[k] != RPL_TAG_FRAM)
+            continue;
+        for (uint32_t at = 8; at < 8 + cl.size[k]; at += 5) {
+            ending e;
+            mutant_ending(d, n, nv, cl.offset[k], cl.size[k], at, 0x5A, "a window chunk's", &e);
+            *refused += e.st < 0;
+            (*tried)++;
+        }
+    }
+}
+
 /* The learned-basis tests' case: the morphing sphere (12 x 20, 40 frames) in windows of 8 at
  * step 1e-3 without long-term prediction, the encoder's reconstruction and state hashes into
  * *rec and *hashes, *out as large as *rec for the decodes (all three malloc'd, the caller's). */
@@ -1790,7 +1826,6 @@ static void test_window_learned_detail(void **state)
     rpl_encoder_params p;
     learned_case(&a, &rec, &out, &hashes, &p);
     const uint32_t nv = a.mesh.nverts, nf = a.nframes;
-    const size_t fs = 3 * (size_t)nv;
     p.window_basis_detail = 8;
     uint8_t *d = NULL, *d0 = NULL;
     size_t n = 0, n0 = 0;
@@ -1802,29 +1837,11 @@ static void test_window_learned_detail(void **state)
     assert_true(es.learned_detail_bands > 0);
     same_frames_and_hashes(d, n, nv, nf, rec, hashes, out);
     decodes_to(d, n, nv, nf, rec, split_random);
-    for (size_t len = 0; len < n; len += 7) {
-        uint32_t g = 0;
-        assert_true(decode_split(d, len, nv, out, nf, &g, split_all, 1) < 0);
-        if (g)
-            assert_memory_equal(out, rec, sizeof(float) * fs * g);
-    }
+    prefixes_end_cleanly(d, n, nv, nf, rec, out);
     /* changed bytes of the window chunks (FRAM), their CRCs repaired: what the range decoder
      * reads, the learned bases' bins and vectors among it; read ahead or at once alike */
-    chunk_list cl;
-    memset(&cl, 0, sizeof cl);
-    rpl_stream_header h;
-    assert_int_equal(rpl_container_parse(d, n, NULL, &h, list_chunks, &cl, NULL), 0);
-    unsigned refused = 0, tried = 0;
-    for (uint32_t k = 0; k < cl.n; k++) {
-        if (cl.id[k] != RPL_TAG_FRAM)
-            continue;
-        for (uint32_t at = 8; at < 8 + cl.size[k]; at += 5) {
-            ending e;
-            mutant_ending(d, n, nv, cl.offset[k], cl.size[k], at, 0x5A, "a window chunk's", &e);
-            refused += e.st < 0;
-            tried++;
-        }
-    }
+    unsigned refused, tried;
+    window_chunks_mutated(d, n, nv, &refused, &tried);
     assert_true(tried > 0 && refused > 0);
     print_message("# changed bytes: %u of %u refused\n", refused, tried);
     p.window_basis_detail = 0;
@@ -1893,28 +1910,9 @@ static void test_shaped_steps(void **state)
         for (size_t i = 0; i < fs * nf; i++)
             worst = fmax(worst, fabs((double)rec[i] - (double)a.frames[i]));
         assert_true(worst <= es.max_error_bound);
-        for (size_t len = 0; len < n; len += 7) {
-            uint32_t g = 0;
-            assert_true(decode_split(d, len, nv, out, nf, &g, split_all, 1) < 0);
-            if (g)
-                assert_memory_equal(out, rec, sizeof(float) * fs * g);
-        }
-        chunk_list cl;
-        memset(&cl, 0, sizeof cl);
-        rpl_stream_header h;
-        assert_int_equal(rpl_container_parse(d, n, NULL, &h, list_chunks, &cl, NULL), 0);
-        unsigned refused = 0, tried = 0;
-        for (uint32_t k = 0; k < cl.n; k++) {
-            if (cl.id[k] != RPL_TAG_FRAM)
-                continue;
-            for (uint32_t at = 8; at < 8 + cl.size[k]; at += 5) {
-                ending e;
-                mutant_ending(d, n, nv, cl.offset[k], cl.size[k], at, 0x5A, "a window chunk's",
-                              &e);
-                refused += e.st < 0;
-                tried++;
-            }
-        }
+        prefixes_end_cleanly(d, n, nv, nf, rec, out);
+        unsigned refused, tried;
+        window_chunks_mutated(d, n, nv, &refused, &tried);
         assert_true(!latency || (tried > 0 && refused > 0));
         /* the shaping's bytes: out of range they are refused at their byte */
         for (unsigned at = 73; at < 77; at++) {
