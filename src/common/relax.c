@@ -34,10 +34,10 @@ static const double QUALITY_K = 6.92820323027550917410978536602348946;
 /* The flaps of the interior edges, in flat per-edge arrays (compact: pass 1 writes them in
  * triangle order, i.e. scattered): edge e = (j, k) = edge_v[2e], edge_v[2e+1], j < k; its
  * opposite corners l1 <= l2 = opp[2e], opp[2e+1] (ordered so the slot order does not depend
- * on the triangle order); usable[e] nonzero when the flap enters the rows. The coefficients
- * c_j, c_k, c_l1, c_l2 (and phi) are not stored (memory: 40 bytes per edge at the codec's
- * build peak): flap_coefficients() recomputes them from the same arguments in the same
- * order wherever they are used, which gives the same bits every time. */
+ * on the triangle order); usable[e] nonzero when the flap enters the rows. A usable flap's
+ * coefficients c_j, c_k, c_l1, c_l2 and phi are computed once, in pass 2, into coef (40
+ * bytes per edge at the build peak) and read by every row the flap enters: the same bits as
+ * computing them at each use, without computing them up to four times. */
 typedef struct flaps {
     const uint32_t *edge_v;
     uint32_t *opp;
