@@ -23,7 +23,7 @@ static const char *const start_names[] = {"cluster", "even-row", "even-mean", "p
 static const char *const hier_names[] = {"static", "adaptive", "auto", NULL};
 static const char *const onoff_names[] = {"off", "on", NULL};
 static const char *const bstart_names[] = {"seamless", "seamless-last", "iframe", NULL};
-static const char *const order_names[] = {"keep", "vertices", "renumber", "renumber-nomap", NULL};
+static const char *const order_names[] = {"keep", "vertices", "renumber", "renumber-nomap", "auto", NULL};
 
 static const tune_opt table[] = {
     {OPT_TUNE_KEYINT, "keyframe-interval", T_NUMBER, "keyframe_interval", NULL},

@@ -107,11 +107,13 @@ enum {
     "  --trial-frames N    adaptive: frames coded both ways per proposal (default 20; 0: up\n" \
     "                      to the next; up to 3 N while the new block's frames are cheaper)\n" \
     "  --threads N         worker threads, 0 = every core (default 1; same bytes for any N)\n" \
-    "  --mesh-order O      what the stream may reorder: keep (default: vertices, triangles\n" \
-    "                      and corners as given), vertices (keep the vertex order only),\n"  \
-    "                      renumber (the vertices too; the input ids travel, ripple decode\n" \
-    "                      writes the input's order) or renumber-nomap (smallest: no input\n" \
-    "                      ids); the smallest connectivity among the allowed forms is kept\n"
+    "  --mesh-order O      what the stream may reorder: auto (default: keep for a mesh\n"    \
+    "                      with polygons, else vertices), keep (vertices, triangles and\n"  \
+    "                      corners as given), vertices (the vertex order kept; triangle\n"  \
+    "                      order and corners free, winding kept), renumber (the vertices\n" \
+    "                      too; the input ids travel, ripple decode writes the input's\n"   \
+    "                      order) or renumber-nomap (smallest: no input ids); the smallest\n" \
+    "                      connectivity among the allowed forms is kept\n"
 
 /* The window options' help, its own literal (one would pass C's 4095-character minimum). */
 #define CLI_ENCODE_WINDOW_HELP                                                                 \

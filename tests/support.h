@@ -4,6 +4,7 @@
 #define RPL_TESTS_SUPPORT_H
 
 #include <stddef.h>
+#include <stdint.h>
 
 #include <ripple/common.h>
 
@@ -43,6 +44,11 @@ typedef struct test_seq {
 /** The sequences of test_shared_data(), sorted by name (a stable order, so that logs compare
  * across runs): a malloc'd array of *n, NULL with *n = 0 without the folder or any sequence. */
 test_seq *test_list_sequences(int *n);
+
+/** Nonzero when the n triangles of a and of b are the same multiset, each triangle taken from
+ * any of its corners (the winding kept): what a stream that let the triangle order go
+ * decodes to. */
+int test_same_triangles(const uint32_t *a, const uint32_t *b, uint32_t n);
 
 /** Nonzero when the diag's message contains needle. */
 int test_diag_has(const rpl_diag *d, const char *needle);

@@ -219,6 +219,31 @@ static void test_eval(void **state)
     assert_non_null(strstr(io.err, "vertices"));
     assert_int_equal(run("eval grid.pc2 grid.pc2 --bytes 5 --stream grid.pc2"), 2);
     assert_int_equal(run("eval grid.pc2 grid.pc2 --stream nope.rpl"), 3);
+    /* the same triangles in another order, each from another corner (what a stream that let
+     * the triangle order go decodes to): the same numbers; one triangle's winding flipped: a
+     * different mesh, named by the triangle */
+    rpl_anim a;
+    assert_int_equal(synth_grid(&a, 8, 6, 10), RPL_OK);
+    const uint32_t nt = a.mesh.ntris;
+    uint32_t *t = a.mesh.tris, *r = malloc(12 * (size_t)nt);
+    assert_non_null(r);
+    for (uint32_t i = 0; i < nt; i++)
+        for (int c = 0; c < 3; c++)
+            r[3 * i + c] = t[3 * (nt - 1 - i) + (c + i) % 3];
+    memcpy(t, r, 12 * (size_t)nt);
+    free(r);
+    assert_int_equal(test_save_anim(dir, &a, "grid_r.pc2", 1), 0);
+    assert_int_equal(run("eval --json grid.pc2 grid_r.pc2"), 0);
+    for (size_t i = 0; i < sizeof zeros / sizeof *zeros; i++)
+        assert_non_null(strstr(io.out, zeros[i]));
+    uint32_t x = t[3 * 5 + 1];
+    t[3 * 5 + 1] = t[3 * 5 + 2];
+    t[3 * 5 + 2] = x;
+    assert_int_equal(test_save_anim(dir, &a, "grid_w.pc2", 1), 0);
+    rpl_anim_free(&a);
+    assert_int_equal(run("eval grid.pc2 grid_w.pc2"), 1);
+    assert_non_null(strstr(io.err, "triangle 5 "));
+    assert_non_null(strstr(io.err, "connectivity differs"));
 }
 
 static void test_pyramid(void **state)

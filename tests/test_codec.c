@@ -73,6 +73,9 @@ static void encode(encoded *e, int which, double rel)
     p.latency = g_latency;
     p.window_basis = g_window_basis;
     p.window_basis_detail = g_window_basis_detail;
+    /* the input's triangle order, as the goldens were written (the default, auto, lets it go
+     * on a triangle mesh: the mesh-order tests set it themselves) */
+    p.mesh_order = RPL_MESH_ORDER_KEEP;
     p.shape_alpha4 = g_shape;
     p.iframe_ratio = g_iframe_ratio;
     size_t n = 3 * (size_t)e->a.mesh.nverts * e->a.nframes;
@@ -2937,7 +2940,11 @@ static void test_cli_round_trip(void **state)
     assert_int_equal(rpl_anim_load(&back, dpc2, &ro, NULL), RPL_OK); /* finds d.obj */
     assert_int_equal(back.nframes, e.a.nframes);
     assert_memory_equal(back.frames, e.recon, sizeof(float) * 3 * (size_t)e.a.mesh.nverts * e.a.nframes);
-    assert_memory_equal(back.mesh.tris, e.a.mesh.tris, sizeof(uint32_t) * 3 * e.a.mesh.ntris);
+    /* the default (auto) lets a triangle mesh's triangle order go: the same triangles, and
+     * not the same list here (this sphere's order is not the traversal's) */
+    assert_int_equal(back.mesh.ntris, e.a.mesh.ntris);
+    assert_true(test_same_triangles(back.mesh.tris, e.a.mesh.tris, e.a.mesh.ntris));
+    assert_true(memcmp(back.mesh.tris, e.a.mesh.tris, sizeof(uint32_t) * 3 * e.a.mesh.ntris));
     rpl_anim_free(&back);
     /* --first / --count: a seek through the index (blocks of 2 frames), the same frames */
     snprintf(cmd, sizeof cmd,

@@ -317,6 +317,8 @@ static void test_trials_checked(void **state)
     p.block_threshold = 0;
     p.min_block = 4;
     p.block_trial = 1;
+    /* the cloth's input triangle order: the trial counts below are those of its hierarchy */
+    p.mesh_order = RPL_MESH_ORDER_KEEP;
     /* the steps below (1e-9 refused, 2e-9 coded) are where the coarse step floor meets the
      * asked bound at the I-frame ratio 0.25 (the one-block default, 0.6, floors the coarse
      * step less and codes 1e-9): pinned */

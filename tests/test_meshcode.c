@@ -231,6 +231,22 @@ static void check_all_orders(const rpl_mesh *m, const char *what)
         n[o] = check_order(m, o);
     /* allowing more never costs more */
     assert_true(n[1] <= n[0] && n[2] <= n[1] && n[3] <= n[2]);
+    /* auto (the default) writes KEEP's bytes when a face was fanned (its polygons travel only
+     * with the triangle order), else VERTICES' bytes */
+    int fanned = 0;
+    for (uint32_t t = 1; m->poly_start && t < m->ntris; t++)
+        fanned |= !m->poly_start[t];
+    uint8_t *pa, *pb;
+    size_t na, nb;
+    assert_int_equal(rpl_payload_mesh_write(m, RPL_MESH_ORDER_AUTO, &pa, &na, NULL), RPL_OK);
+    assert_int_equal(rpl_payload_mesh_write(m, fanned ? RPL_MESH_ORDER_KEEP
+                                                      : RPL_MESH_ORDER_VERTICES,
+                                            &pb, &nb, NULL),
+                     RPL_OK);
+    assert_int_equal(na, nb);
+    assert_memory_equal(pa, pb, na);
+    free(pa);
+    free(pb);
     if (what)
         print_message("# %-28s V %5u T %5u: %6zu %6zu %6zu %6zu bytes\n", what, m->nverts,
                       m->ntris, n[0], n[1], n[2], n[3]);
@@ -430,7 +446,8 @@ static void test_heads(void **state)
     rpl_mesh m = {.nverts = 3, .ntris = 1, .npolys = 1, .tris = tri};
     uint8_t *p;
     size_t n;
-    assert_int_equal(rpl_payload_mesh_write(&m, 4, &p, &n, NULL), RPL_ERR_INVALID_ARG);
+    assert_int_equal(rpl_payload_mesh_write(&m, RPL_MESH_ORDER_AUTO + 1, &p, &n, NULL),
+                     RPL_ERR_INVALID_ARG);
     assert_int_equal(rpl_payload_mesh_write(NULL, 0, &p, &n, NULL), RPL_ERR_INVALID_ARG);
     m.nverts = 2;
     assert_int_equal(rpl_payload_mesh_write(&m, 0, &p, &n, NULL), RPL_ERR_RANGE);

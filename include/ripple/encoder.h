@@ -93,7 +93,7 @@ enum {
  * unless keeping the order is strictly smaller, as on regular grids). */
 enum {
     RPL_MESH_ORDER_KEEP = 0,     /**< vertex order, triangle order and corner rotation are the
-                                      input's (default) */
+                                      input's (the file comes back as it was) */
     RPL_MESH_ORDER_VERTICES = 1, /**< the vertex order is the input's; triangle order and
                                       corner rotation may be the encoder's (winding kept) */
     RPL_MESH_ORDER_RENUMBER = 2, /**< the vertex order may be the encoder's too: the decoder
@@ -101,6 +101,12 @@ enum {
                                       id of every vertex (rpl_decoder_info.vertex_ids) */
     RPL_MESH_ORDER_RENUMBER_NOMAP = 3, /**< the same without the input ids (smallest: for
                                       engines that need nothing but the stream) */
+    RPL_MESH_ORDER_AUTO = 4,     /**< (default) KEEP when the mesh has polygons (the faces of
+                                      more than 3 sides travel only with the triangle order),
+                                      else VERTICES: the vertex order is always the input's,
+                                      the order of a triangle list is not information the
+                                      animation needs (docs/results.md "The triangle order
+                                      let go by default") */
 };
 
 /** One block of the stream, as rpl_encoder_params.block_report tells it. */
@@ -255,7 +261,7 @@ typedef struct rpl_encoder_params {
      * callbacks are always called from the calling thread. */
     uint32_t threads;
     /** What of the input's order the stream keeps (RPL_MESH_ORDER_*). Default
-     * RPL_MESH_ORDER_KEEP. With the vertices renumbered every per-vertex output of the
+     * RPL_MESH_ORDER_AUTO. With the vertices renumbered every per-vertex output of the
      * encoder (reconstruction) is still in the input's order. */
     uint8_t mesh_order;
     /** Optional NUL-terminated UTF-8 text stored in the stream's `meta` chunk (at most

@@ -184,7 +184,7 @@ int rpl_encoder_params_check(const rpl_encoder_params *p, rpl_diag *diag)
                         p->relax_rule, p->sweep_start, p->even_first);
     if (p->hierarchy > RPL_HIERARCHY_AUTO || p->teleport > 1 ||
         p->block_start > RPL_BLOCK_START_IFRAME || p->block_trial > 1 ||
-        p->mesh_order > RPL_MESH_ORDER_RENUMBER_NOMAP)
+        p->mesh_order > RPL_MESH_ORDER_AUTO)
         return rpl_fail(diag, RPL_ERR_INVALID_ARG, RPL_NOWHERE,
                         "encode: bad hierarchy options (hierarchy %u, teleport %u, block start "
                         "%u, block trial %u, mesh order %u)",

@@ -59,6 +59,7 @@ void rpl_encoder_params_init(rpl_encoder_params *p, uint32_t layout)
     p->window_basis_detail = RPL_ENCODER_DEFAULT_WINDOW_BASIS_DETAIL;
     p->shape_alpha4 = RPL_ENCODER_DEFAULT_SHAPE_ALPHA4;
     p->hierarchy = RPL_HIERARCHY_AUTO;
+    p->mesh_order = RPL_MESH_ORDER_AUTO;
     p->teleport = 1;
     p->block_start = RPL_BLOCK_START_SEAMLESS;
     p->block_threshold = RPL_ENCODER_DEFAULT_BLOCK_THRESHOLD;

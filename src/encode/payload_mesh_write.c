@@ -310,7 +310,7 @@ int rpl_payload_mesh_write_form(const rpl_mesh *m, uint8_t form, uint8_t **out, 
 int rpl_payload_mesh_write(const rpl_mesh *m, unsigned order, uint8_t **out, size_t *size,
                            rpl_stream_mesh *sm)
 {
-    if (!out || !size || order > RPL_MESH_ORDER_RENUMBER_NOMAP)
+    if (!out || !size || order > RPL_MESH_ORDER_AUTO)
         return RPL_ERR_INVALID_ARG;
     *out = NULL;
     *size = 0;
@@ -318,6 +318,8 @@ int rpl_payload_mesh_write(const rpl_mesh *m, unsigned order, uint8_t **out, siz
         memset(sm, 0, sizeof *sm);
     uint8_t extra;
     RPL_TRY(mesh_extra(m, &extra));
+    if (order == RPL_MESH_ORDER_AUTO) /* the faces travel only with the triangle order */
+        order = (extra & RPL_MESH_FLAG_POLYGONS) ? RPL_MESH_ORDER_KEEP : RPL_MESH_ORDER_VERTICES;
     /* the forms the order allows, keeping more of the input's order first (the first form
      * when it can carry everything): the smallest wins, on a tie the later one (the order
      * asked for) */

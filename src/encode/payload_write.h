@@ -20,7 +20,8 @@
  * form that keeps at least that much of the input's order (the first form too, when m has
  * neither texture coordinates nor polygons) and keeps the smallest, on a tie the one that
  * changes the most (the order asked for: a renumbered form with the input ids costs what the
- * form keeping the vertex order does). It then decodes its own output and checks that it is
+ * form keeping the vertex order does); RPL_MESH_ORDER_AUTO is KEEP for a mesh with polygons
+ * (faces fanned into several triangles), else VERTICES. It then decodes its own output and checks that it is
  * what it coded.
  * @param sm NULL, or receives what the decoder will get (free with rpl_stream_mesh_free()),
  *           with vertex_ids (the input id of every stream vertex) set whenever the stream's
