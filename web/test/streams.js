@@ -51,8 +51,11 @@ export function makeStreams(dir) {
   mkdirSync(dir, { recursive: true });
   execFileSync(env('RPL_MAKE_EXAMPLE'), [dir]);
   const wave = join(dir, 'wave.rpl');
+  // at 10 fps (12 s of playback, not 4 s at the player's default 30): the browser tests pause
+  // the playback at given frames, and each of their steps can take a second on a loaded machine
   execFileSync(env('RPL_RIPPLE'), ['encode', join(dir, 'wave.pc2'), '-o', wave,
-                                   '--keyframe-interval', '30', '--force'], { stdio: 'ignore' });
+                                   '--keyframe-interval', '30', '--fps', '10', '--force'],
+               { stdio: 'ignore' });
   const bytes = new Uint8Array(readFileSync(wave));
   // the stream's head (header, MESH, HIER, INDX: what a decoder reads before any frame) ends
   // where the first BLCK chunk starts; the damage goes into the frames after it
@@ -68,7 +71,7 @@ export function makeStreams(dir) {
                                    '--keyframe-interval', '30', '--hierarchy', 'adaptive',
                                    '--block-threshold', '0.01', '--min-block', '2',
                                    '--adapt-first-level', '0', '--block-trial', 'off',
-                                   '--force'], { stdio: 'ignore' });
+                                   '--fps', '10', '--force'], { stdio: 'ignore' });
   const native = nativeHashes(wave);
   return {
     dir,
