@@ -52,6 +52,7 @@ static const tune_opt table[] = {
     {OPT_TUNE_WBASIS, "window-basis", T_NUMBER, "window_basis", NULL},
     {OPT_TUNE_WBASIS_DETAIL, "window-basis-detail", T_NUMBER, "window_basis_detail", NULL},
     {OPT_TUNE_SHAPE, "shape-alpha4", T_NUMBER, "shape_alpha4", NULL},
+    {OPT_TUNE_WCTX, "window-ctx", T_NUMBER, "window_ctx", NULL},
 };
 
 /* Stores a value the bound accepts into its field (every accepted value fits the type). */

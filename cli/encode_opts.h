@@ -35,6 +35,7 @@ enum {
     OPT_TUNE_WSEARCH,
     OPT_TUNE_WBASIS,
     OPT_TUNE_WBASIS_DETAIL,
+    OPT_TUNE_WCTX,
     OPT_TUNE_SHAPE,
 };
 
@@ -64,7 +65,8 @@ enum {
         {"window-search", required_argument, NULL, OPT_TUNE_WSEARCH},                          \
         {"window-basis", required_argument, NULL, OPT_TUNE_WBASIS},                            \
         {"window-basis-detail", required_argument, NULL, OPT_TUNE_WBASIS_DETAIL},              \
-        {"shape-alpha4", required_argument, NULL, OPT_TUNE_SHAPE}
+        {"shape-alpha4", required_argument, NULL, OPT_TUNE_SHAPE},                           \
+        {"window-ctx", required_argument, NULL, OPT_TUNE_WCTX}
 
 #define CLI_ENCODE_TUNING_HELP                                                                 \
     "  --keyframe-interval N  start a block (a random-access point, an I-frame) every N\n"     \
@@ -132,7 +134,10 @@ enum {
     "                      8, codec v7; 0: the fixed bases, a codec v6 stream)\n"\
     "  --shape-alpha4 A    detail steps per vertex ~ (its mean edge length / the level's)\n"\
     "                      ^ (A / 4), clamped to [1/4, 4], for the normal error (1..8;\n"\
-    "                      default 0: the level's steps; nonzero writes codec v8)\n"
+    "                      default 0: the level's steps; nonzero writes codec v8)\n"\
+    "  --window-ctx 0|1    windows: codec v9's contexts (two adaptation rates, the signs\n"\
+    "                      by the mesh neighbours'; default 1); 0: the older contexts, a\n"\
+    "                      v7 (v6, v8) stream\n"
 
 /** Parses arg as the value of the numeric rpl_encoder_params field `field` for option
  * --option: 0 with *out set when the library's table accepts it (rpl_encoder_param_bound()),

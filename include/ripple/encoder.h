@@ -62,6 +62,9 @@ struct rpl_anim; /* io.h */
 /** The default shape_alpha4: 0, the steps not shaped per vertex (docs/results.md "Noise
  * shaped for the normal metric"). */
 #define RPL_ENCODER_DEFAULT_SHAPE_ALPHA4 0
+/** The default window_ctx: 1, codec v9's window contexts (docs/results.md "Window contexts,
+ * built (codec v9)"). */
+#define RPL_ENCODER_DEFAULT_WINDOW_CTX 1
 /** The largest latency (window) a stream can have. */
 #define RPL_ENCODER_MAX_LATENCY 32
 
@@ -116,7 +119,7 @@ typedef struct rpl_block_report {
 
 /** The layout of rpl_encoder_params this header describes: "RE" and its revision (the low 16
  * bits). rpl_encoder_default_params() stamps it into the struct; see the rule below. */
-#define RPL_ENCODER_PARAMS_LAYOUT 0x52450005u
+#define RPL_ENCODER_PARAMS_LAYOUT 0x52450006u
 
 /** Encoder settings. Always start from rpl_encoder_default_params(), then change what you
  * need: the rule that lets the struct grow without breaking the ABI (as dav1d's
@@ -338,9 +341,18 @@ typedef struct rpl_encoder_params {
      * metric"). Revision 5 of the layout (it took reserved32; an older program gets the
      * default). */
     uint32_t shape_alpha4;
+    /** Windows: 1 codes the window coefficients with codec v9's contexts (every window
+     * context two adaptation rates mixed, the detail bands' signs by their earlier mesh
+     * neighbours' signs and the previous frequency's: docs/bitstream.md "Codec v9"; a
+     * decoder older than v9 cannot read the stream); 0: the contexts of codec v4 .. v8 (the
+     * stream is v7, v6 or v8 as the fields above say). Default RPL_ENCODER_DEFAULT_WINDOW_CTX
+     * (docs/results.md "Window contexts, built (codec v9)"). Revision 6 of the layout (an
+     * older program gets the default). */
+    uint32_t window_ctx;
+    uint32_t reserved32; /**< zero (pads window_ctx to 8 bytes) */
     /** Room for the fields later revisions add (the rule above): zero, as the defaults
      * leave it. */
-    uint64_t reserved[14];
+    uint64_t reserved[13];
 } rpl_encoder_params;
 
 /** What rpl_encode_anim() produced. Byte counts include the chunks' framing

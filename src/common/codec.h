@@ -9,9 +9,13 @@
 #include "common/bytes.h"
 
 /** The newest coder version (the decoder reads RPL_CODER_VERSION_MIN ... this one). The
- * encoder writes it only where the steps are shaped per vertex (shape_alpha > 0): v8 is v7
- * with the shaping's four bytes in the coder block (docs/bitstream.md "Codec v8"). */
-#define RPL_CODER_VERSION 8
+ * encoder writes it for a stream with windows and window_ctx (the default): v9 is v8 (its
+ * coder block, the steps shaped or not) with the window contexts of docs/bitstream.md
+ * "Codec v9" (common/winmodel.h, rpl_win_nbr_ctx()). */
+#define RPL_CODER_VERSION 9
+/** v8: v7 with the shaping's four bytes in the coder block (docs/bitstream.md "Codec v8"),
+ * written where the steps are shaped per vertex (shape_alpha4 > 0) and window_ctx is 0. */
+#define RPL_CODER_VERSION_V8 8
 /** The version of a window stream whose detail bands may learn a basis (window_basis_detail
  * > 0, the default) and whose steps are not shaped: v7 extends v6 only by their
  * learned-basis bins (docs/bitstream.md "Codec v7"). */

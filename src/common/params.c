@@ -85,6 +85,8 @@ static const rpl_param_bound bounds[] = {
     /* the per-vertex steps' exponent in quarters (codec v8), 0 off */
     {F(shape_alpha4), RPL_PARAM_UINT32, 0, 0, 0, RPL_SHAPE_MAX_ALPHA4, 0, {0, 0},
      RPL_ENCODER_DEFAULT_SHAPE_ALPHA4},
+    /* a flag: codec v9's window contexts, 0 the older ones */
+    {F(window_ctx), RPL_PARAM_UINT32, 0, 0, 0, 1, 0, {0, 0}, RPL_ENCODER_DEFAULT_WINDOW_CTX},
     {F(block_threshold), RPL_PARAM_DOUBLE, 0, 1, 0, 1, 0, {0, 0},
      RPL_ENCODER_DEFAULT_BLOCK_THRESHOLD},
     {F(min_block), RPL_PARAM_UINT32, 0, 0, 1, WHOLE_MAX, 0, {0, 0}, 20},
@@ -162,6 +164,10 @@ int rpl_encoder_params_check(const rpl_encoder_params *p, rpl_diag *diag)
         return rpl_fail(diag, RPL_ERR_INVALID_ARG, RPL_NOWHERE, "encode: params NULL");
     RPL_TRY(RPL_PARAMS_CHECK_LAYOUT("encode: rpl_encoder_params", "rpl_encoder_default_params",
                                     p, RPL_ENCODER_PARAMS_LAYOUT, diag));
+    if (p->reserved32)
+        return rpl_fail(diag, RPL_ERR_INVALID_ARG, RPL_NOWHERE,
+                        "encode: rpl_encoder_params: reserved32 is not zero (room for a later "
+                        "field: leave it as rpl_encoder_default_params() sets it)");
     /* a rate-control target overrides rel_step: it is not read then */
     const int target = p->target_bpvf != 0 || p->max_error != 0 || p->quality != 0;
     for (size_t i = 0; i < sizeof bounds / sizeof bounds[0]; i++) {

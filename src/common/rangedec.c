@@ -114,3 +114,21 @@ int32_t rpl_rc_dec_wide(rpl_rc_dec *d, rpl_rc_wide_ctx *s)
     /* e <= 30: m < 2^31 */
     return neg ? -(int32_t)m : (int32_t)m;
 }
+
+int32_t rpl_rc_dec_mwide(rpl_rc_dec *d, rpl_rc_mwide_ctx *s)
+{
+    if (!rpl_rc_dec_mbit(d, &s->zero))
+        return 0;
+    const unsigned neg = rpl_rc_dec_mbit(d, &s->sign);
+    unsigned e = 0;
+    while (e < RPL_RC_WIDE_EXP - 1 && rpl_rc_dec_mbit(d, &s->exp[e]))
+        e++;
+    uint32_t m = 1;
+    if (e >= 1) {
+        m = 2 | rpl_rc_dec_mbit(d, &s->msb[e]);
+        if (e >= 2)
+            m = (m << (e - 1)) | rpl_rc_dec_bypass(d, e - 1);
+    }
+    /* e <= 30: m < 2^31 */
+    return neg ? -(int32_t)m : (int32_t)m;
+}

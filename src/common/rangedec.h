@@ -67,20 +67,37 @@ static inline unsigned rpl_rc_dec_byte(rpl_rc_dec *d)
     return 0;
 }
 
-/** Decodes one bin with context c and adapts c (exactly as the encoder did). The interval
- * update selects between both outcomes without a branch on the bin. */
-static inline unsigned rpl_rc_dec_bit(rpl_rc_dec *d, rpl_rc_prob *c)
+/** Decodes one bin whose probability of 0 is p0 (in (0, 2^15), rcmodel.h): the interval
+ * step every context kind shares. The update selects between both outcomes without a branch
+ * on the bin. */
+static inline unsigned rpl_rc_dec_bin(rpl_rc_dec *d, unsigned p0)
 {
-    const uint32_t bound = (d->range >> RPL_RC_PROB_BITS) * c->p0;
+    const uint32_t bound = (d->range >> RPL_RC_PROB_BITS) * p0;
     const unsigned bin = d->code >= bound;
     const uint32_t code1 = d->code - bound, range1 = d->range - bound;
     d->code = bin ? code1 : d->code;
     d->range = bin ? range1 : bound;
-    rpl_rc_prob_update(c, bin);
     while (d->range < (1u << 24)) {
         d->range <<= 8;
         d->code = (d->code << 8) | rpl_rc_dec_byte(d);
     }
+    return bin;
+}
+
+/** Decodes one bin with context c and adapts c (exactly as the encoder did). */
+static inline unsigned rpl_rc_dec_bit(rpl_rc_dec *d, rpl_rc_prob *c)
+{
+    const unsigned bin = rpl_rc_dec_bin(d, c->p0);
+    rpl_rc_prob_update(c, bin);
+    return bin;
+}
+
+/** Decodes one bin with the two-rate context c (the window contexts, rcmodel.h) and adapts
+ * it. */
+static inline unsigned rpl_rc_dec_mbit(rpl_rc_dec *d, rpl_rc_mix *c)
+{
+    const unsigned bin = rpl_rc_dec_bin(d, rpl_rc_mix_p0(c));
+    rpl_rc_mix_update(c, bin);
     return bin;
 }
 
@@ -110,6 +127,25 @@ static inline int32_t rpl_rc_dec_sint(rpl_rc_dec *d, rpl_rc_sint_ctx *s)
 /** Decodes a wide signed integer (rcmodel.h) with context set s (adapted); |v| <= 2^31 - 1
  * always (bounded work: at most 63 bins). */
 int32_t rpl_rc_dec_wide(rpl_rc_dec *d, rpl_rc_wide_ctx *s);
+
+/** rpl_rc_dec_sint() with the two-rate set s and the sign's context sign (codec v9's is not
+ * the set's own: winmodel.h). */
+static inline int32_t rpl_rc_dec_msint(rpl_rc_dec *d, rpl_rc_msint_ctx *s, rpl_rc_mix *sign)
+{
+    if (!rpl_rc_dec_mbit(d, &s->zero))
+        return 0;
+    const unsigned neg = rpl_rc_dec_mbit(d, sign);
+    uint32_t m1 = 0; /* |v| - 1 */
+    while (m1 < RPL_RC_SINT_UNARY && rpl_rc_dec_mbit(d, &s->mag[m1]))
+        m1++;
+    if (m1 == RPL_RC_SINT_UNARY)
+        return rpl_rc_dec_sint_escape(d, neg);
+    const int32_t mag = (int32_t)(m1 + 1u);
+    return neg ? -mag : mag;
+}
+
+/** rpl_rc_dec_wide() with the two-rate set s. */
+int32_t rpl_rc_dec_mwide(rpl_rc_dec *d, rpl_rc_mwide_ctx *s);
 
 /** 0, or the first error (negative RPL_ERR_*). */
 static inline int rpl_rc_dec_error(const rpl_rc_dec *d)

@@ -136,4 +136,85 @@ static inline void rpl_rc_wide_ctx_init_array(rpl_rc_wide_ctx *s, size_t n)
     }
 }
 
+/* ---------------------------------------------------------------------------------------
+ * The window contexts' two-rate estimate (common/winmodel.h; docs/bitstream.md "Codec v9"):
+ * two estimates of p0 from one count, a with its rate capped at `cap`, b with rcmodel.h's
+ * rule above (capped at RPL_RC_RATE_MAX), and the coder reads their mean
+ *     p0 = (a + b + 1) >> 1.
+ * With cap = RPL_RC_RATE_MAX (every window context of codec v4 .. v8) a and b take the same
+ * steps from the same start, so a == b always and p0 is exactly rpl_rc_prob's: one code path
+ * for every version. Codec v9 sets cap RPL_RC_MIX_FAST = 4: a follows the drift of the
+ * statistics within a band (a window of ~16 bins), b stays precise (~128); their mean saved
+ * 0.2-2.2 % of the stream on the seven sequences measured (docs/results.md "Context
+ * modelling of the window coefficients"). Invariant: a and b each in [1, 2^15 - 1] (the
+ * argument of rpl_rc_prob above), so p0 is too. 6 bytes. */
+#define RPL_RC_MIX_FAST 4
+
+typedef struct rpl_rc_mix {
+    uint16_t a, b; /**< the estimates of P(bin = 0) * 2^15: a the fast, b the slow */
+    uint8_t n;     /**< bins coded so far, saturating at RPL_RC_COUNT_MAX */
+    uint8_t cap;   /**< a's rate cap: RPL_RC_MIX_FAST (v9) or RPL_RC_RATE_MAX (one rate) */
+} rpl_rc_mix;
+
+static inline void rpl_rc_mix_init_array(rpl_rc_mix *c, size_t n, unsigned cap)
+{
+    for (size_t i = 0; i < n; i++) {
+        c[i].a = c[i].b = (uint16_t)(RPL_RC_PROB_ONE >> 1);
+        c[i].n = 0;
+        c[i].cap = (uint8_t)cap;
+    }
+}
+
+/** The probability the coder reads: the estimates' mean, rounded up. */
+static inline unsigned rpl_rc_mix_p0(const rpl_rc_mix *c)
+{
+    return ((unsigned)c->a + c->b + 1) >> 1;
+}
+
+/** Adapts both estimates to a coded bin (rpl_rc_prob_update()'s step each, no branch on the
+ * bin). */
+static inline void rpl_rc_mix_update(rpl_rc_mix *c, unsigned bin)
+{
+    const unsigned n = c->n, rb = rpl_rc_rate(n), ra = rb < c->cap ? rb : c->cap;
+    const unsigned a = c->a, b = c->b;
+    const unsigned a1 = a - (a >> ra), a0 = a + ((RPL_RC_PROB_ONE - a) >> ra);
+    const unsigned b1 = b - (b >> rb), b0 = b + ((RPL_RC_PROB_ONE - b) >> rb);
+    c->a = (uint16_t)(bin ? a1 : a0);
+    c->b = (uint16_t)(bin ? b1 : b0);
+    c->n = (uint8_t)(n + (n < RPL_RC_COUNT_MAX));
+}
+
+/** A signed-integer context set (the binarisation above) of two-rate estimates. The sign's
+ * context is the caller's (codec v9 picks it by the neighbours' signs; before, this set's
+ * own sign). */
+typedef struct rpl_rc_msint_ctx {
+    rpl_rc_mix zero, sign, mag[RPL_RC_SINT_UNARY];
+} rpl_rc_msint_ctx;
+
+static inline void rpl_rc_msint_ctx_init_array(rpl_rc_msint_ctx *s, size_t n, unsigned cap)
+{
+    for (size_t i = 0; i < n; i++) {
+        rpl_rc_mix_init_array(&s[i].zero, 1, cap);
+        rpl_rc_mix_init_array(&s[i].sign, 1, cap);
+        rpl_rc_mix_init_array(s[i].mag, RPL_RC_SINT_UNARY, cap);
+    }
+}
+
+/** A wide-integer context set (the binarisation above) of two-rate estimates. */
+typedef struct rpl_rc_mwide_ctx {
+    rpl_rc_mix zero, sign;
+    rpl_rc_mix exp[RPL_RC_WIDE_EXP];
+    rpl_rc_mix msb[RPL_RC_WIDE_EXP];
+} rpl_rc_mwide_ctx;
+
+static inline void rpl_rc_mwide_ctx_init_array(rpl_rc_mwide_ctx *s, size_t n, unsigned cap)
+{
+    for (size_t i = 0; i < n; i++) {
+        rpl_rc_mix_init_array(&s[i].zero, 1, cap);
+        rpl_rc_mix_init_array(&s[i].sign, 1, cap);
+        rpl_rc_mix_init_array(s[i].exp, RPL_RC_WIDE_EXP, cap);
+        rpl_rc_mix_init_array(s[i].msb, RPL_RC_WIDE_EXP, cap);
+    }
+}
+
 #endif

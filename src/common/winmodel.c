@@ -141,6 +141,10 @@ void rpl_win_model_free(rpl_win_model *wm)
     rpl_free(m, wm->c0);
     rpl_free(m, wm->vn);
     rpl_free(m, wm->vnbr);
+    rpl_free(m, wm->sgn_ctx);
+    rpl_free(m, wm->cv);
+    rpl_free(m, wm->dstart);
+    rpl_free(m, wm->dnbr);
     memset(wm, 0, sizeof *wm);
 }
 
@@ -154,6 +158,8 @@ int rpl_win_model_init(rpl_win_model *wm, rpl_mem *mem, uint32_t nbands, size_t 
     wm->basis_bin = rpl_win_basis_bin(version);
     wm->learn_detail = rpl_win_learn_detail(version);
     wm->pieces = rpl_win_pieces(version);
+    wm->nbctx = rpl_win_nbr_ctx(version);
+    wm->fast = wm->nbctx ? RPL_RC_MIX_FAST : RPL_RC_RATE_MAX;
     wm->mode_ctx = rpl_alloc(mem, sizeof *wm->mode_ctx * 3 * (size_t)nbands);
     wm->basis_ctx = rpl_alloc(mem, sizeof *wm->basis_ctx * RPL_WIN_KINDS * (size_t)nbands);
     wm->dlearn_ctx = rpl_alloc(mem, sizeof *wm->dlearn_ctx * (nbands ? nbands : 1));
@@ -164,9 +170,14 @@ int rpl_win_model_init(rpl_win_model *wm, rpl_mem *mem, uint32_t nbands, size_t 
     wm->mode = rpl_alloc(mem, nbands ? nbands : 1);
     wm->basis = rpl_alloc(mem, sizeof *wm->basis * RPL_WIN_TABLES);
     wm->wctx = rpl_alloc(mem, sizeof *wm->wctx * RPL_WIN_WSETS);
+    if (wm->nbctx) {
+        wm->sgn_ctx = rpl_alloc(mem, sizeof *wm->sgn_ctx * (nbands ? nbands : 1) * 3 *
+                                         RPL_WIN_GROUPS * RPL_WIN_SGN_CTX);
+        wm->cv = rpl_alloc(mem, (ncoef ? ncoef : 1) * 3 * RPL_WIN_MAX);
+    }
     if (!wm->mode_ctx || !wm->basis_ctx || !wm->dlearn_ctx || !wm->kind || !wm->top_ctx ||
-        !wm->ctx || !wm->top ||
-        !wm->mode || !wm->basis || !wm->wctx) {
+        !wm->ctx || !wm->top || !wm->mode || !wm->basis || !wm->wctx ||
+        (wm->nbctx && (!wm->sgn_ctx || !wm->cv))) {
         rpl_win_model_free(wm);
         return RPL_ERR_NOMEM;
     }
@@ -179,9 +190,12 @@ void rpl_win_model_reset(rpl_win_model *wm)
 {
     rpl_rc_prob_init_array(wm->mode_ctx, 3 * (size_t)wm->nbands);
     rpl_rc_prob_init_array(wm->basis_ctx, RPL_WIN_KINDS * (size_t)wm->nbands);
-    rpl_rc_prob_init_array(wm->top_ctx, (size_t)wm->nbands * RPL_WIN_TOP_CTX);
-    rpl_rc_sint_ctx_init_array(wm->ctx, (size_t)wm->nbands * RPL_WIN_SETS_PER_BAND);
-    rpl_rc_wide_ctx_init_array(wm->wctx, RPL_WIN_WSETS);
+    rpl_rc_mix_init_array(wm->top_ctx, (size_t)wm->nbands * RPL_WIN_TOP_CTX, wm->fast);
+    rpl_rc_msint_ctx_init_array(wm->ctx, (size_t)wm->nbands * RPL_WIN_SETS_PER_BAND, wm->fast);
+    rpl_rc_mwide_ctx_init_array(wm->wctx, RPL_WIN_WSETS, wm->fast);
+    if (wm->nbctx)
+        rpl_rc_mix_init_array(wm->sgn_ctx,
+                              (size_t)wm->nbands * 3 * RPL_WIN_GROUPS * RPL_WIN_SGN_CTX, wm->fast);
     rpl_rc_prob_init_array(&wm->learn_ctx, 1);
     rpl_rc_sint_ctx_init_array(wm->learn_sctx, RPL_WIN_LEARN_SETS);
     rpl_rc_prob_init_array(wm->dlearn_ctx, wm->nbands ? wm->nbands : 1);
@@ -200,6 +214,9 @@ void rpl_win_model_copy(rpl_win_model *dst, const rpl_win_model *src)
     memcpy(dst->top_ctx, src->top_ctx, sizeof *dst->top_ctx * (size_t)src->nbands * RPL_WIN_TOP_CTX);
     memcpy(dst->ctx, src->ctx, sizeof *dst->ctx * (size_t)src->nbands * RPL_WIN_SETS_PER_BAND);
     memcpy(dst->wctx, src->wctx, sizeof *dst->wctx * RPL_WIN_WSETS);
+    if (src->nbctx) /* (cv is rewritten before it is read: rpl_win_sign_ctx()) */
+        memcpy(dst->sgn_ctx, src->sgn_ctx,
+               sizeof *dst->sgn_ctx * (size_t)src->nbands * 3 * RPL_WIN_GROUPS * RPL_WIN_SGN_CTX);
     dst->learn_ctx = src->learn_ctx;
     memcpy(dst->learn_sctx, src->learn_sctx, sizeof dst->learn_sctx);
     memcpy(dst->dlearn_ctx, src->dlearn_ctx,
@@ -208,6 +225,95 @@ void rpl_win_model_copy(rpl_win_model *dst, const rpl_win_model *src)
     memcpy(dst->top, src->top, src->ncoef);
     memcpy(dst->mode, src->mode, src->nbands);
     memcpy(dst->kind, src->kind, src->nbands);
+}
+
+/* Sorts each list [start[v], start[v + 1]) of nbr ascending and drops repeats, compacting
+ * the lists in place (start rewritten): the lists are short (a vertex's edges). */
+static void lists_unique(uint32_t *start, uint32_t *nbr, size_t n)
+{
+    uint32_t w = 0;
+    for (size_t v = 0; v < n; v++) {
+        const uint32_t a = start[v], e = start[v + 1];
+        for (uint32_t i = a + 1; i < e; i++) /* insertion sort */
+            for (uint32_t k = i; k > a && nbr[k - 1] > nbr[k]; k--) {
+                const uint32_t x = nbr[k];
+                nbr[k] = nbr[k - 1];
+                nbr[k - 1] = x;
+            }
+        start[v] = w;
+        for (uint32_t i = a; i < e; i++)
+            if (i == a || nbr[i] != nbr[i - 1])
+                nbr[w++] = nbr[i];
+    }
+    start[n] = w;
+}
+
+/* Codec v9's lists of the detail bands (rpl_win_model.dstart, dnbr) for hierarchy h: band
+ * b >= 1 holds level k - 1's odd vertices (k = nlevels - b) in ascending order, after the
+ * coarsest level's band 0 and the bands before it (rpl_pyramid_coef_offset()); coefficient
+ * j's list is the odd vertices u < j of its level sharing a triangle edge with it. Indices
+ * at or beyond wm->ncoef (a hierarchy of another size: none the codec binds) are left out.
+ * Allocates *start (ncoef + 1) and *nbr (at most 3 per triangle edge of the levels 0 ..
+ * n - 1, + 1) and two scratch arrays (level 0's vertices + 1, ncoef + 1). RPL_OK or
+ * RPL_ERR_NOMEM (nothing allocated). */
+static int bind_detail(rpl_win_model *wm, const rpl_hierarchy *h, uint32_t **start_out,
+                       uint32_t **nbr_out)
+{
+    rpl_mem *m = wm->mem;
+    const size_t nc = wm->ncoef;
+    const uint32_t nb = h->nlevels;
+    size_t cap = 0;
+    for (uint32_t k = 1; k < nb; k++)
+        cap += 3 * (size_t)h->levels[k - 1].ntris;
+    uint32_t *start = rpl_calloc(m, nc + 1, sizeof *start);
+    uint32_t *nbr = rpl_alloc(m, sizeof *nbr * (cap + 1));
+    uint32_t *rank = rpl_alloc(m, sizeof *rank * ((size_t)h->levels[0].nverts + 1));
+    uint32_t *fill = rpl_alloc(m, sizeof *fill * (nc + 1));
+    if (!start || !nbr || !rank || !fill) {
+        rpl_free(m, start);
+        rpl_free(m, nbr);
+        rpl_free(m, rank);
+        rpl_free(m, fill);
+        return RPL_ERR_NOMEM;
+    }
+    /* pass 0 counts each coefficient's entries, pass 1 fills them */
+    for (int pass = 0; pass < 2; pass++) {
+        if (pass) {
+            for (size_t j = 0; j < nc; j++)
+                start[j + 1] += start[j];
+            memcpy(fill, start, sizeof *fill * (nc + 1));
+        }
+        size_t off = h->levels[nb - 1].nverts; /* band 1's first coefficient */
+        for (uint32_t b = 1; b < nb; b++) {
+            const uint32_t k = nb - b;
+            const rpl_level *L = &h->levels[k - 1];
+            size_t r = off;
+            for (uint32_t x = 0; x < L->nverts; x++)
+                rank[x] = rpl_hierarchy_is_even(h, k, x) ? UINT32_MAX : (uint32_t)(r < nc ? r++ : nc);
+            for (uint32_t t = 0; t < L->ntris; t++)
+                for (int e = 0; e < 3; e++) {
+                    const uint32_t a = L->tris[3 * (size_t)t + e],
+                                   c = L->tris[3 * (size_t)t + (e + 1) % 3];
+                    if (a >= L->nverts || c >= L->nverts)
+                        continue;
+                    const uint32_t ra = rank[a], rc = rank[c];
+                    if (ra == UINT32_MAX || rc == UINT32_MAX || ra == rc || ra >= nc || rc >= nc)
+                        continue;
+                    const uint32_t hi = ra > rc ? ra : rc, lo = ra > rc ? rc : ra;
+                    if (pass)
+                        nbr[fill[hi]++] = lo;
+                    else
+                        start[hi + 1]++;
+                }
+            off = r;
+        }
+    }
+    lists_unique(start, nbr, nc);
+    rpl_free(m, rank);
+    rpl_free(m, fill);
+    *start_out = start;
+    *nbr_out = nbr;
+    return RPL_OK;
 }
 
 int rpl_win_model_bind(rpl_win_model *wm, const rpl_hierarchy *h)
@@ -256,22 +362,17 @@ int rpl_win_model_bind(rpl_win_model *wm, const rpl_hierarchy *h)
             if (a != b && a < nv && b < nv)
                 nbr[fill[a > b ? a : b]++] = a > b ? b : a;
         }
-    uint32_t w = 0;
-    for (uint32_t v = 0; v < nv; v++) {
-        const uint32_t a = start[v], e = start[v + 1];
-        for (uint32_t i = a + 1; i < e; i++) /* insertion sort: short lists */
-            for (uint32_t k = i; k > a && nbr[k - 1] > nbr[k]; k--) {
-                const uint32_t x = nbr[k];
-                nbr[k] = nbr[k - 1];
-                nbr[k - 1] = x;
-            }
-        start[v] = w;
-        for (uint32_t i = a; i < e; i++)
-            if (i == a || nbr[i] != nbr[i - 1])
-                nbr[w++] = nbr[i];
-    }
-    start[nv] = w;
+    lists_unique(start, nbr, nv);
     rpl_free(m, fill);
+    uint32_t *dstart = NULL, *dnbr = NULL;
+    if (wm->nbctx && bind_detail(wm, h, &dstart, &dnbr) < 0) {
+        rpl_free(m, start);
+        rpl_free(m, nbr);
+        rpl_free(m, c0);
+        rpl_free(m, vn);
+        rpl_free(m, vnbr);
+        return RPL_ERR_NOMEM;
+    }
     rpl_free(m, wm->nstart);
     rpl_free(m, wm->nbr);
     rpl_free(m, wm->c0);
@@ -282,6 +383,12 @@ int rpl_win_model_bind(rpl_win_model *wm, const rpl_hierarchy *h)
     wm->c0 = c0;
     wm->vn = vn;
     wm->vnbr = vnbr;
+    if (wm->nbctx) {
+        rpl_free(m, wm->dstart);
+        rpl_free(m, wm->dnbr);
+        wm->dstart = dstart;
+        wm->dnbr = dnbr;
+    }
     wm->nb0 = nv;
     dump_hier(wm, h);
     return RPL_OK;
@@ -455,7 +562,7 @@ static int decode_coef(rpl_win_model *wm, const rpl_coef_model *m, rpl_rc_dec *r
     const size_t row = 3 * m->ncoef;
     const rpl_win_basis *basis = &wm->basis[wm->kind[b]];
     unsigned top = 0;
-    while (top < ng && rpl_rc_dec_bit(rd, rpl_win_top_ctx(wm, m, b, j, top)))
+    while (top < ng && rpl_rc_dec_mbit(rd, rpl_win_top_ctx(wm, m, b, j, top)))
         top++;
     const unsigned ptop = rpl_win_parent_top(wm, m, j);
     wm->top[j] = (uint8_t)top;
@@ -477,7 +584,7 @@ static int decode_coef(rpl_win_model *wm, const rpl_coef_model *m, rpl_rc_dec *r
             int32_t *c0 = wm->c0 + i * RPL_WIN_MAX;
             for (uint32_t k = 0; k < L; k++) {
                 const int32_t r =
-                    k < nk ? rpl_rc_dec_wide(rd, rpl_win_wctx(wm, c, k, prev, mode)) : 0;
+                    k < nk ? rpl_rc_dec_mwide(rd, rpl_win_wctx(wm, c, k, prev, mode)) : 0;
                 const int64_t v = (int64_t)r + rpl_win_tpred(wm, j, c, k);
                 if (v > RPL_QUANT_MAX || v < -RPL_QUANT_MAX) {
                     *bad_entry = i;
@@ -494,7 +601,9 @@ static int decode_coef(rpl_win_model *wm, const rpl_coef_model *m, rpl_rc_dec *r
             continue;
         }
         for (uint32_t k = 0; k < nk; k++) {
-            const int32_t v = rpl_rc_dec_sint(rd, rpl_win_ctx(wm, b, c, k, prev, ptop, mode));
+            rpl_rc_msint_ctx *set = rpl_win_ctx(wm, b, c, k, prev, ptop, mode);
+            const int32_t v =
+                rpl_rc_dec_msint(rd, set, rpl_win_sign_ctx(wm, set, b, c, k, j, prev, mode));
             if (v > RPL_QUANT_MAX || v < -RPL_QUANT_MAX) {
                 *bad_entry = i;
                 return RPL_ERR_FORMAT;
@@ -504,6 +613,7 @@ static int decode_coef(rpl_win_model *wm, const rpl_coef_model *m, rpl_rc_dec *r
             dw[6 + c * nk + k] = v;
 #endif
         }
+        rpl_win_cv_store(wm, i, coef, nk);
         rpl_win_residual(&wm->kern, basis, coef, nk, out + i, row);
     }
 #ifdef RPL_WIN_DUMP

@@ -81,6 +81,12 @@
  * "A basis learned from the window: measured before building") pays back only over a few
  * times L coefficients. */
 #define RPL_WIN_LEARN_PER_LEN 4
+/** Codec v9: the sign contexts of each (band, component, frequency group): the earlier
+ * neighbours' sign sum (3 classes) x C_{k-1}'s sign (3) x predicted (2). */
+#define RPL_WIN_SGN_CTX 18
+/** Codec v9: the most a stored transform coefficient keeps (rpl_win_model.cv): the sum of
+ * the neighbours' is read for its sign only, which larger values rarely change. */
+#define RPL_WIN_CV_MAX 127
 /** rpl_win_decode_part()'s *bad_entry when band 0's learned basis is out of range or
  * degenerate (no entry). */
 #define RPL_WIN_BAD_BASIS SIZE_MAX
@@ -122,13 +128,27 @@ typedef struct rpl_win_model {
     rpl_rc_prob *basis_ctx; /**< RPL_WIN_KINDS * nbands: the basis bin's, (band, the mode's
                                  v4 kind) */
     int basis_bin;          /**< 1: each band's basis is coded (v5), 0: the mode's (v4) */
-    rpl_rc_prob *top_ctx;   /**< nbands * RPL_WIN_TOP_CTX */
-    rpl_rc_sint_ctx *ctx;   /**< nbands * RPL_WIN_SETS_PER_BAND */
+    rpl_rc_mix *top_ctx;    /**< nbands * RPL_WIN_TOP_CTX */
+    rpl_rc_msint_ctx *ctx;  /**< nbands * RPL_WIN_SETS_PER_BAND */
+    unsigned fast;          /**< the window contexts' fast rate cap (rcmodel.h rpl_rc_mix):
+                                 RPL_RC_MIX_FAST from codec v9 on, else RPL_RC_RATE_MAX (one
+                                 rate, v4 .. v8's contexts exactly) */
+    /* codec v9: the signs' contexts by the earlier neighbours' signs (rpl_win_sign_ctx()) */
+    int nbctx;              /**< 1 from codec v9 on (rpl_win_nbr_ctx()) */
+    rpl_rc_mix *sgn_ctx;    /**< nbctx: nbands * 3 * RPL_WIN_GROUPS * RPL_WIN_SGN_CTX */
+    int8_t *cv;             /**< nbctx: ncoef * 3 * RPL_WIN_MAX: each detail coefficient's
+                                 transform coefficients of this window once coded, clamped
+                                 to +-127, entry (3 j + c) at (3 j + c) * RPL_WIN_MAX, 0 from
+                                 its nk on up to L */
+    uint32_t *dstart, *dnbr; /**< nbctx: CSR, ncoef + 1 starts (0 in band 0): coefficient j's
+                                 earlier neighbours in its band b >= 1, the odd vertices u < j
+                                 of its level joined to it by a triangle's edge (global
+                                 coefficient indices, ascending, unique) */
     uint8_t *top;           /**< ncoef: each coefficient's top, this window's once coded */
     uint8_t *mode;          /**< nbands: the window's mode of each band */
     uint8_t *kind;          /**< nbands: the window's basis of each band (RPL_WIN_DCT, _DST) */
     /* band 0, the coarsest positions: wide integers, predicted from the neighbours */
-    rpl_rc_wide_ctx *wctx;  /**< RPL_WIN_WSETS */
+    rpl_rc_mwide_ctx *wctx; /**< RPL_WIN_WSETS */
     uint32_t nb0;           /**< band 0's coefficients (the coarsest level's vertices) */
     uint32_t *nstart, *nbr; /**< CSR: vertex j's neighbours u < j on the coarsest level */
     /* codec v6: band 0's virtual neighbours (rpl_win_model_place()) */
@@ -204,6 +224,15 @@ static inline int rpl_win_basis_bin(unsigned version)
 static inline int rpl_win_learn_detail(unsigned version)
 {
     return version >= RPL_WIN_LEARN_DETAIL_VERSION;
+}
+
+/** The first coder version whose window contexts mix two rates and whose detail bands'
+ * signs are coded by their earlier neighbours' signs (docs/bitstream.md "Codec v9"). */
+#define RPL_WIN_NBR_VERSION 9
+/** Whether coder version `version` has codec v9's window contexts. */
+static inline int rpl_win_nbr_ctx(unsigned version)
+{
+    return version >= RPL_WIN_NBR_VERSION;
 }
 
 /** The context set of entry t of band b's learned vector k (its first entry coded as
@@ -295,7 +324,7 @@ void rpl_win_predict(const rpl_win_model *wm, const rpl_coef_model *m, size_t i,
 /** The context a of top bin i for coefficient j of band b (parent's and previous
  * coefficient's tops of this window, its own of the previous window: wm->top[j] before it
  * is coded). */
-static inline rpl_rc_prob *rpl_win_top_ctx(const rpl_win_model *wm, const rpl_coef_model *m,
+static inline rpl_rc_mix *rpl_win_top_ctx(const rpl_win_model *wm, const rpl_coef_model *m,
                                            uint32_t b, size_t j, unsigned i)
 {
     const uint32_t pj = m->parent[j];
@@ -306,7 +335,7 @@ static inline rpl_rc_prob *rpl_win_top_ctx(const rpl_win_model *wm, const rpl_co
 
 /** The context set of frequency k of component c of a coefficient of band b, whose parent's
  * top is ptop, given its previous frequency's value prev (ignored at k = 0). */
-static inline rpl_rc_sint_ctx *rpl_win_ctx(const rpl_win_model *wm, uint32_t b, unsigned c,
+static inline rpl_rc_msint_ctx *rpl_win_ctx(const rpl_win_model *wm, uint32_t b, unsigned c,
                                            uint32_t k, int32_t prev, unsigned ptop,
                                            unsigned mode)
 {
@@ -316,6 +345,45 @@ static inline rpl_rc_sint_ctx *rpl_win_ctx(const rpl_win_model *wm, uint32_t b, 
     const size_t s = ((((size_t)b * 3 + c) * RPL_WIN_GROUPS + g) * RPL_WIN_CLS + cls) * 2 +
                      (mode != RPL_COEF_INTRA);
     return &wm->ctx[s];
+}
+
+/** The sign's context of frequency k of component c of coefficient j of band b >= 1, whose
+ * context set is set and whose previous frequency's value is prev (ignored at k = 0): before
+ * codec v9 the set's own; from v9 on by the sign of the sum of the earlier neighbours'
+ * (wm->dstart, dnbr) stored values at (c, k) of this window (+, -, 0: none or a zero sum),
+ * the sign of prev (0 at k = 0) and whether the mode predicts (rpl_win_ctx()'s group and
+ * mode, not its class). Reads only neighbours u < j, which the band's coding (and the
+ * encoder's estimate, rpl_win_cv_store()) reached before j. */
+static inline rpl_rc_mix *rpl_win_sign_ctx(const rpl_win_model *wm, const rpl_rc_msint_ctx *set,
+                                           uint32_t b, unsigned c, uint32_t k, size_t j,
+                                           int32_t prev, unsigned mode)
+{
+    if (!wm->nbctx) /* set is one of wm->ctx (the encoder's estimate holds it const) */
+        return (rpl_rc_mix *)&set->sign;
+    int64_t sum = 0;
+    const int8_t *cv = wm->cv + (size_t)c * RPL_WIN_MAX + k;
+    for (uint32_t q = wm->dstart[j], e = wm->dstart[j + 1]; q < e; q++)
+        sum += cv[(size_t)wm->dnbr[q] * 3 * RPL_WIN_MAX];
+    const unsigned sn = sum > 0 ? 1 : sum < 0 ? 2 : 0;
+    const unsigned sq = k == 0 ? 0 : prev > 0 ? 1 : prev < 0 ? 2 : 0;
+    const size_t x = (((size_t)b * 3 + c) * RPL_WIN_GROUPS + rpl_win_group(k)) * RPL_WIN_SGN_CTX +
+                     (sn * 3 + sq) * 2 + (mode != RPL_COEF_INTRA);
+    return &wm->sgn_ctx[x];
+}
+
+/** Codec v9: stores entry i's (3 j + c) transform coefficients v[0 .. nk) of this window,
+ * clamped to +-RPL_WIN_CV_MAX, and 0 for its frequencies nk .. L - 1 (what
+ * rpl_win_sign_ctx() reads of it). Nothing before v9. */
+static inline void rpl_win_cv_store(const rpl_win_model *wm, size_t i, const int32_t *v, uint32_t nk)
+{
+    if (!wm->nbctx)
+        return;
+    int8_t *d = wm->cv + i * RPL_WIN_MAX;
+    for (uint32_t k = 0; k < nk; k++)
+        d[k] = (int8_t)(v[k] > RPL_WIN_CV_MAX ? RPL_WIN_CV_MAX
+                        : v[k] < -RPL_WIN_CV_MAX ? -RPL_WIN_CV_MAX : v[k]);
+    for (uint32_t k = nk; k < wm->len; k++)
+        d[k] = 0;
 }
 
 /** The parent's top of coefficient j (0 without a parent). */
@@ -363,7 +431,7 @@ static inline int32_t rpl_win_tpred(const rpl_win_model *wm, size_t j, unsigned 
 
 /** Band 0's wide context set of frequency k of component c, given the previous frequency's
  * residual prev (ignored at k = 0). */
-static inline rpl_rc_wide_ctx *rpl_win_wctx(const rpl_win_model *wm, unsigned c, uint32_t k,
+static inline rpl_rc_mwide_ctx *rpl_win_wctx(const rpl_win_model *wm, unsigned c, uint32_t k,
                                             int32_t prev, unsigned mode)
 {
     const uint32_t a = prev < 0 ? (uint32_t)-(int64_t)prev : (uint32_t)prev;

@@ -351,24 +351,35 @@ static uint64_t coef_scratch(uint64_t V)
     return 2 * A(4 * V);
 }
 
-/* rpl_win_model_bind()'s lists for a coarsest level of Vc vertices and at most T0 triangles
- * (any level's triangles are at most level 0's): the neighbour lists and band 0's transform
- * coefficients of a window; from codec v6 on the virtual neighbours' counts and lists
- * (rpl_win_model_place() fills them in place). */
-static uint64_t win_lists(const rpl_mem_stream *s, uint64_t Vc, uint64_t T0)
+/* rpl_win_model_bind()'s lists for hierarchy h (its coarsest level's Vc vertices, at most
+ * T0 triangles per level: any level's triangles are at most level 0's): the neighbour lists
+ * and band 0's transform coefficients of a window; from codec v6 on the virtual
+ * neighbours' counts and lists (rpl_win_model_place() fills them in place); from codec v9
+ * on the detail bands' lists (bind_detail(): a start per coefficient, at most 3 entries per
+ * triangle of the levels 0 .. n - 1). */
+static uint64_t win_lists(const rpl_mem_stream *s, const rpl_mem_levels *h, uint64_t T0)
 {
+    const uint64_t Vc = h->nverts[h->nlevels - 1];
     const uint64_t virt = rpl_win_pieces(s->version)
                               ? A(Vc + 1) + A(4 * ((uint64_t)RPL_WIN_PIECE_K * Vc + 1))
                               : 0;
+    uint64_t detail = 0;
+    if (rpl_win_nbr_ctx(s->version)) {
+        uint64_t t = 0;
+        for (uint32_t k = 1; k < h->nlevels; k++)
+            t += 3 * (h->ntris[k - 1] < T0 ? h->ntris[k - 1] : T0);
+        detail = A(4 * (s->vertices + 1)) + A(4 * (t + 1));
+    }
     return A(4 * (Vc + 1)) + A(4 * (6 * T0 + 1)) + A(4 * (3 * (uint64_t)RPL_WIN_MAX * Vc + 1)) +
-           virt;
+           virt + detail;
 }
 
 /* The window state of a stream with windows (codec_state.c, winmodel.c): the window's
  * frames (two window stores of 12 bytes per vertex and frame of the window, two frames'
  * rows, the next block's I-frame's positions; when the decoder reads ahead, the copies of
  * the window chunk read ahead and of the I-frame held across a block start), the contexts
- * (the basis bins' and the learned-basis bins' too: older streams allocate them unused),
+ * (the basis bins' and the learned-basis bins' too: older streams allocate them unused;
+ * from codec v9 on the signs' and each detail coefficient's 3 RPL_WIN_MAX stored values),
  * the tops, each band's mode and
  * basis, the basis tables (the two fixed ones and band 0's learned one), and the coarsest
  * level's lists; at a rebind, the new lists and their
@@ -380,18 +391,28 @@ static uint64_t win_state(const rpl_mem_stream *s, const rpl_mem_levels *h)
     const uint64_t V = s->vertices, L = h->nlevels;
     const uint64_t ahead = A(12 * V * s->window) + 3 * A(12 * V) +
                            (s->lookahead ? 2 * A(s->chunk_buffer) : 0);
+    const uint64_t v9 = rpl_win_nbr_ctx(s->version)
+                            ? A(L * 3 * RPL_WIN_GROUPS * RPL_WIN_SGN_CTX * sizeof(rpl_rc_mix)) +
+                                  A(V * 3 * RPL_WIN_MAX)
+                            : 0;
     return ahead + A(12 * V * s->window) + A(3 * L * sizeof(rpl_rc_prob)) +
            A(RPL_WIN_KINDS * L * sizeof(rpl_rc_prob)) + A(L * sizeof(rpl_rc_prob)) +
-           A(L * RPL_WIN_TOP_CTX * sizeof(rpl_rc_prob)) +
-           A(L * RPL_WIN_SETS_PER_BAND * sizeof(rpl_rc_sint_ctx)) + A(V) + 2 * A(L) +
-           A(RPL_WIN_TABLES * sizeof(rpl_win_basis)) + A(RPL_WIN_WSETS * sizeof(rpl_rc_wide_ctx)) +
-           win_lists(s, h->nverts[h->nlevels - 1], h->ntris[0]);
+           A(L * RPL_WIN_TOP_CTX * sizeof(rpl_rc_mix)) +
+           A(L * RPL_WIN_SETS_PER_BAND * sizeof(rpl_rc_msint_ctx)) + A(V) + 2 * A(L) +
+           A(RPL_WIN_TABLES * sizeof(rpl_win_basis)) +
+           A(RPL_WIN_WSETS * sizeof(rpl_rc_mwide_ctx)) + v9 + win_lists(s, h, h->ntris[0]);
 }
 
+/* A rebind's scratch: band 0's fill array; from v9 on the detail lists' rank (level 0's
+ * vertices) and fill (a coefficient each) arrays, which bind_detail() frees before the
+ * lists' swap. */
 static uint64_t win_bind(const rpl_mem_stream *s, const rpl_mem_levels *p)
 {
     const uint64_t Vc = p->nverts[p->nlevels - 1];
-    return s->window ? win_lists(s, Vc, p->ntris[0]) + A(4 * (Vc + 1)) : 0;
+    const uint64_t v9 = rpl_win_nbr_ctx(s->version)
+                            ? A(4 * ((uint64_t)p->nverts[0] + 1)) + A(4 * (s->vertices + 1))
+                            : 0;
+    return s->window ? win_lists(s, p, p->ntris[0]) + A(4 * (Vc + 1)) + v9 : 0;
 }
 
 /* rpl_pyramid_work_init() (wavelet_only: no sigma, no frames). */

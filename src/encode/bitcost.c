@@ -33,3 +33,22 @@ double rpl_bitcost_wide(const rpl_bitcost *t, const rpl_rc_wide_ctx *s, int64_t 
         b += rpl_bitcost_bin(t, &s->msb[x], (unsigned)(m >> (x - 1)) & 1u) + (double)(x - 1);
     return b;
 }
+
+double rpl_bitcost_mwide(const rpl_bitcost *t, const rpl_rc_mwide_ctx *s, int64_t v)
+{
+    double b = rpl_bitcost_mbin(t, &s->zero, v != 0);
+    if (v == 0)
+        return b;
+    b += rpl_bitcost_mbin(t, &s->sign, v < 0);
+    const uint64_t m = (uint64_t)(v < 0 ? -v : v);
+    unsigned x = 0;
+    while ((m >> x) > 1u && x < RPL_RC_WIDE_EXP - 1)
+        x++;
+    for (unsigned i = 0; i < x; i++)
+        b += rpl_bitcost_mbin(t, &s->exp[i], 1);
+    if (x < RPL_RC_WIDE_EXP - 1)
+        b += rpl_bitcost_mbin(t, &s->exp[x], 0);
+    if (x >= 1)
+        b += rpl_bitcost_mbin(t, &s->msb[x], (unsigned)(m >> (x - 1)) & 1u) + (double)(x - 1);
+    return b;
+}

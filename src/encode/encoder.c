@@ -58,6 +58,7 @@ void rpl_encoder_params_init(rpl_encoder_params *p, uint32_t layout)
     p->window_basis = RPL_ENCODER_DEFAULT_WINDOW_BASIS;
     p->window_basis_detail = RPL_ENCODER_DEFAULT_WINDOW_BASIS_DETAIL;
     p->shape_alpha4 = RPL_ENCODER_DEFAULT_SHAPE_ALPHA4;
+    p->window_ctx = RPL_ENCODER_DEFAULT_WINDOW_CTX;
     p->hierarchy = RPL_HIERARCHY_AUTO;
     p->teleport = 1;
     p->block_start = RPL_BLOCK_START_SEAMLESS;
@@ -623,7 +624,9 @@ static int encode_feed(const rpl_anim *a, const rpl_encoder_params *params, cons
     /* v4 only with windows: without, the stream is v3's, byte for byte */
     /* v7 only where the detail bands may learn a basis: without, the stream is v6's */
     /* v8 only where the steps are shaped: without, the stream is v7's or v6's */
-    const unsigned version = shape.alpha4                ? RPL_CODER_SHAPE_VERSION
+    /* v9 (v8's coder block, shaped or not) only with windows and window_ctx */
+    const unsigned version = window && params->window_ctx ? RPL_CODER_VERSION
+                             : shape.alpha4                ? RPL_CODER_SHAPE_VERSION
                              : !window                     ? RPL_CODER_VERSION_V3
                              : params->window_basis_detail ? RPL_CODER_VERSION_V7
                                                            : rpl_encode_window_version();

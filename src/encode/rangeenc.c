@@ -103,6 +103,18 @@ static uint32_t enc_zero_sign(rpl_rc_enc *e, rpl_rc_prob *zero, rpl_rc_prob *sig
     return (uint32_t)(v < 0 ? -v : v);
 }
 
+/* The signed integers' escape after 14 unary ones (m1 = |v| - 1 >= 14): Exp-Golomb order 0
+ * of u = m1 - 13 = |v| - 14 in [1, 2^31 - 15]: k ones, a 0, k bits. */
+static void enc_escape(rpl_rc_enc *e, uint32_t m1)
+{
+    uint32_t u = m1 - (RPL_RC_SINT_UNARY - 1);
+    unsigned k = 0;
+    while ((u >> k) > 1u)
+        k++;
+    rpl_rc_enc_bypass(e, ((1u << k) - 1u) << 1, k + 1); /* k <= 30: fits 31 bits */
+    rpl_rc_enc_bypass(e, u & ((1u << k) - 1u), k);
+}
+
 void rpl_rc_enc_sint(rpl_rc_enc *e, rpl_rc_sint_ctx *s, int32_t v)
 {
     const uint32_t a = enc_zero_sign(e, &s->zero, &s->sign, v);
@@ -116,13 +128,38 @@ void rpl_rc_enc_sint(rpl_rc_enc *e, rpl_rc_sint_ctx *s, int32_t v)
         rpl_rc_enc_bit(e, &s->mag[m1], 0);
         return;
     }
-    /* Exp-Golomb order 0 of u = m1 - 13 = |v| - 14 in [1, 2^31 - 15]: k ones, a 0, k bits. */
-    uint32_t u = m1 - (RPL_RC_SINT_UNARY - 1);
-    unsigned k = 0;
-    while ((u >> k) > 1u)
-        k++;
-    rpl_rc_enc_bypass(e, ((1u << k) - 1u) << 1, k + 1); /* k <= 30: fits 31 bits */
-    rpl_rc_enc_bypass(e, u & ((1u << k) - 1u), k);
+    enc_escape(e, m1);
+}
+
+/* The two-rate sets' head: v != 0, then its sign with the caller's context. */
+static uint32_t enc_mzero_sign(rpl_rc_enc *e, rpl_rc_mix *zero, rpl_rc_mix *sign, int32_t v)
+{
+    if (v == INT32_MIN) {
+        if (!e->err)
+            e->err = RPL_ERR_RANGE;
+        return 0;
+    }
+    rpl_rc_enc_mbit(e, zero, v != 0);
+    if (v == 0)
+        return 0;
+    rpl_rc_enc_mbit(e, sign, v < 0);
+    return (uint32_t)(v < 0 ? -v : v);
+}
+
+void rpl_rc_enc_msint(rpl_rc_enc *e, rpl_rc_msint_ctx *s, rpl_rc_mix *sign, int32_t v)
+{
+    const uint32_t a = enc_mzero_sign(e, &s->zero, sign, v);
+    if (!a)
+        return;
+    uint32_t m1 = a - 1u;
+    uint32_t n = m1 < RPL_RC_SINT_UNARY ? m1 : RPL_RC_SINT_UNARY;
+    for (uint32_t i = 0; i < n; i++)
+        rpl_rc_enc_mbit(e, &s->mag[i], 1);
+    if (m1 < RPL_RC_SINT_UNARY) {
+        rpl_rc_enc_mbit(e, &s->mag[m1], 0);
+        return;
+    }
+    enc_escape(e, m1);
 }
 
 int rpl_rc_enc_finish(rpl_rc_enc *e, const uint8_t **buf, size_t *size)
@@ -169,6 +206,25 @@ void rpl_rc_enc_wide(rpl_rc_enc *e, rpl_rc_wide_ctx *s, int32_t v)
         rpl_rc_enc_bit(e, &s->exp[x], 0);
     if (x >= 1) {
         rpl_rc_enc_bit(e, &s->msb[x], (m >> (x - 1)) & 1u);
+        if (x >= 2)
+            rpl_rc_enc_bypass(e, m & ((1u << (x - 1)) - 1u), x - 1);
+    }
+}
+
+void rpl_rc_enc_mwide(rpl_rc_enc *e, rpl_rc_mwide_ctx *s, int32_t v)
+{
+    const uint32_t m = enc_mzero_sign(e, &s->zero, &s->sign, v);
+    if (!m)
+        return;
+    unsigned x = 0; /* floor(log2 m) <= 30 */
+    while ((m >> x) > 1u)
+        x++;
+    for (unsigned i = 0; i < x; i++)
+        rpl_rc_enc_mbit(e, &s->exp[i], 1);
+    if (x < RPL_RC_WIDE_EXP - 1)
+        rpl_rc_enc_mbit(e, &s->exp[x], 0);
+    if (x >= 1) {
+        rpl_rc_enc_mbit(e, &s->msb[x], (m >> (x - 1)) & 1u);
         if (x >= 2)
             rpl_rc_enc_bypass(e, m & ((1u << (x - 1)) - 1u), x - 1);
     }

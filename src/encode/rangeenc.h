@@ -63,22 +63,37 @@ int rpl_rc_enc_finish(rpl_rc_enc *e, const uint8_t **buf, size_t *size);
 /** Not part of the API: moves the top byte of low out (carry handling above). */
 void rpl_rc_enc_shift_low(rpl_rc_enc *e);
 
-/** Codes bin (0 or 1; any nonzero is 1) with context c, then adapts c. */
-static inline void rpl_rc_enc_bit(rpl_rc_enc *e, rpl_rc_prob *c, unsigned bin)
+/** Encodes one bin whose probability of 0 is p0 (in (0, 2^15), rcmodel.h): the interval
+ * step every context kind shares. */
+static inline void rpl_rc_enc_bin(rpl_rc_enc *e, unsigned p0, unsigned bin)
 {
-    uint32_t bound = (e->range >> RPL_RC_PROB_BITS) * c->p0;
+    uint32_t bound = (e->range >> RPL_RC_PROB_BITS) * p0;
     if (bin) {
         e->low += bound;
         e->range -= bound;
     } else {
         e->range = bound;
     }
-    rpl_rc_prob_update(c, bin);
     /* range >= 2^9 here (rcmodel.h), so at most two iterations. */
     while (e->range < (1u << 24)) {
         e->range <<= 8;
         rpl_rc_enc_shift_low(e);
     }
+}
+
+/** Codes bin (0 or 1; any nonzero is 1) with context c, then adapts c. */
+static inline void rpl_rc_enc_bit(rpl_rc_enc *e, rpl_rc_prob *c, unsigned bin)
+{
+    rpl_rc_enc_bin(e, c->p0, bin);
+    rpl_rc_prob_update(c, bin);
+}
+
+/** Encodes one bin with the two-rate context c (the window contexts, rcmodel.h) and adapts
+ * it. */
+static inline void rpl_rc_enc_mbit(rpl_rc_enc *e, rpl_rc_mix *c, unsigned bin)
+{
+    rpl_rc_enc_bin(e, rpl_rc_mix_p0(c), bin);
+    rpl_rc_mix_update(c, bin);
 }
 
 /** The information coded so far, in bits: every byte shifted out of low (written or held)
@@ -104,5 +119,11 @@ void rpl_rc_enc_sint(rpl_rc_enc *e, rpl_rc_sint_ctx *s, int32_t v);
 /** Encodes a wide signed integer (rcmodel.h) with context set s (adapted); v == INT32_MIN
  * sets the error RPL_ERR_RANGE. */
 void rpl_rc_enc_wide(rpl_rc_enc *e, rpl_rc_wide_ctx *s, int32_t v);
+
+/** rpl_rc_enc_sint() with the two-rate set s and the sign's context sign (winmodel.h). */
+void rpl_rc_enc_msint(rpl_rc_enc *e, rpl_rc_msint_ctx *s, rpl_rc_mix *sign, int32_t v);
+
+/** rpl_rc_enc_wide() with the two-rate set s. */
+void rpl_rc_enc_mwide(rpl_rc_enc *e, rpl_rc_mwide_ctx *s, int32_t v);
 
 #endif

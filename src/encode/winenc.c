@@ -53,7 +53,7 @@ static const uint8_t group_of[RPL_WIN_MAX] = {0, 1, 2, 2, 3, 3, 3, 3, 4, 4, 4, 4
 /* rpl_win_ctx() from the entry's first set base = rpl_win_ctx(wm, b, c, 0, 0, 0, mode) - 3 * 2
  * (the sets of group g and class cls follow it at (g RPL_WIN_CLS + cls) 2): the same set,
  * without the group's loop and the index's products per frequency. */
-static inline const rpl_rc_sint_ctx *set_of(const rpl_rc_sint_ctx *base, uint32_t k, unsigned g,
+static inline const rpl_rc_msint_ctx *set_of(const rpl_rc_msint_ctx *base, uint32_t k, unsigned g,
                                             int32_t prev, unsigned ptop)
 {
     unsigned cls = k == 0 ? 3 : prev == 0 ? 0 : (prev == 1 || prev == -1) ? 1 : 2;
@@ -90,27 +90,30 @@ static void choose(const rpl_win_encoder *we, uint32_t b, size_t j, size_t jj,
     we->forward3(&we->ft[kind], &d, &D);
     for (unsigned c = 0; c < 3; c++) {
         int32_t prev = 0;
-        const rpl_rc_sint_ctx *base = b ? rpl_win_ctx(wm, b, c, 0, 0, 0, mode) - 3 * 2 : NULL;
+        const rpl_rc_msint_ctx *base = b ? rpl_win_ctx(wm, b, c, 0, 0, 0, mode) - 3 * 2 : NULL;
         for (uint32_t k = 0; k < L; k++) {
             const unsigned g = group_of[k];
             tp[c][k] = b == 0 ? rpl_win_tpred(wm, j, c, k) : 0;
             const double x = D.v[c][k] - (double)tp[c][k]; /* what the residual codes */
-            const rpl_rc_sint_ctx *s = b ? set_of(base, k, g, prev, ptop) : NULL;
-            const rpl_rc_wide_ctx *ws = b ? NULL : rpl_win_wctx(wm, c, k, prev, mode);
+            const rpl_rc_msint_ctx *s = b ? set_of(base, k, g, prev, ptop) : NULL;
+            const rpl_rc_mwide_ctx *ws = b ? NULL : rpl_win_wctx(wm, c, k, prev, mode);
             /* round(|x|) clamped: floor of y >= 0 is its truncation (a libm call saved;
              * the same value, and NaN clamps too) */
             const double y = fabs(x) + 0.5;
             const double a = y < (double)RPL_QUANT_MAX ? (double)(int64_t)y : (double)RPL_QUANT_MAX;
             int32_t r = (int32_t)(x < 0 ? -a : a);
             double e = x - r;
-            double best = e * e + lambda * (b ? rpl_bitcost_sint(&we->bc, s, r)
-                                              : rpl_bitcost_wide(&we->bc, ws, r));
+            /* the sign's context (v9: by the earlier neighbours' values this band's coding
+             * or estimate has reached, and prev's sign), read only where a sign is coded */
+            const rpl_rc_mix *sg = b && r ? rpl_win_sign_ctx(wm, s, b, c, k, j, prev, mode) : NULL;
+            double best = e * e + lambda * (b ? rpl_bitcost_msint(&we->bc, s, sg, r)
+                                              : rpl_bitcost_mwide(&we->bc, ws, r));
             if (r != 0 && lambda > 0) {
                 const int32_t r1 = r > 0 ? r - 1 : r + 1;
                 const double e1 = x - r1;
                 if (fabs(e1) <= maxd) {
-                    const double j1 = e1 * e1 + lambda * (b ? rpl_bitcost_sint(&we->bc, s, r1)
-                                                            : rpl_bitcost_wide(&we->bc, ws, r1));
+                    const double j1 = e1 * e1 + lambda * (b ? rpl_bitcost_msint(&we->bc, s, sg, r1)
+                                                            : rpl_bitcost_mwide(&we->bc, ws, r1));
                     if (j1 < best) {
                         best = j1;
                         r = r1;
@@ -156,9 +159,9 @@ static void choose(const rpl_win_encoder *we, uint32_t b, size_t j, size_t jj,
         /* the top bins: (top > i) for i < t, then a 0 unless t == ng */
         double bits = 0;
         for (unsigned i = 0; i < (unsigned)t; i++)
-            bits += rpl_bitcost_bin(&we->bc, rpl_win_top_ctx(wm, m, b, j, i), 1);
+            bits += rpl_bitcost_mbin(&we->bc, rpl_win_top_ctx(wm, m, b, j, i), 1);
         if ((unsigned)t < ng)
-            bits += rpl_bitcost_bin(&we->bc, rpl_win_top_ctx(wm, m, b, j, (unsigned)t), 0);
+            bits += rpl_bitcost_mbin(&we->bc, rpl_win_top_ctx(wm, m, b, j, (unsigned)t), 0);
         const double cost = head + tail + lambda * bits;
         if (cost < best) {
             best = cost;
@@ -174,6 +177,11 @@ static void choose(const rpl_win_encoder *we, uint32_t b, size_t j, size_t jj,
             if (b == 0)
                 wm->c0[(3 * j + c) * RPL_WIN_MAX + k] = ch->c[c][k];
         }
+    /* v9: the values the later coefficients' sign contexts read (in an estimate those of
+     * this pass where it reached them; exact in the band's coding) */
+    if (b)
+        for (unsigned c = 0; c < 3; c++)
+            rpl_win_cv_store(wm, 3 * j + c, ch->c[c], nk);
     ch->top = top;
     ch->cost = best;
 }
@@ -668,7 +676,7 @@ double rpl_win_encode_band(rpl_win_encoder *we, uint32_t b, const double *const 
         const unsigned ptop = rpl_win_parent_top(wm, m, j);
         for (unsigned i = 0; i < ng; i++) {
             const unsigned bin = ch.top > i;
-            rpl_rc_enc_bit(we->rc, rpl_win_top_ctx(wm, m, b, j, i), bin);
+            rpl_rc_enc_mbit(we->rc, rpl_win_top_ctx(wm, m, b, j, i), bin);
             if (!bin)
                 break;
         }
@@ -683,10 +691,13 @@ double rpl_win_encode_band(rpl_win_encoder *we, uint32_t b, const double *const 
                     we->nz++;
                     we->nz_top += group_of[k] + 1u == ng;
                 }
-                if (b)
-                    rpl_rc_enc_sint(we->rc, rpl_win_ctx(wm, b, c, k, prev, ptop, mode), r);
-                else
-                    rpl_rc_enc_wide(we->rc, rpl_win_wctx(wm, c, k, prev, mode), r);
+                if (b) {
+                    rpl_rc_msint_ctx *set = rpl_win_ctx(wm, b, c, k, prev, ptop, mode);
+                    rpl_rc_enc_msint(we->rc, set,
+                                     rpl_win_sign_ctx(wm, set, b, c, k, j, prev, mode), r);
+                } else {
+                    rpl_rc_enc_mwide(we->rc, rpl_win_wctx(wm, c, k, prev, mode), r);
+                }
                 prev = r;
             }
             /* frame t's value of entry jj into out[t] + 3 jj + c: the inverse's stride is
