@@ -48,6 +48,9 @@ static uint32_t g_window_basis = 0; /* window_basis (band 0's learned basis) */
  * v7: its tests set it themselves) */
 static const uint32_t g_window_basis_detail = 0;
 static uint32_t g_shape = 0;        /* shape_alpha4 (codec v8's per-vertex steps) */
+/* window_ctx of the next encode(): 0, the goldens' older contexts (the default, 1, writes
+ * v9: its tests set it) */
+static uint32_t g_window_ctx = 0;
 /* iframe_ratio of the next encode() (the golden encodes pin theirs) */
 static double g_iframe_ratio = RPL_ENCODER_DEFAULT_IFRAME_RATIO;
 
@@ -74,6 +77,7 @@ static void encode(encoded *e, int which, double rel)
     p.window_basis = g_window_basis;
     p.window_basis_detail = g_window_basis_detail;
     p.shape_alpha4 = g_shape;
+    p.window_ctx = g_window_ctx;
     p.iframe_ratio = g_iframe_ratio;
     size_t n = 3 * (size_t)e->a.mesh.nverts * e->a.nframes;
     e->recon = malloc(sizeof(float) * n);
@@ -384,6 +388,18 @@ static void test_golden(void **state)
     assert_int_equal(e.data[RPL_HEADER_FIXED_SIZE], RPL_CODER_SHAPE_VERSION);
     check_golden("sphere-v8-shaped-format-1.2.rpl", &e);
     encoded_free(&e);
+    /* codec v9: the window golden with the window contexts of v9 (test_window_ctx), and the
+     * riders (vertices without earlier neighbours in the detail bands too) */
+    g_window_ctx = 1;
+    golden_encode(&e, 1);
+    assert_int_equal(e.data[RPL_HEADER_FIXED_SIZE], RPL_CODER_VERSION);
+    check_golden("sphere-v9-window-format-1.2.rpl", &e);
+    encoded_free(&e);
+    golden_encode_riders(&e);
+    assert_int_equal(e.data[RPL_HEADER_FIXED_SIZE], RPL_CODER_VERSION);
+    check_golden("riders-v9-window-format-1.2.rpl", &e);
+    encoded_free(&e);
+    g_window_ctx = 0;
     decodes_golden_crc("sphere-v4-window-format-1.2.rpl", 4, 2, SPHERE_V4_WINDOW_CRC);
     decodes_golden_crc("sphere-v4-window.rpl", 4, 1, SPHERE_V4_WINDOW_CRC);
 }
@@ -476,7 +492,7 @@ static void test_window_basis(void **state)
     size_t n = 0;
     rpl_encode_stats es;
     assert_int_equal(rpl_encode_anim(&a, &p, &d, &n, &es, NULL), RPL_OK);
-    assert_int_equal(d[RPL_HEADER_FIXED_SIZE], RPL_CODER_VERSION_V7); /* the default: v7 */
+    assert_int_equal(d[RPL_HEADER_FIXED_SIZE], RPL_CODER_VERSION); /* the default: v9 */
     const uint64_t nb = es.intra_bands + es.delta_bands + es.linear_bands + es.long_bands;
     assert_true(es.other_basis_bands > 0 && es.other_basis_bands < nb);
     decodes_to(d, n, nv, nf, recon, split_one);
@@ -1741,6 +1757,7 @@ static void learned_case(rpl_anim *a, float **rec, float **out, uint64_t **hashe
     p->rel_step = 1e-3;
     p->latency = 8;
     p->long_term_lag = 0;
+    p->window_ctx = 0; /* the learned bases' and shaping's own versions (v9: its test) */
     p->reconstruction = *rec;
     p->state_hashes = *hashes;
 }
@@ -1953,6 +1970,216 @@ static void test_shaped_steps(void **state)
     rpl_anim_free(&a);
 }
 
+/* Codec v9's window contexts (docs/bitstream.md "Codec v9") on the learned-basis tests'
+ * morphing sphere: the v9 stream (the default, window_ctx 1) is version 9 with v8's coder
+ * block (its shaping bytes 0), decodes to the encoder's reconstruction and state hashes
+ * frame by frame and in random pieces, stays within the error bound, differs from the v7
+ * stream of window_ctx 0 (the same input, the older contexts) and codes fewer bytes than it;
+ * every 7th prefix ends in an error after the encoder's frames, and changed window bytes
+ * are decoded or refused cleanly (some refused). Shaped (alpha 1/2) it is version 9 too with
+ * the shaping's bytes. The v9 stream relabelled 7 (CRC repaired) is read with the older
+ * contexts: refused, or other frames, never the v9 ones. */
+static void test_window_ctx(void **state)
+{
+    (void)state;
+    rpl_anim a;
+    float *rec, *out;
+    uint64_t *hashes;
+    rpl_encoder_params p;
+    learned_case(&a, &rec, &out, &hashes, &p);
+    const uint32_t nv = a.mesh.nverts, nf = a.nframes;
+    const size_t fs = 3 * (size_t)nv;
+    p.reconstruction = NULL;
+    p.state_hashes = NULL;
+    uint8_t *d7 = NULL;
+    size_t n7 = 0;
+    rpl_encode_stats es7;
+    assert_int_equal(rpl_encode_anim(&a, &p, &d7, &n7, &es7, NULL), RPL_OK);
+    assert_int_equal(d7[RPL_HEADER_FIXED_SIZE], RPL_CODER_VERSION_V7);
+    for (uint32_t shape = 0; shape <= 2; shape += 2) {
+        rpl_encoder_params q = p;
+        rpl_encoder_default_params(&q); /* the default is v9 */
+        q.rel_step = p.rel_step;
+        q.latency = p.latency;
+        q.long_term_lag = p.long_term_lag;
+        q.shape_alpha4 = shape;
+        q.reconstruction = rec;
+        q.state_hashes = hashes;
+        uint8_t *d = NULL;
+        size_t n = 0;
+        rpl_encode_stats es;
+        assert_int_equal(rpl_encode_anim(&a, &q, &d, &n, &es, NULL), RPL_OK);
+        const uint8_t *cb = d + RPL_HEADER_FIXED_SIZE;
+        assert_int_equal(cb[0], RPL_CODER_VERSION);
+        assert_int_equal(d[RPL_HEADER_FIXED_SIZE - 2] | d[RPL_HEADER_FIXED_SIZE - 1] << 8,
+                         RPL_CODER_BLOCK_SIZE_V8);
+        assert_int_equal(cb[73], shape);
+        print_message("# window contexts, shape %u: v9 %zu bytes, v7 (unshaped) %zu\n", shape,
+                      n, n7);
+        if (!shape) {
+            assert_true(n < n7);
+            assert_int_equal(cb[74] | cb[75] | cb[76], 0);
+        }
+        same_frames_and_hashes(d, n, nv, nf, rec, hashes, out);
+        decodes_to(d, n, nv, nf, rec, split_random);
+        double worst = 0;
+        for (size_t i = 0; i < fs * nf; i++)
+            worst = fmax(worst, fabs((double)rec[i] - (double)a.frames[i]));
+        assert_true(worst <= es.max_error_bound);
+        if (!shape) {
+            prefixes_end_cleanly(d, n, nv, nf, rec, out);
+            unsigned refused, tried;
+            window_chunks_mutated(d, n, nv, &refused, &tried);
+            assert_true(tried > 0 && refused > 0);
+            /* relabelled v7: the older contexts read other bins */
+            uint8_t *m = malloc(n);
+            assert_non_null(m);
+            memcpy(m, d, n);
+            m[RPL_HEADER_FIXED_SIZE] = RPL_CODER_VERSION_V7;
+            /* v7's coder block is 73 bytes: the header's size fields stay v8's, which the
+             * decoder refuses, or it reads on; either way not the v9 frames */
+            const uint32_t hs = (uint32_t)(m[10] | m[11] << 8);
+            rpl_store_le32(m + hs - 4, rpl_crc32c(0, m, hs - 4));
+            uint32_t g = 0;
+            const int st = decode_split(m, n, nv, out, nf, &g, split_all, 1);
+            assert_true(st < 0 || g < nf || memcmp(out, rec, sizeof(float) * fs * nf) != 0);
+            free(m);
+        }
+        free(d);
+    }
+    free(d7);
+    free(rec);
+    free(out);
+    free(hashes);
+    rpl_anim_free(&a);
+}
+
+/* rpl_win_sign_ctx() and rpl_win_cv_store() at their bounds, on a model of 3 bands whose
+ * detail lists are set by hand: a coefficient without earlier neighbours is class 0 at
+ * every frequency; stored values clamp to +-127 (so +1000 and -1000 cancel: class 0);
+ * frequencies from nk to L read 0; C_{k-1}'s sign is read from k = 1 on only; every index
+ * lies inside the array; before v9 the set's own sign is returned and nothing is stored. */
+static void test_window_sign_ctx(void **state)
+{
+    (void)state;
+    rpl_win_model wm;
+    const size_t nc = 8; /* band 0: 0..1, band 1: 2..4, band 2: 5..7 */
+    assert_int_equal(rpl_win_model_init(&wm, NULL, 3, nc, RPL_CODER_VERSION), RPL_OK);
+    assert_true(wm.nbctx && wm.fast == RPL_RC_MIX_FAST);
+    rpl_win_model_set_len(&wm, 8);
+    /* lists: 3 <- {2}, 4 <- {2, 3}, 6 <- {5}, 7 <- {5, 6}; 2 and 5 have none */
+    static const uint32_t st[9] = {0, 0, 0, 0, 1, 3, 3, 4, 6};
+    static const uint32_t nb[6] = {2, 2, 3, 5, 5, 6};
+    wm.dstart = malloc(sizeof st);
+    wm.dnbr = malloc(sizeof nb);
+    assert_true(wm.dstart && wm.dnbr);
+    memcpy(wm.dstart, st, sizeof st);
+    memcpy(wm.dnbr, nb, sizeof nb);
+    const size_t nsgn = 3 * 3 * RPL_WIN_GROUPS * RPL_WIN_SGN_CTX;
+    const int32_t big[4] = {1000, -3, 0, 5}, neg[4] = {-1000, 3, 0, -5};
+    for (unsigned c = 0; c < 3; c++) {
+        rpl_win_cv_store(&wm, 3 * 2 + c, big, 4); /* coefficient 2: nk 4 of L 8 */
+        rpl_win_cv_store(&wm, 3 * 3 + c, neg, 2); /* coefficient 3: nk 2 */
+        rpl_win_cv_store(&wm, 3 * 5 + c, big, 0); /* coefficient 5: top 0 */
+        for (size_t j = 4; j < nc; j += 2) /* 4, 6: top 0 (as the band's coding stores) */
+            rpl_win_cv_store(&wm, 3 * j + c, big, 0);
+    }
+    assert_int_equal(wm.cv[(3 * 2 + 1) * RPL_WIN_MAX + 0], RPL_WIN_CV_MAX);
+    assert_int_equal(wm.cv[(3 * 3 + 1) * RPL_WIN_MAX + 0], -RPL_WIN_CV_MAX);
+    assert_int_equal(wm.cv[(3 * 3 + 1) * RPL_WIN_MAX + 3], 0); /* beyond nk */
+    for (unsigned mode = 0; mode < RPL_COEF_NMODES; mode++)
+        for (uint32_t b = 1; b < 3; b++)
+            for (unsigned c = 0; c < 3; c++)
+                for (uint32_t k = 0; k < 8; k++)
+                    for (int32_t prev = -2; prev <= 2; prev++) {
+                        rpl_rc_msint_ctx *set = rpl_win_ctx(&wm, b, c, k, prev, 0, mode);
+                        const size_t j0 = b == 1 ? 2 : 5;
+                        for (size_t j = j0; j < j0 + 3; j++) {
+                            const rpl_rc_mix *x =
+                                rpl_win_sign_ctx(&wm, set, b, c, k, j, prev, mode);
+                            const size_t at = (size_t)(x - wm.sgn_ctx);
+                            assert_true(x >= wm.sgn_ctx && at < nsgn);
+                            const size_t cell = at % RPL_WIN_SGN_CTX;
+                            const unsigned sn = (unsigned)(cell / 2) / 3, sq = (unsigned)(cell / 2) % 3;
+                            assert_int_equal(cell % 2, mode != RPL_COEF_INTRA);
+                            assert_int_equal(sq, k == 0 ? 0 : prev > 0 ? 1 : prev < 0 ? 2 : 0);
+                            assert_int_equal(at / RPL_WIN_SGN_CTX,
+                                             ((size_t)b * 3 + c) * RPL_WIN_GROUPS + rpl_win_group(k));
+                            /* the neighbours' sums: j0 none; band 1: 3 <- 2, 4 <- 2 + 3;
+                             * band 2: every stored value 0 */
+                            int want = 0;
+                            if (b == 1 && j == 3)
+                                want = big[k < 4 ? k : 2] > 0 ? 1 : big[k < 4 ? k : 2] < 0 ? 2 : 0;
+                            if (b == 1 && j == 4) {
+                                const int s = (k < 4 ? (big[k] > 127 ? 127 : big[k]) : 0) +
+                                              (k < 2 ? (neg[k] < -127 ? -127 : neg[k]) : 0);
+                                want = s > 0 ? 1 : s < 0 ? 2 : 0;
+                            }
+                            assert_int_equal(sn, want);
+                        }
+                    }
+    rpl_win_model_free(&wm);
+    /* before v9: the set's own sign, nothing stored (no array) */
+    assert_int_equal(rpl_win_model_init(&wm, NULL, 3, nc, RPL_CODER_VERSION_V8), RPL_OK);
+    assert_true(!wm.nbctx && !wm.cv && !wm.sgn_ctx && wm.fast == RPL_RC_RATE_MAX);
+    rpl_win_cv_store(&wm, 0, big, 4);
+    rpl_rc_msint_ctx *set = rpl_win_ctx(&wm, 1, 0, 1, 0, 0, RPL_COEF_DELTA);
+    assert_ptr_equal(rpl_win_sign_ctx(&wm, set, 1, 0, 1, 3, 1, RPL_COEF_DELTA), &set->sign);
+    rpl_win_model_free(&wm);
+}
+
+/* The detail bands' lists of a real hierarchy (rpl_win_model_bind() in v9, the morphing
+ * sphere decimated): every entry of coefficient j is an earlier coefficient of j's own band,
+ * ascending without repeats, and band 0 has none; on average a coefficient of the finest
+ * band has 1 to 4 (the measurement's 2.0-2.2 on the real sequences). */
+static void test_window_detail_lists(void **state)
+{
+    (void)state;
+    rpl_anim a;
+    assert_int_equal(synth_morph(&a, 24, 32, 4), RPL_OK);
+    const uint32_t nv = a.mesh.nverts;
+    rpl_hierarchy h0;
+    rpl_decimate_params dp;
+    rpl_decimate_default_params(&dp);
+    assert_int_equal(rpl_decimate(&h0, a.mesh.tris, a.mesh.ntris, nv, a.frames, &dp, NULL, NULL),
+                     RPL_OK);
+    assert_true(h0.nlevels >= 2);
+    rpl_win_model wm;
+    assert_int_equal(rpl_win_model_init(&wm, NULL, h0.nlevels, nv, RPL_CODER_VERSION), RPL_OK);
+    assert_int_equal(rpl_win_model_bind(&wm, &h0), RPL_OK);
+    /* the bands' starts, as rpl_pyramid_coef_offset() counts them */
+    size_t start[RPL_WIN_MAX_BANDS + 1];
+    start[0] = 0;
+    start[1] = h0.levels[h0.nlevels - 1].nverts;
+    for (uint32_t b = 1; b < h0.nlevels; b++) {
+        const uint32_t k = h0.nlevels - b;
+        size_t odd = 0;
+        for (uint32_t x = 0; x < h0.levels[k - 1].nverts; x++)
+            odd += !rpl_hierarchy_is_even(&h0, k, x);
+        start[b + 1] = start[b] + odd;
+    }
+    assert_int_equal(start[h0.nlevels], nv);
+    for (uint32_t b = 0; b < h0.nlevels; b++)
+        for (size_t j = start[b]; j < start[b + 1]; j++) {
+            const uint32_t e0 = wm.dstart[j], e1 = wm.dstart[j + 1];
+            assert_true(e0 <= e1);
+            if (b == 0)
+                assert_int_equal(e0, e1);
+            for (uint32_t q = e0; q < e1; q++) {
+                assert_true(wm.dnbr[q] >= start[b] && wm.dnbr[q] < j);
+                assert_true(q == e0 || wm.dnbr[q] > wm.dnbr[q - 1]);
+            }
+        }
+    const uint32_t fb = h0.nlevels - 1;
+    const double mean = (double)(wm.dstart[start[fb + 1]] - wm.dstart[start[fb]]) /
+                        (double)(start[fb + 1] - start[fb]);
+    print_message("# detail lists: %.2f earlier neighbours per finest coefficient\n", mean);
+    assert_true(mean >= 1.0 && mean <= 4.0);
+    rpl_win_model_free(&wm);
+    rpl_hierarchy_free(&h0);
+    rpl_anim_free(&a);
+}
+
 /* The jittered grid of test_window_learned (white in time: few r vectors take much more of
  * a band's energy than the fixed bases' first r): the cue (encode/winklt.h; its rule on
  * both shares: test_kernels' test_win_klt) skips the trials of half its 4 detail window
@@ -1977,6 +2204,7 @@ static void test_window_learned_detail_cue(void **state)
     rpl_encoder_default_params(&p);
     p.rel_step = 1e-3;
     p.window_search = 0; /* fixed windows: the search compares bytes, which the bins change */
+    p.window_ctx = 0; /* v7 and v6, the learned bases' versions */
     p.window_basis_detail = 8;
     p.reconstruction = rec;
     uint8_t *d = NULL, *d0 = NULL;
@@ -2164,6 +2392,9 @@ static void test_window_search(void **state)
         /* the fixed bases: with band 0's learned basis (the default) this grid's search
          * costs bytes (4743 against 4708 without it; not investigated further) */
         p.window_basis = 0;
+        /* and codec v7's contexts: with v9's (the default) the search cuts no window of this
+         * grid (4712 bytes with and without it; not investigated further) */
+        p.window_ctx = 0;
         uint8_t *s0 = NULL, *s1 = NULL, *s2 = NULL, *s3 = NULL;
         size_t n0 = 0, n1 = 0, n2 = 0, n3 = 0;
         p.window_search = 0;
@@ -3227,6 +3458,9 @@ int main(void)
         cmocka_unit_test(test_golden_adaptive),
         cmocka_unit_test(test_prefixes_and_flips),
         cmocka_unit_test(test_shaped_steps),
+        cmocka_unit_test(test_window_ctx),
+        cmocka_unit_test(test_window_sign_ctx),
+        cmocka_unit_test(test_window_detail_lists),
         cmocka_unit_test(test_keyframes_and_seek),
         cmocka_unit_test(test_planned_blocks),
         cmocka_unit_test(test_block_trials),
