@@ -62,7 +62,7 @@ static void test_encoder_layout(void **state)
     rpl_encoder_params_init(&p, RPL_ENCODER_PARAMS_LAYOUT + 1);
     assert_int_equal(p.layout, RPL_ENCODER_PARAMS_LAYOUT + 1);
     assert_int_equal(((const uint8_t *)&p)[sizeof p - 1], 0x5a);
-    expect_refused(&a, &p, "layout revision 6, this library knows 1 to 5");
+    expect_refused(&a, &p, "layout revision 7, this library knows 1 to 6");
     /* a program built against revision 1 (before window_search): filled with every default,
      * the fields it does not know included (the search, on by default; the learned basis of
      * up to 8 vectors, the default too), and encodes */
@@ -72,6 +72,7 @@ static void test_encoder_layout(void **state)
     assert_int_equal(p.window_basis, RPL_ENCODER_DEFAULT_WINDOW_BASIS);
     assert_int_equal(p.window_basis, 8);
     assert_int_equal(p.window_basis_detail, RPL_ENCODER_DEFAULT_WINDOW_BASIS_DETAIL);
+    assert_int_equal(p.window_ctx, RPL_ENCODER_DEFAULT_WINDOW_CTX);
     assert_int_equal(encode_with(&a, &p, &dg), RPL_OK);
     /* revision 2's flag: 0 or 1, and the rest of its word zero */
     rpl_encoder_default_params(&p);
@@ -92,6 +93,14 @@ static void test_encoder_layout(void **state)
     rpl_encoder_default_params(&p);
     p.shape_alpha4 = 9;
     expect_refused(&a, &p, "shape_alpha4 must be a whole number in [0, 8], not 9");
+    /* revision 6's window contexts (codec v9): a flag, the rest of its word zero */
+    rpl_encoder_default_params(&p);
+    assert_int_equal(p.window_ctx, RPL_ENCODER_DEFAULT_WINDOW_CTX);
+    p.window_ctx = 2;
+    expect_refused(&a, &p, "window_ctx must be a whole number in [0, 1], not 2");
+    rpl_encoder_default_params(&p);
+    p.reserved32 = 1;
+    expect_refused(&a, &p, "reserved32 is not zero");
     /* another struct's stamp */
     rpl_encoder_params_init(&p, RPL_DECODER_PARAMS_LAYOUT);
     expect_refused(&a, &p, "not made by");

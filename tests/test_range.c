@@ -263,6 +263,75 @@ static void test_sint(void **state)
     free(s.ops);
 }
 
+/* The window contexts' two-rate estimate (rcmodel.h rpl_rc_mix): with its fast cap at
+ * RPL_RC_RATE_MAX it is rpl_rc_prob exactly (the same p0 after every bin of a drifting
+ * source: v4 .. v8's window contexts through the one path); with RPL_RC_MIX_FAST it is not,
+ * and p0 stays in (0, 2^15) even after 10^5 equal bins; signed and wide integers with the
+ * two-rate sets and a separate sign context round-trip (values and the coder's final state:
+ * the decoder ends cleanly). */
+static void test_mix(void **state)
+{
+    (void)state;
+    rng r = {11};
+    rpl_rc_prob one;
+    rpl_rc_mix same, fast;
+    rpl_rc_prob_init(&one);
+    rpl_rc_mix_init_array(&same, 1, RPL_RC_RATE_MAX);
+    rpl_rc_mix_init_array(&fast, 1, RPL_RC_MIX_FAST);
+    int differ = 0;
+    for (int i = 0; i < 200000; i++) {
+        const double p1 = i < 100000 ? 0.5 + 0.45 * sin(i * 1e-3) : (i < 150000 ? 0.0 : 1.0);
+        const unsigned bin = rng_bit(&r, p1);
+        assert_int_equal(rpl_rc_mix_p0(&same), one.p0);
+        differ |= rpl_rc_mix_p0(&fast) != one.p0;
+        const unsigned pf = rpl_rc_mix_p0(&fast);
+        assert_true(pf > 0 && pf < RPL_RC_PROB_ONE);
+        rpl_rc_prob_update(&one, bin);
+        rpl_rc_mix_update(&same, bin);
+        rpl_rc_mix_update(&fast, bin);
+    }
+    assert_true(differ);
+    /* integers through the two-rate sets */
+    enum { N = 20000 };
+    int32_t *v = malloc(sizeof *v * N);
+    assert_non_null(v);
+    for (int i = 0; i < N; i++)
+        v[i] = i % 97 == 0 ? (int32_t)(rng_next(&r) % 2000000) - 1000000
+                           : rng_laplace(&r, 0.6);
+    rpl_rc_msint_ctx se[2], sd[2];
+    rpl_rc_mwide_ctx we, wd;
+    rpl_rc_mix sge[3], sgd[3];
+    rpl_rc_msint_ctx_init_array(se, 2, RPL_RC_MIX_FAST);
+    rpl_rc_msint_ctx_init_array(sd, 2, RPL_RC_MIX_FAST);
+    rpl_rc_mwide_ctx_init_array(&we, 1, RPL_RC_MIX_FAST);
+    rpl_rc_mwide_ctx_init_array(&wd, 1, RPL_RC_MIX_FAST);
+    rpl_rc_mix_init_array(sge, 3, RPL_RC_MIX_FAST);
+    rpl_rc_mix_init_array(sgd, 3, RPL_RC_MIX_FAST);
+    rpl_rc_enc e;
+    rpl_rc_enc_init(&e);
+    for (int i = 0; i < N; i++) {
+        if (i % 3 == 2)
+            rpl_rc_enc_mwide(&e, &we, v[i]);
+        else
+            rpl_rc_enc_msint(&e, &se[i & 1], &sge[i % 3], v[i]);
+    }
+    const uint8_t *buf;
+    size_t size;
+    assert_int_equal(rpl_rc_enc_finish(&e, &buf, &size), RPL_OK);
+    rpl_rc_dec d;
+    rpl_rc_dec_init(&d, buf, size);
+    for (int i = 0; i < N; i++) {
+        const int32_t got = i % 3 == 2 ? rpl_rc_dec_mwide(&d, &wd)
+                                       : rpl_rc_dec_msint(&d, &sd[i & 1], &sgd[i % 3]);
+        assert_int_equal(got, v[i]);
+    }
+    assert_int_equal(rpl_rc_dec_end(&d), RPL_OK);
+    assert_memory_equal(se, sd, sizeof se);
+    assert_memory_equal(sge, sgd, sizeof sge);
+    rpl_rc_enc_free(&e);
+    free(v);
+}
+
 /* Every symbol alone, and the empty stream: 0 bytes, decodes with no error. */
 static void test_empty_and_single(void **state)
 {
@@ -675,6 +744,7 @@ int main(void)
         cmocka_unit_test(test_bits_runs),
         cmocka_unit_test(test_bypass),
         cmocka_unit_test(test_sint),
+        cmocka_unit_test(test_mix),
         cmocka_unit_test(test_empty_and_single),
         cmocka_unit_test(test_efficiency_bits),
         cmocka_unit_test(test_efficiency_sint),
