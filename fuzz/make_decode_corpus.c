@@ -26,7 +26,8 @@
  *   seamless and own-hierarchy blocks, windows of 4 with bands in either basis, windows
  *   of 8 whose band 0 has a learned basis, and tetrahedra riding a sphere whose first
  *   vertices take codec v6's virtual neighbours; one codec v7 stream, windows of 8 whose
- *   detail bands have learned bases too; one codec v8 stream, its steps shaped per vertex),
+ *   detail bands have learned bases too; one codec v8 stream, its steps shaped per vertex;
+ *   two codec v9 streams, the window contexts of v9: "_v9"),
  *   the
  *   others v3 (latency 0).
  * - mesh_payload/: the MESH payloads of those streams, plain and stored.
@@ -369,47 +370,54 @@ typedef struct stream_case {
     unsigned learn;   /* window_basis: band 0's learned basis, its most vectors (0 off) */
     unsigned learn_detail; /* window_basis_detail: the detail bands' (0 off; else codec v7) */
     unsigned shaped;       /* shape_alpha4: per-vertex steps (0 off; else codec v8) */
+    unsigned ctx;          /* window_ctx: codec v9's window contexts (0: the older ones) */
 } stream_case;
 
 static void stream_seeds(unsigned *kinds, uint64_t *other_basis, uint64_t *learned,
                          uint64_t *learned_detail)
 {
     static const stream_case cases[] = {
-        {"grid2x2_f1", 0, 2, 2, 1, 0, 0, 0, -1, -1, -1, -1, 4, 0, 0, 0, 0, 0},
-        {"grid4x3_f5", 0, 4, 3, 5, 0, 0, 0, -1, -1, -1, -1, 1 | 4, 0, 0, 0, 0, 0},
-        {"grid6x5_f4_k2", 0, 6, 5, 4, 2, 0, 0, -1, -1, -1, -1, 2 | 4, 0, 0, 0, 0, 0},
-        {"sphere4x6_f3", 1, 4, 6, 3, 0, 0, 0, -1, -1, -1, -1, 2 | 4, 0, 0, 0, 0, 0},
-        {"two3_f2", 2, 3, 0, 2, 0, 0, 0, -1, -1, -1, -1, 1 | 2 | 4, 0, 0, 0, 0, 0},
-        {"grid8x6_f6_k3", 0, 8, 6, 6, 3, 0, 0, -1, -1, -1, -1, 4, 0, 0, 0, 0, 0},
-        {"grid7x6_f8_lag3_evenrow", 0, 7, 6, 8, 0, 0, 3, -1, 1, -1, -1, 1 | 2, 0, 0, 0, 0, 0},
-        {"sphere6x8_f4_gss_cluster", 1, 6, 8, 4, 0, 0, 0, 0, 0, 0, 3, 2, 0, 0, 0, 0, 0},
+        {"grid2x2_f1", 0, 2, 2, 1, 0, 0, 0, -1, -1, -1, -1, 4, 0, 0, 0, 0, 0, 0},
+        {"grid4x3_f5", 0, 4, 3, 5, 0, 0, 0, -1, -1, -1, -1, 1 | 4, 0, 0, 0, 0, 0, 0},
+        {"grid6x5_f4_k2", 0, 6, 5, 4, 2, 0, 0, -1, -1, -1, -1, 2 | 4, 0, 0, 0, 0, 0, 0},
+        {"sphere4x6_f3", 1, 4, 6, 3, 0, 0, 0, -1, -1, -1, -1, 2 | 4, 0, 0, 0, 0, 0, 0},
+        {"two3_f2", 2, 3, 0, 2, 0, 0, 0, -1, -1, -1, -1, 1 | 2 | 4, 0, 0, 0, 0, 0, 0},
+        {"grid8x6_f6_k3", 0, 8, 6, 6, 3, 0, 0, -1, -1, -1, -1, 4, 0, 0, 0, 0, 0, 0},
+        {"grid7x6_f8_lag3_evenrow", 0, 7, 6, 8, 0, 0, 3, -1, 1, -1, -1, 1 | 2, 0, 0, 0, 0, 0, 0},
+        {"sphere6x8_f4_gss_cluster", 1, 6, 8, 4, 0, 0, 0, 0, 0, 0, 3, 2, 0, 0, 0, 0, 0, 0},
         /* windows of the lag (3) with long-term prediction in them */
-        {"grid7x6_f12_lag3_window", 0, 7, 6, 12, 0, 0, 3, -1, -1, -1, -1, 4, 0, 0, 0, 0, 0},
+        {"grid7x6_f12_lag3_window", 0, 7, 6, 12, 0, 0, 3, -1, -1, -1, -1, 4, 0, 0, 0, 0, 0, 0},
         /* tests/golden/sphere-v3.rpl's case (golden_v3) */
-        {"sphere12x20_f6", 1, 12, 20, 6, 0, 0, 0, -1, -1, -1, -1, 1 | 2 | 8, 0, 0, 0, 0, 0},
+        {"sphere12x20_f6", 1, 12, 20, 6, 0, 0, 0, -1, -1, -1, -1, 1 | 2 | 8, 0, 0, 0, 0, 0, 0},
         /* the time-varying hierarchy: transitions, own hierarchies, both weight sources */
-        {"morph12x16_f4_seamless", 3, 12, 16, 4, 0, 1, 0, -1, -1, -1, -1, 2 | 4, 0, 0, 0, 0, 0},
-        {"morph12x16_f5_last_k3", 3, 12, 16, 5, 3, 2, 0, -1, -1, -1, -1, 4, 0, 0, 0, 0, 0},
-        {"morph12x16_f3_iframe", 3, 12, 16, 3, 0, 3, 0, -1, -1, -1, -1, 2, 0, 0, 0, 0, 0},
-        {"morph12x14_f3_last_gss_propagate", 3, 12, 14, 3, 0, 2, 0, 0, 3, 1, 5, 2, 0, 0, 0, 0, 0},
-        {"two4_f6_own_k3", 2, 4, 0, 6, 3, 3, 0, -1, 1, -1, -1, 2, 0, 0, 0, 0, 0},
+        {"morph12x16_f4_seamless", 3, 12, 16, 4, 0, 1, 0, -1, -1, -1, -1, 2 | 4, 0, 0, 0, 0, 0, 0},
+        {"morph12x16_f5_last_k3", 3, 12, 16, 5, 3, 2, 0, -1, -1, -1, -1, 4, 0, 0, 0, 0, 0, 0},
+        {"morph12x16_f3_iframe", 3, 12, 16, 3, 0, 3, 0, -1, -1, -1, -1, 2, 0, 0, 0, 0, 0, 0},
+        {"morph12x14_f3_last_gss_propagate", 3, 12, 14, 3, 0, 2, 0, 0, 3, 1, 5, 2, 0, 0, 0, 0, 0, 0},
+        {"two4_f6_own_k3", 2, 4, 0, 6, 3, 3, 0, -1, 1, -1, -1, 2, 0, 0, 0, 0, 0, 0},
         /* codec v5's basis bin at both values (windows of 4: bands in the basis their mode
          * does not have in v4; test_window_basis's case) */
-        {"sphere12x20_f45_w4_basis", 1, 12, 20, 45, 0, 0, 0, -1, -1, -1, -1, 0, 4, 4e-3, 0, 0, 0},
+        {"sphere12x20_f45_w4_basis", 1, 12, 20, 45, 0, 0, 0, -1, -1, -1, -1, 0, 4, 4e-3, 0, 0, 0, 0},
         /* band 0's learned basis in some windows of 8 (test_window_learned's case) */
-        {"morph12x20_f40_w8_learned", 3, 12, 20, 40, 0, 0, 0, -1, -1, -1, -1, 0, 8, 1e-3, 8, 0, 0},
+        {"morph12x20_f40_w8_learned", 3, 12, 20, 40, 0, 0, 0, -1, -1, -1, -1, 0, 8, 1e-3, 8, 0, 0, 0},
         /* codec v6's virtual neighbours: 6 tetrahedra riding a sphere of 6 x 8 (the first
          * vertex of each has no earlier neighbour on the coarsest level), windows of 4 in
          * random-access blocks of 6 */
-        {"riders6_f12_w4_k6", 4, 6, 8, 12, 6, 0, 0, -1, -1, -1, -1, 4, 4, 2e-3, 0, 0, 0},
+        {"riders6_f12_w4_k6", 4, 6, 8, 12, 6, 0, 0, -1, -1, -1, -1, 4, 4, 2e-3, 0, 0, 0, 0},
         /* codec v7: detail bands' learned bases in some windows of 8 as well
          * (test_window_learned_detail's case) */
         {"morph12x20_f40_w8_learned_v7", 3, 12, 20, 40, 0, 0, 0, -1, -1, -1, -1, 0, 8, 1e-3, 8,
-         8, 0},
+         8, 0, 0},
         /* codec v8: steps shaped per vertex (alpha 1/2) in windows of 8, random-access
          * blocks of 20 (test_shaped_steps' case) */
         {"morph12x20_f40_w8_k20_shaped_v8", 3, 12, 20, 40, 20, 0, 0, -1, -1, -1, -1, 0, 8,
-         1e-3, 0, 0, 2},
+         1e-3, 0, 0, 2, 0},
+        /* codec v9: the window contexts (two rates, the detail signs by the neighbours') in
+         * windows of 8 with both learned bases, random-access blocks of 20; and the riders
+         * (detail coefficients without earlier neighbours) in windows of 4 */
+        {"morph12x20_f40_w8_k20_ctx_v9", 3, 12, 20, 40, 20, 0, 0, -1, -1, -1, -1, 0, 8, 1e-3,
+         8, 8, 0, 1},
+        {"riders6_f12_w4_k6_v9", 4, 6, 8, 12, 6, 0, 0, -1, -1, -1, -1, 4, 4, 2e-3, 0, 0, 0, 1},
     };
     for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
         const stream_case *c = &cases[i];
@@ -438,6 +446,7 @@ static void stream_seeds(unsigned *kinds, uint64_t *other_basis, uint64_t *learn
         p.window_basis = c->learn;
         p.window_basis_detail = c->learn_detail;
         p.shape_alpha4 = c->shaped;
+        p.window_ctx = c->ctx;
         /* codec v5's windows (the default latency) but where the case is converted to v2 and
          * v1 or is the v3 golden's: those are v3 streams (latency 0) */
         p.latency = c->variants & (1 | 8)  ? 0
