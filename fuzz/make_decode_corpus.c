@@ -393,13 +393,16 @@ static void stream_seeds(unsigned *kinds, uint64_t *other_basis, uint64_t *learn
         {"morph12x16_f4_seamless", 3, 12, 16, 4, 0, 1, 0, -1, -1, -1, -1, 2 | 4, 0, 0, 0, 0, 0, 0},
         {"morph12x16_f5_last_k3", 3, 12, 16, 5, 3, 2, 0, -1, -1, -1, -1, 4, 0, 0, 0, 0, 0, 0},
         {"morph12x16_f3_iframe", 3, 12, 16, 3, 0, 3, 0, -1, -1, -1, -1, 2, 0, 0, 0, 0, 0, 0},
-        {"morph12x14_f3_last_gss_propagate", 3, 12, 14, 3, 0, 2, 0, 0, 3, 1, 5, 2, 0, 0, 0, 0, 0, 0},
+        {"morph12x14_f3_last_gss_propagate", 3, 12, 14, 3, 0, 2, 0, 0, 3, 1, 5, 2,
+         0, 0, 0, 0, 0, 0},
         {"two4_f6_own_k3", 2, 4, 0, 6, 3, 3, 0, -1, 1, -1, -1, 2, 0, 0, 0, 0, 0, 0},
         /* codec v5's basis bin at both values (windows of 4: bands in the basis their mode
          * does not have in v4; test_window_basis's case) */
-        {"sphere12x20_f45_w4_basis", 1, 12, 20, 45, 0, 0, 0, -1, -1, -1, -1, 0, 4, 4e-3, 0, 0, 0, 0},
+        {"sphere12x20_f45_w4_basis", 1, 12, 20, 45, 0, 0, 0, -1, -1, -1, -1, 0,
+         4, 4e-3, 0, 0, 0, 0},
         /* band 0's learned basis in some windows of 8 (test_window_learned's case) */
-        {"morph12x20_f40_w8_learned", 3, 12, 20, 40, 0, 0, 0, -1, -1, -1, -1, 0, 8, 1e-3, 8, 0, 0, 0},
+        {"morph12x20_f40_w8_learned", 3, 12, 20, 40, 0, 0, 0, -1, -1, -1, -1, 0,
+         8, 1e-3, 8, 0, 0, 0},
         /* codec v6's virtual neighbours: 6 tetrahedra riding a sphere of 6 x 8 (the first
          * vertex of each has no earlier neighbour on the coarsest level), windows of 4 in
          * random-access blocks of 6 */

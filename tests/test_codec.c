@@ -2100,7 +2100,8 @@ static void test_window_sign_ctx(void **state)
                             const size_t at = (size_t)(x - wm.sgn_ctx);
                             assert_true(x >= wm.sgn_ctx && at < nsgn);
                             const size_t cell = at % RPL_WIN_SGN_CTX;
-                            const unsigned sn = (unsigned)(cell / 2) / 3, sq = (unsigned)(cell / 2) % 3;
+                            const unsigned sn = (unsigned)(cell / 2) / 3;
+                            const unsigned sq = (unsigned)(cell / 2) % 3;
                             assert_int_equal(cell % 2, mode != RPL_COEF_INTRA);
                             assert_int_equal(sq, k == 0 ? 0 : prev > 0 ? 1 : prev < 0 ? 2 : 0);
                             assert_int_equal(at / RPL_WIN_SGN_CTX,

@@ -289,7 +289,8 @@ static int bind_detail(rpl_win_model *wm, const rpl_hierarchy *h, uint32_t **sta
             const rpl_level *L = &h->levels[k - 1];
             size_t r = off;
             for (uint32_t x = 0; x < L->nverts; x++)
-                rank[x] = rpl_hierarchy_is_even(h, k, x) ? UINT32_MAX : (uint32_t)(r < nc ? r++ : nc);
+                rank[x] = rpl_hierarchy_is_even(h, k, x) ? UINT32_MAX
+                                                         : (uint32_t)(r < nc ? r++ : nc);
             for (uint32_t t = 0; t < L->ntris; t++)
                 for (int e = 0; e < 3; e++) {
                     const uint32_t a = L->tris[3 * (size_t)t + e],

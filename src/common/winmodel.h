@@ -46,12 +46,21 @@
  * detail bands' own vector contexts; the one learned table serves each band in turn (a
  * band's residuals are inverted before the next band's basis is read).
  *
- * Memory: 18 KB of contexts per band (45 KB more for band 0), a byte per coefficient (its
- * top), two per band (its mode and basis) and a learned-basis bin context, three basis
- * tables (36 KB: the fixed two and the learned one), allocated once by
+ * Codec v9 (docs/bitstream.md "Codec v9") mixes two adaptation rates in every window
+ * context (rcmodel.h rpl_rc_mix: the contexts of v4 .. v8 are the same type with one rate,
+ * so both share this code) and codes a detail band's sign by the signs of its earlier mesh
+ * neighbours' values at the same frequency and of its previous frequency's value
+ * (rpl_win_sign_ctx(): the neighbour lists made by rpl_win_model_bind(), the values kept as
+ * each coefficient is coded, rpl_win_cv_store()).
+ *
+ * Memory: 27 KB of contexts per band (69 KB more for band 0; 6-byte contexts), a byte per
+ * coefficient (its top), two per band (its mode and basis) and a learned-basis bin context,
+ * three basis tables (36 KB: the fixed two and the learned one), allocated once by
  * rpl_win_model_init(); the coarsest level's lists (v6: the virtual ones too, 5 bytes per
  * coarsest vertex) at each hierarchy change
- * (rpl_win_model_bind()); nothing per window.
+ * (rpl_win_model_bind()); in v9 the sign contexts (2 KB per band), 3 RPL_WIN_MAX bytes per
+ * coefficient (its values) at init and the detail bands' lists at each bind; nothing per
+ * window.
  * Threads: one model per codec state. */
 #ifndef RPL_COMMON_WINMODEL_H
 #define RPL_COMMON_WINMODEL_H
@@ -374,7 +383,8 @@ static inline rpl_rc_mix *rpl_win_sign_ctx(const rpl_win_model *wm, const rpl_rc
 /** Codec v9: stores entry i's (3 j + c) transform coefficients v[0 .. nk) of this window,
  * clamped to +-RPL_WIN_CV_MAX, and 0 for its frequencies nk .. L - 1 (what
  * rpl_win_sign_ctx() reads of it). Nothing before v9. */
-static inline void rpl_win_cv_store(const rpl_win_model *wm, size_t i, const int32_t *v, uint32_t nk)
+static inline void rpl_win_cv_store(const rpl_win_model *wm, size_t i, const int32_t *v,
+                                    uint32_t nk)
 {
     if (!wm->nbctx)
         return;
