@@ -2054,11 +2054,13 @@ static void test_window_ctx(void **state)
     rpl_anim_free(&a);
 }
 
-/* rpl_win_sign_ctx() and rpl_win_cv_store() at their bounds, on a model of 3 bands whose
- * detail lists are set by hand: a coefficient without earlier neighbours is class 0 at
- * every frequency; stored values clamp to +-127 (so +1000 and -1000 cancel: class 0);
- * frequencies from nk to L read 0; C_{k-1}'s sign is read from k = 1 on only; every index
- * lies inside the array; before v9 the set's own sign is returned and nothing is stored. */
+/* rpl_win_sign_ctx(), rpl_win_lean_cell(), rpl_win_top_ctx() and rpl_win_cv_store() at
+ * their bounds, on a model of 3 bands whose detail lists are set by hand: a coefficient
+ * without earlier neighbours is class 0 at every frequency; stored values clamp to +-127 (so
+ * +1000 and -1000 cancel: sign class 0; their magnitudes 254: class 5+); frequencies from nk
+ * to L read 0; C_{k-1}'s sign is read from k = 1 on only; a top bin sees whether an earlier
+ * neighbour's top exceeds it; every index lies inside its array; before v9 the set's own
+ * contexts are returned and nothing is stored. */
 static void test_window_sign_ctx(void **state)
 {
     (void)state;
@@ -2119,6 +2121,48 @@ static void test_window_sign_ctx(void **state)
                             assert_int_equal(sn, want);
                         }
                     }
+    /* the lean cells: coefficient 4 <- {2, 3} at k = 0: |127| + |-127| = 254, class 5+;
+     * k = 1: |-3| + |3| = 6, 5+; k = 2: 0 + 0 (beyond 3's nk), 0; k = 3: |5| + 0, 5+;
+     * coefficient 3 <- {2}: k = 1: 3, class 3-4; coefficient 2: no neighbour, class 0;
+     * the components' max in 0, 1, 2+ (c > 0) or none (c = 0) */
+    static const unsigned nb4[4] = {4, 4, 0, 4}, nb3[4] = {4, 3, 0, 4};
+    for (uint32_t k = 0; k < 4; k++)
+        for (unsigned c = 0; c < 3; c++)
+            for (uint32_t cmax = 0; cmax < 200; cmax += 1 + cmax) {
+                const unsigned cp = c == 0 ? 3 : cmax > 2 ? 2 : cmax;
+                assert_int_equal(rpl_win_lean_cell(&wm, 4, c, k, cmax), nb4[k] * 4 + cp);
+                assert_int_equal(rpl_win_lean_cell(&wm, 3, c, k, cmax), nb3[k] * 4 + cp);
+                assert_int_equal(rpl_win_lean_cell(&wm, 2, c, k, cmax), cp);
+                assert_true(rpl_win_lean_cell(&wm, 4, c, k, cmax) < RPL_WIN_LEAN_CELLS);
+            }
+    /* coefficient 3's components' max at k = 0: |-127| for c = 1, 2 (stored clamped) */
+    assert_int_equal(rpl_win_comp_max(&wm, 3, 0, 0), 0);
+    assert_int_equal(rpl_win_comp_max(&wm, 3, 2, 0), RPL_WIN_CV_MAX);
+    /* the lean pair of the last set and cell is the array's last */
+    rpl_rc_mix *z, *m0;
+    rpl_win_lean(&wm, &wm.ctx[3 * RPL_WIN_SETS_PER_BAND - 1], RPL_WIN_LEAN_CELLS - 1, &z, &m0);
+    assert_ptr_equal(m0, wm.lean + 3 * RPL_WIN_SETS_PER_BAND * RPL_WIN_LEAN_CELLS * 2 - 1);
+    assert_ptr_equal(z + 1, m0);
+    /* the tops: coefficient 4 (band 1) by its earlier neighbours' tops (2: 3, 3: 1) */
+    rpl_coef_model cm;
+    memset(&cm, 0, sizeof cm);
+    uint32_t parent[8];
+    size_t bstart[4] = {0, 2, 5, 8};
+    for (int i = 0; i < 8; i++)
+        parent[i] = RPL_COEF_NO_PARENT;
+    cm.parent = parent;
+    cm.band_start = bstart;
+    cm.nbands = 3;
+    memset(wm.top, 0, nc);
+    wm.top[2] = 3;
+    wm.top[3] = 1; /* also 4's index-order predecessor */
+    for (unsigned i = 0; i < 4; i++) {
+        const rpl_rc_mix *t = rpl_win_top_ctx(&wm, &cm, 1, 4, i);
+        const size_t at = (size_t)(t - wm.top_ctx);
+        assert_true(at < rpl_win_top_count(&wm));
+        assert_int_equal(at % 2, i < 3); /* an earlier neighbour's top > i */
+        assert_int_equal(at / 2, ((size_t)1 * RPL_WIN_GROUPS + i) * 4 + (i < 1));
+    }
     rpl_win_model_free(&wm);
     /* before v9: the set's own sign, nothing stored (no array) */
     assert_int_equal(rpl_win_model_init(&wm, NULL, 3, nc, RPL_CODER_VERSION_V8), RPL_OK);
@@ -2126,6 +2170,10 @@ static void test_window_sign_ctx(void **state)
     rpl_win_cv_store(&wm, 0, big, 4);
     rpl_rc_msint_ctx *set = rpl_win_ctx(&wm, 1, 0, 1, 0, 0, RPL_COEF_DELTA);
     assert_ptr_equal(rpl_win_sign_ctx(&wm, set, 1, 0, 1, 3, 1, RPL_COEF_DELTA), &set->sign);
+    rpl_rc_mix *z7, *m7;
+    rpl_win_lean(&wm, set, 5, &z7, &m7);
+    assert_true(z7 == &set->zero && m7 == &set->mag[0] && !wm.lean);
+    assert_int_equal(rpl_win_top_count(&wm), 3 * RPL_WIN_TOP_CTX);
     rpl_win_model_free(&wm);
 }
 

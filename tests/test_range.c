@@ -313,7 +313,8 @@ static void test_mix(void **state)
         if (i % 3 == 2)
             rpl_rc_enc_mwide(&e, &we, v[i]);
         else
-            rpl_rc_enc_msint(&e, &se[i & 1], &sge[i % 3], v[i]);
+            rpl_rc_enc_msint(&e, &se[i & 1], &se[i & 1].zero, &sge[i % 3], &se[i & 1].mag[0],
+                             v[i]);
     }
     const uint8_t *buf;
     size_t size;
@@ -322,7 +323,8 @@ static void test_mix(void **state)
     rpl_rc_dec_init(&d, buf, size);
     for (int i = 0; i < N; i++) {
         const int32_t got = i % 3 == 2 ? rpl_rc_dec_mwide(&d, &wd)
-                                       : rpl_rc_dec_msint(&d, &sd[i & 1], &sgd[i % 3]);
+                                       : rpl_rc_dec_msint(&d, &sd[i & 1], &sd[i & 1].zero,
+                                                          &sgd[i % 3], &sd[i & 1].mag[0]);
         assert_int_equal(got, v[i]);
     }
     assert_int_equal(rpl_rc_dec_end(&d), RPL_OK);

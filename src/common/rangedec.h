@@ -128,15 +128,16 @@ static inline int32_t rpl_rc_dec_sint(rpl_rc_dec *d, rpl_rc_sint_ctx *s)
  * always (bounded work: at most 63 bins). */
 int32_t rpl_rc_dec_wide(rpl_rc_dec *d, rpl_rc_wide_ctx *s);
 
-/** rpl_rc_dec_sint() with the two-rate set s and the sign's context sign (codec v9's is not
- * the set's own: winmodel.h). */
-static inline int32_t rpl_rc_dec_msint(rpl_rc_dec *d, rpl_rc_msint_ctx *s, rpl_rc_mix *sign)
+/** rpl_rc_dec_sint() with the two-rate set s, whose zero flag, sign and first magnitude bin
+ * take the contexts zero, sign and mag0 (codec v9's are not the set's own: winmodel.h). */
+static inline int32_t rpl_rc_dec_msint(rpl_rc_dec *d, rpl_rc_msint_ctx *s, rpl_rc_mix *zero,
+                                       rpl_rc_mix *sign, rpl_rc_mix *mag0)
 {
-    if (!rpl_rc_dec_mbit(d, &s->zero))
+    if (!rpl_rc_dec_mbit(d, zero))
         return 0;
     const unsigned neg = rpl_rc_dec_mbit(d, sign);
     uint32_t m1 = 0; /* |v| - 1 */
-    while (m1 < RPL_RC_SINT_UNARY && rpl_rc_dec_mbit(d, &s->mag[m1]))
+    while (m1 < RPL_RC_SINT_UNARY && rpl_rc_dec_mbit(d, m1 ? &s->mag[m1] : mag0))
         m1++;
     if (m1 == RPL_RC_SINT_UNARY)
         return rpl_rc_dec_sint_escape(d, neg);

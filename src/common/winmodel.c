@@ -142,6 +142,7 @@ void rpl_win_model_free(rpl_win_model *wm)
     rpl_free(m, wm->vn);
     rpl_free(m, wm->vnbr);
     rpl_free(m, wm->sgn_ctx);
+    rpl_free(m, wm->lean);
     rpl_free(m, wm->cv);
     rpl_free(m, wm->dstart);
     rpl_free(m, wm->dnbr);
@@ -164,7 +165,7 @@ int rpl_win_model_init(rpl_win_model *wm, rpl_mem *mem, uint32_t nbands, size_t 
     wm->basis_ctx = rpl_alloc(mem, sizeof *wm->basis_ctx * RPL_WIN_KINDS * (size_t)nbands);
     wm->dlearn_ctx = rpl_alloc(mem, sizeof *wm->dlearn_ctx * (nbands ? nbands : 1));
     wm->kind = rpl_alloc(mem, nbands ? nbands : 1);
-    wm->top_ctx = rpl_alloc(mem, sizeof *wm->top_ctx * (size_t)nbands * RPL_WIN_TOP_CTX);
+    wm->top_ctx = rpl_alloc(mem, sizeof *wm->top_ctx * rpl_win_top_count(wm));
     wm->ctx = rpl_alloc(mem, sizeof *wm->ctx * (size_t)nbands * RPL_WIN_SETS_PER_BAND);
     wm->top = rpl_alloc(mem, ncoef ? ncoef : 1);
     wm->mode = rpl_alloc(mem, nbands ? nbands : 1);
@@ -174,10 +175,12 @@ int rpl_win_model_init(rpl_win_model *wm, rpl_mem *mem, uint32_t nbands, size_t 
         wm->sgn_ctx = rpl_alloc(mem, sizeof *wm->sgn_ctx * (nbands ? nbands : 1) * 3 *
                                          RPL_WIN_GROUPS * RPL_WIN_SGN_CTX);
         wm->cv = rpl_alloc(mem, (ncoef ? ncoef : 1) * 3 * RPL_WIN_MAX);
+        wm->lean = rpl_alloc(mem, sizeof *wm->lean * (nbands ? nbands : 1) *
+                                      RPL_WIN_SETS_PER_BAND * RPL_WIN_LEAN_CELLS * 2);
     }
     if (!wm->mode_ctx || !wm->basis_ctx || !wm->dlearn_ctx || !wm->kind || !wm->top_ctx ||
         !wm->ctx || !wm->top || !wm->mode || !wm->basis || !wm->wctx ||
-        (wm->nbctx && (!wm->sgn_ctx || !wm->cv))) {
+        (wm->nbctx && (!wm->sgn_ctx || !wm->cv || !wm->lean))) {
         rpl_win_model_free(wm);
         return RPL_ERR_NOMEM;
     }
@@ -190,12 +193,16 @@ void rpl_win_model_reset(rpl_win_model *wm)
 {
     rpl_rc_prob_init_array(wm->mode_ctx, 3 * (size_t)wm->nbands);
     rpl_rc_prob_init_array(wm->basis_ctx, RPL_WIN_KINDS * (size_t)wm->nbands);
-    rpl_rc_mix_init_array(wm->top_ctx, (size_t)wm->nbands * RPL_WIN_TOP_CTX, wm->fast);
+    rpl_rc_mix_init_array(wm->top_ctx, rpl_win_top_count(wm), wm->fast);
     rpl_rc_msint_ctx_init_array(wm->ctx, (size_t)wm->nbands * RPL_WIN_SETS_PER_BAND, wm->fast);
     rpl_rc_mwide_ctx_init_array(wm->wctx, RPL_WIN_WSETS, wm->fast);
-    if (wm->nbctx)
+    if (wm->nbctx) {
         rpl_rc_mix_init_array(wm->sgn_ctx,
                               (size_t)wm->nbands * 3 * RPL_WIN_GROUPS * RPL_WIN_SGN_CTX, wm->fast);
+        rpl_rc_mix_init_array(wm->lean,
+                              (size_t)wm->nbands * RPL_WIN_SETS_PER_BAND * RPL_WIN_LEAN_CELLS * 2,
+                              wm->fast);
+    }
     rpl_rc_prob_init_array(&wm->learn_ctx, 1);
     rpl_rc_sint_ctx_init_array(wm->learn_sctx, RPL_WIN_LEARN_SETS);
     rpl_rc_prob_init_array(wm->dlearn_ctx, wm->nbands ? wm->nbands : 1);
@@ -211,12 +218,16 @@ void rpl_win_model_copy(rpl_win_model *dst, const rpl_win_model *src)
     memcpy(dst->mode_ctx, src->mode_ctx, sizeof *dst->mode_ctx * 3 * (size_t)src->nbands);
     memcpy(dst->basis_ctx, src->basis_ctx,
            sizeof *dst->basis_ctx * RPL_WIN_KINDS * (size_t)src->nbands);
-    memcpy(dst->top_ctx, src->top_ctx, sizeof *dst->top_ctx * (size_t)src->nbands * RPL_WIN_TOP_CTX);
+    memcpy(dst->top_ctx, src->top_ctx, sizeof *dst->top_ctx * rpl_win_top_count(src));
     memcpy(dst->ctx, src->ctx, sizeof *dst->ctx * (size_t)src->nbands * RPL_WIN_SETS_PER_BAND);
     memcpy(dst->wctx, src->wctx, sizeof *dst->wctx * RPL_WIN_WSETS);
-    if (src->nbctx) /* (cv is rewritten before it is read: rpl_win_sign_ctx()) */
+    if (src->nbctx) { /* (cv is rewritten before it is read: rpl_win_sign_ctx()) */
         memcpy(dst->sgn_ctx, src->sgn_ctx,
                sizeof *dst->sgn_ctx * (size_t)src->nbands * 3 * RPL_WIN_GROUPS * RPL_WIN_SGN_CTX);
+        memcpy(dst->lean, src->lean,
+               sizeof *dst->lean * (size_t)src->nbands * RPL_WIN_SETS_PER_BAND *
+                   RPL_WIN_LEAN_CELLS * 2);
+    }
     dst->learn_ctx = src->learn_ctx;
     memcpy(dst->learn_sctx, src->learn_sctx, sizeof dst->learn_sctx);
     memcpy(dst->dlearn_ctx, src->dlearn_ctx,
@@ -603,8 +614,14 @@ static int decode_coef(rpl_win_model *wm, const rpl_coef_model *m, rpl_rc_dec *r
         }
         for (uint32_t k = 0; k < nk; k++) {
             rpl_rc_msint_ctx *set = rpl_win_ctx(wm, b, c, k, prev, ptop, mode);
-            const int32_t v =
-                rpl_rc_dec_msint(rd, set, rpl_win_sign_ctx(wm, set, b, c, k, j, prev, mode));
+            rpl_rc_mix *zero, *mag0;
+            rpl_win_lean(wm, set,
+                         wm->nbctx ? rpl_win_lean_cell(wm, j, c, k, rpl_win_comp_max(wm, j, c, k))
+                                   : 0,
+                         &zero, &mag0);
+            const int32_t v = rpl_rc_dec_msint(rd, set, zero,
+                                               rpl_win_sign_ctx(wm, set, b, c, k, j, prev, mode),
+                                               mag0);
             if (v > RPL_QUANT_MAX || v < -RPL_QUANT_MAX) {
                 *bad_entry = i;
                 return RPL_ERR_FORMAT;

@@ -96,6 +96,9 @@
 /** Codec v9: the most a stored transform coefficient keeps (rpl_win_model.cv): the sum of
  * the neighbours' is read for its sign only, which larger values rarely change. */
 #define RPL_WIN_CV_MAX 127
+/** Codec v9: the cells of a value set's zero flag and first magnitude bin: the earlier
+ * neighbours' sum of |C_k| in 5 classes x the earlier components' max |C_k| in 4. */
+#define RPL_WIN_LEAN_CELLS 20
 /** rpl_win_decode_part()'s *bad_entry when band 0's learned basis is out of range or
  * degenerate (no entry). */
 #define RPL_WIN_BAD_BASIS SIZE_MAX
@@ -137,7 +140,7 @@ typedef struct rpl_win_model {
     rpl_rc_prob *basis_ctx; /**< RPL_WIN_KINDS * nbands: the basis bin's, (band, the mode's
                                  v4 kind) */
     int basis_bin;          /**< 1: each band's basis is coded (v5), 0: the mode's (v4) */
-    rpl_rc_mix *top_ctx;    /**< nbands * RPL_WIN_TOP_CTX */
+    rpl_rc_mix *top_ctx;    /**< nbands * RPL_WIN_TOP_CTX (v9: twice, rpl_win_top_count()) */
     rpl_rc_msint_ctx *ctx;  /**< nbands * RPL_WIN_SETS_PER_BAND */
     unsigned fast;          /**< the window contexts' fast rate cap (rcmodel.h rpl_rc_mix):
                                  RPL_RC_MIX_FAST from codec v9 on, else RPL_RC_RATE_MAX (one
@@ -145,6 +148,10 @@ typedef struct rpl_win_model {
     /* codec v9: the signs' contexts by the earlier neighbours' signs (rpl_win_sign_ctx()) */
     int nbctx;              /**< 1 from codec v9 on (rpl_win_nbr_ctx()) */
     rpl_rc_mix *sgn_ctx;    /**< nbctx: nbands * 3 * RPL_WIN_GROUPS * RPL_WIN_SGN_CTX */
+    rpl_rc_mix *lean;       /**< nbctx: nbands * RPL_WIN_SETS_PER_BAND * RPL_WIN_LEAN_CELLS * 2:
+                                 each value set's zero flag and first magnitude bin split by
+                                 the earlier neighbours' and components' magnitudes
+                                 (rpl_win_lean_cell()) */
     int8_t *cv;             /**< nbctx: ncoef * 3 * RPL_WIN_MAX: each detail coefficient's
                                  transform coefficients of this window once coded, clamped
                                  to +-127, entry (3 j + c) at (3 j + c) * RPL_WIN_MAX, 0 from
@@ -339,7 +346,20 @@ static inline rpl_rc_mix *rpl_win_top_ctx(const rpl_win_model *wm, const rpl_coe
     const uint32_t pj = m->parent[j];
     const unsigned a = (pj != RPL_COEF_NO_PARENT && wm->top[pj] > i) +
                        (j > m->band_start[b] && wm->top[j - 1] > i) + (wm->top[j] > i);
-    return &wm->top_ctx[((size_t)b * RPL_WIN_GROUPS + i) * 4 + a];
+    const size_t x = ((size_t)b * RPL_WIN_GROUPS + i) * 4 + a;
+    if (!wm->nbctx)
+        return &wm->top_ctx[x];
+    /* v9: also whether an earlier neighbour in the band has top > i (this window's) */
+    unsigned t = 0;
+    for (uint32_t q = wm->dstart[j], e = wm->dstart[j + 1]; q < e; q++)
+        t |= wm->top[wm->dnbr[q]] > i;
+    return &wm->top_ctx[2 * x + t];
+}
+
+/** The top contexts a model holds (twice RPL_WIN_TOP_CTX per band from v9 on). */
+static inline size_t rpl_win_top_count(const rpl_win_model *wm)
+{
+    return (size_t)wm->nbands * RPL_WIN_TOP_CTX * (wm->nbctx ? 2 : 1);
 }
 
 /** The context set of frequency k of component c of a coefficient of band b, whose parent's
@@ -378,6 +398,54 @@ static inline rpl_rc_mix *rpl_win_sign_ctx(const rpl_win_model *wm, const rpl_rc
     const size_t x = (((size_t)b * 3 + c) * RPL_WIN_GROUPS + rpl_win_group(k)) * RPL_WIN_SGN_CTX +
                      (sn * 3 + sq) * 2 + (mode != RPL_COEF_INTRA);
     return &wm->sgn_ctx[x];
+}
+
+/** Codec v9: the lean cell of frequency k of component c of coefficient j (band b >= 1):
+ * the earlier neighbours' sum of their stored |values| at (c, k) in 5 classes (0, 1, 2, 3-4,
+ * 5+; the clamp to 127 changes no class) x the largest |value| cmax at k of the
+ * coefficient's components before c (3 for c = 0: none; else 0, 1, 2+). */
+static inline unsigned rpl_win_lean_cell(const rpl_win_model *wm, size_t j, unsigned c,
+                                         uint32_t k, uint32_t cmax)
+{
+    uint32_t sum = 0; /* <= 127 per entry; stops counting at 5 */
+    const int8_t *cv = wm->cv + (size_t)c * RPL_WIN_MAX + k;
+    for (uint32_t q = wm->dstart[j], e = wm->dstart[j + 1]; q < e && sum < 5; q++) {
+        const int v = cv[(size_t)wm->dnbr[q] * 3 * RPL_WIN_MAX];
+        sum += (uint32_t)(v < 0 ? -v : v);
+    }
+    const unsigned nb = sum <= 2 ? sum : sum <= 4 ? 3 : 4;
+    const unsigned cp = c == 0 ? 3 : cmax > 2 ? 2 : cmax;
+    return nb * 4 + cp;
+}
+
+/** Codec v9: the largest stored |value| at k of coefficient j's components before c (what
+ * rpl_win_lean_cell() takes: the decoder's and the encoder's coding read it once those
+ * components are stored). */
+static inline uint32_t rpl_win_comp_max(const rpl_win_model *wm, size_t j, unsigned c,
+                                        uint32_t k)
+{
+    uint32_t mx = 0;
+    for (unsigned d = 0; d < c; d++) {
+        const int v = wm->cv[(3 * j + d) * RPL_WIN_MAX + k];
+        const uint32_t a = (uint32_t)(v < 0 ? -v : v);
+        mx = a > mx ? a : mx;
+    }
+    return mx;
+}
+
+/** The zero flag's and first magnitude bin's contexts of value set `set` (one of wm->ctx) in
+ * cell (rpl_win_lean_cell()): from v9 on the lean pair, before the set's own. */
+static inline void rpl_win_lean(const rpl_win_model *wm, const rpl_rc_msint_ctx *set,
+                                unsigned cell, rpl_rc_mix **zero, rpl_rc_mix **mag0)
+{
+    if (!wm->nbctx) { /* (the encoder's estimate holds set const) */
+        *zero = (rpl_rc_mix *)&set->zero;
+        *mag0 = (rpl_rc_mix *)&set->mag[0];
+        return;
+    }
+    rpl_rc_mix *p = wm->lean + ((size_t)(set - wm->ctx) * RPL_WIN_LEAN_CELLS + cell) * 2;
+    *zero = p;
+    *mag0 = p + 1;
 }
 
 /** Codec v9: stores entry i's (3 j + c) transform coefficients v[0 .. nk) of this window,

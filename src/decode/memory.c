@@ -379,7 +379,8 @@ static uint64_t win_lists(const rpl_mem_stream *s, const rpl_mem_levels *h, uint
  * rows, the next block's I-frame's positions; when the decoder reads ahead, the copies of
  * the window chunk read ahead and of the I-frame held across a block start), the contexts
  * (the basis bins' and the learned-basis bins' too: older streams allocate them unused;
- * from codec v9 on the signs' and each detail coefficient's 3 RPL_WIN_MAX stored values),
+ * from codec v9 on the signs', the lean pairs', twice the tops' and each detail
+ * coefficient's 3 RPL_WIN_MAX stored values),
  * the tops, each band's mode and
  * basis, the basis tables (the two fixed ones and band 0's learned one), and the coarsest
  * level's lists; at a rebind, the new lists and their
@@ -391,13 +392,15 @@ static uint64_t win_state(const rpl_mem_stream *s, const rpl_mem_levels *h)
     const uint64_t V = s->vertices, L = h->nlevels;
     const uint64_t ahead = A(12 * V * s->window) + 3 * A(12 * V) +
                            (s->lookahead ? 2 * A(s->chunk_buffer) : 0);
-    const uint64_t v9 = rpl_win_nbr_ctx(s->version)
-                            ? A(L * 3 * RPL_WIN_GROUPS * RPL_WIN_SGN_CTX * sizeof(rpl_rc_mix)) +
-                                  A(V * 3 * RPL_WIN_MAX)
-                            : 0;
+    const int v9c = rpl_win_nbr_ctx(s->version);
+    const uint64_t v9 =
+        v9c ? A(L * 3 * RPL_WIN_GROUPS * RPL_WIN_SGN_CTX * sizeof(rpl_rc_mix)) +
+                  A(V * 3 * RPL_WIN_MAX) +
+                  A(L * RPL_WIN_SETS_PER_BAND * RPL_WIN_LEAN_CELLS * 2 * sizeof(rpl_rc_mix))
+            : 0;
     return ahead + A(12 * V * s->window) + A(3 * L * sizeof(rpl_rc_prob)) +
            A(RPL_WIN_KINDS * L * sizeof(rpl_rc_prob)) + A(L * sizeof(rpl_rc_prob)) +
-           A(L * RPL_WIN_TOP_CTX * sizeof(rpl_rc_mix)) +
+           A(L * RPL_WIN_TOP_CTX * (v9c ? 2 : 1) * sizeof(rpl_rc_mix)) +
            A(L * RPL_WIN_SETS_PER_BAND * sizeof(rpl_rc_msint_ctx)) + A(V) + 2 * A(L) +
            A(RPL_WIN_TABLES * sizeof(rpl_win_basis)) +
            A(RPL_WIN_WSETS * sizeof(rpl_rc_mwide_ctx)) + v9 + win_lists(s, h, h->ntris[0]);

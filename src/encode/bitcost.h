@@ -63,20 +63,22 @@ static inline double rpl_bitcost_mbin(const rpl_bitcost *t, const rpl_rc_mix *c,
     return t->cost[(bin ? RPL_RC_PROB_ONE - p0 : p0) >> RPL_BITCOST_SHIFT];
 }
 
-/** Bits of v with the two-rate set s and the sign's context sign (rpl_rc_enc_msint()). */
+/** Bits of v with the two-rate set s and the contexts zero, sign and mag0 of its zero flag,
+ * sign and first magnitude bin (rpl_rc_enc_msint()). */
 static inline double rpl_bitcost_msint(const rpl_bitcost *t, const rpl_rc_msint_ctx *s,
-                                       const rpl_rc_mix *sign, int64_t v)
+                                       const rpl_rc_mix *zero, const rpl_rc_mix *sign,
+                                       const rpl_rc_mix *mag0, int64_t v)
 {
-    double b = rpl_bitcost_mbin(t, &s->zero, v != 0);
+    double b = rpl_bitcost_mbin(t, zero, v != 0);
     if (v == 0)
         return b;
     b += rpl_bitcost_mbin(t, sign, v < 0);
     uint64_t m1 = (uint64_t)(v < 0 ? -v : v) - 1;
     uint64_t n = m1 < RPL_RC_SINT_UNARY ? m1 : RPL_RC_SINT_UNARY;
     for (uint64_t i = 0; i < n; i++)
-        b += rpl_bitcost_mbin(t, &s->mag[i], 1);
+        b += rpl_bitcost_mbin(t, i ? &s->mag[i] : mag0, 1);
     if (m1 < RPL_RC_SINT_UNARY)
-        return b + rpl_bitcost_mbin(t, &s->mag[m1], 0);
+        return b + rpl_bitcost_mbin(t, m1 ? &s->mag[m1] : mag0, 0);
     return b + rpl_bitcost_escape(m1);
 }
 

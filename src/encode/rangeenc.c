@@ -146,17 +146,18 @@ static uint32_t enc_mzero_sign(rpl_rc_enc *e, rpl_rc_mix *zero, rpl_rc_mix *sign
     return (uint32_t)(v < 0 ? -v : v);
 }
 
-void rpl_rc_enc_msint(rpl_rc_enc *e, rpl_rc_msint_ctx *s, rpl_rc_mix *sign, int32_t v)
+void rpl_rc_enc_msint(rpl_rc_enc *e, rpl_rc_msint_ctx *s, rpl_rc_mix *zero, rpl_rc_mix *sign,
+                      rpl_rc_mix *mag0, int32_t v)
 {
-    const uint32_t a = enc_mzero_sign(e, &s->zero, sign, v);
+    const uint32_t a = enc_mzero_sign(e, zero, sign, v);
     if (!a)
         return;
     uint32_t m1 = a - 1u;
     uint32_t n = m1 < RPL_RC_SINT_UNARY ? m1 : RPL_RC_SINT_UNARY;
     for (uint32_t i = 0; i < n; i++)
-        rpl_rc_enc_mbit(e, &s->mag[i], 1);
+        rpl_rc_enc_mbit(e, i ? &s->mag[i] : mag0, 1);
     if (m1 < RPL_RC_SINT_UNARY) {
-        rpl_rc_enc_mbit(e, &s->mag[m1], 0);
+        rpl_rc_enc_mbit(e, m1 ? &s->mag[m1] : mag0, 0);
         return;
     }
     enc_escape(e, m1);

@@ -120,8 +120,10 @@ void rpl_rc_enc_sint(rpl_rc_enc *e, rpl_rc_sint_ctx *s, int32_t v);
  * sets the error RPL_ERR_RANGE. */
 void rpl_rc_enc_wide(rpl_rc_enc *e, rpl_rc_wide_ctx *s, int32_t v);
 
-/** rpl_rc_enc_sint() with the two-rate set s and the sign's context sign (winmodel.h). */
-void rpl_rc_enc_msint(rpl_rc_enc *e, rpl_rc_msint_ctx *s, rpl_rc_mix *sign, int32_t v);
+/** rpl_rc_enc_sint() with the two-rate set s, whose zero flag, sign and first magnitude bin
+ * take the contexts zero, sign and mag0 (winmodel.h). */
+void rpl_rc_enc_msint(rpl_rc_enc *e, rpl_rc_msint_ctx *s, rpl_rc_mix *zero, rpl_rc_mix *sign,
+                      rpl_rc_mix *mag0, int32_t v);
 
 /** rpl_rc_enc_wide() with the two-rate set s. */
 void rpl_rc_enc_mwide(rpl_rc_enc *e, rpl_rc_mwide_ctx *s, int32_t v);

@@ -106,13 +106,29 @@ static void choose(const rpl_win_encoder *we, uint32_t b, size_t j, size_t jj,
             /* the sign's context (v9: by the earlier neighbours' values this band's coding
              * or estimate has reached, and prev's sign), read only where a sign is coded */
             const rpl_rc_mix *sg = b && r ? rpl_win_sign_ctx(wm, s, b, c, k, j, prev, mode) : NULL;
-            double best = e * e + lambda * (b ? rpl_bitcost_msint(&we->bc, s, sg, r)
+            /* the zero flag's and first magnitude bin's (v9: by the earlier neighbours' values
+             * as the sign's, and the earlier components' values of this choice) */
+            rpl_rc_mix *z = NULL, *m0 = NULL;
+            if (b) {
+                unsigned cell = 0;
+                if (wm->nbctx) {
+                    uint32_t cmax = 0;
+                    for (unsigned dd = 0; dd < c; dd++) {
+                        const uint32_t av = (uint32_t)(ch->r[dd][k] < 0 ? -(int64_t)ch->r[dd][k]
+                                                                        : ch->r[dd][k]);
+                        cmax = av > cmax ? av : cmax;
+                    }
+                    cell = rpl_win_lean_cell(wm, j, c, k, cmax);
+                }
+                rpl_win_lean(wm, s, cell, &z, &m0);
+            }
+            double best = e * e + lambda * (b ? rpl_bitcost_msint(&we->bc, s, z, sg, m0, r)
                                               : rpl_bitcost_mwide(&we->bc, ws, r));
             if (r != 0 && lambda > 0) {
                 const int32_t r1 = r > 0 ? r - 1 : r + 1;
                 const double e1 = x - r1;
                 if (fabs(e1) <= maxd) {
-                    const double j1 = e1 * e1 + lambda * (b ? rpl_bitcost_msint(&we->bc, s, sg, r1)
+                    const double j1 = e1 * e1 + lambda * (b ? rpl_bitcost_msint(&we->bc, s, z, sg, m0, r1)
                                                             : rpl_bitcost_mwide(&we->bc, ws, r1));
                     if (j1 < best) {
                         best = j1;
@@ -693,8 +709,14 @@ double rpl_win_encode_band(rpl_win_encoder *we, uint32_t b, const double *const 
                 }
                 if (b) {
                     rpl_rc_msint_ctx *set = rpl_win_ctx(wm, b, c, k, prev, ptop, mode);
-                    rpl_rc_enc_msint(we->rc, set,
-                                     rpl_win_sign_ctx(wm, set, b, c, k, j, prev, mode), r);
+                    rpl_rc_mix *zero, *mag0;
+                    rpl_win_lean(wm, set,
+                                 wm->nbctx ? rpl_win_lean_cell(wm, j, c, k,
+                                                               rpl_win_comp_max(wm, j, c, k))
+                                           : 0,
+                                 &zero, &mag0);
+                    rpl_rc_enc_msint(we->rc, set, zero,
+                                     rpl_win_sign_ctx(wm, set, b, c, k, j, prev, mode), mag0, r);
                 } else {
                     rpl_rc_enc_mwide(we->rc, rpl_win_wctx(wm, c, k, prev, mode), r);
                 }
