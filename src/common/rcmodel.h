@@ -141,9 +141,10 @@ static inline void rpl_rc_wide_ctx_init_array(rpl_rc_wide_ctx *s, size_t n)
  * two estimates of p0 from one count, a with its rate capped at `cap`, b with rcmodel.h's
  * rule above (capped at RPL_RC_RATE_MAX), and the coder reads their mean
  *     p0 = (a + b + 1) >> 1.
- * With cap = RPL_RC_RATE_MAX (every window context of codec v4 .. v8) a and b take the same
- * steps from the same start, so a == b always and p0 is exactly rpl_rc_prob's: one code path
- * for every version. Codec v9 sets cap RPL_RC_MIX_FAST = 4: a follows the drift of the
+ * With cap = RPL_RC_RATE_MAX (every window context of codec v4 .. v8) a would take b's
+ * steps from b's start, a == b always: so a is neither updated nor read there (p0 = b, a
+ * branch on the model's constant cap that the predictor learns), and p0 is exactly
+ * rpl_rc_prob's: one code path for every version. Codec v9 sets cap RPL_RC_MIX_FAST = 4: a follows the drift of the
  * statistics within a band (a window of ~16 bins), b stays precise (~128); their mean saved
  * 0.2-2.2 % of the stream on the seven sequences measured (docs/results.md "Context
  * modelling of the window coefficients"). Invariant: a and b each in [1, 2^15 - 1] (the
@@ -165,23 +166,27 @@ static inline void rpl_rc_mix_init_array(rpl_rc_mix *c, size_t n, unsigned cap)
     }
 }
 
-/** The probability the coder reads: the estimates' mean, rounded up. */
+/** The probability the coder reads: the estimates' mean, rounded up (b alone with one
+ * rate). */
 static inline unsigned rpl_rc_mix_p0(const rpl_rc_mix *c)
 {
-    return ((unsigned)c->a + c->b + 1) >> 1;
+    return c->cap < RPL_RC_RATE_MAX ? ((unsigned)c->a + c->b + 1) >> 1 : c->b;
 }
 
 /** Adapts both estimates to a coded bin (rpl_rc_prob_update()'s step each, no branch on the
  * bin). */
 static inline void rpl_rc_mix_update(rpl_rc_mix *c, unsigned bin)
 {
-    const unsigned n = c->n, rb = rpl_rc_rate(n), ra = rb < c->cap ? rb : c->cap;
-    const unsigned a = c->a, b = c->b;
-    const unsigned a1 = a - (a >> ra), a0 = a + ((RPL_RC_PROB_ONE - a) >> ra);
+    const unsigned n = c->n, rb = rpl_rc_rate(n);
+    const unsigned b = c->b;
     const unsigned b1 = b - (b >> rb), b0 = b + ((RPL_RC_PROB_ONE - b) >> rb);
-    c->a = (uint16_t)(bin ? a1 : a0);
     c->b = (uint16_t)(bin ? b1 : b0);
     c->n = (uint8_t)(n + (n < RPL_RC_COUNT_MAX));
+    if (c->cap < RPL_RC_RATE_MAX) {
+        const unsigned ra = rb < c->cap ? rb : c->cap, a = c->a;
+        const unsigned a1 = a - (a >> ra), a0 = a + ((RPL_RC_PROB_ONE - a) >> ra);
+        c->a = (uint16_t)(bin ? a1 : a0);
+    }
 }
 
 /** A signed-integer context set (the binarisation above) of two-rate estimates. The sign's
