@@ -574,7 +574,8 @@ static int decode_coef(rpl_win_model *wm, const rpl_coef_model *m, rpl_rc_dec *r
     const size_t row = 3 * m->ncoef;
     const rpl_win_basis *basis = &wm->basis[wm->kind[b]];
     unsigned top = 0;
-    while (top < ng && rpl_rc_dec_mbit(rd, rpl_win_top_ctx(wm, m, b, j, top)))
+    const unsigned ntop = rpl_win_nbr_top(wm, j);
+    while (top < ng && rpl_rc_dec_mbit(rd, rpl_win_top_ctx_at(wm, m, b, j, top, ntop)))
         top++;
     const unsigned ptop = rpl_win_parent_top(wm, m, j);
     wm->top[j] = (uint8_t)top;

@@ -340,20 +340,33 @@ void rpl_win_predict(const rpl_win_model *wm, const rpl_coef_model *m, size_t i,
 /** The context a of top bin i for coefficient j of band b (parent's and previous
  * coefficient's tops of this window, its own of the previous window: wm->top[j] before it
  * is coded). */
-static inline rpl_rc_mix *rpl_win_top_ctx(const rpl_win_model *wm, const rpl_coef_model *m,
-                                           uint32_t b, size_t j, unsigned i)
+static inline rpl_rc_mix *rpl_win_top_ctx_at(const rpl_win_model *wm, const rpl_coef_model *m,
+                                              uint32_t b, size_t j, unsigned i, unsigned ntop)
 {
     const uint32_t pj = m->parent[j];
     const unsigned a = (pj != RPL_COEF_NO_PARENT && wm->top[pj] > i) +
                        (j > m->band_start[b] && wm->top[j - 1] > i) + (wm->top[j] > i);
     const size_t x = ((size_t)b * RPL_WIN_GROUPS + i) * 4 + a;
-    if (!wm->nbctx)
-        return &wm->top_ctx[x];
     /* v9: also whether an earlier neighbour in the band has top > i (this window's) */
+    return wm->nbctx ? &wm->top_ctx[2 * x + (ntop > i)] : &wm->top_ctx[x];
+}
+
+/** Codec v9: the largest top (this window's) of coefficient j's earlier neighbours in its
+ * band (0 without one, and before v9): rpl_win_top_ctx_at()'s ntop. */
+static inline unsigned rpl_win_nbr_top(const rpl_win_model *wm, size_t j)
+{
     unsigned t = 0;
-    for (uint32_t q = wm->dstart[j], e = wm->dstart[j + 1]; q < e; q++)
-        t |= wm->top[wm->dnbr[q]] > i;
-    return &wm->top_ctx[2 * x + t];
+    if (wm->nbctx)
+        for (uint32_t q = wm->dstart[j], e = wm->dstart[j + 1]; q < e; q++)
+            t = wm->top[wm->dnbr[q]] > t ? wm->top[wm->dnbr[q]] : t;
+    return t;
+}
+
+/** rpl_win_top_ctx_at() with the neighbours' top of this window (rpl_win_nbr_top()). */
+static inline rpl_rc_mix *rpl_win_top_ctx(const rpl_win_model *wm, const rpl_coef_model *m,
+                                           uint32_t b, size_t j, unsigned i)
+{
+    return rpl_win_top_ctx_at(wm, m, b, j, i, rpl_win_nbr_top(wm, j));
 }
 
 /** The top contexts a model holds (twice RPL_WIN_TOP_CTX per band from v9 on). */
@@ -376,6 +389,19 @@ static inline rpl_rc_msint_ctx *rpl_win_ctx(const rpl_win_model *wm, uint32_t b,
     return &wm->ctx[s];
 }
 
+/** Codec v9: the sign's context (band b, component c, frequency k, mode) whose earlier
+ * neighbours' sum is sum and whose previous frequency's value is prev (rpl_win_sign_ctx()). */
+static inline rpl_rc_mix *rpl_win_sign_ctx_of(const rpl_win_model *wm, uint32_t b, unsigned c,
+                                              uint32_t k, int64_t sum, int32_t prev,
+                                              unsigned mode)
+{
+    const unsigned sn = sum > 0 ? 1 : sum < 0 ? 2 : 0;
+    const unsigned sq = k == 0 ? 0 : prev > 0 ? 1 : prev < 0 ? 2 : 0;
+    const size_t x = (((size_t)b * 3 + c) * RPL_WIN_GROUPS + rpl_win_group(k)) * RPL_WIN_SGN_CTX +
+                     (sn * 3 + sq) * 2 + (mode != RPL_COEF_INTRA);
+    return &wm->sgn_ctx[x];
+}
+
 /** The sign's context of frequency k of component c of coefficient j of band b >= 1, whose
  * context set is set and whose previous frequency's value is prev (ignored at k = 0): before
  * codec v9 the set's own; from v9 on by the sign of the sum of the earlier neighbours'
@@ -393,11 +419,34 @@ static inline rpl_rc_mix *rpl_win_sign_ctx(const rpl_win_model *wm, const rpl_rc
     const int8_t *cv = wm->cv + (size_t)c * RPL_WIN_MAX + k;
     for (uint32_t q = wm->dstart[j], e = wm->dstart[j + 1]; q < e; q++)
         sum += cv[(size_t)wm->dnbr[q] * 3 * RPL_WIN_MAX];
-    const unsigned sn = sum > 0 ? 1 : sum < 0 ? 2 : 0;
-    const unsigned sq = k == 0 ? 0 : prev > 0 ? 1 : prev < 0 ? 2 : 0;
-    const size_t x = (((size_t)b * 3 + c) * RPL_WIN_GROUPS + rpl_win_group(k)) * RPL_WIN_SGN_CTX +
-                     (sn * 3 + sq) * 2 + (mode != RPL_COEF_INTRA);
-    return &wm->sgn_ctx[x];
+    return rpl_win_sign_ctx_of(wm, b, c, k, sum, prev, mode);
+}
+
+/** Codec v9: the earlier neighbours' sums of coefficient j's entries (c, k), for every c and
+ * k < RPL_WIN_MAX at once: s[c RPL_WIN_MAX + k] of their stored values, a[...] of their
+ * |values| (what rpl_win_sign_ctx() and rpl_win_lean_cell() sum one at a time: the
+ * encoder's estimate asks for every frequency, a loop the compiler vectorises). */
+static inline void rpl_win_nbr_sums(const rpl_win_model *wm, size_t j, int32_t *s, int32_t *a)
+{
+    for (unsigned i = 0; i < 3 * RPL_WIN_MAX; i++)
+        s[i] = a[i] = 0;
+    for (uint32_t q = wm->dstart[j], e = wm->dstart[j + 1]; q < e; q++) {
+        const int8_t *v = wm->cv + (size_t)wm->dnbr[q] * 3 * RPL_WIN_MAX;
+        for (unsigned i = 0; i < 3 * RPL_WIN_MAX; i++) {
+            s[i] += v[i];
+            a[i] += v[i] < 0 ? -v[i] : v[i];
+        }
+    }
+}
+
+/** Codec v9: the lean cell of an entry of component c whose earlier neighbours' |values|
+ * sum to sum at its frequency and whose components before c have cmax there at most
+ * (rpl_win_lean_cell()). */
+static inline unsigned rpl_win_lean_cell_of(uint32_t sum, unsigned c, uint32_t cmax)
+{
+    const unsigned nb = sum <= 2 ? sum : sum <= 4 ? 3 : 4;
+    const unsigned cp = c == 0 ? 3 : cmax > 2 ? 2 : cmax;
+    return nb * 4 + cp;
 }
 
 /** Codec v9: the lean cell of frequency k of component c of coefficient j (band b >= 1):
@@ -413,9 +462,7 @@ static inline unsigned rpl_win_lean_cell(const rpl_win_model *wm, size_t j, unsi
         const int v = cv[(size_t)wm->dnbr[q] * 3 * RPL_WIN_MAX];
         sum += (uint32_t)(v < 0 ? -v : v);
     }
-    const unsigned nb = sum <= 2 ? sum : sum <= 4 ? 3 : 4;
-    const unsigned cp = c == 0 ? 3 : cmax > 2 ? 2 : cmax;
-    return nb * 4 + cp;
+    return rpl_win_lean_cell_of(sum, c, cmax);
 }
 
 /** Codec v9: the largest stored |value| at k of coefficient j's components before c (what

@@ -88,6 +88,11 @@ static void choose(const rpl_win_encoder *we, uint32_t b, size_t j, size_t jj,
             d.v[c][t] = (u[t][3 * jj + c] - (double)pred[c][t]) * inv;
     }
     we->forward3(&we->ft[kind], &d, &D);
+    /* v9: the earlier neighbours' sums at every (c, k) once (the lean cells', the signs') */
+    const int nbx = b && wm->nbctx;
+    int32_t nsum[3 * RPL_WIN_MAX], nabs[3 * RPL_WIN_MAX];
+    if (nbx)
+        rpl_win_nbr_sums(wm, j, nsum, nabs);
     for (unsigned c = 0; c < 3; c++) {
         int32_t prev = 0;
         const rpl_rc_msint_ctx *base = b ? rpl_win_ctx(wm, b, c, 0, 0, 0, mode) - 3 * 2 : NULL;
@@ -105,20 +110,23 @@ static void choose(const rpl_win_encoder *we, uint32_t b, size_t j, size_t jj,
             double e = x - r;
             /* the sign's context (v9: by the earlier neighbours' values this band's coding
              * or estimate has reached, and prev's sign), read only where a sign is coded */
-            const rpl_rc_mix *sg = b && r ? rpl_win_sign_ctx(wm, s, b, c, k, j, prev, mode) : NULL;
+            const rpl_rc_mix *sg =
+                !b || !r ? NULL
+                : nbx    ? rpl_win_sign_ctx_of(wm, b, c, k, nsum[c * RPL_WIN_MAX + k], prev, mode)
+                         : &s->sign;
             /* the zero flag's and first magnitude bin's (v9: by the earlier neighbours' values
              * as the sign's, and the earlier components' values of this choice) */
             rpl_rc_mix *z = NULL, *m0 = NULL;
             if (b) {
                 unsigned cell = 0;
-                if (wm->nbctx) {
+                if (nbx) {
                     uint32_t cmax = 0;
                     for (unsigned dd = 0; dd < c; dd++) {
                         const uint32_t av = (uint32_t)(ch->r[dd][k] < 0 ? -(int64_t)ch->r[dd][k]
                                                                         : ch->r[dd][k]);
                         cmax = av > cmax ? av : cmax;
                     }
-                    cell = rpl_win_lean_cell(wm, j, c, k, cmax);
+                    cell = rpl_win_lean_cell_of((uint32_t)nabs[c * RPL_WIN_MAX + k], c, cmax);
                 }
                 rpl_win_lean(wm, s, cell, &z, &m0);
             }
@@ -157,6 +165,7 @@ static void choose(const rpl_win_encoder *we, uint32_t b, size_t j, size_t jj,
         if (nz[g])
             natural = g + 1;
     /* the top: every candidate from natural down to 0, groups from it on zeroed */
+    const unsigned ntop = rpl_win_nbr_top(wm, j);
     double best = INFINITY, tail = 0; /* tail: the dropped cost of the groups >= t */
     for (unsigned g = natural; g < ng; g++)
         tail += drop[g]; /* (all zero there: drop is their distortion) */
@@ -175,9 +184,10 @@ static void choose(const rpl_win_encoder *we, uint32_t b, size_t j, size_t jj,
         /* the top bins: (top > i) for i < t, then a 0 unless t == ng */
         double bits = 0;
         for (unsigned i = 0; i < (unsigned)t; i++)
-            bits += rpl_bitcost_mbin(&we->bc, rpl_win_top_ctx(wm, m, b, j, i), 1);
+            bits += rpl_bitcost_mbin(&we->bc, rpl_win_top_ctx_at(wm, m, b, j, i, ntop), 1);
         if ((unsigned)t < ng)
-            bits += rpl_bitcost_mbin(&we->bc, rpl_win_top_ctx(wm, m, b, j, (unsigned)t), 0);
+            bits += rpl_bitcost_mbin(&we->bc, rpl_win_top_ctx_at(wm, m, b, j, (unsigned)t, ntop),
+                                     0);
         const double cost = head + tail + lambda * bits;
         if (cost < best) {
             best = cost;
@@ -690,9 +700,10 @@ double rpl_win_encode_band(rpl_win_encoder *we, uint32_t b, const double *const 
         int32_t pred[3][RPL_WIN_MAX];
         choose(we, b, j, jj, u, mode, kind, &ch, pred);
         const unsigned ptop = rpl_win_parent_top(wm, m, j);
+        const unsigned ntop = rpl_win_nbr_top(wm, j);
         for (unsigned i = 0; i < ng; i++) {
             const unsigned bin = ch.top > i;
-            rpl_rc_enc_mbit(we->rc, rpl_win_top_ctx(wm, m, b, j, i), bin);
+            rpl_rc_enc_mbit(we->rc, rpl_win_top_ctx_at(wm, m, b, j, i, ntop), bin);
             if (!bin)
                 break;
         }
