@@ -495,6 +495,14 @@ static inline void rpl_win_lean(const rpl_win_model *wm, const rpl_rc_msint_ctx 
     *mag0 = p + 1;
 }
 
+/** Codec v9: the lean pair of the value set of index si (rpl_win_ctx()'s wm->ctx + si) in
+ * cell: rpl_win_lean() without the division a pointer difference takes (the encoder's
+ * estimate knows si). */
+static inline rpl_rc_mix *rpl_win_lean_at(const rpl_win_model *wm, size_t si, unsigned cell)
+{
+    return wm->lean + (si * RPL_WIN_LEAN_CELLS + cell) * 2;
+}
+
 /** Codec v9: stores entry i's (3 j + c) transform coefficients v[0 .. nk) of this window,
  * clamped to +-RPL_WIN_CV_MAX, and 0 for its frequencies nk .. L - 1 (what
  * rpl_win_sign_ctx() reads of it). Nothing before v9. */

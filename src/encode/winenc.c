@@ -51,14 +51,13 @@ static const uint8_t group_of[RPL_WIN_MAX] = {0, 1, 2, 2, 3, 3, 3, 3, 4, 4, 4, 4
                                               5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5};
 
 /* rpl_win_ctx() from the entry's first set base = rpl_win_ctx(wm, b, c, 0, 0, 0, mode) - 3 * 2
- * (the sets of group g and class cls follow it at (g RPL_WIN_CLS + cls) 2): the same set,
- * without the group's loop and the index's products per frequency. */
-static inline const rpl_rc_msint_ctx *set_of(const rpl_rc_msint_ctx *base, uint32_t k, unsigned g,
-                                            int32_t prev, unsigned ptop)
+ * (the sets of group g and class cls follow it at (g RPL_WIN_CLS + cls) 2): the offset of
+ * the same set from base, without the group's loop and the index's products per frequency. */
+static inline size_t set_off(uint32_t k, unsigned g, int32_t prev, unsigned ptop)
 {
     unsigned cls = k == 0 ? 3 : prev == 0 ? 0 : (prev == 1 || prev == -1) ? 1 : 2;
     cls += ptop > g ? 4 : 0;
-    return base + ((size_t)g * RPL_WIN_CLS + cls) * 2;
+    return ((size_t)g * RPL_WIN_CLS + cls) * 2;
 }
 
 /* Coefficient j (band b, values u[t][3 jj + c], jj its index in the band) in mode with the
@@ -96,11 +95,13 @@ static void choose(const rpl_win_encoder *we, uint32_t b, size_t j, size_t jj,
     for (unsigned c = 0; c < 3; c++) {
         int32_t prev = 0;
         const rpl_rc_msint_ctx *base = b ? rpl_win_ctx(wm, b, c, 0, 0, 0, mode) - 3 * 2 : NULL;
+        const size_t bi = b ? (size_t)(base - wm->ctx) : 0; /* base's index in wm->ctx */
         for (uint32_t k = 0; k < L; k++) {
             const unsigned g = group_of[k];
             tp[c][k] = b == 0 ? rpl_win_tpred(wm, j, c, k) : 0;
             const double x = D.v[c][k] - (double)tp[c][k]; /* what the residual codes */
-            const rpl_rc_msint_ctx *s = b ? set_of(base, k, g, prev, ptop) : NULL;
+            const size_t so = b ? set_off(k, g, prev, ptop) : 0;
+            const rpl_rc_msint_ctx *s = b ? base + so : NULL;
             const rpl_rc_mwide_ctx *ws = b ? NULL : rpl_win_wctx(wm, c, k, prev, mode);
             /* round(|x|) clamped: floor of y >= 0 is its truncation (a libm call saved;
              * the same value, and NaN clamps too) */
@@ -128,7 +129,12 @@ static void choose(const rpl_win_encoder *we, uint32_t b, size_t j, size_t jj,
                     }
                     cell = rpl_win_lean_cell_of((uint32_t)nabs[c * RPL_WIN_MAX + k], c, cmax);
                 }
-                rpl_win_lean(wm, s, cell, &z, &m0);
+                if (nbx) { /* s's index: bi + so */
+                    z = rpl_win_lean_at(wm, bi + so, cell);
+                    m0 = z + 1;
+                } else {
+                    rpl_win_lean(wm, s, cell, &z, &m0);
+                }
             }
             double best = e * e + lambda * (b ? rpl_bitcost_msint(&we->bc, s, z, sg, m0, r)
                                               : rpl_bitcost_mwide(&we->bc, ws, r));
