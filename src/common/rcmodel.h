@@ -148,10 +148,12 @@ static inline void rpl_rc_wide_ctx_init_array(rpl_rc_wide_ctx *s, size_t n)
  * statistics within a band (a window of ~16 bins), b stays precise (~128); their mean saved
  * 0.2-2.2 % of the stream on the seven sequences measured (docs/results.md "Context
  * modelling of the window coefficients"). Invariant: a and b each in [1, 2^15 - 1] (the
- * argument of rpl_rc_prob above), so p0 is too. 6 bytes. */
+ * argument of rpl_rc_prob above), so p0 is too. 8 bytes (p0 kept beside them). */
 #define RPL_RC_MIX_FAST 4
 
 typedef struct rpl_rc_mix {
+    uint16_t p0;   /**< what the coder reads (rpl_rc_mix_p0()), kept by every update: the
+                        encoder's estimates read it far more often than bins are coded */
     uint16_t a, b; /**< the estimates of P(bin = 0) * 2^15: a the fast, b the slow */
     uint8_t n;     /**< bins coded so far, saturating at RPL_RC_COUNT_MAX */
     uint8_t cap;   /**< a's rate cap: RPL_RC_MIX_FAST (v9) or RPL_RC_RATE_MAX (one rate) */
@@ -160,17 +162,17 @@ typedef struct rpl_rc_mix {
 static inline void rpl_rc_mix_init_array(rpl_rc_mix *c, size_t n, unsigned cap)
 {
     for (size_t i = 0; i < n; i++) {
-        c[i].a = c[i].b = (uint16_t)(RPL_RC_PROB_ONE >> 1);
+        c[i].p0 = c[i].a = c[i].b = (uint16_t)(RPL_RC_PROB_ONE >> 1);
         c[i].n = 0;
         c[i].cap = (uint8_t)cap;
     }
 }
 
 /** The probability the coder reads: the estimates' mean, rounded up (b alone with one
- * rate). */
+ * rate), as the last update left it. */
 static inline unsigned rpl_rc_mix_p0(const rpl_rc_mix *c)
 {
-    return c->cap < RPL_RC_RATE_MAX ? ((unsigned)c->a + c->b + 1) >> 1 : c->b;
+    return c->p0;
 }
 
 /** Adapts both estimates to a coded bin (rpl_rc_prob_update()'s step each, no branch on the
@@ -186,6 +188,9 @@ static inline void rpl_rc_mix_update(rpl_rc_mix *c, unsigned bin)
         const unsigned ra = rb < c->cap ? rb : c->cap, a = c->a;
         const unsigned a1 = a - (a >> ra), a0 = a + ((RPL_RC_PROB_ONE - a) >> ra);
         c->a = (uint16_t)(bin ? a1 : a0);
+        c->p0 = (uint16_t)(((unsigned)c->a + c->b + 1) >> 1);
+    } else {
+        c->p0 = c->b;
     }
 }
 

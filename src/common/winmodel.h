@@ -53,12 +53,13 @@
  * (rpl_win_sign_ctx(): the neighbour lists made by rpl_win_model_bind(), the values kept as
  * each coefficient is coded, rpl_win_cv_store()).
  *
- * Memory: 27 KB of contexts per band (69 KB more for band 0; 6-byte contexts), a byte per
+ * Memory: 37 KB of contexts per band (92 KB more for band 0; 8-byte contexts), a byte per
  * coefficient (its top), two per band (its mode and basis) and a learned-basis bin context,
  * three basis tables (36 KB: the fixed two and the learned one), allocated once by
  * rpl_win_model_init(); the coarsest level's lists (v6: the virtual ones too, 5 bytes per
  * coarsest vertex) at each hierarchy change
- * (rpl_win_model_bind()); in v9 the sign contexts (2 KB per band), 3 RPL_WIN_MAX bytes per
+ * (rpl_win_model_bind()); in v9 the sign contexts (3 KB per band), the lean pairs (92 KB per band), twice the
+ * tops, 3 RPL_WIN_MAX bytes per
  * coefficient (its values) at init and the detail bands' lists at each bind; nothing per
  * window.
  * Threads: one model per codec state. */
