@@ -203,7 +203,7 @@ static void test_field_offsets(void **state)
     const size_t cb = 74; /* the coder block */
     corrupt_u32(&g, 20, 0, F, -1, "without vertices");
     corrupt_u32(&g, 24, 0, F, -1, "without triangles");
-    corrupt_u8(&g, cb + 0, 9, U, "coder version 9");
+    corrupt_u8(&g, cb + 0, 10, U, "coder version 10");
     corrupt_f64(&g, cb + 1, 0.0, F, "rel_step");
     corrupt_f64(&g, cb + 9, 2.0, F, "iframe_ratio");
     corrupt_f64(&g, cb + 17, -1.0, F, "tangent_ratio");
