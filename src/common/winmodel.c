@@ -614,12 +614,14 @@ static int decode_coef(rpl_win_model *wm, const rpl_coef_model *m, rpl_rc_dec *r
             continue;
         }
         for (uint32_t k = 0; k < nk; k++) {
-            rpl_rc_msint_ctx *set = rpl_win_ctx(wm, b, c, k, prev, ptop, mode);
-            rpl_rc_mix *zero, *mag0;
-            rpl_win_lean(wm, set,
-                         wm->nbctx ? rpl_win_lean_cell(wm, j, c, k, rpl_win_comp_max(wm, j, c, k))
-                                   : 0,
-                         &zero, &mag0);
+            const size_t si = rpl_win_ctx_index(b, c, k, prev, ptop, mode);
+            rpl_rc_msint_ctx *set = &wm->ctx[si];
+            rpl_rc_mix *zero = &set->zero, *mag0 = &set->mag[0];
+            if (wm->nbctx) {
+                zero = rpl_win_lean_at(
+                    wm, si, rpl_win_lean_cell(wm, j, c, k, rpl_win_comp_max(wm, j, c, k)));
+                mag0 = zero + 1;
+            }
             const int32_t v = rpl_rc_dec_msint(rd, set, zero,
                                                rpl_win_sign_ctx(wm, set, b, c, k, j, prev, mode),
                                                mag0);

@@ -376,18 +376,25 @@ static inline size_t rpl_win_top_count(const rpl_win_model *wm)
     return (size_t)wm->nbands * RPL_WIN_TOP_CTX * (wm->nbctx ? 2 : 1);
 }
 
-/** The context set of frequency k of component c of a coefficient of band b, whose parent's
- * top is ptop, given its previous frequency's value prev (ignored at k = 0). */
-static inline rpl_rc_msint_ctx *rpl_win_ctx(const rpl_win_model *wm, uint32_t b, unsigned c,
-                                           uint32_t k, int32_t prev, unsigned ptop,
-                                           unsigned mode)
+/** The index in wm->ctx of the context set of frequency k of component c of a coefficient
+ * of band b, whose parent's top is ptop, given its previous frequency's value prev (ignored
+ * at k = 0). */
+static inline size_t rpl_win_ctx_index(uint32_t b, unsigned c, uint32_t k, int32_t prev,
+                                       unsigned ptop, unsigned mode)
 {
     const unsigned g = rpl_win_group(k);
     unsigned cls = k == 0 ? 3 : prev == 0 ? 0 : (prev == 1 || prev == -1) ? 1 : 2;
     cls += ptop > g ? 4 : 0;
-    const size_t s = ((((size_t)b * 3 + c) * RPL_WIN_GROUPS + g) * RPL_WIN_CLS + cls) * 2 +
-                     (mode != RPL_COEF_INTRA);
-    return &wm->ctx[s];
+    return ((((size_t)b * 3 + c) * RPL_WIN_GROUPS + g) * RPL_WIN_CLS + cls) * 2 +
+           (mode != RPL_COEF_INTRA);
+}
+
+/** The set of index rpl_win_ctx_index() (the same arguments). */
+static inline rpl_rc_msint_ctx *rpl_win_ctx(const rpl_win_model *wm, uint32_t b, unsigned c,
+                                           uint32_t k, int32_t prev, unsigned ptop,
+                                           unsigned mode)
+{
+    return &wm->ctx[rpl_win_ctx_index(b, c, k, prev, ptop, mode)];
 }
 
 /** Codec v9: the sign's context (band b, component c, frequency k, mode) whose earlier

@@ -725,13 +725,15 @@ double rpl_win_encode_band(rpl_win_encoder *we, uint32_t b, const double *const 
                     we->nz_top += group_of[k] + 1u == ng;
                 }
                 if (b) {
-                    rpl_rc_msint_ctx *set = rpl_win_ctx(wm, b, c, k, prev, ptop, mode);
-                    rpl_rc_mix *zero, *mag0;
-                    rpl_win_lean(wm, set,
-                                 wm->nbctx ? rpl_win_lean_cell(wm, j, c, k,
-                                                               rpl_win_comp_max(wm, j, c, k))
-                                           : 0,
-                                 &zero, &mag0);
+                    const size_t si = rpl_win_ctx_index(b, c, k, prev, ptop, mode);
+                    rpl_rc_msint_ctx *set = &wm->ctx[si];
+                    rpl_rc_mix *zero = &set->zero, *mag0 = &set->mag[0];
+                    if (wm->nbctx) {
+                        zero = rpl_win_lean_at(wm, si,
+                                               rpl_win_lean_cell(wm, j, c, k,
+                                                                 rpl_win_comp_max(wm, j, c, k)));
+                        mag0 = zero + 1;
+                    }
                     rpl_rc_enc_msint(we->rc, set, zero,
                                      rpl_win_sign_ctx(wm, set, b, c, k, j, prev, mode), mag0, r);
                 } else {
