@@ -68,6 +68,7 @@
 
 #include <stddef.h>
 #include <stdint.h>
+#include <string.h>
 
 #include "common/coefmodel.h"
 #include "common/mem.h"
@@ -523,8 +524,8 @@ static inline void rpl_win_cv_store(const rpl_win_model *wm, size_t i, const int
     for (uint32_t k = 0; k < nk; k++)
         d[k] = (int8_t)(v[k] > RPL_WIN_CV_MAX ? RPL_WIN_CV_MAX
                         : v[k] < -RPL_WIN_CV_MAX ? -RPL_WIN_CV_MAX : v[k]);
-    for (uint32_t k = nk; k < wm->len; k++)
-        d[k] = 0;
+    if (nk < wm->len) /* most coefficients code nothing: one memset */
+        memset(d + nk, 0, wm->len - nk);
 }
 
 /** The parent's top of coefficient j (0 without a parent). */
