@@ -46,18 +46,29 @@
  * detail bands' own vector contexts; the one learned table serves each band in turn (a
  * band's residuals are inverted before the next band's basis is read).
  *
- * Memory: 18 KB of contexts per band (45 KB more for band 0), a byte per coefficient (its
- * top), two per band (its mode and basis) and a learned-basis bin context, three basis
- * tables (36 KB: the fixed two and the learned one), allocated once by
+ * Codec v9 (docs/bitstream.md "Codec v9") mixes two adaptation rates in every window
+ * context (rcmodel.h rpl_rc_mix: the contexts of v4 .. v8 are the same type with one rate,
+ * so both share this code) and codes a detail band's sign by the signs of its earlier mesh
+ * neighbours' values at the same frequency and of its previous frequency's value
+ * (rpl_win_sign_ctx(): the neighbour lists made by rpl_win_model_bind(), the values kept as
+ * each coefficient is coded, rpl_win_cv_store()).
+ *
+ * Memory: 37 KB of contexts per band (92 KB more for band 0; 8-byte contexts), a byte per
+ * coefficient (its top), two per band (its mode and basis) and a learned-basis bin context,
+ * three basis tables (36 KB: the fixed two and the learned one), allocated once by
  * rpl_win_model_init(); the coarsest level's lists (v6: the virtual ones too, 5 bytes per
  * coarsest vertex) at each hierarchy change
- * (rpl_win_model_bind()); nothing per window.
+ * (rpl_win_model_bind()); in v9 the sign contexts (3 KB per band), the lean pairs (92 KB per band), twice the
+ * tops, 3 RPL_WIN_MAX bytes per
+ * coefficient (its values) at init and the detail bands' lists at each bind; nothing per
+ * window.
  * Threads: one model per codec state. */
 #ifndef RPL_COMMON_WINMODEL_H
 #define RPL_COMMON_WINMODEL_H
 
 #include <stddef.h>
 #include <stdint.h>
+#include <string.h>
 
 #include "common/coefmodel.h"
 #include "common/mem.h"
@@ -81,6 +92,15 @@
  * "A basis learned from the window: measured before building") pays back only over a few
  * times L coefficients. */
 #define RPL_WIN_LEARN_PER_LEN 4
+/** Codec v9: the sign contexts of each (band, component, frequency group): the earlier
+ * neighbours' sign sum (3 classes) x C_{k-1}'s sign (3) x predicted (2). */
+#define RPL_WIN_SGN_CTX 18
+/** Codec v9: the most a stored transform coefficient keeps (rpl_win_model.cv): the sum of
+ * the neighbours' is read for its sign only, which larger values rarely change. */
+#define RPL_WIN_CV_MAX 127
+/** Codec v9: the cells of a value set's zero flag and first magnitude bin: the earlier
+ * neighbours' sum of |C_k| in 5 classes x the earlier components' max |C_k| in 4. */
+#define RPL_WIN_LEAN_CELLS 20
 /** rpl_win_decode_part()'s *bad_entry when band 0's learned basis is out of range or
  * degenerate (no entry). */
 #define RPL_WIN_BAD_BASIS SIZE_MAX
@@ -122,13 +142,31 @@ typedef struct rpl_win_model {
     rpl_rc_prob *basis_ctx; /**< RPL_WIN_KINDS * nbands: the basis bin's, (band, the mode's
                                  v4 kind) */
     int basis_bin;          /**< 1: each band's basis is coded (v5), 0: the mode's (v4) */
-    rpl_rc_prob *top_ctx;   /**< nbands * RPL_WIN_TOP_CTX */
-    rpl_rc_sint_ctx *ctx;   /**< nbands * RPL_WIN_SETS_PER_BAND */
+    rpl_rc_mix *top_ctx;    /**< nbands * RPL_WIN_TOP_CTX (v9: twice, rpl_win_top_count()) */
+    rpl_rc_msint_ctx *ctx;  /**< nbands * RPL_WIN_SETS_PER_BAND */
+    unsigned fast;          /**< the window contexts' fast rate cap (rcmodel.h rpl_rc_mix):
+                                 RPL_RC_MIX_FAST from codec v9 on, else RPL_RC_RATE_MAX (one
+                                 rate, v4 .. v8's contexts exactly) */
+    /* codec v9: the signs' contexts by the earlier neighbours' signs (rpl_win_sign_ctx()) */
+    int nbctx;              /**< 1 from codec v9 on (rpl_win_nbr_ctx()) */
+    rpl_rc_mix *sgn_ctx;    /**< nbctx: nbands * 3 * RPL_WIN_GROUPS * RPL_WIN_SGN_CTX */
+    rpl_rc_mix *lean;       /**< nbctx: nbands * RPL_WIN_SETS_PER_BAND * RPL_WIN_LEAN_CELLS * 2:
+                                 each value set's zero flag and first magnitude bin split by
+                                 the earlier neighbours' and components' magnitudes
+                                 (rpl_win_lean_cell()) */
+    int8_t *cv;             /**< nbctx: ncoef * 3 * RPL_WIN_MAX: each detail coefficient's
+                                 transform coefficients of this window once coded, clamped
+                                 to +-127, entry (3 j + c) at (3 j + c) * RPL_WIN_MAX, 0 from
+                                 its nk on up to L */
+    uint32_t *dstart, *dnbr; /**< nbctx: CSR, ncoef + 1 starts (0 in band 0): coefficient j's
+                                 earlier neighbours in its band b >= 1, the odd vertices u < j
+                                 of its level joined to it by a triangle's edge (global
+                                 coefficient indices, ascending, unique) */
     uint8_t *top;           /**< ncoef: each coefficient's top, this window's once coded */
     uint8_t *mode;          /**< nbands: the window's mode of each band */
     uint8_t *kind;          /**< nbands: the window's basis of each band (RPL_WIN_DCT, _DST) */
     /* band 0, the coarsest positions: wide integers, predicted from the neighbours */
-    rpl_rc_wide_ctx *wctx;  /**< RPL_WIN_WSETS */
+    rpl_rc_mwide_ctx *wctx; /**< RPL_WIN_WSETS */
     uint32_t nb0;           /**< band 0's coefficients (the coarsest level's vertices) */
     uint32_t *nstart, *nbr; /**< CSR: vertex j's neighbours u < j on the coarsest level */
     /* codec v6: band 0's virtual neighbours (rpl_win_model_place()) */
@@ -204,6 +242,15 @@ static inline int rpl_win_basis_bin(unsigned version)
 static inline int rpl_win_learn_detail(unsigned version)
 {
     return version >= RPL_WIN_LEARN_DETAIL_VERSION;
+}
+
+/** The first coder version whose window contexts mix two rates and whose detail bands'
+ * signs are coded by their earlier neighbours' signs (docs/bitstream.md "Codec v9"). */
+#define RPL_WIN_NBR_VERSION 9
+/** Whether coder version `version` has codec v9's window contexts. */
+static inline int rpl_win_nbr_ctx(unsigned version)
+{
+    return version >= RPL_WIN_NBR_VERSION;
 }
 
 /** The context set of entry t of band b's learned vector k (its first entry coded as
@@ -295,27 +342,190 @@ void rpl_win_predict(const rpl_win_model *wm, const rpl_coef_model *m, size_t i,
 /** The context a of top bin i for coefficient j of band b (parent's and previous
  * coefficient's tops of this window, its own of the previous window: wm->top[j] before it
  * is coded). */
-static inline rpl_rc_prob *rpl_win_top_ctx(const rpl_win_model *wm, const rpl_coef_model *m,
-                                           uint32_t b, size_t j, unsigned i)
+static inline rpl_rc_mix *rpl_win_top_ctx_at(const rpl_win_model *wm, const rpl_coef_model *m,
+                                              uint32_t b, size_t j, unsigned i, unsigned ntop)
 {
     const uint32_t pj = m->parent[j];
     const unsigned a = (pj != RPL_COEF_NO_PARENT && wm->top[pj] > i) +
                        (j > m->band_start[b] && wm->top[j - 1] > i) + (wm->top[j] > i);
-    return &wm->top_ctx[((size_t)b * RPL_WIN_GROUPS + i) * 4 + a];
+    const size_t x = ((size_t)b * RPL_WIN_GROUPS + i) * 4 + a;
+    /* v9: also whether an earlier neighbour in the band has top > i (this window's) */
+    return wm->nbctx ? &wm->top_ctx[2 * x + (ntop > i)] : &wm->top_ctx[x];
 }
 
-/** The context set of frequency k of component c of a coefficient of band b, whose parent's
- * top is ptop, given its previous frequency's value prev (ignored at k = 0). */
-static inline rpl_rc_sint_ctx *rpl_win_ctx(const rpl_win_model *wm, uint32_t b, unsigned c,
-                                           uint32_t k, int32_t prev, unsigned ptop,
-                                           unsigned mode)
+/** Codec v9: the largest top (this window's) of coefficient j's earlier neighbours in its
+ * band (0 without one, and before v9): rpl_win_top_ctx_at()'s ntop. */
+static inline unsigned rpl_win_nbr_top(const rpl_win_model *wm, size_t j)
+{
+    unsigned t = 0;
+    if (wm->nbctx)
+        for (uint32_t q = wm->dstart[j], e = wm->dstart[j + 1]; q < e; q++)
+            t = wm->top[wm->dnbr[q]] > t ? wm->top[wm->dnbr[q]] : t;
+    return t;
+}
+
+/** rpl_win_top_ctx_at() with the neighbours' top of this window (rpl_win_nbr_top()). */
+static inline rpl_rc_mix *rpl_win_top_ctx(const rpl_win_model *wm, const rpl_coef_model *m,
+                                           uint32_t b, size_t j, unsigned i)
+{
+    return rpl_win_top_ctx_at(wm, m, b, j, i, rpl_win_nbr_top(wm, j));
+}
+
+/** The top contexts a model holds (twice RPL_WIN_TOP_CTX per band from v9 on). */
+static inline size_t rpl_win_top_count(const rpl_win_model *wm)
+{
+    return (size_t)wm->nbands * RPL_WIN_TOP_CTX * (wm->nbctx ? 2 : 1);
+}
+
+/** The index in wm->ctx of the context set of frequency k of component c of a coefficient
+ * of band b, whose parent's top is ptop, given its previous frequency's value prev (ignored
+ * at k = 0). */
+static inline size_t rpl_win_ctx_index(uint32_t b, unsigned c, uint32_t k, int32_t prev,
+                                       unsigned ptop, unsigned mode)
 {
     const unsigned g = rpl_win_group(k);
     unsigned cls = k == 0 ? 3 : prev == 0 ? 0 : (prev == 1 || prev == -1) ? 1 : 2;
     cls += ptop > g ? 4 : 0;
-    const size_t s = ((((size_t)b * 3 + c) * RPL_WIN_GROUPS + g) * RPL_WIN_CLS + cls) * 2 +
-                     (mode != RPL_COEF_INTRA);
-    return &wm->ctx[s];
+    return ((((size_t)b * 3 + c) * RPL_WIN_GROUPS + g) * RPL_WIN_CLS + cls) * 2 +
+           (mode != RPL_COEF_INTRA);
+}
+
+/** The set of index rpl_win_ctx_index() (the same arguments). */
+static inline rpl_rc_msint_ctx *rpl_win_ctx(const rpl_win_model *wm, uint32_t b, unsigned c,
+                                           uint32_t k, int32_t prev, unsigned ptop,
+                                           unsigned mode)
+{
+    return &wm->ctx[rpl_win_ctx_index(b, c, k, prev, ptop, mode)];
+}
+
+/** Codec v9: the sign's context (band b, component c, frequency k, mode) whose earlier
+ * neighbours' sum is sum and whose previous frequency's value is prev (rpl_win_sign_ctx()). */
+static inline rpl_rc_mix *rpl_win_sign_ctx_of(const rpl_win_model *wm, uint32_t b, unsigned c,
+                                              uint32_t k, int64_t sum, int32_t prev,
+                                              unsigned mode)
+{
+    const unsigned sn = sum > 0 ? 1 : sum < 0 ? 2 : 0;
+    const unsigned sq = k == 0 ? 0 : prev > 0 ? 1 : prev < 0 ? 2 : 0;
+    const size_t x = (((size_t)b * 3 + c) * RPL_WIN_GROUPS + rpl_win_group(k)) * RPL_WIN_SGN_CTX +
+                     (sn * 3 + sq) * 2 + (mode != RPL_COEF_INTRA);
+    return &wm->sgn_ctx[x];
+}
+
+/** The sign's context of frequency k of component c of coefficient j of band b >= 1, whose
+ * context set is set and whose previous frequency's value is prev (ignored at k = 0): before
+ * codec v9 the set's own; from v9 on by the sign of the sum of the earlier neighbours'
+ * (wm->dstart, dnbr) stored values at (c, k) of this window (+, -, 0: none or a zero sum),
+ * the sign of prev (0 at k = 0) and whether the mode predicts (rpl_win_ctx()'s group and
+ * mode, not its class). Reads only neighbours u < j, which the band's coding (and the
+ * encoder's estimate, rpl_win_cv_store()) reached before j. */
+static inline rpl_rc_mix *rpl_win_sign_ctx(const rpl_win_model *wm, const rpl_rc_msint_ctx *set,
+                                           uint32_t b, unsigned c, uint32_t k, size_t j,
+                                           int32_t prev, unsigned mode)
+{
+    if (!wm->nbctx) /* set is one of wm->ctx (the encoder's estimate holds it const) */
+        return (rpl_rc_mix *)&set->sign;
+    int64_t sum = 0;
+    const int8_t *cv = wm->cv + (size_t)c * RPL_WIN_MAX + k;
+    for (uint32_t q = wm->dstart[j], e = wm->dstart[j + 1]; q < e; q++)
+        sum += cv[(size_t)wm->dnbr[q] * 3 * RPL_WIN_MAX];
+    return rpl_win_sign_ctx_of(wm, b, c, k, sum, prev, mode);
+}
+
+/** Codec v9: the earlier neighbours' sums of coefficient j's entries (c, k), for every c and
+ * k < RPL_WIN_MAX at once: s[c RPL_WIN_MAX + k] of their stored values, a[...] of their
+ * |values| (what rpl_win_sign_ctx() and rpl_win_lean_cell() sum one at a time: the
+ * encoder's estimate asks for every frequency, a loop the compiler vectorises). */
+static inline void rpl_win_nbr_sums(const rpl_win_model *wm, size_t j, int32_t *s, int32_t *a)
+{
+    for (unsigned i = 0; i < 3 * RPL_WIN_MAX; i++)
+        s[i] = a[i] = 0;
+    for (uint32_t q = wm->dstart[j], e = wm->dstart[j + 1]; q < e; q++) {
+        const int8_t *v = wm->cv + (size_t)wm->dnbr[q] * 3 * RPL_WIN_MAX;
+        for (unsigned i = 0; i < 3 * RPL_WIN_MAX; i++) {
+            s[i] += v[i];
+            a[i] += v[i] < 0 ? -v[i] : v[i];
+        }
+    }
+}
+
+/** Codec v9: the lean cell of an entry of component c whose earlier neighbours' |values|
+ * sum to sum at its frequency and whose components before c have cmax there at most
+ * (rpl_win_lean_cell()). */
+static inline unsigned rpl_win_lean_cell_of(uint32_t sum, unsigned c, uint32_t cmax)
+{
+    const unsigned nb = sum <= 2 ? sum : sum <= 4 ? 3 : 4;
+    const unsigned cp = c == 0 ? 3 : cmax > 2 ? 2 : cmax;
+    return nb * 4 + cp;
+}
+
+/** Codec v9: the lean cell of frequency k of component c of coefficient j (band b >= 1):
+ * the earlier neighbours' sum of their stored |values| at (c, k) in 5 classes (0, 1, 2, 3-4,
+ * 5+; the clamp to 127 changes no class) x the largest |value| cmax at k of the
+ * coefficient's components before c (3 for c = 0: none; else 0, 1, 2+). */
+static inline unsigned rpl_win_lean_cell(const rpl_win_model *wm, size_t j, unsigned c,
+                                         uint32_t k, uint32_t cmax)
+{
+    uint32_t sum = 0; /* <= 127 per entry; stops counting at 5 */
+    const int8_t *cv = wm->cv + (size_t)c * RPL_WIN_MAX + k;
+    for (uint32_t q = wm->dstart[j], e = wm->dstart[j + 1]; q < e && sum < 5; q++) {
+        const int v = cv[(size_t)wm->dnbr[q] * 3 * RPL_WIN_MAX];
+        sum += (uint32_t)(v < 0 ? -v : v);
+    }
+    return rpl_win_lean_cell_of(sum, c, cmax);
+}
+
+/** Codec v9: the largest stored |value| at k of coefficient j's components before c (what
+ * rpl_win_lean_cell() takes: the decoder's and the encoder's coding read it once those
+ * components are stored). */
+static inline uint32_t rpl_win_comp_max(const rpl_win_model *wm, size_t j, unsigned c,
+                                        uint32_t k)
+{
+    uint32_t mx = 0;
+    for (unsigned d = 0; d < c; d++) {
+        const int v = wm->cv[(3 * j + d) * RPL_WIN_MAX + k];
+        const uint32_t a = (uint32_t)(v < 0 ? -v : v);
+        mx = a > mx ? a : mx;
+    }
+    return mx;
+}
+
+/** The zero flag's and first magnitude bin's contexts of value set `set` (one of wm->ctx) in
+ * cell (rpl_win_lean_cell()): from v9 on the lean pair, before the set's own. */
+static inline void rpl_win_lean(const rpl_win_model *wm, const rpl_rc_msint_ctx *set,
+                                unsigned cell, rpl_rc_mix **zero, rpl_rc_mix **mag0)
+{
+    if (!wm->nbctx) { /* (the encoder's estimate holds set const) */
+        *zero = (rpl_rc_mix *)&set->zero;
+        *mag0 = (rpl_rc_mix *)&set->mag[0];
+        return;
+    }
+    rpl_rc_mix *p = wm->lean + ((size_t)(set - wm->ctx) * RPL_WIN_LEAN_CELLS + cell) * 2;
+    *zero = p;
+    *mag0 = p + 1;
+}
+
+/** Codec v9: the lean pair of the value set of index si (rpl_win_ctx()'s wm->ctx + si) in
+ * cell: rpl_win_lean() without the division a pointer difference takes (the encoder's
+ * estimate knows si). */
+static inline rpl_rc_mix *rpl_win_lean_at(const rpl_win_model *wm, size_t si, unsigned cell)
+{
+    return wm->lean + (si * RPL_WIN_LEAN_CELLS + cell) * 2;
+}
+
+/** Codec v9: stores entry i's (3 j + c) transform coefficients v[0 .. nk) of this window,
+ * clamped to +-RPL_WIN_CV_MAX, and 0 for its frequencies nk .. L - 1 (what
+ * rpl_win_sign_ctx() reads of it). Nothing before v9. */
+static inline void rpl_win_cv_store(const rpl_win_model *wm, size_t i, const int32_t *v,
+                                    uint32_t nk)
+{
+    if (!wm->nbctx)
+        return;
+    int8_t *d = wm->cv + i * RPL_WIN_MAX;
+    for (uint32_t k = 0; k < nk; k++)
+        d[k] = (int8_t)(v[k] > RPL_WIN_CV_MAX ? RPL_WIN_CV_MAX
+                        : v[k] < -RPL_WIN_CV_MAX ? -RPL_WIN_CV_MAX : v[k]);
+    if (nk < wm->len) /* most coefficients code nothing: one memset */
+        memset(d + nk, 0, wm->len - nk);
 }
 
 /** The parent's top of coefficient j (0 without a parent). */
@@ -363,7 +573,7 @@ static inline int32_t rpl_win_tpred(const rpl_win_model *wm, size_t j, unsigned 
 
 /** Band 0's wide context set of frequency k of component c, given the previous frequency's
  * residual prev (ignored at k = 0). */
-static inline rpl_rc_wide_ctx *rpl_win_wctx(const rpl_win_model *wm, unsigned c, uint32_t k,
+static inline rpl_rc_mwide_ctx *rpl_win_wctx(const rpl_win_model *wm, unsigned c, uint32_t k,
                                             int32_t prev, unsigned mode)
 {
     const uint32_t a = prev < 0 ? (uint32_t)-(int64_t)prev : (uint32_t)prev;

@@ -51,14 +51,13 @@ static const uint8_t group_of[RPL_WIN_MAX] = {0, 1, 2, 2, 3, 3, 3, 3, 4, 4, 4, 4
                                               5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5};
 
 /* rpl_win_ctx() from the entry's first set base = rpl_win_ctx(wm, b, c, 0, 0, 0, mode) - 3 * 2
- * (the sets of group g and class cls follow it at (g RPL_WIN_CLS + cls) 2): the same set,
- * without the group's loop and the index's products per frequency. */
-static inline const rpl_rc_sint_ctx *set_of(const rpl_rc_sint_ctx *base, uint32_t k, unsigned g,
-                                            int32_t prev, unsigned ptop)
+ * (the sets of group g and class cls follow it at (g RPL_WIN_CLS + cls) 2): the offset of
+ * the same set from base, without the group's loop and the index's products per frequency. */
+static inline size_t set_off(uint32_t k, unsigned g, int32_t prev, unsigned ptop)
 {
     unsigned cls = k == 0 ? 3 : prev == 0 ? 0 : (prev == 1 || prev == -1) ? 1 : 2;
     cls += ptop > g ? 4 : 0;
-    return base + ((size_t)g * RPL_WIN_CLS + cls) * 2;
+    return ((size_t)g * RPL_WIN_CLS + cls) * 2;
 }
 
 /* Coefficient j (band b, values u[t][3 jj + c], jj its index in the band) in mode with the
@@ -88,29 +87,63 @@ static void choose(const rpl_win_encoder *we, uint32_t b, size_t j, size_t jj,
             d.v[c][t] = (u[t][3 * jj + c] - (double)pred[c][t]) * inv;
     }
     we->forward3(&we->ft[kind], &d, &D);
+    /* v9: the earlier neighbours' sums at every (c, k) once (the lean cells', the signs') */
+    const int nbx = b && wm->nbctx;
+    int32_t nsum[3 * RPL_WIN_MAX], nabs[3 * RPL_WIN_MAX];
+    if (nbx)
+        rpl_win_nbr_sums(wm, j, nsum, nabs);
     for (unsigned c = 0; c < 3; c++) {
         int32_t prev = 0;
-        const rpl_rc_sint_ctx *base = b ? rpl_win_ctx(wm, b, c, 0, 0, 0, mode) - 3 * 2 : NULL;
+        const rpl_rc_msint_ctx *base = b ? rpl_win_ctx(wm, b, c, 0, 0, 0, mode) - 3 * 2 : NULL;
+        const size_t bi = b ? (size_t)(base - wm->ctx) : 0; /* base's index in wm->ctx */
         for (uint32_t k = 0; k < L; k++) {
             const unsigned g = group_of[k];
             tp[c][k] = b == 0 ? rpl_win_tpred(wm, j, c, k) : 0;
             const double x = D.v[c][k] - (double)tp[c][k]; /* what the residual codes */
-            const rpl_rc_sint_ctx *s = b ? set_of(base, k, g, prev, ptop) : NULL;
-            const rpl_rc_wide_ctx *ws = b ? NULL : rpl_win_wctx(wm, c, k, prev, mode);
+            const size_t so = b ? set_off(k, g, prev, ptop) : 0;
+            const rpl_rc_msint_ctx *s = b ? base + so : NULL;
+            const rpl_rc_mwide_ctx *ws = b ? NULL : rpl_win_wctx(wm, c, k, prev, mode);
             /* round(|x|) clamped: floor of y >= 0 is its truncation (a libm call saved;
              * the same value, and NaN clamps too) */
             const double y = fabs(x) + 0.5;
             const double a = y < (double)RPL_QUANT_MAX ? (double)(int64_t)y : (double)RPL_QUANT_MAX;
             int32_t r = (int32_t)(x < 0 ? -a : a);
             double e = x - r;
-            double best = e * e + lambda * (b ? rpl_bitcost_sint(&we->bc, s, r)
-                                              : rpl_bitcost_wide(&we->bc, ws, r));
+            /* the sign's context (v9: by the earlier neighbours' values this band's coding
+             * or estimate has reached, and prev's sign), read only where a sign is coded */
+            const rpl_rc_mix *sg =
+                !b || !r ? NULL
+                : nbx    ? rpl_win_sign_ctx_of(wm, b, c, k, nsum[c * RPL_WIN_MAX + k], prev, mode)
+                         : &s->sign;
+            /* the zero flag's and first magnitude bin's (v9: by the earlier neighbours' values
+             * as the sign's, and the earlier components' values of this choice) */
+            rpl_rc_mix *z = NULL, *m0 = NULL;
+            if (b) {
+                unsigned cell = 0;
+                if (nbx) {
+                    uint32_t cmax = 0;
+                    for (unsigned dd = 0; dd < c; dd++) {
+                        const uint32_t av = (uint32_t)(ch->r[dd][k] < 0 ? -(int64_t)ch->r[dd][k]
+                                                                        : ch->r[dd][k]);
+                        cmax = av > cmax ? av : cmax;
+                    }
+                    cell = rpl_win_lean_cell_of((uint32_t)nabs[c * RPL_WIN_MAX + k], c, cmax);
+                }
+                if (nbx) { /* s's index: bi + so */
+                    z = rpl_win_lean_at(wm, bi + so, cell);
+                    m0 = z + 1;
+                } else {
+                    rpl_win_lean(wm, s, cell, &z, &m0);
+                }
+            }
+            double best = e * e + lambda * (b ? rpl_bitcost_msint(&we->bc, s, z, sg, m0, r)
+                                              : rpl_bitcost_mwide(&we->bc, ws, r));
             if (r != 0 && lambda > 0) {
                 const int32_t r1 = r > 0 ? r - 1 : r + 1;
                 const double e1 = x - r1;
                 if (fabs(e1) <= maxd) {
-                    const double j1 = e1 * e1 + lambda * (b ? rpl_bitcost_sint(&we->bc, s, r1)
-                                                            : rpl_bitcost_wide(&we->bc, ws, r1));
+                    const double j1 = e1 * e1 + lambda * (b ? rpl_bitcost_msint(&we->bc, s, z, sg, m0, r1)
+                                                            : rpl_bitcost_mwide(&we->bc, ws, r1));
                     if (j1 < best) {
                         best = j1;
                         r = r1;
@@ -138,6 +171,7 @@ static void choose(const rpl_win_encoder *we, uint32_t b, size_t j, size_t jj,
         if (nz[g])
             natural = g + 1;
     /* the top: every candidate from natural down to 0, groups from it on zeroed */
+    const unsigned ntop = rpl_win_nbr_top(wm, j);
     double best = INFINITY, tail = 0; /* tail: the dropped cost of the groups >= t */
     for (unsigned g = natural; g < ng; g++)
         tail += drop[g]; /* (all zero there: drop is their distortion) */
@@ -156,9 +190,10 @@ static void choose(const rpl_win_encoder *we, uint32_t b, size_t j, size_t jj,
         /* the top bins: (top > i) for i < t, then a 0 unless t == ng */
         double bits = 0;
         for (unsigned i = 0; i < (unsigned)t; i++)
-            bits += rpl_bitcost_bin(&we->bc, rpl_win_top_ctx(wm, m, b, j, i), 1);
+            bits += rpl_bitcost_mbin(&we->bc, rpl_win_top_ctx_at(wm, m, b, j, i, ntop), 1);
         if ((unsigned)t < ng)
-            bits += rpl_bitcost_bin(&we->bc, rpl_win_top_ctx(wm, m, b, j, (unsigned)t), 0);
+            bits += rpl_bitcost_mbin(&we->bc, rpl_win_top_ctx_at(wm, m, b, j, (unsigned)t, ntop),
+                                     0);
         const double cost = head + tail + lambda * bits;
         if (cost < best) {
             best = cost;
@@ -174,6 +209,11 @@ static void choose(const rpl_win_encoder *we, uint32_t b, size_t j, size_t jj,
             if (b == 0)
                 wm->c0[(3 * j + c) * RPL_WIN_MAX + k] = ch->c[c][k];
         }
+    /* v9: the values the later coefficients' sign contexts read (in an estimate those of
+     * this pass where it reached them; exact in the band's coding) */
+    if (b)
+        for (unsigned c = 0; c < 3; c++)
+            rpl_win_cv_store(wm, 3 * j + c, ch->c[c], nk);
     ch->top = top;
     ch->cost = best;
 }
@@ -666,9 +706,10 @@ double rpl_win_encode_band(rpl_win_encoder *we, uint32_t b, const double *const 
         int32_t pred[3][RPL_WIN_MAX];
         choose(we, b, j, jj, u, mode, kind, &ch, pred);
         const unsigned ptop = rpl_win_parent_top(wm, m, j);
+        const unsigned ntop = rpl_win_nbr_top(wm, j);
         for (unsigned i = 0; i < ng; i++) {
             const unsigned bin = ch.top > i;
-            rpl_rc_enc_bit(we->rc, rpl_win_top_ctx(wm, m, b, j, i), bin);
+            rpl_rc_enc_mbit(we->rc, rpl_win_top_ctx_at(wm, m, b, j, i, ntop), bin);
             if (!bin)
                 break;
         }
@@ -683,10 +724,21 @@ double rpl_win_encode_band(rpl_win_encoder *we, uint32_t b, const double *const 
                     we->nz++;
                     we->nz_top += group_of[k] + 1u == ng;
                 }
-                if (b)
-                    rpl_rc_enc_sint(we->rc, rpl_win_ctx(wm, b, c, k, prev, ptop, mode), r);
-                else
-                    rpl_rc_enc_wide(we->rc, rpl_win_wctx(wm, c, k, prev, mode), r);
+                if (b) {
+                    const size_t si = rpl_win_ctx_index(b, c, k, prev, ptop, mode);
+                    rpl_rc_msint_ctx *set = &wm->ctx[si];
+                    rpl_rc_mix *zero = &set->zero, *mag0 = &set->mag[0];
+                    if (wm->nbctx) {
+                        zero = rpl_win_lean_at(wm, si,
+                                               rpl_win_lean_cell(wm, j, c, k,
+                                                                 rpl_win_comp_max(wm, j, c, k)));
+                        mag0 = zero + 1;
+                    }
+                    rpl_rc_enc_msint(we->rc, set, zero,
+                                     rpl_win_sign_ctx(wm, set, b, c, k, j, prev, mode), mag0, r);
+                } else {
+                    rpl_rc_enc_mwide(we->rc, rpl_win_wctx(wm, c, k, prev, mode), r);
+                }
                 prev = r;
             }
             /* frame t's value of entry jj into out[t] + 3 jj + c: the inverse's stride is
