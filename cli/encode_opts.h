@@ -137,9 +137,9 @@ enum {
     "  --shape-alpha4 A    detail steps per vertex ~ (its mean edge length / the level's)\n"\
     "                      ^ (A / 4), clamped to [1/4, 4], for the normal error (1..8;\n"\
     "                      default 0: the level's steps; nonzero writes codec v8)\n"\
-    "  --window-ctx 0|1    windows: codec v9's contexts (two adaptation rates, the signs\n"\
-    "                      by the mesh neighbours'; default 1); 0: the older contexts, a\n"\
-    "                      v7 (v6, v8) stream\n"
+    "  --window-ctx 0|1    windows: 1 codec v9's contexts (two adaptation rates, the signs\n"\
+    "                      and magnitudes by the mesh neighbours': fewer bits, a slower\n"\
+    "                      encode and decode); 0 (default): the older contexts, v7 (v6, v8)\n"
 
 /** Parses arg as the value of the numeric rpl_encoder_params field `field` for option
  * --option: 0 with *out set when the library's table accepts it (rpl_encoder_param_bound()),

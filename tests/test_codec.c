@@ -2001,7 +2001,8 @@ static void test_window_ctx(void **state)
     assert_int_equal(d7[RPL_HEADER_FIXED_SIZE], RPL_CODER_VERSION_V7);
     for (uint32_t shape = 0; shape <= 2; shape += 2) {
         rpl_encoder_params q = p;
-        rpl_encoder_default_params(&q); /* the default is v9 */
+        rpl_encoder_default_params(&q);
+        q.window_ctx = 1; /* v9 (opt-in: the default is 0) */
         q.rel_step = p.rel_step;
         q.latency = p.latency;
         q.long_term_lag = p.long_term_lag;

@@ -62,9 +62,11 @@ struct rpl_anim; /* io.h */
 /** The default shape_alpha4: 0, the steps not shaped per vertex (docs/results.md "Noise
  * shaped for the normal metric"). */
 #define RPL_ENCODER_DEFAULT_SHAPE_ALPHA4 0
-/** The default window_ctx: 1, codec v9's window contexts (docs/results.md "Window contexts,
- * built (codec v9)"). */
-#define RPL_ENCODER_DEFAULT_WINDOW_CTX 1
+/** The default window_ctx: 0, the contexts of codec v4 .. v8. Codec v9's (1) save 1.5-7.2 %
+ * at equal error on every shared sequence but cost the encoder x1.17-1.18 instructions, which
+ * would put it below the 0.5 M vertex-frames/s floor, and the decoder +12-17 %: an opt-in
+ * preset until they are cheaper (docs/results.md "Window contexts, built (codec v9)"). */
+#define RPL_ENCODER_DEFAULT_WINDOW_CTX 0
 /** The largest latency (window) a stream can have. */
 #define RPL_ENCODER_MAX_LATENCY 32
 
