@@ -62,6 +62,8 @@ struct rpl_anim; /* io.h */
 /** The default shape_alpha4: 0, the steps not shaped per vertex (docs/results.md "Noise
  * shaped for the normal metric"). */
 #define RPL_ENCODER_DEFAULT_SHAPE_ALPHA4 0
+/** shape_alpha4: the encoder decides (rpl_encoder_params.shape_alpha4). */
+#define RPL_ENCODER_SHAPE_AUTO 255u
 /** The largest latency (window) a stream can have. */
 #define RPL_ENCODER_MAX_LATENCY 32
 

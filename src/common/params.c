@@ -83,7 +83,7 @@ static const rpl_param_bound bounds[] = {
     {F(window_basis_detail), RPL_PARAM_UINT32, 0, 0, 0, RPL_WIN_LEARN_MAX, 0, {0, 0},
      RPL_ENCODER_DEFAULT_WINDOW_BASIS_DETAIL},
     /* the per-vertex steps' exponent in quarters (codec v8), 0 off */
-    {F(shape_alpha4), RPL_PARAM_UINT32, 0, 0, 0, RPL_SHAPE_MAX_ALPHA4, 0, {0, 0},
+    {F(shape_alpha4), RPL_PARAM_UINT32, 0, 0, 0, RPL_SHAPE_MAX_ALPHA4, 1, {RPL_ENCODER_SHAPE_AUTO, 0},
      RPL_ENCODER_DEFAULT_SHAPE_ALPHA4},
     {F(block_threshold), RPL_PARAM_DOUBLE, 0, 1, 0, 1, 0, {0, 0},
      RPL_ENCODER_DEFAULT_BLOCK_THRESHOLD},

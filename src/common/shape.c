@@ -2,6 +2,8 @@
 #include "common/shape.h"
 
 #include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
 
 /* r^(a4 / 4), r > 0 finite, with sqrt and products only (shape.h's order). */
 static double quarter_power(double r, unsigned a4)
@@ -30,10 +32,9 @@ static int positive(double x)
     return x > 0 && x < INFINITY; /* NaN fails */
 }
 
-void rpl_shape_scales(const rpl_shape *sh, const rpl_topology *T, const double *pos,
-                      const uint32_t *odd, uint32_t n, double *scale)
+void rpl_shape_lengths(const rpl_topology *T, const double *pos, const uint32_t *odd,
+                       uint32_t n, double *len)
 {
-    double sum = 0;
     for (uint32_t i = 0; i < n; i++) {
         const uint32_t v = odd[i], r0 = T->ring_start[v], r1 = T->ring_start[v + 1];
         const double *pv = pos + 3 * (size_t)v;
@@ -43,17 +44,46 @@ void rpl_shape_scales(const rpl_shape *sh, const rpl_topology *T, const double *
             const double dx = pu[0] - pv[0], dy = pu[1] - pv[1], dz = pu[2] - pv[2];
             l += sqrt(dx * dx + dy * dy + dz * dz);
         }
-        scale[i] = r1 > r0 ? l / (double)(r1 - r0) : 0.0;
-        sum += scale[i];
+        len[i] = r1 > r0 ? l / (double)(r1 - r0) : 0.0;
     }
+}
+
+void rpl_shape_scales(const rpl_shape *sh, const rpl_topology *T, const double *pos,
+                      const uint32_t *odd, uint32_t n, double *scale)
+{
+    rpl_shape_lengths(T, pos, odd, n, scale);
+    double sum = 0;
+    for (uint32_t i = 0; i < n; i++)
+        sum += scale[i];
     const double mean = n ? sum / (double)n : 0.0;
+    if (getenv("RPL_SHAPE_DEBUG")) { /* PROTOTYPE (shape2) */
+        double a = 0, b = 0; uint32_t m = 0;
+        for (uint32_t i = 0; i < n; i++) if (scale[i] > 0) { double x = log(scale[i]); a += x; b += x * x; m++; }
+        if (m) { a /= m; b = b / m - a * a; }
+        fprintf(stderr, "shape n %u sd %.3f delta %.3f\n", n, sqrt(b > 0 ? b : 0), log(mean) - a);
+    }
     const double hi = (double)sh->clamp, lo = 1.0 / hi;
+    /* PROTOTYPE (shape2): RPL_SHAPE_NORM=1: scales divided by their own mean (mean s = 1) */
+    const char *e = getenv("RPL_SHAPE_NORM");
+    const int norm = e ? atoi(e) : 0;
+    double ssum = 0;
     for (uint32_t i = 0; i < n; i++) {
         if (!positive(mean) || !positive(scale[i])) {
             scale[i] = 1.0;
+            ssum += 1.0;
             continue;
         }
         double s = quarter_power(scale[i] / mean, sh->alpha4);
         scale[i] = s < lo ? lo : s > hi ? hi : s;
+        ssum += scale[i];
     }
+    if (norm == 2 && n) { /* geometric mean of s = 1 */
+        double a = 0;
+        for (uint32_t i = 0; i < n; i++) a += log(scale[i]);
+        const double g = exp(a / (double)n);
+        for (uint32_t i = 0; i < n; i++) scale[i] = scale[i] / g;
+    }
+    if (norm == 1 && n && positive(ssum))
+        for (uint32_t i = 0; i < n; i++)
+            scale[i] = scale[i] / (ssum / (double)n);
 }

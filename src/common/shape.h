@@ -49,6 +49,12 @@ static inline void rpl_shape_steps(double sn, double st, double s, int tangent, 
     *ost = tangent ? st * s : st;
 }
 
+/** The mean incident edge lengths l_v of the n vertices odd[0 .. n-1] of a level with
+ * topology T and reference positions pos into len (n doubles), as rpl_shape_scales() forms
+ * them (the first step below; 0 without a ring). No allocation. */
+void rpl_shape_lengths(const rpl_topology *T, const double *pos, const uint32_t *odd,
+                       uint32_t n, double *len);
+
 /** The scales of the n vertices odd[0 .. n-1] of a level with topology T (its rings) and
  * reference positions pos (3 per level vertex, double) into scale (n doubles), in this
  * order: l_v = (sum over v's ring in ring order of |p_u - p_v|) / ring size (|.| = sqrt of

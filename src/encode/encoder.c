@@ -6,6 +6,7 @@
 
 #include <math.h>
 #include <pthread.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <unistd.h>
@@ -70,16 +71,93 @@ void rpl_encoder_params_init(rpl_encoder_params *p, uint32_t layout)
     rpl_limits_default(&p->limits);
 }
 
-rpl_shape rpl_encode_shape(const rpl_encoder_params *p)
+/* Level k of h's odd vertices (increasing, as the pyramids list them: common/pyramid.c) into
+ * odd, their count returned. */
+static uint32_t level_odd(const rpl_hierarchy *h, uint32_t k, uint32_t *odd)
 {
-    rpl_shape sh = {0, 0, 0, 0};
-    if (p->shape_alpha4) {
-        sh.alpha4 = (uint8_t)p->shape_alpha4;
-        sh.clamp = RPL_ENCODER_SHAPE_CLAMP;
-        sh.tangent = RPL_ENCODER_SHAPE_TANGENT;
-        sh.levels = RPL_ENCODER_SHAPE_LEVELS;
+    uint32_t nodd = 0;
+    for (uint32_t v = 0; v < h->levels[k].nverts; v++)
+        if (!rpl_hierarchy_is_even(h, k + 1, v))
+            odd[nodd++] = v;
+    return nodd;
+}
+
+/* The coefficient of variation (standard deviation over mean) of the positive entries of
+ * len[0 .. n-1]; 0 when fewer than two are positive. sqrt only (no libm beyond it). */
+static double variation(const double *len, uint32_t n)
+{
+    double s = 0, s2 = 0;
+    uint32_t m = 0;
+    for (uint32_t i = 0; i < n; i++)
+        if (len[i] > 0) {
+            s += len[i];
+            s2 += len[i] * len[i];
+            m++;
+        }
+    if (m < 2 || !(s > 0))
+        return 0.0;
+    const double mean = s / m, var = s2 / m - mean * mean;
+    return var > 0 ? sqrt(var) / mean : 0.0;
+}
+
+int rpl_encode_shape(const rpl_encoder_params *p, const rpl_hierarchy *h, const float *frame0,
+                     rpl_shape *sh, double *gain)
+{
+    const uint32_t n = h->nlevels ? h->nlevels - 1 : 0; /* detail levels */
+    memset(sh, 0, sizeof *sh);
+    for (uint32_t k = 0; k < n; k++)
+        gain[k] = 1.0;
+    if (!p->shape_alpha4 || !n)
+        return RPL_OK;
+    const int automatic = p->shape_alpha4 == RPL_ENCODER_SHAPE_AUTO;
+    sh->alpha4 = (uint8_t)(automatic ? RPL_ENCODER_SHAPE_AUTO_ALPHA4 : p->shape_alpha4);
+    sh->clamp = RPL_ENCODER_SHAPE_CLAMP;
+    sh->tangent = RPL_ENCODER_SHAPE_TANGENT;
+    sh->levels = RPL_ENCODER_SHAPE_LEVELS;
+    const uint32_t nv0 = h->levels[0].nverts;
+    uint32_t *odd = malloc(sizeof(uint32_t) * (nv0 ? nv0 : 1));
+    double *pos = malloc(sizeof(double) * 3 * (nv0 ? nv0 : 1));
+    double *buf = malloc(sizeof(double) * (nv0 ? nv0 : 1));
+    int st = odd && pos && buf ? RPL_OK : RPL_ERR_NOMEM;
+    for (uint32_t k = 0; st >= 0 && k < n && rpl_shape_level(sh, k); k++) {
+        const rpl_level *L = &h->levels[k];
+        rpl_topology T;
+        if ((st = rpl_topology_build(&T, NULL, L->tris, L->ntris, L->nverts, NULL)) < 0)
+            break;
+        for (uint32_t v = 0; v < L->nverts; v++)
+            for (int c = 0; c < 3; c++)
+                pos[3 * (size_t)v + c] = frame0[3 * (size_t)L->vid[v] + c];
+        const uint32_t nodd = level_odd(h, k, odd);
+        if (k == 0 && automatic) {
+            rpl_shape_lengths(&T, pos, odd, nodd, buf);
+            if (variation(buf, nodd) < RPL_ENCODER_SHAPE_MIN_VARIATION) {
+                rpl_topology_free(&T);
+                memset(sh, 0, sizeof *sh); /* uniform lengths: nothing to shape */
+                break;
+            }
+        }
+        rpl_shape_scales(sh, &T, pos, odd, nodd, buf);
+        rpl_topology_free(&T);
+        double sum = 0;
+        for (uint32_t i = 0; i < nodd; i++)
+            sum += buf[i];
+        /* PROTOTYPE (shape2): RPL_SHAPE_GAIN 0 none, 1 arithmetic (default), 2 geometric */
+        const char *e = getenv("RPL_SHAPE_GAIN");
+        const int gt = e ? atoi(e) : 1;
+        if (gt == 2 && nodd) {
+            double lg = 0;
+            for (uint32_t i = 0; i < nodd; i++)
+                lg += log(buf[i]);
+            gain[k] = exp(lg / nodd);
+        } else if (gt == 1 && nodd)
+            gain[k] = sum / (double)nodd;
     }
-    return sh;
+    free(odd);
+    free(pos);
+    free(buf);
+    if (st < 0)
+        memset(sh, 0, sizeof *sh);
+    return st;
 }
 
 /* The closed-loop error bound of quantiser q (common/quant.h) when every coefficient is off
@@ -585,6 +663,17 @@ static int encode_feed(const rpl_anim *a, const rpl_encoder_params *params, cons
     rpl_encode_steps(n, rel, dgn, params->level_ratio,
                      rpl_encode_iframe_ratio(params->iframe_ratio, kint), ext->max_abs, &sp);
     const double iratio = sp.iframe_ratio;
+    /* v8's per-vertex steps (or none), and each shaped level's steps divided by the mean of
+     * its scales on frame 0, so that shaping moves step between the level's vertices and
+     * not between the levels (the level ratio's balance) */
+    rpl_shape shape;
+    double gain[RPL_ENCODE_MAX_STEPS];
+    if ((st = rpl_encode_shape(params, s->h, a->frames, &shape, gain)) < 0)
+        goto done;
+    for (uint32_t k = 0; k < n; k++) {
+        sp.step[k] = fmin(sp.step[k] / gain[k], RPL_ENCODE_STEP_MAX);
+        sp.asked[k] = sp.asked[k] / gain[k];
+    }
     /* a window's values are fixed-point (2^RPL_WIN_FRAC per step, common/wintransform.h):
      * coordinates so far from the origin that its coarsest positions would not fit in
      * 2^RPL_ENCODE_COARSE_BITS of its steps are coded without windows (as v3) */
@@ -609,7 +698,6 @@ static int encode_feed(const rpl_anim *a, const rpl_encoder_params *params, cons
                               .tangent_ratio = tratio};
     const rpl_quantizer qab = {.coarse_step = bratio * sp.asked_coarse, .step = basked,
                                .tangent_ratio = tratio};
-    const rpl_shape shape = rpl_encode_shape(params); /* v8's per-vertex steps (or none) */
     const double dev = params->max_deviation, asked = error_bound(&qa, n, dev, &shape);
     const double asked_block = fmax(asked, error_bound(&qab, n, dev, &shape));
     const int check = sp.floored && (error_bound(&q, n, dev, &shape) > asked ||
