@@ -1953,6 +1953,91 @@ static void test_shaped_steps(void **state)
     rpl_anim_free(&a);
 }
 
+/* The first BLCK's step of the finest detail level (docs/bitstream.md "BLCK payload": f64
+ * coarse_step at 16, then step[0]). */
+static double first_block_step0(const uint8_t *d, size_t n)
+{
+    rpl_stream_header h;
+    chunk_list cl = {.n = 0};
+    assert_int_equal(rpl_container_parse(d, n, NULL, &h, list_chunks, &cl, NULL), 0);
+    for (uint32_t i = 0; i < cl.n; i++)
+        if (cl.id[i] == RPL_TAG_BLCK)
+            return rpl_load_f64(d + cl.offset[i] + 8 + 24);
+    fail_msg("no BLCK");
+    return 0;
+}
+
+/* The encoder's default shaping (shape_alpha4 RPL_ENCODER_SHAPE_AUTO, docs/results.md
+ * "Per-vertex steps by default"): on a grid warped so that its spacing grows sevenfold
+ * across it (the lengths vary) the stream is v8 with alpha4 RPL_ENCODER_SHAPE_AUTO_ALPHA4,
+ * decoded to the encoder's frames and state hashes, not the bytes of that explicit alpha4:
+ * its finest step is the unshaped one divided by the level's mean scale, in (1, clamp] (the
+ * mean of a concave power of l / mean l is below 1); on the grid itself (the lengths hardly
+ * vary) it is exactly the unshaped stream (v7). */
+static void test_shape_auto(void **state)
+{
+    (void)state;
+    rpl_anim g;
+    assert_int_equal(synth_grid(&g, 24, 20, 24), RPL_OK);
+    const uint32_t nv = g.mesh.nverts, nf = g.nframes;
+    const size_t n3 = 3 * (size_t)nv * nf;
+    rpl_encoder_params p;
+    rpl_encoder_default_params(&p);
+    p.rel_step = 1e-3;
+    uint8_t *d0 = NULL, *d1 = NULL, *da = NULL;
+    size_t n0 = 0, n1 = 0, na = 0;
+    p.shape_alpha4 = 0;
+    assert_int_equal(rpl_encode_anim(&g, &p, &d0, &n0, NULL, NULL), RPL_OK);
+    p.shape_alpha4 = RPL_ENCODER_SHAPE_AUTO;
+    assert_int_equal(rpl_encode_anim(&g, &p, &da, &na, NULL, NULL), RPL_OK);
+    assert_int_equal(da[RPL_HEADER_FIXED_SIZE], RPL_CODER_VERSION_V7);
+    assert_int_equal(na, n0);
+    assert_memory_equal(da, d0, na);
+    free(d0);
+    free(da);
+    /* x and y (the grid's plane) through u -> (e^(2u) - 1) / (e^2 - 1) in every frame */
+    float lo[2] = {INFINITY, INFINITY}, hi[2] = {-INFINITY, -INFINITY};
+    for (size_t i = 0; i < n3; i += 3)
+        for (int c = 0; c < 2; c++) {
+            lo[c] = fminf(lo[c], g.frames[i + c]);
+            hi[c] = fmaxf(hi[c], g.frames[i + c]);
+        }
+    for (size_t i = 0; i < n3; i += 3)
+        for (int c = 0; c < 2; c++) {
+            const double u = (g.frames[i + c] - lo[c]) / (hi[c] - lo[c]);
+            g.frames[i + c] = (float)(lo[c] + (hi[c] - lo[c]) * expm1(2 * u) / expm1(2.0));
+        }
+    float *rec = malloc(sizeof(float) * n3), *out = malloc(sizeof(float) * n3);
+    uint64_t *hashes = malloc(sizeof(uint64_t) * 2 * nf);
+    assert_true(rec && out && hashes);
+    p.shape_alpha4 = 0;
+    assert_int_equal(rpl_encode_anim(&g, &p, &d0, &n0, NULL, NULL), RPL_OK);
+    p.shape_alpha4 = RPL_ENCODER_SHAPE_AUTO_ALPHA4;
+    assert_int_equal(rpl_encode_anim(&g, &p, &d1, &n1, NULL, NULL), RPL_OK);
+    p.shape_alpha4 = RPL_ENCODER_SHAPE_AUTO;
+    p.reconstruction = rec;
+    p.state_hashes = hashes;
+    assert_int_equal(rpl_encode_anim(&g, &p, &da, &na, NULL, NULL), RPL_OK);
+    assert_int_equal(da[RPL_HEADER_FIXED_SIZE], RPL_CODER_SHAPE_VERSION);
+    assert_int_equal(da[RPL_HEADER_FIXED_SIZE + 73], RPL_ENCODER_SHAPE_AUTO_ALPHA4);
+    assert_true(na != n1 || memcmp(da, d1, na) != 0);
+    same_frames_and_hashes(da, na, nv, nf, rec, hashes, out);
+    decodes_to(da, na, nv, nf, rec, split_random);
+    const double s0 = first_block_step0(d0, n0), s1 = first_block_step0(d1, n1),
+                 sa = first_block_step0(da, na);
+    print_message("# auto shaping on the warped grid: %zu bytes (unshaped %zu, alpha4 %u %zu), "
+                  "finest step x %.4f\n", na, n0, RPL_ENCODER_SHAPE_AUTO_ALPHA4, n1, sa / s0);
+    assert_true(s1 == s0);
+    assert_true(sa > s0 && sa <= RPL_ENCODER_SHAPE_CLAMP * s0);
+    free(d0);
+    free(d1);
+    free(da);
+    free(rec);
+    free(out);
+    free(hashes);
+    rpl_anim_free(&g);
+}
+
 /* The jittered grid of test_window_learned (white in time: few r vectors take much more of
  * a band's energy than the fixed bases' first r): the cue (encode/winklt.h; its rule on
  * both shares: test_kernels' test_win_klt) skips the trials of half its 4 detail window
@@ -3227,6 +3312,7 @@ int main(void)
         cmocka_unit_test(test_golden_adaptive),
         cmocka_unit_test(test_prefixes_and_flips),
         cmocka_unit_test(test_shaped_steps),
+        cmocka_unit_test(test_shape_auto),
         cmocka_unit_test(test_keyframes_and_seek),
         cmocka_unit_test(test_planned_blocks),
         cmocka_unit_test(test_block_trials),

@@ -91,7 +91,7 @@ static void test_encoder_layout(void **state)
     /* revision 5's per-vertex steps' exponent in quarters (codec v8): 0 .. 8 */
     rpl_encoder_default_params(&p);
     p.shape_alpha4 = 9;
-    expect_refused(&a, &p, "shape_alpha4 must be a whole number in [0, 8], not 9");
+    expect_refused(&a, &p, "shape_alpha4 must be a whole number in [0, 8] or 255, not 9");
     /* another struct's stamp */
     rpl_encoder_params_init(&p, RPL_DECODER_PARAMS_LAYOUT);
     expect_refused(&a, &p, "not made by");

@@ -143,7 +143,7 @@ int rpl_encode_shape(const rpl_encoder_params *p, const rpl_hierarchy *h, const 
             sum += buf[i];
         /* PROTOTYPE (shape2): RPL_SHAPE_GAIN 0 none, 1 arithmetic (default), 2 geometric */
         const char *e = getenv("RPL_SHAPE_GAIN");
-        const int gt = e ? atoi(e) : 1;
+        const int gt = !automatic ? 0 : e ? atoi(e) : 1;
         if (gt == 2 && nodd) {
             double lg = 0;
             for (uint32_t i = 0; i < nodd; i++)
