@@ -2,8 +2,6 @@
 #include "common/shape.h"
 
 #include <math.h>
-#include <stdio.h>
-#include <stdlib.h>
 
 /* r^(a4 / 4), r > 0 finite, with sqrt and products only (shape.h's order). */
 static double quarter_power(double r, unsigned a4)
@@ -56,34 +54,13 @@ void rpl_shape_scales(const rpl_shape *sh, const rpl_topology *T, const double *
     for (uint32_t i = 0; i < n; i++)
         sum += scale[i];
     const double mean = n ? sum / (double)n : 0.0;
-    if (getenv("RPL_SHAPE_DEBUG")) { /* PROTOTYPE (shape2) */
-        double a = 0, b = 0; uint32_t m = 0;
-        for (uint32_t i = 0; i < n; i++) if (scale[i] > 0) { double x = log(scale[i]); a += x; b += x * x; m++; }
-        if (m) { a /= m; b = b / m - a * a; }
-        fprintf(stderr, "shape n %u sd %.3f delta %.3f\n", n, sqrt(b > 0 ? b : 0), log(mean) - a);
-    }
     const double hi = (double)sh->clamp, lo = 1.0 / hi;
-    /* PROTOTYPE (shape2): RPL_SHAPE_NORM=1: scales divided by their own mean (mean s = 1) */
-    const char *e = getenv("RPL_SHAPE_NORM");
-    const int norm = e ? atoi(e) : 0;
-    double ssum = 0;
     for (uint32_t i = 0; i < n; i++) {
         if (!positive(mean) || !positive(scale[i])) {
             scale[i] = 1.0;
-            ssum += 1.0;
             continue;
         }
         double s = quarter_power(scale[i] / mean, sh->alpha4);
         scale[i] = s < lo ? lo : s > hi ? hi : s;
-        ssum += scale[i];
     }
-    if (norm == 2 && n) { /* geometric mean of s = 1 */
-        double a = 0;
-        for (uint32_t i = 0; i < n; i++) a += log(scale[i]);
-        const double g = exp(a / (double)n);
-        for (uint32_t i = 0; i < n; i++) scale[i] = scale[i] / g;
-    }
-    if (norm == 1 && n && positive(ssum))
-        for (uint32_t i = 0; i < n; i++)
-            scale[i] = scale[i] / (ssum / (double)n);
 }

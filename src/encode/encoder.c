@@ -6,7 +6,6 @@
 
 #include <math.h>
 #include <pthread.h>
-#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <unistd.h>
@@ -114,6 +113,8 @@ int rpl_encode_shape(const rpl_encoder_params *p, const rpl_hierarchy *h, const 
     sh->clamp = RPL_ENCODER_SHAPE_CLAMP;
     sh->tangent = RPL_ENCODER_SHAPE_TANGENT;
     sh->levels = RPL_ENCODER_SHAPE_LEVELS;
+    if (!automatic)
+        return RPL_OK; /* as asked: the level steps as planned */
     const uint32_t nv0 = h->levels[0].nverts;
     uint32_t *odd = malloc(sizeof(uint32_t) * (nv0 ? nv0 : 1));
     double *pos = malloc(sizeof(double) * 3 * (nv0 ? nv0 : 1));
@@ -128,7 +129,7 @@ int rpl_encode_shape(const rpl_encoder_params *p, const rpl_hierarchy *h, const 
             for (int c = 0; c < 3; c++)
                 pos[3 * (size_t)v + c] = frame0[3 * (size_t)L->vid[v] + c];
         const uint32_t nodd = level_odd(h, k, odd);
-        if (k == 0 && automatic) {
+        if (k == 0) {
             rpl_shape_lengths(&T, pos, odd, nodd, buf);
             if (variation(buf, nodd) < RPL_ENCODER_SHAPE_MIN_VARIATION) {
                 rpl_topology_free(&T);
@@ -141,22 +142,17 @@ int rpl_encode_shape(const rpl_encoder_params *p, const rpl_hierarchy *h, const 
         double sum = 0;
         for (uint32_t i = 0; i < nodd; i++)
             sum += buf[i];
-        /* PROTOTYPE (shape2): RPL_SHAPE_GAIN 0 none, 1 arithmetic (default), 2 geometric */
-        const char *e = getenv("RPL_SHAPE_GAIN");
-        const int gt = !automatic ? 0 : e ? atoi(e) : 1;
-        if (gt == 2 && nodd) {
-            double lg = 0;
-            for (uint32_t i = 0; i < nodd; i++)
-                lg += log(buf[i]);
-            gain[k] = exp(lg / nodd);
-        } else if (gt == 1 && nodd)
+        if (nodd)
             gain[k] = sum / (double)nodd;
     }
     free(odd);
     free(pos);
     free(buf);
-    if (st < 0)
+    if (st < 0) {
         memset(sh, 0, sizeof *sh);
+        for (uint32_t k = 0; k < n; k++)
+            gain[k] = 1.0;
+    }
     return st;
 }
 

@@ -40,12 +40,16 @@ unsigned rpl_encode_window_version(void);
 /** The v8 shaping the encoder states for params (common/shape.h) on hierarchy h, frame0
  * the first frame's positions (3 per M_0 vertex), into sh, and each detail level k's gain
  * into gain[k] (h->nlevels - 1 entries): the arithmetic mean of level k's scales over its
- * odd vertices on frame 0 where it is shaped, else 1; the encoder divides the level's step
- * by it. None (sh all 0, gains 1) when shape_alpha4 is 0, or when it is
+ * odd vertices on frame 0 when shape_alpha4 is RPL_ENCODER_SHAPE_AUTO and the level is
+ * shaped, else 1; the encoder divides the level's step by it, so that the shaping moves
+ * step between a level's vertices more than between the levels (the level ratio's
+ * balance). None (sh all 0, gains 1) when shape_alpha4 is 0, or when it is
  * RPL_ENCODER_SHAPE_AUTO and the coefficient of variation of level 0's l_v on frame 0 is
- * below RPL_ENCODER_SHAPE_MIN_VARIATION (uniform meshes: shaping them costs on both
- * metrics, docs/results.md "Per-vertex steps by default"); else alpha4 = shape_alpha4 (or
- * RPL_ENCODER_SHAPE_AUTO_ALPHA4) with the fixed clamp, components and levels below.
+ * below RPL_ENCODER_SHAPE_MIN_VARIATION (near-uniform meshes, the cloths' 0.09: shaping
+ * them costs on both metrics, docs/results.md "Per-vertex steps by default"); else alpha4
+ * = shape_alpha4 (or RPL_ENCODER_SHAPE_AUTO_ALPHA4) with the fixed clamp, components and
+ * levels below. An explicit shape_alpha4 keeps the level steps (the streams it wrote
+ * before). Encoder-only (the format is v8's): sqrt and arithmetic only.
  * Returns RPL_OK or RPL_ERR_NOMEM / a topology error (sh then all 0). */
 #define RPL_ENCODER_SHAPE_CLAMP 4
 #define RPL_ENCODER_SHAPE_TANGENT 1
