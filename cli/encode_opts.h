@@ -132,7 +132,10 @@ enum {
     "                      8, codec v7; 0: the fixed bases, a codec v6 stream)\n"\
     "  --shape-alpha4 A    detail steps per vertex ~ (its mean edge length / the level's)\n"\
     "                      ^ (A / 4), clamped to [1/4, 4], for the normal error (1..8;\n"\
-    "                      default 0: the level's steps; nonzero writes codec v8)\n"
+    "                      0: the level's steps; 255: by the mesh, A = 1 with each level's\n"\
+    "                      step divided by its mean scale where the first frame's edge\n"\
+    "                      lengths vary, none on near-uniform meshes; default 0; shaped\n"\
+    "                      steps write codec v8)\n"
 
 /** Parses arg as the value of the numeric rpl_encoder_params field `field` for option
  * --option: 0 with *out set when the library's table accepts it (rpl_encoder_param_bound()),

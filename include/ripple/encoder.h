@@ -337,8 +337,12 @@ typedef struct rpl_encoder_params {
      * clamped (docs/bitstream.md "Codec v8": the stream is codec v8, which a decoder older
      * than v8 cannot read); 0 (default RPL_ENCODER_DEFAULT_SHAPE_ALPHA4): uniform steps per
      * level. Trades KG error for normal error (docs/results.md "Noise shaped for the normal
-     * metric"). Revision 5 of the layout (it took reserved32; an older program gets the
-     * default). */
+     * metric"). RPL_ENCODER_SHAPE_AUTO (255): the encoder decides by the mesh: alpha4 1
+     * with each shaped level's step divided by the mean of its scales on the first frame
+     * where level 0's incident edge lengths vary (their coefficient of variation on the
+     * first frame at least 0.25), else no shaping (the unshaped stream, byte for byte;
+     * docs/results.md "Per-vertex steps by default"). Revision 5 of the layout (it took
+     * reserved32; an older program gets the default). */
     uint32_t shape_alpha4;
     /** Room for the fields later revisions add (the rule above): zero, as the defaults
      * leave it. */
