@@ -134,8 +134,8 @@ enum {
     "                      ^ (A / 4), clamped to [1/4, 4], for the normal error (1..8;\n"\
     "                      0: the level's steps; 255: by the mesh, A = 1 with each level's\n"\
     "                      step divided by its mean scale where the first frame's edge\n"\
-    "                      lengths vary, none on near-uniform meshes; default 0; shaped\n"\
-    "                      steps write codec v8)\n"
+    "                      lengths vary, none on near-uniform meshes: the default;\n"\
+    "                      shaped steps write codec v8)\n"
 
 /** Parses arg as the value of the numeric rpl_encoder_params field `field` for option
  * --option: 0 with *out set when the library's table accepts it (rpl_encoder_param_bound()),

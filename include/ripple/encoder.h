@@ -61,9 +61,9 @@ struct rpl_anim; /* io.h */
 #define RPL_ENCODER_DEFAULT_WINDOW_BASIS_DETAIL 8
 /** The default shape_alpha4: 0, the steps not shaped per vertex (docs/results.md "Noise
  * shaped for the normal metric"). */
-#define RPL_ENCODER_DEFAULT_SHAPE_ALPHA4 0
 /** shape_alpha4: the encoder decides (rpl_encoder_params.shape_alpha4). */
 #define RPL_ENCODER_SHAPE_AUTO 255u
+#define RPL_ENCODER_DEFAULT_SHAPE_ALPHA4 RPL_ENCODER_SHAPE_AUTO
 /** The largest latency (window) a stream can have. */
 #define RPL_ENCODER_MAX_LATENCY 32
 
@@ -335,13 +335,13 @@ typedef struct rpl_encoder_params {
      * finest levels scaled by (l_v / mean l)^alpha, l_v the mean length of its incident
      * edges in the block's reference frame, alpha = shape_alpha4 / 4 (1 .. 8: 0.25 .. 2),
      * clamped (docs/bitstream.md "Codec v8": the stream is codec v8, which a decoder older
-     * than v8 cannot read); 0 (default RPL_ENCODER_DEFAULT_SHAPE_ALPHA4): uniform steps per
-     * level. Trades KG error for normal error (docs/results.md "Noise shaped for the normal
+     * than v8 cannot read); 0: uniform steps per level. Trades KG error for normal error (docs/results.md "Noise shaped for the normal
      * metric"). RPL_ENCODER_SHAPE_AUTO (255): the encoder decides by the mesh: alpha4 1
      * with each shaped level's step divided by the mean of its scales on the first frame
      * where level 0's incident edge lengths vary (their coefficient of variation on the
      * first frame at least 0.25), else no shaping (the unshaped stream, byte for byte;
-     * docs/results.md "Per-vertex steps by default"). Revision 5 of the layout (it took
+     * docs/results.md "Per-vertex steps by default"); the default
+     * (RPL_ENCODER_DEFAULT_SHAPE_ALPHA4) since then. Revision 5 of the layout (it took
      * reserved32; an older program gets the default). */
     uint32_t shape_alpha4;
     /** Room for the fields later revisions add (the rule above): zero, as the defaults
