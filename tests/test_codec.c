@@ -1972,8 +1972,9 @@ static double first_block_step0(const uint8_t *d, size_t n)
  * across it (the lengths vary) the stream is v8 with alpha4 RPL_ENCODER_SHAPE_AUTO_ALPHA4,
  * decoded to the encoder's frames and state hashes, not the bytes of that explicit alpha4:
  * its finest step is the unshaped one divided by the level's mean scale, in (1, clamp] (the
- * mean of a concave power of l / mean l is below 1); on the grid itself (the lengths hardly
- * vary) it is exactly the unshaped stream (v7). */
+ * mean of a concave power of l / mean l is below 1), and its error within the encoder's
+ * bound; on the grid itself (the lengths hardly vary) it is exactly the unshaped stream
+ * (v7). */
 static void test_shape_auto(void **state)
 {
     (void)state;
@@ -2017,7 +2018,12 @@ static void test_shape_auto(void **state)
     p.shape_alpha4 = RPL_ENCODER_SHAPE_AUTO;
     p.reconstruction = rec;
     p.state_hashes = hashes;
-    assert_int_equal(rpl_encode_anim(&g, &p, &da, &na, NULL, NULL), RPL_OK);
+    rpl_encode_stats es;
+    assert_int_equal(rpl_encode_anim(&g, &p, &da, &na, &es, NULL), RPL_OK);
+    double worst = 0; /* the error bound counts the gains (the steps it is formed from) */
+    for (size_t i = 0; i < n3; i++)
+        worst = fmax(worst, fabs((double)rec[i] - (double)g.frames[i]));
+    assert_true(worst <= es.max_error_bound);
     assert_int_equal(da[RPL_HEADER_FIXED_SIZE], RPL_CODER_SHAPE_VERSION);
     assert_int_equal(da[RPL_HEADER_FIXED_SIZE + 73], RPL_ENCODER_SHAPE_AUTO_ALPHA4);
     assert_true(na != n1 || memcmp(da, d1, na) != 0);
