@@ -136,7 +136,10 @@ enum {
     "                      8, codec v7; 0: the fixed bases, a codec v6 stream)\n"\
     "  --shape-alpha4 A    detail steps per vertex ~ (its mean edge length / the level's)\n"\
     "                      ^ (A / 4), clamped to [1/4, 4], for the normal error (1..8;\n"\
-    "                      default 0: the level's steps; nonzero writes codec v8)\n"\
+    "                      0: the level's steps; 255: by the mesh, A = 1 with each level's\n"\
+    "                      step divided by its mean scale where the first frame's edge\n"\
+    "                      lengths vary, none on near-uniform meshes: the default;\n"\
+    "                      shaped steps write codec v8)\n"\
     "  --window-ctx 0|1    windows: 1 codec v9's contexts (two adaptation rates, the signs\n"\
     "                      and magnitudes by the mesh neighbours': fewer bits, a slower\n"\
     "                      encode and decode); 0 (default): the older contexts, v7 (v6, v8)\n"

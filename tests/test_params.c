@@ -92,7 +92,7 @@ static void test_encoder_layout(void **state)
     /* revision 5's per-vertex steps' exponent in quarters (codec v8): 0 .. 8 */
     rpl_encoder_default_params(&p);
     p.shape_alpha4 = 9;
-    expect_refused(&a, &p, "shape_alpha4 must be a whole number in [0, 8], not 9");
+    expect_refused(&a, &p, "shape_alpha4 must be a whole number in [0, 8] or 255, not 9");
     /* revision 6's window contexts (codec v9): a flag, the rest of its word zero */
     rpl_encoder_default_params(&p);
     assert_int_equal(p.window_ctx, RPL_ENCODER_DEFAULT_WINDOW_CTX);

@@ -59,9 +59,11 @@ struct rpl_anim; /* io.h */
  * tried where the band's KLT shows it can pay (a v7 stream; docs/results.md "The detail
  * bands' learned basis by default"). */
 #define RPL_ENCODER_DEFAULT_WINDOW_BASIS_DETAIL 8
-/** The default shape_alpha4: 0, the steps not shaped per vertex (docs/results.md "Noise
- * shaped for the normal metric"). */
-#define RPL_ENCODER_DEFAULT_SHAPE_ALPHA4 0
+/** shape_alpha4: the encoder decides (rpl_encoder_params.shape_alpha4). */
+#define RPL_ENCODER_SHAPE_AUTO 255u
+/** The default shape_alpha4: the encoder decides by the mesh (docs/results.md "Per-vertex
+ * steps by default"). */
+#define RPL_ENCODER_DEFAULT_SHAPE_ALPHA4 RPL_ENCODER_SHAPE_AUTO
 /** The default window_ctx: 0, the contexts of codec v4 .. v8. Codec v9's (1) save 1.5-7.2 %
  * at equal error on every shared sequence but cost the encoder x1.17-1.18 instructions, which
  * would put it below the 0.5 M vertex-frames/s floor, and the decoder +12-17 %: an opt-in
@@ -344,10 +346,14 @@ typedef struct rpl_encoder_params {
      * finest levels scaled by (l_v / mean l)^alpha, l_v the mean length of its incident
      * edges in the block's reference frame, alpha = shape_alpha4 / 4 (1 .. 8: 0.25 .. 2),
      * clamped (docs/bitstream.md "Codec v8": the stream is codec v8, which a decoder older
-     * than v8 cannot read); 0 (default RPL_ENCODER_DEFAULT_SHAPE_ALPHA4): uniform steps per
-     * level. Trades KG error for normal error (docs/results.md "Noise shaped for the normal
-     * metric"). Revision 5 of the layout (it took reserved32; an older program gets the
-     * default). */
+     * than v8 cannot read); 0: uniform steps per level. Trades KG error for normal error (docs/results.md "Noise shaped for the normal
+     * metric"). RPL_ENCODER_SHAPE_AUTO (255): the encoder decides by the mesh: alpha4 1
+     * with each shaped level's step divided by the mean of its scales on the first frame
+     * where level 0's incident edge lengths vary (their coefficient of variation on the
+     * first frame at least 0.25), else no shaping (the unshaped stream, byte for byte;
+     * docs/results.md "Per-vertex steps by default"); the default
+     * (RPL_ENCODER_DEFAULT_SHAPE_ALPHA4) since then. Revision 5 of the layout (it took
+     * reserved32; an older program gets the default). */
     uint32_t shape_alpha4;
     /** Windows: 1 codes the window coefficients with codec v9's contexts (every window
      * context two adaptation rates mixed, the detail bands' signs by their earlier mesh

@@ -30,10 +30,9 @@ static int positive(double x)
     return x > 0 && x < INFINITY; /* NaN fails */
 }
 
-void rpl_shape_scales(const rpl_shape *sh, const rpl_topology *T, const double *pos,
-                      const uint32_t *odd, uint32_t n, double *scale)
+void rpl_shape_lengths(const rpl_topology *T, const double *pos, const uint32_t *odd,
+                       uint32_t n, double *len)
 {
-    double sum = 0;
     for (uint32_t i = 0; i < n; i++) {
         const uint32_t v = odd[i], r0 = T->ring_start[v], r1 = T->ring_start[v + 1];
         const double *pv = pos + 3 * (size_t)v;
@@ -43,9 +42,17 @@ void rpl_shape_scales(const rpl_shape *sh, const rpl_topology *T, const double *
             const double dx = pu[0] - pv[0], dy = pu[1] - pv[1], dz = pu[2] - pv[2];
             l += sqrt(dx * dx + dy * dy + dz * dz);
         }
-        scale[i] = r1 > r0 ? l / (double)(r1 - r0) : 0.0;
-        sum += scale[i];
+        len[i] = r1 > r0 ? l / (double)(r1 - r0) : 0.0;
     }
+}
+
+void rpl_shape_scales(const rpl_shape *sh, const rpl_topology *T, const double *pos,
+                      const uint32_t *odd, uint32_t n, double *scale)
+{
+    rpl_shape_lengths(T, pos, odd, n, scale);
+    double sum = 0;
+    for (uint32_t i = 0; i < n; i++)
+        sum += scale[i];
     const double mean = n ? sum / (double)n : 0.0;
     const double hi = (double)sh->clamp, lo = 1.0 / hi;
     for (uint32_t i = 0; i < n; i++) {
