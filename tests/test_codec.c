@@ -48,7 +48,7 @@ static uint32_t g_window_basis = 0; /* window_basis (band 0's learned basis) */
  * v7: its tests set it themselves) */
 static const uint32_t g_window_basis_detail = 0;
 static uint32_t g_shape = 0;        /* shape_alpha4 (codec v8's per-vertex steps) */
-/* window_ctx of the next encode(): 0, the goldens' older contexts (the default, 1, writes
+/* window_ctx of the next encode(): 0, the goldens' older contexts (1, opt-in, writes
  * v9: its tests set it) */
 static uint32_t g_window_ctx = 0;
 /* iframe_ratio of the next encode() (the golden encodes pin theirs) */
@@ -495,7 +495,9 @@ static void test_window_basis(void **state)
     size_t n = 0;
     rpl_encode_stats es;
     assert_int_equal(rpl_encode_anim(&a, &p, &d, &n, &es, NULL), RPL_OK);
-    assert_int_equal(d[RPL_HEADER_FIXED_SIZE], RPL_CODER_VERSION); /* the default: v9 */
+    /* the default: v7 (the learned detail bases; v9's contexts are opt-in, and this sphere's
+     * edge lengths are too even for the shaping) */
+    assert_int_equal(d[RPL_HEADER_FIXED_SIZE], RPL_CODER_VERSION_V7);
     const uint64_t nb = es.intra_bands + es.delta_bands + es.linear_bands + es.long_bands;
     assert_true(es.other_basis_bands > 0 && es.other_basis_bands < nb);
     decodes_to(d, n, nv, nf, recon, split_one);
@@ -1974,7 +1976,7 @@ static void test_shaped_steps(void **state)
 }
 
 /* Codec v9's window contexts (docs/bitstream.md "Codec v9") on the learned-basis tests'
- * morphing sphere: the v9 stream (the default, window_ctx 1) is version 9 with v8's coder
+ * morphing sphere: the v9 stream (window_ctx 1, opt-in) is version 9 with v8's coder
  * block (its shaping bytes 0), decodes to the encoder's reconstruction and state hashes
  * frame by frame and in random pieces, stays within the error bound, differs from the v7
  * stream of window_ctx 0 (the same input, the older contexts) and codes fewer bytes than it;
@@ -2536,7 +2538,7 @@ static void test_window_search(void **state)
         /* the fixed bases: with band 0's learned basis (the default) this grid's search
          * costs bytes (4743 against 4708 without it; not investigated further) */
         p.window_basis = 0;
-        /* and codec v7's contexts: with v9's (the default) the search cuts no window of this
+        /* and codec v7's contexts: with v9's (opt-in) the search cuts no window of this
          * grid (4712 bytes with and without it; not investigated further) */
         p.window_ctx = 0;
         uint8_t *s0 = NULL, *s1 = NULL, *s2 = NULL, *s3 = NULL;
