@@ -925,7 +925,7 @@ static int decode_learned_window(uint32_t r, const int32_t *q, size_t *bad)
                             q[k * L + t] - (t ? q[k * L + t - 1] : 0));
     rpl_coef_model mc = m;
     for (size_t j = 0; j < 2; j++)
-        rpl_rc_enc_mbit(&e, rpl_win_top_ctx(&we, &mc, 0, j, 0), 0);
+        rpl_rc_enc_mbit(&e, rpl_win_top_ctx(&we, &mc, 0, j, 0), 0, we.nbctx);
     const uint8_t *buf;
     size_t n;
     assert_int_equal(rpl_rc_enc_finish(&e, &buf, &n), RPL_OK);

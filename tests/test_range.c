@@ -291,46 +291,50 @@ static void test_mix(void **state)
         rpl_rc_mix_update(&fast, bin);
     }
     assert_true(differ);
-    /* integers through the two-rate sets */
     enum { N = 20000 };
     int32_t *v = malloc(sizeof *v * N);
     assert_non_null(v);
     for (int i = 0; i < N; i++)
         v[i] = i % 97 == 0 ? (int32_t)(rng_next(&r) % 2000000) - 1000000
                            : rng_laplace(&r, 0.6);
-    rpl_rc_msint_ctx se[2], sd[2];
-    rpl_rc_mwide_ctx we, wd;
-    rpl_rc_mix sge[3], sgd[3];
-    rpl_rc_msint_ctx_init_array(se, 2, RPL_RC_MIX_FAST);
-    rpl_rc_msint_ctx_init_array(sd, 2, RPL_RC_MIX_FAST);
-    rpl_rc_mwide_ctx_init_array(&we, 1, RPL_RC_MIX_FAST);
-    rpl_rc_mwide_ctx_init_array(&wd, 1, RPL_RC_MIX_FAST);
-    rpl_rc_mix_init_array(sge, 3, RPL_RC_MIX_FAST);
-    rpl_rc_mix_init_array(sgd, 3, RPL_RC_MIX_FAST);
-    rpl_rc_enc e;
-    rpl_rc_enc_init(&e);
-    for (int i = 0; i < N; i++) {
-        if (i % 3 == 2)
-            rpl_rc_enc_mwide(&e, &we, v[i]);
-        else
-            rpl_rc_enc_msint(&e, &se[i & 1], &se[i & 1].zero, &sge[i % 3], &se[i & 1].mag[0],
-                             v[i]);
+    /* integers through the two-rate sets, with both rates (two = 1, v9) and with one (two =
+     * 0, cap RPL_RC_RATE_MAX: v4 .. v8) */
+    for (int two = 1; two >= 0; two--) {
+        const unsigned cap = two ? RPL_RC_MIX_FAST : RPL_RC_RATE_MAX;
+        rpl_rc_msint_ctx se[2], sd[2];
+        rpl_rc_mwide_ctx we, wd;
+        rpl_rc_mix sge[3], sgd[3];
+        rpl_rc_msint_ctx_init_array(se, 2, cap);
+        rpl_rc_msint_ctx_init_array(sd, 2, cap);
+        rpl_rc_mwide_ctx_init_array(&we, 1, cap);
+        rpl_rc_mwide_ctx_init_array(&wd, 1, cap);
+        rpl_rc_mix_init_array(sge, 3, cap);
+        rpl_rc_mix_init_array(sgd, 3, cap);
+        rpl_rc_enc e;
+        rpl_rc_enc_init(&e);
+        for (int i = 0; i < N; i++) {
+            if (i % 3 == 2)
+                rpl_rc_enc_mwide(&e, &we, v[i], two);
+            else
+                rpl_rc_enc_msint(&e, &se[i & 1], &se[i & 1].zero, &sge[i % 3], &se[i & 1].mag[0],
+                                 v[i], two);
+        }
+        const uint8_t *buf;
+        size_t size;
+        assert_int_equal(rpl_rc_enc_finish(&e, &buf, &size), RPL_OK);
+        rpl_rc_dec d;
+        rpl_rc_dec_init(&d, buf, size);
+        for (int i = 0; i < N; i++) {
+            const int32_t got = i % 3 == 2 ? rpl_rc_dec_mwide(&d, &wd, two)
+                                           : rpl_rc_dec_msint(&d, &sd[i & 1], &sd[i & 1].zero,
+                                                              &sgd[i % 3], &sd[i & 1].mag[0], two);
+            assert_int_equal(got, v[i]);
+        }
+        assert_int_equal(rpl_rc_dec_end(&d), RPL_OK);
+        assert_memory_equal(se, sd, sizeof se);
+        assert_memory_equal(sge, sgd, sizeof sge);
+        rpl_rc_enc_free(&e);
     }
-    const uint8_t *buf;
-    size_t size;
-    assert_int_equal(rpl_rc_enc_finish(&e, &buf, &size), RPL_OK);
-    rpl_rc_dec d;
-    rpl_rc_dec_init(&d, buf, size);
-    for (int i = 0; i < N; i++) {
-        const int32_t got = i % 3 == 2 ? rpl_rc_dec_mwide(&d, &wd)
-                                       : rpl_rc_dec_msint(&d, &sd[i & 1], &sd[i & 1].zero,
-                                                          &sgd[i % 3], &sd[i & 1].mag[0]);
-        assert_int_equal(got, v[i]);
-    }
-    assert_int_equal(rpl_rc_dec_end(&d), RPL_OK);
-    assert_memory_equal(se, sd, sizeof se);
-    assert_memory_equal(sge, sgd, sizeof sge);
-    rpl_rc_enc_free(&e);
     free(v);
 }
 

@@ -115,20 +115,27 @@ int32_t rpl_rc_dec_wide(rpl_rc_dec *d, rpl_rc_wide_ctx *s)
     return neg ? -(int32_t)m : (int32_t)m;
 }
 
-int32_t rpl_rc_dec_mwide(rpl_rc_dec *d, rpl_rc_mwide_ctx *s)
+/* rpl_rc_dec_mwide() for a constant two (each copy straight-line) */
+static inline __attribute__((always_inline)) int32_t dec_mwide(rpl_rc_dec *d,
+                                                               rpl_rc_mwide_ctx *s, int two)
 {
-    if (!rpl_rc_dec_mbit(d, &s->zero))
+    if (!rpl_rc_dec_mbit(d, &s->zero, two))
         return 0;
-    const unsigned neg = rpl_rc_dec_mbit(d, &s->sign);
+    const unsigned neg = rpl_rc_dec_mbit(d, &s->sign, two);
     unsigned e = 0;
-    while (e < RPL_RC_WIDE_EXP - 1 && rpl_rc_dec_mbit(d, &s->exp[e]))
+    while (e < RPL_RC_WIDE_EXP - 1 && rpl_rc_dec_mbit(d, &s->exp[e], two))
         e++;
     uint32_t m = 1;
     if (e >= 1) {
-        m = 2 | rpl_rc_dec_mbit(d, &s->msb[e]);
+        m = 2 | rpl_rc_dec_mbit(d, &s->msb[e], two);
         if (e >= 2)
             m = (m << (e - 1)) | rpl_rc_dec_bypass(d, e - 1);
     }
     /* e <= 30: m < 2^31 */
     return neg ? -(int32_t)m : (int32_t)m;
+}
+
+int32_t rpl_rc_dec_mwide(rpl_rc_dec *d, rpl_rc_mwide_ctx *s, int two)
+{
+    return two ? dec_mwide(d, s, 1) : dec_mwide(d, s, 0);
 }

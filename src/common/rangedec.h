@@ -93,11 +93,13 @@ static inline unsigned rpl_rc_dec_bit(rpl_rc_dec *d, rpl_rc_prob *c)
 }
 
 /** Decodes one bin with the two-rate context c (the window contexts, rcmodel.h) and adapts
- * it. */
-static inline unsigned rpl_rc_dec_mbit(rpl_rc_dec *d, rpl_rc_mix *c)
+ * it, with both rates when two is 1 (codec v9), with one when 0 (c->cap == RPL_RC_RATE_MAX):
+ * rpl_rc_mix_update_k(). The rpl_rc_dec_m*() functions take two from their caller, a
+ * constant per band, not a test per bin. */
+static inline unsigned rpl_rc_dec_mbit(rpl_rc_dec *d, rpl_rc_mix *c, int two)
 {
     const unsigned bin = rpl_rc_dec_bin(d, rpl_rc_mix_p0(c));
-    rpl_rc_mix_update(c, bin);
+    rpl_rc_mix_update_k(c, bin, two);
     return bin;
 }
 
@@ -131,13 +133,13 @@ int32_t rpl_rc_dec_wide(rpl_rc_dec *d, rpl_rc_wide_ctx *s);
 /** rpl_rc_dec_sint() with the two-rate set s, whose zero flag, sign and first magnitude bin
  * take the contexts zero, sign and mag0 (codec v9's are not the set's own: winmodel.h). */
 static inline int32_t rpl_rc_dec_msint(rpl_rc_dec *d, rpl_rc_msint_ctx *s, rpl_rc_mix *zero,
-                                       rpl_rc_mix *sign, rpl_rc_mix *mag0)
+                                       rpl_rc_mix *sign, rpl_rc_mix *mag0, int two)
 {
-    if (!rpl_rc_dec_mbit(d, zero))
+    if (!rpl_rc_dec_mbit(d, zero, two))
         return 0;
-    const unsigned neg = rpl_rc_dec_mbit(d, sign);
+    const unsigned neg = rpl_rc_dec_mbit(d, sign, two);
     uint32_t m1 = 0; /* |v| - 1 */
-    while (m1 < RPL_RC_SINT_UNARY && rpl_rc_dec_mbit(d, m1 ? &s->mag[m1] : mag0))
+    while (m1 < RPL_RC_SINT_UNARY && rpl_rc_dec_mbit(d, m1 ? &s->mag[m1] : mag0, two))
         m1++;
     if (m1 == RPL_RC_SINT_UNARY)
         return rpl_rc_dec_sint_escape(d, neg);
@@ -145,8 +147,8 @@ static inline int32_t rpl_rc_dec_msint(rpl_rc_dec *d, rpl_rc_msint_ctx *s, rpl_r
     return neg ? -mag : mag;
 }
 
-/** rpl_rc_dec_wide() with the two-rate set s. */
-int32_t rpl_rc_dec_mwide(rpl_rc_dec *d, rpl_rc_mwide_ctx *s);
+/** rpl_rc_dec_wide() with the two-rate set s (two: rpl_rc_dec_mbit()). */
+int32_t rpl_rc_dec_mwide(rpl_rc_dec *d, rpl_rc_mwide_ctx *s, int two);
 
 /** 0, or the first error (negative RPL_ERR_*). */
 static inline int rpl_rc_dec_error(const rpl_rc_dec *d)

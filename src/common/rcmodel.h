@@ -142,8 +142,8 @@ static inline void rpl_rc_wide_ctx_init_array(rpl_rc_wide_ctx *s, size_t n)
  * rule above (capped at RPL_RC_RATE_MAX), and the coder reads their mean
  *     p0 = (a + b + 1) >> 1.
  * With cap = RPL_RC_RATE_MAX (every window context of codec v4 .. v8) a would take b's
- * steps from b's start, a == b always: so a is neither updated nor read there (p0 = b, a
- * branch on the model's constant cap that the predictor learns), and p0 is exactly
+ * steps from b's start, a == b always: so neither a nor b is updated or read there (p0
+ * itself takes b's steps, rpl_rc_mix_update_k() with two = 0), and p0 is exactly
  * rpl_rc_prob's: one code path for every version. Codec v9 sets cap RPL_RC_MIX_FAST = 4: a follows the drift of the
  * statistics within a band (a window of ~16 bins), b stays precise (~128); their mean saved
  * 0.2-2.2 % of the stream on the seven sequences measured (docs/results.md "Context
@@ -175,23 +175,42 @@ static inline unsigned rpl_rc_mix_p0(const rpl_rc_mix *c)
     return c->p0;
 }
 
-/** Adapts both estimates to a coded bin (rpl_rc_prob_update()'s step each, no branch on the
- * bin). */
-static inline void rpl_rc_mix_update(rpl_rc_mix *c, unsigned bin)
+/** Adapts c to a coded bin, with one rate (cap == RPL_RC_RATE_MAX: codec v4 .. v8) when
+ * two is 0, with both when two is 1: rpl_rc_prob_update()'s step each, no branch on the bin.
+ * Callers pass two as a constant chosen once per band (rpl_rc_mix_update() tests c->cap
+ * instead), so each inlined copy is straight-line. With one rate only p0 and n move: p0 is
+ * b's value itself there (a == b, see above), so b and a keep their initial value unread
+ * (the context's bytes are still the same on both sides); with two, a's rate is capped at
+ * c->cap. */
+static inline void rpl_rc_mix_update_k(rpl_rc_mix *c, unsigned bin, int two)
 {
     const unsigned n = c->n, rb = rpl_rc_rate(n);
+    c->n = (uint8_t)(n + (n < RPL_RC_COUNT_MAX));
+    if (!two) {
+        const unsigned p = c->p0;
+        const unsigned p1 = p - (p >> rb), p0 = p + ((RPL_RC_PROB_ONE - p) >> rb);
+        c->p0 = (uint16_t)(bin ? p1 : p0);
+        return;
+    }
     const unsigned b = c->b;
     const unsigned b1 = b - (b >> rb), b0 = b + ((RPL_RC_PROB_ONE - b) >> rb);
-    c->b = (uint16_t)(bin ? b1 : b0);
-    c->n = (uint8_t)(n + (n < RPL_RC_COUNT_MAX));
-    if (c->cap < RPL_RC_RATE_MAX) {
-        const unsigned ra = rb < c->cap ? rb : c->cap, a = c->a;
-        const unsigned a1 = a - (a >> ra), a0 = a + ((RPL_RC_PROB_ONE - a) >> ra);
-        c->a = (uint16_t)(bin ? a1 : a0);
-        c->p0 = (uint16_t)(((unsigned)c->a + c->b + 1) >> 1);
-    } else {
-        c->p0 = c->b;
-    }
+    const unsigned bn = bin ? b1 : b0;
+    const unsigned ra = rb < c->cap ? rb : c->cap, a = c->a;
+    const unsigned a1 = a - (a >> ra), a0 = a + ((RPL_RC_PROB_ONE - a) >> ra);
+    const unsigned an = bin ? a1 : a0;
+    c->b = (uint16_t)bn;
+    c->a = (uint16_t)an;
+    c->p0 = (uint16_t)((an + bn + 1) >> 1);
+}
+
+/** Adapts c to a coded bin: rpl_rc_mix_update_k() with two = (c->cap < RPL_RC_RATE_MAX), a
+ * branch on the context's constant cap (for callers that do not know the version). */
+static inline void rpl_rc_mix_update(rpl_rc_mix *c, unsigned bin)
+{
+    if (c->cap < RPL_RC_RATE_MAX)
+        rpl_rc_mix_update_k(c, bin, 1);
+    else
+        rpl_rc_mix_update_k(c, bin, 0);
 }
 
 /** A signed-integer context set (the binarisation above) of two-rate estimates. The sign's

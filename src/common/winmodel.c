@@ -566,16 +566,18 @@ static int decode_learned(rpl_win_model *wm, rpl_rc_dec *rd, uint32_t b, unsigne
 /* Coefficient j of band b (mode, ng frequency groups; the band's basis wm->kind[b]) into
  * rows out: its top, then each entry's transform coefficients and residual trajectory.
  * RPL_OK or RPL_ERR_FORMAT. */
-static int decode_coef(rpl_win_model *wm, const rpl_coef_model *m, rpl_rc_dec *rd,
-                       int32_t *out, uint32_t b, size_t j, unsigned mode, unsigned ng,
-                       size_t *bad_entry)
+/* two = wm->nbctx as a constant: decode_coef() below instantiates both, so codec v4 .. v8's
+ * copy has no v9 test per bin (rpl_rc_mix_update_k()) and none of v9's lookups. */
+static inline __attribute__((always_inline)) int
+decode_coef_k(rpl_win_model *wm, const rpl_coef_model *m, rpl_rc_dec *rd, int32_t *out,
+              uint32_t b, size_t j, unsigned mode, unsigned ng, size_t *bad_entry, const int two)
 {
     const uint32_t L = wm->len;
     const size_t row = 3 * m->ncoef;
     const rpl_win_basis *basis = &wm->basis[wm->kind[b]];
     unsigned top = 0;
-    const unsigned ntop = rpl_win_nbr_top(wm, j);
-    while (top < ng && rpl_rc_dec_mbit(rd, rpl_win_top_ctx_at(wm, m, b, j, top, ntop)))
+    const unsigned ntop = two ? rpl_win_nbr_top(wm, j) : 0;
+    while (top < ng && rpl_rc_dec_mbit(rd, rpl_win_top_ctx_at(wm, m, b, j, top, ntop, two), two))
         top++;
     const unsigned ptop = rpl_win_parent_top(wm, m, j);
     wm->top[j] = (uint8_t)top;
@@ -597,7 +599,7 @@ static int decode_coef(rpl_win_model *wm, const rpl_coef_model *m, rpl_rc_dec *r
             int32_t *c0 = wm->c0 + i * RPL_WIN_MAX;
             for (uint32_t k = 0; k < L; k++) {
                 const int32_t r =
-                    k < nk ? rpl_rc_dec_mwide(rd, rpl_win_wctx(wm, c, k, prev, mode)) : 0;
+                    k < nk ? rpl_rc_dec_mwide(rd, rpl_win_wctx(wm, c, k, prev, mode), two) : 0;
                 const int64_t v = (int64_t)r + rpl_win_tpred(wm, j, c, k);
                 if (v > RPL_QUANT_MAX || v < -RPL_QUANT_MAX) {
                     *bad_entry = i;
@@ -616,15 +618,14 @@ static int decode_coef(rpl_win_model *wm, const rpl_coef_model *m, rpl_rc_dec *r
         for (uint32_t k = 0; k < nk; k++) {
             const size_t si = rpl_win_ctx_index(b, c, k, prev, ptop, mode);
             rpl_rc_msint_ctx *set = &wm->ctx[si];
-            rpl_rc_mix *zero = &set->zero, *mag0 = &set->mag[0];
-            if (wm->nbctx) {
+            rpl_rc_mix *zero = &set->zero, *mag0 = &set->mag[0], *sign = &set->sign;
+            if (two) {
                 zero = rpl_win_lean_at(
                     wm, si, rpl_win_lean_cell(wm, j, c, k, rpl_win_comp_max(wm, j, c, k)));
                 mag0 = zero + 1;
+                sign = rpl_win_sign_ctx(wm, set, b, c, k, j, prev, mode);
             }
-            const int32_t v = rpl_rc_dec_msint(rd, set, zero,
-                                               rpl_win_sign_ctx(wm, set, b, c, k, j, prev, mode),
-                                               mag0);
+            const int32_t v = rpl_rc_dec_msint(rd, set, zero, sign, mag0, two);
             if (v > RPL_QUANT_MAX || v < -RPL_QUANT_MAX) {
                 *bad_entry = i;
                 return RPL_ERR_FORMAT;
@@ -634,13 +635,23 @@ static int decode_coef(rpl_win_model *wm, const rpl_coef_model *m, rpl_rc_dec *r
             dw[6 + c * nk + k] = v;
 #endif
         }
-        rpl_win_cv_store(wm, i, coef, nk);
+        if (two)
+            rpl_win_cv_store(wm, i, coef, nk);
         rpl_win_residual(&wm->kern, basis, coef, nk, out + i, row);
     }
 #ifdef RPL_WIN_DUMP
     dump_words(dw, 6 + 3 * nk);
 #endif
     return RPL_OK;
+}
+
+/* Coefficient j of band b (decode_coef_k()): RPL_OK or RPL_ERR_FORMAT. */
+static int decode_coef(rpl_win_model *wm, const rpl_coef_model *m, rpl_rc_dec *rd,
+                       int32_t *out, uint32_t b, size_t j, unsigned mode, unsigned ng,
+                       size_t *bad_entry)
+{
+    return wm->nbctx ? decode_coef_k(wm, m, rd, out, b, j, mode, ng, bad_entry, 1)
+                     : decode_coef_k(wm, m, rd, out, b, j, mode, ng, bad_entry, 0);
 }
 
 int rpl_win_decode_part(rpl_win_model *wm, const rpl_coef_model *m, rpl_rc_dec *rd,

@@ -341,16 +341,17 @@ void rpl_win_predict(const rpl_win_model *wm, const rpl_coef_model *m, size_t i,
 
 /** The context a of top bin i for coefficient j of band b (parent's and previous
  * coefficient's tops of this window, its own of the previous window: wm->top[j] before it
- * is coded). */
+ * is coded). two is wm->nbctx, passed by callers that hold it as a constant per band. */
 static inline rpl_rc_mix *rpl_win_top_ctx_at(const rpl_win_model *wm, const rpl_coef_model *m,
-                                              uint32_t b, size_t j, unsigned i, unsigned ntop)
+                                              uint32_t b, size_t j, unsigned i, unsigned ntop,
+                                              int two)
 {
     const uint32_t pj = m->parent[j];
     const unsigned a = (pj != RPL_COEF_NO_PARENT && wm->top[pj] > i) +
                        (j > m->band_start[b] && wm->top[j - 1] > i) + (wm->top[j] > i);
     const size_t x = ((size_t)b * RPL_WIN_GROUPS + i) * 4 + a;
     /* v9: also whether an earlier neighbour in the band has top > i (this window's) */
-    return wm->nbctx ? &wm->top_ctx[2 * x + (ntop > i)] : &wm->top_ctx[x];
+    return two ? &wm->top_ctx[2 * x + (ntop > i)] : &wm->top_ctx[x];
 }
 
 /** Codec v9: the largest top (this window's) of coefficient j's earlier neighbours in its
@@ -368,7 +369,7 @@ static inline unsigned rpl_win_nbr_top(const rpl_win_model *wm, size_t j)
 static inline rpl_rc_mix *rpl_win_top_ctx(const rpl_win_model *wm, const rpl_coef_model *m,
                                            uint32_t b, size_t j, unsigned i)
 {
-    return rpl_win_top_ctx_at(wm, m, b, j, i, rpl_win_nbr_top(wm, j));
+    return rpl_win_top_ctx_at(wm, m, b, j, i, rpl_win_nbr_top(wm, j), wm->nbctx);
 }
 
 /** The top contexts a model holds (twice RPL_WIN_TOP_CTX per band from v9 on). */

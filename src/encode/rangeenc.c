@@ -132,35 +132,47 @@ void rpl_rc_enc_sint(rpl_rc_enc *e, rpl_rc_sint_ctx *s, int32_t v)
 }
 
 /* The two-rate sets' head: v != 0, then its sign with the caller's context. */
-static uint32_t enc_mzero_sign(rpl_rc_enc *e, rpl_rc_mix *zero, rpl_rc_mix *sign, int32_t v)
+static inline __attribute__((always_inline)) uint32_t
+enc_mzero_sign(rpl_rc_enc *e, rpl_rc_mix *zero, rpl_rc_mix *sign, int32_t v, int two)
 {
     if (v == INT32_MIN) {
         if (!e->err)
             e->err = RPL_ERR_RANGE;
         return 0;
     }
-    rpl_rc_enc_mbit(e, zero, v != 0);
+    rpl_rc_enc_mbit(e, zero, v != 0, two);
     if (v == 0)
         return 0;
-    rpl_rc_enc_mbit(e, sign, v < 0);
+    rpl_rc_enc_mbit(e, sign, v < 0, two);
     return (uint32_t)(v < 0 ? -v : v);
 }
 
-void rpl_rc_enc_msint(rpl_rc_enc *e, rpl_rc_msint_ctx *s, rpl_rc_mix *zero, rpl_rc_mix *sign,
-                      rpl_rc_mix *mag0, int32_t v)
+/* rpl_rc_enc_msint() for a constant two (each copy straight-line) */
+static inline __attribute__((always_inline)) void enc_msint(rpl_rc_enc *e, rpl_rc_msint_ctx *s,
+                                                            rpl_rc_mix *zero, rpl_rc_mix *sign,
+                                                            rpl_rc_mix *mag0, int32_t v, int two)
 {
-    const uint32_t a = enc_mzero_sign(e, zero, sign, v);
+    const uint32_t a = enc_mzero_sign(e, zero, sign, v, two);
     if (!a)
         return;
     uint32_t m1 = a - 1u;
     uint32_t n = m1 < RPL_RC_SINT_UNARY ? m1 : RPL_RC_SINT_UNARY;
     for (uint32_t i = 0; i < n; i++)
-        rpl_rc_enc_mbit(e, i ? &s->mag[i] : mag0, 1);
+        rpl_rc_enc_mbit(e, i ? &s->mag[i] : mag0, 1, two);
     if (m1 < RPL_RC_SINT_UNARY) {
-        rpl_rc_enc_mbit(e, m1 ? &s->mag[m1] : mag0, 0);
+        rpl_rc_enc_mbit(e, m1 ? &s->mag[m1] : mag0, 0, two);
         return;
     }
     enc_escape(e, m1);
+}
+
+void rpl_rc_enc_msint(rpl_rc_enc *e, rpl_rc_msint_ctx *s, rpl_rc_mix *zero, rpl_rc_mix *sign,
+                      rpl_rc_mix *mag0, int32_t v, int two)
+{
+    if (two)
+        enc_msint(e, s, zero, sign, mag0, v, 1);
+    else
+        enc_msint(e, s, zero, sign, mag0, v, 0);
 }
 
 int rpl_rc_enc_finish(rpl_rc_enc *e, const uint8_t **buf, size_t *size)
@@ -212,23 +224,33 @@ void rpl_rc_enc_wide(rpl_rc_enc *e, rpl_rc_wide_ctx *s, int32_t v)
     }
 }
 
-void rpl_rc_enc_mwide(rpl_rc_enc *e, rpl_rc_mwide_ctx *s, int32_t v)
+/* rpl_rc_enc_mwide() for a constant two */
+static inline __attribute__((always_inline)) void enc_mwide(rpl_rc_enc *e, rpl_rc_mwide_ctx *s,
+                                                            int32_t v, int two)
 {
-    const uint32_t m = enc_mzero_sign(e, &s->zero, &s->sign, v);
+    const uint32_t m = enc_mzero_sign(e, &s->zero, &s->sign, v, two);
     if (!m)
         return;
     unsigned x = 0; /* floor(log2 m) <= 30 */
     while ((m >> x) > 1u)
         x++;
     for (unsigned i = 0; i < x; i++)
-        rpl_rc_enc_mbit(e, &s->exp[i], 1);
+        rpl_rc_enc_mbit(e, &s->exp[i], 1, two);
     if (x < RPL_RC_WIDE_EXP - 1)
-        rpl_rc_enc_mbit(e, &s->exp[x], 0);
+        rpl_rc_enc_mbit(e, &s->exp[x], 0, two);
     if (x >= 1) {
-        rpl_rc_enc_mbit(e, &s->msb[x], (m >> (x - 1)) & 1u);
+        rpl_rc_enc_mbit(e, &s->msb[x], (m >> (x - 1)) & 1u, two);
         if (x >= 2)
             rpl_rc_enc_bypass(e, m & ((1u << (x - 1)) - 1u), x - 1);
     }
+}
+
+void rpl_rc_enc_mwide(rpl_rc_enc *e, rpl_rc_mwide_ctx *s, int32_t v, int two)
+{
+    if (two)
+        enc_mwide(e, s, v, 1);
+    else
+        enc_mwide(e, s, v, 0);
 }
 
 static unsigned enc_bit(void *self, rpl_rc_prob *c, unsigned bin)

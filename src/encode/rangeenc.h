@@ -89,11 +89,13 @@ static inline void rpl_rc_enc_bit(rpl_rc_enc *e, rpl_rc_prob *c, unsigned bin)
 }
 
 /** Encodes one bin with the two-rate context c (the window contexts, rcmodel.h) and adapts
- * it. */
-static inline void rpl_rc_enc_mbit(rpl_rc_enc *e, rpl_rc_mix *c, unsigned bin)
+ * it, with both rates when two is 1 (codec v9), with one when 0 (c->cap == RPL_RC_RATE_MAX):
+ * rpl_rc_mix_update_k(). The rpl_rc_enc_m*() functions take two from their caller, a
+ * constant per band, not a test per bin. */
+static inline void rpl_rc_enc_mbit(rpl_rc_enc *e, rpl_rc_mix *c, unsigned bin, int two)
 {
     rpl_rc_enc_bin(e, rpl_rc_mix_p0(c), bin);
-    rpl_rc_mix_update(c, bin);
+    rpl_rc_mix_update_k(c, bin, two);
 }
 
 /** The information coded so far, in bits: every byte shifted out of low (written or held)
@@ -121,11 +123,11 @@ void rpl_rc_enc_sint(rpl_rc_enc *e, rpl_rc_sint_ctx *s, int32_t v);
 void rpl_rc_enc_wide(rpl_rc_enc *e, rpl_rc_wide_ctx *s, int32_t v);
 
 /** rpl_rc_enc_sint() with the two-rate set s, whose zero flag, sign and first magnitude bin
- * take the contexts zero, sign and mag0 (winmodel.h). */
+ * take the contexts zero, sign and mag0 (winmodel.h); two: rpl_rc_enc_mbit(). */
 void rpl_rc_enc_msint(rpl_rc_enc *e, rpl_rc_msint_ctx *s, rpl_rc_mix *zero, rpl_rc_mix *sign,
-                      rpl_rc_mix *mag0, int32_t v);
+                      rpl_rc_mix *mag0, int32_t v, int two);
 
-/** rpl_rc_enc_wide() with the two-rate set s. */
-void rpl_rc_enc_mwide(rpl_rc_enc *e, rpl_rc_mwide_ctx *s, int32_t v);
+/** rpl_rc_enc_wide() with the two-rate set s (two: rpl_rc_enc_mbit()). */
+void rpl_rc_enc_mwide(rpl_rc_enc *e, rpl_rc_mwide_ctx *s, int32_t v, int two);
 
 #endif

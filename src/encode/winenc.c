@@ -64,9 +64,12 @@ static inline size_t set_off(uint32_t k, unsigned g, int32_t prev, unsigned ptop
  * basis kind: the choice with the contexts as they are now. pred receives the three
  * entries' predictions. Band 0: its transform coefficients go to wm->c0 (its later
  * neighbours' prediction). */
-static void choose(const rpl_win_encoder *we, uint32_t b, size_t j, size_t jj,
-                   const double *const *u, unsigned mode, unsigned kind, coef_choice *ch,
-                   int32_t pred[3][RPL_WIN_MAX])
+/* two = wm->nbctx as a constant: choose() below instantiates both, so codec v4 .. v8's copy
+ * (the defaults) has none of v9's lookups and tests per frequency. */
+static inline __attribute__((always_inline)) void
+choose_k(const rpl_win_encoder *we, uint32_t b, size_t j, size_t jj, const double *const *u,
+         unsigned mode, unsigned kind, coef_choice *ch, int32_t pred[3][RPL_WIN_MAX],
+         const int two)
 {
     const rpl_win_model *wm = we->wm;
     const rpl_coef_model *m = we->m;
@@ -88,7 +91,7 @@ static void choose(const rpl_win_encoder *we, uint32_t b, size_t j, size_t jj,
     }
     we->forward3(&we->ft[kind], &d, &D);
     /* v9: the earlier neighbours' sums at every (c, k) once (the lean cells', the signs') */
-    const int nbx = b && wm->nbctx;
+    const int nbx = b && two;
     int32_t nsum[3 * RPL_WIN_MAX], nabs[3 * RPL_WIN_MAX];
     if (nbx)
         rpl_win_nbr_sums(wm, j, nsum, nabs);
@@ -132,8 +135,9 @@ static void choose(const rpl_win_encoder *we, uint32_t b, size_t j, size_t jj,
                 if (nbx) { /* s's index: bi + so */
                     z = rpl_win_lean_at(wm, bi + so, cell);
                     m0 = z + 1;
-                } else {
-                    rpl_win_lean(wm, s, cell, &z, &m0);
+                } else { /* (s is const here: the estimate does not adapt it) */
+                    z = (rpl_rc_mix *)&s->zero;
+                    m0 = (rpl_rc_mix *)&s->mag[0];
                 }
             }
             double best = e * e + lambda * (b ? rpl_bitcost_msint(&we->bc, s, z, sg, m0, r)
@@ -171,7 +175,7 @@ static void choose(const rpl_win_encoder *we, uint32_t b, size_t j, size_t jj,
         if (nz[g])
             natural = g + 1;
     /* the top: every candidate from natural down to 0, groups from it on zeroed */
-    const unsigned ntop = rpl_win_nbr_top(wm, j);
+    const unsigned ntop = two ? rpl_win_nbr_top(wm, j) : 0;
     double best = INFINITY, tail = 0; /* tail: the dropped cost of the groups >= t */
     for (unsigned g = natural; g < ng; g++)
         tail += drop[g]; /* (all zero there: drop is their distortion) */
@@ -190,9 +194,9 @@ static void choose(const rpl_win_encoder *we, uint32_t b, size_t j, size_t jj,
         /* the top bins: (top > i) for i < t, then a 0 unless t == ng */
         double bits = 0;
         for (unsigned i = 0; i < (unsigned)t; i++)
-            bits += rpl_bitcost_mbin(&we->bc, rpl_win_top_ctx_at(wm, m, b, j, i, ntop), 1);
+            bits += rpl_bitcost_mbin(&we->bc, rpl_win_top_ctx_at(wm, m, b, j, i, ntop, two), 1);
         if ((unsigned)t < ng)
-            bits += rpl_bitcost_mbin(&we->bc, rpl_win_top_ctx_at(wm, m, b, j, (unsigned)t, ntop),
+            bits += rpl_bitcost_mbin(&we->bc, rpl_win_top_ctx_at(wm, m, b, j, (unsigned)t, ntop, two),
                                      0);
         const double cost = head + tail + lambda * bits;
         if (cost < best) {
@@ -211,11 +215,22 @@ static void choose(const rpl_win_encoder *we, uint32_t b, size_t j, size_t jj,
         }
     /* v9: the values the later coefficients' sign contexts read (in an estimate those of
      * this pass where it reached them; exact in the band's coding) */
-    if (b)
+    if (b && two)
         for (unsigned c = 0; c < 3; c++)
             rpl_win_cv_store(wm, 3 * j + c, ch->c[c], nk);
     ch->top = top;
     ch->cost = best;
+}
+
+/* Coefficient j's choice (choose_k()). */
+static void choose(const rpl_win_encoder *we, uint32_t b, size_t j, size_t jj,
+                   const double *const *u, unsigned mode, unsigned kind, coef_choice *ch,
+                   int32_t pred[3][RPL_WIN_MAX])
+{
+    if (we->wm->nbctx)
+        choose_k(we, b, j, jj, u, mode, kind, ch, pred, 1);
+    else
+        choose_k(we, b, j, jj, u, mode, kind, ch, pred, 0);
 }
 
 /* The estimated cost of band b in mode with the basis kind (contexts frozen; the tops of
@@ -706,10 +721,11 @@ double rpl_win_encode_band(rpl_win_encoder *we, uint32_t b, const double *const 
         int32_t pred[3][RPL_WIN_MAX];
         choose(we, b, j, jj, u, mode, kind, &ch, pred);
         const unsigned ptop = rpl_win_parent_top(wm, m, j);
+        const int two = wm->nbctx;
         const unsigned ntop = rpl_win_nbr_top(wm, j);
         for (unsigned i = 0; i < ng; i++) {
             const unsigned bin = ch.top > i;
-            rpl_rc_enc_mbit(we->rc, rpl_win_top_ctx_at(wm, m, b, j, i, ntop), bin);
+            rpl_rc_enc_mbit(we->rc, rpl_win_top_ctx_at(wm, m, b, j, i, ntop, two), bin, two);
             if (!bin)
                 break;
         }
@@ -727,17 +743,17 @@ double rpl_win_encode_band(rpl_win_encoder *we, uint32_t b, const double *const 
                 if (b) {
                     const size_t si = rpl_win_ctx_index(b, c, k, prev, ptop, mode);
                     rpl_rc_msint_ctx *set = &wm->ctx[si];
-                    rpl_rc_mix *zero = &set->zero, *mag0 = &set->mag[0];
-                    if (wm->nbctx) {
+                    rpl_rc_mix *zero = &set->zero, *mag0 = &set->mag[0], *sign = &set->sign;
+                    if (two) {
                         zero = rpl_win_lean_at(wm, si,
                                                rpl_win_lean_cell(wm, j, c, k,
                                                                  rpl_win_comp_max(wm, j, c, k)));
                         mag0 = zero + 1;
+                        sign = rpl_win_sign_ctx(wm, set, b, c, k, j, prev, mode);
                     }
-                    rpl_rc_enc_msint(we->rc, set, zero,
-                                     rpl_win_sign_ctx(wm, set, b, c, k, j, prev, mode), mag0, r);
+                    rpl_rc_enc_msint(we->rc, set, zero, sign, mag0, r, two);
                 } else {
-                    rpl_rc_enc_mwide(we->rc, rpl_win_wctx(wm, c, k, prev, mode), r);
+                    rpl_rc_enc_mwide(we->rc, rpl_win_wctx(wm, c, k, prev, mode), r, two);
                 }
                 prev = r;
             }
