@@ -68,27 +68,35 @@ static inline unsigned rpl_rc_dec_byte(rpl_rc_dec *d)
 }
 
 /** Decodes one bin whose probability of 0 is p0 (in (0, 2^15), rcmodel.h): the interval
- * step every context kind shares. The update selects between both outcomes without a branch
- * on the bin. */
-static inline unsigned rpl_rc_dec_bin(rpl_rc_dec *d, unsigned p0)
+ * step every context kind shares, before the renormalisation (rpl_rc_dec_norm()). The
+ * update selects between both outcomes without a branch on the bin. */
+static inline unsigned rpl_rc_dec_step(rpl_rc_dec *d, unsigned p0)
 {
     const uint32_t bound = (d->range >> RPL_RC_PROB_BITS) * p0;
     const unsigned bin = d->code >= bound;
     const uint32_t code1 = d->code - bound, range1 = d->range - bound;
     d->code = bin ? code1 : d->code;
     d->range = bin ? range1 : bound;
+    return bin;
+}
+
+/** Brings the range back to >= 2^24 after rpl_rc_dec_step(). The bit functions below adapt
+ * their context between the two: the context's p0 is then still in a register (the input
+ * reads here would make the compiler load it again). */
+static inline void rpl_rc_dec_norm(rpl_rc_dec *d)
+{
     while (d->range < (1u << 24)) {
         d->range <<= 8;
         d->code = (d->code << 8) | rpl_rc_dec_byte(d);
     }
-    return bin;
 }
 
 /** Decodes one bin with context c and adapts c (exactly as the encoder did). */
 static inline unsigned rpl_rc_dec_bit(rpl_rc_dec *d, rpl_rc_prob *c)
 {
-    const unsigned bin = rpl_rc_dec_bin(d, c->p0);
+    const unsigned bin = rpl_rc_dec_step(d, c->p0);
     rpl_rc_prob_update(c, bin);
+    rpl_rc_dec_norm(d);
     return bin;
 }
 
@@ -98,8 +106,9 @@ static inline unsigned rpl_rc_dec_bit(rpl_rc_dec *d, rpl_rc_prob *c)
  * constant per band, not a test per bin. */
 static inline unsigned rpl_rc_dec_mbit(rpl_rc_dec *d, rpl_rc_mix *c, int two)
 {
-    const unsigned bin = rpl_rc_dec_bin(d, rpl_rc_mix_p0(c));
+    const unsigned bin = rpl_rc_dec_step(d, rpl_rc_mix_p0(c));
     rpl_rc_mix_update_k(c, bin, two);
+    rpl_rc_dec_norm(d);
     return bin;
 }
 

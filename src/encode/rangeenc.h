@@ -64,8 +64,8 @@ int rpl_rc_enc_finish(rpl_rc_enc *e, const uint8_t **buf, size_t *size);
 void rpl_rc_enc_shift_low(rpl_rc_enc *e);
 
 /** Encodes one bin whose probability of 0 is p0 (in (0, 2^15), rcmodel.h): the interval
- * step every context kind shares. */
-static inline void rpl_rc_enc_bin(rpl_rc_enc *e, unsigned p0, unsigned bin)
+ * step every context kind shares, before the renormalisation (rpl_rc_enc_norm()). */
+static inline void rpl_rc_enc_step(rpl_rc_enc *e, unsigned p0, unsigned bin)
 {
     uint32_t bound = (e->range >> RPL_RC_PROB_BITS) * p0;
     if (bin) {
@@ -74,6 +74,13 @@ static inline void rpl_rc_enc_bin(rpl_rc_enc *e, unsigned p0, unsigned bin)
     } else {
         e->range = bound;
     }
+}
+
+/** Brings the range back to >= 2^24 after rpl_rc_enc_step(). The bit functions below adapt
+ * their context between the two: the context's p0 is then still in a register (the call
+ * here would make the compiler load it again). */
+static inline void rpl_rc_enc_norm(rpl_rc_enc *e)
+{
     /* range >= 2^9 here (rcmodel.h), so at most two iterations. */
     while (e->range < (1u << 24)) {
         e->range <<= 8;
@@ -84,8 +91,9 @@ static inline void rpl_rc_enc_bin(rpl_rc_enc *e, unsigned p0, unsigned bin)
 /** Codes bin (0 or 1; any nonzero is 1) with context c, then adapts c. */
 static inline void rpl_rc_enc_bit(rpl_rc_enc *e, rpl_rc_prob *c, unsigned bin)
 {
-    rpl_rc_enc_bin(e, c->p0, bin);
+    rpl_rc_enc_step(e, c->p0, bin);
     rpl_rc_prob_update(c, bin);
+    rpl_rc_enc_norm(e);
 }
 
 /** Encodes one bin with the two-rate context c (the window contexts, rcmodel.h) and adapts
@@ -94,8 +102,9 @@ static inline void rpl_rc_enc_bit(rpl_rc_enc *e, rpl_rc_prob *c, unsigned bin)
  * constant per band, not a test per bin. */
 static inline void rpl_rc_enc_mbit(rpl_rc_enc *e, rpl_rc_mix *c, unsigned bin, int two)
 {
-    rpl_rc_enc_bin(e, rpl_rc_mix_p0(c), bin);
+    rpl_rc_enc_step(e, rpl_rc_mix_p0(c), bin);
     rpl_rc_mix_update_k(c, bin, two);
+    rpl_rc_enc_norm(e);
 }
 
 /** The information coded so far, in bits: every byte shifted out of low (written or held)
