@@ -112,42 +112,39 @@ choose_k(const rpl_win_encoder *we, uint32_t b, size_t j, size_t jj, const doubl
             const double a = y < (double)RPL_QUANT_MAX ? (double)(int64_t)y : (double)RPL_QUANT_MAX;
             int32_t r = (int32_t)(x < 0 ? -a : a);
             double e = x - r;
-            /* the sign's context (v9: by the earlier neighbours' values this band's coding
-             * or estimate has reached, and prev's sign), read only where a sign is coded */
-            const rpl_rc_mix *sg =
-                !b || !r ? NULL
-                : nbx    ? rpl_win_sign_ctx_of(wm, b, c, k, nsum[c * RPL_WIN_MAX + k], prev, mode)
-                         : &s->sign;
-            /* the zero flag's and first magnitude bin's (v9: by the earlier neighbours' values
-             * as the sign's, and the earlier components' values of this choice) */
+            /* before v9 (nbx 0, a constant in choose()'s copy for v4 .. v8) the set's own
+             * contexts: s is const here, the estimate does not adapt it; v9: the sign's by
+             * the earlier neighbours' values this band's coding or estimate has reached and
+             * prev's sign (read only where a sign is coded), the zero flag's and first
+             * magnitude bin's by the earlier neighbours' values as the sign's and the earlier
+             * components' values of this choice */
+            const rpl_rc_mix *sg = NULL;
             rpl_rc_mix *z = NULL, *m0 = NULL;
-            if (b) {
-                unsigned cell = 0;
-                if (nbx) {
-                    uint32_t cmax = 0;
-                    for (unsigned dd = 0; dd < c; dd++) {
-                        const uint32_t av = (uint32_t)(ch->r[dd][k] < 0 ? -(int64_t)ch->r[dd][k]
-                                                                        : ch->r[dd][k]);
-                        cmax = av > cmax ? av : cmax;
-                    }
-                    cell = rpl_win_lean_cell_of((uint32_t)nabs[c * RPL_WIN_MAX + k], c, cmax);
+            if (nbx) {
+                sg = r ? rpl_win_sign_ctx_of(wm, b, c, k, nsum[c * RPL_WIN_MAX + k], prev, mode)
+                       : NULL;
+                uint32_t cmax = 0;
+                for (unsigned dd = 0; dd < c; dd++) {
+                    const uint32_t av =
+                        (uint32_t)(ch->r[dd][k] < 0 ? -(int64_t)ch->r[dd][k] : ch->r[dd][k]);
+                    cmax = av > cmax ? av : cmax;
                 }
-                if (nbx) { /* s's index: bi + so */
-                    z = rpl_win_lean_at(wm, bi + so, cell);
-                    m0 = z + 1;
-                } else { /* (s is const here: the estimate does not adapt it) */
-                    z = (rpl_rc_mix *)&s->zero;
-                    m0 = (rpl_rc_mix *)&s->mag[0];
-                }
+                /* s's index: bi + so */
+                z = rpl_win_lean_at(
+                    wm, bi + so, rpl_win_lean_cell_of((uint32_t)nabs[c * RPL_WIN_MAX + k], c, cmax));
+                m0 = z + 1;
             }
-            double best = e * e + lambda * (b ? rpl_bitcost_msint(&we->bc, s, z, sg, m0, r)
-                                              : rpl_bitcost_mwide(&we->bc, ws, r));
+#define COST(v)                                                                                    \
+    (!b    ? rpl_bitcost_mwide(&we->bc, ws, (v))                                                   \
+     : nbx ? rpl_bitcost_msint(&we->bc, s, z, sg, m0, (v))                                         \
+           : rpl_bitcost_msint(&we->bc, s, &s->zero, &s->sign, &s->mag[0], (v)))
+            double best = e * e + lambda * COST(r);
             if (r != 0 && lambda > 0) {
                 const int32_t r1 = r > 0 ? r - 1 : r + 1;
                 const double e1 = x - r1;
                 if (fabs(e1) <= maxd) {
-                    const double j1 = e1 * e1 + lambda * (b ? rpl_bitcost_msint(&we->bc, s, z, sg, m0, r1)
-                                                            : rpl_bitcost_mwide(&we->bc, ws, r1));
+                    const double j1 = e1 * e1 + lambda * COST(r1);
+#undef COST
                     if (j1 < best) {
                         best = j1;
                         r = r1;
