@@ -565,9 +565,9 @@ static int decode_learned(rpl_win_model *wm, rpl_rc_dec *rd, uint32_t b, unsigne
 
 /* Coefficient j of band b (mode, ng frequency groups; the band's basis wm->kind[b]) into
  * rows out: its top, then each entry's transform coefficients and residual trajectory.
- * RPL_OK or RPL_ERR_FORMAT. */
-/* two = wm->nbctx as a constant: decode_coef() below instantiates both, so codec v4 .. v8's
- * copy has no v9 test per bin (rpl_rc_mix_update_k()) and none of v9's lookups. */
+ * RPL_OK or RPL_ERR_FORMAT. two = wm->nbctx as a constant: decode_coef() below instantiates
+ * both, so codec v4 .. v8's copy has no v9 test per bin (rpl_rc_mix_update_k()) and none of
+ * v9's lookups. */
 static inline __attribute__((always_inline)) int
 decode_coef_k(rpl_win_model *wm, const rpl_coef_model *m, rpl_rc_dec *rd, int32_t *out,
               uint32_t b, size_t j, unsigned mode, unsigned ng, size_t *bad_entry, const int two)

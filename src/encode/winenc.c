@@ -63,9 +63,9 @@ static inline size_t set_off(uint32_t k, unsigned g, int32_t prev, unsigned ptop
 /* Coefficient j (band b, values u[t][3 jj + c], jj its index in the band) in mode with the
  * basis kind: the choice with the contexts as they are now. pred receives the three
  * entries' predictions. Band 0: its transform coefficients go to wm->c0 (its later
- * neighbours' prediction). */
-/* two = wm->nbctx as a constant: choose() below instantiates both, so codec v4 .. v8's copy
- * (the defaults) has none of v9's lookups and tests per frequency. */
+ * neighbours' prediction). two = wm->nbctx as a constant: choose() below instantiates both,
+ * so codec v4 .. v8's copy (the defaults) has none of v9's lookups and tests per
+ * frequency. */
 static inline __attribute__((always_inline)) void
 choose_k(const rpl_win_encoder *we, uint32_t b, size_t j, size_t jj, const double *const *u,
          unsigned mode, unsigned kind, coef_choice *ch, int32_t pred[3][RPL_WIN_MAX],
