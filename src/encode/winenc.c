@@ -565,6 +565,22 @@ static int band_learned(band_search *s, uint32_t learn, uint32_t *r, int32_t *q)
     return 1;
 }
 
+/* Codes coefficient j's top bins ((top > i) for i < ng, up to the first 0) for a constant
+ * two = wm->nbctx (rpl_rc_enc_mbit(): no test per bin). */
+static inline __attribute__((always_inline)) void code_top(rpl_win_encoder *we, uint32_t b,
+                                                           size_t j, unsigned top, unsigned ng,
+                                                           const int two)
+{
+    const rpl_win_model *wm = we->wm;
+    const unsigned ntop = two ? rpl_win_nbr_top(wm, j) : 0;
+    for (unsigned i = 0; i < ng; i++) {
+        const unsigned bin = top > i;
+        rpl_rc_enc_mbit(we->rc, rpl_win_top_ctx_at(wm, we->m, b, j, i, ntop, two), bin, two);
+        if (!bin)
+            break;
+    }
+}
+
 #ifdef RPL_WIN_DUMP
 #include <stdio.h>
 /* A measurement build's hook (meson setup -Dc_args=-DRPL_WIN_DUMP; never a default build):
@@ -719,13 +735,10 @@ double rpl_win_encode_band(rpl_win_encoder *we, uint32_t b, const double *const 
         choose(we, b, j, jj, u, mode, kind, &ch, pred);
         const unsigned ptop = rpl_win_parent_top(wm, m, j);
         const int two = wm->nbctx;
-        const unsigned ntop = rpl_win_nbr_top(wm, j);
-        for (unsigned i = 0; i < ng; i++) {
-            const unsigned bin = ch.top > i;
-            rpl_rc_enc_mbit(we->rc, rpl_win_top_ctx_at(wm, m, b, j, i, ntop, two), bin, two);
-            if (!bin)
-                break;
-        }
+        if (two)
+            code_top(we, b, j, ch.top, ng, 1);
+        else
+            code_top(we, b, j, ch.top, ng, 0);
         wm->top[j] = (uint8_t)ch.top;
         const uint32_t nk =
             ch.top ? (rpl_win_group_end(ch.top - 1) < L ? rpl_win_group_end(ch.top - 1) : L) : 0;
