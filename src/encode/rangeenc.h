@@ -64,8 +64,8 @@ int rpl_rc_enc_finish(rpl_rc_enc *e, const uint8_t **buf, size_t *size);
 void rpl_rc_enc_shift_low(rpl_rc_enc *e);
 
 /** Encodes one bin whose probability of 0 is p0 (in (0, 2^15), rcmodel.h): the interval
- * step every context kind shares. */
-static inline void rpl_rc_enc_bin(rpl_rc_enc *e, unsigned p0, unsigned bin)
+ * step every context kind shares, before the renormalisation (rpl_rc_enc_norm()). */
+static inline void rpl_rc_enc_step(rpl_rc_enc *e, unsigned p0, unsigned bin)
 {
     uint32_t bound = (e->range >> RPL_RC_PROB_BITS) * p0;
     if (bin) {
@@ -74,6 +74,13 @@ static inline void rpl_rc_enc_bin(rpl_rc_enc *e, unsigned p0, unsigned bin)
     } else {
         e->range = bound;
     }
+}
+
+/** Brings the range back to >= 2^24 after rpl_rc_enc_step(). The bit functions below adapt
+ * their context between the two: the context's p0 is then still in a register (the call
+ * here would make the compiler load it again). */
+static inline void rpl_rc_enc_norm(rpl_rc_enc *e)
+{
     /* range >= 2^9 here (rcmodel.h), so at most two iterations. */
     while (e->range < (1u << 24)) {
         e->range <<= 8;
@@ -84,16 +91,20 @@ static inline void rpl_rc_enc_bin(rpl_rc_enc *e, unsigned p0, unsigned bin)
 /** Codes bin (0 or 1; any nonzero is 1) with context c, then adapts c. */
 static inline void rpl_rc_enc_bit(rpl_rc_enc *e, rpl_rc_prob *c, unsigned bin)
 {
-    rpl_rc_enc_bin(e, c->p0, bin);
+    rpl_rc_enc_step(e, c->p0, bin);
     rpl_rc_prob_update(c, bin);
+    rpl_rc_enc_norm(e);
 }
 
 /** Encodes one bin with the two-rate context c (the window contexts, rcmodel.h) and adapts
- * it. */
-static inline void rpl_rc_enc_mbit(rpl_rc_enc *e, rpl_rc_mix *c, unsigned bin)
+ * it, with both rates when two is 1 (codec v9), with one when 0 (c->cap == RPL_RC_RATE_MAX):
+ * rpl_rc_mix_update_k(). The rpl_rc_enc_m*() functions take two from their caller, a
+ * constant per band, not a test per bin. */
+static inline void rpl_rc_enc_mbit(rpl_rc_enc *e, rpl_rc_mix *c, unsigned bin, int two)
 {
-    rpl_rc_enc_bin(e, rpl_rc_mix_p0(c), bin);
-    rpl_rc_mix_update(c, bin);
+    rpl_rc_enc_step(e, rpl_rc_mix_p0(c), bin);
+    rpl_rc_mix_update_k(c, bin, two);
+    rpl_rc_enc_norm(e);
 }
 
 /** The information coded so far, in bits: every byte shifted out of low (written or held)
@@ -121,11 +132,11 @@ void rpl_rc_enc_sint(rpl_rc_enc *e, rpl_rc_sint_ctx *s, int32_t v);
 void rpl_rc_enc_wide(rpl_rc_enc *e, rpl_rc_wide_ctx *s, int32_t v);
 
 /** rpl_rc_enc_sint() with the two-rate set s, whose zero flag, sign and first magnitude bin
- * take the contexts zero, sign and mag0 (winmodel.h). */
+ * take the contexts zero, sign and mag0 (winmodel.h); two: rpl_rc_enc_mbit(). */
 void rpl_rc_enc_msint(rpl_rc_enc *e, rpl_rc_msint_ctx *s, rpl_rc_mix *zero, rpl_rc_mix *sign,
-                      rpl_rc_mix *mag0, int32_t v);
+                      rpl_rc_mix *mag0, int32_t v, int two);
 
-/** rpl_rc_enc_wide() with the two-rate set s. */
-void rpl_rc_enc_mwide(rpl_rc_enc *e, rpl_rc_mwide_ctx *s, int32_t v);
+/** rpl_rc_enc_wide() with the two-rate set s (two: rpl_rc_enc_mbit()). */
+void rpl_rc_enc_mwide(rpl_rc_enc *e, rpl_rc_mwide_ctx *s, int32_t v, int two);
 
 #endif

@@ -63,10 +63,13 @@ static inline size_t set_off(uint32_t k, unsigned g, int32_t prev, unsigned ptop
 /* Coefficient j (band b, values u[t][3 jj + c], jj its index in the band) in mode with the
  * basis kind: the choice with the contexts as they are now. pred receives the three
  * entries' predictions. Band 0: its transform coefficients go to wm->c0 (its later
- * neighbours' prediction). */
-static void choose(const rpl_win_encoder *we, uint32_t b, size_t j, size_t jj,
-                   const double *const *u, unsigned mode, unsigned kind, coef_choice *ch,
-                   int32_t pred[3][RPL_WIN_MAX])
+ * neighbours' prediction). two = wm->nbctx as a constant: choose() below instantiates both,
+ * so codec v4 .. v8's copy (the defaults) has none of v9's lookups and tests per
+ * frequency. */
+static inline __attribute__((always_inline)) void
+choose_k(const rpl_win_encoder *we, uint32_t b, size_t j, size_t jj, const double *const *u,
+         unsigned mode, unsigned kind, coef_choice *ch, int32_t pred[3][RPL_WIN_MAX],
+         const int two)
 {
     const rpl_win_model *wm = we->wm;
     const rpl_coef_model *m = we->m;
@@ -88,7 +91,7 @@ static void choose(const rpl_win_encoder *we, uint32_t b, size_t j, size_t jj,
     }
     we->forward3(&we->ft[kind], &d, &D);
     /* v9: the earlier neighbours' sums at every (c, k) once (the lean cells', the signs') */
-    const int nbx = b && wm->nbctx;
+    const int nbx = b && two;
     int32_t nsum[3 * RPL_WIN_MAX], nabs[3 * RPL_WIN_MAX];
     if (nbx)
         rpl_win_nbr_sums(wm, j, nsum, nabs);
@@ -109,41 +112,39 @@ static void choose(const rpl_win_encoder *we, uint32_t b, size_t j, size_t jj,
             const double a = y < (double)RPL_QUANT_MAX ? (double)(int64_t)y : (double)RPL_QUANT_MAX;
             int32_t r = (int32_t)(x < 0 ? -a : a);
             double e = x - r;
-            /* the sign's context (v9: by the earlier neighbours' values this band's coding
-             * or estimate has reached, and prev's sign), read only where a sign is coded */
-            const rpl_rc_mix *sg =
-                !b || !r ? NULL
-                : nbx    ? rpl_win_sign_ctx_of(wm, b, c, k, nsum[c * RPL_WIN_MAX + k], prev, mode)
-                         : &s->sign;
-            /* the zero flag's and first magnitude bin's (v9: by the earlier neighbours' values
-             * as the sign's, and the earlier components' values of this choice) */
+            /* before v9 (nbx 0, a constant in choose()'s copy for v4 .. v8) the set's own
+             * contexts: s is const here, the estimate does not adapt it; v9: the sign's by
+             * the earlier neighbours' values this band's coding or estimate has reached and
+             * prev's sign (read only where a sign is coded), the zero flag's and first
+             * magnitude bin's by the earlier neighbours' values as the sign's and the earlier
+             * components' values of this choice */
+            const rpl_rc_mix *sg = NULL;
             rpl_rc_mix *z = NULL, *m0 = NULL;
-            if (b) {
-                unsigned cell = 0;
-                if (nbx) {
-                    uint32_t cmax = 0;
-                    for (unsigned dd = 0; dd < c; dd++) {
-                        const uint32_t av = (uint32_t)(ch->r[dd][k] < 0 ? -(int64_t)ch->r[dd][k]
-                                                                        : ch->r[dd][k]);
-                        cmax = av > cmax ? av : cmax;
-                    }
-                    cell = rpl_win_lean_cell_of((uint32_t)nabs[c * RPL_WIN_MAX + k], c, cmax);
+            if (nbx) {
+                sg = r ? rpl_win_sign_ctx_of(wm, b, c, k, nsum[c * RPL_WIN_MAX + k], prev, mode)
+                       : NULL;
+                uint32_t cmax = 0;
+                for (unsigned dd = 0; dd < c; dd++) {
+                    const uint32_t av =
+                        (uint32_t)(ch->r[dd][k] < 0 ? -(int64_t)ch->r[dd][k] : ch->r[dd][k]);
+                    cmax = av > cmax ? av : cmax;
                 }
-                if (nbx) { /* s's index: bi + so */
-                    z = rpl_win_lean_at(wm, bi + so, cell);
-                    m0 = z + 1;
-                } else {
-                    rpl_win_lean(wm, s, cell, &z, &m0);
-                }
+                /* s's index: bi + so */
+                z = rpl_win_lean_at(
+                    wm, bi + so, rpl_win_lean_cell_of((uint32_t)nabs[c * RPL_WIN_MAX + k], c, cmax));
+                m0 = z + 1;
             }
-            double best = e * e + lambda * (b ? rpl_bitcost_msint(&we->bc, s, z, sg, m0, r)
-                                              : rpl_bitcost_mwide(&we->bc, ws, r));
+#define COST(v)                                                                                    \
+    (!b    ? rpl_bitcost_mwide(&we->bc, ws, (v))                                                   \
+     : nbx ? rpl_bitcost_msint(&we->bc, s, z, sg, m0, (v))                                         \
+           : rpl_bitcost_msint(&we->bc, s, &s->zero, &s->sign, &s->mag[0], (v)))
+            double best = e * e + lambda * COST(r);
             if (r != 0 && lambda > 0) {
                 const int32_t r1 = r > 0 ? r - 1 : r + 1;
                 const double e1 = x - r1;
                 if (fabs(e1) <= maxd) {
-                    const double j1 = e1 * e1 + lambda * (b ? rpl_bitcost_msint(&we->bc, s, z, sg, m0, r1)
-                                                            : rpl_bitcost_mwide(&we->bc, ws, r1));
+                    const double j1 = e1 * e1 + lambda * COST(r1);
+#undef COST
                     if (j1 < best) {
                         best = j1;
                         r = r1;
@@ -171,7 +172,7 @@ static void choose(const rpl_win_encoder *we, uint32_t b, size_t j, size_t jj,
         if (nz[g])
             natural = g + 1;
     /* the top: every candidate from natural down to 0, groups from it on zeroed */
-    const unsigned ntop = rpl_win_nbr_top(wm, j);
+    const unsigned ntop = two ? rpl_win_nbr_top(wm, j) : 0;
     double best = INFINITY, tail = 0; /* tail: the dropped cost of the groups >= t */
     for (unsigned g = natural; g < ng; g++)
         tail += drop[g]; /* (all zero there: drop is their distortion) */
@@ -190,9 +191,9 @@ static void choose(const rpl_win_encoder *we, uint32_t b, size_t j, size_t jj,
         /* the top bins: (top > i) for i < t, then a 0 unless t == ng */
         double bits = 0;
         for (unsigned i = 0; i < (unsigned)t; i++)
-            bits += rpl_bitcost_mbin(&we->bc, rpl_win_top_ctx_at(wm, m, b, j, i, ntop), 1);
+            bits += rpl_bitcost_mbin(&we->bc, rpl_win_top_ctx_at(wm, m, b, j, i, ntop, two), 1);
         if ((unsigned)t < ng)
-            bits += rpl_bitcost_mbin(&we->bc, rpl_win_top_ctx_at(wm, m, b, j, (unsigned)t, ntop),
+            bits += rpl_bitcost_mbin(&we->bc, rpl_win_top_ctx_at(wm, m, b, j, (unsigned)t, ntop, two),
                                      0);
         const double cost = head + tail + lambda * bits;
         if (cost < best) {
@@ -211,11 +212,22 @@ static void choose(const rpl_win_encoder *we, uint32_t b, size_t j, size_t jj,
         }
     /* v9: the values the later coefficients' sign contexts read (in an estimate those of
      * this pass where it reached them; exact in the band's coding) */
-    if (b)
+    if (b && two)
         for (unsigned c = 0; c < 3; c++)
             rpl_win_cv_store(wm, 3 * j + c, ch->c[c], nk);
     ch->top = top;
     ch->cost = best;
+}
+
+/* Coefficient j's choice (choose_k()). */
+static void choose(const rpl_win_encoder *we, uint32_t b, size_t j, size_t jj,
+                   const double *const *u, unsigned mode, unsigned kind, coef_choice *ch,
+                   int32_t pred[3][RPL_WIN_MAX])
+{
+    if (we->wm->nbctx)
+        choose_k(we, b, j, jj, u, mode, kind, ch, pred, 1);
+    else
+        choose_k(we, b, j, jj, u, mode, kind, ch, pred, 0);
 }
 
 /* The estimated cost of band b in mode with the basis kind (contexts frozen; the tops of
@@ -553,6 +565,22 @@ static int band_learned(band_search *s, uint32_t learn, uint32_t *r, int32_t *q)
     return 1;
 }
 
+/* Codes coefficient j's top bins ((top > i) for i < ng, up to the first 0) for a constant
+ * two = wm->nbctx (rpl_rc_enc_mbit(): no test per bin). */
+static inline __attribute__((always_inline)) void code_top(rpl_win_encoder *we, uint32_t b,
+                                                           size_t j, unsigned top, unsigned ng,
+                                                           const int two)
+{
+    const rpl_win_model *wm = we->wm;
+    const unsigned ntop = two ? rpl_win_nbr_top(wm, j) : 0;
+    for (unsigned i = 0; i < ng; i++) {
+        const unsigned bin = top > i;
+        rpl_rc_enc_mbit(we->rc, rpl_win_top_ctx_at(wm, we->m, b, j, i, ntop, two), bin, two);
+        if (!bin)
+            break;
+    }
+}
+
 #ifdef RPL_WIN_DUMP
 #include <stdio.h>
 /* A measurement build's hook (meson setup -Dc_args=-DRPL_WIN_DUMP; never a default build):
@@ -706,13 +734,11 @@ double rpl_win_encode_band(rpl_win_encoder *we, uint32_t b, const double *const 
         int32_t pred[3][RPL_WIN_MAX];
         choose(we, b, j, jj, u, mode, kind, &ch, pred);
         const unsigned ptop = rpl_win_parent_top(wm, m, j);
-        const unsigned ntop = rpl_win_nbr_top(wm, j);
-        for (unsigned i = 0; i < ng; i++) {
-            const unsigned bin = ch.top > i;
-            rpl_rc_enc_mbit(we->rc, rpl_win_top_ctx_at(wm, m, b, j, i, ntop), bin);
-            if (!bin)
-                break;
-        }
+        const int two = wm->nbctx;
+        if (two)
+            code_top(we, b, j, ch.top, ng, 1);
+        else
+            code_top(we, b, j, ch.top, ng, 0);
         wm->top[j] = (uint8_t)ch.top;
         const uint32_t nk =
             ch.top ? (rpl_win_group_end(ch.top - 1) < L ? rpl_win_group_end(ch.top - 1) : L) : 0;
@@ -727,17 +753,17 @@ double rpl_win_encode_band(rpl_win_encoder *we, uint32_t b, const double *const 
                 if (b) {
                     const size_t si = rpl_win_ctx_index(b, c, k, prev, ptop, mode);
                     rpl_rc_msint_ctx *set = &wm->ctx[si];
-                    rpl_rc_mix *zero = &set->zero, *mag0 = &set->mag[0];
-                    if (wm->nbctx) {
+                    rpl_rc_mix *zero = &set->zero, *mag0 = &set->mag[0], *sign = &set->sign;
+                    if (two) {
                         zero = rpl_win_lean_at(wm, si,
                                                rpl_win_lean_cell(wm, j, c, k,
                                                                  rpl_win_comp_max(wm, j, c, k)));
                         mag0 = zero + 1;
+                        sign = rpl_win_sign_ctx(wm, set, b, c, k, j, prev, mode);
                     }
-                    rpl_rc_enc_msint(we->rc, set, zero,
-                                     rpl_win_sign_ctx(wm, set, b, c, k, j, prev, mode), mag0, r);
+                    rpl_rc_enc_msint(we->rc, set, zero, sign, mag0, r, two);
                 } else {
-                    rpl_rc_enc_mwide(we->rc, rpl_win_wctx(wm, c, k, prev, mode), r);
+                    rpl_rc_enc_mwide(we->rc, rpl_win_wctx(wm, c, k, prev, mode), r, two);
                 }
                 prev = r;
             }
