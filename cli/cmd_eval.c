@@ -6,6 +6,7 @@
 #include <string.h>
 #include <sys/stat.h>
 
+#include "common/trisets.h"
 #include "io/atomic.h"
 #include "json.h"
 #include "options.h"
@@ -71,36 +72,6 @@ static void per_frame_row(FILE *f, const rpl_metrics_frame *r)
             (unsigned long long)r->normal_count, r->sted_s, r->sted_t);
 }
 
-/* A triangle rotated to start at its smallest vertex id (the winding kept): two triangle
- * lists describe the same surface when these agree as multisets. */
-static void canonical_tri(const uint32_t *t, uint32_t out[3])
-{
-    const int k = t[1] < t[0] ? (t[2] < t[1] ? 2 : 1) : (t[2] < t[0] ? 2 : 0);
-    for (int i = 0; i < 3; i++)
-        out[i] = t[(k + i) % 3];
-}
-
-static int cmp_tri(const void *x, const void *y)
-{
-    const uint32_t *a = x, *b = y;
-    for (int i = 0; i < 3; i++)
-        if (a[i] != b[i])
-            return a[i] < b[i] ? -1 : 1;
-    return 0;
-}
-
-/* n triangles of t, canonical and sorted, into a new array (NULL when out of memory). */
-static uint32_t *sorted_tris(const uint32_t *t, uint32_t n)
-{
-    uint32_t *c = malloc(3 * sizeof(uint32_t) * (n ? n : 1));
-    if (!c)
-        return NULL;
-    for (uint32_t i = 0; i < n; i++)
-        canonical_tri(t + 3 * (size_t)i, c + 3 * (size_t)i);
-    qsort(c, n, 3 * sizeof(uint32_t), cmp_tri);
-    return c;
-}
-
 /* The decoded animation must describe the same mesh: same counts, the same triangles. The
  * triangle order and each triangle's first corner may differ (a stream that let them go,
  * encode --mesh-order vertices or auto, the default); the winding may not. The metrics use
@@ -127,40 +98,26 @@ static int check_same_mesh(const char *orig_path, const char *dec_path, const rp
                  md->ntris, orig_path, mo->ntris);
         return RPL_ERR_MISMATCH;
     }
-    const size_t nt = mo->ntris;
-    if (same_ids && nt && memcmp(mo->tris, md->tris, 3 * sizeof(uint32_t) * nt)) {
-        uint32_t *a = sorted_tris(mo->tris, mo->ntris), *b = sorted_tris(md->tris, md->ntris);
-        int st = a && b ? RPL_OK : RPL_ERR_NOMEM;
-        if (st == RPL_OK && memcmp(a, b, 3 * sizeof(uint32_t) * nt)) {
-            /* name the first decoded triangle the original does not have (or, when every one
-             * is there, the first whose count differs: the sorted lists' first difference) */
-            uint32_t t = 0, c[3];
-            for (; t < md->ntris; t++) {
-                canonical_tri(md->tris + 3 * (size_t)t, c);
-                if (!bsearch(c, a, nt, 3 * sizeof(uint32_t), cmp_tri))
-                    break;
-            }
-            if (t < md->ntris)
-                snprintf(d->message, sizeof d->message,
-                         "%s: triangle %u (%u %u %u) is not a triangle of %s (in any order or "
-                         "rotation, the same winding): the connectivity differs",
-                         dec_path, t, md->tris[3 * (size_t)t], md->tris[3 * (size_t)t + 1],
-                         md->tris[3 * (size_t)t + 2], orig_path);
-            else
-                snprintf(d->message, sizeof d->message,
-                         "%s lists some triangle of %s more often than %s does: the "
-                         "connectivity differs",
-                         dec_path, orig_path, orig_path);
-            st = RPL_ERR_MISMATCH;
-        }
-        free(a);
-        free(b);
-        if (st == RPL_ERR_NOMEM) {
-            d->code = st;
-            snprintf(d->message, sizeof d->message, "out of memory comparing the triangles");
-        }
-        if (st < 0)
-            return st;
+    uint32_t t = 0;
+    const int same = same_ids ? rpl_tris_same_set(mo->tris, md->tris, mo->ntris, &t) : 1;
+    if (same < 0) {
+        d->code = same;
+        snprintf(d->message, sizeof d->message, "out of memory comparing the triangles");
+        return same;
+    }
+    if (!same) {
+        if (t < md->ntris)
+            snprintf(d->message, sizeof d->message,
+                     "%s: triangle %u (%u %u %u) is not a triangle of %s (in any order or "
+                     "rotation, the same winding): the connectivity differs",
+                     dec_path, t, md->tris[3 * (size_t)t], md->tris[3 * (size_t)t + 1],
+                     md->tris[3 * (size_t)t + 2], orig_path);
+        else
+            snprintf(d->message, sizeof d->message,
+                     "%s lists some triangle of %s more often than %s does: the "
+                     "connectivity differs",
+                     dec_path, orig_path, orig_path);
+        return RPL_ERR_MISMATCH;
     }
     d->code = 0;
     return RPL_OK;

@@ -6,6 +6,7 @@
 #include <cmocka.h>
 
 #include "support.h"
+#include "common/trisets.h"
 
 #include <ripple/decoder.h>
 #include <ripple/io.h>
@@ -321,37 +322,7 @@ int test_save_anim(const char *dir, const rpl_anim *a, const char *name, int wit
     return bad ? -1 : 0;
 }
 
-/* a triangle from its smallest vertex id, the winding kept */
-static void canonical_tri(const uint32_t *t, uint32_t *out)
-{
-    const int k = t[1] < t[0] ? (t[2] < t[1] ? 2 : 1) : (t[2] < t[0] ? 2 : 0);
-    for (int i = 0; i < 3; i++)
-        out[i] = t[(k + i) % 3];
-}
-
-static int cmp_tri(const void *x, const void *y)
-{
-    const uint32_t *a = x, *b = y;
-    for (int i = 0; i < 3; i++)
-        if (a[i] != b[i])
-            return a[i] < b[i] ? -1 : 1;
-    return 0;
-}
-
 int test_same_triangles(const uint32_t *a, const uint32_t *b, uint32_t n)
 {
-    uint32_t *ca = malloc(12 * (size_t)(n + 1)), *cb = malloc(12 * (size_t)(n + 1));
-    int same = ca && cb;
-    for (uint32_t i = 0; same && i < n; i++) {
-        canonical_tri(a + 3 * (size_t)i, ca + 3 * (size_t)i);
-        canonical_tri(b + 3 * (size_t)i, cb + 3 * (size_t)i);
-    }
-    if (same) {
-        qsort(ca, n, 12, cmp_tri);
-        qsort(cb, n, 12, cmp_tri);
-        same = !memcmp(ca, cb, 12 * (size_t)n);
-    }
-    free(ca);
-    free(cb);
-    return same;
+    return rpl_tris_same_set(a, b, n, NULL) == 1;
 }

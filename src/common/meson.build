@@ -11,6 +11,7 @@ lib_sources += files(
   'kernels_vec.c',
   'mem.c',
   'mesh.c',
+  'trisets.c',
   'normals.c',
   'params.c',
   'payload_hier.c',
