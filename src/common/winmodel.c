@@ -645,13 +645,123 @@ decode_coef_k(rpl_win_model *wm, const rpl_coef_model *m, rpl_rc_dec *rd, int32_
     return RPL_OK;
 }
 
+/* Codec v9's earlier-neighbour rows of a detail coefficient that decode_detail9() keeps in
+ * registers: more than this many take the CSR walk per frequency (the same sums). */
+#define NBR_ROWS 4
+
+/* The earlier neighbours' sum s and sum of magnitudes a of entry (c, k) (the offset ck = c *
+ * RPL_WIN_MAX + k into each neighbour's values): rpl_win_sign_ctx()'s and
+ * rpl_win_lean_cell()'s sums (a uncapped; rpl_win_lean_cell_of() caps it itself), read from
+ * the rows np[0 .. n) when n <= NBR_ROWS, else from the CSR [q0, q1) of wm->dnbr. */
+static inline __attribute__((always_inline)) void
+nbr_feat(const rpl_win_model *wm, const int8_t *const *np, uint32_t n, uint32_t q0, uint32_t q1,
+         uint32_t ck, int32_t *s, uint32_t *a)
+{
+    int32_t sum = 0;
+    uint32_t mag = 0;
+    if (n <= NBR_ROWS) {
+        for (uint32_t q = 0; q < n; q++) {
+            const int v = np[q][ck];
+            sum += v;
+            mag += (uint32_t)(v < 0 ? -v : v);
+        }
+    } else {
+        for (uint32_t q = q0; q < q1; q++) {
+            const int v = wm->cv[(size_t)wm->dnbr[q] * 3 * RPL_WIN_MAX + ck];
+            sum += v;
+            mag += (uint32_t)(v < 0 ? -v : v);
+        }
+    }
+    *s = sum;
+    *a = mag;
+}
+
+/* decode_coef_k() with two = 1 for a detail band b >= 1: the same symbols with the same
+ * contexts, read cheaper. The neighbours' rows are found once per coefficient (not per
+ * frequency and feature); an entry's neighbour sum and magnitude sum are one walk; the
+ * sign's context is picked only once the zero flag said nonzero (most values are zero); the
+ * components' max (rpl_win_comp_max()) is kept from the values just decoded instead of read
+ * back from wm->cv. The classes are the shared rpl_win_lean_cell_of() and
+ * rpl_win_sign_ctx_of(), the values kept rpl_win_cv_store(): what the encoder reads. */
+static int decode_detail9(rpl_win_model *wm, const rpl_coef_model *m, rpl_rc_dec *rd,
+                          int32_t *out, uint32_t b, size_t j, unsigned mode, unsigned ng,
+                          size_t *bad_entry)
+{
+    const uint32_t L = wm->len;
+    const size_t row = 3 * m->ncoef;
+    const rpl_win_basis *basis = &wm->basis[wm->kind[b]];
+    const uint32_t q0 = wm->dstart[j], q1 = wm->dstart[j + 1], n = q1 - q0;
+    const int8_t *np[NBR_ROWS];
+    unsigned ntop = 0;
+    for (uint32_t q = q0; q < q1; q++) {
+        const uint32_t u = wm->dnbr[q];
+        ntop = wm->top[u] > ntop ? wm->top[u] : ntop;
+        if (q - q0 < NBR_ROWS)
+            np[q - q0] = wm->cv + (size_t)u * 3 * RPL_WIN_MAX;
+    }
+    unsigned top = 0;
+    while (top < ng && rpl_rc_dec_mbit(rd, rpl_win_top_ctx_at(wm, m, b, j, top, ntop, 1), 1))
+        top++;
+    const unsigned ptop = rpl_win_parent_top(wm, m, j);
+    wm->top[j] = (uint8_t)top;
+    const uint32_t nk = top ? rpl_win_group_end(top - 1) < L ? rpl_win_group_end(top - 1) : L
+                            : 0;
+#ifdef RPL_WIN_DUMP
+    int32_t dw[6 + 3 * RPL_WIN_MAX] = {'C', (int32_t)b, (int32_t)j,
+                                       m->parent[j] == RPL_COEF_NO_PARENT ? -1
+                                                                          : (int32_t)m->parent[j],
+                                       (int32_t)top, (int32_t)nk};
+#endif
+    /* cm[k]: the largest |value| at k of the components decoded so far (rpl_win_comp_max():
+     * the kept values' clamp to +-127 changes no class, which stops at 2) */
+    uint32_t cm[RPL_WIN_MAX];
+    for (uint32_t k = 0; k < nk; k++)
+        cm[k] = 0;
+    for (unsigned c = 0; c < 3; c++) {
+        const size_t i = 3 * j + c;
+        int32_t coef[RPL_WIN_MAX];
+        int32_t prev = 0;
+        for (uint32_t k = 0; k < nk; k++) {
+            const size_t si = rpl_win_ctx_index(b, c, k, prev, ptop, mode);
+            int32_t sum;
+            uint32_t mag;
+            nbr_feat(wm, np, n, q0, q1, c * RPL_WIN_MAX + k, &sum, &mag);
+            rpl_rc_mix *zero = rpl_win_lean_at(wm, si, rpl_win_lean_cell_of(mag, c, cm[k]));
+            int32_t v = 0;
+            if (rpl_rc_dec_mbit(rd, zero, 1)) {
+                v = rpl_rc_dec_msint_nz(rd, &wm->ctx[si],
+                                        rpl_win_sign_ctx_of(wm, b, c, k, sum, prev, mode),
+                                        zero + 1, 1);
+                if (v > RPL_QUANT_MAX || v < -RPL_QUANT_MAX) {
+                    *bad_entry = i;
+                    return RPL_ERR_FORMAT;
+                }
+                const uint32_t av = (uint32_t)(v < 0 ? -v : v);
+                cm[k] = av > cm[k] ? av : cm[k];
+            }
+            coef[k] = prev = v;
+#ifdef RPL_WIN_DUMP
+            dw[6 + c * nk + k] = v;
+#endif
+        }
+        rpl_win_cv_store(wm, i, coef, nk);
+        rpl_win_residual(&wm->kern, basis, coef, nk, out + i, row);
+    }
+#ifdef RPL_WIN_DUMP
+    dump_words(dw, 6 + 3 * nk);
+#endif
+    return RPL_OK;
+}
+
 /* Coefficient j of band b (decode_coef_k()): RPL_OK or RPL_ERR_FORMAT. */
 static int decode_coef(rpl_win_model *wm, const rpl_coef_model *m, rpl_rc_dec *rd,
                        int32_t *out, uint32_t b, size_t j, unsigned mode, unsigned ng,
                        size_t *bad_entry)
 {
-    return wm->nbctx ? decode_coef_k(wm, m, rd, out, b, j, mode, ng, bad_entry, 1)
-                     : decode_coef_k(wm, m, rd, out, b, j, mode, ng, bad_entry, 0);
+    if (!wm->nbctx)
+        return decode_coef_k(wm, m, rd, out, b, j, mode, ng, bad_entry, 0);
+    return b ? decode_detail9(wm, m, rd, out, b, j, mode, ng, bad_entry)
+             : decode_coef_k(wm, m, rd, out, b, j, mode, ng, bad_entry, 1);
 }
 
 int rpl_win_decode_part(rpl_win_model *wm, const rpl_coef_model *m, rpl_rc_dec *rd,
