@@ -141,8 +141,9 @@ int32_t rpl_rc_dec_wide(rpl_rc_dec *d, rpl_rc_wide_ctx *s);
 
 /** rpl_rc_dec_sint() with the two-rate set s, whose zero flag, sign and first magnitude bin
  * take the contexts zero, sign and mag0 (codec v9's are not the set's own: winmodel.h). */
-static inline int32_t rpl_rc_dec_msint_nz(rpl_rc_dec *d, rpl_rc_msint_ctx *s, rpl_rc_mix *sign,
-                                          rpl_rc_mix *mag0, int two);
+static inline __attribute__((always_inline)) int32_t
+rpl_rc_dec_msint_nz(rpl_rc_dec *d, rpl_rc_msint_ctx *s, rpl_rc_mix *sign, rpl_rc_mix *mag0,
+                    int two);
 
 static inline int32_t rpl_rc_dec_msint(rpl_rc_dec *d, rpl_rc_msint_ctx *s, rpl_rc_mix *zero,
                                        rpl_rc_mix *sign, rpl_rc_mix *mag0, int two)
@@ -154,9 +155,11 @@ static inline int32_t rpl_rc_dec_msint(rpl_rc_dec *d, rpl_rc_msint_ctx *s, rpl_r
 
 /** rpl_rc_dec_msint() after a zero flag of 1: the sign, the magnitude. For a caller that
  * picks the sign's context only once the value is known to be nonzero (the window decoder
- * of codec v9: most values are zero, and the sign's context costs a neighbour sum). */
-static inline int32_t rpl_rc_dec_msint_nz(rpl_rc_dec *d, rpl_rc_msint_ctx *s, rpl_rc_mix *sign,
-                                          rpl_rc_mix *mag0, int two)
+ * of codec v9: most values are zero, and the sign's context costs a neighbour sum). Always
+ * inlined: its callers pass two as a constant. */
+static inline __attribute__((always_inline)) int32_t
+rpl_rc_dec_msint_nz(rpl_rc_dec *d, rpl_rc_msint_ctx *s, rpl_rc_mix *sign, rpl_rc_mix *mag0,
+                    int two)
 {
     const unsigned neg = rpl_rc_dec_mbit(d, sign, two);
     uint32_t m1 = 0; /* |v| - 1 */

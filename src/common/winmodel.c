@@ -581,8 +581,7 @@ decode_coef_k(rpl_win_model *wm, const rpl_coef_model *m, rpl_rc_dec *rd, int32_
         top++;
     const unsigned ptop = rpl_win_parent_top(wm, m, j);
     wm->top[j] = (uint8_t)top;
-    const uint32_t nk = top ? rpl_win_group_end(top - 1) < L ? rpl_win_group_end(top - 1) : L
-                            : 0;
+    const uint32_t nk = rpl_win_top_nk(top, L);
 #ifdef RPL_WIN_DUMP
     int32_t dw[6 + 3 * RPL_WIN_MAX] = {'C', (int32_t)b, (int32_t)j,
                                        m->parent[j] == RPL_COEF_NO_PARENT ? -1
@@ -676,13 +675,59 @@ nbr_feat(const rpl_win_model *wm, const int8_t *const *np, uint32_t n, uint32_t 
     *a = mag;
 }
 
+/* Component c (a constant: decode_detail9() instantiates each) of codec v9's detail
+ * coefficient j: its values at k < nk into coef and wm->cv (rpl_win_cv_store()'s bytes).
+ * The neighbours' values are 0 from their largest nk on (nkn: rpl_win_cv_store() zeroes a
+ * row past its nk), so their sums are read only below it. cm[k] is the largest |value| at k
+ * of the components before c, and takes c's. RPL_OK or RPL_ERR_FORMAT. */
+static inline __attribute__((always_inline)) int
+decode_comp9(rpl_win_model *wm, rpl_rc_dec *rd, uint32_t b, size_t j, const unsigned c,
+             uint32_t nk, uint32_t nkn, unsigned ptop, unsigned mode, const int8_t *const *np,
+             uint32_t n, uint32_t q0, uint32_t q1, uint32_t *cm, int32_t *coef,
+             size_t *bad_entry)
+{
+    const size_t i = 3 * j + c;
+    int8_t *d = wm->cv + i * RPL_WIN_MAX;
+    int32_t prev = 0;
+    for (uint32_t k = 0; k < nk; k++) {
+        const size_t si = rpl_win_ctx_index(b, c, k, prev, ptop, mode);
+        int32_t sum = 0;
+        uint32_t mag = 0;
+        if (k < nkn)
+            nbr_feat(wm, np, n, q0, q1, c * RPL_WIN_MAX + k, &sum, &mag);
+        rpl_rc_mix *zero = rpl_win_lean_at(wm, si, rpl_win_lean_cell_of(mag, c, c ? cm[k] : 0));
+        int32_t v = 0;
+        if (rpl_rc_dec_mbit(rd, zero, 1)) {
+            v = rpl_rc_dec_msint_nz(rd, &wm->ctx[si],
+                                    rpl_win_sign_ctx_of(wm, b, c, k, sum, prev, mode), zero + 1,
+                                    1);
+            if (v > RPL_QUANT_MAX || v < -RPL_QUANT_MAX) {
+                *bad_entry = i;
+                return RPL_ERR_FORMAT;
+            }
+            if (c < 2) {
+                const uint32_t av = (uint32_t)(v < 0 ? -v : v);
+                cm[k] = c == 0 || av > cm[k] ? av : cm[k];
+            }
+        } else if (c == 0) {
+            cm[k] = 0;
+        }
+        coef[k] = prev = v;
+        d[k] = rpl_win_cv_clamp(v);
+    }
+    if (nk < wm->len) /* most coefficients code nothing: one memset (rpl_win_cv_store()) */
+        memset(d + nk, 0, wm->len - nk);
+    return RPL_OK;
+}
+
 /* decode_coef_k() with two = 1 for a detail band b >= 1: the same symbols with the same
  * contexts, read cheaper. The neighbours' rows are found once per coefficient (not per
- * frequency and feature); an entry's neighbour sum and magnitude sum are one walk; the
- * sign's context is picked only once the zero flag said nonzero (most values are zero); the
- * components' max (rpl_win_comp_max()) is kept from the values just decoded instead of read
- * back from wm->cv. The classes are the shared rpl_win_lean_cell_of() and
- * rpl_win_sign_ctx_of(), the values kept rpl_win_cv_store(): what the encoder reads. */
+ * frequency and feature); an entry's neighbour sum and magnitude sum are one walk, and none
+ * at or past the neighbours' largest nk; the sign's context is picked only once the zero
+ * flag said nonzero (most values are zero); the components' max (rpl_win_comp_max()) is
+ * kept from the values just decoded instead of read back from wm->cv. The classes are the
+ * shared rpl_win_lean_cell_of() and rpl_win_sign_ctx_of(), the values kept
+ * rpl_win_cv_clamp()'s: what the encoder reads. */
 static int decode_detail9(rpl_win_model *wm, const rpl_coef_model *m, rpl_rc_dec *rd,
                           int32_t *out, uint32_t b, size_t j, unsigned mode, unsigned ng,
                           size_t *bad_entry)
@@ -704,50 +749,26 @@ static int decode_detail9(rpl_win_model *wm, const rpl_coef_model *m, rpl_rc_dec
         top++;
     const unsigned ptop = rpl_win_parent_top(wm, m, j);
     wm->top[j] = (uint8_t)top;
-    const uint32_t nk = top ? rpl_win_group_end(top - 1) < L ? rpl_win_group_end(top - 1) : L
-                            : 0;
+    const uint32_t nk = rpl_win_top_nk(top, L), nkn = rpl_win_top_nk(ntop, L);
+    int32_t coef[3][RPL_WIN_MAX];
+    uint32_t cm[RPL_WIN_MAX];
+    if (decode_comp9(wm, rd, b, j, 0, nk, nkn, ptop, mode, np, n, q0, q1, cm, coef[0],
+                     bad_entry) < 0 ||
+        decode_comp9(wm, rd, b, j, 1, nk, nkn, ptop, mode, np, n, q0, q1, cm, coef[1],
+                     bad_entry) < 0 ||
+        decode_comp9(wm, rd, b, j, 2, nk, nkn, ptop, mode, np, n, q0, q1, cm, coef[2],
+                     bad_entry) < 0)
+        return RPL_ERR_FORMAT;
+    for (unsigned c = 0; c < 3; c++)
+        rpl_win_residual(&wm->kern, basis, coef[c], nk, out + 3 * j + c, row);
 #ifdef RPL_WIN_DUMP
     int32_t dw[6 + 3 * RPL_WIN_MAX] = {'C', (int32_t)b, (int32_t)j,
                                        m->parent[j] == RPL_COEF_NO_PARENT ? -1
                                                                           : (int32_t)m->parent[j],
                                        (int32_t)top, (int32_t)nk};
-#endif
-    /* cm[k]: the largest |value| at k of the components decoded so far (rpl_win_comp_max():
-     * the kept values' clamp to +-127 changes no class, which stops at 2) */
-    uint32_t cm[RPL_WIN_MAX];
-    for (uint32_t k = 0; k < nk; k++)
-        cm[k] = 0;
-    for (unsigned c = 0; c < 3; c++) {
-        const size_t i = 3 * j + c;
-        int32_t coef[RPL_WIN_MAX];
-        int32_t prev = 0;
-        for (uint32_t k = 0; k < nk; k++) {
-            const size_t si = rpl_win_ctx_index(b, c, k, prev, ptop, mode);
-            int32_t sum;
-            uint32_t mag;
-            nbr_feat(wm, np, n, q0, q1, c * RPL_WIN_MAX + k, &sum, &mag);
-            rpl_rc_mix *zero = rpl_win_lean_at(wm, si, rpl_win_lean_cell_of(mag, c, cm[k]));
-            int32_t v = 0;
-            if (rpl_rc_dec_mbit(rd, zero, 1)) {
-                v = rpl_rc_dec_msint_nz(rd, &wm->ctx[si],
-                                        rpl_win_sign_ctx_of(wm, b, c, k, sum, prev, mode),
-                                        zero + 1, 1);
-                if (v > RPL_QUANT_MAX || v < -RPL_QUANT_MAX) {
-                    *bad_entry = i;
-                    return RPL_ERR_FORMAT;
-                }
-                const uint32_t av = (uint32_t)(v < 0 ? -v : v);
-                cm[k] = av > cm[k] ? av : cm[k];
-            }
-            coef[k] = prev = v;
-#ifdef RPL_WIN_DUMP
-            dw[6 + c * nk + k] = v;
-#endif
-        }
-        rpl_win_cv_store(wm, i, coef, nk);
-        rpl_win_residual(&wm->kern, basis, coef, nk, out + i, row);
-    }
-#ifdef RPL_WIN_DUMP
+    for (unsigned c = 0; c < 3; c++)
+        for (uint32_t k = 0; k < nk; k++)
+            dw[6 + c * nk + k] = coef[c][k];
     dump_words(dw, 6 + 3 * nk);
 #endif
     return RPL_OK;

@@ -513,6 +513,20 @@ static inline rpl_rc_mix *rpl_win_lean_at(const rpl_win_model *wm, size_t si, un
     return wm->lean + (si * RPL_WIN_LEAN_CELLS + cell) * 2;
 }
 
+/** The frequencies a coefficient of top `top` codes in a window of L frames: 0 for top 0,
+ * else group top - 1's end, at most L. */
+static inline uint32_t rpl_win_top_nk(unsigned top, uint32_t L)
+{
+    return top ? rpl_win_group_end(top - 1) < L ? rpl_win_group_end(top - 1) : L : 0;
+}
+
+/** Codec v9: a transform coefficient as kept in rpl_win_model.cv (clamped to
+ * +-RPL_WIN_CV_MAX). */
+static inline int8_t rpl_win_cv_clamp(int32_t v)
+{
+    return (int8_t)(v > RPL_WIN_CV_MAX ? RPL_WIN_CV_MAX : v < -RPL_WIN_CV_MAX ? -RPL_WIN_CV_MAX : v);
+}
+
 /** Codec v9: stores entry i's (3 j + c) transform coefficients v[0 .. nk) of this window,
  * clamped to +-RPL_WIN_CV_MAX, and 0 for its frequencies nk .. L - 1 (what
  * rpl_win_sign_ctx() reads of it). Nothing before v9. */
@@ -523,8 +537,7 @@ static inline void rpl_win_cv_store(const rpl_win_model *wm, size_t i, const int
         return;
     int8_t *d = wm->cv + i * RPL_WIN_MAX;
     for (uint32_t k = 0; k < nk; k++)
-        d[k] = (int8_t)(v[k] > RPL_WIN_CV_MAX ? RPL_WIN_CV_MAX
-                        : v[k] < -RPL_WIN_CV_MAX ? -RPL_WIN_CV_MAX : v[k]);
+        d[k] = rpl_win_cv_clamp(v[k]);
     if (nk < wm->len) /* most coefficients code nothing: one memset */
         memset(d + nk, 0, wm->len - nk);
 }
