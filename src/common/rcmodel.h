@@ -156,7 +156,9 @@ typedef struct rpl_rc_mix {
                         encoder's estimates read it far more often than bins are coded */
     uint16_t a, b; /**< the estimates of P(bin = 0) * 2^15: a the fast, b the slow */
     uint8_t n;     /**< bins coded so far, saturating at RPL_RC_COUNT_MAX */
-    uint8_t cap;   /**< a's rate cap: RPL_RC_MIX_FAST (v9) or RPL_RC_RATE_MAX (one rate) */
+    uint8_t cap;   /**< a's rate cap: RPL_RC_MIX_FAST (v9) or RPL_RC_RATE_MAX (one rate), no
+                        other value (rpl_rc_mix_update_k() reads the fast cap's rates from
+                        its step table) */
 } rpl_rc_mix;
 
 static inline void rpl_rc_mix_init_array(rpl_rc_mix *c, size_t n, unsigned cap)
@@ -175,17 +177,45 @@ static inline unsigned rpl_rc_mix_p0(const rpl_rc_mix *c)
     return c->p0;
 }
 
+/** One row of rpl_rc_mix_update_k()'s steps per count n: rpl_rc_rate(n) (b's rate), a's
+ * rate min(rpl_rc_rate(n), RPL_RC_MIX_FAST), the next count (saturating at
+ * RPL_RC_COUNT_MAX). A row per count: an update reads the count once and takes the rest from
+ * one row (no compare per field on the decoder's hot path). */
+typedef struct rpl_rc_mix_step {
+    uint8_t rb, ra, next;
+} rpl_rc_mix_step;
+
+/** The step row of count n (n <= RPL_RC_COUNT_MAX). */
+static inline const rpl_rc_mix_step *rpl_rc_mix_step_of(unsigned n)
+{
+    static const rpl_rc_mix_step step[RPL_RC_COUNT_MAX + 1] = {
+        {3, 3, 1}, {3, 3, 2}, {3, 3, 3}, {3, 3, 4}, {4, 4, 5}, {4, 4, 6},
+        {4, 4, 7}, {4, 4, 8}, {4, 4, 9}, {4, 4, 10}, {4, 4, 11}, {4, 4, 12},
+        {5, 4, 13}, {5, 4, 14}, {5, 4, 15}, {5, 4, 16}, {5, 4, 17}, {5, 4, 18},
+        {5, 4, 19}, {5, 4, 20}, {5, 4, 21}, {5, 4, 22}, {5, 4, 23}, {5, 4, 24},
+        {5, 4, 25}, {5, 4, 26}, {5, 4, 27}, {5, 4, 28}, {6, 4, 29}, {6, 4, 30},
+        {6, 4, 31}, {6, 4, 32}, {6, 4, 33}, {6, 4, 34}, {6, 4, 35}, {6, 4, 36},
+        {6, 4, 37}, {6, 4, 38}, {6, 4, 39}, {6, 4, 40}, {6, 4, 41}, {6, 4, 42},
+        {6, 4, 43}, {6, 4, 44}, {6, 4, 45}, {6, 4, 46}, {6, 4, 47}, {6, 4, 48},
+        {6, 4, 49}, {6, 4, 50}, {6, 4, 51}, {6, 4, 52}, {6, 4, 53}, {6, 4, 54},
+        {6, 4, 55}, {6, 4, 56}, {6, 4, 57}, {6, 4, 58}, {6, 4, 59}, {6, 4, 60},
+        {7, 4, 60}};
+    return &step[n];
+}
+
 /** Adapts c to a coded bin, with one rate (cap == RPL_RC_RATE_MAX: codec v4 .. v8) when
  * two is 0, with both when two is 1: rpl_rc_prob_update()'s step each, no branch on the bin.
  * Callers pass two as a constant chosen once per band (rpl_rc_mix_update() tests c->cap
  * instead), so each inlined copy is straight-line. With one rate only p0 and n move: p0 is
  * b's value itself there (a == b, see above), so b and a keep their initial value unread
  * (the context's bytes are still the same on both sides); with two, a's rate is capped at
- * c->cap. */
+ * c->cap, which is then RPL_RC_MIX_FAST (the only cap below RPL_RC_RATE_MAX a context is
+ * initialised with: two = 1 only for those, rpl_rc_mix_update()), taken from the step row. */
 static inline void rpl_rc_mix_update_k(rpl_rc_mix *c, unsigned bin, int two)
 {
-    const unsigned n = c->n, rb = rpl_rc_rate(n);
-    c->n = (uint8_t)(n + (n < RPL_RC_COUNT_MAX));
+    const rpl_rc_mix_step *st = rpl_rc_mix_step_of(c->n);
+    const unsigned rb = st->rb;
+    c->n = st->next;
     if (!two) {
         const unsigned p = c->p0;
         const unsigned p1 = p - (p >> rb), p0 = p + ((RPL_RC_PROB_ONE - p) >> rb);
@@ -195,7 +225,7 @@ static inline void rpl_rc_mix_update_k(rpl_rc_mix *c, unsigned bin, int two)
     const unsigned b = c->b;
     const unsigned b1 = b - (b >> rb), b0 = b + ((RPL_RC_PROB_ONE - b) >> rb);
     const unsigned bn = bin ? b1 : b0;
-    const unsigned ra = rb < c->cap ? rb : c->cap, a = c->a;
+    const unsigned ra = st->ra, a = c->a; /* c->cap is RPL_RC_MIX_FAST here (two) */
     const unsigned a1 = a - (a >> ra), a0 = a + ((RPL_RC_PROB_ONE - a) >> ra);
     const unsigned an = bin ? a1 : a0;
     c->b = (uint16_t)bn;
