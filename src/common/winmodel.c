@@ -174,7 +174,9 @@ int rpl_win_model_init(rpl_win_model *wm, rpl_mem *mem, uint32_t nbands, size_t 
     if (wm->nbctx) {
         wm->sgn_ctx = rpl_alloc(mem, sizeof *wm->sgn_ctx * (nbands ? nbands : 1) * 3 *
                                          RPL_WIN_GROUPS * RPL_WIN_SGN_CTX);
-        wm->cv = rpl_alloc(mem, (ncoef ? ncoef : 1) * 3 * RPL_WIN_MAX);
+        /* zeroed: the decoder's neighbour sums read whole chunks of 8 (decode_detail9()),
+         * whose entries past L are never used but are then defined */
+        wm->cv = rpl_calloc(mem, (ncoef ? ncoef : 1) * 3 * RPL_WIN_MAX, 1);
         wm->lean = rpl_alloc(mem, sizeof *wm->lean * (nbands ? nbands : 1) *
                                       RPL_WIN_SETS_PER_BAND * RPL_WIN_LEAN_CELLS * 2);
     }
@@ -644,35 +646,50 @@ decode_coef_k(rpl_win_model *wm, const rpl_coef_model *m, rpl_rc_dec *rd, int32_
     return RPL_OK;
 }
 
-/* Codec v9's earlier-neighbour rows of a detail coefficient that decode_detail9() keeps in
- * registers: more than this many take the CSR walk per frequency (the same sums). */
+/* Codec v9's earlier neighbours of a detail coefficient whose sums decode_detail9() takes
+ * 8 frequencies at a time in 16-bit lanes (exact: |sum| <= NBR_ROWS * 127); more neighbours
+ * take the scalar sums. */
 #define NBR_ROWS 4
 
-/* The earlier neighbours' sum s and sum of magnitudes a of entry (c, k) (the offset ck = c *
- * RPL_WIN_MAX + k into each neighbour's values): rpl_win_sign_ctx()'s and
- * rpl_win_lean_cell()'s sums (a uncapped; rpl_win_lean_cell_of() caps it itself), read from
- * the rows np[0 .. n) when n <= NBR_ROWS, else from the CSR [q0, q1) of wm->dnbr. */
+typedef int8_t nbr_v8b __attribute__((vector_size(8)));
+typedef int16_t nbr_v8h __attribute__((vector_size(16)));
+
+/* The earlier neighbours' sums of coefficient j's entries of component c at k < nk (rounded
+ * up to 8; the rows hold 0 from each neighbour's nk up to L, so every k < nk is summed
+ * whole): s[k] their values' sum, a[k] their magnitudes' sum (rpl_win_sign_ctx()'s and
+ * rpl_win_lean_cell()'s sums), from the n rows np when n <= NBR_ROWS, else from the CSR
+ * [q0, q1) of wm->dnbr with s clamped to +-INT16_MAX and a to INT16_MAX (the classes read
+ * the sign of s and whether a reaches 5: both kept). */
 static inline __attribute__((always_inline)) void
-nbr_feat(const rpl_win_model *wm, const int8_t *const *np, uint32_t n, uint32_t q0, uint32_t q1,
-         uint32_t ck, int32_t *s, uint32_t *a)
+nbr_sums16(const rpl_win_model *wm, const int8_t *const *np, uint32_t n, uint32_t q0, uint32_t q1,
+           unsigned c, uint32_t nk, int16_t *s, int16_t *a)
 {
-    int32_t sum = 0;
-    uint32_t mag = 0;
+    const uint32_t ck = c * RPL_WIN_MAX;
     if (n <= NBR_ROWS) {
-        for (uint32_t q = 0; q < n; q++) {
-            const int v = np[q][ck];
-            sum += v;
-            mag += (uint32_t)(v < 0 ? -v : v);
+        for (uint32_t k = 0; k < nk; k += 8) {
+            nbr_v8h vs = {0}, va = {0};
+            for (uint32_t q = 0; q < n; q++) {
+                nbr_v8b x;
+                memcpy(&x, np[q] + ck + k, sizeof x);
+                const nbr_v8h w = __builtin_convertvector(x, nbr_v8h), m = w >> 15;
+                vs += w;
+                va += (w ^ m) - m;
+            }
+            memcpy(s + k, &vs, sizeof vs);
+            memcpy(a + k, &va, sizeof va);
         }
-    } else {
-        for (uint32_t q = q0; q < q1; q++) {
-            const int v = wm->cv[(size_t)wm->dnbr[q] * 3 * RPL_WIN_MAX + ck];
-            sum += v;
-            mag += (uint32_t)(v < 0 ? -v : v);
-        }
+        return;
     }
-    *s = sum;
-    *a = mag;
+    for (uint32_t k = 0; k < nk; k++) {
+        int32_t sum = 0, mag = 0; /* |.| <= 127 (q1 - q0) < 2^31 */
+        for (uint32_t q = q0; q < q1; q++) {
+            const int v = wm->cv[(size_t)wm->dnbr[q] * 3 * RPL_WIN_MAX + ck + k];
+            sum += v;
+            mag += v < 0 ? -v : v;
+        }
+        s[k] = (int16_t)(sum > INT16_MAX ? INT16_MAX : sum < -INT16_MAX ? -INT16_MAX : sum);
+        a[k] = (int16_t)(mag > INT16_MAX ? INT16_MAX : mag);
+    }
 }
 
 /* Component c (a constant: decode_detail9() instantiates each) of codec v9's detail
@@ -682,24 +699,27 @@ nbr_feat(const rpl_win_model *wm, const int8_t *const *np, uint32_t n, uint32_t 
  * of the components before c, and takes c's. RPL_OK or RPL_ERR_FORMAT. */
 static inline __attribute__((always_inline)) int
 decode_comp9(rpl_win_model *wm, rpl_rc_dec *rd, uint32_t b, size_t j, const unsigned c,
-             uint32_t nk, uint32_t nkn, unsigned ptop, unsigned mode, const int8_t *const *np,
+             uint32_t nk, unsigned ptop, unsigned mode, const int8_t *const *np,
              uint32_t n, uint32_t q0, uint32_t q1, uint32_t *cm, int32_t *coef,
              size_t *bad_entry)
 {
     const size_t i = 3 * j + c;
     int8_t *d = wm->cv + i * RPL_WIN_MAX;
     int32_t prev = 0;
+    int16_t ss[RPL_WIN_MAX], ns[RPL_WIN_MAX];
+    if (n)
+        nbr_sums16(wm, np, n, q0, q1, c, nk, ss, ns);
+    else
+        for (uint32_t k = 0; k < nk; k++)
+            ss[k] = ns[k] = 0;
     for (uint32_t k = 0; k < nk; k++) {
         const size_t si = rpl_win_ctx_index(b, c, k, prev, ptop, mode);
-        int32_t sum = 0;
-        uint32_t mag = 0;
-        if (k < nkn)
-            nbr_feat(wm, np, n, q0, q1, c * RPL_WIN_MAX + k, &sum, &mag);
-        rpl_rc_mix *zero = rpl_win_lean_at(wm, si, rpl_win_lean_cell_of(mag, c, c ? cm[k] : 0));
+        rpl_rc_mix *zero =
+            rpl_win_lean_at(wm, si, rpl_win_lean_cell_of((uint32_t)ns[k], c, c ? cm[k] : 0));
         int32_t v = 0;
         if (rpl_rc_dec_mbit(rd, zero, 1)) {
             v = rpl_rc_dec_msint_nz(rd, &wm->ctx[si],
-                                    rpl_win_sign_ctx_of(wm, b, c, k, sum, prev, mode), zero + 1,
+                                    rpl_win_sign_ctx_of(wm, b, c, k, ss[k], prev, mode), zero + 1,
                                     1);
             if (v > RPL_QUANT_MAX || v < -RPL_QUANT_MAX) {
                 *bad_entry = i;
@@ -749,14 +769,14 @@ static int decode_detail9(rpl_win_model *wm, const rpl_coef_model *m, rpl_rc_dec
         top++;
     const unsigned ptop = rpl_win_parent_top(wm, m, j);
     wm->top[j] = (uint8_t)top;
-    const uint32_t nk = rpl_win_top_nk(top, L), nkn = rpl_win_top_nk(ntop, L);
+    const uint32_t nk = rpl_win_top_nk(top, L);
     int32_t coef[3][RPL_WIN_MAX];
     uint32_t cm[RPL_WIN_MAX];
-    if (decode_comp9(wm, rd, b, j, 0, nk, nkn, ptop, mode, np, n, q0, q1, cm, coef[0],
+    if (decode_comp9(wm, rd, b, j, 0, nk, ptop, mode, np, n, q0, q1, cm, coef[0],
                      bad_entry) < 0 ||
-        decode_comp9(wm, rd, b, j, 1, nk, nkn, ptop, mode, np, n, q0, q1, cm, coef[1],
+        decode_comp9(wm, rd, b, j, 1, nk, ptop, mode, np, n, q0, q1, cm, coef[1],
                      bad_entry) < 0 ||
-        decode_comp9(wm, rd, b, j, 2, nk, nkn, ptop, mode, np, n, q0, q1, cm, coef[2],
+        decode_comp9(wm, rd, b, j, 2, nk, ptop, mode, np, n, q0, q1, cm, coef[2],
                      bad_entry) < 0)
         return RPL_ERR_FORMAT;
     for (unsigned c = 0; c < 3; c++)
