@@ -671,7 +671,7 @@ nbr_sums16(const rpl_win_model *wm, const int8_t *const *np, uint32_t n, uint32_
             for (uint32_t q = 0; q < n; q++) {
                 nbr_v8b x;
                 memcpy(&x, np[q] + ck + k, sizeof x);
-                const nbr_v8h w = __builtin_convertvector(x, nbr_v8h), m = w >> 15;
+                const nbr_v8h w = __builtin_convertvector(x, nbr_v8h), m = w < 0; /* -1, 0 */
                 vs += w;
                 va += (w ^ m) - m;
             }
