@@ -735,9 +735,7 @@ decode_comp9(rpl_win_model *wm, rpl_rc_dec *rd, uint32_t b, size_t j, const unsi
         coef[k] = prev = v;
         d[k] = rpl_win_cv_clamp(v);
     }
-    if (nk < wm->len) /* most coefficients code nothing: one memset (rpl_win_cv_store()) */
-        memset(d + nk, 0, wm->len - nk);
-    return RPL_OK;
+    return RPL_OK; /* (the row past nk: zeroed by decode_detail9()) */
 }
 
 /* decode_coef_k() with two = 1 for a detail band b >= 1: the same symbols with the same
@@ -772,6 +770,10 @@ static int decode_detail9(rpl_win_model *wm, const rpl_coef_model *m, rpl_rc_dec
     const uint32_t nk = rpl_win_top_nk(top, L);
     int32_t coef[3][RPL_WIN_MAX];
     uint32_t cm[RPL_WIN_MAX];
+    /* the three rows whole, before their k < nk are written (rpl_win_cv_store()'s zeros from
+     * nk on): a few stores of a constant size, where a memset per entry of its L - nk bytes
+     * was a call (and most coefficients code nothing) */
+    memset(wm->cv + 3 * j * RPL_WIN_MAX, 0, 3 * RPL_WIN_MAX);
     if (decode_comp9(wm, rd, b, j, 0, nk, ptop, mode, np, n, q0, q1, cm, coef[0],
                      bad_entry) < 0 ||
         decode_comp9(wm, rd, b, j, 1, nk, ptop, mode, np, n, q0, q1, cm, coef[1],
