@@ -268,7 +268,8 @@ static void test_sint(void **state)
  * source: v4 .. v8's window contexts through the one path); with RPL_RC_MIX_FAST it is not,
  * and p0 stays in (0, 2^15) even after 10^5 equal bins; signed and wide integers with the
  * two-rate sets and a separate sign context round-trip (values and the coder's final state:
- * the decoder ends cleanly). */
+ * the decoder ends cleanly). The step rows rpl_rc_mix_update_k() reads are the rate rule,
+ * and the fast context's a, b and p0 follow the rule written out here bin by bin. */
 static void test_mix(void **state)
 {
     (void)state;
@@ -278,10 +279,30 @@ static void test_mix(void **state)
     rpl_rc_prob_init(&one);
     rpl_rc_mix_init_array(&same, 1, RPL_RC_RATE_MAX);
     rpl_rc_mix_init_array(&fast, 1, RPL_RC_MIX_FAST);
+    /* the step rows (rpl_rc_mix_step_of()) are the rate rule and the saturating count */
+    for (unsigned n = 0; n <= RPL_RC_COUNT_MAX; n++) {
+        const rpl_rc_mix_step *st = rpl_rc_mix_step_of(n);
+        const unsigned rate = 3 + (n >= 4) + (n >= 12) + (n >= 28) + (n >= 60);
+        assert_int_equal(st->rb, rate);
+        assert_int_equal(rpl_rc_rate(n), rate);
+        assert_int_equal(st->ra, rate < RPL_RC_MIX_FAST ? rate : RPL_RC_MIX_FAST);
+        assert_int_equal(st->next, n < RPL_RC_COUNT_MAX ? n + 1 : RPL_RC_COUNT_MAX);
+    }
+    /* the fast context against the rule written out: a with its rate capped, b without */
+    unsigned ra_ = RPL_RC_PROB_ONE >> 1, rb_ = RPL_RC_PROB_ONE >> 1, rn = 0;
     int differ = 0;
     for (int i = 0; i < 200000; i++) {
         const double p1 = i < 100000 ? 0.5 + 0.45 * sin(i * 1e-3) : (i < 150000 ? 0.0 : 1.0);
         const unsigned bin = rng_bit(&r, p1);
+        assert_int_equal(fast.a, ra_);
+        assert_int_equal(fast.b, rb_);
+        assert_int_equal(rpl_rc_mix_p0(&fast), (ra_ + rb_ + 1) >> 1);
+        {
+            const unsigned rt = rpl_rc_rate(rn), rf = rt < RPL_RC_MIX_FAST ? rt : RPL_RC_MIX_FAST;
+            ra_ = bin ? ra_ - (ra_ >> rf) : ra_ + ((RPL_RC_PROB_ONE - ra_) >> rf);
+            rb_ = bin ? rb_ - (rb_ >> rt) : rb_ + ((RPL_RC_PROB_ONE - rb_) >> rt);
+            rn += rn < RPL_RC_COUNT_MAX;
+        }
         assert_int_equal(rpl_rc_mix_p0(&same), one.p0);
         differ |= rpl_rc_mix_p0(&fast) != one.p0;
         const unsigned pf = rpl_rc_mix_p0(&fast);
