@@ -174,9 +174,7 @@ int rpl_win_model_init(rpl_win_model *wm, rpl_mem *mem, uint32_t nbands, size_t 
     if (wm->nbctx) {
         wm->sgn_ctx = rpl_alloc(mem, sizeof *wm->sgn_ctx * (nbands ? nbands : 1) * 3 *
                                          RPL_WIN_GROUPS * RPL_WIN_SGN_CTX);
-        /* zeroed: the decoder's neighbour sums read whole chunks of 8 (decode_detail9()),
-         * whose entries past L are never used but are then defined */
-        wm->cv = rpl_calloc(mem, (ncoef ? ncoef : 1) * 3 * RPL_WIN_MAX, 1);
+        wm->cv = rpl_alloc(mem, (ncoef ? ncoef : 1) * 3 * RPL_WIN_MAX);
         wm->lean = rpl_alloc(mem, sizeof *wm->lean * (nbands ? nbands : 1) *
                                       RPL_WIN_SETS_PER_BAND * RPL_WIN_LEAN_CELLS * 2);
     }
@@ -569,7 +567,8 @@ static int decode_learned(rpl_win_model *wm, rpl_rc_dec *rd, uint32_t b, unsigne
  * rows out: its top, then each entry's transform coefficients and residual trajectory.
  * RPL_OK or RPL_ERR_FORMAT. two = wm->nbctx as a constant: decode_coef() below instantiates
  * both, so codec v4 .. v8's copy has no v9 test per bin (rpl_rc_mix_update_k()) and none of
- * v9's lookups. */
+ * v9's lookups; v9's copy decodes band 0 (v9's detail bands: decode_detail9(), the same
+ * symbols read cheaper). */
 static inline __attribute__((always_inline)) int
 decode_coef_k(rpl_win_model *wm, const rpl_coef_model *m, rpl_rc_dec *rd, int32_t *out,
               uint32_t b, size_t j, unsigned mode, unsigned ng, size_t *bad_entry, const int two)
@@ -654,9 +653,9 @@ decode_coef_k(rpl_win_model *wm, const rpl_coef_model *m, rpl_rc_dec *rd, int32_
 typedef int8_t nbr_v8b __attribute__((vector_size(8)));
 typedef int16_t nbr_v8h __attribute__((vector_size(16)));
 
-/* The earlier neighbours' sums of coefficient j's entries of component c at k < nk (rounded
- * up to 8; the rows hold 0 from each neighbour's nk up to L, so every k < nk is summed
- * whole): s[k] their values' sum, a[k] their magnitudes' sum (rpl_win_sign_ctx()'s and
+/* The earlier neighbours' sums of coefficient j's entries of component c at k < nk (in
+ * chunks of 8 up to nk rounded up, within the row: decode_detail9() writes a neighbour's rows
+ * whole, 0 from its nk on, before j reads them): s[k] their values' sum, a[k] their magnitudes' sum (rpl_win_sign_ctx()'s and
  * rpl_win_lean_cell()'s sums), from the n rows np when n <= NBR_ROWS, else from the CSR
  * [q0, q1) of wm->dnbr with s clamped to +-INT16_MAX and a to INT16_MAX (the classes read
  * the sign of s and whether a reaches 5: both kept). */
@@ -693,10 +692,10 @@ nbr_sums16(const rpl_win_model *wm, const int8_t *const *np, uint32_t n, uint32_
 }
 
 /* Component c (a constant: decode_detail9() instantiates each) of codec v9's detail
- * coefficient j: its values at k < nk into coef and wm->cv (rpl_win_cv_store()'s bytes).
- * The neighbours' values are 0 from their largest nk on (nkn: rpl_win_cv_store() zeroes a
- * row past its nk), so their sums are read only below it. cm[k] is the largest |value| at k
- * of the components before c, and takes c's. RPL_OK or RPL_ERR_FORMAT. */
+ * coefficient j: its values at k < nk into coef and wm->cv (rpl_win_cv_store()'s bytes),
+ * each zero flag in its lean cell, each sign in its context by the neighbours' sum. cm[k] is
+ * the largest |value| at k of the components before c, and takes c's. RPL_OK or
+ * RPL_ERR_FORMAT. */
 static inline __attribute__((always_inline)) int
 decode_comp9(rpl_win_model *wm, rpl_rc_dec *rd, uint32_t b, size_t j, const unsigned c,
              uint32_t nk, unsigned ptop, unsigned mode, const int8_t *const *np,
@@ -740,8 +739,8 @@ decode_comp9(rpl_win_model *wm, rpl_rc_dec *rd, uint32_t b, size_t j, const unsi
 
 /* decode_coef_k() with two = 1 for a detail band b >= 1: the same symbols with the same
  * contexts, read cheaper. The neighbours' rows are found once per coefficient (not per
- * frequency and feature); an entry's neighbour sum and magnitude sum are one walk, and none
- * at or past the neighbours' largest nk; the sign's context is picked only once the zero
+ * frequency and feature); an entry's neighbour sum and magnitude sum are one pass, 8
+ * frequencies at a time (nbr_sums16()); the sign's context is picked only once the zero
  * flag said nonzero (most values are zero); the components' max (rpl_win_comp_max()) is
  * kept from the values just decoded instead of read back from wm->cv. The classes are the
  * shared rpl_win_lean_cell_of() and rpl_win_sign_ctx_of(), the values kept
