@@ -83,7 +83,7 @@ enum {
     "                      default 0.8)\n"                                                     \
     "  --relax R           relaxation rule: anisotropic (default; feature-preserving) or\n"    \
     "                      isotropic\n"                                                        \
-    "  --sweeps N          Gauss-Seidel sweeps of the subdivision (0..64, default 9)\n"        \
+    "  --sweeps N          Gauss-Seidel sweeps of the subdivision (0..64, default 7)\n"        \
     "  --sweep-step W      their relaxation factor (0 < W < 2, default 1.3)\n"                 \
     "  --sweep-start S     their start: cluster, even-row, even-mean (default), propagate\n"   \
     "  --long-term-lag L   predict bands from the previous cycle of a looping motion, L\n"     \
@@ -140,9 +140,9 @@ enum {
     "                      step divided by its mean scale where the first frame's edge\n"\
     "                      lengths vary, none on near-uniform meshes: the default;\n"\
     "                      shaped steps write codec v8)\n"\
-    "  --window-ctx 0|1    windows: 1 codec v9's contexts (two adaptation rates, the signs\n"\
-    "                      and magnitudes by the mesh neighbours': fewer bits, a slower\n"\
-    "                      encode and decode); 0 (default): the older contexts, v7 (v6, v8)\n"
+    "  --window-ctx 0|1    windows: 1 (default) codec v9's contexts (two adaptation rates,\n"\
+    "                      the signs and magnitudes by the mesh neighbours'); 0: the older\n"\
+    "                      contexts, v7 (v6, v8), which decoders before v9 read\n"
 
 /** Parses arg as the value of the numeric rpl_encoder_params field `field` for option
  * --option: 0 with *out set when the library's table accepts it (rpl_encoder_param_bound()),

@@ -64,11 +64,15 @@ struct rpl_anim; /* io.h */
 /** The default shape_alpha4: the encoder decides by the mesh (docs/results.md "Per-vertex
  * steps by default"). */
 #define RPL_ENCODER_DEFAULT_SHAPE_ALPHA4 RPL_ENCODER_SHAPE_AUTO
-/** The default window_ctx: 0, the contexts of codec v4 .. v8. Codec v9's (1) save 1.5-7.2 %
- * at equal error on every shared sequence but cost the encoder x1.17-1.18 instructions, which
- * would put it below the 0.5 M vertex-frames/s floor, and the decoder +12-17 %: an opt-in
- * preset until they are cheaper (docs/results.md "Window contexts, built (codec v9)"). */
-#define RPL_ENCODER_DEFAULT_WINDOW_CTX 0
+/** The default window_ctx: 1, codec v9's contexts, with RPL_ENCODER_DEFAULT_SWEEPS. Together
+ * they take 1.4-5.1 % fewer bits than codec v7/v8 with 9 sweeps at equal error on every
+ * shared sequence, and decode in fewer instructions (v9's contexts cost what the two sweeps
+ * saved return); docs/results.md "Codec v9 and 7 sweeps by default". */
+#define RPL_ENCODER_DEFAULT_WINDOW_CTX 1
+/** The default gs_sweeps: 7 (9 before codec v9 became the default: each sweep is ~57
+ * decoder instructions per vertex-frame; docs/results.md "Codec v9 and 7 sweeps by
+ * default"). */
+#define RPL_ENCODER_DEFAULT_SWEEPS 7
 /** The largest latency (window) a stream can have. */
 #define RPL_ENCODER_MAX_LATENCY 32
 
@@ -192,7 +196,7 @@ typedef struct rpl_encoder_params {
     /** Subdivision σ (docs/pyramid.md), stored in the stream header: the decoder runs
      * exactly this. relax_rule: 0 isotropic (Guskov-Sweldens-Schröder divided differences),
      * 2 anisotropic (feature-preserving: flaps across creases of the reference frame weigh
-     * less, scale feature_sigma > 0); default 2. gs_sweeps (<= 64, default 9) sweeps with
+     * less, scale feature_sigma > 0); default 2. gs_sweeps (<= 64, default RPL_ENCODER_DEFAULT_SWEEPS) sweeps with
      * relaxation factor gs_step (in (0, 2), default 1.3), starting from sweep_start (0 the
      * cluster's position, 1 the even part of the row, 2 the mean of the even neighbours,
      * 3 propagated from the evens; default 2); even_first 1 (default) sums the fixed even

@@ -66,7 +66,7 @@ static const rpl_param_bound bounds[] = {
     {F(level_ratio), RPL_PARAM_DOUBLE, 1, 0, 0, 4, 0, {0, 0}, RPL_ENCODER_DEFAULT_LEVEL_RATIO},
     {F(feature_sigma), RPL_PARAM_DOUBLE, 1, 1, 0, 1e6, 0, {0, 0},
      RPL_RELAX_DEFAULT_FEATURE_SIGMA},
-    {F(gs_sweeps), RPL_PARAM_UINT32, 0, 0, 0, RPL_CODEC_MAX_SWEEPS, 0, {0, 0}, 9},
+    {F(gs_sweeps), RPL_PARAM_UINT32, 0, 0, 0, RPL_CODEC_MAX_SWEEPS, 0, {0, 0}, RPL_ENCODER_DEFAULT_SWEEPS},
     {F(gs_step), RPL_PARAM_DOUBLE, 1, 1, 0, 2, 0, {0, 0}, 1.3},
     /* -1: the encoder looks for a lag; 0: off */
     {F(long_term_lag), RPL_PARAM_INT32, 0, 0, 2, RPL_COEF_MAX_LAG, 2, {-1, 0}, -1},

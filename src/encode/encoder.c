@@ -48,7 +48,7 @@ void rpl_encoder_params_init(rpl_encoder_params *p, uint32_t layout)
     p->level_ratio = RPL_ENCODER_DEFAULT_LEVEL_RATIO;
     p->relax_rule = RPL_RELAX_BILATERAL;
     p->feature_sigma = RPL_RELAX_DEFAULT_FEATURE_SIGMA;
-    p->gs_sweeps = 9;
+    p->gs_sweeps = RPL_ENCODER_DEFAULT_SWEEPS;
     p->gs_step = 1.3;
     p->sweep_start = RPL_START_EVEN_MEAN;
     p->even_first = 1;
