@@ -60,16 +60,57 @@ static inline size_t set_off(uint32_t k, unsigned g, int32_t prev, unsigned ptop
     return ((size_t)g * RPL_WIN_CLS + cls) * 2;
 }
 
+/* Codec v9: the earlier neighbours' features of coefficient j's entries (c, k) for every c
+ * and k < RPL_WIN_MAX at once, what rpl_win_sign_ctx() and rpl_win_lean_cell() read one at
+ * a time: s[c RPL_WIN_MAX + k] the sum of their stored values (its sign is the sign
+ * context's class), a[...] the sum of their |values| (the lean cell's classes stop at 5). int16: a stored value is at most RPL_WIN_CV_MAX = 127 in magnitude, so up to
+ * NBR16_MAX neighbours cannot overflow; a coefficient with more takes
+ * rpl_win_nbr_sums()'s int32 sums (the same classes). Returns 0 without neighbours (s and a
+ * untouched: every class is the zero sum's). The encoder's estimate asks for every
+ * frequency; the loops over the 3 RPL_WIN_MAX int16 entries vectorise, and start from the
+ * first neighbour's values instead of zeros. (Only the int32 fallback clamps a to 5; the
+ * int16 sums are exact.) */
+#define NBR16_MAX 256
+static inline int nbr_feats(const rpl_win_model *wm, size_t j, int16_t *s, int16_t *a)
+{
+    const uint32_t q0 = wm->dstart[j], e = wm->dstart[j + 1];
+    if (q0 == e)
+        return 0;
+    if (e - q0 > NBR16_MAX) {
+        int32_t s32[3 * RPL_WIN_MAX], a32[3 * RPL_WIN_MAX];
+        rpl_win_nbr_sums(wm, j, s32, a32);
+        for (unsigned i = 0; i < 3 * RPL_WIN_MAX; i++) {
+            s[i] = (int16_t)(s32[i] > 0 ? 1 : s32[i] < 0 ? -1 : 0);
+            a[i] = (int16_t)(a32[i] < 5 ? a32[i] : 5);
+        }
+        return 1;
+    }
+    const int8_t *v = wm->cv + (size_t)wm->dnbr[q0] * 3 * RPL_WIN_MAX;
+    for (unsigned i = 0; i < 3 * RPL_WIN_MAX; i++) {
+        s[i] = v[i];
+        a[i] = (int16_t)(v[i] < 0 ? -v[i] : v[i]);
+    }
+    for (uint32_t q = q0 + 1; q < e; q++) {
+        v = wm->cv + (size_t)wm->dnbr[q] * 3 * RPL_WIN_MAX;
+        for (unsigned i = 0; i < 3 * RPL_WIN_MAX; i++) {
+            s[i] = (int16_t)(s[i] + v[i]);
+            a[i] = (int16_t)(a[i] + (v[i] < 0 ? -v[i] : v[i]));
+        }
+    }
+    return 1;
+}
+
 /* Coefficient j (band b, values u[t][3 jj + c], jj its index in the band) in mode with the
  * basis kind: the choice with the contexts as they are now. pred receives the three
  * entries' predictions. Band 0: its transform coefficients go to wm->c0 (its later
- * neighbours' prediction). two = wm->nbctx as a constant: choose() below instantiates both,
- * so codec v4 .. v8's copy (the defaults) has none of v9's lookups and tests per
- * frequency. */
+ * neighbours' prediction). two = wm->nbctx and det = (b >= 1) as constants: choose() below
+ * instantiates the four copies, so codec v4 .. v8's (the defaults) have none of v9's lookups
+ * and tests per frequency, and a detail band's none of band 0's (the transform-domain
+ * prediction, the wide sets, the codable clamp). */
 static inline __attribute__((always_inline)) void
 choose_k(const rpl_win_encoder *we, uint32_t b, size_t j, size_t jj, const double *const *u,
          unsigned mode, unsigned kind, coef_choice *ch, int32_t pred[3][RPL_WIN_MAX],
-         const int two)
+         const int two, const int det)
 {
     const rpl_win_model *wm = we->wm;
     const rpl_coef_model *m = we->m;
@@ -91,80 +132,114 @@ choose_k(const rpl_win_encoder *we, uint32_t b, size_t j, size_t jj, const doubl
     }
     we->forward3(&we->ft[kind], &d, &D);
     /* v9: the earlier neighbours' sums at every (c, k) once (the lean cells', the signs') */
-    const int nbx = b && two;
-    int32_t nsum[3 * RPL_WIN_MAX], nabs[3 * RPL_WIN_MAX];
+    const int nbx = det && two;
+    static const int16_t nzero[3 * RPL_WIN_MAX]; /* the features without neighbours */
+    int16_t nsum_b[3 * RPL_WIN_MAX], nabs_b[3 * RPL_WIN_MAX];
+    const int16_t *nsum = nzero, *nabs = nzero;
+    if (nbx && nbr_feats(wm, j, nsum_b, nabs_b))
+        nsum = nsum_b, nabs = nabs_b;
+    /* v9: the largest |r| at k of the components chosen so far (the lean cell's cmax) */
+    uint32_t amax[RPL_WIN_MAX];
     if (nbx)
-        rpl_win_nbr_sums(wm, j, nsum, nabs);
+        for (uint32_t k = 0; k < L; k++)
+            amax[k] = 0;
     for (unsigned c = 0; c < 3; c++) {
         int32_t prev = 0;
-        const rpl_rc_msint_ctx *base = b ? rpl_win_ctx(wm, b, c, 0, 0, 0, mode) - 3 * 2 : NULL;
-        const size_t bi = b ? (size_t)(base - wm->ctx) : 0; /* base's index in wm->ctx */
-        for (uint32_t k = 0; k < L; k++) {
-            const unsigned g = group_of[k];
-            tp[c][k] = b == 0 ? rpl_win_tpred(wm, j, c, k) : 0;
-            const double x = D.v[c][k] - (double)tp[c][k]; /* what the residual codes */
-            const size_t so = b ? set_off(k, g, prev, ptop) : 0;
-            const rpl_rc_msint_ctx *s = b ? base + so : NULL;
-            const rpl_rc_mwide_ctx *ws = b ? NULL : rpl_win_wctx(wm, c, k, prev, mode);
-            /* round(|x|) clamped: floor of y >= 0 is its truncation (a libm call saved;
-             * the same value, and NaN clamps too) */
-            const double y = fabs(x) + 0.5;
-            const double a = y < (double)RPL_QUANT_MAX ? (double)(int64_t)y : (double)RPL_QUANT_MAX;
-            int32_t r = (int32_t)(x < 0 ? -a : a);
-            double e = x - r;
-            /* before v9 (nbx 0, a constant in choose()'s copy for v4 .. v8) the set's own
-             * contexts: s is const here, the estimate does not adapt it; v9: the sign's by
-             * the earlier neighbours' values this band's coding or estimate has reached and
-             * prev's sign (read only where a sign is coded), the zero flag's and first
-             * magnitude bin's by the earlier neighbours' values as the sign's and the earlier
-             * components' values of this choice */
-            const rpl_rc_mix *sg = NULL;
-            rpl_rc_mix *z = NULL, *m0 = NULL;
-            if (nbx) {
-                sg = r ? rpl_win_sign_ctx_of(wm, b, c, k, nsum[c * RPL_WIN_MAX + k], prev, mode)
-                       : NULL;
-                uint32_t cmax = 0;
-                for (unsigned dd = 0; dd < c; dd++) {
-                    const uint32_t av =
-                        (uint32_t)(ch->r[dd][k] < 0 ? -(int64_t)ch->r[dd][k] : ch->r[dd][k]);
-                    cmax = av > cmax ? av : cmax;
+        const rpl_rc_msint_ctx *base = det ? rpl_win_ctx(wm, b, c, 0, 0, 0, mode) - 3 * 2 : NULL;
+        const size_t bi = det ? (size_t)(base - wm->ctx) : 0; /* base's index in wm->ctx */
+        /* v9: the lean pairs of base's sets (rpl_win_lean_at(wm, bi + so, cell) is
+         * lbase + so RPL_WIN_LEAN_CELLS 2 + cell 2) and the sign contexts of (b, c, mode)
+         * (rpl_win_sign_ctx_of(): + group RPL_WIN_SGN_CTX + class 2) */
+        rpl_rc_mix *const lbase = nbx ? rpl_win_lean_at(wm, bi, 0) : NULL;
+        const rpl_rc_mix *const sbase =
+            nbx ? &wm->sgn_ctx[((size_t)b * 3 + c) * RPL_WIN_GROUPS * RPL_WIN_SGN_CTX +
+                               (mode != RPL_COEF_INTRA)]
+                : NULL;
+        /* group by group (rpl_win_group(): k in [end(g - 1), end(g))): the group's sums in
+         * locals, each added in k's order from the group's value so far (the same sums, bit
+         * for bit, as one frequency at a time) */
+        for (unsigned g = 0; g < ng; g++) {
+            const uint32_t k0 = g ? rpl_win_group_end(g - 1) : 0;
+            const uint32_t k1 = rpl_win_group_end(g) < L ? rpl_win_group_end(g) : L;
+            double kg = keep[g], dg = drop[g];
+            int okg = drop_ok[g], nzg = nz[g];
+            for (uint32_t k = k0; k < k1; k++) {
+                const int32_t tpk = det ? 0 : rpl_win_tpred(wm, j, c, k);
+                tp[c][k] = tpk;
+                const double x = D.v[c][k] - (double)tpk; /* what the residual codes */
+                const size_t so = det ? set_off(k, g, prev, ptop) : 0;
+                const rpl_rc_msint_ctx *s = det ? base + so : NULL;
+                const rpl_rc_mwide_ctx *ws = det ? NULL : rpl_win_wctx(wm, c, k, prev, mode);
+                /* round(|x|) clamped: floor of y >= 0 is its truncation (a libm call saved;
+                 * the same value, and NaN clamps too) */
+                const double y = fabs(x) + 0.5;
+                const double a =
+                    y < (double)RPL_QUANT_MAX ? (double)(int64_t)y : (double)RPL_QUANT_MAX;
+                int32_t r = (int32_t)(x < 0 ? -a : a);
+                double e = x - r;
+                /* before v9 (nbx 0, a constant in choose()'s copy for v4 .. v8) the set's own
+                 * contexts: s is const here, the estimate does not adapt it; v9: the sign's by
+                 * the earlier neighbours' values this band's coding or estimate has reached
+                 * and prev's sign (read only where a sign is coded), the zero flag's and first
+                 * magnitude bin's by the earlier neighbours' values as the sign's and the
+                 * earlier components' values of this choice */
+                const rpl_rc_mix *sg = NULL;
+                rpl_rc_mix *z = NULL, *m0 = NULL;
+                if (nbx) {
+                    /* rpl_win_sign_ctx_of()'s classes (read only where a sign is coded) */
+                    if (r) {
+                        const int32_t sum = nsum[c * RPL_WIN_MAX + k];
+                        const unsigned sn = sum > 0 ? 1 : sum < 0 ? 2 : 0;
+                        const unsigned sq = k == 0 ? 0 : prev > 0 ? 1 : prev < 0 ? 2 : 0;
+                        sg = sbase + (size_t)g * RPL_WIN_SGN_CTX + (sn * 3 + sq) * 2;
+                    }
+                    /* s's index: bi + so; the cell rpl_win_lean_cell_of()'s */
+                    z = lbase +
+                        (so * RPL_WIN_LEAN_CELLS +
+                         rpl_win_lean_cell_of((uint32_t)nabs[c * RPL_WIN_MAX + k], c, amax[k])) *
+                            2;
+                    m0 = z + 1;
                 }
-                /* s's index: bi + so */
-                z = rpl_win_lean_at(
-                    wm, bi + so, rpl_win_lean_cell_of((uint32_t)nabs[c * RPL_WIN_MAX + k], c, cmax));
-                m0 = z + 1;
-            }
 #define COST(v)                                                                                    \
-    (!b    ? rpl_bitcost_mwide(&we->bc, ws, (v))                                                   \
+    (!det  ? rpl_bitcost_mwide(&we->bc, ws, (v))                                                   \
      : nbx ? rpl_bitcost_msint(&we->bc, s, z, sg, m0, (v))                                         \
            : rpl_bitcost_msint(&we->bc, s, &s->zero, &s->sign, &s->mag[0], (v)))
-            double best = e * e + lambda * COST(r);
-            if (r != 0 && lambda > 0) {
-                const int32_t r1 = r > 0 ? r - 1 : r + 1;
-                const double e1 = x - r1;
-                if (fabs(e1) <= maxd) {
-                    const double j1 = e1 * e1 + lambda * COST(r1);
+                double best = e * e + lambda * COST(r);
+                if (r != 0 && lambda > 0) {
+                    const int32_t r1 = r > 0 ? r - 1 : r + 1;
+                    const double e1 = x - r1;
+                    if (fabs(e1) <= maxd) {
+                        const double j1 = e1 * e1 + lambda * COST(r1);
 #undef COST
-                    if (j1 < best) {
-                        best = j1;
-                        r = r1;
+                        if (j1 < best) {
+                            best = j1;
+                            r = r1;
+                        }
                     }
                 }
+                /* the value must stay codable (a detail band's value is r itself, |r| <=
+                 * RPL_QUANT_MAX by a's clamp) */
+                if (!det) {
+                    const int64_t v = (int64_t)tpk + r;
+                    if (v > RPL_QUANT_MAX)
+                        r = RPL_QUANT_MAX - tpk;
+                    else if (v < -RPL_QUANT_MAX)
+                        r = -RPL_QUANT_MAX - tpk;
+                }
+                ch->r[c][k] = r;
+                if (nbx) {
+                    const uint32_t av = (uint32_t)(r < 0 ? -(int64_t)r : r);
+                    amax[k] = av > amax[k] ? av : amax[k];
+                }
+                kg += best;
+                /* dropped: the residual 0 at this frequency and, as a context, for the next;
+                 * its zero-flag cost is not paid when the group is beyond top */
+                dg += x * x;
+                okg &= fabs(x) <= maxd;
+                nzg |= r != 0;
+                prev = r;
             }
-            /* the value must stay codable */
-            int64_t v = (int64_t)tp[c][k] + r;
-            if (v > RPL_QUANT_MAX)
-                r = RPL_QUANT_MAX - tp[c][k];
-            else if (v < -RPL_QUANT_MAX)
-                r = -RPL_QUANT_MAX - tp[c][k];
-            ch->r[c][k] = r;
-            keep[g] += best;
-            /* dropped: the residual 0 at this frequency and, as a context, for the next; its
-             * zero-flag cost is not paid when the group is beyond top */
-            drop[g] += x * x;
-            drop_ok[g] &= fabs(x) <= maxd;
-            nz[g] |= r != 0;
-            prev = r;
+            keep[g] = kg, drop[g] = dg, drop_ok[g] = okg, nz[g] = nzg;
         }
     }
     unsigned natural = 0;
@@ -202,17 +277,21 @@ choose_k(const rpl_win_encoder *we, uint32_t b, size_t j, size_t jj, const doubl
         }
     }
     const uint32_t nk = top ? (rpl_win_group_end(top - 1) < L ? rpl_win_group_end(top - 1) : L) : 0;
-    for (unsigned c = 0; c < 3; c++)
-        for (uint32_t k = 0; k < L; k++) {
-            if (k >= nk)
-                ch->r[c][k] = 0;
-            ch->c[c][k] = tp[c][k] + ch->r[c][k];
-            if (b == 0)
-                wm->c0[(3 * j + c) * RPL_WIN_MAX + k] = ch->c[c][k];
+    for (unsigned c = 0; c < 3; c++) {
+        for (uint32_t k = nk; k < L; k++)
+            ch->r[c][k] = 0;
+        if (det) { /* no transform-domain prediction: the value is the residual */
+            memcpy(ch->c[c], ch->r[c], sizeof ch->c[c][0] * L);
+            continue;
         }
+        for (uint32_t k = 0; k < L; k++) {
+            ch->c[c][k] = tp[c][k] + ch->r[c][k];
+            wm->c0[(3 * j + c) * RPL_WIN_MAX + k] = ch->c[c][k];
+        }
+    }
     /* v9: the values the later coefficients' sign contexts read (in an estimate those of
      * this pass where it reached them; exact in the band's coding) */
-    if (b && two)
+    if (det && two)
         for (unsigned c = 0; c < 3; c++)
             rpl_win_cv_store(wm, 3 * j + c, ch->c[c], nk);
     ch->top = top;
@@ -224,10 +303,16 @@ static void choose(const rpl_win_encoder *we, uint32_t b, size_t j, size_t jj,
                    const double *const *u, unsigned mode, unsigned kind, coef_choice *ch,
                    int32_t pred[3][RPL_WIN_MAX])
 {
-    if (we->wm->nbctx)
-        choose_k(we, b, j, jj, u, mode, kind, ch, pred, 1);
-    else
-        choose_k(we, b, j, jj, u, mode, kind, ch, pred, 0);
+    if (b == 0) {
+        if (we->wm->nbctx)
+            choose_k(we, b, j, jj, u, mode, kind, ch, pred, 1, 0);
+        else
+            choose_k(we, b, j, jj, u, mode, kind, ch, pred, 0, 0);
+    } else if (we->wm->nbctx) {
+        choose_k(we, b, j, jj, u, mode, kind, ch, pred, 1, 1);
+    } else {
+        choose_k(we, b, j, jj, u, mode, kind, ch, pred, 0, 1);
+    }
 }
 
 /* The estimated cost of band b in mode with the basis kind (contexts frozen; the tops of
