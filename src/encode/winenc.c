@@ -63,19 +63,20 @@ static inline size_t set_off(uint32_t k, unsigned g, int32_t prev, unsigned ptop
 /* Codec v9: the earlier neighbours' features of coefficient j's entries (c, k) for every c
  * and k < RPL_WIN_MAX at once, what rpl_win_sign_ctx() and rpl_win_lean_cell() read one at
  * a time: s[c RPL_WIN_MAX + k] the sum of their stored values (its sign is the sign
- * context's class), a[...] the sum of their |values| (the lean cell's classes stop at 5). int16: a stored value is at most RPL_WIN_CV_MAX = 127 in magnitude, so up to
- * NBR16_MAX neighbours cannot overflow; a coefficient with more takes
- * rpl_win_nbr_sums()'s int32 sums (the same classes). Returns 0 without neighbours (s and a
- * untouched: every class is the zero sum's). The encoder's estimate asks for every
- * frequency; the loops over the 3 RPL_WIN_MAX int16 entries vectorise, and start from the
- * first neighbour's values instead of zeros. (Only the int32 fallback clamps a to 5; the
- * int16 sums are exact.) */
+ * context's class), n[...] 4 x rpl_win_lean_cell_of()'s class of the sum of their |values|
+ * (0, 1, 2, 3-4, 5+: the cell less its components' part). int16 sums: a stored value is at
+ * most RPL_WIN_CV_MAX = 127 in magnitude, so up to NBR16_MAX neighbours cannot overflow; a
+ * coefficient with more takes rpl_win_nbr_sums()'s int32 sums (the same classes). Returns
+ * 0 without neighbours (s and n untouched: every class is the zero sum's, n 0). The
+ * encoder's estimate asks for every frequency; these loops over the 3 RPL_WIN_MAX entries
+ * vectorise, and start from the first neighbour's values instead of zeros. */
 #define NBR16_MAX 256
-static inline int nbr_feats(const rpl_win_model *wm, size_t j, int16_t *s, int16_t *a)
+static inline int nbr_feats(const rpl_win_model *wm, size_t j, int16_t *s, int16_t *n)
 {
     const uint32_t q0 = wm->dstart[j], e = wm->dstart[j + 1];
     if (q0 == e)
         return 0;
+    int16_t a[3 * RPL_WIN_MAX];
     if (e - q0 > NBR16_MAX) {
         int32_t s32[3 * RPL_WIN_MAX], a32[3 * RPL_WIN_MAX];
         rpl_win_nbr_sums(wm, j, s32, a32);
@@ -83,20 +84,23 @@ static inline int nbr_feats(const rpl_win_model *wm, size_t j, int16_t *s, int16
             s[i] = (int16_t)(s32[i] > 0 ? 1 : s32[i] < 0 ? -1 : 0);
             a[i] = (int16_t)(a32[i] < 5 ? a32[i] : 5);
         }
-        return 1;
-    }
-    const int8_t *v = wm->cv + (size_t)wm->dnbr[q0] * 3 * RPL_WIN_MAX;
-    for (unsigned i = 0; i < 3 * RPL_WIN_MAX; i++) {
-        s[i] = v[i];
-        a[i] = (int16_t)(v[i] < 0 ? -v[i] : v[i]);
-    }
-    for (uint32_t q = q0 + 1; q < e; q++) {
-        v = wm->cv + (size_t)wm->dnbr[q] * 3 * RPL_WIN_MAX;
+    } else {
+        const int8_t *v = wm->cv + (size_t)wm->dnbr[q0] * 3 * RPL_WIN_MAX;
         for (unsigned i = 0; i < 3 * RPL_WIN_MAX; i++) {
-            s[i] = (int16_t)(s[i] + v[i]);
-            a[i] = (int16_t)(a[i] + (v[i] < 0 ? -v[i] : v[i]));
+            s[i] = v[i];
+            a[i] = (int16_t)(v[i] < 0 ? -v[i] : v[i]);
+        }
+        for (uint32_t q = q0 + 1; q < e; q++) {
+            v = wm->cv + (size_t)wm->dnbr[q] * 3 * RPL_WIN_MAX;
+            for (unsigned i = 0; i < 3 * RPL_WIN_MAX; i++) {
+                s[i] = (int16_t)(s[i] + v[i]);
+                a[i] = (int16_t)(a[i] + (v[i] < 0 ? -v[i] : v[i]));
+            }
         }
     }
+    /* rpl_win_lean_cell_of()'s nb (sum <= 2 ? sum : sum <= 4 ? 3 : 4), times 4 */
+    for (unsigned i = 0; i < 3 * RPL_WIN_MAX; i++)
+        n[i] = (int16_t)(4 * ((a[i] >= 1) + (a[i] >= 2) + (a[i] >= 3) + (a[i] >= 5)));
     return 1;
 }
 
@@ -134,15 +138,16 @@ choose_k(const rpl_win_encoder *we, uint32_t b, size_t j, size_t jj, const doubl
     /* v9: the earlier neighbours' sums at every (c, k) once (the lean cells', the signs') */
     const int nbx = det && two;
     static const int16_t nzero[3 * RPL_WIN_MAX]; /* the features without neighbours */
-    int16_t nsum_b[3 * RPL_WIN_MAX], nabs_b[3 * RPL_WIN_MAX];
-    const int16_t *nsum = nzero, *nabs = nzero;
-    if (nbx && nbr_feats(wm, j, nsum_b, nabs_b))
-        nsum = nsum_b, nabs = nabs_b;
-    /* v9: the largest |r| at k of the components chosen so far (the lean cell's cmax) */
-    uint32_t amax[RPL_WIN_MAX];
+    int16_t nsum_b[3 * RPL_WIN_MAX], ncls_b[3 * RPL_WIN_MAX];
+    const int16_t *nsum = nzero, *ncls = nzero;
+    if (nbx && nbr_feats(wm, j, nsum_b, ncls_b))
+        nsum = nsum_b, ncls = ncls_b;
+    /* v9: the lean cell's components' part at k (rpl_win_lean_cell_of()'s cp): 3 while
+     * c = 0, then the largest |r| at k of the components chosen so far, at most 2 */
+    uint32_t cpk[RPL_WIN_MAX];
     if (nbx)
         for (uint32_t k = 0; k < L; k++)
-            amax[k] = 0;
+            cpk[k] = 3;
     for (unsigned c = 0; c < 3; c++) {
         int32_t prev = 0;
         const rpl_rc_msint_ctx *base = det ? rpl_win_ctx(wm, b, c, 0, 0, 0, mode) - 3 * 2 : NULL;
@@ -195,9 +200,7 @@ choose_k(const rpl_win_encoder *we, uint32_t b, size_t j, size_t jj, const doubl
                     }
                     /* s's index: bi + so; the cell rpl_win_lean_cell_of()'s */
                     z = lbase +
-                        (so * RPL_WIN_LEAN_CELLS +
-                         rpl_win_lean_cell_of((uint32_t)nabs[c * RPL_WIN_MAX + k], c, amax[k])) *
-                            2;
+                        (so * RPL_WIN_LEAN_CELLS + (size_t)ncls[c * RPL_WIN_MAX + k] + cpk[k]) * 2;
                     m0 = z + 1;
                 }
 #define COST(v)                                                                                    \
@@ -228,8 +231,8 @@ choose_k(const rpl_win_encoder *we, uint32_t b, size_t j, size_t jj, const doubl
                 }
                 ch->r[c][k] = r;
                 if (nbx) {
-                    const uint32_t av = (uint32_t)(r < 0 ? -(int64_t)r : r);
-                    amax[k] = av > amax[k] ? av : amax[k];
+                    const uint32_t av = r == 0 ? 0 : r == 1 || r == -1 ? 1 : 2;
+                    cpk[k] = c == 0 || av > cpk[k] ? av : cpk[k];
                 }
                 kg += best;
                 /* dropped: the residual 0 at this frequency and, as a context, for the next;
