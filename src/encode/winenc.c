@@ -44,6 +44,11 @@ typedef struct coef_choice {
     int32_t c[3][RPL_WIN_MAX], r[3][RPL_WIN_MAX];
     unsigned top;
     double cost; /* distortion (squared steps) + lambda * bits */
+    /* codec v9, a detail band: nbr_feats() of the coefficient as choose() found them (nbf
+     * 0: every class 0), which the band's coding reads again: the earlier neighbours' stored
+     * values are the same then (coded before it, not changed since) */
+    int nbf;
+    int16_t nsum[3 * RPL_WIN_MAX], ncls[3 * RPL_WIN_MAX];
 } coef_choice;
 
 /* rpl_win_group() of each frequency, by table (choose() asks for it per frequency). */
@@ -71,7 +76,9 @@ static inline size_t set_off(uint32_t k, unsigned g, int32_t prev, unsigned ptop
  * encoder's estimate asks for every frequency; these loops over the 3 RPL_WIN_MAX entries
  * vectorise, and start from the first neighbour's values instead of zeros. */
 #define NBR16_MAX 256
-static inline int nbr_feats(const rpl_win_model *wm, size_t j, int16_t *s, int16_t *n)
+static const int16_t nzero[3 * RPL_WIN_MAX]; /* the features without neighbours */
+static inline int nbr_feats(const rpl_win_model *wm, size_t j, int16_t *restrict s,
+                            int16_t *restrict n)
 {
     const uint32_t q0 = wm->dstart[j], e = wm->dstart[j + 1];
     if (q0 == e)
@@ -137,11 +144,10 @@ choose_k(const rpl_win_encoder *we, uint32_t b, size_t j, size_t jj, const doubl
     we->forward3(&we->ft[kind], &d, &D);
     /* v9: the earlier neighbours' sums at every (c, k) once (the lean cells', the signs') */
     const int nbx = det && two;
-    static const int16_t nzero[3 * RPL_WIN_MAX]; /* the features without neighbours */
-    int16_t nsum_b[3 * RPL_WIN_MAX], ncls_b[3 * RPL_WIN_MAX];
     const int16_t *nsum = nzero, *ncls = nzero;
-    if (nbx && nbr_feats(wm, j, nsum_b, ncls_b))
-        nsum = nsum_b, ncls = ncls_b;
+    ch->nbf = nbx && nbr_feats(wm, j, ch->nsum, ch->ncls);
+    if (ch->nbf)
+        nsum = ch->nsum, ncls = ch->ncls;
     /* v9: the lean cell's components' part at k (rpl_win_lean_cell_of()'s cp): 3 while
      * c = 0, then the largest |r| at k of the components chosen so far, at most 2 */
     uint32_t cpk[RPL_WIN_MAX];
@@ -830,6 +836,7 @@ double rpl_win_encode_band(rpl_win_encoder *we, uint32_t b, const double *const 
         wm->top[j] = (uint8_t)ch.top;
         const uint32_t nk =
             ch.top ? (rpl_win_group_end(ch.top - 1) < L ? rpl_win_group_end(ch.top - 1) : L) : 0;
+        const int16_t *ns = ch.nbf ? ch.nsum : nzero, *nc = ch.nbf ? ch.ncls : nzero;
         for (unsigned c = 0; c < 3; c++) {
             int32_t prev = 0;
             for (uint32_t k = 0; k < nk; k++) {
@@ -843,11 +850,21 @@ double rpl_win_encode_band(rpl_win_encoder *we, uint32_t b, const double *const 
                     rpl_rc_msint_ctx *set = &wm->ctx[si];
                     rpl_rc_mix *zero = &set->zero, *mag0 = &set->mag[0], *sign = &set->sign;
                     if (two) {
-                        zero = rpl_win_lean_at(wm, si,
-                                               rpl_win_lean_cell(wm, j, c, k,
-                                                                 rpl_win_comp_max(wm, j, c, k)));
+                        /* rpl_win_lean_cell() and rpl_win_sign_ctx() from choose()'s
+                         * neighbour classes; the components' max from ch.r (what j's
+                         * stored values at (d < c, k) hold, clamped: the same class) */
+                        const unsigned i = c * RPL_WIN_MAX + k;
+                        uint32_t cmax = 0;
+                        for (unsigned d = 0; d < c; d++) {
+                            const int32_t x = ch.r[d][k];
+                            const uint32_t ax = (uint32_t)(x < 0 ? -(int64_t)x : x);
+                            cmax = ax > cmax ? ax : cmax;
+                        }
+                        const unsigned cp = c == 0 ? 3 : cmax > 2 ? 2 : cmax;
+                        zero = rpl_win_lean_at(wm, si, (unsigned)nc[i] + cp);
                         mag0 = zero + 1;
-                        sign = rpl_win_sign_ctx(wm, set, b, c, k, j, prev, mode);
+                        sign = rpl_win_sign_ctx_of(wm, b, c, k, ns[i] > 0 ? 1 : ns[i] < 0 ? -1 : 0,
+                                                   prev, mode);
                     }
                     rpl_rc_enc_msint(we->rc, set, zero, sign, mag0, r, two);
                 } else {
