@@ -32,6 +32,11 @@ void rpl_win_encoder_free(rpl_win_encoder *we)
         return;
     free(we->saved);
     free(we->traj);
+    free(we->dc);
+    free(we->pc);
+    we->dc = NULL;
+    we->pc = NULL;
+    we->ndc = we->dc_n = 0;
     we->saved = NULL;
     we->traj = NULL;
     we->ntraj = 0;
@@ -50,6 +55,13 @@ typedef struct coef_choice {
     int nbf;
     int16_t nsum[3 * RPL_WIN_MAX], ncls[3 * RPL_WIN_MAX];
 } coef_choice;
+
+/* choose()'s dcm: keep the coefficient's D in we->dc, or read it from there. */
+#define DC_WRITE 1
+#define DC_READ 2
+/* The most coefficients of a band whose D we->dc keeps (1152 bytes each: 18 MB at most; a
+ * larger band's first RPL_WIN_DC_MAX are kept, the rest computed again). */
+#define RPL_WIN_DC_MAX 16384
 
 /* rpl_win_group() of each frequency, by table (choose() asks for it per frequency). */
 static const uint8_t group_of[RPL_WIN_MAX] = {0, 1, 2, 2, 3, 3, 3, 3, 4, 4, 4, 4, 4, 4, 4, 4,
@@ -120,7 +132,7 @@ static inline int nbr_feats(const rpl_win_model *wm, size_t j, int16_t *restrict
  * prediction, the wide sets, the codable clamp). */
 static inline __attribute__((always_inline)) void
 choose_k(const rpl_win_encoder *we, uint32_t b, size_t j, size_t jj, const double *const *u,
-         unsigned mode, unsigned kind, coef_choice *ch, int32_t pred[3][RPL_WIN_MAX],
+         unsigned mode, unsigned kind, coef_choice *ch, int32_t pred[3][RPL_WIN_MAX], int dcm,
          const int two, const int det)
 {
     const rpl_win_model *wm = we->wm;
@@ -135,13 +147,24 @@ choose_k(const rpl_win_encoder *we, uint32_t b, size_t j, size_t jj, const doubl
     int32_t tp[3][RPL_WIN_MAX];
     for (unsigned g = 0; g < RPL_WIN_GROUPS; g++)
         drop_ok[g] = 1, nz[g] = 0;
-    rpl_win_traj3 d, D;
-    for (unsigned c = 0; c < 3; c++) {
-        rpl_win_predict(wm, m, 3 * j + c, mode, pred[c]);
-        for (uint32_t t = 0; t < L; t++)
-            d.v[c][t] = (u[t][3 * jj + c] - (double)pred[c][t]) * inv;
+    rpl_win_traj3 d, Dl;
+    const rpl_win_traj3 *Dp = &Dl;
+    if (dcm == DC_READ) { /* the band's first estimate's, of the same mode and basis */
+        Dp = &we->dc[jj];
+        memcpy(pred, we->pc + jj * 3 * RPL_WIN_MAX, sizeof(int32_t) * 3 * RPL_WIN_MAX);
+    } else {
+        for (unsigned c = 0; c < 3; c++) {
+            rpl_win_predict(wm, m, 3 * j + c, mode, pred[c]);
+            for (uint32_t t = 0; t < L; t++)
+                d.v[c][t] = (u[t][3 * jj + c] - (double)pred[c][t]) * inv;
+        }
+        we->forward3(&we->ft[kind], &d, &Dl);
+        if (dcm == DC_WRITE) {
+            we->dc[jj] = Dl;
+            memcpy(we->pc + jj * 3 * RPL_WIN_MAX, pred, sizeof(int32_t) * 3 * RPL_WIN_MAX);
+        }
     }
-    we->forward3(&we->ft[kind], &d, &D);
+    const rpl_win_traj3 *const D = Dp;
     /* v9: the earlier neighbours' sums at every (c, k) once (the lean cells', the signs') */
     const int nbx = det && two;
     const int16_t *nsum = nzero, *ncls = nzero;
@@ -177,7 +200,7 @@ choose_k(const rpl_win_encoder *we, uint32_t b, size_t j, size_t jj, const doubl
             for (uint32_t k = k0; k < k1; k++) {
                 const int32_t tpk = det ? 0 : rpl_win_tpred(wm, j, c, k);
                 tp[c][k] = tpk;
-                const double x = D.v[c][k] - (double)tpk; /* what the residual codes */
+                const double x = D->v[c][k] - (double)tpk; /* what the residual codes */
                 const size_t so = det ? set_off(k, g, prev, ptop) : 0;
                 const rpl_rc_msint_ctx *s = det ? base + so : NULL;
                 const rpl_rc_mwide_ctx *ws = det ? NULL : rpl_win_wctx(wm, c, k, prev, mode);
@@ -307,20 +330,23 @@ choose_k(const rpl_win_encoder *we, uint32_t b, size_t j, size_t jj, const doubl
     ch->cost = best;
 }
 
-/* Coefficient j's choice (choose_k()). */
+/* Coefficient j's choice (choose_k()); dcm: DC_WRITE keeps its D and predictions in
+ * we->dc[jj], we->pc (the band's first estimate), DC_READ takes them from there (its coding
+ * in the same mode and fixed basis: the same u, predictions and table, so the same D bit
+ * for bit), 0 neither. */
 static void choose(const rpl_win_encoder *we, uint32_t b, size_t j, size_t jj,
                    const double *const *u, unsigned mode, unsigned kind, coef_choice *ch,
-                   int32_t pred[3][RPL_WIN_MAX])
+                   int32_t pred[3][RPL_WIN_MAX], int dcm)
 {
     if (b == 0) {
         if (we->wm->nbctx)
-            choose_k(we, b, j, jj, u, mode, kind, ch, pred, 1, 0);
+            choose_k(we, b, j, jj, u, mode, kind, ch, pred, dcm, 1, 0);
         else
-            choose_k(we, b, j, jj, u, mode, kind, ch, pred, 0, 0);
+            choose_k(we, b, j, jj, u, mode, kind, ch, pred, dcm, 0, 0);
     } else if (we->wm->nbctx) {
-        choose_k(we, b, j, jj, u, mode, kind, ch, pred, 1, 1);
+        choose_k(we, b, j, jj, u, mode, kind, ch, pred, dcm, 1, 1);
     } else {
-        choose_k(we, b, j, jj, u, mode, kind, ch, pred, 0, 1);
+        choose_k(we, b, j, jj, u, mode, kind, ch, pred, dcm, 0, 1);
     }
 }
 
@@ -332,18 +358,26 @@ static void choose(const rpl_win_encoder *we, uint32_t b, size_t j, size_t jj,
  * falls, so the whole is at least as far beyond; the same choice as the whole sum's, on
  * every build). wm->top is restored afterwards; band 0's wm->c0 entries are rewritten by
  * the next pass before they are read (with stride 1: band_basis()). */
-static double band_cost(rpl_win_encoder *we, uint32_t b, const double *const *u, size_t count,
-                        unsigned mode, unsigned kind, size_t stride, uint8_t *saved,
-                        double extra, double limit, int ties_lose)
+static double band_cost_dc(rpl_win_encoder *we, uint32_t b, const double *const *u,
+                           size_t count, unsigned mode, unsigned kind, size_t stride,
+                           uint8_t *saved, double extra, double limit, int ties_lose, int keep)
 {
     rpl_win_model *wm = we->wm;
     const size_t j0 = we->m->band_start[b];
     memcpy(saved, wm->top + j0, count);
     double total = 0;
+    if (keep) {
+        we->dc_mode = mode;
+        we->dc_kind = kind;
+        we->dc_n = 0;
+    }
     for (size_t jj = 0; jj < count; jj += stride) {
         coef_choice ch;
         int32_t pred[3][RPL_WIN_MAX];
-        choose(we, b, j0 + jj, jj, u, mode, kind, &ch, pred);
+        const int w = keep && jj < we->ndc;
+        choose(we, b, j0 + jj, jj, u, mode, kind, &ch, pred, w ? DC_WRITE : 0);
+        if (w)
+            we->dc_n = jj + 1;
         total += ch.cost;
         wm->top[j0 + jj] = (uint8_t)ch.top;
         const double sum = total + extra;
@@ -352,6 +386,14 @@ static double band_cost(rpl_win_encoder *we, uint32_t b, const double *const *u,
     }
     memcpy(wm->top + j0, saved, count);
     return total + extra;
+}
+
+/* band_cost_dc() keeping nothing. */
+static double band_cost(rpl_win_encoder *we, uint32_t b, const double *const *u, size_t count,
+                        unsigned mode, unsigned kind, size_t stride, uint8_t *saved,
+                        double extra, double limit, int ties_lose)
+{
+    return band_cost_dc(we, b, u, count, mode, kind, stride, saved, extra, limit, ties_lose, 0);
 }
 
 /* The band's candidates (a mode and a basis) and the search for the cheapest. Ties prefer
@@ -403,8 +445,11 @@ static void band_try(band_search *s, unsigned mode, unsigned kind)
     const double bits = head_bits(s, mode, kind, 0);
     const int first = s->best == INFINITY;
     const int ties_lose = !first && cand_rank(mode, kind) > cand_rank(s->mode, s->kind);
-    const double cst = band_cost(we, s->b, s->u, s->count, mode, kind, 1, we->saved,
-                                 we->lambda * bits, s->best, ties_lose);
+    /* the band's first estimate (most often its mode and basis: the last window's) keeps
+     * its D for the coding (we->dc; a fixed basis only: the learned one changes) */
+    const double cst = band_cost_dc(we, s->b, s->u, s->count, mode, kind, 1, we->saved,
+                                    we->lambda * bits, s->best, ties_lose,
+                                    first && kind != RPL_WIN_LEARNED && we->dc);
     if (first || cst < s->best || (cst == s->best && !ties_lose)) {
         s->best = cst;
         s->mode = mode;
@@ -767,6 +812,25 @@ double rpl_win_encode_band(rpl_win_encoder *we, uint32_t b, const double *const 
     const int lok = rpl_win_long_ok(m, L);
     const rpl_bitcost *bc = &we->bc;
     band_search s = {.we = we, .b = b, .u = u, .count = count, .best = INFINITY};
+    /* we->dc for this band (none kept yet); grown to its count (at most RPL_WIN_DC_MAX): on
+     * failure none is kept, the same choices */
+    we->dc_n = 0;
+    const size_t ndc = count < RPL_WIN_DC_MAX ? count : RPL_WIN_DC_MAX;
+    if (ndc > we->ndc) {
+        rpl_win_traj3 *dc = realloc(we->dc, sizeof *dc * ndc);
+        if (dc)
+            we->dc = dc;
+        int32_t *pc = dc ? realloc(we->pc, sizeof *pc * 3 * RPL_WIN_MAX * ndc) : NULL;
+        if (pc)
+            we->pc = pc;
+        we->ndc = dc && pc ? ndc : 0;
+        if (!we->ndc) { /* keep none: free both, try again at the next band */
+            free(we->dc);
+            free(we->pc);
+            we->dc = NULL;
+            we->pc = NULL;
+        }
+    }
     s.mbits[RPL_COEF_INTRA] = rpl_bitcost_bin(bc, &mc[0], 0);
     s.mbits[RPL_COEF_DELTA] = rpl_bitcost_bin(bc, &mc[0], 1) + rpl_bitcost_bin(bc, &mc[1], 0);
     s.mbits[RPL_COEF_LINEAR] = rpl_bitcost_bin(bc, &mc[0], 1) + rpl_bitcost_bin(bc, &mc[1], 1) +
@@ -822,11 +886,13 @@ double rpl_win_encode_band(rpl_win_encoder *we, uint32_t b, const double *const 
 #ifdef RPL_WIN_DUMP
     dump_band(we, b, u, count, mode, kind);
 #endif
+    /* the first estimate's D where it was of this mode and basis */
+    const size_t dc_n = kind == we->dc_kind && mode == we->dc_mode ? we->dc_n : 0;
     for (size_t jj = 0; jj < count; jj++) {
         const size_t j = j0 + jj;
         coef_choice ch;
         int32_t pred[3][RPL_WIN_MAX];
-        choose(we, b, j, jj, u, mode, kind, &ch, pred);
+        choose(we, b, j, jj, u, mode, kind, &ch, pred, jj < dc_n ? DC_READ : 0);
         const unsigned ptop = rpl_win_parent_top(wm, m, j);
         const int two = wm->nbctx;
         if (two)

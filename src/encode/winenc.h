@@ -54,6 +54,15 @@ typedef struct rpl_win_encoder {
                               grown to the largest, rarely) */
     size_t ntraj;
     uint8_t *saved;      /**< ncoef: a band's tops while its modes are estimated */
+    rpl_win_traj3 *dc;   /**< ndc: the band's first estimate's transform coefficients D (and
+                              pc its predictions, 3 RPL_WIN_MAX each) by index in the band,
+                              which its coding reads again when it codes the same mode and
+                              fixed basis (winenc.c; grown to the largest band, at most
+                              RPL_WIN_DC_MAX; NULL: none, the same choices) */
+    int32_t *pc;
+    size_t ndc;
+    size_t dc_n;         /**< the entries of dc valid for this band (0: none) */
+    unsigned dc_mode, dc_kind; /**< their mode and basis kind */
     rpl_bitcost bc;
     rpl_win_forward3_fn forward3;           /**< the CPU's fastest (winforward.h) */
     rpl_win_ftable ft[RPL_WIN_TABLES];      /**< wm->basis transposed: the fixed ones once per
