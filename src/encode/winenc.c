@@ -32,6 +32,11 @@ void rpl_win_encoder_free(rpl_win_encoder *we)
         return;
     free(we->saved);
     free(we->traj);
+    free(we->dc);
+    free(we->pc);
+    we->dc = NULL;
+    we->pc = NULL;
+    we->ndc = we->dc_n = 0;
     we->saved = NULL;
     we->traj = NULL;
     we->ntraj = 0;
@@ -44,7 +49,19 @@ typedef struct coef_choice {
     int32_t c[3][RPL_WIN_MAX], r[3][RPL_WIN_MAX];
     unsigned top;
     double cost; /* distortion (squared steps) + lambda * bits */
+    /* codec v9, a detail band: nbr_feats() of the coefficient as choose() found them (nbf
+     * 0: every class 0), which the band's coding reads again: the earlier neighbours' stored
+     * values are the same then (coded before it, not changed since) */
+    int nbf;
+    int16_t nsum[3 * RPL_WIN_MAX], ncls[3 * RPL_WIN_MAX];
 } coef_choice;
+
+/* choose()'s dcm: keep the coefficient's D in we->dc, or read it from there. */
+#define DC_WRITE 1
+#define DC_READ 2
+/* The most coefficients of a band whose D we->dc keeps (1152 bytes each: 18 MB at most; a
+ * larger band's first RPL_WIN_DC_MAX are kept, the rest computed again). */
+#define RPL_WIN_DC_MAX 16384
 
 /* rpl_win_group() of each frequency, by table (choose() asks for it per frequency). */
 static const uint8_t group_of[RPL_WIN_MAX] = {0, 1, 2, 2, 3, 3, 3, 3, 4, 4, 4, 4, 4, 4, 4, 4,
@@ -60,16 +77,63 @@ static inline size_t set_off(uint32_t k, unsigned g, int32_t prev, unsigned ptop
     return ((size_t)g * RPL_WIN_CLS + cls) * 2;
 }
 
+/* Codec v9: the earlier neighbours' features of coefficient j's entries (c, k) for every c
+ * and k < RPL_WIN_MAX at once, what rpl_win_sign_ctx() and rpl_win_lean_cell() read one at
+ * a time: s[c RPL_WIN_MAX + k] the sum of their stored values (its sign is the sign
+ * context's class), n[...] 4 x rpl_win_lean_cell_of()'s class of the sum of their |values|
+ * (0, 1, 2, 3-4, 5+: the cell less its components' part). int16 sums: a stored value is at
+ * most RPL_WIN_CV_MAX = 127 in magnitude, so up to NBR16_MAX neighbours cannot overflow; a
+ * coefficient with more takes rpl_win_nbr_sums()'s int32 sums (the same classes). Returns
+ * 0 without neighbours (s and n untouched: every class is the zero sum's, n 0). The
+ * encoder's estimate asks for every frequency; these loops over the 3 RPL_WIN_MAX entries
+ * vectorise, and start from the first neighbour's values instead of zeros. */
+#define NBR16_MAX 256
+static const int16_t nzero[3 * RPL_WIN_MAX]; /* the features without neighbours */
+static inline int nbr_feats(const rpl_win_model *wm, size_t j, int16_t *restrict s,
+                            int16_t *restrict n)
+{
+    const uint32_t q0 = wm->dstart[j], e = wm->dstart[j + 1];
+    if (q0 == e)
+        return 0;
+    int16_t a[3 * RPL_WIN_MAX];
+    if (e - q0 > NBR16_MAX) {
+        int32_t s32[3 * RPL_WIN_MAX], a32[3 * RPL_WIN_MAX];
+        rpl_win_nbr_sums(wm, j, s32, a32);
+        for (unsigned i = 0; i < 3 * RPL_WIN_MAX; i++) {
+            s[i] = (int16_t)(s32[i] > 0 ? 1 : s32[i] < 0 ? -1 : 0);
+            a[i] = (int16_t)(a32[i] < 5 ? a32[i] : 5);
+        }
+    } else {
+        const int8_t *v = wm->cv + (size_t)wm->dnbr[q0] * 3 * RPL_WIN_MAX;
+        for (unsigned i = 0; i < 3 * RPL_WIN_MAX; i++) {
+            s[i] = v[i];
+            a[i] = (int16_t)(v[i] < 0 ? -v[i] : v[i]);
+        }
+        for (uint32_t q = q0 + 1; q < e; q++) {
+            v = wm->cv + (size_t)wm->dnbr[q] * 3 * RPL_WIN_MAX;
+            for (unsigned i = 0; i < 3 * RPL_WIN_MAX; i++) {
+                s[i] = (int16_t)(s[i] + v[i]);
+                a[i] = (int16_t)(a[i] + (v[i] < 0 ? -v[i] : v[i]));
+            }
+        }
+    }
+    /* rpl_win_lean_cell_of()'s nb (sum <= 2 ? sum : sum <= 4 ? 3 : 4), times 4 */
+    for (unsigned i = 0; i < 3 * RPL_WIN_MAX; i++)
+        n[i] = (int16_t)(4 * ((a[i] >= 1) + (a[i] >= 2) + (a[i] >= 3) + (a[i] >= 5)));
+    return 1;
+}
+
 /* Coefficient j (band b, values u[t][3 jj + c], jj its index in the band) in mode with the
  * basis kind: the choice with the contexts as they are now. pred receives the three
  * entries' predictions. Band 0: its transform coefficients go to wm->c0 (its later
- * neighbours' prediction). two = wm->nbctx as a constant: choose() below instantiates both,
- * so codec v4 .. v8's copy (the defaults) has none of v9's lookups and tests per
- * frequency. */
+ * neighbours' prediction). two = wm->nbctx and det = (b >= 1) as constants: choose() below
+ * instantiates the four copies, so codec v4 .. v8's (the defaults) have none of v9's lookups
+ * and tests per frequency, and a detail band's none of band 0's (the transform-domain
+ * prediction, the wide sets, the codable clamp). */
 static inline __attribute__((always_inline)) void
 choose_k(const rpl_win_encoder *we, uint32_t b, size_t j, size_t jj, const double *const *u,
-         unsigned mode, unsigned kind, coef_choice *ch, int32_t pred[3][RPL_WIN_MAX],
-         const int two)
+         unsigned mode, unsigned kind, coef_choice *ch, int32_t pred[3][RPL_WIN_MAX], int dcm,
+         const int two, const int det)
 {
     const rpl_win_model *wm = we->wm;
     const rpl_coef_model *m = we->m;
@@ -83,88 +147,131 @@ choose_k(const rpl_win_encoder *we, uint32_t b, size_t j, size_t jj, const doubl
     int32_t tp[3][RPL_WIN_MAX];
     for (unsigned g = 0; g < RPL_WIN_GROUPS; g++)
         drop_ok[g] = 1, nz[g] = 0;
-    rpl_win_traj3 d, D;
-    for (unsigned c = 0; c < 3; c++) {
-        rpl_win_predict(wm, m, 3 * j + c, mode, pred[c]);
-        for (uint32_t t = 0; t < L; t++)
-            d.v[c][t] = (u[t][3 * jj + c] - (double)pred[c][t]) * inv;
+    rpl_win_traj3 d, Dl;
+    const rpl_win_traj3 *Dp = &Dl;
+    if (dcm == DC_READ) { /* the band's first estimate's, of the same mode and basis */
+        Dp = &we->dc[jj];
+        memcpy(pred, we->pc + jj * 3 * RPL_WIN_MAX, sizeof(int32_t) * 3 * RPL_WIN_MAX);
+    } else {
+        for (unsigned c = 0; c < 3; c++) {
+            rpl_win_predict(wm, m, 3 * j + c, mode, pred[c]);
+            for (uint32_t t = 0; t < L; t++)
+                d.v[c][t] = (u[t][3 * jj + c] - (double)pred[c][t]) * inv;
+        }
+        we->forward3(&we->ft[kind], &d, &Dl);
+        if (dcm == DC_WRITE) {
+            we->dc[jj] = Dl;
+            memcpy(we->pc + jj * 3 * RPL_WIN_MAX, pred, sizeof(int32_t) * 3 * RPL_WIN_MAX);
+        }
     }
-    we->forward3(&we->ft[kind], &d, &D);
+    const rpl_win_traj3 *const D = Dp;
     /* v9: the earlier neighbours' sums at every (c, k) once (the lean cells', the signs') */
-    const int nbx = b && two;
-    int32_t nsum[3 * RPL_WIN_MAX], nabs[3 * RPL_WIN_MAX];
+    const int nbx = det && two;
+    const int16_t *nsum = nzero, *ncls = nzero;
+    ch->nbf = nbx && nbr_feats(wm, j, ch->nsum, ch->ncls);
+    if (ch->nbf)
+        nsum = ch->nsum, ncls = ch->ncls;
+    /* v9: the lean cell's components' part at k (rpl_win_lean_cell_of()'s cp): 3 while
+     * c = 0, then the largest |r| at k of the components chosen so far, at most 2 */
+    uint32_t cpk[RPL_WIN_MAX];
     if (nbx)
-        rpl_win_nbr_sums(wm, j, nsum, nabs);
+        for (uint32_t k = 0; k < L; k++)
+            cpk[k] = 3;
     for (unsigned c = 0; c < 3; c++) {
         int32_t prev = 0;
-        const rpl_rc_msint_ctx *base = b ? rpl_win_ctx(wm, b, c, 0, 0, 0, mode) - 3 * 2 : NULL;
-        const size_t bi = b ? (size_t)(base - wm->ctx) : 0; /* base's index in wm->ctx */
-        for (uint32_t k = 0; k < L; k++) {
-            const unsigned g = group_of[k];
-            tp[c][k] = b == 0 ? rpl_win_tpred(wm, j, c, k) : 0;
-            const double x = D.v[c][k] - (double)tp[c][k]; /* what the residual codes */
-            const size_t so = b ? set_off(k, g, prev, ptop) : 0;
-            const rpl_rc_msint_ctx *s = b ? base + so : NULL;
-            const rpl_rc_mwide_ctx *ws = b ? NULL : rpl_win_wctx(wm, c, k, prev, mode);
-            /* round(|x|) clamped: floor of y >= 0 is its truncation (a libm call saved;
-             * the same value, and NaN clamps too) */
-            const double y = fabs(x) + 0.5;
-            const double a = y < (double)RPL_QUANT_MAX ? (double)(int64_t)y : (double)RPL_QUANT_MAX;
-            int32_t r = (int32_t)(x < 0 ? -a : a);
-            double e = x - r;
-            /* before v9 (nbx 0, a constant in choose()'s copy for v4 .. v8) the set's own
-             * contexts: s is const here, the estimate does not adapt it; v9: the sign's by
-             * the earlier neighbours' values this band's coding or estimate has reached and
-             * prev's sign (read only where a sign is coded), the zero flag's and first
-             * magnitude bin's by the earlier neighbours' values as the sign's and the earlier
-             * components' values of this choice */
-            const rpl_rc_mix *sg = NULL;
-            rpl_rc_mix *z = NULL, *m0 = NULL;
-            if (nbx) {
-                sg = r ? rpl_win_sign_ctx_of(wm, b, c, k, nsum[c * RPL_WIN_MAX + k], prev, mode)
-                       : NULL;
-                uint32_t cmax = 0;
-                for (unsigned dd = 0; dd < c; dd++) {
-                    const uint32_t av =
-                        (uint32_t)(ch->r[dd][k] < 0 ? -(int64_t)ch->r[dd][k] : ch->r[dd][k]);
-                    cmax = av > cmax ? av : cmax;
+        const rpl_rc_msint_ctx *base = det ? rpl_win_ctx(wm, b, c, 0, 0, 0, mode) - 3 * 2 : NULL;
+        const size_t bi = det ? (size_t)(base - wm->ctx) : 0; /* base's index in wm->ctx */
+        /* v9: the lean pairs of base's sets (rpl_win_lean_at(wm, bi + so, cell) is
+         * lbase + so RPL_WIN_LEAN_CELLS 2 + cell 2) and the sign contexts of (b, c, mode)
+         * (rpl_win_sign_ctx_of(): + group RPL_WIN_SGN_CTX + class 2) */
+        rpl_rc_mix *const lbase = nbx ? rpl_win_lean_at(wm, bi, 0) : NULL;
+        const rpl_rc_mix *const sbase =
+            nbx ? &wm->sgn_ctx[((size_t)b * 3 + c) * RPL_WIN_GROUPS * RPL_WIN_SGN_CTX +
+                               (mode != RPL_COEF_INTRA)]
+                : NULL;
+        /* group by group (rpl_win_group(): k in [end(g - 1), end(g))): the group's sums in
+         * locals, each added in k's order from the group's value so far (the same sums, bit
+         * for bit, as one frequency at a time) */
+        for (unsigned g = 0; g < ng; g++) {
+            const uint32_t k0 = g ? rpl_win_group_end(g - 1) : 0;
+            const uint32_t k1 = rpl_win_group_end(g) < L ? rpl_win_group_end(g) : L;
+            double kg = keep[g], dg = drop[g];
+            int okg = drop_ok[g], nzg = nz[g];
+            for (uint32_t k = k0; k < k1; k++) {
+                const int32_t tpk = det ? 0 : rpl_win_tpred(wm, j, c, k);
+                tp[c][k] = tpk;
+                const double x = D->v[c][k] - (double)tpk; /* what the residual codes */
+                const size_t so = det ? set_off(k, g, prev, ptop) : 0;
+                const rpl_rc_msint_ctx *s = det ? base + so : NULL;
+                const rpl_rc_mwide_ctx *ws = det ? NULL : rpl_win_wctx(wm, c, k, prev, mode);
+                /* round(|x|) clamped: floor of y >= 0 is its truncation (a libm call saved;
+                 * the same value, and NaN clamps too) */
+                const double y = fabs(x) + 0.5;
+                const double a =
+                    y < (double)RPL_QUANT_MAX ? (double)(int64_t)y : (double)RPL_QUANT_MAX;
+                int32_t r = (int32_t)(x < 0 ? -a : a);
+                double e = x - r;
+                /* before v9 (nbx 0, a constant in choose()'s copy for v4 .. v8) the set's own
+                 * contexts: s is const here, the estimate does not adapt it; v9: the sign's by
+                 * the earlier neighbours' values this band's coding or estimate has reached
+                 * and prev's sign (read only where a sign is coded), the zero flag's and first
+                 * magnitude bin's by the earlier neighbours' values as the sign's and the
+                 * earlier components' values of this choice */
+                const rpl_rc_mix *sg = NULL;
+                rpl_rc_mix *z = NULL, *m0 = NULL;
+                if (nbx) {
+                    /* rpl_win_sign_ctx_of()'s classes (read only where a sign is coded) */
+                    if (r) {
+                        const int32_t sum = nsum[c * RPL_WIN_MAX + k];
+                        const unsigned sn = sum > 0 ? 1 : sum < 0 ? 2 : 0;
+                        const unsigned sq = k == 0 ? 0 : prev > 0 ? 1 : prev < 0 ? 2 : 0;
+                        sg = sbase + (size_t)g * RPL_WIN_SGN_CTX + (sn * 3 + sq) * 2;
+                    }
+                    /* s's index: bi + so; the cell rpl_win_lean_cell_of()'s */
+                    z = lbase +
+                        (so * RPL_WIN_LEAN_CELLS + (size_t)ncls[c * RPL_WIN_MAX + k] + cpk[k]) * 2;
+                    m0 = z + 1;
                 }
-                /* s's index: bi + so */
-                z = rpl_win_lean_at(
-                    wm, bi + so, rpl_win_lean_cell_of((uint32_t)nabs[c * RPL_WIN_MAX + k], c, cmax));
-                m0 = z + 1;
-            }
 #define COST(v)                                                                                    \
-    (!b    ? rpl_bitcost_mwide(&we->bc, ws, (v))                                                   \
+    (!det  ? rpl_bitcost_mwide(&we->bc, ws, (v))                                                   \
      : nbx ? rpl_bitcost_msint(&we->bc, s, z, sg, m0, (v))                                         \
            : rpl_bitcost_msint(&we->bc, s, &s->zero, &s->sign, &s->mag[0], (v)))
-            double best = e * e + lambda * COST(r);
-            if (r != 0 && lambda > 0) {
-                const int32_t r1 = r > 0 ? r - 1 : r + 1;
-                const double e1 = x - r1;
-                if (fabs(e1) <= maxd) {
-                    const double j1 = e1 * e1 + lambda * COST(r1);
+                double best = e * e + lambda * COST(r);
+                if (r != 0 && lambda > 0) {
+                    const int32_t r1 = r > 0 ? r - 1 : r + 1;
+                    const double e1 = x - r1;
+                    if (fabs(e1) <= maxd) {
+                        const double j1 = e1 * e1 + lambda * COST(r1);
 #undef COST
-                    if (j1 < best) {
-                        best = j1;
-                        r = r1;
+                        if (j1 < best) {
+                            best = j1;
+                            r = r1;
+                        }
                     }
                 }
+                /* the value must stay codable (a detail band's value is r itself, |r| <=
+                 * RPL_QUANT_MAX by a's clamp) */
+                if (!det) {
+                    const int64_t v = (int64_t)tpk + r;
+                    if (v > RPL_QUANT_MAX)
+                        r = RPL_QUANT_MAX - tpk;
+                    else if (v < -RPL_QUANT_MAX)
+                        r = -RPL_QUANT_MAX - tpk;
+                }
+                ch->r[c][k] = r;
+                if (nbx) {
+                    const uint32_t av = r == 0 ? 0 : r == 1 || r == -1 ? 1 : 2;
+                    cpk[k] = c == 0 || av > cpk[k] ? av : cpk[k];
+                }
+                kg += best;
+                /* dropped: the residual 0 at this frequency and, as a context, for the next;
+                 * its zero-flag cost is not paid when the group is beyond top */
+                dg += x * x;
+                okg &= fabs(x) <= maxd;
+                nzg |= r != 0;
+                prev = r;
             }
-            /* the value must stay codable */
-            int64_t v = (int64_t)tp[c][k] + r;
-            if (v > RPL_QUANT_MAX)
-                r = RPL_QUANT_MAX - tp[c][k];
-            else if (v < -RPL_QUANT_MAX)
-                r = -RPL_QUANT_MAX - tp[c][k];
-            ch->r[c][k] = r;
-            keep[g] += best;
-            /* dropped: the residual 0 at this frequency and, as a context, for the next; its
-             * zero-flag cost is not paid when the group is beyond top */
-            drop[g] += x * x;
-            drop_ok[g] &= fabs(x) <= maxd;
-            nz[g] |= r != 0;
-            prev = r;
+            keep[g] = kg, drop[g] = dg, drop_ok[g] = okg, nz[g] = nzg;
         }
     }
     unsigned natural = 0;
@@ -202,32 +309,45 @@ choose_k(const rpl_win_encoder *we, uint32_t b, size_t j, size_t jj, const doubl
         }
     }
     const uint32_t nk = top ? (rpl_win_group_end(top - 1) < L ? rpl_win_group_end(top - 1) : L) : 0;
-    for (unsigned c = 0; c < 3; c++)
-        for (uint32_t k = 0; k < L; k++) {
-            if (k >= nk)
-                ch->r[c][k] = 0;
-            ch->c[c][k] = tp[c][k] + ch->r[c][k];
-            if (b == 0)
-                wm->c0[(3 * j + c) * RPL_WIN_MAX + k] = ch->c[c][k];
+    for (unsigned c = 0; c < 3; c++) {
+        for (uint32_t k = nk; k < L; k++)
+            ch->r[c][k] = 0;
+        if (det) { /* no transform-domain prediction: the value is the residual */
+            memcpy(ch->c[c], ch->r[c], sizeof ch->c[c][0] * L);
+            continue;
         }
+        for (uint32_t k = 0; k < L; k++) {
+            ch->c[c][k] = tp[c][k] + ch->r[c][k];
+            wm->c0[(3 * j + c) * RPL_WIN_MAX + k] = ch->c[c][k];
+        }
+    }
     /* v9: the values the later coefficients' sign contexts read (in an estimate those of
      * this pass where it reached them; exact in the band's coding) */
-    if (b && two)
+    if (det && two)
         for (unsigned c = 0; c < 3; c++)
             rpl_win_cv_store(wm, 3 * j + c, ch->c[c], nk);
     ch->top = top;
     ch->cost = best;
 }
 
-/* Coefficient j's choice (choose_k()). */
+/* Coefficient j's choice (choose_k()); dcm: DC_WRITE keeps its D and predictions in
+ * we->dc[jj], we->pc (the band's first estimate), DC_READ takes them from there (its coding
+ * in the same mode and fixed basis: the same u, predictions and table, so the same D bit
+ * for bit), 0 neither. */
 static void choose(const rpl_win_encoder *we, uint32_t b, size_t j, size_t jj,
                    const double *const *u, unsigned mode, unsigned kind, coef_choice *ch,
-                   int32_t pred[3][RPL_WIN_MAX])
+                   int32_t pred[3][RPL_WIN_MAX], int dcm)
 {
-    if (we->wm->nbctx)
-        choose_k(we, b, j, jj, u, mode, kind, ch, pred, 1);
-    else
-        choose_k(we, b, j, jj, u, mode, kind, ch, pred, 0);
+    if (b == 0) {
+        if (we->wm->nbctx)
+            choose_k(we, b, j, jj, u, mode, kind, ch, pred, dcm, 1, 0);
+        else
+            choose_k(we, b, j, jj, u, mode, kind, ch, pred, dcm, 0, 0);
+    } else if (we->wm->nbctx) {
+        choose_k(we, b, j, jj, u, mode, kind, ch, pred, dcm, 1, 1);
+    } else {
+        choose_k(we, b, j, jj, u, mode, kind, ch, pred, dcm, 0, 1);
+    }
 }
 
 /* The estimated cost of band b in mode with the basis kind (contexts frozen; the tops of
@@ -238,18 +358,26 @@ static void choose(const rpl_win_encoder *we, uint32_t b, size_t j, size_t jj,
  * falls, so the whole is at least as far beyond; the same choice as the whole sum's, on
  * every build). wm->top is restored afterwards; band 0's wm->c0 entries are rewritten by
  * the next pass before they are read (with stride 1: band_basis()). */
-static double band_cost(rpl_win_encoder *we, uint32_t b, const double *const *u, size_t count,
-                        unsigned mode, unsigned kind, size_t stride, uint8_t *saved,
-                        double extra, double limit, int ties_lose)
+static double band_cost_dc(rpl_win_encoder *we, uint32_t b, const double *const *u,
+                           size_t count, unsigned mode, unsigned kind, size_t stride,
+                           uint8_t *saved, double extra, double limit, int ties_lose, int keep)
 {
     rpl_win_model *wm = we->wm;
     const size_t j0 = we->m->band_start[b];
     memcpy(saved, wm->top + j0, count);
     double total = 0;
+    if (keep) {
+        we->dc_mode = mode;
+        we->dc_kind = kind;
+        we->dc_n = 0;
+    }
     for (size_t jj = 0; jj < count; jj += stride) {
         coef_choice ch;
         int32_t pred[3][RPL_WIN_MAX];
-        choose(we, b, j0 + jj, jj, u, mode, kind, &ch, pred);
+        const int w = keep && jj < we->ndc;
+        choose(we, b, j0 + jj, jj, u, mode, kind, &ch, pred, w ? DC_WRITE : 0);
+        if (w)
+            we->dc_n = jj + 1;
         total += ch.cost;
         wm->top[j0 + jj] = (uint8_t)ch.top;
         const double sum = total + extra;
@@ -258,6 +386,14 @@ static double band_cost(rpl_win_encoder *we, uint32_t b, const double *const *u,
     }
     memcpy(wm->top + j0, saved, count);
     return total + extra;
+}
+
+/* band_cost_dc() keeping nothing. */
+static double band_cost(rpl_win_encoder *we, uint32_t b, const double *const *u, size_t count,
+                        unsigned mode, unsigned kind, size_t stride, uint8_t *saved,
+                        double extra, double limit, int ties_lose)
+{
+    return band_cost_dc(we, b, u, count, mode, kind, stride, saved, extra, limit, ties_lose, 0);
 }
 
 /* The band's candidates (a mode and a basis) and the search for the cheapest. Ties prefer
@@ -309,8 +445,11 @@ static void band_try(band_search *s, unsigned mode, unsigned kind)
     const double bits = head_bits(s, mode, kind, 0);
     const int first = s->best == INFINITY;
     const int ties_lose = !first && cand_rank(mode, kind) > cand_rank(s->mode, s->kind);
-    const double cst = band_cost(we, s->b, s->u, s->count, mode, kind, 1, we->saved,
-                                 we->lambda * bits, s->best, ties_lose);
+    /* the band's first estimate (most often its mode and basis: the last window's) keeps
+     * its D for the coding (we->dc; a fixed basis only: the learned one changes) */
+    const double cst = band_cost_dc(we, s->b, s->u, s->count, mode, kind, 1, we->saved,
+                                    we->lambda * bits, s->best, ties_lose,
+                                    first && kind != RPL_WIN_LEARNED && we->dc);
     if (first || cst < s->best || (cst == s->best && !ties_lose)) {
         s->best = cst;
         s->mode = mode;
@@ -673,6 +812,25 @@ double rpl_win_encode_band(rpl_win_encoder *we, uint32_t b, const double *const 
     const int lok = rpl_win_long_ok(m, L);
     const rpl_bitcost *bc = &we->bc;
     band_search s = {.we = we, .b = b, .u = u, .count = count, .best = INFINITY};
+    /* we->dc for this band (none kept yet); grown to its count (at most RPL_WIN_DC_MAX): on
+     * failure none is kept, the same choices */
+    we->dc_n = 0;
+    const size_t ndc = count < RPL_WIN_DC_MAX ? count : RPL_WIN_DC_MAX;
+    if (ndc > we->ndc) {
+        rpl_win_traj3 *dc = realloc(we->dc, sizeof *dc * ndc);
+        if (dc)
+            we->dc = dc;
+        int32_t *pc = dc ? realloc(we->pc, sizeof *pc * 3 * RPL_WIN_MAX * ndc) : NULL;
+        if (pc)
+            we->pc = pc;
+        we->ndc = dc && pc ? ndc : 0;
+        if (!we->ndc) { /* keep none: free both, try again at the next band */
+            free(we->dc);
+            free(we->pc);
+            we->dc = NULL;
+            we->pc = NULL;
+        }
+    }
     s.mbits[RPL_COEF_INTRA] = rpl_bitcost_bin(bc, &mc[0], 0);
     s.mbits[RPL_COEF_DELTA] = rpl_bitcost_bin(bc, &mc[0], 1) + rpl_bitcost_bin(bc, &mc[1], 0);
     s.mbits[RPL_COEF_LINEAR] = rpl_bitcost_bin(bc, &mc[0], 1) + rpl_bitcost_bin(bc, &mc[1], 1) +
@@ -728,11 +886,13 @@ double rpl_win_encode_band(rpl_win_encoder *we, uint32_t b, const double *const 
 #ifdef RPL_WIN_DUMP
     dump_band(we, b, u, count, mode, kind);
 #endif
+    /* the first estimate's D where it was of this mode and basis */
+    const size_t dc_n = kind == we->dc_kind && mode == we->dc_mode ? we->dc_n : 0;
     for (size_t jj = 0; jj < count; jj++) {
         const size_t j = j0 + jj;
         coef_choice ch;
         int32_t pred[3][RPL_WIN_MAX];
-        choose(we, b, j, jj, u, mode, kind, &ch, pred);
+        choose(we, b, j, jj, u, mode, kind, &ch, pred, jj < dc_n ? DC_READ : 0);
         const unsigned ptop = rpl_win_parent_top(wm, m, j);
         const int two = wm->nbctx;
         if (two)
@@ -742,6 +902,7 @@ double rpl_win_encode_band(rpl_win_encoder *we, uint32_t b, const double *const 
         wm->top[j] = (uint8_t)ch.top;
         const uint32_t nk =
             ch.top ? (rpl_win_group_end(ch.top - 1) < L ? rpl_win_group_end(ch.top - 1) : L) : 0;
+        const int16_t *ns = ch.nbf ? ch.nsum : nzero, *nc = ch.nbf ? ch.ncls : nzero;
         for (unsigned c = 0; c < 3; c++) {
             int32_t prev = 0;
             for (uint32_t k = 0; k < nk; k++) {
@@ -755,11 +916,21 @@ double rpl_win_encode_band(rpl_win_encoder *we, uint32_t b, const double *const 
                     rpl_rc_msint_ctx *set = &wm->ctx[si];
                     rpl_rc_mix *zero = &set->zero, *mag0 = &set->mag[0], *sign = &set->sign;
                     if (two) {
-                        zero = rpl_win_lean_at(wm, si,
-                                               rpl_win_lean_cell(wm, j, c, k,
-                                                                 rpl_win_comp_max(wm, j, c, k)));
+                        /* rpl_win_lean_cell() and rpl_win_sign_ctx() from choose()'s
+                         * neighbour classes; the components' max from ch.r (what j's
+                         * stored values at (d < c, k) hold, clamped: the same class) */
+                        const unsigned i = c * RPL_WIN_MAX + k;
+                        uint32_t cmax = 0;
+                        for (unsigned d = 0; d < c; d++) {
+                            const int32_t x = ch.r[d][k];
+                            const uint32_t ax = (uint32_t)(x < 0 ? -(int64_t)x : x);
+                            cmax = ax > cmax ? ax : cmax;
+                        }
+                        const unsigned cp = c == 0 ? 3 : cmax > 2 ? 2 : cmax;
+                        zero = rpl_win_lean_at(wm, si, (unsigned)nc[i] + cp);
                         mag0 = zero + 1;
-                        sign = rpl_win_sign_ctx(wm, set, b, c, k, j, prev, mode);
+                        sign = rpl_win_sign_ctx_of(wm, b, c, k, ns[i] > 0 ? 1 : ns[i] < 0 ? -1 : 0,
+                                                   prev, mode);
                     }
                     rpl_rc_enc_msint(we->rc, set, zero, sign, mag0, r, two);
                 } else {
