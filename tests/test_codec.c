@@ -48,9 +48,11 @@ static uint32_t g_window_basis = 0; /* window_basis (band 0's learned basis) */
  * v7: its tests set it themselves) */
 static const uint32_t g_window_basis_detail = 0;
 static uint32_t g_shape = 0;        /* shape_alpha4 (codec v8's per-vertex steps) */
-/* window_ctx of the next encode(): 0, the goldens' older contexts (1, opt-in, writes
+/* window_ctx of the next encode(): 0, the goldens' older contexts (the default, 1, writes
  * v9: its tests set it) */
 static uint32_t g_window_ctx = 0;
+/* gs_sweeps of every encode(): 9, the goldens' (the default became 7 with v9's contexts) */
+static const uint32_t g_sweeps = 9;
 /* iframe_ratio of the next encode() (the golden encodes pin theirs) */
 static double g_iframe_ratio = RPL_ENCODER_DEFAULT_IFRAME_RATIO;
 
@@ -81,6 +83,7 @@ static void encode(encoded *e, int which, double rel)
     p.mesh_order = RPL_MESH_ORDER_KEEP;
     p.shape_alpha4 = g_shape;
     p.window_ctx = g_window_ctx;
+    p.gs_sweeps = g_sweeps;
     p.iframe_ratio = g_iframe_ratio;
     size_t n = 3 * (size_t)e->a.mesh.nverts * e->a.nframes;
     e->recon = malloc(sizeof(float) * n);
@@ -495,9 +498,9 @@ static void test_window_basis(void **state)
     size_t n = 0;
     rpl_encode_stats es;
     assert_int_equal(rpl_encode_anim(&a, &p, &d, &n, &es, NULL), RPL_OK);
-    /* the default: v7 (the learned detail bases; v9's contexts are opt-in, and this sphere's
-     * edge lengths are too even for the shaping) */
-    assert_int_equal(d[RPL_HEADER_FIXED_SIZE], RPL_CODER_VERSION_V7);
+    /* the default: v9 (the learned detail bases with v9's contexts; this sphere's edge
+     * lengths are too even for the shaping) */
+    assert_int_equal(d[RPL_HEADER_FIXED_SIZE], RPL_CODER_VERSION);
     const uint64_t nb = es.intra_bands + es.delta_bands + es.linear_bands + es.long_bands;
     assert_true(es.other_basis_bands > 0 && es.other_basis_bands < nb);
     decodes_to(d, n, nv, nf, recon, split_one);
@@ -585,6 +588,7 @@ static void test_golden_mesh(void **state)
         p.rel_step = 2e-3;
         p.latency = 0; /* v3 goldens */
         p.iframe_ratio = GOLDEN_IFRAME_RATIO;
+        p.gs_sweeps = g_sweeps;
         p.mesh_order = renum ? RPL_MESH_ORDER_RENUMBER : RPL_MESH_ORDER_KEEP;
         const uint32_t nv = e.a.mesh.nverts, nt = e.a.mesh.ntris, nf = e.a.nframes;
         float *recon_in = malloc(sizeof(float) * 3 * (size_t)nv * nf);
@@ -2267,6 +2271,9 @@ static void test_shape_auto(void **state)
     rpl_encoder_params p;
     rpl_encoder_default_params(&p);
     p.rel_step = 1e-3;
+    /* v7 / v8, the versions the shaping decides between (v9 carries v8's coder block the
+     * same way: test_window_ctx) */
+    p.window_ctx = 0;
     uint8_t *d0 = NULL, *d1 = NULL, *da = NULL;
     size_t n0 = 0, n1 = 0, na = 0;
     p.shape_alpha4 = 0;
@@ -2538,9 +2545,12 @@ static void test_window_search(void **state)
         /* the fixed bases: with band 0's learned basis (the default) this grid's search
          * costs bytes (4743 against 4708 without it; not investigated further) */
         p.window_basis = 0;
-        /* and codec v7's contexts: with v9's (opt-in) the search cuts no window of this
+        /* and codec v7's contexts: with v9's (the default) the search cuts no window of this
          * grid (4712 bytes with and without it; not investigated further) */
         p.window_ctx = 0;
+        /* and 9 sweeps: with the default 7 the search cuts no window of this grid either
+         * (4822 bytes with and without it) */
+        p.gs_sweeps = 9;
         uint8_t *s0 = NULL, *s1 = NULL, *s2 = NULL, *s3 = NULL;
         size_t n0 = 0, n1 = 0, n2 = 0, n3 = 0;
         p.window_search = 0;
