@@ -30,6 +30,7 @@
 #include "common/topology.h"
 #include "common/winmodel.h"
 #include "encode/decimate.h"
+#include "encode/measure.h"
 #include "encode/rangeenc.h"
 #include "encode/winforward.h"
 #include "encode/winklt.h"
@@ -1220,6 +1221,91 @@ static void test_winframe_kernels(void **state)
     }
 }
 
+/* The trials' normal error (encode/measure.h), every version against the formula it replaced
+ * (blockcode.c's measure() before it: rpl_vertex_normals() of both frames and the chord sum
+ * over the vertices in order), bit for bit: random triangles over few vertices (repeated
+ * corners: zero-area ones), positions of varied scale, and vertices whose normals are
+ * degenerate in the input, in the reconstruction, or both (isolated vertices, a collapsed
+ * patch). */
+static double measure_reference(const uint32_t *tris, uint32_t nt, uint32_t nv, const float *x,
+                                const float *rec, double thr)
+{
+    double *vn0 = malloc(sizeof(double) * 3 * nv), *vn1 = malloc(sizeof(double) * 3 * nv);
+    assert_non_null(vn0);
+    assert_non_null(vn1);
+    rpl_vertex_normals(tris, nt, nv, x, vn0);
+    rpl_vertex_normals(tris, nt, nv, rec, vn1);
+    double ang = 0;
+    for (uint32_t v = 0; v < nv; v++) {
+        const double *p = vn0 + 3 * (size_t)v, *q = vn1 + 3 * (size_t)v;
+        const double lp = sqrt(p[0] * p[0] + p[1] * p[1] + p[2] * p[2]);
+        if (!(lp > thr))
+            continue;
+        const double lq = sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2]);
+        if (!(lq > thr)) {
+            ang += 1.4142135623730951;
+            continue;
+        }
+        const double d0 = p[0] / lp - q[0] / lq, d1 = p[1] / lp - q[1] / lq,
+                     d2 = p[2] / lp - q[2] / lq;
+        ang += sqrt(d0 * d0 + d1 * d1 + d2 * d2);
+    }
+    free(vn0);
+    free(vn1);
+    return ang;
+}
+
+static void test_measure_kernels(void **state)
+{
+    (void)state;
+    find_sets();
+    rng_state = 0x9e3779b97f4a7c15ull;
+    for (int trial = 0; trial < 24; trial++) {
+        const uint32_t nv = 8 + rnd_below(300), nt = 1 + rnd_below(3 * nv);
+        uint32_t *tris = malloc(sizeof(uint32_t) * 3 * nt);
+        float *x = malloc(sizeof(float) * 3 * nv), *rec = malloc(sizeof(float) * 3 * nv);
+        double *un = malloc(sizeof(double) * RPL_MEASURE_STRIDE * nv),
+               *un_ref = malloc(sizeof(double) * RPL_MEASURE_STRIDE * nv),
+               *scratch = malloc(sizeof(double) * RPL_MEASURE_STRIDE * nv);
+        assert_true(tris && x && rec && un && un_ref && scratch);
+        for (uint32_t i = 0; i < 3 * nt; i++) /* vertices above nv / 2 rarely used */
+            tris[i] = rnd_below(4) ? rnd_below(nv / 2) : rnd_below(nv);
+        const int e = 1 + (int)rnd_below(20);
+        for (uint32_t i = 0; i < 3 * nv; i++) {
+            x[i] = (float)rnd_double(e);
+            rec[i] = rnd_below(8) ? x[i] + (float)rnd_double(e) * 0.01f : (float)rnd_double(e);
+        }
+        /* a collapsed patch: the first few vertices at one point, in one frame or both */
+        const uint32_t patch = rnd_below(12);
+        for (uint32_t v = 0; v < patch && v < nv; v++)
+            for (int c = 0; c < 3; c++) {
+                if (trial % 3 != 1)
+                    rec[3 * v + c] = rec[c];
+                if (trial % 3 != 2)
+                    x[3 * v + c] = x[c];
+            }
+        const double thr = trial % 4 ? 1e-12 * ldexp(1.0, 2 * e) : 0.0;
+        const double ref = measure_reference(tris, nt, nv, x, rec, thr);
+        rpl_measure_unit_get(0)(tris, nt, nv, x, thr, un_ref);
+        for (unsigned s = 0; s <= nsets; s++) {
+            const unsigned fl = s ? sets[s - 1] : 0;
+            for (size_t i = 0; i < RPL_MEASURE_STRIDE * (size_t)nv; i++)
+                un[i] = scratch[i] = 1234.5; /* every double must be written */
+            rpl_measure_unit_get(fl)(tris, nt, nv, x, thr, un);
+            assert_memory_equal(un, un_ref, sizeof(double) * RPL_MEASURE_STRIDE * nv);
+            const double got = rpl_measure_chords_get(fl)(tris, nt, nv, rec, thr, un, scratch);
+            if (memcmp(&got, &ref, sizeof got))
+                fail_msg("measure, set %u, trial %d: %.17g against %.17g", fl, trial, got, ref);
+        }
+        free(tris);
+        free(x);
+        free(rec);
+        free(un);
+        free(un_ref);
+        free(scratch);
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -1237,6 +1323,7 @@ int main(void)
         cmocka_unit_test(test_win_klt),
         cmocka_unit_test(test_win_cov_damped),
         cmocka_unit_test(test_winframe_kernels),
+        cmocka_unit_test(test_measure_kernels),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -8,6 +8,7 @@
 
 #include "common/bytes.h"
 #include "common/diag.h"
+#include "common/kernels.h"
 #include "common/normals.h"
 #include "common/pyramid.h"
 #include "common/quant.h"
@@ -144,9 +145,10 @@ static void encode_band(void *user, uint32_t b, const double *u, size_t count, i
  * and the normal error as the chord |u - v| between the unit normals (2 sin(angle / 2): the
  * angle for small angles, monotone, and exact in IEEE arithmetic, so the decisions are the
  * same on every build) of the vertices whose input normal is not degenerate (common/
- * normals.h), sqrt(2) (90 degrees) where only the reconstruction's is. The input's normals
- * are kept (a slot per frame of a window: bc->vn0) for the other codings of frame f: the
- * other branch's, the window search's other candidate. */
+ * normals.h), sqrt(2) (90 degrees) where only the reconstruction's is (encode/measure.h:
+ * every version the same sum). The input's unit normals are kept (a slot per frame of a
+ * window: bc->vn0) for the other codings of frame f: the other branch's, the window search's
+ * other candidate. */
 static void measure(rpl_block_coder *bc, uint32_t f, const float *rec, frame_run *r)
 {
     const rpl_anim *a = bc->cfg.a;
@@ -157,31 +159,15 @@ static void measure(rpl_block_coder *bc, uint32_t f, const float *rec, frame_run
         const double d = (double)rec[i] - x[i];
         se += d * d;
     }
+    const double thr = rpl_normal_threshold(bc->cfg.diagonal);
     const uint32_t slot = f % bc->nvn0;
-    double *vn0 = bc->vn0 + 3 * (size_t)nv * slot;
+    double *vn0 = bc->vn0 + RPL_MEASURE_STRIDE * (size_t)nv * slot;
     if (bc->vn0_frame[slot] != f) {
-        rpl_vertex_normals(a->mesh.tris, a->mesh.ntris, nv, x, vn0);
+        bc->measure_unit(a->mesh.tris, a->mesh.ntris, nv, x, thr, vn0);
         bc->vn0_frame[slot] = f;
     }
-    rpl_vertex_normals(a->mesh.tris, a->mesh.ntris, nv, rec, bc->vn1);
-    const double thr = rpl_normal_threshold(bc->cfg.diagonal);
-    double ang = 0;
-    for (uint32_t v = 0; v < nv; v++) {
-        const double *p = vn0 + 3 * (size_t)v, *q = bc->vn1 + 3 * (size_t)v;
-        const double lp = sqrt(p[0] * p[0] + p[1] * p[1] + p[2] * p[2]);
-        if (!(lp > thr))
-            continue;
-        const double lq = sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2]);
-        if (!(lq > thr)) {
-            ang += 1.4142135623730951;
-            continue;
-        }
-        const double d0 = p[0] / lp - q[0] / lq, d1 = p[1] / lp - q[1] / lq,
-                     d2 = p[2] / lp - q[2] / lq;
-        ang += sqrt(d0 * d0 + d1 * d1 + d2 * d2);
-    }
     r->sq_err += se;
-    r->angle += ang;
+    r->angle += bc->measure_chords(a->mesh.tris, a->mesh.ntris, nv, rec, thr, vn0, bc->vn1);
 }
 
 /* The range coder's payload as run r's next chunk, of `frames` frames (first f) coded on
@@ -1025,11 +1011,14 @@ int rpl_block_coder_init(rpl_block_coder *bc, const rpl_block_coder_config *cfg,
     if (st >= 0 && (cfg->trials || cfg->window_search)) {
         /* the input's normals of a window's frames (one frame without windows): a trial's
          * two branches and a search's candidates code the same frames, chunk by chunk */
-        const size_t n3 = 3 * (size_t)(cfg->a->mesh.nverts ? cfg->a->mesh.nverts : 1);
+        const size_t n4 =
+            RPL_MEASURE_STRIDE * (size_t)(cfg->a->mesh.nverts ? cfg->a->mesh.nverts : 1);
         bc->nvn0 = W ? W : 1;
-        bc->vn0 = malloc(sizeof *bc->vn0 * n3 * bc->nvn0);
+        bc->vn0 = malloc(sizeof *bc->vn0 * n4 * bc->nvn0);
         bc->vn0_frame = malloc(sizeof *bc->vn0_frame * bc->nvn0);
-        bc->vn1 = malloc(sizeof *bc->vn1 * n3);
+        bc->vn1 = malloc(sizeof *bc->vn1 * n4);
+        bc->measure_unit = rpl_measure_unit_get(RPL_CPU_ALL);
+        bc->measure_chords = rpl_measure_chords_get(RPL_CPU_ALL);
         if (!bc->vn0 || !bc->vn0_frame || !bc->vn1)
             st = RPL_ERR_NOMEM;
         for (uint32_t i = 0; st >= 0 && i < bc->nvn0; i++)

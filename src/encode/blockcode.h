@@ -60,6 +60,7 @@
 #include "encode/coefenc.h"
 #include "encode/container_write.h"
 #include "encode/framecheck.h"
+#include "encode/measure.h"
 #include "encode/rangeenc.h"
 #include "encode/winenc.h"
 
@@ -171,9 +172,12 @@ typedef struct rpl_block_coder {
         uint64_t bands[RPL_COEF_NMODES], other_basis, learned, learned_detail;
     } run[2];
     uint32_t next_frame;       /**< the first frame no block holds yet */
-    double *vn0, *vn1;         /**< trials, window search: 3 * nverts normals per slot of the
-                                    input's frames (vn0, nvn0 slots, frame f in f % nvn0) and
-                                    of a reconstruction (vn1) */
+    double *vn0, *vn1;         /**< trials, window search: the input's unit normals per slot
+                                    (rpl_measure_unit(), RPL_MEASURE_STRIDE * nverts; nvn0
+                                    slots, frame f in f % nvn0) and a reconstruction's
+                                    scratch (vn1, as many) */
+    rpl_measure_unit_fn measure_unit; /**< encode/measure.h's versions for this CPU */
+    rpl_measure_chords_fn measure_chords;
     uint32_t *vn0_frame;       /**< each slot's frame (UINT32_MAX: none yet) */
     uint32_t nvn0;             /**< slots: W (the animation's frames when fewer), else 1 */
     rpl_block_entry *blocks;   /**< one per stream block (room for one per frame); offsets

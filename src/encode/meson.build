@@ -10,6 +10,7 @@ lib_sources += files(
   'container_write.c',
   'encoder.c',
   'framecheck.c',
+  'measure.c',
   'decimate.c',
   'heap.c',
   'payload_hier_write.c',
