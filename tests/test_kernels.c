@@ -1306,6 +1306,39 @@ static void test_measure_kernels(void **state)
     }
 }
 
+/* The adapter's per-frame vertex normals (encode/decimate.h, rpl_decimate_normals_with()):
+ * every version against the C reference, bit for bit, on random triangles (repeated corners:
+ * zero-area ones, and vertices no triangle uses) at varied scales. */
+static void test_decimate_normals_kernels(void **state)
+{
+    (void)state;
+    find_sets();
+    rng_state = 0x6a09e667f3bcc909ull;
+    for (int trial = 0; trial < 24; trial++) {
+        const uint32_t nv = 4 + rnd_below(300), nt = 1 + rnd_below(3 * nv);
+        uint32_t *tris = malloc(sizeof(uint32_t) * 3 * nt);
+        double *P = malloc(sizeof(double) * 3 * nv), *ref = malloc(sizeof(double) * 3 * nv),
+               *got = malloc(sizeof(double) * 3 * nv);
+        assert_true(tris && P && ref && got);
+        for (uint32_t i = 0; i < 3 * nt; i++)
+            tris[i] = rnd_below(4) ? rnd_below(nv / 2 + 1) : rnd_below(nv);
+        const int e = 1 + (int)rnd_below(20);
+        for (uint32_t i = 0; i < 3 * nv; i++)
+            P[i] = rnd_below(16) ? rnd_double(e) : 0.0;
+        rpl_decimate_normals_with(0, tris, nt, nv, P, ref);
+        for (unsigned s = 0; s < nsets; s++) {
+            for (uint32_t i = 0; i < 3 * nv; i++)
+                got[i] = 1234.5;
+            rpl_decimate_normals_with(sets[s], tris, nt, nv, P, got);
+            assert_memory_equal(got, ref, sizeof(double) * 3 * nv);
+        }
+        free(tris);
+        free(P);
+        free(ref);
+        free(got);
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -1324,6 +1357,7 @@ int main(void)
         cmocka_unit_test(test_win_cov_damped),
         cmocka_unit_test(test_winframe_kernels),
         cmocka_unit_test(test_measure_kernels),
+        cmocka_unit_test(test_decimate_normals_kernels),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -114,17 +114,22 @@ static int load_frame(rpl_adapter *a, const float *xyz)
     return RPL_OK;
 }
 
-/* Qw[j] for j = from .. L-1 by summing Qw[j-1] over the clusters (Qw[0] = Q0); vw[j] = the
- * built vids. */
+/* Level j's cluster quadrics: Q0 for level 0 (the frame's, load_frame()), else Qw's. */
+static rpl_quadric *level_quadrics(rpl_adapter *a, uint32_t j)
+{
+    return j == 0 ? a->Q0 : a->Qw + a->off[j];
+}
+
+/* Qw[j] for j = from .. L-1 by summing Qw[j-1] over the clusters; vw[j] = the built vids.
+ * Level 0's quadrics are Q0 itself (level_quadrics()): Qw's level-0 part is only
+ * rpl_adapter_error()'s scratch. */
 static void aggregate(rpl_adapter *a, uint32_t from)
 {
-    if (from == 0) {
-        memcpy(a->Qw, a->Q0, (size_t)a->n0 * sizeof *a->Qw);
+    if (from == 0)
         from = 1;
-    }
     for (uint32_t j = from; j < a->nlevels; j++) {
         rpl_quadric *q = a->Qw + a->off[j];
-        const rpl_quadric *f = a->Qw + a->off[j - 1];
+        const rpl_quadric *f = level_quadrics(a, j - 1);
         uint32_t nf = a->H.levels[j - 1].nverts;
         memset(q, 0, (size_t)a->H.levels[j].nverts * sizeof *q);
         for (uint32_t x = 0; x < nf; x++)
@@ -462,7 +467,7 @@ static void pass_init(rpl_adapter *a, uint32_t k, rpl_pass *p, rpl_adapt_stats *
     p->tris = L->tris;
     p->T = k == 0 ? &a->t0 : &a->tl[k];
     p->lab = a->par[k];
-    p->Qk = a->Qw + a->off[k];
+    p->Qk = level_quadrics(a, k);
     p->crep = a->crep;
     p->mhead = a->mhead;
     p->mnext = a->mnext;

@@ -33,11 +33,16 @@
 #include <string.h>
 
 #include "common/diag.h"
+#include "common/kernels.h"
 #include "common/topology.h"
 #include "common/vec3.h"
 #include "encode/heap.h"
 #include "encode/quadric.h"
 #include "encode/wmesh.h"
+
+#if RPL_KERNELS_AVX2
+#include <immintrin.h>
+#endif
 
 #define NONE UINT32_MAX
 /* Sweeps per level (see run_level) after which a level that keeps progressing only slowly
@@ -467,8 +472,8 @@ static uint32_t input_locks(const rpl_topology *t, const double *P, double cos_c
 
 /* Unit area-weighted vertex normals of the input (the normalised sum of the cross products of
  * a vertex's triangles); a vertex without a defined normal gets 0. */
-void rpl_decimate_normals(const uint32_t *tris, uint32_t ntris, uint32_t nverts,
-                          const double *P, double *VN)
+static void normals_c(const uint32_t *tris, uint32_t ntris, uint32_t nverts, const double *P,
+                      double *VN)
 {
     memset(VN, 0, 3 * (size_t)nverts * sizeof *VN);
     for (uint32_t s = 0; s < ntris; s++) {
@@ -489,6 +494,64 @@ void rpl_decimate_normals(const uint32_t *tris, uint32_t ntris, uint32_t nverts,
             x[2] /= l;
         }
     }
+}
+
+#if RPL_KERNELS_AVX2
+/* normals_c() with a vertex's 3 doubles as one masked vector (lanes x, y, z; the fourth never
+ * read or written): per triangle the same differences and cross product
+ * (a1 b2 - a2 b1, a2 b0 - a0 b2, a0 b1 - a1 b0) from lane rotations, added to its corners in
+ * the same order; each length sqrt((x x + y y) + z z) and three IEEE quotients. */
+__attribute__((target("avx2"))) static void normals_avx2(const uint32_t *tris, uint32_t ntris,
+                                                         uint32_t nverts, const double *P,
+                                                         double *VN)
+{
+    const __m256i m3 = _mm256_set_epi64x(0, -1, -1, -1);
+    memset(VN, 0, 3 * (size_t)nverts * sizeof *VN);
+    for (uint32_t s = 0; s < ntris; s++) {
+        const uint32_t *tr = tris + 3 * (size_t)s;
+        const __m256d p0 = _mm256_maskload_pd(P + 3 * (size_t)tr[0], m3),
+                      p1 = _mm256_maskload_pd(P + 3 * (size_t)tr[1], m3),
+                      p2 = _mm256_maskload_pd(P + 3 * (size_t)tr[2], m3);
+        const __m256d a = _mm256_sub_pd(p1, p0), b = _mm256_sub_pd(p2, p0);
+        /* (y, z, x, 0) and (z, x, y, 0) */
+        const __m256d a_yzx = _mm256_permute4x64_pd(a, 0xC9), a_zxy = _mm256_permute4x64_pd(a, 0xD2);
+        const __m256d b_yzx = _mm256_permute4x64_pd(b, 0xC9), b_zxy = _mm256_permute4x64_pd(b, 0xD2);
+        const __m256d n = _mm256_sub_pd(_mm256_mul_pd(a_yzx, b_zxy), _mm256_mul_pd(a_zxy, b_yzx));
+        for (int c = 0; c < 3; c++) {
+            double *x = VN + 3 * (size_t)tr[c];
+            _mm256_maskstore_pd(x, m3, _mm256_add_pd(_mm256_maskload_pd(x, m3), n));
+        }
+    }
+    for (uint32_t v = 0; v < nverts; v++) {
+        double *x = VN + 3 * (size_t)v;
+        const __m256d n = _mm256_maskload_pd(x, m3);
+        const __m256d sq = _mm256_mul_pd(n, n);
+        const __m128d lo = _mm256_castpd256_pd128(sq), hi = _mm256_extractf128_pd(sq, 1);
+        const __m128d s2 = _mm_add_sd(_mm_add_sd(lo, _mm_unpackhi_pd(lo, lo)), hi);
+        const double l = _mm_cvtsd_f64(_mm_sqrt_sd(s2, s2));
+        if (l > 0.0)
+            _mm256_maskstore_pd(x, m3, _mm256_div_pd(n, _mm256_set1_pd(l)));
+    }
+}
+#endif
+
+void rpl_decimate_normals_with(unsigned flags, const uint32_t *tris, uint32_t ntris,
+                               uint32_t nverts, const double *P, double *VN)
+{
+#if RPL_KERNELS_AVX2
+    if (flags & rpl_cpu_flags() & RPL_CPU_AVX2) {
+        normals_avx2(tris, ntris, nverts, P, VN);
+        return;
+    }
+#endif
+    (void)flags;
+    normals_c(tris, ntris, nverts, P, VN);
+}
+
+void rpl_decimate_normals(const uint32_t *tris, uint32_t ntris, uint32_t nverts,
+                          const double *P, double *VN)
+{
+    rpl_decimate_normals_with(RPL_CPU_ALL, tris, ntris, nverts, P, VN);
 }
 
 /* The per-vertex quadrics of the input (centred positions P): area-weighted face quadrics

@@ -138,4 +138,9 @@ double rpl_decimate_quality(const double *p0, const double *p1, const double *p2
 void rpl_decimate_normals(const uint32_t *tris, uint32_t ntris, uint32_t nverts,
                           const double *P, double *VN);
 
+/** rpl_decimate_normals() by the version among flags & rpl_cpu_flags() (common/kernels.h;
+ * 0: the C reference; RPL_CPU_AVX2: AVX2, the same doubles bit for bit: tests/test_kernels.c). */
+void rpl_decimate_normals_with(unsigned flags, const uint32_t *tris, uint32_t ntris,
+                               uint32_t nverts, const double *P, double *VN);
+
 #endif
