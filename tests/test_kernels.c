@@ -1339,6 +1339,37 @@ static void test_decimate_normals_kernels(void **state)
     }
 }
 
+/* rpl_win_cov_damped_with(): every version against the C reference, bit for bit, at every L,
+ * trajectories of varied scale (zero ones among them), added onto a nonzero matrix. */
+static void test_win_cov_damped_kernels(void **state)
+{
+    (void)state;
+    find_sets();
+    rng_state = 0xbb67ae8584caa73bull;
+    enum { N = 37 };
+    static double x[N * RPL_WIN_MAX];
+    for (uint32_t L = 1; L <= RPL_WIN_MAX; L++) {
+        for (uint32_t i = 0; i < N; i++) {
+            const int e = (int)rnd_below(12);
+            for (uint32_t t = 0; t < RPL_WIN_MAX; t++)
+                x[i * RPL_WIN_MAX + t] = i % 7 == 3 ? 0.0 : rnd_double(e);
+        }
+        static double ref[RPL_WIN_MAX][RPL_WIN_MAX], got[RPL_WIN_MAX][RPL_WIN_MAX];
+        for (uint32_t t = 0; t < RPL_WIN_MAX; t++)
+            for (uint32_t t2 = 0; t2 < RPL_WIN_MAX; t2++)
+                ref[t][t2] = rnd_double(2);
+        memcpy(got, ref, sizeof got);
+        const double damp = L % 3 ? RPL_WIN_KLT_DAMP : 0.0;
+        rpl_win_cov_damped_with(0, x, N, L, damp, ref);
+        for (unsigned s = 0; s < nsets; s++) {
+            static double g[RPL_WIN_MAX][RPL_WIN_MAX];
+            memcpy(g, got, sizeof g);
+            rpl_win_cov_damped_with(sets[s], x, N, L, damp, g);
+            assert_memory_equal(g, ref, sizeof g);
+        }
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -1358,6 +1389,7 @@ int main(void)
         cmocka_unit_test(test_winframe_kernels),
         cmocka_unit_test(test_measure_kernels),
         cmocka_unit_test(test_decimate_normals_kernels),
+        cmocka_unit_test(test_win_cov_damped_kernels),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -138,9 +138,40 @@ int rpl_win_klt(double a[RPL_WIN_MAX][RPL_WIN_MAX], uint32_t L, const rpl_win_ba
     return 1;
 }
 
-void rpl_win_cov_damped(const double *x, size_t n, uint32_t L, double damp,
-                        double cov[RPL_WIN_MAX][RPL_WIN_MAX])
+/* cov[t][t2] += wx * xi[t2] for t2 = t .. L - 1: one product and one sum per entry (the
+ * reference; a vector version does the same per lane) */
+static void outer_row_c(double *row, double wx, const double *xi, uint32_t t, uint32_t L)
 {
+    for (uint32_t t2 = t; t2 < L; t2++)
+        row[t2] += wx * xi[t2];
+}
+
+#if RPL_KERNELS_AVX2
+#include <immintrin.h>
+
+__attribute__((target("avx2"))) static void outer_row_avx2(double *row, double wx,
+                                                           const double *xi, uint32_t t,
+                                                           uint32_t L)
+{
+    const __m256d w = _mm256_set1_pd(wx);
+    uint32_t t2 = t;
+    for (; t2 + 4 <= L; t2 += 4)
+        _mm256_storeu_pd(row + t2, _mm256_add_pd(_mm256_loadu_pd(row + t2),
+                                                 _mm256_mul_pd(w, _mm256_loadu_pd(xi + t2))));
+    for (; t2 < L; t2++)
+        row[t2] += wx * xi[t2];
+}
+#endif
+
+void rpl_win_cov_damped_with(unsigned flags, const double *x, size_t n, uint32_t L, double damp,
+                             double cov[RPL_WIN_MAX][RPL_WIN_MAX])
+{
+    void (*outer_row)(double *, double, const double *, uint32_t, uint32_t) = outer_row_c;
+#if RPL_KERNELS_AVX2
+    if (flags & rpl_cpu_flags() & RPL_CPU_AVX2)
+        outer_row = outer_row_avx2;
+#endif
+    (void)flags;
     double energy = 0;
     for (size_t i = 0; i < n; i++)
         for (uint32_t t = 0; t < L; t++)
@@ -154,10 +185,13 @@ void rpl_win_cov_damped(const double *x, size_t n, uint32_t L, double damp,
         if (e == 0)
             continue; /* (floor may be 0 then too) */
         const double w = 1.0 / (e + floor);
-        for (uint32_t t = 0; t < L; t++) {
-            const double wx = w * xi[t];
-            for (uint32_t t2 = t; t2 < L; t2++)
-                cov[t][t2] += wx * xi[t2];
-        }
+        for (uint32_t t = 0; t < L; t++)
+            outer_row(cov[t], w * xi[t], xi, t, L);
     }
+}
+
+void rpl_win_cov_damped(const double *x, size_t n, uint32_t L, double damp,
+                        double cov[RPL_WIN_MAX][RPL_WIN_MAX])
+{
+    rpl_win_cov_damped_with(RPL_CPU_ALL, x, n, L, damp, cov);
 }

@@ -53,6 +53,12 @@
 void rpl_win_cov_damped(const double *x, size_t n, uint32_t L, double damp,
                         double cov[RPL_WIN_MAX][RPL_WIN_MAX]);
 
+/** rpl_win_cov_damped() by the version among flags & rpl_cpu_flags() (common/kernels.h; 0: the
+ * C reference; RPL_CPU_AVX2: the rows' updates four entries at a time, each entry's one
+ * product and sum as the reference's, so the same doubles: tests/test_kernels.c). */
+void rpl_win_cov_damped_with(unsigned flags, const double *x, size_t n, uint32_t L, double damp,
+                             double cov[RPL_WIN_MAX][RPL_WIN_MAX]);
+
 /** The eigenvectors of the symmetric L x L covariance c (2 <= L <= RPL_WIN_MAX; destroyed)
  * by cyclic Jacobi rotations in a fixed order (p < q, row by row), sweeps until the
  * off-diagonal entries' squares sum below 1e-24 of the matrix's or 40 sweeps: v[k][t], k by
