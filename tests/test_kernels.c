@@ -1370,6 +1370,49 @@ static void test_win_cov_damped_kernels(void **state)
     }
 }
 
+/* rpl_decimate_quadrics_with(): every version against the C reference, bit for bit, on a
+ * grid (boundary constraints) and a sphere at random positions of varied scale, some
+ * triangles collapsed to no area (a vertex moved onto a neighbour). */
+static void test_decimate_quadrics_kernels(void **state)
+{
+    (void)state;
+    find_sets();
+    rng_state = 0x3c6ef372fe94f82bull;
+    rpl_decimate_params dp;
+    rpl_decimate_default_params(&dp);
+    for (int trial = 0; trial < 8; trial++) {
+        rpl_anim a;
+        assert_int_equal(trial % 2 ? synth_sphere(&a, 9, 13, 1) : synth_grid(&a, 11, 7, 1),
+                         RPL_OK);
+        const uint32_t nv = a.mesh.nverts;
+        rpl_topology t;
+        assert_int_equal(rpl_topology_build(&t, NULL, a.mesh.tris, a.mesh.ntris, nv, NULL),
+                         RPL_OK);
+        double *P = malloc(sizeof(double) * 3 * nv);
+        rpl_quadric *ref = malloc(sizeof *ref * nv), *got = malloc(sizeof *got * nv);
+        assert_true(P && ref && got);
+        const int e = (int)rnd_below(16);
+        for (uint32_t i = 0; i < 3 * nv; i++)
+            P[i] = trial < 2 ? a.frames[i] : rnd_double(e);
+        for (uint32_t v = 1; v < nv; v += 1 + rnd_below(9)) /* collapsed onto v - 1 */
+            memcpy(P + 3 * (size_t)v, P + 3 * (size_t)(v - 1), 3 * sizeof *P);
+        const double mref = rpl_decimate_quadrics_with(0, &t, a.mesh.tris, a.mesh.ntris, P, &dp,
+                                                       1.0, ref);
+        for (unsigned s = 0; s < nsets; s++) {
+            memset(got, 0x5a, sizeof *got * nv);
+            const double m = rpl_decimate_quadrics_with(sets[s], &t, a.mesh.tris, a.mesh.ntris,
+                                                        P, &dp, 1.0, got);
+            assert_memory_equal(&m, &mref, sizeof m);
+            assert_memory_equal(got, ref, sizeof *got * nv);
+        }
+        free(P);
+        free(ref);
+        free(got);
+        rpl_topology_free(&t);
+        rpl_anim_free(&a);
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -1390,6 +1433,7 @@ int main(void)
         cmocka_unit_test(test_measure_kernels),
         cmocka_unit_test(test_decimate_normals_kernels),
         cmocka_unit_test(test_win_cov_damped_kernels),
+        cmocka_unit_test(test_decimate_quadrics_kernels),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

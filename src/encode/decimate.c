@@ -559,41 +559,136 @@ void rpl_decimate_normals(const uint32_t *tris, uint32_t ntris, uint32_t nverts,
  * to both ends of each boundary edge, and the vertex quadric with weight vertex_weight *
  * mean triangle area (so that vertex_weight is scale-free: both terms are length^4).
  * Returns that mean area. */
-double rpl_decimate_quadrics(const rpl_topology *t, const uint32_t *tris, uint32_t ntris,
-                             const double *P, const rpl_decimate_params *p, double diag2,
-                             rpl_quadric *Q)
+/* Triangle s's boundary constraint quadrics (rpl_decimate_quadrics()): for each of its edges
+ * that is on the boundary, to both ends. */
+static void boundary_quadrics(const rpl_topology *t, const uint32_t *tr, uint32_t s,
+                              const double *P, const rpl_decimate_params *p, rpl_quadric *Q)
 {
-    memset(Q, 0, (size_t)t->nverts * sizeof *Q);
-    double area = 0.0;
-    uint32_t nt = 0;
+    for (int c = 0; c < 3; c++) {
+        uint32_t e = t->tri_edge[3 * (size_t)s + c];
+        if (t->edge_ntris[e] != 1)
+            continue;
+        const double *p0 = P + 3 * (size_t)tr[c], *p1 = P + 3 * (size_t)tr[(c + 1) % 3],
+                     *p2 = P + 3 * (size_t)tr[(c + 2) % 3];
+        double e1[3], e2[3], fn[3];
+        sub3(p1, p0, e1);
+        sub3(p2, p0, e2);
+        cross3(e1, e2, fn);
+        rpl_quadric b;
+        memset(&b, 0, sizeof b);
+        if (rpl_quadric_add_boundary(&b, p0, p1, fn, p->boundary_weight) == 0) {
+            rpl_quadric_add(&Q[tr[c]], &b);
+            rpl_quadric_add(&Q[tr[(c + 1) % 3]], &b);
+        }
+    }
+}
+
+/* The face quadrics' loop: the triangles' area sum into *area, their count into *nt. */
+static void faces_c(const rpl_topology *t, const uint32_t *tris, uint32_t ntris,
+                    const double *P, const rpl_decimate_params *p, rpl_quadric *Q,
+                    double *area, uint32_t *nt)
+{
     for (uint32_t s = 0; s < ntris; s++) {
         const uint32_t *tr = tris + 3 * (size_t)s;
         rpl_quadric f;
         memset(&f, 0, sizeof f);
         double a = rpl_quadric_add_face(&f, P + 3 * (size_t)tr[0], P + 3 * (size_t)tr[1],
                                         P + 3 * (size_t)tr[2]);
-        area += a;
-        nt++;
+        *area += a;
+        (*nt)++;
         for (int c = 0; c < 3; c++)
             rpl_quadric_add(&Q[tr[c]], &f);
-        for (int c = 0; c < 3; c++) {
-            uint32_t e = t->tri_edge[3 * (size_t)s + c];
-            if (t->edge_ntris[e] != 1)
-                continue;
-            const double *p0 = P + 3 * (size_t)tr[c], *p1 = P + 3 * (size_t)tr[(c + 1) % 3],
-                         *p2 = P + 3 * (size_t)tr[(c + 2) % 3];
-            double e1[3], e2[3], fn[3];
-            sub3(p1, p0, e1);
-            sub3(p2, p0, e2);
-            cross3(e1, e2, fn);
-            rpl_quadric b;
-            memset(&b, 0, sizeof b);
-            if (rpl_quadric_add_boundary(&b, p0, p1, fn, p->boundary_weight) == 0) {
-                rpl_quadric_add(&Q[tr[c]], &b);
-                rpl_quadric_add(&Q[tr[(c + 1) % 3]], &b);
-            }
-        }
+        boundary_quadrics(t, tr, s, P, p, Q);
     }
+}
+
+#if RPL_KERNELS_AVX2
+_Static_assert(sizeof(rpl_quadric) == 10 * sizeof(double), "rpl_quadric: 10 doubles, no padding");
+
+/* faces_c() with rpl_quadric_add_face()'s arithmetic in vectors, each value the same IEEE
+ * operations on the same operands: e1 = p1 - p0, e2 = p2 - p0, n = e1 x e2 (lane rotations),
+ * len = sqrt((n0 n0 + n1 n1) + n2 n2), n / len, d = -((n0 p0 + n1 p1) + n2 p2), the area
+ * 0.5 len, then rpl_quadric_add_plane()'s ten products w n_i n_j, w n_i d, (w d) d (w the
+ * area) as three vectors in the struct's order (a00 a01 a02 a11 | a12 a22 b0 b1 | b2 c),
+ * each 0 + the product as the zeroed face quadric's sums are, added to the corners' quadrics
+ * in the same order. A triangle of no area adds the zero quadric, as faces_c() does. */
+__attribute__((target("avx2"))) static void faces_avx2(const rpl_topology *t,
+                                                       const uint32_t *tris, uint32_t ntris,
+                                                       const double *P,
+                                                       const rpl_decimate_params *p,
+                                                       rpl_quadric *Q, double *area,
+                                                       uint32_t *nt)
+{
+    const __m256i m3 = _mm256_set_epi64x(0, -1, -1, -1);
+    const __m256d zero = _mm256_setzero_pd();
+    const __m128d zero2 = _mm_setzero_pd();
+    for (uint32_t s = 0; s < ntris; s++) {
+        const uint32_t *tr = tris + 3 * (size_t)s;
+        const double *q0 = P + 3 * (size_t)tr[0];
+        const __m256d p0 = _mm256_maskload_pd(q0, m3),
+                      p1 = _mm256_maskload_pd(P + 3 * (size_t)tr[1], m3),
+                      p2 = _mm256_maskload_pd(P + 3 * (size_t)tr[2], m3);
+        const __m256d a = _mm256_sub_pd(p1, p0), b = _mm256_sub_pd(p2, p0);
+        const __m256d a_yzx = _mm256_permute4x64_pd(a, 0xC9), a_zxy = _mm256_permute4x64_pd(a, 0xD2);
+        const __m256d b_yzx = _mm256_permute4x64_pd(b, 0xC9), b_zxy = _mm256_permute4x64_pd(b, 0xD2);
+        __m256d n = _mm256_sub_pd(_mm256_mul_pd(a_yzx, b_zxy), _mm256_mul_pd(a_zxy, b_yzx));
+        const __m256d sq = _mm256_mul_pd(n, n);
+        const __m128d lo = _mm256_castpd256_pd128(sq), hi = _mm256_extractf128_pd(sq, 1);
+        const __m128d s2 = _mm_add_sd(_mm_add_sd(lo, _mm_unpackhi_pd(lo, lo)), hi);
+        const double len = _mm_cvtsd_f64(_mm_sqrt_sd(s2, s2));
+        __m256d fa = zero, fb = zero;
+        __m128d fc = zero2;
+        double ar = 0.0;
+        if (len > 0.0) {
+            n = _mm256_div_pd(n, _mm256_set1_pd(len));
+            const __m256d np = _mm256_mul_pd(n, p0);
+            const __m128d l2 = _mm256_castpd256_pd128(np), h2 = _mm256_extractf128_pd(np, 1);
+            const double d =
+                -_mm_cvtsd_f64(_mm_add_sd(_mm_add_sd(l2, _mm_unpackhi_pd(l2, l2)), h2));
+            ar = 0.5 * len;
+            const __m256d w = _mm256_set1_pd(ar), vd = _mm256_set1_pd(d);
+            const __m256d wn = _mm256_mul_pd(w, n); /* (w n0, w n1, w n2, 0) */
+            /* a00 a01 a02 a11: (wn0 wn0 wn0 wn1) (n0 n1 n2 n1) */
+            const __m256d pa = _mm256_mul_pd(_mm256_permute4x64_pd(wn, 0x40),
+                                             _mm256_permute4x64_pd(n, 0x64));
+            /* a12 a22 b0 b1: (wn1 wn2 wn0 wn1) (n2 n2 d d) */
+            const __m256d nd = _mm256_blend_pd(_mm256_permute4x64_pd(n, 0x0A), vd, 0xC);
+            const __m256d pb = _mm256_mul_pd(_mm256_permute4x64_pd(wn, 0x49), nd);
+            /* b2 c: (wn2, w d) (d, d) */
+            const __m128d wd = _mm_mul_sd(_mm256_castpd256_pd128(w), _mm256_castpd256_pd128(vd));
+            const __m128d pc = _mm_mul_pd(_mm_unpacklo_pd(_mm256_extractf128_pd(wn, 1), wd),
+                                          _mm256_castpd256_pd128(vd));
+            fa = _mm256_add_pd(zero, pa);
+            fb = _mm256_add_pd(zero, pb);
+            fc = _mm_add_pd(zero2, pc);
+        }
+        *area += ar;
+        (*nt)++;
+        for (int c = 0; c < 3; c++) {
+            double *q = (double *)&Q[tr[c]];
+            _mm256_storeu_pd(q, _mm256_add_pd(_mm256_loadu_pd(q), fa));
+            _mm256_storeu_pd(q + 4, _mm256_add_pd(_mm256_loadu_pd(q + 4), fb));
+            _mm_storeu_pd(q + 8, _mm_add_pd(_mm_loadu_pd(q + 8), fc));
+        }
+        boundary_quadrics(t, tr, s, P, p, Q);
+    }
+}
+#endif
+
+double rpl_decimate_quadrics_with(unsigned flags, const rpl_topology *t, const uint32_t *tris,
+                                  uint32_t ntris, const double *P, const rpl_decimate_params *p,
+                                  double diag2, rpl_quadric *Q)
+{
+    memset(Q, 0, (size_t)t->nverts * sizeof *Q);
+    double area = 0.0;
+    uint32_t nt = 0;
+#if RPL_KERNELS_AVX2
+    if (flags & rpl_cpu_flags() & RPL_CPU_AVX2)
+        faces_avx2(t, tris, ntris, P, p, Q, &area, &nt);
+    else
+#endif
+        faces_c(t, tris, ntris, P, p, Q, &area, &nt);
+    (void)flags;
     /* mean triangle area; a mesh of zero-area triangles falls back on the bounding box */
     double mean = nt && area > 0.0 ? area / nt : (diag2 > 0.0 ? diag2 : 1.0);
     double wv = p->vertex_weight * mean;
@@ -601,6 +696,13 @@ double rpl_decimate_quadrics(const rpl_topology *t, const uint32_t *tris, uint32
         for (uint32_t v = 0; v < t->nverts; v++)
             rpl_quadric_add_point(&Q[v], P + 3 * (size_t)v, wv);
     return mean;
+}
+
+double rpl_decimate_quadrics(const rpl_topology *t, const uint32_t *tris, uint32_t ntris,
+                             const double *P, const rpl_decimate_params *p, double diag2,
+                             rpl_quadric *Q)
+{
+    return rpl_decimate_quadrics_with(RPL_CPU_ALL, t, tris, ntris, P, p, diag2, Q);
 }
 
 /* Centred positions: the quadrics' constant terms then stay small (less cancellation in

@@ -130,6 +130,13 @@ double rpl_decimate_quadrics(const rpl_topology *t, const uint32_t *tris, uint32
                              const double *P, const rpl_decimate_params *p, double diag2,
                              rpl_quadric *Q);
 
+/** rpl_decimate_quadrics() by the version among flags & rpl_cpu_flags() (common/kernels.h;
+ * 0: the C reference; RPL_CPU_AVX2: the face quadrics in vectors, the same doubles bit for
+ * bit: tests/test_kernels.c). */
+double rpl_decimate_quadrics_with(unsigned flags, const rpl_topology *t, const uint32_t *tris,
+                                  uint32_t ntris, const double *P, const rpl_decimate_params *p,
+                                  double diag2, rpl_quadric *Q);
+
 /** Triangle quality 4 sqrt(3) area / (sum of squared edge lengths): 1 for an equilateral
  * triangle, 0 for a degenerate one. */
 double rpl_decimate_quality(const double *p0, const double *p1, const double *p2);
