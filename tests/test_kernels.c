@@ -29,7 +29,9 @@
 #include "common/sweep.h"
 #include "common/topology.h"
 #include "common/winmodel.h"
+#include "common/coefmodel.h"
 #include "encode/decimate.h"
+#include "encode/encoder_internal.h"
 #include "encode/measure.h"
 #include "encode/rangeenc.h"
 #include "encode/winforward.h"
@@ -1413,6 +1415,67 @@ static void test_decimate_quadrics_kernels(void **state)
     }
 }
 
+/* rpl_encode_loop_lag_means(): every version against the formula it replaced (each lag's
+ * mean over f >= L and the sampled vertices, in that order, of the centred distance computed
+ * from the floats), bit for bit, on a looping grid and random motion of several sizes (the
+ * sampling stride 1 and above, frames fewer than twice the longest lag). */
+static void test_loop_lag_means(void **state)
+{
+    (void)state;
+    find_sets();
+    rng_state = 0xa54ff53a5f1d36f1ull;
+    const uint32_t sizes[][3] = {{5, 4, 9}, {23, 13, 150}, {40, 30, 140}, {9, 9, 3}};
+    for (unsigned z = 0; z < sizeof sizes / sizeof sizes[0]; z++) {
+        rpl_anim a;
+        assert_int_equal(synth_grid(&a, sizes[z][0], sizes[z][1], sizes[z][2]), RPL_OK);
+        const uint32_t nv = a.mesh.nverts, nf = a.nframes;
+        for (uint32_t f = 0; f < nf; f++)
+            for (uint32_t i = 0; i < 3 * nv; i++)
+                a.frames[3 * (size_t)nv * f + i] += (float)(z % 2 ? sin(0.7 * f + i)
+                                                                   : rnd_double(3));
+        const uint32_t maxl = nf / 2 < RPL_COEF_MAX_LAG ? nf / 2 : RPL_COEF_MAX_LAG;
+        const uint32_t stride = nv > 256 ? nv / 256 : 1;
+        double ref[RPL_COEF_MAX_LAG + 1] = {0}, *cen = malloc(sizeof(double) * 3 * nf);
+        assert_non_null(cen);
+        for (uint32_t f = 0; f < nf; f++) {
+            double c[3] = {0, 0, 0};
+            const float *x = a.frames + 3 * (size_t)nv * f;
+            for (uint32_t v = 0; v < nv; v++)
+                for (int k = 0; k < 3; k++)
+                    c[k] += x[3 * (size_t)v + k];
+            for (int k = 0; k < 3; k++)
+                cen[3 * f + k] = c[k] / nv;
+        }
+        for (uint32_t L = 1; maxl >= 2 && L <= maxl; L++) {
+            double sum = 0;
+            uint64_t cnt = 0;
+            for (uint32_t f = L; f < nf; f++) {
+                const float *x = a.frames + 3 * (size_t)nv * f, *y = x - 3 * (size_t)nv * L;
+                for (uint32_t v = 0; v < nv; v += stride) {
+                    double e = 0;
+                    for (int k = 0; k < 3; k++) {
+                        double dd = ((double)x[3 * (size_t)v + k] - cen[3 * f + k]) -
+                                    ((double)y[3 * (size_t)v + k] - cen[3 * (f - L) + k]);
+                        e += dd * dd;
+                    }
+                    sum += sqrt(e);
+                    cnt++;
+                }
+            }
+            ref[L] = cnt ? sum / (double)cnt : 0;
+        }
+        free(cen);
+        for (unsigned s = 0; s <= nsets; s++) {
+            double m[RPL_COEF_MAX_LAG + 1];
+            const int got = rpl_encode_loop_lag_means(&a, s ? sets[s - 1] : 0, m);
+            assert_int_equal(got, maxl >= 2 ? (int)maxl : 0);
+            if (maxl >= 2)
+                assert_memory_equal(m, ref, sizeof m);
+        }
+        rpl_anim_free(&a);
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -1434,6 +1497,7 @@ int main(void)
         cmocka_unit_test(test_decimate_normals_kernels),
         cmocka_unit_test(test_win_cov_damped_kernels),
         cmocka_unit_test(test_decimate_quadrics_kernels),
+        cmocka_unit_test(test_loop_lag_means),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -280,57 +280,116 @@ unsigned rpl_encode_window_version(void)
     return g_window_version ? g_window_version : RPL_CODER_VERSION_V6;
 }
 
-/* The long-term lag the encoder uses on its own (params->long_term_lag -1): the lag L in
- * 2 .. 64 (and at most half the frames) minimising the mean distance between frame t and
- * frame t - L with each frame's centroid removed, if that is below a quarter of the same
- * distance at lag 1 (the motion loops: the previous cycle predicts far better than the
- * previous frame); else 0. Sampled on at most 256 vertices, so it costs little. */
-uint32_t rpl_encode_loop_lag(const rpl_anim *a)
+/* The sum s plus sqrt(|a_i - b_i|^2) for the n sampled vertices i in order (a, b: a frame's
+ * centred samples, x values then y then z; each squared distance (dx dx + dy dy) + dz dz). */
+static double lag_terms_c(const double *a, const double *b, uint32_t n, double s)
+{
+    for (uint32_t i = 0; i < n; i++) {
+        const double dx = a[i] - b[i], dy = a[n + i] - b[n + i], dz = a[2 * n + i] - b[2 * n + i];
+        s += sqrt(dx * dx + dy * dy + dz * dz);
+    }
+    return s;
+}
+
+#if RPL_KERNELS_AVX2
+#include <immintrin.h>
+
+/* lag_terms_c() four samples at a time: the same differences, squares, sums and square roots
+ * lane by lane, and the roots added to s one at a time in the samples' order. */
+__attribute__((target("avx2"))) static double lag_terms_avx2(const double *a, const double *b,
+                                                            uint32_t n, double s)
+{
+    uint32_t i = 0;
+    for (; i + 4 <= n; i += 4) {
+        const __m256d dx = _mm256_sub_pd(_mm256_loadu_pd(a + i), _mm256_loadu_pd(b + i));
+        const __m256d dy = _mm256_sub_pd(_mm256_loadu_pd(a + n + i), _mm256_loadu_pd(b + n + i));
+        const __m256d dz =
+            _mm256_sub_pd(_mm256_loadu_pd(a + 2 * n + i), _mm256_loadu_pd(b + 2 * n + i));
+        const __m256d e = _mm256_add_pd(
+            _mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy)), _mm256_mul_pd(dz, dz));
+        double r[4];
+        _mm256_storeu_pd(r, _mm256_sqrt_pd(e));
+        s += r[0];
+        s += r[1];
+        s += r[2];
+        s += r[3];
+    }
+    for (; i < n; i++) {
+        const double dx = a[i] - b[i], dy = a[n + i] - b[n + i], dz = a[2 * n + i] - b[2 * n + i];
+        s += sqrt(dx * dx + dy * dy + dz * dz);
+    }
+    return s;
+}
+#endif
+
+int rpl_encode_loop_lag_means(const rpl_anim *a, unsigned flags,
+                              double *means)
 {
     const uint32_t nv = a->mesh.nverts, nf = a->nframes;
     const uint32_t maxl = nf / 2 < RPL_COEF_MAX_LAG ? nf / 2 : RPL_COEF_MAX_LAG;
+    for (uint32_t L = 0; L <= RPL_COEF_MAX_LAG; L++)
+        means[L] = 0;
     if (maxl < 2)
         return 0;
     const uint32_t stride = nv > 256 ? nv / 256 : 1;
-    double *cen = malloc(sizeof(double) * 3 * nf);
-    if (!cen)
-        return 0;
+    const uint32_t ns = (nv + stride - 1) / stride; /* the samples v = 0, stride, ... < nv */
+    double (*terms)(const double *, const double *, uint32_t, double) = lag_terms_c;
+#if RPL_KERNELS_AVX2
+    if (flags & rpl_cpu_flags() & RPL_CPU_AVX2)
+        terms = lag_terms_avx2;
+#endif
+    (void)flags;
+    /* the last maxl + 1 frames' centred samples (a ring: frame f in slot f % (maxl + 1)) */
+    const uint32_t nring = maxl + 1;
+    double *ring = malloc(sizeof(double) * 3 * (size_t)ns * nring);
+    if (!ring)
+        return -1;
+    double sum[RPL_COEF_MAX_LAG + 1] = {0};
     for (uint32_t f = 0; f < nf; f++) {
         double c[3] = {0, 0, 0};
         const float *x = a->frames + 3 * (size_t)nv * f;
         for (uint32_t v = 0; v < nv; v++)
             for (int k = 0; k < 3; k++)
                 c[k] += x[3 * (size_t)v + k];
-        for (int k = 0; k < 3; k++)
-            cen[3 * f + k] = c[k] / nv;
-    }
-    double d1 = 0, best = 0;
-    uint32_t lag = 0;
-    for (uint32_t L = 1; L <= maxl; L++) {
-        double sum = 0;
-        uint64_t cnt = 0;
-        for (uint32_t f = L; f < nf; f++) {
-            const float *x = a->frames + 3 * (size_t)nv * f, *y = x - 3 * (size_t)nv * L;
-            for (uint32_t v = 0; v < nv; v += stride) {
-                double e = 0;
-                for (int k = 0; k < 3; k++) {
-                    double dd = ((double)x[3 * (size_t)v + k] - cen[3 * f + k]) -
-                                ((double)y[3 * (size_t)v + k] - cen[3 * (f - L) + k]);
-                    e += dd * dd;
-                }
-                sum += sqrt(e);
-                cnt++;
-            }
+        double *r = ring + 3 * (size_t)ns * (f % nring);
+        for (int k = 0; k < 3; k++) {
+            const double cen = c[k] / nv;
+            for (uint32_t i = 0; i < ns; i++)
+                r[(size_t)k * ns + i] = (double)x[3 * (size_t)i * stride + k] - cen;
         }
-        double m = cnt ? sum / (double)cnt : 0;
-        if (L == 1)
-            d1 = m;
-        else if (lag == 0 || m < best) {
-            best = m;
+        /* each lag's sum takes its terms in the order of f, then of the samples */
+        for (uint32_t L = 1; L <= maxl && L <= f; L++)
+            sum[L] = terms(r, ring + 3 * (size_t)ns * ((f - L) % nring), ns, sum[L]);
+    }
+    free(ring);
+    for (uint32_t L = 1; L <= maxl; L++) {
+        const uint64_t cnt = (uint64_t)(nf - L) * ns;
+        means[L] = cnt ? sum[L] / (double)cnt : 0;
+    }
+    return (int)maxl;
+}
+
+/* The long-term lag the encoder uses on its own (params->long_term_lag -1): the lag L in
+ * 2 .. 64 (and at most half the frames) minimising the mean distance between frame t and
+ * frame t - L with each frame's centroid removed, if that is below a quarter of the same
+ * distance at lag 1 (the motion loops: the previous cycle predicts far better than the
+ * previous frame); else 0. Sampled on at most 256 vertices (about: every (nv / 256)-th), so
+ * it costs little: the frames' centred samples are made once (a ring of the last 65 frames'),
+ * the means by rpl_encode_loop_lag_means(). */
+uint32_t rpl_encode_loop_lag(const rpl_anim *a)
+{
+    double m[RPL_COEF_MAX_LAG + 1];
+    const int maxl = rpl_encode_loop_lag_means(a, RPL_CPU_ALL, m);
+    if (maxl < 2)
+        return 0;
+    const double d1 = m[1];
+    double best = 0;
+    uint32_t lag = 0;
+    for (uint32_t L = 2; L <= (uint32_t)maxl; L++)
+        if (lag == 0 || m[L] < best) {
+            best = m[L];
             lag = L;
         }
-    }
-    free(cen);
     return lag && best < 0.25 * d1 ? lag : 0;
 }
 

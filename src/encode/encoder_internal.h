@@ -23,6 +23,13 @@ int rpl_encode_planned(const struct rpl_anim *a, const rpl_encoder_params *param
  * long-term prediction's history (blockplan.c). */
 uint32_t rpl_encode_loop_lag(const struct rpl_anim *a);
 
+/** What rpl_encode_loop_lag() decides from: means[L] (RPL_COEF_MAX_LAG + 1 entries, 0 where
+ * not computed) the mean centred distance between the sampled vertices of frames t and t - L,
+ * for L = 1 .. the returned maxl (< 2: too few frames, nothing computed; -1: no memory), by
+ * the version among flags & rpl_cpu_flags() (common/kernels.h; every version the same
+ * doubles, tests/test_kernels.c). */
+int rpl_encode_loop_lag_means(const struct rpl_anim *a, unsigned flags, double *means);
+
 /** What RPL_HIERARCHY_AUTO becomes for a with params (long_term_lag already resolved, >= 0):
  * RPL_HIERARCHY_ADAPTIVE or RPL_HIERARCHY_STATIC (encoder.c says why). */
 uint8_t rpl_encode_auto_hierarchy(const struct rpl_anim *a, const rpl_encoder_params *params);
