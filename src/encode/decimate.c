@@ -711,13 +711,14 @@ double rpl_decimate_center(const float *xyz, uint32_t nverts, double *P)
 {
     size_t n0 = nverts;
     double lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};
-    for (size_t v = 0; v < n0; v++)
+    if (n0)
+        for (int c = 0; c < 3; c++)
+            lo[c] = hi[c] = xyz[c];
+    for (size_t v = 1; v < n0; v++)
         for (int c = 0; c < 3; c++) {
-            double x = xyz[3 * v + c];
-            if (v == 0 || x < lo[c])
-                lo[c] = x;
-            if (v == 0 || x > hi[c])
-                hi[c] = x;
+            const double x = xyz[3 * v + c];
+            lo[c] = x < lo[c] ? x : lo[c];
+            hi[c] = x > hi[c] ? x : hi[c];
         }
     double mid[3], diag2 = 0.0;
     for (int c = 0; c < 3; c++) {

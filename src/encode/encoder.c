@@ -226,19 +226,23 @@ static int check_input(const rpl_anim *a, const rpl_encoder_params *params, exte
             return rpl_fail(diag, RPL_ERR_RANGE, RPL_NOWHERE,
                             "encode: triangle %zu uses vertex %u of %u", i / 3,
                             a->mesh.tris[i], nv);
+    /* (comparisons, not fmin() / fmax(): the same extremes of finite values, bar the sign of
+     * a zero, which neither the diagonal nor max_abs sees) */
     double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
-    for (size_t i = 0; i < 3 * (size_t)nv * nf; i++) {
-        if (!isfinite(a->frames[i])) {
-            rpl_place at = RPL_NOWHERE;
-            at.frame = (int64_t)(i / (3 * (size_t)nv));
-            at.vertex = (int64_t)(i / 3 % nv);
-            return rpl_fail(diag, RPL_ERR_NONFINITE, at,
-                            "encode: frame %lld, vertex %lld: coordinate is not finite",
-                            (long long)at.frame, (long long)at.vertex);
+    for (size_t j = 0; j < (size_t)nv * nf; j++)
+        for (int k = 0; k < 3; k++) {
+            const float x = a->frames[3 * j + (size_t)k];
+            if (!isfinite(x)) {
+                rpl_place at = RPL_NOWHERE;
+                at.frame = (int64_t)(j / nv);
+                at.vertex = (int64_t)(j % nv);
+                return rpl_fail(diag, RPL_ERR_NONFINITE, at,
+                                "encode: frame %lld, vertex %lld: coordinate is not finite",
+                                (long long)at.frame, (long long)at.vertex);
+            }
+            lo[k] = x < lo[k] ? x : lo[k];
+            hi[k] = x > hi[k] ? x : hi[k];
         }
-        lo[i % 3] = fmin(lo[i % 3], a->frames[i]);
-        hi[i % 3] = fmax(hi[i % 3], a->frames[i]);
-    }
     /* in double: the extent of float coordinates is finite (at most 2 FLT_MAX per axis) */
     double d = sqrt((hi[0] - lo[0]) * (hi[0] - lo[0]) + (hi[1] - lo[1]) * (hi[1] - lo[1]) +
                     (hi[2] - lo[2]) * (hi[2] - lo[2]));
