@@ -774,7 +774,9 @@ double rpl_win_encode_band(rpl_win_encoder *we, uint32_t b, const double *const 
             rpl_win_inverse(&wm->kern, basis, ch.c[c], b == 0 ? L : nk, pred[c], v, 1);
             for (uint32_t t = 0; t < L; t++) {
                 out[t][3 * jj + c] = v[t];
-                dev = fmax(dev, fabs((double)v[t] - u[t][3 * jj + c]));
+                /* fmax() without the call: the larger (a NaN, had one come, kept out) */
+                const double d = fabs((double)v[t] - u[t][3 * jj + c]);
+                dev = d > dev ? d : dev;
             }
         }
     }
