@@ -670,7 +670,9 @@ __attribute__((target("avx2"))) static void faces_avx2(const rpl_topology *t,
             _mm256_storeu_pd(q + 4, _mm256_add_pd(_mm256_loadu_pd(q + 4), fb));
             _mm_storeu_pd(q + 8, _mm_add_pd(_mm_loadu_pd(q + 8), fc));
         }
-        boundary_quadrics(t, tr, s, P, p, Q);
+        const uint32_t *te = t->tri_edge + 3 * (size_t)s;
+        if (t->edge_ntris[te[0]] == 1 || t->edge_ntris[te[1]] == 1 || t->edge_ntris[te[2]] == 1)
+            boundary_quadrics(t, tr, s, P, p, Q);
     }
 }
 #endif
