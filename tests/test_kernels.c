@@ -1308,7 +1308,8 @@ static void test_measure_kernels(void **state)
     }
 }
 
-/* The adapter's per-frame vertex normals (encode/decimate.h, rpl_decimate_normals_with()):
+/* The adapter's per-frame vertex normals (encode/decimate.h, rpl_decimate_normals_with())
+ * and its centring (rpl_decimate_center_with()):
  * every version against the C reference, bit for bit, on random triangles (repeated corners:
  * zero-area ones, and vertices no triangle uses) at varied scales. */
 static void test_decimate_normals_kernels(void **state)
@@ -1328,6 +1329,24 @@ static void test_decimate_normals_kernels(void **state)
         for (uint32_t i = 0; i < 3 * nv; i++)
             P[i] = rnd_below(16) ? rnd_double(e) : 0.0;
         rpl_decimate_normals_with(0, tris, nt, nv, P, ref);
+        /* the centring too: random floats, a copy of P's values */
+        float *xyz = malloc(sizeof(float) * 3 * nv);
+        assert_non_null(xyz);
+        for (uint32_t i = 0; i < 3 * nv; i++)
+            xyz[i] = (float)P[i] + (float)(trial % 3) * 1000.0f;
+        double *C0 = malloc(sizeof(double) * 3 * nv), *C1 = malloc(sizeof(double) * 3 * nv);
+        assert_true(C0 && C1);
+        const double d0 = rpl_decimate_center_with(0, xyz, nv, C0);
+        for (unsigned s = 0; s < nsets; s++) {
+            for (uint32_t i = 0; i < 3 * nv; i++)
+                C1[i] = 1234.5;
+            const double d1 = rpl_decimate_center_with(sets[s], xyz, nv, C1);
+            assert_memory_equal(&d1, &d0, sizeof d0);
+            assert_memory_equal(C1, C0, sizeof(double) * 3 * nv);
+        }
+        free(xyz);
+        free(C0);
+        free(C1);
         for (unsigned s = 0; s < nsets; s++) {
             for (uint32_t i = 0; i < 3 * nv; i++)
                 got[i] = 1234.5;

@@ -709,7 +709,7 @@ double rpl_decimate_quadrics(const rpl_topology *t, const uint32_t *tris, uint32
 
 /* Centred positions: the quadrics' constant terms then stay small (less cancellation in
  * Q(p)) on meshes far from the origin. Centre: the bounding-box midpoint. */
-double rpl_decimate_center(const float *xyz, uint32_t nverts, double *P)
+static double center_c(const float *xyz, uint32_t nverts, double *P)
 {
     size_t n0 = nverts;
     double lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};
@@ -731,6 +731,64 @@ double rpl_decimate_center(const float *xyz, uint32_t nverts, double *P)
         for (int c = 0; c < 3; c++)
             P[3 * v + c] = (double)xyz[3 * v + c] - mid[c];
     return diag2;
+}
+
+#if RPL_KERNELS_AVX2
+/* The first three floats of p as (x, y, z, 0) in double: 8 + 4 bytes (never past p + 3). */
+static inline __attribute__((always_inline, target("avx2"))) __m256d load3f(const float *p)
+{
+    double xy; /* (memcpy: p is only float-aligned) */
+    memcpy(&xy, p, sizeof xy);
+    __m128 v = _mm_castpd_ps(_mm_set_sd(xy));
+    v = _mm_insert_ps(v, _mm_load_ss(p + 2), 0x20);
+    return _mm256_cvtps_pd(v);
+}
+
+/* center_c() a vertex to a vector: min_pd(x, lo) is x < lo ? x : lo and max_pd(x, hi)
+ * x > hi ? x : hi lane by lane, as the reference's comparisons; the midpoint, the diagonal
+ * and the differences the same operations. */
+__attribute__((target("avx2"))) static double center_avx2(const float *xyz, uint32_t nverts,
+                                                         double *P)
+{
+    if (!nverts)
+        return center_c(xyz, nverts, P);
+    const __m256i m3 = _mm256_set_epi64x(0, -1, -1, -1);
+    __m256d lo = load3f(xyz), hi = lo;
+    for (size_t v = 1; v < nverts; v++) {
+        const __m256d x = load3f(xyz + 3 * v);
+        lo = _mm256_min_pd(x, lo);
+        hi = _mm256_max_pd(x, hi);
+    }
+    double l[4], h[4];
+    _mm256_storeu_pd(l, lo);
+    _mm256_storeu_pd(h, hi);
+    double mid[4] = {0, 0, 0, 0}, diag2 = 0.0;
+    for (int c = 0; c < 3; c++) {
+        mid[c] = 0.5 * (l[c] + h[c]);
+        diag2 += (h[c] - l[c]) * (h[c] - l[c]);
+    }
+    const __m256d m = _mm256_loadu_pd(mid);
+    for (size_t v = 0; v + 1 < nverts; v++) /* (a full store: the next vertex's x after) */
+        _mm256_storeu_pd(P + 3 * v, _mm256_sub_pd(load3f(xyz + 3 * v), m));
+    _mm256_maskstore_pd(P + 3 * ((size_t)nverts - 1), m3,
+                        _mm256_sub_pd(load3f(xyz + 3 * ((size_t)nverts - 1)), m));
+    return diag2;
+}
+#endif
+
+double rpl_decimate_center_with(unsigned flags, const float *xyz, uint32_t nverts, double *P)
+{
+#if RPL_KERNELS_AVX2
+    if (flags & rpl_cpu_flags() & RPL_CPU_AVX2)
+        return center_avx2(xyz, nverts, P);
+#endif
+    (void)flags;
+    return center_c(xyz, nverts, P);
+}
+
+double rpl_decimate_center(const float *xyz, uint32_t nverts, double *P)
+{
+    return rpl_decimate_center_with(RPL_CPU_ALL, xyz, nverts, P);
 }
 
 /* Removes the coarsest level (k >= 1) of h. */

@@ -117,6 +117,10 @@ enum {
  * bounding-box diagonal. */
 double rpl_decimate_center(const float *xyz, uint32_t nverts, double *P);
 
+/** rpl_decimate_center() by the version among flags & rpl_cpu_flags() (common/kernels.h; 0:
+ * the C reference; every version the same doubles: tests/test_kernels.c). */
+double rpl_decimate_center_with(unsigned flags, const float *xyz, uint32_t nverts, double *P);
+
 /** lock[v] (t->nverts entries) = the RPL_LOCK_* bits of input vertex v: non-manifold
  * (KEEP | NOTARGET), unreferenced and boundary corners at the centred positions P (KEEP), 0
  * otherwise. Returns the number of locked vertices. */
