@@ -1495,6 +1495,32 @@ static void test_loop_lag_means(void **state)
     }
 }
 
+/* rpl_quadric_eval_diff() (encode/quadric.h: two evaluations in a vector) against two calls of
+ * rpl_quadric_eval(), bit for bit: random quadrics (some negative: the clamp to 0) and points
+ * of varied scale. */
+static void test_quadric_eval_diff(void **state)
+{
+    (void)state;
+    rng_state = 0x510e527fade682d1ull;
+    for (int i = 0; i < 20000; i++) {
+        const int e = (int)rnd_below(12);
+        rpl_quadric q = {rnd_double(e), rnd_double(e), rnd_double(e), rnd_double(e),
+                         rnd_double(e), rnd_double(e), rnd_double(e), rnd_double(e),
+                         rnd_double(e), rnd_double(e)};
+        if (i % 2) { /* a point quadric: >= 0 up to rounding */
+            memset(&q, 0, sizeof q);
+            const double x[3] = {rnd_double(e), rnd_double(e), rnd_double(e)};
+            rpl_quadric_add_point(&q, x, fabs(rnd_double(4)));
+        }
+        const double p[3] = {rnd_double(e), rnd_double(e), rnd_double(e)},
+                     r[3] = {rnd_double(e), rnd_double(e), rnd_double(e)};
+        const double want = rpl_quadric_eval(&q, p) - rpl_quadric_eval(&q, r);
+        const double got = rpl_quadric_eval_diff(&q, p, r);
+        if (memcmp(&got, &want, sizeof got))
+            fail_msg("quadric %d: %.17g against %.17g", i, got, want);
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -1517,6 +1543,7 @@ int main(void)
         cmocka_unit_test(test_win_cov_damped_kernels),
         cmocka_unit_test(test_decimate_quadrics_kernels),
         cmocka_unit_test(test_loop_lag_means),
+        cmocka_unit_test(test_quadric_eval_diff),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -235,8 +235,7 @@ double rpl_adapt_gain_swap(const rpl_pass *p, uint32_t u, uint32_t A, uint32_t B
 {
     const rpl_adapter *a = p->a;
     const rpl_quadric *q = &p->Qk[u];
-    double g = rpl_quadric_eval(q, rpl_adapt_cpos(p, A)) -
-               rpl_quadric_eval(q, rpl_adapt_cpos(p, B));
+    double g = rpl_quadric_eval_diff(q, rpl_adapt_cpos(p, A), rpl_adapt_cpos(p, B));
     uint32_t x = A, y = B;
     for (uint32_t j = p->k + 1; j + 1 < a->nlevels; j++) {
         x = a->par[j][x];
@@ -244,8 +243,7 @@ double rpl_adapt_gain_swap(const rpl_pass *p, uint32_t u, uint32_t A, uint32_t B
         if (x == y)
             break;
         const uint32_t *vw = a->vw + a->off[j + 1];
-        g += rpl_quadric_eval(q, a->P + 3 * (size_t)vw[x]) -
-             rpl_quadric_eval(q, a->P + 3 * (size_t)vw[y]);
+        g += rpl_quadric_eval_diff(q, a->P + 3 * (size_t)vw[x], a->P + 3 * (size_t)vw[y]);
     }
     return g;
 }
@@ -260,7 +258,7 @@ static double gain_rep(const rpl_pass *p, uint32_t C, uint32_t r2)
     double g = 0.0;
     for (;;) {
         const rpl_quadric *q = a->Qw + a->off[j] + node;
-        g += rpl_quadric_eval(q, x0) - rpl_quadric_eval(q, x1);
+        g += rpl_quadric_eval_diff(q, x0, x1);
         if (j + 1 >= a->nlevels || !a->isr[j][node])
             break;
         node = a->par[j][node];

@@ -47,6 +47,32 @@ static inline double rpl_quadric_eval(const rpl_quadric *q, const double p[3])
 }
 
 /** (q + r)(p): the quadric of a union evaluated without storing the sum. */
+/* Q(p) - Q(r): rpl_quadric_eval() at both points, the two evaluations side by side in a
+ * two-lane vector where the compiler has vector extensions (each lane the scalar's operations
+ * in its order, so the same bits), then their difference. */
+#if defined(__GNUC__) && !defined(RPL_NO_VECTOR_KERNELS)
+typedef double rpl_quadric_v2d __attribute__((vector_size(16)));
+
+static inline double rpl_quadric_eval_diff(const rpl_quadric *q, const double p[3],
+                                           const double r[3])
+{
+    const rpl_quadric_v2d x = {p[0], r[0]}, y = {p[1], r[1]}, z = {p[2], r[2]};
+    const rpl_quadric_v2d ax = q->a00 * x + q->a01 * y + q->a02 * z;
+    const rpl_quadric_v2d ay = q->a01 * x + q->a11 * y + q->a12 * z;
+    const rpl_quadric_v2d az = q->a02 * x + q->a12 * y + q->a22 * z;
+    const rpl_quadric_v2d e =
+        (x * ax + y * ay + z * az) + 2.0 * (q->b0 * x + q->b1 * y + q->b2 * z) + q->c;
+    const double e0 = e[0] > 0.0 ? e[0] : 0.0, e1 = e[1] > 0.0 ? e[1] : 0.0;
+    return e0 - e1;
+}
+#else
+static inline double rpl_quadric_eval_diff(const rpl_quadric *q, const double p[3],
+                                           const double r[3])
+{
+    return rpl_quadric_eval(q, p) - rpl_quadric_eval(q, r);
+}
+#endif
+
 static inline double rpl_quadric_eval_sum(const rpl_quadric *q, const rpl_quadric *r,
                                           const double p[3])
 {
