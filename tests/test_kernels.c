@@ -1298,6 +1298,17 @@ static void test_measure_kernels(void **state)
             const double got = rpl_measure_chords_get(fl)(tris, nt, nv, rec, thr, un, scratch);
             if (memcmp(&got, &ref, sizeof got))
                 fail_msg("measure, set %u, trial %d: %.17g against %.17g", fl, trial, got, ref);
+            for (size_t n = 3 * (size_t)nv - 5; n <= 3 * (size_t)nv; n++) { /* tails */
+                double se_ref = 0;
+                for (size_t i = 0; i < n; i++) {
+                    const double d = (double)rec[i] - x[i];
+                    se_ref += d * d;
+                }
+                const double se = rpl_measure_sq_err_get(fl)(rec, x, n);
+                if (memcmp(&se, &se_ref, sizeof se))
+                    fail_msg("squared error, set %u, trial %d: %.17g against %.17g", fl, trial,
+                             se, se_ref);
+            }
         }
         free(tris);
         free(x);

@@ -154,11 +154,7 @@ static void measure(rpl_block_coder *bc, uint32_t f, const float *rec, frame_run
     const rpl_anim *a = bc->cfg.a;
     const uint32_t nv = a->mesh.nverts;
     const float *x = a->frames + 3 * (size_t)nv * f;
-    double se = 0;
-    for (size_t i = 0; i < 3 * (size_t)nv; i++) {
-        const double d = (double)rec[i] - x[i];
-        se += d * d;
-    }
+    const double se = bc->measure_sq_err(rec, x, 3 * (size_t)nv);
     const double thr = rpl_normal_threshold(bc->cfg.diagonal);
     const uint32_t slot = f % bc->nvn0;
     double *vn0 = bc->vn0 + RPL_MEASURE_STRIDE * (size_t)nv * slot;
@@ -1017,6 +1013,7 @@ int rpl_block_coder_init(rpl_block_coder *bc, const rpl_block_coder_config *cfg,
         bc->vn0 = malloc(sizeof *bc->vn0 * n4 * bc->nvn0);
         bc->vn0_frame = malloc(sizeof *bc->vn0_frame * bc->nvn0);
         bc->vn1 = malloc(sizeof *bc->vn1 * n4);
+        bc->measure_sq_err = rpl_measure_sq_err_get(RPL_CPU_ALL);
         bc->measure_unit = rpl_measure_unit_get(RPL_CPU_ALL);
         bc->measure_chords = rpl_measure_chords_get(RPL_CPU_ALL);
         if (!bc->vn0 || !bc->vn0_frame || !bc->vn1)

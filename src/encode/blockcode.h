@@ -176,7 +176,8 @@ typedef struct rpl_block_coder {
                                     (rpl_measure_unit(), RPL_MEASURE_STRIDE * nverts; nvn0
                                     slots, frame f in f % nvn0) and a reconstruction's
                                     scratch (vn1, as many) */
-    rpl_measure_unit_fn measure_unit; /**< encode/measure.h's versions for this CPU */
+    rpl_measure_sq_err_fn measure_sq_err; /**< encode/measure.h's versions for this CPU */
+    rpl_measure_unit_fn measure_unit;
     rpl_measure_chords_fn measure_chords;
     uint32_t *vn0_frame;       /**< each slot's frame (UINT32_MAX: none yet) */
     uint32_t nvn0;             /**< slots: W (the animation's frames when fewer), else 1 */

@@ -27,6 +27,16 @@ static void normals4_c(const uint32_t *tris, uint32_t ntris, uint32_t nverts, co
     }
 }
 
+static double sq_err_c(const float *rec, const float *x, size_t n)
+{
+    double se = 0;
+    for (size_t i = 0; i < n; i++) {
+        const double d = (double)rec[i] - x[i];
+        se += d * d;
+    }
+    return se;
+}
+
 static void unit_c(const uint32_t *tris, uint32_t ntris, uint32_t nverts, const float *pos,
                    double thr, double *un)
 {
@@ -110,6 +120,30 @@ normals4_avx2(const uint32_t *tris, uint32_t ntris, uint32_t nverts, const float
     }
 }
 
+/* sq_err_c(): four differences and squares at a time, the squares added one at a time in
+ * order. */
+__attribute__((target("avx2"))) static double sq_err_avx2(const float *rec, const float *x,
+                                                         size_t n)
+{
+    double se = 0;
+    size_t i = 0;
+    for (; i + 4 <= n; i += 4) {
+        const __m256d d = _mm256_sub_pd(_mm256_cvtps_pd(_mm_loadu_ps(rec + i)),
+                                        _mm256_cvtps_pd(_mm_loadu_ps(x + i)));
+        double s[4];
+        _mm256_storeu_pd(s, _mm256_mul_pd(d, d));
+        se += s[0];
+        se += s[1];
+        se += s[2];
+        se += s[3];
+    }
+    for (; i < n; i++) {
+        const double d = (double)rec[i] - x[i];
+        se += d * d;
+    }
+    return se;
+}
+
 /* (x x + y y) + z z of (x, y, z, *), in the reference's order */
 static inline __attribute__((always_inline, target("avx2"))) double norm2_avx2(__m256d n)
 {
@@ -160,6 +194,17 @@ __attribute__((target("avx2"))) static double chords_avx2(const uint32_t *tris, 
     return ang;
 }
 #endif
+
+rpl_measure_sq_err_fn rpl_measure_sq_err_get(unsigned flags)
+{
+    flags &= rpl_cpu_flags();
+#if RPL_KERNELS_AVX2
+    if (flags & RPL_CPU_AVX2)
+        return sq_err_avx2;
+#endif
+    (void)flags;
+    return sq_err_c;
+}
 
 rpl_measure_unit_fn rpl_measure_unit_get(unsigned flags)
 {

@@ -7,6 +7,8 @@
  * are measured (the block trial's two branches, the window search's candidates):
  * rpl_measure_unit() keeps the input's unit normals, rpl_measure_chords() sums against them.
  *
+ * The squared position error is here too (rpl_measure_sq_err()).
+ *
  * Same bits: every version returns the sum the scalar reference returns, bit for bit: each
  * vertex normal is rpl_vertex_normals()'s (the triangles' cross products in double, added to
  * their corners in triangle order), each length sqrt((x x + y y) + z z), each unit component
@@ -21,6 +23,7 @@
 #ifndef RPL_ENCODE_MEASURE_H
 #define RPL_ENCODE_MEASURE_H
 
+#include <stddef.h>
 #include <stdint.h>
 
 /** Doubles per vertex of rpl_measure_unit()'s output and of the chords' scratch. */
@@ -39,7 +42,11 @@ typedef double (*rpl_measure_chords_fn)(const uint32_t *tris, uint32_t ntris, ui
                                         const float *rec, double thr, const double *un,
                                         double *scratch);
 
+/** The sum of (rec[i] - x[i])^2 over i < n, each difference in double, summed in i order. */
+typedef double (*rpl_measure_sq_err_fn)(const float *rec, const float *x, size_t n);
+
 /** The versions among flags & rpl_cpu_flags() (0: the C reference). */
+rpl_measure_sq_err_fn rpl_measure_sq_err_get(unsigned flags);
 rpl_measure_unit_fn rpl_measure_unit_get(unsigned flags);
 rpl_measure_chords_fn rpl_measure_chords_get(unsigned flags);
 
