@@ -78,6 +78,41 @@ size_t rpl_analysis_band_values(const rpl_pyramid *p, rpl_pyramid_work *w,
     return nodd;
 }
 
+#if RPL_KERNELS_AVX2
+#include <immintrin.h>
+
+/* rpl_analysis_band_apply()'s loop with the frames kept (fr, 9 doubles an entry) and 4
+ * doubles a vertex: each entry's global detail g = (d0 f0..2 + d1 f3..5) + d2 f6..8 as one
+ * vector, lane by lane rpl_frame_local_to_global()'s sums in its order, the fourth lane 0.
+ * Returns the values clamped. */
+__attribute__((target("avx2"))) static uint64_t
+apply_frames_avx2(const double *fr, const int32_t *qb, uint32_t nodd, double sn, double st,
+                  const double *sc, int tangent, double *u)
+{
+    const __m256i m3 = _mm256_set_epi64x(0, -1, -1, -1);
+    const __m256d zero = _mm256_setzero_pd();
+    uint64_t clamped = 0;
+    for (uint32_t i = 0; i < nodd; i++) {
+        const int32_t *qi = qb + 3 * (size_t)i;
+        for (int c = 0; c < 3; c++)
+            clamped += qi[c] == RPL_QUANT_MAX || qi[c] == -RPL_QUANT_MAX;
+        double ei = sn, et = st; /* entry i's steps */
+        if (sc)
+            rpl_shape_steps(sn, st, sc[i], tangent, &ei, &et);
+        const double *f = fr + 9 * (size_t)i;
+        const __m256d f0 = _mm256_loadu_pd(f), f1 = _mm256_loadu_pd(f + 3),
+                      f2 = _mm256_maskload_pd(f + 6, m3);
+        const __m256d d0 = _mm256_set1_pd((double)qi[0] * ei),
+                      d1 = _mm256_set1_pd((double)qi[1] * et),
+                      d2 = _mm256_set1_pd((double)qi[2] * et);
+        const __m256d g = _mm256_add_pd(
+            _mm256_add_pd(_mm256_mul_pd(d0, f0), _mm256_mul_pd(d1, f1)), _mm256_mul_pd(d2, f2));
+        _mm256_storeu_pd(u + 4 * (size_t)i, _mm256_blend_pd(g, zero, 0x8));
+    }
+    return clamped;
+}
+#endif
+
 uint64_t rpl_analysis_band_apply(const rpl_pyramid *p, rpl_pyramid_work *w,
                                  const rpl_quantizer *q, uint32_t b, const int32_t *qb)
 {
@@ -104,6 +139,13 @@ uint64_t rpl_analysis_band_apply(const rpl_pyramid *p, rpl_pyramid_work *w,
     /* the band's values in tmp are used up: the global details go there (without w->frames
      * each frame again from σ, which no detail has touched yet: the same bits), then are
      * added */
+#if RPL_KERNELS_AVX2
+    if (fr && stride == 4 && (rpl_cpu_flags() & ~p->params.kernels_off & RPL_CPU_AVX2)) {
+        clamped += apply_frames_avx2(fr, qb, nodd, sn, st, sc, tangent, u);
+        p->kern.add_details(fine, odd, nodd, u);
+        return clamped;
+    }
+#endif
     for (uint32_t i = 0; i < nodd; i++) {
         const int32_t *qi = qb + 3 * (size_t)i;
         for (int c = 0; c < 3; c++)
