@@ -2,6 +2,7 @@
  * instruction set and, on x86-64, for AVX2 (function target attributes: the rest of the
  * library keeps the baseline, and rpl_kernels_init() installs the AVX2 set only on a CPU
  * that has it). */
+#include "common/avx2_inline.h"
 #include "common/kernels.h"
 #include "common/shape.h"
 
@@ -128,16 +129,6 @@ void rpl_kernels_set_avx2(rpl_kernels *k)
     set_avx2(k);
 }
 
-/* The first three floats of p as (x, y, z, 0) in double: 8 + 4 bytes (never past p + 3). */
-static KINLINE __attribute__((target("avx2"))) __m256d load3f(const float *p)
-{
-    double xy; /* (memcpy: p is only float-aligned) */
-    memcpy(&xy, p, sizeof xy);
-    __m128 v = _mm_castpd_ps(_mm_set_sd(xy));
-    v = _mm_insert_ps(v, _mm_load_ss(p + 2), 0x20);
-    return _mm256_cvtps_pd(v);
-}
-
 /* normals.c: rpl_vertex_normals_unit_c(). Per triangle the reference's normal
  * (u1 v2 - u2 v1, u2 v0 - u0 v2, u0 v1 - u1 v0), u = p1 - p0, v = p2 - p0 in double, as one
  * vector from lane rotations (its fourth lane 0), added to its corners' sums in the same
@@ -152,13 +143,9 @@ __attribute__((target("avx2"))) void rpl_vertex_normals_unit_avx2(
         _mm256_storeu_pd(vn + 4 * (size_t)v, zero);
     for (uint32_t t = 0; t < ntris; t++) {
         const uint32_t *tr = tris + 3 * (size_t)t;
-        const __m256d p0 = load3f(pos + 3 * (size_t)tr[0]), p1 = load3f(pos + 3 * (size_t)tr[1]),
-                      p2 = load3f(pos + 3 * (size_t)tr[2]);
-        const __m256d u = _mm256_sub_pd(p1, p0), w = _mm256_sub_pd(p2, p0);
-        /* (y, z, x, 0) and (z, x, y, 0) */
-        const __m256d u_yzx = _mm256_permute4x64_pd(u, 0xC9), u_zxy = _mm256_permute4x64_pd(u, 0xD2);
-        const __m256d w_yzx = _mm256_permute4x64_pd(w, 0xC9), w_zxy = _mm256_permute4x64_pd(w, 0xD2);
-        const __m256d n = _mm256_sub_pd(_mm256_mul_pd(u_yzx, w_zxy), _mm256_mul_pd(u_zxy, w_yzx));
+        const __m256d n = rpl_avx2_tri_normal(rpl_avx2_load3f(pos + 3 * (size_t)tr[0]),
+                                              rpl_avx2_load3f(pos + 3 * (size_t)tr[1]),
+                                              rpl_avx2_load3f(pos + 3 * (size_t)tr[2]));
         for (int c = 0; c < 3; c++) {
             double *a = vn + 4 * (size_t)tr[c];
             _mm256_storeu_pd(a, _mm256_add_pd(_mm256_loadu_pd(a), n));

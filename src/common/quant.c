@@ -78,6 +78,21 @@ size_t rpl_analysis_band_values(const rpl_pyramid *p, rpl_pyramid_work *w,
     return nodd;
 }
 
+/* Entry i's steps (*ei, *et: sn, st, or the shaped level's, scale sc) and how many of its
+ * quantised values qi are clamped. */
+static inline uint64_t entry_steps(const int32_t *qi, double sn, double st, const double *sc,
+                                   uint32_t i, int tangent, double *ei, double *et)
+{
+    uint64_t clamped = 0;
+    for (int c = 0; c < 3; c++)
+        clamped += qi[c] == RPL_QUANT_MAX || qi[c] == -RPL_QUANT_MAX;
+    *ei = sn;
+    *et = st;
+    if (sc)
+        rpl_shape_steps(sn, st, sc[i], tangent, ei, et);
+    return clamped;
+}
+
 #if RPL_KERNELS_AVX2
 #include <immintrin.h>
 
@@ -94,11 +109,8 @@ apply_frames_avx2(const double *fr, const int32_t *qb, uint32_t nodd, double sn,
     uint64_t clamped = 0;
     for (uint32_t i = 0; i < nodd; i++) {
         const int32_t *qi = qb + 3 * (size_t)i;
-        for (int c = 0; c < 3; c++)
-            clamped += qi[c] == RPL_QUANT_MAX || qi[c] == -RPL_QUANT_MAX;
-        double ei = sn, et = st; /* entry i's steps */
-        if (sc)
-            rpl_shape_steps(sn, st, sc[i], tangent, &ei, &et);
+        double ei, et;
+        clamped += entry_steps(qi, sn, st, sc, i, tangent, &ei, &et);
         const double *f = fr + 9 * (size_t)i;
         const __m256d f0 = _mm256_loadu_pd(f), f1 = _mm256_loadu_pd(f + 3),
                       f2 = _mm256_maskload_pd(f + 6, m3);
@@ -148,11 +160,8 @@ uint64_t rpl_analysis_band_apply(const rpl_pyramid *p, rpl_pyramid_work *w,
 #endif
     for (uint32_t i = 0; i < nodd; i++) {
         const int32_t *qi = qb + 3 * (size_t)i;
-        for (int c = 0; c < 3; c++)
-            clamped += qi[c] == RPL_QUANT_MAX || qi[c] == -RPL_QUANT_MAX;
-        double ei = sn, et = st; /* entry i's steps */
-        if (sc)
-            rpl_shape_steps(sn, st, sc[i], tangent, &ei, &et);
+        double ei, et;
+        clamped += entry_steps(qi, sn, st, sc, i, tangent, &ei, &et);
         double fl[9], dq[3] = {(double)qi[0] * ei, (double)qi[1] * et, (double)qi[2] * et};
         const double *f = fr ? fr + 9 * (size_t)i : fl;
         if (!fr)

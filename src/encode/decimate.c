@@ -32,6 +32,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "common/avx2_inline.h"
 #include "common/diag.h"
 #include "common/kernels.h"
 #include "common/topology.h"
@@ -40,9 +41,6 @@
 #include "encode/quadric.h"
 #include "encode/wmesh.h"
 
-#if RPL_KERNELS_AVX2
-#include <immintrin.h>
-#endif
 
 #define NONE UINT32_MAX
 /* Sweeps per level (see run_level) after which a level that keeps progressing only slowly
@@ -512,11 +510,7 @@ __attribute__((target("avx2"))) static void normals_avx2(const uint32_t *tris, u
         const __m256d p0 = _mm256_maskload_pd(P + 3 * (size_t)tr[0], m3),
                       p1 = _mm256_maskload_pd(P + 3 * (size_t)tr[1], m3),
                       p2 = _mm256_maskload_pd(P + 3 * (size_t)tr[2], m3);
-        const __m256d a = _mm256_sub_pd(p1, p0), b = _mm256_sub_pd(p2, p0);
-        /* (y, z, x, 0) and (z, x, y, 0) */
-        const __m256d a_yzx = _mm256_permute4x64_pd(a, 0xC9), a_zxy = _mm256_permute4x64_pd(a, 0xD2);
-        const __m256d b_yzx = _mm256_permute4x64_pd(b, 0xC9), b_zxy = _mm256_permute4x64_pd(b, 0xD2);
-        const __m256d n = _mm256_sub_pd(_mm256_mul_pd(a_yzx, b_zxy), _mm256_mul_pd(a_zxy, b_yzx));
+        const __m256d n = rpl_avx2_tri_normal(p0, p1, p2);
         for (int c = 0; c < 3; c++) {
             double *x = VN + 3 * (size_t)tr[c];
             _mm256_maskstore_pd(x, m3, _mm256_add_pd(_mm256_maskload_pd(x, m3), n));
@@ -525,10 +519,7 @@ __attribute__((target("avx2"))) static void normals_avx2(const uint32_t *tris, u
     for (uint32_t v = 0; v < nverts; v++) {
         double *x = VN + 3 * (size_t)v;
         const __m256d n = _mm256_maskload_pd(x, m3);
-        const __m256d sq = _mm256_mul_pd(n, n);
-        const __m128d lo = _mm256_castpd256_pd128(sq), hi = _mm256_extractf128_pd(sq, 1);
-        const __m128d s2 = _mm_add_sd(_mm_add_sd(lo, _mm_unpackhi_pd(lo, lo)), hi);
-        const double l = _mm_cvtsd_f64(_mm_sqrt_sd(s2, s2));
+        const double l = sqrt(rpl_avx2_dot3(n, n));
         if (l > 0.0)
             _mm256_maskstore_pd(x, m3, _mm256_div_pd(n, _mm256_set1_pd(l)));
     }
@@ -628,23 +619,14 @@ __attribute__((target("avx2"))) static void faces_avx2(const rpl_topology *t,
         const __m256d p0 = _mm256_maskload_pd(q0, m3),
                       p1 = _mm256_maskload_pd(P + 3 * (size_t)tr[1], m3),
                       p2 = _mm256_maskload_pd(P + 3 * (size_t)tr[2], m3);
-        const __m256d a = _mm256_sub_pd(p1, p0), b = _mm256_sub_pd(p2, p0);
-        const __m256d a_yzx = _mm256_permute4x64_pd(a, 0xC9), a_zxy = _mm256_permute4x64_pd(a, 0xD2);
-        const __m256d b_yzx = _mm256_permute4x64_pd(b, 0xC9), b_zxy = _mm256_permute4x64_pd(b, 0xD2);
-        __m256d n = _mm256_sub_pd(_mm256_mul_pd(a_yzx, b_zxy), _mm256_mul_pd(a_zxy, b_yzx));
-        const __m256d sq = _mm256_mul_pd(n, n);
-        const __m128d lo = _mm256_castpd256_pd128(sq), hi = _mm256_extractf128_pd(sq, 1);
-        const __m128d s2 = _mm_add_sd(_mm_add_sd(lo, _mm_unpackhi_pd(lo, lo)), hi);
-        const double len = _mm_cvtsd_f64(_mm_sqrt_sd(s2, s2));
+        __m256d n = rpl_avx2_tri_normal(p0, p1, p2);
+        const double len = sqrt(rpl_avx2_dot3(n, n));
         __m256d fa = zero, fb = zero;
         __m128d fc = zero2;
         double ar = 0.0;
         if (len > 0.0) {
             n = _mm256_div_pd(n, _mm256_set1_pd(len));
-            const __m256d np = _mm256_mul_pd(n, p0);
-            const __m128d l2 = _mm256_castpd256_pd128(np), h2 = _mm256_extractf128_pd(np, 1);
-            const double d =
-                -_mm_cvtsd_f64(_mm_add_sd(_mm_add_sd(l2, _mm_unpackhi_pd(l2, l2)), h2));
+            const double d = -rpl_avx2_dot3(n, p0);
             ar = 0.5 * len;
             const __m256d w = _mm256_set1_pd(ar), vd = _mm256_set1_pd(d);
             const __m256d wn = _mm256_mul_pd(w, n); /* (w n0, w n1, w n2, 0) */
@@ -734,16 +716,6 @@ static double center_c(const float *xyz, uint32_t nverts, double *P)
 }
 
 #if RPL_KERNELS_AVX2
-/* The first three floats of p as (x, y, z, 0) in double: 8 + 4 bytes (never past p + 3). */
-static inline __attribute__((always_inline, target("avx2"))) __m256d load3f(const float *p)
-{
-    double xy; /* (memcpy: p is only float-aligned) */
-    memcpy(&xy, p, sizeof xy);
-    __m128 v = _mm_castpd_ps(_mm_set_sd(xy));
-    v = _mm_insert_ps(v, _mm_load_ss(p + 2), 0x20);
-    return _mm256_cvtps_pd(v);
-}
-
 /* center_c() a vertex to a vector: min_pd(x, lo) is x < lo ? x : lo and max_pd(x, hi)
  * x > hi ? x : hi lane by lane, as the reference's comparisons; the midpoint, the diagonal
  * and the differences the same operations. */
@@ -753,9 +725,9 @@ __attribute__((target("avx2"))) static double center_avx2(const float *xyz, uint
     if (!nverts)
         return center_c(xyz, nverts, P);
     const __m256i m3 = _mm256_set_epi64x(0, -1, -1, -1);
-    __m256d lo = load3f(xyz), hi = lo;
+    __m256d lo = rpl_avx2_load3f(xyz), hi = lo;
     for (size_t v = 1; v < nverts; v++) {
-        const __m256d x = load3f(xyz + 3 * v);
+        const __m256d x = rpl_avx2_load3f(xyz + 3 * v);
         lo = _mm256_min_pd(x, lo);
         hi = _mm256_max_pd(x, hi);
     }
@@ -769,9 +741,9 @@ __attribute__((target("avx2"))) static double center_avx2(const float *xyz, uint
     }
     const __m256d m = _mm256_loadu_pd(mid);
     for (size_t v = 0; v + 1 < nverts; v++) /* (a full store: the next vertex's x after) */
-        _mm256_storeu_pd(P + 3 * v, _mm256_sub_pd(load3f(xyz + 3 * v), m));
+        _mm256_storeu_pd(P + 3 * v, _mm256_sub_pd(rpl_avx2_load3f(xyz + 3 * v), m));
     _mm256_maskstore_pd(P + 3 * ((size_t)nverts - 1), m3,
-                        _mm256_sub_pd(load3f(xyz + 3 * ((size_t)nverts - 1)), m));
+                        _mm256_sub_pd(rpl_avx2_load3f(xyz + 3 * ((size_t)nverts - 1)), m));
     return diag2;
 }
 #endif

@@ -4,6 +4,7 @@
 #include <math.h>
 #include <string.h>
 
+#include "common/avx2_inline.h"
 #include "common/kernels.h"
 #include "common/normals.h"
 
@@ -77,24 +78,11 @@ static double chords_c(const uint32_t *tris, uint32_t ntris, uint32_t nverts, co
 }
 
 #if RPL_KERNELS_AVX2
-#include <immintrin.h>
-
-/* The first three floats of p as (x, y, z, 0) in double: 8 + 4 bytes (never past p + 3). */
-static inline __attribute__((always_inline, target("avx2"))) __m256d load3f(const float *p)
-{
-    double xy; /* (memcpy: p is only float-aligned) */
-    memcpy(&xy, p, sizeof xy);
-    __m128 v = _mm_castpd_ps(_mm_set_sd(xy));
-    v = _mm_insert_ps(v, _mm_load_ss(p + 2), 0x20);
-    return _mm256_cvtps_pd(v);
-}
-
 /* rpl_vertex_normals() with 4 doubles a vertex: per triangle the reference's normal
  * (u1 v2 - u2 v1, u2 v0 - u0 v2, u0 v1 - u1 v0), u = p1 - p0, v = p2 - p0 in double, as one
  * vector from lane rotations (its fourth lane 0 - 0), added to its corners' sums in the
  * reference's order (common/kernels_vec.c's rpl_vertex_normals_unit_avx2() does the same). */
-static inline __attribute__((always_inline, target("avx2"))) void
-normals4_avx2(const uint32_t *tris, uint32_t ntris, uint32_t nverts, const float *pos,
+RPL_AVX2_INLINE void normals4_avx2(const uint32_t *tris, uint32_t ntris, uint32_t nverts, const float *pos,
               double *vn)
 {
     const __m256d zero = _mm256_setzero_pd();
@@ -102,17 +90,9 @@ normals4_avx2(const uint32_t *tris, uint32_t ntris, uint32_t nverts, const float
         _mm256_storeu_pd(vn + 4 * (size_t)v, zero);
     for (uint32_t t = 0; t < ntris; t++) {
         const uint32_t *tr = tris + 3 * (size_t)t;
-        const __m256d p0 = load3f(pos + 3 * (size_t)tr[0]),
-                      p1 = load3f(pos + 3 * (size_t)tr[1]),
-                      p2 = load3f(pos + 3 * (size_t)tr[2]);
-        const __m256d u = _mm256_sub_pd(p1, p0), w = _mm256_sub_pd(p2, p0);
-        /* (y, z, x, 0) and (z, x, y, 0) */
-        const __m256d u_yzx = _mm256_permute4x64_pd(u, 0xC9),
-                      u_zxy = _mm256_permute4x64_pd(u, 0xD2);
-        const __m256d w_yzx = _mm256_permute4x64_pd(w, 0xC9),
-                      w_zxy = _mm256_permute4x64_pd(w, 0xD2);
-        const __m256d n =
-            _mm256_sub_pd(_mm256_mul_pd(u_yzx, w_zxy), _mm256_mul_pd(u_zxy, w_yzx));
+        const __m256d n = rpl_avx2_tri_normal(rpl_avx2_load3f(pos + 3 * (size_t)tr[0]),
+                                              rpl_avx2_load3f(pos + 3 * (size_t)tr[1]),
+                                              rpl_avx2_load3f(pos + 3 * (size_t)tr[2]));
         for (int c = 0; c < 3; c++) {
             double *a = vn + 4 * (size_t)tr[c];
             _mm256_storeu_pd(a, _mm256_add_pd(_mm256_loadu_pd(a), n));
@@ -144,14 +124,6 @@ __attribute__((target("avx2"))) static double sq_err_avx2(const float *rec, cons
     return se;
 }
 
-/* (x x + y y) + z z of (x, y, z, *), in the reference's order */
-static inline __attribute__((always_inline, target("avx2"))) double norm2_avx2(__m256d n)
-{
-    const __m256d sq = _mm256_mul_pd(n, n);
-    const __m128d lo = _mm256_castpd256_pd128(sq), hi = _mm256_extractf128_pd(sq, 1);
-    return _mm_cvtsd_f64(_mm_add_sd(_mm_add_sd(lo, _mm_unpackhi_pd(lo, lo)), hi));
-}
-
 __attribute__((target("avx2"))) static void unit_avx2(const uint32_t *tris, uint32_t ntris,
                                                       uint32_t nverts, const float *pos,
                                                       double thr, double *un)
@@ -162,7 +134,7 @@ __attribute__((target("avx2"))) static void unit_avx2(const uint32_t *tris, uint
     for (uint32_t v = 0; v < nverts; v++) {
         double *p = un + 4 * (size_t)v;
         const __m256d n = _mm256_loadu_pd(p);
-        const double lp = sqrt(norm2_avx2(n));
+        const double lp = sqrt(rpl_avx2_dot3(n, n));
         __m256d o = _mm256_setzero_pd();
         if (lp > thr) /* each lane n / lp, the fourth 1 */
             o = _mm256_or_pd(_mm256_and_pd(_mm256_div_pd(n, _mm256_set1_pd(lp)), keep), flag);
@@ -182,14 +154,14 @@ __attribute__((target("avx2"))) static double chords_avx2(const uint32_t *tris, 
         if (p[3] == 0.0)
             continue;
         const __m256d q = _mm256_loadu_pd(scratch + 4 * (size_t)v);
-        const double lq = sqrt(norm2_avx2(q));
+        const double lq = sqrt(rpl_avx2_dot3(q, q));
         if (!(lq > thr)) {
             ang += SQRT2;
             continue;
         }
         /* lanes 0-2: p / lp - q / lq (the fourth, 1 - 0, is not summed) */
         const __m256d d = _mm256_sub_pd(_mm256_loadu_pd(p), _mm256_div_pd(q, _mm256_set1_pd(lq)));
-        ang += sqrt(norm2_avx2(d));
+        ang += sqrt(rpl_avx2_dot3(d, d));
     }
     return ang;
 }

@@ -34,16 +34,18 @@ static void forward3_c(const rpl_win_ftable *w, const rpl_win_traj3 *d,
 
 typedef double v4d __attribute__((vector_size(32)));
 
-/* Eight frequencies k .. k + 7 per step (then four for the rest), the three entries' sums
- * side by side: each lane starts at +0 and adds its products in t order, as the reference
- * does (a frame's three values broadcast once for the eight). The rows of ft are RPL_WIN_MAX
- * wide and zero beyond len, so the last group's extra lanes read zeros. */
+_Static_assert(RPL_WIN_MAX % 8 == 0, "a group of eight frequencies stays within a row");
+
+/* Eight frequencies k .. k + 7 per step, the three entries' sums side by side (a frame's
+ * three values broadcast once for the eight): each lane starts at +0 and adds its products
+ * in t order, as the reference does. The rows of ft are RPL_WIN_MAX wide and zero beyond
+ * len, so the last group's extra lanes read zeros and write +0 (up to the next multiple of
+ * 8, within RPL_WIN_MAX). */
 static inline __attribute__((always_inline)) void
 forward3_body(const rpl_win_ftable *w, const rpl_win_traj3 *d, rpl_win_traj3 *D)
 {
-    const uint32_t L = w->len, K = (L + 3) / 4 * 4;
-    uint32_t k = 0;
-    for (; k + 8 <= K; k += 8) {
+    const uint32_t L = w->len;
+    for (uint32_t k = 0; k < L; k += 8) {
         v4d a0 = {0, 0, 0, 0}, a1 = a0, a2 = a0, b0 = a0, b1 = a0, b2 = a0;
         for (uint32_t t = 0; t < L; t++) {
             v4d f, g;
@@ -65,22 +67,6 @@ forward3_body(const rpl_win_ftable *w, const rpl_win_traj3 *d, rpl_win_traj3 *D)
         memcpy(&D->v[0][k + 4], &b0, sizeof b0);
         memcpy(&D->v[1][k + 4], &b1, sizeof b1);
         memcpy(&D->v[2][k + 4], &b2, sizeof b2);
-    }
-    if (k < K) {
-        v4d a0 = {0, 0, 0, 0}, a1 = a0, a2 = a0;
-        for (uint32_t t = 0; t < L; t++) {
-            v4d f;
-            memcpy(&f, &w->ft[t][k], sizeof f);
-            const v4d x0 = {d->v[0][t], d->v[0][t], d->v[0][t], d->v[0][t]};
-            const v4d x1 = {d->v[1][t], d->v[1][t], d->v[1][t], d->v[1][t]};
-            const v4d x2 = {d->v[2][t], d->v[2][t], d->v[2][t], d->v[2][t]};
-            a0 = a0 + f * x0;
-            a1 = a1 + f * x1;
-            a2 = a2 + f * x2;
-        }
-        memcpy(&D->v[0][k], &a0, sizeof a0);
-        memcpy(&D->v[1][k], &a1, sizeof a1);
-        memcpy(&D->v[2][k], &a2, sizeof a2);
     }
 }
 

@@ -34,7 +34,8 @@ typedef struct rpl_win_traj3 {
 } rpl_win_traj3;
 
 /** D->v[c][k] = sum_t f[k][t] d->v[c][t] for c < 3 and k < len (rpl_win_forward() of each
- * entry); the frequencies from len to the next multiple of 4 are written too (0). */
+ * entry); the frequencies from len to the next multiple of 4 are written too (0), and
+ * the vector versions write 0 up to the next multiple of 8 (within RPL_WIN_MAX). */
 typedef void (*rpl_win_forward3_fn)(const rpl_win_ftable *w, const rpl_win_traj3 *d,
                                     rpl_win_traj3 *D);
 
