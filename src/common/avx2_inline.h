@@ -12,6 +12,8 @@
 
 #if RPL_KERNELS_AVX2
 #include <immintrin.h>
+#include <stddef.h>
+#include <stdint.h>
 #include <string.h>
 
 #define RPL_AVX2_INLINE static inline __attribute__((always_inline, target("avx2")))
@@ -36,6 +38,26 @@ RPL_AVX2_INLINE __m256d rpl_avx2_tri_normal(__m256d p0, __m256d p1, __m256d p2)
     const __m256d u_yzx = _mm256_permute4x64_pd(u, 0xC9), u_zxy = _mm256_permute4x64_pd(u, 0xD2);
     const __m256d w_yzx = _mm256_permute4x64_pd(w, 0xC9), w_zxy = _mm256_permute4x64_pd(w, 0xD2);
     return _mm256_sub_pd(_mm256_mul_pd(u_yzx, w_zxy), _mm256_mul_pd(u_zxy, w_yzx));
+}
+
+/* rpl_vertex_normals() (common/normals.h: each triangle's normal added to its corners' sums
+ * in triangle order) with 4 doubles a vertex in vn (the fourth 0). */
+RPL_AVX2_INLINE void rpl_avx2_vertex_normals4(const uint32_t *tris, uint32_t ntris,
+                                              uint32_t nverts, const float *pos, double *vn)
+{
+    const __m256d zero = _mm256_setzero_pd();
+    for (uint32_t v = 0; v < nverts; v++)
+        _mm256_storeu_pd(vn + 4 * (size_t)v, zero);
+    for (uint32_t t = 0; t < ntris; t++) {
+        const uint32_t *tr = tris + 3 * (size_t)t;
+        const __m256d n = rpl_avx2_tri_normal(rpl_avx2_load3f(pos + 3 * (size_t)tr[0]),
+                                              rpl_avx2_load3f(pos + 3 * (size_t)tr[1]),
+                                              rpl_avx2_load3f(pos + 3 * (size_t)tr[2]));
+        for (int c = 0; c < 3; c++) {
+            double *a = vn + 4 * (size_t)tr[c];
+            _mm256_storeu_pd(a, _mm256_add_pd(_mm256_loadu_pd(a), n));
+        }
+    }
 }
 
 /* a0 b0 + a1 b1 + a2 b2 in the reference's order ((a0 b0 + a1 b1) + a2 b2; lane 3 unread). */

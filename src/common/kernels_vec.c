@@ -138,19 +138,7 @@ __attribute__((target("avx2"))) void rpl_vertex_normals_unit_avx2(
     float *out, size_t stride)
 {
     double *vn = scratch; /* 4 per vertex */
-    const __m256d zero = _mm256_setzero_pd();
-    for (uint32_t v = 0; v < nverts; v++)
-        _mm256_storeu_pd(vn + 4 * (size_t)v, zero);
-    for (uint32_t t = 0; t < ntris; t++) {
-        const uint32_t *tr = tris + 3 * (size_t)t;
-        const __m256d n = rpl_avx2_tri_normal(rpl_avx2_load3f(pos + 3 * (size_t)tr[0]),
-                                              rpl_avx2_load3f(pos + 3 * (size_t)tr[1]),
-                                              rpl_avx2_load3f(pos + 3 * (size_t)tr[2]));
-        for (int c = 0; c < 3; c++) {
-            double *a = vn + 4 * (size_t)tr[c];
-            _mm256_storeu_pd(a, _mm256_add_pd(_mm256_loadu_pd(a), n));
-        }
-    }
+    rpl_avx2_vertex_normals4(tris, ntris, nverts, pos, vn);
     for (uint32_t v = 0; v < nverts; v++) {
         const __m256d n = _mm256_loadu_pd(vn + 4 * (size_t)v);
         const __m256d sq = _mm256_mul_pd(n, n);

@@ -78,28 +78,6 @@ static double chords_c(const uint32_t *tris, uint32_t ntris, uint32_t nverts, co
 }
 
 #if RPL_KERNELS_AVX2
-/* rpl_vertex_normals() with 4 doubles a vertex: per triangle the reference's normal
- * (u1 v2 - u2 v1, u2 v0 - u0 v2, u0 v1 - u1 v0), u = p1 - p0, v = p2 - p0 in double, as one
- * vector from lane rotations (its fourth lane 0 - 0), added to its corners' sums in the
- * reference's order (common/kernels_vec.c's rpl_vertex_normals_unit_avx2() does the same). */
-RPL_AVX2_INLINE void normals4_avx2(const uint32_t *tris, uint32_t ntris, uint32_t nverts, const float *pos,
-              double *vn)
-{
-    const __m256d zero = _mm256_setzero_pd();
-    for (uint32_t v = 0; v < nverts; v++)
-        _mm256_storeu_pd(vn + 4 * (size_t)v, zero);
-    for (uint32_t t = 0; t < ntris; t++) {
-        const uint32_t *tr = tris + 3 * (size_t)t;
-        const __m256d n = rpl_avx2_tri_normal(rpl_avx2_load3f(pos + 3 * (size_t)tr[0]),
-                                              rpl_avx2_load3f(pos + 3 * (size_t)tr[1]),
-                                              rpl_avx2_load3f(pos + 3 * (size_t)tr[2]));
-        for (int c = 0; c < 3; c++) {
-            double *a = vn + 4 * (size_t)tr[c];
-            _mm256_storeu_pd(a, _mm256_add_pd(_mm256_loadu_pd(a), n));
-        }
-    }
-}
-
 /* sq_err_c(): four differences and squares at a time, the squares added one at a time in
  * order. */
 __attribute__((target("avx2"))) static double sq_err_avx2(const float *rec, const float *x,
@@ -128,7 +106,7 @@ __attribute__((target("avx2"))) static void unit_avx2(const uint32_t *tris, uint
                                                       uint32_t nverts, const float *pos,
                                                       double thr, double *un)
 {
-    normals4_avx2(tris, ntris, nverts, pos, un);
+    rpl_avx2_vertex_normals4(tris, ntris, nverts, pos, un);
     const __m256d flag = _mm256_set_pd(1.0, 0.0, 0.0, 0.0);
     const __m256d keep = _mm256_castsi256_pd(_mm256_set_epi64x(0, -1, -1, -1));
     for (uint32_t v = 0; v < nverts; v++) {
@@ -147,7 +125,7 @@ __attribute__((target("avx2"))) static double chords_avx2(const uint32_t *tris, 
                                                          double thr, const double *un,
                                                          double *scratch)
 {
-    normals4_avx2(tris, ntris, nverts, rec, scratch);
+    rpl_avx2_vertex_normals4(tris, ntris, nverts, rec, scratch);
     double ang = 0;
     for (uint32_t v = 0; v < nverts; v++) {
         const double *p = un + 4 * (size_t)v;
