@@ -29,7 +29,10 @@
 #include "common/sweep.h"
 #include "common/topology.h"
 #include "common/winmodel.h"
+#include "common/coefmodel.h"
 #include "encode/decimate.h"
+#include "encode/encoder_internal.h"
+#include "encode/measure.h"
 #include "encode/rangeenc.h"
 #include "encode/winforward.h"
 #include "encode/winklt.h"
@@ -1220,6 +1223,315 @@ static void test_winframe_kernels(void **state)
     }
 }
 
+/* The trials' normal error (encode/measure.h), every version against the formula it replaced
+ * (blockcode.c's measure() before it: rpl_vertex_normals() of both frames and the chord sum
+ * over the vertices in order), bit for bit: random triangles over few vertices (repeated
+ * corners: zero-area ones), positions of varied scale, and vertices whose normals are
+ * degenerate in the input, in the reconstruction, or both (isolated vertices, a collapsed
+ * patch). */
+static double measure_reference(const uint32_t *tris, uint32_t nt, uint32_t nv, const float *x,
+                                const float *rec, double thr)
+{
+    double *vn0 = malloc(sizeof(double) * 3 * nv), *vn1 = malloc(sizeof(double) * 3 * nv);
+    assert_non_null(vn0);
+    assert_non_null(vn1);
+    rpl_vertex_normals(tris, nt, nv, x, vn0);
+    rpl_vertex_normals(tris, nt, nv, rec, vn1);
+    double ang = 0;
+    for (uint32_t v = 0; v < nv; v++) {
+        const double *p = vn0 + 3 * (size_t)v, *q = vn1 + 3 * (size_t)v;
+        const double lp = sqrt(p[0] * p[0] + p[1] * p[1] + p[2] * p[2]);
+        if (!(lp > thr))
+            continue;
+        const double lq = sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2]);
+        if (!(lq > thr)) {
+            ang += 1.4142135623730951;
+            continue;
+        }
+        const double d0 = p[0] / lp - q[0] / lq, d1 = p[1] / lp - q[1] / lq,
+                     d2 = p[2] / lp - q[2] / lq;
+        ang += sqrt(d0 * d0 + d1 * d1 + d2 * d2);
+    }
+    free(vn0);
+    free(vn1);
+    return ang;
+}
+
+static void test_measure_kernels(void **state)
+{
+    (void)state;
+    find_sets();
+    rng_state = 0x9e3779b97f4a7c15ull;
+    for (int trial = 0; trial < 24; trial++) {
+        const uint32_t nv = 8 + rnd_below(300), nt = 1 + rnd_below(3 * nv);
+        uint32_t *tris = malloc(sizeof(uint32_t) * 3 * nt);
+        float *x = malloc(sizeof(float) * 3 * nv), *rec = malloc(sizeof(float) * 3 * nv);
+        double *un = malloc(sizeof(double) * RPL_MEASURE_STRIDE * nv),
+               *un_ref = malloc(sizeof(double) * RPL_MEASURE_STRIDE * nv),
+               *scratch = malloc(sizeof(double) * RPL_MEASURE_STRIDE * nv);
+        assert_true(tris && x && rec && un && un_ref && scratch);
+        for (uint32_t i = 0; i < 3 * nt; i++) /* vertices above nv / 2 rarely used */
+            tris[i] = rnd_below(4) ? rnd_below(nv / 2) : rnd_below(nv);
+        const int e = 1 + (int)rnd_below(20);
+        for (uint32_t i = 0; i < 3 * nv; i++) {
+            x[i] = (float)rnd_double(e);
+            rec[i] = rnd_below(8) ? x[i] + (float)rnd_double(e) * 0.01f : (float)rnd_double(e);
+        }
+        /* a collapsed patch: the first few vertices at one point, in one frame or both */
+        const uint32_t patch = rnd_below(12);
+        for (uint32_t v = 0; v < patch && v < nv; v++)
+            for (int c = 0; c < 3; c++) {
+                if (trial % 3 != 1)
+                    rec[3 * v + c] = rec[c];
+                if (trial % 3 != 2)
+                    x[3 * v + c] = x[c];
+            }
+        const double thr = trial % 4 ? 1e-12 * ldexp(1.0, 2 * e) : 0.0;
+        const double ref = measure_reference(tris, nt, nv, x, rec, thr);
+        rpl_measure_unit_get(0)(tris, nt, nv, x, thr, un_ref);
+        for (unsigned s = 0; s <= nsets; s++) {
+            const unsigned fl = s ? sets[s - 1] : 0;
+            for (size_t i = 0; i < RPL_MEASURE_STRIDE * (size_t)nv; i++)
+                un[i] = scratch[i] = 1234.5; /* every double must be written */
+            rpl_measure_unit_get(fl)(tris, nt, nv, x, thr, un);
+            assert_memory_equal(un, un_ref, sizeof(double) * RPL_MEASURE_STRIDE * nv);
+            const double got = rpl_measure_chords_get(fl)(tris, nt, nv, rec, thr, un, scratch);
+            if (memcmp(&got, &ref, sizeof got))
+                fail_msg("measure, set %u, trial %d: %.17g against %.17g", fl, trial, got, ref);
+            for (size_t n = 3 * (size_t)nv - 5; n <= 3 * (size_t)nv; n++) { /* tails */
+                double se_ref = 0;
+                for (size_t i = 0; i < n; i++) {
+                    const double d = (double)rec[i] - x[i];
+                    se_ref += d * d;
+                }
+                const double se = rpl_measure_sq_err_get(fl)(rec, x, n);
+                if (memcmp(&se, &se_ref, sizeof se))
+                    fail_msg("squared error, set %u, trial %d: %.17g against %.17g", fl, trial,
+                             se, se_ref);
+            }
+        }
+        free(tris);
+        free(x);
+        free(rec);
+        free(un);
+        free(un_ref);
+        free(scratch);
+    }
+}
+
+/* The adapter's per-frame vertex normals (encode/decimate.h, rpl_decimate_normals_with())
+ * and its centring (rpl_decimate_center_with()):
+ * every version against the C reference, bit for bit, on random triangles (repeated corners:
+ * zero-area ones, and vertices no triangle uses) at varied scales. */
+static void test_decimate_normals_kernels(void **state)
+{
+    (void)state;
+    find_sets();
+    rng_state = 0x6a09e667f3bcc909ull;
+    for (int trial = 0; trial < 24; trial++) {
+        const uint32_t nv = 4 + rnd_below(300), nt = 1 + rnd_below(3 * nv);
+        uint32_t *tris = malloc(sizeof(uint32_t) * 3 * nt);
+        double *P = malloc(sizeof(double) * 3 * nv), *ref = malloc(sizeof(double) * 3 * nv),
+               *got = malloc(sizeof(double) * 3 * nv);
+        assert_true(tris && P && ref && got);
+        for (uint32_t i = 0; i < 3 * nt; i++)
+            tris[i] = rnd_below(4) ? rnd_below(nv / 2 + 1) : rnd_below(nv);
+        const int e = 1 + (int)rnd_below(20);
+        for (uint32_t i = 0; i < 3 * nv; i++)
+            P[i] = rnd_below(16) ? rnd_double(e) : 0.0;
+        rpl_decimate_normals_with(0, tris, nt, nv, P, ref);
+        /* the centring too: random floats, a copy of P's values */
+        float *xyz = malloc(sizeof(float) * 3 * nv);
+        assert_non_null(xyz);
+        for (uint32_t i = 0; i < 3 * nv; i++)
+            xyz[i] = (float)P[i] + (float)(trial % 3) * 1000.0f;
+        double *C0 = malloc(sizeof(double) * 3 * nv), *C1 = malloc(sizeof(double) * 3 * nv);
+        assert_true(C0 && C1);
+        const double d0 = rpl_decimate_center_with(0, xyz, nv, C0);
+        for (unsigned s = 0; s < nsets; s++) {
+            for (uint32_t i = 0; i < 3 * nv; i++)
+                C1[i] = 1234.5;
+            const double d1 = rpl_decimate_center_with(sets[s], xyz, nv, C1);
+            assert_memory_equal(&d1, &d0, sizeof d0);
+            assert_memory_equal(C1, C0, sizeof(double) * 3 * nv);
+        }
+        free(xyz);
+        free(C0);
+        free(C1);
+        for (unsigned s = 0; s < nsets; s++) {
+            for (uint32_t i = 0; i < 3 * nv; i++)
+                got[i] = 1234.5;
+            rpl_decimate_normals_with(sets[s], tris, nt, nv, P, got);
+            assert_memory_equal(got, ref, sizeof(double) * 3 * nv);
+        }
+        free(tris);
+        free(P);
+        free(ref);
+        free(got);
+    }
+}
+
+/* rpl_win_cov_damped_with(): every version against the C reference, bit for bit, at every L,
+ * trajectories of varied scale (zero ones among them), added onto a nonzero matrix. */
+static void test_win_cov_damped_kernels(void **state)
+{
+    (void)state;
+    find_sets();
+    rng_state = 0xbb67ae8584caa73bull;
+    enum { N = 37 };
+    static double x[N * RPL_WIN_MAX];
+    for (uint32_t L = 1; L <= RPL_WIN_MAX; L++) {
+        for (uint32_t i = 0; i < N; i++) {
+            const int e = (int)rnd_below(12);
+            for (uint32_t t = 0; t < RPL_WIN_MAX; t++)
+                x[i * RPL_WIN_MAX + t] = i % 7 == 3 ? 0.0 : rnd_double(e);
+        }
+        static double ref[RPL_WIN_MAX][RPL_WIN_MAX], got[RPL_WIN_MAX][RPL_WIN_MAX];
+        for (uint32_t t = 0; t < RPL_WIN_MAX; t++)
+            for (uint32_t t2 = 0; t2 < RPL_WIN_MAX; t2++)
+                ref[t][t2] = rnd_double(2);
+        memcpy(got, ref, sizeof got);
+        const double damp = L % 3 ? RPL_WIN_KLT_DAMP : 0.0;
+        rpl_win_cov_damped_with(0, x, N, L, damp, ref);
+        for (unsigned s = 0; s < nsets; s++) {
+            static double g[RPL_WIN_MAX][RPL_WIN_MAX];
+            memcpy(g, got, sizeof g);
+            rpl_win_cov_damped_with(sets[s], x, N, L, damp, g);
+            assert_memory_equal(g, ref, sizeof g);
+        }
+    }
+}
+
+/* rpl_decimate_quadrics_with(): every version against the C reference, bit for bit, on a
+ * grid (boundary constraints) and a sphere at random positions of varied scale, some
+ * triangles collapsed to no area (a vertex moved onto a neighbour). */
+static void test_decimate_quadrics_kernels(void **state)
+{
+    (void)state;
+    find_sets();
+    rng_state = 0x3c6ef372fe94f82bull;
+    rpl_decimate_params dp;
+    rpl_decimate_default_params(&dp);
+    for (int trial = 0; trial < 8; trial++) {
+        rpl_anim a;
+        assert_int_equal(trial % 2 ? synth_sphere(&a, 9, 13, 1) : synth_grid(&a, 11, 7, 1),
+                         RPL_OK);
+        const uint32_t nv = a.mesh.nverts;
+        rpl_topology t;
+        assert_int_equal(rpl_topology_build(&t, NULL, a.mesh.tris, a.mesh.ntris, nv, NULL),
+                         RPL_OK);
+        double *P = malloc(sizeof(double) * 3 * nv);
+        rpl_quadric *ref = malloc(sizeof *ref * nv), *got = malloc(sizeof *got * nv);
+        assert_true(P && ref && got);
+        const int e = (int)rnd_below(16);
+        for (uint32_t i = 0; i < 3 * nv; i++)
+            P[i] = trial < 2 ? a.frames[i] : rnd_double(e);
+        for (uint32_t v = 1; v < nv; v += 1 + rnd_below(9)) /* collapsed onto v - 1 */
+            memcpy(P + 3 * (size_t)v, P + 3 * (size_t)(v - 1), 3 * sizeof *P);
+        const double mref = rpl_decimate_quadrics_with(0, &t, a.mesh.tris, a.mesh.ntris, P, &dp,
+                                                       1.0, ref);
+        for (unsigned s = 0; s < nsets; s++) {
+            memset(got, 0x5a, sizeof *got * nv);
+            const double m = rpl_decimate_quadrics_with(sets[s], &t, a.mesh.tris, a.mesh.ntris,
+                                                        P, &dp, 1.0, got);
+            assert_memory_equal(&m, &mref, sizeof m);
+            assert_memory_equal(got, ref, sizeof *got * nv);
+        }
+        free(P);
+        free(ref);
+        free(got);
+        rpl_topology_free(&t);
+        rpl_anim_free(&a);
+    }
+}
+
+/* rpl_encode_loop_lag_means(): every version against the formula it replaced (each lag's
+ * mean over f >= L and the sampled vertices, in that order, of the centred distance computed
+ * from the floats), bit for bit, on a looping grid and random motion of several sizes (the
+ * sampling stride 1 and above, frames fewer than twice the longest lag). */
+static void test_loop_lag_means(void **state)
+{
+    (void)state;
+    find_sets();
+    rng_state = 0xa54ff53a5f1d36f1ull;
+    const uint32_t sizes[][3] = {{5, 4, 9}, {23, 13, 150}, {40, 30, 140}, {9, 9, 3}};
+    for (unsigned z = 0; z < sizeof sizes / sizeof sizes[0]; z++) {
+        rpl_anim a;
+        assert_int_equal(synth_grid(&a, sizes[z][0], sizes[z][1], sizes[z][2]), RPL_OK);
+        const uint32_t nv = a.mesh.nverts, nf = a.nframes;
+        for (uint32_t f = 0; f < nf; f++)
+            for (uint32_t i = 0; i < 3 * nv; i++)
+                a.frames[3 * (size_t)nv * f + i] += (float)(z % 2 ? sin(0.7 * f + i)
+                                                                   : rnd_double(3));
+        const uint32_t maxl = nf / 2 < RPL_COEF_MAX_LAG ? nf / 2 : RPL_COEF_MAX_LAG;
+        const uint32_t stride = nv > 256 ? nv / 256 : 1;
+        double ref[RPL_COEF_MAX_LAG + 1] = {0}, *cen = malloc(sizeof(double) * 3 * nf);
+        assert_non_null(cen);
+        for (uint32_t f = 0; f < nf; f++) {
+            double c[3] = {0, 0, 0};
+            const float *x = a.frames + 3 * (size_t)nv * f;
+            for (uint32_t v = 0; v < nv; v++)
+                for (int k = 0; k < 3; k++)
+                    c[k] += x[3 * (size_t)v + k];
+            for (int k = 0; k < 3; k++)
+                cen[3 * f + k] = c[k] / nv;
+        }
+        for (uint32_t L = 1; maxl >= 2 && L <= maxl; L++) {
+            double sum = 0;
+            uint64_t cnt = 0;
+            for (uint32_t f = L; f < nf; f++) {
+                const float *x = a.frames + 3 * (size_t)nv * f, *y = x - 3 * (size_t)nv * L;
+                for (uint32_t v = 0; v < nv; v += stride) {
+                    double e = 0;
+                    for (int k = 0; k < 3; k++) {
+                        double dd = ((double)x[3 * (size_t)v + k] - cen[3 * f + k]) -
+                                    ((double)y[3 * (size_t)v + k] - cen[3 * (f - L) + k]);
+                        e += dd * dd;
+                    }
+                    sum += sqrt(e);
+                    cnt++;
+                }
+            }
+            ref[L] = cnt ? sum / (double)cnt : 0;
+        }
+        free(cen);
+        for (unsigned s = 0; s <= nsets; s++) {
+            double m[RPL_COEF_MAX_LAG + 1];
+            const int got = rpl_encode_loop_lag_means(&a, s ? sets[s - 1] : 0, m);
+            assert_int_equal(got, maxl >= 2 ? (int)maxl : 0);
+            if (maxl >= 2)
+                assert_memory_equal(m, ref, sizeof m);
+        }
+        rpl_anim_free(&a);
+    }
+}
+
+/* rpl_quadric_eval_diff() (encode/quadric.h: two evaluations in a vector) against two calls of
+ * rpl_quadric_eval(), bit for bit: random quadrics (some negative: the clamp to 0) and points
+ * of varied scale. */
+static void test_quadric_eval_diff(void **state)
+{
+    (void)state;
+    rng_state = 0x510e527fade682d1ull;
+    for (int i = 0; i < 20000; i++) {
+        const int e = (int)rnd_below(12);
+        rpl_quadric q = {rnd_double(e), rnd_double(e), rnd_double(e), rnd_double(e),
+                         rnd_double(e), rnd_double(e), rnd_double(e), rnd_double(e),
+                         rnd_double(e), rnd_double(e)};
+        if (i % 2) { /* a point quadric: >= 0 up to rounding */
+            memset(&q, 0, sizeof q);
+            const double x[3] = {rnd_double(e), rnd_double(e), rnd_double(e)};
+            rpl_quadric_add_point(&q, x, fabs(rnd_double(4)));
+        }
+        const double p[3] = {rnd_double(e), rnd_double(e), rnd_double(e)},
+                     r[3] = {rnd_double(e), rnd_double(e), rnd_double(e)};
+        const double want = rpl_quadric_eval(&q, p) - rpl_quadric_eval(&q, r);
+        const double got = rpl_quadric_eval_diff(&q, p, r);
+        if (memcmp(&got, &want, sizeof got))
+            fail_msg("quadric %d: %.17g against %.17g", i, got, want);
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -1237,6 +1549,12 @@ int main(void)
         cmocka_unit_test(test_win_klt),
         cmocka_unit_test(test_win_cov_damped),
         cmocka_unit_test(test_winframe_kernels),
+        cmocka_unit_test(test_measure_kernels),
+        cmocka_unit_test(test_decimate_normals_kernels),
+        cmocka_unit_test(test_win_cov_damped_kernels),
+        cmocka_unit_test(test_decimate_quadrics_kernels),
+        cmocka_unit_test(test_loop_lag_means),
+        cmocka_unit_test(test_quadric_eval_diff),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

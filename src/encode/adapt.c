@@ -114,17 +114,22 @@ static int load_frame(rpl_adapter *a, const float *xyz)
     return RPL_OK;
 }
 
-/* Qw[j] for j = from .. L-1 by summing Qw[j-1] over the clusters (Qw[0] = Q0); vw[j] = the
- * built vids. */
+/* Level j's cluster quadrics: Q0 for level 0 (the frame's, load_frame()), else Qw's. */
+static rpl_quadric *level_quadrics(rpl_adapter *a, uint32_t j)
+{
+    return j == 0 ? a->Q0 : a->Qw + a->off[j];
+}
+
+/* Qw[j] for j = from .. L-1 by summing Qw[j-1] over the clusters; vw[j] = the built vids.
+ * Level 0's quadrics are Q0 itself (level_quadrics()): Qw's level-0 part is only
+ * rpl_adapter_error()'s scratch. */
 static void aggregate(rpl_adapter *a, uint32_t from)
 {
-    if (from == 0) {
-        memcpy(a->Qw, a->Q0, (size_t)a->n0 * sizeof *a->Qw);
+    if (from == 0)
         from = 1;
-    }
     for (uint32_t j = from; j < a->nlevels; j++) {
         rpl_quadric *q = a->Qw + a->off[j];
-        const rpl_quadric *f = a->Qw + a->off[j - 1];
+        const rpl_quadric *f = level_quadrics(a, j - 1);
         uint32_t nf = a->H.levels[j - 1].nverts;
         memset(q, 0, (size_t)a->H.levels[j].nverts * sizeof *q);
         for (uint32_t x = 0; x < nf; x++)
@@ -230,8 +235,7 @@ double rpl_adapt_gain_swap(const rpl_pass *p, uint32_t u, uint32_t A, uint32_t B
 {
     const rpl_adapter *a = p->a;
     const rpl_quadric *q = &p->Qk[u];
-    double g = rpl_quadric_eval(q, rpl_adapt_cpos(p, A)) -
-               rpl_quadric_eval(q, rpl_adapt_cpos(p, B));
+    double g = rpl_quadric_eval_diff(q, rpl_adapt_cpos(p, A), rpl_adapt_cpos(p, B));
     uint32_t x = A, y = B;
     for (uint32_t j = p->k + 1; j + 1 < a->nlevels; j++) {
         x = a->par[j][x];
@@ -239,8 +243,7 @@ double rpl_adapt_gain_swap(const rpl_pass *p, uint32_t u, uint32_t A, uint32_t B
         if (x == y)
             break;
         const uint32_t *vw = a->vw + a->off[j + 1];
-        g += rpl_quadric_eval(q, a->P + 3 * (size_t)vw[x]) -
-             rpl_quadric_eval(q, a->P + 3 * (size_t)vw[y]);
+        g += rpl_quadric_eval_diff(q, a->P + 3 * (size_t)vw[x], a->P + 3 * (size_t)vw[y]);
     }
     return g;
 }
@@ -255,7 +258,7 @@ static double gain_rep(const rpl_pass *p, uint32_t C, uint32_t r2)
     double g = 0.0;
     for (;;) {
         const rpl_quadric *q = a->Qw + a->off[j] + node;
-        g += rpl_quadric_eval(q, x0) - rpl_quadric_eval(q, x1);
+        g += rpl_quadric_eval_diff(q, x0, x1);
         if (j + 1 >= a->nlevels || !a->isr[j][node])
             break;
         node = a->par[j][node];
@@ -462,7 +465,7 @@ static void pass_init(rpl_adapter *a, uint32_t k, rpl_pass *p, rpl_adapt_stats *
     p->tris = L->tris;
     p->T = k == 0 ? &a->t0 : &a->tl[k];
     p->lab = a->par[k];
-    p->Qk = a->Qw + a->off[k];
+    p->Qk = level_quadrics(a, k);
     p->crep = a->crep;
     p->mhead = a->mhead;
     p->mnext = a->mnext;

@@ -117,6 +117,10 @@ enum {
  * bounding-box diagonal. */
 double rpl_decimate_center(const float *xyz, uint32_t nverts, double *P);
 
+/** rpl_decimate_center() by the version among flags & rpl_cpu_flags() (common/kernels.h; 0:
+ * the C reference; every version the same doubles: tests/test_kernels.c). */
+double rpl_decimate_center_with(unsigned flags, const float *xyz, uint32_t nverts, double *P);
+
 /** lock[v] (t->nverts entries) = the RPL_LOCK_* bits of input vertex v: non-manifold
  * (KEEP | NOTARGET), unreferenced and boundary corners at the centred positions P (KEEP), 0
  * otherwise. Returns the number of locked vertices. */
@@ -130,6 +134,13 @@ double rpl_decimate_quadrics(const rpl_topology *t, const uint32_t *tris, uint32
                              const double *P, const rpl_decimate_params *p, double diag2,
                              rpl_quadric *Q);
 
+/** rpl_decimate_quadrics() by the version among flags & rpl_cpu_flags() (common/kernels.h;
+ * 0: the C reference; RPL_CPU_AVX2: the face quadrics in vectors, the same doubles bit for
+ * bit: tests/test_kernels.c). */
+double rpl_decimate_quadrics_with(unsigned flags, const rpl_topology *t, const uint32_t *tris,
+                                  uint32_t ntris, const double *P, const rpl_decimate_params *p,
+                                  double diag2, rpl_quadric *Q);
+
 /** Triangle quality 4 sqrt(3) area / (sum of squared edge lengths): 1 for an equilateral
  * triangle, 0 for a degenerate one. */
 double rpl_decimate_quality(const double *p0, const double *p1, const double *p2);
@@ -137,5 +148,10 @@ double rpl_decimate_quality(const double *p0, const double *p1, const double *p2
 /** VN (3*nverts) = unit area-weighted vertex normals at P (0 where undefined). */
 void rpl_decimate_normals(const uint32_t *tris, uint32_t ntris, uint32_t nverts,
                           const double *P, double *VN);
+
+/** rpl_decimate_normals() by the version among flags & rpl_cpu_flags() (common/kernels.h;
+ * 0: the C reference; RPL_CPU_AVX2: AVX2, the same doubles bit for bit: tests/test_kernels.c). */
+void rpl_decimate_normals_with(unsigned flags, const uint32_t *tris, uint32_t ntris,
+                               uint32_t nverts, const double *P, double *VN);
 
 #endif
