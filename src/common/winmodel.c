@@ -649,6 +649,8 @@ decode_coef_k(rpl_win_model *wm, const rpl_coef_model *m, rpl_rc_dec *rd, int32_
  * 8 frequencies at a time in 16-bit lanes (exact: |sum| <= NBR_ROWS * 127); more neighbours
  * take the scalar sums. */
 #define NBR_ROWS 4
+/* nbr_sums16() reads and writes whole chunks of 8 frequencies within a row of RPL_WIN_MAX */
+_Static_assert(RPL_WIN_MAX % 8 == 0, "rows of whole 8-frequency chunks");
 
 typedef int8_t nbr_v8b __attribute__((vector_size(8)));
 typedef int16_t nbr_v8h __attribute__((vector_size(16)));
