@@ -695,12 +695,13 @@ nbr_sums16(const rpl_win_model *wm, const int8_t *const *np, uint32_t n, uint32_
 
 /* Component c (a constant: decode_detail9() instantiates each) of codec v9's detail
  * coefficient j: its values at k < nk into coef and wm->cv (rpl_win_cv_store()'s bytes),
- * each zero flag in its lean cell, each sign in its context by the neighbours' sum. cm[k] is
+ * each zero flag in its lean cell, each sign in its context by the neighbours' sum. gt[g] is
+ * rpl_win_ctx_gterm(g, the parent's top) for each group g coded. cm[k] is
  * the largest |value| at k of the components before c, and takes c's. RPL_OK or
  * RPL_ERR_FORMAT. */
 static inline __attribute__((always_inline)) int
 decode_comp9(rpl_win_model *wm, rpl_rc_dec *rd, uint32_t b, size_t j, const unsigned c,
-             uint32_t nk, unsigned ptop, unsigned mode, const int8_t *const *np,
+             uint32_t nk, const unsigned *gt, unsigned mode, const int8_t *const *np,
              uint32_t n, uint32_t q0, uint32_t q1, uint32_t *cm, int32_t *coef,
              size_t *bad_entry)
 {
@@ -713,11 +714,17 @@ decode_comp9(rpl_win_model *wm, rpl_rc_dec *rd, uint32_t b, size_t j, const unsi
     else
         for (uint32_t k = 0; k < nk; k++)
             ss[k] = ns[k] = 0;
+    /* rpl_win_ctx_index(b, c, k, prev, ptop, mode) as its terms: the component's (sb), the
+     * group's (gt[g], the coefficient's), the previous value's (pt: RPL_WIN_CTX_K0 at k = 0,
+     * then 0 after a zero, rpl_win_ctx_pterm() of a nonzero value only where one is read) */
+    const size_t sb = rpl_win_ctx_base(b, c, mode);
+    unsigned pt = RPL_WIN_CTX_K0;
     for (uint32_t k = 0; k < nk; k++) {
-        const size_t si = rpl_win_ctx_index(b, c, k, prev, ptop, mode);
+        const size_t si = sb + gt[rpl_win_group(k)] + pt;
         rpl_rc_mix *zero =
             rpl_win_lean_at(wm, si, rpl_win_lean_cell_of((uint32_t)ns[k], c, c ? cm[k] : 0));
         int32_t v = 0;
+        pt = 0;
         if (rpl_rc_dec_mbit(rd, zero, 1)) {
             v = rpl_rc_dec_msint_nz(rd, &wm->ctx[si],
                                     rpl_win_sign_ctx_of(wm, b, c, k, ss[k], prev, mode), zero + 1,
@@ -730,6 +737,7 @@ decode_comp9(rpl_win_model *wm, rpl_rc_dec *rd, uint32_t b, size_t j, const unsi
                 const uint32_t av = (uint32_t)(v < 0 ? -v : v);
                 cm[k] = c == 0 || av > cm[k] ? av : cm[k];
             }
+            pt = rpl_win_ctx_pterm(v);
         } else if (c == 0) {
             cm[k] = 0;
         }
@@ -771,15 +779,18 @@ static int decode_detail9(rpl_win_model *wm, const rpl_coef_model *m, rpl_rc_dec
     const uint32_t nk = rpl_win_top_nk(top, L);
     int32_t coef[3][RPL_WIN_MAX];
     uint32_t cm[RPL_WIN_MAX];
+    unsigned gt[RPL_WIN_GROUPS]; /* rpl_win_ctx_gterm() of each group coded (g < top) */
+    for (unsigned g = 0; g < top; g++)
+        gt[g] = rpl_win_ctx_gterm(g, ptop);
     /* the three rows whole, before their k < nk are written (rpl_win_cv_store()'s zeros from
      * nk on): a few stores of a constant size, where a memset per entry of its L - nk bytes
      * was a call (and most coefficients code nothing) */
     memset(wm->cv + 3 * j * RPL_WIN_MAX, 0, 3 * RPL_WIN_MAX);
-    if (decode_comp9(wm, rd, b, j, 0, nk, ptop, mode, np, n, q0, q1, cm, coef[0],
+    if (decode_comp9(wm, rd, b, j, 0, nk, gt, mode, np, n, q0, q1, cm, coef[0],
                      bad_entry) < 0 ||
-        decode_comp9(wm, rd, b, j, 1, nk, ptop, mode, np, n, q0, q1, cm, coef[1],
+        decode_comp9(wm, rd, b, j, 1, nk, gt, mode, np, n, q0, q1, cm, coef[1],
                      bad_entry) < 0 ||
-        decode_comp9(wm, rd, b, j, 2, nk, ptop, mode, np, n, q0, q1, cm, coef[2],
+        decode_comp9(wm, rd, b, j, 2, nk, gt, mode, np, n, q0, q1, cm, coef[2],
                      bad_entry) < 0)
         return RPL_ERR_FORMAT;
     for (unsigned c = 0; c < 3; c++)

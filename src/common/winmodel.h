@@ -382,13 +382,36 @@ static inline size_t rpl_win_top_count(const rpl_win_model *wm)
  * of band b, whose parent's top is ptop, given its previous frequency's value prev (ignored
  * at k = 0). */
 static inline size_t rpl_win_ctx_index(uint32_t b, unsigned c, uint32_t k, int32_t prev,
+                                       unsigned ptop, unsigned mode);
+
+/** rpl_win_ctx_index()'s terms, which it sums: the one of band b, component c and mode
+ * (fixed for a coefficient's component) ... */
+static inline size_t rpl_win_ctx_base(uint32_t b, unsigned c, unsigned mode)
+{
+    return ((size_t)b * 3 + c) * RPL_WIN_GROUPS * RPL_WIN_CLS * 2 + (mode != RPL_COEF_INTRA);
+}
+
+/** ... the one of frequency group g and the parent's top ptop (fixed for a coefficient's
+ * group) ... */
+static inline unsigned rpl_win_ctx_gterm(unsigned g, unsigned ptop)
+{
+    return (g * RPL_WIN_CLS + (ptop > g ? 4 : 0)) * 2;
+}
+
+/** ... and the one of the previous frequency's value prev at k >= 1 (k = 0 takes
+ * RPL_WIN_CTX_K0). Twice the class: 0, +-1, other. */
+static inline unsigned rpl_win_ctx_pterm(int32_t prev)
+{
+    return (prev == 0 ? 0 : (prev == 1 || prev == -1) ? 1 : 2) * 2;
+}
+/** rpl_win_ctx_index()'s term of the previous value at k = 0 (class 3: no previous). */
+#define RPL_WIN_CTX_K0 (3 * 2)
+
+static inline size_t rpl_win_ctx_index(uint32_t b, unsigned c, uint32_t k, int32_t prev,
                                        unsigned ptop, unsigned mode)
 {
-    const unsigned g = rpl_win_group(k);
-    unsigned cls = k == 0 ? 3 : prev == 0 ? 0 : (prev == 1 || prev == -1) ? 1 : 2;
-    cls += ptop > g ? 4 : 0;
-    return ((((size_t)b * 3 + c) * RPL_WIN_GROUPS + g) * RPL_WIN_CLS + cls) * 2 +
-           (mode != RPL_COEF_INTRA);
+    return rpl_win_ctx_base(b, c, mode) + rpl_win_ctx_gterm(rpl_win_group(k), ptop) +
+           (k == 0 ? RPL_WIN_CTX_K0 : rpl_win_ctx_pterm(prev));
 }
 
 /** The set of index rpl_win_ctx_index() (the same arguments). */
