@@ -113,6 +113,28 @@ static inline unsigned rpl_rc_dec_mbit(rpl_rc_dec *d, rpl_rc_mix *c, int two)
 }
 
 /** Decodes nbits (0..32) equiprobable bins, most significant first. */
+/** rpl_rc_dec_mbit(d, c, 1) as two paths by the bin (the same state after): for a flag
+ * whose caller branches on it anyway (codec v9's zero flags, mostly 0), each path updates
+ * only its side of the estimates. */
+static inline __attribute__((always_inline)) unsigned rpl_rc_dec_mbit2_split(rpl_rc_dec *d,
+                                                                             rpl_rc_mix *c)
+{
+    const uint32_t bound = (d->range >> RPL_RC_PROB_BITS) * rpl_rc_mix_p0(c);
+    const rpl_rc_mix_step *st = rpl_rc_mix_step_of(c->n);
+    c->n = st->next;
+    if (d->code >= bound) {
+        d->code -= bound;
+        d->range -= bound;
+        rpl_rc_mix_update2_known(c, st, 1);
+        rpl_rc_dec_norm(d);
+        return 1;
+    }
+    d->range = bound;
+    rpl_rc_mix_update2_known(c, st, 0);
+    rpl_rc_dec_norm(d);
+    return 0;
+}
+
 uint32_t rpl_rc_dec_bypass(rpl_rc_dec *d, unsigned nbits);
 
 /** Not part of the API: rpl_rc_dec_sint()'s Exp-Golomb escape, after the 14 unary ones. */

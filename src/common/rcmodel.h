@@ -203,6 +203,20 @@ static inline const rpl_rc_mix_step *rpl_rc_mix_step_of(unsigned n)
     return &step[n];
 }
 
+/** The two-rate estimates' step (rpl_rc_mix_update_k() with two = 1) for a bin the caller
+ * has branched on: st is c's step row (rpl_rc_mix_step_of(c->n)), c->n already advanced.
+ * The same integers as the branchless update, each estimate's one side computed. */
+static inline __attribute__((always_inline)) void
+rpl_rc_mix_update2_known(rpl_rc_mix *c, const rpl_rc_mix_step *st, unsigned bin)
+{
+    const unsigned a = c->a, b = c->b, ra = st->ra, rb = st->rb;
+    const unsigned an = bin ? a - (a >> ra) : a + ((RPL_RC_PROB_ONE - a) >> ra);
+    const unsigned bn = bin ? b - (b >> rb) : b + ((RPL_RC_PROB_ONE - b) >> rb);
+    c->b = (uint16_t)bn;
+    c->a = (uint16_t)an;
+    c->p0 = (uint16_t)((an + bn + 1) >> 1);
+}
+
 /** Adapts c to a coded bin, with one rate (cap == RPL_RC_RATE_MAX: codec v4 .. v8) when
  * two is 0, with both when two is 1: rpl_rc_prob_update()'s step each, no branch on the bin.
  * Callers pass two as a constant chosen once per band (rpl_rc_mix_update() tests c->cap
