@@ -738,11 +738,11 @@ decode_comp9(rpl_win_model *wm, rpl_rc_dec *rd, uint32_t b, size_t j, const unsi
                 cm[k] = c == 0 || av > cm[k] ? av : cm[k];
             }
             pt = rpl_win_ctx_pterm(v);
+            d[k] = rpl_win_cv_clamp(v); /* (a zero: the row's zero, decode_detail9()) */
         } else if (c == 0) {
             cm[k] = 0;
         }
         coef[k] = prev = v;
-        d[k] = rpl_win_cv_clamp(v);
     }
     return RPL_OK; /* (the row past nk: zeroed by decode_detail9()) */
 }
