@@ -113,11 +113,12 @@ static inline unsigned rpl_rc_dec_mbit(rpl_rc_dec *d, rpl_rc_mix *c, int two)
 }
 
 /** Decodes nbits (0..32) equiprobable bins, most significant first. */
-/** rpl_rc_dec_mbit(d, c, 1) as two paths by the bin (the same state after): for a flag
- * whose caller branches on it anyway (codec v9's zero flags, mostly 0), each path updates
- * only its side of the estimates. */
-static inline __attribute__((always_inline)) unsigned rpl_rc_dec_mbit2_split(rpl_rc_dec *d,
-                                                                             rpl_rc_mix *c)
+/** rpl_rc_dec_mbit(d, c, two) as two paths by the bin (the same state after), for a bin
+ * its caller branches on anyway (codec v9's zero flags, mostly 0; the magnitudes' unary
+ * bins): each path updates only its side of the estimates (rpl_rc_mix_update_known()). */
+static inline __attribute__((always_inline)) unsigned rpl_rc_dec_mbit_split(rpl_rc_dec *d,
+                                                                            rpl_rc_mix *c,
+                                                                            int two)
 {
     const uint32_t bound = (d->range >> RPL_RC_PROB_BITS) * rpl_rc_mix_p0(c);
     const rpl_rc_mix_step *st = rpl_rc_mix_step_of(c->n);
@@ -125,12 +126,12 @@ static inline __attribute__((always_inline)) unsigned rpl_rc_dec_mbit2_split(rpl
     if (d->code >= bound) {
         d->code -= bound;
         d->range -= bound;
-        rpl_rc_mix_update2_known(c, st, 1);
+        rpl_rc_mix_update_known(c, st, 1, two);
         rpl_rc_dec_norm(d);
         return 1;
     }
     d->range = bound;
-    rpl_rc_mix_update2_known(c, st, 0);
+    rpl_rc_mix_update_known(c, st, 0, two);
     rpl_rc_dec_norm(d);
     return 0;
 }
@@ -185,7 +186,7 @@ rpl_rc_dec_msint_nz(rpl_rc_dec *d, rpl_rc_msint_ctx *s, rpl_rc_mix *sign, rpl_rc
 {
     const unsigned neg = rpl_rc_dec_mbit(d, sign, two);
     uint32_t m1 = 0; /* |v| - 1 */
-    while (m1 < RPL_RC_SINT_UNARY && rpl_rc_dec_mbit(d, m1 ? &s->mag[m1] : mag0, two))
+    while (m1 < RPL_RC_SINT_UNARY && rpl_rc_dec_mbit_split(d, m1 ? &s->mag[m1] : mag0, two))
         m1++;
     if (m1 == RPL_RC_SINT_UNARY)
         return rpl_rc_dec_sint_escape(d, neg);

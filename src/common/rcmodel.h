@@ -203,13 +203,19 @@ static inline const rpl_rc_mix_step *rpl_rc_mix_step_of(unsigned n)
     return &step[n];
 }
 
-/** The two-rate estimates' step (rpl_rc_mix_update_k() with two = 1) for a bin the caller
- * has branched on: st is c's step row (rpl_rc_mix_step_of(c->n)), c->n already advanced.
- * The same integers as the branchless update, each estimate's one side computed. */
+/** rpl_rc_mix_update_k(c, bin, two) for a bin the caller has branched on (bin a constant in
+ * each path): st is c's step row (rpl_rc_mix_step_of(c->n)), c->n already advanced to
+ * st->next. The same integers as the branchless update, only the bin's side computed. */
 static inline __attribute__((always_inline)) void
-rpl_rc_mix_update2_known(rpl_rc_mix *c, const rpl_rc_mix_step *st, unsigned bin)
+rpl_rc_mix_update_known(rpl_rc_mix *c, const rpl_rc_mix_step *st, unsigned bin, int two)
 {
-    const unsigned a = c->a, b = c->b, ra = st->ra, rb = st->rb;
+    const unsigned rb = st->rb;
+    if (!two) {
+        const unsigned p = c->p0;
+        c->p0 = (uint16_t)(bin ? p - (p >> rb) : p + ((RPL_RC_PROB_ONE - p) >> rb));
+        return;
+    }
+    const unsigned a = c->a, b = c->b, ra = st->ra;
     const unsigned an = bin ? a - (a >> ra) : a + ((RPL_RC_PROB_ONE - a) >> ra);
     const unsigned bn = bin ? b - (b >> rb) : b + ((RPL_RC_PROB_ONE - b) >> rb);
     c->b = (uint16_t)bn;

@@ -725,7 +725,7 @@ decode_comp9(rpl_win_model *wm, rpl_rc_dec *rd, uint32_t b, size_t j, const unsi
             rpl_win_lean_at(wm, si, rpl_win_lean_cell_of((uint32_t)ns[k], c, c ? cm[k] : 0));
         int32_t v = 0;
         pt = 0;
-        if (rpl_rc_dec_mbit2_split(rd, zero)) {
+        if (rpl_rc_dec_mbit_split(rd, zero, 1)) {
             v = rpl_rc_dec_msint_nz(rd, &wm->ctx[si],
                                     rpl_win_sign_ctx_of(wm, b, c, k, ss[k], prev, mode), zero + 1,
                                     1);
