@@ -180,11 +180,12 @@ static inline int32_t rpl_rc_dec_msint(rpl_rc_dec *d, rpl_rc_msint_ctx *s, rpl_r
  * picks the sign's context only once the value is known to be nonzero (the window decoder
  * of codec v9: most values are zero, and the sign's context costs a neighbour sum). Always
  * inlined: its callers pass two as a constant. */
+/* rpl_rc_dec_msint_nz()'s magnitude (the unary bins, first mag0's, then the escape) with
+ * the sign neg already read: the signed value. */
 static inline __attribute__((always_inline)) int32_t
-rpl_rc_dec_msint_nz(rpl_rc_dec *d, rpl_rc_msint_ctx *s, rpl_rc_mix *sign, rpl_rc_mix *mag0,
-                    int two)
+rpl_rc_dec_mmag(rpl_rc_dec *d, rpl_rc_msint_ctx *s, rpl_rc_mix *mag0, const unsigned neg,
+                int two)
 {
-    const unsigned neg = rpl_rc_dec_mbit(d, sign, two);
     uint32_t m1 = 0; /* |v| - 1 */
     while (m1 < RPL_RC_SINT_UNARY && rpl_rc_dec_mbit_split(d, m1 ? &s->mag[m1] : mag0, two))
         m1++;
@@ -192,6 +193,16 @@ rpl_rc_dec_msint_nz(rpl_rc_dec *d, rpl_rc_msint_ctx *s, rpl_rc_mix *sign, rpl_rc
         return rpl_rc_dec_sint_escape(d, neg);
     const int32_t mag = (int32_t)(m1 + 1u);
     return neg ? -mag : mag;
+}
+
+static inline __attribute__((always_inline)) int32_t
+rpl_rc_dec_msint_nz(rpl_rc_dec *d, rpl_rc_msint_ctx *s, rpl_rc_mix *sign, rpl_rc_mix *mag0,
+                    int two)
+{
+    /* two paths by the sign (rpl_rc_dec_mbit_split()), each with the magnitude's copy */
+    if (rpl_rc_dec_mbit_split(d, sign, two))
+        return rpl_rc_dec_mmag(d, s, mag0, 1, two);
+    return rpl_rc_dec_mmag(d, s, mag0, 0, two);
 }
 
 /** rpl_rc_dec_wide() with the two-rate set s (two: rpl_rc_dec_mbit()). */
