@@ -707,7 +707,6 @@ decode_comp9(rpl_win_model *wm, rpl_rc_dec *rd, uint32_t b, size_t j, const unsi
 {
     const size_t i = 3 * j + c;
     int8_t *d = wm->cv + i * RPL_WIN_MAX;
-    int32_t prev = 0;
     int16_t ss[RPL_WIN_MAX], ns[RPL_WIN_MAX];
     if (n)
         nbr_sums16(wm, np, n, q0, q1, c, nk, ss, ns);
@@ -719,16 +718,23 @@ decode_comp9(rpl_win_model *wm, rpl_rc_dec *rd, uint32_t b, size_t j, const unsi
      * then 0 after a zero, rpl_win_ctx_pterm() of a nonzero value only where one is read) */
     const size_t sb = rpl_win_ctx_base(b, c, mode);
     unsigned pt = RPL_WIN_CTX_K0;
+    /* rpl_win_sign_ctx_of() the same way: rpl_win_sign_base(), the group's term, the term of
+     * the sum and of sq (0 at k = 0 and after a zero, rpl_win_sign_prev() after a nonzero) */
+    rpl_rc_mix *const sg = wm->sgn_ctx + rpl_win_sign_base(b, c, mode);
+    unsigned sq = 0;
     for (uint32_t k = 0; k < nk; k++) {
-        const size_t si = sb + gt[rpl_win_group(k)] + pt;
+        const unsigned g = rpl_win_group(k);
+        const size_t si = sb + gt[g] + pt;
         rpl_rc_mix *zero =
             rpl_win_lean_at(wm, si, rpl_win_lean_cell_of((uint32_t)ns[k], c, c ? cm[k] : 0));
         int32_t v = 0;
         pt = 0;
+        const unsigned sqk = sq;
+        sq = 0;
         if (rpl_rc_dec_mbit_split(rd, zero, 1)) {
             v = rpl_rc_dec_msint_nz(rd, &wm->ctx[si],
-                                    rpl_win_sign_ctx_of(wm, b, c, k, ss[k], prev, mode), zero + 1,
-                                    1);
+                                    sg + rpl_win_sign_gterm(g) + rpl_win_sign_term(ss[k], sqk),
+                                    zero + 1, 1);
             if (v > RPL_QUANT_MAX || v < -RPL_QUANT_MAX) {
                 *bad_entry = i;
                 return RPL_ERR_FORMAT;
@@ -738,11 +744,12 @@ decode_comp9(rpl_win_model *wm, rpl_rc_dec *rd, uint32_t b, size_t j, const unsi
                 cm[k] = c == 0 || av > cm[k] ? av : cm[k];
             }
             pt = rpl_win_ctx_pterm(v);
+            sq = rpl_win_sign_prev(v);
             d[k] = rpl_win_cv_clamp(v); /* (a zero: the row's zero, decode_detail9()) */
         } else if (c == 0) {
             cm[k] = 0;
         }
-        coef[k] = prev = v;
+        coef[k] = v;
     }
     return RPL_OK; /* (the row past nk: zeroed by decode_detail9()) */
 }

@@ -426,13 +426,41 @@ static inline rpl_rc_msint_ctx *rpl_win_ctx(const rpl_win_model *wm, uint32_t b,
  * neighbours' sum is sum and whose previous frequency's value is prev (rpl_win_sign_ctx()). */
 static inline rpl_rc_mix *rpl_win_sign_ctx_of(const rpl_win_model *wm, uint32_t b, unsigned c,
                                               uint32_t k, int64_t sum, int32_t prev,
-                                              unsigned mode)
+                                              unsigned mode);
+
+/** rpl_win_sign_ctx_of()'s index in wm->sgn_ctx as the sum of its terms: band b's,
+ * component c's and the mode's (fixed for a coefficient's component) ... */
+static inline size_t rpl_win_sign_base(uint32_t b, unsigned c, unsigned mode)
+{
+    return ((size_t)b * 3 + c) * RPL_WIN_GROUPS * RPL_WIN_SGN_CTX + (mode != RPL_COEF_INTRA);
+}
+
+/** ... frequency group g's ... */
+static inline unsigned rpl_win_sign_gterm(unsigned g)
+{
+    return g * RPL_WIN_SGN_CTX;
+}
+
+/** ... and the one of the neighbours' sum and sq, the previous value's sign class
+ * (rpl_win_sign_prev(); 0 at k = 0). */
+static inline unsigned rpl_win_sign_term(int64_t sum, unsigned sq)
 {
     const unsigned sn = sum > 0 ? 1 : sum < 0 ? 2 : 0;
-    const unsigned sq = k == 0 ? 0 : prev > 0 ? 1 : prev < 0 ? 2 : 0;
-    const size_t x = (((size_t)b * 3 + c) * RPL_WIN_GROUPS + rpl_win_group(k)) * RPL_WIN_SGN_CTX +
-                     (sn * 3 + sq) * 2 + (mode != RPL_COEF_INTRA);
-    return &wm->sgn_ctx[x];
+    return (sn * 3 + sq) * 2;
+}
+
+/** The sign class of the previous frequency's value prev at k >= 1: 0, + 1, - 2. */
+static inline unsigned rpl_win_sign_prev(int32_t prev)
+{
+    return prev > 0 ? 1 : prev < 0 ? 2 : 0;
+}
+
+static inline rpl_rc_mix *rpl_win_sign_ctx_of(const rpl_win_model *wm, uint32_t b, unsigned c,
+                                              uint32_t k, int64_t sum, int32_t prev,
+                                              unsigned mode)
+{
+    return &wm->sgn_ctx[rpl_win_sign_base(b, c, mode) + rpl_win_sign_gterm(rpl_win_group(k)) +
+                        rpl_win_sign_term(sum, k == 0 ? 0 : rpl_win_sign_prev(prev))];
 }
 
 /** The sign's context of frequency k of component c of coefficient j of band b >= 1, whose
