@@ -359,6 +359,52 @@ static void test_mix(void **state)
     free(v);
 }
 
+/* rpl_rc_dec_mbit_split() (two paths by the bin, rpl_rc_mix_update_known()) reads the same
+ * bins as rpl_rc_dec_mbit() and leaves the same decoder and context state, bin by bin, with
+ * both rates and with one, on skewed and drifting bins (the counts pass every step row). */
+static void test_mix_split(void **state)
+{
+    (void)state;
+    rng r = {23};
+    enum { N = 60000 };
+    for (int two = 1; two >= 0; two--) {
+        const unsigned cap = two ? RPL_RC_MIX_FAST : RPL_RC_RATE_MAX;
+        rpl_rc_mix ce[4], c1[4], c2[4];
+        rpl_rc_mix_init_array(ce, 4, cap);
+        rpl_rc_mix_init_array(c1, 4, cap);
+        rpl_rc_mix_init_array(c2, 4, cap);
+        unsigned *bins = malloc(sizeof *bins * N);
+        assert_non_null(bins);
+        rpl_rc_enc e;
+        rpl_rc_enc_init(&e);
+        for (int i = 0; i < N; i++) {
+            const double p1 = i % 4 == 0 ? 0.03 : i % 4 == 1 ? 0.5 + 0.45 * sin(i * 1e-3)
+                              : i % 4 == 2 ? (i < N / 2 ? 0.9 : 0.1) : 0.5;
+            bins[i] = rng_bit(&r, p1);
+            rpl_rc_enc_mbit(&e, &ce[i % 4], bins[i], two);
+        }
+        const uint8_t *buf;
+        size_t size;
+        assert_int_equal(rpl_rc_enc_finish(&e, &buf, &size), RPL_OK);
+        rpl_rc_dec d1, d2;
+        rpl_rc_dec_init(&d1, buf, size);
+        rpl_rc_dec_init(&d2, buf, size);
+        for (int i = 0; i < N; i++) {
+            const unsigned b1 = rpl_rc_dec_mbit(&d1, &c1[i % 4], two);
+            const unsigned b2 = rpl_rc_dec_mbit_split(&d2, &c2[i % 4], two);
+            assert_int_equal(b1, bins[i]);
+            assert_int_equal(b2, bins[i]);
+            assert_int_equal(d1.range, d2.range);
+            assert_int_equal(d1.code, d2.code);
+            assert_memory_equal(&c1[i % 4], &c2[i % 4], sizeof c1[0]);
+        }
+        assert_int_equal(rpl_rc_dec_end(&d2), RPL_OK);
+        assert_memory_equal(ce, c2, sizeof ce);
+        rpl_rc_enc_free(&e);
+        free(bins);
+    }
+}
+
 /* Every symbol alone, and the empty stream: 0 bytes, decodes with no error. */
 static void test_empty_and_single(void **state)
 {
@@ -772,6 +818,7 @@ int main(void)
         cmocka_unit_test(test_bypass),
         cmocka_unit_test(test_sint),
         cmocka_unit_test(test_mix),
+        cmocka_unit_test(test_mix_split),
         cmocka_unit_test(test_empty_and_single),
         cmocka_unit_test(test_efficiency_bits),
         cmocka_unit_test(test_efficiency_sint),
