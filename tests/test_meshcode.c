@@ -20,6 +20,7 @@
 #include <ripple/io.h>
 
 #include "common/payload_mesh.h"
+#include "common/trisets.h"
 #include "encode/payload_write.h"
 #include "support.h"
 #include "synth.h"
@@ -106,18 +107,6 @@ static void add_polygons(rpl_mesh *m)
     m->nfanned = fanned;
 }
 
-/* The input's triangle as stream vertex ids and rotation-invariant: the rotation starting at
- * its smallest id (winding kept). */
-static void canonical(const uint32_t *t, uint32_t out[3])
-{
-    int k = 0;
-    for (int i = 1; i < 3; i++)
-        if (t[i] < t[k])
-            k = i;
-    for (int i = 0; i < 3; i++)
-        out[i] = t[(k + i) % 3];
-}
-
 static int cmp_tri(const void *a, const void *b)
 {
     const uint32_t *x = a, *y = b;
@@ -135,16 +124,14 @@ static uint32_t *signature(const rpl_mesh *m, const uint32_t *ids)
     uint32_t *s = malloc(sizeof(uint32_t) * 6 * (nt + 1));
     assert_non_null(s);
     for (uint32_t t = 0; t < nt; t++) {
-        uint32_t v[3], r[3];
+        uint32_t v[3];
         for (int c = 0; c < 3; c++)
             v[c] = ids ? ids[m->tris[3 * t + c]] : m->tris[3 * t + c];
-        /* rotate (v, uv) together: find the rotation canonical() picks */
-        canonical(v, r);
-        int k = 0;
-        while (k < 3 && !(v[k] == r[0] && v[(k + 1) % 3] == r[1] && v[(k + 2) % 3] == r[2]))
-            k++;
+        /* rotation-invariant: (v, uv) rotated together to start at the smallest id (the
+         * winding kept) */
+        const unsigned k = rpl_tri_first_corner(v);
         for (int c = 0; c < 3; c++) {
-            s[6 * t + c] = r[c];
+            s[6 * t + c] = v[(k + c) % 3];
             s[6 * t + 3 + c] = m->tri_uvs ? m->tri_uvs[3 * t + (k + c) % 3] : 0;
         }
     }

@@ -9,8 +9,8 @@
 /* the triangle from its smallest vertex id, the winding kept */
 static void canonical(const uint32_t *t, uint32_t *out)
 {
-    const int k = t[1] < t[0] ? (t[2] < t[1] ? 2 : 1) : (t[2] < t[0] ? 2 : 0);
-    for (int i = 0; i < 3; i++)
+    const unsigned k = rpl_tri_first_corner(t);
+    for (unsigned i = 0; i < 3; i++)
         out[i] = t[(k + i) % 3];
 }
 

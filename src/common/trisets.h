@@ -6,6 +6,13 @@
 
 #include <stdint.h>
 
+/** The corner (0, 1, 2) of triangle t (3 vertex ids) that holds its smallest id, the first
+ * of equal ones: where rpl_tris_same_set() starts each triangle, the winding kept. */
+static inline unsigned rpl_tri_first_corner(const uint32_t *t)
+{
+    return t[1] < t[0] ? (t[2] < t[1] ? 2 : 1) : (t[2] < t[0] ? 2 : 0);
+}
+
 /** Compares the n triangles of a and b (3 n vertex ids each) as multisets, a triangle taken
  * from its smallest id with the winding kept. Allocates 24 n bytes for the time of the call.
  * @param missing NULL, or when they differ receives the index of the first triangle of b

@@ -500,14 +500,20 @@ static inline void rpl_win_nbr_sums(const rpl_win_model *wm, size_t j, int32_t *
     }
 }
 
+/** Codec v9: the components' part of a lean cell (rpl_win_lean_cell_of()): 3 for c = 0 (no
+ * component before it), else the largest |value| cmax of the components before c, at most 2. */
+static inline unsigned rpl_win_lean_cp(unsigned c, uint32_t cmax)
+{
+    return c == 0 ? 3 : cmax > 2 ? 2 : cmax;
+}
+
 /** Codec v9: the lean cell of an entry of component c whose earlier neighbours' |values|
  * sum to sum at its frequency and whose components before c have cmax there at most
  * (rpl_win_lean_cell()). */
 static inline unsigned rpl_win_lean_cell_of(uint32_t sum, unsigned c, uint32_t cmax)
 {
     const unsigned nb = sum <= 2 ? sum : sum <= 4 ? 3 : 4;
-    const unsigned cp = c == 0 ? 3 : cmax > 2 ? 2 : cmax;
-    return nb * 4 + cp;
+    return nb * 4 + rpl_win_lean_cp(c, cmax);
 }
 
 /** Codec v9: the lean cell of frequency k of component c of coefficient j (band b >= 1):

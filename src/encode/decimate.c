@@ -41,7 +41,6 @@
 #include "encode/quadric.h"
 #include "encode/wmesh.h"
 
-
 #define NONE UINT32_MAX
 /* Sweeps per level (see run_level) after which a level that keeps progressing only slowly
  * gives up on its quota: bounds the work on pathological meshes. */
@@ -545,11 +544,6 @@ void rpl_decimate_normals(const uint32_t *tris, uint32_t ntris, uint32_t nverts,
     rpl_decimate_normals_with(RPL_CPU_ALL, tris, ntris, nverts, P, VN);
 }
 
-/* The per-vertex quadrics of the input (centred positions P): area-weighted face quadrics
- * in full to each corner, boundary constraint quadrics (weight boundary_weight * length^2)
- * to both ends of each boundary edge, and the vertex quadric with weight vertex_weight *
- * mean triangle area (so that vertex_weight is scale-free: both terms are length^4).
- * Returns that mean area. */
 /* Triangle s's boundary constraint quadrics (rpl_decimate_quadrics()): for each of its edges
  * that is on the boundary, to both ends. */
 static void boundary_quadrics(const rpl_topology *t, const uint32_t *tr, uint32_t s,
@@ -659,6 +653,11 @@ __attribute__((target("avx2"))) static void faces_avx2(const rpl_topology *t,
 }
 #endif
 
+/* The per-vertex quadrics of the input (centred positions P): area-weighted face quadrics
+ * in full to each corner, boundary constraint quadrics (weight boundary_weight * length^2)
+ * to both ends of each boundary edge, and the vertex quadric with weight vertex_weight *
+ * mean triangle area (so that vertex_weight is scale-free: both terms are length^4).
+ * Returns that mean area. */
 double rpl_decimate_quadrics_with(unsigned flags, const rpl_topology *t, const uint32_t *tris,
                                   uint32_t ntris, const double *P, const rpl_decimate_params *p,
                                   double diag2, rpl_quadric *Q)

@@ -183,12 +183,9 @@ choose_k(const rpl_win_encoder *we, uint32_t b, size_t j, size_t jj, const doubl
         const size_t bi = det ? (size_t)(base - wm->ctx) : 0; /* base's index in wm->ctx */
         /* v9: the lean pairs of base's sets (rpl_win_lean_at(wm, bi + so, cell) is
          * lbase + so RPL_WIN_LEAN_CELLS 2 + cell 2) and the sign contexts of (b, c, mode)
-         * (rpl_win_sign_ctx_of(): + group RPL_WIN_SGN_CTX + class 2) */
+         * (rpl_win_sign_ctx_of()'s terms: this base, then the group's and the classes') */
         rpl_rc_mix *const lbase = nbx ? rpl_win_lean_at(wm, bi, 0) : NULL;
-        const rpl_rc_mix *const sbase =
-            nbx ? &wm->sgn_ctx[((size_t)b * 3 + c) * RPL_WIN_GROUPS * RPL_WIN_SGN_CTX +
-                               (mode != RPL_COEF_INTRA)]
-                : NULL;
+        const rpl_rc_mix *const sbase = nbx ? &wm->sgn_ctx[rpl_win_sign_base(b, c, mode)] : NULL;
         /* group by group (rpl_win_group(): k in [end(g - 1), end(g))): the group's sums in
          * locals, each added in k's order from the group's value so far (the same sums, bit
          * for bit, as one frequency at a time) */
@@ -221,12 +218,10 @@ choose_k(const rpl_win_encoder *we, uint32_t b, size_t j, size_t jj, const doubl
                 rpl_rc_mix *z = NULL, *m0 = NULL;
                 if (nbx) {
                     /* rpl_win_sign_ctx_of()'s classes (read only where a sign is coded) */
-                    if (r) {
-                        const int32_t sum = nsum[c * RPL_WIN_MAX + k];
-                        const unsigned sn = sum > 0 ? 1 : sum < 0 ? 2 : 0;
-                        const unsigned sq = k == 0 ? 0 : prev > 0 ? 1 : prev < 0 ? 2 : 0;
-                        sg = sbase + (size_t)g * RPL_WIN_SGN_CTX + (sn * 3 + sq) * 2;
-                    }
+                    if (r)
+                        sg = sbase + rpl_win_sign_gterm(g) +
+                             rpl_win_sign_term(nsum[c * RPL_WIN_MAX + k],
+                                               k == 0 ? 0 : rpl_win_sign_prev(prev));
                     /* s's index: bi + so; the cell rpl_win_lean_cell_of()'s */
                     z = lbase +
                         (so * RPL_WIN_LEAN_CELLS + (size_t)ncls[c * RPL_WIN_MAX + k] + cpk[k]) * 2;
@@ -308,7 +303,7 @@ choose_k(const rpl_win_encoder *we, uint32_t b, size_t j, size_t jj, const doubl
             top = (unsigned)t;
         }
     }
-    const uint32_t nk = top ? (rpl_win_group_end(top - 1) < L ? rpl_win_group_end(top - 1) : L) : 0;
+    const uint32_t nk = rpl_win_top_nk(top, L);
     for (unsigned c = 0; c < 3; c++) {
         for (uint32_t k = nk; k < L; k++)
             ch->r[c][k] = 0;
@@ -900,8 +895,7 @@ double rpl_win_encode_band(rpl_win_encoder *we, uint32_t b, const double *const 
         else
             code_top(we, b, j, ch.top, ng, 0);
         wm->top[j] = (uint8_t)ch.top;
-        const uint32_t nk =
-            ch.top ? (rpl_win_group_end(ch.top - 1) < L ? rpl_win_group_end(ch.top - 1) : L) : 0;
+        const uint32_t nk = rpl_win_top_nk(ch.top, L);
         const int16_t *ns = ch.nbf ? ch.nsum : nzero, *nc = ch.nbf ? ch.ncls : nzero;
         for (unsigned c = 0; c < 3; c++) {
             int32_t prev = 0;
@@ -926,11 +920,9 @@ double rpl_win_encode_band(rpl_win_encoder *we, uint32_t b, const double *const 
                             const uint32_t ax = (uint32_t)(x < 0 ? -(int64_t)x : x);
                             cmax = ax > cmax ? ax : cmax;
                         }
-                        const unsigned cp = c == 0 ? 3 : cmax > 2 ? 2 : cmax;
-                        zero = rpl_win_lean_at(wm, si, (unsigned)nc[i] + cp);
+                        zero = rpl_win_lean_at(wm, si, (unsigned)nc[i] + rpl_win_lean_cp(c, cmax));
                         mag0 = zero + 1;
-                        sign = rpl_win_sign_ctx_of(wm, b, c, k, ns[i] > 0 ? 1 : ns[i] < 0 ? -1 : 0,
-                                                   prev, mode);
+                        sign = rpl_win_sign_ctx_of(wm, b, c, k, ns[i], prev, mode);
                     }
                     rpl_rc_enc_msint(we->rc, set, zero, sign, mag0, r, two);
                 } else {
