@@ -187,6 +187,40 @@ static void test_sweep_kernels(void **state)
         assert_int_equal(rpl_sweep_plan_build(&p4, NULL, &rows, nv, odd, nodd, with_fixed ? fixed : NULL), RPL_OK);
         assert_int_equal(rpl_sweep_plan_set_stride(&p4, 4), RPL_OK);
         assert_int_equal(rpl_sweep_plan_set_stride(&p4, 5), RPL_ERR_INVALID_ARG);
+        {
+            /* built at stride 4 (the pyramid's way): every array as built-then-set */
+            rpl_sweep_plan pa;
+            assert_int_equal(rpl_sweep_plan_build_at(&pa, NULL, &rows, nv, odd, nodd,
+                                                     with_fixed ? fixed : NULL, 5),
+                             RPL_ERR_INVALID_ARG);
+            assert_int_equal(rpl_sweep_plan_build_at(&pa, NULL, &rows, nv, odd, nodd,
+                                                     with_fixed ? fixed : NULL, 4),
+                             RPL_OK);
+            assert_int_equal(pa.stride, 4);
+            assert_int_equal(pa.ngroups, p4.ngroups);
+            assert_int_equal(pa.nwaves, p4.nwaves);
+            assert_int_equal(pa.nbase, p4.nbase);
+            const size_t ng = p4.ngroups, ne = (size_t)p4.gstart[ng] * RPL_SWEEP_LANES;
+            assert_memory_equal(pa.gstart, p4.gstart, sizeof(uint32_t) * (ng + 1));
+            if (ng) {
+                assert_memory_equal(pa.vert, p4.vert, sizeof(uint32_t) * RPL_SWEEP_LANES * ng);
+                assert_memory_equal(pa.voff, p4.voff, sizeof(uint32_t) * RPL_SWEEP_LANES * ng);
+            }
+            if (ne) {
+                assert_memory_equal(pa.nbr, p4.nbr, sizeof(uint32_t) * ne);
+                assert_memory_equal(pa.w, p4.w, sizeof(double) * ne);
+            }
+            if (p4.nbase) {
+                const size_t nb = p4.bstart[p4.nbase];
+                assert_memory_equal(pa.bvert, p4.bvert, sizeof(uint32_t) * p4.nbase);
+                assert_memory_equal(pa.bstart, p4.bstart, sizeof(uint32_t) * (p4.nbase + 1));
+                if (nb) {
+                    assert_memory_equal(pa.bnbr, p4.bnbr, sizeof(uint32_t) * nb);
+                    assert_memory_equal(pa.bw, p4.bw, sizeof(double) * nb);
+                }
+            }
+            rpl_sweep_plan_free(&pa);
+        }
         const double step = trial % 3 == 0 ? 1.0 : trial % 3 == 1 ? 1.3 : 0.7;
         double *x3 = malloc(sizeof(double) * 3 * nv), *b3 = malloc(sizeof(double) * 3 * nv);
         double *x4 = malloc(sizeof(double) * 4 * nv), *b4 = malloc(sizeof(double) * 4 * nv);

@@ -268,11 +268,9 @@ static int build(rpl_pyramid *p, rpl_mem *mem, const rpl_hierarchy *h, const flo
             for (uint32_t v = 0; v < L->nverts; v++)
                 fixed[v] = (uint8_t)rpl_hierarchy_is_even(h, k + 1, v);
         }
-        st = rpl_sweep_plan_build(&p->sweep[k], mem, &R->interp, L->nverts, p->odd[k], nodd,
-                                  fixed);
+        st = rpl_sweep_plan_build_at(&p->sweep[k], mem, &R->interp, L->nverts, p->odd[k],
+                                     nodd, fixed, p->stride);
         rpl_free(mem, fixed);
-        if (st >= 0)
-            st = rpl_sweep_plan_set_stride(&p->sweep[k], p->stride);
         if (st < 0)
             goto fail;
         z->sweep_rows = p->sweep[k].gstart[p->sweep[k].ngroups];

@@ -169,15 +169,38 @@ static uint32_t group_len(const sched *q, uint32_t g0, uint32_t g1)
     return n;
 }
 
+/* The lane offsets of stride 4 (rpl_sweep_plan.voff) of a plan built with stride 4; called
+ * once its build's scratch is freed, as rpl_sweep_plan_set_stride() would be (the same
+ * allocations in the same order: src/decode/memory.c's count). Vertices are below nverts <=
+ * UINT32_MAX / 4 (the build's test), so 4 * v fits. */
+static int make_voff(rpl_sweep_plan *s)
+{
+    s->voff = rpl_alloc(s->mem, sizeof(uint32_t) * LANES * (s->ngroups ? s->ngroups : 1));
+    if (!s->voff)
+        return RPL_ERR_NOMEM;
+    for (size_t i = 0; i < (size_t)LANES * s->ngroups; i++)
+        s->voff[i] = 4 * (s->vert[i] != RPL_SWEEP_NONE ? s->vert[i] : s->vert[i - i % LANES]);
+    return RPL_OK;
+}
+
 int rpl_sweep_plan_build(rpl_sweep_plan *s, rpl_mem *mem, const rpl_relax_rows *rows,
                          uint32_t nverts, const uint32_t *odd, uint32_t nodd,
                          const uint8_t *fixed)
 {
+    return rpl_sweep_plan_build_at(s, mem, rows, nverts, odd, nodd, fixed, 3);
+}
+
+int rpl_sweep_plan_build_at(rpl_sweep_plan *s, rpl_mem *mem, const rpl_relax_rows *rows,
+                            uint32_t nverts, const uint32_t *odd, uint32_t nodd,
+                            const uint8_t *fixed, uint32_t stride)
+{
     memset(s, 0, sizeof *s);
     s->mem = mem;
+    if (stride != 3 && stride != 4)
+        return RPL_ERR_INVALID_ARG;
     if (nverts > UINT32_MAX / 4) /* entries hold the stride (3 or 4) * the neighbour's index */
         return RPL_ERR_NOMEM;
-    s->stride = 3;
+    s->stride = stride;
     uint32_t *pos = rpl_alloc(mem, sizeof(uint32_t) * (nverts ? nverts : 1));
     uint32_t *wave = rpl_alloc(mem, sizeof(uint32_t) * (nodd ? nodd : 1));
     uint32_t *minw = rpl_calloc(mem, nodd ? nodd : 1, sizeof(uint32_t));
@@ -246,7 +269,7 @@ int rpl_sweep_plan_build(rpl_sweep_plan *s, rpl_mem *mem, const rpl_relax_rows *
             s->bstart[n] = at;
             for (uint32_t j = rows->start[v]; j < rows->start[v + 1]; j++)
                 if (!SWEPT(j)) {
-                    s->bnbr[at] = 3 * rows->nbr[j];
+                    s->bnbr[at] = stride * rows->nbr[j];
                     s->bw[at++] = rows->w[j];
                 }
         }
@@ -289,11 +312,11 @@ int rpl_sweep_plan_build(rpl_sweep_plan *s, rpl_mem *mem, const rpl_relax_rows *
                     j++;
                 if (j < b) {
                     pad = rows->nbr[j];
-                    s->nbr[at] = 3 * rows->nbr[j];
+                    s->nbr[at] = stride * rows->nbr[j];
                     s->w[at] = l < g1 - g0 ? rows->w[j] : 0.0;
                     j++;
                 } else {
-                    s->nbr[at] = 3 * pad;
+                    s->nbr[at] = stride * pad;
                     s->w[at] = 0.0;
                 }
             }
@@ -308,6 +331,8 @@ done:
     rpl_free(mem, wave);
     rpl_free(mem, minw);
     rpl_free(mem, q);
+    if (st >= 0 && stride == 4)
+        st = make_voff(s);
     if (st < 0)
         rpl_sweep_plan_free(s);
     return st;

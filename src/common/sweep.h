@@ -119,6 +119,15 @@ int rpl_sweep_plan_build(rpl_sweep_plan *s, rpl_mem *mem, const rpl_relax_rows *
                          uint32_t nverts, const uint32_t *odd, uint32_t nodd,
                          const uint8_t *fixed);
 
+/** rpl_sweep_plan_build() addressed for position arrays of stride (3 or 4) doubles per
+ * vertex as it is built: the same plan, arrays and allocations as rpl_sweep_plan_build()
+ * followed by rpl_sweep_plan_set_stride(s, stride), without the second pass over the
+ * entries. RPL_ERR_INVALID_ARG for another stride (s then holds nothing), else as
+ * rpl_sweep_plan_build(). Thread-safe. */
+int rpl_sweep_plan_build_at(rpl_sweep_plan *s, rpl_mem *mem, const rpl_relax_rows *rows,
+                            uint32_t nverts, const uint32_t *odd, uint32_t nodd,
+                            const uint8_t *fixed, uint32_t stride);
+
 void rpl_sweep_plan_free(rpl_sweep_plan *s);
 
 /** Re-addresses a built plan for position arrays of stride (3 or 4) doubles per vertex: the

@@ -302,14 +302,20 @@ static int bind_detail(rpl_win_model *wm, const rpl_hierarchy *h, uint32_t **sta
             for (uint32_t x = 0; x < L->nverts; x++)
                 rank[x] = rpl_hierarchy_is_even(h, k, x) ? UINT32_MAX
                                                          : (uint32_t)(r < nc ? r++ : nc);
-            for (uint32_t t = 0; t < L->ntris; t++)
+            /* a corner's rank, or UINT32_MAX when it is out of range (not an edge here) or
+             * even; ranks at or beyond nc are left out as well (the same test) */
+            const uint32_t nvl = L->nverts, lim = nc < UINT32_MAX ? (uint32_t)nc : UINT32_MAX;
+            const uint32_t *tr = L->tris;
+            for (uint32_t t = 0; t < L->ntris; t++, tr += 3) {
+                /* the sides (0 1), (1 2), (2 0) in that order, as (e, e + 1 mod 3) */
+                const uint32_t r0 = tr[0] < nvl ? rank[tr[0]] : UINT32_MAX,
+                               r1 = tr[1] < nvl ? rank[tr[1]] : UINT32_MAX,
+                               r2 = tr[2] < nvl ? rank[tr[2]] : UINT32_MAX;
+                const uint32_t ea[3] = {r0, r1, r2}, eb[3] = {r1, r2, r0};
                 for (int e = 0; e < 3; e++) {
-                    const uint32_t a = L->tris[3 * (size_t)t + e],
-                                   c = L->tris[3 * (size_t)t + (e + 1) % 3];
-                    if (a >= L->nverts || c >= L->nverts)
-                        continue;
-                    const uint32_t ra = rank[a], rc = rank[c];
-                    if (ra == UINT32_MAX || rc == UINT32_MAX || ra == rc || ra >= nc || rc >= nc)
+                    const uint32_t ra = ea[e], rc = eb[e];
+                    /* lim <= UINT32_MAX: out of range and even corners fail the same test */
+                    if (ra >= lim || rc >= lim || ra == rc)
                         continue;
                     const uint32_t hi = ra > rc ? ra : rc, lo = ra > rc ? rc : ra;
                     if (pass)
@@ -317,6 +323,7 @@ static int bind_detail(rpl_win_model *wm, const rpl_hierarchy *h, uint32_t **sta
                     else
                         start[hi + 1]++;
                 }
+            }
             off = r;
         }
     }
