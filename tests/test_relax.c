@@ -895,6 +895,108 @@ static void test_uniform_rule(void **state)
     rpl_anim_free(&a);
 }
 
+/* The uniform rule's interpolation-only rows (the geometry-free pyramid's: written from the
+ * sorted edge list, without a sort) against the same rule's interpolation rows built with
+ * the smooth rows (each a copy of its sorted ring, or the boundary pair): the same starts,
+ * neighbours, weights and kinds, bit for bit, on boundaries, holes, non-manifold soups,
+ * bowties and isolated vertices, with and without a subset. */
+static void check_uniform_interp_only(const rpl_topology *t, uint32_t seed)
+{
+    rpl_relax_params p;
+    rpl_relax_default_params(&p);
+    p.rule = RPL_RELAX_UNIFORM;
+    uint8_t *want = malloc(t->nverts ? t->nverts : 1);
+    assert_non_null(want);
+    for (uint32_t v = 0; v < t->nverts; v++)
+        want[v] = rnd(&seed) % 4 != 0;
+    for (int sub = 0; sub < 2; sub++) {
+        rpl_relax a, b;
+        p.interp_only = 0;
+        assert_int_equal(rpl_relax_build_some(&a, NULL, t, NULL, &p, sub ? want : NULL), RPL_OK);
+        p.interp_only = 1;
+        assert_int_equal(rpl_relax_build_some(&b, NULL, t, NULL, &p, sub ? want : NULL), RPL_OK);
+        assert_null(b.smooth.start);
+        assert_int_equal(a.uniform_rows, b.uniform_rows);
+        const uint32_t V = t->nverts, n = a.interp.start[V];
+        assert_memory_equal(a.interp.start, b.interp.start, sizeof(uint32_t) * (V + 1));
+        assert_memory_equal(a.kind, b.kind, V ? V : 1);
+        if (n) {
+            assert_memory_equal(a.interp.nbr, b.interp.nbr, sizeof(uint32_t) * n);
+            assert_memory_equal(a.interp.w, b.interp.w, sizeof(double) * n);
+        }
+        for (uint32_t v = 0; v < V; v++) /* sorted, as every row is */
+            for (uint32_t j = b.interp.start[v] + 1; j < b.interp.start[v + 1]; j++)
+                assert_true(b.interp.nbr[j - 1] < b.interp.nbr[j]);
+        rpl_relax_free(&a);
+        rpl_relax_free(&b);
+    }
+    free(want);
+}
+
+static void test_uniform_interp_only(void **state)
+{
+    (void)state;
+    mesh m;
+    rpl_topology t;
+    uint32_t seed = 4242;
+    for (int k = 0; k < 4; k++) {
+        if (k == 0)
+            make_grid(&m, 9, 7, 0, 0.2, 5);
+        else if (k == 1)
+            make_grid(&m, 6, 8, 1, 0.0, 9);
+        else if (k == 2)
+            make_disk(&m);
+        else
+            make_unit_sphere(&m, 12, 24);
+        mesh sh;
+        shuffled(&sh, &m, 77 + (uint32_t)k); /* rings far from sorted */
+        topo_of(&t, &m);
+        check_uniform_interp_only(&t, seed++);
+        rpl_topology_free(&t);
+        topo_of(&t, &sh);
+        check_uniform_interp_only(&t, seed++);
+        rpl_topology_free(&t);
+        mesh_free(&sh);
+        mesh_free(&m);
+    }
+    /* bowtie with an unreferenced vertex; random soups; a sphere with holes */
+    mesh_alloc(&m, 6, 2);
+    static const uint32_t T[] = {0, 1, 2, 0, 3, 4};
+    memcpy(m.tris, T, sizeof T);
+    memset(m.xyz, 0, sizeof(double) * 3 * 6);
+    topo_of(&t, &m);
+    check_uniform_interp_only(&t, seed++);
+    rpl_topology_free(&t);
+    mesh_free(&m);
+    for (int iter = 0; iter < 200; iter++) {
+        uint32_t nv = 3 + rnd(&seed) % 12, nt = rnd(&seed) % 40;
+        mesh_alloc(&m, nv, nt);
+        for (uint32_t i = 0; i < 3 * nt; i++)
+            m.tris[i] = rnd(&seed) % nv;
+        memset(m.xyz, 0, sizeof(double) * 3 * nv);
+        topo_of(&t, &m);
+        check_uniform_interp_only(&t, seed++);
+        rpl_topology_free(&t);
+        mesh_free(&m);
+    }
+    mesh s;
+    make_unit_sphere(&s, 9, 11);
+    for (int iter = 0; iter < 30; iter++) {
+        mesh_alloc(&m, s.nv, s.nt);
+        memcpy(m.xyz, s.xyz, sizeof(double) * 3 * s.nv);
+        uint32_t nt = 0, keep = 1 + rnd(&seed) % 4;
+        for (uint32_t k = 0; k < s.nt; k++)
+            if (rnd(&seed) % 5 < keep)
+                memcpy(m.tris + 3 * nt++, s.tris + 3 * k, 3 * sizeof(uint32_t));
+        m.nt = nt;
+        topo_of(&t, &m);
+        check_uniform_interp_only(&t, seed++);
+        rpl_topology_free(&t);
+        mesh_free(&m);
+    }
+    mesh_free(&s);
+}
+
 /* Independence from the triangle order and corner rotation. */
 static void test_relax_permutation(void **state)
 {
@@ -1651,6 +1753,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_linear_precision),
         cmocka_unit_test(test_uniform_rule),
+        cmocka_unit_test(test_uniform_interp_only),
         cmocka_unit_test(test_regular_grid_row),
         cmocka_unit_test(test_boundary_rows),
         cmocka_unit_test(test_sliver_skipped),

@@ -343,6 +343,52 @@ static void rows_trim(rpl_mem *m, rpl_relax_rows *rows, uint32_t nverts)
         rows->w = b;
 }
 
+/* The uniform rule's interpolation rows (interp_only): what pass 3 of
+ * rpl_relax_build_some() writes, without its sort. A boundary vertex's row is its two
+ * boundary neighbours at 0.5 (as there); any other's is its ring at 1 / m in increasing
+ * vertex order, which the topology's edge list gives as it is: edges are sorted by (lo, hi),
+ * so v's edges (u, v), u < v, come in increasing u (the buckets before v's) and then v's own
+ * (v, w) in increasing w, and a ring holds each neighbour once (topology.h), so walking the
+ * edges once and appending each end to the other's row fills every row sorted, as
+ * emit_sorted() of the ring would. cursor (V words, NONE on entry): the rows' fill
+ * positions. The rows' capacity (2 m per row) holds them. */
+static void uniform_interp_rows(rpl_relax *r, const rpl_topology *t, const uint8_t *want,
+                                uint32_t *cursor)
+{
+    const uint32_t V = t->nverts, E = t->nedges;
+    uint32_t at = 0;
+    for (uint32_t v = 0; v < V; v++) {
+        r->interp.start[v] = at;
+        const uint32_t m = t->ring_start[v + 1] - t->ring_start[v];
+        if (m == 0 || (want && !want[v])) {
+            r->kind[v] = RPL_RELAX_ROW_EMPTY;
+            continue;
+        }
+        r->uniform_rows++;
+        r->kind[v] = RPL_RELAX_ROW_UNIFORM;
+        uint32_t next, prev;
+        if (rpl_topology_boundary_neighbours(t, v, &next, &prev)) {
+            /* no geometry: both lengths 0, so 0.5 / 0.5 (pass 3's rule) */
+            row_entry b[2] = {{next, 0.5}, {prev, 0.5}};
+            emit_sorted(&r->interp, &at, b, 2);
+            continue;
+        }
+        const double w = 1.0 / m;
+        for (uint32_t j = 0; j < m; j++)
+            r->interp.w[at + j] = w;
+        cursor[v] = at;
+        at += m;
+    }
+    r->interp.start[V] = at;
+    for (uint32_t e = 0; e < E; e++) {
+        const uint32_t lo = t->edge_v[2 * (size_t)e], hi = t->edge_v[2 * (size_t)e + 1];
+        if (cursor[lo] != NONE)
+            r->interp.nbr[cursor[lo]++] = hi;
+        if (cursor[hi] != NONE)
+            r->interp.nbr[cursor[hi]++] = lo;
+    }
+}
+
 int rpl_relax_build(rpl_relax *r, rpl_mem *mem, const rpl_topology *t, const double *xyz,
                     const rpl_relax_params *p)
 {
@@ -446,6 +492,10 @@ int rpl_relax_build_some(rpl_relax *r, rpl_mem *mem, const rpl_topology *t, cons
     for (uint32_t v = 0; v < V; v++)
         slot[v] = NONE;
     uint32_t at_s = 0, at_i = 0;
+    if (uniform && !both) {
+        uniform_interp_rows(r, t, want, slot);
+        goto rows_done;
+    }
     for (uint32_t v = 0; v < V; v++) {
         if (both)
             r->smooth.start[v] = at_s;
@@ -504,6 +554,7 @@ int rpl_relax_build_some(rpl_relax *r, rpl_mem *mem, const rpl_topology *t, cons
         }
     }
     r->interp.start[V] = at_i;
+rows_done:
     /* the scratch first: the trims below may move the rows (a context's realloc) */
     rpl_free(mem, fl.opp);
     rpl_free(mem, fl.usable);
