@@ -2234,6 +2234,24 @@ static void test_window_detail_lists(void **state)
                         (double)(start[fb + 1] - start[fb]);
     print_message("# detail lists: %.2f earlier neighbours per finest coefficient\n", mean);
     assert_true(mean >= 1.0 && mean <= 4.0);
+    /* from the levels' topologies (the decoder's way, rpl_codec_init()): the same lists */
+    rpl_topology topo[RPL_HIER_MAX_LEVELS];
+    for (uint32_t k = 0; k < h0.nlevels; k++) {
+        const rpl_level *L = &h0.levels[k];
+        assert_int_equal(rpl_topology_build(&topo[k], NULL, L->tris, L->ntris, L->nverts, NULL),
+                         RPL_OK);
+        rpl_topology_drop_loops(&topo[k]);
+    }
+    rpl_win_model wt;
+    assert_int_equal(rpl_win_model_init(&wt, NULL, h0.nlevels, nv, RPL_CODER_VERSION), RPL_OK);
+    assert_int_equal(rpl_win_model_bind_topo(&wt, &h0, topo), RPL_OK);
+    assert_memory_equal(wt.dstart, wm.dstart, sizeof(uint32_t) * ((size_t)nv + 1));
+    assert_true(wm.dstart[nv] > 0);
+    assert_memory_equal(wt.dnbr, wm.dnbr, sizeof(uint32_t) * wm.dstart[nv]);
+    assert_memory_equal(wt.nstart, wm.nstart, sizeof(uint32_t) * ((size_t)wm.nb0 + 1));
+    rpl_win_model_free(&wt);
+    for (uint32_t k = 0; k < h0.nlevels; k++)
+        rpl_topology_free(&topo[k]);
     rpl_win_model_free(&wm);
     rpl_hierarchy_free(&h0);
     rpl_anim_free(&a);

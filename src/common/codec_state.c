@@ -120,7 +120,7 @@ int rpl_codec_init(rpl_codec *c, const rpl_codec_config *cfg, const rpl_hierarch
                           !(c->rows[1] = rpl_alloc(c->mem, rsize)) ||
                           !(c->xf = rpl_alloc(c->mem, sizeof(float) * 3 * nv)))) ||
         (c->window && (rpl_win_model_init(&c->wm, c->mem, c->n + 1, c->nc, c->version) < 0 ||
-                       rpl_win_model_bind(&c->wm, hs) < 0))) {
+                       rpl_win_model_bind_topo(&c->wm, hs, c->pu.topo) < 0))) {
         st = rpl_fail(dg, RPL_ERR_NOMEM, RPL_NOWHERE, "out of memory");
         goto fail;
     }

@@ -267,8 +267,8 @@ static void lists_unique(uint32_t *start, uint32_t *nbr, size_t n)
  * Allocates *start (ncoef + 1) and *nbr (at most 3 per triangle edge of the levels 0 ..
  * n - 1, + 1) and two scratch arrays (level 0's vertices + 1, ncoef + 1). RPL_OK or
  * RPL_ERR_NOMEM (nothing allocated). */
-static int bind_detail(rpl_win_model *wm, const rpl_hierarchy *h, uint32_t **start_out,
-                       uint32_t **nbr_out)
+static int bind_detail(rpl_win_model *wm, const rpl_hierarchy *h, const rpl_topology *topo,
+                       uint32_t **start_out, uint32_t **nbr_out)
 {
     rpl_mem *m = wm->mem;
     const size_t nc = wm->ncoef;
@@ -305,6 +305,24 @@ static int bind_detail(rpl_win_model *wm, const rpl_hierarchy *h, uint32_t **sta
             /* a corner's rank, or UINT32_MAX when it is out of range (not an edge here) or
              * even; ranks at or beyond nc are left out as well (the same test) */
             const uint32_t nvl = L->nverts, lim = nc < UINT32_MAX ? (uint32_t)nc : UINT32_MAX;
+            if (topo) {
+                /* the level's edges, each once, sorted by (lo, hi) vertex: the ranks grow with
+                 * the vertex index, so coefficient hi's entries come in increasing lo, each
+                 * once (what lists_unique() makes of the triangles' sides) */
+                const rpl_topology *T = &topo[k - 1];
+                for (uint32_t e = 0; e < T->nedges; e++) {
+                    const uint32_t ra = rank[T->edge_v[2 * (size_t)e]],
+                                   rc = rank[T->edge_v[2 * (size_t)e + 1]];
+                    if (ra >= lim || rc >= lim) /* ra < rc: lo < hi, both odd */
+                        continue;
+                    if (pass)
+                        nbr[fill[rc]++] = ra;
+                    else
+                        start[rc + 1]++;
+                }
+                off = r;
+                continue;
+            }
             const uint32_t *tr = L->tris;
             for (uint32_t t = 0; t < L->ntris; t++, tr += 3) {
                 /* the sides (0 1), (1 2), (2 0) in that order, as (e, e + 1 mod 3) */
@@ -327,7 +345,8 @@ static int bind_detail(rpl_win_model *wm, const rpl_hierarchy *h, uint32_t **sta
             off = r;
         }
     }
-    lists_unique(start, nbr, nc);
+    if (!topo)
+        lists_unique(start, nbr, nc);
     rpl_free(m, rank);
     rpl_free(m, fill);
     *start_out = start;
@@ -336,6 +355,11 @@ static int bind_detail(rpl_win_model *wm, const rpl_hierarchy *h, uint32_t **sta
 }
 
 int rpl_win_model_bind(rpl_win_model *wm, const rpl_hierarchy *h)
+{
+    return rpl_win_model_bind_topo(wm, h, NULL);
+}
+
+int rpl_win_model_bind_topo(rpl_win_model *wm, const rpl_hierarchy *h, const rpl_topology *topo)
 {
     const rpl_level *C = &h->levels[h->nlevels - 1];
     const uint32_t nv = C->nverts;
@@ -384,7 +408,7 @@ int rpl_win_model_bind(rpl_win_model *wm, const rpl_hierarchy *h)
     lists_unique(start, nbr, nv);
     rpl_free(m, fill);
     uint32_t *dstart = NULL, *dnbr = NULL;
-    if (wm->nbctx && bind_detail(wm, h, &dstart, &dnbr) < 0) {
+    if (wm->nbctx && bind_detail(wm, h, topo, &dstart, &dnbr) < 0) {
         rpl_free(m, start);
         rpl_free(m, nbr);
         rpl_free(m, c0);

@@ -74,6 +74,7 @@
 #include "common/mem.h"
 #include "common/rangedec.h"
 #include "common/rcmodel.h"
+#include "common/topology.h"
 #include "common/wintransform.h"
 
 #define RPL_WIN_GROUPS 6
@@ -290,6 +291,15 @@ void rpl_win_model_free(rpl_win_model *wm);
  * the virtual ones, none yet: rpl_win_model_place()). Called at init and whenever the
  * block's hierarchy changes. RPL_OK or RPL_ERR_NOMEM (the old lists are kept). */
 int rpl_win_model_bind(rpl_win_model *wm, const rpl_hierarchy *h);
+
+/** rpl_win_model_bind() with the level topologies topo (NULL: as rpl_win_model_bind(); else
+ * h->nlevels of them, topo[k] rpl_topology_build() of level k's triangles, boundary loops
+ * and components not needed) giving the detail bands' lists (v9) from each level's edge list
+ * instead of its triangles' sides, which need a sort: the same lists when no triangle of h
+ * has a repeated corner or an index out of range (a checked hierarchy:
+ * rpl_hierarchy_check_level(); a repeated corner's triangle is in no topology edge). The
+ * same allocations as rpl_win_model_bind() (src/decode/memory.c). */
+int rpl_win_model_bind_topo(rpl_win_model *wm, const rpl_hierarchy *h, const rpl_topology *topo);
 
 /** Codec v6: band 0's virtual neighbours from the positions pos (3 floats per vertex of
  * h's level 0: the stream's reference frame, the decoded first I-frame, which both sides
