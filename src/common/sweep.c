@@ -517,18 +517,22 @@ static void start_row(rpl_start_plan *s, uint32_t *at, uint32_t v, int row_first
         }
     }
     if (*at == b0) {
+        /* the placed neighbours in ring order, then their weight (one ring scan a pass) */
         uint32_t m, cnt = 0;
         const uint32_t *ring = rpl_topology_ring(t, v, &m);
-        for (uint32_t j = 0; j < m; j++)
-            cnt += placed[ring[j]] != 0;
-        for (uint32_t j = 0; j < m; j++)
-            if (placed[ring[j]]) {
-                if (fill) {
-                    s->nbr[*at] = ring[j];
-                    s->w[*at] = 1.0 / cnt;
-                }
-                (*at)++;
-            }
+        if (fill) {
+            uint32_t *nbr = s->nbr + *at;
+            for (uint32_t j = 0; j < m; j++)
+                if (placed[ring[j]])
+                    nbr[cnt++] = ring[j];
+            const double w = cnt ? 1.0 / cnt : 0.0;
+            for (uint32_t j = 0; j < cnt; j++)
+                s->w[*at + j] = w;
+        } else {
+            for (uint32_t j = 0; j < m; j++)
+                cnt += placed[ring[j]] != 0;
+        }
+        *at += cnt;
     }
     if (*at == b0)
         return;
