@@ -416,14 +416,22 @@ int rpl_relax_build_some(rpl_relax *r, rpl_mem *mem, const rpl_topology *t, cons
         return RPL_ERR_INVALID_ARG;
 
     const uint32_t V = t->nverts, E = t->nedges;
+    /* the uniform rule's interpolation rows alone (uniform_interp_rows()) have known sizes,
+     * a boundary vertex's 2 and another's its ring: allocated exactly, not trimmed; other
+     * rows get 2 entries per ring entry (a flap row's most) and are trimmed once built */
+    const int exact = uniform && !both;
     size_t cap = 0;
     uint32_t maxring = 0;
     for (uint32_t v = 0; v < V; v++) {
         uint32_t m = t->ring_start[v + 1] - t->ring_start[v];
         if (m > maxring)
             maxring = m;
-        if (!want || want[v])
-            cap += 2 * (size_t)m;
+        if (want && !want[v])
+            continue;
+        uint32_t next, prev;
+        cap += !exact ? 2 * (size_t)m
+               : m && rpl_topology_boundary_neighbours(t, v, &next, &prev) ? 2
+                                                                          : m;
     }
     if (cap > UINT32_MAX) /* row offsets are uint32 */
         return RPL_ERR_NOMEM;
@@ -492,7 +500,7 @@ int rpl_relax_build_some(rpl_relax *r, rpl_mem *mem, const rpl_topology *t, cons
     for (uint32_t v = 0; v < V; v++)
         slot[v] = NONE;
     uint32_t at_s = 0, at_i = 0;
-    if (uniform && !both) {
+    if (exact) {
         uniform_interp_rows(r, t, want, slot);
         goto rows_done;
     }
@@ -566,6 +574,7 @@ rows_done:
         r->smooth.start[V] = at_s;
         rows_trim(mem, &r->smooth, V);
     }
-    rows_trim(mem, &r->interp, V);
+    if (!exact)
+        rows_trim(mem, &r->interp, V);
     return RPL_OK;
 }
