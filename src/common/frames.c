@@ -109,21 +109,29 @@ int rpl_frame_stencil_set_stride(rpl_frame_stencil *s, uint32_t stride)
         if (!boff)
             return RPL_ERR_NOMEM;
         size_t at = 0;
+        uint32_t any = 0; /* every vertex or-ed: one above UINT32_MAX / 4 sets a top bit */
         for (uint32_t b = 0; b < s->nbatch + s->ntail; b++) {
             const uint32_t *e = b < s->nbatch ? s->order + 4 * (size_t)b
                                               : s->tail + 4 * (size_t)(b - s->nbatch);
             const uint32_t m = s->start[e[0] + 1] - s->start[e[0]];
-            for (uint32_t i = 0; i <= m; i++)
+            /* the entries' vertices, then their rings, lane by lane (all four of length m) */
+            const uint32_t *ring[4];
+            for (int l = 0; l < 4; l++) {
+                const uint32_t v = s->vert ? s->vert[e[l]] : e[l];
+                any |= v;
+                boff[at++] = 4 * v;
+                ring[l] = s->ring + s->start[e[l]];
+            }
+            for (uint32_t i = 0; i < m; i++)
                 for (int l = 0; l < 4; l++) {
-                    /* i == 0: the entry's vertex; then its ring */
-                    uint32_t v = i == 0 ? (s->vert ? s->vert[e[l]] : e[l])
-                                        : s->ring[s->start[e[l]] + i - 1];
-                    if (v > UINT32_MAX / 4) {
-                        rpl_free(s->mem, boff);
-                        return RPL_ERR_NOMEM;
-                    }
+                    const uint32_t v = ring[l][i];
+                    any |= v;
                     boff[at++] = 4 * v;
                 }
+        }
+        if (any > UINT32_MAX / 4) {
+            rpl_free(s->mem, boff);
+            return RPL_ERR_NOMEM;
         }
     }
     rpl_free(s->mem, s->boff);
