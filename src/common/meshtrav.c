@@ -69,7 +69,7 @@ void rpl_mtrav_free(rpl_mtrav *t)
 }
 
 /* Doubly linked list helpers: head[key], next[], prev[] over corners. */
-static void list_push(uint32_t *head, uint32_t *next, uint32_t *prev, uint32_t c)
+static inline void list_push(uint32_t *head, uint32_t *next, uint32_t *prev, uint32_t c)
 {
     next[c] = *head;
     prev[c] = NONE;
@@ -78,7 +78,7 @@ static void list_push(uint32_t *head, uint32_t *next, uint32_t *prev, uint32_t c
     *head = c;
 }
 
-static void list_unlink(uint32_t *head, uint32_t *next, uint32_t *prev, uint32_t c)
+static inline void list_unlink(uint32_t *head, uint32_t *next, uint32_t *prev, uint32_t c)
 {
     if (prev[c] != NONE)
         next[prev[c]] = next[c];
