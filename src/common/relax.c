@@ -293,14 +293,14 @@ static int flap_row(const rpl_topology *t, const flaps *fl, uint32_t i, row_entr
     ring_corners(t, i, p, m, slot, corner);
     for (uint32_t j = 0; j < m; j++) {
         const int link = j + 1 < m || interior; /* the triangle (i, p[j], p[j+1]) exists */
-        const uint32_t c = corner[link ? j : j - 1], base = c - c % 3;
-        uint32_t e = t->tri_edge[link ? c : base + PREV[c % 3]];
+        const uint32_t c = corner[link ? j : j - 1], cc = c % 3, base = c - cc;
+        uint32_t e = t->tri_edge[link ? c : base + PREV[cc]];
         if (fl->usable[e]) {
             const unsigned si = fl->edge_v[2 * (size_t)e] == i ? 0 : 1;
             add_flap(fl, e, si, si, row, n, slot, &den);
         }
         if (link) {
-            e = t->tri_edge[base + NEXT[c % 3]];
+            e = t->tri_edge[base + NEXT[cc]];
             if (fl->usable[e]) {
                 const uint32_t *o = fl->opp + 2 * (size_t)e;
                 if (o[0] != o[1]) {
@@ -470,7 +470,7 @@ int rpl_relax_build_some(rpl_relax *r, rpl_mem *mem, const rpl_topology *t, cons
                 continue;
             fl.usable[e] |= bad;
             uint32_t *o = fl.opp + 2 * (size_t)e;
-            o[o[0] != NONE] = tr[(c + 2) % 3];
+            o[o[0] != NONE] = tr[PREV[c]];
         }
     }
 
