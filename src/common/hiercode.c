@@ -168,10 +168,14 @@ static int code_step(const rpl_rc_io *io, const rpl_hierarchy *src, rpl_hierarch
                 for (uint32_t e = s->off[x]; e < s->off[x + 1] && !s->ready[x]; e++)
                     s->ready[x] = s->lab[s->adj[e]] != NONE;
             }
-        for (uint32_t x = 0; x < nf && !io->error(io->self); x++) {
+        /* the coder's error is sticky and changes only as it codes: tested after each
+         * vertex coded, not at every vertex (the same vertices coded) */
+        for (uint32_t x = 0; x < nf; x++) {
             if (s->lab[x] != NONE || !s->ready[x])
                 continue;
             RPL_TRY(code_cluster(io, sf, k, x, nc, bits, cx->cand[lc], cand, cnt, s, diag));
+            if (io->error(io->self))
+                break;
         }
     }
     if (io->error(io->self))
