@@ -114,7 +114,9 @@ static uint64_t topology(const counts *c)
 }
 
 /* The relaxation rows of the odd vertices (rpl_relax_build_some, interp rows only) with n
- * entries: at their build's capacity (2 per ring entry), and trimmed (Rw). */
+ * entries: at their build's capacity (2 per ring entry), and trimmed (Rw). The uniform
+ * rule's rows (the I-frame pyramid's) are allocated at their exact size, at most the ring
+ * entries and never trimmed: both counts bound them. */
 static uint64_t relax_rows(const counts *c, uint64_t n)
 {
     return A(c->nv) + A(4 * (c->nv + 1)) + A(4 * n) + A(8 * n);
@@ -163,9 +165,10 @@ static uint64_t stencil_scratch(const counts *c)
     return A(16 * (c->maxring + 1));
 }
 
-/* rpl_sweep_plan_build(): the plan (the fixed parts: vertices, starts and F entries of 12
- * bytes; the groups' starts, lane vertices and, after rpl_sweep_plan_set_stride(), lane
- * offsets; Q entry rows of 4 lanes of 12 bytes), and its scratch. */
+/* rpl_sweep_plan_build_at() at stride 4: the plan (the fixed parts: vertices, starts and F
+ * entries of 12 bytes; the groups' starts, lane vertices and lane offsets, the last made
+ * once the scratch is freed, as rpl_sweep_plan_set_stride() made them; Q entry rows of 4
+ * lanes of 12 bytes), and its scratch. */
 static uint64_t sweep_plan(const counts *c)
 {
     const uint64_t n = c->nodd;
