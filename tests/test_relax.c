@@ -764,6 +764,28 @@ static void test_two_triangle_fan(void **state)
 
 /* Non-manifold vertices get uniform rows; isolated vertices empty rows that leave them in
  * place; the invariants hold on random triangle soups and random sphere subsets. */
+/* A random triangle soup (up to 14 vertices, 39 triangles, repeated corners and
+ * non-manifold edges likely) from *seed; the positions are the caller's. */
+static void random_soup(mesh *m, uint32_t *seed)
+{
+    uint32_t nv = 3 + rnd(seed) % 12, nt = rnd(seed) % 40;
+    mesh_alloc(m, nv, nt);
+    for (uint32_t i = 0; i < 3 * nt; i++)
+        m->tris[i] = rnd(seed) % nv;
+}
+
+/* Sphere s with a random share of its triangles left out (holes, pinches, pieces). */
+static void holed_sphere(mesh *m, const mesh *s, uint32_t *seed)
+{
+    mesh_alloc(m, s->nv, s->nt);
+    memcpy(m->xyz, s->xyz, sizeof(double) * 3 * s->nv);
+    uint32_t nt = 0, keep = 1 + rnd(seed) % 4;
+    for (uint32_t k = 0; k < s->nt; k++)
+        if (rnd(seed) % 5 < keep)
+            memcpy(m->tris + 3 * nt++, s->tris + 3 * k, 3 * sizeof(uint32_t));
+    m->nt = nt;
+}
+
 static void test_nonmanifold_and_soups(void **state)
 {
     (void)state;
@@ -789,11 +811,8 @@ static void test_nonmanifold_and_soups(void **state)
 
     uint32_t seed = 31337;
     for (int iter = 0; iter < 200; iter++) {
-        uint32_t nv = 3 + rnd(&seed) % 12, nt = rnd(&seed) % 40;
-        mesh_alloc(&m, nv, nt);
-        for (uint32_t i = 0; i < 3 * nt; i++)
-            m.tris[i] = rnd(&seed) % nv;
-        for (uint32_t i = 0; i < 3 * nv; i++)
+        random_soup(&m, &seed);
+        for (uint32_t i = 0; i < 3 * m.nv; i++)
             m.xyz[i] = (double)(rnd(&seed) % 5) * 0.5;
         topo_of(&t, &m);
         relax_checked(&r, &t, m.xyz);
@@ -807,13 +826,7 @@ static void test_nonmanifold_and_soups(void **state)
     mesh s;
     make_unit_sphere(&s, 9, 11);
     for (int iter = 0; iter < 30; iter++) {
-        mesh_alloc(&m, s.nv, s.nt);
-        memcpy(m.xyz, s.xyz, sizeof(double) * 3 * s.nv);
-        uint32_t nt = 0, keep = 1 + rnd(&seed) % 4;
-        for (uint32_t k = 0; k < s.nt; k++)
-            if (rnd(&seed) % 5 < keep)
-                memcpy(m.tris + 3 * nt++, s.tris + 3 * k, 3 * sizeof(uint32_t));
-        m.nt = nt;
+        holed_sphere(&m, &s, &seed);
         topo_of(&t, &m);
         relax_checked(&r, &t, m.xyz);
         double *f = frames_checked(&m, &t, NULL);
@@ -969,11 +982,8 @@ static void test_uniform_interp_only(void **state)
     rpl_topology_free(&t);
     mesh_free(&m);
     for (int iter = 0; iter < 200; iter++) {
-        uint32_t nv = 3 + rnd(&seed) % 12, nt = rnd(&seed) % 40;
-        mesh_alloc(&m, nv, nt);
-        for (uint32_t i = 0; i < 3 * nt; i++)
-            m.tris[i] = rnd(&seed) % nv;
-        memset(m.xyz, 0, sizeof(double) * 3 * nv);
+        random_soup(&m, &seed);
+        memset(m.xyz, 0, sizeof(double) * 3 * m.nv);
         topo_of(&t, &m);
         check_uniform_interp_only(&t, seed++);
         rpl_topology_free(&t);
@@ -982,13 +992,7 @@ static void test_uniform_interp_only(void **state)
     mesh s;
     make_unit_sphere(&s, 9, 11);
     for (int iter = 0; iter < 30; iter++) {
-        mesh_alloc(&m, s.nv, s.nt);
-        memcpy(m.xyz, s.xyz, sizeof(double) * 3 * s.nv);
-        uint32_t nt = 0, keep = 1 + rnd(&seed) % 4;
-        for (uint32_t k = 0; k < s.nt; k++)
-            if (rnd(&seed) % 5 < keep)
-                memcpy(m.tris + 3 * nt++, s.tris + 3 * k, 3 * sizeof(uint32_t));
-        m.nt = nt;
+        holed_sphere(&m, &s, &seed);
         topo_of(&t, &m);
         check_uniform_interp_only(&t, seed++);
         rpl_topology_free(&t);
