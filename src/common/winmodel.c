@@ -340,14 +340,10 @@ int rpl_win_model_bind(rpl_win_model *wm, const rpl_hierarchy *h)
     uint8_t *vn = wm->pieces ? rpl_calloc(m, (size_t)nv + 1, 1) : NULL;
     uint32_t *vnbr = wm->pieces ? rpl_alloc(m, sizeof *vnbr * ((size_t)nv * RPL_WIN_PIECE_K + 1))
                                 : NULL;
-    if (!start || !nbr || !c0 || (wm->pieces && (!vn || !vnbr))) {
-        rpl_free(m, start);
-        rpl_free(m, nbr);
-        rpl_free(m, c0);
-        rpl_free(m, vn);
-        rpl_free(m, vnbr);
-        return RPL_ERR_NOMEM;
-    }
+    uint32_t *fill = rpl_alloc(m, sizeof *fill * ((size_t)nv + 1));
+    uint32_t *dstart = NULL, *dnbr = NULL;
+    if (!start || !nbr || !c0 || !fill || (wm->pieces && (!vn || !vnbr)))
+        goto nomem;
     /* each triangle's three edges, the earlier vertex a neighbour of the later one; counted,
      * then filled, then each list sorted and made unique in place */
     for (uint32_t t = 0; t < C->ntris; t++)
@@ -358,15 +354,6 @@ int rpl_win_model_bind(rpl_win_model *wm, const rpl_hierarchy *h)
         }
     for (uint32_t v = 0; v < nv; v++)
         start[v + 1] += start[v];
-    uint32_t *fill = rpl_alloc(m, sizeof *fill * ((size_t)nv + 1));
-    if (!fill) {
-        rpl_free(m, start);
-        rpl_free(m, nbr);
-        rpl_free(m, c0);
-        rpl_free(m, vn);
-        rpl_free(m, vnbr);
-        return RPL_ERR_NOMEM;
-    }
     memcpy(fill, start, sizeof *fill * ((size_t)nv + 1));
     for (uint32_t t = 0; t < C->ntris; t++)
         for (int e = 0; e < 3; e++) {
@@ -376,15 +363,11 @@ int rpl_win_model_bind(rpl_win_model *wm, const rpl_hierarchy *h)
         }
     lists_unique(start, nbr, nv);
     rpl_free(m, fill);
-    uint32_t *dstart = NULL, *dnbr = NULL;
-    if (wm->nbctx && bind_detail(wm, h, &dstart, &dnbr) < 0) {
-        rpl_free(m, start);
-        rpl_free(m, nbr);
-        rpl_free(m, c0);
-        rpl_free(m, vn);
-        rpl_free(m, vnbr);
-        return RPL_ERR_NOMEM;
-    }
+    fill = NULL;
+    if (wm->nbctx && bind_detail(wm, h, &dstart, &dnbr) < 0)
+        goto nomem;
+    /* every allocation succeeded: the new lists replace the old (a failure above leaves the
+     * model bound to its previous hierarchy, untouched) */
     rpl_free(m, wm->nstart);
     rpl_free(m, wm->nbr);
     rpl_free(m, wm->c0);
@@ -404,6 +387,14 @@ int rpl_win_model_bind(rpl_win_model *wm, const rpl_hierarchy *h)
     wm->nb0 = nv;
     dump_hier(wm, h);
     return RPL_OK;
+nomem:
+    rpl_free(m, start);
+    rpl_free(m, nbr);
+    rpl_free(m, c0);
+    rpl_free(m, vn);
+    rpl_free(m, vnbr);
+    rpl_free(m, fill);
+    return RPL_ERR_NOMEM;
 }
 
 uint64_t rpl_win_piece_work(const rpl_win_model *wm)
