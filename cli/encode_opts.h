@@ -74,7 +74,7 @@ enum {
     "  --lambda L          rate-distortion trade-off of the quantiser, in squared steps\n"     \
     "                      per bit (default 0.15; 0: plain rounding)\n"                        \
     "  --max-deviation D   the most, in steps, the optimisation may move a coefficient\n"      \
-    "                      (0.5 to 4, default 1; bounds every vertex's error)\n"               \
+    "                      (0.5 to 4, default 1.25; bounds every vertex's error)\n"            \
     "  --tangent-ratio T   tangential steps are T times the normal step (default 1.5)\n"       \
     "  --iframe-ratio R    the first I-frame's steps are R times the others (0 <= R <= 1;\n"   \
     "                      default 0: by the keyframe interval, 0.6 in one block, 0.25\n"      \

@@ -321,8 +321,10 @@ static void test_trials_checked(void **state)
     p.mesh_order = RPL_MESH_ORDER_KEEP;
     /* the steps below (1e-9 refused, 2e-9 coded) are where the coarse step floor meets the
      * asked bound at the I-frame ratio 0.25 (the one-block default, 0.6, floors the coarse
-     * step less and codes 1e-9): pinned */
+     * step less and codes 1e-9) and max_deviation 1 (the asked bound grows with it: the
+     * default, 1.25, codes 1e-9 too): pinned */
     p.iframe_ratio = RPL_ENCODER_IFRAME_RATIO_BLOCKS;
+    p.max_deviation = 1.0;
     int coded = 0, coded_near = 0;
     uint32_t trials = 0, trials_near = 0;
     char list[256] = "";

@@ -29,7 +29,11 @@ extern "C" {
 struct rpl_anim; /* io.h */
 
 #define RPL_ENCODER_DEFAULT_LAMBDA 0.15
-#define RPL_ENCODER_DEFAULT_MAX_DEVIATION 1.0
+/** The default max_deviation: 1.25 steps (1 before codec v9 with 7 sweeps: 1.25 takes 0.5-0.7 %
+ * fewer bits at equal mean normal error and at equal KG on the mean of the shared sequences,
+ * none worse beyond noise, for a larger worst-vertex error at the same step; more than 1.25
+ * gains nothing further: docs/results.md "The defaults on codec v9 and 7 sweeps"). */
+#define RPL_ENCODER_DEFAULT_MAX_DEVIATION 1.25
 #define RPL_ENCODER_DEFAULT_TANGENT_RATIO 1.5
 /** The default iframe_ratio, 0: by the block structure, RPL_ENCODER_IFRAME_RATIO_ONE_BLOCK
  * when the animation is coded as one random-access block, RPL_ENCODER_IFRAME_RATIO_BLOCKS
