@@ -53,6 +53,9 @@ static uint32_t g_shape = 0;        /* shape_alpha4 (codec v8's per-vertex steps
 static uint32_t g_window_ctx = 0;
 /* gs_sweeps of every encode(): 9, the goldens' (the default became 7 with v9's contexts) */
 static const uint32_t g_sweeps = 9;
+/* max_deviation of every encode(): 1, the goldens' (the default became 1.25 on codec v9 with
+ * 7 sweeps, docs/results.md "The defaults on codec v9 and 7 sweeps") */
+static const double g_max_deviation = 1.0;
 /* iframe_ratio of the next encode() (the golden encodes pin theirs) */
 static double g_iframe_ratio = RPL_ENCODER_DEFAULT_IFRAME_RATIO;
 
@@ -84,6 +87,7 @@ static void encode(encoded *e, int which, double rel)
     p.shape_alpha4 = g_shape;
     p.window_ctx = g_window_ctx;
     p.gs_sweeps = g_sweeps;
+    p.max_deviation = g_max_deviation;
     p.iframe_ratio = g_iframe_ratio;
     size_t n = 3 * (size_t)e->a.mesh.nverts * e->a.nframes;
     e->recon = malloc(sizeof(float) * n);
@@ -2551,6 +2555,9 @@ static void test_window_search(void **state)
         /* and 9 sweeps: with the default 7 the search cuts no window of this grid either
          * (4822 bytes with and without it) */
         p.gs_sweeps = 9;
+        /* and max_deviation 1: with the default 1.25 the search cuts no window of this grid
+         * either (4768 bytes with and without it) */
+        p.max_deviation = 1.0;
         uint8_t *s0 = NULL, *s1 = NULL, *s2 = NULL, *s3 = NULL;
         size_t n0 = 0, n1 = 0, n2 = 0, n3 = 0;
         p.window_search = 0;
