@@ -182,20 +182,23 @@ uint64_t rpl_analysis_band_apply(const rpl_pyramid *p, rpl_pyramid_work *w,
  * global form into u; returns its values clamped. */
 static inline uint64_t entry_deadzone(uint32_t i, const double *f, const rpl_level *F,
                                       const uint32_t *odd, const double *fine, size_t stride,
-                                      const float *xyz, double sn, double st, double deadzone,
-                                      int32_t *out, double *u)
+                                      const float *xyz, double sn, double st, const double *sc,
+                                      int tangent, double deadzone, int32_t *out, double *u)
 {
     const float *t = xyz + 3 * (size_t)F->vid[odd[i]];
     double truth[3] = {t[0], t[1], t[2]}, d[3];
     rpl_frame_to_local(truth, fine + stride * odd[i], f, d);
+    double ei = sn, et = st; /* entry i's steps, as rpl_analysis_band_values() forms them */
+    if (sc)
+        rpl_shape_steps(sn, st, sc[i], tangent, &ei, &et);
     int32_t *qi = out + 3 * (size_t)i;
-    qi[0] = rpl_quantize(d[0] / sn, 1.0, deadzone);
-    qi[1] = rpl_quantize(d[1] / st, 1.0, deadzone);
-    qi[2] = rpl_quantize(d[2] / st, 1.0, deadzone);
+    qi[0] = rpl_quantize(d[0] / ei, 1.0, deadzone);
+    qi[1] = rpl_quantize(d[1] / et, 1.0, deadzone);
+    qi[2] = rpl_quantize(d[2] / et, 1.0, deadzone);
     uint64_t clamped = 0;
     for (int c = 0; c < 3; c++)
         clamped += qi[c] == RPL_QUANT_MAX || qi[c] == -RPL_QUANT_MAX;
-    double dq[3] = {(double)qi[0] * sn, (double)qi[1] * st, (double)qi[2] * st};
+    double dq[3] = {(double)qi[0] * ei, (double)qi[1] * et, (double)qi[2] * et};
     double *g = u + stride * i;
     rpl_frame_local_to_global(f, dq, g);
     if (stride == 4)
@@ -207,8 +210,9 @@ static inline uint64_t entry_deadzone(uint32_t i, const double *f, const rpl_lev
  * an I-frame, a seamless start): rpl_analysis_band_values(), deadzone_band() and
  * rpl_analysis_band_apply() in one pass, each local frame computed once instead of twice and
  * each detail's global form written as soon as it is decided (into tmp, from σ, which no
- * detail touches before add_details): the same bits. Returns the values clamped; *count the
- * band's entries. */
+ * detail touches before add_details): the same bits. A shaped level (v8 and later) takes
+ * each entry's steps by rpl_shape_steps() as those two do: d / ei quantised with step 1,
+ * q ei back. Returns the values clamped; *count the band's entries. */
 static uint64_t band_deadzone_fused(const rpl_pyramid *p, rpl_pyramid_work *w,
                                     const rpl_quantizer *q, double deadzone, const float *xyz,
                                     uint32_t b, int32_t *out, size_t *count)
@@ -222,6 +226,8 @@ static uint64_t band_deadzone_fused(const rpl_pyramid *p, rpl_pyramid_work *w,
     const rpl_frame_stencil *S = &p->stencil[k - 1];
     const uint32_t *odd = p->odd[k - 1], nodd = p->nodd[k - 1];
     const double sn = q->step[k - 1], st = q->tangent_ratio * q->step[k - 1];
+    const double *sc = rpl_pyramid_step_scale(p, k - 1);
+    const int tangent = p->params.shape.tangent;
     uint64_t clamped = 0;
     /* the frames a chunk at a time by the vector kernels (in the batches' order; each
      * entry's values depend on its own frame only) */
@@ -233,7 +239,7 @@ static uint64_t band_deadzone_fused(const rpl_pyramid *p, rpl_pyramid_work *w,
         p->kern.frames_chunk(S, fine, j0, cnt, &off, fr);
         for (uint32_t j = 0; j < cnt; j++)
             clamped += entry_deadzone(S->order[j0 + j], fr + 9 * (size_t)j, F, odd, fine,
-                                      stride, xyz, sn, st, deadzone, out, u);
+                                      stride, xyz, sn, st, sc, tangent, deadzone, out, u);
     }
     p->kern.add_details(fine, odd, nodd, u);
     *count = nodd;
@@ -250,8 +256,7 @@ uint64_t rpl_pyramid_analyze_banded(const rpl_pyramid *p, rpl_pyramid_work *w,
     uint64_t clamped = 0;
     int32_t *out = qc;
     for (uint32_t b = 0; b <= n; b++) {
-        /* (a shaped level takes the general path: the fused one has the level's steps) */
-        if (b > 0 && !fn && !w->frames && !rpl_pyramid_step_scale(p, n - b)) {
+        if (b > 0 && !fn && !w->frames) {
             size_t count = 0;
             clamped += band_deadzone_fused(p, w, q, deadzone, xyz, b, out, &count);
             out += 3 * count;
