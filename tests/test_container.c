@@ -325,6 +325,22 @@ static void test_crc32c(void **state)
     assert_int_equal(rpl_crc32c(0, buf, sizeof buf), crc_bitwise(buf, sizeof buf));
     uint8_t zeros[32] = {0}; /* RFC 3720 B.4 test vector */
     assert_int_equal(rpl_crc32c(0, zeros, 32), 0x8a9136aau);
+    /* Every length from 0 to 200 at every alignment 0 .. 7 (the 8-byte steps of the SSE4.2
+     * path, where the CPU has it, and their byte-wise tail; the table below 16 bytes), whole
+     * and chained in two pieces split anywhere: the definition's values. */
+    uint32_t x = 12345;
+    for (int i = 0; i < 1000; i++) {
+        x = x * 1103515245u + 12345u;
+        buf[i] = (uint8_t)(x >> 23);
+    }
+    for (size_t off = 0; off < 8; off++)
+        for (size_t n = 0; n <= 200; n++) {
+            const uint32_t want = crc_bitwise(buf + off, n);
+            assert_int_equal(rpl_crc32c(0, buf + off, n), want);
+            const size_t cut = (n * 7 + off) % (n + 1);
+            assert_int_equal(rpl_crc32c(rpl_crc32c(0, buf + off, cut), buf + off + cut, n - cut),
+                             want);
+        }
 }
 
 /* ---- round trip, split invariance ------------------------------------------------------- */

@@ -356,8 +356,7 @@ void rpl_codec_cross(rpl_codec *c)
     c->xi_ready = 0;
 }
 
-int rpl_codec_iframe_ahead(rpl_codec *c, rpl_rc_dec *rd, double coarse, const double *steps,
-                           int32_t *resid)
+int rpl_codec_iframe_begin_ahead(rpl_codec *c, double coarse, const double *steps)
 {
     if (!c->lookahead || !c->xheld || c->in_frame || c->version < 3 || !c->have_ref ||
         !c->pd.nlevels || c->cur != c->hs)
@@ -367,12 +366,33 @@ int rpl_codec_iframe_ahead(rpl_codec *c, rpl_rc_dec *rd, double coarse, const do
     if (rpl_quantizer_check(&c->pd, &c->xqb) < 0)
         return RPL_ERR_INVALID_ARG;
     rpl_coef_model_reset_contexts(&c->m);
-    size_t bad = 0;
-    int st = rpl_coef_decode_iframe_into(&c->m, rd, c->qc, &bad, resid);
-    if (st < 0 || (st = rpl_rc_dec_end(rd)) < 0)
-        return st;
-    c->xi_ready = 1;
+    c->xi_at = 0;
+    c->xi_ready = 4;
     return RPL_OK;
+}
+
+int rpl_codec_iframe_coefs_ahead(rpl_codec *c, rpl_rc_dec *rd, size_t end, int32_t *resid)
+{
+    if (c->xi_ready != 4 || c->in_frame)
+        return RPL_ERR_INVALID_ARG;
+    size_t bad = 0;
+    int st = rpl_coef_decode_iframe_span(&c->m, rd, c->qc, &c->xi_at, end, &bad, resid);
+    if (st >= 0 && c->xi_at == c->m.ncoef)
+        st = rpl_rc_dec_end(rd);
+    if (st < 0) {
+        c->xi_ready = 0; /* nothing held: the block decodes it when it starts */
+        return st;
+    }
+    if (c->xi_at == c->m.ncoef)
+        c->xi_ready = 1;
+    return RPL_OK;
+}
+
+int rpl_codec_iframe_ahead(rpl_codec *c, rpl_rc_dec *rd, double coarse, const double *steps,
+                           int32_t *resid)
+{
+    const int st = rpl_codec_iframe_begin_ahead(c, coarse, steps);
+    return st < 0 ? st : rpl_codec_iframe_coefs_ahead(c, rd, SIZE_MAX, resid);
 }
 
 /* Bytes of level 1's positions in the work (the coarse part of a split synthesis), or 0

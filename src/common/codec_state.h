@@ -152,9 +152,11 @@ typedef struct rpl_codec {
     /* with lookahead: that block's I-frame decoded ahead (rpl_codec_iframe_ahead()), its
      * coefficients in qc */
     float *xf;                  /**< 3 * nverts: its positions */
-    int xi_ready;               /**< 1 its coefficients are decoded, 3 its coarse levels
+    int xi_ready;               /**< 4 its coefficients are being decoded (those before
+                                     xi_at), 1 they are decoded, 3 its coarse levels
                                      synthesised too (level 1's positions in xf), 2 it is
                                      synthesised: the block's rpl_codec_held_iframe() */
+    size_t xi_at;               /**< xi_ready 4: the coefficients decoded (in qc) */
     rpl_quantizer xqb;          /**< its quantiser (the block I-frame's of its BLCK) */
     double xbsteps[RPL_HIER_MAX_LEVELS];
     uint64_t xi_coef_hash, xi_frame_hash; /**< its state hash */
@@ -291,6 +293,17 @@ int rpl_codec_iframe_ahead(rpl_codec *c, rpl_rc_dec *rd, double coarse, const do
                            int32_t *resid);
 int rpl_codec_iframe_synth_ahead(rpl_codec *c);
 
+/** rpl_codec_iframe_ahead() over several frames' turns (its coefficients' decoding, most of
+ * its work, in parts): rpl_codec_iframe_begin_ahead() checks and makes the quantiser
+ * (RPL_ERR_INVALID_ARG as there; held state 4: begun), then each
+ * rpl_codec_iframe_coefs_ahead() decodes the coefficients before `end` (up to the frame's
+ * c->m.ncoef, then ends rd: held state 1) from the same rd, which the caller keeps between
+ * the calls with the payload it reads (rpl_coef_decode_iframe_span()). The same values as
+ * one rpl_codec_iframe_ahead(); an error (its returns) or RPL_ERR_INVALID_ARG (not begun)
+ * holds nothing. No allocation. */
+int rpl_codec_iframe_begin_ahead(rpl_codec *c, double coarse, const double *steps);
+int rpl_codec_iframe_coefs_ahead(rpl_codec *c, rpl_rc_dec *rd, size_t end, int32_t *resid);
+
 /** Optional, between rpl_codec_iframe_ahead() and rpl_codec_iframe_synth_ahead(), on a
  * frame's turn of its own: the synthesis' coarse levels (down to level 1, about a quarter of
  * it), so that rpl_codec_iframe_synth_ahead() computes only the finest. Level 1's positions
@@ -300,7 +313,8 @@ int rpl_codec_iframe_synth_ahead(rpl_codec *c);
  * rpl_codec_iframe_ahead()). No allocation. */
 int rpl_codec_iframe_synth_coarse(rpl_codec *c);
 
-/** 1 when the I-frame of the block begun is held, decoded (rpl_codec_iframe_ahead()); 3
+/** 4 while its coefficients are decoded in parts (rpl_codec_iframe_coefs_ahead()); 1
+ * when the I-frame of the block begun is held, decoded (rpl_codec_iframe_ahead()); 3
  * when its coarse levels are synthesised too (rpl_codec_iframe_synth_coarse()); 2 when it
  * is synthesised (rpl_codec_iframe_synth_ahead()). */
 static inline int rpl_codec_iframe_held(const rpl_codec *c)

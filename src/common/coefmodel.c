@@ -208,9 +208,9 @@ static ALWAYS_INLINE int32_t predict(const int32_t *q1, const int32_t *q2, const
     return (int32_t)(p > RPL_QUANT_MAX ? RPL_QUANT_MAX : p < -RPL_QUANT_MAX ? -RPL_QUANT_MAX : p);
 }
 
-static ALWAYS_INLINE int decode_band(rpl_coef_model *m, rpl_rc_dec *rd, uint32_t b, int32_t *q,
-                                     const unsigned MODE, size_t *bad_entry, int32_t *resid,
-                                     const int RESID)
+static ALWAYS_INLINE int decode_band(rpl_coef_model *m, rpl_rc_dec *rd, uint32_t b, size_t j0,
+                                     size_t j1, int32_t *q, const unsigned MODE,
+                                     size_t *bad_entry, int32_t *resid, const int RESID)
 {
     /* everything the loop reads in locals (the uint8_t stores below may alias any memory, so
      * fields read through m or rd would be reloaded after each) */
@@ -221,8 +221,10 @@ static ALWAYS_INLINE int decode_band(rpl_coef_model *m, rpl_rc_dec *rd, uint32_t
     const uint32_t *const parent = m->parent;
     uint8_t *const mag = m->mag, *const pcls = m->pcls;
     rpl_rc_prob *const zctx = m->zctx + (size_t)b * RPL_COEF_ZSETS_PER_BAND + MODE;
-    const size_t j0 = m->band_start[b], j1 = m->band_start[b + 1];
-    unsigned left = 0; /* the band's previous coefficient's magnitude class */
+    /* entries [j0, j1) of band b (all of it but for an I-frame decoded in parts,
+     * rpl_coef_decode_iframe_span()): the band's previous coefficient's magnitude class is
+     * the one its decoding left in mag */
+    unsigned left = j0 > m->band_start[b] ? m->mag[j0 - 1] : 0;
     for (size_t j = j0; j < j1; j++) {
         /* rpl_coef_parent_class(), rpl_coef_zctx(), rpl_coef_ctx() */
         const uint32_t pj = parent[j];
@@ -274,8 +276,9 @@ static ALWAYS_INLINE int decode_band(rpl_coef_model *m, rpl_rc_dec *rd, uint32_t
     static int name(rpl_coef_model *m, rpl_rc_dec *rd, uint32_t b, int32_t *q, size_t *bad,   \
                     int32_t *resid)                                                           \
     {                                                                                         \
-        return resid ? decode_band(m, rd, b, q, MODE, bad, resid, 1)                          \
-                     : decode_band(m, rd, b, q, MODE, bad, NULL, 0);                          \
+        const size_t j0 = m->band_start[b], j1 = m->band_start[b + 1];                        \
+        return resid ? decode_band(m, rd, b, j0, j1, q, MODE, bad, resid, 1)                  \
+                     : decode_band(m, rd, b, j0, j1, q, MODE, bad, NULL, 0);                  \
     }
 BAND(band_intra, RPL_COEF_INTRA)
 BAND(band_delta, RPL_COEF_DELTA)
@@ -311,6 +314,30 @@ int rpl_coef_decode_iframe_into(rpl_coef_model *m, rpl_rc_dec *rd, int32_t *q,
                                 size_t *bad_entry, int32_t *resid)
 {
     return decode_frame(m, rd, 1, q, bad_entry, resid);
+}
+
+int rpl_coef_decode_iframe_span(rpl_coef_model *m, rpl_rc_dec *rd, int32_t *q, size_t *at,
+                                size_t end, size_t *bad_entry, int32_t *resid)
+{
+    if (end > m->ncoef)
+        end = m->ncoef;
+    /* an I-frame codes no mode bins: its entries are one run in band order, each band's
+     * decoding a function of the entries before it (their classes in mag, pcls) */
+    for (uint32_t b = 0; b < m->nbands && *at < end; b++) {
+        const size_t j1 = m->band_start[b + 1];
+        if (*at >= j1)
+            continue;
+        const size_t e = end < j1 ? end : j1;
+        m->mode[b] = RPL_COEF_INTRA;
+        const int st = resid ? decode_band(m, rd, b, *at, e, q, RPL_COEF_INTRA, bad_entry,
+                                           resid, 1)
+                             : decode_band(m, rd, b, *at, e, q, RPL_COEF_INTRA, bad_entry,
+                                           NULL, 0);
+        if (st < 0)
+            return st;
+        *at = e;
+    }
+    return RPL_OK;
 }
 
 int rpl_coef_decode_frame(rpl_coef_model *m, rpl_rc_dec *rd, int iframe, int32_t *qc,

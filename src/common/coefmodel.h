@@ -235,4 +235,13 @@ void rpl_coef_model_reset_contexts(rpl_coef_model *m);
 int rpl_coef_decode_iframe_into(rpl_coef_model *m, rpl_rc_dec *rd, int32_t *q,
                                 size_t *bad_entry, int32_t *resid);
 
+/** rpl_coef_decode_iframe_into() in parts (an I-frame decoded ahead over several frames'
+ * turns): the entries *at .. end - 1 (end clamped to ncoef), after the earlier ones were
+ * decoded by the calls before it from the same rd (the first call at *at = 0, after
+ * rpl_coef_model_reset_contexts()); *at advances to end. The calls up to ncoef give the
+ * same values, rd state and residuals as rpl_coef_decode_iframe_into() in one. The same
+ * returns; no allocation. */
+int rpl_coef_decode_iframe_span(rpl_coef_model *m, rpl_rc_dec *rd, int32_t *q, size_t *at,
+                                size_t end, size_t *bad_entry, int32_t *resid);
+
 #endif

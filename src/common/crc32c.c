@@ -1,7 +1,12 @@
 /* CRC-32C (Castagnoli, reflected polynomial 0x82F63B78), byte-wise table-driven. The table is
  * a compile-time constant (generated once from the polynomial; test_container checks it
- * against the bit-by-bit definition), so there is no initialisation and no mutable state. */
+ * against the bit-by-bit definition), so there is no initialisation and no mutable state; on
+ * x86-64 with SSE4.2 the crc32 instruction computes the same register 8 bytes a step. */
 #include "common/crc32c.h"
+
+#include <string.h>
+
+#include "common/kernels.h" /* RPL_KERNELS_AVX2: x86-64 with GCC or clang */
 
 /* rpl_crc32c_table[i] = CRC register after shifting the byte i through 8 rounds of the
  * reflected polynomial. */
@@ -51,12 +56,41 @@ static const uint32_t rpl_crc32c_table[256] = {
     0xbe2da0a5u, 0x4c4623a6u, 0x5f16d052u, 0xad7d5351u,
 };
 
+#if RPL_KERNELS_AVX2
+#include <nmmintrin.h>
+
+/* The same register by SSE4.2's crc32 instruction (this very polynomial, reflected: each
+ * step is the table's for its bytes, low byte first), 8 bytes a step: the decoder checks
+ * every chunk it reads, about 8 instructions a byte by the table (a random-access block's
+ * I-frame and first window together cost a quarter of a frame's instructions,
+ * docs/results.md "Block starts of shaped streams"). */
+__attribute__((target("sse4.2"))) static uint32_t crc_sse42(uint32_t c, const uint8_t *p,
+                                                           size_t size)
+{
+    size_t i = 0;
+    uint64_t c64 = c;
+    for (; i + 8 <= size; i += 8) {
+        uint64_t w;
+        memcpy(&w, p + i, 8); /* little-endian: its low byte is p[i], the first shifted */
+        c64 = _mm_crc32_u64(c64, w);
+    }
+    c = (uint32_t)c64;
+    for (; i < size; i++)
+        c = _mm_crc32_u8(c, p[i]);
+    return c;
+}
+#endif
+
 uint32_t rpl_crc32c(uint32_t crc, const void *data, size_t size)
 {
     const uint8_t *p = data;
     /* The running value is kept un-inverted between calls, so chaining calls over
      * consecutive pieces gives the CRC of their concatenation. */
     uint32_t c = ~crc;
+#if RPL_KERNELS_AVX2
+    if (size >= 16 && __builtin_cpu_supports("sse4.2"))
+        return ~crc_sse42(c, p, size);
+#endif
     for (size_t i = 0; i < size; i++)
         c = rpl_crc32c_table[(c ^ p[i]) & 0xffu] ^ (c >> 8);
     return ~c;

@@ -23,6 +23,7 @@
 
 #include <stddef.h>
 #include <stdint.h>
+#include <string.h>
 
 #define RPL_RC_PROB_BITS 15
 #define RPL_RC_PROB_ONE (1u << RPL_RC_PROB_BITS)
@@ -161,13 +162,36 @@ typedef struct rpl_rc_mix {
                         its step table) */
 } rpl_rc_mix;
 
+_Static_assert(sizeof(rpl_rc_mix) == 8, "rpl_rc_mix: 8 bytes, no padding (rpl_rc_mix_fill())");
+
+/** The n contexts of 8 bytes each at p (rpl_rc_mix, or structs of them only) fresh: p0 = a
+ * = b = 1/2, count 0, cap `cap`. One context written field by field, then copied over the
+ * rest by memcpy in pieces of at most 2 KiB (doubling up to that), the same bytes as the
+ * per-field stores at a few stores per 32 bytes: a window model's reset, at every
+ * random-access block's first window, clears about 1 MiB of them (0.6 M instructions field
+ * by field, docs/results.md "Block starts of shaped streams"). Pieces, not one copy: glibc
+ * copies a large block with `rep movsb`, which callgrind counts a byte at a time. */
+static inline void rpl_rc_mix_fill(void *p, size_t n, unsigned cap)
+{
+    if (n == 0)
+        return;
+    rpl_rc_mix t;
+    t.p0 = t.a = t.b = (uint16_t)(RPL_RC_PROB_ONE >> 1);
+    t.n = 0;
+    t.cap = (uint8_t)cap;
+    unsigned char *b = p;
+    memcpy(b, &t, sizeof t);
+    const size_t piece = 2048 / sizeof t;
+    for (size_t k = 1; k < n;) {
+        const size_t src = k < piece ? k : piece, m = src < n - k ? src : n - k;
+        memcpy(b + k * sizeof t, b, m * sizeof t);
+        k += m;
+    }
+}
+
 static inline void rpl_rc_mix_init_array(rpl_rc_mix *c, size_t n, unsigned cap)
 {
-    for (size_t i = 0; i < n; i++) {
-        c[i].p0 = c[i].a = c[i].b = (uint16_t)(RPL_RC_PROB_ONE >> 1);
-        c[i].n = 0;
-        c[i].cap = (uint8_t)cap;
-    }
+    rpl_rc_mix_fill(c, n, cap);
 }
 
 /** The probability the coder reads: the estimates' mean, rounded up (b alone with one
@@ -270,13 +294,12 @@ typedef struct rpl_rc_msint_ctx {
     rpl_rc_mix zero, sign, mag[RPL_RC_SINT_UNARY];
 } rpl_rc_msint_ctx;
 
+_Static_assert(sizeof(rpl_rc_msint_ctx) == (2 + RPL_RC_SINT_UNARY) * sizeof(rpl_rc_mix),
+               "rpl_rc_msint_ctx: contexts only (rpl_rc_mix_fill())");
+
 static inline void rpl_rc_msint_ctx_init_array(rpl_rc_msint_ctx *s, size_t n, unsigned cap)
 {
-    for (size_t i = 0; i < n; i++) {
-        rpl_rc_mix_init_array(&s[i].zero, 1, cap);
-        rpl_rc_mix_init_array(&s[i].sign, 1, cap);
-        rpl_rc_mix_init_array(s[i].mag, RPL_RC_SINT_UNARY, cap);
-    }
+    rpl_rc_mix_fill(s, n * (2 + RPL_RC_SINT_UNARY), cap);
 }
 
 /** A wide-integer context set (the binarisation above) of two-rate estimates. */
@@ -286,14 +309,12 @@ typedef struct rpl_rc_mwide_ctx {
     rpl_rc_mix msb[RPL_RC_WIDE_EXP];
 } rpl_rc_mwide_ctx;
 
+_Static_assert(sizeof(rpl_rc_mwide_ctx) == (2 + 2 * RPL_RC_WIDE_EXP) * sizeof(rpl_rc_mix),
+               "rpl_rc_mwide_ctx: contexts only (rpl_rc_mix_fill())");
+
 static inline void rpl_rc_mwide_ctx_init_array(rpl_rc_mwide_ctx *s, size_t n, unsigned cap)
 {
-    for (size_t i = 0; i < n; i++) {
-        rpl_rc_mix_init_array(&s[i].zero, 1, cap);
-        rpl_rc_mix_init_array(&s[i].sign, 1, cap);
-        rpl_rc_mix_init_array(s[i].exp, RPL_RC_WIDE_EXP, cap);
-        rpl_rc_mix_init_array(s[i].msb, RPL_RC_WIDE_EXP, cap);
-    }
+    rpl_rc_mix_fill(s, n * (2 + 2 * RPL_RC_WIDE_EXP), cap);
 }
 
 #endif

@@ -111,9 +111,11 @@ struct rpl_decoder {
     int started;          /* a held block start was handled since the last frame out (its
                              I-frame re-analysed or decoded: that frame's turn decodes no
                              slice of a window while frames before it remain to share it) */
-    int xi_tried;         /* 1 its coefficients were decoded ahead (rpl_codec_iframe_ahead()),
-                             2 it was synthesised too, or that failed and it is decoded when
-                             the block starts */
+    int xi_tried;         /* 3 the first part of its coefficients was decoded ahead
+                             (rpl_codec_iframe_coefs_ahead(), with xrd), 1 all of them, 2 it
+                             was synthesised too, or that failed and it is decoded when the
+                             block starts */
+    rpl_rc_dec xrd;       /* xi_tried 3: its range decoder, over bbuf */
     uint64_t xb_at, xi_at; /* their chunks' offsets */
     uint32_t xb_size, xi_size; /* their payloads' bytes */
     uint8_t xblck[RPL_BLCK_HEAD_SIZE + 8 * RPL_HIER_MAX_LEVELS];
@@ -1255,13 +1257,18 @@ static uint64_t ahead_total(const rpl_decoder *d)
     return d->nc + d->asize - 1; /* the coded bytes: after the length */
 }
 
-/* The next block's I-frame, held, decoded once the block before it has one frame left and
- * its first window is decoded (iframe_coefs_ahead(): rpl_codec_iframe_ahead()), synthesised
- * once that frame is out too (iframe_synth_ahead()): its block's start then only
- * re-analyses it. A BLCK whose steps on_blck() would refuse, or an error in the I-frame,
- * leaves it to the block's start, which finds the error as it would without the
- * lookahead. */
-static void iframe_coefs_ahead(rpl_decoder *d)
+/* The next block's I-frame, held, decoded once the block before it has two frames left and
+ * its first window is decoded (iframe_coefs_ahead(): rpl_codec_iframe_begin_ahead(), then
+ * its coefficients in two parts, iframe_coefs_rest()), synthesised once those frames are out
+ * too (iframe_synth_ahead()): its block's start then only re-analyses it. A BLCK whose steps
+ * on_blck() would refuse, or an error in the I-frame, leaves it to the block's start, which
+ * finds the error as it would without the lookahead. With `half`, the first part: the
+ * coefficients until those decoded and the payload's bytes read reach half of the I-frame's
+ * (the units of ahead_done(): a coarse band's coefficient holds tens of bytes, the finest
+ * band's about one); else all of them. */
+static void iframe_coefs_rest(rpl_decoder *d);
+
+static void iframe_coefs_ahead(rpl_decoder *d, int half)
 {
     d->xi_tried = 2; /* unless the coefficients are decoded below */
     if (d->xb_held != 1 || d->xb_size != rpl_blck_size(d->h.nlevels, d->cb.version))
@@ -1276,9 +1283,34 @@ static void iframe_coefs_ahead(rpl_decoder *d)
         if (k)
             steps[k - 1] = v;
     }
-    rpl_rc_dec rd;
-    rpl_rc_dec_init(&rd, d->bbuf, d->xi_size);
-    if (rpl_codec_iframe_ahead(&d->c, &rd, coarse, steps, d->sink_resid) == RPL_OK)
+    rpl_rc_dec_init(&d->xrd, d->bbuf, d->xi_size);
+    if (rpl_codec_iframe_begin_ahead(&d->c, coarse, steps) < 0)
+        return;
+    d->xi_tried = 3;
+    if (!half) {
+        iframe_coefs_rest(d);
+        return;
+    }
+    const size_t goal = (d->c.m.ncoef + d->xi_size) / 2;
+    for (size_t done = 0; done < goal; done = d->c.xi_at + rpl_rc_dec_consumed(&d->xrd)) {
+        const size_t step = goal - done < 64 ? goal - done : 64; /* entries: >= 1 unit each */
+        if (rpl_codec_iframe_coefs_ahead(&d->c, &d->xrd, d->c.xi_at + step, d->sink_resid) < 0) {
+            d->xi_tried = 2;
+            return;
+        }
+        if (rpl_codec_iframe_held(&d->c) == 1) { /* all decoded (a short I-frame) */
+            d->xi_tried = 1;
+            return;
+        }
+    }
+}
+
+/* The rest of its coefficients (after iframe_coefs_ahead()'s first part). */
+static void iframe_coefs_rest(rpl_decoder *d)
+{
+    d->xi_tried = 2;
+    if (rpl_codec_iframe_coefs_ahead(&d->c, &d->xrd, SIZE_MAX, d->sink_resid) == RPL_OK &&
+        rpl_codec_iframe_held(&d->c) == 1)
         d->xi_tried = 1;
 }
 
@@ -1338,14 +1370,18 @@ static void after_frame(rpl_decoder *d)
         }
         d->in_ahead = 0;
     }
-    /* the next block's I-frame: its coefficients on the turn of this block's third frame
-     * from the end, its synthesis' coarse levels on the second's, the rest of it (the finest
-     * level, three quarters) on the last one's (those left all then when the window came
-     * late): no turn carries more than about a frame's work besides its own frame */
+    /* the next block's I-frame: the first half of its coefficients' work on the turn of
+     * this block's third frame from the end, the rest and its synthesis' coarse levels on the
+     * second's, the rest of it (the finest level, three quarters) on the last one's (those
+     * left all then when the window came late): no turn carries more than about a frame's
+     * work besides its own frame (the coefficients in one turn: 1.1 frames of
+     * chicken-crossing's, docs/results.md "Block starts of shaped streams") */
     if (d->xi_held && !d->ahead && !d->later) {
         const uint32_t rest = rpl_codec_window_left(&d->c);
         if (rest <= 2 && d->xi_tried == 0)
-            iframe_coefs_ahead(d);
+            iframe_coefs_ahead(d, rest == 2);
+        if (rest <= 1 && d->xi_tried == 3)
+            iframe_coefs_rest(d);
         if (rest <= 1 && d->xi_tried == 1 && rpl_codec_iframe_held(&d->c) == 1 &&
             out_level(d) <= 1) /* (iframe_synth_ahead()) */
             (void)rpl_codec_iframe_synth_coarse(&d->c); /* RPL_OK: after the coefficients */
