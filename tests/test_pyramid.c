@@ -369,6 +369,94 @@ static void test_wavelet_only_same_bits(void **state)
     }
 }
 
+/* rpl_pyramid_analyze_banded()'s default quantiser as a band quantiser (quant.c's
+ * deadzone_band()): passed as fn, it makes the analysis take the general path. */
+static void deadzone_fn(void *user, uint32_t band, const double *u, size_t count, int32_t *q)
+{
+    const double z = band == 0 ? 0.0 : *(const double *)user;
+    for (size_t i = 0; i < 3 * count; i++)
+        q[i] = rpl_quantize(u[i], 1.0, z);
+}
+
+/* A shaped pyramid (codec v8's per-vertex steps, the tangential ones scaled or not, all
+ * levels or the finest only) on a wavelet_only pyramid: the fused band path of
+ * rpl_pyramid_analyze_banded() (no band quantiser, no frame array: the decoder's I-frame
+ * re-analysis) gives the general path's bits (a band quantiser with the same rounding, and
+ * with the frames kept), coefficients and reconstruction, with every kernel set; and the
+ * shaping is real (scales other than 1, which change the coefficients). */
+static void test_shaped_fused_same_bits(void **state)
+{
+    (void)state;
+    for (int which = 0; which < 2; which++) {
+        rpl_anim a;
+        int st = which == 0 ? synth_grid(&a, 23, 17, 3) : synth_two_components(&a, 12, 3);
+        assert_int_equal(st, RPL_OK);
+        for (int variant = 0; variant < 4; variant++) {
+            rpl_pyramid_params pp;
+            rpl_pyramid_default_params(&pp);
+            pp.wavelet_only = 1;
+            pp.relax.rule = RPL_RELAX_BILATERAL;
+            pp.shape.alpha4 = variant == 3 ? 0 : 4;
+            pp.shape.clamp = 4;
+            pp.shape.tangent = (uint8_t)(variant & 1);
+            pp.shape.levels = variant == 2 ? 1 : 255;
+            pp.kernels_off = which ? RPL_CPU_AVX2 : 0; /* the vector sets below AVX2 too */
+            fixture f;
+            build_with(&f, &a, &pp);
+            assert_true(f.h.nlevels >= 3);
+            if (variant != 3) {
+                const double *sc = rpl_pyramid_step_scale(&f.p, 0);
+                assert_non_null(sc);
+                int other = 0;
+                for (uint32_t i = 0; i < f.p.nodd[0]; i++)
+                    other |= sc[i] != 1.0;
+                assert_true(other);
+            }
+            const uint32_t nv = a.mesh.nverts;
+            const size_t nc = rpl_pyramid_ncoef(&f.p, RPL_MODE_WAVELET);
+            double *o1 = malloc(sizeof(double) * 3 * nv), *o2 = malloc(sizeof(double) * 3 * nv);
+            double *o3 = malloc(sizeof(double) * 3 * nv);
+            int32_t *q1 = malloc(sizeof(int32_t) * 3 * nc), *q2 = malloc(sizeof(int32_t) * 3 * nc);
+            int32_t *q3 = malloc(sizeof(int32_t) * 3 * nc);
+            double steps[64];
+            assert_true(o1 && o2 && o3 && q1 && q2 && q3 && f.h.nlevels <= 64);
+            for (uint32_t k = 0; k + 1 < f.h.nlevels; k++)
+                steps[k] = 1e-3 * (double)(k + 1);
+            rpl_quantizer q = {.coarse_step = 1e-3, .step = steps, .tangent_ratio = 1.5};
+            double z = 0.2;
+            rpl_pyramid_work wf; /* the same pyramid, its work with the frames kept */
+            assert_int_equal(rpl_pyramid_work_init(&wf, NULL, &f.p), RPL_OK);
+            assert_int_equal(rpl_pyramid_work_add_frames(&wf, &f.p), RPL_OK);
+            for (uint32_t fr = 0; fr < a.nframes; fr++) {
+                const float *x = a.frames + 3 * (size_t)nv * fr;
+                assert_null(f.w.frames);
+                const uint64_t c1 =
+                    rpl_pyramid_analyze_banded(&f.p, &f.w, &q, z, x, NULL, NULL, q1, o1);
+                const uint64_t c2 =
+                    rpl_pyramid_analyze_banded(&f.p, &f.w, &q, z, x, deadzone_fn, &z, q2, o2);
+                const uint64_t c3 =
+                    rpl_pyramid_analyze_banded(&f.p, &wf, &q, z, x, NULL, NULL, q3, o3);
+                assert_true(c1 == c2 && c1 == c3);
+                assert_memory_equal(q1, q2, sizeof(int32_t) * 3 * nc);
+                assert_memory_equal(q1, q3, sizeof(int32_t) * 3 * nc);
+                assert_memory_equal(o1, o2, sizeof(double) * 3 * nv);
+                assert_memory_equal(o1, o3, sizeof(double) * 3 * nv);
+                rpl_pyramid_synthesize_quantized(&f.p, &f.w, &q, q1, o2);
+                assert_memory_equal(o1, o2, sizeof(double) * 3 * nv);
+            }
+            rpl_pyramid_work_free(&wf);
+            free(o1);
+            free(o2);
+            free(o3);
+            free(q1);
+            free(q2);
+            free(q3);
+            release(&f);
+        }
+        rpl_anim_free(&a);
+    }
+}
+
 /* The codec's two pyramids on one hierarchy (codec_state.c): the I-frame's (geometry-free,
  * checked, keep_topology) keeps every level's topology, without its loops and components,
  * and the block's pyramid built on them (rpl_pyramid_build_from()) is the one
@@ -991,6 +1079,7 @@ int main(void)
         cmocka_unit_test(test_sweep_plan_empty_rows),
         cmocka_unit_test(test_propagate_long_chains),
         cmocka_unit_test(test_wavelet_only_same_bits),
+        cmocka_unit_test(test_shaped_fused_same_bits),
         cmocka_unit_test(test_taken_topology_same_pyramid),
         cmocka_unit_test(test_start_modes),
         cmocka_unit_test(test_canonical_frames),
