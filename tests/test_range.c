@@ -810,6 +810,117 @@ static void test_coef_context_layout(void **state)
     free(base);
 }
 
+/* A coefficient model of nb bands of the given sizes (band b's parents in band b - 1, some
+ * without one), its arrays zeroed by calloc (freed by free_model()). */
+static void make_model(rpl_coef_model *m, uint32_t nb, const size_t *sizes, rng *r)
+{
+    memset(m, 0, sizeof *m);
+    m->nbands = nb;
+    m->band_start = calloc(nb + 1, sizeof *m->band_start);
+    assert_non_null(m->band_start);
+    for (uint32_t b = 0; b < nb; b++)
+        m->band_start[b + 1] = m->band_start[b] + sizes[b];
+    const size_t nc = m->ncoef = m->band_start[nb];
+    m->parent = calloc(nc, sizeof *m->parent);
+    m->prev = calloc(3 * nc, sizeof *m->prev);
+    m->prev2 = calloc(3 * nc, sizeof *m->prev2);
+    m->pcls = calloc(3 * nc, 1);
+    m->mag = calloc(nc, 1);
+    m->ctx = calloc((size_t)nb * RPL_COEF_SETS_PER_BAND, sizeof *m->ctx);
+    m->zctx = calloc((size_t)nb * RPL_COEF_ZSETS_PER_BAND, sizeof *m->zctx);
+    m->mode_ctx = calloc(3 * (size_t)nb, sizeof *m->mode_ctx);
+    m->mode = calloc(nb, 1);
+    assert_true(m->parent && m->prev && m->prev2 && m->pcls && m->mag && m->ctx && m->zctx &&
+                m->mode_ctx && m->mode);
+    for (uint32_t b = 0; b < nb; b++)
+        for (size_t j = m->band_start[b]; j < m->band_start[b + 1]; j++)
+            m->parent[j] = b == 0 || rng_next(r) % 5 == 0
+                               ? RPL_COEF_NO_PARENT
+                               : (uint32_t)(m->band_start[b - 1] + rng_next(r) % sizes[b - 1]);
+}
+
+static void free_model(rpl_coef_model *m)
+{
+    free(m->band_start);
+    free(m->parent);
+    free(m->prev);
+    free(m->prev2);
+    free(m->pcls);
+    free(m->mag);
+    free(m->ctx);
+    free(m->zctx);
+    free(m->mode_ctx);
+    free(m->mode);
+}
+
+/* An I-frame decoded in parts (rpl_coef_decode_iframe_span(): the decoder's lookahead
+ * decodes the next block's over two frames' turns) is the one-call decode
+ * (rpl_coef_decode_iframe_into()) bit for bit: on payloads of random bytes (whatever they
+ * decode to: small values, escapes, values out of range) and parts of random lengths (0,
+ * within a band, across bands, past the end), the same values, classes, contexts, modes,
+ * bytes consumed and end status (or, should a value leave the range, the same error at
+ * the same entry). */
+static void test_iframe_spans(void **state)
+{
+    (void)state;
+    rng r = {0x6a09e667f3bcc908u};
+    int whole = 0, errors = 0;
+    for (int trial = 0; trial < 300; trial++) {
+        const uint32_t nb = 1 + (uint32_t)(rng_next(&r) % 5);
+        size_t sizes[5];
+        for (uint32_t b = 0; b < nb; b++)
+            sizes[b] = 1 + rng_next(&r) % (b == 0 ? 6 : 40 * b);
+        rpl_coef_model m1, m2;
+        const rng rm = r;
+        make_model(&m1, nb, sizes, &r);
+        r = rm;
+        make_model(&m2, nb, sizes, &r);
+        const size_t nc = m1.ncoef;
+        uint8_t buf[1024];
+        const size_t n = 16 + rng_next(&r) % (sizeof buf - 16);
+        for (size_t i = 0; i < n; i++) /* mostly small values: a long run of low bytes */
+            buf[i] = (uint8_t)(trial % 3 == 0 ? rng_next(&r) : rng_next(&r) % 4 ? 0x40 : rng_next(&r));
+        int32_t *q1 = calloc(3 * nc, sizeof *q1), *q2 = calloc(3 * nc, sizeof *q2);
+        assert_true(q1 && q2);
+        rpl_coef_model_reset_contexts(&m1);
+        rpl_coef_model_reset_contexts(&m2);
+        rpl_rc_dec d1, d2;
+        rpl_rc_dec_init(&d1, buf, n);
+        rpl_rc_dec_init(&d2, buf, n);
+        size_t bad1 = 0, bad2 = 0, at = 0;
+        const int st1 = rpl_coef_decode_iframe_into(&m1, &d1, q1, &bad1, NULL);
+        int st2 = RPL_OK;
+        while (st2 == RPL_OK && at < nc) {
+            const size_t step = rng_next(&r) % 4 == 0 ? 0 : rng_next(&r) % (nc / 2 + 2);
+            const size_t end = rng_next(&r) % 8 == 0 ? SIZE_MAX : at + step;
+            st2 = rpl_coef_decode_iframe_span(&m2, &d2, q2, &at, end, &bad2, NULL);
+            if (st2 == RPL_OK)
+                assert_true(at == (end < nc ? end : nc));
+        }
+        assert_int_equal(st1, st2);
+        if (st1 < 0) {
+            assert_int_equal(bad1, bad2);
+            errors++;
+        } else {
+            whole++;
+            assert_memory_equal(q1, q2, sizeof *q1 * 3 * nc);
+            assert_memory_equal(m1.mag, m2.mag, nc);
+            assert_memory_equal(m1.pcls, m2.pcls, 3 * nc);
+            assert_memory_equal(m1.ctx, m2.ctx, sizeof *m1.ctx * nb * RPL_COEF_SETS_PER_BAND);
+            assert_memory_equal(m1.zctx, m2.zctx, sizeof *m1.zctx * nb * RPL_COEF_ZSETS_PER_BAND);
+            assert_memory_equal(m1.mode, m2.mode, nb);
+            assert_int_equal(rpl_rc_dec_consumed(&d1), rpl_rc_dec_consumed(&d2));
+            assert_int_equal(rpl_rc_dec_end(&d1), rpl_rc_dec_end(&d2));
+        }
+        free(q1);
+        free(q2);
+        free_model(&m1);
+        free_model(&m2);
+    }
+    print_message("# I-frames in parts: %d whole, %d with a bad value\n", whole, errors);
+    assert_true(whole > 0);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -831,6 +942,7 @@ int main(void)
         cmocka_unit_test(test_model_bounds),
         cmocka_unit_test(test_impossible_window),
         cmocka_unit_test(test_coef_context_layout),
+        cmocka_unit_test(test_iframe_spans),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
