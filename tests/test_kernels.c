@@ -891,6 +891,58 @@ static void test_win_learned_basis(void **state)
     assert_int_equal(rpl_win_basis_learned(&b, 8, q, 3, RPL_WIN_DST), 0);
 }
 
+/* The learned basis with every kernel set (rpl_win_basis_learned_with(): the completion's
+ * candidates four a vector, plain vectors and AVX2) against the scalar loop, bit for bit:
+ * the return, the orthonormal rows before scaling and the table, at every L and r, on
+ * random vectors of every magnitude, on vectors near the fixed basis's (remainders of
+ * nearly equal norms: the pick's ties) and on degenerate ones (refused alike). */
+static void test_win_learned_sets(void **state)
+{
+    (void)state;
+    rng_state = 0x3c6ef372fe94f82bull;
+    static rpl_win_basis b0, b1;
+    static double rows0[RPL_WIN_MAX * RPL_WIN_MAX], rows1[RPL_WIN_MAX * RPL_WIN_MAX];
+    const unsigned ksets[] = {RPL_CPU_VEC, RPL_CPU_ALL};
+    const int32_t qmax = 1 << RPL_WIN_LEARN_BITS;
+    unsigned refused = 0, made = 0;
+    for (uint32_t L = 1; L <= RPL_WIN_MAX; L++)
+        for (uint32_t r = 1; r <= L && r <= RPL_WIN_LEARN_MAX; r++)
+            for (int trial = 0; trial < 6; trial++) {
+                int32_t q[RPL_WIN_LEARN_MAX * RPL_WIN_MAX];
+                const int32_t m = trial == 1 ? 3 : qmax; /* small values too */
+                rpl_win_basis fb;
+                rpl_win_basis_init(&fb, L, trial % 2 ? RPL_WIN_DST : RPL_WIN_DCT);
+                for (uint32_t k = 0; k < r; k++)
+                    for (uint32_t t = 0; t < L; t++) {
+                        int32_t v = (int32_t)rnd_below(2 * (uint32_t)m + 1) - m;
+                        if (trial >= 3) /* a fixed vector's multiple, a little noise */
+                            v = (int32_t)lround(fb.f[(k * 5 + (uint32_t)trial) % L][t] * qmax / 2) +
+                                (int32_t)rnd_below(3) - 1;
+                        if (trial == 5 && k > 0) /* repeated: degenerate */
+                            v = q[t];
+                        q[k * L + t] = v;
+                    }
+                const unsigned kind = (unsigned)(trial + (int)r) % 2;
+                const int st0 = rpl_win_basis_learned_with(&b0, L, q, r, kind, 0, rows0);
+                for (size_t s = 0; s < sizeof ksets / sizeof *ksets; s++) {
+                    const int st1 = rpl_win_basis_learned_with(&b1, L, q, r, kind, ksets[s], rows1);
+                    assert_int_equal(st0, st1);
+                    if (st0)
+                        continue;
+                    assert_memory_equal(rows0, rows1, sizeof rows0);
+                    assert_memory_equal(b0.b, b1.b, sizeof b0.b);
+                    assert_memory_equal(b0.f, b1.f, sizeof b0.f);
+                    assert_true(b0.absmax == b1.absmax);
+                }
+                if (st0)
+                    refused++;
+                else
+                    made++;
+            }
+    print_message("# learned bases, every kernel set: %u made, %u refused\n", made, refused);
+    assert_true(made > 0 && refused > 0);
+}
+
 /* One window of 4 frames of a one-band model of 2 coefficients (band 0, the coarsest level
  * of one triangle's 2 vertices, no neighbour between them) whose band 0 codes a learned
  * basis of r vectors q (as rpl_win_encode_band() writes it), its coefficients all zero;
@@ -1547,6 +1599,7 @@ int main(void)
         cmocka_unit_test(test_win_learned_basis),
         cmocka_unit_test(test_win_learned_decode),
         cmocka_unit_test(test_win_klt),
+        cmocka_unit_test(test_win_learned_sets),
         cmocka_unit_test(test_win_cov_damped),
         cmocka_unit_test(test_winframe_kernels),
         cmocka_unit_test(test_measure_kernels),

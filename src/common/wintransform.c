@@ -126,8 +126,119 @@ static void remove_span(double *x, double o[RPL_WIN_MAX][RPL_WIN_MAX], uint32_t 
         }
 }
 
+/* The completion's candidates four at a time (rpl_win_basis_learned_with() below): c's rows
+ * transposed, ct[t][i] = c[i][t] (i < ni, L rounded up to 4; the lanes from L on 0), each
+ * lane's sums exactly remove_span()'s and dot()'s for its candidate, term by term in t's
+ * order (+0 first: the same double as the scalar loop's); only the operations' grouping
+ * into vectors differs. A used candidate's lane is updated too and never read again. */
+#if RPL_KERNELS_VEC
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wpsabi" /* (the vectors stay in this file's inlined code) */
+typedef double wv4d __attribute__((vector_size(32)));
+
+static inline __attribute__((always_inline)) wv4d wv_ld(const double *p)
+{
+    wv4d v;
+    memcpy(&v, p, sizeof v);
+    return v;
+}
+
+static inline __attribute__((always_inline)) void wv_st(double *p, wv4d v)
+{
+    memcpy(p, &v, sizeof v);
+}
+
+/* Lanes i0 .. i0 + 3 of ct minus their projections on the n rows o, twice (remove_span()). */
+static inline __attribute__((always_inline)) void span_lanes(double ct[RPL_WIN_MAX][RPL_WIN_MAX],
+                                                             uint32_t i0,
+                                                             double o[RPL_WIN_MAX][RPL_WIN_MAX],
+                                                             uint32_t n, uint32_t L)
+{
+    for (int pass = 0; pass < 2; pass++)
+        for (uint32_t i = 0; i < n; i++) {
+            wv4d p = {0, 0, 0, 0};
+            for (uint32_t t = 0; t < L; t++)
+                p += wv_ld(&ct[t][i0]) * o[i][t];
+            for (uint32_t t = 0; t < L; t++)
+                wv_st(&ct[t][i0], wv_ld(&ct[t][i0]) - p * o[i][t]);
+        }
+}
+
+/* The completion (rows r .. L - 1 of o) from the fixed vectors c, as the scalar loop of
+ * rpl_win_basis_learned_with() computes it. */
+static inline __attribute__((always_inline)) void complete_lanes(
+    uint32_t L, uint32_t r, double o[RPL_WIN_MAX][RPL_WIN_MAX],
+    double c[RPL_WIN_MAX][RPL_WIN_MAX], double ct[RPL_WIN_MAX][RPL_WIN_MAX])
+{
+    const uint32_t ni = (L + 3) & ~3u;
+    for (uint32_t t = 0; t < L; t++)
+        for (uint32_t i = 0; i < ni; i++)
+            ct[t][i] = i < L ? c[i][t] : 0.0;
+    for (uint32_t i0 = 0; i0 < ni; i0 += 4)
+        span_lanes(ct, i0, o, r, L);
+    uint8_t used[RPL_WIN_MAX] = {0};
+    for (uint32_t k = r; k < L; k++) {
+        double nrm[RPL_WIN_MAX];
+        for (uint32_t i0 = 0; i0 < ni; i0 += 4) {
+            wv4d s = {0, 0, 0, 0};
+            for (uint32_t t = 0; t < L; t++) {
+                const wv4d x = wv_ld(&ct[t][i0]);
+                s += x * x;
+            }
+            wv_st(nrm + i0, s);
+        }
+        uint32_t best = L;
+        double bn = -1;
+        for (uint32_t i = 0; i < L; i++)
+            if (!used[i] && nrm[i] > bn) {
+                bn = nrm[i];
+                best = i;
+            }
+        used[best] = 1;
+        double x[RPL_WIN_MAX];
+        for (uint32_t t = 0; t < L; t++)
+            x[t] = ct[t][best];
+        remove_span(x, o, k, L);
+        const double s = 1.0 / sqrt(dot(x, x, L));
+        for (uint32_t t = 0; t < L; t++)
+            o[k][t] = x[t] * s;
+        if (k + 1 < L) /* the candidates' remainders, for the next pick */
+            for (uint32_t i0 = 0; i0 < ni; i0 += 4) {
+                unsigned left = 0;
+                for (uint32_t i = i0; i < i0 + 4 && i < L; i++)
+                    left |= !used[i];
+                if (left)
+                    span_lanes(ct, i0, o + k, 1, L);
+            }
+    }
+}
+
+static void complete_vec(uint32_t L, uint32_t r, double o[RPL_WIN_MAX][RPL_WIN_MAX],
+                         double c[RPL_WIN_MAX][RPL_WIN_MAX], double ct[RPL_WIN_MAX][RPL_WIN_MAX])
+{
+    complete_lanes(L, r, o, c, ct);
+}
+
+#if RPL_KERNELS_AVX2
+__attribute__((target("avx2"))) static void complete_avx2(uint32_t L, uint32_t r,
+                                                         double o[RPL_WIN_MAX][RPL_WIN_MAX],
+                                                         double c[RPL_WIN_MAX][RPL_WIN_MAX],
+                                                         double ct[RPL_WIN_MAX][RPL_WIN_MAX])
+{
+    complete_lanes(L, r, o, c, ct);
+}
+#endif
+#pragma GCC diagnostic pop
+#endif
+
 int rpl_win_basis_learned(rpl_win_basis *w, uint32_t len, const int32_t *q, uint32_t r,
                           unsigned kind)
+{
+    return rpl_win_basis_learned_with(w, len, q, r, kind, rpl_cpu_flags(), NULL);
+}
+
+int rpl_win_basis_learned_with(rpl_win_basis *w, uint32_t len, const int32_t *q, uint32_t r,
+                               unsigned kind, unsigned cpu, double *rows)
 {
     const uint32_t L = len < 1 ? 1 : len > RPL_WIN_MAX ? RPL_WIN_MAX : len;
     if (r > L)
@@ -153,6 +264,24 @@ int rpl_win_basis_learned(rpl_win_basis *w, uint32_t len, const int32_t *q, uint
     double c[RPL_WIN_MAX][RPL_WIN_MAX];
     uint8_t used[RPL_WIN_MAX] = {0};
     fixed_vectors(L, kind == RPL_WIN_DST ? RPL_WIN_DST : RPL_WIN_DCT, c);
+#if RPL_KERNELS_VEC
+    cpu &= rpl_cpu_flags(); /* (what the build and the CPU have) */
+    if (cpu & RPL_CPU_VEC) { /* the same rows o, four candidates a vector */
+        double ct[RPL_WIN_MAX][RPL_WIN_MAX];
+#if RPL_KERNELS_AVX2
+        if (cpu & RPL_CPU_AVX2)
+            complete_avx2(L, r, o, c, ct);
+        else
+#endif
+            complete_vec(L, r, o, c, ct);
+        if (rows)
+            memcpy(rows, o, sizeof o);
+        set_table(w, L, o);
+        return 0;
+    }
+#else
+    (void)cpu;
+#endif
     for (uint32_t i = 0; i < L; i++)
         remove_span(c[i], o, r, L);
     for (uint32_t k = r; k < L; k++) {
@@ -180,6 +309,8 @@ int rpl_win_basis_learned(rpl_win_basis *w, uint32_t len, const int32_t *q, uint
             if (!used[i])
                 remove_span(c[i], o + k, 1, L);
     }
+    if (rows)
+        memcpy(rows, o, sizeof o);
     set_table(w, L, o);
     return 0;
 }

@@ -76,6 +76,15 @@ void rpl_win_basis_init(rpl_win_basis *w, uint32_t len, unsigned kind);
 int rpl_win_basis_learned(rpl_win_basis *w, uint32_t len, const int32_t *q, uint32_t r,
                           unsigned kind);
 
+/** rpl_win_basis_learned() with the kernel sets cpu (RPL_CPU_*, common/kernels.h, and'd
+ * with rpl_cpu_flags(), which rpl_win_basis_learned() passes): the completion's candidates
+ * four a vector with RPL_CPU_VEC (AVX2 with RPL_CPU_AVX2), each lane's sums in the scalar
+ * loop's order, so every set gives the same rows and table (test_kernels compares them).
+ * rows (RPL_WIN_MAX * RPL_WIN_MAX doubles, may be NULL) receives the orthonormal rows
+ * before they are scaled to the table, on success. */
+int rpl_win_basis_learned_with(rpl_win_basis *w, uint32_t len, const int32_t *q, uint32_t r,
+                               unsigned kind, unsigned cpu, double *rows);
+
 /** cos(pi num / den) for den > 0, by exact integer argument reduction and a fixed
  * polynomial: bit-identical on every build (within 2e-16 of the true value). */
 double rpl_cos_pi(int64_t num, int64_t den);
