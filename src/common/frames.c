@@ -541,9 +541,8 @@ void rpl_frames_details(const rpl_frame_stencil *s, const double *xyz, const int
     const size_t stride = s->stride;
     for (uint32_t e = 0; e < s->nverts; e++) {
         const int32_t *qe = q + 3 * (size_t)e;
-        double en = sn, et = st;
-        if (scale)
-            rpl_shape_steps(sn, st, scale[e], tangent, &en, &et);
+        double en, et;
+        rpl_shape_steps_at(sn, st, scale, e, tangent, &en, &et);
         double f[9], d[3] = {(double)qe[0] * en, (double)qe[1] * et, (double)qe[2] * et};
         double *ge = g + stride * e;
         frame_one(s, xyz, e, f);

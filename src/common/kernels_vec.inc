@@ -389,9 +389,8 @@ static KTARGET void KFN(frames_details)(const rpl_frame_stencil *s, const double
         for (int l = 0; bad && l < 4; l++)
             if (bad & (1u << l)) {
                 const int32_t *ql = q + 3 * (size_t)e[l];
-                double en = sn, et = st;
-                if (scale)
-                    rpl_shape_steps(sn, st, scale[e[l]], tangent, &en, &et);
+                double en, et;
+                rpl_shape_steps_at(sn, st, scale, e[l], tangent, &en, &et);
                 double fr[9], d[3] = {(double)ql[0] * en, (double)ql[1] * et, (double)ql[2] * et};
                 rpl_frame_of(s, xyz, e[l], fr);
                 rpl_frame_local_to_global(fr, d, g + 4 * (size_t)e[l]);
@@ -400,9 +399,8 @@ static KTARGET void KFN(frames_details)(const rpl_frame_stencil *s, const double
     for (uint32_t i = s->nbatched; i < s->nverts; i++) {
         const uint32_t e = s->order[i];
         const int32_t *qe = q + 3 * (size_t)e;
-        double en = sn, et = st;
-        if (scale)
-            rpl_shape_steps(sn, st, scale[e], tangent, &en, &et);
+        double en, et;
+        rpl_shape_steps_at(sn, st, scale, e, tangent, &en, &et);
         double fr[9], d[3] = {(double)qe[0] * en, (double)qe[1] * et, (double)qe[2] * et};
         double *ge = g + 4 * (size_t)e;
         rpl_frame_of(s, xyz, e, fr);

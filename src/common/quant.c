@@ -68,9 +68,8 @@ size_t rpl_analysis_band_values(const rpl_pyramid *p, rpl_pyramid_work *w,
         if (!fr)
             rpl_frame_of(S, fine, i, f);
         rpl_frame_to_local(truth, fine + stride * odd[i], f, d);
-        double ei = sn, et = st; /* entry i's steps */
-        if (sc)
-            rpl_shape_steps(sn, st, sc[i], tangent, &ei, &et);
+        double ei, et; /* entry i's steps */
+        rpl_shape_steps_at(sn, st, sc, i, tangent, &ei, &et);
         u[3 * (size_t)i] = d[0] / ei;
         u[3 * (size_t)i + 1] = d[1] / et;
         u[3 * (size_t)i + 2] = d[2] / et;
@@ -86,10 +85,7 @@ static inline uint64_t entry_steps(const int32_t *qi, double sn, double st, cons
     uint64_t clamped = 0;
     for (int c = 0; c < 3; c++)
         clamped += qi[c] == RPL_QUANT_MAX || qi[c] == -RPL_QUANT_MAX;
-    *ei = sn;
-    *et = st;
-    if (sc)
-        rpl_shape_steps(sn, st, sc[i], tangent, ei, et);
+    rpl_shape_steps_at(sn, st, sc, i, tangent, ei, et);
     return clamped;
 }
 
@@ -188,9 +184,8 @@ static inline uint64_t entry_deadzone(uint32_t i, const double *f, const rpl_lev
     const float *t = xyz + 3 * (size_t)F->vid[odd[i]];
     double truth[3] = {t[0], t[1], t[2]}, d[3];
     rpl_frame_to_local(truth, fine + stride * odd[i], f, d);
-    double ei = sn, et = st; /* entry i's steps, as rpl_analysis_band_values() forms them */
-    if (sc)
-        rpl_shape_steps(sn, st, sc[i], tangent, &ei, &et);
+    double ei, et; /* entry i's steps, as rpl_analysis_band_values() forms them */
+    rpl_shape_steps_at(sn, st, sc, i, tangent, &ei, &et);
     int32_t *qi = out + 3 * (size_t)i;
     qi[0] = rpl_quantize(d[0] / ei, 1.0, deadzone);
     qi[1] = rpl_quantize(d[1] / et, 1.0, deadzone);

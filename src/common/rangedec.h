@@ -112,7 +112,6 @@ static inline unsigned rpl_rc_dec_mbit(rpl_rc_dec *d, rpl_rc_mix *c, int two)
     return bin;
 }
 
-/** Decodes nbits (0..32) equiprobable bins, most significant first. */
 /** rpl_rc_dec_mbit(d, c, two) as two paths by the bin (the same state after), for a bin
  * its caller branches on anyway (codec v9's zero flags, mostly 0; the magnitudes' unary
  * bins): each path updates only its side of the estimates (rpl_rc_mix_update_known()). */
@@ -136,6 +135,7 @@ static inline __attribute__((always_inline)) unsigned rpl_rc_dec_mbit_split(rpl_
     return 0;
 }
 
+/** Decodes nbits (0..32) equiprobable bins, most significant first. */
 uint32_t rpl_rc_dec_bypass(rpl_rc_dec *d, unsigned nbits);
 
 /** Not part of the API: rpl_rc_dec_sint()'s Exp-Golomb escape, after the 14 unary ones. */
@@ -176,10 +176,6 @@ static inline int32_t rpl_rc_dec_msint(rpl_rc_dec *d, rpl_rc_msint_ctx *s, rpl_r
     return rpl_rc_dec_msint_nz(d, s, sign, mag0, two);
 }
 
-/** rpl_rc_dec_msint() after a zero flag of 1: the sign, the magnitude. For a caller that
- * picks the sign's context only once the value is known to be nonzero (the window decoder
- * of codec v9: most values are zero, and the sign's context costs a neighbour sum). Always
- * inlined: its callers pass two as a constant. */
 /* rpl_rc_dec_msint_nz()'s magnitude (the unary bins, first mag0's, then the escape) with
  * the sign neg already read: the signed value. */
 static inline __attribute__((always_inline)) int32_t
@@ -195,6 +191,10 @@ rpl_rc_dec_mmag(rpl_rc_dec *d, rpl_rc_msint_ctx *s, rpl_rc_mix *mag0, const unsi
     return neg ? -mag : mag;
 }
 
+/** rpl_rc_dec_msint() after a zero flag of 1: the sign, the magnitude. For a caller that
+ * picks the sign's context only once the value is known to be nonzero (the window decoder
+ * of codec v9: most values are zero, and the sign's context costs a neighbour sum). Always
+ * inlined: its callers pass two as a constant. */
 static inline __attribute__((always_inline)) int32_t
 rpl_rc_dec_msint_nz(rpl_rc_dec *d, rpl_rc_msint_ctx *s, rpl_rc_mix *sign, rpl_rc_mix *mag0,
                     int two)

@@ -49,6 +49,20 @@ static inline void rpl_shape_steps(double sn, double st, double s, int tangent, 
     *ost = tangent ? st * s : st;
 }
 
+/** Entry i's steps of a level whose per-entry scales are `scale` (NULL: not shaped, the
+ * level's sn and st themselves), by rpl_shape_steps(): what every analysis, closed loop and
+ * synthesis path asks for an entry. */
+static inline void rpl_shape_steps_at(double sn, double st, const double *scale, uint32_t i,
+                                      int tangent, double *osn, double *ost)
+{
+    if (scale) {
+        rpl_shape_steps(sn, st, scale[i], tangent, osn, ost);
+    } else {
+        *osn = sn;
+        *ost = st;
+    }
+}
+
 /** The mean incident edge lengths l_v of the n vertices odd[0 .. n-1] of a level with
  * topology T and reference positions pos into len (n doubles), as rpl_shape_scales() forms
  * them (the first step below; 0 without a ring). No allocation. */
