@@ -77,8 +77,8 @@ enum {
     "                      (0.5 to 4, default 1.25; bounds every vertex's error)\n"            \
     "  --tangent-ratio T   tangential steps are T times the normal step (default 1.5)\n"       \
     "  --iframe-ratio R    the first I-frame's steps are R times the others (0 <= R <= 1;\n"   \
-    "                      default 0: by the keyframe interval, 0.6 in one block, 0.25\n"      \
-    "                      with keyframes)\n"                                                  \
+    "                      default 0: by the keyframe interval, 0.6 in one block, 0.5\n"       \
+    "                      in two, 0.25 in more)\n"                                            \
     "  --level-ratio R     each coarser level's step is R times the finer one's (0 < R <= 4,\n" \
     "                      default 0.8)\n"                                                     \
     "  --relax R           relaxation rule: anisotropic (default; feature-preserving) or\n"    \

@@ -444,38 +444,45 @@ static double stream_iframe_ratio(const encoded *e)
 
 /* iframe_ratio 0, the default, is by the block structure: the sphere's six frames in one
  * random-access block (keyframe interval 0, or one at least the frame count) are coded as at
- * RPL_ENCODER_IFRAME_RATIO_ONE_BLOCK, in blocks of 2 frames as at
+ * RPL_ENCODER_IFRAME_RATIO_ONE_BLOCK, in two blocks (intervals 3, 4 and 5: the last block
+ * may be short) as at RPL_ENCODER_IFRAME_RATIO_TWO_BLOCKS, in three (interval 2) as at
  * RPL_ENCODER_IFRAME_RATIO_BLOCKS, byte for byte, and the stream holds the resolved ratio;
- * the two differ, so the bytes show which one was taken. */
+ * each differs from the others, so the bytes show which one was taken. */
 static void test_iframe_ratio_by_blocks(void **state)
 {
     (void)state;
-    static const uint32_t keyints[] = {0, 6, 2};
+    static const uint32_t keyints[] = {0, 6, 5, 4, 3, 2};
+    static const uint32_t blocks[] = {1, 1, 2, 2, 2, 3};
+    const double ratios[3] = {RPL_ENCODER_IFRAME_RATIO_ONE_BLOCK,
+                              RPL_ENCODER_IFRAME_RATIO_TWO_BLOCKS,
+                              RPL_ENCODER_IFRAME_RATIO_BLOCKS};
     assert_true(RPL_ENCODER_DEFAULT_IFRAME_RATIO == 0);
-    for (unsigned i = 0; i < 3; i++) {
-        const double want = keyints[i] == 2 ? RPL_ENCODER_IFRAME_RATIO_BLOCKS
-                                            : RPL_ENCODER_IFRAME_RATIO_ONE_BLOCK;
-        const double other = keyints[i] == 2 ? RPL_ENCODER_IFRAME_RATIO_ONE_BLOCK
-                                             : RPL_ENCODER_IFRAME_RATIO_BLOCKS;
-        encoded e0, ew, eo;
+    assert_true(ratios[0] != ratios[1] && ratios[1] != ratios[2] && ratios[0] != ratios[2]);
+    for (unsigned i = 0; i < sizeof keyints / sizeof keyints[0]; i++) {
+        const unsigned w = blocks[i] - 1;
+        encoded e0, ew, eo[2];
         g_keyint = keyints[i];
         g_iframe_ratio = 0;
         encode(&e0, 1, 2e-3);
-        g_iframe_ratio = want;
+        g_iframe_ratio = ratios[w];
         encode(&ew, 1, 2e-3);
-        g_iframe_ratio = other;
-        encode(&eo, 1, 2e-3);
+        for (unsigned o = 0; o < 2; o++) {
+            g_iframe_ratio = ratios[(w + 1 + o) % 3];
+            encode(&eo[o], 1, 2e-3);
+        }
         g_keyint = 0;
         g_iframe_ratio = RPL_ENCODER_DEFAULT_IFRAME_RATIO;
-        assert_int_equal(e0.stats.random_access_blocks, keyints[i] == 2 ? 3 : 1);
-        assert_true(stream_iframe_ratio(&e0) == want);
-        assert_true(stream_iframe_ratio(&eo) == other);
+        assert_int_equal(e0.stats.random_access_blocks, blocks[i]);
+        assert_true(stream_iframe_ratio(&e0) == ratios[w]);
         assert_int_equal(e0.size, ew.size);
         assert_memory_equal(e0.data, ew.data, e0.size);
-        assert_true(e0.size != eo.size || memcmp(e0.data, eo.data, e0.size));
+        for (unsigned o = 0; o < 2; o++) {
+            assert_true(stream_iframe_ratio(&eo[o]) == ratios[(w + 1 + o) % 3]);
+            assert_true(e0.size != eo[o].size || memcmp(e0.data, eo[o].data, e0.size));
+            encoded_free(&eo[o]);
+        }
         encoded_free(&e0);
         encoded_free(&ew);
-        encoded_free(&eo);
     }
 }
 

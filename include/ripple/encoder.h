@@ -36,16 +36,20 @@ struct rpl_anim; /* io.h */
 #define RPL_ENCODER_DEFAULT_MAX_DEVIATION 1.25
 #define RPL_ENCODER_DEFAULT_TANGENT_RATIO 1.5
 /** The default iframe_ratio, 0: by the block structure, RPL_ENCODER_IFRAME_RATIO_ONE_BLOCK
- * when the animation is coded as one random-access block, RPL_ENCODER_IFRAME_RATIO_BLOCKS
- * with random-access blocks (docs/results.md "The quantiser's defaults under window
- * coding"). */
+ * when the animation is coded as one random-access block, RPL_ENCODER_IFRAME_RATIO_TWO_BLOCKS
+ * when it makes two, RPL_ENCODER_IFRAME_RATIO_BLOCKS when it makes more (docs/results.md
+ * "The I-frame ratio by the block count"). */
 #define RPL_ENCODER_DEFAULT_IFRAME_RATIO 0.0
 /** iframe_ratio 0's value in one random-access block (keyframe_interval 0, or at least the
  * frame count): the first I-frame gives only its own block's relaxation weights, and a
  * coarser one saves rate. */
 #define RPL_ENCODER_IFRAME_RATIO_ONE_BLOCK 0.6
-/** iframe_ratio 0's value with random-access blocks: the first I-frame's decoded geometry
- * gives the relaxation weights of every block, so it is finer. */
+/** iframe_ratio 0's value with two random-access blocks (keyframe_interval at least half the
+ * frame count): the first I-frame's geometry gives both blocks' weights, and its bits are
+ * still a large share of a short stream. */
+#define RPL_ENCODER_IFRAME_RATIO_TWO_BLOCKS 0.5
+/** iframe_ratio 0's value with three random-access blocks or more: the first I-frame's
+ * decoded geometry gives the relaxation weights of every block, so it is finer. */
 #define RPL_ENCODER_IFRAME_RATIO_BLOCKS 0.25
 #define RPL_ENCODER_DEFAULT_BLOCK_IFRAME_RATIO 1.0
 #define RPL_ENCODER_DEFAULT_LEVEL_RATIO 0.8

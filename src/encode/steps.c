@@ -6,13 +6,18 @@
 
 #include <ripple/encoder.h>
 
-double rpl_encode_iframe_ratio(double asked, uint32_t kint)
+double rpl_encode_iframe_ratio(double asked, uint32_t kint, uint32_t nframes)
 {
     if (asked > 0)
         return asked;
-    /* measured on the shared sequences (docs/results.md): a coarser first I-frame saves in
-     * one block, and costs with blocks, whose weights all come from its geometry */
-    return kint ? RPL_ENCODER_IFRAME_RATIO_BLOCKS : RPL_ENCODER_IFRAME_RATIO_ONE_BLOCK;
+    /* measured on the shared sequences (docs/results.md "The I-frame ratio by the block
+     * count"): a coarser first I-frame saves in one block, and costs the more blocks take
+     * their weights from its geometry (dance at KG 0.25 and 0.6: +0.6 % in two blocks,
+     * +2.6 % in three, +7.6 % in seven) */
+    if (!kint)
+        return RPL_ENCODER_IFRAME_RATIO_ONE_BLOCK;
+    const uint32_t blocks = nframes / kint + (nframes % kint != 0);
+    return blocks <= 2 ? RPL_ENCODER_IFRAME_RATIO_TWO_BLOCKS : RPL_ENCODER_IFRAME_RATIO_BLOCKS;
 }
 
 void rpl_encode_steps(uint32_t n, double rel, double diagonal, double level_ratio,

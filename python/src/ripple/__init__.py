@@ -309,7 +309,8 @@ def encode(positions: ArrayLike, triangles: ArrayLike, *, bpvf: Optional[float] 
             "iframe"), ``min_block``, ``adapt_first_level``, ``block_trial`` (bool),
             ``trial_frames``, ``threads``, ``rdo_lambda``,
             ``max_deviation``, ``tangent_ratio``, ``iframe_ratio`` (0, the default: by
-            the keyframe interval, 0.6 in one block, 0.25 with keyframes), ``level_ratio``,
+            the keyframe interval, 0.6 in one block, 0.5 in two, 0.25 in more),
+            ``level_ratio``,
             ``relax`` ("isotropic" / "anisotropic"), ``feature_sigma``, ``sweeps``,
             ``sweep_step``, ``sweep_start``, ``long_term_lag`` ("auto", "off", 2..64),
             ``latency`` (frames of look-ahead: P-frames coded in windows of up to that
