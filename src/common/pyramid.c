@@ -229,6 +229,11 @@ static int build(rpl_pyramid *p, rpl_mem *mem, const rpl_hierarchy *h, const flo
             for (int c = 0; c < 3; c++)
                 pos[3 * (size_t)v + c] = ref[3 * (size_t)L->vid[v] + c];
         st = rpl_relax_build_some(R, mem, T, pos, &rp, want);
+        if (st >= 0)
+            rpl_relax_row_stats(R, T, want, k,
+                                rp.rule == RPL_RELAX_UNIFORM     ? "uniform"
+                                : rp.rule == RPL_RELAX_BILATERAL ? "bilateral"
+                                                                 : "gss99");
         rpl_free(mem, want);
         if (st >= 0 && rpl_shape_level(&p->params.shape, k)) {
             if (!(p->scale[k] = rpl_alloc(mem, sizeof(double) * (nodd ? nodd : 1))))

@@ -21,6 +21,7 @@
 #include "common/vec3.h"
 
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -323,6 +324,157 @@ static int flap_row(const rpl_topology *t, const flaps *fl, uint32_t i, row_entr
     return ok;
 }
 
+/* MEASUREMENT PROTOTYPE (task `rows`, issue 11; not a stream parameter, not for merging as
+ * is): sparser interpolation rows, chosen by the environment so that an encoder and a decoder
+ * run with the same variables build the same rows. RPL_ROWS_MODE:
+ *   prop:    drop the entries with |w| < RPL_ROWS_T * max|w| of the row, then scale every kept
+ *            entry by 1 / (their sum) (the dropped mass given back in proportion);
+ *   ring1:   the same drop, the dropped mass given to the kept 1-ring entries (in proportion
+ *            to their weights; the kept 2-ring entries keep their values);
+ *   onering: keep only the 1-ring entries, scaled by 1 / (their sum).
+ * A row whose kept entries would sum (or, ring1, whose kept 1-ring entries would sum) to no
+ * more than RPL_START_MIN_WEIGHT's 0.25 keeps all its entries (a fixed branch threshold).
+ * Only interior flap rows' interp rows change; boundary rows, uniform rows and the smooth
+ * rows are as before. Unset (or another mode): the rows of main, bit for bit. */
+enum { SPARSE_OFF = 0, SPARSE_PROP = 1, SPARSE_RING1 = 2, SPARSE_ONERING = 3 };
+typedef struct sparse_cfg {
+    int mode;
+    double t;
+} sparse_cfg;
+
+static void sparse_cfg_read(sparse_cfg *c)
+{
+    const char *m = getenv("RPL_ROWS_MODE"), *t = getenv("RPL_ROWS_T");
+    c->mode = SPARSE_OFF;
+    c->t = t ? strtod(t, NULL) : 0.0;
+    if (!m)
+        return;
+    if (!strcmp(m, "prop"))
+        c->mode = SPARSE_PROP;
+    else if (!strcmp(m, "ring1"))
+        c->mode = SPARSE_RING1;
+    else if (!strcmp(m, "onering"))
+        c->mode = SPARSE_ONERING;
+    if (c->mode != SPARSE_ONERING && !(c->t > 0.0))
+        c->mode = SPARSE_OFF;
+}
+
+/* Sparsifies row[0 .. *n) of vertex v in place by cfg (see above); ring membership through
+ * slot (NONE on entry and on return). */
+static void sparsify_row(const sparse_cfg *cfg, const rpl_topology *t, uint32_t v,
+                         row_entry *row, uint32_t *n, uint32_t *slot)
+{
+    uint32_t m;
+    const uint32_t *ring = rpl_topology_ring(t, v, &m);
+    for (uint32_t j = 0; j < m; j++)
+        slot[ring[j]] = 0;
+    double amax = 0.0;
+    for (uint32_t s = 0; s < *n; s++)
+        if (fabs(row[s].w) > amax)
+            amax = fabs(row[s].w);
+    const double cut = cfg->t * amax;
+    double k1 = 0.0, k2 = 0.0; /* kept 1-ring, 2-ring sums, in row order */
+    uint8_t keep[64];
+    const uint32_t nn = *n <= 64 ? *n : 0; /* longer rows (a cone) are kept whole */
+    for (uint32_t s = 0; s < nn; s++) {
+        const int r1 = slot[row[s].v] != NONE;
+        keep[s] = cfg->mode == SPARSE_ONERING ? (uint8_t)r1 : (uint8_t)!(fabs(row[s].w) < cut);
+        if (keep[s]) {
+            if (r1)
+                k1 += row[s].w;
+            else
+                k2 += row[s].w;
+        }
+    }
+    for (uint32_t j = 0; j < m; j++)
+        slot[ring[j]] = NONE;
+    const double base = cfg->mode == SPARSE_RING1 ? k1 : k1 + k2;
+    if (!nn || !(base > 0.25))
+        return;
+    /* ring1: the 1-ring entries scaled so that the row sums to 1 with the kept 2-ring ones */
+    const double f1 = cfg->mode == SPARSE_RING1 ? (1.0 - k2) / k1 : 1.0 / base;
+    const double f2 = cfg->mode == SPARSE_RING1 ? 1.0 : 1.0 / base;
+    for (uint32_t j = 0; j < m; j++)
+        slot[ring[j]] = 0;
+    uint32_t out = 0;
+    for (uint32_t s = 0; s < nn; s++) {
+        if (!keep[s])
+            continue;
+        row_entry e = row[s];
+        e.w *= slot[e.v] != NONE ? f1 : f2;
+        row[out++] = e;
+    }
+    for (uint32_t j = 0; j < m; j++)
+        slot[ring[j]] = NONE;
+    *n = out;
+}
+
+/* MEASUREMENT PROTOTYPE (task `rows`): with RPL_ROWS_STATS set, one line per call on stderr
+ * for level `level` (tag names the rule): the interior flap rows' interp entries by ring,
+ * the entries whose neighbour is odd (odd: nverts flags; what the sweeps sum with
+ * even_first), and |w| / max|w| of the row by ring in bins. */
+void rpl_relax_row_stats(const rpl_relax *r, const rpl_topology *t, const uint8_t *odd,
+                         unsigned level, const char *tag)
+{
+    if (!getenv("RPL_ROWS_STATS"))
+        return;
+    static const double edges[5] = {0.02, 0.05, 0.1, 0.2, 0.5};
+    unsigned long long rows = 0, ent[2] = {0, 0}, oddent[2] = {0, 0}, bin[2][6], other = 0,
+                       other_ent = 0, ring_sum = 0, neg[2] = {0, 0};
+    double mass[2] = {0, 0};
+    memset(bin, 0, sizeof bin);
+    uint32_t *mark = calloc(t->nverts ? t->nverts : 1, sizeof *mark);
+    if (!mark)
+        return;
+    for (uint32_t v = 0; v < t->nverts; v++) {
+        const uint32_t a = r->interp.start[v], b = r->interp.start[v + 1];
+        if (a == b)
+            continue;
+        uint32_t m, nx, pv;
+        const uint32_t *ring = rpl_topology_ring(t, v, &m);
+        if (r->kind[v] != RPL_RELAX_ROW_FLAP || rpl_topology_boundary_neighbours(t, v, &nx, &pv)) {
+            other++;
+            other_ent += b - a;
+            continue;
+        }
+        rows++;
+        ring_sum += m;
+        for (uint32_t j = 0; j < m; j++)
+            mark[ring[j]] = v + 1;
+        double amax = 0.0;
+        for (uint32_t i = a; i < b; i++)
+            if (fabs(r->interp.w[i]) > amax)
+                amax = fabs(r->interp.w[i]);
+        for (uint32_t i = a; i < b; i++) {
+            const int g = mark[r->interp.nbr[i]] == v + 1 ? 0 : 1;
+            const double q = amax > 0 ? fabs(r->interp.w[i]) / amax : 0;
+            unsigned k = 0;
+            while (k < 5 && !(q < edges[k]))
+                k++;
+            ent[g]++;
+            bin[g][k]++;
+            mass[g] += fabs(r->interp.w[i]);
+            neg[g] += r->interp.w[i] < 0;
+            if (odd && odd[r->interp.nbr[i]])
+                oddent[g]++;
+        }
+    }
+    free(mark);
+    fprintf(stderr,
+            "rows-stats %s level %u: flaprows %llu ring %.2f entries 1-ring %llu 2-ring %llu "
+            "(per row %.2f + %.2f) odd-nbr 1-ring %llu 2-ring %llu; negative 1-ring %llu 2-ring "
+            "%llu; sum|w| per row 1-ring %.3f 2-ring %.3f; other rows %llu (%llu entries)",
+            tag, level, rows, rows ? (double)ring_sum / rows : 0.0, ent[0], ent[1],
+            rows ? (double)ent[0] / rows : 0.0, rows ? (double)ent[1] / rows : 0.0, oddent[0],
+            oddent[1], neg[0], neg[1], rows ? mass[0] / rows : 0.0, rows ? mass[1] / rows : 0.0,
+            other, other_ent);
+    for (int g = 0; g < 2; g++) {
+        fprintf(stderr, "; |w|/max %s-ring <.02 %llu <.05 %llu <.1 %llu <.2 %llu <.5 %llu >=.5 %llu",
+                g ? "2" : "1", bin[g][0], bin[g][1], bin[g][2], bin[g][3], bin[g][4], bin[g][5]);
+    }
+    fputc('\n', stderr);
+}
+
 static int rows_alloc(rpl_mem *m, rpl_relax_rows *rows, uint32_t nverts, size_t cap)
 {
     rows->start = rpl_alloc(m, sizeof(uint32_t) * ((size_t)nverts + 1));
@@ -497,6 +649,8 @@ int rpl_relax_build_some(rpl_relax *r, rpl_mem *mem, const rpl_topology *t, cons
     }
 
     /* Pass 3: rows. */
+    sparse_cfg sparse_on;
+    sparse_cfg_read(&sparse_on);
     for (uint32_t v = 0; v < V; v++)
         slot[v] = NONE;
     uint32_t at_s = 0, at_i = 0;
@@ -531,6 +685,12 @@ int rpl_relax_build_some(rpl_relax *r, rpl_mem *mem, const rpl_topology *t, cons
         uint32_t first = at_s;
         if (both)
             emit_sorted(&r->smooth, &at_s, row, n);
+        int sparse = 0; /* the prototype changed the interp row: emitted from row */
+        if (sparse_on.mode != SPARSE_OFF && kind == RPL_RELAX_ROW_FLAP &&
+            !(t->vflags[v] & RPL_VF_BOUNDARY)) {
+            sparsify_row(&sparse_on, t, v, row, &n, slot);
+            sparse = 1;
+        }
 
         uint32_t next, prev;
         if (rpl_topology_boundary_neighbours(t, v, &next, &prev)) {
@@ -551,7 +711,7 @@ int rpl_relax_build_some(rpl_relax *r, rpl_mem *mem, const rpl_topology *t, cons
             }
             row_entry b[2] = {{next, wn}, {prev, wp}};
             emit_sorted(&r->interp, &at_i, b, 2);
-        } else if (!both) {
+        } else if (!both || sparse) {
             emit_sorted(&r->interp, &at_i, row, n); /* the same entries the copy gives */
         } else {
             for (uint32_t i = 0; i < n; i++) {

@@ -146,6 +146,11 @@ int rpl_relax_build(rpl_relax *r, rpl_mem *mem, const rpl_topology *t, const dou
 int rpl_relax_build_some(rpl_relax *r, rpl_mem *mem, const rpl_topology *t, const double *xyz,
                          const rpl_relax_params *p, const uint8_t *want);
 
+/** MEASUREMENT PROTOTYPE (task `rows`): row statistics of level `level` on stderr when
+ * RPL_ROWS_STATS is set (relax.c); odd: nverts flags or NULL. */
+void rpl_relax_row_stats(const rpl_relax *r, const rpl_topology *t, const uint8_t *odd,
+                         unsigned level, const char *tag);
+
 /** Frees r's arrays and zeroes it; NULL is ignored. */
 void rpl_relax_free(rpl_relax *r);
 
