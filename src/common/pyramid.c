@@ -228,6 +228,7 @@ static int build(rpl_pyramid *p, rpl_mem *mem, const rpl_hierarchy *h, const flo
         for (uint32_t v = 0; v < L->nverts; v++)
             for (int c = 0; c < 3; c++)
                 pos[3 * (size_t)v + c] = ref[3 * (size_t)L->vid[v] + c];
+        rp.proto_level = k;
         st = rpl_relax_build_some(R, mem, T, pos, &rp, want);
         if (st >= 0)
             rpl_relax_row_stats(R, T, want, k,

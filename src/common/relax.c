@@ -62,6 +62,7 @@ void rpl_relax_default_params(rpl_relax_params *p)
     p->min_quality = RPL_RELAX_DEFAULT_MIN_QUALITY;
     p->feature_sigma = RPL_RELAX_DEFAULT_FEATURE_SIGMA;
     p->interp_only = 0;
+    p->proto_level = 0;
 }
 
 static void rows_free(rpl_mem *m, rpl_relax_rows *rows)
@@ -331,21 +332,33 @@ static int flap_row(const rpl_topology *t, const flaps *fl, uint32_t i, row_entr
  *            entry by 1 / (their sum) (the dropped mass given back in proportion);
  *   ring1:   the same drop, the dropped mass given to the kept 1-ring entries (in proportion
  *            to their weights; the kept 2-ring entries keep their values);
- *   onering: keep only the 1-ring entries, scaled by 1 / (their sum).
+ *   onering: keep only the 1-ring entries, scaled by 1 / (their sum);
+ *   lsq:     the drop of prop (RPL_ROWS_T, or with RPL_ROWS_ONERING=1 the 1-ring entries
+ *            only), then the kept weights corrected by dw_j = |w_j| (a + b . y_j), y_j =
+ *            (x_j - x_v) / h (h the kept neighbours' mean distance), a and b solving the 4
+ *            equations sum dw_j = 1 - sum w_j (the row sums to 1) and sum dw_j y_j = sum of
+ *            the dropped w_j y_j (the row's value on the reference geometry is the full
+ *            row's, so affine images of the reference are predicted as before), with a
+ *            ridge of 1e-6 times the system's trace (the normal direction is nearly
+ *            singular on flat rows); a singular system keeps the row whole.
  * A row whose kept entries would sum (or, ring1, whose kept 1-ring entries would sum) to no
  * more than RPL_START_MIN_WEIGHT's 0.25 keeps all its entries (a fixed branch threshold).
  * Only interior flap rows' interp rows change; boundary rows, uniform rows and the smooth
  * rows are as before. Unset (or another mode): the rows of main, bit for bit. */
-enum { SPARSE_OFF = 0, SPARSE_PROP = 1, SPARSE_RING1 = 2, SPARSE_ONERING = 3 };
+enum { SPARSE_OFF = 0, SPARSE_PROP = 1, SPARSE_RING1 = 2, SPARSE_ONERING = 3, SPARSE_LSQ = 4 };
 typedef struct sparse_cfg {
     int mode;
     double t;
+    int lsq_onering;
+    const double *xyz;
 } sparse_cfg;
 
 static void sparse_cfg_read(sparse_cfg *c)
 {
     const char *m = getenv("RPL_ROWS_MODE"), *t = getenv("RPL_ROWS_T");
     c->mode = SPARSE_OFF;
+    c->lsq_onering = 0;
+    c->xyz = NULL;
     c->t = t ? strtod(t, NULL) : 0.0;
     if (!m)
         return;
@@ -355,8 +368,105 @@ static void sparse_cfg_read(sparse_cfg *c)
         c->mode = SPARSE_RING1;
     else if (!strcmp(m, "onering"))
         c->mode = SPARSE_ONERING;
-    if (c->mode != SPARSE_ONERING && !(c->t > 0.0))
+    else if (!strcmp(m, "lsq"))
+        c->mode = SPARSE_LSQ;
+    const char *o = getenv("RPL_ROWS_ONERING");
+    c->lsq_onering = c->mode == SPARSE_LSQ && o && o[0] == '1';
+    if (c->mode != SPARSE_ONERING && !c->lsq_onering && !(c->t > 0.0))
         c->mode = SPARSE_OFF;
+}
+
+/* The lsq correction of row[0 .. *n) (see above), keep[] the entries kept (nn = *n). */
+static void sparsify_lsq(const sparse_cfg *cfg, uint32_t v, row_entry *row, uint32_t *n,
+                         const uint8_t *keep, uint32_t nn)
+{
+    const double *xv = cfg->xyz + 3 * (size_t)v;
+    double h = 0.0, sw = 0.0;
+    uint32_t nk = 0;
+    for (uint32_t s = 0; s < nn; s++) {
+        sw += row[s].w;
+        if (!keep[s])
+            continue;
+        double d[3];
+        sub3(cfg->xyz + 3 * (size_t)row[s].v, xv, d);
+        h += sqrt(dot3(d, d));
+        nk++;
+    }
+    if (nk < 4 || !(h > 0.0))
+        return;
+    h /= nk;
+    /* M z = r, z = (a, b0, b1, b2): M = sum_kept |w| (1, y)(1, y)^T, r = (sw - sum_kept w
+     * ... written as (1 - sum_kept w), sum_dropped w y) */
+    double M[4][5];
+    memset(M, 0, sizeof M);
+    double kept = 0.0;
+    for (uint32_t s = 0; s < nn; s++) {
+        double y[4] = {1.0, 0, 0, 0}, d[3];
+        sub3(cfg->xyz + 3 * (size_t)row[s].v, xv, d);
+        y[1] = d[0] / h;
+        y[2] = d[1] / h;
+        y[3] = d[2] / h;
+        if (keep[s]) {
+            kept += row[s].w;
+            const double a = fabs(row[s].w);
+            for (int i = 0; i < 4; i++)
+                for (int j = 0; j < 4; j++)
+                    M[i][j] += a * y[i] * y[j];
+        } else {
+            for (int i = 1; i < 4; i++)
+                M[i][4] += row[s].w * y[i];
+        }
+    }
+    (void)sw;
+    M[0][4] = 1.0 - kept;
+    const double ridge = 1e-6 * (M[0][0] + M[1][1] + M[2][2] + M[3][3]);
+    for (int i = 0; i < 4; i++)
+        M[i][i] += ridge;
+    /* Gaussian elimination with partial pivoting, fixed order */
+    for (int c = 0; c < 4; c++) {
+        int p = c;
+        for (int i = c + 1; i < 4; i++)
+            if (fabs(M[i][c]) > fabs(M[p][c]))
+                p = i;
+        if (!(fabs(M[p][c]) > 0.0))
+            return;
+        if (p != c)
+            for (int j = 0; j < 5; j++) {
+                double x = M[c][j];
+                M[c][j] = M[p][j];
+                M[p][j] = x;
+            }
+        for (int i = c + 1; i < 4; i++) {
+            const double f = M[i][c] / M[c][c];
+            for (int j = c; j < 5; j++)
+                M[i][j] -= f * M[c][j];
+        }
+    }
+    double z[4];
+    for (int i = 3; i >= 0; i--) {
+        double x = M[i][4];
+        for (int j = i + 1; j < 4; j++)
+            x -= M[i][j] * z[j];
+        z[i] = x / M[i][i];
+    }
+    if (!(isfinite(z[0]) && isfinite(z[1]) && isfinite(z[2]) && isfinite(z[3])))
+        return;
+    double nw[64];
+    for (uint32_t s = 0; s < nn; s++) {
+        double d[3];
+        sub3(cfg->xyz + 3 * (size_t)row[s].v, xv, d);
+        nw[s] = row[s].w +
+                fabs(row[s].w) * (z[0] + z[1] * (d[0] / h) + z[2] * (d[1] / h) + z[3] * (d[2] / h));
+        if (keep[s] && !isfinite(nw[s]))
+            return;
+    }
+    uint32_t out = 0;
+    for (uint32_t s = 0; s < nn; s++)
+        if (keep[s]) {
+            row[out].v = row[s].v;
+            row[out++].w = nw[s];
+        }
+    *n = out;
 }
 
 /* Sparsifies row[0 .. *n) of vertex v in place by cfg (see above); ring membership through
@@ -378,7 +488,9 @@ static void sparsify_row(const sparse_cfg *cfg, const rpl_topology *t, uint32_t 
     const uint32_t nn = *n <= 64 ? *n : 0; /* longer rows (a cone) are kept whole */
     for (uint32_t s = 0; s < nn; s++) {
         const int r1 = slot[row[s].v] != NONE;
-        keep[s] = cfg->mode == SPARSE_ONERING ? (uint8_t)r1 : (uint8_t)!(fabs(row[s].w) < cut);
+        keep[s] = cfg->mode == SPARSE_ONERING || cfg->lsq_onering
+                      ? (uint8_t)r1
+                      : (uint8_t)!(fabs(row[s].w) < cut);
         if (keep[s]) {
             if (r1)
                 k1 += row[s].w;
@@ -388,6 +500,10 @@ static void sparsify_row(const sparse_cfg *cfg, const rpl_topology *t, uint32_t 
     }
     for (uint32_t j = 0; j < m; j++)
         slot[ring[j]] = NONE;
+    if (cfg->mode == SPARSE_LSQ) {
+        sparsify_lsq(cfg, v, row, n, keep, nn);
+        return;
+    }
     const double base = cfg->mode == SPARSE_RING1 ? k1 : k1 + k2;
     if (!nn || !(base > 0.25))
         return;
@@ -651,6 +767,13 @@ int rpl_relax_build_some(rpl_relax *r, rpl_mem *mem, const rpl_topology *t, cons
     /* Pass 3: rows. */
     sparse_cfg sparse_on;
     sparse_cfg_read(&sparse_on);
+    sparse_on.xyz = xyz;
+    {
+        /* RPL_ROWS_LEVELS: a bit mask of the levels that are sparsified (unset: all) */
+        const char *lv = getenv("RPL_ROWS_LEVELS");
+        if (lv && p->proto_level < 32 && !((strtoul(lv, NULL, 0) >> p->proto_level) & 1))
+            sparse_on.mode = SPARSE_OFF;
+    }
     for (uint32_t v = 0; v < V; v++)
         slot[v] = NONE;
     uint32_t at_s = 0, at_i = 0;

@@ -90,6 +90,9 @@ typedef struct rpl_relax_params {
                                smooth rows stay empty, all NULL; kind and the counts are still
                                set): for wavelet mode, which never smooths. The interp rows are
                                the same bits either way. Not a stream parameter. */
+    uint32_t proto_level; /**< MEASUREMENT PROTOTYPE (task `rows`): the pyramid level the
+                               rows are for (pyramid.c sets it), read against the
+                               RPL_ROWS_LEVELS bit mask (relax.c); 0 by default */
 } rpl_relax_params;
 
 /** How a vertex's smooth row was made (rpl_relax.kind). */
