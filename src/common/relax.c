@@ -525,6 +525,124 @@ static void sparsify_row(const sparse_cfg *cfg, const rpl_topology *t, uint32_t 
     *n = out;
 }
 
+/* MEASUREMENT PROTOTYPE (task `rows`): with RPL_ROWS_FOLD set, the odd-neighbour entries of
+ * the interior flap rows are folded onto the even vertices through the neighbour's start row
+ * (the sweeps then sum fewer entries; the even part is summed once per σ):
+ *   RPL_ROWS_FOLD=2: every 2-ring entry whose neighbour q is odd;
+ *   RPL_ROWS_FOLD=t: every entry whose neighbour q is odd and |w| < RPL_ROWS_T * max|w|;
+ * w_iq x_q becomes w_iq * sum_j s_qj x_j, s_q the start row of q (sp: even vertices only, as
+ * the even-mean start has; a q without one keeps its entry). The row still sums to 1 (a
+ * start row does) and lists each neighbour once, in increasing index. Entries are summed in
+ * row order, each fold in its start row's order. Returns RPL_OK or RPL_ERR_NOMEM. */
+static int cmp_u32(const void *a, const void *b)
+{
+    uint32_t x = *(const uint32_t *)a, y = *(const uint32_t *)b;
+    return (x > y) - (x < y);
+}
+
+int rpl_relax_proto_fold(rpl_relax *r, const rpl_topology *t, const uint8_t *odd,
+                         const uint32_t *svert, const uint32_t *sstart, const uint32_t *snbr,
+                         const double *sw, uint32_t sn)
+{
+    const char *f = getenv("RPL_ROWS_FOLD"), *ts = getenv("RPL_ROWS_T");
+    if (!f || !odd)
+        return RPL_OK;
+    const int all2 = f[0] == '2';
+    const double th = ts ? strtod(ts, NULL) : 0.0;
+    if (!all2 && !(th > 0.0))
+        return RPL_OK;
+    const uint32_t V = t->nverts;
+    uint32_t *srow = malloc(sizeof *srow * (V ? V : 1));
+    uint32_t *ringm = malloc(sizeof *ringm * (V ? V : 1));
+    uint8_t *have = calloc(V ? V : 1, 1);
+    double *acc = malloc(sizeof *acc * (V ? V : 1));
+    uint32_t *list = malloc(sizeof *list * (V ? V : 1));
+    uint32_t *nstart = malloc(sizeof *nstart * ((size_t)V + 1));
+    if (!srow || !ringm || !have || !acc || !list || !nstart) {
+        free(srow), free(ringm), free(have), free(acc), free(list), free(nstart);
+        return RPL_ERR_NOMEM;
+    }
+    for (uint32_t v = 0; v < V; v++)
+        srow[v] = NONE, ringm[v] = NONE;
+    for (uint32_t i = 0; i < sn; i++)
+        srow[svert[i]] = i;
+    uint32_t *nn = NULL;
+    double *nw = NULL;
+    int st = RPL_OK;
+    /* two passes: the count, then the fill */
+    for (int pass = 0; pass < 2; pass++) {
+        size_t at = 0;
+        for (uint32_t v = 0; v < V; v++) {
+            nstart[v] = (uint32_t)at;
+            const uint32_t a = r->interp.start[v], b = r->interp.start[v + 1];
+            uint32_t nx, pv, m;
+            const int foldable = a != b && r->kind[v] == RPL_RELAX_ROW_FLAP &&
+                                 !rpl_topology_boundary_neighbours(t, v, &nx, &pv);
+            if (!foldable) {
+                if (pass)
+                    for (uint32_t i = a; i < b; i++)
+                        nn[at + i - a] = r->interp.nbr[i], nw[at + i - a] = r->interp.w[i];
+                at += b - a;
+                continue;
+            }
+            const uint32_t *ring = rpl_topology_ring(t, v, &m);
+            for (uint32_t j = 0; j < m; j++)
+                ringm[ring[j]] = v;
+            double amax = 0.0;
+            for (uint32_t i = a; i < b; i++)
+                if (fabs(r->interp.w[i]) > amax)
+                    amax = fabs(r->interp.w[i]);
+            uint32_t nl = 0;
+            for (uint32_t i = a; i < b; i++) {
+                const uint32_t q = r->interp.nbr[i];
+                const double w = r->interp.w[i];
+                const int fold = odd[q] && srow[q] != NONE &&
+                                 (all2 ? ringm[q] != v : fabs(w) < th * amax);
+                const uint32_t j0 = fold ? sstart[srow[q]] : 0, j1 = fold ? sstart[srow[q] + 1] : 1;
+                for (uint32_t j = j0; j < j1; j++) {
+                    const uint32_t u = fold ? snbr[j] : q;
+                    const double x = fold ? w * sw[j] : w;
+                    if (!have[u]) {
+                        have[u] = 1;
+                        acc[u] = 0.0;
+                        list[nl++] = u;
+                    }
+                    acc[u] += x;
+                }
+            }
+            qsort(list, nl, sizeof *list, cmp_u32);
+            if (pass)
+                for (uint32_t i = 0; i < nl; i++)
+                    nn[at + i] = list[i], nw[at + i] = acc[list[i]];
+            at += nl;
+            for (uint32_t i = 0; i < nl; i++)
+                have[list[i]] = 0;
+            for (uint32_t j = 0; j < m; j++)
+                ringm[ring[j]] = NONE;
+        }
+        nstart[V] = (uint32_t)at;
+        if (!pass) {
+            nn = rpl_alloc(r->mem, sizeof *nn * (at ? at : 1));
+            nw = rpl_alloc(r->mem, sizeof *nw * (at ? at : 1));
+            if (!nn || !nw) {
+                rpl_free(r->mem, nn);
+                rpl_free(r->mem, nw);
+                st = RPL_ERR_NOMEM;
+                break;
+            }
+        }
+    }
+    if (st == RPL_OK) {
+        rpl_free(r->mem, r->interp.nbr);
+        rpl_free(r->mem, r->interp.w);
+        r->interp.nbr = nn;
+        r->interp.w = nw;
+        memcpy(r->interp.start, nstart, sizeof *nstart * ((size_t)V + 1));
+    }
+    free(srow), free(ringm), free(have), free(acc), free(list), free(nstart);
+    return st;
+}
+
 /* MEASUREMENT PROTOTYPE (task `rows`): with RPL_ROWS_STATS set, one line per call on stderr
  * for level `level` (tag names the rule): the interior flap rows' interp entries by ring,
  * the entries whose neighbour is odd (odd: nverts flags; what the sweeps sum with

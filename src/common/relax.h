@@ -154,6 +154,12 @@ int rpl_relax_build_some(rpl_relax *r, rpl_mem *mem, const rpl_topology *t, cons
 void rpl_relax_row_stats(const rpl_relax *r, const rpl_topology *t, const uint8_t *odd,
                          unsigned level, const char *tag);
 
+/** MEASUREMENT PROTOTYPE (task `rows`): with RPL_ROWS_FOLD set, folds odd-neighbour entries
+ * of the interp rows onto the evens through the given start rows (relax.c). */
+int rpl_relax_proto_fold(rpl_relax *r, const rpl_topology *t, const uint8_t *odd,
+                         const uint32_t *svert, const uint32_t *sstart, const uint32_t *snbr,
+                         const double *sw, uint32_t sn);
+
 /** Frees r's arrays and zeroes it; NULL is ignored. */
 void rpl_relax_free(rpl_relax *r);
 
