@@ -97,23 +97,6 @@ rpl_topology *rpl_pyramid_take_topology(rpl_pyramid *p)
 /* The build; with check set, h is validated as it goes (rpl_pyramid_build_checked()); given
  * (taken: NULL or h->nlevels topologies of h's levels, wavelet_only) replaces the topology
  * builds (rpl_pyramid_build_from()). */
-/* MEASUREMENT PROTOTYPE (task `rows`): RPL_ROWS_FOLD's rows (relax.c) from a temporary
- * even-mean start plan of level k (the default start; its rows read evens only). */
-static int fold_rows(rpl_pyramid *p, rpl_mem *mem, const rpl_hierarchy *h, uint32_t k,
-                     const rpl_topology *T, rpl_relax *R, const uint8_t *want)
-{
-    if (p->params.start != RPL_START_EVEN_MEAN || !want)
-        return RPL_OK;
-    rpl_start_plan sp;
-    int st = rpl_start_plan_build(&sp, mem, RPL_START_EVEN_MEAN, h, k + 1, T, &R->interp,
-                                  p->odd[k], p->nodd[k]);
-    if (st < 0)
-        return st;
-    st = rpl_relax_proto_fold(R, T, want, sp.vert, sp.start, sp.nbr, sp.w, sp.n);
-    rpl_start_plan_free(&sp);
-    return st;
-}
-
 static int build(rpl_pyramid *p, rpl_mem *mem, const rpl_hierarchy *h, const float *ref,
                  const rpl_pyramid_params *params, int check, rpl_diag *diag,
                  rpl_topology *given)
@@ -245,15 +228,7 @@ static int build(rpl_pyramid *p, rpl_mem *mem, const rpl_hierarchy *h, const flo
         for (uint32_t v = 0; v < L->nverts; v++)
             for (int c = 0; c < 3; c++)
                 pos[3 * (size_t)v + c] = ref[3 * (size_t)L->vid[v] + c];
-        rp.proto_level = k;
         st = rpl_relax_build_some(R, mem, T, pos, &rp, want);
-        if (st >= 0 && getenv("RPL_ROWS_FOLD"))
-            st = fold_rows(p, mem, h, k, T, R, want);
-        if (st >= 0)
-            rpl_relax_row_stats(R, T, want, k,
-                                rp.rule == RPL_RELAX_UNIFORM     ? "uniform"
-                                : rp.rule == RPL_RELAX_BILATERAL ? "bilateral"
-                                                                 : "gss99");
         rpl_free(mem, want);
         if (st >= 0 && rpl_shape_level(&p->params.shape, k)) {
             if (!(p->scale[k] = rpl_alloc(mem, sizeof(double) * (nodd ? nodd : 1))))

@@ -90,9 +90,6 @@ typedef struct rpl_relax_params {
                                smooth rows stay empty, all NULL; kind and the counts are still
                                set): for wavelet mode, which never smooths. The interp rows are
                                the same bits either way. Not a stream parameter. */
-    uint32_t proto_level; /**< MEASUREMENT PROTOTYPE (task `rows`): the pyramid level the
-                               rows are for (pyramid.c sets it), read against the
-                               RPL_ROWS_LEVELS bit mask (relax.c); 0 by default */
 } rpl_relax_params;
 
 /** How a vertex's smooth row was made (rpl_relax.kind). */
@@ -148,17 +145,6 @@ int rpl_relax_build(rpl_relax *r, rpl_mem *mem, const rpl_topology *t, const dou
  * builds only those (memory and time). */
 int rpl_relax_build_some(rpl_relax *r, rpl_mem *mem, const rpl_topology *t, const double *xyz,
                          const rpl_relax_params *p, const uint8_t *want);
-
-/** MEASUREMENT PROTOTYPE (task `rows`): row statistics of level `level` on stderr when
- * RPL_ROWS_STATS is set (relax.c); odd: nverts flags or NULL. */
-void rpl_relax_row_stats(const rpl_relax *r, const rpl_topology *t, const uint8_t *odd,
-                         unsigned level, const char *tag);
-
-/** MEASUREMENT PROTOTYPE (task `rows`): with RPL_ROWS_FOLD set, folds odd-neighbour entries
- * of the interp rows onto the evens through the given start rows (relax.c). */
-int rpl_relax_proto_fold(rpl_relax *r, const rpl_topology *t, const uint8_t *odd,
-                         const uint32_t *svert, const uint32_t *sstart, const uint32_t *snbr,
-                         const double *sw, uint32_t sn);
 
 /** Frees r's arrays and zeroes it; NULL is ignored. */
 void rpl_relax_free(rpl_relax *r);
