@@ -14,7 +14,7 @@ int rpl_block_plan_static(rpl_block_plan *plan, uint32_t nframes, uint32_t kint)
     memset(plan, 0, sizeof *plan);
     if (!nframes || !kint)
         return RPL_ERR_INVALID_ARG;
-    const uint32_t nb = (nframes + kint - 1) / kint;
+    const uint32_t nb = rpl_block_count(nframes, kint);
     plan->b = calloc(nb, sizeof *plan->b);
     if (!plan->b)
         return RPL_ERR_NOMEM;

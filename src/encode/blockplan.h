@@ -41,6 +41,13 @@ typedef struct rpl_block_plan {
  * not written again), and once more at the end with every block. */
 typedef void (*rpl_plan_publish)(void *user, uint32_t ready);
 
+/** How many blocks nframes frames make in blocks of kint frames (kint >= 1; the last may be
+ * shorter): ceil(nframes / kint), without overflow for any kint. */
+static inline uint32_t rpl_block_count(uint32_t nframes, uint32_t kint)
+{
+    return nframes / kint + (nframes % kint != 0);
+}
+
 /** Blocks of kint frames (kint >= 1; the last may be shorter), every one RPL_BLCK_STREAM.
  * plan is zeroed first. RPL_OK or RPL_ERR_NOMEM. */
 int rpl_block_plan_static(rpl_block_plan *plan, uint32_t nframes, uint32_t kint);

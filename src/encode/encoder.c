@@ -19,6 +19,7 @@
 #include "common/quant.h"
 #include "common/wintransform.h"
 #include "encode/blockcode.h"
+#include "encode/blockplan.h"
 #include "encode/coefenc.h"
 #include "encode/container_write.h"
 #include "encode/decimate.h"
@@ -722,8 +723,9 @@ static int encode_feed(const rpl_anim *a, const rpl_encoder_params *params, cons
     const double dgn = ext->diagonal;
     rpl_step_plan sp;
     rpl_encode_steps(n, rel, dgn, params->level_ratio,
-                     rpl_encode_iframe_ratio(params->iframe_ratio, kint, nf), ext->max_abs,
-                     &sp);
+                     rpl_encode_iframe_ratio(params->iframe_ratio,
+                                             kint ? rpl_block_count(nf, kint) : 1),
+                     ext->max_abs, &sp);
     const double iratio = sp.iframe_ratio;
     /* v8's per-vertex steps (or none), and each shaped level's steps divided by the mean of
      * its scales on frame 0, so that shaping moves step between the level's vertices and

@@ -6,7 +6,7 @@
 
 #include <ripple/encoder.h>
 
-double rpl_encode_iframe_ratio(double asked, uint32_t kint, uint32_t nframes)
+double rpl_encode_iframe_ratio(double asked, uint32_t blocks)
 {
     if (asked > 0)
         return asked;
@@ -14,10 +14,9 @@ double rpl_encode_iframe_ratio(double asked, uint32_t kint, uint32_t nframes)
      * count"): a coarser first I-frame saves in one block, and costs the more blocks take
      * their weights from its geometry (dance at KG 0.25 and 0.6: +0.6 % in two blocks,
      * +2.6 % in three, +7.6 % in seven) */
-    if (!kint)
-        return RPL_ENCODER_IFRAME_RATIO_ONE_BLOCK;
-    const uint32_t blocks = nframes / kint + (nframes % kint != 0);
-    return blocks <= 2 ? RPL_ENCODER_IFRAME_RATIO_TWO_BLOCKS : RPL_ENCODER_IFRAME_RATIO_BLOCKS;
+    return blocks <= 1   ? RPL_ENCODER_IFRAME_RATIO_ONE_BLOCK
+           : blocks == 2 ? RPL_ENCODER_IFRAME_RATIO_TWO_BLOCKS
+                         : RPL_ENCODER_IFRAME_RATIO_BLOCKS;
 }
 
 void rpl_encode_steps(uint32_t n, double rel, double diagonal, double level_ratio,

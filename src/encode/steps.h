@@ -48,12 +48,11 @@ typedef struct rpl_step_plan {
 } rpl_step_plan;
 
 /** The first I-frame's ratio the encoder plans with: asked (rpl_encoder_params.iframe_ratio,
- * in [0, 1]) when positive, else by the block structure: RPL_ENCODER_IFRAME_RATIO_ONE_BLOCK
- * when kint (the effective keyframe interval: 0 when the animation is one random-access
- * block) is 0, RPL_ENCODER_IFRAME_RATIO_TWO_BLOCKS when the nframes frames make two
- * random-access blocks, RPL_ENCODER_IFRAME_RATIO_BLOCKS when they make more. Always in
- * (0, 1], so 0 never reaches the steps. */
-double rpl_encode_iframe_ratio(double asked, uint32_t kint, uint32_t nframes);
+ * in [0, 1]) when positive, else by the number of random-access blocks:
+ * RPL_ENCODER_IFRAME_RATIO_ONE_BLOCK for one, RPL_ENCODER_IFRAME_RATIO_TWO_BLOCKS for two,
+ * RPL_ENCODER_IFRAME_RATIO_BLOCKS for more. Always in (0, 1], so 0 never reaches the
+ * steps. */
+double rpl_encode_iframe_ratio(double asked, uint32_t blocks);
 
 /** The steps of a pyramid with n + 1 levels (n <= RPL_ENCODE_MAX_STEPS - 1 detail levels):
  * step[k] = min(rel * diagonal * level_ratio^k, 2^99), coarse_step = half the coarsest
